@@ -1,0 +1,225 @@
+//! Building a [`Model`] from Rust code, for families of models (an n-link chain for any n).
+
+use crate::expr::{Expr, Symbol};
+use crate::model::{Declaration, Definition, Model, OperatingPoint};
+use std::fmt;
+
+/// A coordinate declared through [`ModelBuilder::coordinate`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CoordinateHandle {
+    index: usize,
+}
+
+impl CoordinateHandle {
+    /// The coordinate `q`.
+    pub fn value(self) -> Expr {
+        Expr::Symbol(Symbol::Coordinate(self.index))
+    }
+
+    /// Its rate `q̇`.
+    pub fn rate(self) -> Expr {
+        Expr::Symbol(Symbol::Rate(self.index))
+    }
+
+    /// Its position in the model's coordinate list.
+    pub fn index(self) -> usize {
+        self.index
+    }
+}
+
+/// The problems [`ModelBuilder::build`] found, all of them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BuildError {
+    /// One message per problem.
+    pub messages: Vec<String>,
+}
+
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.messages.join("; "))
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+/// Builds a [`Model`] step by step; [`ModelBuilder::build`] runs the same checks as the parser.
+///
+/// ```
+/// use lagrange_syntax::{Expr, ModelBuilder};
+/// let mut builder = ModelBuilder::new("Oscillator", "A mass on a spring.");
+/// let x = builder.coordinate("x", "Extension, m.");
+/// let m = builder.parameter("m", "Mass, kg.");
+/// let k = builder.parameter("k", "Stiffness, N/m.");
+/// builder.kinetic(Expr::from(1) / Expr::from(2) * m * x.rate().powi(2));
+/// builder.potential(Expr::from(1) / Expr::from(2) * k * x.value().powi(2));
+/// let model = builder.build().unwrap();
+/// assert_eq!(model.coordinates.len(), 1);
+/// ```
+#[derive(Clone, Debug)]
+pub struct ModelBuilder {
+    name: String,
+    docs: String,
+    coordinates: Vec<Declaration>,
+    parameters: Vec<Declaration>,
+    inputs: Vec<Declaration>,
+    definitions: Vec<Definition>,
+    kinetic: Option<Expr>,
+    potential: Option<Expr>,
+    dissipation: Option<Expr>,
+    forces: Vec<(usize, Expr)>,
+    operating_point: Vec<(usize, Expr, Expr)>,
+    operating_inputs: Vec<(usize, Expr)>,
+}
+
+impl ModelBuilder {
+    /// A new, empty model named `name` (the generated type's name, `CamelCase`).
+    pub fn new(name: &str, docs: &str) -> ModelBuilder {
+        ModelBuilder {
+            name: name.into(),
+            docs: docs.into(),
+            coordinates: Vec::new(),
+            parameters: Vec::new(),
+            inputs: Vec::new(),
+            definitions: Vec::new(),
+            kinetic: None,
+            potential: None,
+            dissipation: None,
+            forces: Vec::new(),
+            operating_point: Vec::new(),
+            operating_inputs: Vec::new(),
+        }
+    }
+
+    /// Declares a generalized coordinate.
+    pub fn coordinate(&mut self, name: &str, docs: &str) -> CoordinateHandle {
+        self.coordinates.push(Declaration { name: name.into(), docs: docs.into() });
+        CoordinateHandle { index: self.coordinates.len() - 1 }
+    }
+
+    /// Declares a parameter and returns it as an expression.
+    pub fn parameter(&mut self, name: &str, docs: &str) -> Expr {
+        self.parameters.push(Declaration { name: name.into(), docs: docs.into() });
+        Expr::Symbol(Symbol::Parameter(self.parameters.len() - 1))
+    }
+
+    /// Declares an input and returns it as an expression.
+    pub fn input(&mut self, name: &str, docs: &str) -> Expr {
+        self.inputs.push(Declaration { name: name.into(), docs: docs.into() });
+        Expr::Symbol(Symbol::Input(self.inputs.len() - 1))
+    }
+
+    /// Adds a named definition and returns a reference to it.
+    pub fn define(&mut self, name: &str, docs: &str, value: Expr) -> Expr {
+        self.definitions.push(Definition { name: name.into(), docs: docs.into(), value });
+        Expr::Symbol(Symbol::Definition(self.definitions.len() - 1))
+    }
+
+    /// Sets the kinetic energy T.
+    pub fn kinetic(&mut self, value: Expr) -> &mut Self {
+        self.kinetic = Some(value);
+        self
+    }
+
+    /// Sets the potential energy V.
+    pub fn potential(&mut self, value: Expr) -> &mut Self {
+        self.potential = Some(value);
+        self
+    }
+
+    /// Sets the Rayleigh dissipation function D.
+    pub fn dissipation(&mut self, value: Expr) -> &mut Self {
+        self.dissipation = Some(value);
+        self
+    }
+
+    /// Sets the generalized force on `coordinate`.
+    pub fn force(&mut self, coordinate: CoordinateHandle, value: Expr) -> &mut Self {
+        self.forces.push((coordinate.index, value));
+        self
+    }
+
+    /// Sets the operating-point value and rate of `coordinate` (both default to zero).
+    pub fn operating_point(&mut self, coordinate: CoordinateHandle, value: Expr, rate: Expr) -> &mut Self {
+        self.operating_point.push((coordinate.index, value, rate));
+        self
+    }
+
+    /// Sets the operating-point value of the input `input` (a value [`ModelBuilder::input`] returned).
+    pub fn operating_input(&mut self, input: &Expr, value: Expr) -> &mut Self {
+        if let Expr::Symbol(Symbol::Input(index)) = input {
+            self.operating_inputs.push((*index, value));
+        }
+        self
+    }
+
+    /// Checks the model and returns it, or every problem found.
+    pub fn build(self) -> Result<Model, BuildError> {
+        let mut messages = Vec::new();
+        let mut seen = std::collections::BTreeSet::new();
+        let all_names = self.coordinates.iter().chain(&self.parameters).chain(&self.inputs).map(|declaration| &declaration.name).chain(self.definitions.iter().map(|definition| &definition.name));
+        for name in all_names {
+            if syn::parse_str::<syn::Ident>(name).is_err() {
+                messages.push(format!("`{name}` is not a valid identifier"));
+            } else if ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"].contains(&name.as_str()) {
+                messages.push(format!("`{name}` is reserved in model expressions"));
+            } else if !seen.insert(name.clone()) {
+                messages.push(format!("duplicate name `{name}`"));
+            }
+        }
+        if syn::parse_str::<syn::Ident>(&self.name).is_err() {
+            messages.push(format!("model name `{}` is not a valid identifier", self.name));
+        }
+        if self.coordinates.is_empty() {
+            messages.push(format!("model `{}` declares no generalized coordinates", self.name));
+        }
+        if self.kinetic.is_none() {
+            messages.push(format!("model `{}` has no kinetic energy", self.name));
+        }
+        let count = self.coordinates.len();
+        let mut forces = vec![Expr::zero(); count];
+        for (index, value) in self.forces {
+            forces[index] = value;
+        }
+        let mut operating_point = OperatingPoint { coordinates: vec![Expr::zero(); count], rates: vec![Expr::zero(); count], inputs: vec![Expr::zero(); self.inputs.len()] };
+        for (index, value, rate) in self.operating_point {
+            operating_point.coordinates[index] = value;
+            operating_point.rates[index] = rate;
+        }
+        for (index, value) in self.operating_inputs {
+            operating_point.inputs[index] = value;
+        }
+        let model = Model {
+            name: self.name,
+            docs: self.docs,
+            coordinates: self.coordinates,
+            parameters: self.parameters,
+            inputs: self.inputs,
+            definitions: self.definitions,
+            kinetic: self.kinetic.unwrap_or_else(Expr::zero),
+            potential: self.potential.unwrap_or_else(Expr::zero),
+            dissipation: self.dissipation.unwrap_or_else(Expr::zero),
+            forces,
+            operating_point,
+        };
+        check_places(&model, &mut messages);
+        if messages.is_empty() { Ok(model) } else { Err(BuildError { messages }) }
+    }
+}
+
+/// The checks on where symbols may appear, on the expanded expressions.
+fn check_places(model: &Model, messages: &mut Vec<String>) {
+    let mut check = |what: &str, expr: &Expr, forbidden: &dyn Fn(Symbol) -> bool| {
+        let expanded = model.expand(expr);
+        if let Some(symbol) = expanded.symbols().into_iter().find(|symbol| forbidden(*symbol)) {
+            messages.push(format!("{what} cannot depend on `{}`", model.symbol_name(symbol)));
+        }
+    };
+    let is_input = |symbol| matches!(symbol, Symbol::Input(_));
+    check("the kinetic energy", &model.kinetic, &is_input);
+    check("the dissipation function", &model.dissipation, &is_input);
+    check("the potential energy", &model.potential, &|symbol| matches!(symbol, Symbol::Input(_) | Symbol::Rate(_)));
+    let point = &model.operating_point;
+    for value in point.coordinates.iter().chain(&point.rates).chain(&point.inputs) {
+        check("an operating-point value", value, &|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time));
+    }
+}

@@ -1,0 +1,39 @@
+//! The model language of `lagrange`: one definition of "what a model is", shared by the
+//! `model!` macro and by `cargo xtask generate`.
+//!
+//! [`parse_model`] turns the tokens inside `model! { … }` into a [`Model`], reporting every
+//! error it can see at once, each with the span of the offending token. [`ModelBuilder`]
+//! constructs the same IR from Rust code, for families of models. [`fingerprint`] hashes the
+//! canonical form of a model; the generated file records it, and the macro compares it.
+//!
+//! This crate does no IO and knows nothing of the computer-algebra system.
+//!
+//! ```
+//! let tokens: proc_macro2::TokenStream = quote::quote! {
+//!     /// A mass on a spring.
+//!     pub struct Oscillator;
+//!     coordinates { x }
+//!     parameters { m, k }
+//!     kinetic = m / 2 * x.dot().powi(2);
+//!     potential = k / 2 * x.powi(2);
+//! };
+//! let model = lagrange_syntax::parse_model(tokens).unwrap();
+//! assert_eq!(model.file_stem(), "oscillator");
+//! assert_eq!(model.display(&model.potential).to_string(), "k*x^2/2");
+//! ```
+#![warn(missing_docs)]
+
+mod builder;
+mod expr;
+mod fingerprint;
+mod model;
+mod parse;
+
+pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
+pub use expr::{Expr, Function, Rational, Symbol};
+pub use fingerprint::fingerprint;
+pub use model::{Declaration, Definition, Model, OperatingPoint};
+pub use parse::parse_model;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,168 @@
+//! The model IR: what `model!` declares and what `ModelBuilder` builds.
+
+use crate::expr::{Expr, Symbol};
+use std::fmt::{self, Write};
+
+/// A declared name (coordinate, parameter or input) with its documentation.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Declaration {
+    /// The identifier, as written.
+    pub name: String,
+    /// The doc comment, lines joined with `\n`; empty when undocumented.
+    pub docs: String,
+}
+
+/// A named auxiliary definition, `let name = value;`, reusable in later expressions.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Definition {
+    /// The name.
+    pub name: String,
+    /// The doc comment.
+    pub docs: String,
+    /// The value; it may refer only to earlier definitions.
+    pub value: Expr,
+}
+
+/// The point to linearise about: coordinate values and constant coordinate rates (non-zero for
+/// a steady motion such as a spin), and input values.
+///
+/// Invariant: each vector has one entry per coordinate (or input), and the entries depend on
+/// parameters, definitions of parameters and constants only.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct OperatingPoint {
+    /// `q₀`.
+    pub coordinates: Vec<Expr>,
+    /// `q̇₀`.
+    pub rates: Vec<Expr>,
+    /// `u₀`.
+    pub inputs: Vec<Expr>,
+}
+
+/// A mechanical model given by its energies.
+///
+/// Invariant (checked by [`crate::parse_model`] and [`crate::ModelBuilder::build`]): names are
+/// unique; every symbol index is in range; T and D contain no inputs, V no rates; `forces` has one
+/// entry per coordinate.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Model {
+    /// The type name, in `CamelCase`.
+    pub name: String,
+    /// The model's doc comment.
+    pub docs: String,
+    /// The generalized coordinates `q`.
+    pub coordinates: Vec<Declaration>,
+    /// The real constant parameters.
+    pub parameters: Vec<Declaration>,
+    /// The inputs `u`.
+    pub inputs: Vec<Declaration>,
+    /// Auxiliary definitions, in order.
+    pub definitions: Vec<Definition>,
+    /// The kinetic energy `T(q, q̇, t)`.
+    pub kinetic: Expr,
+    /// The potential energy `V(q, t)`.
+    pub potential: Expr,
+    /// The Rayleigh dissipation function `D(q, q̇, t)`.
+    pub dissipation: Expr,
+    /// The generalized non-conservative forces `Q_i(q, q̇, t, u)`, one per coordinate.
+    pub forces: Vec<Expr>,
+    /// The operating point for linearisation.
+    pub operating_point: OperatingPoint,
+}
+
+impl Model {
+    /// The file name stem of the generated code: the type name in `snake_case`.
+    pub fn file_stem(&self) -> String {
+        let mut stem = String::new();
+        let characters: Vec<char> = self.name.chars().collect();
+        for (index, character) in characters.iter().enumerate() {
+            if character.is_uppercase() {
+                let previous_lower = index > 0 && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
+                let next_lower = characters.get(index + 1).is_some_and(|next| next.is_lowercase());
+                if index > 0 && (previous_lower || next_lower) && !stem.ends_with('_') {
+                    stem.push('_');
+                }
+                stem.extend(character.to_lowercase());
+            } else {
+                stem.push(*character);
+            }
+        }
+        stem
+    }
+
+    /// The name of a symbol as the model writes it (`theta`, `theta.dot()`, `m`).
+    pub fn symbol_name(&self, symbol: Symbol) -> String {
+        match symbol {
+            Symbol::Coordinate(i) => self.coordinates[i].name.clone(),
+            Symbol::Rate(i) => format!("{}.dot()", self.coordinates[i].name),
+            Symbol::Parameter(i) => self.parameters[i].name.clone(),
+            Symbol::Input(i) => self.inputs[i].name.clone(),
+            Symbol::Definition(i) => self.definitions[i].name.clone(),
+            Symbol::Time => "t".into(),
+            Symbol::Pi => "pi".into(),
+        }
+    }
+
+    /// Formats an expression of this model with its own names.
+    pub fn display<'a>(&'a self, expr: &'a Expr) -> impl fmt::Display + 'a {
+        struct Shown<'a>(&'a Model, &'a Expr);
+        impl fmt::Display for Shown<'_> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                let name = |symbol| self.0.symbol_name(symbol);
+                let shown = self.1.display(&name).to_string();
+                f.write_str(&shown)
+            }
+        }
+        Shown(self, expr)
+    }
+
+    /// The expression with every definition replaced by its value, recursively.
+    pub fn expand(&self, expr: &Expr) -> Expr {
+        expr.map_symbols(&mut |symbol| match symbol {
+            Symbol::Definition(index) => self.expand(&self.definitions[index].value),
+            other => Expr::Symbol(other),
+        })
+    }
+
+    /// The canonical text of the model: every declaration, definition, energy, force and the
+    /// operating point, in a fixed order. It is the input of [`crate::fingerprint`] and the
+    /// readable `ir` snapshot.
+    pub fn canonical_text(&self) -> String {
+        let mut out = String::new();
+        let docs = |out: &mut String, docs: &str| {
+            for line in docs.lines() {
+                let _ = writeln!(out, "  /// {line}");
+            }
+        };
+        let _ = writeln!(out, "model {}", self.name);
+        for line in self.docs.lines() {
+            let _ = writeln!(out, "/// {line}");
+        }
+        for (heading, list) in [("coordinates", &self.coordinates), ("parameters", &self.parameters), ("inputs", &self.inputs)] {
+            let _ = writeln!(out, "{heading}:");
+            for declaration in list {
+                docs(&mut out, &declaration.docs);
+                let _ = writeln!(out, "  {}", declaration.name);
+            }
+        }
+        let _ = writeln!(out, "definitions:");
+        for definition in &self.definitions {
+            docs(&mut out, &definition.docs);
+            let _ = writeln!(out, "  {} = {}", definition.name, self.display(&definition.value));
+        }
+        let _ = writeln!(out, "kinetic = {}", self.display(&self.kinetic));
+        let _ = writeln!(out, "potential = {}", self.display(&self.potential));
+        let _ = writeln!(out, "dissipation = {}", self.display(&self.dissipation));
+        let _ = writeln!(out, "forces:");
+        for (coordinate, force) in self.coordinates.iter().zip(&self.forces) {
+            let _ = writeln!(out, "  {}: {}", coordinate.name, self.display(force));
+        }
+        let _ = writeln!(out, "operating point:");
+        for (coordinate, (value, rate)) in self.coordinates.iter().zip(self.operating_point.coordinates.iter().zip(&self.operating_point.rates)) {
+            let _ = writeln!(out, "  {} = {}, {}.dot() = {}", coordinate.name, self.display(value), coordinate.name, self.display(rate));
+        }
+        for (input, value) in self.inputs.iter().zip(&self.operating_point.inputs) {
+            let _ = writeln!(out, "  {} = {}", input.name, self.display(value));
+        }
+        out
+    }
+}

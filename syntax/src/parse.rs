@@ -1,0 +1,586 @@
+//! Parsing `model! { … }` tokens into a checked [`Model`].
+//!
+//! Two stages: `syn` reads the sections into a raw form (a syntax error stops there), then
+//! lowering resolves names and checks the model, collecting every error with the span of
+//! the offending token, as serde's `Ctxt` does.
+
+use crate::expr::{Expr, Function, Rational, Symbol};
+use crate::model::{Declaration, Definition, Model, OperatingPoint};
+use proc_macro2::{Span, TokenStream};
+use quote::ToTokens;
+use std::collections::BTreeMap;
+use syn::parse::{Parse, ParseStream};
+use syn::punctuated::Punctuated;
+use syn::spanned::Spanned;
+use syn::{Attribute, Ident, Token};
+
+/// Section keywords, for the error that lists them.
+const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`";
+
+/// Names with a fixed meaning in expressions.
+const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
+
+/// Parses and checks the body of a `model!` invocation.
+///
+/// Every error the model language can see is reported, all at once, as one combined
+/// [`syn::Error`] whose parts carry the spans of the offending tokens.
+pub fn parse_model(tokens: TokenStream) -> syn::Result<Model> {
+    let raw: RawModel = syn::parse2(tokens)?;
+    lower(raw)
+}
+
+struct RawDeclaration {
+    attrs: Vec<Attribute>,
+    name: Ident,
+}
+
+impl Parse for RawDeclaration {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        Ok(RawDeclaration { attrs: input.call(Attribute::parse_outer)?, name: input.parse()? })
+    }
+}
+
+struct RawForce {
+    coordinate: Ident,
+    value: syn::Expr,
+}
+
+impl Parse for RawForce {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let coordinate = input.parse()?;
+        input.parse::<Token![:]>()?;
+        Ok(RawForce { coordinate, value: input.parse()? })
+    }
+}
+
+enum RawSection {
+    Declarations { keyword: Ident, items: Vec<RawDeclaration> },
+    Definition { attrs: Vec<Attribute>, name: Ident, value: syn::Expr },
+    Energy { keyword: Ident, value: syn::Expr },
+    Forces { keyword: Ident, items: Vec<RawForce> },
+    OperatingPoint { keyword: Ident, items: Vec<syn::Expr> },
+}
+
+struct RawModel {
+    attrs: Vec<Attribute>,
+    name: Ident,
+    sections: Vec<RawSection>,
+}
+
+fn braced<T: Parse>(input: ParseStream) -> syn::Result<Vec<T>> {
+    let content;
+    syn::braced!(content in input);
+    Ok(Punctuated::<T, Token![,]>::parse_terminated(&content)?.into_iter().collect())
+}
+
+impl Parse for RawModel {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(Attribute::parse_outer)?;
+        input.parse::<syn::Visibility>()?;
+        input.parse::<Token![struct]>().map_err(|error| {
+            syn::Error::new(error.span(), "a model starts with `pub struct Name;`, the name of the generated type")
+        })?;
+        let name: Ident = input.parse()?;
+        input.parse::<Token![;]>()?;
+        let mut sections = Vec::new();
+        while !input.is_empty() {
+            let attrs = input.call(Attribute::parse_outer)?;
+            if input.peek(Token![let]) {
+                input.parse::<Token![let]>()?;
+                let name = input.parse()?;
+                input.parse::<Token![=]>()?;
+                let value = input.parse()?;
+                input.parse::<Token![;]>()?;
+                sections.push(RawSection::Definition { attrs, name, value });
+                continue;
+            }
+            let keyword: Ident = input.parse().map_err(|error| syn::Error::new(error.span(), format!("expected a section: one of {SECTIONS}")))?;
+            if let Some(attr) = attrs.first() {
+                return Err(syn::Error::new(attr.span(), "doc comments go on `let` definitions and on declared names, not on sections"));
+            }
+            let section = match keyword.to_string().as_str() {
+                "coordinates" | "parameters" | "inputs" => RawSection::Declarations { items: braced(input)?, keyword },
+                "kinetic" | "potential" | "dissipation" => {
+                    input.parse::<Token![=]>()?;
+                    let value = input.parse()?;
+                    input.parse::<Token![;]>()?;
+                    RawSection::Energy { keyword, value }
+                }
+                "forces" => RawSection::Forces { items: braced(input)?, keyword },
+                "operating_point" => RawSection::OperatingPoint { items: braced(input)?, keyword },
+                other => {
+                    return Err(syn::Error::new(keyword.span(), format!("unknown section `{other}`; expected one of {SECTIONS}")));
+                }
+            };
+            sections.push(section);
+        }
+        Ok(RawModel { attrs, name, sections })
+    }
+}
+
+/// The joined text of `///` comments.
+fn doc_text(attrs: &[Attribute]) -> String {
+    let mut lines = Vec::new();
+    for attr in attrs {
+        if let syn::Meta::NameValue(name_value) = &attr.meta {
+            if name_value.path.is_ident("doc") {
+                if let syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(text), .. }) = &name_value.value {
+                    let line = text.value();
+                    lines.push(line.strip_prefix(' ').unwrap_or(&line).trim_end().to_string());
+                }
+            }
+        }
+    }
+    lines.join("\n")
+}
+
+/// Collects errors, then reports them together (serde's `Ctxt`).
+#[derive(Default)]
+struct Ctxt {
+    errors: Vec<syn::Error>,
+}
+
+impl Ctxt {
+    fn error(&mut self, span: Span, message: impl Into<String>) {
+        self.errors.push(syn::Error::new(span, message.into()));
+    }
+
+    fn finish<T>(self, value: T) -> syn::Result<T> {
+        let mut errors = self.errors.into_iter();
+        match errors.next() {
+            None => Ok(value),
+            Some(mut first) => {
+                for error in errors {
+                    first.combine(error);
+                }
+                Err(first)
+            }
+        }
+    }
+}
+
+/// Where an expression stands, which decides the symbols it may use.
+#[derive(Clone, Copy, PartialEq)]
+enum Place {
+    Definition,
+    Kinetic,
+    Potential,
+    Dissipation,
+    Force,
+    OperatingPoint,
+}
+
+impl Place {
+    fn describe(self) -> &'static str {
+        match self {
+            Place::Definition => "a definition",
+            Place::Kinetic => "the kinetic energy",
+            Place::Potential => "the potential energy",
+            Place::Dissipation => "the dissipation function",
+            Place::Force => "a generalized force",
+            Place::OperatingPoint => "an operating-point value",
+        }
+    }
+}
+
+/// What a definition depends on, so that using it is checked like using its contents.
+#[derive(Clone, Copy, Default)]
+struct Dependencies {
+    state: bool,
+    rates: bool,
+    inputs: bool,
+}
+
+struct Scope {
+    names: BTreeMap<String, Symbol>,
+    definition_dependencies: Vec<Dependencies>,
+}
+
+struct Lowering<'a> {
+    scope: &'a Scope,
+    ctxt: &'a mut Ctxt,
+    place: Place,
+    dependencies: Dependencies,
+}
+
+impl Lowering<'_> {
+    fn lower(&mut self, expr: &syn::Expr) -> Expr {
+        match expr {
+            syn::Expr::Lit(literal) => self.literal(literal),
+            syn::Expr::Paren(inner) => self.lower(&inner.expr),
+            syn::Expr::Group(inner) => self.lower(&inner.expr),
+            syn::Expr::Path(path) => match path.path.get_ident() {
+                Some(ident) if path.qself.is_none() => self.identifier(ident),
+                _ => self.unsupported(expr, "a path; use plain names declared in the model"),
+            },
+            syn::Expr::Unary(syn::ExprUnary { op: syn::UnOp::Neg(_), expr: operand, .. }) => -self.lower(operand),
+            syn::Expr::Binary(binary) => {
+                let left = self.lower(&binary.left);
+                let right = self.lower(&binary.right);
+                match binary.op {
+                    syn::BinOp::Add(_) => left + right,
+                    syn::BinOp::Sub(_) => left - right,
+                    syn::BinOp::Mul(_) => left * right,
+                    syn::BinOp::Div(_) => left / right,
+                    syn::BinOp::BitXor(_) => {
+                        self.ctxt.error(binary.op.span(), "`^` is exclusive or in Rust, not a power; write `x.powi(2)` or `x.powf(y)`");
+                        Expr::zero()
+                    }
+                    other => {
+                        self.ctxt.error(other.span(), format!("unsupported operator `{}`; expressions use `+ - * /` and powers `x.powi(n)`", other.to_token_stream()));
+                        Expr::zero()
+                    }
+                }
+            }
+            syn::Expr::MethodCall(call) => self.method_call(call),
+            syn::Expr::Call(call) => self.function_call(call),
+            _ => self.unsupported(expr, "this expression"),
+        }
+    }
+
+    fn unsupported(&mut self, expr: &syn::Expr, what: &str) -> Expr {
+        self.ctxt.error(expr.span(), format!("unsupported in a model expression: {what}"));
+        Expr::zero()
+    }
+
+    fn literal(&mut self, literal: &syn::ExprLit) -> Expr {
+        let parsed = match &literal.lit {
+            syn::Lit::Int(int) if int.suffix().is_empty() => Rational::parse_decimal(int.base10_digits()),
+            syn::Lit::Float(float) if float.suffix().is_empty() => Rational::parse_decimal(float.base10_digits()),
+            syn::Lit::Int(_) | syn::Lit::Float(_) => {
+                self.ctxt.error(literal.span(), "numbers in a model are exact and take no type suffix");
+                return Expr::zero();
+            }
+            _ => {
+                self.ctxt.error(literal.span(), "only numeric literals can appear in a model expression");
+                return Expr::zero();
+            }
+        };
+        match parsed {
+            Some(value) => Expr::Number(value),
+            None => {
+                self.ctxt.error(literal.span(), "number is too large to represent exactly");
+                Expr::zero()
+            }
+        }
+    }
+
+    fn identifier(&mut self, ident: &Ident) -> Expr {
+        let name = ident.to_string();
+        let symbol = match name.as_str() {
+            "t" => Symbol::Time,
+            "pi" => Symbol::Pi,
+            _ => match self.scope.names.get(&name) {
+                Some(symbol) => *symbol,
+                None => {
+                    let hint = if RESERVED.contains(&name.as_str()) { "; functions are called, e.g. `sin(x)` or `x.sin()`" } else { "" };
+                    self.ctxt.error(ident.span(), format!("unknown identifier `{name}`: declare it under `coordinates`, `parameters` or `inputs`, or define it with `let` before this use{hint}"));
+                    return Expr::zero();
+                }
+            },
+        };
+        self.check_symbol(symbol, ident.span(), &name);
+        Expr::Symbol(symbol)
+    }
+
+    fn check_symbol(&mut self, symbol: Symbol, span: Span, name: &str) {
+        let dependencies = match symbol {
+            Symbol::Coordinate(_) | Symbol::Time => Dependencies { state: true, ..Default::default() },
+            Symbol::Rate(_) => Dependencies { state: true, rates: true, inputs: false },
+            Symbol::Input(_) => Dependencies { inputs: true, ..Default::default() },
+            Symbol::Definition(index) => self.scope.definition_dependencies[index],
+            Symbol::Parameter(_) | Symbol::Pi => Dependencies::default(),
+        };
+        let place = self.place.describe();
+        if dependencies.inputs && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
+            self.ctxt.error(span, format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`"));
+        }
+        if dependencies.rates && self.place == Place::Potential {
+            self.ctxt.error(span, format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
+        }
+        if dependencies.state && self.place == Place::OperatingPoint {
+            self.ctxt.error(span, format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
+        }
+        self.dependencies.state |= dependencies.state;
+        self.dependencies.rates |= dependencies.rates;
+        self.dependencies.inputs |= dependencies.inputs;
+    }
+
+    fn method_call(&mut self, call: &syn::ExprMethodCall) -> Expr {
+        let method = call.method.to_string();
+        let arguments: Vec<&syn::Expr> = call.args.iter().collect();
+        let arity = |this: &mut Self, expected: usize| {
+            if arguments.len() != expected {
+                this.ctxt.error(call.method.span(), format!("`.{method}()` takes {expected} argument{}", if expected == 1 { "" } else { "s" }));
+                false
+            } else {
+                true
+            }
+        };
+        match method.as_str() {
+            "dot" => {
+                if !arity(self, 0) {
+                    return Expr::zero();
+                }
+                self.rate(call)
+            }
+            "ddot" => {
+                self.acceleration(call.method.span());
+                Expr::zero()
+            }
+            "sqrt" => {
+                let receiver = self.lower(&call.receiver);
+                if arity(self, 0) { receiver.sqrt() } else { Expr::zero() }
+            }
+            "powi" | "powf" | "pow" => {
+                let receiver = self.lower(&call.receiver);
+                if !arity(self, 1) {
+                    return Expr::zero();
+                }
+                let exponent = self.lower(arguments[0]);
+                receiver.pow(exponent)
+            }
+            name => match Function::ALL.iter().find(|function| function.name() == name) {
+                Some(function) => {
+                    let receiver = self.lower(&call.receiver);
+                    if arity(self, 0) { receiver.call(*function) } else { Expr::zero() }
+                }
+                None => {
+                    self.ctxt.error(call.method.span(), unsupported_function(name));
+                    Expr::zero()
+                }
+            },
+        }
+    }
+
+    fn rate(&mut self, call: &syn::ExprMethodCall) -> Expr {
+        let receiver = match &*call.receiver {
+            syn::Expr::Path(path) => path.path.get_ident().cloned(),
+            syn::Expr::MethodCall(inner) if inner.method == "dot" => {
+                self.acceleration(call.method.span());
+                return Expr::zero();
+            }
+            _ => None,
+        };
+        let Some(ident) = receiver else {
+            self.ctxt.error(call.receiver.span(), "`.dot()` applies to a generalized coordinate, e.g. `theta.dot()`");
+            return Expr::zero();
+        };
+        match self.scope.names.get(&ident.to_string()) {
+            Some(Symbol::Coordinate(index)) => {
+                let symbol = Symbol::Rate(*index);
+                self.check_symbol(symbol, ident.span().join(call.method.span()).unwrap_or(ident.span()), &format!("{ident}.dot()"));
+                Expr::Symbol(symbol)
+            }
+            Some(_) => {
+                self.ctxt.error(ident.span(), format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"));
+                Expr::zero()
+            }
+            None => self.identifier(&ident),
+        }
+    }
+
+    fn acceleration(&mut self, span: Span) {
+        let place = self.place.describe();
+        self.ctxt.error(span, format!("accelerations cannot appear in {place}: the equations of motion supply them; use coordinates and rates `q.dot()` only"));
+    }
+
+    fn function_call(&mut self, call: &syn::ExprCall) -> Expr {
+        let name = match &*call.func {
+            syn::Expr::Path(path) => path.path.get_ident().map(|ident| ident.to_string()),
+            _ => None,
+        };
+        let Some(name) = name else {
+            return self.unsupported(&call.func, "a call of something other than a named function");
+        };
+        let arguments: Vec<Expr> = call.args.iter().map(|argument| self.lower(argument)).collect();
+        let expected = if name == "pow" { 2 } else { 1 };
+        let known = name == "pow" || name == "sqrt" || Function::ALL.iter().any(|function| function.name() == name);
+        if !known {
+            self.ctxt.error(call.func.span(), unsupported_function(&name));
+            return Expr::zero();
+        }
+        if arguments.len() != expected {
+            self.ctxt.error(call.func.span(), format!("`{name}` takes {expected} argument{}", if expected == 1 { "" } else { "s" }));
+            return Expr::zero();
+        }
+        let mut arguments = arguments.into_iter();
+        let first = arguments.next().unwrap_or_else(Expr::zero);
+        match name.as_str() {
+            "pow" => first.pow(arguments.next().unwrap_or_else(Expr::zero)),
+            "sqrt" => first.sqrt(),
+            _ => match Function::ALL.iter().find(|function| function.name() == name) {
+                Some(function) => first.call(*function),
+                None => Expr::zero(),
+            },
+        }
+    }
+}
+
+fn unsupported_function(name: &str) -> String {
+    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, and powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`")
+}
+
+fn lower(raw: RawModel) -> syn::Result<Model> {
+    let mut ctxt = Ctxt::default();
+    let mut scope = Scope { names: BTreeMap::new(), definition_dependencies: Vec::new() };
+    let mut first_use: BTreeMap<String, &'static str> = BTreeMap::new();
+    let mut declare = |ctxt: &mut Ctxt, scope: &mut Scope, ident: &Ident, kind: &'static str, symbol: Symbol| {
+        let name = ident.to_string();
+        if RESERVED.contains(&name.as_str()) {
+            ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name"));
+        } else if let Some(previous) = first_use.get(&name) {
+            ctxt.error(ident.span(), format!("duplicate name `{name}`: already declared as {previous}"));
+        } else {
+            first_use.insert(name.clone(), kind);
+            scope.names.insert(name, symbol);
+        }
+    };
+
+    // Declarations first, wherever they stand, so that sections can come in any order.
+    let mut coordinates = Vec::new();
+    let mut parameters = Vec::new();
+    let mut inputs = Vec::new();
+    let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } => keyword,
+            RawSection::Definition { .. } => continue,
+        };
+        if seen_sections.insert(keyword.to_string(), keyword.span()).is_some() {
+            ctxt.error(keyword.span(), format!("duplicate section `{keyword}`; a model has one of each"));
+        }
+    }
+    for section in &raw.sections {
+        if let RawSection::Declarations { keyword, items } = section {
+            for item in items {
+                let declaration = Declaration { name: item.name.to_string(), docs: doc_text(&item.attrs) };
+                match keyword.to_string().as_str() {
+                    "coordinates" => {
+                        declare(&mut ctxt, &mut scope, &item.name, "a coordinate", Symbol::Coordinate(coordinates.len()));
+                        coordinates.push(declaration);
+                    }
+                    "parameters" => {
+                        declare(&mut ctxt, &mut scope, &item.name, "a parameter", Symbol::Parameter(parameters.len()));
+                        parameters.push(declaration);
+                    }
+                    _ => {
+                        declare(&mut ctxt, &mut scope, &item.name, "an input", Symbol::Input(inputs.len()));
+                        inputs.push(declaration);
+                    }
+                }
+            }
+        }
+    }
+    if coordinates.is_empty() {
+        ctxt.error(raw.name.span(), format!("model `{}` declares no generalized coordinates; add `coordinates {{ q }}`", raw.name));
+    }
+
+    let mut definitions = Vec::new();
+    let mut energies: BTreeMap<String, Expr> = BTreeMap::new();
+    let mut forces = vec![Expr::zero(); coordinates.len()];
+    let mut operating_point = OperatingPoint {
+        coordinates: vec![Expr::zero(); coordinates.len()],
+        rates: vec![Expr::zero(); coordinates.len()],
+        inputs: vec![Expr::zero(); inputs.len()],
+    };
+    for section in &raw.sections {
+        match section {
+            RawSection::Declarations { .. } => {}
+            RawSection::Definition { attrs, name, value } => {
+                let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
+                let value = lowering.lower(value);
+                let dependencies = lowering.dependencies;
+                declare(&mut ctxt, &mut scope, name, "a definition", Symbol::Definition(definitions.len()));
+                scope.definition_dependencies.push(dependencies);
+                definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
+            }
+            RawSection::Energy { keyword, value } => {
+                let place = match keyword.to_string().as_str() {
+                    "kinetic" => Place::Kinetic,
+                    "potential" => Place::Potential,
+                    _ => Place::Dissipation,
+                };
+                let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place, dependencies: Dependencies::default() };
+                let value = lowering.lower(value);
+                energies.insert(keyword.to_string(), value);
+            }
+            RawSection::Forces { items, .. } => {
+                let mut assigned = vec![false; coordinates.len()];
+                for item in items {
+                    let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Force, dependencies: Dependencies::default() };
+                    let value = lowering.lower(&item.value);
+                    match scope.names.get(&item.coordinate.to_string()) {
+                        Some(Symbol::Coordinate(index)) if assigned[*index] => {
+                            ctxt.error(item.coordinate.span(), format!("duplicate force on `{}`", item.coordinate));
+                        }
+                        Some(Symbol::Coordinate(index)) => {
+                            assigned[*index] = true;
+                            forces[*index] = value;
+                        }
+                        _ => ctxt.error(item.coordinate.span(), format!("`{}` is not a generalized coordinate; `forces` maps coordinates to their generalized forces", item.coordinate)),
+                    }
+                }
+            }
+            RawSection::OperatingPoint { items, .. } => lower_operating_point(items, &scope, &mut ctxt, &mut operating_point),
+        }
+    }
+    let kinetic = energies.remove("kinetic");
+    if kinetic.is_none() {
+        ctxt.error(raw.name.span(), format!("model `{}` has no kinetic energy; add `kinetic = …;`", raw.name));
+    }
+    let model = Model {
+        name: raw.name.to_string(),
+        docs: doc_text(&raw.attrs),
+        coordinates,
+        parameters,
+        inputs,
+        definitions,
+        kinetic: kinetic.unwrap_or_else(Expr::zero),
+        potential: energies.remove("potential").unwrap_or_else(Expr::zero),
+        dissipation: energies.remove("dissipation").unwrap_or_else(Expr::zero),
+        forces,
+        operating_point,
+    };
+    ctxt.finish(model)
+}
+
+fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, operating_point: &mut OperatingPoint) {
+    let malformed = "an operating-point entry is `q = value`, `q.dot() = value` or `input = value`";
+    let mut assigned = BTreeMap::new();
+    for item in items {
+        let syn::Expr::Assign(assign) = item else {
+            ctxt.error(item.span(), malformed);
+            continue;
+        };
+        let (name, is_rate) = match &*assign.left {
+            syn::Expr::Path(path) => (path.path.get_ident().cloned(), false),
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
+                syn::Expr::Path(path) => (path.path.get_ident().cloned(), true),
+                _ => (None, true),
+            },
+            _ => (None, false),
+        };
+        let Some(name) = name else {
+            ctxt.error(assign.left.span(), malformed);
+            continue;
+        };
+        let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::OperatingPoint, dependencies: Dependencies::default() };
+        let value = lowering.lower(&assign.right);
+        let target = match (scope.names.get(&name.to_string()), is_rate) {
+            (Some(Symbol::Coordinate(index)), false) => &mut operating_point.coordinates[*index],
+            (Some(Symbol::Coordinate(index)), true) => &mut operating_point.rates[*index],
+            (Some(Symbol::Input(index)), false) => &mut operating_point.inputs[*index],
+            _ => {
+                ctxt.error(assign.left.span(), format!("`{}` is not a coordinate, a coordinate rate or an input; {malformed}", assign.left.to_token_stream()));
+                continue;
+            }
+        };
+        let key = assign.left.to_token_stream().to_string();
+        if assigned.insert(key.clone(), ()).is_some() {
+            ctxt.error(assign.left.span(), format!("`{key}` is given twice in the operating point"));
+            continue;
+        }
+        *target = value;
+    }
+}
