@@ -1,1 +1,1 @@
-//! placeholder
+//! Empty: the tests are in `it/`, one test binary for the whole workspace.

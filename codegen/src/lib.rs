@@ -1,1 +1,122 @@
-//! placeholder
+//! The symbolic core of `lagrange`, on the Symbolica computer-algebra system. Pure functions:
+//! a [`Model`] goes in, [`Equations`], [`Linear`] and the generated file's text come out.
+//!
+//! Only `xtask` (and tests run single-threaded) may use this crate: unlicensed Symbolica
+//! allows one Symbolica thread per user, and its licence is for non-commercial use, so nothing
+//! downstream may depend on it.
+
+mod cas;
+mod emit;
+mod lagrange;
+mod linearize;
+mod render;
+
+pub use emit::{emit, Emitted, OperationCount};
+pub use lagrange::derive_equations;
+pub use linearize::linearize;
+pub use render::{equations_text, linear_text};
+
+use lagrange_syntax::{Expr, Model, OperatingPoint};
+use std::fmt;
+
+/// Lagrange's equations `M(q, t) q̈ = f(q, q̇, t, u)`, entries in the model's symbols, with
+/// definitions expanded.
+///
+/// Invariant: `mass_matrix` is square, symmetric and independent of the rates; `forcing` has
+/// one entry per coordinate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Equations {
+    /// `M = ∂²T/∂q̇∂q̇`.
+    pub mass_matrix: Vec<Vec<Expr>>,
+    /// `f = Q + ∂T/∂q − ∂V/∂q − ∂D/∂q̇ − (∂²T/∂q̇∂q) q̇ − ∂²T/∂q̇∂t`.
+    pub forcing: Vec<Expr>,
+    /// T, expanded.
+    pub kinetic: Expr,
+    /// V, expanded.
+    pub potential: Expr,
+    /// D, expanded.
+    pub dissipation: Expr,
+}
+
+/// The linearisation `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu` about the model's operating point, every
+/// entry an exact expression in the parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linear {
+    /// The operating point, definitions expanded.
+    pub operating_point: OperatingPoint,
+    /// `M₀`.
+    pub mass: Vec<Vec<Expr>>,
+    /// `C₀ = −∂f/∂q̇` (damping and gyroscopic parts, as they come).
+    pub damping: Vec<Vec<Expr>>,
+    /// `K₀ = −∂f/∂q` (stiffness and circulatory parts).
+    pub stiffness: Vec<Vec<Expr>>,
+    /// `B₀ = ∂f/∂u`.
+    pub input: Vec<Vec<Expr>>,
+}
+
+/// Why a derivation failed: a property of the model that only the derivation can see.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DerivationError {
+    /// T is not quadratic in the rates, so `M` depends on them.
+    NotQuadraticInRates {
+        /// The entry of M, e.g. `M[0][1]`, and the rate it depends on.
+        entry: String,
+        /// The rate.
+        rate: String,
+    },
+    /// `M` came out asymmetric (a bug in the derivation, checked anyway).
+    AsymmetricMassMatrix {
+        /// The entry pair.
+        entry: String,
+    },
+    /// The operating point is not an equilibrium or steady motion: `q̈ ≠ 0` there.
+    NotAnOperatingPoint {
+        /// The coordinate whose equation has a residual.
+        coordinate: String,
+        /// The residual `f_i` at the operating point.
+        residual: String,
+    },
+    /// `M₀` is singular at the operating point.
+    SingularMassMatrix {
+        /// The determinant, as computed.
+        determinant: String,
+    },
+    /// `M₀` is not positive definite at the operating point, for positive parameter values.
+    MassMatrixNotPositiveDefinite {
+        /// The parameter values at which this was found.
+        sample: String,
+    },
+    /// The computer-algebra system produced something this toolkit cannot represent.
+    Unsupported(String),
+}
+
+impl fmt::Display for DerivationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DerivationError::NotQuadraticInRates { entry, rate } => {
+                write!(f, "the kinetic energy is not quadratic in the rates: mass-matrix entry {entry} depends on `{rate}`")
+            }
+            DerivationError::AsymmetricMassMatrix { entry } => write!(f, "the mass matrix is not symmetric at {entry}"),
+            DerivationError::NotAnOperatingPoint { coordinate, residual } => write!(
+                f,
+                "the operating point is not an equilibrium or steady motion: the equation of `{coordinate}` has residual {residual} there (it must be 0)"
+            ),
+            DerivationError::SingularMassMatrix { determinant } => {
+                write!(f, "the mass matrix is singular at the operating point (determinant {determinant})")
+            }
+            DerivationError::MassMatrixNotPositiveDefinite { sample } => {
+                write!(f, "the mass matrix is not positive definite at the operating point (parameters {sample})")
+            }
+            DerivationError::Unsupported(what) => write!(f, "unsupported in a derivation: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for DerivationError {}
+
+/// The generated file of a model, with its operation counts.
+pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError> {
+    let equations = derive_equations(model)?;
+    let linear = linearize(model, &equations)?;
+    Ok(emit(model, source, &equations, &linear))
+}

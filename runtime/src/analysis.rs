@@ -242,9 +242,8 @@ fn schur_eigenvalues(matrix: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 fn reflect(matrix: &DMatrix<f64>, attempt: usize) -> DMatrix<f64> {
     let dimension = matrix.nrows();
     let golden_fraction = 0.618_033_988_749_894_9;
-    let direction = DVector::from_fn(dimension, |row, _| {
-        1.0 + ((row + 1) as f64 * attempt as f64 * golden_fraction).fract()
-    });
+    let direction =
+        DVector::from_fn(dimension, |row, _| 1.0 + ((row + 1) as f64 * attempt as f64 * golden_fraction).fract());
     let direction = direction.normalize();
     let reflection = DMatrix::identity(dimension, dimension) - 2.0 * &direction * direction.transpose();
     &reflection * matrix * &reflection
@@ -461,9 +460,7 @@ fn determinants_of_normalized(coefficients: &[f64]) -> Vec<f64> {
             coefficients[index as usize]
         }
     };
-    let hurwitz = DMatrix::from_fn(degree, degree, |row, column| {
-        coefficient(2 * column as isize - row as isize + 1)
-    });
+    let hurwitz = DMatrix::from_fn(degree, degree, |row, column| coefficient(2 * column as isize - row as isize + 1));
     (1..=degree)
         .map(|order| {
             let minor = hurwitz.view((0, 0), (order, order)).into_owned();
@@ -537,7 +534,7 @@ fn routh_sign_changes(coefficients: &[f64]) -> Option<usize> {
         upper = lower;
         lower = next;
     }
-    if first_column.iter().any(|&value| value == 0.0) {
+    if first_column.contains(&0.0) {
         return None;
     }
     let changes = first_column.windows(2).filter(|pair| (pair[0] > 0.0) != (pair[1] > 0.0)).count();

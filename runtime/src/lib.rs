@@ -23,6 +23,7 @@ mod analysis;
 mod error;
 mod integrate;
 mod response;
+#[cfg(test)] mod tests;
 
 pub use analysis::*;
 pub use error::Error;
@@ -120,7 +121,7 @@ pub fn solve_symmetric<const N: usize>(
     if let Some(cholesky) = matrix.cholesky() {
         return Ok(cholesky.solve(rhs));
     }
-    matrix.lu().solve(rhs).ok_or(Error::SingularMatrix)
+    response::solve_linear(matrix, rhs)
 }
 
 /// The right-hand side `ẋ = (q̇, M⁻¹ f)` of a [`Mechanical`] system with state `x = (q, q̇)`.
@@ -154,14 +155,9 @@ pub fn state_space<const NQ: usize, const NX: usize, const NU: usize>(
     if !mass.iter().chain(damping.iter()).chain(stiffness.iter()).chain(input.iter()).all(|v| v.is_finite()) {
         return Err(Error::NonFinite);
     }
-    let lu = mass.lu();
-    if !lu.is_invertible() {
-        return Err(Error::SingularMatrix);
-    }
-    let solve = |columns: &SMatrix<f64, NQ, NQ>| lu.solve(columns).ok_or(Error::SingularMatrix);
-    let minus_k = solve(&(-stiffness))?;
-    let minus_c = solve(&(-damping))?;
-    let b = lu.solve(input).ok_or(Error::SingularMatrix)?;
+    let minus_k = response::solve_linear(*mass, &(-stiffness))?;
+    let minus_c = response::solve_linear(*mass, &(-damping))?;
+    let b = response::solve_linear(*mass, input)?;
     let mut a_matrix = SMatrix::<f64, NX, NX>::zeros();
     a_matrix.fixed_view_mut::<NQ, NQ>(0, NQ).fill_with_identity();
     a_matrix.fixed_view_mut::<NQ, NQ>(NQ, 0).copy_from(&minus_k);

@@ -6,7 +6,8 @@
 //! constructs the same IR from Rust code, for families of models. [`fingerprint`] hashes the
 //! canonical form of a model; the generated file records it, and the macro compares it.
 //!
-//! This crate does no IO and knows nothing of the computer-algebra system.
+//! Apart from [`layout`], which reads `Cargo.toml` files to find `generated/`, this crate does
+//! no IO, and it knows nothing of the computer-algebra system.
 //!
 //! ```
 //! let tokens: proc_macro2::TokenStream = quote::quote! {
@@ -25,15 +26,19 @@
 
 mod builder;
 mod expr;
+pub mod families;
+pub mod layout;
 mod fingerprint;
 mod model;
 mod parse;
+mod source;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{Expr, Function, Rational, Symbol};
 pub use fingerprint::fingerprint;
 pub use model::{Declaration, Definition, Model, OperatingPoint};
 pub use parse::parse_model;
+pub use source::{models_in_source, FoundInvocation};
 
 #[cfg(test)]
 mod tests;

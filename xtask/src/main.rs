@@ -1,1 +1,44 @@
-fn main(){}
+//! Project automation, run as `cargo xtask <command>` (see matklad/cargo-xtask).
+//!
+//! `cargo xtask generate [--check] [--manifest-path PATH]` finds every `model!` in a workspace,
+//! derives its equations with the computer-algebra system, and writes `generated/<model>.rs`.
+//! It is the only program of this project that runs Symbolica, and it never links `models/` or
+//! `generated/`: it reads model sources as text.
+
+mod generate;
+
+use anyhow::{bail, Result};
+use std::path::PathBuf;
+
+const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]";
+
+fn main() -> Result<()> {
+    let mut arguments = std::env::args().skip(1);
+    let Some(command) = arguments.next() else { bail!("{USAGE}") };
+    match command.as_str() {
+        "generate" => {
+            let mut check = false;
+            let mut manifest_path = None;
+            while let Some(argument) = arguments.next() {
+                match argument.as_str() {
+                    "--check" => check = true,
+                    "--manifest-path" => match arguments.next() {
+                        Some(path) => manifest_path = Some(PathBuf::from(path)),
+                        None => bail!("`--manifest-path` needs a path\n{USAGE}"),
+                    },
+                    other => bail!("unknown argument `{other}`\n{USAGE}"),
+                }
+            }
+            let manifest_dir = match manifest_path {
+                Some(path) => {
+                    let path = std::fs::canonicalize(&path).map_err(|error| anyhow::anyhow!("cannot open `{}`: {error}", path.display()))?;
+                    path.parent().map(PathBuf::from).unwrap_or(path)
+                }
+                // The lagrange workspace itself.
+                None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."),
+            };
+            generate::run(&manifest_dir, check)
+        }
+        other => bail!("unknown command `{other}`\n{USAGE}"),
+    }
+}

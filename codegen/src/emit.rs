@@ -1,0 +1,483 @@
+//! Emission of a model's generated Rust file from its equations: common subexpressions shared
+//! through a hash-consed DAG, text formatted by prettyplease, a header with the fingerprint.
+
+use crate::{Equations, Linear};
+use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
+use lagrange_syntax::{fingerprint, Expr, Model, Rational, Symbol};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::fmt::Write;
+
+
+/// Operation counts of the emitted code, before and after sharing common subexpressions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OperationCount {
+    /// Arithmetic operations and function calls in the expression trees.
+    pub before_cse: usize,
+    /// The same, counting each shared subexpression once per function.
+    pub after_cse: usize,
+}
+
+impl std::ops::AddAssign for OperationCount {
+    fn add_assign(&mut self, other: OperationCount) {
+        self.before_cse += other.before_cse;
+        self.after_cse += other.after_cse;
+    }
+}
+
+/// The generated file's text and its operation counts.
+#[derive(Clone, Debug)]
+pub struct Emitted {
+    /// The whole file, header included.
+    pub text: String,
+    /// Operation counts over all emitted functions.
+    pub operations: OperationCount,
+}
+
+type NodeId = usize;
+
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+enum Node {
+    Number(Rational),
+    Symbol(Symbol),
+    Add(Vec<NodeId>),
+    Mul(Vec<NodeId>),
+    Pow(NodeId, NodeId),
+    Call(lagrange_syntax::Function, NodeId),
+}
+
+/// A hash-consed expression DAG: equal subexpressions get one id, and ids are topologically
+/// ordered (children before parents).
+#[derive(Default)]
+struct Dag {
+    nodes: Vec<Node>,
+    ids: HashMap<Node, NodeId>,
+}
+
+impl Dag {
+    fn intern(&mut self, node: Node) -> NodeId {
+        if let Some(id) = self.ids.get(&node) {
+            return *id;
+        }
+        self.nodes.push(node.clone());
+        self.ids.insert(node, self.nodes.len() - 1);
+        self.nodes.len() - 1
+    }
+
+    fn insert(&mut self, expr: &Expr) -> NodeId {
+        let node = match expr {
+            Expr::Number(value) => Node::Number(*value),
+            Expr::Symbol(symbol) => Node::Symbol(*symbol),
+            Expr::Add(terms) => Node::Add(terms.iter().map(|term| self.insert(term)).collect()),
+            Expr::Mul(factors) => Node::Mul(factors.iter().map(|factor| self.insert(factor)).collect()),
+            Expr::Pow(base, exponent) => Node::Pow(self.insert(base), self.insert(exponent)),
+            Expr::Call(function, argument) => Node::Call(*function, self.insert(argument)),
+        };
+        self.intern(node)
+    }
+
+    fn children(&self, id: NodeId) -> Vec<NodeId> {
+        match &self.nodes[id] {
+            Node::Number(_) | Node::Symbol(_) => Vec::new(),
+            Node::Add(items) | Node::Mul(items) => items.clone(),
+            Node::Pow(base, exponent) => vec![*base, *exponent],
+            Node::Call(_, argument) => vec![*argument],
+        }
+    }
+
+    fn own_operations(&self, id: NodeId) -> usize {
+        match &self.nodes[id] {
+            Node::Number(_) | Node::Symbol(_) => 0,
+            Node::Add(items) | Node::Mul(items) => items.len().saturating_sub(1),
+            Node::Pow(..) | Node::Call(..) => 1,
+        }
+    }
+}
+
+fn tree_operations(expr: &Expr) -> usize {
+    match expr {
+        Expr::Number(_) | Expr::Symbol(_) => 0,
+        Expr::Add(items) | Expr::Mul(items) => items.len().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>(),
+        Expr::Pow(base, exponent) => 1 + tree_operations(base) + tree_operations(exponent),
+        Expr::Call(_, argument) => 1 + tree_operations(argument),
+    }
+}
+
+/// Rust identifiers for a model's symbols inside generated functions, unique among themselves
+/// and against the functions' own names.
+struct Names {
+    symbols: BTreeMap<Symbol, String>,
+    fields: Vec<String>,
+    taken: BTreeSet<String>,
+}
+
+impl Names {
+    fn new(model: &Model) -> Names {
+        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "x", "self"].iter().map(|name| name.to_string()).collect() };
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            let name = names.fresh(&coordinate.name);
+            names.symbols.insert(Symbol::Coordinate(index), name);
+        }
+        for (index, parameter) in model.parameters.iter().enumerate() {
+            let name = names.fresh(&parameter.name);
+            names.symbols.insert(Symbol::Parameter(index), name);
+        }
+        for (index, input) in model.inputs.iter().enumerate() {
+            let name = names.fresh(&input.name);
+            names.symbols.insert(Symbol::Input(index), name);
+        }
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            let name = names.fresh(&format!("{}_dot", coordinate.name));
+            names.symbols.insert(Symbol::Rate(index), name);
+        }
+        names.symbols.insert(Symbol::Time, "t".into());
+        names.symbols.insert(Symbol::Pi, "::core::f64::consts::PI".into());
+        names
+    }
+
+    fn fresh(&mut self, wanted: &str) -> String {
+        let mut name = wanted.to_string();
+        while self.taken.contains(&name) || is_temporary_name(&name) {
+            name.push('_');
+        }
+        self.taken.insert(name.clone());
+        name
+    }
+}
+
+fn is_temporary_name(name: &str) -> bool {
+    name.strip_prefix("tmp").is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()))
+}
+
+fn float_literal(value: Rational) -> String {
+    let float = value.to_f64();
+    let text = format!("{float:?}");
+    if text.contains(['.', 'e', 'E']) { text } else { format!("{text}.0") }
+}
+
+/// One generated function body: the outputs' expressions, sharing temporaries.
+struct Body<'a> {
+    dag: Dag,
+    names: &'a Names,
+    outputs: Vec<NodeId>,
+    before_cse: usize,
+}
+
+impl<'a> Body<'a> {
+    fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
+        let mut dag = Dag::default();
+        let ids = outputs.iter().map(|expr| dag.insert(expr)).collect();
+        Body { dag, names, outputs: ids, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum() }
+    }
+
+    /// The statements (`let` bindings of inputs and temporaries) and one Rust expression per
+    /// output.
+    fn render(&self, operations: &mut OperationCount) -> (String, Vec<String>) {
+        // Reachable nodes and their parent counts.
+        let mut uses = vec![0usize; self.dag.nodes.len()];
+        let mut reachable = vec![false; self.dag.nodes.len()];
+        let mut stack: Vec<NodeId> = self.outputs.clone();
+        for output in &self.outputs {
+            uses[*output] += 1;
+        }
+        while let Some(id) = stack.pop() {
+            if reachable[id] {
+                continue;
+            }
+            reachable[id] = true;
+            for child in self.dag.children(id) {
+                uses[child] += 1;
+                stack.push(child);
+            }
+        }
+        let mut statements = String::new();
+        let mut symbols_used = BTreeSet::new();
+        for (id, node) in self.dag.nodes.iter().enumerate() {
+            if let (true, Node::Symbol(symbol)) = (reachable[id], node) {
+                symbols_used.insert(*symbol);
+            }
+        }
+        for symbol in &symbols_used {
+            let name = &self.names.symbols[symbol];
+            let source = match symbol {
+                Symbol::Coordinate(index) => format!("q[{index}]"),
+                Symbol::Rate(index) => format!("q_dot[{index}]"),
+                Symbol::Parameter(index) => format!("self.{}", self.names.fields[*index]),
+                Symbol::Input(index) => format!("u[{index}]"),
+                _ => continue,
+            };
+            let _ = writeln!(statements, "let {name} = {source};");
+        }
+        let mut rendered: Vec<Option<String>> = vec![None; self.dag.nodes.len()];
+        let mut temporaries = 0;
+        let mut after_cse = 0;
+        for id in 0..self.dag.nodes.len() {
+            if !reachable[id] {
+                continue;
+            }
+            after_cse += self.dag.own_operations(id);
+            let text = self.node_text(id, &rendered);
+            let shared = uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_));
+            if shared {
+                let name = format!("tmp{temporaries}");
+                temporaries += 1;
+                let _ = writeln!(statements, "let {name} = {text};");
+                rendered[id] = Some(name);
+            } else {
+                rendered[id] = Some(text);
+            }
+        }
+        operations.before_cse += self.before_cse;
+        operations.after_cse += after_cse;
+        let outputs = self.outputs.iter().map(|id| rendered[*id].clone().unwrap_or_default()).collect();
+        (statements, outputs)
+    }
+
+    /// The Rust text of one node, its children already rendered; always parenthesised so
+    /// precedence never depends on context (prettyplease keeps the parentheses readable).
+    fn node_text(&self, id: NodeId, rendered: &[Option<String>]) -> String {
+        let child = |child: &NodeId| rendered[*child].clone().unwrap_or_default();
+        match &self.dag.nodes[id] {
+            Node::Number(value) => float_literal(*value),
+            Node::Symbol(symbol) => self.names.symbols[symbol].clone(),
+            Node::Add(terms) => {
+                let mut text = String::new();
+                for (index, term) in terms.iter().enumerate() {
+                    // A term `-1 * rest` is written as a subtraction.
+                    let negated = match &self.dag.nodes[*term] {
+                        Node::Mul(factors) if factors.len() == 2 && self.dag.nodes[factors[0]] == Node::Number(Rational::integer(-1)) => Some(child(&factors[1])),
+                        Node::Number(value) if value.numerator() < 0 => Some(float_literal(Rational::new(-value.numerator(), value.denominator()).unwrap_or(*value))),
+                        _ => None,
+                    };
+                    match (index, negated) {
+                        (0, Some(rest)) => text.push_str(&format!("-{rest}")),
+                        (0, None) => text.push_str(&child(term)),
+                        (_, Some(rest)) => text.push_str(&format!(" - {rest}")),
+                        (_, None) => text.push_str(&format!(" + {}", child(term))),
+                    }
+                }
+                format!("({text})")
+            }
+            Node::Mul(factors) => {
+                let mut numerator = Vec::new();
+                let mut denominator = Vec::new();
+                for factor in factors {
+                    match &self.dag.nodes[*factor] {
+                        Node::Pow(base, exponent) if self.dag.nodes[*exponent] == Node::Number(Rational::integer(-1)) => denominator.push(child(base)),
+                        Node::Number(value) if *value == Rational::integer(-1) => numerator.insert(0, "-1.0".to_string()),
+                        _ => numerator.push(child(factor)),
+                    }
+                }
+                let mut text = if numerator.is_empty() { "1.0".to_string() } else { numerator.join(" * ") };
+                if text.starts_with("-1.0 * ") {
+                    text = format!("-{}", &text["-1.0 * ".len()..]);
+                }
+                for divisor in denominator {
+                    text = format!("{text} / {divisor}");
+                }
+                format!("({text})")
+            }
+            Node::Pow(base, exponent) => {
+                let base_text = child(base);
+                match &self.dag.nodes[*exponent] {
+                    Node::Number(value) if *value == Rational::integer(2) => format!("({base_text} * {base_text})"),
+                    Node::Number(value) if *value == Rational::integer(-1) => format!("(1.0 / {base_text})"),
+                    Node::Number(value) if *value == Rational::new(1, 2).unwrap_or(Rational::ONE) => format!("{base_text}.sqrt()"),
+                    Node::Number(value) if *value == Rational::new(-1, 2).unwrap_or(Rational::ONE) => format!("(1.0 / {base_text}.sqrt())"),
+                    Node::Number(value) if value.is_integer() => format!("{base_text}.powi({})", value.numerator()),
+                    _ => format!("{base_text}.powf({})", child(exponent)),
+                }
+            }
+            Node::Call(function, argument) => format!("{}.{}()", child(argument), function.name()),
+        }
+    }
+}
+
+fn vector_code(size: usize, entries: &[String], name: &str) -> String {
+    let mut code = format!("let mut {name} = ::lagrange_runtime::nalgebra::SVector::<f64, {size}>::zeros();\n");
+    for (index, entry) in entries.iter().enumerate() {
+        if entry != "0.0" {
+            let _ = writeln!(code, "{name}[{index}] = {entry};");
+        }
+    }
+    code
+}
+
+fn matrix_code(rows: usize, columns: usize, entries: &[String], name: &str) -> String {
+    let mut code = format!("let mut {name} = ::lagrange_runtime::nalgebra::SMatrix::<f64, {rows}, {columns}>::zeros();\n");
+    for row in 0..rows {
+        for column in 0..columns {
+            let entry = &entries[row * columns + column];
+            if entry != "0.0" {
+                let _ = writeln!(code, "{name}[({row}, {column})] = {entry};");
+            }
+        }
+    }
+    code
+}
+
+/// A function body returning one or more matrices built from `blocks` of expressions.
+fn function_body(names: &Names, blocks: &[(&str, usize, usize, Vec<&Expr>)], result: &str, operations: &mut OperationCount) -> String {
+    let all: Vec<&Expr> = blocks.iter().flat_map(|block| block.3.iter().copied()).collect();
+    let body = Body::new(names, &all);
+    let (mut code, outputs) = body.render(operations);
+    let mut offset = 0;
+    for (name, rows, columns, entries) in blocks {
+        let texts = &outputs[offset..offset + entries.len()];
+        offset += entries.len();
+        code.push_str(&if *columns == 0 { vector_code(*rows, texts, name) } else { matrix_code(*rows, *columns, texts, name) });
+    }
+    code.push_str(result);
+    code
+}
+
+fn scalar_body(names: &Names, expr: &Expr, operations: &mut OperationCount) -> String {
+    let body = Body::new(names, &[expr]);
+    let (mut code, outputs) = body.render(operations);
+    code.push_str(&outputs[0]);
+    code
+}
+
+fn doc_lines(docs: &str) -> String {
+    docs.lines().map(|line| format!("/// {line}\n")).collect()
+}
+
+/// The text of `generated/<model>.rs`.
+pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear) -> Emitted {
+    let names = Names::new(model);
+    let mut operations = OperationCount::default();
+    let nq = model.coordinates.len();
+    let nu = model.inputs.len();
+    let nx = 2 * nq;
+    let ty = &model.name;
+    let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
+    let mass_entries = matrix(&equations.mass_matrix);
+    let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
+
+    let mass_matrix = function_body(&names, &[("mass_matrix", nq, nq, mass_refs.clone())], "mass_matrix", &mut operations);
+    let mass_and_forcing = function_body(
+        &names,
+        &[("mass_matrix", nq, nq, mass_refs), ("forcing", nq, 0, equations.forcing.iter().collect())],
+        "(mass_matrix, forcing)",
+        &mut operations,
+    );
+    let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
+    let potential = scalar_body(&names, &equations.potential, &mut operations);
+    let dissipation = scalar_body(&names, &equations.dissipation, &mut operations);
+    let point = &linear.operating_point;
+    let operating_point = function_body(
+        &names,
+        &[("q", nq, 0, point.coordinates.iter().collect()), ("q_dot", nq, 0, point.rates.iter().collect()), ("u", nu, 0, point.inputs.iter().collect())],
+        "(q, q_dot, u)",
+        &mut operations,
+    );
+    let linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize, operations: &mut OperationCount| {
+        let entries = matrix(rows);
+        function_body(&names, &[(name, nq, columns, entries.iter().collect())], name, operations)
+    };
+    let linear_mass = linear_block("mass", &linear.mass, nq, &mut operations);
+    let linear_damping = linear_block("damping", &linear.damping, nq, &mut operations);
+    let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq, &mut operations);
+    let linear_input = linear_block("input", &linear.input, nu, &mut operations);
+
+    let quoted = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| format!("{:?}", declaration.name)).collect::<Vec<_>>().join(", ");
+    let fields: String = model.parameters.iter().map(|parameter| format!("{}pub {}: f64,\n", doc_lines(&parameter.docs), parameter.name)).collect();
+    let model_docs = if model.docs.is_empty() { format!("/// The model `{ty}`.\n") } else { doc_lines(&model.docs) };
+    let state = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nq}>");
+    let input = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nu}>");
+    let code = format!(
+        r#"
+{model_docs}///
+/// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct {ty} {{
+{fields}}}
+
+#[allow(unused_variables, clippy::all)]
+impl {ty} {{
+    /// The fingerprint of the model this code was generated from.
+    pub const FINGERPRINT: &'static str = "{fingerprint}";
+    /// The generalized coordinates, in state order.
+    pub const COORDINATES: [&'static str; {nq}] = [{coordinates}];
+    /// The parameters, in declaration order.
+    pub const PARAMETERS: [&'static str; {np}] = [{parameters}];
+    /// The inputs, in order.
+    pub const INPUTS: [&'static str; {nu}] = [{inputs}];
+    /// The number of generalized coordinates.
+    pub const NQ: usize = {nq};
+    /// The number of states, `2 NQ`.
+    pub const NX: usize = {nx};
+    /// The number of inputs.
+    pub const NU: usize = {nu};
+}}
+
+#[allow(unused_variables, clippy::all)]
+impl ::lagrange_runtime::Mechanical<{nq}, {nu}> for {ty} {{
+    fn mass_matrix(&self, t: f64, q: {state}) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
+        {mass_matrix}
+    }}
+
+    fn mass_matrix_and_forcing(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> (::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nq}>) {{
+        {mass_and_forcing}
+    }}
+
+    fn kinetic_energy(&self, t: f64, q: {state}, q_dot: {state}) -> f64 {{
+        {kinetic}
+    }}
+
+    fn potential_energy(&self, t: f64, q: {state}) -> f64 {{
+        {potential}
+    }}
+
+    fn dissipation(&self, t: f64, q: {state}, q_dot: {state}) -> f64 {{
+        {dissipation}
+    }}
+}}
+
+impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
+    fn rhs(&self, t: f64, x: &::lagrange_runtime::nalgebra::SVector<f64, {nx}>, u: {input}) -> Result<::lagrange_runtime::nalgebra::SVector<f64, {nx}>, ::lagrange_runtime::Error> {{
+        ::lagrange_runtime::second_order_rhs(self, t, x, u)
+    }}
+}}
+
+#[allow(unused_variables, clippy::all)]
+impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
+    fn operating_point(&self) -> (::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nu}>) {{
+        {operating_point}
+    }}
+
+    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
+        {linear_mass}
+    }}
+
+    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
+        {linear_damping}
+    }}
+
+    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
+        {linear_stiffness}
+    }}
+
+    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nu}> {{
+        {linear_input}
+    }}
+}}
+"#,
+        fingerprint = fingerprint(model),
+        coordinates = quoted(&model.coordinates),
+        parameters = quoted(&model.parameters),
+        inputs = quoted(&model.inputs),
+        np = model.parameters.len(),
+    );
+    let formatted = match syn::parse_file(&code) {
+        Ok(file) => prettyplease::unparse(&file),
+        // Unparseable output is a bug in this module; keep the raw text so it can be read.
+        Err(error) => format!("// emit error: {error}\n{code}"),
+    };
+    let text = format!(
+        "{GENERATED_HEADER}\n{}\n// model `{ty}` from {source}; {nq} coordinates, {nu} inputs; operations {} before CSE, {} after\n\n{formatted}",
+        fingerprint_line(&fingerprint(model)),
+        operations.before_cse,
+        operations.after_cse
+    );
+    Emitted { text, operations }
+}

@@ -1,0 +1,68 @@
+//! Lagrange's equations from T, V, D and Q.
+//!
+//! With `p = ∂T/∂q̇`, `d/dt p_i = Σ_j (∂p_i/∂q̇_j) q̈_j + Σ_j (∂p_i/∂q_j) q̇_j + ∂p_i/∂t`, so
+//! `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = Q` becomes `M q̈ = f` with `M_ij = ∂p_i/∂q̇_j` and
+//! `f_i = Q_i + ∂T/∂q_i − ∂V/∂q_i − ∂D/∂q̇_i − Σ_j (∂p_i/∂q_j) q̇_j − ∂p_i/∂t`.
+
+use crate::cas::{from_atom, is_zero, symbol_name, to_atom};
+use crate::{DerivationError, Equations};
+use lagrange_syntax::{Model, Symbol};
+use symbolica::atom::{Atom, AtomCore};
+
+/// The Symbolica symbol of a model symbol.
+pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
+    symbolica::symbol!(&symbol_name(symbol))
+}
+
+/// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
+pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
+    let count = model.coordinates.len();
+    let kinetic = to_atom(&model.expand(&model.kinetic))?;
+    let potential = to_atom(&model.expand(&model.potential))?;
+    let dissipation = to_atom(&model.expand(&model.dissipation))?;
+    let coordinates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Coordinate(i))).collect();
+    let rates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Rate(i))).collect();
+    let rate_atoms: Vec<Atom> = rates.iter().map(|rate| Atom::var(*rate)).collect();
+    let time = cas_symbol(Symbol::Time);
+
+    let momenta: Vec<Atom> = rates.iter().map(|rate| kinetic.derivative(*rate)).collect();
+    let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
+    for i in 0..count {
+        for j in 0..count {
+            mass_atoms[i][j] = momenta[i].derivative(rates[j]).expand();
+        }
+    }
+    for i in 0..count {
+        for j in 0..count {
+            for (k, rate) in rates.iter().enumerate() {
+                if !is_zero(&mass_atoms[i][j].derivative(*rate).expand()) {
+                    return Err(DerivationError::NotQuadraticInRates {
+                        entry: format!("M[{}][{}]", model.coordinates[i].name, model.coordinates[j].name),
+                        rate: format!("{}.dot()", model.coordinates[k].name),
+                    });
+                }
+            }
+            if j > i && !is_zero(&(&mass_atoms[i][j] - &mass_atoms[j][i]).expand()) {
+                return Err(DerivationError::AsymmetricMassMatrix { entry: format!("({}, {})", model.coordinates[i].name, model.coordinates[j].name) });
+            }
+        }
+    }
+    let mut forcing = Vec::with_capacity(count);
+    for i in 0..count {
+        let mut force = to_atom(&model.expand(&model.forces[i]))?;
+        force = force + kinetic.derivative(coordinates[i]) - potential.derivative(coordinates[i]) - dissipation.derivative(rates[i]);
+        for j in 0..count {
+            force = force - momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
+        }
+        force = force - momenta[i].derivative(time);
+        forcing.push(from_atom(&force.expand())?);
+    }
+    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
+    Ok(Equations {
+        mass_matrix,
+        forcing,
+        kinetic: from_atom(&kinetic)?,
+        potential: from_atom(&potential)?,
+        dissipation: from_atom(&dissipation)?,
+    })
+}

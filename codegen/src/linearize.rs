@@ -1,0 +1,121 @@
+//! Linearisation about the model's operating point, with the checks that only the derivation
+//! can make: the point is an equilibrium or steady motion, and `M₀` is positive definite.
+
+use crate::cas::{from_atom, is_zero, to_atom};
+use crate::lagrange::cas_symbol;
+use crate::{DerivationError, Equations, Linear};
+use lagrange_syntax::{Expr, Model, OperatingPoint, Symbol};
+use symbolica::atom::{Atom, AtomCore};
+
+/// Parameter samples for numeric checks: deterministic pseudo-random values in [0.5, 2), so the
+/// outcome is reproducible. Physical parameters (masses, lengths, stiffnesses) are positive.
+fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    (0..3)
+        .map(|_| {
+            (0..count)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    0.5 + 1.5 * ((state >> 11) as f64 / (1u64 << 53) as f64)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn evaluate(expr: &Expr, parameters: &[f64]) -> f64 {
+    expr.eval(&|symbol| match symbol {
+        Symbol::Parameter(index) => parameters[index],
+        _ => f64::NAN,
+    })
+}
+
+/// `M₀, C₀, K₀, B₀` about `model.operating_point`, exact in the parameters.
+pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, DerivationError> {
+    let count = model.coordinates.len();
+    let inputs = model.inputs.len();
+    let point = &model.operating_point;
+    let operating_point = OperatingPoint {
+        coordinates: point.coordinates.iter().map(|value| model.expand(value)).collect(),
+        rates: point.rates.iter().map(|value| model.expand(value)).collect(),
+        inputs: point.inputs.iter().map(|value| model.expand(value)).collect(),
+    };
+    let mut substitutions: Vec<(Atom, Atom)> = Vec::new();
+    for i in 0..count {
+        substitutions.push((Atom::var(cas_symbol(Symbol::Coordinate(i))), to_atom(&operating_point.coordinates[i])?));
+        substitutions.push((Atom::var(cas_symbol(Symbol::Rate(i))), to_atom(&operating_point.rates[i])?));
+    }
+    for k in 0..inputs {
+        substitutions.push((Atom::var(cas_symbol(Symbol::Input(k))), to_atom(&operating_point.inputs[k])?));
+    }
+    // Operating-point values are constants, so sequential replacement is simultaneous.
+    let at_point = |atom: &Atom| -> Result<Expr, DerivationError> {
+        let mut value = atom.clone();
+        for (symbol, replacement) in &substitutions {
+            value = value.replace(symbol.clone()).with(replacement.clone());
+        }
+        from_atom(&value.expand())
+    };
+    let samples = parameter_samples(model.parameters.len());
+
+    let forcing: Vec<Atom> = equations.forcing.iter().map(to_atom).collect::<Result<_, _>>()?;
+    for (i, force) in forcing.iter().enumerate() {
+        let residual = at_point(force)?;
+        if residual.is_zero() {
+            continue;
+        }
+        // Symbolica does not apply every identity (e.g. sin² + cos² = 1): decide numerically.
+        let largest = samples.iter().map(|sample| evaluate(&residual, sample).abs()).fold(0.0, f64::max);
+        if !(largest < 1e-9) {
+            return Err(DerivationError::NotAnOperatingPoint { coordinate: model.coordinates[i].name.clone(), residual: model.display(&residual).to_string() });
+        }
+    }
+
+    let mut mass = vec![vec![Expr::zero(); count]; count];
+    let mut damping = vec![vec![Expr::zero(); count]; count];
+    let mut stiffness = vec![vec![Expr::zero(); count]; count];
+    let mut input = vec![vec![Expr::zero(); inputs]; count];
+    for i in 0..count {
+        for j in 0..count {
+            mass[i][j] = at_point(&to_atom(&equations.mass_matrix[i][j])?)?;
+            stiffness[i][j] = at_point(&-forcing[i].derivative(cas_symbol(Symbol::Coordinate(j))))?;
+            damping[i][j] = at_point(&-forcing[i].derivative(cas_symbol(Symbol::Rate(j))))?;
+        }
+        for k in 0..inputs {
+            input[i][k] = at_point(&forcing[i].derivative(cas_symbol(Symbol::Input(k))))?;
+        }
+    }
+    check_mass_matrix(model, &mass, &samples)?;
+    Ok(Linear { operating_point, mass, damping, stiffness, input })
+}
+
+/// `M₀` must be positive definite: Cholesky at each parameter sample.
+fn check_mass_matrix(model: &Model, mass: &[Vec<Expr>], samples: &[Vec<f64>]) -> Result<(), DerivationError> {
+    let count = mass.len();
+    for sample in samples {
+        let values: Vec<Vec<f64>> = mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, sample)).collect()).collect();
+        let scale = values.iter().flatten().fold(0.0f64, |largest, value| largest.max(value.abs()));
+        let mut lower = vec![vec![0.0; count]; count];
+        for i in 0..count {
+            for j in 0..=i {
+                let sum: f64 = (0..j).map(|k| lower[i][k] * lower[j][k]).sum();
+                if i == j {
+                    let pivot = values[i][i] - sum;
+                    if !(pivot > 1e-12 * scale.max(f64::MIN_POSITIVE)) {
+                        let shown = model.parameters.iter().zip(sample).map(|(parameter, value)| format!("{} = {value:.3}", parameter.name)).collect::<Vec<_>>().join(", ");
+                        let determinant = (0..i).map(|k| lower[k][k] * lower[k][k]).product::<f64>() * pivot;
+                        if pivot.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+                            return Err(DerivationError::SingularMassMatrix { determinant: format!("{determinant:e} at {shown}") });
+                        }
+                        return Err(DerivationError::MassMatrixNotPositiveDefinite { sample: shown });
+                    }
+                    lower[i][i] = pivot.sqrt();
+                } else {
+                    lower[i][j] = (values[i][j] - sum) / lower[j][j];
+                }
+            }
+        }
+    }
+    let _ = is_zero;
+    Ok(())
+}

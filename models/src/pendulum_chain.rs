@@ -1,0 +1,5 @@
+//! The 3-link pendulum chain, built in code by `lagrange_syntax::families::pendulum_chain`
+//! rather than declared with `model!`; its code is generated like every other model's.
+//! The tests check that the generated fingerprint matches the builder's model.
+
+include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/pendulum_chain3.rs"));

@@ -1,0 +1,6 @@
+//! The workspace's integration tests, one binary (matklad's "delete cargo integration tests").
+//!
+//! Tests that derive equations run Symbolica; `.cargo/config.toml` sets `RUST_TEST_THREADS=1`
+//! because unlicensed Symbolica allows one thread per user.
+
+mod ui;

@@ -1,0 +1,14 @@
+// Several errors in one model are all reported, each on its own token.
+use lagrange_runtime::model;
+
+model! {
+    pub struct Broken;
+    coordinates { x, x }
+    parameters { m }
+    kinetic = m * x.ddot() + unknown;
+    potential = m * x.dot() + x^2;
+    dissipation = foo(x);
+    operating_point { m = 1 }
+}
+
+fn main() {}

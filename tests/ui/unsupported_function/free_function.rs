@@ -1,0 +1,12 @@
+// A call of an unknown function `foo(x)` is reported on `foo`.
+use lagrange_runtime::model;
+
+model! {
+    pub struct Oscillator;
+    coordinates { x }
+    parameters { m, k }
+    kinetic = m / 2 * x.dot().powi(2);
+    potential = k * foo(x);
+}
+
+fn main() {}
