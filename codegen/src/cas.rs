@@ -7,7 +7,7 @@
 
 use crate::DerivationError;
 use lagrange_syntax::{Expr, Function, Rational, Symbol};
-use symbolica::atom::{Atom, AtomCore};
+use symbolica::atom::Atom;
 
 /// The Symbolica name of a model symbol.
 pub fn symbol_name(symbol: Symbol) -> String {
@@ -59,12 +59,12 @@ pub fn to_text(expr: &Expr) -> String {
 /// The Symbolica atom of an expression.
 pub fn to_atom(expr: &Expr) -> Result<Atom, DerivationError> {
     let text = to_text(expr);
-    Atom::try_parse(&text).map_err(|error| DerivationError::Unsupported(format!("Symbolica rejected `{text}`: {error}")))
+    symbolica::try_parse!(&text).map_err(|error| DerivationError::Unsupported(format!("Symbolica rejected `{text}`: {error}")))
 }
 
 /// The expression of a Symbolica atom, in canonical (sorted) order.
 pub fn from_atom(atom: &Atom) -> Result<Expr, DerivationError> {
-    let text = atom.to_string();
+    let text = atom.to_plain_string();
     let mut parser = Parser { tokens: tokenize(&text)?, position: 0, text: &text };
     let expr = parser.sum()?;
     if parser.position != parser.tokens.len() {
@@ -98,7 +98,7 @@ fn sort_key(expr: &Expr) -> (u8, String) {
 }
 
 pub fn is_zero(atom: &Atom) -> bool {
-    atom.to_string() == "0"
+    atom.is_zero()
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -2,11 +2,13 @@
 
 use lagrange_syntax::layout::{fingerprint_line, generated_dir, GENERATED_HEADER as HEADER};
 use lagrange_syntax::{fingerprint, parse_model, Model};
+
 use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
 use std::path::Path;
 
 pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
+    let name_span = name_span(&input);
     let model = match parse_model(input) {
         Ok(model) => model,
         Err(error) => return error.into_compile_error(),
@@ -25,16 +27,25 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
             format!("{shown} is stale: model `{}` changed since it was generated; run `cargo xtask generate`", model.name)
         }
     };
-    let error = syn::Error::new(name_span(&model), message).into_compile_error();
+    let error = syn::Error::new(name_span, message).into_compile_error();
     let fallback = fallback(&model);
     // Track the file even when it is stale, so that regenerating it rebuilds this crate.
     let track = if path.exists() { quote! { const _: &[u8] = include_bytes!(#path_text); } } else { quote! {} };
     quote! { #error #fallback #track }
 }
 
-/// The span for errors about the model as a whole. The IR keeps no spans, so this is the call
-/// site, which rustc shows as the `model!` invocation.
-fn name_span(_model: &Model) -> Span {
+/// The span of the model's name (the identifier after `struct`), for errors about the model as
+/// a whole; the IR keeps no spans.
+fn name_span(input: &TokenStream) -> Span {
+    let mut after_struct = false;
+    for token in input.clone() {
+        if let proc_macro2::TokenTree::Ident(ident) = token {
+            if after_struct {
+                return ident.span();
+            }
+            after_struct = ident == "struct";
+        }
+    }
     Span::call_site()
 }
 

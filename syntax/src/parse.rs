@@ -145,6 +145,12 @@ impl Ctxt {
         self.errors.push(syn::Error::new(span, message.into()));
     }
 
+    /// An error over all of `tokens`: on stable Rust a macro cannot join spans, but
+    /// `new_spanned` underlines from the first token to the last.
+    fn error_spanned(&mut self, tokens: impl ToTokens, message: impl Into<String>) {
+        self.errors.push(syn::Error::new_spanned(tokens, message.into()));
+    }
+
     fn finish<T>(self, value: T) -> syn::Result<T> {
         let mut errors = self.errors.into_iter();
         match errors.next() {
@@ -239,7 +245,7 @@ impl Lowering<'_> {
     }
 
     fn unsupported(&mut self, expr: &syn::Expr, what: &str) -> Expr {
-        self.ctxt.error(expr.span(), format!("unsupported in a model expression: {what}"));
+        self.ctxt.error_spanned(expr, format!("unsupported in a model expression: {what}"));
         Expr::zero()
     }
 
@@ -279,11 +285,11 @@ impl Lowering<'_> {
                 }
             },
         };
-        self.check_symbol(symbol, ident.span(), &name);
+        self.check_symbol(symbol, ident, &name);
         Expr::Symbol(symbol)
     }
 
-    fn check_symbol(&mut self, symbol: Symbol, span: Span, name: &str) {
+    fn check_symbol(&mut self, symbol: Symbol, tokens: &dyn ToTokens, name: &str) {
         let dependencies = match symbol {
             Symbol::Coordinate(_) | Symbol::Time => Dependencies { state: true, ..Default::default() },
             Symbol::Rate(_) => Dependencies { state: true, rates: true, inputs: false },
@@ -293,13 +299,13 @@ impl Lowering<'_> {
         };
         let place = self.place.describe();
         if dependencies.inputs && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
-            self.ctxt.error(span, format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`"));
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`"));
         }
         if dependencies.rates && self.place == Place::Potential {
-            self.ctxt.error(span, format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
         }
         if dependencies.state && self.place == Place::OperatingPoint {
-            self.ctxt.error(span, format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
         }
         self.dependencies.state |= dependencies.state;
         self.dependencies.rates |= dependencies.rates;
@@ -369,7 +375,7 @@ impl Lowering<'_> {
         match self.scope.names.get(&ident.to_string()) {
             Some(Symbol::Coordinate(index)) => {
                 let symbol = Symbol::Rate(*index);
-                self.check_symbol(symbol, ident.span().join(call.method.span()).unwrap_or(ident.span()), &format!("{ident}.dot()"));
+                self.check_symbol(symbol, call, &format!("{ident}.dot()"));
                 Expr::Symbol(symbol)
             }
             Some(_) => {
@@ -550,7 +556,7 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
     let mut assigned = BTreeMap::new();
     for item in items {
         let syn::Expr::Assign(assign) = item else {
-            ctxt.error(item.span(), malformed);
+            ctxt.error_spanned(item, malformed);
             continue;
         };
         let (name, is_rate) = match &*assign.left {
@@ -562,7 +568,7 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
             _ => (None, false),
         };
         let Some(name) = name else {
-            ctxt.error(assign.left.span(), malformed);
+            ctxt.error_spanned(&assign.left, malformed);
             continue;
         };
         let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::OperatingPoint, dependencies: Dependencies::default() };
@@ -572,13 +578,13 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
             (Some(Symbol::Coordinate(index)), true) => &mut operating_point.rates[*index],
             (Some(Symbol::Input(index)), false) => &mut operating_point.inputs[*index],
             _ => {
-                ctxt.error(assign.left.span(), format!("`{}` is not a coordinate, a coordinate rate or an input; {malformed}", assign.left.to_token_stream()));
+                ctxt.error_spanned(&assign.left, format!("`{}` is not a coordinate, a coordinate rate or an input; {malformed}", assign.left.to_token_stream()));
                 continue;
             }
         };
         let key = assign.left.to_token_stream().to_string();
         if assigned.insert(key.clone(), ()).is_some() {
-            ctxt.error(assign.left.span(), format!("`{key}` is given twice in the operating point"));
+            ctxt.error_spanned(&assign.left, format!("`{key}` is given twice in the operating point"));
             continue;
         }
         *target = value;
