@@ -1,7 +1,7 @@
 //! Linearisation about the model's operating point, with the checks that only the derivation
 //! can make: the point is an equilibrium or steady motion, and `M₀` is positive definite.
 
-use crate::cas::{from_atom, is_zero, to_atom};
+use crate::cas::{from_atom, to_atom};
 use crate::lagrange::cas_symbol;
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Model, OperatingPoint, Symbol};
@@ -116,6 +116,5 @@ fn check_mass_matrix(model: &Model, mass: &[Vec<Expr>], samples: &[Vec<f64>]) ->
             }
         }
     }
-    let _ = is_zero;
     Ok(())
 }

@@ -190,4 +190,19 @@ mod tests {
             panic!("{error}");
         }
     }
+
+    /// A derivation error names the model, its file and its line, and nothing is written.
+    #[test]
+    fn derivation_errors_name_the_model_file_and_line() {
+        let root = std::env::temp_dir().join(format!("lagrange-xtask-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(root.join("src")).unwrap();
+        std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
+        let source = "//! A model whose operating point is not an equilibrium.\n\nlagrange_runtime::model! {\n    pub struct Tilted;\n    coordinates { theta }\n    parameters { m, l, g }\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point { theta = 1 }\n}\n";
+        std::fs::write(root.join("src/lib.rs"), source).unwrap();
+        let error = super::run(&root, false).unwrap_err().to_string();
+        assert!(error.contains("error: model `Tilted` (src/lib.rs:3)"), "{error}");
+        assert!(error.contains("the equation of `theta` has residual -m*g*l*sin(1)"), "{error}");
+        assert!(!root.join("generated/tilted.rs").exists());
+    }
 }

@@ -1,0 +1,32 @@
+//! Readable snapshots of every model at each stage: the IR, Lagrange's equations, and the
+//! linearisation. The generated Rust is not snapshotted here: `generated/` is that snapshot,
+//! and `cargo xtask generate --check` guards it.
+
+use lagrange_syntax::{families, models_in_source, Model};
+
+/// The models of `models/src/lib.rs`, read as text the way the xtask reads them, and the
+/// builder-made chain.
+fn workspace_models() -> Vec<Model> {
+    let source = include_str!("../../models/src/lib.rs");
+    let mut models: Vec<Model> = models_in_source(source).unwrap().into_iter().map(|found| found.model.unwrap()).collect();
+    models.extend(families::workspace_models());
+    models
+}
+
+fn check(model: &Model) {
+    let stem = model.file_stem();
+    let equations = lagrange_codegen::derive_equations(model).unwrap();
+    let linear = lagrange_codegen::linearize(model, &equations).unwrap();
+    insta::assert_snapshot!(format!("{stem}__ir"), model.canonical_text());
+    insta::assert_snapshot!(format!("{stem}__equations"), lagrange_codegen::equations_text(model, &equations));
+    insta::assert_snapshot!(format!("{stem}__linear"), lagrange_codegen::linear_text(model, &linear));
+}
+
+#[test]
+fn every_model_at_every_stage() {
+    let models = workspace_models();
+    assert_eq!(models.len(), 5);
+    for model in &models {
+        check(model);
+    }
+}
