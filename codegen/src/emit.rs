@@ -148,6 +148,25 @@ fn is_temporary_name(name: &str) -> bool {
     name.strip_prefix("tmp").is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()))
 }
 
+/// `text` without a pair of parentheses that encloses all of it.
+fn strip_outer_parentheses(text: String) -> String {
+    if !(text.starts_with('(') && text.ends_with(')')) {
+        return text;
+    }
+    let mut depth = 0;
+    for (index, character) in text.char_indices() {
+        match character {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            _ => {}
+        }
+        if depth == 0 && index + 1 < text.len() {
+            return text;
+        }
+    }
+    text[1..text.len() - 1].to_string()
+}
+
 fn float_literal(value: Rational) -> String {
     let float = value.to_f64();
     let text = format!("{float:?}");
@@ -220,7 +239,7 @@ impl<'a> Body<'a> {
             if shared {
                 let name = format!("tmp{temporaries}");
                 temporaries += 1;
-                let _ = writeln!(statements, "let {name} = {text};");
+                let _ = writeln!(statements, "let {name} = {};", strip_outer_parentheses(text));
                 rendered[id] = Some(name);
             } else {
                 rendered[id] = Some(text);
@@ -228,7 +247,7 @@ impl<'a> Body<'a> {
         }
         operations.before_cse += self.before_cse;
         operations.after_cse += after_cse;
-        let outputs = self.outputs.iter().map(|id| rendered[*id].clone().unwrap_or_default()).collect();
+        let outputs = self.outputs.iter().map(|id| strip_outer_parentheses(rendered[*id].clone().unwrap_or_default())).collect();
         (statements, outputs)
     }
 
@@ -316,7 +335,8 @@ fn matrix_code(rows: usize, columns: usize, entries: &[String], name: &str) -> S
 }
 
 /// A function body returning one or more matrices built from `blocks` of expressions.
-fn function_body(names: &Names, blocks: &[(&str, usize, usize, Vec<&Expr>)], result: &str, operations: &mut OperationCount) -> String {
+/// Each block is `(name, rows, columns, entries)`; `columns` is `None` for a vector.
+fn function_body(names: &Names, blocks: &[(&str, usize, Option<usize>, Vec<&Expr>)], result: &str, operations: &mut OperationCount) -> String {
     let all: Vec<&Expr> = blocks.iter().flat_map(|block| block.3.iter().copied()).collect();
     let body = Body::new(names, &all);
     let (mut code, outputs) = body.render(operations);
@@ -324,7 +344,10 @@ fn function_body(names: &Names, blocks: &[(&str, usize, usize, Vec<&Expr>)], res
     for (name, rows, columns, entries) in blocks {
         let texts = &outputs[offset..offset + entries.len()];
         offset += entries.len();
-        code.push_str(&if *columns == 0 { vector_code(*rows, texts, name) } else { matrix_code(*rows, *columns, texts, name) });
+        code.push_str(&match columns {
+            None => vector_code(*rows, texts, name),
+            Some(columns) => matrix_code(*rows, *columns, texts, name),
+        });
     }
     code.push_str(result);
     code
@@ -353,10 +376,10 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear)
     let mass_entries = matrix(&equations.mass_matrix);
     let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
 
-    let mass_matrix = function_body(&names, &[("mass_matrix", nq, nq, mass_refs.clone())], "mass_matrix", &mut operations);
+    let mass_matrix = function_body(&names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], "mass_matrix", &mut operations);
     let mass_and_forcing = function_body(
         &names,
-        &[("mass_matrix", nq, nq, mass_refs), ("forcing", nq, 0, equations.forcing.iter().collect())],
+        &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, equations.forcing.iter().collect())],
         "(mass_matrix, forcing)",
         &mut operations,
     );
@@ -366,13 +389,13 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear)
     let point = &linear.operating_point;
     let operating_point = function_body(
         &names,
-        &[("q", nq, 0, point.coordinates.iter().collect()), ("q_dot", nq, 0, point.rates.iter().collect()), ("u", nu, 0, point.inputs.iter().collect())],
+        &[("q", nq, None, point.coordinates.iter().collect()), ("q_dot", nq, None, point.rates.iter().collect()), ("u", nu, None, point.inputs.iter().collect())],
         "(q, q_dot, u)",
         &mut operations,
     );
     let linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize, operations: &mut OperationCount| {
         let entries = matrix(rows);
-        function_body(&names, &[(name, nq, columns, entries.iter().collect())], name, operations)
+        function_body(&names, &[(name, nq, Some(columns), entries.iter().collect())], name, operations)
     };
     let linear_mass = linear_block("mass", &linear.mass, nq, &mut operations);
     let linear_damping = linear_block("damping", &linear.damping, nq, &mut operations);
@@ -392,7 +415,7 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear)
 pub struct {ty} {{
 {fields}}}
 
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl {ty} {{
     /// The fingerprint of the model this code was generated from.
     pub const FINGERPRINT: &'static str = "{fingerprint}";
@@ -410,7 +433,7 @@ impl {ty} {{
     pub const NU: usize = {nu};
 }}
 
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Mechanical<{nq}, {nu}> for {ty} {{
     fn mass_matrix(&self, t: f64, q: {state}) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
         {mass_matrix}
@@ -439,7 +462,7 @@ impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
     }}
 }}
 
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
     fn operating_point(&self) -> (::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nu}>) {{
         {operating_point}

@@ -37,7 +37,7 @@ pub fn run(manifest_dir: &Path, check: bool) -> Result<()> {
             Ok(generated) => {
                 let path = generated_dir.join(format!("{stem}.rs"));
                 let changed = ensure_file_contents(&path, &generated.text, check)?;
-                progress.println(format!(
+                let line = format!(
                     "{:<28} {:>2} coordinates  {:>8.1} ms  operations {:>6} -> {:<6} {}",
                     found.model.name,
                     found.model.coordinates.len(),
@@ -49,7 +49,13 @@ pub fn run(manifest_dir: &Path, check: bool) -> Result<()> {
                         (true, true) => "STALE",
                         (true, false) => "written",
                     }
-                ));
+                );
+                // indicatif drops `println` when its bar is hidden (output is not a terminal).
+                if progress.is_hidden() {
+                    println!("{line}");
+                } else {
+                    progress.println(line);
+                }
                 if changed && check {
                     stale.push(format!("generated/{stem}.rs"));
                 }
