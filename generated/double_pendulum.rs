@@ -19,7 +19,7 @@ pub struct DoublePendulum {
     /// Gravitational acceleration, m/s².
     pub g: f64,
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl DoublePendulum {
     /// The fingerprint of the model this code was generated from.
     pub const FINGERPRINT: &'static str = "1c5bab286811282ad1aa110a4f8b53a5";
@@ -36,7 +36,7 @@ impl DoublePendulum {
     /// The number of inputs.
     pub const NU: usize = 0;
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Mechanical<2, 0> for DoublePendulum {
     fn mass_matrix(
         &self,
@@ -50,25 +50,24 @@ impl ::lagrange_runtime::Mechanical<2, 0> for DoublePendulum {
         let l1 = self.l1;
         let l2 = self.l2;
         let tmp0 = theta1.cos();
-        let tmp1 = (tmp0 * tmp0);
-        let tmp2 = (l1 * l1);
+        let tmp1 = tmp0 * tmp0;
+        let tmp2 = l1 * l1;
         let tmp3 = theta1.sin();
-        let tmp4 = (tmp3 * tmp3);
+        let tmp4 = tmp3 * tmp3;
         let tmp5 = theta2.cos();
         let tmp6 = theta2.sin();
-        let tmp7 = ((tmp0 * tmp5 * m2 * l1 * l2) + (m2 * l1 * l2 * tmp3 * tmp6));
-        let tmp8 = (l2 * l2);
+        let tmp7 = (tmp0 * tmp5 * m2 * l1 * l2) + (m2 * l1 * l2 * tmp3 * tmp6);
+        let tmp8 = l2 * l2;
         let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
             f64,
             2,
             2,
         >::zeros();
-        mass_matrix[(0, 0)] = ((tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
-            + (m1 * tmp2 * tmp4) + (m2 * tmp2 * tmp4));
+        mass_matrix[(0, 0)] = (tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
+            + (m1 * tmp2 * tmp4) + (m2 * tmp2 * tmp4);
         mass_matrix[(0, 1)] = tmp7;
         mass_matrix[(1, 0)] = tmp7;
-        mass_matrix[(1, 1)] = (((tmp5 * tmp5) * m2 * tmp8)
-            + (m2 * tmp8 * (tmp6 * tmp6)));
+        mass_matrix[(1, 1)] = ((tmp5 * tmp5) * m2 * tmp8) + (m2 * tmp8 * (tmp6 * tmp6));
         mass_matrix
     }
     fn mass_matrix_and_forcing(
@@ -91,32 +90,31 @@ impl ::lagrange_runtime::Mechanical<2, 0> for DoublePendulum {
         let l2 = self.l2;
         let g = self.g;
         let tmp0 = theta1.cos();
-        let tmp1 = (tmp0 * tmp0);
-        let tmp2 = (l1 * l1);
+        let tmp1 = tmp0 * tmp0;
+        let tmp2 = l1 * l1;
         let tmp3 = theta1.sin();
-        let tmp4 = (tmp3 * tmp3);
+        let tmp4 = tmp3 * tmp3;
         let tmp5 = theta2.cos();
         let tmp6 = theta2.sin();
-        let tmp7 = ((tmp0 * tmp5 * m2 * l1 * l2) + (m2 * l1 * l2 * tmp3 * tmp6));
-        let tmp8 = (l2 * l2);
-        let tmp9 = (theta2_dot * theta2_dot);
-        let tmp10 = (theta1_dot * theta1_dot);
+        let tmp7 = (tmp0 * tmp5 * m2 * l1 * l2) + (m2 * l1 * l2 * tmp3 * tmp6);
+        let tmp8 = l2 * l2;
+        let tmp9 = theta2_dot * theta2_dot;
+        let tmp10 = theta1_dot * theta1_dot;
         let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
             f64,
             2,
             2,
         >::zeros();
-        mass_matrix[(0, 0)] = ((tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
-            + (m1 * tmp2 * tmp4) + (m2 * tmp2 * tmp4));
+        mass_matrix[(0, 0)] = (tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
+            + (m1 * tmp2 * tmp4) + (m2 * tmp2 * tmp4);
         mass_matrix[(0, 1)] = tmp7;
         mass_matrix[(1, 0)] = tmp7;
-        mass_matrix[(1, 1)] = (((tmp5 * tmp5) * m2 * tmp8)
-            + (m2 * tmp8 * (tmp6 * tmp6)));
+        mass_matrix[(1, 1)] = ((tmp5 * tmp5) * m2 * tmp8) + (m2 * tmp8 * (tmp6 * tmp6));
         let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 2>::zeros();
-        forcing[0] = ((-tmp5 * m2 * l1 * l2 * tmp9 * tmp3) + (-m1 * l1 * g * tmp3)
-            + (-m2 * l1 * g * tmp3) + (tmp0 * m2 * l1 * l2 * tmp9 * tmp6));
-        forcing[1] = ((-tmp0 * m2 * l1 * l2 * tmp10 * tmp6) + (-m2 * l2 * g * tmp6)
-            + (tmp5 * m2 * l1 * l2 * tmp10 * tmp3));
+        forcing[0] = (-tmp5 * m2 * l1 * l2 * tmp9 * tmp3) + (-m1 * l1 * g * tmp3)
+            + (-m2 * l1 * g * tmp3) + (tmp0 * m2 * l1 * l2 * tmp9 * tmp6);
+        forcing[1] = (-tmp0 * m2 * l1 * l2 * tmp10 * tmp6) + (-m2 * l2 * g * tmp6)
+            + (tmp5 * m2 * l1 * l2 * tmp10 * tmp3);
         (mass_matrix, forcing)
     }
     fn kinetic_energy(
@@ -135,16 +133,16 @@ impl ::lagrange_runtime::Mechanical<2, 0> for DoublePendulum {
         let l2 = self.l2;
         let tmp0 = theta1.cos();
         let tmp1 = theta1.sin();
-        let tmp2 = (l1 * l1);
-        let tmp3 = (theta1_dot * theta1_dot);
-        ((0.5
+        let tmp2 = l1 * l1;
+        let tmp3 = theta1_dot * theta1_dot;
+        (0.5
             * ((((tmp0 * l1 * theta1_dot) + (theta2.cos() * l2 * theta2_dot))
                 * ((tmp0 * l1 * theta1_dot) + (theta2.cos() * l2 * theta2_dot)))
                 + (((l1 * theta1_dot * tmp1) + (l2 * theta2_dot * theta2.sin()))
                     * ((l1 * theta1_dot * tmp1) + (l2 * theta2_dot * theta2.sin()))))
             * m2)
             + (0.5 * (((tmp0 * tmp0) * tmp2 * tmp3) + (tmp2 * tmp3 * (tmp1 * tmp1)))
-                * m1))
+                * m1)
     }
     fn potential_energy(
         &self,
@@ -159,7 +157,7 @@ impl ::lagrange_runtime::Mechanical<2, 0> for DoublePendulum {
         let l2 = self.l2;
         let g = self.g;
         let tmp0 = theta1.cos();
-        ((((-tmp0 * l1) + (-theta2.cos() * l2)) * m2 * g) + (-tmp0 * m1 * l1 * g))
+        (((-tmp0 * l1) + (-theta2.cos() * l2)) * m2 * g) + (-tmp0 * m1 * l1 * g)
     }
     fn dissipation(
         &self,
@@ -183,7 +181,7 @@ impl ::lagrange_runtime::StateSpace<4, 0> for DoublePendulum {
         ::lagrange_runtime::second_order_rhs(self, t, x, u)
     }
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<2, 4, 0> for DoublePendulum {
     fn operating_point(
         &self,
@@ -202,13 +200,13 @@ impl ::lagrange_runtime::Linearized<2, 4, 0> for DoublePendulum {
         let m2 = self.m2;
         let l1 = self.l1;
         let l2 = self.l2;
-        let tmp0 = (l1 * l1);
-        let tmp1 = (m2 * l1 * l2);
+        let tmp0 = l1 * l1;
+        let tmp1 = m2 * l1 * l2;
         let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 2, 2>::zeros();
-        mass[(0, 0)] = ((m1 * tmp0) + (m2 * tmp0));
+        mass[(0, 0)] = (m1 * tmp0) + (m2 * tmp0);
         mass[(0, 1)] = tmp1;
         mass[(1, 0)] = tmp1;
-        mass[(1, 1)] = (m2 * (l2 * l2));
+        mass[(1, 1)] = m2 * (l2 * l2);
         mass
     }
     fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
@@ -222,12 +220,12 @@ impl ::lagrange_runtime::Linearized<2, 4, 0> for DoublePendulum {
         let l2 = self.l2;
         let g = self.g;
         let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 2, 2>::zeros();
-        stiffness[(0, 0)] = ((m1 * l1 * g) + (m2 * l1 * g));
-        stiffness[(1, 1)] = (m2 * l2 * g);
+        stiffness[(0, 0)] = (m1 * l1 * g) + (m2 * l1 * g);
+        stiffness[(1, 1)] = m2 * l2 * g;
         stiffness
     }
     fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0> {
-        let mut input = ::lagrange_runtime::nalgebra::SVector::<f64, 2>::zeros();
+        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 2, 0>::zeros();
         input
     }
 }

@@ -28,7 +28,7 @@ pub struct PendulumChain3 {
     /// Viscous damping of joint 3, N·m·s/rad.
     pub c3: f64,
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl PendulumChain3 {
     /// The fingerprint of the model this code was generated from.
     pub const FINGERPRINT: &'static str = "f38fcb14ea7ac910735c004eb4e94e8b";
@@ -56,7 +56,7 @@ impl PendulumChain3 {
     /// The number of inputs.
     pub const NU: usize = 3;
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
     fn mass_matrix(
         &self,
@@ -73,40 +73,40 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         let l2 = self.l2;
         let l3 = self.l3;
         let tmp0 = theta1.cos();
-        let tmp1 = (tmp0 * tmp0);
-        let tmp2 = (l1 * l1);
+        let tmp1 = tmp0 * tmp0;
+        let tmp2 = l1 * l1;
         let tmp3 = theta1.sin();
-        let tmp4 = (tmp3 * tmp3);
+        let tmp4 = tmp3 * tmp3;
         let tmp5 = theta2.cos();
         let tmp6 = theta2.sin();
-        let tmp7 = ((tmp0 * tmp5 * m2 * l1 * l2) + (tmp0 * tmp5 * m3 * l1 * l2)
-            + (m2 * l1 * l2 * tmp3 * tmp6) + (m3 * l1 * l2 * tmp3 * tmp6));
+        let tmp7 = (tmp0 * tmp5 * m2 * l1 * l2) + (tmp0 * tmp5 * m3 * l1 * l2)
+            + (m2 * l1 * l2 * tmp3 * tmp6) + (m3 * l1 * l2 * tmp3 * tmp6);
         let tmp8 = theta3.cos();
         let tmp9 = theta3.sin();
-        let tmp10 = ((tmp0 * tmp8 * m3 * l1 * l3) + (m3 * l1 * l3 * tmp3 * tmp9));
-        let tmp11 = (tmp5 * tmp5);
-        let tmp12 = (l2 * l2);
-        let tmp13 = (tmp6 * tmp6);
-        let tmp14 = ((tmp5 * tmp8 * m3 * l2 * l3) + (m3 * l2 * l3 * tmp6 * tmp9));
-        let tmp15 = (l3 * l3);
+        let tmp10 = (tmp0 * tmp8 * m3 * l1 * l3) + (m3 * l1 * l3 * tmp3 * tmp9);
+        let tmp11 = tmp5 * tmp5;
+        let tmp12 = l2 * l2;
+        let tmp13 = tmp6 * tmp6;
+        let tmp14 = (tmp5 * tmp8 * m3 * l2 * l3) + (m3 * l2 * l3 * tmp6 * tmp9);
+        let tmp15 = l3 * l3;
         let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
             f64,
             3,
             3,
         >::zeros();
-        mass_matrix[(0, 0)] = ((tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
+        mass_matrix[(0, 0)] = (tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
             + (tmp1 * m3 * tmp2) + (m1 * tmp2 * tmp4) + (m2 * tmp2 * tmp4)
-            + (m3 * tmp2 * tmp4));
+            + (m3 * tmp2 * tmp4);
         mass_matrix[(0, 1)] = tmp7;
         mass_matrix[(0, 2)] = tmp10;
         mass_matrix[(1, 0)] = tmp7;
-        mass_matrix[(1, 1)] = ((tmp11 * m2 * tmp12) + (tmp11 * m3 * tmp12)
-            + (m2 * tmp12 * tmp13) + (m3 * tmp12 * tmp13));
+        mass_matrix[(1, 1)] = (tmp11 * m2 * tmp12) + (tmp11 * m3 * tmp12)
+            + (m2 * tmp12 * tmp13) + (m3 * tmp12 * tmp13);
         mass_matrix[(1, 2)] = tmp14;
         mass_matrix[(2, 0)] = tmp10;
         mass_matrix[(2, 1)] = tmp14;
-        mass_matrix[(2, 2)] = (((tmp8 * tmp8) * m3 * tmp15)
-            + (m3 * tmp15 * (tmp9 * tmp9)));
+        mass_matrix[(2, 2)] = ((tmp8 * tmp8) * m3 * tmp15)
+            + (m3 * tmp15 * (tmp9 * tmp9));
         mass_matrix
     }
     fn mass_matrix_and_forcing(
@@ -139,62 +139,62 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         let torque2 = u[1];
         let torque3 = u[2];
         let tmp0 = theta1.cos();
-        let tmp1 = (tmp0 * tmp0);
-        let tmp2 = (l1 * l1);
+        let tmp1 = tmp0 * tmp0;
+        let tmp2 = l1 * l1;
         let tmp3 = theta1.sin();
-        let tmp4 = (tmp3 * tmp3);
+        let tmp4 = tmp3 * tmp3;
         let tmp5 = theta2.cos();
         let tmp6 = theta2.sin();
-        let tmp7 = ((tmp0 * tmp5 * m2 * l1 * l2) + (tmp0 * tmp5 * m3 * l1 * l2)
-            + (m2 * l1 * l2 * tmp3 * tmp6) + (m3 * l1 * l2 * tmp3 * tmp6));
+        let tmp7 = (tmp0 * tmp5 * m2 * l1 * l2) + (tmp0 * tmp5 * m3 * l1 * l2)
+            + (m2 * l1 * l2 * tmp3 * tmp6) + (m3 * l1 * l2 * tmp3 * tmp6);
         let tmp8 = theta3.cos();
         let tmp9 = theta3.sin();
-        let tmp10 = ((tmp0 * tmp8 * m3 * l1 * l3) + (m3 * l1 * l3 * tmp3 * tmp9));
-        let tmp11 = (tmp5 * tmp5);
-        let tmp12 = (l2 * l2);
-        let tmp13 = (tmp6 * tmp6);
-        let tmp14 = ((tmp5 * tmp8 * m3 * l2 * l3) + (m3 * l2 * l3 * tmp6 * tmp9));
-        let tmp15 = (l3 * l3);
-        let tmp16 = (theta2_dot * theta2_dot);
-        let tmp17 = (theta3_dot * theta3_dot);
-        let tmp18 = (theta1_dot * theta1_dot);
+        let tmp10 = (tmp0 * tmp8 * m3 * l1 * l3) + (m3 * l1 * l3 * tmp3 * tmp9);
+        let tmp11 = tmp5 * tmp5;
+        let tmp12 = l2 * l2;
+        let tmp13 = tmp6 * tmp6;
+        let tmp14 = (tmp5 * tmp8 * m3 * l2 * l3) + (m3 * l2 * l3 * tmp6 * tmp9);
+        let tmp15 = l3 * l3;
+        let tmp16 = theta2_dot * theta2_dot;
+        let tmp17 = theta3_dot * theta3_dot;
+        let tmp18 = theta1_dot * theta1_dot;
         let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
             f64,
             3,
             3,
         >::zeros();
-        mass_matrix[(0, 0)] = ((tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
+        mass_matrix[(0, 0)] = (tmp1 * m1 * tmp2) + (tmp1 * m2 * tmp2)
             + (tmp1 * m3 * tmp2) + (m1 * tmp2 * tmp4) + (m2 * tmp2 * tmp4)
-            + (m3 * tmp2 * tmp4));
+            + (m3 * tmp2 * tmp4);
         mass_matrix[(0, 1)] = tmp7;
         mass_matrix[(0, 2)] = tmp10;
         mass_matrix[(1, 0)] = tmp7;
-        mass_matrix[(1, 1)] = ((tmp11 * m2 * tmp12) + (tmp11 * m3 * tmp12)
-            + (m2 * tmp12 * tmp13) + (m3 * tmp12 * tmp13));
+        mass_matrix[(1, 1)] = (tmp11 * m2 * tmp12) + (tmp11 * m3 * tmp12)
+            + (m2 * tmp12 * tmp13) + (m3 * tmp12 * tmp13);
         mass_matrix[(1, 2)] = tmp14;
         mass_matrix[(2, 0)] = tmp10;
         mass_matrix[(2, 1)] = tmp14;
-        mass_matrix[(2, 2)] = (((tmp8 * tmp8) * m3 * tmp15)
-            + (m3 * tmp15 * (tmp9 * tmp9)));
+        mass_matrix[(2, 2)] = ((tmp8 * tmp8) * m3 * tmp15)
+            + (m3 * tmp15 * (tmp9 * tmp9));
         let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        forcing[0] = ((-tmp5 * m2 * l1 * l2 * tmp16 * tmp3)
+        forcing[0] = (-tmp5 * m2 * l1 * l2 * tmp16 * tmp3)
             + (-tmp5 * m3 * l1 * l2 * tmp16 * tmp3)
             + (-tmp8 * m3 * l1 * l3 * tmp17 * tmp3) + (-g * m1 * l1 * tmp3)
             + (-g * m2 * l1 * tmp3) + (-g * m3 * l1 * tmp3) + (-c1 * theta1_dot)
             + (-c2 * theta1_dot) - torque2 + (tmp0 * m2 * l1 * l2 * tmp16 * tmp6)
             + (tmp0 * m3 * l1 * l2 * tmp16 * tmp6) + (tmp0 * m3 * l1 * l3 * tmp17 * tmp9)
-            + (c2 * theta2_dot) + torque1);
-        forcing[1] = ((-tmp0 * m2 * l1 * l2 * tmp18 * tmp6)
+            + (c2 * theta2_dot) + torque1;
+        forcing[1] = (-tmp0 * m2 * l1 * l2 * tmp18 * tmp6)
             + (-tmp0 * m3 * l1 * l2 * tmp18 * tmp6)
             + (-tmp8 * m3 * l2 * l3 * tmp17 * tmp6) + (-g * m2 * l2 * tmp6)
             + (-g * m3 * l2 * tmp6) + (-c2 * theta2_dot) + (-c3 * theta2_dot) - torque3
             + (tmp5 * m2 * l1 * l2 * tmp18 * tmp3) + (tmp5 * m3 * l1 * l2 * tmp18 * tmp3)
             + (tmp5 * m3 * l2 * l3 * tmp17 * tmp9) + (c2 * theta1_dot)
-            + (c3 * theta3_dot) + torque2);
-        forcing[2] = ((-tmp0 * m3 * l1 * l3 * tmp18 * tmp9)
+            + (c3 * theta3_dot) + torque2;
+        forcing[2] = (-tmp0 * m3 * l1 * l3 * tmp18 * tmp9)
             + (-tmp5 * m3 * l2 * l3 * tmp16 * tmp9) + (-g * m3 * l3 * tmp9)
             + (-c3 * theta3_dot) + (tmp8 * m3 * l1 * l3 * tmp18 * tmp3)
-            + (tmp8 * m3 * l2 * l3 * tmp16 * tmp6) + (c3 * theta2_dot) + torque3);
+            + (tmp8 * m3 * l2 * l3 * tmp16 * tmp6) + (c3 * theta2_dot) + torque3;
         (mass_matrix, forcing)
     }
     fn kinetic_energy(
@@ -216,14 +216,14 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         let l2 = self.l2;
         let l3 = self.l3;
         let tmp0 = theta1.cos();
-        let tmp1 = (tmp0 * l1 * theta1_dot);
-        let tmp2 = (theta2.cos() * l2 * theta2_dot);
+        let tmp1 = tmp0 * l1 * theta1_dot;
+        let tmp2 = theta2.cos() * l2 * theta2_dot;
         let tmp3 = theta1.sin();
-        let tmp4 = (l1 * theta1_dot * tmp3);
-        let tmp5 = (l2 * theta2_dot * theta2.sin());
-        let tmp6 = (l1 * l1);
-        let tmp7 = (theta1_dot * theta1_dot);
-        ((0.5
+        let tmp4 = l1 * theta1_dot * tmp3;
+        let tmp5 = l2 * theta2_dot * theta2.sin();
+        let tmp6 = l1 * l1;
+        let tmp7 = theta1_dot * theta1_dot;
+        (0.5
             * (((tmp1 + tmp2 + (theta3.cos() * l3 * theta3_dot))
                 * (tmp1 + tmp2 + (theta3.cos() * l3 * theta3_dot)))
                 + ((tmp4 + tmp5 + (l3 * theta3_dot * theta3.sin()))
@@ -231,7 +231,7 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
             + (0.5 * (((tmp1 + tmp2) * (tmp1 + tmp2)) + ((tmp4 + tmp5) * (tmp4 + tmp5)))
                 * m2)
             + (0.5 * (((tmp0 * tmp0) * tmp6 * tmp7) + (tmp6 * tmp7 * (tmp3 * tmp3)))
-                * m1))
+                * m1)
     }
     fn potential_energy(
         &self,
@@ -249,10 +249,10 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         let l2 = self.l2;
         let l3 = self.l3;
         let tmp0 = theta1.cos();
-        let tmp1 = (-tmp0 * l1);
-        let tmp2 = (-theta2.cos() * l2);
-        (((tmp1 + tmp2 + (-theta3.cos() * l3)) * g * m3) + ((tmp1 + tmp2) * g * m2)
-            + (-tmp0 * g * m1 * l1))
+        let tmp1 = -tmp0 * l1;
+        let tmp2 = -theta2.cos() * l2;
+        ((tmp1 + tmp2 + (-theta3.cos() * l3)) * g * m3) + ((tmp1 + tmp2) * g * m2)
+            + (-tmp0 * g * m1 * l1)
     }
     fn dissipation(
         &self,
@@ -266,9 +266,9 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         let c1 = self.c1;
         let c2 = self.c2;
         let c3 = self.c3;
-        ((0.5 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2)
+        (0.5 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2)
             + (0.5 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3)
-            + (0.5 * c1 * (theta1_dot * theta1_dot)))
+            + (0.5 * c1 * (theta1_dot * theta1_dot))
     }
 }
 impl ::lagrange_runtime::StateSpace<6, 3> for PendulumChain3 {
@@ -284,7 +284,7 @@ impl ::lagrange_runtime::StateSpace<6, 3> for PendulumChain3 {
         ::lagrange_runtime::second_order_rhs(self, t, x, u)
     }
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<3, 6, 3> for PendulumChain3 {
     fn operating_point(
         &self,
@@ -305,34 +305,34 @@ impl ::lagrange_runtime::Linearized<3, 6, 3> for PendulumChain3 {
         let l1 = self.l1;
         let l2 = self.l2;
         let l3 = self.l3;
-        let tmp0 = (l1 * l1);
-        let tmp1 = ((m2 * l1 * l2) + (m3 * l1 * l2));
-        let tmp2 = (m3 * l1 * l3);
-        let tmp3 = (l2 * l2);
-        let tmp4 = (m3 * l2 * l3);
+        let tmp0 = l1 * l1;
+        let tmp1 = (m2 * l1 * l2) + (m3 * l1 * l2);
+        let tmp2 = m3 * l1 * l3;
+        let tmp3 = l2 * l2;
+        let tmp4 = m3 * l2 * l3;
         let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        mass[(0, 0)] = ((m1 * tmp0) + (m2 * tmp0) + (m3 * tmp0));
+        mass[(0, 0)] = (m1 * tmp0) + (m2 * tmp0) + (m3 * tmp0);
         mass[(0, 1)] = tmp1;
         mass[(0, 2)] = tmp2;
         mass[(1, 0)] = tmp1;
-        mass[(1, 1)] = ((m2 * tmp3) + (m3 * tmp3));
+        mass[(1, 1)] = (m2 * tmp3) + (m3 * tmp3);
         mass[(1, 2)] = tmp4;
         mass[(2, 0)] = tmp2;
         mass[(2, 1)] = tmp4;
-        mass[(2, 2)] = (m3 * (l3 * l3));
+        mass[(2, 2)] = m3 * (l3 * l3);
         mass
     }
     fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
         let c1 = self.c1;
         let c2 = self.c2;
         let c3 = self.c3;
-        let tmp0 = (-c2);
-        let tmp1 = (-c3);
+        let tmp0 = -c2;
+        let tmp1 = -c3;
         let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        damping[(0, 0)] = (c1 + c2);
+        damping[(0, 0)] = c1 + c2;
         damping[(0, 1)] = tmp0;
         damping[(1, 0)] = tmp0;
-        damping[(1, 1)] = (c2 + c3);
+        damping[(1, 1)] = c2 + c3;
         damping[(1, 2)] = tmp1;
         damping[(2, 1)] = tmp1;
         damping[(2, 2)] = c3;
@@ -347,9 +347,9 @@ impl ::lagrange_runtime::Linearized<3, 6, 3> for PendulumChain3 {
         let l2 = self.l2;
         let l3 = self.l3;
         let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        stiffness[(0, 0)] = ((g * m1 * l1) + (g * m2 * l1) + (g * m3 * l1));
-        stiffness[(1, 1)] = ((g * m2 * l2) + (g * m3 * l2));
-        stiffness[(2, 2)] = (g * m3 * l3);
+        stiffness[(0, 0)] = (g * m1 * l1) + (g * m2 * l1) + (g * m3 * l1);
+        stiffness[(1, 1)] = (g * m2 * l2) + (g * m3 * l2);
+        stiffness[(2, 2)] = g * m3 * l3;
         stiffness
     }
     fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {

@@ -17,7 +17,7 @@ pub struct SimplePendulum {
     /// Viscous friction coefficient at the pivot, N·m·s/rad.
     pub c: f64,
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl SimplePendulum {
     /// The fingerprint of the model this code was generated from.
     pub const FINGERPRINT: &'static str = "3fe8f6896e290d8d5a6afadd55721aa8";
@@ -34,7 +34,7 @@ impl SimplePendulum {
     /// The number of inputs.
     pub const NU: usize = 1;
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Mechanical<1, 1> for SimplePendulum {
     fn mass_matrix(
         &self,
@@ -48,7 +48,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SimplePendulum {
             1,
             1,
         >::zeros();
-        mass_matrix[(0, 0)] = (m * (l * l));
+        mass_matrix[(0, 0)] = m * (l * l);
         mass_matrix
     }
     fn mass_matrix_and_forcing(
@@ -73,9 +73,9 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SimplePendulum {
             1,
             1,
         >::zeros();
-        mass_matrix[(0, 0)] = (m * (l * l));
+        mass_matrix[(0, 0)] = m * (l * l);
         let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 1>::zeros();
-        forcing[0] = ((-m * l * g * theta.sin()) + (-c * theta_dot) + torque);
+        forcing[0] = (-m * l * g * theta.sin()) + (-c * theta_dot) + torque;
         (mass_matrix, forcing)
     }
     fn kinetic_energy(
@@ -87,7 +87,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SimplePendulum {
         let theta_dot = q_dot[0];
         let m = self.m;
         let l = self.l;
-        (0.5 * m * (l * l) * (theta_dot * theta_dot))
+        0.5 * m * (l * l) * (theta_dot * theta_dot)
     }
     fn potential_energy(
         &self,
@@ -98,7 +98,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SimplePendulum {
         let m = self.m;
         let l = self.l;
         let g = self.g;
-        (-theta.cos() * m * l * g)
+        -theta.cos() * m * l * g
     }
     fn dissipation(
         &self,
@@ -108,7 +108,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SimplePendulum {
     ) -> f64 {
         let theta_dot = q_dot[0];
         let c = self.c;
-        (0.5 * c * (theta_dot * theta_dot))
+        0.5 * c * (theta_dot * theta_dot)
     }
 }
 impl ::lagrange_runtime::StateSpace<2, 1> for SimplePendulum {
@@ -124,7 +124,7 @@ impl ::lagrange_runtime::StateSpace<2, 1> for SimplePendulum {
         ::lagrange_runtime::second_order_rhs(self, t, x, u)
     }
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<1, 2, 1> for SimplePendulum {
     fn operating_point(
         &self,
@@ -142,7 +142,7 @@ impl ::lagrange_runtime::Linearized<1, 2, 1> for SimplePendulum {
         let m = self.m;
         let l = self.l;
         let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 1, 1>::zeros();
-        mass[(0, 0)] = (m * (l * l));
+        mass[(0, 0)] = m * (l * l);
         mass
     }
     fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
@@ -156,7 +156,7 @@ impl ::lagrange_runtime::Linearized<1, 2, 1> for SimplePendulum {
         let l = self.l;
         let g = self.g;
         let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 1, 1>::zeros();
-        stiffness[(0, 0)] = (m * l * g);
+        stiffness[(0, 0)] = m * l * g;
         stiffness
     }
     fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {

@@ -15,7 +15,7 @@ pub struct SpringMassDamper {
     /// Damping coefficient, N·s/m.
     pub c: f64,
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl SpringMassDamper {
     /// The fingerprint of the model this code was generated from.
     pub const FINGERPRINT: &'static str = "f3da62d687e5a664cdc1b14c5bff0aff";
@@ -32,7 +32,7 @@ impl SpringMassDamper {
     /// The number of inputs.
     pub const NU: usize = 1;
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Mechanical<1, 1> for SpringMassDamper {
     fn mass_matrix(
         &self,
@@ -71,7 +71,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SpringMassDamper {
         >::zeros();
         mass_matrix[(0, 0)] = m;
         let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 1>::zeros();
-        forcing[0] = ((-k * x) + (-c * x_dot) + force);
+        forcing[0] = (-k * x) + (-c * x_dot) + force;
         (mass_matrix, forcing)
     }
     fn kinetic_energy(
@@ -82,7 +82,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SpringMassDamper {
     ) -> f64 {
         let x_dot = q_dot[0];
         let m = self.m;
-        (0.5 * m * (x_dot * x_dot))
+        0.5 * m * (x_dot * x_dot)
     }
     fn potential_energy(
         &self,
@@ -91,7 +91,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SpringMassDamper {
     ) -> f64 {
         let x = q[0];
         let k = self.k;
-        (0.5 * k * (x * x))
+        0.5 * k * (x * x)
     }
     fn dissipation(
         &self,
@@ -101,7 +101,7 @@ impl ::lagrange_runtime::Mechanical<1, 1> for SpringMassDamper {
     ) -> f64 {
         let x_dot = q_dot[0];
         let c = self.c;
-        (0.5 * c * (x_dot * x_dot))
+        0.5 * c * (x_dot * x_dot)
     }
 }
 impl ::lagrange_runtime::StateSpace<2, 1> for SpringMassDamper {
@@ -117,7 +117,7 @@ impl ::lagrange_runtime::StateSpace<2, 1> for SpringMassDamper {
         ::lagrange_runtime::second_order_rhs(self, t, x, u)
     }
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<1, 2, 1> for SpringMassDamper {
     fn operating_point(
         &self,

@@ -20,7 +20,7 @@ pub struct SpringPendulum {
     /// Damping coefficient along the spring, N·s/m.
     pub c: f64,
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl SpringPendulum {
     /// The fingerprint of the model this code was generated from.
     pub const FINGERPRINT: &'static str = "21c219db61067eb5051fd7a8c6fb641c";
@@ -37,7 +37,7 @@ impl SpringPendulum {
     /// The number of inputs.
     pub const NU: usize = 0;
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Mechanical<2, 0> for SpringPendulum {
     fn mass_matrix(
         &self,
@@ -52,7 +52,7 @@ impl ::lagrange_runtime::Mechanical<2, 0> for SpringPendulum {
             2,
         >::zeros();
         mass_matrix[(0, 0)] = m;
-        mass_matrix[(1, 1)] = (m * (r * r));
+        mass_matrix[(1, 1)] = m * (r * r);
         mass_matrix
     }
     fn mass_matrix_and_forcing(
@@ -80,11 +80,11 @@ impl ::lagrange_runtime::Mechanical<2, 0> for SpringPendulum {
             2,
         >::zeros();
         mass_matrix[(0, 0)] = m;
-        mass_matrix[(1, 1)] = (m * (r * r));
+        mass_matrix[(1, 1)] = m * (r * r);
         let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 2>::zeros();
-        forcing[0] = ((-k * r) + (-c * r_dot) + (phi.cos() * m * g)
-            + (m * r * (phi_dot * phi_dot)) + (k * l0));
-        forcing[1] = ((-2.0 * m * r * r_dot * phi_dot) + (-m * g * r * phi.sin()));
+        forcing[0] = (-k * r) + (-c * r_dot) + (phi.cos() * m * g)
+            + (m * r * (phi_dot * phi_dot)) + (k * l0);
+        forcing[1] = (-2.0 * m * r * r_dot * phi_dot) + (-m * g * r * phi.sin());
         (mass_matrix, forcing)
     }
     fn kinetic_energy(
@@ -97,7 +97,7 @@ impl ::lagrange_runtime::Mechanical<2, 0> for SpringPendulum {
         let r_dot = q_dot[0];
         let phi_dot = q_dot[1];
         let m = self.m;
-        (0.5 * m * ((r_dot * r_dot) + ((r * r) * (phi_dot * phi_dot))))
+        0.5 * m * ((r_dot * r_dot) + ((r * r) * (phi_dot * phi_dot)))
     }
     fn potential_energy(
         &self,
@@ -110,7 +110,7 @@ impl ::lagrange_runtime::Mechanical<2, 0> for SpringPendulum {
         let k = self.k;
         let l0 = self.l0;
         let g = self.g;
-        ((0.5 * ((-l0 + r) * (-l0 + r)) * k) + (-phi.cos() * m * g * r))
+        (0.5 * ((-l0 + r) * (-l0 + r)) * k) + (-phi.cos() * m * g * r)
     }
     fn dissipation(
         &self,
@@ -120,7 +120,7 @@ impl ::lagrange_runtime::Mechanical<2, 0> for SpringPendulum {
     ) -> f64 {
         let r_dot = q_dot[0];
         let c = self.c;
-        (0.5 * c * (r_dot * r_dot))
+        0.5 * c * (r_dot * r_dot)
     }
 }
 impl ::lagrange_runtime::StateSpace<4, 0> for SpringPendulum {
@@ -136,7 +136,7 @@ impl ::lagrange_runtime::StateSpace<4, 0> for SpringPendulum {
         ::lagrange_runtime::second_order_rhs(self, t, x, u)
     }
 }
-#[allow(unused_variables, clippy::all)]
+#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<2, 4, 0> for SpringPendulum {
     fn operating_point(
         &self,
@@ -150,7 +150,7 @@ impl ::lagrange_runtime::Linearized<2, 4, 0> for SpringPendulum {
         let l0 = self.l0;
         let g = self.g;
         let mut q = ::lagrange_runtime::nalgebra::SVector::<f64, 2>::zeros();
-        q[0] = (l0 + (m * g / k));
+        q[0] = l0 + (m * g / k);
         let mut q_dot = ::lagrange_runtime::nalgebra::SVector::<f64, 2>::zeros();
         let mut u = ::lagrange_runtime::nalgebra::SVector::<f64, 0>::zeros();
         (q, q_dot, u)
@@ -162,8 +162,8 @@ impl ::lagrange_runtime::Linearized<2, 4, 0> for SpringPendulum {
         let g = self.g;
         let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 2, 2>::zeros();
         mass[(0, 0)] = m;
-        mass[(1, 1)] = ((2.0 * (m * m) * l0 * g / k) + (m * (l0 * l0))
-            + (m.powi(3) * (g * g) / (k * k)));
+        mass[(1, 1)] = (2.0 * (m * m) * l0 * g / k) + (m * (l0 * l0))
+            + (m.powi(3) * (g * g) / (k * k));
         mass
     }
     fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
@@ -179,11 +179,11 @@ impl ::lagrange_runtime::Linearized<2, 4, 0> for SpringPendulum {
         let g = self.g;
         let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 2, 2>::zeros();
         stiffness[(0, 0)] = k;
-        stiffness[(1, 1)] = ((m * l0 * g) + ((m * m) * (g * g) / k));
+        stiffness[(1, 1)] = (m * l0 * g) + ((m * m) * (g * g) / k);
         stiffness
     }
     fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0> {
-        let mut input = ::lagrange_runtime::nalgebra::SVector::<f64, 2>::zeros();
+        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 2, 0>::zeros();
         input
     }
 }
