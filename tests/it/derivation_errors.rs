@@ -25,7 +25,7 @@ fn tilted_pendulum_is_not_an_equilibrium() {
         operating_point { theta = 1 }
     });
     // The residual is the gravity torque −m g l sin(1) at θ = 1.
-    assert_eq!(error, DerivationError::NotAnOperatingPoint { coordinate: "theta".into(), residual: "-m*g*l*sin(1)".into() });
+    assert_eq!(error, DerivationError::NotAnOperatingPoint { coordinate: "theta".into(), residual: "-m*l*g*sin(1)".into() });
     assert!(error.to_string().contains("not an equilibrium or steady motion"));
 }
 

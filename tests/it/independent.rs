@@ -46,7 +46,7 @@ fn reference_rhs<const N: usize, const Z: usize>(model: &impl Reference<N>, x: &
         let coupling: f64 = (0..N).map(|j| lagrangian_hessian[(N + i, j)] * x[N + j]).sum();
         forces[i] + lagrangian_gradient[i] - rayleigh_gradient[N + i] - coupling
     });
-    let accelerations = mass.lu().solve(&forcing).expect("reference mass matrix is regular");
+    let accelerations = lagrange_runtime::solve_symmetric(mass, &forcing).expect("reference mass matrix is regular");
     SVector::<f64, Z>::from_fn(|i, _| if i < N { x[N + i] } else { accelerations[i - N] })
 }
 

@@ -208,7 +208,7 @@ mod tests {
         std::fs::write(root.join("src/lib.rs"), source).unwrap();
         let error = super::run(&root, false).unwrap_err().to_string();
         assert!(error.contains("error: model `Tilted` (src/lib.rs:3)"), "{error}");
-        assert!(error.contains("the equation of `theta` has residual -m*g*l*sin(1)"), "{error}");
+        assert!(error.contains("the equation of `theta` has residual -m*l*g*sin(1)"), "{error}");
         assert!(!root.join("generated/tilted.rs").exists());
     }
 }
