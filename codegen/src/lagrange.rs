@@ -14,6 +14,14 @@ pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
     symbolica::symbol!(&symbol_name(symbol))
 }
 
+/// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
+/// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
+pub(crate) fn simplify(atom: &Atom) -> Atom {
+    let expanded = atom.expand();
+    let rewritten = expanded.replace(symbolica::parse!("sin(x_)^2")).with(symbolica::parse!("1 - cos(x_)^2"));
+    rewritten.expand()
+}
+
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let count = model.coordinates.len();
@@ -29,7 +37,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
     for i in 0..count {
         for j in 0..count {
-            mass_atoms[i][j] = momenta[i].derivative(rates[j]).expand();
+            mass_atoms[i][j] = simplify(&momenta[i].derivative(rates[j]));
         }
     }
     for i in 0..count {
@@ -55,7 +63,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             force = force - momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
         }
         force = force - momenta[i].derivative(time);
-        forcing.push(from_atom(&force.expand())?);
+        forcing.push(from_atom(&simplify(&force))?);
     }
     let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     Ok(Equations {

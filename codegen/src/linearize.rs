@@ -2,7 +2,7 @@
 //! can make: the point is an equilibrium or steady motion, and `M₀` is positive definite.
 
 use crate::cas::{from_atom, to_atom};
-use crate::lagrange::cas_symbol;
+use crate::lagrange::{cas_symbol, simplify};
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Model, OperatingPoint, Symbol};
 use symbolica::atom::{Atom, AtomCore};
@@ -54,7 +54,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         for (symbol, replacement) in &substitutions {
             value = value.replace(symbol.clone()).with(replacement.clone());
         }
-        from_atom(&value.expand())
+        from_atom(&simplify(&value))
     };
     let samples = parameter_samples(model.parameters.len());
 
