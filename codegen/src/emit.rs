@@ -112,7 +112,7 @@ struct Names {
 
 impl Names {
     fn new(model: &Model) -> Names {
-        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self"].iter().map(|name| name.to_string()).collect() };
+        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input"].iter().map(|name| name.to_string()).collect() };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             let name = names.fresh(&coordinate.name);
             names.symbols.insert(Symbol::Coordinate(index), name);

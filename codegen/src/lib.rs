@@ -120,3 +120,6 @@ pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError>
     let linear = linearize(model, &equations)?;
     Ok(emit(model, source, &equations, &linear))
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,48 @@
+//! Unit tests of emission, on hand-written equations (no CAS needed).
+
+use crate::{emit, Equations, Linear};
+use lagrange_syntax::{Expr, ModelBuilder, OperatingPoint};
+
+/// A torsional oscillator whose parameter names collide with the generated code's locals.
+fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
+    let mut builder = ModelBuilder::new("Torsion", "");
+    let angle = builder.coordinate("angle", "");
+    let stiffness = builder.parameter("stiffness", "");
+    let input = builder.parameter("input", "");
+    let half = || Expr::from(1) / Expr::from(2);
+    builder.kinetic(half() * input.clone() * angle.rate().powi(2));
+    builder.potential(half() * stiffness.clone() * angle.value().powi(2));
+    let model = builder.build().unwrap();
+    let equations = Equations {
+        mass_matrix: vec![vec![input.clone()]],
+        forcing: vec![-(stiffness.clone() * angle.value())],
+        kinetic: model.kinetic.clone(),
+        potential: model.potential.clone(),
+        dissipation: Expr::zero(),
+    };
+    let linear = Linear {
+        operating_point: OperatingPoint { coordinates: vec![Expr::zero()], rates: vec![Expr::zero()], inputs: vec![] },
+        mass: vec![vec![input]],
+        damping: vec![vec![Expr::zero()]],
+        stiffness: vec![vec![stiffness]],
+        input: vec![vec![]],
+    };
+    (model, equations, linear)
+}
+
+#[test]
+fn parameter_names_never_shadow_generated_locals() {
+    let (model, equations, linear) = colliding_model();
+    let text = emit(&model, "test", &equations, &linear).text;
+    assert!(text.contains("let stiffness_ = self.stiffness;"), "{text}");
+    assert!(text.contains("stiffness[(0, 0)] = stiffness_;"), "{text}");
+    assert!(syn::parse_file(&text).is_ok());
+}
+
+#[test]
+fn emission_is_deterministic() {
+    let (model, equations, linear) = colliding_model();
+    let first = emit(&model, "test", &equations, &linear).text;
+    let second = emit(&model, "test", &equations, &linear).text;
+    assert_eq!(first, second);
+}
