@@ -30,3 +30,11 @@ fn every_model_at_every_stage() {
         check(model);
     }
 }
+
+/// Models built in code have no macro to check their fingerprint, so this test does: the
+/// included `generated/pendulum_chain3.rs` must come from `pendulum_chain(3)` as it is now.
+#[test]
+fn builder_models_match_their_generated_code() {
+    let chain = families::pendulum_chain(3).unwrap();
+    assert_eq!(lagrange_models::PendulumChain3::FINGERPRINT, lagrange_syntax::fingerprint(&chain), "generated/pendulum_chain3.rs is stale; run `cargo xtask generate`");
+}
