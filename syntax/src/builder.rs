@@ -177,16 +177,33 @@ impl ModelBuilder {
         }
         let count = self.coordinates.len();
         let mut forces = vec![Expr::zero(); count];
+        // A handle from another builder can be out of range: report it, never index past the end.
+        let mut place = |what: &str, index: usize| -> bool {
+            if index < count {
+                true
+            } else {
+                messages.push(format!("{what} refers to coordinate {index}, but the model has {count}"));
+                false
+            }
+        };
         for (index, value) in self.forces {
-            forces[index] = value;
+            if place("a force", index) {
+                forces[index] = value;
+            }
         }
         let mut operating_point = OperatingPoint { coordinates: vec![Expr::zero(); count], rates: vec![Expr::zero(); count], inputs: vec![Expr::zero(); self.inputs.len()] };
         for (index, value, rate) in self.operating_point {
-            operating_point.coordinates[index] = value;
-            operating_point.rates[index] = rate;
+            if place("an operating-point value", index) {
+                operating_point.coordinates[index] = value;
+                operating_point.rates[index] = rate;
+            }
         }
         for (index, value) in self.operating_inputs {
-            operating_point.inputs[index] = value;
+            if index < self.inputs.len() {
+                operating_point.inputs[index] = value;
+            } else {
+                messages.push(format!("an operating-point input refers to input {index}, but the model has {}", self.inputs.len()));
+            }
         }
         let model = Model {
             name: self.name,

@@ -215,7 +215,11 @@ impl Expr {
         for term in terms {
             match term {
                 Expr::Add(inner) => flat.extend(inner),
-                Expr::Number(value) => constant = constant.checked_add(value).unwrap_or(constant),
+                // On (unlikely) overflow the number stays a separate term rather than being lost.
+                Expr::Number(value) => match constant.checked_add(value) {
+                    Some(folded) => constant = folded,
+                    None => flat.push(Expr::Number(value)),
+                },
                 other => flat.push(other),
             }
         }
@@ -238,12 +242,19 @@ impl Expr {
                 Expr::Mul(inner) => {
                     for inner_factor in inner {
                         match inner_factor {
-                            Expr::Number(value) => coefficient = coefficient.checked_mul(value).unwrap_or(coefficient),
+                            Expr::Number(value) => match coefficient.checked_mul(value) {
+                                Some(folded) => coefficient = folded,
+                                None => flat.push(Expr::Number(value)),
+                            },
                             other => flat.push(other),
                         }
                     }
                 }
-                Expr::Number(value) => coefficient = coefficient.checked_mul(value).unwrap_or(coefficient),
+                // On (unlikely) overflow the number stays a separate factor rather than being lost.
+                Expr::Number(value) => match coefficient.checked_mul(value) {
+                    Some(folded) => coefficient = folded,
+                    None => flat.push(Expr::Number(value)),
+                },
                 other => flat.push(other),
             }
         }

@@ -121,3 +121,16 @@ fn builder_reports_every_problem() {
     let error = builder.build().unwrap_err();
     assert_eq!(error.messages, ["duplicate name `x`", "model `Bad` has no kinetic energy", "the potential energy cannot depend on `x.dot()`"]);
 }
+
+#[test]
+fn builder_rejects_handles_of_another_model() {
+    let mut other = ModelBuilder::new("Other", "");
+    other.coordinate("a", "");
+    let foreign = other.coordinate("b", "");
+    let mut builder = ModelBuilder::new("One", "");
+    let x = builder.coordinate("x", "");
+    builder.kinetic(x.rate().powi(2));
+    builder.force(foreign, Expr::from(1));
+    let error = builder.build().unwrap_err();
+    assert_eq!(error.messages, ["a force refers to coordinate 1, but the model has 1"]);
+}
