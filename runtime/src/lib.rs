@@ -149,7 +149,9 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
     x: &SVector<f64, NX>,
     u: &SVector<f64, NU>,
 ) -> Result<SVector<f64, NX>, Error> {
-    assert_eq!(NX, 2 * NQ, "the state of a second-order system is (q, q̇)");
+    if NX != 2 * NQ {
+        return Err(Error::InvalidArgument(format!("the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}", 2 * NQ)));
+    }
     let q: SVector<f64, NQ> = x.fixed_rows::<NQ>(0).into_owned();
     let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
     let q_ddot = model.accelerations(t, &q, &q_dot, u)?;
@@ -167,7 +169,9 @@ pub fn state_space<const NQ: usize, const NX: usize, const NU: usize>(
     stiffness: &SMatrix<f64, NQ, NQ>,
     input: &SMatrix<f64, NQ, NU>,
 ) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
-    assert_eq!(NX, 2 * NQ, "the state of a second-order system is (q, q̇)");
+    if NX != 2 * NQ {
+        return Err(Error::InvalidArgument(format!("the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}", 2 * NQ)));
+    }
     if !mass.iter().chain(damping.iter()).chain(stiffness.iter()).chain(input.iter()).all(|v| v.is_finite()) {
         return Err(Error::NonFinite);
     }
