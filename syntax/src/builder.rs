@@ -160,7 +160,7 @@ impl ModelBuilder {
         for name in all_names {
             if syn::parse_str::<syn::Ident>(name).is_err() {
                 messages.push(format!("`{name}` is not a valid identifier"));
-            } else if ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"].contains(&name.as_str()) {
+            } else if crate::parse::RESERVED.contains(&name.as_str()) {
                 messages.push(format!("`{name}` is reserved in model expressions"));
             } else if !seen.insert(name.clone()) {
                 messages.push(format!("duplicate name `{name}`"));

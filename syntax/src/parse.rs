@@ -18,7 +18,7 @@ use syn::{Attribute, Ident, Token};
 const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`";
 
 /// Names with a fixed meaning in expressions.
-const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
+pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
 
 /// Parses and checks the body of a `model!` invocation.
 ///

@@ -23,7 +23,7 @@ pub fn run(manifest_dir: &Path, check: bool) -> Result<()> {
     let root = workspace_root(manifest_dir);
     let _lock = lock()?;
     let models = find_models(&root)?;
-    let generated_dir = root.join("generated");
+    let generated_dir = lagrange_syntax::layout::generated_dir(&root);
     let progress = ProgressBar::new(models.len() as u64);
     progress.set_style(ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
     let mut stale = Vec::new();
