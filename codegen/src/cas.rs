@@ -19,6 +19,11 @@ pub fn symbol_name(symbol: Symbol) -> String {
         Symbol::Definition(i) => format!("d{i}"),
         Symbol::Time => "t".into(),
         Symbol::Pi => "cpi".into(),
+        Symbol::Unknown(i) => format!("e{i}"),
+        Symbol::Group(i) => format!("g{i}"),
+        Symbol::Coefficient(i) => format!("a{i}"),
+        // Entries are replaced by their values before anything reaches the CAS.
+        Symbol::Entry(matrix, row, column) => format!("{}_{row}_{column}", matrix.name()),
     }
 }
 
@@ -38,6 +43,9 @@ fn symbol_from_name(name: &str) -> Option<Symbol> {
         "p" => Some(Symbol::Parameter(index)),
         "u" => Some(Symbol::Input(index)),
         "d" => Some(Symbol::Definition(index)),
+        "e" => Some(Symbol::Unknown(index)),
+        "g" => Some(Symbol::Group(index)),
+        "a" => Some(Symbol::Coefficient(index)),
         _ => None,
     }
 }

@@ -1,7 +1,7 @@
 //! Emission of a model's generated Rust file from its equations: common subexpressions shared
 //! through a hash-consed DAG, text formatted by prettyplease, a header with the fingerprint.
 
-use crate::{Equations, Linear};
+use crate::{Equations, Linear, LinearAnalysis};
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
 use lagrange_syntax::{fingerprint, Expr, Model, Rational, Symbol};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -364,8 +364,93 @@ fn doc_lines(docs: &str) -> String {
     docs.lines().map(|line| format!("/// {line}\n")).collect()
 }
 
+fn array_body(names: &Names, entries: &[Expr], operations: &mut OperationCount) -> String {
+    let refs: Vec<&Expr> = entries.iter().collect();
+    let body = Body::new(names, &refs);
+    let (mut code, outputs) = body.render(operations);
+    let _ = write!(code, "[{}]", outputs.join(", "));
+    code
+}
+
+fn quoted_list(items: &[String]) -> String {
+    items.iter().map(|item| format!("{item:?}")).collect::<Vec<_>>().join(", ")
+}
+
+/// The inherent functions of the analysis: unknowns, groups, coefficients, nondimensional and
+/// reduced systems, characteristic polynomial. Every value is written in the parameters.
+fn analysis_impl(model: &Model, names: &Names, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
+    let resolve_unknowns = |expr: &Expr| -> Expr {
+        expr.map_symbols(&mut |symbol| match symbol {
+            Symbol::Unknown(index) => linear.unknowns[index].clone(),
+            other => Expr::Symbol(other),
+        })
+    };
+    let in_parameters = |expr: &Expr| resolve_unknowns(&model.expand_groups(expr));
+    let shown = |expr: &Expr| model.display(expr).to_string();
+    let mut code = String::new();
+    let unknown_names: Vec<String> = model.operating_point.unknowns.iter().map(|unknown| unknown.name.clone()).collect();
+    let _ = write!(
+        code,
+        "/// The operating point's unknowns, solved from the equations of motion: {}.\npub const UNKNOWNS: [&'static str; {}] = [{}];\n",
+        model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect::<Vec<_>>().join(", "),
+        unknown_names.len(),
+        quoted_list(&unknown_names)
+    );
+    let _ = write!(code, "/// The values of [`Self::UNKNOWNS`].\npub fn unknowns(&self) -> [f64; {}] {{ {} }}\n", linear.unknowns.len(), array_body(names, &linear.unknowns, operations));
+    let cyclic: Vec<String> = analysis.cyclic.iter().map(|&index| model.coordinates[index].name.clone()).collect();
+    let _ = write!(code, "/// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.\npub const CYCLIC_COORDINATES: [&'static str; {}] = [{}];\n", cyclic.len(), quoted_list(&cyclic));
+    let group_names: Vec<String> = model.analysis.groups.iter().map(|group| group.name.clone()).collect();
+    let group_texts: Vec<String> = model.analysis.groups.iter().map(|group| shown(&group.value)).collect();
+    let group_values: Vec<Expr> = model.analysis.groups.iter().map(|group| in_parameters(&group.value)).collect();
+    let g = group_names.len();
+    let _ = write!(code, "/// The named groups.\npub const GROUPS: [&'static str; {g}] = [{}];\n/// Their definitions.\npub const GROUP_EXPRESSIONS: [&'static str; {g}] = [{}];\n/// Their values.\npub fn groups(&self) -> [f64; {g}] {{ {} }}\n", quoted_list(&group_names), quoted_list(&group_texts), array_body(names, &group_values, operations));
+    let coefficient_names: Vec<String> = model.analysis.coefficients.iter().map(|coefficient| coefficient.name.clone()).collect();
+    let coefficient_texts: Vec<String> = analysis.coefficients.iter().map(shown).collect();
+    let coefficient_places: Vec<String> = model.analysis.coefficients.iter().map(|coefficient| shown(&coefficient.value)).collect();
+    let coefficient_values: Vec<Expr> = analysis.coefficients.iter().map(in_parameters).collect();
+    let c = coefficient_names.len();
+    let _ = write!(
+        code,
+        "/// The named coefficients.\npub const COEFFICIENTS: [&'static str; {c}] = [{}];\n/// Their places in the linear equations, as the model names them.\npub const COEFFICIENT_PLACES: [&'static str; {c}] = [{}];\n/// Their derived values, in the groups.\npub const COEFFICIENT_EXPRESSIONS: [&'static str; {c}] = [{}];\n/// Their values.\npub fn coefficients(&self) -> [f64; {c}] {{ {} }}\n",
+        quoted_list(&coefficient_names),
+        quoted_list(&coefficient_places),
+        quoted_list(&coefficient_texts),
+        array_body(names, &coefficient_values, operations)
+    );
+    let time_rate = model.analysis.nondimensional.as_ref().map_or(Expr::one(), |form| resolve_unknowns(&model.expand(&form.time_rate)));
+    let _ = write!(code, "/// Seconds (model time units) per unit of the analysed time τ.\npub fn time_scale(&self) -> f64 {{ {} }}\n", scalar_body(names, &(Expr::one() / time_rate), operations));
+    let system_function = |name: &str, doc: &str, system: &crate::System, operations: &mut OperationCount| -> String {
+        let n = system.coordinates.len();
+        let flat = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flatten().map(in_parameters).collect() };
+        let (mass, damping, stiffness) = (flat(&system.mass), flat(&system.damping), flat(&system.stiffness));
+        let ty = format!("::lagrange_runtime::nalgebra::SMatrix<f64, {n}, {n}>");
+        let body = function_body(names, &[("mass", n, Some(n), mass.iter().collect()), ("damping", n, Some(n), damping.iter().collect()), ("stiffness", n, Some(n), stiffness.iter().collect())], "(mass, damping, stiffness)", operations);
+        format!("/// {doc}\npub fn {name}(&self) -> ({ty}, {ty}, {ty}) {{ {body} }}\n")
+    };
+    let form = if analysis.nondimensional { "nondimensional" } else { "dimensional" };
+    code.push_str(&system_function("analysed_linear", &format!("`(M, C, K)` of the {form} linear equations over all coordinates, in the analysed time."), &analysis.system, operations));
+    if let Some(reduced) = &analysis.reduced {
+        let reduced_names: Vec<String> = reduced.coordinates.iter().map(|&index| model.coordinates[index].name.clone()).collect();
+        let _ = write!(code, "/// The coordinates of [`Self::reduced_linear`].\npub const REDUCED_COORDINATES: [&'static str; {}] = [{}];\n", reduced_names.len(), quoted_list(&reduced_names));
+        code.push_str(&system_function("reduced_linear", &format!("`(M, C, K)` of the {form} linear equations with the cyclic coordinates eliminated (their first integrals held at zero)."), reduced, operations));
+    }
+    if !analysis.characteristic_polynomial.is_empty() {
+        let texts: Vec<String> = analysis.characteristic_polynomial.iter().map(shown).collect();
+        let values: Vec<Expr> = analysis.characteristic_polynomial.iter().map(in_parameters).collect();
+        let d = texts.len();
+        let _ = write!(
+            code,
+            "/// The coefficients of `det(Mλ² + Cλ + K) / λ^{zeros}` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.\npub const CHARACTERISTIC_POLYNOMIAL: [&'static str; {d}] = [{}];\n/// Their values, ascending in λ.\npub fn characteristic_polynomial(&self) -> [f64; {d}] {{ {} }}\n",
+            quoted_list(&texts),
+            array_body(names, &values, operations),
+            zeros = 2 * analysis.cyclic.len()
+        );
+    }
+    format!("#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {} {{\n{code}}}\n", model.name)
+}
+
 /// The text of `generated/<model>.rs`.
-pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear) -> Emitted {
+pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear, analysis: &LinearAnalysis) -> Emitted {
     let names = Names::new(model);
     let mut operations = OperationCount::default();
     let nq = model.coordinates.len();
@@ -386,6 +471,25 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear)
     let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
     let potential = scalar_body(&names, &equations.potential, &mut operations);
     let dissipation = scalar_body(&names, &equations.dissipation, &mut operations);
+    // The operating point's unknowns are written out in the parameters.
+    let resolve = |expr: &Expr| -> Expr {
+        expr.map_symbols(&mut |symbol| match symbol {
+            Symbol::Unknown(index) => linear.unknowns[index].clone(),
+            other => Expr::Symbol(other),
+        })
+    };
+    let resolve_matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Vec<Expr>> { rows.iter().map(|row| row.iter().map(resolve).collect()).collect() };
+    let linear = &Linear {
+        operating_point: lagrange_syntax::OperatingPoint {
+            coordinates: linear.operating_point.coordinates.iter().map(resolve).collect(),
+            ..linear.operating_point.clone()
+        },
+        unknowns: linear.unknowns.clone(),
+        mass: resolve_matrix(&linear.mass),
+        damping: resolve_matrix(&linear.damping),
+        stiffness: resolve_matrix(&linear.stiffness),
+        input: resolve_matrix(&linear.input),
+    };
     let point = &linear.operating_point;
     let operating_point = function_body(
         &names,
@@ -402,6 +506,7 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear)
     let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq, &mut operations);
     let linear_input = linear_block("input", &linear.input, nu, &mut operations);
 
+    let analysis_code = if analysis.is_trivial(model) { String::new() } else { analysis_impl(model, &names, linear, analysis, &mut operations) };
     let quoted = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| format!("{:?}", declaration.name)).collect::<Vec<_>>().join(", ");
     let fields: String = model.parameters.iter().map(|parameter| format!("{}pub {}: f64,\n", doc_lines(&parameter.docs), parameter.name)).collect();
     let model_docs = if model.docs.is_empty() { format!("/// The model `{ty}`.\n") } else { doc_lines(&model.docs) };
@@ -484,6 +589,8 @@ impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
         {linear_input}
     }}
 }}
+
+{analysis_code}
 "#,
         fingerprint = fingerprint(model),
         coordinates = quoted(&model.coordinates),

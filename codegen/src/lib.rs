@@ -5,16 +5,18 @@
 //! allows one Symbolica thread per user, and its licence is for non-commercial use, so nothing
 //! downstream may depend on it.
 
+mod analysis;
 mod cas;
 mod emit;
 mod lagrange;
 mod linearize;
 mod render;
 
+pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};
 pub use lagrange::derive_equations;
 pub use linearize::linearize;
-pub use render::{equations_text, linear_text};
+pub use render::{analysis_text, equations_text, linear_text};
 
 use lagrange_syntax::{Expr, Model, OperatingPoint};
 use std::fmt;
@@ -42,8 +44,11 @@ pub struct Equations {
 /// entry an exact expression in the parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Linear {
-    /// The operating point, definitions expanded.
+    /// The operating point, definitions expanded; its unknowns stand as [`lagrange_syntax::Symbol::Unknown`].
     pub operating_point: OperatingPoint,
+    /// The solved value of each unknown of the operating point, in the parameters. The
+    /// matrices keep the unknowns as symbols.
+    pub unknowns: Vec<Expr>,
     /// `M₀`.
     pub mass: Vec<Vec<Expr>>,
     /// `C₀ = −∂f/∂q̇` (damping and gyroscopic parts, as they come).
@@ -86,6 +91,24 @@ pub enum DerivationError {
         /// The parameter values at which this was found.
         sample: String,
     },
+    /// An unknown of the operating point cannot be solved from its coordinate's equation.
+    UnknownNotSolvable {
+        /// The unknown's name.
+        unknown: String,
+        /// The coordinate whose equation should determine it.
+        coordinate: String,
+        /// Why not.
+        reason: String,
+    },
+    /// An entry of the nondimensional linear equations cannot be written in the declared groups.
+    NotInGroups {
+        /// The entry, e.g. `stiffness(l, l)`.
+        entry: String,
+        /// What remains of it after rewriting, and the symbols left over.
+        remainder: String,
+    },
+    /// The analysis the model asks for does not apply (e.g. a coefficient of a missing entry).
+    Analysis(String),
     /// The computer-algebra system produced something this toolkit cannot represent.
     Unsupported(String),
 }
@@ -107,6 +130,13 @@ impl fmt::Display for DerivationError {
             DerivationError::MassMatrixNotPositiveDefinite { sample } => {
                 write!(f, "the mass matrix is not positive definite at the operating point (parameters {sample})")
             }
+            DerivationError::UnknownNotSolvable { unknown, coordinate, reason } => {
+                write!(f, "cannot solve the operating point's `{unknown}` from the equation of `{coordinate}`: {reason}")
+            }
+            DerivationError::NotInGroups { entry, remainder } => {
+                write!(f, "the nondimensional entry {entry} cannot be written in the declared groups: it reduces to {remainder}")
+            }
+            DerivationError::Analysis(what) => write!(f, "{what}"),
             DerivationError::Unsupported(what) => write!(f, "unsupported in a derivation: {what}"),
         }
     }
@@ -118,7 +148,8 @@ impl std::error::Error for DerivationError {}
 pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError> {
     let equations = derive_equations(model)?;
     let linear = linearize(model, &equations)?;
-    Ok(emit(model, source, &equations, &linear))
+    let analysis = analyze(model, &equations, &linear)?;
+    Ok(emit(model, source, &equations, &linear, &analysis))
 }
 
 #[cfg(test)]

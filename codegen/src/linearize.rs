@@ -23,11 +23,41 @@ fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn evaluate(expr: &Expr, parameters: &[f64]) -> f64 {
+/// Evaluates an expression in the parameters and the operating point's unknowns, whose
+/// `solutions` are expressions in the parameters.
+pub(crate) fn evaluate(expr: &Expr, parameters: &[f64], solutions: &[Expr]) -> f64 {
     expr.eval(&|symbol| match symbol {
         Symbol::Parameter(index) => parameters[index],
+        Symbol::Unknown(index) => solutions.get(index).map_or(f64::NAN, |solution| evaluate(solution, parameters, &[])),
         _ => f64::NAN,
     })
+}
+
+/// Solves the operating point's unknowns, each from the equation of its own coordinate at the
+/// operating point, which must be linear in it: `f = A u + B` gives `u = −B/A`.
+fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, DerivationError> {
+    let mut solutions = Vec::new();
+    for (index, unknown) in model.operating_point.unknowns.iter().enumerate() {
+        let symbol = cas_symbol(Symbol::Unknown(index));
+        let residual = residuals[unknown.coordinate].expand();
+        let slope = residual.derivative(symbol).expand();
+        let coordinate = &model.coordinates[unknown.coordinate].name;
+        let unsolvable = |reason: &str| DerivationError::UnknownNotSolvable { unknown: unknown.name.clone(), coordinate: coordinate.clone(), reason: reason.to_string() };
+        if slope.is_zero() {
+            return Err(unsolvable("the equation does not depend on it"));
+        }
+        if !slope.derivative(symbol).expand().is_zero() {
+            return Err(unsolvable("the equation is not linear in it"));
+        }
+        let offset = (&residual - &slope * Atom::var(symbol)).expand();
+        let solution = (-offset / slope).together().cancel();
+        let solution = from_atom(&solution)?;
+        if solution.symbols().iter().any(|symbol| !matches!(symbol, Symbol::Parameter(_) | Symbol::Pi)) {
+            return Err(unsolvable("its equation involves other unknowns"));
+        }
+        solutions.push(solution);
+    }
+    Ok(solutions)
 }
 
 /// `M₀, C₀, K₀, B₀` about `model.operating_point`, exact in the parameters.
@@ -39,6 +69,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         coordinates: point.coordinates.iter().map(|value| model.expand(value)).collect(),
         rates: point.rates.iter().map(|value| model.expand(value)).collect(),
         inputs: point.inputs.iter().map(|value| model.expand(value)).collect(),
+        unknowns: point.unknowns.clone(),
     };
     let mut substitutions: Vec<(Atom, Atom)> = Vec::new();
     for i in 0..count {
@@ -59,13 +90,41 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     let samples = parameter_samples(model.parameters.len());
 
     let forcing: Vec<Atom> = equations.forcing.iter().map(to_atom).collect::<Result<_, _>>()?;
-    for (i, force) in forcing.iter().enumerate() {
-        let residual = at_point(force)?;
+    let residual_atoms: Vec<Atom> = forcing
+        .iter()
+        .map(|force| {
+            let mut value = force.clone();
+            for (symbol, replacement) in &substitutions {
+                value = value.replace(symbol.clone()).with(replacement.clone());
+            }
+            value
+        })
+        .collect();
+    let unknowns = solve_unknowns(model, &residual_atoms)?;
+    let mut solved: Vec<(Atom, Atom)> = Vec::new();
+    for (index, solution) in unknowns.iter().enumerate() {
+        solved.push((Atom::var(cas_symbol(Symbol::Unknown(index))), to_atom(solution)?));
+    }
+    for (i, residual_atom) in residual_atoms.iter().enumerate() {
+        let mut with_solutions = residual_atom.clone();
+        for (symbol, replacement) in &solved {
+            with_solutions = with_solutions.replace(symbol.clone()).with(replacement.clone());
+        }
+        if !solved.is_empty() {
+            with_solutions = with_solutions.together().cancel();
+        }
+        let residual = from_atom(&simplify(&with_solutions))?;
         if residual.is_zero() {
             continue;
         }
         // Symbolica does not apply every identity (e.g. sin² + cos² = 1): decide numerically.
-        let largest = samples.iter().map(|sample| evaluate(&residual, sample).abs()).fold(0.0, f64::max);
+        // A sample where the solved unknowns are not finite (a denominator vanishes) says nothing.
+        let largest = samples
+            .iter()
+            .map(|sample| evaluate(&residual, sample, &unknowns))
+            .filter(|value| unknowns.is_empty() || value.is_finite())
+            .map(f64::abs)
+            .fold(0.0, f64::max);
         if !(largest < 1e-9) {
             return Err(DerivationError::NotAnOperatingPoint { coordinate: model.coordinates[i].name.clone(), residual: model.display(&residual).to_string() });
         }
@@ -85,15 +144,18 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             input[i][k] = at_point(&forcing[i].derivative(cas_symbol(Symbol::Input(k))))?;
         }
     }
-    check_mass_matrix(model, &mass, &samples)?;
-    Ok(Linear { operating_point, mass, damping, stiffness, input })
+    check_mass_matrix(model, &mass, &samples, &unknowns)?;
+    Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input })
 }
 
 /// `M₀` must be positive definite: Cholesky at each parameter sample.
-fn check_mass_matrix(model: &Model, mass: &[Vec<Expr>], samples: &[Vec<f64>]) -> Result<(), DerivationError> {
+fn check_mass_matrix(model: &Model, mass: &[Vec<Expr>], samples: &[Vec<f64>], unknowns: &[Expr]) -> Result<(), DerivationError> {
     let count = mass.len();
     for sample in samples {
-        let values: Vec<Vec<f64>> = mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, sample)).collect()).collect();
+        let values: Vec<Vec<f64>> = mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, sample, unknowns)).collect()).collect();
+        if values.iter().flatten().any(|value| !value.is_finite()) {
+            continue;
+        }
         let scale = values.iter().flatten().fold(0.0f64, |largest, value| largest.max(value.abs()));
         let mut lower = vec![vec![0.0; count]; count];
         for i in 0..count {

@@ -1,6 +1,6 @@
 //! Readable text of derived equations, for snapshots and reports.
 
-use crate::{Equations, Linear};
+use crate::{Equations, Linear, LinearAnalysis, System};
 use lagrange_syntax::{Expr, Model};
 use std::fmt::Write;
 
@@ -47,5 +47,119 @@ pub fn linear_text(model: &Model, linear: &Linear) -> String {
     matrix(&mut out, model, "C0", &linear.damping, &coordinates);
     matrix(&mut out, model, "K0", &linear.stiffness, &coordinates);
     matrix(&mut out, model, "B0", &linear.input, &names(&model.inputs));
+    for (unknown, value) in linear.operating_point.unknowns.iter().zip(&linear.unknowns) {
+        let _ = writeln!(out, "solved from the equation of {}: {} = {}", model.coordinates[unknown.coordinate].name, unknown.name, model.display(value));
+    }
+    out
+}
+
+fn system_text(out: &mut String, model: &Model, system: &System) {
+    let names: Vec<&str> = system.coordinates.iter().map(|&index| model.coordinates[index].name.as_str()).collect();
+    for (title, rows) in [("M", &system.mass), ("C", &system.damping), ("K", &system.stiffness)] {
+        let _ = writeln!(out, "{title}:");
+        for (row, row_name) in rows.iter().zip(&names) {
+            for (entry, column_name) in row.iter().zip(&names) {
+                if !entry.is_zero() {
+                    let _ = writeln!(out, "  [{row_name}, {column_name}] = {}", model.display(entry));
+                }
+            }
+        }
+    }
+}
+
+/// Hurwitz determinant `Δ_k` of `c_n λⁿ + … + c_0` in the symbols `c_i`, as text: the
+/// determinant of the k×k matrix with entries `c_{n−(2j−i)}` (1-based `i, j`).
+fn hurwitz_text(degree: usize, order: usize) -> String {
+    let mut terms: Vec<String> = Vec::new();
+    let entry = |i: usize, j: usize| -> Option<usize> { (2 * j + 1).checked_sub(i).and_then(|offset| degree.checked_sub(offset)).filter(|_| 2 * j + 1 >= i && 2 * j + 1 - i <= degree) };
+    let mut permutation: Vec<usize> = (0..order).collect();
+    // Heap's algorithm over permutations; fine for the orders of a report (≤ 8).
+    fn sign(permutation: &[usize]) -> i32 {
+        let mut sign = 1;
+        for i in 0..permutation.len() {
+            for j in i + 1..permutation.len() {
+                if permutation[i] > permutation[j] {
+                    sign = -sign;
+                }
+            }
+        }
+        sign
+    }
+    fn permutations(k: usize, items: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        if k <= 1 {
+            out.push(items.clone());
+            return;
+        }
+        for i in 0..k {
+            permutations(k - 1, items, out);
+            let swap = if k % 2 == 0 { i } else { 0 };
+            items.swap(swap, k - 1);
+        }
+    }
+    let mut all = Vec::new();
+    permutations(order, &mut permutation, &mut all);
+    all.sort();
+    for permutation in all {
+        let factors: Option<Vec<usize>> = permutation.iter().enumerate().map(|(i, &j)| entry(i, j)).collect();
+        if let Some(factors) = factors {
+            let product = factors.iter().map(|index| format!("c{index}")).collect::<Vec<_>>().join("*");
+            terms.push(format!("{}{product}", if sign(&permutation) < 0 { "- " } else { "+ " }));
+        }
+    }
+    let text = terms.join(" ");
+    text.strip_prefix("+ ").unwrap_or(&text).to_string()
+}
+
+/// The analysis of the linear equations: cyclic coordinates and first integrals, the analysed
+/// (nondimensional) system in the groups, the named coefficients, the reduced system, and the
+/// characteristic polynomial with its Hurwitz determinants.
+pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
+    let mut out = String::new();
+    let cyclic: Vec<&str> = analysis.cyclic.iter().map(|&index| model.coordinates[index].name.as_str()).collect();
+    let _ = writeln!(out, "cyclic coordinates: {}", if cyclic.is_empty() { "none".to_string() } else { cyclic.join(", ") });
+    if let Some(form) = &model.analysis.nondimensional {
+        let _ = writeln!(out, "nondimensional: tau = ({})*t, energy unit {}", model.display(&form.time_rate), model.display(&form.energy));
+        for (coordinate, scale) in model.coordinates.iter().zip(&form.coordinate_scales) {
+            if !scale.is_one() {
+                let _ = writeln!(out, "  {0} = {0}0 + ({1})*{0}_bar", coordinate.name, model.display(scale));
+            }
+        }
+    }
+    for group in &model.analysis.groups {
+        let _ = writeln!(out, "group {} = {}", group.name, model.display(&group.value));
+    }
+    let _ = writeln!(out, "{} linear equations M q'' + C q' + K q = 0:", if analysis.nondimensional { "nondimensional" } else { "dimensional" });
+    system_text(&mut out, model, &analysis.system);
+    for integral in &analysis.first_integrals {
+        let mut terms = Vec::new();
+        for (index, (rate, coordinate)) in integral.rates.iter().zip(&integral.coordinates).enumerate() {
+            let name = &model.coordinates[index].name;
+            if !rate.is_zero() {
+                terms.push(format!("({})*{name}'", model.display(rate)));
+            }
+            if !coordinate.is_zero() {
+                terms.push(format!("({})*{name}", model.display(coordinate)));
+            }
+        }
+        let _ = writeln!(out, "first integral of {}: dp = {} = const", model.coordinates[integral.coordinate].name, terms.join(" + "));
+    }
+    if let Some(reduced) = &analysis.reduced {
+        let _ = writeln!(out, "reduced by the first integrals (dp = 0):");
+        system_text(&mut out, model, reduced);
+    }
+    for (coefficient, value) in model.analysis.coefficients.iter().zip(&analysis.coefficients) {
+        let _ = writeln!(out, "{} = {}    [{}]", coefficient.name, model.display(value), model.display(&coefficient.value));
+    }
+    if !analysis.characteristic_polynomial.is_empty() {
+        let degree = analysis.characteristic_polynomial.len() - 1;
+        let _ = writeln!(out, "characteristic polynomial det(M lambda^2 + C lambda + K) / lambda^{} = sum c_i lambda^i:", 2 * analysis.cyclic.len());
+        for (power, coefficient) in analysis.characteristic_polynomial.iter().enumerate() {
+            let _ = writeln!(out, "  c{power} = {}", model.display(coefficient));
+        }
+        let _ = writeln!(out, "Routh-Hurwitz: all roots in the left half-plane iff c{degree} > 0 and every Hurwitz determinant > 0:");
+        for order in 1..=degree {
+            let _ = writeln!(out, "  D{order} = {}", hurwitz_text(degree, order));
+        }
+    }
     out
 }

@@ -21,7 +21,8 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         dissipation: Expr::zero(),
     };
     let linear = Linear {
-        operating_point: OperatingPoint { coordinates: vec![Expr::zero()], rates: vec![Expr::zero()], inputs: vec![] },
+        operating_point: OperatingPoint { coordinates: vec![Expr::zero()], rates: vec![Expr::zero()], inputs: vec![], unknowns: vec![] },
+        unknowns: vec![],
         mass: vec![vec![input]],
         damping: vec![vec![Expr::zero()]],
         stiffness: vec![vec![stiffness]],
@@ -33,7 +34,8 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
 #[test]
 fn parameter_names_never_shadow_generated_locals() {
     let (model, equations, linear) = colliding_model();
-    let text = emit(&model, "test", &equations, &linear).text;
+    let analysis = crate::analyze(&model, &equations, &linear).unwrap();
+    let text = emit(&model, "test", &equations, &linear, &analysis).text;
     assert!(text.contains("let stiffness_ = self.stiffness;"), "{text}");
     assert!(text.contains("stiffness[(0, 0)] = stiffness_;"), "{text}");
     assert!(syn::parse_file(&text).is_ok());
@@ -42,7 +44,8 @@ fn parameter_names_never_shadow_generated_locals() {
 #[test]
 fn emission_is_deterministic() {
     let (model, equations, linear) = colliding_model();
-    let first = emit(&model, "test", &equations, &linear).text;
-    let second = emit(&model, "test", &equations, &linear).text;
+    let analysis = crate::analyze(&model, &equations, &linear).unwrap();
+    let first = emit(&model, "test", &equations, &linear, &analysis).text;
+    let second = emit(&model, "test", &equations, &linear, &analysis).text;
     assert_eq!(first, second);
 }

@@ -4,8 +4,10 @@
 //! `generated/`, written by `cargo xtask generate`.
 
 mod pendulum_chain;
+mod station;
 
 pub use pendulum_chain::PendulumChain3;
+pub use station::StationCableCounterweight;
 
 use lagrange_runtime::model;
 

@@ -39,12 +39,14 @@ mod analysis;
 mod error;
 mod integrate;
 mod response;
+mod second_order;
 #[cfg(test)] mod tests;
 
 pub use analysis::*;
 pub use error::Error;
 pub use integrate::*;
 pub use response::*;
+pub use second_order::*;
 
 use nalgebra::{SMatrix, SVector};
 

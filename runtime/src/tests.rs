@@ -645,3 +645,85 @@ fn integration_over_an_empty_interval_observes_the_initial_point() {
     assert_eq!(observed, vec![(1.0, 2.0)]);
     assert_eq!(stats.accepted_steps, 0);
 }
+
+// Unforced second-order systems.
+
+#[test]
+fn second_order_state_matrix_of_a_two_mass_chain_matches_closed_form() {
+    // Wall — k1 — m1 — k2 — m2 with dampers c1, c2 alongside the springs:
+    // −M⁻¹K = [[−(k1 + k2)/m1, k2/m1], [k2/m2, −k2/m2]] and likewise for C.
+    let (m1, m2, k1, k2, c1, c2) = (2.0, 4.0, 6.0, 8.0, 0.2, 0.4);
+    let mass = Matrix2::new(m1, 0.0, 0.0, m2);
+    let stiffness = Matrix2::new(k1 + k2, -k2, -k2, k2);
+    let damping = Matrix2::new(c1 + c2, -c2, -c2, c2);
+    let a = second_order_state_matrix::<2, 4>(&mass, &damping, &stiffness).expect("state matrix");
+    #[rustfmt::skip]
+    let expected = Matrix4::new(
+        0.0, 0.0, 1.0, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        -(k1 + k2) / m1, k2 / m1, -(c1 + c2) / m1, c2 / m1,
+        k2 / m2, -k2 / m2, c2 / m2, -c2 / m2,
+    );
+    for (actual, expected) in a.iter().zip(expected.iter()) {
+        assert_close(*actual, *expected, 1e-14);
+    }
+}
+
+#[test]
+fn second_order_characteristic_polynomial_matches_the_expanded_determinant() {
+    // For two degrees of freedom det(Mλ² + Cλ + K) = (m₁₁λ² + c₁₁λ + k₁₁)(m₂₂λ² + c₂₂λ + k₂₂)
+    // − (m₁₂λ² + c₁₂λ + k₁₂)(m₂₁λ² + c₂₁λ + k₂₁), expanded by powers of λ. The damping has a
+    // skew (gyroscopic) part and the stiffness is unsymmetric, as in a spinning system.
+    let mass = Matrix2::new(2.0, 0.5, 0.5, 1.0);
+    let damping = Matrix2::new(0.3, 2.0, -2.0, 0.1);
+    let stiffness = Matrix2::new(5.0, -1.0, -1.5, 3.0);
+    let (m, c, k) = (mass, damping, stiffness);
+    let expected = [
+        m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
+        m[(0, 0)] * c[(1, 1)] + c[(0, 0)] * m[(1, 1)] - m[(0, 1)] * c[(1, 0)] - c[(0, 1)] * m[(1, 0)],
+        m[(0, 0)] * k[(1, 1)] + c[(0, 0)] * c[(1, 1)] + k[(0, 0)] * m[(1, 1)]
+            - m[(0, 1)] * k[(1, 0)]
+            - c[(0, 1)] * c[(1, 0)]
+            - k[(0, 1)] * m[(1, 0)],
+        c[(0, 0)] * k[(1, 1)] + k[(0, 0)] * c[(1, 1)] - c[(0, 1)] * k[(1, 0)] - k[(0, 1)] * c[(1, 0)],
+        k[(0, 0)] * k[(1, 1)] - k[(0, 1)] * k[(1, 0)],
+    ];
+    let coefficients = second_order_characteristic_polynomial::<2, 4>(&mass, &damping, &stiffness).expect("polynomial");
+    assert_all_close(&coefficients, &expected, 1e-13);
+    // One degree of freedom gives back m λ² + c λ + k.
+    let single = second_order_characteristic_polynomial::<1, 2>(&Matrix1::new(2.0), &Matrix1::new(4.0), &Matrix1::new(50.0))
+        .expect("one degree of freedom");
+    assert_all_close(&single, &[2.0, 4.0, 50.0], 1e-13);
+}
+
+#[test]
+fn second_order_functions_report_bad_input() {
+    let singular = Matrix2::new(1.0, 2.0, 2.0, 4.0);
+    let identity = Matrix2::identity();
+    assert_eq!(second_order_state_matrix::<2, 4>(&singular, &identity, &identity), Err(Error::SingularMatrix));
+    assert_eq!(second_order_characteristic_polynomial::<2, 4>(&singular, &identity, &identity), Err(Error::SingularMatrix));
+    assert!(matches!(second_order_state_matrix::<2, 3>(&identity, &identity, &identity), Err(Error::InvalidArgument(_))));
+    let mut with_nan = identity;
+    with_nan[(0, 1)] = f64::NAN;
+    assert_eq!(second_order_characteristic_polynomial::<2, 4>(&identity, &with_nan, &identity), Err(Error::NonFinite));
+}
+
+#[test]
+fn least_damped_time_constant_matches_closed_forms() {
+    // Underdamped m ẍ + c ẋ + k x = 0 decays as e^{−ct/(2m)}: time constant 2m/c = 1 for m = 2,
+    // c = 4, k = 50.
+    let underdamped = eigenvalues(&oscillator_matrix(2.0, 4.0, 50.0)).expect("eigenvalues");
+    assert_close(least_damped_time_constant(&underdamped).expect("finite").expect("decays"), 1.0, 1e-12);
+    // Overdamped ẍ + 5ẋ + 4x = 0 has roots −1 and −4; the slower one sets the time constant, 1.
+    let overdamped = eigenvalues(&oscillator_matrix(1.0, 5.0, 4.0)).expect("eigenvalues");
+    assert_close(least_damped_time_constant(&overdamped).expect("finite").expect("decays"), 1.0, 1e-12);
+    // The slowest of several modes wins: decay rates 3, 0.25 and 2 give 1/0.25 = 4.
+    let mixed = [Complex::new(-3.0, 1.0), Complex::new(-3.0, -1.0), Complex::new(-0.25, 0.0), Complex::new(-2.0, 0.0)];
+    assert_close(least_damped_time_constant(&mixed).expect("finite").expect("decays"), 4.0, 1e-15);
+    // A neutral or a growing eigenvalue leaves no time constant.
+    let undamped = eigenvalues(&oscillator_matrix(1.0, 0.0, 4.0)).expect("eigenvalues");
+    assert_eq!(least_damped_time_constant(&undamped), Ok(None));
+    assert_eq!(least_damped_time_constant(&[Complex::new(-1.0, 0.0), Complex::new(0.1, 0.0)]), Ok(None));
+    assert!(matches!(least_damped_time_constant(&[]), Err(Error::InvalidArgument(_))));
+    assert_eq!(least_damped_time_constant(&[Complex::new(f64::NAN, 0.0)]), Err(Error::NonFinite));
+}

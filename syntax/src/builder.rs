@@ -191,7 +191,7 @@ impl ModelBuilder {
                 forces[index] = value;
             }
         }
-        let mut operating_point = OperatingPoint { coordinates: vec![Expr::zero(); count], rates: vec![Expr::zero(); count], inputs: vec![Expr::zero(); self.inputs.len()] };
+        let mut operating_point = OperatingPoint { coordinates: vec![Expr::zero(); count], rates: vec![Expr::zero(); count], inputs: vec![Expr::zero(); self.inputs.len()], unknowns: Vec::new() };
         for (index, value, rate) in self.operating_point {
             if place("an operating-point value", index) {
                 operating_point.coordinates[index] = value;
@@ -217,6 +217,7 @@ impl ModelBuilder {
             dissipation: self.dissipation.unwrap_or_else(Expr::zero),
             forces,
             operating_point,
+            analysis: crate::model::Analysis::default(),
         };
         check_places(&model, &mut messages);
         if messages.is_empty() { Ok(model) } else { Err(BuildError { messages }) }

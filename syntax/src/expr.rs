@@ -123,6 +123,39 @@ pub enum Symbol {
     Time,
     /// The constant π.
     Pi,
+    /// An operating-point value solved from the equations of motion (`l = solve(l_eq)`), by
+    /// index into [`crate::OperatingPoint::unknowns`].
+    Unknown(usize),
+    /// A named nondimensional group, by index into [`crate::Analysis::groups`].
+    Group(usize),
+    /// A named coefficient of the analysed linear equations, by index into
+    /// [`crate::Analysis::coefficients`].
+    Coefficient(usize),
+    /// Entry (row, column) of a matrix of the analysed linear equations, by coordinate index;
+    /// it appears only in coefficient definitions (`a1 = mass(theta, theta)`).
+    Entry(Matrix, usize, usize),
+}
+
+/// A matrix of the linear equations `M q'' + C q' + K q = 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Matrix {
+    /// `M`.
+    Mass,
+    /// `C`.
+    Damping,
+    /// `K`.
+    Stiffness,
+}
+
+impl Matrix {
+    /// The name used in the model language: `mass`, `damping`, `stiffness`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Matrix::Mass => "mass",
+            Matrix::Damping => "damping",
+            Matrix::Stiffness => "stiffness",
+        }
+    }
 }
 
 /// An elementary function of one argument.
@@ -191,6 +224,23 @@ impl Expr {
     /// The constant zero.
     pub fn zero() -> Expr {
         Expr::Number(Rational::ZERO)
+    }
+
+    /// The constant one.
+    pub fn one() -> Expr {
+        Expr::Number(Rational::ONE)
+    }
+
+    /// Whether the expression is the number one.
+    pub fn is_one(&self) -> bool {
+        *self == Expr::one()
+    }
+
+    /// Whether `symbol` occurs in the expression.
+    pub fn contains(&self, symbol: Symbol) -> bool {
+        let mut found = false;
+        self.visit_symbols(&mut |seen| found |= seen == symbol);
+        found
     }
 
     /// The integer `value`.
@@ -391,6 +441,10 @@ fn default_name(symbol: Symbol) -> String {
         Symbol::Definition(i) => format!("d{i}"),
         Symbol::Time => "t".into(),
         Symbol::Pi => "pi".into(),
+        Symbol::Unknown(i) => format!("e{i}"),
+        Symbol::Group(i) => format!("g{i}"),
+        Symbol::Coefficient(i) => format!("a{i}"),
+        Symbol::Entry(matrix, row, column) => format!("{}(q{row}, q{column})", matrix.name()),
     }
 }
 

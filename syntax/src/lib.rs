@@ -34,9 +34,9 @@ mod parse;
 mod source;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
-pub use expr::{Expr, Function, Rational, Symbol};
+pub use expr::{Expr, Function, Matrix, Rational, Symbol};
 pub use fingerprint::fingerprint;
-pub use model::{Declaration, Definition, Model, OperatingPoint};
+pub use model::{Analysis, Declaration, Definition, Model, Nondimensional, OperatingPoint, Unknown};
 pub use parse::parse_model;
 pub use source::{models_in_source, FoundInvocation};
 

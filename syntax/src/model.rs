@@ -36,6 +36,45 @@ pub struct OperatingPoint {
     pub rates: Vec<Expr>,
     /// `u₀`.
     pub inputs: Vec<Expr>,
+    /// Values left unknown (`l = solve(l_eq)`), solved from the equations of motion at the
+    /// operating point; they appear in `coordinates` as [`Symbol::Unknown`].
+    pub unknowns: Vec<Unknown>,
+}
+
+/// An operating-point coordinate value to be solved for: a steady motion's equilibrium length,
+/// say. It is solved from the equation of its own coordinate, which must be linear in it.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Unknown {
+    /// The name the model gives the value (`l_eq`).
+    pub name: String,
+    /// The coordinate whose operating-point value it is, and whose equation determines it.
+    pub coordinate: usize,
+}
+
+/// How to make the linear equations nondimensional: `τ = rate · t`, `q_i = q_i₀ + scale_i q̄_i`,
+/// and every equation multiplied by `scale_i / energy`, which keeps `M` symmetric.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Nondimensional {
+    /// The rate in `τ = rate · t` (the inverse of the time unit).
+    pub time_rate: Expr,
+    /// The energy unit.
+    pub energy: Expr,
+    /// One scale per coordinate (1 when not declared).
+    pub coordinate_scales: Vec<Expr>,
+}
+
+/// What the model asks of the analysis of its linear equations: nondimensional form, named
+/// parameter groups and named coefficients. Empty for most models.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Analysis {
+    /// The nondimensionalisation, if declared.
+    pub nondimensional: Option<Nondimensional>,
+    /// Named groups, in order; a value refers to parameters, definitions, unknowns and earlier
+    /// groups. The linear equations are rewritten in them.
+    pub groups: Vec<Definition>,
+    /// Named coefficients, in order; a value refers to [`Symbol::Entry`], groups and earlier
+    /// coefficients.
+    pub coefficients: Vec<Definition>,
 }
 
 /// A mechanical model given by its energies.
@@ -67,6 +106,8 @@ pub struct Model {
     pub forces: Vec<Expr>,
     /// The operating point for linearisation.
     pub operating_point: OperatingPoint,
+    /// Nondimensionalisation, groups and named coefficients of the linear equations.
+    pub analysis: Analysis,
 }
 
 impl Model {
@@ -99,6 +140,10 @@ impl Model {
             Symbol::Definition(i) => self.definitions[i].name.clone(),
             Symbol::Time => "t".into(),
             Symbol::Pi => "pi".into(),
+            Symbol::Unknown(i) => self.operating_point.unknowns[i].name.clone(),
+            Symbol::Group(i) => self.analysis.groups[i].name.clone(),
+            Symbol::Coefficient(i) => self.analysis.coefficients[i].name.clone(),
+            Symbol::Entry(matrix, row, column) => format!("{}({}, {})", matrix.name(), self.coordinates[row].name, self.coordinates[column].name),
         }
     }
 
@@ -121,6 +166,15 @@ impl Model {
             Symbol::Definition(index) => self.expand(&self.definitions[index].value),
             other => Expr::Symbol(other),
         })
+    }
+
+    /// The expression with every group replaced by its value, then every definition expanded.
+    pub fn expand_groups(&self, expr: &Expr) -> Expr {
+        let groups_replaced = expr.map_symbols(&mut |symbol| match symbol {
+            Symbol::Group(index) => self.expand_groups(&self.analysis.groups[index].value),
+            other => Expr::Symbol(other),
+        });
+        self.expand(&groups_replaced)
     }
 
     /// The canonical text of the model: every declaration, definition, energy, force and the
@@ -162,6 +216,28 @@ impl Model {
         }
         for (input, value) in self.inputs.iter().zip(&self.operating_point.inputs) {
             let _ = writeln!(out, "  {} = {}", input.name, self.display(value));
+        }
+        // Written only when present, so that models without them keep their fingerprints.
+        for unknown in &self.operating_point.unknowns {
+            let _ = writeln!(out, "  {} solved from the equation of {}", unknown.name, self.coordinates[unknown.coordinate].name);
+        }
+        if let Some(nondimensional) = &self.analysis.nondimensional {
+            let _ = writeln!(out, "nondimensional:");
+            let _ = writeln!(out, "  tau = ({})*t", self.display(&nondimensional.time_rate));
+            let _ = writeln!(out, "  energy = {}", self.display(&nondimensional.energy));
+            for (coordinate, scale) in self.coordinates.iter().zip(&nondimensional.coordinate_scales) {
+                let _ = writeln!(out, "  {} scaled by {}", coordinate.name, self.display(scale));
+            }
+        }
+        for (heading, list) in [("groups", &self.analysis.groups), ("coefficients", &self.analysis.coefficients)] {
+            if list.is_empty() {
+                continue;
+            }
+            let _ = writeln!(out, "{heading}:");
+            for definition in list {
+                docs(&mut out, &definition.docs);
+                let _ = writeln!(out, "  {} = {}", definition.name, self.display(&definition.value));
+            }
         }
         out
     }

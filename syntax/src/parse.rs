@@ -4,8 +4,8 @@
 //! lowering resolves names and checks the model, collecting every error with the span of
 //! the offending token, as serde's `Ctxt` does.
 
-use crate::expr::{Expr, Function, Rational, Symbol};
-use crate::model::{Declaration, Definition, Model, OperatingPoint};
+use crate::expr::{Expr, Function, Matrix, Rational, Symbol};
+use crate::model::{Analysis, Declaration, Definition, Model, Nondimensional, OperatingPoint, Unknown};
 use proc_macro2::{Span, TokenStream};
 use quote::ToTokens;
 use std::collections::BTreeMap;
@@ -15,7 +15,7 @@ use syn::spanned::Spanned;
 use syn::{Attribute, Ident, Token};
 
 /// Section keywords, for the error that lists them.
-const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`";
+const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`, `nondimensional`, `groups`, `coefficients`";
 
 /// Names with a fixed meaning in expressions.
 pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
@@ -59,6 +59,24 @@ enum RawSection {
     Energy { keyword: Ident, value: syn::Expr },
     Forces { keyword: Ident, items: Vec<RawForce> },
     OperatingPoint { keyword: Ident, items: Vec<syn::Expr> },
+    /// `nondimensional`, `groups` or `coefficients`: `name = value` entries.
+    Analysis { keyword: Ident, items: Vec<RawAssignment> },
+}
+
+/// `name = value`, with doc comments.
+struct RawAssignment {
+    attrs: Vec<Attribute>,
+    name: Ident,
+    value: syn::Expr,
+}
+
+impl Parse for RawAssignment {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(Attribute::parse_outer)?;
+        let name = input.parse()?;
+        input.parse::<Token![=]>()?;
+        Ok(RawAssignment { attrs, name, value: input.parse()? })
+    }
 }
 
 struct RawModel {
@@ -108,6 +126,7 @@ impl Parse for RawModel {
                 }
                 "forces" => RawSection::Forces { items: braced(input)?, keyword },
                 "operating_point" => RawSection::OperatingPoint { items: braced(input)?, keyword },
+                "nondimensional" | "groups" | "coefficients" => RawSection::Analysis { items: braced(input)?, keyword },
                 other => {
                     return Err(syn::Error::new(keyword.span(), format!("unknown section `{other}`; expected one of {SECTIONS}")));
                 }
@@ -174,6 +193,10 @@ enum Place {
     Dissipation,
     Force,
     OperatingPoint,
+    /// A scale of the nondimensional form, or the time rate (which alone may use `t`).
+    Scale,
+    Group,
+    Coefficient,
 }
 
 impl Place {
@@ -185,6 +208,9 @@ impl Place {
             Place::Dissipation => "the dissipation function",
             Place::Force => "a generalized force",
             Place::OperatingPoint => "an operating-point value",
+            Place::Scale => "a nondimensional scale",
+            Place::Group => "a group",
+            Place::Coefficient => "a coefficient",
         }
     }
 }
@@ -295,7 +321,7 @@ impl Lowering<'_> {
             Symbol::Rate(_) => Dependencies { state: true, rates: true, inputs: false },
             Symbol::Input(_) => Dependencies { inputs: true, ..Default::default() },
             Symbol::Definition(index) => self.scope.definition_dependencies[index],
-            Symbol::Parameter(_) | Symbol::Pi => Dependencies::default(),
+            Symbol::Parameter(_) | Symbol::Pi | Symbol::Unknown(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => Dependencies::default(),
         };
         let place = self.place.describe();
         if dependencies.inputs && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
@@ -304,7 +330,7 @@ impl Lowering<'_> {
         if dependencies.rates && self.place == Place::Potential {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
         }
-        if dependencies.state && self.place == Place::OperatingPoint {
+        if dependencies.state && matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient) && !(self.place == Place::Scale && symbol == Symbol::Time) {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
         }
         self.dependencies.state |= dependencies.state;
@@ -399,6 +425,9 @@ impl Lowering<'_> {
         let Some(name) = name else {
             return self.unsupported(&call.func, "a call of something other than a named function");
         };
+        if let Some(matrix) = [Matrix::Mass, Matrix::Damping, Matrix::Stiffness].into_iter().find(|matrix| matrix.name() == name) {
+            return self.entry(call, matrix);
+        }
         let arguments: Vec<Expr> = call.args.iter().map(|argument| self.lower(argument)).collect();
         let expected = if name == "pow" { 2 } else { 1 };
         let known = name == "pow" || name == "sqrt" || Function::ALL.iter().any(|function| function.name() == name);
@@ -419,6 +448,39 @@ impl Lowering<'_> {
                 Some(function) => first.call(*function),
                 None => Expr::zero(),
             },
+        }
+    }
+}
+
+impl Lowering<'_> {
+    /// `mass(row, column)`, `damping(…)`, `stiffness(…)`: an entry of the linear equations.
+    fn entry(&mut self, call: &syn::ExprCall, matrix: Matrix) -> Expr {
+        let name = matrix.name();
+        if self.place != Place::Coefficient {
+            self.ctxt.error(call.func.span(), format!("`{name}(row, column)` names an entry of the linear equations; it can appear only under `coefficients`"));
+            return Expr::zero();
+        }
+        let mut indices = Vec::new();
+        for argument in &call.args {
+            let coordinate = match argument {
+                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
+                    Some(Symbol::Coordinate(index)) => Some(*index),
+                    _ => None,
+                }),
+                _ => None,
+            };
+            match coordinate {
+                Some(index) => indices.push(index),
+                None => self.ctxt.error_spanned(argument, format!("`{name}(row, column)` takes two generalized coordinates: the equation (row) and the coordinate (column)")),
+            }
+        }
+        if call.args.len() != 2 {
+            self.ctxt.error(call.func.span(), format!("`{name}` takes 2 arguments, the row and the column coordinates"));
+            return Expr::zero();
+        }
+        match indices[..] {
+            [row, column] => Expr::Symbol(Symbol::Entry(matrix, row, column)),
+            _ => Expr::zero(),
         }
     }
 }
@@ -450,7 +512,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
     for section in &raw.sections {
         let keyword = match section {
-            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } => keyword,
+            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } | RawSection::Analysis { keyword, .. } => keyword,
             RawSection::Definition { .. } => continue,
         };
         if seen_sections.insert(keyword.to_string(), keyword.span()).is_some() {
@@ -489,6 +551,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         coordinates: vec![Expr::zero(); coordinates.len()],
         rates: vec![Expr::zero(); coordinates.len()],
         inputs: vec![Expr::zero(); inputs.len()],
+        unknowns: Vec::new(),
     };
     for section in &raw.sections {
         match section {
@@ -528,7 +591,41 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     }
                 }
             }
-            RawSection::OperatingPoint { items, .. } => lower_operating_point(items, &scope, &mut ctxt, &mut operating_point),
+            RawSection::OperatingPoint { items, .. } => {
+                for (ident, coordinate) in lower_operating_point(items, &scope, &mut ctxt, &mut operating_point) {
+                    declare(&mut ctxt, &mut scope, &ident, "an unknown of the operating point", Symbol::Unknown(operating_point.unknowns.len()));
+                    operating_point.unknowns.push(Unknown { name: ident.to_string(), coordinate });
+                }
+            }
+            RawSection::Analysis { .. } => {}
+        }
+    }
+    // The analysis sections refer to everything above, so they are read last, in the order
+    // nondimensional, groups, coefficients.
+    let mut analysis = Analysis::default();
+    let analysis_section = |wanted: &str| {
+        raw.sections.iter().find_map(|section| match section {
+            RawSection::Analysis { keyword, items } if keyword == wanted => Some((keyword, items)),
+            _ => None,
+        })
+    };
+    if let Some((keyword, items)) = analysis_section("nondimensional") {
+        analysis.nondimensional = lower_nondimensional(keyword, items, &scope, &mut ctxt, coordinates.len());
+    }
+    if let Some((_, items)) = analysis_section("groups") {
+        for item in items {
+            let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Group, dependencies: Dependencies::default() };
+            let value = lowering.lower(&item.value);
+            declare(&mut ctxt, &mut scope, &item.name, "a group", Symbol::Group(analysis.groups.len()));
+            analysis.groups.push(Definition { name: item.name.to_string(), docs: doc_text(&item.attrs), value });
+        }
+    }
+    if let Some((_, items)) = analysis_section("coefficients") {
+        for item in items {
+            let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Coefficient, dependencies: Dependencies::default() };
+            let value = lowering.lower(&item.value);
+            declare(&mut ctxt, &mut scope, &item.name, "a coefficient", Symbol::Coefficient(analysis.coefficients.len()));
+            analysis.coefficients.push(Definition { name: item.name.to_string(), docs: doc_text(&item.attrs), value });
         }
     }
     let kinetic = energies.remove("kinetic");
@@ -547,12 +644,66 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         dissipation: energies.remove("dissipation").unwrap_or_else(Expr::zero),
         forces,
         operating_point,
+        analysis,
     };
     ctxt.finish(model)
 }
 
-fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, operating_point: &mut OperatingPoint) {
-    let malformed = "an operating-point entry is `q = value`, `q.dot() = value` or `input = value`";
+/// `nondimensional { time = s * t, energy = …, q = scale, … }`.
+fn lower_nondimensional(keyword: &Ident, items: &[RawAssignment], scope: &Scope, ctxt: &mut Ctxt, coordinates: usize) -> Option<Nondimensional> {
+    let mut time_rate = None;
+    let mut energy = None;
+    let mut coordinate_scales = vec![Expr::one(); coordinates];
+    let mut assigned = BTreeMap::new();
+    for item in items {
+        let name = item.name.to_string();
+        if assigned.insert(name.clone(), ()).is_some() {
+            ctxt.error(item.name.span(), format!("`{name}` is given twice in `nondimensional`"));
+            continue;
+        }
+        let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::Scale, dependencies: Dependencies::default() };
+        let value = lowering.lower(&item.value);
+        let uses_time = lowering.dependencies.state;
+        match (name.as_str(), scope.names.get(&name)) {
+            ("time", _) => match rate_of_time(&value) {
+                Some(rate) => time_rate = Some(rate),
+                None => ctxt.error_spanned(&item.value, "write the nondimensional time as a constant rate times `t`, e.g. `time = s * t`"),
+            },
+            (_, _) if uses_time => ctxt.error_spanned(&item.value, "a nondimensional scale must be a constant: it cannot depend on time"),
+            ("energy", _) => energy = Some(value),
+            (_, Some(Symbol::Coordinate(index))) => coordinate_scales[*index] = value,
+            _ => ctxt.error(item.name.span(), format!("`{name}` is not `time`, `energy` or a generalized coordinate; `nondimensional` takes `time = rate * t`, `energy = …` and `q = scale` for coordinates")),
+        }
+    }
+    match (time_rate, energy) {
+        (Some(time_rate), Some(energy)) => Some(Nondimensional { time_rate, energy, coordinate_scales }),
+        (time_rate, energy) => {
+            let missing: Vec<&str> = [(time_rate.is_none(), "`time = rate * t`"), (energy.is_none(), "`energy = …`")].into_iter().filter(|(absent, _)| *absent).map(|(_, what)| what).collect();
+            ctxt.error(keyword.span(), format!("`nondimensional` needs {}", missing.join(" and ")));
+            None
+        }
+    }
+}
+
+/// `rate` when `value` is `rate · t` with `rate` free of `t`.
+fn rate_of_time(value: &Expr) -> Option<Expr> {
+    let is_time = |expr: &Expr| *expr == Expr::Symbol(Symbol::Time);
+    let constant = |expr: &Expr| !expr.contains(Symbol::Time);
+    match value {
+        expr if is_time(expr) => Some(Expr::one()),
+        Expr::Mul(factors) if factors.iter().filter(|factor| is_time(factor)).count() == 1 => {
+            let rest: Vec<Expr> = factors.iter().filter(|factor| !is_time(factor)).cloned().collect();
+            rest.iter().all(constant).then(|| Expr::product(rest))
+        }
+        _ => None,
+    }
+}
+
+/// Lowers the operating point; returns the unknowns it declares (`l = solve(l_eq)`), with their
+/// coordinates, for the caller to add to the scope.
+fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, operating_point: &mut OperatingPoint) -> Vec<(Ident, usize)> {
+    let malformed = "an operating-point entry is `q = value`, `q = solve(name)`, `q.dot() = value` or `input = value`";
+    let mut unknowns: Vec<(Ident, usize)> = Vec::new();
     let mut assigned = BTreeMap::new();
     for item in items {
         let syn::Expr::Assign(assign) = item else {
@@ -571,6 +722,23 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
             ctxt.error_spanned(&assign.left, malformed);
             continue;
         };
+        if let syn::Expr::Call(call) = &*assign.right {
+            if matches!(&*call.func, syn::Expr::Path(path) if path.path.is_ident("solve")) {
+                let unknown = match (call.args.len(), call.args.first()) {
+                    (1, Some(syn::Expr::Path(path))) => path.path.get_ident().cloned(),
+                    _ => None,
+                };
+                match (unknown, scope.names.get(&name.to_string()), is_rate) {
+                    (Some(unknown), Some(Symbol::Coordinate(index)), false) => {
+                        operating_point.coordinates[*index] = Expr::Symbol(Symbol::Unknown(unknowns.len()));
+                        unknowns.push((unknown, *index));
+                    }
+                    (None, _, _) => ctxt.error_spanned(&assign.right, "`solve(name)` takes the new name of the unknown value, e.g. `l = solve(l_eq)`"),
+                    _ => ctxt.error_spanned(&assign.left, "only a coordinate's value can be solved for: `q = solve(q_eq)`"),
+                }
+                continue;
+            }
+        }
         let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::OperatingPoint, dependencies: Dependencies::default() };
         let value = lowering.lower(&assign.right);
         let target = match (scope.names.get(&name.to_string()), is_rate) {
@@ -589,4 +757,5 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
         }
         *target = value;
     }
+    unknowns
 }

@@ -1,0 +1,387 @@
+//! What comes after linearisation: cyclic coordinates and Routh reduction by their first
+//! integrals, the nondimensional form rewritten in the model's named groups, its named
+//! coefficients, and the characteristic polynomial.
+//!
+//! The analysed system is the nondimensional one when the model declares `nondimensional`
+//! (`τ = r t`, `q_i = q_i₀ + σ_i q̄_i`, equation `i` multiplied by `σ_i / E`, so `M̄` stays
+//! symmetric), and the dimensional `M₀, C₀, K₀` otherwise.
+
+use crate::cas::{from_atom, to_atom};
+use crate::lagrange::cas_symbol;
+use crate::{DerivationError, Equations, Linear};
+use lagrange_syntax::{Expr, Matrix, Model, Symbol};
+use symbolica::atom::{Atom, AtomCore};
+
+/// The first integral of a cyclic coordinate's linear equation:
+/// `δp = Σ_j rates[j] q̄_j' + Σ_j coordinates[j] q̄_j`, constant (zero for the perturbations the
+/// reduction keeps).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FirstIntegral {
+    /// The cyclic coordinate.
+    pub coordinate: usize,
+    /// Coefficients of the rates.
+    pub rates: Vec<Expr>,
+    /// Coefficients of the coordinates.
+    pub coordinates: Vec<Expr>,
+}
+
+/// A linear system `M q'' + C q' + K q = 0` over a subset of the coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct System {
+    /// The model's indices of the coordinates, in order.
+    pub coordinates: Vec<usize>,
+    /// `M`.
+    pub mass: Vec<Vec<Expr>>,
+    /// `C`.
+    pub damping: Vec<Vec<Expr>>,
+    /// `K`.
+    pub stiffness: Vec<Vec<Expr>>,
+}
+
+/// The analysis of a model's linear equations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearAnalysis {
+    /// Coordinates absent from T, V, D and the forces, with rates absent from D and the forces.
+    pub cyclic: Vec<usize>,
+    /// Whether `system` is the nondimensional form.
+    pub nondimensional: bool,
+    /// The analysed system over all coordinates, in the groups when the model declares them.
+    pub system: System,
+    /// One per cyclic coordinate, in the analysed variables.
+    pub first_integrals: Vec<FirstIntegral>,
+    /// The system with every cyclic coordinate eliminated by its first integral (`δp = 0`);
+    /// `None` without cyclic coordinates.
+    pub reduced: Option<System>,
+    /// The model's named coefficients, in its groups.
+    pub coefficients: Vec<Expr>,
+    /// The coefficients of `det(Mλ² + Cλ + K) / λ^(2c)` of the full analysed system, `c` the
+    /// number of cyclic coordinates, ascending in λ. With one cyclic coordinate `θ` it equals
+    /// `M_θθ · det(M_r λ² + C_r λ + K_r)` of the reduced system.
+    pub characteristic_polynomial: Vec<Expr>,
+    /// Groups that eliminate no parameter (defined by other groups, like `L̄ = 1 + ρ̄1 + ρ̄2`);
+    /// results are written with them where that makes them shorter.
+    pub derived_groups: Vec<usize>,
+}
+
+impl LinearAnalysis {
+    /// Whether there is anything to report beyond the plain linearisation.
+    pub fn is_trivial(&self, model: &Model) -> bool {
+        self.cyclic.is_empty() && model.operating_point.unknowns.is_empty() && model.analysis == Default::default()
+    }
+}
+
+/// Largest system whose characteristic polynomial is expanded symbolically.
+const MAX_CHARACTERISTIC_SIZE: usize = 6;
+
+fn lambda() -> Atom {
+    Atom::var(symbolica::symbol!("lam"))
+}
+
+/// Rational normal form: one fraction, common factors cancelled, numerator expanded.
+pub(crate) fn rational(atom: &Atom) -> Atom {
+    atom.together().cancel()
+}
+
+/// A polynomial's expanded form, or the rational normal form when it has a denominator.
+fn normal(atom: &Atom) -> Atom {
+    let normal = rational(atom);
+    let expanded = normal.expand();
+    if expanded.nterms() <= normal.expand().nterms() { expanded } else { normal }
+}
+
+fn atoms(matrix: &[Vec<Expr>]) -> Result<Vec<Vec<Atom>>, DerivationError> {
+    matrix.iter().map(|row| row.iter().map(to_atom).collect()).collect()
+}
+
+fn exprs(matrix: &[Vec<Atom>]) -> Result<Vec<Vec<Expr>>, DerivationError> {
+    matrix.iter().map(|row| row.iter().map(from_atom).collect()).collect()
+}
+
+/// Coordinates the Lagrangian, D and the forces do not contain, and whose rates D and the
+/// forces do not contain either: their momenta are first integrals.
+pub fn cyclic_coordinates(model: &Model, equations: &Equations) -> Vec<usize> {
+    let forces: Vec<Expr> = model.forces.iter().map(|force| model.expand(force)).collect();
+    (0..model.coordinates.len())
+        .filter(|&index| {
+            let coordinate = Symbol::Coordinate(index);
+            let rate = Symbol::Rate(index);
+            !equations.kinetic.contains(coordinate)
+                && !equations.potential.contains(coordinate)
+                && !equations.dissipation.contains(coordinate)
+                && !equations.dissipation.contains(rate)
+                && forces.iter().all(|force| !force.contains(coordinate) && !force.contains(rate))
+        })
+        .collect()
+}
+
+/// How a group's value eliminates a parameter: `parameter = value` in the groups and the kept
+/// scale quantities.
+struct Elimination {
+    parameter: Atom,
+    value: Atom,
+}
+
+/// For each group that is linear in a parameter not used by the scales, the parameter in terms
+/// of the group; groups that eliminate nothing are derived ones.
+fn eliminations(model: &Model) -> Result<(Vec<Elimination>, Vec<usize>), DerivationError> {
+    let mut kept = vec![false; model.parameters.len()];
+    if let Some(nondimensional) = &model.analysis.nondimensional {
+        let scales = std::iter::once(&nondimensional.time_rate).chain(std::iter::once(&nondimensional.energy)).chain(&nondimensional.coordinate_scales);
+        for scale in scales {
+            let expanded = model.expand(scale);
+            for (index, kept) in kept.iter_mut().enumerate() {
+                *kept |= expanded.contains(Symbol::Parameter(index));
+            }
+        }
+    }
+    let mut eliminated = vec![false; model.parameters.len()];
+    let mut result: Vec<Elimination> = Vec::new();
+    let mut derived = Vec::new();
+    for (group_index, group) in model.analysis.groups.iter().enumerate() {
+        let value = model.expand_groups(&group.value);
+        let atom = to_atom(&value)?;
+        let mut found = None;
+        for parameter in 0..model.parameters.len() {
+            if kept[parameter] || eliminated[parameter] || !value.contains(Symbol::Parameter(parameter)) {
+                continue;
+            }
+            let symbol = cas_symbol(Symbol::Parameter(parameter));
+            let slope = atom.derivative(symbol);
+            if rational(&slope.derivative(symbol)).is_zero() && !rational(&slope).is_zero() {
+                let offset = &atom - &slope * Atom::var(symbol);
+                let mut solution = (Atom::var(cas_symbol(Symbol::Group(group_index))) - offset) / slope;
+                for earlier in &result {
+                    solution = solution.replace(earlier.parameter.clone()).with(earlier.value.clone());
+                }
+                found = Some(Elimination { parameter: Atom::var(symbol), value: rational(&solution) });
+                eliminated[parameter] = true;
+                break;
+            }
+        }
+        match found {
+            Some(elimination) => result.push(elimination),
+            None => derived.push(group_index),
+        }
+    }
+    Ok((result, derived))
+}
+
+/// `entry` rewritten in the groups; an error names what is left over.
+fn in_groups(model: &Model, entry: &Atom, eliminations: &[Elimination], name: &str) -> Result<Atom, DerivationError> {
+    let mut value = entry.clone();
+    for elimination in eliminations {
+        value = value.replace(elimination.parameter.clone()).with(elimination.value.clone());
+    }
+    let value = normal(&value);
+    let expr = from_atom(&value)?;
+    let left_over: Vec<String> = expr.symbols().into_iter().filter(|symbol| !matches!(symbol, Symbol::Group(_) | Symbol::Pi)).map(|symbol| model.symbol_name(symbol)).collect();
+    if !left_over.is_empty() {
+        return Err(DerivationError::NotInGroups { entry: name.to_string(), remainder: format!("{} (still depends on {})", model.display(&expr), left_over.join(", ")) });
+    }
+    Ok(value)
+}
+
+/// Writes `atom` (a polynomial in the groups) with a derived group where that gives fewer
+/// terms: `L̄² + Ī1 + Ī2` rather than its eight-term expansion. Exact by construction.
+pub(crate) fn collapse(model: &Model, atom: &Atom, derived_groups: &[usize]) -> Result<Atom, DerivationError> {
+    let mut best = atom.expand();
+    for &derived in derived_groups {
+        let definition = &model.analysis.groups[derived].value;
+        let definition_atom = to_atom(definition)?;
+        let derived_atom = Atom::var(cas_symbol(Symbol::Group(derived)));
+        let mut improved = best.clone();
+        for symbol in definition.symbols() {
+            let Symbol::Group(base) = symbol else { continue };
+            let base_symbol = cas_symbol(Symbol::Group(base));
+            let slope = definition_atom.derivative(base_symbol).expand();
+            if slope.is_zero() || !slope.derivative(base_symbol).expand().is_zero() {
+                continue;
+            }
+            let offset = (&definition_atom - &slope * Atom::var(base_symbol)).expand();
+            let base_value = (&derived_atom - offset) / slope;
+            let candidate = best.replace(Atom::var(base_symbol)).with(base_value).expand();
+            if candidate.nterms() < improved.nterms() {
+                improved = candidate;
+            }
+        }
+        best = improved;
+    }
+    Ok(best)
+}
+
+/// The determinant by expansion in minors over column subsets (`2ⁿ n` products).
+fn determinant(matrix: &[Vec<Atom>]) -> Atom {
+    let size = matrix.len();
+    // minors[mask]: determinant of the rows 0..popcount(mask) and the columns in mask.
+    let mut minors: Vec<Atom> = vec![Atom::num(0); 1 << size];
+    minors[0] = Atom::num(1);
+    for mask in 1usize..(1 << size) {
+        let row = mask.count_ones() as usize - 1;
+        let mut sum = Atom::num(0);
+        let mut sign_position = 0;
+        for column in 0..size {
+            if mask & (1 << column) == 0 {
+                continue;
+            }
+            let minor = &minors[mask & !(1 << column)];
+            if !matrix[row][column].is_zero() && !minor.is_zero() {
+                let term = &matrix[row][column] * minor;
+                sum = if sign_position % 2 == 0 { sum + term } else { sum - term };
+            }
+            sign_position += 1;
+        }
+        minors[mask] = sum.expand();
+    }
+    minors[(1 << size) - 1].clone()
+}
+
+/// The coefficients of a polynomial in `variable`, ascending, by repeated differentiation.
+fn polynomial_coefficients(polynomial: &Atom, variable: symbolica::atom::Symbol, degree: usize) -> Result<Vec<Atom>, DerivationError> {
+    let mut coefficients = Vec::with_capacity(degree + 1);
+    let mut derivative = polynomial.expand();
+    let mut factorial = Atom::num(1);
+    for power in 0..=degree {
+        let at_zero = derivative.replace(Atom::var(variable)).with(Atom::num(0)).expand();
+        coefficients.push((at_zero / &factorial).expand());
+        derivative = derivative.derivative(variable).expand();
+        factorial = factorial * Atom::num(power as i64 + 1);
+    }
+    if !derivative.is_zero() {
+        return Err(DerivationError::Unsupported("the characteristic polynomial has a higher degree than its size allows".into()));
+    }
+    Ok(coefficients)
+}
+
+/// Eliminates each cyclic coordinate by its first integral set to zero.
+fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize], model: &Model) -> Result<(Vec<FirstIntegral>, System), DerivationError> {
+    let [mut mass, mut damping, mut stiffness] = system.clone();
+    let mut remaining: Vec<usize> = coordinates.to_vec();
+    let mut integrals = Vec::new();
+    for &coordinate in cyclic {
+        let c = remaining.iter().position(|&index| index == coordinate).ok_or_else(|| DerivationError::Analysis("cyclic coordinate lost in the reduction".into()))?;
+        let name = &model.coordinates[coordinate].name;
+        let count = remaining.len();
+        // A cyclic coordinate's linear equation is d/dτ of its momentum: no stiffness in its row
+        // or column, and no damping on itself.
+        let nonzero = |atom: &Atom| !rational(atom).is_zero();
+        if (0..count).any(|j| nonzero(&stiffness[c][j]) || nonzero(&stiffness[j][c])) || nonzero(&damping[c][c]) {
+            return Err(DerivationError::Analysis(format!("the linear equation of the cyclic coordinate `{name}` is not the derivative of a first integral")));
+        }
+        let pivot = mass[c][c].clone();
+        integrals.push(FirstIntegral {
+            coordinate,
+            rates: remaining.iter().enumerate().map(|(j, _)| from_atom(&normal(&mass[c][j]))).collect::<Result<_, _>>()?,
+            coordinates: remaining.iter().enumerate().map(|(j, _)| from_atom(&normal(&damping[c][j]))).collect::<Result<_, _>>()?,
+        });
+        let keep: Vec<usize> = (0..count).filter(|&j| j != c).collect();
+        let entry = |i: usize, j: usize| -> [Atom; 3] {
+            let m = &mass[i][j] - &mass[i][c] * &mass[c][j] / &pivot;
+            let d = &damping[i][j] - &mass[i][c] * &damping[c][j] / &pivot - &damping[i][c] * &mass[c][j] / &pivot;
+            let k = &stiffness[i][j] - &damping[i][c] * &damping[c][j] / &pivot;
+            [normal(&m), normal(&d), normal(&k)]
+        };
+        let mut next = [Vec::new(), Vec::new(), Vec::new()];
+        for &i in &keep {
+            let mut rows = [Vec::new(), Vec::new(), Vec::new()];
+            for &j in &keep {
+                let [m, d, k] = entry(i, j);
+                rows[0].push(m);
+                rows[1].push(d);
+                rows[2].push(k);
+            }
+            for (target, row) in next.iter_mut().zip(rows) {
+                target.push(row);
+            }
+        }
+        [mass, damping, stiffness] = next;
+        remaining.remove(c);
+    }
+    Ok((integrals, System { coordinates: remaining, mass: exprs(&mass)?, damping: exprs(&damping)?, stiffness: exprs(&stiffness)? }))
+}
+
+/// Analyses the linear equations as the model asks.
+pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<LinearAnalysis, DerivationError> {
+    let count = model.coordinates.len();
+    let cyclic = cyclic_coordinates(model, equations);
+    let mut mass = atoms(&linear.mass)?;
+    let mut damping = atoms(&linear.damping)?;
+    let mut stiffness = atoms(&linear.stiffness)?;
+    let nondimensional = model.analysis.nondimensional.is_some();
+    if let Some(form) = &model.analysis.nondimensional {
+        let rate = to_atom(&model.expand(&form.time_rate))?;
+        let energy = to_atom(&model.expand(&form.energy))?;
+        let scales: Vec<Atom> = form.coordinate_scales.iter().map(|scale| to_atom(&model.expand(scale))).collect::<Result<_, _>>()?;
+        for i in 0..count {
+            for j in 0..count {
+                let congruence = &scales[i] * &scales[j] / &energy;
+                mass[i][j] = normal(&(&mass[i][j] * &congruence * &rate * &rate));
+                damping[i][j] = normal(&(&damping[i][j] * &congruence * &rate));
+                stiffness[i][j] = normal(&(&stiffness[i][j] * &congruence));
+            }
+        }
+    }
+    let (eliminations, derived_groups) = eliminations(model)?;
+    if !model.analysis.groups.is_empty() {
+        for (matrix, atoms) in [(Matrix::Mass, &mut mass), (Matrix::Damping, &mut damping), (Matrix::Stiffness, &mut stiffness)] {
+            for i in 0..count {
+                for j in 0..count {
+                    let name = model.symbol_name(Symbol::Entry(matrix, i, j));
+                    atoms[i][j] = collapse(model, &in_groups(model, &atoms[i][j], &eliminations, &name)?, &derived_groups)?;
+                }
+            }
+        }
+    }
+
+    let system = System { coordinates: (0..count).collect(), mass: exprs(&mass)?, damping: exprs(&damping)?, stiffness: exprs(&stiffness)? };
+    let mut coefficients: Vec<Expr> = Vec::new();
+    for definition in &model.analysis.coefficients {
+        let substituted = definition.value.map_symbols(&mut |symbol| match symbol {
+            Symbol::Entry(Matrix::Mass, i, j) => system.mass[i][j].clone(),
+            Symbol::Entry(Matrix::Damping, i, j) => system.damping[i][j].clone(),
+            Symbol::Entry(Matrix::Stiffness, i, j) => system.stiffness[i][j].clone(),
+            Symbol::Coefficient(index) => coefficients[index].clone(),
+            other => Expr::Symbol(other),
+        });
+        let value = normal(&to_atom(&model.expand(&substituted))?);
+        coefficients.push(from_atom(&collapse(model, &value, &derived_groups)?)?);
+    }
+
+    let mut characteristic_polynomial = Vec::new();
+    if count <= MAX_CHARACTERISTIC_SIZE {
+        let lam = lambda();
+        let pencil: Vec<Vec<Atom>> = (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
+        let full = polynomial_coefficients(&determinant(&pencil), symbolica::symbol!("lam"), 2 * count)?;
+        let zero_roots = 2 * cyclic.len();
+        if full[..zero_roots].iter().any(|coefficient| !rational(coefficient).is_zero()) {
+            return Err(DerivationError::Analysis("the characteristic polynomial lacks the zero roots of the cyclic coordinates".into()));
+        }
+        for coefficient in &full[zero_roots..] {
+            characteristic_polynomial.push(from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)?);
+        }
+    }
+
+    let system_atoms = [mass.clone(), damping.clone(), stiffness.clone()];
+    let all: Vec<usize> = (0..count).collect();
+    let (first_integrals, reduced) = if cyclic.is_empty() {
+        (Vec::new(), None)
+    } else {
+        let (integrals, reduced) = reduce(&system_atoms, &all, &cyclic, model)?;
+        (integrals, Some(reduced))
+    };
+    Ok(LinearAnalysis {
+        cyclic,
+        nondimensional,
+        system,
+        first_integrals,
+        reduced,
+        coefficients,
+        characteristic_polynomial,
+        derived_groups,
+    })
+}
+
+/// Whether two expressions are equal as rational functions of their symbols.
+pub fn symbolically_equal(left: &Expr, right: &Expr) -> Result<bool, DerivationError> {
+    let difference = to_atom(left)? - to_atom(right)?;
+    Ok(rational(&difference).expand().is_zero())
+}

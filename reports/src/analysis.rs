@@ -1,0 +1,296 @@
+//! The analysis of one case through a [`StationModel`]: equilibrium, roots, time constants,
+//! Routh–Hurwitz, and cross-checks between the model's independent outputs.
+
+use anyhow::{bail, ensure, Context, Result};
+use lagrange_runtime::nalgebra::{Complex, DMatrix};
+use lagrange_runtime::{
+    eigenvalues, eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues, routh_hurwitz,
+    second_order_characteristic_polynomial, second_order_state_matrix, RouthHurwitz,
+};
+
+use crate::{Group, StationModel, StationParameters, PRINTED_COEFFICIENTS};
+
+/// Standard gravity, ft/s².
+pub const STANDARD_GRAVITY: f64 = 32.174;
+
+/// Two sets of roots count as the same when they differ by less than this fraction of the
+/// largest root.
+pub const ROOT_TOLERANCE: f64 = 1e-7;
+
+/// The steady spin of one case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Equilibrium {
+    /// The reduced mass μ, slug.
+    pub reduced_mass: f64,
+    /// `μ(ω+s)²`, lb/ft: the least cable stiffness for which an equilibrium exists.
+    pub mu_omega_s_squared: f64,
+    /// The cable length `l_eq`, ft.
+    pub l_eq: f64,
+    /// The distance between the two centres of mass, `L = l_eq + ρ1 + ρ2`, ft.
+    pub separation: f64,
+    /// The cable tension `k(l_eq − l0)`, lb.
+    pub tension: f64,
+    /// The station's centripetal acceleration `(ω+s)² L m2/(m1+m2)`, in units of standard gravity.
+    pub station_acceleration_g: f64,
+}
+
+/// The equilibrium for these parameters, given the model's `l_eq`.
+///
+/// # Errors
+///
+/// When `l_eq` is not finite and positive: then `k ≤ μ(ω+s)²` and the cable cannot hold the spin.
+pub fn equilibrium(parameters: &StationParameters, l_eq: f64) -> Result<Equilibrium> {
+    let reduced_mass = parameters.reduced_mass();
+    let spin_squared = (parameters.omega + parameters.s).powi(2);
+    let mu_omega_s_squared = reduced_mass * spin_squared;
+    ensure!(
+        l_eq.is_finite() && l_eq > 0.0,
+        "no equilibrium: l_eq = {l_eq} ft; the cable stiffness k = {} lb/ft must exceed μ(ω+s)² = {mu_omega_s_squared:.4} lb/ft",
+        parameters.k
+    );
+    let separation = l_eq + parameters.rho1 + parameters.rho2;
+    let station_arm = separation * parameters.m2 / (parameters.m1 + parameters.m2);
+    Ok(Equilibrium {
+        reduced_mass,
+        mu_omega_s_squared,
+        l_eq,
+        separation,
+        tension: parameters.k * (l_eq - parameters.l0),
+        station_acceleration_g: spin_squared * station_arm / STANDARD_GRAVITY,
+    })
+}
+
+/// One mode of the reduced system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeSummary {
+    /// The root `λ_τ` (of a conjugate pair, the one with positive imaginary part).
+    pub eigenvalue_tau: Complex<f64>,
+    /// `|λ|`, rad/s.
+    pub natural_frequency_rad_s: f64,
+    /// `−Re λ / |λ|`.
+    pub damping_ratio: f64,
+    /// The time to `1/e`, s; `None` if the mode does not decay.
+    pub time_constant_s: Option<f64>,
+    /// The period of oscillation, s; `None` for a real root.
+    pub period_s: Option<f64>,
+}
+
+/// How well the model's independent outputs agree, as distances relative to the largest root
+/// (or, for the polynomial, to its largest coefficient).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Consistency {
+    /// The reduced roots against the full 4-DOF eigenvalues without their two zero roots.
+    pub reduced_roots_vs_full_eigenvalues: f64,
+    /// The reduced roots against the roots of the model's characteristic polynomial.
+    pub reduced_roots_vs_polynomial_roots: f64,
+    /// The eigenvalues of the nondimensional 4-DOF matrices against the full state matrix's.
+    pub nondimensional_vs_full_eigenvalues: f64,
+    /// The model's characteristic polynomial against `a1·det(Mλ² + Cλ + K)` computed from its
+    /// reduced matrices.
+    pub polynomial_vs_reduced_matrices: f64,
+    /// The largest of the two eigenvalues of the full system taken as its zero roots.
+    pub zero_roots_magnitude: f64,
+    /// Whether every distance is below [`ROOT_TOLERANCE`].
+    pub consistent: bool,
+}
+
+/// Everything the report says about one case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseAnalysis {
+    /// The parameters.
+    pub parameters: StationParameters,
+    /// The steady spin.
+    pub equilibrium: Equilibrium,
+    /// Seconds per unit of τ.
+    pub seconds_per_tau: f64,
+    /// The nondimensional groups.
+    pub groups: Vec<Group>,
+    /// The coefficients `a1 … a18`.
+    pub coefficients: [f64; 18],
+    /// The coefficients' derived expressions.
+    pub coefficient_expressions: [&'static str; 18],
+    /// The names of the reduced coordinates.
+    pub reduced_coordinates: [&'static str; 3],
+    /// The six roots of the reduced system, τ units, sorted by real part.
+    pub reduced_roots_tau: Vec<Complex<f64>>,
+    /// Its modes, sorted by natural frequency.
+    pub modes: Vec<ModeSummary>,
+    /// The time to `1/e` of the least-damped mode, s; `None` if some mode does not decay.
+    pub least_damped_time_constant_s: Option<f64>,
+    /// The eight eigenvalues of the full 4-DOF system, τ units.
+    pub full_eigenvalues_tau: Vec<Complex<f64>>,
+    /// The characteristic polynomial `a1·det(Mλ² + Cλ + K)`, ascending powers of λ.
+    pub characteristic_polynomial: [f64; 7],
+    /// The texts of its coefficients.
+    pub characteristic_polynomial_expressions: [&'static str; 7],
+    /// The Routh–Hurwitz test of that polynomial.
+    pub routh_hurwitz: RouthHurwitz,
+    /// Cross-checks between the model's outputs.
+    pub consistency: Consistency,
+}
+
+/// The reduced roots of a model, τ units.
+pub fn reduced_roots_tau<M: StationModel>(model: &M) -> Result<Vec<Complex<f64>>> {
+    let (mass, damping, stiffness) = model.reduced_matrices();
+    let state_matrix = second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).context("reduced state matrix")?;
+    Ok(eigenvalues(&state_matrix).context("reduced roots")?)
+}
+
+/// The time to `1/e` of the least-damped mode for these parameters, s; `Ok(None)` when some mode
+/// does not decay. This is the quantity the paper's damping design minimises.
+///
+/// # Errors
+///
+/// When there is no equilibrium, or an eigenvalue computation fails.
+pub fn least_damped_time_constant_s<M: StationModel>(parameters: &StationParameters) -> Result<Option<f64>> {
+    let model = M::from_parameters(parameters);
+    equilibrium(parameters, model.equilibrium_length())?;
+    let roots = reduced_roots_tau(&model)?;
+    Ok(least_damped_time_constant(&roots)?.map(|tau| tau * model.seconds_per_tau()))
+}
+
+/// The full analysis of one set of parameters.
+///
+/// # Errors
+///
+/// When there is no equilibrium, the coefficients are not named `a1 … a18` in order, or a
+/// numeric step fails.
+pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAnalysis> {
+    let model = M::from_parameters(parameters);
+    let equilibrium = equilibrium(parameters, model.equilibrium_length())?;
+    let names = model.coefficient_names();
+    for (name, printed) in names.iter().zip(&PRINTED_COEFFICIENTS) {
+        if *name != printed.name {
+            bail!("the model's coefficients are not in the paper's order: `{name}` where `{}` belongs", printed.name);
+        }
+    }
+    let seconds_per_tau = model.seconds_per_tau();
+    let reduced_roots = reduced_roots_tau(&model)?;
+    let modes = modes_from_eigenvalues(&reduced_roots)
+        .context("modes of the reduced system")?
+        .iter()
+        .map(|mode| ModeSummary {
+            eigenvalue_tau: mode.eigenvalue,
+            natural_frequency_rad_s: mode.natural_frequency / seconds_per_tau,
+            damping_ratio: mode.damping_ratio,
+            time_constant_s: mode.time_constant(1.0).map(|tau| tau * seconds_per_tau),
+            period_s: mode.period(1.0).map(|tau| tau * seconds_per_tau),
+        })
+        .collect();
+    let least_damped = least_damped_time_constant(&reduced_roots)?.map(|tau| tau * seconds_per_tau);
+
+    let full_eigenvalues = model.full_eigenvalues_tau().context("full 4-DOF eigenvalues")?;
+    let (without_zero_roots, zero_roots_magnitude) = drop_zero_roots(&full_eigenvalues)?;
+    let (mass, damping, stiffness) = model.nondimensional_matrices();
+    let nondimensional_eigenvalues =
+        eigenvalues(&second_order_state_matrix::<4, 8>(&mass, &damping, &stiffness).context("4-DOF state matrix")?)?;
+
+    let polynomial = model.characteristic_polynomial();
+    let descending: Vec<f64> = polynomial.iter().rev().copied().collect();
+    let routh_hurwitz = routh_hurwitz(&descending).context("Routh–Hurwitz test")?;
+    let polynomial_roots = polynomial_roots(&polynomial)?;
+    let (reduced_mass_matrix, reduced_damping, reduced_stiffness) = model.reduced_matrices();
+    let a1 = model.coefficient_values()[0];
+    let from_matrices: Vec<f64> =
+        second_order_characteristic_polynomial::<3, 6>(&reduced_mass_matrix, &reduced_damping, &reduced_stiffness)?
+            .iter()
+            .rev()
+            .map(|coefficient| a1 * coefficient)
+            .collect();
+    let largest_coefficient = polynomial.iter().fold(0.0_f64, |largest, value| largest.max(value.abs()));
+    let polynomial_difference = polynomial
+        .iter()
+        .zip(&from_matrices)
+        .fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs()))
+        / largest_coefficient;
+
+    let distances = [
+        root_distance(&reduced_roots, &without_zero_roots),
+        root_distance(&reduced_roots, &polynomial_roots),
+        root_distance(&nondimensional_eigenvalues, &full_eigenvalues),
+        polynomial_difference,
+    ];
+    let consistency = Consistency {
+        reduced_roots_vs_full_eigenvalues: distances[0],
+        reduced_roots_vs_polynomial_roots: distances[1],
+        nondimensional_vs_full_eigenvalues: distances[2],
+        polynomial_vs_reduced_matrices: distances[3],
+        zero_roots_magnitude,
+        consistent: distances.iter().all(|&distance| distance < ROOT_TOLERANCE),
+    };
+
+    Ok(CaseAnalysis {
+        parameters: *parameters,
+        equilibrium,
+        seconds_per_tau,
+        groups: model.groups(),
+        coefficients: model.coefficient_values(),
+        coefficient_expressions: model.coefficient_expressions(),
+        reduced_coordinates: model.reduced_coordinate_names(),
+        reduced_roots_tau: reduced_roots,
+        modes,
+        least_damped_time_constant_s: least_damped,
+        full_eigenvalues_tau: full_eigenvalues,
+        characteristic_polynomial: polynomial,
+        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        routh_hurwitz,
+        consistency,
+    })
+}
+
+/// The full system's eigenvalues without the two of least magnitude (the double zero root of
+/// the cyclic β and its first integral), and the larger magnitude of those two.
+///
+/// # Errors
+///
+/// When there are fewer than two eigenvalues.
+pub fn drop_zero_roots(full_eigenvalues: &[Complex<f64>]) -> Result<(Vec<Complex<f64>>, f64)> {
+    ensure!(full_eigenvalues.len() >= 2, "the full system has {} eigenvalues, not at least two", full_eigenvalues.len());
+    let mut by_magnitude = full_eigenvalues.to_vec();
+    by_magnitude.sort_by(|left, right| left.norm().total_cmp(&right.norm()));
+    let zero_roots_magnitude = by_magnitude[1].norm();
+    Ok((by_magnitude.split_off(2), zero_roots_magnitude))
+}
+
+/// The roots of a polynomial given by ascending coefficients, as the eigenvalues of its
+/// companion matrix.
+///
+/// # Errors
+///
+/// When the leading coefficient is zero or the eigenvalue computation fails.
+pub fn polynomial_roots(ascending: &[f64]) -> Result<Vec<Complex<f64>>> {
+    let Some((&leading, lower)) = ascending.split_last() else { bail!("the polynomial has no coefficients") };
+    ensure!(leading != 0.0, "the leading coefficient of the characteristic polynomial is zero");
+    let degree = lower.len();
+    let companion = DMatrix::from_fn(degree, degree, |row, column| {
+        if row + 1 == degree {
+            -lower[column] / leading
+        } else if column == row + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    Ok(eigenvalues_dynamic(&companion).context("roots of the characteristic polynomial")?)
+}
+
+/// The largest distance between matched roots of two sets, relative to the largest root; each
+/// root of `left` is matched with the nearest unmatched root of `right`. Infinite when the sets
+/// differ in size.
+pub fn root_distance(left: &[Complex<f64>], right: &[Complex<f64>]) -> f64 {
+    if left.len() != right.len() {
+        return f64::INFINITY;
+    }
+    let scale = left.iter().chain(right).fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
+    let mut matched = vec![false; right.len()];
+    let mut largest_distance = 0.0_f64;
+    for root in left {
+        let nearest = (0..right.len())
+            .filter(|&index| !matched[index])
+            .min_by(|&a, &b| (right[a] - root).norm().total_cmp(&(right[b] - root).norm()));
+        let Some(index) = nearest else { return f64::INFINITY };
+        matched[index] = true;
+        largest_distance = largest_distance.max((right[index] - root).norm());
+    }
+    largest_distance / scale
+}

@@ -1,0 +1,102 @@
+//! SVG plots of the damping-design study, one file per case with one panel per swept parameter.
+//!
+//! plotters is used without default features: the SVG backend writes text as SVG `<text>`
+//! elements that the viewer renders with its own fonts, and without a font feature plotters lays
+//! text out with a built-in size estimate, so no system font and no font file is needed.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+
+use crate::{Case, Study};
+
+/// The font family asked of the SVG viewer.
+const FONT: &str = "sans-serif";
+
+/// Plots the studies of one case into an SVG file at `path`.
+///
+/// # Errors
+///
+/// When the case has no study or the file cannot be written.
+pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) -> Result<()> {
+    let studies: Vec<&Study> = studies.iter().filter(|study| study.case == case).collect();
+    if studies.is_empty() {
+        return Err(anyhow!("no study of the {} case to plot", case.name()));
+    }
+    let columns = 2;
+    let rows = studies.len().div_ceil(columns);
+    let size = (1200, 40 + 430 * rows as u32);
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let title = format!("Least-damped time constant, {} case (cf. the paper's {figure})", case.name());
+    let root = root.titled(&title, (FONT, 24)).map_err(plot_error)?;
+    for (panel, study) in root.split_evenly((rows, columns)).iter().zip(&studies) {
+        plot_study(panel, study)?;
+    }
+    root.present().map_err(plot_error)?;
+    Ok(())
+}
+
+/// One panel: the time constant against the swept value, broken where some mode does not decay
+/// (those values are marked on the axis in red), with the nominal value as a grey line.
+fn plot_study<DB: DrawingBackend>(panel: &DrawingArea<DB, plotters::coord::Shift>, study: &Study) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let low = study.points.first().map_or(0.0, |point| point.value);
+    let high = study.points.last().map_or(1.0, |point| point.value);
+    let largest = study
+        .points
+        .iter()
+        .filter_map(|point| point.least_damped_time_constant_s)
+        .fold(0.0_f64, f64::max);
+    let top = if largest > 0.0 { 1.1 * largest } else { 1.0 };
+    let mut chart = ChartBuilder::on(panel)
+        .caption(format!("{} (nominal {})", study.parameter.label(), study.nominal), (FONT, 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(low..high, 0.0..top)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(study.parameter.label())
+        .y_desc("time to 1/e, s")
+        .label_style((FONT, 13))
+        .draw()
+        .map_err(plot_error)?;
+    chart
+        .draw_series(LineSeries::new([(study.nominal, 0.0), (study.nominal, top)], BLACK.mix(0.35)))
+        .map_err(plot_error)?;
+    for segment in stable_segments(study) {
+        chart.draw_series(LineSeries::new(segment, BLUE.stroke_width(2))).map_err(plot_error)?;
+    }
+    let unstable = study.points.iter().filter(|point| !point.stable());
+    chart
+        .draw_series(unstable.map(|point| Cross::new((point.value, 0.0), 4, RED.stroke_width(2))))
+        .map_err(plot_error)?;
+    Ok(())
+}
+
+/// The runs of consecutive points at which every mode decays.
+fn stable_segments(study: &Study) -> Vec<Vec<(f64, f64)>> {
+    let mut segments = Vec::new();
+    let mut current = Vec::new();
+    for point in &study.points {
+        match point.least_damped_time_constant_s {
+            Some(time) => current.push((point.value, time)),
+            None if !current.is_empty() => segments.push(std::mem::take(&mut current)),
+            None => {}
+        }
+    }
+    if !current.is_empty() {
+        segments.push(current);
+    }
+    segments
+}
+
+/// plotters' errors borrow nothing but are generic over the backend; they become text here.
+fn plot_error<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> anyhow::Error {
+    anyhow!("cannot draw the plot: {error}")
+}

@@ -1,0 +1,109 @@
+//! Unforced second-order systems `M q̈ + C q̇ + K q = 0`: the state matrix, the characteristic
+//! polynomial `det(M λ² + C λ + K)`, and the time constant of the least-damped mode.
+
+use nalgebra::{Complex, DMatrix, SMatrix};
+
+use crate::{characteristic_polynomial_of, state_space, Error};
+
+/// The state matrix `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` of the unforced system
+/// `M q̈ + C q̇ + K q = 0` with state `x = (q, q̇)`; `NX` must be `2 NQ`.
+///
+/// This is [`state_space`] without an input matrix.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::SMatrix;
+/// use lagrange_runtime::second_order_state_matrix;
+/// // 2 ẍ + 4 ẋ + 50 x = 0: A = [[0, 1], [−k/m, −c/m]] = [[0, 1], [−25, −2]].
+/// let a = second_order_state_matrix::<1, 2>(
+///     &SMatrix::from([[2.0]]), &SMatrix::from([[4.0]]), &SMatrix::from([[50.0]]),
+/// )
+/// .unwrap();
+/// assert_eq!(a, SMatrix::<f64, 2, 2>::new(0.0, 1.0, -25.0, -2.0));
+/// ```
+///
+/// # Errors
+///
+/// As [`state_space`]: [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, [`Error::NonFinite`] for a
+/// NaN or infinite entry, and [`Error::SingularMatrix`] if `M` is singular.
+pub fn second_order_state_matrix<const NQ: usize, const NX: usize>(
+    mass: &SMatrix<f64, NQ, NQ>,
+    damping: &SMatrix<f64, NQ, NQ>,
+    stiffness: &SMatrix<f64, NQ, NQ>,
+) -> Result<SMatrix<f64, NX, NX>, Error> {
+    Ok(state_space::<NQ, NX, 0>(mass, damping, stiffness, &SMatrix::zeros())?.0)
+}
+
+/// The coefficients of `det(M λ² + C λ + K)`, highest degree first: `2 NQ + 1` of them, the
+/// leading one `det M`. `NX` must be `2 NQ`.
+///
+/// It is computed as `det M · det(λI − A)` with the state matrix `A` of
+/// [`second_order_state_matrix`] and the Faddeev–LeVerrier recursion of
+/// [`characteristic_polynomial_of`], so it needs a nonsingular `M`, and it is as accurate as
+/// that recursion: good for the small, well-scaled matrices of nondimensional models.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::SMatrix;
+/// use lagrange_runtime::second_order_characteristic_polynomial;
+/// // One degree of freedom: det(m λ² + c λ + k) is the differential equation itself.
+/// let coefficients = second_order_characteristic_polynomial::<1, 2>(
+///     &SMatrix::from([[2.0]]), &SMatrix::from([[4.0]]), &SMatrix::from([[50.0]]),
+/// )
+/// .unwrap();
+/// assert!((coefficients[0] - 2.0).abs() < 1e-12);
+/// assert!((coefficients[1] - 4.0).abs() < 1e-12);
+/// assert!((coefficients[2] - 50.0).abs() < 1e-12);
+/// ```
+///
+/// # Errors
+///
+/// As [`second_order_state_matrix`], and [`Error::NonFinite`] if a coefficient overflows.
+pub fn second_order_characteristic_polynomial<const NQ: usize, const NX: usize>(
+    mass: &SMatrix<f64, NQ, NQ>,
+    damping: &SMatrix<f64, NQ, NQ>,
+    stiffness: &SMatrix<f64, NQ, NQ>,
+) -> Result<Vec<f64>, Error> {
+    let state_matrix = second_order_state_matrix::<NQ, NX>(mass, damping, stiffness)?;
+    // nalgebra's determinant of a generic-size static matrix needs type-level bounds; the dynamic
+    // one does not.
+    let mass_determinant = DMatrix::from_column_slice(NQ, NQ, mass.as_slice()).determinant();
+    let monic = characteristic_polynomial_of(&state_matrix)?;
+    let coefficients: Vec<f64> = monic.iter().map(|coefficient| mass_determinant * coefficient).collect();
+    if !coefficients.iter().all(|value| value.is_finite()) {
+        return Err(Error::NonFinite);
+    }
+    Ok(coefficients)
+}
+
+/// The time constant `1 / min(−Re λᵢ)` of the least-damped (slowest-decaying) eigenvalue: the
+/// time in which the slowest envelope falls to `1/e`, in the time unit of the eigenvalues.
+///
+/// `Ok(None)` when some eigenvalue does not decay (`Re λ ≥ 0`): the system is then neutral or
+/// unstable and has no time constant. Rigid-body (zero) eigenvalues therefore have to be removed
+/// by the caller when only the deformation modes matter.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::Complex;
+/// use lagrange_runtime::least_damped_time_constant;
+/// let roots = [Complex::new(-2.0, 3.0), Complex::new(-2.0, -3.0), Complex::new(-0.5, 0.0)];
+/// assert_eq!(least_damped_time_constant(&roots), Ok(Some(2.0))); // 1 / 0.5
+/// assert_eq!(least_damped_time_constant(&[Complex::new(0.0, 1.0)]), Ok(None));
+/// ```
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for an empty slice, and [`Error::NonFinite`] if an eigenvalue is
+/// NaN or infinite.
+pub fn least_damped_time_constant(eigenvalues: &[Complex<f64>]) -> Result<Option<f64>, Error> {
+    if eigenvalues.is_empty() {
+        return Err(Error::InvalidArgument("a time constant needs at least one eigenvalue".to_owned()));
+    }
+    if !eigenvalues.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
+        return Err(Error::NonFinite);
+    }
+    let slowest_decay_rate = eigenvalues.iter().map(|value| -value.re).fold(f64::INFINITY, f64::min);
+    if slowest_decay_rate > 0.0 {
+        Ok(Some(1.0 / slowest_decay_rate))
+    } else {
+        Ok(None)
+    }
+}
