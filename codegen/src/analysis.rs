@@ -82,11 +82,21 @@ pub(crate) fn rational(atom: &Atom) -> Atom {
     atom.together().cancel()
 }
 
-/// A polynomial's expanded form, or the rational normal form when it has a denominator.
+/// A polynomial's expanded form, or the rational normal form (one fraction) when it has a
+/// denominator.
 fn normal(atom: &Atom) -> Atom {
     let normal = rational(atom);
-    let expanded = normal.expand();
-    if expanded.nterms() <= normal.expand().nterms() { expanded } else { normal }
+    let has_denominator = from_atom(&normal).is_ok_and(|expr| has_symbolic_denominator(&expr));
+    if has_denominator { normal } else { normal.expand() }
+}
+
+fn has_symbolic_denominator(expr: &Expr) -> bool {
+    match expr {
+        Expr::Number(_) | Expr::Symbol(_) => false,
+        Expr::Pow(base, exponent) => matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty() || has_symbolic_denominator(base),
+        Expr::Add(items) | Expr::Mul(items) => items.iter().any(has_symbolic_denominator),
+        Expr::Call(_, argument) => has_symbolic_denominator(argument),
+    }
 }
 
 fn atoms(matrix: &[Vec<Expr>]) -> Result<Vec<Vec<Atom>>, DerivationError> {

@@ -121,7 +121,7 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
         let _ = writeln!(out, "nondimensional: tau = ({})*t, energy unit {}", model.display(&form.time_rate), model.display(&form.energy));
         for (coordinate, scale) in model.coordinates.iter().zip(&form.coordinate_scales) {
             if !scale.is_one() {
-                let _ = writeln!(out, "  {0} = {0}0 + ({1})*{0}_bar", coordinate.name, model.display(scale));
+                let _ = writeln!(out, "  {0} = (its operating value) + ({1})*{0}_bar", coordinate.name, model.display(scale));
             }
         }
     }

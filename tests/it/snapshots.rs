@@ -4,11 +4,11 @@
 
 use lagrange_syntax::{families, models_in_source, Model};
 
-/// The models of `models/src/lib.rs`, read as text the way the xtask reads them, and the
+/// The models of `models/src/`, read as text the way the xtask reads them, and the
 /// builder-made chain.
 fn workspace_models() -> Vec<Model> {
-    let source = include_str!("../../models/src/lib.rs");
-    let mut models: Vec<Model> = models_in_source(source).unwrap().into_iter().map(|found| found.model.unwrap()).collect();
+    let sources = [include_str!("../../models/src/lib.rs"), include_str!("../../models/src/station.rs")];
+    let mut models: Vec<Model> = sources.iter().flat_map(|source| models_in_source(source).unwrap()).map(|found| found.model.unwrap()).collect();
     models.extend(families::workspace_models());
     models
 }
@@ -25,7 +25,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 5);
+    assert_eq!(models.len(), 6);
     for model in &models {
         check(model);
     }
