@@ -100,3 +100,56 @@ fn quartic_kinetic_energy_is_not_quadratic() {
     });
     assert_eq!(error, DerivationError::NotQuadraticInRates { entry: "M[x][x]".into(), rate: "x.dot()".into() });
 }
+
+/// A mass on a spring in a plane, whirling at rate `s`: the steady radius is solved from the
+/// radial equation, k (r − 1) = m r s², so r_eq = k / (k − m s²) (closed form).
+fn whirling_spring(groups: proc_macro2::TokenStream, radial_force: proc_macro2::TokenStream) -> lagrange_syntax::Model {
+    parse_model(quote! {
+        pub struct Whirl;
+        coordinates { r, theta }
+        parameters { m, k, s }
+        kinetic = m / 2 * (r.dot().powi(2) + (r * theta.dot()).powi(2));
+        potential = k / 2 * (r - 1).powi(2);
+        forces { r: #radial_force }
+        operating_point { r = solve(r_eq), theta.dot() = s }
+        nondimensional { time = s * t, energy = m * r_eq.powi(2) * s.powi(2), r = r_eq }
+        groups { #groups }
+    })
+    .unwrap()
+}
+
+#[test]
+fn steady_radius_is_solved_and_theta_is_cyclic() {
+    let model = whirling_spring(quote! { k_bar = k / (m * s.powi(2)) }, quote! { 0 });
+    let equations = derive_equations(&model).unwrap();
+    let linear = linearize(&model, &equations).unwrap();
+    let analysis = lagrange_codegen::analyze(&model, &equations, &linear).unwrap();
+    let closed_form = lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(1)) / (lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(1)) - lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(0)) * lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(2)).pow(lagrange_syntax::Expr::integer(2)));
+    assert!(lagrange_codegen::symbolically_equal(&linear.unknowns[0], &closed_form).unwrap(), "{}", model.display(&linear.unknowns[0]));
+    assert_eq!(analysis.cyclic, [1]);
+    // Radial stiffness (k − m s²) over m s², plus 4 from eliminating θ' (the Coriolis coupling
+    // 2 r s squared over the r² inertia): r̄'' + (k̄ + 3) r̄ = 0, the point-mass case of Bainum's
+    // paper with Γ = 1.
+    let reduced = analysis.reduced.unwrap();
+    let k_bar = lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Group(0));
+    assert!(lagrange_codegen::symbolically_equal(&reduced.stiffness[0][0], &(k_bar + lagrange_syntax::Expr::integer(3))).unwrap(), "{}", model.display(&reduced.stiffness[0][0]));
+}
+
+#[test]
+fn an_entry_outside_the_groups_is_an_error() {
+    // k/m is not a group of this nondimensionalisation: s is left over.
+    let model = whirling_spring(quote! { k_per_m = k / m }, quote! { 0 });
+    let equations = derive_equations(&model).unwrap();
+    let linear = linearize(&model, &equations).unwrap();
+    let error = lagrange_codegen::analyze(&model, &equations, &linear).unwrap_err();
+    assert!(matches!(&error, DerivationError::NotInGroups { entry, remainder } if entry == "stiffness(r, r)" && remainder.contains("still depends on s")), "{error}");
+}
+
+#[test]
+fn an_unknown_that_enters_nonlinearly_is_an_error() {
+    // A radial force −c r³ makes the steady-radius equation cubic in r_eq.
+    let model = whirling_spring(quote! { k_bar = k / (m * s.powi(2)) }, quote! { -k * r.powi(3) });
+    let equations = derive_equations(&model).unwrap();
+    let error = linearize(&model, &equations).unwrap_err();
+    assert_eq!(error, DerivationError::UnknownNotSolvable { unknown: "r_eq".into(), coordinate: "r".into(), reason: "the equation is not linear in it".into() });
+}
