@@ -83,7 +83,8 @@ pub struct Consistency {
     pub reduced_roots_vs_full_eigenvalues: f64,
     /// The reduced roots against the roots of the model's characteristic polynomial.
     pub reduced_roots_vs_polynomial_roots: f64,
-    /// The eigenvalues of the nondimensional 4-DOF matrices against the full state matrix's.
+    /// The eigenvalues of the nondimensional 4-DOF matrices against the full state matrix's, both
+    /// without their zero roots.
     pub nondimensional_vs_full_eigenvalues: f64,
     /// The model's characteristic polynomial against `a1·det(Mλ² + Cλ + K)` computed from its
     /// reduced matrices.
@@ -133,7 +134,7 @@ pub struct CaseAnalysis {
 pub fn reduced_roots_tau<M: StationModel>(model: &M) -> Result<Vec<Complex<f64>>> {
     let (mass, damping, stiffness) = model.reduced_matrices();
     let state_matrix = second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).context("reduced state matrix")?;
-    Ok(eigenvalues(&state_matrix).context("reduced roots")?)
+    eigenvalues(&state_matrix).context("reduced roots")
 }
 
 /// The time to `1/e` of the least-damped mode for these parameters, s; `Ok(None)` when some mode
@@ -184,6 +185,7 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
     let (mass, damping, stiffness) = model.nondimensional_matrices();
     let nondimensional_eigenvalues =
         eigenvalues(&second_order_state_matrix::<4, 8>(&mass, &damping, &stiffness).context("4-DOF state matrix")?)?;
+    let (nondimensional_without_zero_roots, _) = drop_zero_roots(&nondimensional_eigenvalues)?;
 
     let polynomial = model.characteristic_polynomial();
     let descending: Vec<f64> = polynomial.iter().rev().copied().collect();
@@ -207,7 +209,7 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
     let distances = [
         root_distance(&reduced_roots, &without_zero_roots),
         root_distance(&reduced_roots, &polynomial_roots),
-        root_distance(&nondimensional_eigenvalues, &full_eigenvalues),
+        root_distance(&nondimensional_without_zero_roots, &without_zero_roots),
         polynomial_difference,
     ];
     let consistency = Consistency {
@@ -271,7 +273,7 @@ pub fn polynomial_roots(ascending: &[f64]) -> Result<Vec<Complex<f64>>> {
             0.0
         }
     });
-    Ok(eigenvalues_dynamic(&companion).context("roots of the characteristic polynomial")?)
+    eigenvalues_dynamic(&companion).context("roots of the characteristic polynomial")
 }
 
 /// The largest distance between matched roots of two sets, relative to the largest root; each

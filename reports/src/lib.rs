@@ -11,10 +11,8 @@
 #![warn(missing_docs)]
 
 mod analysis;
-// The impl for the generated type. It stays out of the build until
-// `generated/station_cable_counterweight.rs` exists and `lagrange_models` exports
-// `StationCableCounterweight`; then uncomment this line and switch `Model` in `src/bin/bainum.rs`.
-// mod generated_model;
+// The impl of `StationModel` for the generated type.
+mod generated_model;
 pub mod output;
 mod plot;
 mod printed;

@@ -38,8 +38,13 @@ pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) ->
     Ok(())
 }
 
+/// The y axis reaches at most this many times the nominal design's time constant, so that the
+/// blow-up near zero damping does not flatten the rest of the curve.
+const Y_CAP_OVER_NOMINAL: f64 = 4.0;
+
 /// One panel: the time constant against the swept value, broken where some mode does not decay
-/// (those values are marked on the axis in red), with the nominal value as a grey line.
+/// (those values are marked on the axis in red) and clipped at the top of the axis, with the
+/// nominal value as a dashed line.
 fn plot_study<DB: DrawingBackend>(panel: &DrawingArea<DB, plotters::coord::Shift>, study: &Study) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -51,9 +56,12 @@ where
         .iter()
         .filter_map(|point| point.least_damped_time_constant_s)
         .fold(0.0_f64, f64::max);
-    let top = if largest > 0.0 { 1.1 * largest } else { 1.0 };
+    let at_nominal = study.at_nominal().unwrap_or(largest);
+    let top = (1.1 * largest).min(Y_CAP_OVER_NOMINAL * at_nominal);
+    let top = if top > 0.0 { top } else { 1.0 };
+    let clipped = if largest > top { format!(", clipped at {top:.0} s") } else { String::new() };
     let mut chart = ChartBuilder::on(panel)
-        .caption(format!("{} (nominal {})", study.parameter.label(), study.nominal), (FONT, 18))
+        .caption(format!("{} (nominal {}{clipped})", study.parameter.label(), study.nominal), (FONT, 18))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(70)
@@ -62,14 +70,19 @@ where
     chart
         .configure_mesh()
         .x_desc(study.parameter.label())
-        .y_desc("time to 1/e, s")
+        .y_desc("least-damped time to 1/e, s")
         .label_style((FONT, 13))
         .draw()
         .map_err(plot_error)?;
     chart
-        .draw_series(LineSeries::new([(study.nominal, 0.0), (study.nominal, top)], BLACK.mix(0.35)))
+        .draw_series(DashedLineSeries::new(
+            [(study.nominal, 0.0), (study.nominal, top)],
+            6,
+            4,
+            RGBColor(220, 110, 0).stroke_width(2),
+        ))
         .map_err(plot_error)?;
-    for segment in stable_segments(study) {
+    for segment in stable_segments(study, top) {
         chart.draw_series(LineSeries::new(segment, BLUE.stroke_width(2))).map_err(plot_error)?;
     }
     let unstable = study.points.iter().filter(|point| !point.stable());
@@ -79,16 +92,33 @@ where
     Ok(())
 }
 
-/// The runs of consecutive points at which every mode decays.
-fn stable_segments(study: &Study) -> Vec<Vec<(f64, f64)>> {
+/// The runs of consecutive points at which every mode decays and the time constant is at most
+/// `top`; a run that crosses `top` ends (or starts) on it, at the linearly interpolated value.
+fn stable_segments(study: &Study, top: f64) -> Vec<Vec<(f64, f64)>> {
     let mut segments = Vec::new();
-    let mut current = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    let mut previous: Option<(f64, f64)> = None;
     for point in &study.points {
-        match point.least_damped_time_constant_s {
-            Some(time) => current.push((point.value, time)),
-            None if !current.is_empty() => segments.push(std::mem::take(&mut current)),
-            None => {}
+        let here = point.least_damped_time_constant_s.map(|time| (point.value, time));
+        match (previous, here) {
+            (Some((x0, y0)), Some((x1, y1))) if (y0 > top) != (y1 > top) => {
+                let crossing = (x0 + (x1 - x0) * (top - y0) / (y1 - y0), top);
+                if y1 > top {
+                    current.push(crossing);
+                    segments.push(std::mem::take(&mut current));
+                } else {
+                    current.push(crossing);
+                    current.push((x1, y1));
+                }
+            }
+            (_, Some((x1, y1))) if y1 <= top => current.push((x1, y1)),
+            _ => {
+                if !current.is_empty() {
+                    segments.push(std::mem::take(&mut current));
+                }
+            }
         }
+        previous = here;
     }
     if !current.is_empty() {
         segments.push(current);

@@ -117,7 +117,29 @@ pub struct Study {
     pub points: Vec<StudyPoint>,
 }
 
+/// Values whose time constant is within this fraction of the shortest one count as optimal too
+/// (some curves are flat: in the symmetric case the least-damped mode does not depend on c).
+pub const OPTIMUM_TOLERANCE: f64 = 1e-3;
+
 impl Study {
+    /// The least-damped time constant at the nominal value, s.
+    pub fn at_nominal(&self) -> Option<f64> {
+        self.points.iter().find(|point| point.value == self.nominal).and_then(|point| point.least_damped_time_constant_s)
+    }
+
+    /// The smallest and largest values whose time constant is within [`OPTIMUM_TOLERANCE`] of the
+    /// shortest one.
+    pub fn optimal_range(&self) -> Option<(f64, f64)> {
+        let (_, shortest) = self.optimum()?;
+        let near: Vec<f64> = self
+            .points
+            .iter()
+            .filter(|point| point.least_damped_time_constant_s.is_some_and(|time| time <= shortest * (1.0 + OPTIMUM_TOLERANCE)))
+            .map(|point| point.value)
+            .collect();
+        Some((*near.first()?, *near.last()?))
+    }
+
     /// The value with the shortest least-damped time constant, and that time constant, s.
     pub fn optimum(&self) -> Option<(f64, f64)> {
         self.points

@@ -4,13 +4,18 @@
 //! derives its equations with the computer-algebra system, and writes `generated/<model>.rs`.
 //! It is the only program of this project that runs Symbolica, and it never links `models/` or
 //! `generated/`: it reads model sources as text.
+//!
+//! `cargo xtask report bainum --out DIR [ARGS…]` runs a numeric report of `reports/` (a binary
+//! there, through cargo), passing it the remaining arguments.
 
 mod generate;
+mod report;
 
 use anyhow::{bail, Result};
 use std::path::PathBuf;
 
-const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]";
+const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]
+       cargo xtask report bainum --out DIR [--points N]";
 
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
@@ -38,6 +43,22 @@ fn main() -> Result<()> {
                 None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."),
             };
             generate::run(&manifest_dir, check)
+        }
+        "report" => {
+            let Some(name) = arguments.next() else { bail!("`report` needs a report name\n{USAGE}") };
+            let mut out = None;
+            let mut extra = Vec::new();
+            while let Some(argument) = arguments.next() {
+                match argument.as_str() {
+                    "--out" => match arguments.next() {
+                        Some(path) => out = Some(PathBuf::from(path)),
+                        None => bail!("`--out` needs a directory\n{USAGE}"),
+                    },
+                    _ => extra.push(std::ffi::OsString::from(argument)),
+                }
+            }
+            let Some(out) = out else { bail!("`report {name}` needs `--out DIR`\n{USAGE}") };
+            report::run(&name, &out, &extra)
         }
         other => bail!("unknown command `{other}`\n{USAGE}"),
     }

@@ -1,0 +1,76 @@
+//! `bainum --out DIR [--points N]`: the linear stability and damping-design report of Bainum
+//! et al.'s rotating station–cable–counterweight.
+//!
+//! Prints the equilibrium, the coefficients (derived against the paper's printed Appendix), the
+//! roots and time constants of both nominal cases and their Routh–Hurwitz verdict, and writes
+//! `bainum.json`, `damping_study.csv` and one SVG plot per case into DIR. Run it as
+//! `cargo xtask report bainum --out DIR`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use lagrange_reports::output::{files, report_json, text_report};
+use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, StationModel};
+
+/// The model the report runs on: the code `cargo xtask generate` derived from the energies of
+/// `models/src/station.rs`. (`lagrange_reports::Reference`, the hand-written equations of the
+/// reference document, is the independent oracle its tests compare with.)
+type Model = lagrange_models::StationCableCounterweight;
+
+const USAGE: &str = "usage: bainum --out DIR [--points N]";
+
+/// Points per sweep unless `--points` says otherwise.
+const DEFAULT_POINTS: usize = 201;
+
+fn main() -> Result<()> {
+    let mut out = None;
+    let mut points = DEFAULT_POINTS;
+    let mut arguments = std::env::args().skip(1);
+    while let Some(argument) = arguments.next() {
+        match argument.as_str() {
+            "--out" => match arguments.next() {
+                Some(path) => out = Some(PathBuf::from(path)),
+                None => bail!("`--out` needs a directory\n{USAGE}"),
+            },
+            "--points" => match arguments.next().map(|text| text.parse::<usize>()) {
+                Some(Ok(count)) if count >= 2 => points = count,
+                _ => bail!("`--points` needs a whole number of at least 2\n{USAGE}"),
+            },
+            other => bail!("unknown argument `{other}`\n{USAGE}"),
+        }
+    }
+    let Some(out) = out else { bail!("`--out DIR` is required\n{USAGE}") };
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+
+    let analyses = Case::ALL
+        .iter()
+        .map(|&case| Ok((case, analyse::<Model>(&case.nominal()).with_context(|| format!("{} case", case.name()))?)))
+        .collect::<Result<Vec<_>>>()?;
+
+    // Progress goes to stderr, and only to a terminal, so that logs stay clean.
+    let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
+        let style = ProgressStyle::with_template("damping study {bar:40} {pos}/{len} points")
+            .context("progress bar template")?;
+        ProgressBar::new(0).with_style(style)
+    } else {
+        ProgressBar::hidden()
+    };
+    let studies = run_studies::<Model>(points, &progress).context("damping study")?;
+
+    print!("{}", text_report(Model::SOURCE, &analyses, &studies));
+
+    let json_path = out.join(files::JSON);
+    let json = report_json(Model::SOURCE, &analyses, &studies).context("serialising the report")?;
+    std::fs::write(&json_path, json + "\n").with_context(|| format!("cannot write `{}`", json_path.display()))?;
+    let csv_path = out.join(files::STUDY_CSV);
+    std::fs::write(&csv_path, studies_csv(&studies)).with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    let plots = [(Case::Symmetric, "Fig. 4", files::SYMMETRIC_PLOT), (Case::Nonsymmetric, "Fig. 5", files::NONSYMMETRIC_PLOT)];
+    for (case, figure, name) in plots {
+        let path = out.join(name);
+        plot_studies(&studies, case, figure, &path).with_context(|| format!("cannot plot `{}`", path.display()))?;
+    }
+    println!("\nwrote {}, {}, {} and {} in {}", files::JSON, files::STUDY_CSV, files::SYMMETRIC_PLOT, files::NONSYMMETRIC_PLOT, out.display());
+    Ok(())
+}

@@ -1,0 +1,390 @@
+//! The report's two renderings: human-readable tables for stdout, and `bainum.json`.
+
+use std::fmt::Write as _;
+
+use lagrange_runtime::nalgebra::Complex;
+use serde::ser::{Serialize, SerializeMap, Serializer};
+use serde_json::{json, Value};
+
+use crate::{paper_numbers, printed_group_definition, CaseAnalysis, Case, Study, PRINTED_COEFFICIENTS};
+
+/// The file names the report writes into its output directory.
+pub mod files {
+    /// The machine-readable report.
+    pub const JSON: &str = "bainum.json";
+    /// The damping-design study, long format.
+    pub const STUDY_CSV: &str = "damping_study.csv";
+    /// The symmetric case's study plot (the paper's Fig. 4).
+    pub const SYMMETRIC_PLOT: &str = "damping_symmetric.svg";
+    /// The nonsymmetric case's study plot (the paper's Fig. 5).
+    pub const NONSYMMETRIC_PLOT: &str = "damping_nonsymmetric.svg";
+}
+
+/// A JSON object whose keys keep the order they were given in (`a1, a2, …, a10`, not `a1, a10`).
+struct Ordered(Vec<(String, Value)>);
+
+impl Serialize for Ordered {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (key, value) in &self.0 {
+            map.serialize_entry(key, value)?;
+        }
+        map.end()
+    }
+}
+
+/// The top level of `bainum.json`.
+#[derive(serde::Serialize)]
+struct ReportJson {
+    report: &'static str,
+    source: &'static str,
+    units: Value,
+    parameters: Ordered,
+    equilibrium: Ordered,
+    groups: Ordered,
+    coefficients: Ordered,
+    cases: Ordered,
+    damping_study: Value,
+}
+
+/// A complex number as `[re, im]`.
+fn pair(value: &Complex<f64>) -> Value {
+    json!([value.re, value.im])
+}
+
+/// The analyses of the cases, in the order of [`Case::ALL`].
+pub type Analyses = [(Case, CaseAnalysis)];
+
+/// `bainum.json`: equilibrium, groups and coefficients (derived against printed), and per case
+/// the roots, time constants, full eigenvalues, characteristic polynomial and Routh–Hurwitz test,
+/// and the damping study's summary.
+///
+/// # Errors
+///
+/// When serialisation fails (it does not for these types).
+pub fn report_json(source: &'static str, analyses: &Analyses, studies: &[Study]) -> serde_json::Result<String> {
+    let parameters = analyses.iter().map(|(case, analysis)| (case.name().to_owned(), json!(analysis.parameters))).collect();
+    let equilibrium = analyses
+        .iter()
+        .map(|(case, analysis)| {
+            let e = &analysis.equilibrium;
+            let mut value = json!({
+                "mu": e.reduced_mass,
+                "mu_omega_s_squared": e.mu_omega_s_squared,
+                "l_eq": e.l_eq,
+                "separation": e.separation,
+                "tension": e.tension,
+                "station_acceleration_g": e.station_acceleration_g,
+            });
+            if *case == Case::Nonsymmetric {
+                value["paper"] = json!({
+                    "mu_omega_s_squared": paper_numbers::MU_OMEGA_S_SQUARED,
+                    "tension": paper_numbers::TENSION,
+                    "separation": paper_numbers::SEPARATION,
+                });
+            }
+            (case.name().to_owned(), value)
+        })
+        .collect();
+    let groups = analyses
+        .first()
+        .map(|(_, first)| {
+            first
+                .groups
+                .iter()
+                .enumerate()
+                .map(|(index, group)| {
+                    let mut value = json!({ "derived": group.expression, "printed": printed_group_definition(group.name) });
+                    for (case, analysis) in analyses {
+                        value[format!("value_{}", case.name())] = json!(analysis.groups.get(index).map(|g| g.value));
+                    }
+                    (group.name.to_owned(), value)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let coefficients = PRINTED_COEFFICIENTS
+        .iter()
+        .enumerate()
+        .map(|(index, printed)| {
+            let derived = analyses.first().map(|(_, first)| first.coefficient_expressions[index]);
+            let mut value = json!({
+                "derived": derived,
+                "printed": printed.printed,
+                "printed_is_correct": printed.correct,
+                "note": printed.note,
+            });
+            for (case, analysis) in analyses {
+                value[format!("value_{}", case.name())] = json!(analysis.coefficients[index]);
+            }
+            (printed.name.to_owned(), value)
+        })
+        .collect();
+    let cases = analyses.iter().map(|(case, analysis)| (case.name().to_owned(), case_json(analysis))).collect();
+    let damping_study = json!({
+        "csv": files::STUDY_CSV,
+        "plots": { "symmetric": files::SYMMETRIC_PLOT, "nonsymmetric": files::NONSYMMETRIC_PLOT },
+        "studies": studies.iter().map(|study| {
+            let optimum = study.optimum();
+            json!({
+                "case": study.case.name(),
+                "parameter": study.parameter.name(),
+                "label": study.parameter.label(),
+                "nominal": study.nominal,
+                "least_damped_time_constant_s_at_nominal": study.at_nominal(),
+                "range": [study.points.first().map(|p| p.value), study.points.last().map(|p| p.value)],
+                "points": study.points.len(),
+                "unstable_points": study.points.iter().filter(|point| !point.stable()).count(),
+                "optimum_value": optimum.map(|(value, _)| value),
+                "optimum_least_damped_time_constant_s": optimum.map(|(_, time)| time),
+                "optimal_range": study.optimal_range().map(|(low, high)| [low, high]),
+                "optimal_range_tolerance": crate::OPTIMUM_TOLERANCE,
+            })
+        }).collect::<Vec<_>>(),
+    });
+    let report = ReportJson {
+        report: "bainum",
+        source,
+        units: json!({
+            "mass": "slug", "length": "ft", "force": "lb", "time": "s", "angle": "rad",
+            "tau": "nondimensional time tau = s*t; a root lambda_tau is lambda/s",
+        }),
+        parameters: Ordered(parameters),
+        equilibrium: Ordered(equilibrium),
+        groups: Ordered(groups),
+        coefficients: Ordered(coefficients),
+        cases: Ordered(cases),
+        damping_study,
+    };
+    serde_json::to_string_pretty(&report)
+}
+
+/// One case of `bainum.json`'s `cases`.
+fn case_json(analysis: &CaseAnalysis) -> Value {
+    let rh = &analysis.routh_hurwitz;
+    let consistency = &analysis.consistency;
+    json!({
+        "time_scale_s": analysis.seconds_per_tau,
+        "reduced_coordinates": analysis.reduced_coordinates,
+        "roots_tau": analysis.reduced_roots_tau.iter().map(pair).collect::<Vec<_>>(),
+        "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
+        "modes": analysis.modes.iter().map(|mode| json!({
+            "lambda_tau": pair(&mode.eigenvalue_tau),
+            "natural_frequency_rad_s": mode.natural_frequency_rad_s,
+            "damping_ratio": mode.damping_ratio,
+            "time_constant_s": mode.time_constant_s,
+            "period_s": mode.period_s,
+        })).collect::<Vec<_>>(),
+        "least_damped_time_constant_s": analysis.least_damped_time_constant_s,
+        "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(pair).collect::<Vec<_>>(),
+        "characteristic_polynomial": {
+            "normalisation": "a1*det(M*lambda^2 + C*lambda + K) of the reduced system, tau units",
+            "ascending": analysis.characteristic_polynomial,
+            "expressions": analysis.characteristic_polynomial_expressions,
+        },
+        "routh_hurwitz": {
+            "coefficients_descending": rh.coefficients,
+            "hurwitz_determinants": rh.hurwitz_determinants,
+            "all_coefficients_positive": rh.all_coefficients_positive,
+            "stable": rh.stable,
+            "unstable_root_count": rh.unstable_root_count,
+            "verdict": verdict(analysis),
+        },
+        "consistency": {
+            "reduced_roots_vs_full_eigenvalues": consistency.reduced_roots_vs_full_eigenvalues,
+            "reduced_roots_vs_polynomial_roots": consistency.reduced_roots_vs_polynomial_roots,
+            "nondimensional_vs_full_eigenvalues": consistency.nondimensional_vs_full_eigenvalues,
+            "polynomial_vs_reduced_matrices": consistency.polynomial_vs_reduced_matrices,
+            "zero_roots_magnitude": consistency.zero_roots_magnitude,
+            "consistent": consistency.consistent,
+        },
+    })
+}
+
+/// The Routh–Hurwitz verdict in words.
+fn verdict(analysis: &CaseAnalysis) -> String {
+    let rh = &analysis.routh_hurwitz;
+    if rh.stable {
+        "stable: every Hurwitz determinant is positive".to_owned()
+    } else {
+        match rh.unstable_root_count {
+            Some(count) => format!("not stable: {count} root(s) in the right half-plane"),
+            None => "not stable: marginal (a zero in the Routh array)".to_owned(),
+        }
+    }
+}
+
+/// `value` with about `digits` significant digits, fixed-point unless very large or small.
+fn significant(value: f64, digits: i32) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let magnitude = value.abs().log10().floor() as i32;
+    if !(-4..=7).contains(&magnitude) {
+        return format!("{value:.*e}", (digits - 1).max(0) as usize);
+    }
+    format!("{value:.*}", (digits - 1 - magnitude).max(0) as usize)
+}
+
+/// A complex root as `re ± im i`.
+fn complex_text(value: &Complex<f64>) -> String {
+    let sign = if value.im < 0.0 { '−' } else { '+' };
+    format!("{} {sign} {}i", significant(value.re, 6), significant(value.im.abs(), 6))
+}
+
+/// An optional time in seconds.
+fn seconds(time: Option<f64>) -> String {
+    time.map_or_else(|| "—".to_owned(), |time| significant(time, 5))
+}
+
+/// The human-readable report for stdout.
+pub fn text_report(source: &str, analyses: &Analyses, studies: &[Study]) -> String {
+    let mut out = String::new();
+    // Writing to a String cannot fail, so the results of `writeln!` are ignored throughout.
+    let _ = writeln!(out, "Bainum station–cable–counterweight: linear stability and damping design");
+    let _ = writeln!(out, "model: {source}");
+    let _ = writeln!(out, "units: slug, ft, lb, s, rad; τ = s·t\n");
+    equilibrium_table(&mut out, analyses);
+    coefficient_table(&mut out, analyses);
+    for (case, analysis) in analyses {
+        case_tables(&mut out, *case, analysis);
+    }
+    study_table(&mut out, studies);
+    out
+}
+
+/// The equilibrium of each case, with the paper's printed numbers.
+fn equilibrium_table(out: &mut String, analyses: &Analyses) {
+    let _ = writeln!(out, "Equilibrium (Eq. 47, denominator bracketed)");
+    let mut header = format!("  {:<34}", "");
+    for (case, _) in analyses {
+        let _ = write!(header, "{:>14}", case.name());
+    }
+    let _ = writeln!(out, "{header}{:>18}", "paper (nonsym.)");
+    // Label, the value of a case, and the paper's printed value.
+    type Row = (&'static str, fn(&CaseAnalysis) -> f64, Option<f64>);
+    let rows: [Row; 6] = [
+        ("μ, slug", |a| a.equilibrium.reduced_mass, None),
+        ("μ(ω+s)² (least k), lb/ft", |a| a.equilibrium.mu_omega_s_squared, Some(paper_numbers::MU_OMEGA_S_SQUARED)),
+        ("l_eq, ft", |a| a.equilibrium.l_eq, None),
+        ("L = l_eq + ρ1 + ρ2, ft", |a| a.equilibrium.separation, Some(paper_numbers::SEPARATION)),
+        ("tension k(l_eq − l0), lb", |a| a.equilibrium.tension, Some(paper_numbers::TENSION)),
+        ("station acceleration, g", |a| a.equilibrium.station_acceleration_g, Some(1.0)),
+    ];
+    for (label, value_of, paper) in rows {
+        let mut line = format!("  {label:<34}");
+        for (_, analysis) in analyses {
+            let _ = write!(line, "{:>14}", significant(value_of(analysis), 6));
+        }
+        let paper = paper.map_or_else(|| "—".to_owned(), |value| format!("{value}"));
+        let _ = writeln!(out, "{line}{paper:>18}");
+    }
+    let _ = writeln!(out);
+}
+
+/// The coefficients: values per case, the derived expression, and the paper's printed one.
+fn coefficient_table(out: &mut String, analyses: &Analyses) {
+    let _ = writeln!(out, "Coefficients a1 … a18 (derived vs the paper's printed Appendix)");
+    let expressions = analyses.first().map(|(_, first)| first.coefficient_expressions).unwrap_or([""; 18]);
+    let width = expressions.iter().map(|text| text.chars().count()).max().unwrap_or(0).max(7);
+    let mut header = format!("  {:<4}", "a");
+    for (case, _) in analyses {
+        let _ = write!(header, "{:>14}", case.name());
+    }
+    let _ = writeln!(out, "{header}  {:<width$}  paper", "derived");
+    for (index, printed) in PRINTED_COEFFICIENTS.iter().enumerate() {
+        let mut line = format!("  {:<4}", printed.name);
+        for (_, analysis) in analyses {
+            let _ = write!(line, "{:>14}", significant(analysis.coefficients[index], 6));
+        }
+        let mark = if printed.correct { "same " } else { "WRONG" };
+        let _ = writeln!(out, "{line}  {:<width$}  {mark} {}", expressions[index], printed.printed);
+    }
+    for printed in PRINTED_COEFFICIENTS.iter().filter(|printed| !printed.note.is_empty()) {
+        let _ = writeln!(out, "  {}: {}", printed.name, printed.note);
+    }
+    let _ = writeln!(out);
+}
+
+/// The roots, modes, full eigenvalues, characteristic polynomial and Routh–Hurwitz test of one
+/// case.
+fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
+    let _ = writeln!(
+        out,
+        "{} case: reduced system in ({}), τ = s·t, 1 τ = {} s",
+        case.name(),
+        analysis.reduced_coordinates.join(", "),
+        significant(analysis.seconds_per_tau, 6)
+    );
+    let _ = writeln!(
+        out,
+        "  {:<30}{:>14}{:>10}{:>16}{:>12}",
+        "root λ_τ", "|λ|, rad/s", "ζ", "time to 1/e, s", "period, s"
+    );
+    for mode in &analysis.modes {
+        let root = if mode.eigenvalue_tau.im == 0.0 {
+            significant(mode.eigenvalue_tau.re, 6)
+        } else {
+            format!("{} ± {}i", significant(mode.eigenvalue_tau.re, 6), significant(mode.eigenvalue_tau.im, 6))
+        };
+        let _ = writeln!(
+            out,
+            "  {root:<30}{:>14}{:>10}{:>16}{:>12}",
+            significant(mode.natural_frequency_rad_s, 5),
+            significant(mode.damping_ratio, 4),
+            seconds(mode.time_constant_s),
+            seconds(mode.period_s)
+        );
+    }
+    let _ = writeln!(out, "  least-damped time constant: {} s", seconds(analysis.least_damped_time_constant_s));
+    let full: Vec<String> = analysis.full_eigenvalues_tau.iter().map(complex_text).collect();
+    let _ = writeln!(out, "  full 4-DOF eigenvalues (τ units): {}", full.join(", "));
+    let polynomial: Vec<String> = analysis.characteristic_polynomial.iter().map(|c| significant(*c, 6)).collect();
+    let _ = writeln!(out, "  a1·det(Mλ² + Cλ + K), λ⁰ … λ⁶: {}", polynomial.join(", "));
+    let determinants: Vec<String> =
+        analysis.routh_hurwitz.hurwitz_determinants.iter().map(|d| significant(*d, 6)).collect();
+    let _ = writeln!(out, "  Hurwitz determinants Δ1 … Δ6: {}", determinants.join(", "));
+    let _ = writeln!(out, "  Routh–Hurwitz: {}", verdict(analysis));
+    let c = &analysis.consistency;
+    let _ = writeln!(
+        out,
+        "  cross-checks (relative): reduced vs full {:.1e}, reduced vs polynomial {:.1e}, nondimensional vs full {:.1e}, \
+         polynomial vs matrices {:.1e}; zero roots |λ| ≤ {:.1e}{}",
+        c.reduced_roots_vs_full_eigenvalues,
+        c.reduced_roots_vs_polynomial_roots,
+        c.nondimensional_vs_full_eigenvalues,
+        c.polynomial_vs_reduced_matrices,
+        c.zero_roots_magnitude,
+        if c.consistent { "" } else { "  WARNING: inconsistent" }
+    );
+    let _ = writeln!(out);
+}
+
+/// The damping study's summary: the time constant at the nominal value and the optimum of each
+/// sweep (a range where the curve is flat to within [`crate::OPTIMUM_TOLERANCE`]).
+fn study_table(out: &mut String, studies: &[Study]) {
+    let _ = writeln!(out, "Damping design (least-damped time constant; the other constants nominal)");
+    let _ = writeln!(
+        out,
+        "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
+        "case", "parameter", "nominal", "at nominal, s", "optimum", "at optimum, s", "unstable"
+    );
+    for study in studies {
+        let optimum = study.optimum();
+        let optimum_text = match study.optimal_range() {
+            Some((low, high)) if low != high => format!("{}–{}", significant(low, 4), significant(high, 4)),
+            _ => optimum.map_or_else(|| "—".to_owned(), |(value, _)| significant(value, 5)),
+        };
+        let _ = writeln!(
+            out,
+            "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
+            study.case.name(),
+            study.parameter.label(),
+            significant(study.nominal, 5),
+            seconds(study.at_nominal()),
+            optimum_text,
+            seconds(optimum.map(|(_, time)| time)),
+            study.points.iter().filter(|point| !point.stable()).count()
+        );
+    }
+}

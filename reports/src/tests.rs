@@ -1,0 +1,503 @@
+//! Tests of the reports crate. The oracle, [`Reference`], is checked against the numbers and
+//! closed forms of `shared/reference/bainum-coefficients.md` (cited by section, §) and against
+//! an independent numerical linearisation of the energies of its §1; the report machinery is
+//! checked against closed forms.
+
+use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
+use lagrange_runtime::second_order_characteristic_polynomial;
+
+use crate::output::report_json;
+use crate::*;
+
+/// Asserts `|actual − expected| ≤ tolerance`.
+fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
+    assert!(
+        (actual - expected).abs() <= tolerance,
+        "{what}: expected {expected} ± {tolerance}, got {actual} (difference {:e})",
+        actual - expected
+    );
+}
+
+/// Asserts that two floats agree to a relative tolerance.
+fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
+    assert!(
+        (actual - expected).abs() <= tolerance * expected.abs(),
+        "{what}: expected {expected}, got {actual} (relative difference {:e})",
+        (actual - expected) / expected
+    );
+}
+
+fn reference(case: Case) -> Reference {
+    Reference::from_parameters(&case.nominal())
+}
+
+fn nominal_equilibrium(case: Case) -> Equilibrium {
+    equilibrium(&case.nominal(), reference(case).equilibrium_length()).expect("the nominal cases have an equilibrium")
+}
+
+/// The product of two polynomials with ascending coefficients.
+fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
+    let mut product = vec![0.0; left.len() + right.len() - 1];
+    for (i, a) in left.iter().enumerate() {
+        for (j, b) in right.iter().enumerate() {
+            product[i + j] += a * b;
+        }
+    }
+    product
+}
+
+// The equilibrium, §7.
+
+#[test]
+fn nominal_equilibria_match_the_reference_numbers() {
+    // §7, nonsymmetric nominal case: μ = 275.917 slug, ω + s = 0.559465 rad/s,
+    // μ(ω+s)² = 86.36 lb/ft, l_eq = 254.01 ft, L = 278.0 ft, tension 24,010 lb, station
+    // acceleration 0.969 g; each to the precision printed there.
+    let parameters = Case::Nonsymmetric.nominal();
+    assert_within(parameters.omega + parameters.s, 0.559465, 5e-7, "ω + s, rad/s");
+    let nonsymmetric = nominal_equilibrium(Case::Nonsymmetric);
+    assert_within(nonsymmetric.reduced_mass, 275.917, 5e-4, "μ, slug");
+    assert_within(nonsymmetric.mu_omega_s_squared, 86.36, 5e-3, "μ(ω+s)², lb/ft");
+    assert_within(nonsymmetric.l_eq, 254.01, 5e-3, "l_eq, ft");
+    assert_within(nonsymmetric.separation, 278.0, 5e-2, "L, ft");
+    assert_within(nonsymmetric.tension, 24_010.0, 5.0, "tension, lb");
+    assert_within(nonsymmetric.station_acceleration_g, 0.969, 5e-4, "station acceleration, g");
+    // §7, symmetric case: μ = 300 slug, μ(ω+s)² = 93.90 lb/ft, l_eq = 256.32 ft, tension
+    // 26,322 lb.
+    let symmetric = nominal_equilibrium(Case::Symmetric);
+    assert_within(symmetric.reduced_mass, 300.0, 1e-12, "μ, slug");
+    assert_within(symmetric.mu_omega_s_squared, 93.90, 5e-3, "μ(ω+s)², lb/ft");
+    assert_within(symmetric.l_eq, 256.32, 5e-3, "l_eq, ft");
+    assert_within(symmetric.tension, 26_322.0, 0.5, "tension, lb");
+}
+
+#[test]
+fn paper_equilibrium_numbers_differ_from_its_data_as_the_reference_says() {
+    // The paper's printed numbers for the nonsymmetric case against what its data give (§7):
+    // * "k > 86.94 lb/ft": the data give μ(ω+s)² = 86.36 lb/ft, 0.7 % below the printed value.
+    // * "a tensile force of 25,000 lb": the data give 24,010 lb; the printed value is 4.1 %
+    //   above it, "at best a rounded figure".
+    // * "k = 275 ft" (meant: L = 275 ft): the data give L = 278.0 ft; the printed value is
+    //   1.1 % below it.
+    // The relative differences are computed from the data and compared with those implied by
+    // the reference's rounded numbers (86.36 vs 86.94, 24,010 vs 25,000, 278.0 vs 275).
+    let computed = nominal_equilibrium(Case::Nonsymmetric);
+    let stiffness_shortfall = 1.0 - computed.mu_omega_s_squared / paper_numbers::MU_OMEGA_S_SQUARED;
+    assert_within(stiffness_shortfall, 0.007, 5e-4, "μ(ω+s)² below the paper's 86.94");
+    assert_within(stiffness_shortfall, 1.0 - 86.36 / 86.94, 1e-4, "μ(ω+s)² below the paper's 86.94");
+    let tension_excess = paper_numbers::TENSION / computed.tension - 1.0;
+    assert_within(tension_excess, 25_000.0 / 24_010.0 - 1.0, 3e-4, "paper's 25,000 lb over the tension");
+    assert_within(tension_excess, 0.041, 5e-4, "paper's 25,000 lb over the tension");
+    let separation_shortfall = 1.0 - paper_numbers::SEPARATION / computed.separation;
+    assert_within(separation_shortfall, 1.0 - 275.0 / 278.0, 2e-4, "paper's L = 275 ft below L");
+    assert_within(separation_shortfall, 0.011, 5e-4, "paper's L = 275 ft below L");
+    // The reference's two comparisons for the tension: m1·g = 24,774 lb and
+    // μ · 275 ft · (ω+s)² = 23,750 lb.
+    let parameters = Case::Nonsymmetric.nominal();
+    assert_within(parameters.m1 * STANDARD_GRAVITY, 24_774.0, 0.5, "m1 g, lb");
+    assert_within(computed.mu_omega_s_squared * paper_numbers::SEPARATION, 23_750.0, 5.0, "μ 275 ft (ω+s)², lb");
+}
+
+#[test]
+fn no_equilibrium_below_the_least_cable_stiffness() {
+    // §6 C: "k > μ(ω+s)²" is the condition for an equilibrium to exist; 86.36 lb/ft here.
+    let parameters = StationParameters { k: 80.0, ..Case::Nonsymmetric.nominal() };
+    let error = analyse::<Reference>(&parameters).expect_err("no equilibrium for k below μ(ω+s)²");
+    assert!(error.to_string().contains("μ(ω+s)²"), "{error}");
+    assert!(least_damped_time_constant_s::<Reference>(&parameters).is_err());
+}
+
+// The coefficients and the linear equations, §2–§4.
+
+#[test]
+fn reference_coefficients_satisfy_the_identities_of_sections_3_and_4() {
+    for case in Case::ALL {
+        let model = reference(case);
+        let g = model.reference_groups();
+        let [a1, a2, a3, a4, _, a6, _, _, _, a10, a11, _, _, _, _, a16, a17, _] = model.coefficients();
+        // §3: the correct a2 and a3 are a10 and a16.
+        assert_eq!(a2, a10);
+        assert_eq!(a3, a16);
+        assert_relative(a6, -g.gamma * g.gamma, 1e-15, "a6 = −Γ²");
+        // §4: g1 = a4 a10/a1 − a11 = 2Γ[Ī1(1+ρ̄2) − Ī2ρ̄1]/a1, and g2 likewise.
+        let g1 = 2.0 * g.gamma * (g.i1_bar * (1.0 + g.rho2_bar) - g.i2_bar * g.rho1_bar) / a1;
+        let g2 = 2.0 * g.gamma * (g.i2_bar * (1.0 + g.rho1_bar) - g.i1_bar * g.rho2_bar) / a1;
+        assert_relative(a4 * a10 / a1 - a11, g1, 1e-12, "g1");
+        assert_relative(a4 * a16 / a1 - a17, g2, 1e-12, "g2");
+    }
+    // The paper's symmetric-case statements: a11 = a17, a10 = a16, a7 = a13, a8 = a14, a9 = a15.
+    let a = reference(Case::Symmetric).coefficients();
+    for (left, right) in [(11, 17), (10, 16), (7, 13), (8, 14), (9, 15)] {
+        assert_relative(a[left - 1], a[right - 1], 1e-14, &format!("a{left} = a{right}"));
+    }
+}
+
+#[test]
+fn reference_full_system_has_the_structure_of_section_3() {
+    // §3: M is symmetric with determinant Ī1Ī2, and the l̄–β and l̄–φ rate couplings are skew.
+    for case in Case::ALL {
+        let model = reference(case);
+        let (mass, damping, _) = model.full_matrices();
+        let g = model.reference_groups();
+        assert_eq!(mass, mass.transpose());
+        assert_relative(mass.determinant(), g.i1_bar * g.i2_bar, 1e-10, "det M = Ī1Ī2");
+        for column in 1..4 {
+            assert_eq!(damping[(0, column)], -damping[(column, 0)], "skew l̄ coupling in column {column}");
+        }
+    }
+}
+
+/// The Lagrangian `T − V` of §1 in `x = (l, θ, φ1, φ2, l̇, θ̇, φ̇1, φ̇2)`.
+fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
+    let p = parameters;
+    let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) = (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
+    let gamma = p.omega + theta_dot;
+    let (omega1, omega2) = (gamma + phi1_dot, gamma + phi2_dot);
+    let u_a = l_dot - omega1 * p.rho1 * phi1.sin() - omega2 * p.rho2 * phi2.sin();
+    let u_b = gamma * l + omega1 * p.rho1 * phi1.cos() + omega2 * p.rho2 * phi2.cos();
+    let kinetic = 0.5 * p.i1 * omega1 * omega1
+        + 0.5 * p.i2 * omega2 * omega2
+        + 0.5 * p.reduced_mass() * (u_a * u_a + u_b * u_b);
+    let potential = 0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
+    kinetic - potential
+}
+
+#[test]
+fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
+    // An independent check of the oracle: linearise Lagrange's equations of the §1 energies
+    // about the steady spin (l = l_eq, θ̇ = s, φ = 0) by central differences of L = T − V:
+    // M = L_q̇q̇, C = L_q̇q − L_qq̇ + F_q̇q̇, K = −L_qq, and the equilibrium residual L_l = 0.
+    // Scaled as §2 prescribes (δl = l_eq l̄, d/dt = s d/dτ, the l-row divided by μ l_eq s², the
+    // others by μ l_eq² s²), they must be the §3 matrices.
+    for case in Case::ALL {
+        let parameters = case.nominal();
+        let model = reference(case);
+        let l_eq = model.equilibrium_length();
+        let mut point = SVector::<f64, 8>::zeros();
+        point[0] = l_eq;
+        point[5] = parameters.s;
+        // Steps: 0.1 ft and 1e-3 rad for coordinates; rates enter L quadratically, so their
+        // differences are exact and any step will do.
+        let steps = [0.1, 1e-3, 1e-3, 1e-3, 1.0, 0.1, 0.1, 0.1];
+        let shifted = |shifts: &[(usize, f64)]| {
+            let mut x = point;
+            for &(index, sign) in shifts {
+                x[index] += sign * steps[index];
+            }
+            lagrangian(&parameters, &x)
+        };
+        let second = |a: usize, b: usize| {
+            (shifted(&[(a, 1.0), (b, 1.0)]) - shifted(&[(a, 1.0), (b, -1.0)]) - shifted(&[(a, -1.0), (b, 1.0)])
+                + shifted(&[(a, -1.0), (b, -1.0)]))
+                / (4.0 * steps[a] * steps[b])
+        };
+        let residual = (shifted(&[(0, 1.0)]) - shifted(&[(0, -1.0)])) / (2.0 * steps[0]);
+        // Eq. (21)/(47): ∂L/∂l vanishes at l_eq (relative to the tension it balances).
+        assert!(residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0), "equilibrium residual {residual}");
+
+        let dissipation = [parameters.k3, 0.0, parameters.k1, parameters.k2];
+        let mu = parameters.reduced_mass();
+        let s = parameters.s;
+        let coordinate_scale = [l_eq, 1.0, 1.0, 1.0];
+        let row_scale = |row: usize| if row == 0 { mu * l_eq * s * s } else { mu * l_eq * l_eq * s * s };
+        let mut mass = Matrix4::zeros();
+        let mut damping = Matrix4::zeros();
+        let mut stiffness = Matrix4::zeros();
+        for i in 0..4 {
+            for j in 0..4 {
+                let scale = coordinate_scale[j] / row_scale(i);
+                mass[(i, j)] = second(4 + i, 4 + j) * s * s * scale;
+                let rate_coupling = second(4 + i, j) - second(i, 4 + j);
+                let dissipative = if i == j { dissipation[i] } else { 0.0 };
+                damping[(i, j)] = (rate_coupling + dissipative) * s * scale;
+                stiffness[(i, j)] = -second(i, j) * scale;
+            }
+        }
+        let (expected_mass, expected_damping, expected_stiffness) = model.full_matrices();
+        for (name, numeric, expected) in
+            [("M", mass, expected_mass), ("C", damping, expected_damping), ("K", stiffness, expected_stiffness)]
+        {
+            for i in 0..4 {
+                for j in 0..4 {
+                    let (value, wanted) = (numeric[(i, j)], expected[(i, j)]);
+                    assert!(
+                        (value - wanted).abs() <= 1e-6 * wanted.abs() + 1e-9,
+                        "{} case, {name}[{i}][{j}]: numerical linearisation {value}, reference {wanted}",
+                        case.name()
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
+    // §3–§4: eliminating β by δp_θ = 0 removes exactly the double zero root of the cyclic β and
+    // its first integral. Checked at both nominal cases and at a point far from them.
+    let far = StationParameters { k: 300.0, k3: 5.0, c1: 0.0, c2: 20_000.0, k1: 1000.0, ..Case::Nonsymmetric.nominal() };
+    for parameters in [Case::Nonsymmetric.nominal(), Case::Symmetric.nominal(), far] {
+        let model = Reference::from_parameters(&parameters);
+        let reduced = reduced_roots_tau(&model).expect("reduced roots");
+        let full = model.full_eigenvalues_tau().expect("full eigenvalues");
+        assert_eq!((reduced.len(), full.len()), (6, 8));
+        let (without_zero_roots, zero_magnitude) = drop_zero_roots(&full).expect("eight eigenvalues");
+        let smallest_reduced = reduced.iter().map(|root| root.norm()).fold(f64::INFINITY, f64::min);
+        // A double (defective) zero root comes out of the eigenvalue iteration at about √ε.
+        assert!(zero_magnitude < 1e-6 && smallest_reduced > 1e-2, "zero roots {zero_magnitude}, reduced {smallest_reduced}");
+        let distance = root_distance(&reduced, &without_zero_roots);
+        assert!(distance < 1e-10, "reduced and full roots differ by {distance:e}");
+    }
+}
+
+#[test]
+fn characteristic_polynomial_matches_section_4() {
+    for case in Case::ALL {
+        let model = reference(case);
+        let g = model.reference_groups();
+        let [a1, _, _, a4, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, a18] = model.coefficients();
+        let polynomial = model.characteristic_polynomial();
+        // §4: the λ⁶ coefficient of the correct model is Ī1Ī2, and the constant term is
+        // (a9a15 − a6²a12²)(a4² + a1a6 + a1a18).
+        assert_relative(polynomial[6], g.i1_bar * g.i2_bar, 1e-12, "λ⁶ coefficient");
+        let constant = (a9 * a15 - a6 * a6 * a12 * a12) * (a4 * a4 + a1 * a6 + a1 * a18);
+        assert_relative(polynomial[0], constant, 1e-12, "λ⁰ coefficient");
+        // The cofactor expansion agrees with det M · det(λI − A) from the runtime.
+        let (mass, damping, stiffness) = model.reduced();
+        let descending =
+            second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness).expect("runtime polynomial");
+        for (power, value) in descending.iter().rev().enumerate() {
+            assert_relative(a1 * value, polynomial[power], 1e-9, &format!("λ^{power} coefficient"));
+        }
+    }
+}
+
+#[test]
+fn constant_term_without_restoring_springs_is_gamma_to_the_fourth_rho_rho_l() {
+    // §4: with c1 = c2 = 0, a9a15 − a6²a12² = Γ⁴ρ̄1ρ̄2L̄ (so it vanishes only for Γ = 0).
+    let parameters = StationParameters { c1: 0.0, c2: 0.0, ..Case::Nonsymmetric.nominal() };
+    let model = Reference::from_parameters(&parameters);
+    let g = model.reference_groups();
+    let [_, _, _, _, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, _] = model.coefficients();
+    let expected = g.gamma.powi(4) * g.rho1_bar * g.rho2_bar * g.l_bar;
+    assert_relative(a9 * a15 - a6 * a6 * a12 * a12, expected, 1e-12, "a9a15 − a6²a12²");
+}
+
+#[test]
+fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic() {
+    // §5: with complete symmetry the characteristic polynomial is, up to a constant factor,
+    // [Ī λ² + k̄1 λ + ρ̄Γ²(1+2ρ̄) + c̄] × [(λ² + a5λ + B)(D_c λ² + a8λ + a9 + a6a12) + 2g1²λ²],
+    // with B = a6 + a4²/a1 + a18, D_c = Ī/a1 and g1 = 2ΓĪ/a1.
+    let model = reference(Case::Symmetric);
+    let g = model.reference_groups();
+    let [a1, _, _, a4, a5, a6, _, a8, a9, _, _, a12, _, _, _, _, _, a18] = model.coefficients();
+    let (i_bar, rho_bar) = (g.i1_bar, g.rho1_bar);
+    let antiphase = [rho_bar * g.gamma * g.gamma * (1.0 + 2.0 * rho_bar) + g.c1_bar, g.k1_bar, i_bar];
+    let b = a6 + a4 * a4 / a1 + a18;
+    let g1 = 2.0 * g.gamma * i_bar / a1;
+    let mut in_phase = multiply(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
+    in_phase[2] += 2.0 * g1 * g1;
+    let product = multiply(&antiphase, &in_phase);
+    let polynomial = model.characteristic_polynomial();
+    for power in 0..7 {
+        assert_relative(
+            polynomial[power] / polynomial[6],
+            product[power] / product[6],
+            1e-10,
+            &format!("monic λ^{power} coefficient"),
+        );
+    }
+}
+
+#[test]
+fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
+    // §5: the antiphase mode decays at k̄1/(2Ī) per unit τ, k1/(2I) per second, whatever c is.
+    // At the symmetric nominal point it is the least-damped mode, so the time constant is
+    // 2I/k1 = 2 · 86,400 / 13,000 s.
+    let expected = 2.0 * 86_400.0 / 13_000.0;
+    for c in [0.0, 2500.0, 5000.0, 10_000.0] {
+        let parameters = StationParameters { c1: c, c2: c, ..Case::Symmetric.nominal() };
+        let time_constant =
+            least_damped_time_constant_s::<Reference>(&parameters).expect("analysis").expect("stable");
+        assert_relative(time_constant, expected, 1e-10, &format!("least-damped time constant at c = {c}"));
+    }
+}
+
+#[test]
+fn point_mass_limit_gives_the_cable_equation() {
+    // §5: with I = ρ = 0 the l-row is l̄'' + k̄3 l̄' + (k̄ + 3Γ²) l̄ = 0, uncoupled from φ.
+    let parameters = StationParameters { i1: 0.0, i2: 0.0, rho1: 0.0, rho2: 0.0, ..Case::Nonsymmetric.nominal() };
+    let model = Reference::from_parameters(&parameters);
+    let g = model.reference_groups();
+    let (_, damping, stiffness) = model.reduced();
+    assert_relative(damping[(0, 0)], g.k3_bar, 1e-15, "k̄3");
+    assert_relative(stiffness[(0, 0)], g.k_bar + 3.0 * g.gamma * g.gamma, 1e-14, "k̄ + 3Γ²");
+    assert_eq!((damping[(0, 1)], damping[(0, 2)]), (0.0, 0.0));
+}
+
+#[test]
+fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
+    // Both nominal designs are stable, with every Hurwitz determinant positive.
+    for case in Case::ALL {
+        let analysis = analyse::<Reference>(&case.nominal()).expect("analysis");
+        assert!(analysis.routh_hurwitz.stable, "{} case", case.name());
+        assert_eq!(analysis.routh_hurwitz.unstable_root_count, Some(0));
+        assert!(analysis.least_damped_time_constant_s.is_some());
+        assert!(analysis.consistency.consistent, "{:?}", analysis.consistency);
+    }
+    // Without rotary damping (k1 = k2 = 0) the symmetric antiphase mode is undamped (§5): not
+    // stable, and no time constant.
+    let undamped = StationParameters { k1: 0.0, k2: 0.0, ..Case::Symmetric.nominal() };
+    let analysis = analyse::<Reference>(&undamped).expect("analysis");
+    assert!(!analysis.routh_hurwitz.stable);
+    assert_eq!(analysis.least_damped_time_constant_s, None);
+    // With c1 = c2 = 0 and the spin equal and opposite to the orbital rate (Γ = 0) the constant
+    // term vanishes (§4 and the paper's remark): a zero root, not stable.
+    let parameters = Case::Nonsymmetric.nominal();
+    let counter_spinning = StationParameters { c1: 0.0, c2: 0.0, s: -parameters.omega, ..parameters };
+    let model = Reference::from_parameters(&counter_spinning);
+    assert_eq!(model.reference_groups().gamma, 0.0);
+    assert_eq!(model.characteristic_polynomial()[0], 0.0);
+    let analysis = analyse::<Reference>(&counter_spinning).expect("analysis");
+    assert!(!analysis.routh_hurwitz.stable);
+}
+
+// The printed table.
+
+#[test]
+fn printed_appendix_is_wrong_in_a2_and_a3_only() {
+    // §3: "16 of the 18 Appendix coefficients are reproduced exactly; a2 and a3 are not."
+    let wrong: Vec<&str> = PRINTED_COEFFICIENTS.iter().filter(|c| !c.correct).map(|c| c.name).collect();
+    assert_eq!(wrong, ["a2", "a3"]);
+    assert_eq!(PRINTED_COEFFICIENTS[1].printed, "Ī1");
+    assert_eq!(PRINTED_COEFFICIENTS[2].printed, "Ī2");
+    let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
+    let printed_names: Vec<&str> = PRINTED_COEFFICIENTS.iter().map(|c| c.name).collect();
+    assert_eq!(printed_names, names);
+    assert_eq!(reference(Case::Symmetric).coefficient_names().to_vec(), printed_names);
+    assert_eq!(printed_group_definition("k3_bar"), None);
+}
+
+// The report machinery.
+
+#[test]
+fn polynomial_roots_and_root_distance_match_closed_forms() {
+    // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
+    let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).expect("roots");
+    let expected = [Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0), Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)];
+    assert!(root_distance(&roots, &expected) < 1e-12);
+    // Scaling the polynomial does not move the roots.
+    let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).expect("roots");
+    assert!(root_distance(&scaled, &expected) < 1e-12);
+    assert!(polynomial_roots(&[1.0, 0.0]).is_err());
+    // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
+    let moved = [expected[0], expected[1], expected[2], Complex::new(-1.01, -2.0)];
+    assert_relative(root_distance(&moved, &expected), 0.01 / (1.01_f64.powi(2) + 4.0).sqrt(), 1e-9, "distance");
+    assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
+    let (rest, zero_magnitude) =
+        drop_zero_roots(&[Complex::new(-1.0, 0.0), Complex::new(1e-9, 0.0), Complex::new(0.0, -1e-9)]).expect("three");
+    assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
+    assert_eq!(zero_magnitude, 1e-9);
+}
+
+#[test]
+fn study_values_span_the_range_and_include_the_nominal_value() {
+    let values = study_values(SweptParameter::CableStiffness, 1000.0, 5);
+    assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
+    let values = study_values(SweptParameter::RotaryRestoring, 5000.0, 5);
+    assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
+    let parameters = SweptParameter::RotaryDamping.with_value(&Case::Nonsymmetric.nominal(), 7.0);
+    assert_eq!((parameters.k1, parameters.k2), (7.0, 7.0));
+    let parameters = SweptParameter::RotaryRestoring.with_value(&Case::Nonsymmetric.nominal(), 3.0);
+    assert_eq!((parameters.c1, parameters.c2), (3.0, 3.0));
+}
+
+#[test]
+fn studies_run_on_every_case_and_parameter_and_write_csv() {
+    let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
+    let keys: Vec<(&str, &str)> = studies.iter().map(|study| (study.case.name(), study.parameter.name())).collect();
+    assert_eq!(
+        keys,
+        [
+            ("symmetric", "c"),
+            ("symmetric", "k1"),
+            ("nonsymmetric", "c"),
+            ("nonsymmetric", "k"),
+            ("nonsymmetric", "k1"),
+            ("nonsymmetric", "k3"),
+        ]
+    );
+    // The symmetric k1 study starts at k1 = 0, where the antiphase mode is undamped.
+    assert!(!studies[1].points[0].stable());
+    // At every study's nominal point the time constant is the nominal design's.
+    for study in &studies {
+        let nominal = least_damped_time_constant_s::<Reference>(&study.case.nominal()).expect("nominal").expect("stable");
+        assert_eq!(study.at_nominal(), Some(nominal));
+    }
+    let csv = studies_csv(&studies);
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("case,parameter,value,least_damped_time_constant_s,stable"));
+    assert!(csv.contains("symmetric,k1,0,,false\n"), "{csv}");
+    let points: usize = studies.iter().map(|study| study.points.len()).sum();
+    assert_eq!(lines.count(), points);
+}
+
+#[test]
+fn plots_are_svg_with_text_and_no_fonts_needed() {
+    let studies = run_studies::<Reference>(5, &indicatif::ProgressBar::hidden()).expect("studies");
+    let directory = std::env::temp_dir().join(format!("lagrange-reports-test-{}", std::process::id()));
+    std::fs::create_dir_all(&directory).expect("temporary directory");
+    let path = directory.join("symmetric.svg");
+    plot_studies(&studies, Case::Symmetric, "Fig. 4", &path).expect("plot");
+    let svg = std::fs::read_to_string(&path).expect("read the plot");
+    std::fs::remove_dir_all(&directory).expect("remove the temporary directory");
+    assert!(svg.starts_with("<svg"));
+    assert!(svg.contains("<text") && svg.contains("Least-damped time constant, symmetric case"));
+    assert!(svg.contains("k1 = k2, ft·lb·s/rad"));
+}
+
+#[test]
+fn report_json_has_the_required_fields() {
+    let analyses: Vec<(Case, CaseAnalysis)> =
+        Case::ALL.iter().map(|&case| (case, analyse::<Reference>(&case.nominal()).expect("analysis"))).collect();
+    let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
+    let text = report_json(Reference::SOURCE, &analyses, &studies).expect("json");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
+    for case in ["nonsymmetric", "symmetric"] {
+        let equilibrium = &json["equilibrium"][case];
+        for key in ["mu_omega_s_squared", "l_eq", "tension"] {
+            assert!(equilibrium[key].is_f64(), "equilibrium.{case}.{key}");
+        }
+        let roots = json["cases"][case]["roots_tau"].as_array().expect("roots_tau");
+        assert_eq!(roots.len(), 6);
+        assert!(roots.iter().all(|root| root.as_array().is_some_and(|pair| pair.len() == 2)));
+        assert!(json["cases"][case]["least_damped_time_constant_s"].is_f64());
+        assert_eq!(json["cases"][case]["full_eigenvalues_tau"].as_array().map(Vec::len), Some(8));
+        assert_eq!(json["cases"][case]["characteristic_polynomial"]["ascending"].as_array().map(Vec::len), Some(7));
+        assert_eq!(json["cases"][case]["routh_hurwitz"]["hurwitz_determinants"].as_array().map(Vec::len), Some(6));
+        assert_eq!(json["cases"][case]["routh_hurwitz"]["stable"], true);
+        for index in 1..=18 {
+            assert!(json["coefficients"][format!("a{index}")][format!("value_{case}")].is_f64());
+        }
+    }
+    assert_eq!(json["coefficients"]["a2"]["printed"], "Ī1");
+    assert_eq!(json["coefficients"]["a2"]["derived"], "i1_bar + rho1_bar*l_bar");
+    // The coefficients keep their order: a9 before a10.
+    assert!(text.find("\"a9\"") < text.find("\"a10\""));
+    // The least-damped time constant is the time scale over the smallest decay rate of the roots.
+    let nonsymmetric = &json["cases"]["nonsymmetric"];
+    let slowest = nonsymmetric["roots_tau"]
+        .as_array()
+        .expect("roots")
+        .iter()
+        .map(|root| -root[0].as_f64().expect("re"))
+        .fold(f64::INFINITY, f64::min);
+    let time_scale = nonsymmetric["time_scale_s"].as_f64().expect("time scale");
+    assert_relative(time_scale, 1.0 / (32.0 * std::f64::consts::PI / 180.0), 1e-15, "1/s");
+    assert_relative(
+        nonsymmetric["least_damped_time_constant_s"].as_f64().expect("time constant"),
+        time_scale / slowest,
+        1e-15,
+        "time constant",
+    );
+}
