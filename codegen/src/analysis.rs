@@ -23,6 +23,9 @@ pub struct FirstIntegral {
     pub rates: Vec<Expr>,
     /// Coefficients of the coordinates.
     pub coordinates: Vec<Expr>,
+    /// The momentum `∂T/∂q̇` itself at the operating point (the steady motion's first integral),
+    /// in the analysed units, i.e. divided by `energy / (scale · rate)`.
+    pub steady: Expr,
 }
 
 /// A linear system `M q'' + C q' + K q = 0` over a subset of the coordinates.
@@ -282,6 +285,7 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
             coordinate,
             rates: remaining.iter().enumerate().map(|(j, _)| from_atom(&normal(&mass[c][j]))).collect::<Result<_, _>>()?,
             coordinates: remaining.iter().enumerate().map(|(j, _)| from_atom(&normal(&damping[c][j]))).collect::<Result<_, _>>()?,
+            steady: Expr::zero(),
         });
         let keep: Vec<usize> = (0..count).filter(|&j| j != c).collect();
         let entry = |i: usize, j: usize| -> [Atom; 3] {
@@ -372,12 +376,30 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
 
     let system_atoms = [mass.clone(), damping.clone(), stiffness.clone()];
     let all: Vec<usize> = (0..count).collect();
-    let (first_integrals, reduced) = if cyclic.is_empty() {
+    let (mut first_integrals, reduced) = if cyclic.is_empty() {
         (Vec::new(), None)
     } else {
         let (integrals, reduced) = reduce(&system_atoms, &all, &cyclic, model)?;
         (integrals, Some(reduced))
     };
+    let kinetic = to_atom(&equations.kinetic)?;
+    for integral in &mut first_integrals {
+        let mut momentum = kinetic.derivative(cas_symbol(Symbol::Rate(integral.coordinate)));
+        for i in 0..count {
+            momentum = momentum.replace(Atom::var(cas_symbol(Symbol::Coordinate(i)))).with(to_atom(&linear.operating_point.coordinates[i])?);
+            momentum = momentum.replace(Atom::var(cas_symbol(Symbol::Rate(i)))).with(to_atom(&linear.operating_point.rates[i])?);
+        }
+        if let Some(form) = &model.analysis.nondimensional {
+            let unit = to_atom(&model.expand(&form.coordinate_scales[integral.coordinate]))? * to_atom(&model.expand(&form.time_rate))? / to_atom(&model.expand(&form.energy))?;
+            momentum = momentum * unit;
+        }
+        let mut steady = normal(&crate::lagrange::simplify(&momentum));
+        if !model.analysis.groups.is_empty() {
+            let name = format!("the steady momentum of {}", model.coordinates[integral.coordinate].name);
+            steady = in_groups(model, &steady, &eliminations, &name)?;
+        }
+        integral.steady = from_atom(&collapse(model, &steady, &derived_groups)?)?;
+    }
     Ok(LinearAnalysis {
         cyclic,
         nondimensional,

@@ -141,7 +141,8 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
                 terms.push(format!("({})*{name}", model.display(coordinate)));
             }
         }
-        let _ = writeln!(out, "first integral of {}: dp = {} = const", model.coordinates[integral.coordinate].name, terms.join(" + "));
+        let name = &model.coordinates[integral.coordinate].name;
+        let _ = writeln!(out, "first integral of {name}: p = {} at the operating point; dp = {} = const", model.display(&integral.steady), terms.join(" + "));
     }
     if let Some(reduced) = &analysis.reduced {
         let _ = writeln!(out, "reduced by the first integrals (dp = 0):");

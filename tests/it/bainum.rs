@@ -124,6 +124,25 @@ fn the_mass_matrix_is_symmetric_only_with_the_derived_a2_a3() {
 }
 
 #[test]
+fn first_integral_is_the_papers_eq_26() {
+    let model = station_model();
+    let analysis = analysed(&model);
+    let [integral] = &analysis.first_integrals[..] else { panic!("one first integral") };
+    assert_eq!(model.coordinates[integral.coordinate].name, "theta");
+    // Eq. (26): the steady p_θ/(μ l_eq² s) = Γ(Ī1 + Ī2 + L̄²) = Γ a1.
+    let a1 = analysis.coefficients[coefficient_index(&model, "a1")].clone();
+    assert!(equal(&model, &integral.steady, &(group(&model, "gamma") * a1.clone())), "{}", model.display(&integral.steady));
+    // Reference §3: δp_θ/(μ l_eq² s) = a1 β' + a10 φ1' + a16 φ2' + a4 l̄.
+    let a = |name: &str| analysis.coefficients[coefficient_index(&model, name)].clone();
+    let (l, theta, phi1, phi2) = (0, 1, 2, 3);
+    assert!(equal(&model, &integral.rates[theta], &a1));
+    assert!(equal(&model, &integral.rates[phi1], &a("a10")));
+    assert!(equal(&model, &integral.rates[phi2], &a("a16")));
+    assert!(integral.rates[l].is_zero());
+    assert!(equal(&model, &integral.coordinates[l], &a("a4")));
+}
+
+#[test]
 fn constant_term_is_the_papers_product() {
     let model = station_model();
     let analysis = analysed(&model);
