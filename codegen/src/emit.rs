@@ -378,14 +378,28 @@ fn quoted_list(items: &[String]) -> String {
 
 /// The inherent functions of the analysis: unknowns, groups, coefficients, nondimensional and
 /// reduced systems, characteristic polynomial. Every value is written in the parameters.
-fn analysis_impl(model: &Model, names: &Names, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
-    let resolve_unknowns = |expr: &Expr| -> Expr {
-        expr.map_symbols(&mut |symbol| match symbol {
-            Symbol::Unknown(index) => linear.unknowns[index].clone(),
-            other => Expr::Symbol(other),
-        })
-    };
-    let in_parameters = |expr: &Expr| resolve_unknowns(&model.expand_groups(expr));
+fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
+    // Inside these functions the unknowns and groups are locals, computed first (the prelude),
+    // so the results read as they do in the snapshots and share the groups.
+    let mut names = Names::new(model);
+    for (index, unknown) in model.operating_point.unknowns.iter().enumerate() {
+        let name = names.fresh(&unknown.name);
+        names.symbols.insert(Symbol::Unknown(index), name);
+    }
+    for (index, group) in model.analysis.groups.iter().enumerate() {
+        let name = names.fresh(&group.name);
+        names.symbols.insert(Symbol::Group(index), name);
+    }
+    let names = &names;
+    let mut prelude = String::new();
+    let mut prelude_operations = OperationCount::default();
+    for (index, value) in linear.unknowns.iter().enumerate() {
+        let _ = writeln!(prelude, "let {} = {{ {} }};", names.symbols[&Symbol::Unknown(index)], scalar_body(names, value, &mut prelude_operations));
+    }
+    for (index, group) in model.analysis.groups.iter().enumerate() {
+        let _ = writeln!(prelude, "let {} = {{ {} }};", names.symbols[&Symbol::Group(index)], scalar_body(names, &model.expand(&group.value), &mut prelude_operations));
+    }
+    let with_prelude = |body: String| format!("{prelude}{body}");
     let shown = |expr: &Expr| model.display(expr).to_string();
     let mut code = String::new();
     let unknown_names: Vec<String> = model.operating_point.unknowns.iter().map(|unknown| unknown.name.clone()).collect();
@@ -396,18 +410,23 @@ fn analysis_impl(model: &Model, names: &Names, linear: &Linear, analysis: &Linea
         unknown_names.len(),
         quoted_list(&unknown_names)
     );
-    let _ = write!(code, "/// The values of [`Self::UNKNOWNS`].\npub fn unknowns(&self) -> [f64; {}] {{ {} }}\n", linear.unknowns.len(), array_body(names, &linear.unknowns, operations));
+    let _ = write!(code, "/// The values of [`Self::UNKNOWNS`].\npub fn unknowns(&self) -> [f64; {}] {{ {} }}\n", linear.unknowns.len(), array_body(plain_names, &linear.unknowns, operations));
     let cyclic: Vec<String> = analysis.cyclic.iter().map(|&index| model.coordinates[index].name.clone()).collect();
     let _ = write!(code, "/// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.\npub const CYCLIC_COORDINATES: [&'static str; {}] = [{}];\n", cyclic.len(), quoted_list(&cyclic));
     let group_names: Vec<String> = model.analysis.groups.iter().map(|group| group.name.clone()).collect();
     let group_texts: Vec<String> = model.analysis.groups.iter().map(|group| shown(&group.value)).collect();
-    let group_values: Vec<Expr> = model.analysis.groups.iter().map(|group| in_parameters(&group.value)).collect();
+    let group_symbols: Vec<Expr> = (0..group_names.len()).map(|index| Expr::Symbol(Symbol::Group(index))).collect();
     let g = group_names.len();
-    let _ = write!(code, "/// The named groups.\npub const GROUPS: [&'static str; {g}] = [{}];\n/// Their definitions.\npub const GROUP_EXPRESSIONS: [&'static str; {g}] = [{}];\n/// Their values.\npub fn groups(&self) -> [f64; {g}] {{ {} }}\n", quoted_list(&group_names), quoted_list(&group_texts), array_body(names, &group_values, operations));
+    let _ = write!(
+        code,
+        "/// The named groups.\npub const GROUPS: [&'static str; {g}] = [{}];\n/// Their definitions.\npub const GROUP_EXPRESSIONS: [&'static str; {g}] = [{}];\n/// Their values.\npub fn groups(&self) -> [f64; {g}] {{ {} }}\n",
+        quoted_list(&group_names),
+        quoted_list(&group_texts),
+        with_prelude(array_body(names, &group_symbols, operations))
+    );
     let coefficient_names: Vec<String> = model.analysis.coefficients.iter().map(|coefficient| coefficient.name.clone()).collect();
     let coefficient_texts: Vec<String> = analysis.coefficients.iter().map(shown).collect();
     let coefficient_places: Vec<String> = model.analysis.coefficients.iter().map(|coefficient| shown(&coefficient.value)).collect();
-    let coefficient_values: Vec<Expr> = analysis.coefficients.iter().map(in_parameters).collect();
     let c = coefficient_names.len();
     let _ = write!(
         code,
@@ -415,17 +434,17 @@ fn analysis_impl(model: &Model, names: &Names, linear: &Linear, analysis: &Linea
         quoted_list(&coefficient_names),
         quoted_list(&coefficient_places),
         quoted_list(&coefficient_texts),
-        array_body(names, &coefficient_values, operations)
+        with_prelude(array_body(names, &analysis.coefficients, operations))
     );
-    let time_rate = model.analysis.nondimensional.as_ref().map_or(Expr::one(), |form| resolve_unknowns(&model.expand(&form.time_rate)));
-    let _ = write!(code, "/// Seconds (model time units) per unit of the analysed time τ.\npub fn time_scale(&self) -> f64 {{ {} }}\n", scalar_body(names, &(Expr::one() / time_rate), operations));
+    let time_rate = model.analysis.nondimensional.as_ref().map_or(Expr::one(), |form| model.expand(&form.time_rate));
+    let _ = write!(code, "/// Seconds (model time units) per unit of the analysed time τ.\npub fn time_scale(&self) -> f64 {{ {} }}\n", with_prelude(scalar_body(names, &(Expr::one() / time_rate), operations)));
     let system_function = |name: &str, doc: &str, system: &crate::System, operations: &mut OperationCount| -> String {
         let n = system.coordinates.len();
-        let flat = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flatten().map(in_parameters).collect() };
+        let flat = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flatten().map(|entry| model.expand(entry)).collect() };
         let (mass, damping, stiffness) = (flat(&system.mass), flat(&system.damping), flat(&system.stiffness));
         let ty = format!("::lagrange_runtime::nalgebra::SMatrix<f64, {n}, {n}>");
         let body = function_body(names, &[("mass", n, Some(n), mass.iter().collect()), ("damping", n, Some(n), damping.iter().collect()), ("stiffness", n, Some(n), stiffness.iter().collect())], "(mass, damping, stiffness)", operations);
-        format!("/// {doc}\npub fn {name}(&self) -> ({ty}, {ty}, {ty}) {{ {body} }}\n")
+        format!("/// {doc}\npub fn {name}(&self) -> ({ty}, {ty}, {ty}) {{ {} }}\n", with_prelude(body))
     };
     let form = if analysis.nondimensional { "nondimensional" } else { "dimensional" };
     code.push_str(&system_function("analysed_linear", &format!("`(M, C, K)` of the {form} linear equations over all coordinates, in the analysed time."), &analysis.system, operations));
@@ -436,16 +455,16 @@ fn analysis_impl(model: &Model, names: &Names, linear: &Linear, analysis: &Linea
     }
     if !analysis.characteristic_polynomial.is_empty() {
         let texts: Vec<String> = analysis.characteristic_polynomial.iter().map(shown).collect();
-        let values: Vec<Expr> = analysis.characteristic_polynomial.iter().map(in_parameters).collect();
         let d = texts.len();
         let _ = write!(
             code,
             "/// The coefficients of `det(Mλ² + Cλ + K) / λ^{zeros}` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.\npub const CHARACTERISTIC_POLYNOMIAL: [&'static str; {d}] = [{}];\n/// Their values, ascending in λ.\npub fn characteristic_polynomial(&self) -> [f64; {d}] {{ {} }}\n",
             quoted_list(&texts),
-            array_body(names, &values, operations),
+            with_prelude(array_body(names, &analysis.characteristic_polynomial, operations)),
             zeros = 2 * analysis.cyclic.len()
         );
     }
+    *operations += prelude_operations;
     format!("#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {} {{\n{code}}}\n", model.name)
 }
 
