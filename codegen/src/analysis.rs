@@ -61,6 +61,13 @@ pub struct LinearAnalysis {
     /// number of cyclic coordinates, ascending in λ. With one cyclic coordinate `θ` it equals
     /// `M_θθ · det(M_r λ² + C_r λ + K_r)` of the reduced system.
     pub characteristic_polynomial: Vec<Expr>,
+    /// With a small parameter ε: the forcing per unit ε of the analysed equations as
+    /// `(cos part, sin part)` of a first harmonic in the independent variable (or time).
+    pub forcing: Option<(Vec<Expr>, Vec<Expr>)>,
+    /// The characteristic polynomial's factors over the rationals that contain λ, ascending
+    /// coefficients each, lowest degree first; their product is the polynomial (the constant
+    /// factor is folded into the first).
+    pub characteristic_factors: Vec<Vec<Expr>>,
     /// Groups that eliminate no parameter (defined by other groups, like `L̄ = 1 + ρ̄1 + ρ̄2`);
     /// results are written with them where that makes them shorter.
     pub derived_groups: Vec<usize>,
@@ -69,7 +76,7 @@ pub struct LinearAnalysis {
 impl LinearAnalysis {
     /// Whether there is anything to report beyond the plain linearisation.
     pub fn is_trivial(&self, model: &Model) -> bool {
-        self.cyclic.is_empty() && model.operating_point.unknowns.is_empty() && model.analysis == Default::default()
+        self.cyclic.is_empty() && model.operating_point.unknowns.is_empty() && model.analysis == Default::default() && model.independent.is_none()
     }
 }
 
@@ -152,20 +159,22 @@ fn eliminations(model: &Model) -> Result<(Vec<Elimination>, Vec<usize>), Derivat
     let mut derived = Vec::new();
     for (group_index, group) in model.analysis.groups.iter().enumerate() {
         let value = model.expand_groups(&group.value);
-        let atom = to_atom(&value)?;
+        // The group in terms of the parameters not yet eliminated (and the earlier groups).
+        let mut atom = to_atom(&value)?;
+        for earlier in &result {
+            atom = atom.replace(earlier.parameter.clone()).with(earlier.value.clone());
+        }
+        let atom = rational(&atom);
         let mut found = None;
         for parameter in 0..model.parameters.len() {
-            if kept[parameter] || eliminated[parameter] || !value.contains(Symbol::Parameter(parameter)) {
+            let symbol = cas_symbol(Symbol::Parameter(parameter));
+            if kept[parameter] || eliminated[parameter] || !atom.contains_symbol(symbol) {
                 continue;
             }
-            let symbol = cas_symbol(Symbol::Parameter(parameter));
-            let slope = atom.derivative(symbol);
-            if rational(&slope.derivative(symbol)).is_zero() && !rational(&slope).is_zero() {
+            let slope = rational(&atom.derivative(symbol));
+            if rational(&slope.derivative(symbol)).is_zero() && !slope.is_zero() {
                 let offset = &atom - &slope * Atom::var(symbol);
-                let mut solution = (Atom::var(cas_symbol(Symbol::Group(group_index))) - offset) / slope;
-                for earlier in &result {
-                    solution = solution.replace(earlier.parameter.clone()).with(earlier.value.clone());
-                }
+                let solution = (Atom::var(cas_symbol(Symbol::Group(group_index))) - offset) / slope;
                 found = Some(Elimination { parameter: Atom::var(symbol), value: rational(&solution) });
                 eliminated[parameter] = true;
                 break;
@@ -361,6 +370,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     }
 
     let mut characteristic_polynomial = Vec::new();
+    let mut characteristic_factors = Vec::new();
     if count <= MAX_CHARACTERISTIC_SIZE {
         let lam = lambda();
         let pencil: Vec<Vec<Atom>> = (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
@@ -369,10 +379,21 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         if full[..zero_roots].iter().any(|coefficient| !rational(coefficient).is_zero()) {
             return Err(DerivationError::Analysis("the characteristic polynomial lacks the zero roots of the cyclic coordinates".into()));
         }
-        for coefficient in &full[zero_roots..] {
+        let lam_symbol = symbolica::symbol!("lam");
+        let mut polynomial = Atom::num(0);
+        for (power, coefficient) in full[zero_roots..].iter().enumerate() {
             characteristic_polynomial.push(from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)?);
+            polynomial = polynomial + coefficient * lam.pow(Atom::num(power as i64));
         }
+        characteristic_factors = factors_in(&rational(&polynomial), lam_symbol, 2 * (count - cyclic.len()))?
+            .iter()
+            .map(|factor| factor.iter().map(|coefficient| from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)).collect::<Result<Vec<_>, _>>())
+            .collect::<Result<_, _>>()?;
     }
+    let forcing = match model.analysis.small_parameter {
+        None => None,
+        Some(_) => Some(harmonic_forcing(model, linear, &eliminations, &derived_groups)?),
+    };
 
     let system_atoms = [mass.clone(), damping.clone(), stiffness.clone()];
     let all: Vec<usize> = (0..count).collect();
@@ -408,8 +429,92 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         reduced,
         coefficients,
         characteristic_polynomial,
+        forcing,
+        characteristic_factors,
         derived_groups,
     })
+}
+
+/// The factors of a polynomial in `variable` (over the rationals, through Symbolica's `factor`)
+/// that contain it, as ascending coefficient lists, lowest degree first, the remaining constant
+/// folded into the first. A polynomial that does not factor gives itself.
+fn factors_in(polynomial: &Atom, variable: symbolica::atom::Symbol, degree: usize) -> Result<Vec<Vec<Atom>>, DerivationError> {
+    let factored = polynomial.factor();
+    let items: Vec<Atom> = match factored.as_mul_view() {
+        Some(product) => product.iter().map(|factor| factor.to_owned()).collect(),
+        None => vec![factored.clone()],
+    };
+    let mut constant = Atom::num(1);
+    let mut with_variable: Vec<Atom> = Vec::new();
+    for item in items {
+        // A repeated factor comes as a power: expand it into copies.
+        let (base, copies) = match item.as_view() {
+            symbolica::atom::AtomView::Pow(power) => {
+                let (base, exponent) = power.get_base_exp();
+                match from_atom(&exponent.to_owned())? {
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => (base.to_owned(), value.numerator() as usize),
+                    _ => (item.clone(), 1),
+                }
+            }
+            _ => (item.clone(), 1),
+        };
+        if base.contains_symbol(variable) {
+            for _ in 0..copies {
+                with_variable.push(base.clone());
+            }
+        } else {
+            constant = constant * item;
+        }
+    }
+    if with_variable.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut coefficient_lists = Vec::new();
+    for factor in &with_variable {
+        coefficient_lists.push(polynomial_coefficients(factor, variable, degree)?);
+    }
+    for list in &mut coefficient_lists {
+        while list.len() > 1 && list.last().is_some_and(|coefficient| coefficient.is_zero()) {
+            list.pop();
+        }
+    }
+    coefficient_lists.sort_by_key(|list| list.len());
+    if let Some(first) = coefficient_lists.first_mut() {
+        for coefficient in first.iter_mut() {
+            *coefficient = rational(&(&*coefficient * &constant));
+        }
+    }
+    Ok(coefficient_lists)
+}
+
+/// The forcing per unit small parameter in the analysed units, split as `a cos ν + b sin ν`
+/// (`a` its value at 0, `b` its slope there), checked to be exactly that.
+fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination], derived_groups: &[usize]) -> Result<(Vec<Expr>, Vec<Expr>), DerivationError> {
+    let variable = if model.independent.is_some() { Symbol::Independent } else { Symbol::Time };
+    let symbol = cas_symbol(variable);
+    let (mut cosine, mut sine) = (Vec::new(), Vec::new());
+    for (row, force) in linear.forcing.iter().enumerate() {
+        let mut atom = to_atom(force)?;
+        if let Some(form) = &model.analysis.nondimensional {
+            atom = atom * to_atom(&model.expand(&form.coordinate_scales[row]))? / to_atom(&model.expand(&form.energy))?;
+        }
+        let at_zero = |value: &Atom| value.replace(Atom::var(symbol)).with(Atom::num(0));
+        let cos_part = normal(&at_zero(&atom));
+        let sin_part = normal(&at_zero(&atom.derivative(symbol)));
+        let variable_atom = Atom::var(symbol);
+        let remainder = &atom - &cos_part * variable_atom.cos() - &sin_part * variable_atom.sin();
+        if !normal(&crate::lagrange::simplify(&remainder)).is_zero() {
+            return Err(DerivationError::Analysis(format!("the small parameter's forcing on `{}` is not a first harmonic a cos + b sin of {}", model.coordinates[row].name, model.symbol_name(variable))));
+        }
+        let name = format!("the forcing on {}", model.coordinates[row].name);
+        let finish = |part: Atom| -> Result<Expr, DerivationError> {
+            let part = if model.analysis.groups.is_empty() { part } else { in_groups(model, &part, eliminations, &name)? };
+            from_atom(&collapse(model, &part, derived_groups)?)
+        };
+        cosine.push(finish(cos_part)?);
+        sine.push(finish(sin_part)?);
+    }
+    Ok((cosine, sine))
 }
 
 /// Whether two expressions are equal as rational functions of their symbols.

@@ -24,6 +24,7 @@ pub fn symbol_name(symbol: Symbol) -> String {
         Symbol::Coefficient(i) => format!("a{i}"),
         // Entries are replaced by their values before anything reaches the CAS.
         Symbol::Entry(matrix, row, column) => format!("{}_{row}_{column}", matrix.name()),
+        Symbol::Independent => "cnu".into(),
     }
 }
 
@@ -34,6 +35,9 @@ fn symbol_from_name(name: &str) -> Option<Symbol> {
     }
     if name == "cpi" {
         return Some(Symbol::Pi);
+    }
+    if name == "cnu" {
+        return Some(Symbol::Independent);
     }
     let (prefix, digits) = name.split_at(1.min(name.len()));
     let index: usize = digits.parse().ok()?;

@@ -112,7 +112,7 @@ struct Names {
 
 impl Names {
     fn new(model: &Model) -> Names {
-        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input"].iter().map(|name| name.to_string()).collect() };
+        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine"].iter().map(|name| name.to_string()).collect() };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             let name = names.fresh(&coordinate.name);
             names.symbols.insert(Symbol::Coordinate(index), name);
@@ -130,6 +130,8 @@ impl Names {
             names.symbols.insert(Symbol::Rate(index), name);
         }
         names.symbols.insert(Symbol::Time, "t".into());
+        // With an independent variable ν, the generated functions' time argument is ν.
+        names.symbols.insert(Symbol::Independent, "t".into());
         names.symbols.insert(Symbol::Pi, "::core::f64::consts::PI".into());
         names
     }
@@ -464,6 +466,40 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
             zeros = 2 * analysis.cyclic.len()
         );
     }
+    if analysis.characteristic_factors.len() > 1 {
+        let texts: Vec<String> = analysis.characteristic_factors.iter().map(|factor| factor.iter().map(|coefficient| format!("({})", shown(coefficient))).enumerate().map(|(power, text)| format!("{text}*λ^{power}")).collect::<Vec<_>>().join(" + ")).collect();
+        let types: Vec<String> = analysis.characteristic_factors.iter().map(|factor| format!("[f64; {}]", factor.len())).collect();
+        let all: Vec<Expr> = analysis.characteristic_factors.iter().flatten().cloned().collect();
+        let refs: Vec<&Expr> = all.iter().collect();
+        let (mut body, outputs) = Body::new(names, &refs).render(operations);
+        let mut offset = 0;
+        let mut arrays = Vec::new();
+        for factor in &analysis.characteristic_factors {
+            arrays.push(format!("[{}]", outputs[offset..offset + factor.len()].join(", ")));
+            offset += factor.len();
+        }
+        let _ = write!(body, "({})", arrays.join(", "));
+        let _ = write!(
+            code,
+            "/// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.\npub const CHARACTERISTIC_FACTORS: [&'static str; {count}] = [{}];\n/// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].\npub fn characteristic_factors(&self) -> ({}) {{ {} }}\n",
+            quoted_list(&texts),
+            types.join(", "),
+            with_prelude(body),
+            count = texts.len()
+        );
+    }
+    if let Some((cosine, sine)) = &analysis.forcing {
+        let n = cosine.len();
+        let small = model.analysis.small_parameter.map_or_else(String::new, |index| model.parameters[index].name.clone());
+        let variable = if model.independent.is_some() { model.symbol_name(Symbol::Independent) } else { "t".to_string() };
+        let body = function_body(names, &[("cosine", n, None, cosine.iter().collect()), ("sine", n, None, sine.iter().collect())], "(cosine, sine)", operations);
+        let ty = format!("::lagrange_runtime::nalgebra::SVector<f64, {n}>");
+        let _ = write!(
+            code,
+            "/// The forcing of [`Self::analysed_linear`] per unit `{small}`, first order in `{small}` with the matrices at `{small} = 0`: `M q'' + C q' + K q = {small} (cosine cos {variable} + sine sin {variable})`. Returns `(cosine, sine)`.\npub fn small_parameter_forcing(&self) -> ({ty}, {ty}) {{ {} }}\n",
+            with_prelude(body)
+        );
+    }
     *operations += prelude_operations;
     format!("#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {} {{\n{code}}}\n", model.name)
 }
@@ -504,6 +540,7 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear,
             ..linear.operating_point.clone()
         },
         unknowns: linear.unknowns.clone(),
+        forcing: linear.forcing.clone(),
         mass: resolve_matrix(&linear.mass),
         damping: resolve_matrix(&linear.damping),
         stiffness: resolve_matrix(&linear.stiffness),

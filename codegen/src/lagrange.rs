@@ -32,6 +32,10 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let rates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Rate(i))).collect();
     let rate_atoms: Vec<Atom> = rates.iter().map(|rate| Atom::var(*rate)).collect();
     let time = cas_symbol(Symbol::Time);
+    let independent_rate = match &model.independent {
+        Some(independent) => Some(to_atom(&model.expand(&independent.rate))?),
+        None => None,
+    };
 
     let momenta: Vec<Atom> = rates.iter().map(|rate| kinetic.derivative(*rate)).collect();
     let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
@@ -63,12 +67,47 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             force = force - momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
         }
         force = force - momenta[i].derivative(time);
-        forcing.push(from_atom(&simplify(&force))?);
+        if let Some(rate) = &independent_rate {
+            // The explicit time dependence through ν(t): ∂p/∂ν ν̇.
+            force = force - momenta[i].derivative(cas_symbol(Symbol::Independent)) * rate;
+        }
+        forcing.push(simplify(&force));
+    }
+    let (mut kinetic, mut dissipation) = (kinetic, dissipation);
+    if let Some(rate) = &independent_rate {
+        // ν becomes the independent variable: q̇ = ν̇ q', q̈ = ν̇² q'' + ν̇ (dν̇/dν) q', so
+        // M q̈ = f becomes (ν̇² M) q'' = f(q, ν̇ q', ν) − ν̇ (dν̇/dν) M q'. The rate symbols now mean q'.
+        let slope = rate.derivative(cas_symbol(Symbol::Independent));
+        let to_new_rates = |atom: &Atom| -> Atom {
+            let mut value = atom.clone();
+            let staged: Vec<Atom> = (0..count).map(|j| Atom::var(symbolica::symbol!(&format!("staged{j}")))).collect();
+            for j in 0..count {
+                value = value.replace(rate_atoms[j].clone()).with(&staged[j] * rate);
+            }
+            for j in 0..count {
+                value = value.replace(staged[j].clone()).with(rate_atoms[j].clone());
+            }
+            value
+        };
+        for i in 0..count {
+            let mut transformed = to_new_rates(&forcing[i]);
+            for j in 0..count {
+                transformed = transformed - rate * &slope * &mass_atoms[i][j] * &rate_atoms[j];
+            }
+            forcing[i] = simplify(&transformed);
+        }
+        for row in mass_atoms.iter_mut() {
+            for entry in row.iter_mut() {
+                *entry = simplify(&(&*entry * rate * rate));
+            }
+        }
+        kinetic = to_new_rates(&kinetic).expand();
+        dissipation = to_new_rates(&dissipation).expand();
     }
     let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     Ok(Equations {
         mass_matrix,
-        forcing,
+        forcing: forcing.iter().map(from_atom).collect::<Result<_, _>>()?,
         kinetic: from_atom(&kinetic)?,
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,

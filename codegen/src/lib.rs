@@ -57,6 +57,9 @@ pub struct Linear {
     pub stiffness: Vec<Vec<Expr>>,
     /// `B₀ = ∂f/∂u`.
     pub input: Vec<Vec<Expr>>,
+    /// With a small parameter ε: `∂f/∂ε` at the operating point and ε = 0, the forcing per unit
+    /// ε (a function of time or of the independent variable); empty otherwise.
+    pub forcing: Vec<Expr>,
 }
 
 /// Why a derivation failed: a property of the model that only the derivation can see.

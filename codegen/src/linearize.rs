@@ -29,6 +29,8 @@ pub(crate) fn evaluate(expr: &Expr, parameters: &[f64], solutions: &[Expr]) -> f
     expr.eval(&|symbol| match symbol {
         Symbol::Parameter(index) => parameters[index],
         Symbol::Unknown(index) => solutions.get(index).map_or(f64::NAN, |solution| evaluate(solution, parameters, &[])),
+        // Residuals and matrices of models with an independent variable may depend on it.
+        Symbol::Independent => 0.7,
         _ => f64::NAN,
     })
 }
@@ -78,6 +80,13 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     }
     for k in 0..inputs {
         substitutions.push((Atom::var(cas_symbol(Symbol::Input(k))), to_atom(&operating_point.inputs[k])?));
+    }
+    // The matrices and the operating point are taken at zero small parameter; its first-order
+    // effect is the forcing.
+    let small = model.analysis.small_parameter.map(|index| cas_symbol(Symbol::Parameter(index)));
+    let mut forcing_substitutions = substitutions.clone();
+    if let Some(small) = small {
+        substitutions.push((Atom::var(small), Atom::num(0)));
     }
     // Operating-point values are constants, so sequential replacement is simultaneous.
     let at_point = |atom: &Atom| -> Result<Expr, DerivationError> {
@@ -145,7 +154,18 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         }
     }
     check_mass_matrix(model, &mass, &samples, &unknowns)?;
-    Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input })
+    let mut small_forcing = Vec::new();
+    if let Some(small) = small {
+        forcing_substitutions.push((Atom::var(small), Atom::num(0)));
+        for force in &forcing {
+            let mut value = force.derivative(small);
+            for (symbol, replacement) in &forcing_substitutions {
+                value = value.replace(symbol.clone()).with(replacement.clone());
+            }
+            small_forcing.push(from_atom(&simplify(&value))?);
+        }
+    }
+    Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input, forcing: small_forcing })
 }
 
 /// `M₀` must be positive definite: Cholesky at each parameter sample.

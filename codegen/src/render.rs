@@ -148,6 +148,12 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
         let _ = writeln!(out, "reduced by the first integrals (dp = 0):");
         system_text(&mut out, model, reduced);
     }
+    if let Some((cosine, sine)) = &analysis.forcing {
+        let small = model.analysis.small_parameter.map_or_else(String::new, |index| model.parameters[index].name.clone());
+        for (index, (a, b)) in cosine.iter().zip(sine).enumerate() {
+            let _ = writeln!(out, "forcing per unit {small} on {}: ({})*cos + ({})*sin", model.coordinates[index].name, model.display(a), model.display(b));
+        }
+    }
     for (coefficient, value) in model.analysis.coefficients.iter().zip(&analysis.coefficients) {
         let _ = writeln!(out, "{} = {}    [{}]", coefficient.name, model.display(value), model.display(&coefficient.value));
     }
@@ -156,6 +162,13 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
         let _ = writeln!(out, "characteristic polynomial det(M lambda^2 + C lambda + K) / lambda^{} = sum c_i lambda^i:", 2 * analysis.cyclic.len());
         for (power, coefficient) in analysis.characteristic_polynomial.iter().enumerate() {
             let _ = writeln!(out, "  c{power} = {}", model.display(coefficient));
+        }
+        if analysis.characteristic_factors.len() > 1 {
+            let _ = writeln!(out, "factors over the rationals:");
+            for factor in &analysis.characteristic_factors {
+                let terms: Vec<String> = factor.iter().enumerate().filter(|(_, coefficient)| !coefficient.is_zero()).map(|(power, coefficient)| format!("({})*lambda^{power}", model.display(coefficient))).collect();
+                let _ = writeln!(out, "  {}", terms.join(" + "));
+            }
         }
         let _ = writeln!(out, "Routh-Hurwitz: all roots in the left half-plane iff c{degree} > 0 and every Hurwitz determinant > 0:");
         for order in 1..=degree {

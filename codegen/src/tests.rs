@@ -27,6 +27,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         damping: vec![vec![Expr::zero()]],
         stiffness: vec![vec![stiffness]],
         input: vec![vec![]],
+        forcing: vec![],
     };
     (model, equations, linear)
 }

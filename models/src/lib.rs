@@ -3,9 +3,11 @@
 //! Each is declared once, by its energies, with [`lagrange_runtime::model!`]; its code is in
 //! `generated/`, written by `cargo xtask generate`.
 
+mod etkin;
 mod pendulum_chain;
 mod station;
 
+pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use pendulum_chain::PendulumChain3;
 pub use station::StationCableCounterweight;
 

@@ -69,6 +69,8 @@ pub struct ModelBuilder {
     forces: Vec<(usize, Expr)>,
     operating_point: Vec<(usize, Expr, Expr)>,
     operating_inputs: Vec<(usize, Expr)>,
+    analysis: crate::model::Analysis,
+    independent: Option<crate::model::Independent>,
 }
 
 impl ModelBuilder {
@@ -87,7 +89,52 @@ impl ModelBuilder {
             forces: Vec::new(),
             operating_point: Vec::new(),
             operating_inputs: Vec::new(),
+            analysis: crate::model::Analysis::default(),
+            independent: None,
         }
+    }
+
+    /// Declares the prescribed independent variable ν and returns it; its rate `ν̇(ν)` is given
+    /// with [`ModelBuilder::independent_rate`]. See [`crate::Independent`].
+    pub fn independent_variable(&mut self, name: &str, docs: &str) -> Expr {
+        self.independent = Some(crate::model::Independent { name: name.into(), docs: docs.into(), rate: Expr::zero() });
+        Expr::Symbol(Symbol::Independent)
+    }
+
+    /// Sets `ν̇` as an expression in ν and the parameters.
+    pub fn independent_rate(&mut self, rate: Expr) -> &mut Self {
+        if let Some(independent) = &mut self.independent {
+            independent.rate = rate;
+        }
+        self
+    }
+
+    /// Declares `parameter` (a value [`ModelBuilder::parameter`] returned) the small parameter of
+    /// the linearisation.
+    pub fn small_parameter(&mut self, parameter: &Expr) -> &mut Self {
+        if let Expr::Symbol(Symbol::Parameter(index)) = parameter {
+            self.analysis.small_parameter = Some(*index);
+        }
+        self
+    }
+
+    /// Analyses the linear equations in `τ = time_rate · t` with `energy` as the unit (every
+    /// coordinate unscaled); see [`crate::Nondimensional`].
+    pub fn nondimensional(&mut self, time_rate: Expr, energy: Expr) -> &mut Self {
+        let scales = vec![Expr::one(); self.coordinates.len()];
+        self.analysis.nondimensional = Some(crate::Nondimensional { time_rate, energy, coordinate_scales: scales });
+        self
+    }
+
+    /// An entry of the analysed linear equations, for [`ModelBuilder::coefficient`].
+    pub fn entry(&self, matrix: crate::Matrix, row: CoordinateHandle, column: CoordinateHandle) -> Expr {
+        Expr::Symbol(Symbol::Entry(matrix, row.index, column.index))
+    }
+
+    /// Names a coefficient of the analysed linear equations and returns it.
+    pub fn coefficient(&mut self, name: &str, docs: &str, value: Expr) -> Expr {
+        self.analysis.coefficients.push(Definition { name: name.into(), docs: docs.into(), value });
+        Expr::Symbol(Symbol::Coefficient(self.analysis.coefficients.len() - 1))
     }
 
     /// Declares a generalized coordinate.
@@ -156,7 +203,15 @@ impl ModelBuilder {
     pub fn build(self) -> Result<Model, BuildError> {
         let mut messages = Vec::new();
         let mut seen = std::collections::BTreeSet::new();
-        let all_names = self.coordinates.iter().chain(&self.parameters).chain(&self.inputs).map(|declaration| &declaration.name).chain(self.definitions.iter().map(|definition| &definition.name));
+        let all_names = self
+            .coordinates
+            .iter()
+            .chain(&self.parameters)
+            .chain(&self.inputs)
+            .map(|declaration| &declaration.name)
+            .chain(self.definitions.iter().map(|definition| &definition.name))
+            .chain(self.analysis.coefficients.iter().map(|coefficient| &coefficient.name))
+            .chain(self.independent.iter().map(|independent| &independent.name));
         for name in all_names {
             if syn::parse_str::<syn::Ident>(name).is_err() {
                 messages.push(format!("`{name}` is not a valid identifier"));
@@ -217,7 +272,8 @@ impl ModelBuilder {
             dissipation: self.dissipation.unwrap_or_else(Expr::zero),
             forces,
             operating_point,
-            analysis: crate::model::Analysis::default(),
+            analysis: self.analysis,
+            independent: self.independent,
         };
         check_places(&model, &mut messages);
         if messages.is_empty() { Ok(model) } else { Err(BuildError { messages }) }
@@ -226,12 +282,24 @@ impl ModelBuilder {
 
 /// The checks on where symbols may appear, on the expanded expressions.
 fn check_places(model: &Model, messages: &mut Vec<String>) {
+    if let Some(independent) = model.independent.as_ref().filter(|independent| independent.rate.is_zero()) {
+        messages.push(format!("the independent variable `{}` has no rate; set it with `independent_rate`", independent.name));
+    }
     let mut check = |what: &str, expr: &Expr, forbidden: &dyn Fn(Symbol) -> bool| {
         let expanded = model.expand(expr);
         if let Some(symbol) = expanded.symbols().into_iter().find(|symbol| forbidden(*symbol)) {
             messages.push(format!("{what} cannot depend on `{}`", model.symbol_name(symbol)));
         }
     };
+    if model.independent.is_some() {
+        for (what, expr) in [("the kinetic energy", &model.kinetic), ("the potential energy", &model.potential), ("the dissipation function", &model.dissipation)] {
+            check(&format!("{what} of a model with an independent variable"), expr, &|symbol| symbol == Symbol::Time);
+        }
+        if let Some(independent) = &model.independent {
+            check("the independent variable's rate", &independent.rate, &|symbol| !matches!(symbol, Symbol::Independent | Symbol::Parameter(_) | Symbol::Pi | Symbol::Definition(_)));
+
+        }
+    }
     let is_input = |symbol| matches!(symbol, Symbol::Input(_));
     check("the kinetic energy", &model.kinetic, &is_input);
     check("the dissipation function", &model.dissipation, &is_input);

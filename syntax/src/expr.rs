@@ -134,6 +134,9 @@ pub enum Symbol {
     /// Entry (row, column) of a matrix of the analysed linear equations, by coordinate index;
     /// it appears only in coefficient definitions (`a1 = mass(theta, theta)`).
     Entry(Matrix, usize, usize),
+    /// The model's independent variable ν, a prescribed function of time with a given rate
+    /// (a true anomaly, say); see [`crate::Independent`].
+    Independent,
 }
 
 /// A matrix of the linear equations `M q'' + C q' + K q = 0`.
@@ -445,6 +448,7 @@ fn default_name(symbol: Symbol) -> String {
         Symbol::Group(i) => format!("g{i}"),
         Symbol::Coefficient(i) => format!("a{i}"),
         Symbol::Entry(matrix, row, column) => format!("{}(q{row}, q{column})", matrix.name()),
+        Symbol::Independent => "nu".into(),
     }
 }
 

@@ -30,13 +30,14 @@ pub mod families;
 pub mod layout;
 mod fingerprint;
 mod model;
+pub mod orbital;
 mod parse;
 mod source;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{Expr, Function, Matrix, Rational, Symbol};
 pub use fingerprint::fingerprint;
-pub use model::{Analysis, Declaration, Definition, Model, Nondimensional, OperatingPoint, Unknown};
+pub use model::{Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown};
 pub use parse::parse_model;
 pub use source::{models_in_source, FoundInvocation};
 

@@ -63,6 +63,19 @@ pub struct Nondimensional {
     pub coordinate_scales: Vec<Expr>,
 }
 
+/// A prescribed independent variable ν(t) with rate `ν̇ = rate(ν)`: the equations of motion are
+/// written with ν as the independent variable (`q̇ = ν̇ q'`, `q̈ = ν̇² q'' + ν̇ (dν̇/dν) q'`), and
+/// in the generated code the time argument `t` is ν and the rates are `d/dν`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Independent {
+    /// Its name (`nu`).
+    pub name: String,
+    /// Its documentation.
+    pub docs: String,
+    /// `ν̇` as an expression in ν ([`Symbol::Independent`]) and the parameters.
+    pub rate: Expr,
+}
+
 /// What the model asks of the analysis of its linear equations: nondimensional form, named
 /// parameter groups and named coefficients. Empty for most models.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
@@ -75,6 +88,10 @@ pub struct Analysis {
     /// Named coefficients, in order; a value refers to [`Symbol::Entry`], groups and earlier
     /// coefficients.
     pub coefficients: Vec<Definition>,
+    /// A small parameter (by parameter index): the linearisation is first order in it and in the
+    /// state jointly, products dropped, so that it appears as a forcing `ε g(t)` with the
+    /// matrices taken at ε = 0.
+    pub small_parameter: Option<usize>,
 }
 
 /// A mechanical model given by its energies.
@@ -108,6 +125,8 @@ pub struct Model {
     pub operating_point: OperatingPoint,
     /// Nondimensionalisation, groups and named coefficients of the linear equations.
     pub analysis: Analysis,
+    /// The prescribed independent variable, if the equations are to be written in one.
+    pub independent: Option<Independent>,
 }
 
 impl Model {
@@ -144,6 +163,7 @@ impl Model {
             Symbol::Group(i) => self.analysis.groups[i].name.clone(),
             Symbol::Coefficient(i) => self.analysis.coefficients[i].name.clone(),
             Symbol::Entry(matrix, row, column) => format!("{}({}, {})", matrix.name(), self.coordinates[row].name, self.coordinates[column].name),
+            Symbol::Independent => self.independent.as_ref().map_or_else(|| "nu".to_string(), |independent| independent.name.clone()),
         }
     }
 
@@ -228,6 +248,13 @@ impl Model {
             for (coordinate, scale) in self.coordinates.iter().zip(&nondimensional.coordinate_scales) {
                 let _ = writeln!(out, "  {} scaled by {}", coordinate.name, self.display(scale));
             }
+        }
+        if let Some(independent) = &self.independent {
+            docs(&mut out, &independent.docs);
+            let _ = writeln!(out, "independent variable {} with rate {}", independent.name, self.display(&independent.rate));
+        }
+        if let Some(small) = self.analysis.small_parameter {
+            let _ = writeln!(out, "small parameter {}", self.parameters[small].name);
         }
         for (heading, list) in [("groups", &self.analysis.groups), ("coefficients", &self.analysis.coefficients)] {
             if list.is_empty() {

@@ -322,6 +322,7 @@ impl Lowering<'_> {
             Symbol::Input(_) => Dependencies { inputs: true, ..Default::default() },
             Symbol::Definition(index) => self.scope.definition_dependencies[index],
             Symbol::Parameter(_) | Symbol::Pi | Symbol::Unknown(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => Dependencies::default(),
+            Symbol::Independent => Dependencies { state: true, ..Default::default() },
         };
         let place = self.place.describe();
         if dependencies.inputs && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
@@ -645,6 +646,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         forces,
         operating_point,
         analysis,
+        independent: None,
     };
     ctxt.finish(model)
 }

@@ -6,6 +6,7 @@
 mod bainum;
 mod closed_form;
 mod derivation_errors;
+mod etkin;
 mod independent;
 mod properties;
 mod snapshots;

@@ -25,7 +25,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 6);
+    assert_eq!(models.len(), 8);
     for model in &models {
         check(model);
     }
@@ -37,4 +37,8 @@ fn every_model_at_every_stage() {
 fn builder_models_match_their_generated_code() {
     let chain = families::pendulum_chain(3).unwrap();
     assert_eq!(lagrange_models::PendulumChain3::FINGERPRINT, lagrange_syntax::fingerprint(&chain), "generated/pendulum_chain3.rs is stale; run `cargo xtask generate`");
+    let etkin = families::etkin_satellite().unwrap();
+    assert_eq!(lagrange_models::EtkinSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&etkin), "generated/etkin_satellite.rs is stale; run `cargo xtask generate`");
+    let rigid = families::rigid_pitch_satellite().unwrap();
+    assert_eq!(lagrange_models::RigidPitchSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&rigid), "generated/rigid_pitch_satellite.rs is stale; run `cargo xtask generate`");
 }
