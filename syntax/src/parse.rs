@@ -5,7 +5,7 @@
 //! the offending token, as serde's `Ctxt` does.
 
 use crate::expr::{Expr, Function, Matrix, Rational, Symbol};
-use crate::model::{Analysis, Declaration, Definition, Model, Nondimensional, OperatingPoint, Unknown};
+use crate::model::{Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown};
 use proc_macro2::{Span, TokenStream};
 use quote::ToTokens;
 use std::collections::BTreeMap;
@@ -15,7 +15,7 @@ use syn::spanned::Spanned;
 use syn::{Attribute, Ident, Token};
 
 /// Section keywords, for the error that lists them.
-const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`, `nondimensional`, `groups`, `coefficients`";
+const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`";
 
 /// Names with a fixed meaning in expressions.
 pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
@@ -61,6 +61,10 @@ enum RawSection {
     OperatingPoint { keyword: Ident, items: Vec<syn::Expr> },
     /// `nondimensional`, `groups` or `coefficients`: `name = value` entries.
     Analysis { keyword: Ident, items: Vec<RawAssignment> },
+    /// `independent { nu.dot() = rate }`.
+    Independent { keyword: Ident, items: Vec<syn::Expr> },
+    /// `small_parameter = e;`.
+    SmallParameter { keyword: Ident, value: syn::Expr },
 }
 
 /// `name = value`, with doc comments.
@@ -127,6 +131,13 @@ impl Parse for RawModel {
                 "forces" => RawSection::Forces { items: braced(input)?, keyword },
                 "operating_point" => RawSection::OperatingPoint { items: braced(input)?, keyword },
                 "nondimensional" | "groups" | "coefficients" => RawSection::Analysis { items: braced(input)?, keyword },
+                "independent" => RawSection::Independent { items: braced(input)?, keyword },
+                "small_parameter" => {
+                    input.parse::<Token![=]>()?;
+                    let value = input.parse()?;
+                    input.parse::<Token![;]>()?;
+                    RawSection::SmallParameter { keyword, value }
+                }
                 other => {
                     return Err(syn::Error::new(keyword.span(), format!("unknown section `{other}`; expected one of {SECTIONS}")));
                 }
@@ -226,6 +237,8 @@ struct Dependencies {
 struct Scope {
     names: BTreeMap<String, Symbol>,
     definition_dependencies: Vec<Dependencies>,
+    /// `ν̇` of the independent variable, which `nu.dot()` stands for.
+    independent_rate: Option<Expr>,
 }
 
 struct Lowering<'a> {
@@ -331,7 +344,7 @@ impl Lowering<'_> {
         if dependencies.rates && self.place == Place::Potential {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
         }
-        if dependencies.state && matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient) && !(self.place == Place::Scale && symbol == Symbol::Time) {
+        if dependencies.state && matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient) && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent)) {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
         }
         self.dependencies.state |= dependencies.state;
@@ -405,6 +418,13 @@ impl Lowering<'_> {
                 self.check_symbol(symbol, call, &format!("{ident}.dot()"));
                 Expr::Symbol(symbol)
             }
+            Some(Symbol::Independent) => match &self.scope.independent_rate {
+                Some(rate) => {
+                    self.check_symbol(Symbol::Independent, call, &format!("{ident}.dot()"));
+                    rate.clone()
+                }
+                None => Expr::zero(),
+            },
             Some(_) => {
                 self.ctxt.error(ident.span(), format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"));
                 Expr::zero()
@@ -492,7 +512,7 @@ fn unsupported_function(name: &str) -> String {
 
 fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut ctxt = Ctxt::default();
-    let mut scope = Scope { names: BTreeMap::new(), definition_dependencies: Vec::new() };
+    let mut scope = Scope { names: BTreeMap::new(), definition_dependencies: Vec::new(), independent_rate: None };
     let mut first_use: BTreeMap<String, &'static str> = BTreeMap::new();
     let mut declare = |ctxt: &mut Ctxt, scope: &mut Scope, ident: &Ident, kind: &'static str, symbol: Symbol| {
         let name = ident.to_string();
@@ -513,7 +533,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
     for section in &raw.sections {
         let keyword = match section {
-            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } | RawSection::Analysis { keyword, .. } => keyword,
+            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } | RawSection::Analysis { keyword, .. } | RawSection::Independent { keyword, .. } | RawSection::SmallParameter { keyword, .. } => keyword,
             RawSection::Definition { .. } => continue,
         };
         if seen_sections.insert(keyword.to_string(), keyword.span()).is_some() {
@@ -544,10 +564,38 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     if coordinates.is_empty() {
         ctxt.error(raw.name.span(), format!("model `{}` declares no generalized coordinates; add `coordinates {{ q }}`", raw.name));
     }
+    // The independent variable's name is declared with the others; its rate is read below.
+    let mut independent_rate: Option<(&Ident, Ident, &syn::Expr)> = None;
+    for section in &raw.sections {
+        if let RawSection::Independent { keyword, items } = section {
+            let malformed = "`independent` holds one entry, `nu.dot() = rate`: the independent variable and its rate as a function of it";
+            let entry = match &items[..] {
+                [syn::Expr::Assign(assign)] => match &*assign.left {
+                    syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
+                        syn::Expr::Path(path) => path.path.get_ident().cloned().map(|name| (name, &*assign.right)),
+                        _ => None,
+                    },
+                    _ => None,
+                },
+                _ => None,
+            };
+            match entry {
+                Some((name, rate)) => {
+                    declare(&mut ctxt, &mut scope, &name, "the independent variable", Symbol::Independent);
+                    let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
+                    let value = lowering.lower(rate);
+                    scope.independent_rate = Some(value);
+                    independent_rate = Some((keyword, name, rate));
+                }
+                None => ctxt.error(keyword.span(), malformed),
+            }
+        }
+    }
 
     let mut definitions = Vec::new();
     let mut energies: BTreeMap<String, Expr> = BTreeMap::new();
     let mut forces = vec![Expr::zero(); coordinates.len()];
+    let mut small_parameter = None;
     let mut operating_point = OperatingPoint {
         coordinates: vec![Expr::zero(); coordinates.len()],
         rates: vec![Expr::zero(); coordinates.len()],
@@ -598,12 +646,37 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     operating_point.unknowns.push(Unknown { name: ident.to_string(), coordinate });
                 }
             }
-            RawSection::Analysis { .. } => {}
+            RawSection::Analysis { .. } | RawSection::Independent { .. } => {}
+            RawSection::SmallParameter { value, .. } => {
+                let parameter = match value {
+                    syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
+                        Some(Symbol::Parameter(index)) => Some(*index),
+                        _ => None,
+                    }),
+                    _ => None,
+                };
+                match parameter {
+                    Some(index) => small_parameter = Some(index),
+                    None => ctxt.error_spanned(value, "`small_parameter = name;` takes one of the model's parameters"),
+                }
+            }
         }
     }
+    let independent = independent_rate.map(|(keyword, name, rate)| {
+        let rate_value = scope.independent_rate.clone().unwrap_or_else(Expr::zero);
+        let expanded = rate_value.symbols();
+        if expanded.iter().any(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time)) {
+            ctxt.error_spanned(rate, "the independent variable's rate may depend only on it and on parameters");
+        }
+        let uses_time = energies.values().chain(&forces).any(|expr| expr.contains(Symbol::Time));
+        if uses_time {
+            ctxt.error(keyword.span(), format!("with an independent variable, time enters only through `{name}`: `t` cannot appear in the energies or forces"));
+        }
+        Independent { name: name.to_string(), docs: String::new(), rate: rate_value }
+    });
     // The analysis sections refer to everything above, so they are read last, in the order
     // nondimensional, groups, coefficients.
-    let mut analysis = Analysis::default();
+    let mut analysis = Analysis { small_parameter, ..Analysis::default() };
     let analysis_section = |wanted: &str| {
         raw.sections.iter().find_map(|section| match section {
             RawSection::Analysis { keyword, items } if keyword == wanted => Some((keyword, items)),
@@ -646,7 +719,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         forces,
         operating_point,
         analysis,
-        independent: None,
+        independent,
     };
     ctxt.finish(model)
 }
@@ -689,8 +762,9 @@ fn lower_nondimensional(keyword: &Ident, items: &[RawAssignment], scope: &Scope,
 
 /// `rate` when `value` is `rate · t` with `rate` free of `t`.
 fn rate_of_time(value: &Expr) -> Option<Expr> {
-    let is_time = |expr: &Expr| *expr == Expr::Symbol(Symbol::Time);
-    let constant = |expr: &Expr| !expr.contains(Symbol::Time);
+    // With an independent variable ν the analysed time may be written in it: `time = nu`.
+    let is_time = |expr: &Expr| matches!(expr, Expr::Symbol(Symbol::Time | Symbol::Independent));
+    let constant = |expr: &Expr| !expr.contains(Symbol::Time) && !expr.contains(Symbol::Independent);
     match value {
         expr if is_time(expr) => Some(Expr::one()),
         Expr::Mul(factors) if factors.iter().filter(|factor| is_time(factor)).count() == 1 => {

@@ -236,3 +236,29 @@ fn rigid_limit_is_the_classical_pitch_libration() {
     let expected = n0 * (3.0 * (roll - yaw) / pitch).sqrt();
     assert!(frequencies.iter().all(|frequency| (frequency - expected).abs() < 1e-12), "{frequencies:?} vs {expected}");
 }
+
+#[test]
+fn eccentric_orbit_pitch_in_the_model_language() {
+    // A rigid satellite pitching in an elliptic orbit, declared with `model!` syntax: to first
+    // order in e and θ, θ'' + 3 (A − C)/B θ = 2 e sin ν (the classical result; reference §5's
+    // forcing with g = I).
+    let model = lagrange_syntax::parse_model(quote::quote! {
+        pub struct EccentricPitch;
+        coordinates { theta }
+        parameters { roll, pitch, yaw, n0, e }
+        independent { nu.dot() = n0 * (1 + 2 * e * cos(nu)) }
+        small_parameter = e;
+        let tidal = n0.powi(2) * (1 + 3 * e * cos(nu));
+        kinetic = pitch / 2 * (nu.dot() + theta.dot()).powi(2);
+        potential = 3 * tidal / 2 * (roll - yaw) * sin(theta).powi(2);
+        nondimensional { time = nu, energy = n0.powi(2) * pitch }
+    })
+    .unwrap();
+    let analysis = analysed(&model);
+    let p = |name| parameter(&model, name);
+    assert!(equal(&analysis.system.mass[0][0], &Expr::one()));
+    assert!(analysis.system.damping[0][0].is_zero());
+    assert!(equal(&analysis.system.stiffness[0][0], &(Expr::integer(3) * (p("roll") - p("yaw")) / p("pitch"))));
+    let (cosine, sine) = analysis.forcing.unwrap();
+    assert!(cosine[0].is_zero() && equal(&sine[0], &Expr::integer(2)), "{} {}", model.display(&cosine[0]), model.display(&sine[0]));
+}
