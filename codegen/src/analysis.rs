@@ -371,7 +371,10 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
 
     let mut characteristic_polynomial = Vec::new();
     let mut characteristic_factors = Vec::new();
-    if count <= MAX_CHARACTERISTIC_SIZE {
+    // Only an analysis the model asks for (or a cyclic coordinate) is worth a symbolic
+    // determinant and its factorisation, which grow fast with the size.
+    let wanted = !cyclic.is_empty() || !model.operating_point.unknowns.is_empty() || model.analysis != Default::default() || model.independent.is_some();
+    if wanted && count <= MAX_CHARACTERISTIC_SIZE {
         let lam = lambda();
         let pencil: Vec<Vec<Atom>> = (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
         let full = polynomial_coefficients(&determinant(&pencil), symbolica::symbol!("lam"), 2 * count)?;

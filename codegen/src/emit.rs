@@ -31,6 +31,9 @@ pub struct Emitted {
     pub text: String,
     /// Operation counts over all emitted functions.
     pub operations: OperationCount,
+    /// Operation counts of `mass_matrix_and_forcing` alone: `(M, f)`, what a right-hand side
+    /// evaluates.
+    pub mass_and_forcing: OperationCount,
 }
 
 type NodeId = usize;
@@ -517,12 +520,14 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear,
     let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
 
     let mass_matrix = function_body(&names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], "mass_matrix", &mut operations);
+    let mut mass_and_forcing_operations = OperationCount::default();
     let mass_and_forcing = function_body(
         &names,
         &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, equations.forcing.iter().collect())],
         "(mass_matrix, forcing)",
-        &mut operations,
+        &mut mass_and_forcing_operations,
     );
+    operations += mass_and_forcing_operations;
     let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
     let potential = scalar_body(&names, &equations.potential, &mut operations);
     let dissipation = scalar_body(&names, &equations.dissipation, &mut operations);
@@ -665,5 +670,5 @@ impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
         operations.before_cse,
         operations.after_cse
     );
-    Emitted { text, operations }
+    Emitted { text, operations, mass_and_forcing: mass_and_forcing_operations }
 }

@@ -22,9 +22,17 @@ pub(crate) fn simplify(atom: &Atom) -> Atom {
     rewritten.expand()
 }
 
+/// Models with more coordinates than this keep Symbolica's structural form: expanding products
+/// of sums grows the n-link chain's equations like n⁴, while the unexpanded form grows like n³
+/// and shares far more in the emitted code. Smaller models are expanded and simplified, which
+/// reads better (a rigid link's `l²(sin² + cos²)` becomes `l²`).
+pub const STRUCTURAL_ABOVE: usize = 4;
+
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let count = model.coordinates.len();
+    let structural = count > STRUCTURAL_ABOVE;
+    let tidy = |atom: &Atom| if structural { atom.clone() } else { simplify(atom) };
     let kinetic = to_atom(&model.expand(&model.kinetic))?;
     let potential = to_atom(&model.expand(&model.potential))?;
     let dissipation = to_atom(&model.expand(&model.dissipation))?;
@@ -41,20 +49,22 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
     for i in 0..count {
         for j in 0..count {
-            mass_atoms[i][j] = simplify(&momenta[i].derivative(rates[j]));
+            // Mixed partials commute, so in structural form the lower triangle is the upper's
+            // mirror (the expanded form checks it instead).
+            mass_atoms[i][j] = if structural && j < i { mass_atoms[j][i].clone() } else { tidy(&momenta[i].derivative(rates[j])) };
         }
     }
     for i in 0..count {
         for j in 0..count {
             for (k, rate) in rates.iter().enumerate() {
-                if !is_zero(&mass_atoms[i][j].derivative(*rate).expand()) {
+                if mass_atoms[i][j].contains_symbol(*rate) && !is_zero(&mass_atoms[i][j].derivative(*rate).expand()) {
                     return Err(DerivationError::NotQuadraticInRates {
                         entry: format!("M[{}][{}]", model.coordinates[i].name, model.coordinates[j].name),
                         rate: format!("{}.dot()", model.coordinates[k].name),
                     });
                 }
             }
-            if j > i && !is_zero(&(&mass_atoms[i][j] - &mass_atoms[j][i]).expand()) {
+            if !structural && j > i && !is_zero(&(&mass_atoms[i][j] - &mass_atoms[j][i]).expand()) {
                 return Err(DerivationError::AsymmetricMassMatrix { entry: format!("({}, {})", model.coordinates[i].name, model.coordinates[j].name) });
             }
         }
@@ -71,7 +81,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             // The explicit time dependence through ν(t): ∂p/∂ν ν̇.
             force = force - momenta[i].derivative(cas_symbol(Symbol::Independent)) * rate;
         }
-        forcing.push(simplify(&force));
+        forcing.push(tidy(&force));
     }
     let (mut kinetic, mut dissipation) = (kinetic, dissipation);
     if let Some(rate) = &independent_rate {
@@ -94,11 +104,11 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             for j in 0..count {
                 transformed = transformed - rate * &slope * &mass_atoms[i][j] * &rate_atoms[j];
             }
-            forcing[i] = simplify(&transformed);
+            forcing[i] = tidy(&transformed);
         }
         for row in mass_atoms.iter_mut() {
             for entry in row.iter_mut() {
-                *entry = simplify(&(&*entry * rate * rate));
+                *entry = tidy(&(&*entry * rate * rate));
             }
         }
         kinetic = to_new_rates(&kinetic).expand();

@@ -5,17 +5,24 @@
 //! It is the only program of this project that runs Symbolica, and it never links `models/` or
 //! `generated/`: it reads model sources as text.
 //!
+//! `cargo xtask bench` measures derivation and generated code against SymPy, symengine and
+//! CasADi (see `bench.rs`).
+//!
 //! `cargo xtask report bainum --out DIR [ARGS…]` runs a numeric report of `reports/` (a binary
 //! there, through cargo), passing it the remaining arguments.
 
+mod bench;
 mod generate;
+mod progress;
 mod report;
 
 use anyhow::{bail, Result};
 use std::path::PathBuf;
 
 const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]
-       cargo xtask report bainum --out DIR [--points N]";
+       cargo xtask report bainum --out DIR [--points N]
+       cargo xtask report etkin --conventions consistent|paper --out DIR
+       cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]";
 
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
@@ -60,6 +67,9 @@ fn main() -> Result<()> {
             let Some(out) = out else { bail!("`report {name}` needs `--out DIR`\n{USAGE}") };
             report::run(&name, &out, &extra)
         }
+        "bench" => bench::run(&mut arguments),
+        // The child process of `bench` that runs Symbolica; not for direct use.
+        "bench-derive" => bench::derive_child(&mut arguments),
         other => bail!("unknown command `{other}`\n{USAGE}"),
     }
 }

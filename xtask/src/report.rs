@@ -10,7 +10,7 @@ use std::process::Command;
 use anyhow::{bail, Context, Result};
 
 /// The reports there are: each is a binary of the same name in `reports/`.
-const REPORTS: [&str; 1] = ["bainum"];
+const REPORTS: [&str; 2] = ["bainum", "etkin"];
 
 /// Runs the report `name`, writing its files into `out`; `extra` is passed on to the report.
 pub fn run(name: &str, out: &Path, extra: &[OsString]) -> Result<()> {

@@ -1,0 +1,401 @@
+//! `cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]`: the
+//! n-link pendulum chain (`lagrange_syntax::families::pendulum_chain`) derived, linearised and
+//! emitted by this toolkit, the emitted file compiled and its right-hand side timed, side by side
+//! with SymPy's `LagrangesMethod`, a hand-written symengine derivation and CasADi SX (C code by
+//! gcc -O3), all measured in the same run.
+//!
+//! Each measurement runs in a child process of its own: ours as `xtask bench-derive`, so that
+//! its peak memory is its own and the one Symbolica thread an unlicensed user may run never
+//! meets another; the peers as `python3 bench/peers/*.py`, each bounded by `--timeout` and
+//! reported as stopped past it. Results go to stdout as a table (or JSON with `--json`) and to
+//! `target/bench/results.md`.
+
+use anyhow::{bail, Context, Result};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const USAGE: &str = "usage: cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]";
+
+/// The tools compared, in table order.
+const TOOLS: [&str; 4] = ["lagrange", "sympy", "symengine", "casadi"];
+
+/// One row: a tool at one n. Every figure is optional: a tool without such a step, or one that
+/// was stopped, has none.
+#[derive(Clone, Debug, Default)]
+struct Row {
+    n: usize,
+    tool: String,
+    figures: BTreeMap<String, f64>,
+    stopped: bool,
+    note: String,
+}
+
+/// The columns, as JSON keys, with their table headings.
+const COLUMNS: [(&str, &str); 9] = [
+    ("derive_s", "derive s"),
+    ("linearize_s", "linearize s"),
+    ("emit_s", "emit s"),
+    ("total_s", "total s"),
+    ("compile_s", "compile s"),
+    ("rhs_ns", "rhs ns"),
+    ("ops_before_cse", "ops before CSE"),
+    ("ops_after_cse", "ops after CSE"),
+    ("peak_mib", "peak MiB"),
+];
+
+struct Options {
+    sizes: Vec<usize>,
+    json: bool,
+    peers: bool,
+    timeout: Duration,
+}
+
+fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options> {
+    let mut options = Options { sizes: vec![1, 2, 4, 8, 16, 30], json: false, peers: true, timeout: Duration::from_secs(300) };
+    while let Some(argument) = arguments.next() {
+        match argument.as_str() {
+            "--n" => {
+                let Some(list) = arguments.next() else { bail!("`--n` needs a list such as 1,2,4\n{USAGE}") };
+                options.sizes = list.split(',').map(|item| item.trim().parse::<usize>().with_context(|| format!("`{item}` is not a size"))).collect::<Result<_>>()?;
+                if options.sizes.contains(&0) {
+                    bail!("chain sizes start at 1");
+                }
+            }
+            "--json" => options.json = true,
+            "--no-peers" => options.peers = false,
+            "--timeout" => {
+                let Some(seconds) = arguments.next() else { bail!("`--timeout` needs seconds\n{USAGE}") };
+                options.timeout = Duration::from_secs_f64(seconds.parse().with_context(|| format!("`{seconds}` is not a number of seconds"))?);
+            }
+            other => bail!("unknown argument `{other}`\n{USAGE}"),
+        }
+    }
+    Ok(options)
+}
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn bench_dir() -> PathBuf {
+    workspace().join("target").join("bench")
+}
+
+/// `cargo xtask bench …`.
+pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
+    let options = parse_options(arguments)?;
+    let directory = bench_dir();
+    std::fs::create_dir_all(&directory)?;
+    let progress = crate::progress::Progress::new(options.sizes.len() * if options.peers { TOOLS.len() } else { 1 });
+    let python = if options.peers { Some(python_environment(&directory, &progress)?) } else { None };
+    let mut rows = Vec::new();
+    for &n in &options.sizes {
+        progress.step(&format!("lagrange n = {n}"));
+        rows.push(ours(n, &options, &directory)?);
+        if let Some(python) = &python {
+            for tool in &TOOLS[1..] {
+                progress.step(&format!("{tool} n = {n}"));
+                rows.push(peer(python, tool, n, &options, &directory)?);
+            }
+        }
+    }
+    progress.finish();
+    let machine = machine_description();
+    let table = markdown(&rows, &machine);
+    std::fs::write(directory.join("results.md"), &table)?;
+    if options.json {
+        println!("{}", json(&rows, &machine));
+    } else {
+        println!("{table}");
+        eprintln!("written to {}", directory.join("results.md").display());
+    }
+    Ok(())
+}
+
+/// Our derivation in a child process, then the emitted file compiled and timed.
+fn ours(n: usize, options: &Options, directory: &Path) -> Result<Row> {
+    let results = directory.join(format!("lagrange-{n}.txt"));
+    let generated = directory.join(format!("pendulum_chain{n}.rs"));
+    let executable = std::env::current_exe()?;
+    let started = Instant::now();
+    let mut child = Command::new(&executable).arg("bench-derive").arg(n.to_string()).arg(&results).arg(&generated).stdout(Stdio::null()).spawn()?;
+    let mut row = Row { n, tool: "lagrange".into(), ..Row::default() };
+    if !wait_bounded(&mut child, options.timeout, started)? {
+        row.stopped = true;
+        return Ok(row);
+    }
+    for line in std::fs::read_to_string(&results)?.lines() {
+        if let Some((key, value)) = line.split_once(' ') {
+            row.figures.insert(key.to_string(), value.parse()?);
+        }
+    }
+    let (compile, rhs) = compile_and_time(n, &generated, directory)?;
+    row.figures.insert("compile_s".into(), compile);
+    row.figures.insert("rhs_ns".into(), rhs);
+    Ok(row)
+}
+
+/// Waits for `child` until `timeout` from `started`; kills it and returns false past that.
+fn wait_bounded(child: &mut std::process::Child, timeout: Duration, started: Instant) -> Result<bool> {
+    loop {
+        if let Some(status) = child.try_wait()? {
+            if !status.success() {
+                bail!("a benchmark child failed ({status})");
+            }
+            return Ok(true);
+        }
+        if started.elapsed() > timeout {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Ok(false);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// `xtask bench-derive N RESULTS GENERATED`: derive, linearise and emit `pendulum_chain(N)`,
+/// writing `key value` lines to RESULTS and the emitted file to GENERATED. Runs Symbolica, so it
+/// is a process of its own.
+pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
+    let (Some(n), Some(results), Some(generated)) = (arguments.next(), arguments.next(), arguments.next()) else { bail!("usage: xtask bench-derive N RESULTS GENERATED") };
+    let n: usize = n.parse()?;
+    let model = lagrange_syntax::families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let started = Instant::now();
+    let equations = lagrange_codegen::derive_equations(&model).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let derived = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let linear = lagrange_codegen::linearize(&model, &equations).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let analysis = lagrange_codegen::analyze(&model, &equations, &linear).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let linearized = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let emitted = lagrange_codegen::emit(&model, "lagrange_syntax::families::pendulum_chain", &equations, &linear, &analysis);
+    let emit = started.elapsed().as_secs_f64();
+    std::fs::write(&generated, &emitted.text)?;
+    let mut out = String::new();
+    let _ = writeln!(out, "derive_s {derived}");
+    let _ = writeln!(out, "linearize_s {linearized}");
+    let _ = writeln!(out, "emit_s {emit}");
+    let _ = writeln!(out, "total_s {}", derived + linearized + emit);
+    // (M, f), the function a right-hand side evaluates, as the peers count theirs.
+    let _ = writeln!(out, "ops_before_cse {}", emitted.mass_and_forcing.before_cse);
+    let _ = writeln!(out, "ops_after_cse {}", emitted.mass_and_forcing.after_cse);
+    let _ = writeln!(out, "peak_mib {}", peak_memory_mib().unwrap_or(f64::NAN));
+    std::fs::write(results, out)?;
+    Ok(())
+}
+
+/// The peak resident memory of this process (`VmHWM`), MiB.
+fn peak_memory_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|line| line.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// Compiles the emitted file in a small release crate and times its right-hand side; returns
+/// (compile seconds, median ns per call). The crate's dependencies are built once, first.
+fn compile_and_time(n: usize, generated: &Path, directory: &Path) -> Result<(f64, f64)> {
+    let crate_dir = directory.join("rhs");
+    std::fs::create_dir_all(crate_dir.join("src"))?;
+    let runtime = workspace().join("runtime").canonicalize()?;
+    let manifest = format!(
+        "[package]\nname = \"lagrange-bench-rhs\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.release]\nopt-level = 3\ncodegen-units = 1\n",
+        runtime.display().to_string()
+    );
+    std::fs::write(crate_dir.join("Cargo.toml"), manifest)?;
+    if !crate_dir.join("Cargo.lock").exists() {
+        // The workspace's own lock, so the same crate versions are built.
+        std::fs::copy(workspace().join("Cargo.lock"), crate_dir.join("Cargo.lock"))?;
+    }
+    std::fs::copy(generated, crate_dir.join("src").join("model.rs"))?;
+    let fields: String = (1..=n).map(|i| format!("m{i}: {:.3}, l{i}: {:.3}, c{i}: {:.3}, ", 1.0 + 0.1 * i as f64, 0.5 + 0.05 * i as f64, 0.01 * i as f64)).collect();
+    let main = format!(
+        r#"//! Times the generated right-hand side of the {n}-link chain. Generated by `cargo xtask bench`.
+include!("model.rs");
+
+use lagrange_runtime::nalgebra::SVector;
+use lagrange_runtime::StateSpace;
+
+fn main() {{
+    let model = PendulumChain{n} {{ g: 9.81, {fields} }};
+    let input = SVector::<f64, {n}>::zeros();
+    let mut state = SVector::<f64, {nx}>::from_fn(|i, _| 0.1 + 0.01 * i as f64);
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let calls = (2_000_000 / ({n} * {n})).max(2_000);
+    let mut batches = Vec::new();
+    let mut checksum = 0.0;
+    for _ in 0..31 {{
+        let started = std::time::Instant::now();
+        for _ in 0..calls {{
+            // A different state every call, so nothing is constant-folded or cached.
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let index = (seed >> 33) as usize % {nx};
+            state[index] = ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
+            let x_dot = model.rhs(0.0, std::hint::black_box(&state), &input).unwrap();
+            checksum += x_dot[{nx} - 1];
+        }}
+        batches.push(started.elapsed().as_secs_f64() * 1e9 / calls as f64);
+    }}
+    batches.sort_by(f64::total_cmp);
+    println!("{{}} {{}}", batches[batches.len() / 2], checksum);
+}}
+"#,
+        nx = 2 * n
+    );
+    std::fs::write(crate_dir.join("src").join("main.rs"), main)?;
+    let target = directory.join("rhs-target");
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let build = |quiet: bool| -> Result<f64> {
+        let started = Instant::now();
+        let status = Command::new(&cargo).current_dir(&crate_dir).env("CARGO_TARGET_DIR", &target).args(["build", "--release", "--quiet"]).stderr(if quiet { Stdio::null() } else { Stdio::inherit() }).status()?;
+        if !status.success() {
+            bail!("the emitted code of n = {n} did not compile");
+        }
+        Ok(started.elapsed().as_secs_f64())
+    };
+    // Dependencies first (nalgebra and the runtime), then only the bench crate is timed: touch
+    // its main so cargo recompiles it alone.
+    build(false)?;
+    let touched = std::fs::File::options().write(true).open(crate_dir.join("src").join("main.rs"))?;
+    touched.set_modified(std::time::SystemTime::now())?;
+    let compile = build(false)?;
+    let output = Command::new(target.join("release").join("lagrange-bench-rhs")).output()?;
+    let text = String::from_utf8_lossy(&output.stdout);
+    let rhs: f64 = text.split_whitespace().next().context("the timing binary printed nothing")?.parse()?;
+    Ok((compile, rhs))
+}
+
+/// A virtual environment with the peers installed, under target/bench/venv.
+fn python_environment(directory: &Path, progress: &crate::progress::Progress) -> Result<PathBuf> {
+    let venv = directory.join("venv");
+    let python = venv.join("bin").join("python");
+    let requirements = workspace().join("bench").join("peers").join("requirements.txt");
+    let stamp = venv.join("installed.txt");
+    let wanted = std::fs::read_to_string(&requirements)?;
+    if std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
+        return Ok(python);
+    }
+    progress.note("installing the Python peers (pip, once)");
+    let status = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().context("python3 is needed for the peers (or pass --no-peers)")?;
+    if !status.success() {
+        bail!("cannot create a Python virtual environment at {}", venv.display());
+    }
+    let status = Command::new(&python).args(["-m", "pip", "install", "--quiet", "-r"]).arg(&requirements).status()?;
+    if !status.success() {
+        bail!("pip could not install {}", requirements.display());
+    }
+    std::fs::write(stamp, wanted)?;
+    Ok(python)
+}
+
+/// One peer at one n: `python bench/peers/<tool>_chain.py N OUT`, bounded in time.
+fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path) -> Result<Row> {
+    let script = workspace().join("bench").join("peers").join(format!("{tool}_chain.py"));
+    let results = directory.join(format!("{tool}-{n}.txt"));
+    let _ = std::fs::remove_file(&results);
+    let started = Instant::now();
+    let mut child = Command::new(python).arg(&script).arg(n.to_string()).arg(&results).arg(directory).stdout(Stdio::null()).spawn()?;
+    let mut row = Row { n, tool: tool.into(), ..Row::default() };
+    let finished = match wait_bounded(&mut child, options.timeout, started) {
+        Ok(finished) => finished,
+        Err(error) => {
+            row.note = format!("failed: {error}");
+            return Ok(row);
+        }
+    };
+    // A stopped peer still reports the steps it finished before its bound.
+    for line in std::fs::read_to_string(&results).unwrap_or_default().lines() {
+        match line.split_once(' ') {
+            Some(("note", note)) => row.note = note.to_string(),
+            Some(("stopped", _)) => row.stopped = true,
+            Some((key, value)) => {
+                if let Ok(value) = value.parse() {
+                    row.figures.insert(key.to_string(), value);
+                }
+            }
+            None => {}
+        }
+    }
+    if !finished {
+        row.stopped = true;
+        row.note = format!("stopped after {:.0} s", options.timeout.as_secs_f64());
+    }
+    Ok(row)
+}
+
+fn machine_description() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|text| text.lines().find(|line| line.starts_with("model name")).and_then(|line| line.split(':').nth(1)).map(|name| name.trim().to_string())).unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(0, |cores| cores.get());
+    format!("{cpu}, {cores} cores, {} {}", std::env::consts::OS, std::env::consts::ARCH)
+}
+
+fn format_figure(key: &str, value: f64) -> String {
+    match key {
+        "ops_before_cse" | "ops_after_cse" => format!("{value:.0}"),
+        "rhs_ns" | "peak_mib" => format!("{value:.0}"),
+        _ if value < 0.01 => format!("{:.2} ms", value * 1e3),
+        _ => format!("{value:.3}"),
+    }
+}
+
+/// The table of rows, then ours over each peer per n and column.
+fn markdown(rows: &[Row], machine: &str) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "Pendulum chain benchmark ({machine})\n");
+    let _ = writeln!(out, "| n | tool | {} | note |", COLUMNS.iter().map(|(_, heading)| *heading).collect::<Vec<_>>().join(" | "));
+    let _ = writeln!(out, "|---|---|{}---|", "---|".repeat(COLUMNS.len()));
+    for row in rows {
+        let cells: Vec<String> = COLUMNS.iter().map(|(key, _)| row.figures.get(*key).map_or_else(|| "—".to_string(), |value| format_figure(key, *value))).collect();
+        let note = if row.stopped && row.note.is_empty() { "stopped".to_string() } else { row.note.clone() };
+        let _ = writeln!(out, "| {} | {} | {} | {note} |", row.n, row.tool, cells.join(" | "));
+    }
+    let _ = writeln!(out, "\nRatios, lagrange / peer (below 1: lagrange is faster or smaller):\n");
+    let ratio_columns = ["derive_s", "linearize_s", "total_s", "rhs_ns", "ops_after_cse"];
+    let _ = writeln!(out, "| n | peer | {} |", ratio_columns.join(" | "));
+    let _ = writeln!(out, "|---|---|{}", "---|".repeat(ratio_columns.len()));
+    for ours in rows.iter().filter(|row| row.tool == "lagrange") {
+        for peer in rows.iter().filter(|row| row.n == ours.n && row.tool != "lagrange") {
+            let cells: Vec<String> = ratio_columns.iter().map(|key| match (ours.figures.get(*key), peer.figures.get(*key)) {
+                (Some(mine), Some(theirs)) if *theirs > 0.0 => format!("{:.3}", mine / theirs),
+                _ => "—".to_string(),
+            }).collect();
+            let _ = writeln!(out, "| {} | {} | {} |", ours.n, peer.tool, cells.join(" | "));
+        }
+    }
+    out
+}
+
+fn json_string(text: &str) -> String {
+    let mut out = String::from("\"");
+    for character in text.chars() {
+        match character {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if (c as u32) < 0x20 => {
+                let _ = write!(out, "\\u{:04x}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+fn json(rows: &[Row], machine: &str) -> String {
+    let mut items = Vec::new();
+    for row in rows {
+        let mut fields = vec![format!("\"n\": {}", row.n), format!("\"tool\": {}", json_string(&row.tool))];
+        for (key, _) in COLUMNS {
+            let value = row.figures.get(key).filter(|value| value.is_finite()).map_or_else(|| "null".to_string(), |value| format!("{value}"));
+            fields.push(format!("{}: {value}", json_string(key)));
+        }
+        fields.push(format!("\"stopped\": {}", row.stopped));
+        fields.push(format!("\"note\": {}", json_string(&row.note)));
+        items.push(format!("{{{}}}", fields.join(", ")));
+    }
+    format!("{{\"machine\": {}, \"rows\": [{}]}}", json_string(machine), items.join(", "))
+}
