@@ -232,7 +232,7 @@ pub(crate) fn collapse(model: &Model, atom: &Atom, derived_groups: &[usize]) -> 
 }
 
 /// The determinant by expansion in minors over column subsets (`2ⁿ n` products).
-fn determinant(matrix: &[Vec<Atom>]) -> Atom {
+pub(crate) fn determinant(matrix: &[Vec<Atom>]) -> Atom {
     let size = matrix.len();
     // minors[mask]: determinant of the rows 0..popcount(mask) and the columns in mask.
     let mut minors: Vec<Atom> = vec![Atom::num(0); 1 << size];
@@ -240,7 +240,8 @@ fn determinant(matrix: &[Vec<Atom>]) -> Atom {
     for mask in 1usize..(1 << size) {
         let row = mask.count_ones() as usize - 1;
         let mut sum = Atom::num(0);
-        let mut sign_position = 0;
+        // Laplace along the minor's last row: the sign of (row, k-th chosen column) is (−1)^(row+k).
+        let mut sign_position = row;
         for column in 0..size {
             if mask & (1 << column) == 0 {
                 continue;

@@ -90,12 +90,12 @@ pub fn canonical(expr: Expr) -> Expr {
     match expr {
         Expr::Add(terms) => {
             let mut terms: Vec<Expr> = terms.into_iter().map(canonical).collect();
-            terms.sort_by_key(sort_key);
+            terms.sort_by_cached_key(sort_key);
             Expr::sum(terms)
         }
         Expr::Mul(factors) => {
             let mut factors: Vec<Expr> = factors.into_iter().map(canonical).collect();
-            factors.sort_by_key(sort_key);
+            factors.sort_by_cached_key(sort_key);
             Expr::product(factors)
         }
         Expr::Pow(base, exponent) => canonical(*base).pow(canonical(*exponent)),

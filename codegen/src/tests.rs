@@ -50,3 +50,23 @@ fn emission_is_deterministic() {
     let second = emit(&model, "test", &equations, &linear, &analysis).text;
     assert_eq!(first, second);
 }
+
+#[test]
+fn determinant_has_the_right_sign_at_every_size() {
+    use symbolica::atom::{Atom, AtomCore};
+    // diag(2, 3, 5, 7) with one off-diagonal pair: closed forms 2, 6, 2·(15 − 1), 2·(15 − 1)·7.
+    let entry = |i: usize, j: usize| -> Atom {
+        match (i, j) {
+            (i, j) if i == j => Atom::num([2, 3, 5, 7][i]),
+            (1, 2) | (2, 1) => Atom::num(1),
+            _ => Atom::num(0),
+        }
+    };
+    for (size, expected) in [(1, 2), (2, 6), (3, 28), (4, 196)] {
+        let matrix: Vec<Vec<Atom>> = (0..size).map(|i| (0..size).map(|j| entry(i, j)).collect()).collect();
+        assert_eq!(crate::analysis::determinant(&matrix).expand(), Atom::num(expected), "size {size}");
+    }
+    // An antidiagonal 3×3 of ones has determinant −1.
+    let antidiagonal: Vec<Vec<Atom>> = (0..3).map(|i| (0..3).map(|j| Atom::num(if i + j == 2 { 1 } else { 0 })).collect()).collect();
+    assert_eq!(crate::analysis::determinant(&antidiagonal).expand(), Atom::num(-1));
+}

@@ -63,6 +63,45 @@ pub fn harmonic_response_to_force<const NQ: usize>(
     solve_complex(matrix, force_amplitude)
 }
 
+/// The complex amplitude `q̂` of the steady-state response to a force given by its cosine and
+/// sine parts, `f = f_c cos ωt + f_s sin ωt`: the response is `q = Re(q̂ e^{iωt})
+/// = Re q̂ cos ωt − Im q̂ sin ωt`, from `(K − ω² M + iω C) q̂ = f_c − i f_s`.
+///
+/// This is [`harmonic_response_to_force`] with `f̂ = f_c − i f_s`, the one step where the sign
+/// of the sine part is easily lost. Forcing written as `Im(F e^{iωt})` (the form of many papers)
+/// has `F = f_s + i f_c`, and its response `q = Im(q₀ e^{iωt})` has `q₀ = i q̂`.
+///
+/// ```
+/// use lagrange_runtime::harmonic_response_to_cos_sin;
+/// use lagrange_runtime::nalgebra::{Complex, Matrix1, Vector1};
+/// // ẍ + 4x = sin t: x = sin(t)/3, that is q̂ = −i/3.
+/// let q = harmonic_response_to_cos_sin(
+///     &Matrix1::new(1.0), &Matrix1::new(0.0), &Matrix1::new(4.0),
+///     &Vector1::new(0.0), &Vector1::new(1.0), 1.0,
+/// )
+/// .unwrap();
+/// assert!((q[0] - Complex::new(0.0, -1.0 / 3.0)).norm() < 1e-15);
+/// ```
+///
+/// # Errors
+///
+/// As [`harmonic_response_to_force`]: [`Error::NonFinite`] for a NaN or infinite input or an
+/// overflowing result, and [`Error::SingularMatrix`] when the dynamic stiffness is singular.
+pub fn harmonic_response_to_cos_sin<const NQ: usize>(
+    mass: &SMatrix<f64, NQ, NQ>,
+    damping: &SMatrix<f64, NQ, NQ>,
+    stiffness: &SMatrix<f64, NQ, NQ>,
+    cos_part: &SVector<f64, NQ>,
+    sin_part: &SVector<f64, NQ>,
+    angular_frequency: f64,
+) -> Result<SVector<Complex<f64>, NQ>, Error> {
+    if !cos_part.iter().chain(sin_part.iter()).all(|value| value.is_finite()) {
+        return Err(Error::NonFinite);
+    }
+    let force_amplitude = SVector::<Complex<f64>, NQ>::from_fn(|row, _| Complex::new(cos_part[row], -sin_part[row]));
+    harmonic_response_to_force(mass, damping, stiffness, &force_amplitude, angular_frequency)
+}
+
 /// The complex amplitude `q̂` of the steady-state response to a harmonic input
 /// `u = Re(û e^{iωt})`, from `(K − ω² M + iω C) q̂ = B û`, by a complex LU factorisation.
 ///

@@ -388,6 +388,71 @@ fn tuned_absorber_holds_the_primary_mass_still() {
 }
 
 #[test]
+fn response_to_cosine_and_sine_parts_satisfies_the_equation_at_every_time() {
+    // m ẍ + c ẋ + k x = F_s sin ωt has the steady state X sin(ωt − φ) with
+    // X = F_s/√((k − mω²)² + (cω)²) and tan φ = cω/(k − mω²).
+    let (mass, damping, stiffness, force, frequency) = (2.0, 0.6, 50.0, 3.0, 4.0);
+    let response = harmonic_response_to_cos_sin(
+        &Matrix1::new(mass),
+        &Matrix1::new(damping),
+        &Matrix1::new(stiffness),
+        &Vector1::new(0.0),
+        &Vector1::new(force),
+        frequency,
+    )
+    .expect("response");
+    let detuning = stiffness - mass * frequency * frequency;
+    let amplitude = force / (detuning * detuning + (damping * frequency).powi(2)).sqrt();
+    let lag = (damping * frequency).atan2(detuning);
+    assert_close(response[0].norm(), amplitude, 1e-14);
+    for t in [0.0, 0.3, 1.1, 2.9] {
+        // q = Re(q̂ e^{iωt}) against the closed form X sin(ωt − φ).
+        let q = (response[0] * Complex::new(0.0, frequency * t).exp()).re;
+        assert_close(q, amplitude * (frequency * t - lag).sin(), 1e-14);
+    }
+    // Two degrees of freedom with both parts: the residual of M q̈ + C q̇ + K q − f, evaluated
+    // from q = Re(q̂ e^{iωt}) at several times, vanishes.
+    let mass = Matrix2::new(1.0, 0.2, 0.2, 0.5);
+    let damping = Matrix2::new(0.3, -0.1, -0.1, 0.1);
+    let stiffness = Matrix2::new(12.0, -2.0, -2.0, 2.0);
+    let (cos_part, sin_part, frequency) = (Vector2::new(1.0, -0.5), Vector2::new(0.25, 2.0), 1.7);
+    let response =
+        harmonic_response_to_cos_sin(&mass, &damping, &stiffness, &cos_part, &sin_part, frequency).expect("response");
+    for t in [0.0, 0.4, 1.3] {
+        let phase = Complex::new(0.0, frequency * t).exp();
+        let q = response.map(|value| (value * phase).re);
+        let q_dot = response.map(|value| (value * Complex::new(0.0, frequency) * phase).re);
+        let q_ddot = response.map(|value| (value * -frequency * frequency * phase).re);
+        let force = cos_part * (frequency * t).cos() + sin_part * (frequency * t).sin();
+        let residual = mass * q_ddot + damping * q_dot + stiffness * q - force;
+        assert!(residual.norm() < 1e-13, "residual {residual} at t = {t}");
+    }
+    assert_eq!(
+        harmonic_response_to_cos_sin(
+            &Matrix1::new(1.0),
+            &Matrix1::zeros(),
+            &Matrix1::new(4.0),
+            &Vector1::new(f64::NAN),
+            &Vector1::new(1.0),
+            1.0
+        ),
+        Err(Error::NonFinite)
+    );
+    // At the resonance of an undamped oscillator the response does not exist.
+    assert_eq!(
+        harmonic_response_to_cos_sin(
+            &Matrix1::new(1.0),
+            &Matrix1::zeros(),
+            &Matrix1::new(4.0),
+            &Vector1::new(0.0),
+            &Vector1::new(1.0),
+            2.0
+        ),
+        Err(Error::SingularMatrix)
+    );
+}
+
+#[test]
 fn harmonic_response_reports_singular_and_non_finite_input() {
     // A free-free pair of masses has a singular stiffness, so its static (ω = 0) response does
     // not exist.

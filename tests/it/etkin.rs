@@ -170,6 +170,11 @@ fn factors_multiply_to_the_characteristic_polynomial_and_split_the_modes() {
     let satellite = table_satellite(5.0, 0.4);
     let (quadratic, quartic) = satellite.characteristic_factors();
     let polynomial = satellite.characteristic_polynomial();
+    // det(Mλ² + Cλ + K): its λ⁶ coefficient is det M and its constant det K (an odd size shows a
+    // sign slip that an even one hides).
+    let (mass, _, stiffness) = satellite.analysed_linear();
+    assert!((polynomial[6] - mass.determinant()).abs() < 1e-12 * mass.determinant().abs(), "{} vs {}", polynomial[6], mass.determinant());
+    assert!((polynomial[0] - stiffness.determinant()).abs() < 1e-12 * stiffness.determinant().abs().max(1e-300));
     for power in 0..7 {
         let product: f64 = (0..=power).filter(|j| *j < 3 && power - j < 5).map(|j| quadratic[j] * quartic[power - j]).sum();
         assert!((product - polynomial[power]).abs() <= 1e-12 * polynomial.iter().fold(0.0f64, |m, v| m.max(v.abs())), "λ^{power}");

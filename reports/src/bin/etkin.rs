@@ -1,0 +1,106 @@
+//! `etkin --conventions consistent|paper --out DIR`: the pitch-plane report of Etkin's
+//! articulated gravity-oriented satellite.
+//!
+//! Prints the coefficients and a Table I-like table of the modes (period, damping ratio and
+//! orbits to half amplitude of each mode family) over the paper's grid of b/a and r, the
+//! resonances of the response to orbit ellipticity, and the numbers behind the statements of
+//! the paper's text; writes `etkin_modes.csv`, `etkin.json` and four SVG plots (the analogues of
+//! Figs. 3.2–3.5) into DIR. Run it as `cargo xtask report etkin --conventions consistent --out DIR`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
+use lagrange_reports::etkin::{
+    anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps, run_response_sweep,
+    run_table, Convention, EtkinModel, EtkinParameters, ModePlot, ResponsePlot,
+};
+
+/// The model the report runs on: the code `cargo xtask generate` derived from the energies of
+/// `lagrange_syntax::families::etkin_satellite`. (`lagrange_reports::etkin::Reference`, the
+/// reference document's equations by hand, is the oracle its tests compare with.)
+type Model = lagrange_models::EtkinSatellite;
+
+const USAGE: &str = "usage: etkin [--conventions consistent|paper] --out DIR";
+
+fn main() -> Result<()> {
+    let mut out = None;
+    let mut convention = Convention::Consistent;
+    let mut arguments = std::env::args().skip(1);
+    while let Some(argument) = arguments.next() {
+        match argument.as_str() {
+            "--out" => match arguments.next() {
+                Some(path) => out = Some(PathBuf::from(path)),
+                None => bail!("`--out` needs a directory\n{USAGE}"),
+            },
+            "--conventions" => match arguments.next().as_deref().map(Convention::from_name) {
+                Some(Some(chosen)) => convention = chosen,
+                _ => bail!("`--conventions` needs `consistent` or `paper`\n{USAGE}"),
+            },
+            other => bail!("unknown argument `{other}`\n{USAGE}"),
+        }
+    }
+    let Some(out) = out else { bail!("`--out DIR` is required\n{USAGE}") };
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+
+    // Progress goes to stderr, and only to a terminal, so that logs stay clean.
+    let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
+        let style =
+            ProgressStyle::with_template("etkin {bar:40} {pos}/{len} points").context("progress bar template")?;
+        ProgressBar::new(0).with_style(style)
+    } else {
+        ProgressBar::hidden()
+    };
+    let table = run_table::<Model>(convention, &progress).context("Table I grid")?;
+    let sweeps = run_damping_sweeps::<Model>(convention, &progress).context("damping sweeps")?;
+    let response = run_response_sweep::<Model>(convention, &progress).context("response sweep")?;
+    progress.finish_and_clear();
+    let resonances = find_resonances::<Model>(convention, &response).context("resonances")?;
+    let anchors = anchors::<Model>(convention).context("anchors")?;
+
+    let model = Model::from_parameters(&EtkinParameters::table_i(1.0, 0.0));
+    let report = Report {
+        source: Model::SOURCE,
+        convention,
+        coefficient_names: model.coefficient_names(),
+        coefficient_expressions: model.coefficient_expressions(),
+        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        table: &table,
+        sweeps: &sweeps,
+        response: &response,
+        resonances: &resonances,
+        anchors: &anchors,
+    };
+    print!("{}", text_report(&report));
+
+    let json_path = out.join(files::JSON);
+    let json = report_json(&report).context("serialising the report")?;
+    std::fs::write(&json_path, json + "\n").with_context(|| format!("cannot write `{}`", json_path.display()))?;
+    let csv_path = out.join(files::MODES_CSV);
+    std::fs::write(&csv_path, modes_csv(&table)).with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    for (quantity, name) in
+        [(ModePlot::OrbitsToHalf, files::HALF_AMPLITUDE_PLOT), (ModePlot::Period, files::PERIOD_PLOT)]
+    {
+        let path = out.join(name);
+        plot_damping(&sweeps, quantity, convention, &path)
+            .with_context(|| format!("cannot plot `{}`", path.display()))?;
+    }
+    for (amplitude, name) in [(ResponsePlot::Theta, files::THETA_PLOT), (ResponsePlot::Alpha, files::ALPHA_PLOT)] {
+        let path = out.join(name);
+        plot_response(&response, &resonances, amplitude, convention, &path)
+            .with_context(|| format!("cannot plot `{}`", path.display()))?;
+    }
+    println!(
+        "\nwrote {}, {}, {}, {}, {} and {} in {}",
+        files::MODES_CSV,
+        files::JSON,
+        files::HALF_AMPLITUDE_PLOT,
+        files::PERIOD_PLOT,
+        files::THETA_PLOT,
+        files::ALPHA_PLOT,
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,513 @@
+//! The report's renderings: the Table I-like text for stdout, and `etkin.json`.
+
+use std::fmt::Write as _;
+
+use lagrange_runtime::nalgebra::Complex;
+use serde_json::{json, Map, Value};
+
+use super::{
+    Anchors, Convention, DampingSweep, Family, ModalQuantities, PointAnalysis, Resonances, ResponseSweep,
+    ANCHOR_B_OVER_A, ANCHOR_R, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A, TABLE_I_R,
+};
+
+/// The file names the report writes into its output directory.
+pub mod files {
+    /// The machine-readable report.
+    pub const JSON: &str = "etkin.json";
+    /// The modes of the Table I grid.
+    pub const MODES_CSV: &str = "etkin_modes.csv";
+    /// Orbits to half amplitude against r (the paper's Fig. 3.2).
+    pub const HALF_AMPLITUDE_PLOT: &str = "etkin_orbits_to_half.svg";
+    /// Periods against r (Fig. 3.3).
+    pub const PERIOD_PLOT: &str = "etkin_period.svg";
+    /// `|θ0/e|` against b/a (Fig. 3.4).
+    pub const THETA_PLOT: &str = "etkin_theta_response.svg";
+    /// `|α0/e|` against b/a (Fig. 3.5).
+    pub const ALPHA_PLOT: &str = "etkin_alpha_response.svg";
+}
+
+/// What the paper (and the reference's reading of it, §11–§12) says, for comparison with the
+/// report's numbers; never used to compute anything.
+pub mod printed {
+    /// "The value at b/a = 5, r = 0.4 is seen to be only 0.34 orbits" (to half amplitude).
+    pub const PAPER_ORBITS_TO_HALF: f64 = 0.34;
+    /// §12: 0.3365 orbits with the paper's conventions.
+    pub const REFERENCE_ORBITS_TO_HALF: f64 = 0.3365;
+    /// "would damp during one orbit to approximately 1/8 of its initial amplitude".
+    pub const PAPER_AMPLITUDE_AFTER_ONE_ORBIT: f64 = 0.125;
+    /// §12: 0.127.
+    pub const REFERENCE_AMPLITUDE_AFTER_ONE_ORBIT: f64 = 0.127;
+    /// "nearly constant over the full range of r at approximately 0.53 orbits".
+    pub const PAPER_SYMMETRIC_PERIOD: f64 = 0.53;
+    /// §12: 0.528–0.539 orbits for all r.
+    pub const REFERENCE_SYMMETRIC_PERIOD: (f64, f64) = (0.528, 0.539);
+    /// The symmetric mode decays faster "for r larger than" 0.57.
+    pub const PAPER_CROSSOVER_R: f64 = 0.57;
+    /// §12: 0.565.
+    pub const REFERENCE_CROSSOVER_R: f64 = 0.565;
+    /// "|θ0/e| = 4.2" at b/a = 5, r = 0.4.
+    pub const PAPER_ABS_THETA: f64 = 4.2;
+    /// §11: 4.210 (Table I convention) and 4.212 (consistent).
+    pub const REFERENCE_ABS_THETA: (f64, f64) = (4.210, 4.212);
+    /// §11: |α0/e| = 3.32.
+    pub const REFERENCE_ABS_ALPHA: f64 = 3.32;
+    /// "the resonances evident at b/a = 2.3 and 4.2".
+    pub const PAPER_RESONANCES: [f64; 2] = [2.3, 4.2];
+    /// §11: the free-hinge resonance (quartic root λ = i at r = 0) at b/a = 4.195.
+    pub const REFERENCE_FREE_HINGE: f64 = 4.195;
+    /// §11: the locked resonance (3 I4 = I) at b/a = 2.328.
+    pub const REFERENCE_LOCKED: f64 = 2.328;
+}
+
+/// A JSON number, `"inf"` for an infinite one, `null` for none (JSON has no infinity).
+fn number(value: Option<f64>) -> Value {
+    match value {
+        Some(value) if value.is_finite() => json!(value),
+        Some(value) if value > 0.0 => json!("inf"),
+        Some(value) if value < 0.0 => json!("-inf"),
+        _ => Value::Null,
+    }
+}
+
+/// A complex number as `[re, im]`.
+fn pair(value: &Complex<f64>) -> Value {
+    json!([value.re, value.im])
+}
+
+/// The coefficients as an object keyed by their names, in order.
+fn named(names: &[&str], values: &[f64]) -> Value {
+    let mut map = Map::new();
+    for (name, value) in names.iter().zip(values) {
+        map.insert((*name).to_owned(), json!(value));
+    }
+    Value::Object(map)
+}
+
+/// One mode as JSON.
+fn mode_json(mode: &ModalQuantities) -> Value {
+    json!({
+        "family": mode.family.name(),
+        "kind": mode.kind_name(),
+        "root": pair(&mode.root),
+        "sigma": mode.sigma,
+        "omega": mode.omega,
+        "period_orbits": number(mode.period_orbits),
+        "damping_ratio": number(mode.damping_ratio),
+        "orbits_to_half": number(mode.orbits_to_half),
+    })
+}
+
+/// One grid point as JSON.
+fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
+    let consistency = &point.consistency;
+    let response = point.response.map(|response| {
+        json!({
+            "theta0_over_e": pair(&response.theta),
+            "alpha0_over_e": pair(&response.alpha),
+            "beta0_over_e": pair(&response.beta),
+            "abs_theta0_over_e": response.theta.norm(),
+            "abs_alpha0_over_e": response.alpha.norm(),
+        })
+    });
+    json!({
+        "b_over_a": point.b_over_a,
+        "r": point.r,
+        "parameters": point.parameters,
+        "coefficients": named(names, &point.system.coefficients),
+        "factors": { "symmetric": point.system.factors.0, "antisymmetric": point.system.factors.1 },
+        "roots": {
+            "symmetric": point.symmetric_roots.iter().map(pair).collect::<Vec<_>>(),
+            "antisymmetric": point.antisymmetric_roots.iter().map(pair).collect::<Vec<_>>(),
+        },
+        "modes": point.modes.iter().map(mode_json).collect::<Vec<_>>(),
+        "response": response,
+        "consistency": {
+            "factors_vs_determinant": consistency.factors_vs_determinant,
+            "roots_vs_state_eigenvalues": consistency.roots_vs_state_eigenvalues,
+            "structure": consistency.structure,
+            "model_factors_vs_symmetry_split": consistency.model_factors_vs_symmetry_split,
+            "model_polynomial_vs_determinant": consistency.model_polynomial_vs_determinant,
+            "linearized_vs_analysed": consistency.linearized_vs_analysed,
+            "consistent": consistency.consistent,
+        },
+    })
+}
+
+/// Everything the report computed, for [`report_json`].
+pub struct Report<'a> {
+    /// Where the model's equations come from.
+    pub source: &'static str,
+    /// The convention.
+    pub convention: Convention,
+    /// The model's coefficient names.
+    pub coefficient_names: [&'static str; 6],
+    /// The model's coefficient expressions.
+    pub coefficient_expressions: [&'static str; 6],
+    /// The model's characteristic-polynomial texts.
+    pub characteristic_polynomial_expressions: [&'static str; 7],
+    /// The Table I grid.
+    pub table: &'a [PointAnalysis],
+    /// The damping sweeps.
+    pub sweeps: &'a [DampingSweep],
+    /// The response sweep.
+    pub response: &'a ResponseSweep,
+    /// The resonances.
+    pub resonances: &'a Resonances,
+    /// The anchors of §11–§12.
+    pub anchors: &'a Anchors,
+}
+
+/// The largest of a consistency distance over the grid (`None` entries left out).
+fn largest(table: &[PointAnalysis], distance: fn(&PointAnalysis) -> Option<f64>) -> Option<f64> {
+    table.iter().filter_map(distance).reduce(f64::max)
+}
+
+/// `etkin.json`: parameters, convention, and per Table I point the coefficients, factors, roots,
+/// modes and response; the damping sweeps, the response sweep, the resonances and the anchors.
+///
+/// # Errors
+///
+/// When serialisation fails (it does not for these types).
+pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
+    let names = report.coefficient_names;
+    let convention = report.convention;
+    let sweeps: Vec<Value> = report
+        .sweeps
+        .iter()
+        .map(|sweep| {
+            let modes = |pick: fn(&super::SweepPoint) -> &ModalQuantities| {
+                sweep.points.iter().map(|point| mode_json(pick(point))).collect::<Vec<_>>()
+            };
+            json!({
+                "b_over_a": sweep.b_over_a,
+                "r": sweep.points.iter().map(|point| point.r).collect::<Vec<_>>(),
+                "least_damped_antisymmetric": modes(|point| &point.least_damped_antisymmetric),
+                "least_damped_symmetric": modes(|point| &point.least_damped_symmetric),
+            })
+        })
+        .collect();
+    let curves: Vec<Value> = report
+        .response
+        .curves
+        .iter()
+        .map(|curve| {
+            json!({
+                "r": curve.r,
+                "abs_theta0_over_e": curve.theta.iter().map(|value| number(*value)).collect::<Vec<_>>(),
+                "abs_alpha0_over_e": curve.alpha.iter().map(|value| number(*value)).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let peak = |peak: &super::Peak| json!({ "b_over_a": peak.b_over_a, "amplitude": number(Some(peak.amplitude)) });
+    let peaks: Vec<Value> = report
+        .resonances
+        .peaks
+        .iter()
+        .map(|peaks| {
+            json!({
+                "r": peaks.r,
+                "theta": peaks.theta.iter().map(peak).collect::<Vec<_>>(),
+                "alpha": peaks.alpha.iter().map(peak).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let anchors = report.anchors;
+    let table = report.table;
+    let value = json!({
+        "report": "etkin",
+        "source": report.source,
+        "convention": {
+            "name": convention.name(),
+            "i2": convention.i2_formula(),
+            "orbits_to_half": convention.half_amplitude_formula(),
+            "half_amplitude_constant": convention.half_amplitude_constant(),
+        },
+        "units": "lengths in units of a, masses in units of m_b; roots per radian of true anomaly nu; periods and times in orbits (2*pi radians of nu)",
+        "parameters": {
+            "recipe": "Table I (reference §9): a = 1, m_b = 1, ell = b/a, m_rod = 0.005*b/a, b_rod = m_rod*ell^2/3, b_b = 0.6, a_b = c_b = 0.6, n0 = 1, c = r*n0*b_b, e = 0 (forcing per unit e)",
+            "b_over_a": TABLE_I_B_OVER_A,
+            "r": TABLE_I_R,
+        },
+        "coefficients": {
+            "names": names,
+            "expressions": named_text(&names, &report.coefficient_expressions),
+            "note": match convention {
+                Convention::Consistent => "the model's coefficients",
+                Convention::Paper => "the model's coefficients with i2 replaced as reference §10.1 says; M, C, K rebuilt in §5's form",
+            },
+        },
+        "characteristic_polynomial_expressions": report.characteristic_polynomial_expressions,
+        "forcing": "M q'' + C q' + K q = e (f_cos cos nu + f_sin sin nu); response q = Im(q0 e^{i nu}) with our +z signs (Etkin's amplitudes are the negatives)",
+        "points": table.iter().map(|point| point_json(point, &names)).collect::<Vec<_>>(),
+        "damping_sweeps": sweeps,
+        "response_sweep": { "b_over_a": report.response.b_over_a, "curves": curves },
+        "resonances": {
+            "free_hinge_r0": report.resonances.free_hinge,
+            "free_hinge_condition": "the antisymmetric quartic at r = 0 has the root lambda = i (T0 - T2 + T4 = 0)",
+            "locked": report.resonances.locked,
+            "locked_condition": "hinges locked: K_theta_theta = M_theta_theta, i.e. 3*I4 = I",
+            "peaks": peaks,
+        },
+        "anchors": {
+            "b_over_a": ANCHOR_B_OVER_A,
+            "r": ANCHOR_R,
+            "least_damped_antisymmetric_orbits_to_half": anchors.least_damped_orbits_to_half,
+            "amplitude_after_one_orbit": anchors.amplitude_after_one_orbit,
+            "symmetric_period_range": [anchors.symmetric_period_range.0, anchors.symmetric_period_range.1],
+            "symmetric_decays_faster_above_r": anchors.symmetric_faster_above_r,
+            "abs_theta0_over_e": anchors.abs_theta0_over_e,
+            "abs_alpha0_over_e": anchors.abs_alpha0_over_e,
+        },
+        "consistency": {
+            "tolerance": CONSISTENCY_TOLERANCE,
+            "factors_vs_determinant": largest(table, |p| Some(p.consistency.factors_vs_determinant)),
+            "roots_vs_state_eigenvalues": largest(table, |p| Some(p.consistency.roots_vs_state_eigenvalues)),
+            "structure": largest(table, |p| Some(p.consistency.structure)),
+            "model_factors_vs_symmetry_split": largest(table, |p| p.consistency.model_factors_vs_symmetry_split),
+            "model_polynomial_vs_determinant": largest(table, |p| p.consistency.model_polynomial_vs_determinant),
+            "linearized_vs_analysed": largest(table, |p| p.consistency.linearized_vs_analysed),
+            "consistent": table.iter().all(|point| point.consistency.consistent),
+        },
+    });
+    serde_json::to_string_pretty(&value)
+}
+
+/// Texts keyed by names, in order.
+fn named_text(names: &[&str], texts: &[&str]) -> Value {
+    let mut map = Map::new();
+    for (name, text) in names.iter().zip(texts) {
+        map.insert((*name).to_owned(), json!(text));
+    }
+    Value::Object(map)
+}
+
+/// `value` with `decimals` decimals, `inf` when infinite, `—` when absent.
+fn fixed(value: Option<f64>, decimals: usize) -> String {
+    match value {
+        Some(value) if value.is_infinite() => "inf".to_owned(),
+        Some(value) => format!("{value:.decimals$}"),
+        None => "—".to_owned(),
+    }
+}
+
+/// One mode as a table cell: period, damping ratio, orbits to half amplitude.
+fn cell(mode: &ModalQuantities) -> String {
+    match mode.period_orbits {
+        Some(period) => {
+            format!("{period:>7.4} {:>6.4} {:>7}", mode.damping_ratio.unwrap_or(0.0), fixed(mode.orbits_to_half, 4))
+        }
+        None => format!("{:>7} {:>6} {:>7}", "real", "", fixed(mode.orbits_to_half, 4)),
+    }
+}
+
+/// The width of one cell.
+const CELL: usize = 22;
+
+/// The human-readable report for stdout.
+pub fn text_report(report: &Report<'_>) -> String {
+    let mut out = String::new();
+    // Writing to a String cannot fail, so the results of `writeln!` are ignored throughout.
+    let _ = writeln!(
+        out,
+        "Etkin's articulated gravity-oriented satellite: pitch-plane modes and response to orbit ellipticity"
+    );
+    let _ = writeln!(out, "model: {}", report.source);
+    let _ = writeln!(
+        out,
+        "convention: {} (I2 = {}; orbits to 1/2 amplitude = {})",
+        report.convention.name(),
+        report.convention.i2_formula(),
+        report.convention.half_amplitude_formula()
+    );
+    let _ = writeln!(
+        out,
+        "parameters: Table I (reference §9); roots per radian of true anomaly, periods and times in orbits\n"
+    );
+    coefficient_table(&mut out, report.table);
+    mode_table(&mut out, report.table);
+    consistency_line(&mut out, report.table);
+    resonance_lines(&mut out, report.resonances);
+    anchor_lines(&mut out, report.convention, report.anchors, report.resonances);
+    out
+}
+
+/// The coefficients per b/a (they do not depend on r, apart from r itself).
+fn coefficient_table(out: &mut String, table: &[PointAnalysis]) {
+    let _ = writeln!(out, "Coefficients divided by B_b");
+    let _ = writeln!(out, "  {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}", "b/a", "I", "I1", "I2", "I3", "I4");
+    for &b_over_a in &TABLE_I_B_OVER_A {
+        if let Some(point) = table.iter().find(|point| point.b_over_a == b_over_a) {
+            let [i, i1, i2, i3, i4, _] = point.system.coefficients;
+            let _ = writeln!(out, "  {b_over_a:>5.1} {i:>10.6} {i1:>10.6} {i2:>10.6} {i3:>10.6} {i4:>10.6}");
+        }
+    }
+    let _ = writeln!(out);
+}
+
+/// The modes of the grid, one line per point, in the manner of Table I.
+fn mode_table(out: &mut String, table: &[PointAnalysis]) {
+    let count = |point: &PointAnalysis, family: Family| point.modes.iter().filter(|mode| mode.family == family).count();
+    let symmetric_cells = table.iter().map(|point| count(point, Family::Symmetric)).max().unwrap_or(1);
+    let antisymmetric_cells = table.iter().map(|point| count(point, Family::Antisymmetric)).max().unwrap_or(2);
+    let _ = writeln!(out, "Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude");
+    let heading = format!("{:>7} {:>6} {:>7}", "T", "ζ", "t½");
+    let _ =
+        writeln!(out, "  {:>11} │ {:<width$}│ antisymmetric", "", "symmetric", width = (CELL + 1) * symmetric_cells);
+    let _ = writeln!(
+        out,
+        "  {:>5} {:>5} │ {}│ {}",
+        "b/a",
+        "r",
+        format!("{heading} ").repeat(symmetric_cells),
+        format!("{heading} ").repeat(antisymmetric_cells).trim_end()
+    );
+    let mut previous = None;
+    for point in table {
+        if previous.is_some_and(|b_over_a| b_over_a != point.b_over_a) {
+            let _ = writeln!(out);
+        }
+        previous = Some(point.b_over_a);
+        let cells = |family: Family, width: usize| {
+            let mut text: String = point
+                .modes
+                .iter()
+                .filter(|mode| mode.family == family)
+                .map(|mode| format!("{} ", cell(mode)))
+                .collect();
+            while text.chars().count() < (CELL + 1) * width {
+                text.push(' ');
+            }
+            text
+        };
+        let _ = writeln!(
+            out,
+            "  {:>5.1} {:>5.2} │ {}│ {}",
+            point.b_over_a,
+            point.r,
+            cells(Family::Symmetric, symmetric_cells),
+            cells(Family::Antisymmetric, antisymmetric_cells).trim_end()
+        );
+    }
+    let _ = writeln!(out);
+}
+
+/// The cross-checks, summed up over the grid.
+fn consistency_line(out: &mut String, table: &[PointAnalysis]) {
+    let text = |value: Option<f64>| value.map_or_else(|| "—".to_owned(), |value| format!("{value:.1e}"));
+    let all = table.iter().all(|point| point.consistency.consistent);
+    let _ = writeln!(
+        out,
+        "Cross-checks over the grid (largest relative distance): factors vs det {}, roots vs state eigenvalues {}, \
+         model vs §5 form {}, model factors vs symmetry split {}, model polynomial vs det {}, model linearisation vs analysed {}{}\n",
+        text(largest(table, |p| Some(p.consistency.factors_vs_determinant))),
+        text(largest(table, |p| Some(p.consistency.roots_vs_state_eigenvalues))),
+        text(largest(table, |p| Some(p.consistency.structure))),
+        text(largest(table, |p| p.consistency.model_factors_vs_symmetry_split)),
+        text(largest(table, |p| p.consistency.model_polynomial_vs_determinant)),
+        text(largest(table, |p| p.consistency.linearized_vs_analysed)),
+        if all { "" } else { "  WARNING: inconsistent" }
+    );
+}
+
+/// The locations list as text.
+fn locations(values: &[f64]) -> String {
+    if values.is_empty() {
+        return "none in 1 ≤ b/a ≤ 11".to_owned();
+    }
+    values.iter().map(|value| format!("{value:.4}")).collect::<Vec<_>>().join(", ")
+}
+
+/// The resonance conditions and the response peaks.
+fn resonance_lines(out: &mut String, resonances: &Resonances) {
+    let _ = writeln!(out, "Resonances (a natural period of one orbit; reference §11)");
+    let _ = writeln!(out, "  free hinge, r = 0 (quartic root λ = i): b/a = {}", locations(&resonances.free_hinge));
+    let _ = writeln!(out, "  hinges locked (3 I4 = I):               b/a = {}", locations(&resonances.locked));
+    let _ = writeln!(out, "  peaks of |θ0/e| and |α0/e| along b/a (b/a: amplitude per unit e):");
+    for peaks in &resonances.peaks {
+        let list = |peaks: &[super::Peak]| {
+            peaks
+                .iter()
+                .map(|peak| {
+                    // Undamped, the search closes in on a pole of the response.
+                    let amplitude = if peak.amplitude < 1e6 { fixed(Some(peak.amplitude), 2) } else { format!("{:.1e}", peak.amplitude) };
+                    format!("{:.3}: {amplitude}", peak.b_over_a)
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(out, "    r = {:<5} |θ0/e| {:<40} |α0/e| {}", peaks.r, list(&peaks.theta), list(&peaks.alpha));
+    }
+    let _ = writeln!(out);
+}
+
+/// The statements of §11–§12, computed against printed.
+fn anchor_lines(out: &mut String, convention: Convention, anchors: &Anchors, resonances: &Resonances) {
+    let _ = writeln!(
+        out,
+        "Anchors at b/a = {ANCHOR_B_OVER_A}, r = {ANCHOR_R} (reference §11–§12; paper values in brackets)"
+    );
+    let reference_half = match convention {
+        Convention::Paper => format!("{} with these conventions", printed::REFERENCE_ORBITS_TO_HALF),
+        Convention::Consistent => format!("{} with the paper's conventions", printed::REFERENCE_ORBITS_TO_HALF),
+    };
+    let _ = writeln!(
+        out,
+        "  least-damped antisymmetric mode halves in {:.4} orbits [paper {}; reference {reference_half}]",
+        anchors.least_damped_orbits_to_half,
+        printed::PAPER_ORBITS_TO_HALF
+    );
+    let _ = writeln!(
+        out,
+        "  its amplitude after one orbit: {:.3} [paper ≈ 1/8; reference {}]",
+        anchors.amplitude_after_one_orbit,
+        printed::REFERENCE_AMPLITUDE_AFTER_ONE_ORBIT
+    );
+    let (low, high) = anchors.symmetric_period_range;
+    let _ = writeln!(
+        out,
+        "  symmetric mode period over r = 0 … 1: {low:.3}–{high:.3} orbits [paper ≈ {}; reference {}–{}]",
+        printed::PAPER_SYMMETRIC_PERIOD,
+        printed::REFERENCE_SYMMETRIC_PERIOD.0,
+        printed::REFERENCE_SYMMETRIC_PERIOD.1
+    );
+    let _ = writeln!(
+        out,
+        "  the symmetric mode decays faster than the least-damped antisymmetric one for r > {} [paper {}; reference {}]",
+        fixed(anchors.symmetric_faster_above_r, 3),
+        printed::PAPER_CROSSOVER_R,
+        printed::REFERENCE_CROSSOVER_R
+    );
+    let _ = writeln!(
+        out,
+        "  |θ0/e| = {:.3} [paper {}; reference {:.3} Table I convention, {:.3} consistent]",
+        anchors.abs_theta0_over_e,
+        printed::PAPER_ABS_THETA,
+        printed::REFERENCE_ABS_THETA.0,
+        printed::REFERENCE_ABS_THETA.1
+    );
+    let _ = writeln!(out, "  |α0/e| = {:.3} [reference {}]", anchors.abs_alpha0_over_e, printed::REFERENCE_ABS_ALPHA);
+    let near = |values: &[f64], target: f64| {
+        values.iter().copied().min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+    };
+    let peak_near = |r: f64, target: f64| {
+        resonances
+            .peaks
+            .iter()
+            .find(|peaks| peaks.r == r)
+            .and_then(|peaks| near(&peaks.theta.iter().map(|peak| peak.b_over_a).collect::<Vec<_>>(), target))
+    };
+    let _ = writeln!(
+        out,
+        "  resonances: free hinge b/a = {}, locked b/a = {}; |θ0/e| peaks at b/a = {} (r = 0.4), {} (r = 0.2), {} (r = 0.05) \
+         [paper ≈ {} and {}; reference {} and {}]",
+        fixed(near(&resonances.free_hinge, printed::REFERENCE_FREE_HINGE), 3),
+        fixed(near(&resonances.locked, printed::REFERENCE_LOCKED), 3),
+        fixed(peak_near(0.4, printed::REFERENCE_LOCKED), 3),
+        fixed(peak_near(0.2, printed::REFERENCE_FREE_HINGE), 3),
+        fixed(peak_near(0.05, printed::REFERENCE_FREE_HINGE), 3),
+        printed::PAPER_RESONANCES[0],
+        printed::PAPER_RESONANCES[1],
+        printed::REFERENCE_LOCKED,
+        printed::REFERENCE_FREE_HINGE
+    );
+}

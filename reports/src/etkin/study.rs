@@ -1,0 +1,434 @@
+//! The sweeps of the report: the Table I grid, the damping sweeps behind Figs. 3.2–3.3, the
+//! response sweep behind Figs. 3.4–3.5, the resonances, and the text anchors of §11–§12.
+
+use std::fmt::Write as _;
+
+use anyhow::{ensure, Context, Result};
+use indicatif::ProgressBar;
+use lagrange_runtime::nalgebra::Complex;
+use rayon::prelude::*;
+
+use super::{
+    analyse_point, least_damped, table_i_system, Convention, EtkinModel, Family, ModalQuantities, PointAnalysis,
+    TABLE_I_B_OVER_A, TABLE_I_R,
+};
+
+/// The values of `b/a` of the damping sweeps (the paper's Fig. 3.2 shows 1, 5 and 8).
+pub const SWEEP_B_OVER_A: [f64; 5] = [1.0, 2.0, 3.0, 5.0, 8.0];
+
+/// The `b/a` whose symmetric mode the damping sweeps also show, and of the anchors (§12).
+pub const ANCHOR_B_OVER_A: f64 = 5.0;
+
+/// The damping parameter of the anchors (§11–§12): "near optimum" in the paper.
+pub const ANCHOR_R: f64 = 0.4;
+
+/// The damping sweeps' values of `r`: 0 to 1 in steps of 0.01.
+pub fn sweep_r_values() -> Vec<f64> {
+    (0..=100).map(|step| step as f64 / 100.0).collect()
+}
+
+/// The response sweep's values of `b/a`: 1 to 11 in steps of 0.01, fine enough for the
+/// resonances near 2.3 and 4.2 to show.
+pub fn response_b_over_a_values() -> Vec<f64> {
+    (0..=1000).map(|step| 1.0 + step as f64 / 100.0).collect()
+}
+
+/// The Table I grid, `b/a` outer and `r` inner, analysed in parallel; advances `progress` by
+/// one per point.
+///
+/// # Errors
+///
+/// When a point's analysis fails.
+pub fn run_table<M: EtkinModel>(convention: Convention, progress: &ProgressBar) -> Result<Vec<PointAnalysis>> {
+    let grid: Vec<(f64, f64)> =
+        TABLE_I_B_OVER_A.iter().flat_map(|&b_over_a| TABLE_I_R.iter().map(move |&r| (b_over_a, r))).collect();
+    progress.inc_length(grid.len() as u64);
+    grid.par_iter()
+        .map(|&(b_over_a, r)| {
+            let analysis =
+                analyse_point::<M>(b_over_a, r, convention).with_context(|| format!("b/a = {b_over_a}, r = {r}"));
+            progress.inc(1);
+            analysis
+        })
+        .collect()
+}
+
+/// One point of a damping sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    /// The damping parameter.
+    pub r: f64,
+    /// The least-damped antisymmetric mode.
+    pub least_damped_antisymmetric: ModalQuantities,
+    /// The roots of the antisymmetric modes (of a pair, the member with positive imaginary
+    /// part).
+    pub antisymmetric_roots: Vec<Complex<f64>>,
+    /// Counts, along the sweep, the places where another antisymmetric mode becomes the least
+    /// damped (so its period jumps): the least-damped root continues, by nearest distance, a
+    /// root of the previous point other than that point's least-damped one.
+    pub least_damped_branch: usize,
+    /// The least-damped symmetric mode.
+    pub least_damped_symmetric: ModalQuantities,
+}
+
+/// A damping sweep at one `b/a`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DampingSweep {
+    /// `b/a`.
+    pub b_over_a: f64,
+    /// The points, by increasing `r`.
+    pub points: Vec<SweepPoint>,
+}
+
+/// The least-damped mode of each family at one `(b/a, r)`.
+fn least_damped_pair<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> Result<SweepPoint> {
+    let modes = table_i_system::<M>(b_over_a, r, convention)?.modes()?;
+    let pick = |family: Family| {
+        least_damped(&modes, family).with_context(|| format!("no {} mode at b/a = {b_over_a}, r = {r}", family.name()))
+    };
+    Ok(SweepPoint {
+        r,
+        least_damped_antisymmetric: pick(Family::Antisymmetric)?,
+        least_damped_symmetric: pick(Family::Symmetric)?,
+        antisymmetric_roots: modes
+            .iter()
+            .filter(|mode| mode.family == Family::Antisymmetric)
+            .map(|mode| mode.root)
+            .collect(),
+        least_damped_branch: 0,
+    })
+}
+
+/// Numbers the branches of the least-damped antisymmetric mode along a sweep.
+fn number_branches(points: &mut [SweepPoint]) {
+    for index in 1..points.len() {
+        let (before, after) = points.split_at_mut(index);
+        let (previous, point) = (&before[index - 1], &mut after[0]);
+        let root = point.least_damped_antisymmetric.root;
+        let continued = previous
+            .antisymmetric_roots
+            .iter()
+            .min_by(|left, right| (**left - root).norm().total_cmp(&(**right - root).norm()));
+        let same = continued == Some(&previous.least_damped_antisymmetric.root);
+        point.least_damped_branch = previous.least_damped_branch + usize::from(!same);
+    }
+}
+
+/// The damping sweeps at [`SWEEP_B_OVER_A`] over [`sweep_r_values`], in parallel.
+///
+/// # Errors
+///
+/// When a point's roots cannot be computed.
+pub fn run_damping_sweeps<M: EtkinModel>(convention: Convention, progress: &ProgressBar) -> Result<Vec<DampingSweep>> {
+    let r_values = sweep_r_values();
+    let work: Vec<(f64, f64)> =
+        SWEEP_B_OVER_A.iter().flat_map(|&b_over_a| r_values.iter().map(move |&r| (b_over_a, r))).collect();
+    progress.inc_length(work.len() as u64);
+    let points: Vec<SweepPoint> = work
+        .par_iter()
+        .map(|&(b_over_a, r)| {
+            let point = least_damped_pair::<M>(b_over_a, r, convention);
+            progress.inc(1);
+            point
+        })
+        .collect::<Result<_>>()?;
+    let mut points = points.into_iter();
+    Ok(SWEEP_B_OVER_A
+        .iter()
+        .map(|&b_over_a| {
+            let mut points: Vec<SweepPoint> = points.by_ref().take(r_values.len()).collect();
+            number_branches(&mut points);
+            DampingSweep { b_over_a, points }
+        })
+        .collect())
+}
+
+/// The response amplitudes along `b/a` at one `r`; `None` where the response does not exist
+/// (exactly at an undamped resonance).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResponseCurve {
+    /// The damping parameter.
+    pub r: f64,
+    /// `|θ0/e|` at each `b/a` of the sweep.
+    pub theta: Vec<Option<f64>>,
+    /// `|α0/e|` at each `b/a` of the sweep.
+    pub alpha: Vec<Option<f64>>,
+}
+
+/// The response sweep: `|θ0/e|` and `|α0/e|` against `b/a` for each `r` of Table I.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResponseSweep {
+    /// The values of `b/a`.
+    pub b_over_a: Vec<f64>,
+    /// One curve per `r`, in the order of [`TABLE_I_R`].
+    pub curves: Vec<ResponseCurve>,
+}
+
+/// `(|θ0/e|, |α0/e|)` at one Table I point, `None` where the response does not exist.
+fn amplitudes<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> Result<Option<(f64, f64)>> {
+    let response = table_i_system::<M>(b_over_a, r, convention)?.response()?;
+    Ok(response.map(|response| (response.theta.norm(), response.alpha.norm())))
+}
+
+/// The response sweep over [`response_b_over_a_values`] and [`TABLE_I_R`], in parallel.
+///
+/// # Errors
+///
+/// When a point's response cannot be computed.
+pub fn run_response_sweep<M: EtkinModel>(convention: Convention, progress: &ProgressBar) -> Result<ResponseSweep> {
+    let b_over_a = response_b_over_a_values();
+    let work: Vec<(f64, f64)> = TABLE_I_R.iter().flat_map(|&r| b_over_a.iter().map(move |&x| (x, r))).collect();
+    progress.inc_length(work.len() as u64);
+    let values: Vec<Option<(f64, f64)>> = work
+        .par_iter()
+        .map(|&(x, r)| {
+            let value = amplitudes::<M>(x, r, convention).with_context(|| format!("response at b/a = {x}, r = {r}"));
+            progress.inc(1);
+            value
+        })
+        .collect::<Result<_>>()?;
+    let curves = TABLE_I_R
+        .iter()
+        .zip(values.chunks(b_over_a.len()))
+        .map(|(&r, chunk)| ResponseCurve {
+            r,
+            theta: chunk.iter().map(|value| value.map(|(theta, _)| theta)).collect(),
+            alpha: chunk.iter().map(|value| value.map(|(_, alpha)| alpha)).collect(),
+        })
+        .collect();
+    Ok(ResponseSweep { b_over_a, curves })
+}
+
+/// A local maximum of a response amplitude along `b/a`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Peak {
+    /// Where, refined between the neighbouring grid points.
+    pub b_over_a: f64,
+    /// The amplitude there (per unit `e`).
+    pub amplitude: f64,
+}
+
+/// The local maxima of `|θ0/e|` and `|α0/e|` along `b/a` at one `r`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResponsePeaks {
+    /// The damping parameter.
+    pub r: f64,
+    /// The maxima of `|θ0/e|`, by increasing `b/a`.
+    pub theta: Vec<Peak>,
+    /// The maxima of `|α0/e|`, by increasing `b/a`.
+    pub alpha: Vec<Peak>,
+}
+
+/// The resonances: where a natural period of the pitch motion is one orbit (§11).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resonances {
+    /// The `b/a` where the undamped (`r = 0`, free-hinge) antisymmetric quartic has the root
+    /// `λ = i`: its value at `i`, `T0 − T2 + T4`, changes sign.
+    pub free_hinge: Vec<f64>,
+    /// The `b/a` where the rigid satellite (hinges locked, `r → ∞`) pitches with a period of one
+    /// orbit: `K_θθ = M_θθ`, that is `3 I4 = I`.
+    pub locked: Vec<f64>,
+    /// The response peaks at each `r` of the response sweep.
+    pub peaks: Vec<ResponsePeaks>,
+}
+
+/// The zeros of `function` along the increasing `grid`, located by a sign change between
+/// neighbouring points and refined by bisection.
+fn zeros(grid: &[f64], function: impl Fn(f64) -> Result<f64>) -> Result<Vec<f64>> {
+    let values: Vec<f64> = grid.iter().map(|&x| function(x)).collect::<Result<_>>()?;
+    let mut found = Vec::new();
+    for index in 1..grid.len() {
+        let (mut low, mut high) = (grid[index - 1], grid[index]);
+        let (mut f_low, f_high) = (values[index - 1], values[index]);
+        if f_low == 0.0 {
+            found.push(low);
+            continue;
+        }
+        if f_low.signum() == f_high.signum() || f_high == 0.0 {
+            continue;
+        }
+        // 60 halvings take a step of 0.01 below the rounding of b/a.
+        for _ in 0..60 {
+            let middle = 0.5 * (low + high);
+            let f_middle = function(middle)?;
+            if f_middle.signum() == f_low.signum() {
+                (low, f_low) = (middle, f_middle);
+            } else {
+                high = middle;
+            }
+        }
+        found.push(0.5 * (low + high));
+    }
+    if values.last() == Some(&0.0) {
+        found.extend(grid.last());
+    }
+    Ok(found)
+}
+
+/// The maximum of `function` in `[low, high]` by golden-section search (the function is
+/// unimodal there: a local maximum of the grid lies between its neighbours).
+fn golden_maximum(mut low: f64, mut high: f64, function: impl Fn(f64) -> Result<f64>) -> Result<Peak> {
+    let ratio = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let mut left = high - ratio * (high - low);
+    let mut right = low + ratio * (high - low);
+    let (mut f_left, mut f_right) = (function(left)?, function(right)?);
+    while high - low > 1e-10 {
+        if f_left < f_right {
+            low = left;
+            (left, f_left) = (right, f_right);
+            right = low + ratio * (high - low);
+            f_right = function(right)?;
+        } else {
+            high = right;
+            (right, f_right) = (left, f_left);
+            left = high - ratio * (high - low);
+            f_left = function(left)?;
+        }
+    }
+    let b_over_a = 0.5 * (low + high);
+    Ok(Peak { b_over_a, amplitude: function(b_over_a)? })
+}
+
+/// The local maxima of one amplitude curve, refined on the model. A grid point where the
+/// response does not exist (an exact resonance) is a peak of infinite amplitude.
+fn peaks_of<M: EtkinModel>(
+    grid: &[f64],
+    curve: &[Option<f64>],
+    r: f64,
+    convention: Convention,
+    pick: fn((f64, f64)) -> f64,
+) -> Result<Vec<Peak>> {
+    let value = |index: usize| curve[index].unwrap_or(f64::INFINITY);
+    let amplitude = |x: f64| Ok(amplitudes::<M>(x, r, convention)?.map_or(f64::INFINITY, pick));
+    let mut peaks = Vec::new();
+    for index in 1..grid.len().saturating_sub(1) {
+        if curve[index].is_none() {
+            peaks.push(Peak { b_over_a: grid[index], amplitude: f64::INFINITY });
+        } else if value(index) > value(index - 1) && value(index) >= value(index + 1) {
+            peaks.push(golden_maximum(grid[index - 1], grid[index + 1], amplitude)?);
+        }
+    }
+    Ok(peaks)
+}
+
+/// The resonances and the response peaks of the sweep.
+///
+/// # Errors
+///
+/// When the sweep is not over [`TABLE_I_R`] or a model evaluation fails.
+pub fn find_resonances<M: EtkinModel>(convention: Convention, sweep: &ResponseSweep) -> Result<Resonances> {
+    let grid = &sweep.b_over_a;
+    let free_hinge = zeros(grid, |x| {
+        let quartic = table_i_system::<M>(x, 0.0, convention)?.factors.1;
+        // The quartic at λ = i: with r = 0 its odd coefficients vanish, and the value is real.
+        Ok(quartic[0] - quartic[2] + quartic[4])
+    })?;
+    let locked = zeros(grid, |x| {
+        let system = table_i_system::<M>(x, 0.0, convention)?;
+        Ok(system.stiffness[(0, 0)] - system.mass[(0, 0)])
+    })?;
+    ensure!(
+        sweep.curves.len() == TABLE_I_R.len(),
+        "the response sweep has {} curves, not one per r of Table I",
+        sweep.curves.len()
+    );
+    let peaks = sweep
+        .curves
+        .par_iter()
+        .map(|curve| {
+            Ok(ResponsePeaks {
+                r: curve.r,
+                theta: peaks_of::<M>(grid, &curve.theta, curve.r, convention, |(theta, _)| theta)?,
+                alpha: peaks_of::<M>(grid, &curve.alpha, curve.r, convention, |(_, alpha)| alpha)?,
+            })
+        })
+        .collect::<Result<_>>()?;
+    Ok(Resonances { free_hinge, locked, peaks })
+}
+
+/// The report's numbers for the statements of §11–§12 at `b/a = 5` (and `r = 0.4`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Anchors {
+    /// Orbits to half amplitude of the least-damped antisymmetric mode at `r = 0.4`.
+    pub least_damped_orbits_to_half: f64,
+    /// Its amplitude after one orbit, `0.5^(1/t½)`.
+    pub amplitude_after_one_orbit: f64,
+    /// The least and greatest period of the symmetric mode over the `r` of Table I, orbits.
+    pub symmetric_period_range: (f64, f64),
+    /// The `r` above which the symmetric mode decays faster than the least-damped antisymmetric
+    /// one, if there is one in `(0, 1]`.
+    pub symmetric_faster_above_r: Option<f64>,
+    /// `|θ0/e|` at `r = 0.4`.
+    pub abs_theta0_over_e: f64,
+    /// `|α0/e|` at `r = 0.4`.
+    pub abs_alpha0_over_e: f64,
+}
+
+/// The anchors of §11–§12, computed on the model.
+///
+/// # Errors
+///
+/// When a model evaluation fails or the response at the anchor does not exist.
+pub fn anchors<M: EtkinModel>(convention: Convention) -> Result<Anchors> {
+    let at_anchor = least_damped_pair::<M>(ANCHOR_B_OVER_A, ANCHOR_R, convention)?;
+    let least_damped_orbits_to_half =
+        at_anchor.least_damped_antisymmetric.orbits_to_half.context("the least-damped antisymmetric mode grows")?;
+    let periods: Vec<f64> = TABLE_I_R
+        .iter()
+        .map(|&r| {
+            let modes = table_i_system::<M>(ANCHOR_B_OVER_A, r, convention)?.modes()?;
+            least_damped(&modes, Family::Symmetric)
+                .and_then(|mode| mode.period_orbits)
+                .with_context(|| format!("the symmetric mode does not oscillate at b/a = 5, r = {r}"))
+        })
+        .collect::<Result<_>>()?;
+    let symmetric_period_range = periods
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &period| (low.min(period), high.max(period)));
+    // σ_symmetric − σ_antisymmetric; r = 0 is left out, where both vanish.
+    let decay_difference = |r: f64| {
+        let point = least_damped_pair::<M>(ANCHOR_B_OVER_A, r, convention)?;
+        Ok(point.least_damped_symmetric.sigma - point.least_damped_antisymmetric.sigma)
+    };
+    let crossings = zeros(&sweep_r_values()[1..], decay_difference)?;
+    let response = table_i_system::<M>(ANCHOR_B_OVER_A, ANCHOR_R, convention)?
+        .response()?
+        .context("no steady response at b/a = 5, r = 0.4")?;
+    Ok(Anchors {
+        least_damped_orbits_to_half,
+        amplitude_after_one_orbit: 0.5_f64.powf(1.0 / least_damped_orbits_to_half),
+        symmetric_period_range,
+        symmetric_faster_above_r: crossings.first().copied(),
+        abs_theta0_over_e: response.theta.norm(),
+        abs_alpha0_over_e: response.alpha.norm(),
+    })
+}
+
+/// A number for the CSV file: `inf` when infinite, blank when not defined.
+fn csv_number(value: Option<f64>) -> String {
+    value.map(|value| value.to_string()).unwrap_or_default()
+}
+
+/// The modes of the Table I grid as CSV:
+/// `b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio`, one row per oscillatory
+/// pair or real root; blank where a quantity is not defined, `inf` when a mode is undamped.
+pub fn modes_csv(table: &[PointAnalysis]) -> String {
+    let mut csv = String::from("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio\n");
+    for point in table {
+        for mode in &point.modes {
+            // Writing to a String cannot fail.
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{}",
+                point.b_over_a,
+                point.r,
+                mode.family.name(),
+                mode.kind_name(),
+                csv_number(mode.orbits_to_half),
+                csv_number(mode.period_orbits),
+                csv_number(mode.damping_ratio)
+            );
+        }
+    }
+    csv
+}
