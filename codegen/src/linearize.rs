@@ -88,12 +88,10 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     if let Some(small) = small {
         substitutions.push((Atom::var(small), Atom::num(0)));
     }
-    // Operating-point values are constants, so sequential replacement is simultaneous.
+    // One simultaneous pass over each expression (the values are constants).
+    let replacements: Vec<symbolica::id::Replacement> = substitutions.iter().map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone())).collect();
     let at_point = |atom: &Atom| -> Result<Expr, DerivationError> {
-        let mut value = atom.clone();
-        for (symbol, replacement) in &substitutions {
-            value = value.replace(symbol.clone()).with(replacement.clone());
-        }
+        let value = atom.replace_multiple(&replacements);
         from_atom(&simplify(&value))
     };
     let samples = parameter_samples(model.parameters.len());
@@ -102,11 +100,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     let residual_atoms: Vec<Atom> = forcing
         .iter()
         .map(|force| {
-            let mut value = force.clone();
-            for (symbol, replacement) in &substitutions {
-                value = value.replace(symbol.clone()).with(replacement.clone());
-            }
-            value
+            force.replace_multiple(&replacements)
         })
         .collect();
     let unknowns = solve_unknowns(model, &residual_atoms)?;
@@ -143,11 +137,20 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     let mut damping = vec![vec![Expr::zero(); count]; count];
     let mut stiffness = vec![vec![Expr::zero(); count]; count];
     let mut input = vec![vec![Expr::zero(); inputs]; count];
+    // ∂f/∂q at the point is ∂/∂q of f with the rates (and inputs) already at the point, and
+    // likewise for ∂f/∂q̇: substituting the other variables first keeps the expressions small.
+    let is_rate = |symbol: &Atom| (0..count).any(|j| *symbol == Atom::var(cas_symbol(Symbol::Rate(j))));
+    let partial = |keep_rates: bool| -> Vec<symbolica::id::Replacement> {
+        substitutions.iter().filter(|(symbol, _)| is_rate(symbol) != keep_rates).map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone())).collect()
+    };
+    let (rates_at_point, coordinates_at_point) = (partial(false), partial(true));
     for i in 0..count {
+        let with_rates_at_point = simplify(&forcing[i].replace_multiple(&rates_at_point));
+        let with_coordinates_at_point = simplify(&forcing[i].replace_multiple(&coordinates_at_point));
         for j in 0..count {
             mass[i][j] = at_point(&to_atom(&equations.mass_matrix[i][j])?)?;
-            stiffness[i][j] = at_point(&-forcing[i].derivative(cas_symbol(Symbol::Coordinate(j))))?;
-            damping[i][j] = at_point(&-forcing[i].derivative(cas_symbol(Symbol::Rate(j))))?;
+            stiffness[i][j] = at_point(&-with_rates_at_point.derivative(cas_symbol(Symbol::Coordinate(j))))?;
+            damping[i][j] = at_point(&-with_coordinates_at_point.derivative(cas_symbol(Symbol::Rate(j))))?;
         }
         for k in 0..inputs {
             input[i][k] = at_point(&forcing[i].derivative(cas_symbol(Symbol::Input(k))))?;
