@@ -18,6 +18,7 @@ pub mod etkin;
 mod generated_model;
 pub mod output;
 mod plot;
+mod polynomial;
 mod printed;
 mod reference;
 mod study;

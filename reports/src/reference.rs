@@ -4,6 +4,7 @@
 //! It shares no code with the generated model, so it is the oracle the report and the tests
 //! compare the generated code with. Section numbers (§) are those of the reference document.
 
+use crate::polynomial::{add, multiply, subtract};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Matrix4};
 use lagrange_runtime::{eigenvalues, second_order_state_matrix};
 
@@ -237,29 +238,6 @@ impl Reference {
     }
 }
 
-/// The product of two polynomials given by ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
-}
-
-/// The sum of two polynomials given by ascending coefficients.
-fn add(left: &[f64], right: &[f64]) -> Vec<f64> {
-    (0..left.len().max(right.len()))
-        .map(|power| left.get(power).unwrap_or(&0.0) + right.get(power).unwrap_or(&0.0))
-        .collect()
-}
-
-/// The difference of two polynomials given by ascending coefficients.
-fn subtract(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let negated: Vec<f64> = right.iter().map(|value| -value).collect();
-    add(left, &negated)
-}
 
 impl StationModel for Reference {
     const SOURCE: &'static str = "Reference: hand implementation of shared/reference/bainum-coefficients.md §2–§4";
