@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const USAGE: &str = "usage: cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]";
+const USAGE: &str = "usage: cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
+       cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]";
 
 /// The tools compared, in table order.
 const TOOLS: [&str; 4] = ["lagrange", "sympy", "symengine", "casadi"];
@@ -51,10 +52,12 @@ struct Options {
     json: bool,
     peers: bool,
     timeout: Duration,
+    paper_models: bool,
+    points: usize,
 }
 
 fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options> {
-    let mut options = Options { sizes: vec![1, 2, 4, 8, 16, 30], json: false, peers: true, timeout: Duration::from_secs(300) };
+    let mut options = Options { sizes: vec![1, 2, 4, 8, 16, 30], json: false, peers: true, timeout: Duration::from_secs(300), paper_models: false, points: 1_000_000 };
     while let Some(argument) = arguments.next() {
         match argument.as_str() {
             "--n" => {
@@ -65,6 +68,11 @@ fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options>
                 }
             }
             "--json" => options.json = true,
+            "--paper-models" => options.paper_models = true,
+            "--points" => {
+                let Some(points) = arguments.next() else { bail!("`--points` needs a number\n{USAGE}") };
+                options.points = points.parse().with_context(|| format!("`{points}` is not a number of points"))?;
+            }
             "--no-peers" => options.peers = false,
             "--timeout" => {
                 let Some(seconds) = arguments.next() else { bail!("`--timeout` needs seconds\n{USAGE}") };
@@ -89,6 +97,9 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let options = parse_options(arguments)?;
     let directory = bench_dir();
     std::fs::create_dir_all(&directory)?;
+    if options.paper_models {
+        return paper_models(&options, &directory);
+    }
     let progress = crate::progress::Progress::new(options.sizes.len() * if options.peers { TOOLS.len() } else { 1 });
     let python = if options.peers { Some(python_environment(&directory, &progress)?) } else { None };
     let mut rows = Vec::new();
@@ -398,4 +409,74 @@ fn json(rows: &[Row], machine: &str) -> String {
         items.push(format!("{{{}}}", fields.join(", ")));
     }
     format!("{{\"machine\": {}, \"rows\": [{}]}}", json_string(machine), items.join(", "))
+}
+
+/// `--paper-models`: `generate` time per workspace model (in a child process), then the sweep
+/// throughput of the generated Bainum and Etkin models (`reports`' `sweep_throughput`, rayon,
+/// release build) beside a NumPy loop over lambdified SymPy matrices of the Bainum sweep.
+fn paper_models(options: &Options, directory: &Path) -> Result<()> {
+    let progress = crate::progress::Progress::new(3);
+    progress.step("generate time per model");
+    let timings = directory.join("models.txt");
+    let executable = std::env::current_exe()?;
+    let status = Command::new(&executable).arg("bench-models").arg(&timings).stdout(Stdio::null()).status()?;
+    if !status.success() {
+        bail!("timing the models failed ({status})");
+    }
+    progress.step("sweep throughput (generated code, rayon)");
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let output = Command::new(&cargo)
+        .current_dir(workspace())
+        .args(["run", "--quiet", "--release", "--package", "lagrange-reports", "--bin", "sweep_throughput", "--", "--points"])
+        .arg(options.points.to_string())
+        .stderr(Stdio::inherit())
+        .output()?;
+    if !output.status.success() {
+        bail!("sweep_throughput failed ({})", output.status);
+    }
+    let sweep = String::from_utf8_lossy(&output.stdout).trim().to_string();
+    let mut numpy = String::from("not run (--no-peers)");
+    if options.peers {
+        progress.step("NumPy loop over lambdified SymPy matrices");
+        let python = python_environment(directory, &progress)?;
+        let results = directory.join("numpy.txt");
+        let _ = std::fs::remove_file(&results);
+        let started = Instant::now();
+        let points = options.points.min(100_000);
+        let mut child = Command::new(&python).arg(workspace().join("bench").join("peers").join("numpy_sweep.py")).arg(points.to_string()).arg(&results).stdout(Stdio::null()).spawn()?;
+        let finished = wait_bounded(&mut child, options.timeout, started)?;
+        numpy = std::fs::read_to_string(&results).unwrap_or_default().lines().collect::<Vec<_>>().join(", ");
+        if !finished {
+            numpy.push_str(&format!(" (stopped after {:.0} s)", options.timeout.as_secs_f64()));
+        }
+    }
+    progress.finish();
+    let mut out = String::new();
+    let _ = writeln!(out, "Paper models ({})\n", machine_description());
+    let _ = writeln!(out, "| model | generate ms |\n|---|---|");
+    for line in std::fs::read_to_string(&timings)?.lines() {
+        if let Some((name, milliseconds)) = line.split_once(' ') {
+            let _ = writeln!(out, "| {name} | {milliseconds} |");
+        }
+    }
+    let _ = writeln!(out, "\nSweep throughput (generated code, rayon): {sweep}");
+    let _ = writeln!(out, "\nNumPy loop (numpy.linalg.eig over lambdified SymPy matrices, Bainum sweep): {numpy}");
+    std::fs::write(directory.join("paper-models.md"), &out)?;
+    println!("{out}");
+    Ok(())
+}
+
+/// `xtask bench-models RESULTS`: `generate`'s work (derive, linearise, analyse, emit) for every
+/// model of the workspace, timed; `name milliseconds` lines. Runs Symbolica, so it is a process
+/// of its own.
+pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
+    let Some(results) = arguments.next() else { bail!("usage: xtask bench-models RESULTS") };
+    let mut out = String::new();
+    for found in crate::generate::find_models(&workspace())? {
+        let started = Instant::now();
+        lagrange_codegen::generate(&found.model, &found.source).map_err(|error| anyhow::anyhow!("{}: {error}", found.model.name))?;
+        let _ = writeln!(out, "{} {:.1}", found.model.name, started.elapsed().as_secs_f64() * 1e3);
+    }
+    std::fs::write(results, out)?;
+    Ok(())
 }

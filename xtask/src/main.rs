@@ -22,7 +22,8 @@ use std::path::PathBuf;
 const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]
        cargo xtask report bainum --out DIR [--points N]
        cargo xtask report etkin --conventions consistent|paper --out DIR
-       cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]";
+       cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
+       cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]";
 
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
@@ -70,6 +71,7 @@ fn main() -> Result<()> {
         "bench" => bench::run(&mut arguments),
         // The child process of `bench` that runs Symbolica; not for direct use.
         "bench-derive" => bench::derive_child(&mut arguments),
+        "bench-models" => bench::models_child(&mut arguments),
         other => bail!("unknown command `{other}`\n{USAGE}"),
     }
 }
