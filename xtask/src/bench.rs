@@ -376,6 +376,42 @@ fn markdown(rows: &[Row], machine: &str) -> String {
             let _ = writeln!(out, "| {} | {} | {} |", ours.n, peer.tool, cells.join(" | "));
         }
     }
+    out.push_str(&verdicts(rows));
+    out
+}
+
+/// The targets, each met or missed by this run, with the numbers.
+fn verdicts(rows: &[Row]) -> String {
+    let figure = |tool: &str, n: usize, key: &str| rows.iter().find(|row| row.tool == tool && row.n == n).and_then(|row| row.figures.get(key).copied());
+    let sizes: Vec<usize> = rows.iter().filter(|row| row.tool == "lagrange").map(|row| row.n).collect();
+    let mut out = String::from("\nTargets:\n\n");
+    let mut line = |text: String, met: bool| {
+        let _ = writeln!(out, "- {}: {text}", if met { "met" } else { "MISSED" });
+    };
+    let both = |tool: &str, n: usize| Some(figure(tool, n, "derive_s")? + figure(tool, n, "linearize_s")?);
+    let sympy: Vec<(usize, f64)> = sizes.iter().filter_map(|&n| Some((n, both("lagrange", n)? / both("sympy", n)?))).collect();
+    if !sympy.is_empty() {
+        let shown = sympy.iter().map(|(n, ratio)| format!("n = {n}: {:.0}×", 1.0 / ratio)).collect::<Vec<_>>().join(", ");
+        line(format!("derive + linearise ≥ 1000× faster than SymPy where it finishes ({shown})"), sympy.iter().all(|(_, ratio)| *ratio <= 1e-3));
+    }
+    let casadi: Vec<(usize, f64)> = sizes.iter().filter_map(|&n| Some((n, both("lagrange", n)? / both("casadi", n)?))).collect();
+    if !casadi.is_empty() {
+        let shown = casadi.iter().map(|(n, ratio)| format!("n = {n}: {ratio:.2}")).collect::<Vec<_>>().join(", ");
+        line(format!("derive + linearise within 2× of CasADi (ours/CasADi {shown})"), casadi.iter().all(|(_, ratio)| *ratio <= 2.0));
+    }
+    if let (Some(total), Some(peak)) = (figure("lagrange", 30, "total_s"), figure("lagrange", 30, "peak_mib")) {
+        line(format!("n = 30 derive + linearise + emit under 10 s ({total:.1} s) and under 1 GiB ({peak:.0} MiB)"), total < 10.0 && peak < 1024.0);
+    }
+    if let Some(compile) = figure("lagrange", 30, "compile_s") {
+        line(format!("n = 30 emitted file compiles in under 10 s ({compile:.1} s)"), compile < 10.0);
+    }
+    for (key, what) in [("rhs_ns", "right-hand side at least as fast as CasADi's -O3 C"), ("ops_after_cse", "operations after CSE no more than CasADi's")] {
+        let ratios: Vec<(usize, f64)> = sizes.iter().filter_map(|&n| Some((n, figure("lagrange", n, key)? / figure("casadi", n, key)?))).collect();
+        if !ratios.is_empty() {
+            let shown = ratios.iter().map(|(n, ratio)| format!("n = {n}: {ratio:.2}")).collect::<Vec<_>>().join(", ");
+            line(format!("{what} (ours/CasADi {shown})"), ratios.iter().all(|(_, ratio)| *ratio <= 1.0));
+        }
+    }
     out
 }
 
