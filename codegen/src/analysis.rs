@@ -76,8 +76,14 @@ pub struct LinearAnalysis {
 impl LinearAnalysis {
     /// Whether there is anything to report beyond the plain linearisation.
     pub fn is_trivial(&self, model: &Model) -> bool {
-        self.cyclic.is_empty() && model.operating_point.unknowns.is_empty() && model.analysis == Default::default() && model.independent.is_none()
+        !asks_for_analysis(model, &self.cyclic)
     }
+}
+
+/// Whether the model asks for more than the plain linearisation: an unknown, an analysis
+/// section, an independent variable, or a cyclic coordinate.
+fn asks_for_analysis(model: &Model, cyclic: &[usize]) -> bool {
+    !cyclic.is_empty() || !model.operating_point.unknowns.is_empty() || model.analysis != Default::default() || model.independent.is_some()
 }
 
 /// Largest system whose characteristic polynomial is expanded symbolically.
@@ -374,8 +380,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     let mut characteristic_factors = Vec::new();
     // Only an analysis the model asks for (or a cyclic coordinate) is worth a symbolic
     // determinant and its factorisation, which grow fast with the size.
-    let wanted = !cyclic.is_empty() || !model.operating_point.unknowns.is_empty() || model.analysis != Default::default() || model.independent.is_some();
-    if wanted && count <= MAX_CHARACTERISTIC_SIZE {
+    if asks_for_analysis(model, &cyclic) && count <= MAX_CHARACTERISTIC_SIZE {
         let lam = lambda();
         let pencil: Vec<Vec<Atom>> = (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
         let full = polynomial_coefficients(&determinant(&pencil), symbolica::symbol!("lam"), 2 * count)?;

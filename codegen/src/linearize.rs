@@ -84,7 +84,6 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     // The matrices and the operating point are taken at zero small parameter; its first-order
     // effect is the forcing.
     let small = model.analysis.small_parameter.map(|index| cas_symbol(Symbol::Parameter(index)));
-    let mut forcing_substitutions = substitutions.clone();
     if let Some(small) = small {
         substitutions.push((Atom::var(small), Atom::num(0)));
     }
@@ -99,9 +98,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     let forcing: Vec<Atom> = equations.forcing.iter().map(to_atom).collect::<Result<_, _>>()?;
     let residual_atoms: Vec<Atom> = forcing
         .iter()
-        .map(|force| {
-            force.replace_multiple(&replacements)
-        })
+        .map(|force| force.replace_multiple(&replacements))
         .collect();
     let unknowns = solve_unknowns(model, &residual_atoms)?;
     let mut solved: Vec<(Atom, Atom)> = Vec::new();
@@ -157,17 +154,11 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         }
     }
     check_mass_matrix(model, &mass, &samples, &unknowns)?;
-    let mut small_forcing = Vec::new();
-    if let Some(small) = small {
-        forcing_substitutions.push((Atom::var(small), Atom::num(0)));
-        for force in &forcing {
-            let mut value = force.derivative(small);
-            for (symbol, replacement) in &forcing_substitutions {
-                value = value.replace(symbol.clone()).with(replacement.clone());
-            }
-            small_forcing.push(from_atom(&simplify(&value))?);
-        }
-    }
+    // ∂f/∂ε at the operating point and ε = 0.
+    let small_forcing = match small {
+        Some(small) => forcing.iter().map(|force| at_point(&force.derivative(small))).collect::<Result<_, _>>()?,
+        None => Vec::new(),
+    };
     Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input, forcing: small_forcing })
 }
 
