@@ -1374,6 +1374,7 @@ impl ::lagrange_runtime::Mechanical<3, 0> for EtkinSatellite {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let theta = q[0];
         let alpha = q[1];
@@ -2291,6 +2292,7 @@ impl ::lagrange_runtime::Mechanical<3, 0> for EtkinSatellite {
         &self,
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let theta = q[0];
         let alpha = q[1];
@@ -2361,6 +2363,7 @@ impl ::lagrange_runtime::Mechanical<3, 0> for EtkinSatellite {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let alpha_dot = q_dot[1];
         let beta_dot = q_dot[2];

@@ -184,6 +184,7 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
     ) -> f64 {
         let theta1 = q[0];
         let theta2 = q[1];
@@ -219,6 +220,7 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         &self,
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
     ) -> f64 {
         let theta1 = q[0];
         let theta2 = q[1];
@@ -241,6 +243,7 @@ impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
     ) -> f64 {
         let theta1_dot = q_dot[0];
         let theta2_dot = q_dot[1];

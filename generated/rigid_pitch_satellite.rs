@@ -91,6 +91,7 @@ impl ::lagrange_runtime::Mechanical<1, 0> for RigidPitchSatellite {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let theta_dot = q_dot[0];
         let pitch_inertia = self.pitch_inertia;
@@ -101,6 +102,7 @@ impl ::lagrange_runtime::Mechanical<1, 0> for RigidPitchSatellite {
         &self,
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let theta = q[0];
         let roll_inertia = self.roll_inertia;
@@ -123,6 +125,7 @@ impl ::lagrange_runtime::Mechanical<1, 0> for RigidPitchSatellite {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         0.0
     }

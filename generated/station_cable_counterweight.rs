@@ -285,6 +285,7 @@ impl ::lagrange_runtime::Mechanical<4, 0> for StationCableCounterweight {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let l = q[0];
         let phi1 = q[2];
@@ -316,6 +317,7 @@ impl ::lagrange_runtime::Mechanical<4, 0> for StationCableCounterweight {
         &self,
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let l = q[0];
         let phi1 = q[2];
@@ -332,6 +334,7 @@ impl ::lagrange_runtime::Mechanical<4, 0> for StationCableCounterweight {
         t: f64,
         q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
         q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
     ) -> f64 {
         let l_dot = q_dot[0];
         let phi1_dot = q_dot[2];

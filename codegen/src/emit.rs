@@ -3,7 +3,7 @@
 
 use crate::{Equations, Linear, LinearAnalysis};
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
-use lagrange_syntax::{fingerprint, Expr, Model, Rational, Symbol};
+use lagrange_syntax::{fingerprint, Expr, Model, Rational, StateEntry, Symbol};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt::Write;
 
@@ -115,7 +115,7 @@ struct Names {
 
 impl Names {
     fn new(model: &Model) -> Names {
-        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine"].iter().map(|name| name.to_string()).collect() };
+        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine", "mass_zeroth", "mass_first", "forcing_zeroth", "forcing_first", "speed_matrix", "speed_offset", "speed_rates", "y", "y_dot"].iter().map(|name| name.to_string()).collect() };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             let name = names.fresh(&coordinate.name);
             names.symbols.insert(Symbol::Coordinate(index), name);
@@ -507,8 +507,9 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     format!("#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {} {{\n{code}}}\n", model.name)
 }
 
-/// The text of `generated/<model>.rs`.
-pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear, analysis: &LinearAnalysis) -> Emitted {
+/// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
+/// for a model without an operating point.
+pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
     let names = Names::new(model);
     let mut operations = OperationCount::default();
     let nq = model.coordinates.len();
@@ -516,14 +517,21 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear,
     let nx = 2 * nq;
     let ty = &model.name;
     let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
-    let mass_entries = matrix(&equations.mass_matrix);
+    // A partially linearised model's equations are M = M₀ + M₁, f = f₀ + f₁.
+    let (mass_entries, forcing_entries) = match &equations.first_order {
+        Some(first) => (
+            matrix(&equations.mass_matrix).into_iter().zip(matrix(&first.mass_matrix)).map(|(zeroth, first)| zeroth + first).collect::<Vec<_>>(),
+            equations.forcing.iter().zip(&first.forcing).map(|(zeroth, first)| zeroth.clone() + first.clone()).collect::<Vec<_>>(),
+        ),
+        None => (matrix(&equations.mass_matrix), equations.forcing.clone()),
+    };
     let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
 
     let mass_matrix = function_body(&names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], "mass_matrix", &mut operations);
     let mut mass_and_forcing_operations = OperationCount::default();
     let mass_and_forcing = function_body(
         &names,
-        &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, equations.forcing.iter().collect())],
+        &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())],
         "(mass_matrix, forcing)",
         &mut mass_and_forcing_operations,
     );
@@ -531,48 +539,23 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: &Linear,
     let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
     let potential = scalar_body(&names, &equations.potential, &mut operations);
     let dissipation = scalar_body(&names, &equations.dissipation, &mut operations);
-    // The operating point's unknowns are written out in the parameters.
-    let resolve = |expr: &Expr| -> Expr {
-        expr.map_symbols(&mut |symbol| match symbol {
-            Symbol::Unknown(index) => linear.unknowns[index].clone(),
-            other => Expr::Symbol(other),
-        })
+    let state = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nq}>");
+    let input = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nu}>");
+    let (first_order_code, accelerations) = match &equations.first_order {
+        Some(first) => first_order_impl(&names, model, equations, first, &state, &input, &mut operations),
+        None => (String::new(), String::new()),
     };
-    let resolve_matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Vec<Expr>> { rows.iter().map(|row| row.iter().map(resolve).collect()).collect() };
-    let linear = &Linear {
-        operating_point: lagrange_syntax::OperatingPoint {
-            coordinates: linear.operating_point.coordinates.iter().map(resolve).collect(),
-            ..linear.operating_point.clone()
-        },
-        unknowns: linear.unknowns.clone(),
-        forcing: linear.forcing.clone(),
-        mass: resolve_matrix(&linear.mass),
-        damping: resolve_matrix(&linear.damping),
-        stiffness: resolve_matrix(&linear.stiffness),
-        input: resolve_matrix(&linear.input),
+    let speeds_code = match &equations.speeds {
+        Some(speeds) => speeds_impl(&names, model, speeds, &input, &mut operations),
+        None => String::new(),
     };
-    let point = &linear.operating_point;
-    let operating_point = function_body(
-        &names,
-        &[("q", nq, None, point.coordinates.iter().collect()), ("q_dot", nq, None, point.rates.iter().collect()), ("u", nu, None, point.inputs.iter().collect())],
-        "(q, q_dot, u)",
-        &mut operations,
-    );
-    let linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize, operations: &mut OperationCount| {
-        let entries = matrix(rows);
-        function_body(&names, &[(name, nq, Some(columns), entries.iter().collect())], name, operations)
+    let linear_code = match linear {
+        Some((linear, analysis)) => linear_impl(&names, model, linear, analysis, &mut operations),
+        None => String::new(),
     };
-    let linear_mass = linear_block("mass", &linear.mass, nq, &mut operations);
-    let linear_damping = linear_block("damping", &linear.damping, nq, &mut operations);
-    let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq, &mut operations);
-    let linear_input = linear_block("input", &linear.input, nu, &mut operations);
-
-    let analysis_code = if analysis.is_trivial(model) { String::new() } else { analysis_impl(model, &names, linear, analysis, &mut operations) };
     let quoted = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| format!("{:?}", declaration.name)).collect::<Vec<_>>().join(", ");
     let fields: String = model.parameters.iter().map(|parameter| format!("{}pub {}: f64,\n", doc_lines(&parameter.docs), parameter.name)).collect();
     let model_docs = if model.docs.is_empty() { format!("/// The model `{ty}`.\n") } else { doc_lines(&model.docs) };
-    let state = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nq}>");
-    let input = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nu}>");
     let code = format!(
         r#"
 {model_docs}///
@@ -609,18 +592,18 @@ impl ::lagrange_runtime::Mechanical<{nq}, {nu}> for {ty} {{
         {mass_and_forcing}
     }}
 
-    fn kinetic_energy(&self, t: f64, q: {state}, q_dot: {state}) -> f64 {{
+    fn kinetic_energy(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> f64 {{
         {kinetic}
     }}
 
-    fn potential_energy(&self, t: f64, q: {state}) -> f64 {{
+    fn potential_energy(&self, t: f64, q: {state}, u: {input}) -> f64 {{
         {potential}
     }}
 
-    fn dissipation(&self, t: f64, q: {state}, q_dot: {state}) -> f64 {{
+    fn dissipation(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> f64 {{
         {dissipation}
     }}
-}}
+{accelerations}}}
 
 impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
     fn rhs(&self, t: f64, x: &::lagrange_runtime::nalgebra::SVector<f64, {nx}>, u: {input}) -> Result<::lagrange_runtime::nalgebra::SVector<f64, {nx}>, ::lagrange_runtime::Error> {{
@@ -628,7 +611,75 @@ impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
     }}
 }}
 
-#[allow(unused_variables, unused_mut, clippy::all)]
+{linear_code}
+{first_order_code}
+{speeds_code}
+"#,
+        fingerprint = fingerprint(model),
+        coordinates = quoted(&model.coordinates),
+        parameters = quoted(&model.parameters),
+        inputs = quoted(&model.inputs),
+        np = model.parameters.len(),
+    );
+    let formatted = match syn::parse_file(&code) {
+        Ok(file) => prettyplease::unparse(&file),
+        // Unparseable output is a bug in this module; keep the raw text so it can be read.
+        Err(error) => format!("// emit error: {error}\n{code}"),
+    };
+    let text = format!(
+        "{GENERATED_HEADER}\n{}\n// model `{ty}` from {source}; {nq} coordinates, {nu} inputs; operations {} before CSE, {} after\n\n{formatted}",
+        fingerprint_line(&fingerprint(model)),
+        operations.before_cse,
+        operations.after_cse
+    );
+    Emitted { text, operations, mass_and_forcing: mass_and_forcing_operations }
+}
+
+/// The `Linearized` impl and the analysis of a model with an operating point.
+fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
+    let nq = model.coordinates.len();
+    let nu = model.inputs.len();
+    let nx = 2 * nq;
+    let ty = &model.name;
+    let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
+    // The operating point's unknowns are written out in the parameters.
+    let resolve = |expr: &Expr| -> Expr {
+        expr.map_symbols(&mut |symbol| match symbol {
+            Symbol::Unknown(index) => linear.unknowns[index].clone(),
+            other => Expr::Symbol(other),
+        })
+    };
+    let resolve_matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Vec<Expr>> { rows.iter().map(|row| row.iter().map(resolve).collect()).collect() };
+    let linear = &Linear {
+        operating_point: lagrange_syntax::OperatingPoint {
+            coordinates: linear.operating_point.coordinates.iter().map(resolve).collect(),
+            ..linear.operating_point.clone()
+        },
+        unknowns: linear.unknowns.clone(),
+        forcing: linear.forcing.clone(),
+        mass: resolve_matrix(&linear.mass),
+        damping: resolve_matrix(&linear.damping),
+        stiffness: resolve_matrix(&linear.stiffness),
+        input: resolve_matrix(&linear.input),
+    };
+    let point = &linear.operating_point;
+    let operating_point = function_body(
+        names,
+        &[("q", nq, None, point.coordinates.iter().collect()), ("q_dot", nq, None, point.rates.iter().collect()), ("u", nu, None, point.inputs.iter().collect())],
+        "(q, q_dot, u)",
+        operations,
+    );
+    let linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize, operations: &mut OperationCount| {
+        let entries = matrix(rows);
+        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], name, operations)
+    };
+    let linear_mass = linear_block("mass", &linear.mass, nq, operations);
+    let linear_damping = linear_block("damping", &linear.damping, nq, operations);
+    let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq, operations);
+    let linear_input = linear_block("input", &linear.input, nu, operations);
+    let analysis_code = if analysis.is_trivial(model) { String::new() } else { analysis_impl(model, names, linear, analysis, operations) };
+    format!(
+        r#"#[allow(unused_variables, unused_mut, clippy::all)]
 impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
     fn operating_point(&self) -> (::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nu}>) {{
         {operating_point}
@@ -652,23 +703,140 @@ impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
 }}
 
 {analysis_code}
+"#
+    )
+}
+
+/// The first-order parts of a partially linearised model and its `accelerations` override.
+fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: &crate::FirstOrder, state: &str, input: &str, operations: &mut OperationCount) -> (String, String) {
+    let nq = model.coordinates.len();
+    let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
+    let (mass_zeroth, mass_first) = (matrix(&equations.mass_matrix), matrix(&first.mass_matrix));
+    let body = function_body(
+        names,
+        &[
+            ("mass_zeroth", nq, Some(nq), mass_zeroth.iter().collect()),
+            ("mass_first", nq, Some(nq), mass_first.iter().collect()),
+            ("forcing_zeroth", nq, None, equations.forcing.iter().collect()),
+            ("forcing_first", nq, None, first.forcing.iter().collect()),
+        ],
+        "(mass_zeroth, mass_first, forcing_zeroth, forcing_first)",
+        operations,
+    );
+    let linear_in: Vec<String> = model.formulation.linear_in.iter().map(|&index| format!("{:?}", model.coordinates[index].name)).collect();
+    let matrix_type = format!("::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}>");
+    let vector_type = format!("::lagrange_runtime::nalgebra::SVector<f64, {nq}>");
+    let code = format!(
+        r#"#[allow(unused_variables, unused_mut, clippy::all)]
+impl {ty} {{
+    /// The coordinates the equations are first order in (jointly with their rates).
+    pub const FIRST_ORDER_IN: [&'static str; {count}] = [{names}];
+
+    /// `(M₀, M₁, f₀, f₁)`: the mass matrix and forcing at zero deformation and their parts
+    /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
+    pub fn first_order_parts(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> ({matrix_type}, {matrix_type}, {vector_type}, {vector_type}) {{
+        {body}
+    }}
+}}
 "#,
-        fingerprint = fingerprint(model),
-        coordinates = quoted(&model.coordinates),
-        parameters = quoted(&model.parameters),
-        inputs = quoted(&model.inputs),
-        np = model.parameters.len(),
+        ty = model.name,
+        count = linear_in.len(),
+        names = linear_in.join(", "),
     );
-    let formatted = match syn::parse_file(&code) {
-        Ok(file) => prettyplease::unparse(&file),
-        // Unparseable output is a bug in this module; keep the raw text so it can be read.
-        Err(error) => format!("// emit error: {error}\n{code}"),
-    };
-    let text = format!(
-        "{GENERATED_HEADER}\n{}\n// model `{ty}` from {source}; {nq} coordinates, {nu} inputs; operations {} before CSE, {} after\n\n{formatted}",
-        fingerprint_line(&fingerprint(model)),
-        operations.before_cse,
-        operations.after_cse
+    let accelerations = format!(
+        r#"
+    /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
+    /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
+    fn accelerations(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> Result<{vector_type}, ::lagrange_runtime::Error> {{
+        let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);
+        ::lagrange_runtime::first_order_accelerations(mass_zeroth, &mass_first, &forcing_zeroth, &forcing_first)
+    }}
+"#
     );
-    Emitted { text, operations, mass_and_forcing: mass_and_forcing_operations }
+    (code, accelerations)
+}
+
+/// The generalized speeds' kinematics and the first-order system in the model's state layout.
+fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, input: &str, operations: &mut OperationCount) -> String {
+    let nq = model.coordinates.len();
+    let nu = model.inputs.len();
+    let count = speeds.replaced.len();
+    let layout = &model.formulation.state_layout;
+    let ny = layout.len();
+    let entries: Vec<Expr> = speeds.matrix.iter().flat_map(|row| row.iter().cloned()).collect();
+    let kinematics = function_body(
+        names,
+        &[("speed_matrix", count, Some(count), entries.iter().collect()), ("speed_offset", count, None, speeds.offset.iter().collect())],
+        "(speed_matrix, speed_offset)",
+        operations,
+    );
+    let rates = function_body(names, &[("speed_rates", count, None, speeds.rate_at_rest.iter().collect())], "speed_rates", operations);
+    let speed_names: Vec<String> = model.formulation.speeds.iter().map(|speed| format!("{:?}", speed.name)).collect();
+    let layout_names: Vec<String> = layout.iter().map(|&entry| format!("{:?}", model.state_entry_name(entry))).collect();
+    let mut unpack = String::new();
+    let mut pack = String::new();
+    for (position, entry) in layout.iter().enumerate() {
+        match *entry {
+            StateEntry::Coordinate(index) => {
+                let _ = writeln!(unpack, "q[{index}] = y[{position}];");
+                let _ = writeln!(pack, "y_dot[{position}] = q_dot[{index}];");
+            }
+            StateEntry::Rate(index) => {
+                let _ = writeln!(unpack, "q_dot[{index}] = y[{position}];");
+                let _ = writeln!(pack, "y_dot[{position}] = q_ddot[{index}];");
+            }
+            StateEntry::Speed(index) => {
+                let _ = writeln!(unpack, "speeds[{index}] = y[{position}];");
+                let _ = writeln!(pack, "y_dot[{position}] = speed_rates[{index}];");
+            }
+        }
+    }
+    let replaced_rates: String = speeds.replaced.iter().enumerate().map(|(k, index)| format!("q_dot[{index}] = replaced[{k}];\n")).collect();
+    let replaced_accelerations: Vec<String> = speeds.replaced.iter().map(|index| format!("q_ddot[{index}]")).collect();
+    let vector = |size: usize| format!("::lagrange_runtime::nalgebra::SVector<f64, {size}>");
+    let state = vector(nq);
+    format!(
+        r#"#[allow(unused_variables, unused_mut, clippy::all)]
+impl {ty} {{
+    /// The generalized speeds.
+    pub const SPEEDS: [&'static str; {count}] = [{speed_names}];
+    /// The first-order state of [`Self::speed_state_rhs`], in order.
+    pub const SPEED_STATE: [&'static str; {ny}] = [{layout_names}];
+
+    /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
+    pub fn speed_kinematics(&self, t: f64, q: &{state}, u: {input}) -> (::lagrange_runtime::nalgebra::SMatrix<f64, {count}, {count}>, {speed_vector}) {{
+        {kinematics}
+    }}
+
+    /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
+    pub fn speed_rates_at_rest(&self, t: f64, q: &{state}, q_dot: &{state}, u: {input}) -> {speed_vector} {{
+        {rates}
+    }}
+
+    /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
+    /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
+    /// motion, and the speeds' rates `W q̈_r + b`.
+    pub fn speed_state_rhs(&self, t: f64, y: &{state_y}, u: {input}) -> Result<{state_y}, ::lagrange_runtime::Error> {{
+        let mut q = <{state}>::zeros();
+        let mut q_dot = <{state}>::zeros();
+        let mut speeds = <{speed_vector}>::zeros();
+        {unpack}
+        let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
+        let replaced = ::lagrange_runtime::solve_general(speed_matrix, &(speeds - speed_offset))?;
+        {replaced_rates}
+        let q_ddot = ::lagrange_runtime::Mechanical::<{nq}, {nu}>::accelerations(self, t, &q, &q_dot, u)?;
+        let speed_rates = speed_matrix * <{speed_vector}>::from([{replaced_accelerations}]) + self.speed_rates_at_rest(t, &q, &q_dot, u);
+        let mut y_dot = <{state_y}>::zeros();
+        {pack}
+        Ok(y_dot)
+    }}
+}}
+"#,
+        ty = model.name,
+        speed_names = speed_names.join(", "),
+        layout_names = layout_names.join(", "),
+        speed_vector = vector(count),
+        state_y = vector(ny),
+        replaced_accelerations = replaced_accelerations.join(", "),
+    )
 }

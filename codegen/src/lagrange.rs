@@ -31,13 +31,22 @@ pub const STRUCTURAL_ABOVE: usize = 4;
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let count = model.coordinates.len();
+    let truncation = Truncation::new(model);
     let structural = count > STRUCTURAL_ABOVE;
     let tidy = |atom: &Atom| if structural { atom.clone() } else { simplify(atom) };
+    // With partial linearisation the energies stay exact and M, f are split afterwards: the
+    // deformation's accelerations need not be small (gravity drives them at zero deformation),
+    // so M's first-order part multiplies O(1) accelerations and needs T's third-order terms.
     let kinetic = to_atom(&model.expand(&model.kinetic))?;
     let potential = to_atom(&model.expand(&model.potential))?;
     let dissipation = to_atom(&model.expand(&model.dissipation))?;
+    let power = to_atom(&model.expand(&model.formulation.power))?;
     let coordinates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Coordinate(i))).collect();
     let rates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Rate(i))).collect();
+    let input_rates: Vec<(symbolica::atom::Symbol, Atom)> = (0..model.inputs.len())
+        .filter_map(|index| model.input_rate(index).map(|rate| (index, rate)))
+        .map(|(index, rate)| Ok((cas_symbol(Symbol::Input(index)), to_atom(&model.expand(rate))?)))
+        .collect::<Result<_, DerivationError>>()?;
     let rate_atoms: Vec<Atom> = rates.iter().map(|rate| Atom::var(*rate)).collect();
     let time = cas_symbol(Symbol::Time);
     let independent_rate = match &model.independent {
@@ -72,11 +81,25 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let mut forcing = Vec::with_capacity(count);
     for i in 0..count {
         let mut force = to_atom(&model.expand(&model.forces[i]))?;
+        if !power.is_zero() {
+            // Q_i = ∂P/∂q̇_i: the measure numbers of the forces times their partial velocities,
+            // valid when the forces do not depend on the rates, i.e. P is linear in them.
+            let generalized = power.derivative(rates[i]);
+            if let Some(rate) = rates.iter().find(|rate| generalized.contains_symbol(**rate) && !is_zero(&generalized.derivative(**rate).expand())) {
+                let name = (0..count).find(|&j| rates[j] == *rate).map_or_else(String::new, |j| format!("{}.dot()", model.coordinates[j].name));
+                return Err(DerivationError::PowerNotLinearInRates { coordinate: model.coordinates[i].name.clone(), rate: name });
+            }
+            force = force + generalized;
+        }
         force = force + kinetic.derivative(coordinates[i]) - potential.derivative(coordinates[i]) - dissipation.derivative(rates[i]);
         for j in 0..count {
             force = force - momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
         }
         force = force - momenta[i].derivative(time);
+        for (input, rate) in &input_rates {
+            // A prescribed input u(t) in T: ∂p/∂u u̇.
+            force = force - momenta[i].derivative(*input) * rate;
+        }
         if let Some(rate) = &independent_rate {
             // The explicit time dependence through ν(t): ∂p/∂ν ν̇.
             force = force - momenta[i].derivative(cas_symbol(Symbol::Independent)) * rate;
@@ -114,12 +137,137 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         kinetic = to_new_rates(&kinetic).expand();
         dissipation = to_new_rates(&dissipation).expand();
     }
+    let mut first_order = None;
+    if let Some(truncation) = &truncation {
+        // M = M₀ + M₁ and f = f₀ + f₁, M₁ and f₁ linear in the deformation.
+        let mut mass_first = vec![vec![Atom::num(0); count]; count];
+        for i in 0..count {
+            for j in 0..count {
+                let (zeroth, first) = truncation.split(&mass_atoms[i][j]);
+                mass_atoms[i][j] = zeroth;
+                mass_first[i][j] = first;
+            }
+        }
+        let mut forcing_first = Vec::with_capacity(count);
+        for force in forcing.iter_mut() {
+            let (zeroth, first) = truncation.split(force);
+            *force = zeroth;
+            forcing_first.push(first);
+        }
+        first_order = Some(crate::FirstOrder {
+            mass_matrix: mass_first.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?,
+            forcing: forcing_first.iter().map(from_atom).collect::<Result<_, _>>()?,
+        });
+    }
+    let speeds = speed_kinematics(model, &input_rates)?;
     let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     Ok(Equations {
+        first_order,
+        speeds,
         mass_matrix,
         forcing: forcing.iter().map(from_atom).collect::<Result<_, _>>()?,
         kinetic: from_atom(&kinetic)?,
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,
     })
+}
+
+/// The partial linearisation of [`lagrange_syntax::Formulation::linear_in`]: the deformation
+/// coordinates and their rates scaled by ε, expressions taken as series in ε.
+struct Truncation {
+    scaled: Vec<symbolica::id::Replacement>,
+    epsilon: symbolica::atom::Symbol,
+}
+
+impl Truncation {
+    fn new(model: &Model) -> Option<Truncation> {
+        if model.formulation.linear_in.is_empty() {
+            return None;
+        }
+        let epsilon = symbolica::symbol!("lagrange_deformation_scale");
+        let scaled = model
+            .formulation
+            .linear_in
+            .iter()
+            .flat_map(|&index| [Symbol::Coordinate(index), Symbol::Rate(index)])
+            .map(|symbol| {
+                let variable = Atom::var(cas_symbol(symbol));
+                symbolica::id::Replacement::new(variable.to_pattern(), Atom::var(epsilon) * &variable)
+            })
+            .collect();
+        Some(Truncation { scaled, epsilon })
+    }
+
+    /// The Taylor coefficients `[f(0), f'(0), …]` of `f(ε) = atom(ε x)` up to `order`.
+    fn coefficients(&self, atom: &Atom, order: usize) -> Vec<Atom> {
+        let mut derivative = atom.replace_multiple(&self.scaled);
+        let mut coefficients = Vec::with_capacity(order + 1);
+        let mut factorial = 1i64;
+        for n in 0..=order {
+            if n > 0 {
+                derivative = derivative.derivative(self.epsilon);
+                factorial *= n as i64;
+            }
+            let at_zero = derivative.replace(Atom::var(self.epsilon).to_pattern()).with(Atom::num(0));
+            coefficients.push(simplify(&(at_zero / Atom::num(factorial))));
+        }
+        coefficients
+    }
+
+    /// `(zeroth, first)`: `atom` at zero deformation and its part linear in the deformation.
+    fn split(&self, atom: &Atom) -> (Atom, Atom) {
+        let mut coefficients = self.coefficients(atom, 1).into_iter();
+        let zeroth = coefficients.next().unwrap_or_else(|| Atom::num(0));
+        let first = coefficients.next().unwrap_or_else(|| Atom::num(0));
+        (zeroth, first)
+    }
+}
+
+/// The kinematics of the generalized speeds: `u = W q̇_r + Z` over the rates `q̇_r` they replace,
+/// and `u̇ = W q̈_r + b` with `b = du/dt` at `q̈ = 0`.
+fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom)]) -> Result<Option<crate::SpeedKinematics>, DerivationError> {
+    let speeds = &model.formulation.speeds;
+    if speeds.is_empty() {
+        return Ok(None);
+    }
+    let count = model.coordinates.len();
+    let values: Vec<Atom> = speeds.iter().map(|speed| to_atom(&model.expand(&speed.value))).collect::<Result<_, _>>()?;
+    let replaced: Vec<usize> = (0..count).filter(|&j| values.iter().any(|value| value.contains_symbol(cas_symbol(Symbol::Rate(j))))).collect();
+    let zero_rates: Vec<symbolica::id::Replacement> = replaced.iter().map(|&j| symbolica::id::Replacement::new(Atom::var(cas_symbol(Symbol::Rate(j))).to_pattern(), Atom::num(0))).collect();
+    let mut matrix = Vec::with_capacity(speeds.len());
+    let mut offset = Vec::with_capacity(speeds.len());
+    let mut rate = Vec::with_capacity(speeds.len());
+    for (speed, value) in speeds.iter().zip(&values) {
+        let row: Vec<Atom> = replaced.iter().map(|&j| simplify(&value.derivative(cas_symbol(Symbol::Rate(j))))).collect();
+        for (entry, &j) in row.iter().zip(&replaced) {
+            if replaced.iter().any(|&k| entry.contains_symbol(cas_symbol(Symbol::Rate(k))) && !is_zero(&entry.derivative(cas_symbol(Symbol::Rate(k))).expand())) {
+                return Err(DerivationError::Unsupported(format!("the speed `{}` is not linear in `{}.dot()`", speed.name, model.coordinates[j].name)));
+            }
+        }
+        offset.push(simplify(&value.replace_multiple(&zero_rates)));
+        // du/dt at q̈ = 0: Σ ∂u/∂q q̇ + Σ ∂u/∂(prescribed input) u̇ + ∂u/∂t.
+        let mut derivative = value.derivative(cas_symbol(Symbol::Time));
+        for j in 0..count {
+            derivative = derivative + value.derivative(cas_symbol(Symbol::Coordinate(j))) * Atom::var(cas_symbol(Symbol::Rate(j)));
+        }
+        for (index, input) in model.inputs.iter().enumerate() {
+            let symbol = cas_symbol(Symbol::Input(index));
+            if !value.contains_symbol(symbol) {
+                continue;
+            }
+            let Some((_, input_rate)) = input_rates.iter().find(|(candidate, _)| *candidate == symbol) else {
+                return Err(DerivationError::Unsupported(format!("the speed `{}` depends on the input `{}`, which has no declared rate", speed.name, input.name)));
+            };
+            derivative = derivative + value.derivative(symbol) * input_rate;
+        }
+        rate.push(simplify(&derivative));
+        matrix.push(row);
+    }
+    let convert = |atoms: &[Atom]| atoms.iter().map(from_atom).collect::<Result<Vec<_>, _>>();
+    Ok(Some(crate::SpeedKinematics {
+        replaced,
+        matrix: matrix.iter().map(|row| convert(row)).collect::<Result<_, _>>()?,
+        offset: convert(&offset)?,
+        rate_at_rest: convert(&rate)?,
+    }))
 }

@@ -16,7 +16,7 @@ pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegra
 pub use emit::{emit, Emitted, OperationCount};
 pub use lagrange::derive_equations;
 pub use linearize::linearize;
-pub use render::{analysis_text, equations_text, linear_text};
+pub use render::{analysis_text, canonical_text, equations_text, linear_text};
 
 use lagrange_syntax::{Expr, Model, OperatingPoint};
 use std::fmt;
@@ -38,6 +38,34 @@ pub struct Equations {
     pub potential: Expr,
     /// D, expanded.
     pub dissipation: Expr,
+    /// With partial linearisation, the parts of `M` and `f` linear in the deformation
+    /// (`mass_matrix` and `forcing` then hold the parts at zero deformation).
+    pub first_order: Option<FirstOrder>,
+    /// The kinematics of the generalized speeds, if the model declares them.
+    pub speeds: Option<SpeedKinematics>,
+}
+
+/// `M₁` and `f₁` of a partially linearised model: `M = M₀ + M₁`, `f = f₀ + f₁`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FirstOrder {
+    /// `M₁`, linear in the deformation coordinates.
+    pub mass_matrix: Vec<Vec<Expr>>,
+    /// `f₁`, linear in the deformation coordinates and their rates.
+    pub forcing: Vec<Expr>,
+}
+
+/// Generalized speeds `u = W(q, t) q̇_r + Z(q, t)` over the coordinate rates `q̇_r` they replace,
+/// and their rates `u̇ = W q̈_r + b(q, q̇, t)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedKinematics {
+    /// The coordinates whose rates the speeds replace, ascending.
+    pub replaced: Vec<usize>,
+    /// `W`, one row per speed, one column per replaced rate.
+    pub matrix: Vec<Vec<Expr>>,
+    /// `Z`.
+    pub offset: Vec<Expr>,
+    /// `b = du/dt` at `q̈ = 0`.
+    pub rate_at_rest: Vec<Expr>,
 }
 
 /// The linearisation `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu` about the model's operating point, every
@@ -112,6 +140,13 @@ pub enum DerivationError {
     },
     /// The analysis the model asks for does not apply (e.g. a coefficient of a missing entry).
     Analysis(String),
+    /// The power of the applied forces is not linear in the rates: a force depends on them.
+    PowerNotLinearInRates {
+        /// The coordinate whose generalized force depends on a rate.
+        coordinate: String,
+        /// The rate.
+        rate: String,
+    },
     /// The computer-algebra system produced something this toolkit cannot represent.
     Unsupported(String),
 }
@@ -139,6 +174,10 @@ impl fmt::Display for DerivationError {
             DerivationError::NotInGroups { entry, remainder } => {
                 write!(f, "the nondimensional entry {entry} cannot be written in the declared groups: it reduces to {remainder}")
             }
+            DerivationError::PowerNotLinearInRates { coordinate, rate } => write!(
+                f,
+                "the power of the applied forces is not linear in the rates: the generalized force on `{coordinate}` depends on `{rate}` (velocity-dependent forces belong in the dissipation function or the forces)"
+            ),
             DerivationError::Analysis(what) => write!(f, "{what}"),
             DerivationError::Unsupported(what) => write!(f, "unsupported in a derivation: {what}"),
         }
@@ -150,9 +189,12 @@ impl std::error::Error for DerivationError {}
 /// The generated file of a model, with its operation counts.
 pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError> {
     let equations = derive_equations(model)?;
+    if model.formulation.without_operating_point {
+        return Ok(emit(model, source, &equations, None));
+    }
     let linear = linearize(model, &equations)?;
     let analysis = analyze(model, &equations, &linear)?;
-    Ok(emit(model, source, &equations, &linear, &analysis))
+    Ok(emit(model, source, &equations, Some((&linear, &analysis))))
 }
 
 #[cfg(test)]

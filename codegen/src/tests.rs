@@ -19,6 +19,8 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         kinetic: model.kinetic.clone(),
         potential: model.potential.clone(),
         dissipation: Expr::zero(),
+        first_order: None,
+        speeds: None,
     };
     let linear = Linear {
         operating_point: OperatingPoint { coordinates: vec![Expr::zero()], rates: vec![Expr::zero()], inputs: vec![], unknowns: vec![] },
@@ -36,7 +38,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
 fn parameter_names_never_shadow_generated_locals() {
     let (model, equations, linear) = colliding_model();
     let analysis = crate::analyze(&model, &equations, &linear).unwrap();
-    let text = emit(&model, "test", &equations, &linear, &analysis).text;
+    let text = emit(&model, "test", &equations, Some((&linear, &analysis))).text;
     assert!(text.contains("let stiffness_ = self.stiffness;"), "{text}");
     assert!(text.contains("stiffness[(0, 0)] = stiffness_;"), "{text}");
     assert!(syn::parse_file(&text).is_ok());
@@ -46,8 +48,8 @@ fn parameter_names_never_shadow_generated_locals() {
 fn emission_is_deterministic() {
     let (model, equations, linear) = colliding_model();
     let analysis = crate::analyze(&model, &equations, &linear).unwrap();
-    let first = emit(&model, "test", &equations, &linear, &analysis).text;
-    let second = emit(&model, "test", &equations, &linear, &analysis).text;
+    let first = emit(&model, "test", &equations, Some((&linear, &analysis))).text;
+    let second = emit(&model, "test", &equations, Some((&linear, &analysis))).text;
     assert_eq!(first, second);
 }
 

@@ -5,10 +5,12 @@
 
 mod etkin;
 mod pendulum_chain;
+mod robe_kane;
 mod station;
 
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use pendulum_chain::PendulumChain3;
+pub use robe_kane::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 pub use station::StationCableCounterweight;
 
 use lagrange_runtime::model;

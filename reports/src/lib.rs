@@ -1,7 +1,8 @@
 //! Numeric reports over generated models, with no computer-algebra system: the linear stability
 //! and damping-design study of Bainum et al.'s rotating station–cable–counterweight (at the crate
-//! root), and the pitch-plane modes and ellipticity response of Etkin's articulated satellite
-//! (module [`etkin`]).
+//! root), the pitch-plane modes and ellipticity response of Etkin's articulated satellite
+//! (module [`etkin`]), and the equations, first integrals and a simulated spinning station of
+//! Robe & Kane's elastic satellite (module [`robe_kane`]).
 //!
 //! The station report is written against [`StationModel`], so the same report runs on
 //! [`Reference`], an independent hand implementation of the corrected linear equations of
@@ -21,6 +22,7 @@ mod plot;
 mod polynomial;
 mod printed;
 mod reference;
+pub mod robe_kane;
 mod study;
 #[cfg(test)] mod tests;
 

@@ -69,14 +69,14 @@ pub trait Mechanical<const NQ: usize, const NU: usize> {
         u: &SVector<f64, NU>,
     ) -> (SMatrix<f64, NQ, NQ>, SVector<f64, NQ>);
 
-    /// The kinetic energy T.
-    fn kinetic_energy(&self, t: f64, q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>) -> f64;
+    /// The kinetic energy T (the inputs matter only for prescribed ones, such as an orbit rate).
+    fn kinetic_energy(&self, t: f64, q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> f64;
 
     /// The potential energy V.
-    fn potential_energy(&self, t: f64, q: &SVector<f64, NQ>) -> f64;
+    fn potential_energy(&self, t: f64, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> f64;
 
     /// The Rayleigh dissipation function D (half the dissipated power for linear damping).
-    fn dissipation(&self, t: f64, q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>) -> f64;
+    fn dissipation(&self, t: f64, q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> f64;
 
     /// The accelerations `q̈ = M⁻¹ f`, solved numerically (Cholesky, then LU), without heap
     /// allocation.
@@ -140,6 +140,39 @@ pub fn solve_symmetric<const N: usize>(
         return Ok(cholesky.solve(rhs));
     }
     response::solve_linear(matrix, rhs)
+}
+
+/// Solves `A x = b` for a general (non-symmetric) square `A` by LU with partial pivoting,
+/// without heap allocation: the kinematic equations of generalized speeds, say.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+/// let x = lagrange_runtime::solve_general(SMatrix::<f64, 2, 2>::new(0.0, 2.0, 1.0, 1.0), &SVector::from([4.0, 3.0])).unwrap();
+/// assert!((x - SVector::from([1.0, 2.0])).norm() < 1e-15);
+/// ```
+pub fn solve_general<const N: usize>(matrix: SMatrix<f64, N, N>, rhs: &SVector<f64, N>) -> Result<SVector<f64, N>, Error> {
+    response::solve_linear(matrix, rhs)
+}
+
+/// The accelerations of a system taken to first order in some coordinates:
+/// `M = M₀ + M₁`, `f = f₀ + f₁` with `M₁`, `f₁` first order, so
+/// `q̈ = M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁ M₀⁻¹f₀)`, the first-order Taylor expansion of `M⁻¹f`.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+/// // (2 + ε) a = 4 + ε: a = 2 − ε/2 + O(ε²).
+/// let a = lagrange_runtime::first_order_accelerations(SMatrix::<f64, 1, 1>::new(2.0), &SMatrix::new(1e-3), &SVector::from([4.0]), &SVector::from([1e-3])).unwrap();
+/// assert!((a[0] - (2.0 - 0.5e-3)).abs() < 1e-15);
+/// ```
+pub fn first_order_accelerations<const N: usize>(
+    mass_zeroth: SMatrix<f64, N, N>,
+    mass_first: &SMatrix<f64, N, N>,
+    forcing_zeroth: &SVector<f64, N>,
+    forcing_first: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, Error> {
+    let zeroth = solve_symmetric(mass_zeroth, forcing_zeroth)?;
+    let first = solve_symmetric(mass_zeroth, &(forcing_first - mass_first * zeroth))?;
+    Ok(zeroth + first)
 }
 
 /// The right-hand side `ẋ = (q̇, M⁻¹ f)` of a [`Mechanical`] system with state `x = (q, q̇)`.

@@ -71,6 +71,7 @@ pub struct ModelBuilder {
     operating_inputs: Vec<(usize, Expr)>,
     analysis: crate::model::Analysis,
     independent: Option<crate::model::Independent>,
+    formulation: crate::Formulation,
 }
 
 impl ModelBuilder {
@@ -91,7 +92,56 @@ impl ModelBuilder {
             operating_inputs: Vec::new(),
             analysis: crate::model::Analysis::default(),
             independent: None,
+            formulation: crate::Formulation::default(),
         }
+    }
+
+    /// Declares `input` (a value [`ModelBuilder::input`] returned) a prescribed signal with the
+    /// given rate, so that it may appear in T, V and D. See [`crate::Formulation::input_rates`].
+    pub fn input_rate(&mut self, input: &Expr, rate: Expr) -> &mut Self {
+        if let Expr::Symbol(Symbol::Input(index)) = input {
+            let rates = &mut self.formulation.input_rates;
+            if rates.len() <= *index {
+                rates.resize(*index + 1, None);
+            }
+            rates[*index] = Some(rate);
+        }
+        self
+    }
+
+    /// Adds the power `Σ F·v + T·ω` of applied, rate-independent forces; their generalized
+    /// forces are its partial derivatives in the rates. See [`crate::Formulation::power`].
+    pub fn power(&mut self, value: Expr) -> &mut Self {
+        let previous = std::mem::replace(&mut self.formulation.power, Expr::zero());
+        self.formulation.power = if previous.is_zero() { value } else { previous + value };
+        self
+    }
+
+    /// Takes the equations to first order in these coordinates and their rates, the others
+    /// staying exact. See [`crate::Formulation::linear_in`].
+    pub fn linear_in(&mut self, coordinates: &[CoordinateHandle]) -> &mut Self {
+        self.formulation.linear_in = coordinates.iter().map(|coordinate| coordinate.index).collect();
+        self
+    }
+
+    /// Declares a generalized speed, linear in some coordinate rates, which it replaces in the
+    /// first-order state; returns its state entry.
+    pub fn speed(&mut self, name: &str, docs: &str, value: Expr) -> crate::StateEntry {
+        self.formulation.speeds.push(Definition { name: name.into(), docs: docs.into(), value });
+        crate::StateEntry::Speed(self.formulation.speeds.len() - 1)
+    }
+
+    /// Sets the order of the first-order state (every coordinate, every speed and every rate no
+    /// speed replaces, once each).
+    pub fn state_layout(&mut self, entries: Vec<crate::StateEntry>) -> &mut Self {
+        self.formulation.state_layout = entries;
+        self
+    }
+
+    /// Declares that the model has no operating point: it is not linearised.
+    pub fn without_operating_point(&mut self) -> &mut Self {
+        self.formulation.without_operating_point = true;
+        self
     }
 
     /// Declares the prescribed independent variable ν and returns it; its rate `ν̇(ν)` is given
@@ -211,6 +261,7 @@ impl ModelBuilder {
             .map(|declaration| &declaration.name)
             .chain(self.definitions.iter().map(|definition| &definition.name))
             .chain(self.analysis.coefficients.iter().map(|coefficient| &coefficient.name))
+            .chain(self.formulation.speeds.iter().map(|speed| &speed.name))
             .chain(self.independent.iter().map(|independent| &independent.name));
         for name in all_names {
             if syn::parse_str::<syn::Ident>(name).is_err() {
@@ -274,8 +325,10 @@ impl ModelBuilder {
             operating_point,
             analysis: self.analysis,
             independent: self.independent,
+            formulation: self.formulation,
         };
         check_places(&model, &mut messages);
+        check_formulation(&model, &mut messages);
         if messages.is_empty() { Ok(model) } else { Err(BuildError { messages }) }
     }
 }
@@ -300,12 +353,72 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
 
         }
     }
-    let is_input = |symbol| matches!(symbol, Symbol::Input(_));
-    check("the kinetic energy", &model.kinetic, &is_input);
-    check("the dissipation function", &model.dissipation, &is_input);
-    check("the potential energy", &model.potential, &|symbol| matches!(symbol, Symbol::Input(_) | Symbol::Rate(_)));
+    // Only prescribed inputs (with a declared rate) may enter the energies, whose time
+    // derivatives Lagrange's equations take.
+    let is_unprescribed_input = |symbol| matches!(symbol, Symbol::Input(index) if model.input_rate(index).is_none());
+    check("the kinetic energy", &model.kinetic, &is_unprescribed_input);
+    check("the dissipation function", &model.dissipation, &is_unprescribed_input);
+    check("the potential energy", &model.potential, &|symbol| is_unprescribed_input(symbol) || matches!(symbol, Symbol::Rate(_)));
     let point = &model.operating_point;
     for value in point.coordinates.iter().chain(&point.rates).chain(&point.inputs) {
         check("an operating-point value", value, &|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time));
+    }
+}
+
+/// The checks on [`crate::Formulation`]: input rates, linear coordinates, speeds and the layout.
+fn check_formulation(model: &Model, messages: &mut Vec<String>) {
+    let formulation = &model.formulation;
+    if formulation.input_rates.len() > model.inputs.len() {
+        messages.push(format!("an input rate refers to input {}, but the model has {}", formulation.input_rates.len() - 1, model.inputs.len()));
+    }
+    for (index, rate) in formulation.input_rates.iter().enumerate() {
+        if let Some(symbol) = rate.as_ref().and_then(|rate| model.expand(rate).symbols().into_iter().find(|symbol| !matches!(symbol, Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi))) {
+            messages.push(format!("the rate of input `{}` cannot depend on `{}`", model.inputs.get(index).map_or("?", |input| input.name.as_str()), model.symbol_name(symbol)));
+        }
+    }
+    let count = model.coordinates.len();
+    if let Some(index) = formulation.linear_in.iter().find(|&&index| index >= count) {
+        messages.push(format!("a first-order coordinate refers to coordinate {index}, but the model has {count}"));
+        return;
+    }
+    // The rates the speeds replace: every rate a speed depends on.
+    let mut replaced = std::collections::BTreeSet::new();
+    for speed in &formulation.speeds {
+        for symbol in model.expand(&speed.value).symbols() {
+            match symbol {
+                Symbol::Rate(index) => {
+                    replaced.insert(index);
+                }
+                Symbol::Coordinate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi => {}
+                other => messages.push(format!("the speed `{}` cannot depend on `{}`", speed.name, model.symbol_name(other))),
+            }
+        }
+    }
+    if !formulation.speeds.is_empty() && replaced.len() != formulation.speeds.len() {
+        messages.push(format!("{} speeds depend on {} coordinate rates; each speed must replace one rate", formulation.speeds.len(), replaced.len()));
+    }
+    if formulation.state_layout.is_empty() {
+        if !formulation.speeds.is_empty() {
+            messages.push("a model with speeds must give its state layout".to_string());
+        }
+        return;
+    }
+    let mut expected: Vec<crate::StateEntry> = (0..count).map(crate::StateEntry::Coordinate).collect();
+    expected.extend((0..count).filter(|index| !replaced.contains(index)).map(crate::StateEntry::Rate));
+    expected.extend((0..formulation.speeds.len()).map(crate::StateEntry::Speed));
+    let mut given = formulation.state_layout.clone();
+    let in_range = given.iter().all(|entry| match *entry {
+        crate::StateEntry::Coordinate(index) | crate::StateEntry::Rate(index) => index < count,
+        crate::StateEntry::Speed(index) => index < formulation.speeds.len(),
+    });
+    if !in_range {
+        messages.push("the state layout refers to a coordinate or speed the model does not have".to_string());
+        return;
+    }
+    let names = |entries: &[crate::StateEntry]| entries.iter().map(|&entry| model.state_entry_name(entry)).collect::<Vec<_>>().join(", ");
+    given.sort_by_key(|entry| format!("{entry:?}"));
+    expected.sort_by_key(|entry| format!("{entry:?}"));
+    if given != expected {
+        messages.push(format!("the state layout must hold each of ({}) once; it holds ({})", names(&expected), names(&formulation.state_layout)));
     }
 }

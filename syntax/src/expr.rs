@@ -589,6 +589,13 @@ impl fmt::Display for DisplayExpr<'_> {
     }
 }
 
+impl Default for Expr {
+    /// Zero.
+    fn default() -> Expr {
+        Expr::zero()
+    }
+}
+
 impl From<i64> for Expr {
     fn from(value: i64) -> Expr {
         Expr::integer(value as i128)

@@ -31,13 +31,14 @@ pub mod layout;
 mod fingerprint;
 mod model;
 pub mod orbital;
+pub mod space;
 mod parse;
 mod source;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{Expr, Function, Matrix, Rational, Symbol};
 pub use fingerprint::fingerprint;
-pub use model::{Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown};
+pub use model::{Analysis, Declaration, Definition, Formulation, Independent, Model, Nondimensional, OperatingPoint, StateEntry, Unknown};
 pub use parse::parse_model;
 pub use source::{models_in_source, FoundInvocation};
 

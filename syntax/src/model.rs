@@ -94,6 +94,51 @@ pub struct Analysis {
     pub small_parameter: Option<usize>,
 }
 
+/// One entry of a first-order state layout: a coordinate, a coordinate's rate, or a
+/// generalized speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StateEntry {
+    /// `q_i`.
+    Coordinate(usize),
+    /// `q̇_i`.
+    Rate(usize),
+    /// The generalized speed `u_k` of [`Formulation::speeds`].
+    Speed(usize),
+}
+
+/// How the equations are formulated beyond Lagrange's equations in coordinate rates: the rates
+/// of prescribed inputs, the virtual power of applied forces, partial linearisation and
+/// generalized speeds. Empty (the default) for most models.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Formulation {
+    /// At most one entry per input (missing entries are `None`): the rate of a prescribed input (a signal such as an orbit rate
+    /// `Ω(t)`), in the coordinates, parameters and inputs, or `None`. An input with a rate may
+    /// appear in T, V and D: `d/dt` of the momenta then includes `∂p/∂u · u̇`.
+    pub input_rates: Vec<Option<Expr>>,
+    /// The power of applied forces that do not depend on the rates, `P = Σ F·v + T·ω`: it adds
+    /// `∂P/∂q̇_i` (the forces' measure numbers times the partial velocities) to `Q_i`, and must be
+    /// linear in the rates.
+    pub power: Expr,
+    /// Coordinates in which the equations are taken to first order (jointly with their rates),
+    /// the others staying exact: the equations are derived exactly, then `M = M₀ + M₁`,
+    /// `f = f₀ + f₁` and the accelerations `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
+    pub linear_in: Vec<usize>,
+    /// Generalized speeds `u_k = Σ_j W_kj(q, t) q̇_j + Z_k(q, t)`, each replacing one coordinate
+    /// rate in the first-order state.
+    pub speeds: Vec<Definition>,
+    /// The first-order state in the order the model wants it (empty: `(q, q̇)`).
+    pub state_layout: Vec<StateEntry>,
+    /// The model has no operating point: no linearisation and no analysis is generated.
+    pub without_operating_point: bool,
+}
+
+impl Formulation {
+    /// Whether the model uses any of it (models without keep their fingerprints).
+    pub fn is_empty(&self) -> bool {
+        self.input_rates.iter().all(Option::is_none) && self.power.is_zero() && self.linear_in.is_empty() && self.speeds.is_empty() && self.state_layout.is_empty() && !self.without_operating_point
+    }
+}
+
 /// A mechanical model given by its energies.
 ///
 /// Invariant (checked by [`crate::parse_model`] and [`crate::ModelBuilder::build`]): names are
@@ -127,6 +172,8 @@ pub struct Model {
     pub analysis: Analysis,
     /// The prescribed independent variable, if the equations are to be written in one.
     pub independent: Option<Independent>,
+    /// Input rates, virtual power, partial linearisation and generalized speeds.
+    pub formulation: Formulation,
 }
 
 impl Model {
@@ -164,6 +211,20 @@ impl Model {
             Symbol::Coefficient(i) => self.analysis.coefficients[i].name.clone(),
             Symbol::Entry(matrix, row, column) => format!("{}({}, {})", matrix.name(), self.coordinates[row].name, self.coordinates[column].name),
             Symbol::Independent => self.independent.as_ref().map_or_else(|| "nu".to_string(), |independent| independent.name.clone()),
+        }
+    }
+
+    /// The declared rate of input `index`, if it is a prescribed signal.
+    pub fn input_rate(&self, index: usize) -> Option<&Expr> {
+        self.formulation.input_rates.get(index).and_then(Option::as_ref)
+    }
+
+    /// The name of a state entry (`theta`, `theta.dot()`, `w1`).
+    pub fn state_entry_name(&self, entry: StateEntry) -> String {
+        match entry {
+            StateEntry::Coordinate(i) => self.coordinates[i].name.clone(),
+            StateEntry::Rate(i) => format!("{}.dot()", self.coordinates[i].name),
+            StateEntry::Speed(k) => self.formulation.speeds[k].name.clone(),
         }
     }
 
@@ -255,6 +316,33 @@ impl Model {
         }
         if let Some(small) = self.analysis.small_parameter {
             let _ = writeln!(out, "small parameter {}", self.parameters[small].name);
+        }
+        let formulation = &self.formulation;
+        if !formulation.is_empty() {
+            let _ = writeln!(out, "formulation:");
+            for (input, rate) in self.inputs.iter().zip(&formulation.input_rates) {
+                if let Some(rate) = rate {
+                    let _ = writeln!(out, "  {}.dot() = {}", input.name, self.display(rate));
+                }
+            }
+            if !formulation.power.is_zero() {
+                let _ = writeln!(out, "  power = {}", self.display(&formulation.power));
+            }
+            if !formulation.linear_in.is_empty() {
+                let names: Vec<&str> = formulation.linear_in.iter().map(|&i| self.coordinates[i].name.as_str()).collect();
+                let _ = writeln!(out, "  first order in {}", names.join(", "));
+            }
+            for speed in &formulation.speeds {
+                docs(&mut out, &speed.docs);
+                let _ = writeln!(out, "  speed {} = {}", speed.name, self.display(&speed.value));
+            }
+            if !formulation.state_layout.is_empty() {
+                let names: Vec<String> = formulation.state_layout.iter().map(|&entry| self.state_entry_name(entry)).collect();
+                let _ = writeln!(out, "  state ({})", names.join(", "));
+            }
+            if formulation.without_operating_point {
+                let _ = writeln!(out, "  no operating point");
+            }
         }
         for (heading, list) in [("groups", &self.analysis.groups), ("coefficients", &self.analysis.coefficients)] {
             if list.is_empty() {

@@ -720,6 +720,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         operating_point,
         analysis,
         independent,
+        formulation: crate::Formulation::default(),
     };
     ctxt.finish(model)
 }

@@ -9,4 +9,5 @@ mod derivation_errors;
 mod etkin;
 mod independent;
 mod properties;
+mod robe_kane;
 mod snapshots;

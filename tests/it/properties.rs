@@ -62,12 +62,12 @@ fn check_jacobians<const NQ: usize, const NX: usize, const NU: usize>(model: &(i
 /// differences.
 fn check_power_balance<const NQ: usize, const NX: usize, const NU: usize>(model: &(impl Mechanical<NQ, NU> + StateSpace<NX, NU>), seed: u64) {
     let mut samples = Samples::new(seed);
+    let u = SVector::<f64, NU>::zeros();
     let energy = |x: &SVector<f64, NX>| {
         let q: SVector<f64, NQ> = x.fixed_rows::<NQ>(0).into_owned();
         let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
-        model.kinetic_energy(0.0, &q, &q_dot) + model.potential_energy(0.0, &q)
+        model.kinetic_energy(0.0, &q, &q_dot, &u) + model.potential_energy(0.0, &q, &u)
     };
-    let u = SVector::<f64, NU>::zeros();
     for _ in 0..20 {
         let x: SVector<f64, NX> = samples.vector(1.0);
         let x_dot = model.rhs(0.0, &x, &u).unwrap();
@@ -75,7 +75,7 @@ fn check_power_balance<const NQ: usize, const NX: usize, const NU: usize>(model:
         let power = (energy(&(x + step * x_dot)) - energy(&(x - step * x_dot))) / (2.0 * step);
         let q: SVector<f64, NQ> = x.fixed_rows::<NQ>(0).into_owned();
         let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
-        let dissipated = -2.0 * model.dissipation(0.0, &q, &q_dot);
+        let dissipated = -2.0 * model.dissipation(0.0, &q, &q_dot, &u);
         let scale = 1.0 + dissipated.abs() + energy(&x).abs() * x_dot.norm();
         assert!((power - dissipated).abs() <= 1e-7 * scale, "dE/dt = {power}, −2D = {dissipated} at {x:?}");
     }
@@ -127,7 +127,7 @@ fn spring_pendulum_conserves_energy() {
     let energy = |x: &SVector<f64, 4>| {
         let q = SVector::<f64, 2>::new(x[0], x[1]);
         let q_dot = SVector::<f64, 2>::new(x[2], x[3]);
-        model.kinetic_energy(0.0, &q, &q_dot) + model.potential_energy(0.0, &q)
+        model.kinetic_energy(0.0, &q, &q_dot, &SVector::zeros()) + model.potential_energy(0.0, &q, &SVector::zeros())
     };
     let initial = energy(&x0);
     // Pendulum period 2π√(r_eq/g) bounds the slower of the two modes.

@@ -182,7 +182,7 @@ pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let analysis = lagrange_codegen::analyze(&model, &equations, &linear).map_err(|error| anyhow::anyhow!("{error}"))?;
     let linearized = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let emitted = lagrange_codegen::emit(&model, "lagrange_syntax::families::pendulum_chain", &equations, &linear, &analysis);
+    let emitted = lagrange_codegen::emit(&model, "lagrange_syntax::families::pendulum_chain", &equations, Some((&linear, &analysis)));
     let emit = started.elapsed().as_secs_f64();
     std::fs::write(&generated, &emitted.text)?;
     let mut out = String::new();

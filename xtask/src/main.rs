@@ -9,7 +9,8 @@
 //! CasADi (see `bench.rs`).
 //!
 //! `cargo xtask report bainum --out DIR [ARGS…]` runs a numeric report of `reports/` (a binary
-//! there, through cargo), passing it the remaining arguments.
+//! there, through cargo), passing it the remaining arguments; `cargo xtask report robe-kane
+//! --gravity paper|potential --cases FILE` prints its JSON on stdout and takes no `--out`.
 
 mod bench;
 mod generate;
@@ -22,6 +23,8 @@ use std::path::PathBuf;
 const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]
        cargo xtask report bainum --out DIR [--points N]
        cargo xtask report etkin --conventions consistent|paper --out DIR
+       cargo xtask report robe-kane --gravity paper|potential --cases FILE
+       cargo xtask report robe-kane-station --out DIR [--gravity paper|potential] [--orbits N]
        cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
        cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]";
 
@@ -65,8 +68,7 @@ fn main() -> Result<()> {
                     _ => extra.push(std::ffi::OsString::from(argument)),
                 }
             }
-            let Some(out) = out else { bail!("`report {name}` needs `--out DIR`\n{USAGE}") };
-            report::run(&name, &out, &extra)
+            report::run(&name, out.as_deref(), &extra)
         }
         "bench" => bench::run(&mut arguments),
         // The child process of `bench` that runs Symbolica; not for direct use.

@@ -1,0 +1,121 @@
+//! The `robe_kane` binary's logic: `robe_kane --gravity paper|potential --cases FILE` reads cases
+//! in the format of `robe-kane-vectors.json` and prints `{"cases": [{"name": …, "derivative":
+//! [18 numbers]}]}`, each derivative computed by the model [`model_for`] selects.
+
+use anyhow::{bail, ensure, Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::{GeneratedPaperGravity, GeneratedPotentialGravity, Gravity, Orbit, RobeKaneModel, RobeKaneParameters};
+
+/// The command line of `robe_kane`.
+pub const USAGE: &str = "usage: robe_kane --gravity paper|potential --cases FILE";
+
+/// The model that computes the derivatives for `gravity`; the one place that chooses it.
+pub fn model_for(gravity: Gravity) -> Box<dyn RobeKaneModel> {
+    // Both are linearised in the deformation only; see `lagrange_syntax::families::RobeKaneGravity`.
+    match gravity {
+        Gravity::Paper => Box::new(GeneratedPaperGravity),
+        Gravity::Potential => Box::new(GeneratedPotentialGravity),
+    }
+}
+
+/// One case of a cases file: what a model needs (other keys are ignored).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct Case {
+    /// The case's name.
+    pub name: String,
+    /// The physical parameters.
+    pub params: RobeKaneParameters,
+    /// The orbit at the instant.
+    pub orbit: Orbit,
+    /// The state `(p, ṗ, ω, θ, θ̇, ψ)`.
+    pub state_vector: [f64; 18],
+}
+
+/// A cases file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct CasesFile {
+    /// The cases, in order.
+    pub cases: Vec<Case>,
+}
+
+/// One case's result.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseDerivative {
+    /// The case's name.
+    pub name: String,
+    /// `dy/dt`, dimensional time, in the layout of the state.
+    pub derivative: [f64; 18],
+}
+
+/// What `robe_kane` prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Derivatives {
+    /// One result per case, in the file's order.
+    pub cases: Vec<CaseDerivative>,
+}
+
+/// The cases of a cases file's text.
+///
+/// # Errors
+///
+/// When the text is not a cases file.
+pub fn parse_cases(text: &str) -> Result<Vec<Case>> {
+    let file: CasesFile = serde_json::from_str(text).context("not a cases file (robe-kane-vectors.json format)")?;
+    Ok(file.cases)
+}
+
+/// The derivative of every case by `model`.
+///
+/// # Errors
+///
+/// When the model fails on a case, or gives a derivative that is not finite (JSON has no
+/// infinity).
+pub fn derivatives(model: &dyn RobeKaneModel, cases: &[Case]) -> Result<Derivatives> {
+    let cases = cases
+        .iter()
+        .map(|case| {
+            let derivative = model
+                .derivative(&case.params, &case.orbit, &case.state_vector)
+                .with_context(|| format!("case `{}`", case.name))?;
+            ensure!(
+                derivative.iter().all(|value| value.is_finite()),
+                "case `{}`: the derivative is not finite: {derivative:?}",
+                case.name
+            );
+            Ok(CaseDerivative { name: case.name.clone(), derivative })
+        })
+        .collect::<Result<_>>()?;
+    Ok(Derivatives { cases })
+}
+
+/// Runs `robe_kane` with these arguments (without the program name): the text to print on
+/// stdout, one line of JSON.
+///
+/// # Errors
+///
+/// On a bad command line, an unreadable or malformed file, or a failing case.
+pub fn run(arguments: impl IntoIterator<Item = String>) -> Result<String> {
+    let mut gravity = None;
+    let mut cases_path = None;
+    let mut arguments = arguments.into_iter();
+    while let Some(argument) = arguments.next() {
+        match argument.as_str() {
+            "--gravity" => match arguments.next().as_deref().map(Gravity::from_name) {
+                Some(Some(chosen)) => gravity = Some(chosen),
+                _ => bail!("`--gravity` needs `paper` or `potential`\n{USAGE}"),
+            },
+            "--cases" => match arguments.next() {
+                Some(path) => cases_path = Some(path),
+                None => bail!("`--cases` needs a file\n{USAGE}"),
+            },
+            other => bail!("unknown argument `{other}`\n{USAGE}"),
+        }
+    }
+    let Some(gravity) = gravity else { bail!("`--gravity paper|potential` is required\n{USAGE}") };
+    let Some(cases_path) = cases_path else { bail!("`--cases FILE` is required\n{USAGE}") };
+    let text = std::fs::read_to_string(&cases_path).with_context(|| format!("cannot read `{cases_path}`"))?;
+    let cases = parse_cases(&text).with_context(|| format!("`{cases_path}`"))?;
+    let result = derivatives(model_for(gravity).as_ref(), &cases)?;
+    serde_json::to_string(&result).context("serialising the derivatives")
+}
