@@ -529,5 +529,26 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
 /// Whether two expressions are equal as rational functions of their symbols.
 pub fn symbolically_equal(left: &Expr, right: &Expr) -> Result<bool, DerivationError> {
     let difference = to_atom(left)? - to_atom(right)?;
-    Ok(rational(&difference).expand().is_zero())
+    if rational(&difference).expand().is_zero() {
+        return Ok(true);
+    }
+    // Trigonometric identities: with every power sin(x)^k (k ≥ 2) rewritten through
+    // sin² = 1 − cos², a polynomial in the sines and cosines of independent angles is in normal
+    // form (sines of degree at most one), so it is zero exactly when the difference is.
+    let numerator = rational(&difference);
+    let mut reduced = numerator.expand();
+    for _ in 0..8 {
+        let mut next = reduced.clone();
+        for power in 2..=8 {
+            let pattern = symbolica::parse!(&format!("sin(x_)^{power}"));
+            let replacement = symbolica::parse!(&format!("sin(x_)^{}*(1 - cos(x_)^2)", power - 2));
+            next = next.replace(pattern).with(replacement);
+        }
+        let next = next.expand();
+        if next == reduced {
+            break;
+        }
+        reduced = next;
+    }
+    Ok(rational(&reduced).expand().is_zero())
 }

@@ -179,15 +179,25 @@ struct Truncation {
     epsilon: symbolica::atom::Symbol,
 }
 
+/// `expr` to first order in the given coordinates and their rates (the value at zero plus the
+/// linear part), e.g. a gravity torque linearised in a small relative rotation.
+pub fn first_order_in(model: &Model, expr: &lagrange_syntax::Expr, coordinates: &[usize]) -> Result<lagrange_syntax::Expr, DerivationError> {
+    let truncation = Truncation::over(coordinates);
+    let (zeroth, first) = truncation.split(&to_atom(&model.expand(expr))?);
+    from_atom(&simplify(&(zeroth + first)))
+}
+
 impl Truncation {
     fn new(model: &Model) -> Option<Truncation> {
         if model.formulation.linear_in.is_empty() {
             return None;
         }
+        Some(Truncation::over(&model.formulation.linear_in))
+    }
+
+    fn over(coordinates: &[usize]) -> Truncation {
         let epsilon = symbolica::symbol!("lagrange_deformation_scale");
-        let scaled = model
-            .formulation
-            .linear_in
+        let scaled = coordinates
             .iter()
             .flat_map(|&index| [Symbol::Coordinate(index), Symbol::Rate(index)])
             .map(|symbol| {
@@ -195,7 +205,7 @@ impl Truncation {
                 symbolica::id::Replacement::new(variable.to_pattern(), Atom::var(epsilon) * &variable)
             })
             .collect();
-        Some(Truncation { scaled, epsilon })
+        Truncation { scaled, epsilon }
     }
 
     /// The Taylor coefficients `[f(0), f'(0), …]` of `f(ε) = atom(ε x)` up to `order`.

@@ -14,7 +14,7 @@ mod render;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};
-pub use lagrange::derive_equations;
+pub use lagrange::{derive_equations, first_order_in};
 pub use linearize::linearize;
 pub use render::{analysis_text, canonical_text, equations_text, linear_text};
 

@@ -7,6 +7,7 @@
 use lagrange_codegen::symbolically_equal;
 use lagrange_models::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 use lagrange_runtime::nalgebra::SVector;
+use lagrange_runtime::Mechanical;
 use lagrange_syntax::space::{self, Axis, Vector, XYZ};
 use lagrange_syntax::{Expr, ModelBuilder};
 
@@ -207,7 +208,9 @@ fn measure_numbers_text(s: &Symbols, force: &Vector, torque0: &Vector, torque1: 
         builder.build().unwrap()
     };
     let mut text = String::from("Gravity measure numbers, first order in L/R (robe-kane-model.md §5; the paper's (2.63)-(2.65)).\n");
-    for (name, vector) in [("F1^G (a0)", force), ("T0^G (a0)", torque0), ("T1^G (a1)", torque1)] {
+    // T1^G as the paper prints it: linearised in θ (coordinates 3, 4, 5 here).
+    let torque1_linear: Vec<Expr> = torque1.iter().map(|entry| lagrange_codegen::first_order_in(&model, entry, &[3, 4, 5]).unwrap()).collect();
+    for (name, vector) in [("F1^G (a0)", force.as_slice()), ("T0^G (a0)", torque0.as_slice()), ("T1^G (a1), first order in theta", torque1_linear.as_slice())] {
         for (axis, entry) in vector.iter().enumerate() {
             text.push_str(&format!("{name}[{}] = {}\n", axis + 1, lagrange_codegen::canonical_text(&model, entry).unwrap()));
         }
@@ -337,7 +340,8 @@ fn exact_model_on_a_circular_orbit_conserves_the_jacobi_integral() {
     };
     let y0 = state(case);
     let initial = jacobi(&y0);
-    let scale = initial.abs().max(model.kinetic_energy(0.0, &coordinates_and_rates(&model, &y0, &orbit).0, &coordinates_and_rates(&model, &y0, &orbit).1, &orbit));
+    let (q0, q_dot0) = coordinates_and_rates(&model, &y0, &orbit);
+    let scale: f64 = initial.abs().max(model.kinetic_energy(0.0, &q0, &q_dot0, &orbit));
     for y in trajectory(&model, orbit, y0, 3.0 * std::f64::consts::TAU / orbit[0]) {
         assert!(((jacobi(&y) - initial) / scale).abs() <= 1e-10, "Jacobi drift {}", (jacobi(&y) - initial) / scale);
     }
