@@ -15,9 +15,14 @@ fn workspace_models() -> Vec<Model> {
 
 fn check(model: &Model) {
     let stem = model.file_stem();
+    insta::assert_snapshot!(format!("{stem}__ir"), model.canonical_text());
+    if model.formulation.without_operating_point {
+        // Nothing to linearise; the 3-D models' equations run to pages, and `generated/` holds
+        // them (their checks are the test vectors and the gravity snapshot of `robe_kane.rs`).
+        return;
+    }
     let equations = lagrange_codegen::derive_equations(model).unwrap();
     let linear = lagrange_codegen::linearize(model, &equations).unwrap();
-    insta::assert_snapshot!(format!("{stem}__ir"), model.canonical_text());
     insta::assert_snapshot!(format!("{stem}__equations"), lagrange_codegen::equations_text(model, &equations));
     insta::assert_snapshot!(format!("{stem}__linear"), lagrange_codegen::linear_text(model, &linear));
 }
@@ -25,7 +30,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 8);
+    assert_eq!(models.len(), 11);
     for model in &models {
         check(model);
     }
@@ -41,4 +46,9 @@ fn builder_models_match_their_generated_code() {
     assert_eq!(lagrange_models::EtkinSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&etkin), "generated/etkin_satellite.rs is stale; run `cargo xtask generate`");
     let rigid = families::rigid_pitch_satellite().unwrap();
     assert_eq!(lagrange_models::RigidPitchSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&rigid), "generated/rigid_pitch_satellite.rs is stale; run `cargo xtask generate`");
+    use families::{robe_kane_satellite, RobeKaneGravity};
+    let stale = "generated/robe_kane_*.rs is stale; run `cargo xtask generate`";
+    assert_eq!(lagrange_models::RobeKanePaperGravity::FINGERPRINT, lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Paper).unwrap()), "{stale}");
+    assert_eq!(lagrange_models::RobeKanePotentialGravity::FINGERPRINT, lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Potential).unwrap()), "{stale}");
+    assert_eq!(lagrange_models::RobeKaneExact::FINGERPRINT, lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Exact).unwrap()), "{stale}");
 }
