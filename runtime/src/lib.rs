@@ -161,7 +161,7 @@ pub fn solve_general<const N: usize>(matrix: SMatrix<f64, N, N>, rhs: &SVector<f
 /// ```
 /// use lagrange_runtime::nalgebra::{SMatrix, SVector};
 /// // (2 + ε) a = 4 + ε: a = 2 − ε/2 + O(ε²).
-/// let a = lagrange_runtime::first_order_accelerations(SMatrix::<f64, 1, 1>::new(2.0), &SMatrix::new(1e-3), &SVector::from([4.0]), &SVector::from([1e-3])).unwrap();
+/// let a = lagrange_runtime::first_order_accelerations(SMatrix::<f64, 1, 1>::from([[2.0]]), &SMatrix::from([[1e-3]]), &SVector::from([4.0]), &SVector::from([1e-3])).unwrap();
 /// assert!((a[0] - (2.0 - 0.5e-3)).abs() < 1e-15);
 /// ```
 pub fn first_order_accelerations<const N: usize>(
