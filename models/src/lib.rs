@@ -10,7 +10,7 @@ mod station;
 
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use pendulum_chain::PendulumChain3;
-pub use robe_kane::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
+pub use robe_kane::{ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 pub use station::StationCableCounterweight;
 
 use lagrange_runtime::model;

@@ -366,7 +366,7 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
 }
 
 /// The checks on [`crate::Formulation`]: input rates, linear coordinates, speeds and the layout.
-fn check_formulation(model: &Model, messages: &mut Vec<String>) {
+pub(crate) fn check_formulation(model: &Model, messages: &mut Vec<String>) {
     let formulation = &model.formulation;
     if formulation.input_rates.len() > model.inputs.len() {
         messages.push(format!("an input rate refers to input {}, but the model has {}", formulation.input_rates.len() - 1, model.inputs.len()));

@@ -15,7 +15,7 @@ use syn::spanned::Spanned;
 use syn::{Attribute, Ident, Token};
 
 /// Section keywords, for the error that lists them.
-const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`";
+const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `power`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`, `prescribed`, `speeds`, `first_order_in`, `state`";
 
 /// Names with a fixed meaning in expressions.
 pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
@@ -65,6 +65,9 @@ enum RawSection {
     Independent { keyword: Ident, items: Vec<syn::Expr> },
     /// `small_parameter = e;`.
     SmallParameter { keyword: Ident, value: syn::Expr },
+    /// `prescribed { u.dot() = … }`, `speeds { w = … }`, `first_order_in { q, … }`,
+    /// `state { q, q.dot(), w, … }`.
+    Formulation { keyword: Ident, items: Vec<syn::Expr> },
 }
 
 /// `name = value`, with doc comments.
@@ -132,6 +135,13 @@ impl Parse for RawModel {
                 "operating_point" => RawSection::OperatingPoint { items: braced(input)?, keyword },
                 "nondimensional" | "groups" | "coefficients" => RawSection::Analysis { items: braced(input)?, keyword },
                 "independent" => RawSection::Independent { items: braced(input)?, keyword },
+                "prescribed" | "speeds" | "first_order_in" | "state" => RawSection::Formulation { items: braced(input)?, keyword },
+                "power" => {
+                    input.parse::<Token![=]>()?;
+                    let value = input.parse()?;
+                    input.parse::<Token![;]>()?;
+                    RawSection::Energy { keyword, value }
+                }
                 "small_parameter" => {
                     input.parse::<Token![=]>()?;
                     let value = input.parse()?;
@@ -232,10 +242,17 @@ struct Dependencies {
     state: bool,
     rates: bool,
     inputs: bool,
+    /// Inputs without a declared rate.
+    unprescribed_inputs: bool,
 }
 
 struct Scope {
     names: BTreeMap<String, Symbol>,
+    /// Vector and matrix definitions (`let rho = [p1, l + p2, p3];`): their components are
+    /// scalar definitions.
+    values: BTreeMap<String, Value>,
+    /// Inputs with a declared rate (`prescribed { u.dot() = … }`), which the energies may use.
+    prescribed: std::collections::BTreeSet<usize>,
     definition_dependencies: Vec<Dependencies>,
     /// `ν̇` of the independent variable, which `nu.dot()` stands for.
     independent_rate: Option<Expr>,
@@ -249,11 +266,65 @@ struct Lowering<'a> {
 }
 
 impl Lowering<'_> {
+    /// A scalar expression.
     fn lower(&mut self, expr: &syn::Expr) -> Expr {
+        let value = self.value(expr);
+        self.scalar(value, expr)
+    }
+
+    fn scalar(&mut self, value: Value, expr: &syn::Expr) -> Expr {
+        match value {
+            Value::Scalar(scalar) => scalar,
+            other => {
+                self.ctxt.error_spanned(expr, format!("expected a scalar here, found a {}; take a component `v[0]` or `dot(a, b)`", other.kind()));
+                Expr::zero()
+            }
+        }
+    }
+
+    /// A scalar, 3-vector or 3×3-matrix expression.
+    fn value(&mut self, expr: &syn::Expr) -> Value {
+        match expr {
+            syn::Expr::Paren(inner) => self.value(&inner.expr),
+            syn::Expr::Group(inner) => self.value(&inner.expr),
+            syn::Expr::Path(path) => match path.path.get_ident().and_then(|ident| self.scope.values.get(&ident.to_string()).map(|value| (ident, value.clone()))) {
+                Some((ident, value)) => {
+                    // Each component is a definition: check it like one.
+                    for symbol in value.components().iter().flat_map(Expr::symbols) {
+                        self.check_symbol(symbol, ident, &ident.to_string());
+                    }
+                    value
+                }
+                None => Value::Scalar(self.scalar_expression(expr)),
+            },
+            syn::Expr::Array(array) => self.array(array),
+            syn::Expr::Index(index) => self.index(index),
+            syn::Expr::Unary(syn::ExprUnary { op: syn::UnOp::Neg(_), expr: operand, .. }) => {
+                let value = self.value(operand);
+                value.map(&|component| -component)
+            }
+            syn::Expr::Binary(binary) if matches!(binary.op, syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::Mul(_) | syn::BinOp::Div(_)) => {
+                let left = self.value(&binary.left);
+                let right = self.value(&binary.right);
+                match Value::binary(left, binary.op, right) {
+                    Ok(value) => value,
+                    Err(message) => {
+                        self.ctxt.error_spanned(expr, message);
+                        Value::Scalar(Expr::zero())
+                    }
+                }
+            }
+            syn::Expr::Call(call) => match self.vector_function(call) {
+                Some(value) => value,
+                None => Value::Scalar(self.function_call(call)),
+            },
+            _ => Value::Scalar(self.scalar_expression(expr)),
+        }
+    }
+
+    fn scalar_expression(&mut self, expr: &syn::Expr) -> Expr {
         match expr {
             syn::Expr::Lit(literal) => self.literal(literal),
-            syn::Expr::Paren(inner) => self.lower(&inner.expr),
-            syn::Expr::Group(inner) => self.lower(&inner.expr),
             syn::Expr::Path(path) => match path.path.get_ident() {
                 Some(ident) if path.qself.is_none() => self.identifier(ident),
                 _ => self.unsupported(expr, "a path; use plain names declared in the model"),
@@ -331,15 +402,20 @@ impl Lowering<'_> {
     fn check_symbol(&mut self, symbol: Symbol, tokens: &dyn ToTokens, name: &str) {
         let dependencies = match symbol {
             Symbol::Coordinate(_) | Symbol::Time => Dependencies { state: true, ..Default::default() },
-            Symbol::Rate(_) => Dependencies { state: true, rates: true, inputs: false },
-            Symbol::Input(_) => Dependencies { inputs: true, ..Default::default() },
+            Symbol::Rate(_) => Dependencies { state: true, rates: true, ..Default::default() },
+            Symbol::Input(index) => Dependencies { inputs: true, unprescribed_inputs: !self.scope.prescribed.contains(&index), ..Default::default() },
             Symbol::Definition(index) => self.scope.definition_dependencies[index],
             Symbol::Parameter(_) | Symbol::Pi | Symbol::Unknown(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => Dependencies::default(),
             Symbol::Independent => Dependencies { state: true, ..Default::default() },
         };
         let place = self.place.describe();
-        if dependencies.inputs && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
-            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`"));
+        let unprescribed = match symbol {
+            Symbol::Input(index) => !self.scope.prescribed.contains(&index),
+            Symbol::Definition(_) => dependencies.unprescribed_inputs,
+            _ => false,
+        };
+        if unprescribed && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`, or declare the input's rate under `prescribed`"));
         }
         if dependencies.rates && self.place == Place::Potential {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
@@ -350,6 +426,7 @@ impl Lowering<'_> {
         self.dependencies.state |= dependencies.state;
         self.dependencies.rates |= dependencies.rates;
         self.dependencies.inputs |= dependencies.inputs;
+        self.dependencies.unprescribed_inputs |= dependencies.unprescribed_inputs;
     }
 
     fn method_call(&mut self, call: &syn::ExprMethodCall) -> Expr {
@@ -506,13 +583,217 @@ impl Lowering<'_> {
     }
 }
 
+/// A value of the model language's 3-D kinematics: a scalar, a 3-vector or a 3×3 matrix (rows).
+#[derive(Clone, Debug)]
+enum Value {
+    Scalar(Expr),
+    Vector([Expr; 3]),
+    Matrix([[Expr; 3]; 3]),
+}
+
+impl Value {
+    fn kind(&self) -> &'static str {
+        match self {
+            Value::Scalar(_) => "scalar",
+            Value::Vector(_) => "3-vector",
+            Value::Matrix(_) => "3×3 matrix",
+        }
+    }
+
+    fn components(&self) -> Vec<Expr> {
+        match self {
+            Value::Scalar(scalar) => vec![scalar.clone()],
+            Value::Vector(vector) => vector.to_vec(),
+            Value::Matrix(matrix) => matrix.iter().flatten().cloned().collect(),
+        }
+    }
+
+    fn map(self, function: &dyn Fn(Expr) -> Expr) -> Value {
+        match self {
+            Value::Scalar(scalar) => Value::Scalar(function(scalar)),
+            Value::Vector(vector) => Value::Vector(vector.map(function)),
+            Value::Matrix(matrix) => Value::Matrix(matrix.map(|row| row.map(function))),
+        }
+    }
+
+    fn binary(left: Value, op: syn::BinOp, right: Value) -> Result<Value, String> {
+        use crate::space;
+        let (left_kind, right_kind) = (left.kind(), right.kind());
+        let mismatch = |symbol: &str| format!("cannot apply `{symbol}` to a {left_kind} and a {right_kind}");
+        Ok(match (op, left, right) {
+            (syn::BinOp::Add(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a + b),
+            (syn::BinOp::Sub(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a - b),
+            (syn::BinOp::Mul(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a * b),
+            (syn::BinOp::Div(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a / b),
+            (syn::BinOp::Add(_), Value::Vector(a), Value::Vector(b)) => Value::Vector(space::add(&a, &b)),
+            (syn::BinOp::Sub(_), Value::Vector(a), Value::Vector(b)) => Value::Vector(space::sub(&a, &b)),
+            (syn::BinOp::Add(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix([0, 1, 2].map(|i| space::add(&a[i], &b[i]))),
+            (syn::BinOp::Sub(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix([0, 1, 2].map(|i| space::sub(&a[i], &b[i]))),
+            (syn::BinOp::Mul(_), Value::Scalar(a), value) | (syn::BinOp::Mul(_), value, Value::Scalar(a)) => value.map(&|component| a.clone() * component),
+            (syn::BinOp::Div(_), value, Value::Scalar(a)) => value.map(&|component| component / a.clone()),
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Vector(b)) => Value::Vector(space::apply(&a, &b)),
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix(space::multiply(&a, &b)),
+            (syn::BinOp::Mul(_), Value::Vector(_), Value::Vector(_)) => return Err("`*` of two vectors is ambiguous; write `dot(a, b)` or `cross(a, b)`".into()),
+            (syn::BinOp::Add(_), ..) => return Err(mismatch("+")),
+            (syn::BinOp::Sub(_), ..) => return Err(mismatch("-")),
+            (syn::BinOp::Mul(_), ..) => return Err(mismatch("*")),
+            _ => return Err(mismatch("/")),
+        })
+    }
+}
+
+/// The functions of the 3-D kinematics, with their arities.
+const VECTOR_FUNCTIONS: [(&str, usize, &str); 11] = [
+    ("dot", 2, "dot(a, b): the scalar product of two vectors"),
+    ("cross", 2, "cross(a, b): the vector product"),
+    ("transpose", 1, "transpose(m)"),
+    ("diag", 3, "diag(a, b, c): a diagonal matrix, e.g. an inertia tensor on principal axes"),
+    ("rotation_123", 3, "rotation_123(q1, q2, q3): the direction cosines C_ij = reference_i · body_j of body-fixed 1-2-3 angles"),
+    ("rotation_321", 3, "rotation_321(q1, q2, q3): the same for body-fixed 3-2-1 angles"),
+    ("angular_velocity_123", 3, "angular_velocity_123(q1, q2, q3): the angular velocity on the body's axes from three coordinates' rates, body-fixed 1-2-3"),
+    ("angular_velocity_321", 3, "angular_velocity_321(q1, q2, q3): the same for body-fixed 3-2-1 angles"),
+    ("tidal_force", 5, "tidal_force(gm, radius, vertical, offset, mass): the central-gravity force less its value at the system's mass centre, first order in offset/radius"),
+    ("gravity_torque", 5, "gravity_torque(gm, radius, vertical, offset, inertia): the central-gravity torque about the body's mass centre, first order in offset/radius"),
+    ("gravity_potential", 6, "gravity_potential(gm, radius, vertical, offset, mass, inertia): the central-gravity potential to the same order"),
+];
+
+impl Lowering<'_> {
+    fn array(&mut self, array: &syn::ExprArray) -> Value {
+        let elements: Vec<Value> = array.elems.iter().map(|element| self.value(element)).collect();
+        if elements.len() != 3 {
+            self.ctxt.error_spanned(array, "a vector has three components `[x, y, z]`, a matrix three rows");
+            return Value::Scalar(Expr::zero());
+        }
+        let all = |kind: fn(&Value) -> bool| elements.iter().all(kind);
+        if all(|value| matches!(value, Value::Scalar(_))) {
+            let components: Vec<Expr> = elements.into_iter().map(|value| value.components().remove(0)).collect();
+            Value::Vector([components[0].clone(), components[1].clone(), components[2].clone()])
+        } else if all(|value| matches!(value, Value::Vector(_))) {
+            let rows: Vec<[Expr; 3]> = elements.into_iter().map(|value| match value {
+                Value::Vector(row) => row,
+                _ => unreachable_row(),
+            }).collect();
+            Value::Matrix([rows[0].clone(), rows[1].clone(), rows[2].clone()])
+        } else {
+            self.ctxt.error_spanned(array, "the components of `[…]` must be all scalars (a vector) or all vectors (the rows of a matrix)");
+            Value::Scalar(Expr::zero())
+        }
+    }
+
+    fn index(&mut self, index: &syn::ExprIndex) -> Value {
+        let value = self.value(&index.expr);
+        let position = match &*index.index {
+            syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(int), .. }) => int.base10_parse::<usize>().ok().filter(|position| *position < 3),
+            _ => None,
+        };
+        let Some(position) = position else {
+            self.ctxt.error_spanned(&index.index, "an index is a literal 0, 1 or 2");
+            return Value::Scalar(Expr::zero());
+        };
+        match value {
+            Value::Vector(vector) => Value::Scalar(vector[position].clone()),
+            Value::Matrix(matrix) => Value::Vector(matrix[position].clone()),
+            Value::Scalar(_) => {
+                self.ctxt.error_spanned(&index.expr, "only a vector or a matrix can be indexed");
+                Value::Scalar(Expr::zero())
+            }
+        }
+    }
+
+    /// The coordinate a kinematics function's angle argument names, or an error.
+    fn angle_coordinate(&mut self, argument: &syn::Expr, function: &str) -> Option<usize> {
+        let coordinate = match argument {
+            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
+                Some(Symbol::Coordinate(index)) => Some(*index),
+                _ => None,
+            }),
+            _ => None,
+        };
+        if coordinate.is_none() {
+            self.ctxt.error_spanned(argument, format!("`{function}` takes generalized coordinates, whose rates it uses"));
+        }
+        coordinate
+    }
+
+    /// A call of one of [`VECTOR_FUNCTIONS`], or `None` for a scalar function.
+    fn vector_function(&mut self, call: &syn::ExprCall) -> Option<Value> {
+        use crate::space;
+        let name = match &*call.func {
+            syn::Expr::Path(path) => path.path.get_ident()?.to_string(),
+            _ => return None,
+        };
+        let (_, arity, usage) = VECTOR_FUNCTIONS.iter().find(|(candidate, ..)| *candidate == name)?;
+        let arguments: Vec<&syn::Expr> = call.args.iter().collect();
+        if arguments.len() != *arity {
+            self.ctxt.error(call.func.span(), format!("`{name}` takes {arity} arguments: {usage}"));
+            return Some(Value::Scalar(Expr::zero()));
+        }
+        if name.starts_with("angular_velocity") || name.starts_with("rotation") {
+            let sequence = if name.ends_with("123") { space::XYZ } else { space::ZYX };
+            let coordinates: Vec<usize> = arguments.iter().filter_map(|argument| self.angle_coordinate(argument, &name)).collect();
+            if coordinates.len() != 3 {
+                return Some(Value::Scalar(Expr::zero()));
+            }
+            let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(coordinates[i])));
+            for (argument, &index) in arguments.iter().zip(&coordinates) {
+                self.check_symbol(Symbol::Coordinate(index), argument, &argument.to_token_stream().to_string());
+            }
+            if name.starts_with("rotation") {
+                return Some(Value::Matrix(space::body_fixed(sequence, &angles)));
+            }
+            for (argument, &index) in arguments.iter().zip(&coordinates) {
+                self.check_symbol(Symbol::Rate(index), argument, &format!("{}.dot()", argument.to_token_stream()));
+            }
+            let rates = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Rate(coordinates[i])));
+            return Some(Value::Vector(space::angular_velocity(sequence, &angles, &rates)));
+        }
+        let values: Vec<Value> = arguments.iter().map(|argument| self.value(argument)).collect();
+        let mut scalars = Vec::new();
+        let mut vectors = Vec::new();
+        let mut matrices = Vec::new();
+        for value in &values {
+            match value {
+                Value::Scalar(scalar) => scalars.push(scalar.clone()),
+                Value::Vector(vector) => vectors.push(vector.clone()),
+                Value::Matrix(matrix) => matrices.push(matrix.clone()),
+            }
+        }
+        let kinds: Vec<&str> = values.iter().map(Value::kind).collect();
+        let expected: &[&str] = match name.as_str() {
+            "dot" | "cross" => &["3-vector", "3-vector"],
+            "transpose" => &["3×3 matrix"],
+            "diag" => &["scalar", "scalar", "scalar"],
+            "tidal_force" => &["scalar", "scalar", "3-vector", "3-vector", "scalar"],
+            "gravity_torque" => &["scalar", "scalar", "3-vector", "3-vector", "3×3 matrix"],
+            _ => &["scalar", "scalar", "3-vector", "3-vector", "scalar", "3×3 matrix"],
+        };
+        if kinds != expected {
+            self.ctxt.error_spanned(call, format!("`{name}` takes ({}), given ({}): {usage}", expected.join(", "), kinds.join(", ")));
+            return Some(Value::Scalar(Expr::zero()));
+        }
+        Some(match name.as_str() {
+            "dot" => Value::Scalar(space::dot(&vectors[0], &vectors[1])),
+            "cross" => Value::Vector(space::cross(&vectors[0], &vectors[1])),
+            "transpose" => Value::Matrix(space::transpose(&matrices[0])),
+            "diag" => Value::Matrix(space::diagonal([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
+            "tidal_force" => Value::Vector(space::central_gravity_force(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2]).1),
+            "gravity_torque" => Value::Vector(space::central_gravity_torque(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &matrices[0])),
+            _ => Value::Scalar(space::central_gravity_potential(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2], &matrices[0])),
+        })
+    }
+}
+
+fn unreachable_row() -> [Expr; 3] {
+    [Expr::zero(), Expr::zero(), Expr::zero()]
+}
+
 fn unsupported_function(name: &str) -> String {
-    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, and powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`")
+    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, rotation_123, rotation_321, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
 }
 
 fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut ctxt = Ctxt::default();
-    let mut scope = Scope { names: BTreeMap::new(), definition_dependencies: Vec::new(), independent_rate: None };
+    let mut scope = Scope { names: BTreeMap::new(), values: BTreeMap::new(), prescribed: Default::default(), definition_dependencies: Vec::new(), independent_rate: None };
     let mut first_use: BTreeMap<String, &'static str> = BTreeMap::new();
     let mut declare = |ctxt: &mut Ctxt, scope: &mut Scope, ident: &Ident, kind: &'static str, symbol: Symbol| {
         let name = ident.to_string();
@@ -533,7 +814,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
     for section in &raw.sections {
         let keyword = match section {
-            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } | RawSection::Analysis { keyword, .. } | RawSection::Independent { keyword, .. } | RawSection::SmallParameter { keyword, .. } => keyword,
+            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } | RawSection::Analysis { keyword, .. } | RawSection::Independent { keyword, .. } | RawSection::SmallParameter { keyword, .. } | RawSection::Formulation { keyword, .. } => keyword,
             RawSection::Definition { .. } => continue,
         };
         if seen_sections.insert(keyword.to_string(), keyword.span()).is_some() {
@@ -592,6 +873,45 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         }
     }
 
+    // Prescribed inputs first too: whether the energies may use an input depends on it.
+    let mut input_rates: Vec<Option<Expr>> = vec![None; inputs.len()];
+    for section in &raw.sections {
+        if let RawSection::Formulation { keyword, items } = section {
+            if keyword != "prescribed" {
+                continue;
+            }
+            for item in items {
+                let target = match item {
+                    syn::Expr::Assign(assign) => match &*assign.left {
+                        syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
+                            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
+                                Some(Symbol::Input(index)) => Some((*index, &*assign.right)),
+                                _ => None,
+                            }),
+                            _ => None,
+                        },
+                        _ => None,
+                    },
+                    _ => None,
+                };
+                let Some((index, rate)) = target else {
+                    ctxt.error_spanned(item, "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs");
+                    continue;
+                };
+                let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
+                let value = lowering.lower(rate);
+                if lowering.dependencies.state {
+                    ctxt.error_spanned(rate, "an input's rate may depend only on parameters and inputs");
+                }
+                if input_rates[index].replace(value).is_some() {
+                    ctxt.error_spanned(item, "this input's rate is given twice");
+                }
+                scope.prescribed.insert(index);
+            }
+        }
+    }
+    let mut without_operating_point = false;
+
     let mut definitions = Vec::new();
     let mut energies: BTreeMap<String, Expr> = BTreeMap::new();
     let mut forces = vec![Expr::zero(); coordinates.len()];
@@ -607,16 +927,42 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             RawSection::Declarations { .. } => {}
             RawSection::Definition { attrs, name, value } => {
                 let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
-                let value = lowering.lower(value);
+                let value = lowering.value(value);
                 let dependencies = lowering.dependencies;
-                declare(&mut ctxt, &mut scope, name, "a definition", Symbol::Definition(definitions.len()));
-                scope.definition_dependencies.push(dependencies);
-                definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
+                match value {
+                    Value::Scalar(value) => {
+                        declare(&mut ctxt, &mut scope, name, "a definition", Symbol::Definition(definitions.len()));
+                        scope.definition_dependencies.push(dependencies);
+                        definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
+                    }
+                    vector_or_matrix => {
+                        // One scalar definition per component, named `rho[0]` or `c[0][1]`.
+                        let suffixes: Vec<String> = match &vector_or_matrix {
+                            Value::Vector(_) => (0..3).map(|i| format!("[{i}]")).collect(),
+                            _ => (0..3).flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]"))).collect(),
+                        };
+                        let mut symbols = Vec::new();
+                        for (suffix, component) in suffixes.iter().zip(vector_or_matrix.components()) {
+                            symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
+                            scope.definition_dependencies.push(dependencies);
+                            definitions.push(Definition { name: format!("{name}{suffix}"), docs: doc_text(attrs), value: component });
+                        }
+                        let value = match vector_or_matrix {
+                            Value::Vector(_) => Value::Vector([symbols[0].clone(), symbols[1].clone(), symbols[2].clone()]),
+                            _ => Value::Matrix([0, 1, 2].map(|i| [symbols[3 * i].clone(), symbols[3 * i + 1].clone(), symbols[3 * i + 2].clone()])),
+                        };
+                        if RESERVED.contains(&name.to_string().as_str()) || scope.names.contains_key(&name.to_string()) || scope.values.contains_key(&name.to_string()) {
+                            ctxt.error(name.span(), format!("duplicate or reserved name `{name}`"));
+                        }
+                        scope.values.insert(name.to_string(), value);
+                    }
+                }
             }
             RawSection::Energy { keyword, value } => {
                 let place = match keyword.to_string().as_str() {
                     "kinetic" => Place::Kinetic,
                     "potential" => Place::Potential,
+                    "power" => Place::Force,
                     _ => Place::Dissipation,
                 };
                 let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place, dependencies: Dependencies::default() };
@@ -640,13 +986,16 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     }
                 }
             }
+            RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")) => {
+                without_operating_point = true;
+            }
             RawSection::OperatingPoint { items, .. } => {
                 for (ident, coordinate) in lower_operating_point(items, &scope, &mut ctxt, &mut operating_point) {
                     declare(&mut ctxt, &mut scope, &ident, "an unknown of the operating point", Symbol::Unknown(operating_point.unknowns.len()));
                     operating_point.unknowns.push(Unknown { name: ident.to_string(), coordinate });
                 }
             }
-            RawSection::Analysis { .. } | RawSection::Independent { .. } => {}
+            RawSection::Analysis { .. } | RawSection::Independent { .. } | RawSection::Formulation { .. } => {}
             RawSection::SmallParameter { value, .. } => {
                 let parameter = match value {
                     syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
@@ -706,6 +1055,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     if kinetic.is_none() {
         ctxt.error(raw.name.span(), format!("model `{}` has no kinetic energy; add `kinetic = …;`", raw.name));
     }
+    let formulation = lower_formulation(&raw, &scope, &mut ctxt, input_rates, energies.remove("power").unwrap_or_else(Expr::zero), without_operating_point);
     let model = Model {
         name: raw.name.to_string(),
         docs: doc_text(&raw.attrs),
@@ -720,9 +1070,71 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         operating_point,
         analysis,
         independent,
-        formulation: crate::Formulation::default(),
+        formulation,
     };
+    let mut messages = Vec::new();
+    crate::builder::check_formulation(&model, &mut messages);
+    for message in messages {
+        ctxt.error(raw.name.span(), message);
+    }
     ctxt.finish(model)
+}
+
+/// `speeds { w = … }`, `first_order_in { q, … }` and `state { q, q.dot(), w, … }`.
+fn lower_formulation(raw: &RawModel, scope: &Scope, ctxt: &mut Ctxt, input_rates: Vec<Option<Expr>>, power: Expr, without_operating_point: bool) -> crate::Formulation {
+    let mut formulation = crate::Formulation { input_rates, power, without_operating_point, ..Default::default() };
+    let section = |wanted: &str| {
+        raw.sections.iter().find_map(|section| match section {
+            RawSection::Formulation { keyword, items } if keyword == wanted => Some(items),
+            _ => None,
+        })
+    };
+    let coordinate = |expr: &syn::Expr| match expr {
+        syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
+            Some(Symbol::Coordinate(index)) => Some(*index),
+            _ => None,
+        }),
+        _ => None,
+    };
+    let mut speed_names: BTreeMap<String, usize> = BTreeMap::new();
+    for item in section("speeds").into_iter().flatten() {
+        let entry = match item {
+            syn::Expr::Assign(assign) => match &*assign.left {
+                syn::Expr::Path(path) => path.path.get_ident().map(|ident| (ident.clone(), &*assign.right)),
+                _ => None,
+            },
+            _ => None,
+        };
+        let Some((name, value)) = entry else {
+            ctxt.error_spanned(item, "a `speeds` entry is `name = value`, linear in the rates it replaces");
+            continue;
+        };
+        if scope.names.contains_key(&name.to_string()) || speed_names.contains_key(&name.to_string()) {
+            ctxt.error(name.span(), format!("duplicate name `{name}`"));
+        }
+        let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::Force, dependencies: Dependencies::default() };
+        let value = lowering.lower(value);
+        speed_names.insert(name.to_string(), formulation.speeds.len());
+        formulation.speeds.push(Definition { name: name.to_string(), docs: String::new(), value });
+    }
+    for item in section("first_order_in").into_iter().flatten() {
+        match coordinate(item) {
+            Some(index) => formulation.linear_in.push(index),
+            None => ctxt.error_spanned(item, "`first_order_in` lists generalized coordinates"),
+        }
+    }
+    for item in section("state").into_iter().flatten() {
+        let entry = match item {
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => coordinate(&call.receiver).map(crate::StateEntry::Rate),
+            syn::Expr::Path(path) => coordinate(item).map(crate::StateEntry::Coordinate).or_else(|| path.path.get_ident().and_then(|ident| speed_names.get(&ident.to_string())).map(|&index| crate::StateEntry::Speed(index))),
+            _ => None,
+        };
+        match entry {
+            Some(entry) => formulation.state_layout.push(entry),
+            None => ctxt.error_spanned(item, "a `state` entry is a coordinate `q`, its rate `q.dot()` or a speed"),
+        }
+    }
+    formulation
 }
 
 /// `nondimensional { time = s * t, energy = …, q = scale, … }`.

@@ -7,7 +7,7 @@ use lagrange_syntax::{families, models_in_source, Model};
 /// The models of `models/src/`, read as text the way the xtask reads them, and the
 /// builder-made chain.
 fn workspace_models() -> Vec<Model> {
-    let sources = [include_str!("../../models/src/lib.rs"), include_str!("../../models/src/station.rs")];
+    let sources = [include_str!("../../models/src/lib.rs"), include_str!("../../models/src/station.rs"), include_str!("../../models/src/robe_kane.rs")];
     let mut models: Vec<Model> = sources.iter().flat_map(|source| models_in_source(source).unwrap()).map(|found| found.model.unwrap()).collect();
     models.extend(families::workspace_models());
     models
@@ -30,7 +30,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 11);
+    assert_eq!(models.len(), 12);
     for model in &models {
         check(model);
     }
