@@ -367,6 +367,12 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
 
 /// The checks on [`crate::Formulation`]: input rates, linear coordinates, speeds and the layout.
 pub(crate) fn check_formulation(model: &Model, messages: &mut Vec<String>) {
+    check_input_rates(model, messages);
+    check_layout(model, messages);
+}
+
+/// The rates of prescribed inputs depend on parameters, inputs and time only.
+fn check_input_rates(model: &Model, messages: &mut Vec<String>) {
     let formulation = &model.formulation;
     if formulation.input_rates.len() > model.inputs.len() {
         messages.push(format!("an input rate refers to input {}, but the model has {}", formulation.input_rates.len() - 1, model.inputs.len()));
@@ -376,6 +382,12 @@ pub(crate) fn check_formulation(model: &Model, messages: &mut Vec<String>) {
             messages.push(format!("the rate of input `{}` cannot depend on `{}`", model.inputs.get(index).map_or("?", |input| input.name.as_str()), model.symbol_name(symbol)));
         }
     }
+}
+
+/// First-order coordinates in range; each speed replaces one rate; the layout holds each state
+/// once. The parser checks the rest with spans and calls only this.
+pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
+    let formulation = &model.formulation;
     let count = model.coordinates.len();
     if let Some(index) = formulation.linear_in.iter().find(|&&index| index >= count) {
         messages.push(format!("a first-order coordinate refers to coordinate {index}, but the model has {count}"));

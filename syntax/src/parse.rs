@@ -1073,7 +1073,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         formulation,
     };
     let mut messages = Vec::new();
-    crate::builder::check_formulation(&model, &mut messages);
+    crate::builder::check_layout(&model, &mut messages);
     for message in messages {
         ctxt.error(raw.name.span(), message);
     }
