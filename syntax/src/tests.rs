@@ -134,3 +134,58 @@ fn builder_rejects_handles_of_another_model() {
     let error = builder.build().unwrap_err();
     assert_eq!(error.messages, ["a force refers to coordinate 1, but the model has 1"]);
 }
+
+/// A rigid body in a frame turning at a prescribed rate, in the model language's 3-D
+/// kinematics, against the same energy from `space` by hand: equal at sample values.
+#[test]
+fn vector_definitions_expand_to_the_builders_scalars() {
+    let model = parse_model(quote! {
+        pub struct TurningBody;
+        coordinates { q1, q2, q3 }
+        parameters { a, b, c }
+        inputs { spin }
+        prescribed { spin.dot() = 0 }
+        let orientation = rotation_123(q1, q2, q3);
+        let omega = angular_velocity_123(q1, q2, q3) + spin * orientation[2];
+        let inertia = diag(a, b, c);
+        kinetic = dot(omega, inertia * omega) / 2 + dot(cross(omega, [1, 0, 0]), transpose(orientation) * [0, 0, 1]);
+        speeds { w1 = omega[0], w2 = omega[1], w3 = omega[2] }
+        state { q1, q2, q3, w1, w2, w3 }
+        operating_point { none }
+    })
+    .unwrap();
+    assert!(model.formulation.without_operating_point);
+    assert_eq!(model.formulation.speeds.len(), 3);
+    assert_eq!(model.definitions.iter().map(|definition| definition.name.as_str()).take(4).collect::<Vec<_>>(), ["orientation[0][0]", "orientation[0][1]", "orientation[0][2]", "orientation[1][0]"]);
+    use crate::space::{self, XYZ};
+    use crate::Symbol;
+    let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(i)));
+    let rates = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Rate(i)));
+    let orientation = space::body_fixed(XYZ, &angles);
+    let omega = space::add(&space::angular_velocity(XYZ, &angles, &rates), &space::scale(&Expr::Symbol(Symbol::Input(0)), &orientation[2]));
+    let inertia = space::diagonal([0, 1, 2].map(|i| Expr::Symbol(Symbol::Parameter(i))));
+    let by_hand = space::half() * space::quadratic_form(&omega, &inertia)
+        + space::dot(&space::cross(&omega, &space::unit(space::Axis::X)), &space::apply_transpose(&orientation, &space::unit(space::Axis::Z)));
+    let values = |symbol: Symbol| match symbol {
+        Symbol::Coordinate(i) => [0.3, -0.7, 1.1][i],
+        Symbol::Rate(i) => [0.2, 0.5, -0.4][i],
+        Symbol::Parameter(i) => [1.5, 2.5, 3.5][i],
+        Symbol::Input(_) => 0.9,
+        _ => f64::NAN,
+    };
+    let declared = model.expand(&model.kinetic).eval(&values);
+    assert!((declared - by_hand.eval(&values)).abs() < 1e-13, "{declared} vs {}", by_hand.eval(&values));
+}
+
+#[test]
+fn vector_misuse_is_reported_with_its_span() {
+    let error = parse_model(quote! {
+        pub struct Bad;
+        coordinates { q1, q2, q3 }
+        parameters { a }
+        let v = [q1, q2, q3];
+        kinetic = a * v * v;
+    })
+    .unwrap_err();
+    assert!(error.to_string().contains("`*` of two vectors is ambiguous"), "{error}");
+}
