@@ -529,12 +529,17 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(
 
     let mass_matrix = function_body(&names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], "mass_matrix", &mut operations);
     let mut mass_and_forcing_operations = OperationCount::default();
-    let mass_and_forcing = function_body(
-        &names,
-        &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())],
-        "(mass_matrix, forcing)",
-        &mut mass_and_forcing_operations,
-    );
+    let mass_and_forcing = if equations.first_order.is_some() {
+        // The parts are computed once, in `first_order_parts`.
+        "let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);\n(mass_zeroth + mass_first, forcing_zeroth + forcing_first)".to_string()
+    } else {
+        function_body(
+            &names,
+            &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())],
+            "(mass_matrix, forcing)",
+            &mut mass_and_forcing_operations,
+        )
+    };
     operations += mass_and_forcing_operations;
     let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
     let potential = scalar_body(&names, &equations.potential, &mut operations);
