@@ -554,6 +554,14 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(
         Some(speeds) => speeds_impl(&names, model, speeds, &input, &mut operations),
         None => String::new(),
     };
+    let applied_code = if equations.applied_forces.is_empty() {
+        String::new()
+    } else {
+        let body = function_body(&names, &[("forcing", nq, None, equations.applied_forces.iter().collect())], "forcing", &mut operations);
+        format!(
+            "#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {ty} {{\n/// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.\npub fn generalized_forces(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> ::lagrange_runtime::nalgebra::SVector<f64, {nq}> {{ {body} }}\n}}\n"
+        )
+    };
     let linear_code = match linear {
         Some((linear, analysis)) => linear_impl(&names, model, linear, analysis, &mut operations),
         None => String::new(),
@@ -619,6 +627,7 @@ impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
 {linear_code}
 {first_order_code}
 {speeds_code}
+{applied_code}
 "#,
         fingerprint = fingerprint(model),
         coordinates = quoted(&model.coordinates),

@@ -79,6 +79,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         }
     }
     let mut forcing = Vec::with_capacity(count);
+    let mut applied = Vec::with_capacity(count);
     for i in 0..count {
         let mut force = to_atom(&model.expand(&model.forces[i]))?;
         if !power.is_zero() {
@@ -91,6 +92,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             }
             force = force + generalized;
         }
+        applied.push(force.clone());
         force = force + kinetic.derivative(coordinates[i]) - potential.derivative(coordinates[i]) - dissipation.derivative(rates[i]);
         for j in 0..count {
             force = force - momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
@@ -162,6 +164,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let speeds = speed_kinematics(model, &input_rates)?;
     let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     Ok(Equations {
+        applied_forces: if power.is_zero() { Vec::new() } else { applied.iter().map(|force| from_atom(&tidy(force))).collect::<Result<_, _>>()? },
         first_order,
         speeds,
         mass_matrix,

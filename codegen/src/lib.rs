@@ -38,6 +38,9 @@ pub struct Equations {
     pub potential: Expr,
     /// D, expanded.
     pub dissipation: Expr,
+    /// With a power of applied forces, the generalized forces `Q_i + ∂P/∂q̇_i`, exact (empty
+    /// otherwise).
+    pub applied_forces: Vec<Expr>,
     /// With partial linearisation, the parts of `M` and `f` linear in the deformation
     /// (`mass_matrix` and `forcing` then hold the parts at zero deformation).
     pub first_order: Option<FirstOrder>,

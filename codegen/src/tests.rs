@@ -19,6 +19,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         kinetic: model.kinetic.clone(),
         potential: model.potential.clone(),
         dissipation: Expr::zero(),
+        applied_forces: vec![],
         first_order: None,
         speeds: None,
     };

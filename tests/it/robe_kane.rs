@@ -365,3 +365,44 @@ fn exact_model_on_a_circular_orbit_conserves_the_jacobi_integral() {
         assert!(((jacobi(&y) - initial) / scale).abs() <= 1e-10, "Jacobi drift {}", (jacobi(&y) - initial) / scale);
     }
 }
+
+/// The generated generalized forces of the paper's gravity do the power of the case's
+/// force system relative to the orbital frame's own turning: with P = F1^G · ρ̇ + T0^G · ω +
+/// T1^G · ω₁ (F1^G, T0^G, T1^G the reference's `intermediates`, independent numbers; ρ̇, ω, ω₁
+/// from the state by hand), `Q · q̇ = P − P|q̇=0`, the part at q̇ = 0 being that of the frame
+/// rate Ω n3 alone. The reference's T1^G is linearised in θ, ours exact: O(|θ|²) relative.
+#[test]
+fn paper_gravity_generalized_forces_do_the_force_systems_power() {
+    use lagrange_runtime::nalgebra::{Matrix3, Vector3};
+    let cases = vectors();
+    let case = &cases["cases"][1];
+    let model = from_parameters!(RobeKanePaperGravity, parameters(case));
+    let (y, u) = (state(case), orbit(case));
+    let y_dot = model.speed_state_rhs(0.0, &y, &u).unwrap();
+    let q = SVector::from([y[0], y[1], y[2], y[9], y[10], y[11], y[15], y[16], y[17]]);
+    let q_dot = SVector::from([y[3], y[4], y[5], y[12], y[13], y[14], y_dot[15], y_dot[16], y_dot[17]]);
+    let power = model.generalized_forces(0.0, &q, &q_dot, &u).dot(&q_dot);
+    let vector = |key: &str| Vector3::from_column_slice(&numbers(&case["intermediates"][key]));
+    let omega = Vector3::new(y[6], y[7], y[8]);
+    let rho = Vector3::new(y[0], model.l + y[1], y[2]);
+    let rho_rate = Vector3::new(y[3], y[4], y[5]) + omega.cross(&rho);
+    let (t1, t2, t3) = (y[9], y[10], y[11]);
+    let rotation = |axis: usize, angle: f64| -> Matrix3<f64> {
+        let (c, s) = (angle.cos(), angle.sin());
+        match axis {
+            0 => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+            1 => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            _ => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+        }
+    };
+    let relative = rotation(0, t1) * rotation(1, t2) * rotation(2, t3);
+    let theta_dot = Vector3::new(y[12], y[13], y[14]);
+    let relative_rate = Vector3::new(t2.cos() * t3.cos() * theta_dot[0] + t3.sin() * theta_dot[1], -t2.cos() * t3.sin() * theta_dot[0] + t3.cos() * theta_dot[1], t2.sin() * theta_dot[0] + theta_dot[2]);
+    let omega1 = relative.transpose() * omega + relative_rate;
+    let force_system_power = |omega: Vector3<f64>, rho_rate: Vector3<f64>, omega1: Vector3<f64>| vector("F1G").dot(&rho_rate) + vector("T0G").dot(&omega) + vector("T1G").dot(&omega1);
+    let orbital = rotation(0, y[15]) * rotation(1, y[16]) * rotation(2, y[17]);
+    let frame_rate = u[0] * orbital.row(2).transpose();
+    let expected = force_system_power(omega, rho_rate, omega1) - force_system_power(frame_rate, frame_rate.cross(&rho), relative.transpose() * frame_rate);
+    assert!(expected.abs() > 1e-3, "a non-trivial check: {expected}");
+    assert!((power - expected).abs() <= 1e-5 * expected.abs(), "Q·q̇ = {power}, force system's power = {expected}");
+}
