@@ -643,7 +643,8 @@ impl Value {
 }
 
 /// The functions of the 3-D kinematics, with their arities.
-const VECTOR_FUNCTIONS: [(&str, usize, &str); 11] = [
+const VECTOR_FUNCTIONS: [(&str, usize, &str); 12] = [
+    ("small_rotation", 3, "small_rotation(a, b, c): the direction cosines 1 + [θ×] of a small rotation, first order in the angles"),
     ("dot", 2, "dot(a, b): the scalar product of two vectors"),
     ("cross", 2, "cross(a, b): the vector product"),
     ("transpose", 1, "transpose(m)"),
@@ -762,6 +763,7 @@ impl Lowering<'_> {
         let expected: &[&str] = match name.as_str() {
             "dot" | "cross" => &["3-vector", "3-vector"],
             "transpose" => &["3×3 matrix"],
+            "small_rotation" => &["scalar", "scalar", "scalar"],
             "diag" => &["scalar", "scalar", "scalar"],
             "tidal_force" => &["scalar", "scalar", "3-vector", "3-vector", "scalar"],
             "gravity_torque" => &["scalar", "scalar", "3-vector", "3-vector", "3×3 matrix"],
@@ -776,6 +778,7 @@ impl Lowering<'_> {
             "cross" => Value::Vector(space::cross(&vectors[0], &vectors[1])),
             "transpose" => Value::Matrix(space::transpose(&matrices[0])),
             "diag" => Value::Matrix(space::diagonal([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
+            "small_rotation" => Value::Matrix(space::small_rotation(&[scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
             "tidal_force" => Value::Vector(space::central_gravity_force(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2]).1),
             "gravity_torque" => Value::Vector(space::central_gravity_torque(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &matrices[0])),
             _ => Value::Scalar(space::central_gravity_potential(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2], &matrices[0])),
@@ -788,7 +791,7 @@ fn unreachable_row() -> [Expr; 3] {
 }
 
 fn unsupported_function(name: &str) -> String {
-    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, rotation_123, rotation_321, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
+    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, small_rotation, rotation_123, rotation_321, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
 }
 
 fn lower(raw: RawModel) -> syn::Result<Model> {

@@ -156,6 +156,14 @@ pub fn body_fixed(sequence: [Axis; 3], angles: &[Expr; 3]) -> Matrix {
     multiply(&multiply(&first, &second), &third)
 }
 
+/// The direction cosines of a small rotation `θ` to first order, `1 + [θ×]` (rows
+/// `(1, −θ₃, θ₂)`, `(θ₃, 1, −θ₁)`, `(−θ₂, θ₁, 1)`), `θ_k` about axis k: every body-fixed sequence agrees
+/// with it to first order, each angle matched to its axis.
+pub fn small_rotation(angles: &[Expr; 3]) -> Matrix {
+    let [a, b, c] = angles.clone();
+    [[Expr::one(), -c.clone(), b.clone()], [c, Expr::one(), -a.clone()], [-b, a, Expr::one()]]
+}
+
 /// The angular velocity of the body of [`body_fixed`] relative to the reference frame, on the
 /// body's axes: `ω = R₃ᵀR₂ᵀ e(a₁) θ̇₁ + R₃ᵀ e(a₂) θ̇₂ + e(a₃) θ̇₃`.
 pub fn angular_velocity(sequence: [Axis; 3], angles: &[Expr; 3], rates: &[Expr; 3]) -> Vector {

@@ -189,3 +189,27 @@ fn vector_misuse_is_reported_with_its_span() {
     .unwrap_err();
     assert!(error.to_string().contains("`*` of two vectors is ambiguous"), "{error}");
 }
+
+#[test]
+fn small_rotation_is_the_first_order_part_of_every_sequence() {
+    use crate::space::{self, XYZ, ZYX};
+    use crate::Symbol;
+    let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(i)));
+    for (sequence, about_axes) in [(XYZ, [0, 1, 2]), (ZYX, [2, 1, 0])] {
+        let exact = space::body_fixed(sequence, &angles);
+        // ZYX turns first about z: its first angle is the rotation vector's third component.
+        let small = space::small_rotation(&about_axes.map(|k| angles[k].clone()));
+        // At angles of size h the difference is O(h²).
+        for h in [1e-3, 1e-4] {
+            let values = |symbol: Symbol| match symbol {
+                Symbol::Coordinate(i) => h * [0.3, -0.7, 1.1][i],
+                _ => f64::NAN,
+            };
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!((exact[i][j].eval(&values) - small[i][j].eval(&values)).abs() < 2.0 * h * h, "{i}{j} at {h}");
+                }
+            }
+        }
+    }
+}
