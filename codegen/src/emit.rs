@@ -108,6 +108,10 @@ fn tree_operations(expr: &Expr) -> usize {
 /// Rust identifiers for a model's symbols inside generated functions, unique among themselves
 /// and against the functions' own names.
 struct Names {
+    /// The generated type and the state and input sizes, for split bodies' part functions.
+    type_name: String,
+    coordinates: usize,
+    inputs: usize,
     symbols: BTreeMap<Symbol, String>,
     fields: Vec<String>,
     taken: BTreeSet<String>,
@@ -115,7 +119,7 @@ struct Names {
 
 impl Names {
     fn new(model: &Model) -> Names {
-        let mut names = Names { symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine", "mass_zeroth", "mass_first", "forcing_zeroth", "forcing_first", "speed_matrix", "speed_offset", "speed_rates", "y", "y_dot"].iter().map(|name| name.to_string()).collect() };
+        let mut names = Names { type_name: model.name.clone(), coordinates: model.coordinates.len(), inputs: model.inputs.len(), symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine", "mass_zeroth", "mass_first", "forcing_zeroth", "forcing_first", "speed_matrix", "speed_offset", "speed_rates", "y", "y_dot", "tmp", "this"].iter().map(|name| name.to_string()).collect() };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             let name = names.fresh(&coordinate.name);
             names.symbols.insert(Symbol::Coordinate(index), name);
@@ -150,7 +154,7 @@ impl Names {
 }
 
 fn is_temporary_name(name: &str) -> bool {
-    name.strip_prefix("tmp").is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()))
+    ["tmp", "part"].iter().any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
 }
 
 /// `text` without a pair of parentheses that encloses all of it.
@@ -186,6 +190,12 @@ struct Body<'a> {
     before_cse: usize,
 }
 
+/// Bodies with more shared temporaries than this are split into part functions.
+const SPLIT_ABOVE: usize = 300;
+
+/// Temporaries per part function of a split body.
+const PART_SIZE: usize = 200;
+
 impl<'a> Body<'a> {
     fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
         let mut dag = Dag::default();
@@ -213,24 +223,34 @@ impl<'a> Body<'a> {
                 stack.push(child);
             }
         }
-        let mut statements = String::new();
         let mut symbols_used = BTreeSet::new();
         for (id, node) in self.dag.nodes.iter().enumerate() {
             if let (true, Node::Symbol(symbol)) = (reachable[id], node) {
                 symbols_used.insert(*symbol);
             }
         }
-        for symbol in &symbols_used {
-            let name = &self.names.symbols[symbol];
-            let source = match symbol {
-                Symbol::Coordinate(index) => format!("q[{index}]"),
-                Symbol::Rate(index) => format!("q_dot[{index}]"),
-                Symbol::Parameter(index) => format!("self.{}", self.names.fields[*index]),
-                Symbol::Input(index) => format!("u[{index}]"),
-                _ => continue,
-            };
-            let _ = writeln!(statements, "let {name} = {source};");
-        }
+        let bindings = |receiver: &str| -> String {
+            let mut bindings = String::new();
+            for symbol in &symbols_used {
+                let name = &self.names.symbols[symbol];
+                let source = match symbol {
+                    Symbol::Coordinate(index) => format!("q[{index}]"),
+                    Symbol::Rate(index) => format!("q_dot[{index}]"),
+                    Symbol::Parameter(index) => format!("{receiver}.{}", self.names.fields[*index]),
+                    Symbol::Input(index) => format!("u[{index}]"),
+                    _ => continue,
+                };
+                let _ = writeln!(bindings, "let {name} = {source};");
+            }
+            bindings
+        };
+        let is_shared = |id: usize| reachable[id] && uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_));
+        let shared_count = (0..self.dag.nodes.len()).filter(|&id| is_shared(id)).count();
+        // A very large body is split into part functions over one array of temporaries, so that
+        // rustc and LLVM never see one giant function (compile time grows much faster than size).
+        let split = shared_count > SPLIT_ABOVE && symbols_used.iter().all(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Independent | Symbol::Pi));
+        let mut statements = bindings("self");
+        let mut parts: Vec<String> = Vec::new();
         let mut rendered: Vec<Option<String>> = vec![None; self.dag.nodes.len()];
         let mut temporaries = 0;
         let mut after_cse = 0;
@@ -240,15 +260,59 @@ impl<'a> Body<'a> {
             }
             after_cse += self.dag.own_operations(id);
             let text = self.node_text(id, &rendered);
-            let shared = uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_));
-            if shared {
-                let name = format!("tmp{temporaries}");
+            if is_shared(id) {
+                if split {
+                    if temporaries % PART_SIZE == 0 {
+                        parts.push(String::new());
+                    }
+                    let name = format!("tmp[{temporaries}]");
+                    if let Some(part) = parts.last_mut() {
+                        let _ = writeln!(part, "{name} = {};", strip_outer_parentheses(text));
+                    }
+                    rendered[id] = Some(name);
+                } else {
+                    let name = format!("tmp{temporaries}");
+                    let _ = writeln!(statements, "let {name} = {};", strip_outer_parentheses(text));
+                    rendered[id] = Some(name);
+                }
                 temporaries += 1;
-                let _ = writeln!(statements, "let {name} = {};", strip_outer_parentheses(text));
-                rendered[id] = Some(name);
             } else {
                 rendered[id] = Some(text);
             }
+        }
+        if split {
+            let uses_kind = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
+            let state = format!("&::lagrange_runtime::nalgebra::SVector<f64, {}>", self.names.coordinates);
+            // Only what the body uses: some callers (the linear matrices) have no state at all.
+            let mut parameters = vec![format!("this: &{}", self.names.type_name)];
+            let mut arguments = vec!["self".to_string()];
+            if uses_kind(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)) {
+                parameters.push("t: f64".to_string());
+                arguments.push("t".to_string());
+            }
+            if uses_kind(|symbol| matches!(symbol, Symbol::Coordinate(_))) {
+                parameters.push(format!("q: {state}"));
+                arguments.push("q".to_string());
+            }
+            if uses_kind(|symbol| matches!(symbol, Symbol::Rate(_))) {
+                parameters.push(format!("q_dot: {state}"));
+                arguments.push("q_dot".to_string());
+            }
+            if uses_kind(|symbol| matches!(symbol, Symbol::Input(_))) {
+                parameters.push(format!("u: &::lagrange_runtime::nalgebra::SVector<f64, {}>", self.names.inputs));
+                arguments.push("u".to_string());
+            }
+            parameters.push(format!("tmp: &mut [f64; {temporaries}]"));
+            arguments.push("&mut tmp".to_string());
+            let mut code = String::new();
+            for (index, part) in parts.iter().enumerate() {
+                let _ = writeln!(code, "#[inline(never)]\n#[allow(unused_variables)]\nfn part{index}({}) {{\n{}{part}}}", parameters.join(", "), bindings("this"));
+            }
+            let _ = writeln!(code, "let mut tmp = [0.0f64; {temporaries}];");
+            for index in 0..parts.len() {
+                let _ = writeln!(code, "part{index}({});", arguments.join(", "));
+            }
+            statements = format!("{code}{statements}");
         }
         operations.before_cse += self.before_cse;
         operations.after_cse += after_cse;

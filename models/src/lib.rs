@@ -9,7 +9,7 @@ mod robe_kane;
 mod station;
 
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
-pub use pendulum_chain::PendulumChain3;
+pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use robe_kane::{ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 pub use station::StationCableCounterweight;
 

@@ -1,5 +1,6 @@
-//! The 3-link pendulum chain, built in code by `lagrange_syntax::families::pendulum_chain`
+//! The 3- and 12-link pendulum chains, built in code by `lagrange_syntax::families::pendulum_chain`
 //! rather than declared with `model!`; its code is generated like every other model's.
 //! The tests check that the generated fingerprint matches the builder's model.
 
 include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/pendulum_chain3.rs"));
+include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/pendulum_chain12.rs"));

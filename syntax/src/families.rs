@@ -151,7 +151,9 @@ pub fn rigid_pitch_satellite() -> Result<Model, crate::BuildError> {
 pub fn workspace_models() -> Vec<Model> {
     // n = 3 is the size the toolkit's own tests use; benchmarks build any n.
     let robe_kane = [RobeKaneGravity::Paper, RobeKaneGravity::Potential, RobeKaneGravity::Exact].map(robe_kane_satellite);
-    [pendulum_chain(3), etkin_satellite(), rigid_pitch_satellite()].into_iter().chain(robe_kane).flatten().collect()
+    // n = 12 is large enough that the emitted bodies are split into part functions, so that path
+    // is generated, compiled and tested in the workspace too.
+    [pendulum_chain(3), pendulum_chain(12), etkin_satellite(), rigid_pitch_satellite()].into_iter().chain(robe_kane).flatten().collect()
 }
 
 /// How gravity enters [`robe_kane_satellite`], and to what order in the deformation.

@@ -4,7 +4,7 @@
 //! CAS or the generated code, so agreement checks the whole derivation.
 
 use crate::properties::Samples;
-use lagrange_models::{DoublePendulum, PendulumChain3, SimplePendulum, SpringMassDamper, SpringPendulum};
+use lagrange_models::{DoublePendulum, PendulumChain12, PendulumChain3, SimplePendulum, SpringMassDamper, SpringPendulum};
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::StateSpace;
 use num_dual::{gradient, hessian, Dual2SVec64, DualNum, DualSVec64};
@@ -166,4 +166,48 @@ fn spring_pendulum_matches_reference() {
 #[test]
 fn pendulum_chain_matches_reference() {
     check(&PendulumChain3 { g: 9.81, m1: 1.0, m2: 0.7, m3: 0.4, l1: 0.9, l2: 0.6, l3: 0.5, c1: 0.1, c2: 0.2, c3: 0.05 }, 15);
+}
+
+/// The 12-link chain's emitted bodies are split into part functions (over 500 shared
+/// temporaries); the same hand-written Lagrangian checks them.
+impl Reference<12> for PendulumChain12 {
+    fn lagrangian<D: DualNum<f64> + Copy>(&self, q: [D; 12], q_dot: [D; 12]) -> D {
+        let masses = [self.m1, self.m2, self.m3, self.m4, self.m5, self.m6, self.m7, self.m8, self.m9, self.m10, self.m11, self.m12];
+        let lengths = [self.l1, self.l2, self.l3, self.l4, self.l5, self.l6, self.l7, self.l8, self.l9, self.l10, self.l11, self.l12];
+        let zero = q[0] * 0.0;
+        let (mut x_dot, mut y_dot, mut y, mut lagrangian) = (zero, zero, zero, zero);
+        for i in 0..12 {
+            x_dot += q[i].cos() * q_dot[i] * lengths[i];
+            y_dot += q[i].sin() * q_dot[i] * lengths[i];
+            y -= q[i].cos() * lengths[i];
+            lagrangian += half((x_dot.powi(2) + y_dot.powi(2)) * masses[i]) - y * (masses[i] * self.g);
+        }
+        lagrangian
+    }
+    fn rayleigh<D: DualNum<f64> + Copy>(&self, _q: [D; 12], q_dot: [D; 12]) -> D {
+        let dampers = [self.c1, self.c2, self.c3, self.c4, self.c5, self.c6, self.c7, self.c8, self.c9, self.c10, self.c11, self.c12];
+        let mut rayleigh = half(q_dot[0].powi(2) * dampers[0]);
+        for i in 1..12 {
+            rayleigh += half((q_dot[i] - q_dot[i - 1]).powi(2) * dampers[i]);
+        }
+        rayleigh
+    }
+    fn forces(&self, u: &[f64]) -> [f64; 12] {
+        let mut forces = [0.0; 12];
+        for i in 0..12 {
+            forces[i] = u[i] - if i + 1 < 12 { u[i + 1] } else { 0.0 };
+        }
+        forces
+    }
+}
+
+#[test]
+fn split_twelve_link_chain_matches_reference() {
+    let model = PendulumChain12 {
+        g: 9.81,
+        m1: 1.0, m2: 0.9, m3: 0.8, m4: 0.7, m5: 0.6, m6: 0.5, m7: 0.45, m8: 0.4, m9: 0.35, m10: 0.3, m11: 0.25, m12: 0.2,
+        l1: 0.9, l2: 0.8, l3: 0.7, l4: 0.65, l5: 0.6, l6: 0.55, l7: 0.5, l8: 0.45, l9: 0.4, l10: 0.35, l11: 0.3, l12: 0.25,
+        c1: 0.1, c2: 0.2, c3: 0.05, c4: 0.1, c5: 0.2, c6: 0.05, c7: 0.1, c8: 0.2, c9: 0.05, c10: 0.1, c11: 0.2, c12: 0.05,
+    };
+    check(&model, 16);
 }

@@ -16,9 +16,10 @@ fn workspace_models() -> Vec<Model> {
 fn check(model: &Model) {
     let stem = model.file_stem();
     insta::assert_snapshot!(format!("{stem}__ir"), model.canonical_text());
-    if model.formulation.without_operating_point {
-        // Nothing to linearise; the 3-D models' equations run to pages, and `generated/` holds
-        // them (their checks are the test vectors and the gravity snapshot of `robe_kane.rs`).
+    if model.formulation.without_operating_point || model.coordinates.len() > 9 {
+        // Nothing to linearise, or equations that run to pages (the 3-D models, the 12-link
+        // chain): `generated/` holds them, and their checks are the test vectors, the gravity
+        // snapshot of `robe_kane.rs` and the independent evaluation of `independent.rs`.
         return;
     }
     let equations = lagrange_codegen::derive_equations(model).unwrap();
@@ -30,7 +31,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 12);
+    assert_eq!(models.len(), 13);
     for model in &models {
         check(model);
     }
@@ -42,6 +43,8 @@ fn every_model_at_every_stage() {
 fn builder_models_match_their_generated_code() {
     let chain = families::pendulum_chain(3).unwrap();
     assert_eq!(lagrange_models::PendulumChain3::FINGERPRINT, lagrange_syntax::fingerprint(&chain), "generated/pendulum_chain3.rs is stale; run `cargo xtask generate`");
+    let chain12 = families::pendulum_chain(12).unwrap();
+    assert_eq!(lagrange_models::PendulumChain12::FINGERPRINT, lagrange_syntax::fingerprint(&chain12), "generated/pendulum_chain12.rs is stale; run `cargo xtask generate`");
     let etkin = families::etkin_satellite().unwrap();
     assert_eq!(lagrange_models::EtkinSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&etkin), "generated/etkin_satellite.rs is stale; run `cargo xtask generate`");
     let rigid = families::rigid_pitch_satellite().unwrap();
