@@ -52,3 +52,35 @@ seconds = time.perf_counter() - started
 results.put("points", len(grid))
 results.put("seconds", seconds)
 results.put("points_per_second", len(grid) / seconds)
+
+# Etkin's Table I grid (b/a × r, 108 points, repeated): M, C, K of the reference's Eq. 2.43 form
+# (shared/reference/etkin-model.md §5–6, angles about +z, per unit B_b) as SymPy expressions,
+# lambdified; the same parameters as `reports`' sweep_throughput.
+m_b, a_b, b_b, c_b, m_rod, b_rod, arm, ell, friction, n0 = etkin_parameters = sm.symbols("m_b a_b b_b c_b m_rod b_rod arm ell friction n0")
+total = m_b + 2 * m_rod
+inertia = b_b + 2 * b_rod + 2 * m_rod * (arm + ell) ** 2
+i1 = b_rod + m_rod * ell * (arm + ell)
+i2 = b_rod + m_rod * ell**2 * (1 - m_rod / total)
+i3 = m_rod**2 * ell**2 / total
+i4 = (a_b - c_b) + 2 * b_rod + 2 * m_rod * (arm + ell) ** 2
+etkin_matrices = [
+    sm.Matrix([[inertia, i1, i1], [i1, i2, i3], [i1, i3, i2]]) / b_b,
+    friction / n0 * sm.diag(0, 1, 1) / b_b,
+    3 * sm.Matrix([[i4, i1, i1], [i1, i1, 0], [i1, 0, i1]]) / b_b,
+]
+etkin_evaluate = sm.lambdify(etkin_parameters, etkin_matrices, "numpy")
+ratios = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0]
+dampings = [0.0, 0.05, 0.1, 0.15, 0.2, 0.4, 0.6, 0.8, 1.0]
+etkin_grid = [(b, r) for b in ratios for r in dampings]
+passes = 50
+started = time.perf_counter()
+for _ in range(passes):
+    for b_over_a, r in etkin_grid:
+        rod = 0.005 * b_over_a
+        m, d, kk = (np.array(matrix, dtype=float) for matrix in etkin_evaluate(1.0, 0.6, 0.6, 0.6, rod, rod * b_over_a**2 / 3.0, 1.0, b_over_a, r * 0.6, 1.0))
+        a = np.block([[np.zeros((3, 3)), np.eye(3)], [-np.linalg.solve(m, kk), -np.linalg.solve(m, d)]])
+        slowest.append(-np.linalg.eigvals(a).real.max())
+seconds = time.perf_counter() - started
+results.put("etkin_points", passes * len(etkin_grid))
+results.put("etkin_seconds", seconds)
+results.put("etkin_points_per_second", passes * len(etkin_grid) / seconds)

@@ -496,7 +496,7 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
         }
     }
     let _ = writeln!(out, "\nSweep throughput (generated code, rayon): {sweep}");
-    let _ = writeln!(out, "\nNumPy loop (numpy.linalg.eig over lambdified SymPy matrices, Bainum sweep): {numpy}");
+    let _ = writeln!(out, "\nNumPy loop (numpy.linalg.eig over lambdified SymPy matrices, Bainum sweep and Etkin grid): {numpy}");
     std::fs::write(directory.join("paper-models.md"), &out)?;
     println!("{out}");
     Ok(())
