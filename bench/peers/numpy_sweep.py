@@ -1,7 +1,8 @@
 """The NumPy peer of `cargo xtask bench --paper-models`: Bainum's station derived with SymPy
 from the same energies as models/src/station.rs, its linearisation about the steady spin
 lambdified, then a plain loop of numpy.linalg.eig over the damping sweep (c, k1, k3) of the
-reduced system (θ eliminated by its first integral), points per second."""
+reduced system (θ eliminated by its first integral), points per second; then the same for
+Etkin's Table I grid, its M, C, K from the reference's Eq. 2.43 form (keys `etkin_*`)."""
 
 import sys
 import time
