@@ -665,19 +665,15 @@ impl Lowering<'_> {
             self.ctxt.error_spanned(array, "a vector has three components `[x, y, z]`, a matrix three rows");
             return Value::Scalar(Expr::zero());
         }
-        let all = |kind: fn(&Value) -> bool| elements.iter().all(kind);
-        if all(|value| matches!(value, Value::Scalar(_))) {
-            let components: Vec<Expr> = elements.into_iter().map(|value| value.components().remove(0)).collect();
-            Value::Vector([components[0].clone(), components[1].clone(), components[2].clone()])
-        } else if all(|value| matches!(value, Value::Vector(_))) {
-            let rows: Vec<[Expr; 3]> = elements.into_iter().map(|value| match value {
-                Value::Vector(row) => row,
-                _ => unreachable_row(),
-            }).collect();
-            Value::Matrix([rows[0].clone(), rows[1].clone(), rows[2].clone()])
-        } else {
-            self.ctxt.error_spanned(array, "the components of `[…]` must be all scalars (a vector) or all vectors (the rows of a matrix)");
-            Value::Scalar(Expr::zero())
+        let scalars: Vec<Expr> = elements.iter().filter_map(|value| if let Value::Scalar(scalar) = value { Some(scalar.clone()) } else { None }).collect();
+        let rows: Vec<[Expr; 3]> = elements.iter().filter_map(|value| if let Value::Vector(row) = value { Some(row.clone()) } else { None }).collect();
+        match (scalars.len(), rows.len()) {
+            (3, _) => Value::Vector([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()]),
+            (_, 3) => Value::Matrix([rows[0].clone(), rows[1].clone(), rows[2].clone()]),
+            _ => {
+                self.ctxt.error_spanned(array, "the components of `[…]` must be all scalars (a vector) or all vectors (the rows of a matrix)");
+                Value::Scalar(Expr::zero())
+            }
         }
     }
 
@@ -784,10 +780,6 @@ impl Lowering<'_> {
             _ => Value::Scalar(space::central_gravity_potential(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2], &matrices[0])),
         })
     }
-}
-
-fn unreachable_row() -> [Expr; 3] {
-    [Expr::zero(), Expr::zero(), Expr::zero()]
 }
 
 fn unsupported_function(name: &str) -> String {

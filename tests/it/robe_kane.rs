@@ -210,10 +210,11 @@ fn gravity_measure_numbers_equal_the_papers_2_63_to_2_65() {
     );
     assert!(equal_vectors(&torque1, &paper_torque1));
     // The paper linearises (2.65) in θ; u1 and b are exact here, which agrees to first order.
-    insta::assert_snapshot!("robe_kane_gravity_measure_numbers", measure_numbers_text(&s, &tidal1, &torque0, &torque1));
+    insta::assert_snapshot!("robe_kane_gravity_measure_numbers", measure_numbers_text(&tidal1, &torque0, &torque1));
 }
 
-fn measure_numbers_text(s: &Symbols, force: &Vector, torque0: &Vector, torque1: &Vector) -> String {
+/// The measure numbers as text, in a model with the same names as [`symbols`].
+fn measure_numbers_text(force: &Vector, torque0: &Vector, torque1: &Vector) -> String {
     let mut builder = ModelBuilder::new("Gravity", "");
     for name in ["psi1", "psi2", "psi3", "th1", "th2", "th3"] {
         builder.coordinate(name, "");
@@ -221,7 +222,6 @@ fn measure_numbers_text(s: &Symbols, force: &Vector, torque0: &Vector, torque1: 
     for name in ["m", "a", "b", "c", "l", "gm", "radius"] {
         builder.parameter(name, "");
     }
-    let _ = s;
     let model = {
         builder.kinetic(Expr::zero());
         builder.build().unwrap()
