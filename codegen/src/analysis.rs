@@ -528,15 +528,14 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
 
 /// Whether two expressions are equal as rational functions of their symbols.
 pub fn symbolically_equal(left: &Expr, right: &Expr) -> Result<bool, DerivationError> {
-    let difference = to_atom(left)? - to_atom(right)?;
-    if rational(&difference).expand().is_zero() {
+    let difference = rational(&(to_atom(left)? - to_atom(right)?));
+    let mut reduced = difference.expand();
+    if reduced.is_zero() {
         return Ok(true);
     }
     // Trigonometric identities: with every power sin(x)^k (k ≥ 2) rewritten through
     // sin² = 1 − cos², a polynomial in the sines and cosines of independent angles is in normal
     // form (sines of degree at most one), so it is zero exactly when the difference is.
-    let numerator = rational(&difference);
-    let mut reduced = numerator.expand();
     for _ in 0..8 {
         let mut next = reduced.clone();
         for power in 2..=8 {

@@ -580,7 +580,7 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(
     let nu = model.inputs.len();
     let nx = 2 * nq;
     let ty = &model.name;
-    let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
+    let matrix = row_major;
     // A partially linearised model's equations are M = M₀ + M₁, f = f₀ + f₁.
     let (mass_entries, forcing_entries) = match &equations.first_order {
         Some(first) => (
@@ -713,13 +713,18 @@ impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
     Emitted { text, operations, mass_and_forcing: mass_and_forcing_operations }
 }
 
+/// A matrix's entries, row by row.
+fn row_major(rows: &Vec<Vec<Expr>>) -> Vec<Expr> {
+    rows.iter().flat_map(|row| row.iter().cloned()).collect()
+}
+
 /// The `Linearized` impl and the analysis of a model with an operating point.
 fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
     let nq = model.coordinates.len();
     let nu = model.inputs.len();
     let nx = 2 * nq;
     let ty = &model.name;
-    let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
+    let matrix = row_major;
     // The operating point's unknowns are written out in the parameters.
     let resolve = |expr: &Expr| -> Expr {
         expr.map_symbols(&mut |symbol| match symbol {
@@ -788,7 +793,7 @@ impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
 /// The first-order parts of a partially linearised model and its `accelerations` override.
 fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: &crate::FirstOrder, state: &str, input: &str, operations: &mut OperationCount) -> (String, String) {
     let nq = model.coordinates.len();
-    let matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flat_map(|row| row.iter().cloned()).collect() };
+    let matrix = row_major;
     let (mass_zeroth, mass_first) = (matrix(&equations.mass_matrix), matrix(&first.mass_matrix));
     let body = function_body(
         names,
@@ -841,7 +846,7 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, in
     let count = speeds.replaced.len();
     let layout = &model.formulation.state_layout;
     let ny = layout.len();
-    let entries: Vec<Expr> = speeds.matrix.iter().flat_map(|row| row.iter().cloned()).collect();
+    let entries = row_major(&speeds.matrix);
     let kinematics = function_body(
         names,
         &[("speed_matrix", count, Some(count), entries.iter().collect()), ("speed_offset", count, None, speeds.offset.iter().collect())],
