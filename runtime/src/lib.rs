@@ -40,7 +40,8 @@ mod error;
 mod integrate;
 mod response;
 mod second_order;
-#[cfg(test)] mod tests;
+#[cfg(test)]
+mod tests;
 
 pub use analysis::*;
 pub use error::Error;
@@ -150,7 +151,10 @@ pub fn solve_symmetric<const N: usize>(
 /// let x = lagrange_runtime::solve_general(SMatrix::<f64, 2, 2>::new(0.0, 2.0, 1.0, 1.0), &SVector::from([4.0, 3.0])).unwrap();
 /// assert!((x - SVector::from([1.0, 2.0])).norm() < 1e-15);
 /// ```
-pub fn solve_general<const N: usize>(matrix: SMatrix<f64, N, N>, rhs: &SVector<f64, N>) -> Result<SVector<f64, N>, Error> {
+pub fn solve_general<const N: usize>(
+    matrix: SMatrix<f64, N, N>,
+    rhs: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, Error> {
     response::solve_linear(matrix, rhs)
 }
 
@@ -185,7 +189,10 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
     u: &SVector<f64, NU>,
 ) -> Result<SVector<f64, NX>, Error> {
     if NX != 2 * NQ {
-        return Err(Error::InvalidArgument(format!("the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}", 2 * NQ)));
+        return Err(Error::InvalidArgument(format!(
+            "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
+            2 * NQ
+        )));
     }
     let q: SVector<f64, NQ> = x.fixed_rows::<NQ>(0).into_owned();
     let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
@@ -205,7 +212,10 @@ pub fn state_space<const NQ: usize, const NX: usize, const NU: usize>(
     input: &SMatrix<f64, NQ, NU>,
 ) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
     if NX != 2 * NQ {
-        return Err(Error::InvalidArgument(format!("the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}", 2 * NQ)));
+        return Err(Error::InvalidArgument(format!(
+            "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
+            2 * NQ
+        )));
     }
     if !mass.iter().chain(damping.iter()).chain(stiffness.iter()).chain(input.iter()).all(|v| v.is_finite()) {
         return Err(Error::NonFinite);

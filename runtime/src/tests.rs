@@ -756,8 +756,9 @@ fn second_order_characteristic_polynomial_matches_the_expanded_determinant() {
     let coefficients = second_order_characteristic_polynomial::<2, 4>(&mass, &damping, &stiffness).expect("polynomial");
     assert_all_close(&coefficients, &expected, 1e-13);
     // One degree of freedom gives back m λ² + c λ + k.
-    let single = second_order_characteristic_polynomial::<1, 2>(&Matrix1::new(2.0), &Matrix1::new(4.0), &Matrix1::new(50.0))
-        .expect("one degree of freedom");
+    let single =
+        second_order_characteristic_polynomial::<1, 2>(&Matrix1::new(2.0), &Matrix1::new(4.0), &Matrix1::new(50.0))
+            .expect("one degree of freedom");
     assert_all_close(&single, &[2.0, 4.0, 50.0], 1e-13);
 }
 
@@ -766,8 +767,14 @@ fn second_order_functions_report_bad_input() {
     let singular = Matrix2::new(1.0, 2.0, 2.0, 4.0);
     let identity = Matrix2::identity();
     assert_eq!(second_order_state_matrix::<2, 4>(&singular, &identity, &identity), Err(Error::SingularMatrix));
-    assert_eq!(second_order_characteristic_polynomial::<2, 4>(&singular, &identity, &identity), Err(Error::SingularMatrix));
-    assert!(matches!(second_order_state_matrix::<2, 3>(&identity, &identity, &identity), Err(Error::InvalidArgument(_))));
+    assert_eq!(
+        second_order_characteristic_polynomial::<2, 4>(&singular, &identity, &identity),
+        Err(Error::SingularMatrix)
+    );
+    assert!(matches!(
+        second_order_state_matrix::<2, 3>(&identity, &identity, &identity),
+        Err(Error::InvalidArgument(_))
+    ));
     let mut with_nan = identity;
     with_nan[(0, 1)] = f64::NAN;
     assert_eq!(second_order_characteristic_polynomial::<2, 4>(&identity, &with_nan, &identity), Err(Error::NonFinite));
