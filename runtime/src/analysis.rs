@@ -13,6 +13,7 @@ use std::f64::consts::{LN_2, TAU};
 use nalgebra::linalg::balancing::balance_parlett_reinsch;
 use nalgebra::{Complex, DMatrix, DVector, SMatrix, Schur};
 
+use crate::linear::{binary_exponent, times_power_of_two};
 use crate::Error;
 
 /// How many orthogonally similar matrices are tried after the first Schur attempt stalls.
@@ -66,6 +67,10 @@ pub struct Mode {
 impl Mode {
     /// The mode of one eigenvalue. A complex eigenvalue stands for its conjugate pair, so the
     /// sign of its imaginary part is dropped.
+    ///
+    /// This constructor does not check its argument: a NaN or infinite eigenvalue, or one whose
+    /// modulus overflows, gives a mode with non-finite fields. [`modes_from_eigenvalues`] and
+    /// [`modal_analysis`] check, and report such modes as [`Error::NonFinite`].
     pub fn new(eigenvalue: Complex<f64>) -> Mode {
         let damped_frequency = eigenvalue.im.abs();
         let eigenvalue = Complex::new(eigenvalue.re, damped_frequency);
@@ -78,7 +83,8 @@ impl Mode {
     /// The period of oscillation `2π / ω_d`, expressed in units of `time_unit` (that is, divided
     /// by it: pass 1.0 to get it in the model's own time unit).
     ///
-    /// `None` for real modes, and when `time_unit` is not a positive finite number.
+    /// `None` for real modes, when `time_unit` is not a positive finite number, and when the
+    /// period overflows (a damped frequency too small to invert).
     pub fn period(&self, time_unit: f64) -> Option<f64> {
         if self.kind != ModeKind::Oscillatory {
             return None;
@@ -89,8 +95,8 @@ impl Mode {
     /// The time `ln 2 / (−Re λ)` in which the envelope of a decaying mode halves, in units of
     /// `time_unit`.
     ///
-    /// `None` when the mode does not decay (`Re λ ≥ 0`), and when `time_unit` is not a positive
-    /// finite number.
+    /// `None` when the mode does not decay (`Re λ ≥ 0`), when `time_unit` is not a positive
+    /// finite number, and when the time overflows.
     pub fn time_to_half(&self, time_unit: f64) -> Option<f64> {
         if self.eigenvalue.re < 0.0 {
             in_units(LN_2 / -self.eigenvalue.re, time_unit)
@@ -102,8 +108,8 @@ impl Mode {
     /// The time `ln 2 / Re λ` in which the envelope of a growing mode doubles, in units of
     /// `time_unit`.
     ///
-    /// `None` when the mode does not grow (`Re λ ≤ 0`), and when `time_unit` is not a positive
-    /// finite number.
+    /// `None` when the mode does not grow (`Re λ ≤ 0`), when `time_unit` is not a positive
+    /// finite number, and when the time overflows.
     pub fn time_to_double(&self, time_unit: f64) -> Option<f64> {
         if self.eigenvalue.re > 0.0 {
             in_units(LN_2 / self.eigenvalue.re, time_unit)
@@ -116,7 +122,8 @@ impl Mode {
     /// to `1/e`, in units of `time_unit`.
     ///
     /// `None` when the mode does not decay (`Re λ ≥ 0`; see [`Mode::time_to_double`] for
-    /// growing modes), and when `time_unit` is not a positive finite number.
+    /// growing modes), when `time_unit` is not a positive finite number, and when the time
+    /// overflows.
     pub fn time_constant(&self, time_unit: f64) -> Option<f64> {
         if self.eigenvalue.re < 0.0 {
             in_units(1.0 / -self.eigenvalue.re, time_unit)
@@ -136,13 +143,13 @@ impl Mode {
     }
 }
 
-/// Expresses `time` in units of `time_unit`, or `None` when the unit is not positive and finite.
+/// Expresses `time` in units of `time_unit`, or `None` when the unit is not positive and finite
+/// or the result is not finite (a time too long to represent).
 fn in_units(time: f64, time_unit: f64) -> Option<f64> {
-    if time_unit.is_finite() && time_unit > 0.0 {
-        Some(time / time_unit)
-    } else {
-        None
+    if !(time_unit.is_finite() && time_unit > 0.0) {
+        return None;
     }
+    Some(time / time_unit).filter(|value| value.is_finite())
 }
 
 /// The eigenvalues of a square matrix, sorted by real part and then by imaginary part.
@@ -174,7 +181,7 @@ pub fn eigenvalues_dynamic(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, Error>
         )));
     }
     if !a.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "the matrix" });
     }
     let dimension = a.nrows();
     let largest = a.amax();
@@ -199,7 +206,7 @@ pub fn eigenvalues_dynamic(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, Error>
         *value = flushed * 2f64.powi(first_half) * 2f64.powi(second_half);
     }
     if !values.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "an eigenvalue" });
     }
     values.sort_by(compare_eigenvalues);
     Ok(values)
@@ -274,12 +281,12 @@ pub fn modal_analysis_dynamic(a: &DMatrix<f64>) -> Result<Vec<Mode>, Error> {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] if an eigenvalue is NaN or infinite, and [`Error::InvalidArgument`] if
-/// a complex eigenvalue has no conjugate partner (the eigenvalues are not those of a real
-/// matrix).
+/// [`Error::NonFinite`] if an eigenvalue is NaN or infinite or its modulus (the natural
+/// frequency) overflows, and [`Error::InvalidArgument`] if a complex eigenvalue has no conjugate
+/// partner (the eigenvalues are not those of a real matrix).
 pub fn modes_from_eigenvalues(eigenvalues: &[Complex<f64>]) -> Result<Vec<Mode>, Error> {
     if !eigenvalues.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "an eigenvalue" });
     }
     let mut paired = vec![false; eigenvalues.len()];
     let mut modes = Vec::with_capacity(eigenvalues.len());
@@ -309,10 +316,14 @@ pub fn modes_from_eigenvalues(eigenvalues: &[Complex<f64>]) -> Result<Vec<Mode>,
         };
         paired[other] = true;
         let partner_value = eigenvalues[other];
-        // The two members are averaged so that the mode does not depend on their order.
-        let real_part = 0.5 * (value.re + partner_value.re);
-        let imaginary_part = 0.5 * (value.im.abs() + partner_value.im.abs());
+        // The two members are averaged so that the mode does not depend on their order (halved
+        // before they are added, so that the sum cannot overflow).
+        let real_part = 0.5 * value.re + 0.5 * partner_value.re;
+        let imaginary_part = 0.5 * value.im.abs() + 0.5 * partner_value.im.abs();
         modes.push(Mode::new(Complex::new(real_part, imaginary_part)));
+    }
+    if !modes.iter().all(|mode| mode.natural_frequency.is_finite()) {
+        return Err(Error::NonFinite { what: "a natural frequency" });
     }
     modes.sort_by(|left, right| {
         left.natural_frequency
@@ -327,7 +338,14 @@ pub fn modes_from_eigenvalues(eigenvalues: &[Complex<f64>]) -> Result<Vec<Mode>,
 /// The product is formed in complex arithmetic and the real parts of its coefficients are
 /// returned; the imaginary parts vanish, up to rounding, when the eigenvalues are closed under
 /// conjugation, as those of a real matrix are. An empty slice gives `[1.0]`.
-pub fn characteristic_polynomial(eigenvalues: &[Complex<f64>]) -> Vec<f64> {
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an eigenvalue or a coefficient (when it overflows) is NaN or infinite.
+pub fn characteristic_polynomial(eigenvalues: &[Complex<f64>]) -> Result<Vec<f64>, Error> {
+    if !eigenvalues.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
+        return Err(Error::NonFinite { what: "an eigenvalue" });
+    }
     let mut coefficients = vec![Complex::new(1.0, 0.0)];
     for &value in eigenvalues {
         // Multiplying by (λ − λᵢ) shifts the coefficients up one degree and subtracts λᵢ times
@@ -338,7 +356,10 @@ pub fn characteristic_polynomial(eigenvalues: &[Complex<f64>]) -> Vec<f64> {
             coefficients[degree_index] -= value * lower;
         }
     }
-    coefficients.iter().map(|coefficient| coefficient.re).collect()
+    if !coefficients.iter().all(|coefficient| coefficient.re.is_finite() && coefficient.im.is_finite()) {
+        return Err(Error::NonFinite { what: "a coefficient of the characteristic polynomial" });
+    }
+    Ok(coefficients.iter().map(|coefficient| coefficient.re).collect())
 }
 
 /// The coefficients of `det(λI − A)`, highest degree first, with leading coefficient 1, by the
@@ -371,7 +392,7 @@ pub fn characteristic_polynomial_of_dynamic(a: &DMatrix<f64>) -> Result<Vec<f64>
         )));
     }
     if !a.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "the matrix" });
     }
     let dimension = a.nrows();
     let mut coefficients = Vec::with_capacity(dimension + 1);
@@ -387,7 +408,7 @@ pub fn characteristic_polynomial_of_dynamic(a: &DMatrix<f64>) -> Result<Vec<f64>
         coefficients.push(coefficient);
     }
     if !coefficients.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "a coefficient of the characteristic polynomial" });
     }
     Ok(coefficients)
 }
@@ -420,7 +441,7 @@ fn normalized_coefficients(coefficients: &[f64]) -> Result<Vec<f64>, Error> {
         return Err(Error::InvalidArgument("the polynomial has no coefficients".to_owned()));
     };
     if !coefficients.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "a coefficient of the polynomial" });
     }
     if leading == 0.0 {
         return Err(Error::InvalidArgument(
@@ -441,17 +462,31 @@ fn normalized_coefficients(coefficients: &[f64]) -> Result<Vec<f64>, Error> {
 /// (relative to Hadamard's bound on it) is returned as exactly zero. A constant polynomial has
 /// no determinants.
 ///
+/// The determinants are computed with their rows scaled by powers of two and the product of the
+/// pivots kept apart from its power of two, so that only a determinant whose value overflows is
+/// an error, however large or small the coefficients.
+///
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] if the slice is empty or `a₀ = 0`, and [`Error::NonFinite`] if a
-/// coefficient is NaN or infinite.
+/// coefficient is NaN or infinite or a determinant overflows.
 pub fn hurwitz_determinants(coefficients: &[f64]) -> Result<Vec<f64>, Error> {
     let coefficients = normalized_coefficients(coefficients)?;
-    Ok(determinants_of_normalized(&coefficients))
+    Ok(determinants_of_normalized(&coefficients)?.iter().map(|determinant| determinant.value).collect())
+}
+
+/// A Hurwitz determinant, with its sign kept apart from its value so that a determinant too small
+/// to represent (which underflows to zero) still counts with its sign.
+#[derive(Clone, Copy)]
+struct HurwitzDeterminant {
+    /// The value, exactly zero when it cancels to within rounding.
+    value: f64,
+    /// The sign, −1, 0 or 1.
+    sign: f64,
 }
 
 /// The Hurwitz determinants of coefficients already checked and normalised.
-fn determinants_of_normalized(coefficients: &[f64]) -> Vec<f64> {
+fn determinants_of_normalized(coefficients: &[f64]) -> Result<Vec<HurwitzDeterminant>, Error> {
     let degree = coefficients.len() - 1;
     let coefficient = |index: isize| -> f64 {
         if index < 0 || index as usize > degree {
@@ -464,11 +499,75 @@ fn determinants_of_normalized(coefficients: &[f64]) -> Vec<f64> {
     (1..=degree)
         .map(|order| {
             let minor = hurwitz.view((0, 0), (order, order)).into_owned();
-            let determinant = minor.determinant();
-            let hadamard_bound: f64 = minor.row_iter().map(|row| row.norm()).product();
-            flush_below(determinant, CANCELLATION_UNITS * order as f64 * f64::EPSILON * hadamard_bound)
+            let (mantissa, exponent, log2_bound) = determinant_parts(minor);
+            let zero = HurwitzDeterminant { value: 0.0, sign: 0.0 };
+            if mantissa == 0.0 {
+                return Ok(zero);
+            }
+            // |Δ| ≤ (cancellation level) · (Hadamard's bound), compared as base-2 logarithms.
+            let log2_size = mantissa.abs().log2() + f64::from(exponent);
+            let log2_level = (CANCELLATION_UNITS * order as f64 * f64::EPSILON).log2() + log2_bound;
+            if log2_size <= log2_level {
+                return Ok(zero);
+            }
+            let value = times_power_of_two(mantissa, exponent);
+            if !value.is_finite() {
+                return Err(Error::NonFinite { what: "a Hurwitz determinant" });
+            }
+            Ok(HurwitzDeterminant { value, sign: mantissa.signum() })
         })
         .collect()
+}
+
+/// The determinant of a square matrix as `(mantissa, exponent)`, with value `mantissa · 2^exponent`
+/// and `1 ≤ |mantissa| < 2` or `mantissa = 0`, and the base-2 logarithm of Hadamard's bound on it
+/// (the product of the Euclidean norms of the rows).
+///
+/// The rows are scaled by powers of two to a largest entry in [1, 2) before the LU factorisation
+/// with partial pivoting, and the product of the pivots is renormalised after every factor, so
+/// nothing overflows or underflows whatever the size of the entries.
+fn determinant_parts(mut matrix: DMatrix<f64>) -> (f64, i32, f64) {
+    let dimension = matrix.nrows();
+    let mut exponent: i32 = 0;
+    let mut log2_bound = 0.0;
+    for row in 0..dimension {
+        let largest = matrix.row(row).amax();
+        if largest == 0.0 {
+            return (0.0, 0, f64::NEG_INFINITY);
+        }
+        let shift = binary_exponent(largest);
+        for column in 0..dimension {
+            matrix[(row, column)] = times_power_of_two(matrix[(row, column)], -shift);
+        }
+        exponent += shift;
+        log2_bound += matrix.row(row).norm().log2() + f64::from(shift);
+    }
+    let mut mantissa = 1.0;
+    for column in 0..dimension {
+        let (pivot_row, pivot_size) = (column..dimension)
+            .map(|row| (row, matrix[(row, column)].abs()))
+            .fold((column, 0.0), |best, candidate| if candidate.1 > best.1 { candidate } else { best });
+        if pivot_size == 0.0 {
+            return (0.0, 0, log2_bound);
+        }
+        if pivot_row != column {
+            matrix.swap_rows(column, pivot_row);
+            mantissa = -mantissa;
+        }
+        let pivot = matrix[(column, column)];
+        for row in column + 1..dimension {
+            let factor = matrix[(row, column)] / pivot;
+            for entry in column..dimension {
+                let above = matrix[(column, entry)];
+                matrix[(row, entry)] -= factor * above;
+            }
+        }
+        mantissa *= pivot;
+        let shift = binary_exponent(mantissa.abs());
+        mantissa = times_power_of_two(mantissa, -shift);
+        exponent += shift;
+    }
+    (mantissa, exponent, log2_bound)
 }
 
 /// The Routh–Hurwitz test of `a₀ sⁿ + a₁ sⁿ⁻¹ + … + aₙ`, coefficients highest degree first: the
@@ -477,13 +576,15 @@ fn determinants_of_normalized(coefficients: &[f64]) -> Vec<f64> {
 ///
 /// # Errors
 ///
-/// As [`hurwitz_determinants`].
+/// As [`hurwitz_determinants`], and [`Error::NonFinite`] if an entry of the Routh array
+/// overflows.
 pub fn routh_hurwitz(coefficients: &[f64]) -> Result<RouthHurwitz, Error> {
     let coefficients = normalized_coefficients(coefficients)?;
-    let hurwitz_determinants = determinants_of_normalized(&coefficients);
+    let determinants = determinants_of_normalized(&coefficients)?;
+    let hurwitz_determinants = determinants.iter().map(|determinant| determinant.value).collect();
     let all_coefficients_positive = coefficients.iter().all(|&value| value > 0.0);
-    let stable = hurwitz_determinants.iter().all(|&determinant| determinant > 0.0);
-    let unstable_root_count = routh_sign_changes(&coefficients);
+    let stable = determinants.iter().all(|determinant| determinant.sign > 0.0);
+    let unstable_root_count = routh_sign_changes(&coefficients)?;
     Ok(RouthHurwitz { coefficients, hurwitz_determinants, all_coefficients_positive, stable, unstable_root_count })
 }
 
@@ -496,47 +597,67 @@ pub fn routh_hurwitz(coefficients: &[f64]) -> Result<RouthHurwitz, Error> {
 ///
 /// # Errors
 ///
-/// As [`hurwitz_determinants`].
+/// As [`hurwitz_determinants`], and [`Error::NonFinite`] if an entry of the Routh array
+/// overflows (which takes a first-column entry below about 10⁻³⁰⁸ times the largest entry of its
+/// row).
 pub fn unstable_root_count(coefficients: &[f64]) -> Result<Option<usize>, Error> {
-    Ok(routh_sign_changes(&normalized_coefficients(coefficients)?))
+    routh_sign_changes(&normalized_coefficients(coefficients)?)
+}
+
+/// Scales a row of the Routh array by the power of two that brings its largest entry into
+/// [1, 2). A positive factor changes no sign; the row below is unchanged by it and the rows two,
+/// four, … below are scaled by the same factor, so the first column keeps the signs of the
+/// unscaled array.
+fn normalized_row(row: Vec<f64>) -> Vec<f64> {
+    let largest = row.iter().fold(0.0, |largest: f64, value| largest.max(value.abs()));
+    if largest == 0.0 {
+        return row;
+    }
+    let shift = binary_exponent(largest);
+    row.into_iter().map(|value| times_power_of_two(value, -shift)).collect()
 }
 
 /// The Routh-array sign-change count for coefficients already checked and normalised.
-fn routh_sign_changes(coefficients: &[f64]) -> Option<usize> {
+///
+/// Each row is `nextⱼ = upperⱼ₊₁ − (upper₀ / pivot) lowerⱼ₊₁`, with `pivot = lower₀`, and is then
+/// scaled by [`normalized_row`], so that no entry overflows on the way.
+fn routh_sign_changes(coefficients: &[f64]) -> Result<Option<usize>, Error> {
     let degree = coefficients.len() - 1;
+    if degree == 0 {
+        return Ok(Some(0));
+    }
     let width = degree / 2 + 1;
     let row_of = |offset: usize| -> Vec<f64> {
         (0..width).map(|column| coefficients.get(2 * column + offset).copied().unwrap_or(0.0)).collect()
     };
-    let mut first_column = vec![coefficients[0]];
-    if degree == 0 {
-        return Some(0);
-    }
-    let mut upper = row_of(0);
-    let mut lower = row_of(1);
-    first_column.push(lower[0]);
+    let mut upper = normalized_row(row_of(0));
+    let mut lower = normalized_row(row_of(1));
+    let mut first_column = vec![upper[0], lower[0]];
     for _ in 2..=degree {
         let pivot = lower[0];
         if pivot == 0.0 {
-            return None;
+            return Ok(None);
         }
+        let ratio = upper[0] / pivot;
         let next: Vec<f64> = (0..width)
             .map(|column| {
                 let upper_next = upper.get(column + 1).copied().unwrap_or(0.0);
-                let lower_next = lower.get(column + 1).copied().unwrap_or(0.0);
-                let minuend = pivot * upper_next;
-                let subtrahend = upper[0] * lower_next;
-                let scale = (minuend.abs() + subtrahend.abs()) / pivot.abs();
-                flush_below((minuend - subtrahend) / pivot, CANCELLATION_UNITS * f64::EPSILON * scale)
+                let product = ratio * lower.get(column + 1).copied().unwrap_or(0.0);
+                let scale = upper_next.abs() + product.abs();
+                flush_below(upper_next - product, CANCELLATION_UNITS * f64::EPSILON * scale)
             })
             .collect();
+        if !next.iter().all(|value| value.is_finite()) {
+            return Err(Error::NonFinite { what: "an entry of the Routh array" });
+        }
+        let next = normalized_row(next);
         first_column.push(next[0]);
         upper = lower;
         lower = next;
     }
     if first_column.contains(&0.0) {
-        return None;
+        return Ok(None);
     }
     let changes = first_column.windows(2).filter(|pair| (pair[0] > 0.0) != (pair[1] > 0.0)).count();
-    Some(changes)
+    Ok(Some(changes))
 }

@@ -156,12 +156,15 @@ pub struct IntegrationStats {
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] if a time, `x0` or the derivative at `x0` is NaN or infinite;
-/// [`Error::InvalidArgument`] for invalid tolerances; [`Error::StepSizeTooSmall`] if the error
-/// control needs a step below the minimum or more steps than the limit allows (a singularity, a
-/// finite-time blow-up, or a very stiff system); and any error `rhs` returns. A stage that
-/// evaluates to NaN or infinity does not end the integration: the step is retried with a
-/// quarter of the size.
+/// [`Error::NonFinite`] if a time or `x0` is NaN or infinite; [`Error::NonFiniteDerivative`] if
+/// the derivative at `x0` is, or if stages keep evaluating to NaN or infinity (or the new state
+/// overflows) as the step shrinks to its minimum; [`Error::InvalidArgument`] for invalid
+/// tolerances; [`Error::StepSizeTooSmall`] if the error control needs a step below the minimum or
+/// more steps than the limit allows (a singularity, a finite-time blow-up, or a very stiff
+/// system); and any error `rhs` returns. A stage that evaluates to NaN or infinity does not by
+/// itself end the integration: the step is retried with a quarter of the size, which steps
+/// around a right-hand side undefined only beyond the solution (the square root of an
+/// overshoot, say). No accepted state is ever NaN or infinite.
 pub fn integrate<const N: usize, F>(
     rhs: F,
     t0: f64,
@@ -194,7 +197,7 @@ where
     F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, Error>,
 {
     if !t_end.is_finite() {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "the end time" });
     }
     let mut stepper = Stepper::new(rhs, t0, x0, tolerances, limits)?;
     observe(t0, &x0);
@@ -224,7 +227,7 @@ where
         return Err(Error::InvalidArgument("no output times: the first one is the initial time".to_owned()));
     };
     if !times.iter().all(|time| time.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "an output time" });
     }
     if let Some(pair) = times.windows(2).find(|pair| pair[1] < pair[0]) {
         return Err(Error::InvalidArgument(format!(
@@ -248,7 +251,7 @@ where
 ///
 /// # Errors
 ///
-/// As [`integrate`].
+/// As [`integrate`], and [`Error::NonFinite`] if an entry of `u` is NaN or infinite.
 pub fn simulate<const NX: usize, const NU: usize>(
     system: &impl StateSpace<NX, NU>,
     u: &SVector<f64, NU>,
@@ -258,7 +261,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
     tolerances: &Tolerances,
 ) -> Result<(Vec<f64>, Vec<SVector<f64, NX>>), Error> {
     if !u.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "the input" });
     }
     let mut times = Vec::new();
     let mut states = Vec::new();
@@ -281,7 +284,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
 ///
 /// # Errors
 ///
-/// As [`integrate_at`].
+/// As [`integrate_at`], and [`Error::NonFinite`] if an entry of `u` is NaN or infinite.
 pub fn simulate_at<const NX: usize, const NU: usize>(
     system: &impl StateSpace<NX, NU>,
     u: &SVector<f64, NU>,
@@ -290,7 +293,7 @@ pub fn simulate_at<const NX: usize, const NU: usize>(
     tolerances: &Tolerances,
 ) -> Result<Vec<SVector<f64, NX>>, Error> {
     if !u.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "the input" });
     }
     integrate_at(|t, x| system.rhs(t, x, u), x0, times, tolerances, &StepLimits::default())
 }
@@ -358,12 +361,15 @@ where
     ) -> Result<Self, Error> {
         tolerances.validate()?;
         limits.validate()?;
-        if !t0.is_finite() || !all_finite(&x0) {
-            return Err(Error::NonFinite);
+        if !t0.is_finite() {
+            return Err(Error::NonFinite { what: "the initial time" });
+        }
+        if !all_finite(&x0) {
+            return Err(Error::NonFinite { what: "the initial state" });
         }
         let derivative = rhs(t0, &x0)?;
         if !all_finite(&derivative) {
-            return Err(Error::NonFinite);
+            return Err(Error::NonFiniteDerivative { t: t0 });
         }
         let stats = IntegrationStats { rhs_evaluations: 1, ..IntegrationStats::default() };
         Ok(Stepper {
@@ -418,6 +424,9 @@ where
             if state_norm < 1e-5 || derivative_norm < 1e-5 { 1e-6 } else { 0.01 * state_norm / derivative_norm };
         let first_guess = first_guess.min(span);
         let trial_state = self.x + self.derivative * (direction * first_guess);
+        if !all_finite(&trial_state) {
+            return Ok(first_guess);
+        }
         let trial_derivative = (self.rhs)(self.t + direction * first_guess, &trial_state)?;
         self.stats.rhs_evaluations += 1;
         if !all_finite(&trial_derivative) {
@@ -440,6 +449,10 @@ where
                 increment += stages[previous] * *coefficient;
             }
             let stage_state = self.x + increment * step;
+            if !all_finite(&stage_state) {
+                // The right-hand side is not asked about a state that has overflowed.
+                return Ok(Attempt::NonFinite);
+            }
             let stage_time = if stage == 5 { t_new } else { self.t + NODES[stage] * step };
             let value = (self.rhs)(stage_time, &stage_state)?;
             self.stats.rhs_evaluations += 1;
@@ -478,10 +491,13 @@ where
     /// Integrates to exactly `t_target`, calling `observe` after every accepted step.
     fn advance_to(&mut self, t_target: f64, observe: &mut impl FnMut(f64, &SVector<f64, N>)) -> Result<(), Error> {
         if !t_target.is_finite() {
-            return Err(Error::NonFinite);
+            return Err(Error::NonFinite { what: "the end time" });
         }
         let direction = if t_target >= self.t { 1.0 } else { -1.0 };
         let mut last_rejected = false;
+        // Whether the last attempt met a stage or a state that is not finite, so that running
+        // out of steps then is reported as that.
+        let mut last_non_finite = false;
         while self.t != t_target {
             let remaining = (t_target - self.t).abs();
             let resolution = TIME_RESOLUTION_UNITS * f64::EPSILON * self.t.abs().max(t_target.abs());
@@ -499,7 +515,11 @@ where
                 return Err(Error::StepSizeTooSmall { t: self.t });
             }
             if self.stats.accepted_steps + self.stats.rejected_steps >= self.limits.max_steps {
-                return Err(Error::StepSizeTooSmall { t: self.t });
+                return Err(if last_non_finite {
+                    Error::NonFiniteDerivative { t: self.t }
+                } else {
+                    Error::StepSizeTooSmall { t: self.t }
+                });
             }
             let t_new = if landing { t_target } else { self.t + direction * step };
             match self.attempt(direction * step, t_new)? {
@@ -514,6 +534,7 @@ where
                     let next = if landing { (step * factor).max(proposed) } else { step * factor };
                     self.proposed_step = Some(next);
                     last_rejected = false;
+                    last_non_finite = false;
                     observe(self.t, &self.x);
                 }
                 Attempt::Rejected { error } => {
@@ -521,6 +542,7 @@ where
                     let factor = step_factor(error, 1.0);
                     self.proposed_step = Some(step * factor);
                     last_rejected = true;
+                    last_non_finite = false;
                     if step * factor < minimum_step {
                         return Err(Error::StepSizeTooSmall { t: self.t });
                     }
@@ -529,8 +551,9 @@ where
                     self.stats.rejected_steps += 1;
                     self.proposed_step = Some(step * NON_FINITE_SHRINK);
                     last_rejected = true;
+                    last_non_finite = true;
                     if step * NON_FINITE_SHRINK < minimum_step {
-                        return Err(Error::StepSizeTooSmall { t: self.t });
+                        return Err(Error::NonFiniteDerivative { t: self.t });
                     }
                 }
             }

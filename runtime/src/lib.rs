@@ -38,6 +38,7 @@ pub use nalgebra;
 mod analysis;
 mod error;
 mod integrate;
+mod linear;
 mod response;
 mod second_order;
 #[cfg(test)]
@@ -81,6 +82,11 @@ pub trait Mechanical<const NQ: usize, const NU: usize> {
 
     /// The accelerations `q̈ = M⁻¹ f`, solved numerically (Cholesky, then LU), without heap
     /// allocation.
+    ///
+    /// # Errors
+    ///
+    /// As [`solve_symmetric`]: [`Error::NonFinite`] if `M`, `f` or the result is NaN or
+    /// infinite, and [`Error::SingularMatrix`] if `M` is singular.
     fn accelerations(
         &self,
         t: f64,
@@ -119,43 +125,81 @@ pub trait Linearized<const NQ: usize, const NX: usize, const NU: usize> {
     fn linear_input(&self) -> SMatrix<f64, NQ, NU>;
 
     /// The state matrix `A = [[0, I], [−M₀⁻¹K₀, −M₀⁻¹C₀]]` of `δẋ = A δx + B δu`.
+    ///
+    /// # Errors
+    ///
+    /// As [`state_space`].
     fn state_matrix(&self) -> Result<SMatrix<f64, NX, NX>, Error> {
         Ok(state_space(&self.linear_mass(), &self.linear_damping(), &self.linear_stiffness(), &self.linear_input())?.0)
     }
 
     /// The input matrix `B = [[0], [M₀⁻¹B₀]]` of `δẋ = A δx + B δu`.
+    ///
+    /// # Errors
+    ///
+    /// As [`state_space`].
     fn input_matrix(&self) -> Result<SMatrix<f64, NX, NU>, Error> {
         Ok(state_space(&self.linear_mass(), &self.linear_damping(), &self.linear_stiffness(), &self.linear_input())?.1)
     }
 }
 
 /// Solves `M a = f` for a symmetric `M`: Cholesky when `M` is positive definite, LU otherwise.
+///
+/// The Cholesky factorisation is of `S M S`, `S` the powers of two nearest `|diag M|^{-1/2}`;
+/// when `M` is not positive definite to working precision it falls back to the LU
+/// factorisation of [`solve_general`]. Either way the pivots are judged against the
+/// equilibrated matrix, so the verdict does not depend on the units of the coordinates:
+/// `diag(1e16, 1)` solves as well as the identity, while a rank-deficient matrix is singular.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+/// // A diagonal system solves to bᵢ / dᵢ, however different the dᵢ.
+/// let a = lagrange_runtime::solve_symmetric(SMatrix::<f64, 2, 2>::new(1e16, 0.0, 0.0, 1.0), &SVector::from([3e16, 2.0])).unwrap();
+/// assert_eq!(a, SVector::from([3.0, 2.0]));
+/// ```
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of `M` or `f`, or of the solution (when it overflows), is NaN
+/// or infinite, and [`Error::SingularMatrix`] if `M` is singular to working precision.
 pub fn solve_symmetric<const N: usize>(
     matrix: SMatrix<f64, N, N>,
     rhs: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, Error> {
-    if !matrix.iter().chain(rhs.iter()).all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+    linear::check_finite(matrix.iter(), "the matrix")?;
+    linear::check_finite(rhs.iter(), "the right-hand side")?;
+    match linear::solve_positive_definite(&matrix, rhs) {
+        Some(solution) => {
+            linear::check_finite(solution.iter(), "the solution")?;
+            Ok(solution)
+        }
+        None => linear::solve_general_system(&matrix, rhs),
     }
-    if let Some(cholesky) = matrix.cholesky() {
-        return Ok(cholesky.solve(rhs));
-    }
-    response::solve_linear(matrix, rhs)
 }
 
 /// Solves `A x = b` for a general (non-symmetric) square `A` by LU with partial pivoting,
 /// without heap allocation: the kinematic equations of generalized speeds, say.
+///
+/// `A` is first equilibrated to `R A C` by Ruiz's iteration (rows and columns scaled by powers of
+/// two until each one's largest entry lies in [1, 4)), and the pivots are judged against that, so
+/// the verdict does not depend on the units of the unknowns or of the equations.
 ///
 /// ```
 /// use lagrange_runtime::nalgebra::{SMatrix, SVector};
 /// let x = lagrange_runtime::solve_general(SMatrix::<f64, 2, 2>::new(0.0, 2.0, 1.0, 1.0), &SVector::from([4.0, 3.0])).unwrap();
 /// assert!((x - SVector::from([1.0, 2.0])).norm() < 1e-15);
 /// ```
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of `A` or `b`, or of the solution (when it overflows), is NaN
+/// or infinite, and [`Error::SingularMatrix`] if `A` has a zero row or column or is otherwise
+/// singular to working precision.
 pub fn solve_general<const N: usize>(
     matrix: SMatrix<f64, N, N>,
     rhs: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, Error> {
-    response::solve_linear(matrix, rhs)
+    linear::solve_general_system(&matrix, rhs)
 }
 
 /// The accelerations of a system taken to first order in some coordinates:
@@ -168,20 +212,40 @@ pub fn solve_general<const N: usize>(
 /// let a = lagrange_runtime::first_order_accelerations(SMatrix::<f64, 1, 1>::from([[2.0]]), &SMatrix::from([[1e-3]]), &SVector::from([4.0]), &SVector::from([1e-3])).unwrap();
 /// assert!((a[0] - (2.0 - 0.5e-3)).abs() < 1e-15);
 /// ```
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of an argument, of `f₁ − M₁ M₀⁻¹f₀` or of the accelerations
+/// is NaN or infinite, and [`Error::SingularMatrix`] if `M₀` is singular (as [`solve_symmetric`]
+/// judges it).
 pub fn first_order_accelerations<const N: usize>(
     mass_zeroth: SMatrix<f64, N, N>,
     mass_first: &SMatrix<f64, N, N>,
     forcing_zeroth: &SVector<f64, N>,
     forcing_first: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, Error> {
+    linear::check_finite(mass_zeroth.iter(), "the zeroth-order mass matrix")?;
+    linear::check_finite(mass_first.iter(), "the first-order mass matrix")?;
+    linear::check_finite(forcing_zeroth.iter(), "the zeroth-order forcing")?;
+    linear::check_finite(forcing_first.iter(), "the first-order forcing")?;
     let zeroth = solve_symmetric(mass_zeroth, forcing_zeroth)?;
-    let first = solve_symmetric(mass_zeroth, &(forcing_first - mass_first * zeroth))?;
-    Ok(zeroth + first)
+    let correction = forcing_first - mass_first * zeroth;
+    linear::check_finite(correction.iter(), "the first-order correction to the forcing")?;
+    let first = solve_symmetric(mass_zeroth, &correction)?;
+    let accelerations = zeroth + first;
+    linear::check_finite(accelerations.iter(), "the accelerations")?;
+    Ok(accelerations)
 }
 
 /// The right-hand side `ẋ = (q̇, M⁻¹ f)` of a [`Mechanical`] system with state `x = (q, q̇)`.
 ///
 /// Generated [`StateSpace`] impls call this; `NX` must be `2 NQ`.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] if `NX ≠ 2 NQ`; [`Error::NonFinite`] if `t`, `x` or `u`, or the
+/// accelerations, are NaN or infinite; and any error of [`Mechanical::accelerations`] (a singular
+/// mass matrix, say).
 pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
     model: &impl Mechanical<NQ, NU>,
     t: f64,
@@ -194,9 +258,16 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
             2 * NQ
         )));
     }
+    if !t.is_finite() {
+        return Err(Error::NonFinite { what: "the time" });
+    }
+    linear::check_finite(x.iter(), "the state")?;
+    linear::check_finite(u.iter(), "the input")?;
     let q: SVector<f64, NQ> = x.fixed_rows::<NQ>(0).into_owned();
     let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
     let q_ddot = model.accelerations(t, &q, &q_dot, u)?;
+    // `accelerations` may be implemented by hand, so its result is checked too.
+    linear::check_finite(q_ddot.iter(), "the accelerations")?;
     let mut x_dot = SVector::<f64, NX>::zeros();
     x_dot.fixed_rows_mut::<NQ>(0).copy_from(&q_dot);
     x_dot.fixed_rows_mut::<NQ>(NQ).copy_from(&q_ddot);
@@ -205,6 +276,14 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
 
 /// The first-order matrices `(A, B)` from `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`, by numeric solves
 /// with `M₀` (no inverse is formed).
+///
+/// The solves equilibrate `M₀` as [`solve_general`] does, so a mass matrix with coordinates in
+/// very different units (metres and micrometres, say) is as regular as it is in one unit.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, [`Error::NonFinite`] if an entry of a matrix or of
+/// the result is NaN or infinite, and [`Error::SingularMatrix`] if `M₀` is singular.
 pub fn state_space<const NQ: usize, const NX: usize, const NU: usize>(
     mass: &SMatrix<f64, NQ, NQ>,
     damping: &SMatrix<f64, NQ, NQ>,
@@ -217,12 +296,13 @@ pub fn state_space<const NQ: usize, const NX: usize, const NU: usize>(
             2 * NQ
         )));
     }
-    if !mass.iter().chain(damping.iter()).chain(stiffness.iter()).chain(input.iter()).all(|v| v.is_finite()) {
-        return Err(Error::NonFinite);
-    }
-    let minus_k = response::solve_linear(*mass, &(-stiffness))?;
-    let minus_c = response::solve_linear(*mass, &(-damping))?;
-    let b = response::solve_linear(*mass, input)?;
+    linear::check_finite(mass.iter(), "the mass matrix")?;
+    linear::check_finite(damping.iter(), "the damping matrix")?;
+    linear::check_finite(stiffness.iter(), "the stiffness matrix")?;
+    linear::check_finite(input.iter(), "the input matrix")?;
+    let minus_k = linear::solve_general_system(mass, &(-stiffness))?;
+    let minus_c = linear::solve_general_system(mass, &(-damping))?;
+    let b = linear::solve_general_system(mass, input)?;
     let mut a_matrix = SMatrix::<f64, NX, NX>::zeros();
     a_matrix.fixed_view_mut::<NQ, NQ>(0, NQ).fill_with_identity();
     a_matrix.fixed_view_mut::<NQ, NQ>(NQ, 0).copy_from(&minus_k);

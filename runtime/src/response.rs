@@ -2,28 +2,28 @@
 //! `u = Re(û e^{iωt})`: the response is `q = Re(q̂ e^{iωt})` with
 //! `(K − ω² M + iω C) q̂ = B û`.
 
-use nalgebra::{Complex, ComplexField, SMatrix, SVector};
+use nalgebra::{Complex, SMatrix, SVector};
 
+use crate::linear::{self, check_finite};
 use crate::Error;
-
-/// A pivot of the LU factorisation smaller than this many units of rounding, times the dimension
-/// and the largest entry of the dynamic stiffness, marks the matrix as singular.
-const SINGULAR_PIVOT_UNITS: f64 = 1.0;
 
 /// The dynamic stiffness `Z(ω) = K − ω² M + iω C`.
 ///
 /// # Errors
 ///
-/// [`Error::NonFinite`] if an entry of a matrix, or the angular frequency, is NaN or infinite.
+/// [`Error::NonFinite`] if an entry of a matrix, or the angular frequency, is NaN or infinite, or
+/// an entry of `Z(ω)` overflows.
 pub fn dynamic_stiffness<const NQ: usize>(
     mass: &SMatrix<f64, NQ, NQ>,
     damping: &SMatrix<f64, NQ, NQ>,
     stiffness: &SMatrix<f64, NQ, NQ>,
     angular_frequency: f64,
 ) -> Result<SMatrix<Complex<f64>, NQ, NQ>, Error> {
-    let all_finite = mass.iter().chain(damping.iter()).chain(stiffness.iter()).all(|value| value.is_finite());
-    if !all_finite || !angular_frequency.is_finite() {
-        return Err(Error::NonFinite);
+    check_finite(mass.iter(), "the mass matrix")?;
+    check_finite(damping.iter(), "the damping matrix")?;
+    check_finite(stiffness.iter(), "the stiffness matrix")?;
+    if !angular_frequency.is_finite() {
+        return Err(Error::NonFinite { what: "the angular frequency" });
     }
     let squared_frequency = angular_frequency * angular_frequency;
     let matrix = SMatrix::<Complex<f64>, NQ, NQ>::from_fn(|row, column| {
@@ -32,9 +32,7 @@ pub fn dynamic_stiffness<const NQ: usize>(
             angular_frequency * damping[(row, column)],
         )
     });
-    if !matrix.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
-        return Err(Error::NonFinite);
-    }
+    check_finite(matrix.iter(), "the dynamic stiffness")?;
     Ok(matrix)
 }
 
@@ -48,7 +46,9 @@ pub fn dynamic_stiffness<const NQ: usize>(
 ///
 /// [`Error::NonFinite`] if an input is NaN or infinite or the result overflows, and
 /// [`Error::SingularMatrix`] if the dynamic stiffness is singular to working precision (at a
-/// resonance of an undamped system, or at ω = 0 with a singular stiffness).
+/// resonance of an undamped system, or at ω = 0 with a singular stiffness). The test is made on
+/// the equilibrated dynamic stiffness, as in [`crate::solve_general`], so it does not depend on
+/// the units of the coordinates.
 pub fn harmonic_response_to_force<const NQ: usize>(
     mass: &SMatrix<f64, NQ, NQ>,
     damping: &SMatrix<f64, NQ, NQ>,
@@ -56,9 +56,7 @@ pub fn harmonic_response_to_force<const NQ: usize>(
     force_amplitude: &SVector<Complex<f64>, NQ>,
     angular_frequency: f64,
 ) -> Result<SVector<Complex<f64>, NQ>, Error> {
-    if !force_amplitude.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
-        return Err(Error::NonFinite);
-    }
+    check_finite(force_amplitude.iter(), "the force amplitude")?;
     let matrix = dynamic_stiffness(mass, damping, stiffness, angular_frequency)?;
     solve_complex(matrix, force_amplitude)
 }
@@ -95,9 +93,8 @@ pub fn harmonic_response_to_cos_sin<const NQ: usize>(
     sin_part: &SVector<f64, NQ>,
     angular_frequency: f64,
 ) -> Result<SVector<Complex<f64>, NQ>, Error> {
-    if !cos_part.iter().chain(sin_part.iter()).all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
-    }
+    check_finite(cos_part.iter(), "the cosine part of the force")?;
+    check_finite(sin_part.iter(), "the sine part of the force")?;
     let force_amplitude = SVector::<Complex<f64>, NQ>::from_fn(|row, _| Complex::new(cos_part[row], -sin_part[row]));
     harmonic_response_to_force(mass, damping, stiffness, &force_amplitude, angular_frequency)
 }
@@ -116,11 +113,8 @@ pub fn harmonic_response<const NQ: usize, const NU: usize>(
     input_amplitude: &SVector<Complex<f64>, NU>,
     angular_frequency: f64,
 ) -> Result<SVector<Complex<f64>, NQ>, Error> {
-    if !input.iter().all(|value| value.is_finite())
-        || !input_amplitude.iter().all(|value| value.re.is_finite() && value.im.is_finite())
-    {
-        return Err(Error::NonFinite);
-    }
+    check_finite(input.iter(), "the input matrix")?;
+    check_finite(input_amplitude.iter(), "the input amplitude")?;
     let force_amplitude = input.map(|value| Complex::new(value, 0.0)) * input_amplitude;
     harmonic_response_to_force(mass, damping, stiffness, &force_amplitude, angular_frequency)
 }
@@ -138,83 +132,20 @@ pub fn transfer_matrix<const NQ: usize, const NU: usize>(
     input: &SMatrix<f64, NQ, NU>,
     angular_frequency: f64,
 ) -> Result<SMatrix<Complex<f64>, NQ, NU>, Error> {
-    if !input.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
-    }
+    check_finite(input.iter(), "the input matrix")?;
     let matrix = dynamic_stiffness(mass, damping, stiffness, angular_frequency)?;
     solve_complex(matrix, &input.map(|value| Complex::new(value, 0.0)))
 }
 
-/// Solves `Z X = F` by LU with partial pivoting, reporting a singular `Z` (a pivot at the
-/// rounding level of its largest entry) and a non-finite solution as errors.
+/// Solves `Z X = F` by the equilibrated LU factorisation of [`crate::solve_general`], so that
+/// the singularity test does not depend on the units of the coordinates, reporting an
+/// overflowing solution as a non-finite response.
 fn solve_complex<const NQ: usize, const NC: usize>(
     matrix: SMatrix<Complex<f64>, NQ, NQ>,
     right_hand_side: &SMatrix<Complex<f64>, NQ, NC>,
 ) -> Result<SMatrix<Complex<f64>, NQ, NC>, Error> {
-    solve_linear(matrix, right_hand_side)
-}
-
-/// Solves `A X = B` for a square `A` of compile-time size by Gaussian elimination with partial
-/// pivoting, without heap allocation, for real or complex entries.
-///
-/// nalgebra's `lu()` cannot be called for a generic `Const<N>` (its `DimMin` impl needs
-/// `Const<N>: ToTypenum`), hence this solver for code generic over the dimension.
-///
-/// # Errors
-///
-/// [`Error::NonFinite`] if an entry of `A` or `B`, or of the solution, is NaN or infinite, and
-/// [`Error::SingularMatrix`] if a pivot is at most `N · ε` times the largest entry of `A`
-/// (singular to working precision).
-pub(crate) fn solve_linear<T, const N: usize, const C: usize>(
-    mut matrix: SMatrix<T, N, N>,
-    right_hand_side: &SMatrix<T, N, C>,
-) -> Result<SMatrix<T, N, C>, Error>
-where
-    T: ComplexField<RealField = f64> + Copy,
-{
-    if !matrix.iter().chain(right_hand_side.iter()).all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
-    }
-    let largest = matrix.iter().map(|value| value.modulus()).fold(0.0, f64::max);
-    let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest;
-    let mut solution = *right_hand_side;
-    for column in 0..N {
-        // The pivot is the entry of largest modulus on or below the diagonal.
-        let (pivot_row, pivot_modulus) = (column..N)
-            .map(|row| (row, matrix[(row, column)].modulus()))
-            .fold((column, f64::NEG_INFINITY), |best, candidate| if candidate.1 > best.1 { candidate } else { best });
-        if pivot_modulus <= threshold {
-            return Err(Error::SingularMatrix);
-        }
-        if pivot_row != column {
-            matrix.swap_rows(column, pivot_row);
-            solution.swap_rows(column, pivot_row);
-        }
-        let pivot = matrix[(column, column)];
-        for row in column + 1..N {
-            let factor = matrix[(row, column)] / pivot;
-            for entry in column..N {
-                let above = matrix[(column, entry)];
-                matrix[(row, entry)] -= factor * above;
-            }
-            for entry in 0..C {
-                let above = solution[(column, entry)];
-                solution[(row, entry)] -= factor * above;
-            }
-        }
-    }
-    // Back substitution through the upper triangle.
-    for row in (0..N).rev() {
-        for entry in 0..C {
-            let mut value = solution[(row, entry)];
-            for later in row + 1..N {
-                value -= matrix[(row, later)] * solution[(later, entry)];
-            }
-            solution[(row, entry)] = value / matrix[(row, row)];
-        }
-    }
-    if !solution.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
-    }
-    Ok(solution)
+    linear::solve_general_system(&matrix, right_hand_side).map_err(|error| match error {
+        Error::NonFinite { .. } => Error::NonFinite { what: "the response" },
+        other => other,
+    })
 }

@@ -69,7 +69,7 @@ pub fn second_order_characteristic_polynomial<const NQ: usize, const NX: usize>(
     let monic = characteristic_polynomial_of(&state_matrix)?;
     let coefficients: Vec<f64> = monic.iter().map(|coefficient| mass_determinant * coefficient).collect();
     if !coefficients.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "a coefficient of the characteristic polynomial" });
     }
     Ok(coefficients)
 }
@@ -92,18 +92,22 @@ pub fn second_order_characteristic_polynomial<const NQ: usize, const NX: usize>(
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] for an empty slice, and [`Error::NonFinite`] if an eigenvalue is
-/// NaN or infinite.
+/// NaN or infinite or the time constant overflows (a decay rate too small to invert).
 pub fn least_damped_time_constant(eigenvalues: &[Complex<f64>]) -> Result<Option<f64>, Error> {
     if eigenvalues.is_empty() {
         return Err(Error::InvalidArgument("a time constant needs at least one eigenvalue".to_owned()));
     }
     if !eigenvalues.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
-        return Err(Error::NonFinite);
+        return Err(Error::NonFinite { what: "an eigenvalue" });
     }
     let slowest_decay_rate = eigenvalues.iter().map(|value| -value.re).fold(f64::INFINITY, f64::min);
-    if slowest_decay_rate > 0.0 {
-        Ok(Some(1.0 / slowest_decay_rate))
-    } else {
-        Ok(None)
+    if slowest_decay_rate <= 0.0 {
+        return Ok(None);
     }
+    let time_constant = 1.0 / slowest_decay_rate;
+    if !time_constant.is_finite() {
+        // A decay rate below 1/f64::MAX (a subnormal one) has no representable time constant.
+        return Err(Error::NonFinite { what: "the time constant" });
+    }
+    Ok(Some(time_constant))
 }

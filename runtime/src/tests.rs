@@ -210,7 +210,7 @@ fn characteristic_polynomials_agree_with_companion_coefficients() {
     let matrix = companion_matrix([2.0, 3.0, 4.0, 5.0]);
     let faddeev_leverrier = characteristic_polynomial_of(&matrix).expect("Faddeev–LeVerrier");
     assert_all_close(&faddeev_leverrier, &known, 1e-12);
-    let from_eigenvalues = characteristic_polynomial(&eigenvalues(&matrix).expect("eigenvalues"));
+    let from_eigenvalues = characteristic_polynomial(&eigenvalues(&matrix).expect("eigenvalues")).expect("product");
     assert_all_close(&from_eigenvalues, &known, 1e-12);
     let dynamic = characteristic_polynomial_of_dynamic(&DMatrix::from_column_slice(4, 4, matrix.as_slice()))
         .expect("dynamic Faddeev–LeVerrier");
@@ -224,9 +224,13 @@ fn characteristic_polynomial_of_oscillator_is_its_differential_equation() {
     let matrix = oscillator_matrix(2.0, 4.0, 50.0);
     let expected = [1.0, 2.0, 25.0];
     assert_all_close(&characteristic_polynomial_of(&matrix).expect("Faddeev–LeVerrier"), &expected, 1e-13);
-    assert_all_close(&characteristic_polynomial(&eigenvalues(&matrix).expect("eigenvalues")), &expected, 1e-13);
+    assert_all_close(
+        &characteristic_polynomial(&eigenvalues(&matrix).expect("eigenvalues")).expect("product"),
+        &expected,
+        1e-13,
+    );
     // The empty product is 1.
-    assert_eq!(characteristic_polynomial(&[]), vec![1.0]);
+    assert_eq!(characteristic_polynomial(&[]), Ok(vec![1.0]));
 }
 
 // Routh–Hurwitz.
@@ -308,12 +312,12 @@ fn routh_hurwitz_reports_marginal_polynomials() {
 fn analysis_rejects_bad_input() {
     let mut with_nan = oscillator_matrix(1.0, 1.0, 1.0);
     with_nan[(1, 0)] = f64::NAN;
-    assert_eq!(eigenvalues(&with_nan), Err(Error::NonFinite));
-    assert_eq!(modal_analysis(&with_nan), Err(Error::NonFinite));
-    assert_eq!(characteristic_polynomial_of(&with_nan), Err(Error::NonFinite));
+    assert_eq!(eigenvalues(&with_nan), Err(Error::NonFinite { what: "the matrix" }));
+    assert_eq!(modal_analysis(&with_nan), Err(Error::NonFinite { what: "the matrix" }));
+    assert_eq!(characteristic_polynomial_of(&with_nan), Err(Error::NonFinite { what: "the matrix" }));
     let mut with_infinity = DMatrix::<f64>::identity(3, 3);
     with_infinity[(0, 2)] = f64::INFINITY;
-    assert_eq!(eigenvalues_dynamic(&with_infinity), Err(Error::NonFinite));
+    assert_eq!(eigenvalues_dynamic(&with_infinity), Err(Error::NonFinite { what: "the matrix" }));
     assert!(matches!(eigenvalues_dynamic(&DMatrix::<f64>::zeros(2, 3)), Err(Error::InvalidArgument(_))));
     assert!(matches!(modal_analysis_dynamic(&DMatrix::<f64>::zeros(3, 2)), Err(Error::InvalidArgument(_))));
     assert!(matches!(
@@ -321,11 +325,14 @@ fn analysis_rejects_bad_input() {
         Err(Error::InvalidArgument(_))
     ));
     assert!(matches!(modes_from_eigenvalues(&[Complex::new(-1.0, 2.0)]), Err(Error::InvalidArgument(_))));
-    assert_eq!(modes_from_eigenvalues(&[Complex::new(f64::NAN, 0.0)]), Err(Error::NonFinite));
+    assert_eq!(modes_from_eigenvalues(&[Complex::new(f64::NAN, 0.0)]), Err(Error::NonFinite { what: "an eigenvalue" }));
     assert!(matches!(hurwitz_determinants(&[]), Err(Error::InvalidArgument(_))));
     assert!(matches!(routh_hurwitz(&[0.0, 1.0, 2.0]), Err(Error::InvalidArgument(_))));
-    assert_eq!(routh_hurwitz(&[1.0, f64::NAN]), Err(Error::NonFinite));
-    assert_eq!(unstable_root_count(&[1.0, f64::INFINITY, 1.0]), Err(Error::NonFinite));
+    assert_eq!(routh_hurwitz(&[1.0, f64::NAN]), Err(Error::NonFinite { what: "a coefficient of the polynomial" }));
+    assert_eq!(
+        unstable_root_count(&[1.0, f64::INFINITY, 1.0]),
+        Err(Error::NonFinite { what: "a coefficient of the polynomial" })
+    );
     // The empty matrix has no eigenvalues.
     assert_eq!(eigenvalues(&SMatrix::<f64, 0, 0>::zeros()), Ok(Vec::new()));
 }
@@ -436,7 +443,7 @@ fn response_to_cosine_and_sine_parts_satisfies_the_equation_at_every_time() {
             &Vector1::new(1.0),
             1.0
         ),
-        Err(Error::NonFinite)
+        Err(Error::NonFinite { what: "the cosine part of the force" })
     );
     // At the resonance of an undamped oscillator the response does not exist.
     assert_eq!(
@@ -476,11 +483,14 @@ fn harmonic_response_reports_singular_and_non_finite_input() {
     );
     assert_eq!(
         harmonic_response_to_force(&mass, &Matrix2::zeros(), &stiffness, &force, f64::NAN),
-        Err(Error::NonFinite)
+        Err(Error::NonFinite { what: "the angular frequency" })
     );
     let mut nan_mass = mass;
     nan_mass[(0, 1)] = f64::NAN;
-    assert_eq!(dynamic_stiffness(&nan_mass, &Matrix2::zeros(), &stiffness, 1.0), Err(Error::NonFinite));
+    assert_eq!(
+        dynamic_stiffness(&nan_mass, &Matrix2::zeros(), &stiffness, 1.0),
+        Err(Error::NonFinite { what: "the mass matrix" })
+    );
     assert_eq!(
         harmonic_response(
             &mass,
@@ -490,7 +500,7 @@ fn harmonic_response_reports_singular_and_non_finite_input() {
             &Vector1::new(Complex::new(f64::INFINITY, 0.0)),
             1.0
         ),
-        Err(Error::NonFinite)
+        Err(Error::NonFinite { what: "the input amplitude" })
     );
 }
 
@@ -640,12 +650,24 @@ fn integration_reports_bad_input_and_failure() {
     let decay = |_: f64, x: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(-x) };
     let ignore = |_: f64, _: &SVector<f64, 1>| {};
     // A NaN initial state, initial time or end time is not finite.
-    assert_eq!(integrate(decay, 0.0, Vector1::new(f64::NAN), 1.0, &TIGHT, ignore), Err(Error::NonFinite));
-    assert_eq!(integrate(decay, f64::NAN, Vector1::new(1.0), 1.0, &TIGHT, ignore), Err(Error::NonFinite));
-    assert_eq!(integrate(decay, 0.0, Vector1::new(1.0), f64::INFINITY, &TIGHT, ignore), Err(Error::NonFinite));
+    assert_eq!(
+        integrate(decay, 0.0, Vector1::new(f64::NAN), 1.0, &TIGHT, ignore),
+        Err(Error::NonFinite { what: "the initial state" })
+    );
+    assert_eq!(
+        integrate(decay, f64::NAN, Vector1::new(1.0), 1.0, &TIGHT, ignore),
+        Err(Error::NonFinite { what: "the initial time" })
+    );
+    assert_eq!(
+        integrate(decay, 0.0, Vector1::new(1.0), f64::INFINITY, &TIGHT, ignore),
+        Err(Error::NonFinite { what: "the end time" })
+    );
     // A derivative that is NaN at the initial point is not finite either.
     let nan_rhs = |_: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(Vector1::new(f64::NAN)) };
-    assert_eq!(integrate(nan_rhs, 0.0, Vector1::new(1.0), 1.0, &TIGHT, ignore), Err(Error::NonFinite));
+    assert_eq!(
+        integrate(nan_rhs, 0.0, Vector1::new(1.0), 1.0, &TIGHT, ignore),
+        Err(Error::NonFiniteDerivative { t: 0.0 })
+    );
     // Tolerances must be non-negative, finite and not both zero.
     for tolerances in [Tolerances::new(0.0, 0.0), Tolerances::new(-1e-6, 1e-9), Tolerances::new(f64::NAN, 1e-9)] {
         assert!(matches!(
@@ -688,10 +710,13 @@ fn integration_reports_bad_input_and_failure() {
         simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, 2.0, 1.0], &TIGHT),
         Err(Error::InvalidArgument(_))
     ));
-    assert_eq!(simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, f64::NAN], &TIGHT), Err(Error::NonFinite));
+    assert_eq!(
+        simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, f64::NAN], &TIGHT),
+        Err(Error::NonFinite { what: "an output time" })
+    );
     assert_eq!(
         simulate(&oscillator, &Vector1::new(f64::NAN), 0.0, Vector2::zeros(), 1.0, &TIGHT),
-        Err(Error::NonFinite)
+        Err(Error::NonFinite { what: "the input" })
     );
 }
 
@@ -777,7 +802,10 @@ fn second_order_functions_report_bad_input() {
     ));
     let mut with_nan = identity;
     with_nan[(0, 1)] = f64::NAN;
-    assert_eq!(second_order_characteristic_polynomial::<2, 4>(&identity, &with_nan, &identity), Err(Error::NonFinite));
+    assert_eq!(
+        second_order_characteristic_polynomial::<2, 4>(&identity, &with_nan, &identity),
+        Err(Error::NonFinite { what: "the damping matrix" })
+    );
 }
 
 #[test]
@@ -797,5 +825,748 @@ fn least_damped_time_constant_matches_closed_forms() {
     assert_eq!(least_damped_time_constant(&undamped), Ok(None));
     assert_eq!(least_damped_time_constant(&[Complex::new(-1.0, 0.0), Complex::new(0.1, 0.0)]), Ok(None));
     assert!(matches!(least_damped_time_constant(&[]), Err(Error::InvalidArgument(_))));
-    assert_eq!(least_damped_time_constant(&[Complex::new(f64::NAN, 0.0)]), Err(Error::NonFinite));
+    assert_eq!(
+        least_damped_time_constant(&[Complex::new(f64::NAN, 0.0)]),
+        Err(Error::NonFinite { what: "an eigenvalue" })
+    );
+}
+
+// Totality: numeric failures are errors, never NaN or infinity in an `Ok`, and the singularity
+// test of the linear solves does not depend on the units of the coordinates.
+
+/// The non-finite values every entry point must reject.
+const NON_FINITE: [f64; 3] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+
+/// The error [`Error::NonFinite`] naming `what`, as a result of any type.
+fn non_finite<T>(what: &'static str) -> Result<T, Error> {
+    Err(Error::NonFinite { what })
+}
+
+/// Whether `result` is an [`Error::NonFinite`] error.
+fn is_non_finite<T: std::fmt::Debug>(result: &Result<T, Error>) -> bool {
+    matches!(result, Err(Error::NonFinite { .. }))
+}
+
+/// Two bodies on springs: a main body `m1` tied to the ground by `k1`, and a proof mass `m2` tied
+/// to the main body by `k2`, undamped, with the input a force on the main body. The main body's
+/// displacement is in metres, the proof mass's in units of `unit2` metres (1e-6 for
+/// micrometres): with `x₂ = unit2 · x̃₂`, the matrices become `T M T`, `T K T` and `T B` for
+/// `T = diag(1, unit2)`.
+struct ProofMassChain {
+    /// The main body's mass, kg.
+    m1: f64,
+    /// The proof mass, kg.
+    m2: f64,
+    /// The main body's spring to the ground, N/m.
+    k1: f64,
+    /// The spring between the bodies, N/m.
+    k2: f64,
+    /// The unit of the proof mass's coordinate, in metres.
+    unit2: f64,
+}
+
+impl ProofMassChain {
+    /// A 1000 kg body and a 1 g proof mass, with `k1/m1 ≈ 4 s⁻²` and `k2/m2 = 9 s⁻²`.
+    fn with_unit(unit2: f64) -> ProofMassChain {
+        ProofMassChain { m1: 1000.0, m2: 1e-3, k1: 4000.0, k2: 9e-3, unit2 }
+    }
+
+    /// `T M T` in the chosen units.
+    fn mass(&self) -> Matrix2<f64> {
+        Matrix2::new(self.m1, 0.0, 0.0, self.m2 * self.unit2 * self.unit2)
+    }
+
+    /// `T K T` in the chosen units, from `K = [[k1 + k2, −k2], [−k2, k2]]` in metres.
+    fn stiffness(&self) -> Matrix2<f64> {
+        let (k1, k2, unit) = (self.k1, self.k2, self.unit2);
+        Matrix2::new(k1 + k2, -k2 * unit, -k2 * unit, k2 * unit * unit)
+    }
+
+    /// `T B` for the force on the main body.
+    fn input(&self) -> SMatrix<f64, 2, 1> {
+        SMatrix::<f64, 2, 1>::new(1.0, 0.0)
+    }
+
+    /// The squared natural frequencies, the roots of the characteristic equation
+    /// `m1 m2 ω⁴ − (m1 k2 + m2 (k1 + k2)) ω² + k1 k2 = 0` (the smaller one from the product of the
+    /// roots, to avoid cancellation).
+    fn squared_frequencies(&self) -> (f64, f64) {
+        let sum = (self.m1 * self.k2 + self.m2 * (self.k1 + self.k2)) / (self.m1 * self.m2);
+        let product = self.k1 * self.k2 / (self.m1 * self.m2);
+        let larger = 0.5 * (sum + (sum * sum - 4.0 * product).sqrt());
+        (product / larger, larger)
+    }
+
+    /// The accelerations in metres, `ẍ₁ = (−(k1 + k2) x₁ + k2 x₂ + F)/m1` and
+    /// `ẍ₂ = k2 (x₁ − x₂)/m2`, for displacements in metres.
+    fn accelerations_in_metres(&self, x1: f64, x2: f64, force: f64) -> (f64, f64) {
+        ((-(self.k1 + self.k2) * x1 + self.k2 * x2 + force) / self.m1, self.k2 * (x1 - x2) / self.m2)
+    }
+}
+
+impl Linearized<2, 4, 1> for ProofMassChain {
+    fn operating_point(&self) -> (SVector<f64, 2>, SVector<f64, 2>, SVector<f64, 1>) {
+        (SVector::zeros(), SVector::zeros(), SVector::zeros())
+    }
+    fn linear_mass(&self) -> Matrix2<f64> {
+        self.mass()
+    }
+    fn linear_damping(&self) -> Matrix2<f64> {
+        Matrix2::zeros()
+    }
+    fn linear_stiffness(&self) -> Matrix2<f64> {
+        self.stiffness()
+    }
+    fn linear_input(&self) -> SMatrix<f64, 2, 1> {
+        self.input()
+    }
+}
+
+impl Mechanical<2, 1> for ProofMassChain {
+    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 2>) -> Matrix2<f64> {
+        self.mass()
+    }
+    fn mass_matrix_and_forcing(
+        &self,
+        _t: f64,
+        q: &SVector<f64, 2>,
+        _q_dot: &SVector<f64, 2>,
+        u: &SVector<f64, 1>,
+    ) -> (Matrix2<f64>, SVector<f64, 2>) {
+        (self.mass(), self.input() * u - self.stiffness() * q)
+    }
+    fn kinetic_energy(&self, _t: f64, _q: &SVector<f64, 2>, q_dot: &SVector<f64, 2>, _u: &SVector<f64, 1>) -> f64 {
+        0.5 * q_dot.dot(&(self.mass() * q_dot))
+    }
+    fn potential_energy(&self, _t: f64, q: &SVector<f64, 2>, _u: &SVector<f64, 1>) -> f64 {
+        0.5 * q.dot(&(self.stiffness() * q))
+    }
+    fn dissipation(&self, _t: f64, _q: &SVector<f64, 2>, _q_dot: &SVector<f64, 2>, _u: &SVector<f64, 1>) -> f64 {
+        0.0
+    }
+}
+
+#[test]
+fn state_matrix_is_the_same_in_metres_and_micrometres() {
+    // The proof mass's coordinate in micrometres makes M = diag(1000, 1e-15): a pivot 1e-18 of
+    // the largest entry, which a test relative to the largest entry calls singular. The system
+    // is the same, so its eigenvalues are ±iω for the closed-form ω² of the characteristic
+    // equation, and its input matrix is (0, 0, 1/m1, 0) in either unit.
+    for unit2 in [1.0, 1e-6] {
+        let chain = ProofMassChain::with_unit(unit2);
+        let (small, large) = chain.squared_frequencies();
+        let a = chain.state_matrix().expect("state matrix");
+        let values = eigenvalues(&a).expect("eigenvalues");
+        let expected = [-large.sqrt(), -small.sqrt(), small.sqrt(), large.sqrt()];
+        assert_eq!(values.len(), 4);
+        for (value, frequency) in values.iter().zip(expected) {
+            assert_eq!(value.re, 0.0, "an undamped mode is neutral in unit {unit2}: {value}");
+            assert_close(value.im, frequency, 1e-12);
+        }
+        let b = chain.input_matrix().expect("input matrix");
+        assert_eq!(b, SMatrix::<f64, 4, 1>::new(0.0, 0.0, 1.0 / chain.m1, 0.0));
+        // The same state matrix from the free functions.
+        let (from_state_space, _) =
+            state_space::<2, 4, 1>(&chain.mass(), &Matrix2::zeros(), &chain.stiffness(), &chain.input())
+                .expect("state_space");
+        assert_eq!(from_state_space, a);
+        let unforced = second_order_state_matrix::<2, 4>(&chain.mass(), &Matrix2::zeros(), &chain.stiffness())
+            .expect("second_order_state_matrix");
+        assert_eq!(unforced, a);
+        // The right-hand side at x₁ = 1 mm, x₂ = 2 µm, under a 3 N force, agrees with the closed
+        // form (the proof mass's acceleration in its own unit) and with A x + B u.
+        let (x1, x2, force) = (1e-3, 2e-6, 3.0);
+        let (a1, a2) = chain.accelerations_in_metres(x1, x2, force);
+        let state = SVector::<f64, 4>::new(x1, x2 / unit2, 0.0, 0.0);
+        let x_dot = second_order_rhs::<2, 4, 1>(&chain, 0.0, &state, &Vector1::new(force)).expect("rhs");
+        assert_eq!(x_dot[0], 0.0);
+        assert_eq!(x_dot[1], 0.0);
+        assert_close(x_dot[2], a1, 1e-12);
+        assert_close(x_dot[3] * unit2, a2, 1e-12);
+        let linear = a * state + b * force;
+        assert_close(linear[2], a1, 1e-12);
+        assert_close(linear[3] * unit2, a2, 1e-12);
+    }
+}
+
+#[test]
+fn solve_general_is_invariant_to_diagonal_scaling() {
+    // A diagonal system solves to bᵢ / dᵢ, however far apart the dᵢ.
+    let x = solve_general(Matrix2::new(1e-12, 0.0, 0.0, 1e12), &Vector2::new(3e-12, 5e12)).expect("diagonal");
+    assert_close(x[0], 3.0, 1e-15);
+    assert_close(x[1], 5.0, 1e-15);
+    // A = D₁ G D₂ with G = [[2, 1], [1, 3]], D₁ = diag(2⁶⁰, 2⁻⁴⁰), D₂ = diag(2⁻³⁰, 2⁷⁰), so
+    // A = [[2³¹, 2¹³⁰], [2⁻⁷⁰, 3·2³⁰]]. G z = c for z = (1, −1), c = (1, −2), so A x = D₁ c has the
+    // solution x = D₂⁻¹ z = (2³⁰, −2⁻⁷⁰). Its largest entry is 2¹⁰⁰ times the others.
+    let p = |exponent: i32| 2f64.powi(exponent);
+    let a = Matrix2::new(p(31), p(130), p(-70), 3.0 * p(30));
+    let x = solve_general(a, &Vector2::new(p(60), -2.0 * p(-40))).expect("two-sided scaling");
+    assert_close(x[0] / p(30), 1.0, 1e-15);
+    assert_close(x[1] / p(-70), -1.0, 1e-15);
+    // The symmetric D B D with B = [[1, 1/8], [1/8, 1]] and D = diag(2⁵⁶, 1) is
+    // [[2¹¹², 2⁵³], [2⁵³, 1]]; for x = (3·2⁻⁵⁶, −5), b = A x = (19·2⁵³, −4.625).
+    let coupled = Matrix2::new(p(112), p(53), p(53), 1.0);
+    let b = Vector2::new(19.0 * p(53), -4.625);
+    for x in [solve_general(coupled, &b).expect("general"), solve_symmetric(coupled, &b).expect("symmetric")] {
+        assert_close(x[0] / p(-56), 3.0, 1e-15);
+        assert_close(x[1], -5.0, 1e-15);
+    }
+    // Rank-deficient matrices stay singular, however they are scaled: equal rows, a zero row, a
+    // zero column, the rank-2 matrix [[1, 2, 3], [4, 5, 6], [7, 8, 9]], and diag(1e16, 1) ·
+    // [[1, 1], [1, 1]] · diag(1e16, 1).
+    let ones = Vector2::new(1.0, 1.0);
+    for singular in [
+        Matrix2::new(1.0, 1.0, 1.0, 1.0),
+        Matrix2::new(1.0, 2.0, 0.0, 0.0),
+        Matrix2::new(1.0, 0.0, 2.0, 0.0),
+        Matrix2::new(1e32, 1e16, 1e16, 1.0),
+        Matrix2::new(1e-12, 1e-12, 1e12, 1e12),
+    ] {
+        assert_eq!(solve_general(singular, &ones), Err(Error::SingularMatrix), "{singular}");
+    }
+    let rank_two = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0);
+    assert_eq!(solve_general(rank_two, &SVector::from([1.0, 1.0, 1.0])), Err(Error::SingularMatrix));
+    let scaled_rank_two = SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from([1e10, 1.0, 1e-10]))
+        * rank_two
+        * SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from([1e-8, 1e5, 1.0]));
+    assert_eq!(solve_general(scaled_rank_two, &SVector::from([1.0, 1.0, 1.0])), Err(Error::SingularMatrix));
+    // A solution too large to represent is an error, not infinity: 1e-300 x = 1e10.
+    assert_eq!(
+        solve_general(Matrix1::new(1e-300), &Vector1::new(1e10)),
+        Err(Error::NonFinite { what: "the solution" })
+    );
+}
+
+#[test]
+fn solve_symmetric_is_invariant_to_diagonal_scaling_and_total() {
+    // Diagonal systems solve to bᵢ / dᵢ, positive definite or not: diag(1e16, 1) by Cholesky,
+    // diag(1e16, −1) (indefinite) by LU, both equilibrated.
+    let x = solve_symmetric(Matrix2::new(1e16, 0.0, 0.0, 1.0), &Vector2::new(3e16, 2.0)).expect("definite");
+    assert_close(x[0], 3.0, 1e-15);
+    assert_close(x[1], 2.0, 1e-15);
+    let x = solve_symmetric(Matrix2::new(1e16, 0.0, 0.0, -1.0), &Vector2::new(2e16, 3.0)).expect("indefinite");
+    assert_close(x[0], 2.0, 1e-15);
+    assert_close(x[1], -3.0, 1e-15);
+    // [[0.1, 0.3], [0.3, 0.9]] has proportional rows (the second is three times the first): it
+    // is singular to working precision, although rounding leaves its Cholesky pivot at +1e-16.
+    let proportional = Matrix2::new(0.1, 0.3, 0.3, 0.9);
+    assert_eq!(solve_symmetric(proportional, &Vector2::new(1.0, 0.0)), Err(Error::SingularMatrix));
+    assert_eq!(solve_symmetric(Matrix2::new(1.0, 1.0, 1.0, 1.0), &Vector2::new(1.0, 0.0)), Err(Error::SingularMatrix));
+    assert_eq!(solve_symmetric(Matrix2::new(1.0, 0.0, 0.0, 0.0), &Vector2::new(1.0, 0.0)), Err(Error::SingularMatrix));
+    // A positive definite system whose solution overflows: 1e-300 a = 1e300.
+    assert_eq!(
+        solve_symmetric(Matrix1::new(1e-300), &Vector1::new(1e300)),
+        Err(Error::NonFinite { what: "the solution" })
+    );
+    for value in NON_FINITE {
+        let mut matrix = Matrix2::identity();
+        matrix[(1, 0)] = value;
+        assert_eq!(solve_symmetric(matrix, &ones_2()), Err(Error::NonFinite { what: "the matrix" }));
+        assert_eq!(solve_general(matrix, &ones_2()), Err(Error::NonFinite { what: "the matrix" }));
+        let rhs = Vector2::new(1.0, value);
+        assert_eq!(solve_symmetric(Matrix2::identity(), &rhs), Err(Error::NonFinite { what: "the right-hand side" }));
+        assert_eq!(solve_general(Matrix2::identity(), &rhs), Err(Error::NonFinite { what: "the right-hand side" }));
+    }
+}
+
+/// The vector (1, 1).
+fn ones_2() -> Vector2<f64> {
+    Vector2::new(1.0, 1.0)
+}
+
+/// A free body `m q̈ = u`: neither its mass matrix nor its forcing depends on `q`, `q̇` or `t`.
+struct FreeBody {
+    /// The mass.
+    mass: f64,
+    /// Whether `accelerations` is replaced by one that returns NaN, as a faulty hand-written
+    /// implementation might.
+    faulty: bool,
+}
+
+impl Mechanical<1, 1> for FreeBody {
+    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>) -> Matrix1<f64> {
+        Matrix1::new(self.mass)
+    }
+    fn mass_matrix_and_forcing(
+        &self,
+        _t: f64,
+        _q: &SVector<f64, 1>,
+        _q_dot: &SVector<f64, 1>,
+        u: &SVector<f64, 1>,
+    ) -> (Matrix1<f64>, SVector<f64, 1>) {
+        (Matrix1::new(self.mass), *u)
+    }
+    fn kinetic_energy(&self, _t: f64, _q: &SVector<f64, 1>, q_dot: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> f64 {
+        0.5 * self.mass * q_dot[0] * q_dot[0]
+    }
+    fn potential_energy(&self, _t: f64, _q: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> f64 {
+        0.0
+    }
+    fn dissipation(&self, _t: f64, _q: &SVector<f64, 1>, _q_dot: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> f64 {
+        0.0
+    }
+    fn accelerations(
+        &self,
+        t: f64,
+        q: &SVector<f64, 1>,
+        q_dot: &SVector<f64, 1>,
+        u: &SVector<f64, 1>,
+    ) -> Result<SVector<f64, 1>, Error> {
+        if self.faulty {
+            return Ok(Vector1::new(f64::NAN));
+        }
+        let (mass_matrix, forcing) = self.mass_matrix_and_forcing(t, q, q_dot, u);
+        solve_symmetric(mass_matrix, &forcing)
+    }
+}
+
+#[test]
+fn second_order_rhs_rejects_non_finite_time_state_input_and_accelerations() {
+    // m q̈ = u with m = 2 and u = 6: ẋ = (q̇, u/m) = (5, 3) at q = 1, q̇ = 5.
+    let body = FreeBody { mass: 2.0, faulty: false };
+    let x_dot = second_order_rhs::<1, 2, 1>(&body, 0.0, &Vector2::new(1.0, 5.0), &Vector1::new(6.0)).expect("rhs");
+    assert_eq!(x_dot[0], 5.0);
+    assert_close(x_dot[1], 3.0, 1e-15);
+    for value in NON_FINITE {
+        // Nothing of the body depends on t, q or q̇, so only a check of the inputs catches these.
+        assert_eq!(
+            second_order_rhs::<1, 2, 1>(&body, value, &Vector2::new(1.0, 5.0), &Vector1::new(6.0)),
+            Err(Error::NonFinite { what: "the time" })
+        );
+        assert_eq!(
+            second_order_rhs::<1, 2, 1>(&body, 0.0, &Vector2::new(value, 5.0), &Vector1::new(6.0)),
+            Err(Error::NonFinite { what: "the state" })
+        );
+        assert_eq!(
+            second_order_rhs::<1, 2, 1>(&body, 0.0, &Vector2::new(1.0, value), &Vector1::new(6.0)),
+            Err(Error::NonFinite { what: "the state" })
+        );
+        assert_eq!(
+            second_order_rhs::<1, 2, 1>(&body, 0.0, &Vector2::new(1.0, 5.0), &Vector1::new(value)),
+            Err(Error::NonFinite { what: "the input" })
+        );
+        // The default accelerations reject a non-finite mass matrix or forcing.
+        assert!(is_non_finite(&FreeBody { mass: value, faulty: false }.accelerations(
+            0.0,
+            &Vector1::new(0.0),
+            &Vector1::new(0.0),
+            &Vector1::new(1.0)
+        )));
+        assert!(is_non_finite(&body.accelerations(0.0, &Vector1::new(0.0), &Vector1::new(0.0), &Vector1::new(value))));
+    }
+    // A hand-written `accelerations` that returns NaN in an `Ok` is caught.
+    let faulty = FreeBody { mass: 2.0, faulty: true };
+    assert_eq!(
+        second_order_rhs::<1, 2, 1>(&faulty, 0.0, &Vector2::new(1.0, 5.0), &Vector1::new(6.0)),
+        Err(Error::NonFinite { what: "the accelerations" })
+    );
+    // A singular mass matrix is an error, and so is an acceleration too large to represent:
+    // 1e-300 q̈ = 1e300.
+    let massless = FreeBody { mass: 0.0, faulty: false };
+    assert_eq!(
+        second_order_rhs::<1, 2, 1>(&massless, 0.0, &Vector2::new(0.0, 0.0), &Vector1::new(1.0)),
+        Err(Error::SingularMatrix)
+    );
+    let feather = FreeBody { mass: 1e-300, faulty: false };
+    assert_eq!(
+        second_order_rhs::<1, 2, 1>(&feather, 0.0, &Vector2::new(0.0, 0.0), &Vector1::new(1e300)),
+        Err(Error::NonFinite { what: "the solution" })
+    );
+}
+
+#[test]
+fn first_order_accelerations_are_finite_and_unit_invariant() {
+    // For diagonal matrices the expansion is componentwise:
+    // aᵢ = f₀ᵢ/m₀ᵢ + (f₁ᵢ − m₁ᵢ f₀ᵢ/m₀ᵢ)/m₀ᵢ. With m₀ = (1e16, 1), m₁ = (1e13, 1e-3),
+    // f₀ = (2e16, 4), f₁ = (1e14, 1e-2): a = (2 + (1e14 − 2e13)/1e16, 4 + (1e-2 − 4e-3)).
+    let a = first_order_accelerations(
+        Matrix2::new(1e16, 0.0, 0.0, 1.0),
+        &Matrix2::new(1e13, 0.0, 0.0, 1e-3),
+        &Vector2::new(2e16, 4.0),
+        &Vector2::new(1e14, 1e-2),
+    )
+    .expect("accelerations");
+    assert_close(a[0], 2.0 + 8e13 / 1e16, 1e-15);
+    assert_close(a[1], 4.0 + 6e-3, 1e-15);
+    // Accelerations too large to represent are an error: m₀ = 1, f₀ = 1.5e308 and m₁ = −1,
+    // f₁ = 0 give a = 1.5e308 + 1.5e308, beyond f64::MAX.
+    assert_eq!(
+        first_order_accelerations(Matrix1::new(1.0), &Matrix1::new(-1.0), &Vector1::new(1.5e308), &Vector1::new(0.0)),
+        Err(Error::NonFinite { what: "the accelerations" })
+    );
+    for value in NON_FINITE {
+        let (one, zero) = (Matrix1::new(1.0), Vector1::new(0.0));
+        let (bad_matrix, bad_vector) = (Matrix1::new(value), Vector1::new(value));
+        assert_eq!(
+            first_order_accelerations(bad_matrix, &one, &zero, &zero),
+            Err(Error::NonFinite { what: "the zeroth-order mass matrix" })
+        );
+        assert_eq!(
+            first_order_accelerations(one, &bad_matrix, &zero, &zero),
+            Err(Error::NonFinite { what: "the first-order mass matrix" })
+        );
+        assert_eq!(
+            first_order_accelerations(one, &one, &bad_vector, &zero),
+            Err(Error::NonFinite { what: "the zeroth-order forcing" })
+        );
+        assert_eq!(
+            first_order_accelerations(one, &one, &zero, &bad_vector),
+            Err(Error::NonFinite { what: "the first-order forcing" })
+        );
+    }
+}
+
+#[test]
+fn linear_models_reject_non_finite_matrices() {
+    for value in NON_FINITE {
+        let (identity, zero) = (Matrix2::identity(), Matrix2::zeros());
+        let mut bad = identity;
+        bad[(0, 1)] = value;
+        let input = SMatrix::<f64, 2, 1>::new(1.0, 0.0);
+        let bad_input = SMatrix::<f64, 2, 1>::new(1.0, value);
+        let state = |m: &Matrix2<f64>, c: &Matrix2<f64>, k: &Matrix2<f64>, b: &SMatrix<f64, 2, 1>| {
+            state_space::<2, 4, 1>(m, c, k, b)
+        };
+        assert_eq!(state(&bad, &zero, &identity, &input), Err(Error::NonFinite { what: "the mass matrix" }));
+        assert_eq!(state(&identity, &bad, &identity, &input), Err(Error::NonFinite { what: "the damping matrix" }));
+        assert_eq!(state(&identity, &zero, &bad, &input), Err(Error::NonFinite { what: "the stiffness matrix" }));
+        assert_eq!(state(&identity, &zero, &identity, &bad_input), Err(Error::NonFinite { what: "the input matrix" }));
+        assert!(is_non_finite(&second_order_state_matrix::<2, 4>(&identity, &zero, &bad)));
+        assert!(is_non_finite(&second_order_characteristic_polynomial::<2, 4>(&bad, &zero, &identity)));
+        // The trait's default methods, on a chain whose proof mass is NaN or infinite.
+        let chain = ProofMassChain { m2: value, ..ProofMassChain::with_unit(1.0) };
+        assert!(is_non_finite(&chain.state_matrix()));
+        assert!(is_non_finite(&chain.input_matrix()));
+        assert!(is_non_finite(&chain.accelerations(0.0, &Vector2::zeros(), &Vector2::zeros(), &Vector1::new(1.0))));
+    }
+}
+
+#[test]
+fn harmonic_responses_are_invariant_to_units() {
+    // Uncoupled coordinates with masses 1e16 and 1: qᵢ = fᵢ / (kᵢ − ω² mᵢ + iω cᵢ), with
+    // Z = diag(4e16 + 2e15 i, 6 + 0.3 i) at ω = 1.
+    let mass = Matrix2::new(1e16, 0.0, 0.0, 1.0);
+    let damping = Matrix2::new(2e15, 0.0, 0.0, 0.3);
+    let stiffness = Matrix2::new(5e16, 0.0, 0.0, 7.0);
+    let force = Vector2::new(Complex::new(3e16, 0.0), Complex::new(0.0, 2.0));
+    let response = harmonic_response_to_force(&mass, &damping, &stiffness, &force, 1.0).expect("response");
+    assert_complex_close(response[0], Complex::new(3e16, 0.0) / Complex::new(4e16, 2e15), 1e-15);
+    assert_complex_close(response[1], Complex::new(0.0, 2.0) / Complex::new(6.0, 0.3), 1e-15);
+    // The proof-mass chain is a tuned absorber: driven at ω² = k2/m2 = 9 the main body stands
+    // still and the proof mass moves by −F/k2 metres, which is −F/(k2 · 1e-6) micrometres. The
+    // proof mass's dynamic stiffness k2 − ω²m2 vanishes only to rounding, and the response is
+    // sensitive to it by a factor |k1 + k2 − ω²m1| / k2 ≈ 6e5, hence a tolerance of 1e-9.
+    for unit2 in [1.0, 1e-6] {
+        let chain = ProofMassChain::with_unit(unit2);
+        let force = 2.0;
+        let frequency = 3.0;
+        let expected = -force / chain.k2 / unit2;
+        let response = harmonic_response(
+            &chain.mass(),
+            &Matrix2::zeros(),
+            &chain.stiffness(),
+            &chain.input(),
+            &Vector1::new(Complex::new(force, 0.0)),
+            frequency,
+        )
+        .expect("absorber response");
+        assert!(response[0].norm() < 1e-12, "the main body moves in unit {unit2}: {}", response[0]);
+        assert_complex_close(response[1] / expected, Complex::new(1.0, 0.0), 1e-9);
+        let cos_sin = harmonic_response_to_cos_sin(
+            &chain.mass(),
+            &Matrix2::zeros(),
+            &chain.stiffness(),
+            &Vector2::new(force, 0.0),
+            &Vector2::zeros(),
+            frequency,
+        )
+        .expect("cos/sin response");
+        assert_complex_close(cos_sin[1] / expected, Complex::new(1.0, 0.0), 1e-9);
+        let transfer = transfer_matrix(&chain.mass(), &Matrix2::zeros(), &chain.stiffness(), &chain.input(), frequency)
+            .expect("transfer matrix");
+        assert_complex_close(transfer[(1, 0)] * force / expected, Complex::new(1.0, 0.0), 1e-9);
+    }
+}
+
+#[test]
+fn harmonic_responses_reject_every_non_finite_argument() {
+    let (mass, damping, stiffness) = (Matrix2::identity(), Matrix2::zeros(), Matrix2::identity() * 4.0);
+    let input = SMatrix::<f64, 2, 1>::new(1.0, 0.0);
+    let force = Vector2::new(Complex::new(1.0, 0.0), Complex::new(0.0, 0.0));
+    for value in NON_FINITE {
+        let mut bad = Matrix2::identity();
+        bad[(1, 1)] = value;
+        assert_eq!(dynamic_stiffness(&bad, &damping, &stiffness, 1.0), non_finite("the mass matrix"));
+        assert_eq!(dynamic_stiffness(&mass, &bad, &stiffness, 1.0), non_finite("the damping matrix"));
+        assert_eq!(dynamic_stiffness(&mass, &damping, &bad, 1.0), non_finite("the stiffness matrix"));
+        assert_eq!(dynamic_stiffness(&mass, &damping, &stiffness, value), non_finite("the angular frequency"));
+        let bad_force = Vector2::new(Complex::new(1.0, 0.0), Complex::new(0.0, value));
+        assert_eq!(
+            harmonic_response_to_force(&mass, &damping, &stiffness, &bad_force, 1.0),
+            non_finite("the force amplitude")
+        );
+        assert_eq!(harmonic_response_to_force(&bad, &damping, &stiffness, &force, 1.0), non_finite("the mass matrix"));
+        let (cos_part, bad_part) = (Vector2::new(1.0, 0.0), Vector2::new(value, 0.0));
+        assert_eq!(
+            harmonic_response_to_cos_sin(&mass, &damping, &stiffness, &bad_part, &cos_part, 1.0),
+            non_finite("the cosine part of the force")
+        );
+        assert_eq!(
+            harmonic_response_to_cos_sin(&mass, &damping, &stiffness, &cos_part, &bad_part, 1.0),
+            non_finite("the sine part of the force")
+        );
+        let bad_input = SMatrix::<f64, 2, 1>::new(value, 0.0);
+        let amplitude = Vector1::new(Complex::new(1.0, 0.0));
+        assert_eq!(
+            harmonic_response(&mass, &damping, &stiffness, &bad_input, &amplitude, 1.0),
+            non_finite("the input matrix")
+        );
+        assert_eq!(
+            harmonic_response(&mass, &damping, &stiffness, &input, &Vector1::new(Complex::new(0.0, value)), 1.0),
+            non_finite("the input amplitude")
+        );
+        assert_eq!(transfer_matrix(&mass, &damping, &stiffness, &bad_input, 1.0), non_finite("the input matrix"));
+        assert_eq!(transfer_matrix(&mass, &damping, &bad, &input, 1.0), non_finite("the stiffness matrix"));
+    }
+    // ω² M overflowing makes the dynamic stiffness non-finite, and a response too large to
+    // represent is an error: (K − ω² M) q = 1e300 with K − ω² M = 1e-300.
+    assert_eq!(
+        dynamic_stiffness(&mass, &damping, &stiffness, 1e200),
+        Err(Error::NonFinite { what: "the dynamic stiffness" })
+    );
+    assert_eq!(
+        harmonic_response_to_force(
+            &Matrix1::new(0.0),
+            &Matrix1::zeros(),
+            &Matrix1::new(1e-300),
+            &Vector1::new(Complex::new(1e300, 0.0)),
+            1.0
+        ),
+        Err(Error::NonFinite { what: "the response" })
+    );
+}
+
+#[test]
+fn analysis_rejects_every_non_finite_argument_and_result() {
+    for value in NON_FINITE {
+        let mut matrix = oscillator_matrix(1.0, 1.0, 1.0);
+        matrix[(0, 0)] = value;
+        let dynamic = DMatrix::from_column_slice(2, 2, matrix.as_slice());
+        assert_eq!(eigenvalues(&matrix), non_finite("the matrix"));
+        assert_eq!(eigenvalues_dynamic(&dynamic), non_finite("the matrix"));
+        assert_eq!(modal_analysis(&matrix), non_finite("the matrix"));
+        assert_eq!(modal_analysis_dynamic(&dynamic), non_finite("the matrix"));
+        assert_eq!(characteristic_polynomial_of(&matrix), non_finite("the matrix"));
+        assert_eq!(characteristic_polynomial_of_dynamic(&dynamic), non_finite("the matrix"));
+        let roots = [Complex::new(-1.0, value), Complex::new(-1.0, -value)];
+        assert_eq!(modes_from_eigenvalues(&roots), non_finite("an eigenvalue"));
+        assert_eq!(characteristic_polynomial(&roots), non_finite("an eigenvalue"));
+        assert_eq!(characteristic_polynomial(&[Complex::new(value, 0.0)]), non_finite("an eigenvalue"));
+        assert_eq!(least_damped_time_constant(&roots), non_finite("an eigenvalue"));
+        let coefficients = [1.0, 2.0, value];
+        assert_eq!(hurwitz_determinants(&coefficients), non_finite("a coefficient of the polynomial"));
+        assert_eq!(routh_hurwitz(&coefficients), non_finite("a coefficient of the polynomial"));
+        assert_eq!(unstable_root_count(&coefficients), non_finite("a coefficient of the polynomial"));
+    }
+    // (λ − 1e200)² = λ² − 2e200 λ + 1e400: the constant coefficient overflows.
+    let large = [Complex::new(1e200, 0.0), Complex::new(1e200, 0.0)];
+    assert_eq!(
+        characteristic_polynomial(&large),
+        Err(Error::NonFinite { what: "a coefficient of the characteristic polynomial" })
+    );
+    // λ = 1.5e308 (1 ± i) has |λ| = 2.1e308 > f64::MAX: the natural frequency overflows, both
+    // from the eigenvalues and from the matrix [[σ, ω], [−ω, σ]] that has them.
+    let huge = 1.5e308;
+    assert_eq!(
+        modes_from_eigenvalues(&[Complex::new(huge, huge), Complex::new(huge, -huge)]),
+        Err(Error::NonFinite { what: "a natural frequency" })
+    );
+    assert_eq!(
+        modal_analysis(&Matrix2::new(huge, huge, -huge, huge)),
+        Err(Error::NonFinite { what: "a natural frequency" })
+    );
+}
+
+#[test]
+fn mode_times_that_overflow_are_absent() {
+    // A decay rate of 1e-320 (subnormal) has a time constant 1e320 and a halving time 0.69e320,
+    // both beyond f64::MAX; likewise a growth rate's doubling time, and the period 2π/1e-320.
+    let slow = Mode::new(Complex::new(-1e-320, 0.0));
+    assert_eq!(slow.time_constant(1.0), None);
+    assert_eq!(slow.time_to_half(1.0), None);
+    assert_eq!(Mode::new(Complex::new(1e-320, 0.0)).time_to_double(1.0), None);
+    let slow_oscillation = Mode::new(Complex::new(-1.0, 1e-320));
+    assert_eq!(slow_oscillation.kind, ModeKind::Oscillatory);
+    assert_eq!(slow_oscillation.period(1.0), None);
+    // A representable time in too small a unit overflows too: a period of 2π in units of 1e-308.
+    let unit_frequency = Mode::new(Complex::new(-0.5, 1.0));
+    assert_close(unit_frequency.period(1.0).expect("period"), TAU, 1e-15);
+    assert_eq!(unit_frequency.period(1e-308), None);
+    // The least-damped time constant of the same slow eigenvalue is an error, not infinity.
+    assert_eq!(
+        least_damped_time_constant(&[Complex::new(-1e-320, 0.0)]),
+        Err(Error::NonFinite { what: "the time constant" })
+    );
+}
+
+#[test]
+fn hurwitz_determinants_of_extreme_coefficients() {
+    // c (s³ + 2s² + 3s + 1) has Δ₁ = 2c, Δ₂ = (2·3 − 1·1) c² = 5c² and Δ₃ = 1·Δ₂ · c = 5c³, all
+    // positive: stable, whatever c > 0.
+    let scaled = |c: f64| [c, 2.0 * c, 3.0 * c, c];
+    // With c³ = 2e307, Δ₃ = 1e308 is representable but Hadamard's bound on it (≈ 3e308) is not.
+    let c = 2e307_f64.cbrt();
+    let result = routh_hurwitz(&scaled(c)).expect("Routh–Hurwitz of large coefficients");
+    let expected = [2.0 * c, 5.0 * c * c, 5.0 * c * c * c];
+    for (determinant, expected) in result.hurwitz_determinants.iter().zip(expected) {
+        assert_close(determinant / expected, 1.0, 1e-13);
+    }
+    assert!(result.stable);
+    assert_eq!(result.unstable_root_count, Some(0));
+    // With c = 1e-120, Δ₃ = 5e-360 underflows to zero, but keeps its sign for the verdict.
+    let tiny = routh_hurwitz(&scaled(1e-120)).expect("Routh–Hurwitz of tiny coefficients");
+    assert_close(tiny.hurwitz_determinants[1] / 5e-240, 1.0, 1e-13);
+    assert!(tiny.stable);
+    assert_eq!(tiny.unstable_root_count, Some(0));
+    // s³ + 1e200 s² + 1e200 s + 1e200: Δ₂ = 1e400 − 1e200 is beyond f64::MAX, an error rather than
+    // infinity or a flushed zero.
+    let overflowing = [1.0, 1e200, 1e200, 1e200];
+    assert_eq!(hurwitz_determinants(&overflowing), Err(Error::NonFinite { what: "a Hurwitz determinant" }));
+    assert_eq!(routh_hurwitz(&overflowing), Err(Error::NonFinite { what: "a Hurwitz determinant" }));
+}
+
+#[test]
+fn routh_array_of_extreme_coefficients() {
+    // s³ + 1e300 s² + 1e300 s + 1 is stable (a₁a₂ = 1e600 > a₀a₃ = 1): its Routh column is
+    // 1, 1e300, 1e300 − 1e-300, 1, with no sign change. Forming a₁a₂ = 1e600 on the way would
+    // overflow.
+    assert_eq!(unstable_root_count(&[1.0, 1e300, 1e300, 1.0]), Ok(Some(0)));
+    // s³ + 1e300 s² + 1e-300 s + 1: a₁a₂ − a₀a₃ = 1 − 1 = 0 at the rounding level, a pair on the
+    // imaginary axis: undetermined.
+    assert_eq!(unstable_root_count(&[1.0, 1e300, 1e-300, 1.0]), Ok(None));
+    // 1e-300 (s³ + s² + 2s + 8): the column of s³ + s² + 2s + 8 (1, 1, −6, 8) scaled by 1e-300,
+    // so two sign changes, whatever the common scale.
+    assert_eq!(unstable_root_count(&[1e-300, 1e-300, 2e-300, 8e-300]), Ok(Some(2)));
+    assert_eq!(unstable_root_count(&[1e300, 1e300, 2e300, 8e300]), Ok(Some(2)));
+}
+
+#[test]
+fn integration_reports_a_right_hand_side_that_stays_non_finite() {
+    let ignore = |_: f64, _: &SVector<f64, 1>| {};
+    // ẋ = 1 until t = 0.5 and NaN after: no step size gets past t = 0.5, so the integration
+    // reports the non-finite derivative there, not a step-size failure.
+    let nan_after_half = |t: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> {
+        Ok(Vector1::new(if t > 0.5 { f64::NAN } else { 1.0 }))
+    };
+    match integrate(nan_after_half, 0.0, Vector1::new(0.0), 1.0, &TIGHT, ignore) {
+        Err(Error::NonFiniteDerivative { t }) => assert!((t - 0.5).abs() < 1e-6, "stopped at t = {t}"),
+        other => panic!("expected NonFiniteDerivative, got {other:?}"),
+    }
+    let infinite_after_half = |t: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> {
+        Ok(Vector1::new(if t > 0.5 { f64::INFINITY } else { 1.0 }))
+    };
+    assert!(matches!(
+        integrate_at(infinite_after_half, Vector1::new(0.0), &[0.0, 0.25, 1.0], &TIGHT, &StepLimits::default()),
+        Err(Error::NonFiniteDerivative { .. })
+    ));
+    // The same when the step budget runs out while the stages are non-finite.
+    let few_steps = StepLimits { max_steps: 5, ..StepLimits::default() };
+    assert!(matches!(
+        integrate_with_limits(nan_after_half, 0.0, Vector1::new(0.0), 1.0, &TIGHT, &few_steps, ignore),
+        Err(Error::NonFiniteDerivative { .. })
+    ));
+    // A derivative that is infinite at the initial point.
+    let infinite = |_: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(Vector1::new(f64::INFINITY)) };
+    assert_eq!(
+        integrate(infinite, 2.0, Vector1::new(1.0), 3.0, &TIGHT, ignore),
+        Err(Error::NonFiniteDerivative { t: 2.0 })
+    );
+}
+
+#[test]
+fn integration_steps_around_non_finite_stages() {
+    // ẋ = v, v̇ = −x from (1, 0) is x = cos t. Outside |x| ≤ 1.5, where the solution never goes,
+    // one right-hand side is NaN and the other a huge 1e308 (whose stage states overflow), and
+    // both refuse a state that is not finite. A first step of 10 leaves the region; the
+    // integration retries with shorter steps, never asks about an overflowed state, and follows
+    // the closed form.
+    let nan_outside = |_: f64, x: &SVector<f64, 2>| -> Result<SVector<f64, 2>, Error> {
+        if !x.iter().all(|value| value.is_finite()) {
+            return Err(Error::InvalidArgument("asked about a non-finite state".to_owned()));
+        }
+        Ok(if x[0].abs() > 1.5 { Vector2::new(f64::NAN, f64::NAN) } else { Vector2::new(x[1], -x[0]) })
+    };
+    let huge_outside = |_: f64, x: &SVector<f64, 2>| -> Result<SVector<f64, 2>, Error> {
+        if !x.iter().all(|value| value.is_finite()) {
+            return Err(Error::InvalidArgument("asked about a non-finite state".to_owned()));
+        }
+        Ok(if x[0].abs() > 1.5 { Vector2::new(1e308, 1e308) } else { Vector2::new(x[1], -x[0]) })
+    };
+    follows_cosine_from_a_long_first_step(nan_outside);
+    follows_cosine_from_a_long_first_step(huge_outside);
+}
+
+/// Integrates `ẋ = rhs(t, x)` from (1, 0) to t = 20 with a first step of 10, and checks that the
+/// integration rejected steps, observed only finite states and ended at (cos 20, −sin 20).
+fn follows_cosine_from_a_long_first_step(rhs: impl FnMut(f64, &SVector<f64, 2>) -> Result<SVector<f64, 2>, Error>) {
+    let limits = StepLimits { initial_step: Some(10.0), ..StepLimits::default() };
+    let mut final_state = Vector2::new(f64::NAN, f64::NAN);
+    let stats = integrate_with_limits(rhs, 0.0, Vector2::new(1.0, 0.0), 20.0, &TIGHT, &limits, |_, x| {
+        assert!(x.iter().all(|value| value.is_finite()));
+        final_state = *x;
+    })
+    .expect("integration");
+    assert!(stats.rejected_steps > 0);
+    assert_close(final_state[0], 20.0_f64.cos(), 1e-9);
+    assert_close(final_state[1], -(20.0_f64.sin()), 1e-9);
+}
+
+#[test]
+fn integration_rejects_every_non_finite_argument() {
+    let decay = |_: f64, x: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(-x) };
+    let ignore = |_: f64, _: &SVector<f64, 1>| {};
+    let limits = StepLimits::default();
+    let oscillator = Oscillator { mass: 1.0, damping: 0.0, stiffness: 1.0 };
+    for value in NON_FINITE {
+        let one = Vector1::new(1.0);
+        assert_eq!(integrate(decay, value, one, 1.0, &TIGHT, ignore), non_finite("the initial time"));
+        assert_eq!(integrate(decay, 0.0, Vector1::new(value), 1.0, &TIGHT, ignore), non_finite("the initial state"));
+        assert_eq!(integrate(decay, 0.0, one, value, &TIGHT, ignore), non_finite("the end time"));
+        assert_eq!(integrate_with_limits(decay, 0.0, one, value, &TIGHT, &limits, ignore), non_finite("the end time"));
+        assert_eq!(integrate_at(decay, one, &[value, 1.0], &TIGHT, &limits), non_finite("an output time"));
+        assert_eq!(integrate_at(decay, one, &[0.0, value], &TIGHT, &limits), non_finite("an output time"));
+        assert_eq!(
+            integrate_at(decay, Vector1::new(value), &[0.0, 1.0], &TIGHT, &limits),
+            non_finite("the initial state")
+        );
+        let input = Vector1::new(value);
+        assert_eq!(simulate(&oscillator, &input, 0.0, Vector2::zeros(), 1.0, &TIGHT), non_finite("the input"));
+        assert_eq!(simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, 1.0], &TIGHT), non_finite("the input"));
+        assert_eq!(
+            simulate(&oscillator, &Vector1::new(0.0), 0.0, Vector2::new(value, 0.0), 1.0, &TIGHT),
+            non_finite("the initial state")
+        );
+    }
+}
+
+#[test]
+fn error_messages_are_lowercase_without_a_period() {
+    // The crate's style: a message starts in lower case and has no trailing period.
+    for error in [
+        Error::SingularMatrix,
+        Error::NonFinite { what: "the mass matrix" },
+        Error::NonFiniteDerivative { t: 0.5 },
+        Error::NoConvergence,
+        Error::StepSizeTooSmall { t: 1.0 },
+        Error::InvalidArgument("max_steps must be positive".to_owned()),
+    ] {
+        let message = error.to_string();
+        assert!(message.starts_with(|c: char| c.is_lowercase()), "{message}");
+        assert!(!message.ends_with('.'), "{message}");
+    }
+    assert_eq!(Error::NonFinite { what: "the mass matrix" }.to_string(), "the mass matrix is NaN or infinite");
+    assert_eq!(
+        Error::NonFiniteDerivative { t: 0.5 }.to_string(),
+        "the right-hand side is NaN or infinite near t = 0.5"
+    );
 }

@@ -1,0 +1,310 @@
+//! Linear solves of compile-time size, without heap allocation, whose singularity test does not
+//! depend on the units of the unknowns or of the equations.
+//!
+//! A pivot can only be called small relative to something. Judged against the largest entry of
+//! the matrix as it comes, `diag(1e16, 1)` would be singular (its second pivot is 1e-16 of the
+//! largest entry), although it is the identity with one coordinate in other units. Both solvers
+//! therefore equilibrate the matrix first, by exact powers of two, and judge the pivots against
+//! the equilibrated matrix:
+//!
+//! - the symmetric positive definite solver scales `M` to `S M S`, `S` the powers of two nearest
+//!   `|diag M|^{-1/2}`, which puts the diagonal in [1, 4) and, for a positive definite `M`, every
+//!   other entry below 4 in magnitude, and factors that by Cholesky;
+//! - the general solver scales `A` to `R A C` by Ruiz's iteration (every row and every column
+//!   divided by the square root of its largest entry, rounded to a power of two, until each
+//!   largest entry lies in [1, 4)), and factors that by LU with partial pivoting.
+//!
+//! A matrix `D₁ A D₂` with diagonal `D₁`, `D₂` therefore gets the verdict of `A` (exactly so when
+//! the `D`s are powers of two), while a rank-deficient matrix stays singular: scaling does not
+//! change the rank.
+
+use nalgebra::{ComplexField, SMatrix};
+
+use crate::Error;
+
+/// A pivot at most this many units of rounding, times the dimension and the largest entry of the
+/// equilibrated matrix, marks the matrix as singular (or, for the Cholesky factorisation, as not
+/// positive definite).
+const SINGULAR_PIVOT_UNITS: f64 = 1.0;
+
+/// The most sweeps of Ruiz's equilibration. It stops as soon as no scale changes; each sweep
+/// halves the spread of the exponents, so even the full range of `f64` takes about a dozen.
+const MAX_EQUILIBRATION_SWEEPS: usize = 64;
+
+/// Checks that every value is finite.
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] naming `what` if one is NaN or infinite.
+pub(crate) fn check_finite<'a, T>(values: impl IntoIterator<Item = &'a T>, what: &'static str) -> Result<(), Error>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    if values.into_iter().all(|value| value.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what })
+    }
+}
+
+/// `⌊log₂ x⌋` of a positive finite `x`, subnormal numbers included, read off its bits.
+pub(crate) fn binary_exponent(x: f64) -> i32 {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    if biased == 0 {
+        // A subnormal number is its mantissa times 2^-1074.
+        let mantissa = bits & ((1 << 52) - 1);
+        -1011 - mantissa.leading_zeros() as i32
+    } else {
+        biased - 1023
+    }
+}
+
+/// `2^exponent` for an exponent in the normal range `-1022..=1023`.
+fn power_of_two(exponent: i32) -> f64 {
+    f64::from_bits(((exponent + 1023) as u64) << 52)
+}
+
+/// `value · 2^exponent` for any exponent: exact unless the result is subnormal, and infinite only
+/// if the result overflows.
+pub(crate) fn times_power_of_two<T>(mut value: T, exponent: i32) -> T
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    let mut remaining = exponent;
+    while remaining != 0 {
+        let step = remaining.clamp(-1022, 1023);
+        value = value.scale(power_of_two(step));
+        remaining -= step;
+    }
+    value
+}
+
+/// The larger of the magnitudes of the real and imaginary parts: a measure of size that, unlike
+/// the modulus, cannot overflow.
+fn magnitude<T>(value: T) -> f64
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    value.real().abs().max(value.imaginary().abs())
+}
+
+/// The binary exponent of the largest of `magnitudes`, or 0 when they are all zero.
+fn largest_exponent(magnitudes: impl Iterator<Item = f64>) -> i32 {
+    let largest = magnitudes.fold(0.0, f64::max);
+    if largest > 0.0 {
+        binary_exponent(largest)
+    } else {
+        0
+    }
+}
+
+/// Solves `M X = B` for a symmetric positive definite `M`, of which only the lower triangle is
+/// read, by the Cholesky factorisation of its diagonal equilibration `S M S`.
+///
+/// `None` when `M` is not positive definite to working precision: a diagonal entry is not
+/// positive, or a pivot of `S M S` is at most `N · ε` times its largest entry. `M` and `B` must
+/// be finite; the solution is infinite only if it overflows.
+pub(crate) fn solve_positive_definite<const N: usize, const C: usize>(
+    matrix: &SMatrix<f64, N, N>,
+    right_hand_side: &SMatrix<f64, N, C>,
+) -> Option<SMatrix<f64, N, C>> {
+    // S = diag(2^-hᵢ) with hᵢ = ⌊⌊log₂ mᵢᵢ⌋ / 2⌋, so that 2^-2hᵢ mᵢᵢ lies in [1, 4).
+    let mut half_exponent = [0i32; N];
+    for index in 0..N {
+        let diagonal = matrix[(index, index)];
+        if diagonal <= 0.0 {
+            return None;
+        }
+        half_exponent[index] = binary_exponent(diagonal).div_euclid(2);
+    }
+    // The lower triangle of S M S, overwritten column by column with the Cholesky factor L.
+    let mut factor = SMatrix::<f64, N, N>::zeros();
+    let mut largest: f64 = 0.0;
+    for column in 0..N {
+        for row in column..N {
+            let value = times_power_of_two(matrix[(row, column)], -(half_exponent[row] + half_exponent[column]));
+            if !value.is_finite() {
+                // An off-diagonal entry this much larger than its diagonal entries rules out a
+                // positive definite matrix.
+                return None;
+            }
+            largest = largest.max(value.abs());
+            factor[(row, column)] = value;
+        }
+    }
+    let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest;
+    for column in 0..N {
+        let mut pivot = factor[(column, column)];
+        for earlier in 0..column {
+            pivot -= factor[(column, earlier)] * factor[(column, earlier)];
+        }
+        if pivot.is_nan() || pivot <= threshold {
+            return None;
+        }
+        let root = pivot.sqrt();
+        factor[(column, column)] = root;
+        for row in column + 1..N {
+            let mut value = factor[(row, column)];
+            for earlier in 0..column {
+                value -= factor[(row, earlier)] * factor[(column, earlier)];
+            }
+            factor[(row, column)] = value / root;
+        }
+    }
+    // S M S Y = S B 2^-e and X = S Y 2^e, with 2^e near the largest entry of B, so that the
+    // substitutions overflow only when the solution does.
+    let rhs_exponent = largest_exponent(right_hand_side.iter().map(|value| value.abs()));
+    let mut solution = SMatrix::<f64, N, C>::from_fn(|row, column| {
+        times_power_of_two(right_hand_side[(row, column)], -(half_exponent[row] + rhs_exponent))
+    });
+    for column in 0..C {
+        // L Z = S B 2^-e, then Lᵀ Y = Z.
+        for row in 0..N {
+            let mut value = solution[(row, column)];
+            for earlier in 0..row {
+                value -= factor[(row, earlier)] * solution[(earlier, column)];
+            }
+            solution[(row, column)] = value / factor[(row, row)];
+        }
+        for row in (0..N).rev() {
+            let mut value = solution[(row, column)];
+            for later in row + 1..N {
+                value -= factor[(later, row)] * solution[(later, column)];
+            }
+            solution[(row, column)] = value / factor[(row, row)];
+        }
+    }
+    Some(SMatrix::from_fn(|row, column| times_power_of_two(solution[(row, column)], rhs_exponent - half_exponent[row])))
+}
+
+/// The exponents `(ρ, γ)` of Ruiz's equilibration `R A C` with `R = diag(2^ρᵢ)` and
+/// `C = diag(2^γⱼ)`: each sweep divides every row and every column by `2^⌊k/2⌋`, `k` the binary
+/// exponent of its largest entry, until every row's and every column's largest entry lies in
+/// [1, 4). The exponents of the entries are tracked as integers, so nothing over- or underflows
+/// on the way.
+///
+/// # Errors
+///
+/// [`Error::SingularMatrix`] if a row or a column is zero.
+fn ruiz_exponents<T, const N: usize>(matrix: &SMatrix<T, N, N>) -> Result<([i32; N], [i32; N]), Error>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    let mut entry_exponents = [[None; N]; N];
+    for row in 0..N {
+        for column in 0..N {
+            let size = magnitude(matrix[(row, column)]);
+            if size > 0.0 {
+                entry_exponents[row][column] = Some(binary_exponent(size));
+            }
+        }
+    }
+    let mut row_exponents = [0i32; N];
+    let mut column_exponents = [0i32; N];
+    for _ in 0..MAX_EQUILIBRATION_SWEEPS {
+        let mut row_largest = [None::<i32>; N];
+        let mut column_largest = [None::<i32>; N];
+        for row in 0..N {
+            for column in 0..N {
+                if let Some(exponent) = entry_exponents[row][column] {
+                    let scaled = exponent + row_exponents[row] + column_exponents[column];
+                    row_largest[row] = Some(row_largest[row].map_or(scaled, |largest| largest.max(scaled)));
+                    column_largest[column] = Some(column_largest[column].map_or(scaled, |largest| largest.max(scaled)));
+                }
+            }
+        }
+        let mut changed = false;
+        for (exponent, largest) in row_exponents
+            .iter_mut()
+            .chain(column_exponents.iter_mut())
+            .zip(row_largest.iter().chain(column_largest.iter()))
+        {
+            let Some(largest) = largest else {
+                return Err(Error::SingularMatrix);
+            };
+            let shift = largest.div_euclid(2);
+            if shift != 0 {
+                *exponent -= shift;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Ok((row_exponents, column_exponents))
+}
+
+/// Solves `A X = B` for a square `A`, real or complex, by LU factorisation with partial pivoting
+/// of its Ruiz equilibration `R A C`.
+///
+/// nalgebra's `lu()` cannot be called for a generic `Const<N>` (its `DimMin` impl needs
+/// `Const<N>: ToTypenum`), hence this solver for code generic over the dimension.
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of `A`, of `B` or of the solution is NaN or infinite, and
+/// [`Error::SingularMatrix`] if `A` has a zero row or column, or a pivot of `R A C` is at most
+/// `N · ε` times its largest entry (singular to working precision).
+pub(crate) fn solve_general_system<T, const N: usize, const C: usize>(
+    matrix: &SMatrix<T, N, N>,
+    right_hand_side: &SMatrix<T, N, C>,
+) -> Result<SMatrix<T, N, C>, Error>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    check_finite(matrix.iter(), "the matrix")?;
+    check_finite(right_hand_side.iter(), "the right-hand side")?;
+    let (row_exponents, column_exponents) = ruiz_exponents(matrix)?;
+    let mut scaled = SMatrix::<T, N, N>::from_fn(|row, column| {
+        times_power_of_two(matrix[(row, column)], row_exponents[row] + column_exponents[column])
+    });
+    // R A C Y = R B 2^-e and X = C Y 2^e, with 2^e near the largest entry of B.
+    let rhs_exponent = largest_exponent(right_hand_side.iter().map(|value| magnitude(*value)));
+    let mut solution = SMatrix::<T, N, C>::from_fn(|row, column| {
+        times_power_of_two(right_hand_side[(row, column)], row_exponents[row] - rhs_exponent)
+    });
+    let largest = scaled.iter().map(|value| magnitude(*value)).fold(0.0, f64::max);
+    let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest;
+    for column in 0..N {
+        // The pivot is the entry of largest magnitude on or below the diagonal.
+        let (pivot_row, pivot_size) = (column..N)
+            .map(|row| (row, magnitude(scaled[(row, column)])))
+            .fold((column, f64::NEG_INFINITY), |best, candidate| if candidate.1 > best.1 { candidate } else { best });
+        if pivot_size <= threshold {
+            return Err(Error::SingularMatrix);
+        }
+        if pivot_row != column {
+            scaled.swap_rows(column, pivot_row);
+            solution.swap_rows(column, pivot_row);
+        }
+        let pivot = scaled[(column, column)];
+        for row in column + 1..N {
+            let factor = scaled[(row, column)] / pivot;
+            for entry in column..N {
+                let above = scaled[(column, entry)];
+                scaled[(row, entry)] -= factor * above;
+            }
+            for entry in 0..C {
+                let above = solution[(column, entry)];
+                solution[(row, entry)] -= factor * above;
+            }
+        }
+    }
+    // Back substitution through the upper triangle.
+    for row in (0..N).rev() {
+        for entry in 0..C {
+            let mut value = solution[(row, entry)];
+            for later in row + 1..N {
+                value -= scaled[(row, later)] * solution[(later, entry)];
+            }
+            solution[(row, entry)] = value / scaled[(row, row)];
+        }
+    }
+    let solution = SMatrix::<T, N, C>::from_fn(|row, column| {
+        times_power_of_two(solution[(row, column)], column_exponents[row] + rhs_exponent)
+    });
+    check_finite(solution.iter(), "the solution")?;
+    Ok(solution)
+}
