@@ -316,10 +316,10 @@ pub fn modes_from_eigenvalues(eigenvalues: &[Complex<f64>]) -> Result<Vec<Mode>,
         };
         paired[other] = true;
         let partner_value = eigenvalues[other];
-        // The two members are averaged so that the mode does not depend on their order (halved
-        // before they are added, so that the sum cannot overflow).
-        let real_part = 0.5 * value.re + 0.5 * partner_value.re;
-        let imaginary_part = 0.5 * value.im.abs() + 0.5 * partner_value.im.abs();
+        // The two members are averaged so that the mode does not depend on their order (by
+        // `midpoint`, which cannot overflow).
+        let real_part = value.re.midpoint(partner_value.re);
+        let imaginary_part = value.im.abs().midpoint(partner_value.im.abs());
         modes.push(Mode::new(Complex::new(real_part, imaginary_part)));
     }
     if !modes.iter().all(|mode| mode.natural_frequency.is_finite()) {

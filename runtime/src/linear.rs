@@ -18,13 +18,13 @@
 //! the `D`s are powers of two), while a rank-deficient matrix stays singular: scaling does not
 //! change the rank.
 
-use nalgebra::{ComplexField, SMatrix};
+use nalgebra::{ComplexField, SMatrix, SVector};
 
 use crate::Error;
 
 /// A pivot at most this many units of rounding, times the dimension and the largest entry of the
-/// equilibrated matrix, marks the matrix as singular (or, for the Cholesky factorisation, as not
-/// positive definite).
+/// equilibrated matrix (its largest diagonal entry, for the Cholesky factorisation), marks the
+/// matrix as singular (or, for the Cholesky factorisation, as not positive definite).
 const SINGULAR_PIVOT_UNITS: f64 = 1.0;
 
 /// The most sweeps of Ruiz's equilibration. It stops as soon as no scale changes; each sweep
@@ -71,6 +71,9 @@ pub(crate) fn times_power_of_two<T>(mut value: T, exponent: i32) -> T
 where
     T: ComplexField<RealField = f64> + Copy,
 {
+    if (-1022..=1023).contains(&exponent) {
+        return value.scale(power_of_two(exponent));
+    }
     let mut remaining = exponent;
     while remaining != 0 {
         let step = remaining.clamp(-1022, 1023);
@@ -86,7 +89,12 @@ fn magnitude<T>(value: T) -> f64
 where
     T: ComplexField<RealField = f64> + Copy,
 {
-    value.real().abs().max(value.imaginary().abs())
+    let (real, imaginary) = (value.real().abs(), value.imaginary().abs());
+    if imaginary > real {
+        imaginary
+    } else {
+        real
+    }
 }
 
 /// The binary exponent of the largest of `magnitudes`, or 0 when they are all zero.
@@ -103,54 +111,43 @@ fn largest_exponent(magnitudes: impl Iterator<Item = f64>) -> i32 {
 /// read, by the Cholesky factorisation of its diagonal equilibration `S M S`.
 ///
 /// `None` when `M` is not positive definite to working precision: a diagonal entry is not
-/// positive, or a pivot of `S M S` is at most `N · ε` times its largest entry. `M` and `B` must
+/// positive, or a pivot of `S M S` is at most `N · ε` times its largest diagonal entry (which
+/// lies in [1, 4), and bounds every entry of a positive definite `S M S`). `M` and `B` must
 /// be finite; the solution is infinite only if it overflows.
 pub(crate) fn solve_positive_definite<const N: usize, const C: usize>(
     matrix: &SMatrix<f64, N, N>,
     right_hand_side: &SMatrix<f64, N, C>,
 ) -> Option<SMatrix<f64, N, C>> {
-    // S = diag(2^-hᵢ) with hᵢ = ⌊⌊log₂ mᵢᵢ⌋ / 2⌋, so that 2^-2hᵢ mᵢᵢ lies in [1, 4).
+    // S = diag(2^-hᵢ) with hᵢ = ⌊⌊log₂ mᵢᵢ⌋ / 2⌋, so that 2^-2hᵢ mᵢᵢ lies in [1, 4). hᵢ lies in
+    // -537..=511, so 2^-hᵢ is a normal number.
     let mut half_exponent = [0i32; N];
+    let mut scale = [0.0; N];
     for index in 0..N {
         let diagonal = matrix[(index, index)];
         if diagonal <= 0.0 {
             return None;
         }
         half_exponent[index] = binary_exponent(diagonal).div_euclid(2);
+        scale[index] = power_of_two(-half_exponent[index]);
     }
-    // The lower triangle of S M S, overwritten column by column with the Cholesky factor L.
-    let mut factor = SMatrix::<f64, N, N>::zeros();
-    let mut largest: f64 = 0.0;
-    for column in 0..N {
-        for row in column..N {
-            let value = times_power_of_two(matrix[(row, column)], -(half_exponent[row] + half_exponent[column]));
-            if !value.is_finite() {
-                // An off-diagonal entry this much larger than its diagonal entries rules out a
-                // positive definite matrix.
-                return None;
-            }
-            largest = largest.max(value.abs());
-            factor[(row, column)] = value;
-        }
+    // S M S, whose diagonal lies in [1, 4), and so (for a positive definite M) every entry below 4
+    // in magnitude. The products are exact but for underflow in entries far below their diagonal
+    // ones. An entry that overflows rules out a positive definite M; it makes the factorisation
+    // fail or its pivots NaN, which the test below rejects.
+    let scale_vector = SVector::<f64, N>::from(scale);
+    let mut scaled = *matrix;
+    for (column, mut values) in scaled.column_iter_mut().enumerate() {
+        values.component_mul_assign(&scale_vector);
+        values *= scale[column];
     }
-    let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest;
-    for column in 0..N {
-        let mut pivot = factor[(column, column)];
-        for earlier in 0..column {
-            pivot -= factor[(column, earlier)] * factor[(column, earlier)];
-        }
-        if pivot.is_nan() || pivot <= threshold {
-            return None;
-        }
-        let root = pivot.sqrt();
-        factor[(column, column)] = root;
-        for row in column + 1..N {
-            let mut value = factor[(row, column)];
-            for earlier in 0..column {
-                value -= factor[(row, earlier)] * factor[(column, earlier)];
-            }
-            factor[(row, column)] = value / root;
-        }
+    let largest_diagonal = scaled.diagonal().amax();
+    let cholesky = scaled.cholesky()?;
+    // The pivots of S M S are the squares of the diagonal of its Cholesky factor.
+    let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest_diagonal;
+    let factor = cholesky.l_dirty();
+    let too_small = |pivot: f64| pivot.is_nan() || pivot <= threshold;
+    if (0..N).any(|index| too_small(factor[(index, index)] * factor[(index, index)])) {
+        return None;
     }
     // S M S Y = S B 2^-e and X = S Y 2^e, with 2^e near the largest entry of B, so that the
     // substitutions overflow only when the solution does.
@@ -158,79 +155,72 @@ pub(crate) fn solve_positive_definite<const N: usize, const C: usize>(
     let mut solution = SMatrix::<f64, N, C>::from_fn(|row, column| {
         times_power_of_two(right_hand_side[(row, column)], -(half_exponent[row] + rhs_exponent))
     });
-    for column in 0..C {
-        // L Z = S B 2^-e, then Lᵀ Y = Z.
-        for row in 0..N {
-            let mut value = solution[(row, column)];
-            for earlier in 0..row {
-                value -= factor[(row, earlier)] * solution[(earlier, column)];
-            }
-            solution[(row, column)] = value / factor[(row, row)];
-        }
-        for row in (0..N).rev() {
-            let mut value = solution[(row, column)];
-            for later in row + 1..N {
-                value -= factor[(later, row)] * solution[(later, column)];
-            }
-            solution[(row, column)] = value / factor[(row, row)];
+    cholesky.solve_mut(&mut solution);
+    for row in 0..N {
+        for column in 0..C {
+            solution[(row, column)] = times_power_of_two(solution[(row, column)], rhs_exponent - half_exponent[row]);
         }
     }
-    Some(SMatrix::from_fn(|row, column| times_power_of_two(solution[(row, column)], rhs_exponent - half_exponent[row])))
+    Some(solution)
 }
 
-/// The exponents `(ρ, γ)` of Ruiz's equilibration `R A C` with `R = diag(2^ρᵢ)` and
-/// `C = diag(2^γⱼ)`: each sweep divides every row and every column by `2^⌊k/2⌋`, `k` the binary
-/// exponent of its largest entry, until every row's and every column's largest entry lies in
-/// [1, 4). The exponents of the entries are tracked as integers, so nothing over- or underflows
-/// on the way.
+/// Equilibrates `A` in place to `R A C` by Ruiz's iteration, with `R = diag(2^ρᵢ)` and
+/// `C = diag(2^γⱼ)`, and returns `(ρ, γ)`: each sweep divides every row and every column by
+/// `2^⌊k/2⌋`, `k` the binary exponent of its largest entry, until every row's and every column's
+/// largest entry lies in [1, 4).
+///
+/// An entry is at most the largest of its row and of its column, so after a sweep it is below 4
+/// in magnitude: nothing overflows. The factors are powers of two applied one at a time, so the
+/// scaling is exact, but for underflow in entries far below the largest of their row and column.
 ///
 /// # Errors
 ///
 /// [`Error::SingularMatrix`] if a row or a column is zero.
-fn ruiz_exponents<T, const N: usize>(matrix: &SMatrix<T, N, N>) -> Result<([i32; N], [i32; N]), Error>
+fn equilibrate<T, const N: usize>(matrix: &mut SMatrix<T, N, N>) -> Result<([i32; N], [i32; N]), Error>
 where
     T: ComplexField<RealField = f64> + Copy,
 {
-    let mut entry_exponents = [[None; N]; N];
-    for row in 0..N {
-        for column in 0..N {
-            let size = magnitude(matrix[(row, column)]);
-            if size > 0.0 {
-                entry_exponents[row][column] = Some(binary_exponent(size));
-            }
-        }
-    }
     let mut row_exponents = [0i32; N];
     let mut column_exponents = [0i32; N];
     for _ in 0..MAX_EQUILIBRATION_SWEEPS {
-        let mut row_largest = [None::<i32>; N];
-        let mut column_largest = [None::<i32>; N];
-        for row in 0..N {
-            for column in 0..N {
-                if let Some(exponent) = entry_exponents[row][column] {
-                    let scaled = exponent + row_exponents[row] + column_exponents[column];
-                    row_largest[row] = Some(row_largest[row].map_or(scaled, |largest| largest.max(scaled)));
-                    column_largest[column] = Some(column_largest[column].map_or(scaled, |largest| largest.max(scaled)));
+        // The entries are finite, so plain comparisons find the largest (no NaN to skip).
+        let mut row_largest = [0.0; N];
+        let mut column_largest = [0.0; N];
+        for (column, values) in matrix.column_iter().enumerate() {
+            let mut largest = 0.0;
+            for (row, value) in values.iter().enumerate() {
+                let size = magnitude(*value);
+                if size > largest {
+                    largest = size;
+                }
+                if size > row_largest[row] {
+                    row_largest[row] = size;
                 }
             }
+            column_largest[column] = largest;
         }
-        let mut changed = false;
-        for (exponent, largest) in row_exponents
-            .iter_mut()
-            .chain(column_exponents.iter_mut())
-            .zip(row_largest.iter().chain(column_largest.iter()))
-        {
-            let Some(largest) = largest else {
-                return Err(Error::SingularMatrix);
-            };
-            let shift = largest.div_euclid(2);
-            if shift != 0 {
-                *exponent -= shift;
-                changed = true;
+        // A row or column whose largest entry is zero is zero: its largest entry never underflows.
+        if row_largest.contains(&0.0) || column_largest.contains(&0.0) {
+            return Err(Error::SingularMatrix);
+        }
+        let row_shifts = row_largest.map(|largest| binary_exponent(largest).div_euclid(2));
+        let column_shifts = column_largest.map(|largest| binary_exponent(largest).div_euclid(2));
+        if row_shifts.iter().chain(column_shifts.iter()).all(|&shift| shift == 0) {
+            break;
+        }
+        // Each shift lies in -537..=511, so each factor is a normal number.
+        let row_factors = row_shifts.map(|shift| power_of_two(-shift));
+        for (column, mut values) in matrix.column_iter_mut().enumerate() {
+            let column_factor = power_of_two(-column_shifts[column]);
+            for (value, row_factor) in values.iter_mut().zip(row_factors.iter()) {
+                *value = value.scale(*row_factor).scale(column_factor);
             }
         }
-        if !changed {
-            break;
+        for (exponent, shift) in row_exponents.iter_mut().zip(row_shifts) {
+            *exponent -= shift;
+        }
+        for (exponent, shift) in column_exponents.iter_mut().zip(column_shifts) {
+            *exponent -= shift;
         }
     }
     Ok((row_exponents, column_exponents))
@@ -256,10 +246,8 @@ where
 {
     check_finite(matrix.iter(), "the matrix")?;
     check_finite(right_hand_side.iter(), "the right-hand side")?;
-    let (row_exponents, column_exponents) = ruiz_exponents(matrix)?;
-    let mut scaled = SMatrix::<T, N, N>::from_fn(|row, column| {
-        times_power_of_two(matrix[(row, column)], row_exponents[row] + column_exponents[column])
-    });
+    let mut scaled = *matrix;
+    let (row_exponents, column_exponents) = equilibrate(&mut scaled)?;
     // R A C Y = R B 2^-e and X = C Y 2^e, with 2^e near the largest entry of B.
     let rhs_exponent = largest_exponent(right_hand_side.iter().map(|value| magnitude(*value)));
     let mut solution = SMatrix::<T, N, C>::from_fn(|row, column| {

@@ -1368,6 +1368,9 @@ fn analysis_rejects_every_non_finite_argument_and_result() {
         assert_eq!(routh_hurwitz(&coefficients), non_finite("a coefficient of the polynomial"));
         assert_eq!(unstable_root_count(&coefficients), non_finite("a coefficient of the polynomial"));
     }
+    // A 1×1 matrix is its own eigenvalue, and the empty product of (λ − λᵢ) is 1.
+    assert_eq!(eigenvalues(&Matrix1::new(-3.0)), Ok(vec![Complex::new(-3.0, 0.0)]));
+    assert_eq!(modal_analysis(&Matrix1::new(-3.0)), Ok(vec![Mode::new(Complex::new(-3.0, 0.0))]));
     // (λ − 1e200)² = λ² − 2e200 λ + 1e400: the constant coefficient overflows.
     let large = [Complex::new(1e200, 0.0), Complex::new(1e200, 0.0)];
     assert_eq!(
