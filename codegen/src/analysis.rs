@@ -123,10 +123,12 @@ fn exprs(matrix: &[Vec<Atom>]) -> Result<Vec<Vec<Expr>>, DerivationError> {
     matrix.iter().map(|row| row.iter().map(from_atom).collect()).collect()
 }
 
-/// Coordinates the Lagrangian, D and the forces do not contain, and whose rates D and the
-/// forces do not contain either: their momenta are first integrals.
+/// Coordinates the Lagrangian, D and the forces do not contain, whose rates D and the forces
+/// do not contain either, and on which no generalized force acts: their momenta are first
+/// integrals.
 pub fn cyclic_coordinates(model: &Model, equations: &Equations) -> Vec<usize> {
     let forces: Vec<Expr> = model.forces.iter().map(|force| model.expand(force)).collect();
+    let power = model.expand(&model.formulation.power);
     (0..model.coordinates.len())
         .filter(|&index| {
             let coordinate = Symbol::Coordinate(index);
@@ -136,6 +138,10 @@ pub fn cyclic_coordinates(model: &Model, equations: &Equations) -> Vec<usize> {
                 && !equations.dissipation.contains(coordinate)
                 && !equations.dissipation.contains(rate)
                 && forces.iter().all(|force| !force.contains(coordinate) && !force.contains(rate))
+                && forces[index].is_zero()
+                && !power.contains(coordinate)
+                && !power.contains(rate)
+                && equations.applied_forces.get(index).is_none_or(Expr::is_zero)
         })
         .collect()
 }

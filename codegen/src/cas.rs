@@ -1,5 +1,8 @@
-//! The bridge between the model IR and Symbolica: expressions go in as text in Symbolica's
-//! input syntax over mangled symbol names, and come back by parsing Symbolica's printed form.
+//! The bridge between the model IR and Symbolica: expressions become atoms by building them
+//! through Symbolica's API, and atoms become expressions by walking their views. Symbolica's
+//! printed text is never parsed (it prints some constants and functions with non-ASCII
+//! symbols), so nothing it can produce breaks the conversion: what the IR cannot represent
+//! (a complex number, an infinity, a float) is a [`DerivationError`].
 //!
 //! Mangled names (`q0`, `v0`, `p0`, `u0`) keep user names from colliding with Symbolica's
 //! built-in functions and constants. Terms and factors are sorted on the way back, so the
@@ -7,7 +10,9 @@
 
 use crate::DerivationError;
 use lagrange_syntax::{Expr, Function, Rational, Symbol};
-use symbolica::atom::Atom;
+use symbolica::atom::{Atom, AtomCore, AtomView};
+use symbolica::coefficient::{CoefficientView, SerializedRational};
+use symbolica::domains::integer::Integer;
 
 /// The Symbolica name of a model symbol.
 pub fn symbol_name(symbol: Symbol) -> String {
@@ -28,61 +33,171 @@ pub fn symbol_name(symbol: Symbol) -> String {
     }
 }
 
-fn symbol_from_name(name: &str) -> Option<Symbol> {
-    let name = name.rsplit("::").next().unwrap_or(name);
-    if name == "t" {
-        return Some(Symbol::Time);
-    }
-    if name == "cpi" {
-        return Some(Symbol::Pi);
-    }
-    if name == "cnu" {
-        return Some(Symbol::Independent);
-    }
-    let (prefix, digits) = name.split_at(1.min(name.len()));
-    let index: usize = digits.parse().ok()?;
-    match prefix {
-        "q" => Some(Symbol::Coordinate(index)),
-        "v" => Some(Symbol::Rate(index)),
-        "p" => Some(Symbol::Parameter(index)),
-        "u" => Some(Symbol::Input(index)),
-        "d" => Some(Symbol::Definition(index)),
-        "e" => Some(Symbol::Unknown(index)),
-        "g" => Some(Symbol::Group(index)),
-        "a" => Some(Symbol::Coefficient(index)),
-        _ => None,
-    }
+/// The Symbolica symbol of a model symbol.
+pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
+    crate::hold_symbolica_lock();
+    symbolica::symbol!(&symbol_name(symbol))
 }
 
-/// The Symbolica input text of an expression.
-pub fn to_text(expr: &Expr) -> String {
-    match expr {
-        Expr::Number(value) => format!("({value})"),
-        Expr::Symbol(symbol) => symbol_name(*symbol),
-        Expr::Add(terms) => format!("({})", terms.iter().map(to_text).collect::<Vec<_>>().join("+")),
-        Expr::Mul(factors) => format!("({})", factors.iter().map(to_text).collect::<Vec<_>>().join("*")),
-        Expr::Pow(base, exponent) => format!("({})^({})", to_text(base), to_text(exponent)),
-        Expr::Call(Function::Tan, argument) => format!("(sin({0})/cos({0}))", to_text(argument)),
-        Expr::Call(Function::Ln, argument) => format!("log({})", to_text(argument)),
-        Expr::Call(function, argument) => format!("{}({})", function.name(), to_text(argument)),
+fn symbol_from_name(name: &str) -> Option<Symbol> {
+    match name {
+        "t" => return Some(Symbol::Time),
+        "cpi" => return Some(Symbol::Pi),
+        "cnu" => return Some(Symbol::Independent),
+        _ => {}
+    }
+    let mut characters = name.chars();
+    let prefix = characters.next()?;
+    let index: usize = characters.as_str().parse().ok()?;
+    match prefix {
+        'q' => Some(Symbol::Coordinate(index)),
+        'v' => Some(Symbol::Rate(index)),
+        'p' => Some(Symbol::Parameter(index)),
+        'u' => Some(Symbol::Input(index)),
+        'd' => Some(Symbol::Definition(index)),
+        'e' => Some(Symbol::Unknown(index)),
+        'g' => Some(Symbol::Group(index)),
+        'a' => Some(Symbol::Coefficient(index)),
+        _ => None,
     }
 }
 
 /// The Symbolica atom of an expression.
 pub fn to_atom(expr: &Expr) -> Result<Atom, DerivationError> {
-    let text = to_text(expr);
-    symbolica::try_parse!(&text).map_err(|error| DerivationError::Unsupported(format!("Symbolica rejected `{text}`: {error}")))
+    crate::hold_symbolica_lock();
+    Ok(build(expr))
+}
+
+fn build(expr: &Expr) -> Atom {
+    match expr {
+        Expr::Number(value) => Atom::num((value.numerator(), value.denominator())),
+        Expr::Symbol(symbol) => Atom::var(cas_symbol(*symbol)),
+        Expr::Add(terms) => {
+            let terms: Vec<Atom> = terms.iter().map(build).collect();
+            Atom::add_many(terms.iter())
+        }
+        Expr::Mul(factors) => {
+            let factors: Vec<Atom> = factors.iter().map(build).collect();
+            Atom::mul_many(factors.iter())
+        }
+        Expr::Pow(base, exponent) => build(base).pow(build(exponent)),
+        Expr::Call(function, argument) => {
+            let argument = build(argument);
+            let cas = symbolica::atom::Symbol::call;
+            match function {
+                Function::Sin => cas(symbolica::atom::Symbol::SIN, &argument),
+                Function::Cos => cas(symbolica::atom::Symbol::COS, &argument),
+                Function::Tan => cas(symbolica::atom::Symbol::SIN, &argument) / cas(symbolica::atom::Symbol::COS, &argument),
+                Function::Exp => cas(symbolica::atom::Symbol::EXP, &argument),
+                Function::Ln => cas(symbolica::atom::Symbol::LOG, &argument),
+            }
+        }
+    }
 }
 
 /// The expression of a Symbolica atom, in canonical (sorted) order.
 pub fn from_atom(atom: &Atom) -> Result<Expr, DerivationError> {
-    let text = atom.to_plain_string();
-    let mut parser = Parser { tokens: tokenize(&text)?, position: 0, text: &text };
-    let expr = parser.sum()?;
-    if parser.position != parser.tokens.len() {
-        return Err(parser.error("trailing input"));
+    walk(atom.as_view()).map(canonical)
+}
+
+fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
+    use symbolica::atom::Symbol as Cas;
+    Ok(match view {
+        AtomView::Num(number) => Expr::Number(coefficient(number.get_coeff_view())?),
+        AtomView::Var(variable) => {
+            let symbol = variable.get_symbol();
+            if symbol == Cas::PI {
+                Expr::Symbol(Symbol::Pi)
+            } else if symbol == Cas::E {
+                Expr::one().call(Function::Exp)
+            } else {
+                let name = symbol.get_stripped_name();
+                Expr::Symbol(symbol_from_name(name).ok_or_else(|| DerivationError::Unsupported(format!("the computer-algebra system introduced a symbol `{}` that is not the model's", name.escape_default())))?)
+            }
+        }
+        AtomView::Fun(function) => {
+            let symbol = function.get_symbol();
+            let known = [(Cas::SIN, Some(Function::Sin)), (Cas::COS, Some(Function::Cos)), (Cas::EXP, Some(Function::Exp)), (Cas::LOG, Some(Function::Ln)), (Cas::SQRT, None)];
+            let Some((_, kind)) = known.iter().find(|(candidate, _)| *candidate == symbol) else {
+                return Err(DerivationError::Unsupported(format!("the computer-algebra system produced a function `{}`, which the model language does not have", symbol.get_stripped_name().escape_default())));
+            };
+            if function.get_nargs() != 1 {
+                return Err(DerivationError::Unsupported(format!("a function of {} arguments", function.get_nargs())));
+            }
+            let argument = walk(function.get(0))?;
+            match kind {
+                Some(kind) => argument.call(*kind),
+                None => argument.sqrt(),
+            }
+        }
+        AtomView::Pow(power) => {
+            let (base, exponent) = power.get_base_exp();
+            let (base, exponent) = (walk(base)?, walk(exponent)?);
+            match exponent {
+                // `x^-n` as `1/x^n`: a reciprocal of a power reads (and emits) as a division.
+                Expr::Number(value) if value.is_integer() && value.numerator() < -1 => Expr::Pow(Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))), Box::new(Expr::integer(-1))),
+                exponent => Expr::Pow(Box::new(base), Box::new(exponent)),
+            }
+        }
+        AtomView::Mul(product) => {
+            // Reciprocals gathered into one denominator, `a/(x y)`: one division instead of two.
+            let mut numerator = Vec::new();
+            let mut denominator = Vec::new();
+            for factor in product.iter() {
+                match walk(factor)? {
+                    Expr::Pow(base, exponent) if *exponent == Expr::integer(-1) => denominator.push(*base),
+                    other => numerator.push(other),
+                }
+            }
+            if !denominator.is_empty() {
+                numerator.push(Expr::product(denominator).powi(-1));
+            }
+            Expr::product(numerator)
+        }
+        AtomView::Add(sum) => Expr::sum(sum.iter().map(walk).collect::<Result<Vec<_>, _>>()?),
+    })
+}
+
+/// A Symbolica coefficient as an exact rational, or why it is not one.
+fn coefficient(view: CoefficientView<'_>) -> Result<Rational, DerivationError> {
+    let too_large = || DerivationError::Unsupported("the derivation produced a number that does not fit in 128 bits".into());
+    let complex = || DerivationError::Unsupported("the derivation produced a complex number (the square root or logarithm of a negative constant?); the model's expressions must be real".into());
+    match view {
+        CoefficientView::Natural(numerator, denominator, imaginary, _) => {
+            if imaginary != 0 {
+                return Err(complex());
+            }
+            Rational::new(numerator.into(), denominator.into()).ok_or_else(too_large)
+        }
+        CoefficientView::Large(real, imaginary) => {
+            if !imaginary.is_zero() {
+                return Err(complex());
+            }
+            let value = match real {
+                SerializedRational::Natural(numerator, denominator) => return Rational::new(numerator.into(), denominator.into()).ok_or_else(too_large),
+                large => large.to_rat(),
+            };
+            let numerator = to_i128(&value.numerator()).ok_or_else(too_large)?;
+            let denominator = to_i128(&value.denominator()).ok_or_else(too_large)?;
+            Rational::new(numerator, denominator).ok_or_else(too_large)
+        }
+        CoefficientView::Indeterminate => Err(DerivationError::Unsupported("the derivation produced an undefined value such as 0/0 (a division by an expression that is zero?)".into())),
+        CoefficientView::Infinity(_) => Err(DerivationError::Unsupported("the derivation produced an infinite value: a division by zero (an expression such as 1/(x - x), or a denominator that vanishes at the operating point)".into())),
+        CoefficientView::Float(..) => Err(DerivationError::Unsupported("the derivation produced a floating-point number; the model's numbers must be exact".into())),
+        CoefficientView::FiniteField(..) | CoefficientView::RationalPolynomial(_) => Err(DerivationError::Unsupported("the derivation produced a coefficient the model language cannot represent".into())),
     }
-    Ok(canonical(expr))
+}
+
+/// An arbitrary-precision integer as an `i128`, if it fits (split into 62-bit halves, since
+/// the integer type converts to `i64` only).
+fn to_i128(value: &Integer) -> Option<i128> {
+    if let Some(small) = value.to_i64() {
+        return Some(small.into());
+    }
+    let base = Integer::new(1 << 62);
+    let (high, low) = value.quot_rem(&base);
+    let (high, low) = (i128::from(high.to_i64()?), i128::from(low.to_i64()?));
+    high.checked_mul(1 << 62)?.checked_add(low)
 }
 
 /// Sorts the operands of sums and products recursively, numbers first.
@@ -113,147 +228,3 @@ pub fn is_zero(atom: &Atom) -> bool {
     atom.is_zero()
 }
 
-#[derive(Clone, Debug, PartialEq)]
-enum Token {
-    Number(i128),
-    Name(String),
-    Operator(char),
-}
-
-fn tokenize(text: &str) -> Result<Vec<Token>, DerivationError> {
-    let characters: Vec<char> = text.chars().collect();
-    let mut tokens = Vec::new();
-    let mut index = 0;
-    while index < characters.len() {
-        let character = characters[index];
-        if character.is_whitespace() {
-            index += 1;
-        } else if character.is_ascii_digit() {
-            let start = index;
-            while index < characters.len() && characters[index].is_ascii_digit() {
-                index += 1;
-            }
-            let digits: String = characters[start..index].iter().collect();
-            let value = digits.parse().map_err(|_| DerivationError::Unsupported(format!("number `{digits}` does not fit in 128 bits")))?;
-            tokens.push(Token::Number(value));
-        } else if character.is_alphabetic() || character == '_' {
-            let start = index;
-            while index < characters.len() && (characters[index].is_alphanumeric() || characters[index] == '_' || (characters[index] == ':' && characters.get(index + 1) == Some(&':'))) {
-                index += if characters[index] == ':' { 2 } else { 1 };
-            }
-            tokens.push(Token::Name(characters[start..index].iter().collect()));
-        } else if "+-*/^(),".contains(character) {
-            tokens.push(Token::Operator(character));
-            index += 1;
-        } else {
-            return Err(DerivationError::Unsupported(format!("unexpected `{character}` in Symbolica output `{text}`")));
-        }
-    }
-    Ok(tokens)
-}
-
-struct Parser<'a> {
-    tokens: Vec<Token>,
-    position: usize,
-    text: &'a str,
-}
-
-impl Parser<'_> {
-    fn error(&self, what: &str) -> DerivationError {
-        DerivationError::Unsupported(format!("{what} at token {} of Symbolica output `{}`", self.position, self.text))
-    }
-
-    fn peek_operator(&self, operator: char) -> bool {
-        self.tokens.get(self.position) == Some(&Token::Operator(operator))
-    }
-
-    fn sum(&mut self) -> Result<Expr, DerivationError> {
-        let mut terms = vec![self.product()?];
-        loop {
-            if self.peek_operator('+') {
-                self.position += 1;
-                terms.push(self.product()?);
-            } else if self.peek_operator('-') {
-                self.position += 1;
-                terms.push(-self.product()?);
-            } else {
-                return Ok(Expr::sum(terms));
-            }
-        }
-    }
-
-    fn product(&mut self) -> Result<Expr, DerivationError> {
-        let mut factors = vec![self.unary()?];
-        loop {
-            if self.peek_operator('*') {
-                self.position += 1;
-                factors.push(self.unary()?);
-            } else if self.peek_operator('/') {
-                self.position += 1;
-                let divisor = self.unary()?;
-                factors.push(match divisor {
-                    Expr::Number(value) => Expr::Number(Rational::ONE.checked_div(value).ok_or_else(|| self.error("division by zero"))?),
-                    other => other.powi(-1),
-                });
-            } else {
-                return Ok(Expr::product(factors));
-            }
-        }
-    }
-
-    fn unary(&mut self) -> Result<Expr, DerivationError> {
-        if self.peek_operator('-') {
-            self.position += 1;
-            return Ok(match self.unary()? {
-                Expr::Number(value) => Expr::Number(Rational::new(-value.numerator(), value.denominator()).unwrap_or(value)),
-                other => -other,
-            });
-        }
-        self.power()
-    }
-
-    fn power(&mut self) -> Result<Expr, DerivationError> {
-        let base = self.primary()?;
-        if self.peek_operator('^') {
-            self.position += 1;
-            let exponent = self.unary()?;
-            return Ok(Expr::Pow(Box::new(base), Box::new(exponent)));
-        }
-        Ok(base)
-    }
-
-    fn primary(&mut self) -> Result<Expr, DerivationError> {
-        let token = self.tokens.get(self.position).cloned().ok_or_else(|| self.error("unexpected end"))?;
-        self.position += 1;
-        match token {
-            Token::Number(value) => Ok(Expr::integer(value)),
-            Token::Operator('(') => {
-                let inner = self.sum()?;
-                if !self.peek_operator(')') {
-                    return Err(self.error("expected `)`"));
-                }
-                self.position += 1;
-                Ok(inner)
-            }
-            Token::Name(name) if self.peek_operator('(') => {
-                self.position += 1;
-                let argument = self.sum()?;
-                if !self.peek_operator(')') {
-                    return Err(self.error("expected `)` after a function argument"));
-                }
-                self.position += 1;
-                let bare = name.rsplit("::").next().unwrap_or(&name);
-                let function = match bare {
-                    "sin" => Function::Sin,
-                    "cos" => Function::Cos,
-                    "exp" => Function::Exp,
-                    "log" => Function::Ln,
-                    _ => return Err(self.error(&format!("unsupported function `{name}`"))),
-                };
-                Ok(argument.call(function))
-            }
-            Token::Name(name) => symbol_from_name(&name).map(Expr::Symbol).ok_or_else(|| self.error(&format!("unknown symbol `{name}`"))),
-            Token::Operator(operator) => Err(self.error(&format!("unexpected `{operator}`"))),
-        }
-    }
-}

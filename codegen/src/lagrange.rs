@@ -4,15 +4,12 @@
 //! `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = Q` becomes `M q̈ = f` with `M_ij = ∂p_i/∂q̇_j` and
 //! `f_i = Q_i + ∂T/∂q_i − ∂V/∂q_i − ∂D/∂q̇_i − Σ_j (∂p_i/∂q_j) q̇_j − ∂p_i/∂t`.
 
-use crate::cas::{from_atom, is_zero, symbol_name, to_atom};
+pub(crate) use crate::cas::cas_symbol;
+use crate::cas::{from_atom, is_zero, to_atom};
 use crate::{DerivationError, Equations};
-use lagrange_syntax::{Model, Symbol};
+use lagrange_syntax::{Expr, Model, Symbol};
 use symbolica::atom::{Atom, AtomCore};
 
-/// The Symbolica symbol of a model symbol.
-pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
-    symbolica::symbol!(&symbol_name(symbol))
-}
 
 /// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
 /// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
@@ -28,8 +25,144 @@ pub(crate) fn simplify(atom: &Atom) -> Atom {
 /// reads better (a rigid link's `l²(sin² + cos²)` becomes `l²`).
 pub const STRUCTURAL_ABOVE: usize = 4;
 
+/// The most terms an energy, force or power may have once its powers and products of sums are
+/// multiplied out (the derivation expands them): far above the workspace's largest models, far
+/// below what would exhaust memory or time.
+pub const MAX_EXPANDED_TERMS: u128 = 2_000_000;
+
+/// The most nodes an expression may have with its definitions substituted (chained definitions
+/// that each use the previous one twice double at each step).
+pub const MAX_SUBSTITUTED_NODES: u128 = 20_000_000;
+
+/// The deepest an expression may be with its definitions substituted: the language limits
+/// nesting within one expression, but a chain of definitions each wrapping the previous one
+/// (`let a2 = sin(a1);`) nests once per definition, and differentiation recurses that deep.
+pub const MAX_SUBSTITUTED_DEPTH: u128 = 2_000;
+
+/// The size of an expression with its definitions substituted and everything multiplied out.
+#[derive(Clone, Copy)]
+struct Measure {
+    nodes: u128,
+    terms: u128,
+    depth: u128,
+}
+
+/// Sizes of expressions without building them, memoised per definition and saturating, so that
+/// a chain of definitions is measured in linear time however large its expansion would be.
+struct Size<'a> {
+    model: &'a Model,
+    definitions: Vec<Option<Measure>>,
+    /// Every definition before this one is measured.
+    measured: usize,
+}
+
+impl Size<'_> {
+    fn of(&mut self, expr: &Expr) -> Measure {
+        let leaf = Measure { nodes: 1, terms: 1, depth: 1 };
+        let node = |children: &[Measure], terms: u128| Measure {
+            nodes: children.iter().fold(1u128, |nodes, child| nodes.saturating_add(child.nodes)),
+            terms,
+            depth: 1 + children.iter().map(|child| child.depth).max().unwrap_or(0),
+        };
+        match expr {
+            Expr::Number(_) => leaf,
+            Expr::Symbol(Symbol::Definition(index)) => {
+                if let Some(Some(measure)) = self.definitions.get(*index) {
+                    return *measure;
+                }
+                // Definitions refer only to earlier ones, so this recursion is as deep as the
+                // expression, not the chain: measure them in order first.
+                while self.measured < *index && self.measured < self.model.definitions.len() {
+                    let earlier = self.measured;
+                    self.measured += 1;
+                    if self.definitions[earlier].is_none() {
+                        let model = self.model;
+                        let measure = self.of(&model.definitions[earlier].value);
+                        self.definitions[earlier] = Some(measure);
+                    }
+                }
+                let model = self.model;
+                let measure = match model.definitions.get(*index) {
+                    Some(definition) => self.of(&definition.value),
+                    None => leaf,
+                };
+                if let Some(slot) = self.definitions.get_mut(*index) {
+                    *slot = Some(measure);
+                }
+                measure
+            }
+            Expr::Symbol(_) => leaf,
+            Expr::Add(items) => {
+                let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
+                let terms = children.iter().fold(0u128, |terms, child| terms.saturating_add(child.terms));
+                node(&children, terms)
+            }
+            Expr::Mul(items) => {
+                let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
+                let terms = children.iter().fold(1u128, |terms, child| terms.saturating_mul(child.terms));
+                node(&children, terms)
+            }
+            Expr::Pow(base, exponent) => {
+                let children = [self.of(base), self.of(exponent)];
+                // (t terms)^n multiplies out into C(t + n − 1, n) terms.
+                let terms = match **exponent {
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => multichoose(children[0].terms, value.numerator().unsigned_abs()),
+                    _ => 1,
+                };
+                node(&children, terms)
+            }
+            Expr::Call(_, argument) => {
+                let children = [self.of(argument)];
+                node(&children, 1)
+            }
+        }
+    }
+}
+
+/// `C(t + n − 1, n)`, saturating.
+fn multichoose(t: u128, n: u128) -> u128 {
+    if t > u64::MAX as u128 || n > u64::MAX as u128 {
+        return u128::MAX;
+    }
+    let k = n.min(t - 1);
+    let mut result: u128 = 1;
+    for i in 1..=k {
+        // C(m, i) = C(m, i − 1) (m − i + 1) / i stays an integer at every step.
+        let Some(next) = result.checked_mul(t + n - i) else { return u128::MAX };
+        result = next / i;
+        if result > MAX_EXPANDED_TERMS * 1000 {
+            return u128::MAX;
+        }
+    }
+    result
+}
+
+/// Rejects a model whose energies or forces would be too large to substitute or expand.
+pub(crate) fn check_size(model: &Model) -> Result<(), DerivationError> {
+    let mut size = Size { model, definitions: vec![None; model.definitions.len()], measured: 0 };
+    let mut parts: Vec<(String, &Expr)> = vec![("the kinetic energy".into(), &model.kinetic), ("the potential energy".into(), &model.potential), ("the dissipation function".into(), &model.dissipation), ("the power of the applied forces".into(), &model.formulation.power)];
+    for (coordinate, force) in model.coordinates.iter().zip(&model.forces) {
+        parts.push((format!("the generalized force on `{}`", coordinate.name), force));
+    }
+    for (what, expr) in parts {
+        let measure = size.of(expr);
+        let shown = |value: u128| if value == u128::MAX { "more than 10^38".to_string() } else { value.to_string() };
+        if measure.depth > MAX_SUBSTITUTED_DEPTH {
+            return Err(DerivationError::TooDeep { what, depth: shown(measure.depth) });
+        }
+        if measure.nodes > MAX_SUBSTITUTED_NODES {
+            return Err(DerivationError::TooLarge { what: format!("{what}, with its definitions substituted,"), terms: shown(measure.nodes) });
+        }
+        if measure.terms > MAX_EXPANDED_TERMS {
+            return Err(DerivationError::TooLarge { what, terms: shown(measure.terms) });
+        }
+    }
+    Ok(())
+}
+
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
+    check_size(model)?;
     let count = model.coordinates.len();
     let truncation = Truncation::new(model);
     let structural = count > STRUCTURAL_ABOVE;

@@ -10,12 +10,14 @@ mod cas;
 mod emit;
 mod lagrange;
 mod linearize;
+mod lock;
 mod render;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};
 pub use lagrange::{derive_equations, first_order_in};
 pub use linearize::linearize;
+pub use lock::{hold_symbolica_lock, lock_path};
 pub use render::{analysis_text, canonical_text, equations_text, linear_text};
 
 use lagrange_syntax::{Expr, Model, OperatingPoint};
@@ -150,6 +152,28 @@ pub enum DerivationError {
         /// The rate.
         rate: String,
     },
+    /// The linear matrices depend on time or the independent variable (periodic or
+    /// time-varying coefficients), which the generated LTI functions cannot represent.
+    TimeDependentLinearization {
+        /// The first such entry, with its value.
+        entry: String,
+        /// `t` or the independent variable's name.
+        variable: String,
+    },
+    /// An expression would expand to more terms than the derivation allows.
+    TooLarge {
+        /// What: the kinetic energy, an entry of the mass matrix, ….
+        what: String,
+        /// The estimated number of terms.
+        terms: String,
+    },
+    /// An expression nests too deeply once its definitions are substituted.
+    TooDeep {
+        /// What: the kinetic energy, ….
+        what: String,
+        /// Its depth.
+        depth: String,
+    },
     /// The computer-algebra system produced something this toolkit cannot represent.
     Unsupported(String),
 }
@@ -182,6 +206,20 @@ impl fmt::Display for DerivationError {
                 "the power of the applied forces is not linear in the rates: the generalized force on `{coordinate}` depends on `{rate}` (velocity-dependent forces belong in the dissipation function or the forces)"
             ),
             DerivationError::Analysis(what) => write!(f, "{what}"),
+            DerivationError::TimeDependentLinearization { entry, variable } => write!(
+                f,
+                "the linearisation depends on `{variable}`: {entry}; linear equations with periodic or time-varying coefficients are not supported (linearise about a point where they are constant, or declare `operating_point {{ none }}` for the nonlinear equations alone)"
+            ),
+            DerivationError::TooLarge { what, terms } => write!(
+                f,
+                "{what} would expand to {terms} terms, more than the derivation's limit of {}; write powers of sums and products of many sums through `let` definitions or in factored form",
+                crate::lagrange::MAX_EXPANDED_TERMS
+            ),
+            DerivationError::TooDeep { what, depth } => write!(
+                f,
+                "{what} nests {depth} deep with its definitions substituted, more than the derivation's limit of {} (a chain of definitions each wrapping the previous one)",
+                crate::lagrange::MAX_SUBSTITUTED_DEPTH
+            ),
             DerivationError::Unsupported(what) => write!(f, "unsupported in a derivation: {what}"),
         }
     }
@@ -193,6 +231,7 @@ impl std::error::Error for DerivationError {}
 pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError> {
     let equations = derive_equations(model)?;
     if model.formulation.without_operating_point {
+        linearize::check_mass_matrix_anywhere(model, &equations)?;
         return Ok(emit(model, source, &equations, None));
     }
     let linear = linearize(model, &equations)?;

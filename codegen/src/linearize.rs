@@ -23,16 +23,49 @@ fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Evaluates an expression in the parameters and the operating point's unknowns, whose
-/// `solutions` are expressions in the parameters.
-pub(crate) fn evaluate(expr: &Expr, parameters: &[f64], solutions: &[Expr]) -> f64 {
+/// Values for every symbol a numeric check may meet: one sample of the parameters, time, the
+/// independent variable and (for checks away from the operating point) the state and inputs.
+pub(crate) struct Sample<'a> {
+    pub parameters: &'a [f64],
+    /// The operating point's unknowns, as expressions in the parameters.
+    pub solutions: &'a [Expr],
+    pub time: f64,
+    /// Coordinates, rates and inputs; empty where they have been substituted already.
+    pub coordinates: &'a [f64],
+    pub rates: &'a [f64],
+    pub inputs: &'a [f64],
+}
+
+/// Evaluates `expr` with every symbol bound by `sample`; a symbol the sample does not bind
+/// (which a correct caller never leaves in) evaluates to NaN, which every check treats as a
+/// failure, never as a pass.
+pub(crate) fn evaluate(expr: &Expr, sample: &Sample) -> f64 {
+    let at = |values: &[f64], index: usize| values.get(index).copied().unwrap_or(f64::NAN);
     expr.eval(&|symbol| match symbol {
-        Symbol::Parameter(index) => parameters[index],
-        Symbol::Unknown(index) => solutions.get(index).map_or(f64::NAN, |solution| evaluate(solution, parameters, &[])),
-        // Residuals and matrices of models with an independent variable may depend on it.
-        Symbol::Independent => 0.7,
-        _ => f64::NAN,
+        Symbol::Parameter(index) => at(sample.parameters, index),
+        Symbol::Unknown(index) => sample.solutions.get(index).map_or(f64::NAN, |solution| evaluate(solution, &Sample { solutions: &[], ..*sample })),
+        Symbol::Time | Symbol::Independent => sample.time,
+        Symbol::Pi => std::f64::consts::PI,
+        Symbol::Coordinate(index) => at(sample.coordinates, index),
+        Symbol::Rate(index) => at(sample.rates, index),
+        Symbol::Input(index) => at(sample.inputs, index),
+        Symbol::Definition(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => f64::NAN,
     })
+}
+
+/// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at
+/// isolated times only).
+const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
+
+/// Deterministic pseudo-random values in [−1, 1) for coordinates, rates and inputs.
+fn state_samples(count: usize, seed: u64) -> Vec<f64> {
+    let mut state = seed;
+    (0..count)
+        .map(|_| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        })
+        .collect()
 }
 
 /// Solves the operating point's unknowns, each from the equation of its own coordinate at the
@@ -114,18 +147,23 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             with_solutions = with_solutions.together().cancel();
         }
         let residual = from_atom(&simplify(&with_solutions))?;
-        if residual.is_zero() {
+        if residual.is_zero() || crate::symbolically_equal(&residual, &Expr::zero())? {
             continue;
         }
-        // Symbolica does not apply every identity (e.g. sin² + cos² = 1): decide numerically.
-        // A sample where the solved unknowns are not finite (a denominator vanishes) says nothing.
-        let largest = samples
-            .iter()
-            .map(|sample| evaluate(&residual, sample, &unknowns))
-            .filter(|value| unknowns.is_empty() || value.is_finite())
-            .map(f64::abs)
-            .fold(0.0, f64::max);
-        if !(largest < 1e-9) {
+        // Symbolica does not apply every identity; decide numerically with every symbol bound
+        // (parameters, time, ν), relative to the size of the residual's terms. A value that is
+        // not finite is a failure, never skipped.
+        let terms: Vec<Expr> = match &residual {
+            Expr::Add(terms) => terms.clone(),
+            other => vec![other.clone()],
+        };
+        let not_zero = samples.iter().flat_map(|parameters| SAMPLE_TIMES.map(move |time| (parameters, time))).any(|(parameters, time)| {
+            let sample = Sample { parameters, solutions: &unknowns, time, coordinates: &[], rates: &[], inputs: &[] };
+            let value = evaluate(&residual, &sample);
+            let scale: f64 = terms.iter().map(|term| evaluate(term, &sample).abs()).sum();
+            !(value.is_finite() && scale.is_finite()) || value.abs() > 1e-9 * scale.max(1.0)
+        });
+        if not_zero {
             return Err(DerivationError::NotAnOperatingPoint { coordinate: model.coordinates[i].name.clone(), residual: model.display(&residual).to_string() });
         }
     }
@@ -153,7 +191,15 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             input[i][k] = at_point(&forcing[i].derivative(cas_symbol(Symbol::Input(k))))?;
         }
     }
-    check_mass_matrix(model, &mass, &samples, &unknowns)?;
+    check_constant_coefficients(model, &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)])?;
+    let mass_values: Vec<(String, Vec<Vec<f64>>)> = samples
+        .iter()
+        .map(|parameters| {
+            let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+            (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect())
+        })
+        .collect();
+    check_mass_matrix(&mass_values, "at the operating point")?;
     // ∂f/∂ε at the operating point and ε = 0.
     let small_forcing = match small {
         Some(small) => forcing.iter().map(|force| at_point(&force.derivative(small))).collect::<Result<_, _>>()?,
@@ -162,13 +208,50 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input, forcing: small_forcing })
 }
 
-/// `M₀` must be positive definite: Cholesky at each parameter sample.
-fn check_mass_matrix(model: &Model, mass: &[Vec<Expr>], samples: &[Vec<f64>], unknowns: &[Expr]) -> Result<(), DerivationError> {
-    let count = mass.len();
-    for sample in samples {
-        let values: Vec<Vec<f64>> = mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, sample, unknowns)).collect()).collect();
+/// The linear matrices must not depend on time or the independent variable: a linearisation
+/// with periodic or time-varying coefficients is not an LTI system, and the generated
+/// `Linearized` functions have no time argument.
+fn check_constant_coefficients(model: &Model, matrices: &[(&str, &Vec<Vec<Expr>>)]) -> Result<(), DerivationError> {
+    for (name, matrix) in matrices {
+        for (row, entries) in matrix.iter().enumerate() {
+            for (column, entry) in entries.iter().enumerate() {
+                let variable = [Symbol::Time, Symbol::Independent].into_iter().find(|symbol| entry.contains(*symbol));
+                if let Some(variable) = variable {
+                    let variable = if variable == Symbol::Time { "t".to_string() } else { model.symbol_name(variable) };
+                    return Err(DerivationError::TimeDependentLinearization { entry: format!("{name}[{row}][{column}] = {}", model.display(entry)), variable });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn describe_parameters(model: &Model, values: &[f64]) -> String {
+    model.parameters.iter().zip(values).map(|(parameter, value)| format!("{} = {value:.3}", parameter.name)).collect::<Vec<_>>().join(", ")
+}
+
+/// A model without an operating point still needs `M(q)` positive definite wherever the
+/// equations are integrated: checked at sampled states, times, inputs and parameters.
+pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -> Result<(), DerivationError> {
+    let count = model.coordinates.len();
+    let mut sampled = Vec::new();
+    for (index, parameters) in parameter_samples(model.parameters.len()).iter().enumerate() {
+        let coordinates = state_samples(count, 17 + index as u64);
+        let inputs = state_samples(model.inputs.len(), 91 + index as u64);
+        let sample = Sample { parameters, solutions: &[], time: SAMPLE_TIMES[index % SAMPLE_TIMES.len()], coordinates: &coordinates, rates: &[], inputs: &inputs };
+        let values = equations.mass_matrix.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect();
+        let shown_state = model.coordinates.iter().zip(&coordinates).map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name)).collect::<Vec<_>>().join(", ");
+        sampled.push((format!("{}; {shown_state}", describe_parameters(model, parameters)), values));
+    }
+    check_mass_matrix(&sampled, "at a sampled state")
+}
+
+/// `M` must be finite and positive definite: Cholesky at each sample `(description, values)`.
+fn check_mass_matrix(samples: &[(String, Vec<Vec<f64>>)], place: &str) -> Result<(), DerivationError> {
+    for (shown, values) in samples {
+        let count = values.len();
         if values.iter().flatten().any(|value| !value.is_finite()) {
-            continue;
+            return Err(DerivationError::MassMatrixNotPositiveDefinite { sample: format!("{shown}: an entry is not finite {place}") });
         }
         let scale = values.iter().flatten().fold(0.0f64, |largest, value| largest.max(value.abs()));
         let mut lower = vec![vec![0.0; count]; count];
@@ -178,12 +261,11 @@ fn check_mass_matrix(model: &Model, mass: &[Vec<Expr>], samples: &[Vec<f64>], un
                 if i == j {
                     let pivot = values[i][i] - sum;
                     if !(pivot > 1e-12 * scale.max(f64::MIN_POSITIVE)) {
-                        let shown = model.parameters.iter().zip(sample).map(|(parameter, value)| format!("{} = {value:.3}", parameter.name)).collect::<Vec<_>>().join(", ");
                         let determinant = (0..i).map(|k| lower[k][k] * lower[k][k]).product::<f64>() * pivot;
                         if pivot.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
-                            return Err(DerivationError::SingularMassMatrix { determinant: format!("{determinant:e} at {shown}") });
+                            return Err(DerivationError::SingularMassMatrix { determinant: format!("{determinant:e} {place}, {shown}") });
                         }
-                        return Err(DerivationError::MassMatrixNotPositiveDefinite { sample: shown });
+                        return Err(DerivationError::MassMatrixNotPositiveDefinite { sample: format!("{shown}, {place}") });
                     }
                     lower[i][i] = pivot.sqrt();
                 } else {

@@ -179,21 +179,7 @@ pub struct Model {
 impl Model {
     /// The file name stem of the generated code: the type name in `snake_case`.
     pub fn file_stem(&self) -> String {
-        let mut stem = String::new();
-        let characters: Vec<char> = self.name.chars().collect();
-        for (index, character) in characters.iter().enumerate() {
-            if character.is_uppercase() {
-                let previous_lower = index > 0 && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
-                let next_lower = characters.get(index + 1).is_some_and(|next| next.is_lowercase());
-                if index > 0 && (previous_lower || next_lower) && !stem.ends_with('_') {
-                    stem.push('_');
-                }
-                stem.extend(character.to_lowercase());
-            } else {
-                stem.push(*character);
-            }
-        }
-        stem
+        file_stem_of(&self.name)
     }
 
     /// The name of a symbol as the model writes it (`theta`, `theta.dot()`, `m`).
@@ -356,4 +342,24 @@ impl Model {
         }
         out
     }
+}
+
+/// The file name stem of a model named `name`: `snake_case`, without a raw identifier's `r#`.
+pub(crate) fn file_stem_of(name: &str) -> String {
+    let name = name.strip_prefix("r#").unwrap_or(name);
+    let mut stem = String::new();
+    let characters: Vec<char> = name.chars().collect();
+    for (index, character) in characters.iter().enumerate() {
+        if character.is_uppercase() {
+            let previous_lower = index > 0 && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
+            let next_lower = characters.get(index + 1).is_some_and(|next| next.is_lowercase());
+            if index > 0 && (previous_lower || next_lower) && !stem.ends_with('_') {
+                stem.push('_');
+            }
+            stem.extend(character.to_lowercase());
+        } else {
+            stem.push(*character);
+        }
+    }
+    stem
 }

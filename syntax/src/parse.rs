@@ -20,13 +20,132 @@ const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`,
 /// Names with a fixed meaning in expressions.
 pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
 
+/// The deepest nesting a model expression may have: parentheses, brackets and braces inside
+/// one another, prefix operators in a row (`- - x`), method calls in a chain (`x.sin().cos()`),
+/// and function calls inside one another's arguments. Deeper input is a spanned error, so that
+/// no parser or compiler stack can overflow on it.
+pub const MAX_NESTING: usize = 64;
+
 /// Parses and checks the body of a `model!` invocation.
 ///
 /// Every error the model language can see is reported, all at once, as one combined
 /// [`syn::Error`] whose parts carry the spans of the offending tokens.
 pub fn parse_model(tokens: TokenStream) -> syn::Result<Model> {
-    let raw: RawModel = syn::parse2(tokens)?;
+    check_nesting(&tokens)?;
+    let raw: RawModel = syn::parse2(normalize_identifiers(tokens))?;
     lower(raw)
+}
+
+/// The model's type name (the identifier after `struct`), read from the tokens alone, for
+/// naming a model that does not parse.
+pub(crate) fn declared_name(tokens: &TokenStream) -> Option<String> {
+    let mut after_struct = false;
+    for token in tokens.clone() {
+        if let proc_macro2::TokenTree::Ident(ident) = token {
+            if after_struct {
+                return Some(identifier_name(&ident));
+            }
+            after_struct = ident == "struct";
+        }
+    }
+    None
+}
+
+/// An identifier's name as rustc sees it: NFC-normalised (rustc normalises identifiers while
+/// lexing, so a macro sees NFC; source text read by the xtask may not be), and without `r#`
+/// unless it is a keyword, which only the raw form can spell.
+fn identifier_name(ident: &Ident) -> String {
+    use unicode_normalization::UnicodeNormalization;
+    let text = ident.to_string();
+    match text.strip_prefix("r#") {
+        // `r#type` must stay raw: only the raw form can spell a keyword.
+        Some(bare) => {
+            let bare: String = bare.nfc().collect();
+            if syn::parse_str::<Ident>(&bare).is_ok() { bare } else { format!("r#{bare}") }
+        }
+        None => text.nfc().collect(),
+    }
+}
+
+/// The tokens with every identifier in the form of [`identifier_name`], so that `r#t` is `t`
+/// (time) everywhere and names compare the way rustc compares them. Groups are at most
+/// [`MAX_NESTING`] deep here (checked before), so the recursion is bounded.
+fn normalize_identifiers(tokens: TokenStream) -> TokenStream {
+    use proc_macro2::TokenTree;
+    tokens
+        .into_iter()
+        .map(|token| match token {
+            TokenTree::Ident(ident) => {
+                let name = identifier_name(&ident);
+                if name == ident.to_string() {
+                    TokenTree::Ident(ident)
+                } else {
+                    let normalized = match name.strip_prefix("r#") {
+                        Some(keyword) => Ident::new_raw(keyword, ident.span()),
+                        None => Ident::new(&name, ident.span()),
+                    };
+                    TokenTree::Ident(normalized)
+                }
+            }
+            TokenTree::Group(group) => {
+                let mut rebuilt = proc_macro2::Group::new(group.delimiter(), normalize_identifiers(group.stream()));
+                rebuilt.set_span(group.span());
+                TokenTree::Group(rebuilt)
+            }
+            other => other,
+        })
+        .collect()
+}
+
+/// Rejects input nested more than [`MAX_NESTING`] deep, walking the tokens without recursion:
+/// groups inside groups, prefix operators in a row, and method calls in a chain.
+fn check_nesting(tokens: &TokenStream) -> syn::Result<()> {
+    use proc_macro2::{Delimiter, TokenTree};
+    let too_deep = |span: Span, what: &str| syn::Error::new(span, format!("nested too deeply: more than {MAX_NESTING} {what}; name intermediate results with `let`"));
+    let is_prefix = |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if matches!(punct.as_char(), '-' | '!' | '*' | '&'));
+    let is_dot = |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if punct.as_char() == '.');
+    let mut stack: Vec<(Vec<TokenTree>, usize)> = vec![(tokens.clone().into_iter().collect(), 0)];
+    while let Some((level, position)) = stack.last_mut() {
+        let Some(token) = level.get(*position).cloned() else {
+            stack.pop();
+            continue;
+        };
+        let at = *position;
+        *position += 1;
+        match &token {
+            TokenTree::Group(group) => {
+                if stack.len() > MAX_NESTING {
+                    return Err(too_deep(group.span(), "levels of parentheses, brackets or braces"));
+                }
+                stack.push((group.stream().into_iter().collect(), 0));
+            }
+            TokenTree::Punct(punct) if is_prefix(&token) && (at == 0 || !is_prefix(&level[at - 1])) => {
+                // A run of prefix operators parses recursively.
+                let run = level[at..].iter().take_while(|next| is_prefix(next)).count();
+                if run > MAX_NESTING {
+                    return Err(too_deep(punct.span(), "operators in a row"));
+                }
+            }
+            TokenTree::Punct(punct) if is_dot(&token) && (at < 3 || !is_dot(&level[at - 3])) => {
+                // A chain `.a().b()…` at this level: dot, name, arguments, repeated.
+                let mut chain = 0;
+                let mut index = at;
+                while index + 2 < level.len() + 1
+                    && level.get(index).is_some_and(is_dot)
+                    && matches!(level.get(index + 1), Some(TokenTree::Ident(_)))
+                    && matches!(level.get(index + 2), Some(TokenTree::Group(group)) if group.delimiter() == Delimiter::Parenthesis)
+                {
+                    chain += 1;
+                    index += 3;
+                }
+                if chain > MAX_NESTING {
+                    return Err(too_deep(punct.span(), "method calls in a chain"));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 struct RawDeclaration {
@@ -244,6 +363,8 @@ struct Dependencies {
     inputs: bool,
     /// Inputs without a declared rate.
     unprescribed_inputs: bool,
+    /// Unknowns of the operating point (`l = solve(l_eq)`).
+    unknowns: bool,
 }
 
 struct Scope {
@@ -303,23 +424,68 @@ impl Lowering<'_> {
                 let value = self.value(operand);
                 value.map(&|component| -component)
             }
-            syn::Expr::Binary(binary) if matches!(binary.op, syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::Mul(_) | syn::BinOp::Div(_)) => {
-                let left = self.value(&binary.left);
-                let right = self.value(&binary.right);
-                match Value::binary(left, binary.op, right) {
-                    Ok(value) => value,
-                    Err(message) => {
-                        self.ctxt.error_spanned(expr, message);
-                        Value::Scalar(Expr::zero())
-                    }
-                }
-            }
+            syn::Expr::Binary(binary) if matches!(binary.op, syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::Mul(_) | syn::BinOp::Div(_)) => self.chain(expr, binary),
             syn::Expr::Call(call) => match self.vector_function(call) {
                 Some(value) => value,
                 None => Value::Scalar(self.function_call(call)),
             },
             _ => Value::Scalar(self.scalar_expression(expr)),
         }
+    }
+
+    /// A chain `a + b - c …` or `a * b / c …` of one precedence level. syn builds it left-deep,
+    /// one level per operator, so it is walked in a loop (a sum of many thousand terms must
+    /// not recurse that deep), and all-scalar chains become one flat sum or product.
+    fn chain(&mut self, expr: &syn::Expr, binary: &syn::ExprBinary) -> Value {
+        let additive = |op: &syn::BinOp| matches!(op, syn::BinOp::Add(_) | syn::BinOp::Sub(_));
+        let multiplicative = |op: &syn::BinOp| matches!(op, syn::BinOp::Mul(_) | syn::BinOp::Div(_));
+        let is_additive = additive(&binary.op);
+        let mut operands: Vec<(syn::BinOp, &syn::Expr)> = Vec::new();
+        let mut leftmost = expr;
+        while let syn::Expr::Binary(inner) = leftmost {
+            if (is_additive && additive(&inner.op)) || (!is_additive && multiplicative(&inner.op)) {
+                operands.push((inner.op, &inner.right));
+                leftmost = &inner.left;
+            } else {
+                break;
+            }
+        }
+        operands.reverse();
+        let first = self.value(leftmost);
+        let rest: Vec<(syn::BinOp, &syn::Expr, Value)> = operands.into_iter().map(|(op, operand)| (op, operand, self.value(operand))).collect();
+        for (op, operand, value) in &rest {
+            if matches!(op, syn::BinOp::Div(_)) && matches!(value, Value::Scalar(divisor) if divisor.is_zero()) {
+                self.ctxt.error_spanned(operand, "division by zero");
+                return Value::Scalar(Expr::zero());
+            }
+        }
+        if matches!(first, Value::Scalar(_)) && rest.iter().all(|(_, _, value)| matches!(value, Value::Scalar(_))) {
+            let scalar = |value: Value| match value {
+                Value::Scalar(scalar) => scalar,
+                _ => Expr::zero(),
+            };
+            let mut items = vec![scalar(first)];
+            for (op, _, value) in rest {
+                let value = scalar(value);
+                items.push(match op {
+                    syn::BinOp::Sub(_) => -value,
+                    syn::BinOp::Div(_) => Expr::one() / value,
+                    _ => value,
+                });
+            }
+            return Value::Scalar(if is_additive { Expr::sum(items) } else { Expr::product(items) });
+        }
+        let mut value = first;
+        for (op, operand, right) in rest {
+            value = match Value::binary(value, op, right) {
+                Ok(value) => value,
+                Err(message) => {
+                    self.ctxt.error_spanned(operand, message);
+                    return Value::Scalar(Expr::zero());
+                }
+            };
+        }
+        value
     }
 
     fn scalar_expression(&mut self, expr: &syn::Expr) -> Expr {
@@ -405,7 +571,8 @@ impl Lowering<'_> {
             Symbol::Rate(_) => Dependencies { state: true, rates: true, ..Default::default() },
             Symbol::Input(index) => Dependencies { inputs: true, unprescribed_inputs: !self.scope.prescribed.contains(&index), ..Default::default() },
             Symbol::Definition(index) => self.scope.definition_dependencies[index],
-            Symbol::Parameter(_) | Symbol::Pi | Symbol::Unknown(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => Dependencies::default(),
+            Symbol::Unknown(_) => Dependencies { unknowns: true, ..Default::default() },
+            Symbol::Parameter(_) | Symbol::Pi | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => Dependencies::default(),
             Symbol::Independent => Dependencies { state: true, ..Default::default() },
         };
         let place = self.place.describe();
@@ -423,7 +590,15 @@ impl Lowering<'_> {
         if dependencies.state && matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient) && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent)) {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
         }
+        let constant = matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient);
+        if dependencies.inputs && constant {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on inputs (`{name}`)"));
+        }
+        if dependencies.unknowns && !matches!(self.place, Place::Definition | Place::Scale | Place::Group | Place::Coefficient) {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot use the operating point's unknown (`{name}`): it is solved from the equations of motion, so only the analysis sections (`nondimensional`, `groups`, `coefficients`) may use it"));
+        }
         self.dependencies.state |= dependencies.state;
+        self.dependencies.unknowns |= dependencies.unknowns;
         self.dependencies.rates |= dependencies.rates;
         self.dependencies.inputs |= dependencies.inputs;
         self.dependencies.unprescribed_inputs |= dependencies.unprescribed_inputs;
@@ -461,7 +636,7 @@ impl Lowering<'_> {
                     return Expr::zero();
                 }
                 let exponent = self.lower(arguments[0]);
-                receiver.pow(exponent)
+                self.power(receiver, exponent, call.method.span())
             }
             name => match Function::ALL.iter().find(|function| function.name() == name) {
                 Some(function) => {
@@ -474,6 +649,15 @@ impl Lowering<'_> {
                 }
             },
         }
+    }
+
+    /// `base ^ exponent`, with zero to a negative power an error (it is a division by zero).
+    fn power(&mut self, base: Expr, exponent: Expr, span: Span) -> Expr {
+        if base.is_zero() && matches!(&exponent, Expr::Number(value) if value.numerator() < 0) {
+            self.ctxt.error(span, "division by zero: zero to a negative power");
+            return Expr::zero();
+        }
+        base.pow(exponent)
     }
 
     fn rate(&mut self, call: &syn::ExprMethodCall) -> Expr {
@@ -540,7 +724,10 @@ impl Lowering<'_> {
         let mut arguments = arguments.into_iter();
         let first = arguments.next().unwrap_or_else(Expr::zero);
         match name.as_str() {
-            "pow" => first.pow(arguments.next().unwrap_or_else(Expr::zero)),
+            "pow" => {
+                let exponent = arguments.next().unwrap_or_else(Expr::zero);
+                self.power(first, exponent, call.func.span())
+            }
             "sqrt" => first.sqrt(),
             _ => match Function::ALL.iter().find(|function| function.name() == name) {
                 Some(function) => first.call(*function),

@@ -11,3 +11,4 @@ mod independent;
 mod properties;
 mod robe_kane;
 mod snapshots;
+mod totality;

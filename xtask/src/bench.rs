@@ -508,7 +508,7 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
 pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let Some(results) = arguments.next() else { bail!("usage: xtask bench-models RESULTS") };
     let mut out = String::new();
-    for found in crate::generate::find_models(&workspace())? {
+    for found in crate::generate::find_models(&workspace())?.models {
         let started = Instant::now();
         lagrange_codegen::generate(&found.model, &found.source).map_err(|error| anyhow::anyhow!("{}: {error}", found.model.name))?;
         let _ = writeln!(out, "{} {:.1}", found.model.name, started.elapsed().as_secs_f64() * 1e3);

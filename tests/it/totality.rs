@@ -1,0 +1,321 @@
+//! Every model a user can write gives correct code or a clear error: no panic, abort, stack
+//! overflow or hang, and no silently wrong result (issue "Total generation"). Each test is one
+//! of the failures found by trying the pipeline as a new user would.
+
+use lagrange_codegen::{cyclic_coordinates, derive_equations, generate, linearize, DerivationError};
+use lagrange_syntax::parse_model;
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// The language's error messages for `tokens`, joined.
+fn language_error(tokens: TokenStream) -> String {
+    match parse_model(tokens) {
+        Ok(model) => panic!("model `{}` was accepted", model.name),
+        Err(error) => error.into_iter().map(|part| part.to_string()).collect::<Vec<_>>().join("\n"),
+    }
+}
+
+/// The derivation's error for a model the language accepts.
+fn generation_error(tokens: TokenStream) -> DerivationError {
+    let model = parse_model(tokens).expect("the language accepts the model");
+    match generate(&model, "tests/it/totality.rs") {
+        Ok(_) => panic!("model `{}` generated", model.name),
+        Err(error) => error,
+    }
+}
+
+/// An error message a user reads: plain text, none of the CAS's private symbols.
+fn assert_readable(message: &str) {
+    assert!(!message.is_empty());
+    for symbol in ['⧞', '∞', '𝑖', '𝑒', '𝜋', '¿'] {
+        assert!(!message.contains(symbol), "{message}");
+    }
+}
+
+#[test]
+fn exp_and_functions_of_constants_derive() {
+    // A damped spring whose stiffness is scaled by exp(1/2) and sqrt(2), plus a potential term
+    // in exp(x): K₀ = k e^{1/2} √2 + m g (d²/dx² of exp(x) − x at 0 is 1), M₀ = m.
+    let model = parse_model(quote! {
+        pub struct Exponential;
+        coordinates { x }
+        parameters { m, k, g }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * exp(1 / 2) * sqrt(2) * x.powi(2) + m * g * (exp(x) - x) + sin(pi / 6) * x.powi(2);
+        operating_point { x = 0 }
+    })
+    .unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+    let equations = derive_equations(&model).unwrap();
+    let linear = linearize(&model, &equations).unwrap();
+    let (m, k, g) = (2.0, 3.0, 9.81);
+    let stiffness = linear.stiffness[0][0].eval(&|symbol| match symbol {
+        lagrange_syntax::Symbol::Parameter(0) => m,
+        lagrange_syntax::Symbol::Parameter(1) => k,
+        lagrange_syntax::Symbol::Parameter(2) => g,
+        lagrange_syntax::Symbol::Pi => std::f64::consts::PI,
+        _ => f64::NAN,
+    });
+    // sin(π/6) x² contributes 2 · 1/2 = 1 to K₀.
+    let expected = k * 0.5f64.exp() * 2f64.sqrt() + m * g + 1.0;
+    assert!((stiffness - expected).abs() < 1e-12 * expected, "{stiffness} vs {expected}");
+}
+
+#[test]
+fn an_imaginary_constant_is_a_derivation_error() {
+    let error = generation_error(quote! {
+        pub struct Imaginary;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2) * (1 + sqrt(-1)).powi(2);
+    });
+    let message = error.to_string();
+    assert!(message.contains("complex"), "{message}");
+    assert_readable(&message);
+}
+
+#[test]
+fn a_symbolic_division_by_zero_is_a_readable_error() {
+    // `x - x` is zero only once the CAS normalises it: 1/0 then comes back as an infinity.
+    let error = generation_error(quote! {
+        pub struct Vanishing;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2) + 1 / (x - x);
+    });
+    let message = error.to_string();
+    assert!(message.contains("division by zero") || message.contains("undefined"), "{message}");
+    assert_readable(&message);
+}
+
+#[test]
+fn constant_division_by_zero_is_a_language_error() {
+    let message = language_error(quote! {
+        pub struct DividedByZero;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2) / (2 - 2);
+    });
+    assert!(message.contains("division by zero"), "{message}");
+    assert_readable(&message);
+}
+
+#[test]
+fn the_operating_points_unknown_cannot_enter_the_energies_or_forces() {
+    // `l = solve(l_eq)` is solved from the equations; using it in them would be circular.
+    let message = language_error(quote! {
+        pub struct Hanging;
+        coordinates { l }
+        parameters { m, k, g, l0 }
+        operating_point { l = solve(l_eq) }
+        kinetic = m / 2 * l.dot().powi(2);
+        potential = k / 2 * (l - l0).powi(2) - m * g * l;
+        forces { l: k * l_eq }
+    });
+    assert!(message.contains("cannot use the operating point's unknown (`l_eq`)"), "{message}");
+}
+
+#[test]
+fn inputs_and_time_are_not_constants() {
+    let message = language_error(quote! {
+        pub struct Pushed;
+        coordinates { x }
+        parameters { m, k }
+        inputs { f }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2);
+        forces { x: f }
+        operating_point { x = f / k }
+        nondimensional { time = (k / m).sqrt() * t, energy = k * f, x = t }
+    });
+    assert!(message.contains("an operating-point value must be a constant: it cannot depend on inputs (`f`)"), "{message}");
+    assert!(message.contains("a nondimensional scale must be a constant: it cannot depend on inputs (`f`)"), "{message}");
+    assert!(message.contains("cannot depend on time"), "{message}");
+}
+
+#[test]
+fn a_periodic_linearisation_is_a_clear_error() {
+    // The Mathieu oscillator: x = 0 is an equilibrium at every t, but K₀ = k (1 + ε cos ωt).
+    let error = generation_error(quote! {
+        pub struct Mathieu;
+        coordinates { x }
+        parameters { m, k, eps, w }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * (1 + eps * cos(w * t)) * x.powi(2);
+        operating_point { x = 0 }
+    });
+    assert!(matches!(error, DerivationError::TimeDependentLinearization { ref variable, .. } if variable == "t"), "{error}");
+    assert!(error.to_string().contains("periodic or time-varying coefficients"), "{error}");
+}
+
+#[test]
+fn a_forced_spring_at_rest_is_no_equilibrium() {
+    // m ẍ + k x = f0 cos ωt: at x = 0 the residual f0 cos ωt vanishes only at isolated times.
+    let error = generation_error(quote! {
+        pub struct Forced;
+        coordinates { x }
+        parameters { m, k, f0, w }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2);
+        forces { x: f0 * cos(w * t) }
+        operating_point { x = 0 }
+    });
+    assert!(matches!(error, DerivationError::NotAnOperatingPoint { ref coordinate, .. } if coordinate == "x"), "{error}");
+}
+
+#[test]
+fn a_raw_identifier_is_the_identifier() {
+    // `r#t` is `t`, time: it cannot name a coordinate (it silently shadowed time before).
+    let message = language_error(quote! {
+        pub struct RawTime;
+        coordinates { r#t }
+        parameters { m }
+        kinetic = m / 2 * r#t.dot().powi(2);
+    });
+    assert!(message.contains("`t` is reserved"), "{message}");
+    // Raw and plain spellings of other names are one name, as in rustc.
+    let model = parse_model(quote! {
+        pub struct RawNames;
+        coordinates { r#x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = r#k / 2 * r#x.powi(2);
+    })
+    .unwrap();
+    assert_eq!(model.coordinates[0].name, "x");
+    assert_eq!(lagrange_syntax::fingerprint(&model), lagrange_syntax::fingerprint(&parse_model(quote! {
+        pub struct RawNames;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2);
+    }).unwrap()));
+}
+
+#[test]
+fn identifiers_are_nfc_normalised_before_fingerprinting() {
+    // "é" precomposed (U+00E9) and decomposed (e + U+0301) are one identifier to rustc, which
+    // hands the macro NFC; the xtask reads source text as written.
+    let model = |name: &str| {
+        let source = format!("pub struct Accent; coordinates {{ {name} }} parameters {{ m }} kinetic = m / 2 * {name}.dot().powi(2);");
+        parse_model(source.parse().unwrap()).unwrap()
+    };
+    let composed = model("\u{e9}");
+    let decomposed = model("e\u{301}");
+    assert_eq!(composed.coordinates[0].name, decomposed.coordinates[0].name);
+    assert_eq!(lagrange_syntax::fingerprint(&composed), lagrange_syntax::fingerprint(&decomposed));
+}
+
+#[test]
+fn nesting_beyond_the_limit_is_a_spanned_error() {
+    let deep: TokenStream = format!("pub struct Deep; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = k * {}x{};", "(".repeat(1000), ")".repeat(1000)).parse().unwrap();
+    assert!(language_error(deep).contains("nested too deeply"));
+    let negated: TokenStream = format!("pub struct Negated; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = k * {}x * x;", "- ".repeat(500)).parse().unwrap();
+    assert!(language_error(negated).contains("nested too deeply"));
+    let chained: TokenStream = format!("pub struct Chained; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = k * x{};", ".sin()".repeat(300)).parse().unwrap();
+    assert!(language_error(chained).contains("nested too deeply"));
+    // At the limit it is accepted.
+    let limit = lagrange_syntax::MAX_NESTING - 4;
+    let fine: TokenStream = format!("pub struct Fine; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = k * {}x{};", "(".repeat(limit), ")".repeat(limit)).parse().unwrap();
+    parse_model(fine).unwrap();
+}
+
+#[test]
+fn a_long_sum_derives_without_recursing_per_term() {
+    // V = Σ_{i=1}^{20000} k x² / i²... written out term by term; K₀ = k Σ 2/i², M₀ = m.
+    let terms = (1..=20_000).map(|i| format!("k * x.powi(2) / {}", i * i)).collect::<Vec<_>>().join(" + ");
+    let source: TokenStream = format!("pub struct LongSum; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = {terms}; operating_point {{ x = 0 }}").parse().unwrap();
+    let model = parse_model(source).unwrap();
+    let equations = derive_equations(&model).unwrap();
+    let linear = linearize(&model, &equations).unwrap();
+    let k = 3.0;
+    let stiffness = linear.stiffness[0][0].eval(&|symbol| if symbol == lagrange_syntax::Symbol::Parameter(1) { k } else { f64::NAN });
+    let expected: f64 = (1..=20_000).map(|i| 2.0 * k / ((i * i) as f64)).sum();
+    assert!((stiffness - expected).abs() < 1e-12 * expected, "{stiffness} vs {expected}");
+}
+
+#[test]
+fn exponent_expansion_is_bounded() {
+    // A large power of a single symbol is fine (it is never multiplied out)...
+    let model = parse_model(quote! {
+        pub struct HighPower;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2) + k * x.powi(3000000000);
+        operating_point { x = 0 }
+    })
+    .unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+    // ...a large power of a sum would be, and is refused instead of hanging.
+    let error = generation_error(quote! {
+        pub struct HugeExpansion;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k * (1 + x).powi(3000000000);
+    });
+    assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
+}
+
+#[test]
+fn chained_definitions_are_measured_not_expanded() {
+    // Each definition uses the previous one twice: substituted, a60 has 2^60 nodes.
+    let mut source = "pub struct Doubling; coordinates { x } parameters { m, k } let a0 = x;".to_string();
+    for i in 1..=60 {
+        source.push_str(&format!(" let a{i} = a{prev} * a{prev} + a{prev};", prev = i - 1));
+    }
+    source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * a60;");
+    let error = generation_error(source.parse().unwrap());
+    assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
+    // A chain of definitions each wrapping the previous one nests once per definition.
+    let mut source = "pub struct Wrapped; coordinates { x } parameters { m, k } let a0 = x;".to_string();
+    for i in 1..=3000 {
+        source.push_str(&format!(" let a{i} = sin(a{});", i - 1));
+    }
+    source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * a3000;");
+    let error = generation_error(source.parse().unwrap());
+    assert!(matches!(error, DerivationError::TooDeep { .. }), "{error}");
+}
+
+#[test]
+fn a_forced_coordinate_is_not_cyclic() {
+    // A cart pushed by f: x appears in no energy, but its momentum is not conserved.
+    let model = parse_model(quote! {
+        pub struct Cart;
+        coordinates { x }
+        parameters { m }
+        inputs { f }
+        kinetic = m / 2 * x.dot().powi(2);
+        forces { x: f }
+    })
+    .unwrap();
+    let equations = derive_equations(&model).unwrap();
+    assert!(cyclic_coordinates(&model, &equations).is_empty());
+    // Unforced, it is cyclic.
+    let free = parse_model(quote! {
+        pub struct FreeCart;
+        coordinates { x }
+        parameters { m }
+        kinetic = m / 2 * x.dot().powi(2);
+    })
+    .unwrap();
+    assert_eq!(cyclic_coordinates(&free, &derive_equations(&free).unwrap()), vec![0]);
+}
+
+#[test]
+fn the_mass_matrix_is_checked_without_an_operating_point() {
+    // A negative mass: M = −m is not positive definite anywhere.
+    let error = generation_error(quote! {
+        pub struct NegativeMass;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = -m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2);
+        operating_point { none }
+    });
+    assert!(matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }), "{error}");
+}

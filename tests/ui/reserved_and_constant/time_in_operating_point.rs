@@ -1,0 +1,13 @@
+// An operating-point value cannot depend on time.
+use lagrange_runtime::model;
+
+model! {
+    pub struct Moving;
+    coordinates { x }
+    parameters { m, k }
+    kinetic = m / 2 * x.dot().powi(2);
+    potential = k / 2 * x.powi(2);
+    operating_point { x = t }
+}
+
+fn main() {}
