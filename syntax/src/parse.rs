@@ -476,11 +476,11 @@ impl Lowering<'_> {
             return Value::Scalar(if is_additive { Expr::sum(items) } else { Expr::product(items) });
         }
         let mut value = first;
-        for (op, operand, right) in rest {
+        for (op, _, right) in rest {
             value = match Value::binary(value, op, right) {
                 Ok(value) => value,
                 Err(message) => {
-                    self.ctxt.error_spanned(operand, message);
+                    self.ctxt.error_spanned(expr, message);
                     return Value::Scalar(Expr::zero());
                 }
             };

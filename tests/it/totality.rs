@@ -225,16 +225,16 @@ fn nesting_beyond_the_limit_is_a_spanned_error() {
 
 #[test]
 fn a_long_sum_derives_without_recursing_per_term() {
-    // V = Σ_{i=1}^{20000} k x² / i²... written out term by term; K₀ = k Σ 2/i², M₀ = m.
-    let terms = (1..=20_000).map(|i| format!("k * x.powi(2) / {}", i * i)).collect::<Vec<_>>().join(" + ");
+    // V = Σ_{i=1}^{20000} i k x², written out term by term: K₀ = 2 k Σ i = k · 20000 · 20001.
+    let terms = (1..=20_000).map(|i| format!("{i} * k * x.powi(2)")).collect::<Vec<_>>().join(" + ");
     let source: TokenStream = format!("pub struct LongSum; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = {terms}; operating_point {{ x = 0 }}").parse().unwrap();
     let model = parse_model(source).unwrap();
     let equations = derive_equations(&model).unwrap();
     let linear = linearize(&model, &equations).unwrap();
     let k = 3.0;
     let stiffness = linear.stiffness[0][0].eval(&|symbol| if symbol == lagrange_syntax::Symbol::Parameter(1) { k } else { f64::NAN });
-    let expected: f64 = (1..=20_000).map(|i| 2.0 * k / ((i * i) as f64)).sum();
-    assert!((stiffness - expected).abs() < 1e-12 * expected, "{stiffness} vs {expected}");
+    let expected = k * 20_000.0 * 20_001.0;
+    assert_eq!(stiffness, expected);
 }
 
 #[test]
