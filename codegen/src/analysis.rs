@@ -337,6 +337,7 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
 
 /// Analyses the linear equations as the model asks.
 pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<LinearAnalysis, DerivationError> {
+    crate::hold_symbolica_lock();
     let count = model.coordinates.len();
     let cyclic = cyclic_coordinates(model, equations);
     let mut mass = atoms(&linear.mass)?;
@@ -534,6 +535,7 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
 
 /// Whether two expressions are equal as rational functions of their symbols.
 pub fn symbolically_equal(left: &Expr, right: &Expr) -> Result<bool, DerivationError> {
+    crate::hold_symbolica_lock();
     let difference = rational(&(to_atom(left)? - to_atom(right)?));
     let mut reduced = difference.expand();
     if reduced.is_zero() {

@@ -162,6 +162,7 @@ pub(crate) fn check_size(model: &Model) -> Result<(), DerivationError> {
 
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
+    crate::hold_symbolica_lock();
     check_size(model)?;
     let count = model.coordinates.len();
     let truncation = Truncation::new(model);
@@ -318,6 +319,7 @@ struct Truncation {
 /// `expr` to first order in the given coordinates and their rates (the value at zero plus the
 /// linear part), e.g. a gravity torque linearised in a small relative rotation.
 pub fn first_order_in(model: &Model, expr: &lagrange_syntax::Expr, coordinates: &[usize]) -> Result<lagrange_syntax::Expr, DerivationError> {
+    crate::hold_symbolica_lock();
     let truncation = Truncation::over(coordinates);
     let (zeroth, first) = truncation.split(&to_atom(&model.expand(expr))?);
     from_atom(&simplify(&(zeroth + first)))

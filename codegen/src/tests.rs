@@ -56,6 +56,7 @@ fn emission_is_deterministic() {
 
 #[test]
 fn determinant_has_the_right_sign_at_every_size() {
+    crate::hold_symbolica_lock();
     use symbolica::atom::{Atom, AtomCore};
     // diag(2, 3, 5, 7) with one off-diagonal pair: closed forms 2, 6, 2·(15 − 1), 2·(15 − 1)·7.
     let entry = |i: usize, j: usize| -> Atom {
