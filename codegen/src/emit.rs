@@ -1,12 +1,22 @@
 //! Emission of a model's generated Rust file from its equations: common subexpressions shared
-//! through a hash-consed DAG, text formatted by prettyplease, a header with the fingerprint.
+//! through a hash-consed DAG, the code built as tokens, parsed into a `syn::File` and formatted
+//! by prettyplease, under a header with the fingerprint.
+//!
+//! The file is included into a user's module and must compile whatever else that module holds.
+//! The struct, the only item placed there, names its derives and field type by full paths. Every
+//! impl lives in a private child module, `__lagrange_<file stem>`, where none of the user's items
+//! are in scope (only the prelude and the extern crates), so locals take the model's own names
+//! without ever resolving to a user's `const`, `static` or unit struct. A local named like a
+//! prelude variant (`Some`, `None`, `Ok`, `Err`), like one of the emitter's own locals or like
+//! another local gets a `_` appended; a keyword becomes a raw identifier. Paths are fully
+//! qualified in the child module too.
 
 use crate::{Equations, Linear, LinearAnalysis};
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
 use lagrange_syntax::{fingerprint, Expr, Model, Rational, StateEntry, Symbol};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::fmt::Write;
-
 
 /// Operation counts of the emitted code, before and after sharing common subexpressions.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -105,81 +115,234 @@ fn tree_operations(expr: &Expr) -> usize {
     }
 }
 
-/// Rust identifiers for a model's symbols inside generated functions, unique among themselves
-/// and against the functions' own names.
-struct Names {
-    /// The generated type and the state and input sizes, for split bodies' part functions.
-    type_name: String,
-    coordinates: usize,
-    inputs: usize,
-    symbols: BTreeMap<Symbol, String>,
-    fields: Vec<String>,
-    taken: BTreeSet<String>,
-}
-
-impl Names {
-    fn new(model: &Model) -> Names {
-        let mut names = Names { type_name: model.name.clone(), coordinates: model.coordinates.len(), inputs: model.inputs.len(), symbols: BTreeMap::new(), fields: model.parameters.iter().map(|parameter| parameter.name.clone()).collect(), taken: ["t", "q", "q_dot", "u", "self", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine", "mass_zeroth", "mass_first", "forcing_zeroth", "forcing_first", "speed_matrix", "speed_offset", "speed_rates", "y", "y_dot", "tmp", "this"].iter().map(|name| name.to_string()).collect() };
-        for (index, coordinate) in model.coordinates.iter().enumerate() {
-            let name = names.fresh(&coordinate.name);
-            names.symbols.insert(Symbol::Coordinate(index), name);
-        }
-        for (index, parameter) in model.parameters.iter().enumerate() {
-            let name = names.fresh(&parameter.name);
-            names.symbols.insert(Symbol::Parameter(index), name);
-        }
-        for (index, input) in model.inputs.iter().enumerate() {
-            let name = names.fresh(&input.name);
-            names.symbols.insert(Symbol::Input(index), name);
-        }
-        for (index, coordinate) in model.coordinates.iter().enumerate() {
-            let name = names.fresh(&format!("{}_dot", coordinate.name));
-            names.symbols.insert(Symbol::Rate(index), name);
-        }
-        names.symbols.insert(Symbol::Time, "t".into());
-        // With an independent variable ν, the generated functions' time argument is ν.
-        names.symbols.insert(Symbol::Independent, "t".into());
-        names.symbols.insert(Symbol::Pi, "::core::f64::consts::PI".into());
-        names
-    }
-
-    fn fresh(&mut self, wanted: &str) -> String {
-        let mut name = wanted.to_string();
-        while self.taken.contains(&name) || is_temporary_name(&name) {
-            name.push('_');
-        }
-        self.taken.insert(name.clone());
-        name
+/// The Rust identifier of a name. A model's name may arrive as `r#type`; a keyword of any
+/// edition (`gen` included) becomes raw. Text that cannot be an identifier at all (only in a
+/// model built by hand) keeps its ASCII letters and digits, the rest replaced by `_`.
+fn ident(name: &str) -> Ident {
+    let name = name.strip_prefix("r#").unwrap_or(name);
+    let parses = |text: &str| syn::parse_str::<Ident>(text).is_ok_and(|parsed| parsed == text);
+    if name != "gen" && parses(name) {
+        Ident::new(name, Span::call_site())
+    } else if parses(&format!("r#{name}")) {
+        Ident::new_raw(name, Span::call_site())
+    } else {
+        let cleaned: String = name.chars().map(|character| if character.is_ascii_alphanumeric() { character } else { '_' }).collect();
+        Ident::new(&format!("_{cleaned}_"), Span::call_site())
     }
 }
+
+/// An unsuffixed integer literal: an index or a size.
+fn index(value: usize) -> Literal {
+    Literal::usize_unsuffixed(value)
+}
+
+/// `vector[at]`.
+fn element(vector: &str, at: usize) -> TokenStream {
+    let (vector, at) = (format_ident!("{}", vector), index(at));
+    quote!(#vector[#at])
+}
+
+/// `SVector<f64, size>`.
+fn vector(size: usize) -> TokenStream {
+    let size = index(size);
+    quote!(::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, #size>)
+}
+
+/// `SMatrix<f64, rows, columns>`.
+fn matrix(rows: usize, columns: usize) -> TokenStream {
+    let (rows, columns) = (index(rows), index(columns));
+    quote!(::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, #rows, #columns>)
+}
+
+/// A doc comment, one `///` line per line of `text`.
+fn docs(text: &str) -> TokenStream {
+    let lines = text.lines().map(|line| format!(" {line}"));
+    quote!(#(#[doc = #lines])*)
+}
+
+/// The emitter's own locals and arguments, and the prelude's variants (a `let` of one of those
+/// would be a pattern): no local of a model's symbol is named like them.
+const TAKEN: [&str; 30] = [
+    "t", "q", "q_dot", "u", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine", "mass_zeroth", "mass_first", "forcing_zeroth", "forcing_first", "speed_matrix", "speed_offset", "speed_rates", "speeds", "replaced", "q_ddot", "y", "y_dot", "tmp", "this", "Some",
+    "None", "Ok", "Err",
+];
 
 fn is_temporary_name(name: &str) -> bool {
     ["tmp", "part"].iter().any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
 }
 
-/// `text` without a pair of parentheses that encloses all of it.
-fn strip_outer_parentheses(text: String) -> String {
-    if !(text.starts_with('(') && text.ends_with(')')) {
-        return text;
-    }
-    let mut depth = 0;
-    for (index, character) in text.char_indices() {
-        match character {
-            '(' => depth += 1,
-            ')' => depth -= 1,
-            _ => {}
-        }
-        if depth == 0 && index + 1 < text.len() {
-            return text;
-        }
-    }
-    text[1..text.len() - 1].to_string()
+/// The identifiers of the generated functions: the type, the struct's fields, and a local for
+/// each of the model's symbols, unique among themselves and against the functions' own names.
+struct Names {
+    /// The type as the child module names it, `super::Name`.
+    ty: TokenStream,
+    /// The state and input sizes, for split bodies' part functions.
+    coordinates: usize,
+    inputs: usize,
+    symbols: BTreeMap<Symbol, Ident>,
+    fields: Vec<Ident>,
+    /// Every local's name, without `r#`.
+    taken: BTreeSet<String>,
 }
 
-fn float_literal(value: Rational) -> String {
-    let float = value.to_f64();
-    let text = format!("{float:?}");
-    if text.contains(['.', 'e', 'E']) { text } else { format!("{text}.0") }
+impl Names {
+    fn new(model: &Model) -> Names {
+        let name = ident(&model.name);
+        let mut names = Names {
+            ty: quote!(super::#name),
+            coordinates: model.coordinates.len(),
+            inputs: model.inputs.len(),
+            symbols: BTreeMap::new(),
+            fields: model.parameters.iter().map(|parameter| ident(&parameter.name)).collect(),
+            taken: TAKEN.iter().map(|name| name.to_string()).collect(),
+        };
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            names.declare(Symbol::Coordinate(index), &coordinate.name);
+        }
+        for (index, parameter) in model.parameters.iter().enumerate() {
+            names.declare(Symbol::Parameter(index), &parameter.name);
+        }
+        for (index, input) in model.inputs.iter().enumerate() {
+            names.declare(Symbol::Input(index), &input.name);
+        }
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            let name = coordinate.name.strip_prefix("r#").unwrap_or(&coordinate.name);
+            names.declare(Symbol::Rate(index), &format!("{name}_dot"));
+        }
+        // With an independent variable ν, the generated functions' time argument is ν.
+        for time in [Symbol::Time, Symbol::Independent] {
+            names.symbols.insert(time, format_ident!("t"));
+        }
+        names
+    }
+
+    /// Gives `symbol` a local named `wanted`, with `_` appended until it is free.
+    fn declare(&mut self, symbol: Symbol, wanted: &str) {
+        let mut name = wanted.strip_prefix("r#").unwrap_or(wanted).to_string();
+        loop {
+            let local = ident(&name);
+            let text = local.to_string();
+            let text = text.strip_prefix("r#").unwrap_or(&text);
+            if !self.taken.contains(text) && !is_temporary_name(text) {
+                self.taken.insert(text.to_string());
+                self.symbols.insert(symbol, local);
+                return;
+            }
+            name.push('_');
+        }
+    }
+
+    /// A symbol's value: its local, or π.
+    fn symbol(&self, symbol: Symbol) -> Code {
+        match (symbol, self.symbols.get(&symbol)) {
+            (Symbol::Pi, _) => Code::atom(quote!(::core::f64::consts::PI)),
+            (_, Some(local)) => Code::atom(quote!(#local)),
+            // Definitions, coefficients and matrix entries are expanded before emission; were one
+            // left, the file says so where it is compiled.
+            (other, None) => {
+                let message = format!("lagrange: {other:?} has no value in generated code");
+                Code::atom(quote!(::core::compile_error!(#message)))
+            }
+        }
+    }
+}
+
+/// How tightly an emitted expression binds, loosest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Negation,
+    /// A method call or an index.
+    Postfix,
+    /// A name, a literal, a path, parentheses.
+    Atom,
+}
+
+/// An emitted expression, with what a context needs to know to parenthesise it.
+#[derive(Clone)]
+struct Code {
+    tokens: TokenStream,
+    prec: Prec,
+    /// It begins with a number: `2f64`, `2f64.sqrt()`, `-2f64`.
+    literal: bool,
+}
+
+impl Code {
+    fn atom(tokens: TokenStream) -> Code {
+        Code { tokens, prec: Prec::Atom, literal: false }
+    }
+
+    fn parenthesized(self) -> Code {
+        let tokens = self.tokens;
+        Code::atom(quote!((#tokens)))
+    }
+
+    /// As an operand that must bind at least as tightly as `at_least`, parenthesised otherwise.
+    /// A negation stands bare only at the start of a chain (`-x * y`, `-x + y`), and a negative
+    /// number nowhere.
+    fn operand(self, at_least: Prec, leading: bool) -> Code {
+        let bare = match self.prec {
+            Prec::Negation => leading && !self.literal,
+            prec => prec >= at_least,
+        };
+        if bare { self } else { self.parenthesized() }
+    }
+}
+
+/// The magnitude of a number as a typed literal: `0.5f64`.
+fn literal(value: Rational) -> Code {
+    // Always finite (|numerator| < 2^127); `min` keeps `f64_suffixed` from ever asserting.
+    let magnitude = Literal::f64_suffixed(value.to_f64().abs().min(f64::MAX));
+    Code { tokens: quote!(#magnitude), prec: Prec::Atom, literal: true }
+}
+
+/// A number: `0.5f64`, `-0.5f64`.
+fn number(value: Rational) -> Code {
+    if value.numerator() < 0 { negate(literal(value)) } else { literal(value) }
+}
+
+/// `-code`. A method call on a number is parenthesised first (`-(2f64.sqrt())`), so that it
+/// never reads as a call on a negative number.
+fn negate(code: Code) -> Code {
+    let operand = if code.prec == Prec::Postfix && code.literal { code.parenthesized() } else { code.operand(Prec::Postfix, false) };
+    let tokens = operand.tokens;
+    Code { tokens: quote!(-#tokens), prec: Prec::Negation, literal: operand.literal }
+}
+
+/// `receiver.name(argument)`.
+fn method(receiver: Code, name: &str, argument: Option<TokenStream>) -> Code {
+    let receiver = receiver.operand(Prec::Postfix, false);
+    let (tokens, name) = (receiver.tokens, Ident::new(name, Span::call_site()));
+    Code { tokens: quote!(#tokens.#name(#argument)), prec: Prec::Postfix, literal: receiver.literal }
+}
+
+/// `first op operand op operand …` at `prec` (a sum or a product), evaluated left to right.
+fn chain(prec: Prec, first: Code, rest: impl IntoIterator<Item = (TokenStream, Code)>) -> Code {
+    let mut rest = rest.into_iter().peekable();
+    if rest.peek().is_none() {
+        return first;
+    }
+    let right = if prec == Prec::Sum { Prec::Product } else { Prec::Postfix };
+    let first = first.operand(prec, true);
+    let mut tokens = first.tokens;
+    for (operator, operand) in rest {
+        tokens.extend(operator);
+        tokens.extend(operand.operand(right, false).tokens);
+    }
+    Code { tokens, prec, literal: first.literal }
+}
+
+/// `±n₁ * n₂ * … / d₁ / d₂ …`. The sign goes on the first factor (`-x * y`) unless that begins
+/// with a number (`-(2f64 * x)`).
+fn product(negative: bool, numerator: Vec<Code>, denominator: Vec<Code>) -> Code {
+    let mut factors = numerator.into_iter();
+    let first = factors.next().unwrap_or_else(|| number(Rational::ONE));
+    let sign_on_first = negative && (!first.literal || (factors.len() == 0 && denominator.is_empty()));
+    let first = if sign_on_first { negate(first) } else { first };
+    let rest = factors.map(|factor| (quote!(*), factor)).chain(denominator.into_iter().map(|divisor| (quote!(/), divisor)));
+    let code = chain(Prec::Product, first, rest);
+    if negative && !sign_on_first { negate(code) } else { code }
 }
 
 /// One generated function body: the outputs' expressions, sharing temporaries.
@@ -203,9 +366,8 @@ impl<'a> Body<'a> {
         Body { dag, names, outputs: ids, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum() }
     }
 
-    /// The statements (`let` bindings of inputs and temporaries) and one Rust expression per
-    /// output.
-    fn render(&self, operations: &mut OperationCount) -> (String, Vec<String>) {
+    /// The statements (`let` bindings of inputs and temporaries) and one expression per output.
+    fn render(&self, operations: &mut OperationCount) -> (Vec<TokenStream>, Vec<Code>) {
         // Reachable nodes and their parent counts.
         let mut uses = vec![0usize; self.dag.nodes.len()];
         let mut reachable = vec![false; self.dag.nodes.len()];
@@ -229,488 +391,237 @@ impl<'a> Body<'a> {
                 symbols_used.insert(*symbol);
             }
         }
-        let bindings = |receiver: &str| -> String {
-            let mut bindings = String::new();
-            for symbol in &symbols_used {
-                let name = &self.names.symbols[symbol];
-                let source = match symbol {
-                    Symbol::Coordinate(index) => format!("q[{index}]"),
-                    Symbol::Rate(index) => format!("q_dot[{index}]"),
-                    Symbol::Parameter(index) => format!("{receiver}.{}", self.names.fields[*index]),
-                    Symbol::Input(index) => format!("u[{index}]"),
-                    _ => continue,
+        let bindings = |receiver: &TokenStream| -> Vec<TokenStream> {
+            let bind = |symbol: &Symbol| {
+                let local = self.names.symbols.get(symbol)?;
+                let source = match *symbol {
+                    Symbol::Coordinate(at) => element("q", at),
+                    Symbol::Rate(at) => element("q_dot", at),
+                    Symbol::Parameter(at) => {
+                        let field = self.names.fields.get(at)?;
+                        quote!(#receiver.#field)
+                    }
+                    Symbol::Input(at) => element("u", at),
+                    _ => return None,
                 };
-                let _ = writeln!(bindings, "let {name} = {source};");
-            }
-            bindings
+                Some(quote!(let #local = #source;))
+            };
+            symbols_used.iter().filter_map(bind).collect()
         };
-        let is_shared = |id: usize| reachable[id] && uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_));
-        let shared_count = (0..self.dag.nodes.len()).filter(|&id| is_shared(id)).count();
+        let shared: Vec<bool> = (0..self.dag.nodes.len()).map(|id| reachable[id] && uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_))).collect();
+        let shared_count = shared.iter().filter(|&&shared| shared).count();
         // A very large body is split into part functions over one array of temporaries, so that
         // rustc and LLVM never see one giant function (compile time grows much faster than size).
         let split = shared_count > SPLIT_ABOVE && symbols_used.iter().all(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Independent | Symbol::Pi));
-        let mut statements = bindings("self");
-        let mut parts: Vec<String> = Vec::new();
-        let mut rendered: Vec<Option<String>> = vec![None; self.dag.nodes.len()];
+        let mut statements = bindings(&quote!(self));
+        let mut parts: Vec<Vec<TokenStream>> = Vec::new();
+        // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
+        let mut rendered: Vec<Code> = Vec::with_capacity(self.dag.nodes.len());
         let mut temporaries = 0;
         let mut after_cse = 0;
         for id in 0..self.dag.nodes.len() {
             if !reachable[id] {
+                rendered.push(Code::atom(TokenStream::new()));
                 continue;
             }
             after_cse += self.dag.own_operations(id);
-            let text = self.node_text(id, &rendered);
-            if is_shared(id) {
-                if split {
-                    if temporaries % PART_SIZE == 0 {
-                        parts.push(String::new());
-                    }
-                    let name = format!("tmp[{temporaries}]");
-                    if let Some(part) = parts.last_mut() {
-                        let _ = writeln!(part, "{name} = {};", strip_outer_parentheses(text));
-                    }
-                    rendered[id] = Some(name);
-                } else {
-                    let name = format!("tmp{temporaries}");
-                    let _ = writeln!(statements, "let {name} = {};", strip_outer_parentheses(text));
-                    rendered[id] = Some(name);
-                }
-                temporaries += 1;
-            } else {
-                rendered[id] = Some(text);
+            let code = self.node(id, &rendered, &shared);
+            if !shared[id] {
+                rendered.push(code);
+                continue;
             }
+            let value = code.tokens;
+            if split {
+                if temporaries % PART_SIZE == 0 {
+                    parts.push(Vec::new());
+                }
+                let slot = index(temporaries);
+                if let Some(part) = parts.last_mut() {
+                    part.push(quote!(tmp[#slot] = #value;));
+                }
+                rendered.push(Code { tokens: quote!(tmp[#slot]), prec: Prec::Postfix, literal: false });
+            } else {
+                let name = format_ident!("tmp{}", temporaries);
+                statements.push(quote!(let #name = #value;));
+                rendered.push(Code::atom(quote!(#name)));
+            }
+            temporaries += 1;
         }
         if split {
             let uses_kind = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
-            let state = format!("&::lagrange_runtime::nalgebra::SVector<f64, {}>", self.names.coordinates);
+            let state = vector(self.names.coordinates);
+            let ty = &self.names.ty;
             // Only what the body uses: some callers (the linear matrices) have no state at all.
-            let mut parameters = vec![format!("this: &{}", self.names.type_name)];
-            let mut arguments = vec!["self".to_string()];
+            let mut parameters = vec![quote!(this: &#ty)];
+            let mut arguments = vec![quote!(self)];
             if uses_kind(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)) {
-                parameters.push("t: f64".to_string());
-                arguments.push("t".to_string());
+                parameters.push(quote!(t: ::core::primitive::f64));
+                arguments.push(quote!(t));
             }
             if uses_kind(|symbol| matches!(symbol, Symbol::Coordinate(_))) {
-                parameters.push(format!("q: {state}"));
-                arguments.push("q".to_string());
+                parameters.push(quote!(q: &#state));
+                arguments.push(quote!(q));
             }
             if uses_kind(|symbol| matches!(symbol, Symbol::Rate(_))) {
-                parameters.push(format!("q_dot: {state}"));
-                arguments.push("q_dot".to_string());
+                parameters.push(quote!(q_dot: &#state));
+                arguments.push(quote!(q_dot));
             }
             if uses_kind(|symbol| matches!(symbol, Symbol::Input(_))) {
-                parameters.push(format!("u: &::lagrange_runtime::nalgebra::SVector<f64, {}>", self.names.inputs));
-                arguments.push("u".to_string());
+                let input = vector(self.names.inputs);
+                parameters.push(quote!(u: &#input));
+                arguments.push(quote!(u));
             }
-            parameters.push(format!("tmp: &mut [f64; {temporaries}]"));
-            arguments.push("&mut tmp".to_string());
-            let mut code = String::new();
-            for (index, part) in parts.iter().enumerate() {
-                let _ = writeln!(code, "#[inline(never)]\n#[allow(unused_variables)]\nfn part{index}({}) {{\n{}{part}}}", parameters.join(", "), bindings("this"));
-            }
-            let _ = writeln!(code, "let mut tmp = [0.0f64; {temporaries}];");
-            for index in 0..parts.len() {
-                let _ = writeln!(code, "part{index}({});", arguments.join(", "));
-            }
-            statements = format!("{code}{statements}");
+            let count = index(temporaries);
+            parameters.push(quote!(tmp: &mut [::core::primitive::f64; #count]));
+            arguments.push(quote!(&mut tmp));
+            let part_bindings = bindings(&quote!(this));
+            let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
+            let zero = number(Rational::ZERO).tokens;
+            let mut code: Vec<TokenStream> = names
+                .iter()
+                .zip(&parts)
+                .map(|(name, part)| {
+                    quote! {
+                        #[inline(never)]
+                        fn #name(#(#parameters),*) { #(#part_bindings)* #(#part)* }
+                    }
+                })
+                .collect();
+            code.push(quote!(let mut tmp = [#zero; #count];));
+            code.extend(names.iter().map(|name| quote!(#name(#(#arguments),*);)));
+            code.append(&mut statements);
+            statements = code;
         }
         operations.before_cse += self.before_cse;
         operations.after_cse += after_cse;
-        let outputs = self.outputs.iter().map(|id| strip_outer_parentheses(rendered[*id].clone().unwrap_or_default())).collect();
+        let outputs = self.outputs.iter().map(|id| rendered[*id].clone()).collect();
         (statements, outputs)
     }
 
-    /// The Rust text of one node, its children already rendered; always parenthesised so
-    /// precedence never depends on context (prettyplease keeps the parentheses readable).
-    fn node_text(&self, id: NodeId, rendered: &[Option<String>]) -> String {
-        let child = |child: &NodeId| rendered[*child].clone().unwrap_or_default();
+    /// The expression of one node, its children already rendered.
+    fn node(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Code {
         match &self.dag.nodes[id] {
-            Node::Number(value) => float_literal(*value),
-            Node::Symbol(symbol) => self.names.symbols[symbol].clone(),
+            Node::Number(value) => number(*value),
+            Node::Symbol(symbol) => self.names.symbol(*symbol),
             Node::Add(terms) => {
-                let mut text = String::new();
-                for (index, term) in terms.iter().enumerate() {
-                    // A term `-1 * rest` is written as a subtraction.
-                    let negated = match &self.dag.nodes[*term] {
-                        Node::Mul(factors) if factors.len() == 2 && self.dag.nodes[factors[0]] == Node::Number(Rational::integer(-1)) => Some(child(&factors[1])),
-                        Node::Number(value) if value.numerator() < 0 => Some(float_literal(Rational::new(-value.numerator(), value.denominator()).unwrap_or(*value))),
-                        _ => None,
-                    };
-                    match (index, negated) {
-                        (0, Some(rest)) => text.push_str(&format!("-{rest}")),
-                        (0, None) => text.push_str(&child(term)),
-                        (_, Some(rest)) => text.push_str(&format!(" - {rest}")),
-                        (_, None) => text.push_str(&format!(" + {}", child(term))),
-                    }
-                }
-                format!("({text})")
+                let first = terms.first().map_or_else(|| number(Rational::ZERO), |&first| rendered[first].clone());
+                let rest = terms.iter().skip(1).map(|&term| match self.subtracted(term, rendered, shared) {
+                    Some(magnitude) => (quote!(-), magnitude),
+                    None => (quote!(+), rendered[term].clone()),
+                });
+                chain(Prec::Sum, first, rest)
             }
             Node::Mul(factors) => {
-                let mut numerator = Vec::new();
-                let mut denominator = Vec::new();
-                for factor in factors {
-                    match &self.dag.nodes[*factor] {
-                        Node::Pow(base, exponent) if self.dag.nodes[*exponent] == Node::Number(Rational::integer(-1)) => denominator.push(child(base)),
-                        Node::Number(value) if *value == Rational::integer(-1) => numerator.insert(0, "-1.0".to_string()),
-                        _ => numerator.push(child(factor)),
-                    }
-                }
-                let mut text = if numerator.is_empty() { "1.0".to_string() } else { numerator.join(" * ") };
-                if text.starts_with("-1.0 * ") {
-                    text = format!("-{}", &text["-1.0 * ".len()..]);
-                }
-                for divisor in denominator {
-                    text = format!("{text} / {divisor}");
-                }
-                format!("({text})")
+                let (negative, numerator, denominator) = self.factors(factors, rendered);
+                product(negative, numerator, denominator)
             }
             Node::Pow(base, exponent) => {
-                let base_text = child(base);
-                match &self.dag.nodes[*exponent] {
-                    Node::Number(value) if *value == Rational::integer(2) => format!("({base_text} * {base_text})"),
-                    Node::Number(value) if *value == Rational::integer(-1) => format!("(1.0 / {base_text})"),
-                    Node::Number(value) if *value == Rational::new(1, 2).unwrap_or(Rational::ONE) => format!("{base_text}.sqrt()"),
-                    Node::Number(value) if *value == Rational::new(-1, 2).unwrap_or(Rational::ONE) => format!("(1.0 / {base_text}.sqrt())"),
-                    Node::Number(value) if value.is_integer() => format!("{base_text}.powi({})", value.numerator()),
-                    _ => format!("{base_text}.powf({})", child(exponent)),
+                let base = rendered[*base].clone();
+                let power = match &self.dag.nodes[*exponent] {
+                    Node::Number(value) => Some((value.numerator(), value.denominator())),
+                    _ => None,
+                };
+                match power {
+                    Some((2, 1)) => product(false, vec![base.clone(), base], Vec::new()),
+                    Some((-1, 1)) => product(false, Vec::new(), vec![base]),
+                    Some((1, 2)) => method(base, "sqrt", None),
+                    Some((-1, 2)) => product(false, Vec::new(), vec![method(base, "sqrt", None)]),
+                    Some((integer, 1)) if i32::try_from(integer).is_ok() => {
+                        let magnitude = Literal::u128_unsuffixed(integer.unsigned_abs());
+                        method(base, "powi", Some(if integer < 0 { quote!(-#magnitude) } else { quote!(#magnitude) }))
+                    }
+                    // Integers beyond `i32`, fractions and symbolic exponents.
+                    _ => method(base, "powf", Some(rendered[*exponent].tokens.clone())),
                 }
             }
-            Node::Call(function, argument) => format!("{}.{}()", child(argument), function.name()),
+            Node::Call(function, argument) => method(rendered[*argument].clone(), function.name(), None),
+        }
+    }
+
+    /// A product's sign, numerator and denominator (the bases of powers `-1`); a negative
+    /// number factor gives its magnitude to the numerator (`1` nothing).
+    fn factors(&self, factors: &[NodeId], rendered: &[Code]) -> (bool, Vec<Code>, Vec<Code>) {
+        let mut negative = false;
+        let (mut numerator, mut denominator) = (Vec::new(), Vec::new());
+        for &factor in factors {
+            match &self.dag.nodes[factor] {
+                Node::Pow(base, exponent) if self.dag.nodes[*exponent] == Node::Number(Rational::integer(-1)) => denominator.push(rendered[*base].clone()),
+                Node::Number(value) if value.numerator() < 0 => {
+                    negative = !negative;
+                    if *value != Rational::integer(-1) {
+                        numerator.push(literal(*value));
+                    }
+                }
+                _ => numerator.push(rendered[factor].clone()),
+            }
+        }
+        (negative, numerator, denominator)
+    }
+
+    /// The magnitude of a term that a sum subtracts: a negative number, or a product with a
+    /// negative coefficient that is not a shared temporary (`-1 * x` even then: `- x` is free).
+    fn subtracted(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Option<Code> {
+        match &self.dag.nodes[id] {
+            Node::Number(value) if value.numerator() < 0 => Some(literal(*value)),
+            Node::Mul(factors) if !shared[id] || (factors.len() == 2 && self.dag.nodes[factors[0]] == Node::Number(Rational::integer(-1))) => {
+                let (negative, numerator, denominator) = self.factors(factors, rendered);
+                negative.then(|| product(false, numerator, denominator))
+            }
+            _ => None,
         }
     }
 }
 
-fn vector_code(size: usize, entries: &[String], name: &str) -> String {
-    let mut code = format!("let mut {name} = ::lagrange_runtime::nalgebra::SVector::<f64, {size}>::zeros();\n");
-    for (index, entry) in entries.iter().enumerate() {
-        if entry != "0.0" {
-            let _ = writeln!(code, "{name}[{index}] = {entry};");
-        }
-    }
-    code
-}
-
-fn matrix_code(rows: usize, columns: usize, entries: &[String], name: &str) -> String {
-    let mut code = format!("let mut {name} = ::lagrange_runtime::nalgebra::SMatrix::<f64, {rows}, {columns}>::zeros();\n");
-    for row in 0..rows {
-        for column in 0..columns {
-            let entry = &entries[row * columns + column];
-            if entry != "0.0" {
-                let _ = writeln!(code, "{name}[({row}, {column})] = {entry};");
+/// A function body returning one or more matrices built from `blocks` of expressions, then
+/// `result`. Each block is `(name, rows, columns, entries)`; `columns` is `None` for a vector.
+fn function_body(names: &Names, blocks: &[(&str, usize, Option<usize>, Vec<&Expr>)], result: TokenStream, operations: &mut OperationCount) -> TokenStream {
+    let all: Vec<&Expr> = blocks.iter().flat_map(|block| block.3.iter().copied()).collect();
+    let (mut statements, outputs) = Body::new(names, &all).render(operations);
+    let mut outputs = outputs.into_iter();
+    for (name, rows, columns, entries) in blocks {
+        let name = Ident::new(name, Span::call_site());
+        let ty = match columns {
+            None => vector(*rows),
+            Some(columns) => matrix(*rows, *columns),
+        };
+        statements.push(quote!(let mut #name = <#ty>::zeros();));
+        for (place, (entry, output)) in entries.iter().zip(outputs.by_ref()).enumerate() {
+            let value = output.tokens;
+            let at = match columns {
+                None => {
+                    let row = index(place);
+                    quote!(#row)
+                }
+                Some(columns) => {
+                    let (row, column) = (index(place / columns.max(&1)), index(place % columns.max(&1)));
+                    quote!((#row, #column))
+                }
+            };
+            if !entry.is_zero() {
+                statements.push(quote!(#name[#at] = #value;));
             }
         }
     }
-    code
+    quote!(#(#statements)* #result)
 }
 
-/// A function body returning one or more matrices built from `blocks` of expressions.
-/// Each block is `(name, rows, columns, entries)`; `columns` is `None` for a vector.
-fn function_body(names: &Names, blocks: &[(&str, usize, Option<usize>, Vec<&Expr>)], result: &str, operations: &mut OperationCount) -> String {
-    let all: Vec<&Expr> = blocks.iter().flat_map(|block| block.3.iter().copied()).collect();
-    let body = Body::new(names, &all);
-    let (mut code, outputs) = body.render(operations);
-    let mut offset = 0;
-    for (name, rows, columns, entries) in blocks {
-        let texts = &outputs[offset..offset + entries.len()];
-        offset += entries.len();
-        code.push_str(&match columns {
-            None => vector_code(*rows, texts, name),
-            Some(columns) => matrix_code(*rows, *columns, texts, name),
-        });
-    }
-    code.push_str(result);
-    code
+/// The statements and expressions of `exprs`, sharing temporaries.
+fn expressions(names: &Names, exprs: &[Expr], operations: &mut OperationCount) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    let refs: Vec<&Expr> = exprs.iter().collect();
+    let (statements, outputs) = Body::new(names, &refs).render(operations);
+    (statements, outputs.into_iter().map(|output| output.tokens).collect())
 }
 
-fn scalar_body(names: &Names, expr: &Expr, operations: &mut OperationCount) -> String {
-    let body = Body::new(names, &[expr]);
-    let (mut code, outputs) = body.render(operations);
-    code.push_str(&outputs[0]);
-    code
+/// A body evaluating one expression.
+fn scalar_body(names: &Names, expr: &Expr, operations: &mut OperationCount) -> TokenStream {
+    let (statements, outputs) = expressions(names, std::slice::from_ref(expr), operations);
+    quote!(#(#statements)* #(#outputs)*)
 }
 
-fn doc_lines(docs: &str) -> String {
-    docs.lines().map(|line| format!("/// {line}\n")).collect()
-}
-
-fn array_body(names: &Names, entries: &[Expr], operations: &mut OperationCount) -> String {
-    let refs: Vec<&Expr> = entries.iter().collect();
-    let body = Body::new(names, &refs);
-    let (mut code, outputs) = body.render(operations);
-    let _ = write!(code, "[{}]", outputs.join(", "));
-    code
-}
-
-fn quoted_list(items: &[String]) -> String {
-    items.iter().map(|item| format!("{item:?}")).collect::<Vec<_>>().join(", ")
-}
-
-/// The inherent functions of the analysis: unknowns, groups, coefficients, nondimensional and
-/// reduced systems, characteristic polynomial. Every value is written in the parameters.
-fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
-    // Inside these functions the unknowns and groups are locals, computed first (the prelude),
-    // so the results read as they do in the snapshots and share the groups.
-    let mut names = Names::new(model);
-    for (index, unknown) in model.operating_point.unknowns.iter().enumerate() {
-        let name = names.fresh(&unknown.name);
-        names.symbols.insert(Symbol::Unknown(index), name);
-    }
-    for (index, group) in model.analysis.groups.iter().enumerate() {
-        let name = names.fresh(&group.name);
-        names.symbols.insert(Symbol::Group(index), name);
-    }
-    let names = &names;
-    let mut prelude = String::new();
-    let mut prelude_operations = OperationCount::default();
-    for (index, value) in linear.unknowns.iter().enumerate() {
-        let _ = writeln!(prelude, "let {} = {{ {} }};", names.symbols[&Symbol::Unknown(index)], scalar_body(names, value, &mut prelude_operations));
-    }
-    for (index, group) in model.analysis.groups.iter().enumerate() {
-        let _ = writeln!(prelude, "let {} = {{ {} }};", names.symbols[&Symbol::Group(index)], scalar_body(names, &model.expand(&group.value), &mut prelude_operations));
-    }
-    let with_prelude = |body: String| format!("{prelude}{body}");
-    let shown = |expr: &Expr| model.display(expr).to_string();
-    let mut code = String::new();
-    let unknown_names: Vec<String> = model.operating_point.unknowns.iter().map(|unknown| unknown.name.clone()).collect();
-    let _ = write!(
-        code,
-        "/// The operating point's unknowns, solved from the equations of motion: {}.\npub const UNKNOWNS: [&'static str; {}] = [{}];\n",
-        model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect::<Vec<_>>().join(", "),
-        unknown_names.len(),
-        quoted_list(&unknown_names)
-    );
-    let _ = write!(code, "/// The values of [`Self::UNKNOWNS`].\npub fn unknowns(&self) -> [f64; {}] {{ {} }}\n", linear.unknowns.len(), array_body(plain_names, &linear.unknowns, operations));
-    let cyclic: Vec<String> = analysis.cyclic.iter().map(|&index| model.coordinates[index].name.clone()).collect();
-    let _ = write!(code, "/// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.\npub const CYCLIC_COORDINATES: [&'static str; {}] = [{}];\n", cyclic.len(), quoted_list(&cyclic));
-    let group_names: Vec<String> = model.analysis.groups.iter().map(|group| group.name.clone()).collect();
-    let group_texts: Vec<String> = model.analysis.groups.iter().map(|group| shown(&group.value)).collect();
-    let group_symbols: Vec<Expr> = (0..group_names.len()).map(|index| Expr::Symbol(Symbol::Group(index))).collect();
-    let g = group_names.len();
-    let _ = write!(
-        code,
-        "/// The named groups.\npub const GROUPS: [&'static str; {g}] = [{}];\n/// Their definitions.\npub const GROUP_EXPRESSIONS: [&'static str; {g}] = [{}];\n/// Their values.\npub fn groups(&self) -> [f64; {g}] {{ {} }}\n",
-        quoted_list(&group_names),
-        quoted_list(&group_texts),
-        with_prelude(array_body(names, &group_symbols, operations))
-    );
-    let coefficient_names: Vec<String> = model.analysis.coefficients.iter().map(|coefficient| coefficient.name.clone()).collect();
-    let coefficient_texts: Vec<String> = analysis.coefficients.iter().map(shown).collect();
-    let coefficient_places: Vec<String> = model.analysis.coefficients.iter().map(|coefficient| shown(&coefficient.value)).collect();
-    let c = coefficient_names.len();
-    let _ = write!(
-        code,
-        "/// The named coefficients.\npub const COEFFICIENTS: [&'static str; {c}] = [{}];\n/// Their places in the linear equations, as the model names them.\npub const COEFFICIENT_PLACES: [&'static str; {c}] = [{}];\n/// Their derived values, in the groups.\npub const COEFFICIENT_EXPRESSIONS: [&'static str; {c}] = [{}];\n/// Their values.\npub fn coefficients(&self) -> [f64; {c}] {{ {} }}\n",
-        quoted_list(&coefficient_names),
-        quoted_list(&coefficient_places),
-        quoted_list(&coefficient_texts),
-        with_prelude(array_body(names, &analysis.coefficients, operations))
-    );
-    let time_rate = model.analysis.nondimensional.as_ref().map_or(Expr::one(), |form| model.expand(&form.time_rate));
-    let _ = write!(code, "/// Seconds (model time units) per unit of the analysed time τ.\npub fn time_scale(&self) -> f64 {{ {} }}\n", with_prelude(scalar_body(names, &(Expr::one() / time_rate), operations)));
-    let system_function = |name: &str, doc: &str, system: &crate::System, operations: &mut OperationCount| -> String {
-        let n = system.coordinates.len();
-        let flat = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flatten().map(|entry| model.expand(entry)).collect() };
-        let (mass, damping, stiffness) = (flat(&system.mass), flat(&system.damping), flat(&system.stiffness));
-        let ty = format!("::lagrange_runtime::nalgebra::SMatrix<f64, {n}, {n}>");
-        let body = function_body(names, &[("mass", n, Some(n), mass.iter().collect()), ("damping", n, Some(n), damping.iter().collect()), ("stiffness", n, Some(n), stiffness.iter().collect())], "(mass, damping, stiffness)", operations);
-        format!("/// {doc}\npub fn {name}(&self) -> ({ty}, {ty}, {ty}) {{ {} }}\n", with_prelude(body))
-    };
-    let form = if analysis.nondimensional { "nondimensional" } else { "dimensional" };
-    code.push_str(&system_function("analysed_linear", &format!("`(M, C, K)` of the {form} linear equations over all coordinates, in the analysed time."), &analysis.system, operations));
-    if let Some(reduced) = &analysis.reduced {
-        let reduced_names: Vec<String> = reduced.coordinates.iter().map(|&index| model.coordinates[index].name.clone()).collect();
-        let _ = write!(code, "/// The coordinates of [`Self::reduced_linear`].\npub const REDUCED_COORDINATES: [&'static str; {}] = [{}];\n", reduced_names.len(), quoted_list(&reduced_names));
-        code.push_str(&system_function("reduced_linear", &format!("`(M, C, K)` of the {form} linear equations with the cyclic coordinates eliminated (their first integrals held at zero)."), reduced, operations));
-    }
-    if !analysis.characteristic_polynomial.is_empty() {
-        let texts: Vec<String> = analysis.characteristic_polynomial.iter().map(shown).collect();
-        let d = texts.len();
-        let _ = write!(
-            code,
-            "/// The coefficients of `det(Mλ² + Cλ + K) / λ^{zeros}` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.\npub const CHARACTERISTIC_POLYNOMIAL: [&'static str; {d}] = [{}];\n/// Their values, ascending in λ.\npub fn characteristic_polynomial(&self) -> [f64; {d}] {{ {} }}\n",
-            quoted_list(&texts),
-            with_prelude(array_body(names, &analysis.characteristic_polynomial, operations)),
-            zeros = 2 * analysis.cyclic.len()
-        );
-    }
-    if analysis.characteristic_factors.len() > 1 {
-        let texts: Vec<String> = analysis.characteristic_factors.iter().map(|factor| factor.iter().map(|coefficient| format!("({})", shown(coefficient))).enumerate().map(|(power, text)| format!("{text}*λ^{power}")).collect::<Vec<_>>().join(" + ")).collect();
-        let types: Vec<String> = analysis.characteristic_factors.iter().map(|factor| format!("[f64; {}]", factor.len())).collect();
-        let all: Vec<Expr> = analysis.characteristic_factors.iter().flatten().cloned().collect();
-        let refs: Vec<&Expr> = all.iter().collect();
-        let (mut body, outputs) = Body::new(names, &refs).render(operations);
-        let mut offset = 0;
-        let mut arrays = Vec::new();
-        for factor in &analysis.characteristic_factors {
-            arrays.push(format!("[{}]", outputs[offset..offset + factor.len()].join(", ")));
-            offset += factor.len();
-        }
-        let _ = write!(body, "({})", arrays.join(", "));
-        let _ = write!(
-            code,
-            "/// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.\npub const CHARACTERISTIC_FACTORS: [&'static str; {count}] = [{}];\n/// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].\npub fn characteristic_factors(&self) -> ({}) {{ {} }}\n",
-            quoted_list(&texts),
-            types.join(", "),
-            with_prelude(body),
-            count = texts.len()
-        );
-    }
-    if let Some((cosine, sine)) = &analysis.forcing {
-        let n = cosine.len();
-        let small = model.analysis.small_parameter.map_or_else(String::new, |index| model.parameters[index].name.clone());
-        let variable = if model.independent.is_some() { model.symbol_name(Symbol::Independent) } else { "t".to_string() };
-        let body = function_body(names, &[("cosine", n, None, cosine.iter().collect()), ("sine", n, None, sine.iter().collect())], "(cosine, sine)", operations);
-        let ty = format!("::lagrange_runtime::nalgebra::SVector<f64, {n}>");
-        let _ = write!(
-            code,
-            "/// The forcing of [`Self::analysed_linear`] per unit `{small}`, first order in `{small}` with the matrices at `{small} = 0`: `M q'' + C q' + K q = {small} (cosine cos {variable} + sine sin {variable})`. Returns `(cosine, sine)`.\npub fn small_parameter_forcing(&self) -> ({ty}, {ty}) {{ {} }}\n",
-            with_prelude(body)
-        );
-    }
-    *operations += prelude_operations;
-    format!("#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {} {{\n{code}}}\n", model.name)
-}
-
-/// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
-/// for a model without an operating point.
-pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
-    let names = Names::new(model);
-    let mut operations = OperationCount::default();
-    let nq = model.coordinates.len();
-    let nu = model.inputs.len();
-    let nx = 2 * nq;
-    let ty = &model.name;
-    let matrix = row_major;
-    // A partially linearised model's equations are M = M₀ + M₁, f = f₀ + f₁.
-    let (mass_entries, forcing_entries) = match &equations.first_order {
-        Some(first) => (
-            matrix(&equations.mass_matrix).into_iter().zip(matrix(&first.mass_matrix)).map(|(zeroth, first)| zeroth + first).collect::<Vec<_>>(),
-            equations.forcing.iter().zip(&first.forcing).map(|(zeroth, first)| zeroth.clone() + first.clone()).collect::<Vec<_>>(),
-        ),
-        None => (matrix(&equations.mass_matrix), equations.forcing.clone()),
-    };
-    let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
-
-    let mass_matrix = function_body(&names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], "mass_matrix", &mut operations);
-    let mut mass_and_forcing_operations = OperationCount::default();
-    let mass_and_forcing = if equations.first_order.is_some() {
-        // The parts are computed once, in `first_order_parts`.
-        "let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);\n(mass_zeroth + mass_first, forcing_zeroth + forcing_first)".to_string()
-    } else {
-        function_body(
-            &names,
-            &[("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())],
-            "(mass_matrix, forcing)",
-            &mut mass_and_forcing_operations,
-        )
-    };
-    operations += mass_and_forcing_operations;
-    let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
-    let potential = scalar_body(&names, &equations.potential, &mut operations);
-    let dissipation = scalar_body(&names, &equations.dissipation, &mut operations);
-    let state = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nq}>");
-    let input = format!("&::lagrange_runtime::nalgebra::SVector<f64, {nu}>");
-    let (first_order_code, accelerations) = match &equations.first_order {
-        Some(first) => first_order_impl(&names, model, equations, first, &state, &input, &mut operations),
-        None => (String::new(), String::new()),
-    };
-    let speeds_code = match &equations.speeds {
-        Some(speeds) => speeds_impl(&names, model, speeds, &input, &mut operations),
-        None => String::new(),
-    };
-    let applied_code = if equations.applied_forces.is_empty() {
-        String::new()
-    } else {
-        let body = function_body(&names, &[("forcing", nq, None, equations.applied_forces.iter().collect())], "forcing", &mut operations);
-        format!(
-            "#[allow(unused_variables, unused_mut, clippy::all)]\nimpl {ty} {{\n/// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.\npub fn generalized_forces(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> ::lagrange_runtime::nalgebra::SVector<f64, {nq}> {{ {body} }}\n}}\n"
-        )
-    };
-    let linear_code = match linear {
-        Some((linear, analysis)) => linear_impl(&names, model, linear, analysis, &mut operations),
-        None => String::new(),
-    };
-    let quoted = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| format!("{:?}", declaration.name)).collect::<Vec<_>>().join(", ");
-    let fields: String = model.parameters.iter().map(|parameter| format!("{}pub {}: f64,\n", doc_lines(&parameter.docs), parameter.name)).collect();
-    let model_docs = if model.docs.is_empty() { format!("/// The model `{ty}`.\n") } else { doc_lines(&model.docs) };
-    let code = format!(
-        r#"
-{model_docs}///
-/// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct {ty} {{
-{fields}}}
-
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl {ty} {{
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "{fingerprint}";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; {nq}] = [{coordinates}];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; {np}] = [{parameters}];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; {nu}] = [{inputs}];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = {nq};
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = {nx};
-    /// The number of inputs.
-    pub const NU: usize = {nu};
-}}
-
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<{nq}, {nu}> for {ty} {{
-    fn mass_matrix(&self, t: f64, q: {state}) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
-        {mass_matrix}
-    }}
-
-    fn mass_matrix_and_forcing(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> (::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nq}>) {{
-        {mass_and_forcing}
-    }}
-
-    fn kinetic_energy(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> f64 {{
-        {kinetic}
-    }}
-
-    fn potential_energy(&self, t: f64, q: {state}, u: {input}) -> f64 {{
-        {potential}
-    }}
-
-    fn dissipation(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> f64 {{
-        {dissipation}
-    }}
-{accelerations}}}
-
-impl ::lagrange_runtime::StateSpace<{nx}, {nu}> for {ty} {{
-    fn rhs(&self, t: f64, x: &::lagrange_runtime::nalgebra::SVector<f64, {nx}>, u: {input}) -> Result<::lagrange_runtime::nalgebra::SVector<f64, {nx}>, ::lagrange_runtime::Error> {{
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }}
-}}
-
-{linear_code}
-{first_order_code}
-{speeds_code}
-{applied_code}
-"#,
-        fingerprint = fingerprint(model),
-        coordinates = quoted(&model.coordinates),
-        parameters = quoted(&model.parameters),
-        inputs = quoted(&model.inputs),
-        np = model.parameters.len(),
-    );
-    let formatted = match syn::parse_file(&code) {
-        Ok(file) => prettyplease::unparse(&file),
-        // Unparseable output is a bug in this module; keep the raw text so it can be read.
-        Err(error) => format!("// emit error: {error}\n{code}"),
-    };
-    let text = format!(
-        "{GENERATED_HEADER}\n{}\n// model `{ty}` from {source}; {nq} coordinates, {nu} inputs; operations {} before CSE, {} after\n\n{formatted}",
-        fingerprint_line(&fingerprint(model)),
-        operations.before_cse,
-        operations.after_cse
-    );
-    Emitted { text, operations, mass_and_forcing: mass_and_forcing_operations }
+/// A body returning an array of expressions.
+fn array_body(names: &Names, entries: &[Expr], operations: &mut OperationCount) -> TokenStream {
+    let (statements, outputs) = expressions(names, entries, operations);
+    quote!(#(#statements)* [#(#outputs),*])
 }
 
 /// A matrix's entries, row by row.
@@ -718,17 +629,176 @@ fn row_major(rows: &Vec<Vec<Expr>>) -> Vec<Expr> {
     rows.iter().flat_map(|row| row.iter().cloned()).collect()
 }
 
+/// The inherent functions of the analysis: unknowns, groups, coefficients, nondimensional and
+/// reduced systems, characteristic polynomial. Every value is written in the parameters.
+fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> TokenStream {
+    // Inside these functions the unknowns and groups are locals, computed first (the prelude),
+    // so the results read as they do in the snapshots and share the groups.
+    let mut names = Names::new(model);
+    for (index, unknown) in model.operating_point.unknowns.iter().enumerate() {
+        names.declare(Symbol::Unknown(index), &unknown.name);
+    }
+    for (index, group) in model.analysis.groups.iter().enumerate() {
+        names.declare(Symbol::Group(index), &group.name);
+    }
+    let names = &names;
+    let real = quote!(::core::primitive::f64);
+    let mut prelude_operations = OperationCount::default();
+    let values = linear.unknowns.iter().enumerate().map(|(index, value)| (Symbol::Unknown(index), value.clone()));
+    let groups = model.analysis.groups.iter().enumerate().map(|(index, group)| (Symbol::Group(index), model.expand(&group.value)));
+    let prelude: Vec<TokenStream> = values
+        .chain(groups)
+        .map(|(symbol, value)| {
+            let local = names.symbol(symbol).tokens;
+            let (statements, outputs) = expressions(names, &[value], &mut prelude_operations);
+            if statements.is_empty() { quote!(let #local = #(#outputs)*;) } else { quote!(let #local = { #(#statements)* #(#outputs)* };) }
+        })
+        .collect();
+    let with_prelude = |body: TokenStream| quote!(#(#prelude)* #body);
+    let shown = |expr: &Expr| model.display(expr).to_string();
+    let size = |count: usize| index(count);
+    let mut items = Vec::new();
+
+    let unknown_names = model.operating_point.unknowns.iter().map(|unknown| unknown.name.as_str());
+    let solved: Vec<String> = model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect();
+    let unknowns_doc = docs(&format!("The operating point's unknowns, solved from the equations of motion: {}.", solved.join(", ")));
+    let (count, values) = (size(model.operating_point.unknowns.len()), size(linear.unknowns.len()));
+    let body = array_body(plain_names, &linear.unknowns, operations);
+    items.push(quote! {
+        #unknowns_doc
+        pub const UNKNOWNS: [&'static ::core::primitive::str; #count] = [#(#unknown_names),*];
+        /// The values of [`Self::UNKNOWNS`].
+        pub fn unknowns(&self) -> [#real; #values] { #body }
+    });
+
+    let cyclic: Vec<&str> = analysis.cyclic.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
+    let count = size(cyclic.len());
+    items.push(quote! {
+        /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
+        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; #count] = [#(#cyclic),*];
+    });
+
+    let groups = &model.analysis.groups;
+    let (group_names, group_texts) = (groups.iter().map(|group| group.name.as_str()), groups.iter().map(|group| shown(&group.value)));
+    let group_symbols: Vec<Expr> = (0..groups.len()).map(|index| Expr::Symbol(Symbol::Group(index))).collect();
+    let (count, body) = (size(groups.len()), with_prelude(array_body(names, &group_symbols, operations)));
+    items.push(quote! {
+        /// The named groups.
+        pub const GROUPS: [&'static ::core::primitive::str; #count] = [#(#group_names),*];
+        /// Their definitions.
+        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; #count] = [#(#group_texts),*];
+        /// Their values.
+        pub fn groups(&self) -> [#real; #count] { #body }
+    });
+
+    let coefficients = &model.analysis.coefficients;
+    let coefficient_names = coefficients.iter().map(|coefficient| coefficient.name.as_str());
+    let coefficient_places = coefficients.iter().map(|coefficient| shown(&coefficient.value));
+    let coefficient_texts = analysis.coefficients.iter().map(shown);
+    let (count, values, body) = (size(coefficients.len()), size(analysis.coefficients.len()), with_prelude(array_body(names, &analysis.coefficients, operations)));
+    items.push(quote! {
+        /// The named coefficients.
+        pub const COEFFICIENTS: [&'static ::core::primitive::str; #count] = [#(#coefficient_names),*];
+        /// Their places in the linear equations, as the model names them.
+        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; #count] = [#(#coefficient_places),*];
+        /// Their derived values, in the groups.
+        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; #values] = [#(#coefficient_texts),*];
+        /// Their values.
+        pub fn coefficients(&self) -> [#real; #values] { #body }
+    });
+
+    let time_rate = model.analysis.nondimensional.as_ref().map_or(Expr::one(), |form| model.expand(&form.time_rate));
+    let body = with_prelude(scalar_body(names, &(Expr::one() / time_rate), operations));
+    items.push(quote! {
+        /// Seconds (model time units) per unit of the analysed time τ.
+        pub fn time_scale(&self) -> #real { #body }
+    });
+
+    let form = if analysis.nondimensional { "nondimensional" } else { "dimensional" };
+    let mut system_function = |name: &str, doc: String, system: &crate::System, operations: &mut OperationCount| {
+        let n = system.coordinates.len();
+        let flat = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flatten().map(|entry| model.expand(entry)).collect() };
+        let (mass, damping, stiffness) = (flat(&system.mass), flat(&system.damping), flat(&system.stiffness));
+        let blocks = [("mass", n, Some(n), mass.iter().collect()), ("damping", n, Some(n), damping.iter().collect()), ("stiffness", n, Some(n), stiffness.iter().collect())];
+        let body = with_prelude(function_body(names, &blocks, quote!((mass, damping, stiffness)), operations));
+        let (name, doc, ty) = (Ident::new(name, Span::call_site()), docs(&doc), matrix(n, n));
+        items.push(quote! {
+            #doc
+            pub fn #name(&self) -> (#ty, #ty, #ty) { #body }
+        });
+    };
+    system_function("analysed_linear", format!("`(M, C, K)` of the {form} linear equations over all coordinates, in the analysed time."), &analysis.system, operations);
+    if let Some(reduced) = &analysis.reduced {
+        let doc = format!("`(M, C, K)` of the {form} linear equations with the cyclic coordinates eliminated (their first integrals held at zero).");
+        system_function("reduced_linear", doc, reduced, operations);
+        let reduced_names: Vec<&str> = reduced.coordinates.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
+        let count = size(reduced_names.len());
+        items.push(quote! {
+            /// The coordinates of [`Self::reduced_linear`].
+            pub const REDUCED_COORDINATES: [&'static ::core::primitive::str; #count] = [#(#reduced_names),*];
+        });
+    }
+
+    if !analysis.characteristic_polynomial.is_empty() {
+        let texts = analysis.characteristic_polynomial.iter().map(shown);
+        let doc = docs(&format!(
+            "The coefficients of `det(Mλ² + Cλ + K) / λ^{}` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.",
+            2 * analysis.cyclic.len()
+        ));
+        let (count, body) = (size(analysis.characteristic_polynomial.len()), with_prelude(array_body(names, &analysis.characteristic_polynomial, operations)));
+        items.push(quote! {
+            #doc
+            pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; #count] = [#(#texts),*];
+            /// Their values, ascending in λ.
+            pub fn characteristic_polynomial(&self) -> [#real; #count] { #body }
+        });
+    }
+
+    let factors = &analysis.characteristic_factors;
+    if factors.len() > 1 {
+        let text = |factor: &Vec<Expr>| factor.iter().enumerate().map(|(power, coefficient)| format!("({})*λ^{power}", shown(coefficient))).collect::<Vec<_>>().join(" + ");
+        let texts = factors.iter().map(text);
+        let types = factors.iter().map(|factor| size(factor.len()));
+        let all: Vec<Expr> = factors.iter().flatten().cloned().collect();
+        let (statements, outputs) = expressions(names, &all, operations);
+        let mut outputs = outputs.into_iter();
+        let arrays: Vec<TokenStream> = factors.iter().map(|factor| outputs.by_ref().take(factor.len()).collect::<Vec<_>>()).map(|entries| quote!([#(#entries),*])).collect();
+        let (count, body) = (size(factors.len()), with_prelude(quote!(#(#statements)* (#(#arrays),*))));
+        items.push(quote! {
+            /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
+            pub const CHARACTERISTIC_FACTORS: [&'static ::core::primitive::str; #count] = [#(#texts),*];
+            /// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].
+            pub fn characteristic_factors(&self) -> (#([#real; #types]),*) { #body }
+        });
+    }
+
+    if let Some((cosine, sine)) = &analysis.forcing {
+        let n = cosine.len();
+        let small = model.analysis.small_parameter.and_then(|index| model.parameters.get(index)).map_or("", |parameter| parameter.name.as_str());
+        let variable = if model.independent.is_some() { model.symbol_name(Symbol::Independent) } else { "t".to_string() };
+        let doc = docs(&format!(
+            "The forcing of [`Self::analysed_linear`] per unit `{small}`, first order in `{small}` with the matrices at `{small} = 0`: `M q'' + C q' + K q = {small} (cosine cos {variable} + sine sin {variable})`. Returns `(cosine, sine)`."
+        ));
+        let blocks = [("cosine", n, None, cosine.iter().collect()), ("sine", n, None, sine.iter().collect())];
+        let (body, ty) = (with_prelude(function_body(names, &blocks, quote!((cosine, sine)), operations)), vector(n));
+        items.push(quote! {
+            #doc
+            pub fn small_parameter_forcing(&self) -> (#ty, #ty) { #body }
+        });
+    }
+    *operations += prelude_operations;
+    let ty = &plain_names.ty;
+    quote!(impl #ty { #(#items)* })
+}
+
 /// The `Linearized` impl and the analysis of a model with an operating point.
-fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> String {
+fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> TokenStream {
     let nq = model.coordinates.len();
     let nu = model.inputs.len();
-    let nx = 2 * nq;
-    let ty = &model.name;
-    let matrix = row_major;
     // The operating point's unknowns are written out in the parameters.
     let resolve = |expr: &Expr| -> Expr {
         expr.map_symbols(&mut |symbol| match symbol {
-            Symbol::Unknown(index) => linear.unknowns[index].clone(),
+            Symbol::Unknown(index) => linear.unknowns.get(index).cloned().unwrap_or(Expr::Symbol(symbol)),
             other => Expr::Symbol(other),
         })
     };
@@ -746,180 +816,264 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
         input: resolve_matrix(&linear.input),
     };
     let point = &linear.operating_point;
-    let operating_point = function_body(
-        names,
-        &[("q", nq, None, point.coordinates.iter().collect()), ("q_dot", nq, None, point.rates.iter().collect()), ("u", nu, None, point.inputs.iter().collect())],
-        "(q, q_dot, u)",
-        operations,
-    );
-    let linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize, operations: &mut OperationCount| {
-        let entries = matrix(rows);
-        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], name, operations)
+    let blocks = [("q", nq, None, point.coordinates.iter().collect()), ("q_dot", nq, None, point.rates.iter().collect()), ("u", nu, None, point.inputs.iter().collect())];
+    let operating_point = function_body(names, &blocks, quote!((q, q_dot, u)), operations);
+    let mut linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize| {
+        let (entries, result) = (row_major(rows), Ident::new(name, Span::call_site()));
+        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], quote!(#result), operations)
     };
-    let linear_mass = linear_block("mass", &linear.mass, nq, operations);
-    let linear_damping = linear_block("damping", &linear.damping, nq, operations);
-    let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq, operations);
-    let linear_input = linear_block("input", &linear.input, nu, operations);
-    let analysis_code = if analysis.is_trivial(model) { String::new() } else { analysis_impl(model, names, linear, analysis, operations) };
-    format!(
-        r#"#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Linearized<{nq}, {nx}, {nu}> for {ty} {{
-    fn operating_point(&self) -> (::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nq}>, ::lagrange_runtime::nalgebra::SVector<f64, {nu}>) {{
-        {operating_point}
-    }}
-
-    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
-        {linear_mass}
-    }}
-
-    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
-        {linear_damping}
-    }}
-
-    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}> {{
-        {linear_stiffness}
-    }}
-
-    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nu}> {{
-        {linear_input}
-    }}
-}}
-
-{analysis_code}
-"#
-    )
+    let linear_mass = linear_block("mass", &linear.mass, nq);
+    let linear_damping = linear_block("damping", &linear.damping, nq);
+    let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq);
+    let linear_input = linear_block("input", &linear.input, nu);
+    let analysis_code = if analysis.is_trivial(model) { quote!() } else { analysis_impl(model, names, linear, analysis, operations) };
+    let (ty, state, input, square, input_matrix) = (&names.ty, vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
+    let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
+    quote! {
+        impl ::lagrange_runtime::Linearized<#nq, #nx, #nu> for #ty {
+            fn operating_point(&self) -> (#state, #state, #input) { #operating_point }
+            fn linear_mass(&self) -> #square { #linear_mass }
+            fn linear_damping(&self) -> #square { #linear_damping }
+            fn linear_stiffness(&self) -> #square { #linear_stiffness }
+            fn linear_input(&self) -> #input_matrix { #linear_input }
+        }
+        #analysis_code
+    }
 }
 
 /// The first-order parts of a partially linearised model and its `accelerations` override.
-fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: &crate::FirstOrder, state: &str, input: &str, operations: &mut OperationCount) -> (String, String) {
+fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: &crate::FirstOrder, operations: &mut OperationCount) -> (TokenStream, TokenStream) {
     let nq = model.coordinates.len();
-    let matrix = row_major;
-    let (mass_zeroth, mass_first) = (matrix(&equations.mass_matrix), matrix(&first.mass_matrix));
-    let body = function_body(
-        names,
-        &[
-            ("mass_zeroth", nq, Some(nq), mass_zeroth.iter().collect()),
-            ("mass_first", nq, Some(nq), mass_first.iter().collect()),
-            ("forcing_zeroth", nq, None, equations.forcing.iter().collect()),
-            ("forcing_first", nq, None, first.forcing.iter().collect()),
-        ],
-        "(mass_zeroth, mass_first, forcing_zeroth, forcing_first)",
-        operations,
-    );
-    let linear_in: Vec<String> = model.formulation.linear_in.iter().map(|&index| format!("{:?}", model.coordinates[index].name)).collect();
-    let matrix_type = format!("::lagrange_runtime::nalgebra::SMatrix<f64, {nq}, {nq}>");
-    let vector_type = format!("::lagrange_runtime::nalgebra::SVector<f64, {nq}>");
-    let code = format!(
-        r#"#[allow(unused_variables, unused_mut, clippy::all)]
-impl {ty} {{
-    /// The coordinates the equations are first order in (jointly with their rates).
-    pub const FIRST_ORDER_IN: [&'static str; {count}] = [{names}];
+    let (mass_zeroth, mass_first) = (row_major(&equations.mass_matrix), row_major(&first.mass_matrix));
+    let blocks = [
+        ("mass_zeroth", nq, Some(nq), mass_zeroth.iter().collect()),
+        ("mass_first", nq, Some(nq), mass_first.iter().collect()),
+        ("forcing_zeroth", nq, None, equations.forcing.iter().collect()),
+        ("forcing_first", nq, None, first.forcing.iter().collect()),
+    ];
+    let body = function_body(names, &blocks, quote!((mass_zeroth, mass_first, forcing_zeroth, forcing_first)), operations);
+    let linear_in: Vec<&str> = model.formulation.linear_in.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
+    let (ty, real, count) = (&names.ty, quote!(::core::primitive::f64), index(linear_in.len()));
+    let (state, input, square) = (vector(nq), vector(model.inputs.len()), matrix(nq, nq));
+    let code = quote! {
+        impl #ty {
+            /// The coordinates the equations are first order in (jointly with their rates).
+            pub const FIRST_ORDER_IN: [&'static ::core::primitive::str; #count] = [#(#linear_in),*];
 
-    /// `(M₀, M₁, f₀, f₁)`: the mass matrix and forcing at zero deformation and their parts
-    /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
-    pub fn first_order_parts(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> ({matrix_type}, {matrix_type}, {vector_type}, {vector_type}) {{
-        {body}
-    }}
-}}
-"#,
-        ty = model.name,
-        count = linear_in.len(),
-        names = linear_in.join(", "),
-    );
-    let accelerations = format!(
-        r#"
-    /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
-    /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
-    fn accelerations(&self, t: f64, q: {state}, q_dot: {state}, u: {input}) -> Result<{vector_type}, ::lagrange_runtime::Error> {{
-        let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);
-        ::lagrange_runtime::first_order_accelerations(mass_zeroth, &mass_first, &forcing_zeroth, &forcing_first)
-    }}
-"#
-    );
+            /// `(M₀, M₁, f₀, f₁)`: the mass matrix and forcing at zero deformation and their parts
+            /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
+            pub fn first_order_parts(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> (#square, #square, #state, #state) { #body }
+        }
+    };
+    let accelerations = quote! {
+        /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
+        /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
+        fn accelerations(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::core::result::Result<#state, ::lagrange_runtime::Error> {
+            let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);
+            ::lagrange_runtime::first_order_accelerations(mass_zeroth, &mass_first, &forcing_zeroth, &forcing_first)
+        }
+    };
     (code, accelerations)
 }
 
 /// The generalized speeds' kinematics and the first-order system in the model's state layout.
-fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, input: &str, operations: &mut OperationCount) -> String {
-    let nq = model.coordinates.len();
-    let nu = model.inputs.len();
-    let count = speeds.replaced.len();
+fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, operations: &mut OperationCount) -> TokenStream {
+    let (nq, nu, count) = (model.coordinates.len(), model.inputs.len(), speeds.replaced.len());
     let layout = &model.formulation.state_layout;
-    let ny = layout.len();
     let entries = row_major(&speeds.matrix);
-    let kinematics = function_body(
-        names,
-        &[("speed_matrix", count, Some(count), entries.iter().collect()), ("speed_offset", count, None, speeds.offset.iter().collect())],
-        "(speed_matrix, speed_offset)",
-        operations,
-    );
-    let rates = function_body(names, &[("speed_rates", count, None, speeds.rate_at_rest.iter().collect())], "speed_rates", operations);
-    let speed_names: Vec<String> = model.formulation.speeds.iter().map(|speed| format!("{:?}", speed.name)).collect();
-    let layout_names: Vec<String> = layout.iter().map(|&entry| format!("{:?}", model.state_entry_name(entry))).collect();
-    let mut unpack = String::new();
-    let mut pack = String::new();
+    let blocks = [("speed_matrix", count, Some(count), entries.iter().collect()), ("speed_offset", count, None, speeds.offset.iter().collect())];
+    let kinematics = function_body(names, &blocks, quote!((speed_matrix, speed_offset)), operations);
+    let rates = function_body(names, &[("speed_rates", count, None, speeds.rate_at_rest.iter().collect())], quote!(speed_rates), operations);
+    let speed_names = model.formulation.speeds.iter().map(|speed| speed.name.as_str());
+    let layout_names = layout.iter().map(|&entry| model.state_entry_name(entry));
+    let (mut unpack, mut pack) = (Vec::new(), Vec::new());
     for (position, entry) in layout.iter().enumerate() {
-        match *entry {
-            StateEntry::Coordinate(index) => {
-                let _ = writeln!(unpack, "q[{index}] = y[{position}];");
-                let _ = writeln!(pack, "y_dot[{position}] = q_dot[{index}];");
-            }
-            StateEntry::Rate(index) => {
-                let _ = writeln!(unpack, "q_dot[{index}] = y[{position}];");
-                let _ = writeln!(pack, "y_dot[{position}] = q_ddot[{index}];");
-            }
-            StateEntry::Speed(index) => {
-                let _ = writeln!(unpack, "speeds[{index}] = y[{position}];");
-                let _ = writeln!(pack, "y_dot[{position}] = speed_rates[{index}];");
+        let position = index(position);
+        let (state, rate) = match *entry {
+            StateEntry::Coordinate(at) => (element("q", at), element("q_dot", at)),
+            StateEntry::Rate(at) => (element("q_dot", at), element("q_ddot", at)),
+            StateEntry::Speed(at) => (element("speeds", at), element("speed_rates", at)),
+        };
+        unpack.push(quote!(#state = y[#position];));
+        pack.push(quote!(y_dot[#position] = #rate;));
+    }
+    let replaced_rates = speeds.replaced.iter().enumerate().map(|(at, &rate)| {
+        let (rate, replaced) = (element("q_dot", rate), element("replaced", at));
+        quote!(#rate = #replaced;)
+    });
+    let replaced_accelerations = speeds.replaced.iter().map(|&rate| element("q_ddot", rate));
+    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
+    let (state, input, speed_vector, state_y, speed_matrix) = (vector(nq), vector(nu), vector(count), vector(layout.len()), matrix(count, count));
+    let (count, ny, nq, nu) = (index(count), index(layout.len()), index(nq), index(nu));
+    quote! {
+        impl #ty {
+            /// The generalized speeds.
+            pub const SPEEDS: [&'static ::core::primitive::str; #count] = [#(#speed_names),*];
+            /// The first-order state of [`Self::speed_state_rhs`], in order.
+            pub const SPEED_STATE: [&'static ::core::primitive::str; #ny] = [#(#layout_names),*];
+
+            /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
+            pub fn speed_kinematics(&self, t: #real, q: &#state, u: &#input) -> (#speed_matrix, #speed_vector) { #kinematics }
+
+            /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
+            pub fn speed_rates_at_rest(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> #speed_vector { #rates }
+
+            /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
+            /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
+            /// motion, and the speeds' rates `W q̈_r + b`.
+            pub fn speed_state_rhs(&self, t: #real, y: &#state_y, u: &#input) -> ::core::result::Result<#state_y, ::lagrange_runtime::Error> {
+                let mut q = <#state>::zeros();
+                let mut q_dot = <#state>::zeros();
+                let mut speeds = <#speed_vector>::zeros();
+                #(#unpack)*
+                let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
+                let replaced = ::lagrange_runtime::solve_general(speed_matrix, &(speeds - speed_offset))?;
+                #(#replaced_rates)*
+                let q_ddot = ::lagrange_runtime::Mechanical::<#nq, #nu>::accelerations(self, t, &q, &q_dot, u)?;
+                let speed_rates = speed_matrix * <#speed_vector>::from([#(#replaced_accelerations),*]) + self.speed_rates_at_rest(t, &q, &q_dot, u);
+                let mut y_dot = <#state_y>::zeros();
+                #(#pack)*
+                ::core::result::Result::Ok(y_dot)
             }
         }
     }
-    let replaced_rates: String = speeds.replaced.iter().enumerate().map(|(k, index)| format!("q_dot[{index}] = replaced[{k}];\n")).collect();
-    let replaced_accelerations: Vec<String> = speeds.replaced.iter().map(|index| format!("q_ddot[{index}]")).collect();
-    let vector = |size: usize| format!("::lagrange_runtime::nalgebra::SVector<f64, {size}>");
-    let state = vector(nq);
-    format!(
-        r#"#[allow(unused_variables, unused_mut, clippy::all)]
-impl {ty} {{
-    /// The generalized speeds.
-    pub const SPEEDS: [&'static str; {count}] = [{speed_names}];
-    /// The first-order state of [`Self::speed_state_rhs`], in order.
-    pub const SPEED_STATE: [&'static str; {ny}] = [{layout_names}];
+}
 
-    /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
-    pub fn speed_kinematics(&self, t: f64, q: &{state}, u: {input}) -> (::lagrange_runtime::nalgebra::SMatrix<f64, {count}, {count}>, {speed_vector}) {{
-        {kinematics}
-    }}
+/// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
+/// for a model without an operating point.
+pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
+    let names = Names::new(model);
+    let mut operations = OperationCount::default();
+    let nq = model.coordinates.len();
+    let nu = model.inputs.len();
+    // A partially linearised model's equations are M = M₀ + M₁, f = f₀ + f₁.
+    let (mass_entries, forcing_entries) = match &equations.first_order {
+        Some(first) => (
+            row_major(&equations.mass_matrix).into_iter().zip(row_major(&first.mass_matrix)).map(|(zeroth, first)| zeroth + first).collect::<Vec<_>>(),
+            equations.forcing.iter().zip(&first.forcing).map(|(zeroth, first)| zeroth.clone() + first.clone()).collect::<Vec<_>>(),
+        ),
+        None => (row_major(&equations.mass_matrix), equations.forcing.clone()),
+    };
+    let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
 
-    /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
-    pub fn speed_rates_at_rest(&self, t: f64, q: &{state}, q_dot: &{state}, u: {input}) -> {speed_vector} {{
-        {rates}
-    }}
+    let mass_matrix = function_body(&names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], quote!(mass_matrix), &mut operations);
+    let mut mass_and_forcing_operations = OperationCount::default();
+    let mass_and_forcing = if equations.first_order.is_some() {
+        // The parts are computed once, in `first_order_parts`.
+        quote! {
+            let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);
+            (mass_zeroth + mass_first, forcing_zeroth + forcing_first)
+        }
+    } else {
+        let blocks = [("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())];
+        function_body(&names, &blocks, quote!((mass_matrix, forcing)), &mut mass_and_forcing_operations)
+    };
+    operations += mass_and_forcing_operations;
+    let kinetic = scalar_body(&names, &equations.kinetic, &mut operations);
+    let potential = scalar_body(&names, &equations.potential, &mut operations);
+    let dissipation = scalar_body(&names, &equations.dissipation, &mut operations);
+    let (first_order_code, accelerations) = match &equations.first_order {
+        Some(first) => first_order_impl(&names, model, equations, first, &mut operations),
+        None => (quote!(), quote!()),
+    };
+    let speeds_code = match &equations.speeds {
+        Some(speeds) => speeds_impl(&names, model, speeds, &mut operations),
+        None => quote!(),
+    };
+    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
+    let (state, input, state_x, square) = (vector(nq), vector(nu), vector(2 * nq), matrix(nq, nq));
+    let applied_code = if equations.applied_forces.is_empty() {
+        quote!()
+    } else {
+        let body = function_body(&names, &[("forcing", nq, None, equations.applied_forces.iter().collect())], quote!(forcing), &mut operations);
+        quote! {
+            impl #ty {
+                /// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.
+                pub fn generalized_forces(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> #state { #body }
+            }
+        }
+    };
+    let linear_code = match linear {
+        Some((linear, analysis)) => linear_impl(&names, model, linear, analysis, &mut operations),
+        None => quote!(),
+    };
+    let (name, module) = (ident(&model.name), ident(&format!("__lagrange_{}", model.file_stem())));
+    let model_docs = docs(&if model.docs.is_empty() { format!("The model `{}`.", model.name) } else { model.docs.clone() });
+    let fields = model.parameters.iter().zip(&names.fields).map(|(parameter, field)| {
+        let docs = docs(&parameter.docs);
+        quote!(#docs pub #field: #real,)
+    });
+    let listed = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| declaration.name.clone()).collect::<Vec<_>>();
+    let (coordinates, parameters, inputs) = (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
+    let fingerprint_text = fingerprint(model);
+    let np = index(model.parameters.len());
+    let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
+    let code = quote! {
+        #model_docs
+        ///
+        /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
+        #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::cmp::PartialEq)]
+        pub struct #name { #(#fields)* }
 
-    /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
-    /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
-    /// motion, and the speeds' rates `W q̈_r + b`.
-    pub fn speed_state_rhs(&self, t: f64, y: &{state_y}, u: {input}) -> Result<{state_y}, ::lagrange_runtime::Error> {{
-        let mut q = <{state}>::zeros();
-        let mut q_dot = <{state}>::zeros();
-        let mut speeds = <{speed_vector}>::zeros();
-        {unpack}
-        let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
-        let replaced = ::lagrange_runtime::solve_general(speed_matrix, &(speeds - speed_offset))?;
-        {replaced_rates}
-        let q_ddot = ::lagrange_runtime::Mechanical::<{nq}, {nu}>::accelerations(self, t, &q, &q_dot, u)?;
-        let speed_rates = speed_matrix * <{speed_vector}>::from([{replaced_accelerations}]) + self.speed_rates_at_rest(t, &q, &q_dot, u);
-        let mut y_dot = <{state_y}>::zeros();
-        {pack}
-        Ok(y_dot)
-    }}
-}}
-"#,
-        ty = model.name,
-        speed_names = speed_names.join(", "),
-        layout_names = layout_names.join(", "),
-        speed_vector = vector(count),
-        state_y = vector(ny),
-        replaced_accelerations = replaced_accelerations.join(", "),
-    )
+        #[doc(hidden)]
+        #[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+        mod #module {
+            impl #ty {
+                /// The fingerprint of the model this code was generated from.
+                pub const FINGERPRINT: &'static ::core::primitive::str = #fingerprint_text;
+                /// The generalized coordinates, in state order.
+                pub const COORDINATES: [&'static ::core::primitive::str; #nq] = [#(#coordinates),*];
+                /// The parameters, in declaration order.
+                pub const PARAMETERS: [&'static ::core::primitive::str; #np] = [#(#parameters),*];
+                /// The inputs, in order.
+                pub const INPUTS: [&'static ::core::primitive::str; #nu] = [#(#inputs),*];
+                /// The number of generalized coordinates.
+                pub const NQ: ::core::primitive::usize = #nq;
+                /// The number of states, `2 NQ`.
+                pub const NX: ::core::primitive::usize = #nx;
+                /// The number of inputs.
+                pub const NU: ::core::primitive::usize = #nu;
+            }
+
+            impl ::lagrange_runtime::Mechanical<#nq, #nu> for #ty {
+                fn mass_matrix(&self, t: #real, q: &#state) -> #square { #mass_matrix }
+
+                fn mass_matrix_and_forcing(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> (#square, #state) { #mass_and_forcing }
+
+                fn kinetic_energy(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> #real { #kinetic }
+
+                fn potential_energy(&self, t: #real, q: &#state, u: &#input) -> #real { #potential }
+
+                fn dissipation(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> #real { #dissipation }
+
+                #accelerations
+            }
+
+            impl ::lagrange_runtime::StateSpace<#nx, #nu> for #ty {
+                fn rhs(&self, t: #real, x: &#state_x, u: &#input) -> ::core::result::Result<#state_x, ::lagrange_runtime::Error> {
+                    ::lagrange_runtime::second_order_rhs(self, t, x, u)
+                }
+            }
+
+            #linear_code
+            #first_order_code
+            #speeds_code
+            #applied_code
+        }
+    };
+    let formatted = match syn::parse2::<syn::File>(code.clone()) {
+        Ok(file) => prettyplease::unparse(&file),
+        // Unparseable output is a bug in this module; keep the raw tokens so they can be read.
+        Err(error) => format!("// emit error: {error}\n{code}"),
+    };
+    let text = format!(
+        "{GENERATED_HEADER}\n{}\n// model `{}` from {source}; {} coordinates, {} inputs; operations {} before CSE, {} after\n\n{formatted}",
+        fingerprint_line(&fingerprint_text),
+        model.name,
+        model.coordinates.len(),
+        model.inputs.len(),
+        operations.before_cse,
+        operations.after_cse
+    );
+    Emitted { text, operations, mass_and_forcing: mass_and_forcing_operations }
 }

@@ -73,3 +73,88 @@ fn determinant_has_the_right_sign_at_every_size() {
     let antidiagonal: Vec<Vec<Atom>> = (0..3).map(|i| (0..3).map(|j| Atom::num(if i + j == 2 { 1 } else { 0 })).collect()).collect();
     assert_eq!(crate::analysis::determinant(&antidiagonal).expand(), Atom::num(-1));
 }
+
+/// A one-coordinate model named to collide with everything a module may hold, and forcing
+/// terms that exercise the literals, powers and signs of the emitter.
+fn hostile_emission() -> String {
+    let mut builder = ModelBuilder::new("Hostile", "");
+    let x = builder.coordinate("ψ", "");
+    let keyword = builder.parameter("r#type", "");
+    let variant = builder.parameter("None", "");
+    let input = builder.input("Some", "");
+    let half = Expr::Number(lagrange_syntax::Rational::new(1, 2).unwrap());
+    builder.kinetic(half.clone() * keyword.clone() * x.rate().powi(2));
+    builder.force(x, input.clone());
+    let model = builder.build().unwrap();
+    let pi = Expr::symbol(lagrange_syntax::Symbol::Pi);
+    let sixth = Expr::Number(lagrange_syntax::Rational::new(1, 6).unwrap());
+    let forcing = Expr::sum([
+        Expr::integer(-1).pow(Expr::integer(3)),
+        (sixth * pi).sin(),
+        Expr::integer(2).sqrt(),
+        x.value().pow(Expr::integer(3_000_000_000)),
+        x.value().pow(Expr::integer(i32::MIN as i128)),
+        x.value().pow(half.clone()),
+        x.value().pow(Expr::Number(lagrange_syntax::Rational::new(1, 3).unwrap())),
+        Expr::integer(-2) * variant.clone() * x.value(),
+        -(Expr::integer(3).sqrt()),
+        input,
+    ]);
+    let equations = Equations {
+        mass_matrix: vec![vec![keyword]],
+        forcing: vec![forcing],
+        kinetic: model.kinetic.clone(),
+        potential: Expr::zero(),
+        dissipation: Expr::zero(),
+        applied_forces: vec![],
+        first_order: None,
+        speeds: None,
+    };
+    emit(&model, "test", &equations, None).text
+}
+
+#[test]
+fn numbers_are_typed_and_never_negative_receivers() {
+    let text = hostile_emission();
+    for expected in [
+        "(-1f64).powi(3)",
+        "(0.16666666666666666f64 * ::core::f64::consts::PI).sin()",
+        "2f64.sqrt()",
+        "ψ.powf(3000000000f64)",
+        "ψ.powi(-2147483648)",
+        "ψ.sqrt()",
+        "ψ.powf(0.3333333333333333f64)",
+        "- 2f64 * None_ * ψ",
+        "- 3f64.sqrt()",
+    ] {
+        assert!(text.contains(expected), "`{expected}` missing from\n{text}");
+    }
+    assert!(syn::parse_file(&text).is_ok());
+}
+
+#[test]
+fn generated_items_are_isolated_from_the_including_module() {
+    let text = hostile_emission();
+    for expected in [
+        "::core::clone::Clone,",
+        "::core::marker::Copy,",
+        "::core::fmt::Debug,",
+        "::core::cmp::PartialEq",
+        "pub struct Hostile {",
+        "pub r#type: ::core::primitive::f64,",
+        "pub None: ::core::primitive::f64,",
+        "mod __lagrange_hostile {",
+        "impl super::Hostile {",
+        "impl ::lagrange_runtime::Mechanical<1, 1> for super::Hostile {",
+        "let r#type = self.r#type;",
+        "let None_ = self.None;",
+        "let Some_ = u[0];",
+        "::core::result::Result<",
+    ] {
+        assert!(text.contains(expected), "`{expected}` missing from\n{text}");
+    }
+    // Only the struct stands in the including module; everything else is in the child module.
+    let file = syn::parse_file(&text).unwrap();
+    assert_eq!(file.items.len(), 2, "{text}");
+    assert!(!text.contains(" f64") && !text.contains("<f64") && !text.contains(" Result<"), "{text}");
+}

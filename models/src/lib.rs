@@ -4,11 +4,13 @@
 //! `generated/`, written by `cargo xtask generate`.
 
 mod etkin;
+mod hostile;
 mod pendulum_chain;
 mod robe_kane;
 mod station;
 
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
+pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use robe_kane::{ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 pub use station::StationCableCounterweight;

@@ -7,6 +7,7 @@ mod bainum;
 mod closed_form;
 mod derivation_errors;
 mod etkin;
+mod hostile;
 mod independent;
 mod properties;
 mod robe_kane;
