@@ -68,8 +68,30 @@ pub fn to_text(expr: &Expr) -> String {
     }
 }
 
+/// Registers the mangled names with Symbolica in one fixed order before it sees any other.
+/// Symbolica orders symbols by registration, and the normal forms of `together`, `cancel` and
+/// `factor` follow that order; registered on first use, a model's generated code would depend on
+/// which models the process derived before it.
+pub fn register_symbols() {
+    static REGISTERED: std::sync::Once = std::sync::Once::new();
+    REGISTERED.call_once(|| {
+        let fixed = ["t", "cpi", "cnu", "lam", "lagrange_deformation_scale"].map(String::from);
+        let indexed = ["p", "q", "v", "u", "e", "g", "a", "d", "staged"]
+            .into_iter()
+            .flat_map(|prefix| (0..SYMBOLS_PER_KIND).map(move |index| format!("{prefix}{index}")));
+        for name in fixed.into_iter().chain(indexed) {
+            symbolica::symbol!(&name);
+        }
+    });
+}
+
+/// How many symbols of each kind [`register_symbols`] registers: more than any model of the
+/// workspace has (a larger model's extra symbols follow in order of first use).
+const SYMBOLS_PER_KIND: usize = 64;
+
 /// The Symbolica atom of an expression.
 pub fn to_atom(expr: &Expr) -> Result<Atom, DerivationError> {
+    register_symbols();
     let text = to_text(expr);
     symbolica::try_parse!(&text).map_err(|error| DerivationError::Unsupported(format!("Symbolica rejected `{text}`: {error}")))
 }

@@ -11,6 +11,7 @@ use symbolica::atom::{Atom, AtomCore};
 
 /// The Symbolica symbol of a model symbol.
 pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
+    crate::cas::register_symbols();
     symbolica::symbol!(&symbol_name(symbol))
 }
 
