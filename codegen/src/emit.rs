@@ -163,8 +163,36 @@ fn docs(text: &str) -> TokenStream {
 /// The emitter's own locals and arguments, and the prelude's variants (a `let` of one of those
 /// would be a pattern): no local of a model's symbol is named like them.
 const TAKEN: [&str; 30] = [
-    "t", "q", "q_dot", "u", "mass_matrix", "forcing", "mass", "damping", "stiffness", "input", "cosine", "sine", "mass_zeroth", "mass_first", "forcing_zeroth", "forcing_first", "speed_matrix", "speed_offset", "speed_rates", "speeds", "replaced", "q_ddot", "y", "y_dot", "tmp", "this", "Some",
-    "None", "Ok", "Err",
+    "t",
+    "q",
+    "q_dot",
+    "u",
+    "mass_matrix",
+    "forcing",
+    "mass",
+    "damping",
+    "stiffness",
+    "input",
+    "cosine",
+    "sine",
+    "mass_zeroth",
+    "mass_first",
+    "forcing_zeroth",
+    "forcing_first",
+    "speed_matrix",
+    "speed_offset",
+    "speed_rates",
+    "speeds",
+    "replaced",
+    "q_ddot",
+    "y",
+    "y_dot",
+    "tmp",
+    "this",
+    "Some",
+    "None",
+    "Ok",
+    "Err",
 ];
 
 fn is_temporary_name(name: &str) -> bool {
@@ -286,7 +314,11 @@ impl Code {
             Prec::Negation => leading && !self.literal,
             prec => prec >= at_least,
         };
-        if bare { self } else { self.parenthesized() }
+        if bare {
+            self
+        } else {
+            self.parenthesized()
+        }
     }
 }
 
@@ -299,7 +331,11 @@ fn literal(value: Rational) -> Code {
 
 /// A number: `0.5f64`, `-0.5f64`.
 fn number(value: Rational) -> Code {
-    if value.numerator() < 0 { negate(literal(value)) } else { literal(value) }
+    if value.numerator() < 0 {
+        negate(literal(value))
+    } else {
+        literal(value)
+    }
 }
 
 /// `-code`. A method call on a number is parenthesised first (`-(2f64.sqrt())`), so that it
@@ -342,7 +378,11 @@ fn product(negative: bool, numerator: Vec<Code>, denominator: Vec<Code>) -> Code
     let first = if sign_on_first { negate(first) } else { first };
     let rest = factors.map(|factor| (quote!(*), factor)).chain(denominator.into_iter().map(|divisor| (quote!(/), divisor)));
     let code = chain(Prec::Product, first, rest);
-    if negative && !sign_on_first { negate(code) } else { code }
+    if negative && !sign_on_first {
+        negate(code)
+    } else {
+        code
+    }
 }
 
 /// One generated function body: the outputs' expressions, sharing temporaries.
@@ -408,11 +448,18 @@ impl<'a> Body<'a> {
             };
             symbols_used.iter().filter_map(bind).collect()
         };
-        let shared: Vec<bool> = (0..self.dag.nodes.len()).map(|id| reachable[id] && uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_))).collect();
+        let shared: Vec<bool> =
+            (0..self.dag.nodes.len()).map(|id| reachable[id] && uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_))).collect();
         let shared_count = shared.iter().filter(|&&shared| shared).count();
         // A very large body is split into part functions over one array of temporaries, so that
         // rustc and LLVM never see one giant function (compile time grows much faster than size).
-        let split = shared_count > SPLIT_ABOVE && symbols_used.iter().all(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Independent | Symbol::Pi));
+        let split = shared_count > SPLIT_ABOVE
+            && symbols_used.iter().all(|symbol| {
+                matches!(
+                    symbol,
+                    Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Independent | Symbol::Pi
+                )
+            });
         let mut statements = bindings(&quote!(self));
         let mut parts: Vec<Vec<TokenStream>> = Vec::new();
         // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
@@ -448,28 +495,19 @@ impl<'a> Body<'a> {
             temporaries += 1;
         }
         if split {
-            let uses_kind = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
-            let state = vector(self.names.coordinates);
-            let ty = &self.names.ty;
+            let uses = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
+            let (ty, state, input) = (&self.names.ty, vector(self.names.coordinates), vector(self.names.inputs));
             // Only what the body uses: some callers (the linear matrices) have no state at all.
-            let mut parameters = vec![quote!(this: &#ty)];
-            let mut arguments = vec![quote!(self)];
-            if uses_kind(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)) {
-                parameters.push(quote!(t: ::core::primitive::f64));
-                arguments.push(quote!(t));
-            }
-            if uses_kind(|symbol| matches!(symbol, Symbol::Coordinate(_))) {
-                parameters.push(quote!(q: &#state));
-                arguments.push(quote!(q));
-            }
-            if uses_kind(|symbol| matches!(symbol, Symbol::Rate(_))) {
-                parameters.push(quote!(q_dot: &#state));
-                arguments.push(quote!(q_dot));
-            }
-            if uses_kind(|symbol| matches!(symbol, Symbol::Input(_))) {
-                let input = vector(self.names.inputs);
-                parameters.push(quote!(u: &#input));
-                arguments.push(quote!(u));
+            let optional = [
+                (uses(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)), quote!(t: ::core::primitive::f64), quote!(t)),
+                (uses(|symbol| matches!(symbol, Symbol::Coordinate(_))), quote!(q: &#state), quote!(q)),
+                (uses(|symbol| matches!(symbol, Symbol::Rate(_))), quote!(q_dot: &#state), quote!(q_dot)),
+                (uses(|symbol| matches!(symbol, Symbol::Input(_))), quote!(u: &#input), quote!(u)),
+            ];
+            let (mut parameters, mut arguments) = (vec![quote!(this: &#ty)], vec![quote!(self)]);
+            for (_, parameter, argument) in optional.into_iter().filter(|(used, ..)| *used) {
+                parameters.push(parameter);
+                arguments.push(argument);
             }
             let count = index(temporaries);
             parameters.push(quote!(tmp: &mut [::core::primitive::f64; #count]));
@@ -625,7 +663,7 @@ fn array_body(names: &Names, entries: &[Expr], operations: &mut OperationCount) 
 }
 
 /// A matrix's entries, row by row.
-fn row_major(rows: &Vec<Vec<Expr>>) -> Vec<Expr> {
+fn row_major(rows: &[Vec<Expr>]) -> Vec<Expr> {
     rows.iter().flat_map(|row| row.iter().cloned()).collect()
 }
 
@@ -651,7 +689,11 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         .map(|(symbol, value)| {
             let local = names.symbol(symbol).tokens;
             let (statements, outputs) = expressions(names, &[value], &mut prelude_operations);
-            if statements.is_empty() { quote!(let #local = #(#outputs)*;) } else { quote!(let #local = { #(#statements)* #(#outputs)* };) }
+            if statements.is_empty() {
+                quote!(let #local = #(#outputs)*;)
+            } else {
+                quote!(let #local = { #(#statements)* #(#outputs)* };)
+            }
         })
         .collect();
     let with_prelude = |body: TokenStream| quote!(#(#prelude)* #body);
@@ -660,7 +702,8 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let mut items = Vec::new();
 
     let unknown_names = model.operating_point.unknowns.iter().map(|unknown| unknown.name.as_str());
-    let solved: Vec<String> = model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect();
+    let solved: Vec<String> =
+        model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect();
     let unknowns_doc = docs(&format!("The operating point's unknowns, solved from the equations of motion: {}.", solved.join(", ")));
     let (count, values) = (size(model.operating_point.unknowns.len()), size(linear.unknowns.len()));
     let body = array_body(plain_names, &linear.unknowns, operations);
@@ -695,7 +738,8 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let coefficient_names = coefficients.iter().map(|coefficient| coefficient.name.as_str());
     let coefficient_places = coefficients.iter().map(|coefficient| shown(&coefficient.value));
     let coefficient_texts = analysis.coefficients.iter().map(shown);
-    let (count, values, body) = (size(coefficients.len()), size(analysis.coefficients.len()), with_prelude(array_body(names, &analysis.coefficients, operations)));
+    let (count, values, body) =
+        (size(coefficients.len()), size(analysis.coefficients.len()), with_prelude(array_body(names, &analysis.coefficients, operations)));
     items.push(quote! {
         /// The named coefficients.
         pub const COEFFICIENTS: [&'static ::core::primitive::str; #count] = [#(#coefficient_names),*];
@@ -719,7 +763,11 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         let n = system.coordinates.len();
         let flat = |rows: &Vec<Vec<Expr>>| -> Vec<Expr> { rows.iter().flatten().map(|entry| model.expand(entry)).collect() };
         let (mass, damping, stiffness) = (flat(&system.mass), flat(&system.damping), flat(&system.stiffness));
-        let blocks = [("mass", n, Some(n), mass.iter().collect()), ("damping", n, Some(n), damping.iter().collect()), ("stiffness", n, Some(n), stiffness.iter().collect())];
+        let blocks = [
+            ("mass", n, Some(n), mass.iter().collect()),
+            ("damping", n, Some(n), damping.iter().collect()),
+            ("stiffness", n, Some(n), stiffness.iter().collect()),
+        ];
         let body = with_prelude(function_body(names, &blocks, quote!((mass, damping, stiffness)), operations));
         let (name, doc, ty) = (Ident::new(name, Span::call_site()), docs(&doc), matrix(n, n));
         items.push(quote! {
@@ -727,11 +775,17 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
             pub fn #name(&self) -> (#ty, #ty, #ty) { #body }
         });
     };
-    system_function("analysed_linear", format!("`(M, C, K)` of the {form} linear equations over all coordinates, in the analysed time."), &analysis.system, operations);
+    system_function(
+        "analysed_linear",
+        format!("`(M, C, K)` of the {form} linear equations over all coordinates, in the analysed time."),
+        &analysis.system,
+        operations,
+    );
     if let Some(reduced) = &analysis.reduced {
         let doc = format!("`(M, C, K)` of the {form} linear equations with the cyclic coordinates eliminated (their first integrals held at zero).");
         system_function("reduced_linear", doc, reduced, operations);
-        let reduced_names: Vec<&str> = reduced.coordinates.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
+        let reduced_names: Vec<&str> =
+            reduced.coordinates.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
         let count = size(reduced_names.len());
         items.push(quote! {
             /// The coordinates of [`Self::reduced_linear`].
@@ -756,13 +810,16 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
 
     let factors = &analysis.characteristic_factors;
     if factors.len() > 1 {
-        let text = |factor: &Vec<Expr>| factor.iter().enumerate().map(|(power, coefficient)| format!("({})*λ^{power}", shown(coefficient))).collect::<Vec<_>>().join(" + ");
+        let text = |factor: &Vec<Expr>| {
+            factor.iter().enumerate().map(|(power, coefficient)| format!("({})*λ^{power}", shown(coefficient))).collect::<Vec<_>>().join(" + ")
+        };
         let texts = factors.iter().map(text);
         let types = factors.iter().map(|factor| size(factor.len()));
         let all: Vec<Expr> = factors.iter().flatten().cloned().collect();
         let (statements, outputs) = expressions(names, &all, operations);
         let mut outputs = outputs.into_iter();
-        let arrays: Vec<TokenStream> = factors.iter().map(|factor| outputs.by_ref().take(factor.len()).collect::<Vec<_>>()).map(|entries| quote!([#(#entries),*])).collect();
+        let arrays: Vec<TokenStream> =
+            factors.iter().map(|factor| outputs.by_ref().take(factor.len()).collect::<Vec<_>>()).map(|entries| quote!([#(#entries),*])).collect();
         let (count, body) = (size(factors.len()), with_prelude(quote!(#(#statements)* (#(#arrays),*))));
         items.push(quote! {
             /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
@@ -816,7 +873,11 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
         input: resolve_matrix(&linear.input),
     };
     let point = &linear.operating_point;
-    let blocks = [("q", nq, None, point.coordinates.iter().collect()), ("q_dot", nq, None, point.rates.iter().collect()), ("u", nu, None, point.inputs.iter().collect())];
+    let blocks = [
+        ("q", nq, None, point.coordinates.iter().collect()),
+        ("q_dot", nq, None, point.rates.iter().collect()),
+        ("u", nu, None, point.inputs.iter().collect()),
+    ];
     let operating_point = function_body(names, &blocks, quote!((q, q_dot, u)), operations);
     let mut linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize| {
         let (entries, result) = (row_major(rows), Ident::new(name, Span::call_site()));
@@ -842,7 +903,13 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
 }
 
 /// The first-order parts of a partially linearised model and its `accelerations` override.
-fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: &crate::FirstOrder, operations: &mut OperationCount) -> (TokenStream, TokenStream) {
+fn first_order_impl(
+    names: &Names,
+    model: &Model,
+    equations: &Equations,
+    first: &crate::FirstOrder,
+    operations: &mut OperationCount,
+) -> (TokenStream, TokenStream) {
     let nq = model.coordinates.len();
     let (mass_zeroth, mass_first) = (row_major(&equations.mass_matrix), row_major(&first.mass_matrix));
     let blocks = [
@@ -852,7 +919,8 @@ fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: 
         ("forcing_first", nq, None, first.forcing.iter().collect()),
     ];
     let body = function_body(names, &blocks, quote!((mass_zeroth, mass_first, forcing_zeroth, forcing_first)), operations);
-    let linear_in: Vec<&str> = model.formulation.linear_in.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
+    let linear_in: Vec<&str> =
+        model.formulation.linear_in.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
     let (ty, real, count) = (&names.ty, quote!(::core::primitive::f64), index(linear_in.len()));
     let (state, input, square) = (vector(nq), vector(model.inputs.len()), matrix(nq, nq));
     let code = quote! {

@@ -158,3 +158,22 @@ fn generated_items_are_isolated_from_the_including_module() {
     assert_eq!(file.items.len(), 2, "{text}");
     assert!(!text.contains(" f64") && !text.contains("<f64") && !text.contains(" Result<"), "{text}");
 }
+
+/// A model built by hand past the builder's checks: names that are no identifiers, and a
+/// definition left in the equations. Emission still succeeds, and the file still parses.
+#[test]
+fn emission_never_panics_on_names_or_symbols() {
+    let (mut model, mut equations, _) = colliding_model();
+    model.name = "self".into();
+    model.coordinates[0].name = "a b".into();
+    model.parameters[0].name = "self".into();
+    model.parameters[1].name = String::new();
+    equations.forcing[0] = Expr::symbol(lagrange_syntax::Symbol::Definition(7)) + Expr::integer(i128::MIN + 1).pow(Expr::integer(i128::MAX));
+    let text = emit(&model, "test", &equations, None).text;
+    assert!(syn::parse_file(&text).is_ok(), "{text}");
+    for expected in
+        ["pub struct _self_ {", "pub _self_: ::core::primitive::f64,", "pub __: ::core::primitive::f64,", "let _a_b_ = q[0];", "::core::compile_error!"]
+    {
+        assert!(text.contains(expected), "`{expected}` missing from\n{text}");
+    }
+}
