@@ -5,2935 +5,3055 @@
 /// Etkin's articulated gravity-oriented satellite: a body and two hinged, damped rods, pitching in an eccentric orbit (independent variable: the true anomaly).
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct EtkinSatellite {
     /// Body mass.
-    pub m_b: f64,
+    pub m_b: ::core::primitive::f64,
     /// Body moment of inertia about its along-track (roll) axis.
-    pub a_b: f64,
+    pub a_b: ::core::primitive::f64,
     /// Body moment of inertia about the orbit normal (pitch).
-    pub b_b: f64,
+    pub b_b: ::core::primitive::f64,
     /// Body moment of inertia about its vertical (yaw) axis.
-    pub c_b: f64,
+    pub c_b: ::core::primitive::f64,
     /// Mass of one rod.
-    pub m_rod: f64,
+    pub m_rod: ::core::primitive::f64,
     /// Pitch moment of inertia of one rod about its own mass centre.
-    pub b_rod: f64,
+    pub b_rod: ::core::primitive::f64,
     /// Distance of each hinge from the body mass centre.
-    pub a: f64,
+    pub a: ::core::primitive::f64,
     /// Distance of a rod's mass centre from its hinge.
-    pub ell: f64,
+    pub ell: ::core::primitive::f64,
     /// Hinge friction: couple per unit relative angular rate.
-    pub c: f64,
+    pub c: ::core::primitive::f64,
     /// Mean motion of the orbit, rad per unit time.
-    pub n0: f64,
+    pub n0: ::core::primitive::f64,
     /// Orbit eccentricity (small).
-    pub e: f64,
+    pub e: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl EtkinSatellite {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "13f333ec86315057920f0f85f0383ab9";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 3] = ["theta", "alpha", "beta"];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 11] = [
-        "m_b",
-        "a_b",
-        "b_b",
-        "c_b",
-        "m_rod",
-        "b_rod",
-        "a",
-        "ell",
-        "c",
-        "n0",
-        "e",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 0] = [];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 3;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 6;
-    /// The number of inputs.
-    pub const NU: usize = 0;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<3, 0> for EtkinSatellite {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let theta = q[0];
-        let alpha = q[1];
-        let beta = q[2];
-        let m_b = self.m_b;
-        let b_b = self.b_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let n0 = self.n0;
-        let e = self.e;
-        let tmp0 = m_rod * m_rod;
-        let tmp1 = 1.0 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp2 = t.cos();
-        let tmp3 = theta + alpha;
-        let tmp4 = tmp3.cos();
-        let tmp5 = theta + beta;
-        let tmp6 = tmp5.cos();
-        let tmp7 = m_rod.powi(3);
-        let tmp8 = ell * ell;
-        let tmp9 = n0 * n0;
-        let tmp10 = 1.0 / ((2.0 * m_rod) + m_b);
-        let tmp11 = tmp3.sin();
-        let tmp12 = tmp5.sin();
-        let tmp13 = tmp2 * tmp2;
-        let tmp14 = e * e;
-        let tmp15 = theta.cos();
-        let tmp16 = theta.sin();
-        let tmp17 = a * a;
-        let tmp18 = -2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp19 = -2.0 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp20 = -2.0 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp21 = -4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp22 = -4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp23 = -4.0 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp24 = -4.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp25 = -8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp26 = -8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp27 = -8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp28 = -8.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp29 = -8.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp30 = -8.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp31 = -tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp32 = -m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp33 = 2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp34 = 2.0 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp35 = 2.0 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp36 = 4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp37 = 4.0 * tmp2 * e * m_rod * tmp8 * tmp9;
-        let tmp38 = 4.0 * tmp2 * e * b_rod * tmp9;
-        let tmp39 = 4.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp40 = 4.0 * tmp13 * tmp14 * m_rod * tmp8 * tmp9;
-        let tmp41 = 4.0 * tmp13 * tmp14 * b_rod * tmp9;
-        let tmp42 = 8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
-            / ((2.0 * m_rod) + m_b);
-        let tmp43 = 8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp44 = 8.0 * tmp2 * e * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp45 = 8.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
-            / ((2.0 * m_rod) + m_b);
-        let tmp46 = 8.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp47 = 8.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp48 = m_b * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp49 = m_rod * tmp8 * tmp9;
-        let tmp50 = b_rod * tmp9;
-        let tmp51 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp26
-            + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp35
-            + (4.0 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9) + tmp36
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16) + tmp37 + tmp38
-            + (4.0 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9) + tmp39
-            + (4.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16) + tmp40
-            + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
-            + (tmp4 * tmp15 * m_rod * a * ell * tmp9) + tmp48
-            + (m_rod * a * ell * tmp9 * tmp11 * tmp16) + tmp49 + tmp50;
-        let tmp52 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp26
-            + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp35
-            + (4.0 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9) + tmp36
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16) + tmp37 + tmp38
-            + (4.0 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9) + tmp39
-            + (4.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16) + tmp40
-            + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
-            + (tmp6 * tmp15 * m_rod * a * ell * tmp9) + tmp48
-            + (m_rod * a * ell * tmp9 * tmp12 * tmp16) + tmp49 + tmp50;
-        let tmp53 = tmp19 + tmp26 + tmp29 + tmp35 + tmp36 + tmp37 + tmp38 + tmp39 + tmp40
-            + tmp41 + tmp44 + tmp47 + tmp48 + tmp49 + tmp50;
-        let tmp54 = tmp18 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp27 + tmp28
-            + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp42 + tmp43 + tmp45 + tmp46;
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            3,
-            3,
-        >::zeros();
-        mass_matrix[(0, 0)] = (-16.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp2 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-16.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-16.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (16.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * e * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (16.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp4 * tmp15 * m_rod * a * ell * tmp9)
-            + (2.0 * tmp6 * tmp15 * m_rod * a * ell * tmp9)
-            + (2.0 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * m_rod * a * ell * tmp9 * tmp11 * tmp16)
-            + (2.0 * m_rod * a * ell * tmp9 * tmp12 * tmp16)
-            + (2.0 * m_rod * tmp17 * tmp9) + (2.0 * m_rod * tmp8 * tmp9)
-            + (2.0 * b_rod * tmp9) + (4.0 * tmp2 * e * b_b * tmp9)
-            + (4.0 * tmp13 * tmp14 * b_b * tmp9)
-            + (4.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (4.0 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / ((2.0 * m_rod) + m_b))
-            + (4.0 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9)
-            + (8.0 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9)
-            + (8.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16)
-            + (8.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16)
-            + (8.0 * tmp2 * e * m_rod * tmp17 * tmp9)
-            + (8.0 * tmp2 * e * m_rod * tmp8 * tmp9) + (8.0 * tmp2 * e * b_rod * tmp9)
-            + (8.0 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9)
-            + (8.0 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9)
-            + (8.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16)
-            + (8.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16)
-            + (8.0 * tmp13 * tmp14 * m_rod * tmp17 * tmp9)
-            + (8.0 * tmp13 * tmp14 * m_rod * tmp8 * tmp9)
-            + (8.0 * tmp13 * tmp14 * b_rod * tmp9) + (b_b * tmp9);
-        mass_matrix[(0, 1)] = tmp51;
-        mass_matrix[(0, 2)] = tmp52;
-        mass_matrix[(1, 0)] = tmp51;
-        mass_matrix[(1, 1)] = tmp53;
-        mass_matrix[(1, 2)] = tmp54;
-        mass_matrix[(2, 0)] = tmp52;
-        mass_matrix[(2, 1)] = tmp54;
-        mass_matrix[(2, 2)] = tmp53;
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_etkin_satellite {
+    impl super::EtkinSatellite {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "13f333ec86315057920f0f85f0383ab9";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
+            "theta",
+            "alpha",
+            "beta",
+        ];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 11] = [
+            "m_b",
+            "a_b",
+            "b_b",
+            "c_b",
+            "m_rod",
+            "b_rod",
+            "a",
+            "ell",
+            "c",
+            "n0",
+            "e",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 3;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 6;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 0;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) {
-        let theta = q[0];
-        let alpha = q[1];
-        let beta = q[2];
-        let theta_dot = q_dot[0];
-        let alpha_dot = q_dot[1];
-        let beta_dot = q_dot[2];
-        let m_b = self.m_b;
-        let a_b = self.a_b;
-        let b_b = self.b_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let c = self.c;
-        let n0 = self.n0;
-        let e = self.e;
-        let tmp0 = m_rod * m_rod;
-        let tmp1 = 1.0 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp2 = t.cos();
-        let tmp3 = theta + alpha;
-        let tmp4 = tmp3.cos();
-        let tmp5 = theta + beta;
-        let tmp6 = tmp5.cos();
-        let tmp7 = m_rod.powi(3);
-        let tmp8 = ell * ell;
-        let tmp9 = n0 * n0;
-        let tmp10 = 1.0 / ((2.0 * m_rod) + m_b);
-        let tmp11 = tmp3.sin();
-        let tmp12 = tmp5.sin();
-        let tmp13 = tmp2 * tmp2;
-        let tmp14 = e * e;
-        let tmp15 = theta.cos();
-        let tmp16 = theta.sin();
-        let tmp17 = a * a;
-        let tmp18 = -2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp19 = -2.0 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp20 = -2.0 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp21 = -4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp22 = -4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp23 = -4.0 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp24 = -4.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp25 = -8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp26 = -8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp27 = -8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp28 = -8.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp29 = -8.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp30 = -8.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp31 = -tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp32 = -m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp33 = 2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b);
-        let tmp34 = 2.0 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp35 = 2.0 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp36 = 4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp37 = 4.0 * tmp2 * e * m_rod * tmp8 * tmp9;
-        let tmp38 = 4.0 * tmp2 * e * b_rod * tmp9;
-        let tmp39 = 4.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp40 = 4.0 * tmp13 * tmp14 * m_rod * tmp8 * tmp9;
-        let tmp41 = 4.0 * tmp13 * tmp14 * b_rod * tmp9;
-        let tmp42 = 8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
-            / ((2.0 * m_rod) + m_b);
-        let tmp43 = 8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp44 = 8.0 * tmp2 * e * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp45 = 8.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
-            / ((2.0 * m_rod) + m_b);
-        let tmp46 = 8.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp47 = 8.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp48 = m_b * tmp0 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp49 = m_rod * tmp8 * tmp9;
-        let tmp50 = b_rod * tmp9;
-        let tmp51 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp26
-            + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp35
-            + (4.0 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9) + tmp36
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16) + tmp37 + tmp38
-            + (4.0 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9) + tmp39
-            + (4.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16) + tmp40
-            + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
-            + (tmp4 * tmp15 * m_rod * a * ell * tmp9) + tmp48
-            + (m_rod * a * ell * tmp9 * tmp11 * tmp16) + tmp49 + tmp50;
-        let tmp52 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp26
-            + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp35
-            + (4.0 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9) + tmp36
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16) + tmp37 + tmp38
-            + (4.0 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9) + tmp39
-            + (4.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16) + tmp40
-            + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
-            + (tmp6 * tmp15 * m_rod * a * ell * tmp9) + tmp48
-            + (m_rod * a * ell * tmp9 * tmp12 * tmp16) + tmp49 + tmp50;
-        let tmp53 = tmp19 + tmp26 + tmp29 + tmp35 + tmp36 + tmp37 + tmp38 + tmp39 + tmp40
-            + tmp41 + tmp44 + tmp47 + tmp48 + tmp49 + tmp50;
-        let tmp54 = tmp18 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp27 + tmp28
-            + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp42 + tmp43 + tmp45 + tmp46;
-        let tmp55 = t.sin();
-        let tmp56 = -16.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-            * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp57 = -16.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp58 = -16.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp59 = -16.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp60 = -16.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-            * tmp11 / ((2.0 * m_rod) + m_b);
-        let tmp61 = -16.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp62 = -16.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp63 = -16.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp64 = -16.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp65 = -16.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp66 = -16.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp67 = -16.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp68 = -16.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp11 / ((2.0 * m_rod) + m_b);
-        let tmp69 = -16.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp70 = -16.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp71 = -16.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp72 = -18.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp73 = -18.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp74 = -2.0 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp75 = -2.0 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp76 = -2.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp77 = -2.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp78 = alpha_dot * alpha_dot;
-        let tmp79 = -2.0 * tmp4 * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp80 = beta_dot * beta_dot;
-        let tmp81 = -2.0 * tmp4 * tmp7 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp82 = -2.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp83 = -2.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp84 = -2.0 * tmp6 * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp85 = -2.0 * tmp6 * tmp7 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp86 = -2.0 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp87 = -2.0 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp88 = -3.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp89 = -3.0 * tmp4 * m_rod * tmp8 * tmp9 * tmp11;
-        let tmp90 = -3.0 * tmp4 * b_rod * tmp9 * tmp11;
-        let tmp91 = -3.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp92 = -3.0 * tmp6 * m_rod * tmp8 * tmp9 * tmp12;
-        let tmp93 = -3.0 * tmp6 * b_rod * tmp9 * tmp12;
-        let tmp94 = -3.0 * tmp15 * m_rod * a * ell * tmp9 * tmp11;
-        let tmp95 = -3.0 * tmp15 * m_rod * a * ell * tmp9 * tmp12;
-        let tmp96 = -4.0 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            * alpha_dot * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp97 = -4.0 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            * beta_dot * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp98 = -4.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp99 = -4.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp100 = -4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            * tmp11 * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp101 = -4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            * tmp11 * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp102 = -4.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp80
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp103 = -4.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp78
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp104 = -4.0 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp105 = -4.0 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp106 = -4.0 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp107 = -4.0 * tmp4 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp108 = -4.0 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp109 = -4.0 * tmp4 * tmp7 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp110 = -4.0 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp111 = -4.0 * tmp6 * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp112 = -4.0 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp113 = -4.0 * tmp6 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp114 = -4.0 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp115 = -4.0 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp116 = -4.0 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp117 = -4.0 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp118 = -6.0 * tmp4 * tmp0 * tmp8 * tmp9 * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp119 = -6.0 * tmp4 * tmp7 * tmp8 * tmp9 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp120 = -6.0 * tmp6 * tmp0 * tmp8 * tmp9 * tmp11 / ((2.0 * m_rod) + m_b);
-        let tmp121 = -6.0 * tmp6 * tmp7 * tmp8 * tmp9 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp122 = -8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot
-            * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp123 = -8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot
-            * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp124 = -8.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp125 = -8.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp126 = -8.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp127 = -8.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp128 = -8.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp129 = -8.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp130 = -8.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp131 = -8.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp132 = -8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp133 = -8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp134 = -8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp135 = -8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp136 = -8.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp137 = -8.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp138 = -8.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp139 = -8.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp140 = -8.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp141 = -8.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp142 = -8.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp143 = -8.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp144 = -9.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp145 = -9.0 * tmp2 * tmp4 * e * m_rod * tmp8 * tmp9 * tmp11;
-        let tmp146 = -9.0 * tmp2 * tmp4 * e * b_rod * tmp9 * tmp11;
-        let tmp147 = -9.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp148 = -9.0 * tmp2 * tmp6 * e * m_rod * tmp8 * tmp9 * tmp12;
-        let tmp149 = -9.0 * tmp2 * tmp6 * e * b_rod * tmp9 * tmp12;
-        let tmp150 = -tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp151 = -tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp152 = 16.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-            * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp153 = 16.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp154 = 16.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp155 = 16.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp156 = 16.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-            * tmp11 / ((2.0 * m_rod) + m_b);
-        let tmp157 = 16.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp158 = 16.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp159 = 16.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp160 = 16.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp161 = 16.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp162 = 16.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp163 = 16.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp164 = 16.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp11 / ((2.0 * m_rod) + m_b);
-        let tmp165 = 16.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp166 = 16.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp167 = 16.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp168 = 18.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp169 = 18.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp170 = 2.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp171 = 2.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp172 = 2.0 * tmp4 * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp173 = 2.0 * tmp4 * tmp7 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp174 = 2.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp175 = 2.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp176 = 2.0 * tmp6 * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp177 = 2.0 * tmp6 * tmp7 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp178 = 2.0 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp179 = 2.0 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp180 = 2.0 * e * m_rod * tmp8 * tmp9 * alpha_dot * tmp55;
-        let tmp181 = 2.0 * e * m_rod * tmp8 * tmp9 * beta_dot * tmp55;
-        let tmp182 = 2.0 * e * b_rod * tmp9 * alpha_dot * tmp55;
-        let tmp183 = 2.0 * e * b_rod * tmp9 * beta_dot * tmp55;
-        let tmp184 = 3.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp185 = 3.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp186 = 4.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp187 = 4.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp188 = 4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp189 = 4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp190 = 4.0 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * alpha_dot * tmp55;
-        let tmp191 = 4.0 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * beta_dot * tmp55;
-        let tmp192 = 4.0 * tmp2 * tmp14 * b_rod * tmp9 * alpha_dot * tmp55;
-        let tmp193 = 4.0 * tmp2 * tmp14 * b_rod * tmp9 * beta_dot * tmp55;
-        let tmp194 = 4.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp78
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp195 = 4.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp80
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp196 = 4.0 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp197 = 4.0 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp198 = 4.0 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp199 = 4.0 * tmp4 * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp200 = 4.0 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp201 = 4.0 * tmp4 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp202 = 4.0 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp203 = 4.0 * tmp6 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp204 = 4.0 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp205 = 4.0 * tmp6 * tmp7 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp206 = 4.0 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp207 = 4.0 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp208 = 4.0 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp209 = 4.0 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp210 = 6.0 * tmp4 * tmp0 * tmp8 * tmp9 * tmp11 / ((2.0 * m_rod) + m_b);
-        let tmp211 = 6.0 * tmp4 * tmp7 * tmp8 * tmp9 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp212 = 6.0 * tmp6 * tmp0 * tmp8 * tmp9 * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp213 = 6.0 * tmp6 * tmp7 * tmp8 * tmp9 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp214 = 8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
-            * tmp55 / ((2.0 * m_rod) + m_b);
-        let tmp215 = 8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
-            * tmp55 / ((2.0 * m_rod) + m_b);
-        let tmp216 = 8.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp217 = 8.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp218 = 8.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp219 = 8.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp220 = 8.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp221 = 8.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp222 = 8.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp223 = 8.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp224 = 8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11
-            * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp225 = 8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11
-            * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp226 = 8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp227 = 8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp228 = 8.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * alpha_dot * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp229 = 8.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp230 = 8.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp231 = 8.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp232 = 8.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * beta_dot * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp233 = 8.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
-            * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp234 = 8.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
-            / ((2.0 * m_rod) + m_b);
-        let tmp235 = 8.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp236 = tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp237 = tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp238 = -2.0 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-            * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp239 = -2.0 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp240 = theta_dot * theta_dot;
-        let tmp241 = -2.0 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp242 = -2.0 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp243 = -4.0 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-            * theta_dot * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp244 = -4.0 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp245 = -4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-            * tmp11 * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp246 = -4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp247 = -4.0 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp248 = -4.0 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp249 = -4.0 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp250 = -4.0 * e * tmp0 * tmp8 * tmp9 * tmp55 / ((2.0 * m_rod) + m_b);
-        let tmp251 = -4.0 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp252 = -4.0 * e * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp253 = -8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
-            * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp254 = -8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp255 = -8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp256 = -8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp257 = -8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
-            * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp258 = -8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp259 = 2.0 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp260 = 2.0 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp261 = 2.0 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp55;
-        let tmp262 = 2.0 * e * m_rod * tmp8 * tmp9 * tmp55;
-        let tmp263 = 2.0 * e * b_rod * tmp9 * theta_dot * tmp55;
-        let tmp264 = 2.0 * e * b_rod * tmp9 * tmp55;
-        let tmp265 = 4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp266 = 4.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp267 = 4.0 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * theta_dot * tmp55;
-        let tmp268 = 4.0 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * tmp55;
-        let tmp269 = 4.0 * tmp2 * tmp14 * b_rod * tmp9 * theta_dot * tmp55;
-        let tmp270 = 4.0 * tmp2 * tmp14 * b_rod * tmp9 * tmp55;
-        let tmp271 = 4.0 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp272 = 4.0 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp273 = 4.0 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp274 = 4.0 * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp275 = 4.0 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp276 = 4.0 * e * tmp7 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp277 = 8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-            * tmp55 / ((2.0 * m_rod) + m_b);
-        let tmp278 = 8.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-            / ((2.0 * m_rod) + m_b);
-        let tmp279 = 8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
-            * tmp12 / ((2.0 * m_rod) + m_b);
-        let tmp280 = 8.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-            / ((2.0 * m_rod) + m_b);
-        let tmp281 = 8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp282 = 8.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            3,
-            3,
-        >::zeros();
-        mass_matrix[(0, 0)] = (-16.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp2 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-16.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-16.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (16.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * e * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (16.0 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp4 * tmp15 * m_rod * a * ell * tmp9)
-            + (2.0 * tmp6 * tmp15 * m_rod * a * ell * tmp9)
-            + (2.0 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * m_rod * a * ell * tmp9 * tmp11 * tmp16)
-            + (2.0 * m_rod * a * ell * tmp9 * tmp12 * tmp16)
-            + (2.0 * m_rod * tmp17 * tmp9) + (2.0 * m_rod * tmp8 * tmp9)
-            + (2.0 * b_rod * tmp9) + (4.0 * tmp2 * e * b_b * tmp9)
-            + (4.0 * tmp13 * tmp14 * b_b * tmp9)
-            + (4.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (4.0 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / ((2.0 * m_rod) + m_b))
-            + (4.0 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9)
-            + (8.0 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9)
-            + (8.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16)
-            + (8.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16)
-            + (8.0 * tmp2 * e * m_rod * tmp17 * tmp9)
-            + (8.0 * tmp2 * e * m_rod * tmp8 * tmp9) + (8.0 * tmp2 * e * b_rod * tmp9)
-            + (8.0 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9)
-            + (8.0 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9)
-            + (8.0 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16)
-            + (8.0 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16)
-            + (8.0 * tmp13 * tmp14 * m_rod * tmp17 * tmp9)
-            + (8.0 * tmp13 * tmp14 * m_rod * tmp8 * tmp9)
-            + (8.0 * tmp13 * tmp14 * b_rod * tmp9) + (b_b * tmp9);
-        mass_matrix[(0, 1)] = tmp51;
-        mass_matrix[(0, 2)] = tmp52;
-        mass_matrix[(1, 0)] = tmp51;
-        mass_matrix[(1, 1)] = tmp53;
-        mass_matrix[(1, 2)] = tmp54;
-        mass_matrix[(2, 0)] = tmp52;
-        mass_matrix[(2, 1)] = tmp54;
-        mass_matrix[(2, 2)] = tmp53;
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        forcing[0] = (-16.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
-            * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp56 + tmp57
-            + tmp58 + tmp59 + tmp60 + tmp61 + tmp62 + tmp63
-            + (-16.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((2.0 * m_rod) + m_b))
-            + (-16.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 / ((2.0 * m_rod) + m_b))
-            + (-16.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
-                * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp64 + tmp65
-            + tmp66 + tmp67 + tmp68 + tmp69 + tmp70 + tmp71
-            + (-18.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp72
-            + (-18.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp73
-            + (-18.0 * tmp2 * tmp15 * e * m_rod * tmp17 * tmp9 * tmp16) + tmp74 + tmp75
-            + tmp76 + tmp77
-            + (-2.0 * tmp4 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp16)
-            + (-2.0 * tmp4 * m_rod * a * ell * tmp9 * alpha_dot * tmp16) + tmp79 + tmp81
-            + tmp82 + tmp83
-            + (-2.0 * tmp6 * m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp16)
-            + (-2.0 * tmp6 * m_rod * a * ell * tmp9 * beta_dot * tmp16) + tmp84 + tmp85
-            + tmp86 + tmp87 + tmp88 + (-3.0 * tmp4 * m_rod * a * ell * tmp9 * tmp16)
-            + tmp89 + tmp90 + tmp91 + (-3.0 * tmp6 * m_rod * a * ell * tmp9 * tmp16)
-            + tmp92 + tmp93 + (-3.0 * tmp15 * a_b * tmp9 * tmp16) + tmp94 + tmp95 + tmp96
-            + tmp97 + tmp98
-            + (-4.0 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp78 * tmp16) + tmp99
-            + (-4.0 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp80 * tmp16) + tmp100
-            + tmp101 + tmp102
-            + (-4.0 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * tmp78 * tmp16)
-            + tmp103
-            + (-4.0 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * tmp80 * tmp16)
-            + (-4.0 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp104 + tmp105
-            + tmp106 + tmp107 + tmp108 + tmp109 + tmp110 + tmp111 + tmp112 + tmp113
-            + (-4.0 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp114 + tmp115
-            + tmp116 + tmp117 + tmp118 + tmp119 + tmp120 + tmp121
-            + (-6.0 * tmp15 * m_rod * tmp17 * tmp9 * tmp16)
-            + (-8.0 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
-                * tmp55 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp122 + tmp123
-            + tmp124 + tmp125
-            + (-8.0 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
-                * tmp16)
-            + (-8.0 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp16)
-            + tmp126 + tmp127 + tmp128 + tmp129
-            + (-8.0 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * theta_dot * beta_dot
-                * tmp16)
-            + (-8.0 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * beta_dot * tmp16)
-            + tmp130 + tmp131
-            + (-8.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
-                * tmp12 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp132 + tmp133
-            + tmp134 + tmp135 + tmp136 + tmp137
-            + (-8.0 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * alpha_dot * tmp16)
-            + (-8.0 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot * tmp16)
-            + tmp138 + tmp139 + tmp140 + tmp141
-            + (-8.0 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * beta_dot * tmp16)
-            + (-8.0 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * beta_dot * tmp16)
-            + tmp142 + tmp143
-            + (-8.0 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 / ((2.0 * m_rod) + m_b))
-            + (-8.0 * e * tmp0 * tmp8 * tmp9 * tmp55 / ((2.0 * m_rod) + m_b))
-            + (-8.0 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * e * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp144
-            + (-9.0 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp16) + tmp145 + tmp146
-            + tmp147 + (-9.0 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp16) + tmp148
-            + tmp149 + (-9.0 * tmp2 * tmp15 * a_b * e * tmp9 * tmp16)
-            + (-9.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp11)
-            + (-9.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp12) + tmp150
-            + (-tmp4 * m_rod * a * ell * tmp9 * tmp78 * tmp16) + tmp151
-            + (-tmp6 * m_rod * a * ell * tmp9 * tmp80 * tmp16)
-            + (16.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-                / ((2.0 * m_rod) + m_b)) + tmp152 + tmp153 + tmp154 + tmp155 + tmp156
-            + tmp157 + tmp158 + tmp159
-            + (16.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
-                * tmp12 / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (16.0 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp160 + tmp161
-            + tmp162 + tmp163 + tmp164 + tmp165 + tmp166 + tmp167 + tmp168
-            + (18.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp169
-            + (18.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp55)
-            + tmp170 + tmp171 + tmp172 + tmp173
-            + (2.0 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * beta_dot * tmp55)
-            + tmp174 + tmp175 + tmp176 + tmp177
-            + (2.0 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp11)
-            + (2.0 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp12)
-            + (2.0 * tmp15 * m_rod * a * ell * tmp9 * alpha_dot * tmp11)
-            + (2.0 * tmp15 * m_rod * a * ell * tmp9 * beta_dot * tmp12) + tmp178 + tmp179
-            + (2.0 * e * b_b * tmp9 * theta_dot * tmp55) + (2.0 * e * b_b * tmp9 * tmp55)
-            + (2.0 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp55 * tmp11 * tmp16)
-            + (2.0 * e * m_rod * a * ell * tmp9 * beta_dot * tmp55 * tmp12 * tmp16)
-            + tmp180 + tmp181 + tmp182 + tmp183 + tmp184 + tmp185
-            + (3.0 * tmp15 * c_b * tmp9 * tmp16)
-            + (4.0 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot
-                * tmp55) + tmp186
-            + (4.0 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * beta_dot
-                * tmp55) + tmp187
-            + (4.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp78 * tmp11)
-            + (4.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp80 * tmp12) + tmp188
-            + tmp189 + (4.0 * tmp2 * tmp14 * b_b * tmp9 * theta_dot * tmp55)
-            + (4.0 * tmp2 * tmp14 * b_b * tmp9 * tmp55)
-            + (4.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot * tmp55 * tmp11
-                * tmp16)
-            + (4.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * beta_dot * tmp55 * tmp12
-                * tmp16) + tmp190 + tmp191 + tmp192 + tmp193 + tmp194 + tmp195
-            + (4.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp78 * tmp11)
-            + (4.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp80 * tmp12)
-            + tmp196 + tmp197
-            + (4.0 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55)
-            + (4.0 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55) + tmp198 + tmp199
-            + tmp200 + tmp201
-            + (4.0 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55)
-            + (4.0 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55) + tmp202 + tmp203
-            + tmp204 + tmp205
-            + (4.0 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp11 * tmp16)
-            + (4.0 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp12 * tmp16)
-            + (4.0 * e * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16)
-            + (4.0 * e * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16)
-            + (4.0 * e * m_rod * tmp17 * tmp9 * theta_dot * tmp55)
-            + (4.0 * e * m_rod * tmp17 * tmp9 * tmp55)
-            + (4.0 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp55)
-            + (4.0 * e * m_rod * tmp8 * tmp9 * tmp55) + tmp206 + tmp207 + tmp208 + tmp209
-            + (4.0 * e * b_rod * tmp9 * theta_dot * tmp55)
-            + (4.0 * e * b_rod * tmp9 * tmp55) + tmp210 + tmp211 + tmp212 + tmp213
-            + tmp214 + tmp215
-            + (8.0 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * tmp55)
-            + (8.0 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55)
-            + tmp216 + tmp217 + tmp218 + tmp219
-            + (8.0 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * tmp55)
-            + (8.0 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55)
-            + tmp220 + tmp221 + tmp222 + tmp223
-            + (8.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
-                * tmp11)
-            + (8.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * beta_dot
-                * tmp12)
-            + (8.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp11)
-            + (8.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * beta_dot * tmp12)
-            + (8.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp11
-                * tmp16)
-            + (8.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp12
-                * tmp16)
-            + (8.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16)
-            + (8.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16)
-            + (8.0 * tmp2 * tmp14 * m_rod * tmp17 * tmp9 * theta_dot * tmp55)
-            + (8.0 * tmp2 * tmp14 * m_rod * tmp17 * tmp9 * tmp55)
-            + (8.0 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * theta_dot * tmp55)
-            + (8.0 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * tmp55) + tmp224 + tmp225
-            + tmp226 + tmp227 + (8.0 * tmp2 * tmp14 * b_rod * tmp9 * theta_dot * tmp55)
-            + (8.0 * tmp2 * tmp14 * b_rod * tmp9 * tmp55) + tmp228 + tmp229 + tmp230
-            + tmp231 + tmp232 + tmp233 + tmp234 + tmp235
-            + (8.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * alpha_dot * tmp11)
-            + (8.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * beta_dot * tmp12)
-            + (8.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot * tmp11)
-            + (8.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * beta_dot * tmp12)
-            + (8.0 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp55
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * e * tmp7 * tmp8 * tmp9 * tmp55
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (9.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (9.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (9.0 * tmp2 * tmp15 * e * c_b * tmp9 * tmp16) + tmp236 + tmp237
-            + (tmp15 * m_rod * a * ell * tmp9 * tmp78 * tmp11)
-            + (tmp15 * m_rod * a * ell * tmp9 * tmp80 * tmp12);
-        forcing[1] = (-10.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp11) + tmp58
-            + (-16.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp59 + tmp60
-            + (-16.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp61 + tmp66
-            + (-16.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp67 + tmp68
-            + (-16.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp69 + tmp72
-            + (-2.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp2 * e * c * n0 * alpha_dot) + tmp238 + tmp75 + tmp239 + tmp76
-            + (-2.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp77
-            + (-2.0 * tmp4 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp81
-            + (-2.0 * tmp6 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11 / ((2.0 * m_rod) + m_b))
-            + tmp84 + (-2.0 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * tmp11)
-            + tmp241 + tmp87 + tmp242
-            + (-20.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp88 + tmp89 + tmp90 + tmp94 + tmp243 + tmp97
-            + tmp244
-            + (-4.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp98
-            + (-4.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp240 * tmp11)
-            + tmp245 + tmp101 + tmp246
-            + (-4.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp102
-            + (-4.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp11)
-            + (-4.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp11) + tmp247
-            + tmp105 + tmp248 + tmp108
-            + (-4.0 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp109 + tmp110
-            + (-4.0 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp111 + tmp249 + tmp114 + tmp250 + tmp251
-            + tmp117 + tmp252 + tmp119 + tmp120 + tmp253 + tmp123 + tmp254 + tmp124
-            + (-8.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp125
-            + (-8.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp127
-            + (-8.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp130
-            + (-8.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp11)
-            + tmp255 + tmp132 + tmp256 + tmp257 + tmp135 + tmp258 + tmp136
-            + (-8.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp137
-            + (-8.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp139
-            + (-8.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp142
-            + (-8.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp11)
-            + tmp144 + tmp145 + tmp146
-            + (-tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp150
-            + (-tmp15 * m_rod * a * ell * tmp9 * tmp240 * tmp11) + (-c * n0 * alpha_dot)
-            + (10.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp152
-            + (16.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp153 + tmp158
-            + (16.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp159 + tmp160
-            + (16.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp161 + tmp166
-            + (16.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp167 + tmp168
-            + (2.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp12
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55)
-            + (2.0 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55)
-            + (2.0 * tmp4 * m_rod * a * ell * tmp9 * theta_dot * tmp16)
-            + (2.0 * tmp4 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12 / ((2.0 * m_rod) + m_b))
-            + tmp172 + tmp174
-            + (2.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp175
-            + (2.0 * tmp6 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp177 + tmp259
-            + tmp178 + tmp260
-            + (2.0 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp11 * tmp16)
-            + (2.0 * e * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16) + tmp261
-            + tmp180 + tmp262 + tmp263 + tmp182 + tmp264
-            + (20.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp185
-            + (4.0 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * tmp55)
-            + (4.0 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55)
-            + (4.0 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp240 * tmp16)
-            + (4.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp187 + tmp265
-            + tmp188 + tmp266
-            + (4.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp11
-                * tmp16)
-            + (4.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16)
-            + tmp267 + tmp190 + tmp268 + tmp269 + tmp192 + tmp270
-            + (4.0 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp16)
-            + (4.0 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * tmp16)
-            + (4.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp195
-            + (4.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp271 + tmp197
-            + tmp272 + tmp198
-            + (4.0 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp199 + tmp204
-            + (4.0 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp205 + tmp273
-            + tmp207 + tmp274 + tmp275 + tmp208 + tmp276 + tmp210 + tmp213 + tmp277
-            + tmp215 + tmp278
-            + (8.0 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * theta_dot * tmp16)
-            + (8.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp218 + tmp220
-            + (8.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp221
-            + (8.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp223 + tmp279
-            + tmp225 + tmp280 + tmp281 + tmp226 + tmp282
-            + (8.0 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp16)
-            + (8.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp230
-            + (8.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp232
-            + (8.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp233
-            + (8.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp235
-            + (8.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp16)
-            + (tmp4 * m_rod * a * ell * tmp9 * tmp240 * tmp16)
-            + (tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp237;
-        forcing[2] = (-10.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp12) + tmp56
-            + (-16.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp57 + tmp62
-            + (-16.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp63 + tmp64
-            + (-16.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp65 + tmp70
-            + (-16.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp71 + tmp73
-            + (-2.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp2 * e * c * n0 * beta_dot) + tmp238 + tmp74 + tmp239
-            + (-2.0 * tmp4 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12 / ((2.0 * m_rod) + m_b))
-            + tmp79 + tmp82
-            + (-2.0 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp83
-            + (-2.0 * tmp6 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp85
-            + (-2.0 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * tmp12) + tmp241
-            + tmp86 + tmp242
-            + (-20.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp91 + tmp92 + tmp93 + tmp95 + tmp243 + tmp96
-            + tmp244
-            + (-4.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp99
-            + (-4.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp240 * tmp12)
-            + tmp245 + tmp100 + tmp246
-            + (-4.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp103
-            + (-4.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp12)
-            + (-4.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp12) + tmp247
-            + tmp104 + tmp248 + tmp106
-            + (-4.0 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp107 + tmp112
-            + (-4.0 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp113 + tmp249
-            + tmp115 + tmp250 + tmp251 + tmp116 + tmp252 + tmp118 + tmp121 + tmp253
-            + tmp122 + tmp254
-            + (-8.0 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp126 + tmp128
-            + (-8.0 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp129
-            + (-8.0 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp131
-            + (-8.0 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp12)
-            + tmp255 + tmp133 + tmp256 + tmp257 + tmp134 + tmp258
-            + (-8.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp138
-            + (-8.0 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
-                / ((2.0 * m_rod) + m_b)) + tmp140
-            + (-8.0 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp141
-            + (-8.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp143
-            + (-8.0 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp12)
-            + tmp147 + tmp148 + tmp149
-            + (-tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp151
-            + (-tmp15 * m_rod * a * ell * tmp9 * tmp240 * tmp12) + (-c * n0 * beta_dot)
-            + (10.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp154
-            + (16.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp155 + tmp156
-            + (16.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp157 + tmp162
-            + (16.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp163 + tmp164
-            + (16.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp165 + tmp169
-            + (2.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp170
-            + (2.0 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp171
-            + (2.0 * tmp4 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp173
-            + (2.0 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55)
-            + (2.0 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55)
-            + (2.0 * tmp6 * m_rod * a * ell * tmp9 * theta_dot * tmp16)
-            + (2.0 * tmp6 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11 / ((2.0 * m_rod) + m_b))
-            + tmp176 + tmp259 + tmp179 + tmp260
-            + (2.0 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp12 * tmp16)
-            + (2.0 * e * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16) + tmp261
-            + tmp181 + tmp262 + tmp263 + tmp183 + tmp264
-            + (20.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp184
-            + (4.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp186
-            + (4.0 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
-                * tmp55)
-            + (4.0 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55)
-            + (4.0 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp240 * tmp16) + tmp265
-            + tmp189 + tmp266
-            + (4.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp12
-                * tmp16)
-            + (4.0 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16)
-            + tmp267 + tmp191 + tmp268 + tmp269 + tmp193 + tmp270
-            + (4.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp194
-            + (4.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp16)
-            + (4.0 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * tmp16) + tmp271
-            + tmp196 + tmp272 + tmp200
-            + (4.0 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp201 + tmp202
-            + (4.0 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp203 + tmp273 + tmp206 + tmp274 + tmp275
-            + tmp209 + tmp276 + tmp211 + tmp212 + tmp277 + tmp214 + tmp278 + tmp216
-            + (8.0 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp217
-            + (8.0 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp219
-            + (8.0 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * theta_dot * tmp16)
-            + (8.0 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp222 + tmp279 + tmp224 + tmp280 + tmp281
-            + tmp227 + tmp282 + tmp228
-            + (8.0 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp229
-            + (8.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp231
-            + (8.0 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp16)
-            + (8.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
-                / ((2.0 * m_rod) + m_b)) + tmp234
-            + (8.0 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp16)
-            + (tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + tmp236
-            + (tmp6 * m_rod * a * ell * tmp9 * tmp240 * tmp16);
-        (mass_matrix, forcing)
+    impl ::lagrange_runtime::Mechanical<3, 0> for super::EtkinSatellite {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let theta = q[0];
+            let alpha = q[1];
+            let beta = q[2];
+            let m_b = self.m_b;
+            let b_b = self.b_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let n0 = self.n0;
+            let e = self.e;
+            let tmp0 = m_rod * m_rod;
+            let tmp1 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp2 = t.cos();
+            let tmp3 = theta + alpha;
+            let tmp4 = tmp3.cos();
+            let tmp5 = theta + beta;
+            let tmp6 = tmp5.cos();
+            let tmp7 = m_rod.powi(3);
+            let tmp8 = ell * ell;
+            let tmp9 = n0 * n0;
+            let tmp10 = 1f64 / (2f64 * m_rod + m_b);
+            let tmp11 = tmp3.sin();
+            let tmp12 = tmp5.sin();
+            let tmp13 = tmp2 * tmp2;
+            let tmp14 = e * e;
+            let tmp15 = theta.cos();
+            let tmp16 = theta.sin();
+            let tmp17 = a * a;
+            let tmp18 = -(2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp19 = -(2f64 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b));
+            let tmp20 = -(2f64 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp21 = -(4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp22 = -(4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp23 = -(4f64 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp24 = -(4f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp25 = -(8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp26 = -(8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b));
+            let tmp27 = -(8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp28 = -(8f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp29 = -(8f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9
+                / (2f64 * m_rod + m_b));
+            let tmp30 = -(8f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp31 = -tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp32 = -m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp33 = 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b);
+            let tmp34 = 2f64 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / (2f64 * m_rod + m_b);
+            let tmp35 = 2f64 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp36 = 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp37 = 4f64 * tmp2 * e * m_rod * tmp8 * tmp9;
+            let tmp38 = 4f64 * tmp2 * e * b_rod * tmp9;
+            let tmp39 = 4f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp40 = 4f64 * tmp13 * tmp14 * m_rod * tmp8 * tmp9;
+            let tmp41 = 4f64 * tmp13 * tmp14 * b_rod * tmp9;
+            let tmp42 = 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
+                / (2f64 * m_rod + m_b);
+            let tmp43 = 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp44 = 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp45 = 8f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                / (2f64 * m_rod + m_b);
+            let tmp46 = 8f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp47 = 8f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp48 = m_b * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp49 = m_rod * tmp8 * tmp9;
+            let tmp50 = b_rod * tmp9;
+            let tmp51 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25
+                + tmp26 + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34
+                + tmp35 + 4f64 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 + tmp36
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16 + tmp37
+                + tmp38 + 4f64 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + tmp39 + 4f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + tmp40 + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
+                + tmp4 * tmp15 * m_rod * a * ell * tmp9 + tmp48
+                + m_rod * a * ell * tmp9 * tmp11 * tmp16 + tmp49 + tmp50;
+            let tmp52 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25
+                + tmp26 + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34
+                + tmp35 + 4f64 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 + tmp36
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16 + tmp37
+                + tmp38 + 4f64 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + tmp39 + 4f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + tmp40 + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
+                + tmp6 * tmp15 * m_rod * a * ell * tmp9 + tmp48
+                + m_rod * a * ell * tmp9 * tmp12 * tmp16 + tmp49 + tmp50;
+            let tmp53 = tmp19 + tmp26 + tmp29 + tmp35 + tmp36 + tmp37 + tmp38 + tmp39
+                + tmp40 + tmp41 + tmp44 + tmp47 + tmp48 + tmp49 + tmp50;
+            let tmp54 = tmp18 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp27
+                + tmp28 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp42 + tmp43 + tmp45
+                + tmp46;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass_matrix[(0, 0)] = -(16f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b))
+                - 16f64 * tmp2 * e * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 16f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 16f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 4f64 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 16f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * e * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 16f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp4 * tmp15 * m_rod * a * ell * tmp9
+                + 2f64 * tmp6 * tmp15 * m_rod * a * ell * tmp9
+                + 2f64 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + 2f64 * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + 2f64 * m_rod * tmp17 * tmp9 + 2f64 * m_rod * tmp8 * tmp9
+                + 2f64 * b_rod * tmp9 + 4f64 * tmp2 * e * b_b * tmp9
+                + 4f64 * tmp13 * tmp14 * b_b * tmp9
+                + 4f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                + 4f64 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / (2f64 * m_rod + m_b)
+                + 4f64 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9
+                + 8f64 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9
+                + 8f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + 8f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + 8f64 * tmp2 * e * m_rod * tmp17 * tmp9
+                + 8f64 * tmp2 * e * m_rod * tmp8 * tmp9 + 8f64 * tmp2 * e * b_rod * tmp9
+                + 8f64 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + 8f64 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + 8f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + 8f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + 8f64 * tmp13 * tmp14 * m_rod * tmp17 * tmp9
+                + 8f64 * tmp13 * tmp14 * m_rod * tmp8 * tmp9
+                + 8f64 * tmp13 * tmp14 * b_rod * tmp9 + b_b * tmp9;
+            mass_matrix[(0, 1)] = tmp51;
+            mass_matrix[(0, 2)] = tmp52;
+            mass_matrix[(1, 0)] = tmp51;
+            mass_matrix[(1, 1)] = tmp53;
+            mass_matrix[(1, 2)] = tmp54;
+            mass_matrix[(2, 0)] = tmp52;
+            mass_matrix[(2, 1)] = tmp54;
+            mass_matrix[(2, 2)] = tmp53;
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) {
+            let theta = q[0];
+            let alpha = q[1];
+            let beta = q[2];
+            let theta_dot = q_dot[0];
+            let alpha_dot = q_dot[1];
+            let beta_dot = q_dot[2];
+            let m_b = self.m_b;
+            let a_b = self.a_b;
+            let b_b = self.b_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let c = self.c;
+            let n0 = self.n0;
+            let e = self.e;
+            let tmp0 = m_rod * m_rod;
+            let tmp1 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp2 = t.cos();
+            let tmp3 = theta + alpha;
+            let tmp4 = tmp3.cos();
+            let tmp5 = theta + beta;
+            let tmp6 = tmp5.cos();
+            let tmp7 = m_rod.powi(3);
+            let tmp8 = ell * ell;
+            let tmp9 = n0 * n0;
+            let tmp10 = 1f64 / (2f64 * m_rod + m_b);
+            let tmp11 = tmp3.sin();
+            let tmp12 = tmp5.sin();
+            let tmp13 = tmp2 * tmp2;
+            let tmp14 = e * e;
+            let tmp15 = theta.cos();
+            let tmp16 = theta.sin();
+            let tmp17 = a * a;
+            let tmp18 = -(2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp19 = -(2f64 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b));
+            let tmp20 = -(2f64 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp21 = -(4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp22 = -(4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp23 = -(4f64 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp24 = -(4f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp25 = -(8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp26 = -(8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b));
+            let tmp27 = -(8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp28 = -(8f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp29 = -(8f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9
+                / (2f64 * m_rod + m_b));
+            let tmp30 = -(8f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp31 = -tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp32 = -m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp33 = 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b);
+            let tmp34 = 2f64 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / (2f64 * m_rod + m_b);
+            let tmp35 = 2f64 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp36 = 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp37 = 4f64 * tmp2 * e * m_rod * tmp8 * tmp9;
+            let tmp38 = 4f64 * tmp2 * e * b_rod * tmp9;
+            let tmp39 = 4f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp40 = 4f64 * tmp13 * tmp14 * m_rod * tmp8 * tmp9;
+            let tmp41 = 4f64 * tmp13 * tmp14 * b_rod * tmp9;
+            let tmp42 = 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
+                / (2f64 * m_rod + m_b);
+            let tmp43 = 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp44 = 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp45 = 8f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                / (2f64 * m_rod + m_b);
+            let tmp46 = 8f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp47 = 8f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp48 = m_b * tmp0 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp49 = m_rod * tmp8 * tmp9;
+            let tmp50 = b_rod * tmp9;
+            let tmp51 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25
+                + tmp26 + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34
+                + tmp35 + 4f64 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 + tmp36
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16 + tmp37
+                + tmp38 + 4f64 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + tmp39 + 4f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + tmp40 + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
+                + tmp4 * tmp15 * m_rod * a * ell * tmp9 + tmp48
+                + m_rod * a * ell * tmp9 * tmp11 * tmp16 + tmp49 + tmp50;
+            let tmp52 = tmp18 + tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25
+                + tmp26 + tmp27 + tmp28 + tmp29 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34
+                + tmp35 + 4f64 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 + tmp36
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16 + tmp37
+                + tmp38 + 4f64 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + tmp39 + 4f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + tmp40 + tmp41 + tmp42 + tmp43 + tmp44 + tmp45 + tmp46 + tmp47
+                + tmp6 * tmp15 * m_rod * a * ell * tmp9 + tmp48
+                + m_rod * a * ell * tmp9 * tmp12 * tmp16 + tmp49 + tmp50;
+            let tmp53 = tmp19 + tmp26 + tmp29 + tmp35 + tmp36 + tmp37 + tmp38 + tmp39
+                + tmp40 + tmp41 + tmp44 + tmp47 + tmp48 + tmp49 + tmp50;
+            let tmp54 = tmp18 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp27
+                + tmp28 + tmp30 + tmp31 + tmp32 + tmp33 + tmp34 + tmp42 + tmp43 + tmp45
+                + tmp46;
+            let tmp55 = t.sin();
+            let tmp56 = -(16f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp12 / (2f64 * m_rod + m_b));
+            let tmp57 = -(16f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp12 / (2f64 * m_rod + m_b));
+            let tmp58 = -(16f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp59 = -(16f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp60 = -(16f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp11 / (2f64 * m_rod + m_b));
+            let tmp61 = -(16f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
+                / (2f64 * m_rod + m_b));
+            let tmp62 = -(16f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp63 = -(16f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp64 = -(16f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp12 / (2f64 * m_rod + m_b));
+            let tmp65 = -(16f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp12 / (2f64 * m_rod + m_b));
+            let tmp66 = -(16f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp67 = -(16f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp68 = -(16f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp11 / (2f64 * m_rod + m_b));
+            let tmp69 = -(16f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp11 / (2f64 * m_rod + m_b));
+            let tmp70 = -(16f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp71 = -(16f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp72 = -(18f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp73 = -(18f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp74 = -(2f64 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp75 = -(2f64 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp76 = -(2f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp77 = -(2f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp78 = alpha_dot * alpha_dot;
+            let tmp79 = -(2f64 * tmp4 * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
+                / (2f64 * m_rod + m_b));
+            let tmp80 = beta_dot * beta_dot;
+            let tmp81 = -(2f64 * tmp4 * tmp7 * tmp8 * tmp9 * tmp80 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp82 = -(2f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp83 = -(2f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp84 = -(2f64 * tmp6 * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
+                / (2f64 * m_rod + m_b));
+            let tmp85 = -(2f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp78 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp86 = -(2f64 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp87 = -(2f64 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp88 = -(3f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp89 = -(3f64 * tmp4 * m_rod * tmp8 * tmp9 * tmp11);
+            let tmp90 = -(3f64 * tmp4 * b_rod * tmp9 * tmp11);
+            let tmp91 = -(3f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp92 = -(3f64 * tmp6 * m_rod * tmp8 * tmp9 * tmp12);
+            let tmp93 = -(3f64 * tmp6 * b_rod * tmp9 * tmp12);
+            let tmp94 = -(3f64 * tmp15 * m_rod * a * ell * tmp9 * tmp11);
+            let tmp95 = -(3f64 * tmp15 * m_rod * a * ell * tmp9 * tmp12);
+            let tmp96 = -(4f64 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * alpha_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp97 = -(4f64 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * beta_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp98 = -(4f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp80
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp99 = -(4f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp78
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp100 = -(4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp55 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp101 = -(4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp55 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp102 = -(4f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp80
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp103 = -(4f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp78
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp104 = -(4f64 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp105 = -(4f64 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp106 = -(4f64 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                * tmp12 / (2f64 * m_rod + m_b));
+            let tmp107 = -(4f64 * tmp4 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
+                / (2f64 * m_rod + m_b));
+            let tmp108 = -(4f64 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp109 = -(4f64 * tmp4 * tmp7 * tmp8 * tmp9 * beta_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp110 = -(4f64 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                * tmp11 / (2f64 * m_rod + m_b));
+            let tmp111 = -(4f64 * tmp6 * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
+                / (2f64 * m_rod + m_b));
+            let tmp112 = -(4f64 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp113 = -(4f64 * tmp6 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp114 = -(4f64 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp115 = -(4f64 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp116 = -(4f64 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp117 = -(4f64 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp118 = -(6f64 * tmp4 * tmp0 * tmp8 * tmp9 * tmp12
+                / (2f64 * m_rod + m_b));
+            let tmp119 = -(6f64 * tmp4 * tmp7 * tmp8 * tmp9 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp120 = -(6f64 * tmp6 * tmp0 * tmp8 * tmp9 * tmp11
+                / (2f64 * m_rod + m_b));
+            let tmp121 = -(6f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp122 = -(8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                * alpha_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp123 = -(8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                * beta_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp124 = -(8f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp125 = -(8f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp126 = -(8f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
+                / (2f64 * m_rod + m_b));
+            let tmp127 = -(8f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp80 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp128 = -(8f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp129 = -(8f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp130 = -(8f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
+                / (2f64 * m_rod + m_b));
+            let tmp131 = -(8f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp78 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp132 = -(8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp133 = -(8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp134 = -(8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55
+                * tmp11 * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp135 = -(8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
+                * tmp11 * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp136 = -(8f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * theta_dot * beta_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp137 = -(8f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * beta_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp138 = -(8f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp78
+                * tmp12 / (2f64 * m_rod + m_b));
+            let tmp139 = -(8f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp80
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp140 = -(8f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * theta_dot * alpha_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp141 = -(8f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * alpha_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp142 = -(8f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp80
+                * tmp11 / (2f64 * m_rod + m_b));
+            let tmp143 = -(8f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp78
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp144 = -(9f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp145 = -(9f64 * tmp2 * tmp4 * e * m_rod * tmp8 * tmp9 * tmp11);
+            let tmp146 = -(9f64 * tmp2 * tmp4 * e * b_rod * tmp9 * tmp11);
+            let tmp147 = -(9f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp148 = -(9f64 * tmp2 * tmp6 * e * m_rod * tmp8 * tmp9 * tmp12);
+            let tmp149 = -(9f64 * tmp2 * tmp6 * e * b_rod * tmp9 * tmp12);
+            let tmp150 = -tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp151 = -tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp152 = 16f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp12 / (2f64 * m_rod + m_b);
+            let tmp153 = 16f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp154 = 16f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp155 = 16f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp156 = 16f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp11 / (2f64 * m_rod + m_b);
+            let tmp157 = 16f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp158 = 16f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp159 = 16f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp160 = 16f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp12 / (2f64 * m_rod + m_b);
+            let tmp161 = 16f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp12 / (2f64 * m_rod + m_b);
+            let tmp162 = 16f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp163 = 16f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp164 = 16f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp11 / (2f64 * m_rod + m_b);
+            let tmp165 = 16f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp11 / (2f64 * m_rod + m_b);
+            let tmp166 = 16f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp167 = 16f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp168 = 18f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp169 = 18f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp170 = 2f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp171 = 2f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp172 = 2f64 * tmp4 * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp173 = 2f64 * tmp4 * tmp7 * tmp8 * tmp9 * tmp78 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp174 = 2f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp175 = 2f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp176 = 2f64 * tmp6 * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp177 = 2f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp80 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp178 = 2f64 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp179 = 2f64 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp180 = 2f64 * e * m_rod * tmp8 * tmp9 * alpha_dot * tmp55;
+            let tmp181 = 2f64 * e * m_rod * tmp8 * tmp9 * beta_dot * tmp55;
+            let tmp182 = 2f64 * e * b_rod * tmp9 * alpha_dot * tmp55;
+            let tmp183 = 2f64 * e * b_rod * tmp9 * beta_dot * tmp55;
+            let tmp184 = 3f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp185 = 3f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp186 = 4f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp78
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp187 = 4f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp80
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp188 = 4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp189 = 4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp190 = 4f64 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * alpha_dot * tmp55;
+            let tmp191 = 4f64 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * beta_dot * tmp55;
+            let tmp192 = 4f64 * tmp2 * tmp14 * b_rod * tmp9 * alpha_dot * tmp55;
+            let tmp193 = 4f64 * tmp2 * tmp14 * b_rod * tmp9 * beta_dot * tmp55;
+            let tmp194 = 4f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp78
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp195 = 4f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp80
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp196 = 4f64 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
+                / (2f64 * m_rod + m_b);
+            let tmp197 = 4f64 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
+                / (2f64 * m_rod + m_b);
+            let tmp198 = 4f64 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp199 = 4f64 * tmp4 * tmp0 * tmp8 * tmp9 * beta_dot * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp200 = 4f64 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp201 = 4f64 * tmp4 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp202 = 4f64 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp203 = 4f64 * tmp6 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp204 = 4f64 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp205 = 4f64 * tmp6 * tmp7 * tmp8 * tmp9 * beta_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp206 = 4f64 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55 * tmp11
+                * tmp12 / (2f64 * m_rod + m_b);
+            let tmp207 = 4f64 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp55 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp208 = 4f64 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp209 = 4f64 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp210 = 6f64 * tmp4 * tmp0 * tmp8 * tmp9 * tmp11 / (2f64 * m_rod + m_b);
+            let tmp211 = 6f64 * tmp4 * tmp7 * tmp8 * tmp9 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp212 = 6f64 * tmp6 * tmp0 * tmp8 * tmp9 * tmp12 / (2f64 * m_rod + m_b);
+            let tmp213 = 6f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp214 = 8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                * alpha_dot * tmp55 / (2f64 * m_rod + m_b);
+            let tmp215 = 8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                * beta_dot * tmp55 / (2f64 * m_rod + m_b);
+            let tmp216 = 8f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * alpha_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp217 = 8f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp218 = 8f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp219 = 8f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp78 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp220 = 8f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * beta_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp221 = 8f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
+                * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp222 = 8f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp223 = 8f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp80 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp224 = 8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp55
+                * tmp11 * tmp12 / (2f64 * m_rod + m_b);
+            let tmp225 = 8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * beta_dot * tmp55
+                * tmp11 * tmp12 / (2f64 * m_rod + m_b);
+            let tmp226 = 8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp227 = 8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * beta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp228 = 8f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * theta_dot * alpha_dot * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp229 = 8f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * alpha_dot * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp230 = 8f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp80 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp231 = 8f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp78 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp232 = 8f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * theta_dot * beta_dot * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp233 = 8f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * beta_dot * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp234 = 8f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp78 * tmp11
+                / (2f64 * m_rod + m_b);
+            let tmp235 = 8f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp80 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp236 = tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp78 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp237 = tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp80 * tmp11
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp238 = -(2f64 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp239 = -(2f64 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp240 = theta_dot * theta_dot;
+            let tmp241 = -(2f64 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                * tmp11 * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp242 = -(2f64 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp243 = -(4f64 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * theta_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp244 = -(4f64 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp245 = -(4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                * tmp55 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp246 = -(4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp247 = -(4f64 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp248 = -(4f64 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp249 = -(4f64 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp250 = -(4f64 * e * tmp0 * tmp8 * tmp9 * tmp55 / (2f64 * m_rod + m_b));
+            let tmp251 = -(4f64 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp252 = -(4f64 * e * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp253 = -(8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                * theta_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp254 = -(8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp255 = -(8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp256 = -(8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                / (2f64 * m_rod + m_b));
+            let tmp257 = -(8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
+                * tmp11 * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp258 = -(8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55 * tmp11
+                * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b));
+            let tmp259 = 2f64 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp260 = 2f64 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp261 = 2f64 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp55;
+            let tmp262 = 2f64 * e * m_rod * tmp8 * tmp9 * tmp55;
+            let tmp263 = 2f64 * e * b_rod * tmp9 * theta_dot * tmp55;
+            let tmp264 = 2f64 * e * b_rod * tmp9 * tmp55;
+            let tmp265 = 4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp266 = 4f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp267 = 4f64 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * theta_dot * tmp55;
+            let tmp268 = 4f64 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * tmp55;
+            let tmp269 = 4f64 * tmp2 * tmp14 * b_rod * tmp9 * theta_dot * tmp55;
+            let tmp270 = 4f64 * tmp2 * tmp14 * b_rod * tmp9 * tmp55;
+            let tmp271 = 4f64 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                / (2f64 * m_rod + m_b);
+            let tmp272 = 4f64 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp55
+                / (2f64 * m_rod + m_b);
+            let tmp273 = 4f64 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
+                * tmp12 / (2f64 * m_rod + m_b);
+            let tmp274 = 4f64 * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp275 = 4f64 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp276 = 4f64 * e * tmp7 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp277 = 8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                * theta_dot * tmp55 / (2f64 * m_rod + m_b);
+            let tmp278 = 8f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                / (2f64 * m_rod + m_b);
+            let tmp279 = 8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                * tmp11 * tmp12 / (2f64 * m_rod + m_b);
+            let tmp280 = 8f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                / (2f64 * m_rod + m_b);
+            let tmp281 = 8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp282 = 8f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass_matrix[(0, 0)] = -(16f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b))
+                - 16f64 * tmp2 * e * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 16f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 16f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * m_b * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 4f64 * tmp7 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp13 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 16f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * e * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 16f64 * tmp13 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp13 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp13 * tmp14 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp4 * tmp15 * m_rod * a * ell * tmp9
+                + 2f64 * tmp6 * tmp15 * m_rod * a * ell * tmp9
+                + 2f64 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + 2f64 * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + 2f64 * m_rod * tmp17 * tmp9 + 2f64 * m_rod * tmp8 * tmp9
+                + 2f64 * b_rod * tmp9 + 4f64 * tmp2 * e * b_b * tmp9
+                + 4f64 * tmp13 * tmp14 * b_b * tmp9
+                + 4f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                + 4f64 * tmp0 * tmp8 * tmp9 * tmp11 * tmp12 / (2f64 * m_rod + m_b)
+                + 4f64 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9
+                + 8f64 * tmp2 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9
+                + 8f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + 8f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + 8f64 * tmp2 * e * m_rod * tmp17 * tmp9
+                + 8f64 * tmp2 * e * m_rod * tmp8 * tmp9 + 8f64 * tmp2 * e * b_rod * tmp9
+                + 8f64 * tmp13 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + 8f64 * tmp13 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9
+                + 8f64 * tmp13 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp11 * tmp16
+                + 8f64 * tmp13 * tmp14 * m_rod * a * ell * tmp9 * tmp12 * tmp16
+                + 8f64 * tmp13 * tmp14 * m_rod * tmp17 * tmp9
+                + 8f64 * tmp13 * tmp14 * m_rod * tmp8 * tmp9
+                + 8f64 * tmp13 * tmp14 * b_rod * tmp9 + b_b * tmp9;
+            mass_matrix[(0, 1)] = tmp51;
+            mass_matrix[(0, 2)] = tmp52;
+            mass_matrix[(1, 0)] = tmp51;
+            mass_matrix[(1, 1)] = tmp53;
+            mass_matrix[(1, 2)] = tmp54;
+            mass_matrix[(2, 0)] = tmp52;
+            mass_matrix[(2, 1)] = tmp54;
+            mass_matrix[(2, 2)] = tmp53;
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            forcing[0] = -(16f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9
+                * theta_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b))
+                - 16f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp56 + tmp57
+                + tmp58 + tmp59 + tmp60 + tmp61 + tmp62 + tmp63
+                - 16f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (2f64 * m_rod + m_b)
+                - 16f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                    / (2f64 * m_rod + m_b)
+                - 16f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
+                    * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp64 + tmp65
+                + tmp66 + tmp67 + tmp68 + tmp69 + tmp70 + tmp71
+                - 18f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp72
+                - 18f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp73
+                - 18f64 * tmp2 * tmp15 * e * m_rod * tmp17 * tmp9 * tmp16 + tmp74 + tmp75
+                + tmp76 + tmp77
+                - 2f64 * tmp4 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp16
+                - 2f64 * tmp4 * m_rod * a * ell * tmp9 * alpha_dot * tmp16 + tmp79
+                + tmp81 + tmp82 + tmp83
+                - 2f64 * tmp6 * m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp16
+                - 2f64 * tmp6 * m_rod * a * ell * tmp9 * beta_dot * tmp16 + tmp84 + tmp85
+                + tmp86 + tmp87 + tmp88 - 3f64 * tmp4 * m_rod * a * ell * tmp9 * tmp16
+                + tmp89 + tmp90 + tmp91 - 3f64 * tmp6 * m_rod * a * ell * tmp9 * tmp16
+                + tmp92 + tmp93 - 3f64 * tmp15 * a_b * tmp9 * tmp16 + tmp94 + tmp95
+                + tmp96 + tmp97 + tmp98
+                - 4f64 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp78 * tmp16 + tmp99
+                - 4f64 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp80 * tmp16
+                + tmp100 + tmp101 + tmp102
+                - 4f64 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * tmp78 * tmp16
+                + tmp103
+                - 4f64 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * tmp80 * tmp16
+                - 4f64 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp104 + tmp105
+                + tmp106 + tmp107 + tmp108 + tmp109 + tmp110 + tmp111 + tmp112 + tmp113
+                - 4f64 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp114 + tmp115
+                + tmp116 + tmp117 + tmp118 + tmp119 + tmp120 + tmp121
+                - 6f64 * tmp15 * m_rod * tmp17 * tmp9 * tmp16
+                - 8f64 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9
+                    * theta_dot * tmp55 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp122 + tmp123
+                + tmp124 + tmp125
+                - 8f64 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
+                    * tmp16
+                - 8f64 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp16
+                + tmp126 + tmp127 + tmp128 + tmp129
+                - 8f64 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * theta_dot * beta_dot
+                    * tmp16
+                - 8f64 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * beta_dot * tmp16
+                + tmp130 + tmp131
+                - 8f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    * tmp11 * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp132 + tmp133
+                + tmp134 + tmp135 + tmp136 + tmp137
+                - 8f64 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * alpha_dot * tmp16
+                - 8f64 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot
+                    * tmp16 + tmp138 + tmp139 + tmp140 + tmp141
+                - 8f64 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * beta_dot * tmp16
+                - 8f64 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * beta_dot * tmp16
+                + tmp142 + tmp143
+                - 8f64 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * e * tmp0 * tmp8 * tmp9 * tmp55 / (2f64 * m_rod + m_b)
+                - 8f64 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * e * tmp7 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp144
+                - 9f64 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp16 + tmp145
+                + tmp146 + tmp147
+                - 9f64 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp16 + tmp148
+                + tmp149 - 9f64 * tmp2 * tmp15 * a_b * e * tmp9 * tmp16
+                - 9f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp11
+                - 9f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp12 + tmp150
+                - tmp4 * m_rod * a * ell * tmp9 * tmp78 * tmp16 + tmp151
+                - tmp6 * m_rod * a * ell * tmp9 * tmp80 * tmp16
+                + 16f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * tmp55 / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * tmp4 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                    / (2f64 * m_rod + m_b) + tmp152 + tmp153 + tmp154 + tmp155 + tmp156
+                + tmp157 + tmp158 + tmp159
+                + 16f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11
+                    * tmp12 / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * tmp14 * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 16f64 * tmp2 * tmp14 * tmp7 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp160 + tmp161
+                + tmp162 + tmp163 + tmp164 + tmp165 + tmp166 + tmp167 + tmp168
+                + 18f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp169
+                + 18f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp55
+                + tmp170 + tmp171 + tmp172 + tmp173
+                + 2f64 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * beta_dot * tmp55
+                + tmp174 + tmp175 + tmp176 + tmp177
+                + 2f64 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp11
+                + 2f64 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp12
+                + 2f64 * tmp15 * m_rod * a * ell * tmp9 * alpha_dot * tmp11
+                + 2f64 * tmp15 * m_rod * a * ell * tmp9 * beta_dot * tmp12 + tmp178
+                + tmp179 + 2f64 * e * b_b * tmp9 * theta_dot * tmp55
+                + 2f64 * e * b_b * tmp9 * tmp55
+                + 2f64 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp55 * tmp11 * tmp16
+                + 2f64 * e * m_rod * a * ell * tmp9 * beta_dot * tmp55 * tmp12 * tmp16
+                + tmp180 + tmp181 + tmp182 + tmp183 + tmp184 + tmp185
+                + 3f64 * tmp15 * c_b * tmp9 * tmp16
+                + 4f64 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot
+                    * tmp55 + tmp186
+                + 4f64 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * beta_dot
+                    * tmp55 + tmp187
+                + 4f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp78 * tmp11
+                + 4f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp80 * tmp12
+                + tmp188 + tmp189 + 4f64 * tmp2 * tmp14 * b_b * tmp9 * theta_dot * tmp55
+                + 4f64 * tmp2 * tmp14 * b_b * tmp9 * tmp55
+                + 4f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot * tmp55
+                    * tmp11 * tmp16
+                + 4f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * beta_dot * tmp55 * tmp12
+                    * tmp16 + tmp190 + tmp191 + tmp192 + tmp193 + tmp194 + tmp195
+                + 4f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp78 * tmp11
+                + 4f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp80 * tmp12
+                + tmp196 + tmp197
+                + 4f64 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                + 4f64 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55 + tmp198
+                + tmp199 + tmp200 + tmp201
+                + 4f64 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                + 4f64 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55 + tmp202
+                + tmp203 + tmp204 + tmp205
+                + 4f64 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * m_b * e * tmp0 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp11 * tmp16
+                + 4f64 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp12 * tmp16
+                + 4f64 * e * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16
+                + 4f64 * e * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16
+                + 4f64 * e * m_rod * tmp17 * tmp9 * theta_dot * tmp55
+                + 4f64 * e * m_rod * tmp17 * tmp9 * tmp55
+                + 4f64 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp55
+                + 4f64 * e * m_rod * tmp8 * tmp9 * tmp55 + tmp206 + tmp207 + tmp208
+                + tmp209 + 4f64 * e * b_rod * tmp9 * theta_dot * tmp55
+                + 4f64 * e * b_rod * tmp9 * tmp55 + tmp210 + tmp211 + tmp212 + tmp213
+                + tmp214 + tmp215
+                + 8f64 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp55
+                + 8f64 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55
+                + tmp216 + tmp217 + tmp218 + tmp219
+                + 8f64 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp55
+                + 8f64 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55
+                + tmp220 + tmp221 + tmp222 + tmp223
+                + 8f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot
+                    * alpha_dot * tmp11
+                + 8f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * beta_dot
+                    * tmp12
+                + 8f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp11
+                + 8f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * beta_dot * tmp12
+                + 8f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                    * tmp11 * tmp16
+                + 8f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                    * tmp12 * tmp16
+                + 8f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16
+                + 8f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16
+                + 8f64 * tmp2 * tmp14 * m_rod * tmp17 * tmp9 * theta_dot * tmp55
+                + 8f64 * tmp2 * tmp14 * m_rod * tmp17 * tmp9 * tmp55
+                + 8f64 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * theta_dot * tmp55
+                + 8f64 * tmp2 * tmp14 * m_rod * tmp8 * tmp9 * tmp55 + tmp224 + tmp225
+                + tmp226 + tmp227
+                + 8f64 * tmp2 * tmp14 * b_rod * tmp9 * theta_dot * tmp55
+                + 8f64 * tmp2 * tmp14 * b_rod * tmp9 * tmp55 + tmp228 + tmp229 + tmp230
+                + tmp231 + tmp232 + tmp233 + tmp234 + tmp235
+                + 8f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * alpha_dot * tmp11
+                + 8f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * beta_dot * tmp12
+                + 8f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * alpha_dot
+                    * tmp11
+                + 8f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * beta_dot
+                    * tmp12
+                + 8f64 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp55
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp55 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * e * tmp0 * tmp8 * tmp9 * tmp55 * tmp11 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * e * tmp7 * tmp8 * tmp9 * tmp55
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 9f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 9f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 9f64 * tmp2 * tmp15 * e * c_b * tmp9 * tmp16 + tmp236 + tmp237
+                + tmp15 * m_rod * a * ell * tmp9 * tmp78 * tmp11
+                + tmp15 * m_rod * a * ell * tmp9 * tmp80 * tmp12;
+            forcing[1] = -(10f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp11)
+                + tmp58
+                - 16f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp59 + tmp60
+                - 16f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (2f64 * m_rod + m_b) + tmp61 + tmp66
+                - 16f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp67 + tmp68
+                - 16f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (2f64 * m_rod + m_b) + tmp69 + tmp72
+                - 2f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp2 * e * c * n0 * alpha_dot + tmp238 + tmp75 + tmp239 + tmp76
+                - 2f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp77
+                - 2f64 * tmp4 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp81
+                - 2f64 * tmp6 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp84
+                - 2f64 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * tmp11 + tmp241
+                + tmp87 + tmp242
+                - 20f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp88 + tmp89 + tmp90 + tmp94 + tmp243
+                + tmp97 + tmp244
+                - 4f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp98
+                - 4f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp240 * tmp11
+                + tmp245 + tmp101 + tmp246
+                - 4f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp102
+                - 4f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp11
+                - 4f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp11 + tmp247
+                + tmp105 + tmp248 + tmp108
+                - 4f64 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp109 + tmp110
+                - 4f64 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (2f64 * m_rod + m_b) + tmp111 + tmp249 + tmp114 + tmp250 + tmp251
+                + tmp117 + tmp252 + tmp119 + tmp120 + tmp253 + tmp123 + tmp254 + tmp124
+                - 8f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp125
+                - 8f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp127
+                - 8f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp130
+                - 8f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp11
+                + tmp255 + tmp132 + tmp256 + tmp257 + tmp135 + tmp258 + tmp136
+                - 8f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp137
+                - 8f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp139
+                - 8f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp142
+                - 8f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp11 + tmp144 + tmp145 + tmp146
+                - tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp150
+                - tmp15 * m_rod * a * ell * tmp9 * tmp240 * tmp11 - c * n0 * alpha_dot
+                + 10f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp152
+                + 16f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (2f64 * m_rod + m_b) + tmp153 + tmp158
+                + 16f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp159 + tmp160
+                + 16f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (2f64 * m_rod + m_b) + tmp161 + tmp166
+                + 16f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp167 + tmp168
+                + 2f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp12
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                + 2f64 * tmp4 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55
+                + 2f64 * tmp4 * m_rod * a * ell * tmp9 * theta_dot * tmp16
+                + 2f64 * tmp4 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp172 + tmp174
+                + 2f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp175
+                + 2f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp177 + tmp259
+                + tmp178 + tmp260
+                + 2f64 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp11 * tmp16
+                + 2f64 * e * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16 + tmp261
+                + tmp180 + tmp262 + tmp263 + tmp182 + tmp264
+                + 20f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp185
+                + 4f64 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp55
+                + 4f64 * tmp2 * tmp4 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55
+                + 4f64 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp240 * tmp16
+                + 4f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp187 + tmp265
+                + tmp188 + tmp266
+                + 4f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                    * tmp11 * tmp16
+                + 4f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp11 * tmp16
+                + tmp267 + tmp190 + tmp268 + tmp269 + tmp192 + tmp270
+                + 4f64 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp16
+                + 4f64 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * tmp16
+                + 4f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp195
+                + 4f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp271 + tmp197
+                + tmp272 + tmp198
+                + 4f64 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (2f64 * m_rod + m_b) + tmp199 + tmp204
+                + 4f64 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp205 + tmp273
+                + tmp207 + tmp274 + tmp275 + tmp208 + tmp276 + tmp210 + tmp213 + tmp277
+                + tmp215 + tmp278
+                + 8f64 * tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * theta_dot * tmp16
+                + 8f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp218 + tmp220
+                + 8f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp221
+                + 8f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp223 + tmp279
+                + tmp225 + tmp280 + tmp281 + tmp226 + tmp282
+                + 8f64 * tmp13 * tmp4 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp16
+                + 8f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp230
+                + 8f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp232
+                + 8f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp233
+                + 8f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp235
+                + 8f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp2 * tmp4 * e * m_rod * a * ell * tmp9 * tmp16
+                + tmp4 * m_rod * a * ell * tmp9 * tmp240 * tmp16
+                + tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp237;
+            forcing[2] = -(10f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp12)
+                + tmp56
+                - 16f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (2f64 * m_rod + m_b) + tmp57 + tmp62
+                - 16f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp63 + tmp64
+                - 16f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (2f64 * m_rod + m_b) + tmp65 + tmp70
+                - 16f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp71 + tmp73
+                - 2f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp2 * e * c * n0 * beta_dot + tmp238 + tmp74 + tmp239
+                - 2f64 * tmp4 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp79 + tmp82
+                - 2f64 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp83
+                - 2f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp85
+                - 2f64 * tmp15 * m_rod * a * ell * tmp9 * theta_dot * tmp12 + tmp241
+                + tmp86 + tmp242
+                - 20f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp91 + tmp92 + tmp93 + tmp95 + tmp243
+                + tmp96 + tmp244
+                - 4f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp99
+                - 4f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * tmp240 * tmp12
+                + tmp245 + tmp100 + tmp246
+                - 4f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp103
+                - 4f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp12
+                - 4f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp12 + tmp247
+                + tmp104 + tmp248 + tmp106
+                - 4f64 * tmp4 * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (2f64 * m_rod + m_b) + tmp107 + tmp112
+                - 4f64 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp113 + tmp249
+                + tmp115 + tmp250 + tmp251 + tmp116 + tmp252 + tmp118 + tmp121 + tmp253
+                + tmp122 + tmp254
+                - 8f64 * tmp2 * tmp4 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp126 + tmp128
+                - 8f64 * tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp129
+                - 8f64 * tmp2 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp131
+                - 8f64 * tmp2 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp12
+                + tmp255 + tmp133 + tmp256 + tmp257 + tmp134 + tmp258
+                - 8f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp138
+                - 8f64 * tmp13 * tmp4 * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
+                    / (2f64 * m_rod + m_b) + tmp140
+                - 8f64 * tmp13 * tmp6 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp141
+                - 8f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp143
+                - 8f64 * tmp13 * tmp6 * tmp14 * tmp7 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp13 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp12 + tmp147 + tmp148 + tmp149
+                - tmp2 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp151
+                - tmp15 * m_rod * a * ell * tmp9 * tmp240 * tmp12 - c * n0 * beta_dot
+                + 10f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp154
+                + 16f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp155 + tmp156
+                + 16f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (2f64 * m_rod + m_b) + tmp157 + tmp162
+                + 16f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp163 + tmp164
+                + 16f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (2f64 * m_rod + m_b) + tmp165 + tmp169
+                + 2f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp170
+                + 2f64 * tmp4 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp171
+                + 2f64 * tmp4 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp173
+                + 2f64 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                + 2f64 * tmp6 * tmp15 * e * m_rod * a * ell * tmp9 * tmp55
+                + 2f64 * tmp6 * m_rod * a * ell * tmp9 * theta_dot * tmp16
+                + 2f64 * tmp6 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp176 + tmp259 + tmp179 + tmp260
+                + 2f64 * e * m_rod * a * ell * tmp9 * theta_dot * tmp55 * tmp12 * tmp16
+                + 2f64 * e * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16 + tmp261
+                + tmp181 + tmp262 + tmp263 + tmp183 + tmp264
+                + 20f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp184
+                + 4f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp186
+                + 4f64 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp55
+                + 4f64 * tmp2 * tmp6 * tmp15 * tmp14 * m_rod * a * ell * tmp9 * tmp55
+                + 4f64 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp240 * tmp16
+                + tmp265 + tmp189 + tmp266
+                + 4f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * theta_dot * tmp55
+                    * tmp12 * tmp16
+                + 4f64 * tmp2 * tmp14 * m_rod * a * ell * tmp9 * tmp55 * tmp12 * tmp16
+                + tmp267 + tmp191 + tmp268 + tmp269 + tmp193 + tmp270
+                + 4f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp194
+                + 4f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * tmp240 * tmp16
+                + 4f64 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * tmp16 + tmp271
+                + tmp196 + tmp272 + tmp200
+                + 4f64 * tmp4 * tmp7 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp201 + tmp202
+                + 4f64 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * tmp11
+                    / (2f64 * m_rod + m_b) + tmp203 + tmp273 + tmp206 + tmp274 + tmp275
+                + tmp209 + tmp276 + tmp211 + tmp212 + tmp277 + tmp214 + tmp278 + tmp216
+                + 8f64 * tmp2 * tmp4 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp217
+                + 8f64 * tmp2 * tmp4 * e * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp219
+                + 8f64 * tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * theta_dot * tmp16
+                + 8f64 * tmp2 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp222 + tmp279 + tmp224 + tmp280 + tmp281
+                + tmp227 + tmp282 + tmp228
+                + 8f64 * tmp13 * tmp4 * m_b * tmp14 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * tmp12 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp229
+                + 8f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp231
+                + 8f64 * tmp13 * tmp4 * tmp14 * tmp7 * tmp8 * tmp9 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp13 * tmp6 * tmp14 * m_rod * a * ell * tmp9 * theta_dot
+                    * tmp16
+                + 8f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp240 * tmp11
+                    / (2f64 * m_rod + m_b) + tmp234
+                + 8f64 * tmp13 * tmp6 * tmp14 * tmp0 * tmp8 * tmp9 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + tmp2 * tmp6 * e * m_rod * a * ell * tmp9 * tmp16
+                + tmp4 * m_b * tmp0 * tmp8 * tmp9 * tmp240 * tmp12
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + tmp236
+                + tmp6 * m_rod * a * ell * tmp9 * tmp240 * tmp16;
+            (mass_matrix, forcing)
+        }
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let theta = q[0];
+            let alpha = q[1];
+            let beta = q[2];
+            let theta_dot = q_dot[0];
+            let alpha_dot = q_dot[1];
+            let beta_dot = q_dot[2];
+            let m_b = self.m_b;
+            let b_b = self.b_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let n0 = self.n0;
+            let e = self.e;
+            let tmp0 = m_rod * m_rod;
+            let tmp1 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b);
+            let tmp2 = t.cos();
+            let tmp3 = theta + alpha;
+            let tmp4 = tmp3.cos();
+            let tmp5 = theta + beta;
+            let tmp6 = tmp5.cos();
+            let tmp7 = m_rod.powi(3);
+            let tmp8 = ell * ell;
+            let tmp9 = n0 * n0;
+            let tmp10 = tmp3.sin();
+            let tmp11 = tmp5.sin();
+            let tmp12 = tmp2 * tmp2;
+            let tmp13 = e * e;
+            let tmp14 = theta_dot * theta_dot;
+            let tmp15 = 1f64 / (2f64 * m_rod + m_b);
+            let tmp16 = tmp4 * tmp4;
+            let tmp17 = tmp6 * tmp6;
+            let tmp18 = tmp10 * tmp10;
+            let tmp19 = tmp11 * tmp11;
+            let tmp20 = alpha_dot * alpha_dot;
+            let tmp21 = beta_dot * beta_dot;
+            let tmp22 = theta.cos();
+            let tmp23 = tmp22 * tmp22;
+            let tmp24 = a * a;
+            let tmp25 = theta.sin();
+            let tmp26 = tmp25 * tmp25;
+            -(16f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b))
+                - 16f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 16f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp16 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                - 2f64 * tmp16 * tmp0 * tmp8 * tmp9 * theta_dot / (2f64 * m_rod + m_b)
+                - 2f64 * tmp16 * tmp0 * tmp8 * tmp9 * alpha_dot / (2f64 * m_rod + m_b)
+                - 2f64 * tmp17 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (2f64 * m_rod + m_b)
+                - 2f64 * tmp17 * tmp0 * tmp8 * tmp9 * theta_dot / (2f64 * m_rod + m_b)
+                - 2f64 * tmp17 * tmp0 * tmp8 * tmp9 * beta_dot / (2f64 * m_rod + m_b)
+                - 2f64 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 2f64 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 2f64 * tmp0 * tmp8 * tmp9 * theta_dot * tmp18 / (2f64 * m_rod + m_b)
+                - 2f64 * tmp0 * tmp8 * tmp9 * theta_dot * tmp19 / (2f64 * m_rod + m_b)
+                - 2f64 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18 / (2f64 * m_rod + m_b)
+                - 2f64 * tmp0 * tmp8 * tmp9 * beta_dot * tmp19 / (2f64 * m_rod + m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 2f64 * tmp7 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * tmp14
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * tmp20
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * tmp14
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * tmp21
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp18 / (2f64 * m_rod + m_b)
+                - 4f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp19 / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * tmp20
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * tmp21
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp10
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 4f64 * tmp7 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    * theta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp10
+                    * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp18 / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp19 / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (2f64 * m_rod + m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    * tmp10 * tmp11 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp16 * tmp0 * tmp8 * tmp9 * tmp14 / (2f64 * m_rod + m_b)
+                - tmp16 * tmp0 * tmp8 * tmp9 * tmp20 / (2f64 * m_rod + m_b)
+                - tmp16 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - tmp17 * tmp0 * tmp8 * tmp9 * tmp14 / (2f64 * m_rod + m_b)
+                - tmp17 * tmp0 * tmp8 * tmp9 * tmp21 / (2f64 * m_rod + m_b)
+                - tmp17 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - m_b * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                - tmp0 * tmp8 * tmp9 * tmp14 * tmp18 / (2f64 * m_rod + m_b)
+                - tmp0 * tmp8 * tmp9 * tmp14 * tmp19 / (2f64 * m_rod + m_b)
+                - tmp0 * tmp8 * tmp9 * tmp20 * tmp18 / (2f64 * m_rod + m_b)
+                - tmp0 * tmp8 * tmp9 * tmp21 * tmp19 / (2f64 * m_rod + m_b)
+                - tmp0 * tmp8 * tmp9 * tmp18 / (2f64 * m_rod + m_b)
+                - tmp0 * tmp8 * tmp9 * tmp19 / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                + 16f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * tmp20
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9
+                + 2f64 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * tmp14
+                + 2f64 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * tmp20
+                + 2f64 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * tmp21
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9
+                + 2f64 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * tmp14
+                + 2f64 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * tmp21
+                + 2f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp2 * e * b_b * tmp9 + 2f64 * tmp2 * e * b_b * tmp9 * tmp14
+                + 2f64 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp14 * tmp18
+                + 2f64 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp14 * tmp19
+                + 2f64 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp20 * tmp18
+                + 2f64 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp21 * tmp19
+                + 2f64 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp18
+                + 2f64 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp19
+                + 2f64 * tmp2 * e * b_rod * tmp9 * tmp20
+                + 2f64 * tmp2 * e * b_rod * tmp9 * tmp21
+                + 2f64 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp20
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9
+                + 2f64 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * tmp14
+                + 2f64 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * tmp20
+                + 2f64 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp21
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9
+                + 2f64 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * tmp14
+                + 2f64 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * tmp21
+                + 2f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp12 * tmp13 * b_b * tmp9
+                + 2f64 * tmp12 * tmp13 * b_b * tmp9 * tmp14
+                + 2f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp14 * tmp18
+                + 2f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp14 * tmp19
+                + 2f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp20 * tmp18
+                + 2f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp21 * tmp19
+                + 2f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp18
+                + 2f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp19
+                + 2f64 * tmp12 * tmp13 * b_rod * tmp9 * tmp20
+                + 2f64 * tmp12 * tmp13 * b_rod * tmp9 * tmp21
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * tmp14 / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / (2f64 * m_rod + m_b)
+                + 2f64 * tmp4 * tmp22 * m_rod * a * ell * tmp9 * theta_dot
+                + 2f64 * tmp16 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp16 * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp16 * tmp7 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp6 * tmp22 * m_rod * a * ell * tmp9 * theta_dot
+                + 2f64 * tmp17 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp17 * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp17 * tmp7 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp23 * m_rod * tmp24 * tmp9 * theta_dot
+                + 2f64 * m_rod * a * ell * tmp9 * theta_dot * tmp10 * tmp25
+                + 2f64 * m_rod * a * ell * tmp9 * theta_dot * tmp11 * tmp25
+                + 2f64 * m_rod * tmp24 * tmp9 * theta_dot * tmp26
+                + 2f64 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 2f64 * tmp0 * tmp8 * tmp9 * tmp10 * tmp11 / (2f64 * m_rod + m_b)
+                + 2f64 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp7 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp7 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * tmp7 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 2f64 * b_rod * tmp9 * theta_dot
+                + 4f64 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9
+                + 4f64 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot
+                    * alpha_dot
+                + 4f64 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * tmp14
+                + 4f64 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * alpha_dot
+                + 4f64 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * theta_dot
+                + 4f64 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot
+                + 4f64 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * alpha_dot
+                + 4f64 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * tmp20
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9
+                + 4f64 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot
+                    * beta_dot
+                + 4f64 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * tmp14
+                + 4f64 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * beta_dot
+                + 4f64 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * theta_dot
+                + 4f64 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * theta_dot * beta_dot
+                + 4f64 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * beta_dot
+                + 4f64 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * tmp21
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * tmp23 * e * m_rod * tmp24 * tmp9
+                + 4f64 * tmp2 * tmp23 * e * m_rod * tmp24 * tmp9 * tmp14
+                + 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp18 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp19 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * b_b * tmp9 * theta_dot
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
+                    * tmp10 * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp11
+                    * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp14 * tmp10 * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp14 * tmp11 * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp10 * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * beta_dot * tmp11 * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp10 * tmp25
+                + 4f64 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp25
+                + 4f64 * tmp2 * e * m_rod * tmp24 * tmp9 * tmp14 * tmp26
+                + 4f64 * tmp2 * e * m_rod * tmp24 * tmp9 * tmp26
+                + 4f64 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                + 4f64 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                + 4f64 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp18
+                + 4f64 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp19
+                + 4f64 * tmp2 * e * m_rod * tmp8 * tmp9 * alpha_dot * tmp18
+                + 4f64 * tmp2 * e * m_rod * tmp8 * tmp9 * beta_dot * tmp19
+                + 4f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp2 * e * b_rod * tmp9
+                + 4f64 * tmp2 * e * b_rod * tmp9 * theta_dot * alpha_dot
+                + 4f64 * tmp2 * e * b_rod * tmp9 * theta_dot * beta_dot
+                + 4f64 * tmp2 * e * b_rod * tmp9 * tmp14
+                + 4f64 * tmp2 * e * b_rod * tmp9 * alpha_dot
+                + 4f64 * tmp2 * e * b_rod * tmp9 * beta_dot
+                + 4f64 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                + 4f64 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                    * theta_dot * alpha_dot
+                + 4f64 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * tmp14
+                + 4f64 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                    * alpha_dot
+                + 4f64 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot
+                + 4f64 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot
+                    * alpha_dot
+                + 4f64 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * alpha_dot
+                + 4f64 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * tmp20
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                + 4f64 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                    * theta_dot * beta_dot
+                + 4f64 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * tmp14
+                + 4f64 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * beta_dot
+                + 4f64 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot
+                + 4f64 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot
+                    * beta_dot
+                + 4f64 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * beta_dot
+                + 4f64 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * tmp21
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp23 * tmp13 * m_rod * tmp24 * tmp9
+                + 4f64 * tmp12 * tmp23 * tmp13 * m_rod * tmp24 * tmp9 * tmp14
+                + 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp18 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp19 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * b_b * tmp9 * theta_dot
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
+                    * tmp10 * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * beta_dot
+                    * tmp11 * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp14 * tmp10 * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp14 * tmp11 * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * alpha_dot * tmp10
+                    * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * beta_dot * tmp11
+                    * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp10 * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp11 * tmp25
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp24 * tmp9 * tmp14 * tmp26
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp24 * tmp9 * tmp26
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp18
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp19
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * tmp18
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * tmp19
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * alpha_dot * tmp18
+                + 4f64 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * beta_dot * tmp19
+                + 4f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 4f64 * tmp12 * tmp13 * b_rod * tmp9
+                + 4f64 * tmp12 * tmp13 * b_rod * tmp9 * theta_dot * alpha_dot
+                + 4f64 * tmp12 * tmp13 * b_rod * tmp9 * theta_dot * beta_dot
+                + 4f64 * tmp12 * tmp13 * b_rod * tmp9 * tmp14
+                + 4f64 * tmp12 * tmp13 * b_rod * tmp9 * alpha_dot
+                + 4f64 * tmp12 * tmp13 * b_rod * tmp9 * beta_dot
+                + 4f64 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (2f64 * m_rod + m_b)
+                + 4f64 * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp14
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                    * beta_dot / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot
+                + 8f64 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot
+                + 8f64 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * tmp23 * e * m_rod * tmp24 * tmp9 * theta_dot
+                + 8f64 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * tmp10 * tmp25
+                + 8f64 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * tmp11 * tmp25
+                + 8f64 * tmp2 * e * m_rod * tmp24 * tmp9 * theta_dot * tmp26
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
+                    * tmp11 / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10
+                    * tmp11 / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10
+                    * tmp11 / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp2 * e * b_rod * tmp9 * theta_dot
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
+                    * beta_dot / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                    * theta_dot
+                + 8f64 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9
+                    * theta_dot
+                + 8f64 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp23 * tmp13 * m_rod * tmp24 * tmp9 * theta_dot
+                + 8f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * tmp10
+                    * tmp25
+                + 8f64 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * tmp11
+                    * tmp25
+                + 8f64 * tmp12 * tmp13 * m_rod * tmp24 * tmp9 * theta_dot * tmp26
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp10 * tmp11 / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp10 * tmp11 / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
+                    * tmp10 * tmp11 / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
+                    / (2f64 * m_rod + m_b)
+                + 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    * tmp18 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
+                    * tmp19 / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 8f64 * tmp12 * tmp13 * b_rod * tmp9 * theta_dot
+                + tmp4 * tmp22 * m_rod * a * ell * tmp9
+                + tmp4 * tmp22 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
+                + tmp4 * tmp22 * m_rod * a * ell * tmp9 * tmp14
+                + tmp4 * tmp22 * m_rod * a * ell * tmp9 * alpha_dot
+                + tmp16 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp16 * m_b * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * tmp16 * m_b * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp16 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * tmp16 * m_b * tmp0 * tmp8 * tmp9 * tmp20
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * tmp16 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp16 * m_rod * tmp8 * tmp9 * theta_dot
+                + tmp16 * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot
+                + 0.5f64 * tmp16 * m_rod * tmp8 * tmp9 * tmp14
+                + tmp16 * m_rod * tmp8 * tmp9 * alpha_dot
+                + 0.5f64 * tmp16 * m_rod * tmp8 * tmp9 * tmp20
+                + 0.5f64 * tmp16 * m_rod * tmp8 * tmp9
+                + tmp16 * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp16 * tmp7 * tmp8 * tmp9 * tmp20
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp16 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp6 * tmp22 * m_rod * a * ell * tmp9
+                + tmp6 * tmp22 * m_rod * a * ell * tmp9 * theta_dot * beta_dot
+                + tmp6 * tmp22 * m_rod * a * ell * tmp9 * tmp14
+                + tmp6 * tmp22 * m_rod * a * ell * tmp9 * beta_dot
+                + tmp17 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp17 * m_b * tmp0 * tmp8 * tmp9 * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * tmp17 * m_b * tmp0 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp17 * m_b * tmp0 * tmp8 * tmp9 * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * tmp17 * m_b * tmp0 * tmp8 * tmp9 * tmp21
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * tmp17 * m_b * tmp0 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp17 * m_rod * tmp8 * tmp9 * theta_dot
+                + tmp17 * m_rod * tmp8 * tmp9 * theta_dot * beta_dot
+                + 0.5f64 * tmp17 * m_rod * tmp8 * tmp9 * tmp14
+                + tmp17 * m_rod * tmp8 * tmp9 * beta_dot
+                + 0.5f64 * tmp17 * m_rod * tmp8 * tmp9 * tmp21
+                + 0.5f64 * tmp17 * m_rod * tmp8 * tmp9
+                + tmp17 * tmp7 * tmp8 * tmp9 * tmp14
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp17 * tmp7 * tmp8 * tmp9 * tmp21
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp17 * tmp7 * tmp8 * tmp9
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp23 * m_rod * tmp24 * tmp9 + tmp23 * m_rod * tmp24 * tmp9 * tmp14
+                + m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * m_b * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * m_b * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * m_b * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * m_b * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * m_b * tmp0 * tmp8 * tmp9 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + 0.5f64 * m_b * tmp0 * tmp8 * tmp9 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + b_b * tmp9 * theta_dot + 0.5f64 * b_b * tmp9 * tmp14
+                + 0.5f64 * b_b * tmp9
+                + m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp10 * tmp25
+                + m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp11 * tmp25
+                + m_rod * a * ell * tmp9 * tmp14 * tmp10 * tmp25
+                + m_rod * a * ell * tmp9 * tmp14 * tmp11 * tmp25
+                + m_rod * a * ell * tmp9 * alpha_dot * tmp10 * tmp25
+                + m_rod * a * ell * tmp9 * beta_dot * tmp11 * tmp25
+                + m_rod * a * ell * tmp9 * tmp10 * tmp25
+                + m_rod * a * ell * tmp9 * tmp11 * tmp25
+                + m_rod * tmp24 * tmp9 * tmp14 * tmp26 + m_rod * tmp24 * tmp9 * tmp26
+                + m_rod * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
+                + m_rod * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
+                + m_rod * tmp8 * tmp9 * theta_dot * tmp18
+                + m_rod * tmp8 * tmp9 * theta_dot * tmp19
+                + 0.5f64 * m_rod * tmp8 * tmp9 * tmp14 * tmp18
+                + 0.5f64 * m_rod * tmp8 * tmp9 * tmp14 * tmp19
+                + m_rod * tmp8 * tmp9 * alpha_dot * tmp18
+                + 0.5f64 * m_rod * tmp8 * tmp9 * tmp20 * tmp18
+                + m_rod * tmp8 * tmp9 * beta_dot * tmp19
+                + 0.5f64 * m_rod * tmp8 * tmp9 * tmp21 * tmp19
+                + 0.5f64 * m_rod * tmp8 * tmp9 * tmp18
+                + 0.5f64 * m_rod * tmp8 * tmp9 * tmp19
+                + tmp7 * tmp8 * tmp9 * tmp14 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp7 * tmp8 * tmp9 * tmp14 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp7 * tmp8 * tmp9 * tmp20 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp7 * tmp8 * tmp9 * tmp21 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp7 * tmp8 * tmp9 * tmp18
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b)
+                + tmp7 * tmp8 * tmp9 * tmp19
+                    / (4f64 * m_b * m_rod + 4f64 * tmp0 + m_b * m_b) + b_rod * tmp9
+                + b_rod * tmp9 * theta_dot * alpha_dot
+                + b_rod * tmp9 * theta_dot * beta_dot + b_rod * tmp9 * tmp14
+                + b_rod * tmp9 * alpha_dot + 0.5f64 * b_rod * tmp9 * tmp20
+                + b_rod * tmp9 * beta_dot + 0.5f64 * b_rod * tmp9 * tmp21
+        }
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let theta = q[0];
+            let alpha = q[1];
+            let beta = q[2];
+            let m_b = self.m_b;
+            let a_b = self.a_b;
+            let b_b = self.b_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let n0 = self.n0;
+            let e = self.e;
+            let tmp0 = 2f64 * m_rod + m_b;
+            let tmp1 = 1f64 / tmp0;
+            let tmp2 = theta + beta;
+            let tmp3 = tmp2.sin();
+            let tmp4 = theta + alpha;
+            let tmp5 = tmp4.sin();
+            let tmp6 = -tmp3 + tmp5;
+            let tmp7 = -tmp6 * m_rod * ell / tmp0;
+            let tmp8 = theta.sin();
+            let tmp9 = tmp2.cos();
+            let tmp10 = tmp4.cos();
+            let tmp11 = -tmp9 + tmp10;
+            let tmp12 = -tmp11 * m_rod * ell / tmp0;
+            let tmp13 = theta.cos();
+            let tmp14 = 3f64 * t.cos() * e + 1f64;
+            let tmp15 = n0 * n0;
+            let tmp16 = 1f64 / (tmp0 * tmp0);
+            let tmp17 = m_rod * m_rod;
+            let tmp18 = ell * ell;
+            let tmp19 = -a_b + b_b + c_b;
+            let tmp20 = tmp8 * tmp8;
+            let tmp21 = 0.5f64 * tmp19 * tmp20;
+            let tmp22 = -c_b + a_b + b_b;
+            let tmp23 = tmp13 * tmp13;
+            let tmp24 = 0.5f64 * tmp22 * tmp23;
+            0.5f64
+                * ((tmp7 + a * tmp8 + ell * tmp5) * (tmp7 + a * tmp8 + ell * tmp5)
+                    - 2f64
+                        * ((tmp12 + tmp10 * ell + tmp13 * a)
+                            * (tmp12 + tmp10 * ell + tmp13 * a))) * tmp14 * m_rod * tmp15
+                + 0.5f64
+                    * ((tmp7 - a * tmp8 - ell * tmp3) * (tmp7 - a * tmp8 - ell * tmp3)
+                        - 2f64
+                            * ((tmp12 - tmp9 * ell - tmp13 * a)
+                                * (tmp12 - tmp9 * ell - tmp13 * a))) * tmp14 * m_rod * tmp15
+                + 0.5f64
+                    * (-(2f64 * (tmp11 * tmp11) * tmp17 * tmp18 / (tmp0 * tmp0))
+                        + tmp6 * tmp6 * tmp17 * tmp18 / (tmp0 * tmp0)) * tmp14 * m_b
+                    * tmp15
+                + 0.5f64 * (-(2f64 * (tmp10 * tmp10) * b_rod) + b_rod * (tmp5 * tmp5))
+                    * tmp14 * tmp15
+                + 0.5f64 * (-(2f64 * (tmp9 * tmp9) * b_rod) + b_rod * (tmp3 * tmp3))
+                    * tmp14 * tmp15
+                + 0.5f64
+                    * (-(3f64 * (tmp21 + tmp24)) + 0.5f64 * tmp19 * tmp23 + tmp21
+                        + 0.5f64 * (-b_b + a_b + c_b) + tmp24 + 0.5f64 * tmp22 * tmp20)
+                    * tmp14 * tmp15
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let alpha_dot = q_dot[1];
+            let beta_dot = q_dot[2];
+            let c = self.c;
+            let n0 = self.n0;
+            let e = self.e;
+            let tmp0 = t.cos();
+            let tmp1 = n0 * n0;
+            let tmp2 = alpha_dot * alpha_dot;
+            let tmp3 = beta_dot * beta_dot;
+            let tmp4 = tmp0 * tmp0;
+            let tmp5 = e * e;
+            2f64 * tmp0 * e * c * tmp1 * tmp2 + 2f64 * tmp0 * e * c * tmp1 * tmp3
+                + 2f64 * tmp4 * tmp5 * c * tmp1 * tmp2
+                + 2f64 * tmp4 * tmp5 * c * tmp1 * tmp3 + 0.5f64 * c * tmp1 * tmp2
+                + 0.5f64 * c * tmp1 * tmp3
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let theta = q[0];
-        let alpha = q[1];
-        let beta = q[2];
-        let theta_dot = q_dot[0];
-        let alpha_dot = q_dot[1];
-        let beta_dot = q_dot[2];
-        let m_b = self.m_b;
-        let b_b = self.b_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let n0 = self.n0;
-        let e = self.e;
-        let tmp0 = m_rod * m_rod;
-        let tmp1 = 1.0 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b));
-        let tmp2 = t.cos();
-        let tmp3 = theta + alpha;
-        let tmp4 = tmp3.cos();
-        let tmp5 = theta + beta;
-        let tmp6 = tmp5.cos();
-        let tmp7 = m_rod.powi(3);
-        let tmp8 = ell * ell;
-        let tmp9 = n0 * n0;
-        let tmp10 = tmp3.sin();
-        let tmp11 = tmp5.sin();
-        let tmp12 = tmp2 * tmp2;
-        let tmp13 = e * e;
-        let tmp14 = theta_dot * theta_dot;
-        let tmp15 = 1.0 / ((2.0 * m_rod) + m_b);
-        let tmp16 = tmp4 * tmp4;
-        let tmp17 = tmp6 * tmp6;
-        let tmp18 = tmp10 * tmp10;
-        let tmp19 = tmp11 * tmp11;
-        let tmp20 = alpha_dot * alpha_dot;
-        let tmp21 = beta_dot * beta_dot;
-        let tmp22 = theta.cos();
-        let tmp23 = tmp22 * tmp22;
-        let tmp24 = a * a;
-        let tmp25 = theta.sin();
-        let tmp26 = tmp25 * tmp25;
-        (-16.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-16.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp16 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp16 * tmp0 * tmp8 * tmp9 * theta_dot / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp16 * tmp0 * tmp8 * tmp9 * alpha_dot / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp17 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp17 * tmp0 * tmp8 * tmp9 * theta_dot / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp17 * tmp0 * tmp8 * tmp9 * beta_dot / ((2.0 * m_rod) + m_b))
-            + (-2.0 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp0 * tmp8 * tmp9 * theta_dot * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp0 * tmp8 * tmp9 * theta_dot * tmp19 / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp0 * tmp8 * tmp9 * beta_dot * tmp19 / ((2.0 * m_rod) + m_b))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-2.0 * tmp7 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-                * alpha_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * tmp14
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * tmp20
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * tmp14
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * tmp21
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp19 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                * alpha_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * tmp20
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * tmp21
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                * tmp10 * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                * tmp10 * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
-                * tmp10 * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp19 / ((2.0 * m_rod) + m_b))
-            + (-4.0 * tmp4 * tmp6 * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-4.0 * tmp7 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp4 * tmp6 * e * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * tmp16 * e * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * tmp17 * e * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
-                * alpha_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp16 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp17 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((2.0 * m_rod) + m_b))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10
-                * tmp11 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp4 * tmp6 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp16 * tmp0 * tmp8 * tmp9 * tmp14 / ((2.0 * m_rod) + m_b))
-            + (-tmp16 * tmp0 * tmp8 * tmp9 * tmp20 / ((2.0 * m_rod) + m_b))
-            + (-tmp16 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-tmp17 * tmp0 * tmp8 * tmp9 * tmp14 / ((2.0 * m_rod) + m_b))
-            + (-tmp17 * tmp0 * tmp8 * tmp9 * tmp21 / ((2.0 * m_rod) + m_b))
-            + (-tmp17 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (-m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-m_b * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-m_b * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-m_b * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (-tmp0 * tmp8 * tmp9 * tmp14 * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-tmp0 * tmp8 * tmp9 * tmp14 * tmp19 / ((2.0 * m_rod) + m_b))
-            + (-tmp0 * tmp8 * tmp9 * tmp20 * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-tmp0 * tmp8 * tmp9 * tmp21 * tmp19 / ((2.0 * m_rod) + m_b))
-            + (-tmp0 * tmp8 * tmp9 * tmp18 / ((2.0 * m_rod) + m_b))
-            + (-tmp0 * tmp8 * tmp9 * tmp19 / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (16.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * tmp20
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9)
-            + (2.0 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * tmp14)
-            + (2.0 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * tmp20)
-            + (2.0 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * tmp21
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9)
-            + (2.0 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * tmp14)
-            + (2.0 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * tmp21)
-            + (2.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp2 * e * b_b * tmp9) + (2.0 * tmp2 * e * b_b * tmp9 * tmp14)
-            + (2.0 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp14 * tmp18)
-            + (2.0 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp14 * tmp19)
-            + (2.0 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp20 * tmp18)
-            + (2.0 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp21 * tmp19)
-            + (2.0 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp18)
-            + (2.0 * tmp2 * e * m_rod * tmp8 * tmp9 * tmp19)
-            + (2.0 * tmp2 * e * b_rod * tmp9 * tmp20)
-            + (2.0 * tmp2 * e * b_rod * tmp9 * tmp21)
-            + (2.0 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp20
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9)
-            + (2.0 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * tmp14)
-            + (2.0 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * tmp20)
-            + (2.0 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp21
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9)
-            + (2.0 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * tmp14)
-            + (2.0 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * tmp21)
-            + (2.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp12 * tmp13 * b_b * tmp9)
-            + (2.0 * tmp12 * tmp13 * b_b * tmp9 * tmp14)
-            + (2.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp14 * tmp18)
-            + (2.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp14 * tmp19)
-            + (2.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp20 * tmp18)
-            + (2.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp21 * tmp19)
-            + (2.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp18)
-            + (2.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * tmp19)
-            + (2.0 * tmp12 * tmp13 * b_rod * tmp9 * tmp20)
-            + (2.0 * tmp12 * tmp13 * b_rod * tmp9 * tmp21)
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * tmp14 / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * beta_dot / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp4 * tmp22 * m_rod * a * ell * tmp9 * theta_dot)
-            + (2.0 * tmp16 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp16 * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp16 * tmp7 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp6 * tmp22 * m_rod * a * ell * tmp9 * theta_dot)
-            + (2.0 * tmp17 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp17 * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp17 * tmp7 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp23 * m_rod * tmp24 * tmp9 * theta_dot)
-            + (2.0 * m_rod * a * ell * tmp9 * theta_dot * tmp10 * tmp25)
-            + (2.0 * m_rod * a * ell * tmp9 * theta_dot * tmp11 * tmp25)
-            + (2.0 * m_rod * tmp24 * tmp9 * theta_dot * tmp26)
-            + (2.0 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11 / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp0 * tmp8 * tmp9 * tmp10 * tmp11 / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp7 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp7 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * tmp7 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (2.0 * b_rod * tmp9 * theta_dot)
-            + (4.0 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9)
-            + (4.0 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot
-                * alpha_dot)
-            + (4.0 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * tmp14)
-            + (4.0 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * alpha_dot)
-            + (4.0 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp16 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * theta_dot)
-            + (4.0 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot)
-            + (4.0 * tmp2 * tmp16 * e * m_rod * tmp8 * tmp9 * alpha_dot)
-            + (4.0 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * tmp20
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9)
-            + (4.0 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot
-                * beta_dot)
-            + (4.0 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * tmp14)
-            + (4.0 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * beta_dot)
-            + (4.0 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp17 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * theta_dot)
-            + (4.0 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * theta_dot * beta_dot)
-            + (4.0 * tmp2 * tmp17 * e * m_rod * tmp8 * tmp9 * beta_dot)
-            + (4.0 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * tmp21
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * tmp23 * e * m_rod * tmp24 * tmp9)
-            + (4.0 * tmp2 * tmp23 * e * m_rod * tmp24 * tmp9 * tmp14)
-            + (4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * m_b * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * b_b * tmp9 * theta_dot)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp10
-                * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp11
-                * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp14 * tmp10 * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp14 * tmp11 * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * alpha_dot * tmp10 * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * beta_dot * tmp11 * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp10 * tmp25)
-            + (4.0 * tmp2 * e * m_rod * a * ell * tmp9 * tmp11 * tmp25)
-            + (4.0 * tmp2 * e * m_rod * tmp24 * tmp9 * tmp14 * tmp26)
-            + (4.0 * tmp2 * e * m_rod * tmp24 * tmp9 * tmp26)
-            + (4.0 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18)
-            + (4.0 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * beta_dot * tmp19)
-            + (4.0 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp18)
-            + (4.0 * tmp2 * e * m_rod * tmp8 * tmp9 * theta_dot * tmp19)
-            + (4.0 * tmp2 * e * m_rod * tmp8 * tmp9 * alpha_dot * tmp18)
-            + (4.0 * tmp2 * e * m_rod * tmp8 * tmp9 * beta_dot * tmp19)
-            + (4.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp2 * e * b_rod * tmp9)
-            + (4.0 * tmp2 * e * b_rod * tmp9 * theta_dot * alpha_dot)
-            + (4.0 * tmp2 * e * b_rod * tmp9 * theta_dot * beta_dot)
-            + (4.0 * tmp2 * e * b_rod * tmp9 * tmp14)
-            + (4.0 * tmp2 * e * b_rod * tmp9 * alpha_dot)
-            + (4.0 * tmp2 * e * b_rod * tmp9 * beta_dot)
-            + (4.0 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9)
-            + (4.0 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * theta_dot
-                * alpha_dot)
-            + (4.0 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * tmp14)
-            + (4.0 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * alpha_dot)
-            + (4.0 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                * alpha_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp16 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot)
-            + (4.0 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot)
-            + (4.0 * tmp12 * tmp16 * tmp13 * m_rod * tmp8 * tmp9 * alpha_dot)
-            + (4.0 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * tmp20
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9)
-            + (4.0 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * theta_dot
-                * beta_dot)
-            + (4.0 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * tmp14)
-            + (4.0 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * beta_dot)
-            + (4.0 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                * beta_dot / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp17 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot)
-            + (4.0 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * beta_dot)
-            + (4.0 * tmp12 * tmp17 * tmp13 * m_rod * tmp8 * tmp9 * beta_dot)
-            + (4.0 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * tmp21
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp23 * tmp13 * m_rod * tmp24 * tmp9)
-            + (4.0 * tmp12 * tmp23 * tmp13 * m_rod * tmp24 * tmp9 * tmp14)
-            + (4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                * tmp18 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                * tmp19 / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * m_b * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * b_b * tmp9 * theta_dot)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot
-                * tmp10 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * beta_dot
-                * tmp11 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp14 * tmp10 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp14 * tmp11 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * alpha_dot * tmp10 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * beta_dot * tmp11 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp10 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * tmp11 * tmp25)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp24 * tmp9 * tmp14 * tmp26)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp24 * tmp9 * tmp26)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * beta_dot * tmp19)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * tmp18)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * theta_dot * tmp19)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * alpha_dot * tmp18)
-            + (4.0 * tmp12 * tmp13 * m_rod * tmp8 * tmp9 * beta_dot * tmp19)
-            + (4.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (4.0 * tmp12 * tmp13 * b_rod * tmp9)
-            + (4.0 * tmp12 * tmp13 * b_rod * tmp9 * theta_dot * alpha_dot)
-            + (4.0 * tmp12 * tmp13 * b_rod * tmp9 * theta_dot * beta_dot)
-            + (4.0 * tmp12 * tmp13 * b_rod * tmp9 * tmp14)
-            + (4.0 * tmp12 * tmp13 * b_rod * tmp9 * alpha_dot)
-            + (4.0 * tmp12 * tmp13 * b_rod * tmp9 * beta_dot)
-            + (4.0 * tmp4 * tmp6 * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (4.0 * tmp0 * tmp8 * tmp9 * theta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * tmp14
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp6 * e * tmp0 * tmp8 * tmp9 / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * tmp4 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot)
-            + (8.0 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp16 * e * tmp7 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp6 * tmp22 * e * m_rod * a * ell * tmp9 * theta_dot)
-            + (8.0 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp17 * e * tmp7 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * tmp23 * e * m_rod * tmp24 * tmp9 * theta_dot)
-            + (8.0 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * tmp10 * tmp25)
-            + (8.0 * tmp2 * e * m_rod * a * ell * tmp9 * theta_dot * tmp11 * tmp25)
-            + (8.0 * tmp2 * e * m_rod * tmp24 * tmp9 * theta_dot * tmp26)
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
-                * tmp11 / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * tmp7 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp2 * e * b_rod * tmp9 * theta_dot)
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                * alpha_dot / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot
-                * beta_dot / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
-                * beta_dot / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp6 * tmp13 * tmp0 * tmp8 * tmp9
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp4 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * theta_dot)
-            + (8.0 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp16 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp6 * tmp22 * tmp13 * m_rod * a * ell * tmp9 * theta_dot)
-            + (8.0 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp17 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp23 * tmp13 * m_rod * tmp24 * tmp9 * theta_dot)
-            + (8.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * tmp10 * tmp25)
-            + (8.0 * tmp12 * tmp13 * m_rod * a * ell * tmp9 * theta_dot * tmp11 * tmp25)
-            + (8.0 * tmp12 * tmp13 * m_rod * tmp24 * tmp9 * theta_dot * tmp26)
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp10
-                * tmp11 / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp10
-                * tmp11 / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp14 * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * beta_dot * tmp10
-                * tmp11 / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * alpha_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * beta_dot * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp0 * tmp8 * tmp9 * tmp10 * tmp11
-                / ((2.0 * m_rod) + m_b))
-            + (8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp13 * tmp7 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (8.0 * tmp12 * tmp13 * b_rod * tmp9 * theta_dot)
-            + (tmp4 * tmp22 * m_rod * a * ell * tmp9)
-            + (tmp4 * tmp22 * m_rod * a * ell * tmp9 * theta_dot * alpha_dot)
-            + (tmp4 * tmp22 * m_rod * a * ell * tmp9 * tmp14)
-            + (tmp4 * tmp22 * m_rod * a * ell * tmp9 * alpha_dot)
-            + (tmp16 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp16 * m_b * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * tmp16 * m_b * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp16 * m_b * tmp0 * tmp8 * tmp9 * alpha_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * tmp16 * m_b * tmp0 * tmp8 * tmp9 * tmp20
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * tmp16 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp16 * m_rod * tmp8 * tmp9 * theta_dot)
-            + (tmp16 * m_rod * tmp8 * tmp9 * theta_dot * alpha_dot)
-            + (0.5 * tmp16 * m_rod * tmp8 * tmp9 * tmp14)
-            + (tmp16 * m_rod * tmp8 * tmp9 * alpha_dot)
-            + (0.5 * tmp16 * m_rod * tmp8 * tmp9 * tmp20)
-            + (0.5 * tmp16 * m_rod * tmp8 * tmp9)
-            + (tmp16 * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp16 * tmp7 * tmp8 * tmp9 * tmp20
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp16 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp6 * tmp22 * m_rod * a * ell * tmp9)
-            + (tmp6 * tmp22 * m_rod * a * ell * tmp9 * theta_dot * beta_dot)
-            + (tmp6 * tmp22 * m_rod * a * ell * tmp9 * tmp14)
-            + (tmp6 * tmp22 * m_rod * a * ell * tmp9 * beta_dot)
-            + (tmp17 * m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp17 * m_b * tmp0 * tmp8 * tmp9 * theta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * tmp17 * m_b * tmp0 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp17 * m_b * tmp0 * tmp8 * tmp9 * beta_dot
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * tmp17 * m_b * tmp0 * tmp8 * tmp9 * tmp21
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * tmp17 * m_b * tmp0 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp17 * m_rod * tmp8 * tmp9 * theta_dot)
-            + (tmp17 * m_rod * tmp8 * tmp9 * theta_dot * beta_dot)
-            + (0.5 * tmp17 * m_rod * tmp8 * tmp9 * tmp14)
-            + (tmp17 * m_rod * tmp8 * tmp9 * beta_dot)
-            + (0.5 * tmp17 * m_rod * tmp8 * tmp9 * tmp21)
-            + (0.5 * tmp17 * m_rod * tmp8 * tmp9)
-            + (tmp17 * tmp7 * tmp8 * tmp9 * tmp14
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp17 * tmp7 * tmp8 * tmp9 * tmp21
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp17 * tmp7 * tmp8 * tmp9
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp23 * m_rod * tmp24 * tmp9) + (tmp23 * m_rod * tmp24 * tmp9 * tmp14)
-            + (m_b * tmp0 * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (m_b * tmp0 * tmp8 * tmp9 * theta_dot * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (m_b * tmp0 * tmp8 * tmp9 * theta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * m_b * tmp0 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * m_b * tmp0 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (m_b * tmp0 * tmp8 * tmp9 * alpha_dot * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * m_b * tmp0 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (m_b * tmp0 * tmp8 * tmp9 * beta_dot * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * m_b * tmp0 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * m_b * tmp0 * tmp8 * tmp9 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (0.5 * m_b * tmp0 * tmp8 * tmp9 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (b_b * tmp9 * theta_dot) + (0.5 * b_b * tmp9 * tmp14) + (0.5 * b_b * tmp9)
-            + (m_rod * a * ell * tmp9 * theta_dot * alpha_dot * tmp10 * tmp25)
-            + (m_rod * a * ell * tmp9 * theta_dot * beta_dot * tmp11 * tmp25)
-            + (m_rod * a * ell * tmp9 * tmp14 * tmp10 * tmp25)
-            + (m_rod * a * ell * tmp9 * tmp14 * tmp11 * tmp25)
-            + (m_rod * a * ell * tmp9 * alpha_dot * tmp10 * tmp25)
-            + (m_rod * a * ell * tmp9 * beta_dot * tmp11 * tmp25)
-            + (m_rod * a * ell * tmp9 * tmp10 * tmp25)
-            + (m_rod * a * ell * tmp9 * tmp11 * tmp25)
-            + (m_rod * tmp24 * tmp9 * tmp14 * tmp26) + (m_rod * tmp24 * tmp9 * tmp26)
-            + (m_rod * tmp8 * tmp9 * theta_dot * alpha_dot * tmp18)
-            + (m_rod * tmp8 * tmp9 * theta_dot * beta_dot * tmp19)
-            + (m_rod * tmp8 * tmp9 * theta_dot * tmp18)
-            + (m_rod * tmp8 * tmp9 * theta_dot * tmp19)
-            + (0.5 * m_rod * tmp8 * tmp9 * tmp14 * tmp18)
-            + (0.5 * m_rod * tmp8 * tmp9 * tmp14 * tmp19)
-            + (m_rod * tmp8 * tmp9 * alpha_dot * tmp18)
-            + (0.5 * m_rod * tmp8 * tmp9 * tmp20 * tmp18)
-            + (m_rod * tmp8 * tmp9 * beta_dot * tmp19)
-            + (0.5 * m_rod * tmp8 * tmp9 * tmp21 * tmp19)
-            + (0.5 * m_rod * tmp8 * tmp9 * tmp18) + (0.5 * m_rod * tmp8 * tmp9 * tmp19)
-            + (tmp7 * tmp8 * tmp9 * tmp14 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp7 * tmp8 * tmp9 * tmp14 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp7 * tmp8 * tmp9 * tmp20 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp7 * tmp8 * tmp9 * tmp21 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp7 * tmp8 * tmp9 * tmp18
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b)))
-            + (tmp7 * tmp8 * tmp9 * tmp19
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp0) + (m_b * m_b))) + (b_rod * tmp9)
-            + (b_rod * tmp9 * theta_dot * alpha_dot)
-            + (b_rod * tmp9 * theta_dot * beta_dot) + (b_rod * tmp9 * tmp14)
-            + (b_rod * tmp9 * alpha_dot) + (0.5 * b_rod * tmp9 * tmp20)
-            + (b_rod * tmp9 * beta_dot) + (0.5 * b_rod * tmp9 * tmp21)
+    impl ::lagrange_runtime::StateSpace<6, 0> for super::EtkinSatellite {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let theta = q[0];
-        let alpha = q[1];
-        let beta = q[2];
-        let m_b = self.m_b;
-        let a_b = self.a_b;
-        let b_b = self.b_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let n0 = self.n0;
-        let e = self.e;
-        let tmp0 = (2.0 * m_rod) + m_b;
-        let tmp1 = 1.0 / tmp0;
-        let tmp2 = theta + beta;
-        let tmp3 = tmp2.sin();
-        let tmp4 = theta + alpha;
-        let tmp5 = tmp4.sin();
-        let tmp6 = -tmp3 + tmp5;
-        let tmp7 = -tmp6 * m_rod * ell / tmp0;
-        let tmp8 = theta.sin();
-        let tmp9 = tmp2.cos();
-        let tmp10 = tmp4.cos();
-        let tmp11 = -tmp9 + tmp10;
-        let tmp12 = -tmp11 * m_rod * ell / tmp0;
-        let tmp13 = theta.cos();
-        let tmp14 = (3.0 * t.cos() * e) + 1.0;
-        let tmp15 = n0 * n0;
-        let tmp16 = 1.0 / (tmp0 * tmp0);
-        let tmp17 = m_rod * m_rod;
-        let tmp18 = ell * ell;
-        let tmp19 = -a_b + b_b + c_b;
-        let tmp20 = tmp8 * tmp8;
-        let tmp21 = 0.5 * tmp19 * tmp20;
-        let tmp22 = -c_b + a_b + b_b;
-        let tmp23 = tmp13 * tmp13;
-        let tmp24 = 0.5 * tmp22 * tmp23;
-        (0.5
-            * (((tmp7 + (a * tmp8) + (ell * tmp5)) * (tmp7 + (a * tmp8) + (ell * tmp5)))
-                + (-2.0
-                    * ((tmp12 + (tmp10 * ell) + (tmp13 * a))
-                        * (tmp12 + (tmp10 * ell) + (tmp13 * a))))) * tmp14 * m_rod
-            * tmp15)
-            + (0.5
-                * (((tmp7 + (-a * tmp8) + (-ell * tmp3))
-                    * (tmp7 + (-a * tmp8) + (-ell * tmp3)))
-                    + (-2.0
-                        * ((tmp12 + (-tmp9 * ell) + (-tmp13 * a))
-                            * (tmp12 + (-tmp9 * ell) + (-tmp13 * a))))) * tmp14 * m_rod
-                * tmp15)
-            + (0.5
-                * ((-2.0 * (tmp11 * tmp11) * tmp17 * tmp18 / (tmp0 * tmp0))
-                    + ((tmp6 * tmp6) * tmp17 * tmp18 / (tmp0 * tmp0))) * tmp14 * m_b
-                * tmp15)
-            + (0.5 * ((-2.0 * (tmp10 * tmp10) * b_rod) + (b_rod * (tmp5 * tmp5))) * tmp14
-                * tmp15)
-            + (0.5 * ((-2.0 * (tmp9 * tmp9) * b_rod) + (b_rod * (tmp3 * tmp3))) * tmp14
-                * tmp15)
-            + (0.5
-                * ((-3.0 * (tmp21 + tmp24)) + (0.5 * tmp19 * tmp23) + tmp21
-                    + (0.5 * (-b_b + a_b + c_b)) + tmp24 + (0.5 * tmp22 * tmp20)) * tmp14
-                * tmp15)
+    impl ::lagrange_runtime::Linearized<3, 6, 0> for super::EtkinSatellite {
+        fn operating_point(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                0,
+            >>::zeros();
+            (q, q_dot, u)
+        }
+        fn linear_mass(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let m_b = self.m_b;
+            let b_b = self.b_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let n0 = self.n0;
+            let tmp0 = n0 * n0;
+            let tmp1 = ell * ell;
+            let tmp2 = m_rod * tmp1 * tmp0;
+            let tmp3 = b_rod * tmp0;
+            let tmp4 = m_rod * a * ell * tmp0 + tmp2 + tmp3;
+            let tmp5 = 1f64 / (2f64 * m_rod + m_b);
+            let tmp6 = m_rod * m_rod;
+            let tmp7 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b);
+            let tmp8 = m_rod.powi(3);
+            let tmp9 = -(2f64 * tmp6 * tmp1 * tmp0 / (2f64 * m_rod + m_b))
+                + 2f64 * tmp8 * tmp1 * tmp0
+                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
+                + m_b * tmp6 * tmp1 * tmp0
+                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b) + tmp2 + tmp3;
+            let tmp10 = -(2f64 * tmp8 * tmp1 * tmp0
+                / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b))
+                - m_b * tmp6 * tmp1 * tmp0
+                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
+                + 2f64 * tmp6 * tmp1 * tmp0 / (2f64 * m_rod + m_b);
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass[(0, 0)] = 2f64 * m_rod * (a * a) * tmp0 + 2f64 * m_rod * tmp1 * tmp0
+                + 2f64 * b_rod * tmp0 + 4f64 * m_rod * a * ell * tmp0 + b_b * tmp0;
+            mass[(0, 1)] = tmp4;
+            mass[(0, 2)] = tmp4;
+            mass[(1, 0)] = tmp4;
+            mass[(1, 1)] = tmp9;
+            mass[(1, 2)] = tmp10;
+            mass[(2, 0)] = tmp4;
+            mass[(2, 1)] = tmp10;
+            mass[(2, 2)] = tmp9;
+            mass
+        }
+        fn linear_damping(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let c = self.c;
+            let n0 = self.n0;
+            let tmp0 = c * n0;
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            damping[(1, 1)] = tmp0;
+            damping[(2, 2)] = tmp0;
+            damping
+        }
+        fn linear_stiffness(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let a_b = self.a_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let n0 = self.n0;
+            let tmp0 = n0 * n0;
+            let tmp1 = ell * ell;
+            let tmp2 = 3f64 * m_rod * a * ell * tmp0 + 3f64 * m_rod * tmp1 * tmp0
+                + 3f64 * b_rod * tmp0;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            stiffness[(0, 0)] = -(3f64 * c_b * tmp0) + 12f64 * m_rod * a * ell * tmp0
+                + 3f64 * a_b * tmp0 + 6f64 * m_rod * (a * a) * tmp0
+                + 6f64 * m_rod * tmp1 * tmp0 + 6f64 * b_rod * tmp0;
+            stiffness[(0, 1)] = tmp2;
+            stiffness[(0, 2)] = tmp2;
+            stiffness[(1, 0)] = tmp2;
+            stiffness[(1, 1)] = tmp2;
+            stiffness[(2, 0)] = tmp2;
+            stiffness[(2, 2)] = tmp2;
+            stiffness
+        }
+        fn linear_input(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                0,
+            >>::zeros();
+            input
+        }
     }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let alpha_dot = q_dot[1];
-        let beta_dot = q_dot[2];
-        let c = self.c;
-        let n0 = self.n0;
-        let e = self.e;
-        let tmp0 = t.cos();
-        let tmp1 = n0 * n0;
-        let tmp2 = alpha_dot * alpha_dot;
-        let tmp3 = beta_dot * beta_dot;
-        let tmp4 = tmp0 * tmp0;
-        let tmp5 = e * e;
-        (2.0 * tmp0 * e * c * tmp1 * tmp2) + (2.0 * tmp0 * e * c * tmp1 * tmp3)
-            + (2.0 * tmp4 * tmp5 * c * tmp1 * tmp2)
-            + (2.0 * tmp4 * tmp5 * c * tmp1 * tmp3) + (0.5 * c * tmp1 * tmp2)
-            + (0.5 * c * tmp1 * tmp3)
-    }
-}
-impl ::lagrange_runtime::StateSpace<6, 0> for EtkinSatellite {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 6>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 6>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Linearized<3, 6, 0> for EtkinSatellite {
-    fn operating_point(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) {
-        let mut q = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        let mut q_dot = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        let mut u = ::lagrange_runtime::nalgebra::SVector::<f64, 0>::zeros();
-        (q, q_dot, u)
-    }
-    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let m_b = self.m_b;
-        let b_b = self.b_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let n0 = self.n0;
-        let tmp0 = n0 * n0;
-        let tmp1 = ell * ell;
-        let tmp2 = m_rod * tmp1 * tmp0;
-        let tmp3 = b_rod * tmp0;
-        let tmp4 = (m_rod * a * ell * tmp0) + tmp2 + tmp3;
-        let tmp5 = 1.0 / ((2.0 * m_rod) + m_b);
-        let tmp6 = m_rod * m_rod;
-        let tmp7 = 1.0 / ((4.0 * m_b * m_rod) + (4.0 * tmp6) + (m_b * m_b));
-        let tmp8 = m_rod.powi(3);
-        let tmp9 = (-2.0 * tmp6 * tmp1 * tmp0 / ((2.0 * m_rod) + m_b))
-            + (2.0 * tmp8 * tmp1 * tmp0
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp6) + (m_b * m_b)))
-            + (m_b * tmp6 * tmp1 * tmp0
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp6) + (m_b * m_b))) + tmp2 + tmp3;
-        let tmp10 = (-2.0 * tmp8 * tmp1 * tmp0
-            / ((4.0 * m_b * m_rod) + (4.0 * tmp6) + (m_b * m_b)))
-            + (-m_b * tmp6 * tmp1 * tmp0
-                / ((4.0 * m_b * m_rod) + (4.0 * tmp6) + (m_b * m_b)))
-            + (2.0 * tmp6 * tmp1 * tmp0 / ((2.0 * m_rod) + m_b));
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        mass[(0, 0)] = (2.0 * m_rod * (a * a) * tmp0) + (2.0 * m_rod * tmp1 * tmp0)
-            + (2.0 * b_rod * tmp0) + (4.0 * m_rod * a * ell * tmp0) + (b_b * tmp0);
-        mass[(0, 1)] = tmp4;
-        mass[(0, 2)] = tmp4;
-        mass[(1, 0)] = tmp4;
-        mass[(1, 1)] = tmp9;
-        mass[(1, 2)] = tmp10;
-        mass[(2, 0)] = tmp4;
-        mass[(2, 1)] = tmp10;
-        mass[(2, 2)] = tmp9;
-        mass
-    }
-    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let c = self.c;
-        let n0 = self.n0;
-        let tmp0 = c * n0;
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        damping[(1, 1)] = tmp0;
-        damping[(2, 2)] = tmp0;
-        damping
-    }
-    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let a_b = self.a_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let n0 = self.n0;
-        let tmp0 = n0 * n0;
-        let tmp1 = ell * ell;
-        let tmp2 = (3.0 * m_rod * a * ell * tmp0) + (3.0 * m_rod * tmp1 * tmp0)
-            + (3.0 * b_rod * tmp0);
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        stiffness[(0, 0)] = (-3.0 * c_b * tmp0) + (12.0 * m_rod * a * ell * tmp0)
-            + (3.0 * a_b * tmp0) + (6.0 * m_rod * (a * a) * tmp0)
-            + (6.0 * m_rod * tmp1 * tmp0) + (6.0 * b_rod * tmp0);
-        stiffness[(0, 1)] = tmp2;
-        stiffness[(0, 2)] = tmp2;
-        stiffness[(1, 0)] = tmp2;
-        stiffness[(1, 1)] = tmp2;
-        stiffness[(2, 0)] = tmp2;
-        stiffness[(2, 2)] = tmp2;
-        stiffness
-    }
-    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0> {
-        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 0>::zeros();
-        input
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl EtkinSatellite {
-    /// The operating point's unknowns, solved from the equations of motion: .
-    pub const UNKNOWNS: [&'static str; 0] = [];
-    /// The values of [`Self::UNKNOWNS`].
-    pub fn unknowns(&self) -> [f64; 0] {
-        []
-    }
-    /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
-    pub const CYCLIC_COORDINATES: [&'static str; 0] = [];
-    /// The named groups.
-    pub const GROUPS: [&'static str; 0] = [];
-    /// Their definitions.
-    pub const GROUP_EXPRESSIONS: [&'static str; 0] = [];
-    /// Their values.
-    pub fn groups(&self) -> [f64; 0] {
-        []
-    }
-    /// The named coefficients.
-    pub const COEFFICIENTS: [&'static str; 6] = ["i", "i1", "i2", "i3", "i4", "r"];
-    /// Their places in the linear equations, as the model names them.
-    pub const COEFFICIENT_PLACES: [&'static str; 6] = [
-        "mass(theta, theta)",
-        "mass(theta, alpha)",
-        "mass(alpha, alpha)",
-        "mass(alpha, beta)",
-        "stiffness(theta, theta)/3",
-        "damping(alpha, alpha)",
-    ];
-    /// Their derived values, in the groups.
-    pub const COEFFICIENT_EXPRESSIONS: [&'static str; 6] = [
-        "2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + 1",
-        "m_rod*a*ell/b_b + m_rod*ell^2/b_b + b_rod/b_b",
-        "2*m_rod*b_rod/((2*m_rod + m_b)*b_b) + m_b*m_rod*ell^2/((2*m_rod + m_b)*b_b) + m_b*b_rod/((2*m_rod + m_b)*b_b) + m_rod^2*ell^2/((2*m_rod + m_b)*b_b)",
-        "m_rod^2*ell^2/((2*m_rod + m_b)*b_b)",
-        "-c_b/b_b + 2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + a_b/b_b",
-        "c/(b_b*n0)",
-    ];
-    /// Their values.
-    pub fn coefficients(&self) -> [f64; 6] {
-        let m_b = self.m_b;
-        let a_b = self.a_b;
-        let b_b = self.b_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let c = self.c;
-        let n0 = self.n0;
-        let tmp0 = 1.0 / b_b;
-        let tmp1 = 2.0 * m_rod * (a * a) / b_b;
-        let tmp2 = ell * ell;
-        let tmp3 = 2.0 * m_rod * tmp2 / b_b;
-        let tmp4 = 2.0 * b_rod / b_b;
-        let tmp5 = 4.0 * m_rod * a * ell / b_b;
-        let tmp6 = 1.0 / (((2.0 * m_rod) + m_b) * b_b);
-        let tmp7 = (m_rod * m_rod) * tmp2 / (((2.0 * m_rod) + m_b) * b_b);
-        [
-            tmp1 + tmp3 + tmp4 + tmp5 + 1.0,
-            (m_rod * a * ell / b_b) + (m_rod * tmp2 / b_b) + (b_rod / b_b),
-            (2.0 * m_rod * b_rod / (((2.0 * m_rod) + m_b) * b_b))
-                + (m_b * m_rod * tmp2 / (((2.0 * m_rod) + m_b) * b_b))
-                + (m_b * b_rod / (((2.0 * m_rod) + m_b) * b_b)) + tmp7,
-            tmp7,
-            (-c_b / b_b) + tmp1 + tmp3 + tmp4 + tmp5 + (a_b / b_b),
-            c / (b_b * n0),
-        ]
-    }
-    /// Seconds (model time units) per unit of the analysed time τ.
-    pub fn time_scale(&self) -> f64 {
-        1.0
-    }
-    /// `(M, C, K)` of the nondimensional linear equations over all coordinates, in the analysed time.
-    pub fn analysed_linear(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-    ) {
-        let m_b = self.m_b;
-        let a_b = self.a_b;
-        let b_b = self.b_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let c = self.c;
-        let n0 = self.n0;
-        let tmp0 = 2.0 * m_rod * (a * a);
-        let tmp1 = ell * ell;
-        let tmp2 = 2.0 * m_rod * tmp1;
-        let tmp3 = 2.0 * b_rod;
-        let tmp4 = 4.0 * m_rod * a * ell;
-        let tmp5 = 1.0 / b_b;
-        let tmp6 = (m_rod * a * ell) + (m_rod * tmp1) + b_rod;
-        let tmp7 = tmp6 / b_b;
-        let tmp8 = 1.0 / (((2.0 * m_rod) + m_b) * b_b);
-        let tmp9 = m_rod * m_rod;
-        let tmp10 = ((2.0 * m_rod * b_rod) + (m_b * m_rod * tmp1) + (m_b * b_rod)
-            + (tmp9 * tmp1)) / (((2.0 * m_rod) + m_b) * b_b);
-        let tmp11 = tmp9 * tmp1 / (((2.0 * m_rod) + m_b) * b_b);
-        let tmp12 = c / (b_b * n0);
-        let tmp13 = 3.0 * tmp6 / b_b;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        mass[(0, 0)] = (tmp0 + tmp2 + tmp3 + tmp4 + b_b) / b_b;
-        mass[(0, 1)] = tmp7;
-        mass[(0, 2)] = tmp7;
-        mass[(1, 0)] = tmp7;
-        mass[(1, 1)] = tmp10;
-        mass[(1, 2)] = tmp11;
-        mass[(2, 0)] = tmp7;
-        mass[(2, 1)] = tmp11;
-        mass[(2, 2)] = tmp10;
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        damping[(1, 1)] = tmp12;
-        damping[(2, 2)] = tmp12;
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        stiffness[(0, 0)] = 3.0 * (-c_b + tmp0 + tmp2 + tmp3 + tmp4 + a_b) / b_b;
-        stiffness[(0, 1)] = tmp13;
-        stiffness[(0, 2)] = tmp13;
-        stiffness[(1, 0)] = tmp13;
-        stiffness[(1, 1)] = tmp13;
-        stiffness[(2, 0)] = tmp13;
-        stiffness[(2, 2)] = tmp13;
-        (mass, damping, stiffness)
-    }
-    /// The coefficients of `det(Mλ² + Cλ + K) / λ^0` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
-    pub const CHARACTERISTIC_POLYNOMIAL: [&'static str; 7] = [
-        "-27*c_b*m_rod^2*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*ell^4/(b_b^3) - 27*c_b*b_rod^2/(b_b^3) - 54*c_b*m_rod*b_rod*a*ell/(b_b^3) - 54*c_b*m_rod*b_rod*ell^2/(b_b^3) - 54*c_b*m_rod^2*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a^3*ell/(b_b^3) + 162*m_rod^3*a^2*ell^4/(b_b^3) + 162*m_rod^3*a^3*ell^3/(b_b^3) + 216*m_rod^2*b_rod*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*ell^4/(b_b^3) + 27*a_b*b_rod^2/(b_b^3) + 54*a_b*m_rod*b_rod*a*ell/(b_b^3) + 54*a_b*m_rod*b_rod*ell^2/(b_b^3) + 54*a_b*m_rod^2*a*ell^3/(b_b^3) + 54*m_rod*b_rod^2*a*ell/(b_b^3) + 54*m_rod*b_rod^2*a^2/(b_b^3) + 54*m_rod^3*a*ell^5/(b_b^3) + 54*m_rod^3*a^4*ell^2/(b_b^3)",
-        "-18*c_b*m_rod*a*ell*c/(b_b^3*n0) - 18*c_b*m_rod*ell^2*c/(b_b^3*n0) - 18*c_b*b_rod*c/(b_b^3*n0) + 18*a_b*m_rod*a*ell*c/(b_b^3*n0) + 18*a_b*m_rod*ell^2*c/(b_b^3*n0) + 18*a_b*b_rod*c/(b_b^3*n0) + 18*m_rod^2*ell^4*c/(b_b^3*n0) + 18*b_rod^2*c/(b_b^3*n0) + 36*m_rod*b_rod*a^2*c/(b_b^3*n0) + 36*m_rod*b_rod*ell^2*c/(b_b^3*n0) + 36*m_rod^2*a^3*ell*c/(b_b^3*n0) + 72*m_rod*b_rod*a*ell*c/(b_b^3*n0) + 72*m_rod^2*a*ell^3*c/(b_b^3*n0) + 90*m_rod^2*a^2*ell^2*c/(b_b^3*n0)",
-        "-18*m_b*c_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*b_rod^2/((2*m_rod + m_b)*b_b^3) - 18*c_b*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^3) - 18*c_b*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^3) - 3*m_b*c_b*c^2/((2*m_rod + m_b)*b_b^3*n0^2) - 36*m_b*c_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 36*c_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) - 36*c_b*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) - 54*c_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 108*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 108*m_rod^3*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 108*m_rod^4*a^2*ell^4/((2*m_rod + m_b)*b_b^3) + 108*m_rod^4*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod^2*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod^2*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 144*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 144*m_rod^3*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*b_rod^2/((2*m_rod + m_b)*b_b^3) + 18*m_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod^3*a^4*ell^2/((2*m_rod + m_b)*b_b^3) + 18*a_b*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*a_b*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^3) + 18*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 18*m_rod^3*a^2*ell^2/((2*m_rod + m_b)*b_b^2) + 18*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^2) + 24*m_rod^2*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 252*m_rod^3*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 36*m_b*a_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 36*m_b*m_rod*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 36*m_b*m_rod^3*a*ell^5/((2*m_rod + m_b)*b_b^3) + 36*a_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) + 36*a_b*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) + 36*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 36*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 36*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^2) + 36*m_rod^4*a*ell^5/((2*m_rod + m_b)*b_b^3) + 36*m_rod^4*a^4*ell^2/((2*m_rod + m_b)*b_b^3) + 54*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 54*a_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*m_rod*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*a_b*m_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 72*m_b*m_rod^2*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 72*m_b*m_rod^2*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 72*m_b*m_rod^3*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 72*m_rod^2*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 9*m_b*m_rod^2*a^2*ell^2/((2*m_rod + m_b)*b_b^2) + 9*m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + 9*m_b*b_rod^2/((2*m_rod + m_b)*b_b^2) + 90*m_b*m_rod^3*a^2*ell^4/((2*m_rod + m_b)*b_b^3)",
-        "-12*c_b*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) - 6*m_b*c_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) - 6*m_b*c_b*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) - 6*c_b*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*m_rod^2*a^3*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*m_rod^2*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 12*a_b*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^2*a*ell*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^3*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_b*m_rod*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_b*m_rod*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_rod*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_rod^3*a^3*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod^2*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod^2*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_rod^2*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 48*m_rod^2*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 48*m_rod^3*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*a_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*a_b*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*m_rod*a*ell*c/((2*m_rod + m_b)*b_b^2*n0) + 6*m_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 6*m_b*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 6*a_b*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 60*m_rod^3*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 72*m_rod^2*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0)",
-        "-3*m_b*c_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) - 3*m_b*c_b*b_rod^2/((2*m_rod + m_b)*b_b^3) - 6*m_b*c_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 12*m_b*m_rod^2*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod^2*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod^3*a^2*ell^4/((2*m_rod + m_b)*b_b^3) + 12*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 12*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 12*m_rod^2*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 12*m_rod^3*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 18*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 2*m_b*m_rod*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_b*m_rod*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_b*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_rod*c^2/((2*m_rod + m_b)*b_b^2*n0^2) + 24*m_rod^3*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*b_rod^2/((2*m_rod + m_b)*b_b^3) + 30*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 36*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 36*m_rod^3*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 4*m_b*m_rod*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod^2*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod^2*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*a_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod^3*a*ell^5/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod^3*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 6*m_b*b_rod^2/((2*m_rod + m_b)*b_b^2) + 6*a_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) + 6*a_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^2) + 6*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^2) + 8*m_rod^2*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + m_b*c^2/((2*m_rod + m_b)*b_b^2*n0^2)",
-        "2*m_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 2*m_b*m_rod^2*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_b*m_rod^2*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_b*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 2*m_b*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 4*m_b*m_rod*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod^2*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 4*m_rod*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_rod^2*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 8*m_rod^2*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 8*m_rod^2*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0)",
-        "2*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 2*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 2*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 2*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 2*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 4*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + m_b*b_rod^2/((2*m_rod + m_b)*b_b^2)",
-    ];
-    /// Their values, ascending in λ.
-    pub fn characteristic_polynomial(&self) -> [f64; 7] {
-        let m_b = self.m_b;
-        let a_b = self.a_b;
-        let b_b = self.b_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let c = self.c;
-        let n0 = self.n0;
-        let tmp0 = b_b.powi(3);
-        let tmp1 = 1.0 / tmp0;
-        let tmp2 = m_rod * m_rod;
-        let tmp3 = a * a;
-        let tmp4 = ell * ell;
-        let tmp5 = ell.powi(4);
-        let tmp6 = b_rod * b_rod;
-        let tmp7 = ell.powi(3);
-        let tmp8 = a.powi(3);
-        let tmp9 = m_rod.powi(3);
-        let tmp10 = ell.powi(5);
-        let tmp11 = a.powi(4);
-        let tmp12 = 1.0 / (tmp0 * n0);
-        let tmp13 = (2.0 * m_rod) + m_b;
-        let tmp14 = 1.0 / (tmp13 * tmp0);
-        let tmp15 = n0 * n0;
-        let tmp16 = 1.0 / (tmp13 * tmp0 * tmp15);
-        let tmp17 = c * c;
-        let tmp18 = m_rod.powi(4);
-        let tmp19 = b_b * b_b;
-        let tmp20 = 1.0 / (tmp13 * tmp19);
-        let tmp21 = 1.0 / (tmp13 * tmp0 * n0);
-        let tmp22 = 1.0 / (tmp13 * tmp19 * n0);
-        let tmp23 = 1.0 / (tmp13 * tmp19 * tmp15);
-        [
-            (-27.0 * c_b * tmp2 * tmp3 * tmp4 / tmp0)
-                + (-27.0 * c_b * tmp2 * tmp5 / tmp0) + (-27.0 * c_b * tmp6 / tmp0)
-                + (-54.0 * c_b * m_rod * b_rod * a * ell / tmp0)
-                + (-54.0 * c_b * m_rod * b_rod * tmp4 / tmp0)
-                + (-54.0 * c_b * tmp2 * a * tmp7 / tmp0)
-                + (108.0 * tmp2 * b_rod * a * tmp7 / tmp0)
-                + (108.0 * tmp2 * b_rod * tmp8 * ell / tmp0)
-                + (162.0 * tmp9 * tmp3 * tmp5 / tmp0)
-                + (162.0 * tmp9 * tmp8 * tmp7 / tmp0)
-                + (216.0 * tmp2 * b_rod * tmp3 * tmp4 / tmp0)
-                + (27.0 * a_b * tmp2 * tmp3 * tmp4 / tmp0)
-                + (27.0 * a_b * tmp2 * tmp5 / tmp0) + (27.0 * a_b * tmp6 / tmp0)
-                + (54.0 * a_b * m_rod * b_rod * a * ell / tmp0)
-                + (54.0 * a_b * m_rod * b_rod * tmp4 / tmp0)
-                + (54.0 * a_b * tmp2 * a * tmp7 / tmp0)
-                + (54.0 * m_rod * tmp6 * a * ell / tmp0)
-                + (54.0 * m_rod * tmp6 * tmp3 / tmp0) + (54.0 * tmp9 * a * tmp10 / tmp0)
-                + (54.0 * tmp9 * tmp11 * tmp4 / tmp0),
-            (-18.0 * c_b * m_rod * a * ell * c / (tmp0 * n0))
-                + (-18.0 * c_b * m_rod * tmp4 * c / (tmp0 * n0))
-                + (-18.0 * c_b * b_rod * c / (tmp0 * n0))
-                + (18.0 * a_b * m_rod * a * ell * c / (tmp0 * n0))
-                + (18.0 * a_b * m_rod * tmp4 * c / (tmp0 * n0))
-                + (18.0 * a_b * b_rod * c / (tmp0 * n0))
-                + (18.0 * tmp2 * tmp5 * c / (tmp0 * n0))
-                + (18.0 * tmp6 * c / (tmp0 * n0))
-                + (36.0 * m_rod * b_rod * tmp3 * c / (tmp0 * n0))
-                + (36.0 * m_rod * b_rod * tmp4 * c / (tmp0 * n0))
-                + (36.0 * tmp2 * tmp8 * ell * c / (tmp0 * n0))
-                + (72.0 * m_rod * b_rod * a * ell * c / (tmp0 * n0))
-                + (72.0 * tmp2 * a * tmp7 * c / (tmp0 * n0))
-                + (90.0 * tmp2 * tmp3 * tmp4 * c / (tmp0 * n0)),
-            (-18.0 * m_b * c_b * m_rod * b_rod * a * ell / (tmp13 * tmp0))
-                + (-18.0 * m_b * c_b * tmp2 * a * tmp7 / (tmp13 * tmp0))
-                + (-18.0 * m_b * c_b * tmp2 * tmp5 / (tmp13 * tmp0))
-                + (-18.0 * m_b * c_b * tmp6 / (tmp13 * tmp0))
-                + (-18.0 * c_b * tmp9 * a * tmp7 / (tmp13 * tmp0))
-                + (-18.0 * c_b * tmp9 * tmp5 / (tmp13 * tmp0))
-                + (-3.0 * m_b * c_b * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (-36.0 * m_b * c_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0))
-                + (-36.0 * c_b * m_rod * tmp6 / (tmp13 * tmp0))
-                + (-36.0 * c_b * tmp2 * b_rod * a * ell / (tmp13 * tmp0))
-                + (-54.0 * c_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0))
-                + (-6.0 * c_b * m_rod * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (108.0 * tmp2 * tmp6 * tmp3 / (tmp13 * tmp0))
-                + (108.0 * tmp9 * b_rod * a * tmp7 / (tmp13 * tmp0))
-                + (108.0 * tmp18 * tmp3 * tmp5 / (tmp13 * tmp0))
-                + (108.0 * tmp18 * tmp8 * tmp7 / (tmp13 * tmp0))
-                + (12.0 * m_b * m_rod * a * ell * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (12.0 * m_rod * b_rod * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (12.0 * tmp2 * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (12.0 * tmp2 * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (144.0 * m_b * tmp2 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0))
-                + (144.0 * tmp9 * b_rod * tmp8 * ell / (tmp13 * tmp0))
-                + (18.0 * m_b * a_b * m_rod * b_rod * a * ell / (tmp13 * tmp0))
-                + (18.0 * m_b * a_b * tmp2 * a * tmp7 / (tmp13 * tmp0))
-                + (18.0 * m_b * a_b * tmp2 * tmp5 / (tmp13 * tmp0))
-                + (18.0 * m_b * a_b * tmp6 / (tmp13 * tmp0))
-                + (18.0 * m_b * m_rod * b_rod * a * ell / (tmp13 * tmp19))
-                + (18.0 * m_b * m_rod * b_rod * tmp4 / (tmp13 * tmp19))
-                + (18.0 * m_b * tmp2 * a * tmp7 / (tmp13 * tmp19))
-                + (18.0 * m_b * tmp9 * tmp11 * tmp4 / (tmp13 * tmp0))
-                + (18.0 * a_b * tmp9 * a * tmp7 / (tmp13 * tmp0))
-                + (18.0 * a_b * tmp9 * tmp5 / (tmp13 * tmp0))
-                + (18.0 * m_rod * tmp6 / (tmp13 * tmp19))
-                + (18.0 * tmp9 * tmp3 * tmp4 / (tmp13 * tmp19))
-                + (18.0 * tmp9 * tmp5 / (tmp13 * tmp19))
-                + (24.0 * tmp2 * a * ell * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (252.0 * tmp9 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0))
-                + (3.0 * m_b * a_b * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (36.0 * m_b * a_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0))
-                + (36.0 * m_b * m_rod * tmp6 * a * ell / (tmp13 * tmp0))
-                + (36.0 * m_b * tmp9 * a * tmp10 / (tmp13 * tmp0))
-                + (36.0 * a_b * m_rod * tmp6 / (tmp13 * tmp0))
-                + (36.0 * a_b * tmp2 * b_rod * a * ell / (tmp13 * tmp0))
-                + (36.0 * tmp2 * b_rod * a * ell / (tmp13 * tmp19))
-                + (36.0 * tmp2 * b_rod * tmp4 / (tmp13 * tmp19))
-                + (36.0 * tmp9 * a * tmp7 / (tmp13 * tmp19))
-                + (36.0 * tmp18 * a * tmp10 / (tmp13 * tmp0))
-                + (36.0 * tmp18 * tmp11 * tmp4 / (tmp13 * tmp0))
-                + (54.0 * m_b * m_rod * tmp6 * tmp3 / (tmp13 * tmp0))
-                + (54.0 * a_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0))
-                + (6.0 * m_b * m_rod * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (6.0 * m_b * m_rod * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (6.0 * m_b * b_rod * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (6.0 * a_b * m_rod * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (72.0 * m_b * tmp2 * b_rod * a * tmp7 / (tmp13 * tmp0))
-                + (72.0 * m_b * tmp2 * b_rod * tmp8 * ell / (tmp13 * tmp0))
-                + (72.0 * m_b * tmp9 * tmp8 * tmp7 / (tmp13 * tmp0))
-                + (72.0 * tmp2 * tmp6 * a * ell / (tmp13 * tmp0))
-                + (9.0 * m_b * tmp2 * tmp3 * tmp4 / (tmp13 * tmp19))
-                + (9.0 * m_b * tmp2 * tmp5 / (tmp13 * tmp19))
-                + (9.0 * m_b * tmp6 / (tmp13 * tmp19))
-                + (90.0 * m_b * tmp9 * tmp3 * tmp5 / (tmp13 * tmp0)),
-            (-12.0 * c_b * m_rod * b_rod * c / (tmp13 * tmp0 * n0))
-                + (-6.0 * m_b * c_b * m_rod * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (-6.0 * m_b * c_b * b_rod * c / (tmp13 * tmp0 * n0))
-                + (-6.0 * c_b * tmp2 * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (12.0 * m_b * tmp2 * tmp8 * ell * c / (tmp13 * tmp0 * n0))
-                + (12.0 * m_b * tmp2 * tmp5 * c / (tmp13 * tmp0 * n0))
-                + (12.0 * m_b * tmp6 * c / (tmp13 * tmp0 * n0))
-                + (12.0 * a_b * m_rod * b_rod * c / (tmp13 * tmp0 * n0))
-                + (12.0 * m_rod * b_rod * c / (tmp13 * tmp19 * n0))
-                + (12.0 * tmp2 * a * ell * c / (tmp13 * tmp19 * n0))
-                + (12.0 * tmp2 * tmp4 * c / (tmp13 * tmp19 * n0))
-                + (12.0 * tmp9 * tmp5 * c / (tmp13 * tmp0 * n0))
-                + (24.0 * m_b * m_rod * b_rod * tmp3 * c / (tmp13 * tmp0 * n0))
-                + (24.0 * m_b * m_rod * b_rod * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (24.0 * m_rod * tmp6 * c / (tmp13 * tmp0 * n0))
-                + (24.0 * tmp9 * tmp8 * ell * c / (tmp13 * tmp0 * n0))
-                + (36.0 * m_b * m_rod * b_rod * a * ell * c / (tmp13 * tmp0 * n0))
-                + (36.0 * m_b * tmp2 * a * tmp7 * c / (tmp13 * tmp0 * n0))
-                + (36.0 * m_b * tmp2 * tmp3 * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (36.0 * tmp2 * b_rod * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (48.0 * tmp2 * b_rod * tmp3 * c / (tmp13 * tmp0 * n0))
-                + (48.0 * tmp9 * a * tmp7 * c / (tmp13 * tmp0 * n0))
-                + (6.0 * m_b * a_b * m_rod * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (6.0 * m_b * a_b * b_rod * c / (tmp13 * tmp0 * n0))
-                + (6.0 * m_b * m_rod * a * ell * c / (tmp13 * tmp19 * n0))
-                + (6.0 * m_b * m_rod * tmp4 * c / (tmp13 * tmp19 * n0))
-                + (6.0 * m_b * b_rod * c / (tmp13 * tmp19 * n0))
-                + (6.0 * a_b * tmp2 * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (60.0 * tmp9 * tmp3 * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (72.0 * tmp2 * b_rod * a * ell * c / (tmp13 * tmp0 * n0)),
-            (-3.0 * m_b * c_b * tmp2 * tmp5 / (tmp13 * tmp0))
-                + (-3.0 * m_b * c_b * tmp6 / (tmp13 * tmp0))
-                + (-6.0 * m_b * c_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0))
-                + (-6.0 * c_b * m_rod * tmp6 / (tmp13 * tmp0))
-                + (-6.0 * c_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0))
-                + (12.0 * m_b * m_rod * b_rod * tmp4 / (tmp13 * tmp19))
-                + (12.0 * m_b * tmp2 * b_rod * a * tmp7 / (tmp13 * tmp0))
-                + (12.0 * m_b * tmp2 * b_rod * tmp8 * ell / (tmp13 * tmp0))
-                + (12.0 * m_b * tmp9 * tmp3 * tmp5 / (tmp13 * tmp0))
-                + (12.0 * m_rod * tmp6 / (tmp13 * tmp19))
-                + (12.0 * tmp2 * b_rod * a * ell / (tmp13 * tmp19))
-                + (12.0 * tmp2 * tmp6 * a * ell / (tmp13 * tmp0))
-                + (12.0 * tmp9 * b_rod * a * tmp7 / (tmp13 * tmp0))
-                + (18.0 * m_b * m_rod * tmp6 * tmp3 / (tmp13 * tmp0))
-                + (18.0 * tmp2 * b_rod * tmp4 / (tmp13 * tmp19))
-                + (2.0 * m_b * m_rod * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (2.0 * m_b * m_rod * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (2.0 * m_b * b_rod * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (2.0 * m_rod * tmp17 / (tmp13 * tmp19 * tmp15))
-                + (24.0 * tmp9 * b_rod * tmp8 * ell / (tmp13 * tmp0))
-                + (3.0 * m_b * a_b * tmp2 * tmp5 / (tmp13 * tmp0))
-                + (3.0 * m_b * a_b * tmp6 / (tmp13 * tmp0))
-                + (30.0 * m_b * tmp2 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0))
-                + (36.0 * tmp2 * tmp6 * tmp3 / (tmp13 * tmp0))
-                + (36.0 * tmp9 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0))
-                + (4.0 * m_b * m_rod * a * ell * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (4.0 * m_rod * b_rod * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (4.0 * tmp2 * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (4.0 * tmp2 * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (6.0 * m_b * a_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0))
-                + (6.0 * m_b * m_rod * b_rod * a * ell / (tmp13 * tmp19))
-                + (6.0 * m_b * m_rod * tmp6 * a * ell / (tmp13 * tmp0))
-                + (6.0 * m_b * tmp2 * a * tmp7 / (tmp13 * tmp19))
-                + (6.0 * m_b * tmp2 * tmp5 / (tmp13 * tmp19))
-                + (6.0 * m_b * tmp9 * a * tmp10 / (tmp13 * tmp0))
-                + (6.0 * m_b * tmp9 * tmp8 * tmp7 / (tmp13 * tmp0))
-                + (6.0 * m_b * tmp6 / (tmp13 * tmp19))
-                + (6.0 * a_b * m_rod * tmp6 / (tmp13 * tmp0))
-                + (6.0 * a_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0))
-                + (6.0 * tmp9 * a * tmp7 / (tmp13 * tmp19))
-                + (6.0 * tmp9 * tmp5 / (tmp13 * tmp19))
-                + (8.0 * tmp2 * a * ell * tmp17 / (tmp13 * tmp0 * tmp15))
-                + (m_b * tmp17 / (tmp13 * tmp19 * tmp15)),
-            (2.0 * m_b * m_rod * tmp4 * c / (tmp13 * tmp19 * n0))
-                + (2.0 * m_b * tmp2 * tmp3 * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (2.0 * m_b * tmp2 * tmp5 * c / (tmp13 * tmp0 * n0))
-                + (2.0 * m_b * b_rod * c / (tmp13 * tmp19 * n0))
-                + (2.0 * m_b * tmp6 * c / (tmp13 * tmp0 * n0))
-                + (2.0 * tmp2 * tmp4 * c / (tmp13 * tmp19 * n0))
-                + (4.0 * m_b * m_rod * b_rod * a * ell * c / (tmp13 * tmp0 * n0))
-                + (4.0 * m_b * m_rod * b_rod * tmp3 * c / (tmp13 * tmp0 * n0))
-                + (4.0 * m_b * m_rod * b_rod * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (4.0 * m_b * tmp2 * a * tmp7 * c / (tmp13 * tmp0 * n0))
-                + (4.0 * m_rod * b_rod * c / (tmp13 * tmp19 * n0))
-                + (4.0 * m_rod * tmp6 * c / (tmp13 * tmp0 * n0))
-                + (4.0 * tmp2 * b_rod * tmp4 * c / (tmp13 * tmp0 * n0))
-                + (8.0 * tmp2 * b_rod * a * ell * c / (tmp13 * tmp0 * n0))
-                + (8.0 * tmp2 * b_rod * tmp3 * c / (tmp13 * tmp0 * n0)),
-            (2.0 * m_b * m_rod * b_rod * tmp4 / (tmp13 * tmp19))
-                + (2.0 * m_b * m_rod * tmp6 * tmp3 / (tmp13 * tmp0))
-                + (2.0 * m_b * tmp2 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0))
-                + (2.0 * m_rod * tmp6 / (tmp13 * tmp19))
-                + (2.0 * tmp2 * b_rod * tmp4 / (tmp13 * tmp19))
-                + (4.0 * tmp2 * tmp6 * tmp3 / (tmp13 * tmp0))
-                + (m_b * tmp2 * tmp5 / (tmp13 * tmp19)) + (m_b * tmp6 / (tmp13 * tmp19)),
-        ]
-    }
-    /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
-    pub const CHARACTERISTIC_FACTORS: [&'static str; 2] = [
-        "(3*m_rod*a*ell/(b_b^3*n0) + 3*m_rod*ell^2/(b_b^3*n0) + 3*b_rod/(b_b^3*n0))*λ^0 + (c/(b_b^3*n0^2))*λ^1 + (2*m_rod*b_rod/((2*m_rod + m_b)*b_b^3*n0) + m_b*m_rod*ell^2/((2*m_rod + m_b)*b_b^3*n0) + m_b*b_rod/((2*m_rod + m_b)*b_b^3*n0))*λ^2",
-        "(-9*c_b*m_rod*a*ell*n0 - 9*c_b*m_rod*ell^2*n0 - 9*c_b*b_rod*n0 + 18*m_rod*b_rod*a*ell*n0 + 18*m_rod*b_rod*a^2*n0 + 18*m_rod^2*a*ell^3*n0 + 18*m_rod^2*a^3*ell*n0 + 36*m_rod^2*a^2*ell^2*n0 + 9*a_b*m_rod*a*ell*n0 + 9*a_b*m_rod*ell^2*n0 + 9*a_b*b_rod*n0)*λ^0 + (-3*c_b*c + 12*m_rod*a*ell*c + 3*a_b*c + 6*m_rod*a^2*c + 6*m_rod*ell^2*c + 6*b_rod*c)*λ^1 + (-3*c_b*m_rod*ell^2*n0 - 3*c_b*b_rod*n0 + 12*m_rod*b_rod*a^2*n0 + 12*m_rod^2*a^2*ell^2*n0 + 3*a_b*m_rod*ell^2*n0 + 3*a_b*b_rod*n0 + 3*b_b*m_rod*a*ell*n0 + 3*b_b*m_rod*ell^2*n0 + 3*b_b*b_rod*n0 + 6*m_rod*b_rod*a*ell*n0 + 6*m_rod^2*a*ell^3*n0 + 6*m_rod^2*a^3*ell*n0)*λ^2 + (2*m_rod*a^2*c + 2*m_rod*ell^2*c + 2*b_rod*c + 4*m_rod*a*ell*c + b_b*c)*λ^3 + (2*m_rod*b_rod*a^2*n0 + b_b*m_rod*ell^2*n0 + b_b*b_rod*n0)*λ^4",
-    ];
-    /// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].
-    pub fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
-        let m_b = self.m_b;
-        let a_b = self.a_b;
-        let b_b = self.b_b;
-        let c_b = self.c_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let c = self.c;
-        let n0 = self.n0;
-        let tmp0 = b_b.powi(3);
-        let tmp1 = 1.0 / (tmp0 * n0);
-        let tmp2 = ell * ell;
-        let tmp3 = 1.0 / (((2.0 * m_rod) + m_b) * tmp0 * n0);
-        let tmp4 = a * a;
-        let tmp5 = m_rod * m_rod;
-        let tmp6 = ell.powi(3);
-        let tmp7 = a.powi(3);
-        (
+    impl super::EtkinSatellite {
+        /// The operating point's unknowns, solved from the equations of motion: .
+        pub const UNKNOWNS: [&'static ::core::primitive::str; 0] = [];
+        /// The values of [`Self::UNKNOWNS`].
+        pub fn unknowns(&self) -> [::core::primitive::f64; 0] {
+            []
+        }
+        /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
+        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; 0] = [];
+        /// The named groups.
+        pub const GROUPS: [&'static ::core::primitive::str; 0] = [];
+        /// Their definitions.
+        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; 0] = [];
+        /// Their values.
+        pub fn groups(&self) -> [::core::primitive::f64; 0] {
+            []
+        }
+        /// The named coefficients.
+        pub const COEFFICIENTS: [&'static ::core::primitive::str; 6] = [
+            "i",
+            "i1",
+            "i2",
+            "i3",
+            "i4",
+            "r",
+        ];
+        /// Their places in the linear equations, as the model names them.
+        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; 6] = [
+            "mass(theta, theta)",
+            "mass(theta, alpha)",
+            "mass(alpha, alpha)",
+            "mass(alpha, beta)",
+            "stiffness(theta, theta)/3",
+            "damping(alpha, alpha)",
+        ];
+        /// Their derived values, in the groups.
+        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 6] = [
+            "2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + 1",
+            "m_rod*a*ell/b_b + m_rod*ell^2/b_b + b_rod/b_b",
+            "2*m_rod*b_rod/((2*m_rod + m_b)*b_b) + m_b*m_rod*ell^2/((2*m_rod + m_b)*b_b) + m_b*b_rod/((2*m_rod + m_b)*b_b) + m_rod^2*ell^2/((2*m_rod + m_b)*b_b)",
+            "m_rod^2*ell^2/((2*m_rod + m_b)*b_b)",
+            "-c_b/b_b + 2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + a_b/b_b",
+            "c/(b_b*n0)",
+        ];
+        /// Their values.
+        pub fn coefficients(&self) -> [::core::primitive::f64; 6] {
+            let m_b = self.m_b;
+            let a_b = self.a_b;
+            let b_b = self.b_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let c = self.c;
+            let n0 = self.n0;
+            let tmp0 = 1f64 / b_b;
+            let tmp1 = 2f64 * m_rod * (a * a) / b_b;
+            let tmp2 = ell * ell;
+            let tmp3 = 2f64 * m_rod * tmp2 / b_b;
+            let tmp4 = 2f64 * b_rod / b_b;
+            let tmp5 = 4f64 * m_rod * a * ell / b_b;
+            let tmp6 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
+            let tmp7 = m_rod * m_rod * tmp2 / ((2f64 * m_rod + m_b) * b_b);
             [
-                (3.0 * m_rod * a * ell / (tmp0 * n0))
-                    + (3.0 * m_rod * tmp2 / (tmp0 * n0)) + (3.0 * b_rod / (tmp0 * n0)),
-                c / (tmp0 * (n0 * n0)),
-                (2.0 * m_rod * b_rod / (((2.0 * m_rod) + m_b) * tmp0 * n0))
-                    + (m_b * m_rod * tmp2 / (((2.0 * m_rod) + m_b) * tmp0 * n0))
-                    + (m_b * b_rod / (((2.0 * m_rod) + m_b) * tmp0 * n0)),
-            ],
+                tmp1 + tmp3 + tmp4 + tmp5 + 1f64,
+                m_rod * a * ell / b_b + m_rod * tmp2 / b_b + b_rod / b_b,
+                2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * b_b)
+                    + m_b * m_rod * tmp2 / ((2f64 * m_rod + m_b) * b_b)
+                    + m_b * b_rod / ((2f64 * m_rod + m_b) * b_b) + tmp7,
+                tmp7,
+                -c_b / b_b + tmp1 + tmp3 + tmp4 + tmp5 + a_b / b_b,
+                c / (b_b * n0),
+            ]
+        }
+        /// Seconds (model time units) per unit of the analysed time τ.
+        pub fn time_scale(&self) -> ::core::primitive::f64 {
+            1f64
+        }
+        /// `(M, C, K)` of the nondimensional linear equations over all coordinates, in the analysed time.
+        pub fn analysed_linear(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+        ) {
+            let m_b = self.m_b;
+            let a_b = self.a_b;
+            let b_b = self.b_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let c = self.c;
+            let n0 = self.n0;
+            let tmp0 = 2f64 * m_rod * (a * a);
+            let tmp1 = ell * ell;
+            let tmp2 = 2f64 * m_rod * tmp1;
+            let tmp3 = 2f64 * b_rod;
+            let tmp4 = 4f64 * m_rod * a * ell;
+            let tmp5 = 1f64 / b_b;
+            let tmp6 = m_rod * a * ell + m_rod * tmp1 + b_rod;
+            let tmp7 = tmp6 / b_b;
+            let tmp8 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
+            let tmp9 = m_rod * m_rod;
+            let tmp10 = (2f64 * m_rod * b_rod + m_b * m_rod * tmp1 + m_b * b_rod
+                + tmp9 * tmp1) / ((2f64 * m_rod + m_b) * b_b);
+            let tmp11 = tmp9 * tmp1 / ((2f64 * m_rod + m_b) * b_b);
+            let tmp12 = c / (b_b * n0);
+            let tmp13 = 3f64 * tmp6 / b_b;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass[(0, 0)] = (tmp0 + tmp2 + tmp3 + tmp4 + b_b) / b_b;
+            mass[(0, 1)] = tmp7;
+            mass[(0, 2)] = tmp7;
+            mass[(1, 0)] = tmp7;
+            mass[(1, 1)] = tmp10;
+            mass[(1, 2)] = tmp11;
+            mass[(2, 0)] = tmp7;
+            mass[(2, 1)] = tmp11;
+            mass[(2, 2)] = tmp10;
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            damping[(1, 1)] = tmp12;
+            damping[(2, 2)] = tmp12;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            stiffness[(0, 0)] = 3f64 * (-c_b + tmp0 + tmp2 + tmp3 + tmp4 + a_b) / b_b;
+            stiffness[(0, 1)] = tmp13;
+            stiffness[(0, 2)] = tmp13;
+            stiffness[(1, 0)] = tmp13;
+            stiffness[(1, 1)] = tmp13;
+            stiffness[(2, 0)] = tmp13;
+            stiffness[(2, 2)] = tmp13;
+            (mass, damping, stiffness)
+        }
+        /// The coefficients of `det(Mλ² + Cλ + K) / λ^0` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
+        pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
+            "-27*c_b*m_rod^2*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*ell^4/(b_b^3) - 27*c_b*b_rod^2/(b_b^3) - 54*c_b*m_rod*b_rod*a*ell/(b_b^3) - 54*c_b*m_rod*b_rod*ell^2/(b_b^3) - 54*c_b*m_rod^2*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a^3*ell/(b_b^3) + 162*m_rod^3*a^2*ell^4/(b_b^3) + 162*m_rod^3*a^3*ell^3/(b_b^3) + 216*m_rod^2*b_rod*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*ell^4/(b_b^3) + 27*a_b*b_rod^2/(b_b^3) + 54*a_b*m_rod*b_rod*a*ell/(b_b^3) + 54*a_b*m_rod*b_rod*ell^2/(b_b^3) + 54*a_b*m_rod^2*a*ell^3/(b_b^3) + 54*m_rod*b_rod^2*a*ell/(b_b^3) + 54*m_rod*b_rod^2*a^2/(b_b^3) + 54*m_rod^3*a*ell^5/(b_b^3) + 54*m_rod^3*a^4*ell^2/(b_b^3)",
+            "-18*c_b*m_rod*a*ell*c/(b_b^3*n0) - 18*c_b*m_rod*ell^2*c/(b_b^3*n0) - 18*c_b*b_rod*c/(b_b^3*n0) + 18*a_b*m_rod*a*ell*c/(b_b^3*n0) + 18*a_b*m_rod*ell^2*c/(b_b^3*n0) + 18*a_b*b_rod*c/(b_b^3*n0) + 18*m_rod^2*ell^4*c/(b_b^3*n0) + 18*b_rod^2*c/(b_b^3*n0) + 36*m_rod*b_rod*a^2*c/(b_b^3*n0) + 36*m_rod*b_rod*ell^2*c/(b_b^3*n0) + 36*m_rod^2*a^3*ell*c/(b_b^3*n0) + 72*m_rod*b_rod*a*ell*c/(b_b^3*n0) + 72*m_rod^2*a*ell^3*c/(b_b^3*n0) + 90*m_rod^2*a^2*ell^2*c/(b_b^3*n0)",
+            "-18*m_b*c_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*b_rod^2/((2*m_rod + m_b)*b_b^3) - 18*c_b*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^3) - 18*c_b*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^3) - 3*m_b*c_b*c^2/((2*m_rod + m_b)*b_b^3*n0^2) - 36*m_b*c_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 36*c_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) - 36*c_b*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) - 54*c_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 108*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 108*m_rod^3*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 108*m_rod^4*a^2*ell^4/((2*m_rod + m_b)*b_b^3) + 108*m_rod^4*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod^2*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod^2*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 144*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 144*m_rod^3*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*b_rod^2/((2*m_rod + m_b)*b_b^3) + 18*m_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod^3*a^4*ell^2/((2*m_rod + m_b)*b_b^3) + 18*a_b*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*a_b*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^3) + 18*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 18*m_rod^3*a^2*ell^2/((2*m_rod + m_b)*b_b^2) + 18*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^2) + 24*m_rod^2*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 252*m_rod^3*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 36*m_b*a_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 36*m_b*m_rod*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 36*m_b*m_rod^3*a*ell^5/((2*m_rod + m_b)*b_b^3) + 36*a_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) + 36*a_b*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) + 36*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 36*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 36*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^2) + 36*m_rod^4*a*ell^5/((2*m_rod + m_b)*b_b^3) + 36*m_rod^4*a^4*ell^2/((2*m_rod + m_b)*b_b^3) + 54*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 54*a_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*m_rod*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*a_b*m_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 72*m_b*m_rod^2*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 72*m_b*m_rod^2*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 72*m_b*m_rod^3*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 72*m_rod^2*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 9*m_b*m_rod^2*a^2*ell^2/((2*m_rod + m_b)*b_b^2) + 9*m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + 9*m_b*b_rod^2/((2*m_rod + m_b)*b_b^2) + 90*m_b*m_rod^3*a^2*ell^4/((2*m_rod + m_b)*b_b^3)",
+            "-12*c_b*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) - 6*m_b*c_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) - 6*m_b*c_b*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) - 6*c_b*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*m_rod^2*a^3*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*m_rod^2*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 12*a_b*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^2*a*ell*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^3*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_b*m_rod*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_b*m_rod*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_rod*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_rod^3*a^3*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod^2*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod^2*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_rod^2*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 48*m_rod^2*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 48*m_rod^3*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*a_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*a_b*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*m_rod*a*ell*c/((2*m_rod + m_b)*b_b^2*n0) + 6*m_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 6*m_b*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 6*a_b*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 60*m_rod^3*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 72*m_rod^2*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0)",
+            "-3*m_b*c_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) - 3*m_b*c_b*b_rod^2/((2*m_rod + m_b)*b_b^3) - 6*m_b*c_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 12*m_b*m_rod^2*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod^2*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod^3*a^2*ell^4/((2*m_rod + m_b)*b_b^3) + 12*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 12*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 12*m_rod^2*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 12*m_rod^3*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 18*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 2*m_b*m_rod*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_b*m_rod*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_b*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_rod*c^2/((2*m_rod + m_b)*b_b^2*n0^2) + 24*m_rod^3*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*b_rod^2/((2*m_rod + m_b)*b_b^3) + 30*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 36*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 36*m_rod^3*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 4*m_b*m_rod*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod^2*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod^2*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*a_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod^3*a*ell^5/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod^3*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 6*m_b*b_rod^2/((2*m_rod + m_b)*b_b^2) + 6*a_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) + 6*a_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^2) + 6*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^2) + 8*m_rod^2*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + m_b*c^2/((2*m_rod + m_b)*b_b^2*n0^2)",
+            "2*m_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 2*m_b*m_rod^2*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_b*m_rod^2*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_b*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 2*m_b*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 4*m_b*m_rod*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod^2*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 4*m_rod*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_rod^2*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 8*m_rod^2*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 8*m_rod^2*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0)",
+            "2*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 2*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 2*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 2*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 2*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 4*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + m_b*b_rod^2/((2*m_rod + m_b)*b_b^2)",
+        ];
+        /// Their values, ascending in λ.
+        pub fn characteristic_polynomial(&self) -> [::core::primitive::f64; 7] {
+            let m_b = self.m_b;
+            let a_b = self.a_b;
+            let b_b = self.b_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let c = self.c;
+            let n0 = self.n0;
+            let tmp0 = b_b.powi(3);
+            let tmp1 = 1f64 / tmp0;
+            let tmp2 = m_rod * m_rod;
+            let tmp3 = a * a;
+            let tmp4 = ell * ell;
+            let tmp5 = ell.powi(4);
+            let tmp6 = b_rod * b_rod;
+            let tmp7 = ell.powi(3);
+            let tmp8 = a.powi(3);
+            let tmp9 = m_rod.powi(3);
+            let tmp10 = ell.powi(5);
+            let tmp11 = a.powi(4);
+            let tmp12 = 1f64 / (tmp0 * n0);
+            let tmp13 = 2f64 * m_rod + m_b;
+            let tmp14 = 1f64 / (tmp13 * tmp0);
+            let tmp15 = n0 * n0;
+            let tmp16 = 1f64 / (tmp13 * tmp0 * tmp15);
+            let tmp17 = c * c;
+            let tmp18 = m_rod.powi(4);
+            let tmp19 = b_b * b_b;
+            let tmp20 = 1f64 / (tmp13 * tmp19);
+            let tmp21 = 1f64 / (tmp13 * tmp0 * n0);
+            let tmp22 = 1f64 / (tmp13 * tmp19 * n0);
+            let tmp23 = 1f64 / (tmp13 * tmp19 * tmp15);
             [
-                (-9.0 * c_b * m_rod * a * ell * n0) + (-9.0 * c_b * m_rod * tmp2 * n0)
-                    + (-9.0 * c_b * b_rod * n0) + (18.0 * m_rod * b_rod * a * ell * n0)
-                    + (18.0 * m_rod * b_rod * tmp4 * n0) + (18.0 * tmp5 * a * tmp6 * n0)
-                    + (18.0 * tmp5 * tmp7 * ell * n0) + (36.0 * tmp5 * tmp4 * tmp2 * n0)
-                    + (9.0 * a_b * m_rod * a * ell * n0)
-                    + (9.0 * a_b * m_rod * tmp2 * n0) + (9.0 * a_b * b_rod * n0),
-                (-3.0 * c_b * c) + (12.0 * m_rod * a * ell * c) + (3.0 * a_b * c)
-                    + (6.0 * m_rod * tmp4 * c) + (6.0 * m_rod * tmp2 * c)
-                    + (6.0 * b_rod * c),
-                (-3.0 * c_b * m_rod * tmp2 * n0) + (-3.0 * c_b * b_rod * n0)
-                    + (12.0 * m_rod * b_rod * tmp4 * n0)
-                    + (12.0 * tmp5 * tmp4 * tmp2 * n0) + (3.0 * a_b * m_rod * tmp2 * n0)
-                    + (3.0 * a_b * b_rod * n0) + (3.0 * b_b * m_rod * a * ell * n0)
-                    + (3.0 * b_b * m_rod * tmp2 * n0) + (3.0 * b_b * b_rod * n0)
-                    + (6.0 * m_rod * b_rod * a * ell * n0) + (6.0 * tmp5 * a * tmp6 * n0)
-                    + (6.0 * tmp5 * tmp7 * ell * n0),
-                (2.0 * m_rod * tmp4 * c) + (2.0 * m_rod * tmp2 * c) + (2.0 * b_rod * c)
-                    + (4.0 * m_rod * a * ell * c) + (b_b * c),
-                (2.0 * m_rod * b_rod * tmp4 * n0) + (b_b * m_rod * tmp2 * n0)
-                    + (b_b * b_rod * n0),
-            ],
-        )
-    }
-    /// The forcing of [`Self::analysed_linear`] per unit `e`, first order in `e` with the matrices at `e = 0`: `M q'' + C q' + K q = e (cosine cos nu + sine sin nu)`. Returns `(cosine, sine)`.
-    pub fn small_parameter_forcing(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) {
-        let b_b = self.b_b;
-        let m_rod = self.m_rod;
-        let b_rod = self.b_rod;
-        let a = self.a;
-        let ell = self.ell;
-        let tmp0 = 1.0 / b_b;
-        let tmp1 = ell * ell;
-        let tmp2 = (2.0 * m_rod * a * ell / b_b) + (2.0 * m_rod * tmp1 / b_b)
-            + (2.0 * b_rod / b_b);
-        let mut cosine = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        let mut sine = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        sine[0] = (4.0 * m_rod * (a * a) / b_b) + (4.0 * m_rod * tmp1 / b_b)
-            + (4.0 * b_rod / b_b) + (8.0 * m_rod * a * ell / b_b) + 2.0;
-        sine[1] = tmp2;
-        sine[2] = tmp2;
-        (cosine, sine)
+                -(27f64 * c_b * tmp2 * tmp3 * tmp4 / tmp0)
+                    - 27f64 * c_b * tmp2 * tmp5 / tmp0 - 27f64 * c_b * tmp6 / tmp0
+                    - 54f64 * c_b * m_rod * b_rod * a * ell / tmp0
+                    - 54f64 * c_b * m_rod * b_rod * tmp4 / tmp0
+                    - 54f64 * c_b * tmp2 * a * tmp7 / tmp0
+                    + 108f64 * tmp2 * b_rod * a * tmp7 / tmp0
+                    + 108f64 * tmp2 * b_rod * tmp8 * ell / tmp0
+                    + 162f64 * tmp9 * tmp3 * tmp5 / tmp0
+                    + 162f64 * tmp9 * tmp8 * tmp7 / tmp0
+                    + 216f64 * tmp2 * b_rod * tmp3 * tmp4 / tmp0
+                    + 27f64 * a_b * tmp2 * tmp3 * tmp4 / tmp0
+                    + 27f64 * a_b * tmp2 * tmp5 / tmp0 + 27f64 * a_b * tmp6 / tmp0
+                    + 54f64 * a_b * m_rod * b_rod * a * ell / tmp0
+                    + 54f64 * a_b * m_rod * b_rod * tmp4 / tmp0
+                    + 54f64 * a_b * tmp2 * a * tmp7 / tmp0
+                    + 54f64 * m_rod * tmp6 * a * ell / tmp0
+                    + 54f64 * m_rod * tmp6 * tmp3 / tmp0
+                    + 54f64 * tmp9 * a * tmp10 / tmp0
+                    + 54f64 * tmp9 * tmp11 * tmp4 / tmp0,
+                -(18f64 * c_b * m_rod * a * ell * c / (tmp0 * n0))
+                    - 18f64 * c_b * m_rod * tmp4 * c / (tmp0 * n0)
+                    - 18f64 * c_b * b_rod * c / (tmp0 * n0)
+                    + 18f64 * a_b * m_rod * a * ell * c / (tmp0 * n0)
+                    + 18f64 * a_b * m_rod * tmp4 * c / (tmp0 * n0)
+                    + 18f64 * a_b * b_rod * c / (tmp0 * n0)
+                    + 18f64 * tmp2 * tmp5 * c / (tmp0 * n0)
+                    + 18f64 * tmp6 * c / (tmp0 * n0)
+                    + 36f64 * m_rod * b_rod * tmp3 * c / (tmp0 * n0)
+                    + 36f64 * m_rod * b_rod * tmp4 * c / (tmp0 * n0)
+                    + 36f64 * tmp2 * tmp8 * ell * c / (tmp0 * n0)
+                    + 72f64 * m_rod * b_rod * a * ell * c / (tmp0 * n0)
+                    + 72f64 * tmp2 * a * tmp7 * c / (tmp0 * n0)
+                    + 90f64 * tmp2 * tmp3 * tmp4 * c / (tmp0 * n0),
+                -(18f64 * m_b * c_b * m_rod * b_rod * a * ell / (tmp13 * tmp0))
+                    - 18f64 * m_b * c_b * tmp2 * a * tmp7 / (tmp13 * tmp0)
+                    - 18f64 * m_b * c_b * tmp2 * tmp5 / (tmp13 * tmp0)
+                    - 18f64 * m_b * c_b * tmp6 / (tmp13 * tmp0)
+                    - 18f64 * c_b * tmp9 * a * tmp7 / (tmp13 * tmp0)
+                    - 18f64 * c_b * tmp9 * tmp5 / (tmp13 * tmp0)
+                    - 3f64 * m_b * c_b * tmp17 / (tmp13 * tmp0 * tmp15)
+                    - 36f64 * m_b * c_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0)
+                    - 36f64 * c_b * m_rod * tmp6 / (tmp13 * tmp0)
+                    - 36f64 * c_b * tmp2 * b_rod * a * ell / (tmp13 * tmp0)
+                    - 54f64 * c_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0)
+                    - 6f64 * c_b * m_rod * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 108f64 * tmp2 * tmp6 * tmp3 / (tmp13 * tmp0)
+                    + 108f64 * tmp9 * b_rod * a * tmp7 / (tmp13 * tmp0)
+                    + 108f64 * tmp18 * tmp3 * tmp5 / (tmp13 * tmp0)
+                    + 108f64 * tmp18 * tmp8 * tmp7 / (tmp13 * tmp0)
+                    + 12f64 * m_b * m_rod * a * ell * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 12f64 * m_rod * b_rod * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 12f64 * tmp2 * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 12f64 * tmp2 * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 144f64 * m_b * tmp2 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0)
+                    + 144f64 * tmp9 * b_rod * tmp8 * ell / (tmp13 * tmp0)
+                    + 18f64 * m_b * a_b * m_rod * b_rod * a * ell / (tmp13 * tmp0)
+                    + 18f64 * m_b * a_b * tmp2 * a * tmp7 / (tmp13 * tmp0)
+                    + 18f64 * m_b * a_b * tmp2 * tmp5 / (tmp13 * tmp0)
+                    + 18f64 * m_b * a_b * tmp6 / (tmp13 * tmp0)
+                    + 18f64 * m_b * m_rod * b_rod * a * ell / (tmp13 * tmp19)
+                    + 18f64 * m_b * m_rod * b_rod * tmp4 / (tmp13 * tmp19)
+                    + 18f64 * m_b * tmp2 * a * tmp7 / (tmp13 * tmp19)
+                    + 18f64 * m_b * tmp9 * tmp11 * tmp4 / (tmp13 * tmp0)
+                    + 18f64 * a_b * tmp9 * a * tmp7 / (tmp13 * tmp0)
+                    + 18f64 * a_b * tmp9 * tmp5 / (tmp13 * tmp0)
+                    + 18f64 * m_rod * tmp6 / (tmp13 * tmp19)
+                    + 18f64 * tmp9 * tmp3 * tmp4 / (tmp13 * tmp19)
+                    + 18f64 * tmp9 * tmp5 / (tmp13 * tmp19)
+                    + 24f64 * tmp2 * a * ell * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 252f64 * tmp9 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0)
+                    + 3f64 * m_b * a_b * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 36f64 * m_b * a_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0)
+                    + 36f64 * m_b * m_rod * tmp6 * a * ell / (tmp13 * tmp0)
+                    + 36f64 * m_b * tmp9 * a * tmp10 / (tmp13 * tmp0)
+                    + 36f64 * a_b * m_rod * tmp6 / (tmp13 * tmp0)
+                    + 36f64 * a_b * tmp2 * b_rod * a * ell / (tmp13 * tmp0)
+                    + 36f64 * tmp2 * b_rod * a * ell / (tmp13 * tmp19)
+                    + 36f64 * tmp2 * b_rod * tmp4 / (tmp13 * tmp19)
+                    + 36f64 * tmp9 * a * tmp7 / (tmp13 * tmp19)
+                    + 36f64 * tmp18 * a * tmp10 / (tmp13 * tmp0)
+                    + 36f64 * tmp18 * tmp11 * tmp4 / (tmp13 * tmp0)
+                    + 54f64 * m_b * m_rod * tmp6 * tmp3 / (tmp13 * tmp0)
+                    + 54f64 * a_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0)
+                    + 6f64 * m_b * m_rod * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 6f64 * m_b * m_rod * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 6f64 * m_b * b_rod * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 6f64 * a_b * m_rod * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 72f64 * m_b * tmp2 * b_rod * a * tmp7 / (tmp13 * tmp0)
+                    + 72f64 * m_b * tmp2 * b_rod * tmp8 * ell / (tmp13 * tmp0)
+                    + 72f64 * m_b * tmp9 * tmp8 * tmp7 / (tmp13 * tmp0)
+                    + 72f64 * tmp2 * tmp6 * a * ell / (tmp13 * tmp0)
+                    + 9f64 * m_b * tmp2 * tmp3 * tmp4 / (tmp13 * tmp19)
+                    + 9f64 * m_b * tmp2 * tmp5 / (tmp13 * tmp19)
+                    + 9f64 * m_b * tmp6 / (tmp13 * tmp19)
+                    + 90f64 * m_b * tmp9 * tmp3 * tmp5 / (tmp13 * tmp0),
+                -(12f64 * c_b * m_rod * b_rod * c / (tmp13 * tmp0 * n0))
+                    - 6f64 * m_b * c_b * m_rod * tmp4 * c / (tmp13 * tmp0 * n0)
+                    - 6f64 * m_b * c_b * b_rod * c / (tmp13 * tmp0 * n0)
+                    - 6f64 * c_b * tmp2 * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 12f64 * m_b * tmp2 * tmp8 * ell * c / (tmp13 * tmp0 * n0)
+                    + 12f64 * m_b * tmp2 * tmp5 * c / (tmp13 * tmp0 * n0)
+                    + 12f64 * m_b * tmp6 * c / (tmp13 * tmp0 * n0)
+                    + 12f64 * a_b * m_rod * b_rod * c / (tmp13 * tmp0 * n0)
+                    + 12f64 * m_rod * b_rod * c / (tmp13 * tmp19 * n0)
+                    + 12f64 * tmp2 * a * ell * c / (tmp13 * tmp19 * n0)
+                    + 12f64 * tmp2 * tmp4 * c / (tmp13 * tmp19 * n0)
+                    + 12f64 * tmp9 * tmp5 * c / (tmp13 * tmp0 * n0)
+                    + 24f64 * m_b * m_rod * b_rod * tmp3 * c / (tmp13 * tmp0 * n0)
+                    + 24f64 * m_b * m_rod * b_rod * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 24f64 * m_rod * tmp6 * c / (tmp13 * tmp0 * n0)
+                    + 24f64 * tmp9 * tmp8 * ell * c / (tmp13 * tmp0 * n0)
+                    + 36f64 * m_b * m_rod * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
+                    + 36f64 * m_b * tmp2 * a * tmp7 * c / (tmp13 * tmp0 * n0)
+                    + 36f64 * m_b * tmp2 * tmp3 * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 36f64 * tmp2 * b_rod * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 48f64 * tmp2 * b_rod * tmp3 * c / (tmp13 * tmp0 * n0)
+                    + 48f64 * tmp9 * a * tmp7 * c / (tmp13 * tmp0 * n0)
+                    + 6f64 * m_b * a_b * m_rod * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 6f64 * m_b * a_b * b_rod * c / (tmp13 * tmp0 * n0)
+                    + 6f64 * m_b * m_rod * a * ell * c / (tmp13 * tmp19 * n0)
+                    + 6f64 * m_b * m_rod * tmp4 * c / (tmp13 * tmp19 * n0)
+                    + 6f64 * m_b * b_rod * c / (tmp13 * tmp19 * n0)
+                    + 6f64 * a_b * tmp2 * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 60f64 * tmp9 * tmp3 * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 72f64 * tmp2 * b_rod * a * ell * c / (tmp13 * tmp0 * n0),
+                -(3f64 * m_b * c_b * tmp2 * tmp5 / (tmp13 * tmp0))
+                    - 3f64 * m_b * c_b * tmp6 / (tmp13 * tmp0)
+                    - 6f64 * m_b * c_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0)
+                    - 6f64 * c_b * m_rod * tmp6 / (tmp13 * tmp0)
+                    - 6f64 * c_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0)
+                    + 12f64 * m_b * m_rod * b_rod * tmp4 / (tmp13 * tmp19)
+                    + 12f64 * m_b * tmp2 * b_rod * a * tmp7 / (tmp13 * tmp0)
+                    + 12f64 * m_b * tmp2 * b_rod * tmp8 * ell / (tmp13 * tmp0)
+                    + 12f64 * m_b * tmp9 * tmp3 * tmp5 / (tmp13 * tmp0)
+                    + 12f64 * m_rod * tmp6 / (tmp13 * tmp19)
+                    + 12f64 * tmp2 * b_rod * a * ell / (tmp13 * tmp19)
+                    + 12f64 * tmp2 * tmp6 * a * ell / (tmp13 * tmp0)
+                    + 12f64 * tmp9 * b_rod * a * tmp7 / (tmp13 * tmp0)
+                    + 18f64 * m_b * m_rod * tmp6 * tmp3 / (tmp13 * tmp0)
+                    + 18f64 * tmp2 * b_rod * tmp4 / (tmp13 * tmp19)
+                    + 2f64 * m_b * m_rod * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 2f64 * m_b * m_rod * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 2f64 * m_b * b_rod * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 2f64 * m_rod * tmp17 / (tmp13 * tmp19 * tmp15)
+                    + 24f64 * tmp9 * b_rod * tmp8 * ell / (tmp13 * tmp0)
+                    + 3f64 * m_b * a_b * tmp2 * tmp5 / (tmp13 * tmp0)
+                    + 3f64 * m_b * a_b * tmp6 / (tmp13 * tmp0)
+                    + 30f64 * m_b * tmp2 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0)
+                    + 36f64 * tmp2 * tmp6 * tmp3 / (tmp13 * tmp0)
+                    + 36f64 * tmp9 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0)
+                    + 4f64 * m_b * m_rod * a * ell * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 4f64 * m_rod * b_rod * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 4f64 * tmp2 * tmp3 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 4f64 * tmp2 * tmp4 * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + 6f64 * m_b * a_b * m_rod * b_rod * tmp4 / (tmp13 * tmp0)
+                    + 6f64 * m_b * m_rod * b_rod * a * ell / (tmp13 * tmp19)
+                    + 6f64 * m_b * m_rod * tmp6 * a * ell / (tmp13 * tmp0)
+                    + 6f64 * m_b * tmp2 * a * tmp7 / (tmp13 * tmp19)
+                    + 6f64 * m_b * tmp2 * tmp5 / (tmp13 * tmp19)
+                    + 6f64 * m_b * tmp9 * a * tmp10 / (tmp13 * tmp0)
+                    + 6f64 * m_b * tmp9 * tmp8 * tmp7 / (tmp13 * tmp0)
+                    + 6f64 * m_b * tmp6 / (tmp13 * tmp19)
+                    + 6f64 * a_b * m_rod * tmp6 / (tmp13 * tmp0)
+                    + 6f64 * a_b * tmp2 * b_rod * tmp4 / (tmp13 * tmp0)
+                    + 6f64 * tmp9 * a * tmp7 / (tmp13 * tmp19)
+                    + 6f64 * tmp9 * tmp5 / (tmp13 * tmp19)
+                    + 8f64 * tmp2 * a * ell * tmp17 / (tmp13 * tmp0 * tmp15)
+                    + m_b * tmp17 / (tmp13 * tmp19 * tmp15),
+                2f64 * m_b * m_rod * tmp4 * c / (tmp13 * tmp19 * n0)
+                    + 2f64 * m_b * tmp2 * tmp3 * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 2f64 * m_b * tmp2 * tmp5 * c / (tmp13 * tmp0 * n0)
+                    + 2f64 * m_b * b_rod * c / (tmp13 * tmp19 * n0)
+                    + 2f64 * m_b * tmp6 * c / (tmp13 * tmp0 * n0)
+                    + 2f64 * tmp2 * tmp4 * c / (tmp13 * tmp19 * n0)
+                    + 4f64 * m_b * m_rod * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
+                    + 4f64 * m_b * m_rod * b_rod * tmp3 * c / (tmp13 * tmp0 * n0)
+                    + 4f64 * m_b * m_rod * b_rod * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 4f64 * m_b * tmp2 * a * tmp7 * c / (tmp13 * tmp0 * n0)
+                    + 4f64 * m_rod * b_rod * c / (tmp13 * tmp19 * n0)
+                    + 4f64 * m_rod * tmp6 * c / (tmp13 * tmp0 * n0)
+                    + 4f64 * tmp2 * b_rod * tmp4 * c / (tmp13 * tmp0 * n0)
+                    + 8f64 * tmp2 * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
+                    + 8f64 * tmp2 * b_rod * tmp3 * c / (tmp13 * tmp0 * n0),
+                2f64 * m_b * m_rod * b_rod * tmp4 / (tmp13 * tmp19)
+                    + 2f64 * m_b * m_rod * tmp6 * tmp3 / (tmp13 * tmp0)
+                    + 2f64 * m_b * tmp2 * b_rod * tmp3 * tmp4 / (tmp13 * tmp0)
+                    + 2f64 * m_rod * tmp6 / (tmp13 * tmp19)
+                    + 2f64 * tmp2 * b_rod * tmp4 / (tmp13 * tmp19)
+                    + 4f64 * tmp2 * tmp6 * tmp3 / (tmp13 * tmp0)
+                    + m_b * tmp2 * tmp5 / (tmp13 * tmp19) + m_b * tmp6 / (tmp13 * tmp19),
+            ]
+        }
+        /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
+        pub const CHARACTERISTIC_FACTORS: [&'static ::core::primitive::str; 2] = [
+            "(3*m_rod*a*ell/(b_b^3*n0) + 3*m_rod*ell^2/(b_b^3*n0) + 3*b_rod/(b_b^3*n0))*λ^0 + (c/(b_b^3*n0^2))*λ^1 + (2*m_rod*b_rod/((2*m_rod + m_b)*b_b^3*n0) + m_b*m_rod*ell^2/((2*m_rod + m_b)*b_b^3*n0) + m_b*b_rod/((2*m_rod + m_b)*b_b^3*n0))*λ^2",
+            "(-9*c_b*m_rod*a*ell*n0 - 9*c_b*m_rod*ell^2*n0 - 9*c_b*b_rod*n0 + 18*m_rod*b_rod*a*ell*n0 + 18*m_rod*b_rod*a^2*n0 + 18*m_rod^2*a*ell^3*n0 + 18*m_rod^2*a^3*ell*n0 + 36*m_rod^2*a^2*ell^2*n0 + 9*a_b*m_rod*a*ell*n0 + 9*a_b*m_rod*ell^2*n0 + 9*a_b*b_rod*n0)*λ^0 + (-3*c_b*c + 12*m_rod*a*ell*c + 3*a_b*c + 6*m_rod*a^2*c + 6*m_rod*ell^2*c + 6*b_rod*c)*λ^1 + (-3*c_b*m_rod*ell^2*n0 - 3*c_b*b_rod*n0 + 12*m_rod*b_rod*a^2*n0 + 12*m_rod^2*a^2*ell^2*n0 + 3*a_b*m_rod*ell^2*n0 + 3*a_b*b_rod*n0 + 3*b_b*m_rod*a*ell*n0 + 3*b_b*m_rod*ell^2*n0 + 3*b_b*b_rod*n0 + 6*m_rod*b_rod*a*ell*n0 + 6*m_rod^2*a*ell^3*n0 + 6*m_rod^2*a^3*ell*n0)*λ^2 + (2*m_rod*a^2*c + 2*m_rod*ell^2*c + 2*b_rod*c + 4*m_rod*a*ell*c + b_b*c)*λ^3 + (2*m_rod*b_rod*a^2*n0 + b_b*m_rod*ell^2*n0 + b_b*b_rod*n0)*λ^4",
+        ];
+        /// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].
+        pub fn characteristic_factors(
+            &self,
+        ) -> ([::core::primitive::f64; 3], [::core::primitive::f64; 5]) {
+            let m_b = self.m_b;
+            let a_b = self.a_b;
+            let b_b = self.b_b;
+            let c_b = self.c_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let c = self.c;
+            let n0 = self.n0;
+            let tmp0 = b_b.powi(3);
+            let tmp1 = 1f64 / (tmp0 * n0);
+            let tmp2 = ell * ell;
+            let tmp3 = 1f64 / ((2f64 * m_rod + m_b) * tmp0 * n0);
+            let tmp4 = a * a;
+            let tmp5 = m_rod * m_rod;
+            let tmp6 = ell.powi(3);
+            let tmp7 = a.powi(3);
+            (
+                [
+                    3f64 * m_rod * a * ell / (tmp0 * n0)
+                        + 3f64 * m_rod * tmp2 / (tmp0 * n0) + 3f64 * b_rod / (tmp0 * n0),
+                    c / (tmp0 * (n0 * n0)),
+                    2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * tmp0 * n0)
+                        + m_b * m_rod * tmp2 / ((2f64 * m_rod + m_b) * tmp0 * n0)
+                        + m_b * b_rod / ((2f64 * m_rod + m_b) * tmp0 * n0),
+                ],
+                [
+                    -(9f64 * c_b * m_rod * a * ell * n0) - 9f64 * c_b * m_rod * tmp2 * n0
+                        - 9f64 * c_b * b_rod * n0 + 18f64 * m_rod * b_rod * a * ell * n0
+                        + 18f64 * m_rod * b_rod * tmp4 * n0
+                        + 18f64 * tmp5 * a * tmp6 * n0 + 18f64 * tmp5 * tmp7 * ell * n0
+                        + 36f64 * tmp5 * tmp4 * tmp2 * n0
+                        + 9f64 * a_b * m_rod * a * ell * n0
+                        + 9f64 * a_b * m_rod * tmp2 * n0 + 9f64 * a_b * b_rod * n0,
+                    -(3f64 * c_b * c) + 12f64 * m_rod * a * ell * c + 3f64 * a_b * c
+                        + 6f64 * m_rod * tmp4 * c + 6f64 * m_rod * tmp2 * c
+                        + 6f64 * b_rod * c,
+                    -(3f64 * c_b * m_rod * tmp2 * n0) - 3f64 * c_b * b_rod * n0
+                        + 12f64 * m_rod * b_rod * tmp4 * n0
+                        + 12f64 * tmp5 * tmp4 * tmp2 * n0
+                        + 3f64 * a_b * m_rod * tmp2 * n0 + 3f64 * a_b * b_rod * n0
+                        + 3f64 * b_b * m_rod * a * ell * n0
+                        + 3f64 * b_b * m_rod * tmp2 * n0 + 3f64 * b_b * b_rod * n0
+                        + 6f64 * m_rod * b_rod * a * ell * n0
+                        + 6f64 * tmp5 * a * tmp6 * n0 + 6f64 * tmp5 * tmp7 * ell * n0,
+                    2f64 * m_rod * tmp4 * c + 2f64 * m_rod * tmp2 * c + 2f64 * b_rod * c
+                        + 4f64 * m_rod * a * ell * c + b_b * c,
+                    2f64 * m_rod * b_rod * tmp4 * n0 + b_b * m_rod * tmp2 * n0
+                        + b_b * b_rod * n0,
+                ],
+            )
+        }
+        /// The forcing of [`Self::analysed_linear`] per unit `e`, first order in `e` with the matrices at `e = 0`: `M q'' + C q' + K q = e (cosine cos nu + sine sin nu)`. Returns `(cosine, sine)`.
+        pub fn small_parameter_forcing(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) {
+            let b_b = self.b_b;
+            let m_rod = self.m_rod;
+            let b_rod = self.b_rod;
+            let a = self.a;
+            let ell = self.ell;
+            let tmp0 = 1f64 / b_b;
+            let tmp1 = ell * ell;
+            let tmp2 = 2f64 * m_rod * a * ell / b_b + 2f64 * m_rod * tmp1 / b_b
+                + 2f64 * b_rod / b_b;
+            let mut cosine = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            let mut sine = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            sine[0] = 4f64 * m_rod * (a * a) / b_b + 4f64 * m_rod * tmp1 / b_b
+                + 4f64 * b_rod / b_b + 8f64 * m_rod * a * ell / b_b + 2f64;
+            sine[1] = tmp2;
+            sine[2] = tmp2;
+            (cosine, sine)
+        }
     }
 }

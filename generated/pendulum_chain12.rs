@@ -5,642 +5,1493 @@
 /// A planar 12-link pendulum chain of point masses, with viscous joint damping and joint torques.
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct PendulumChain12 {
     /// Gravitational acceleration, m/s².
-    pub g: f64,
+    pub g: ::core::primitive::f64,
     /// Point mass at the end of link 1, kg.
-    pub m1: f64,
+    pub m1: ::core::primitive::f64,
     /// Point mass at the end of link 2, kg.
-    pub m2: f64,
+    pub m2: ::core::primitive::f64,
     /// Point mass at the end of link 3, kg.
-    pub m3: f64,
+    pub m3: ::core::primitive::f64,
     /// Point mass at the end of link 4, kg.
-    pub m4: f64,
+    pub m4: ::core::primitive::f64,
     /// Point mass at the end of link 5, kg.
-    pub m5: f64,
+    pub m5: ::core::primitive::f64,
     /// Point mass at the end of link 6, kg.
-    pub m6: f64,
+    pub m6: ::core::primitive::f64,
     /// Point mass at the end of link 7, kg.
-    pub m7: f64,
+    pub m7: ::core::primitive::f64,
     /// Point mass at the end of link 8, kg.
-    pub m8: f64,
+    pub m8: ::core::primitive::f64,
     /// Point mass at the end of link 9, kg.
-    pub m9: f64,
+    pub m9: ::core::primitive::f64,
     /// Point mass at the end of link 10, kg.
-    pub m10: f64,
+    pub m10: ::core::primitive::f64,
     /// Point mass at the end of link 11, kg.
-    pub m11: f64,
+    pub m11: ::core::primitive::f64,
     /// Point mass at the end of link 12, kg.
-    pub m12: f64,
+    pub m12: ::core::primitive::f64,
     /// Length of link 1, m.
-    pub l1: f64,
+    pub l1: ::core::primitive::f64,
     /// Length of link 2, m.
-    pub l2: f64,
+    pub l2: ::core::primitive::f64,
     /// Length of link 3, m.
-    pub l3: f64,
+    pub l3: ::core::primitive::f64,
     /// Length of link 4, m.
-    pub l4: f64,
+    pub l4: ::core::primitive::f64,
     /// Length of link 5, m.
-    pub l5: f64,
+    pub l5: ::core::primitive::f64,
     /// Length of link 6, m.
-    pub l6: f64,
+    pub l6: ::core::primitive::f64,
     /// Length of link 7, m.
-    pub l7: f64,
+    pub l7: ::core::primitive::f64,
     /// Length of link 8, m.
-    pub l8: f64,
+    pub l8: ::core::primitive::f64,
     /// Length of link 9, m.
-    pub l9: f64,
+    pub l9: ::core::primitive::f64,
     /// Length of link 10, m.
-    pub l10: f64,
+    pub l10: ::core::primitive::f64,
     /// Length of link 11, m.
-    pub l11: f64,
+    pub l11: ::core::primitive::f64,
     /// Length of link 12, m.
-    pub l12: f64,
+    pub l12: ::core::primitive::f64,
     /// Viscous damping of joint 1, N·m·s/rad.
-    pub c1: f64,
+    pub c1: ::core::primitive::f64,
     /// Viscous damping of joint 2, N·m·s/rad.
-    pub c2: f64,
+    pub c2: ::core::primitive::f64,
     /// Viscous damping of joint 3, N·m·s/rad.
-    pub c3: f64,
+    pub c3: ::core::primitive::f64,
     /// Viscous damping of joint 4, N·m·s/rad.
-    pub c4: f64,
+    pub c4: ::core::primitive::f64,
     /// Viscous damping of joint 5, N·m·s/rad.
-    pub c5: f64,
+    pub c5: ::core::primitive::f64,
     /// Viscous damping of joint 6, N·m·s/rad.
-    pub c6: f64,
+    pub c6: ::core::primitive::f64,
     /// Viscous damping of joint 7, N·m·s/rad.
-    pub c7: f64,
+    pub c7: ::core::primitive::f64,
     /// Viscous damping of joint 8, N·m·s/rad.
-    pub c8: f64,
+    pub c8: ::core::primitive::f64,
     /// Viscous damping of joint 9, N·m·s/rad.
-    pub c9: f64,
+    pub c9: ::core::primitive::f64,
     /// Viscous damping of joint 10, N·m·s/rad.
-    pub c10: f64,
+    pub c10: ::core::primitive::f64,
     /// Viscous damping of joint 11, N·m·s/rad.
-    pub c11: f64,
+    pub c11: ::core::primitive::f64,
     /// Viscous damping of joint 12, N·m·s/rad.
-    pub c12: f64,
+    pub c12: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl PendulumChain12 {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "99b91c89ac20a010ba6aa7e3bca247cf";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 12] = [
-        "theta1",
-        "theta2",
-        "theta3",
-        "theta4",
-        "theta5",
-        "theta6",
-        "theta7",
-        "theta8",
-        "theta9",
-        "theta10",
-        "theta11",
-        "theta12",
-    ];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 37] = [
-        "g",
-        "m1",
-        "m2",
-        "m3",
-        "m4",
-        "m5",
-        "m6",
-        "m7",
-        "m8",
-        "m9",
-        "m10",
-        "m11",
-        "m12",
-        "l1",
-        "l2",
-        "l3",
-        "l4",
-        "l5",
-        "l6",
-        "l7",
-        "l8",
-        "l9",
-        "l10",
-        "l11",
-        "l12",
-        "c1",
-        "c2",
-        "c3",
-        "c4",
-        "c5",
-        "c6",
-        "c7",
-        "c8",
-        "c9",
-        "c10",
-        "c11",
-        "c12",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 12] = [
-        "torque1",
-        "torque2",
-        "torque3",
-        "torque4",
-        "torque5",
-        "torque6",
-        "torque7",
-        "torque8",
-        "torque9",
-        "torque10",
-        "torque11",
-        "torque12",
-    ];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 12;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 24;
-    /// The number of inputs.
-    pub const NU: usize = 12;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<12, 12> for PendulumChain12 {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let theta4 = q[3];
-        let theta5 = q[4];
-        let theta6 = q[5];
-        let theta7 = q[6];
-        let theta8 = q[7];
-        let theta9 = q[8];
-        let theta10 = q[9];
-        let theta11 = q[10];
-        let theta12 = q[11];
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let m4 = self.m4;
-        let m5 = self.m5;
-        let m6 = self.m6;
-        let m7 = self.m7;
-        let m8 = self.m8;
-        let m9 = self.m9;
-        let m10 = self.m10;
-        let m11 = self.m11;
-        let m12 = self.m12;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let l4 = self.l4;
-        let l5 = self.l5;
-        let l6 = self.l6;
-        let l7 = self.l7;
-        let l8 = self.l8;
-        let l9 = self.l9;
-        let l10 = self.l10;
-        let l11 = self.l11;
-        let l12 = self.l12;
-        let tmp0 = theta1.cos();
-        let tmp1 = l1 * l1;
-        let tmp2 = theta1.sin();
-        let tmp3 = (2.0 * (tmp0 * tmp0) * tmp1) + (2.0 * tmp1 * (tmp2 * tmp2));
-        let tmp4 = theta2.cos();
-        let tmp5 = theta2.sin();
-        let tmp6 = (2.0 * tmp0 * tmp4 * l1 * l2) + (2.0 * l1 * l2 * tmp2 * tmp5);
-        let tmp7 = (0.5 * tmp6 * m10) + (0.5 * tmp6 * m11) + (0.5 * tmp6 * m12)
-            + (0.5 * tmp6 * m2) + (0.5 * tmp6 * m3) + (0.5 * tmp6 * m4)
-            + (0.5 * tmp6 * m5) + (0.5 * tmp6 * m6) + (0.5 * tmp6 * m7)
-            + (0.5 * tmp6 * m8) + (0.5 * tmp6 * m9);
-        let tmp8 = theta3.cos();
-        let tmp9 = theta3.sin();
-        let tmp10 = (2.0 * tmp0 * tmp8 * l1 * l3) + (2.0 * l1 * l3 * tmp2 * tmp9);
-        let tmp11 = (0.5 * tmp10 * m10) + (0.5 * tmp10 * m11) + (0.5 * tmp10 * m12)
-            + (0.5 * tmp10 * m3) + (0.5 * tmp10 * m4) + (0.5 * tmp10 * m5)
-            + (0.5 * tmp10 * m6) + (0.5 * tmp10 * m7) + (0.5 * tmp10 * m8)
-            + (0.5 * tmp10 * m9);
-        let tmp12 = theta4.cos();
-        let tmp13 = theta4.sin();
-        let tmp14 = (2.0 * tmp0 * tmp12 * l1 * l4) + (2.0 * l1 * l4 * tmp2 * tmp13);
-        let tmp15 = (0.5 * tmp14 * m10) + (0.5 * tmp14 * m11) + (0.5 * tmp14 * m12)
-            + (0.5 * tmp14 * m4) + (0.5 * tmp14 * m5) + (0.5 * tmp14 * m6)
-            + (0.5 * tmp14 * m7) + (0.5 * tmp14 * m8) + (0.5 * tmp14 * m9);
-        let tmp16 = theta5.cos();
-        let tmp17 = theta5.sin();
-        let tmp18 = (2.0 * tmp0 * tmp16 * l1 * l5) + (2.0 * l1 * l5 * tmp2 * tmp17);
-        let tmp19 = (0.5 * tmp18 * m10) + (0.5 * tmp18 * m11) + (0.5 * tmp18 * m12)
-            + (0.5 * tmp18 * m5) + (0.5 * tmp18 * m6) + (0.5 * tmp18 * m7)
-            + (0.5 * tmp18 * m8) + (0.5 * tmp18 * m9);
-        let tmp20 = theta6.cos();
-        let tmp21 = theta6.sin();
-        let tmp22 = (2.0 * tmp0 * tmp20 * l1 * l6) + (2.0 * l1 * l6 * tmp2 * tmp21);
-        let tmp23 = (0.5 * tmp22 * m10) + (0.5 * tmp22 * m11) + (0.5 * tmp22 * m12)
-            + (0.5 * tmp22 * m6) + (0.5 * tmp22 * m7) + (0.5 * tmp22 * m8)
-            + (0.5 * tmp22 * m9);
-        let tmp24 = theta7.cos();
-        let tmp25 = theta7.sin();
-        let tmp26 = (2.0 * tmp0 * tmp24 * l1 * l7) + (2.0 * l1 * l7 * tmp2 * tmp25);
-        let tmp27 = (0.5 * tmp26 * m10) + (0.5 * tmp26 * m11) + (0.5 * tmp26 * m12)
-            + (0.5 * tmp26 * m7) + (0.5 * tmp26 * m8) + (0.5 * tmp26 * m9);
-        let tmp28 = theta8.cos();
-        let tmp29 = theta8.sin();
-        let tmp30 = (2.0 * tmp0 * tmp28 * l1 * l8) + (2.0 * l1 * l8 * tmp2 * tmp29);
-        let tmp31 = (0.5 * tmp30 * m10) + (0.5 * tmp30 * m11) + (0.5 * tmp30 * m12)
-            + (0.5 * tmp30 * m8) + (0.5 * tmp30 * m9);
-        let tmp32 = theta9.cos();
-        let tmp33 = theta9.sin();
-        let tmp34 = (2.0 * tmp0 * tmp32 * l1 * l9) + (2.0 * l1 * l9 * tmp2 * tmp33);
-        let tmp35 = (0.5 * tmp34 * m10) + (0.5 * tmp34 * m11) + (0.5 * tmp34 * m12)
-            + (0.5 * tmp34 * m9);
-        let tmp36 = theta10.cos();
-        let tmp37 = theta10.sin();
-        let tmp38 = (2.0 * tmp0 * tmp36 * l1 * l10) + (2.0 * l1 * l10 * tmp2 * tmp37);
-        let tmp39 = (0.5 * tmp38 * m10) + (0.5 * tmp38 * m11) + (0.5 * tmp38 * m12);
-        let tmp40 = theta11.cos();
-        let tmp41 = theta11.sin();
-        let tmp42 = (2.0 * tmp0 * tmp40 * l1 * l11) + (2.0 * l1 * l11 * tmp2 * tmp41);
-        let tmp43 = (0.5 * tmp42 * m11) + (0.5 * tmp42 * m12);
-        let tmp44 = theta12.cos();
-        let tmp45 = theta12.sin();
-        let tmp46 = 0.5
-            * ((2.0 * tmp0 * tmp44 * l1 * l12) + (2.0 * l1 * l12 * tmp2 * tmp45)) * m12;
-        let tmp47 = l2 * l2;
-        let tmp48 = (2.0 * (tmp4 * tmp4) * tmp47) + (2.0 * tmp47 * (tmp5 * tmp5));
-        let tmp49 = (2.0 * tmp4 * tmp8 * l2 * l3) + (2.0 * l2 * l3 * tmp5 * tmp9);
-        let tmp50 = (0.5 * tmp49 * m10) + (0.5 * tmp49 * m11) + (0.5 * tmp49 * m12)
-            + (0.5 * tmp49 * m3) + (0.5 * tmp49 * m4) + (0.5 * tmp49 * m5)
-            + (0.5 * tmp49 * m6) + (0.5 * tmp49 * m7) + (0.5 * tmp49 * m8)
-            + (0.5 * tmp49 * m9);
-        let tmp51 = (2.0 * tmp4 * tmp12 * l2 * l4) + (2.0 * l2 * l4 * tmp5 * tmp13);
-        let tmp52 = (0.5 * tmp51 * m10) + (0.5 * tmp51 * m11) + (0.5 * tmp51 * m12)
-            + (0.5 * tmp51 * m4) + (0.5 * tmp51 * m5) + (0.5 * tmp51 * m6)
-            + (0.5 * tmp51 * m7) + (0.5 * tmp51 * m8) + (0.5 * tmp51 * m9);
-        let tmp53 = (2.0 * tmp4 * tmp16 * l2 * l5) + (2.0 * l2 * l5 * tmp5 * tmp17);
-        let tmp54 = (0.5 * tmp53 * m10) + (0.5 * tmp53 * m11) + (0.5 * tmp53 * m12)
-            + (0.5 * tmp53 * m5) + (0.5 * tmp53 * m6) + (0.5 * tmp53 * m7)
-            + (0.5 * tmp53 * m8) + (0.5 * tmp53 * m9);
-        let tmp55 = (2.0 * tmp4 * tmp20 * l2 * l6) + (2.0 * l2 * l6 * tmp5 * tmp21);
-        let tmp56 = (0.5 * tmp55 * m10) + (0.5 * tmp55 * m11) + (0.5 * tmp55 * m12)
-            + (0.5 * tmp55 * m6) + (0.5 * tmp55 * m7) + (0.5 * tmp55 * m8)
-            + (0.5 * tmp55 * m9);
-        let tmp57 = (2.0 * tmp4 * tmp24 * l2 * l7) + (2.0 * l2 * l7 * tmp5 * tmp25);
-        let tmp58 = (0.5 * tmp57 * m10) + (0.5 * tmp57 * m11) + (0.5 * tmp57 * m12)
-            + (0.5 * tmp57 * m7) + (0.5 * tmp57 * m8) + (0.5 * tmp57 * m9);
-        let tmp59 = (2.0 * tmp4 * tmp28 * l2 * l8) + (2.0 * l2 * l8 * tmp5 * tmp29);
-        let tmp60 = (0.5 * tmp59 * m10) + (0.5 * tmp59 * m11) + (0.5 * tmp59 * m12)
-            + (0.5 * tmp59 * m8) + (0.5 * tmp59 * m9);
-        let tmp61 = (2.0 * tmp4 * tmp32 * l2 * l9) + (2.0 * l2 * l9 * tmp5 * tmp33);
-        let tmp62 = (0.5 * tmp61 * m10) + (0.5 * tmp61 * m11) + (0.5 * tmp61 * m12)
-            + (0.5 * tmp61 * m9);
-        let tmp63 = (2.0 * tmp4 * tmp36 * l2 * l10) + (2.0 * l2 * l10 * tmp5 * tmp37);
-        let tmp64 = (0.5 * tmp63 * m10) + (0.5 * tmp63 * m11) + (0.5 * tmp63 * m12);
-        let tmp65 = (2.0 * tmp4 * tmp40 * l2 * l11) + (2.0 * l2 * l11 * tmp5 * tmp41);
-        let tmp66 = (0.5 * tmp65 * m11) + (0.5 * tmp65 * m12);
-        let tmp67 = 0.5
-            * ((2.0 * tmp4 * tmp44 * l2 * l12) + (2.0 * l2 * l12 * tmp5 * tmp45)) * m12;
-        let tmp68 = l3 * l3;
-        let tmp69 = (2.0 * (tmp8 * tmp8) * tmp68) + (2.0 * tmp68 * (tmp9 * tmp9));
-        let tmp70 = (2.0 * tmp8 * tmp12 * l3 * l4) + (2.0 * l3 * l4 * tmp9 * tmp13);
-        let tmp71 = (0.5 * tmp70 * m10) + (0.5 * tmp70 * m11) + (0.5 * tmp70 * m12)
-            + (0.5 * tmp70 * m4) + (0.5 * tmp70 * m5) + (0.5 * tmp70 * m6)
-            + (0.5 * tmp70 * m7) + (0.5 * tmp70 * m8) + (0.5 * tmp70 * m9);
-        let tmp72 = (2.0 * tmp8 * tmp16 * l3 * l5) + (2.0 * l3 * l5 * tmp9 * tmp17);
-        let tmp73 = (0.5 * tmp72 * m10) + (0.5 * tmp72 * m11) + (0.5 * tmp72 * m12)
-            + (0.5 * tmp72 * m5) + (0.5 * tmp72 * m6) + (0.5 * tmp72 * m7)
-            + (0.5 * tmp72 * m8) + (0.5 * tmp72 * m9);
-        let tmp74 = (2.0 * tmp8 * tmp20 * l3 * l6) + (2.0 * l3 * l6 * tmp9 * tmp21);
-        let tmp75 = (0.5 * tmp74 * m10) + (0.5 * tmp74 * m11) + (0.5 * tmp74 * m12)
-            + (0.5 * tmp74 * m6) + (0.5 * tmp74 * m7) + (0.5 * tmp74 * m8)
-            + (0.5 * tmp74 * m9);
-        let tmp76 = (2.0 * tmp8 * tmp24 * l3 * l7) + (2.0 * l3 * l7 * tmp9 * tmp25);
-        let tmp77 = (0.5 * tmp76 * m10) + (0.5 * tmp76 * m11) + (0.5 * tmp76 * m12)
-            + (0.5 * tmp76 * m7) + (0.5 * tmp76 * m8) + (0.5 * tmp76 * m9);
-        let tmp78 = (2.0 * tmp8 * tmp28 * l3 * l8) + (2.0 * l3 * l8 * tmp9 * tmp29);
-        let tmp79 = (0.5 * tmp78 * m10) + (0.5 * tmp78 * m11) + (0.5 * tmp78 * m12)
-            + (0.5 * tmp78 * m8) + (0.5 * tmp78 * m9);
-        let tmp80 = (2.0 * tmp8 * tmp32 * l3 * l9) + (2.0 * l3 * l9 * tmp9 * tmp33);
-        let tmp81 = (0.5 * tmp80 * m10) + (0.5 * tmp80 * m11) + (0.5 * tmp80 * m12)
-            + (0.5 * tmp80 * m9);
-        let tmp82 = (2.0 * tmp8 * tmp36 * l3 * l10) + (2.0 * l3 * l10 * tmp9 * tmp37);
-        let tmp83 = (0.5 * tmp82 * m10) + (0.5 * tmp82 * m11) + (0.5 * tmp82 * m12);
-        let tmp84 = (2.0 * tmp40 * tmp8 * l3 * l11) + (2.0 * l3 * l11 * tmp41 * tmp9);
-        let tmp85 = (0.5 * tmp84 * m11) + (0.5 * tmp84 * m12);
-        let tmp86 = 0.5
-            * ((2.0 * tmp44 * tmp8 * l3 * l12) + (2.0 * l3 * l12 * tmp45 * tmp9)) * m12;
-        let tmp87 = l4 * l4;
-        let tmp88 = (2.0 * (tmp12 * tmp12) * tmp87) + (2.0 * tmp87 * (tmp13 * tmp13));
-        let tmp89 = (2.0 * tmp12 * tmp16 * l4 * l5) + (2.0 * l4 * l5 * tmp13 * tmp17);
-        let tmp90 = (0.5 * tmp89 * m10) + (0.5 * tmp89 * m11) + (0.5 * tmp89 * m12)
-            + (0.5 * tmp89 * m5) + (0.5 * tmp89 * m6) + (0.5 * tmp89 * m7)
-            + (0.5 * tmp89 * m8) + (0.5 * tmp89 * m9);
-        let tmp91 = (2.0 * tmp12 * tmp20 * l4 * l6) + (2.0 * l4 * l6 * tmp13 * tmp21);
-        let tmp92 = (0.5 * tmp91 * m10) + (0.5 * tmp91 * m11) + (0.5 * tmp91 * m12)
-            + (0.5 * tmp91 * m6) + (0.5 * tmp91 * m7) + (0.5 * tmp91 * m8)
-            + (0.5 * tmp91 * m9);
-        let tmp93 = (2.0 * tmp12 * tmp24 * l4 * l7) + (2.0 * l4 * l7 * tmp13 * tmp25);
-        let tmp94 = (0.5 * tmp93 * m10) + (0.5 * tmp93 * m11) + (0.5 * tmp93 * m12)
-            + (0.5 * tmp93 * m7) + (0.5 * tmp93 * m8) + (0.5 * tmp93 * m9);
-        let tmp95 = (2.0 * tmp12 * tmp28 * l4 * l8) + (2.0 * l4 * l8 * tmp13 * tmp29);
-        let tmp96 = (0.5 * tmp95 * m10) + (0.5 * tmp95 * m11) + (0.5 * tmp95 * m12)
-            + (0.5 * tmp95 * m8) + (0.5 * tmp95 * m9);
-        let tmp97 = (2.0 * tmp12 * tmp32 * l4 * l9) + (2.0 * l4 * l9 * tmp13 * tmp33);
-        let tmp98 = (0.5 * tmp97 * m10) + (0.5 * tmp97 * m11) + (0.5 * tmp97 * m12)
-            + (0.5 * tmp97 * m9);
-        let tmp99 = (2.0 * tmp12 * tmp36 * l4 * l10) + (2.0 * l4 * l10 * tmp13 * tmp37);
-        let tmp100 = (0.5 * tmp99 * m10) + (0.5 * tmp99 * m11) + (0.5 * tmp99 * m12);
-        let tmp101 = (2.0 * tmp40 * tmp12 * l4 * l11) + (2.0 * l4 * l11 * tmp41 * tmp13);
-        let tmp102 = (0.5 * tmp101 * m11) + (0.5 * tmp101 * m12);
-        let tmp103 = 0.5
-            * ((2.0 * tmp44 * tmp12 * l4 * l12) + (2.0 * l4 * l12 * tmp45 * tmp13))
-            * m12;
-        let tmp104 = l5 * l5;
-        let tmp105 = (2.0 * (tmp16 * tmp16) * tmp104) + (2.0 * tmp104 * (tmp17 * tmp17));
-        let tmp106 = (2.0 * tmp16 * tmp20 * l5 * l6) + (2.0 * l5 * l6 * tmp17 * tmp21);
-        let tmp107 = (0.5 * tmp106 * m10) + (0.5 * tmp106 * m11) + (0.5 * tmp106 * m12)
-            + (0.5 * tmp106 * m6) + (0.5 * tmp106 * m7) + (0.5 * tmp106 * m8)
-            + (0.5 * tmp106 * m9);
-        let tmp108 = (2.0 * tmp16 * tmp24 * l5 * l7) + (2.0 * l5 * l7 * tmp17 * tmp25);
-        let tmp109 = (0.5 * tmp108 * m10) + (0.5 * tmp108 * m11) + (0.5 * tmp108 * m12)
-            + (0.5 * tmp108 * m7) + (0.5 * tmp108 * m8) + (0.5 * tmp108 * m9);
-        let tmp110 = (2.0 * tmp16 * tmp28 * l5 * l8) + (2.0 * l5 * l8 * tmp17 * tmp29);
-        let tmp111 = (0.5 * tmp110 * m10) + (0.5 * tmp110 * m11) + (0.5 * tmp110 * m12)
-            + (0.5 * tmp110 * m8) + (0.5 * tmp110 * m9);
-        let tmp112 = (2.0 * tmp16 * tmp32 * l5 * l9) + (2.0 * l5 * l9 * tmp17 * tmp33);
-        let tmp113 = (0.5 * tmp112 * m10) + (0.5 * tmp112 * m11) + (0.5 * tmp112 * m12)
-            + (0.5 * tmp112 * m9);
-        let tmp114 = (2.0 * tmp16 * tmp36 * l5 * l10) + (2.0 * l5 * l10 * tmp17 * tmp37);
-        let tmp115 = (0.5 * tmp114 * m10) + (0.5 * tmp114 * m11) + (0.5 * tmp114 * m12);
-        let tmp116 = (2.0 * tmp40 * tmp16 * l5 * l11) + (2.0 * l5 * l11 * tmp41 * tmp17);
-        let tmp117 = (0.5 * tmp116 * m11) + (0.5 * tmp116 * m12);
-        let tmp118 = 0.5
-            * ((2.0 * tmp44 * tmp16 * l5 * l12) + (2.0 * l5 * l12 * tmp45 * tmp17))
-            * m12;
-        let tmp119 = l6 * l6;
-        let tmp120 = (2.0 * (tmp20 * tmp20) * tmp119) + (2.0 * tmp119 * (tmp21 * tmp21));
-        let tmp121 = (2.0 * tmp20 * tmp24 * l6 * l7) + (2.0 * l6 * l7 * tmp21 * tmp25);
-        let tmp122 = (0.5 * tmp121 * m10) + (0.5 * tmp121 * m11) + (0.5 * tmp121 * m12)
-            + (0.5 * tmp121 * m7) + (0.5 * tmp121 * m8) + (0.5 * tmp121 * m9);
-        let tmp123 = (2.0 * tmp20 * tmp28 * l6 * l8) + (2.0 * l6 * l8 * tmp21 * tmp29);
-        let tmp124 = (0.5 * tmp123 * m10) + (0.5 * tmp123 * m11) + (0.5 * tmp123 * m12)
-            + (0.5 * tmp123 * m8) + (0.5 * tmp123 * m9);
-        let tmp125 = (2.0 * tmp20 * tmp32 * l6 * l9) + (2.0 * l6 * l9 * tmp21 * tmp33);
-        let tmp126 = (0.5 * tmp125 * m10) + (0.5 * tmp125 * m11) + (0.5 * tmp125 * m12)
-            + (0.5 * tmp125 * m9);
-        let tmp127 = (2.0 * tmp20 * tmp36 * l6 * l10) + (2.0 * l6 * l10 * tmp21 * tmp37);
-        let tmp128 = (0.5 * tmp127 * m10) + (0.5 * tmp127 * m11) + (0.5 * tmp127 * m12);
-        let tmp129 = (2.0 * tmp40 * tmp20 * l6 * l11) + (2.0 * l6 * l11 * tmp41 * tmp21);
-        let tmp130 = (0.5 * tmp129 * m11) + (0.5 * tmp129 * m12);
-        let tmp131 = 0.5
-            * ((2.0 * tmp44 * tmp20 * l6 * l12) + (2.0 * l6 * l12 * tmp45 * tmp21))
-            * m12;
-        let tmp132 = l7 * l7;
-        let tmp133 = (2.0 * (tmp24 * tmp24) * tmp132) + (2.0 * tmp132 * (tmp25 * tmp25));
-        let tmp134 = (2.0 * tmp24 * tmp28 * l7 * l8) + (2.0 * l7 * l8 * tmp25 * tmp29);
-        let tmp135 = (0.5 * tmp134 * m10) + (0.5 * tmp134 * m11) + (0.5 * tmp134 * m12)
-            + (0.5 * tmp134 * m8) + (0.5 * tmp134 * m9);
-        let tmp136 = (2.0 * tmp24 * tmp32 * l7 * l9) + (2.0 * l7 * l9 * tmp25 * tmp33);
-        let tmp137 = (0.5 * tmp136 * m10) + (0.5 * tmp136 * m11) + (0.5 * tmp136 * m12)
-            + (0.5 * tmp136 * m9);
-        let tmp138 = (2.0 * tmp24 * tmp36 * l7 * l10) + (2.0 * l7 * l10 * tmp25 * tmp37);
-        let tmp139 = (0.5 * tmp138 * m10) + (0.5 * tmp138 * m11) + (0.5 * tmp138 * m12);
-        let tmp140 = (2.0 * tmp40 * tmp24 * l7 * l11) + (2.0 * l7 * l11 * tmp41 * tmp25);
-        let tmp141 = (0.5 * tmp140 * m11) + (0.5 * tmp140 * m12);
-        let tmp142 = 0.5
-            * ((2.0 * tmp44 * tmp24 * l7 * l12) + (2.0 * l7 * l12 * tmp45 * tmp25))
-            * m12;
-        let tmp143 = l8 * l8;
-        let tmp144 = (2.0 * (tmp28 * tmp28) * tmp143) + (2.0 * tmp143 * (tmp29 * tmp29));
-        let tmp145 = (2.0 * tmp28 * tmp32 * l8 * l9) + (2.0 * l8 * l9 * tmp29 * tmp33);
-        let tmp146 = (0.5 * tmp145 * m10) + (0.5 * tmp145 * m11) + (0.5 * tmp145 * m12)
-            + (0.5 * tmp145 * m9);
-        let tmp147 = (2.0 * tmp28 * tmp36 * l8 * l10) + (2.0 * l8 * l10 * tmp29 * tmp37);
-        let tmp148 = (0.5 * tmp147 * m10) + (0.5 * tmp147 * m11) + (0.5 * tmp147 * m12);
-        let tmp149 = (2.0 * tmp40 * tmp28 * l8 * l11) + (2.0 * l8 * l11 * tmp41 * tmp29);
-        let tmp150 = (0.5 * tmp149 * m11) + (0.5 * tmp149 * m12);
-        let tmp151 = 0.5
-            * ((2.0 * tmp44 * tmp28 * l8 * l12) + (2.0 * l8 * l12 * tmp45 * tmp29))
-            * m12;
-        let tmp152 = l9 * l9;
-        let tmp153 = (2.0 * (tmp32 * tmp32) * tmp152) + (2.0 * tmp152 * (tmp33 * tmp33));
-        let tmp154 = (2.0 * tmp32 * tmp36 * l9 * l10) + (2.0 * l9 * l10 * tmp33 * tmp37);
-        let tmp155 = (0.5 * tmp154 * m10) + (0.5 * tmp154 * m11) + (0.5 * tmp154 * m12);
-        let tmp156 = (2.0 * tmp40 * tmp32 * l9 * l11) + (2.0 * l9 * l11 * tmp41 * tmp33);
-        let tmp157 = (0.5 * tmp156 * m11) + (0.5 * tmp156 * m12);
-        let tmp158 = 0.5
-            * ((2.0 * tmp44 * tmp32 * l9 * l12) + (2.0 * l9 * l12 * tmp45 * tmp33))
-            * m12;
-        let tmp159 = l10 * l10;
-        let tmp160 = (2.0 * (tmp36 * tmp36) * tmp159) + (2.0 * tmp159 * (tmp37 * tmp37));
-        let tmp161 = (2.0 * tmp40 * tmp36 * l10 * l11)
-            + (2.0 * l10 * l11 * tmp41 * tmp37);
-        let tmp162 = (0.5 * tmp161 * m11) + (0.5 * tmp161 * m12);
-        let tmp163 = 0.5
-            * ((2.0 * tmp44 * tmp36 * l10 * l12) + (2.0 * l10 * l12 * tmp45 * tmp37))
-            * m12;
-        let tmp164 = l11 * l11;
-        let tmp165 = (2.0 * (tmp40 * tmp40) * tmp164) + (2.0 * tmp164 * (tmp41 * tmp41));
-        let tmp166 = 0.5
-            * ((2.0 * tmp40 * tmp44 * l11 * l12) + (2.0 * l11 * l12 * tmp41 * tmp45))
-            * m12;
-        let tmp167 = l12 * l12;
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            12,
-            12,
-        >::zeros();
-        mass_matrix[(0, 0)] = (0.5 * tmp3 * m1) + (0.5 * tmp3 * m10) + (0.5 * tmp3 * m11)
-            + (0.5 * tmp3 * m12) + (0.5 * tmp3 * m2) + (0.5 * tmp3 * m3)
-            + (0.5 * tmp3 * m4) + (0.5 * tmp3 * m5) + (0.5 * tmp3 * m6)
-            + (0.5 * tmp3 * m7) + (0.5 * tmp3 * m8) + (0.5 * tmp3 * m9);
-        mass_matrix[(0, 1)] = tmp7;
-        mass_matrix[(0, 2)] = tmp11;
-        mass_matrix[(0, 3)] = tmp15;
-        mass_matrix[(0, 4)] = tmp19;
-        mass_matrix[(0, 5)] = tmp23;
-        mass_matrix[(0, 6)] = tmp27;
-        mass_matrix[(0, 7)] = tmp31;
-        mass_matrix[(0, 8)] = tmp35;
-        mass_matrix[(0, 9)] = tmp39;
-        mass_matrix[(0, 10)] = tmp43;
-        mass_matrix[(0, 11)] = tmp46;
-        mass_matrix[(1, 0)] = tmp7;
-        mass_matrix[(1, 1)] = (0.5 * tmp48 * m10) + (0.5 * tmp48 * m11)
-            + (0.5 * tmp48 * m12) + (0.5 * tmp48 * m2) + (0.5 * tmp48 * m3)
-            + (0.5 * tmp48 * m4) + (0.5 * tmp48 * m5) + (0.5 * tmp48 * m6)
-            + (0.5 * tmp48 * m7) + (0.5 * tmp48 * m8) + (0.5 * tmp48 * m9);
-        mass_matrix[(1, 2)] = tmp50;
-        mass_matrix[(1, 3)] = tmp52;
-        mass_matrix[(1, 4)] = tmp54;
-        mass_matrix[(1, 5)] = tmp56;
-        mass_matrix[(1, 6)] = tmp58;
-        mass_matrix[(1, 7)] = tmp60;
-        mass_matrix[(1, 8)] = tmp62;
-        mass_matrix[(1, 9)] = tmp64;
-        mass_matrix[(1, 10)] = tmp66;
-        mass_matrix[(1, 11)] = tmp67;
-        mass_matrix[(2, 0)] = tmp11;
-        mass_matrix[(2, 1)] = tmp50;
-        mass_matrix[(2, 2)] = (0.5 * tmp69 * m10) + (0.5 * tmp69 * m11)
-            + (0.5 * tmp69 * m12) + (0.5 * tmp69 * m3) + (0.5 * tmp69 * m4)
-            + (0.5 * tmp69 * m5) + (0.5 * tmp69 * m6) + (0.5 * tmp69 * m7)
-            + (0.5 * tmp69 * m8) + (0.5 * tmp69 * m9);
-        mass_matrix[(2, 3)] = tmp71;
-        mass_matrix[(2, 4)] = tmp73;
-        mass_matrix[(2, 5)] = tmp75;
-        mass_matrix[(2, 6)] = tmp77;
-        mass_matrix[(2, 7)] = tmp79;
-        mass_matrix[(2, 8)] = tmp81;
-        mass_matrix[(2, 9)] = tmp83;
-        mass_matrix[(2, 10)] = tmp85;
-        mass_matrix[(2, 11)] = tmp86;
-        mass_matrix[(3, 0)] = tmp15;
-        mass_matrix[(3, 1)] = tmp52;
-        mass_matrix[(3, 2)] = tmp71;
-        mass_matrix[(3, 3)] = (0.5 * tmp88 * m10) + (0.5 * tmp88 * m11)
-            + (0.5 * tmp88 * m12) + (0.5 * tmp88 * m4) + (0.5 * tmp88 * m5)
-            + (0.5 * tmp88 * m6) + (0.5 * tmp88 * m7) + (0.5 * tmp88 * m8)
-            + (0.5 * tmp88 * m9);
-        mass_matrix[(3, 4)] = tmp90;
-        mass_matrix[(3, 5)] = tmp92;
-        mass_matrix[(3, 6)] = tmp94;
-        mass_matrix[(3, 7)] = tmp96;
-        mass_matrix[(3, 8)] = tmp98;
-        mass_matrix[(3, 9)] = tmp100;
-        mass_matrix[(3, 10)] = tmp102;
-        mass_matrix[(3, 11)] = tmp103;
-        mass_matrix[(4, 0)] = tmp19;
-        mass_matrix[(4, 1)] = tmp54;
-        mass_matrix[(4, 2)] = tmp73;
-        mass_matrix[(4, 3)] = tmp90;
-        mass_matrix[(4, 4)] = (0.5 * tmp105 * m10) + (0.5 * tmp105 * m11)
-            + (0.5 * tmp105 * m12) + (0.5 * tmp105 * m5) + (0.5 * tmp105 * m6)
-            + (0.5 * tmp105 * m7) + (0.5 * tmp105 * m8) + (0.5 * tmp105 * m9);
-        mass_matrix[(4, 5)] = tmp107;
-        mass_matrix[(4, 6)] = tmp109;
-        mass_matrix[(4, 7)] = tmp111;
-        mass_matrix[(4, 8)] = tmp113;
-        mass_matrix[(4, 9)] = tmp115;
-        mass_matrix[(4, 10)] = tmp117;
-        mass_matrix[(4, 11)] = tmp118;
-        mass_matrix[(5, 0)] = tmp23;
-        mass_matrix[(5, 1)] = tmp56;
-        mass_matrix[(5, 2)] = tmp75;
-        mass_matrix[(5, 3)] = tmp92;
-        mass_matrix[(5, 4)] = tmp107;
-        mass_matrix[(5, 5)] = (0.5 * tmp120 * m10) + (0.5 * tmp120 * m11)
-            + (0.5 * tmp120 * m12) + (0.5 * tmp120 * m6) + (0.5 * tmp120 * m7)
-            + (0.5 * tmp120 * m8) + (0.5 * tmp120 * m9);
-        mass_matrix[(5, 6)] = tmp122;
-        mass_matrix[(5, 7)] = tmp124;
-        mass_matrix[(5, 8)] = tmp126;
-        mass_matrix[(5, 9)] = tmp128;
-        mass_matrix[(5, 10)] = tmp130;
-        mass_matrix[(5, 11)] = tmp131;
-        mass_matrix[(6, 0)] = tmp27;
-        mass_matrix[(6, 1)] = tmp58;
-        mass_matrix[(6, 2)] = tmp77;
-        mass_matrix[(6, 3)] = tmp94;
-        mass_matrix[(6, 4)] = tmp109;
-        mass_matrix[(6, 5)] = tmp122;
-        mass_matrix[(6, 6)] = (0.5 * tmp133 * m10) + (0.5 * tmp133 * m11)
-            + (0.5 * tmp133 * m12) + (0.5 * tmp133 * m7) + (0.5 * tmp133 * m8)
-            + (0.5 * tmp133 * m9);
-        mass_matrix[(6, 7)] = tmp135;
-        mass_matrix[(6, 8)] = tmp137;
-        mass_matrix[(6, 9)] = tmp139;
-        mass_matrix[(6, 10)] = tmp141;
-        mass_matrix[(6, 11)] = tmp142;
-        mass_matrix[(7, 0)] = tmp31;
-        mass_matrix[(7, 1)] = tmp60;
-        mass_matrix[(7, 2)] = tmp79;
-        mass_matrix[(7, 3)] = tmp96;
-        mass_matrix[(7, 4)] = tmp111;
-        mass_matrix[(7, 5)] = tmp124;
-        mass_matrix[(7, 6)] = tmp135;
-        mass_matrix[(7, 7)] = (0.5 * tmp144 * m10) + (0.5 * tmp144 * m11)
-            + (0.5 * tmp144 * m12) + (0.5 * tmp144 * m8) + (0.5 * tmp144 * m9);
-        mass_matrix[(7, 8)] = tmp146;
-        mass_matrix[(7, 9)] = tmp148;
-        mass_matrix[(7, 10)] = tmp150;
-        mass_matrix[(7, 11)] = tmp151;
-        mass_matrix[(8, 0)] = tmp35;
-        mass_matrix[(8, 1)] = tmp62;
-        mass_matrix[(8, 2)] = tmp81;
-        mass_matrix[(8, 3)] = tmp98;
-        mass_matrix[(8, 4)] = tmp113;
-        mass_matrix[(8, 5)] = tmp126;
-        mass_matrix[(8, 6)] = tmp137;
-        mass_matrix[(8, 7)] = tmp146;
-        mass_matrix[(8, 8)] = (0.5 * tmp153 * m10) + (0.5 * tmp153 * m11)
-            + (0.5 * tmp153 * m12) + (0.5 * tmp153 * m9);
-        mass_matrix[(8, 9)] = tmp155;
-        mass_matrix[(8, 10)] = tmp157;
-        mass_matrix[(8, 11)] = tmp158;
-        mass_matrix[(9, 0)] = tmp39;
-        mass_matrix[(9, 1)] = tmp64;
-        mass_matrix[(9, 2)] = tmp83;
-        mass_matrix[(9, 3)] = tmp100;
-        mass_matrix[(9, 4)] = tmp115;
-        mass_matrix[(9, 5)] = tmp128;
-        mass_matrix[(9, 6)] = tmp139;
-        mass_matrix[(9, 7)] = tmp148;
-        mass_matrix[(9, 8)] = tmp155;
-        mass_matrix[(9, 9)] = (0.5 * tmp160 * m10) + (0.5 * tmp160 * m11)
-            + (0.5 * tmp160 * m12);
-        mass_matrix[(9, 10)] = tmp162;
-        mass_matrix[(9, 11)] = tmp163;
-        mass_matrix[(10, 0)] = tmp43;
-        mass_matrix[(10, 1)] = tmp66;
-        mass_matrix[(10, 2)] = tmp85;
-        mass_matrix[(10, 3)] = tmp102;
-        mass_matrix[(10, 4)] = tmp117;
-        mass_matrix[(10, 5)] = tmp130;
-        mass_matrix[(10, 6)] = tmp141;
-        mass_matrix[(10, 7)] = tmp150;
-        mass_matrix[(10, 8)] = tmp157;
-        mass_matrix[(10, 9)] = tmp162;
-        mass_matrix[(10, 10)] = (0.5 * tmp165 * m11) + (0.5 * tmp165 * m12);
-        mass_matrix[(10, 11)] = tmp166;
-        mass_matrix[(11, 0)] = tmp46;
-        mass_matrix[(11, 1)] = tmp67;
-        mass_matrix[(11, 2)] = tmp86;
-        mass_matrix[(11, 3)] = tmp103;
-        mass_matrix[(11, 4)] = tmp118;
-        mass_matrix[(11, 5)] = tmp131;
-        mass_matrix[(11, 6)] = tmp142;
-        mass_matrix[(11, 7)] = tmp151;
-        mass_matrix[(11, 8)] = tmp158;
-        mass_matrix[(11, 9)] = tmp163;
-        mass_matrix[(11, 10)] = tmp166;
-        mass_matrix[(11, 11)] = 0.5
-            * ((2.0 * (tmp44 * tmp44) * tmp167) + (2.0 * tmp167 * (tmp45 * tmp45)))
-            * m12;
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_pendulum_chain12 {
+    impl super::PendulumChain12 {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "99b91c89ac20a010ba6aa7e3bca247cf";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 12] = [
+            "theta1",
+            "theta2",
+            "theta3",
+            "theta4",
+            "theta5",
+            "theta6",
+            "theta7",
+            "theta8",
+            "theta9",
+            "theta10",
+            "theta11",
+            "theta12",
+        ];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 37] = [
+            "g",
+            "m1",
+            "m2",
+            "m3",
+            "m4",
+            "m5",
+            "m6",
+            "m7",
+            "m8",
+            "m9",
+            "m10",
+            "m11",
+            "m12",
+            "l1",
+            "l2",
+            "l3",
+            "l4",
+            "l5",
+            "l6",
+            "l7",
+            "l8",
+            "l9",
+            "l10",
+            "l11",
+            "l12",
+            "c1",
+            "c2",
+            "c3",
+            "c4",
+            "c5",
+            "c6",
+            "c7",
+            "c8",
+            "c9",
+            "c10",
+            "c11",
+            "c12",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 12] = [
+            "torque1",
+            "torque2",
+            "torque3",
+            "torque4",
+            "torque5",
+            "torque6",
+            "torque7",
+            "torque8",
+            "torque9",
+            "torque10",
+            "torque11",
+            "torque12",
+        ];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 12;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 24;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 12;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) {
-        #[inline(never)]
-        #[allow(unused_variables)]
-        fn part0(
-            this: &PendulumChain12,
-            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-            tmp: &mut [f64; 333],
+    impl ::lagrange_runtime::Mechanical<12, 12> for super::PendulumChain12 {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+            let theta1 = q[0];
+            let theta2 = q[1];
+            let theta3 = q[2];
+            let theta4 = q[3];
+            let theta5 = q[4];
+            let theta6 = q[5];
+            let theta7 = q[6];
+            let theta8 = q[7];
+            let theta9 = q[8];
+            let theta10 = q[9];
+            let theta11 = q[10];
+            let theta12 = q[11];
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let m4 = self.m4;
+            let m5 = self.m5;
+            let m6 = self.m6;
+            let m7 = self.m7;
+            let m8 = self.m8;
+            let m9 = self.m9;
+            let m10 = self.m10;
+            let m11 = self.m11;
+            let m12 = self.m12;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let l4 = self.l4;
+            let l5 = self.l5;
+            let l6 = self.l6;
+            let l7 = self.l7;
+            let l8 = self.l8;
+            let l9 = self.l9;
+            let l10 = self.l10;
+            let l11 = self.l11;
+            let l12 = self.l12;
+            let tmp0 = theta1.cos();
+            let tmp1 = l1 * l1;
+            let tmp2 = theta1.sin();
+            let tmp3 = 2f64 * (tmp0 * tmp0) * tmp1 + 2f64 * tmp1 * (tmp2 * tmp2);
+            let tmp4 = theta2.cos();
+            let tmp5 = theta2.sin();
+            let tmp6 = 2f64 * tmp0 * tmp4 * l1 * l2 + 2f64 * l1 * l2 * tmp2 * tmp5;
+            let tmp7 = 0.5f64 * tmp6 * m10 + 0.5f64 * tmp6 * m11 + 0.5f64 * tmp6 * m12
+                + 0.5f64 * tmp6 * m2 + 0.5f64 * tmp6 * m3 + 0.5f64 * tmp6 * m4
+                + 0.5f64 * tmp6 * m5 + 0.5f64 * tmp6 * m6 + 0.5f64 * tmp6 * m7
+                + 0.5f64 * tmp6 * m8 + 0.5f64 * tmp6 * m9;
+            let tmp8 = theta3.cos();
+            let tmp9 = theta3.sin();
+            let tmp10 = 2f64 * tmp0 * tmp8 * l1 * l3 + 2f64 * l1 * l3 * tmp2 * tmp9;
+            let tmp11 = 0.5f64 * tmp10 * m10 + 0.5f64 * tmp10 * m11
+                + 0.5f64 * tmp10 * m12 + 0.5f64 * tmp10 * m3 + 0.5f64 * tmp10 * m4
+                + 0.5f64 * tmp10 * m5 + 0.5f64 * tmp10 * m6 + 0.5f64 * tmp10 * m7
+                + 0.5f64 * tmp10 * m8 + 0.5f64 * tmp10 * m9;
+            let tmp12 = theta4.cos();
+            let tmp13 = theta4.sin();
+            let tmp14 = 2f64 * tmp0 * tmp12 * l1 * l4 + 2f64 * l1 * l4 * tmp2 * tmp13;
+            let tmp15 = 0.5f64 * tmp14 * m10 + 0.5f64 * tmp14 * m11
+                + 0.5f64 * tmp14 * m12 + 0.5f64 * tmp14 * m4 + 0.5f64 * tmp14 * m5
+                + 0.5f64 * tmp14 * m6 + 0.5f64 * tmp14 * m7 + 0.5f64 * tmp14 * m8
+                + 0.5f64 * tmp14 * m9;
+            let tmp16 = theta5.cos();
+            let tmp17 = theta5.sin();
+            let tmp18 = 2f64 * tmp0 * tmp16 * l1 * l5 + 2f64 * l1 * l5 * tmp2 * tmp17;
+            let tmp19 = 0.5f64 * tmp18 * m10 + 0.5f64 * tmp18 * m11
+                + 0.5f64 * tmp18 * m12 + 0.5f64 * tmp18 * m5 + 0.5f64 * tmp18 * m6
+                + 0.5f64 * tmp18 * m7 + 0.5f64 * tmp18 * m8 + 0.5f64 * tmp18 * m9;
+            let tmp20 = theta6.cos();
+            let tmp21 = theta6.sin();
+            let tmp22 = 2f64 * tmp0 * tmp20 * l1 * l6 + 2f64 * l1 * l6 * tmp2 * tmp21;
+            let tmp23 = 0.5f64 * tmp22 * m10 + 0.5f64 * tmp22 * m11
+                + 0.5f64 * tmp22 * m12 + 0.5f64 * tmp22 * m6 + 0.5f64 * tmp22 * m7
+                + 0.5f64 * tmp22 * m8 + 0.5f64 * tmp22 * m9;
+            let tmp24 = theta7.cos();
+            let tmp25 = theta7.sin();
+            let tmp26 = 2f64 * tmp0 * tmp24 * l1 * l7 + 2f64 * l1 * l7 * tmp2 * tmp25;
+            let tmp27 = 0.5f64 * tmp26 * m10 + 0.5f64 * tmp26 * m11
+                + 0.5f64 * tmp26 * m12 + 0.5f64 * tmp26 * m7 + 0.5f64 * tmp26 * m8
+                + 0.5f64 * tmp26 * m9;
+            let tmp28 = theta8.cos();
+            let tmp29 = theta8.sin();
+            let tmp30 = 2f64 * tmp0 * tmp28 * l1 * l8 + 2f64 * l1 * l8 * tmp2 * tmp29;
+            let tmp31 = 0.5f64 * tmp30 * m10 + 0.5f64 * tmp30 * m11
+                + 0.5f64 * tmp30 * m12 + 0.5f64 * tmp30 * m8 + 0.5f64 * tmp30 * m9;
+            let tmp32 = theta9.cos();
+            let tmp33 = theta9.sin();
+            let tmp34 = 2f64 * tmp0 * tmp32 * l1 * l9 + 2f64 * l1 * l9 * tmp2 * tmp33;
+            let tmp35 = 0.5f64 * tmp34 * m10 + 0.5f64 * tmp34 * m11
+                + 0.5f64 * tmp34 * m12 + 0.5f64 * tmp34 * m9;
+            let tmp36 = theta10.cos();
+            let tmp37 = theta10.sin();
+            let tmp38 = 2f64 * tmp0 * tmp36 * l1 * l10 + 2f64 * l1 * l10 * tmp2 * tmp37;
+            let tmp39 = 0.5f64 * tmp38 * m10 + 0.5f64 * tmp38 * m11
+                + 0.5f64 * tmp38 * m12;
+            let tmp40 = theta11.cos();
+            let tmp41 = theta11.sin();
+            let tmp42 = 2f64 * tmp0 * tmp40 * l1 * l11 + 2f64 * l1 * l11 * tmp2 * tmp41;
+            let tmp43 = 0.5f64 * tmp42 * m11 + 0.5f64 * tmp42 * m12;
+            let tmp44 = theta12.cos();
+            let tmp45 = theta12.sin();
+            let tmp46 = 0.5f64
+                * (2f64 * tmp0 * tmp44 * l1 * l12 + 2f64 * l1 * l12 * tmp2 * tmp45)
+                * m12;
+            let tmp47 = l2 * l2;
+            let tmp48 = 2f64 * (tmp4 * tmp4) * tmp47 + 2f64 * tmp47 * (tmp5 * tmp5);
+            let tmp49 = 2f64 * tmp4 * tmp8 * l2 * l3 + 2f64 * l2 * l3 * tmp5 * tmp9;
+            let tmp50 = 0.5f64 * tmp49 * m10 + 0.5f64 * tmp49 * m11
+                + 0.5f64 * tmp49 * m12 + 0.5f64 * tmp49 * m3 + 0.5f64 * tmp49 * m4
+                + 0.5f64 * tmp49 * m5 + 0.5f64 * tmp49 * m6 + 0.5f64 * tmp49 * m7
+                + 0.5f64 * tmp49 * m8 + 0.5f64 * tmp49 * m9;
+            let tmp51 = 2f64 * tmp4 * tmp12 * l2 * l4 + 2f64 * l2 * l4 * tmp5 * tmp13;
+            let tmp52 = 0.5f64 * tmp51 * m10 + 0.5f64 * tmp51 * m11
+                + 0.5f64 * tmp51 * m12 + 0.5f64 * tmp51 * m4 + 0.5f64 * tmp51 * m5
+                + 0.5f64 * tmp51 * m6 + 0.5f64 * tmp51 * m7 + 0.5f64 * tmp51 * m8
+                + 0.5f64 * tmp51 * m9;
+            let tmp53 = 2f64 * tmp4 * tmp16 * l2 * l5 + 2f64 * l2 * l5 * tmp5 * tmp17;
+            let tmp54 = 0.5f64 * tmp53 * m10 + 0.5f64 * tmp53 * m11
+                + 0.5f64 * tmp53 * m12 + 0.5f64 * tmp53 * m5 + 0.5f64 * tmp53 * m6
+                + 0.5f64 * tmp53 * m7 + 0.5f64 * tmp53 * m8 + 0.5f64 * tmp53 * m9;
+            let tmp55 = 2f64 * tmp4 * tmp20 * l2 * l6 + 2f64 * l2 * l6 * tmp5 * tmp21;
+            let tmp56 = 0.5f64 * tmp55 * m10 + 0.5f64 * tmp55 * m11
+                + 0.5f64 * tmp55 * m12 + 0.5f64 * tmp55 * m6 + 0.5f64 * tmp55 * m7
+                + 0.5f64 * tmp55 * m8 + 0.5f64 * tmp55 * m9;
+            let tmp57 = 2f64 * tmp4 * tmp24 * l2 * l7 + 2f64 * l2 * l7 * tmp5 * tmp25;
+            let tmp58 = 0.5f64 * tmp57 * m10 + 0.5f64 * tmp57 * m11
+                + 0.5f64 * tmp57 * m12 + 0.5f64 * tmp57 * m7 + 0.5f64 * tmp57 * m8
+                + 0.5f64 * tmp57 * m9;
+            let tmp59 = 2f64 * tmp4 * tmp28 * l2 * l8 + 2f64 * l2 * l8 * tmp5 * tmp29;
+            let tmp60 = 0.5f64 * tmp59 * m10 + 0.5f64 * tmp59 * m11
+                + 0.5f64 * tmp59 * m12 + 0.5f64 * tmp59 * m8 + 0.5f64 * tmp59 * m9;
+            let tmp61 = 2f64 * tmp4 * tmp32 * l2 * l9 + 2f64 * l2 * l9 * tmp5 * tmp33;
+            let tmp62 = 0.5f64 * tmp61 * m10 + 0.5f64 * tmp61 * m11
+                + 0.5f64 * tmp61 * m12 + 0.5f64 * tmp61 * m9;
+            let tmp63 = 2f64 * tmp4 * tmp36 * l2 * l10 + 2f64 * l2 * l10 * tmp5 * tmp37;
+            let tmp64 = 0.5f64 * tmp63 * m10 + 0.5f64 * tmp63 * m11
+                + 0.5f64 * tmp63 * m12;
+            let tmp65 = 2f64 * tmp4 * tmp40 * l2 * l11 + 2f64 * l2 * l11 * tmp5 * tmp41;
+            let tmp66 = 0.5f64 * tmp65 * m11 + 0.5f64 * tmp65 * m12;
+            let tmp67 = 0.5f64
+                * (2f64 * tmp4 * tmp44 * l2 * l12 + 2f64 * l2 * l12 * tmp5 * tmp45)
+                * m12;
+            let tmp68 = l3 * l3;
+            let tmp69 = 2f64 * (tmp8 * tmp8) * tmp68 + 2f64 * tmp68 * (tmp9 * tmp9);
+            let tmp70 = 2f64 * tmp8 * tmp12 * l3 * l4 + 2f64 * l3 * l4 * tmp9 * tmp13;
+            let tmp71 = 0.5f64 * tmp70 * m10 + 0.5f64 * tmp70 * m11
+                + 0.5f64 * tmp70 * m12 + 0.5f64 * tmp70 * m4 + 0.5f64 * tmp70 * m5
+                + 0.5f64 * tmp70 * m6 + 0.5f64 * tmp70 * m7 + 0.5f64 * tmp70 * m8
+                + 0.5f64 * tmp70 * m9;
+            let tmp72 = 2f64 * tmp8 * tmp16 * l3 * l5 + 2f64 * l3 * l5 * tmp9 * tmp17;
+            let tmp73 = 0.5f64 * tmp72 * m10 + 0.5f64 * tmp72 * m11
+                + 0.5f64 * tmp72 * m12 + 0.5f64 * tmp72 * m5 + 0.5f64 * tmp72 * m6
+                + 0.5f64 * tmp72 * m7 + 0.5f64 * tmp72 * m8 + 0.5f64 * tmp72 * m9;
+            let tmp74 = 2f64 * tmp8 * tmp20 * l3 * l6 + 2f64 * l3 * l6 * tmp9 * tmp21;
+            let tmp75 = 0.5f64 * tmp74 * m10 + 0.5f64 * tmp74 * m11
+                + 0.5f64 * tmp74 * m12 + 0.5f64 * tmp74 * m6 + 0.5f64 * tmp74 * m7
+                + 0.5f64 * tmp74 * m8 + 0.5f64 * tmp74 * m9;
+            let tmp76 = 2f64 * tmp8 * tmp24 * l3 * l7 + 2f64 * l3 * l7 * tmp9 * tmp25;
+            let tmp77 = 0.5f64 * tmp76 * m10 + 0.5f64 * tmp76 * m11
+                + 0.5f64 * tmp76 * m12 + 0.5f64 * tmp76 * m7 + 0.5f64 * tmp76 * m8
+                + 0.5f64 * tmp76 * m9;
+            let tmp78 = 2f64 * tmp8 * tmp28 * l3 * l8 + 2f64 * l3 * l8 * tmp9 * tmp29;
+            let tmp79 = 0.5f64 * tmp78 * m10 + 0.5f64 * tmp78 * m11
+                + 0.5f64 * tmp78 * m12 + 0.5f64 * tmp78 * m8 + 0.5f64 * tmp78 * m9;
+            let tmp80 = 2f64 * tmp8 * tmp32 * l3 * l9 + 2f64 * l3 * l9 * tmp9 * tmp33;
+            let tmp81 = 0.5f64 * tmp80 * m10 + 0.5f64 * tmp80 * m11
+                + 0.5f64 * tmp80 * m12 + 0.5f64 * tmp80 * m9;
+            let tmp82 = 2f64 * tmp8 * tmp36 * l3 * l10 + 2f64 * l3 * l10 * tmp9 * tmp37;
+            let tmp83 = 0.5f64 * tmp82 * m10 + 0.5f64 * tmp82 * m11
+                + 0.5f64 * tmp82 * m12;
+            let tmp84 = 2f64 * tmp40 * tmp8 * l3 * l11 + 2f64 * l3 * l11 * tmp41 * tmp9;
+            let tmp85 = 0.5f64 * tmp84 * m11 + 0.5f64 * tmp84 * m12;
+            let tmp86 = 0.5f64
+                * (2f64 * tmp44 * tmp8 * l3 * l12 + 2f64 * l3 * l12 * tmp45 * tmp9)
+                * m12;
+            let tmp87 = l4 * l4;
+            let tmp88 = 2f64 * (tmp12 * tmp12) * tmp87 + 2f64 * tmp87 * (tmp13 * tmp13);
+            let tmp89 = 2f64 * tmp12 * tmp16 * l4 * l5 + 2f64 * l4 * l5 * tmp13 * tmp17;
+            let tmp90 = 0.5f64 * tmp89 * m10 + 0.5f64 * tmp89 * m11
+                + 0.5f64 * tmp89 * m12 + 0.5f64 * tmp89 * m5 + 0.5f64 * tmp89 * m6
+                + 0.5f64 * tmp89 * m7 + 0.5f64 * tmp89 * m8 + 0.5f64 * tmp89 * m9;
+            let tmp91 = 2f64 * tmp12 * tmp20 * l4 * l6 + 2f64 * l4 * l6 * tmp13 * tmp21;
+            let tmp92 = 0.5f64 * tmp91 * m10 + 0.5f64 * tmp91 * m11
+                + 0.5f64 * tmp91 * m12 + 0.5f64 * tmp91 * m6 + 0.5f64 * tmp91 * m7
+                + 0.5f64 * tmp91 * m8 + 0.5f64 * tmp91 * m9;
+            let tmp93 = 2f64 * tmp12 * tmp24 * l4 * l7 + 2f64 * l4 * l7 * tmp13 * tmp25;
+            let tmp94 = 0.5f64 * tmp93 * m10 + 0.5f64 * tmp93 * m11
+                + 0.5f64 * tmp93 * m12 + 0.5f64 * tmp93 * m7 + 0.5f64 * tmp93 * m8
+                + 0.5f64 * tmp93 * m9;
+            let tmp95 = 2f64 * tmp12 * tmp28 * l4 * l8 + 2f64 * l4 * l8 * tmp13 * tmp29;
+            let tmp96 = 0.5f64 * tmp95 * m10 + 0.5f64 * tmp95 * m11
+                + 0.5f64 * tmp95 * m12 + 0.5f64 * tmp95 * m8 + 0.5f64 * tmp95 * m9;
+            let tmp97 = 2f64 * tmp12 * tmp32 * l4 * l9 + 2f64 * l4 * l9 * tmp13 * tmp33;
+            let tmp98 = 0.5f64 * tmp97 * m10 + 0.5f64 * tmp97 * m11
+                + 0.5f64 * tmp97 * m12 + 0.5f64 * tmp97 * m9;
+            let tmp99 = 2f64 * tmp12 * tmp36 * l4 * l10
+                + 2f64 * l4 * l10 * tmp13 * tmp37;
+            let tmp100 = 0.5f64 * tmp99 * m10 + 0.5f64 * tmp99 * m11
+                + 0.5f64 * tmp99 * m12;
+            let tmp101 = 2f64 * tmp40 * tmp12 * l4 * l11
+                + 2f64 * l4 * l11 * tmp41 * tmp13;
+            let tmp102 = 0.5f64 * tmp101 * m11 + 0.5f64 * tmp101 * m12;
+            let tmp103 = 0.5f64
+                * (2f64 * tmp44 * tmp12 * l4 * l12 + 2f64 * l4 * l12 * tmp45 * tmp13)
+                * m12;
+            let tmp104 = l5 * l5;
+            let tmp105 = 2f64 * (tmp16 * tmp16) * tmp104
+                + 2f64 * tmp104 * (tmp17 * tmp17);
+            let tmp106 = 2f64 * tmp16 * tmp20 * l5 * l6 + 2f64 * l5 * l6 * tmp17 * tmp21;
+            let tmp107 = 0.5f64 * tmp106 * m10 + 0.5f64 * tmp106 * m11
+                + 0.5f64 * tmp106 * m12 + 0.5f64 * tmp106 * m6 + 0.5f64 * tmp106 * m7
+                + 0.5f64 * tmp106 * m8 + 0.5f64 * tmp106 * m9;
+            let tmp108 = 2f64 * tmp16 * tmp24 * l5 * l7 + 2f64 * l5 * l7 * tmp17 * tmp25;
+            let tmp109 = 0.5f64 * tmp108 * m10 + 0.5f64 * tmp108 * m11
+                + 0.5f64 * tmp108 * m12 + 0.5f64 * tmp108 * m7 + 0.5f64 * tmp108 * m8
+                + 0.5f64 * tmp108 * m9;
+            let tmp110 = 2f64 * tmp16 * tmp28 * l5 * l8 + 2f64 * l5 * l8 * tmp17 * tmp29;
+            let tmp111 = 0.5f64 * tmp110 * m10 + 0.5f64 * tmp110 * m11
+                + 0.5f64 * tmp110 * m12 + 0.5f64 * tmp110 * m8 + 0.5f64 * tmp110 * m9;
+            let tmp112 = 2f64 * tmp16 * tmp32 * l5 * l9 + 2f64 * l5 * l9 * tmp17 * tmp33;
+            let tmp113 = 0.5f64 * tmp112 * m10 + 0.5f64 * tmp112 * m11
+                + 0.5f64 * tmp112 * m12 + 0.5f64 * tmp112 * m9;
+            let tmp114 = 2f64 * tmp16 * tmp36 * l5 * l10
+                + 2f64 * l5 * l10 * tmp17 * tmp37;
+            let tmp115 = 0.5f64 * tmp114 * m10 + 0.5f64 * tmp114 * m11
+                + 0.5f64 * tmp114 * m12;
+            let tmp116 = 2f64 * tmp40 * tmp16 * l5 * l11
+                + 2f64 * l5 * l11 * tmp41 * tmp17;
+            let tmp117 = 0.5f64 * tmp116 * m11 + 0.5f64 * tmp116 * m12;
+            let tmp118 = 0.5f64
+                * (2f64 * tmp44 * tmp16 * l5 * l12 + 2f64 * l5 * l12 * tmp45 * tmp17)
+                * m12;
+            let tmp119 = l6 * l6;
+            let tmp120 = 2f64 * (tmp20 * tmp20) * tmp119
+                + 2f64 * tmp119 * (tmp21 * tmp21);
+            let tmp121 = 2f64 * tmp20 * tmp24 * l6 * l7 + 2f64 * l6 * l7 * tmp21 * tmp25;
+            let tmp122 = 0.5f64 * tmp121 * m10 + 0.5f64 * tmp121 * m11
+                + 0.5f64 * tmp121 * m12 + 0.5f64 * tmp121 * m7 + 0.5f64 * tmp121 * m8
+                + 0.5f64 * tmp121 * m9;
+            let tmp123 = 2f64 * tmp20 * tmp28 * l6 * l8 + 2f64 * l6 * l8 * tmp21 * tmp29;
+            let tmp124 = 0.5f64 * tmp123 * m10 + 0.5f64 * tmp123 * m11
+                + 0.5f64 * tmp123 * m12 + 0.5f64 * tmp123 * m8 + 0.5f64 * tmp123 * m9;
+            let tmp125 = 2f64 * tmp20 * tmp32 * l6 * l9 + 2f64 * l6 * l9 * tmp21 * tmp33;
+            let tmp126 = 0.5f64 * tmp125 * m10 + 0.5f64 * tmp125 * m11
+                + 0.5f64 * tmp125 * m12 + 0.5f64 * tmp125 * m9;
+            let tmp127 = 2f64 * tmp20 * tmp36 * l6 * l10
+                + 2f64 * l6 * l10 * tmp21 * tmp37;
+            let tmp128 = 0.5f64 * tmp127 * m10 + 0.5f64 * tmp127 * m11
+                + 0.5f64 * tmp127 * m12;
+            let tmp129 = 2f64 * tmp40 * tmp20 * l6 * l11
+                + 2f64 * l6 * l11 * tmp41 * tmp21;
+            let tmp130 = 0.5f64 * tmp129 * m11 + 0.5f64 * tmp129 * m12;
+            let tmp131 = 0.5f64
+                * (2f64 * tmp44 * tmp20 * l6 * l12 + 2f64 * l6 * l12 * tmp45 * tmp21)
+                * m12;
+            let tmp132 = l7 * l7;
+            let tmp133 = 2f64 * (tmp24 * tmp24) * tmp132
+                + 2f64 * tmp132 * (tmp25 * tmp25);
+            let tmp134 = 2f64 * tmp24 * tmp28 * l7 * l8 + 2f64 * l7 * l8 * tmp25 * tmp29;
+            let tmp135 = 0.5f64 * tmp134 * m10 + 0.5f64 * tmp134 * m11
+                + 0.5f64 * tmp134 * m12 + 0.5f64 * tmp134 * m8 + 0.5f64 * tmp134 * m9;
+            let tmp136 = 2f64 * tmp24 * tmp32 * l7 * l9 + 2f64 * l7 * l9 * tmp25 * tmp33;
+            let tmp137 = 0.5f64 * tmp136 * m10 + 0.5f64 * tmp136 * m11
+                + 0.5f64 * tmp136 * m12 + 0.5f64 * tmp136 * m9;
+            let tmp138 = 2f64 * tmp24 * tmp36 * l7 * l10
+                + 2f64 * l7 * l10 * tmp25 * tmp37;
+            let tmp139 = 0.5f64 * tmp138 * m10 + 0.5f64 * tmp138 * m11
+                + 0.5f64 * tmp138 * m12;
+            let tmp140 = 2f64 * tmp40 * tmp24 * l7 * l11
+                + 2f64 * l7 * l11 * tmp41 * tmp25;
+            let tmp141 = 0.5f64 * tmp140 * m11 + 0.5f64 * tmp140 * m12;
+            let tmp142 = 0.5f64
+                * (2f64 * tmp44 * tmp24 * l7 * l12 + 2f64 * l7 * l12 * tmp45 * tmp25)
+                * m12;
+            let tmp143 = l8 * l8;
+            let tmp144 = 2f64 * (tmp28 * tmp28) * tmp143
+                + 2f64 * tmp143 * (tmp29 * tmp29);
+            let tmp145 = 2f64 * tmp28 * tmp32 * l8 * l9 + 2f64 * l8 * l9 * tmp29 * tmp33;
+            let tmp146 = 0.5f64 * tmp145 * m10 + 0.5f64 * tmp145 * m11
+                + 0.5f64 * tmp145 * m12 + 0.5f64 * tmp145 * m9;
+            let tmp147 = 2f64 * tmp28 * tmp36 * l8 * l10
+                + 2f64 * l8 * l10 * tmp29 * tmp37;
+            let tmp148 = 0.5f64 * tmp147 * m10 + 0.5f64 * tmp147 * m11
+                + 0.5f64 * tmp147 * m12;
+            let tmp149 = 2f64 * tmp40 * tmp28 * l8 * l11
+                + 2f64 * l8 * l11 * tmp41 * tmp29;
+            let tmp150 = 0.5f64 * tmp149 * m11 + 0.5f64 * tmp149 * m12;
+            let tmp151 = 0.5f64
+                * (2f64 * tmp44 * tmp28 * l8 * l12 + 2f64 * l8 * l12 * tmp45 * tmp29)
+                * m12;
+            let tmp152 = l9 * l9;
+            let tmp153 = 2f64 * (tmp32 * tmp32) * tmp152
+                + 2f64 * tmp152 * (tmp33 * tmp33);
+            let tmp154 = 2f64 * tmp32 * tmp36 * l9 * l10
+                + 2f64 * l9 * l10 * tmp33 * tmp37;
+            let tmp155 = 0.5f64 * tmp154 * m10 + 0.5f64 * tmp154 * m11
+                + 0.5f64 * tmp154 * m12;
+            let tmp156 = 2f64 * tmp40 * tmp32 * l9 * l11
+                + 2f64 * l9 * l11 * tmp41 * tmp33;
+            let tmp157 = 0.5f64 * tmp156 * m11 + 0.5f64 * tmp156 * m12;
+            let tmp158 = 0.5f64
+                * (2f64 * tmp44 * tmp32 * l9 * l12 + 2f64 * l9 * l12 * tmp45 * tmp33)
+                * m12;
+            let tmp159 = l10 * l10;
+            let tmp160 = 2f64 * (tmp36 * tmp36) * tmp159
+                + 2f64 * tmp159 * (tmp37 * tmp37);
+            let tmp161 = 2f64 * tmp40 * tmp36 * l10 * l11
+                + 2f64 * l10 * l11 * tmp41 * tmp37;
+            let tmp162 = 0.5f64 * tmp161 * m11 + 0.5f64 * tmp161 * m12;
+            let tmp163 = 0.5f64
+                * (2f64 * tmp44 * tmp36 * l10 * l12 + 2f64 * l10 * l12 * tmp45 * tmp37)
+                * m12;
+            let tmp164 = l11 * l11;
+            let tmp165 = 2f64 * (tmp40 * tmp40) * tmp164
+                + 2f64 * tmp164 * (tmp41 * tmp41);
+            let tmp166 = 0.5f64
+                * (2f64 * tmp40 * tmp44 * l11 * l12 + 2f64 * l11 * l12 * tmp41 * tmp45)
+                * m12;
+            let tmp167 = l12 * l12;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                12,
+                12,
+            >>::zeros();
+            mass_matrix[(0, 0)] = 0.5f64 * tmp3 * m1 + 0.5f64 * tmp3 * m10
+                + 0.5f64 * tmp3 * m11 + 0.5f64 * tmp3 * m12 + 0.5f64 * tmp3 * m2
+                + 0.5f64 * tmp3 * m3 + 0.5f64 * tmp3 * m4 + 0.5f64 * tmp3 * m5
+                + 0.5f64 * tmp3 * m6 + 0.5f64 * tmp3 * m7 + 0.5f64 * tmp3 * m8
+                + 0.5f64 * tmp3 * m9;
+            mass_matrix[(0, 1)] = tmp7;
+            mass_matrix[(0, 2)] = tmp11;
+            mass_matrix[(0, 3)] = tmp15;
+            mass_matrix[(0, 4)] = tmp19;
+            mass_matrix[(0, 5)] = tmp23;
+            mass_matrix[(0, 6)] = tmp27;
+            mass_matrix[(0, 7)] = tmp31;
+            mass_matrix[(0, 8)] = tmp35;
+            mass_matrix[(0, 9)] = tmp39;
+            mass_matrix[(0, 10)] = tmp43;
+            mass_matrix[(0, 11)] = tmp46;
+            mass_matrix[(1, 0)] = tmp7;
+            mass_matrix[(1, 1)] = 0.5f64 * tmp48 * m10 + 0.5f64 * tmp48 * m11
+                + 0.5f64 * tmp48 * m12 + 0.5f64 * tmp48 * m2 + 0.5f64 * tmp48 * m3
+                + 0.5f64 * tmp48 * m4 + 0.5f64 * tmp48 * m5 + 0.5f64 * tmp48 * m6
+                + 0.5f64 * tmp48 * m7 + 0.5f64 * tmp48 * m8 + 0.5f64 * tmp48 * m9;
+            mass_matrix[(1, 2)] = tmp50;
+            mass_matrix[(1, 3)] = tmp52;
+            mass_matrix[(1, 4)] = tmp54;
+            mass_matrix[(1, 5)] = tmp56;
+            mass_matrix[(1, 6)] = tmp58;
+            mass_matrix[(1, 7)] = tmp60;
+            mass_matrix[(1, 8)] = tmp62;
+            mass_matrix[(1, 9)] = tmp64;
+            mass_matrix[(1, 10)] = tmp66;
+            mass_matrix[(1, 11)] = tmp67;
+            mass_matrix[(2, 0)] = tmp11;
+            mass_matrix[(2, 1)] = tmp50;
+            mass_matrix[(2, 2)] = 0.5f64 * tmp69 * m10 + 0.5f64 * tmp69 * m11
+                + 0.5f64 * tmp69 * m12 + 0.5f64 * tmp69 * m3 + 0.5f64 * tmp69 * m4
+                + 0.5f64 * tmp69 * m5 + 0.5f64 * tmp69 * m6 + 0.5f64 * tmp69 * m7
+                + 0.5f64 * tmp69 * m8 + 0.5f64 * tmp69 * m9;
+            mass_matrix[(2, 3)] = tmp71;
+            mass_matrix[(2, 4)] = tmp73;
+            mass_matrix[(2, 5)] = tmp75;
+            mass_matrix[(2, 6)] = tmp77;
+            mass_matrix[(2, 7)] = tmp79;
+            mass_matrix[(2, 8)] = tmp81;
+            mass_matrix[(2, 9)] = tmp83;
+            mass_matrix[(2, 10)] = tmp85;
+            mass_matrix[(2, 11)] = tmp86;
+            mass_matrix[(3, 0)] = tmp15;
+            mass_matrix[(3, 1)] = tmp52;
+            mass_matrix[(3, 2)] = tmp71;
+            mass_matrix[(3, 3)] = 0.5f64 * tmp88 * m10 + 0.5f64 * tmp88 * m11
+                + 0.5f64 * tmp88 * m12 + 0.5f64 * tmp88 * m4 + 0.5f64 * tmp88 * m5
+                + 0.5f64 * tmp88 * m6 + 0.5f64 * tmp88 * m7 + 0.5f64 * tmp88 * m8
+                + 0.5f64 * tmp88 * m9;
+            mass_matrix[(3, 4)] = tmp90;
+            mass_matrix[(3, 5)] = tmp92;
+            mass_matrix[(3, 6)] = tmp94;
+            mass_matrix[(3, 7)] = tmp96;
+            mass_matrix[(3, 8)] = tmp98;
+            mass_matrix[(3, 9)] = tmp100;
+            mass_matrix[(3, 10)] = tmp102;
+            mass_matrix[(3, 11)] = tmp103;
+            mass_matrix[(4, 0)] = tmp19;
+            mass_matrix[(4, 1)] = tmp54;
+            mass_matrix[(4, 2)] = tmp73;
+            mass_matrix[(4, 3)] = tmp90;
+            mass_matrix[(4, 4)] = 0.5f64 * tmp105 * m10 + 0.5f64 * tmp105 * m11
+                + 0.5f64 * tmp105 * m12 + 0.5f64 * tmp105 * m5 + 0.5f64 * tmp105 * m6
+                + 0.5f64 * tmp105 * m7 + 0.5f64 * tmp105 * m8 + 0.5f64 * tmp105 * m9;
+            mass_matrix[(4, 5)] = tmp107;
+            mass_matrix[(4, 6)] = tmp109;
+            mass_matrix[(4, 7)] = tmp111;
+            mass_matrix[(4, 8)] = tmp113;
+            mass_matrix[(4, 9)] = tmp115;
+            mass_matrix[(4, 10)] = tmp117;
+            mass_matrix[(4, 11)] = tmp118;
+            mass_matrix[(5, 0)] = tmp23;
+            mass_matrix[(5, 1)] = tmp56;
+            mass_matrix[(5, 2)] = tmp75;
+            mass_matrix[(5, 3)] = tmp92;
+            mass_matrix[(5, 4)] = tmp107;
+            mass_matrix[(5, 5)] = 0.5f64 * tmp120 * m10 + 0.5f64 * tmp120 * m11
+                + 0.5f64 * tmp120 * m12 + 0.5f64 * tmp120 * m6 + 0.5f64 * tmp120 * m7
+                + 0.5f64 * tmp120 * m8 + 0.5f64 * tmp120 * m9;
+            mass_matrix[(5, 6)] = tmp122;
+            mass_matrix[(5, 7)] = tmp124;
+            mass_matrix[(5, 8)] = tmp126;
+            mass_matrix[(5, 9)] = tmp128;
+            mass_matrix[(5, 10)] = tmp130;
+            mass_matrix[(5, 11)] = tmp131;
+            mass_matrix[(6, 0)] = tmp27;
+            mass_matrix[(6, 1)] = tmp58;
+            mass_matrix[(6, 2)] = tmp77;
+            mass_matrix[(6, 3)] = tmp94;
+            mass_matrix[(6, 4)] = tmp109;
+            mass_matrix[(6, 5)] = tmp122;
+            mass_matrix[(6, 6)] = 0.5f64 * tmp133 * m10 + 0.5f64 * tmp133 * m11
+                + 0.5f64 * tmp133 * m12 + 0.5f64 * tmp133 * m7 + 0.5f64 * tmp133 * m8
+                + 0.5f64 * tmp133 * m9;
+            mass_matrix[(6, 7)] = tmp135;
+            mass_matrix[(6, 8)] = tmp137;
+            mass_matrix[(6, 9)] = tmp139;
+            mass_matrix[(6, 10)] = tmp141;
+            mass_matrix[(6, 11)] = tmp142;
+            mass_matrix[(7, 0)] = tmp31;
+            mass_matrix[(7, 1)] = tmp60;
+            mass_matrix[(7, 2)] = tmp79;
+            mass_matrix[(7, 3)] = tmp96;
+            mass_matrix[(7, 4)] = tmp111;
+            mass_matrix[(7, 5)] = tmp124;
+            mass_matrix[(7, 6)] = tmp135;
+            mass_matrix[(7, 7)] = 0.5f64 * tmp144 * m10 + 0.5f64 * tmp144 * m11
+                + 0.5f64 * tmp144 * m12 + 0.5f64 * tmp144 * m8 + 0.5f64 * tmp144 * m9;
+            mass_matrix[(7, 8)] = tmp146;
+            mass_matrix[(7, 9)] = tmp148;
+            mass_matrix[(7, 10)] = tmp150;
+            mass_matrix[(7, 11)] = tmp151;
+            mass_matrix[(8, 0)] = tmp35;
+            mass_matrix[(8, 1)] = tmp62;
+            mass_matrix[(8, 2)] = tmp81;
+            mass_matrix[(8, 3)] = tmp98;
+            mass_matrix[(8, 4)] = tmp113;
+            mass_matrix[(8, 5)] = tmp126;
+            mass_matrix[(8, 6)] = tmp137;
+            mass_matrix[(8, 7)] = tmp146;
+            mass_matrix[(8, 8)] = 0.5f64 * tmp153 * m10 + 0.5f64 * tmp153 * m11
+                + 0.5f64 * tmp153 * m12 + 0.5f64 * tmp153 * m9;
+            mass_matrix[(8, 9)] = tmp155;
+            mass_matrix[(8, 10)] = tmp157;
+            mass_matrix[(8, 11)] = tmp158;
+            mass_matrix[(9, 0)] = tmp39;
+            mass_matrix[(9, 1)] = tmp64;
+            mass_matrix[(9, 2)] = tmp83;
+            mass_matrix[(9, 3)] = tmp100;
+            mass_matrix[(9, 4)] = tmp115;
+            mass_matrix[(9, 5)] = tmp128;
+            mass_matrix[(9, 6)] = tmp139;
+            mass_matrix[(9, 7)] = tmp148;
+            mass_matrix[(9, 8)] = tmp155;
+            mass_matrix[(9, 9)] = 0.5f64 * tmp160 * m10 + 0.5f64 * tmp160 * m11
+                + 0.5f64 * tmp160 * m12;
+            mass_matrix[(9, 10)] = tmp162;
+            mass_matrix[(9, 11)] = tmp163;
+            mass_matrix[(10, 0)] = tmp43;
+            mass_matrix[(10, 1)] = tmp66;
+            mass_matrix[(10, 2)] = tmp85;
+            mass_matrix[(10, 3)] = tmp102;
+            mass_matrix[(10, 4)] = tmp117;
+            mass_matrix[(10, 5)] = tmp130;
+            mass_matrix[(10, 6)] = tmp141;
+            mass_matrix[(10, 7)] = tmp150;
+            mass_matrix[(10, 8)] = tmp157;
+            mass_matrix[(10, 9)] = tmp162;
+            mass_matrix[(10, 10)] = 0.5f64 * tmp165 * m11 + 0.5f64 * tmp165 * m12;
+            mass_matrix[(10, 11)] = tmp166;
+            mass_matrix[(11, 0)] = tmp46;
+            mass_matrix[(11, 1)] = tmp67;
+            mass_matrix[(11, 2)] = tmp86;
+            mass_matrix[(11, 3)] = tmp103;
+            mass_matrix[(11, 4)] = tmp118;
+            mass_matrix[(11, 5)] = tmp131;
+            mass_matrix[(11, 6)] = tmp142;
+            mass_matrix[(11, 7)] = tmp151;
+            mass_matrix[(11, 8)] = tmp158;
+            mass_matrix[(11, 9)] = tmp163;
+            mass_matrix[(11, 10)] = tmp166;
+            mass_matrix[(11, 11)] = 0.5f64
+                * (2f64 * (tmp44 * tmp44) * tmp167 + 2f64 * tmp167 * (tmp45 * tmp45))
+                * m12;
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
         ) {
+            #[inline(never)]
+            fn part0(
+                this: &super::PendulumChain12,
+                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<
+                    ::core::primitive::f64,
+                    12,
+                >,
+                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+                tmp: &mut [::core::primitive::f64; 333],
+            ) {
+                let theta1 = q[0];
+                let theta2 = q[1];
+                let theta3 = q[2];
+                let theta4 = q[3];
+                let theta5 = q[4];
+                let theta6 = q[5];
+                let theta7 = q[6];
+                let theta8 = q[7];
+                let theta9 = q[8];
+                let theta10 = q[9];
+                let theta11 = q[10];
+                let theta12 = q[11];
+                let theta1_dot = q_dot[0];
+                let theta2_dot = q_dot[1];
+                let theta3_dot = q_dot[2];
+                let theta4_dot = q_dot[3];
+                let theta5_dot = q_dot[4];
+                let theta6_dot = q_dot[5];
+                let theta7_dot = q_dot[6];
+                let theta8_dot = q_dot[7];
+                let theta9_dot = q_dot[8];
+                let theta10_dot = q_dot[9];
+                let theta11_dot = q_dot[10];
+                let theta12_dot = q_dot[11];
+                let g = this.g;
+                let m1 = this.m1;
+                let m2 = this.m2;
+                let m3 = this.m3;
+                let m4 = this.m4;
+                let m5 = this.m5;
+                let m6 = this.m6;
+                let m7 = this.m7;
+                let m8 = this.m8;
+                let m9 = this.m9;
+                let m10 = this.m10;
+                let m11 = this.m11;
+                let m12 = this.m12;
+                let l1 = this.l1;
+                let l2 = this.l2;
+                let l3 = this.l3;
+                let l4 = this.l4;
+                let l5 = this.l5;
+                let l6 = this.l6;
+                let l7 = this.l7;
+                let l8 = this.l8;
+                let l9 = this.l9;
+                let l10 = this.l10;
+                let l11 = this.l11;
+                let l12 = this.l12;
+                let c1 = this.c1;
+                let c2 = this.c2;
+                let c3 = this.c3;
+                let c4 = this.c4;
+                let c5 = this.c5;
+                let c6 = this.c6;
+                let c7 = this.c7;
+                let c8 = this.c8;
+                let c9 = this.c9;
+                let c10 = this.c10;
+                let c11 = this.c11;
+                let c12 = this.c12;
+                let torque1 = u[0];
+                let torque2 = u[1];
+                let torque3 = u[2];
+                let torque4 = u[3];
+                let torque5 = u[4];
+                let torque6 = u[5];
+                let torque7 = u[6];
+                let torque8 = u[7];
+                let torque9 = u[8];
+                let torque10 = u[9];
+                let torque11 = u[10];
+                let torque12 = u[11];
+                tmp[0] = theta1.cos();
+                tmp[1] = l1 * l1;
+                tmp[2] = theta1.sin();
+                tmp[3] = 2f64 * (tmp[0] * tmp[0]) * tmp[1]
+                    + 2f64 * tmp[1] * (tmp[2] * tmp[2]);
+                tmp[4] = theta2.cos();
+                tmp[5] = theta2.sin();
+                tmp[6] = 2f64 * tmp[0] * tmp[4] * l1 * l2
+                    + 2f64 * l1 * l2 * tmp[2] * tmp[5];
+                tmp[7] = 0.5f64 * tmp[6] * m10 + 0.5f64 * tmp[6] * m11
+                    + 0.5f64 * tmp[6] * m12 + 0.5f64 * tmp[6] * m2 + 0.5f64 * tmp[6] * m3
+                    + 0.5f64 * tmp[6] * m4 + 0.5f64 * tmp[6] * m5 + 0.5f64 * tmp[6] * m6
+                    + 0.5f64 * tmp[6] * m7 + 0.5f64 * tmp[6] * m8 + 0.5f64 * tmp[6] * m9;
+                tmp[8] = theta3.cos();
+                tmp[9] = theta3.sin();
+                tmp[10] = 2f64 * tmp[0] * tmp[8] * l1 * l3
+                    + 2f64 * l1 * l3 * tmp[2] * tmp[9];
+                tmp[11] = 0.5f64 * tmp[10] * m10 + 0.5f64 * tmp[10] * m11
+                    + 0.5f64 * tmp[10] * m12 + 0.5f64 * tmp[10] * m3
+                    + 0.5f64 * tmp[10] * m4 + 0.5f64 * tmp[10] * m5
+                    + 0.5f64 * tmp[10] * m6 + 0.5f64 * tmp[10] * m7
+                    + 0.5f64 * tmp[10] * m8 + 0.5f64 * tmp[10] * m9;
+                tmp[12] = theta4.cos();
+                tmp[13] = theta4.sin();
+                tmp[14] = 2f64 * tmp[0] * tmp[12] * l1 * l4
+                    + 2f64 * l1 * l4 * tmp[2] * tmp[13];
+                tmp[15] = 0.5f64 * tmp[14] * m10 + 0.5f64 * tmp[14] * m11
+                    + 0.5f64 * tmp[14] * m12 + 0.5f64 * tmp[14] * m4
+                    + 0.5f64 * tmp[14] * m5 + 0.5f64 * tmp[14] * m6
+                    + 0.5f64 * tmp[14] * m7 + 0.5f64 * tmp[14] * m8
+                    + 0.5f64 * tmp[14] * m9;
+                tmp[16] = theta5.cos();
+                tmp[17] = theta5.sin();
+                tmp[18] = 2f64 * tmp[0] * tmp[16] * l1 * l5
+                    + 2f64 * l1 * l5 * tmp[2] * tmp[17];
+                tmp[19] = 0.5f64 * tmp[18] * m10 + 0.5f64 * tmp[18] * m11
+                    + 0.5f64 * tmp[18] * m12 + 0.5f64 * tmp[18] * m5
+                    + 0.5f64 * tmp[18] * m6 + 0.5f64 * tmp[18] * m7
+                    + 0.5f64 * tmp[18] * m8 + 0.5f64 * tmp[18] * m9;
+                tmp[20] = theta6.cos();
+                tmp[21] = theta6.sin();
+                tmp[22] = 2f64 * tmp[0] * tmp[20] * l1 * l6
+                    + 2f64 * l1 * l6 * tmp[2] * tmp[21];
+                tmp[23] = 0.5f64 * tmp[22] * m10 + 0.5f64 * tmp[22] * m11
+                    + 0.5f64 * tmp[22] * m12 + 0.5f64 * tmp[22] * m6
+                    + 0.5f64 * tmp[22] * m7 + 0.5f64 * tmp[22] * m8
+                    + 0.5f64 * tmp[22] * m9;
+                tmp[24] = theta7.cos();
+                tmp[25] = theta7.sin();
+                tmp[26] = 2f64 * tmp[0] * tmp[24] * l1 * l7
+                    + 2f64 * l1 * l7 * tmp[2] * tmp[25];
+                tmp[27] = 0.5f64 * tmp[26] * m10 + 0.5f64 * tmp[26] * m11
+                    + 0.5f64 * tmp[26] * m12 + 0.5f64 * tmp[26] * m7
+                    + 0.5f64 * tmp[26] * m8 + 0.5f64 * tmp[26] * m9;
+                tmp[28] = theta8.cos();
+                tmp[29] = theta8.sin();
+                tmp[30] = 2f64 * tmp[0] * tmp[28] * l1 * l8
+                    + 2f64 * l1 * l8 * tmp[2] * tmp[29];
+                tmp[31] = 0.5f64 * tmp[30] * m10 + 0.5f64 * tmp[30] * m11
+                    + 0.5f64 * tmp[30] * m12 + 0.5f64 * tmp[30] * m8
+                    + 0.5f64 * tmp[30] * m9;
+                tmp[32] = theta9.cos();
+                tmp[33] = theta9.sin();
+                tmp[34] = 2f64 * tmp[0] * tmp[32] * l1 * l9
+                    + 2f64 * l1 * l9 * tmp[2] * tmp[33];
+                tmp[35] = 0.5f64 * tmp[34] * m10 + 0.5f64 * tmp[34] * m11
+                    + 0.5f64 * tmp[34] * m12 + 0.5f64 * tmp[34] * m9;
+                tmp[36] = theta10.cos();
+                tmp[37] = theta10.sin();
+                tmp[38] = 2f64 * tmp[0] * tmp[36] * l1 * l10
+                    + 2f64 * l1 * l10 * tmp[2] * tmp[37];
+                tmp[39] = 0.5f64 * tmp[38] * m10 + 0.5f64 * tmp[38] * m11
+                    + 0.5f64 * tmp[38] * m12;
+                tmp[40] = theta11.cos();
+                tmp[41] = theta11.sin();
+                tmp[42] = 2f64 * tmp[0] * tmp[40] * l1 * l11
+                    + 2f64 * l1 * l11 * tmp[2] * tmp[41];
+                tmp[43] = 0.5f64 * tmp[42] * m11 + 0.5f64 * tmp[42] * m12;
+                tmp[44] = theta12.cos();
+                tmp[45] = theta12.sin();
+                tmp[46] = 0.5f64
+                    * (2f64 * tmp[0] * tmp[44] * l1 * l12
+                        + 2f64 * l1 * l12 * tmp[2] * tmp[45]) * m12;
+                tmp[47] = l2 * l2;
+                tmp[48] = 2f64 * (tmp[4] * tmp[4]) * tmp[47]
+                    + 2f64 * tmp[47] * (tmp[5] * tmp[5]);
+                tmp[49] = 2f64 * tmp[4] * tmp[8] * l2 * l3
+                    + 2f64 * l2 * l3 * tmp[5] * tmp[9];
+                tmp[50] = 0.5f64 * tmp[49] * m10 + 0.5f64 * tmp[49] * m11
+                    + 0.5f64 * tmp[49] * m12 + 0.5f64 * tmp[49] * m3
+                    + 0.5f64 * tmp[49] * m4 + 0.5f64 * tmp[49] * m5
+                    + 0.5f64 * tmp[49] * m6 + 0.5f64 * tmp[49] * m7
+                    + 0.5f64 * tmp[49] * m8 + 0.5f64 * tmp[49] * m9;
+                tmp[51] = 2f64 * tmp[4] * tmp[12] * l2 * l4
+                    + 2f64 * l2 * l4 * tmp[5] * tmp[13];
+                tmp[52] = 0.5f64 * tmp[51] * m10 + 0.5f64 * tmp[51] * m11
+                    + 0.5f64 * tmp[51] * m12 + 0.5f64 * tmp[51] * m4
+                    + 0.5f64 * tmp[51] * m5 + 0.5f64 * tmp[51] * m6
+                    + 0.5f64 * tmp[51] * m7 + 0.5f64 * tmp[51] * m8
+                    + 0.5f64 * tmp[51] * m9;
+                tmp[53] = 2f64 * tmp[4] * tmp[16] * l2 * l5
+                    + 2f64 * l2 * l5 * tmp[5] * tmp[17];
+                tmp[54] = 0.5f64 * tmp[53] * m10 + 0.5f64 * tmp[53] * m11
+                    + 0.5f64 * tmp[53] * m12 + 0.5f64 * tmp[53] * m5
+                    + 0.5f64 * tmp[53] * m6 + 0.5f64 * tmp[53] * m7
+                    + 0.5f64 * tmp[53] * m8 + 0.5f64 * tmp[53] * m9;
+                tmp[55] = 2f64 * tmp[4] * tmp[20] * l2 * l6
+                    + 2f64 * l2 * l6 * tmp[5] * tmp[21];
+                tmp[56] = 0.5f64 * tmp[55] * m10 + 0.5f64 * tmp[55] * m11
+                    + 0.5f64 * tmp[55] * m12 + 0.5f64 * tmp[55] * m6
+                    + 0.5f64 * tmp[55] * m7 + 0.5f64 * tmp[55] * m8
+                    + 0.5f64 * tmp[55] * m9;
+                tmp[57] = 2f64 * tmp[4] * tmp[24] * l2 * l7
+                    + 2f64 * l2 * l7 * tmp[5] * tmp[25];
+                tmp[58] = 0.5f64 * tmp[57] * m10 + 0.5f64 * tmp[57] * m11
+                    + 0.5f64 * tmp[57] * m12 + 0.5f64 * tmp[57] * m7
+                    + 0.5f64 * tmp[57] * m8 + 0.5f64 * tmp[57] * m9;
+                tmp[59] = 2f64 * tmp[4] * tmp[28] * l2 * l8
+                    + 2f64 * l2 * l8 * tmp[5] * tmp[29];
+                tmp[60] = 0.5f64 * tmp[59] * m10 + 0.5f64 * tmp[59] * m11
+                    + 0.5f64 * tmp[59] * m12 + 0.5f64 * tmp[59] * m8
+                    + 0.5f64 * tmp[59] * m9;
+                tmp[61] = 2f64 * tmp[4] * tmp[32] * l2 * l9
+                    + 2f64 * l2 * l9 * tmp[5] * tmp[33];
+                tmp[62] = 0.5f64 * tmp[61] * m10 + 0.5f64 * tmp[61] * m11
+                    + 0.5f64 * tmp[61] * m12 + 0.5f64 * tmp[61] * m9;
+                tmp[63] = 2f64 * tmp[4] * tmp[36] * l2 * l10
+                    + 2f64 * l2 * l10 * tmp[5] * tmp[37];
+                tmp[64] = 0.5f64 * tmp[63] * m10 + 0.5f64 * tmp[63] * m11
+                    + 0.5f64 * tmp[63] * m12;
+                tmp[65] = 2f64 * tmp[4] * tmp[40] * l2 * l11
+                    + 2f64 * l2 * l11 * tmp[5] * tmp[41];
+                tmp[66] = 0.5f64 * tmp[65] * m11 + 0.5f64 * tmp[65] * m12;
+                tmp[67] = 0.5f64
+                    * (2f64 * tmp[4] * tmp[44] * l2 * l12
+                        + 2f64 * l2 * l12 * tmp[5] * tmp[45]) * m12;
+                tmp[68] = l3 * l3;
+                tmp[69] = 2f64 * (tmp[8] * tmp[8]) * tmp[68]
+                    + 2f64 * tmp[68] * (tmp[9] * tmp[9]);
+                tmp[70] = 2f64 * tmp[8] * tmp[12] * l3 * l4
+                    + 2f64 * l3 * l4 * tmp[9] * tmp[13];
+                tmp[71] = 0.5f64 * tmp[70] * m10 + 0.5f64 * tmp[70] * m11
+                    + 0.5f64 * tmp[70] * m12 + 0.5f64 * tmp[70] * m4
+                    + 0.5f64 * tmp[70] * m5 + 0.5f64 * tmp[70] * m6
+                    + 0.5f64 * tmp[70] * m7 + 0.5f64 * tmp[70] * m8
+                    + 0.5f64 * tmp[70] * m9;
+                tmp[72] = 2f64 * tmp[8] * tmp[16] * l3 * l5
+                    + 2f64 * l3 * l5 * tmp[9] * tmp[17];
+                tmp[73] = 0.5f64 * tmp[72] * m10 + 0.5f64 * tmp[72] * m11
+                    + 0.5f64 * tmp[72] * m12 + 0.5f64 * tmp[72] * m5
+                    + 0.5f64 * tmp[72] * m6 + 0.5f64 * tmp[72] * m7
+                    + 0.5f64 * tmp[72] * m8 + 0.5f64 * tmp[72] * m9;
+                tmp[74] = 2f64 * tmp[8] * tmp[20] * l3 * l6
+                    + 2f64 * l3 * l6 * tmp[9] * tmp[21];
+                tmp[75] = 0.5f64 * tmp[74] * m10 + 0.5f64 * tmp[74] * m11
+                    + 0.5f64 * tmp[74] * m12 + 0.5f64 * tmp[74] * m6
+                    + 0.5f64 * tmp[74] * m7 + 0.5f64 * tmp[74] * m8
+                    + 0.5f64 * tmp[74] * m9;
+                tmp[76] = 2f64 * tmp[8] * tmp[24] * l3 * l7
+                    + 2f64 * l3 * l7 * tmp[9] * tmp[25];
+                tmp[77] = 0.5f64 * tmp[76] * m10 + 0.5f64 * tmp[76] * m11
+                    + 0.5f64 * tmp[76] * m12 + 0.5f64 * tmp[76] * m7
+                    + 0.5f64 * tmp[76] * m8 + 0.5f64 * tmp[76] * m9;
+                tmp[78] = 2f64 * tmp[8] * tmp[28] * l3 * l8
+                    + 2f64 * l3 * l8 * tmp[9] * tmp[29];
+                tmp[79] = 0.5f64 * tmp[78] * m10 + 0.5f64 * tmp[78] * m11
+                    + 0.5f64 * tmp[78] * m12 + 0.5f64 * tmp[78] * m8
+                    + 0.5f64 * tmp[78] * m9;
+                tmp[80] = 2f64 * tmp[8] * tmp[32] * l3 * l9
+                    + 2f64 * l3 * l9 * tmp[9] * tmp[33];
+                tmp[81] = 0.5f64 * tmp[80] * m10 + 0.5f64 * tmp[80] * m11
+                    + 0.5f64 * tmp[80] * m12 + 0.5f64 * tmp[80] * m9;
+                tmp[82] = 2f64 * tmp[8] * tmp[36] * l3 * l10
+                    + 2f64 * l3 * l10 * tmp[9] * tmp[37];
+                tmp[83] = 0.5f64 * tmp[82] * m10 + 0.5f64 * tmp[82] * m11
+                    + 0.5f64 * tmp[82] * m12;
+                tmp[84] = 2f64 * tmp[40] * tmp[8] * l3 * l11
+                    + 2f64 * l3 * l11 * tmp[41] * tmp[9];
+                tmp[85] = 0.5f64 * tmp[84] * m11 + 0.5f64 * tmp[84] * m12;
+                tmp[86] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[8] * l3 * l12
+                        + 2f64 * l3 * l12 * tmp[45] * tmp[9]) * m12;
+                tmp[87] = l4 * l4;
+                tmp[88] = 2f64 * (tmp[12] * tmp[12]) * tmp[87]
+                    + 2f64 * tmp[87] * (tmp[13] * tmp[13]);
+                tmp[89] = 2f64 * tmp[12] * tmp[16] * l4 * l5
+                    + 2f64 * l4 * l5 * tmp[13] * tmp[17];
+                tmp[90] = 0.5f64 * tmp[89] * m10 + 0.5f64 * tmp[89] * m11
+                    + 0.5f64 * tmp[89] * m12 + 0.5f64 * tmp[89] * m5
+                    + 0.5f64 * tmp[89] * m6 + 0.5f64 * tmp[89] * m7
+                    + 0.5f64 * tmp[89] * m8 + 0.5f64 * tmp[89] * m9;
+                tmp[91] = 2f64 * tmp[12] * tmp[20] * l4 * l6
+                    + 2f64 * l4 * l6 * tmp[13] * tmp[21];
+                tmp[92] = 0.5f64 * tmp[91] * m10 + 0.5f64 * tmp[91] * m11
+                    + 0.5f64 * tmp[91] * m12 + 0.5f64 * tmp[91] * m6
+                    + 0.5f64 * tmp[91] * m7 + 0.5f64 * tmp[91] * m8
+                    + 0.5f64 * tmp[91] * m9;
+                tmp[93] = 2f64 * tmp[12] * tmp[24] * l4 * l7
+                    + 2f64 * l4 * l7 * tmp[13] * tmp[25];
+                tmp[94] = 0.5f64 * tmp[93] * m10 + 0.5f64 * tmp[93] * m11
+                    + 0.5f64 * tmp[93] * m12 + 0.5f64 * tmp[93] * m7
+                    + 0.5f64 * tmp[93] * m8 + 0.5f64 * tmp[93] * m9;
+                tmp[95] = 2f64 * tmp[12] * tmp[28] * l4 * l8
+                    + 2f64 * l4 * l8 * tmp[13] * tmp[29];
+                tmp[96] = 0.5f64 * tmp[95] * m10 + 0.5f64 * tmp[95] * m11
+                    + 0.5f64 * tmp[95] * m12 + 0.5f64 * tmp[95] * m8
+                    + 0.5f64 * tmp[95] * m9;
+                tmp[97] = 2f64 * tmp[12] * tmp[32] * l4 * l9
+                    + 2f64 * l4 * l9 * tmp[13] * tmp[33];
+                tmp[98] = 0.5f64 * tmp[97] * m10 + 0.5f64 * tmp[97] * m11
+                    + 0.5f64 * tmp[97] * m12 + 0.5f64 * tmp[97] * m9;
+                tmp[99] = 2f64 * tmp[12] * tmp[36] * l4 * l10
+                    + 2f64 * l4 * l10 * tmp[13] * tmp[37];
+                tmp[100] = 0.5f64 * tmp[99] * m10 + 0.5f64 * tmp[99] * m11
+                    + 0.5f64 * tmp[99] * m12;
+                tmp[101] = 2f64 * tmp[40] * tmp[12] * l4 * l11
+                    + 2f64 * l4 * l11 * tmp[41] * tmp[13];
+                tmp[102] = 0.5f64 * tmp[101] * m11 + 0.5f64 * tmp[101] * m12;
+                tmp[103] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[12] * l4 * l12
+                        + 2f64 * l4 * l12 * tmp[45] * tmp[13]) * m12;
+                tmp[104] = l5 * l5;
+                tmp[105] = 2f64 * (tmp[16] * tmp[16]) * tmp[104]
+                    + 2f64 * tmp[104] * (tmp[17] * tmp[17]);
+                tmp[106] = 2f64 * tmp[16] * tmp[20] * l5 * l6
+                    + 2f64 * l5 * l6 * tmp[17] * tmp[21];
+                tmp[107] = 0.5f64 * tmp[106] * m10 + 0.5f64 * tmp[106] * m11
+                    + 0.5f64 * tmp[106] * m12 + 0.5f64 * tmp[106] * m6
+                    + 0.5f64 * tmp[106] * m7 + 0.5f64 * tmp[106] * m8
+                    + 0.5f64 * tmp[106] * m9;
+                tmp[108] = 2f64 * tmp[16] * tmp[24] * l5 * l7
+                    + 2f64 * l5 * l7 * tmp[17] * tmp[25];
+                tmp[109] = 0.5f64 * tmp[108] * m10 + 0.5f64 * tmp[108] * m11
+                    + 0.5f64 * tmp[108] * m12 + 0.5f64 * tmp[108] * m7
+                    + 0.5f64 * tmp[108] * m8 + 0.5f64 * tmp[108] * m9;
+                tmp[110] = 2f64 * tmp[16] * tmp[28] * l5 * l8
+                    + 2f64 * l5 * l8 * tmp[17] * tmp[29];
+                tmp[111] = 0.5f64 * tmp[110] * m10 + 0.5f64 * tmp[110] * m11
+                    + 0.5f64 * tmp[110] * m12 + 0.5f64 * tmp[110] * m8
+                    + 0.5f64 * tmp[110] * m9;
+                tmp[112] = 2f64 * tmp[16] * tmp[32] * l5 * l9
+                    + 2f64 * l5 * l9 * tmp[17] * tmp[33];
+                tmp[113] = 0.5f64 * tmp[112] * m10 + 0.5f64 * tmp[112] * m11
+                    + 0.5f64 * tmp[112] * m12 + 0.5f64 * tmp[112] * m9;
+                tmp[114] = 2f64 * tmp[16] * tmp[36] * l5 * l10
+                    + 2f64 * l5 * l10 * tmp[17] * tmp[37];
+                tmp[115] = 0.5f64 * tmp[114] * m10 + 0.5f64 * tmp[114] * m11
+                    + 0.5f64 * tmp[114] * m12;
+                tmp[116] = 2f64 * tmp[40] * tmp[16] * l5 * l11
+                    + 2f64 * l5 * l11 * tmp[41] * tmp[17];
+                tmp[117] = 0.5f64 * tmp[116] * m11 + 0.5f64 * tmp[116] * m12;
+                tmp[118] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[16] * l5 * l12
+                        + 2f64 * l5 * l12 * tmp[45] * tmp[17]) * m12;
+                tmp[119] = l6 * l6;
+                tmp[120] = 2f64 * (tmp[20] * tmp[20]) * tmp[119]
+                    + 2f64 * tmp[119] * (tmp[21] * tmp[21]);
+                tmp[121] = 2f64 * tmp[20] * tmp[24] * l6 * l7
+                    + 2f64 * l6 * l7 * tmp[21] * tmp[25];
+                tmp[122] = 0.5f64 * tmp[121] * m10 + 0.5f64 * tmp[121] * m11
+                    + 0.5f64 * tmp[121] * m12 + 0.5f64 * tmp[121] * m7
+                    + 0.5f64 * tmp[121] * m8 + 0.5f64 * tmp[121] * m9;
+                tmp[123] = 2f64 * tmp[20] * tmp[28] * l6 * l8
+                    + 2f64 * l6 * l8 * tmp[21] * tmp[29];
+                tmp[124] = 0.5f64 * tmp[123] * m10 + 0.5f64 * tmp[123] * m11
+                    + 0.5f64 * tmp[123] * m12 + 0.5f64 * tmp[123] * m8
+                    + 0.5f64 * tmp[123] * m9;
+                tmp[125] = 2f64 * tmp[20] * tmp[32] * l6 * l9
+                    + 2f64 * l6 * l9 * tmp[21] * tmp[33];
+                tmp[126] = 0.5f64 * tmp[125] * m10 + 0.5f64 * tmp[125] * m11
+                    + 0.5f64 * tmp[125] * m12 + 0.5f64 * tmp[125] * m9;
+                tmp[127] = 2f64 * tmp[20] * tmp[36] * l6 * l10
+                    + 2f64 * l6 * l10 * tmp[21] * tmp[37];
+                tmp[128] = 0.5f64 * tmp[127] * m10 + 0.5f64 * tmp[127] * m11
+                    + 0.5f64 * tmp[127] * m12;
+                tmp[129] = 2f64 * tmp[40] * tmp[20] * l6 * l11
+                    + 2f64 * l6 * l11 * tmp[41] * tmp[21];
+                tmp[130] = 0.5f64 * tmp[129] * m11 + 0.5f64 * tmp[129] * m12;
+                tmp[131] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[20] * l6 * l12
+                        + 2f64 * l6 * l12 * tmp[45] * tmp[21]) * m12;
+                tmp[132] = l7 * l7;
+                tmp[133] = 2f64 * (tmp[24] * tmp[24]) * tmp[132]
+                    + 2f64 * tmp[132] * (tmp[25] * tmp[25]);
+                tmp[134] = 2f64 * tmp[24] * tmp[28] * l7 * l8
+                    + 2f64 * l7 * l8 * tmp[25] * tmp[29];
+                tmp[135] = 0.5f64 * tmp[134] * m10 + 0.5f64 * tmp[134] * m11
+                    + 0.5f64 * tmp[134] * m12 + 0.5f64 * tmp[134] * m8
+                    + 0.5f64 * tmp[134] * m9;
+                tmp[136] = 2f64 * tmp[24] * tmp[32] * l7 * l9
+                    + 2f64 * l7 * l9 * tmp[25] * tmp[33];
+                tmp[137] = 0.5f64 * tmp[136] * m10 + 0.5f64 * tmp[136] * m11
+                    + 0.5f64 * tmp[136] * m12 + 0.5f64 * tmp[136] * m9;
+                tmp[138] = 2f64 * tmp[24] * tmp[36] * l7 * l10
+                    + 2f64 * l7 * l10 * tmp[25] * tmp[37];
+                tmp[139] = 0.5f64 * tmp[138] * m10 + 0.5f64 * tmp[138] * m11
+                    + 0.5f64 * tmp[138] * m12;
+                tmp[140] = 2f64 * tmp[40] * tmp[24] * l7 * l11
+                    + 2f64 * l7 * l11 * tmp[41] * tmp[25];
+                tmp[141] = 0.5f64 * tmp[140] * m11 + 0.5f64 * tmp[140] * m12;
+                tmp[142] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[24] * l7 * l12
+                        + 2f64 * l7 * l12 * tmp[45] * tmp[25]) * m12;
+                tmp[143] = l8 * l8;
+                tmp[144] = 2f64 * (tmp[28] * tmp[28]) * tmp[143]
+                    + 2f64 * tmp[143] * (tmp[29] * tmp[29]);
+                tmp[145] = 2f64 * tmp[28] * tmp[32] * l8 * l9
+                    + 2f64 * l8 * l9 * tmp[29] * tmp[33];
+                tmp[146] = 0.5f64 * tmp[145] * m10 + 0.5f64 * tmp[145] * m11
+                    + 0.5f64 * tmp[145] * m12 + 0.5f64 * tmp[145] * m9;
+                tmp[147] = 2f64 * tmp[28] * tmp[36] * l8 * l10
+                    + 2f64 * l8 * l10 * tmp[29] * tmp[37];
+                tmp[148] = 0.5f64 * tmp[147] * m10 + 0.5f64 * tmp[147] * m11
+                    + 0.5f64 * tmp[147] * m12;
+                tmp[149] = 2f64 * tmp[40] * tmp[28] * l8 * l11
+                    + 2f64 * l8 * l11 * tmp[41] * tmp[29];
+                tmp[150] = 0.5f64 * tmp[149] * m11 + 0.5f64 * tmp[149] * m12;
+                tmp[151] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[28] * l8 * l12
+                        + 2f64 * l8 * l12 * tmp[45] * tmp[29]) * m12;
+                tmp[152] = l9 * l9;
+                tmp[153] = 2f64 * (tmp[32] * tmp[32]) * tmp[152]
+                    + 2f64 * tmp[152] * (tmp[33] * tmp[33]);
+                tmp[154] = 2f64 * tmp[32] * tmp[36] * l9 * l10
+                    + 2f64 * l9 * l10 * tmp[33] * tmp[37];
+                tmp[155] = 0.5f64 * tmp[154] * m10 + 0.5f64 * tmp[154] * m11
+                    + 0.5f64 * tmp[154] * m12;
+                tmp[156] = 2f64 * tmp[40] * tmp[32] * l9 * l11
+                    + 2f64 * l9 * l11 * tmp[41] * tmp[33];
+                tmp[157] = 0.5f64 * tmp[156] * m11 + 0.5f64 * tmp[156] * m12;
+                tmp[158] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[32] * l9 * l12
+                        + 2f64 * l9 * l12 * tmp[45] * tmp[33]) * m12;
+                tmp[159] = l10 * l10;
+                tmp[160] = 2f64 * (tmp[36] * tmp[36]) * tmp[159]
+                    + 2f64 * tmp[159] * (tmp[37] * tmp[37]);
+                tmp[161] = 2f64 * tmp[40] * tmp[36] * l10 * l11
+                    + 2f64 * l10 * l11 * tmp[41] * tmp[37];
+                tmp[162] = 0.5f64 * tmp[161] * m11 + 0.5f64 * tmp[161] * m12;
+                tmp[163] = 0.5f64
+                    * (2f64 * tmp[44] * tmp[36] * l10 * l12
+                        + 2f64 * l10 * l12 * tmp[45] * tmp[37]) * m12;
+                tmp[164] = l11 * l11;
+                tmp[165] = 2f64 * (tmp[40] * tmp[40]) * tmp[164]
+                    + 2f64 * tmp[164] * (tmp[41] * tmp[41]);
+                tmp[166] = 0.5f64
+                    * (2f64 * tmp[40] * tmp[44] * l11 * l12
+                        + 2f64 * l11 * l12 * tmp[41] * tmp[45]) * m12;
+                tmp[167] = l12 * l12;
+                tmp[168] = tmp[0] * l1 * theta1_dot;
+                tmp[169] = tmp[4] * l2 * theta2_dot;
+                tmp[170] = tmp[40] * l11 * theta11_dot;
+                tmp[171] = tmp[8] * l3 * theta3_dot;
+                tmp[172] = tmp[12] * l4 * theta4_dot;
+                tmp[173] = tmp[16] * l5 * theta5_dot;
+                tmp[174] = tmp[20] * l6 * theta6_dot;
+                tmp[175] = tmp[24] * l7 * theta7_dot;
+                tmp[176] = tmp[28] * l8 * theta8_dot;
+                tmp[177] = tmp[32] * l9 * theta9_dot;
+                tmp[178] = tmp[36] * l10 * theta10_dot;
+                tmp[179] = tmp[168] + tmp[169] + tmp[170] + tmp[44] * l12 * theta12_dot
+                    + tmp[171] + tmp[172] + tmp[173] + tmp[174] + tmp[175] + tmp[176]
+                    + tmp[177] + tmp[178];
+                tmp[180] = l1 * theta1_dot * tmp[2];
+                tmp[181] = l2 * theta2_dot * tmp[5];
+                tmp[182] = l3 * theta3_dot * tmp[9];
+                tmp[183] = l4 * theta4_dot * tmp[13];
+                tmp[184] = l5 * theta5_dot * tmp[17];
+                tmp[185] = l6 * theta6_dot * tmp[21];
+                tmp[186] = l7 * theta7_dot * tmp[25];
+                tmp[187] = l8 * theta8_dot * tmp[29];
+                tmp[188] = l9 * theta9_dot * tmp[33];
+                tmp[189] = l10 * theta10_dot * tmp[37];
+                tmp[190] = l11 * theta11_dot * tmp[41];
+                tmp[191] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185] + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190]
+                    + l12 * theta12_dot * tmp[45];
+                tmp[192] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173] + tmp[174] + tmp[175] + tmp[176] + tmp[177] + tmp[178];
+                tmp[193] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185] + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190];
+                tmp[194] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
+                    + tmp[174] + tmp[175] + tmp[176] + tmp[177] + tmp[178];
+                tmp[195] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185] + tmp[186] + tmp[187] + tmp[188] + tmp[189];
+                tmp[196] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
+                    + tmp[174] + tmp[175] + tmp[176] + tmp[177];
+                tmp[197] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185] + tmp[186] + tmp[187] + tmp[188];
+                tmp[198] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
+                    + tmp[174] + tmp[175] + tmp[176];
+                tmp[199] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185] + tmp[186] + tmp[187];
+            }
+            #[inline(never)]
+            fn part1(
+                this: &super::PendulumChain12,
+                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<
+                    ::core::primitive::f64,
+                    12,
+                >,
+                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+                tmp: &mut [::core::primitive::f64; 333],
+            ) {
+                let theta1 = q[0];
+                let theta2 = q[1];
+                let theta3 = q[2];
+                let theta4 = q[3];
+                let theta5 = q[4];
+                let theta6 = q[5];
+                let theta7 = q[6];
+                let theta8 = q[7];
+                let theta9 = q[8];
+                let theta10 = q[9];
+                let theta11 = q[10];
+                let theta12 = q[11];
+                let theta1_dot = q_dot[0];
+                let theta2_dot = q_dot[1];
+                let theta3_dot = q_dot[2];
+                let theta4_dot = q_dot[3];
+                let theta5_dot = q_dot[4];
+                let theta6_dot = q_dot[5];
+                let theta7_dot = q_dot[6];
+                let theta8_dot = q_dot[7];
+                let theta9_dot = q_dot[8];
+                let theta10_dot = q_dot[9];
+                let theta11_dot = q_dot[10];
+                let theta12_dot = q_dot[11];
+                let g = this.g;
+                let m1 = this.m1;
+                let m2 = this.m2;
+                let m3 = this.m3;
+                let m4 = this.m4;
+                let m5 = this.m5;
+                let m6 = this.m6;
+                let m7 = this.m7;
+                let m8 = this.m8;
+                let m9 = this.m9;
+                let m10 = this.m10;
+                let m11 = this.m11;
+                let m12 = this.m12;
+                let l1 = this.l1;
+                let l2 = this.l2;
+                let l3 = this.l3;
+                let l4 = this.l4;
+                let l5 = this.l5;
+                let l6 = this.l6;
+                let l7 = this.l7;
+                let l8 = this.l8;
+                let l9 = this.l9;
+                let l10 = this.l10;
+                let l11 = this.l11;
+                let l12 = this.l12;
+                let c1 = this.c1;
+                let c2 = this.c2;
+                let c3 = this.c3;
+                let c4 = this.c4;
+                let c5 = this.c5;
+                let c6 = this.c6;
+                let c7 = this.c7;
+                let c8 = this.c8;
+                let c9 = this.c9;
+                let c10 = this.c10;
+                let c11 = this.c11;
+                let c12 = this.c12;
+                let torque1 = u[0];
+                let torque2 = u[1];
+                let torque3 = u[2];
+                let torque4 = u[3];
+                let torque5 = u[4];
+                let torque6 = u[5];
+                let torque7 = u[6];
+                let torque8 = u[7];
+                let torque9 = u[8];
+                let torque10 = u[9];
+                let torque11 = u[10];
+                let torque12 = u[11];
+                tmp[200] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
+                    + tmp[174] + tmp[175];
+                tmp[201] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185] + tmp[186];
+                tmp[202] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
+                    + tmp[174];
+                tmp[203] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
+                    + tmp[185];
+                tmp[204] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173];
+                tmp[205] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184];
+                tmp[206] = tmp[168] + tmp[169] + tmp[171] + tmp[172];
+                tmp[207] = tmp[180] + tmp[181] + tmp[182] + tmp[183];
+                tmp[208] = tmp[168] + tmp[169] + tmp[171];
+                tmp[209] = tmp[180] + tmp[181] + tmp[182];
+                tmp[210] = tmp[168] + tmp[169];
+                tmp[211] = tmp[180] + tmp[181];
+                tmp[212] = -(2f64 * tmp[0] * l1 * l2 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l1 * l2 * theta2_dot * tmp[2];
+                tmp[213] = -(2f64 * tmp[0] * l1 * l3 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l1 * l3 * theta3_dot * tmp[2];
+                tmp[214] = -(2f64 * tmp[0] * l1 * l4 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l1 * l4 * theta4_dot * tmp[2];
+                tmp[215] = -(2f64 * tmp[0] * l1 * l5 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l1 * l5 * theta5_dot * tmp[2];
+                tmp[216] = -(2f64 * tmp[0] * l1 * l6 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l1 * l6 * theta6_dot * tmp[2];
+                tmp[217] = -(2f64 * tmp[0] * l1 * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l1 * l7 * theta7_dot * tmp[2];
+                tmp[218] = -(2f64 * tmp[0] * l1 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l1 * l8 * theta8_dot * tmp[2];
+                tmp[219] = -(2f64 * tmp[0] * l1 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l1 * l9 * theta9_dot * tmp[2];
+                tmp[220] = -(2f64 * tmp[0] * l1 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l1 * l10 * theta10_dot * tmp[2];
+                tmp[221] = -(2f64 * tmp[0] * l1 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l1 * l11 * theta11_dot * tmp[2];
+                tmp[222] = -theta1_dot + theta2_dot;
+                tmp[223] = -(2f64 * tmp[4] * l1 * l2 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l2 * theta1_dot * tmp[5];
+                tmp[224] = -(2f64 * tmp[4] * l2 * l3 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l2 * l3 * theta3_dot * tmp[5];
+                tmp[225] = -(2f64 * tmp[4] * l2 * l4 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l2 * l4 * theta4_dot * tmp[5];
+                tmp[226] = -(2f64 * tmp[4] * l2 * l5 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l2 * l5 * theta5_dot * tmp[5];
+                tmp[227] = -(2f64 * tmp[4] * l2 * l6 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l2 * l6 * theta6_dot * tmp[5];
+                tmp[228] = -(2f64 * tmp[4] * l2 * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l2 * l7 * theta7_dot * tmp[5];
+                tmp[229] = -(2f64 * tmp[4] * l2 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l2 * l8 * theta8_dot * tmp[5];
+                tmp[230] = -(2f64 * tmp[4] * l2 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l2 * l9 * theta9_dot * tmp[5];
+                tmp[231] = -(2f64 * tmp[4] * l2 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l2 * l10 * theta10_dot * tmp[5];
+                tmp[232] = -(2f64 * tmp[4] * l2 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l2 * l11 * theta11_dot * tmp[5];
+                tmp[233] = -theta2_dot + theta3_dot;
+                tmp[234] = -(2f64 * tmp[8] * l1 * l3 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l3 * theta1_dot * tmp[9];
+                tmp[235] = -(2f64 * tmp[8] * l2 * l3 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l3 * theta2_dot * tmp[9];
+                tmp[236] = -(2f64 * tmp[8] * l3 * l4 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l3 * l4 * theta4_dot * tmp[9];
+                tmp[237] = -(2f64 * tmp[8] * l3 * l5 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l3 * l5 * theta5_dot * tmp[9];
+                tmp[238] = -(2f64 * tmp[8] * l3 * l6 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l3 * l6 * theta6_dot * tmp[9];
+                tmp[239] = -(2f64 * tmp[8] * l3 * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l3 * l7 * theta7_dot * tmp[9];
+                tmp[240] = -(2f64 * tmp[8] * l3 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l3 * l8 * theta8_dot * tmp[9];
+                tmp[241] = -(2f64 * tmp[8] * l3 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l3 * l9 * theta9_dot * tmp[9];
+                tmp[242] = -(2f64 * tmp[8] * l3 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l3 * l10 * theta10_dot * tmp[9];
+                tmp[243] = -(2f64 * tmp[8] * l3 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l3 * l11 * theta11_dot * tmp[9];
+                tmp[244] = -theta3_dot + theta4_dot;
+                tmp[245] = -(2f64 * tmp[12] * l1 * l4 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l4 * theta1_dot * tmp[13];
+                tmp[246] = -(2f64 * tmp[12] * l2 * l4 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l4 * theta2_dot * tmp[13];
+                tmp[247] = -(2f64 * tmp[12] * l3 * l4 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l4 * theta3_dot * tmp[13];
+                tmp[248] = -(2f64 * tmp[12] * l4 * l5 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l4 * l5 * theta5_dot * tmp[13];
+                tmp[249] = -(2f64 * tmp[12] * l4 * l6 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l4 * l6 * theta6_dot * tmp[13];
+                tmp[250] = -(2f64 * tmp[12] * l4 * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l4 * l7 * theta7_dot * tmp[13];
+                tmp[251] = -(2f64 * tmp[12] * l4 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l4 * l8 * theta8_dot * tmp[13];
+                tmp[252] = -(2f64 * tmp[12] * l4 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l4 * l9 * theta9_dot * tmp[13];
+                tmp[253] = -(2f64 * tmp[12] * l4 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l4 * l10 * theta10_dot * tmp[13];
+                tmp[254] = -(2f64 * tmp[12] * l4 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l4 * l11 * theta11_dot * tmp[13];
+                tmp[255] = -theta4_dot + theta5_dot;
+                tmp[256] = -(2f64 * tmp[16] * l1 * l5 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l5 * theta1_dot * tmp[17];
+                tmp[257] = -(2f64 * tmp[16] * l2 * l5 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l5 * theta2_dot * tmp[17];
+                tmp[258] = -(2f64 * tmp[16] * l3 * l5 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l5 * theta3_dot * tmp[17];
+                tmp[259] = -(2f64 * tmp[16] * l4 * l5 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l5 * theta4_dot * tmp[17];
+                tmp[260] = -(2f64 * tmp[16] * l5 * l6 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l5 * l6 * theta6_dot * tmp[17];
+                tmp[261] = -(2f64 * tmp[16] * l5 * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l5 * l7 * theta7_dot * tmp[17];
+                tmp[262] = -(2f64 * tmp[16] * l5 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l5 * l8 * theta8_dot * tmp[17];
+                tmp[263] = -(2f64 * tmp[16] * l5 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l5 * l9 * theta9_dot * tmp[17];
+                tmp[264] = -(2f64 * tmp[16] * l5 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l5 * l10 * theta10_dot * tmp[17];
+                tmp[265] = -(2f64 * tmp[16] * l5 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l5 * l11 * theta11_dot * tmp[17];
+                tmp[266] = -theta5_dot + theta6_dot;
+                tmp[267] = -(2f64 * tmp[20] * l1 * l6 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l6 * theta1_dot * tmp[21];
+                tmp[268] = -(2f64 * tmp[20] * l2 * l6 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l6 * theta2_dot * tmp[21];
+                tmp[269] = -(2f64 * tmp[20] * l3 * l6 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l6 * theta3_dot * tmp[21];
+                tmp[270] = -(2f64 * tmp[20] * l4 * l6 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l6 * theta4_dot * tmp[21];
+                tmp[271] = -(2f64 * tmp[20] * l5 * l6 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l5 * l6 * theta5_dot * tmp[21];
+                tmp[272] = -(2f64 * tmp[20] * l6 * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l6 * l7 * theta7_dot * tmp[21];
+                tmp[273] = -(2f64 * tmp[20] * l6 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l6 * l8 * theta8_dot * tmp[21];
+                tmp[274] = -(2f64 * tmp[20] * l6 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l6 * l9 * theta9_dot * tmp[21];
+                tmp[275] = -(2f64 * tmp[20] * l6 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l6 * l10 * theta10_dot * tmp[21];
+                tmp[276] = -(2f64 * tmp[20] * l6 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l6 * l11 * theta11_dot * tmp[21];
+                tmp[277] = -theta6_dot + theta7_dot;
+                tmp[278] = -(2f64 * tmp[24] * l1 * l7 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l7 * theta1_dot * tmp[25];
+                tmp[279] = -(2f64 * tmp[24] * l2 * l7 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l7 * theta2_dot * tmp[25];
+                tmp[280] = -(2f64 * tmp[24] * l3 * l7 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l7 * theta3_dot * tmp[25];
+                tmp[281] = -(2f64 * tmp[24] * l4 * l7 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l7 * theta4_dot * tmp[25];
+                tmp[282] = -(2f64 * tmp[24] * l5 * l7 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l5 * l7 * theta5_dot * tmp[25];
+                tmp[283] = -(2f64 * tmp[24] * l6 * l7 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l6 * l7 * theta6_dot * tmp[25];
+                tmp[284] = -(2f64 * tmp[24] * l7 * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l7 * l8 * theta8_dot * tmp[25];
+                tmp[285] = -(2f64 * tmp[24] * l7 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l7 * l9 * theta9_dot * tmp[25];
+                tmp[286] = -(2f64 * tmp[24] * l7 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l7 * l10 * theta10_dot * tmp[25];
+                tmp[287] = -(2f64 * tmp[24] * l7 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l7 * l11 * theta11_dot * tmp[25];
+                tmp[288] = -theta7_dot + theta8_dot;
+                tmp[289] = -(2f64 * tmp[28] * l1 * l8 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l8 * theta1_dot * tmp[29];
+                tmp[290] = -(2f64 * tmp[28] * l2 * l8 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l8 * theta2_dot * tmp[29];
+                tmp[291] = -(2f64 * tmp[28] * l3 * l8 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l8 * theta3_dot * tmp[29];
+                tmp[292] = -(2f64 * tmp[28] * l4 * l8 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l8 * theta4_dot * tmp[29];
+                tmp[293] = -(2f64 * tmp[28] * l5 * l8 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l5 * l8 * theta5_dot * tmp[29];
+                tmp[294] = -(2f64 * tmp[28] * l6 * l8 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l6 * l8 * theta6_dot * tmp[29];
+                tmp[295] = -(2f64 * tmp[28] * l7 * l8 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l7 * l8 * theta7_dot * tmp[29];
+                tmp[296] = -(2f64 * tmp[28] * l8 * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l8 * l9 * theta9_dot * tmp[29];
+                tmp[297] = -(2f64 * tmp[28] * l8 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l8 * l10 * theta10_dot * tmp[29];
+                tmp[298] = -(2f64 * tmp[28] * l8 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l8 * l11 * theta11_dot * tmp[29];
+                tmp[299] = -theta8_dot + theta9_dot;
+                tmp[300] = -(2f64 * tmp[32] * l1 * l9 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l9 * theta1_dot * tmp[33];
+                tmp[301] = -(2f64 * tmp[32] * l2 * l9 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l9 * theta2_dot * tmp[33];
+                tmp[302] = -(2f64 * tmp[32] * l3 * l9 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l9 * theta3_dot * tmp[33];
+                tmp[303] = -(2f64 * tmp[32] * l4 * l9 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l9 * theta4_dot * tmp[33];
+                tmp[304] = -(2f64 * tmp[32] * l5 * l9 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l5 * l9 * theta5_dot * tmp[33];
+                tmp[305] = -(2f64 * tmp[32] * l6 * l9 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l6 * l9 * theta6_dot * tmp[33];
+                tmp[306] = -(2f64 * tmp[32] * l7 * l9 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l7 * l9 * theta7_dot * tmp[33];
+                tmp[307] = -(2f64 * tmp[32] * l8 * l9 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l8 * l9 * theta8_dot * tmp[33];
+                tmp[308] = -(2f64 * tmp[32] * l9 * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l9 * l10 * theta10_dot * tmp[33];
+                tmp[309] = -(2f64 * tmp[32] * l9 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l9 * l11 * theta11_dot * tmp[33];
+                tmp[310] = -theta9_dot + theta10_dot;
+                tmp[311] = -(2f64 * tmp[36] * l1 * l10 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l10 * theta1_dot * tmp[37];
+                tmp[312] = -(2f64 * tmp[36] * l2 * l10 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l10 * theta2_dot * tmp[37];
+                tmp[313] = -(2f64 * tmp[36] * l3 * l10 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l10 * theta3_dot * tmp[37];
+                tmp[314] = -(2f64 * tmp[36] * l4 * l10 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l10 * theta4_dot * tmp[37];
+                tmp[315] = -(2f64 * tmp[36] * l5 * l10 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l5 * l10 * theta5_dot * tmp[37];
+                tmp[316] = -(2f64 * tmp[36] * l6 * l10 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l6 * l10 * theta6_dot * tmp[37];
+                tmp[317] = -(2f64 * tmp[36] * l7 * l10 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l7 * l10 * theta7_dot * tmp[37];
+                tmp[318] = -(2f64 * tmp[36] * l8 * l10 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l8 * l10 * theta8_dot * tmp[37];
+                tmp[319] = -(2f64 * tmp[36] * l9 * l10 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l9 * l10 * theta9_dot * tmp[37];
+                tmp[320] = -(2f64 * tmp[36] * l10 * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * l10 * l11 * theta11_dot * tmp[37];
+                tmp[321] = -theta10_dot + theta11_dot;
+                tmp[322] = -(2f64 * tmp[40] * l1 * l11 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * l11 * theta1_dot * tmp[41];
+                tmp[323] = -(2f64 * tmp[40] * l2 * l11 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * l2 * l11 * theta2_dot * tmp[41];
+                tmp[324] = -(2f64 * tmp[40] * l3 * l11 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * l3 * l11 * theta3_dot * tmp[41];
+                tmp[325] = -(2f64 * tmp[40] * l4 * l11 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * l4 * l11 * theta4_dot * tmp[41];
+                tmp[326] = -(2f64 * tmp[40] * l5 * l11 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * l5 * l11 * theta5_dot * tmp[41];
+                tmp[327] = -(2f64 * tmp[40] * l6 * l11 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * l6 * l11 * theta6_dot * tmp[41];
+                tmp[328] = -(2f64 * tmp[40] * l7 * l11 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * l7 * l11 * theta7_dot * tmp[41];
+                tmp[329] = -(2f64 * tmp[40] * l8 * l11 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * l8 * l11 * theta8_dot * tmp[41];
+                tmp[330] = -(2f64 * tmp[40] * l9 * l11 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * l9 * l11 * theta9_dot * tmp[41];
+                tmp[331] = -(2f64 * tmp[40] * l10 * l11 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * l10 * l11 * theta10_dot * tmp[41];
+                tmp[332] = -(-theta11_dot + theta12_dot) * c12;
+            }
+            let mut tmp = [0f64; 333];
+            part0(self, q, q_dot, u, &mut tmp);
+            part1(self, q, q_dot, u, &mut tmp);
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -665,43 +1516,43 @@ impl ::lagrange_runtime::Mechanical<12, 12> for PendulumChain12 {
             let theta10_dot = q_dot[9];
             let theta11_dot = q_dot[10];
             let theta12_dot = q_dot[11];
-            let g = this.g;
-            let m1 = this.m1;
-            let m2 = this.m2;
-            let m3 = this.m3;
-            let m4 = this.m4;
-            let m5 = this.m5;
-            let m6 = this.m6;
-            let m7 = this.m7;
-            let m8 = this.m8;
-            let m9 = this.m9;
-            let m10 = this.m10;
-            let m11 = this.m11;
-            let m12 = this.m12;
-            let l1 = this.l1;
-            let l2 = this.l2;
-            let l3 = this.l3;
-            let l4 = this.l4;
-            let l5 = this.l5;
-            let l6 = this.l6;
-            let l7 = this.l7;
-            let l8 = this.l8;
-            let l9 = this.l9;
-            let l10 = this.l10;
-            let l11 = this.l11;
-            let l12 = this.l12;
-            let c1 = this.c1;
-            let c2 = this.c2;
-            let c3 = this.c3;
-            let c4 = this.c4;
-            let c5 = this.c5;
-            let c6 = this.c6;
-            let c7 = this.c7;
-            let c8 = this.c8;
-            let c9 = this.c9;
-            let c10 = this.c10;
-            let c11 = this.c11;
-            let c12 = this.c12;
+            let g = self.g;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let m4 = self.m4;
+            let m5 = self.m5;
+            let m6 = self.m6;
+            let m7 = self.m7;
+            let m8 = self.m8;
+            let m9 = self.m9;
+            let m10 = self.m10;
+            let m11 = self.m11;
+            let m12 = self.m12;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let l4 = self.l4;
+            let l5 = self.l5;
+            let l6 = self.l6;
+            let l7 = self.l7;
+            let l8 = self.l8;
+            let l9 = self.l9;
+            let l10 = self.l10;
+            let l11 = self.l11;
+            let l12 = self.l12;
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let c3 = self.c3;
+            let c4 = self.c4;
+            let c5 = self.c5;
+            let c6 = self.c6;
+            let c7 = self.c7;
+            let c8 = self.c8;
+            let c9 = self.c9;
+            let c10 = self.c10;
+            let c11 = self.c11;
+            let c12 = self.c12;
             let torque1 = u[0];
             let torque2 = u[1];
             let torque3 = u[2];
@@ -714,388 +1565,1094 @@ impl ::lagrange_runtime::Mechanical<12, 12> for PendulumChain12 {
             let torque10 = u[9];
             let torque11 = u[10];
             let torque12 = u[11];
-            tmp[0] = theta1.cos();
-            tmp[1] = l1 * l1;
-            tmp[2] = theta1.sin();
-            tmp[3] = (2.0 * (tmp[0] * tmp[0]) * tmp[1])
-                + (2.0 * tmp[1] * (tmp[2] * tmp[2]));
-            tmp[4] = theta2.cos();
-            tmp[5] = theta2.sin();
-            tmp[6] = (2.0 * tmp[0] * tmp[4] * l1 * l2)
-                + (2.0 * l1 * l2 * tmp[2] * tmp[5]);
-            tmp[7] = (0.5 * tmp[6] * m10) + (0.5 * tmp[6] * m11) + (0.5 * tmp[6] * m12)
-                + (0.5 * tmp[6] * m2) + (0.5 * tmp[6] * m3) + (0.5 * tmp[6] * m4)
-                + (0.5 * tmp[6] * m5) + (0.5 * tmp[6] * m6) + (0.5 * tmp[6] * m7)
-                + (0.5 * tmp[6] * m8) + (0.5 * tmp[6] * m9);
-            tmp[8] = theta3.cos();
-            tmp[9] = theta3.sin();
-            tmp[10] = (2.0 * tmp[0] * tmp[8] * l1 * l3)
-                + (2.0 * l1 * l3 * tmp[2] * tmp[9]);
-            tmp[11] = (0.5 * tmp[10] * m10) + (0.5 * tmp[10] * m11)
-                + (0.5 * tmp[10] * m12) + (0.5 * tmp[10] * m3) + (0.5 * tmp[10] * m4)
-                + (0.5 * tmp[10] * m5) + (0.5 * tmp[10] * m6) + (0.5 * tmp[10] * m7)
-                + (0.5 * tmp[10] * m8) + (0.5 * tmp[10] * m9);
-            tmp[12] = theta4.cos();
-            tmp[13] = theta4.sin();
-            tmp[14] = (2.0 * tmp[0] * tmp[12] * l1 * l4)
-                + (2.0 * l1 * l4 * tmp[2] * tmp[13]);
-            tmp[15] = (0.5 * tmp[14] * m10) + (0.5 * tmp[14] * m11)
-                + (0.5 * tmp[14] * m12) + (0.5 * tmp[14] * m4) + (0.5 * tmp[14] * m5)
-                + (0.5 * tmp[14] * m6) + (0.5 * tmp[14] * m7) + (0.5 * tmp[14] * m8)
-                + (0.5 * tmp[14] * m9);
-            tmp[16] = theta5.cos();
-            tmp[17] = theta5.sin();
-            tmp[18] = (2.0 * tmp[0] * tmp[16] * l1 * l5)
-                + (2.0 * l1 * l5 * tmp[2] * tmp[17]);
-            tmp[19] = (0.5 * tmp[18] * m10) + (0.5 * tmp[18] * m11)
-                + (0.5 * tmp[18] * m12) + (0.5 * tmp[18] * m5) + (0.5 * tmp[18] * m6)
-                + (0.5 * tmp[18] * m7) + (0.5 * tmp[18] * m8) + (0.5 * tmp[18] * m9);
-            tmp[20] = theta6.cos();
-            tmp[21] = theta6.sin();
-            tmp[22] = (2.0 * tmp[0] * tmp[20] * l1 * l6)
-                + (2.0 * l1 * l6 * tmp[2] * tmp[21]);
-            tmp[23] = (0.5 * tmp[22] * m10) + (0.5 * tmp[22] * m11)
-                + (0.5 * tmp[22] * m12) + (0.5 * tmp[22] * m6) + (0.5 * tmp[22] * m7)
-                + (0.5 * tmp[22] * m8) + (0.5 * tmp[22] * m9);
-            tmp[24] = theta7.cos();
-            tmp[25] = theta7.sin();
-            tmp[26] = (2.0 * tmp[0] * tmp[24] * l1 * l7)
-                + (2.0 * l1 * l7 * tmp[2] * tmp[25]);
-            tmp[27] = (0.5 * tmp[26] * m10) + (0.5 * tmp[26] * m11)
-                + (0.5 * tmp[26] * m12) + (0.5 * tmp[26] * m7) + (0.5 * tmp[26] * m8)
-                + (0.5 * tmp[26] * m9);
-            tmp[28] = theta8.cos();
-            tmp[29] = theta8.sin();
-            tmp[30] = (2.0 * tmp[0] * tmp[28] * l1 * l8)
-                + (2.0 * l1 * l8 * tmp[2] * tmp[29]);
-            tmp[31] = (0.5 * tmp[30] * m10) + (0.5 * tmp[30] * m11)
-                + (0.5 * tmp[30] * m12) + (0.5 * tmp[30] * m8) + (0.5 * tmp[30] * m9);
-            tmp[32] = theta9.cos();
-            tmp[33] = theta9.sin();
-            tmp[34] = (2.0 * tmp[0] * tmp[32] * l1 * l9)
-                + (2.0 * l1 * l9 * tmp[2] * tmp[33]);
-            tmp[35] = (0.5 * tmp[34] * m10) + (0.5 * tmp[34] * m11)
-                + (0.5 * tmp[34] * m12) + (0.5 * tmp[34] * m9);
-            tmp[36] = theta10.cos();
-            tmp[37] = theta10.sin();
-            tmp[38] = (2.0 * tmp[0] * tmp[36] * l1 * l10)
-                + (2.0 * l1 * l10 * tmp[2] * tmp[37]);
-            tmp[39] = (0.5 * tmp[38] * m10) + (0.5 * tmp[38] * m11)
-                + (0.5 * tmp[38] * m12);
-            tmp[40] = theta11.cos();
-            tmp[41] = theta11.sin();
-            tmp[42] = (2.0 * tmp[0] * tmp[40] * l1 * l11)
-                + (2.0 * l1 * l11 * tmp[2] * tmp[41]);
-            tmp[43] = (0.5 * tmp[42] * m11) + (0.5 * tmp[42] * m12);
-            tmp[44] = theta12.cos();
-            tmp[45] = theta12.sin();
-            tmp[46] = 0.5
-                * ((2.0 * tmp[0] * tmp[44] * l1 * l12)
-                    + (2.0 * l1 * l12 * tmp[2] * tmp[45])) * m12;
-            tmp[47] = l2 * l2;
-            tmp[48] = (2.0 * (tmp[4] * tmp[4]) * tmp[47])
-                + (2.0 * tmp[47] * (tmp[5] * tmp[5]));
-            tmp[49] = (2.0 * tmp[4] * tmp[8] * l2 * l3)
-                + (2.0 * l2 * l3 * tmp[5] * tmp[9]);
-            tmp[50] = (0.5 * tmp[49] * m10) + (0.5 * tmp[49] * m11)
-                + (0.5 * tmp[49] * m12) + (0.5 * tmp[49] * m3) + (0.5 * tmp[49] * m4)
-                + (0.5 * tmp[49] * m5) + (0.5 * tmp[49] * m6) + (0.5 * tmp[49] * m7)
-                + (0.5 * tmp[49] * m8) + (0.5 * tmp[49] * m9);
-            tmp[51] = (2.0 * tmp[4] * tmp[12] * l2 * l4)
-                + (2.0 * l2 * l4 * tmp[5] * tmp[13]);
-            tmp[52] = (0.5 * tmp[51] * m10) + (0.5 * tmp[51] * m11)
-                + (0.5 * tmp[51] * m12) + (0.5 * tmp[51] * m4) + (0.5 * tmp[51] * m5)
-                + (0.5 * tmp[51] * m6) + (0.5 * tmp[51] * m7) + (0.5 * tmp[51] * m8)
-                + (0.5 * tmp[51] * m9);
-            tmp[53] = (2.0 * tmp[4] * tmp[16] * l2 * l5)
-                + (2.0 * l2 * l5 * tmp[5] * tmp[17]);
-            tmp[54] = (0.5 * tmp[53] * m10) + (0.5 * tmp[53] * m11)
-                + (0.5 * tmp[53] * m12) + (0.5 * tmp[53] * m5) + (0.5 * tmp[53] * m6)
-                + (0.5 * tmp[53] * m7) + (0.5 * tmp[53] * m8) + (0.5 * tmp[53] * m9);
-            tmp[55] = (2.0 * tmp[4] * tmp[20] * l2 * l6)
-                + (2.0 * l2 * l6 * tmp[5] * tmp[21]);
-            tmp[56] = (0.5 * tmp[55] * m10) + (0.5 * tmp[55] * m11)
-                + (0.5 * tmp[55] * m12) + (0.5 * tmp[55] * m6) + (0.5 * tmp[55] * m7)
-                + (0.5 * tmp[55] * m8) + (0.5 * tmp[55] * m9);
-            tmp[57] = (2.0 * tmp[4] * tmp[24] * l2 * l7)
-                + (2.0 * l2 * l7 * tmp[5] * tmp[25]);
-            tmp[58] = (0.5 * tmp[57] * m10) + (0.5 * tmp[57] * m11)
-                + (0.5 * tmp[57] * m12) + (0.5 * tmp[57] * m7) + (0.5 * tmp[57] * m8)
-                + (0.5 * tmp[57] * m9);
-            tmp[59] = (2.0 * tmp[4] * tmp[28] * l2 * l8)
-                + (2.0 * l2 * l8 * tmp[5] * tmp[29]);
-            tmp[60] = (0.5 * tmp[59] * m10) + (0.5 * tmp[59] * m11)
-                + (0.5 * tmp[59] * m12) + (0.5 * tmp[59] * m8) + (0.5 * tmp[59] * m9);
-            tmp[61] = (2.0 * tmp[4] * tmp[32] * l2 * l9)
-                + (2.0 * l2 * l9 * tmp[5] * tmp[33]);
-            tmp[62] = (0.5 * tmp[61] * m10) + (0.5 * tmp[61] * m11)
-                + (0.5 * tmp[61] * m12) + (0.5 * tmp[61] * m9);
-            tmp[63] = (2.0 * tmp[4] * tmp[36] * l2 * l10)
-                + (2.0 * l2 * l10 * tmp[5] * tmp[37]);
-            tmp[64] = (0.5 * tmp[63] * m10) + (0.5 * tmp[63] * m11)
-                + (0.5 * tmp[63] * m12);
-            tmp[65] = (2.0 * tmp[4] * tmp[40] * l2 * l11)
-                + (2.0 * l2 * l11 * tmp[5] * tmp[41]);
-            tmp[66] = (0.5 * tmp[65] * m11) + (0.5 * tmp[65] * m12);
-            tmp[67] = 0.5
-                * ((2.0 * tmp[4] * tmp[44] * l2 * l12)
-                    + (2.0 * l2 * l12 * tmp[5] * tmp[45])) * m12;
-            tmp[68] = l3 * l3;
-            tmp[69] = (2.0 * (tmp[8] * tmp[8]) * tmp[68])
-                + (2.0 * tmp[68] * (tmp[9] * tmp[9]));
-            tmp[70] = (2.0 * tmp[8] * tmp[12] * l3 * l4)
-                + (2.0 * l3 * l4 * tmp[9] * tmp[13]);
-            tmp[71] = (0.5 * tmp[70] * m10) + (0.5 * tmp[70] * m11)
-                + (0.5 * tmp[70] * m12) + (0.5 * tmp[70] * m4) + (0.5 * tmp[70] * m5)
-                + (0.5 * tmp[70] * m6) + (0.5 * tmp[70] * m7) + (0.5 * tmp[70] * m8)
-                + (0.5 * tmp[70] * m9);
-            tmp[72] = (2.0 * tmp[8] * tmp[16] * l3 * l5)
-                + (2.0 * l3 * l5 * tmp[9] * tmp[17]);
-            tmp[73] = (0.5 * tmp[72] * m10) + (0.5 * tmp[72] * m11)
-                + (0.5 * tmp[72] * m12) + (0.5 * tmp[72] * m5) + (0.5 * tmp[72] * m6)
-                + (0.5 * tmp[72] * m7) + (0.5 * tmp[72] * m8) + (0.5 * tmp[72] * m9);
-            tmp[74] = (2.0 * tmp[8] * tmp[20] * l3 * l6)
-                + (2.0 * l3 * l6 * tmp[9] * tmp[21]);
-            tmp[75] = (0.5 * tmp[74] * m10) + (0.5 * tmp[74] * m11)
-                + (0.5 * tmp[74] * m12) + (0.5 * tmp[74] * m6) + (0.5 * tmp[74] * m7)
-                + (0.5 * tmp[74] * m8) + (0.5 * tmp[74] * m9);
-            tmp[76] = (2.0 * tmp[8] * tmp[24] * l3 * l7)
-                + (2.0 * l3 * l7 * tmp[9] * tmp[25]);
-            tmp[77] = (0.5 * tmp[76] * m10) + (0.5 * tmp[76] * m11)
-                + (0.5 * tmp[76] * m12) + (0.5 * tmp[76] * m7) + (0.5 * tmp[76] * m8)
-                + (0.5 * tmp[76] * m9);
-            tmp[78] = (2.0 * tmp[8] * tmp[28] * l3 * l8)
-                + (2.0 * l3 * l8 * tmp[9] * tmp[29]);
-            tmp[79] = (0.5 * tmp[78] * m10) + (0.5 * tmp[78] * m11)
-                + (0.5 * tmp[78] * m12) + (0.5 * tmp[78] * m8) + (0.5 * tmp[78] * m9);
-            tmp[80] = (2.0 * tmp[8] * tmp[32] * l3 * l9)
-                + (2.0 * l3 * l9 * tmp[9] * tmp[33]);
-            tmp[81] = (0.5 * tmp[80] * m10) + (0.5 * tmp[80] * m11)
-                + (0.5 * tmp[80] * m12) + (0.5 * tmp[80] * m9);
-            tmp[82] = (2.0 * tmp[8] * tmp[36] * l3 * l10)
-                + (2.0 * l3 * l10 * tmp[9] * tmp[37]);
-            tmp[83] = (0.5 * tmp[82] * m10) + (0.5 * tmp[82] * m11)
-                + (0.5 * tmp[82] * m12);
-            tmp[84] = (2.0 * tmp[40] * tmp[8] * l3 * l11)
-                + (2.0 * l3 * l11 * tmp[41] * tmp[9]);
-            tmp[85] = (0.5 * tmp[84] * m11) + (0.5 * tmp[84] * m12);
-            tmp[86] = 0.5
-                * ((2.0 * tmp[44] * tmp[8] * l3 * l12)
-                    + (2.0 * l3 * l12 * tmp[45] * tmp[9])) * m12;
-            tmp[87] = l4 * l4;
-            tmp[88] = (2.0 * (tmp[12] * tmp[12]) * tmp[87])
-                + (2.0 * tmp[87] * (tmp[13] * tmp[13]));
-            tmp[89] = (2.0 * tmp[12] * tmp[16] * l4 * l5)
-                + (2.0 * l4 * l5 * tmp[13] * tmp[17]);
-            tmp[90] = (0.5 * tmp[89] * m10) + (0.5 * tmp[89] * m11)
-                + (0.5 * tmp[89] * m12) + (0.5 * tmp[89] * m5) + (0.5 * tmp[89] * m6)
-                + (0.5 * tmp[89] * m7) + (0.5 * tmp[89] * m8) + (0.5 * tmp[89] * m9);
-            tmp[91] = (2.0 * tmp[12] * tmp[20] * l4 * l6)
-                + (2.0 * l4 * l6 * tmp[13] * tmp[21]);
-            tmp[92] = (0.5 * tmp[91] * m10) + (0.5 * tmp[91] * m11)
-                + (0.5 * tmp[91] * m12) + (0.5 * tmp[91] * m6) + (0.5 * tmp[91] * m7)
-                + (0.5 * tmp[91] * m8) + (0.5 * tmp[91] * m9);
-            tmp[93] = (2.0 * tmp[12] * tmp[24] * l4 * l7)
-                + (2.0 * l4 * l7 * tmp[13] * tmp[25]);
-            tmp[94] = (0.5 * tmp[93] * m10) + (0.5 * tmp[93] * m11)
-                + (0.5 * tmp[93] * m12) + (0.5 * tmp[93] * m7) + (0.5 * tmp[93] * m8)
-                + (0.5 * tmp[93] * m9);
-            tmp[95] = (2.0 * tmp[12] * tmp[28] * l4 * l8)
-                + (2.0 * l4 * l8 * tmp[13] * tmp[29]);
-            tmp[96] = (0.5 * tmp[95] * m10) + (0.5 * tmp[95] * m11)
-                + (0.5 * tmp[95] * m12) + (0.5 * tmp[95] * m8) + (0.5 * tmp[95] * m9);
-            tmp[97] = (2.0 * tmp[12] * tmp[32] * l4 * l9)
-                + (2.0 * l4 * l9 * tmp[13] * tmp[33]);
-            tmp[98] = (0.5 * tmp[97] * m10) + (0.5 * tmp[97] * m11)
-                + (0.5 * tmp[97] * m12) + (0.5 * tmp[97] * m9);
-            tmp[99] = (2.0 * tmp[12] * tmp[36] * l4 * l10)
-                + (2.0 * l4 * l10 * tmp[13] * tmp[37]);
-            tmp[100] = (0.5 * tmp[99] * m10) + (0.5 * tmp[99] * m11)
-                + (0.5 * tmp[99] * m12);
-            tmp[101] = (2.0 * tmp[40] * tmp[12] * l4 * l11)
-                + (2.0 * l4 * l11 * tmp[41] * tmp[13]);
-            tmp[102] = (0.5 * tmp[101] * m11) + (0.5 * tmp[101] * m12);
-            tmp[103] = 0.5
-                * ((2.0 * tmp[44] * tmp[12] * l4 * l12)
-                    + (2.0 * l4 * l12 * tmp[45] * tmp[13])) * m12;
-            tmp[104] = l5 * l5;
-            tmp[105] = (2.0 * (tmp[16] * tmp[16]) * tmp[104])
-                + (2.0 * tmp[104] * (tmp[17] * tmp[17]));
-            tmp[106] = (2.0 * tmp[16] * tmp[20] * l5 * l6)
-                + (2.0 * l5 * l6 * tmp[17] * tmp[21]);
-            tmp[107] = (0.5 * tmp[106] * m10) + (0.5 * tmp[106] * m11)
-                + (0.5 * tmp[106] * m12) + (0.5 * tmp[106] * m6) + (0.5 * tmp[106] * m7)
-                + (0.5 * tmp[106] * m8) + (0.5 * tmp[106] * m9);
-            tmp[108] = (2.0 * tmp[16] * tmp[24] * l5 * l7)
-                + (2.0 * l5 * l7 * tmp[17] * tmp[25]);
-            tmp[109] = (0.5 * tmp[108] * m10) + (0.5 * tmp[108] * m11)
-                + (0.5 * tmp[108] * m12) + (0.5 * tmp[108] * m7) + (0.5 * tmp[108] * m8)
-                + (0.5 * tmp[108] * m9);
-            tmp[110] = (2.0 * tmp[16] * tmp[28] * l5 * l8)
-                + (2.0 * l5 * l8 * tmp[17] * tmp[29]);
-            tmp[111] = (0.5 * tmp[110] * m10) + (0.5 * tmp[110] * m11)
-                + (0.5 * tmp[110] * m12) + (0.5 * tmp[110] * m8) + (0.5 * tmp[110] * m9);
-            tmp[112] = (2.0 * tmp[16] * tmp[32] * l5 * l9)
-                + (2.0 * l5 * l9 * tmp[17] * tmp[33]);
-            tmp[113] = (0.5 * tmp[112] * m10) + (0.5 * tmp[112] * m11)
-                + (0.5 * tmp[112] * m12) + (0.5 * tmp[112] * m9);
-            tmp[114] = (2.0 * tmp[16] * tmp[36] * l5 * l10)
-                + (2.0 * l5 * l10 * tmp[17] * tmp[37]);
-            tmp[115] = (0.5 * tmp[114] * m10) + (0.5 * tmp[114] * m11)
-                + (0.5 * tmp[114] * m12);
-            tmp[116] = (2.0 * tmp[40] * tmp[16] * l5 * l11)
-                + (2.0 * l5 * l11 * tmp[41] * tmp[17]);
-            tmp[117] = (0.5 * tmp[116] * m11) + (0.5 * tmp[116] * m12);
-            tmp[118] = 0.5
-                * ((2.0 * tmp[44] * tmp[16] * l5 * l12)
-                    + (2.0 * l5 * l12 * tmp[45] * tmp[17])) * m12;
-            tmp[119] = l6 * l6;
-            tmp[120] = (2.0 * (tmp[20] * tmp[20]) * tmp[119])
-                + (2.0 * tmp[119] * (tmp[21] * tmp[21]));
-            tmp[121] = (2.0 * tmp[20] * tmp[24] * l6 * l7)
-                + (2.0 * l6 * l7 * tmp[21] * tmp[25]);
-            tmp[122] = (0.5 * tmp[121] * m10) + (0.5 * tmp[121] * m11)
-                + (0.5 * tmp[121] * m12) + (0.5 * tmp[121] * m7) + (0.5 * tmp[121] * m8)
-                + (0.5 * tmp[121] * m9);
-            tmp[123] = (2.0 * tmp[20] * tmp[28] * l6 * l8)
-                + (2.0 * l6 * l8 * tmp[21] * tmp[29]);
-            tmp[124] = (0.5 * tmp[123] * m10) + (0.5 * tmp[123] * m11)
-                + (0.5 * tmp[123] * m12) + (0.5 * tmp[123] * m8) + (0.5 * tmp[123] * m9);
-            tmp[125] = (2.0 * tmp[20] * tmp[32] * l6 * l9)
-                + (2.0 * l6 * l9 * tmp[21] * tmp[33]);
-            tmp[126] = (0.5 * tmp[125] * m10) + (0.5 * tmp[125] * m11)
-                + (0.5 * tmp[125] * m12) + (0.5 * tmp[125] * m9);
-            tmp[127] = (2.0 * tmp[20] * tmp[36] * l6 * l10)
-                + (2.0 * l6 * l10 * tmp[21] * tmp[37]);
-            tmp[128] = (0.5 * tmp[127] * m10) + (0.5 * tmp[127] * m11)
-                + (0.5 * tmp[127] * m12);
-            tmp[129] = (2.0 * tmp[40] * tmp[20] * l6 * l11)
-                + (2.0 * l6 * l11 * tmp[41] * tmp[21]);
-            tmp[130] = (0.5 * tmp[129] * m11) + (0.5 * tmp[129] * m12);
-            tmp[131] = 0.5
-                * ((2.0 * tmp[44] * tmp[20] * l6 * l12)
-                    + (2.0 * l6 * l12 * tmp[45] * tmp[21])) * m12;
-            tmp[132] = l7 * l7;
-            tmp[133] = (2.0 * (tmp[24] * tmp[24]) * tmp[132])
-                + (2.0 * tmp[132] * (tmp[25] * tmp[25]));
-            tmp[134] = (2.0 * tmp[24] * tmp[28] * l7 * l8)
-                + (2.0 * l7 * l8 * tmp[25] * tmp[29]);
-            tmp[135] = (0.5 * tmp[134] * m10) + (0.5 * tmp[134] * m11)
-                + (0.5 * tmp[134] * m12) + (0.5 * tmp[134] * m8) + (0.5 * tmp[134] * m9);
-            tmp[136] = (2.0 * tmp[24] * tmp[32] * l7 * l9)
-                + (2.0 * l7 * l9 * tmp[25] * tmp[33]);
-            tmp[137] = (0.5 * tmp[136] * m10) + (0.5 * tmp[136] * m11)
-                + (0.5 * tmp[136] * m12) + (0.5 * tmp[136] * m9);
-            tmp[138] = (2.0 * tmp[24] * tmp[36] * l7 * l10)
-                + (2.0 * l7 * l10 * tmp[25] * tmp[37]);
-            tmp[139] = (0.5 * tmp[138] * m10) + (0.5 * tmp[138] * m11)
-                + (0.5 * tmp[138] * m12);
-            tmp[140] = (2.0 * tmp[40] * tmp[24] * l7 * l11)
-                + (2.0 * l7 * l11 * tmp[41] * tmp[25]);
-            tmp[141] = (0.5 * tmp[140] * m11) + (0.5 * tmp[140] * m12);
-            tmp[142] = 0.5
-                * ((2.0 * tmp[44] * tmp[24] * l7 * l12)
-                    + (2.0 * l7 * l12 * tmp[45] * tmp[25])) * m12;
-            tmp[143] = l8 * l8;
-            tmp[144] = (2.0 * (tmp[28] * tmp[28]) * tmp[143])
-                + (2.0 * tmp[143] * (tmp[29] * tmp[29]));
-            tmp[145] = (2.0 * tmp[28] * tmp[32] * l8 * l9)
-                + (2.0 * l8 * l9 * tmp[29] * tmp[33]);
-            tmp[146] = (0.5 * tmp[145] * m10) + (0.5 * tmp[145] * m11)
-                + (0.5 * tmp[145] * m12) + (0.5 * tmp[145] * m9);
-            tmp[147] = (2.0 * tmp[28] * tmp[36] * l8 * l10)
-                + (2.0 * l8 * l10 * tmp[29] * tmp[37]);
-            tmp[148] = (0.5 * tmp[147] * m10) + (0.5 * tmp[147] * m11)
-                + (0.5 * tmp[147] * m12);
-            tmp[149] = (2.0 * tmp[40] * tmp[28] * l8 * l11)
-                + (2.0 * l8 * l11 * tmp[41] * tmp[29]);
-            tmp[150] = (0.5 * tmp[149] * m11) + (0.5 * tmp[149] * m12);
-            tmp[151] = 0.5
-                * ((2.0 * tmp[44] * tmp[28] * l8 * l12)
-                    + (2.0 * l8 * l12 * tmp[45] * tmp[29])) * m12;
-            tmp[152] = l9 * l9;
-            tmp[153] = (2.0 * (tmp[32] * tmp[32]) * tmp[152])
-                + (2.0 * tmp[152] * (tmp[33] * tmp[33]));
-            tmp[154] = (2.0 * tmp[32] * tmp[36] * l9 * l10)
-                + (2.0 * l9 * l10 * tmp[33] * tmp[37]);
-            tmp[155] = (0.5 * tmp[154] * m10) + (0.5 * tmp[154] * m11)
-                + (0.5 * tmp[154] * m12);
-            tmp[156] = (2.0 * tmp[40] * tmp[32] * l9 * l11)
-                + (2.0 * l9 * l11 * tmp[41] * tmp[33]);
-            tmp[157] = (0.5 * tmp[156] * m11) + (0.5 * tmp[156] * m12);
-            tmp[158] = 0.5
-                * ((2.0 * tmp[44] * tmp[32] * l9 * l12)
-                    + (2.0 * l9 * l12 * tmp[45] * tmp[33])) * m12;
-            tmp[159] = l10 * l10;
-            tmp[160] = (2.0 * (tmp[36] * tmp[36]) * tmp[159])
-                + (2.0 * tmp[159] * (tmp[37] * tmp[37]));
-            tmp[161] = (2.0 * tmp[40] * tmp[36] * l10 * l11)
-                + (2.0 * l10 * l11 * tmp[41] * tmp[37]);
-            tmp[162] = (0.5 * tmp[161] * m11) + (0.5 * tmp[161] * m12);
-            tmp[163] = 0.5
-                * ((2.0 * tmp[44] * tmp[36] * l10 * l12)
-                    + (2.0 * l10 * l12 * tmp[45] * tmp[37])) * m12;
-            tmp[164] = l11 * l11;
-            tmp[165] = (2.0 * (tmp[40] * tmp[40]) * tmp[164])
-                + (2.0 * tmp[164] * (tmp[41] * tmp[41]));
-            tmp[166] = 0.5
-                * ((2.0 * tmp[40] * tmp[44] * l11 * l12)
-                    + (2.0 * l11 * l12 * tmp[41] * tmp[45])) * m12;
-            tmp[167] = l12 * l12;
-            tmp[168] = tmp[0] * l1 * theta1_dot;
-            tmp[169] = tmp[4] * l2 * theta2_dot;
-            tmp[170] = tmp[40] * l11 * theta11_dot;
-            tmp[171] = tmp[8] * l3 * theta3_dot;
-            tmp[172] = tmp[12] * l4 * theta4_dot;
-            tmp[173] = tmp[16] * l5 * theta5_dot;
-            tmp[174] = tmp[20] * l6 * theta6_dot;
-            tmp[175] = tmp[24] * l7 * theta7_dot;
-            tmp[176] = tmp[28] * l8 * theta8_dot;
-            tmp[177] = tmp[32] * l9 * theta9_dot;
-            tmp[178] = tmp[36] * l10 * theta10_dot;
-            tmp[179] = tmp[168] + tmp[169] + tmp[170] + (tmp[44] * l12 * theta12_dot)
-                + tmp[171] + tmp[172] + tmp[173] + tmp[174] + tmp[175] + tmp[176]
-                + tmp[177] + tmp[178];
-            tmp[180] = l1 * theta1_dot * tmp[2];
-            tmp[181] = l2 * theta2_dot * tmp[5];
-            tmp[182] = l3 * theta3_dot * tmp[9];
-            tmp[183] = l4 * theta4_dot * tmp[13];
-            tmp[184] = l5 * theta5_dot * tmp[17];
-            tmp[185] = l6 * theta6_dot * tmp[21];
-            tmp[186] = l7 * theta7_dot * tmp[25];
-            tmp[187] = l8 * theta8_dot * tmp[29];
-            tmp[188] = l9 * theta9_dot * tmp[33];
-            tmp[189] = l10 * theta10_dot * tmp[37];
-            tmp[190] = l11 * theta11_dot * tmp[41];
-            tmp[191] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185]
-                + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190]
-                + (l12 * theta12_dot * tmp[45]);
-            tmp[192] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172] + tmp[173]
-                + tmp[174] + tmp[175] + tmp[176] + tmp[177] + tmp[178];
-            tmp[193] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185]
-                + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190];
-            tmp[194] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173] + tmp[174]
-                + tmp[175] + tmp[176] + tmp[177] + tmp[178];
-            tmp[195] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185]
-                + tmp[186] + tmp[187] + tmp[188] + tmp[189];
-            tmp[196] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173] + tmp[174]
-                + tmp[175] + tmp[176] + tmp[177];
-            tmp[197] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185]
-                + tmp[186] + tmp[187] + tmp[188];
-            tmp[198] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173] + tmp[174]
-                + tmp[175] + tmp[176];
-            tmp[199] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185]
-                + tmp[186] + tmp[187];
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                12,
+                12,
+            >>::zeros();
+            mass_matrix[(0, 0)] = 0.5f64 * tmp[3] * m1 + 0.5f64 * tmp[3] * m10
+                + 0.5f64 * tmp[3] * m11 + 0.5f64 * tmp[3] * m12 + 0.5f64 * tmp[3] * m2
+                + 0.5f64 * tmp[3] * m3 + 0.5f64 * tmp[3] * m4 + 0.5f64 * tmp[3] * m5
+                + 0.5f64 * tmp[3] * m6 + 0.5f64 * tmp[3] * m7 + 0.5f64 * tmp[3] * m8
+                + 0.5f64 * tmp[3] * m9;
+            mass_matrix[(0, 1)] = tmp[7];
+            mass_matrix[(0, 2)] = tmp[11];
+            mass_matrix[(0, 3)] = tmp[15];
+            mass_matrix[(0, 4)] = tmp[19];
+            mass_matrix[(0, 5)] = tmp[23];
+            mass_matrix[(0, 6)] = tmp[27];
+            mass_matrix[(0, 7)] = tmp[31];
+            mass_matrix[(0, 8)] = tmp[35];
+            mass_matrix[(0, 9)] = tmp[39];
+            mass_matrix[(0, 10)] = tmp[43];
+            mass_matrix[(0, 11)] = tmp[46];
+            mass_matrix[(1, 0)] = tmp[7];
+            mass_matrix[(1, 1)] = 0.5f64 * tmp[48] * m10 + 0.5f64 * tmp[48] * m11
+                + 0.5f64 * tmp[48] * m12 + 0.5f64 * tmp[48] * m2 + 0.5f64 * tmp[48] * m3
+                + 0.5f64 * tmp[48] * m4 + 0.5f64 * tmp[48] * m5 + 0.5f64 * tmp[48] * m6
+                + 0.5f64 * tmp[48] * m7 + 0.5f64 * tmp[48] * m8 + 0.5f64 * tmp[48] * m9;
+            mass_matrix[(1, 2)] = tmp[50];
+            mass_matrix[(1, 3)] = tmp[52];
+            mass_matrix[(1, 4)] = tmp[54];
+            mass_matrix[(1, 5)] = tmp[56];
+            mass_matrix[(1, 6)] = tmp[58];
+            mass_matrix[(1, 7)] = tmp[60];
+            mass_matrix[(1, 8)] = tmp[62];
+            mass_matrix[(1, 9)] = tmp[64];
+            mass_matrix[(1, 10)] = tmp[66];
+            mass_matrix[(1, 11)] = tmp[67];
+            mass_matrix[(2, 0)] = tmp[11];
+            mass_matrix[(2, 1)] = tmp[50];
+            mass_matrix[(2, 2)] = 0.5f64 * tmp[69] * m10 + 0.5f64 * tmp[69] * m11
+                + 0.5f64 * tmp[69] * m12 + 0.5f64 * tmp[69] * m3 + 0.5f64 * tmp[69] * m4
+                + 0.5f64 * tmp[69] * m5 + 0.5f64 * tmp[69] * m6 + 0.5f64 * tmp[69] * m7
+                + 0.5f64 * tmp[69] * m8 + 0.5f64 * tmp[69] * m9;
+            mass_matrix[(2, 3)] = tmp[71];
+            mass_matrix[(2, 4)] = tmp[73];
+            mass_matrix[(2, 5)] = tmp[75];
+            mass_matrix[(2, 6)] = tmp[77];
+            mass_matrix[(2, 7)] = tmp[79];
+            mass_matrix[(2, 8)] = tmp[81];
+            mass_matrix[(2, 9)] = tmp[83];
+            mass_matrix[(2, 10)] = tmp[85];
+            mass_matrix[(2, 11)] = tmp[86];
+            mass_matrix[(3, 0)] = tmp[15];
+            mass_matrix[(3, 1)] = tmp[52];
+            mass_matrix[(3, 2)] = tmp[71];
+            mass_matrix[(3, 3)] = 0.5f64 * tmp[88] * m10 + 0.5f64 * tmp[88] * m11
+                + 0.5f64 * tmp[88] * m12 + 0.5f64 * tmp[88] * m4 + 0.5f64 * tmp[88] * m5
+                + 0.5f64 * tmp[88] * m6 + 0.5f64 * tmp[88] * m7 + 0.5f64 * tmp[88] * m8
+                + 0.5f64 * tmp[88] * m9;
+            mass_matrix[(3, 4)] = tmp[90];
+            mass_matrix[(3, 5)] = tmp[92];
+            mass_matrix[(3, 6)] = tmp[94];
+            mass_matrix[(3, 7)] = tmp[96];
+            mass_matrix[(3, 8)] = tmp[98];
+            mass_matrix[(3, 9)] = tmp[100];
+            mass_matrix[(3, 10)] = tmp[102];
+            mass_matrix[(3, 11)] = tmp[103];
+            mass_matrix[(4, 0)] = tmp[19];
+            mass_matrix[(4, 1)] = tmp[54];
+            mass_matrix[(4, 2)] = tmp[73];
+            mass_matrix[(4, 3)] = tmp[90];
+            mass_matrix[(4, 4)] = 0.5f64 * tmp[105] * m10 + 0.5f64 * tmp[105] * m11
+                + 0.5f64 * tmp[105] * m12 + 0.5f64 * tmp[105] * m5
+                + 0.5f64 * tmp[105] * m6 + 0.5f64 * tmp[105] * m7
+                + 0.5f64 * tmp[105] * m8 + 0.5f64 * tmp[105] * m9;
+            mass_matrix[(4, 5)] = tmp[107];
+            mass_matrix[(4, 6)] = tmp[109];
+            mass_matrix[(4, 7)] = tmp[111];
+            mass_matrix[(4, 8)] = tmp[113];
+            mass_matrix[(4, 9)] = tmp[115];
+            mass_matrix[(4, 10)] = tmp[117];
+            mass_matrix[(4, 11)] = tmp[118];
+            mass_matrix[(5, 0)] = tmp[23];
+            mass_matrix[(5, 1)] = tmp[56];
+            mass_matrix[(5, 2)] = tmp[75];
+            mass_matrix[(5, 3)] = tmp[92];
+            mass_matrix[(5, 4)] = tmp[107];
+            mass_matrix[(5, 5)] = 0.5f64 * tmp[120] * m10 + 0.5f64 * tmp[120] * m11
+                + 0.5f64 * tmp[120] * m12 + 0.5f64 * tmp[120] * m6
+                + 0.5f64 * tmp[120] * m7 + 0.5f64 * tmp[120] * m8
+                + 0.5f64 * tmp[120] * m9;
+            mass_matrix[(5, 6)] = tmp[122];
+            mass_matrix[(5, 7)] = tmp[124];
+            mass_matrix[(5, 8)] = tmp[126];
+            mass_matrix[(5, 9)] = tmp[128];
+            mass_matrix[(5, 10)] = tmp[130];
+            mass_matrix[(5, 11)] = tmp[131];
+            mass_matrix[(6, 0)] = tmp[27];
+            mass_matrix[(6, 1)] = tmp[58];
+            mass_matrix[(6, 2)] = tmp[77];
+            mass_matrix[(6, 3)] = tmp[94];
+            mass_matrix[(6, 4)] = tmp[109];
+            mass_matrix[(6, 5)] = tmp[122];
+            mass_matrix[(6, 6)] = 0.5f64 * tmp[133] * m10 + 0.5f64 * tmp[133] * m11
+                + 0.5f64 * tmp[133] * m12 + 0.5f64 * tmp[133] * m7
+                + 0.5f64 * tmp[133] * m8 + 0.5f64 * tmp[133] * m9;
+            mass_matrix[(6, 7)] = tmp[135];
+            mass_matrix[(6, 8)] = tmp[137];
+            mass_matrix[(6, 9)] = tmp[139];
+            mass_matrix[(6, 10)] = tmp[141];
+            mass_matrix[(6, 11)] = tmp[142];
+            mass_matrix[(7, 0)] = tmp[31];
+            mass_matrix[(7, 1)] = tmp[60];
+            mass_matrix[(7, 2)] = tmp[79];
+            mass_matrix[(7, 3)] = tmp[96];
+            mass_matrix[(7, 4)] = tmp[111];
+            mass_matrix[(7, 5)] = tmp[124];
+            mass_matrix[(7, 6)] = tmp[135];
+            mass_matrix[(7, 7)] = 0.5f64 * tmp[144] * m10 + 0.5f64 * tmp[144] * m11
+                + 0.5f64 * tmp[144] * m12 + 0.5f64 * tmp[144] * m8
+                + 0.5f64 * tmp[144] * m9;
+            mass_matrix[(7, 8)] = tmp[146];
+            mass_matrix[(7, 9)] = tmp[148];
+            mass_matrix[(7, 10)] = tmp[150];
+            mass_matrix[(7, 11)] = tmp[151];
+            mass_matrix[(8, 0)] = tmp[35];
+            mass_matrix[(8, 1)] = tmp[62];
+            mass_matrix[(8, 2)] = tmp[81];
+            mass_matrix[(8, 3)] = tmp[98];
+            mass_matrix[(8, 4)] = tmp[113];
+            mass_matrix[(8, 5)] = tmp[126];
+            mass_matrix[(8, 6)] = tmp[137];
+            mass_matrix[(8, 7)] = tmp[146];
+            mass_matrix[(8, 8)] = 0.5f64 * tmp[153] * m10 + 0.5f64 * tmp[153] * m11
+                + 0.5f64 * tmp[153] * m12 + 0.5f64 * tmp[153] * m9;
+            mass_matrix[(8, 9)] = tmp[155];
+            mass_matrix[(8, 10)] = tmp[157];
+            mass_matrix[(8, 11)] = tmp[158];
+            mass_matrix[(9, 0)] = tmp[39];
+            mass_matrix[(9, 1)] = tmp[64];
+            mass_matrix[(9, 2)] = tmp[83];
+            mass_matrix[(9, 3)] = tmp[100];
+            mass_matrix[(9, 4)] = tmp[115];
+            mass_matrix[(9, 5)] = tmp[128];
+            mass_matrix[(9, 6)] = tmp[139];
+            mass_matrix[(9, 7)] = tmp[148];
+            mass_matrix[(9, 8)] = tmp[155];
+            mass_matrix[(9, 9)] = 0.5f64 * tmp[160] * m10 + 0.5f64 * tmp[160] * m11
+                + 0.5f64 * tmp[160] * m12;
+            mass_matrix[(9, 10)] = tmp[162];
+            mass_matrix[(9, 11)] = tmp[163];
+            mass_matrix[(10, 0)] = tmp[43];
+            mass_matrix[(10, 1)] = tmp[66];
+            mass_matrix[(10, 2)] = tmp[85];
+            mass_matrix[(10, 3)] = tmp[102];
+            mass_matrix[(10, 4)] = tmp[117];
+            mass_matrix[(10, 5)] = tmp[130];
+            mass_matrix[(10, 6)] = tmp[141];
+            mass_matrix[(10, 7)] = tmp[150];
+            mass_matrix[(10, 8)] = tmp[157];
+            mass_matrix[(10, 9)] = tmp[162];
+            mass_matrix[(10, 10)] = 0.5f64 * tmp[165] * m11 + 0.5f64 * tmp[165] * m12;
+            mass_matrix[(10, 11)] = tmp[166];
+            mass_matrix[(11, 0)] = tmp[46];
+            mass_matrix[(11, 1)] = tmp[67];
+            mass_matrix[(11, 2)] = tmp[86];
+            mass_matrix[(11, 3)] = tmp[103];
+            mass_matrix[(11, 4)] = tmp[118];
+            mass_matrix[(11, 5)] = tmp[131];
+            mass_matrix[(11, 6)] = tmp[142];
+            mass_matrix[(11, 7)] = tmp[151];
+            mass_matrix[(11, 8)] = tmp[158];
+            mass_matrix[(11, 9)] = tmp[163];
+            mass_matrix[(11, 10)] = tmp[166];
+            mass_matrix[(11, 11)] = 0.5f64
+                * (2f64 * (tmp[44] * tmp[44]) * tmp[167]
+                    + 2f64 * tmp[167] * (tmp[45] * tmp[45])) * m12;
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                12,
+            >>::zeros();
+            forcing[0] = 0.5f64
+                * (-(2f64 * tmp[179] * l1 * theta1_dot * tmp[2])
+                    + 2f64 * tmp[0] * l1 * tmp[191] * theta1_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[193] * theta1_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[195] * theta1_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[197] * theta1_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[199] * theta1_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[201] * theta1_dot) * m7
+                + 0.5f64
+                    * (-(2f64 * tmp[202] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[203] * theta1_dot) * m6
+                + 0.5f64
+                    * (-(2f64 * tmp[204] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[205] * theta1_dot) * m5
+                + 0.5f64
+                    * (-(2f64 * tmp[206] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[207] * theta1_dot) * m4
+                + 0.5f64
+                    * (-(2f64 * tmp[208] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[209] * theta1_dot) * m3
+                + 0.5f64
+                    * (-(2f64 * tmp[210] * l1 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * tmp[211] * theta1_dot) * m2
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l1 * tmp[2]) + 2f64 * tmp[0] * l1 * tmp[191])
+                    * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[193]) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[195]) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[197]) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[199]) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[201]) * m7
+                    + 0.5f64
+                        * (-(2f64 * tmp[202] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[203]) * m6
+                    + 0.5f64
+                        * (-(2f64 * tmp[204] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[205]) * m5
+                    + 0.5f64
+                        * (-(2f64 * tmp[206] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[207]) * m4
+                    + 0.5f64
+                        * (-(2f64 * tmp[208] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[209]) * m3
+                    + 0.5f64
+                        * (-(2f64 * tmp[210] * l1 * tmp[2])
+                            + 2f64 * tmp[0] * l1 * tmp[211]) * m2) * theta1_dot
+                - (0.5f64 * tmp[212] * m10 + 0.5f64 * tmp[212] * m11
+                    + 0.5f64 * tmp[212] * m12 + 0.5f64 * tmp[212] * m2
+                    + 0.5f64 * tmp[212] * m3 + 0.5f64 * tmp[212] * m4
+                    + 0.5f64 * tmp[212] * m5 + 0.5f64 * tmp[212] * m6
+                    + 0.5f64 * tmp[212] * m7 + 0.5f64 * tmp[212] * m8
+                    + 0.5f64 * tmp[212] * m9) * theta2_dot
+                - (0.5f64 * tmp[213] * m10 + 0.5f64 * tmp[213] * m11
+                    + 0.5f64 * tmp[213] * m12 + 0.5f64 * tmp[213] * m3
+                    + 0.5f64 * tmp[213] * m4 + 0.5f64 * tmp[213] * m5
+                    + 0.5f64 * tmp[213] * m6 + 0.5f64 * tmp[213] * m7
+                    + 0.5f64 * tmp[213] * m8 + 0.5f64 * tmp[213] * m9) * theta3_dot
+                - (0.5f64 * tmp[214] * m10 + 0.5f64 * tmp[214] * m11
+                    + 0.5f64 * tmp[214] * m12 + 0.5f64 * tmp[214] * m4
+                    + 0.5f64 * tmp[214] * m5 + 0.5f64 * tmp[214] * m6
+                    + 0.5f64 * tmp[214] * m7 + 0.5f64 * tmp[214] * m8
+                    + 0.5f64 * tmp[214] * m9) * theta4_dot
+                - (0.5f64 * tmp[215] * m10 + 0.5f64 * tmp[215] * m11
+                    + 0.5f64 * tmp[215] * m12 + 0.5f64 * tmp[215] * m5
+                    + 0.5f64 * tmp[215] * m6 + 0.5f64 * tmp[215] * m7
+                    + 0.5f64 * tmp[215] * m8 + 0.5f64 * tmp[215] * m9) * theta5_dot
+                - (0.5f64 * tmp[216] * m10 + 0.5f64 * tmp[216] * m11
+                    + 0.5f64 * tmp[216] * m12 + 0.5f64 * tmp[216] * m6
+                    + 0.5f64 * tmp[216] * m7 + 0.5f64 * tmp[216] * m8
+                    + 0.5f64 * tmp[216] * m9) * theta6_dot
+                - (0.5f64 * tmp[217] * m10 + 0.5f64 * tmp[217] * m11
+                    + 0.5f64 * tmp[217] * m12 + 0.5f64 * tmp[217] * m7
+                    + 0.5f64 * tmp[217] * m8 + 0.5f64 * tmp[217] * m9) * theta7_dot
+                - (0.5f64 * tmp[218] * m10 + 0.5f64 * tmp[218] * m11
+                    + 0.5f64 * tmp[218] * m12 + 0.5f64 * tmp[218] * m8
+                    + 0.5f64 * tmp[218] * m9) * theta8_dot
+                - (0.5f64 * tmp[219] * m10 + 0.5f64 * tmp[219] * m11
+                    + 0.5f64 * tmp[219] * m12 + 0.5f64 * tmp[219] * m9) * theta9_dot
+                - (0.5f64 * tmp[220] * m10 + 0.5f64 * tmp[220] * m11
+                    + 0.5f64 * tmp[220] * m12) * theta10_dot
+                - (0.5f64 * tmp[221] * m11 + 0.5f64 * tmp[221] * m12) * theta11_dot
+                - (-tmp[222] * c2 + c1 * theta1_dot)
+                - 0.5f64
+                    * (-(2f64 * tmp[0] * l1 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l1 * l12 * theta12_dot * tmp[2]) * m12
+                    * theta12_dot
+                - (g * m1 * l1 * tmp[2] + g * m10 * l1 * tmp[2] + g * m11 * l1 * tmp[2]
+                    + g * m12 * l1 * tmp[2] + g * l1 * m2 * tmp[2] + g * l1 * m3 * tmp[2]
+                    + g * l1 * m4 * tmp[2] + g * l1 * m5 * tmp[2] + g * l1 * m6 * tmp[2]
+                    + g * l1 * m7 * tmp[2] + g * l1 * m8 * tmp[2] + g * l1 * m9 * tmp[2])
+                - torque2 + torque1;
+            forcing[1] = 0.5f64
+                * (-(2f64 * tmp[179] * l2 * theta2_dot * tmp[5])
+                    + 2f64 * tmp[4] * tmp[191] * l2 * theta2_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[193] * l2 * theta2_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[195] * l2 * theta2_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[197] * l2 * theta2_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[199] * l2 * theta2_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[201] * l2 * theta2_dot) * m7
+                + 0.5f64
+                    * (-(2f64 * tmp[202] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[203] * l2 * theta2_dot) * m6
+                + 0.5f64
+                    * (-(2f64 * tmp[204] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[205] * l2 * theta2_dot) * m5
+                + 0.5f64
+                    * (-(2f64 * tmp[206] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[207] * l2 * theta2_dot) * m4
+                + 0.5f64
+                    * (-(2f64 * tmp[208] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[209] * l2 * theta2_dot) * m3
+                + 0.5f64
+                    * (-(2f64 * tmp[210] * l2 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * tmp[211] * l2 * theta2_dot) * m2
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l2 * tmp[5]) + 2f64 * tmp[4] * tmp[191] * l2)
+                    * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[193] * l2) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[195] * l2) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[197] * l2) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[199] * l2) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[201] * l2) * m7
+                    + 0.5f64
+                        * (-(2f64 * tmp[202] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[203] * l2) * m6
+                    + 0.5f64
+                        * (-(2f64 * tmp[204] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[205] * l2) * m5
+                    + 0.5f64
+                        * (-(2f64 * tmp[206] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[207] * l2) * m4
+                    + 0.5f64
+                        * (-(2f64 * tmp[208] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[209] * l2) * m3
+                    + 0.5f64
+                        * (-(2f64 * tmp[210] * l2 * tmp[5])
+                            + 2f64 * tmp[4] * tmp[211] * l2) * m2) * theta2_dot
+                - (0.5f64 * tmp[223] * m10 + 0.5f64 * tmp[223] * m11
+                    + 0.5f64 * tmp[223] * m12 + 0.5f64 * tmp[223] * m2
+                    + 0.5f64 * tmp[223] * m3 + 0.5f64 * tmp[223] * m4
+                    + 0.5f64 * tmp[223] * m5 + 0.5f64 * tmp[223] * m6
+                    + 0.5f64 * tmp[223] * m7 + 0.5f64 * tmp[223] * m8
+                    + 0.5f64 * tmp[223] * m9) * theta1_dot
+                - (0.5f64 * tmp[224] * m10 + 0.5f64 * tmp[224] * m11
+                    + 0.5f64 * tmp[224] * m12 + 0.5f64 * tmp[224] * m3
+                    + 0.5f64 * tmp[224] * m4 + 0.5f64 * tmp[224] * m5
+                    + 0.5f64 * tmp[224] * m6 + 0.5f64 * tmp[224] * m7
+                    + 0.5f64 * tmp[224] * m8 + 0.5f64 * tmp[224] * m9) * theta3_dot
+                - (0.5f64 * tmp[225] * m10 + 0.5f64 * tmp[225] * m11
+                    + 0.5f64 * tmp[225] * m12 + 0.5f64 * tmp[225] * m4
+                    + 0.5f64 * tmp[225] * m5 + 0.5f64 * tmp[225] * m6
+                    + 0.5f64 * tmp[225] * m7 + 0.5f64 * tmp[225] * m8
+                    + 0.5f64 * tmp[225] * m9) * theta4_dot
+                - (0.5f64 * tmp[226] * m10 + 0.5f64 * tmp[226] * m11
+                    + 0.5f64 * tmp[226] * m12 + 0.5f64 * tmp[226] * m5
+                    + 0.5f64 * tmp[226] * m6 + 0.5f64 * tmp[226] * m7
+                    + 0.5f64 * tmp[226] * m8 + 0.5f64 * tmp[226] * m9) * theta5_dot
+                - (0.5f64 * tmp[227] * m10 + 0.5f64 * tmp[227] * m11
+                    + 0.5f64 * tmp[227] * m12 + 0.5f64 * tmp[227] * m6
+                    + 0.5f64 * tmp[227] * m7 + 0.5f64 * tmp[227] * m8
+                    + 0.5f64 * tmp[227] * m9) * theta6_dot
+                - (0.5f64 * tmp[228] * m10 + 0.5f64 * tmp[228] * m11
+                    + 0.5f64 * tmp[228] * m12 + 0.5f64 * tmp[228] * m7
+                    + 0.5f64 * tmp[228] * m8 + 0.5f64 * tmp[228] * m9) * theta7_dot
+                - (0.5f64 * tmp[229] * m10 + 0.5f64 * tmp[229] * m11
+                    + 0.5f64 * tmp[229] * m12 + 0.5f64 * tmp[229] * m8
+                    + 0.5f64 * tmp[229] * m9) * theta8_dot
+                - (0.5f64 * tmp[230] * m10 + 0.5f64 * tmp[230] * m11
+                    + 0.5f64 * tmp[230] * m12 + 0.5f64 * tmp[230] * m9) * theta9_dot
+                - (0.5f64 * tmp[231] * m10 + 0.5f64 * tmp[231] * m11
+                    + 0.5f64 * tmp[231] * m12) * theta10_dot
+                - (0.5f64 * tmp[232] * m11 + 0.5f64 * tmp[232] * m12) * theta11_dot
+                - (tmp[222] * c2 - tmp[233] * c3)
+                - 0.5f64
+                    * (-(2f64 * tmp[4] * l2 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l2 * l12 * theta12_dot * tmp[5]) * m12
+                    * theta12_dot
+                - (g * m10 * l2 * tmp[5] + g * m11 * l2 * tmp[5] + g * m12 * l2 * tmp[5]
+                    + g * l2 * m2 * tmp[5] + g * l2 * m3 * tmp[5] + g * l2 * m4 * tmp[5]
+                    + g * l2 * m5 * tmp[5] + g * l2 * m6 * tmp[5] + g * l2 * m7 * tmp[5]
+                    + g * l2 * m8 * tmp[5] + g * l2 * m9 * tmp[5]) - torque3 + torque2;
+            forcing[2] = 0.5f64
+                * (-(2f64 * tmp[179] * l3 * theta3_dot * tmp[9])
+                    + 2f64 * tmp[8] * tmp[191] * l3 * theta3_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[193] * l3 * theta3_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[195] * l3 * theta3_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[197] * l3 * theta3_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[199] * l3 * theta3_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[201] * l3 * theta3_dot) * m7
+                + 0.5f64
+                    * (-(2f64 * tmp[202] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[203] * l3 * theta3_dot) * m6
+                + 0.5f64
+                    * (-(2f64 * tmp[204] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[205] * l3 * theta3_dot) * m5
+                + 0.5f64
+                    * (-(2f64 * tmp[206] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[207] * l3 * theta3_dot) * m4
+                + 0.5f64
+                    * (-(2f64 * tmp[208] * l3 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * tmp[209] * l3 * theta3_dot) * m3
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l3 * tmp[9]) + 2f64 * tmp[8] * tmp[191] * l3)
+                    * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[193] * l3) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[195] * l3) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[197] * l3) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[199] * l3) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[201] * l3) * m7
+                    + 0.5f64
+                        * (-(2f64 * tmp[202] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[203] * l3) * m6
+                    + 0.5f64
+                        * (-(2f64 * tmp[204] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[205] * l3) * m5
+                    + 0.5f64
+                        * (-(2f64 * tmp[206] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[207] * l3) * m4
+                    + 0.5f64
+                        * (-(2f64 * tmp[208] * l3 * tmp[9])
+                            + 2f64 * tmp[8] * tmp[209] * l3) * m3) * theta3_dot
+                - (0.5f64 * tmp[234] * m10 + 0.5f64 * tmp[234] * m11
+                    + 0.5f64 * tmp[234] * m12 + 0.5f64 * tmp[234] * m3
+                    + 0.5f64 * tmp[234] * m4 + 0.5f64 * tmp[234] * m5
+                    + 0.5f64 * tmp[234] * m6 + 0.5f64 * tmp[234] * m7
+                    + 0.5f64 * tmp[234] * m8 + 0.5f64 * tmp[234] * m9) * theta1_dot
+                - (0.5f64 * tmp[235] * m10 + 0.5f64 * tmp[235] * m11
+                    + 0.5f64 * tmp[235] * m12 + 0.5f64 * tmp[235] * m3
+                    + 0.5f64 * tmp[235] * m4 + 0.5f64 * tmp[235] * m5
+                    + 0.5f64 * tmp[235] * m6 + 0.5f64 * tmp[235] * m7
+                    + 0.5f64 * tmp[235] * m8 + 0.5f64 * tmp[235] * m9) * theta2_dot
+                - (0.5f64 * tmp[236] * m10 + 0.5f64 * tmp[236] * m11
+                    + 0.5f64 * tmp[236] * m12 + 0.5f64 * tmp[236] * m4
+                    + 0.5f64 * tmp[236] * m5 + 0.5f64 * tmp[236] * m6
+                    + 0.5f64 * tmp[236] * m7 + 0.5f64 * tmp[236] * m8
+                    + 0.5f64 * tmp[236] * m9) * theta4_dot
+                - (0.5f64 * tmp[237] * m10 + 0.5f64 * tmp[237] * m11
+                    + 0.5f64 * tmp[237] * m12 + 0.5f64 * tmp[237] * m5
+                    + 0.5f64 * tmp[237] * m6 + 0.5f64 * tmp[237] * m7
+                    + 0.5f64 * tmp[237] * m8 + 0.5f64 * tmp[237] * m9) * theta5_dot
+                - (0.5f64 * tmp[238] * m10 + 0.5f64 * tmp[238] * m11
+                    + 0.5f64 * tmp[238] * m12 + 0.5f64 * tmp[238] * m6
+                    + 0.5f64 * tmp[238] * m7 + 0.5f64 * tmp[238] * m8
+                    + 0.5f64 * tmp[238] * m9) * theta6_dot
+                - (0.5f64 * tmp[239] * m10 + 0.5f64 * tmp[239] * m11
+                    + 0.5f64 * tmp[239] * m12 + 0.5f64 * tmp[239] * m7
+                    + 0.5f64 * tmp[239] * m8 + 0.5f64 * tmp[239] * m9) * theta7_dot
+                - (0.5f64 * tmp[240] * m10 + 0.5f64 * tmp[240] * m11
+                    + 0.5f64 * tmp[240] * m12 + 0.5f64 * tmp[240] * m8
+                    + 0.5f64 * tmp[240] * m9) * theta8_dot
+                - (0.5f64 * tmp[241] * m10 + 0.5f64 * tmp[241] * m11
+                    + 0.5f64 * tmp[241] * m12 + 0.5f64 * tmp[241] * m9) * theta9_dot
+                - (0.5f64 * tmp[242] * m10 + 0.5f64 * tmp[242] * m11
+                    + 0.5f64 * tmp[242] * m12) * theta10_dot
+                - (0.5f64 * tmp[243] * m11 + 0.5f64 * tmp[243] * m12) * theta11_dot
+                - (tmp[233] * c3 - tmp[244] * c4)
+                - 0.5f64
+                    * (-(2f64 * tmp[8] * l3 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l3 * l12 * theta12_dot * tmp[9]) * m12
+                    * theta12_dot
+                - (g * m10 * l3 * tmp[9] + g * m11 * l3 * tmp[9] + g * m12 * l3 * tmp[9]
+                    + g * l3 * m3 * tmp[9] + g * l3 * m4 * tmp[9] + g * l3 * m5 * tmp[9]
+                    + g * l3 * m6 * tmp[9] + g * l3 * m7 * tmp[9] + g * l3 * m8 * tmp[9]
+                    + g * l3 * m9 * tmp[9]) - torque4 + torque3;
+            forcing[3] = 0.5f64
+                * (-(2f64 * tmp[179] * l4 * theta4_dot * tmp[13])
+                    + 2f64 * tmp[12] * tmp[191] * l4 * theta4_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[193] * l4 * theta4_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[195] * l4 * theta4_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[197] * l4 * theta4_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[199] * l4 * theta4_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[201] * l4 * theta4_dot) * m7
+                + 0.5f64
+                    * (-(2f64 * tmp[202] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[203] * l4 * theta4_dot) * m6
+                + 0.5f64
+                    * (-(2f64 * tmp[204] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[205] * l4 * theta4_dot) * m5
+                + 0.5f64
+                    * (-(2f64 * tmp[206] * l4 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * tmp[207] * l4 * theta4_dot) * m4
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l4 * tmp[13])
+                        + 2f64 * tmp[12] * tmp[191] * l4) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[193] * l4) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[195] * l4) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[197] * l4) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[199] * l4) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[201] * l4) * m7
+                    + 0.5f64
+                        * (-(2f64 * tmp[202] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[203] * l4) * m6
+                    + 0.5f64
+                        * (-(2f64 * tmp[204] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[205] * l4) * m5
+                    + 0.5f64
+                        * (-(2f64 * tmp[206] * l4 * tmp[13])
+                            + 2f64 * tmp[12] * tmp[207] * l4) * m4) * theta4_dot
+                - (0.5f64 * tmp[245] * m10 + 0.5f64 * tmp[245] * m11
+                    + 0.5f64 * tmp[245] * m12 + 0.5f64 * tmp[245] * m4
+                    + 0.5f64 * tmp[245] * m5 + 0.5f64 * tmp[245] * m6
+                    + 0.5f64 * tmp[245] * m7 + 0.5f64 * tmp[245] * m8
+                    + 0.5f64 * tmp[245] * m9) * theta1_dot
+                - (0.5f64 * tmp[246] * m10 + 0.5f64 * tmp[246] * m11
+                    + 0.5f64 * tmp[246] * m12 + 0.5f64 * tmp[246] * m4
+                    + 0.5f64 * tmp[246] * m5 + 0.5f64 * tmp[246] * m6
+                    + 0.5f64 * tmp[246] * m7 + 0.5f64 * tmp[246] * m8
+                    + 0.5f64 * tmp[246] * m9) * theta2_dot
+                - (0.5f64 * tmp[247] * m10 + 0.5f64 * tmp[247] * m11
+                    + 0.5f64 * tmp[247] * m12 + 0.5f64 * tmp[247] * m4
+                    + 0.5f64 * tmp[247] * m5 + 0.5f64 * tmp[247] * m6
+                    + 0.5f64 * tmp[247] * m7 + 0.5f64 * tmp[247] * m8
+                    + 0.5f64 * tmp[247] * m9) * theta3_dot
+                - (0.5f64 * tmp[248] * m10 + 0.5f64 * tmp[248] * m11
+                    + 0.5f64 * tmp[248] * m12 + 0.5f64 * tmp[248] * m5
+                    + 0.5f64 * tmp[248] * m6 + 0.5f64 * tmp[248] * m7
+                    + 0.5f64 * tmp[248] * m8 + 0.5f64 * tmp[248] * m9) * theta5_dot
+                - (0.5f64 * tmp[249] * m10 + 0.5f64 * tmp[249] * m11
+                    + 0.5f64 * tmp[249] * m12 + 0.5f64 * tmp[249] * m6
+                    + 0.5f64 * tmp[249] * m7 + 0.5f64 * tmp[249] * m8
+                    + 0.5f64 * tmp[249] * m9) * theta6_dot
+                - (0.5f64 * tmp[250] * m10 + 0.5f64 * tmp[250] * m11
+                    + 0.5f64 * tmp[250] * m12 + 0.5f64 * tmp[250] * m7
+                    + 0.5f64 * tmp[250] * m8 + 0.5f64 * tmp[250] * m9) * theta7_dot
+                - (0.5f64 * tmp[251] * m10 + 0.5f64 * tmp[251] * m11
+                    + 0.5f64 * tmp[251] * m12 + 0.5f64 * tmp[251] * m8
+                    + 0.5f64 * tmp[251] * m9) * theta8_dot
+                - (0.5f64 * tmp[252] * m10 + 0.5f64 * tmp[252] * m11
+                    + 0.5f64 * tmp[252] * m12 + 0.5f64 * tmp[252] * m9) * theta9_dot
+                - (0.5f64 * tmp[253] * m10 + 0.5f64 * tmp[253] * m11
+                    + 0.5f64 * tmp[253] * m12) * theta10_dot
+                - (0.5f64 * tmp[254] * m11 + 0.5f64 * tmp[254] * m12) * theta11_dot
+                - (tmp[244] * c4 - tmp[255] * c5)
+                - 0.5f64
+                    * (-(2f64 * tmp[12] * l4 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l4 * l12 * theta12_dot * tmp[13]) * m12
+                    * theta12_dot
+                - (g * m10 * l4 * tmp[13] + g * m11 * l4 * tmp[13]
+                    + g * m12 * l4 * tmp[13] + g * l4 * m4 * tmp[13]
+                    + g * l4 * m5 * tmp[13] + g * l4 * m6 * tmp[13]
+                    + g * l4 * m7 * tmp[13] + g * l4 * m8 * tmp[13]
+                    + g * l4 * m9 * tmp[13]) - torque5 + torque4;
+            forcing[4] = 0.5f64
+                * (-(2f64 * tmp[179] * l5 * theta5_dot * tmp[17])
+                    + 2f64 * tmp[16] * tmp[191] * l5 * theta5_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[193] * l5 * theta5_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[195] * l5 * theta5_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[197] * l5 * theta5_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[199] * l5 * theta5_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[201] * l5 * theta5_dot) * m7
+                + 0.5f64
+                    * (-(2f64 * tmp[202] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[203] * l5 * theta5_dot) * m6
+                + 0.5f64
+                    * (-(2f64 * tmp[204] * l5 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * tmp[205] * l5 * theta5_dot) * m5
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l5 * tmp[17])
+                        + 2f64 * tmp[16] * tmp[191] * l5) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[193] * l5) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[195] * l5) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[197] * l5) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[199] * l5) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[201] * l5) * m7
+                    + 0.5f64
+                        * (-(2f64 * tmp[202] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[203] * l5) * m6
+                    + 0.5f64
+                        * (-(2f64 * tmp[204] * l5 * tmp[17])
+                            + 2f64 * tmp[16] * tmp[205] * l5) * m5) * theta5_dot
+                - (0.5f64 * tmp[256] * m10 + 0.5f64 * tmp[256] * m11
+                    + 0.5f64 * tmp[256] * m12 + 0.5f64 * tmp[256] * m5
+                    + 0.5f64 * tmp[256] * m6 + 0.5f64 * tmp[256] * m7
+                    + 0.5f64 * tmp[256] * m8 + 0.5f64 * tmp[256] * m9) * theta1_dot
+                - (0.5f64 * tmp[257] * m10 + 0.5f64 * tmp[257] * m11
+                    + 0.5f64 * tmp[257] * m12 + 0.5f64 * tmp[257] * m5
+                    + 0.5f64 * tmp[257] * m6 + 0.5f64 * tmp[257] * m7
+                    + 0.5f64 * tmp[257] * m8 + 0.5f64 * tmp[257] * m9) * theta2_dot
+                - (0.5f64 * tmp[258] * m10 + 0.5f64 * tmp[258] * m11
+                    + 0.5f64 * tmp[258] * m12 + 0.5f64 * tmp[258] * m5
+                    + 0.5f64 * tmp[258] * m6 + 0.5f64 * tmp[258] * m7
+                    + 0.5f64 * tmp[258] * m8 + 0.5f64 * tmp[258] * m9) * theta3_dot
+                - (0.5f64 * tmp[259] * m10 + 0.5f64 * tmp[259] * m11
+                    + 0.5f64 * tmp[259] * m12 + 0.5f64 * tmp[259] * m5
+                    + 0.5f64 * tmp[259] * m6 + 0.5f64 * tmp[259] * m7
+                    + 0.5f64 * tmp[259] * m8 + 0.5f64 * tmp[259] * m9) * theta4_dot
+                - (0.5f64 * tmp[260] * m10 + 0.5f64 * tmp[260] * m11
+                    + 0.5f64 * tmp[260] * m12 + 0.5f64 * tmp[260] * m6
+                    + 0.5f64 * tmp[260] * m7 + 0.5f64 * tmp[260] * m8
+                    + 0.5f64 * tmp[260] * m9) * theta6_dot
+                - (0.5f64 * tmp[261] * m10 + 0.5f64 * tmp[261] * m11
+                    + 0.5f64 * tmp[261] * m12 + 0.5f64 * tmp[261] * m7
+                    + 0.5f64 * tmp[261] * m8 + 0.5f64 * tmp[261] * m9) * theta7_dot
+                - (0.5f64 * tmp[262] * m10 + 0.5f64 * tmp[262] * m11
+                    + 0.5f64 * tmp[262] * m12 + 0.5f64 * tmp[262] * m8
+                    + 0.5f64 * tmp[262] * m9) * theta8_dot
+                - (0.5f64 * tmp[263] * m10 + 0.5f64 * tmp[263] * m11
+                    + 0.5f64 * tmp[263] * m12 + 0.5f64 * tmp[263] * m9) * theta9_dot
+                - (0.5f64 * tmp[264] * m10 + 0.5f64 * tmp[264] * m11
+                    + 0.5f64 * tmp[264] * m12) * theta10_dot
+                - (0.5f64 * tmp[265] * m11 + 0.5f64 * tmp[265] * m12) * theta11_dot
+                - (tmp[255] * c5 - tmp[266] * c6)
+                - 0.5f64
+                    * (-(2f64 * tmp[16] * l5 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l5 * l12 * theta12_dot * tmp[17]) * m12
+                    * theta12_dot
+                - (g * m10 * l5 * tmp[17] + g * m11 * l5 * tmp[17]
+                    + g * m12 * l5 * tmp[17] + g * l5 * m5 * tmp[17]
+                    + g * l5 * m6 * tmp[17] + g * l5 * m7 * tmp[17]
+                    + g * l5 * m8 * tmp[17] + g * l5 * m9 * tmp[17]) - torque6 + torque5;
+            forcing[5] = 0.5f64
+                * (-(2f64 * tmp[179] * l6 * theta6_dot * tmp[21])
+                    + 2f64 * tmp[20] * tmp[191] * l6 * theta6_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l6 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * tmp[193] * l6 * theta6_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l6 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * tmp[195] * l6 * theta6_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l6 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * tmp[197] * l6 * theta6_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l6 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * tmp[199] * l6 * theta6_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l6 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * tmp[201] * l6 * theta6_dot) * m7
+                + 0.5f64
+                    * (-(2f64 * tmp[202] * l6 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * tmp[203] * l6 * theta6_dot) * m6
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l6 * tmp[21])
+                        + 2f64 * tmp[20] * tmp[191] * l6) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l6 * tmp[21])
+                            + 2f64 * tmp[20] * tmp[193] * l6) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l6 * tmp[21])
+                            + 2f64 * tmp[20] * tmp[195] * l6) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l6 * tmp[21])
+                            + 2f64 * tmp[20] * tmp[197] * l6) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l6 * tmp[21])
+                            + 2f64 * tmp[20] * tmp[199] * l6) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l6 * tmp[21])
+                            + 2f64 * tmp[20] * tmp[201] * l6) * m7
+                    + 0.5f64
+                        * (-(2f64 * tmp[202] * l6 * tmp[21])
+                            + 2f64 * tmp[20] * tmp[203] * l6) * m6) * theta6_dot
+                - (0.5f64 * tmp[267] * m10 + 0.5f64 * tmp[267] * m11
+                    + 0.5f64 * tmp[267] * m12 + 0.5f64 * tmp[267] * m6
+                    + 0.5f64 * tmp[267] * m7 + 0.5f64 * tmp[267] * m8
+                    + 0.5f64 * tmp[267] * m9) * theta1_dot
+                - (0.5f64 * tmp[268] * m10 + 0.5f64 * tmp[268] * m11
+                    + 0.5f64 * tmp[268] * m12 + 0.5f64 * tmp[268] * m6
+                    + 0.5f64 * tmp[268] * m7 + 0.5f64 * tmp[268] * m8
+                    + 0.5f64 * tmp[268] * m9) * theta2_dot
+                - (0.5f64 * tmp[269] * m10 + 0.5f64 * tmp[269] * m11
+                    + 0.5f64 * tmp[269] * m12 + 0.5f64 * tmp[269] * m6
+                    + 0.5f64 * tmp[269] * m7 + 0.5f64 * tmp[269] * m8
+                    + 0.5f64 * tmp[269] * m9) * theta3_dot
+                - (0.5f64 * tmp[270] * m10 + 0.5f64 * tmp[270] * m11
+                    + 0.5f64 * tmp[270] * m12 + 0.5f64 * tmp[270] * m6
+                    + 0.5f64 * tmp[270] * m7 + 0.5f64 * tmp[270] * m8
+                    + 0.5f64 * tmp[270] * m9) * theta4_dot
+                - (0.5f64 * tmp[271] * m10 + 0.5f64 * tmp[271] * m11
+                    + 0.5f64 * tmp[271] * m12 + 0.5f64 * tmp[271] * m6
+                    + 0.5f64 * tmp[271] * m7 + 0.5f64 * tmp[271] * m8
+                    + 0.5f64 * tmp[271] * m9) * theta5_dot
+                - (0.5f64 * tmp[272] * m10 + 0.5f64 * tmp[272] * m11
+                    + 0.5f64 * tmp[272] * m12 + 0.5f64 * tmp[272] * m7
+                    + 0.5f64 * tmp[272] * m8 + 0.5f64 * tmp[272] * m9) * theta7_dot
+                - (0.5f64 * tmp[273] * m10 + 0.5f64 * tmp[273] * m11
+                    + 0.5f64 * tmp[273] * m12 + 0.5f64 * tmp[273] * m8
+                    + 0.5f64 * tmp[273] * m9) * theta8_dot
+                - (0.5f64 * tmp[274] * m10 + 0.5f64 * tmp[274] * m11
+                    + 0.5f64 * tmp[274] * m12 + 0.5f64 * tmp[274] * m9) * theta9_dot
+                - (0.5f64 * tmp[275] * m10 + 0.5f64 * tmp[275] * m11
+                    + 0.5f64 * tmp[275] * m12) * theta10_dot
+                - (0.5f64 * tmp[276] * m11 + 0.5f64 * tmp[276] * m12) * theta11_dot
+                - (tmp[266] * c6 - tmp[277] * c7)
+                - 0.5f64
+                    * (-(2f64 * tmp[20] * l6 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l6 * l12 * theta12_dot * tmp[21]) * m12
+                    * theta12_dot
+                - (g * m10 * l6 * tmp[21] + g * m11 * l6 * tmp[21]
+                    + g * m12 * l6 * tmp[21] + g * l6 * m6 * tmp[21]
+                    + g * l6 * m7 * tmp[21] + g * l6 * m8 * tmp[21]
+                    + g * l6 * m9 * tmp[21]) - torque7 + torque6;
+            forcing[6] = 0.5f64
+                * (-(2f64 * tmp[179] * l7 * theta7_dot * tmp[25])
+                    + 2f64 * tmp[24] * tmp[191] * l7 * theta7_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l7 * theta7_dot * tmp[25])
+                        + 2f64 * tmp[24] * tmp[193] * l7 * theta7_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l7 * theta7_dot * tmp[25])
+                        + 2f64 * tmp[24] * tmp[195] * l7 * theta7_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l7 * theta7_dot * tmp[25])
+                        + 2f64 * tmp[24] * tmp[197] * l7 * theta7_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l7 * theta7_dot * tmp[25])
+                        + 2f64 * tmp[24] * tmp[199] * l7 * theta7_dot) * m8
+                + 0.5f64
+                    * (-(2f64 * tmp[200] * l7 * theta7_dot * tmp[25])
+                        + 2f64 * tmp[24] * tmp[201] * l7 * theta7_dot) * m7
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l7 * tmp[25])
+                        + 2f64 * tmp[24] * tmp[191] * l7) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l7 * tmp[25])
+                            + 2f64 * tmp[24] * tmp[193] * l7) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l7 * tmp[25])
+                            + 2f64 * tmp[24] * tmp[195] * l7) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l7 * tmp[25])
+                            + 2f64 * tmp[24] * tmp[197] * l7) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l7 * tmp[25])
+                            + 2f64 * tmp[24] * tmp[199] * l7) * m8
+                    + 0.5f64
+                        * (-(2f64 * tmp[200] * l7 * tmp[25])
+                            + 2f64 * tmp[24] * tmp[201] * l7) * m7) * theta7_dot
+                - (0.5f64 * tmp[278] * m10 + 0.5f64 * tmp[278] * m11
+                    + 0.5f64 * tmp[278] * m12 + 0.5f64 * tmp[278] * m7
+                    + 0.5f64 * tmp[278] * m8 + 0.5f64 * tmp[278] * m9) * theta1_dot
+                - (0.5f64 * tmp[279] * m10 + 0.5f64 * tmp[279] * m11
+                    + 0.5f64 * tmp[279] * m12 + 0.5f64 * tmp[279] * m7
+                    + 0.5f64 * tmp[279] * m8 + 0.5f64 * tmp[279] * m9) * theta2_dot
+                - (0.5f64 * tmp[280] * m10 + 0.5f64 * tmp[280] * m11
+                    + 0.5f64 * tmp[280] * m12 + 0.5f64 * tmp[280] * m7
+                    + 0.5f64 * tmp[280] * m8 + 0.5f64 * tmp[280] * m9) * theta3_dot
+                - (0.5f64 * tmp[281] * m10 + 0.5f64 * tmp[281] * m11
+                    + 0.5f64 * tmp[281] * m12 + 0.5f64 * tmp[281] * m7
+                    + 0.5f64 * tmp[281] * m8 + 0.5f64 * tmp[281] * m9) * theta4_dot
+                - (0.5f64 * tmp[282] * m10 + 0.5f64 * tmp[282] * m11
+                    + 0.5f64 * tmp[282] * m12 + 0.5f64 * tmp[282] * m7
+                    + 0.5f64 * tmp[282] * m8 + 0.5f64 * tmp[282] * m9) * theta5_dot
+                - (0.5f64 * tmp[283] * m10 + 0.5f64 * tmp[283] * m11
+                    + 0.5f64 * tmp[283] * m12 + 0.5f64 * tmp[283] * m7
+                    + 0.5f64 * tmp[283] * m8 + 0.5f64 * tmp[283] * m9) * theta6_dot
+                - (0.5f64 * tmp[284] * m10 + 0.5f64 * tmp[284] * m11
+                    + 0.5f64 * tmp[284] * m12 + 0.5f64 * tmp[284] * m8
+                    + 0.5f64 * tmp[284] * m9) * theta8_dot
+                - (0.5f64 * tmp[285] * m10 + 0.5f64 * tmp[285] * m11
+                    + 0.5f64 * tmp[285] * m12 + 0.5f64 * tmp[285] * m9) * theta9_dot
+                - (0.5f64 * tmp[286] * m10 + 0.5f64 * tmp[286] * m11
+                    + 0.5f64 * tmp[286] * m12) * theta10_dot
+                - (0.5f64 * tmp[287] * m11 + 0.5f64 * tmp[287] * m12) * theta11_dot
+                - (tmp[277] * c7 - tmp[288] * c8)
+                - 0.5f64
+                    * (-(2f64 * tmp[24] * l7 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l7 * l12 * theta12_dot * tmp[25]) * m12
+                    * theta12_dot
+                - (g * m10 * l7 * tmp[25] + g * m11 * l7 * tmp[25]
+                    + g * m12 * l7 * tmp[25] + g * l7 * m7 * tmp[25]
+                    + g * l7 * m8 * tmp[25] + g * l7 * m9 * tmp[25]) - torque8 + torque7;
+            forcing[7] = 0.5f64
+                * (-(2f64 * tmp[179] * l8 * theta8_dot * tmp[29])
+                    + 2f64 * tmp[28] * tmp[191] * l8 * theta8_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l8 * theta8_dot * tmp[29])
+                        + 2f64 * tmp[28] * tmp[193] * l8 * theta8_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l8 * theta8_dot * tmp[29])
+                        + 2f64 * tmp[28] * tmp[195] * l8 * theta8_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l8 * theta8_dot * tmp[29])
+                        + 2f64 * tmp[28] * tmp[197] * l8 * theta8_dot) * m9
+                + 0.5f64
+                    * (-(2f64 * tmp[198] * l8 * theta8_dot * tmp[29])
+                        + 2f64 * tmp[28] * tmp[199] * l8 * theta8_dot) * m8
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l8 * tmp[29])
+                        + 2f64 * tmp[28] * tmp[191] * l8) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l8 * tmp[29])
+                            + 2f64 * tmp[28] * tmp[193] * l8) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l8 * tmp[29])
+                            + 2f64 * tmp[28] * tmp[195] * l8) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l8 * tmp[29])
+                            + 2f64 * tmp[28] * tmp[197] * l8) * m9
+                    + 0.5f64
+                        * (-(2f64 * tmp[198] * l8 * tmp[29])
+                            + 2f64 * tmp[28] * tmp[199] * l8) * m8) * theta8_dot
+                - (0.5f64 * tmp[289] * m10 + 0.5f64 * tmp[289] * m11
+                    + 0.5f64 * tmp[289] * m12 + 0.5f64 * tmp[289] * m8
+                    + 0.5f64 * tmp[289] * m9) * theta1_dot
+                - (0.5f64 * tmp[290] * m10 + 0.5f64 * tmp[290] * m11
+                    + 0.5f64 * tmp[290] * m12 + 0.5f64 * tmp[290] * m8
+                    + 0.5f64 * tmp[290] * m9) * theta2_dot
+                - (0.5f64 * tmp[291] * m10 + 0.5f64 * tmp[291] * m11
+                    + 0.5f64 * tmp[291] * m12 + 0.5f64 * tmp[291] * m8
+                    + 0.5f64 * tmp[291] * m9) * theta3_dot
+                - (0.5f64 * tmp[292] * m10 + 0.5f64 * tmp[292] * m11
+                    + 0.5f64 * tmp[292] * m12 + 0.5f64 * tmp[292] * m8
+                    + 0.5f64 * tmp[292] * m9) * theta4_dot
+                - (0.5f64 * tmp[293] * m10 + 0.5f64 * tmp[293] * m11
+                    + 0.5f64 * tmp[293] * m12 + 0.5f64 * tmp[293] * m8
+                    + 0.5f64 * tmp[293] * m9) * theta5_dot
+                - (0.5f64 * tmp[294] * m10 + 0.5f64 * tmp[294] * m11
+                    + 0.5f64 * tmp[294] * m12 + 0.5f64 * tmp[294] * m8
+                    + 0.5f64 * tmp[294] * m9) * theta6_dot
+                - (0.5f64 * tmp[295] * m10 + 0.5f64 * tmp[295] * m11
+                    + 0.5f64 * tmp[295] * m12 + 0.5f64 * tmp[295] * m8
+                    + 0.5f64 * tmp[295] * m9) * theta7_dot
+                - (0.5f64 * tmp[296] * m10 + 0.5f64 * tmp[296] * m11
+                    + 0.5f64 * tmp[296] * m12 + 0.5f64 * tmp[296] * m9) * theta9_dot
+                - (0.5f64 * tmp[297] * m10 + 0.5f64 * tmp[297] * m11
+                    + 0.5f64 * tmp[297] * m12) * theta10_dot
+                - (0.5f64 * tmp[298] * m11 + 0.5f64 * tmp[298] * m12) * theta11_dot
+                - (tmp[288] * c8 - tmp[299] * c9)
+                - 0.5f64
+                    * (-(2f64 * tmp[28] * l8 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l8 * l12 * theta12_dot * tmp[29]) * m12
+                    * theta12_dot
+                - (g * m10 * l8 * tmp[29] + g * m11 * l8 * tmp[29]
+                    + g * m12 * l8 * tmp[29] + g * l8 * m8 * tmp[29]
+                    + g * l8 * m9 * tmp[29]) - torque9 + torque8;
+            forcing[8] = 0.5f64
+                * (-(2f64 * tmp[179] * l9 * theta9_dot * tmp[33])
+                    + 2f64 * tmp[32] * tmp[191] * l9 * theta9_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l9 * theta9_dot * tmp[33])
+                        + 2f64 * tmp[32] * tmp[193] * l9 * theta9_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l9 * theta9_dot * tmp[33])
+                        + 2f64 * tmp[32] * tmp[195] * l9 * theta9_dot) * m10
+                + 0.5f64
+                    * (-(2f64 * tmp[196] * l9 * theta9_dot * tmp[33])
+                        + 2f64 * tmp[32] * tmp[197] * l9 * theta9_dot) * m9
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l9 * tmp[33])
+                        + 2f64 * tmp[32] * tmp[191] * l9) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l9 * tmp[33])
+                            + 2f64 * tmp[32] * tmp[193] * l9) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l9 * tmp[33])
+                            + 2f64 * tmp[32] * tmp[195] * l9) * m10
+                    + 0.5f64
+                        * (-(2f64 * tmp[196] * l9 * tmp[33])
+                            + 2f64 * tmp[32] * tmp[197] * l9) * m9) * theta9_dot
+                - (0.5f64 * tmp[300] * m10 + 0.5f64 * tmp[300] * m11
+                    + 0.5f64 * tmp[300] * m12 + 0.5f64 * tmp[300] * m9) * theta1_dot
+                - (0.5f64 * tmp[301] * m10 + 0.5f64 * tmp[301] * m11
+                    + 0.5f64 * tmp[301] * m12 + 0.5f64 * tmp[301] * m9) * theta2_dot
+                - (0.5f64 * tmp[302] * m10 + 0.5f64 * tmp[302] * m11
+                    + 0.5f64 * tmp[302] * m12 + 0.5f64 * tmp[302] * m9) * theta3_dot
+                - (0.5f64 * tmp[303] * m10 + 0.5f64 * tmp[303] * m11
+                    + 0.5f64 * tmp[303] * m12 + 0.5f64 * tmp[303] * m9) * theta4_dot
+                - (0.5f64 * tmp[304] * m10 + 0.5f64 * tmp[304] * m11
+                    + 0.5f64 * tmp[304] * m12 + 0.5f64 * tmp[304] * m9) * theta5_dot
+                - (0.5f64 * tmp[305] * m10 + 0.5f64 * tmp[305] * m11
+                    + 0.5f64 * tmp[305] * m12 + 0.5f64 * tmp[305] * m9) * theta6_dot
+                - (0.5f64 * tmp[306] * m10 + 0.5f64 * tmp[306] * m11
+                    + 0.5f64 * tmp[306] * m12 + 0.5f64 * tmp[306] * m9) * theta7_dot
+                - (0.5f64 * tmp[307] * m10 + 0.5f64 * tmp[307] * m11
+                    + 0.5f64 * tmp[307] * m12 + 0.5f64 * tmp[307] * m9) * theta8_dot
+                - (0.5f64 * tmp[308] * m10 + 0.5f64 * tmp[308] * m11
+                    + 0.5f64 * tmp[308] * m12) * theta10_dot
+                - (0.5f64 * tmp[309] * m11 + 0.5f64 * tmp[309] * m12) * theta11_dot
+                - (tmp[299] * c9 - tmp[310] * c10)
+                - 0.5f64
+                    * (-(2f64 * tmp[32] * l9 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l9 * l12 * theta12_dot * tmp[33]) * m12
+                    * theta12_dot
+                - (g * m10 * l9 * tmp[33] + g * m11 * l9 * tmp[33]
+                    + g * m12 * l9 * tmp[33] + g * l9 * m9 * tmp[33]) - torque10
+                + torque9;
+            forcing[9] = 0.5f64
+                * (-(2f64 * tmp[179] * l10 * theta10_dot * tmp[37])
+                    + 2f64 * tmp[36] * tmp[191] * l10 * theta10_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l10 * theta10_dot * tmp[37])
+                        + 2f64 * tmp[36] * tmp[193] * l10 * theta10_dot) * m11
+                + 0.5f64
+                    * (-(2f64 * tmp[194] * l10 * theta10_dot * tmp[37])
+                        + 2f64 * tmp[36] * tmp[195] * l10 * theta10_dot) * m10
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l10 * tmp[37])
+                        + 2f64 * tmp[36] * tmp[191] * l10) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l10 * tmp[37])
+                            + 2f64 * tmp[36] * tmp[193] * l10) * m11
+                    + 0.5f64
+                        * (-(2f64 * tmp[194] * l10 * tmp[37])
+                            + 2f64 * tmp[36] * tmp[195] * l10) * m10) * theta10_dot
+                - (0.5f64 * tmp[311] * m10 + 0.5f64 * tmp[311] * m11
+                    + 0.5f64 * tmp[311] * m12) * theta1_dot
+                - (0.5f64 * tmp[312] * m10 + 0.5f64 * tmp[312] * m11
+                    + 0.5f64 * tmp[312] * m12) * theta2_dot
+                - (0.5f64 * tmp[313] * m10 + 0.5f64 * tmp[313] * m11
+                    + 0.5f64 * tmp[313] * m12) * theta3_dot
+                - (0.5f64 * tmp[314] * m10 + 0.5f64 * tmp[314] * m11
+                    + 0.5f64 * tmp[314] * m12) * theta4_dot
+                - (0.5f64 * tmp[315] * m10 + 0.5f64 * tmp[315] * m11
+                    + 0.5f64 * tmp[315] * m12) * theta5_dot
+                - (0.5f64 * tmp[316] * m10 + 0.5f64 * tmp[316] * m11
+                    + 0.5f64 * tmp[316] * m12) * theta6_dot
+                - (0.5f64 * tmp[317] * m10 + 0.5f64 * tmp[317] * m11
+                    + 0.5f64 * tmp[317] * m12) * theta7_dot
+                - (0.5f64 * tmp[318] * m10 + 0.5f64 * tmp[318] * m11
+                    + 0.5f64 * tmp[318] * m12) * theta8_dot
+                - (0.5f64 * tmp[319] * m10 + 0.5f64 * tmp[319] * m11
+                    + 0.5f64 * tmp[319] * m12) * theta9_dot
+                - (0.5f64 * tmp[320] * m11 + 0.5f64 * tmp[320] * m12) * theta11_dot
+                - (tmp[310] * c10 - tmp[321] * c11)
+                - 0.5f64
+                    * (-(2f64 * tmp[36] * l10 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l10 * l12 * theta12_dot * tmp[37]) * m12
+                    * theta12_dot
+                - (g * m10 * l10 * tmp[37] + g * m11 * l10 * tmp[37]
+                    + g * m12 * l10 * tmp[37]) - torque11 + torque10;
+            forcing[10] = 0.5f64
+                * (-(2f64 * tmp[179] * l11 * theta11_dot * tmp[41])
+                    + 2f64 * tmp[40] * tmp[191] * l11 * theta11_dot) * m12
+                + 0.5f64
+                    * (-(2f64 * tmp[192] * l11 * theta11_dot * tmp[41])
+                        + 2f64 * tmp[40] * tmp[193] * l11 * theta11_dot) * m11
+                - (0.5f64
+                    * (-(2f64 * tmp[179] * l11 * tmp[41])
+                        + 2f64 * tmp[40] * tmp[191] * l11) * m12
+                    + 0.5f64
+                        * (-(2f64 * tmp[192] * l11 * tmp[41])
+                            + 2f64 * tmp[40] * tmp[193] * l11) * m11) * theta11_dot
+                - (0.5f64 * tmp[322] * m11 + 0.5f64 * tmp[322] * m12) * theta1_dot
+                - (0.5f64 * tmp[323] * m11 + 0.5f64 * tmp[323] * m12) * theta2_dot
+                - (0.5f64 * tmp[324] * m11 + 0.5f64 * tmp[324] * m12) * theta3_dot
+                - (0.5f64 * tmp[325] * m11 + 0.5f64 * tmp[325] * m12) * theta4_dot
+                - (0.5f64 * tmp[326] * m11 + 0.5f64 * tmp[326] * m12) * theta5_dot
+                - (0.5f64 * tmp[327] * m11 + 0.5f64 * tmp[327] * m12) * theta6_dot
+                - (0.5f64 * tmp[328] * m11 + 0.5f64 * tmp[328] * m12) * theta7_dot
+                - (0.5f64 * tmp[329] * m11 + 0.5f64 * tmp[329] * m12) * theta8_dot
+                - (0.5f64 * tmp[330] * m11 + 0.5f64 * tmp[330] * m12) * theta9_dot
+                - (0.5f64 * tmp[331] * m11 + 0.5f64 * tmp[331] * m12) * theta10_dot
+                - (tmp[321] * c11 + tmp[332])
+                - 0.5f64
+                    * (-(2f64 * tmp[40] * l11 * l12 * theta12_dot * tmp[45])
+                        + 2f64 * tmp[44] * l11 * l12 * theta12_dot * tmp[41]) * m12
+                    * theta12_dot - (g * m11 * l11 * tmp[41] + g * m12 * l11 * tmp[41])
+                - torque12 + torque11;
+            forcing[11] = 0.5f64
+                * (-(2f64 * tmp[179] * l12 * theta12_dot * tmp[45])
+                    + 2f64 * tmp[44] * tmp[191] * l12 * theta12_dot) * m12
+                - 0.5f64
+                    * (-(2f64 * tmp[179] * l12 * tmp[45])
+                        + 2f64 * tmp[44] * tmp[191] * l12) * m12 * theta12_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l1 * l12 * theta1_dot * tmp[2])
+                        + 2f64 * tmp[0] * l1 * l12 * theta1_dot * tmp[45]) * m12
+                    * theta1_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l2 * l12 * theta2_dot * tmp[5])
+                        + 2f64 * tmp[4] * l2 * l12 * theta2_dot * tmp[45]) * m12
+                    * theta2_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l3 * l12 * theta3_dot * tmp[9])
+                        + 2f64 * tmp[8] * l3 * l12 * theta3_dot * tmp[45]) * m12
+                    * theta3_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l4 * l12 * theta4_dot * tmp[13])
+                        + 2f64 * tmp[12] * l4 * l12 * theta4_dot * tmp[45]) * m12
+                    * theta4_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l5 * l12 * theta5_dot * tmp[17])
+                        + 2f64 * tmp[16] * l5 * l12 * theta5_dot * tmp[45]) * m12
+                    * theta5_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l6 * l12 * theta6_dot * tmp[21])
+                        + 2f64 * tmp[20] * l6 * l12 * theta6_dot * tmp[45]) * m12
+                    * theta6_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l7 * l12 * theta7_dot * tmp[25])
+                        + 2f64 * tmp[24] * l7 * l12 * theta7_dot * tmp[45]) * m12
+                    * theta7_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l8 * l12 * theta8_dot * tmp[29])
+                        + 2f64 * tmp[28] * l8 * l12 * theta8_dot * tmp[45]) * m12
+                    * theta8_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l9 * l12 * theta9_dot * tmp[33])
+                        + 2f64 * tmp[32] * l9 * l12 * theta9_dot * tmp[45]) * m12
+                    * theta9_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l10 * l12 * theta10_dot * tmp[37])
+                        + 2f64 * tmp[36] * l10 * l12 * theta10_dot * tmp[45]) * m12
+                    * theta10_dot
+                - 0.5f64
+                    * (-(2f64 * tmp[44] * l11 * l12 * theta11_dot * tmp[41])
+                        + 2f64 * tmp[40] * l11 * l12 * theta11_dot * tmp[45]) * m12
+                    * theta11_dot + tmp[332] - g * m12 * l12 * tmp[45] + torque12;
+            (mass_matrix, forcing)
         }
-        #[inline(never)]
-        #[allow(unused_variables)]
-        fn part1(
-            this: &PendulumChain12,
-            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-            tmp: &mut [f64; 333],
-        ) {
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) -> ::core::primitive::f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -1120,2142 +2677,736 @@ impl ::lagrange_runtime::Mechanical<12, 12> for PendulumChain12 {
             let theta10_dot = q_dot[9];
             let theta11_dot = q_dot[10];
             let theta12_dot = q_dot[11];
-            let g = this.g;
-            let m1 = this.m1;
-            let m2 = this.m2;
-            let m3 = this.m3;
-            let m4 = this.m4;
-            let m5 = this.m5;
-            let m6 = this.m6;
-            let m7 = this.m7;
-            let m8 = this.m8;
-            let m9 = this.m9;
-            let m10 = this.m10;
-            let m11 = this.m11;
-            let m12 = this.m12;
-            let l1 = this.l1;
-            let l2 = this.l2;
-            let l3 = this.l3;
-            let l4 = this.l4;
-            let l5 = this.l5;
-            let l6 = this.l6;
-            let l7 = this.l7;
-            let l8 = this.l8;
-            let l9 = this.l9;
-            let l10 = this.l10;
-            let l11 = this.l11;
-            let l12 = this.l12;
-            let c1 = this.c1;
-            let c2 = this.c2;
-            let c3 = this.c3;
-            let c4 = this.c4;
-            let c5 = this.c5;
-            let c6 = this.c6;
-            let c7 = this.c7;
-            let c8 = this.c8;
-            let c9 = this.c9;
-            let c10 = this.c10;
-            let c11 = this.c11;
-            let c12 = this.c12;
-            let torque1 = u[0];
-            let torque2 = u[1];
-            let torque3 = u[2];
-            let torque4 = u[3];
-            let torque5 = u[4];
-            let torque6 = u[5];
-            let torque7 = u[6];
-            let torque8 = u[7];
-            let torque9 = u[8];
-            let torque10 = u[9];
-            let torque11 = u[10];
-            let torque12 = u[11];
-            tmp[200] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173] + tmp[174]
-                + tmp[175];
-            tmp[201] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185]
-                + tmp[186];
-            tmp[202] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173] + tmp[174];
-            tmp[203] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184] + tmp[185];
-            tmp[204] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173];
-            tmp[205] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184];
-            tmp[206] = tmp[168] + tmp[169] + tmp[171] + tmp[172];
-            tmp[207] = tmp[180] + tmp[181] + tmp[182] + tmp[183];
-            tmp[208] = tmp[168] + tmp[169] + tmp[171];
-            tmp[209] = tmp[180] + tmp[181] + tmp[182];
-            tmp[210] = tmp[168] + tmp[169];
-            tmp[211] = tmp[180] + tmp[181];
-            tmp[212] = (-2.0 * tmp[0] * l1 * l2 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l1 * l2 * theta2_dot * tmp[2]);
-            tmp[213] = (-2.0 * tmp[0] * l1 * l3 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l1 * l3 * theta3_dot * tmp[2]);
-            tmp[214] = (-2.0 * tmp[0] * l1 * l4 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l1 * l4 * theta4_dot * tmp[2]);
-            tmp[215] = (-2.0 * tmp[0] * l1 * l5 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l1 * l5 * theta5_dot * tmp[2]);
-            tmp[216] = (-2.0 * tmp[0] * l1 * l6 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l1 * l6 * theta6_dot * tmp[2]);
-            tmp[217] = (-2.0 * tmp[0] * l1 * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l1 * l7 * theta7_dot * tmp[2]);
-            tmp[218] = (-2.0 * tmp[0] * l1 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l1 * l8 * theta8_dot * tmp[2]);
-            tmp[219] = (-2.0 * tmp[0] * l1 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l1 * l9 * theta9_dot * tmp[2]);
-            tmp[220] = (-2.0 * tmp[0] * l1 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l1 * l10 * theta10_dot * tmp[2]);
-            tmp[221] = (-2.0 * tmp[0] * l1 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l1 * l11 * theta11_dot * tmp[2]);
-            tmp[222] = -theta1_dot + theta2_dot;
-            tmp[223] = (-2.0 * tmp[4] * l1 * l2 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l2 * theta1_dot * tmp[5]);
-            tmp[224] = (-2.0 * tmp[4] * l2 * l3 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l2 * l3 * theta3_dot * tmp[5]);
-            tmp[225] = (-2.0 * tmp[4] * l2 * l4 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l2 * l4 * theta4_dot * tmp[5]);
-            tmp[226] = (-2.0 * tmp[4] * l2 * l5 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l2 * l5 * theta5_dot * tmp[5]);
-            tmp[227] = (-2.0 * tmp[4] * l2 * l6 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l2 * l6 * theta6_dot * tmp[5]);
-            tmp[228] = (-2.0 * tmp[4] * l2 * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l2 * l7 * theta7_dot * tmp[5]);
-            tmp[229] = (-2.0 * tmp[4] * l2 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l2 * l8 * theta8_dot * tmp[5]);
-            tmp[230] = (-2.0 * tmp[4] * l2 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l2 * l9 * theta9_dot * tmp[5]);
-            tmp[231] = (-2.0 * tmp[4] * l2 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l2 * l10 * theta10_dot * tmp[5]);
-            tmp[232] = (-2.0 * tmp[4] * l2 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l2 * l11 * theta11_dot * tmp[5]);
-            tmp[233] = -theta2_dot + theta3_dot;
-            tmp[234] = (-2.0 * tmp[8] * l1 * l3 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l3 * theta1_dot * tmp[9]);
-            tmp[235] = (-2.0 * tmp[8] * l2 * l3 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l3 * theta2_dot * tmp[9]);
-            tmp[236] = (-2.0 * tmp[8] * l3 * l4 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l3 * l4 * theta4_dot * tmp[9]);
-            tmp[237] = (-2.0 * tmp[8] * l3 * l5 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l3 * l5 * theta5_dot * tmp[9]);
-            tmp[238] = (-2.0 * tmp[8] * l3 * l6 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l3 * l6 * theta6_dot * tmp[9]);
-            tmp[239] = (-2.0 * tmp[8] * l3 * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l3 * l7 * theta7_dot * tmp[9]);
-            tmp[240] = (-2.0 * tmp[8] * l3 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l3 * l8 * theta8_dot * tmp[9]);
-            tmp[241] = (-2.0 * tmp[8] * l3 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l3 * l9 * theta9_dot * tmp[9]);
-            tmp[242] = (-2.0 * tmp[8] * l3 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l3 * l10 * theta10_dot * tmp[9]);
-            tmp[243] = (-2.0 * tmp[8] * l3 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l3 * l11 * theta11_dot * tmp[9]);
-            tmp[244] = -theta3_dot + theta4_dot;
-            tmp[245] = (-2.0 * tmp[12] * l1 * l4 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l4 * theta1_dot * tmp[13]);
-            tmp[246] = (-2.0 * tmp[12] * l2 * l4 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l4 * theta2_dot * tmp[13]);
-            tmp[247] = (-2.0 * tmp[12] * l3 * l4 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l4 * theta3_dot * tmp[13]);
-            tmp[248] = (-2.0 * tmp[12] * l4 * l5 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l4 * l5 * theta5_dot * tmp[13]);
-            tmp[249] = (-2.0 * tmp[12] * l4 * l6 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l4 * l6 * theta6_dot * tmp[13]);
-            tmp[250] = (-2.0 * tmp[12] * l4 * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l4 * l7 * theta7_dot * tmp[13]);
-            tmp[251] = (-2.0 * tmp[12] * l4 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l4 * l8 * theta8_dot * tmp[13]);
-            tmp[252] = (-2.0 * tmp[12] * l4 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l4 * l9 * theta9_dot * tmp[13]);
-            tmp[253] = (-2.0 * tmp[12] * l4 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l4 * l10 * theta10_dot * tmp[13]);
-            tmp[254] = (-2.0 * tmp[12] * l4 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l4 * l11 * theta11_dot * tmp[13]);
-            tmp[255] = -theta4_dot + theta5_dot;
-            tmp[256] = (-2.0 * tmp[16] * l1 * l5 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l5 * theta1_dot * tmp[17]);
-            tmp[257] = (-2.0 * tmp[16] * l2 * l5 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l5 * theta2_dot * tmp[17]);
-            tmp[258] = (-2.0 * tmp[16] * l3 * l5 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l5 * theta3_dot * tmp[17]);
-            tmp[259] = (-2.0 * tmp[16] * l4 * l5 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l5 * theta4_dot * tmp[17]);
-            tmp[260] = (-2.0 * tmp[16] * l5 * l6 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l5 * l6 * theta6_dot * tmp[17]);
-            tmp[261] = (-2.0 * tmp[16] * l5 * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l5 * l7 * theta7_dot * tmp[17]);
-            tmp[262] = (-2.0 * tmp[16] * l5 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l5 * l8 * theta8_dot * tmp[17]);
-            tmp[263] = (-2.0 * tmp[16] * l5 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l5 * l9 * theta9_dot * tmp[17]);
-            tmp[264] = (-2.0 * tmp[16] * l5 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l5 * l10 * theta10_dot * tmp[17]);
-            tmp[265] = (-2.0 * tmp[16] * l5 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l5 * l11 * theta11_dot * tmp[17]);
-            tmp[266] = -theta5_dot + theta6_dot;
-            tmp[267] = (-2.0 * tmp[20] * l1 * l6 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l6 * theta1_dot * tmp[21]);
-            tmp[268] = (-2.0 * tmp[20] * l2 * l6 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l6 * theta2_dot * tmp[21]);
-            tmp[269] = (-2.0 * tmp[20] * l3 * l6 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l6 * theta3_dot * tmp[21]);
-            tmp[270] = (-2.0 * tmp[20] * l4 * l6 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l6 * theta4_dot * tmp[21]);
-            tmp[271] = (-2.0 * tmp[20] * l5 * l6 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l5 * l6 * theta5_dot * tmp[21]);
-            tmp[272] = (-2.0 * tmp[20] * l6 * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l6 * l7 * theta7_dot * tmp[21]);
-            tmp[273] = (-2.0 * tmp[20] * l6 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l6 * l8 * theta8_dot * tmp[21]);
-            tmp[274] = (-2.0 * tmp[20] * l6 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l6 * l9 * theta9_dot * tmp[21]);
-            tmp[275] = (-2.0 * tmp[20] * l6 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l6 * l10 * theta10_dot * tmp[21]);
-            tmp[276] = (-2.0 * tmp[20] * l6 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l6 * l11 * theta11_dot * tmp[21]);
-            tmp[277] = -theta6_dot + theta7_dot;
-            tmp[278] = (-2.0 * tmp[24] * l1 * l7 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l7 * theta1_dot * tmp[25]);
-            tmp[279] = (-2.0 * tmp[24] * l2 * l7 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l7 * theta2_dot * tmp[25]);
-            tmp[280] = (-2.0 * tmp[24] * l3 * l7 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l7 * theta3_dot * tmp[25]);
-            tmp[281] = (-2.0 * tmp[24] * l4 * l7 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l7 * theta4_dot * tmp[25]);
-            tmp[282] = (-2.0 * tmp[24] * l5 * l7 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l5 * l7 * theta5_dot * tmp[25]);
-            tmp[283] = (-2.0 * tmp[24] * l6 * l7 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l6 * l7 * theta6_dot * tmp[25]);
-            tmp[284] = (-2.0 * tmp[24] * l7 * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l7 * l8 * theta8_dot * tmp[25]);
-            tmp[285] = (-2.0 * tmp[24] * l7 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l7 * l9 * theta9_dot * tmp[25]);
-            tmp[286] = (-2.0 * tmp[24] * l7 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l7 * l10 * theta10_dot * tmp[25]);
-            tmp[287] = (-2.0 * tmp[24] * l7 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l7 * l11 * theta11_dot * tmp[25]);
-            tmp[288] = -theta7_dot + theta8_dot;
-            tmp[289] = (-2.0 * tmp[28] * l1 * l8 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l8 * theta1_dot * tmp[29]);
-            tmp[290] = (-2.0 * tmp[28] * l2 * l8 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l8 * theta2_dot * tmp[29]);
-            tmp[291] = (-2.0 * tmp[28] * l3 * l8 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l8 * theta3_dot * tmp[29]);
-            tmp[292] = (-2.0 * tmp[28] * l4 * l8 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l8 * theta4_dot * tmp[29]);
-            tmp[293] = (-2.0 * tmp[28] * l5 * l8 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l5 * l8 * theta5_dot * tmp[29]);
-            tmp[294] = (-2.0 * tmp[28] * l6 * l8 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l6 * l8 * theta6_dot * tmp[29]);
-            tmp[295] = (-2.0 * tmp[28] * l7 * l8 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l7 * l8 * theta7_dot * tmp[29]);
-            tmp[296] = (-2.0 * tmp[28] * l8 * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l8 * l9 * theta9_dot * tmp[29]);
-            tmp[297] = (-2.0 * tmp[28] * l8 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l8 * l10 * theta10_dot * tmp[29]);
-            tmp[298] = (-2.0 * tmp[28] * l8 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l8 * l11 * theta11_dot * tmp[29]);
-            tmp[299] = -theta8_dot + theta9_dot;
-            tmp[300] = (-2.0 * tmp[32] * l1 * l9 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l9 * theta1_dot * tmp[33]);
-            tmp[301] = (-2.0 * tmp[32] * l2 * l9 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l9 * theta2_dot * tmp[33]);
-            tmp[302] = (-2.0 * tmp[32] * l3 * l9 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l9 * theta3_dot * tmp[33]);
-            tmp[303] = (-2.0 * tmp[32] * l4 * l9 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l9 * theta4_dot * tmp[33]);
-            tmp[304] = (-2.0 * tmp[32] * l5 * l9 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l5 * l9 * theta5_dot * tmp[33]);
-            tmp[305] = (-2.0 * tmp[32] * l6 * l9 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l6 * l9 * theta6_dot * tmp[33]);
-            tmp[306] = (-2.0 * tmp[32] * l7 * l9 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l7 * l9 * theta7_dot * tmp[33]);
-            tmp[307] = (-2.0 * tmp[32] * l8 * l9 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l8 * l9 * theta8_dot * tmp[33]);
-            tmp[308] = (-2.0 * tmp[32] * l9 * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l9 * l10 * theta10_dot * tmp[33]);
-            tmp[309] = (-2.0 * tmp[32] * l9 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l9 * l11 * theta11_dot * tmp[33]);
-            tmp[310] = -theta9_dot + theta10_dot;
-            tmp[311] = (-2.0 * tmp[36] * l1 * l10 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l10 * theta1_dot * tmp[37]);
-            tmp[312] = (-2.0 * tmp[36] * l2 * l10 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l10 * theta2_dot * tmp[37]);
-            tmp[313] = (-2.0 * tmp[36] * l3 * l10 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l10 * theta3_dot * tmp[37]);
-            tmp[314] = (-2.0 * tmp[36] * l4 * l10 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l10 * theta4_dot * tmp[37]);
-            tmp[315] = (-2.0 * tmp[36] * l5 * l10 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l5 * l10 * theta5_dot * tmp[37]);
-            tmp[316] = (-2.0 * tmp[36] * l6 * l10 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l6 * l10 * theta6_dot * tmp[37]);
-            tmp[317] = (-2.0 * tmp[36] * l7 * l10 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l7 * l10 * theta7_dot * tmp[37]);
-            tmp[318] = (-2.0 * tmp[36] * l8 * l10 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l8 * l10 * theta8_dot * tmp[37]);
-            tmp[319] = (-2.0 * tmp[36] * l9 * l10 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l9 * l10 * theta9_dot * tmp[37]);
-            tmp[320] = (-2.0 * tmp[36] * l10 * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * l10 * l11 * theta11_dot * tmp[37]);
-            tmp[321] = -theta10_dot + theta11_dot;
-            tmp[322] = (-2.0 * tmp[40] * l1 * l11 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * l11 * theta1_dot * tmp[41]);
-            tmp[323] = (-2.0 * tmp[40] * l2 * l11 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * l2 * l11 * theta2_dot * tmp[41]);
-            tmp[324] = (-2.0 * tmp[40] * l3 * l11 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * l3 * l11 * theta3_dot * tmp[41]);
-            tmp[325] = (-2.0 * tmp[40] * l4 * l11 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * l4 * l11 * theta4_dot * tmp[41]);
-            tmp[326] = (-2.0 * tmp[40] * l5 * l11 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * l5 * l11 * theta5_dot * tmp[41]);
-            tmp[327] = (-2.0 * tmp[40] * l6 * l11 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * l6 * l11 * theta6_dot * tmp[41]);
-            tmp[328] = (-2.0 * tmp[40] * l7 * l11 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * l7 * l11 * theta7_dot * tmp[41]);
-            tmp[329] = (-2.0 * tmp[40] * l8 * l11 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * l8 * l11 * theta8_dot * tmp[41]);
-            tmp[330] = (-2.0 * tmp[40] * l9 * l11 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * l9 * l11 * theta9_dot * tmp[41]);
-            tmp[331] = (-2.0 * tmp[40] * l10 * l11 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * l10 * l11 * theta10_dot * tmp[41]);
-            tmp[332] = -(-theta11_dot + theta12_dot) * c12;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let m4 = self.m4;
+            let m5 = self.m5;
+            let m6 = self.m6;
+            let m7 = self.m7;
+            let m8 = self.m8;
+            let m9 = self.m9;
+            let m10 = self.m10;
+            let m11 = self.m11;
+            let m12 = self.m12;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let l4 = self.l4;
+            let l5 = self.l5;
+            let l6 = self.l6;
+            let l7 = self.l7;
+            let l8 = self.l8;
+            let l9 = self.l9;
+            let l10 = self.l10;
+            let l11 = self.l11;
+            let l12 = self.l12;
+            let tmp0 = theta1.cos();
+            let tmp1 = tmp0 * l1 * theta1_dot;
+            let tmp2 = theta2.cos() * l2 * theta2_dot;
+            let tmp3 = theta11.cos() * l11 * theta11_dot;
+            let tmp4 = theta3.cos() * l3 * theta3_dot;
+            let tmp5 = theta4.cos() * l4 * theta4_dot;
+            let tmp6 = theta5.cos() * l5 * theta5_dot;
+            let tmp7 = theta6.cos() * l6 * theta6_dot;
+            let tmp8 = theta7.cos() * l7 * theta7_dot;
+            let tmp9 = theta8.cos() * l8 * theta8_dot;
+            let tmp10 = theta9.cos() * l9 * theta9_dot;
+            let tmp11 = theta10.cos() * l10 * theta10_dot;
+            let tmp12 = theta1.sin();
+            let tmp13 = l1 * theta1_dot * tmp12;
+            let tmp14 = l2 * theta2_dot * theta2.sin();
+            let tmp15 = l3 * theta3_dot * theta3.sin();
+            let tmp16 = l4 * theta4_dot * theta4.sin();
+            let tmp17 = l5 * theta5_dot * theta5.sin();
+            let tmp18 = l6 * theta6_dot * theta6.sin();
+            let tmp19 = l7 * theta7_dot * theta7.sin();
+            let tmp20 = l8 * theta8_dot * theta8.sin();
+            let tmp21 = l9 * theta9_dot * theta9.sin();
+            let tmp22 = l10 * theta10_dot * theta10.sin();
+            let tmp23 = l11 * theta11_dot * theta11.sin();
+            let tmp24 = l1 * l1;
+            let tmp25 = theta1_dot * theta1_dot;
+            0.5f64
+                * ((tmp1 + tmp2 + tmp3 + theta12.cos() * l12 * theta12_dot + tmp4 + tmp5
+                    + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
+                    * (tmp1 + tmp2 + tmp3 + theta12.cos() * l12 * theta12_dot + tmp4
+                        + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
+                    + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
+                        + tmp21 + tmp22 + tmp23 + l12 * theta12_dot * theta12.sin())
+                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
+                            + tmp21 + tmp22 + tmp23 + l12 * theta12_dot * theta12.sin()))
+                * m12
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9
+                        + tmp10 + tmp11)
+                        * (tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9
+                            + tmp10 + tmp11)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
+                            + tmp21 + tmp22 + tmp23)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
+                                + tmp20 + tmp21 + tmp22 + tmp23)) * m11
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
+                        + tmp11)
+                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
+                            + tmp11)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
+                            + tmp21 + tmp22)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
+                                + tmp20 + tmp21 + tmp22)) * m10
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10)
+                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
+                            + tmp21)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
+                                + tmp20 + tmp21)) * m9
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9)
+                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
+                                + tmp20)) * m8
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8)
+                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19))
+                    * m7
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7)
+                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18)) * m6
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6)
+                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6)
+                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17)
+                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17)) * m5
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4 + tmp5) * (tmp1 + tmp2 + tmp4 + tmp5)
+                        + (tmp13 + tmp14 + tmp15 + tmp16)
+                            * (tmp13 + tmp14 + tmp15 + tmp16)) * m4
+                + 0.5f64
+                    * ((tmp1 + tmp2 + tmp4) * (tmp1 + tmp2 + tmp4)
+                        + (tmp13 + tmp14 + tmp15) * (tmp13 + tmp14 + tmp15)) * m3
+                + 0.5f64
+                    * ((tmp1 + tmp2) * (tmp1 + tmp2) + (tmp13 + tmp14) * (tmp13 + tmp14))
+                    * m2
+                + 0.5f64
+                    * (tmp0 * tmp0 * tmp24 * tmp25 + tmp24 * tmp25 * (tmp12 * tmp12))
+                    * m1
         }
-        let mut tmp = [0.0f64; 333];
-        part0(self, q, q_dot, u, &mut tmp);
-        part1(self, q, q_dot, u, &mut tmp);
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let theta4 = q[3];
-        let theta5 = q[4];
-        let theta6 = q[5];
-        let theta7 = q[6];
-        let theta8 = q[7];
-        let theta9 = q[8];
-        let theta10 = q[9];
-        let theta11 = q[10];
-        let theta12 = q[11];
-        let theta1_dot = q_dot[0];
-        let theta2_dot = q_dot[1];
-        let theta3_dot = q_dot[2];
-        let theta4_dot = q_dot[3];
-        let theta5_dot = q_dot[4];
-        let theta6_dot = q_dot[5];
-        let theta7_dot = q_dot[6];
-        let theta8_dot = q_dot[7];
-        let theta9_dot = q_dot[8];
-        let theta10_dot = q_dot[9];
-        let theta11_dot = q_dot[10];
-        let theta12_dot = q_dot[11];
-        let g = self.g;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let m4 = self.m4;
-        let m5 = self.m5;
-        let m6 = self.m6;
-        let m7 = self.m7;
-        let m8 = self.m8;
-        let m9 = self.m9;
-        let m10 = self.m10;
-        let m11 = self.m11;
-        let m12 = self.m12;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let l4 = self.l4;
-        let l5 = self.l5;
-        let l6 = self.l6;
-        let l7 = self.l7;
-        let l8 = self.l8;
-        let l9 = self.l9;
-        let l10 = self.l10;
-        let l11 = self.l11;
-        let l12 = self.l12;
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let c3 = self.c3;
-        let c4 = self.c4;
-        let c5 = self.c5;
-        let c6 = self.c6;
-        let c7 = self.c7;
-        let c8 = self.c8;
-        let c9 = self.c9;
-        let c10 = self.c10;
-        let c11 = self.c11;
-        let c12 = self.c12;
-        let torque1 = u[0];
-        let torque2 = u[1];
-        let torque3 = u[2];
-        let torque4 = u[3];
-        let torque5 = u[4];
-        let torque6 = u[5];
-        let torque7 = u[6];
-        let torque8 = u[7];
-        let torque9 = u[8];
-        let torque10 = u[9];
-        let torque11 = u[10];
-        let torque12 = u[11];
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            12,
-            12,
-        >::zeros();
-        mass_matrix[(0, 0)] = (0.5 * tmp[3] * m1) + (0.5 * tmp[3] * m10)
-            + (0.5 * tmp[3] * m11) + (0.5 * tmp[3] * m12) + (0.5 * tmp[3] * m2)
-            + (0.5 * tmp[3] * m3) + (0.5 * tmp[3] * m4) + (0.5 * tmp[3] * m5)
-            + (0.5 * tmp[3] * m6) + (0.5 * tmp[3] * m7) + (0.5 * tmp[3] * m8)
-            + (0.5 * tmp[3] * m9);
-        mass_matrix[(0, 1)] = tmp[7];
-        mass_matrix[(0, 2)] = tmp[11];
-        mass_matrix[(0, 3)] = tmp[15];
-        mass_matrix[(0, 4)] = tmp[19];
-        mass_matrix[(0, 5)] = tmp[23];
-        mass_matrix[(0, 6)] = tmp[27];
-        mass_matrix[(0, 7)] = tmp[31];
-        mass_matrix[(0, 8)] = tmp[35];
-        mass_matrix[(0, 9)] = tmp[39];
-        mass_matrix[(0, 10)] = tmp[43];
-        mass_matrix[(0, 11)] = tmp[46];
-        mass_matrix[(1, 0)] = tmp[7];
-        mass_matrix[(1, 1)] = (0.5 * tmp[48] * m10) + (0.5 * tmp[48] * m11)
-            + (0.5 * tmp[48] * m12) + (0.5 * tmp[48] * m2) + (0.5 * tmp[48] * m3)
-            + (0.5 * tmp[48] * m4) + (0.5 * tmp[48] * m5) + (0.5 * tmp[48] * m6)
-            + (0.5 * tmp[48] * m7) + (0.5 * tmp[48] * m8) + (0.5 * tmp[48] * m9);
-        mass_matrix[(1, 2)] = tmp[50];
-        mass_matrix[(1, 3)] = tmp[52];
-        mass_matrix[(1, 4)] = tmp[54];
-        mass_matrix[(1, 5)] = tmp[56];
-        mass_matrix[(1, 6)] = tmp[58];
-        mass_matrix[(1, 7)] = tmp[60];
-        mass_matrix[(1, 8)] = tmp[62];
-        mass_matrix[(1, 9)] = tmp[64];
-        mass_matrix[(1, 10)] = tmp[66];
-        mass_matrix[(1, 11)] = tmp[67];
-        mass_matrix[(2, 0)] = tmp[11];
-        mass_matrix[(2, 1)] = tmp[50];
-        mass_matrix[(2, 2)] = (0.5 * tmp[69] * m10) + (0.5 * tmp[69] * m11)
-            + (0.5 * tmp[69] * m12) + (0.5 * tmp[69] * m3) + (0.5 * tmp[69] * m4)
-            + (0.5 * tmp[69] * m5) + (0.5 * tmp[69] * m6) + (0.5 * tmp[69] * m7)
-            + (0.5 * tmp[69] * m8) + (0.5 * tmp[69] * m9);
-        mass_matrix[(2, 3)] = tmp[71];
-        mass_matrix[(2, 4)] = tmp[73];
-        mass_matrix[(2, 5)] = tmp[75];
-        mass_matrix[(2, 6)] = tmp[77];
-        mass_matrix[(2, 7)] = tmp[79];
-        mass_matrix[(2, 8)] = tmp[81];
-        mass_matrix[(2, 9)] = tmp[83];
-        mass_matrix[(2, 10)] = tmp[85];
-        mass_matrix[(2, 11)] = tmp[86];
-        mass_matrix[(3, 0)] = tmp[15];
-        mass_matrix[(3, 1)] = tmp[52];
-        mass_matrix[(3, 2)] = tmp[71];
-        mass_matrix[(3, 3)] = (0.5 * tmp[88] * m10) + (0.5 * tmp[88] * m11)
-            + (0.5 * tmp[88] * m12) + (0.5 * tmp[88] * m4) + (0.5 * tmp[88] * m5)
-            + (0.5 * tmp[88] * m6) + (0.5 * tmp[88] * m7) + (0.5 * tmp[88] * m8)
-            + (0.5 * tmp[88] * m9);
-        mass_matrix[(3, 4)] = tmp[90];
-        mass_matrix[(3, 5)] = tmp[92];
-        mass_matrix[(3, 6)] = tmp[94];
-        mass_matrix[(3, 7)] = tmp[96];
-        mass_matrix[(3, 8)] = tmp[98];
-        mass_matrix[(3, 9)] = tmp[100];
-        mass_matrix[(3, 10)] = tmp[102];
-        mass_matrix[(3, 11)] = tmp[103];
-        mass_matrix[(4, 0)] = tmp[19];
-        mass_matrix[(4, 1)] = tmp[54];
-        mass_matrix[(4, 2)] = tmp[73];
-        mass_matrix[(4, 3)] = tmp[90];
-        mass_matrix[(4, 4)] = (0.5 * tmp[105] * m10) + (0.5 * tmp[105] * m11)
-            + (0.5 * tmp[105] * m12) + (0.5 * tmp[105] * m5) + (0.5 * tmp[105] * m6)
-            + (0.5 * tmp[105] * m7) + (0.5 * tmp[105] * m8) + (0.5 * tmp[105] * m9);
-        mass_matrix[(4, 5)] = tmp[107];
-        mass_matrix[(4, 6)] = tmp[109];
-        mass_matrix[(4, 7)] = tmp[111];
-        mass_matrix[(4, 8)] = tmp[113];
-        mass_matrix[(4, 9)] = tmp[115];
-        mass_matrix[(4, 10)] = tmp[117];
-        mass_matrix[(4, 11)] = tmp[118];
-        mass_matrix[(5, 0)] = tmp[23];
-        mass_matrix[(5, 1)] = tmp[56];
-        mass_matrix[(5, 2)] = tmp[75];
-        mass_matrix[(5, 3)] = tmp[92];
-        mass_matrix[(5, 4)] = tmp[107];
-        mass_matrix[(5, 5)] = (0.5 * tmp[120] * m10) + (0.5 * tmp[120] * m11)
-            + (0.5 * tmp[120] * m12) + (0.5 * tmp[120] * m6) + (0.5 * tmp[120] * m7)
-            + (0.5 * tmp[120] * m8) + (0.5 * tmp[120] * m9);
-        mass_matrix[(5, 6)] = tmp[122];
-        mass_matrix[(5, 7)] = tmp[124];
-        mass_matrix[(5, 8)] = tmp[126];
-        mass_matrix[(5, 9)] = tmp[128];
-        mass_matrix[(5, 10)] = tmp[130];
-        mass_matrix[(5, 11)] = tmp[131];
-        mass_matrix[(6, 0)] = tmp[27];
-        mass_matrix[(6, 1)] = tmp[58];
-        mass_matrix[(6, 2)] = tmp[77];
-        mass_matrix[(6, 3)] = tmp[94];
-        mass_matrix[(6, 4)] = tmp[109];
-        mass_matrix[(6, 5)] = tmp[122];
-        mass_matrix[(6, 6)] = (0.5 * tmp[133] * m10) + (0.5 * tmp[133] * m11)
-            + (0.5 * tmp[133] * m12) + (0.5 * tmp[133] * m7) + (0.5 * tmp[133] * m8)
-            + (0.5 * tmp[133] * m9);
-        mass_matrix[(6, 7)] = tmp[135];
-        mass_matrix[(6, 8)] = tmp[137];
-        mass_matrix[(6, 9)] = tmp[139];
-        mass_matrix[(6, 10)] = tmp[141];
-        mass_matrix[(6, 11)] = tmp[142];
-        mass_matrix[(7, 0)] = tmp[31];
-        mass_matrix[(7, 1)] = tmp[60];
-        mass_matrix[(7, 2)] = tmp[79];
-        mass_matrix[(7, 3)] = tmp[96];
-        mass_matrix[(7, 4)] = tmp[111];
-        mass_matrix[(7, 5)] = tmp[124];
-        mass_matrix[(7, 6)] = tmp[135];
-        mass_matrix[(7, 7)] = (0.5 * tmp[144] * m10) + (0.5 * tmp[144] * m11)
-            + (0.5 * tmp[144] * m12) + (0.5 * tmp[144] * m8) + (0.5 * tmp[144] * m9);
-        mass_matrix[(7, 8)] = tmp[146];
-        mass_matrix[(7, 9)] = tmp[148];
-        mass_matrix[(7, 10)] = tmp[150];
-        mass_matrix[(7, 11)] = tmp[151];
-        mass_matrix[(8, 0)] = tmp[35];
-        mass_matrix[(8, 1)] = tmp[62];
-        mass_matrix[(8, 2)] = tmp[81];
-        mass_matrix[(8, 3)] = tmp[98];
-        mass_matrix[(8, 4)] = tmp[113];
-        mass_matrix[(8, 5)] = tmp[126];
-        mass_matrix[(8, 6)] = tmp[137];
-        mass_matrix[(8, 7)] = tmp[146];
-        mass_matrix[(8, 8)] = (0.5 * tmp[153] * m10) + (0.5 * tmp[153] * m11)
-            + (0.5 * tmp[153] * m12) + (0.5 * tmp[153] * m9);
-        mass_matrix[(8, 9)] = tmp[155];
-        mass_matrix[(8, 10)] = tmp[157];
-        mass_matrix[(8, 11)] = tmp[158];
-        mass_matrix[(9, 0)] = tmp[39];
-        mass_matrix[(9, 1)] = tmp[64];
-        mass_matrix[(9, 2)] = tmp[83];
-        mass_matrix[(9, 3)] = tmp[100];
-        mass_matrix[(9, 4)] = tmp[115];
-        mass_matrix[(9, 5)] = tmp[128];
-        mass_matrix[(9, 6)] = tmp[139];
-        mass_matrix[(9, 7)] = tmp[148];
-        mass_matrix[(9, 8)] = tmp[155];
-        mass_matrix[(9, 9)] = (0.5 * tmp[160] * m10) + (0.5 * tmp[160] * m11)
-            + (0.5 * tmp[160] * m12);
-        mass_matrix[(9, 10)] = tmp[162];
-        mass_matrix[(9, 11)] = tmp[163];
-        mass_matrix[(10, 0)] = tmp[43];
-        mass_matrix[(10, 1)] = tmp[66];
-        mass_matrix[(10, 2)] = tmp[85];
-        mass_matrix[(10, 3)] = tmp[102];
-        mass_matrix[(10, 4)] = tmp[117];
-        mass_matrix[(10, 5)] = tmp[130];
-        mass_matrix[(10, 6)] = tmp[141];
-        mass_matrix[(10, 7)] = tmp[150];
-        mass_matrix[(10, 8)] = tmp[157];
-        mass_matrix[(10, 9)] = tmp[162];
-        mass_matrix[(10, 10)] = (0.5 * tmp[165] * m11) + (0.5 * tmp[165] * m12);
-        mass_matrix[(10, 11)] = tmp[166];
-        mass_matrix[(11, 0)] = tmp[46];
-        mass_matrix[(11, 1)] = tmp[67];
-        mass_matrix[(11, 2)] = tmp[86];
-        mass_matrix[(11, 3)] = tmp[103];
-        mass_matrix[(11, 4)] = tmp[118];
-        mass_matrix[(11, 5)] = tmp[131];
-        mass_matrix[(11, 6)] = tmp[142];
-        mass_matrix[(11, 7)] = tmp[151];
-        mass_matrix[(11, 8)] = tmp[158];
-        mass_matrix[(11, 9)] = tmp[163];
-        mass_matrix[(11, 10)] = tmp[166];
-        mass_matrix[(11, 11)] = 0.5
-            * ((2.0 * (tmp[44] * tmp[44]) * tmp[167])
-                + (2.0 * tmp[167] * (tmp[45] * tmp[45]))) * m12;
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 12>::zeros();
-        forcing[0] = (0.5
-            * ((-2.0 * tmp[179] * l1 * theta1_dot * tmp[2])
-                + (2.0 * tmp[0] * l1 * tmp[191] * theta1_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[193] * theta1_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[195] * theta1_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[197] * theta1_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[199] * theta1_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[201] * theta1_dot)) * m7)
-            + (0.5
-                * ((-2.0 * tmp[202] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[203] * theta1_dot)) * m6)
-            + (0.5
-                * ((-2.0 * tmp[204] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[205] * theta1_dot)) * m5)
-            + (0.5
-                * ((-2.0 * tmp[206] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[207] * theta1_dot)) * m4)
-            + (0.5
-                * ((-2.0 * tmp[208] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[209] * theta1_dot)) * m3)
-            + (0.5
-                * ((-2.0 * tmp[210] * l1 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * tmp[211] * theta1_dot)) * m2)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[191]))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[193]))
-                    * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[195]))
-                    * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[197]))
-                    * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[199]))
-                    * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[201]))
-                    * m7)
-                + (0.5
-                    * ((-2.0 * tmp[202] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[203]))
-                    * m6)
-                + (0.5
-                    * ((-2.0 * tmp[204] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[205]))
-                    * m5)
-                + (0.5
-                    * ((-2.0 * tmp[206] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[207]))
-                    * m4)
-                + (0.5
-                    * ((-2.0 * tmp[208] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[209]))
-                    * m3)
-                + (0.5
-                    * ((-2.0 * tmp[210] * l1 * tmp[2]) + (2.0 * tmp[0] * l1 * tmp[211]))
-                    * m2)) * theta1_dot)
-            + (-((0.5 * tmp[212] * m10) + (0.5 * tmp[212] * m11) + (0.5 * tmp[212] * m12)
-                + (0.5 * tmp[212] * m2) + (0.5 * tmp[212] * m3) + (0.5 * tmp[212] * m4)
-                + (0.5 * tmp[212] * m5) + (0.5 * tmp[212] * m6) + (0.5 * tmp[212] * m7)
-                + (0.5 * tmp[212] * m8) + (0.5 * tmp[212] * m9)) * theta2_dot)
-            + (-((0.5 * tmp[213] * m10) + (0.5 * tmp[213] * m11) + (0.5 * tmp[213] * m12)
-                + (0.5 * tmp[213] * m3) + (0.5 * tmp[213] * m4) + (0.5 * tmp[213] * m5)
-                + (0.5 * tmp[213] * m6) + (0.5 * tmp[213] * m7) + (0.5 * tmp[213] * m8)
-                + (0.5 * tmp[213] * m9)) * theta3_dot)
-            + (-((0.5 * tmp[214] * m10) + (0.5 * tmp[214] * m11) + (0.5 * tmp[214] * m12)
-                + (0.5 * tmp[214] * m4) + (0.5 * tmp[214] * m5) + (0.5 * tmp[214] * m6)
-                + (0.5 * tmp[214] * m7) + (0.5 * tmp[214] * m8) + (0.5 * tmp[214] * m9))
-                * theta4_dot)
-            + (-((0.5 * tmp[215] * m10) + (0.5 * tmp[215] * m11) + (0.5 * tmp[215] * m12)
-                + (0.5 * tmp[215] * m5) + (0.5 * tmp[215] * m6) + (0.5 * tmp[215] * m7)
-                + (0.5 * tmp[215] * m8) + (0.5 * tmp[215] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[216] * m10) + (0.5 * tmp[216] * m11) + (0.5 * tmp[216] * m12)
-                + (0.5 * tmp[216] * m6) + (0.5 * tmp[216] * m7) + (0.5 * tmp[216] * m8)
-                + (0.5 * tmp[216] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[217] * m10) + (0.5 * tmp[217] * m11) + (0.5 * tmp[217] * m12)
-                + (0.5 * tmp[217] * m7) + (0.5 * tmp[217] * m8) + (0.5 * tmp[217] * m9))
-                * theta7_dot)
-            + (-((0.5 * tmp[218] * m10) + (0.5 * tmp[218] * m11) + (0.5 * tmp[218] * m12)
-                + (0.5 * tmp[218] * m8) + (0.5 * tmp[218] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[219] * m10) + (0.5 * tmp[219] * m11) + (0.5 * tmp[219] * m12)
-                + (0.5 * tmp[219] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[220] * m10) + (0.5 * tmp[220] * m11)
-                + (0.5 * tmp[220] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[221] * m11) + (0.5 * tmp[221] * m12)) * theta11_dot)
-            - ((-tmp[222] * c2) + (c1 * theta1_dot))
-            + (-0.5
-                * ((-2.0 * tmp[0] * l1 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l1 * l12 * theta12_dot * tmp[2])) * m12
-                * theta12_dot)
-            - ((g * m1 * l1 * tmp[2]) + (g * m10 * l1 * tmp[2]) + (g * m11 * l1 * tmp[2])
-                + (g * m12 * l1 * tmp[2]) + (g * l1 * m2 * tmp[2])
-                + (g * l1 * m3 * tmp[2]) + (g * l1 * m4 * tmp[2])
-                + (g * l1 * m5 * tmp[2]) + (g * l1 * m6 * tmp[2])
-                + (g * l1 * m7 * tmp[2]) + (g * l1 * m8 * tmp[2])
-                + (g * l1 * m9 * tmp[2])) - torque2 + torque1;
-        forcing[1] = (0.5
-            * ((-2.0 * tmp[179] * l2 * theta2_dot * tmp[5])
-                + (2.0 * tmp[4] * tmp[191] * l2 * theta2_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[193] * l2 * theta2_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[195] * l2 * theta2_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[197] * l2 * theta2_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[199] * l2 * theta2_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[201] * l2 * theta2_dot)) * m7)
-            + (0.5
-                * ((-2.0 * tmp[202] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[203] * l2 * theta2_dot)) * m6)
-            + (0.5
-                * ((-2.0 * tmp[204] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[205] * l2 * theta2_dot)) * m5)
-            + (0.5
-                * ((-2.0 * tmp[206] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[207] * l2 * theta2_dot)) * m4)
-            + (0.5
-                * ((-2.0 * tmp[208] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[209] * l2 * theta2_dot)) * m3)
-            + (0.5
-                * ((-2.0 * tmp[210] * l2 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * tmp[211] * l2 * theta2_dot)) * m2)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[191] * l2))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[193] * l2))
-                    * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[195] * l2))
-                    * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[197] * l2))
-                    * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[199] * l2))
-                    * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[201] * l2))
-                    * m7)
-                + (0.5
-                    * ((-2.0 * tmp[202] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[203] * l2))
-                    * m6)
-                + (0.5
-                    * ((-2.0 * tmp[204] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[205] * l2))
-                    * m5)
-                + (0.5
-                    * ((-2.0 * tmp[206] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[207] * l2))
-                    * m4)
-                + (0.5
-                    * ((-2.0 * tmp[208] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[209] * l2))
-                    * m3)
-                + (0.5
-                    * ((-2.0 * tmp[210] * l2 * tmp[5]) + (2.0 * tmp[4] * tmp[211] * l2))
-                    * m2)) * theta2_dot)
-            + (-((0.5 * tmp[223] * m10) + (0.5 * tmp[223] * m11) + (0.5 * tmp[223] * m12)
-                + (0.5 * tmp[223] * m2) + (0.5 * tmp[223] * m3) + (0.5 * tmp[223] * m4)
-                + (0.5 * tmp[223] * m5) + (0.5 * tmp[223] * m6) + (0.5 * tmp[223] * m7)
-                + (0.5 * tmp[223] * m8) + (0.5 * tmp[223] * m9)) * theta1_dot)
-            + (-((0.5 * tmp[224] * m10) + (0.5 * tmp[224] * m11) + (0.5 * tmp[224] * m12)
-                + (0.5 * tmp[224] * m3) + (0.5 * tmp[224] * m4) + (0.5 * tmp[224] * m5)
-                + (0.5 * tmp[224] * m6) + (0.5 * tmp[224] * m7) + (0.5 * tmp[224] * m8)
-                + (0.5 * tmp[224] * m9)) * theta3_dot)
-            + (-((0.5 * tmp[225] * m10) + (0.5 * tmp[225] * m11) + (0.5 * tmp[225] * m12)
-                + (0.5 * tmp[225] * m4) + (0.5 * tmp[225] * m5) + (0.5 * tmp[225] * m6)
-                + (0.5 * tmp[225] * m7) + (0.5 * tmp[225] * m8) + (0.5 * tmp[225] * m9))
-                * theta4_dot)
-            + (-((0.5 * tmp[226] * m10) + (0.5 * tmp[226] * m11) + (0.5 * tmp[226] * m12)
-                + (0.5 * tmp[226] * m5) + (0.5 * tmp[226] * m6) + (0.5 * tmp[226] * m7)
-                + (0.5 * tmp[226] * m8) + (0.5 * tmp[226] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[227] * m10) + (0.5 * tmp[227] * m11) + (0.5 * tmp[227] * m12)
-                + (0.5 * tmp[227] * m6) + (0.5 * tmp[227] * m7) + (0.5 * tmp[227] * m8)
-                + (0.5 * tmp[227] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[228] * m10) + (0.5 * tmp[228] * m11) + (0.5 * tmp[228] * m12)
-                + (0.5 * tmp[228] * m7) + (0.5 * tmp[228] * m8) + (0.5 * tmp[228] * m9))
-                * theta7_dot)
-            + (-((0.5 * tmp[229] * m10) + (0.5 * tmp[229] * m11) + (0.5 * tmp[229] * m12)
-                + (0.5 * tmp[229] * m8) + (0.5 * tmp[229] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[230] * m10) + (0.5 * tmp[230] * m11) + (0.5 * tmp[230] * m12)
-                + (0.5 * tmp[230] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[231] * m10) + (0.5 * tmp[231] * m11)
-                + (0.5 * tmp[231] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[232] * m11) + (0.5 * tmp[232] * m12)) * theta11_dot)
-            - ((tmp[222] * c2) + (-tmp[233] * c3))
-            + (-0.5
-                * ((-2.0 * tmp[4] * l2 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l2 * l12 * theta12_dot * tmp[5])) * m12
-                * theta12_dot)
-            - ((g * m10 * l2 * tmp[5]) + (g * m11 * l2 * tmp[5])
-                + (g * m12 * l2 * tmp[5]) + (g * l2 * m2 * tmp[5])
-                + (g * l2 * m3 * tmp[5]) + (g * l2 * m4 * tmp[5])
-                + (g * l2 * m5 * tmp[5]) + (g * l2 * m6 * tmp[5])
-                + (g * l2 * m7 * tmp[5]) + (g * l2 * m8 * tmp[5])
-                + (g * l2 * m9 * tmp[5])) - torque3 + torque2;
-        forcing[2] = (0.5
-            * ((-2.0 * tmp[179] * l3 * theta3_dot * tmp[9])
-                + (2.0 * tmp[8] * tmp[191] * l3 * theta3_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[193] * l3 * theta3_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[195] * l3 * theta3_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[197] * l3 * theta3_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[199] * l3 * theta3_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[201] * l3 * theta3_dot)) * m7)
-            + (0.5
-                * ((-2.0 * tmp[202] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[203] * l3 * theta3_dot)) * m6)
-            + (0.5
-                * ((-2.0 * tmp[204] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[205] * l3 * theta3_dot)) * m5)
-            + (0.5
-                * ((-2.0 * tmp[206] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[207] * l3 * theta3_dot)) * m4)
-            + (0.5
-                * ((-2.0 * tmp[208] * l3 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * tmp[209] * l3 * theta3_dot)) * m3)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[191] * l3))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[193] * l3))
-                    * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[195] * l3))
-                    * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[197] * l3))
-                    * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[199] * l3))
-                    * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[201] * l3))
-                    * m7)
-                + (0.5
-                    * ((-2.0 * tmp[202] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[203] * l3))
-                    * m6)
-                + (0.5
-                    * ((-2.0 * tmp[204] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[205] * l3))
-                    * m5)
-                + (0.5
-                    * ((-2.0 * tmp[206] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[207] * l3))
-                    * m4)
-                + (0.5
-                    * ((-2.0 * tmp[208] * l3 * tmp[9]) + (2.0 * tmp[8] * tmp[209] * l3))
-                    * m3)) * theta3_dot)
-            + (-((0.5 * tmp[234] * m10) + (0.5 * tmp[234] * m11) + (0.5 * tmp[234] * m12)
-                + (0.5 * tmp[234] * m3) + (0.5 * tmp[234] * m4) + (0.5 * tmp[234] * m5)
-                + (0.5 * tmp[234] * m6) + (0.5 * tmp[234] * m7) + (0.5 * tmp[234] * m8)
-                + (0.5 * tmp[234] * m9)) * theta1_dot)
-            + (-((0.5 * tmp[235] * m10) + (0.5 * tmp[235] * m11) + (0.5 * tmp[235] * m12)
-                + (0.5 * tmp[235] * m3) + (0.5 * tmp[235] * m4) + (0.5 * tmp[235] * m5)
-                + (0.5 * tmp[235] * m6) + (0.5 * tmp[235] * m7) + (0.5 * tmp[235] * m8)
-                + (0.5 * tmp[235] * m9)) * theta2_dot)
-            + (-((0.5 * tmp[236] * m10) + (0.5 * tmp[236] * m11) + (0.5 * tmp[236] * m12)
-                + (0.5 * tmp[236] * m4) + (0.5 * tmp[236] * m5) + (0.5 * tmp[236] * m6)
-                + (0.5 * tmp[236] * m7) + (0.5 * tmp[236] * m8) + (0.5 * tmp[236] * m9))
-                * theta4_dot)
-            + (-((0.5 * tmp[237] * m10) + (0.5 * tmp[237] * m11) + (0.5 * tmp[237] * m12)
-                + (0.5 * tmp[237] * m5) + (0.5 * tmp[237] * m6) + (0.5 * tmp[237] * m7)
-                + (0.5 * tmp[237] * m8) + (0.5 * tmp[237] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[238] * m10) + (0.5 * tmp[238] * m11) + (0.5 * tmp[238] * m12)
-                + (0.5 * tmp[238] * m6) + (0.5 * tmp[238] * m7) + (0.5 * tmp[238] * m8)
-                + (0.5 * tmp[238] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[239] * m10) + (0.5 * tmp[239] * m11) + (0.5 * tmp[239] * m12)
-                + (0.5 * tmp[239] * m7) + (0.5 * tmp[239] * m8) + (0.5 * tmp[239] * m9))
-                * theta7_dot)
-            + (-((0.5 * tmp[240] * m10) + (0.5 * tmp[240] * m11) + (0.5 * tmp[240] * m12)
-                + (0.5 * tmp[240] * m8) + (0.5 * tmp[240] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[241] * m10) + (0.5 * tmp[241] * m11) + (0.5 * tmp[241] * m12)
-                + (0.5 * tmp[241] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[242] * m10) + (0.5 * tmp[242] * m11)
-                + (0.5 * tmp[242] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[243] * m11) + (0.5 * tmp[243] * m12)) * theta11_dot)
-            - ((tmp[233] * c3) + (-tmp[244] * c4))
-            + (-0.5
-                * ((-2.0 * tmp[8] * l3 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l3 * l12 * theta12_dot * tmp[9])) * m12
-                * theta12_dot)
-            - ((g * m10 * l3 * tmp[9]) + (g * m11 * l3 * tmp[9])
-                + (g * m12 * l3 * tmp[9]) + (g * l3 * m3 * tmp[9])
-                + (g * l3 * m4 * tmp[9]) + (g * l3 * m5 * tmp[9])
-                + (g * l3 * m6 * tmp[9]) + (g * l3 * m7 * tmp[9])
-                + (g * l3 * m8 * tmp[9]) + (g * l3 * m9 * tmp[9])) - torque4 + torque3;
-        forcing[3] = (0.5
-            * ((-2.0 * tmp[179] * l4 * theta4_dot * tmp[13])
-                + (2.0 * tmp[12] * tmp[191] * l4 * theta4_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[193] * l4 * theta4_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[195] * l4 * theta4_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[197] * l4 * theta4_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[199] * l4 * theta4_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[201] * l4 * theta4_dot)) * m7)
-            + (0.5
-                * ((-2.0 * tmp[202] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[203] * l4 * theta4_dot)) * m6)
-            + (0.5
-                * ((-2.0 * tmp[204] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[205] * l4 * theta4_dot)) * m5)
-            + (0.5
-                * ((-2.0 * tmp[206] * l4 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * tmp[207] * l4 * theta4_dot)) * m4)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l4 * tmp[13]) + (2.0 * tmp[12] * tmp[191] * l4))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[193] * l4)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[195] * l4)) * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[197] * l4)) * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[199] * l4)) * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[201] * l4)) * m7)
-                + (0.5
-                    * ((-2.0 * tmp[202] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[203] * l4)) * m6)
-                + (0.5
-                    * ((-2.0 * tmp[204] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[205] * l4)) * m5)
-                + (0.5
-                    * ((-2.0 * tmp[206] * l4 * tmp[13])
-                        + (2.0 * tmp[12] * tmp[207] * l4)) * m4)) * theta4_dot)
-            + (-((0.5 * tmp[245] * m10) + (0.5 * tmp[245] * m11) + (0.5 * tmp[245] * m12)
-                + (0.5 * tmp[245] * m4) + (0.5 * tmp[245] * m5) + (0.5 * tmp[245] * m6)
-                + (0.5 * tmp[245] * m7) + (0.5 * tmp[245] * m8) + (0.5 * tmp[245] * m9))
-                * theta1_dot)
-            + (-((0.5 * tmp[246] * m10) + (0.5 * tmp[246] * m11) + (0.5 * tmp[246] * m12)
-                + (0.5 * tmp[246] * m4) + (0.5 * tmp[246] * m5) + (0.5 * tmp[246] * m6)
-                + (0.5 * tmp[246] * m7) + (0.5 * tmp[246] * m8) + (0.5 * tmp[246] * m9))
-                * theta2_dot)
-            + (-((0.5 * tmp[247] * m10) + (0.5 * tmp[247] * m11) + (0.5 * tmp[247] * m12)
-                + (0.5 * tmp[247] * m4) + (0.5 * tmp[247] * m5) + (0.5 * tmp[247] * m6)
-                + (0.5 * tmp[247] * m7) + (0.5 * tmp[247] * m8) + (0.5 * tmp[247] * m9))
-                * theta3_dot)
-            + (-((0.5 * tmp[248] * m10) + (0.5 * tmp[248] * m11) + (0.5 * tmp[248] * m12)
-                + (0.5 * tmp[248] * m5) + (0.5 * tmp[248] * m6) + (0.5 * tmp[248] * m7)
-                + (0.5 * tmp[248] * m8) + (0.5 * tmp[248] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[249] * m10) + (0.5 * tmp[249] * m11) + (0.5 * tmp[249] * m12)
-                + (0.5 * tmp[249] * m6) + (0.5 * tmp[249] * m7) + (0.5 * tmp[249] * m8)
-                + (0.5 * tmp[249] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[250] * m10) + (0.5 * tmp[250] * m11) + (0.5 * tmp[250] * m12)
-                + (0.5 * tmp[250] * m7) + (0.5 * tmp[250] * m8) + (0.5 * tmp[250] * m9))
-                * theta7_dot)
-            + (-((0.5 * tmp[251] * m10) + (0.5 * tmp[251] * m11) + (0.5 * tmp[251] * m12)
-                + (0.5 * tmp[251] * m8) + (0.5 * tmp[251] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[252] * m10) + (0.5 * tmp[252] * m11) + (0.5 * tmp[252] * m12)
-                + (0.5 * tmp[252] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[253] * m10) + (0.5 * tmp[253] * m11)
-                + (0.5 * tmp[253] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[254] * m11) + (0.5 * tmp[254] * m12)) * theta11_dot)
-            - ((tmp[244] * c4) + (-tmp[255] * c5))
-            + (-0.5
-                * ((-2.0 * tmp[12] * l4 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l4 * l12 * theta12_dot * tmp[13])) * m12
-                * theta12_dot)
-            - ((g * m10 * l4 * tmp[13]) + (g * m11 * l4 * tmp[13])
-                + (g * m12 * l4 * tmp[13]) + (g * l4 * m4 * tmp[13])
-                + (g * l4 * m5 * tmp[13]) + (g * l4 * m6 * tmp[13])
-                + (g * l4 * m7 * tmp[13]) + (g * l4 * m8 * tmp[13])
-                + (g * l4 * m9 * tmp[13])) - torque5 + torque4;
-        forcing[4] = (0.5
-            * ((-2.0 * tmp[179] * l5 * theta5_dot * tmp[17])
-                + (2.0 * tmp[16] * tmp[191] * l5 * theta5_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[193] * l5 * theta5_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[195] * l5 * theta5_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[197] * l5 * theta5_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[199] * l5 * theta5_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[201] * l5 * theta5_dot)) * m7)
-            + (0.5
-                * ((-2.0 * tmp[202] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[203] * l5 * theta5_dot)) * m6)
-            + (0.5
-                * ((-2.0 * tmp[204] * l5 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * tmp[205] * l5 * theta5_dot)) * m5)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l5 * tmp[17]) + (2.0 * tmp[16] * tmp[191] * l5))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[193] * l5)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[195] * l5)) * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[197] * l5)) * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[199] * l5)) * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[201] * l5)) * m7)
-                + (0.5
-                    * ((-2.0 * tmp[202] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[203] * l5)) * m6)
-                + (0.5
-                    * ((-2.0 * tmp[204] * l5 * tmp[17])
-                        + (2.0 * tmp[16] * tmp[205] * l5)) * m5)) * theta5_dot)
-            + (-((0.5 * tmp[256] * m10) + (0.5 * tmp[256] * m11) + (0.5 * tmp[256] * m12)
-                + (0.5 * tmp[256] * m5) + (0.5 * tmp[256] * m6) + (0.5 * tmp[256] * m7)
-                + (0.5 * tmp[256] * m8) + (0.5 * tmp[256] * m9)) * theta1_dot)
-            + (-((0.5 * tmp[257] * m10) + (0.5 * tmp[257] * m11) + (0.5 * tmp[257] * m12)
-                + (0.5 * tmp[257] * m5) + (0.5 * tmp[257] * m6) + (0.5 * tmp[257] * m7)
-                + (0.5 * tmp[257] * m8) + (0.5 * tmp[257] * m9)) * theta2_dot)
-            + (-((0.5 * tmp[258] * m10) + (0.5 * tmp[258] * m11) + (0.5 * tmp[258] * m12)
-                + (0.5 * tmp[258] * m5) + (0.5 * tmp[258] * m6) + (0.5 * tmp[258] * m7)
-                + (0.5 * tmp[258] * m8) + (0.5 * tmp[258] * m9)) * theta3_dot)
-            + (-((0.5 * tmp[259] * m10) + (0.5 * tmp[259] * m11) + (0.5 * tmp[259] * m12)
-                + (0.5 * tmp[259] * m5) + (0.5 * tmp[259] * m6) + (0.5 * tmp[259] * m7)
-                + (0.5 * tmp[259] * m8) + (0.5 * tmp[259] * m9)) * theta4_dot)
-            + (-((0.5 * tmp[260] * m10) + (0.5 * tmp[260] * m11) + (0.5 * tmp[260] * m12)
-                + (0.5 * tmp[260] * m6) + (0.5 * tmp[260] * m7) + (0.5 * tmp[260] * m8)
-                + (0.5 * tmp[260] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[261] * m10) + (0.5 * tmp[261] * m11) + (0.5 * tmp[261] * m12)
-                + (0.5 * tmp[261] * m7) + (0.5 * tmp[261] * m8) + (0.5 * tmp[261] * m9))
-                * theta7_dot)
-            + (-((0.5 * tmp[262] * m10) + (0.5 * tmp[262] * m11) + (0.5 * tmp[262] * m12)
-                + (0.5 * tmp[262] * m8) + (0.5 * tmp[262] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[263] * m10) + (0.5 * tmp[263] * m11) + (0.5 * tmp[263] * m12)
-                + (0.5 * tmp[263] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[264] * m10) + (0.5 * tmp[264] * m11)
-                + (0.5 * tmp[264] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[265] * m11) + (0.5 * tmp[265] * m12)) * theta11_dot)
-            - ((tmp[255] * c5) + (-tmp[266] * c6))
-            + (-0.5
-                * ((-2.0 * tmp[16] * l5 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l5 * l12 * theta12_dot * tmp[17])) * m12
-                * theta12_dot)
-            - ((g * m10 * l5 * tmp[17]) + (g * m11 * l5 * tmp[17])
-                + (g * m12 * l5 * tmp[17]) + (g * l5 * m5 * tmp[17])
-                + (g * l5 * m6 * tmp[17]) + (g * l5 * m7 * tmp[17])
-                + (g * l5 * m8 * tmp[17]) + (g * l5 * m9 * tmp[17])) - torque6 + torque5;
-        forcing[5] = (0.5
-            * ((-2.0 * tmp[179] * l6 * theta6_dot * tmp[21])
-                + (2.0 * tmp[20] * tmp[191] * l6 * theta6_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l6 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * tmp[193] * l6 * theta6_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l6 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * tmp[195] * l6 * theta6_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l6 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * tmp[197] * l6 * theta6_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l6 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * tmp[199] * l6 * theta6_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l6 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * tmp[201] * l6 * theta6_dot)) * m7)
-            + (0.5
-                * ((-2.0 * tmp[202] * l6 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * tmp[203] * l6 * theta6_dot)) * m6)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l6 * tmp[21]) + (2.0 * tmp[20] * tmp[191] * l6))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l6 * tmp[21])
-                        + (2.0 * tmp[20] * tmp[193] * l6)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l6 * tmp[21])
-                        + (2.0 * tmp[20] * tmp[195] * l6)) * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l6 * tmp[21])
-                        + (2.0 * tmp[20] * tmp[197] * l6)) * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l6 * tmp[21])
-                        + (2.0 * tmp[20] * tmp[199] * l6)) * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l6 * tmp[21])
-                        + (2.0 * tmp[20] * tmp[201] * l6)) * m7)
-                + (0.5
-                    * ((-2.0 * tmp[202] * l6 * tmp[21])
-                        + (2.0 * tmp[20] * tmp[203] * l6)) * m6)) * theta6_dot)
-            + (-((0.5 * tmp[267] * m10) + (0.5 * tmp[267] * m11) + (0.5 * tmp[267] * m12)
-                + (0.5 * tmp[267] * m6) + (0.5 * tmp[267] * m7) + (0.5 * tmp[267] * m8)
-                + (0.5 * tmp[267] * m9)) * theta1_dot)
-            + (-((0.5 * tmp[268] * m10) + (0.5 * tmp[268] * m11) + (0.5 * tmp[268] * m12)
-                + (0.5 * tmp[268] * m6) + (0.5 * tmp[268] * m7) + (0.5 * tmp[268] * m8)
-                + (0.5 * tmp[268] * m9)) * theta2_dot)
-            + (-((0.5 * tmp[269] * m10) + (0.5 * tmp[269] * m11) + (0.5 * tmp[269] * m12)
-                + (0.5 * tmp[269] * m6) + (0.5 * tmp[269] * m7) + (0.5 * tmp[269] * m8)
-                + (0.5 * tmp[269] * m9)) * theta3_dot)
-            + (-((0.5 * tmp[270] * m10) + (0.5 * tmp[270] * m11) + (0.5 * tmp[270] * m12)
-                + (0.5 * tmp[270] * m6) + (0.5 * tmp[270] * m7) + (0.5 * tmp[270] * m8)
-                + (0.5 * tmp[270] * m9)) * theta4_dot)
-            + (-((0.5 * tmp[271] * m10) + (0.5 * tmp[271] * m11) + (0.5 * tmp[271] * m12)
-                + (0.5 * tmp[271] * m6) + (0.5 * tmp[271] * m7) + (0.5 * tmp[271] * m8)
-                + (0.5 * tmp[271] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[272] * m10) + (0.5 * tmp[272] * m11) + (0.5 * tmp[272] * m12)
-                + (0.5 * tmp[272] * m7) + (0.5 * tmp[272] * m8) + (0.5 * tmp[272] * m9))
-                * theta7_dot)
-            + (-((0.5 * tmp[273] * m10) + (0.5 * tmp[273] * m11) + (0.5 * tmp[273] * m12)
-                + (0.5 * tmp[273] * m8) + (0.5 * tmp[273] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[274] * m10) + (0.5 * tmp[274] * m11) + (0.5 * tmp[274] * m12)
-                + (0.5 * tmp[274] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[275] * m10) + (0.5 * tmp[275] * m11)
-                + (0.5 * tmp[275] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[276] * m11) + (0.5 * tmp[276] * m12)) * theta11_dot)
-            - ((tmp[266] * c6) + (-tmp[277] * c7))
-            + (-0.5
-                * ((-2.0 * tmp[20] * l6 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l6 * l12 * theta12_dot * tmp[21])) * m12
-                * theta12_dot)
-            - ((g * m10 * l6 * tmp[21]) + (g * m11 * l6 * tmp[21])
-                + (g * m12 * l6 * tmp[21]) + (g * l6 * m6 * tmp[21])
-                + (g * l6 * m7 * tmp[21]) + (g * l6 * m8 * tmp[21])
-                + (g * l6 * m9 * tmp[21])) - torque7 + torque6;
-        forcing[6] = (0.5
-            * ((-2.0 * tmp[179] * l7 * theta7_dot * tmp[25])
-                + (2.0 * tmp[24] * tmp[191] * l7 * theta7_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l7 * theta7_dot * tmp[25])
-                    + (2.0 * tmp[24] * tmp[193] * l7 * theta7_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l7 * theta7_dot * tmp[25])
-                    + (2.0 * tmp[24] * tmp[195] * l7 * theta7_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l7 * theta7_dot * tmp[25])
-                    + (2.0 * tmp[24] * tmp[197] * l7 * theta7_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l7 * theta7_dot * tmp[25])
-                    + (2.0 * tmp[24] * tmp[199] * l7 * theta7_dot)) * m8)
-            + (0.5
-                * ((-2.0 * tmp[200] * l7 * theta7_dot * tmp[25])
-                    + (2.0 * tmp[24] * tmp[201] * l7 * theta7_dot)) * m7)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l7 * tmp[25]) + (2.0 * tmp[24] * tmp[191] * l7))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l7 * tmp[25])
-                        + (2.0 * tmp[24] * tmp[193] * l7)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l7 * tmp[25])
-                        + (2.0 * tmp[24] * tmp[195] * l7)) * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l7 * tmp[25])
-                        + (2.0 * tmp[24] * tmp[197] * l7)) * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l7 * tmp[25])
-                        + (2.0 * tmp[24] * tmp[199] * l7)) * m8)
-                + (0.5
-                    * ((-2.0 * tmp[200] * l7 * tmp[25])
-                        + (2.0 * tmp[24] * tmp[201] * l7)) * m7)) * theta7_dot)
-            + (-((0.5 * tmp[278] * m10) + (0.5 * tmp[278] * m11) + (0.5 * tmp[278] * m12)
-                + (0.5 * tmp[278] * m7) + (0.5 * tmp[278] * m8) + (0.5 * tmp[278] * m9))
-                * theta1_dot)
-            + (-((0.5 * tmp[279] * m10) + (0.5 * tmp[279] * m11) + (0.5 * tmp[279] * m12)
-                + (0.5 * tmp[279] * m7) + (0.5 * tmp[279] * m8) + (0.5 * tmp[279] * m9))
-                * theta2_dot)
-            + (-((0.5 * tmp[280] * m10) + (0.5 * tmp[280] * m11) + (0.5 * tmp[280] * m12)
-                + (0.5 * tmp[280] * m7) + (0.5 * tmp[280] * m8) + (0.5 * tmp[280] * m9))
-                * theta3_dot)
-            + (-((0.5 * tmp[281] * m10) + (0.5 * tmp[281] * m11) + (0.5 * tmp[281] * m12)
-                + (0.5 * tmp[281] * m7) + (0.5 * tmp[281] * m8) + (0.5 * tmp[281] * m9))
-                * theta4_dot)
-            + (-((0.5 * tmp[282] * m10) + (0.5 * tmp[282] * m11) + (0.5 * tmp[282] * m12)
-                + (0.5 * tmp[282] * m7) + (0.5 * tmp[282] * m8) + (0.5 * tmp[282] * m9))
-                * theta5_dot)
-            + (-((0.5 * tmp[283] * m10) + (0.5 * tmp[283] * m11) + (0.5 * tmp[283] * m12)
-                + (0.5 * tmp[283] * m7) + (0.5 * tmp[283] * m8) + (0.5 * tmp[283] * m9))
-                * theta6_dot)
-            + (-((0.5 * tmp[284] * m10) + (0.5 * tmp[284] * m11) + (0.5 * tmp[284] * m12)
-                + (0.5 * tmp[284] * m8) + (0.5 * tmp[284] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[285] * m10) + (0.5 * tmp[285] * m11) + (0.5 * tmp[285] * m12)
-                + (0.5 * tmp[285] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[286] * m10) + (0.5 * tmp[286] * m11)
-                + (0.5 * tmp[286] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[287] * m11) + (0.5 * tmp[287] * m12)) * theta11_dot)
-            - ((tmp[277] * c7) + (-tmp[288] * c8))
-            + (-0.5
-                * ((-2.0 * tmp[24] * l7 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l7 * l12 * theta12_dot * tmp[25])) * m12
-                * theta12_dot)
-            - ((g * m10 * l7 * tmp[25]) + (g * m11 * l7 * tmp[25])
-                + (g * m12 * l7 * tmp[25]) + (g * l7 * m7 * tmp[25])
-                + (g * l7 * m8 * tmp[25]) + (g * l7 * m9 * tmp[25])) - torque8 + torque7;
-        forcing[7] = (0.5
-            * ((-2.0 * tmp[179] * l8 * theta8_dot * tmp[29])
-                + (2.0 * tmp[28] * tmp[191] * l8 * theta8_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l8 * theta8_dot * tmp[29])
-                    + (2.0 * tmp[28] * tmp[193] * l8 * theta8_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l8 * theta8_dot * tmp[29])
-                    + (2.0 * tmp[28] * tmp[195] * l8 * theta8_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l8 * theta8_dot * tmp[29])
-                    + (2.0 * tmp[28] * tmp[197] * l8 * theta8_dot)) * m9)
-            + (0.5
-                * ((-2.0 * tmp[198] * l8 * theta8_dot * tmp[29])
-                    + (2.0 * tmp[28] * tmp[199] * l8 * theta8_dot)) * m8)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l8 * tmp[29]) + (2.0 * tmp[28] * tmp[191] * l8))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l8 * tmp[29])
-                        + (2.0 * tmp[28] * tmp[193] * l8)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l8 * tmp[29])
-                        + (2.0 * tmp[28] * tmp[195] * l8)) * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l8 * tmp[29])
-                        + (2.0 * tmp[28] * tmp[197] * l8)) * m9)
-                + (0.5
-                    * ((-2.0 * tmp[198] * l8 * tmp[29])
-                        + (2.0 * tmp[28] * tmp[199] * l8)) * m8)) * theta8_dot)
-            + (-((0.5 * tmp[289] * m10) + (0.5 * tmp[289] * m11) + (0.5 * tmp[289] * m12)
-                + (0.5 * tmp[289] * m8) + (0.5 * tmp[289] * m9)) * theta1_dot)
-            + (-((0.5 * tmp[290] * m10) + (0.5 * tmp[290] * m11) + (0.5 * tmp[290] * m12)
-                + (0.5 * tmp[290] * m8) + (0.5 * tmp[290] * m9)) * theta2_dot)
-            + (-((0.5 * tmp[291] * m10) + (0.5 * tmp[291] * m11) + (0.5 * tmp[291] * m12)
-                + (0.5 * tmp[291] * m8) + (0.5 * tmp[291] * m9)) * theta3_dot)
-            + (-((0.5 * tmp[292] * m10) + (0.5 * tmp[292] * m11) + (0.5 * tmp[292] * m12)
-                + (0.5 * tmp[292] * m8) + (0.5 * tmp[292] * m9)) * theta4_dot)
-            + (-((0.5 * tmp[293] * m10) + (0.5 * tmp[293] * m11) + (0.5 * tmp[293] * m12)
-                + (0.5 * tmp[293] * m8) + (0.5 * tmp[293] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[294] * m10) + (0.5 * tmp[294] * m11) + (0.5 * tmp[294] * m12)
-                + (0.5 * tmp[294] * m8) + (0.5 * tmp[294] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[295] * m10) + (0.5 * tmp[295] * m11) + (0.5 * tmp[295] * m12)
-                + (0.5 * tmp[295] * m8) + (0.5 * tmp[295] * m9)) * theta7_dot)
-            + (-((0.5 * tmp[296] * m10) + (0.5 * tmp[296] * m11) + (0.5 * tmp[296] * m12)
-                + (0.5 * tmp[296] * m9)) * theta9_dot)
-            + (-((0.5 * tmp[297] * m10) + (0.5 * tmp[297] * m11)
-                + (0.5 * tmp[297] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[298] * m11) + (0.5 * tmp[298] * m12)) * theta11_dot)
-            - ((tmp[288] * c8) + (-tmp[299] * c9))
-            + (-0.5
-                * ((-2.0 * tmp[28] * l8 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l8 * l12 * theta12_dot * tmp[29])) * m12
-                * theta12_dot)
-            - ((g * m10 * l8 * tmp[29]) + (g * m11 * l8 * tmp[29])
-                + (g * m12 * l8 * tmp[29]) + (g * l8 * m8 * tmp[29])
-                + (g * l8 * m9 * tmp[29])) - torque9 + torque8;
-        forcing[8] = (0.5
-            * ((-2.0 * tmp[179] * l9 * theta9_dot * tmp[33])
-                + (2.0 * tmp[32] * tmp[191] * l9 * theta9_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l9 * theta9_dot * tmp[33])
-                    + (2.0 * tmp[32] * tmp[193] * l9 * theta9_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l9 * theta9_dot * tmp[33])
-                    + (2.0 * tmp[32] * tmp[195] * l9 * theta9_dot)) * m10)
-            + (0.5
-                * ((-2.0 * tmp[196] * l9 * theta9_dot * tmp[33])
-                    + (2.0 * tmp[32] * tmp[197] * l9 * theta9_dot)) * m9)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l9 * tmp[33]) + (2.0 * tmp[32] * tmp[191] * l9))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l9 * tmp[33])
-                        + (2.0 * tmp[32] * tmp[193] * l9)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l9 * tmp[33])
-                        + (2.0 * tmp[32] * tmp[195] * l9)) * m10)
-                + (0.5
-                    * ((-2.0 * tmp[196] * l9 * tmp[33])
-                        + (2.0 * tmp[32] * tmp[197] * l9)) * m9)) * theta9_dot)
-            + (-((0.5 * tmp[300] * m10) + (0.5 * tmp[300] * m11) + (0.5 * tmp[300] * m12)
-                + (0.5 * tmp[300] * m9)) * theta1_dot)
-            + (-((0.5 * tmp[301] * m10) + (0.5 * tmp[301] * m11) + (0.5 * tmp[301] * m12)
-                + (0.5 * tmp[301] * m9)) * theta2_dot)
-            + (-((0.5 * tmp[302] * m10) + (0.5 * tmp[302] * m11) + (0.5 * tmp[302] * m12)
-                + (0.5 * tmp[302] * m9)) * theta3_dot)
-            + (-((0.5 * tmp[303] * m10) + (0.5 * tmp[303] * m11) + (0.5 * tmp[303] * m12)
-                + (0.5 * tmp[303] * m9)) * theta4_dot)
-            + (-((0.5 * tmp[304] * m10) + (0.5 * tmp[304] * m11) + (0.5 * tmp[304] * m12)
-                + (0.5 * tmp[304] * m9)) * theta5_dot)
-            + (-((0.5 * tmp[305] * m10) + (0.5 * tmp[305] * m11) + (0.5 * tmp[305] * m12)
-                + (0.5 * tmp[305] * m9)) * theta6_dot)
-            + (-((0.5 * tmp[306] * m10) + (0.5 * tmp[306] * m11) + (0.5 * tmp[306] * m12)
-                + (0.5 * tmp[306] * m9)) * theta7_dot)
-            + (-((0.5 * tmp[307] * m10) + (0.5 * tmp[307] * m11) + (0.5 * tmp[307] * m12)
-                + (0.5 * tmp[307] * m9)) * theta8_dot)
-            + (-((0.5 * tmp[308] * m10) + (0.5 * tmp[308] * m11)
-                + (0.5 * tmp[308] * m12)) * theta10_dot)
-            + (-((0.5 * tmp[309] * m11) + (0.5 * tmp[309] * m12)) * theta11_dot)
-            - ((tmp[299] * c9) + (-tmp[310] * c10))
-            + (-0.5
-                * ((-2.0 * tmp[32] * l9 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l9 * l12 * theta12_dot * tmp[33])) * m12
-                * theta12_dot)
-            - ((g * m10 * l9 * tmp[33]) + (g * m11 * l9 * tmp[33])
-                + (g * m12 * l9 * tmp[33]) + (g * l9 * m9 * tmp[33])) - torque10
-            + torque9;
-        forcing[9] = (0.5
-            * ((-2.0 * tmp[179] * l10 * theta10_dot * tmp[37])
-                + (2.0 * tmp[36] * tmp[191] * l10 * theta10_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l10 * theta10_dot * tmp[37])
-                    + (2.0 * tmp[36] * tmp[193] * l10 * theta10_dot)) * m11)
-            + (0.5
-                * ((-2.0 * tmp[194] * l10 * theta10_dot * tmp[37])
-                    + (2.0 * tmp[36] * tmp[195] * l10 * theta10_dot)) * m10)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l10 * tmp[37]) + (2.0 * tmp[36] * tmp[191] * l10))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l10 * tmp[37])
-                        + (2.0 * tmp[36] * tmp[193] * l10)) * m11)
-                + (0.5
-                    * ((-2.0 * tmp[194] * l10 * tmp[37])
-                        + (2.0 * tmp[36] * tmp[195] * l10)) * m10)) * theta10_dot)
-            + (-((0.5 * tmp[311] * m10) + (0.5 * tmp[311] * m11)
-                + (0.5 * tmp[311] * m12)) * theta1_dot)
-            + (-((0.5 * tmp[312] * m10) + (0.5 * tmp[312] * m11)
-                + (0.5 * tmp[312] * m12)) * theta2_dot)
-            + (-((0.5 * tmp[313] * m10) + (0.5 * tmp[313] * m11)
-                + (0.5 * tmp[313] * m12)) * theta3_dot)
-            + (-((0.5 * tmp[314] * m10) + (0.5 * tmp[314] * m11)
-                + (0.5 * tmp[314] * m12)) * theta4_dot)
-            + (-((0.5 * tmp[315] * m10) + (0.5 * tmp[315] * m11)
-                + (0.5 * tmp[315] * m12)) * theta5_dot)
-            + (-((0.5 * tmp[316] * m10) + (0.5 * tmp[316] * m11)
-                + (0.5 * tmp[316] * m12)) * theta6_dot)
-            + (-((0.5 * tmp[317] * m10) + (0.5 * tmp[317] * m11)
-                + (0.5 * tmp[317] * m12)) * theta7_dot)
-            + (-((0.5 * tmp[318] * m10) + (0.5 * tmp[318] * m11)
-                + (0.5 * tmp[318] * m12)) * theta8_dot)
-            + (-((0.5 * tmp[319] * m10) + (0.5 * tmp[319] * m11)
-                + (0.5 * tmp[319] * m12)) * theta9_dot)
-            + (-((0.5 * tmp[320] * m11) + (0.5 * tmp[320] * m12)) * theta11_dot)
-            - ((tmp[310] * c10) + (-tmp[321] * c11))
-            + (-0.5
-                * ((-2.0 * tmp[36] * l10 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l10 * l12 * theta12_dot * tmp[37])) * m12
-                * theta12_dot)
-            - ((g * m10 * l10 * tmp[37]) + (g * m11 * l10 * tmp[37])
-                + (g * m12 * l10 * tmp[37])) - torque11 + torque10;
-        forcing[10] = (0.5
-            * ((-2.0 * tmp[179] * l11 * theta11_dot * tmp[41])
-                + (2.0 * tmp[40] * tmp[191] * l11 * theta11_dot)) * m12)
-            + (0.5
-                * ((-2.0 * tmp[192] * l11 * theta11_dot * tmp[41])
-                    + (2.0 * tmp[40] * tmp[193] * l11 * theta11_dot)) * m11)
-            + (-((0.5
-                * ((-2.0 * tmp[179] * l11 * tmp[41]) + (2.0 * tmp[40] * tmp[191] * l11))
-                * m12)
-                + (0.5
-                    * ((-2.0 * tmp[192] * l11 * tmp[41])
-                        + (2.0 * tmp[40] * tmp[193] * l11)) * m11)) * theta11_dot)
-            + (-((0.5 * tmp[322] * m11) + (0.5 * tmp[322] * m12)) * theta1_dot)
-            + (-((0.5 * tmp[323] * m11) + (0.5 * tmp[323] * m12)) * theta2_dot)
-            + (-((0.5 * tmp[324] * m11) + (0.5 * tmp[324] * m12)) * theta3_dot)
-            + (-((0.5 * tmp[325] * m11) + (0.5 * tmp[325] * m12)) * theta4_dot)
-            + (-((0.5 * tmp[326] * m11) + (0.5 * tmp[326] * m12)) * theta5_dot)
-            + (-((0.5 * tmp[327] * m11) + (0.5 * tmp[327] * m12)) * theta6_dot)
-            + (-((0.5 * tmp[328] * m11) + (0.5 * tmp[328] * m12)) * theta7_dot)
-            + (-((0.5 * tmp[329] * m11) + (0.5 * tmp[329] * m12)) * theta8_dot)
-            + (-((0.5 * tmp[330] * m11) + (0.5 * tmp[330] * m12)) * theta9_dot)
-            + (-((0.5 * tmp[331] * m11) + (0.5 * tmp[331] * m12)) * theta10_dot)
-            - ((tmp[321] * c11) + tmp[332])
-            + (-0.5
-                * ((-2.0 * tmp[40] * l11 * l12 * theta12_dot * tmp[45])
-                    + (2.0 * tmp[44] * l11 * l12 * theta12_dot * tmp[41])) * m12
-                * theta12_dot) - ((g * m11 * l11 * tmp[41]) + (g * m12 * l11 * tmp[41]))
-            - torque12 + torque11;
-        forcing[11] = (0.5
-            * ((-2.0 * tmp[179] * l12 * theta12_dot * tmp[45])
-                + (2.0 * tmp[44] * tmp[191] * l12 * theta12_dot)) * m12)
-            + (-0.5
-                * ((-2.0 * tmp[179] * l12 * tmp[45]) + (2.0 * tmp[44] * tmp[191] * l12))
-                * m12 * theta12_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l1 * l12 * theta1_dot * tmp[2])
-                    + (2.0 * tmp[0] * l1 * l12 * theta1_dot * tmp[45])) * m12
-                * theta1_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l2 * l12 * theta2_dot * tmp[5])
-                    + (2.0 * tmp[4] * l2 * l12 * theta2_dot * tmp[45])) * m12
-                * theta2_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l3 * l12 * theta3_dot * tmp[9])
-                    + (2.0 * tmp[8] * l3 * l12 * theta3_dot * tmp[45])) * m12
-                * theta3_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l4 * l12 * theta4_dot * tmp[13])
-                    + (2.0 * tmp[12] * l4 * l12 * theta4_dot * tmp[45])) * m12
-                * theta4_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l5 * l12 * theta5_dot * tmp[17])
-                    + (2.0 * tmp[16] * l5 * l12 * theta5_dot * tmp[45])) * m12
-                * theta5_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l6 * l12 * theta6_dot * tmp[21])
-                    + (2.0 * tmp[20] * l6 * l12 * theta6_dot * tmp[45])) * m12
-                * theta6_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l7 * l12 * theta7_dot * tmp[25])
-                    + (2.0 * tmp[24] * l7 * l12 * theta7_dot * tmp[45])) * m12
-                * theta7_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l8 * l12 * theta8_dot * tmp[29])
-                    + (2.0 * tmp[28] * l8 * l12 * theta8_dot * tmp[45])) * m12
-                * theta8_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l9 * l12 * theta9_dot * tmp[33])
-                    + (2.0 * tmp[32] * l9 * l12 * theta9_dot * tmp[45])) * m12
-                * theta9_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l10 * l12 * theta10_dot * tmp[37])
-                    + (2.0 * tmp[36] * l10 * l12 * theta10_dot * tmp[45])) * m12
-                * theta10_dot)
-            + (-0.5
-                * ((-2.0 * tmp[44] * l11 * l12 * theta11_dot * tmp[41])
-                    + (2.0 * tmp[40] * l11 * l12 * theta11_dot * tmp[45])) * m12
-                * theta11_dot) + tmp[332] + (-g * m12 * l12 * tmp[45]) + torque12;
-        (mass_matrix, forcing)
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) -> ::core::primitive::f64 {
+            let theta1 = q[0];
+            let theta2 = q[1];
+            let theta3 = q[2];
+            let theta4 = q[3];
+            let theta5 = q[4];
+            let theta6 = q[5];
+            let theta7 = q[6];
+            let theta8 = q[7];
+            let theta9 = q[8];
+            let theta10 = q[9];
+            let theta11 = q[10];
+            let theta12 = q[11];
+            let g = self.g;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let m4 = self.m4;
+            let m5 = self.m5;
+            let m6 = self.m6;
+            let m7 = self.m7;
+            let m8 = self.m8;
+            let m9 = self.m9;
+            let m10 = self.m10;
+            let m11 = self.m11;
+            let m12 = self.m12;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let l4 = self.l4;
+            let l5 = self.l5;
+            let l6 = self.l6;
+            let l7 = self.l7;
+            let l8 = self.l8;
+            let l9 = self.l9;
+            let l10 = self.l10;
+            let l11 = self.l11;
+            let l12 = self.l12;
+            let tmp0 = theta1.cos();
+            let tmp1 = -tmp0 * l1;
+            let tmp2 = -theta2.cos() * l2;
+            let tmp3 = -theta11.cos() * l11;
+            let tmp4 = -theta3.cos() * l3;
+            let tmp5 = -theta4.cos() * l4;
+            let tmp6 = -theta5.cos() * l5;
+            let tmp7 = -theta6.cos() * l6;
+            let tmp8 = -theta7.cos() * l7;
+            let tmp9 = -theta8.cos() * l8;
+            let tmp10 = -theta9.cos() * l9;
+            let tmp11 = -theta10.cos() * l10;
+            (tmp1 + tmp2 + tmp3 - theta12.cos() * l12 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8
+                + tmp9 + tmp10 + tmp11) * g * m12
+                + (tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
+                    + tmp11) * g * m11
+                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
+                    * g * m10
+                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10) * g
+                    * m9
+                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9) * g * m8
+                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8) * g * m7
+                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7) * g * m6
+                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6) * g * m5
+                + (tmp1 + tmp2 + tmp4 + tmp5) * g * m4 + (tmp1 + tmp2 + tmp4) * g * m3
+                + (tmp1 + tmp2) * g * m2 - tmp0 * g * m1 * l1
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) -> ::core::primitive::f64 {
+            let theta1_dot = q_dot[0];
+            let theta2_dot = q_dot[1];
+            let theta3_dot = q_dot[2];
+            let theta4_dot = q_dot[3];
+            let theta5_dot = q_dot[4];
+            let theta6_dot = q_dot[5];
+            let theta7_dot = q_dot[6];
+            let theta8_dot = q_dot[7];
+            let theta9_dot = q_dot[8];
+            let theta10_dot = q_dot[9];
+            let theta11_dot = q_dot[10];
+            let theta12_dot = q_dot[11];
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let c3 = self.c3;
+            let c4 = self.c4;
+            let c5 = self.c5;
+            let c6 = self.c6;
+            let c7 = self.c7;
+            let c8 = self.c8;
+            let c9 = self.c9;
+            let c10 = self.c10;
+            let c11 = self.c11;
+            let c12 = self.c12;
+            0.5f64 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2
+                + 0.5f64 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3
+                + 0.5f64 * ((-theta11_dot + theta12_dot) * (-theta11_dot + theta12_dot))
+                    * c12
+                + 0.5f64 * ((-theta3_dot + theta4_dot) * (-theta3_dot + theta4_dot)) * c4
+                + 0.5f64 * ((-theta4_dot + theta5_dot) * (-theta4_dot + theta5_dot)) * c5
+                + 0.5f64 * ((-theta5_dot + theta6_dot) * (-theta5_dot + theta6_dot)) * c6
+                + 0.5f64 * ((-theta6_dot + theta7_dot) * (-theta6_dot + theta7_dot)) * c7
+                + 0.5f64 * ((-theta7_dot + theta8_dot) * (-theta7_dot + theta8_dot)) * c8
+                + 0.5f64 * ((-theta8_dot + theta9_dot) * (-theta8_dot + theta9_dot)) * c9
+                + 0.5f64 * ((-theta9_dot + theta10_dot) * (-theta9_dot + theta10_dot))
+                    * c10
+                + 0.5f64 * ((-theta10_dot + theta11_dot) * (-theta10_dot + theta11_dot))
+                    * c11 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) -> f64 {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let theta4 = q[3];
-        let theta5 = q[4];
-        let theta6 = q[5];
-        let theta7 = q[6];
-        let theta8 = q[7];
-        let theta9 = q[8];
-        let theta10 = q[9];
-        let theta11 = q[10];
-        let theta12 = q[11];
-        let theta1_dot = q_dot[0];
-        let theta2_dot = q_dot[1];
-        let theta3_dot = q_dot[2];
-        let theta4_dot = q_dot[3];
-        let theta5_dot = q_dot[4];
-        let theta6_dot = q_dot[5];
-        let theta7_dot = q_dot[6];
-        let theta8_dot = q_dot[7];
-        let theta9_dot = q_dot[8];
-        let theta10_dot = q_dot[9];
-        let theta11_dot = q_dot[10];
-        let theta12_dot = q_dot[11];
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let m4 = self.m4;
-        let m5 = self.m5;
-        let m6 = self.m6;
-        let m7 = self.m7;
-        let m8 = self.m8;
-        let m9 = self.m9;
-        let m10 = self.m10;
-        let m11 = self.m11;
-        let m12 = self.m12;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let l4 = self.l4;
-        let l5 = self.l5;
-        let l6 = self.l6;
-        let l7 = self.l7;
-        let l8 = self.l8;
-        let l9 = self.l9;
-        let l10 = self.l10;
-        let l11 = self.l11;
-        let l12 = self.l12;
-        let tmp0 = theta1.cos();
-        let tmp1 = tmp0 * l1 * theta1_dot;
-        let tmp2 = theta2.cos() * l2 * theta2_dot;
-        let tmp3 = theta11.cos() * l11 * theta11_dot;
-        let tmp4 = theta3.cos() * l3 * theta3_dot;
-        let tmp5 = theta4.cos() * l4 * theta4_dot;
-        let tmp6 = theta5.cos() * l5 * theta5_dot;
-        let tmp7 = theta6.cos() * l6 * theta6_dot;
-        let tmp8 = theta7.cos() * l7 * theta7_dot;
-        let tmp9 = theta8.cos() * l8 * theta8_dot;
-        let tmp10 = theta9.cos() * l9 * theta9_dot;
-        let tmp11 = theta10.cos() * l10 * theta10_dot;
-        let tmp12 = theta1.sin();
-        let tmp13 = l1 * theta1_dot * tmp12;
-        let tmp14 = l2 * theta2_dot * theta2.sin();
-        let tmp15 = l3 * theta3_dot * theta3.sin();
-        let tmp16 = l4 * theta4_dot * theta4.sin();
-        let tmp17 = l5 * theta5_dot * theta5.sin();
-        let tmp18 = l6 * theta6_dot * theta6.sin();
-        let tmp19 = l7 * theta7_dot * theta7.sin();
-        let tmp20 = l8 * theta8_dot * theta8.sin();
-        let tmp21 = l9 * theta9_dot * theta9.sin();
-        let tmp22 = l10 * theta10_dot * theta10.sin();
-        let tmp23 = l11 * theta11_dot * theta11.sin();
-        let tmp24 = l1 * l1;
-        let tmp25 = theta1_dot * theta1_dot;
-        (0.5
-            * (((tmp1 + tmp2 + tmp3 + (theta12.cos() * l12 * theta12_dot) + tmp4 + tmp5
-                + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
-                * (tmp1 + tmp2 + tmp3 + (theta12.cos() * l12 * theta12_dot) + tmp4 + tmp5
-                    + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11))
-                + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20 + tmp21
-                    + tmp22 + tmp23 + (l12 * theta12_dot * theta12.sin()))
-                    * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                        + tmp21 + tmp22 + tmp23 + (l12 * theta12_dot * theta12.sin()))))
-            * m12)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                    + tmp11)
-                    * (tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9
-                        + tmp10 + tmp11))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                        + tmp21 + tmp22 + tmp23)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21 + tmp22 + tmp23))) * m11)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                    + tmp11)
-                    * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                        + tmp11))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                        + tmp21 + tmp22)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21 + tmp22))) * m10)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10)
-                    * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                        + tmp21)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21))) * m9)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9)
-                    * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
-                            + tmp20))) * m8)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8)
-                    * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19))) * m7)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7)
-                    * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18))) * m6)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5 + tmp6)
-                    * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16 + tmp17)
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17))) * m5)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4 + tmp5) * (tmp1 + tmp2 + tmp4 + tmp5))
-                    + ((tmp13 + tmp14 + tmp15 + tmp16)
-                        * (tmp13 + tmp14 + tmp15 + tmp16))) * m4)
-            + (0.5
-                * (((tmp1 + tmp2 + tmp4) * (tmp1 + tmp2 + tmp4))
-                    + ((tmp13 + tmp14 + tmp15) * (tmp13 + tmp14 + tmp15))) * m3)
-            + (0.5
-                * (((tmp1 + tmp2) * (tmp1 + tmp2)) + ((tmp13 + tmp14) * (tmp13 + tmp14)))
-                * m2)
-            + (0.5
-                * (((tmp0 * tmp0) * tmp24 * tmp25) + (tmp24 * tmp25 * (tmp12 * tmp12)))
-                * m1)
+    impl ::lagrange_runtime::StateSpace<24, 12> for super::PendulumChain12 {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 24>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 24>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) -> f64 {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let theta4 = q[3];
-        let theta5 = q[4];
-        let theta6 = q[5];
-        let theta7 = q[6];
-        let theta8 = q[7];
-        let theta9 = q[8];
-        let theta10 = q[9];
-        let theta11 = q[10];
-        let theta12 = q[11];
-        let g = self.g;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let m4 = self.m4;
-        let m5 = self.m5;
-        let m6 = self.m6;
-        let m7 = self.m7;
-        let m8 = self.m8;
-        let m9 = self.m9;
-        let m10 = self.m10;
-        let m11 = self.m11;
-        let m12 = self.m12;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let l4 = self.l4;
-        let l5 = self.l5;
-        let l6 = self.l6;
-        let l7 = self.l7;
-        let l8 = self.l8;
-        let l9 = self.l9;
-        let l10 = self.l10;
-        let l11 = self.l11;
-        let l12 = self.l12;
-        let tmp0 = theta1.cos();
-        let tmp1 = -tmp0 * l1;
-        let tmp2 = -theta2.cos() * l2;
-        let tmp3 = -theta11.cos() * l11;
-        let tmp4 = -theta3.cos() * l3;
-        let tmp5 = -theta4.cos() * l4;
-        let tmp6 = -theta5.cos() * l5;
-        let tmp7 = -theta6.cos() * l6;
-        let tmp8 = -theta7.cos() * l7;
-        let tmp9 = -theta8.cos() * l8;
-        let tmp10 = -theta9.cos() * l9;
-        let tmp11 = -theta10.cos() * l10;
-        ((tmp1 + tmp2 + tmp3 + (-theta12.cos() * l12) + tmp4 + tmp5 + tmp6 + tmp7 + tmp8
-            + tmp9 + tmp10 + tmp11) * g * m12)
-            + ((tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                + tmp11) * g * m11)
-            + ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
-                * g * m10)
-            + ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10) * g * m9)
-            + ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9) * g * m8)
-            + ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8) * g * m7)
-            + ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7) * g * m6)
-            + ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6) * g * m5)
-            + ((tmp1 + tmp2 + tmp4 + tmp5) * g * m4) + ((tmp1 + tmp2 + tmp4) * g * m3)
-            + ((tmp1 + tmp2) * g * m2) + (-tmp0 * g * m1 * l1)
-    }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) -> f64 {
-        let theta1_dot = q_dot[0];
-        let theta2_dot = q_dot[1];
-        let theta3_dot = q_dot[2];
-        let theta4_dot = q_dot[3];
-        let theta5_dot = q_dot[4];
-        let theta6_dot = q_dot[5];
-        let theta7_dot = q_dot[6];
-        let theta8_dot = q_dot[7];
-        let theta9_dot = q_dot[8];
-        let theta10_dot = q_dot[9];
-        let theta11_dot = q_dot[10];
-        let theta12_dot = q_dot[11];
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let c3 = self.c3;
-        let c4 = self.c4;
-        let c5 = self.c5;
-        let c6 = self.c6;
-        let c7 = self.c7;
-        let c8 = self.c8;
-        let c9 = self.c9;
-        let c10 = self.c10;
-        let c11 = self.c11;
-        let c12 = self.c12;
-        (0.5 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2)
-            + (0.5 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3)
-            + (0.5 * ((-theta11_dot + theta12_dot) * (-theta11_dot + theta12_dot)) * c12)
-            + (0.5 * ((-theta3_dot + theta4_dot) * (-theta3_dot + theta4_dot)) * c4)
-            + (0.5 * ((-theta4_dot + theta5_dot) * (-theta4_dot + theta5_dot)) * c5)
-            + (0.5 * ((-theta5_dot + theta6_dot) * (-theta5_dot + theta6_dot)) * c6)
-            + (0.5 * ((-theta6_dot + theta7_dot) * (-theta6_dot + theta7_dot)) * c7)
-            + (0.5 * ((-theta7_dot + theta8_dot) * (-theta7_dot + theta8_dot)) * c8)
-            + (0.5 * ((-theta8_dot + theta9_dot) * (-theta8_dot + theta9_dot)) * c9)
-            + (0.5 * ((-theta9_dot + theta10_dot) * (-theta9_dot + theta10_dot)) * c10)
-            + (0.5 * ((-theta10_dot + theta11_dot) * (-theta10_dot + theta11_dot)) * c11)
-            + (0.5 * c1 * (theta1_dot * theta1_dot))
-    }
-}
-impl ::lagrange_runtime::StateSpace<24, 12> for PendulumChain12 {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 24>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 24>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Linearized<12, 24, 12> for PendulumChain12 {
-    fn operating_point(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 12>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 12>,
-    ) {
-        let mut q = ::lagrange_runtime::nalgebra::SVector::<f64, 12>::zeros();
-        let mut q_dot = ::lagrange_runtime::nalgebra::SVector::<f64, 12>::zeros();
-        let mut u = ::lagrange_runtime::nalgebra::SVector::<f64, 12>::zeros();
-        (q, q_dot, u)
-    }
-    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let m4 = self.m4;
-        let m5 = self.m5;
-        let m6 = self.m6;
-        let m7 = self.m7;
-        let m8 = self.m8;
-        let m9 = self.m9;
-        let m10 = self.m10;
-        let m11 = self.m11;
-        let m12 = self.m12;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let l4 = self.l4;
-        let l5 = self.l5;
-        let l6 = self.l6;
-        let l7 = self.l7;
-        let l8 = self.l8;
-        let l9 = self.l9;
-        let l10 = self.l10;
-        let l11 = self.l11;
-        let l12 = self.l12;
-        let tmp0 = l1 * l1;
-        let tmp1 = (m10 * l1 * l2) + (m11 * l1 * l2) + (m12 * l1 * l2) + (l1 * l2 * m2)
-            + (l1 * l2 * m3) + (l1 * l2 * m4) + (l1 * l2 * m5) + (l1 * l2 * m6)
-            + (l1 * l2 * m7) + (l1 * l2 * m8) + (l1 * l2 * m9);
-        let tmp2 = (m10 * l1 * l3) + (m11 * l1 * l3) + (m12 * l1 * l3) + (l1 * l3 * m3)
-            + (l1 * l3 * m4) + (l1 * l3 * m5) + (l1 * l3 * m6) + (l1 * l3 * m7)
-            + (l1 * l3 * m8) + (l1 * l3 * m9);
-        let tmp3 = (m10 * l1 * l4) + (m11 * l1 * l4) + (m12 * l1 * l4) + (l1 * l4 * m4)
-            + (l1 * l4 * m5) + (l1 * l4 * m6) + (l1 * l4 * m7) + (l1 * l4 * m8)
-            + (l1 * l4 * m9);
-        let tmp4 = (m10 * l1 * l5) + (m11 * l1 * l5) + (m12 * l1 * l5) + (l1 * l5 * m5)
-            + (l1 * l5 * m6) + (l1 * l5 * m7) + (l1 * l5 * m8) + (l1 * l5 * m9);
-        let tmp5 = (m10 * l1 * l6) + (m11 * l1 * l6) + (m12 * l1 * l6) + (l1 * l6 * m6)
-            + (l1 * l6 * m7) + (l1 * l6 * m8) + (l1 * l6 * m9);
-        let tmp6 = (m10 * l1 * l7) + (m11 * l1 * l7) + (m12 * l1 * l7) + (l1 * l7 * m7)
-            + (l1 * l7 * m8) + (l1 * l7 * m9);
-        let tmp7 = (m10 * l1 * l8) + (m11 * l1 * l8) + (m12 * l1 * l8) + (l1 * l8 * m8)
-            + (l1 * l8 * m9);
-        let tmp8 = (m10 * l1 * l9) + (m11 * l1 * l9) + (m12 * l1 * l9) + (l1 * l9 * m9);
-        let tmp9 = (m10 * l1 * l10) + (m11 * l1 * l10) + (m12 * l1 * l10);
-        let tmp10 = (m11 * l1 * l11) + (m12 * l1 * l11);
-        let tmp11 = m12 * l1 * l12;
-        let tmp12 = l2 * l2;
-        let tmp13 = (m10 * l2 * l3) + (m11 * l2 * l3) + (m12 * l2 * l3) + (l2 * l3 * m3)
-            + (l2 * l3 * m4) + (l2 * l3 * m5) + (l2 * l3 * m6) + (l2 * l3 * m7)
-            + (l2 * l3 * m8) + (l2 * l3 * m9);
-        let tmp14 = (m10 * l2 * l4) + (m11 * l2 * l4) + (m12 * l2 * l4) + (l2 * l4 * m4)
-            + (l2 * l4 * m5) + (l2 * l4 * m6) + (l2 * l4 * m7) + (l2 * l4 * m8)
-            + (l2 * l4 * m9);
-        let tmp15 = (m10 * l2 * l5) + (m11 * l2 * l5) + (m12 * l2 * l5) + (l2 * l5 * m5)
-            + (l2 * l5 * m6) + (l2 * l5 * m7) + (l2 * l5 * m8) + (l2 * l5 * m9);
-        let tmp16 = (m10 * l2 * l6) + (m11 * l2 * l6) + (m12 * l2 * l6) + (l2 * l6 * m6)
-            + (l2 * l6 * m7) + (l2 * l6 * m8) + (l2 * l6 * m9);
-        let tmp17 = (m10 * l2 * l7) + (m11 * l2 * l7) + (m12 * l2 * l7) + (l2 * l7 * m7)
-            + (l2 * l7 * m8) + (l2 * l7 * m9);
-        let tmp18 = (m10 * l2 * l8) + (m11 * l2 * l8) + (m12 * l2 * l8) + (l2 * l8 * m8)
-            + (l2 * l8 * m9);
-        let tmp19 = (m10 * l2 * l9) + (m11 * l2 * l9) + (m12 * l2 * l9) + (l2 * l9 * m9);
-        let tmp20 = (m10 * l2 * l10) + (m11 * l2 * l10) + (m12 * l2 * l10);
-        let tmp21 = (m11 * l2 * l11) + (m12 * l2 * l11);
-        let tmp22 = m12 * l2 * l12;
-        let tmp23 = l3 * l3;
-        let tmp24 = (m10 * l3 * l4) + (m11 * l3 * l4) + (m12 * l3 * l4) + (l3 * l4 * m4)
-            + (l3 * l4 * m5) + (l3 * l4 * m6) + (l3 * l4 * m7) + (l3 * l4 * m8)
-            + (l3 * l4 * m9);
-        let tmp25 = (m10 * l3 * l5) + (m11 * l3 * l5) + (m12 * l3 * l5) + (l3 * l5 * m5)
-            + (l3 * l5 * m6) + (l3 * l5 * m7) + (l3 * l5 * m8) + (l3 * l5 * m9);
-        let tmp26 = (m10 * l3 * l6) + (m11 * l3 * l6) + (m12 * l3 * l6) + (l3 * l6 * m6)
-            + (l3 * l6 * m7) + (l3 * l6 * m8) + (l3 * l6 * m9);
-        let tmp27 = (m10 * l3 * l7) + (m11 * l3 * l7) + (m12 * l3 * l7) + (l3 * l7 * m7)
-            + (l3 * l7 * m8) + (l3 * l7 * m9);
-        let tmp28 = (m10 * l3 * l8) + (m11 * l3 * l8) + (m12 * l3 * l8) + (l3 * l8 * m8)
-            + (l3 * l8 * m9);
-        let tmp29 = (m10 * l3 * l9) + (m11 * l3 * l9) + (m12 * l3 * l9) + (l3 * l9 * m9);
-        let tmp30 = (m10 * l3 * l10) + (m11 * l3 * l10) + (m12 * l3 * l10);
-        let tmp31 = (m11 * l3 * l11) + (m12 * l3 * l11);
-        let tmp32 = m12 * l3 * l12;
-        let tmp33 = l4 * l4;
-        let tmp34 = (m10 * l4 * l5) + (m11 * l4 * l5) + (m12 * l4 * l5) + (l4 * l5 * m5)
-            + (l4 * l5 * m6) + (l4 * l5 * m7) + (l4 * l5 * m8) + (l4 * l5 * m9);
-        let tmp35 = (m10 * l4 * l6) + (m11 * l4 * l6) + (m12 * l4 * l6) + (l4 * l6 * m6)
-            + (l4 * l6 * m7) + (l4 * l6 * m8) + (l4 * l6 * m9);
-        let tmp36 = (m10 * l4 * l7) + (m11 * l4 * l7) + (m12 * l4 * l7) + (l4 * l7 * m7)
-            + (l4 * l7 * m8) + (l4 * l7 * m9);
-        let tmp37 = (m10 * l4 * l8) + (m11 * l4 * l8) + (m12 * l4 * l8) + (l4 * l8 * m8)
-            + (l4 * l8 * m9);
-        let tmp38 = (m10 * l4 * l9) + (m11 * l4 * l9) + (m12 * l4 * l9) + (l4 * l9 * m9);
-        let tmp39 = (m10 * l4 * l10) + (m11 * l4 * l10) + (m12 * l4 * l10);
-        let tmp40 = (m11 * l4 * l11) + (m12 * l4 * l11);
-        let tmp41 = m12 * l4 * l12;
-        let tmp42 = l5 * l5;
-        let tmp43 = (m10 * l5 * l6) + (m11 * l5 * l6) + (m12 * l5 * l6) + (l5 * l6 * m6)
-            + (l5 * l6 * m7) + (l5 * l6 * m8) + (l5 * l6 * m9);
-        let tmp44 = (m10 * l5 * l7) + (m11 * l5 * l7) + (m12 * l5 * l7) + (l5 * l7 * m7)
-            + (l5 * l7 * m8) + (l5 * l7 * m9);
-        let tmp45 = (m10 * l5 * l8) + (m11 * l5 * l8) + (m12 * l5 * l8) + (l5 * l8 * m8)
-            + (l5 * l8 * m9);
-        let tmp46 = (m10 * l5 * l9) + (m11 * l5 * l9) + (m12 * l5 * l9) + (l5 * l9 * m9);
-        let tmp47 = (m10 * l5 * l10) + (m11 * l5 * l10) + (m12 * l5 * l10);
-        let tmp48 = (m11 * l5 * l11) + (m12 * l5 * l11);
-        let tmp49 = m12 * l5 * l12;
-        let tmp50 = l6 * l6;
-        let tmp51 = (m10 * l6 * l7) + (m11 * l6 * l7) + (m12 * l6 * l7) + (l6 * l7 * m7)
-            + (l6 * l7 * m8) + (l6 * l7 * m9);
-        let tmp52 = (m10 * l6 * l8) + (m11 * l6 * l8) + (m12 * l6 * l8) + (l6 * l8 * m8)
-            + (l6 * l8 * m9);
-        let tmp53 = (m10 * l6 * l9) + (m11 * l6 * l9) + (m12 * l6 * l9) + (l6 * l9 * m9);
-        let tmp54 = (m10 * l6 * l10) + (m11 * l6 * l10) + (m12 * l6 * l10);
-        let tmp55 = (m11 * l6 * l11) + (m12 * l6 * l11);
-        let tmp56 = m12 * l6 * l12;
-        let tmp57 = l7 * l7;
-        let tmp58 = (m10 * l7 * l8) + (m11 * l7 * l8) + (m12 * l7 * l8) + (l7 * l8 * m8)
-            + (l7 * l8 * m9);
-        let tmp59 = (m10 * l7 * l9) + (m11 * l7 * l9) + (m12 * l7 * l9) + (l7 * l9 * m9);
-        let tmp60 = (m10 * l7 * l10) + (m11 * l7 * l10) + (m12 * l7 * l10);
-        let tmp61 = (m11 * l7 * l11) + (m12 * l7 * l11);
-        let tmp62 = m12 * l7 * l12;
-        let tmp63 = l8 * l8;
-        let tmp64 = (m10 * l8 * l9) + (m11 * l8 * l9) + (m12 * l8 * l9) + (l8 * l9 * m9);
-        let tmp65 = (m10 * l8 * l10) + (m11 * l8 * l10) + (m12 * l8 * l10);
-        let tmp66 = (m11 * l8 * l11) + (m12 * l8 * l11);
-        let tmp67 = m12 * l8 * l12;
-        let tmp68 = l9 * l9;
-        let tmp69 = (m10 * l9 * l10) + (m11 * l9 * l10) + (m12 * l9 * l10);
-        let tmp70 = (m11 * l9 * l11) + (m12 * l9 * l11);
-        let tmp71 = m12 * l9 * l12;
-        let tmp72 = l10 * l10;
-        let tmp73 = (m11 * l10 * l11) + (m12 * l10 * l11);
-        let tmp74 = m12 * l10 * l12;
-        let tmp75 = l11 * l11;
-        let tmp76 = m12 * l11 * l12;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 12, 12>::zeros();
-        mass[(0, 0)] = (m1 * tmp0) + (m10 * tmp0) + (m11 * tmp0) + (m12 * tmp0)
-            + (tmp0 * m2) + (tmp0 * m3) + (tmp0 * m4) + (tmp0 * m5) + (tmp0 * m6)
-            + (tmp0 * m7) + (tmp0 * m8) + (tmp0 * m9);
-        mass[(0, 1)] = tmp1;
-        mass[(0, 2)] = tmp2;
-        mass[(0, 3)] = tmp3;
-        mass[(0, 4)] = tmp4;
-        mass[(0, 5)] = tmp5;
-        mass[(0, 6)] = tmp6;
-        mass[(0, 7)] = tmp7;
-        mass[(0, 8)] = tmp8;
-        mass[(0, 9)] = tmp9;
-        mass[(0, 10)] = tmp10;
-        mass[(0, 11)] = tmp11;
-        mass[(1, 0)] = tmp1;
-        mass[(1, 1)] = (m10 * tmp12) + (m11 * tmp12) + (m12 * tmp12) + (tmp12 * m2)
-            + (tmp12 * m3) + (tmp12 * m4) + (tmp12 * m5) + (tmp12 * m6) + (tmp12 * m7)
-            + (tmp12 * m8) + (tmp12 * m9);
-        mass[(1, 2)] = tmp13;
-        mass[(1, 3)] = tmp14;
-        mass[(1, 4)] = tmp15;
-        mass[(1, 5)] = tmp16;
-        mass[(1, 6)] = tmp17;
-        mass[(1, 7)] = tmp18;
-        mass[(1, 8)] = tmp19;
-        mass[(1, 9)] = tmp20;
-        mass[(1, 10)] = tmp21;
-        mass[(1, 11)] = tmp22;
-        mass[(2, 0)] = tmp2;
-        mass[(2, 1)] = tmp13;
-        mass[(2, 2)] = (m10 * tmp23) + (m11 * tmp23) + (m12 * tmp23) + (tmp23 * m3)
-            + (tmp23 * m4) + (tmp23 * m5) + (tmp23 * m6) + (tmp23 * m7) + (tmp23 * m8)
-            + (tmp23 * m9);
-        mass[(2, 3)] = tmp24;
-        mass[(2, 4)] = tmp25;
-        mass[(2, 5)] = tmp26;
-        mass[(2, 6)] = tmp27;
-        mass[(2, 7)] = tmp28;
-        mass[(2, 8)] = tmp29;
-        mass[(2, 9)] = tmp30;
-        mass[(2, 10)] = tmp31;
-        mass[(2, 11)] = tmp32;
-        mass[(3, 0)] = tmp3;
-        mass[(3, 1)] = tmp14;
-        mass[(3, 2)] = tmp24;
-        mass[(3, 3)] = (m10 * tmp33) + (m11 * tmp33) + (m12 * tmp33) + (tmp33 * m4)
-            + (tmp33 * m5) + (tmp33 * m6) + (tmp33 * m7) + (tmp33 * m8) + (tmp33 * m9);
-        mass[(3, 4)] = tmp34;
-        mass[(3, 5)] = tmp35;
-        mass[(3, 6)] = tmp36;
-        mass[(3, 7)] = tmp37;
-        mass[(3, 8)] = tmp38;
-        mass[(3, 9)] = tmp39;
-        mass[(3, 10)] = tmp40;
-        mass[(3, 11)] = tmp41;
-        mass[(4, 0)] = tmp4;
-        mass[(4, 1)] = tmp15;
-        mass[(4, 2)] = tmp25;
-        mass[(4, 3)] = tmp34;
-        mass[(4, 4)] = (m10 * tmp42) + (m11 * tmp42) + (m12 * tmp42) + (tmp42 * m5)
-            + (tmp42 * m6) + (tmp42 * m7) + (tmp42 * m8) + (tmp42 * m9);
-        mass[(4, 5)] = tmp43;
-        mass[(4, 6)] = tmp44;
-        mass[(4, 7)] = tmp45;
-        mass[(4, 8)] = tmp46;
-        mass[(4, 9)] = tmp47;
-        mass[(4, 10)] = tmp48;
-        mass[(4, 11)] = tmp49;
-        mass[(5, 0)] = tmp5;
-        mass[(5, 1)] = tmp16;
-        mass[(5, 2)] = tmp26;
-        mass[(5, 3)] = tmp35;
-        mass[(5, 4)] = tmp43;
-        mass[(5, 5)] = (m10 * tmp50) + (m11 * tmp50) + (m12 * tmp50) + (tmp50 * m6)
-            + (tmp50 * m7) + (tmp50 * m8) + (tmp50 * m9);
-        mass[(5, 6)] = tmp51;
-        mass[(5, 7)] = tmp52;
-        mass[(5, 8)] = tmp53;
-        mass[(5, 9)] = tmp54;
-        mass[(5, 10)] = tmp55;
-        mass[(5, 11)] = tmp56;
-        mass[(6, 0)] = tmp6;
-        mass[(6, 1)] = tmp17;
-        mass[(6, 2)] = tmp27;
-        mass[(6, 3)] = tmp36;
-        mass[(6, 4)] = tmp44;
-        mass[(6, 5)] = tmp51;
-        mass[(6, 6)] = (m10 * tmp57) + (m11 * tmp57) + (m12 * tmp57) + (tmp57 * m7)
-            + (tmp57 * m8) + (tmp57 * m9);
-        mass[(6, 7)] = tmp58;
-        mass[(6, 8)] = tmp59;
-        mass[(6, 9)] = tmp60;
-        mass[(6, 10)] = tmp61;
-        mass[(6, 11)] = tmp62;
-        mass[(7, 0)] = tmp7;
-        mass[(7, 1)] = tmp18;
-        mass[(7, 2)] = tmp28;
-        mass[(7, 3)] = tmp37;
-        mass[(7, 4)] = tmp45;
-        mass[(7, 5)] = tmp52;
-        mass[(7, 6)] = tmp58;
-        mass[(7, 7)] = (m10 * tmp63) + (m11 * tmp63) + (m12 * tmp63) + (tmp63 * m8)
-            + (tmp63 * m9);
-        mass[(7, 8)] = tmp64;
-        mass[(7, 9)] = tmp65;
-        mass[(7, 10)] = tmp66;
-        mass[(7, 11)] = tmp67;
-        mass[(8, 0)] = tmp8;
-        mass[(8, 1)] = tmp19;
-        mass[(8, 2)] = tmp29;
-        mass[(8, 3)] = tmp38;
-        mass[(8, 4)] = tmp46;
-        mass[(8, 5)] = tmp53;
-        mass[(8, 6)] = tmp59;
-        mass[(8, 7)] = tmp64;
-        mass[(8, 8)] = (m10 * tmp68) + (m11 * tmp68) + (m12 * tmp68) + (tmp68 * m9);
-        mass[(8, 9)] = tmp69;
-        mass[(8, 10)] = tmp70;
-        mass[(8, 11)] = tmp71;
-        mass[(9, 0)] = tmp9;
-        mass[(9, 1)] = tmp20;
-        mass[(9, 2)] = tmp30;
-        mass[(9, 3)] = tmp39;
-        mass[(9, 4)] = tmp47;
-        mass[(9, 5)] = tmp54;
-        mass[(9, 6)] = tmp60;
-        mass[(9, 7)] = tmp65;
-        mass[(9, 8)] = tmp69;
-        mass[(9, 9)] = (m10 * tmp72) + (m11 * tmp72) + (m12 * tmp72);
-        mass[(9, 10)] = tmp73;
-        mass[(9, 11)] = tmp74;
-        mass[(10, 0)] = tmp10;
-        mass[(10, 1)] = tmp21;
-        mass[(10, 2)] = tmp31;
-        mass[(10, 3)] = tmp40;
-        mass[(10, 4)] = tmp48;
-        mass[(10, 5)] = tmp55;
-        mass[(10, 6)] = tmp61;
-        mass[(10, 7)] = tmp66;
-        mass[(10, 8)] = tmp70;
-        mass[(10, 9)] = tmp73;
-        mass[(10, 10)] = (m11 * tmp75) + (m12 * tmp75);
-        mass[(10, 11)] = tmp76;
-        mass[(11, 0)] = tmp11;
-        mass[(11, 1)] = tmp22;
-        mass[(11, 2)] = tmp32;
-        mass[(11, 3)] = tmp41;
-        mass[(11, 4)] = tmp49;
-        mass[(11, 5)] = tmp56;
-        mass[(11, 6)] = tmp62;
-        mass[(11, 7)] = tmp67;
-        mass[(11, 8)] = tmp71;
-        mass[(11, 9)] = tmp74;
-        mass[(11, 10)] = tmp76;
-        mass[(11, 11)] = m12 * (l12 * l12);
-        mass
-    }
-    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let c3 = self.c3;
-        let c4 = self.c4;
-        let c5 = self.c5;
-        let c6 = self.c6;
-        let c7 = self.c7;
-        let c8 = self.c8;
-        let c9 = self.c9;
-        let c10 = self.c10;
-        let c11 = self.c11;
-        let c12 = self.c12;
-        let tmp0 = -c2;
-        let tmp1 = -c3;
-        let tmp2 = -c4;
-        let tmp3 = -c5;
-        let tmp4 = -c6;
-        let tmp5 = -c7;
-        let tmp6 = -c8;
-        let tmp7 = -c9;
-        let tmp8 = -c10;
-        let tmp9 = -c11;
-        let tmp10 = -c12;
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 12, 12>::zeros();
-        damping[(0, 0)] = c1 + c2;
-        damping[(0, 1)] = tmp0;
-        damping[(1, 0)] = tmp0;
-        damping[(1, 1)] = c2 + c3;
-        damping[(1, 2)] = tmp1;
-        damping[(2, 1)] = tmp1;
-        damping[(2, 2)] = c3 + c4;
-        damping[(2, 3)] = tmp2;
-        damping[(3, 2)] = tmp2;
-        damping[(3, 3)] = c4 + c5;
-        damping[(3, 4)] = tmp3;
-        damping[(4, 3)] = tmp3;
-        damping[(4, 4)] = c5 + c6;
-        damping[(4, 5)] = tmp4;
-        damping[(5, 4)] = tmp4;
-        damping[(5, 5)] = c6 + c7;
-        damping[(5, 6)] = tmp5;
-        damping[(6, 5)] = tmp5;
-        damping[(6, 6)] = c7 + c8;
-        damping[(6, 7)] = tmp6;
-        damping[(7, 6)] = tmp6;
-        damping[(7, 7)] = c8 + c9;
-        damping[(7, 8)] = tmp7;
-        damping[(8, 7)] = tmp7;
-        damping[(8, 8)] = c9 + c10;
-        damping[(8, 9)] = tmp8;
-        damping[(9, 8)] = tmp8;
-        damping[(9, 9)] = c10 + c11;
-        damping[(9, 10)] = tmp9;
-        damping[(10, 9)] = tmp9;
-        damping[(10, 10)] = c11 + c12;
-        damping[(10, 11)] = tmp10;
-        damping[(11, 10)] = tmp10;
-        damping[(11, 11)] = c12;
-        damping
-    }
-    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
-        let g = self.g;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let m4 = self.m4;
-        let m5 = self.m5;
-        let m6 = self.m6;
-        let m7 = self.m7;
-        let m8 = self.m8;
-        let m9 = self.m9;
-        let m10 = self.m10;
-        let m11 = self.m11;
-        let m12 = self.m12;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let l4 = self.l4;
-        let l5 = self.l5;
-        let l6 = self.l6;
-        let l7 = self.l7;
-        let l8 = self.l8;
-        let l9 = self.l9;
-        let l10 = self.l10;
-        let l11 = self.l11;
-        let l12 = self.l12;
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            12,
-            12,
-        >::zeros();
-        stiffness[(0, 0)] = (g * m1 * l1) + (g * m10 * l1) + (g * m11 * l1)
-            + (g * m12 * l1) + (g * l1 * m2) + (g * l1 * m3) + (g * l1 * m4)
-            + (g * l1 * m5) + (g * l1 * m6) + (g * l1 * m7) + (g * l1 * m8)
-            + (g * l1 * m9);
-        stiffness[(1, 1)] = (g * m10 * l2) + (g * m11 * l2) + (g * m12 * l2)
-            + (g * l2 * m2) + (g * l2 * m3) + (g * l2 * m4) + (g * l2 * m5)
-            + (g * l2 * m6) + (g * l2 * m7) + (g * l2 * m8) + (g * l2 * m9);
-        stiffness[(2, 2)] = (g * m10 * l3) + (g * m11 * l3) + (g * m12 * l3)
-            + (g * l3 * m3) + (g * l3 * m4) + (g * l3 * m5) + (g * l3 * m6)
-            + (g * l3 * m7) + (g * l3 * m8) + (g * l3 * m9);
-        stiffness[(3, 3)] = (g * m10 * l4) + (g * m11 * l4) + (g * m12 * l4)
-            + (g * l4 * m4) + (g * l4 * m5) + (g * l4 * m6) + (g * l4 * m7)
-            + (g * l4 * m8) + (g * l4 * m9);
-        stiffness[(4, 4)] = (g * m10 * l5) + (g * m11 * l5) + (g * m12 * l5)
-            + (g * l5 * m5) + (g * l5 * m6) + (g * l5 * m7) + (g * l5 * m8)
-            + (g * l5 * m9);
-        stiffness[(5, 5)] = (g * m10 * l6) + (g * m11 * l6) + (g * m12 * l6)
-            + (g * l6 * m6) + (g * l6 * m7) + (g * l6 * m8) + (g * l6 * m9);
-        stiffness[(6, 6)] = (g * m10 * l7) + (g * m11 * l7) + (g * m12 * l7)
-            + (g * l7 * m7) + (g * l7 * m8) + (g * l7 * m9);
-        stiffness[(7, 7)] = (g * m10 * l8) + (g * m11 * l8) + (g * m12 * l8)
-            + (g * l8 * m8) + (g * l8 * m9);
-        stiffness[(8, 8)] = (g * m10 * l9) + (g * m11 * l9) + (g * m12 * l9)
-            + (g * l9 * m9);
-        stiffness[(9, 9)] = (g * m10 * l10) + (g * m11 * l10) + (g * m12 * l10);
-        stiffness[(10, 10)] = (g * m11 * l11) + (g * m12 * l11);
-        stiffness[(11, 11)] = g * m12 * l12;
-        stiffness
-    }
-    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
-        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 12, 12>::zeros();
-        input[(0, 0)] = 1.0;
-        input[(0, 1)] = -1.0;
-        input[(1, 1)] = 1.0;
-        input[(1, 2)] = -1.0;
-        input[(2, 2)] = 1.0;
-        input[(2, 3)] = -1.0;
-        input[(3, 3)] = 1.0;
-        input[(3, 4)] = -1.0;
-        input[(4, 4)] = 1.0;
-        input[(4, 5)] = -1.0;
-        input[(5, 5)] = 1.0;
-        input[(5, 6)] = -1.0;
-        input[(6, 6)] = 1.0;
-        input[(6, 7)] = -1.0;
-        input[(7, 7)] = 1.0;
-        input[(7, 8)] = -1.0;
-        input[(8, 8)] = 1.0;
-        input[(8, 9)] = -1.0;
-        input[(9, 9)] = 1.0;
-        input[(9, 10)] = -1.0;
-        input[(10, 10)] = 1.0;
-        input[(10, 11)] = -1.0;
-        input[(11, 11)] = 1.0;
-        input
+    impl ::lagrange_runtime::Linearized<12, 24, 12> for super::PendulumChain12 {
+        fn operating_point(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+        ) {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                12,
+            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                12,
+            >>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                12,
+            >>::zeros();
+            (q, q_dot, u)
+        }
+        fn linear_mass(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let m4 = self.m4;
+            let m5 = self.m5;
+            let m6 = self.m6;
+            let m7 = self.m7;
+            let m8 = self.m8;
+            let m9 = self.m9;
+            let m10 = self.m10;
+            let m11 = self.m11;
+            let m12 = self.m12;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let l4 = self.l4;
+            let l5 = self.l5;
+            let l6 = self.l6;
+            let l7 = self.l7;
+            let l8 = self.l8;
+            let l9 = self.l9;
+            let l10 = self.l10;
+            let l11 = self.l11;
+            let l12 = self.l12;
+            let tmp0 = l1 * l1;
+            let tmp1 = m10 * l1 * l2 + m11 * l1 * l2 + m12 * l1 * l2 + l1 * l2 * m2
+                + l1 * l2 * m3 + l1 * l2 * m4 + l1 * l2 * m5 + l1 * l2 * m6
+                + l1 * l2 * m7 + l1 * l2 * m8 + l1 * l2 * m9;
+            let tmp2 = m10 * l1 * l3 + m11 * l1 * l3 + m12 * l1 * l3 + l1 * l3 * m3
+                + l1 * l3 * m4 + l1 * l3 * m5 + l1 * l3 * m6 + l1 * l3 * m7
+                + l1 * l3 * m8 + l1 * l3 * m9;
+            let tmp3 = m10 * l1 * l4 + m11 * l1 * l4 + m12 * l1 * l4 + l1 * l4 * m4
+                + l1 * l4 * m5 + l1 * l4 * m6 + l1 * l4 * m7 + l1 * l4 * m8
+                + l1 * l4 * m9;
+            let tmp4 = m10 * l1 * l5 + m11 * l1 * l5 + m12 * l1 * l5 + l1 * l5 * m5
+                + l1 * l5 * m6 + l1 * l5 * m7 + l1 * l5 * m8 + l1 * l5 * m9;
+            let tmp5 = m10 * l1 * l6 + m11 * l1 * l6 + m12 * l1 * l6 + l1 * l6 * m6
+                + l1 * l6 * m7 + l1 * l6 * m8 + l1 * l6 * m9;
+            let tmp6 = m10 * l1 * l7 + m11 * l1 * l7 + m12 * l1 * l7 + l1 * l7 * m7
+                + l1 * l7 * m8 + l1 * l7 * m9;
+            let tmp7 = m10 * l1 * l8 + m11 * l1 * l8 + m12 * l1 * l8 + l1 * l8 * m8
+                + l1 * l8 * m9;
+            let tmp8 = m10 * l1 * l9 + m11 * l1 * l9 + m12 * l1 * l9 + l1 * l9 * m9;
+            let tmp9 = m10 * l1 * l10 + m11 * l1 * l10 + m12 * l1 * l10;
+            let tmp10 = m11 * l1 * l11 + m12 * l1 * l11;
+            let tmp11 = m12 * l1 * l12;
+            let tmp12 = l2 * l2;
+            let tmp13 = m10 * l2 * l3 + m11 * l2 * l3 + m12 * l2 * l3 + l2 * l3 * m3
+                + l2 * l3 * m4 + l2 * l3 * m5 + l2 * l3 * m6 + l2 * l3 * m7
+                + l2 * l3 * m8 + l2 * l3 * m9;
+            let tmp14 = m10 * l2 * l4 + m11 * l2 * l4 + m12 * l2 * l4 + l2 * l4 * m4
+                + l2 * l4 * m5 + l2 * l4 * m6 + l2 * l4 * m7 + l2 * l4 * m8
+                + l2 * l4 * m9;
+            let tmp15 = m10 * l2 * l5 + m11 * l2 * l5 + m12 * l2 * l5 + l2 * l5 * m5
+                + l2 * l5 * m6 + l2 * l5 * m7 + l2 * l5 * m8 + l2 * l5 * m9;
+            let tmp16 = m10 * l2 * l6 + m11 * l2 * l6 + m12 * l2 * l6 + l2 * l6 * m6
+                + l2 * l6 * m7 + l2 * l6 * m8 + l2 * l6 * m9;
+            let tmp17 = m10 * l2 * l7 + m11 * l2 * l7 + m12 * l2 * l7 + l2 * l7 * m7
+                + l2 * l7 * m8 + l2 * l7 * m9;
+            let tmp18 = m10 * l2 * l8 + m11 * l2 * l8 + m12 * l2 * l8 + l2 * l8 * m8
+                + l2 * l8 * m9;
+            let tmp19 = m10 * l2 * l9 + m11 * l2 * l9 + m12 * l2 * l9 + l2 * l9 * m9;
+            let tmp20 = m10 * l2 * l10 + m11 * l2 * l10 + m12 * l2 * l10;
+            let tmp21 = m11 * l2 * l11 + m12 * l2 * l11;
+            let tmp22 = m12 * l2 * l12;
+            let tmp23 = l3 * l3;
+            let tmp24 = m10 * l3 * l4 + m11 * l3 * l4 + m12 * l3 * l4 + l3 * l4 * m4
+                + l3 * l4 * m5 + l3 * l4 * m6 + l3 * l4 * m7 + l3 * l4 * m8
+                + l3 * l4 * m9;
+            let tmp25 = m10 * l3 * l5 + m11 * l3 * l5 + m12 * l3 * l5 + l3 * l5 * m5
+                + l3 * l5 * m6 + l3 * l5 * m7 + l3 * l5 * m8 + l3 * l5 * m9;
+            let tmp26 = m10 * l3 * l6 + m11 * l3 * l6 + m12 * l3 * l6 + l3 * l6 * m6
+                + l3 * l6 * m7 + l3 * l6 * m8 + l3 * l6 * m9;
+            let tmp27 = m10 * l3 * l7 + m11 * l3 * l7 + m12 * l3 * l7 + l3 * l7 * m7
+                + l3 * l7 * m8 + l3 * l7 * m9;
+            let tmp28 = m10 * l3 * l8 + m11 * l3 * l8 + m12 * l3 * l8 + l3 * l8 * m8
+                + l3 * l8 * m9;
+            let tmp29 = m10 * l3 * l9 + m11 * l3 * l9 + m12 * l3 * l9 + l3 * l9 * m9;
+            let tmp30 = m10 * l3 * l10 + m11 * l3 * l10 + m12 * l3 * l10;
+            let tmp31 = m11 * l3 * l11 + m12 * l3 * l11;
+            let tmp32 = m12 * l3 * l12;
+            let tmp33 = l4 * l4;
+            let tmp34 = m10 * l4 * l5 + m11 * l4 * l5 + m12 * l4 * l5 + l4 * l5 * m5
+                + l4 * l5 * m6 + l4 * l5 * m7 + l4 * l5 * m8 + l4 * l5 * m9;
+            let tmp35 = m10 * l4 * l6 + m11 * l4 * l6 + m12 * l4 * l6 + l4 * l6 * m6
+                + l4 * l6 * m7 + l4 * l6 * m8 + l4 * l6 * m9;
+            let tmp36 = m10 * l4 * l7 + m11 * l4 * l7 + m12 * l4 * l7 + l4 * l7 * m7
+                + l4 * l7 * m8 + l4 * l7 * m9;
+            let tmp37 = m10 * l4 * l8 + m11 * l4 * l8 + m12 * l4 * l8 + l4 * l8 * m8
+                + l4 * l8 * m9;
+            let tmp38 = m10 * l4 * l9 + m11 * l4 * l9 + m12 * l4 * l9 + l4 * l9 * m9;
+            let tmp39 = m10 * l4 * l10 + m11 * l4 * l10 + m12 * l4 * l10;
+            let tmp40 = m11 * l4 * l11 + m12 * l4 * l11;
+            let tmp41 = m12 * l4 * l12;
+            let tmp42 = l5 * l5;
+            let tmp43 = m10 * l5 * l6 + m11 * l5 * l6 + m12 * l5 * l6 + l5 * l6 * m6
+                + l5 * l6 * m7 + l5 * l6 * m8 + l5 * l6 * m9;
+            let tmp44 = m10 * l5 * l7 + m11 * l5 * l7 + m12 * l5 * l7 + l5 * l7 * m7
+                + l5 * l7 * m8 + l5 * l7 * m9;
+            let tmp45 = m10 * l5 * l8 + m11 * l5 * l8 + m12 * l5 * l8 + l5 * l8 * m8
+                + l5 * l8 * m9;
+            let tmp46 = m10 * l5 * l9 + m11 * l5 * l9 + m12 * l5 * l9 + l5 * l9 * m9;
+            let tmp47 = m10 * l5 * l10 + m11 * l5 * l10 + m12 * l5 * l10;
+            let tmp48 = m11 * l5 * l11 + m12 * l5 * l11;
+            let tmp49 = m12 * l5 * l12;
+            let tmp50 = l6 * l6;
+            let tmp51 = m10 * l6 * l7 + m11 * l6 * l7 + m12 * l6 * l7 + l6 * l7 * m7
+                + l6 * l7 * m8 + l6 * l7 * m9;
+            let tmp52 = m10 * l6 * l8 + m11 * l6 * l8 + m12 * l6 * l8 + l6 * l8 * m8
+                + l6 * l8 * m9;
+            let tmp53 = m10 * l6 * l9 + m11 * l6 * l9 + m12 * l6 * l9 + l6 * l9 * m9;
+            let tmp54 = m10 * l6 * l10 + m11 * l6 * l10 + m12 * l6 * l10;
+            let tmp55 = m11 * l6 * l11 + m12 * l6 * l11;
+            let tmp56 = m12 * l6 * l12;
+            let tmp57 = l7 * l7;
+            let tmp58 = m10 * l7 * l8 + m11 * l7 * l8 + m12 * l7 * l8 + l7 * l8 * m8
+                + l7 * l8 * m9;
+            let tmp59 = m10 * l7 * l9 + m11 * l7 * l9 + m12 * l7 * l9 + l7 * l9 * m9;
+            let tmp60 = m10 * l7 * l10 + m11 * l7 * l10 + m12 * l7 * l10;
+            let tmp61 = m11 * l7 * l11 + m12 * l7 * l11;
+            let tmp62 = m12 * l7 * l12;
+            let tmp63 = l8 * l8;
+            let tmp64 = m10 * l8 * l9 + m11 * l8 * l9 + m12 * l8 * l9 + l8 * l9 * m9;
+            let tmp65 = m10 * l8 * l10 + m11 * l8 * l10 + m12 * l8 * l10;
+            let tmp66 = m11 * l8 * l11 + m12 * l8 * l11;
+            let tmp67 = m12 * l8 * l12;
+            let tmp68 = l9 * l9;
+            let tmp69 = m10 * l9 * l10 + m11 * l9 * l10 + m12 * l9 * l10;
+            let tmp70 = m11 * l9 * l11 + m12 * l9 * l11;
+            let tmp71 = m12 * l9 * l12;
+            let tmp72 = l10 * l10;
+            let tmp73 = m11 * l10 * l11 + m12 * l10 * l11;
+            let tmp74 = m12 * l10 * l12;
+            let tmp75 = l11 * l11;
+            let tmp76 = m12 * l11 * l12;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                12,
+                12,
+            >>::zeros();
+            mass[(0, 0)] = m1 * tmp0 + m10 * tmp0 + m11 * tmp0 + m12 * tmp0 + tmp0 * m2
+                + tmp0 * m3 + tmp0 * m4 + tmp0 * m5 + tmp0 * m6 + tmp0 * m7 + tmp0 * m8
+                + tmp0 * m9;
+            mass[(0, 1)] = tmp1;
+            mass[(0, 2)] = tmp2;
+            mass[(0, 3)] = tmp3;
+            mass[(0, 4)] = tmp4;
+            mass[(0, 5)] = tmp5;
+            mass[(0, 6)] = tmp6;
+            mass[(0, 7)] = tmp7;
+            mass[(0, 8)] = tmp8;
+            mass[(0, 9)] = tmp9;
+            mass[(0, 10)] = tmp10;
+            mass[(0, 11)] = tmp11;
+            mass[(1, 0)] = tmp1;
+            mass[(1, 1)] = m10 * tmp12 + m11 * tmp12 + m12 * tmp12 + tmp12 * m2
+                + tmp12 * m3 + tmp12 * m4 + tmp12 * m5 + tmp12 * m6 + tmp12 * m7
+                + tmp12 * m8 + tmp12 * m9;
+            mass[(1, 2)] = tmp13;
+            mass[(1, 3)] = tmp14;
+            mass[(1, 4)] = tmp15;
+            mass[(1, 5)] = tmp16;
+            mass[(1, 6)] = tmp17;
+            mass[(1, 7)] = tmp18;
+            mass[(1, 8)] = tmp19;
+            mass[(1, 9)] = tmp20;
+            mass[(1, 10)] = tmp21;
+            mass[(1, 11)] = tmp22;
+            mass[(2, 0)] = tmp2;
+            mass[(2, 1)] = tmp13;
+            mass[(2, 2)] = m10 * tmp23 + m11 * tmp23 + m12 * tmp23 + tmp23 * m3
+                + tmp23 * m4 + tmp23 * m5 + tmp23 * m6 + tmp23 * m7 + tmp23 * m8
+                + tmp23 * m9;
+            mass[(2, 3)] = tmp24;
+            mass[(2, 4)] = tmp25;
+            mass[(2, 5)] = tmp26;
+            mass[(2, 6)] = tmp27;
+            mass[(2, 7)] = tmp28;
+            mass[(2, 8)] = tmp29;
+            mass[(2, 9)] = tmp30;
+            mass[(2, 10)] = tmp31;
+            mass[(2, 11)] = tmp32;
+            mass[(3, 0)] = tmp3;
+            mass[(3, 1)] = tmp14;
+            mass[(3, 2)] = tmp24;
+            mass[(3, 3)] = m10 * tmp33 + m11 * tmp33 + m12 * tmp33 + tmp33 * m4
+                + tmp33 * m5 + tmp33 * m6 + tmp33 * m7 + tmp33 * m8 + tmp33 * m9;
+            mass[(3, 4)] = tmp34;
+            mass[(3, 5)] = tmp35;
+            mass[(3, 6)] = tmp36;
+            mass[(3, 7)] = tmp37;
+            mass[(3, 8)] = tmp38;
+            mass[(3, 9)] = tmp39;
+            mass[(3, 10)] = tmp40;
+            mass[(3, 11)] = tmp41;
+            mass[(4, 0)] = tmp4;
+            mass[(4, 1)] = tmp15;
+            mass[(4, 2)] = tmp25;
+            mass[(4, 3)] = tmp34;
+            mass[(4, 4)] = m10 * tmp42 + m11 * tmp42 + m12 * tmp42 + tmp42 * m5
+                + tmp42 * m6 + tmp42 * m7 + tmp42 * m8 + tmp42 * m9;
+            mass[(4, 5)] = tmp43;
+            mass[(4, 6)] = tmp44;
+            mass[(4, 7)] = tmp45;
+            mass[(4, 8)] = tmp46;
+            mass[(4, 9)] = tmp47;
+            mass[(4, 10)] = tmp48;
+            mass[(4, 11)] = tmp49;
+            mass[(5, 0)] = tmp5;
+            mass[(5, 1)] = tmp16;
+            mass[(5, 2)] = tmp26;
+            mass[(5, 3)] = tmp35;
+            mass[(5, 4)] = tmp43;
+            mass[(5, 5)] = m10 * tmp50 + m11 * tmp50 + m12 * tmp50 + tmp50 * m6
+                + tmp50 * m7 + tmp50 * m8 + tmp50 * m9;
+            mass[(5, 6)] = tmp51;
+            mass[(5, 7)] = tmp52;
+            mass[(5, 8)] = tmp53;
+            mass[(5, 9)] = tmp54;
+            mass[(5, 10)] = tmp55;
+            mass[(5, 11)] = tmp56;
+            mass[(6, 0)] = tmp6;
+            mass[(6, 1)] = tmp17;
+            mass[(6, 2)] = tmp27;
+            mass[(6, 3)] = tmp36;
+            mass[(6, 4)] = tmp44;
+            mass[(6, 5)] = tmp51;
+            mass[(6, 6)] = m10 * tmp57 + m11 * tmp57 + m12 * tmp57 + tmp57 * m7
+                + tmp57 * m8 + tmp57 * m9;
+            mass[(6, 7)] = tmp58;
+            mass[(6, 8)] = tmp59;
+            mass[(6, 9)] = tmp60;
+            mass[(6, 10)] = tmp61;
+            mass[(6, 11)] = tmp62;
+            mass[(7, 0)] = tmp7;
+            mass[(7, 1)] = tmp18;
+            mass[(7, 2)] = tmp28;
+            mass[(7, 3)] = tmp37;
+            mass[(7, 4)] = tmp45;
+            mass[(7, 5)] = tmp52;
+            mass[(7, 6)] = tmp58;
+            mass[(7, 7)] = m10 * tmp63 + m11 * tmp63 + m12 * tmp63 + tmp63 * m8
+                + tmp63 * m9;
+            mass[(7, 8)] = tmp64;
+            mass[(7, 9)] = tmp65;
+            mass[(7, 10)] = tmp66;
+            mass[(7, 11)] = tmp67;
+            mass[(8, 0)] = tmp8;
+            mass[(8, 1)] = tmp19;
+            mass[(8, 2)] = tmp29;
+            mass[(8, 3)] = tmp38;
+            mass[(8, 4)] = tmp46;
+            mass[(8, 5)] = tmp53;
+            mass[(8, 6)] = tmp59;
+            mass[(8, 7)] = tmp64;
+            mass[(8, 8)] = m10 * tmp68 + m11 * tmp68 + m12 * tmp68 + tmp68 * m9;
+            mass[(8, 9)] = tmp69;
+            mass[(8, 10)] = tmp70;
+            mass[(8, 11)] = tmp71;
+            mass[(9, 0)] = tmp9;
+            mass[(9, 1)] = tmp20;
+            mass[(9, 2)] = tmp30;
+            mass[(9, 3)] = tmp39;
+            mass[(9, 4)] = tmp47;
+            mass[(9, 5)] = tmp54;
+            mass[(9, 6)] = tmp60;
+            mass[(9, 7)] = tmp65;
+            mass[(9, 8)] = tmp69;
+            mass[(9, 9)] = m10 * tmp72 + m11 * tmp72 + m12 * tmp72;
+            mass[(9, 10)] = tmp73;
+            mass[(9, 11)] = tmp74;
+            mass[(10, 0)] = tmp10;
+            mass[(10, 1)] = tmp21;
+            mass[(10, 2)] = tmp31;
+            mass[(10, 3)] = tmp40;
+            mass[(10, 4)] = tmp48;
+            mass[(10, 5)] = tmp55;
+            mass[(10, 6)] = tmp61;
+            mass[(10, 7)] = tmp66;
+            mass[(10, 8)] = tmp70;
+            mass[(10, 9)] = tmp73;
+            mass[(10, 10)] = m11 * tmp75 + m12 * tmp75;
+            mass[(10, 11)] = tmp76;
+            mass[(11, 0)] = tmp11;
+            mass[(11, 1)] = tmp22;
+            mass[(11, 2)] = tmp32;
+            mass[(11, 3)] = tmp41;
+            mass[(11, 4)] = tmp49;
+            mass[(11, 5)] = tmp56;
+            mass[(11, 6)] = tmp62;
+            mass[(11, 7)] = tmp67;
+            mass[(11, 8)] = tmp71;
+            mass[(11, 9)] = tmp74;
+            mass[(11, 10)] = tmp76;
+            mass[(11, 11)] = m12 * (l12 * l12);
+            mass
+        }
+        fn linear_damping(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let c3 = self.c3;
+            let c4 = self.c4;
+            let c5 = self.c5;
+            let c6 = self.c6;
+            let c7 = self.c7;
+            let c8 = self.c8;
+            let c9 = self.c9;
+            let c10 = self.c10;
+            let c11 = self.c11;
+            let c12 = self.c12;
+            let tmp0 = -c2;
+            let tmp1 = -c3;
+            let tmp2 = -c4;
+            let tmp3 = -c5;
+            let tmp4 = -c6;
+            let tmp5 = -c7;
+            let tmp6 = -c8;
+            let tmp7 = -c9;
+            let tmp8 = -c10;
+            let tmp9 = -c11;
+            let tmp10 = -c12;
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                12,
+                12,
+            >>::zeros();
+            damping[(0, 0)] = c1 + c2;
+            damping[(0, 1)] = tmp0;
+            damping[(1, 0)] = tmp0;
+            damping[(1, 1)] = c2 + c3;
+            damping[(1, 2)] = tmp1;
+            damping[(2, 1)] = tmp1;
+            damping[(2, 2)] = c3 + c4;
+            damping[(2, 3)] = tmp2;
+            damping[(3, 2)] = tmp2;
+            damping[(3, 3)] = c4 + c5;
+            damping[(3, 4)] = tmp3;
+            damping[(4, 3)] = tmp3;
+            damping[(4, 4)] = c5 + c6;
+            damping[(4, 5)] = tmp4;
+            damping[(5, 4)] = tmp4;
+            damping[(5, 5)] = c6 + c7;
+            damping[(5, 6)] = tmp5;
+            damping[(6, 5)] = tmp5;
+            damping[(6, 6)] = c7 + c8;
+            damping[(6, 7)] = tmp6;
+            damping[(7, 6)] = tmp6;
+            damping[(7, 7)] = c8 + c9;
+            damping[(7, 8)] = tmp7;
+            damping[(8, 7)] = tmp7;
+            damping[(8, 8)] = c9 + c10;
+            damping[(8, 9)] = tmp8;
+            damping[(9, 8)] = tmp8;
+            damping[(9, 9)] = c10 + c11;
+            damping[(9, 10)] = tmp9;
+            damping[(10, 9)] = tmp9;
+            damping[(10, 10)] = c11 + c12;
+            damping[(10, 11)] = tmp10;
+            damping[(11, 10)] = tmp10;
+            damping[(11, 11)] = c12;
+            damping
+        }
+        fn linear_stiffness(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+            let g = self.g;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let m4 = self.m4;
+            let m5 = self.m5;
+            let m6 = self.m6;
+            let m7 = self.m7;
+            let m8 = self.m8;
+            let m9 = self.m9;
+            let m10 = self.m10;
+            let m11 = self.m11;
+            let m12 = self.m12;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let l4 = self.l4;
+            let l5 = self.l5;
+            let l6 = self.l6;
+            let l7 = self.l7;
+            let l8 = self.l8;
+            let l9 = self.l9;
+            let l10 = self.l10;
+            let l11 = self.l11;
+            let l12 = self.l12;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                12,
+                12,
+            >>::zeros();
+            stiffness[(0, 0)] = g * m1 * l1 + g * m10 * l1 + g * m11 * l1 + g * m12 * l1
+                + g * l1 * m2 + g * l1 * m3 + g * l1 * m4 + g * l1 * m5 + g * l1 * m6
+                + g * l1 * m7 + g * l1 * m8 + g * l1 * m9;
+            stiffness[(1, 1)] = g * m10 * l2 + g * m11 * l2 + g * m12 * l2 + g * l2 * m2
+                + g * l2 * m3 + g * l2 * m4 + g * l2 * m5 + g * l2 * m6 + g * l2 * m7
+                + g * l2 * m8 + g * l2 * m9;
+            stiffness[(2, 2)] = g * m10 * l3 + g * m11 * l3 + g * m12 * l3 + g * l3 * m3
+                + g * l3 * m4 + g * l3 * m5 + g * l3 * m6 + g * l3 * m7 + g * l3 * m8
+                + g * l3 * m9;
+            stiffness[(3, 3)] = g * m10 * l4 + g * m11 * l4 + g * m12 * l4 + g * l4 * m4
+                + g * l4 * m5 + g * l4 * m6 + g * l4 * m7 + g * l4 * m8 + g * l4 * m9;
+            stiffness[(4, 4)] = g * m10 * l5 + g * m11 * l5 + g * m12 * l5 + g * l5 * m5
+                + g * l5 * m6 + g * l5 * m7 + g * l5 * m8 + g * l5 * m9;
+            stiffness[(5, 5)] = g * m10 * l6 + g * m11 * l6 + g * m12 * l6 + g * l6 * m6
+                + g * l6 * m7 + g * l6 * m8 + g * l6 * m9;
+            stiffness[(6, 6)] = g * m10 * l7 + g * m11 * l7 + g * m12 * l7 + g * l7 * m7
+                + g * l7 * m8 + g * l7 * m9;
+            stiffness[(7, 7)] = g * m10 * l8 + g * m11 * l8 + g * m12 * l8 + g * l8 * m8
+                + g * l8 * m9;
+            stiffness[(8, 8)] = g * m10 * l9 + g * m11 * l9 + g * m12 * l9 + g * l9 * m9;
+            stiffness[(9, 9)] = g * m10 * l10 + g * m11 * l10 + g * m12 * l10;
+            stiffness[(10, 10)] = g * m11 * l11 + g * m12 * l11;
+            stiffness[(11, 11)] = g * m12 * l12;
+            stiffness
+        }
+        fn linear_input(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                12,
+                12,
+            >>::zeros();
+            input[(0, 0)] = 1f64;
+            input[(0, 1)] = -1f64;
+            input[(1, 1)] = 1f64;
+            input[(1, 2)] = -1f64;
+            input[(2, 2)] = 1f64;
+            input[(2, 3)] = -1f64;
+            input[(3, 3)] = 1f64;
+            input[(3, 4)] = -1f64;
+            input[(4, 4)] = 1f64;
+            input[(4, 5)] = -1f64;
+            input[(5, 5)] = 1f64;
+            input[(5, 6)] = -1f64;
+            input[(6, 6)] = 1f64;
+            input[(6, 7)] = -1f64;
+            input[(7, 7)] = 1f64;
+            input[(7, 8)] = -1f64;
+            input[(8, 8)] = 1f64;
+            input[(8, 9)] = -1f64;
+            input[(9, 9)] = 1f64;
+            input[(9, 10)] = -1f64;
+            input[(10, 10)] = 1f64;
+            input[(10, 11)] = -1f64;
+            input[(11, 11)] = 1f64;
+            input
+        }
     }
 }

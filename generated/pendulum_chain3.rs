@@ -5,345 +5,393 @@
 /// A planar 3-link pendulum chain of point masses, with viscous joint damping and joint torques.
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct PendulumChain3 {
     /// Gravitational acceleration, m/s².
-    pub g: f64,
+    pub g: ::core::primitive::f64,
     /// Point mass at the end of link 1, kg.
-    pub m1: f64,
+    pub m1: ::core::primitive::f64,
     /// Point mass at the end of link 2, kg.
-    pub m2: f64,
+    pub m2: ::core::primitive::f64,
     /// Point mass at the end of link 3, kg.
-    pub m3: f64,
+    pub m3: ::core::primitive::f64,
     /// Length of link 1, m.
-    pub l1: f64,
+    pub l1: ::core::primitive::f64,
     /// Length of link 2, m.
-    pub l2: f64,
+    pub l2: ::core::primitive::f64,
     /// Length of link 3, m.
-    pub l3: f64,
+    pub l3: ::core::primitive::f64,
     /// Viscous damping of joint 1, N·m·s/rad.
-    pub c1: f64,
+    pub c1: ::core::primitive::f64,
     /// Viscous damping of joint 2, N·m·s/rad.
-    pub c2: f64,
+    pub c2: ::core::primitive::f64,
     /// Viscous damping of joint 3, N·m·s/rad.
-    pub c3: f64,
+    pub c3: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl PendulumChain3 {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "f38fcb14ea7ac910735c004eb4e94e8b";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 3] = ["theta1", "theta2", "theta3"];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 10] = [
-        "g",
-        "m1",
-        "m2",
-        "m3",
-        "l1",
-        "l2",
-        "l3",
-        "c1",
-        "c2",
-        "c3",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 3] = ["torque1", "torque2", "torque3"];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 3;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 6;
-    /// The number of inputs.
-    pub const NU: usize = 3;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<3, 3> for PendulumChain3 {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let tmp0 = l1 * l1;
-        let tmp1 = theta1.cos();
-        let tmp2 = theta2.cos();
-        let tmp3 = theta1.sin();
-        let tmp4 = theta2.sin();
-        let tmp5 = (tmp1 * tmp2 * m2 * l1 * l2) + (tmp1 * tmp2 * m3 * l1 * l2)
-            + (m2 * l1 * l2 * tmp3 * tmp4) + (m3 * l1 * l2 * tmp3 * tmp4);
-        let tmp6 = theta3.cos();
-        let tmp7 = theta3.sin();
-        let tmp8 = (tmp1 * tmp6 * m3 * l1 * l3) + (m3 * l1 * l3 * tmp3 * tmp7);
-        let tmp9 = l2 * l2;
-        let tmp10 = (tmp2 * tmp6 * m3 * l2 * l3) + (m3 * l2 * l3 * tmp4 * tmp7);
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            3,
-            3,
-        >::zeros();
-        mass_matrix[(0, 0)] = (m1 * tmp0) + (m2 * tmp0) + (m3 * tmp0);
-        mass_matrix[(0, 1)] = tmp5;
-        mass_matrix[(0, 2)] = tmp8;
-        mass_matrix[(1, 0)] = tmp5;
-        mass_matrix[(1, 1)] = (m2 * tmp9) + (m3 * tmp9);
-        mass_matrix[(1, 2)] = tmp10;
-        mass_matrix[(2, 0)] = tmp8;
-        mass_matrix[(2, 1)] = tmp10;
-        mass_matrix[(2, 2)] = m3 * (l3 * l3);
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_pendulum_chain3 {
+    impl super::PendulumChain3 {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "f38fcb14ea7ac910735c004eb4e94e8b";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
+            "theta1",
+            "theta2",
+            "theta3",
+        ];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 10] = [
+            "g",
+            "m1",
+            "m2",
+            "m3",
+            "l1",
+            "l2",
+            "l3",
+            "c1",
+            "c2",
+            "c3",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 3] = [
+            "torque1",
+            "torque2",
+            "torque3",
+        ];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 3;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 6;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 3;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let theta1_dot = q_dot[0];
-        let theta2_dot = q_dot[1];
-        let theta3_dot = q_dot[2];
-        let g = self.g;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let c3 = self.c3;
-        let torque1 = u[0];
-        let torque2 = u[1];
-        let torque3 = u[2];
-        let tmp0 = l1 * l1;
-        let tmp1 = theta1.cos();
-        let tmp2 = theta2.cos();
-        let tmp3 = theta1.sin();
-        let tmp4 = theta2.sin();
-        let tmp5 = (tmp1 * tmp2 * m2 * l1 * l2) + (tmp1 * tmp2 * m3 * l1 * l2)
-            + (m2 * l1 * l2 * tmp3 * tmp4) + (m3 * l1 * l2 * tmp3 * tmp4);
-        let tmp6 = theta3.cos();
-        let tmp7 = theta3.sin();
-        let tmp8 = (tmp1 * tmp6 * m3 * l1 * l3) + (m3 * l1 * l3 * tmp3 * tmp7);
-        let tmp9 = l2 * l2;
-        let tmp10 = (tmp2 * tmp6 * m3 * l2 * l3) + (m3 * l2 * l3 * tmp4 * tmp7);
-        let tmp11 = theta2_dot * theta2_dot;
-        let tmp12 = theta3_dot * theta3_dot;
-        let tmp13 = theta1_dot * theta1_dot;
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            3,
-            3,
-        >::zeros();
-        mass_matrix[(0, 0)] = (m1 * tmp0) + (m2 * tmp0) + (m3 * tmp0);
-        mass_matrix[(0, 1)] = tmp5;
-        mass_matrix[(0, 2)] = tmp8;
-        mass_matrix[(1, 0)] = tmp5;
-        mass_matrix[(1, 1)] = (m2 * tmp9) + (m3 * tmp9);
-        mass_matrix[(1, 2)] = tmp10;
-        mass_matrix[(2, 0)] = tmp8;
-        mass_matrix[(2, 1)] = tmp10;
-        mass_matrix[(2, 2)] = m3 * (l3 * l3);
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        forcing[0] = (-tmp2 * m2 * l1 * l2 * tmp11 * tmp3)
-            + (-tmp2 * m3 * l1 * l2 * tmp11 * tmp3)
-            + (-tmp6 * m3 * l1 * l3 * tmp12 * tmp3) + (-g * m1 * l1 * tmp3)
-            + (-g * m2 * l1 * tmp3) + (-g * m3 * l1 * tmp3) + (-c1 * theta1_dot)
-            + (-c2 * theta1_dot) - torque2 + (tmp1 * m2 * l1 * l2 * tmp11 * tmp4)
-            + (tmp1 * m3 * l1 * l2 * tmp11 * tmp4) + (tmp1 * m3 * l1 * l3 * tmp12 * tmp7)
-            + (c2 * theta2_dot) + torque1;
-        forcing[1] = (-tmp1 * m2 * l1 * l2 * tmp13 * tmp4)
-            + (-tmp1 * m3 * l1 * l2 * tmp13 * tmp4)
-            + (-tmp6 * m3 * l2 * l3 * tmp12 * tmp4) + (-g * m2 * l2 * tmp4)
-            + (-g * m3 * l2 * tmp4) + (-c2 * theta2_dot) + (-c3 * theta2_dot) - torque3
-            + (tmp2 * m2 * l1 * l2 * tmp13 * tmp3) + (tmp2 * m3 * l1 * l2 * tmp13 * tmp3)
-            + (tmp2 * m3 * l2 * l3 * tmp12 * tmp7) + (c2 * theta1_dot)
-            + (c3 * theta3_dot) + torque2;
-        forcing[2] = (-tmp1 * m3 * l1 * l3 * tmp13 * tmp7)
-            + (-tmp2 * m3 * l2 * l3 * tmp11 * tmp7) + (-g * m3 * l3 * tmp7)
-            + (-c3 * theta3_dot) + (tmp6 * m3 * l1 * l3 * tmp13 * tmp3)
-            + (tmp6 * m3 * l2 * l3 * tmp11 * tmp4) + (c3 * theta2_dot) + torque3;
-        (mass_matrix, forcing)
+    impl ::lagrange_runtime::Mechanical<3, 3> for super::PendulumChain3 {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let theta1 = q[0];
+            let theta2 = q[1];
+            let theta3 = q[2];
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let tmp0 = l1 * l1;
+            let tmp1 = theta1.cos();
+            let tmp2 = theta2.cos();
+            let tmp3 = theta1.sin();
+            let tmp4 = theta2.sin();
+            let tmp5 = tmp1 * tmp2 * m2 * l1 * l2 + tmp1 * tmp2 * m3 * l1 * l2
+                + m2 * l1 * l2 * tmp3 * tmp4 + m3 * l1 * l2 * tmp3 * tmp4;
+            let tmp6 = theta3.cos();
+            let tmp7 = theta3.sin();
+            let tmp8 = tmp1 * tmp6 * m3 * l1 * l3 + m3 * l1 * l3 * tmp3 * tmp7;
+            let tmp9 = l2 * l2;
+            let tmp10 = tmp2 * tmp6 * m3 * l2 * l3 + m3 * l2 * l3 * tmp4 * tmp7;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass_matrix[(0, 0)] = m1 * tmp0 + m2 * tmp0 + m3 * tmp0;
+            mass_matrix[(0, 1)] = tmp5;
+            mass_matrix[(0, 2)] = tmp8;
+            mass_matrix[(1, 0)] = tmp5;
+            mass_matrix[(1, 1)] = m2 * tmp9 + m3 * tmp9;
+            mass_matrix[(1, 2)] = tmp10;
+            mass_matrix[(2, 0)] = tmp8;
+            mass_matrix[(2, 1)] = tmp10;
+            mass_matrix[(2, 2)] = m3 * (l3 * l3);
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) {
+            let theta1 = q[0];
+            let theta2 = q[1];
+            let theta3 = q[2];
+            let theta1_dot = q_dot[0];
+            let theta2_dot = q_dot[1];
+            let theta3_dot = q_dot[2];
+            let g = self.g;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let c3 = self.c3;
+            let torque1 = u[0];
+            let torque2 = u[1];
+            let torque3 = u[2];
+            let tmp0 = l1 * l1;
+            let tmp1 = theta1.cos();
+            let tmp2 = theta2.cos();
+            let tmp3 = theta1.sin();
+            let tmp4 = theta2.sin();
+            let tmp5 = tmp1 * tmp2 * m2 * l1 * l2 + tmp1 * tmp2 * m3 * l1 * l2
+                + m2 * l1 * l2 * tmp3 * tmp4 + m3 * l1 * l2 * tmp3 * tmp4;
+            let tmp6 = theta3.cos();
+            let tmp7 = theta3.sin();
+            let tmp8 = tmp1 * tmp6 * m3 * l1 * l3 + m3 * l1 * l3 * tmp3 * tmp7;
+            let tmp9 = l2 * l2;
+            let tmp10 = tmp2 * tmp6 * m3 * l2 * l3 + m3 * l2 * l3 * tmp4 * tmp7;
+            let tmp11 = theta2_dot * theta2_dot;
+            let tmp12 = theta3_dot * theta3_dot;
+            let tmp13 = theta1_dot * theta1_dot;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass_matrix[(0, 0)] = m1 * tmp0 + m2 * tmp0 + m3 * tmp0;
+            mass_matrix[(0, 1)] = tmp5;
+            mass_matrix[(0, 2)] = tmp8;
+            mass_matrix[(1, 0)] = tmp5;
+            mass_matrix[(1, 1)] = m2 * tmp9 + m3 * tmp9;
+            mass_matrix[(1, 2)] = tmp10;
+            mass_matrix[(2, 0)] = tmp8;
+            mass_matrix[(2, 1)] = tmp10;
+            mass_matrix[(2, 2)] = m3 * (l3 * l3);
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            forcing[0] = -tmp2 * m2 * l1 * l2 * tmp11 * tmp3
+                - tmp2 * m3 * l1 * l2 * tmp11 * tmp3 - tmp6 * m3 * l1 * l3 * tmp12 * tmp3
+                - g * m1 * l1 * tmp3 - g * m2 * l1 * tmp3 - g * m3 * l1 * tmp3
+                - c1 * theta1_dot - c2 * theta1_dot - torque2
+                + tmp1 * m2 * l1 * l2 * tmp11 * tmp4 + tmp1 * m3 * l1 * l2 * tmp11 * tmp4
+                + tmp1 * m3 * l1 * l3 * tmp12 * tmp7 + c2 * theta2_dot + torque1;
+            forcing[1] = -tmp1 * m2 * l1 * l2 * tmp13 * tmp4
+                - tmp1 * m3 * l1 * l2 * tmp13 * tmp4 - tmp6 * m3 * l2 * l3 * tmp12 * tmp4
+                - g * m2 * l2 * tmp4 - g * m3 * l2 * tmp4 - c2 * theta2_dot
+                - c3 * theta2_dot - torque3 + tmp2 * m2 * l1 * l2 * tmp13 * tmp3
+                + tmp2 * m3 * l1 * l2 * tmp13 * tmp3 + tmp2 * m3 * l2 * l3 * tmp12 * tmp7
+                + c2 * theta1_dot + c3 * theta3_dot + torque2;
+            forcing[2] = -tmp1 * m3 * l1 * l3 * tmp13 * tmp7
+                - tmp2 * m3 * l2 * l3 * tmp11 * tmp7 - g * m3 * l3 * tmp7
+                - c3 * theta3_dot + tmp6 * m3 * l1 * l3 * tmp13 * tmp3
+                + tmp6 * m3 * l2 * l3 * tmp11 * tmp4 + c3 * theta2_dot + torque3;
+            (mass_matrix, forcing)
+        }
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let theta1 = q[0];
+            let theta2 = q[1];
+            let theta3 = q[2];
+            let theta1_dot = q_dot[0];
+            let theta2_dot = q_dot[1];
+            let theta3_dot = q_dot[2];
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let tmp0 = theta1.cos();
+            let tmp1 = tmp0 * l1 * theta1_dot;
+            let tmp2 = theta2.cos() * l2 * theta2_dot;
+            let tmp3 = theta1.sin();
+            let tmp4 = l1 * theta1_dot * tmp3;
+            let tmp5 = l2 * theta2_dot * theta2.sin();
+            let tmp6 = l1 * l1;
+            let tmp7 = theta1_dot * theta1_dot;
+            0.5f64
+                * ((tmp1 + tmp2 + theta3.cos() * l3 * theta3_dot)
+                    * (tmp1 + tmp2 + theta3.cos() * l3 * theta3_dot)
+                    + (tmp4 + tmp5 + l3 * theta3_dot * theta3.sin())
+                        * (tmp4 + tmp5 + l3 * theta3_dot * theta3.sin())) * m3
+                + 0.5f64
+                    * ((tmp1 + tmp2) * (tmp1 + tmp2) + (tmp4 + tmp5) * (tmp4 + tmp5))
+                    * m2
+                + 0.5f64 * (tmp0 * tmp0 * tmp6 * tmp7 + tmp6 * tmp7 * (tmp3 * tmp3)) * m1
+        }
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let theta1 = q[0];
+            let theta2 = q[1];
+            let theta3 = q[2];
+            let g = self.g;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let tmp0 = theta1.cos();
+            let tmp1 = -tmp0 * l1;
+            let tmp2 = -theta2.cos() * l2;
+            (tmp1 + tmp2 - theta3.cos() * l3) * g * m3 + (tmp1 + tmp2) * g * m2
+                - tmp0 * g * m1 * l1
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let theta1_dot = q_dot[0];
+            let theta2_dot = q_dot[1];
+            let theta3_dot = q_dot[2];
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let c3 = self.c3;
+            0.5f64 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2
+                + 0.5f64 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3
+                + 0.5f64 * c1 * (theta1_dot * theta1_dot)
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let theta1_dot = q_dot[0];
-        let theta2_dot = q_dot[1];
-        let theta3_dot = q_dot[2];
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let tmp0 = theta1.cos();
-        let tmp1 = tmp0 * l1 * theta1_dot;
-        let tmp2 = theta2.cos() * l2 * theta2_dot;
-        let tmp3 = theta1.sin();
-        let tmp4 = l1 * theta1_dot * tmp3;
-        let tmp5 = l2 * theta2_dot * theta2.sin();
-        let tmp6 = l1 * l1;
-        let tmp7 = theta1_dot * theta1_dot;
-        (0.5
-            * (((tmp1 + tmp2 + (theta3.cos() * l3 * theta3_dot))
-                * (tmp1 + tmp2 + (theta3.cos() * l3 * theta3_dot)))
-                + ((tmp4 + tmp5 + (l3 * theta3_dot * theta3.sin()))
-                    * (tmp4 + tmp5 + (l3 * theta3_dot * theta3.sin())))) * m3)
-            + (0.5 * (((tmp1 + tmp2) * (tmp1 + tmp2)) + ((tmp4 + tmp5) * (tmp4 + tmp5)))
-                * m2)
-            + (0.5 * (((tmp0 * tmp0) * tmp6 * tmp7) + (tmp6 * tmp7 * (tmp3 * tmp3)))
-                * m1)
+    impl ::lagrange_runtime::StateSpace<6, 3> for super::PendulumChain3 {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let theta1 = q[0];
-        let theta2 = q[1];
-        let theta3 = q[2];
-        let g = self.g;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let tmp0 = theta1.cos();
-        let tmp1 = -tmp0 * l1;
-        let tmp2 = -theta2.cos() * l2;
-        ((tmp1 + tmp2 + (-theta3.cos() * l3)) * g * m3) + ((tmp1 + tmp2) * g * m2)
-            + (-tmp0 * g * m1 * l1)
-    }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let theta1_dot = q_dot[0];
-        let theta2_dot = q_dot[1];
-        let theta3_dot = q_dot[2];
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let c3 = self.c3;
-        (0.5 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2)
-            + (0.5 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3)
-            + (0.5 * c1 * (theta1_dot * theta1_dot))
-    }
-}
-impl ::lagrange_runtime::StateSpace<6, 3> for PendulumChain3 {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 6>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 6>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Linearized<3, 6, 3> for PendulumChain3 {
-    fn operating_point(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) {
-        let mut q = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        let mut q_dot = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        let mut u = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        (q, q_dot, u)
-    }
-    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let tmp0 = l1 * l1;
-        let tmp1 = (m2 * l1 * l2) + (m3 * l1 * l2);
-        let tmp2 = m3 * l1 * l3;
-        let tmp3 = l2 * l2;
-        let tmp4 = m3 * l2 * l3;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        mass[(0, 0)] = (m1 * tmp0) + (m2 * tmp0) + (m3 * tmp0);
-        mass[(0, 1)] = tmp1;
-        mass[(0, 2)] = tmp2;
-        mass[(1, 0)] = tmp1;
-        mass[(1, 1)] = (m2 * tmp3) + (m3 * tmp3);
-        mass[(1, 2)] = tmp4;
-        mass[(2, 0)] = tmp2;
-        mass[(2, 1)] = tmp4;
-        mass[(2, 2)] = m3 * (l3 * l3);
-        mass
-    }
-    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let c3 = self.c3;
-        let tmp0 = -c2;
-        let tmp1 = -c3;
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        damping[(0, 0)] = c1 + c2;
-        damping[(0, 1)] = tmp0;
-        damping[(1, 0)] = tmp0;
-        damping[(1, 1)] = c2 + c3;
-        damping[(1, 2)] = tmp1;
-        damping[(2, 1)] = tmp1;
-        damping[(2, 2)] = c3;
-        damping
-    }
-    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let g = self.g;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let m3 = self.m3;
-        let l1 = self.l1;
-        let l2 = self.l2;
-        let l3 = self.l3;
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        stiffness[(0, 0)] = (g * m1 * l1) + (g * m2 * l1) + (g * m3 * l1);
-        stiffness[(1, 1)] = (g * m2 * l2) + (g * m3 * l2);
-        stiffness[(2, 2)] = g * m3 * l3;
-        stiffness
-    }
-    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
-        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        input[(0, 0)] = 1.0;
-        input[(0, 1)] = -1.0;
-        input[(1, 1)] = 1.0;
-        input[(1, 2)] = -1.0;
-        input[(2, 2)] = 1.0;
-        input
+    impl ::lagrange_runtime::Linearized<3, 6, 3> for super::PendulumChain3 {
+        fn operating_point(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            (q, q_dot, u)
+        }
+        fn linear_mass(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let tmp0 = l1 * l1;
+            let tmp1 = m2 * l1 * l2 + m3 * l1 * l2;
+            let tmp2 = m3 * l1 * l3;
+            let tmp3 = l2 * l2;
+            let tmp4 = m3 * l2 * l3;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass[(0, 0)] = m1 * tmp0 + m2 * tmp0 + m3 * tmp0;
+            mass[(0, 1)] = tmp1;
+            mass[(0, 2)] = tmp2;
+            mass[(1, 0)] = tmp1;
+            mass[(1, 1)] = m2 * tmp3 + m3 * tmp3;
+            mass[(1, 2)] = tmp4;
+            mass[(2, 0)] = tmp2;
+            mass[(2, 1)] = tmp4;
+            mass[(2, 2)] = m3 * (l3 * l3);
+            mass
+        }
+        fn linear_damping(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let c3 = self.c3;
+            let tmp0 = -c2;
+            let tmp1 = -c3;
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            damping[(0, 0)] = c1 + c2;
+            damping[(0, 1)] = tmp0;
+            damping[(1, 0)] = tmp0;
+            damping[(1, 1)] = c2 + c3;
+            damping[(1, 2)] = tmp1;
+            damping[(2, 1)] = tmp1;
+            damping[(2, 2)] = c3;
+            damping
+        }
+        fn linear_stiffness(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let g = self.g;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let m3 = self.m3;
+            let l1 = self.l1;
+            let l2 = self.l2;
+            let l3 = self.l3;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            stiffness[(0, 0)] = g * m1 * l1 + g * m2 * l1 + g * m3 * l1;
+            stiffness[(1, 1)] = g * m2 * l2 + g * m3 * l2;
+            stiffness[(2, 2)] = g * m3 * l3;
+            stiffness
+        }
+        fn linear_input(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            input[(0, 0)] = 1f64;
+            input[(0, 1)] = -1f64;
+            input[(1, 1)] = 1f64;
+            input[(1, 2)] = -1f64;
+            input[(2, 2)] = 1f64;
+            input
+        }
     }
 }

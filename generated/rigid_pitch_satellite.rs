@@ -5,179 +5,222 @@
 /// A rigid satellite pitching in a circular orbit under the gravity gradient.
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct RigidPitchSatellite {
     /// Moment of inertia about the along-track axis (A).
-    pub roll_inertia: f64,
+    pub roll_inertia: ::core::primitive::f64,
     /// Moment of inertia about the orbit normal (B).
-    pub pitch_inertia: f64,
+    pub pitch_inertia: ::core::primitive::f64,
     /// Moment of inertia about the vertical axis (C).
-    pub yaw_inertia: f64,
+    pub yaw_inertia: ::core::primitive::f64,
     /// Mass.
-    pub mass: f64,
+    pub mass: ::core::primitive::f64,
     /// Orbit rate.
-    pub n0: f64,
+    pub n0: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RigidPitchSatellite {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "14d2cfd3600876ea2a173ffcf53a3509";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 1] = ["theta"];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 5] = [
-        "roll_inertia",
-        "pitch_inertia",
-        "yaw_inertia",
-        "mass",
-        "n0",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 0] = [];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 1;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 2;
-    /// The number of inputs.
-    pub const NU: usize = 0;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<1, 0> for RigidPitchSatellite {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
-        let pitch_inertia = self.pitch_inertia;
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            1,
-            1,
-        >::zeros();
-        mass_matrix[(0, 0)] = pitch_inertia;
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_rigid_pitch_satellite {
+    impl super::RigidPitchSatellite {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "14d2cfd3600876ea2a173ffcf53a3509";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 5] = [
+            "roll_inertia",
+            "pitch_inertia",
+            "yaw_inertia",
+            "mass",
+            "n0",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 1;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 2;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 0;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 1>,
-    ) {
-        let theta = q[0];
-        let roll_inertia = self.roll_inertia;
-        let pitch_inertia = self.pitch_inertia;
-        let yaw_inertia = self.yaw_inertia;
-        let n0 = self.n0;
-        let tmp0 = theta.cos();
-        let tmp1 = n0 * n0;
-        let tmp2 = theta.sin();
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            1,
-            1,
-        >::zeros();
-        mass_matrix[(0, 0)] = pitch_inertia;
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 1>::zeros();
-        forcing[0] = (-3.0 * tmp0 * roll_inertia * tmp1 * tmp2)
-            + (3.0 * tmp0 * yaw_inertia * tmp1 * tmp2);
-        (mass_matrix, forcing)
+    impl ::lagrange_runtime::Mechanical<1, 0> for super::RigidPitchSatellite {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            let pitch_inertia = self.pitch_inertia;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                1,
+                1,
+            >>::zeros();
+            mass_matrix[(0, 0)] = pitch_inertia;
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+        ) {
+            let theta = q[0];
+            let roll_inertia = self.roll_inertia;
+            let pitch_inertia = self.pitch_inertia;
+            let yaw_inertia = self.yaw_inertia;
+            let n0 = self.n0;
+            let tmp0 = theta.cos();
+            let tmp1 = n0 * n0;
+            let tmp2 = theta.sin();
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                1,
+                1,
+            >>::zeros();
+            mass_matrix[(0, 0)] = pitch_inertia;
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                1,
+            >>::zeros();
+            forcing[0] = -(3f64 * tmp0 * roll_inertia * tmp1 * tmp2)
+                + 3f64 * tmp0 * yaw_inertia * tmp1 * tmp2;
+            (mass_matrix, forcing)
+        }
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let theta_dot = q_dot[0];
+            let pitch_inertia = self.pitch_inertia;
+            let n0 = self.n0;
+            0.5f64 * ((n0 + theta_dot) * (n0 + theta_dot)) * pitch_inertia
+        }
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let theta = q[0];
+            let roll_inertia = self.roll_inertia;
+            let pitch_inertia = self.pitch_inertia;
+            let yaw_inertia = self.yaw_inertia;
+            let n0 = self.n0;
+            let tmp0 = -roll_inertia + pitch_inertia + yaw_inertia;
+            let tmp1 = theta.sin() * theta.sin();
+            let tmp2 = 0.5f64 * tmp0 * tmp1;
+            let tmp3 = -yaw_inertia + roll_inertia + pitch_inertia;
+            let tmp4 = theta.cos() * theta.cos();
+            let tmp5 = 0.5f64 * tmp3 * tmp4;
+            0.5f64
+                * (-(3f64 * (tmp2 + tmp5)) + 0.5f64 * tmp0 * tmp4 + tmp2
+                    + 0.5f64 * (-pitch_inertia + roll_inertia + yaw_inertia) + tmp5
+                    + 0.5f64 * tmp3 * tmp1) * (n0 * n0)
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            0f64
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let theta_dot = q_dot[0];
-        let pitch_inertia = self.pitch_inertia;
-        let n0 = self.n0;
-        0.5 * ((n0 + theta_dot) * (n0 + theta_dot)) * pitch_inertia
+    impl ::lagrange_runtime::StateSpace<2, 0> for super::RigidPitchSatellite {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let theta = q[0];
-        let roll_inertia = self.roll_inertia;
-        let pitch_inertia = self.pitch_inertia;
-        let yaw_inertia = self.yaw_inertia;
-        let n0 = self.n0;
-        let tmp0 = -roll_inertia + pitch_inertia + yaw_inertia;
-        let tmp1 = theta.sin() * theta.sin();
-        let tmp2 = 0.5 * tmp0 * tmp1;
-        let tmp3 = -yaw_inertia + roll_inertia + pitch_inertia;
-        let tmp4 = theta.cos() * theta.cos();
-        let tmp5 = 0.5 * tmp3 * tmp4;
-        0.5
-            * ((-3.0 * (tmp2 + tmp5)) + (0.5 * tmp0 * tmp4) + tmp2
-                + (0.5 * (-pitch_inertia + roll_inertia + yaw_inertia)) + tmp5
-                + (0.5 * tmp3 * tmp1)) * (n0 * n0)
-    }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        0.0
-    }
-}
-impl ::lagrange_runtime::StateSpace<2, 0> for RigidPitchSatellite {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 2>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Linearized<1, 2, 0> for RigidPitchSatellite {
-    fn operating_point(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 1>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) {
-        let mut q = ::lagrange_runtime::nalgebra::SVector::<f64, 1>::zeros();
-        let mut q_dot = ::lagrange_runtime::nalgebra::SVector::<f64, 1>::zeros();
-        let mut u = ::lagrange_runtime::nalgebra::SVector::<f64, 0>::zeros();
-        (q, q_dot, u)
-    }
-    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
-        let pitch_inertia = self.pitch_inertia;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 1, 1>::zeros();
-        mass[(0, 0)] = pitch_inertia;
-        mass
-    }
-    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 1, 1>::zeros();
-        damping
-    }
-    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
-        let roll_inertia = self.roll_inertia;
-        let yaw_inertia = self.yaw_inertia;
-        let n0 = self.n0;
-        let tmp0 = n0 * n0;
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 1, 1>::zeros();
-        stiffness[(0, 0)] = (-3.0 * yaw_inertia * tmp0) + (3.0 * roll_inertia * tmp0);
-        stiffness
-    }
-    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0> {
-        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 1, 0>::zeros();
-        input
+    impl ::lagrange_runtime::Linearized<1, 2, 0> for super::RigidPitchSatellite {
+        fn operating_point(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                1,
+            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                1,
+            >>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                0,
+            >>::zeros();
+            (q, q_dot, u)
+        }
+        fn linear_mass(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            let pitch_inertia = self.pitch_inertia;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                1,
+                1,
+            >>::zeros();
+            mass[(0, 0)] = pitch_inertia;
+            mass
+        }
+        fn linear_damping(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                1,
+                1,
+            >>::zeros();
+            damping
+        }
+        fn linear_stiffness(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            let roll_inertia = self.roll_inertia;
+            let yaw_inertia = self.yaw_inertia;
+            let n0 = self.n0;
+            let tmp0 = n0 * n0;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                1,
+                1,
+            >>::zeros();
+            stiffness[(0, 0)] = -(3f64 * yaw_inertia * tmp0)
+                + 3f64 * roll_inertia * tmp0;
+            stiffness
+        }
+        fn linear_input(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                1,
+                0,
+            >>::zeros();
+            input
+        }
     }
 }

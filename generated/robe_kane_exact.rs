@@ -5,1497 +5,1524 @@
 /// Robe and Kane's elastic satellite, exact in the deformation, with the gravity potential to first order in L/R.
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct RobeKaneExact {
     /// Mass of each body, kg.
-    pub m: f64,
+    pub m: ::core::primitive::f64,
     /// Principal moment of inertia of each body about its axis 1, kg m².
-    pub a: f64,
+    pub a: ::core::primitive::f64,
     /// Principal moment of inertia of each body about its axis 2, kg m².
-    pub b: f64,
+    pub b: ::core::primitive::f64,
     /// Principal moment of inertia of each body about its axis 3, kg m².
-    pub c: f64,
+    pub c: ::core::primitive::f64,
     /// Undeformed distance P0 P1, along b0, m.
-    pub l: f64,
+    pub l: ::core::primitive::f64,
     /// The planet's gravitational parameter GM, m³/s².
-    pub gm: f64,
+    pub gm: ::core::primitive::f64,
     /// Connector stiffness S[1][1] = S[1][1] (N/m, N/rad, N m/rad).
-    pub s11: f64,
+    pub s11: ::core::primitive::f64,
     /// Connector stiffness S[1][2] = S[2][1] (N/m, N/rad, N m/rad).
-    pub s12: f64,
+    pub s12: ::core::primitive::f64,
     /// Connector stiffness S[1][3] = S[3][1] (N/m, N/rad, N m/rad).
-    pub s13: f64,
+    pub s13: ::core::primitive::f64,
     /// Connector stiffness S[1][4] = S[4][1] (N/m, N/rad, N m/rad).
-    pub s14: f64,
+    pub s14: ::core::primitive::f64,
     /// Connector stiffness S[1][5] = S[5][1] (N/m, N/rad, N m/rad).
-    pub s15: f64,
+    pub s15: ::core::primitive::f64,
     /// Connector stiffness S[1][6] = S[6][1] (N/m, N/rad, N m/rad).
-    pub s16: f64,
+    pub s16: ::core::primitive::f64,
     /// Connector stiffness S[2][2] = S[2][2] (N/m, N/rad, N m/rad).
-    pub s22: f64,
+    pub s22: ::core::primitive::f64,
     /// Connector stiffness S[2][3] = S[3][2] (N/m, N/rad, N m/rad).
-    pub s23: f64,
+    pub s23: ::core::primitive::f64,
     /// Connector stiffness S[2][4] = S[4][2] (N/m, N/rad, N m/rad).
-    pub s24: f64,
+    pub s24: ::core::primitive::f64,
     /// Connector stiffness S[2][5] = S[5][2] (N/m, N/rad, N m/rad).
-    pub s25: f64,
+    pub s25: ::core::primitive::f64,
     /// Connector stiffness S[2][6] = S[6][2] (N/m, N/rad, N m/rad).
-    pub s26: f64,
+    pub s26: ::core::primitive::f64,
     /// Connector stiffness S[3][3] = S[3][3] (N/m, N/rad, N m/rad).
-    pub s33: f64,
+    pub s33: ::core::primitive::f64,
     /// Connector stiffness S[3][4] = S[4][3] (N/m, N/rad, N m/rad).
-    pub s34: f64,
+    pub s34: ::core::primitive::f64,
     /// Connector stiffness S[3][5] = S[5][3] (N/m, N/rad, N m/rad).
-    pub s35: f64,
+    pub s35: ::core::primitive::f64,
     /// Connector stiffness S[3][6] = S[6][3] (N/m, N/rad, N m/rad).
-    pub s36: f64,
+    pub s36: ::core::primitive::f64,
     /// Connector stiffness S[4][4] = S[4][4] (N/m, N/rad, N m/rad).
-    pub s44: f64,
+    pub s44: ::core::primitive::f64,
     /// Connector stiffness S[4][5] = S[5][4] (N/m, N/rad, N m/rad).
-    pub s45: f64,
+    pub s45: ::core::primitive::f64,
     /// Connector stiffness S[4][6] = S[6][4] (N/m, N/rad, N m/rad).
-    pub s46: f64,
+    pub s46: ::core::primitive::f64,
     /// Connector stiffness S[5][5] = S[5][5] (N/m, N/rad, N m/rad).
-    pub s55: f64,
+    pub s55: ::core::primitive::f64,
     /// Connector stiffness S[5][6] = S[6][5] (N/m, N/rad, N m/rad).
-    pub s56: f64,
+    pub s56: ::core::primitive::f64,
     /// Connector stiffness S[6][6] = S[6][6] (N/m, N/rad, N m/rad).
-    pub s66: f64,
+    pub s66: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RobeKaneExact {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "aa74f32f003ffcdc68d37ac3510bbd35";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 9] = [
-        "p1",
-        "p2",
-        "p3",
-        "th1",
-        "th2",
-        "th3",
-        "psi1",
-        "psi2",
-        "psi3",
-    ];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 27] = [
-        "m",
-        "a",
-        "b",
-        "c",
-        "l",
-        "gm",
-        "s11",
-        "s12",
-        "s13",
-        "s14",
-        "s15",
-        "s16",
-        "s22",
-        "s23",
-        "s24",
-        "s25",
-        "s26",
-        "s33",
-        "s34",
-        "s35",
-        "s36",
-        "s44",
-        "s45",
-        "s46",
-        "s55",
-        "s56",
-        "s66",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 3] = ["omega_orbit", "radius", "radius_rate"];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 9;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 18;
-    /// The number of inputs.
-    pub const NU: usize = 3;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<9, 3> for RobeKaneExact {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9> {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let tmp0 = 0.5 * m;
-        let tmp1 = l + p2;
-        let tmp2 = psi2.sin();
-        let tmp3 = psi2.cos();
-        let tmp4 = psi3.sin();
-        let tmp5 = (-tmp1 * tmp2) + (-tmp3 * p3 * tmp4);
-        let tmp6 = 0.5 * tmp5 * m;
-        let tmp7 = psi3.cos();
-        let tmp8 = 0.5 * tmp7 * m * p3;
-        let tmp9 = -0.5 * m * tmp1;
-        let tmp10 = (-tmp3 * tmp7 * p3) + (p1 * tmp2);
-        let tmp11 = 0.5 * tmp10 * m;
-        let tmp12 = -0.5 * m * p3 * tmp4;
-        let tmp13 = 0.5 * m * p1;
-        let tmp14 = (tmp3 * tmp7 * tmp1) + (tmp3 * p1 * tmp4);
-        let tmp15 = 0.5 * tmp14 * m;
-        let tmp16 = (tmp1 * tmp4) + (-tmp7 * p1);
-        let tmp17 = 0.5 * tmp16 * m;
-        let tmp18 = th2.cos();
-        let tmp19 = tmp18 * tmp18;
-        let tmp20 = th3.cos();
-        let tmp21 = tmp20 * tmp20;
-        let tmp22 = th3.sin();
-        let tmp23 = tmp22 * tmp22;
-        let tmp24 = th2.sin();
-        let tmp25 = 0.5
-            * ((-2.0 * tmp18 * tmp20 * b * tmp22) + (2.0 * tmp18 * tmp20 * a * tmp22));
-        let tmp26 = c * tmp24;
-        let tmp27 = th1.cos();
-        let tmp28 = th1.sin();
-        let tmp29 = (tmp27 * tmp24 * tmp22) + (tmp20 * tmp28);
-        let tmp30 = (-tmp28 * tmp24 * tmp22) + (tmp27 * tmp20);
-        let tmp31 = (tmp29 * tmp2) + (-tmp30 * tmp3 * tmp4)
-            + (-tmp18 * tmp3 * tmp7 * tmp22);
-        let tmp32 = (-tmp27 * tmp20 * tmp24) + (tmp28 * tmp22);
-        let tmp33 = (tmp27 * tmp22) + (tmp20 * tmp28 * tmp24);
-        let tmp34 = (tmp32 * tmp2) + (-tmp33 * tmp3 * tmp4)
-            + (tmp18 * tmp20 * tmp3 * tmp7);
-        let tmp35 = (tmp27 * tmp18 * tmp2) + (tmp18 * tmp3 * tmp28 * tmp4)
-            + (tmp3 * tmp7 * tmp24);
-        let tmp36 = 0.5
-            * ((-2.0 * tmp31 * tmp18 * b * tmp22) + (2.0 * tmp34 * tmp18 * tmp20 * a)
-                + (2.0 * tmp35 * c * tmp24));
-        let tmp37 = (tmp30 * tmp7) + (-tmp18 * tmp22 * tmp4);
-        let tmp38 = (tmp33 * tmp7) + (tmp18 * tmp20 * tmp4);
-        let tmp39 = (-tmp18 * tmp7 * tmp28) + (tmp24 * tmp4);
-        let tmp40 = 0.5
-            * ((-2.0 * tmp37 * tmp18 * b * tmp22) + (2.0 * tmp38 * tmp18 * tmp20 * a)
-                + (2.0 * tmp39 * c * tmp24));
-        let tmp41 = 0.5
-            * ((-2.0 * tmp29 * tmp18 * b * tmp22) + (2.0 * tmp32 * tmp18 * tmp20 * a)
-                + (2.0 * tmp27 * tmp18 * c * tmp24));
-        let tmp42 = 0.5 * ((2.0 * tmp34 * a * tmp22) + (2.0 * tmp31 * tmp20 * b));
-        let tmp43 = 0.5 * ((2.0 * tmp37 * tmp20 * b) + (2.0 * tmp38 * a * tmp22));
-        let tmp44 = 0.5 * ((2.0 * tmp32 * a * tmp22) + (2.0 * tmp29 * tmp20 * b));
-        let tmp45 = tmp35 * c;
-        let tmp46 = tmp39 * c;
-        let tmp47 = tmp27 * tmp18 * c;
-        let tmp48 = tmp3 * tmp3;
-        let tmp49 = tmp7 * tmp7;
-        let tmp50 = tmp4 * tmp4;
-        let tmp51 = (0.25
-            * ((-2.0 * tmp10 * p3 * tmp4) + (2.0 * tmp16 * tmp14)
-                + (2.0 * tmp5 * tmp7 * p3)) * m)
-            + (0.5 * ((-2.0 * tmp3 * tmp7 * b * tmp4) + (2.0 * tmp3 * tmp7 * a * tmp4)))
-            + (0.5
-                * ((2.0 * tmp34 * tmp38 * a) + (2.0 * tmp37 * tmp31 * b)
-                    + (2.0 * tmp39 * tmp35 * c)));
-        let tmp52 = (0.25 * ((-2.0 * tmp5 * tmp1) + (2.0 * tmp10 * p1)) * m)
-            + (0.5
-                * ((2.0 * tmp34 * tmp32 * a) + (2.0 * tmp31 * tmp29 * b)
-                    + (2.0 * tmp27 * tmp35 * tmp18 * c))) + (c * tmp2);
-        let tmp53 = p3 * p3;
-        let tmp54 = (0.25 * ((-2.0 * tmp7 * tmp1 * p3) + (-2.0 * p1 * p3 * tmp4)) * m)
-            + (0.5
-                * ((2.0 * tmp37 * tmp29 * b) + (2.0 * tmp38 * tmp32 * a)
-                    + (2.0 * tmp39 * tmp27 * tmp18 * c)));
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            9,
-            9,
-        >::zeros();
-        mass_matrix[(0, 0)] = tmp0;
-        mass_matrix[(0, 6)] = tmp6;
-        mass_matrix[(0, 7)] = tmp8;
-        mass_matrix[(0, 8)] = tmp9;
-        mass_matrix[(1, 1)] = tmp0;
-        mass_matrix[(1, 6)] = tmp11;
-        mass_matrix[(1, 7)] = tmp12;
-        mass_matrix[(1, 8)] = tmp13;
-        mass_matrix[(2, 2)] = tmp0;
-        mass_matrix[(2, 6)] = tmp15;
-        mass_matrix[(2, 7)] = tmp17;
-        mass_matrix[(3, 3)] = 0.5
-            * ((2.0 * tmp19 * tmp21 * a) + (2.0 * tmp19 * b * tmp23)
-                + (2.0 * c * (tmp24 * tmp24)));
-        mass_matrix[(3, 4)] = tmp25;
-        mass_matrix[(3, 5)] = tmp26;
-        mass_matrix[(3, 6)] = tmp36;
-        mass_matrix[(3, 7)] = tmp40;
-        mass_matrix[(3, 8)] = tmp41;
-        mass_matrix[(4, 3)] = tmp25;
-        mass_matrix[(4, 4)] = 0.5 * ((2.0 * tmp21 * b) + (2.0 * a * tmp23));
-        mass_matrix[(4, 6)] = tmp42;
-        mass_matrix[(4, 7)] = tmp43;
-        mass_matrix[(4, 8)] = tmp44;
-        mass_matrix[(5, 3)] = tmp26;
-        mass_matrix[(5, 5)] = c;
-        mass_matrix[(5, 6)] = tmp45;
-        mass_matrix[(5, 7)] = tmp46;
-        mass_matrix[(5, 8)] = tmp47;
-        mass_matrix[(6, 0)] = tmp6;
-        mass_matrix[(6, 1)] = tmp11;
-        mass_matrix[(6, 2)] = tmp15;
-        mass_matrix[(6, 3)] = tmp36;
-        mass_matrix[(6, 4)] = tmp42;
-        mass_matrix[(6, 5)] = tmp45;
-        mass_matrix[(6, 6)] = (0.5
-            * ((2.0 * (tmp34 * tmp34) * a) + (2.0 * (tmp31 * tmp31) * b)
-                + (2.0 * (tmp35 * tmp35) * c)))
-            + (0.25
-                * ((2.0 * (tmp5 * tmp5)) + (2.0 * (tmp10 * tmp10))
-                    + (2.0 * (tmp14 * tmp14))) * m)
-            + (0.5
-                * ((2.0 * tmp48 * tmp49 * a) + (2.0 * tmp48 * b * tmp50)
-                    + (2.0 * c * (tmp2 * tmp2))));
-        mass_matrix[(6, 7)] = tmp51;
-        mass_matrix[(6, 8)] = tmp52;
-        mass_matrix[(7, 0)] = tmp8;
-        mass_matrix[(7, 1)] = tmp12;
-        mass_matrix[(7, 2)] = tmp17;
-        mass_matrix[(7, 3)] = tmp40;
-        mass_matrix[(7, 4)] = tmp43;
-        mass_matrix[(7, 5)] = tmp46;
-        mass_matrix[(7, 6)] = tmp51;
-        mass_matrix[(7, 7)] = (0.5
-            * ((2.0 * (tmp37 * tmp37) * b) + (2.0 * (tmp38 * tmp38) * a)
-                + (2.0 * (tmp39 * tmp39) * c)))
-            + (0.25
-                * ((2.0 * (tmp16 * tmp16)) + (2.0 * tmp49 * tmp53)
-                    + (2.0 * tmp53 * tmp50)) * m)
-            + (0.5 * ((2.0 * tmp49 * b) + (2.0 * a * tmp50)));
-        mass_matrix[(7, 8)] = tmp54;
-        mass_matrix[(8, 0)] = tmp9;
-        mass_matrix[(8, 1)] = tmp13;
-        mass_matrix[(8, 3)] = tmp41;
-        mass_matrix[(8, 4)] = tmp44;
-        mass_matrix[(8, 5)] = tmp47;
-        mass_matrix[(8, 6)] = tmp52;
-        mass_matrix[(8, 7)] = tmp54;
-        mass_matrix[(8, 8)] = (0.5
-            * ((2.0 * (tmp32 * tmp32) * a) + (2.0 * (tmp29 * tmp29) * b)
-                + (2.0 * (tmp27 * tmp27) * tmp19 * c)))
-            + (0.25 * ((2.0 * (tmp1 * tmp1)) + (2.0 * (p1 * p1))) * m) + c;
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_robe_kane_exact {
+    impl super::RobeKaneExact {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "aa74f32f003ffcdc68d37ac3510bbd35";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 9] = [
+            "p1",
+            "p2",
+            "p3",
+            "th1",
+            "th2",
+            "th3",
+            "psi1",
+            "psi2",
+            "psi3",
+        ];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 27] = [
+            "m",
+            "a",
+            "b",
+            "c",
+            "l",
+            "gm",
+            "s11",
+            "s12",
+            "s13",
+            "s14",
+            "s15",
+            "s16",
+            "s22",
+            "s23",
+            "s24",
+            "s25",
+            "s26",
+            "s33",
+            "s34",
+            "s35",
+            "s36",
+            "s44",
+            "s45",
+            "s46",
+            "s55",
+            "s56",
+            "s66",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 3] = [
+            "omega_orbit",
+            "radius",
+            "radius_rate",
+        ];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 9;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 18;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 3;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 9>,
-    ) {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let p1_dot = q_dot[0];
-        let p2_dot = q_dot[1];
-        let p3_dot = q_dot[2];
-        let th1_dot = q_dot[3];
-        let th2_dot = q_dot[4];
-        let th3_dot = q_dot[5];
-        let psi1_dot = q_dot[6];
-        let psi2_dot = q_dot[7];
-        let psi3_dot = q_dot[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let gm = self.gm;
-        let s11 = self.s11;
-        let s12 = self.s12;
-        let s13 = self.s13;
-        let s14 = self.s14;
-        let s15 = self.s15;
-        let s16 = self.s16;
-        let s22 = self.s22;
-        let s23 = self.s23;
-        let s24 = self.s24;
-        let s25 = self.s25;
-        let s26 = self.s26;
-        let s33 = self.s33;
-        let s34 = self.s34;
-        let s35 = self.s35;
-        let s36 = self.s36;
-        let s44 = self.s44;
-        let s45 = self.s45;
-        let s46 = self.s46;
-        let s55 = self.s55;
-        let s56 = self.s56;
-        let s66 = self.s66;
-        let omega_orbit = u[0];
-        let radius = u[1];
-        let radius_rate = u[2];
-        let tmp0 = 0.5 * m;
-        let tmp1 = l + p2;
-        let tmp2 = psi2.sin();
-        let tmp3 = psi2.cos();
-        let tmp4 = psi3.sin();
-        let tmp5 = (-tmp1 * tmp2) + (-tmp3 * p3 * tmp4);
-        let tmp6 = 0.5 * tmp5 * m;
-        let tmp7 = psi3.cos();
-        let tmp8 = 0.5 * tmp7 * m * p3;
-        let tmp9 = -0.5 * m * tmp1;
-        let tmp10 = (-tmp3 * tmp7 * p3) + (p1 * tmp2);
-        let tmp11 = 0.5 * tmp10 * m;
-        let tmp12 = -0.5 * m * p3 * tmp4;
-        let tmp13 = 0.5 * m * p1;
-        let tmp14 = (tmp3 * tmp7 * tmp1) + (tmp3 * p1 * tmp4);
-        let tmp15 = 0.5 * tmp14 * m;
-        let tmp16 = (tmp1 * tmp4) + (-tmp7 * p1);
-        let tmp17 = 0.5 * tmp16 * m;
-        let tmp18 = th2.cos();
-        let tmp19 = tmp18 * tmp18;
-        let tmp20 = th3.cos();
-        let tmp21 = tmp20 * tmp20;
-        let tmp22 = th3.sin();
-        let tmp23 = tmp22 * tmp22;
-        let tmp24 = th2.sin();
-        let tmp25 = 0.5
-            * ((-2.0 * tmp18 * tmp20 * b * tmp22) + (2.0 * tmp18 * tmp20 * a * tmp22));
-        let tmp26 = c * tmp24;
-        let tmp27 = th1.cos();
-        let tmp28 = th1.sin();
-        let tmp29 = (tmp27 * tmp24 * tmp22) + (tmp20 * tmp28);
-        let tmp30 = (-tmp28 * tmp24 * tmp22) + (tmp27 * tmp20);
-        let tmp31 = (tmp29 * tmp2) + (-tmp30 * tmp3 * tmp4)
-            + (-tmp18 * tmp3 * tmp7 * tmp22);
-        let tmp32 = (-tmp27 * tmp20 * tmp24) + (tmp28 * tmp22);
-        let tmp33 = (tmp27 * tmp22) + (tmp20 * tmp28 * tmp24);
-        let tmp34 = (tmp32 * tmp2) + (-tmp33 * tmp3 * tmp4)
-            + (tmp18 * tmp20 * tmp3 * tmp7);
-        let tmp35 = (tmp27 * tmp18 * tmp2) + (tmp18 * tmp3 * tmp28 * tmp4)
-            + (tmp3 * tmp7 * tmp24);
-        let tmp36 = 0.5
-            * ((-2.0 * tmp31 * tmp18 * b * tmp22) + (2.0 * tmp34 * tmp18 * tmp20 * a)
-                + (2.0 * tmp35 * c * tmp24));
-        let tmp37 = (tmp30 * tmp7) + (-tmp18 * tmp22 * tmp4);
-        let tmp38 = (tmp33 * tmp7) + (tmp18 * tmp20 * tmp4);
-        let tmp39 = (-tmp18 * tmp7 * tmp28) + (tmp24 * tmp4);
-        let tmp40 = 0.5
-            * ((-2.0 * tmp37 * tmp18 * b * tmp22) + (2.0 * tmp38 * tmp18 * tmp20 * a)
-                + (2.0 * tmp39 * c * tmp24));
-        let tmp41 = 0.5
-            * ((-2.0 * tmp29 * tmp18 * b * tmp22) + (2.0 * tmp32 * tmp18 * tmp20 * a)
-                + (2.0 * tmp27 * tmp18 * c * tmp24));
-        let tmp42 = 0.5 * ((2.0 * tmp34 * a * tmp22) + (2.0 * tmp31 * tmp20 * b));
-        let tmp43 = 0.5 * ((2.0 * tmp37 * tmp20 * b) + (2.0 * tmp38 * a * tmp22));
-        let tmp44 = 0.5 * ((2.0 * tmp32 * a * tmp22) + (2.0 * tmp29 * tmp20 * b));
-        let tmp45 = tmp35 * c;
-        let tmp46 = tmp39 * c;
-        let tmp47 = tmp27 * tmp18 * c;
-        let tmp48 = tmp34 * tmp34;
-        let tmp49 = tmp31 * tmp31;
-        let tmp50 = tmp35 * tmp35;
-        let tmp51 = tmp3 * tmp3;
-        let tmp52 = tmp7 * tmp7;
-        let tmp53 = tmp4 * tmp4;
-        let tmp54 = tmp2 * tmp2;
-        let tmp55 = (0.25
-            * ((-2.0 * tmp10 * p3 * tmp4) + (2.0 * tmp16 * tmp14)
-                + (2.0 * tmp5 * tmp7 * p3)) * m)
-            + (0.5 * ((-2.0 * tmp3 * tmp7 * b * tmp4) + (2.0 * tmp3 * tmp7 * a * tmp4)))
-            + (0.5
-                * ((2.0 * tmp34 * tmp38 * a) + (2.0 * tmp37 * tmp31 * b)
-                    + (2.0 * tmp39 * tmp35 * c)));
-        let tmp56 = (0.25 * ((-2.0 * tmp5 * tmp1) + (2.0 * tmp10 * p1)) * m)
-            + (0.5
-                * ((2.0 * tmp34 * tmp32 * a) + (2.0 * tmp31 * tmp29 * b)
-                    + (2.0 * tmp27 * tmp35 * tmp18 * c))) + (c * tmp2);
-        let tmp57 = p3 * p3;
-        let tmp58 = (0.25 * ((-2.0 * tmp7 * tmp1 * p3) + (-2.0 * p1 * p3 * tmp4)) * m)
-            + (0.5
-                * ((2.0 * tmp37 * tmp29 * b) + (2.0 * tmp38 * tmp32 * a)
-                    + (2.0 * tmp39 * tmp27 * tmp18 * c)));
-        let tmp59 = psi1.cos();
-        let tmp60 = psi1.sin();
-        let tmp61 = (tmp59 * tmp2 * tmp4) + (tmp7 * tmp60);
-        let tmp62 = (tmp61 * p3) + (-tmp59 * tmp3 * tmp1);
-        let tmp63 = 1.0 / radius;
-        let tmp64 = (-tmp59 * tmp7 * tmp2) + (tmp60 * tmp4);
-        let tmp65 = (tmp64 * omega_orbit) + (tmp3 * tmp7 * psi1_dot) + (psi2_dot * tmp4);
-        let tmp66 = (tmp61 * omega_orbit) + (-tmp3 * psi1_dot * tmp4)
-            + (tmp7 * psi2_dot);
-        let tmp67 = (tmp65 * tmp1) + (-tmp66 * p1) + p3_dot;
-        let tmp68 = (tmp59 * tmp3 * omega_orbit) + (psi1_dot * tmp2) + psi3_dot;
-        let tmp69 = (tmp68 * p1) + (-tmp65 * p3) + p2_dot;
-        let tmp70 = (-tmp60 * tmp2 * tmp4) + (tmp59 * tmp7);
-        let tmp71 = (tmp70 * p3 * omega_orbit) + (tmp3 * tmp1 * tmp60 * omega_orbit);
-        let tmp72 = (((-tmp60 * tmp4) + (tmp59 * tmp7 * tmp2)) * omega_orbit)
-            + (-tmp3 * tmp7 * psi1_dot) + (-psi2_dot * tmp4);
-        let tmp73 = (tmp59 * tmp3 * tmp4 * omega_orbit) + (psi1_dot * tmp2 * tmp4);
-        let tmp74 = (-tmp59 * tmp2 * omega_orbit) + (tmp3 * psi1_dot);
-        let tmp75 = (tmp73 * p3) + (-tmp74 * tmp1);
-        let tmp76 = 1.0 / radius.powi(4);
-        let tmp77 = a + b + c;
-        let tmp78 = (0.5 * tmp32 * p3) + (0.5 * tmp33 * tmp1)
-            + (0.5 * tmp18 * tmp20 * p1);
-        let tmp79 = 1.0 / (radius * radius);
-        let tmp80 = (-0.5 * tmp18 * tmp1 * tmp28) + (0.5 * tmp27 * tmp18 * p3)
-            + (0.5 * p1 * tmp24);
-        let tmp81 = (0.5 * tmp30 * tmp1) + (0.5 * tmp29 * p3)
-            + (-0.5 * tmp18 * p1 * tmp22);
-        let tmp82 = (tmp78 * tmp34 / radius) + (tmp81 * tmp31 / radius)
-            + (tmp80 * tmp35 / radius);
-        let tmp83 = (0.5 * tmp34 * tmp18 * tmp20 / radius)
-            + (0.5 * tmp35 * tmp24 / radius) + (-0.5 * tmp31 * tmp18 * tmp22 / radius);
-        let tmp84 = (-0.5 * tmp3 * tmp7 * p1 / radius) + (-0.5 * p3 * tmp2 / radius)
-            + (0.5 * tmp3 * tmp1 * tmp4 / radius);
-        let tmp85 = 1.0 / radius.powi(3);
-        let tmp86 = (tmp48 * a) + (tmp49 * b) + (tmp50 * c);
-        let tmp87 = (tmp51 * tmp52 * a) + (tmp51 * b * tmp53) + (c * tmp54);
-        let tmp88 = (-tmp64 * p3) + (tmp59 * tmp3 * p1);
-        let tmp89 = (tmp66 * p3) + (-tmp68 * tmp1) + p1_dot;
-        let tmp90 = (-tmp59 * tmp3 * tmp7 * omega_orbit) + (-tmp7 * psi1_dot * tmp2);
-        let tmp91 = (tmp74 * p1) + (-tmp90 * p3);
-        let tmp92 = (0.5 * tmp34 * tmp33 / radius) + (0.5 * tmp31 * tmp30 / radius)
-            + (-0.5 * tmp35 * tmp18 * tmp28 / radius);
-        let tmp93 = (tmp59 * tmp4) + (tmp7 * tmp60 * tmp2);
-        let tmp94 = (-tmp93 * p3 * omega_orbit) + (-tmp3 * p1 * tmp60 * omega_orbit);
-        let tmp95 = (tmp64 * tmp1) + (-tmp61 * p1);
-        let tmp96 = (tmp66 * tmp1) + (-tmp72 * p1);
-        let tmp97 = (tmp90 * tmp1) + (-tmp73 * p1);
-        let tmp98 = (tmp93 * tmp1 * omega_orbit) + (-tmp70 * p1 * omega_orbit);
-        let tmp99 = (0.5 * tmp34 * tmp32 / radius) + (0.5 * tmp31 * tmp29 / radius)
-            + (0.5 * tmp27 * tmp35 * tmp18 / radius);
-        let tmp100 = (tmp30 * tmp61) + (tmp29 * tmp59 * tmp3) + (-tmp64 * tmp18 * tmp22);
-        let tmp101 = (tmp32 * tmp59 * tmp3) + (tmp64 * tmp18 * tmp20) + (tmp33 * tmp61);
-        let tmp102 = (tmp64 * tmp24) + (-tmp18 * tmp61 * tmp28)
-            + (tmp27 * tmp18 * tmp59 * tmp3);
-        let tmp103 = (tmp65 * tmp18 * tmp20) + (tmp66 * tmp33) + (tmp32 * tmp68)
-            + (tmp18 * tmp20 * th1_dot) + (th2_dot * tmp22);
-        let tmp104 = (-tmp28 * tmp22) + (tmp27 * tmp20 * tmp24);
-        let tmp105 = (tmp66 * tmp104) + (tmp33 * tmp68);
-        let tmp106 = (tmp65 * tmp24) + (-tmp66 * tmp18 * tmp28) + (tmp27 * tmp18 * tmp68)
-            + (th1_dot * tmp24) + th3_dot;
-        let tmp107 = (-tmp66 * tmp27 * tmp18) + (-tmp18 * tmp68 * tmp28);
-        let tmp108 = (-tmp27 * tmp24 * tmp22) + (-tmp20 * tmp28);
-        let tmp109 = (tmp66 * tmp108) + (tmp30 * tmp68);
-        let tmp110 = (tmp66 * tmp30) + (tmp29 * tmp68) + (-tmp65 * tmp18 * tmp22)
-            + (-tmp18 * th1_dot * tmp22) + (tmp20 * th2_dot);
-        let tmp111 = (0.5 * tmp104 * tmp1) + (0.5 * tmp33 * p3);
-        let tmp112 = (0.5 * tmp108 * tmp1) + (0.5 * tmp30 * p3);
-        let tmp113 = (-0.5 * tmp27 * tmp18 * tmp1) + (-0.5 * tmp18 * p3 * tmp28);
-        let tmp114 = (tmp33 * tmp2) + (-tmp104 * tmp3 * tmp4);
-        let tmp115 = (tmp30 * tmp2) + (-tmp108 * tmp3 * tmp4);
-        let tmp116 = (-tmp18 * tmp28 * tmp2) + (tmp27 * tmp18 * tmp3 * tmp4);
-        let tmp117 = (tmp78 * tmp114 / radius) + (tmp34 * tmp111 / radius)
-            + (tmp112 * tmp31 / radius) + (tmp81 * tmp115 / radius)
-            + (tmp113 * tmp35 / radius) + (tmp80 * tmp116 / radius);
-        let tmp118 = (-5.0 * tmp82) + 1.0;
-        let tmp119 = (-tmp27 * tmp22) + (-tmp20 * tmp28 * tmp24);
-        let tmp120 = (tmp66 * tmp119) + (tmp104 * tmp68) + (-tmp65 * tmp18 * tmp20)
-            + (-tmp18 * tmp20 * th1_dot) + (-th2_dot * tmp22);
-        let tmp121 = (tmp65 * tmp24 * tmp22) + (-tmp66 * tmp18 * tmp28 * tmp22)
-            + (tmp27 * tmp18 * tmp68 * tmp22) + (th1_dot * tmp24 * tmp22);
-        let tmp122 = (tmp65 * tmp18) + (tmp66 * tmp28 * tmp24) + (-tmp27 * tmp68 * tmp24)
-            + (tmp18 * th1_dot);
-        let tmp123 = (tmp66 * tmp18 * tmp20 * tmp28) + (-tmp65 * tmp20 * tmp24)
-            + (-tmp27 * tmp18 * tmp20 * tmp68) + (-tmp20 * th1_dot * tmp24);
-        let tmp124 = (tmp72 * tmp30) + (-tmp66 * tmp18 * tmp22);
-        let tmp125 = (tmp72 * tmp33) + (tmp66 * tmp18 * tmp20);
-        let tmp126 = (tmp66 * tmp24) + (-tmp72 * tmp18 * tmp28);
-        let tmp127 = (tmp74 * tmp29) + (tmp30 * tmp73) + (-tmp90 * tmp18 * tmp22);
-        let tmp128 = (tmp32 * tmp74) + (tmp90 * tmp18 * tmp20) + (tmp33 * tmp73);
-        let tmp129 = (tmp90 * tmp24) + (tmp74 * tmp27 * tmp18)
-            + (-tmp18 * tmp73 * tmp28);
-        let tmp130 = (tmp30 * tmp70 * omega_orbit)
-            + (-tmp29 * tmp3 * tmp60 * omega_orbit)
-            + (-tmp18 * tmp93 * tmp22 * omega_orbit);
-        let tmp131 = (tmp70 * tmp33 * omega_orbit)
-            + (-tmp32 * tmp3 * tmp60 * omega_orbit)
-            + (tmp18 * tmp20 * tmp93 * omega_orbit);
-        let tmp132 = (tmp93 * tmp24 * omega_orbit)
-            + (-tmp70 * tmp18 * tmp28 * omega_orbit)
-            + (-tmp27 * tmp18 * tmp3 * tmp60 * omega_orbit);
-        let tmp133 = (-0.5 * tmp27 * tmp18 * tmp20 * p3) + (-0.5 * tmp20 * p1 * tmp24)
-            + (0.5 * tmp18 * tmp20 * tmp1 * tmp28);
-        let tmp134 = (-0.5 * tmp18 * tmp1 * tmp28 * tmp22)
-            + (0.5 * tmp27 * tmp18 * p3 * tmp22) + (0.5 * p1 * tmp24 * tmp22);
-        let tmp135 = (0.5 * tmp1 * tmp28 * tmp24) + (-0.5 * tmp27 * p3 * tmp24)
-            + (0.5 * tmp18 * p1);
-        let tmp136 = (-tmp27 * tmp18 * tmp20 * tmp2)
-            + (-tmp18 * tmp20 * tmp3 * tmp28 * tmp4) + (-tmp20 * tmp3 * tmp7 * tmp24);
-        let tmp137 = (tmp27 * tmp18 * tmp22 * tmp2)
-            + (tmp18 * tmp3 * tmp28 * tmp22 * tmp4) + (tmp3 * tmp7 * tmp24 * tmp22);
-        let tmp138 = (-tmp27 * tmp24 * tmp2) + (-tmp3 * tmp28 * tmp24 * tmp4)
-            + (tmp18 * tmp3 * tmp7);
-        let tmp139 = (tmp78 * tmp136 / radius) + (tmp34 * tmp133 / radius)
-            + (tmp81 * tmp137 / radius) + (tmp31 * tmp134 / radius)
-            + (tmp135 * tmp35 / radius) + (tmp138 * tmp80 / radius);
-        let tmp140 = (0.5 * tmp119 * tmp1) + (0.5 * tmp104 * p3)
-            + (-0.5 * tmp18 * tmp20 * p1);
-        let tmp141 = (tmp104 * tmp2) + (-tmp119 * tmp3 * tmp4)
-            + (-tmp18 * tmp20 * tmp3 * tmp7);
-        let tmp142 = (tmp78 * tmp31 / radius) + (tmp34 * tmp81 / radius)
-            + (tmp140 * tmp31 / radius) + (tmp81 * tmp141 / radius);
-        let tmp143 = (-tmp33 * tmp3 * tmp7) + (-tmp18 * tmp20 * tmp3 * tmp4);
-        let tmp144 = (-tmp3 * tmp24 * tmp4) + (tmp18 * tmp3 * tmp7 * tmp28);
-        let tmp145 = (-tmp30 * tmp3 * tmp7) + (tmp18 * tmp3 * tmp22 * tmp4);
-        let tmp146 = (tmp32 * tmp3) + (tmp33 * tmp2 * tmp4)
-            + (-tmp18 * tmp20 * tmp7 * tmp2);
-        let tmp147 = (-tmp18 * tmp28 * tmp2 * tmp4) + (-tmp7 * tmp24 * tmp2)
-            + (tmp27 * tmp18 * tmp3);
-        let tmp148 = (tmp30 * tmp2 * tmp4) + (tmp29 * tmp3)
-            + (tmp18 * tmp7 * tmp22 * tmp2);
-        let tmp149 = (tmp146 * tmp78 / radius) + (tmp81 * tmp148 / radius)
-            + (tmp80 * tmp147 / radius);
-        let tmp150 = (-0.5 * tmp1 * tmp2 * tmp4 / radius) + (-0.5 * tmp3 * p3 / radius)
-            + (0.5 * tmp7 * p1 * tmp2 / radius);
-        let tmp151 = (-5.0 * tmp84) + 1.0;
-        let tmp152 = (tmp78 * tmp143 / radius) + (tmp81 * tmp145 / radius)
-            + (tmp80 * tmp144 / radius);
-        let tmp153 = (0.5 * tmp3 * tmp7 * tmp1 / radius)
-            + (0.5 * tmp3 * p1 * tmp4 / radius);
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            9,
-            9,
-        >::zeros();
-        mass_matrix[(0, 0)] = tmp0;
-        mass_matrix[(0, 6)] = tmp6;
-        mass_matrix[(0, 7)] = tmp8;
-        mass_matrix[(0, 8)] = tmp9;
-        mass_matrix[(1, 1)] = tmp0;
-        mass_matrix[(1, 6)] = tmp11;
-        mass_matrix[(1, 7)] = tmp12;
-        mass_matrix[(1, 8)] = tmp13;
-        mass_matrix[(2, 2)] = tmp0;
-        mass_matrix[(2, 6)] = tmp15;
-        mass_matrix[(2, 7)] = tmp17;
-        mass_matrix[(3, 3)] = 0.5
-            * ((2.0 * tmp19 * tmp21 * a) + (2.0 * tmp19 * b * tmp23)
-                + (2.0 * c * (tmp24 * tmp24)));
-        mass_matrix[(3, 4)] = tmp25;
-        mass_matrix[(3, 5)] = tmp26;
-        mass_matrix[(3, 6)] = tmp36;
-        mass_matrix[(3, 7)] = tmp40;
-        mass_matrix[(3, 8)] = tmp41;
-        mass_matrix[(4, 3)] = tmp25;
-        mass_matrix[(4, 4)] = 0.5 * ((2.0 * tmp21 * b) + (2.0 * a * tmp23));
-        mass_matrix[(4, 6)] = tmp42;
-        mass_matrix[(4, 7)] = tmp43;
-        mass_matrix[(4, 8)] = tmp44;
-        mass_matrix[(5, 3)] = tmp26;
-        mass_matrix[(5, 5)] = c;
-        mass_matrix[(5, 6)] = tmp45;
-        mass_matrix[(5, 7)] = tmp46;
-        mass_matrix[(5, 8)] = tmp47;
-        mass_matrix[(6, 0)] = tmp6;
-        mass_matrix[(6, 1)] = tmp11;
-        mass_matrix[(6, 2)] = tmp15;
-        mass_matrix[(6, 3)] = tmp36;
-        mass_matrix[(6, 4)] = tmp42;
-        mass_matrix[(6, 5)] = tmp45;
-        mass_matrix[(6, 6)] = (0.5
-            * ((2.0 * tmp48 * a) + (2.0 * tmp49 * b) + (2.0 * tmp50 * c)))
-            + (0.25
-                * ((2.0 * (tmp5 * tmp5)) + (2.0 * (tmp10 * tmp10))
-                    + (2.0 * (tmp14 * tmp14))) * m)
-            + (0.5
-                * ((2.0 * tmp51 * tmp52 * a) + (2.0 * tmp51 * b * tmp53)
-                    + (2.0 * c * tmp54)));
-        mass_matrix[(6, 7)] = tmp55;
-        mass_matrix[(6, 8)] = tmp56;
-        mass_matrix[(7, 0)] = tmp8;
-        mass_matrix[(7, 1)] = tmp12;
-        mass_matrix[(7, 2)] = tmp17;
-        mass_matrix[(7, 3)] = tmp40;
-        mass_matrix[(7, 4)] = tmp43;
-        mass_matrix[(7, 5)] = tmp46;
-        mass_matrix[(7, 6)] = tmp55;
-        mass_matrix[(7, 7)] = (0.5
-            * ((2.0 * (tmp37 * tmp37) * b) + (2.0 * (tmp38 * tmp38) * a)
-                + (2.0 * (tmp39 * tmp39) * c)))
-            + (0.25
-                * ((2.0 * (tmp16 * tmp16)) + (2.0 * tmp52 * tmp57)
-                    + (2.0 * tmp57 * tmp53)) * m)
-            + (0.5 * ((2.0 * tmp52 * b) + (2.0 * a * tmp53)));
-        mass_matrix[(7, 8)] = tmp58;
-        mass_matrix[(8, 0)] = tmp9;
-        mass_matrix[(8, 1)] = tmp13;
-        mass_matrix[(8, 3)] = tmp41;
-        mass_matrix[(8, 4)] = tmp44;
-        mass_matrix[(8, 5)] = tmp47;
-        mass_matrix[(8, 6)] = tmp56;
-        mass_matrix[(8, 7)] = tmp58;
-        mass_matrix[(8, 8)] = (0.5
-            * ((2.0 * (tmp32 * tmp32) * a) + (2.0 * (tmp29 * tmp29) * b)
-                + (2.0 * (tmp27 * tmp27) * tmp19 * c)))
-            + (0.25 * ((2.0 * (tmp1 * tmp1)) + (2.0 * (p1 * p1))) * m) + c;
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 9>::zeros();
-        forcing[0] = (tmp62 * m * omega_orbit * radius_rate / radius)
-            + (0.25 * ((-2.0 * tmp67 * tmp66) + (2.0 * tmp69 * tmp68)) * m)
-            + (0.5 * tmp68 * m * p2_dot) + (-0.5 * tmp71 * m * psi1_dot)
-            + (-0.5 * tmp72 * m * p3 * psi3_dot) + (-0.5 * tmp75 * m * psi2_dot)
-            + (-0.5 * tmp66 * m * p3_dot)
-            - ((-0.75 * tmp3 * tmp7 * tmp77 * gm / radius.powi(4))
-                + (0.5
-                    * ((2.0 * s15 * th2) + (2.0 * s16 * th3) + (2.0 * s11 * p1)
-                        + (2.0 * s12 * p2) + (2.0 * s13 * p3) + (2.0 * s14 * th1)))
-                + (-((0.5
-                    * (-((tmp78 * tmp18 * tmp20 / (radius * radius))
-                        + (tmp80 * tmp24 / (radius * radius))
-                        + (-tmp81 * tmp18 * tmp22 / (radius * radius)))
-                        + (6.0 * tmp82 * tmp83))) - tmp83) * m * gm / radius)
-                + (-((0.5
-                    * ((-3.0 * tmp84 * tmp3 * tmp7 / radius)
-                        + (-0.5 * p1 / (radius * radius))))
-                    + (0.5 * tmp3 * tmp7 / radius)) * m * gm / radius)
-                + (1.5 * tmp83 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp83 * tmp86)
-                        + (2.0
-                            * ((0.5 * tmp34 * tmp18 * tmp20 * a / radius)
-                                + (0.5 * tmp35 * c * tmp24 / radius)
-                                + (-0.5 * tmp31 * tmp18 * b * tmp22 / radius)))) * gm
-                    / radius.powi(3))
-                + (1.5
-                    * ((-tmp3 * tmp7 * a / radius)
-                        + (2.5 * tmp3 * tmp87 * tmp7 / radius)) * gm / radius.powi(3)));
-        forcing[1] = (0.5 * tmp65 * m * p3_dot) + (0.5 * tmp66 * m * p3 * psi3_dot)
-            + (tmp88 * m * omega_orbit * radius_rate / radius)
-            + (0.25 * ((-2.0 * tmp89 * tmp68) + (2.0 * tmp67 * tmp65)) * m)
-            + (-0.5 * tmp91 * m * psi2_dot)
-            - ((0.5
-                * ((2.0 * s22 * p2) + (2.0 * s23 * p3) + (2.0 * s24 * th1)
-                    + (2.0 * s25 * th2) + (2.0 * s26 * th3) + (2.0 * s12 * p1)))
-                + (-((0.5
-                    * (-((tmp78 * tmp33 / (radius * radius))
-                        + (tmp81 * tmp30 / (radius * radius))
-                        + (-tmp80 * tmp18 * tmp28 / (radius * radius)))
-                        + (6.0 * tmp82 * tmp92))) - tmp92) * m * gm / radius)
-                + (-((0.5
-                    * ((-0.5 * tmp1 / (radius * radius))
-                        + (3.0 * tmp84 * tmp3 * tmp4 / radius)))
-                    + (-0.5 * tmp3 * tmp4 / radius)) * m * gm / radius)
-                + (1.5 * tmp92 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp92 * tmp86)
-                        + (2.0
-                            * ((0.5 * tmp34 * tmp33 * a / radius)
-                                + (0.5 * tmp31 * tmp30 * b / radius)
-                                + (-0.5 * tmp35 * tmp18 * c * tmp28 / radius)))) * gm
-                    / radius.powi(3))
-                + (1.5
-                    * ((-2.5 * tmp3 * tmp87 * tmp4 / radius)
-                        + (tmp3 * b * tmp4 / radius)) * gm / radius.powi(3))
-                + (0.75 * tmp3 * tmp77 * gm * tmp4 / radius.powi(4)))
-            + (-0.5 * tmp94 * m * psi1_dot) + (-0.5 * tmp68 * m * p1_dot);
-        forcing[2] = (tmp95 * m * omega_orbit * radius_rate / radius)
-            + (0.5 * tmp66 * m * p1_dot)
-            + (0.25 * ((-2.0 * tmp65 * tmp69) + (2.0 * tmp89 * tmp66)) * m)
-            + (-0.5 * tmp96 * m * psi3_dot) + (-0.5 * tmp97 * m * psi2_dot)
-            + (-0.5 * tmp65 * m * p2_dot) + (-0.5 * tmp98 * m * psi1_dot)
-            - ((-0.75 * tmp77 * gm * tmp2 / radius.powi(4))
-                + (0.5
-                    * ((2.0 * s23 * p2) + (2.0 * s33 * p3) + (2.0 * s34 * th1)
-                        + (2.0 * s35 * th2) + (2.0 * s36 * th3) + (2.0 * s13 * p1)))
-                + (-((0.5
-                    * (-((tmp78 * tmp32 / (radius * radius))
-                        + (tmp81 * tmp29 / (radius * radius))
-                        + (tmp80 * tmp27 * tmp18 / (radius * radius)))
-                        + (6.0 * tmp82 * tmp99))) - tmp99) * m * gm / radius)
-                + (-((0.5
-                    * ((-3.0 * tmp84 * tmp2 / radius) + (-0.5 * p3 / (radius * radius))))
-                    + (0.5 * tmp2 / radius)) * m * gm / radius)
-                + (1.5 * tmp99 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp99 * tmp86)
-                        + (2.0
-                            * ((0.5 * tmp34 * tmp32 * a / radius)
-                                + (0.5 * tmp31 * tmp29 * b / radius)
-                                + (0.5 * tmp27 * tmp35 * tmp18 * c / radius)))) * gm
-                    / radius.powi(3))
-                + (1.5 * ((-c * tmp2 / radius) + (2.5 * tmp87 * tmp2 / radius)) * gm
-                    / radius.powi(3)));
-        forcing[3] = (((-2.0 * tmp100 * tmp18 * b * tmp22)
-            + (2.0 * tmp101 * tmp18 * tmp20 * a) + (2.0 * tmp102 * c * tmp24))
-            * omega_orbit * radius_rate / radius)
-            + (0.5
-                * ((2.0 * tmp103 * tmp105 * a) + (2.0 * tmp106 * tmp107 * c)
-                    + (2.0 * tmp109 * tmp110 * b)))
-            - ((0.5
-                * ((2.0 * s24 * p2) + (2.0 * s34 * p3) + (2.0 * s44 * th1)
-                    + (2.0 * s45 * th2) + (2.0 * s46 * th3) + (2.0 * s14 * p1)))
-                + (-((0.5
-                    * (-((2.0 * tmp78 * tmp111 / (radius * radius))
-                        + (2.0 * tmp112 * tmp81 / (radius * radius))
-                        + (2.0 * tmp113 * tmp80 / (radius * radius)))
-                        + (6.0 * tmp82 * tmp117))) - tmp117) * m * gm / radius)
-                + (1.5 * tmp117 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp117 * tmp86)
-                        + (tmp118
-                            * ((2.0 * tmp34 * tmp114 * a) + (2.0 * tmp115 * tmp31 * b)
-                                + (2.0 * tmp116 * tmp35 * c)))
-                        + (2.0
-                            * ((tmp78 * tmp114 * a / radius)
-                                + (tmp34 * tmp111 * a / radius)
-                                + (tmp112 * tmp31 * b / radius)
-                                + (tmp81 * tmp115 * b / radius)
-                                + (tmp113 * tmp35 * c / radius)
-                                + (tmp80 * tmp116 * c / radius)))) * gm / radius.powi(3)))
-            + (-0.5
-                * ((-2.0 * tmp103 * tmp18 * a * tmp22)
-                    + (-2.0 * tmp120 * tmp18 * b * tmp22)
-                    + (-2.0 * tmp110 * tmp18 * tmp20 * b)
-                    + (2.0 * tmp110 * tmp18 * tmp20 * a)) * th3_dot)
-            + (-0.5
-                * ((-2.0 * tmp103 * tmp20 * a * tmp24)
-                    + (-2.0 * tmp121 * tmp18 * b * tmp22) + (2.0 * tmp122 * c * tmp24)
-                    + (2.0 * tmp106 * tmp18 * c) + (2.0 * tmp110 * b * tmp24 * tmp22)
-                    + (2.0 * tmp123 * tmp18 * tmp20 * a)) * th2_dot)
-            + (-0.5
-                * ((-2.0 * tmp124 * tmp18 * b * tmp22)
-                    + (2.0 * tmp125 * tmp18 * tmp20 * a) + (2.0 * tmp126 * c * tmp24))
-                * psi3_dot)
-            + (-0.5
-                * ((-2.0 * tmp109 * tmp18 * b * tmp22)
-                    + (2.0 * tmp105 * tmp18 * tmp20 * a) + (2.0 * tmp107 * c * tmp24))
-                * th1_dot)
-            + (-0.5
-                * ((-2.0 * tmp127 * tmp18 * b * tmp22)
-                    + (2.0 * tmp128 * tmp18 * tmp20 * a) + (2.0 * tmp129 * c * tmp24))
-                * psi2_dot)
-            + (-0.5
-                * ((-2.0 * tmp130 * tmp18 * b * tmp22)
-                    + (2.0 * tmp131 * tmp18 * tmp20 * a) + (2.0 * tmp132 * c * tmp24))
-                * psi1_dot);
-        forcing[4] = (0.5
-            * ((2.0 * tmp122 * tmp106 * c) + (2.0 * tmp103 * tmp123 * a)
-                + (2.0 * tmp121 * tmp110 * b)))
-            + (((2.0 * tmp101 * a * tmp22) + (2.0 * tmp100 * tmp20 * b)) * omega_orbit
-                * radius_rate / radius)
-            - ((0.5
-                * ((2.0 * s15 * p1) + (2.0 * s25 * p2) + (2.0 * s35 * p3)
-                    + (2.0 * s45 * th1) + (2.0 * s55 * th2) + (2.0 * s56 * th3)))
-                + (-((0.5
-                    * (-((2.0 * tmp78 * tmp133 / (radius * radius))
-                        + (2.0 * tmp81 * tmp134 / (radius * radius))
-                        + (2.0 * tmp135 * tmp80 / (radius * radius)))
-                        + (6.0 * tmp82 * tmp139))) - tmp139) * m * gm / radius)
-                + (1.5 * tmp139 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp139 * tmp86)
-                        + (tmp118
-                            * ((2.0 * tmp34 * tmp136 * a) + (2.0 * tmp31 * tmp137 * b)
-                                + (2.0 * tmp138 * tmp35 * c)))
-                        + (2.0
-                            * ((tmp78 * tmp136 * a / radius)
-                                + (tmp34 * tmp133 * a / radius)
-                                + (tmp81 * tmp137 * b / radius)
-                                + (tmp31 * tmp134 * b / radius)
-                                + (tmp135 * tmp35 * c / radius)
-                                + (tmp138 * tmp80 * c / radius)))) * gm / radius.powi(3)))
-            + (-0.5
-                * ((-2.0 * tmp110 * b * tmp22) + (2.0 * tmp103 * tmp20 * a)
-                    + (2.0 * tmp120 * tmp20 * b) + (2.0 * tmp110 * a * tmp22)) * th3_dot)
-            + (-0.5 * ((2.0 * tmp121 * tmp20 * b) + (2.0 * tmp123 * a * tmp22))
-                * th2_dot)
-            + (-0.5 * ((2.0 * tmp124 * tmp20 * b) + (2.0 * tmp125 * a * tmp22))
-                * psi3_dot)
-            + (-0.5 * ((2.0 * tmp109 * tmp20 * b) + (2.0 * tmp105 * a * tmp22))
-                * th1_dot)
-            + (-0.5 * ((2.0 * tmp128 * a * tmp22) + (2.0 * tmp127 * tmp20 * b))
-                * psi2_dot)
-            + (-0.5 * ((2.0 * tmp130 * tmp20 * b) + (2.0 * tmp131 * a * tmp22))
-                * psi1_dot);
-        forcing[5] = (0.5 * ((2.0 * tmp103 * tmp110 * a) + (2.0 * tmp120 * tmp110 * b)))
-            + (-tmp122 * c * th2_dot) + (-tmp126 * c * psi3_dot)
-            + (-tmp129 * c * psi2_dot)
-            - ((0.5
-                * ((2.0 * s16 * p1) + (2.0 * s26 * p2) + (2.0 * s36 * p3)
-                    + (2.0 * s46 * th1) + (2.0 * s56 * th2) + (2.0 * s66 * th3)))
-                + (-((0.5
-                    * (-((2.0 * tmp78 * tmp81 / (radius * radius))
-                        + (2.0 * tmp140 * tmp81 / (radius * radius)))
-                        + (6.0 * tmp82 * tmp142))) - tmp142) * m * gm / radius)
-                + (1.5 * tmp142 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp142 * tmp86)
-                        + (tmp118
-                            * ((2.0 * tmp34 * tmp31 * a) + (2.0 * tmp141 * tmp31 * b)))
-                        + (2.0
-                            * ((tmp78 * tmp31 * a / radius)
-                                + (tmp34 * tmp81 * a / radius)
-                                + (tmp140 * tmp31 * b / radius)
-                                + (tmp81 * tmp141 * b / radius)))) * gm / radius.powi(3)))
-            + (-tmp132 * c * psi1_dot) + (-tmp107 * c * th1_dot)
-            + (2.0 * tmp102 * c * omega_orbit * radius_rate / radius);
-        forcing[6] = (0.5
-            * ((-2.0 * tmp68 * tmp3 * c * tmp60 * omega_orbit)
-                + (2.0 * tmp65 * tmp93 * a * omega_orbit)
-                + (2.0 * tmp66 * tmp70 * b * omega_orbit)))
-            + (0.25
-                * ((2.0 * tmp67 * tmp98) + (2.0 * tmp89 * tmp71) + (2.0 * tmp69 * tmp94))
-                * m)
-            + (0.5
-                * ((2.0 * tmp103 * tmp131 * a) + (2.0 * tmp106 * tmp132 * c)
-                    + (2.0 * tmp110 * tmp130 * b)))
-            + (-((0.25
-                * ((-2.0 * tmp89 * tmp3 * tmp7 * p3) + (-2.0 * tmp66 * tmp10 * p3)
-                    + (2.0 * tmp67 * ((-tmp3 * tmp1 * tmp4) + (tmp3 * tmp7 * p1)))
-                    + (2.0 * tmp96 * tmp14) + (2.0 * tmp72 * tmp5 * p3)
-                    + (2.0 * tmp69 * tmp3 * p3 * tmp4)) * m)
-                + (0.5
-                    * ((-2.0 * tmp65 * tmp3 * a * tmp4)
-                        + (-2.0 * tmp72 * tmp3 * b * tmp4)
-                        + (-2.0 * tmp66 * tmp3 * tmp7 * b)
-                        + (2.0 * tmp66 * tmp3 * tmp7 * a)))
-                + (0.5
-                    * ((2.0 * tmp103 * tmp143 * a) + (2.0 * tmp106 * tmp144 * c)
-                        + (2.0 * tmp124 * tmp31 * b) + (2.0 * tmp125 * tmp34 * a)
-                        + (2.0 * tmp110 * tmp145 * b) + (2.0 * tmp126 * tmp35 * c))))
-                * psi3_dot)
-            + (-((0.5
-                * ((-2.0 * tmp65 * tmp7 * a * tmp2) + (-2.0 * tmp73 * tmp3 * b * tmp4)
-                    + (2.0 * tmp66 * b * tmp2 * tmp4) + (2.0 * tmp90 * tmp3 * tmp7 * a)
-                    + (2.0 * tmp74 * c * tmp2) + (2.0 * tmp68 * tmp3 * c)))
-                + (0.25
-                    * ((2.0 * tmp67 * ((-tmp7 * tmp1 * tmp2) + (-p1 * tmp2 * tmp4)))
-                        + (2.0 * tmp89 * ((-tmp3 * tmp1) + (p3 * tmp2 * tmp4)))
-                        + (2.0 * tmp97 * tmp14) + (2.0 * tmp91 * tmp10)
-                        + (2.0 * tmp75 * tmp5)
-                        + (2.0 * tmp69 * ((tmp3 * p1) + (tmp7 * p3 * tmp2)))) * m)
-                + (0.5
-                    * ((2.0 * tmp103 * tmp146 * a) + (2.0 * tmp106 * tmp147 * c)
-                        + (2.0 * tmp110 * tmp148 * b) + (2.0 * tmp128 * tmp34 * a)
-                        + (2.0 * tmp129 * tmp35 * c) + (2.0 * tmp127 * tmp31 * b))))
-                * psi2_dot)
-            + (-((0.5
-                * ((-2.0 * tmp70 * tmp3 * b * tmp4 * omega_orbit)
-                    + (-2.0 * tmp3 * c * tmp60 * tmp2 * omega_orbit)
-                    + (2.0 * tmp93 * tmp3 * tmp7 * a * omega_orbit)))
-                + (0.5
-                    * ((2.0 * tmp34 * tmp131 * a) + (2.0 * tmp130 * tmp31 * b)
-                        + (2.0 * tmp132 * tmp35 * c)))
-                + (0.25
-                    * ((2.0 * tmp71 * tmp5) + (2.0 * tmp98 * tmp14)
-                        + (2.0 * tmp94 * tmp10)) * m)) * psi1_dot)
-            + (-0.25
-                * ((-2.0 * tmp89 * tmp3 * tmp4) + (-2.0 * tmp65 * tmp10)
-                    + (-2.0 * tmp69 * tmp3 * tmp7) + (2.0 * tmp66 * tmp5)) * m * p3_dot)
-            + (-0.25
-                * ((-2.0 * tmp89 * tmp2) + (-2.0 * tmp5 * tmp68)
-                    + (2.0 * tmp67 * tmp3 * tmp7) + (2.0 * tmp65 * tmp14)) * m * p2_dot)
-            + (-0.25
-                * ((-2.0 * tmp66 * tmp14) + (2.0 * tmp67 * tmp3 * tmp4)
-                    + (2.0 * tmp69 * tmp2) + (2.0 * tmp10 * tmp68)) * m * p1_dot)
-            + (-0.5
-                * ((2.0 * tmp122 * tmp35 * c) + (2.0 * tmp103 * tmp136 * a)
-                    + (2.0 * tmp106 * tmp138 * c) + (2.0 * tmp121 * tmp31 * b)
-                    + (2.0 * tmp110 * tmp137 * b) + (2.0 * tmp123 * tmp34 * a))
-                * th2_dot)
-            + (-0.5
-                * ((2.0 * tmp103 * tmp31 * a) + (2.0 * tmp120 * tmp31 * b)
-                    + (2.0 * tmp110 * tmp34 * a) + (2.0 * tmp110 * tmp141 * b))
-                * th3_dot)
-            + (-0.5
-                * ((2.0 * tmp103 * tmp114 * a) + (2.0 * tmp106 * tmp116 * c)
-                    + (2.0 * tmp109 * tmp31 * b) + (2.0 * tmp110 * tmp115 * b)
-                    + (2.0 * tmp105 * tmp34 * a) + (2.0 * tmp107 * tmp35 * c)) * th1_dot)
-            + (2.0
-                * ((0.5
-                    * ((-2.0 * tmp61 * tmp3 * b * tmp4) + (2.0 * tmp64 * tmp3 * tmp7 * a)
-                        + (2.0 * tmp59 * tmp3 * c * tmp2)))
-                    + (0.5
-                        * ((2.0 * tmp101 * tmp34 * a) + (2.0 * tmp102 * tmp35 * c)
-                            + (2.0 * tmp100 * tmp31 * b)))
-                    + (0.25
-                        * ((2.0 * tmp95 * tmp14) + (2.0 * tmp62 * tmp5)
-                            + (2.0 * tmp88 * tmp10)) * m)) * omega_orbit * radius_rate
-                / radius);
-        forcing[7] = (0.25
-            * ((2.0 * tmp67 * tmp97) + (2.0 * tmp89 * tmp75) + (2.0 * tmp91 * tmp69))
-            * m)
-            + (0.5
-                * ((2.0 * tmp103 * tmp128 * a) + (2.0 * tmp106 * tmp129 * c)
-                    + (2.0 * tmp110 * tmp127 * b)))
-            + (0.5
-                * ((2.0 * tmp65 * tmp90 * a) + (2.0 * tmp66 * tmp73 * b)
-                    + (2.0 * tmp74 * tmp68 * c)))
-            + (-((0.25
-                * ((-2.0 * tmp89 * p3 * tmp4) + (-2.0 * tmp69 * tmp7 * p3)
-                    + (2.0 * tmp67 * ((tmp7 * tmp1) + (p1 * tmp4)))
-                    + (2.0 * tmp96 * tmp16) + (2.0 * tmp72 * tmp7 * tmp57)
-                    + (2.0 * tmp66 * tmp57 * tmp4)) * m)
-                + (0.5
-                    * ((-2.0 * tmp66 * b * tmp4) + (2.0 * tmp65 * tmp7 * a)
-                        + (2.0 * tmp72 * tmp7 * b) + (2.0 * tmp66 * a * tmp4)))
-                + (0.5
-                    * ((2.0 * tmp103 * ((-tmp33 * tmp4) + (tmp18 * tmp20 * tmp7)) * a)
-                        + (2.0 * tmp106 * ((tmp18 * tmp28 * tmp4) + (tmp7 * tmp24)) * c)
-                        + (2.0 * tmp124 * tmp37 * b) + (2.0 * tmp125 * tmp38 * a)
-                        + (2.0 * tmp110 * ((-tmp30 * tmp4) + (-tmp18 * tmp7 * tmp22))
-                            * b) + (2.0 * tmp126 * tmp39 * c)))) * psi3_dot)
-            + (-((0.25
-                * ((-2.0 * tmp91 * p3 * tmp4) + (2.0 * tmp97 * tmp16)
-                    + (2.0 * tmp75 * tmp7 * p3)) * m)
-                + (0.5
-                    * ((2.0 * tmp128 * tmp38 * a) + (2.0 * tmp129 * tmp39 * c)
-                        + (2.0 * tmp127 * tmp37 * b)))
-                + (0.5 * ((2.0 * tmp90 * a * tmp4) + (2.0 * tmp73 * tmp7 * b))))
-                * psi2_dot)
-            + (-((0.25
-                * ((-2.0 * tmp94 * p3 * tmp4) + (2.0 * tmp71 * tmp7 * p3)
-                    + (2.0 * tmp98 * tmp16)) * m)
-                + (0.5
-                    * ((2.0 * tmp130 * tmp37 * b) + (2.0 * tmp131 * tmp38 * a)
-                        + (2.0 * tmp132 * tmp39 * c)))
-                + (0.5
-                    * ((2.0 * tmp70 * tmp7 * b * omega_orbit)
-                        + (2.0 * tmp93 * a * tmp4 * omega_orbit)))) * psi1_dot)
-            - ((-(-tmp149 + (3.0 * tmp149 * tmp82)) * m * gm / radius)
-                + (-(-tmp150 + (3.0 * tmp150 * tmp84)) * m * gm / radius)
-                + (1.5 * tmp149 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((((-2.0 * tmp3 * tmp52 * a * tmp2)
-                        + (-2.0 * tmp3 * b * tmp2 * tmp53) + (2.0 * tmp3 * c * tmp2))
-                        * tmp151) + (-5.0 * tmp150 * tmp87)
-                        + (2.0
-                            * ((-0.5 * tmp3 * c * p3 / radius)
-                                + (-0.5 * b * tmp1 * tmp2 * tmp4 / radius)
-                                + (0.5 * tmp7 * a * p1 * tmp2 / radius)))) * gm
-                    / radius.powi(3)) + (1.5 * tmp150 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp149 * tmp86)
-                        + (tmp118
-                            * ((2.0 * tmp146 * tmp34 * a) + (2.0 * tmp148 * tmp31 * b)
-                                + (2.0 * tmp147 * tmp35 * c)))
-                        + (2.0
-                            * ((tmp146 * tmp78 * a / radius)
-                                + (tmp81 * tmp148 * b / radius)
-                                + (tmp80 * tmp147 * c / radius)))) * gm / radius.powi(3)))
-            + (-0.25
-                * ((-2.0 * tmp67 * tmp7) + (-2.0 * tmp66 * tmp16)
-                    + (-2.0 * tmp68 * p3 * tmp4)) * m * p1_dot)
-            + (-0.5
-                * ((-2.0 * tmp106 * tmp27 * tmp18 * tmp7 * c)
-                    + (2.0 * tmp103 * tmp104 * tmp7 * a) + (2.0 * tmp109 * tmp37 * b)
-                    + (2.0 * tmp110 * tmp108 * tmp7 * b) + (2.0 * tmp105 * tmp38 * a)
-                    + (2.0 * tmp107 * tmp39 * c)) * th1_dot)
-            + (-0.25
-                * ((-2.0 * tmp69 * tmp4) + (2.0 * tmp89 * tmp7)
-                    + (2.0 * tmp65 * p3 * tmp4) + (2.0 * tmp66 * tmp7 * p3)) * m
-                * p3_dot)
-            + (-0.25
-                * ((-2.0 * tmp68 * tmp7 * p3) + (2.0 * tmp67 * tmp4)
-                    + (2.0 * tmp65 * tmp16)) * m * p2_dot)
-            + (-0.5
-                * ((2.0 * tmp122 * tmp39 * c)
-                    + (2.0 * tmp103
-                        * ((-tmp20 * tmp24 * tmp4) + (tmp18 * tmp20 * tmp7 * tmp28)) * a)
-                    + (2.0 * tmp106 * ((tmp18 * tmp4) + (tmp7 * tmp28 * tmp24)) * c)
-                    + (2.0 * tmp121 * tmp37 * b)
-                    + (2.0 * tmp110
-                        * ((-tmp18 * tmp7 * tmp28 * tmp22) + (tmp24 * tmp22 * tmp4)) * b)
-                    + (2.0 * tmp123 * tmp38 * a)) * th2_dot)
-            + (-0.5
-                * ((2.0 * tmp103 * tmp37 * a) + (2.0 * tmp120 * tmp37 * b)
-                    + (2.0 * tmp110 * ((tmp119 * tmp7) + (-tmp18 * tmp20 * tmp4)) * b)
-                    + (2.0 * tmp110 * tmp38 * a)) * th3_dot)
-            + (2.0
-                * ((0.25
-                    * ((-2.0 * tmp88 * p3 * tmp4) + (2.0 * tmp95 * tmp16)
-                        + (2.0 * tmp62 * tmp7 * p3)) * m)
-                    + (0.5
-                        * ((2.0 * tmp101 * tmp38 * a) + (2.0 * tmp102 * tmp39 * c)
-                            + (2.0 * tmp100 * tmp37 * b)))
-                    + (0.5 * ((2.0 * tmp64 * a * tmp4) + (2.0 * tmp61 * tmp7 * b))))
-                * omega_orbit * radius_rate / radius);
-        forcing[8] = (0.25
-            * ((-2.0 * tmp69 * tmp66 * p3) + (2.0 * tmp67 * tmp96)
-                + (2.0 * tmp89 * tmp72 * p3)) * m)
-            + (0.5
-                * ((2.0 * tmp103 * tmp125 * a) + (2.0 * tmp106 * tmp126 * c)
-                    + (2.0 * tmp124 * tmp110 * b)))
-            + (0.5 * ((2.0 * tmp65 * tmp66 * a) + (2.0 * tmp72 * tmp66 * b)))
-            + (-((0.25 * ((-2.0 * tmp71 * tmp1) + (2.0 * tmp94 * p1)) * m)
-                + (0.5
-                    * ((2.0 * tmp130 * tmp29 * b) + (2.0 * tmp131 * tmp32 * a)
-                        + (2.0 * tmp132 * tmp27 * tmp18 * c)))
-                + (-tmp3 * c * tmp60 * omega_orbit)) * psi1_dot)
-            + (-((0.25 * ((-2.0 * tmp72 * tmp1 * p3) + (-2.0 * tmp66 * p1 * p3)) * m)
-                + (0.5
-                    * ((2.0 * tmp124 * tmp29 * b) + (2.0 * tmp125 * tmp32 * a)
-                        + (2.0 * tmp126 * tmp27 * tmp18 * c)))) * psi3_dot)
-            + (-((0.25 * ((-2.0 * tmp75 * tmp1) + (2.0 * tmp91 * p1)) * m) + (tmp74 * c)
-                + (0.5
-                    * ((2.0 * tmp128 * tmp32 * a) + (2.0 * tmp129 * tmp27 * tmp18 * c)
-                        + (2.0 * tmp127 * tmp29 * b)))) * psi2_dot)
-            - ((-(-tmp152 + (3.0 * tmp82 * tmp152)) * m * gm / radius)
-                + (-(-tmp153 + (3.0 * tmp84 * tmp153)) * m * gm / radius)
-                + (1.5 * tmp152 * tmp77 * gm / radius.powi(3))
-                + (1.5
-                    * ((((-2.0 * tmp51 * tmp7 * a * tmp4)
-                        + (2.0 * tmp51 * tmp7 * b * tmp4)) * tmp151)
-                        + (-5.0 * tmp153 * tmp87)
-                        + (2.0
-                            * ((0.5 * tmp3 * tmp7 * b * tmp1 / radius)
-                                + (0.5 * tmp3 * a * p1 * tmp4 / radius)))) * gm
-                    / radius.powi(3))
-                + (1.5
-                    * ((-5.0 * tmp152 * tmp86)
-                        + (tmp118
-                            * ((2.0 * tmp34 * tmp143 * a) + (2.0 * tmp31 * tmp145 * b)
-                                + (2.0 * tmp144 * tmp35 * c)))
-                        + (2.0
-                            * ((tmp78 * tmp143 * a / radius)
-                                + (tmp81 * tmp145 * b / radius)
-                                + (tmp80 * tmp144 * c / radius)))) * gm / radius.powi(3))
-                + (1.5 * tmp153 * tmp77 * gm / radius.powi(3)))
-            + (-0.5
-                * ((-2.0 * tmp103 * tmp27 * tmp18 * tmp20 * a)
-                    + (-2.0 * tmp106 * tmp27 * c * tmp24)
-                    + (2.0 * tmp122 * tmp27 * tmp18 * c) + (2.0 * tmp121 * tmp29 * b)
-                    + (2.0 * tmp110 * tmp27 * tmp18 * b * tmp22)
-                    + (2.0 * tmp123 * tmp32 * a)) * th2_dot)
-            + (-0.5
-                * ((-2.0 * tmp106 * tmp18 * c * tmp28) + (2.0 * tmp103 * tmp33 * a)
-                    + (2.0 * tmp109 * tmp29 * b) + (2.0 * tmp110 * tmp30 * b)
-                    + (2.0 * tmp105 * tmp32 * a) + (2.0 * tmp107 * tmp27 * tmp18 * c))
-                * th1_dot)
-            + (-0.25 * ((-2.0 * tmp89) + (2.0 * tmp68 * tmp1)) * m * p2_dot)
-            + (-0.25 * ((-2.0 * tmp65 * p1) + (-2.0 * tmp66 * tmp1)) * m * p3_dot)
-            + (-0.5
-                * ((2.0 * tmp103 * tmp29 * a) + (2.0 * tmp120 * tmp29 * b)
-                    + (2.0 * tmp110 * tmp32 * a) + (2.0 * tmp110 * tmp104 * b))
-                * th3_dot) + (-0.25 * ((2.0 * tmp69) + (2.0 * tmp68 * p1)) * m * p1_dot)
-            + (2.0
-                * ((0.25 * ((-2.0 * tmp62 * tmp1) + (2.0 * tmp88 * p1)) * m)
-                    + (0.5
-                        * ((2.0 * tmp101 * tmp32 * a)
-                            + (2.0 * tmp102 * tmp27 * tmp18 * c)
-                            + (2.0 * tmp100 * tmp29 * b))) + (tmp59 * tmp3 * c))
-                * omega_orbit * radius_rate / radius);
-        (mass_matrix, forcing)
+    impl ::lagrange_runtime::Mechanical<9, 3> for super::RobeKaneExact {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9> {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let tmp0 = 0.5f64 * m;
+            let tmp1 = l + p2;
+            let tmp2 = psi2.sin();
+            let tmp3 = psi2.cos();
+            let tmp4 = psi3.sin();
+            let tmp5 = -tmp1 * tmp2 - tmp3 * p3 * tmp4;
+            let tmp6 = 0.5f64 * tmp5 * m;
+            let tmp7 = psi3.cos();
+            let tmp8 = 0.5f64 * tmp7 * m * p3;
+            let tmp9 = -(0.5f64 * m * tmp1);
+            let tmp10 = -tmp3 * tmp7 * p3 + p1 * tmp2;
+            let tmp11 = 0.5f64 * tmp10 * m;
+            let tmp12 = -(0.5f64 * m * p3 * tmp4);
+            let tmp13 = 0.5f64 * m * p1;
+            let tmp14 = tmp3 * tmp7 * tmp1 + tmp3 * p1 * tmp4;
+            let tmp15 = 0.5f64 * tmp14 * m;
+            let tmp16 = tmp1 * tmp4 - tmp7 * p1;
+            let tmp17 = 0.5f64 * tmp16 * m;
+            let tmp18 = th2.cos();
+            let tmp19 = tmp18 * tmp18;
+            let tmp20 = th3.cos();
+            let tmp21 = tmp20 * tmp20;
+            let tmp22 = th3.sin();
+            let tmp23 = tmp22 * tmp22;
+            let tmp24 = th2.sin();
+            let tmp25 = 0.5f64
+                * (-(2f64 * tmp18 * tmp20 * b * tmp22)
+                    + 2f64 * tmp18 * tmp20 * a * tmp22);
+            let tmp26 = c * tmp24;
+            let tmp27 = th1.cos();
+            let tmp28 = th1.sin();
+            let tmp29 = tmp27 * tmp24 * tmp22 + tmp20 * tmp28;
+            let tmp30 = -tmp28 * tmp24 * tmp22 + tmp27 * tmp20;
+            let tmp31 = tmp29 * tmp2 - tmp30 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
+            let tmp32 = -tmp27 * tmp20 * tmp24 + tmp28 * tmp22;
+            let tmp33 = tmp27 * tmp22 + tmp20 * tmp28 * tmp24;
+            let tmp34 = tmp32 * tmp2 - tmp33 * tmp3 * tmp4 + tmp18 * tmp20 * tmp3 * tmp7;
+            let tmp35 = tmp27 * tmp18 * tmp2 + tmp18 * tmp3 * tmp28 * tmp4
+                + tmp3 * tmp7 * tmp24;
+            let tmp36 = 0.5f64
+                * (-(2f64 * tmp31 * tmp18 * b * tmp22) + 2f64 * tmp34 * tmp18 * tmp20 * a
+                    + 2f64 * tmp35 * c * tmp24);
+            let tmp37 = tmp30 * tmp7 - tmp18 * tmp22 * tmp4;
+            let tmp38 = tmp33 * tmp7 + tmp18 * tmp20 * tmp4;
+            let tmp39 = -tmp18 * tmp7 * tmp28 + tmp24 * tmp4;
+            let tmp40 = 0.5f64
+                * (-(2f64 * tmp37 * tmp18 * b * tmp22) + 2f64 * tmp38 * tmp18 * tmp20 * a
+                    + 2f64 * tmp39 * c * tmp24);
+            let tmp41 = 0.5f64
+                * (-(2f64 * tmp29 * tmp18 * b * tmp22) + 2f64 * tmp32 * tmp18 * tmp20 * a
+                    + 2f64 * tmp27 * tmp18 * c * tmp24);
+            let tmp42 = 0.5f64 * (2f64 * tmp34 * a * tmp22 + 2f64 * tmp31 * tmp20 * b);
+            let tmp43 = 0.5f64 * (2f64 * tmp37 * tmp20 * b + 2f64 * tmp38 * a * tmp22);
+            let tmp44 = 0.5f64 * (2f64 * tmp32 * a * tmp22 + 2f64 * tmp29 * tmp20 * b);
+            let tmp45 = tmp35 * c;
+            let tmp46 = tmp39 * c;
+            let tmp47 = tmp27 * tmp18 * c;
+            let tmp48 = tmp3 * tmp3;
+            let tmp49 = tmp7 * tmp7;
+            let tmp50 = tmp4 * tmp4;
+            let tmp51 = 0.25f64
+                * (-(2f64 * tmp10 * p3 * tmp4) + 2f64 * tmp16 * tmp14
+                    + 2f64 * tmp5 * tmp7 * p3) * m
+                + 0.5f64
+                    * (-(2f64 * tmp3 * tmp7 * b * tmp4) + 2f64 * tmp3 * tmp7 * a * tmp4)
+                + 0.5f64
+                    * (2f64 * tmp34 * tmp38 * a + 2f64 * tmp37 * tmp31 * b
+                        + 2f64 * tmp39 * tmp35 * c);
+            let tmp52 = 0.25f64 * (-(2f64 * tmp5 * tmp1) + 2f64 * tmp10 * p1) * m
+                + 0.5f64
+                    * (2f64 * tmp34 * tmp32 * a + 2f64 * tmp31 * tmp29 * b
+                        + 2f64 * tmp27 * tmp35 * tmp18 * c) + c * tmp2;
+            let tmp53 = p3 * p3;
+            let tmp54 = 0.25f64 * (-(2f64 * tmp7 * tmp1 * p3) - 2f64 * p1 * p3 * tmp4)
+                * m
+                + 0.5f64
+                    * (2f64 * tmp37 * tmp29 * b + 2f64 * tmp38 * tmp32 * a
+                        + 2f64 * tmp39 * tmp27 * tmp18 * c);
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                9,
+                9,
+            >>::zeros();
+            mass_matrix[(0, 0)] = tmp0;
+            mass_matrix[(0, 6)] = tmp6;
+            mass_matrix[(0, 7)] = tmp8;
+            mass_matrix[(0, 8)] = tmp9;
+            mass_matrix[(1, 1)] = tmp0;
+            mass_matrix[(1, 6)] = tmp11;
+            mass_matrix[(1, 7)] = tmp12;
+            mass_matrix[(1, 8)] = tmp13;
+            mass_matrix[(2, 2)] = tmp0;
+            mass_matrix[(2, 6)] = tmp15;
+            mass_matrix[(2, 7)] = tmp17;
+            mass_matrix[(3, 3)] = 0.5f64
+                * (2f64 * tmp19 * tmp21 * a + 2f64 * tmp19 * b * tmp23
+                    + 2f64 * c * (tmp24 * tmp24));
+            mass_matrix[(3, 4)] = tmp25;
+            mass_matrix[(3, 5)] = tmp26;
+            mass_matrix[(3, 6)] = tmp36;
+            mass_matrix[(3, 7)] = tmp40;
+            mass_matrix[(3, 8)] = tmp41;
+            mass_matrix[(4, 3)] = tmp25;
+            mass_matrix[(4, 4)] = 0.5f64 * (2f64 * tmp21 * b + 2f64 * a * tmp23);
+            mass_matrix[(4, 6)] = tmp42;
+            mass_matrix[(4, 7)] = tmp43;
+            mass_matrix[(4, 8)] = tmp44;
+            mass_matrix[(5, 3)] = tmp26;
+            mass_matrix[(5, 5)] = c;
+            mass_matrix[(5, 6)] = tmp45;
+            mass_matrix[(5, 7)] = tmp46;
+            mass_matrix[(5, 8)] = tmp47;
+            mass_matrix[(6, 0)] = tmp6;
+            mass_matrix[(6, 1)] = tmp11;
+            mass_matrix[(6, 2)] = tmp15;
+            mass_matrix[(6, 3)] = tmp36;
+            mass_matrix[(6, 4)] = tmp42;
+            mass_matrix[(6, 5)] = tmp45;
+            mass_matrix[(6, 6)] = 0.5f64
+                * (2f64 * (tmp34 * tmp34) * a + 2f64 * (tmp31 * tmp31) * b
+                    + 2f64 * (tmp35 * tmp35) * c)
+                + 0.25f64
+                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp10 * tmp10)
+                        + 2f64 * (tmp14 * tmp14)) * m
+                + 0.5f64
+                    * (2f64 * tmp48 * tmp49 * a + 2f64 * tmp48 * b * tmp50
+                        + 2f64 * c * (tmp2 * tmp2));
+            mass_matrix[(6, 7)] = tmp51;
+            mass_matrix[(6, 8)] = tmp52;
+            mass_matrix[(7, 0)] = tmp8;
+            mass_matrix[(7, 1)] = tmp12;
+            mass_matrix[(7, 2)] = tmp17;
+            mass_matrix[(7, 3)] = tmp40;
+            mass_matrix[(7, 4)] = tmp43;
+            mass_matrix[(7, 5)] = tmp46;
+            mass_matrix[(7, 6)] = tmp51;
+            mass_matrix[(7, 7)] = 0.5f64
+                * (2f64 * (tmp37 * tmp37) * b + 2f64 * (tmp38 * tmp38) * a
+                    + 2f64 * (tmp39 * tmp39) * c)
+                + 0.25f64
+                    * (2f64 * (tmp16 * tmp16) + 2f64 * tmp49 * tmp53
+                        + 2f64 * tmp53 * tmp50) * m
+                + 0.5f64 * (2f64 * tmp49 * b + 2f64 * a * tmp50);
+            mass_matrix[(7, 8)] = tmp54;
+            mass_matrix[(8, 0)] = tmp9;
+            mass_matrix[(8, 1)] = tmp13;
+            mass_matrix[(8, 3)] = tmp41;
+            mass_matrix[(8, 4)] = tmp44;
+            mass_matrix[(8, 5)] = tmp47;
+            mass_matrix[(8, 6)] = tmp52;
+            mass_matrix[(8, 7)] = tmp54;
+            mass_matrix[(8, 8)] = 0.5f64
+                * (2f64 * (tmp32 * tmp32) * a + 2f64 * (tmp29 * tmp29) * b
+                    + 2f64 * (tmp27 * tmp27) * tmp19 * c)
+                + 0.25f64 * (2f64 * (tmp1 * tmp1) + 2f64 * (p1 * p1)) * m + c;
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+        ) {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let p1_dot = q_dot[0];
+            let p2_dot = q_dot[1];
+            let p3_dot = q_dot[2];
+            let th1_dot = q_dot[3];
+            let th2_dot = q_dot[4];
+            let th3_dot = q_dot[5];
+            let psi1_dot = q_dot[6];
+            let psi2_dot = q_dot[7];
+            let psi3_dot = q_dot[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let gm = self.gm;
+            let s11 = self.s11;
+            let s12 = self.s12;
+            let s13 = self.s13;
+            let s14 = self.s14;
+            let s15 = self.s15;
+            let s16 = self.s16;
+            let s22 = self.s22;
+            let s23 = self.s23;
+            let s24 = self.s24;
+            let s25 = self.s25;
+            let s26 = self.s26;
+            let s33 = self.s33;
+            let s34 = self.s34;
+            let s35 = self.s35;
+            let s36 = self.s36;
+            let s44 = self.s44;
+            let s45 = self.s45;
+            let s46 = self.s46;
+            let s55 = self.s55;
+            let s56 = self.s56;
+            let s66 = self.s66;
+            let omega_orbit = u[0];
+            let radius = u[1];
+            let radius_rate = u[2];
+            let tmp0 = 0.5f64 * m;
+            let tmp1 = l + p2;
+            let tmp2 = psi2.sin();
+            let tmp3 = psi2.cos();
+            let tmp4 = psi3.sin();
+            let tmp5 = -tmp1 * tmp2 - tmp3 * p3 * tmp4;
+            let tmp6 = 0.5f64 * tmp5 * m;
+            let tmp7 = psi3.cos();
+            let tmp8 = 0.5f64 * tmp7 * m * p3;
+            let tmp9 = -(0.5f64 * m * tmp1);
+            let tmp10 = -tmp3 * tmp7 * p3 + p1 * tmp2;
+            let tmp11 = 0.5f64 * tmp10 * m;
+            let tmp12 = -(0.5f64 * m * p3 * tmp4);
+            let tmp13 = 0.5f64 * m * p1;
+            let tmp14 = tmp3 * tmp7 * tmp1 + tmp3 * p1 * tmp4;
+            let tmp15 = 0.5f64 * tmp14 * m;
+            let tmp16 = tmp1 * tmp4 - tmp7 * p1;
+            let tmp17 = 0.5f64 * tmp16 * m;
+            let tmp18 = th2.cos();
+            let tmp19 = tmp18 * tmp18;
+            let tmp20 = th3.cos();
+            let tmp21 = tmp20 * tmp20;
+            let tmp22 = th3.sin();
+            let tmp23 = tmp22 * tmp22;
+            let tmp24 = th2.sin();
+            let tmp25 = 0.5f64
+                * (-(2f64 * tmp18 * tmp20 * b * tmp22)
+                    + 2f64 * tmp18 * tmp20 * a * tmp22);
+            let tmp26 = c * tmp24;
+            let tmp27 = th1.cos();
+            let tmp28 = th1.sin();
+            let tmp29 = tmp27 * tmp24 * tmp22 + tmp20 * tmp28;
+            let tmp30 = -tmp28 * tmp24 * tmp22 + tmp27 * tmp20;
+            let tmp31 = tmp29 * tmp2 - tmp30 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
+            let tmp32 = -tmp27 * tmp20 * tmp24 + tmp28 * tmp22;
+            let tmp33 = tmp27 * tmp22 + tmp20 * tmp28 * tmp24;
+            let tmp34 = tmp32 * tmp2 - tmp33 * tmp3 * tmp4 + tmp18 * tmp20 * tmp3 * tmp7;
+            let tmp35 = tmp27 * tmp18 * tmp2 + tmp18 * tmp3 * tmp28 * tmp4
+                + tmp3 * tmp7 * tmp24;
+            let tmp36 = 0.5f64
+                * (-(2f64 * tmp31 * tmp18 * b * tmp22) + 2f64 * tmp34 * tmp18 * tmp20 * a
+                    + 2f64 * tmp35 * c * tmp24);
+            let tmp37 = tmp30 * tmp7 - tmp18 * tmp22 * tmp4;
+            let tmp38 = tmp33 * tmp7 + tmp18 * tmp20 * tmp4;
+            let tmp39 = -tmp18 * tmp7 * tmp28 + tmp24 * tmp4;
+            let tmp40 = 0.5f64
+                * (-(2f64 * tmp37 * tmp18 * b * tmp22) + 2f64 * tmp38 * tmp18 * tmp20 * a
+                    + 2f64 * tmp39 * c * tmp24);
+            let tmp41 = 0.5f64
+                * (-(2f64 * tmp29 * tmp18 * b * tmp22) + 2f64 * tmp32 * tmp18 * tmp20 * a
+                    + 2f64 * tmp27 * tmp18 * c * tmp24);
+            let tmp42 = 0.5f64 * (2f64 * tmp34 * a * tmp22 + 2f64 * tmp31 * tmp20 * b);
+            let tmp43 = 0.5f64 * (2f64 * tmp37 * tmp20 * b + 2f64 * tmp38 * a * tmp22);
+            let tmp44 = 0.5f64 * (2f64 * tmp32 * a * tmp22 + 2f64 * tmp29 * tmp20 * b);
+            let tmp45 = tmp35 * c;
+            let tmp46 = tmp39 * c;
+            let tmp47 = tmp27 * tmp18 * c;
+            let tmp48 = tmp34 * tmp34;
+            let tmp49 = tmp31 * tmp31;
+            let tmp50 = tmp35 * tmp35;
+            let tmp51 = tmp3 * tmp3;
+            let tmp52 = tmp7 * tmp7;
+            let tmp53 = tmp4 * tmp4;
+            let tmp54 = tmp2 * tmp2;
+            let tmp55 = 0.25f64
+                * (-(2f64 * tmp10 * p3 * tmp4) + 2f64 * tmp16 * tmp14
+                    + 2f64 * tmp5 * tmp7 * p3) * m
+                + 0.5f64
+                    * (-(2f64 * tmp3 * tmp7 * b * tmp4) + 2f64 * tmp3 * tmp7 * a * tmp4)
+                + 0.5f64
+                    * (2f64 * tmp34 * tmp38 * a + 2f64 * tmp37 * tmp31 * b
+                        + 2f64 * tmp39 * tmp35 * c);
+            let tmp56 = 0.25f64 * (-(2f64 * tmp5 * tmp1) + 2f64 * tmp10 * p1) * m
+                + 0.5f64
+                    * (2f64 * tmp34 * tmp32 * a + 2f64 * tmp31 * tmp29 * b
+                        + 2f64 * tmp27 * tmp35 * tmp18 * c) + c * tmp2;
+            let tmp57 = p3 * p3;
+            let tmp58 = 0.25f64 * (-(2f64 * tmp7 * tmp1 * p3) - 2f64 * p1 * p3 * tmp4)
+                * m
+                + 0.5f64
+                    * (2f64 * tmp37 * tmp29 * b + 2f64 * tmp38 * tmp32 * a
+                        + 2f64 * tmp39 * tmp27 * tmp18 * c);
+            let tmp59 = psi1.cos();
+            let tmp60 = psi1.sin();
+            let tmp61 = tmp59 * tmp2 * tmp4 + tmp7 * tmp60;
+            let tmp62 = tmp61 * p3 - tmp59 * tmp3 * tmp1;
+            let tmp63 = 1f64 / radius;
+            let tmp64 = -tmp59 * tmp7 * tmp2 + tmp60 * tmp4;
+            let tmp65 = tmp64 * omega_orbit + tmp3 * tmp7 * psi1_dot + psi2_dot * tmp4;
+            let tmp66 = tmp61 * omega_orbit - tmp3 * psi1_dot * tmp4 + tmp7 * psi2_dot;
+            let tmp67 = tmp65 * tmp1 - tmp66 * p1 + p3_dot;
+            let tmp68 = tmp59 * tmp3 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
+            let tmp69 = tmp68 * p1 - tmp65 * p3 + p2_dot;
+            let tmp70 = -tmp60 * tmp2 * tmp4 + tmp59 * tmp7;
+            let tmp71 = tmp70 * p3 * omega_orbit + tmp3 * tmp1 * tmp60 * omega_orbit;
+            let tmp72 = (-tmp60 * tmp4 + tmp59 * tmp7 * tmp2) * omega_orbit
+                - tmp3 * tmp7 * psi1_dot - psi2_dot * tmp4;
+            let tmp73 = tmp59 * tmp3 * tmp4 * omega_orbit + psi1_dot * tmp2 * tmp4;
+            let tmp74 = -tmp59 * tmp2 * omega_orbit + tmp3 * psi1_dot;
+            let tmp75 = tmp73 * p3 - tmp74 * tmp1;
+            let tmp76 = 1f64 / radius.powi(4);
+            let tmp77 = a + b + c;
+            let tmp78 = 0.5f64 * tmp32 * p3 + 0.5f64 * tmp33 * tmp1
+                + 0.5f64 * tmp18 * tmp20 * p1;
+            let tmp79 = 1f64 / (radius * radius);
+            let tmp80 = -(0.5f64 * tmp18 * tmp1 * tmp28) + 0.5f64 * tmp27 * tmp18 * p3
+                + 0.5f64 * p1 * tmp24;
+            let tmp81 = 0.5f64 * tmp30 * tmp1 + 0.5f64 * tmp29 * p3
+                - 0.5f64 * tmp18 * p1 * tmp22;
+            let tmp82 = tmp78 * tmp34 / radius + tmp81 * tmp31 / radius
+                + tmp80 * tmp35 / radius;
+            let tmp83 = 0.5f64 * tmp34 * tmp18 * tmp20 / radius
+                + 0.5f64 * tmp35 * tmp24 / radius
+                - 0.5f64 * tmp31 * tmp18 * tmp22 / radius;
+            let tmp84 = -(0.5f64 * tmp3 * tmp7 * p1 / radius)
+                - 0.5f64 * p3 * tmp2 / radius + 0.5f64 * tmp3 * tmp1 * tmp4 / radius;
+            let tmp85 = 1f64 / radius.powi(3);
+            let tmp86 = tmp48 * a + tmp49 * b + tmp50 * c;
+            let tmp87 = tmp51 * tmp52 * a + tmp51 * b * tmp53 + c * tmp54;
+            let tmp88 = -tmp64 * p3 + tmp59 * tmp3 * p1;
+            let tmp89 = tmp66 * p3 - tmp68 * tmp1 + p1_dot;
+            let tmp90 = -tmp59 * tmp3 * tmp7 * omega_orbit - tmp7 * psi1_dot * tmp2;
+            let tmp91 = tmp74 * p1 - tmp90 * p3;
+            let tmp92 = 0.5f64 * tmp34 * tmp33 / radius + 0.5f64 * tmp31 * tmp30 / radius
+                - 0.5f64 * tmp35 * tmp18 * tmp28 / radius;
+            let tmp93 = tmp59 * tmp4 + tmp7 * tmp60 * tmp2;
+            let tmp94 = -tmp93 * p3 * omega_orbit - tmp3 * p1 * tmp60 * omega_orbit;
+            let tmp95 = tmp64 * tmp1 - tmp61 * p1;
+            let tmp96 = tmp66 * tmp1 - tmp72 * p1;
+            let tmp97 = tmp90 * tmp1 - tmp73 * p1;
+            let tmp98 = tmp93 * tmp1 * omega_orbit - tmp70 * p1 * omega_orbit;
+            let tmp99 = 0.5f64 * tmp34 * tmp32 / radius + 0.5f64 * tmp31 * tmp29 / radius
+                + 0.5f64 * tmp27 * tmp35 * tmp18 / radius;
+            let tmp100 = tmp30 * tmp61 + tmp29 * tmp59 * tmp3 - tmp64 * tmp18 * tmp22;
+            let tmp101 = tmp32 * tmp59 * tmp3 + tmp64 * tmp18 * tmp20 + tmp33 * tmp61;
+            let tmp102 = tmp64 * tmp24 - tmp18 * tmp61 * tmp28
+                + tmp27 * tmp18 * tmp59 * tmp3;
+            let tmp103 = tmp65 * tmp18 * tmp20 + tmp66 * tmp33 + tmp32 * tmp68
+                + tmp18 * tmp20 * th1_dot + th2_dot * tmp22;
+            let tmp104 = -tmp28 * tmp22 + tmp27 * tmp20 * tmp24;
+            let tmp105 = tmp66 * tmp104 + tmp33 * tmp68;
+            let tmp106 = tmp65 * tmp24 - tmp66 * tmp18 * tmp28 + tmp27 * tmp18 * tmp68
+                + th1_dot * tmp24 + th3_dot;
+            let tmp107 = -tmp66 * tmp27 * tmp18 - tmp18 * tmp68 * tmp28;
+            let tmp108 = -tmp27 * tmp24 * tmp22 - tmp20 * tmp28;
+            let tmp109 = tmp66 * tmp108 + tmp30 * tmp68;
+            let tmp110 = tmp66 * tmp30 + tmp29 * tmp68 - tmp65 * tmp18 * tmp22
+                - tmp18 * th1_dot * tmp22 + tmp20 * th2_dot;
+            let tmp111 = 0.5f64 * tmp104 * tmp1 + 0.5f64 * tmp33 * p3;
+            let tmp112 = 0.5f64 * tmp108 * tmp1 + 0.5f64 * tmp30 * p3;
+            let tmp113 = -(0.5f64 * tmp27 * tmp18 * tmp1) - 0.5f64 * tmp18 * p3 * tmp28;
+            let tmp114 = tmp33 * tmp2 - tmp104 * tmp3 * tmp4;
+            let tmp115 = tmp30 * tmp2 - tmp108 * tmp3 * tmp4;
+            let tmp116 = -tmp18 * tmp28 * tmp2 + tmp27 * tmp18 * tmp3 * tmp4;
+            let tmp117 = tmp78 * tmp114 / radius + tmp34 * tmp111 / radius
+                + tmp112 * tmp31 / radius + tmp81 * tmp115 / radius
+                + tmp113 * tmp35 / radius + tmp80 * tmp116 / radius;
+            let tmp118 = -(5f64 * tmp82) + 1f64;
+            let tmp119 = -tmp27 * tmp22 - tmp20 * tmp28 * tmp24;
+            let tmp120 = tmp66 * tmp119 + tmp104 * tmp68 - tmp65 * tmp18 * tmp20
+                - tmp18 * tmp20 * th1_dot - th2_dot * tmp22;
+            let tmp121 = tmp65 * tmp24 * tmp22 - tmp66 * tmp18 * tmp28 * tmp22
+                + tmp27 * tmp18 * tmp68 * tmp22 + th1_dot * tmp24 * tmp22;
+            let tmp122 = tmp65 * tmp18 + tmp66 * tmp28 * tmp24 - tmp27 * tmp68 * tmp24
+                + tmp18 * th1_dot;
+            let tmp123 = tmp66 * tmp18 * tmp20 * tmp28 - tmp65 * tmp20 * tmp24
+                - tmp27 * tmp18 * tmp20 * tmp68 - tmp20 * th1_dot * tmp24;
+            let tmp124 = tmp72 * tmp30 - tmp66 * tmp18 * tmp22;
+            let tmp125 = tmp72 * tmp33 + tmp66 * tmp18 * tmp20;
+            let tmp126 = tmp66 * tmp24 - tmp72 * tmp18 * tmp28;
+            let tmp127 = tmp74 * tmp29 + tmp30 * tmp73 - tmp90 * tmp18 * tmp22;
+            let tmp128 = tmp32 * tmp74 + tmp90 * tmp18 * tmp20 + tmp33 * tmp73;
+            let tmp129 = tmp90 * tmp24 + tmp74 * tmp27 * tmp18 - tmp18 * tmp73 * tmp28;
+            let tmp130 = tmp30 * tmp70 * omega_orbit - tmp29 * tmp3 * tmp60 * omega_orbit
+                - tmp18 * tmp93 * tmp22 * omega_orbit;
+            let tmp131 = tmp70 * tmp33 * omega_orbit - tmp32 * tmp3 * tmp60 * omega_orbit
+                + tmp18 * tmp20 * tmp93 * omega_orbit;
+            let tmp132 = tmp93 * tmp24 * omega_orbit
+                - tmp70 * tmp18 * tmp28 * omega_orbit
+                - tmp27 * tmp18 * tmp3 * tmp60 * omega_orbit;
+            let tmp133 = -(0.5f64 * tmp27 * tmp18 * tmp20 * p3)
+                - 0.5f64 * tmp20 * p1 * tmp24 + 0.5f64 * tmp18 * tmp20 * tmp1 * tmp28;
+            let tmp134 = -(0.5f64 * tmp18 * tmp1 * tmp28 * tmp22)
+                + 0.5f64 * tmp27 * tmp18 * p3 * tmp22 + 0.5f64 * p1 * tmp24 * tmp22;
+            let tmp135 = 0.5f64 * tmp1 * tmp28 * tmp24 - 0.5f64 * tmp27 * p3 * tmp24
+                + 0.5f64 * tmp18 * p1;
+            let tmp136 = -tmp27 * tmp18 * tmp20 * tmp2
+                - tmp18 * tmp20 * tmp3 * tmp28 * tmp4 - tmp20 * tmp3 * tmp7 * tmp24;
+            let tmp137 = tmp27 * tmp18 * tmp22 * tmp2
+                + tmp18 * tmp3 * tmp28 * tmp22 * tmp4 + tmp3 * tmp7 * tmp24 * tmp22;
+            let tmp138 = -tmp27 * tmp24 * tmp2 - tmp3 * tmp28 * tmp24 * tmp4
+                + tmp18 * tmp3 * tmp7;
+            let tmp139 = tmp78 * tmp136 / radius + tmp34 * tmp133 / radius
+                + tmp81 * tmp137 / radius + tmp31 * tmp134 / radius
+                + tmp135 * tmp35 / radius + tmp138 * tmp80 / radius;
+            let tmp140 = 0.5f64 * tmp119 * tmp1 + 0.5f64 * tmp104 * p3
+                - 0.5f64 * tmp18 * tmp20 * p1;
+            let tmp141 = tmp104 * tmp2 - tmp119 * tmp3 * tmp4
+                - tmp18 * tmp20 * tmp3 * tmp7;
+            let tmp142 = tmp78 * tmp31 / radius + tmp34 * tmp81 / radius
+                + tmp140 * tmp31 / radius + tmp81 * tmp141 / radius;
+            let tmp143 = -tmp33 * tmp3 * tmp7 - tmp18 * tmp20 * tmp3 * tmp4;
+            let tmp144 = -tmp3 * tmp24 * tmp4 + tmp18 * tmp3 * tmp7 * tmp28;
+            let tmp145 = -tmp30 * tmp3 * tmp7 + tmp18 * tmp3 * tmp22 * tmp4;
+            let tmp146 = tmp32 * tmp3 + tmp33 * tmp2 * tmp4
+                - tmp18 * tmp20 * tmp7 * tmp2;
+            let tmp147 = -tmp18 * tmp28 * tmp2 * tmp4 - tmp7 * tmp24 * tmp2
+                + tmp27 * tmp18 * tmp3;
+            let tmp148 = tmp30 * tmp2 * tmp4 + tmp29 * tmp3
+                + tmp18 * tmp7 * tmp22 * tmp2;
+            let tmp149 = tmp146 * tmp78 / radius + tmp81 * tmp148 / radius
+                + tmp80 * tmp147 / radius;
+            let tmp150 = -(0.5f64 * tmp1 * tmp2 * tmp4 / radius)
+                - 0.5f64 * tmp3 * p3 / radius + 0.5f64 * tmp7 * p1 * tmp2 / radius;
+            let tmp151 = -(5f64 * tmp84) + 1f64;
+            let tmp152 = tmp78 * tmp143 / radius + tmp81 * tmp145 / radius
+                + tmp80 * tmp144 / radius;
+            let tmp153 = 0.5f64 * tmp3 * tmp7 * tmp1 / radius
+                + 0.5f64 * tmp3 * p1 * tmp4 / radius;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                9,
+                9,
+            >>::zeros();
+            mass_matrix[(0, 0)] = tmp0;
+            mass_matrix[(0, 6)] = tmp6;
+            mass_matrix[(0, 7)] = tmp8;
+            mass_matrix[(0, 8)] = tmp9;
+            mass_matrix[(1, 1)] = tmp0;
+            mass_matrix[(1, 6)] = tmp11;
+            mass_matrix[(1, 7)] = tmp12;
+            mass_matrix[(1, 8)] = tmp13;
+            mass_matrix[(2, 2)] = tmp0;
+            mass_matrix[(2, 6)] = tmp15;
+            mass_matrix[(2, 7)] = tmp17;
+            mass_matrix[(3, 3)] = 0.5f64
+                * (2f64 * tmp19 * tmp21 * a + 2f64 * tmp19 * b * tmp23
+                    + 2f64 * c * (tmp24 * tmp24));
+            mass_matrix[(3, 4)] = tmp25;
+            mass_matrix[(3, 5)] = tmp26;
+            mass_matrix[(3, 6)] = tmp36;
+            mass_matrix[(3, 7)] = tmp40;
+            mass_matrix[(3, 8)] = tmp41;
+            mass_matrix[(4, 3)] = tmp25;
+            mass_matrix[(4, 4)] = 0.5f64 * (2f64 * tmp21 * b + 2f64 * a * tmp23);
+            mass_matrix[(4, 6)] = tmp42;
+            mass_matrix[(4, 7)] = tmp43;
+            mass_matrix[(4, 8)] = tmp44;
+            mass_matrix[(5, 3)] = tmp26;
+            mass_matrix[(5, 5)] = c;
+            mass_matrix[(5, 6)] = tmp45;
+            mass_matrix[(5, 7)] = tmp46;
+            mass_matrix[(5, 8)] = tmp47;
+            mass_matrix[(6, 0)] = tmp6;
+            mass_matrix[(6, 1)] = tmp11;
+            mass_matrix[(6, 2)] = tmp15;
+            mass_matrix[(6, 3)] = tmp36;
+            mass_matrix[(6, 4)] = tmp42;
+            mass_matrix[(6, 5)] = tmp45;
+            mass_matrix[(6, 6)] = 0.5f64
+                * (2f64 * tmp48 * a + 2f64 * tmp49 * b + 2f64 * tmp50 * c)
+                + 0.25f64
+                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp10 * tmp10)
+                        + 2f64 * (tmp14 * tmp14)) * m
+                + 0.5f64
+                    * (2f64 * tmp51 * tmp52 * a + 2f64 * tmp51 * b * tmp53
+                        + 2f64 * c * tmp54);
+            mass_matrix[(6, 7)] = tmp55;
+            mass_matrix[(6, 8)] = tmp56;
+            mass_matrix[(7, 0)] = tmp8;
+            mass_matrix[(7, 1)] = tmp12;
+            mass_matrix[(7, 2)] = tmp17;
+            mass_matrix[(7, 3)] = tmp40;
+            mass_matrix[(7, 4)] = tmp43;
+            mass_matrix[(7, 5)] = tmp46;
+            mass_matrix[(7, 6)] = tmp55;
+            mass_matrix[(7, 7)] = 0.5f64
+                * (2f64 * (tmp37 * tmp37) * b + 2f64 * (tmp38 * tmp38) * a
+                    + 2f64 * (tmp39 * tmp39) * c)
+                + 0.25f64
+                    * (2f64 * (tmp16 * tmp16) + 2f64 * tmp52 * tmp57
+                        + 2f64 * tmp57 * tmp53) * m
+                + 0.5f64 * (2f64 * tmp52 * b + 2f64 * a * tmp53);
+            mass_matrix[(7, 8)] = tmp58;
+            mass_matrix[(8, 0)] = tmp9;
+            mass_matrix[(8, 1)] = tmp13;
+            mass_matrix[(8, 3)] = tmp41;
+            mass_matrix[(8, 4)] = tmp44;
+            mass_matrix[(8, 5)] = tmp47;
+            mass_matrix[(8, 6)] = tmp56;
+            mass_matrix[(8, 7)] = tmp58;
+            mass_matrix[(8, 8)] = 0.5f64
+                * (2f64 * (tmp32 * tmp32) * a + 2f64 * (tmp29 * tmp29) * b
+                    + 2f64 * (tmp27 * tmp27) * tmp19 * c)
+                + 0.25f64 * (2f64 * (tmp1 * tmp1) + 2f64 * (p1 * p1)) * m + c;
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            forcing[0] = tmp62 * m * omega_orbit * radius_rate / radius
+                + 0.25f64 * (-(2f64 * tmp67 * tmp66) + 2f64 * tmp69 * tmp68) * m
+                + 0.5f64 * tmp68 * m * p2_dot - 0.5f64 * tmp71 * m * psi1_dot
+                - 0.5f64 * tmp72 * m * p3 * psi3_dot - 0.5f64 * tmp75 * m * psi2_dot
+                - 0.5f64 * tmp66 * m * p3_dot
+                - (-(0.75f64 * tmp3 * tmp7 * tmp77 * gm / radius.powi(4))
+                    + 0.5f64
+                        * (2f64 * s15 * th2 + 2f64 * s16 * th3 + 2f64 * s11 * p1
+                            + 2f64 * s12 * p2 + 2f64 * s13 * p3 + 2f64 * s14 * th1)
+                    - (0.5f64
+                        * (-(tmp78 * tmp18 * tmp20 / (radius * radius)
+                            + tmp80 * tmp24 / (radius * radius)
+                            - tmp81 * tmp18 * tmp22 / (radius * radius))
+                            + 6f64 * tmp82 * tmp83) - tmp83) * m * gm / radius
+                    - (0.5f64
+                        * (-(3f64 * tmp84 * tmp3 * tmp7 / radius)
+                            - 0.5f64 * p1 / (radius * radius))
+                        + 0.5f64 * tmp3 * tmp7 / radius) * m * gm / radius
+                    + 1.5f64 * tmp83 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp83 * tmp86)
+                            + 2f64
+                                * (0.5f64 * tmp34 * tmp18 * tmp20 * a / radius
+                                    + 0.5f64 * tmp35 * c * tmp24 / radius
+                                    - 0.5f64 * tmp31 * tmp18 * b * tmp22 / radius)) * gm
+                        / radius.powi(3)
+                    + 1.5f64
+                        * (-tmp3 * tmp7 * a / radius
+                            + 2.5f64 * tmp3 * tmp87 * tmp7 / radius) * gm
+                        / radius.powi(3));
+            forcing[1] = 0.5f64 * tmp65 * m * p3_dot + 0.5f64 * tmp66 * m * p3 * psi3_dot
+                + tmp88 * m * omega_orbit * radius_rate / radius
+                + 0.25f64 * (-(2f64 * tmp89 * tmp68) + 2f64 * tmp67 * tmp65) * m
+                - 0.5f64 * tmp91 * m * psi2_dot
+                - (0.5f64
+                    * (2f64 * s22 * p2 + 2f64 * s23 * p3 + 2f64 * s24 * th1
+                        + 2f64 * s25 * th2 + 2f64 * s26 * th3 + 2f64 * s12 * p1)
+                    - (0.5f64
+                        * (-(tmp78 * tmp33 / (radius * radius)
+                            + tmp81 * tmp30 / (radius * radius)
+                            - tmp80 * tmp18 * tmp28 / (radius * radius))
+                            + 6f64 * tmp82 * tmp92) - tmp92) * m * gm / radius
+                    - (0.5f64
+                        * (-(0.5f64 * tmp1 / (radius * radius))
+                            + 3f64 * tmp84 * tmp3 * tmp4 / radius)
+                        - 0.5f64 * tmp3 * tmp4 / radius) * m * gm / radius
+                    + 1.5f64 * tmp92 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp92 * tmp86)
+                            + 2f64
+                                * (0.5f64 * tmp34 * tmp33 * a / radius
+                                    + 0.5f64 * tmp31 * tmp30 * b / radius
+                                    - 0.5f64 * tmp35 * tmp18 * c * tmp28 / radius)) * gm
+                        / radius.powi(3)
+                    + 1.5f64
+                        * (-(2.5f64 * tmp3 * tmp87 * tmp4 / radius)
+                            + tmp3 * b * tmp4 / radius) * gm / radius.powi(3)
+                    + 0.75f64 * tmp3 * tmp77 * gm * tmp4 / radius.powi(4))
+                - 0.5f64 * tmp94 * m * psi1_dot - 0.5f64 * tmp68 * m * p1_dot;
+            forcing[2] = tmp95 * m * omega_orbit * radius_rate / radius
+                + 0.5f64 * tmp66 * m * p1_dot
+                + 0.25f64 * (-(2f64 * tmp65 * tmp69) + 2f64 * tmp89 * tmp66) * m
+                - 0.5f64 * tmp96 * m * psi3_dot - 0.5f64 * tmp97 * m * psi2_dot
+                - 0.5f64 * tmp65 * m * p2_dot - 0.5f64 * tmp98 * m * psi1_dot
+                - (-(0.75f64 * tmp77 * gm * tmp2 / radius.powi(4))
+                    + 0.5f64
+                        * (2f64 * s23 * p2 + 2f64 * s33 * p3 + 2f64 * s34 * th1
+                            + 2f64 * s35 * th2 + 2f64 * s36 * th3 + 2f64 * s13 * p1)
+                    - (0.5f64
+                        * (-(tmp78 * tmp32 / (radius * radius)
+                            + tmp81 * tmp29 / (radius * radius)
+                            + tmp80 * tmp27 * tmp18 / (radius * radius))
+                            + 6f64 * tmp82 * tmp99) - tmp99) * m * gm / radius
+                    - (0.5f64
+                        * (-(3f64 * tmp84 * tmp2 / radius)
+                            - 0.5f64 * p3 / (radius * radius)) + 0.5f64 * tmp2 / radius)
+                        * m * gm / radius + 1.5f64 * tmp99 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp99 * tmp86)
+                            + 2f64
+                                * (0.5f64 * tmp34 * tmp32 * a / radius
+                                    + 0.5f64 * tmp31 * tmp29 * b / radius
+                                    + 0.5f64 * tmp27 * tmp35 * tmp18 * c / radius)) * gm
+                        / radius.powi(3)
+                    + 1.5f64 * (-c * tmp2 / radius + 2.5f64 * tmp87 * tmp2 / radius) * gm
+                        / radius.powi(3));
+            forcing[3] = (-(2f64 * tmp100 * tmp18 * b * tmp22)
+                + 2f64 * tmp101 * tmp18 * tmp20 * a + 2f64 * tmp102 * c * tmp24)
+                * omega_orbit * radius_rate / radius
+                + 0.5f64
+                    * (2f64 * tmp103 * tmp105 * a + 2f64 * tmp106 * tmp107 * c
+                        + 2f64 * tmp109 * tmp110 * b)
+                - (0.5f64
+                    * (2f64 * s24 * p2 + 2f64 * s34 * p3 + 2f64 * s44 * th1
+                        + 2f64 * s45 * th2 + 2f64 * s46 * th3 + 2f64 * s14 * p1)
+                    - (0.5f64
+                        * (-(2f64 * tmp78 * tmp111 / (radius * radius)
+                            + 2f64 * tmp112 * tmp81 / (radius * radius)
+                            + 2f64 * tmp113 * tmp80 / (radius * radius))
+                            + 6f64 * tmp82 * tmp117) - tmp117) * m * gm / radius
+                    + 1.5f64 * tmp117 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp117 * tmp86)
+                            + tmp118
+                                * (2f64 * tmp34 * tmp114 * a + 2f64 * tmp115 * tmp31 * b
+                                    + 2f64 * tmp116 * tmp35 * c)
+                            + 2f64
+                                * (tmp78 * tmp114 * a / radius + tmp34 * tmp111 * a / radius
+                                    + tmp112 * tmp31 * b / radius + tmp81 * tmp115 * b / radius
+                                    + tmp113 * tmp35 * c / radius
+                                    + tmp80 * tmp116 * c / radius)) * gm / radius.powi(3))
+                - 0.5f64
+                    * (-(2f64 * tmp103 * tmp18 * a * tmp22)
+                        - 2f64 * tmp120 * tmp18 * b * tmp22
+                        - 2f64 * tmp110 * tmp18 * tmp20 * b
+                        + 2f64 * tmp110 * tmp18 * tmp20 * a) * th3_dot
+                - 0.5f64
+                    * (-(2f64 * tmp103 * tmp20 * a * tmp24)
+                        - 2f64 * tmp121 * tmp18 * b * tmp22 + 2f64 * tmp122 * c * tmp24
+                        + 2f64 * tmp106 * tmp18 * c + 2f64 * tmp110 * b * tmp24 * tmp22
+                        + 2f64 * tmp123 * tmp18 * tmp20 * a) * th2_dot
+                - 0.5f64
+                    * (-(2f64 * tmp124 * tmp18 * b * tmp22)
+                        + 2f64 * tmp125 * tmp18 * tmp20 * a + 2f64 * tmp126 * c * tmp24)
+                    * psi3_dot
+                - 0.5f64
+                    * (-(2f64 * tmp109 * tmp18 * b * tmp22)
+                        + 2f64 * tmp105 * tmp18 * tmp20 * a + 2f64 * tmp107 * c * tmp24)
+                    * th1_dot
+                - 0.5f64
+                    * (-(2f64 * tmp127 * tmp18 * b * tmp22)
+                        + 2f64 * tmp128 * tmp18 * tmp20 * a + 2f64 * tmp129 * c * tmp24)
+                    * psi2_dot
+                - 0.5f64
+                    * (-(2f64 * tmp130 * tmp18 * b * tmp22)
+                        + 2f64 * tmp131 * tmp18 * tmp20 * a + 2f64 * tmp132 * c * tmp24)
+                    * psi1_dot;
+            forcing[4] = 0.5f64
+                * (2f64 * tmp122 * tmp106 * c + 2f64 * tmp103 * tmp123 * a
+                    + 2f64 * tmp121 * tmp110 * b)
+                + (2f64 * tmp101 * a * tmp22 + 2f64 * tmp100 * tmp20 * b) * omega_orbit
+                    * radius_rate / radius
+                - (0.5f64
+                    * (2f64 * s15 * p1 + 2f64 * s25 * p2 + 2f64 * s35 * p3
+                        + 2f64 * s45 * th1 + 2f64 * s55 * th2 + 2f64 * s56 * th3)
+                    - (0.5f64
+                        * (-(2f64 * tmp78 * tmp133 / (radius * radius)
+                            + 2f64 * tmp81 * tmp134 / (radius * radius)
+                            + 2f64 * tmp135 * tmp80 / (radius * radius))
+                            + 6f64 * tmp82 * tmp139) - tmp139) * m * gm / radius
+                    + 1.5f64 * tmp139 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp139 * tmp86)
+                            + tmp118
+                                * (2f64 * tmp34 * tmp136 * a + 2f64 * tmp31 * tmp137 * b
+                                    + 2f64 * tmp138 * tmp35 * c)
+                            + 2f64
+                                * (tmp78 * tmp136 * a / radius + tmp34 * tmp133 * a / radius
+                                    + tmp81 * tmp137 * b / radius + tmp31 * tmp134 * b / radius
+                                    + tmp135 * tmp35 * c / radius
+                                    + tmp138 * tmp80 * c / radius)) * gm / radius.powi(3))
+                - 0.5f64
+                    * (-(2f64 * tmp110 * b * tmp22) + 2f64 * tmp103 * tmp20 * a
+                        + 2f64 * tmp120 * tmp20 * b + 2f64 * tmp110 * a * tmp22)
+                    * th3_dot
+                - 0.5f64 * (2f64 * tmp121 * tmp20 * b + 2f64 * tmp123 * a * tmp22)
+                    * th2_dot
+                - 0.5f64 * (2f64 * tmp124 * tmp20 * b + 2f64 * tmp125 * a * tmp22)
+                    * psi3_dot
+                - 0.5f64 * (2f64 * tmp109 * tmp20 * b + 2f64 * tmp105 * a * tmp22)
+                    * th1_dot
+                - 0.5f64 * (2f64 * tmp128 * a * tmp22 + 2f64 * tmp127 * tmp20 * b)
+                    * psi2_dot
+                - 0.5f64 * (2f64 * tmp130 * tmp20 * b + 2f64 * tmp131 * a * tmp22)
+                    * psi1_dot;
+            forcing[5] = 0.5f64
+                * (2f64 * tmp103 * tmp110 * a + 2f64 * tmp120 * tmp110 * b)
+                - tmp122 * c * th2_dot - tmp126 * c * psi3_dot - tmp129 * c * psi2_dot
+                - (0.5f64
+                    * (2f64 * s16 * p1 + 2f64 * s26 * p2 + 2f64 * s36 * p3
+                        + 2f64 * s46 * th1 + 2f64 * s56 * th2 + 2f64 * s66 * th3)
+                    - (0.5f64
+                        * (-(2f64 * tmp78 * tmp81 / (radius * radius)
+                            + 2f64 * tmp140 * tmp81 / (radius * radius))
+                            + 6f64 * tmp82 * tmp142) - tmp142) * m * gm / radius
+                    + 1.5f64 * tmp142 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp142 * tmp86)
+                            + tmp118
+                                * (2f64 * tmp34 * tmp31 * a + 2f64 * tmp141 * tmp31 * b)
+                            + 2f64
+                                * (tmp78 * tmp31 * a / radius + tmp34 * tmp81 * a / radius
+                                    + tmp140 * tmp31 * b / radius
+                                    + tmp81 * tmp141 * b / radius)) * gm / radius.powi(3))
+                - tmp132 * c * psi1_dot - tmp107 * c * th1_dot
+                + 2f64 * tmp102 * c * omega_orbit * radius_rate / radius;
+            forcing[6] = 0.5f64
+                * (-(2f64 * tmp68 * tmp3 * c * tmp60 * omega_orbit)
+                    + 2f64 * tmp65 * tmp93 * a * omega_orbit
+                    + 2f64 * tmp66 * tmp70 * b * omega_orbit)
+                + 0.25f64
+                    * (2f64 * tmp67 * tmp98 + 2f64 * tmp89 * tmp71
+                        + 2f64 * tmp69 * tmp94) * m
+                + 0.5f64
+                    * (2f64 * tmp103 * tmp131 * a + 2f64 * tmp106 * tmp132 * c
+                        + 2f64 * tmp110 * tmp130 * b)
+                - (0.25f64
+                    * (-(2f64 * tmp89 * tmp3 * tmp7 * p3) - 2f64 * tmp66 * tmp10 * p3
+                        + 2f64 * tmp67 * (-tmp3 * tmp1 * tmp4 + tmp3 * tmp7 * p1)
+                        + 2f64 * tmp96 * tmp14 + 2f64 * tmp72 * tmp5 * p3
+                        + 2f64 * tmp69 * tmp3 * p3 * tmp4) * m
+                    + 0.5f64
+                        * (-(2f64 * tmp65 * tmp3 * a * tmp4)
+                            - 2f64 * tmp72 * tmp3 * b * tmp4
+                            - 2f64 * tmp66 * tmp3 * tmp7 * b
+                            + 2f64 * tmp66 * tmp3 * tmp7 * a)
+                    + 0.5f64
+                        * (2f64 * tmp103 * tmp143 * a + 2f64 * tmp106 * tmp144 * c
+                            + 2f64 * tmp124 * tmp31 * b + 2f64 * tmp125 * tmp34 * a
+                            + 2f64 * tmp110 * tmp145 * b + 2f64 * tmp126 * tmp35 * c))
+                    * psi3_dot
+                - (0.5f64
+                    * (-(2f64 * tmp65 * tmp7 * a * tmp2) - 2f64 * tmp73 * tmp3 * b * tmp4
+                        + 2f64 * tmp66 * b * tmp2 * tmp4 + 2f64 * tmp90 * tmp3 * tmp7 * a
+                        + 2f64 * tmp74 * c * tmp2 + 2f64 * tmp68 * tmp3 * c)
+                    + 0.25f64
+                        * (2f64 * tmp67 * (-tmp7 * tmp1 * tmp2 - p1 * tmp2 * tmp4)
+                            + 2f64 * tmp89 * (-tmp3 * tmp1 + p3 * tmp2 * tmp4)
+                            + 2f64 * tmp97 * tmp14 + 2f64 * tmp91 * tmp10
+                            + 2f64 * tmp75 * tmp5
+                            + 2f64 * tmp69 * (tmp3 * p1 + tmp7 * p3 * tmp2)) * m
+                    + 0.5f64
+                        * (2f64 * tmp103 * tmp146 * a + 2f64 * tmp106 * tmp147 * c
+                            + 2f64 * tmp110 * tmp148 * b + 2f64 * tmp128 * tmp34 * a
+                            + 2f64 * tmp129 * tmp35 * c + 2f64 * tmp127 * tmp31 * b))
+                    * psi2_dot
+                - (0.5f64
+                    * (-(2f64 * tmp70 * tmp3 * b * tmp4 * omega_orbit)
+                        - 2f64 * tmp3 * c * tmp60 * tmp2 * omega_orbit
+                        + 2f64 * tmp93 * tmp3 * tmp7 * a * omega_orbit)
+                    + 0.5f64
+                        * (2f64 * tmp34 * tmp131 * a + 2f64 * tmp130 * tmp31 * b
+                            + 2f64 * tmp132 * tmp35 * c)
+                    + 0.25f64
+                        * (2f64 * tmp71 * tmp5 + 2f64 * tmp98 * tmp14
+                            + 2f64 * tmp94 * tmp10) * m) * psi1_dot
+                - 0.25f64
+                    * (-(2f64 * tmp89 * tmp3 * tmp4) - 2f64 * tmp65 * tmp10
+                        - 2f64 * tmp69 * tmp3 * tmp7 + 2f64 * tmp66 * tmp5) * m * p3_dot
+                - 0.25f64
+                    * (-(2f64 * tmp89 * tmp2) - 2f64 * tmp5 * tmp68
+                        + 2f64 * tmp67 * tmp3 * tmp7 + 2f64 * tmp65 * tmp14) * m * p2_dot
+                - 0.25f64
+                    * (-(2f64 * tmp66 * tmp14) + 2f64 * tmp67 * tmp3 * tmp4
+                        + 2f64 * tmp69 * tmp2 + 2f64 * tmp10 * tmp68) * m * p1_dot
+                - 0.5f64
+                    * (2f64 * tmp122 * tmp35 * c + 2f64 * tmp103 * tmp136 * a
+                        + 2f64 * tmp106 * tmp138 * c + 2f64 * tmp121 * tmp31 * b
+                        + 2f64 * tmp110 * tmp137 * b + 2f64 * tmp123 * tmp34 * a)
+                    * th2_dot
+                - 0.5f64
+                    * (2f64 * tmp103 * tmp31 * a + 2f64 * tmp120 * tmp31 * b
+                        + 2f64 * tmp110 * tmp34 * a + 2f64 * tmp110 * tmp141 * b)
+                    * th3_dot
+                - 0.5f64
+                    * (2f64 * tmp103 * tmp114 * a + 2f64 * tmp106 * tmp116 * c
+                        + 2f64 * tmp109 * tmp31 * b + 2f64 * tmp110 * tmp115 * b
+                        + 2f64 * tmp105 * tmp34 * a + 2f64 * tmp107 * tmp35 * c)
+                    * th1_dot
+                + 2f64
+                    * (0.5f64
+                        * (-(2f64 * tmp61 * tmp3 * b * tmp4)
+                            + 2f64 * tmp64 * tmp3 * tmp7 * a
+                            + 2f64 * tmp59 * tmp3 * c * tmp2)
+                        + 0.5f64
+                            * (2f64 * tmp101 * tmp34 * a + 2f64 * tmp102 * tmp35 * c
+                                + 2f64 * tmp100 * tmp31 * b)
+                        + 0.25f64
+                            * (2f64 * tmp95 * tmp14 + 2f64 * tmp62 * tmp5
+                                + 2f64 * tmp88 * tmp10) * m) * omega_orbit * radius_rate
+                    / radius;
+            forcing[7] = 0.25f64
+                * (2f64 * tmp67 * tmp97 + 2f64 * tmp89 * tmp75 + 2f64 * tmp91 * tmp69)
+                * m
+                + 0.5f64
+                    * (2f64 * tmp103 * tmp128 * a + 2f64 * tmp106 * tmp129 * c
+                        + 2f64 * tmp110 * tmp127 * b)
+                + 0.5f64
+                    * (2f64 * tmp65 * tmp90 * a + 2f64 * tmp66 * tmp73 * b
+                        + 2f64 * tmp74 * tmp68 * c)
+                - (0.25f64
+                    * (-(2f64 * tmp89 * p3 * tmp4) - 2f64 * tmp69 * tmp7 * p3
+                        + 2f64 * tmp67 * (tmp7 * tmp1 + p1 * tmp4) + 2f64 * tmp96 * tmp16
+                        + 2f64 * tmp72 * tmp7 * tmp57 + 2f64 * tmp66 * tmp57 * tmp4) * m
+                    + 0.5f64
+                        * (-(2f64 * tmp66 * b * tmp4) + 2f64 * tmp65 * tmp7 * a
+                            + 2f64 * tmp72 * tmp7 * b + 2f64 * tmp66 * a * tmp4)
+                    + 0.5f64
+                        * (2f64 * tmp103 * (-tmp33 * tmp4 + tmp18 * tmp20 * tmp7) * a
+                            + 2f64 * tmp106 * (tmp18 * tmp28 * tmp4 + tmp7 * tmp24) * c
+                            + 2f64 * tmp124 * tmp37 * b + 2f64 * tmp125 * tmp38 * a
+                            + 2f64 * tmp110 * (-tmp30 * tmp4 - tmp18 * tmp7 * tmp22) * b
+                            + 2f64 * tmp126 * tmp39 * c)) * psi3_dot
+                - (0.25f64
+                    * (-(2f64 * tmp91 * p3 * tmp4) + 2f64 * tmp97 * tmp16
+                        + 2f64 * tmp75 * tmp7 * p3) * m
+                    + 0.5f64
+                        * (2f64 * tmp128 * tmp38 * a + 2f64 * tmp129 * tmp39 * c
+                            + 2f64 * tmp127 * tmp37 * b)
+                    + 0.5f64 * (2f64 * tmp90 * a * tmp4 + 2f64 * tmp73 * tmp7 * b))
+                    * psi2_dot
+                - (0.25f64
+                    * (-(2f64 * tmp94 * p3 * tmp4) + 2f64 * tmp71 * tmp7 * p3
+                        + 2f64 * tmp98 * tmp16) * m
+                    + 0.5f64
+                        * (2f64 * tmp130 * tmp37 * b + 2f64 * tmp131 * tmp38 * a
+                            + 2f64 * tmp132 * tmp39 * c)
+                    + 0.5f64
+                        * (2f64 * tmp70 * tmp7 * b * omega_orbit
+                            + 2f64 * tmp93 * a * tmp4 * omega_orbit)) * psi1_dot
+                - (-(-tmp149 + 3f64 * tmp149 * tmp82) * m * gm / radius
+                    - (-tmp150 + 3f64 * tmp150 * tmp84) * m * gm / radius
+                    + 1.5f64 * tmp149 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * ((-(2f64 * tmp3 * tmp52 * a * tmp2)
+                            - 2f64 * tmp3 * b * tmp2 * tmp53 + 2f64 * tmp3 * c * tmp2)
+                            * tmp151 - 5f64 * tmp150 * tmp87
+                            + 2f64
+                                * (-(0.5f64 * tmp3 * c * p3 / radius)
+                                    - 0.5f64 * b * tmp1 * tmp2 * tmp4 / radius
+                                    + 0.5f64 * tmp7 * a * p1 * tmp2 / radius)) * gm
+                        / radius.powi(3) + 1.5f64 * tmp150 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp149 * tmp86)
+                            + tmp118
+                                * (2f64 * tmp146 * tmp34 * a + 2f64 * tmp148 * tmp31 * b
+                                    + 2f64 * tmp147 * tmp35 * c)
+                            + 2f64
+                                * (tmp146 * tmp78 * a / radius + tmp81 * tmp148 * b / radius
+                                    + tmp80 * tmp147 * c / radius)) * gm / radius.powi(3))
+                - 0.25f64
+                    * (-(2f64 * tmp67 * tmp7) - 2f64 * tmp66 * tmp16
+                        - 2f64 * tmp68 * p3 * tmp4) * m * p1_dot
+                - 0.5f64
+                    * (-(2f64 * tmp106 * tmp27 * tmp18 * tmp7 * c)
+                        + 2f64 * tmp103 * tmp104 * tmp7 * a + 2f64 * tmp109 * tmp37 * b
+                        + 2f64 * tmp110 * tmp108 * tmp7 * b + 2f64 * tmp105 * tmp38 * a
+                        + 2f64 * tmp107 * tmp39 * c) * th1_dot
+                - 0.25f64
+                    * (-(2f64 * tmp69 * tmp4) + 2f64 * tmp89 * tmp7
+                        + 2f64 * tmp65 * p3 * tmp4 + 2f64 * tmp66 * tmp7 * p3) * m
+                    * p3_dot
+                - 0.25f64
+                    * (-(2f64 * tmp68 * tmp7 * p3) + 2f64 * tmp67 * tmp4
+                        + 2f64 * tmp65 * tmp16) * m * p2_dot
+                - 0.5f64
+                    * (2f64 * tmp122 * tmp39 * c
+                        + 2f64 * tmp103
+                            * (-tmp20 * tmp24 * tmp4 + tmp18 * tmp20 * tmp7 * tmp28) * a
+                        + 2f64 * tmp106 * (tmp18 * tmp4 + tmp7 * tmp28 * tmp24) * c
+                        + 2f64 * tmp121 * tmp37 * b
+                        + 2f64 * tmp110
+                            * (-tmp18 * tmp7 * tmp28 * tmp22 + tmp24 * tmp22 * tmp4) * b
+                        + 2f64 * tmp123 * tmp38 * a) * th2_dot
+                - 0.5f64
+                    * (2f64 * tmp103 * tmp37 * a + 2f64 * tmp120 * tmp37 * b
+                        + 2f64 * tmp110 * (tmp119 * tmp7 - tmp18 * tmp20 * tmp4) * b
+                        + 2f64 * tmp110 * tmp38 * a) * th3_dot
+                + 2f64
+                    * (0.25f64
+                        * (-(2f64 * tmp88 * p3 * tmp4) + 2f64 * tmp95 * tmp16
+                            + 2f64 * tmp62 * tmp7 * p3) * m
+                        + 0.5f64
+                            * (2f64 * tmp101 * tmp38 * a + 2f64 * tmp102 * tmp39 * c
+                                + 2f64 * tmp100 * tmp37 * b)
+                        + 0.5f64 * (2f64 * tmp64 * a * tmp4 + 2f64 * tmp61 * tmp7 * b))
+                    * omega_orbit * radius_rate / radius;
+            forcing[8] = 0.25f64
+                * (-(2f64 * tmp69 * tmp66 * p3) + 2f64 * tmp67 * tmp96
+                    + 2f64 * tmp89 * tmp72 * p3) * m
+                + 0.5f64
+                    * (2f64 * tmp103 * tmp125 * a + 2f64 * tmp106 * tmp126 * c
+                        + 2f64 * tmp124 * tmp110 * b)
+                + 0.5f64 * (2f64 * tmp65 * tmp66 * a + 2f64 * tmp72 * tmp66 * b)
+                - (0.25f64 * (-(2f64 * tmp71 * tmp1) + 2f64 * tmp94 * p1) * m
+                    + 0.5f64
+                        * (2f64 * tmp130 * tmp29 * b + 2f64 * tmp131 * tmp32 * a
+                            + 2f64 * tmp132 * tmp27 * tmp18 * c)
+                    - tmp3 * c * tmp60 * omega_orbit) * psi1_dot
+                - (0.25f64 * (-(2f64 * tmp72 * tmp1 * p3) - 2f64 * tmp66 * p1 * p3) * m
+                    + 0.5f64
+                        * (2f64 * tmp124 * tmp29 * b + 2f64 * tmp125 * tmp32 * a
+                            + 2f64 * tmp126 * tmp27 * tmp18 * c)) * psi3_dot
+                - (0.25f64 * (-(2f64 * tmp75 * tmp1) + 2f64 * tmp91 * p1) * m + tmp74 * c
+                    + 0.5f64
+                        * (2f64 * tmp128 * tmp32 * a + 2f64 * tmp129 * tmp27 * tmp18 * c
+                            + 2f64 * tmp127 * tmp29 * b)) * psi2_dot
+                - (-(-tmp152 + 3f64 * tmp82 * tmp152) * m * gm / radius
+                    - (-tmp153 + 3f64 * tmp84 * tmp153) * m * gm / radius
+                    + 1.5f64 * tmp152 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64
+                        * ((-(2f64 * tmp51 * tmp7 * a * tmp4)
+                            + 2f64 * tmp51 * tmp7 * b * tmp4) * tmp151
+                            - 5f64 * tmp153 * tmp87
+                            + 2f64
+                                * (0.5f64 * tmp3 * tmp7 * b * tmp1 / radius
+                                    + 0.5f64 * tmp3 * a * p1 * tmp4 / radius)) * gm
+                        / radius.powi(3)
+                    + 1.5f64
+                        * (-(5f64 * tmp152 * tmp86)
+                            + tmp118
+                                * (2f64 * tmp34 * tmp143 * a + 2f64 * tmp31 * tmp145 * b
+                                    + 2f64 * tmp144 * tmp35 * c)
+                            + 2f64
+                                * (tmp78 * tmp143 * a / radius + tmp81 * tmp145 * b / radius
+                                    + tmp80 * tmp144 * c / radius)) * gm / radius.powi(3)
+                    + 1.5f64 * tmp153 * tmp77 * gm / radius.powi(3))
+                - 0.5f64
+                    * (-(2f64 * tmp103 * tmp27 * tmp18 * tmp20 * a)
+                        - 2f64 * tmp106 * tmp27 * c * tmp24
+                        + 2f64 * tmp122 * tmp27 * tmp18 * c + 2f64 * tmp121 * tmp29 * b
+                        + 2f64 * tmp110 * tmp27 * tmp18 * b * tmp22
+                        + 2f64 * tmp123 * tmp32 * a) * th2_dot
+                - 0.5f64
+                    * (-(2f64 * tmp106 * tmp18 * c * tmp28) + 2f64 * tmp103 * tmp33 * a
+                        + 2f64 * tmp109 * tmp29 * b + 2f64 * tmp110 * tmp30 * b
+                        + 2f64 * tmp105 * tmp32 * a + 2f64 * tmp107 * tmp27 * tmp18 * c)
+                    * th1_dot
+                - 0.25f64 * (-(2f64 * tmp89) + 2f64 * tmp68 * tmp1) * m * p2_dot
+                - 0.25f64 * (-(2f64 * tmp65 * p1) - 2f64 * tmp66 * tmp1) * m * p3_dot
+                - 0.5f64
+                    * (2f64 * tmp103 * tmp29 * a + 2f64 * tmp120 * tmp29 * b
+                        + 2f64 * tmp110 * tmp32 * a + 2f64 * tmp110 * tmp104 * b)
+                    * th3_dot - 0.25f64 * (2f64 * tmp69 + 2f64 * tmp68 * p1) * m * p1_dot
+                + 2f64
+                    * (0.25f64 * (-(2f64 * tmp62 * tmp1) + 2f64 * tmp88 * p1) * m
+                        + 0.5f64
+                            * (2f64 * tmp101 * tmp32 * a
+                                + 2f64 * tmp102 * tmp27 * tmp18 * c
+                                + 2f64 * tmp100 * tmp29 * b) + tmp59 * tmp3 * c)
+                    * omega_orbit * radius_rate / radius;
+            (mass_matrix, forcing)
+        }
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let p1_dot = q_dot[0];
+            let p2_dot = q_dot[1];
+            let p3_dot = q_dot[2];
+            let th1_dot = q_dot[3];
+            let th2_dot = q_dot[4];
+            let th3_dot = q_dot[5];
+            let psi1_dot = q_dot[6];
+            let psi2_dot = q_dot[7];
+            let psi3_dot = q_dot[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let omega_orbit = u[0];
+            let tmp0 = psi1.cos();
+            let tmp1 = psi3.cos();
+            let tmp2 = psi2.sin();
+            let tmp3 = psi1.sin();
+            let tmp4 = psi3.sin();
+            let tmp5 = psi2.cos();
+            let tmp6 = (-tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit
+                + tmp5 * tmp1 * psi1_dot + psi2_dot * tmp4;
+            let tmp7 = l + p2;
+            let tmp8 = (tmp0 * tmp2 * tmp4 + tmp1 * tmp3) * omega_orbit
+                - tmp5 * psi1_dot * tmp4 + tmp1 * psi2_dot;
+            let tmp9 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
+            let tmp10 = th2.cos();
+            let tmp11 = th3.cos();
+            let tmp12 = th1.cos();
+            let tmp13 = th3.sin();
+            let tmp14 = th1.sin();
+            let tmp15 = th2.sin();
+            0.25f64
+                * ((tmp6 * tmp7 - tmp8 * p1 + p3_dot)
+                    * (tmp6 * tmp7 - tmp8 * p1 + p3_dot)
+                    + (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
+                        * (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
+                    + (tmp9 * p1 - tmp6 * p3 + p2_dot)
+                        * (tmp9 * p1 - tmp6 * p3 + p2_dot)) * m
+                + 0.5f64
+                    * ((tmp6 * tmp10 * tmp11
+                        + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
+                        + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
+                        + tmp10 * tmp11 * th1_dot + th2_dot * tmp13)
+                        * (tmp6 * tmp10 * tmp11
+                            + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
+                            + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
+                            + tmp10 * tmp11 * th1_dot + th2_dot * tmp13) * a
+                        + (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
+                            + th1_dot * tmp15 + th3_dot)
+                            * (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
+                                + th1_dot * tmp15 + th3_dot) * c
+                        + (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
+                            + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
+                            - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
+                            + tmp11 * th2_dot)
+                            * (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
+                                + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
+                                - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
+                                + tmp11 * th2_dot) * b)
+                + 0.5f64 * (tmp6 * tmp6 * a + tmp8 * tmp8 * b + tmp9 * tmp9 * c)
+        }
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let gm = self.gm;
+            let s11 = self.s11;
+            let s12 = self.s12;
+            let s13 = self.s13;
+            let s14 = self.s14;
+            let s15 = self.s15;
+            let s16 = self.s16;
+            let s22 = self.s22;
+            let s23 = self.s23;
+            let s24 = self.s24;
+            let s25 = self.s25;
+            let s26 = self.s26;
+            let s33 = self.s33;
+            let s34 = self.s34;
+            let s35 = self.s35;
+            let s36 = self.s36;
+            let s44 = self.s44;
+            let s45 = self.s45;
+            let s46 = self.s46;
+            let s55 = self.s55;
+            let s56 = self.s56;
+            let s66 = self.s66;
+            let radius = u[1];
+            let tmp0 = p3 * p3;
+            let tmp1 = p1 * p1;
+            let tmp2 = th1.cos();
+            let tmp3 = th3.cos();
+            let tmp4 = th2.sin();
+            let tmp5 = th1.sin();
+            let tmp6 = th3.sin();
+            let tmp7 = -tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
+            let tmp8 = tmp2 * tmp6 + tmp3 * tmp5 * tmp4;
+            let tmp9 = l + p2;
+            let tmp10 = th2.cos();
+            let tmp11 = 0.5f64 * tmp7 * p3 + 0.5f64 * tmp8 * tmp9
+                + 0.5f64 * tmp10 * tmp3 * p1;
+            let tmp12 = 1f64 / (radius * radius);
+            let tmp13 = -tmp5 * tmp4 * tmp6 + tmp2 * tmp3;
+            let tmp14 = tmp2 * tmp4 * tmp6 + tmp3 * tmp5;
+            let tmp15 = 0.5f64 * tmp13 * tmp9 + 0.5f64 * tmp14 * p3
+                - 0.5f64 * tmp10 * p1 * tmp6;
+            let tmp16 = -(0.5f64 * tmp10 * tmp9 * tmp5) + 0.5f64 * tmp2 * tmp10 * p3
+                + 0.5f64 * p1 * tmp4;
+            let tmp17 = psi2.sin();
+            let tmp18 = psi2.cos();
+            let tmp19 = psi3.sin();
+            let tmp20 = psi3.cos();
+            let tmp21 = tmp7 * tmp17 - tmp8 * tmp18 * tmp19
+                + tmp10 * tmp3 * tmp18 * tmp20;
+            let tmp22 = 1f64 / radius;
+            let tmp23 = tmp14 * tmp17 - tmp13 * tmp18 * tmp19
+                - tmp10 * tmp18 * tmp20 * tmp6;
+            let tmp24 = tmp2 * tmp10 * tmp17 + tmp10 * tmp18 * tmp5 * tmp19
+                + tmp18 * tmp20 * tmp4;
+            let tmp25 = tmp11 * tmp21 / radius + tmp15 * tmp23 / radius
+                + tmp16 * tmp24 / radius;
+            let tmp26 = -(0.5f64 * tmp18 * tmp20 * p1 / radius)
+                - 0.5f64 * p3 * tmp17 / radius + 0.5f64 * tmp18 * tmp9 * tmp19 / radius;
+            let tmp27 = 1f64 / radius.powi(3);
+            let tmp28 = a + b + c;
+            let tmp29 = tmp18 * tmp18;
+            0.5f64
+                * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
+                    + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
+                    + 2f64 * s26 * p2 * th3 + 2f64 * s34 * p3 * th1
+                    + 2f64 * s35 * p3 * th2 + 2f64 * s36 * p3 * th3
+                    + 2f64 * s45 * th1 * th2 + 2f64 * s46 * th1 * th3
+                    + 2f64 * s56 * th2 * th3 + 2f64 * s12 * p1 * p2
+                    + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
+                    + s33 * tmp0 + s44 * (th1 * th1) + s55 * (th2 * th2)
+                    + s66 * (th3 * th3) + s11 * tmp1)
+                - (0.5f64
+                    * (-(tmp11 * tmp11 / (radius * radius)
+                        + tmp15 * tmp15 / (radius * radius)
+                        + tmp16 * tmp16 / (radius * radius)) + 3f64 * (tmp25 * tmp25))
+                    - tmp25) * m * gm / radius
+                - (0.5f64
+                    * (-(0.25f64 * (tmp9 * tmp9) / (radius * radius)
+                        + 0.25f64 * tmp1 / (radius * radius)
+                        + 0.25f64 * tmp0 / (radius * radius)) + 3f64 * (tmp26 * tmp26))
+                    - tmp26) * m * gm / radius
+                - 0.5f64 * (-(3f64 * tmp25) + 1f64) * tmp28 * gm / radius.powi(3)
+                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp28 * gm / radius.powi(3)
+                + 1.5f64
+                    * ((tmp21 * tmp21 * a + tmp23 * tmp23 * b + tmp24 * tmp24 * c)
+                        * (-(5f64 * tmp25) + 1f64)
+                        + 2f64
+                            * (tmp11 * tmp21 * a / radius + tmp15 * tmp23 * b / radius
+                                + tmp16 * tmp24 * c / radius)) * gm / radius.powi(3)
+                + 1.5f64
+                    * ((-(5f64 * tmp26) + 1f64)
+                        * (tmp29 * (tmp20 * tmp20) * a + tmp29 * b * (tmp19 * tmp19)
+                            + c * (tmp17 * tmp17))
+                        + 2f64
+                            * (-(0.5f64 * tmp18 * tmp20 * a * p1 / radius)
+                                - 0.5f64 * c * p3 * tmp17 / radius
+                                + 0.5f64 * tmp18 * b * tmp9 * tmp19 / radius)) * gm
+                    / radius.powi(3)
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            0f64
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let p1_dot = q_dot[0];
-        let p2_dot = q_dot[1];
-        let p3_dot = q_dot[2];
-        let th1_dot = q_dot[3];
-        let th2_dot = q_dot[4];
-        let th3_dot = q_dot[5];
-        let psi1_dot = q_dot[6];
-        let psi2_dot = q_dot[7];
-        let psi3_dot = q_dot[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let omega_orbit = u[0];
-        let tmp0 = psi1.cos();
-        let tmp1 = psi3.cos();
-        let tmp2 = psi2.sin();
-        let tmp3 = psi1.sin();
-        let tmp4 = psi3.sin();
-        let tmp5 = psi2.cos();
-        let tmp6 = (((-tmp0 * tmp1 * tmp2) + (tmp3 * tmp4)) * omega_orbit)
-            + (tmp5 * tmp1 * psi1_dot) + (psi2_dot * tmp4);
-        let tmp7 = l + p2;
-        let tmp8 = (((tmp0 * tmp2 * tmp4) + (tmp1 * tmp3)) * omega_orbit)
-            + (-tmp5 * psi1_dot * tmp4) + (tmp1 * psi2_dot);
-        let tmp9 = (tmp0 * tmp5 * omega_orbit) + (psi1_dot * tmp2) + psi3_dot;
-        let tmp10 = th2.cos();
-        let tmp11 = th3.cos();
-        let tmp12 = th1.cos();
-        let tmp13 = th3.sin();
-        let tmp14 = th1.sin();
-        let tmp15 = th2.sin();
-        (0.25
-            * ((((tmp6 * tmp7) + (-tmp8 * p1) + p3_dot)
-                * ((tmp6 * tmp7) + (-tmp8 * p1) + p3_dot))
-                + (((tmp8 * p3) + (-tmp9 * tmp7) + p1_dot)
-                    * ((tmp8 * p3) + (-tmp9 * tmp7) + p1_dot))
-                + (((tmp9 * p1) + (-tmp6 * p3) + p2_dot)
-                    * ((tmp9 * p1) + (-tmp6 * p3) + p2_dot))) * m)
-            + (0.5
-                * (((((tmp6 * tmp10 * tmp11)
-                    + (tmp8 * ((tmp12 * tmp13) + (tmp11 * tmp14 * tmp15)))
-                    + (((-tmp12 * tmp11 * tmp15) + (tmp14 * tmp13)) * tmp9)
-                    + (tmp10 * tmp11 * th1_dot) + (th2_dot * tmp13))
-                    * ((tmp6 * tmp10 * tmp11)
-                        + (tmp8 * ((tmp12 * tmp13) + (tmp11 * tmp14 * tmp15)))
-                        + (((-tmp12 * tmp11 * tmp15) + (tmp14 * tmp13)) * tmp9)
-                        + (tmp10 * tmp11 * th1_dot) + (th2_dot * tmp13))) * a)
-                    + ((((tmp6 * tmp15) + (-tmp8 * tmp10 * tmp14)
-                        + (tmp12 * tmp10 * tmp9) + (th1_dot * tmp15) + th3_dot)
-                        * ((tmp6 * tmp15) + (-tmp8 * tmp10 * tmp14)
-                            + (tmp12 * tmp10 * tmp9) + (th1_dot * tmp15) + th3_dot)) * c)
-                    + ((((tmp8 * ((-tmp14 * tmp15 * tmp13) + (tmp12 * tmp11)))
-                        + (((tmp12 * tmp15 * tmp13) + (tmp11 * tmp14)) * tmp9)
-                        + (-tmp6 * tmp10 * tmp13) + (-tmp10 * th1_dot * tmp13)
-                        + (tmp11 * th2_dot))
-                        * ((tmp8 * ((-tmp14 * tmp15 * tmp13) + (tmp12 * tmp11)))
-                            + (((tmp12 * tmp15 * tmp13) + (tmp11 * tmp14)) * tmp9)
-                            + (-tmp6 * tmp10 * tmp13) + (-tmp10 * th1_dot * tmp13)
-                            + (tmp11 * th2_dot))) * b)))
-            + (0.5 * (((tmp6 * tmp6) * a) + ((tmp8 * tmp8) * b) + ((tmp9 * tmp9) * c)))
+    impl ::lagrange_runtime::StateSpace<18, 3> for super::RobeKaneExact {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let gm = self.gm;
-        let s11 = self.s11;
-        let s12 = self.s12;
-        let s13 = self.s13;
-        let s14 = self.s14;
-        let s15 = self.s15;
-        let s16 = self.s16;
-        let s22 = self.s22;
-        let s23 = self.s23;
-        let s24 = self.s24;
-        let s25 = self.s25;
-        let s26 = self.s26;
-        let s33 = self.s33;
-        let s34 = self.s34;
-        let s35 = self.s35;
-        let s36 = self.s36;
-        let s44 = self.s44;
-        let s45 = self.s45;
-        let s46 = self.s46;
-        let s55 = self.s55;
-        let s56 = self.s56;
-        let s66 = self.s66;
-        let radius = u[1];
-        let tmp0 = p3 * p3;
-        let tmp1 = p1 * p1;
-        let tmp2 = th1.cos();
-        let tmp3 = th3.cos();
-        let tmp4 = th2.sin();
-        let tmp5 = th1.sin();
-        let tmp6 = th3.sin();
-        let tmp7 = (-tmp2 * tmp3 * tmp4) + (tmp5 * tmp6);
-        let tmp8 = (tmp2 * tmp6) + (tmp3 * tmp5 * tmp4);
-        let tmp9 = l + p2;
-        let tmp10 = th2.cos();
-        let tmp11 = (0.5 * tmp7 * p3) + (0.5 * tmp8 * tmp9) + (0.5 * tmp10 * tmp3 * p1);
-        let tmp12 = 1.0 / (radius * radius);
-        let tmp13 = (-tmp5 * tmp4 * tmp6) + (tmp2 * tmp3);
-        let tmp14 = (tmp2 * tmp4 * tmp6) + (tmp3 * tmp5);
-        let tmp15 = (0.5 * tmp13 * tmp9) + (0.5 * tmp14 * p3)
-            + (-0.5 * tmp10 * p1 * tmp6);
-        let tmp16 = (-0.5 * tmp10 * tmp9 * tmp5) + (0.5 * tmp2 * tmp10 * p3)
-            + (0.5 * p1 * tmp4);
-        let tmp17 = psi2.sin();
-        let tmp18 = psi2.cos();
-        let tmp19 = psi3.sin();
-        let tmp20 = psi3.cos();
-        let tmp21 = (tmp7 * tmp17) + (-tmp8 * tmp18 * tmp19)
-            + (tmp10 * tmp3 * tmp18 * tmp20);
-        let tmp22 = 1.0 / radius;
-        let tmp23 = (tmp14 * tmp17) + (-tmp13 * tmp18 * tmp19)
-            + (-tmp10 * tmp18 * tmp20 * tmp6);
-        let tmp24 = (tmp2 * tmp10 * tmp17) + (tmp10 * tmp18 * tmp5 * tmp19)
-            + (tmp18 * tmp20 * tmp4);
-        let tmp25 = (tmp11 * tmp21 / radius) + (tmp15 * tmp23 / radius)
-            + (tmp16 * tmp24 / radius);
-        let tmp26 = (-0.5 * tmp18 * tmp20 * p1 / radius) + (-0.5 * p3 * tmp17 / radius)
-            + (0.5 * tmp18 * tmp9 * tmp19 / radius);
-        let tmp27 = 1.0 / radius.powi(3);
-        let tmp28 = a + b + c;
-        let tmp29 = tmp18 * tmp18;
-        (0.5
-            * ((2.0 * s15 * p1 * th2) + (2.0 * s16 * p1 * th3) + (2.0 * s23 * p2 * p3)
-                + (2.0 * s24 * p2 * th1) + (2.0 * s25 * p2 * th2)
-                + (2.0 * s26 * p2 * th3) + (2.0 * s34 * p3 * th1)
-                + (2.0 * s35 * p3 * th2) + (2.0 * s36 * p3 * th3)
-                + (2.0 * s45 * th1 * th2) + (2.0 * s46 * th1 * th3)
-                + (2.0 * s56 * th2 * th3) + (2.0 * s12 * p1 * p2) + (2.0 * s13 * p1 * p3)
-                + (2.0 * s14 * p1 * th1) + (s22 * (p2 * p2)) + (s33 * tmp0)
-                + (s44 * (th1 * th1)) + (s55 * (th2 * th2)) + (s66 * (th3 * th3))
-                + (s11 * tmp1)))
-            + (-((0.5
-                * (-(((tmp11 * tmp11) / (radius * radius))
-                    + ((tmp15 * tmp15) / (radius * radius))
-                    + ((tmp16 * tmp16) / (radius * radius))) + (3.0 * (tmp25 * tmp25))))
-                - tmp25) * m * gm / radius)
-            + (-((0.5
-                * (-((0.25 * (tmp9 * tmp9) / (radius * radius))
-                    + (0.25 * tmp1 / (radius * radius))
-                    + (0.25 * tmp0 / (radius * radius))) + (3.0 * (tmp26 * tmp26))))
-                - tmp26) * m * gm / radius)
-            + (-0.5 * ((-3.0 * tmp25) + 1.0) * tmp28 * gm / radius.powi(3))
-            + (-0.5 * ((-3.0 * tmp26) + 1.0) * tmp28 * gm / radius.powi(3))
-            + (1.5
-                * (((((tmp21 * tmp21) * a) + ((tmp23 * tmp23) * b)
-                    + ((tmp24 * tmp24) * c)) * ((-5.0 * tmp25) + 1.0))
-                    + (2.0
-                        * ((tmp11 * tmp21 * a / radius) + (tmp15 * tmp23 * b / radius)
-                            + (tmp16 * tmp24 * c / radius)))) * gm / radius.powi(3))
-            + (1.5
-                * ((((-5.0 * tmp26) + 1.0)
-                    * ((tmp29 * (tmp20 * tmp20) * a) + (tmp29 * b * (tmp19 * tmp19))
-                        + (c * (tmp17 * tmp17))))
-                    + (2.0
-                        * ((-0.5 * tmp18 * tmp20 * a * p1 / radius)
-                            + (-0.5 * c * p3 * tmp17 / radius)
-                            + (0.5 * tmp18 * b * tmp9 * tmp19 / radius)))) * gm
-                / radius.powi(3))
-    }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        0.0
-    }
-}
-impl ::lagrange_runtime::StateSpace<18, 3> for RobeKaneExact {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RobeKaneExact {
-    /// The generalized speeds.
-    pub const SPEEDS: [&'static str; 3] = ["w1", "w2", "w3"];
-    /// The first-order state of [`Self::speed_state_rhs`], in order.
-    pub const SPEED_STATE: [&'static str; 18] = [
-        "p1",
-        "p2",
-        "p3",
-        "p1.dot()",
-        "p2.dot()",
-        "p3.dot()",
-        "w1",
-        "w2",
-        "w3",
-        "th1",
-        "th2",
-        "th3",
-        "th1.dot()",
-        "th2.dot()",
-        "th3.dot()",
-        "psi1",
-        "psi2",
-        "psi3",
-    ];
-    /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
-    pub fn speed_kinematics(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) {
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let omega_orbit = u[0];
-        let tmp0 = psi2.cos();
-        let tmp1 = psi3.cos();
-        let tmp2 = psi3.sin();
-        let tmp3 = psi2.sin();
-        let tmp4 = psi1.cos();
-        let tmp5 = psi1.sin();
-        let mut speed_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            3,
-            3,
-        >::zeros();
-        speed_matrix[(0, 0)] = tmp0 * tmp1;
-        speed_matrix[(0, 1)] = tmp2;
-        speed_matrix[(1, 0)] = -tmp0 * tmp2;
-        speed_matrix[(1, 1)] = tmp1;
-        speed_matrix[(2, 0)] = tmp3;
-        speed_matrix[(2, 2)] = 1.0;
-        let mut speed_offset = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        speed_offset[0] = (-tmp4 * tmp1 * tmp3 * omega_orbit)
-            + (tmp5 * tmp2 * omega_orbit);
-        speed_offset[1] = (tmp4 * tmp3 * tmp2 * omega_orbit)
-            + (tmp1 * tmp5 * omega_orbit);
-        speed_offset[2] = tmp4 * tmp0 * omega_orbit;
-        (speed_matrix, speed_offset)
-    }
-    /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
-    pub fn speed_rates_at_rest(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> ::lagrange_runtime::nalgebra::SVector<f64, 3> {
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let psi1_dot = q_dot[6];
-        let psi2_dot = q_dot[7];
-        let psi3_dot = q_dot[8];
-        let omega_orbit = u[0];
-        let radius = u[1];
-        let radius_rate = u[2];
-        let tmp0 = psi1.sin();
-        let tmp1 = psi3.sin();
-        let tmp2 = 1.0 / radius;
-        let tmp3 = psi1.cos();
-        let tmp4 = psi2.cos();
-        let tmp5 = psi3.cos();
-        let tmp6 = psi2.sin();
-        let mut speed_rates = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        speed_rates[0] = (-2.0 * tmp0 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-tmp3 * tmp4 * tmp5 * psi2_dot * omega_orbit)
-            + (-tmp4 * psi1_dot * psi3_dot * tmp1) + (-tmp5 * psi1_dot * psi2_dot * tmp6)
-            + (2.0 * tmp3 * tmp5 * tmp6 * omega_orbit * radius_rate / radius)
-            + (tmp3 * psi1_dot * tmp1 * omega_orbit)
-            + (tmp3 * psi3_dot * tmp6 * tmp1 * omega_orbit)
-            + (tmp5 * psi1_dot * tmp0 * tmp6 * omega_orbit)
-            + (tmp5 * psi2_dot * psi3_dot) + (tmp5 * psi3_dot * tmp0 * omega_orbit);
-        speed_rates[1] = (-2.0 * tmp3 * tmp6 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp5 * tmp0 * omega_orbit * radius_rate / radius)
-            + (-tmp4 * tmp5 * psi1_dot * psi3_dot)
-            + (-psi1_dot * tmp0 * tmp6 * tmp1 * omega_orbit)
-            + (-psi2_dot * psi3_dot * tmp1) + (-psi3_dot * tmp0 * tmp1 * omega_orbit)
-            + (tmp3 * tmp4 * psi2_dot * tmp1 * omega_orbit)
-            + (tmp3 * tmp5 * psi1_dot * omega_orbit)
-            + (tmp3 * tmp5 * psi3_dot * tmp6 * omega_orbit)
-            + (psi1_dot * psi2_dot * tmp6 * tmp1);
-        speed_rates[2] = (-2.0 * tmp3 * tmp4 * omega_orbit * radius_rate / radius)
-            + (-tmp3 * psi2_dot * tmp6 * omega_orbit)
-            + (-tmp4 * psi1_dot * tmp0 * omega_orbit) + (tmp4 * psi1_dot * psi2_dot);
-        speed_rates
-    }
-    /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
-    /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
-    /// motion, and the speeds' rates `W q̈_r + b`.
-    pub fn speed_state_rhs(
-        &self,
-        t: f64,
-        y: &::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        ::lagrange_runtime::Error,
-    > {
-        let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
-        let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
-        let mut speeds = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
-        q[0] = y[0];
-        q[1] = y[1];
-        q[2] = y[2];
-        q_dot[0] = y[3];
-        q_dot[1] = y[4];
-        q_dot[2] = y[5];
-        speeds[0] = y[6];
-        speeds[1] = y[7];
-        speeds[2] = y[8];
-        q[3] = y[9];
-        q[4] = y[10];
-        q[5] = y[11];
-        q_dot[3] = y[12];
-        q_dot[4] = y[13];
-        q_dot[5] = y[14];
-        q[6] = y[15];
-        q[7] = y[16];
-        q[8] = y[17];
-        let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
-        let replaced = ::lagrange_runtime::solve_general(
-            speed_matrix,
-            &(speeds - speed_offset),
-        )?;
-        q_dot[6] = replaced[0];
-        q_dot[7] = replaced[1];
-        q_dot[8] = replaced[2];
-        let q_ddot = ::lagrange_runtime::Mechanical::<
-            9,
-            3,
-        >::accelerations(self, t, &q, &q_dot, u)?;
-        let speed_rates = speed_matrix
-            * <::lagrange_runtime::nalgebra::SVector<
-                f64,
+    impl super::RobeKaneExact {
+        /// The generalized speeds.
+        pub const SPEEDS: [&'static ::core::primitive::str; 3] = ["w1", "w2", "w3"];
+        /// The first-order state of [`Self::speed_state_rhs`], in order.
+        pub const SPEED_STATE: [&'static ::core::primitive::str; 18] = [
+            "p1",
+            "p2",
+            "p3",
+            "p1.dot()",
+            "p2.dot()",
+            "p3.dot()",
+            "w1",
+            "w2",
+            "w3",
+            "th1",
+            "th2",
+            "th3",
+            "th1.dot()",
+            "th2.dot()",
+            "th3.dot()",
+            "psi1",
+            "psi2",
+            "psi3",
+        ];
+        /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
+        pub fn speed_kinematics(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) {
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let omega_orbit = u[0];
+            let tmp0 = psi2.cos();
+            let tmp1 = psi3.cos();
+            let tmp2 = psi3.sin();
+            let tmp3 = psi2.sin();
+            let tmp4 = psi1.cos();
+            let tmp5 = psi1.sin();
+            let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
                 3,
-            >>::from([q_ddot[6], q_ddot[7], q_ddot[8]])
-            + self.speed_rates_at_rest(t, &q, &q_dot, u);
-        let mut y_dot = <::lagrange_runtime::nalgebra::SVector<f64, 18>>::zeros();
-        y_dot[0] = q_dot[0];
-        y_dot[1] = q_dot[1];
-        y_dot[2] = q_dot[2];
-        y_dot[3] = q_ddot[0];
-        y_dot[4] = q_ddot[1];
-        y_dot[5] = q_ddot[2];
-        y_dot[6] = speed_rates[0];
-        y_dot[7] = speed_rates[1];
-        y_dot[8] = speed_rates[2];
-        y_dot[9] = q_dot[3];
-        y_dot[10] = q_dot[4];
-        y_dot[11] = q_dot[5];
-        y_dot[12] = q_ddot[3];
-        y_dot[13] = q_ddot[4];
-        y_dot[14] = q_ddot[5];
-        y_dot[15] = q_dot[6];
-        y_dot[16] = q_dot[7];
-        y_dot[17] = q_dot[8];
-        Ok(y_dot)
+                3,
+            >>::zeros();
+            speed_matrix[(0, 0)] = tmp0 * tmp1;
+            speed_matrix[(0, 1)] = tmp2;
+            speed_matrix[(1, 0)] = -tmp0 * tmp2;
+            speed_matrix[(1, 1)] = tmp1;
+            speed_matrix[(2, 0)] = tmp3;
+            speed_matrix[(2, 2)] = 1f64;
+            let mut speed_offset = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            speed_offset[0] = -tmp4 * tmp1 * tmp3 * omega_orbit
+                + tmp5 * tmp2 * omega_orbit;
+            speed_offset[1] = tmp4 * tmp3 * tmp2 * omega_orbit
+                + tmp1 * tmp5 * omega_orbit;
+            speed_offset[2] = tmp4 * tmp0 * omega_orbit;
+            (speed_matrix, speed_offset)
+        }
+        /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
+        pub fn speed_rates_at_rest(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3> {
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let psi1_dot = q_dot[6];
+            let psi2_dot = q_dot[7];
+            let psi3_dot = q_dot[8];
+            let omega_orbit = u[0];
+            let radius = u[1];
+            let radius_rate = u[2];
+            let tmp0 = psi1.sin();
+            let tmp1 = psi3.sin();
+            let tmp2 = 1f64 / radius;
+            let tmp3 = psi1.cos();
+            let tmp4 = psi2.cos();
+            let tmp5 = psi3.cos();
+            let tmp6 = psi2.sin();
+            let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            speed_rates[0] = -(2f64 * tmp0 * tmp1 * omega_orbit * radius_rate / radius)
+                - tmp3 * tmp4 * tmp5 * psi2_dot * omega_orbit
+                - tmp4 * psi1_dot * psi3_dot * tmp1 - tmp5 * psi1_dot * psi2_dot * tmp6
+                + 2f64 * tmp3 * tmp5 * tmp6 * omega_orbit * radius_rate / radius
+                + tmp3 * psi1_dot * tmp1 * omega_orbit
+                + tmp3 * psi3_dot * tmp6 * tmp1 * omega_orbit
+                + tmp5 * psi1_dot * tmp0 * tmp6 * omega_orbit
+                + tmp5 * psi2_dot * psi3_dot + tmp5 * psi3_dot * tmp0 * omega_orbit;
+            speed_rates[1] = -(2f64 * tmp3 * tmp6 * tmp1 * omega_orbit * radius_rate
+                / radius) - 2f64 * tmp5 * tmp0 * omega_orbit * radius_rate / radius
+                - tmp4 * tmp5 * psi1_dot * psi3_dot
+                - psi1_dot * tmp0 * tmp6 * tmp1 * omega_orbit
+                - psi2_dot * psi3_dot * tmp1 - psi3_dot * tmp0 * tmp1 * omega_orbit
+                + tmp3 * tmp4 * psi2_dot * tmp1 * omega_orbit
+                + tmp3 * tmp5 * psi1_dot * omega_orbit
+                + tmp3 * tmp5 * psi3_dot * tmp6 * omega_orbit
+                + psi1_dot * psi2_dot * tmp6 * tmp1;
+            speed_rates[2] = -(2f64 * tmp3 * tmp4 * omega_orbit * radius_rate / radius)
+                - tmp3 * psi2_dot * tmp6 * omega_orbit
+                - tmp4 * psi1_dot * tmp0 * omega_orbit + tmp4 * psi1_dot * psi2_dot;
+            speed_rates
+        }
+        /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
+        /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
+        /// motion, and the speeds' rates `W q̈_r + b`.
+        pub fn speed_state_rhs(
+            &self,
+            t: ::core::primitive::f64,
+            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::Error,
+        > {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            let mut speeds = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            q[0] = y[0];
+            q[1] = y[1];
+            q[2] = y[2];
+            q_dot[0] = y[3];
+            q_dot[1] = y[4];
+            q_dot[2] = y[5];
+            speeds[0] = y[6];
+            speeds[1] = y[7];
+            speeds[2] = y[8];
+            q[3] = y[9];
+            q[4] = y[10];
+            q[5] = y[11];
+            q_dot[3] = y[12];
+            q_dot[4] = y[13];
+            q_dot[5] = y[14];
+            q[6] = y[15];
+            q[7] = y[16];
+            q[8] = y[17];
+            let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
+            let replaced = ::lagrange_runtime::solve_general(
+                speed_matrix,
+                &(speeds - speed_offset),
+            )?;
+            q_dot[6] = replaced[0];
+            q_dot[7] = replaced[1];
+            q_dot[8] = replaced[2];
+            let q_ddot = ::lagrange_runtime::Mechanical::<
+                9,
+                3,
+            >::accelerations(self, t, &q, &q_dot, u)?;
+            let speed_rates = speed_matrix
+                * <::lagrange_runtime::nalgebra::SVector<
+                    ::core::primitive::f64,
+                    3,
+                >>::from([q_ddot[6], q_ddot[7], q_ddot[8]])
+                + self.speed_rates_at_rest(t, &q, &q_dot, u);
+            let mut y_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                18,
+            >>::zeros();
+            y_dot[0] = q_dot[0];
+            y_dot[1] = q_dot[1];
+            y_dot[2] = q_dot[2];
+            y_dot[3] = q_ddot[0];
+            y_dot[4] = q_ddot[1];
+            y_dot[5] = q_ddot[2];
+            y_dot[6] = speed_rates[0];
+            y_dot[7] = speed_rates[1];
+            y_dot[8] = speed_rates[2];
+            y_dot[9] = q_dot[3];
+            y_dot[10] = q_dot[4];
+            y_dot[11] = q_dot[5];
+            y_dot[12] = q_ddot[3];
+            y_dot[13] = q_ddot[4];
+            y_dot[14] = q_ddot[5];
+            y_dot[15] = q_dot[6];
+            y_dot[16] = q_dot[7];
+            y_dot[17] = q_dot[8];
+            ::core::result::Result::Ok(y_dot)
+        }
     }
 }

@@ -5,2387 +5,2454 @@
 /// Robe and Kane's elastic satellite, first order in the deformation, with the paper's gravity force system (2.42)–(2.43).
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct RobeKanePaperGravity {
     /// Mass of each body, kg.
-    pub m: f64,
+    pub m: ::core::primitive::f64,
     /// Principal moment of inertia of each body about its axis 1, kg m².
-    pub a: f64,
+    pub a: ::core::primitive::f64,
     /// Principal moment of inertia of each body about its axis 2, kg m².
-    pub b: f64,
+    pub b: ::core::primitive::f64,
     /// Principal moment of inertia of each body about its axis 3, kg m².
-    pub c: f64,
+    pub c: ::core::primitive::f64,
     /// Undeformed distance P0 P1, along b0, m.
-    pub l: f64,
+    pub l: ::core::primitive::f64,
     /// The planet's gravitational parameter GM, m³/s².
-    pub gm: f64,
+    pub gm: ::core::primitive::f64,
     /// Connector stiffness S[1][1] = S[1][1] (N/m, N/rad, N m/rad).
-    pub s11: f64,
+    pub s11: ::core::primitive::f64,
     /// Connector stiffness S[1][2] = S[2][1] (N/m, N/rad, N m/rad).
-    pub s12: f64,
+    pub s12: ::core::primitive::f64,
     /// Connector stiffness S[1][3] = S[3][1] (N/m, N/rad, N m/rad).
-    pub s13: f64,
+    pub s13: ::core::primitive::f64,
     /// Connector stiffness S[1][4] = S[4][1] (N/m, N/rad, N m/rad).
-    pub s14: f64,
+    pub s14: ::core::primitive::f64,
     /// Connector stiffness S[1][5] = S[5][1] (N/m, N/rad, N m/rad).
-    pub s15: f64,
+    pub s15: ::core::primitive::f64,
     /// Connector stiffness S[1][6] = S[6][1] (N/m, N/rad, N m/rad).
-    pub s16: f64,
+    pub s16: ::core::primitive::f64,
     /// Connector stiffness S[2][2] = S[2][2] (N/m, N/rad, N m/rad).
-    pub s22: f64,
+    pub s22: ::core::primitive::f64,
     /// Connector stiffness S[2][3] = S[3][2] (N/m, N/rad, N m/rad).
-    pub s23: f64,
+    pub s23: ::core::primitive::f64,
     /// Connector stiffness S[2][4] = S[4][2] (N/m, N/rad, N m/rad).
-    pub s24: f64,
+    pub s24: ::core::primitive::f64,
     /// Connector stiffness S[2][5] = S[5][2] (N/m, N/rad, N m/rad).
-    pub s25: f64,
+    pub s25: ::core::primitive::f64,
     /// Connector stiffness S[2][6] = S[6][2] (N/m, N/rad, N m/rad).
-    pub s26: f64,
+    pub s26: ::core::primitive::f64,
     /// Connector stiffness S[3][3] = S[3][3] (N/m, N/rad, N m/rad).
-    pub s33: f64,
+    pub s33: ::core::primitive::f64,
     /// Connector stiffness S[3][4] = S[4][3] (N/m, N/rad, N m/rad).
-    pub s34: f64,
+    pub s34: ::core::primitive::f64,
     /// Connector stiffness S[3][5] = S[5][3] (N/m, N/rad, N m/rad).
-    pub s35: f64,
+    pub s35: ::core::primitive::f64,
     /// Connector stiffness S[3][6] = S[6][3] (N/m, N/rad, N m/rad).
-    pub s36: f64,
+    pub s36: ::core::primitive::f64,
     /// Connector stiffness S[4][4] = S[4][4] (N/m, N/rad, N m/rad).
-    pub s44: f64,
+    pub s44: ::core::primitive::f64,
     /// Connector stiffness S[4][5] = S[5][4] (N/m, N/rad, N m/rad).
-    pub s45: f64,
+    pub s45: ::core::primitive::f64,
     /// Connector stiffness S[4][6] = S[6][4] (N/m, N/rad, N m/rad).
-    pub s46: f64,
+    pub s46: ::core::primitive::f64,
     /// Connector stiffness S[5][5] = S[5][5] (N/m, N/rad, N m/rad).
-    pub s55: f64,
+    pub s55: ::core::primitive::f64,
     /// Connector stiffness S[5][6] = S[6][5] (N/m, N/rad, N m/rad).
-    pub s56: f64,
+    pub s56: ::core::primitive::f64,
     /// Connector stiffness S[6][6] = S[6][6] (N/m, N/rad, N m/rad).
-    pub s66: f64,
+    pub s66: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RobeKanePaperGravity {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "c69630e5ba35ff7d7b7e4a48631a2454";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 9] = [
-        "p1",
-        "p2",
-        "p3",
-        "th1",
-        "th2",
-        "th3",
-        "psi1",
-        "psi2",
-        "psi3",
-    ];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 27] = [
-        "m",
-        "a",
-        "b",
-        "c",
-        "l",
-        "gm",
-        "s11",
-        "s12",
-        "s13",
-        "s14",
-        "s15",
-        "s16",
-        "s22",
-        "s23",
-        "s24",
-        "s25",
-        "s26",
-        "s33",
-        "s34",
-        "s35",
-        "s36",
-        "s44",
-        "s45",
-        "s46",
-        "s55",
-        "s56",
-        "s66",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 3] = ["omega_orbit", "radius", "radius_rate"];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 9;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 18;
-    /// The number of inputs.
-    pub const NU: usize = 3;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<9, 3> for RobeKanePaperGravity {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9> {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let tmp0 = 0.5 * m;
-        let tmp1 = psi2.sin();
-        let tmp2 = psi2.cos();
-        let tmp3 = psi3.sin();
-        let tmp4 = (-0.5 * m * l * tmp1) + (-0.5 * tmp2 * m * p3 * tmp3)
-            + (-0.5 * m * p2 * tmp1);
-        let tmp5 = psi3.cos();
-        let tmp6 = 0.5 * tmp5 * m * p3;
-        let tmp7 = (-0.5 * m * l) + (-0.5 * m * p2);
-        let tmp8 = (-0.5 * tmp2 * tmp5 * m * p3) + (0.5 * m * p1 * tmp1);
-        let tmp9 = -0.5 * m * p3 * tmp3;
-        let tmp10 = 0.5 * m * p1;
-        let tmp11 = (0.5 * tmp2 * tmp5 * m * l) + (0.5 * tmp2 * tmp5 * m * p2)
-            + (0.5 * tmp2 * m * p1 * tmp3);
-        let tmp12 = (0.5 * m * l * tmp3) + (-0.5 * tmp5 * m * p1)
-            + (0.5 * m * p2 * tmp3);
-        let tmp13 = (-b * th3) + (a * th3);
-        let tmp14 = c * th2;
-        let tmp15 = (tmp2 * tmp5 * a) + (-tmp2 * a * th3 * tmp3) + (-a * th2 * tmp1)
-            + (tmp2 * b * th3 * tmp3) + (c * th2 * tmp1);
-        let tmp16 = (a * tmp3) + (-tmp5 * b * th3) + (tmp5 * a * th3);
-        let tmp17 = (-a * th2) + tmp14;
-        let tmp18 = (-tmp2 * b * tmp3) + (-tmp2 * tmp5 * b * th3)
-            + (tmp2 * tmp5 * a * th3) + (b * th1 * tmp1);
-        let tmp19 = (tmp5 * b) + (-b * th3 * tmp3) + (a * th3 * tmp3);
-        let tmp20 = b * th1;
-        let tmp21 = tmp2 * tmp5 * c * th2;
-        let tmp22 = tmp2 * c * th1 * tmp3;
-        let tmp23 = (c * tmp1) + tmp21 + tmp22;
-        let tmp24 = -tmp5 * c * th1;
-        let tmp25 = c * th2 * tmp3;
-        let tmp26 = tmp24 + tmp25;
-        let tmp27 = tmp2 * tmp2;
-        let tmp28 = tmp5 * tmp5;
-        let tmp29 = l * l;
-        let tmp30 = 2.0 * c;
-        let tmp31 = 0.5 * m * tmp29;
-        let tmp32 = m * l * p2;
-        let tmp33 = (-2.0 * tmp2 * tmp5 * b * tmp3) + (2.0 * tmp2 * tmp5 * a * tmp3)
-            + (0.5 * tmp2 * tmp5 * m * tmp29 * tmp3) + (-2.0 * tmp2 * tmp28 * b * th3)
-            + (-tmp2 * tmp28 * m * l * p1) + (-tmp2 * a * th3)
-            + (-0.5 * tmp5 * m * l * p3 * tmp1) + (-tmp5 * c * th1 * tmp1)
-            + (-a * th2 * tmp1 * tmp3) + (2.0 * tmp2 * tmp28 * a * th3)
-            + (tmp2 * tmp5 * m * l * p2 * tmp3) + (0.5 * tmp2 * m * l * p1)
-            + (tmp2 * b * th3) + (tmp5 * b * th1 * tmp1) + (c * th2 * tmp1 * tmp3);
-        let tmp34 = (2.0 * c * tmp1) + (0.5 * m * tmp29 * tmp1)
-            + (-tmp2 * tmp5 * a * th2) + (-tmp2 * b * th1 * tmp3) + tmp21
-            + (0.5 * tmp2 * m * l * p3 * tmp3) + tmp22 + (m * l * p2 * tmp1);
-        let tmp35 = (-0.5 * tmp5 * m * l * p3) + tmp24 + (-a * th2 * tmp3)
-            + (tmp5 * b * th1) + tmp25;
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            9,
-            9,
-        >::zeros();
-        mass_matrix[(0, 0)] = tmp0;
-        mass_matrix[(0, 6)] = tmp4;
-        mass_matrix[(0, 7)] = tmp6;
-        mass_matrix[(0, 8)] = tmp7;
-        mass_matrix[(1, 1)] = tmp0;
-        mass_matrix[(1, 6)] = tmp8;
-        mass_matrix[(1, 7)] = tmp9;
-        mass_matrix[(1, 8)] = tmp10;
-        mass_matrix[(2, 2)] = tmp0;
-        mass_matrix[(2, 6)] = tmp11;
-        mass_matrix[(2, 7)] = tmp12;
-        mass_matrix[(3, 3)] = a;
-        mass_matrix[(3, 4)] = tmp13;
-        mass_matrix[(3, 5)] = tmp14;
-        mass_matrix[(3, 6)] = tmp15;
-        mass_matrix[(3, 7)] = tmp16;
-        mass_matrix[(3, 8)] = tmp17;
-        mass_matrix[(4, 3)] = tmp13;
-        mass_matrix[(4, 4)] = b;
-        mass_matrix[(4, 6)] = tmp18;
-        mass_matrix[(4, 7)] = tmp19;
-        mass_matrix[(4, 8)] = tmp20;
-        mass_matrix[(5, 3)] = tmp14;
-        mass_matrix[(5, 5)] = c;
-        mass_matrix[(5, 6)] = tmp23;
-        mass_matrix[(5, 7)] = tmp26;
-        mass_matrix[(5, 8)] = c;
-        mass_matrix[(6, 0)] = tmp4;
-        mass_matrix[(6, 1)] = tmp8;
-        mass_matrix[(6, 2)] = tmp11;
-        mass_matrix[(6, 3)] = tmp15;
-        mass_matrix[(6, 4)] = tmp18;
-        mass_matrix[(6, 5)] = tmp23;
-        mass_matrix[(6, 6)] = (-2.0 * tmp27 * tmp28 * b) + (-2.0 * tmp27 * c)
-            + (-0.5 * tmp27 * m * tmp29) + (2.0 * tmp27 * tmp28 * a) + (2.0 * tmp27 * b)
-            + tmp30 + (0.5 * tmp27 * tmp28 * m * tmp29) + tmp31
-            + (-2.0 * tmp2 * tmp5 * a * th2 * tmp1)
-            + (-2.0 * tmp2 * b * th1 * tmp1 * tmp3)
-            + (-2.0 * tmp27 * tmp5 * a * th3 * tmp3) + (-tmp27 * m * l * p2)
-            + (2.0 * tmp2 * tmp5 * c * th2 * tmp1) + (2.0 * tmp2 * c * th1 * tmp1 * tmp3)
-            + (2.0 * tmp27 * tmp5 * b * th3 * tmp3) + (tmp2 * m * l * p3 * tmp1 * tmp3)
-            + (tmp27 * tmp5 * m * l * p1 * tmp3) + (tmp27 * tmp28 * m * l * p2) + tmp32;
-        mass_matrix[(6, 7)] = tmp33;
-        mass_matrix[(6, 8)] = tmp34;
-        mass_matrix[(7, 0)] = tmp6;
-        mass_matrix[(7, 1)] = tmp9;
-        mass_matrix[(7, 2)] = tmp12;
-        mass_matrix[(7, 3)] = tmp16;
-        mass_matrix[(7, 4)] = tmp19;
-        mass_matrix[(7, 5)] = tmp26;
-        mass_matrix[(7, 6)] = tmp33;
-        mass_matrix[(7, 7)] = (-2.0 * tmp28 * a) + (-0.5 * tmp28 * m * tmp29)
-            + (2.0 * tmp28 * b) + (2.0 * a) + tmp31 + (-2.0 * tmp5 * b * th3 * tmp3)
-            + (-tmp5 * m * l * p1 * tmp3) + (-tmp28 * m * l * p2)
-            + (2.0 * tmp5 * a * th3 * tmp3) + tmp32;
-        mass_matrix[(7, 8)] = tmp35;
-        mass_matrix[(8, 0)] = tmp7;
-        mass_matrix[(8, 1)] = tmp10;
-        mass_matrix[(8, 3)] = tmp17;
-        mass_matrix[(8, 4)] = tmp20;
-        mass_matrix[(8, 5)] = c;
-        mass_matrix[(8, 6)] = tmp34;
-        mass_matrix[(8, 7)] = tmp35;
-        mass_matrix[(8, 8)] = tmp30 + tmp31 + tmp32;
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_robe_kane_paper_gravity {
+    impl super::RobeKanePaperGravity {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "c69630e5ba35ff7d7b7e4a48631a2454";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 9] = [
+            "p1",
+            "p2",
+            "p3",
+            "th1",
+            "th2",
+            "th3",
+            "psi1",
+            "psi2",
+            "psi3",
+        ];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 27] = [
+            "m",
+            "a",
+            "b",
+            "c",
+            "l",
+            "gm",
+            "s11",
+            "s12",
+            "s13",
+            "s14",
+            "s15",
+            "s16",
+            "s22",
+            "s23",
+            "s24",
+            "s25",
+            "s26",
+            "s33",
+            "s34",
+            "s35",
+            "s36",
+            "s44",
+            "s45",
+            "s46",
+            "s55",
+            "s56",
+            "s66",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 3] = [
+            "omega_orbit",
+            "radius",
+            "radius_rate",
+        ];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 9;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 18;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 3;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 9>,
-    ) {
-        let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
-            .first_order_parts(t, q, q_dot, u);
-        (mass_zeroth + mass_first, forcing_zeroth + forcing_first)
+    impl ::lagrange_runtime::Mechanical<9, 3> for super::RobeKanePaperGravity {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9> {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let tmp0 = 0.5f64 * m;
+            let tmp1 = psi2.sin();
+            let tmp2 = psi2.cos();
+            let tmp3 = psi3.sin();
+            let tmp4 = -(0.5f64 * m * l * tmp1) - 0.5f64 * tmp2 * m * p3 * tmp3
+                - 0.5f64 * m * p2 * tmp1;
+            let tmp5 = psi3.cos();
+            let tmp6 = 0.5f64 * tmp5 * m * p3;
+            let tmp7 = -(0.5f64 * m * l) - 0.5f64 * m * p2;
+            let tmp8 = -(0.5f64 * tmp2 * tmp5 * m * p3) + 0.5f64 * m * p1 * tmp1;
+            let tmp9 = -(0.5f64 * m * p3 * tmp3);
+            let tmp10 = 0.5f64 * m * p1;
+            let tmp11 = 0.5f64 * tmp2 * tmp5 * m * l + 0.5f64 * tmp2 * tmp5 * m * p2
+                + 0.5f64 * tmp2 * m * p1 * tmp3;
+            let tmp12 = 0.5f64 * m * l * tmp3 - 0.5f64 * tmp5 * m * p1
+                + 0.5f64 * m * p2 * tmp3;
+            let tmp13 = -b * th3 + a * th3;
+            let tmp14 = c * th2;
+            let tmp15 = tmp2 * tmp5 * a - tmp2 * a * th3 * tmp3 - a * th2 * tmp1
+                + tmp2 * b * th3 * tmp3 + c * th2 * tmp1;
+            let tmp16 = a * tmp3 - tmp5 * b * th3 + tmp5 * a * th3;
+            let tmp17 = -a * th2 + tmp14;
+            let tmp18 = -tmp2 * b * tmp3 - tmp2 * tmp5 * b * th3 + tmp2 * tmp5 * a * th3
+                + b * th1 * tmp1;
+            let tmp19 = tmp5 * b - b * th3 * tmp3 + a * th3 * tmp3;
+            let tmp20 = b * th1;
+            let tmp21 = tmp2 * tmp5 * c * th2;
+            let tmp22 = tmp2 * c * th1 * tmp3;
+            let tmp23 = c * tmp1 + tmp21 + tmp22;
+            let tmp24 = -tmp5 * c * th1;
+            let tmp25 = c * th2 * tmp3;
+            let tmp26 = tmp24 + tmp25;
+            let tmp27 = tmp2 * tmp2;
+            let tmp28 = tmp5 * tmp5;
+            let tmp29 = l * l;
+            let tmp30 = 2f64 * c;
+            let tmp31 = 0.5f64 * m * tmp29;
+            let tmp32 = m * l * p2;
+            let tmp33 = -(2f64 * tmp2 * tmp5 * b * tmp3) + 2f64 * tmp2 * tmp5 * a * tmp3
+                + 0.5f64 * tmp2 * tmp5 * m * tmp29 * tmp3 - 2f64 * tmp2 * tmp28 * b * th3
+                - tmp2 * tmp28 * m * l * p1 - tmp2 * a * th3
+                - 0.5f64 * tmp5 * m * l * p3 * tmp1 - tmp5 * c * th1 * tmp1
+                - a * th2 * tmp1 * tmp3 + 2f64 * tmp2 * tmp28 * a * th3
+                + tmp2 * tmp5 * m * l * p2 * tmp3 + 0.5f64 * tmp2 * m * l * p1
+                + tmp2 * b * th3 + tmp5 * b * th1 * tmp1 + c * th2 * tmp1 * tmp3;
+            let tmp34 = 2f64 * c * tmp1 + 0.5f64 * m * tmp29 * tmp1
+                - tmp2 * tmp5 * a * th2 - tmp2 * b * th1 * tmp3 + tmp21
+                + 0.5f64 * tmp2 * m * l * p3 * tmp3 + tmp22 + m * l * p2 * tmp1;
+            let tmp35 = -(0.5f64 * tmp5 * m * l * p3) + tmp24 - a * th2 * tmp3
+                + tmp5 * b * th1 + tmp25;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                9,
+                9,
+            >>::zeros();
+            mass_matrix[(0, 0)] = tmp0;
+            mass_matrix[(0, 6)] = tmp4;
+            mass_matrix[(0, 7)] = tmp6;
+            mass_matrix[(0, 8)] = tmp7;
+            mass_matrix[(1, 1)] = tmp0;
+            mass_matrix[(1, 6)] = tmp8;
+            mass_matrix[(1, 7)] = tmp9;
+            mass_matrix[(1, 8)] = tmp10;
+            mass_matrix[(2, 2)] = tmp0;
+            mass_matrix[(2, 6)] = tmp11;
+            mass_matrix[(2, 7)] = tmp12;
+            mass_matrix[(3, 3)] = a;
+            mass_matrix[(3, 4)] = tmp13;
+            mass_matrix[(3, 5)] = tmp14;
+            mass_matrix[(3, 6)] = tmp15;
+            mass_matrix[(3, 7)] = tmp16;
+            mass_matrix[(3, 8)] = tmp17;
+            mass_matrix[(4, 3)] = tmp13;
+            mass_matrix[(4, 4)] = b;
+            mass_matrix[(4, 6)] = tmp18;
+            mass_matrix[(4, 7)] = tmp19;
+            mass_matrix[(4, 8)] = tmp20;
+            mass_matrix[(5, 3)] = tmp14;
+            mass_matrix[(5, 5)] = c;
+            mass_matrix[(5, 6)] = tmp23;
+            mass_matrix[(5, 7)] = tmp26;
+            mass_matrix[(5, 8)] = c;
+            mass_matrix[(6, 0)] = tmp4;
+            mass_matrix[(6, 1)] = tmp8;
+            mass_matrix[(6, 2)] = tmp11;
+            mass_matrix[(6, 3)] = tmp15;
+            mass_matrix[(6, 4)] = tmp18;
+            mass_matrix[(6, 5)] = tmp23;
+            mass_matrix[(6, 6)] = -(2f64 * tmp27 * tmp28 * b) - 2f64 * tmp27 * c
+                - 0.5f64 * tmp27 * m * tmp29 + 2f64 * tmp27 * tmp28 * a
+                + 2f64 * tmp27 * b + tmp30 + 0.5f64 * tmp27 * tmp28 * m * tmp29 + tmp31
+                - 2f64 * tmp2 * tmp5 * a * th2 * tmp1
+                - 2f64 * tmp2 * b * th1 * tmp1 * tmp3
+                - 2f64 * tmp27 * tmp5 * a * th3 * tmp3 - tmp27 * m * l * p2
+                + 2f64 * tmp2 * tmp5 * c * th2 * tmp1
+                + 2f64 * tmp2 * c * th1 * tmp1 * tmp3
+                + 2f64 * tmp27 * tmp5 * b * th3 * tmp3 + tmp2 * m * l * p3 * tmp1 * tmp3
+                + tmp27 * tmp5 * m * l * p1 * tmp3 + tmp27 * tmp28 * m * l * p2 + tmp32;
+            mass_matrix[(6, 7)] = tmp33;
+            mass_matrix[(6, 8)] = tmp34;
+            mass_matrix[(7, 0)] = tmp6;
+            mass_matrix[(7, 1)] = tmp9;
+            mass_matrix[(7, 2)] = tmp12;
+            mass_matrix[(7, 3)] = tmp16;
+            mass_matrix[(7, 4)] = tmp19;
+            mass_matrix[(7, 5)] = tmp26;
+            mass_matrix[(7, 6)] = tmp33;
+            mass_matrix[(7, 7)] = -(2f64 * tmp28 * a) - 0.5f64 * tmp28 * m * tmp29
+                + 2f64 * tmp28 * b + 2f64 * a + tmp31 - 2f64 * tmp5 * b * th3 * tmp3
+                - tmp5 * m * l * p1 * tmp3 - tmp28 * m * l * p2
+                + 2f64 * tmp5 * a * th3 * tmp3 + tmp32;
+            mass_matrix[(7, 8)] = tmp35;
+            mass_matrix[(8, 0)] = tmp7;
+            mass_matrix[(8, 1)] = tmp10;
+            mass_matrix[(8, 3)] = tmp17;
+            mass_matrix[(8, 4)] = tmp20;
+            mass_matrix[(8, 5)] = c;
+            mass_matrix[(8, 6)] = tmp34;
+            mass_matrix[(8, 7)] = tmp35;
+            mass_matrix[(8, 8)] = tmp30 + tmp31 + tmp32;
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+        ) {
+            let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
+                .first_order_parts(t, q, q_dot, u);
+            (mass_zeroth + mass_first, forcing_zeroth + forcing_first)
+        }
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let p1_dot = q_dot[0];
+            let p2_dot = q_dot[1];
+            let p3_dot = q_dot[2];
+            let th1_dot = q_dot[3];
+            let th2_dot = q_dot[4];
+            let th3_dot = q_dot[5];
+            let psi1_dot = q_dot[6];
+            let psi2_dot = q_dot[7];
+            let psi3_dot = q_dot[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let omega_orbit = u[0];
+            let tmp0 = psi1.cos();
+            let tmp1 = psi3.cos();
+            let tmp2 = psi2.sin();
+            let tmp3 = psi1.sin();
+            let tmp4 = psi3.sin();
+            let tmp5 = psi2.cos();
+            let tmp6 = (-tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit
+                + tmp5 * tmp1 * psi1_dot + psi2_dot * tmp4;
+            let tmp7 = l + p2;
+            let tmp8 = (tmp0 * tmp2 * tmp4 + tmp1 * tmp3) * omega_orbit
+                - tmp5 * psi1_dot * tmp4 + tmp1 * psi2_dot;
+            let tmp9 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
+            let tmp10 = th2.cos();
+            let tmp11 = th3.cos();
+            let tmp12 = th1.cos();
+            let tmp13 = th3.sin();
+            let tmp14 = th1.sin();
+            let tmp15 = th2.sin();
+            0.25f64
+                * ((tmp6 * tmp7 - tmp8 * p1 + p3_dot)
+                    * (tmp6 * tmp7 - tmp8 * p1 + p3_dot)
+                    + (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
+                        * (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
+                    + (tmp9 * p1 - tmp6 * p3 + p2_dot)
+                        * (tmp9 * p1 - tmp6 * p3 + p2_dot)) * m
+                + 0.5f64
+                    * ((tmp6 * tmp10 * tmp11
+                        + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
+                        + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
+                        + tmp10 * tmp11 * th1_dot + th2_dot * tmp13)
+                        * (tmp6 * tmp10 * tmp11
+                            + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
+                            + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
+                            + tmp10 * tmp11 * th1_dot + th2_dot * tmp13) * a
+                        + (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
+                            + th1_dot * tmp15 + th3_dot)
+                            * (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
+                                + th1_dot * tmp15 + th3_dot) * c
+                        + (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
+                            + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
+                            - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
+                            + tmp11 * th2_dot)
+                            * (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
+                                + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
+                                - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
+                                + tmp11 * th2_dot) * b)
+                + 0.5f64 * (tmp6 * tmp6 * a + tmp8 * tmp8 * b + tmp9 * tmp9 * c)
+        }
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let s11 = self.s11;
+            let s12 = self.s12;
+            let s13 = self.s13;
+            let s14 = self.s14;
+            let s15 = self.s15;
+            let s16 = self.s16;
+            let s22 = self.s22;
+            let s23 = self.s23;
+            let s24 = self.s24;
+            let s25 = self.s25;
+            let s26 = self.s26;
+            let s33 = self.s33;
+            let s34 = self.s34;
+            let s35 = self.s35;
+            let s36 = self.s36;
+            let s44 = self.s44;
+            let s45 = self.s45;
+            let s46 = self.s46;
+            let s55 = self.s55;
+            let s56 = self.s56;
+            let s66 = self.s66;
+            0.5f64
+                * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
+                    + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
+                    + 2f64 * s26 * p2 * th3 + 2f64 * s34 * p3 * th1
+                    + 2f64 * s35 * p3 * th2 + 2f64 * s36 * p3 * th3
+                    + 2f64 * s45 * th1 * th2 + 2f64 * s46 * th1 * th3
+                    + 2f64 * s56 * th2 * th3 + 2f64 * s12 * p1 * p2
+                    + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
+                    + s33 * (p3 * p3) + s44 * (th1 * th1) + s55 * (th2 * th2)
+                    + s66 * (th3 * th3) + s11 * (p1 * p1))
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::primitive::f64 {
+            0f64
+        }
+        /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
+        /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
+        fn accelerations(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::Error,
+        > {
+            let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
+                .first_order_parts(t, q, q_dot, u);
+            ::lagrange_runtime::first_order_accelerations(
+                mass_zeroth,
+                &mass_first,
+                &forcing_zeroth,
+                &forcing_first,
+            )
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let p1_dot = q_dot[0];
-        let p2_dot = q_dot[1];
-        let p3_dot = q_dot[2];
-        let th1_dot = q_dot[3];
-        let th2_dot = q_dot[4];
-        let th3_dot = q_dot[5];
-        let psi1_dot = q_dot[6];
-        let psi2_dot = q_dot[7];
-        let psi3_dot = q_dot[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let omega_orbit = u[0];
-        let tmp0 = psi1.cos();
-        let tmp1 = psi3.cos();
-        let tmp2 = psi2.sin();
-        let tmp3 = psi1.sin();
-        let tmp4 = psi3.sin();
-        let tmp5 = psi2.cos();
-        let tmp6 = (((-tmp0 * tmp1 * tmp2) + (tmp3 * tmp4)) * omega_orbit)
-            + (tmp5 * tmp1 * psi1_dot) + (psi2_dot * tmp4);
-        let tmp7 = l + p2;
-        let tmp8 = (((tmp0 * tmp2 * tmp4) + (tmp1 * tmp3)) * omega_orbit)
-            + (-tmp5 * psi1_dot * tmp4) + (tmp1 * psi2_dot);
-        let tmp9 = (tmp0 * tmp5 * omega_orbit) + (psi1_dot * tmp2) + psi3_dot;
-        let tmp10 = th2.cos();
-        let tmp11 = th3.cos();
-        let tmp12 = th1.cos();
-        let tmp13 = th3.sin();
-        let tmp14 = th1.sin();
-        let tmp15 = th2.sin();
-        (0.25
-            * ((((tmp6 * tmp7) + (-tmp8 * p1) + p3_dot)
-                * ((tmp6 * tmp7) + (-tmp8 * p1) + p3_dot))
-                + (((tmp8 * p3) + (-tmp9 * tmp7) + p1_dot)
-                    * ((tmp8 * p3) + (-tmp9 * tmp7) + p1_dot))
-                + (((tmp9 * p1) + (-tmp6 * p3) + p2_dot)
-                    * ((tmp9 * p1) + (-tmp6 * p3) + p2_dot))) * m)
-            + (0.5
-                * (((((tmp6 * tmp10 * tmp11)
-                    + (tmp8 * ((tmp12 * tmp13) + (tmp11 * tmp14 * tmp15)))
-                    + (((-tmp12 * tmp11 * tmp15) + (tmp14 * tmp13)) * tmp9)
-                    + (tmp10 * tmp11 * th1_dot) + (th2_dot * tmp13))
-                    * ((tmp6 * tmp10 * tmp11)
-                        + (tmp8 * ((tmp12 * tmp13) + (tmp11 * tmp14 * tmp15)))
-                        + (((-tmp12 * tmp11 * tmp15) + (tmp14 * tmp13)) * tmp9)
-                        + (tmp10 * tmp11 * th1_dot) + (th2_dot * tmp13))) * a)
-                    + ((((tmp6 * tmp15) + (-tmp8 * tmp10 * tmp14)
-                        + (tmp12 * tmp10 * tmp9) + (th1_dot * tmp15) + th3_dot)
-                        * ((tmp6 * tmp15) + (-tmp8 * tmp10 * tmp14)
-                            + (tmp12 * tmp10 * tmp9) + (th1_dot * tmp15) + th3_dot)) * c)
-                    + ((((tmp8 * ((-tmp14 * tmp15 * tmp13) + (tmp12 * tmp11)))
-                        + (((tmp12 * tmp15 * tmp13) + (tmp11 * tmp14)) * tmp9)
-                        + (-tmp6 * tmp10 * tmp13) + (-tmp10 * th1_dot * tmp13)
-                        + (tmp11 * th2_dot))
-                        * ((tmp8 * ((-tmp14 * tmp15 * tmp13) + (tmp12 * tmp11)))
-                            + (((tmp12 * tmp15 * tmp13) + (tmp11 * tmp14)) * tmp9)
-                            + (-tmp6 * tmp10 * tmp13) + (-tmp10 * th1_dot * tmp13)
-                            + (tmp11 * th2_dot))) * b)))
-            + (0.5 * (((tmp6 * tmp6) * a) + ((tmp8 * tmp8) * b) + ((tmp9 * tmp9) * c)))
+    impl ::lagrange_runtime::StateSpace<18, 3> for super::RobeKanePaperGravity {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let s11 = self.s11;
-        let s12 = self.s12;
-        let s13 = self.s13;
-        let s14 = self.s14;
-        let s15 = self.s15;
-        let s16 = self.s16;
-        let s22 = self.s22;
-        let s23 = self.s23;
-        let s24 = self.s24;
-        let s25 = self.s25;
-        let s26 = self.s26;
-        let s33 = self.s33;
-        let s34 = self.s34;
-        let s35 = self.s35;
-        let s36 = self.s36;
-        let s44 = self.s44;
-        let s45 = self.s45;
-        let s46 = self.s46;
-        let s55 = self.s55;
-        let s56 = self.s56;
-        let s66 = self.s66;
-        0.5
-            * ((2.0 * s15 * p1 * th2) + (2.0 * s16 * p1 * th3) + (2.0 * s23 * p2 * p3)
-                + (2.0 * s24 * p2 * th1) + (2.0 * s25 * p2 * th2)
-                + (2.0 * s26 * p2 * th3) + (2.0 * s34 * p3 * th1)
-                + (2.0 * s35 * p3 * th2) + (2.0 * s36 * p3 * th3)
-                + (2.0 * s45 * th1 * th2) + (2.0 * s46 * th1 * th3)
-                + (2.0 * s56 * th2 * th3) + (2.0 * s12 * p1 * p2) + (2.0 * s13 * p1 * p3)
-                + (2.0 * s14 * p1 * th1) + (s22 * (p2 * p2)) + (s33 * (p3 * p3))
-                + (s44 * (th1 * th1)) + (s55 * (th2 * th2)) + (s66 * (th3 * th3))
-                + (s11 * (p1 * p1)))
+    impl super::RobeKanePaperGravity {
+        /// The coordinates the equations are first order in (jointly with their rates).
+        pub const FIRST_ORDER_IN: [&'static ::core::primitive::str; 6] = [
+            "p1",
+            "p2",
+            "p3",
+            "th1",
+            "th2",
+            "th3",
+        ];
+        /// `(M₀, M₁, f₀, f₁)`: the mass matrix and forcing at zero deformation and their parts
+        /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
+        pub fn first_order_parts(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+        ) {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let p1_dot = q_dot[0];
+            let p2_dot = q_dot[1];
+            let p3_dot = q_dot[2];
+            let th1_dot = q_dot[3];
+            let th2_dot = q_dot[4];
+            let th3_dot = q_dot[5];
+            let psi1_dot = q_dot[6];
+            let psi2_dot = q_dot[7];
+            let psi3_dot = q_dot[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let gm = self.gm;
+            let s11 = self.s11;
+            let s12 = self.s12;
+            let s13 = self.s13;
+            let s14 = self.s14;
+            let s15 = self.s15;
+            let s16 = self.s16;
+            let s22 = self.s22;
+            let s23 = self.s23;
+            let s24 = self.s24;
+            let s25 = self.s25;
+            let s26 = self.s26;
+            let s33 = self.s33;
+            let s34 = self.s34;
+            let s35 = self.s35;
+            let s36 = self.s36;
+            let s44 = self.s44;
+            let s45 = self.s45;
+            let s46 = self.s46;
+            let s55 = self.s55;
+            let s56 = self.s56;
+            let s66 = self.s66;
+            let omega_orbit = u[0];
+            let radius = u[1];
+            let radius_rate = u[2];
+            let tmp0 = 0.5f64 * m;
+            let tmp1 = psi2.sin();
+            let tmp2 = -(0.5f64 * m * l * tmp1);
+            let tmp3 = -(0.5f64 * m * l);
+            let tmp4 = psi2.cos();
+            let tmp5 = psi3.cos();
+            let tmp6 = 0.5f64 * tmp4 * tmp5 * m * l;
+            let tmp7 = psi3.sin();
+            let tmp8 = 0.5f64 * m * l * tmp7;
+            let tmp9 = tmp4 * tmp5 * a;
+            let tmp10 = a * tmp7;
+            let tmp11 = -tmp4 * b * tmp7;
+            let tmp12 = tmp5 * b;
+            let tmp13 = c * tmp1;
+            let tmp14 = tmp4 * tmp4;
+            let tmp15 = tmp5 * tmp5;
+            let tmp16 = l * l;
+            let tmp17 = 2f64 * c;
+            let tmp18 = 0.5f64 * m * tmp16;
+            let tmp19 = -(2f64 * tmp4 * tmp5 * b * tmp7) + 2f64 * tmp4 * tmp5 * a * tmp7
+                + 0.5f64 * tmp4 * tmp5 * m * tmp16 * tmp7;
+            let tmp20 = 2f64 * c * tmp1 + 0.5f64 * m * tmp16 * tmp1;
+            let tmp21 = -(0.5f64 * tmp4 * m * p3 * tmp7) - 0.5f64 * m * p2 * tmp1;
+            let tmp22 = 0.5f64 * tmp5 * m * p3;
+            let tmp23 = -(0.5f64 * m * p2);
+            let tmp24 = -(0.5f64 * tmp4 * tmp5 * m * p3) + 0.5f64 * m * p1 * tmp1;
+            let tmp25 = -(0.5f64 * m * p3 * tmp7);
+            let tmp26 = 0.5f64 * m * p1;
+            let tmp27 = 0.5f64 * tmp4 * tmp5 * m * p2 + 0.5f64 * tmp4 * m * p1 * tmp7;
+            let tmp28 = -(0.5f64 * tmp5 * m * p1) + 0.5f64 * m * p2 * tmp7;
+            let tmp29 = -b * th3 + a * th3;
+            let tmp30 = c * th2;
+            let tmp31 = -tmp4 * a * th3 * tmp7 - a * th2 * tmp1 + tmp4 * b * th3 * tmp7
+                + c * th2 * tmp1;
+            let tmp32 = -tmp5 * b * th3 + tmp5 * a * th3;
+            let tmp33 = -a * th2 + tmp30;
+            let tmp34 = -tmp4 * tmp5 * b * th3 + tmp4 * tmp5 * a * th3 + b * th1 * tmp1;
+            let tmp35 = -b * th3 * tmp7 + a * th3 * tmp7;
+            let tmp36 = b * th1;
+            let tmp37 = tmp4 * tmp5 * c * th2;
+            let tmp38 = tmp4 * c * th1 * tmp7;
+            let tmp39 = tmp37 + tmp38;
+            let tmp40 = -tmp5 * c * th1;
+            let tmp41 = c * th2 * tmp7;
+            let tmp42 = tmp40 + tmp41;
+            let tmp43 = m * l * p2;
+            let tmp44 = -(2f64 * tmp4 * tmp15 * b * th3) - tmp4 * tmp15 * m * l * p1
+                - tmp4 * a * th3 - 0.5f64 * tmp5 * m * l * p3 * tmp1
+                - tmp5 * c * th1 * tmp1 - a * th2 * tmp1 * tmp7
+                + 2f64 * tmp4 * tmp15 * a * th3 + tmp4 * tmp5 * m * l * p2 * tmp7
+                + 0.5f64 * tmp4 * m * l * p1 + tmp4 * b * th3 + tmp5 * b * th1 * tmp1
+                + c * th2 * tmp1 * tmp7;
+            let tmp45 = -tmp4 * tmp5 * a * th2 - tmp4 * b * th1 * tmp7 + tmp37
+                + 0.5f64 * tmp4 * m * l * p3 * tmp7 + tmp38 + m * l * p2 * tmp1;
+            let tmp46 = -(0.5f64 * tmp5 * m * l * p3) + tmp40 - a * th2 * tmp7
+                + tmp5 * b * th1 + tmp41;
+            let tmp47 = 1f64 / radius.powi(3);
+            let tmp48 = psi1.cos();
+            let tmp49 = 1f64 / radius;
+            let tmp50 = psi1.sin();
+            let tmp51 = omega_orbit * omega_orbit;
+            let tmp52 = tmp48 * tmp48;
+            let tmp53 = psi2_dot * psi2_dot;
+            let tmp54 = psi1_dot * psi1_dot;
+            let tmp55 = psi3_dot * psi3_dot;
+            let tmp56 = 1f64 / radius.powi(4);
+            let tmp57 = tmp4.powi(3);
+            let tmp58 = tmp5.powi(3);
+            let tmp59 = tmp7.powi(3);
+            let tmp60 = -(7.5f64 * tmp14 * a * l * gm * th2 * tmp1 / radius.powi(4));
+            let tmp61 = -(7.5f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7
+                / radius.powi(4));
+            let tmp62 = -(7.5f64 * tmp57 * a * l * gm * th3 * tmp59 / radius.powi(4));
+            let tmp63 = -(2f64 * tmp48 * tmp4 * a * th3 * psi1_dot * tmp1 * omega_orbit);
+            let tmp64 = -(2f64 * tmp48 * tmp14 * tmp5 * b * th1 * psi1_dot
+                * omega_orbit);
+            let tmp65 = -(2f64 * tmp48 * tmp5 * c * th2 * tmp1 * omega_orbit
+                * radius_rate / radius);
+            let tmp66 = -(2f64 * tmp48 * c * th1 * tmp1 * tmp7 * omega_orbit
+                * radius_rate / radius);
+            let tmp67 = -(2f64 * tmp52 * tmp14 * tmp15 * b * th3 * tmp51);
+            let tmp68 = -(2f64 * tmp52 * b * th3 * tmp51);
+            let tmp69 = -(2f64 * tmp14 * tmp15 * a * th3 * tmp54);
+            let tmp70 = -(2f64 * tmp5 * c * th1 * tmp50 * omega_orbit * radius_rate
+                / radius);
+            let tmp71 = -(2f64 * tmp15 * b * th3 * tmp53);
+            let tmp72 = -(2f64 * tmp15 * b * th3 * tmp51);
+            let tmp73 = -(2f64 * a * th3 * psi2_dot * tmp50 * omega_orbit);
+            let tmp74 = -(3f64 * tmp4 * a * gm * th2 * tmp1 * tmp7 / radius.powi(3));
+            let tmp75 = -(3f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4));
+            let tmp76 = -(3f64 * tmp14 * a * gm * th3 / radius.powi(3));
+            let tmp77 = -(4f64 * tmp48 * tmp4 * tmp15 * b * th3 * psi1_dot * tmp1
+                * omega_orbit);
+            let tmp78 = -(4f64 * tmp48 * tmp5 * b * th3 * psi2_dot * tmp1 * tmp7
+                * omega_orbit);
+            let tmp79 = -(4f64 * tmp48 * tmp5 * b * th3 * tmp50 * tmp1 * tmp7 * tmp51);
+            let tmp80 = -(4f64 * tmp52 * tmp15 * a * th3 * tmp51);
+            let tmp81 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp7);
+            let tmp82 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * tmp50 * tmp7
+                * omega_orbit);
+            let tmp83 = -(4f64 * tmp15 * b * th3 * psi2_dot * tmp50 * omega_orbit);
+            let tmp84 = -(6f64 * tmp14 * tmp15 * b * gm * th3 / radius.powi(3));
+            let tmp85 = -tmp48 * tmp4 * tmp5 * a * th2 * tmp50 * tmp51;
+            let tmp86 = -tmp48 * tmp4 * b * th1 * tmp50 * tmp7 * tmp51;
+            let tmp87 = -tmp48 * tmp5 * a * th2_dot * tmp1 * omega_orbit;
+            let tmp88 = -tmp48 * b * th1_dot * tmp1 * tmp7 * omega_orbit;
+            let tmp89 = -tmp52 * tmp4 * a * th2 * tmp1 * tmp7 * tmp51;
+            let tmp90 = -tmp52 * tmp14 * a * th3 * tmp51;
+            let tmp91 = -tmp4 * tmp5 * b * th1 * tmp54 * tmp1;
+            let tmp92 = -tmp4 * tmp5 * b * th2_dot * psi1_dot;
+            let tmp93 = -tmp4 * tmp5 * c * th2_dot * psi1_dot;
+            let tmp94 = -tmp4 * a * th1_dot * psi1_dot * tmp7;
+            let tmp95 = -tmp4 * c * th1_dot * psi1_dot * tmp7;
+            let tmp96 = -tmp14 * b * th3 * tmp54;
+            let tmp97 = -tmp5 * b * th1_dot * psi2_dot;
+            let tmp98 = -tmp5 * b * th1_dot * tmp50 * omega_orbit;
+            let tmp99 = -a * th3 * tmp53;
+            let tmp100 = -a * th3 * tmp51;
+            let tmp101 = -b * th2_dot * psi2_dot * tmp7;
+            let tmp102 = -b * th2_dot * tmp50 * tmp7 * omega_orbit;
+            let tmp103 = -c * th2_dot * psi2_dot * tmp7;
+            let tmp104 = -c * th2_dot * tmp50 * tmp7 * omega_orbit;
+            let tmp105 = 7.5f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7
+                / radius.powi(4);
+            let tmp106 = 7.5f64 * tmp14 * tmp15 * a * l * gm * th2 * tmp1
+                / radius.powi(4);
+            let tmp107 = 7.5f64 * tmp57 * tmp15 * a * l * gm * th3 * tmp7
+                / radius.powi(4);
+            let tmp108 = 7.5f64 * tmp57 * b * l * gm * th3 * tmp59 / radius.powi(4);
+            let tmp109 = 2f64 * tmp48 * tmp4 * b * th3 * psi1_dot * tmp1 * omega_orbit;
+            let tmp110 = 2f64 * tmp48 * tmp14 * a * th2 * psi1_dot * tmp7 * omega_orbit;
+            let tmp111 = 2f64 * tmp52 * tmp14 * tmp15 * a * th3 * tmp51;
+            let tmp112 = 2f64 * tmp52 * a * th3 * tmp51;
+            let tmp113 = 2f64 * tmp14 * tmp15 * b * th3 * tmp54;
+            let tmp114 = 2f64 * tmp15 * a * th3 * tmp53;
+            let tmp115 = 2f64 * tmp15 * a * th3 * tmp51;
+            let tmp116 = 2f64 * b * th3 * psi2_dot * tmp50 * omega_orbit;
+            let tmp117 = 2f64 * c * th2 * tmp50 * tmp7 * omega_orbit * radius_rate
+                / radius;
+            let tmp118 = 3f64 * tmp4 * tmp5 * b * gm * th1 * tmp1 / radius.powi(3);
+            let tmp119 = 3f64 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4);
+            let tmp120 = 3f64 * tmp14 * b * gm * th3 / radius.powi(3);
+            let tmp121 = 1.5f64 * a * l * gm * th2 * tmp1 / radius.powi(4);
+            let tmp122 = 4f64 * tmp48 * tmp4 * tmp15 * a * th3 * psi1_dot * tmp1
+                * omega_orbit;
+            let tmp123 = 4f64 * tmp48 * tmp5 * a * th3 * psi2_dot * tmp1 * tmp7
+                * omega_orbit;
+            let tmp124 = 4f64 * tmp48 * tmp5 * a * th3 * tmp50 * tmp1 * tmp7 * tmp51;
+            let tmp125 = 4f64 * tmp52 * tmp15 * b * th3 * tmp51;
+            let tmp126 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp7;
+            let tmp127 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * tmp50 * tmp7
+                * omega_orbit;
+            let tmp128 = 4f64 * tmp15 * a * th3 * psi2_dot * tmp50 * omega_orbit;
+            let tmp129 = 6f64 * tmp14 * tmp15 * a * gm * th3 / radius.powi(3);
+            let tmp130 = tmp48 * tmp5 * b * th2_dot * tmp1 * omega_orbit;
+            let tmp131 = tmp48 * tmp5 * c * th2_dot * tmp1 * omega_orbit;
+            let tmp132 = tmp48 * a * th1_dot * tmp1 * tmp7 * omega_orbit;
+            let tmp133 = tmp48 * c * th1_dot * tmp1 * tmp7 * omega_orbit;
+            let tmp134 = tmp52 * tmp4 * tmp5 * b * th1 * tmp1 * tmp51;
+            let tmp135 = tmp52 * tmp14 * b * th3 * tmp51;
+            let tmp136 = tmp4 * tmp5 * a * th2_dot * psi1_dot;
+            let tmp137 = tmp4 * a * th2 * tmp54 * tmp1 * tmp7;
+            let tmp138 = tmp4 * b * th1_dot * psi1_dot * tmp7;
+            let tmp139 = tmp14 * a * th3 * tmp54;
+            let tmp140 = tmp5 * a * th1_dot * psi2_dot;
+            let tmp141 = tmp5 * a * th1_dot * tmp50 * omega_orbit;
+            let tmp142 = tmp5 * c * th1_dot * psi2_dot;
+            let tmp143 = tmp5 * c * th1_dot * tmp50 * omega_orbit;
+            let tmp144 = a * th2_dot * psi2_dot * tmp7;
+            let tmp145 = a * th2_dot * tmp50 * tmp7 * omega_orbit;
+            let tmp146 = b * th3 * tmp53;
+            let tmp147 = b * th3 * tmp51;
+            let tmp148 = tmp5.powi(4);
+            let tmp149 = tmp7.powi(4);
+            let mut mass_zeroth = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                9,
+                9,
+            >>::zeros();
+            mass_zeroth[(0, 0)] = tmp0;
+            mass_zeroth[(0, 6)] = tmp2;
+            mass_zeroth[(0, 8)] = tmp3;
+            mass_zeroth[(1, 1)] = tmp0;
+            mass_zeroth[(2, 2)] = tmp0;
+            mass_zeroth[(2, 6)] = tmp6;
+            mass_zeroth[(2, 7)] = tmp8;
+            mass_zeroth[(3, 3)] = a;
+            mass_zeroth[(3, 6)] = tmp9;
+            mass_zeroth[(3, 7)] = tmp10;
+            mass_zeroth[(4, 4)] = b;
+            mass_zeroth[(4, 6)] = tmp11;
+            mass_zeroth[(4, 7)] = tmp12;
+            mass_zeroth[(5, 5)] = c;
+            mass_zeroth[(5, 6)] = tmp13;
+            mass_zeroth[(5, 8)] = c;
+            mass_zeroth[(6, 0)] = tmp2;
+            mass_zeroth[(6, 2)] = tmp6;
+            mass_zeroth[(6, 3)] = tmp9;
+            mass_zeroth[(6, 4)] = tmp11;
+            mass_zeroth[(6, 5)] = tmp13;
+            mass_zeroth[(6, 6)] = -(2f64 * tmp14 * tmp15 * b) - 2f64 * tmp14 * c
+                - 0.5f64 * tmp14 * m * tmp16 + 2f64 * tmp14 * tmp15 * a
+                + 2f64 * tmp14 * b + tmp17 + 0.5f64 * tmp14 * tmp15 * m * tmp16 + tmp18;
+            mass_zeroth[(6, 7)] = tmp19;
+            mass_zeroth[(6, 8)] = tmp20;
+            mass_zeroth[(7, 2)] = tmp8;
+            mass_zeroth[(7, 3)] = tmp10;
+            mass_zeroth[(7, 4)] = tmp12;
+            mass_zeroth[(7, 6)] = tmp19;
+            mass_zeroth[(7, 7)] = -(2f64 * tmp15 * a) - 0.5f64 * tmp15 * m * tmp16
+                + 2f64 * tmp15 * b + 2f64 * a + tmp18;
+            mass_zeroth[(8, 0)] = tmp3;
+            mass_zeroth[(8, 5)] = c;
+            mass_zeroth[(8, 6)] = tmp20;
+            mass_zeroth[(8, 8)] = tmp17 + tmp18;
+            let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                9,
+                9,
+            >>::zeros();
+            mass_first[(0, 6)] = tmp21;
+            mass_first[(0, 7)] = tmp22;
+            mass_first[(0, 8)] = tmp23;
+            mass_first[(1, 6)] = tmp24;
+            mass_first[(1, 7)] = tmp25;
+            mass_first[(1, 8)] = tmp26;
+            mass_first[(2, 6)] = tmp27;
+            mass_first[(2, 7)] = tmp28;
+            mass_first[(3, 4)] = tmp29;
+            mass_first[(3, 5)] = tmp30;
+            mass_first[(3, 6)] = tmp31;
+            mass_first[(3, 7)] = tmp32;
+            mass_first[(3, 8)] = tmp33;
+            mass_first[(4, 3)] = tmp29;
+            mass_first[(4, 6)] = tmp34;
+            mass_first[(4, 7)] = tmp35;
+            mass_first[(4, 8)] = tmp36;
+            mass_first[(5, 3)] = tmp30;
+            mass_first[(5, 6)] = tmp39;
+            mass_first[(5, 7)] = tmp42;
+            mass_first[(6, 0)] = tmp21;
+            mass_first[(6, 1)] = tmp24;
+            mass_first[(6, 2)] = tmp27;
+            mass_first[(6, 3)] = tmp31;
+            mass_first[(6, 4)] = tmp34;
+            mass_first[(6, 5)] = tmp39;
+            mass_first[(6, 6)] = -(2f64 * tmp4 * tmp5 * a * th2 * tmp1)
+                - 2f64 * tmp4 * b * th1 * tmp1 * tmp7
+                - 2f64 * tmp14 * tmp5 * a * th3 * tmp7 - tmp14 * m * l * p2
+                + 2f64 * tmp4 * tmp5 * c * th2 * tmp1
+                + 2f64 * tmp4 * c * th1 * tmp1 * tmp7
+                + 2f64 * tmp14 * tmp5 * b * th3 * tmp7 + tmp4 * m * l * p3 * tmp1 * tmp7
+                + tmp14 * tmp5 * m * l * p1 * tmp7 + tmp14 * tmp15 * m * l * p2 + tmp43;
+            mass_first[(6, 7)] = tmp44;
+            mass_first[(6, 8)] = tmp45;
+            mass_first[(7, 0)] = tmp22;
+            mass_first[(7, 1)] = tmp25;
+            mass_first[(7, 2)] = tmp28;
+            mass_first[(7, 3)] = tmp32;
+            mass_first[(7, 4)] = tmp35;
+            mass_first[(7, 5)] = tmp42;
+            mass_first[(7, 6)] = tmp44;
+            mass_first[(7, 7)] = -(2f64 * tmp5 * b * th3 * tmp7)
+                - tmp5 * m * l * p1 * tmp7 - tmp15 * m * l * p2
+                + 2f64 * tmp5 * a * th3 * tmp7 + tmp43;
+            mass_first[(7, 8)] = tmp46;
+            mass_first[(8, 0)] = tmp23;
+            mass_first[(8, 1)] = tmp26;
+            mass_first[(8, 3)] = tmp33;
+            mass_first[(8, 4)] = tmp36;
+            mass_first[(8, 6)] = tmp45;
+            mass_first[(8, 7)] = tmp46;
+            mass_first[(8, 8)] = tmp43;
+            let mut forcing_zeroth = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            forcing_zeroth[0] = -(1.5f64 * tmp14 * tmp5 * m * l * gm * tmp7
+                / radius.powi(3))
+                - tmp48 * tmp4 * tmp5 * m * l * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - tmp48 * tmp4 * m * l * omega_orbit * radius_rate / radius
+                - tmp48 * m * l * psi2_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp48 * m * l * tmp50 * tmp1 * tmp51
+                - 0.5f64 * tmp52 * tmp14 * tmp5 * m * l * tmp7 * tmp51
+                - tmp4 * tmp15 * m * l * psi1_dot * psi2_dot
+                - tmp4 * tmp15 * m * l * psi1_dot * tmp50 * omega_orbit
+                - tmp5 * m * l * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 0.5f64 * tmp5 * m * l * tmp53 * tmp7
+                - 0.5f64 * tmp5 * m * l * tmp7 * tmp51
+                + tmp48 * tmp15 * m * l * psi2_dot * tmp1 * omega_orbit
+                + tmp48 * tmp15 * m * l * tmp50 * tmp1 * tmp51
+                + tmp52 * tmp5 * m * l * tmp7 * tmp51
+                + tmp4 * m * l * psi1_dot * psi2_dot
+                + 0.5f64 * tmp14 * tmp5 * m * l * tmp54 * tmp7;
+            forcing_zeroth[1] = -(1.5f64 * tmp14 * tmp15 * m * l * gm / radius.powi(3))
+                - tmp48 * tmp4 * tmp15 * m * l * psi1_dot * tmp1 * omega_orbit
+                - tmp48 * tmp5 * m * l * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - tmp48 * tmp5 * m * l * tmp50 * tmp1 * tmp7 * tmp51
+                - 0.5f64 * tmp52 * tmp14 * tmp15 * m * l * tmp51
+                - 0.5f64 * tmp52 * m * l * tmp51 - 0.5f64 * tmp14 * m * l * tmp54
+                - tmp15 * m * l * psi2_dot * tmp50 * omega_orbit
+                - 0.5f64 * tmp15 * m * l * tmp53 - 0.5f64 * tmp15 * m * l * tmp51
+                - 0.5f64 * m * l * gm / radius.powi(3)
+                + 1.5f64 * tmp14 * m * l * gm / radius.powi(3)
+                + tmp48 * tmp4 * m * l * psi1_dot * tmp1 * omega_orbit
+                + tmp48 * tmp4 * m * l * psi3_dot * omega_orbit
+                + 0.5f64 * tmp52 * tmp14 * m * l * tmp51 + tmp52 * tmp15 * m * l * tmp51
+                + tmp4 * tmp5 * m * l * psi1_dot * psi2_dot * tmp7
+                + tmp4 * tmp5 * m * l * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 0.5f64 * tmp14 * tmp15 * m * l * tmp54
+                + m * l * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * l * tmp54
+                + m * l * psi2_dot * tmp50 * omega_orbit + 0.5f64 * m * l * tmp53
+                + 0.5f64 * m * l * tmp55 + 0.5f64 * m * l * tmp51;
+            forcing_zeroth[2] = -(1.5f64 * tmp4 * m * l * gm * tmp1 * tmp7
+                / radius.powi(3)) - 0.5f64 * tmp48 * tmp4 * tmp5 * m * l * tmp50 * tmp51
+                - tmp48 * tmp5 * m * l * tmp1 * omega_orbit * radius_rate / radius
+                - tmp48 * m * l * psi1_dot * tmp7 * omega_orbit
+                - tmp48 * m * l * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 0.5f64 * tmp52 * tmp4 * m * l * tmp1 * tmp7 * tmp51
+                - tmp5 * m * l * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * m * l * psi2_dot * psi3_dot
+                - tmp5 * m * l * psi3_dot * tmp50 * omega_orbit
+                + tmp48 * tmp14 * m * l * psi1_dot * tmp7 * omega_orbit
+                + tmp4 * m * l * psi1_dot * psi3_dot * tmp7
+                + 0.5f64 * tmp4 * m * l * tmp54 * tmp1 * tmp7
+                + m * l * tmp50 * tmp7 * omega_orbit * radius_rate / radius;
+            forcing_zeroth[3] = -(7.5f64 * tmp14 * tmp15 * b * l * gm * tmp1
+                / radius.powi(4)) - 7.5f64 * tmp14 * c * l * gm * tmp1 / radius.powi(4)
+                - 2f64 * tmp48 * tmp14 * b * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * a * tmp1 * omega_orbit * radius_rate / radius
+                - 3f64 * tmp4 * c * gm * tmp1 * tmp7 / radius.powi(3)
+                - 1.5f64 * b * l * gm * tmp1 / radius.powi(4)
+                - tmp48 * tmp4 * tmp5 * c * psi2_dot * omega_orbit
+                - tmp48 * tmp4 * tmp5 * c * tmp50 * tmp51
+                - tmp48 * a * psi1_dot * tmp7 * omega_orbit
+                - tmp48 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp48 * c * psi1_dot * tmp7 * omega_orbit
+                - tmp48 * c * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp52 * tmp4 * c * tmp1 * tmp7 * tmp51
+                - tmp4 * b * psi1_dot * psi3_dot * tmp7 - tmp4 * b * tmp54 * tmp1 * tmp7
+                - tmp5 * a * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * a * psi2_dot * psi3_dot
+                - tmp5 * a * psi3_dot * tmp50 * omega_orbit
+                - tmp5 * c * psi1_dot * psi2_dot * tmp1
+                - tmp5 * c * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * c * psi2_dot * psi3_dot
+                - tmp5 * c * psi3_dot * tmp50 * omega_orbit
+                + 7.5f64 * tmp14 * tmp15 * c * l * gm * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp14 * b * l * gm * tmp1 / radius.powi(4)
+                + 2f64 * tmp48 * tmp14 * c * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * a * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                + 3f64 * tmp4 * b * gm * tmp1 * tmp7 / radius.powi(3)
+                + 1.5f64 * c * l * gm * tmp1 / radius.powi(4)
+                + tmp48 * tmp4 * tmp5 * a * psi2_dot * omega_orbit
+                + tmp48 * tmp4 * tmp5 * b * psi2_dot * omega_orbit
+                + tmp48 * tmp4 * tmp5 * b * tmp50 * tmp51
+                + tmp48 * b * psi1_dot * tmp7 * omega_orbit
+                + tmp48 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + tmp52 * tmp4 * b * tmp1 * tmp7 * tmp51
+                + tmp4 * a * psi1_dot * psi3_dot * tmp7
+                + tmp4 * c * psi1_dot * psi3_dot * tmp7 + tmp4 * c * tmp54 * tmp1 * tmp7
+                + tmp5 * a * psi1_dot * psi2_dot * tmp1
+                + tmp5 * b * psi1_dot * psi2_dot * tmp1
+                + tmp5 * b * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + tmp5 * b * psi2_dot * psi3_dot
+                + tmp5 * b * psi3_dot * tmp50 * omega_orbit;
+            forcing_zeroth[4] = -(7.5f64 * tmp14 * tmp5 * c * l * gm * tmp1 * tmp7
+                / radius.powi(4))
+                - 2f64 * tmp48 * tmp14 * tmp5 * a * psi1_dot * omega_orbit
+                - 3f64 * tmp4 * tmp5 * c * gm * tmp1 / radius.powi(3)
+                - tmp48 * tmp4 * a * psi2_dot * tmp7 * omega_orbit
+                - tmp48 * tmp4 * a * tmp50 * tmp7 * tmp51
+                - tmp48 * tmp4 * b * psi2_dot * tmp7 * omega_orbit
+                - tmp48 * tmp5 * b * psi1_dot * omega_orbit
+                - tmp48 * tmp5 * b * psi3_dot * tmp1 * omega_orbit
+                - tmp48 * tmp5 * c * psi1_dot * omega_orbit
+                - tmp48 * tmp5 * c * psi3_dot * tmp1 * omega_orbit
+                - tmp52 * tmp4 * tmp5 * c * tmp1 * tmp51
+                - tmp4 * tmp5 * a * psi1_dot * psi3_dot - tmp4 * tmp5 * a * tmp54 * tmp1
+                - a * psi1_dot * psi2_dot * tmp1 * tmp7
+                - a * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - a * psi2_dot * psi3_dot * tmp7
+                - a * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - b * psi1_dot * psi2_dot * tmp1 * tmp7
+                + 7.5f64 * tmp14 * tmp5 * a * l * gm * tmp1 * tmp7 / radius.powi(4)
+                + 2f64 * tmp48 * tmp14 * tmp5 * c * psi1_dot * omega_orbit
+                + 2f64 * tmp48 * b * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp5 * b * tmp50 * omega_orbit * radius_rate / radius
+                + 3f64 * tmp4 * tmp5 * a * gm * tmp1 / radius.powi(3)
+                + tmp48 * tmp4 * c * psi2_dot * tmp7 * omega_orbit
+                + tmp48 * tmp4 * c * tmp50 * tmp7 * tmp51
+                + tmp48 * tmp5 * a * psi1_dot * omega_orbit
+                + tmp48 * tmp5 * a * psi3_dot * tmp1 * omega_orbit
+                + tmp52 * tmp4 * tmp5 * a * tmp1 * tmp51
+                + tmp4 * tmp5 * b * psi1_dot * psi3_dot
+                + tmp4 * tmp5 * c * psi1_dot * psi3_dot + tmp4 * tmp5 * c * tmp54 * tmp1
+                + b * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + b * psi2_dot * psi3_dot * tmp7
+                + b * psi3_dot * tmp50 * tmp7 * omega_orbit
+                + c * psi1_dot * psi2_dot * tmp1 * tmp7
+                + c * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + c * psi2_dot * psi3_dot * tmp7
+                + c * psi3_dot * tmp50 * tmp7 * omega_orbit;
+            forcing_zeroth[5] = -(7.5f64 * tmp57 * tmp5 * b * l * gm / radius.powi(4))
+                - 7.5f64 * tmp57 * tmp58 * a * l * gm / radius.powi(4)
+                - 2f64 * tmp48 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp15 * a * tmp50 * tmp1 * tmp51
+                - 2f64 * tmp52 * tmp5 * a * tmp7 * tmp51
+                - 2f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * tmp15 * b * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp5 * b * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 1.5f64 * tmp4 * tmp5 * a * l * gm / radius.powi(4)
+                - 3f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
+                - tmp48 * b * psi2_dot * tmp1 * omega_orbit
+                - tmp48 * b * tmp50 * tmp1 * tmp51
+                - tmp52 * tmp14 * tmp5 * b * tmp7 * tmp51
+                - tmp4 * a * psi1_dot * psi2_dot
+                - tmp4 * a * psi1_dot * tmp50 * omega_orbit
+                - tmp4 * c * psi1_dot * psi2_dot - tmp14 * tmp5 * a * tmp54 * tmp7
+                - tmp5 * b * tmp53 * tmp7 - tmp5 * b * tmp7 * tmp51
+                + 7.5f64 * tmp57 * tmp5 * a * l * gm / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp58 * b * l * gm / radius.powi(4)
+                + 2f64 * tmp48 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * c * omega_orbit * radius_rate / radius
+                + 2f64 * tmp48 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp15 * b * tmp50 * tmp1 * tmp51
+                + 2f64 * tmp52 * tmp5 * b * tmp7 * tmp51
+                + 2f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * a * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp5 * a * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 1.5f64 * tmp4 * tmp5 * b * l * gm / radius.powi(4)
+                + 3f64 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3)
+                + tmp48 * a * psi2_dot * tmp1 * omega_orbit
+                + tmp48 * a * tmp50 * tmp1 * tmp51
+                + tmp48 * c * psi2_dot * tmp1 * omega_orbit
+                + tmp52 * tmp14 * tmp5 * a * tmp7 * tmp51
+                + tmp4 * b * psi1_dot * psi2_dot
+                + tmp4 * b * psi1_dot * tmp50 * omega_orbit
+                + tmp4 * c * psi1_dot * tmp50 * omega_orbit
+                + tmp14 * tmp5 * b * tmp54 * tmp7 + tmp5 * a * tmp53 * tmp7
+                + tmp5 * a * tmp7 * tmp51;
+            forcing_zeroth[6] = -(2f64 * tmp48 * tmp14 * tmp15 * b * tmp50 * tmp51)
+                - 2f64 * tmp48 * tmp14 * c * tmp50 * tmp51
+                - 2f64 * tmp48 * b * psi2_dot * omega_orbit
+                - 2f64 * tmp48 * b * tmp50 * tmp51
+                - 2f64 * tmp4 * b * psi2_dot * psi3_dot
+                - 2f64 * tmp4 * b * psi3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * c * psi2_dot * psi3_dot
+                - 2f64 * tmp4 * c * psi3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp5 * b * tmp53 * tmp1 * tmp7
+                - 2f64 * tmp5 * b * tmp1 * tmp7 * tmp51
+                - 4f64 * tmp48 * tmp4 * tmp5 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp4 * tmp15 * a * tmp1 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * tmp48 * tmp4 * b * tmp1 * omega_orbit * radius_rate / radius
+                - 4f64 * tmp48 * tmp14 * tmp15 * b * psi2_dot * omega_orbit
+                - 4f64 * tmp48 * tmp14 * c * psi2_dot * omega_orbit
+                - 4f64 * tmp48 * tmp15 * a * psi2_dot * omega_orbit
+                - 4f64 * tmp48 * tmp15 * a * tmp50 * tmp51
+                - 4f64 * tmp52 * tmp5 * a * tmp1 * tmp7 * tmp51
+                - 4f64 * tmp4 * tmp5 * b * tmp50 * tmp7 * omega_orbit * radius_rate
+                    / radius - 4f64 * tmp4 * tmp15 * a * psi2_dot * psi3_dot
+                - 4f64 * tmp4 * tmp15 * a * psi3_dot * tmp50 * omega_orbit
+                - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot * tmp1
+                - 4f64 * tmp4 * c * psi1_dot * psi2_dot * tmp1
+                - 4f64 * tmp14 * tmp5 * b * psi1_dot * psi3_dot * tmp7
+                - 4f64 * tmp5 * b * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - tmp48 * tmp4 * tmp5 * m * tmp16 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp48 * tmp4 * tmp15 * m * tmp16 * tmp1 * omega_orbit * radius_rate
+                    / radius - tmp48 * tmp14 * m * tmp16 * psi2_dot * omega_orbit
+                - 0.5f64 * tmp48 * tmp14 * m * tmp16 * tmp50 * tmp51
+                - tmp48 * tmp15 * m * tmp16 * psi2_dot * omega_orbit
+                - tmp48 * tmp15 * m * tmp16 * tmp50 * tmp51
+                - tmp52 * tmp5 * m * tmp16 * tmp1 * tmp7 * tmp51
+                - tmp4 * tmp15 * m * tmp16 * psi2_dot * psi3_dot
+                - tmp4 * tmp15 * m * tmp16 * psi3_dot * tmp50 * omega_orbit
+                - tmp4 * m * tmp16 * psi1_dot * psi2_dot * tmp1
+                + 2f64 * tmp48 * tmp14 * tmp15 * a * tmp50 * tmp51
+                + 2f64 * tmp48 * tmp14 * b * tmp50 * tmp51
+                + 2f64 * tmp48 * a * psi2_dot * omega_orbit
+                + 2f64 * tmp48 * a * tmp50 * tmp51
+                + 2f64 * tmp48 * c * psi2_dot * omega_orbit
+                + 2f64 * tmp4 * a * psi2_dot * psi3_dot
+                + 2f64 * tmp4 * a * psi3_dot * tmp50 * omega_orbit
+                + 2f64 * tmp5 * a * tmp53 * tmp1 * tmp7
+                + 2f64 * tmp5 * a * tmp1 * tmp7 * tmp51
+                + 4f64 * tmp48 * tmp4 * tmp5 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp4 * tmp15 * b * tmp1 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp48 * tmp4 * c * tmp1 * omega_orbit * radius_rate / radius
+                + 4f64 * tmp48 * tmp14 * tmp15 * a * psi2_dot * omega_orbit
+                + 4f64 * tmp48 * tmp14 * b * psi2_dot * omega_orbit
+                + 4f64 * tmp48 * tmp15 * b * psi2_dot * omega_orbit
+                + 4f64 * tmp48 * tmp15 * b * tmp50 * tmp51
+                + 4f64 * tmp52 * tmp5 * b * tmp1 * tmp7 * tmp51
+                + 4f64 * tmp4 * tmp5 * a * tmp50 * tmp7 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot * tmp1
+                + 4f64 * tmp4 * tmp15 * b * psi2_dot * psi3_dot
+                + 4f64 * tmp4 * tmp15 * b * psi3_dot * tmp50 * omega_orbit
+                + 4f64 * tmp4 * b * psi1_dot * psi2_dot * tmp1
+                + 4f64 * tmp14 * tmp5 * a * psi1_dot * psi3_dot * tmp7
+                + 4f64 * tmp5 * a * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + tmp48 * tmp4 * m * tmp16 * tmp1 * omega_orbit * radius_rate / radius
+                + tmp48 * tmp14 * tmp15 * m * tmp16 * psi2_dot * omega_orbit
+                + 0.5f64 * tmp48 * tmp14 * tmp15 * m * tmp16 * tmp50 * tmp51
+                + tmp48 * m * tmp16 * psi2_dot * omega_orbit
+                + 0.5f64 * tmp48 * m * tmp16 * tmp50 * tmp51
+                + tmp4 * tmp5 * m * tmp16 * tmp50 * tmp7 * omega_orbit * radius_rate
+                    / radius + tmp4 * tmp15 * m * tmp16 * psi1_dot * psi2_dot * tmp1
+                + tmp14 * tmp5 * m * tmp16 * psi1_dot * psi3_dot * tmp7
+                + tmp5 * m * tmp16 * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 0.5f64 * tmp5 * m * tmp16 * tmp53 * tmp1 * tmp7
+                + 0.5f64 * tmp5 * m * tmp16 * tmp1 * tmp7 * tmp51;
+            forcing_zeroth[7] = -(2f64 * tmp48 * tmp4 * tmp5 * a * tmp50 * tmp7 * tmp51)
+                - 2f64 * tmp48 * a * psi1_dot * omega_orbit
+                - 2f64 * tmp48 * a * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * c * psi1_dot * omega_orbit
+                - 2f64 * tmp48 * c * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp52 * tmp4 * tmp15 * b * tmp1 * tmp51
+                - 2f64 * tmp52 * tmp4 * c * tmp1 * tmp51
+                - 2f64 * tmp4 * tmp15 * a * tmp54 * tmp1
+                - 2f64 * tmp4 * b * psi1_dot * psi3_dot - 2f64 * tmp4 * b * tmp54 * tmp1
+                - 1.5f64 * tmp4 * m * tmp16 * gm * tmp1 / radius.powi(3)
+                - 4f64 * tmp48 * tmp14 * tmp15 * a * psi1_dot * omega_orbit
+                - 4f64 * tmp48 * tmp14 * b * psi1_dot * omega_orbit
+                - 4f64 * tmp48 * tmp5 * a * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - 4f64 * tmp48 * tmp15 * b * psi1_dot * omega_orbit
+                - 4f64 * tmp48 * tmp15 * b * psi3_dot * tmp1 * omega_orbit
+                - 4f64 * tmp4 * tmp15 * a * psi1_dot * psi3_dot
+                - 4f64 * tmp5 * a * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp5 * a * psi2_dot * psi3_dot * tmp7
+                - 4f64 * tmp5 * a * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - 4f64 * tmp15 * a * tmp50 * omega_orbit * radius_rate / radius
+                - 6f64 * tmp4 * tmp15 * b * gm * tmp1 / radius.powi(3)
+                - 6f64 * tmp4 * c * gm * tmp1 / radius.powi(3)
+                - 0.5f64 * tmp48 * tmp4 * tmp5 * m * tmp16 * tmp50 * tmp7 * tmp51
+                - tmp48 * tmp14 * tmp15 * m * tmp16 * psi1_dot * omega_orbit
+                - tmp48 * tmp5 * m * tmp16 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - tmp48 * m * tmp16 * psi1_dot * omega_orbit
+                - tmp48 * m * tmp16 * psi3_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp52 * tmp4 * m * tmp16 * tmp1 * tmp51
+                - tmp4 * tmp15 * m * tmp16 * psi1_dot * psi3_dot
+                - 0.5f64 * tmp4 * tmp15 * m * tmp16 * tmp54 * tmp1
+                - tmp5 * m * tmp16 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - tmp5 * m * tmp16 * psi2_dot * psi3_dot * tmp7
+                - tmp5 * m * tmp16 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - tmp15 * m * tmp16 * tmp50 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp48 * tmp4 * tmp5 * b * tmp50 * tmp7 * tmp51
+                + 2f64 * tmp48 * b * psi1_dot * omega_orbit
+                + 2f64 * tmp48 * b * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp52 * tmp4 * tmp15 * a * tmp1 * tmp51
+                + 2f64 * tmp52 * tmp4 * b * tmp1 * tmp51
+                + 2f64 * tmp4 * tmp15 * b * tmp54 * tmp1
+                + 2f64 * tmp4 * a * psi1_dot * psi3_dot
+                + 2f64 * tmp4 * c * psi1_dot * psi3_dot + 2f64 * tmp4 * c * tmp54 * tmp1
+                + 1.5f64 * tmp4 * tmp15 * m * tmp16 * gm * tmp1 / radius.powi(3)
+                + 4f64 * tmp48 * tmp14 * tmp15 * b * psi1_dot * omega_orbit
+                + 4f64 * tmp48 * tmp14 * c * psi1_dot * omega_orbit
+                + 4f64 * tmp48 * tmp5 * b * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp48 * tmp15 * a * psi1_dot * omega_orbit
+                + 4f64 * tmp48 * tmp15 * a * psi3_dot * tmp1 * omega_orbit
+                + 4f64 * tmp4 * tmp15 * b * psi1_dot * psi3_dot
+                + 4f64 * tmp5 * b * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp5 * b * psi2_dot * psi3_dot * tmp7
+                + 4f64 * tmp5 * b * psi3_dot * tmp50 * tmp7 * omega_orbit
+                + 4f64 * tmp15 * b * tmp50 * omega_orbit * radius_rate / radius
+                + 4f64 * a * tmp50 * omega_orbit * radius_rate / radius
+                + 6f64 * tmp4 * tmp15 * a * gm * tmp1 / radius.powi(3)
+                + 6f64 * tmp4 * b * gm * tmp1 / radius.powi(3)
+                + tmp48 * tmp14 * m * tmp16 * psi1_dot * omega_orbit
+                + tmp48 * tmp15 * m * tmp16 * psi1_dot * omega_orbit
+                + tmp48 * tmp15 * m * tmp16 * psi3_dot * tmp1 * omega_orbit
+                + 0.5f64 * tmp52 * tmp4 * tmp15 * m * tmp16 * tmp1 * tmp51
+                + tmp4 * m * tmp16 * psi1_dot * psi3_dot
+                + 0.5f64 * tmp4 * m * tmp16 * tmp54 * tmp1
+                + m * tmp16 * tmp50 * omega_orbit * radius_rate / radius;
+            forcing_zeroth[8] = -(2f64 * tmp48 * b * psi2_dot * tmp1 * omega_orbit)
+                - 2f64 * tmp48 * b * tmp50 * tmp1 * tmp51
+                - 2f64 * tmp52 * tmp14 * tmp5 * b * tmp7 * tmp51
+                - 2f64 * tmp4 * a * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * a * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * c * psi1_dot * psi2_dot
+                - 2f64 * tmp14 * tmp5 * a * tmp54 * tmp7 - 2f64 * tmp5 * b * tmp53 * tmp7
+                - 2f64 * tmp5 * b * tmp7 * tmp51
+                - 4f64 * tmp48 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
+                - 4f64 * tmp48 * tmp15 * a * tmp50 * tmp1 * tmp51
+                - 4f64 * tmp52 * tmp5 * a * tmp7 * tmp51
+                - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
+                - 4f64 * tmp4 * tmp15 * b * psi1_dot * tmp50 * omega_orbit
+                - 4f64 * tmp5 * b * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 6f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
+                - tmp48 * tmp15 * m * tmp16 * psi2_dot * tmp1 * omega_orbit
+                - tmp48 * tmp15 * m * tmp16 * tmp50 * tmp1 * tmp51
+                - tmp52 * tmp5 * m * tmp16 * tmp7 * tmp51
+                - tmp4 * m * tmp16 * psi1_dot * psi2_dot
+                - 0.5f64 * tmp14 * tmp5 * m * tmp16 * tmp54 * tmp7
+                + 2f64 * tmp48 * a * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * a * tmp50 * tmp1 * tmp51
+                + 2f64 * tmp48 * c * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp52 * tmp14 * tmp5 * a * tmp7 * tmp51
+                + 2f64 * tmp4 * b * psi1_dot * psi2_dot
+                + 2f64 * tmp4 * b * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp4 * c * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp14 * tmp5 * b * tmp54 * tmp7 + 2f64 * tmp5 * a * tmp53 * tmp7
+                + 2f64 * tmp5 * a * tmp7 * tmp51
+                + 1.5f64 * tmp14 * tmp5 * m * tmp16 * gm * tmp7 / radius.powi(3)
+                + 4f64 * tmp48 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp4 * c * omega_orbit * radius_rate / radius
+                + 4f64 * tmp48 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
+                + 4f64 * tmp48 * tmp15 * b * tmp50 * tmp1 * tmp51
+                + 4f64 * tmp52 * tmp5 * b * tmp7 * tmp51
+                + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot
+                + 4f64 * tmp4 * tmp15 * a * psi1_dot * tmp50 * omega_orbit
+                + 4f64 * tmp5 * a * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 6f64 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3)
+                + tmp48 * tmp4 * tmp5 * m * tmp16 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + tmp48 * tmp4 * m * tmp16 * omega_orbit * radius_rate / radius
+                + tmp48 * m * tmp16 * psi2_dot * tmp1 * omega_orbit
+                + 0.5f64 * tmp48 * m * tmp16 * tmp50 * tmp1 * tmp51
+                + 0.5f64 * tmp52 * tmp14 * tmp5 * m * tmp16 * tmp7 * tmp51
+                + tmp4 * tmp15 * m * tmp16 * psi1_dot * psi2_dot
+                + tmp4 * tmp15 * m * tmp16 * psi1_dot * tmp50 * omega_orbit
+                + tmp5 * m * tmp16 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 0.5f64 * tmp5 * m * tmp16 * tmp53 * tmp7
+                + 0.5f64 * tmp5 * m * tmp16 * tmp7 * tmp51;
+            let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            forcing_first[0] = -tmp48 * tmp4 * tmp5 * m * p2 * psi1_dot * tmp1 * tmp7
+                * omega_orbit
+                - tmp48 * tmp4 * m * p2 * omega_orbit * radius_rate / radius
+                - tmp48 * tmp4 * m * p3 * psi2_dot * tmp7 * omega_orbit
+                - 0.5f64 * tmp48 * tmp4 * m * p3 * tmp50 * tmp7 * tmp51
+                - tmp48 * tmp14 * tmp5 * m * p3 * psi1_dot * omega_orbit
+                - tmp48 * m * p2 * psi2_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp48 * m * p2 * tmp50 * tmp1 * tmp51
+                - tmp48 * m * p3_dot * tmp1 * tmp7 * omega_orbit
+                - 0.5f64 * tmp52 * tmp14 * tmp5 * m * p2 * tmp7 * tmp51
+                - tmp52 * tmp15 * m * p1 * tmp51
+                - tmp4 * tmp5 * m * p1 * psi1_dot * psi2_dot * tmp7
+                - tmp4 * tmp5 * m * p1 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                - 0.5f64 * tmp4 * tmp5 * m * p3 * tmp54 * tmp1
+                - tmp4 * tmp15 * m * p2 * psi1_dot * psi2_dot
+                - tmp4 * tmp15 * m * p2 * psi1_dot * tmp50 * omega_orbit
+                - 0.5f64 * tmp14 * tmp15 * m * p1 * tmp54
+                - tmp5 * m * p2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 0.5f64 * tmp5 * m * p2 * tmp53 * tmp7
+                - 0.5f64 * tmp5 * m * p2 * tmp7 * tmp51 - tmp5 * m * p3_dot * psi2_dot
+                - tmp5 * m * p3_dot * tmp50 * omega_orbit
+                - m * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 - s15 * th2 - s16 * th3
+                - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1
+                + tmp48 * tmp4 * tmp15 * m * p1 * psi1_dot * tmp1 * omega_orbit
+                + tmp48 * tmp4 * m * p1 * psi3_dot * omega_orbit
+                + tmp48 * tmp4 * m * p2_dot * omega_orbit
+                + tmp48 * tmp5 * m * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + tmp48 * tmp5 * m * p1 * tmp50 * tmp1 * tmp7 * tmp51
+                + tmp48 * tmp15 * m * p2 * psi2_dot * tmp1 * omega_orbit
+                + tmp48 * tmp15 * m * p2 * tmp50 * tmp1 * tmp51
+                + tmp48 * m * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                + 0.5f64 * tmp52 * tmp4 * tmp5 * m * p3 * tmp1 * tmp51
+                + 0.5f64 * tmp52 * tmp14 * tmp15 * m * p1 * tmp51
+                + tmp52 * tmp5 * m * p2 * tmp7 * tmp51 + 0.5f64 * tmp52 * m * p1 * tmp51
+                + tmp4 * m * p2 * psi1_dot * psi2_dot
+                + tmp4 * m * p3_dot * psi1_dot * tmp7
+                + 0.5f64 * tmp14 * tmp5 * m * p2 * tmp54 * tmp7
+                + tmp5 * m * p3 * tmp50 * omega_orbit * radius_rate / radius
+                + tmp15 * m * p1 * psi2_dot * tmp50 * omega_orbit
+                + 0.5f64 * tmp15 * m * p1 * tmp53 + 0.5f64 * tmp15 * m * p1 * tmp51
+                + m * p1 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p1 * tmp54
+                + 0.5f64 * m * p1 * tmp55 + m * p2_dot * psi1_dot * tmp1
+                + m * p2_dot * psi3_dot;
+            forcing_first[1] = -tmp48 * tmp4 * tmp5 * m * p1 * psi1_dot * tmp1 * tmp7
+                * omega_orbit - tmp48 * tmp4 * tmp5 * m * p3 * psi2_dot * omega_orbit
+                - 0.5f64 * tmp48 * tmp4 * tmp5 * m * p3 * tmp50 * tmp51
+                - tmp48 * tmp4 * tmp15 * m * p2 * psi1_dot * tmp1 * omega_orbit
+                - tmp48 * tmp4 * m * p1_dot * omega_orbit
+                - tmp48 * tmp5 * m * p2 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - tmp48 * tmp5 * m * p2 * tmp50 * tmp1 * tmp7 * tmp51
+                - tmp48 * tmp5 * m * p3_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp48 * m * p1 * tmp50 * tmp1 * tmp51
+                - 0.5f64 * tmp52 * tmp4 * m * p3 * tmp1 * tmp7 * tmp51
+                - 0.5f64 * tmp52 * tmp14 * tmp5 * m * p1 * tmp7 * tmp51
+                - 0.5f64 * tmp52 * tmp14 * tmp15 * m * p2 * tmp51
+                - 0.5f64 * tmp52 * m * p2 * tmp51
+                - tmp4 * tmp15 * m * p1 * psi1_dot * psi2_dot
+                - tmp4 * tmp15 * m * p1 * psi1_dot * tmp50 * omega_orbit
+                - 0.5f64 * tmp14 * m * p2 * tmp54
+                - tmp5 * m * p1 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 0.5f64 * tmp5 * m * p1 * tmp53 * tmp7
+                - 0.5f64 * tmp5 * m * p1 * tmp7 * tmp51
+                - tmp5 * m * p3 * psi1_dot * psi2_dot * tmp1
+                - tmp15 * m * p2 * psi2_dot * tmp50 * omega_orbit
+                - 0.5f64 * tmp15 * m * p2 * tmp53 - 0.5f64 * tmp15 * m * p2 * tmp51
+                - m * p1_dot * psi1_dot * tmp1 - m * p1_dot * psi3_dot
+                - m * p3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius - s22 * p2
+                - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3 - s12 * p1
+                + tmp48 * tmp4 * m * p1 * omega_orbit * radius_rate / radius
+                + tmp48 * tmp4 * m * p2 * psi1_dot * tmp1 * omega_orbit
+                + tmp48 * tmp4 * m * p2 * psi3_dot * omega_orbit
+                + tmp48 * tmp14 * m * p3 * psi1_dot * tmp7 * omega_orbit
+                + tmp48 * tmp5 * m * p3 * tmp1 * omega_orbit * radius_rate / radius
+                + tmp48 * tmp15 * m * p1 * psi2_dot * tmp1 * omega_orbit
+                + tmp48 * tmp15 * m * p1 * tmp50 * tmp1 * tmp51
+                + 0.5f64 * tmp52 * tmp14 * m * p2 * tmp51
+                + tmp52 * tmp5 * m * p1 * tmp7 * tmp51 + tmp52 * tmp15 * m * p2 * tmp51
+                + tmp4 * tmp5 * m * p2 * psi1_dot * psi2_dot * tmp7
+                + tmp4 * tmp5 * m * p2 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + tmp4 * tmp5 * m * p3_dot * psi1_dot
+                + tmp4 * m * p1 * psi1_dot * tmp50 * omega_orbit
+                + 0.5f64 * tmp4 * m * p3 * tmp54 * tmp1 * tmp7
+                + 0.5f64 * tmp14 * tmp5 * m * p1 * tmp54 * tmp7
+                + 0.5f64 * tmp14 * tmp15 * m * p2 * tmp54
+                + m * p2 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p2 * tmp54
+                + m * p2 * psi2_dot * tmp50 * omega_orbit + 0.5f64 * m * p2 * tmp53
+                + 0.5f64 * m * p2 * tmp55 + 0.5f64 * m * p2 * tmp51
+                + m * p3_dot * psi2_dot * tmp7 + m * p3_dot * tmp50 * tmp7 * omega_orbit;
+            forcing_first[2] = -(0.5f64 * tmp48 * tmp4 * tmp5 * m * p2 * tmp50 * tmp51)
+                - 0.5f64 * tmp48 * tmp4 * m * p1 * tmp50 * tmp7 * tmp51
+                - tmp48 * tmp4 * m * p3 * psi1_dot * tmp1 * omega_orbit
+                - tmp48 * tmp14 * tmp5 * m * p1 * psi1_dot * omega_orbit
+                - tmp48 * tmp5 * m * p2 * tmp1 * omega_orbit * radius_rate / radius
+                - tmp48 * m * p1 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                - tmp48 * m * p2 * psi1_dot * tmp7 * omega_orbit
+                - tmp48 * m * p2 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 0.5f64 * tmp52 * tmp4 * m * p2 * tmp1 * tmp7 * tmp51
+                - 0.5f64 * tmp52 * tmp14 * m * p3 * tmp51
+                - tmp4 * tmp5 * m * p1 * psi1_dot * psi3_dot
+                - 0.5f64 * tmp4 * tmp5 * m * p1 * tmp54 * tmp1
+                - tmp4 * tmp5 * m * p2_dot * psi1_dot
+                - tmp4 * m * p1_dot * psi1_dot * tmp7
+                - tmp5 * m * p1 * tmp50 * omega_orbit * radius_rate / radius
+                - tmp5 * m * p2 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * m * p2 * psi2_dot * psi3_dot
+                - tmp5 * m * p2 * psi3_dot * tmp50 * omega_orbit
+                - m * p1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - m * p1 * psi2_dot * psi3_dot * tmp7
+                - m * p1 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - m * p2_dot * psi2_dot * tmp7 - m * p2_dot * tmp50 * tmp7 * omega_orbit
+                - s23 * p2 - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3 - s13 * p1
+                + tmp48 * tmp14 * m * p2 * psi1_dot * tmp7 * omega_orbit
+                + tmp48 * tmp5 * m * p1 * psi1_dot * omega_orbit
+                + tmp48 * tmp5 * m * p1 * psi3_dot * tmp1 * omega_orbit
+                + tmp48 * tmp5 * m * p2_dot * tmp1 * omega_orbit
+                + tmp48 * m * p1_dot * tmp1 * tmp7 * omega_orbit
+                + 0.5f64 * tmp52 * tmp4 * tmp5 * m * p1 * tmp1 * tmp51
+                + tmp4 * m * p2 * psi1_dot * psi3_dot * tmp7
+                + 0.5f64 * tmp4 * m * p2 * tmp54 * tmp1 * tmp7
+                + 0.5f64 * tmp14 * m * p3 * tmp54 + tmp5 * m * p1_dot * psi2_dot
+                + tmp5 * m * p1_dot * tmp50 * omega_orbit
+                + m * p2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                + m * p3 * psi2_dot * tmp50 * omega_orbit + 0.5f64 * m * p3 * tmp53
+                + 0.5f64 * m * p3 * tmp51;
+            forcing_first[3] = -(7.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 * tmp7
+                / radius.powi(4))
+                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th2 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp58 * a * l * gm * th2 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp59 / radius.powi(4)
+                - 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                - 2f64 * tmp48 * tmp4 * tmp15 * b * th1 * psi1_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp4 * a * th2 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp48 * tmp4 * c * th1 * psi3_dot * omega_orbit
+                - 2f64 * tmp48 * tmp14 * tmp5 * b * th3 * psi1_dot * omega_orbit
+                - 2f64 * tmp48 * tmp5 * a * th3 * psi1_dot * omega_orbit
+                - 2f64 * tmp48 * tmp5 * a * th3 * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * b * th1 * tmp50 * tmp1 * tmp7 * tmp51
+                - 2f64 * tmp48 * tmp15 * a * th2 * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp15 * a * th2 * tmp50 * tmp1 * tmp51
+                - 2f64 * tmp48 * b * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - 2f64 * tmp52 * tmp14 * c * th1 * tmp51
+                - 2f64 * tmp52 * tmp5 * a * th2 * tmp7 * tmp51
+                - 2f64 * tmp52 * tmp15 * c * th1 * tmp51
+                - 2f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi2_dot * tmp7
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp14 * b * th1 * tmp54
+                - 2f64 * tmp5 * b * th3 * tmp50 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp5 * c * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp15 * b * th1 * psi2_dot * tmp50 * omega_orbit
+                - 2f64 * b * th3 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - 2f64 * b * th3 * psi2_dot * psi3_dot * tmp7
+                - 2f64 * b * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1
+                - 10.5f64 * tmp4 * b * l * gm * th1 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp4 * tmp5 * a * l * gm * th2 / radius.powi(4)
+                - 3f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 / radius.powi(3)
+                - 3f64 * tmp14 * tmp5 * c * gm * th2 * tmp7 / radius.powi(3)
+                - 3f64 * tmp14 * tmp15 * b * gm * th1 / radius.powi(3)
+                - 3f64 * b * gm * th1 / radius.powi(3)
+                - 4f64 * tmp48 * tmp4 * c * th1 * psi1_dot * tmp1 * omega_orbit
+                - 6f64 * tmp14 * c * gm * th1 / radius.powi(3)
+                - tmp48 * tmp4 * b * th3 * tmp50 * tmp7 * tmp51
+                - tmp48 * tmp4 * c * th2_dot * omega_orbit
+                - tmp48 * a * th3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp48 * c * th2 * tmp50 * tmp1 * tmp51
+                - tmp48 * c * th3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp52 * tmp4 * tmp5 * a * th3 * tmp1 * tmp51
+                - tmp52 * tmp14 * tmp5 * c * th2 * tmp7 * tmp51
+                - tmp52 * tmp14 * tmp15 * b * th1 * tmp51 - tmp52 * b * th1 * tmp51
+                - tmp4 * tmp5 * b * th3 * tmp54 * tmp1
+                - tmp4 * b * th3_dot * psi1_dot * tmp7
+                - tmp14 * tmp5 * a * th2 * tmp54 * tmp7 - tmp14 * tmp15 * c * th1 * tmp54
+                - tmp5 * a * th3_dot * psi2_dot
+                - tmp5 * a * th3_dot * tmp50 * omega_orbit
+                - tmp5 * c * th2 * tmp53 * tmp7 - tmp5 * c * th2 * tmp7 * tmp51
+                - tmp5 * c * th3_dot * psi2_dot
+                - tmp5 * c * th3_dot * tmp50 * omega_orbit - tmp15 * b * th1 * tmp53
+                - tmp15 * b * th1 * tmp51 - s24 * p2 - s34 * p3 - s44 * th1 - s45 * th2
+                - s46 * th3 - c * th1 * tmp54 - c * th1 * tmp55
+                - c * th2_dot * psi1_dot * tmp1 - c * th2_dot * psi3_dot - s14 * p1
+                + 7.5f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th2 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp58 * c * l * gm * th2 / radius.powi(4)
+                + 7.5f64 * tmp57 * b * l * gm * th1 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp57 * b * l * gm * th1 * tmp59 / radius.powi(4)
+                + 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                + 2f64 * tmp48 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * b * th1 * psi3_dot * omega_orbit
+                + 2f64 * tmp48 * tmp4 * c * th2 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp48 * tmp14 * tmp5 * a * th3 * psi1_dot * omega_orbit
+                + 2f64 * tmp48 * tmp5 * b * th3 * psi1_dot * omega_orbit
+                + 2f64 * tmp48 * tmp5 * b * th3 * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp5 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp5 * c * th1 * tmp50 * tmp1 * tmp7 * tmp51
+                + 2f64 * tmp48 * tmp15 * c * th2 * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp15 * c * th2 * tmp50 * tmp1 * tmp51
+                + 2f64 * tmp48 * a * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp52 * tmp14 * b * th1 * tmp51
+                + 2f64 * tmp52 * tmp5 * c * th2 * tmp7 * tmp51
+                + 2f64 * tmp52 * tmp15 * b * th1 * tmp51
+                + 2f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp14 * c * th1 * tmp54
+                + 2f64 * tmp5 * a * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * a * th3 * tmp50 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp15 * c * th1 * psi2_dot * tmp50 * omega_orbit
+                + 2f64 * a * th3 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 2f64 * a * th3 * psi2_dot * psi3_dot * tmp7
+                + 2f64 * a * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * b * th1 * psi1_dot * psi3_dot * tmp1
+                + 10.5f64 * tmp4 * c * l * gm * th1 * tmp7 / radius.powi(4)
+                + 3f64 * tmp4 * tmp5 * b * gm * th3 * tmp1 / radius.powi(3)
+                + 1.5f64 * tmp4 * tmp5 * c * l * gm * th2 / radius.powi(4)
+                + 3f64 * tmp14 * tmp5 * a * gm * th2 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * tmp15 * c * gm * th1 / radius.powi(3)
+                + 3f64 * c * gm * th1 / radius.powi(3)
+                + 4f64 * tmp48 * tmp4 * b * th1 * psi1_dot * tmp1 * omega_orbit
+                + 6f64 * tmp14 * b * gm * th1 / radius.powi(3)
+                + tmp48 * tmp4 * a * th2_dot * omega_orbit
+                + tmp48 * tmp4 * a * th3 * tmp50 * tmp7 * tmp51
+                + tmp48 * tmp4 * b * th2_dot * omega_orbit
+                + tmp48 * a * th2 * tmp50 * tmp1 * tmp51
+                + tmp48 * b * th3_dot * tmp1 * tmp7 * omega_orbit
+                + tmp52 * tmp4 * tmp5 * b * th3 * tmp1 * tmp51
+                + tmp52 * tmp14 * tmp5 * a * th2 * tmp7 * tmp51
+                + tmp52 * tmp14 * tmp15 * c * th1 * tmp51 + tmp52 * c * th1 * tmp51
+                + tmp4 * tmp5 * a * th3 * tmp54 * tmp1
+                + tmp4 * a * th3_dot * psi1_dot * tmp7
+                + tmp4 * c * th3_dot * psi1_dot * tmp7
+                + tmp14 * tmp5 * c * th2 * tmp54 * tmp7 + tmp14 * tmp15 * b * th1 * tmp54
+                + tmp5 * a * th2 * tmp53 * tmp7 + tmp5 * a * th2 * tmp7 * tmp51
+                + tmp5 * b * th3_dot * psi2_dot
+                + tmp5 * b * th3_dot * tmp50 * omega_orbit + tmp15 * c * th1 * tmp53
+                + tmp15 * c * th1 * tmp51 + a * th2_dot * psi1_dot * tmp1
+                + a * th2_dot * psi3_dot + b * th1 * tmp54 + b * th1 * tmp55
+                + b * th2_dot * psi1_dot * tmp1 + b * th2_dot * psi3_dot;
+            forcing_first[4] = -(7.5f64 * tmp4 * a * l * gm * th2 * tmp7
+                / radius.powi(4))
+                - 7.5f64 * tmp14 * tmp15 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp14 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th1 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp15 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp58 * a * l * gm * th1 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                - 2f64 * tmp48 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                - 2f64 * tmp48 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp4 * c * th2 * psi1_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp4 * c * th2 * psi3_dot * omega_orbit
+                - 2f64 * tmp48 * tmp14 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * a * th3 * tmp1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp48 * tmp5 * c * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * c * th2 * tmp50 * tmp1 * tmp7 * tmp51
+                - 2f64 * tmp48 * tmp15 * a * th1 * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp15 * a * th1 * tmp50 * tmp1 * tmp51
+                - 2f64 * tmp48 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp52 * tmp5 * a * th1 * tmp7 * tmp51
+                - 2f64 * tmp52 * tmp15 * a * th2 * tmp51
+                - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp7
+                - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * b * th3 * psi1_dot * psi3_dot * tmp7
+                - 2f64 * tmp5 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - 2f64 * tmp5 * a * th3 * psi2_dot * psi3_dot
+                - 2f64 * tmp5 * a * th3 * psi3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp5 * c * th1 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp15 * c * th2 * psi2_dot * tmp50 * omega_orbit
+                - 2f64 * a * th2 * psi2_dot * tmp50 * omega_orbit
+                - 2f64 * b * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                - 2f64 * c * th2 * psi1_dot * psi3_dot * tmp1
+                - 1.5f64 * tmp4 * tmp5 * a * l * gm * th1 / radius.powi(4)
+                - 3f64 * tmp4 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
+                - 3f64 * tmp14 * tmp5 * c * gm * th1 * tmp7 / radius.powi(3)
+                - 3f64 * tmp14 * tmp15 * c * gm * th2 / radius.powi(3)
+                - 3f64 * tmp14 * c * gm * th2 / radius.powi(3)
+                - 3f64 * a * gm * th2 / radius.powi(3)
+                - 1.5f64 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                - tmp48 * tmp4 * tmp5 * a * th3 * tmp50 * tmp51
+                - tmp48 * tmp4 * a * th1_dot * omega_orbit
+                - tmp48 * tmp4 * b * th1_dot * omega_orbit
+                - tmp48 * tmp5 * b * th3_dot * tmp1 * omega_orbit
+                - tmp48 * tmp5 * c * th3_dot * tmp1 * omega_orbit
+                - tmp48 * c * th1 * psi2_dot * tmp1 * omega_orbit
+                - tmp48 * c * th1 * tmp50 * tmp1 * tmp51
+                - tmp52 * tmp4 * a * th3 * tmp1 * tmp7 * tmp51
+                - tmp52 * tmp14 * tmp5 * c * th1 * tmp7 * tmp51
+                - tmp52 * tmp14 * tmp15 * c * th2 * tmp51
+                - tmp52 * tmp14 * c * th2 * tmp51 - tmp52 * c * th2 * tmp51
+                - tmp4 * tmp5 * a * th3_dot * psi1_dot
+                - tmp4 * a * th1 * psi1_dot * psi2_dot
+                - tmp4 * a * th1 * psi1_dot * tmp50 * omega_orbit
+                - tmp4 * b * th1 * psi1_dot * psi2_dot
+                - tmp4 * b * th3 * tmp54 * tmp1 * tmp7
+                - tmp14 * tmp5 * a * th1 * tmp54 * tmp7 - tmp14 * tmp15 * a * th2 * tmp54
+                - tmp14 * a * th2 * tmp54 - tmp5 * c * th1 * tmp53 * tmp7
+                - tmp5 * c * th1 * tmp7 * tmp51 - tmp15 * c * th2 * tmp53
+                - tmp15 * c * th2 * tmp51 - a * th1_dot * psi1_dot * tmp1
+                - a * th1_dot * psi3_dot - a * th2 * tmp53 - a * th2 * tmp51
+                - a * th3_dot * psi2_dot * tmp7
+                - a * th3_dot * tmp50 * tmp7 * omega_orbit - s15 * p1 - s25 * p2
+                - s35 * p3 - b * th1_dot * psi1_dot * tmp1 - b * th1_dot * psi3_dot
+                - s45 * th1 - s55 * th2 - s56 * th3 - c * th2 * tmp54 - c * th2 * tmp55
+                + 7.5f64 * tmp4 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp14 * tmp15 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp14 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp15 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp58 * c * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * tmp57 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                + 2f64 * tmp48 * tmp4 * tmp5 * a * th1 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                + 2f64 * tmp48 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * a * th2 * psi1_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * a * th2 * psi3_dot * omega_orbit
+                + 2f64 * tmp48 * tmp4 * b * th1 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp48 * tmp14 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp5 * a * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp5 * a * th2 * tmp50 * tmp1 * tmp7 * tmp51
+                + 2f64 * tmp48 * tmp5 * b * th3 * tmp1 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * tmp48 * tmp15 * c * th1 * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp15 * c * th1 * tmp50 * tmp1 * tmp51
+                + 2f64 * tmp48 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp52 * tmp5 * c * th1 * tmp7 * tmp51
+                + 2f64 * tmp52 * tmp15 * c * th2 * tmp51
+                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp4 * a * th3 * psi1_dot * psi3_dot * tmp7
+                + 2f64 * tmp5 * a * th1 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 2f64 * tmp5 * b * th3 * psi2_dot * psi3_dot
+                + 2f64 * tmp5 * b * th3 * psi3_dot * tmp50 * omega_orbit
+                + 2f64 * tmp15 * a * th2 * psi2_dot * tmp50 * omega_orbit
+                + 2f64 * a * th2 * psi1_dot * psi3_dot * tmp1
+                + 2f64 * a * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                + 2f64 * c * th2 * psi2_dot * tmp50 * omega_orbit
+                + 1.5f64 * tmp4 * tmp5 * c * l * gm * th1 / radius.powi(4)
+                + 3f64 * tmp4 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * tmp5 * a * gm * th1 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * tmp15 * a * gm * th2 / radius.powi(3)
+                + 3f64 * tmp14 * a * gm * th2 / radius.powi(3)
+                + 1.5f64 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                + 3f64 * c * gm * th2 / radius.powi(3)
+                + tmp48 * tmp4 * tmp5 * b * th3 * tmp50 * tmp51
+                + tmp48 * tmp4 * c * th1_dot * omega_orbit
+                + tmp48 * tmp5 * a * th3_dot * tmp1 * omega_orbit
+                + tmp48 * a * th1 * psi2_dot * tmp1 * omega_orbit
+                + tmp48 * a * th1 * tmp50 * tmp1 * tmp51
+                + tmp48 * b * th1 * psi2_dot * tmp1 * omega_orbit
+                + tmp52 * tmp4 * b * th3 * tmp1 * tmp7 * tmp51
+                + tmp52 * tmp14 * tmp5 * a * th1 * tmp7 * tmp51
+                + tmp52 * tmp14 * tmp15 * a * th2 * tmp51
+                + tmp52 * tmp14 * a * th2 * tmp51 + tmp52 * a * th2 * tmp51
+                + tmp4 * tmp5 * b * th3_dot * psi1_dot
+                + tmp4 * tmp5 * c * th3_dot * psi1_dot
+                + tmp4 * a * th3 * tmp54 * tmp1 * tmp7
+                + tmp4 * b * th1 * psi1_dot * tmp50 * omega_orbit
+                + tmp4 * c * th1 * psi1_dot * psi2_dot
+                + tmp4 * c * th1 * psi1_dot * tmp50 * omega_orbit
+                + tmp14 * tmp5 * c * th1 * tmp54 * tmp7 + tmp14 * tmp15 * c * th2 * tmp54
+                + tmp14 * c * th2 * tmp54 + tmp5 * a * th1 * tmp53 * tmp7
+                + tmp5 * a * th1 * tmp7 * tmp51 + tmp15 * a * th2 * tmp53
+                + tmp15 * a * th2 * tmp51 + a * th2 * tmp54 + a * th2 * tmp55
+                + b * th3_dot * psi2_dot * tmp7
+                + b * th3_dot * tmp50 * tmp7 * omega_orbit
+                + c * th1_dot * psi1_dot * tmp1 + c * th1_dot * psi3_dot
+                + c * th2 * tmp53 + c * th2 * tmp51 + c * th3_dot * psi2_dot * tmp7
+                + c * th3_dot * tmp50 * tmp7 * omega_orbit;
+            forcing_first[5] = -(7.5f64 * tmp14 * tmp5 * a * l * gm * th1 * tmp1 * tmp7
+                / radius.powi(4))
+                - 7.5f64 * tmp14 * tmp15 * b * l * gm * th2 * tmp1 / radius.powi(4)
+                + tmp60 + tmp61 + tmp62 + tmp63 + tmp64
+                - 2f64 * tmp48 * tmp14 * b * th2 * psi1_dot * tmp7 * omega_orbit + tmp65
+                + tmp66 + tmp67 + tmp68 + tmp69 + tmp70 + tmp71 + tmp72 + tmp73
+                - 3f64 * tmp4 * tmp5 * a * gm * th1 * tmp1 / radius.powi(3) + tmp74
+                + tmp75 + tmp76 - 1.5f64 * b * l * gm * th2 * tmp1 / radius.powi(4)
+                + tmp77 + tmp78 + tmp79 + tmp80 + tmp81 + tmp82 + tmp83 + tmp84
+                - tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit + tmp85
+                - tmp48 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp86
+                - tmp48 * tmp5 * a * th1 * psi1_dot * omega_orbit
+                - tmp48 * tmp5 * a * th1 * psi3_dot * tmp1 * omega_orbit + tmp87
+                - tmp48 * a * th2 * psi1_dot * tmp7 * omega_orbit
+                - tmp48 * a * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp88
+                - tmp48 * c * th2 * psi1_dot * tmp7 * omega_orbit
+                - tmp48 * c * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp52 * tmp4 * tmp5 * a * th1 * tmp1 * tmp51 + tmp89 + tmp90
+                - tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot + tmp91 + tmp92
+                - tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot + tmp93 + tmp94
+                - tmp4 * b * th2 * psi1_dot * psi3_dot * tmp7
+                - tmp4 * b * th2 * tmp54 * tmp1 * tmp7 + tmp95 + tmp96
+                - tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1
+                - tmp5 * a * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * a * th2 * psi2_dot * psi3_dot
+                - tmp5 * a * th2 * psi3_dot * tmp50 * omega_orbit + tmp97 + tmp98
+                - tmp5 * c * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * c * th2 * psi2_dot * psi3_dot
+                - tmp5 * c * th2 * psi3_dot * tmp50 * omega_orbit + tmp99 + tmp100
+                - s16 * p1 - s26 * p2 - b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                - b * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - b * th1 * psi2_dot * psi3_dot * tmp7
+                - b * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit + tmp101 + tmp102
+                - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
+                - c * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - c * th1 * psi2_dot * psi3_dot * tmp7
+                - c * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit + tmp103 + tmp104
+                + tmp105 + tmp106
+                + 7.5f64 * tmp14 * b * l * gm * th2 * tmp1 / radius.powi(4) + tmp107
+                + tmp108 + tmp109
+                + 2f64 * tmp48 * tmp14 * tmp5 * a * th1 * psi1_dot * omega_orbit + tmp110
+                + tmp111 + tmp112 + tmp113 + tmp114 + tmp115 + tmp116 + tmp117 + tmp118
+                + tmp119 + 3f64 * tmp4 * b * gm * th2 * tmp1 * tmp7 / radius.powi(3)
+                + tmp120 + tmp121 + tmp122 + tmp123 + tmp124 + tmp125 + tmp126 + tmp127
+                + tmp128 + tmp129
+                + tmp48 * tmp4 * tmp5 * b * th2 * psi2_dot * omega_orbit
+                + tmp48 * tmp4 * tmp5 * b * th2 * tmp50 * tmp51
+                + tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
+                + tmp48 * tmp4 * a * th1 * psi2_dot * tmp7 * omega_orbit
+                + tmp48 * tmp4 * a * th1 * tmp50 * tmp7 * tmp51
+                + tmp48 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
+                + tmp48 * tmp5 * b * th1 * psi1_dot * omega_orbit
+                + tmp48 * tmp5 * b * th1 * psi3_dot * tmp1 * omega_orbit + tmp130
+                + tmp48 * tmp5 * c * th1 * psi1_dot * omega_orbit
+                + tmp48 * tmp5 * c * th1 * psi3_dot * tmp1 * omega_orbit + tmp131
+                + tmp132 + tmp48 * b * th2 * psi1_dot * tmp7 * omega_orbit
+                + tmp48 * b * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp133
+                + tmp134 + tmp52 * tmp4 * b * th2 * tmp1 * tmp7 * tmp51 + tmp135
+                + tmp4 * tmp5 * a * th1 * psi1_dot * psi3_dot
+                + tmp4 * tmp5 * a * th1 * tmp54 * tmp1 + tmp136
+                + tmp4 * a * th2 * psi1_dot * psi3_dot * tmp7 + tmp137 + tmp138
+                + tmp4 * c * th2 * psi1_dot * psi3_dot * tmp7 + tmp139 + tmp140 + tmp141
+                + tmp5 * b * th2 * psi1_dot * psi2_dot * tmp1
+                + tmp5 * b * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + tmp5 * b * th2 * psi2_dot * psi3_dot
+                + tmp5 * b * th2 * psi3_dot * tmp50 * omega_orbit + tmp142 + tmp143
+                + tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1
+                + a * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                + a * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + a * th1 * psi2_dot * psi3_dot * tmp7
+                + a * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit + tmp144 + tmp145
+                + tmp146 + tmp147 + c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7;
+            forcing_first[6] = -(2f64 * tmp48 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7
+                * omega_orbit * radius_rate / radius)
+                - 2f64 * tmp48 * tmp4 * tmp5 * m * l * p2 * psi3_dot * tmp1 * tmp7
+                    * omega_orbit
+                - 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * tmp50 * tmp1 * tmp51
+                - 2f64 * tmp48 * tmp4 * tmp5 * a * th3_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp4 * tmp15 * m * l * p2 * tmp1 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * tmp48 * tmp4 * b * th1 * tmp50 * tmp1 * tmp7 * tmp51
+                - 2f64 * tmp48 * tmp4 * b * th3 * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp14 * tmp5 * a * th3 * tmp50 * tmp7 * tmp51
+                - 2f64 * tmp48 * tmp14 * tmp5 * c * th1 * psi3_dot * omega_orbit
+                - 2f64 * tmp48 * tmp14 * tmp5 * c * th2_dot * omega_orbit
+                - 2f64 * tmp48 * tmp14 * m * l * p2 * psi2_dot * omega_orbit
+                - 2f64 * tmp48 * tmp14 * a * th2 * psi3_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp14 * c * th1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * m * l * p1 * psi2_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * m * l * p1 * tmp50 * tmp7 * tmp51
+                - 2f64 * tmp48 * tmp5 * c * th2 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp48 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
+                - 2f64 * tmp48 * tmp15 * m * l * p2 * tmp50 * tmp51
+                - 2f64 * tmp48 * c * th1 * tmp7 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp52 * tmp4 * tmp5 * c * th1 * tmp51
+                - 2f64 * tmp52 * tmp4 * a * th2 * tmp7 * tmp51
+                - 2f64 * tmp52 * tmp5 * m * l * p2 * tmp1 * tmp7 * tmp51
+                - 2f64 * tmp52 * b * th3 * tmp1 * tmp51
+                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi2_dot * psi3_dot * tmp7
+                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * tmp5 * b * th1 * psi2_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot * tmp1
+                - 2f64 * tmp4 * tmp5 * c * th2_dot * psi1_dot * tmp1
+                - 2f64 * tmp4 * tmp15 * m * l * p1 * tmp50 * omega_orbit * radius_rate
+                    / radius - 2f64 * tmp4 * tmp15 * m * l * p2 * psi2_dot * psi3_dot
+                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * a * th3_dot * psi2_dot
+                - 2f64 * tmp4 * tmp15 * a * th3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot * tmp1
+                - 2f64 * tmp4 * a * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
+                - 2f64 * tmp4 * a * th3 * tmp50 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp4 * c * th1_dot * psi1_dot * tmp1 * tmp7
+                - 2f64 * tmp4 * c * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp14 * tmp5 * b * th3_dot * psi1_dot * tmp7
+                - 2f64 * tmp14 * tmp15 * m * l * p1 * psi1_dot * psi3_dot
+                - 2f64 * tmp14 * m * l * p3 * psi1_dot * psi2_dot * tmp7
+                - 2f64 * tmp14 * a * th3 * psi1_dot * psi3_dot
+                - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot
+                - 2f64 * tmp5 * c * th1 * tmp50 * tmp1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                - 2f64 * tmp15 * b * th3 * tmp53 * tmp1
+                - 2f64 * tmp15 * b * th3 * tmp1 * tmp51
+                - 2f64 * a * th2 * tmp50 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - 2f64 * a * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp7
+                - 1.5f64 * tmp4 * b * l * gm * th3 * tmp1 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp14 * tmp15 * a * l * gm * th2 / radius.powi(4)
+                - 1.5f64 * tmp14 * a * l * gm * th2 / radius.powi(4)
+                - 1.5f64 * c * l * gm * th2 / radius.powi(4)
+                - 4f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * tmp1 * omega_orbit
+                - 4f64 * tmp48 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * tmp48 * tmp4 * tmp15 * a * th3 * psi3_dot * tmp1 * omega_orbit
+                - 4f64 * tmp48 * tmp4 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp14 * tmp5 * a * th2 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * tmp48 * tmp14 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp14 * b * th1 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * tmp48 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp5 * b * th3 * tmp50 * tmp7 * tmp51
+                - 4f64 * tmp52 * tmp15 * a * th3 * tmp1 * tmp51
+                - 4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
+                - 4f64 * tmp4 * tmp5 * b * th3 * psi2_dot * psi3_dot * tmp7
+                - 4f64 * tmp4 * tmp5 * b * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - 4f64 * tmp4 * tmp15 * b * th3 * tmp50 * omega_orbit * radius_rate
+                    / radius - 4f64 * tmp14 * tmp5 * c * th2 * psi1_dot * psi2_dot
+                - 4f64 * tmp14 * tmp15 * b * th3 * psi1_dot * psi3_dot
+                - 4f64 * tmp14 * c * th1 * psi1_dot * psi2_dot * tmp7
+                - 4f64 * tmp15 * b * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                - tmp48 * tmp4 * m * l * p1 * psi3_dot * tmp1 * omega_orbit
+                - tmp48 * tmp4 * m * l * p2_dot * tmp1 * omega_orbit
+                - tmp48 * tmp14 * tmp5 * m * l * p3 * psi3_dot * omega_orbit
+                - tmp48 * tmp14 * m * l * p2 * tmp50 * tmp51
+                - tmp48 * tmp14 * m * l * p3_dot * tmp7 * omega_orbit
+                - tmp48 * tmp5 * a * th2_dot * omega_orbit
+                - tmp48 * m * l * p3 * tmp7 * omega_orbit * radius_rate / radius
+                - tmp48 * b * th1_dot * tmp7 * omega_orbit
+                - tmp52 * tmp4 * tmp5 * m * l * p3 * tmp51
+                - tmp52 * m * l * p1 * tmp1 * tmp51
+                - tmp4 * tmp5 * m * l * p2_dot * psi2_dot * tmp7
+                - tmp4 * tmp5 * m * l * p2_dot * tmp50 * tmp7 * omega_orbit
+                - tmp4 * tmp5 * m * l * p3 * psi1_dot * psi3_dot * tmp1
+                - 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp55
+                - tmp4 * tmp5 * b * th1 * tmp53 - tmp4 * tmp5 * b * th1 * tmp51
+                - tmp4 * tmp5 * c * th1 * tmp55 - tmp4 * tmp5 * c * th2_dot * psi3_dot
+                - tmp4 * m * l * p3_dot * psi1_dot * tmp1 * tmp7
+                - tmp4 * a * th2 * tmp55 * tmp7 - tmp4 * b * th3_dot * psi2_dot
+                - tmp4 * b * th3_dot * tmp50 * omega_orbit
+                - tmp4 * c * th1_dot * psi3_dot * tmp7 - tmp4 * c * th2 * tmp53 * tmp7
+                - tmp4 * c * th2 * tmp7 * tmp51 - tmp4 * c * th3_dot * psi2_dot
+                - tmp4 * c * th3_dot * tmp50 * omega_orbit
+                - tmp14 * tmp5 * m * l * p1_dot * psi1_dot * tmp7
+                - tmp14 * tmp15 * m * l * p2_dot * psi1_dot
+                - tmp5 * m * l * p3 * tmp50 * tmp1 * omega_orbit * radius_rate / radius
+                - tmp5 * b * th1_dot * psi2_dot * tmp1
+                - tmp5 * b * th1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp15 * m * l * p1 * tmp53 * tmp1 - tmp15 * m * l * p1 * tmp1 * tmp51
+                - 0.5f64 * m * l * gm * p1 * tmp1 / radius.powi(3)
+                - m * l * p2_dot * psi1_dot - m * l * p2_dot * psi3_dot * tmp1
+                - a * th3 * tmp53 * tmp1 - a * th3 * tmp1 * tmp51
+                - b * th2_dot * psi2_dot * tmp1 * tmp7
+                - b * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - c * th2_dot * psi2_dot * tmp1 * tmp7
+                - c * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * tmp5 * b * th3_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * tmp50 * tmp1 * tmp51
+                + 2f64 * tmp48 * tmp4 * tmp15 * m * l * p1 * psi3_dot * tmp1
+                    * omega_orbit
+                + 2f64 * tmp48 * tmp4 * m * l * p2 * tmp1 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * tmp48 * tmp4 * m * l * p3 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * a * th3 * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * c * th1 * tmp50 * tmp1 * tmp7 * tmp51
+                + 2f64 * tmp48 * tmp14 * tmp5 * m * l * p1 * psi2_dot * tmp7
+                    * omega_orbit
+                + 2f64 * tmp48 * tmp14 * tmp5 * a * th2_dot * omega_orbit
+                + 2f64 * tmp48 * tmp14 * tmp5 * b * th1 * psi3_dot * omega_orbit
+                + 2f64 * tmp48 * tmp14 * tmp5 * b * th3 * tmp50 * tmp7 * tmp51
+                + 2f64 * tmp48 * tmp14 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
+                + 2f64 * tmp48 * tmp14 * m * l * p3 * tmp7 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp48 * tmp14 * b * th1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp14 * c * th2 * psi3_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp5 * a * th2 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp48 * m * l * p2 * psi2_dot * omega_orbit
+                + 2f64 * tmp48 * b * th1 * tmp7 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp52 * tmp4 * tmp5 * b * th1 * tmp51
+                + 2f64 * tmp52 * tmp4 * c * th2 * tmp7 * tmp51
+                + 2f64 * tmp52 * tmp15 * m * l * p1 * tmp1 * tmp51
+                + 2f64 * tmp52 * a * th3 * tmp1 * tmp51
+                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                + 2f64 * tmp4 * tmp5 * m * l * p2 * tmp50 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * tmp4 * tmp5 * a * th2_dot * psi1_dot * tmp1
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot * tmp1
+                + 2f64 * tmp4 * tmp5 * c * th1 * psi2_dot * tmp50 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot * tmp1
+                + 2f64 * tmp4 * tmp15 * b * th3_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * b * th3_dot * tmp50 * omega_orbit
+                + 2f64 * tmp4 * a * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * b * th1_dot * psi1_dot * tmp1 * tmp7
+                + 2f64 * tmp4 * b * th3 * tmp50 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp4 * c * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
+                + 2f64 * tmp14 * tmp5 * m * l * p2 * psi1_dot * psi3_dot * tmp7
+                + 2f64 * tmp14 * tmp5 * a * th3_dot * psi1_dot * tmp7
+                + 2f64 * tmp14 * b * th3 * psi1_dot * psi3_dot
+                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * b * th1 * tmp50 * tmp1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot
+                + 2f64 * tmp15 * a * th3 * tmp53 * tmp1
+                + 2f64 * tmp15 * a * th3 * tmp1 * tmp51
+                + 2f64 * b * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * c * th2 * tmp50 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                + 1.5f64 * tmp4 * a * l * gm * th3 * tmp1 * tmp7 / radius.powi(4)
+                + 1.5f64 * tmp14 * tmp5 * c * l * gm * th1 * tmp7 / radius.powi(4)
+                + 1.5f64 * tmp14 * tmp15 * c * l * gm * th2 / radius.powi(4)
+                + 1.5f64 * tmp14 * c * l * gm * th2 / radius.powi(4)
+                + 1.5f64 * a * l * gm * th2 / radius.powi(4)
+                + 4f64 * tmp48 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * tmp1 * omega_orbit
+                + 4f64 * tmp48 * tmp4 * tmp15 * b * th3 * psi3_dot * tmp1 * omega_orbit
+                + 4f64 * tmp48 * tmp4 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp14 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp14 * tmp5 * c * th2 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp48 * tmp14 * c * th1 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp48 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp5 * a * th3 * tmp50 * tmp7 * tmp51
+                + 4f64 * tmp52 * tmp15 * b * th3 * tmp1 * tmp51
+                + 4f64 * tmp4 * tmp5 * a * th3 * psi2_dot * psi3_dot * tmp7
+                + 4f64 * tmp4 * tmp5 * a * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                + 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
+                + 4f64 * tmp4 * tmp15 * a * th3 * tmp50 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp14 * tmp5 * a * th2 * psi1_dot * psi2_dot
+                + 4f64 * tmp14 * tmp15 * a * th3 * psi1_dot * psi3_dot
+                + 4f64 * tmp14 * b * th1 * psi1_dot * psi2_dot * tmp7
+                + 4f64 * tmp15 * a * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                + tmp48 * tmp4 * tmp5 * m * l * p1_dot * tmp1 * tmp7 * omega_orbit
+                + tmp48 * tmp4 * tmp15 * m * l * p2_dot * tmp1 * omega_orbit
+                + tmp48 * tmp4 * m * l * p3 * tmp50 * tmp1 * tmp7 * tmp51
+                + tmp48 * tmp14 * tmp5 * m * l * p1 * tmp50 * tmp7 * tmp51
+                + tmp48 * tmp14 * tmp15 * m * l * p2 * tmp50 * tmp51
+                + tmp48 * tmp5 * b * th2_dot * omega_orbit
+                + tmp48 * tmp5 * c * th2_dot * omega_orbit
+                + tmp48 * m * l * p2 * tmp50 * tmp51
+                + tmp48 * m * l * p3_dot * tmp7 * omega_orbit
+                + tmp48 * a * th1_dot * tmp7 * omega_orbit
+                + tmp48 * c * th1_dot * tmp7 * omega_orbit
+                + 0.5f64 * tmp4 * tmp5 * m * l * gm * p3 / radius.powi(3)
+                + tmp4 * tmp5 * m * l * p3 * psi2_dot * tmp50 * omega_orbit
+                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp53
+                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp51
+                + tmp4 * tmp5 * a * th2_dot * psi3_dot + tmp4 * tmp5 * b * th1 * tmp55
+                + tmp4 * tmp5 * b * th2_dot * psi3_dot + tmp4 * tmp5 * c * th1 * tmp53
+                + tmp4 * tmp5 * c * th1 * tmp51
+                + tmp4 * tmp15 * m * l * p1_dot * psi2_dot
+                + tmp4 * tmp15 * m * l * p1_dot * tmp50 * omega_orbit
+                + tmp4 * m * l * p1 * tmp50 * omega_orbit * radius_rate / radius
+                + tmp4 * a * th1_dot * psi3_dot * tmp7 + tmp4 * a * th2 * tmp53 * tmp7
+                + tmp4 * a * th2 * tmp7 * tmp51 + tmp4 * a * th3_dot * psi2_dot
+                + tmp4 * a * th3_dot * tmp50 * omega_orbit
+                + tmp4 * b * th1_dot * psi3_dot * tmp7 + tmp4 * c * th2 * tmp55 * tmp7
+                + tmp14 * m * l * p1 * psi1_dot * psi3_dot
+                + tmp14 * m * l * p2_dot * psi1_dot
+                + tmp5 * m * l * p2 * tmp53 * tmp1 * tmp7
+                + tmp5 * m * l * p2 * tmp1 * tmp7 * tmp51
+                + tmp5 * m * l * p3_dot * psi2_dot * tmp1
+                + tmp5 * m * l * p3_dot * tmp50 * tmp1 * omega_orbit
+                + tmp5 * a * th1_dot * psi2_dot * tmp1
+                + tmp5 * a * th1_dot * tmp50 * tmp1 * omega_orbit
+                + tmp5 * c * th1_dot * psi2_dot * tmp1
+                + tmp5 * c * th1_dot * tmp50 * tmp1 * omega_orbit
+                + m * l * p1 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                + 0.5f64 * m * l * p1 * tmp53 * tmp1 + 0.5f64 * m * l * p1 * tmp1 * tmp51
+                + m * l * p3 * psi1_dot * psi2_dot * tmp7
+                + a * th2_dot * psi2_dot * tmp1 * tmp7
+                + a * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + b * th3 * tmp53 * tmp1 + b * th3 * tmp1 * tmp51;
+            forcing_first[7] = -(15f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1
+                / radius.powi(4))
+                - 15f64 * tmp14 * tmp58 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th2 * tmp59 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp58 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp148 * b * l * gm * th1 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp149 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th1 / radius.powi(4)
+                - 2f64 * tmp48 * tmp4 * tmp5 * c * th1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi3_dot * omega_orbit
+                - 2f64 * tmp48 * tmp4 * tmp15 * a * th3 * tmp50 * tmp51
+                - 2f64 * tmp48 * tmp4 * m * l * p3 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp4 * a * th2 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp48 * tmp4 * c * th1 * psi3_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp14 * tmp5 * m * l * p1 * psi1_dot * tmp7
+                    * omega_orbit
+                - 2f64 * tmp48 * tmp14 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
+                - 2f64 * tmp48 * tmp5 * m * l * p2 * tmp1 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * tmp48 * tmp15 * b * th3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * m * l * p2 * psi1_dot * omega_orbit
+                - 2f64 * tmp48 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * b * th3 * tmp1 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp52 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * tmp51
+                - 2f64 * tmp52 * tmp14 * tmp5 * c * th2 * tmp51
+                - 2f64 * tmp52 * tmp14 * c * th1 * tmp7 * tmp51
+                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi3_dot * tmp7
+                - 2f64 * tmp4 * tmp5 * b * th3 * tmp54 * tmp1 * tmp7
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi3_dot
+                - 2f64 * tmp4 * tmp15 * a * th3_dot * psi1_dot
+                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp14 * tmp5 * a * th2 * tmp54
+                - 2f64 * tmp14 * b * th1 * tmp54 * tmp7
+                - 2f64 * tmp5 * m * l * p1 * tmp50 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp5 * m * l * p2 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp5 * m * l * p2 * psi2_dot * psi3_dot * tmp7
+                - 2f64 * tmp5 * m * l * p2 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp5 * a * th3_dot * psi2_dot * tmp7
+                - 2f64 * tmp5 * a * th3_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp5 * c * th2 * psi1_dot * psi3_dot * tmp1
+                - 2f64 * tmp15 * m * l * p2 * tmp50 * omega_orbit * radius_rate / radius
+                - 2f64 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - 2f64 * b * th3 * psi2_dot * psi3_dot
+                - 2f64 * b * th3 * psi3_dot * tmp50 * omega_orbit
+                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
+                - 10.5f64 * tmp4 * b * l * gm * th1 / radius.powi(4)
+                - 1.5f64 * tmp4 * m * l * gm * p2 * tmp1 / radius.powi(3)
+                - 1.5f64 * tmp14 * tmp15 * m * l * gm * p3 * tmp7 / radius.powi(3)
+                - 3f64 * tmp14 * tmp15 * c * gm * th1 * tmp7 / radius.powi(3)
+                - 1.5f64 * tmp14 * m * l * gm * p3 * tmp59 / radius.powi(3)
+                - 3f64 * tmp14 * c * gm * th1 * tmp7 / radius.powi(3)
+                - 3f64 * tmp14 * c * gm * th1 * tmp59 / radius.powi(3)
+                - 3f64 * tmp5 * a * gm * th2 / radius.powi(3)
+                - 1.5f64 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                - 3f64 * b * gm * th1 * tmp7 / radius.powi(3)
+                - 4f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * omega_orbit
+                - 4f64 * tmp48 * tmp4 * c * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp14 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp5 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp48 * tmp15 * a * th3 * tmp1 * omega_orbit * radius_rate
+                    / radius - 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot * tmp7
+                - 4f64 * tmp5 * b * th3 * tmp50 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * tmp15 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - 4f64 * tmp15 * a * th3 * psi2_dot * psi3_dot
+                - 4f64 * tmp15 * a * th3 * psi3_dot * tmp50 * omega_orbit
+                - 6f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
+                - 6f64 * tmp14 * tmp5 * c * gm * th2 / radius.powi(3)
+                - 9f64 * tmp4 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                - 9f64 * tmp4 * tmp15 * c * l * gm * th1 / radius.powi(4)
+                - tmp48 * tmp4 * tmp5 * m * l * p2 * tmp50 * tmp7 * tmp51
+                - tmp48 * tmp4 * tmp5 * m * l * p3 * omega_orbit * radius_rate / radius
+                - tmp48 * tmp4 * tmp5 * a * th1_dot * omega_orbit
+                - tmp48 * tmp4 * tmp5 * b * th1_dot * omega_orbit
+                - 0.5f64 * tmp48 * tmp4 * m * l * p1 * tmp50 * tmp51
+                - tmp48 * tmp4 * m * l * p3 * psi3_dot * tmp7 * omega_orbit
+                - tmp48 * tmp4 * b * th3 * tmp50 * tmp51
+                - tmp48 * tmp4 * c * th2_dot * tmp7 * omega_orbit
+                - tmp48 * tmp5 * b * th1 * tmp50 * tmp1 * tmp51
+                - tmp48 * tmp15 * m * l * p1_dot * tmp1 * omega_orbit
+                - tmp48 * m * l * p1 * tmp1 * omega_orbit * radius_rate / radius
+                - tmp48 * a * th3_dot * tmp1 * omega_orbit
+                - tmp48 * c * th2 * tmp50 * tmp1 * tmp7 * tmp51
+                - tmp48 * c * th3_dot * tmp1 * omega_orbit
+                - tmp52 * tmp4 * m * l * p2 * tmp1 * tmp51
+                - tmp52 * tmp14 * m * l * p3 * tmp7 * tmp51
+                - tmp52 * tmp5 * a * th2 * tmp51 - tmp52 * b * th1 * tmp7 * tmp51
+                - tmp4 * tmp5 * m * l * p1 * tmp54 * tmp1 * tmp7
+                - tmp4 * tmp5 * m * l * p2_dot * psi1_dot * tmp7
+                - tmp4 * tmp5 * m * l * p3 * psi1_dot * tmp50 * omega_orbit
+                - tmp4 * tmp15 * m * l * p2 * tmp54 * tmp1
+                - tmp4 * m * l * p1_dot * psi1_dot - tmp4 * b * th3_dot * psi1_dot
+                - tmp5 * a * th1_dot * psi1_dot * tmp1 - tmp5 * a * th1_dot * psi3_dot
+                - tmp5 * b * th1_dot * psi1_dot * tmp1 - tmp5 * b * th1_dot * psi3_dot
+                - tmp5 * c * th2 * tmp54 - tmp5 * c * th2 * tmp55
+                - m * l * p1 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - m * l * p1 * psi2_dot * psi3_dot
+                - m * l * p1 * psi3_dot * tmp50 * omega_orbit - m * l * p2_dot * psi2_dot
+                - m * l * p2_dot * tmp50 * omega_orbit
+                - m * l * p3 * psi1_dot * psi3_dot * tmp1 * tmp7
+                - 0.5f64 * m * l * p3 * tmp54 * tmp7 - 0.5f64 * m * l * p3 * tmp55 * tmp7
+                - c * th1 * tmp54 * tmp7 - c * th1 * tmp55 * tmp7
+                - c * th2_dot * psi1_dot * tmp1 * tmp7 - c * th2_dot * psi3_dot * tmp7
+                + 15f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                + 15f64 * tmp14 * tmp58 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th2 * tmp59 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp58 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp148 * c * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * tmp57 * b * l * gm * th1 * tmp149 / radius.powi(4)
+                + 7.5f64 * tmp57 * b * l * gm * th1 / radius.powi(4)
+                + 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi3_dot * omega_orbit
+                + 2f64 * tmp48 * tmp4 * tmp5 * b * th1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp48 * tmp4 * tmp15 * b * th3 * tmp50 * tmp51
+                + 2f64 * tmp48 * tmp4 * b * th1 * psi3_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp4 * c * th2 * tmp7 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp48 * tmp14 * m * l * p2 * psi1_dot * omega_orbit
+                + 2f64 * tmp48 * tmp5 * m * l * p1 * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp5 * m * l * p1 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp15 * m * l * p1 * tmp1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp48 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
+                + 2f64 * tmp48 * tmp15 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * tmp15 * a * th3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * a * th3 * tmp1 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp52 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * tmp51
+                + 2f64 * tmp52 * tmp14 * tmp5 * a * th2 * tmp51
+                + 2f64 * tmp52 * tmp14 * b * th1 * tmp7 * tmp51
+                + 2f64 * tmp4 * tmp5 * a * th3 * tmp54 * tmp1 * tmp7
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * b * th3_dot * psi1_dot
+                + 2f64 * tmp4 * m * l * p2 * psi1_dot * psi3_dot
+                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp14 * tmp5 * c * th2 * tmp54
+                + 2f64 * tmp14 * c * th1 * tmp54 * tmp7
+                + 2f64 * tmp5 * a * th2 * psi1_dot * psi3_dot * tmp1
+                + 2f64 * tmp5 * b * th3_dot * psi2_dot * tmp7
+                + 2f64 * tmp5 * b * th3_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp15 * m * l * p1 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 2f64 * tmp15 * m * l * p1 * psi2_dot * psi3_dot
+                + 2f64 * tmp15 * m * l * p1 * psi3_dot * tmp50 * omega_orbit
+                + 2f64 * m * l * p2 * tmp50 * omega_orbit * radius_rate / radius
+                + 2f64 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 2f64 * a * th3 * psi2_dot * psi3_dot
+                + 2f64 * a * th3 * psi3_dot * tmp50 * omega_orbit
+                + 2f64 * b * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
+                + 10.5f64 * tmp4 * c * l * gm * th1 / radius.powi(4)
+                + 1.5f64 * tmp4 * tmp5 * m * l * gm * p1 * tmp1 * tmp7 / radius.powi(3)
+                + 1.5f64 * tmp4 * tmp15 * m * l * gm * p2 * tmp1 / radius.powi(3)
+                + 3f64 * tmp14 * tmp15 * b * gm * th1 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * b * gm * th1 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * b * gm * th1 * tmp59 / radius.powi(3)
+                + 1.5f64 * tmp5 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                + 3f64 * tmp5 * c * gm * th2 / radius.powi(3)
+                + 3f64 * c * gm * th1 * tmp7 / radius.powi(3)
+                + 4f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * omega_orbit
+                + 4f64 * tmp48 * tmp4 * b * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp14 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp5 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp48 * tmp15 * b * th3 * tmp1 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot * tmp7
+                + 4f64 * tmp5 * a * th3 * tmp50 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp15 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 4f64 * tmp15 * b * th3 * psi2_dot * psi3_dot
+                + 4f64 * tmp15 * b * th3 * psi3_dot * tmp50 * omega_orbit
+                + 6f64 * tmp4 * tmp5 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
+                + 6f64 * tmp14 * tmp5 * a * gm * th2 / radius.powi(3)
+                + 9f64 * tmp4 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                + 9f64 * tmp4 * tmp15 * b * l * gm * th1 / radius.powi(4)
+                + tmp48 * tmp4 * tmp5 * c * th1_dot * omega_orbit
+                + tmp48 * tmp4 * tmp15 * m * l * p1 * tmp50 * tmp51
+                + tmp48 * tmp4 * a * th2_dot * tmp7 * omega_orbit
+                + tmp48 * tmp4 * a * th3 * tmp50 * tmp51
+                + tmp48 * tmp4 * b * th2_dot * tmp7 * omega_orbit
+                + tmp48 * tmp5 * m * l * p2_dot * tmp1 * tmp7 * omega_orbit
+                + 0.5f64 * tmp48 * tmp5 * m * l * p3 * tmp50 * tmp1 * tmp51
+                + tmp48 * tmp5 * c * th1 * tmp50 * tmp1 * tmp51
+                + tmp48 * m * l * p1_dot * tmp1 * omega_orbit
+                + tmp48 * a * th2 * tmp50 * tmp1 * tmp7 * tmp51
+                + tmp48 * b * th3_dot * tmp1 * omega_orbit
+                + tmp52 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * tmp51
+                + tmp52 * tmp4 * tmp15 * m * l * p2 * tmp1 * tmp51
+                + tmp52 * tmp5 * c * th2 * tmp51
+                + 0.5f64 * tmp52 * m * l * p3 * tmp7 * tmp51
+                + tmp52 * c * th1 * tmp7 * tmp51
+                + tmp4 * tmp15 * m * l * p1_dot * psi1_dot
+                + tmp4 * m * l * p2 * tmp54 * tmp1 + tmp4 * a * th3_dot * psi1_dot
+                + tmp4 * c * th3_dot * psi1_dot + tmp14 * m * l * p3 * tmp54 * tmp7
+                + tmp5 * m * l * p1_dot * psi2_dot * tmp7
+                + tmp5 * m * l * p1_dot * tmp50 * tmp7 * omega_orbit
+                + tmp5 * a * th2 * tmp54 + tmp5 * a * th2 * tmp55
+                + tmp5 * c * th1_dot * psi1_dot * tmp1 + tmp5 * c * th1_dot * psi3_dot
+                + tmp15 * m * l * p2_dot * psi2_dot
+                + tmp15 * m * l * p2_dot * tmp50 * omega_orbit
+                + 0.5f64 * m * l * gm * p3 * tmp7 / radius.powi(3)
+                + a * th2_dot * psi1_dot * tmp1 * tmp7 + a * th2_dot * psi3_dot * tmp7
+                + b * th1 * tmp54 * tmp7 + b * th1 * tmp55 * tmp7
+                + b * th2_dot * psi1_dot * tmp1 * tmp7 + b * th2_dot * psi3_dot * tmp7;
+            forcing_first[8] = -(7.5f64 * tmp14 * tmp5 * c * l * gm * th1 * tmp1 * tmp7
+                / radius.powi(4))
+                - 7.5f64 * tmp14 * tmp15 * c * l * gm * th2 * tmp1 / radius.powi(4)
+                + tmp60 + tmp61 + tmp62
+                - 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit
+                - 2f64 * tmp48 * tmp4 * tmp15 * m * l * p1 * psi1_dot * tmp1
+                    * omega_orbit + tmp63
+                - 2f64 * tmp48 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp64
+                - 2f64 * tmp48 * tmp14 * c * th2 * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * m * l * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp48 * tmp5 * m * l * p1 * tmp50 * tmp1 * tmp7 * tmp51 + tmp65
+                - 2f64 * tmp48 * tmp15 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp48 * tmp15 * m * l * p2 * tmp50 * tmp1 * tmp51 + tmp66
+                + tmp67 - 2f64 * tmp52 * tmp5 * m * l * p2 * tmp7 * tmp51 + tmp68
+                - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot + tmp69
+                - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1 + tmp70
+                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp50 * omega_orbit + tmp71
+                + tmp72
+                - 2f64 * a * th2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                + tmp73 - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                - 3f64 * tmp4 * tmp5 * c * gm * th1 * tmp1 / radius.powi(3) + tmp74
+                + tmp75 - 1.5f64 * tmp14 * tmp15 * m * l * gm * p1 / radius.powi(3)
+                + tmp76 - 1.5f64 * c * l * gm * th2 * tmp1 / radius.powi(4) + tmp77
+                + tmp78 + tmp79 + tmp80 + tmp81 + tmp82 + tmp83 + tmp84 + tmp85
+                - tmp48 * tmp4 * m * l * p2_dot * omega_orbit + tmp86 + tmp87
+                - tmp48 * m * l * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                + tmp88 - 0.5f64 * tmp52 * tmp4 * tmp5 * m * l * p3 * tmp1 * tmp51
+                - tmp52 * tmp4 * tmp5 * c * th1 * tmp1 * tmp51 + tmp89
+                - tmp52 * tmp14 * tmp15 * m * l * p1 * tmp51 + tmp90
+                - tmp52 * m * l * p1 * tmp51 + tmp91 + tmp92 + tmp93
+                - tmp4 * m * l * p3_dot * psi1_dot * tmp7 + tmp94 + tmp95
+                - tmp4 * c * th2 * tmp54 * tmp1 * tmp7
+                - tmp14 * tmp5 * m * l * p2 * tmp54 * tmp7
+                - 0.5f64 * tmp14 * m * l * p1 * tmp54 + tmp96
+                - tmp5 * m * l * p3 * tmp50 * omega_orbit * radius_rate / radius + tmp97
+                + tmp98 - tmp15 * m * l * p1 * tmp53 - tmp15 * m * l * p1 * tmp51
+                - 0.5f64 * m * l * gm * p1 / radius.powi(3)
+                - m * l * p2_dot * psi1_dot * tmp1 - m * l * p2_dot * psi3_dot + tmp99
+                + tmp100 + tmp101 + tmp102 + tmp103 + tmp104 + tmp105 + tmp106
+                + 7.5f64 * tmp14 * c * l * gm * th2 * tmp1 / radius.powi(4) + tmp107
+                + tmp108
+                + 2f64 * tmp48 * tmp4 * tmp5 * m * l * p2 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                + 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
+                + 2f64 * tmp48 * tmp4 * m * l * p2 * omega_orbit * radius_rate / radius
+                + tmp109 + 2f64 * tmp48 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
+                + 2f64 * tmp48 * tmp14 * tmp5 * c * th1 * psi1_dot * omega_orbit + tmp110
+                + 2f64 * tmp48 * tmp5 * a * th2 * tmp1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp48 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp48 * b * th1 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius + tmp111 + 2f64 * tmp52 * tmp15 * m * l * p1 * tmp51
+                + tmp112 + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * tmp50 * omega_orbit
+                + tmp113
+                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * b * th1 * tmp50 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1 + tmp114 + tmp115
+                + tmp116 + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp117
+                + tmp118 + tmp119
+                + 3f64 * tmp4 * c * gm * th2 * tmp1 * tmp7 / radius.powi(3)
+                + 1.5f64 * tmp14 * tmp5 * m * l * gm * p2 * tmp7 / radius.powi(3)
+                + 1.5f64 * tmp14 * m * l * gm * p1 / radius.powi(3) + tmp120 + tmp121
+                + tmp122 + tmp123 + tmp124 + tmp125 + tmp126 + tmp127 + tmp128 + tmp129
+                + tmp48 * tmp4 * tmp5 * c * th2 * tmp50 * tmp51
+                + tmp48 * tmp4 * m * l * p1 * psi1_dot * tmp1 * omega_orbit
+                + tmp48 * tmp4 * m * l * p3 * psi2_dot * tmp7 * omega_orbit
+                + 0.5f64 * tmp48 * tmp4 * m * l * p3 * tmp50 * tmp7 * tmp51
+                + tmp48 * tmp4 * c * th1 * tmp50 * tmp7 * tmp51
+                + tmp48 * tmp14 * tmp5 * m * l * p3 * psi1_dot * omega_orbit + tmp130
+                + tmp131 + tmp48 * m * l * p2 * tmp50 * tmp1 * tmp51
+                + tmp48 * m * l * p3_dot * tmp1 * tmp7 * omega_orbit + tmp132 + tmp133
+                + tmp134 + tmp52 * tmp4 * c * th2 * tmp1 * tmp7 * tmp51
+                + tmp52 * tmp14 * tmp5 * m * l * p2 * tmp7 * tmp51
+                + 0.5f64 * tmp52 * tmp14 * m * l * p1 * tmp51 + tmp135
+                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp54 * tmp1 + tmp136
+                + tmp4 * tmp5 * c * th1 * tmp54 * tmp1 + tmp137 + tmp138
+                + tmp14 * tmp15 * m * l * p1 * tmp54 + tmp139
+                + tmp5 * m * l * p2 * tmp53 * tmp7 + tmp5 * m * l * p2 * tmp7 * tmp51
+                + tmp5 * m * l * p3_dot * psi2_dot
+                + tmp5 * m * l * p3_dot * tmp50 * omega_orbit + tmp140 + tmp141 + tmp142
+                + tmp143 + m * l * p1 * psi2_dot * tmp50 * omega_orbit
+                + 0.5f64 * m * l * p1 * tmp53 + 0.5f64 * m * l * p1 * tmp51
+                + m * l * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp144 + tmp145
+                + tmp146 + tmp147;
+            (mass_zeroth, mass_first, forcing_zeroth, forcing_first)
+        }
     }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> f64 {
-        0.0
-    }
-    /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
-    /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
-    fn accelerations(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        ::lagrange_runtime::Error,
-    > {
-        let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
-            .first_order_parts(t, q, q_dot, u);
-        ::lagrange_runtime::first_order_accelerations(
-            mass_zeroth,
-            &mass_first,
-            &forcing_zeroth,
-            &forcing_first,
-        )
-    }
-}
-impl ::lagrange_runtime::StateSpace<18, 3> for RobeKanePaperGravity {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RobeKanePaperGravity {
-    /// The coordinates the equations are first order in (jointly with their rates).
-    pub const FIRST_ORDER_IN: [&'static str; 6] = [
-        "p1",
-        "p2",
-        "p3",
-        "th1",
-        "th2",
-        "th3",
-    ];
-    /// `(M₀, M₁, f₀, f₁)`: the mass matrix and forcing at zero deformation and their parts
-    /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
-    pub fn first_order_parts(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 9>,
-    ) {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let p1_dot = q_dot[0];
-        let p2_dot = q_dot[1];
-        let p3_dot = q_dot[2];
-        let th1_dot = q_dot[3];
-        let th2_dot = q_dot[4];
-        let th3_dot = q_dot[5];
-        let psi1_dot = q_dot[6];
-        let psi2_dot = q_dot[7];
-        let psi3_dot = q_dot[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let gm = self.gm;
-        let s11 = self.s11;
-        let s12 = self.s12;
-        let s13 = self.s13;
-        let s14 = self.s14;
-        let s15 = self.s15;
-        let s16 = self.s16;
-        let s22 = self.s22;
-        let s23 = self.s23;
-        let s24 = self.s24;
-        let s25 = self.s25;
-        let s26 = self.s26;
-        let s33 = self.s33;
-        let s34 = self.s34;
-        let s35 = self.s35;
-        let s36 = self.s36;
-        let s44 = self.s44;
-        let s45 = self.s45;
-        let s46 = self.s46;
-        let s55 = self.s55;
-        let s56 = self.s56;
-        let s66 = self.s66;
-        let omega_orbit = u[0];
-        let radius = u[1];
-        let radius_rate = u[2];
-        let tmp0 = 0.5 * m;
-        let tmp1 = psi2.sin();
-        let tmp2 = -0.5 * m * l * tmp1;
-        let tmp3 = -0.5 * m * l;
-        let tmp4 = psi2.cos();
-        let tmp5 = psi3.cos();
-        let tmp6 = 0.5 * tmp4 * tmp5 * m * l;
-        let tmp7 = psi3.sin();
-        let tmp8 = 0.5 * m * l * tmp7;
-        let tmp9 = tmp4 * tmp5 * a;
-        let tmp10 = a * tmp7;
-        let tmp11 = -tmp4 * b * tmp7;
-        let tmp12 = tmp5 * b;
-        let tmp13 = c * tmp1;
-        let tmp14 = tmp4 * tmp4;
-        let tmp15 = tmp5 * tmp5;
-        let tmp16 = l * l;
-        let tmp17 = 2.0 * c;
-        let tmp18 = 0.5 * m * tmp16;
-        let tmp19 = (-2.0 * tmp4 * tmp5 * b * tmp7) + (2.0 * tmp4 * tmp5 * a * tmp7)
-            + (0.5 * tmp4 * tmp5 * m * tmp16 * tmp7);
-        let tmp20 = (2.0 * c * tmp1) + (0.5 * m * tmp16 * tmp1);
-        let tmp21 = (-0.5 * tmp4 * m * p3 * tmp7) + (-0.5 * m * p2 * tmp1);
-        let tmp22 = 0.5 * tmp5 * m * p3;
-        let tmp23 = -0.5 * m * p2;
-        let tmp24 = (-0.5 * tmp4 * tmp5 * m * p3) + (0.5 * m * p1 * tmp1);
-        let tmp25 = -0.5 * m * p3 * tmp7;
-        let tmp26 = 0.5 * m * p1;
-        let tmp27 = (0.5 * tmp4 * tmp5 * m * p2) + (0.5 * tmp4 * m * p1 * tmp7);
-        let tmp28 = (-0.5 * tmp5 * m * p1) + (0.5 * m * p2 * tmp7);
-        let tmp29 = (-b * th3) + (a * th3);
-        let tmp30 = c * th2;
-        let tmp31 = (-tmp4 * a * th3 * tmp7) + (-a * th2 * tmp1)
-            + (tmp4 * b * th3 * tmp7) + (c * th2 * tmp1);
-        let tmp32 = (-tmp5 * b * th3) + (tmp5 * a * th3);
-        let tmp33 = (-a * th2) + tmp30;
-        let tmp34 = (-tmp4 * tmp5 * b * th3) + (tmp4 * tmp5 * a * th3)
-            + (b * th1 * tmp1);
-        let tmp35 = (-b * th3 * tmp7) + (a * th3 * tmp7);
-        let tmp36 = b * th1;
-        let tmp37 = tmp4 * tmp5 * c * th2;
-        let tmp38 = tmp4 * c * th1 * tmp7;
-        let tmp39 = tmp37 + tmp38;
-        let tmp40 = -tmp5 * c * th1;
-        let tmp41 = c * th2 * tmp7;
-        let tmp42 = tmp40 + tmp41;
-        let tmp43 = m * l * p2;
-        let tmp44 = (-2.0 * tmp4 * tmp15 * b * th3) + (-tmp4 * tmp15 * m * l * p1)
-            + (-tmp4 * a * th3) + (-0.5 * tmp5 * m * l * p3 * tmp1)
-            + (-tmp5 * c * th1 * tmp1) + (-a * th2 * tmp1 * tmp7)
-            + (2.0 * tmp4 * tmp15 * a * th3) + (tmp4 * tmp5 * m * l * p2 * tmp7)
-            + (0.5 * tmp4 * m * l * p1) + (tmp4 * b * th3) + (tmp5 * b * th1 * tmp1)
-            + (c * th2 * tmp1 * tmp7);
-        let tmp45 = (-tmp4 * tmp5 * a * th2) + (-tmp4 * b * th1 * tmp7) + tmp37
-            + (0.5 * tmp4 * m * l * p3 * tmp7) + tmp38 + (m * l * p2 * tmp1);
-        let tmp46 = (-0.5 * tmp5 * m * l * p3) + tmp40 + (-a * th2 * tmp7)
-            + (tmp5 * b * th1) + tmp41;
-        let tmp47 = 1.0 / radius.powi(3);
-        let tmp48 = psi1.cos();
-        let tmp49 = 1.0 / radius;
-        let tmp50 = psi1.sin();
-        let tmp51 = omega_orbit * omega_orbit;
-        let tmp52 = tmp48 * tmp48;
-        let tmp53 = psi2_dot * psi2_dot;
-        let tmp54 = psi1_dot * psi1_dot;
-        let tmp55 = psi3_dot * psi3_dot;
-        let tmp56 = 1.0 / radius.powi(4);
-        let tmp57 = tmp4.powi(3);
-        let tmp58 = tmp5.powi(3);
-        let tmp59 = tmp7.powi(3);
-        let tmp60 = -7.5 * tmp14 * a * l * gm * th2 * tmp1 / radius.powi(4);
-        let tmp61 = -7.5 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4);
-        let tmp62 = -7.5 * tmp57 * a * l * gm * th3 * tmp59 / radius.powi(4);
-        let tmp63 = -2.0 * tmp48 * tmp4 * a * th3 * psi1_dot * tmp1 * omega_orbit;
-        let tmp64 = -2.0 * tmp48 * tmp14 * tmp5 * b * th1 * psi1_dot * omega_orbit;
-        let tmp65 = -2.0 * tmp48 * tmp5 * c * th2 * tmp1 * omega_orbit * radius_rate
-            / radius;
-        let tmp66 = -2.0 * tmp48 * c * th1 * tmp1 * tmp7 * omega_orbit * radius_rate
-            / radius;
-        let tmp67 = -2.0 * tmp52 * tmp14 * tmp15 * b * th3 * tmp51;
-        let tmp68 = -2.0 * tmp52 * b * th3 * tmp51;
-        let tmp69 = -2.0 * tmp14 * tmp15 * a * th3 * tmp54;
-        let tmp70 = -2.0 * tmp5 * c * th1 * tmp50 * omega_orbit * radius_rate / radius;
-        let tmp71 = -2.0 * tmp15 * b * th3 * tmp53;
-        let tmp72 = -2.0 * tmp15 * b * th3 * tmp51;
-        let tmp73 = -2.0 * a * th3 * psi2_dot * tmp50 * omega_orbit;
-        let tmp74 = -3.0 * tmp4 * a * gm * th2 * tmp1 * tmp7 / radius.powi(3);
-        let tmp75 = -3.0 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4);
-        let tmp76 = -3.0 * tmp14 * a * gm * th3 / radius.powi(3);
-        let tmp77 = -4.0 * tmp48 * tmp4 * tmp15 * b * th3 * psi1_dot * tmp1
-            * omega_orbit;
-        let tmp78 = -4.0 * tmp48 * tmp5 * b * th3 * psi2_dot * tmp1 * tmp7 * omega_orbit;
-        let tmp79 = -4.0 * tmp48 * tmp5 * b * th3 * tmp50 * tmp1 * tmp7 * tmp51;
-        let tmp80 = -4.0 * tmp52 * tmp15 * a * th3 * tmp51;
-        let tmp81 = -4.0 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp7;
-        let tmp82 = -4.0 * tmp4 * tmp5 * a * th3 * psi1_dot * tmp50 * tmp7 * omega_orbit;
-        let tmp83 = -4.0 * tmp15 * b * th3 * psi2_dot * tmp50 * omega_orbit;
-        let tmp84 = -6.0 * tmp14 * tmp15 * b * gm * th3 / radius.powi(3);
-        let tmp85 = -tmp48 * tmp4 * tmp5 * a * th2 * tmp50 * tmp51;
-        let tmp86 = -tmp48 * tmp4 * b * th1 * tmp50 * tmp7 * tmp51;
-        let tmp87 = -tmp48 * tmp5 * a * th2_dot * tmp1 * omega_orbit;
-        let tmp88 = -tmp48 * b * th1_dot * tmp1 * tmp7 * omega_orbit;
-        let tmp89 = -tmp52 * tmp4 * a * th2 * tmp1 * tmp7 * tmp51;
-        let tmp90 = -tmp52 * tmp14 * a * th3 * tmp51;
-        let tmp91 = -tmp4 * tmp5 * b * th1 * tmp54 * tmp1;
-        let tmp92 = -tmp4 * tmp5 * b * th2_dot * psi1_dot;
-        let tmp93 = -tmp4 * tmp5 * c * th2_dot * psi1_dot;
-        let tmp94 = -tmp4 * a * th1_dot * psi1_dot * tmp7;
-        let tmp95 = -tmp4 * c * th1_dot * psi1_dot * tmp7;
-        let tmp96 = -tmp14 * b * th3 * tmp54;
-        let tmp97 = -tmp5 * b * th1_dot * psi2_dot;
-        let tmp98 = -tmp5 * b * th1_dot * tmp50 * omega_orbit;
-        let tmp99 = -a * th3 * tmp53;
-        let tmp100 = -a * th3 * tmp51;
-        let tmp101 = -b * th2_dot * psi2_dot * tmp7;
-        let tmp102 = -b * th2_dot * tmp50 * tmp7 * omega_orbit;
-        let tmp103 = -c * th2_dot * psi2_dot * tmp7;
-        let tmp104 = -c * th2_dot * tmp50 * tmp7 * omega_orbit;
-        let tmp105 = 7.5 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7
-            / radius.powi(4);
-        let tmp106 = 7.5 * tmp14 * tmp15 * a * l * gm * th2 * tmp1 / radius.powi(4);
-        let tmp107 = 7.5 * tmp57 * tmp15 * a * l * gm * th3 * tmp7 / radius.powi(4);
-        let tmp108 = 7.5 * tmp57 * b * l * gm * th3 * tmp59 / radius.powi(4);
-        let tmp109 = 2.0 * tmp48 * tmp4 * b * th3 * psi1_dot * tmp1 * omega_orbit;
-        let tmp110 = 2.0 * tmp48 * tmp14 * a * th2 * psi1_dot * tmp7 * omega_orbit;
-        let tmp111 = 2.0 * tmp52 * tmp14 * tmp15 * a * th3 * tmp51;
-        let tmp112 = 2.0 * tmp52 * a * th3 * tmp51;
-        let tmp113 = 2.0 * tmp14 * tmp15 * b * th3 * tmp54;
-        let tmp114 = 2.0 * tmp15 * a * th3 * tmp53;
-        let tmp115 = 2.0 * tmp15 * a * th3 * tmp51;
-        let tmp116 = 2.0 * b * th3 * psi2_dot * tmp50 * omega_orbit;
-        let tmp117 = 2.0 * c * th2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius;
-        let tmp118 = 3.0 * tmp4 * tmp5 * b * gm * th1 * tmp1 / radius.powi(3);
-        let tmp119 = 3.0 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4);
-        let tmp120 = 3.0 * tmp14 * b * gm * th3 / radius.powi(3);
-        let tmp121 = 1.5 * a * l * gm * th2 * tmp1 / radius.powi(4);
-        let tmp122 = 4.0 * tmp48 * tmp4 * tmp15 * a * th3 * psi1_dot * tmp1
-            * omega_orbit;
-        let tmp123 = 4.0 * tmp48 * tmp5 * a * th3 * psi2_dot * tmp1 * tmp7 * omega_orbit;
-        let tmp124 = 4.0 * tmp48 * tmp5 * a * th3 * tmp50 * tmp1 * tmp7 * tmp51;
-        let tmp125 = 4.0 * tmp52 * tmp15 * b * th3 * tmp51;
-        let tmp126 = 4.0 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp7;
-        let tmp127 = 4.0 * tmp4 * tmp5 * b * th3 * psi1_dot * tmp50 * tmp7 * omega_orbit;
-        let tmp128 = 4.0 * tmp15 * a * th3 * psi2_dot * tmp50 * omega_orbit;
-        let tmp129 = 6.0 * tmp14 * tmp15 * a * gm * th3 / radius.powi(3);
-        let tmp130 = tmp48 * tmp5 * b * th2_dot * tmp1 * omega_orbit;
-        let tmp131 = tmp48 * tmp5 * c * th2_dot * tmp1 * omega_orbit;
-        let tmp132 = tmp48 * a * th1_dot * tmp1 * tmp7 * omega_orbit;
-        let tmp133 = tmp48 * c * th1_dot * tmp1 * tmp7 * omega_orbit;
-        let tmp134 = tmp52 * tmp4 * tmp5 * b * th1 * tmp1 * tmp51;
-        let tmp135 = tmp52 * tmp14 * b * th3 * tmp51;
-        let tmp136 = tmp4 * tmp5 * a * th2_dot * psi1_dot;
-        let tmp137 = tmp4 * a * th2 * tmp54 * tmp1 * tmp7;
-        let tmp138 = tmp4 * b * th1_dot * psi1_dot * tmp7;
-        let tmp139 = tmp14 * a * th3 * tmp54;
-        let tmp140 = tmp5 * a * th1_dot * psi2_dot;
-        let tmp141 = tmp5 * a * th1_dot * tmp50 * omega_orbit;
-        let tmp142 = tmp5 * c * th1_dot * psi2_dot;
-        let tmp143 = tmp5 * c * th1_dot * tmp50 * omega_orbit;
-        let tmp144 = a * th2_dot * psi2_dot * tmp7;
-        let tmp145 = a * th2_dot * tmp50 * tmp7 * omega_orbit;
-        let tmp146 = b * th3 * tmp53;
-        let tmp147 = b * th3 * tmp51;
-        let tmp148 = tmp5.powi(4);
-        let tmp149 = tmp7.powi(4);
-        let mut mass_zeroth = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            9,
-            9,
-        >::zeros();
-        mass_zeroth[(0, 0)] = tmp0;
-        mass_zeroth[(0, 6)] = tmp2;
-        mass_zeroth[(0, 8)] = tmp3;
-        mass_zeroth[(1, 1)] = tmp0;
-        mass_zeroth[(2, 2)] = tmp0;
-        mass_zeroth[(2, 6)] = tmp6;
-        mass_zeroth[(2, 7)] = tmp8;
-        mass_zeroth[(3, 3)] = a;
-        mass_zeroth[(3, 6)] = tmp9;
-        mass_zeroth[(3, 7)] = tmp10;
-        mass_zeroth[(4, 4)] = b;
-        mass_zeroth[(4, 6)] = tmp11;
-        mass_zeroth[(4, 7)] = tmp12;
-        mass_zeroth[(5, 5)] = c;
-        mass_zeroth[(5, 6)] = tmp13;
-        mass_zeroth[(5, 8)] = c;
-        mass_zeroth[(6, 0)] = tmp2;
-        mass_zeroth[(6, 2)] = tmp6;
-        mass_zeroth[(6, 3)] = tmp9;
-        mass_zeroth[(6, 4)] = tmp11;
-        mass_zeroth[(6, 5)] = tmp13;
-        mass_zeroth[(6, 6)] = (-2.0 * tmp14 * tmp15 * b) + (-2.0 * tmp14 * c)
-            + (-0.5 * tmp14 * m * tmp16) + (2.0 * tmp14 * tmp15 * a) + (2.0 * tmp14 * b)
-            + tmp17 + (0.5 * tmp14 * tmp15 * m * tmp16) + tmp18;
-        mass_zeroth[(6, 7)] = tmp19;
-        mass_zeroth[(6, 8)] = tmp20;
-        mass_zeroth[(7, 2)] = tmp8;
-        mass_zeroth[(7, 3)] = tmp10;
-        mass_zeroth[(7, 4)] = tmp12;
-        mass_zeroth[(7, 6)] = tmp19;
-        mass_zeroth[(7, 7)] = (-2.0 * tmp15 * a) + (-0.5 * tmp15 * m * tmp16)
-            + (2.0 * tmp15 * b) + (2.0 * a) + tmp18;
-        mass_zeroth[(8, 0)] = tmp3;
-        mass_zeroth[(8, 5)] = c;
-        mass_zeroth[(8, 6)] = tmp20;
-        mass_zeroth[(8, 8)] = tmp17 + tmp18;
-        let mut mass_first = ::lagrange_runtime::nalgebra::SMatrix::<f64, 9, 9>::zeros();
-        mass_first[(0, 6)] = tmp21;
-        mass_first[(0, 7)] = tmp22;
-        mass_first[(0, 8)] = tmp23;
-        mass_first[(1, 6)] = tmp24;
-        mass_first[(1, 7)] = tmp25;
-        mass_first[(1, 8)] = tmp26;
-        mass_first[(2, 6)] = tmp27;
-        mass_first[(2, 7)] = tmp28;
-        mass_first[(3, 4)] = tmp29;
-        mass_first[(3, 5)] = tmp30;
-        mass_first[(3, 6)] = tmp31;
-        mass_first[(3, 7)] = tmp32;
-        mass_first[(3, 8)] = tmp33;
-        mass_first[(4, 3)] = tmp29;
-        mass_first[(4, 6)] = tmp34;
-        mass_first[(4, 7)] = tmp35;
-        mass_first[(4, 8)] = tmp36;
-        mass_first[(5, 3)] = tmp30;
-        mass_first[(5, 6)] = tmp39;
-        mass_first[(5, 7)] = tmp42;
-        mass_first[(6, 0)] = tmp21;
-        mass_first[(6, 1)] = tmp24;
-        mass_first[(6, 2)] = tmp27;
-        mass_first[(6, 3)] = tmp31;
-        mass_first[(6, 4)] = tmp34;
-        mass_first[(6, 5)] = tmp39;
-        mass_first[(6, 6)] = (-2.0 * tmp4 * tmp5 * a * th2 * tmp1)
-            + (-2.0 * tmp4 * b * th1 * tmp1 * tmp7)
-            + (-2.0 * tmp14 * tmp5 * a * th3 * tmp7) + (-tmp14 * m * l * p2)
-            + (2.0 * tmp4 * tmp5 * c * th2 * tmp1) + (2.0 * tmp4 * c * th1 * tmp1 * tmp7)
-            + (2.0 * tmp14 * tmp5 * b * th3 * tmp7) + (tmp4 * m * l * p3 * tmp1 * tmp7)
-            + (tmp14 * tmp5 * m * l * p1 * tmp7) + (tmp14 * tmp15 * m * l * p2) + tmp43;
-        mass_first[(6, 7)] = tmp44;
-        mass_first[(6, 8)] = tmp45;
-        mass_first[(7, 0)] = tmp22;
-        mass_first[(7, 1)] = tmp25;
-        mass_first[(7, 2)] = tmp28;
-        mass_first[(7, 3)] = tmp32;
-        mass_first[(7, 4)] = tmp35;
-        mass_first[(7, 5)] = tmp42;
-        mass_first[(7, 6)] = tmp44;
-        mass_first[(7, 7)] = (-2.0 * tmp5 * b * th3 * tmp7) + (-tmp5 * m * l * p1 * tmp7)
-            + (-tmp15 * m * l * p2) + (2.0 * tmp5 * a * th3 * tmp7) + tmp43;
-        mass_first[(7, 8)] = tmp46;
-        mass_first[(8, 0)] = tmp23;
-        mass_first[(8, 1)] = tmp26;
-        mass_first[(8, 3)] = tmp33;
-        mass_first[(8, 4)] = tmp36;
-        mass_first[(8, 6)] = tmp45;
-        mass_first[(8, 7)] = tmp46;
-        mass_first[(8, 8)] = tmp43;
-        let mut forcing_zeroth = ::lagrange_runtime::nalgebra::SVector::<
-            f64,
-            9,
-        >::zeros();
-        forcing_zeroth[0] = (-1.5 * tmp14 * tmp5 * m * l * gm * tmp7 / radius.powi(3))
-            + (-tmp48 * tmp4 * tmp5 * m * l * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * tmp4 * m * l * omega_orbit * radius_rate / radius)
-            + (-tmp48 * m * l * psi2_dot * tmp1 * omega_orbit)
-            + (-0.5 * tmp48 * m * l * tmp50 * tmp1 * tmp51)
-            + (-0.5 * tmp52 * tmp14 * tmp5 * m * l * tmp7 * tmp51)
-            + (-tmp4 * tmp15 * m * l * psi1_dot * psi2_dot)
-            + (-tmp4 * tmp15 * m * l * psi1_dot * tmp50 * omega_orbit)
-            + (-tmp5 * m * l * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-0.5 * tmp5 * m * l * tmp53 * tmp7) + (-0.5 * tmp5 * m * l * tmp7 * tmp51)
-            + (tmp48 * tmp15 * m * l * psi2_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp15 * m * l * tmp50 * tmp1 * tmp51)
-            + (tmp52 * tmp5 * m * l * tmp7 * tmp51)
-            + (tmp4 * m * l * psi1_dot * psi2_dot)
-            + (0.5 * tmp14 * tmp5 * m * l * tmp54 * tmp7);
-        forcing_zeroth[1] = (-1.5 * tmp14 * tmp15 * m * l * gm / radius.powi(3))
-            + (-tmp48 * tmp4 * tmp15 * m * l * psi1_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp5 * m * l * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * tmp5 * m * l * tmp50 * tmp1 * tmp7 * tmp51)
-            + (-0.5 * tmp52 * tmp14 * tmp15 * m * l * tmp51)
-            + (-0.5 * tmp52 * m * l * tmp51) + (-0.5 * tmp14 * m * l * tmp54)
-            + (-tmp15 * m * l * psi2_dot * tmp50 * omega_orbit)
-            + (-0.5 * tmp15 * m * l * tmp53) + (-0.5 * tmp15 * m * l * tmp51)
-            + (-0.5 * m * l * gm / radius.powi(3))
-            + (1.5 * tmp14 * m * l * gm / radius.powi(3))
-            + (tmp48 * tmp4 * m * l * psi1_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp4 * m * l * psi3_dot * omega_orbit)
-            + (0.5 * tmp52 * tmp14 * m * l * tmp51) + (tmp52 * tmp15 * m * l * tmp51)
-            + (tmp4 * tmp5 * m * l * psi1_dot * psi2_dot * tmp7)
-            + (tmp4 * tmp5 * m * l * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (0.5 * tmp14 * tmp15 * m * l * tmp54)
-            + (m * l * psi1_dot * psi3_dot * tmp1) + (0.5 * m * l * tmp54)
-            + (m * l * psi2_dot * tmp50 * omega_orbit) + (0.5 * m * l * tmp53)
-            + (0.5 * m * l * tmp55) + (0.5 * m * l * tmp51);
-        forcing_zeroth[2] = (-1.5 * tmp4 * m * l * gm * tmp1 * tmp7 / radius.powi(3))
-            + (-0.5 * tmp48 * tmp4 * tmp5 * m * l * tmp50 * tmp51)
-            + (-tmp48 * tmp5 * m * l * tmp1 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * m * l * psi1_dot * tmp7 * omega_orbit)
-            + (-tmp48 * m * l * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-0.5 * tmp52 * tmp4 * m * l * tmp1 * tmp7 * tmp51)
-            + (-tmp5 * m * l * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp5 * m * l * psi2_dot * psi3_dot)
-            + (-tmp5 * m * l * psi3_dot * tmp50 * omega_orbit)
-            + (tmp48 * tmp14 * m * l * psi1_dot * tmp7 * omega_orbit)
-            + (tmp4 * m * l * psi1_dot * psi3_dot * tmp7)
-            + (0.5 * tmp4 * m * l * tmp54 * tmp1 * tmp7)
-            + (m * l * tmp50 * tmp7 * omega_orbit * radius_rate / radius);
-        forcing_zeroth[3] = (-7.5 * tmp14 * tmp15 * b * l * gm * tmp1 / radius.powi(4))
-            + (-7.5 * tmp14 * c * l * gm * tmp1 / radius.powi(4))
-            + (-2.0 * tmp48 * tmp14 * b * psi1_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * a * tmp1 * omega_orbit * radius_rate / radius)
-            + (-3.0 * tmp4 * c * gm * tmp1 * tmp7 / radius.powi(3))
-            + (-1.5 * b * l * gm * tmp1 / radius.powi(4))
-            + (-tmp48 * tmp4 * tmp5 * c * psi2_dot * omega_orbit)
-            + (-tmp48 * tmp4 * tmp5 * c * tmp50 * tmp51)
-            + (-tmp48 * a * psi1_dot * tmp7 * omega_orbit)
-            + (-tmp48 * a * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * c * psi1_dot * tmp7 * omega_orbit)
-            + (-tmp48 * c * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp52 * tmp4 * c * tmp1 * tmp7 * tmp51)
-            + (-tmp4 * b * psi1_dot * psi3_dot * tmp7)
-            + (-tmp4 * b * tmp54 * tmp1 * tmp7)
-            + (-tmp5 * a * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp5 * a * psi2_dot * psi3_dot)
-            + (-tmp5 * a * psi3_dot * tmp50 * omega_orbit)
-            + (-tmp5 * c * psi1_dot * psi2_dot * tmp1)
-            + (-tmp5 * c * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp5 * c * psi2_dot * psi3_dot)
-            + (-tmp5 * c * psi3_dot * tmp50 * omega_orbit)
-            + (7.5 * tmp14 * tmp15 * c * l * gm * tmp1 / radius.powi(4))
-            + (7.5 * tmp14 * b * l * gm * tmp1 / radius.powi(4))
-            + (2.0 * tmp48 * tmp14 * c * psi1_dot * tmp7 * omega_orbit)
-            + (2.0 * a * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (3.0 * tmp4 * b * gm * tmp1 * tmp7 / radius.powi(3))
-            + (1.5 * c * l * gm * tmp1 / radius.powi(4))
-            + (tmp48 * tmp4 * tmp5 * a * psi2_dot * omega_orbit)
-            + (tmp48 * tmp4 * tmp5 * b * psi2_dot * omega_orbit)
-            + (tmp48 * tmp4 * tmp5 * b * tmp50 * tmp51)
-            + (tmp48 * b * psi1_dot * tmp7 * omega_orbit)
-            + (tmp48 * b * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (tmp52 * tmp4 * b * tmp1 * tmp7 * tmp51)
-            + (tmp4 * a * psi1_dot * psi3_dot * tmp7)
-            + (tmp4 * c * psi1_dot * psi3_dot * tmp7) + (tmp4 * c * tmp54 * tmp1 * tmp7)
-            + (tmp5 * a * psi1_dot * psi2_dot * tmp1)
-            + (tmp5 * b * psi1_dot * psi2_dot * tmp1)
-            + (tmp5 * b * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (tmp5 * b * psi2_dot * psi3_dot)
-            + (tmp5 * b * psi3_dot * tmp50 * omega_orbit);
-        forcing_zeroth[4] = (-7.5 * tmp14 * tmp5 * c * l * gm * tmp1 * tmp7
-            / radius.powi(4))
-            + (-2.0 * tmp48 * tmp14 * tmp5 * a * psi1_dot * omega_orbit)
-            + (-3.0 * tmp4 * tmp5 * c * gm * tmp1 / radius.powi(3))
-            + (-tmp48 * tmp4 * a * psi2_dot * tmp7 * omega_orbit)
-            + (-tmp48 * tmp4 * a * tmp50 * tmp7 * tmp51)
-            + (-tmp48 * tmp4 * b * psi2_dot * tmp7 * omega_orbit)
-            + (-tmp48 * tmp5 * b * psi1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * b * psi3_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp5 * c * psi1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * c * psi3_dot * tmp1 * omega_orbit)
-            + (-tmp52 * tmp4 * tmp5 * c * tmp1 * tmp51)
-            + (-tmp4 * tmp5 * a * psi1_dot * psi3_dot)
-            + (-tmp4 * tmp5 * a * tmp54 * tmp1)
-            + (-a * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (-a * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-a * psi2_dot * psi3_dot * tmp7)
-            + (-a * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-b * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (7.5 * tmp14 * tmp5 * a * l * gm * tmp1 * tmp7 / radius.powi(4))
-            + (2.0 * tmp48 * tmp14 * tmp5 * c * psi1_dot * omega_orbit)
-            + (2.0 * tmp48 * b * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp5 * b * tmp50 * omega_orbit * radius_rate / radius)
-            + (3.0 * tmp4 * tmp5 * a * gm * tmp1 / radius.powi(3))
-            + (tmp48 * tmp4 * c * psi2_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp4 * c * tmp50 * tmp7 * tmp51)
-            + (tmp48 * tmp5 * a * psi1_dot * omega_orbit)
-            + (tmp48 * tmp5 * a * psi3_dot * tmp1 * omega_orbit)
-            + (tmp52 * tmp4 * tmp5 * a * tmp1 * tmp51)
-            + (tmp4 * tmp5 * b * psi1_dot * psi3_dot)
-            + (tmp4 * tmp5 * c * psi1_dot * psi3_dot) + (tmp4 * tmp5 * c * tmp54 * tmp1)
-            + (b * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (b * psi2_dot * psi3_dot * tmp7)
-            + (b * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (c * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (c * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (c * psi2_dot * psi3_dot * tmp7)
-            + (c * psi3_dot * tmp50 * tmp7 * omega_orbit);
-        forcing_zeroth[5] = (-7.5 * tmp57 * tmp5 * b * l * gm / radius.powi(4))
-            + (-7.5 * tmp57 * tmp58 * a * l * gm / radius.powi(4))
-            + (-2.0 * tmp48 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp15 * a * psi2_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp15 * a * tmp50 * tmp1 * tmp51)
-            + (-2.0 * tmp52 * tmp5 * a * tmp7 * tmp51)
-            + (-2.0 * tmp4 * tmp15 * b * psi1_dot * psi2_dot)
-            + (-2.0 * tmp4 * tmp15 * b * psi1_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp5 * b * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-1.5 * tmp4 * tmp5 * a * l * gm / radius.powi(4))
-            + (-3.0 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3))
-            + (-tmp48 * b * psi2_dot * tmp1 * omega_orbit)
-            + (-tmp48 * b * tmp50 * tmp1 * tmp51)
-            + (-tmp52 * tmp14 * tmp5 * b * tmp7 * tmp51)
-            + (-tmp4 * a * psi1_dot * psi2_dot)
-            + (-tmp4 * a * psi1_dot * tmp50 * omega_orbit)
-            + (-tmp4 * c * psi1_dot * psi2_dot) + (-tmp14 * tmp5 * a * tmp54 * tmp7)
-            + (-tmp5 * b * tmp53 * tmp7) + (-tmp5 * b * tmp7 * tmp51)
-            + (7.5 * tmp57 * tmp5 * a * l * gm / radius.powi(4))
-            + (7.5 * tmp57 * tmp58 * b * l * gm / radius.powi(4))
-            + (2.0 * tmp48 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * c * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp15 * b * psi2_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp15 * b * tmp50 * tmp1 * tmp51)
-            + (2.0 * tmp52 * tmp5 * b * tmp7 * tmp51)
-            + (2.0 * tmp4 * tmp15 * a * psi1_dot * psi2_dot)
-            + (2.0 * tmp4 * tmp15 * a * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp5 * a * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (1.5 * tmp4 * tmp5 * b * l * gm / radius.powi(4))
-            + (3.0 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3))
-            + (tmp48 * a * psi2_dot * tmp1 * omega_orbit)
-            + (tmp48 * a * tmp50 * tmp1 * tmp51)
-            + (tmp48 * c * psi2_dot * tmp1 * omega_orbit)
-            + (tmp52 * tmp14 * tmp5 * a * tmp7 * tmp51)
-            + (tmp4 * b * psi1_dot * psi2_dot)
-            + (tmp4 * b * psi1_dot * tmp50 * omega_orbit)
-            + (tmp4 * c * psi1_dot * tmp50 * omega_orbit)
-            + (tmp14 * tmp5 * b * tmp54 * tmp7) + (tmp5 * a * tmp53 * tmp7)
-            + (tmp5 * a * tmp7 * tmp51);
-        forcing_zeroth[6] = (-2.0 * tmp48 * tmp14 * tmp15 * b * tmp50 * tmp51)
-            + (-2.0 * tmp48 * tmp14 * c * tmp50 * tmp51)
-            + (-2.0 * tmp48 * b * psi2_dot * omega_orbit)
-            + (-2.0 * tmp48 * b * tmp50 * tmp51)
-            + (-2.0 * tmp4 * b * psi2_dot * psi3_dot)
-            + (-2.0 * tmp4 * b * psi3_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * c * psi2_dot * psi3_dot)
-            + (-2.0 * tmp4 * c * psi3_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp5 * b * tmp53 * tmp1 * tmp7)
-            + (-2.0 * tmp5 * b * tmp1 * tmp7 * tmp51)
-            + (-4.0 * tmp48 * tmp4 * tmp5 * a * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp4 * tmp15 * a * tmp1 * omega_orbit * radius_rate
-                / radius)
-            + (-4.0 * tmp48 * tmp4 * b * tmp1 * omega_orbit * radius_rate / radius)
-            + (-4.0 * tmp48 * tmp14 * tmp15 * b * psi2_dot * omega_orbit)
-            + (-4.0 * tmp48 * tmp14 * c * psi2_dot * omega_orbit)
-            + (-4.0 * tmp48 * tmp15 * a * psi2_dot * omega_orbit)
-            + (-4.0 * tmp48 * tmp15 * a * tmp50 * tmp51)
-            + (-4.0 * tmp52 * tmp5 * a * tmp1 * tmp7 * tmp51)
-            + (-4.0 * tmp4 * tmp5 * b * tmp50 * tmp7 * omega_orbit * radius_rate
-                / radius) + (-4.0 * tmp4 * tmp15 * a * psi2_dot * psi3_dot)
-            + (-4.0 * tmp4 * tmp15 * a * psi3_dot * tmp50 * omega_orbit)
-            + (-4.0 * tmp4 * tmp15 * b * psi1_dot * psi2_dot * tmp1)
-            + (-4.0 * tmp4 * c * psi1_dot * psi2_dot * tmp1)
-            + (-4.0 * tmp14 * tmp5 * b * psi1_dot * psi3_dot * tmp7)
-            + (-4.0 * tmp5 * b * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * tmp4 * tmp5 * m * tmp16 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * tmp4 * tmp15 * m * tmp16 * tmp1 * omega_orbit * radius_rate
-                / radius) + (-tmp48 * tmp14 * m * tmp16 * psi2_dot * omega_orbit)
-            + (-0.5 * tmp48 * tmp14 * m * tmp16 * tmp50 * tmp51)
-            + (-tmp48 * tmp15 * m * tmp16 * psi2_dot * omega_orbit)
-            + (-tmp48 * tmp15 * m * tmp16 * tmp50 * tmp51)
-            + (-tmp52 * tmp5 * m * tmp16 * tmp1 * tmp7 * tmp51)
-            + (-tmp4 * tmp15 * m * tmp16 * psi2_dot * psi3_dot)
-            + (-tmp4 * tmp15 * m * tmp16 * psi3_dot * tmp50 * omega_orbit)
-            + (-tmp4 * m * tmp16 * psi1_dot * psi2_dot * tmp1)
-            + (2.0 * tmp48 * tmp14 * tmp15 * a * tmp50 * tmp51)
-            + (2.0 * tmp48 * tmp14 * b * tmp50 * tmp51)
-            + (2.0 * tmp48 * a * psi2_dot * omega_orbit)
-            + (2.0 * tmp48 * a * tmp50 * tmp51)
-            + (2.0 * tmp48 * c * psi2_dot * omega_orbit)
-            + (2.0 * tmp4 * a * psi2_dot * psi3_dot)
-            + (2.0 * tmp4 * a * psi3_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp5 * a * tmp53 * tmp1 * tmp7)
-            + (2.0 * tmp5 * a * tmp1 * tmp7 * tmp51)
-            + (4.0 * tmp48 * tmp4 * tmp5 * b * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp4 * tmp15 * b * tmp1 * omega_orbit * radius_rate
-                / radius)
-            + (4.0 * tmp48 * tmp4 * c * tmp1 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp48 * tmp14 * tmp15 * a * psi2_dot * omega_orbit)
-            + (4.0 * tmp48 * tmp14 * b * psi2_dot * omega_orbit)
-            + (4.0 * tmp48 * tmp15 * b * psi2_dot * omega_orbit)
-            + (4.0 * tmp48 * tmp15 * b * tmp50 * tmp51)
-            + (4.0 * tmp52 * tmp5 * b * tmp1 * tmp7 * tmp51)
-            + (4.0 * tmp4 * tmp5 * a * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp4 * tmp15 * a * psi1_dot * psi2_dot * tmp1)
-            + (4.0 * tmp4 * tmp15 * b * psi2_dot * psi3_dot)
-            + (4.0 * tmp4 * tmp15 * b * psi3_dot * tmp50 * omega_orbit)
-            + (4.0 * tmp4 * b * psi1_dot * psi2_dot * tmp1)
-            + (4.0 * tmp14 * tmp5 * a * psi1_dot * psi3_dot * tmp7)
-            + (4.0 * tmp5 * a * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (tmp48 * tmp4 * m * tmp16 * tmp1 * omega_orbit * radius_rate / radius)
-            + (tmp48 * tmp14 * tmp15 * m * tmp16 * psi2_dot * omega_orbit)
-            + (0.5 * tmp48 * tmp14 * tmp15 * m * tmp16 * tmp50 * tmp51)
-            + (tmp48 * m * tmp16 * psi2_dot * omega_orbit)
-            + (0.5 * tmp48 * m * tmp16 * tmp50 * tmp51)
-            + (tmp4 * tmp5 * m * tmp16 * tmp50 * tmp7 * omega_orbit * radius_rate
-                / radius) + (tmp4 * tmp15 * m * tmp16 * psi1_dot * psi2_dot * tmp1)
-            + (tmp14 * tmp5 * m * tmp16 * psi1_dot * psi3_dot * tmp7)
-            + (tmp5 * m * tmp16 * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (0.5 * tmp5 * m * tmp16 * tmp53 * tmp1 * tmp7)
-            + (0.5 * tmp5 * m * tmp16 * tmp1 * tmp7 * tmp51);
-        forcing_zeroth[7] = (-2.0 * tmp48 * tmp4 * tmp5 * a * tmp50 * tmp7 * tmp51)
-            + (-2.0 * tmp48 * a * psi1_dot * omega_orbit)
-            + (-2.0 * tmp48 * a * psi3_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * c * psi1_dot * omega_orbit)
-            + (-2.0 * tmp48 * c * psi3_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp52 * tmp4 * tmp15 * b * tmp1 * tmp51)
-            + (-2.0 * tmp52 * tmp4 * c * tmp1 * tmp51)
-            + (-2.0 * tmp4 * tmp15 * a * tmp54 * tmp1)
-            + (-2.0 * tmp4 * b * psi1_dot * psi3_dot) + (-2.0 * tmp4 * b * tmp54 * tmp1)
-            + (-1.5 * tmp4 * m * tmp16 * gm * tmp1 / radius.powi(3))
-            + (-4.0 * tmp48 * tmp14 * tmp15 * a * psi1_dot * omega_orbit)
-            + (-4.0 * tmp48 * tmp14 * b * psi1_dot * omega_orbit)
-            + (-4.0 * tmp48 * tmp5 * a * tmp1 * tmp7 * omega_orbit * radius_rate
-                / radius) + (-4.0 * tmp48 * tmp15 * b * psi1_dot * omega_orbit)
-            + (-4.0 * tmp48 * tmp15 * b * psi3_dot * tmp1 * omega_orbit)
-            + (-4.0 * tmp4 * tmp15 * a * psi1_dot * psi3_dot)
-            + (-4.0 * tmp5 * a * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-4.0 * tmp5 * a * psi2_dot * psi3_dot * tmp7)
-            + (-4.0 * tmp5 * a * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-4.0 * tmp15 * a * tmp50 * omega_orbit * radius_rate / radius)
-            + (-6.0 * tmp4 * tmp15 * b * gm * tmp1 / radius.powi(3))
-            + (-6.0 * tmp4 * c * gm * tmp1 / radius.powi(3))
-            + (-0.5 * tmp48 * tmp4 * tmp5 * m * tmp16 * tmp50 * tmp7 * tmp51)
-            + (-tmp48 * tmp14 * tmp15 * m * tmp16 * psi1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * m * tmp16 * tmp1 * tmp7 * omega_orbit * radius_rate
-                / radius) + (-tmp48 * m * tmp16 * psi1_dot * omega_orbit)
-            + (-tmp48 * m * tmp16 * psi3_dot * tmp1 * omega_orbit)
-            + (-0.5 * tmp52 * tmp4 * m * tmp16 * tmp1 * tmp51)
-            + (-tmp4 * tmp15 * m * tmp16 * psi1_dot * psi3_dot)
-            + (-0.5 * tmp4 * tmp15 * m * tmp16 * tmp54 * tmp1)
-            + (-tmp5 * m * tmp16 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-tmp5 * m * tmp16 * psi2_dot * psi3_dot * tmp7)
-            + (-tmp5 * m * tmp16 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-tmp15 * m * tmp16 * tmp50 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp4 * tmp5 * b * tmp50 * tmp7 * tmp51)
-            + (2.0 * tmp48 * b * psi1_dot * omega_orbit)
-            + (2.0 * tmp48 * b * psi3_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp52 * tmp4 * tmp15 * a * tmp1 * tmp51)
-            + (2.0 * tmp52 * tmp4 * b * tmp1 * tmp51)
-            + (2.0 * tmp4 * tmp15 * b * tmp54 * tmp1)
-            + (2.0 * tmp4 * a * psi1_dot * psi3_dot)
-            + (2.0 * tmp4 * c * psi1_dot * psi3_dot) + (2.0 * tmp4 * c * tmp54 * tmp1)
-            + (1.5 * tmp4 * tmp15 * m * tmp16 * gm * tmp1 / radius.powi(3))
-            + (4.0 * tmp48 * tmp14 * tmp15 * b * psi1_dot * omega_orbit)
-            + (4.0 * tmp48 * tmp14 * c * psi1_dot * omega_orbit)
-            + (4.0 * tmp48 * tmp5 * b * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp48 * tmp15 * a * psi1_dot * omega_orbit)
-            + (4.0 * tmp48 * tmp15 * a * psi3_dot * tmp1 * omega_orbit)
-            + (4.0 * tmp4 * tmp15 * b * psi1_dot * psi3_dot)
-            + (4.0 * tmp5 * b * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (4.0 * tmp5 * b * psi2_dot * psi3_dot * tmp7)
-            + (4.0 * tmp5 * b * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (4.0 * tmp15 * b * tmp50 * omega_orbit * radius_rate / radius)
-            + (4.0 * a * tmp50 * omega_orbit * radius_rate / radius)
-            + (6.0 * tmp4 * tmp15 * a * gm * tmp1 / radius.powi(3))
-            + (6.0 * tmp4 * b * gm * tmp1 / radius.powi(3))
-            + (tmp48 * tmp14 * m * tmp16 * psi1_dot * omega_orbit)
-            + (tmp48 * tmp15 * m * tmp16 * psi1_dot * omega_orbit)
-            + (tmp48 * tmp15 * m * tmp16 * psi3_dot * tmp1 * omega_orbit)
-            + (0.5 * tmp52 * tmp4 * tmp15 * m * tmp16 * tmp1 * tmp51)
-            + (tmp4 * m * tmp16 * psi1_dot * psi3_dot)
-            + (0.5 * tmp4 * m * tmp16 * tmp54 * tmp1)
-            + (m * tmp16 * tmp50 * omega_orbit * radius_rate / radius);
-        forcing_zeroth[8] = (-2.0 * tmp48 * b * psi2_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * b * tmp50 * tmp1 * tmp51)
-            + (-2.0 * tmp52 * tmp14 * tmp5 * b * tmp7 * tmp51)
-            + (-2.0 * tmp4 * a * psi1_dot * psi2_dot)
-            + (-2.0 * tmp4 * a * psi1_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * c * psi1_dot * psi2_dot)
-            + (-2.0 * tmp14 * tmp5 * a * tmp54 * tmp7) + (-2.0 * tmp5 * b * tmp53 * tmp7)
-            + (-2.0 * tmp5 * b * tmp7 * tmp51)
-            + (-4.0 * tmp48 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp15 * a * psi2_dot * tmp1 * omega_orbit)
-            + (-4.0 * tmp48 * tmp15 * a * tmp50 * tmp1 * tmp51)
-            + (-4.0 * tmp52 * tmp5 * a * tmp7 * tmp51)
-            + (-4.0 * tmp4 * tmp15 * b * psi1_dot * psi2_dot)
-            + (-4.0 * tmp4 * tmp15 * b * psi1_dot * tmp50 * omega_orbit)
-            + (-4.0 * tmp5 * b * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-6.0 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3))
-            + (-tmp48 * tmp15 * m * tmp16 * psi2_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp15 * m * tmp16 * tmp50 * tmp1 * tmp51)
-            + (-tmp52 * tmp5 * m * tmp16 * tmp7 * tmp51)
-            + (-tmp4 * m * tmp16 * psi1_dot * psi2_dot)
-            + (-0.5 * tmp14 * tmp5 * m * tmp16 * tmp54 * tmp7)
-            + (2.0 * tmp48 * a * psi2_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * a * tmp50 * tmp1 * tmp51)
-            + (2.0 * tmp48 * c * psi2_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp52 * tmp14 * tmp5 * a * tmp7 * tmp51)
-            + (2.0 * tmp4 * b * psi1_dot * psi2_dot)
-            + (2.0 * tmp4 * b * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp4 * c * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp14 * tmp5 * b * tmp54 * tmp7) + (2.0 * tmp5 * a * tmp53 * tmp7)
-            + (2.0 * tmp5 * a * tmp7 * tmp51)
-            + (1.5 * tmp14 * tmp5 * m * tmp16 * gm * tmp7 / radius.powi(3))
-            + (4.0 * tmp48 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp4 * c * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp48 * tmp15 * b * psi2_dot * tmp1 * omega_orbit)
-            + (4.0 * tmp48 * tmp15 * b * tmp50 * tmp1 * tmp51)
-            + (4.0 * tmp52 * tmp5 * b * tmp7 * tmp51)
-            + (4.0 * tmp4 * tmp15 * a * psi1_dot * psi2_dot)
-            + (4.0 * tmp4 * tmp15 * a * psi1_dot * tmp50 * omega_orbit)
-            + (4.0 * tmp5 * a * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (6.0 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3))
-            + (tmp48 * tmp4 * tmp5 * m * tmp16 * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (tmp48 * tmp4 * m * tmp16 * omega_orbit * radius_rate / radius)
-            + (tmp48 * m * tmp16 * psi2_dot * tmp1 * omega_orbit)
-            + (0.5 * tmp48 * m * tmp16 * tmp50 * tmp1 * tmp51)
-            + (0.5 * tmp52 * tmp14 * tmp5 * m * tmp16 * tmp7 * tmp51)
-            + (tmp4 * tmp15 * m * tmp16 * psi1_dot * psi2_dot)
-            + (tmp4 * tmp15 * m * tmp16 * psi1_dot * tmp50 * omega_orbit)
-            + (tmp5 * m * tmp16 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (0.5 * tmp5 * m * tmp16 * tmp53 * tmp7)
-            + (0.5 * tmp5 * m * tmp16 * tmp7 * tmp51);
-        let mut forcing_first = ::lagrange_runtime::nalgebra::SVector::<f64, 9>::zeros();
-        forcing_first[0] = (-tmp48 * tmp4 * tmp5 * m * p2 * psi1_dot * tmp1 * tmp7
-            * omega_orbit)
-            + (-tmp48 * tmp4 * m * p2 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * tmp4 * m * p3 * psi2_dot * tmp7 * omega_orbit)
-            + (-0.5 * tmp48 * tmp4 * m * p3 * tmp50 * tmp7 * tmp51)
-            + (-tmp48 * tmp14 * tmp5 * m * p3 * psi1_dot * omega_orbit)
-            + (-tmp48 * m * p2 * psi2_dot * tmp1 * omega_orbit)
-            + (-0.5 * tmp48 * m * p2 * tmp50 * tmp1 * tmp51)
-            + (-tmp48 * m * p3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-0.5 * tmp52 * tmp14 * tmp5 * m * p2 * tmp7 * tmp51)
-            + (-tmp52 * tmp15 * m * p1 * tmp51)
-            + (-tmp4 * tmp5 * m * p1 * psi1_dot * psi2_dot * tmp7)
-            + (-tmp4 * tmp5 * m * p1 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (-0.5 * tmp4 * tmp5 * m * p3 * tmp54 * tmp1)
-            + (-tmp4 * tmp15 * m * p2 * psi1_dot * psi2_dot)
-            + (-tmp4 * tmp15 * m * p2 * psi1_dot * tmp50 * omega_orbit)
-            + (-0.5 * tmp14 * tmp15 * m * p1 * tmp54)
-            + (-tmp5 * m * p2 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-0.5 * tmp5 * m * p2 * tmp53 * tmp7)
-            + (-0.5 * tmp5 * m * p2 * tmp7 * tmp51) + (-tmp5 * m * p3_dot * psi2_dot)
-            + (-tmp5 * m * p3_dot * tmp50 * omega_orbit)
-            + (-m * p3 * psi1_dot * psi2_dot * tmp1 * tmp7) + (-s15 * th2) + (-s16 * th3)
-            + (-s11 * p1) + (-s12 * p2) + (-s13 * p3) + (-s14 * th1)
-            + (tmp48 * tmp4 * tmp15 * m * p1 * psi1_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp4 * m * p1 * psi3_dot * omega_orbit)
-            + (tmp48 * tmp4 * m * p2_dot * omega_orbit)
-            + (tmp48 * tmp5 * m * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (tmp48 * tmp5 * m * p1 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (tmp48 * tmp15 * m * p2 * psi2_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp15 * m * p2 * tmp50 * tmp1 * tmp51)
-            + (tmp48 * m * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (0.5 * tmp52 * tmp4 * tmp5 * m * p3 * tmp1 * tmp51)
-            + (0.5 * tmp52 * tmp14 * tmp15 * m * p1 * tmp51)
-            + (tmp52 * tmp5 * m * p2 * tmp7 * tmp51) + (0.5 * tmp52 * m * p1 * tmp51)
-            + (tmp4 * m * p2 * psi1_dot * psi2_dot)
-            + (tmp4 * m * p3_dot * psi1_dot * tmp7)
-            + (0.5 * tmp14 * tmp5 * m * p2 * tmp54 * tmp7)
-            + (tmp5 * m * p3 * tmp50 * omega_orbit * radius_rate / radius)
-            + (tmp15 * m * p1 * psi2_dot * tmp50 * omega_orbit)
-            + (0.5 * tmp15 * m * p1 * tmp53) + (0.5 * tmp15 * m * p1 * tmp51)
-            + (m * p1 * psi1_dot * psi3_dot * tmp1) + (0.5 * m * p1 * tmp54)
-            + (0.5 * m * p1 * tmp55) + (m * p2_dot * psi1_dot * tmp1)
-            + (m * p2_dot * psi3_dot);
-        forcing_first[1] = (-tmp48 * tmp4 * tmp5 * m * p1 * psi1_dot * tmp1 * tmp7
-            * omega_orbit) + (-tmp48 * tmp4 * tmp5 * m * p3 * psi2_dot * omega_orbit)
-            + (-0.5 * tmp48 * tmp4 * tmp5 * m * p3 * tmp50 * tmp51)
-            + (-tmp48 * tmp4 * tmp15 * m * p2 * psi1_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp4 * m * p1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * m * p2 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * tmp5 * m * p2 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (-tmp48 * tmp5 * m * p3_dot * tmp1 * omega_orbit)
-            + (-0.5 * tmp48 * m * p1 * tmp50 * tmp1 * tmp51)
-            + (-0.5 * tmp52 * tmp4 * m * p3 * tmp1 * tmp7 * tmp51)
-            + (-0.5 * tmp52 * tmp14 * tmp5 * m * p1 * tmp7 * tmp51)
-            + (-0.5 * tmp52 * tmp14 * tmp15 * m * p2 * tmp51)
-            + (-0.5 * tmp52 * m * p2 * tmp51)
-            + (-tmp4 * tmp15 * m * p1 * psi1_dot * psi2_dot)
-            + (-tmp4 * tmp15 * m * p1 * psi1_dot * tmp50 * omega_orbit)
-            + (-0.5 * tmp14 * m * p2 * tmp54)
-            + (-tmp5 * m * p1 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-0.5 * tmp5 * m * p1 * tmp53 * tmp7)
-            + (-0.5 * tmp5 * m * p1 * tmp7 * tmp51)
-            + (-tmp5 * m * p3 * psi1_dot * psi2_dot * tmp1)
-            + (-tmp15 * m * p2 * psi2_dot * tmp50 * omega_orbit)
-            + (-0.5 * tmp15 * m * p2 * tmp53) + (-0.5 * tmp15 * m * p2 * tmp51)
-            + (-m * p1_dot * psi1_dot * tmp1) + (-m * p1_dot * psi3_dot)
-            + (-m * p3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius) + (-s22 * p2)
-            + (-s23 * p3) + (-s24 * th1) + (-s25 * th2) + (-s26 * th3) + (-s12 * p1)
-            + (tmp48 * tmp4 * m * p1 * omega_orbit * radius_rate / radius)
-            + (tmp48 * tmp4 * m * p2 * psi1_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp4 * m * p2 * psi3_dot * omega_orbit)
-            + (tmp48 * tmp14 * m * p3 * psi1_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp5 * m * p3 * tmp1 * omega_orbit * radius_rate / radius)
-            + (tmp48 * tmp15 * m * p1 * psi2_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp15 * m * p1 * tmp50 * tmp1 * tmp51)
-            + (0.5 * tmp52 * tmp14 * m * p2 * tmp51)
-            + (tmp52 * tmp5 * m * p1 * tmp7 * tmp51) + (tmp52 * tmp15 * m * p2 * tmp51)
-            + (tmp4 * tmp5 * m * p2 * psi1_dot * psi2_dot * tmp7)
-            + (tmp4 * tmp5 * m * p2 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (tmp4 * tmp5 * m * p3_dot * psi1_dot)
-            + (tmp4 * m * p1 * psi1_dot * tmp50 * omega_orbit)
-            + (0.5 * tmp4 * m * p3 * tmp54 * tmp1 * tmp7)
-            + (0.5 * tmp14 * tmp5 * m * p1 * tmp54 * tmp7)
-            + (0.5 * tmp14 * tmp15 * m * p2 * tmp54)
-            + (m * p2 * psi1_dot * psi3_dot * tmp1) + (0.5 * m * p2 * tmp54)
-            + (m * p2 * psi2_dot * tmp50 * omega_orbit) + (0.5 * m * p2 * tmp53)
-            + (0.5 * m * p2 * tmp55) + (0.5 * m * p2 * tmp51)
-            + (m * p3_dot * psi2_dot * tmp7) + (m * p3_dot * tmp50 * tmp7 * omega_orbit);
-        forcing_first[2] = (-0.5 * tmp48 * tmp4 * tmp5 * m * p2 * tmp50 * tmp51)
-            + (-0.5 * tmp48 * tmp4 * m * p1 * tmp50 * tmp7 * tmp51)
-            + (-tmp48 * tmp4 * m * p3 * psi1_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp14 * tmp5 * m * p1 * psi1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * m * p2 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * m * p1 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * m * p2 * psi1_dot * tmp7 * omega_orbit)
-            + (-tmp48 * m * p2 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-0.5 * tmp52 * tmp4 * m * p2 * tmp1 * tmp7 * tmp51)
-            + (-0.5 * tmp52 * tmp14 * m * p3 * tmp51)
-            + (-tmp4 * tmp5 * m * p1 * psi1_dot * psi3_dot)
-            + (-0.5 * tmp4 * tmp5 * m * p1 * tmp54 * tmp1)
-            + (-tmp4 * tmp5 * m * p2_dot * psi1_dot)
-            + (-tmp4 * m * p1_dot * psi1_dot * tmp7)
-            + (-tmp5 * m * p1 * tmp50 * omega_orbit * radius_rate / radius)
-            + (-tmp5 * m * p2 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp5 * m * p2 * psi2_dot * psi3_dot)
-            + (-tmp5 * m * p2 * psi3_dot * tmp50 * omega_orbit)
-            + (-m * p1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-m * p1 * psi2_dot * psi3_dot * tmp7)
-            + (-m * p1 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-m * p2_dot * psi2_dot * tmp7)
-            + (-m * p2_dot * tmp50 * tmp7 * omega_orbit) + (-s23 * p2) + (-s33 * p3)
-            + (-s34 * th1) + (-s35 * th2) + (-s36 * th3) + (-s13 * p1)
-            + (tmp48 * tmp14 * m * p2 * psi1_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp5 * m * p1 * psi1_dot * omega_orbit)
-            + (tmp48 * tmp5 * m * p1 * psi3_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp5 * m * p2_dot * tmp1 * omega_orbit)
-            + (tmp48 * m * p1_dot * tmp1 * tmp7 * omega_orbit)
-            + (0.5 * tmp52 * tmp4 * tmp5 * m * p1 * tmp1 * tmp51)
-            + (tmp4 * m * p2 * psi1_dot * psi3_dot * tmp7)
-            + (0.5 * tmp4 * m * p2 * tmp54 * tmp1 * tmp7)
-            + (0.5 * tmp14 * m * p3 * tmp54) + (tmp5 * m * p1_dot * psi2_dot)
-            + (tmp5 * m * p1_dot * tmp50 * omega_orbit)
-            + (m * p2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (m * p3 * psi2_dot * tmp50 * omega_orbit) + (0.5 * m * p3 * tmp53)
-            + (0.5 * m * p3 * tmp51);
-        forcing_first[3] = (-7.5 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 * tmp7
-            / radius.powi(4)) + (-7.5 * tmp57 * tmp5 * c * l * gm * th2 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp58 * a * l * gm * th2 / radius.powi(4))
-            + (-7.5 * tmp57 * c * l * gm * th1 * tmp7 / radius.powi(4))
-            + (-7.5 * tmp57 * c * l * gm * th1 * tmp59 / radius.powi(4))
-            + (-2.0 * tmp48 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * tmp7
-                * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * tmp15 * b * th1 * psi1_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * a * th2 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp4 * c * th1 * psi3_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * tmp5 * b * th3 * psi1_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * a * th3 * psi1_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * a * th3 * psi3_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * b * th1 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (-2.0 * tmp48 * tmp15 * a * th2 * psi2_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp15 * a * th2 * tmp50 * tmp1 * tmp51)
-            + (-2.0 * tmp48 * b * th3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp52 * tmp14 * c * th1 * tmp51)
-            + (-2.0 * tmp52 * tmp5 * a * th2 * tmp7 * tmp51)
-            + (-2.0 * tmp52 * tmp15 * c * th1 * tmp51)
-            + (-2.0 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot)
-            + (-2.0 * tmp4 * tmp5 * c * th1 * psi1_dot * psi2_dot * tmp7)
-            + (-2.0 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp4 * tmp15 * c * th2 * psi1_dot * psi2_dot)
-            + (-2.0 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * a * th2 * psi1_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp14 * b * th1 * tmp54)
-            + (-2.0 * tmp5 * b * th3 * tmp50 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp5 * c * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp15 * b * th1 * psi2_dot * tmp50 * omega_orbit)
-            + (-2.0 * b * th3 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * b * th3 * psi2_dot * psi3_dot * tmp7)
-            + (-2.0 * b * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * c * th1 * psi1_dot * psi3_dot * tmp1)
-            + (-10.5 * tmp4 * b * l * gm * th1 * tmp7 / radius.powi(4))
-            + (-1.5 * tmp4 * tmp5 * a * l * gm * th2 / radius.powi(4))
-            + (-3.0 * tmp4 * tmp5 * a * gm * th3 * tmp1 / radius.powi(3))
-            + (-3.0 * tmp14 * tmp5 * c * gm * th2 * tmp7 / radius.powi(3))
-            + (-3.0 * tmp14 * tmp15 * b * gm * th1 / radius.powi(3))
-            + (-3.0 * b * gm * th1 / radius.powi(3))
-            + (-4.0 * tmp48 * tmp4 * c * th1 * psi1_dot * tmp1 * omega_orbit)
-            + (-6.0 * tmp14 * c * gm * th1 / radius.powi(3))
-            + (-tmp48 * tmp4 * b * th3 * tmp50 * tmp7 * tmp51)
-            + (-tmp48 * tmp4 * c * th2_dot * omega_orbit)
-            + (-tmp48 * a * th3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp48 * c * th2 * tmp50 * tmp1 * tmp51)
-            + (-tmp48 * c * th3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp52 * tmp4 * tmp5 * a * th3 * tmp1 * tmp51)
-            + (-tmp52 * tmp14 * tmp5 * c * th2 * tmp7 * tmp51)
-            + (-tmp52 * tmp14 * tmp15 * b * th1 * tmp51) + (-tmp52 * b * th1 * tmp51)
-            + (-tmp4 * tmp5 * b * th3 * tmp54 * tmp1)
-            + (-tmp4 * b * th3_dot * psi1_dot * tmp7)
-            + (-tmp14 * tmp5 * a * th2 * tmp54 * tmp7)
-            + (-tmp14 * tmp15 * c * th1 * tmp54) + (-tmp5 * a * th3_dot * psi2_dot)
-            + (-tmp5 * a * th3_dot * tmp50 * omega_orbit)
-            + (-tmp5 * c * th2 * tmp53 * tmp7) + (-tmp5 * c * th2 * tmp7 * tmp51)
-            + (-tmp5 * c * th3_dot * psi2_dot)
-            + (-tmp5 * c * th3_dot * tmp50 * omega_orbit) + (-tmp15 * b * th1 * tmp53)
-            + (-tmp15 * b * th1 * tmp51) + (-s24 * p2) + (-s34 * p3) + (-s44 * th1)
-            + (-s45 * th2) + (-s46 * th3) + (-c * th1 * tmp54) + (-c * th1 * tmp55)
-            + (-c * th2_dot * psi1_dot * tmp1) + (-c * th2_dot * psi3_dot) + (-s14 * p1)
-            + (7.5 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 * tmp7 / radius.powi(4))
-            + (7.5 * tmp57 * tmp5 * a * l * gm * th2 / radius.powi(4))
-            + (7.5 * tmp57 * tmp58 * c * l * gm * th2 / radius.powi(4))
-            + (7.5 * tmp57 * b * l * gm * th1 * tmp7 / radius.powi(4))
-            + (7.5 * tmp57 * b * l * gm * th1 * tmp59 / radius.powi(4))
-            + (2.0 * tmp48 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * tmp7
-                * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * b * th1 * psi3_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * c * th2 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp14 * tmp5 * a * th3 * psi1_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * b * th3 * psi1_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * b * th3 * psi3_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * c * th1 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (2.0 * tmp48 * tmp15 * c * th2 * psi2_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp15 * c * th2 * tmp50 * tmp1 * tmp51)
-            + (2.0 * tmp48 * a * th3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp52 * tmp14 * b * th1 * tmp51)
-            + (2.0 * tmp52 * tmp5 * c * th2 * tmp7 * tmp51)
-            + (2.0 * tmp52 * tmp15 * b * th1 * tmp51)
-            + (2.0 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot)
-            + (2.0 * tmp4 * tmp5 * b * th1 * psi1_dot * psi2_dot * tmp7)
-            + (2.0 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp4 * tmp15 * a * th2 * psi1_dot * psi2_dot)
-            + (2.0 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp4 * c * th2 * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp14 * c * th1 * tmp54)
-            + (2.0 * tmp5 * a * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp5 * a * th3 * tmp50 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp15 * c * th1 * psi2_dot * tmp50 * omega_orbit)
-            + (2.0 * a * th3 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * a * th3 * psi2_dot * psi3_dot * tmp7)
-            + (2.0 * a * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * b * th1 * psi1_dot * psi3_dot * tmp1)
-            + (10.5 * tmp4 * c * l * gm * th1 * tmp7 / radius.powi(4))
-            + (3.0 * tmp4 * tmp5 * b * gm * th3 * tmp1 / radius.powi(3))
-            + (1.5 * tmp4 * tmp5 * c * l * gm * th2 / radius.powi(4))
-            + (3.0 * tmp14 * tmp5 * a * gm * th2 * tmp7 / radius.powi(3))
-            + (3.0 * tmp14 * tmp15 * c * gm * th1 / radius.powi(3))
-            + (3.0 * c * gm * th1 / radius.powi(3))
-            + (4.0 * tmp48 * tmp4 * b * th1 * psi1_dot * tmp1 * omega_orbit)
-            + (6.0 * tmp14 * b * gm * th1 / radius.powi(3))
-            + (tmp48 * tmp4 * a * th2_dot * omega_orbit)
-            + (tmp48 * tmp4 * a * th3 * tmp50 * tmp7 * tmp51)
-            + (tmp48 * tmp4 * b * th2_dot * omega_orbit)
-            + (tmp48 * a * th2 * tmp50 * tmp1 * tmp51)
-            + (tmp48 * b * th3_dot * tmp1 * tmp7 * omega_orbit)
-            + (tmp52 * tmp4 * tmp5 * b * th3 * tmp1 * tmp51)
-            + (tmp52 * tmp14 * tmp5 * a * th2 * tmp7 * tmp51)
-            + (tmp52 * tmp14 * tmp15 * c * th1 * tmp51) + (tmp52 * c * th1 * tmp51)
-            + (tmp4 * tmp5 * a * th3 * tmp54 * tmp1)
-            + (tmp4 * a * th3_dot * psi1_dot * tmp7)
-            + (tmp4 * c * th3_dot * psi1_dot * tmp7)
-            + (tmp14 * tmp5 * c * th2 * tmp54 * tmp7) + (tmp14 * tmp15 * b * th1 * tmp54)
-            + (tmp5 * a * th2 * tmp53 * tmp7) + (tmp5 * a * th2 * tmp7 * tmp51)
-            + (tmp5 * b * th3_dot * psi2_dot)
-            + (tmp5 * b * th3_dot * tmp50 * omega_orbit) + (tmp15 * c * th1 * tmp53)
-            + (tmp15 * c * th1 * tmp51) + (a * th2_dot * psi1_dot * tmp1)
-            + (a * th2_dot * psi3_dot) + (b * th1 * tmp54) + (b * th1 * tmp55)
-            + (b * th2_dot * psi1_dot * tmp1) + (b * th2_dot * psi3_dot);
-        forcing_first[4] = (-7.5 * tmp4 * a * l * gm * th2 * tmp7 / radius.powi(4))
-            + (-7.5 * tmp14 * tmp15 * b * l * gm * th3 * tmp1 / radius.powi(4))
-            + (-7.5 * tmp14 * a * l * gm * th3 * tmp1 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp5 * c * l * gm * th1 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp15 * c * l * gm * th2 * tmp7 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp58 * a * l * gm * th1 / radius.powi(4))
-            + (-7.5 * tmp57 * c * l * gm * th2 * tmp7 / radius.powi(4))
-            + (-2.0 * tmp48 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp1 * tmp7
-                * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * c * th2 * psi1_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * c * th2 * psi3_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * b * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * a * th3 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp5 * c * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * c * th2 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (-2.0 * tmp48 * tmp15 * a * th1 * psi2_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp15 * a * th1 * tmp50 * tmp1 * tmp51)
-            + (-2.0 * tmp48 * a * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp52 * tmp5 * a * th1 * tmp7 * tmp51)
-            + (-2.0 * tmp52 * tmp15 * a * th2 * tmp51)
-            + (-2.0 * tmp4 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp7)
-            + (-2.0 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp4 * tmp15 * c * th1 * psi1_dot * psi2_dot)
-            + (-2.0 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * b * th3 * psi1_dot * psi3_dot * tmp7)
-            + (-2.0 * tmp5 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-2.0 * tmp5 * a * th3 * psi2_dot * psi3_dot)
-            + (-2.0 * tmp5 * a * th3 * psi3_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp5 * c * th1 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp15 * c * th2 * psi2_dot * tmp50 * omega_orbit)
-            + (-2.0 * a * th2 * psi2_dot * tmp50 * omega_orbit)
-            + (-2.0 * b * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-2.0 * c * th2 * psi1_dot * psi3_dot * tmp1)
-            + (-1.5 * tmp4 * tmp5 * a * l * gm * th1 / radius.powi(4))
-            + (-3.0 * tmp4 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3))
-            + (-3.0 * tmp14 * tmp5 * c * gm * th1 * tmp7 / radius.powi(3))
-            + (-3.0 * tmp14 * tmp15 * c * gm * th2 / radius.powi(3))
-            + (-3.0 * tmp14 * c * gm * th2 / radius.powi(3))
-            + (-3.0 * a * gm * th2 / radius.powi(3))
-            + (-1.5 * b * l * gm * th3 * tmp1 / radius.powi(4))
-            + (-tmp48 * tmp4 * tmp5 * a * th3 * tmp50 * tmp51)
-            + (-tmp48 * tmp4 * a * th1_dot * omega_orbit)
-            + (-tmp48 * tmp4 * b * th1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * b * th3_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp5 * c * th3_dot * tmp1 * omega_orbit)
-            + (-tmp48 * c * th1 * psi2_dot * tmp1 * omega_orbit)
-            + (-tmp48 * c * th1 * tmp50 * tmp1 * tmp51)
-            + (-tmp52 * tmp4 * a * th3 * tmp1 * tmp7 * tmp51)
-            + (-tmp52 * tmp14 * tmp5 * c * th1 * tmp7 * tmp51)
-            + (-tmp52 * tmp14 * tmp15 * c * th2 * tmp51)
-            + (-tmp52 * tmp14 * c * th2 * tmp51) + (-tmp52 * c * th2 * tmp51)
-            + (-tmp4 * tmp5 * a * th3_dot * psi1_dot)
-            + (-tmp4 * a * th1 * psi1_dot * psi2_dot)
-            + (-tmp4 * a * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (-tmp4 * b * th1 * psi1_dot * psi2_dot)
-            + (-tmp4 * b * th3 * tmp54 * tmp1 * tmp7)
-            + (-tmp14 * tmp5 * a * th1 * tmp54 * tmp7)
-            + (-tmp14 * tmp15 * a * th2 * tmp54) + (-tmp14 * a * th2 * tmp54)
-            + (-tmp5 * c * th1 * tmp53 * tmp7) + (-tmp5 * c * th1 * tmp7 * tmp51)
-            + (-tmp15 * c * th2 * tmp53) + (-tmp15 * c * th2 * tmp51)
-            + (-a * th1_dot * psi1_dot * tmp1) + (-a * th1_dot * psi3_dot)
-            + (-a * th2 * tmp53) + (-a * th2 * tmp51) + (-a * th3_dot * psi2_dot * tmp7)
-            + (-a * th3_dot * tmp50 * tmp7 * omega_orbit) + (-s15 * p1) + (-s25 * p2)
-            + (-s35 * p3) + (-b * th1_dot * psi1_dot * tmp1) + (-b * th1_dot * psi3_dot)
-            + (-s45 * th1) + (-s55 * th2) + (-s56 * th3) + (-c * th2 * tmp54)
-            + (-c * th2 * tmp55)
-            + (7.5 * tmp4 * c * l * gm * th2 * tmp7 / radius.powi(4))
-            + (7.5 * tmp14 * tmp15 * a * l * gm * th3 * tmp1 / radius.powi(4))
-            + (7.5 * tmp14 * b * l * gm * th3 * tmp1 / radius.powi(4))
-            + (7.5 * tmp57 * tmp5 * a * l * gm * th1 / radius.powi(4))
-            + (7.5 * tmp57 * tmp15 * a * l * gm * th2 * tmp7 / radius.powi(4))
-            + (7.5 * tmp57 * tmp58 * c * l * gm * th1 / radius.powi(4))
-            + (7.5 * tmp57 * a * l * gm * th2 * tmp7 / radius.powi(4))
-            + (2.0 * tmp48 * tmp4 * tmp5 * a * th1 * psi1_dot * tmp1 * tmp7
-                * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * a * th2 * psi1_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * a * th2 * psi3_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * b * th1 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp14 * a * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * a * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * a * th2 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (2.0 * tmp48 * tmp5 * b * th3 * tmp1 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp15 * c * th1 * psi2_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp15 * c * th1 * tmp50 * tmp1 * tmp51)
-            + (2.0 * tmp48 * b * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp52 * tmp5 * c * th1 * tmp7 * tmp51)
-            + (2.0 * tmp52 * tmp15 * c * th2 * tmp51)
-            + (2.0 * tmp4 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp7)
-            + (2.0 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp4 * tmp15 * a * th1 * psi1_dot * psi2_dot)
-            + (2.0 * tmp4 * tmp15 * a * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp4 * a * th3 * psi1_dot * psi3_dot * tmp7)
-            + (2.0 * tmp5 * a * th1 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp5 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (2.0 * tmp5 * b * th3 * psi2_dot * psi3_dot)
-            + (2.0 * tmp5 * b * th3 * psi3_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp15 * a * th2 * psi2_dot * tmp50 * omega_orbit)
-            + (2.0 * a * th2 * psi1_dot * psi3_dot * tmp1)
-            + (2.0 * a * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (2.0 * c * th2 * psi2_dot * tmp50 * omega_orbit)
-            + (1.5 * tmp4 * tmp5 * c * l * gm * th1 / radius.powi(4))
-            + (3.0 * tmp4 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3))
-            + (3.0 * tmp14 * tmp5 * a * gm * th1 * tmp7 / radius.powi(3))
-            + (3.0 * tmp14 * tmp15 * a * gm * th2 / radius.powi(3))
-            + (3.0 * tmp14 * a * gm * th2 / radius.powi(3))
-            + (1.5 * a * l * gm * th3 * tmp1 / radius.powi(4))
-            + (3.0 * c * gm * th2 / radius.powi(3))
-            + (tmp48 * tmp4 * tmp5 * b * th3 * tmp50 * tmp51)
-            + (tmp48 * tmp4 * c * th1_dot * omega_orbit)
-            + (tmp48 * tmp5 * a * th3_dot * tmp1 * omega_orbit)
-            + (tmp48 * a * th1 * psi2_dot * tmp1 * omega_orbit)
-            + (tmp48 * a * th1 * tmp50 * tmp1 * tmp51)
-            + (tmp48 * b * th1 * psi2_dot * tmp1 * omega_orbit)
-            + (tmp52 * tmp4 * b * th3 * tmp1 * tmp7 * tmp51)
-            + (tmp52 * tmp14 * tmp5 * a * th1 * tmp7 * tmp51)
-            + (tmp52 * tmp14 * tmp15 * a * th2 * tmp51)
-            + (tmp52 * tmp14 * a * th2 * tmp51) + (tmp52 * a * th2 * tmp51)
-            + (tmp4 * tmp5 * b * th3_dot * psi1_dot)
-            + (tmp4 * tmp5 * c * th3_dot * psi1_dot)
-            + (tmp4 * a * th3 * tmp54 * tmp1 * tmp7)
-            + (tmp4 * b * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (tmp4 * c * th1 * psi1_dot * psi2_dot)
-            + (tmp4 * c * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (tmp14 * tmp5 * c * th1 * tmp54 * tmp7) + (tmp14 * tmp15 * c * th2 * tmp54)
-            + (tmp14 * c * th2 * tmp54) + (tmp5 * a * th1 * tmp53 * tmp7)
-            + (tmp5 * a * th1 * tmp7 * tmp51) + (tmp15 * a * th2 * tmp53)
-            + (tmp15 * a * th2 * tmp51) + (a * th2 * tmp54) + (a * th2 * tmp55)
-            + (b * th3_dot * psi2_dot * tmp7)
-            + (b * th3_dot * tmp50 * tmp7 * omega_orbit)
-            + (c * th1_dot * psi1_dot * tmp1) + (c * th1_dot * psi3_dot)
-            + (c * th2 * tmp53) + (c * th2 * tmp51) + (c * th3_dot * psi2_dot * tmp7)
-            + (c * th3_dot * tmp50 * tmp7 * omega_orbit);
-        forcing_first[5] = (-7.5 * tmp14 * tmp5 * a * l * gm * th1 * tmp1 * tmp7
-            / radius.powi(4))
-            + (-7.5 * tmp14 * tmp15 * b * l * gm * th2 * tmp1 / radius.powi(4)) + tmp60
-            + tmp61 + tmp62 + tmp63 + tmp64
-            + (-2.0 * tmp48 * tmp14 * b * th2 * psi1_dot * tmp7 * omega_orbit) + tmp65
-            + tmp66 + tmp67 + tmp68 + tmp69 + tmp70 + tmp71 + tmp72 + tmp73
-            + (-3.0 * tmp4 * tmp5 * a * gm * th1 * tmp1 / radius.powi(3)) + tmp74 + tmp75
-            + tmp76 + (-1.5 * b * l * gm * th2 * tmp1 / radius.powi(4)) + tmp77 + tmp78
-            + tmp79 + tmp80 + tmp81 + tmp82 + tmp83 + tmp84
-            + (-tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit) + tmp85
-            + (-tmp48 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit) + tmp86
-            + (-tmp48 * tmp5 * a * th1 * psi1_dot * omega_orbit)
-            + (-tmp48 * tmp5 * a * th1 * psi3_dot * tmp1 * omega_orbit) + tmp87
-            + (-tmp48 * a * th2 * psi1_dot * tmp7 * omega_orbit)
-            + (-tmp48 * a * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit) + tmp88
-            + (-tmp48 * c * th2 * psi1_dot * tmp7 * omega_orbit)
-            + (-tmp48 * c * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-tmp52 * tmp4 * tmp5 * a * th1 * tmp1 * tmp51) + tmp89 + tmp90
-            + (-tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot) + tmp91 + tmp92
-            + (-tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot) + tmp93 + tmp94
-            + (-tmp4 * b * th2 * psi1_dot * psi3_dot * tmp7)
-            + (-tmp4 * b * th2 * tmp54 * tmp1 * tmp7) + tmp95 + tmp96
-            + (-tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1)
-            + (-tmp5 * a * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp5 * a * th2 * psi2_dot * psi3_dot)
-            + (-tmp5 * a * th2 * psi3_dot * tmp50 * omega_orbit) + tmp97 + tmp98
-            + (-tmp5 * c * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp5 * c * th2 * psi2_dot * psi3_dot)
-            + (-tmp5 * c * th2 * psi3_dot * tmp50 * omega_orbit) + tmp99 + tmp100
-            + (-s16 * p1) + (-s26 * p2) + (-b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (-b * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-b * th1 * psi2_dot * psi3_dot * tmp7)
-            + (-b * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit) + tmp101 + tmp102
-            + (-s36 * p3) + (-s46 * th1) + (-s56 * th2) + (-s66 * th3)
-            + (-c * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-c * th1 * psi2_dot * psi3_dot * tmp7)
-            + (-c * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit) + tmp103 + tmp104
-            + tmp105 + tmp106 + (7.5 * tmp14 * b * l * gm * th2 * tmp1 / radius.powi(4))
-            + tmp107 + tmp108 + tmp109
-            + (2.0 * tmp48 * tmp14 * tmp5 * a * th1 * psi1_dot * omega_orbit) + tmp110
-            + tmp111 + tmp112 + tmp113 + tmp114 + tmp115 + tmp116 + tmp117 + tmp118
-            + tmp119 + (3.0 * tmp4 * b * gm * th2 * tmp1 * tmp7 / radius.powi(3))
-            + tmp120 + tmp121 + tmp122 + tmp123 + tmp124 + tmp125 + tmp126 + tmp127
-            + tmp128 + tmp129 + (tmp48 * tmp4 * tmp5 * b * th2 * psi2_dot * omega_orbit)
-            + (tmp48 * tmp4 * tmp5 * b * th2 * tmp50 * tmp51)
-            + (tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit)
-            + (tmp48 * tmp4 * a * th1 * psi2_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp4 * a * th1 * tmp50 * tmp7 * tmp51)
-            + (tmp48 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp5 * b * th1 * psi1_dot * omega_orbit)
-            + (tmp48 * tmp5 * b * th1 * psi3_dot * tmp1 * omega_orbit) + tmp130
-            + (tmp48 * tmp5 * c * th1 * psi1_dot * omega_orbit)
-            + (tmp48 * tmp5 * c * th1 * psi3_dot * tmp1 * omega_orbit) + tmp131 + tmp132
-            + (tmp48 * b * th2 * psi1_dot * tmp7 * omega_orbit)
-            + (tmp48 * b * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit) + tmp133 + tmp134
-            + (tmp52 * tmp4 * b * th2 * tmp1 * tmp7 * tmp51) + tmp135
-            + (tmp4 * tmp5 * a * th1 * psi1_dot * psi3_dot)
-            + (tmp4 * tmp5 * a * th1 * tmp54 * tmp1) + tmp136
-            + (tmp4 * a * th2 * psi1_dot * psi3_dot * tmp7) + tmp137 + tmp138
-            + (tmp4 * c * th2 * psi1_dot * psi3_dot * tmp7) + tmp139 + tmp140 + tmp141
-            + (tmp5 * b * th2 * psi1_dot * psi2_dot * tmp1)
-            + (tmp5 * b * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (tmp5 * b * th2 * psi2_dot * psi3_dot)
-            + (tmp5 * b * th2 * psi3_dot * tmp50 * omega_orbit) + tmp142 + tmp143
-            + (tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1)
-            + (a * th1 * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (a * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (a * th1 * psi2_dot * psi3_dot * tmp7)
-            + (a * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit) + tmp144 + tmp145
-            + tmp146 + tmp147 + (c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7);
-        forcing_first[6] = (-2.0 * tmp48 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7
-            * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp4 * tmp5 * m * l * p2 * psi3_dot * tmp1 * tmp7
-                * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * tmp5 * a * th2 * tmp50 * tmp1 * tmp51)
-            + (-2.0 * tmp48 * tmp4 * tmp5 * a * th3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * tmp15 * m * l * p2 * tmp1 * omega_orbit
-                * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp4 * b * th1 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (-2.0 * tmp48 * tmp4 * b * th3 * psi3_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * tmp5 * a * th3 * tmp50 * tmp7 * tmp51)
-            + (-2.0 * tmp48 * tmp14 * tmp5 * c * th1 * psi3_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * tmp5 * c * th2_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * m * l * p2 * psi2_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * a * th2 * psi3_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * c * th1_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * m * l * p1 * psi2_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * m * l * p1 * tmp50 * tmp7 * tmp51)
-            + (-2.0 * tmp48 * tmp5 * c * th2 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp15 * m * l * p2 * psi2_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp15 * m * l * p2 * tmp50 * tmp51)
-            + (-2.0 * tmp48 * c * th1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp52 * tmp4 * tmp5 * c * th1 * tmp51)
-            + (-2.0 * tmp52 * tmp4 * a * th2 * tmp7 * tmp51)
-            + (-2.0 * tmp52 * tmp5 * m * l * p2 * tmp1 * tmp7 * tmp51)
-            + (-2.0 * tmp52 * b * th3 * tmp1 * tmp51)
-            + (-2.0 * tmp4 * tmp5 * m * l * p1 * psi2_dot * psi3_dot * tmp7)
-            + (-2.0 * tmp4 * tmp5 * m * l * p1 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp4 * tmp5 * b * th1 * psi2_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot * tmp1)
-            + (-2.0 * tmp4 * tmp5 * c * th2_dot * psi1_dot * tmp1)
-            + (-2.0 * tmp4 * tmp15 * m * l * p1 * tmp50 * omega_orbit * radius_rate
-                / radius) + (-2.0 * tmp4 * tmp15 * m * l * p2 * psi2_dot * psi3_dot)
-            + (-2.0 * tmp4 * tmp15 * m * l * p2 * psi3_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * tmp15 * a * th3_dot * psi2_dot)
-            + (-2.0 * tmp4 * tmp15 * a * th3_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * m * l * p2 * psi1_dot * psi2_dot * tmp1)
-            + (-2.0 * tmp4 * a * th2 * psi1_dot * psi3_dot * tmp1 * tmp7)
-            + (-2.0 * tmp4 * a * th3 * tmp50 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp4 * c * th1_dot * psi1_dot * tmp1 * tmp7)
-            + (-2.0 * tmp4 * c * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp14 * tmp5 * b * th3_dot * psi1_dot * tmp7)
-            + (-2.0 * tmp14 * tmp15 * m * l * p1 * psi1_dot * psi3_dot)
-            + (-2.0 * tmp14 * m * l * p3 * psi1_dot * psi2_dot * tmp7)
-            + (-2.0 * tmp14 * a * th3 * psi1_dot * psi3_dot)
-            + (-2.0 * tmp5 * a * th2 * psi1_dot * psi2_dot)
-            + (-2.0 * tmp5 * c * th1 * tmp50 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp15 * m * l * p1 * psi2_dot * tmp50 * tmp1 * omega_orbit)
-            + (-2.0 * tmp15 * b * th3 * tmp53 * tmp1)
-            + (-2.0 * tmp15 * b * th3 * tmp1 * tmp51)
-            + (-2.0 * a * th2 * tmp50 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-2.0 * a * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit)
-            + (-2.0 * b * th1 * psi1_dot * psi2_dot * tmp7)
-            + (-1.5 * tmp4 * b * l * gm * th3 * tmp1 * tmp7 / radius.powi(4))
-            + (-1.5 * tmp14 * tmp5 * b * l * gm * th1 * tmp7 / radius.powi(4))
-            + (-1.5 * tmp14 * tmp15 * a * l * gm * th2 / radius.powi(4))
-            + (-1.5 * tmp14 * a * l * gm * th2 / radius.powi(4))
-            + (-1.5 * c * l * gm * th2 / radius.powi(4))
-            + (-4.0 * tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * tmp1 * omega_orbit)
-            + (-4.0 * tmp48 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * omega_orbit
-                * radius_rate / radius)
-            + (-4.0 * tmp48 * tmp4 * tmp15 * a * th3 * psi3_dot * tmp1 * omega_orbit)
-            + (-4.0 * tmp48 * tmp4 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp14 * tmp5 * a * th2 * omega_orbit * radius_rate
-                / radius)
-            + (-4.0 * tmp48 * tmp14 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp14 * b * th1 * tmp7 * omega_orbit * radius_rate
-                / radius)
-            + (-4.0 * tmp48 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp5 * b * th3 * tmp50 * tmp7 * tmp51)
-            + (-4.0 * tmp52 * tmp15 * a * th3 * tmp1 * tmp51)
-            + (-4.0 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (-4.0 * tmp4 * tmp5 * b * th3 * psi2_dot * psi3_dot * tmp7)
-            + (-4.0 * tmp4 * tmp5 * b * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-4.0 * tmp4 * tmp15 * b * th3 * tmp50 * omega_orbit * radius_rate
-                / radius) + (-4.0 * tmp14 * tmp5 * c * th2 * psi1_dot * psi2_dot)
-            + (-4.0 * tmp14 * tmp15 * b * th3 * psi1_dot * psi3_dot)
-            + (-4.0 * tmp14 * c * th1 * psi1_dot * psi2_dot * tmp7)
-            + (-4.0 * tmp15 * b * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp48 * tmp4 * m * l * p1 * psi3_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp4 * m * l * p2_dot * tmp1 * omega_orbit)
-            + (-tmp48 * tmp14 * tmp5 * m * l * p3 * psi3_dot * omega_orbit)
-            + (-tmp48 * tmp14 * m * l * p2 * tmp50 * tmp51)
-            + (-tmp48 * tmp14 * m * l * p3_dot * tmp7 * omega_orbit)
-            + (-tmp48 * tmp5 * a * th2_dot * omega_orbit)
-            + (-tmp48 * m * l * p3 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * b * th1_dot * tmp7 * omega_orbit)
-            + (-tmp52 * tmp4 * tmp5 * m * l * p3 * tmp51)
-            + (-tmp52 * m * l * p1 * tmp1 * tmp51)
-            + (-tmp4 * tmp5 * m * l * p2_dot * psi2_dot * tmp7)
-            + (-tmp4 * tmp5 * m * l * p2_dot * tmp50 * tmp7 * omega_orbit)
-            + (-tmp4 * tmp5 * m * l * p3 * psi1_dot * psi3_dot * tmp1)
-            + (-0.5 * tmp4 * tmp5 * m * l * p3 * tmp55)
-            + (-tmp4 * tmp5 * b * th1 * tmp53) + (-tmp4 * tmp5 * b * th1 * tmp51)
-            + (-tmp4 * tmp5 * c * th1 * tmp55) + (-tmp4 * tmp5 * c * th2_dot * psi3_dot)
-            + (-tmp4 * m * l * p3_dot * psi1_dot * tmp1 * tmp7)
-            + (-tmp4 * a * th2 * tmp55 * tmp7) + (-tmp4 * b * th3_dot * psi2_dot)
-            + (-tmp4 * b * th3_dot * tmp50 * omega_orbit)
-            + (-tmp4 * c * th1_dot * psi3_dot * tmp7) + (-tmp4 * c * th2 * tmp53 * tmp7)
-            + (-tmp4 * c * th2 * tmp7 * tmp51) + (-tmp4 * c * th3_dot * psi2_dot)
-            + (-tmp4 * c * th3_dot * tmp50 * omega_orbit)
-            + (-tmp14 * tmp5 * m * l * p1_dot * psi1_dot * tmp7)
-            + (-tmp14 * tmp15 * m * l * p2_dot * psi1_dot)
-            + (-tmp5 * m * l * p3 * tmp50 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-tmp5 * b * th1_dot * psi2_dot * tmp1)
-            + (-tmp5 * b * th1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-tmp15 * m * l * p1 * tmp53 * tmp1) + (-tmp15 * m * l * p1 * tmp1 * tmp51)
-            + (-0.5 * m * l * gm * p1 * tmp1 / radius.powi(3))
-            + (-m * l * p2_dot * psi1_dot) + (-m * l * p2_dot * psi3_dot * tmp1)
-            + (-a * th3 * tmp53 * tmp1) + (-a * th3 * tmp1 * tmp51)
-            + (-b * th2_dot * psi2_dot * tmp1 * tmp7)
-            + (-b * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-c * th2_dot * psi2_dot * tmp1 * tmp7)
-            + (-c * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * tmp5 * b * th3_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * tmp5 * c * th2 * tmp50 * tmp1 * tmp51)
-            + (2.0 * tmp48 * tmp4 * tmp15 * m * l * p1 * psi3_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * m * l * p2 * tmp1 * omega_orbit * radius_rate
-                / radius)
-            + (2.0 * tmp48 * tmp4 * m * l * p3 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * a * th3 * psi3_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * c * th1 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (2.0 * tmp48 * tmp14 * tmp5 * m * l * p1 * psi2_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp14 * tmp5 * a * th2_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp14 * tmp5 * b * th1 * psi3_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp14 * tmp5 * b * th3 * tmp50 * tmp7 * tmp51)
-            + (2.0 * tmp48 * tmp14 * tmp15 * m * l * p2 * psi2_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp14 * m * l * p3 * tmp7 * omega_orbit * radius_rate
-                / radius) + (2.0 * tmp48 * tmp14 * b * th1_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp14 * c * th2 * psi3_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * a * th2 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * m * l * p2 * psi2_dot * omega_orbit)
-            + (2.0 * tmp48 * b * th1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp52 * tmp4 * tmp5 * b * th1 * tmp51)
-            + (2.0 * tmp52 * tmp4 * c * th2 * tmp7 * tmp51)
-            + (2.0 * tmp52 * tmp15 * m * l * p1 * tmp1 * tmp51)
-            + (2.0 * tmp52 * a * th3 * tmp1 * tmp51)
-            + (2.0 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (2.0 * tmp4 * tmp5 * m * l * p2 * tmp50 * tmp7 * omega_orbit * radius_rate
-                / radius) + (2.0 * tmp4 * tmp5 * a * th2_dot * psi1_dot * tmp1)
-            + (2.0 * tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot * tmp1)
-            + (2.0 * tmp4 * tmp5 * c * th1 * psi2_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot * tmp1)
-            + (2.0 * tmp4 * tmp15 * b * th3_dot * psi2_dot)
-            + (2.0 * tmp4 * tmp15 * b * th3_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp4 * a * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp4 * b * th1_dot * psi1_dot * tmp1 * tmp7)
-            + (2.0 * tmp4 * b * th3 * tmp50 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp4 * c * th2 * psi1_dot * psi3_dot * tmp1 * tmp7)
-            + (2.0 * tmp14 * tmp5 * m * l * p2 * psi1_dot * psi3_dot * tmp7)
-            + (2.0 * tmp14 * tmp5 * a * th3_dot * psi1_dot * tmp7)
-            + (2.0 * tmp14 * b * th3 * psi1_dot * psi3_dot)
-            + (2.0 * tmp5 * m * l * p2 * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp5 * b * th1 * tmp50 * tmp1 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp5 * c * th2 * psi1_dot * psi2_dot)
-            + (2.0 * tmp15 * a * th3 * tmp53 * tmp1)
-            + (2.0 * tmp15 * a * th3 * tmp1 * tmp51)
-            + (2.0 * b * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit)
-            + (2.0 * c * th1 * psi1_dot * psi2_dot * tmp7)
-            + (2.0 * c * th2 * tmp50 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (1.5 * tmp4 * a * l * gm * th3 * tmp1 * tmp7 / radius.powi(4))
-            + (1.5 * tmp14 * tmp5 * c * l * gm * th1 * tmp7 / radius.powi(4))
-            + (1.5 * tmp14 * tmp15 * c * l * gm * th2 / radius.powi(4))
-            + (1.5 * tmp14 * c * l * gm * th2 / radius.powi(4))
-            + (1.5 * a * l * gm * th2 / radius.powi(4))
-            + (4.0 * tmp48 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * omega_orbit
-                * radius_rate / radius)
-            + (4.0 * tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * tmp1 * omega_orbit)
-            + (4.0 * tmp48 * tmp4 * tmp15 * b * th3 * psi3_dot * tmp1 * omega_orbit)
-            + (4.0 * tmp48 * tmp4 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp14 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp14 * tmp5 * c * th2 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp48 * tmp14 * c * th1 * tmp7 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp48 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp5 * a * th3 * tmp50 * tmp7 * tmp51)
-            + (4.0 * tmp52 * tmp15 * b * th3 * tmp1 * tmp51)
-            + (4.0 * tmp4 * tmp5 * a * th3 * psi2_dot * psi3_dot * tmp7)
-            + (4.0 * tmp4 * tmp5 * a * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (4.0 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (4.0 * tmp4 * tmp15 * a * th3 * tmp50 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp14 * tmp5 * a * th2 * psi1_dot * psi2_dot)
-            + (4.0 * tmp14 * tmp15 * a * th3 * psi1_dot * psi3_dot)
-            + (4.0 * tmp14 * b * th1 * psi1_dot * psi2_dot * tmp7)
-            + (4.0 * tmp15 * a * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit)
-            + (tmp48 * tmp4 * tmp5 * m * l * p1_dot * tmp1 * tmp7 * omega_orbit)
-            + (tmp48 * tmp4 * tmp15 * m * l * p2_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp4 * m * l * p3 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (tmp48 * tmp14 * tmp5 * m * l * p1 * tmp50 * tmp7 * tmp51)
-            + (tmp48 * tmp14 * tmp15 * m * l * p2 * tmp50 * tmp51)
-            + (tmp48 * tmp5 * b * th2_dot * omega_orbit)
-            + (tmp48 * tmp5 * c * th2_dot * omega_orbit)
-            + (tmp48 * m * l * p2 * tmp50 * tmp51)
-            + (tmp48 * m * l * p3_dot * tmp7 * omega_orbit)
-            + (tmp48 * a * th1_dot * tmp7 * omega_orbit)
-            + (tmp48 * c * th1_dot * tmp7 * omega_orbit)
-            + (0.5 * tmp4 * tmp5 * m * l * gm * p3 / radius.powi(3))
-            + (tmp4 * tmp5 * m * l * p3 * psi2_dot * tmp50 * omega_orbit)
-            + (0.5 * tmp4 * tmp5 * m * l * p3 * tmp53)
-            + (0.5 * tmp4 * tmp5 * m * l * p3 * tmp51)
-            + (tmp4 * tmp5 * a * th2_dot * psi3_dot) + (tmp4 * tmp5 * b * th1 * tmp55)
-            + (tmp4 * tmp5 * b * th2_dot * psi3_dot) + (tmp4 * tmp5 * c * th1 * tmp53)
-            + (tmp4 * tmp5 * c * th1 * tmp51)
-            + (tmp4 * tmp15 * m * l * p1_dot * psi2_dot)
-            + (tmp4 * tmp15 * m * l * p1_dot * tmp50 * omega_orbit)
-            + (tmp4 * m * l * p1 * tmp50 * omega_orbit * radius_rate / radius)
-            + (tmp4 * a * th1_dot * psi3_dot * tmp7) + (tmp4 * a * th2 * tmp53 * tmp7)
-            + (tmp4 * a * th2 * tmp7 * tmp51) + (tmp4 * a * th3_dot * psi2_dot)
-            + (tmp4 * a * th3_dot * tmp50 * omega_orbit)
-            + (tmp4 * b * th1_dot * psi3_dot * tmp7) + (tmp4 * c * th2 * tmp55 * tmp7)
-            + (tmp14 * m * l * p1 * psi1_dot * psi3_dot)
-            + (tmp14 * m * l * p2_dot * psi1_dot)
-            + (tmp5 * m * l * p2 * tmp53 * tmp1 * tmp7)
-            + (tmp5 * m * l * p2 * tmp1 * tmp7 * tmp51)
-            + (tmp5 * m * l * p3_dot * psi2_dot * tmp1)
-            + (tmp5 * m * l * p3_dot * tmp50 * tmp1 * omega_orbit)
-            + (tmp5 * a * th1_dot * psi2_dot * tmp1)
-            + (tmp5 * a * th1_dot * tmp50 * tmp1 * omega_orbit)
-            + (tmp5 * c * th1_dot * psi2_dot * tmp1)
-            + (tmp5 * c * th1_dot * tmp50 * tmp1 * omega_orbit)
-            + (m * l * p1 * psi2_dot * tmp50 * tmp1 * omega_orbit)
-            + (0.5 * m * l * p1 * tmp53 * tmp1) + (0.5 * m * l * p1 * tmp1 * tmp51)
-            + (m * l * p3 * psi1_dot * psi2_dot * tmp7)
-            + (a * th2_dot * psi2_dot * tmp1 * tmp7)
-            + (a * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (b * th3 * tmp53 * tmp1) + (b * th3 * tmp1 * tmp51);
-        forcing_first[7] = (-15.0 * tmp14 * tmp5 * a * l * gm * th3 * tmp1
-            / radius.powi(4))
-            + (-15.0 * tmp14 * tmp58 * b * l * gm * th3 * tmp1 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp5 * c * l * gm * th2 * tmp59 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp58 * c * l * gm * th2 * tmp7 / radius.powi(4))
-            + (-7.5 * tmp57 * tmp148 * b * l * gm * th1 / radius.powi(4))
-            + (-7.5 * tmp57 * c * l * gm * th1 * tmp149 / radius.powi(4))
-            + (-7.5 * tmp57 * c * l * gm * th1 / radius.powi(4))
-            + (-2.0 * tmp48 * tmp4 * tmp5 * c * th1 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp4 * tmp5 * c * th2 * psi3_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * tmp15 * a * th3 * tmp50 * tmp51)
-            + (-2.0 * tmp48 * tmp4 * m * l * p3 * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * a * th2 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp48 * tmp4 * c * th1 * psi3_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * tmp5 * m * l * p1 * psi1_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp14 * tmp15 * m * l * p2 * psi1_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * m * l * p2 * tmp1 * tmp7 * omega_orbit * radius_rate
-                / radius) + (-2.0 * tmp48 * tmp15 * b * th3_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * m * l * p2 * psi1_dot * omega_orbit)
-            + (-2.0 * tmp48 * m * l * p2 * psi3_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * b * th3 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp52 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * tmp51)
-            + (-2.0 * tmp52 * tmp14 * tmp5 * c * th2 * tmp51)
-            + (-2.0 * tmp52 * tmp14 * c * th1 * tmp7 * tmp51)
-            + (-2.0 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi3_dot * tmp7)
-            + (-2.0 * tmp4 * tmp5 * b * th3 * tmp54 * tmp1 * tmp7)
-            + (-2.0 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (-2.0 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi3_dot)
-            + (-2.0 * tmp4 * tmp15 * a * th3_dot * psi1_dot)
-            + (-2.0 * tmp4 * a * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp14 * tmp5 * a * th2 * tmp54)
-            + (-2.0 * tmp14 * b * th1 * tmp54 * tmp7)
-            + (-2.0 * tmp5 * m * l * p1 * tmp50 * tmp7 * omega_orbit * radius_rate
-                / radius)
-            + (-2.0 * tmp5 * m * l * p2 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp5 * m * l * p2 * psi2_dot * psi3_dot * tmp7)
-            + (-2.0 * tmp5 * m * l * p2 * psi3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp5 * a * th3_dot * psi2_dot * tmp7)
-            + (-2.0 * tmp5 * a * th3_dot * tmp50 * tmp7 * omega_orbit)
-            + (-2.0 * tmp5 * c * th2 * psi1_dot * psi3_dot * tmp1)
-            + (-2.0 * tmp15 * m * l * p2 * tmp50 * omega_orbit * radius_rate / radius)
-            + (-2.0 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-2.0 * b * th3 * psi2_dot * psi3_dot)
-            + (-2.0 * b * th3 * psi3_dot * tmp50 * omega_orbit)
-            + (-2.0 * c * th1 * psi1_dot * psi3_dot * tmp1 * tmp7)
-            + (-10.5 * tmp4 * b * l * gm * th1 / radius.powi(4))
-            + (-1.5 * tmp4 * m * l * gm * p2 * tmp1 / radius.powi(3))
-            + (-1.5 * tmp14 * tmp15 * m * l * gm * p3 * tmp7 / radius.powi(3))
-            + (-3.0 * tmp14 * tmp15 * c * gm * th1 * tmp7 / radius.powi(3))
-            + (-1.5 * tmp14 * m * l * gm * p3 * tmp59 / radius.powi(3))
-            + (-3.0 * tmp14 * c * gm * th1 * tmp7 / radius.powi(3))
-            + (-3.0 * tmp14 * c * gm * th1 * tmp59 / radius.powi(3))
-            + (-3.0 * tmp5 * a * gm * th2 / radius.powi(3))
-            + (-1.5 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4))
-            + (-3.0 * b * gm * th1 * tmp7 / radius.powi(3))
-            + (-4.0 * tmp48 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * omega_orbit)
-            + (-4.0 * tmp48 * tmp4 * c * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp14 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp5 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (-4.0 * tmp48 * tmp15 * a * th3 * tmp1 * omega_orbit * radius_rate
-                / radius) + (-4.0 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot * tmp7)
-            + (-4.0 * tmp5 * b * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (-4.0 * tmp15 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-4.0 * tmp15 * a * th3 * psi2_dot * psi3_dot)
-            + (-4.0 * tmp15 * a * th3 * psi3_dot * tmp50 * omega_orbit)
-            + (-6.0 * tmp4 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3))
-            + (-6.0 * tmp14 * tmp5 * c * gm * th2 / radius.powi(3))
-            + (-9.0 * tmp4 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4))
-            + (-9.0 * tmp4 * tmp15 * c * l * gm * th1 / radius.powi(4))
-            + (-tmp48 * tmp4 * tmp5 * m * l * p2 * tmp50 * tmp7 * tmp51)
-            + (-tmp48 * tmp4 * tmp5 * m * l * p3 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * tmp4 * tmp5 * a * th1_dot * omega_orbit)
-            + (-tmp48 * tmp4 * tmp5 * b * th1_dot * omega_orbit)
-            + (-0.5 * tmp48 * tmp4 * m * l * p1 * tmp50 * tmp51)
-            + (-tmp48 * tmp4 * m * l * p3 * psi3_dot * tmp7 * omega_orbit)
-            + (-tmp48 * tmp4 * b * th3 * tmp50 * tmp51)
-            + (-tmp48 * tmp4 * c * th2_dot * tmp7 * omega_orbit)
-            + (-tmp48 * tmp5 * b * th1 * tmp50 * tmp1 * tmp51)
-            + (-tmp48 * tmp15 * m * l * p1_dot * tmp1 * omega_orbit)
-            + (-tmp48 * m * l * p1 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-tmp48 * a * th3_dot * tmp1 * omega_orbit)
-            + (-tmp48 * c * th2 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (-tmp48 * c * th3_dot * tmp1 * omega_orbit)
-            + (-tmp52 * tmp4 * m * l * p2 * tmp1 * tmp51)
-            + (-tmp52 * tmp14 * m * l * p3 * tmp7 * tmp51)
-            + (-tmp52 * tmp5 * a * th2 * tmp51) + (-tmp52 * b * th1 * tmp7 * tmp51)
-            + (-tmp4 * tmp5 * m * l * p1 * tmp54 * tmp1 * tmp7)
-            + (-tmp4 * tmp5 * m * l * p2_dot * psi1_dot * tmp7)
-            + (-tmp4 * tmp5 * m * l * p3 * psi1_dot * tmp50 * omega_orbit)
-            + (-tmp4 * tmp15 * m * l * p2 * tmp54 * tmp1)
-            + (-tmp4 * m * l * p1_dot * psi1_dot) + (-tmp4 * b * th3_dot * psi1_dot)
-            + (-tmp5 * a * th1_dot * psi1_dot * tmp1) + (-tmp5 * a * th1_dot * psi3_dot)
-            + (-tmp5 * b * th1_dot * psi1_dot * tmp1) + (-tmp5 * b * th1_dot * psi3_dot)
-            + (-tmp5 * c * th2 * tmp54) + (-tmp5 * c * th2 * tmp55)
-            + (-m * l * p1 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (-m * l * p1 * psi2_dot * psi3_dot)
-            + (-m * l * p1 * psi3_dot * tmp50 * omega_orbit)
-            + (-m * l * p2_dot * psi2_dot) + (-m * l * p2_dot * tmp50 * omega_orbit)
-            + (-m * l * p3 * psi1_dot * psi3_dot * tmp1 * tmp7)
-            + (-0.5 * m * l * p3 * tmp54 * tmp7) + (-0.5 * m * l * p3 * tmp55 * tmp7)
-            + (-c * th1 * tmp54 * tmp7) + (-c * th1 * tmp55 * tmp7)
-            + (-c * th2_dot * psi1_dot * tmp1 * tmp7) + (-c * th2_dot * psi3_dot * tmp7)
-            + (15.0 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4))
-            + (15.0 * tmp14 * tmp58 * a * l * gm * th3 * tmp1 / radius.powi(4))
-            + (7.5 * tmp57 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4))
-            + (7.5 * tmp57 * tmp5 * a * l * gm * th2 * tmp59 / radius.powi(4))
-            + (7.5 * tmp57 * tmp58 * a * l * gm * th2 * tmp7 / radius.powi(4))
-            + (7.5 * tmp57 * tmp148 * c * l * gm * th1 / radius.powi(4))
-            + (7.5 * tmp57 * b * l * gm * th1 * tmp149 / radius.powi(4))
-            + (7.5 * tmp57 * b * l * gm * th1 / radius.powi(4))
-            + (2.0 * tmp48 * tmp4 * tmp5 * a * th2 * psi3_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * tmp5 * b * th1 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp4 * tmp15 * b * th3 * tmp50 * tmp51)
-            + (2.0 * tmp48 * tmp4 * b * th1 * psi3_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * c * th2 * tmp7 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * tmp14 * m * l * p2 * psi1_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * m * l * p1 * psi1_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp5 * m * l * p1 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp15 * m * l * p1 * tmp1 * omega_orbit * radius_rate
-                / radius) + (2.0 * tmp48 * tmp15 * m * l * p2 * psi1_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp15 * m * l * p2 * psi3_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * tmp15 * a * th3_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * a * th3 * tmp1 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp52 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * tmp51)
-            + (2.0 * tmp52 * tmp14 * tmp5 * a * th2 * tmp51)
-            + (2.0 * tmp52 * tmp14 * b * th1 * tmp7 * tmp51)
-            + (2.0 * tmp4 * tmp5 * a * th3 * tmp54 * tmp1 * tmp7)
-            + (2.0 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp50 * omega_orbit)
-            + (2.0 * tmp4 * tmp15 * b * th3_dot * psi1_dot)
-            + (2.0 * tmp4 * m * l * p2 * psi1_dot * psi3_dot)
-            + (2.0 * tmp4 * c * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp14 * tmp5 * c * th2 * tmp54)
-            + (2.0 * tmp14 * c * th1 * tmp54 * tmp7)
-            + (2.0 * tmp5 * a * th2 * psi1_dot * psi3_dot * tmp1)
-            + (2.0 * tmp5 * b * th3_dot * psi2_dot * tmp7)
-            + (2.0 * tmp5 * b * th3_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp15 * m * l * p1 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (2.0 * tmp15 * m * l * p1 * psi2_dot * psi3_dot)
-            + (2.0 * tmp15 * m * l * p1 * psi3_dot * tmp50 * omega_orbit)
-            + (2.0 * m * l * p2 * tmp50 * omega_orbit * radius_rate / radius)
-            + (2.0 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (2.0 * a * th3 * psi2_dot * psi3_dot)
-            + (2.0 * a * th3 * psi3_dot * tmp50 * omega_orbit)
-            + (2.0 * b * th1 * psi1_dot * psi3_dot * tmp1 * tmp7)
-            + (10.5 * tmp4 * c * l * gm * th1 / radius.powi(4))
-            + (1.5 * tmp4 * tmp5 * m * l * gm * p1 * tmp1 * tmp7 / radius.powi(3))
-            + (1.5 * tmp4 * tmp15 * m * l * gm * p2 * tmp1 / radius.powi(3))
-            + (3.0 * tmp14 * tmp15 * b * gm * th1 * tmp7 / radius.powi(3))
-            + (3.0 * tmp14 * b * gm * th1 * tmp7 / radius.powi(3))
-            + (3.0 * tmp14 * b * gm * th1 * tmp59 / radius.powi(3))
-            + (1.5 * tmp5 * a * l * gm * th3 * tmp1 / radius.powi(4))
-            + (3.0 * tmp5 * c * gm * th2 / radius.powi(3))
-            + (3.0 * c * gm * th1 * tmp7 / radius.powi(3))
-            + (4.0 * tmp48 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * omega_orbit)
-            + (4.0 * tmp48 * tmp4 * b * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp14 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp5 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit)
-            + (4.0 * tmp48 * tmp15 * b * th3 * tmp1 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot * tmp7)
-            + (4.0 * tmp5 * a * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + (4.0 * tmp15 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit)
-            + (4.0 * tmp15 * b * th3 * psi2_dot * psi3_dot)
-            + (4.0 * tmp15 * b * th3 * psi3_dot * tmp50 * omega_orbit)
-            + (6.0 * tmp4 * tmp5 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3))
-            + (6.0 * tmp14 * tmp5 * a * gm * th2 / radius.powi(3))
-            + (9.0 * tmp4 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4))
-            + (9.0 * tmp4 * tmp15 * b * l * gm * th1 / radius.powi(4))
-            + (tmp48 * tmp4 * tmp5 * c * th1_dot * omega_orbit)
-            + (tmp48 * tmp4 * tmp15 * m * l * p1 * tmp50 * tmp51)
-            + (tmp48 * tmp4 * a * th2_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp4 * a * th3 * tmp50 * tmp51)
-            + (tmp48 * tmp4 * b * th2_dot * tmp7 * omega_orbit)
-            + (tmp48 * tmp5 * m * l * p2_dot * tmp1 * tmp7 * omega_orbit)
-            + (0.5 * tmp48 * tmp5 * m * l * p3 * tmp50 * tmp1 * tmp51)
-            + (tmp48 * tmp5 * c * th1 * tmp50 * tmp1 * tmp51)
-            + (tmp48 * m * l * p1_dot * tmp1 * omega_orbit)
-            + (tmp48 * a * th2 * tmp50 * tmp1 * tmp7 * tmp51)
-            + (tmp48 * b * th3_dot * tmp1 * omega_orbit)
-            + (tmp52 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * tmp51)
-            + (tmp52 * tmp4 * tmp15 * m * l * p2 * tmp1 * tmp51)
-            + (tmp52 * tmp5 * c * th2 * tmp51)
-            + (0.5 * tmp52 * m * l * p3 * tmp7 * tmp51)
-            + (tmp52 * c * th1 * tmp7 * tmp51)
-            + (tmp4 * tmp15 * m * l * p1_dot * psi1_dot)
-            + (tmp4 * m * l * p2 * tmp54 * tmp1) + (tmp4 * a * th3_dot * psi1_dot)
-            + (tmp4 * c * th3_dot * psi1_dot) + (tmp14 * m * l * p3 * tmp54 * tmp7)
-            + (tmp5 * m * l * p1_dot * psi2_dot * tmp7)
-            + (tmp5 * m * l * p1_dot * tmp50 * tmp7 * omega_orbit)
-            + (tmp5 * a * th2 * tmp54) + (tmp5 * a * th2 * tmp55)
-            + (tmp5 * c * th1_dot * psi1_dot * tmp1) + (tmp5 * c * th1_dot * psi3_dot)
-            + (tmp15 * m * l * p2_dot * psi2_dot)
-            + (tmp15 * m * l * p2_dot * tmp50 * omega_orbit)
-            + (0.5 * m * l * gm * p3 * tmp7 / radius.powi(3))
-            + (a * th2_dot * psi1_dot * tmp1 * tmp7) + (a * th2_dot * psi3_dot * tmp7)
-            + (b * th1 * tmp54 * tmp7) + (b * th1 * tmp55 * tmp7)
-            + (b * th2_dot * psi1_dot * tmp1 * tmp7) + (b * th2_dot * psi3_dot * tmp7);
-        forcing_first[8] = (-7.5 * tmp14 * tmp5 * c * l * gm * th1 * tmp1 * tmp7
-            / radius.powi(4))
-            + (-7.5 * tmp14 * tmp15 * c * l * gm * th2 * tmp1 / radius.powi(4)) + tmp60
-            + tmp61 + tmp62
-            + (-2.0 * tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit)
-            + (-2.0 * tmp48 * tmp4 * tmp15 * m * l * p1 * psi1_dot * tmp1 * omega_orbit)
-            + tmp63 + (-2.0 * tmp48 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit)
-            + tmp64 + (-2.0 * tmp48 * tmp14 * c * th2 * psi1_dot * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * m * l * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit)
-            + (-2.0 * tmp48 * tmp5 * m * l * p1 * tmp50 * tmp1 * tmp7 * tmp51) + tmp65
-            + (-2.0 * tmp48 * tmp15 * m * l * p2 * psi2_dot * tmp1 * omega_orbit)
-            + (-2.0 * tmp48 * tmp15 * m * l * p2 * tmp50 * tmp1 * tmp51) + tmp66 + tmp67
-            + (-2.0 * tmp52 * tmp5 * m * l * p2 * tmp7 * tmp51) + tmp68
-            + (-2.0 * tmp4 * m * l * p2 * psi1_dot * psi2_dot) + tmp69
-            + (-2.0 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1) + tmp70
-            + (-2.0 * tmp15 * m * l * p1 * psi2_dot * tmp50 * omega_orbit) + tmp71
-            + tmp72
-            + (-2.0 * a * th2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius)
-            + tmp73 + (-2.0 * b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7)
-            + (-3.0 * tmp4 * tmp5 * c * gm * th1 * tmp1 / radius.powi(3)) + tmp74 + tmp75
-            + (-1.5 * tmp14 * tmp15 * m * l * gm * p1 / radius.powi(3)) + tmp76
-            + (-1.5 * c * l * gm * th2 * tmp1 / radius.powi(4)) + tmp77 + tmp78 + tmp79
-            + tmp80 + tmp81 + tmp82 + tmp83 + tmp84 + tmp85
-            + (-tmp48 * tmp4 * m * l * p2_dot * omega_orbit) + tmp86 + tmp87
-            + (-tmp48 * m * l * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + tmp88 + (-0.5 * tmp52 * tmp4 * tmp5 * m * l * p3 * tmp1 * tmp51)
-            + (-tmp52 * tmp4 * tmp5 * c * th1 * tmp1 * tmp51) + tmp89
-            + (-tmp52 * tmp14 * tmp15 * m * l * p1 * tmp51) + tmp90
-            + (-tmp52 * m * l * p1 * tmp51) + tmp91 + tmp92 + tmp93
-            + (-tmp4 * m * l * p3_dot * psi1_dot * tmp7) + tmp94 + tmp95
-            + (-tmp4 * c * th2 * tmp54 * tmp1 * tmp7)
-            + (-tmp14 * tmp5 * m * l * p2 * tmp54 * tmp7)
-            + (-0.5 * tmp14 * m * l * p1 * tmp54) + tmp96
-            + (-tmp5 * m * l * p3 * tmp50 * omega_orbit * radius_rate / radius) + tmp97
-            + tmp98 + (-tmp15 * m * l * p1 * tmp53) + (-tmp15 * m * l * p1 * tmp51)
-            + (-0.5 * m * l * gm * p1 / radius.powi(3))
-            + (-m * l * p2_dot * psi1_dot * tmp1) + (-m * l * p2_dot * psi3_dot) + tmp99
-            + tmp100 + tmp101 + tmp102 + tmp103 + tmp104 + tmp105 + tmp106
-            + (7.5 * tmp14 * c * l * gm * th2 * tmp1 / radius.powi(4)) + tmp107 + tmp108
-            + (2.0 * tmp48 * tmp4 * tmp5 * m * l * p2 * psi1_dot * tmp1 * tmp7
-                * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit)
-            + (2.0 * tmp48 * tmp4 * m * l * p2 * omega_orbit * radius_rate / radius)
-            + tmp109 + (2.0 * tmp48 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit)
-            + (2.0 * tmp48 * tmp14 * tmp5 * c * th1 * psi1_dot * omega_orbit) + tmp110
-            + (2.0 * tmp48 * tmp5 * a * th2 * tmp1 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp48 * m * l * p2 * psi2_dot * tmp1 * omega_orbit)
-            + (2.0 * tmp48 * b * th1 * tmp1 * tmp7 * omega_orbit * radius_rate / radius)
-            + tmp111 + (2.0 * tmp52 * tmp15 * m * l * p1 * tmp51) + tmp112
-            + (2.0 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp7)
-            + (2.0 * tmp4 * tmp5 * m * l * p1 * psi1_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot)
-            + (2.0 * tmp4 * tmp15 * m * l * p2 * psi1_dot * tmp50 * omega_orbit) + tmp113
-            + (2.0 * tmp5 * m * l * p2 * psi2_dot * tmp50 * tmp7 * omega_orbit)
-            + (2.0 * tmp5 * b * th1 * tmp50 * omega_orbit * radius_rate / radius)
-            + (2.0 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1) + tmp114 + tmp115
-            + tmp116 + (2.0 * c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7) + tmp117
-            + tmp118 + tmp119
-            + (3.0 * tmp4 * c * gm * th2 * tmp1 * tmp7 / radius.powi(3))
-            + (1.5 * tmp14 * tmp5 * m * l * gm * p2 * tmp7 / radius.powi(3))
-            + (1.5 * tmp14 * m * l * gm * p1 / radius.powi(3)) + tmp120 + tmp121 + tmp122
-            + tmp123 + tmp124 + tmp125 + tmp126 + tmp127 + tmp128 + tmp129
-            + (tmp48 * tmp4 * tmp5 * c * th2 * tmp50 * tmp51)
-            + (tmp48 * tmp4 * m * l * p1 * psi1_dot * tmp1 * omega_orbit)
-            + (tmp48 * tmp4 * m * l * p3 * psi2_dot * tmp7 * omega_orbit)
-            + (0.5 * tmp48 * tmp4 * m * l * p3 * tmp50 * tmp7 * tmp51)
-            + (tmp48 * tmp4 * c * th1 * tmp50 * tmp7 * tmp51)
-            + (tmp48 * tmp14 * tmp5 * m * l * p3 * psi1_dot * omega_orbit) + tmp130
-            + tmp131 + (tmp48 * m * l * p2 * tmp50 * tmp1 * tmp51)
-            + (tmp48 * m * l * p3_dot * tmp1 * tmp7 * omega_orbit) + tmp132 + tmp133
-            + tmp134 + (tmp52 * tmp4 * c * th2 * tmp1 * tmp7 * tmp51)
-            + (tmp52 * tmp14 * tmp5 * m * l * p2 * tmp7 * tmp51)
-            + (0.5 * tmp52 * tmp14 * m * l * p1 * tmp51) + tmp135
-            + (0.5 * tmp4 * tmp5 * m * l * p3 * tmp54 * tmp1) + tmp136
-            + (tmp4 * tmp5 * c * th1 * tmp54 * tmp1) + tmp137 + tmp138
-            + (tmp14 * tmp15 * m * l * p1 * tmp54) + tmp139
-            + (tmp5 * m * l * p2 * tmp53 * tmp7) + (tmp5 * m * l * p2 * tmp7 * tmp51)
-            + (tmp5 * m * l * p3_dot * psi2_dot)
-            + (tmp5 * m * l * p3_dot * tmp50 * omega_orbit) + tmp140 + tmp141 + tmp142
-            + tmp143 + (m * l * p1 * psi2_dot * tmp50 * omega_orbit)
-            + (0.5 * m * l * p1 * tmp53) + (0.5 * m * l * p1 * tmp51)
-            + (m * l * p3 * psi1_dot * psi2_dot * tmp1 * tmp7) + tmp144 + tmp145 + tmp146
-            + tmp147;
-        (mass_zeroth, mass_first, forcing_zeroth, forcing_first)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RobeKanePaperGravity {
-    /// The generalized speeds.
-    pub const SPEEDS: [&'static str; 3] = ["w1", "w2", "w3"];
-    /// The first-order state of [`Self::speed_state_rhs`], in order.
-    pub const SPEED_STATE: [&'static str; 18] = [
-        "p1",
-        "p2",
-        "p3",
-        "p1.dot()",
-        "p2.dot()",
-        "p3.dot()",
-        "w1",
-        "w2",
-        "w3",
-        "th1",
-        "th2",
-        "th3",
-        "th1.dot()",
-        "th2.dot()",
-        "th3.dot()",
-        "psi1",
-        "psi2",
-        "psi3",
-    ];
-    /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
-    pub fn speed_kinematics(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) {
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let omega_orbit = u[0];
-        let tmp0 = psi2.cos();
-        let tmp1 = psi3.cos();
-        let tmp2 = psi3.sin();
-        let tmp3 = psi2.sin();
-        let tmp4 = psi1.cos();
-        let tmp5 = psi1.sin();
-        let mut speed_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            3,
-            3,
-        >::zeros();
-        speed_matrix[(0, 0)] = tmp0 * tmp1;
-        speed_matrix[(0, 1)] = tmp2;
-        speed_matrix[(1, 0)] = -tmp0 * tmp2;
-        speed_matrix[(1, 1)] = tmp1;
-        speed_matrix[(2, 0)] = tmp3;
-        speed_matrix[(2, 2)] = 1.0;
-        let mut speed_offset = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        speed_offset[0] = (-tmp4 * tmp1 * tmp3 * omega_orbit)
-            + (tmp5 * tmp2 * omega_orbit);
-        speed_offset[1] = (tmp4 * tmp3 * tmp2 * omega_orbit)
-            + (tmp1 * tmp5 * omega_orbit);
-        speed_offset[2] = tmp4 * tmp0 * omega_orbit;
-        (speed_matrix, speed_offset)
-    }
-    /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
-    pub fn speed_rates_at_rest(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> ::lagrange_runtime::nalgebra::SVector<f64, 3> {
-        let psi1 = q[6];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let psi1_dot = q_dot[6];
-        let psi2_dot = q_dot[7];
-        let psi3_dot = q_dot[8];
-        let omega_orbit = u[0];
-        let radius = u[1];
-        let radius_rate = u[2];
-        let tmp0 = psi1.sin();
-        let tmp1 = psi3.sin();
-        let tmp2 = 1.0 / radius;
-        let tmp3 = psi1.cos();
-        let tmp4 = psi2.cos();
-        let tmp5 = psi3.cos();
-        let tmp6 = psi2.sin();
-        let mut speed_rates = ::lagrange_runtime::nalgebra::SVector::<f64, 3>::zeros();
-        speed_rates[0] = (-2.0 * tmp0 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-tmp3 * tmp4 * tmp5 * psi2_dot * omega_orbit)
-            + (-tmp4 * psi1_dot * psi3_dot * tmp1) + (-tmp5 * psi1_dot * psi2_dot * tmp6)
-            + (2.0 * tmp3 * tmp5 * tmp6 * omega_orbit * radius_rate / radius)
-            + (tmp3 * psi1_dot * tmp1 * omega_orbit)
-            + (tmp3 * psi3_dot * tmp6 * tmp1 * omega_orbit)
-            + (tmp5 * psi1_dot * tmp0 * tmp6 * omega_orbit)
-            + (tmp5 * psi2_dot * psi3_dot) + (tmp5 * psi3_dot * tmp0 * omega_orbit);
-        speed_rates[1] = (-2.0 * tmp3 * tmp6 * tmp1 * omega_orbit * radius_rate / radius)
-            + (-2.0 * tmp5 * tmp0 * omega_orbit * radius_rate / radius)
-            + (-tmp4 * tmp5 * psi1_dot * psi3_dot)
-            + (-psi1_dot * tmp0 * tmp6 * tmp1 * omega_orbit)
-            + (-psi2_dot * psi3_dot * tmp1) + (-psi3_dot * tmp0 * tmp1 * omega_orbit)
-            + (tmp3 * tmp4 * psi2_dot * tmp1 * omega_orbit)
-            + (tmp3 * tmp5 * psi1_dot * omega_orbit)
-            + (tmp3 * tmp5 * psi3_dot * tmp6 * omega_orbit)
-            + (psi1_dot * psi2_dot * tmp6 * tmp1);
-        speed_rates[2] = (-2.0 * tmp3 * tmp4 * omega_orbit * radius_rate / radius)
-            + (-tmp3 * psi2_dot * tmp6 * omega_orbit)
-            + (-tmp4 * psi1_dot * tmp0 * omega_orbit) + (tmp4 * psi1_dot * psi2_dot);
-        speed_rates
-    }
-    /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
-    /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
-    /// motion, and the speeds' rates `W q̈_r + b`.
-    pub fn speed_state_rhs(
-        &self,
-        t: f64,
-        y: &::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 18>,
-        ::lagrange_runtime::Error,
-    > {
-        let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
-        let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
-        let mut speeds = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
-        q[0] = y[0];
-        q[1] = y[1];
-        q[2] = y[2];
-        q_dot[0] = y[3];
-        q_dot[1] = y[4];
-        q_dot[2] = y[5];
-        speeds[0] = y[6];
-        speeds[1] = y[7];
-        speeds[2] = y[8];
-        q[3] = y[9];
-        q[4] = y[10];
-        q[5] = y[11];
-        q_dot[3] = y[12];
-        q_dot[4] = y[13];
-        q_dot[5] = y[14];
-        q[6] = y[15];
-        q[7] = y[16];
-        q[8] = y[17];
-        let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
-        let replaced = ::lagrange_runtime::solve_general(
-            speed_matrix,
-            &(speeds - speed_offset),
-        )?;
-        q_dot[6] = replaced[0];
-        q_dot[7] = replaced[1];
-        q_dot[8] = replaced[2];
-        let q_ddot = ::lagrange_runtime::Mechanical::<
-            9,
-            3,
-        >::accelerations(self, t, &q, &q_dot, u)?;
-        let speed_rates = speed_matrix
-            * <::lagrange_runtime::nalgebra::SVector<
-                f64,
+    impl super::RobeKanePaperGravity {
+        /// The generalized speeds.
+        pub const SPEEDS: [&'static ::core::primitive::str; 3] = ["w1", "w2", "w3"];
+        /// The first-order state of [`Self::speed_state_rhs`], in order.
+        pub const SPEED_STATE: [&'static ::core::primitive::str; 18] = [
+            "p1",
+            "p2",
+            "p3",
+            "p1.dot()",
+            "p2.dot()",
+            "p3.dot()",
+            "w1",
+            "w2",
+            "w3",
+            "th1",
+            "th2",
+            "th3",
+            "th1.dot()",
+            "th2.dot()",
+            "th3.dot()",
+            "psi1",
+            "psi2",
+            "psi3",
+        ];
+        /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
+        pub fn speed_kinematics(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) {
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let omega_orbit = u[0];
+            let tmp0 = psi2.cos();
+            let tmp1 = psi3.cos();
+            let tmp2 = psi3.sin();
+            let tmp3 = psi2.sin();
+            let tmp4 = psi1.cos();
+            let tmp5 = psi1.sin();
+            let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
                 3,
-            >>::from([q_ddot[6], q_ddot[7], q_ddot[8]])
-            + self.speed_rates_at_rest(t, &q, &q_dot, u);
-        let mut y_dot = <::lagrange_runtime::nalgebra::SVector<f64, 18>>::zeros();
-        y_dot[0] = q_dot[0];
-        y_dot[1] = q_dot[1];
-        y_dot[2] = q_dot[2];
-        y_dot[3] = q_ddot[0];
-        y_dot[4] = q_ddot[1];
-        y_dot[5] = q_ddot[2];
-        y_dot[6] = speed_rates[0];
-        y_dot[7] = speed_rates[1];
-        y_dot[8] = speed_rates[2];
-        y_dot[9] = q_dot[3];
-        y_dot[10] = q_dot[4];
-        y_dot[11] = q_dot[5];
-        y_dot[12] = q_ddot[3];
-        y_dot[13] = q_ddot[4];
-        y_dot[14] = q_ddot[5];
-        y_dot[15] = q_dot[6];
-        y_dot[16] = q_dot[7];
-        y_dot[17] = q_dot[8];
-        Ok(y_dot)
+                3,
+            >>::zeros();
+            speed_matrix[(0, 0)] = tmp0 * tmp1;
+            speed_matrix[(0, 1)] = tmp2;
+            speed_matrix[(1, 0)] = -tmp0 * tmp2;
+            speed_matrix[(1, 1)] = tmp1;
+            speed_matrix[(2, 0)] = tmp3;
+            speed_matrix[(2, 2)] = 1f64;
+            let mut speed_offset = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            speed_offset[0] = -tmp4 * tmp1 * tmp3 * omega_orbit
+                + tmp5 * tmp2 * omega_orbit;
+            speed_offset[1] = tmp4 * tmp3 * tmp2 * omega_orbit
+                + tmp1 * tmp5 * omega_orbit;
+            speed_offset[2] = tmp4 * tmp0 * omega_orbit;
+            (speed_matrix, speed_offset)
+        }
+        /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
+        pub fn speed_rates_at_rest(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3> {
+            let psi1 = q[6];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let psi1_dot = q_dot[6];
+            let psi2_dot = q_dot[7];
+            let psi3_dot = q_dot[8];
+            let omega_orbit = u[0];
+            let radius = u[1];
+            let radius_rate = u[2];
+            let tmp0 = psi1.sin();
+            let tmp1 = psi3.sin();
+            let tmp2 = 1f64 / radius;
+            let tmp3 = psi1.cos();
+            let tmp4 = psi2.cos();
+            let tmp5 = psi3.cos();
+            let tmp6 = psi2.sin();
+            let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            speed_rates[0] = -(2f64 * tmp0 * tmp1 * omega_orbit * radius_rate / radius)
+                - tmp3 * tmp4 * tmp5 * psi2_dot * omega_orbit
+                - tmp4 * psi1_dot * psi3_dot * tmp1 - tmp5 * psi1_dot * psi2_dot * tmp6
+                + 2f64 * tmp3 * tmp5 * tmp6 * omega_orbit * radius_rate / radius
+                + tmp3 * psi1_dot * tmp1 * omega_orbit
+                + tmp3 * psi3_dot * tmp6 * tmp1 * omega_orbit
+                + tmp5 * psi1_dot * tmp0 * tmp6 * omega_orbit
+                + tmp5 * psi2_dot * psi3_dot + tmp5 * psi3_dot * tmp0 * omega_orbit;
+            speed_rates[1] = -(2f64 * tmp3 * tmp6 * tmp1 * omega_orbit * radius_rate
+                / radius) - 2f64 * tmp5 * tmp0 * omega_orbit * radius_rate / radius
+                - tmp4 * tmp5 * psi1_dot * psi3_dot
+                - psi1_dot * tmp0 * tmp6 * tmp1 * omega_orbit
+                - psi2_dot * psi3_dot * tmp1 - psi3_dot * tmp0 * tmp1 * omega_orbit
+                + tmp3 * tmp4 * psi2_dot * tmp1 * omega_orbit
+                + tmp3 * tmp5 * psi1_dot * omega_orbit
+                + tmp3 * tmp5 * psi3_dot * tmp6 * omega_orbit
+                + psi1_dot * psi2_dot * tmp6 * tmp1;
+            speed_rates[2] = -(2f64 * tmp3 * tmp4 * omega_orbit * radius_rate / radius)
+                - tmp3 * psi2_dot * tmp6 * omega_orbit
+                - tmp4 * psi1_dot * tmp0 * omega_orbit + tmp4 * psi1_dot * psi2_dot;
+            speed_rates
+        }
+        /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced
+        /// rates from the speeds (`W q̇_r = u − Z`), the accelerations from the equations of
+        /// motion, and the speeds' rates `W q̈_r + b`.
+        pub fn speed_state_rhs(
+            &self,
+            t: ::core::primitive::f64,
+            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::Error,
+        > {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            let mut speeds = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                3,
+            >>::zeros();
+            q[0] = y[0];
+            q[1] = y[1];
+            q[2] = y[2];
+            q_dot[0] = y[3];
+            q_dot[1] = y[4];
+            q_dot[2] = y[5];
+            speeds[0] = y[6];
+            speeds[1] = y[7];
+            speeds[2] = y[8];
+            q[3] = y[9];
+            q[4] = y[10];
+            q[5] = y[11];
+            q_dot[3] = y[12];
+            q_dot[4] = y[13];
+            q_dot[5] = y[14];
+            q[6] = y[15];
+            q[7] = y[16];
+            q[8] = y[17];
+            let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
+            let replaced = ::lagrange_runtime::solve_general(
+                speed_matrix,
+                &(speeds - speed_offset),
+            )?;
+            q_dot[6] = replaced[0];
+            q_dot[7] = replaced[1];
+            q_dot[8] = replaced[2];
+            let q_ddot = ::lagrange_runtime::Mechanical::<
+                9,
+                3,
+            >::accelerations(self, t, &q, &q_dot, u)?;
+            let speed_rates = speed_matrix
+                * <::lagrange_runtime::nalgebra::SVector<
+                    ::core::primitive::f64,
+                    3,
+                >>::from([q_ddot[6], q_ddot[7], q_ddot[8]])
+                + self.speed_rates_at_rest(t, &q, &q_dot, u);
+            let mut y_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                18,
+            >>::zeros();
+            y_dot[0] = q_dot[0];
+            y_dot[1] = q_dot[1];
+            y_dot[2] = q_dot[2];
+            y_dot[3] = q_ddot[0];
+            y_dot[4] = q_ddot[1];
+            y_dot[5] = q_ddot[2];
+            y_dot[6] = speed_rates[0];
+            y_dot[7] = speed_rates[1];
+            y_dot[8] = speed_rates[2];
+            y_dot[9] = q_dot[3];
+            y_dot[10] = q_dot[4];
+            y_dot[11] = q_dot[5];
+            y_dot[12] = q_ddot[3];
+            y_dot[13] = q_ddot[4];
+            y_dot[14] = q_ddot[5];
+            y_dot[15] = q_dot[6];
+            y_dot[16] = q_dot[7];
+            y_dot[17] = q_dot[8];
+            ::core::result::Result::Ok(y_dot)
+        }
     }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl RobeKanePaperGravity {
-    /// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.
-    pub fn generalized_forces(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-    ) -> ::lagrange_runtime::nalgebra::SVector<f64, 9> {
-        let p1 = q[0];
-        let p2 = q[1];
-        let p3 = q[2];
-        let th1 = q[3];
-        let th2 = q[4];
-        let th3 = q[5];
-        let psi2 = q[7];
-        let psi3 = q[8];
-        let m = self.m;
-        let a = self.a;
-        let b = self.b;
-        let c = self.c;
-        let l = self.l;
-        let gm = self.gm;
-        let radius = u[1];
-        let tmp0 = 1.0 / radius.powi(3);
-        let tmp1 = psi2.cos();
-        let tmp2 = tmp1 * tmp1;
-        let tmp3 = psi3.cos();
-        let tmp4 = psi3.sin();
-        let tmp5 = (-1.5 * tmp2 * l * (tmp4 * tmp4)) + (0.5 * l);
-        let tmp6 = psi2.sin();
-        let tmp7 = th1.cos();
-        let tmp8 = th3.cos();
-        let tmp9 = th2.sin();
-        let tmp10 = th1.sin();
-        let tmp11 = th3.sin();
-        let tmp12 = (-tmp7 * tmp8 * tmp9) + (tmp10 * tmp11);
-        let tmp13 = (tmp7 * tmp11) + (tmp8 * tmp10 * tmp9);
-        let tmp14 = th2.cos();
-        let tmp15 = (tmp12 * tmp6) + (-tmp13 * tmp1 * tmp4)
-            + (tmp14 * tmp8 * tmp1 * tmp3);
-        let tmp16 = (tmp7 * tmp14 * tmp6) + (tmp14 * tmp1 * tmp10 * tmp4)
-            + (tmp1 * tmp3 * tmp9);
-        let tmp17 = 1.0 / radius;
-        let tmp18 = (tmp7 * tmp9 * tmp11) + (tmp8 * tmp10);
-        let tmp19 = (-tmp10 * tmp9 * tmp11) + (tmp7 * tmp8);
-        let tmp20 = (tmp18 * tmp6) + (-tmp19 * tmp1 * tmp4)
-            + (-tmp14 * tmp1 * tmp3 * tmp11);
-        let tmp21 = (-5.0
-            * ((0.5 * tmp15 * tmp13 * l / radius) + (0.5 * tmp20 * tmp19 * l / radius)
-                + (-0.5 * tmp16 * tmp14 * l * tmp10 / radius))) + 1.0;
-        let tmp22 = (((tmp15 * tmp16 * a) + (-tmp15 * tmp16 * c)) * tmp21)
-            + (0.5 * tmp15 * tmp14 * c * l * tmp10 / radius)
-            + (0.5 * tmp16 * tmp13 * a * l / radius)
-            + (-0.5 * tmp15 * tmp14 * a * l * tmp10 / radius)
-            + (-0.5 * tmp16 * tmp13 * c * l / radius);
-        let tmp23 = (((tmp15 * tmp20 * b) + (-tmp15 * tmp20 * a)) * tmp21)
-            + (0.5 * tmp15 * tmp19 * b * l / radius)
-            + (0.5 * tmp20 * tmp13 * b * l / radius)
-            + (-0.5 * tmp15 * tmp19 * a * l / radius)
-            + (-0.5 * tmp20 * tmp13 * a * l / radius);
-        let tmp24 = (((tmp20 * tmp16 * c) + (-tmp20 * tmp16 * b)) * tmp21)
-            + (0.5 * tmp20 * tmp14 * b * l * tmp10 / radius)
-            + (0.5 * tmp19 * tmp16 * c * l / radius)
-            + (-0.5 * tmp20 * tmp14 * c * l * tmp10 / radius)
-            + (-0.5 * tmp19 * tmp16 * b * l / radius);
-        let tmp25 = l + p2;
-        let tmp26 = (-2.5 * tmp1 * l * tmp4 / radius) + 1.0;
-        let tmp27 = (-tmp1 * tmp3 * c * tmp6) + (tmp1 * tmp3 * a * tmp6);
-        let tmp28 = (tmp26 * ((-tmp1 * c * tmp6 * tmp4) + (tmp1 * b * tmp6 * tmp4)))
-            + (-0.5 * c * l * tmp6 / radius) + (0.5 * b * l * tmp6 / radius);
-        let tmp29 = (tmp26 * ((-tmp2 * tmp3 * b * tmp4) + (tmp2 * tmp3 * a * tmp4)))
-            + (-0.5 * tmp1 * tmp3 * b * l / radius)
-            + (0.5 * tmp1 * tmp3 * a * l / radius);
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 9>::zeros();
-        forcing[0] = -1.5 * tmp2 * tmp3 * m * l * gm * tmp4 / radius.powi(3);
-        forcing[1] = -tmp5 * m * gm / radius.powi(3);
-        forcing[2] = -1.5 * tmp1 * m * l * gm * tmp6 * tmp4 / radius.powi(3);
-        forcing[3] = (-3.0 * tmp22 * tmp14 * gm * tmp11 / radius.powi(3))
-            + (3.0 * tmp23 * gm * tmp9 / radius.powi(3))
-            + (3.0 * tmp24 * tmp14 * tmp8 * gm / radius.powi(3));
-        forcing[4] = (3.0 * tmp22 * tmp8 * gm / radius.powi(3))
-            + (3.0 * tmp24 * gm * tmp11 / radius.powi(3));
-        forcing[5] = 3.0 * tmp23 * gm / radius.powi(3);
-        forcing[6] = (-1.5 * ((-tmp25 * tmp6) + (-tmp1 * p3 * tmp4)) * tmp2 * tmp3 * m
-            * l * gm * tmp4 / radius.powi(3))
-            + (-3.0 * tmp26 * tmp27 * tmp1 * gm * tmp4 / radius.powi(3))
-            + (-1.5 * tmp1 * ((tmp1 * tmp3 * tmp25) + (tmp1 * p1 * tmp4)) * m * l * gm
-                * tmp6 * tmp4 / radius.powi(3))
-            + (-tmp5 * ((-tmp1 * tmp3 * p3) + (p1 * tmp6)) * m * gm / radius.powi(3))
-            + (3.0 * tmp23 * tmp16 * gm / radius.powi(3))
-            + (3.0 * tmp22 * tmp20 * gm / radius.powi(3))
-            + (3.0 * tmp24 * tmp15 * gm / radius.powi(3))
-            + (3.0 * tmp28 * tmp1 * tmp3 * gm / radius.powi(3))
-            + (3.0 * tmp29 * gm * tmp6 / radius.powi(3));
-        forcing[7] = (-1.5 * ((tmp25 * tmp4) + (-tmp3 * p1)) * tmp1 * m * l * gm * tmp6
-            * tmp4 / radius.powi(3))
-            + (-1.5 * tmp2 * (tmp3 * tmp3) * m * l * gm * p3 * tmp4 / radius.powi(3))
-            + (tmp5 * m * gm * p3 * tmp4 / radius.powi(3))
-            + (3.0 * tmp23 * ((-tmp14 * tmp3 * tmp10) + (tmp9 * tmp4)) * gm
-                / radius.powi(3))
-            + (3.0 * tmp22 * ((tmp19 * tmp3) + (-tmp14 * tmp11 * tmp4)) * gm
-                / radius.powi(3))
-            + (3.0 * tmp24 * ((tmp13 * tmp3) + (tmp14 * tmp8 * tmp4)) * gm
-                / radius.powi(3)) + (3.0 * tmp28 * gm * tmp4 / radius.powi(3))
-            + (3.0 * tmp26 * tmp27 * tmp3 * gm / radius.powi(3));
-        forcing[8] = (-tmp5 * m * gm * p1 / radius.powi(3))
-            + (3.0 * tmp23 * tmp7 * tmp14 * gm / radius.powi(3))
-            + (3.0 * tmp22 * tmp18 * gm / radius.powi(3))
-            + (3.0 * tmp24 * tmp12 * gm / radius.powi(3))
-            + (3.0 * tmp29 * gm / radius.powi(3))
-            + (1.5 * tmp2 * tmp3 * m * l * tmp25 * gm * tmp4 / radius.powi(3));
-        forcing
+    impl super::RobeKanePaperGravity {
+        /// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.
+        pub fn generalized_forces(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9> {
+            let p1 = q[0];
+            let p2 = q[1];
+            let p3 = q[2];
+            let th1 = q[3];
+            let th2 = q[4];
+            let th3 = q[5];
+            let psi2 = q[7];
+            let psi3 = q[8];
+            let m = self.m;
+            let a = self.a;
+            let b = self.b;
+            let c = self.c;
+            let l = self.l;
+            let gm = self.gm;
+            let radius = u[1];
+            let tmp0 = 1f64 / radius.powi(3);
+            let tmp1 = psi2.cos();
+            let tmp2 = tmp1 * tmp1;
+            let tmp3 = psi3.cos();
+            let tmp4 = psi3.sin();
+            let tmp5 = -(1.5f64 * tmp2 * l * (tmp4 * tmp4)) + 0.5f64 * l;
+            let tmp6 = psi2.sin();
+            let tmp7 = th1.cos();
+            let tmp8 = th3.cos();
+            let tmp9 = th2.sin();
+            let tmp10 = th1.sin();
+            let tmp11 = th3.sin();
+            let tmp12 = -tmp7 * tmp8 * tmp9 + tmp10 * tmp11;
+            let tmp13 = tmp7 * tmp11 + tmp8 * tmp10 * tmp9;
+            let tmp14 = th2.cos();
+            let tmp15 = tmp12 * tmp6 - tmp13 * tmp1 * tmp4 + tmp14 * tmp8 * tmp1 * tmp3;
+            let tmp16 = tmp7 * tmp14 * tmp6 + tmp14 * tmp1 * tmp10 * tmp4
+                + tmp1 * tmp3 * tmp9;
+            let tmp17 = 1f64 / radius;
+            let tmp18 = tmp7 * tmp9 * tmp11 + tmp8 * tmp10;
+            let tmp19 = -tmp10 * tmp9 * tmp11 + tmp7 * tmp8;
+            let tmp20 = tmp18 * tmp6 - tmp19 * tmp1 * tmp4 - tmp14 * tmp1 * tmp3 * tmp11;
+            let tmp21 = -(5f64
+                * (0.5f64 * tmp15 * tmp13 * l / radius
+                    + 0.5f64 * tmp20 * tmp19 * l / radius
+                    - 0.5f64 * tmp16 * tmp14 * l * tmp10 / radius)) + 1f64;
+            let tmp22 = (tmp15 * tmp16 * a - tmp15 * tmp16 * c) * tmp21
+                + 0.5f64 * tmp15 * tmp14 * c * l * tmp10 / radius
+                + 0.5f64 * tmp16 * tmp13 * a * l / radius
+                - 0.5f64 * tmp15 * tmp14 * a * l * tmp10 / radius
+                - 0.5f64 * tmp16 * tmp13 * c * l / radius;
+            let tmp23 = (tmp15 * tmp20 * b - tmp15 * tmp20 * a) * tmp21
+                + 0.5f64 * tmp15 * tmp19 * b * l / radius
+                + 0.5f64 * tmp20 * tmp13 * b * l / radius
+                - 0.5f64 * tmp15 * tmp19 * a * l / radius
+                - 0.5f64 * tmp20 * tmp13 * a * l / radius;
+            let tmp24 = (tmp20 * tmp16 * c - tmp20 * tmp16 * b) * tmp21
+                + 0.5f64 * tmp20 * tmp14 * b * l * tmp10 / radius
+                + 0.5f64 * tmp19 * tmp16 * c * l / radius
+                - 0.5f64 * tmp20 * tmp14 * c * l * tmp10 / radius
+                - 0.5f64 * tmp19 * tmp16 * b * l / radius;
+            let tmp25 = l + p2;
+            let tmp26 = -(2.5f64 * tmp1 * l * tmp4 / radius) + 1f64;
+            let tmp27 = -tmp1 * tmp3 * c * tmp6 + tmp1 * tmp3 * a * tmp6;
+            let tmp28 = tmp26 * (-tmp1 * c * tmp6 * tmp4 + tmp1 * b * tmp6 * tmp4)
+                - 0.5f64 * c * l * tmp6 / radius + 0.5f64 * b * l * tmp6 / radius;
+            let tmp29 = tmp26 * (-tmp2 * tmp3 * b * tmp4 + tmp2 * tmp3 * a * tmp4)
+                - 0.5f64 * tmp1 * tmp3 * b * l / radius
+                + 0.5f64 * tmp1 * tmp3 * a * l / radius;
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                9,
+            >>::zeros();
+            forcing[0] = -(1.5f64 * tmp2 * tmp3 * m * l * gm * tmp4 / radius.powi(3));
+            forcing[1] = -tmp5 * m * gm / radius.powi(3);
+            forcing[2] = -(1.5f64 * tmp1 * m * l * gm * tmp6 * tmp4 / radius.powi(3));
+            forcing[3] = -(3f64 * tmp22 * tmp14 * gm * tmp11 / radius.powi(3))
+                + 3f64 * tmp23 * gm * tmp9 / radius.powi(3)
+                + 3f64 * tmp24 * tmp14 * tmp8 * gm / radius.powi(3);
+            forcing[4] = 3f64 * tmp22 * tmp8 * gm / radius.powi(3)
+                + 3f64 * tmp24 * gm * tmp11 / radius.powi(3);
+            forcing[5] = 3f64 * tmp23 * gm / radius.powi(3);
+            forcing[6] = -(1.5f64 * (-tmp25 * tmp6 - tmp1 * p3 * tmp4) * tmp2 * tmp3 * m
+                * l * gm * tmp4 / radius.powi(3))
+                - 3f64 * tmp26 * tmp27 * tmp1 * gm * tmp4 / radius.powi(3)
+                - 1.5f64 * tmp1 * (tmp1 * tmp3 * tmp25 + tmp1 * p1 * tmp4) * m * l * gm
+                    * tmp6 * tmp4 / radius.powi(3)
+                - tmp5 * (-tmp1 * tmp3 * p3 + p1 * tmp6) * m * gm / radius.powi(3)
+                + 3f64 * tmp23 * tmp16 * gm / radius.powi(3)
+                + 3f64 * tmp22 * tmp20 * gm / radius.powi(3)
+                + 3f64 * tmp24 * tmp15 * gm / radius.powi(3)
+                + 3f64 * tmp28 * tmp1 * tmp3 * gm / radius.powi(3)
+                + 3f64 * tmp29 * gm * tmp6 / radius.powi(3);
+            forcing[7] = -(1.5f64 * (tmp25 * tmp4 - tmp3 * p1) * tmp1 * m * l * gm * tmp6
+                * tmp4 / radius.powi(3))
+                - 1.5f64 * tmp2 * (tmp3 * tmp3) * m * l * gm * p3 * tmp4 / radius.powi(3)
+                + tmp5 * m * gm * p3 * tmp4 / radius.powi(3)
+                + 3f64 * tmp23 * (-tmp14 * tmp3 * tmp10 + tmp9 * tmp4) * gm
+                    / radius.powi(3)
+                + 3f64 * tmp22 * (tmp19 * tmp3 - tmp14 * tmp11 * tmp4) * gm
+                    / radius.powi(3)
+                + 3f64 * tmp24 * (tmp13 * tmp3 + tmp14 * tmp8 * tmp4) * gm
+                    / radius.powi(3) + 3f64 * tmp28 * gm * tmp4 / radius.powi(3)
+                + 3f64 * tmp26 * tmp27 * tmp3 * gm / radius.powi(3);
+            forcing[8] = -tmp5 * m * gm * p1 / radius.powi(3)
+                + 3f64 * tmp23 * tmp7 * tmp14 * gm / radius.powi(3)
+                + 3f64 * tmp22 * tmp18 * gm / radius.powi(3)
+                + 3f64 * tmp24 * tmp12 * gm / radius.powi(3)
+                + 3f64 * tmp29 * gm / radius.powi(3)
+                + 1.5f64 * tmp2 * tmp3 * m * l * tmp25 * gm * tmp4 / radius.powi(3);
+            forcing
+        }
     }
 }

@@ -7,613 +7,387 @@
 /// slug, ft, s, lb, rad.
 ///
 /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(
+    ::core::clone::Clone,
+    ::core::marker::Copy,
+    ::core::fmt::Debug,
+    ::core::cmp::PartialEq
+)]
 pub struct StationCableCounterweight {
     /// Orbit rate ω, rad/s.
-    pub omega: f64,
+    pub omega: ::core::primitive::f64,
     /// Nominal spin rate s of the cable line relative to the local vertical, rad/s.
-    pub s: f64,
+    pub s: ::core::primitive::f64,
     /// Station mass, slug.
-    pub m1: f64,
+    pub m1: ::core::primitive::f64,
     /// Counterweight mass, slug.
-    pub m2: f64,
+    pub m2: ::core::primitive::f64,
     /// Station attachment arm (attachment point to mass centre), ft.
-    pub rho1: f64,
+    pub rho1: ::core::primitive::f64,
     /// Counterweight attachment arm, ft.
-    pub rho2: f64,
+    pub rho2: ::core::primitive::f64,
     /// Station moment of inertia about its spin axis, slug·ft².
-    pub i1: f64,
+    pub i1: ::core::primitive::f64,
     /// Counterweight moment of inertia about its spin axis, slug·ft².
-    pub i2: f64,
+    pub i2: ::core::primitive::f64,
     /// Cable spring constant, lb/ft.
-    pub k: f64,
+    pub k: ::core::primitive::f64,
     /// Unstressed cable length, ft.
-    pub l0: f64,
+    pub l0: ::core::primitive::f64,
     /// Station rotational restoring constant, ft·lb/rad.
-    pub c1: f64,
+    pub c1: ::core::primitive::f64,
     /// Counterweight rotational restoring constant, ft·lb/rad.
-    pub c2: f64,
+    pub c2: ::core::primitive::f64,
     /// Station rotational damping constant, ft·lb·s/rad.
-    pub k1: f64,
+    pub k1: ::core::primitive::f64,
     /// Counterweight rotational damping constant, ft·lb·s/rad.
-    pub k2: f64,
+    pub k2: ::core::primitive::f64,
     /// Cable damping constant, lb·s/ft.
-    pub k3: f64,
+    pub k3: ::core::primitive::f64,
 }
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl StationCableCounterweight {
-    /// The fingerprint of the model this code was generated from.
-    pub const FINGERPRINT: &'static str = "77261e23b38a77d937e26f7b5962536d";
-    /// The generalized coordinates, in state order.
-    pub const COORDINATES: [&'static str; 4] = ["l", "theta", "phi1", "phi2"];
-    /// The parameters, in declaration order.
-    pub const PARAMETERS: [&'static str; 15] = [
-        "omega",
-        "s",
-        "m1",
-        "m2",
-        "rho1",
-        "rho2",
-        "i1",
-        "i2",
-        "k",
-        "l0",
-        "c1",
-        "c2",
-        "k1",
-        "k2",
-        "k3",
-    ];
-    /// The inputs, in order.
-    pub const INPUTS: [&'static str; 0] = [];
-    /// The number of generalized coordinates.
-    pub const NQ: usize = 4;
-    /// The number of states, `2 NQ`.
-    pub const NX: usize = 8;
-    /// The number of inputs.
-    pub const NU: usize = 0;
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Mechanical<4, 0> for StationCableCounterweight {
-    fn mass_matrix(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-    ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let l = q[0];
-        let phi1 = q[2];
-        let phi2 = q[3];
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let i1 = self.i1;
-        let i2 = self.i2;
-        let tmp0 = 1.0 / (m1 + m2);
-        let tmp1 = phi1.sin();
-        let tmp2 = -m1 * m2 * rho1 * tmp1 / (m1 + m2);
-        let tmp3 = phi2.sin();
-        let tmp4 = -m1 * m2 * rho2 * tmp3 / (m1 + m2);
-        let tmp5 = tmp2 + tmp4;
-        let tmp6 = phi1.cos();
-        let tmp7 = phi2.cos();
-        let tmp8 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
-        let tmp9 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
-        let tmp10 = tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-        let tmp11 = m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2);
-        let tmp12 = tmp10 + (tmp6 * m1 * m2 * rho1 * l / (m1 + m2)) + tmp11 + tmp8 + i1;
-        let tmp13 = tmp10 + (tmp7 * m1 * m2 * rho2 * l / (m1 + m2)) + tmp11 + tmp9 + i2;
-        let tmp14 = tmp10 + tmp11;
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            4,
-            4,
-        >::zeros();
-        mass_matrix[(0, 0)] = m1 * m2 / (m1 + m2);
-        mass_matrix[(0, 1)] = tmp5;
-        mass_matrix[(0, 2)] = tmp2;
-        mass_matrix[(0, 3)] = tmp4;
-        mass_matrix[(1, 0)] = tmp5;
-        mass_matrix[(1, 1)] = (2.0 * tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2))
-            + (2.0 * tmp6 * m1 * m2 * rho1 * l / (m1 + m2))
-            + (2.0 * tmp7 * m1 * m2 * rho2 * l / (m1 + m2))
-            + (2.0 * m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2)) + tmp8 + tmp9
-            + (m1 * m2 * (l * l) / (m1 + m2)) + i1 + i2;
-        mass_matrix[(1, 2)] = tmp12;
-        mass_matrix[(1, 3)] = tmp13;
-        mass_matrix[(2, 0)] = tmp2;
-        mass_matrix[(2, 1)] = tmp12;
-        mass_matrix[(2, 2)] = tmp8 + i1;
-        mass_matrix[(2, 3)] = tmp14;
-        mass_matrix[(3, 0)] = tmp4;
-        mass_matrix[(3, 1)] = tmp13;
-        mass_matrix[(3, 2)] = tmp14;
-        mass_matrix[(3, 3)] = tmp9 + i2;
-        mass_matrix
+#[doc(hidden)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+mod __lagrange_station_cable_counterweight {
+    impl super::StationCableCounterweight {
+        /// The fingerprint of the model this code was generated from.
+        pub const FINGERPRINT: &'static ::core::primitive::str = "77261e23b38a77d937e26f7b5962536d";
+        /// The generalized coordinates, in state order.
+        pub const COORDINATES: [&'static ::core::primitive::str; 4] = [
+            "l",
+            "theta",
+            "phi1",
+            "phi2",
+        ];
+        /// The parameters, in declaration order.
+        pub const PARAMETERS: [&'static ::core::primitive::str; 15] = [
+            "omega",
+            "s",
+            "m1",
+            "m2",
+            "rho1",
+            "rho2",
+            "i1",
+            "i2",
+            "k",
+            "l0",
+            "c1",
+            "c2",
+            "k1",
+            "k2",
+            "k3",
+        ];
+        /// The inputs, in order.
+        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        /// The number of generalized coordinates.
+        pub const NQ: ::core::primitive::usize = 4;
+        /// The number of states, `2 NQ`.
+        pub const NX: ::core::primitive::usize = 8;
+        /// The number of inputs.
+        pub const NU: ::core::primitive::usize = 0;
     }
-    fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 4>,
-    ) {
-        let l = q[0];
-        let phi1 = q[2];
-        let phi2 = q[3];
-        let l_dot = q_dot[0];
-        let theta_dot = q_dot[1];
-        let phi1_dot = q_dot[2];
-        let phi2_dot = q_dot[3];
-        let omega = self.omega;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let i1 = self.i1;
-        let i2 = self.i2;
-        let k = self.k;
-        let l0 = self.l0;
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let k1 = self.k1;
-        let k2 = self.k2;
-        let k3 = self.k3;
-        let tmp0 = 1.0 / (m1 + m2);
-        let tmp1 = phi1.sin();
-        let tmp2 = -m1 * m2 * rho1 * tmp1 / (m1 + m2);
-        let tmp3 = phi2.sin();
-        let tmp4 = -m1 * m2 * rho2 * tmp3 / (m1 + m2);
-        let tmp5 = tmp2 + tmp4;
-        let tmp6 = phi1.cos();
-        let tmp7 = phi2.cos();
-        let tmp8 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
-        let tmp9 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
-        let tmp10 = tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-        let tmp11 = m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2);
-        let tmp12 = tmp10 + (tmp6 * m1 * m2 * rho1 * l / (m1 + m2)) + tmp11 + tmp8 + i1;
-        let tmp13 = tmp10 + (tmp7 * m1 * m2 * rho2 * l / (m1 + m2)) + tmp11 + tmp9 + i2;
-        let tmp14 = tmp10 + tmp11;
-        let tmp15 = omega * omega;
-        let tmp16 = theta_dot * theta_dot;
-        let tmp17 = phi1_dot * phi1_dot;
-        let tmp18 = phi2_dot * phi2_dot;
-        let tmp19 = -2.0 * tmp6 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp3
-            / (m1 + m2);
-        let tmp20 = -2.0 * tmp6 * omega * m1 * m2 * rho1 * l_dot / (m1 + m2);
-        let tmp21 = -2.0 * tmp6 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot * tmp3
-            / (m1 + m2);
-        let tmp22 = -2.0 * tmp6 * m1 * m2 * rho1 * l_dot * theta_dot / (m1 + m2);
-        let tmp23 = -2.0 * tmp7 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp1
-            / (m1 + m2);
-        let tmp24 = -2.0 * tmp7 * omega * m1 * m2 * rho2 * l_dot / (m1 + m2);
-        let tmp25 = -2.0 * tmp7 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot * tmp1
-            / (m1 + m2);
-        let tmp26 = -2.0 * tmp7 * m1 * m2 * rho2 * l_dot * theta_dot / (m1 + m2);
-        let tmp27 = -tmp6 * m1 * m2 * rho1 * rho2 * tmp17 * tmp3 / (m1 + m2);
-        let tmp28 = -tmp7 * m1 * m2 * rho1 * rho2 * tmp18 * tmp1 / (m1 + m2);
-        let tmp29 = 2.0 * tmp6 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp3
-            / (m1 + m2);
-        let tmp30 = 2.0 * tmp6 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot * tmp3
-            / (m1 + m2);
-        let tmp31 = 2.0 * tmp7 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp1
-            / (m1 + m2);
-        let tmp32 = 2.0 * tmp7 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot * tmp1
-            / (m1 + m2);
-        let tmp33 = tmp6 * m1 * m2 * rho1 * rho2 * tmp18 * tmp3 / (m1 + m2);
-        let tmp34 = tmp7 * m1 * m2 * rho1 * rho2 * tmp17 * tmp1 / (m1 + m2);
-        let mut mass_matrix = ::lagrange_runtime::nalgebra::SMatrix::<
-            f64,
-            4,
-            4,
-        >::zeros();
-        mass_matrix[(0, 0)] = m1 * m2 / (m1 + m2);
-        mass_matrix[(0, 1)] = tmp5;
-        mass_matrix[(0, 2)] = tmp2;
-        mass_matrix[(0, 3)] = tmp4;
-        mass_matrix[(1, 0)] = tmp5;
-        mass_matrix[(1, 1)] = (2.0 * tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2))
-            + (2.0 * tmp6 * m1 * m2 * rho1 * l / (m1 + m2))
-            + (2.0 * tmp7 * m1 * m2 * rho2 * l / (m1 + m2))
-            + (2.0 * m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2)) + tmp8 + tmp9
-            + (m1 * m2 * (l * l) / (m1 + m2)) + i1 + i2;
-        mass_matrix[(1, 2)] = tmp12;
-        mass_matrix[(1, 3)] = tmp13;
-        mass_matrix[(2, 0)] = tmp2;
-        mass_matrix[(2, 1)] = tmp12;
-        mass_matrix[(2, 2)] = tmp8 + i1;
-        mass_matrix[(2, 3)] = tmp14;
-        mass_matrix[(3, 0)] = tmp4;
-        mass_matrix[(3, 1)] = tmp13;
-        mass_matrix[(3, 2)] = tmp14;
-        mass_matrix[(3, 3)] = tmp9 + i2;
-        let mut forcing = ::lagrange_runtime::nalgebra::SVector::<f64, 4>::zeros();
-        forcing[0] = (-k3 * l_dot) + (-k * l)
-            + (2.0 * tmp6 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2))
-            + (2.0 * tmp6 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2))
-            + (2.0 * tmp6 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2))
-            + (2.0 * tmp7 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2))
-            + (2.0 * tmp7 * omega * m1 * m2 * rho2 * phi2_dot / (m1 + m2))
-            + (2.0 * tmp7 * m1 * m2 * rho2 * theta_dot * phi2_dot / (m1 + m2))
-            + (2.0 * omega * m1 * m2 * l * theta_dot / (m1 + m2))
-            + (tmp6 * tmp15 * m1 * m2 * rho1 / (m1 + m2))
-            + (tmp6 * m1 * m2 * rho1 * tmp16 / (m1 + m2))
-            + (tmp6 * m1 * m2 * rho1 * tmp17 / (m1 + m2))
-            + (tmp7 * tmp15 * m1 * m2 * rho2 / (m1 + m2))
-            + (tmp7 * m1 * m2 * rho2 * tmp16 / (m1 + m2))
-            + (tmp7 * m1 * m2 * rho2 * tmp18 / (m1 + m2))
-            + (tmp15 * m1 * m2 * l / (m1 + m2)) + (m1 * m2 * l * tmp16 / (m1 + m2))
-            + (k * l0);
-        forcing[1] = tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp26
-            + (-2.0 * omega * m1 * m2 * l * l_dot / (m1 + m2))
-            + (-2.0 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2)) + tmp27 + tmp28
-            + tmp29 + tmp30 + tmp31 + tmp32
-            + (2.0 * omega * m1 * m2 * rho1 * l * phi1_dot * tmp1 / (m1 + m2))
-            + (2.0 * omega * m1 * m2 * rho2 * l * phi2_dot * tmp3 / (m1 + m2))
-            + (2.0 * m1 * m2 * rho1 * l * theta_dot * phi1_dot * tmp1 / (m1 + m2))
-            + (2.0 * m1 * m2 * rho2 * l * theta_dot * phi2_dot * tmp3 / (m1 + m2))
-            + tmp33 + tmp34 + (m1 * m2 * rho1 * l * tmp17 * tmp1 / (m1 + m2))
-            + (m1 * m2 * rho2 * l * tmp18 * tmp3 / (m1 + m2));
-        forcing[2] = tmp20 + tmp22
-            + (-2.0 * tmp7 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp1
-                / (m1 + m2)) + tmp23 + tmp25
-            + (-2.0 * omega * m1 * m2 * rho1 * l * theta_dot * tmp1 / (m1 + m2))
-            + (-tmp7 * tmp15 * m1 * m2 * rho1 * rho2 * tmp1 / (m1 + m2))
-            + (-tmp7 * m1 * m2 * rho1 * rho2 * tmp16 * tmp1 / (m1 + m2)) + tmp28
-            + (-tmp15 * m1 * m2 * rho1 * l * tmp1 / (m1 + m2)) + (-c1 * phi1)
-            + (-k1 * phi1_dot) + (-m1 * m2 * rho1 * l * tmp16 * tmp1 / (m1 + m2))
-            + (2.0 * tmp6 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp3 / (m1 + m2))
-            + tmp29 + tmp30 + (tmp6 * tmp15 * m1 * m2 * rho1 * rho2 * tmp3 / (m1 + m2))
-            + (tmp6 * m1 * m2 * rho1 * rho2 * tmp16 * tmp3 / (m1 + m2)) + tmp33;
-        forcing[3] = (-2.0 * tmp6 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp3
-            / (m1 + m2)) + tmp19 + tmp21 + tmp24 + tmp26
-            + (-2.0 * omega * m1 * m2 * rho2 * l * theta_dot * tmp3 / (m1 + m2))
-            + (-tmp6 * tmp15 * m1 * m2 * rho1 * rho2 * tmp3 / (m1 + m2))
-            + (-tmp6 * m1 * m2 * rho1 * rho2 * tmp16 * tmp3 / (m1 + m2)) + tmp27
-            + (-tmp15 * m1 * m2 * rho2 * l * tmp3 / (m1 + m2)) + (-c2 * phi2)
-            + (-k2 * phi2_dot) + (-m1 * m2 * rho2 * l * tmp16 * tmp3 / (m1 + m2))
-            + (2.0 * tmp7 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp1 / (m1 + m2))
-            + tmp31 + tmp32 + (tmp7 * tmp15 * m1 * m2 * rho1 * rho2 * tmp1 / (m1 + m2))
-            + (tmp7 * m1 * m2 * rho1 * rho2 * tmp16 * tmp1 / (m1 + m2)) + tmp34;
-        (mass_matrix, forcing)
+    impl ::lagrange_runtime::Mechanical<4, 0> for super::StationCableCounterweight {
+        fn mass_matrix(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+            let l = q[0];
+            let phi1 = q[2];
+            let phi2 = q[3];
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let rho1 = self.rho1;
+            let rho2 = self.rho2;
+            let i1 = self.i1;
+            let i2 = self.i2;
+            let tmp0 = 1f64 / (m1 + m2);
+            let tmp1 = phi1.sin();
+            let tmp2 = -m1 * m2 * rho1 * tmp1 / (m1 + m2);
+            let tmp3 = phi2.sin();
+            let tmp4 = -m1 * m2 * rho2 * tmp3 / (m1 + m2);
+            let tmp5 = tmp2 + tmp4;
+            let tmp6 = phi1.cos();
+            let tmp7 = phi2.cos();
+            let tmp8 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
+            let tmp9 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
+            let tmp10 = tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let tmp11 = m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2);
+            let tmp12 = tmp10 + tmp6 * m1 * m2 * rho1 * l / (m1 + m2) + tmp11 + tmp8
+                + i1;
+            let tmp13 = tmp10 + tmp7 * m1 * m2 * rho2 * l / (m1 + m2) + tmp11 + tmp9
+                + i2;
+            let tmp14 = tmp10 + tmp11;
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            mass_matrix[(0, 0)] = m1 * m2 / (m1 + m2);
+            mass_matrix[(0, 1)] = tmp5;
+            mass_matrix[(0, 2)] = tmp2;
+            mass_matrix[(0, 3)] = tmp4;
+            mass_matrix[(1, 0)] = tmp5;
+            mass_matrix[(1, 1)] = 2f64 * tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                + 2f64 * tmp6 * m1 * m2 * rho1 * l / (m1 + m2)
+                + 2f64 * tmp7 * m1 * m2 * rho2 * l / (m1 + m2)
+                + 2f64 * m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2) + tmp8 + tmp9
+                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2;
+            mass_matrix[(1, 2)] = tmp12;
+            mass_matrix[(1, 3)] = tmp13;
+            mass_matrix[(2, 0)] = tmp2;
+            mass_matrix[(2, 1)] = tmp12;
+            mass_matrix[(2, 2)] = tmp8 + i1;
+            mass_matrix[(2, 3)] = tmp14;
+            mass_matrix[(3, 0)] = tmp4;
+            mass_matrix[(3, 1)] = tmp13;
+            mass_matrix[(3, 2)] = tmp14;
+            mass_matrix[(3, 3)] = tmp9 + i2;
+            mass_matrix
+        }
+        fn mass_matrix_and_forcing(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+        ) {
+            let l = q[0];
+            let phi1 = q[2];
+            let phi2 = q[3];
+            let l_dot = q_dot[0];
+            let theta_dot = q_dot[1];
+            let phi1_dot = q_dot[2];
+            let phi2_dot = q_dot[3];
+            let omega = self.omega;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let rho1 = self.rho1;
+            let rho2 = self.rho2;
+            let i1 = self.i1;
+            let i2 = self.i2;
+            let k = self.k;
+            let l0 = self.l0;
+            let c1 = self.c1;
+            let c2 = self.c2;
+            let k1 = self.k1;
+            let k2 = self.k2;
+            let k3 = self.k3;
+            let tmp0 = 1f64 / (m1 + m2);
+            let tmp1 = phi1.sin();
+            let tmp2 = -m1 * m2 * rho1 * tmp1 / (m1 + m2);
+            let tmp3 = phi2.sin();
+            let tmp4 = -m1 * m2 * rho2 * tmp3 / (m1 + m2);
+            let tmp5 = tmp2 + tmp4;
+            let tmp6 = phi1.cos();
+            let tmp7 = phi2.cos();
+            let tmp8 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
+            let tmp9 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
+            let tmp10 = tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let tmp11 = m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2);
+            let tmp12 = tmp10 + tmp6 * m1 * m2 * rho1 * l / (m1 + m2) + tmp11 + tmp8
+                + i1;
+            let tmp13 = tmp10 + tmp7 * m1 * m2 * rho2 * l / (m1 + m2) + tmp11 + tmp9
+                + i2;
+            let tmp14 = tmp10 + tmp11;
+            let tmp15 = omega * omega;
+            let tmp16 = theta_dot * theta_dot;
+            let tmp17 = phi1_dot * phi1_dot;
+            let tmp18 = phi2_dot * phi2_dot;
+            let tmp19 = -(2f64 * tmp6 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp3
+                / (m1 + m2));
+            let tmp20 = -(2f64 * tmp6 * omega * m1 * m2 * rho1 * l_dot / (m1 + m2));
+            let tmp21 = -(2f64 * tmp6 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot
+                * tmp3 / (m1 + m2));
+            let tmp22 = -(2f64 * tmp6 * m1 * m2 * rho1 * l_dot * theta_dot / (m1 + m2));
+            let tmp23 = -(2f64 * tmp7 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp1
+                / (m1 + m2));
+            let tmp24 = -(2f64 * tmp7 * omega * m1 * m2 * rho2 * l_dot / (m1 + m2));
+            let tmp25 = -(2f64 * tmp7 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot
+                * tmp1 / (m1 + m2));
+            let tmp26 = -(2f64 * tmp7 * m1 * m2 * rho2 * l_dot * theta_dot / (m1 + m2));
+            let tmp27 = -tmp6 * m1 * m2 * rho1 * rho2 * tmp17 * tmp3 / (m1 + m2);
+            let tmp28 = -tmp7 * m1 * m2 * rho1 * rho2 * tmp18 * tmp1 / (m1 + m2);
+            let tmp29 = 2f64 * tmp6 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp3
+                / (m1 + m2);
+            let tmp30 = 2f64 * tmp6 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot * tmp3
+                / (m1 + m2);
+            let tmp31 = 2f64 * tmp7 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp1
+                / (m1 + m2);
+            let tmp32 = 2f64 * tmp7 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot * tmp1
+                / (m1 + m2);
+            let tmp33 = tmp6 * m1 * m2 * rho1 * rho2 * tmp18 * tmp3 / (m1 + m2);
+            let tmp34 = tmp7 * m1 * m2 * rho1 * rho2 * tmp17 * tmp1 / (m1 + m2);
+            let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            mass_matrix[(0, 0)] = m1 * m2 / (m1 + m2);
+            mass_matrix[(0, 1)] = tmp5;
+            mass_matrix[(0, 2)] = tmp2;
+            mass_matrix[(0, 3)] = tmp4;
+            mass_matrix[(1, 0)] = tmp5;
+            mass_matrix[(1, 1)] = 2f64 * tmp6 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                + 2f64 * tmp6 * m1 * m2 * rho1 * l / (m1 + m2)
+                + 2f64 * tmp7 * m1 * m2 * rho2 * l / (m1 + m2)
+                + 2f64 * m1 * m2 * rho1 * rho2 * tmp1 * tmp3 / (m1 + m2) + tmp8 + tmp9
+                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2;
+            mass_matrix[(1, 2)] = tmp12;
+            mass_matrix[(1, 3)] = tmp13;
+            mass_matrix[(2, 0)] = tmp2;
+            mass_matrix[(2, 1)] = tmp12;
+            mass_matrix[(2, 2)] = tmp8 + i1;
+            mass_matrix[(2, 3)] = tmp14;
+            mass_matrix[(3, 0)] = tmp4;
+            mass_matrix[(3, 1)] = tmp13;
+            mass_matrix[(3, 2)] = tmp14;
+            mass_matrix[(3, 3)] = tmp9 + i2;
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                4,
+            >>::zeros();
+            forcing[0] = -k3 * l_dot - k * l
+                + 2f64 * tmp6 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
+                + 2f64 * tmp6 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2)
+                + 2f64 * tmp6 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2)
+                + 2f64 * tmp7 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2)
+                + 2f64 * tmp7 * omega * m1 * m2 * rho2 * phi2_dot / (m1 + m2)
+                + 2f64 * tmp7 * m1 * m2 * rho2 * theta_dot * phi2_dot / (m1 + m2)
+                + 2f64 * omega * m1 * m2 * l * theta_dot / (m1 + m2)
+                + tmp6 * tmp15 * m1 * m2 * rho1 / (m1 + m2)
+                + tmp6 * m1 * m2 * rho1 * tmp16 / (m1 + m2)
+                + tmp6 * m1 * m2 * rho1 * tmp17 / (m1 + m2)
+                + tmp7 * tmp15 * m1 * m2 * rho2 / (m1 + m2)
+                + tmp7 * m1 * m2 * rho2 * tmp16 / (m1 + m2)
+                + tmp7 * m1 * m2 * rho2 * tmp18 / (m1 + m2)
+                + tmp15 * m1 * m2 * l / (m1 + m2) + m1 * m2 * l * tmp16 / (m1 + m2)
+                + k * l0;
+            forcing[1] = tmp19 + tmp20 + tmp21 + tmp22 + tmp23 + tmp24 + tmp25 + tmp26
+                - 2f64 * omega * m1 * m2 * l * l_dot / (m1 + m2)
+                - 2f64 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2) + tmp27 + tmp28
+                + tmp29 + tmp30 + tmp31 + tmp32
+                + 2f64 * omega * m1 * m2 * rho1 * l * phi1_dot * tmp1 / (m1 + m2)
+                + 2f64 * omega * m1 * m2 * rho2 * l * phi2_dot * tmp3 / (m1 + m2)
+                + 2f64 * m1 * m2 * rho1 * l * theta_dot * phi1_dot * tmp1 / (m1 + m2)
+                + 2f64 * m1 * m2 * rho2 * l * theta_dot * phi2_dot * tmp3 / (m1 + m2)
+                + tmp33 + tmp34 + m1 * m2 * rho1 * l * tmp17 * tmp1 / (m1 + m2)
+                + m1 * m2 * rho2 * l * tmp18 * tmp3 / (m1 + m2);
+            forcing[2] = tmp20 + tmp22
+                - 2f64 * tmp7 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp1
+                    / (m1 + m2) + tmp23 + tmp25
+                - 2f64 * omega * m1 * m2 * rho1 * l * theta_dot * tmp1 / (m1 + m2)
+                - tmp7 * tmp15 * m1 * m2 * rho1 * rho2 * tmp1 / (m1 + m2)
+                - tmp7 * m1 * m2 * rho1 * rho2 * tmp16 * tmp1 / (m1 + m2) + tmp28
+                - tmp15 * m1 * m2 * rho1 * l * tmp1 / (m1 + m2) - c1 * phi1
+                - k1 * phi1_dot - m1 * m2 * rho1 * l * tmp16 * tmp1 / (m1 + m2)
+                + 2f64 * tmp6 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp3
+                    / (m1 + m2) + tmp29 + tmp30
+                + tmp6 * tmp15 * m1 * m2 * rho1 * rho2 * tmp3 / (m1 + m2)
+                + tmp6 * m1 * m2 * rho1 * rho2 * tmp16 * tmp3 / (m1 + m2) + tmp33;
+            forcing[3] = -(2f64 * tmp6 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp3
+                / (m1 + m2)) + tmp19 + tmp21 + tmp24 + tmp26
+                - 2f64 * omega * m1 * m2 * rho2 * l * theta_dot * tmp3 / (m1 + m2)
+                - tmp6 * tmp15 * m1 * m2 * rho1 * rho2 * tmp3 / (m1 + m2)
+                - tmp6 * m1 * m2 * rho1 * rho2 * tmp16 * tmp3 / (m1 + m2) + tmp27
+                - tmp15 * m1 * m2 * rho2 * l * tmp3 / (m1 + m2) - c2 * phi2
+                - k2 * phi2_dot - m1 * m2 * rho2 * l * tmp16 * tmp3 / (m1 + m2)
+                + 2f64 * tmp7 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp1
+                    / (m1 + m2) + tmp31 + tmp32
+                + tmp7 * tmp15 * m1 * m2 * rho1 * rho2 * tmp1 / (m1 + m2)
+                + tmp7 * m1 * m2 * rho1 * rho2 * tmp16 * tmp1 / (m1 + m2) + tmp34;
+            (mass_matrix, forcing)
+        }
+        fn kinetic_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let l = q[0];
+            let phi1 = q[2];
+            let phi2 = q[3];
+            let l_dot = q_dot[0];
+            let theta_dot = q_dot[1];
+            let phi1_dot = q_dot[2];
+            let phi2_dot = q_dot[3];
+            let omega = self.omega;
+            let m1 = self.m1;
+            let m2 = self.m2;
+            let rho1 = self.rho1;
+            let rho2 = self.rho2;
+            let i1 = self.i1;
+            let i2 = self.i2;
+            let tmp0 = omega + theta_dot + phi1_dot;
+            let tmp1 = omega + theta_dot + phi2_dot;
+            0.5f64
+                * (((omega + theta_dot) * l + phi1.cos() * tmp0 * rho1
+                    + phi2.cos() * tmp1 * rho2)
+                    * ((omega + theta_dot) * l + phi1.cos() * tmp0 * rho1
+                        + phi2.cos() * tmp1 * rho2)
+                    + (-tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin() + l_dot)
+                        * (-tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin() + l_dot))
+                * m1 * m2 / (m1 + m2) + 0.5f64 * (tmp0 * tmp0) * i1
+                + 0.5f64 * (tmp1 * tmp1) * i2
+        }
+        fn potential_energy(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let l = q[0];
+            let phi1 = q[2];
+            let phi2 = q[3];
+            let k = self.k;
+            let l0 = self.l0;
+            let c1 = self.c1;
+            let c2 = self.c2;
+            0.5f64 * ((-l0 + l) * (-l0 + l)) * k
+                + 0.5f64 * (c1 * (phi1 * phi1) + c2 * (phi2 * phi2))
+        }
+        fn dissipation(
+            &self,
+            t: ::core::primitive::f64,
+            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::primitive::f64 {
+            let l_dot = q_dot[0];
+            let phi1_dot = q_dot[2];
+            let phi2_dot = q_dot[3];
+            let k1 = self.k1;
+            let k2 = self.k2;
+            let k3 = self.k3;
+            0.5f64
+                * (k1 * (phi1_dot * phi1_dot) + k2 * (phi2_dot * phi2_dot)
+                    + k3 * (l_dot * l_dot))
+        }
     }
-    fn kinetic_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let l = q[0];
-        let phi1 = q[2];
-        let phi2 = q[3];
-        let l_dot = q_dot[0];
-        let theta_dot = q_dot[1];
-        let phi1_dot = q_dot[2];
-        let phi2_dot = q_dot[3];
-        let omega = self.omega;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let i1 = self.i1;
-        let i2 = self.i2;
-        let tmp0 = omega + theta_dot + phi1_dot;
-        let tmp1 = omega + theta_dot + phi2_dot;
-        (0.5
-            * (((((omega + theta_dot) * l) + (phi1.cos() * tmp0 * rho1)
-                + (phi2.cos() * tmp1 * rho2))
-                * (((omega + theta_dot) * l) + (phi1.cos() * tmp0 * rho1)
-                    + (phi2.cos() * tmp1 * rho2)))
-                + (((-tmp0 * rho1 * phi1.sin()) + (-tmp1 * rho2 * phi2.sin()) + l_dot)
-                    * ((-tmp0 * rho1 * phi1.sin()) + (-tmp1 * rho2 * phi2.sin())
-                        + l_dot))) * m1 * m2 / (m1 + m2)) + (0.5 * (tmp0 * tmp0) * i1)
-            + (0.5 * (tmp1 * tmp1) * i2)
+    impl ::lagrange_runtime::StateSpace<8, 0> for super::StationCableCounterweight {
+        fn rhs(
+            &self,
+            t: ::core::primitive::f64,
+            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 8>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 8>,
+            ::lagrange_runtime::Error,
+        > {
+            ::lagrange_runtime::second_order_rhs(self, t, x, u)
+        }
     }
-    fn potential_energy(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let l = q[0];
-        let phi1 = q[2];
-        let phi2 = q[3];
-        let k = self.k;
-        let l0 = self.l0;
-        let c1 = self.c1;
-        let c2 = self.c2;
-        (0.5 * ((-l0 + l) * (-l0 + l)) * k)
-            + (0.5 * ((c1 * (phi1 * phi1)) + (c2 * (phi2 * phi2))))
-    }
-    fn dissipation(
-        &self,
-        t: f64,
-        q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> f64 {
-        let l_dot = q_dot[0];
-        let phi1_dot = q_dot[2];
-        let phi2_dot = q_dot[3];
-        let k1 = self.k1;
-        let k2 = self.k2;
-        let k3 = self.k3;
-        0.5
-            * ((k1 * (phi1_dot * phi1_dot)) + (k2 * (phi2_dot * phi2_dot))
-                + (k3 * (l_dot * l_dot)))
-    }
-}
-impl ::lagrange_runtime::StateSpace<8, 0> for StationCableCounterweight {
-    fn rhs(
-        &self,
-        t: f64,
-        x: &::lagrange_runtime::nalgebra::SVector<f64, 8>,
-        u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) -> Result<
-        ::lagrange_runtime::nalgebra::SVector<f64, 8>,
-        ::lagrange_runtime::Error,
-    > {
-        ::lagrange_runtime::second_order_rhs(self, t, x, u)
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl ::lagrange_runtime::Linearized<4, 8, 0> for StationCableCounterweight {
-    fn operating_point(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 4>,
-        ::lagrange_runtime::nalgebra::SVector<f64, 0>,
-    ) {
-        let omega = self.omega;
-        let s = self.s;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let k = self.k;
-        let l0 = self.l0;
-        let tmp0 = omega * omega;
-        let tmp1 = s * s;
-        let mut q = ::lagrange_runtime::nalgebra::SVector::<f64, 4>::zeros();
-        q[0] = -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-            + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2) + (tmp1 * m1 * m2 * rho1)
-            + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0) + (m2 * k * l0))
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                + (tmp1 * m1 * m2));
-        let mut q_dot = ::lagrange_runtime::nalgebra::SVector::<f64, 4>::zeros();
-        q_dot[1] = s;
-        let mut u = ::lagrange_runtime::nalgebra::SVector::<f64, 0>::zeros();
-        (q, q_dot, u)
-    }
-    fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let omega = self.omega;
-        let s = self.s;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let i1 = self.i1;
-        let i2 = self.i2;
-        let k = self.k;
-        let l0 = self.l0;
-        let tmp0 = 1.0 / (m1 + m2);
-        let tmp1 = omega * omega;
-        let tmp2 = s * s;
-        let tmp3 = 1.0
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2));
-        let tmp4 = (2.0 * omega * s * m1 * m2 * rho1)
-            + (2.0 * omega * s * m1 * m2 * rho2) + (tmp1 * m1 * m2 * rho1)
-            + (tmp1 * m1 * m2 * rho2) + (tmp2 * m1 * m2 * rho1) + (tmp2 * m1 * m2 * rho2)
-            + (m1 * k * l0) + (m2 * k * l0);
-        let tmp5 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
-        let tmp6 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
-        let tmp7 = m1 * m2 * rho1 * rho2 / (m1 + m2);
-        let tmp8 = (-tmp4 * m1 * m2 * rho1 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2))) + tmp7 + tmp5 + i1;
-        let tmp9 = (-tmp4 * m1 * m2 * rho2 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2))) + tmp7 + tmp6 + i2;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        mass[(0, 0)] = m1 * m2 / (m1 + m2);
-        mass[(1, 1)] = (-2.0 * tmp4 * m1 * m2 * rho1 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2)))
-            + (-2.0 * tmp4 * m1 * m2 * rho2 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2))) + (2.0 * m1 * m2 * rho1 * rho2 / (m1 + m2))
-            + (((-tmp4
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2)))
-                * (-tmp4
-                    / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2)
-                        + (tmp1 * m1 * m2) + (tmp2 * m1 * m2)))) * m1 * m2 / (m1 + m2))
-            + tmp5 + tmp6 + i1 + i2;
-        mass[(1, 2)] = tmp8;
-        mass[(1, 3)] = tmp9;
-        mass[(2, 1)] = tmp8;
-        mass[(2, 2)] = tmp5 + i1;
-        mass[(2, 3)] = tmp7;
-        mass[(3, 1)] = tmp9;
-        mass[(3, 2)] = tmp7;
-        mass[(3, 3)] = tmp6 + i2;
-        mass
-    }
-    fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let omega = self.omega;
-        let s = self.s;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let k = self.k;
-        let l0 = self.l0;
-        let k1 = self.k1;
-        let k2 = self.k2;
-        let k3 = self.k3;
-        let tmp0 = 1.0 / (m1 + m2);
-        let tmp1 = omega * omega;
-        let tmp2 = s * s;
-        let tmp3 = 1.0
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2));
-        let tmp4 = (2.0 * omega * s * m1 * m2 * rho1)
-            + (2.0 * omega * s * m1 * m2 * rho2) + (tmp1 * m1 * m2 * rho1)
-            + (tmp1 * m1 * m2 * rho2) + (tmp2 * m1 * m2 * rho1) + (tmp2 * m1 * m2 * rho2)
-            + (m1 * k * l0) + (m2 * k * l0);
-        let tmp5 = -2.0 * omega * m1 * m2 * rho1 / (m1 + m2);
-        let tmp6 = -2.0 * omega * m1 * m2 * rho2 / (m1 + m2);
-        let tmp7 = -2.0 * s * m1 * m2 * rho1 / (m1 + m2);
-        let tmp8 = -2.0 * s * m1 * m2 * rho2 / (m1 + m2);
-        let tmp9 = 2.0 * omega * m1 * m2 * rho1 / (m1 + m2);
-        let tmp10 = 2.0 * omega * m1 * m2 * rho2 / (m1 + m2);
-        let tmp11 = 2.0 * s * m1 * m2 * rho1 / (m1 + m2);
-        let tmp12 = 2.0 * s * m1 * m2 * rho2 / (m1 + m2);
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        damping[(0, 0)] = k3;
-        damping[(0, 1)] = (2.0 * tmp4 * omega * m1 * m2 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2)))
-            + (2.0 * tmp4 * s * m1 * m2 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2))) + tmp5 + tmp6 + tmp7 + tmp8;
-        damping[(0, 2)] = tmp5 + tmp7;
-        damping[(0, 3)] = tmp6 + tmp8;
-        damping[(1, 0)] = (-2.0 * tmp4 * omega * m1 * m2 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2)))
-            + (-2.0 * tmp4 * s * m1 * m2 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2))) + tmp9 + tmp10 + tmp11 + tmp12;
-        damping[(2, 0)] = tmp9 + tmp11;
-        damping[(2, 2)] = k1;
-        damping[(3, 0)] = tmp10 + tmp12;
-        damping[(3, 3)] = k2;
-        damping
-    }
-    fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
-        let omega = self.omega;
-        let s = self.s;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let k = self.k;
-        let l0 = self.l0;
-        let c1 = self.c1;
-        let c2 = self.c2;
-        let tmp0 = 1.0 / (m1 + m2);
-        let tmp1 = omega * omega;
-        let tmp2 = s * s;
-        let tmp3 = 1.0
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2));
-        let tmp4 = (2.0 * omega * s * m1 * m2 * rho1)
-            + (2.0 * omega * s * m1 * m2 * rho2) + (tmp1 * m1 * m2 * rho1)
-            + (tmp1 * m1 * m2 * rho2) + (tmp2 * m1 * m2 * rho1) + (tmp2 * m1 * m2 * rho2)
-            + (m1 * k * l0) + (m2 * k * l0);
-        let tmp5 = 2.0 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2);
-        let tmp6 = tmp1 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-        let tmp7 = tmp2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-        let tmp8 = (-2.0 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2))
-            + (-tmp1 * m1 * m2 * rho1 * rho2 / (m1 + m2))
-            + (-tmp2 * m1 * m2 * rho1 * rho2 / (m1 + m2));
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        stiffness[(0, 0)] = (-2.0 * omega * s * m1 * m2 / (m1 + m2))
-            + (-tmp1 * m1 * m2 / (m1 + m2)) + (-tmp2 * m1 * m2 / (m1 + m2)) + k;
-        stiffness[(2, 2)] = (-2.0 * tmp4 * omega * s * m1 * m2 * rho1 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2))) + tmp5
-            + (-tmp4 * tmp1 * m1 * m2 * rho1 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2)))
-            + (-tmp4 * tmp2 * m1 * m2 * rho1 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2))) + tmp6 + c1 + tmp7;
-        stiffness[(2, 3)] = tmp8;
-        stiffness[(3, 2)] = tmp8;
-        stiffness[(3, 3)] = (-2.0 * tmp4 * omega * s * m1 * m2 * rho2 / (m1 + m2)
-            / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                + (tmp2 * m1 * m2))) + tmp5
-            + (-tmp4 * tmp1 * m1 * m2 * rho2 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2)))
-            + (-tmp4 * tmp2 * m1 * m2 * rho2 / (m1 + m2)
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp1 * m1 * m2)
-                    + (tmp2 * m1 * m2))) + tmp6 + c2 + tmp7;
-        stiffness
-    }
-    fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 0> {
-        let mut input = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 0>::zeros();
-        input
-    }
-}
-#[allow(unused_variables, unused_mut, clippy::all)]
-impl StationCableCounterweight {
-    /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2 + omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0)/(-m1*k - m2*k + 2*omega*s*m1*m2 + omega^2*m1*m2 + s^2*m1*m2)`.
-    pub const UNKNOWNS: [&'static str; 1] = ["l_eq"];
-    /// The values of [`Self::UNKNOWNS`].
-    pub fn unknowns(&self) -> [f64; 1] {
-        let omega = self.omega;
-        let s = self.s;
-        let m1 = self.m1;
-        let m2 = self.m2;
-        let rho1 = self.rho1;
-        let rho2 = self.rho2;
-        let k = self.k;
-        let l0 = self.l0;
-        let tmp0 = omega * omega;
-        let tmp1 = s * s;
-        [
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2)),
-        ]
-    }
-    /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
-    pub const CYCLIC_COORDINATES: [&'static str; 1] = ["theta"];
-    /// The named groups.
-    pub const GROUPS: [&'static str; 12] = [
-        "i1_bar",
-        "i2_bar",
-        "rho1_bar",
-        "rho2_bar",
-        "gamma",
-        "k_bar",
-        "k3_bar",
-        "k1_bar",
-        "k2_bar",
-        "c1_bar",
-        "c2_bar",
-        "l_bar",
-    ];
-    /// Their definitions.
-    pub const GROUP_EXPRESSIONS: [&'static str; 12] = [
-        "i1/(mu*l_eq^2)",
-        "i2/(mu*l_eq^2)",
-        "rho1/l_eq",
-        "rho2/l_eq",
-        "omega/s + 1",
-        "k/(mu*s^2)",
-        "k3/(mu*s)",
-        "k1/(mu*l_eq^2*s)",
-        "k2/(mu*l_eq^2*s)",
-        "c1/(mu*l_eq^2*s^2)",
-        "c2/(mu*l_eq^2*s^2)",
-        "rho1_bar + 1 + rho2_bar",
-    ];
-    /// Their values.
-    pub fn groups(&self) -> [f64; 12] {
-        let l_eq = {
+    impl ::lagrange_runtime::Linearized<4, 8, 0> for super::StationCableCounterweight {
+        fn operating_point(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+        ) {
             let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
@@ -624,162 +398,220 @@ impl StationCableCounterweight {
             let l0 = self.l0;
             let tmp0 = omega * omega;
             let tmp1 = s * s;
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2))
-        };
-        let i1_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i1 = self.i1;
-            i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let i2_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i2 = self.i2;
-            i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let rho1_bar = {
-            let rho1 = self.rho1;
-            rho1 / l_eq
-        };
-        let rho2_bar = {
-            let rho2 = self.rho2;
-            rho2 / l_eq
-        };
-        let gamma = {
+            let mut q = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                4,
+            >>::zeros();
+            q[0] = -((2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + tmp0 * m1 * m2 * rho1
+                + tmp0 * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2
+                + m1 * k * l0 + m2 * k * l0)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                    + tmp1 * m1 * m2));
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                4,
+            >>::zeros();
+            q_dot[1] = s;
+            let mut u = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                0,
+            >>::zeros();
+            (q, q_dot, u)
+        }
+        fn linear_mass(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
             let omega = self.omega;
             let s = self.s;
-            (omega / s) + 1.0
-        };
-        let k_bar = {
-            let s = self.s;
             let m1 = self.m1;
             let m2 = self.m2;
+            let rho1 = self.rho1;
+            let rho2 = self.rho2;
+            let i1 = self.i1;
+            let i2 = self.i2;
             let k = self.k;
-            k / (m1 * m2 * (s * s) / (m1 + m2))
-        };
-        let k3_bar = {
+            let l0 = self.l0;
+            let tmp0 = 1f64 / (m1 + m2);
+            let tmp1 = omega * omega;
+            let tmp2 = s * s;
+            let tmp3 = 1f64
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2);
+            let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
+                + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
+                + m1 * k * l0 + m2 * k * l0;
+            let tmp5 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
+            let tmp6 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
+            let tmp7 = m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let tmp8 = -tmp4 * m1 * m2 * rho1 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2) + tmp7 + tmp5 + i1;
+            let tmp9 = -tmp4 * m1 * m2 * rho2 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2) + tmp7 + tmp6 + i2;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            mass[(0, 0)] = m1 * m2 / (m1 + m2);
+            mass[(1, 1)] = -(2f64 * tmp4 * m1 * m2 * rho1 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2))
+                - 2f64 * tmp4 * m1 * m2 * rho2 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2) + 2f64 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                + -tmp4
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2)
+                    * (-tmp4
+                        / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                            + tmp2 * m1 * m2)) * m1 * m2 / (m1 + m2) + tmp5 + tmp6 + i1
+                + i2;
+            mass[(1, 2)] = tmp8;
+            mass[(1, 3)] = tmp9;
+            mass[(2, 1)] = tmp8;
+            mass[(2, 2)] = tmp5 + i1;
+            mass[(2, 3)] = tmp7;
+            mass[(3, 1)] = tmp9;
+            mass[(3, 2)] = tmp7;
+            mass[(3, 3)] = tmp6 + i2;
+            mass
+        }
+        fn linear_damping(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+            let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
             let m2 = self.m2;
-            let k3 = self.k3;
-            k3 / (m1 * m2 * s / (m1 + m2))
-        };
-        let k1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
+            let rho1 = self.rho1;
+            let rho2 = self.rho2;
+            let k = self.k;
+            let l0 = self.l0;
             let k1 = self.k1;
-            k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let k2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
             let k2 = self.k2;
-            k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let c1_bar = {
+            let k3 = self.k3;
+            let tmp0 = 1f64 / (m1 + m2);
+            let tmp1 = omega * omega;
+            let tmp2 = s * s;
+            let tmp3 = 1f64
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2);
+            let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
+                + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
+                + m1 * k * l0 + m2 * k * l0;
+            let tmp5 = -(2f64 * omega * m1 * m2 * rho1 / (m1 + m2));
+            let tmp6 = -(2f64 * omega * m1 * m2 * rho2 / (m1 + m2));
+            let tmp7 = -(2f64 * s * m1 * m2 * rho1 / (m1 + m2));
+            let tmp8 = -(2f64 * s * m1 * m2 * rho2 / (m1 + m2));
+            let tmp9 = 2f64 * omega * m1 * m2 * rho1 / (m1 + m2);
+            let tmp10 = 2f64 * omega * m1 * m2 * rho2 / (m1 + m2);
+            let tmp11 = 2f64 * s * m1 * m2 * rho1 / (m1 + m2);
+            let tmp12 = 2f64 * s * m1 * m2 * rho2 / (m1 + m2);
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            damping[(0, 0)] = k3;
+            damping[(0, 1)] = 2f64 * tmp4 * omega * m1 * m2 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2)
+                + 2f64 * tmp4 * s * m1 * m2 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2) + tmp5 + tmp6 + tmp7 + tmp8;
+            damping[(0, 2)] = tmp5 + tmp7;
+            damping[(0, 3)] = tmp6 + tmp8;
+            damping[(1, 0)] = -(2f64 * tmp4 * omega * m1 * m2 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2))
+                - 2f64 * tmp4 * s * m1 * m2 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2) + tmp9 + tmp10 + tmp11 + tmp12;
+            damping[(2, 0)] = tmp9 + tmp11;
+            damping[(2, 2)] = k1;
+            damping[(3, 0)] = tmp10 + tmp12;
+            damping[(3, 3)] = k2;
+            damping
+        }
+        fn linear_stiffness(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+            let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
             let m2 = self.m2;
+            let rho1 = self.rho1;
+            let rho2 = self.rho2;
+            let k = self.k;
+            let l0 = self.l0;
             let c1 = self.c1;
-            c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let c2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
             let c2 = self.c2;
-            c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let l_bar = { rho1_bar + rho2_bar + 1.0 };
-        [
-            i1_bar,
-            i2_bar,
-            rho1_bar,
-            rho2_bar,
-            gamma,
-            k_bar,
-            k3_bar,
-            k1_bar,
-            k2_bar,
-            c1_bar,
-            c2_bar,
-            l_bar,
-        ]
+            let tmp0 = 1f64 / (m1 + m2);
+            let tmp1 = omega * omega;
+            let tmp2 = s * s;
+            let tmp3 = 1f64
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2);
+            let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
+                + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
+                + m1 * k * l0 + m2 * k * l0;
+            let tmp5 = 2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let tmp6 = tmp1 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let tmp7 = tmp2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let tmp8 = -(2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2))
+                - tmp1 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                - tmp2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            stiffness[(0, 0)] = -(2f64 * omega * s * m1 * m2 / (m1 + m2))
+                - tmp1 * m1 * m2 / (m1 + m2) - tmp2 * m1 * m2 / (m1 + m2) + k;
+            stiffness[(2, 2)] = -(2f64 * tmp4 * omega * s * m1 * m2 * rho1 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2)) + tmp5
+                - tmp4 * tmp1 * m1 * m2 * rho1 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2)
+                - tmp4 * tmp2 * m1 * m2 * rho1 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2) + tmp6 + c1 + tmp7;
+            stiffness[(2, 3)] = tmp8;
+            stiffness[(3, 2)] = tmp8;
+            stiffness[(3, 3)] = -(2f64 * tmp4 * omega * s * m1 * m2 * rho2 / (m1 + m2)
+                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                    + tmp2 * m1 * m2)) + tmp5
+                - tmp4 * tmp1 * m1 * m2 * rho2 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2)
+                - tmp4 * tmp2 * m1 * m2 * rho2 / (m1 + m2)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
+                        + tmp2 * m1 * m2) + tmp6 + c2 + tmp7;
+            stiffness
+        }
+        fn linear_input(
+            &self,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                0,
+            >>::zeros();
+            input
+        }
     }
-    /// The named coefficients.
-    pub const COEFFICIENTS: [&'static str; 18] = [
-        "a1",
-        "a2",
-        "a3",
-        "a4",
-        "a5",
-        "a6",
-        "a7",
-        "a8",
-        "a9",
-        "a10",
-        "a11",
-        "a12",
-        "a13",
-        "a14",
-        "a15",
-        "a16",
-        "a17",
-        "a18",
-    ];
-    /// Their places in the linear equations, as the model names them.
-    pub const COEFFICIENT_PLACES: [&'static str; 18] = [
-        "mass(theta, theta)",
-        "mass(theta, phi1)",
-        "mass(theta, phi2)",
-        "damping(theta, l)",
-        "damping(l, l)",
-        "stiffness(phi1, phi2)/mass(phi1, phi2)",
-        "mass(phi1, phi1)",
-        "damping(phi1, phi1)",
-        "stiffness(phi1, phi1)",
-        "mass(phi1, theta)",
-        "damping(phi1, l)",
-        "mass(phi1, phi2)",
-        "mass(phi2, phi2)",
-        "damping(phi2, phi2)",
-        "stiffness(phi2, phi2)",
-        "mass(phi2, theta)",
-        "damping(phi2, l)",
-        "stiffness(l, l) - a6",
-    ];
-    /// Their derived values, in the groups.
-    pub const COEFFICIENT_EXPRESSIONS: [&'static str; 18] = [
-        "i1_bar + i2_bar + l_bar^2",
-        "i1_bar + l_bar*rho1_bar",
-        "i2_bar + l_bar*rho2_bar",
-        "2*l_bar*gamma",
-        "k3_bar",
-        "-gamma^2",
-        "i1_bar + rho1_bar^2",
-        "k1_bar",
-        "rho1_bar*rho2_bar*gamma^2 + rho1_bar*gamma^2 + c1_bar",
-        "i1_bar + l_bar*rho1_bar",
-        "2*rho1_bar*gamma",
-        "rho1_bar*rho2_bar",
-        "i2_bar + rho2_bar^2",
-        "k2_bar",
-        "c2_bar + rho1_bar*rho2_bar*gamma^2 + rho2_bar*gamma^2",
-        "i2_bar + l_bar*rho2_bar",
-        "2*rho2_bar*gamma",
-        "k_bar",
-    ];
-    /// Their values.
-    pub fn coefficients(&self) -> [f64; 18] {
-        let l_eq = {
+    impl super::StationCableCounterweight {
+        /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2 + omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0)/(-m1*k - m2*k + 2*omega*s*m1*m2 + omega^2*m1*m2 + s^2*m1*m2)`.
+        pub const UNKNOWNS: [&'static ::core::primitive::str; 1] = ["l_eq"];
+        /// The values of [`Self::UNKNOWNS`].
+        pub fn unknowns(&self) -> [::core::primitive::f64; 1] {
             let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
@@ -790,847 +622,1094 @@ impl StationCableCounterweight {
             let l0 = self.l0;
             let tmp0 = omega * omega;
             let tmp1 = s * s;
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2))
-        };
-        let i1_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i1 = self.i1;
-            i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let i2_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i2 = self.i2;
-            i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let rho1_bar = {
-            let rho1 = self.rho1;
-            rho1 / l_eq
-        };
-        let rho2_bar = {
-            let rho2 = self.rho2;
-            rho2 / l_eq
-        };
-        let gamma = {
-            let omega = self.omega;
+            [
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2)),
+            ]
+        }
+        /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
+        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        /// The named groups.
+        pub const GROUPS: [&'static ::core::primitive::str; 12] = [
+            "i1_bar",
+            "i2_bar",
+            "rho1_bar",
+            "rho2_bar",
+            "gamma",
+            "k_bar",
+            "k3_bar",
+            "k1_bar",
+            "k2_bar",
+            "c1_bar",
+            "c2_bar",
+            "l_bar",
+        ];
+        /// Their definitions.
+        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; 12] = [
+            "i1/(mu*l_eq^2)",
+            "i2/(mu*l_eq^2)",
+            "rho1/l_eq",
+            "rho2/l_eq",
+            "omega/s + 1",
+            "k/(mu*s^2)",
+            "k3/(mu*s)",
+            "k1/(mu*l_eq^2*s)",
+            "k2/(mu*l_eq^2*s)",
+            "c1/(mu*l_eq^2*s^2)",
+            "c2/(mu*l_eq^2*s^2)",
+            "rho1_bar + 1 + rho2_bar",
+        ];
+        /// Their values.
+        pub fn groups(&self) -> [::core::primitive::f64; 12] {
+            let l_eq = {
+                let omega = self.omega;
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let rho1 = self.rho1;
+                let rho2 = self.rho2;
+                let k = self.k;
+                let l0 = self.l0;
+                let tmp0 = omega * omega;
+                let tmp1 = s * s;
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2))
+            };
+            let i1_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i1 = self.i1;
+                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let i2_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i2 = self.i2;
+                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let rho1_bar = {
+                let rho1 = self.rho1;
+                rho1 / l_eq
+            };
+            let rho2_bar = {
+                let rho2 = self.rho2;
+                rho2 / l_eq
+            };
+            let gamma = {
+                let omega = self.omega;
+                let s = self.s;
+                omega / s + 1f64
+            };
+            let k_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k = self.k;
+                k / (m1 * m2 * (s * s) / (m1 + m2))
+            };
+            let k3_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k3 = self.k3;
+                k3 / (m1 * m2 * s / (m1 + m2))
+            };
+            let k1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k1 = self.k1;
+                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let k2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k2 = self.k2;
+                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let c1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c1 = self.c1;
+                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let c2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c2 = self.c2;
+                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let l_bar = rho1_bar + rho2_bar + 1f64;
+            [
+                i1_bar,
+                i2_bar,
+                rho1_bar,
+                rho2_bar,
+                gamma,
+                k_bar,
+                k3_bar,
+                k1_bar,
+                k2_bar,
+                c1_bar,
+                c2_bar,
+                l_bar,
+            ]
+        }
+        /// The named coefficients.
+        pub const COEFFICIENTS: [&'static ::core::primitive::str; 18] = [
+            "a1",
+            "a2",
+            "a3",
+            "a4",
+            "a5",
+            "a6",
+            "a7",
+            "a8",
+            "a9",
+            "a10",
+            "a11",
+            "a12",
+            "a13",
+            "a14",
+            "a15",
+            "a16",
+            "a17",
+            "a18",
+        ];
+        /// Their places in the linear equations, as the model names them.
+        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; 18] = [
+            "mass(theta, theta)",
+            "mass(theta, phi1)",
+            "mass(theta, phi2)",
+            "damping(theta, l)",
+            "damping(l, l)",
+            "stiffness(phi1, phi2)/mass(phi1, phi2)",
+            "mass(phi1, phi1)",
+            "damping(phi1, phi1)",
+            "stiffness(phi1, phi1)",
+            "mass(phi1, theta)",
+            "damping(phi1, l)",
+            "mass(phi1, phi2)",
+            "mass(phi2, phi2)",
+            "damping(phi2, phi2)",
+            "stiffness(phi2, phi2)",
+            "mass(phi2, theta)",
+            "damping(phi2, l)",
+            "stiffness(l, l) - a6",
+        ];
+        /// Their derived values, in the groups.
+        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 18] = [
+            "i1_bar + i2_bar + l_bar^2",
+            "i1_bar + l_bar*rho1_bar",
+            "i2_bar + l_bar*rho2_bar",
+            "2*l_bar*gamma",
+            "k3_bar",
+            "-gamma^2",
+            "i1_bar + rho1_bar^2",
+            "k1_bar",
+            "rho1_bar*rho2_bar*gamma^2 + rho1_bar*gamma^2 + c1_bar",
+            "i1_bar + l_bar*rho1_bar",
+            "2*rho1_bar*gamma",
+            "rho1_bar*rho2_bar",
+            "i2_bar + rho2_bar^2",
+            "k2_bar",
+            "c2_bar + rho1_bar*rho2_bar*gamma^2 + rho2_bar*gamma^2",
+            "i2_bar + l_bar*rho2_bar",
+            "2*rho2_bar*gamma",
+            "k_bar",
+        ];
+        /// Their values.
+        pub fn coefficients(&self) -> [::core::primitive::f64; 18] {
+            let l_eq = {
+                let omega = self.omega;
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let rho1 = self.rho1;
+                let rho2 = self.rho2;
+                let k = self.k;
+                let l0 = self.l0;
+                let tmp0 = omega * omega;
+                let tmp1 = s * s;
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2))
+            };
+            let i1_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i1 = self.i1;
+                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let i2_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i2 = self.i2;
+                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let rho1_bar = {
+                let rho1 = self.rho1;
+                rho1 / l_eq
+            };
+            let rho2_bar = {
+                let rho2 = self.rho2;
+                rho2 / l_eq
+            };
+            let gamma = {
+                let omega = self.omega;
+                let s = self.s;
+                omega / s + 1f64
+            };
+            let k_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k = self.k;
+                k / (m1 * m2 * (s * s) / (m1 + m2))
+            };
+            let k3_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k3 = self.k3;
+                k3 / (m1 * m2 * s / (m1 + m2))
+            };
+            let k1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k1 = self.k1;
+                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let k2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k2 = self.k2;
+                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let c1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c1 = self.c1;
+                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let c2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c2 = self.c2;
+                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let l_bar = rho1_bar + rho2_bar + 1f64;
+            let tmp0 = i1_bar + l_bar * rho1_bar;
+            let tmp1 = i2_bar + l_bar * rho2_bar;
+            let tmp2 = gamma * gamma;
+            let tmp3 = rho1_bar * rho2_bar * tmp2;
+            [
+                i1_bar + i2_bar + l_bar * l_bar,
+                tmp0,
+                tmp1,
+                2f64 * l_bar * gamma,
+                k3_bar,
+                -tmp2,
+                i1_bar + rho1_bar * rho1_bar,
+                k1_bar,
+                tmp3 + rho1_bar * tmp2 + c1_bar,
+                tmp0,
+                2f64 * rho1_bar * gamma,
+                rho1_bar * rho2_bar,
+                i2_bar + rho2_bar * rho2_bar,
+                k2_bar,
+                c2_bar + tmp3 + rho2_bar * tmp2,
+                tmp1,
+                2f64 * rho2_bar * gamma,
+                k_bar,
+            ]
+        }
+        /// Seconds (model time units) per unit of the analysed time τ.
+        pub fn time_scale(&self) -> ::core::primitive::f64 {
+            let l_eq = {
+                let omega = self.omega;
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let rho1 = self.rho1;
+                let rho2 = self.rho2;
+                let k = self.k;
+                let l0 = self.l0;
+                let tmp0 = omega * omega;
+                let tmp1 = s * s;
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2))
+            };
+            let i1_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i1 = self.i1;
+                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let i2_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i2 = self.i2;
+                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let rho1_bar = {
+                let rho1 = self.rho1;
+                rho1 / l_eq
+            };
+            let rho2_bar = {
+                let rho2 = self.rho2;
+                rho2 / l_eq
+            };
+            let gamma = {
+                let omega = self.omega;
+                let s = self.s;
+                omega / s + 1f64
+            };
+            let k_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k = self.k;
+                k / (m1 * m2 * (s * s) / (m1 + m2))
+            };
+            let k3_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k3 = self.k3;
+                k3 / (m1 * m2 * s / (m1 + m2))
+            };
+            let k1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k1 = self.k1;
+                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let k2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k2 = self.k2;
+                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let c1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c1 = self.c1;
+                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let c2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c2 = self.c2;
+                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let l_bar = rho1_bar + rho2_bar + 1f64;
             let s = self.s;
-            (omega / s) + 1.0
-        };
-        let k_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k = self.k;
-            k / (m1 * m2 * (s * s) / (m1 + m2))
-        };
-        let k3_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k3 = self.k3;
-            k3 / (m1 * m2 * s / (m1 + m2))
-        };
-        let k1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k1 = self.k1;
-            k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let k2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k2 = self.k2;
-            k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let c1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c1 = self.c1;
-            c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let c2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c2 = self.c2;
-            c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let l_bar = { rho1_bar + rho2_bar + 1.0 };
-        let tmp0 = i1_bar + (l_bar * rho1_bar);
-        let tmp1 = i2_bar + (l_bar * rho2_bar);
-        let tmp2 = gamma * gamma;
-        let tmp3 = rho1_bar * rho2_bar * tmp2;
-        [
-            i1_bar + i2_bar + (l_bar * l_bar),
-            tmp0,
-            tmp1,
-            2.0 * l_bar * gamma,
-            k3_bar,
-            -tmp2,
-            i1_bar + (rho1_bar * rho1_bar),
-            k1_bar,
-            tmp3 + (rho1_bar * tmp2) + c1_bar,
-            tmp0,
-            2.0 * rho1_bar * gamma,
-            rho1_bar * rho2_bar,
-            i2_bar + (rho2_bar * rho2_bar),
-            k2_bar,
-            c2_bar + tmp3 + (rho2_bar * tmp2),
-            tmp1,
-            2.0 * rho2_bar * gamma,
-            k_bar,
-        ]
-    }
-    /// Seconds (model time units) per unit of the analysed time τ.
-    pub fn time_scale(&self) -> f64 {
-        let l_eq = {
-            let omega = self.omega;
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let rho1 = self.rho1;
-            let rho2 = self.rho2;
-            let k = self.k;
-            let l0 = self.l0;
-            let tmp0 = omega * omega;
-            let tmp1 = s * s;
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2))
-        };
-        let i1_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i1 = self.i1;
-            i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let i2_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i2 = self.i2;
-            i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let rho1_bar = {
-            let rho1 = self.rho1;
-            rho1 / l_eq
-        };
-        let rho2_bar = {
-            let rho2 = self.rho2;
-            rho2 / l_eq
-        };
-        let gamma = {
-            let omega = self.omega;
-            let s = self.s;
-            (omega / s) + 1.0
-        };
-        let k_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k = self.k;
-            k / (m1 * m2 * (s * s) / (m1 + m2))
-        };
-        let k3_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k3 = self.k3;
-            k3 / (m1 * m2 * s / (m1 + m2))
-        };
-        let k1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k1 = self.k1;
-            k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let k2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k2 = self.k2;
-            k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let c1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c1 = self.c1;
-            c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let c2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c2 = self.c2;
-            c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let l_bar = { rho1_bar + rho2_bar + 1.0 };
-        let s = self.s;
-        1.0 / s
-    }
-    /// `(M, C, K)` of the nondimensional linear equations over all coordinates, in the analysed time.
-    pub fn analysed_linear(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
-    ) {
-        let l_eq = {
-            let omega = self.omega;
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let rho1 = self.rho1;
-            let rho2 = self.rho2;
-            let k = self.k;
-            let l0 = self.l0;
-            let tmp0 = omega * omega;
-            let tmp1 = s * s;
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2))
-        };
-        let i1_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i1 = self.i1;
-            i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let i2_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i2 = self.i2;
-            i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let rho1_bar = {
-            let rho1 = self.rho1;
-            rho1 / l_eq
-        };
-        let rho2_bar = {
-            let rho2 = self.rho2;
-            rho2 / l_eq
-        };
-        let gamma = {
-            let omega = self.omega;
-            let s = self.s;
-            (omega / s) + 1.0
-        };
-        let k_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k = self.k;
-            k / (m1 * m2 * (s * s) / (m1 + m2))
-        };
-        let k3_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k3 = self.k3;
-            k3 / (m1 * m2 * s / (m1 + m2))
-        };
-        let k1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k1 = self.k1;
-            k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let k2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k2 = self.k2;
-            k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let c1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c1 = self.c1;
-            c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let c2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c2 = self.c2;
-            c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let l_bar = { rho1_bar + rho2_bar + 1.0 };
-        let tmp0 = i1_bar + (l_bar * rho1_bar);
-        let tmp1 = i2_bar + (l_bar * rho2_bar);
-        let tmp2 = rho1_bar * rho2_bar;
-        let tmp3 = gamma * gamma;
-        let tmp4 = rho1_bar * rho2_bar * tmp3;
-        let tmp5 = -rho1_bar * rho2_bar * tmp3;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        mass[(0, 0)] = 1.0;
-        mass[(1, 1)] = i1_bar + i2_bar + (l_bar * l_bar);
-        mass[(1, 2)] = tmp0;
-        mass[(1, 3)] = tmp1;
-        mass[(2, 1)] = tmp0;
-        mass[(2, 2)] = i1_bar + (rho1_bar * rho1_bar);
-        mass[(2, 3)] = tmp2;
-        mass[(3, 1)] = tmp1;
-        mass[(3, 2)] = tmp2;
-        mass[(3, 3)] = i2_bar + (rho2_bar * rho2_bar);
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        damping[(0, 0)] = k3_bar;
-        damping[(0, 1)] = -2.0 * l_bar * gamma;
-        damping[(0, 2)] = -2.0 * rho1_bar * gamma;
-        damping[(0, 3)] = -2.0 * rho2_bar * gamma;
-        damping[(1, 0)] = 2.0 * l_bar * gamma;
-        damping[(2, 0)] = 2.0 * rho1_bar * gamma;
-        damping[(2, 2)] = k1_bar;
-        damping[(3, 0)] = 2.0 * rho2_bar * gamma;
-        damping[(3, 3)] = k2_bar;
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 4, 4>::zeros();
-        stiffness[(0, 0)] = -tmp3 + k_bar;
-        stiffness[(2, 2)] = tmp4 + (rho1_bar * tmp3) + c1_bar;
-        stiffness[(2, 3)] = tmp5;
-        stiffness[(3, 2)] = tmp5;
-        stiffness[(3, 3)] = c2_bar + tmp4 + (rho2_bar * tmp3);
-        (mass, damping, stiffness)
-    }
-    /// The coordinates of [`Self::reduced_linear`].
-    pub const REDUCED_COORDINATES: [&'static str; 3] = ["l", "phi1", "phi2"];
-    /// `(M, C, K)` of the nondimensional linear equations with the cyclic coordinates eliminated (their first integrals held at zero).
-    pub fn reduced_linear(
-        &self,
-    ) -> (
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-        ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
-    ) {
-        let l_eq = {
-            let omega = self.omega;
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let rho1 = self.rho1;
-            let rho2 = self.rho2;
-            let k = self.k;
-            let l0 = self.l0;
-            let tmp0 = omega * omega;
-            let tmp1 = s * s;
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2))
-        };
-        let i1_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i1 = self.i1;
-            i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let i2_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i2 = self.i2;
-            i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let rho1_bar = {
-            let rho1 = self.rho1;
-            rho1 / l_eq
-        };
-        let rho2_bar = {
-            let rho2 = self.rho2;
-            rho2 / l_eq
-        };
-        let gamma = {
-            let omega = self.omega;
-            let s = self.s;
-            (omega / s) + 1.0
-        };
-        let k_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k = self.k;
-            k / (m1 * m2 * (s * s) / (m1 + m2))
-        };
-        let k3_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k3 = self.k3;
-            k3 / (m1 * m2 * s / (m1 + m2))
-        };
-        let k1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k1 = self.k1;
-            k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let k2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k2 = self.k2;
-            k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let c1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c1 = self.c1;
-            c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let c2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c2 = self.c2;
-            c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let l_bar = { rho1_bar + rho2_bar + 1.0 };
-        let tmp0 = l_bar * l_bar;
-        let tmp1 = 1.0 / (i1_bar + i2_bar + tmp0);
-        let tmp2 = i1_bar * i2_bar;
-        let tmp3 = rho1_bar * rho1_bar;
-        let tmp4 = ((-i1_bar * i2_bar) + (-i1_bar * l_bar * rho2_bar)
-            + (-i2_bar * l_bar * rho1_bar) + (i1_bar * rho1_bar * rho2_bar)
-            + (i2_bar * rho1_bar * rho2_bar)) / (i1_bar + i2_bar + tmp0);
-        let tmp5 = rho2_bar * rho2_bar;
-        let tmp6 = (-i1_bar * l_bar * gamma) + (i1_bar * rho1_bar * gamma)
-            + (i2_bar * rho1_bar * gamma);
-        let tmp7 = (-i2_bar * l_bar * gamma) + (i1_bar * rho2_bar * gamma)
-            + (i2_bar * rho2_bar * gamma);
-        let tmp8 = gamma * gamma;
-        let tmp9 = rho1_bar * rho2_bar * tmp8;
-        let tmp10 = -rho1_bar * rho2_bar * tmp8;
-        let mut mass = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        mass[(0, 0)] = 1.0;
-        mass[(1, 1)] = ((-2.0 * i1_bar * l_bar * rho1_bar) + tmp2 + (i1_bar * tmp0)
-            + (i1_bar * tmp3) + (i2_bar * tmp3)) / (i1_bar + i2_bar + tmp0);
-        mass[(1, 2)] = tmp4;
-        mass[(2, 1)] = tmp4;
-        mass[(2, 2)] = ((-2.0 * i2_bar * l_bar * rho2_bar) + tmp2 + (i1_bar * tmp5)
-            + (i2_bar * tmp0) + (i2_bar * tmp5)) / (i1_bar + i2_bar + tmp0);
-        let mut damping = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        damping[(0, 0)] = k3_bar;
-        damping[(0, 1)] = -2.0 * tmp6 / (i1_bar + i2_bar + tmp0);
-        damping[(0, 2)] = -2.0 * tmp7 / (i1_bar + i2_bar + tmp0);
-        damping[(1, 0)] = 2.0 * tmp6 / (i1_bar + i2_bar + tmp0);
-        damping[(1, 1)] = k1_bar;
-        damping[(2, 0)] = 2.0 * tmp7 / (i1_bar + i2_bar + tmp0);
-        damping[(2, 2)] = k2_bar;
-        let mut stiffness = ::lagrange_runtime::nalgebra::SMatrix::<f64, 3, 3>::zeros();
-        stiffness[(0, 0)] = ((-i1_bar * tmp8) + (-i2_bar * tmp8) + (3.0 * tmp0 * tmp8)
-            + (i1_bar * k_bar) + (i2_bar * k_bar) + (tmp0 * k_bar))
-            / (i1_bar + i2_bar + tmp0);
-        stiffness[(1, 1)] = tmp9 + (rho1_bar * tmp8) + c1_bar;
-        stiffness[(1, 2)] = tmp10;
-        stiffness[(2, 1)] = tmp10;
-        stiffness[(2, 2)] = c2_bar + tmp9 + (rho2_bar * tmp8);
-        (mass, damping, stiffness)
-    }
-    /// The coefficients of `det(Mλ² + Cλ + K) / λ^2` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
-    pub const CHARACTERISTIC_POLYNOMIAL: [&'static str; 7] = [
-        "-i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i1_bar*c2_bar*rho1_bar*gamma^4 - i1_bar*c2_bar*gamma^2*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i2_bar*c2_bar*rho1_bar*gamma^4 - i2_bar*c2_bar*gamma^2*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar + 3*c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^4 + 3*c2_bar*l_bar^2*rho1_bar*gamma^4 + 3*c2_bar*l_bar^2*gamma^2*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^6 + 3*l_bar^2*rho1_bar*rho2_bar^2*gamma^6 + 3*l_bar^2*rho1_bar^2*rho2_bar*gamma^6 + 3*l_bar^2*rho2_bar*gamma^4*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k_bar + i1_bar*c2_bar*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k_bar + i2_bar*c2_bar*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k_bar + c2_bar*l_bar^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k_bar + l_bar^2*rho2_bar*gamma^2*k_bar*c1_bar",
-        "-i1_bar*c2_bar*gamma^2*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*c2_bar*gamma^2*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k2_bar*c1_bar + 3*c2_bar*l_bar^2*gamma^2*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k2_bar + 3*l_bar^2*rho1_bar*gamma^4*k2_bar + 3*l_bar^2*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*gamma^2*k2_bar*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*c2_bar*k_bar*k1_bar + i1_bar*c2_bar*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i2_bar*c2_bar*k_bar*k1_bar + i2_bar*c2_bar*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k2_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + c2_bar*l_bar^2*k_bar*k1_bar + c2_bar*l_bar^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k3_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k3_bar + l_bar^2*rho1_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k3_bar + l_bar^2*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*k_bar*k2_bar*c1_bar",
-        "-2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar*k_bar - 2*i2_bar*c2_bar*l_bar*k_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*c1_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2*k_bar - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*c2_bar*l_bar^2*rho2_bar*gamma^2 - 2*l_bar^2*rho2_bar*gamma^2*k3_bar*k2_bar - 3*i2_bar*l_bar^2*gamma^4 - 5*i2_bar*c2_bar*l_bar*rho2_bar*gamma^2 - 5*i2_bar*c2_bar*l_bar*gamma^2 - 5*i2_bar*l_bar*rho2_bar*gamma^2*c1_bar - 5*i2_bar*l_bar^2*rho2_bar*gamma^4 - i1_bar*i2_bar*c2_bar*gamma^2 - i1_bar*i2_bar*l_bar*gamma^4 - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*l_bar^2*gamma^2*k_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - c2_bar*l_bar^2*rho2_bar^2*gamma^2 - c2_bar*l_bar^2*gamma^2 - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k1_bar - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k2_bar - l_bar^2*rho2_bar^2*gamma^2*c1_bar - l_bar^2*gamma^2*k3_bar*k2_bar - l_bar^3*rho2_bar*gamma^4 - l_bar^3*rho2_bar^2*gamma^4 + 2*i1_bar*c2_bar*rho2_bar*k_bar + 2*i1_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i1_bar*c2_bar*gamma^2 + 2*i1_bar*l_bar*rho2_bar*gamma^4 + 2*i1_bar*l_bar*rho2_bar^2*gamma^4 + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*c2_bar*rho2_bar*k_bar + 2*i2_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i2_bar*c2_bar*gamma^2 + 2*i2_bar*l_bar*rho2_bar*gamma^4 + 2*i2_bar*l_bar*rho2_bar^2*gamma^4 + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 3*i2_bar*c2_bar*l_bar^2*gamma^2 + 3*i2_bar*l_bar^2*gamma^2*c1_bar + 3*i2_bar*l_bar^3*gamma^4 + 3*l_bar^2*gamma^2*k1_bar*k2_bar + 4*i1_bar*c2_bar*rho2_bar*gamma^2 + 4*i2_bar*c2_bar*rho2_bar*gamma^2 + i1_bar*i2_bar*c2_bar*k_bar + i1_bar*i2_bar*l_bar*gamma^2*k_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*c2_bar*l_bar*rho2_bar*gamma^2 + i1_bar*c2_bar*l_bar*gamma^2 + i1_bar*c2_bar*rho2_bar^2*k_bar + i1_bar*c2_bar*k_bar + i1_bar*c2_bar*k3_bar*k1_bar + i1_bar*c2_bar*c1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar*rho2_bar*gamma^2*c1_bar + i1_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i1_bar*l_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar^2*rho2_bar*gamma^4 + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i2_bar*c2_bar*l_bar^2*k_bar + i2_bar*c2_bar*rho2_bar^2*k_bar + i2_bar*c2_bar*k_bar + i2_bar*c2_bar*k3_bar*k1_bar + i2_bar*c2_bar*c1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i2_bar*l_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar^2*k_bar*c1_bar + i2_bar*l_bar^3*gamma^2*k_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k3_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k3_bar*k1_bar + c2_bar*l_bar^2*c1_bar + c2_bar*l_bar^3*rho2_bar*gamma^2 + c2_bar*l_bar^3*gamma^2 + l_bar^2*k_bar*k1_bar*k2_bar + l_bar^2*k3_bar*k2_bar*c1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k2_bar + l_bar^3*rho2_bar*gamma^2*c1_bar + l_bar^3*gamma^2*k3_bar*k2_bar + l_bar^4*rho2_bar*gamma^4",
-        "-2*i1_bar*c2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*k_bar*k2_bar - 2*i1_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*c1_bar - 6*i1_bar*l_bar*rho1_bar*gamma^2*k2_bar - 6*i2_bar*l_bar*rho2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar + 2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*l_bar^2*gamma^2*k2_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*l_bar^2*gamma^2*k1_bar + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + i1_bar*i2_bar*c2_bar*k3_bar + i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*c2_bar*l_bar^2*k3_bar + i1_bar*c2_bar*rho1_bar^2*k3_bar + i1_bar*c2_bar*k1_bar + i1_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar^2*k3_bar + i2_bar*c2_bar*k1_bar + i2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + i2_bar*l_bar^2*k_bar*k1_bar + i2_bar*l_bar^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k2_bar + l_bar^2*rho1_bar*gamma^2*k2_bar + l_bar^2*rho2_bar*gamma^2*k1_bar + l_bar^2*k3_bar*k1_bar*k2_bar + l_bar^2*k2_bar*c1_bar",
-        "-2*i2_bar*c2_bar*l_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*c1_bar - 2*i2_bar*l_bar*k3_bar*k2_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2 - i2_bar*l_bar^2*gamma^2 + 2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*c2_bar*rho2_bar + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*c2_bar*rho2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c2_bar + i1_bar*i2_bar*l_bar*gamma^2 + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*c2_bar + i1_bar*c2_bar*rho2_bar^2 + i1_bar*l_bar*rho2_bar*gamma^2 + i1_bar*l_bar*rho2_bar^2*gamma^2 + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + i2_bar*c2_bar*rho2_bar^2 + i2_bar*l_bar*rho2_bar*gamma^2 + i2_bar*l_bar*rho2_bar^2*gamma^2 + i2_bar*l_bar^2*k3_bar*k1_bar + i2_bar*l_bar^2*k3_bar*k2_bar + i2_bar*l_bar^2*c1_bar + i2_bar*l_bar^3*gamma^2 + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*k3_bar*k2_bar + i2_bar*k1_bar*k2_bar + l_bar^2*k1_bar*k2_bar",
-        "-2*i1_bar*i2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*i2_bar*l_bar*rho2_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*k1_bar + 2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar + i1_bar*i2_bar*l_bar^2*k3_bar + i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*l_bar^2*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i2_bar*l_bar^2*k1_bar + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar",
-        "i1_bar*i2_bar",
-    ];
-    /// Their values, ascending in λ.
-    pub fn characteristic_polynomial(&self) -> [f64; 7] {
-        let l_eq = {
-            let omega = self.omega;
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let rho1 = self.rho1;
-            let rho2 = self.rho2;
-            let k = self.k;
-            let l0 = self.l0;
-            let tmp0 = omega * omega;
-            let tmp1 = s * s;
-            -((2.0 * omega * s * m1 * m2 * rho1) + (2.0 * omega * s * m1 * m2 * rho2)
-                + (tmp0 * m1 * m2 * rho1) + (tmp0 * m1 * m2 * rho2)
-                + (tmp1 * m1 * m2 * rho1) + (tmp1 * m1 * m2 * rho2) + (m1 * k * l0)
-                + (m2 * k * l0))
-                / ((-m1 * k) + (-m2 * k) + (2.0 * omega * s * m1 * m2) + (tmp0 * m1 * m2)
-                    + (tmp1 * m1 * m2))
-        };
-        let i1_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i1 = self.i1;
-            i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let i2_bar = {
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let i2 = self.i2;
-            i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
-        };
-        let rho1_bar = {
-            let rho1 = self.rho1;
-            rho1 / l_eq
-        };
-        let rho2_bar = {
-            let rho2 = self.rho2;
-            rho2 / l_eq
-        };
-        let gamma = {
-            let omega = self.omega;
-            let s = self.s;
-            (omega / s) + 1.0
-        };
-        let k_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k = self.k;
-            k / (m1 * m2 * (s * s) / (m1 + m2))
-        };
-        let k3_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k3 = self.k3;
-            k3 / (m1 * m2 * s / (m1 + m2))
-        };
-        let k1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k1 = self.k1;
-            k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let k2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let k2 = self.k2;
-            k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
-        };
-        let c1_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c1 = self.c1;
-            c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let c2_bar = {
-            let s = self.s;
-            let m1 = self.m1;
-            let m2 = self.m2;
-            let c2 = self.c2;
-            c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
-        };
-        let l_bar = { rho1_bar + rho2_bar + 1.0 };
-        let tmp0 = gamma.powi(4);
-        let tmp1 = gamma * gamma;
-        let tmp2 = gamma.powi(6);
-        let tmp3 = rho2_bar * rho2_bar;
-        let tmp4 = rho1_bar * rho1_bar;
-        let tmp5 = l_bar * l_bar;
-        let tmp6 = l_bar.powi(3);
-        let tmp7 = rho2_bar.powi(3);
-        let tmp8 = rho1_bar.powi(3);
-        [
-            (-i1_bar * c2_bar * rho1_bar * rho2_bar * tmp0)
-                + (-i1_bar * c2_bar * rho1_bar * tmp0)
-                + (-i1_bar * c2_bar * tmp1 * c1_bar)
-                + (-i1_bar * rho1_bar * rho2_bar * tmp0 * c1_bar)
-                + (-i1_bar * rho1_bar * rho2_bar * tmp2)
-                + (-i1_bar * rho1_bar * tmp3 * tmp2) + (-i1_bar * tmp4 * rho2_bar * tmp2)
-                + (-i1_bar * rho2_bar * tmp0 * c1_bar)
-                + (-i2_bar * c2_bar * rho1_bar * rho2_bar * tmp0)
-                + (-i2_bar * c2_bar * rho1_bar * tmp0)
-                + (-i2_bar * c2_bar * tmp1 * c1_bar)
-                + (-i2_bar * rho1_bar * rho2_bar * tmp0 * c1_bar)
-                + (-i2_bar * rho1_bar * rho2_bar * tmp2)
-                + (-i2_bar * rho1_bar * tmp3 * tmp2) + (-i2_bar * tmp4 * rho2_bar * tmp2)
-                + (-i2_bar * rho2_bar * tmp0 * c1_bar)
-                + (3.0 * c2_bar * tmp5 * rho1_bar * rho2_bar * tmp0)
-                + (3.0 * c2_bar * tmp5 * rho1_bar * tmp0)
-                + (3.0 * c2_bar * tmp5 * tmp1 * c1_bar)
-                + (3.0 * tmp5 * rho1_bar * rho2_bar * tmp0 * c1_bar)
-                + (3.0 * tmp5 * rho1_bar * rho2_bar * tmp2)
-                + (3.0 * tmp5 * rho1_bar * tmp3 * tmp2)
-                + (3.0 * tmp5 * tmp4 * rho2_bar * tmp2)
-                + (3.0 * tmp5 * rho2_bar * tmp0 * c1_bar)
-                + (i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k_bar)
-                + (i1_bar * c2_bar * rho1_bar * tmp1 * k_bar)
-                + (i1_bar * c2_bar * k_bar * c1_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp0 * k_bar)
-                + (i1_bar * rho1_bar * tmp3 * tmp0 * k_bar)
-                + (i1_bar * tmp4 * rho2_bar * tmp0 * k_bar)
-                + (i1_bar * rho2_bar * tmp1 * k_bar * c1_bar)
-                + (i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k_bar)
-                + (i2_bar * c2_bar * rho1_bar * tmp1 * k_bar)
-                + (i2_bar * c2_bar * k_bar * c1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp0 * k_bar)
-                + (i2_bar * rho1_bar * tmp3 * tmp0 * k_bar)
-                + (i2_bar * tmp4 * rho2_bar * tmp0 * k_bar)
-                + (i2_bar * rho2_bar * tmp1 * k_bar * c1_bar)
-                + (c2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar)
-                + (c2_bar * tmp5 * rho1_bar * tmp1 * k_bar)
-                + (c2_bar * tmp5 * k_bar * c1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp0 * k_bar)
-                + (tmp5 * rho1_bar * tmp3 * tmp0 * k_bar)
-                + (tmp5 * tmp4 * rho2_bar * tmp0 * k_bar)
-                + (tmp5 * rho2_bar * tmp1 * k_bar * c1_bar),
-            (-i1_bar * c2_bar * tmp1 * k1_bar)
-                + (-i1_bar * rho1_bar * rho2_bar * tmp0 * k1_bar)
-                + (-i1_bar * rho1_bar * rho2_bar * tmp0 * k2_bar)
-                + (-i1_bar * rho1_bar * tmp0 * k2_bar)
-                + (-i1_bar * rho2_bar * tmp0 * k1_bar)
-                + (-i1_bar * tmp1 * k2_bar * c1_bar) + (-i2_bar * c2_bar * tmp1 * k1_bar)
-                + (-i2_bar * rho1_bar * rho2_bar * tmp0 * k1_bar)
-                + (-i2_bar * rho1_bar * rho2_bar * tmp0 * k2_bar)
-                + (-i2_bar * rho1_bar * tmp0 * k2_bar)
-                + (-i2_bar * rho2_bar * tmp0 * k1_bar)
-                + (-i2_bar * tmp1 * k2_bar * c1_bar)
-                + (3.0 * c2_bar * tmp5 * tmp1 * k1_bar)
-                + (3.0 * tmp5 * rho1_bar * rho2_bar * tmp0 * k1_bar)
-                + (3.0 * tmp5 * rho1_bar * rho2_bar * tmp0 * k2_bar)
-                + (3.0 * tmp5 * rho1_bar * tmp0 * k2_bar)
-                + (3.0 * tmp5 * rho2_bar * tmp0 * k1_bar)
-                + (3.0 * tmp5 * tmp1 * k2_bar * c1_bar)
-                + (i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (i1_bar * c2_bar * rho1_bar * tmp1 * k3_bar)
-                + (i1_bar * c2_bar * k_bar * k1_bar)
-                + (i1_bar * c2_bar * k3_bar * c1_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp0 * k3_bar)
-                + (i1_bar * rho1_bar * tmp3 * tmp0 * k3_bar)
-                + (i1_bar * rho1_bar * tmp1 * k_bar * k2_bar)
-                + (i1_bar * tmp4 * rho2_bar * tmp0 * k3_bar)
-                + (i1_bar * rho2_bar * tmp1 * k_bar * k1_bar)
-                + (i1_bar * rho2_bar * tmp1 * k3_bar * c1_bar)
-                + (i1_bar * k_bar * k2_bar * c1_bar)
-                + (i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (i2_bar * c2_bar * rho1_bar * tmp1 * k3_bar)
-                + (i2_bar * c2_bar * k_bar * k1_bar)
-                + (i2_bar * c2_bar * k3_bar * c1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp0 * k3_bar)
-                + (i2_bar * rho1_bar * tmp3 * tmp0 * k3_bar)
-                + (i2_bar * rho1_bar * tmp1 * k_bar * k2_bar)
-                + (i2_bar * tmp4 * rho2_bar * tmp0 * k3_bar)
-                + (i2_bar * rho2_bar * tmp1 * k_bar * k1_bar)
-                + (i2_bar * rho2_bar * tmp1 * k3_bar * c1_bar)
-                + (i2_bar * k_bar * k2_bar * c1_bar)
-                + (c2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (c2_bar * tmp5 * rho1_bar * tmp1 * k3_bar)
-                + (c2_bar * tmp5 * k_bar * k1_bar) + (c2_bar * tmp5 * k3_bar * c1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp0 * k3_bar)
-                + (tmp5 * rho1_bar * tmp3 * tmp0 * k3_bar)
-                + (tmp5 * rho1_bar * tmp1 * k_bar * k2_bar)
-                + (tmp5 * tmp4 * rho2_bar * tmp0 * k3_bar)
-                + (tmp5 * rho2_bar * tmp1 * k_bar * k1_bar)
-                + (tmp5 * rho2_bar * tmp1 * k3_bar * c1_bar)
-                + (tmp5 * k_bar * k2_bar * c1_bar),
-            (-2.0 * i1_bar * rho2_bar * tmp1 * k3_bar * k2_bar)
-                + (-2.0 * i2_bar * c2_bar * l_bar * rho2_bar * k_bar)
-                + (-2.0 * i2_bar * c2_bar * l_bar * k_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * k_bar * c1_bar)
-                + (-2.0 * i2_bar * tmp5 * rho2_bar * tmp1 * k_bar)
-                + (-2.0 * i2_bar * rho2_bar * tmp1 * k3_bar * k2_bar)
-                + (-2.0 * c2_bar * tmp5 * rho2_bar * tmp1)
-                + (-2.0 * tmp5 * rho2_bar * tmp1 * k3_bar * k2_bar)
-                + (-3.0 * i2_bar * tmp5 * tmp0)
-                + (-5.0 * i2_bar * c2_bar * l_bar * rho2_bar * tmp1)
-                + (-5.0 * i2_bar * c2_bar * l_bar * tmp1)
-                + (-5.0 * i2_bar * l_bar * rho2_bar * tmp1 * c1_bar)
-                + (-5.0 * i2_bar * tmp5 * rho2_bar * tmp0)
-                + (-i1_bar * i2_bar * c2_bar * tmp1) + (-i1_bar * i2_bar * l_bar * tmp0)
-                + (-i1_bar * i2_bar * tmp1 * k_bar) + (-i1_bar * i2_bar * tmp1 * c1_bar)
-                + (-i1_bar * tmp3 * tmp1 * k3_bar * k1_bar)
-                + (-i1_bar * tmp3 * tmp1 * k3_bar * k2_bar)
-                + (-i1_bar * tmp1 * k3_bar * k2_bar) + (-i1_bar * tmp1 * k1_bar * k2_bar)
-                + (-i2_bar * tmp5 * tmp1 * k_bar)
-                + (-i2_bar * tmp3 * tmp1 * k3_bar * k1_bar)
-                + (-i2_bar * tmp3 * tmp1 * k3_bar * k2_bar)
-                + (-i2_bar * tmp1 * k3_bar * k2_bar) + (-i2_bar * tmp1 * k1_bar * k2_bar)
-                + (-c2_bar * tmp5 * tmp3 * tmp1) + (-c2_bar * tmp5 * tmp1)
-                + (-tmp5 * tmp3 * tmp1 * k3_bar * k1_bar)
-                + (-tmp5 * tmp3 * tmp1 * k3_bar * k2_bar)
-                + (-tmp5 * tmp3 * tmp1 * c1_bar) + (-tmp5 * tmp1 * k3_bar * k2_bar)
-                + (-tmp6 * rho2_bar * tmp0) + (-tmp6 * tmp3 * tmp0)
-                + (2.0 * i1_bar * c2_bar * rho2_bar * k_bar)
-                + (2.0 * i1_bar * c2_bar * tmp3 * tmp1) + (2.0 * i1_bar * c2_bar * tmp1)
-                + (2.0 * i1_bar * l_bar * rho2_bar * tmp0)
-                + (2.0 * i1_bar * l_bar * tmp3 * tmp0)
-                + (2.0 * i1_bar * tmp3 * tmp1 * c1_bar)
-                + (2.0 * i2_bar * c2_bar * rho2_bar * k_bar)
-                + (2.0 * i2_bar * c2_bar * tmp3 * tmp1) + (2.0 * i2_bar * c2_bar * tmp1)
-                + (2.0 * i2_bar * l_bar * rho2_bar * tmp0)
-                + (2.0 * i2_bar * l_bar * tmp3 * tmp0)
-                + (2.0 * i2_bar * tmp3 * tmp1 * c1_bar)
-                + (3.0 * i2_bar * c2_bar * tmp5 * tmp1)
-                + (3.0 * i2_bar * tmp5 * tmp1 * c1_bar) + (3.0 * i2_bar * tmp6 * tmp0)
-                + (3.0 * tmp5 * tmp1 * k1_bar * k2_bar)
-                + (4.0 * i1_bar * c2_bar * rho2_bar * tmp1)
-                + (4.0 * i2_bar * c2_bar * rho2_bar * tmp1)
-                + (i1_bar * i2_bar * c2_bar * k_bar)
-                + (i1_bar * i2_bar * l_bar * tmp1 * k_bar) + (i1_bar * i2_bar * tmp0)
-                + (i1_bar * i2_bar * k_bar * c1_bar)
-                + (i1_bar * c2_bar * l_bar * rho2_bar * tmp1)
-                + (i1_bar * c2_bar * l_bar * tmp1) + (i1_bar * c2_bar * tmp3 * k_bar)
-                + (i1_bar * c2_bar * k_bar) + (i1_bar * c2_bar * k3_bar * k1_bar)
-                + (i1_bar * c2_bar * c1_bar) + (i1_bar * l_bar * rho2_bar * tmp1 * k_bar)
-                + (i1_bar * l_bar * rho2_bar * tmp1 * k3_bar * k1_bar)
-                + (i1_bar * l_bar * rho2_bar * tmp1 * k3_bar * k2_bar)
-                + (i1_bar * l_bar * rho2_bar * tmp1 * c1_bar)
-                + (i1_bar * l_bar * tmp3 * tmp1 * k_bar)
-                + (i1_bar * l_bar * tmp1 * k3_bar * k2_bar)
-                + (i1_bar * tmp5 * rho2_bar * tmp0) + (i1_bar * tmp3 * k_bar * c1_bar)
-                + (i1_bar * k_bar * k1_bar * k2_bar)
-                + (i1_bar * k3_bar * k2_bar * c1_bar) + (i2_bar * c2_bar * tmp5 * k_bar)
-                + (i2_bar * c2_bar * tmp3 * k_bar) + (i2_bar * c2_bar * k_bar)
-                + (i2_bar * c2_bar * k3_bar * k1_bar) + (i2_bar * c2_bar * c1_bar)
-                + (i2_bar * l_bar * rho2_bar * tmp1 * k_bar)
-                + (i2_bar * l_bar * rho2_bar * tmp1 * k3_bar * k1_bar)
-                + (i2_bar * l_bar * rho2_bar * tmp1 * k3_bar * k2_bar)
-                + (i2_bar * l_bar * tmp3 * tmp1 * k_bar)
-                + (i2_bar * l_bar * tmp1 * k3_bar * k2_bar)
-                + (i2_bar * tmp5 * k_bar * c1_bar) + (i2_bar * tmp6 * tmp1 * k_bar)
-                + (i2_bar * tmp3 * k_bar * c1_bar) + (i2_bar * k_bar * k1_bar * k2_bar)
-                + (i2_bar * k3_bar * k2_bar * c1_bar) + (c2_bar * tmp5 * k3_bar * k1_bar)
-                + (c2_bar * tmp5 * c1_bar) + (c2_bar * tmp6 * rho2_bar * tmp1)
-                + (c2_bar * tmp6 * tmp1) + (tmp5 * k_bar * k1_bar * k2_bar)
-                + (tmp5 * k3_bar * k2_bar * c1_bar)
-                + (tmp6 * rho2_bar * tmp1 * k3_bar * k1_bar)
-                + (tmp6 * rho2_bar * tmp1 * k3_bar * k2_bar)
-                + (tmp6 * rho2_bar * tmp1 * c1_bar) + (tmp6 * tmp1 * k3_bar * k2_bar)
-                + (l_bar.powi(4) * rho2_bar * tmp0),
-            (-2.0 * i1_bar * c2_bar * l_bar * rho1_bar * k3_bar)
-                + (-2.0 * i1_bar * l_bar * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (-2.0 * i1_bar * l_bar * rho1_bar * tmp3 * tmp1 * k3_bar)
-                + (-2.0 * i1_bar * l_bar * rho1_bar * k_bar * k2_bar)
-                + (-2.0 * i1_bar * l_bar * tmp4 * rho2_bar * tmp1 * k3_bar)
-                + (-2.0 * i2_bar * l_bar * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (-2.0 * i2_bar * l_bar * rho1_bar * tmp3 * tmp1 * k3_bar)
-                + (-2.0 * i2_bar * l_bar * tmp4 * rho2_bar * tmp1 * k3_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * k_bar * k1_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * k3_bar * c1_bar)
-                + (-6.0 * i1_bar * l_bar * rho1_bar * tmp1 * k2_bar)
-                + (-6.0 * i2_bar * l_bar * rho2_bar * tmp1 * k1_bar)
-                + (-i1_bar * i2_bar * tmp1 * k1_bar) + (-i1_bar * i2_bar * tmp1 * k2_bar)
-                + (2.0 * i1_bar * tmp4 * tmp3 * tmp1 * k3_bar)
-                + (2.0 * i2_bar * tmp4 * tmp3 * tmp1 * k3_bar)
-                + (3.0 * i1_bar * tmp5 * tmp1 * k2_bar)
-                + (3.0 * i1_bar * tmp4 * tmp1 * k2_bar)
-                + (3.0 * i1_bar * tmp3 * tmp1 * k1_bar)
-                + (3.0 * i2_bar * tmp5 * tmp1 * k1_bar)
-                + (3.0 * i2_bar * tmp4 * tmp1 * k2_bar)
-                + (3.0 * i2_bar * tmp3 * tmp1 * k1_bar)
-                + (i1_bar * i2_bar * c2_bar * k3_bar)
-                + (i1_bar * i2_bar * rho1_bar * tmp1 * k3_bar)
-                + (i1_bar * i2_bar * rho2_bar * tmp1 * k3_bar)
-                + (i1_bar * i2_bar * k_bar * k1_bar) + (i1_bar * i2_bar * k_bar * k2_bar)
-                + (i1_bar * i2_bar * k3_bar * c1_bar) + (i1_bar * c2_bar * tmp5 * k3_bar)
-                + (i1_bar * c2_bar * tmp4 * k3_bar) + (i1_bar * c2_bar * k1_bar)
-                + (i1_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (i1_bar * tmp5 * rho2_bar * tmp1 * k3_bar)
-                + (i1_bar * tmp5 * k_bar * k2_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp1 * k1_bar)
-                + (i1_bar * rho1_bar * rho2_bar * tmp1 * k2_bar)
-                + (i1_bar * rho1_bar * tmp3 * tmp1 * k3_bar)
-                + (i1_bar * rho1_bar * tmp7 * tmp1 * k3_bar)
-                + (i1_bar * rho1_bar * tmp1 * k2_bar)
-                + (i1_bar * tmp4 * rho2_bar * tmp1 * k3_bar)
-                + (i1_bar * tmp4 * k_bar * k2_bar)
-                + (i1_bar * tmp8 * rho2_bar * tmp1 * k3_bar)
-                + (i1_bar * rho2_bar * tmp1 * k1_bar) + (i1_bar * tmp3 * k_bar * k1_bar)
-                + (i1_bar * tmp3 * k3_bar * c1_bar) + (i1_bar * k3_bar * k1_bar * k2_bar)
-                + (i1_bar * k2_bar * c1_bar) + (i2_bar * c2_bar * tmp4 * k3_bar)
-                + (i2_bar * c2_bar * k1_bar)
-                + (i2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar)
-                + (i2_bar * tmp5 * rho1_bar * tmp1 * k3_bar)
-                + (i2_bar * tmp5 * k_bar * k1_bar) + (i2_bar * tmp5 * k3_bar * c1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp1 * k1_bar)
-                + (i2_bar * rho1_bar * rho2_bar * tmp1 * k2_bar)
-                + (i2_bar * rho1_bar * tmp3 * tmp1 * k3_bar)
-                + (i2_bar * rho1_bar * tmp7 * tmp1 * k3_bar)
-                + (i2_bar * rho1_bar * tmp1 * k2_bar)
-                + (i2_bar * tmp4 * rho2_bar * tmp1 * k3_bar)
-                + (i2_bar * tmp4 * k_bar * k2_bar)
-                + (i2_bar * tmp8 * rho2_bar * tmp1 * k3_bar)
-                + (i2_bar * rho2_bar * tmp1 * k1_bar) + (i2_bar * tmp3 * k_bar * k1_bar)
-                + (i2_bar * tmp3 * k3_bar * c1_bar) + (i2_bar * k3_bar * k1_bar * k2_bar)
-                + (i2_bar * k2_bar * c1_bar) + (c2_bar * tmp5 * k1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp1 * k1_bar)
-                + (tmp5 * rho1_bar * rho2_bar * tmp1 * k2_bar)
-                + (tmp5 * rho1_bar * tmp1 * k2_bar) + (tmp5 * rho2_bar * tmp1 * k1_bar)
-                + (tmp5 * k3_bar * k1_bar * k2_bar) + (tmp5 * k2_bar * c1_bar),
-            (-2.0 * i2_bar * c2_bar * l_bar)
-                + (-2.0 * i2_bar * c2_bar * l_bar * rho2_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * k3_bar * k1_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * k3_bar * k2_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * c1_bar)
-                + (-2.0 * i2_bar * l_bar * k3_bar * k2_bar)
-                + (-2.0 * i2_bar * tmp5 * rho2_bar * tmp1) + (-i2_bar * tmp5 * tmp1)
-                + (2.0 * i1_bar * i2_bar * tmp1) + (2.0 * i1_bar * c2_bar * rho2_bar)
-                + (2.0 * i1_bar * rho2_bar * k3_bar * k2_bar)
-                + (2.0 * i2_bar * c2_bar * rho2_bar)
-                + (2.0 * i2_bar * rho2_bar * k3_bar * k2_bar)
-                + (i1_bar * i2_bar * c2_bar) + (i1_bar * i2_bar * l_bar * tmp1)
-                + (i1_bar * i2_bar * k_bar) + (i1_bar * i2_bar * k3_bar * k1_bar)
-                + (i1_bar * i2_bar * k3_bar * k2_bar) + (i1_bar * i2_bar * c1_bar)
-                + (i1_bar * c2_bar) + (i1_bar * c2_bar * tmp3)
-                + (i1_bar * l_bar * rho2_bar * tmp1) + (i1_bar * l_bar * tmp3 * tmp1)
-                + (i1_bar * tmp3 * k3_bar * k1_bar) + (i1_bar * tmp3 * k3_bar * k2_bar)
-                + (i1_bar * tmp3 * c1_bar) + (i1_bar * k3_bar * k2_bar)
-                + (i1_bar * k1_bar * k2_bar) + (i2_bar * c2_bar)
-                + (i2_bar * c2_bar * tmp5) + (i2_bar * c2_bar * tmp3)
-                + (i2_bar * l_bar * rho2_bar * tmp1) + (i2_bar * l_bar * tmp3 * tmp1)
-                + (i2_bar * tmp5 * k3_bar * k1_bar) + (i2_bar * tmp5 * k3_bar * k2_bar)
-                + (i2_bar * tmp5 * c1_bar) + (i2_bar * tmp6 * tmp1)
-                + (i2_bar * tmp3 * k3_bar * k1_bar) + (i2_bar * tmp3 * k3_bar * k2_bar)
-                + (i2_bar * tmp3 * c1_bar) + (i2_bar * k3_bar * k2_bar)
-                + (i2_bar * k1_bar * k2_bar) + (tmp5 * k1_bar * k2_bar),
-            (-2.0 * i1_bar * i2_bar * l_bar * rho1_bar * k3_bar)
-                + (-2.0 * i1_bar * i2_bar * l_bar * rho2_bar * k3_bar)
-                + (-2.0 * i1_bar * l_bar * rho1_bar * k2_bar)
-                + (-2.0 * i2_bar * l_bar * rho2_bar * k1_bar)
-                + (2.0 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar)
-                + (i1_bar * i2_bar * tmp5 * k3_bar) + (i1_bar * i2_bar * tmp4 * k3_bar)
-                + (i1_bar * i2_bar * tmp3 * k3_bar) + (i1_bar * i2_bar * k1_bar)
-                + (i1_bar * i2_bar * k2_bar) + (i1_bar * tmp5 * k2_bar)
-                + (i1_bar * tmp4 * k2_bar) + (i1_bar * tmp3 * k1_bar)
-                + (i2_bar * tmp5 * k1_bar) + (i2_bar * tmp4 * k2_bar)
-                + (i2_bar * tmp3 * k1_bar),
-            i1_bar * i2_bar,
-        ]
+            1f64 / s
+        }
+        /// `(M, C, K)` of the nondimensional linear equations over all coordinates, in the analysed time.
+        pub fn analysed_linear(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
+        ) {
+            let l_eq = {
+                let omega = self.omega;
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let rho1 = self.rho1;
+                let rho2 = self.rho2;
+                let k = self.k;
+                let l0 = self.l0;
+                let tmp0 = omega * omega;
+                let tmp1 = s * s;
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2))
+            };
+            let i1_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i1 = self.i1;
+                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let i2_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i2 = self.i2;
+                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let rho1_bar = {
+                let rho1 = self.rho1;
+                rho1 / l_eq
+            };
+            let rho2_bar = {
+                let rho2 = self.rho2;
+                rho2 / l_eq
+            };
+            let gamma = {
+                let omega = self.omega;
+                let s = self.s;
+                omega / s + 1f64
+            };
+            let k_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k = self.k;
+                k / (m1 * m2 * (s * s) / (m1 + m2))
+            };
+            let k3_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k3 = self.k3;
+                k3 / (m1 * m2 * s / (m1 + m2))
+            };
+            let k1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k1 = self.k1;
+                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let k2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k2 = self.k2;
+                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let c1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c1 = self.c1;
+                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let c2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c2 = self.c2;
+                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let l_bar = rho1_bar + rho2_bar + 1f64;
+            let tmp0 = i1_bar + l_bar * rho1_bar;
+            let tmp1 = i2_bar + l_bar * rho2_bar;
+            let tmp2 = rho1_bar * rho2_bar;
+            let tmp3 = gamma * gamma;
+            let tmp4 = rho1_bar * rho2_bar * tmp3;
+            let tmp5 = -rho1_bar * rho2_bar * tmp3;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            mass[(0, 0)] = 1f64;
+            mass[(1, 1)] = i1_bar + i2_bar + l_bar * l_bar;
+            mass[(1, 2)] = tmp0;
+            mass[(1, 3)] = tmp1;
+            mass[(2, 1)] = tmp0;
+            mass[(2, 2)] = i1_bar + rho1_bar * rho1_bar;
+            mass[(2, 3)] = tmp2;
+            mass[(3, 1)] = tmp1;
+            mass[(3, 2)] = tmp2;
+            mass[(3, 3)] = i2_bar + rho2_bar * rho2_bar;
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            damping[(0, 0)] = k3_bar;
+            damping[(0, 1)] = -(2f64 * l_bar * gamma);
+            damping[(0, 2)] = -(2f64 * rho1_bar * gamma);
+            damping[(0, 3)] = -(2f64 * rho2_bar * gamma);
+            damping[(1, 0)] = 2f64 * l_bar * gamma;
+            damping[(2, 0)] = 2f64 * rho1_bar * gamma;
+            damping[(2, 2)] = k1_bar;
+            damping[(3, 0)] = 2f64 * rho2_bar * gamma;
+            damping[(3, 3)] = k2_bar;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                4,
+                4,
+            >>::zeros();
+            stiffness[(0, 0)] = -tmp3 + k_bar;
+            stiffness[(2, 2)] = tmp4 + rho1_bar * tmp3 + c1_bar;
+            stiffness[(2, 3)] = tmp5;
+            stiffness[(3, 2)] = tmp5;
+            stiffness[(3, 3)] = c2_bar + tmp4 + rho2_bar * tmp3;
+            (mass, damping, stiffness)
+        }
+        /// `(M, C, K)` of the nondimensional linear equations with the cyclic coordinates eliminated (their first integrals held at zero).
+        pub fn reduced_linear(
+            &self,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+        ) {
+            let l_eq = {
+                let omega = self.omega;
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let rho1 = self.rho1;
+                let rho2 = self.rho2;
+                let k = self.k;
+                let l0 = self.l0;
+                let tmp0 = omega * omega;
+                let tmp1 = s * s;
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2))
+            };
+            let i1_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i1 = self.i1;
+                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let i2_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i2 = self.i2;
+                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let rho1_bar = {
+                let rho1 = self.rho1;
+                rho1 / l_eq
+            };
+            let rho2_bar = {
+                let rho2 = self.rho2;
+                rho2 / l_eq
+            };
+            let gamma = {
+                let omega = self.omega;
+                let s = self.s;
+                omega / s + 1f64
+            };
+            let k_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k = self.k;
+                k / (m1 * m2 * (s * s) / (m1 + m2))
+            };
+            let k3_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k3 = self.k3;
+                k3 / (m1 * m2 * s / (m1 + m2))
+            };
+            let k1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k1 = self.k1;
+                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let k2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k2 = self.k2;
+                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let c1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c1 = self.c1;
+                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let c2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c2 = self.c2;
+                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let l_bar = rho1_bar + rho2_bar + 1f64;
+            let tmp0 = l_bar * l_bar;
+            let tmp1 = 1f64 / (i1_bar + i2_bar + tmp0);
+            let tmp2 = i1_bar * i2_bar;
+            let tmp3 = rho1_bar * rho1_bar;
+            let tmp4 = (-i1_bar * i2_bar - i1_bar * l_bar * rho2_bar
+                - i2_bar * l_bar * rho1_bar + i1_bar * rho1_bar * rho2_bar
+                + i2_bar * rho1_bar * rho2_bar) / (i1_bar + i2_bar + tmp0);
+            let tmp5 = rho2_bar * rho2_bar;
+            let tmp6 = -i1_bar * l_bar * gamma + i1_bar * rho1_bar * gamma
+                + i2_bar * rho1_bar * gamma;
+            let tmp7 = -i2_bar * l_bar * gamma + i1_bar * rho2_bar * gamma
+                + i2_bar * rho2_bar * gamma;
+            let tmp8 = gamma * gamma;
+            let tmp9 = rho1_bar * rho2_bar * tmp8;
+            let tmp10 = -rho1_bar * rho2_bar * tmp8;
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            mass[(0, 0)] = 1f64;
+            mass[(1, 1)] = (-(2f64 * i1_bar * l_bar * rho1_bar) + tmp2 + i1_bar * tmp0
+                + i1_bar * tmp3 + i2_bar * tmp3) / (i1_bar + i2_bar + tmp0);
+            mass[(1, 2)] = tmp4;
+            mass[(2, 1)] = tmp4;
+            mass[(2, 2)] = (-(2f64 * i2_bar * l_bar * rho2_bar) + tmp2 + i1_bar * tmp5
+                + i2_bar * tmp0 + i2_bar * tmp5) / (i1_bar + i2_bar + tmp0);
+            let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            damping[(0, 0)] = k3_bar;
+            damping[(0, 1)] = -(2f64 * tmp6 / (i1_bar + i2_bar + tmp0));
+            damping[(0, 2)] = -(2f64 * tmp7 / (i1_bar + i2_bar + tmp0));
+            damping[(1, 0)] = 2f64 * tmp6 / (i1_bar + i2_bar + tmp0);
+            damping[(1, 1)] = k1_bar;
+            damping[(2, 0)] = 2f64 * tmp7 / (i1_bar + i2_bar + tmp0);
+            damping[(2, 2)] = k2_bar;
+            let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
+                ::core::primitive::f64,
+                3,
+                3,
+            >>::zeros();
+            stiffness[(0, 0)] = (-i1_bar * tmp8 - i2_bar * tmp8 + 3f64 * tmp0 * tmp8
+                + i1_bar * k_bar + i2_bar * k_bar + tmp0 * k_bar)
+                / (i1_bar + i2_bar + tmp0);
+            stiffness[(1, 1)] = tmp9 + rho1_bar * tmp8 + c1_bar;
+            stiffness[(1, 2)] = tmp10;
+            stiffness[(2, 1)] = tmp10;
+            stiffness[(2, 2)] = c2_bar + tmp9 + rho2_bar * tmp8;
+            (mass, damping, stiffness)
+        }
+        /// The coordinates of [`Self::reduced_linear`].
+        pub const REDUCED_COORDINATES: [&'static ::core::primitive::str; 3] = [
+            "l",
+            "phi1",
+            "phi2",
+        ];
+        /// The coefficients of `det(Mλ² + Cλ + K) / λ^2` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
+        pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
+            "-i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i1_bar*c2_bar*rho1_bar*gamma^4 - i1_bar*c2_bar*gamma^2*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i2_bar*c2_bar*rho1_bar*gamma^4 - i2_bar*c2_bar*gamma^2*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar + 3*c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^4 + 3*c2_bar*l_bar^2*rho1_bar*gamma^4 + 3*c2_bar*l_bar^2*gamma^2*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^6 + 3*l_bar^2*rho1_bar*rho2_bar^2*gamma^6 + 3*l_bar^2*rho1_bar^2*rho2_bar*gamma^6 + 3*l_bar^2*rho2_bar*gamma^4*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k_bar + i1_bar*c2_bar*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k_bar + i2_bar*c2_bar*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k_bar + c2_bar*l_bar^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k_bar + l_bar^2*rho2_bar*gamma^2*k_bar*c1_bar",
+            "-i1_bar*c2_bar*gamma^2*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*c2_bar*gamma^2*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k2_bar*c1_bar + 3*c2_bar*l_bar^2*gamma^2*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k2_bar + 3*l_bar^2*rho1_bar*gamma^4*k2_bar + 3*l_bar^2*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*gamma^2*k2_bar*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*c2_bar*k_bar*k1_bar + i1_bar*c2_bar*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i2_bar*c2_bar*k_bar*k1_bar + i2_bar*c2_bar*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k2_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + c2_bar*l_bar^2*k_bar*k1_bar + c2_bar*l_bar^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k3_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k3_bar + l_bar^2*rho1_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k3_bar + l_bar^2*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*k_bar*k2_bar*c1_bar",
+            "-2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar*k_bar - 2*i2_bar*c2_bar*l_bar*k_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*c1_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2*k_bar - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*c2_bar*l_bar^2*rho2_bar*gamma^2 - 2*l_bar^2*rho2_bar*gamma^2*k3_bar*k2_bar - 3*i2_bar*l_bar^2*gamma^4 - 5*i2_bar*c2_bar*l_bar*rho2_bar*gamma^2 - 5*i2_bar*c2_bar*l_bar*gamma^2 - 5*i2_bar*l_bar*rho2_bar*gamma^2*c1_bar - 5*i2_bar*l_bar^2*rho2_bar*gamma^4 - i1_bar*i2_bar*c2_bar*gamma^2 - i1_bar*i2_bar*l_bar*gamma^4 - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*l_bar^2*gamma^2*k_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - c2_bar*l_bar^2*rho2_bar^2*gamma^2 - c2_bar*l_bar^2*gamma^2 - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k1_bar - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k2_bar - l_bar^2*rho2_bar^2*gamma^2*c1_bar - l_bar^2*gamma^2*k3_bar*k2_bar - l_bar^3*rho2_bar*gamma^4 - l_bar^3*rho2_bar^2*gamma^4 + 2*i1_bar*c2_bar*rho2_bar*k_bar + 2*i1_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i1_bar*c2_bar*gamma^2 + 2*i1_bar*l_bar*rho2_bar*gamma^4 + 2*i1_bar*l_bar*rho2_bar^2*gamma^4 + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*c2_bar*rho2_bar*k_bar + 2*i2_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i2_bar*c2_bar*gamma^2 + 2*i2_bar*l_bar*rho2_bar*gamma^4 + 2*i2_bar*l_bar*rho2_bar^2*gamma^4 + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 3*i2_bar*c2_bar*l_bar^2*gamma^2 + 3*i2_bar*l_bar^2*gamma^2*c1_bar + 3*i2_bar*l_bar^3*gamma^4 + 3*l_bar^2*gamma^2*k1_bar*k2_bar + 4*i1_bar*c2_bar*rho2_bar*gamma^2 + 4*i2_bar*c2_bar*rho2_bar*gamma^2 + i1_bar*i2_bar*c2_bar*k_bar + i1_bar*i2_bar*l_bar*gamma^2*k_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*c2_bar*l_bar*rho2_bar*gamma^2 + i1_bar*c2_bar*l_bar*gamma^2 + i1_bar*c2_bar*rho2_bar^2*k_bar + i1_bar*c2_bar*k_bar + i1_bar*c2_bar*k3_bar*k1_bar + i1_bar*c2_bar*c1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar*rho2_bar*gamma^2*c1_bar + i1_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i1_bar*l_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar^2*rho2_bar*gamma^4 + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i2_bar*c2_bar*l_bar^2*k_bar + i2_bar*c2_bar*rho2_bar^2*k_bar + i2_bar*c2_bar*k_bar + i2_bar*c2_bar*k3_bar*k1_bar + i2_bar*c2_bar*c1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i2_bar*l_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar^2*k_bar*c1_bar + i2_bar*l_bar^3*gamma^2*k_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k3_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k3_bar*k1_bar + c2_bar*l_bar^2*c1_bar + c2_bar*l_bar^3*rho2_bar*gamma^2 + c2_bar*l_bar^3*gamma^2 + l_bar^2*k_bar*k1_bar*k2_bar + l_bar^2*k3_bar*k2_bar*c1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k2_bar + l_bar^3*rho2_bar*gamma^2*c1_bar + l_bar^3*gamma^2*k3_bar*k2_bar + l_bar^4*rho2_bar*gamma^4",
+            "-2*i1_bar*c2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*k_bar*k2_bar - 2*i1_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*c1_bar - 6*i1_bar*l_bar*rho1_bar*gamma^2*k2_bar - 6*i2_bar*l_bar*rho2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar + 2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*l_bar^2*gamma^2*k2_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*l_bar^2*gamma^2*k1_bar + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + i1_bar*i2_bar*c2_bar*k3_bar + i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*c2_bar*l_bar^2*k3_bar + i1_bar*c2_bar*rho1_bar^2*k3_bar + i1_bar*c2_bar*k1_bar + i1_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar^2*k3_bar + i2_bar*c2_bar*k1_bar + i2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + i2_bar*l_bar^2*k_bar*k1_bar + i2_bar*l_bar^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k2_bar + l_bar^2*rho1_bar*gamma^2*k2_bar + l_bar^2*rho2_bar*gamma^2*k1_bar + l_bar^2*k3_bar*k1_bar*k2_bar + l_bar^2*k2_bar*c1_bar",
+            "-2*i2_bar*c2_bar*l_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*c1_bar - 2*i2_bar*l_bar*k3_bar*k2_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2 - i2_bar*l_bar^2*gamma^2 + 2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*c2_bar*rho2_bar + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*c2_bar*rho2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c2_bar + i1_bar*i2_bar*l_bar*gamma^2 + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*c2_bar + i1_bar*c2_bar*rho2_bar^2 + i1_bar*l_bar*rho2_bar*gamma^2 + i1_bar*l_bar*rho2_bar^2*gamma^2 + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + i2_bar*c2_bar*rho2_bar^2 + i2_bar*l_bar*rho2_bar*gamma^2 + i2_bar*l_bar*rho2_bar^2*gamma^2 + i2_bar*l_bar^2*k3_bar*k1_bar + i2_bar*l_bar^2*k3_bar*k2_bar + i2_bar*l_bar^2*c1_bar + i2_bar*l_bar^3*gamma^2 + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*k3_bar*k2_bar + i2_bar*k1_bar*k2_bar + l_bar^2*k1_bar*k2_bar",
+            "-2*i1_bar*i2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*i2_bar*l_bar*rho2_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*k1_bar + 2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar + i1_bar*i2_bar*l_bar^2*k3_bar + i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*l_bar^2*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i2_bar*l_bar^2*k1_bar + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar",
+            "i1_bar*i2_bar",
+        ];
+        /// Their values, ascending in λ.
+        pub fn characteristic_polynomial(&self) -> [::core::primitive::f64; 7] {
+            let l_eq = {
+                let omega = self.omega;
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let rho1 = self.rho1;
+                let rho2 = self.rho2;
+                let k = self.k;
+                let l0 = self.l0;
+                let tmp0 = omega * omega;
+                let tmp1 = s * s;
+                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
+                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
+                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + m2 * k * l0)
+                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
+                        + tmp1 * m1 * m2))
+            };
+            let i1_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i1 = self.i1;
+                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let i2_bar = {
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let i2 = self.i2;
+                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+            };
+            let rho1_bar = {
+                let rho1 = self.rho1;
+                rho1 / l_eq
+            };
+            let rho2_bar = {
+                let rho2 = self.rho2;
+                rho2 / l_eq
+            };
+            let gamma = {
+                let omega = self.omega;
+                let s = self.s;
+                omega / s + 1f64
+            };
+            let k_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k = self.k;
+                k / (m1 * m2 * (s * s) / (m1 + m2))
+            };
+            let k3_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k3 = self.k3;
+                k3 / (m1 * m2 * s / (m1 + m2))
+            };
+            let k1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k1 = self.k1;
+                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let k2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let k2 = self.k2;
+                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+            };
+            let c1_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c1 = self.c1;
+                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let c2_bar = {
+                let s = self.s;
+                let m1 = self.m1;
+                let m2 = self.m2;
+                let c2 = self.c2;
+                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+            };
+            let l_bar = rho1_bar + rho2_bar + 1f64;
+            let tmp0 = gamma.powi(4);
+            let tmp1 = gamma * gamma;
+            let tmp2 = gamma.powi(6);
+            let tmp3 = rho2_bar * rho2_bar;
+            let tmp4 = rho1_bar * rho1_bar;
+            let tmp5 = l_bar * l_bar;
+            let tmp6 = l_bar.powi(3);
+            let tmp7 = rho2_bar.powi(3);
+            let tmp8 = rho1_bar.powi(3);
+            [
+                -i1_bar * c2_bar * rho1_bar * rho2_bar * tmp0
+                    - i1_bar * c2_bar * rho1_bar * tmp0 - i1_bar * c2_bar * tmp1 * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp0 * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp2
+                    - i1_bar * rho1_bar * tmp3 * tmp2 - i1_bar * tmp4 * rho2_bar * tmp2
+                    - i1_bar * rho2_bar * tmp0 * c1_bar
+                    - i2_bar * c2_bar * rho1_bar * rho2_bar * tmp0
+                    - i2_bar * c2_bar * rho1_bar * tmp0 - i2_bar * c2_bar * tmp1 * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp0 * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp2
+                    - i2_bar * rho1_bar * tmp3 * tmp2 - i2_bar * tmp4 * rho2_bar * tmp2
+                    - i2_bar * rho2_bar * tmp0 * c1_bar
+                    + 3f64 * c2_bar * tmp5 * rho1_bar * rho2_bar * tmp0
+                    + 3f64 * c2_bar * tmp5 * rho1_bar * tmp0
+                    + 3f64 * c2_bar * tmp5 * tmp1 * c1_bar
+                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp0 * c1_bar
+                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp2
+                    + 3f64 * tmp5 * rho1_bar * tmp3 * tmp2
+                    + 3f64 * tmp5 * tmp4 * rho2_bar * tmp2
+                    + 3f64 * tmp5 * rho2_bar * tmp0 * c1_bar
+                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k_bar
+                    + i1_bar * c2_bar * rho1_bar * tmp1 * k_bar
+                    + i1_bar * c2_bar * k_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp0 * k_bar
+                    + i1_bar * rho1_bar * tmp3 * tmp0 * k_bar
+                    + i1_bar * tmp4 * rho2_bar * tmp0 * k_bar
+                    + i1_bar * rho2_bar * tmp1 * k_bar * c1_bar
+                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k_bar
+                    + i2_bar * c2_bar * rho1_bar * tmp1 * k_bar
+                    + i2_bar * c2_bar * k_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp0 * k_bar
+                    + i2_bar * rho1_bar * tmp3 * tmp0 * k_bar
+                    + i2_bar * tmp4 * rho2_bar * tmp0 * k_bar
+                    + i2_bar * rho2_bar * tmp1 * k_bar * c1_bar
+                    + c2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar
+                    + c2_bar * tmp5 * rho1_bar * tmp1 * k_bar
+                    + c2_bar * tmp5 * k_bar * c1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp0 * k_bar
+                    + tmp5 * rho1_bar * tmp3 * tmp0 * k_bar
+                    + tmp5 * tmp4 * rho2_bar * tmp0 * k_bar
+                    + tmp5 * rho2_bar * tmp1 * k_bar * c1_bar,
+                -i1_bar * c2_bar * tmp1 * k1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp0 * k1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp0 * k2_bar
+                    - i1_bar * rho1_bar * tmp0 * k2_bar
+                    - i1_bar * rho2_bar * tmp0 * k1_bar - i1_bar * tmp1 * k2_bar * c1_bar
+                    - i2_bar * c2_bar * tmp1 * k1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp0 * k1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp0 * k2_bar
+                    - i2_bar * rho1_bar * tmp0 * k2_bar
+                    - i2_bar * rho2_bar * tmp0 * k1_bar - i2_bar * tmp1 * k2_bar * c1_bar
+                    + 3f64 * c2_bar * tmp5 * tmp1 * k1_bar
+                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp0 * k1_bar
+                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp0 * k2_bar
+                    + 3f64 * tmp5 * rho1_bar * tmp0 * k2_bar
+                    + 3f64 * tmp5 * rho2_bar * tmp0 * k1_bar
+                    + 3f64 * tmp5 * tmp1 * k2_bar * c1_bar
+                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * c2_bar * rho1_bar * tmp1 * k3_bar
+                    + i1_bar * c2_bar * k_bar * k1_bar
+                    + i1_bar * c2_bar * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp0 * k3_bar
+                    + i1_bar * rho1_bar * tmp3 * tmp0 * k3_bar
+                    + i1_bar * rho1_bar * tmp1 * k_bar * k2_bar
+                    + i1_bar * tmp4 * rho2_bar * tmp0 * k3_bar
+                    + i1_bar * rho2_bar * tmp1 * k_bar * k1_bar
+                    + i1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + i1_bar * k_bar * k2_bar * c1_bar
+                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + i2_bar * c2_bar * rho1_bar * tmp1 * k3_bar
+                    + i2_bar * c2_bar * k_bar * k1_bar
+                    + i2_bar * c2_bar * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp0 * k3_bar
+                    + i2_bar * rho1_bar * tmp3 * tmp0 * k3_bar
+                    + i2_bar * rho1_bar * tmp1 * k_bar * k2_bar
+                    + i2_bar * tmp4 * rho2_bar * tmp0 * k3_bar
+                    + i2_bar * rho2_bar * tmp1 * k_bar * k1_bar
+                    + i2_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + i2_bar * k_bar * k2_bar * c1_bar
+                    + c2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + c2_bar * tmp5 * rho1_bar * tmp1 * k3_bar
+                    + c2_bar * tmp5 * k_bar * k1_bar + c2_bar * tmp5 * k3_bar * c1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp0 * k3_bar
+                    + tmp5 * rho1_bar * tmp3 * tmp0 * k3_bar
+                    + tmp5 * rho1_bar * tmp1 * k_bar * k2_bar
+                    + tmp5 * tmp4 * rho2_bar * tmp0 * k3_bar
+                    + tmp5 * rho2_bar * tmp1 * k_bar * k1_bar
+                    + tmp5 * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + tmp5 * k_bar * k2_bar * c1_bar,
+                -(2f64 * i1_bar * rho2_bar * tmp1 * k3_bar * k2_bar)
+                    - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar * k_bar
+                    - 2f64 * i2_bar * c2_bar * l_bar * k_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * c1_bar
+                    - 2f64 * i2_bar * tmp5 * rho2_bar * tmp1 * k_bar
+                    - 2f64 * i2_bar * rho2_bar * tmp1 * k3_bar * k2_bar
+                    - 2f64 * c2_bar * tmp5 * rho2_bar * tmp1
+                    - 2f64 * tmp5 * rho2_bar * tmp1 * k3_bar * k2_bar
+                    - 3f64 * i2_bar * tmp5 * tmp0
+                    - 5f64 * i2_bar * c2_bar * l_bar * rho2_bar * tmp1
+                    - 5f64 * i2_bar * c2_bar * l_bar * tmp1
+                    - 5f64 * i2_bar * l_bar * rho2_bar * tmp1 * c1_bar
+                    - 5f64 * i2_bar * tmp5 * rho2_bar * tmp0
+                    - i1_bar * i2_bar * c2_bar * tmp1 - i1_bar * i2_bar * l_bar * tmp0
+                    - i1_bar * i2_bar * tmp1 * k_bar - i1_bar * i2_bar * tmp1 * c1_bar
+                    - i1_bar * tmp3 * tmp1 * k3_bar * k1_bar
+                    - i1_bar * tmp3 * tmp1 * k3_bar * k2_bar
+                    - i1_bar * tmp1 * k3_bar * k2_bar - i1_bar * tmp1 * k1_bar * k2_bar
+                    - i2_bar * tmp5 * tmp1 * k_bar
+                    - i2_bar * tmp3 * tmp1 * k3_bar * k1_bar
+                    - i2_bar * tmp3 * tmp1 * k3_bar * k2_bar
+                    - i2_bar * tmp1 * k3_bar * k2_bar - i2_bar * tmp1 * k1_bar * k2_bar
+                    - c2_bar * tmp5 * tmp3 * tmp1 - c2_bar * tmp5 * tmp1
+                    - tmp5 * tmp3 * tmp1 * k3_bar * k1_bar
+                    - tmp5 * tmp3 * tmp1 * k3_bar * k2_bar - tmp5 * tmp3 * tmp1 * c1_bar
+                    - tmp5 * tmp1 * k3_bar * k2_bar - tmp6 * rho2_bar * tmp0
+                    - tmp6 * tmp3 * tmp0 + 2f64 * i1_bar * c2_bar * rho2_bar * k_bar
+                    + 2f64 * i1_bar * c2_bar * tmp3 * tmp1
+                    + 2f64 * i1_bar * c2_bar * tmp1
+                    + 2f64 * i1_bar * l_bar * rho2_bar * tmp0
+                    + 2f64 * i1_bar * l_bar * tmp3 * tmp0
+                    + 2f64 * i1_bar * tmp3 * tmp1 * c1_bar
+                    + 2f64 * i2_bar * c2_bar * rho2_bar * k_bar
+                    + 2f64 * i2_bar * c2_bar * tmp3 * tmp1
+                    + 2f64 * i2_bar * c2_bar * tmp1
+                    + 2f64 * i2_bar * l_bar * rho2_bar * tmp0
+                    + 2f64 * i2_bar * l_bar * tmp3 * tmp0
+                    + 2f64 * i2_bar * tmp3 * tmp1 * c1_bar
+                    + 3f64 * i2_bar * c2_bar * tmp5 * tmp1
+                    + 3f64 * i2_bar * tmp5 * tmp1 * c1_bar + 3f64 * i2_bar * tmp6 * tmp0
+                    + 3f64 * tmp5 * tmp1 * k1_bar * k2_bar
+                    + 4f64 * i1_bar * c2_bar * rho2_bar * tmp1
+                    + 4f64 * i2_bar * c2_bar * rho2_bar * tmp1
+                    + i1_bar * i2_bar * c2_bar * k_bar
+                    + i1_bar * i2_bar * l_bar * tmp1 * k_bar + i1_bar * i2_bar * tmp0
+                    + i1_bar * i2_bar * k_bar * c1_bar
+                    + i1_bar * c2_bar * l_bar * rho2_bar * tmp1
+                    + i1_bar * c2_bar * l_bar * tmp1 + i1_bar * c2_bar * tmp3 * k_bar
+                    + i1_bar * c2_bar * k_bar + i1_bar * c2_bar * k3_bar * k1_bar
+                    + i1_bar * c2_bar * c1_bar + i1_bar * l_bar * rho2_bar * tmp1 * k_bar
+                    + i1_bar * l_bar * rho2_bar * tmp1 * k3_bar * k1_bar
+                    + i1_bar * l_bar * rho2_bar * tmp1 * k3_bar * k2_bar
+                    + i1_bar * l_bar * rho2_bar * tmp1 * c1_bar
+                    + i1_bar * l_bar * tmp3 * tmp1 * k_bar
+                    + i1_bar * l_bar * tmp1 * k3_bar * k2_bar
+                    + i1_bar * tmp5 * rho2_bar * tmp0 + i1_bar * tmp3 * k_bar * c1_bar
+                    + i1_bar * k_bar * k1_bar * k2_bar
+                    + i1_bar * k3_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp5 * k_bar
+                    + i2_bar * c2_bar * tmp3 * k_bar + i2_bar * c2_bar * k_bar
+                    + i2_bar * c2_bar * k3_bar * k1_bar + i2_bar * c2_bar * c1_bar
+                    + i2_bar * l_bar * rho2_bar * tmp1 * k_bar
+                    + i2_bar * l_bar * rho2_bar * tmp1 * k3_bar * k1_bar
+                    + i2_bar * l_bar * rho2_bar * tmp1 * k3_bar * k2_bar
+                    + i2_bar * l_bar * tmp3 * tmp1 * k_bar
+                    + i2_bar * l_bar * tmp1 * k3_bar * k2_bar
+                    + i2_bar * tmp5 * k_bar * c1_bar + i2_bar * tmp6 * tmp1 * k_bar
+                    + i2_bar * tmp3 * k_bar * c1_bar + i2_bar * k_bar * k1_bar * k2_bar
+                    + i2_bar * k3_bar * k2_bar * c1_bar + c2_bar * tmp5 * k3_bar * k1_bar
+                    + c2_bar * tmp5 * c1_bar + c2_bar * tmp6 * rho2_bar * tmp1
+                    + c2_bar * tmp6 * tmp1 + tmp5 * k_bar * k1_bar * k2_bar
+                    + tmp5 * k3_bar * k2_bar * c1_bar
+                    + tmp6 * rho2_bar * tmp1 * k3_bar * k1_bar
+                    + tmp6 * rho2_bar * tmp1 * k3_bar * k2_bar
+                    + tmp6 * rho2_bar * tmp1 * c1_bar + tmp6 * tmp1 * k3_bar * k2_bar
+                    + l_bar.powi(4) * rho2_bar * tmp0,
+                -(2f64 * i1_bar * c2_bar * l_bar * rho1_bar * k3_bar)
+                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * tmp3 * tmp1 * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * k_bar * k2_bar
+                    - 2f64 * i1_bar * l_bar * tmp4 * rho2_bar * tmp1 * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar * tmp3 * tmp1 * k3_bar
+                    - 2f64 * i2_bar * l_bar * tmp4 * rho2_bar * tmp1 * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * k1_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * c1_bar
+                    - 6f64 * i1_bar * l_bar * rho1_bar * tmp1 * k2_bar
+                    - 6f64 * i2_bar * l_bar * rho2_bar * tmp1 * k1_bar
+                    - i1_bar * i2_bar * tmp1 * k1_bar - i1_bar * i2_bar * tmp1 * k2_bar
+                    + 2f64 * i1_bar * tmp4 * tmp3 * tmp1 * k3_bar
+                    + 2f64 * i2_bar * tmp4 * tmp3 * tmp1 * k3_bar
+                    + 3f64 * i1_bar * tmp5 * tmp1 * k2_bar
+                    + 3f64 * i1_bar * tmp4 * tmp1 * k2_bar
+                    + 3f64 * i1_bar * tmp3 * tmp1 * k1_bar
+                    + 3f64 * i2_bar * tmp5 * tmp1 * k1_bar
+                    + 3f64 * i2_bar * tmp4 * tmp1 * k2_bar
+                    + 3f64 * i2_bar * tmp3 * tmp1 * k1_bar
+                    + i1_bar * i2_bar * c2_bar * k3_bar
+                    + i1_bar * i2_bar * rho1_bar * tmp1 * k3_bar
+                    + i1_bar * i2_bar * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * i2_bar * k_bar * k1_bar + i1_bar * i2_bar * k_bar * k2_bar
+                    + i1_bar * i2_bar * k3_bar * c1_bar + i1_bar * c2_bar * tmp5 * k3_bar
+                    + i1_bar * c2_bar * tmp4 * k3_bar + i1_bar * c2_bar * k1_bar
+                    + i1_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * tmp5 * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * tmp5 * k_bar * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
+                    + i1_bar * rho1_bar * tmp3 * tmp1 * k3_bar
+                    + i1_bar * rho1_bar * tmp7 * tmp1 * k3_bar
+                    + i1_bar * rho1_bar * tmp1 * k2_bar
+                    + i1_bar * tmp4 * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * tmp4 * k_bar * k2_bar
+                    + i1_bar * tmp8 * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * rho2_bar * tmp1 * k1_bar + i1_bar * tmp3 * k_bar * k1_bar
+                    + i1_bar * tmp3 * k3_bar * c1_bar + i1_bar * k3_bar * k1_bar * k2_bar
+                    + i1_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp4 * k3_bar
+                    + i2_bar * c2_bar * k1_bar
+                    + i2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + i2_bar * tmp5 * rho1_bar * tmp1 * k3_bar
+                    + i2_bar * tmp5 * k_bar * k1_bar + i2_bar * tmp5 * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
+                    + i2_bar * rho1_bar * tmp3 * tmp1 * k3_bar
+                    + i2_bar * rho1_bar * tmp7 * tmp1 * k3_bar
+                    + i2_bar * rho1_bar * tmp1 * k2_bar
+                    + i2_bar * tmp4 * rho2_bar * tmp1 * k3_bar
+                    + i2_bar * tmp4 * k_bar * k2_bar
+                    + i2_bar * tmp8 * rho2_bar * tmp1 * k3_bar
+                    + i2_bar * rho2_bar * tmp1 * k1_bar + i2_bar * tmp3 * k_bar * k1_bar
+                    + i2_bar * tmp3 * k3_bar * c1_bar + i2_bar * k3_bar * k1_bar * k2_bar
+                    + i2_bar * k2_bar * c1_bar + c2_bar * tmp5 * k1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k1_bar
+                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k2_bar
+                    + tmp5 * rho1_bar * tmp1 * k2_bar + tmp5 * rho2_bar * tmp1 * k1_bar
+                    + tmp5 * k3_bar * k1_bar * k2_bar + tmp5 * k2_bar * c1_bar,
+                -(2f64 * i2_bar * c2_bar * l_bar)
+                    - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k1_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k2_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * c1_bar
+                    - 2f64 * i2_bar * l_bar * k3_bar * k2_bar
+                    - 2f64 * i2_bar * tmp5 * rho2_bar * tmp1 - i2_bar * tmp5 * tmp1
+                    + 2f64 * i1_bar * i2_bar * tmp1 + 2f64 * i1_bar * c2_bar * rho2_bar
+                    + 2f64 * i1_bar * rho2_bar * k3_bar * k2_bar
+                    + 2f64 * i2_bar * c2_bar * rho2_bar
+                    + 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar
+                    + i1_bar * i2_bar * c2_bar + i1_bar * i2_bar * l_bar * tmp1
+                    + i1_bar * i2_bar * k_bar + i1_bar * i2_bar * k3_bar * k1_bar
+                    + i1_bar * i2_bar * k3_bar * k2_bar + i1_bar * i2_bar * c1_bar
+                    + i1_bar * c2_bar + i1_bar * c2_bar * tmp3
+                    + i1_bar * l_bar * rho2_bar * tmp1 + i1_bar * l_bar * tmp3 * tmp1
+                    + i1_bar * tmp3 * k3_bar * k1_bar + i1_bar * tmp3 * k3_bar * k2_bar
+                    + i1_bar * tmp3 * c1_bar + i1_bar * k3_bar * k2_bar
+                    + i1_bar * k1_bar * k2_bar + i2_bar * c2_bar + i2_bar * c2_bar * tmp5
+                    + i2_bar * c2_bar * tmp3 + i2_bar * l_bar * rho2_bar * tmp1
+                    + i2_bar * l_bar * tmp3 * tmp1 + i2_bar * tmp5 * k3_bar * k1_bar
+                    + i2_bar * tmp5 * k3_bar * k2_bar + i2_bar * tmp5 * c1_bar
+                    + i2_bar * tmp6 * tmp1 + i2_bar * tmp3 * k3_bar * k1_bar
+                    + i2_bar * tmp3 * k3_bar * k2_bar + i2_bar * tmp3 * c1_bar
+                    + i2_bar * k3_bar * k2_bar + i2_bar * k1_bar * k2_bar
+                    + tmp5 * k1_bar * k2_bar,
+                -(2f64 * i1_bar * i2_bar * l_bar * rho1_bar * k3_bar)
+                    - 2f64 * i1_bar * i2_bar * l_bar * rho2_bar * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * k2_bar
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k1_bar
+                    + 2f64 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar
+                    + i1_bar * i2_bar * tmp5 * k3_bar + i1_bar * i2_bar * tmp4 * k3_bar
+                    + i1_bar * i2_bar * tmp3 * k3_bar + i1_bar * i2_bar * k1_bar
+                    + i1_bar * i2_bar * k2_bar + i1_bar * tmp5 * k2_bar
+                    + i1_bar * tmp4 * k2_bar + i1_bar * tmp3 * k1_bar
+                    + i2_bar * tmp5 * k1_bar + i2_bar * tmp4 * k2_bar
+                    + i2_bar * tmp3 * k1_bar,
+                i1_bar * i2_bar,
+            ]
+        }
     }
 }
