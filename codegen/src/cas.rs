@@ -35,9 +35,29 @@ pub fn symbol_name(symbol: Symbol) -> String {
 
 /// The Symbolica symbol of a model symbol.
 pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
-    crate::hold_symbolica_lock();
+    register_symbols();
     symbolica::symbol!(&symbol_name(symbol))
 }
+
+/// Takes the Symbolica lock, then registers the mangled names with Symbolica in one fixed order
+/// before it sees any other. Symbolica orders symbols by registration, and the normal forms of
+/// `together`, `cancel` and `factor` follow that order; registered on first use, a model's
+/// generated code would depend on which models the process derived before it.
+pub fn register_symbols() {
+    static REGISTERED: std::sync::Once = std::sync::Once::new();
+    crate::hold_symbolica_lock();
+    REGISTERED.call_once(|| {
+        let fixed = ["t", "cpi", "cnu", "lam", "lagrange_deformation_scale"].map(String::from);
+        let indexed = ["p", "q", "v", "u", "e", "g", "a", "d", "staged"].into_iter().flat_map(|prefix| (0..SYMBOLS_PER_KIND).map(move |index| format!("{prefix}{index}")));
+        for name in fixed.into_iter().chain(indexed) {
+            symbolica::symbol!(&name);
+        }
+    });
+}
+
+/// How many symbols of each kind [`register_symbols`] registers: more than any model of the
+/// workspace has (a larger model's extra symbols follow in order of first use).
+const SYMBOLS_PER_KIND: usize = 64;
 
 fn symbol_from_name(name: &str) -> Option<Symbol> {
     match name {
@@ -64,7 +84,7 @@ fn symbol_from_name(name: &str) -> Option<Symbol> {
 
 /// The Symbolica atom of an expression.
 pub fn to_atom(expr: &Expr) -> Result<Atom, DerivationError> {
-    crate::hold_symbolica_lock();
+    register_symbols();
     Ok(build(expr))
 }
 
