@@ -18,7 +18,8 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
     let path_text = path.display().to_string();
     let expected = fingerprint_line(&fingerprint(&model));
     let message = match std::fs::read_to_string(&path) {
-        Err(_) => format!("{shown} does not exist: model `{}` has not been generated; run `cargo xtask generate`", model.name),
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => format!("{shown} does not exist: model `{}` has not been generated; run `cargo xtask generate`", model.name),
+        Err(error) => format!("{shown} cannot be read ({error}); run `cargo xtask generate` to write it again"),
         Ok(contents) => {
             let mut lines = contents.lines();
             if lines.next() == Some(HEADER) && lines.next() == Some(expected.as_str()) {
