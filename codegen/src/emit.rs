@@ -162,38 +162,8 @@ fn docs(text: &str) -> TokenStream {
 
 /// The emitter's own locals and arguments, and the prelude's variants (a `let` of one of those
 /// would be a pattern): no local of a model's symbol is named like them.
-const TAKEN: [&str; 30] = [
-    "t",
-    "q",
-    "q_dot",
-    "u",
-    "mass_matrix",
-    "forcing",
-    "mass",
-    "damping",
-    "stiffness",
-    "input",
-    "cosine",
-    "sine",
-    "mass_zeroth",
-    "mass_first",
-    "forcing_zeroth",
-    "forcing_first",
-    "speed_matrix",
-    "speed_offset",
-    "speed_rates",
-    "speeds",
-    "replaced",
-    "q_ddot",
-    "y",
-    "y_dot",
-    "tmp",
-    "this",
-    "Some",
-    "None",
-    "Ok",
-    "Err",
-];
+const TAKEN: &str = "t q q_dot u mass_matrix forcing mass damping stiffness input cosine sine mass_zeroth mass_first forcing_zeroth \
+    forcing_first speed_matrix speed_offset speed_rates speeds replaced q_ddot y y_dot tmp this Some None Ok Err";
 
 fn is_temporary_name(name: &str) -> bool {
     ["tmp", "part"].iter().any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
@@ -222,7 +192,7 @@ impl Names {
             inputs: model.inputs.len(),
             symbols: BTreeMap::new(),
             fields: model.parameters.iter().map(|parameter| ident(&parameter.name)).collect(),
-            taken: TAKEN.iter().map(|name| name.to_string()).collect(),
+            taken: TAKEN.split_whitespace().map(String::from).collect(),
         };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             names.declare(Symbol::Coordinate(index), &coordinate.name);
@@ -616,28 +586,26 @@ fn function_body(names: &Names, blocks: &[(&str, usize, Option<usize>, Vec<&Expr
     let all: Vec<&Expr> = blocks.iter().flat_map(|block| block.3.iter().copied()).collect();
     let (mut statements, outputs) = Body::new(names, &all).render(operations);
     let mut outputs = outputs.into_iter();
-    for (name, rows, columns, entries) in blocks {
-        let name = Ident::new(name, Span::call_site());
+    for &(label, rows, columns, ref entries) in blocks {
+        let name = format_ident!("{}", label);
         let ty = match columns {
-            None => vector(*rows),
-            Some(columns) => matrix(*rows, *columns),
+            None => vector(rows),
+            Some(columns) => matrix(rows, columns),
         };
         statements.push(quote!(let mut #name = <#ty>::zeros();));
         for (place, (entry, output)) in entries.iter().zip(outputs.by_ref()).enumerate() {
-            let value = output.tokens;
+            if entry.is_zero() {
+                continue;
+            }
             let at = match columns {
-                None => {
-                    let row = index(place);
-                    quote!(#row)
-                }
+                None => element(label, place),
                 Some(columns) => {
-                    let (row, column) = (index(place / columns.max(&1)), index(place % columns.max(&1)));
-                    quote!((#row, #column))
+                    let (row, column) = (index(place / columns.max(1)), index(place % columns.max(1)));
+                    quote!(#name[(#row, #column)])
                 }
             };
-            if !entry.is_zero() {
-                statements.push(quote!(#name[#at] = #value;));
-            }
+            let value = output.tokens;
+            statements.push(quote!(#at = #value;));
         }
     }
     quote!(#(#statements)* #result)
@@ -698,14 +666,13 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         .collect();
     let with_prelude = |body: TokenStream| quote!(#(#prelude)* #body);
     let shown = |expr: &Expr| model.display(expr).to_string();
-    let size = |count: usize| index(count);
     let mut items = Vec::new();
 
     let unknown_names = model.operating_point.unknowns.iter().map(|unknown| unknown.name.as_str());
     let solved: Vec<String> =
         model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect();
     let unknowns_doc = docs(&format!("The operating point's unknowns, solved from the equations of motion: {}.", solved.join(", ")));
-    let (count, values) = (size(model.operating_point.unknowns.len()), size(linear.unknowns.len()));
+    let (count, values) = (index(model.operating_point.unknowns.len()), index(linear.unknowns.len()));
     let body = array_body(plain_names, &linear.unknowns, operations);
     items.push(quote! {
         #unknowns_doc
@@ -715,7 +682,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     });
 
     let cyclic: Vec<&str> = analysis.cyclic.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
-    let count = size(cyclic.len());
+    let count = index(cyclic.len());
     items.push(quote! {
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
         pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; #count] = [#(#cyclic),*];
@@ -724,7 +691,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let groups = &model.analysis.groups;
     let (group_names, group_texts) = (groups.iter().map(|group| group.name.as_str()), groups.iter().map(|group| shown(&group.value)));
     let group_symbols: Vec<Expr> = (0..groups.len()).map(|index| Expr::Symbol(Symbol::Group(index))).collect();
-    let (count, body) = (size(groups.len()), with_prelude(array_body(names, &group_symbols, operations)));
+    let (count, body) = (index(groups.len()), with_prelude(array_body(names, &group_symbols, operations)));
     items.push(quote! {
         /// The named groups.
         pub const GROUPS: [&'static ::core::primitive::str; #count] = [#(#group_names),*];
@@ -739,7 +706,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let coefficient_places = coefficients.iter().map(|coefficient| shown(&coefficient.value));
     let coefficient_texts = analysis.coefficients.iter().map(shown);
     let (count, values, body) =
-        (size(coefficients.len()), size(analysis.coefficients.len()), with_prelude(array_body(names, &analysis.coefficients, operations)));
+        (index(coefficients.len()), index(analysis.coefficients.len()), with_prelude(array_body(names, &analysis.coefficients, operations)));
     items.push(quote! {
         /// The named coefficients.
         pub const COEFFICIENTS: [&'static ::core::primitive::str; #count] = [#(#coefficient_names),*];
@@ -786,7 +753,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         system_function("reduced_linear", doc, reduced, operations);
         let reduced_names: Vec<&str> =
             reduced.coordinates.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
-        let count = size(reduced_names.len());
+        let count = index(reduced_names.len());
         items.push(quote! {
             /// The coordinates of [`Self::reduced_linear`].
             pub const REDUCED_COORDINATES: [&'static ::core::primitive::str; #count] = [#(#reduced_names),*];
@@ -799,7 +766,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
             "The coefficients of `det(Mλ² + Cλ + K) / λ^{}` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.",
             2 * analysis.cyclic.len()
         ));
-        let (count, body) = (size(analysis.characteristic_polynomial.len()), with_prelude(array_body(names, &analysis.characteristic_polynomial, operations)));
+        let (count, body) = (index(analysis.characteristic_polynomial.len()), with_prelude(array_body(names, &analysis.characteristic_polynomial, operations)));
         items.push(quote! {
             #doc
             pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; #count] = [#(#texts),*];
@@ -814,13 +781,13 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
             factor.iter().enumerate().map(|(power, coefficient)| format!("({})*λ^{power}", shown(coefficient))).collect::<Vec<_>>().join(" + ")
         };
         let texts = factors.iter().map(text);
-        let types = factors.iter().map(|factor| size(factor.len()));
+        let types = factors.iter().map(|factor| index(factor.len()));
         let all: Vec<Expr> = factors.iter().flatten().cloned().collect();
         let (statements, outputs) = expressions(names, &all, operations);
         let mut outputs = outputs.into_iter();
         let arrays: Vec<TokenStream> =
             factors.iter().map(|factor| outputs.by_ref().take(factor.len()).collect::<Vec<_>>()).map(|entries| quote!([#(#entries),*])).collect();
-        let (count, body) = (size(factors.len()), with_prelude(quote!(#(#statements)* (#(#arrays),*))));
+        let (count, body) = (index(factors.len()), with_prelude(quote!(#(#statements)* (#(#arrays),*))));
         items.push(quote! {
             /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
             pub const CHARACTERISTIC_FACTORS: [&'static ::core::primitive::str; #count] = [#(#texts),*];
