@@ -92,7 +92,7 @@ pub fn run(manifest_dir: &Path, check: bool) -> Result<()> {
 
 /// Takes the per-user lock: unlicensed Symbolica allows one Symbolica process per user, and a
 /// second one aborts, so concurrent runs queue here instead.
-fn lock() -> Result<File> {
+pub(crate) fn lock() -> Result<File> {
     let path = std::env::temp_dir().join("lagrange-xtask-symbolica.lock");
     let file = File::options().create(true).truncate(false).write(true).open(&path).with_context(|| format!("opening lock file {}", path.display()))?;
     if file.try_lock().is_err() {

@@ -8,11 +8,16 @@
 //! `cargo xtask bench` measures derivation and generated code against SymPy, symengine and
 //! CasADi (see `bench.rs`).
 //!
+//! `cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR]` generates random
+//! and mutated models, derives each in a child process, compiles what it emits and compares its
+//! right-hand sides with an independent hyper-dual evaluation (see `fuzz/mod.rs`).
+//!
 //! `cargo xtask report bainum --out DIR [ARGS…]` runs a numeric report of `reports/` (a binary
 //! there, through cargo), passing it the remaining arguments; `cargo xtask report robe-kane
 //! --gravity paper|potential --cases FILE` prints its JSON on stdout and takes no `--out`.
 
 mod bench;
+mod fuzz;
 mod generate;
 mod progress;
 mod report;
@@ -26,7 +31,8 @@ const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH
        cargo xtask report robe-kane --gravity paper|potential --cases FILE
        cargo xtask report robe-kane-station --out DIR [--gravity paper|potential] [--orbits N]
        cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
-       cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]";
+       cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]
+       cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--only INDEX] [--file PATH]…";
 
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
@@ -74,6 +80,9 @@ fn main() -> Result<()> {
         // The child process of `bench` that runs Symbolica; not for direct use.
         "bench-derive" => bench::derive_child(&mut arguments),
         "bench-models" => bench::models_child(&mut arguments),
+        "fuzz" => fuzz::run(&mut arguments),
+        // The child process of `fuzz` that runs Symbolica; not for direct use.
+        "fuzz-child" => fuzz::child(&mut arguments),
         other => bail!("unknown command `{other}`\n{USAGE}"),
     }
 }

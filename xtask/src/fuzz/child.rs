@@ -1,0 +1,198 @@
+//! `xtask fuzz-child BATCH RESULTS`: the process of `cargo xtask fuzz` that runs Symbolica.
+//!
+//! It reads a batch of cases (JSON), and for each, in process, parses it
+//! (`models_in_source`, `parse_model`) and generates it (`lagrange_codegen::generate`) under
+//! `catch_unwind`, on one worker thread with a 256 MiB stack (Symbolica's thread permit is per
+//! thread, so one thread does every case). Before a case it appends a `start` line to RESULTS,
+//! after it a `done` line with the outcome, each flushed: when a stack overflow or an abort
+//! kills the process, the parent finds the case that did it as the last `start` without a
+//! `done`. Emitted files go to the batch's output directory.
+
+use anyhow::{bail, Context, Result};
+use serde_json::{json, Value};
+use std::io::Write;
+use std::panic::AssertUnwindSafe;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Where and what the last panic was, recorded by the panic hook (the payload alone has no
+/// location).
+static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
+
+pub const STACK_BYTES: usize = 256 << 20;
+
+pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
+    let (Some(batch), Some(results)) = (arguments.next(), arguments.next()) else {
+        bail!("usage: xtask fuzz-child BATCH RESULTS")
+    };
+    let batch: Value = serde_json::from_str(
+        &std::fs::read_to_string(&batch).with_context(|| format!("reading {batch}"))?,
+    )?;
+    let out_dir = PathBuf::from(batch["out_dir"].as_str().context("batch without out_dir")?);
+    let cases: Vec<(usize, String)> = batch["cases"]
+        .as_array()
+        .context("batch without cases")?
+        .iter()
+        .map(|case| {
+            (
+                case["index"].as_u64().unwrap_or(0) as usize,
+                case["source"].as_str().unwrap_or_default().to_string(),
+            )
+        })
+        .collect();
+    let mut file = std::fs::File::options()
+        .create(true)
+        .append(true)
+        .open(&results)
+        .with_context(|| format!("opening {results}"))?;
+    std::panic::set_hook(Box::new(|info| {
+        let location = info
+            .location()
+            .map(|location| format!("{}:{}", location.file(), location.line()))
+            .unwrap_or_default();
+        let message = payload_text(info.payload());
+        let origin =
+            origin(&std::backtrace::Backtrace::force_capture().to_string()).unwrap_or_default();
+        if let Ok(mut last) = LAST_PANIC.lock() {
+            *last = Some(format!("{message} (at {location}{origin})"));
+        }
+    }));
+    let worker = std::thread::Builder::new()
+        .name("fuzz-worker".into())
+        .stack_size(STACK_BYTES)
+        .spawn(move || -> Result<()> {
+            for (index, source) in cases {
+                writeln!(file, "{}", json!({"index": index, "event": "start"}))?;
+                file.flush()?;
+                let outcome = run_case(index, &source, &out_dir);
+                writeln!(
+                    file,
+                    "{}",
+                    json!({"index": index, "event": "done", "outcome": outcome})
+                )?;
+                file.flush()?;
+            }
+            Ok(())
+        })?;
+    match worker.join() {
+        Ok(result) => result,
+        Err(_) => bail!("the fuzz worker thread panicked outside a case"),
+    }
+}
+
+/// The innermost frame of the workspace's own crates (or of Symbolica) in a backtrace, as
+/// `; from crate/src/file.rs:line (function)`: where a panic in `core` was called from.
+fn origin(backtrace: &str) -> Option<String> {
+    let lines: Vec<&str> = backtrace.lines().collect();
+    for (i, line) in lines.iter().enumerate() {
+        let Some(path) = line.trim().strip_prefix("at ") else {
+            continue;
+        };
+        let local = [
+            "/codegen/src/",
+            "/syntax/src/",
+            "/runtime/src/",
+            "symbolica-",
+        ]
+        .iter()
+        .find_map(|marker| path.find(marker).map(|at| &path[at + 1..]));
+        if let Some(local) = local {
+            let function = i
+                .checked_sub(1)
+                .and_then(|j| lines[j].split_once(": "))
+                .map(|(_, name)| name.trim().to_string())
+                .unwrap_or_default();
+            return Some(format!("; from {local} ({function})"));
+        }
+    }
+    None
+}
+
+fn payload_text(payload: &dyn std::any::Any) -> String {
+    if let Some(text) = payload.downcast_ref::<&str>() {
+        text.to_string()
+    } else if let Some(text) = payload.downcast_ref::<String>() {
+        text.clone()
+    } else {
+        "(non-string panic payload)".into()
+    }
+}
+
+fn panicked(phase: &str, payload: Box<dyn std::any::Any + Send>) -> Value {
+    let located = LAST_PANIC
+        .lock()
+        .ok()
+        .and_then(|mut last| last.take())
+        .unwrap_or_else(|| payload_text(&*payload));
+    json!({"kind": "panic", "phase": phase, "message": located})
+}
+
+/// Parse, then generate; every outcome as JSON.
+fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
+    let parsed = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        lagrange_syntax::models_in_source(source)
+    }));
+    let invocations = match parsed {
+        Err(payload) => return panicked("parse", payload),
+        Ok(Err(error)) => {
+            let start = error.span().start();
+            return json!({"kind": "not_a_file", "errors": [{"message": error.to_string(), "line": start.line, "column": start.column}]});
+        }
+        Ok(Ok(invocations)) => invocations,
+    };
+    let Some(invocation) = invocations.into_iter().next() else {
+        return json!({"kind": "no_model"});
+    };
+    let model = match invocation.model {
+        Err(error) => {
+            let errors: Vec<Value> = error
+                .into_iter()
+                .map(|part| {
+                    let start = part.span().start();
+                    json!({"message": part.to_string(), "line": start.line, "column": start.column})
+                })
+                .collect();
+            return json!({"kind": "language", "model_line": invocation.line, "errors": errors});
+        }
+        Ok(model) => model,
+    };
+    let started = Instant::now();
+    let generated = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        lagrange_codegen::generate(&model, &format!("fuzz case {index}"))
+    }));
+    let milliseconds = started.elapsed().as_secs_f64() * 1e3;
+    match generated {
+        Err(payload) => panicked("generate", payload),
+        Ok(Err(error)) => {
+            let debug = format!("{error:?}");
+            let variant = debug
+                .split(['{', '(', ' '])
+                .next()
+                .unwrap_or_default()
+                .to_string();
+            json!({"kind": "derivation", "variant": variant, "message": error.to_string(), "ms": milliseconds})
+        }
+        Ok(Ok(emitted)) => {
+            let path = out_dir.join(format!("c{index:06}.rs"));
+            if let Err(error) = std::fs::write(&path, &emitted.text) {
+                return json!({"kind": "io_error", "message": error.to_string()});
+            }
+            let compare = model.formulation.is_empty()
+                && model.independent.is_none()
+                && model.analysis.nondimensional.is_none();
+            json!({
+                "kind": "generated",
+                "ms": milliseconds,
+                "file": path.display().to_string(),
+                "bytes": emitted.text.len(),
+                "name": model.name,
+                "parameters": model.parameters.iter().map(|parameter| parameter.name.clone()).collect::<Vec<_>>(),
+                "coordinates": model.coordinates.len(),
+                "inputs": model.inputs.len(),
+                "compare": compare,
+                "without_operating_point": model.formulation.without_operating_point,
+            })
+        }
+    }
+}

@@ -1,0 +1,461 @@
+//! The scratch crate of `cargo xtask fuzz`: every emitted file of a batch in one crate (each in
+//! a module of its own), compiled once against `lagrange-runtime` by path, as `bench.rs` builds
+//! its timing crate; a compile error is traced to the models whose files it names, those are
+//! set aside and the rest rebuilt. Its binary then evaluates each compared model's
+//! `StateSpace::rhs` at the given samples and prints JSON lines; it never touches Symbolica.
+
+use super::oracle::Sample;
+use anyhow::{bail, Context, Result};
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A generated model of the batch.
+pub struct Entry {
+    pub index: usize,
+    /// The emitted file.
+    pub file: PathBuf,
+    pub name: String,
+    pub parameters: Vec<String>,
+    pub coordinates: usize,
+    pub inputs: usize,
+    /// Samples at which to evaluate `rhs` (empty: compile only).
+    pub samples: Vec<Sample>,
+}
+
+/// What the binary said about one case.
+pub enum Output {
+    /// `rhs` at each sample: `ẋ`, or the runtime error's text.
+    Samples(Vec<Result<Vec<f64>, String>>),
+    /// The generated code (or the harness) panicked.
+    Panic(String),
+    /// The binary died (a signal) while evaluating it, or printed nothing for it.
+    Missing(String),
+}
+
+pub struct Built {
+    /// Cases whose code compiled.
+    pub compiled: Vec<usize>,
+    /// Cases whose code did not, with the compiler's messages, and whether the error was in
+    /// the emitted file itself (rather than in the harness's use of the generated type).
+    pub failures: Vec<(usize, String, bool)>,
+    pub outputs: BTreeMap<usize, Output>,
+    /// Seconds spent compiling.
+    pub compile_seconds: f64,
+}
+
+/// The directory of the scratch crate.
+pub fn crate_dir(workspace: &Path) -> PathBuf {
+    workspace.join("target").join("fuzz").join("scratch")
+}
+
+fn target_dir(workspace: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) => PathBuf::from(dir).join("fuzz-scratch"),
+        None => workspace.join("target").join("fuzz-scratch"),
+    }
+}
+
+fn float(value: f64) -> String {
+    let text = format!("{value:?}");
+    if text.contains(['.', 'e', 'N', 'i']) {
+        text
+    } else {
+        format!("{text}.0")
+    }
+}
+
+fn floats(values: &[f64]) -> String {
+    format!(
+        "[{}]",
+        values
+            .iter()
+            .map(|value| float(*value))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// The module of one case: the emitted file included, and `eval`.
+fn case_module(entry: &Entry) -> String {
+    let nx = 2 * entry.coordinates;
+    let nu = entry.inputs;
+    let mut out = String::new();
+    let _ = writeln!(out, "#[allow(warnings, clippy::all)]\nmod generated {{\n    include!(\"../generated/c{:06}.rs\");\n}}\n", entry.index);
+    let _ = writeln!(
+        out,
+        "#[allow(unused_imports)]\nuse lagrange_runtime::StateSpace;\n"
+    );
+    let _ = writeln!(out, "pub fn eval() -> Vec<Result<Vec<f64>, String>> {{");
+    let _ = writeln!(out, "    let mut out = Vec::new();");
+    if entry.samples.is_empty() {
+        let _ = writeln!(
+            out,
+            "    let _ = std::mem::size_of::<generated::{}>();",
+            entry.name
+        );
+    }
+    for sample in &entry.samples {
+        let fields: String = entry
+            .parameters
+            .iter()
+            .zip(&sample.parameters)
+            .map(|(name, value)| format!("{name}: {}, ", float(*value)))
+            .collect();
+        let _ = writeln!(out, "    {{");
+        let _ = writeln!(
+            out,
+            "        let model = generated::{} {{ {fields}}};",
+            entry.name
+        );
+        let _ = writeln!(
+            out,
+            "        let x: [f64; {nx}] = {};",
+            floats(&sample.state)
+        );
+        let _ = writeln!(
+            out,
+            "        let u: [f64; {nu}] = {};",
+            floats(&sample.inputs)
+        );
+        let _ = writeln!(out, "        let x = lagrange_runtime::nalgebra::SVector::<f64, {nx}>::from_column_slice(&x);");
+        let _ = writeln!(out, "        let u = lagrange_runtime::nalgebra::SVector::<f64, {nu}>::from_column_slice(&u);");
+        let _ = writeln!(out, "        out.push(match StateSpace::<{nx}, {nu}>::rhs(&model, {}, &x, &u) {{ Ok(value) => Ok(value.iter().copied().collect()), Err(error) => Err(error.to_string()) }});", float(sample.time));
+        let _ = writeln!(out, "    }}");
+    }
+    let _ = writeln!(out, "    out\n}}");
+    out
+}
+
+fn main_rs(entries: &[&Entry]) -> String {
+    let mut out = String::from("//! Evaluates the generated models of a fuzz batch. Written by `cargo xtask fuzz`.\n#![allow(warnings)]\n\n");
+    for entry in entries {
+        let _ = writeln!(
+            out,
+            "#[path = \"cases/c{0:06}.rs\"]\nmod c{0:06};",
+            entry.index
+        );
+    }
+    out.push_str(
+        r#"
+fn escape(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+fn main() {
+    std::panic::set_hook(Box::new(|_| {}));
+    let only: Vec<usize> = std::env::args().skip(1).filter_map(|argument| argument.parse().ok()).collect();
+    let cases: Vec<(usize, fn() -> Vec<Result<Vec<f64>, String>>)> = vec![
+"#,
+    );
+    for entry in entries {
+        let _ = writeln!(out, "        ({0}, c{0:06}::eval),", entry.index);
+    }
+    out.push_str(
+        r#"    ];
+    for (index, eval) in cases {
+        if !only.is_empty() && !only.contains(&index) {
+            continue;
+        }
+        let line = match std::panic::catch_unwind(eval) {
+            Ok(samples) => {
+                let samples: Vec<String> = samples
+                    .iter()
+                    .map(|sample| match sample {
+                        Ok(values) => format!("{{\"ok\": [{}]}}", values.iter().map(|value| format!("\"{value:?}\"")).collect::<Vec<_>>().join(", ")),
+                        Err(error) => format!("{{\"err\": \"{}\"}}", escape(error)),
+                    })
+                    .collect();
+                format!("{{\"index\": {index}, \"samples\": [{}]}}", samples.join(", "))
+            }
+            Err(payload) => {
+                let message = payload.downcast_ref::<&str>().map(|text| text.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default();
+                format!("{{\"index\": {index}, \"panic\": \"{}\"}}", escape(&message))
+            }
+        };
+        println!("{line}");
+    }
+}
+"#,
+    );
+    out
+}
+
+/// Case indices named by a compiler message's spans (`cNNNNNN.rs`), and whether a primary span
+/// lies in an emitted file.
+fn cases_named(message: &Value) -> (BTreeSet<usize>, bool) {
+    let mut found = BTreeSet::new();
+    let mut in_generated = false;
+    let mut visit = |spans: &Value| {
+        for span in spans.as_array().into_iter().flatten() {
+            let file = span["file_name"].as_str().unwrap_or_default();
+            if let Some(at) = file.rfind("/c") {
+                let digits: String = file[at + 2..]
+                    .chars()
+                    .take_while(char::is_ascii_digit)
+                    .collect();
+                if let Ok(index) = digits.parse::<usize>() {
+                    found.insert(index);
+                    if file.contains("generated/") && span["is_primary"].as_bool().unwrap_or(false)
+                    {
+                        in_generated = true;
+                    }
+                }
+            }
+            // Spans inside an `include!` carry the including site as their expansion.
+            if let Some(expansion) = span
+                .get("expansion")
+                .filter(|expansion| !expansion.is_null())
+            {
+                let call = &expansion["span"];
+                let file = call["file_name"].as_str().unwrap_or_default();
+                if let Some(at) = file.rfind("/c") {
+                    let digits: String = file[at + 2..]
+                        .chars()
+                        .take_while(char::is_ascii_digit)
+                        .collect();
+                    if let Ok(index) = digits.parse::<usize>() {
+                        found.insert(index);
+                    }
+                }
+            }
+        }
+    };
+    visit(&message["spans"]);
+    for child in message["children"].as_array().into_iter().flatten() {
+        visit(&child["spans"]);
+    }
+    (found, in_generated)
+}
+
+/// Writes the crate, compiles it (setting aside the models that fail), runs it.
+pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> Result<Built> {
+    let dir = crate_dir(workspace);
+    let src = dir.join("src");
+    let _ = std::fs::remove_dir_all(&src);
+    std::fs::create_dir_all(src.join("cases"))?;
+    std::fs::create_dir_all(src.join("generated"))?;
+    let runtime = workspace.join("runtime").canonicalize()?;
+    let manifest = format!(
+        "[package]\nname = \"lagrange-fuzz-scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.dev]\ndebug = false\n",
+        runtime.display().to_string()
+    );
+    std::fs::write(dir.join("Cargo.toml"), manifest)?;
+    if !dir.join("Cargo.lock").exists() {
+        std::fs::copy(workspace.join("Cargo.lock"), dir.join("Cargo.lock"))?;
+    }
+    for entry in entries {
+        std::fs::copy(
+            &entry.file,
+            src.join("generated")
+                .join(format!("c{:06}.rs", entry.index)),
+        )
+        .with_context(|| format!("copying {}", entry.file.display()))?;
+        std::fs::write(
+            src.join("cases").join(format!("c{:06}.rs", entry.index)),
+            case_module(entry),
+        )?;
+    }
+    let mut remaining: Vec<&Entry> = entries.iter().collect();
+    let mut failures: Vec<(usize, String, bool)> = Vec::new();
+    let target = target_dir(workspace);
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let started = Instant::now();
+    loop {
+        std::fs::write(src.join("main.rs"), main_rs(&remaining))?;
+        let output = Command::new(&cargo)
+            .current_dir(&dir)
+            .env("CARGO_TARGET_DIR", &target)
+            .args(["build", "--quiet", "--message-format=json"])
+            .stderr(Stdio::piped())
+            .output()?;
+        if output.status.success() {
+            break;
+        }
+        let mut messages: BTreeMap<usize, (String, bool)> = BTreeMap::new();
+        let mut unattributed = Vec::new();
+        for line in String::from_utf8_lossy(&output.stdout).lines() {
+            let Ok(value) = serde_json::from_str::<Value>(line) else {
+                continue;
+            };
+            if value["reason"] != "compiler-message" || value["message"]["level"] != "error" {
+                continue;
+            }
+            let message = &value["message"];
+            let rendered = message["rendered"].as_str().unwrap_or_default().to_string();
+            let (cases, in_generated) = cases_named(message);
+            if cases.is_empty() {
+                unattributed.push(rendered);
+                continue;
+            }
+            for index in cases {
+                let entry = messages.entry(index).or_default();
+                if entry.0.len() < 6000 {
+                    entry.0.push_str(&rendered);
+                }
+                entry.1 |= in_generated;
+            }
+        }
+        let failed: BTreeSet<usize> = messages
+            .keys()
+            .copied()
+            .filter(|index| remaining.iter().any(|entry| entry.index == *index))
+            .collect();
+        if failed.is_empty() {
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            let unattributed: String = unattributed.concat();
+            bail!(
+                "the scratch crate did not compile and no error names a model:\n{}{}",
+                shorten(&unattributed, 4000),
+                shorten(&stderr, 4000)
+            );
+        }
+        for (index, (text, in_generated)) in messages {
+            if failed.contains(&index) {
+                failures.push((index, text, in_generated));
+            }
+        }
+        remaining.retain(|entry| !failed.contains(&entry.index));
+        if remaining.is_empty() {
+            break;
+        }
+    }
+    let compile_seconds = started.elapsed().as_secs_f64();
+    let compiled: Vec<usize> = remaining.iter().map(|entry| entry.index).collect();
+    let mut outputs = BTreeMap::new();
+    let evaluated: Vec<usize> = remaining
+        .iter()
+        .filter(|entry| !entry.samples.is_empty())
+        .map(|entry| entry.index)
+        .collect();
+    if !evaluated.is_empty() {
+        let binary = target.join("debug").join("lagrange-fuzz-scratch");
+        let (lines, died) = run_binary(&binary, &[], timeout)?;
+        parse_lines(&lines, &mut outputs);
+        if let Some(why) = died {
+            // Isolate the case that killed it: each missing one on its own.
+            for index in evaluated
+                .iter()
+                .copied()
+                .filter(|index| !outputs.contains_key(index))
+                .collect::<Vec<_>>()
+            {
+                let (lines, died) = run_binary(&binary, &[index.to_string()], timeout)?;
+                parse_lines(&lines, &mut outputs);
+                outputs.entry(index).or_insert_with(|| {
+                    Output::Missing(died.clone().unwrap_or_else(|| why.clone()))
+                });
+            }
+        }
+        for index in evaluated {
+            outputs
+                .entry(index)
+                .or_insert_with(|| Output::Missing("no output".into()));
+        }
+    }
+    Ok(Built {
+        compiled,
+        failures,
+        outputs,
+        compile_seconds,
+    })
+}
+
+fn run_binary(
+    binary: &Path,
+    arguments: &[String],
+    timeout: Duration,
+) -> Result<(String, Option<String>)> {
+    let mut child = Command::new(binary)
+        .args(arguments)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .with_context(|| format!("running {}", binary.display()))?;
+    let mut stdout = child.stdout.take().context("no stdout")?;
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = std::io::Read::read_to_string(&mut stdout, &mut text);
+        text
+    });
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait()? {
+            break Some(status);
+        }
+        if started.elapsed() > timeout {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let text = reader.join().unwrap_or_default();
+    let died = match status {
+        None => Some(format!(
+            "the evaluation timed out after {} s",
+            timeout.as_secs()
+        )),
+        Some(status) if status.success() => None,
+        Some(status) => Some(format!("the evaluation binary died: {status}")),
+    };
+    Ok((text, died))
+}
+
+fn parse_lines(text: &str, outputs: &mut BTreeMap<usize, Output>) {
+    for line in text.lines() {
+        let Ok(value) = serde_json::from_str::<Value>(line) else {
+            continue;
+        };
+        let Some(index) = value["index"].as_u64().map(|index| index as usize) else {
+            continue;
+        };
+        if let Some(message) = value["panic"].as_str() {
+            outputs.insert(index, Output::Panic(message.to_string()));
+            continue;
+        }
+        let samples = value["samples"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|sample| match sample.get("ok") {
+                Some(values) => Ok(values
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .map(|value| {
+                        value
+                            .as_str()
+                            .and_then(|text| text.parse::<f64>().ok())
+                            .unwrap_or(f64::NAN)
+                    })
+                    .collect()),
+                None => Err(sample["err"].as_str().unwrap_or_default().to_string()),
+            })
+            .collect();
+        outputs.insert(index, Output::Samples(samples));
+    }
+}
+
+pub fn shorten(text: &str, limit: usize) -> String {
+    if text.len() <= limit {
+        return text.to_string();
+    }
+    let mut end = limit;
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}… ({} bytes in all)", &text[..end], text.len())
+}
