@@ -344,8 +344,13 @@ const HOSTILE_MODEL_NAMES: [&str; 10] = [
     "Vec",
 ];
 
+/// The elementary functions; each model draws a palette of them, so that a bug in one does not
+/// hide every other finding in the models that use it.
+const FUNCTIONS: [&str; 6] = ["sin", "cos", "tan", "exp", "sqrt", "ln"];
+
 struct Generator<'a> {
     rng: &'a mut StdRng,
+    palette: Vec<&'static str>,
     spec: Spec,
     used: Vec<String>,
     counter: usize,
@@ -358,8 +363,18 @@ impl<'a> Generator<'a> {
             docs: format!("Fuzz case {index}."),
             ..Spec::default()
         };
+        let palette = if rng.random_bool(0.4) {
+            FUNCTIONS.to_vec()
+        } else {
+            FUNCTIONS
+                .iter()
+                .copied()
+                .filter(|_| rng.random_bool(0.5))
+                .collect()
+        };
         Generator {
             rng,
+            palette,
             spec,
             used: Vec::new(),
             counter: 0,
@@ -450,7 +465,7 @@ impl<'a> Generator<'a> {
 
     /// A function of the coordinates bounded below by a positive number (on the sampled box
     /// |q| ≤ 1): a mass-matrix entry's shape.
-    fn positive(&mut self) -> String {
+    fn positive_any(&mut self) -> String {
         let Some(a) = self.linear() else {
             return "1".into();
         };
@@ -471,7 +486,7 @@ impl<'a> Generator<'a> {
     }
 
     /// Any smooth function of the coordinates (the weights of a rank-one kinetic term).
-    fn smooth(&mut self) -> String {
+    fn smooth_any(&mut self) -> String {
         let Some(a) = self.linear() else {
             return "1".into();
         };
@@ -488,7 +503,7 @@ impl<'a> Generator<'a> {
 
     /// A function of the coordinates with zero gradient at q = 0 (a potential term that keeps
     /// the origin an equilibrium).
-    fn flat_at_zero(&mut self) -> String {
+    fn flat_at_zero_any(&mut self) -> String {
         let Some(a) = self.linear() else {
             return "0".into();
         };
@@ -518,6 +533,38 @@ impl<'a> Generator<'a> {
             }
             _ => format!("pow({a}, 2)"),
         }
+    }
+
+    /// Whether `text` uses only the functions of this model's palette.
+    fn allowed(&self, text: &str) -> bool {
+        FUNCTIONS.iter().all(|function| {
+            self.palette.contains(function)
+                || (!text.contains(&format!("{function}("))
+                    && !text.contains(&format!(".{function}()")))
+        })
+    }
+
+    /// A term from `make` within the palette (a few tries), else `fallback`.
+    fn within_palette(&mut self, make: fn(&mut Self) -> String, fallback: &str) -> String {
+        for _ in 0..20 {
+            let text = make(self);
+            if self.allowed(&text) {
+                return text;
+            }
+        }
+        fallback.replace("{a}", &self.linear().unwrap_or_else(|| "0".into()))
+    }
+
+    fn positive(&mut self) -> String {
+        self.within_palette(Self::positive_any, "(1 + {a}.powi(2))")
+    }
+
+    fn smooth(&mut self) -> String {
+        self.within_palette(Self::smooth_any, "{a}")
+    }
+
+    fn flat_at_zero(&mut self) -> String {
+        self.within_palette(Self::flat_at_zero_any, "{a}.powi(2) / 2")
     }
 
     fn rate_squared(&mut self, coordinate: &str) -> String {
@@ -604,12 +651,12 @@ impl<'a> Generator<'a> {
             };
             let rate = self.rate_squared(&coordinate);
             if self.rng.random_bool(0.3) {
-                let name = format!("h{i}");
+                let name = format!("hm{i}");
                 self.spec
                     .lets
                     .push((name.clone(), format!("{coefficient} * {shape}")));
                 if self.rng.random_bool(0.5) {
-                    let chained = format!("h{i}b");
+                    let chained = format!("hm{i}b");
                     self.spec
                         .lets
                         .push((chained.clone(), format!("{name} / 2")));
@@ -650,30 +697,30 @@ impl<'a> Generator<'a> {
                     (self.parameter(), self.parameter(), self.parameter());
                 let k = self.spec.lets.len();
                 self.spec.lets.push((
-                    format!("p{k}"),
+                    format!("pt{k}"),
                     format!("[{length} * sin({coordinate}), -{length} * cos({coordinate}), 0]"),
                 ));
-                self.spec.lets.push((format!("v{k}"), format!("[{length} * cos({coordinate}) * {coordinate}.dot(), {length} * sin({coordinate}) * {coordinate}.dot(), 0]")));
+                self.spec.lets.push((format!("vel{k}"), format!("[{length} * cos({coordinate}) * {coordinate}.dot(), {length} * sin({coordinate}) * {coordinate}.dot(), 0]")));
                 if let Some(other) = self
                     .free_coordinate()
                     .filter(|other| *other != coordinate && self.rng.random_bool(0.5))
                 {
                     let second = self.parameter();
-                    self.spec.lets.push((format!("w{k}"), format!("v{k} + [{second} * cos({other}) * {other}.dot(), {second} * sin({other}) * {other}.dot(), 0]")));
+                    self.spec.lets.push((format!("vel2x{k}"), format!("vel{k} + [{second} * cos({other}) * {other}.dot(), {second} * sin({other}) * {other}.dot(), 0]")));
                     self.spec
                         .kinetic
-                        .push(format!("{mass} / 2 * dot(w{k}, w{k})"));
+                        .push(format!("{mass} / 2 * dot(vel2x{k}, vel2x{k})"));
                     self.spec
                         .potential
                         .push(format!("-{mass} * {gravity} * {second} * cos({other})"));
                 } else {
                     self.spec
                         .kinetic
-                        .push(format!("{mass} / 2 * dot(v{k}, v{k})"));
+                        .push(format!("{mass} / 2 * dot(vel{k}, vel{k})"));
                 }
                 self.spec
                     .potential
-                    .push(format!("{mass} * {gravity} * p{k}[1]"));
+                    .push(format!("{mass} * {gravity} * pt{k}[1]"));
             }
         }
         // A rigid body by body-fixed angles: rotational kinetic energy, gravity on its axis.
@@ -792,7 +839,7 @@ impl<'a> Generator<'a> {
             let coefficient = self.coefficient();
             let shape = self.flat_at_zero();
             if self.rng.random_bool(0.2) {
-                let name = format!("e{}", self.spec.lets.len());
+                let name = format!("pe{}", self.spec.lets.len());
                 self.spec
                     .lets
                     .push((name.clone(), format!("{coefficient} * {shape}")));
