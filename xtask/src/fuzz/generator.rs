@@ -1307,7 +1307,9 @@ impl<'a> Generator<'a> {
                     ("an out-of-range index", "let bad = [1, 2, 3][3];"),
                     ("a vector as a scalar", "potential = [1, 2, 3];"),
                     ("dot with one argument", "let bad = dot([1, 2, 3]);"),
-                    ("a rate of a parameter", "let bad = pi.dot();"),
+                    ("`pi.dot()`", "let bad = pi.dot();"),
+                    ("`t.dot()`", "let bad = t.dot();"),
+                    ("`sin.dot()`", "let bad = sin.dot();"),
                     (
                         "a definition used before it is defined",
                         "let early = later; let later = 1;",

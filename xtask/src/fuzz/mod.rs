@@ -705,6 +705,15 @@ impl Fuzz {
                 }
                 "generated" => {
                     self.counts.generated += 1;
+                    if outcome["bytes"].as_u64().unwrap_or(0) == 0 {
+                        self.finding(
+                            case,
+                            "generation succeeded with an empty file".into(),
+                            String::new(),
+                            true,
+                        );
+                        continue;
+                    }
                     match case.expect {
                         Expect::LanguageError | Expect::Error => {
                             self.counts.unexpected += 1;
