@@ -184,6 +184,11 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let work = root.join("target").join("fuzz").join("work");
     let _ = std::fs::remove_dir_all(&work);
     std::fs::create_dir_all(&work)?;
+    // The child runs from a private copy of this executable: a shared target directory may
+    // rebuild `xtask` (another checkout's) while the fuzzer runs.
+    let executable = work.join("xtask-fuzz-child");
+    std::fs::copy(std::env::current_exe()?, &executable)
+        .context("copying the xtask executable for the fuzz child")?;
     let files: Vec<String> = options
         .files
         .iter()
@@ -252,6 +257,7 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
         std::fs::create_dir_all(&batch_dir)?;
         progress.set_message(format!("batch {batch_number}: deriving"));
         let outcomes = derive_batch(
+            &executable,
             &cases,
             &batch_dir,
             fuzz.options.case_timeout,
@@ -380,6 +386,7 @@ enum Outcome {
 /// Runs the child over the batch, restarting it after a crash or a hang; the outcomes in case
 /// order (fewer than the cases when the deadline passed).
 fn derive_batch(
+    executable: &Path,
     cases: &[Case],
     dir: &Path,
     case_timeout: Duration,
@@ -400,7 +407,7 @@ fn derive_batch(
         });
         std::fs::write(&batch_file, serde_json::to_string(&batch)?)?;
         let _ = std::fs::remove_file(&results_file);
-        let mut child = Command::new(std::env::current_exe()?)
+        let mut child = Command::new(executable)
             .arg("fuzz-child")
             .arg(&batch_file)
             .arg(&results_file)
