@@ -153,6 +153,13 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
         AtomView::Pow(power) => {
             let (base, exponent) = power.get_base_exp();
             let (base, exponent) = (walk(base)?, walk(exponent)?);
+            // A negative constant to a fractional power has no real principal value (the
+            // emitted `powf` would be NaN).
+            if let (Expr::Number(base), Expr::Number(exponent)) = (&base, &exponent) {
+                if base.numerator() < 0 && !exponent.is_integer() {
+                    return Err(DerivationError::Unsupported(format!("the derivation produced ({base})^({exponent}), a negative number to a fractional power, which is not real")));
+                }
+            }
             match exponent {
                 // `x^-n` as `1/x^n`: a reciprocal of a power reads (and emits) as a division.
                 Expr::Number(value) if value.is_integer() && value.numerator() < -1 => Expr::Pow(Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))), Box::new(Expr::integer(-1))),

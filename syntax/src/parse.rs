@@ -690,6 +690,10 @@ impl Lowering<'_> {
                 self.ctxt.error(ident.span(), format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"));
                 Expr::zero()
             }
+            None if RESERVED.contains(&ident.to_string().as_str()) => {
+                self.ctxt.error(ident.span(), format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"));
+                Expr::zero()
+            }
             None => self.identifier(&ident),
         }
     }

@@ -319,3 +319,23 @@ fn the_mass_matrix_is_checked_without_an_operating_point() {
     });
     assert!(matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }), "{error}");
 }
+
+#[test]
+fn time_has_no_rate_and_negative_roots_are_not_real() {
+    let message = language_error(quote! {
+        pub struct TimeRate;
+        coordinates { x }
+        parameters { m }
+        kinetic = m / 2 * x.dot().powi(2) * t.dot();
+    });
+    assert!(message.contains("`t` is not a generalized coordinate"), "{message}");
+    // (−8)^(1/3) has no real principal value: `powf` would give NaN at run time.
+    let error = generation_error(quote! {
+        pub struct CubeRoot;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k * (-8).powf(1 / 3) * x.powi(2);
+    });
+    assert!(error.to_string().contains("not real"), "{error}");
+}
