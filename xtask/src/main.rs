@@ -32,7 +32,7 @@ const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH
        cargo xtask report robe-kane-station --out DIR [--gravity paper|potential] [--orbits N]
        cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
        cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]
-       cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--only INDEX] [--file PATH]…";
+       cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--first INDEX] [--only INDEX] [--file PATH]…";
 
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);

@@ -39,7 +39,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const USAGE: &str = "usage: cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--only INDEX] [--file PATH]…";
+const USAGE: &str = "usage: cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--first INDEX] [--only INDEX] [--file PATH]…";
 
 /// Samples of `rhs` per compared model.
 const SAMPLES: usize = 3;
@@ -52,6 +52,8 @@ struct Options {
     batch: usize,
     case_timeout: Duration,
     only: Option<usize>,
+    /// The first case index (cases `first..first + cases`).
+    first: usize,
     /// Model files to run instead of generated cases (to check a finding or its minimal form).
     files: Vec<PathBuf>,
 }
@@ -69,6 +71,7 @@ fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options>
         batch: 150,
         case_timeout: Duration::from_secs(60),
         only: None,
+        first: 0,
         files: Vec::new(),
     };
     let number = |arguments: &mut dyn Iterator<Item = String>, flag: &str| -> Result<String> {
@@ -115,6 +118,11 @@ fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options>
                         .parse()
                         .context("`--only` takes a case index")?,
                 )
+            }
+            "--first" => {
+                options.first = number(arguments, "--first")?
+                    .parse()
+                    .context("`--first` takes a case index")?
             }
             "--file" => options
                 .files
@@ -199,7 +207,7 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let indices: Vec<usize> = match options.only {
         _ if !files.is_empty() => (0..files.len()).collect(),
         Some(index) => vec![index],
-        None => (0..options.cases).collect(),
+        None => (options.first..options.first + options.cases).collect(),
     };
     eprintln!(
         "fuzz: seed {}, {} cases, {} workspace models to mutate",

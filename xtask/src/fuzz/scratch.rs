@@ -5,7 +5,7 @@
 //! `StateSpace::rhs` at the given samples and prints JSON lines; it never touches Symbolica.
 
 use super::oracle::Sample;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -24,6 +24,15 @@ pub struct Entry {
     pub inputs: usize,
     /// Samples at which to evaluate `rhs` (empty: compile only).
     pub samples: Vec<Sample>,
+}
+
+/// One build of (a subset of) the crate.
+enum Attempt {
+    Built,
+    /// Errors naming models: their messages, and whether in the emitted file.
+    Failed(BTreeMap<usize, (String, bool)>),
+    /// rustc failed without naming a file.
+    Unattributed(String),
 }
 
 /// What the binary said about one case.
@@ -273,8 +282,8 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
     let target = target_dir(workspace);
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let started = Instant::now();
-    loop {
-        std::fs::write(src.join("main.rs"), main_rs(&remaining))?;
+    let build = |subset: &[&Entry]| -> Result<Attempt> {
+        std::fs::write(src.join("main.rs"), main_rs(subset))?;
         let output = Command::new(&cargo)
             .current_dir(&dir)
             .env("CARGO_TARGET_DIR", &target)
@@ -282,7 +291,7 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
             .stderr(Stdio::piped())
             .output()?;
         if output.status.success() {
-            break;
+            return Ok(Attempt::Built);
         }
         let mut messages: BTreeMap<usize, (String, bool)> = BTreeMap::new();
         let mut unattributed = Vec::new();
@@ -308,26 +317,67 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
                 entry.1 |= in_generated;
             }
         }
-        let failed: BTreeSet<usize> = messages
-            .keys()
-            .copied()
-            .filter(|index| remaining.iter().any(|entry| entry.index == *index))
-            .collect();
-        if failed.is_empty() {
+        messages.retain(|index, _| subset.iter().any(|entry| entry.index == *index));
+        if messages.is_empty() {
+            // No message names a model: rustc itself failed (a stack overflow, an ICE).
             let stderr = String::from_utf8_lossy(&output.stderr);
-            let unattributed: String = unattributed.concat();
-            bail!(
-                "the scratch crate did not compile and no error names a model:\n{}{}",
-                shorten(&unattributed, 4000),
-                shorten(&stderr, 4000)
-            );
+            let lines: Vec<&str> = stderr
+                .lines()
+                .filter(|line| {
+                    line.starts_with("error")
+                        || line.starts_with("note")
+                        || line.contains("overflowed")
+                })
+                .take(8)
+                .collect();
+            return Ok(Attempt::Unattributed(format!(
+                "{}{}",
+                unattributed.concat(),
+                lines.join("\n")
+            )));
         }
-        for (index, (text, in_generated)) in messages {
-            if failed.contains(&index) {
-                failures.push((index, text, in_generated));
+        Ok(Attempt::Failed(messages))
+    };
+    loop {
+        let failed: BTreeMap<usize, (String, bool)> = match build(&remaining)? {
+            Attempt::Built => break,
+            Attempt::Failed(messages) => messages,
+            Attempt::Unattributed(text) => {
+                // Bisect for a model whose build fails on its own (each half alone).
+                let mut suspects: Vec<&Entry> = remaining.clone();
+                let mut culprit = None;
+                while suspects.len() > 1 {
+                    let half: Vec<&Entry> = suspects[..suspects.len() / 2].to_vec();
+                    match build(&half)? {
+                        Attempt::Built => suspects.drain(..half.len()),
+                        Attempt::Unattributed(_) => suspects.drain(half.len()..),
+                        Attempt::Failed(messages) => {
+                            culprit = Some(messages);
+                            break;
+                        }
+                    };
+                }
+                match culprit {
+                    Some(messages) => messages,
+                    None => suspects
+                        .iter()
+                        .map(|entry| {
+                            (
+                                entry.index,
+                                (
+                                    format!("error: rustc failed without naming a file: {text}"),
+                                    true,
+                                ),
+                            )
+                        })
+                        .collect(),
+                }
             }
+        };
+        for (index, (text, in_generated)) in &failed {
+            failures.push((*index, text.clone(), *in_generated));
         }
-        remaining.retain(|entry| !failed.contains(&entry.index));
+        remaining.retain(|entry| !failed.contains_key(&entry.index));
         if remaining.is_empty() {
             break;
         }
