@@ -145,6 +145,13 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
                 return Err(DerivationError::Unsupported(format!("a function of {} arguments", function.get_nargs())));
             }
             let argument = walk(function.get(0))?;
+            // The logarithm of a constant that is not positive is not real (or infinite): the
+            // emitted `ln` would be NaN or −∞.
+            if let (Some(Function::Ln), Expr::Number(value)) = (kind, &argument) {
+                if value.numerator() <= 0 {
+                    return Err(DerivationError::Unsupported(format!("the derivation produced ln({value}), which is not a real number")));
+                }
+            }
             match kind {
                 Some(kind) => argument.call(*kind),
                 None => argument.sqrt(),

@@ -53,6 +53,15 @@ pub(crate) fn evaluate(expr: &Expr, sample: &Sample) -> f64 {
     })
 }
 
+/// A residual as shown in an error: long ones are cut (a large polynomial prints kilobytes).
+fn shortened(text: &str) -> String {
+    const SHOWN: usize = 400;
+    match text.char_indices().nth(SHOWN) {
+        Some((end, _)) => format!("{} … ({} characters in all)", &text[..end], text.chars().count()),
+        None => text.to_string(),
+    }
+}
+
 /// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at
 /// isolated times only).
 const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
@@ -165,7 +174,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             !(value.is_finite() && scale.is_finite()) || value.abs() > 1e-9 * scale.max(1.0)
         });
         if not_zero {
-            return Err(DerivationError::NotAnOperatingPoint { coordinate: model.coordinates[i].name.clone(), residual: model.display(&residual).to_string() });
+            return Err(DerivationError::NotAnOperatingPoint { coordinate: model.coordinates[i].name.clone(), residual: shortened(&model.display(&residual).to_string()) });
         }
     }
 

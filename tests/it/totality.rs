@@ -339,3 +339,20 @@ fn time_has_no_rate_and_negative_roots_are_not_real() {
     });
     assert!(error.to_string().contains("not real"), "{error}");
 }
+
+#[test]
+fn the_logarithm_of_a_constant_that_is_not_positive_is_an_error() {
+    // ln(−1) is not real and ln(0) is −∞: the emitted `ln` would give NaN or −∞ at run time.
+    for argument in [quote! { -1 }, quote! { 0 }] {
+        let error = generation_error(quote! {
+            pub struct Logarithm;
+            coordinates { x }
+            parameters { m, k }
+            kinetic = m / 2 * x.dot().powi(2);
+            potential = k * (2 + ln(#argument)) * x.powi(2);
+        });
+        let message = error.to_string();
+        assert!(message.contains("not a real number") || message.contains("infinite") || message.contains("complex"), "{message}");
+        assert_readable(&message);
+    }
+}
