@@ -57,7 +57,7 @@ fn fallback(model: &Model) -> TokenStream {
     let fields = model.parameters.iter().map(|parameter| format_ident!("{}", parameter.name));
     quote! {
         #[allow(dead_code)]
-        pub struct #name { #(pub #fields: f64,)* }
+        pub struct #name { #(pub #fields: ::core::primitive::f64,)* }
     }
 }
 
