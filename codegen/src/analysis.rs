@@ -95,7 +95,16 @@ fn lambda() -> Atom {
 
 /// Rational normal form: one fraction, common factors cancelled, numerator expanded.
 pub(crate) fn rational(atom: &Atom) -> Atom {
-    atom.together().cancel()
+    // What the polynomial routines cannot take stays as it is (a later conversion reports it).
+    if !crate::cas::polynomial_safe(atom) {
+        return atom.clone();
+    }
+    // `together` itself can create an infinity (a denominator that cancels to zero).
+    let combined = atom.together();
+    if !crate::cas::polynomial_safe(&combined) {
+        return combined;
+    }
+    crate::cas::guarded(|| combined.cancel()).unwrap_or(combined)
 }
 
 /// A polynomial's expanded form, or the rational normal form (one fraction) when it has a
@@ -455,6 +464,9 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
 /// that contain it, as ascending coefficient lists, lowest degree first, the remaining constant
 /// folded into the first. A polynomial that does not factor gives itself.
 fn factors_in(polynomial: &Atom, variable: symbolica::atom::Symbol, degree: usize) -> Result<Vec<Vec<Atom>>, DerivationError> {
+    if !crate::cas::polynomial_safe(polynomial) {
+        return Ok(vec![]);
+    }
     let factored = polynomial.factor();
     let items: Vec<Atom> = match factored.as_mul_view() {
         Some(product) => product.iter().map(|factor| factor.to_owned()).collect(),

@@ -192,6 +192,40 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
     })
 }
 
+/// Whether Symbolica's rational-function routines (`together`, `cancel`, `factor`) can take the
+/// atom: they convert it to polynomials, which fails (by panicking) on an infinite or undefined
+/// coefficient and on an integer exponent beyond 16 bits.
+pub(crate) fn polynomial_safe(atom: &Atom) -> bool {
+    fn safe(view: AtomView<'_>) -> bool {
+        match view {
+            AtomView::Num(number) => !matches!(number.get_coeff_view(), CoefficientView::Indeterminate | CoefficientView::Infinity(_) | CoefficientView::Float(..)),
+            AtomView::Var(_) => true,
+            AtomView::Fun(function) => function.iter().all(safe),
+            AtomView::Pow(power) => {
+                let (base, exponent) = power.get_base_exp();
+                let small = match exponent {
+                    AtomView::Num(number) => match number.get_coeff_view() {
+                        CoefficientView::Natural(numerator, denominator, 0, _) => numerator.unsigned_abs() <= u16::MAX as u64 && denominator.unsigned_abs() <= u16::MAX as u64,
+                        _ => false,
+                    },
+                    _ => true,
+                };
+                small && safe(base) && safe(exponent)
+            }
+            AtomView::Mul(product) => product.iter().all(safe),
+            AtomView::Add(sum) => sum.iter().all(safe),
+        }
+    }
+    safe(atom.as_view())
+}
+
+/// Runs one of Symbolica's rational-function routines, which panic (instead of returning an
+/// error) when an intermediate result has an infinite coefficient that [`polynomial_safe`] could
+/// not see beforehand: the panic becomes `None`.
+pub(crate) fn guarded(operation: impl FnOnce() -> Atom) -> Option<Atom> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(operation)).ok()
+}
+
 /// A Symbolica coefficient as an exact rational, or why it is not one.
 fn coefficient(view: CoefficientView<'_>) -> Result<Rational, DerivationError> {
     let too_large = || DerivationError::Unsupported("the derivation produced a number that does not fit in 128 bits".into());

@@ -94,7 +94,14 @@ fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, Deriva
             return Err(unsolvable("the equation is not linear in it"));
         }
         let offset = (&residual - &slope * Atom::var(symbol)).expand();
-        let solution = (-offset / slope).together().cancel();
+        let quotient = -offset / slope;
+        let combined = if crate::cas::polynomial_safe(&quotient) { quotient.together() } else { quotient };
+        if !crate::cas::polynomial_safe(&combined) {
+            return Err(unsolvable("its value is infinite, undefined or has a power too high to simplify exactly"));
+        }
+        let Some(solution) = crate::cas::guarded(|| combined.cancel()) else {
+            return Err(unsolvable("its value is infinite or undefined"));
+        };
         let solution = from_atom(&solution)?;
         if solution.symbols().iter().any(|symbol| !matches!(symbol, Symbol::Parameter(_) | Symbol::Pi)) {
             return Err(unsolvable("its equation involves other unknowns"));
@@ -154,13 +161,14 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             with_solutions = with_solutions.replace(symbol.clone()).with(replacement.clone());
         }
         if !solved.is_empty() {
-            with_solutions = with_solutions.together().cancel();
+            with_solutions = crate::analysis::rational(&with_solutions);
         }
         let residual = from_atom(&simplify(&with_solutions))?;
-        if residual.is_zero() || crate::symbolically_equal(&residual, &Expr::zero())? {
+        if residual.is_zero() {
             continue;
         }
-        // Symbolica does not apply every identity; decide numerically with every symbol bound
+        // Symbolica does not apply every identity (and proving one can take very long on a
+        // large residual); decide numerically with every symbol bound
         // (parameters, time, ν), relative to the size of the residual's terms. A value that is
         // not finite is a failure, never skipped.
         let terms: Vec<Expr> = match &residual {
