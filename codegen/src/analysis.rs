@@ -112,13 +112,19 @@ pub(crate) fn rational(atom: &Atom) -> Atom {
 fn normal(atom: &Atom) -> Atom {
     let normal = rational(atom);
     let has_denominator = from_atom(&normal).is_ok_and(|expr| has_symbolic_denominator(&expr));
-    if has_denominator { normal } else { normal.expand() }
+    if has_denominator {
+        normal
+    } else {
+        normal.expand()
+    }
 }
 
 fn has_symbolic_denominator(expr: &Expr) -> bool {
     match expr {
         Expr::Number(_) | Expr::Symbol(_) => false,
-        Expr::Pow(base, exponent) => matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty() || has_symbolic_denominator(base),
+        Expr::Pow(base, exponent) => {
+            matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty() || has_symbolic_denominator(base)
+        }
         Expr::Add(items) | Expr::Mul(items) => items.iter().any(has_symbolic_denominator),
         Expr::Call(_, argument) => has_symbolic_denominator(argument),
     }
@@ -217,9 +223,13 @@ fn in_groups(model: &Model, entry: &Atom, eliminations: &[Elimination], name: &s
     }
     let value = normal(&value);
     let expr = from_atom(&value)?;
-    let left_over: Vec<String> = expr.symbols().into_iter().filter(|symbol| !matches!(symbol, Symbol::Group(_) | Symbol::Pi)).map(|symbol| model.symbol_name(symbol)).collect();
+    let left_over: Vec<String> =
+        expr.symbols().into_iter().filter(|symbol| !matches!(symbol, Symbol::Group(_) | Symbol::Pi)).map(|symbol| model.symbol_name(symbol)).collect();
     if !left_over.is_empty() {
-        return Err(DerivationError::NotInGroups { entry: name.to_string(), remainder: format!("{} (still depends on {})", model.display(&expr), left_over.join(", ")) });
+        return Err(DerivationError::NotInGroups {
+            entry: name.to_string(),
+            remainder: format!("{} (still depends on {})", model.display(&expr), left_over.join(", ")),
+        });
     }
     Ok(value)
 }
@@ -302,7 +312,10 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
     let mut remaining: Vec<usize> = coordinates.to_vec();
     let mut integrals = Vec::new();
     for &coordinate in cyclic {
-        let c = remaining.iter().position(|&index| index == coordinate).ok_or_else(|| DerivationError::Analysis("cyclic coordinate lost in the reduction".into()))?;
+        let c = remaining
+            .iter()
+            .position(|&index| index == coordinate)
+            .ok_or_else(|| DerivationError::Analysis("cyclic coordinate lost in the reduction".into()))?;
         let name = &model.coordinates[coordinate].name;
         let count = remaining.len();
         // A cyclic coordinate's linear equation is d/dτ of its momentum: no stiffness in its row
@@ -398,7 +411,8 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     // determinant and its factorisation, which grow fast with the size.
     if asks_for_analysis(model, &cyclic) && count <= MAX_CHARACTERISTIC_SIZE {
         let lam = lambda();
-        let pencil: Vec<Vec<Atom>> = (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
+        let pencil: Vec<Vec<Atom>> =
+            (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
         let full = polynomial_coefficients(&determinant(&pencil), symbolica::symbol!("lam"), 2 * count)?;
         let zero_roots = 2 * cyclic.len();
         if full[..zero_roots].iter().any(|coefficient| !rational(coefficient).is_zero()) {
@@ -436,7 +450,8 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
             momentum = momentum.replace(Atom::var(cas_symbol(Symbol::Rate(i)))).with(to_atom(&linear.operating_point.rates[i])?);
         }
         if let Some(form) = &model.analysis.nondimensional {
-            let unit = to_atom(&model.expand(&form.coordinate_scales[integral.coordinate]))? * to_atom(&model.expand(&form.time_rate))? / to_atom(&model.expand(&form.energy))?;
+            let unit = to_atom(&model.expand(&form.coordinate_scales[integral.coordinate]))? * to_atom(&model.expand(&form.time_rate))?
+                / to_atom(&model.expand(&form.energy))?;
             momentum = momentum * unit;
         }
         let mut steady = normal(&crate::lagrange::simplify(&momentum));
@@ -532,7 +547,11 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
         let variable_atom = Atom::var(symbol);
         let remainder = &atom - &cos_part * variable_atom.cos() - &sin_part * variable_atom.sin();
         if !normal(&crate::lagrange::simplify(&remainder)).is_zero() {
-            return Err(DerivationError::Analysis(format!("the small parameter's forcing on `{}` is not a first harmonic a cos + b sin of {}", model.coordinates[row].name, model.symbol_name(variable))));
+            return Err(DerivationError::Analysis(format!(
+                "the small parameter's forcing on `{}` is not a first harmonic a cos + b sin of {}",
+                model.coordinates[row].name,
+                model.symbol_name(variable)
+            )));
         }
         let name = format!("the forcing on {}", model.coordinates[row].name);
         let finish = |part: Atom| -> Result<Expr, DerivationError> {

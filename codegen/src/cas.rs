@@ -48,7 +48,9 @@ pub fn register_symbols() {
     crate::hold_symbolica_lock();
     REGISTERED.call_once(|| {
         let fixed = ["t", "cpi", "cnu", "lam", "lagrange_deformation_scale"].map(String::from);
-        let indexed = ["p", "q", "v", "u", "e", "g", "a", "d", "staged"].into_iter().flat_map(|prefix| (0..SYMBOLS_PER_KIND).map(move |index| format!("{prefix}{index}")));
+        let indexed = ["p", "q", "v", "u", "e", "g", "a", "d", "staged"]
+            .into_iter()
+            .flat_map(|prefix| (0..SYMBOLS_PER_KIND).map(move |index| format!("{prefix}{index}")));
         for name in fixed.into_iter().chain(indexed) {
             symbolica::symbol!(&name);
         }
@@ -132,14 +134,25 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
                 Expr::one().call(Function::Exp)
             } else {
                 let name = symbol.get_stripped_name();
-                Expr::Symbol(symbol_from_name(name).ok_or_else(|| DerivationError::Unsupported(format!("the computer-algebra system introduced a symbol `{}` that is not the model's", name.escape_default())))?)
+                Expr::Symbol(symbol_from_name(name).ok_or_else(|| {
+                    DerivationError::Unsupported(format!("the computer-algebra system introduced a symbol `{}` that is not the model's", name.escape_default()))
+                })?)
             }
         }
         AtomView::Fun(function) => {
             let symbol = function.get_symbol();
-            let known = [(Cas::SIN, Some(Function::Sin)), (Cas::COS, Some(Function::Cos)), (Cas::EXP, Some(Function::Exp)), (Cas::LOG, Some(Function::Ln)), (Cas::SQRT, None)];
+            let known = [
+                (Cas::SIN, Some(Function::Sin)),
+                (Cas::COS, Some(Function::Cos)),
+                (Cas::EXP, Some(Function::Exp)),
+                (Cas::LOG, Some(Function::Ln)),
+                (Cas::SQRT, None),
+            ];
             let Some((_, kind)) = known.iter().find(|(candidate, _)| *candidate == symbol) else {
-                return Err(DerivationError::Unsupported(format!("the computer-algebra system produced a function `{}`, which the model language does not have", symbol.get_stripped_name().escape_default())));
+                return Err(DerivationError::Unsupported(format!(
+                    "the computer-algebra system produced a function `{}`, which the model language does not have",
+                    symbol.get_stripped_name().escape_default()
+                )));
             };
             if function.get_nargs() != 1 {
                 return Err(DerivationError::Unsupported(format!("a function of {} arguments", function.get_nargs())));
@@ -164,12 +177,16 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             // emitted `powf` would be NaN).
             if let (Expr::Number(base), Expr::Number(exponent)) = (&base, &exponent) {
                 if base.numerator() < 0 && !exponent.is_integer() {
-                    return Err(DerivationError::Unsupported(format!("the derivation produced ({base})^({exponent}), a negative number to a fractional power, which is not real")));
+                    return Err(DerivationError::Unsupported(format!(
+                        "the derivation produced ({base})^({exponent}), a negative number to a fractional power, which is not real"
+                    )));
                 }
             }
             match exponent {
                 // `x^-n` as `1/x^n`: a reciprocal of a power reads (and emits) as a division.
-                Expr::Number(value) if value.is_integer() && value.numerator() < -1 => Expr::Pow(Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))), Box::new(Expr::integer(-1))),
+                Expr::Number(value) if value.is_integer() && value.numerator() < -1 => {
+                    Expr::Pow(Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))), Box::new(Expr::integer(-1)))
+                }
                 exponent => Expr::Pow(Box::new(base), Box::new(exponent)),
             }
         }
@@ -198,14 +215,18 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
 pub(crate) fn polynomial_safe(atom: &Atom) -> bool {
     fn safe(view: AtomView<'_>) -> bool {
         match view {
-            AtomView::Num(number) => !matches!(number.get_coeff_view(), CoefficientView::Indeterminate | CoefficientView::Infinity(_) | CoefficientView::Float(..)),
+            AtomView::Num(number) => {
+                !matches!(number.get_coeff_view(), CoefficientView::Indeterminate | CoefficientView::Infinity(_) | CoefficientView::Float(..))
+            }
             AtomView::Var(_) => true,
             AtomView::Fun(function) => function.iter().all(safe),
             AtomView::Pow(power) => {
                 let (base, exponent) = power.get_base_exp();
                 let small = match exponent {
                     AtomView::Num(number) => match number.get_coeff_view() {
-                        CoefficientView::Natural(numerator, denominator, 0, _) => numerator.unsigned_abs() <= u16::MAX as u64 && denominator.unsigned_abs() <= u16::MAX as u64,
+                        CoefficientView::Natural(numerator, denominator, 0, _) => {
+                            numerator.unsigned_abs() <= u16::MAX as u64 && denominator.unsigned_abs() <= u16::MAX as u64
+                        }
                         _ => false,
                     },
                     _ => true,
@@ -229,7 +250,11 @@ pub(crate) fn guarded(operation: impl FnOnce() -> Atom) -> Option<Atom> {
 /// A Symbolica coefficient as an exact rational, or why it is not one.
 fn coefficient(view: CoefficientView<'_>) -> Result<Rational, DerivationError> {
     let too_large = || DerivationError::Unsupported("the derivation produced a number that does not fit in 128 bits".into());
-    let complex = || DerivationError::Unsupported("the derivation produced a complex number (the square root or logarithm of a negative constant?); the model's expressions must be real".into());
+    let complex = || {
+        DerivationError::Unsupported(
+            "the derivation produced a complex number (the square root or logarithm of a negative constant?); the model's expressions must be real".into(),
+        )
+    };
     match view {
         CoefficientView::Natural(numerator, denominator, imaginary, _) => {
             if imaginary != 0 {
@@ -295,4 +320,3 @@ fn sort_key(expr: &Expr) -> (u8, String) {
 pub fn is_zero(atom: &Atom) -> bool {
     atom.is_zero()
 }
-

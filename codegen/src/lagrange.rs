@@ -10,7 +10,6 @@ use crate::{DerivationError, Equations};
 use lagrange_syntax::{Expr, Model, Symbol};
 use symbolica::atom::{Atom, AtomCore};
 
-
 /// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
 /// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
 pub(crate) fn simplify(atom: &Atom) -> Atom {
@@ -106,7 +105,9 @@ impl Size<'_> {
                 let children = [self.of(base), self.of(exponent)];
                 // (t terms)^n multiplies out into C(t + n − 1, n) terms.
                 let terms = match **exponent {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => multichoose(children[0].terms, value.numerator().unsigned_abs()),
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => {
+                        multichoose(children[0].terms, value.numerator().unsigned_abs())
+                    }
                     _ => 1,
                 };
                 node(&children, terms)
@@ -140,7 +141,12 @@ fn multichoose(t: u128, n: u128) -> u128 {
 /// Rejects a model whose energies or forces would be too large to substitute or expand.
 pub(crate) fn check_size(model: &Model) -> Result<(), DerivationError> {
     let mut size = Size { model, definitions: vec![None; model.definitions.len()], measured: 0 };
-    let mut parts: Vec<(String, &Expr)> = vec![("the kinetic energy".into(), &model.kinetic), ("the potential energy".into(), &model.potential), ("the dissipation function".into(), &model.dissipation), ("the power of the applied forces".into(), &model.formulation.power)];
+    let mut parts: Vec<(String, &Expr)> = vec![
+        ("the kinetic energy".into(), &model.kinetic),
+        ("the potential energy".into(), &model.potential),
+        ("the dissipation function".into(), &model.dissipation),
+        ("the power of the applied forces".into(), &model.formulation.power),
+    ];
     for (coordinate, force) in model.coordinates.iter().zip(&model.forces) {
         parts.push((format!("the generalized force on `{}`", coordinate.name), force));
     }
@@ -381,14 +387,16 @@ fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom
     let count = model.coordinates.len();
     let values: Vec<Atom> = speeds.iter().map(|speed| to_atom(&model.expand(&speed.value))).collect::<Result<_, _>>()?;
     let replaced: Vec<usize> = (0..count).filter(|&j| values.iter().any(|value| value.contains_symbol(cas_symbol(Symbol::Rate(j))))).collect();
-    let zero_rates: Vec<symbolica::id::Replacement> = replaced.iter().map(|&j| symbolica::id::Replacement::new(Atom::var(cas_symbol(Symbol::Rate(j))).to_pattern(), Atom::num(0))).collect();
+    let zero_rates: Vec<symbolica::id::Replacement> =
+        replaced.iter().map(|&j| symbolica::id::Replacement::new(Atom::var(cas_symbol(Symbol::Rate(j))).to_pattern(), Atom::num(0))).collect();
     let mut matrix = Vec::with_capacity(speeds.len());
     let mut offset = Vec::with_capacity(speeds.len());
     let mut rate = Vec::with_capacity(speeds.len());
     for (speed, value) in speeds.iter().zip(&values) {
         let row: Vec<Atom> = replaced.iter().map(|&j| simplify(&value.derivative(cas_symbol(Symbol::Rate(j))))).collect();
         for (entry, &j) in row.iter().zip(&replaced) {
-            if replaced.iter().any(|&k| entry.contains_symbol(cas_symbol(Symbol::Rate(k))) && !is_zero(&entry.derivative(cas_symbol(Symbol::Rate(k))).expand())) {
+            if replaced.iter().any(|&k| entry.contains_symbol(cas_symbol(Symbol::Rate(k))) && !is_zero(&entry.derivative(cas_symbol(Symbol::Rate(k))).expand()))
+            {
                 return Err(DerivationError::Unsupported(format!("the speed `{}` is not linear in `{}.dot()`", speed.name, model.coordinates[j].name)));
             }
         }
@@ -404,7 +412,10 @@ fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom
                 continue;
             }
             let Some((_, input_rate)) = input_rates.iter().find(|(candidate, _)| *candidate == symbol) else {
-                return Err(DerivationError::Unsupported(format!("the speed `{}` depends on the input `{}`, which has no declared rate", speed.name, input.name)));
+                return Err(DerivationError::Unsupported(format!(
+                    "the speed `{}` depends on the input `{}`, which has no declared rate",
+                    speed.name, input.name
+                )));
             };
             derivative = derivative + value.derivative(symbol) * input_rate;
         }

@@ -86,7 +86,8 @@ fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, Deriva
         let residual = residuals[unknown.coordinate].expand();
         let slope = residual.derivative(symbol).expand();
         let coordinate = &model.coordinates[unknown.coordinate].name;
-        let unsolvable = |reason: &str| DerivationError::UnknownNotSolvable { unknown: unknown.name.clone(), coordinate: coordinate.clone(), reason: reason.to_string() };
+        let unsolvable =
+            |reason: &str| DerivationError::UnknownNotSolvable { unknown: unknown.name.clone(), coordinate: coordinate.clone(), reason: reason.to_string() };
         if slope.is_zero() {
             return Err(unsolvable("the equation does not depend on it"));
         }
@@ -138,7 +139,8 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         substitutions.push((Atom::var(small), Atom::num(0)));
     }
     // One simultaneous pass over each expression (the values are constants).
-    let replacements: Vec<symbolica::id::Replacement> = substitutions.iter().map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone())).collect();
+    let replacements: Vec<symbolica::id::Replacement> =
+        substitutions.iter().map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone())).collect();
     let at_point = |atom: &Atom| -> Result<Expr, DerivationError> {
         let value = atom.replace_multiple(&replacements);
         from_atom(&simplify(&value))
@@ -146,10 +148,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     let samples = parameter_samples(model.parameters.len());
 
     let forcing: Vec<Atom> = equations.forcing.iter().map(to_atom).collect::<Result<_, _>>()?;
-    let residual_atoms: Vec<Atom> = forcing
-        .iter()
-        .map(|force| force.replace_multiple(&replacements))
-        .collect();
+    let residual_atoms: Vec<Atom> = forcing.iter().map(|force| force.replace_multiple(&replacements)).collect();
     let unknowns = solve_unknowns(model, &residual_atoms)?;
     let mut solved: Vec<(Atom, Atom)> = Vec::new();
     for (index, solution) in unknowns.iter().enumerate() {
@@ -182,7 +181,10 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             !(value.is_finite() && scale.is_finite()) || value.abs() > 1e-9 * scale.max(1.0)
         });
         if not_zero {
-            return Err(DerivationError::NotAnOperatingPoint { coordinate: model.coordinates[i].name.clone(), residual: shortened(&model.display(&residual).to_string()) });
+            return Err(DerivationError::NotAnOperatingPoint {
+                coordinate: model.coordinates[i].name.clone(),
+                residual: shortened(&model.display(&residual).to_string()),
+            });
         }
     }
 
@@ -194,7 +196,11 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     // likewise for ∂f/∂q̇: substituting the other variables first keeps the expressions small.
     let is_rate = |symbol: &Atom| (0..count).any(|j| *symbol == Atom::var(cas_symbol(Symbol::Rate(j))));
     let partial = |keep_rates: bool| -> Vec<symbolica::id::Replacement> {
-        substitutions.iter().filter(|(symbol, _)| is_rate(symbol) != keep_rates).map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone())).collect()
+        substitutions
+            .iter()
+            .filter(|(symbol, _)| is_rate(symbol) != keep_rates)
+            .map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone()))
+            .collect()
     };
     let (rates_at_point, coordinates_at_point) = (partial(false), partial(true));
     for i in 0..count {
@@ -256,9 +262,11 @@ pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -
     for (index, parameters) in parameter_samples(model.parameters.len()).iter().enumerate() {
         let coordinates = state_samples(count, 17 + index as u64);
         let inputs = state_samples(model.inputs.len(), 91 + index as u64);
-        let sample = Sample { parameters, solutions: &[], time: SAMPLE_TIMES[index % SAMPLE_TIMES.len()], coordinates: &coordinates, rates: &[], inputs: &inputs };
+        let sample =
+            Sample { parameters, solutions: &[], time: SAMPLE_TIMES[index % SAMPLE_TIMES.len()], coordinates: &coordinates, rates: &[], inputs: &inputs };
         let values = equations.mass_matrix.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect();
-        let shown_state = model.coordinates.iter().zip(&coordinates).map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name)).collect::<Vec<_>>().join(", ");
+        let shown_state =
+            model.coordinates.iter().zip(&coordinates).map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name)).collect::<Vec<_>>().join(", ");
         sampled.push((format!("{}; {shown_state}", describe_parameters(model, parameters)), values));
     }
     check_mass_matrix(&sampled, "at a sampled state")

@@ -71,7 +71,9 @@ fn system_text(out: &mut String, model: &Model, system: &System) {
 /// determinant of the k×k matrix with entries `c_{n−(2j−i)}` (1-based `i, j`).
 fn hurwitz_text(degree: usize, order: usize) -> String {
     let mut terms: Vec<String> = Vec::new();
-    let entry = |i: usize, j: usize| -> Option<usize> { (2 * j + 1).checked_sub(i).and_then(|offset| degree.checked_sub(offset)).filter(|_| 2 * j + 1 >= i && 2 * j + 1 - i <= degree) };
+    let entry = |i: usize, j: usize| -> Option<usize> {
+        (2 * j + 1).checked_sub(i).and_then(|offset| degree.checked_sub(offset)).filter(|_| 2 * j + 1 >= i && 2 * j + 1 - i <= degree)
+    };
     let mut permutation: Vec<usize> = (0..order).collect();
     // Heap's algorithm over permutations; fine for the orders of a report (≤ 8).
     fn sign(permutation: &[usize]) -> i32 {
@@ -166,7 +168,12 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
         if analysis.characteristic_factors.len() > 1 {
             let _ = writeln!(out, "factors over the rationals:");
             for factor in &analysis.characteristic_factors {
-                let terms: Vec<String> = factor.iter().enumerate().filter(|(_, coefficient)| !coefficient.is_zero()).map(|(power, coefficient)| format!("({})*lambda^{power}", model.display(coefficient))).collect();
+                let terms: Vec<String> = factor
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, coefficient)| !coefficient.is_zero())
+                    .map(|(power, coefficient)| format!("({})*lambda^{power}", model.display(coefficient)))
+                    .collect();
                 let _ = writeln!(out, "  {}", terms.join(" + "));
             }
         }

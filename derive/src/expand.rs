@@ -18,8 +18,13 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
     let path_text = path.display().to_string();
     let expected = fingerprint_line(&fingerprint(&model));
     let message = match std::fs::read_to_string(&path) {
-        Err(error) if error.kind() == std::io::ErrorKind::NotFound => format!("{shown} does not exist: model `{}` has not been generated; run `cargo xtask generate`", model.name),
-        Err(error) => format!("{shown} cannot be read ({error}); run `cargo xtask generate` to write it again"),
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => format!(
+            "{shown} does not exist: model `{}` has not been generated; run `cargo xtask generate`",
+            model.name
+        ),
+        Err(error) => format!(
+            "{shown} cannot be read ({error}); run `cargo xtask generate` to write it again"
+        ),
         Ok(contents) => {
             let mut lines = contents.lines();
             if lines.next() == Some(HEADER) && lines.next() == Some(expected.as_str()) {
@@ -31,7 +36,11 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
     let error = syn::Error::new(name_span, message).into_compile_error();
     let fallback = fallback(&model);
     // Track the file even when it is stale, so that regenerating it rebuilds this crate.
-    let track = if path.exists() { quote! { const _: &[u8] = include_bytes!(#path_text); } } else { quote! {} };
+    let track = if path.exists() {
+        quote! { const _: &[u8] = include_bytes!(#path_text); }
+    } else {
+        quote! {}
+    };
     quote! { #error #fallback #track }
 }
 
@@ -54,7 +63,10 @@ fn name_span(input: &TokenStream) -> Span {
 /// than one per use of the type (thiserror's fallback).
 fn fallback(model: &Model) -> TokenStream {
     let name = format_ident!("{}", model.name);
-    let fields = model.parameters.iter().map(|parameter| format_ident!("{}", parameter.name));
+    let fields = model
+        .parameters
+        .iter()
+        .map(|parameter| format_ident!("{}", parameter.name));
     quote! {
         #[allow(dead_code)]
         pub struct #name { #(pub #fields: ::core::primitive::f64,)* }
@@ -77,11 +89,20 @@ mod tests {
     }
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("lagrange-derive-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("lagrange-derive-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("member")).unwrap();
-        std::fs::write(dir.join("Cargo.toml"), "[workspace]\nmembers = [\"member\"]\n").unwrap();
-        std::fs::write(dir.join("member/Cargo.toml"), "[package]\nname = \"member\"\n").unwrap();
+        std::fs::write(
+            dir.join("Cargo.toml"),
+            "[workspace]\nmembers = [\"member\"]\n",
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join("member/Cargo.toml"),
+            "[package]\nname = \"member\"\n",
+        )
+        .unwrap();
         dir
     }
 
@@ -96,19 +117,35 @@ mod tests {
         let dir = scratch("states");
         let member = dir.join("member");
         let missing = expand(oscillator(), &member).to_string();
-        assert!(missing.contains("generated/oscillator.rs does not exist"), "{missing}");
+        assert!(
+            missing.contains("generated/oscillator.rs does not exist"),
+            "{missing}"
+        );
         assert!(missing.contains("run `cargo xtask generate`"));
-        assert!(missing.contains("pub struct Oscillator"), "fallback type is emitted: {missing}");
+        assert!(
+            missing.contains("pub struct Oscillator"),
+            "fallback type is emitted: {missing}"
+        );
 
         std::fs::create_dir_all(dir.join("generated")).unwrap();
         let file = dir.join("generated/oscillator.rs");
         std::fs::write(&file, format!("{HEADER}\n// fingerprint: 0000\n")).unwrap();
         let stale = expand(oscillator(), &member).to_string();
-        assert!(stale.contains("generated/oscillator.rs is stale"), "{stale}");
-        assert!(stale.contains("include_bytes"), "a stale file is still tracked: {stale}");
+        assert!(
+            stale.contains("generated/oscillator.rs is stale"),
+            "{stale}"
+        );
+        assert!(
+            stale.contains("include_bytes"),
+            "a stale file is still tracked: {stale}"
+        );
 
         let model = parse_model(oscillator()).unwrap();
-        std::fs::write(&file, format!("{HEADER}\n// fingerprint: {}\n", fingerprint(&model))).unwrap();
+        std::fs::write(
+            &file,
+            format!("{HEADER}\n// fingerprint: {}\n", fingerprint(&model)),
+        )
+        .unwrap();
         let fresh = expand(oscillator(), &member).to_string();
         assert!(fresh.starts_with("include ! ("), "{fresh}");
         assert!(!fresh.contains("compile_error"));

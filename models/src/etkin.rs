@@ -5,5 +5,11 @@
 //! With an independent variable, the generated functions' time argument `t` is the true anomaly
 //! ν and the rates are `d/dν`.
 
-include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/etkin_satellite.rs"));
-include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/rigid_pitch_satellite.rs"));
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../generated/etkin_satellite.rs"
+));
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../generated/rigid_pitch_satellite.rs"
+));

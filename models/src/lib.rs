@@ -12,7 +12,9 @@ mod station;
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
-pub use robe_kane::{ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
+pub use robe_kane::{
+    ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity,
+};
 pub use station::StationCableCounterweight;
 
 use lagrange_runtime::model;

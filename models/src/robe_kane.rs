@@ -5,9 +5,18 @@
 //!
 //! `speed_state_rhs` gives d/dt of the paper's state (p, ṗ, ω, θ, θ̇, ψ) in dimensional time.
 
-include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/robe_kane_paper_gravity.rs"));
-include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/robe_kane_potential_gravity.rs"));
-include!(concat!(env!("CARGO_MANIFEST_DIR"), "/../generated/robe_kane_exact.rs"));
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../generated/robe_kane_paper_gravity.rs"
+));
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../generated/robe_kane_potential_gravity.rs"
+));
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../generated/robe_kane_exact.rs"
+));
 
 use lagrange_runtime::model;
 
