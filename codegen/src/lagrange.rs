@@ -38,18 +38,74 @@ pub const MAX_SUBSTITUTED_NODES: u128 = 20_000_000;
 /// (`let a2 = sin(a1);`) nests once per definition, and differentiation recurses that deep.
 pub const MAX_SUBSTITUTED_DEPTH: u128 = 2_000;
 
+/// The most nodes the second derivatives of an energy, force or power may have multiplied out
+/// (estimated as their terms times the nodes of the largest term): 27 times the workspace's
+/// largest (the elastic satellite's power, 3.8·10⁸, derived in 0.3 s). Nested functions reach
+/// it quickly, since each term holds the whole argument: nine nested tangents are 1.1·10⁹ and
+/// derive in 1.3 s, ten are 8.6·10⁹ and take 8 s and 2.4 GB, twelve would take minutes and
+/// more than 14 GB.
+pub const MAX_EXPANDED_NODES: u128 = 10_000_000_000;
+
+/// The largest exact number, in bits, that an expression may make the derivation compute
+/// (`2^3000000000` is exact in Symbolica and would take hours): far above the 128 bits an
+/// emitted constant may have, far below what takes measurable time.
+pub const MAX_CONSTANT_BITS: u128 = 4096;
+
 /// The size of an expression with its definitions substituted and everything multiplied out.
 #[derive(Clone, Copy)]
 struct Measure {
     nodes: u128,
     terms: u128,
+    /// The most nodes of one of those terms.
+    term_nodes: u128,
+    /// The terms of its derivatives by the variables of the first differentiation, multiplied
+    /// out and summed over the variables.
+    first_derivative_terms: u128,
+    /// The same by any variable (coordinates, rates, time, inputs).
+    derivative_terms: u128,
+    /// The terms of its second derivatives, by a variable of the first kind and then any,
+    /// summed over the pairs.
+    second_derivative_terms: u128,
     depth: u128,
+    /// An upper bound on the bits of the exact numbers its expansion holds (`log₂` of the
+    /// largest numerator or denominator, 0 for 0 and ±1).
+    bits: u128,
+    /// Its value, when it is a constant (numbers and bound symbols only).
+    value: Option<f64>,
+}
+
+impl Measure {
+    /// The nodes of its expansion.
+    fn expanded_nodes(&self) -> u128 {
+        self.terms.saturating_mul(self.term_nodes)
+    }
+}
+
+/// `log₂` of the larger of a rational's numerator and denominator, rounded down.
+fn bits_of(value: lagrange_syntax::Rational) -> u128 {
+    let bits = |n: i128| (128 - n.unsigned_abs().leading_zeros() as u128).saturating_sub(1);
+    bits(value.numerator()).max(bits(value.denominator()))
+}
+
+/// How many times an exponent multiplies its base's bits: `⌈|e|⌉`, saturating.
+fn exponent_multiplier(exponent: &Measure) -> u128 {
+    match exponent.value {
+        Some(value) if value.is_finite() => value.abs().ceil().min(u128::MAX as f64) as u128,
+        Some(_) => u128::MAX,
+        // A symbolic exponent stays symbolic: `2^k` is never computed.
+        None => 1,
+    }
 }
 
 /// Sizes of expressions without building them, memoised per definition and saturating, so that
 /// a chain of definitions is measured in linear time however large its expansion would be.
 struct Size<'a> {
     model: &'a Model,
+    /// Symbols that stand for known expressions (the operating point's values).
+    bound: std::collections::HashMap<Symbol, Measure>,
+    /// Whether the first derivatives counted are by the rates only (the kinetic energy, the
+    /// dissipation and the power are differentiated by the rates first), or by any variable.
+    first_by_rates: bool,
     definitions: Vec<Option<Measure>>,
     /// Every definition before this one is measured.
     measured: usize,
@@ -57,14 +113,31 @@ struct Size<'a> {
 
 impl Size<'_> {
     fn of(&mut self, expr: &Expr) -> Measure {
-        let leaf = Measure { nodes: 1, terms: 1, depth: 1 };
-        let node = |children: &[Measure], terms: u128| Measure {
+        let leaf = Measure {
+            nodes: 1,
+            terms: 1,
+            term_nodes: 1,
+            first_derivative_terms: 0,
+            derivative_terms: 0,
+            second_derivative_terms: 0,
+            depth: 1,
+            bits: 0,
+            value: None,
+        };
+        let node = |children: &[Measure], expansion: Expansion, bits: u128, value: Option<f64>| Measure {
             nodes: children.iter().fold(1u128, |nodes, child| nodes.saturating_add(child.nodes)),
-            terms,
+            // Set by the caller where it differs.
+            term_nodes: 1,
+            terms: expansion.terms,
+            first_derivative_terms: expansion.first_a,
+            derivative_terms: expansion.first_b,
+            second_derivative_terms: expansion.second,
             depth: 1 + children.iter().map(|child| child.depth).max().unwrap_or(0),
+            bits,
+            value,
         };
         match expr {
-            Expr::Number(_) => leaf,
+            Expr::Number(value) => Measure { bits: bits_of(*value), value: Some(value.to_f64()), ..leaf },
             Expr::Symbol(Symbol::Definition(index)) => {
                 if let Some(Some(measure)) = self.definitions.get(*index) {
                     return *measure;
@@ -90,33 +163,157 @@ impl Size<'_> {
                 }
                 measure
             }
-            Expr::Symbol(_) => leaf,
+            Expr::Symbol(symbol) => match self.bound.get(symbol) {
+                Some(measure) => *measure,
+                // The variables of the derivation's derivatives.
+                None if matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Time | Symbol::Independent | Symbol::Input(_)) => {
+                    let first = !self.first_by_rates || matches!(symbol, Symbol::Rate(_));
+                    Measure { first_derivative_terms: u128::from(first), derivative_terms: 1, ..leaf }
+                }
+                None => leaf,
+            },
             Expr::Add(items) => {
                 let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
-                let terms = children.iter().fold(0u128, |terms, child| terms.saturating_add(child.terms));
-                node(&children, terms)
+                let expansion = children.iter().fold(Expansion::ZERO, |sum, child| sum.plus(Expansion::of(child)));
+                // A sum of numbers carries at most one bit per doubling of its terms.
+                let bits = children.iter().map(|child| child.bits).max().unwrap_or(0).saturating_add(log2_ceil(expansion.terms));
+                let value = children.iter().map(|child| child.value).sum();
+                let term_nodes = children.iter().map(|child| child.term_nodes).max().unwrap_or(1);
+                Measure { term_nodes, ..node(&children, expansion, bits, value) }
             }
             Expr::Mul(items) => {
                 let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
-                let terms = children.iter().fold(1u128, |terms, child| terms.saturating_mul(child.terms));
-                node(&children, terms)
+                let expansion = children.iter().fold(Expansion::ONE, |product, child| product.times(Expansion::of(child)));
+                let bits = children.iter().fold(0u128, |bits, child| bits.saturating_add(child.bits));
+                let value = children.iter().map(|child| child.value).product();
+                // A term of the product is a term of each factor.
+                let term_nodes = children.iter().fold(1u128, |nodes, child| nodes.saturating_add(child.term_nodes));
+                Measure { term_nodes, ..node(&children, expansion, bits, value) }
             }
             Expr::Pow(base, exponent) => {
                 let children = [self.of(base), self.of(exponent)];
-                // (t terms)^n multiplies out into C(t + n − 1, n) terms.
-                let terms = match **exponent {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => {
-                        multichoose(children[0].terms, value.numerator().unsigned_abs())
+                let (b, e) = (Expansion::of(&children[0]), Expansion::of(&children[1]));
+                let expansion = match **exponent {
+                    // (t terms)^n multiplies out into C(t + n − 1, n) terms, and its derivative
+                    // n b^(n−1) b' into C(t + n − 2, n − 1) times b''s.
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
+                        let n = value.numerator().unsigned_abs();
+                        let power = |k: u128| if b.terms <= 1 || k == 0 { 1 } else { multichoose(b.terms, k) };
+                        let squared = if n >= 2 { power(n - 2).saturating_mul(b.first_a.saturating_mul(b.first_b)) } else { 0 };
+                        Expansion {
+                            terms: power(n),
+                            first_a: power(n - 1).saturating_mul(b.first_a),
+                            first_b: power(n - 1).saturating_mul(b.first_b),
+                            second: squared.saturating_add(power(n - 1).saturating_mul(b.second)),
+                        }
                     }
-                    _ => 1,
+                    // b^n stays one factor: n b^(n−1) b', then n (n−1) b^(n−2) b'^2 + n b^(n−1) b''.
+                    Expr::Number(_) => {
+                        Expansion { terms: 1, first_a: b.first_a, first_b: b.first_b, second: b.first_a.saturating_mul(b.first_b).saturating_add(b.second) }
+                    }
+                    // b^e (e' ln b + e b'/b).
+                    _ => {
+                        let first_a = e.first_a.saturating_add(e.terms.saturating_mul(b.first_a));
+                        let first_b = e.first_b.saturating_add(e.terms.saturating_mul(b.first_b));
+                        let second = first_a
+                            .saturating_mul(first_b)
+                            .saturating_add(e.second)
+                            .saturating_add(e.terms.saturating_mul(b.second))
+                            .saturating_add(e.first_a.saturating_mul(b.first_b))
+                            .saturating_add(e.first_b.saturating_mul(b.first_a));
+                        Expansion { terms: 1, first_a, first_b, second }
+                    }
                 };
-                node(&children, terms)
+                // (p/q)^n is exact: n times the bits, plus the multinomial coefficients'.
+                let multiplier = exponent_multiplier(&children[1]);
+                let bits = children[0].bits.saturating_add(log2_ceil(children[0].terms)).saturating_mul(multiplier).max(children[1].bits);
+                let value = match (children[0].value, children[1].value) {
+                    (Some(base), Some(exponent)) => Some(base.powf(exponent)),
+                    _ => None,
+                };
+                let term_nodes = match **exponent {
+                    // A product of n terms of the base.
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => {
+                        children[0].term_nodes.saturating_mul(value.numerator().unsigned_abs())
+                    }
+                    _ => children[0].expanded_nodes().saturating_add(children[1].expanded_nodes()).saturating_add(1),
+                };
+                Measure { term_nodes, ..node(&children, expansion, bits, value) }
             }
-            Expr::Call(_, argument) => {
-                let children = [self.of(argument)];
-                node(&children, 1)
+            Expr::Call(function, argument) => {
+                let argument = self.of(argument);
+                let value = argument.value.map(|argument| function.apply(argument));
+                // f(a)' = f'(a) a', f(a)'' = f''(a) a'^2 + f'(a) a''.
+                let a = Expansion::of(&argument);
+                let call = Expansion { terms: 1, first_a: a.first_a, first_b: a.first_b, second: a.first_a.saturating_mul(a.first_b).saturating_add(a.second) };
+                if *function == lagrange_syntax::Function::Tan {
+                    // The CAS writes tan(a) as sin(a) cos(a)^-1, two copies of `a` (atoms are
+                    // trees): nested tangents double at each level.
+                    let mut measure = node(&[argument, argument], call.times(call), argument.bits, value);
+                    measure.depth += 1;
+                    measure.term_nodes = argument.expanded_nodes().saturating_mul(2).saturating_add(3);
+                    measure
+                } else {
+                    // The argument, multiplied out, whole in each term.
+                    Measure { term_nodes: argument.expanded_nodes().saturating_add(1), ..node(&[argument], call, argument.bits, value) }
+                }
             }
         }
+    }
+}
+
+/// The terms of an expression, of its derivative and of its second derivative (by any one
+/// symbol), multiplied out: the derivation expands all three, and the product rule multiplies
+/// them (`tan(tan(…(x)))`'s second derivative has about 4ⁿ terms).
+#[derive(Clone, Copy)]
+struct Expansion {
+    terms: u128,
+    /// By the variables of the first differentiation.
+    first_a: u128,
+    /// By any variable.
+    first_b: u128,
+    second: u128,
+}
+
+impl Expansion {
+    const ZERO: Expansion = Expansion { terms: 0, first_a: 0, first_b: 0, second: 0 };
+    const ONE: Expansion = Expansion { terms: 1, first_a: 0, first_b: 0, second: 0 };
+
+    fn of(measure: &Measure) -> Expansion {
+        Expansion { terms: measure.terms, first_a: measure.first_derivative_terms, first_b: measure.derivative_terms, second: measure.second_derivative_terms }
+    }
+
+    fn plus(self, other: Expansion) -> Expansion {
+        Expansion {
+            terms: self.terms.saturating_add(other.terms),
+            first_a: self.first_a.saturating_add(other.first_a),
+            first_b: self.first_b.saturating_add(other.first_b),
+            second: self.second.saturating_add(other.second),
+        }
+    }
+
+    /// The product rule: (fg)_x = f_x g + f g_x, (fg)_xy = f_xy g + f_x g_y + f_y g_x + f g_xy.
+    fn times(self, other: Expansion) -> Expansion {
+        Expansion {
+            terms: self.terms.saturating_mul(other.terms),
+            first_a: self.first_a.saturating_mul(other.terms).saturating_add(self.terms.saturating_mul(other.first_a)),
+            first_b: self.first_b.saturating_mul(other.terms).saturating_add(self.terms.saturating_mul(other.first_b)),
+            second: self
+                .second
+                .saturating_mul(other.terms)
+                .saturating_add(self.first_a.saturating_mul(other.first_b))
+                .saturating_add(self.first_b.saturating_mul(other.first_a))
+                .saturating_add(self.terms.saturating_mul(other.second)),
+        }
+    }
+}
+
+/// `⌈log₂ n⌉` (0 for n ≤ 1).
+fn log2_ceil(n: u128) -> u128 {
+    if n <= 1 {
+        0
+    } else {
+        128 - (n - 1).leading_zeros() as u128
     }
 }
 
@@ -140,27 +337,65 @@ fn multichoose(t: u128, n: u128) -> u128 {
 
 /// Rejects a model whose energies or forces would be too large to substitute or expand.
 pub(crate) fn check_size(model: &Model) -> Result<(), DerivationError> {
-    let mut size = Size { model, definitions: vec![None; model.definitions.len()], measured: 0 };
-    let mut parts: Vec<(String, &Expr)> = vec![
-        ("the kinetic energy".into(), &model.kinetic),
-        ("the potential energy".into(), &model.potential),
-        ("the dissipation function".into(), &model.dissipation),
-        ("the power of the applied forces".into(), &model.formulation.power),
+    check_parts(model, std::collections::HashMap::new(), "")
+}
+
+/// Rejects an operating point at which the energies or forces would hold exact numbers too
+/// large to compute (`x^3000000000` at `x = 2`).
+pub(crate) fn check_size_at_point(model: &Model) -> Result<(), DerivationError> {
+    let point = &model.operating_point;
+    let mut values: Vec<(Symbol, &Expr)> = Vec::new();
+    for (i, (coordinate, rate)) in point.coordinates.iter().zip(&point.rates).enumerate() {
+        values.push((Symbol::Coordinate(i), coordinate));
+        values.push((Symbol::Rate(i), rate));
+    }
+    values.extend(point.inputs.iter().enumerate().map(|(k, input)| (Symbol::Input(k), input)));
+    let mut size =
+        Size { model, bound: std::collections::HashMap::new(), first_by_rates: false, definitions: vec![None; model.definitions.len()], measured: 0 };
+    let bound = values.into_iter().map(|(symbol, value)| (symbol, size.of(value))).collect();
+    check_parts(model, bound, " at the operating point")
+}
+
+fn check_parts(model: &Model, bound: std::collections::HashMap<Symbol, Measure>, place: &str) -> Result<(), DerivationError> {
+    let size = |first_by_rates: bool| Size { model, bound: bound.clone(), first_by_rates, definitions: vec![None; model.definitions.len()], measured: 0 };
+    // T, D and P are differentiated by the rates first (M, ∂D/∂q̇, Q = ∂P/∂q̇), V and the forces
+    // by anything.
+    let (mut by_rates, mut by_any) = (size(true), size(false));
+    let mut parts: Vec<(String, &Expr, bool)> = vec![
+        ("the kinetic energy".into(), &model.kinetic, true),
+        ("the potential energy".into(), &model.potential, false),
+        ("the dissipation function".into(), &model.dissipation, true),
+        ("the power of the applied forces".into(), &model.formulation.power, true),
     ];
     for (coordinate, force) in model.coordinates.iter().zip(&model.forces) {
-        parts.push((format!("the generalized force on `{}`", coordinate.name), force));
+        parts.push((format!("the generalized force on `{}`", coordinate.name), force, false));
     }
-    for (what, expr) in parts {
-        let measure = size.of(expr);
+    for (what, expr, first_by_rates) in parts {
+        let measure = if first_by_rates { by_rates.of(expr) } else { by_any.of(expr) };
+        let what = format!("{what}{place}");
         let shown = |value: u128| if value == u128::MAX { "more than 10^38".to_string() } else { value.to_string() };
         if measure.depth > MAX_SUBSTITUTED_DEPTH {
             return Err(DerivationError::TooDeep { what, depth: shown(measure.depth) });
         }
+        let too_large = |what: String, size: u128, unit: &str, limit: u128| DerivationError::TooLarge {
+            what,
+            size: format!("{} {unit}", shown(size)),
+            limit: format!("{limit} {unit}"),
+        };
         if measure.nodes > MAX_SUBSTITUTED_NODES {
-            return Err(DerivationError::TooLarge { what: format!("{what}, with its definitions substituted,"), terms: shown(measure.nodes) });
+            return Err(too_large(format!("{what}, with its definitions substituted,"), measure.nodes, "nodes", MAX_SUBSTITUTED_NODES));
         }
         if measure.terms > MAX_EXPANDED_TERMS {
-            return Err(DerivationError::TooLarge { what, terms: shown(measure.terms) });
+            return Err(too_large(what, measure.terms, "terms", MAX_EXPANDED_TERMS));
+        }
+        // Its second derivatives are what the mass and stiffness matrices expand: their terms
+        // times the size of one (a term of nested functions is large).
+        let work = measure.second_derivative_terms.saturating_mul(measure.term_nodes);
+        if work > MAX_EXPANDED_NODES {
+            return Err(too_large(format!("{what}'s second derivatives"), work, "nodes", MAX_EXPANDED_NODES));
+        }
+        if measure.bits > MAX_CONSTANT_BITS {
+            return Err(DerivationError::NumberTooLarge { what, bits: shown(measure.bits) });
         }
     }
     Ok(())

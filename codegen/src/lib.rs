@@ -164,8 +164,17 @@ pub enum DerivationError {
     TooLarge {
         /// What: the kinetic energy, an entry of the mass matrix, ….
         what: String,
-        /// The estimated number of terms.
-        terms: String,
+        /// Its estimated size, with the unit (terms or nodes).
+        size: String,
+        /// The limit, with the unit.
+        limit: String,
+    },
+    /// An expression would make the derivation compute an exact number too large to handle.
+    NumberTooLarge {
+        /// What: the potential energy at the operating point, ….
+        what: String,
+        /// The estimated size of the number, in bits.
+        bits: String,
     },
     /// An expression nests too deeply once its definitions are substituted.
     TooDeep {
@@ -210,10 +219,14 @@ impl fmt::Display for DerivationError {
                 f,
                 "the linearisation depends on `{variable}`: {entry}; linear equations with periodic or time-varying coefficients are not supported (linearise about a point where they are constant, or declare `operating_point {{ none }}` for the nonlinear equations alone)"
             ),
-            DerivationError::TooLarge { what, terms } => write!(
+            DerivationError::TooLarge { what, size, limit } => write!(
                 f,
-                "{what} would expand to {terms} terms, more than the derivation's limit of {}; write powers of sums and products of many sums through `let` definitions or in factored form",
-                crate::lagrange::MAX_EXPANDED_TERMS
+                "{what} would expand to {size}, more than the derivation's limit of {limit}; write powers of sums and products of many sums through `let` definitions or in factored form, and avoid deeply nested functions"
+            ),
+            DerivationError::NumberTooLarge { what, bits } => write!(
+                f,
+                "{what} holds exact numbers of up to {bits} bits (a large power of a number other than 0 or ±1), more than the derivation's limit of {} bits",
+                crate::lagrange::MAX_CONSTANT_BITS
             ),
             DerivationError::TooDeep { what, depth } => write!(
                 f,

@@ -115,6 +115,7 @@ fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, Deriva
 /// `M₀, C₀, K₀, B₀` about `model.operating_point`, exact in the parameters.
 pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, DerivationError> {
     crate::hold_symbolica_lock();
+    crate::lagrange::check_size_at_point(model)?;
     let count = model.coordinates.len();
     let inputs = model.inputs.len();
     let point = &model.operating_point;

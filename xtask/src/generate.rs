@@ -5,7 +5,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_syntax::layout::workspace_root;
 use lagrange_syntax::Model;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// A model found in a source file, or built in code.
 pub struct FoundModel {
@@ -22,55 +22,280 @@ const SKIPPED_DIRECTORIES: [&str; 3] = ["target", "generated", "ui"];
 /// Symbolica, and a stack overflow would abort the whole run.
 const DERIVATION_STACK: usize = 512 << 20;
 
-pub fn run(manifest_dir: &Path, check: bool) -> Result<()> {
-    let manifest_dir = manifest_dir.to_path_buf();
-    // All of Symbolica's work happens on this one thread (it allows one thread per user).
+/// How long one model's derivation may take before it is stopped and reported as failed, unless
+/// `--timeout` says otherwise: the workspace's largest model takes seconds.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(600);
+
+/// Where the models are derived.
+pub enum Derivation {
+    /// In child processes (`xtask generate-child`), one model at a time under a timeout: a
+    /// derivation that hangs or crashes (the CAS cannot be interrupted) is killed and reported,
+    /// and a new child goes on with the next model.
+    Supervised { timeout: Duration },
+    /// In this process, on a thread of its own (the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    InProcess,
+}
+
+pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation) -> Result<()> {
+    let root = workspace_root(manifest_dir);
+    match derivation {
+        Derivation::Supervised { timeout } => {
+            let executable = std::env::current_exe().context("finding the xtask executable")?;
+            let command = |from: usize, results: &Path| {
+                let mut command = std::process::Command::new(&executable);
+                command
+                    .arg("generate-child")
+                    .arg(&root)
+                    .arg(from.to_string())
+                    .arg(results);
+                command
+            };
+            run_with(&root, check, |found, report| {
+                let names: Vec<String> = found
+                    .models
+                    .iter()
+                    .map(|found| found.model.name.clone())
+                    .collect();
+                supervise(command, &names, timeout, report)
+            })
+        }
+        Derivation::InProcess => {
+            // All of Symbolica's work happens on this one thread (it allows one thread per user).
+            std::thread::Builder::new()
+                .name("generate".into())
+                .stack_size(DERIVATION_STACK)
+                .spawn(move || {
+                    run_with(&root, check, |found, report| {
+                        lagrange_codegen::hold_symbolica_lock();
+                        for (index, model) in found.models.iter().enumerate() {
+                            report(Event::Started(index))?;
+                            report(Event::Done(index, derive_one(model)))?;
+                        }
+                        Ok(())
+                    })
+                })
+                .context("starting the derivation thread")?
+                .join()
+                .unwrap_or_else(|_| bail!("the derivation thread panicked"))
+        }
+    }
+}
+
+/// A generated file, with what its summary line shows.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct Derived {
+    pub text: String,
+    pub before_cse: usize,
+    pub after_cse: usize,
+    pub milliseconds: f64,
+}
+
+/// What the derivation of the models reports, in order.
+pub enum Event {
+    /// The derivation of model `index` started.
+    Started(usize),
+    /// Model `index` is derived, or failed with this message.
+    Done(usize, std::result::Result<Derived, String>),
+}
+
+/// Derives one model, turning a panic (a bug in the toolkit or the CAS) into an error, so that
+/// one model's failure never stops the others.
+fn derive_one(found: &FoundModel) -> std::result::Result<Derived, String> {
+    let started = Instant::now();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        lagrange_codegen::generate(&found.model, &found.source)
+    })) {
+        Ok(Ok(emitted)) => Ok(Derived {
+            text: emitted.text,
+            before_cse: emitted.operations.before_cse,
+            after_cse: emitted.operations.after_cse,
+            milliseconds: started.elapsed().as_secs_f64() * 1e3,
+        }),
+        Ok(Err(error)) => Err(error.to_string()),
+        Err(panic) => {
+            let message = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|text| text.to_string()))
+                .unwrap_or_default();
+            Err(format!(
+                "internal error (a bug in lagrange, please report it): {message}"
+            ))
+        }
+    }
+}
+
+/// `xtask generate-child ROOT FROM RESULTS`: derives the models of ROOT from index FROM on, and
+/// appends to RESULTS a `started` line before each and a `done` line (JSON) after it, flushed,
+/// so that its parent can tell which model hung or crashed it. Only this process runs
+/// Symbolica, whose licence banner goes to its standard output, which the parent discards.
+pub fn child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
+    let (Some(root), Some(from), Some(results)) =
+        (arguments.next(), arguments.next(), arguments.next())
+    else {
+        bail!("usage: xtask generate-child ROOT FROM RESULTS")
+    };
+    let root = PathBuf::from(root);
+    let from: usize = from.parse().context("FROM is a model index")?;
+    let results = PathBuf::from(results);
     std::thread::Builder::new()
         .name("generate".into())
         .stack_size(DERIVATION_STACK)
-        .spawn(move || run_on_this_thread(&manifest_dir, check))
+        .spawn(move || -> Result<()> {
+            use std::io::Write;
+            lagrange_codegen::hold_symbolica_lock();
+            let found = find_models(&root)?;
+            let mut file = std::fs::File::options().append(true).open(&results).with_context(|| format!("opening {}", results.display()))?;
+            for (index, model) in found.models.iter().enumerate().skip(from) {
+                writeln!(file, "{}", serde_json::json!({ "started": index, "name": model.model.name }))?;
+                file.flush()?;
+                let outcome = match derive_one(model) {
+                    Ok(derived) => serde_json::json!({ "done": index, "name": model.model.name, "derived": derived }),
+                    Err(error) => serde_json::json!({ "done": index, "name": model.model.name, "error": error }),
+                };
+                writeln!(file, "{outcome}")?;
+                file.flush()?;
+            }
+            Ok(())
+        })
         .context("starting the derivation thread")?
         .join()
         .unwrap_or_else(|_| bail!("the derivation thread panicked"))
 }
 
-/// Derives one model, turning a panic (a bug in the toolkit or the CAS) into an error, so that
-/// one model's failure never stops the others.
-fn generate_one(found: &FoundModel) -> Result<lagrange_codegen::Emitted, String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| lagrange_codegen::generate(&found.model, &found.source))) {
-        Ok(Ok(emitted)) => Ok(emitted),
-        Ok(Err(error)) => Err(error.to_string()),
-        Err(panic) => {
-            let message = panic.downcast_ref::<String>().cloned().or_else(|| panic.downcast_ref::<&str>().map(|text| text.to_string())).unwrap_or_default();
-            Err(format!("internal error (a bug in lagrange, please report it): {message}"))
+/// Runs child processes (`command(from, results)`) until every one of `names` is done: a child
+/// that takes longer than `timeout` over one model is killed, one that exits before finishing
+/// a model crashed, and either way that model fails and a new child starts after it.
+pub fn supervise(
+    command: impl Fn(usize, &Path) -> std::process::Command,
+    names: &[String],
+    timeout: Duration,
+    report: &mut dyn FnMut(Event) -> Result<()>,
+) -> Result<()> {
+    /// Kills the child however the supervisor leaves (an error while reporting, say).
+    struct Running(std::process::Child);
+    impl Drop for Running {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
         }
     }
+    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let mut next = 0;
+    while next < names.len() {
+        let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let results = std::env::temp_dir().join(format!(
+            "lagrange-generate-{}-{unique}.jsonl",
+            std::process::id()
+        ));
+        std::fs::write(&results, "").with_context(|| format!("creating {}", results.display()))?;
+        let spawned = command(next, &results)
+            .stdin(std::process::Stdio::null())
+            .stdout(std::process::Stdio::null())
+            .spawn();
+        let mut child = Running(spawned.context("starting the derivation process")?);
+        let mut read = 0;
+        let mut started: Option<(usize, Instant)> = None;
+        let stopped = loop {
+            // Whether it exited is asked before its results are read, so that nothing it wrote
+            // before exiting is missed.
+            let exited = child.0.try_wait()?;
+            let text = std::fs::read_to_string(&results).unwrap_or_default();
+            // Only whole lines: the child may be writing the last one.
+            let whole = text
+                .get(read..)
+                .and_then(|rest| rest.rfind('\n'))
+                .map_or(read, |end| read + end + 1);
+            for line in text.get(read..whole).unwrap_or_default().lines() {
+                let value: serde_json::Value = serde_json::from_str(line)
+                    .with_context(|| format!("reading the derivation's results: {line}"))?;
+                let field = |key: &str| {
+                    value
+                        .get(key)
+                        .and_then(serde_json::Value::as_u64)
+                        .map(|index| index as usize)
+                };
+                let name = value["name"].as_str().unwrap_or_default();
+                let (index, is_start) = match (field("started"), field("done")) {
+                    (Some(index), _) => (index, true),
+                    (None, Some(index)) => (index, false),
+                    (None, None) => bail!("unexpected line in the derivation's results: {line}"),
+                };
+                if names.get(index).map(String::as_str) != Some(name) {
+                    bail!("the model sources changed while they were derived (model {index} is now `{name}`); run the command again");
+                }
+                if is_start {
+                    started = Some((index, Instant::now()));
+                    report(Event::Started(index))?;
+                } else {
+                    let derived = match value.get("derived") {
+                        Some(derived) => Ok(serde_json::from_value(derived.clone())?),
+                        None => Err(value["error"].as_str().unwrap_or_default().to_string()),
+                    };
+                    started = None;
+                    next = index + 1;
+                    report(Event::Done(index, derived))?;
+                }
+            }
+            read = whole;
+            if next >= names.len() {
+                break None;
+            }
+            if let Some(status) = exited {
+                let index = started.map_or(next, |(index, _)| index);
+                break Some((index, format!("the derivation crashed ({status}); this is a bug in lagrange or its computer-algebra system, please report it")));
+            }
+            if let Some((index, since)) = started {
+                if since.elapsed() > timeout {
+                    break Some((index, format!("the derivation did not finish within {} s and was stopped (`--timeout SECONDS` allows longer)", timeout.as_secs_f64())));
+                }
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        drop(child);
+        let _ = std::fs::remove_file(&results);
+        if let Some((index, message)) = stopped {
+            report(Event::Done(index, Err(message)))?;
+            next = index + 1;
+        }
+    }
+    Ok(())
 }
 
-fn run_on_this_thread(manifest_dir: &Path, check: bool) -> Result<()> {
-    let root = workspace_root(manifest_dir);
-    // Everything that runs Symbolica queues on one per-user lock (see `lagrange_codegen::lock_path`).
-    lagrange_codegen::hold_symbolica_lock();
-    let FoundModels { models, errors: mut failures, declared_stems } = find_models(&root)?;
-    let generated_dir = lagrange_syntax::layout::generated_dir(&root);
+fn run_with(
+    root: &Path,
+    check: bool,
+    derive: impl FnOnce(&FoundModels, &mut dyn FnMut(Event) -> Result<()>) -> Result<()>,
+) -> Result<()> {
+    let found = find_models(root)?;
+    let models = &found.models;
+    let declared_stems = &found.declared_stems;
+    let mut failures = found.errors.clone();
+    let generated_dir = lagrange_syntax::layout::generated_dir(root);
     let progress = ProgressBar::new(models.len() as u64);
-    progress.set_style(ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg}").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+    progress.set_style(
+        ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
     let mut stale = Vec::new();
-    for found in &models {
-        let stem = found.model.file_stem();
-        progress.set_message(format!("deriving {}", found.model.name));
-        let started = Instant::now();
-        match generate_one(found) {
-            Ok(generated) => {
+    derive(&found, &mut |event| {
+        match event {
+            Event::Started(index) => {
+                progress.set_message(format!("deriving {}", models[index].model.name))
+            }
+            Event::Done(index, Ok(generated)) => {
+                let found = &models[index];
+                let stem = found.model.file_stem();
                 let path = generated_dir.join(format!("{stem}.rs"));
                 let changed = ensure_file_contents(&path, &generated.text, check)?;
                 let line = format!(
                     "{:<28} {:>2} coordinates  {:>8.1} ms  operations {:>6} -> {:<6} {}",
                     found.model.name,
                     found.model.coordinates.len(),
-                    started.elapsed().as_secs_f64() * 1e3,
-                    generated.operations.before_cse,
-                    generated.operations.after_cse,
+                    generated.milliseconds,
+                    generated.before_cse,
+                    generated.after_cse,
                     match (changed, check) {
                         (false, _) => "up to date",
                         (true, true) => "STALE",
@@ -86,28 +311,49 @@ fn run_on_this_thread(manifest_dir: &Path, check: bool) -> Result<()> {
                 if changed && check {
                     stale.push(format!("generated/{stem}.rs"));
                 }
+                progress.inc(1);
             }
             // The model's last good file (if any) is kept: it still declares the model.
-            Err(error) => failures.push(format!("error: model `{}` ({}): {error}", found.model.name, found.source)),
+            Event::Done(index, Err(error)) => {
+                let found = &models[index];
+                failures.push(format!(
+                    "error: model `{}` ({}): {error}",
+                    found.model.name, found.source
+                ));
+                progress.inc(1);
+            }
         }
-        progress.inc(1);
-    }
+        Ok(())
+    })?;
     progress.finish_and_clear();
     // Generated files whose model is gone: only files this tool wrote (the `@generated` header),
     // and only when every source file could be read, so that a syntax error elsewhere never
     // deletes a good file.
-    let sources_complete = failures.iter().all(|failure| !failure.starts_with(UNREADABLE));
+    let sources_complete = failures
+        .iter()
+        .all(|failure| !failure.starts_with(UNREADABLE));
     if let (true, Ok(entries)) = (sources_complete, std::fs::read_dir(&generated_dir)) {
         let mut orphans: Vec<PathBuf> = entries
             .filter_map(|entry| entry.ok().map(|entry| entry.path()))
             .filter(|path| {
-                let stem = path.file_stem().map(|stem| stem.to_string_lossy().into_owned()).unwrap_or_default();
-                path.extension().is_some_and(|ext| ext == "rs") && !declared_stems.contains(&stem) && is_generated_file(path)
+                let stem = path
+                    .file_stem()
+                    .map(|stem| stem.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                path.extension().is_some_and(|ext| ext == "rs")
+                    && !declared_stems.contains(&stem)
+                    && is_generated_file(path)
             })
             .collect();
         orphans.sort();
         for orphan in orphans {
-            let shown = format!("generated/{}", orphan.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default());
+            let shown = format!(
+                "generated/{}",
+                orphan
+                    .file_name()
+                    .map(|name| name.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            );
             if check {
                 stale.push(format!("{shown} (no model declares it)"));
             } else {
@@ -117,12 +363,32 @@ fn run_on_this_thread(manifest_dir: &Path, check: bool) -> Result<()> {
         }
     }
     if !failures.is_empty() {
-        bail!("{} failed ({} models generated):\n{}", if failures.len() == 1 { "1 model or file".to_string() } else { format!("{} models or files", failures.len()) }, models.len() - failures.iter().filter(|failure| failure.starts_with("error: model")).count(), failures.join("\n"));
+        bail!(
+            "{} failed ({} models generated):\n{}",
+            if failures.len() == 1 {
+                "1 model or file".to_string()
+            } else {
+                format!("{} models or files", failures.len())
+            },
+            models.len()
+                - failures
+                    .iter()
+                    .filter(|failure| failure.starts_with("error: model"))
+                    .count(),
+            failures.join("\n")
+        );
     }
     if !stale.is_empty() {
-        bail!("generated code is out of date: {}; run `cargo xtask generate`", stale.join(", "));
+        bail!(
+            "generated code is out of date: {}; run `cargo xtask generate`",
+            stale.join(", ")
+        );
     }
-    println!("{} models, generated/ {}", models.len(), if check { "is up to date" } else { "written" });
+    println!(
+        "{} models, generated/ {}",
+        models.len(),
+        if check { "is up to date" } else { "written" }
+    );
     Ok(())
 }
 
@@ -157,12 +423,20 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
         if !text.contains("model!") {
             continue;
         }
-        let relative = file.strip_prefix(root).unwrap_or(&file).display().to_string();
+        let relative = file
+            .strip_prefix(root)
+            .unwrap_or(&file)
+            .display()
+            .to_string();
         let invocations = match lagrange_syntax::models_in_source(&text) {
             Ok(invocations) => invocations,
             Err(error) => {
                 let start = error.span().start();
-                errors.push(format!("{UNREADABLE} {relative}:{}:{}: {error}", start.line, start.column + 1));
+                errors.push(format!(
+                    "{UNREADABLE} {relative}:{}:{}: {error}",
+                    start.line,
+                    start.column + 1
+                ));
                 continue;
             }
         };
@@ -171,7 +445,10 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
                 declared_stems.insert(stem.clone());
             }
             match invocation.model {
-                Ok(model) => models.push(FoundModel { model, source: format!("{relative}:{}", invocation.line) }),
+                Ok(model) => models.push(FoundModel {
+                    model,
+                    source: format!("{relative}:{}", invocation.line),
+                }),
                 Err(error) => {
                     let name = invocation.name.as_deref().unwrap_or("?");
                     let parts: Vec<String> = error
@@ -181,7 +458,11 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
                             format!("  {relative}:{}:{}: {part}", start.line, start.column + 1)
                         })
                         .collect();
-                    errors.push(format!("{INVALID} `{name}` ({relative}:{}):\n{}", invocation.line, parts.join("\n")));
+                    errors.push(format!(
+                        "{INVALID} `{name}` ({relative}:{}):\n{}",
+                        invocation.line,
+                        parts.join("\n")
+                    ));
                 }
             }
         }
@@ -190,34 +471,53 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
     if root.join("xtask").join("src").join("generate.rs").exists() {
         for model in lagrange_syntax::families::workspace_models() {
             declared_stems.insert(model.file_stem());
-            models.push(FoundModel { source: format!("lagrange_syntax::families ({})", model.name), model });
+            models.push(FoundModel {
+                source: format!("lagrange_syntax::families ({})", model.name),
+                model,
+            });
         }
     }
     let mut names = std::collections::BTreeMap::new();
     let mut clashing = std::collections::BTreeSet::new();
     for found in &models {
         if let Some(previous) = names.insert(found.model.file_stem(), found.source.clone()) {
-            errors.push(format!("error: two models generate generated/{}.rs: {previous} and {}", found.model.file_stem(), found.source));
+            errors.push(format!(
+                "error: two models generate generated/{}.rs: {previous} and {}",
+                found.model.file_stem(),
+                found.source
+            ));
             clashing.insert(found.model.file_stem());
         }
     }
     // Neither of two clashing models is written: which one would win is arbitrary.
     models.retain(|found| !clashing.contains(&found.model.file_stem()));
-    Ok(FoundModels { models, errors, declared_stems })
+    Ok(FoundModels {
+        models,
+        errors,
+        declared_stems,
+    })
 }
 
 /// Whether `path` was written by this tool: its first line is the `@generated` header.
 fn is_generated_file(path: &Path) -> bool {
     use std::io::BufRead;
-    let Ok(file) = std::fs::File::open(path) else { return false };
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
     let mut first = String::new();
-    std::io::BufReader::new(file).read_line(&mut first).is_ok() && first.trim_end() == lagrange_syntax::layout::GENERATED_HEADER
+    std::io::BufReader::new(file).read_line(&mut first).is_ok()
+        && first.trim_end() == lagrange_syntax::layout::GENERATED_HEADER
 }
 
 fn collect_rust_files(directory: &Path, files: &mut Vec<PathBuf>) -> Result<()> {
-    for entry in std::fs::read_dir(directory).with_context(|| format!("reading {}", directory.display()))? {
+    for entry in
+        std::fs::read_dir(directory).with_context(|| format!("reading {}", directory.display()))?
+    {
         let path = entry?.path();
-        let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
         if path.is_dir() {
             if !name.starts_with('.') && !SKIPPED_DIRECTORIES.contains(&name.as_str()) {
                 collect_rust_files(&path, files)?;
@@ -232,7 +532,9 @@ fn collect_rust_files(directory: &Path, files: &mut Vec<PathBuf>) -> Result<()> 
 /// Makes `path` hold `contents`. In check mode nothing is written; the result says whether the
 /// file differs. In write mode the file is replaced atomically, and only when it differs.
 pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<bool> {
-    let current = std::fs::read_to_string(path).ok().map(|text| text.replace("\r\n", "\n"));
+    let current = std::fs::read_to_string(path)
+        .ok()
+        .map(|text| text.replace("\r\n", "\n"));
     if current.as_deref() == Some(contents) {
         return Ok(false);
     }
@@ -240,13 +542,25 @@ pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<
         return Ok(true);
     }
     let directory = path.parent().context("generated file has no directory")?;
-    std::fs::create_dir_all(directory).with_context(|| format!("creating {}", directory.display()))?;
+    std::fs::create_dir_all(directory)
+        .with_context(|| format!("creating {}", directory.display()))?;
     // A name unique to this process and call, so concurrent writers never share a temporary,
     // removed again if the rename fails.
     static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let temporary = directory.join(format!(".{}.{}-{unique}.tmp", path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
-    let written = std::fs::write(&temporary, contents).with_context(|| format!("writing {}", temporary.display())).and_then(|()| std::fs::rename(&temporary, path).with_context(|| format!("replacing {}", path.display())));
+    let temporary = directory.join(format!(
+        ".{}.{}-{unique}.tmp",
+        path.file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    let written = std::fs::write(&temporary, contents)
+        .with_context(|| format!("writing {}", temporary.display()))
+        .and_then(|()| {
+            std::fs::rename(&temporary, path)
+                .with_context(|| format!("replacing {}", path.display()))
+        });
     if written.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }
@@ -259,7 +573,7 @@ mod tests {
     #[test]
     fn generated_code_is_up_to_date() {
         let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-        if let Err(error) = super::run(&root, true) {
+        if let Err(error) = super::run(&root, true, super::Derivation::InProcess) {
             panic!("{error}");
         }
     }
@@ -273,9 +587,17 @@ mod tests {
         std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
         let source = "//! A model whose operating point is not an equilibrium.\n\nlagrange_runtime::model! {\n    pub struct Tilted;\n    coordinates { theta }\n    parameters { m, l, g }\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point { theta = 1 }\n}\n";
         std::fs::write(root.join("src/lib.rs"), source).unwrap();
-        let error = super::run(&root, false).unwrap_err().to_string();
-        assert!(error.contains("error: model `Tilted` (src/lib.rs:3)"), "{error}");
-        assert!(error.contains("the equation of `theta` has residual -m*l*g*sin(1)"), "{error}");
+        let error = super::run(&root, false, super::Derivation::InProcess)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("error: model `Tilted` (src/lib.rs:3)"),
+            "{error}"
+        );
+        assert!(
+            error.contains("the equation of `theta` has residual -m*l*g*sin(1)"),
+            "{error}"
+        );
         assert!(!root.join("generated/tilted.rs").exists());
     }
 
@@ -287,24 +609,141 @@ mod tests {
         let _ = std::fs::remove_dir_all(&root);
         std::fs::create_dir_all(root.join("src")).unwrap();
         std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
-        let model = |name: &str, point: &str| format!("lagrange_runtime::model! {{\n    pub struct {name};\n    coordinates {{ theta }}\n    parameters {{ m, l, g }}\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point {{ theta = {point} }}\n}}\n");
-        std::fs::write(root.join("src/lib.rs"), format!("{}{}", model("Hanging", "0"), model("Swinging", "0"))).unwrap();
-        super::run(&root, false).unwrap();
+        let model = |name: &str, point: &str| {
+            format!("lagrange_runtime::model! {{\n    pub struct {name};\n    coordinates {{ theta }}\n    parameters {{ m, l, g }}\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point {{ theta = {point} }}\n}}\n")
+        };
+        std::fs::write(
+            root.join("src/lib.rs"),
+            format!("{}{}", model("Hanging", "0"), model("Swinging", "0")),
+        )
+        .unwrap();
+        super::run(&root, false, super::Derivation::InProcess).unwrap();
         let good = std::fs::read_to_string(root.join("generated/swinging.rs")).unwrap();
         // A hand-written file in generated/ that this tool did not write is never touched.
         std::fs::write(root.join("generated/notes.rs"), "// written by hand\n").unwrap();
         // Swinging now fails to derive, a third model is invalid and Hanging is deleted.
         let invalid = "lagrange_runtime::model! {\n    pub struct Broken;\n    coordinates { x }\n    kinetic = x.ddot();\n}\n";
-        std::fs::write(root.join("src/lib.rs"), format!("{}{}{}", model("Swinging", "1"), invalid, model("Fresh", "0"))).unwrap();
-        let error = super::run(&root, false).unwrap_err().to_string();
-        assert!(error.contains("error: model `Swinging` (src/lib.rs:1)"), "{error}");
+        std::fs::write(
+            root.join("src/lib.rs"),
+            format!(
+                "{}{}{}",
+                model("Swinging", "1"),
+                invalid,
+                model("Fresh", "0")
+            ),
+        )
+        .unwrap();
+        let error = super::run(&root, false, super::Derivation::InProcess)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("error: model `Swinging` (src/lib.rs:1)"),
+            "{error}"
+        );
         assert!(error.contains("invalid model `Broken`"), "{error}");
-        assert_eq!(std::fs::read_to_string(root.join("generated/swinging.rs")).unwrap(), good, "the last good file is kept");
-        assert!(root.join("generated/fresh.rs").exists(), "the other models are still generated");
-        assert!(!root.join("generated/hanging.rs").exists(), "a generated file whose model is gone is removed");
-        assert!(root.join("generated/notes.rs").exists(), "a file without the @generated header is not ours");
-        let leftovers: Vec<_> = std::fs::read_dir(root.join("generated")).unwrap().filter_map(|entry| entry.ok()).filter(|entry| entry.file_name().to_string_lossy().ends_with(".tmp")).collect();
+        assert_eq!(
+            std::fs::read_to_string(root.join("generated/swinging.rs")).unwrap(),
+            good,
+            "the last good file is kept"
+        );
+        assert!(
+            root.join("generated/fresh.rs").exists(),
+            "the other models are still generated"
+        );
+        assert!(
+            !root.join("generated/hanging.rs").exists(),
+            "a generated file whose model is gone is removed"
+        );
+        assert!(
+            root.join("generated/notes.rs").exists(),
+            "a file without the @generated header is not ours"
+        );
+        let leftovers: Vec<_> = std::fs::read_dir(root.join("generated"))
+            .unwrap()
+            .filter_map(|entry| entry.ok())
+            .filter(|entry| entry.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
         assert!(leftovers.is_empty(), "no temporary files are left behind");
+    }
+
+    /// The supervisor reports a model whose derivation hangs (killed at the timeout) or crashes
+    /// the child (an abort), and goes on with the next model in a new child; here the children
+    /// are shell scripts that write the protocol's lines.
+    #[test]
+    fn a_hanging_or_crashing_derivation_fails_that_model_alone() {
+        let script = r#"
+            results=$2
+            derived='"derived":{"text":"ok","before_cse":1,"after_cse":1,"milliseconds":1.0}'
+            case $1 in
+            0) echo '{"started":0,"name":"A"}' >> $results
+               echo "{\"done\":0,\"name\":\"A\",$derived}" >> $results
+               echo '{"started":1,"name":"B"}' >> $results
+               exec sleep 60 ;;
+            2) echo '{"started":2,"name":"C"}' >> $results
+               kill -ABRT $$ ;;
+            3) echo '{"started":3,"name":"D"}' >> $results
+               echo '{"done":3,"name":"D","error":"not an equilibrium"}' >> $results
+               echo '{"started":4,"name":"E"}' >> $results
+               echo "{\"done\":4,\"name\":\"E\",$derived}" >> $results ;;
+            esac
+        "#;
+        let command = |from: usize, results: &std::path::Path| {
+            let mut command = std::process::Command::new("sh");
+            command
+                .arg("-c")
+                .arg(script)
+                .arg("child")
+                .arg(from.to_string())
+                .arg(results);
+            command
+        };
+        let names: Vec<String> = ["A", "B", "C", "D", "E"]
+            .iter()
+            .map(|name| name.to_string())
+            .collect();
+        let mut outcomes = Vec::new();
+        let started = std::time::Instant::now();
+        super::supervise(
+            command,
+            &names,
+            std::time::Duration::from_secs(1),
+            &mut |event| {
+                if let super::Event::Done(index, outcome) = event {
+                    outcomes.push((index, outcome.map(|derived| derived.text)));
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(30),
+            "the hanging child was killed"
+        );
+        let indices: Vec<usize> = outcomes.iter().map(|(index, _)| *index).collect();
+        assert_eq!(
+            indices,
+            [0, 1, 2, 3, 4],
+            "each model is reported once, in order"
+        );
+        assert_eq!(outcomes[0].1.as_deref(), Ok("ok"));
+        assert!(
+            outcomes[1]
+                .1
+                .as_ref()
+                .is_err_and(|error| error.contains("did not finish within 1 s")),
+            "{:?}",
+            outcomes[1]
+        );
+        assert!(
+            outcomes[2]
+                .1
+                .as_ref()
+                .is_err_and(|error| error.contains("crashed")),
+            "{:?}",
+            outcomes[2]
+        );
+        assert_eq!(outcomes[3].1, Err("not an equilibrium".to_string()));
+        assert_eq!(outcomes[4].1.as_deref(), Ok("ok"));
     }
 
     /// The lock is per user, in a place the user owns, and shared by every process that runs
@@ -312,7 +751,10 @@ mod tests {
     #[test]
     fn the_symbolica_lock_is_per_user() {
         let path = lagrange_codegen::lock_path();
-        let home = std::env::var_os("XDG_RUNTIME_DIR").or_else(|| std::env::var_os("HOME")).map(std::path::PathBuf::from).unwrap();
+        let home = std::env::var_os("XDG_RUNTIME_DIR")
+            .or_else(|| std::env::var_os("HOME"))
+            .map(std::path::PathBuf::from)
+            .unwrap();
         assert!(path.starts_with(&home), "{}", path.display());
         lagrange_codegen::hold_symbolica_lock();
         let other = std::fs::File::options().write(true).open(&path).unwrap();

@@ -3,7 +3,9 @@
 //! `cargo xtask generate [--check] [--manifest-path PATH]` finds every `model!` in a workspace,
 //! derives its equations with the computer-algebra system, and writes `generated/<model>.rs`.
 //! It is the only program of this project that runs Symbolica, and it never links `models/` or
-//! `generated/`: it reads model sources as text.
+//! `generated/`: it reads model sources as text. The derivations run in a child process
+//! (`generate-child`), one model at a time under `--timeout SECONDS` (600 by default), so that
+//! a model whose derivation hangs or crashes is reported and the others are still generated.
 //!
 //! `cargo xtask bench` measures derivation and generated code against SymPy, symengine and
 //! CasADi (see `bench.rs`).
@@ -25,7 +27,7 @@ mod report;
 use anyhow::{bail, Result};
 use std::path::PathBuf;
 
-const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH]
+const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH] [--timeout SECONDS]
        cargo xtask report bainum --out DIR [--points N]
        cargo xtask report etkin --conventions consistent|paper --out DIR
        cargo xtask report robe-kane --gravity paper|potential --cases FILE
@@ -36,14 +38,25 @@ const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH
 
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
-    let Some(command) = arguments.next() else { bail!("{USAGE}") };
+    let Some(command) = arguments.next() else {
+        bail!("{USAGE}")
+    };
     match command.as_str() {
         "generate" => {
             let mut check = false;
             let mut manifest_path = None;
+            let mut timeout = generate::DEFAULT_TIMEOUT;
             while let Some(argument) = arguments.next() {
                 match argument.as_str() {
                     "--check" => check = true,
+                    "--timeout" => match arguments
+                        .next()
+                        .and_then(|seconds| seconds.parse::<f64>().ok())
+                        .filter(|seconds| seconds.is_finite() && *seconds > 0.0)
+                    {
+                        Some(seconds) => timeout = std::time::Duration::from_secs_f64(seconds),
+                        None => bail!("`--timeout` needs a positive number of seconds\n{USAGE}"),
+                    },
                     "--manifest-path" => match arguments.next() {
                         Some(path) => manifest_path = Some(PathBuf::from(path)),
                         None => bail!("`--manifest-path` needs a path\n{USAGE}"),
@@ -53,16 +66,24 @@ fn main() -> Result<()> {
             }
             let manifest_dir = match manifest_path {
                 Some(path) => {
-                    let path = std::fs::canonicalize(&path).map_err(|error| anyhow::anyhow!("cannot open `{}`: {error}", path.display()))?;
+                    let path = std::fs::canonicalize(&path).map_err(|error| {
+                        anyhow::anyhow!("cannot open `{}`: {error}", path.display())
+                    })?;
                     path.parent().map(PathBuf::from).unwrap_or(path)
                 }
                 // The lagrange workspace itself.
                 None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."),
             };
-            generate::run(&manifest_dir, check)
+            generate::run(
+                &manifest_dir,
+                check,
+                generate::Derivation::Supervised { timeout },
+            )
         }
         "report" => {
-            let Some(name) = arguments.next() else { bail!("`report` needs a report name\n{USAGE}") };
+            let Some(name) = arguments.next() else {
+                bail!("`report` needs a report name\n{USAGE}")
+            };
             let mut out = None;
             let mut extra = Vec::new();
             while let Some(argument) = arguments.next() {
@@ -80,6 +101,8 @@ fn main() -> Result<()> {
         // The child process of `bench` that runs Symbolica; not for direct use.
         "bench-derive" => bench::derive_child(&mut arguments),
         "bench-models" => bench::models_child(&mut arguments),
+        // The child process of `generate` that runs Symbolica; not for direct use.
+        "generate-child" => generate::child(&mut arguments),
         "fuzz" => fuzz::run(&mut arguments),
         // The child process of `fuzz` that runs Symbolica; not for direct use.
         "fuzz-child" => fuzz::child(&mut arguments),
