@@ -195,19 +195,24 @@ pub fn supervise(
             .stdout(std::process::Stdio::null())
             .spawn();
         let mut child = Running(spawned.context("starting the derivation process")?);
-        let mut read = 0;
+        // Read as it grows: only the new bytes each time.
+        let mut reader = std::fs::File::open(&results)
+            .with_context(|| format!("opening {}", results.display()))?;
+        let mut pending: Vec<u8> = Vec::new();
         let mut started: Option<(usize, Instant)> = None;
         let stopped = loop {
             // Whether it exited is asked before its results are read, so that nothing it wrote
             // before exiting is missed.
             let exited = child.0.try_wait()?;
-            let text = std::fs::read_to_string(&results).unwrap_or_default();
+            std::io::Read::read_to_end(&mut reader, &mut pending)
+                .with_context(|| format!("reading {}", results.display()))?;
             // Only whole lines: the child may be writing the last one.
-            let whole = text
-                .get(read..)
-                .and_then(|rest| rest.rfind('\n'))
-                .map_or(read, |end| read + end + 1);
-            for line in text.get(read..whole).unwrap_or_default().lines() {
+            let whole = pending
+                .iter()
+                .rposition(|&byte| byte == b'\n')
+                .map_or(0, |end| end + 1);
+            let lines: Vec<u8> = pending.drain(..whole).collect();
+            for line in String::from_utf8_lossy(&lines).lines() {
                 let value: serde_json::Value = serde_json::from_str(line)
                     .with_context(|| format!("reading the derivation's results: {line}"))?;
                 let field = |key: &str| {
@@ -238,7 +243,6 @@ pub fn supervise(
                     report(Event::Done(index, derived))?;
                 }
             }
-            read = whole;
             if next >= names.len() {
                 break None;
             }
