@@ -209,9 +209,16 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
     })
 }
 
+/// The largest exponent the rational-function routines are given: their cost grows fast with
+/// the degree (`exp(710)`, which the CAS writes as `𝑒^710`, a polynomial of degree 710 in `𝑒`,
+/// took minutes in `together`; `𝑒^300` takes half a second), and the workspace's largest is
+/// 18 (a characteristic polynomial).
+pub(crate) const MAX_POLYNOMIAL_EXPONENT: u64 = 256;
+
 /// Whether Symbolica's rational-function routines (`together`, `cancel`, `factor`) can take the
-/// atom: they convert it to polynomials, which fails (by panicking) on an infinite or undefined
-/// coefficient and on an integer exponent beyond 16 bits.
+/// atom in reasonable time: they convert it to polynomials, which fails (by panicking) on an
+/// infinite or undefined coefficient and on an integer exponent beyond 16 bits, and is slow
+/// for high degrees ([`MAX_POLYNOMIAL_EXPONENT`]).
 pub(crate) fn polynomial_safe(atom: &Atom) -> bool {
     fn safe(view: AtomView<'_>) -> bool {
         match view {
@@ -225,7 +232,7 @@ pub(crate) fn polynomial_safe(atom: &Atom) -> bool {
                 let small = match exponent {
                     AtomView::Num(number) => match number.get_coeff_view() {
                         CoefficientView::Natural(numerator, denominator, 0, _) => {
-                            numerator.unsigned_abs() <= u16::MAX as u64 && denominator.unsigned_abs() <= u16::MAX as u64
+                            numerator.unsigned_abs() <= MAX_POLYNOMIAL_EXPONENT && denominator.unsigned_abs() <= MAX_POLYNOMIAL_EXPONENT
                         }
                         _ => false,
                     },
