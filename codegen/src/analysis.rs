@@ -567,7 +567,7 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
 /// Whether two expressions are equal as rational functions of their symbols.
 pub fn symbolically_equal(left: &Expr, right: &Expr) -> Result<bool, DerivationError> {
     crate::hold_symbolica_lock();
-    let difference = rational(&(to_atom(left)? - to_atom(right)?));
+    let difference = rational(&crate::trig::expand_angles(&(to_atom(left)? - to_atom(right)?)));
     let mut reduced = difference.expand();
     if reduced.is_zero() {
         return Ok(true);

@@ -537,13 +537,23 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         });
     }
     let speeds = speed_kinematics(model, &input_rates)?;
-    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
+    // Expanded M and f read as a textbook writes them: products of sines and cosines gathered
+    // into sines and cosines of sums and differences, terms collected over the parameters.
+    let parameters: std::collections::BTreeSet<symbolica::atom::Symbol> = (0..model.parameters.len()).map(|i| cas_symbol(Symbol::Parameter(i))).collect();
+    let present = |atom: &Atom| -> Result<Expr, DerivationError> {
+        if structural {
+            from_atom(atom)
+        } else {
+            from_atom(&crate::trig::combine_angles(atom, &|symbol| parameters.contains(&symbol)))
+        }
+    };
+    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     Ok(Equations {
         applied_forces: if power.is_zero() { Vec::new() } else { applied.iter().map(|force| from_atom(&tidy(force))).collect::<Result<_, _>>()? },
         first_order,
         speeds,
         mass_matrix,
-        forcing: forcing.iter().map(from_atom).collect::<Result<_, _>>()?,
+        forcing: forcing.iter().map(present).collect::<Result<_, _>>()?,
         kinetic: from_atom(&kinetic)?,
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,

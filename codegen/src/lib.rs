@@ -11,6 +11,7 @@ mod emit;
 mod lagrange;
 mod linearize;
 mod lock;
+mod trig;
 mod render;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};

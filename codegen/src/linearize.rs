@@ -148,7 +148,10 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     };
     let samples = parameter_samples(model.parameters.len());
 
-    let forcing: Vec<Atom> = equations.forcing.iter().map(to_atom).collect::<Result<_, _>>()?;
+    // M and f may read as a textbook writes them (cos(θ₁ − θ₂)); the linearisation works on
+    // their normal form, products of sines and cosines of single angles.
+    let normal_atom = |expr: &Expr| to_atom(expr).map(|atom| crate::trig::expand_angles(&atom).expand());
+    let forcing: Vec<Atom> = equations.forcing.iter().map(normal_atom).collect::<Result<_, _>>()?;
     let residual_atoms: Vec<Atom> = forcing.iter().map(|force| force.replace_multiple(&replacements)).collect();
     let unknowns = solve_unknowns(model, &residual_atoms)?;
     let mut solved: Vec<(Atom, Atom)> = Vec::new();
@@ -208,7 +211,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         let with_rates_at_point = simplify(&forcing[i].replace_multiple(&rates_at_point));
         let with_coordinates_at_point = simplify(&forcing[i].replace_multiple(&coordinates_at_point));
         for j in 0..count {
-            mass[i][j] = at_point(&to_atom(&equations.mass_matrix[i][j])?)?;
+            mass[i][j] = at_point(&normal_atom(&equations.mass_matrix[i][j])?)?;
             stiffness[i][j] = at_point(&-with_rates_at_point.derivative(cas_symbol(Symbol::Coordinate(j))))?;
             damping[i][j] = at_point(&-with_coordinates_at_point.derivative(cas_symbol(Symbol::Rate(j))))?;
         }

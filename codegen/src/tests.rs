@@ -178,3 +178,58 @@ fn emission_never_panics_on_names_or_symbols() {
         assert!(text.contains(expected), "`{expected}` missing from\n{text}");
     }
 }
+
+/// The angle-sum identities, both ways: combined products read as sines and cosines of sums
+/// and differences, parameters are collected, and expanding the result again (through
+/// `expand_angles`) gives back exactly the expansion it came from, on pseudo-random sums too.
+#[test]
+fn angles_combine_and_expand_back_exactly() {
+    crate::hold_symbolica_lock();
+    use symbolica::atom::{Atom, AtomCore, Symbol as Cas};
+    let variable = |name: &str| Atom::var(symbolica::symbol!(name));
+    let (a, b, c) = (variable("trig_a"), variable("trig_b"), variable("trig_c"));
+    let (m1, m2, l) = (variable("trig_m1"), variable("trig_m2"), variable("trig_l"));
+    let parameters = [m1.clone(), m2.clone(), l.clone()];
+    let is_parameter = |symbol: Cas| parameters.iter().any(|parameter| parameter == &Atom::var(symbol));
+    let (sin, cos) = (|x: &Atom| Cas::SIN.call(x), |x: &Atom| Cas::COS.call(x));
+    let same = |left: &Atom, right: &Atom| (crate::trig::expand_angles(left) - crate::trig::expand_angles(right)).expand().is_zero();
+    // The four identities, each with a common factor.
+    let cases = [
+        (&cos(&a) * &cos(&b) + &sin(&a) * &sin(&b), cos(&(&a - &b))),
+        (&cos(&a) * &cos(&b) - &sin(&a) * &sin(&b), cos(&(&a + &b))),
+        (&sin(&a) * &cos(&b) + &cos(&a) * &sin(&b), sin(&(&a + &b))),
+        (&sin(&a) * &cos(&b) - &cos(&a) * &sin(&b), sin(&(&a - &b))),
+    ];
+    for (products, expected) in cases {
+        let input = (&m2 * &l * &products).expand();
+        let combined = crate::trig::combine_angles(&input, &is_parameter);
+        assert!((&combined - &m2 * &l * &expected).expand().is_zero(), "{products} gave {combined}");
+    }
+    // Parameters collected, a common factor taken out, the sign outside.
+    let input = (-&m1 * &l * &l * sin(&c) - &m2 * &l * &l * sin(&c)).expand();
+    let combined = crate::trig::combine_angles(&input, &is_parameter);
+    let expected = -(&m1 + &m2) * &l * &l * sin(&c);
+    assert!(combined == expected || (&combined - &expected).expand().is_zero() && combined.nterms() == 1, "{combined}");
+    // Pseudo-random sums of products of sines and cosines of three angles and their sums:
+    // combining never changes the value.
+    let angles = [a.clone(), b.clone(), c.clone(), &a - &c];
+    let mut state = 7u64;
+    let mut next = |below: u64| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) % below
+    };
+    for _ in 0..40 {
+        let mut sum = Atom::num(0);
+        for _ in 0..(1 + next(6)) {
+            let mut term = Atom::num(next(5) as i64 - 2) * &parameters[next(3) as usize];
+            for _ in 0..(1 + next(3)) {
+                let angle = &angles[next(4) as usize];
+                term = term * if next(2) == 0 { sin(angle) } else { cos(angle) };
+            }
+            sum = sum + term;
+        }
+        let expanded = crate::trig::expand_angles(&sum).expand();
+        let combined = crate::trig::combine_angles(&expanded, &is_parameter);
+        assert!(same(&combined, &expanded), "{expanded} gave {combined}");
+    }
+}
