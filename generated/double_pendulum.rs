@@ -64,7 +64,7 @@ mod __lagrange_double_pendulum {
             let m2 = self.m2;
             let l1 = self.l1;
             let l2 = self.l2;
-            let tmp0 = (-theta2 + theta1).cos() * m2 * l1 * l2;
+            let tmp0 = (theta1 - theta2).cos() * m2 * l1 * l2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 2,
@@ -96,7 +96,7 @@ mod __lagrange_double_pendulum {
             let l2 = self.l2;
             let g = self.g;
             let tmp0 = m1 + m2;
-            let tmp1 = -theta2 + theta1;
+            let tmp1 = theta1 - theta2;
             let tmp2 = tmp1.cos() * m2 * l1 * l2;
             let tmp3 = tmp1.sin();
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
@@ -114,8 +114,8 @@ mod __lagrange_double_pendulum {
             >>::zeros();
             forcing[0] = -tmp0 * l1 * g * theta1.sin()
                 - m2 * l1 * l2 * (theta2_dot * theta2_dot) * tmp3;
-            forcing[1] = -m2 * l2 * g * theta2.sin()
-                + m2 * l1 * l2 * (theta1_dot * theta1_dot) * tmp3;
+            forcing[1] = m2 * l1 * l2 * (theta1_dot * theta1_dot) * tmp3
+                - m2 * l2 * g * theta2.sin();
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

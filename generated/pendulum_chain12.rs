@@ -1112,50 +1112,50 @@ mod __lagrange_pendulum_chain12 {
                     * (2f64 * tmp[40] * tmp[44] * l11 * l12
                         + 2f64 * l11 * l12 * tmp[41] * tmp[45]) * m12;
                 tmp[167] = l12 * l12;
-                tmp[168] = tmp[0] * l1 * theta1_dot;
-                tmp[169] = tmp[4] * l2 * theta2_dot;
-                tmp[170] = tmp[40] * l11 * theta11_dot;
-                tmp[171] = tmp[8] * l3 * theta3_dot;
-                tmp[172] = tmp[12] * l4 * theta4_dot;
-                tmp[173] = tmp[16] * l5 * theta5_dot;
-                tmp[174] = tmp[20] * l6 * theta6_dot;
-                tmp[175] = tmp[24] * l7 * theta7_dot;
-                tmp[176] = tmp[28] * l8 * theta8_dot;
-                tmp[177] = tmp[32] * l9 * theta9_dot;
-                tmp[178] = tmp[36] * l10 * theta10_dot;
-                tmp[179] = tmp[168] + tmp[169] + tmp[170] + tmp[44] * l12 * theta12_dot
-                    + tmp[171] + tmp[172] + tmp[173] + tmp[174] + tmp[175] + tmp[176]
-                    + tmp[177] + tmp[178];
-                tmp[180] = l1 * theta1_dot * tmp[2];
-                tmp[181] = l2 * theta2_dot * tmp[5];
-                tmp[182] = l3 * theta3_dot * tmp[9];
-                tmp[183] = l4 * theta4_dot * tmp[13];
-                tmp[184] = l5 * theta5_dot * tmp[17];
-                tmp[185] = l6 * theta6_dot * tmp[21];
-                tmp[186] = l7 * theta7_dot * tmp[25];
-                tmp[187] = l8 * theta8_dot * tmp[29];
-                tmp[188] = l9 * theta9_dot * tmp[33];
-                tmp[189] = l10 * theta10_dot * tmp[37];
-                tmp[190] = l11 * theta11_dot * tmp[41];
-                tmp[191] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
-                    + tmp[185] + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190]
+                tmp[168] = l1 * theta1_dot * tmp[2];
+                tmp[169] = l2 * theta2_dot * tmp[5];
+                tmp[170] = l3 * theta3_dot * tmp[9];
+                tmp[171] = l4 * theta4_dot * tmp[13];
+                tmp[172] = l5 * theta5_dot * tmp[17];
+                tmp[173] = l6 * theta6_dot * tmp[21];
+                tmp[174] = l7 * theta7_dot * tmp[25];
+                tmp[175] = l8 * theta8_dot * tmp[29];
+                tmp[176] = l9 * theta9_dot * tmp[33];
+                tmp[177] = l10 * theta10_dot * tmp[37];
+                tmp[178] = l11 * theta11_dot * tmp[41];
+                tmp[179] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173] + tmp[174] + tmp[175] + tmp[176] + tmp[177] + tmp[178]
                     + l12 * theta12_dot * tmp[45];
+                tmp[180] = tmp[0] * l1 * theta1_dot;
+                tmp[181] = tmp[4] * l2 * theta2_dot;
+                tmp[182] = tmp[40] * l11 * theta11_dot;
+                tmp[183] = tmp[8] * l3 * theta3_dot;
+                tmp[184] = tmp[12] * l4 * theta4_dot;
+                tmp[185] = tmp[16] * l5 * theta5_dot;
+                tmp[186] = tmp[20] * l6 * theta6_dot;
+                tmp[187] = tmp[24] * l7 * theta7_dot;
+                tmp[188] = tmp[28] * l8 * theta8_dot;
+                tmp[189] = tmp[32] * l9 * theta9_dot;
+                tmp[190] = tmp[36] * l10 * theta10_dot;
+                tmp[191] = tmp[180] + tmp[181] + tmp[182] + tmp[44] * l12 * theta12_dot
+                    + tmp[183] + tmp[184] + tmp[185] + tmp[186] + tmp[187] + tmp[188]
+                    + tmp[189] + tmp[190];
                 tmp[192] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
                     + tmp[173] + tmp[174] + tmp[175] + tmp[176] + tmp[177] + tmp[178];
                 tmp[193] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
                     + tmp[185] + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190];
-                tmp[194] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
-                    + tmp[174] + tmp[175] + tmp[176] + tmp[177] + tmp[178];
-                tmp[195] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
-                    + tmp[185] + tmp[186] + tmp[187] + tmp[188] + tmp[189];
-                tmp[196] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
-                    + tmp[174] + tmp[175] + tmp[176] + tmp[177];
-                tmp[197] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
-                    + tmp[185] + tmp[186] + tmp[187] + tmp[188];
-                tmp[198] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
-                    + tmp[174] + tmp[175] + tmp[176];
-                tmp[199] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
-                    + tmp[185] + tmp[186] + tmp[187];
+                tmp[194] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173] + tmp[174] + tmp[175] + tmp[176] + tmp[177];
+                tmp[195] = tmp[180] + tmp[181] + tmp[183] + tmp[184] + tmp[185]
+                    + tmp[186] + tmp[187] + tmp[188] + tmp[189] + tmp[190];
+                tmp[196] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173] + tmp[174] + tmp[175] + tmp[176];
+                tmp[197] = tmp[180] + tmp[181] + tmp[183] + tmp[184] + tmp[185]
+                    + tmp[186] + tmp[187] + tmp[188] + tmp[189];
+                tmp[198] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173] + tmp[174] + tmp[175];
+                tmp[199] = tmp[180] + tmp[181] + tmp[183] + tmp[184] + tmp[185]
+                    + tmp[186] + tmp[187] + tmp[188];
             }
             #[inline(never)]
             fn part1(
@@ -1241,253 +1241,253 @@ mod __lagrange_pendulum_chain12 {
                 let torque10 = u[9];
                 let torque11 = u[10];
                 let torque12 = u[11];
-                tmp[200] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
-                    + tmp[174] + tmp[175];
-                tmp[201] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
-                    + tmp[185] + tmp[186];
-                tmp[202] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173]
-                    + tmp[174];
-                tmp[203] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184]
-                    + tmp[185];
-                tmp[204] = tmp[168] + tmp[169] + tmp[171] + tmp[172] + tmp[173];
-                tmp[205] = tmp[180] + tmp[181] + tmp[182] + tmp[183] + tmp[184];
-                tmp[206] = tmp[168] + tmp[169] + tmp[171] + tmp[172];
-                tmp[207] = tmp[180] + tmp[181] + tmp[182] + tmp[183];
-                tmp[208] = tmp[168] + tmp[169] + tmp[171];
-                tmp[209] = tmp[180] + tmp[181] + tmp[182];
+                tmp[200] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173] + tmp[174];
+                tmp[201] = tmp[180] + tmp[181] + tmp[183] + tmp[184] + tmp[185]
+                    + tmp[186] + tmp[187];
+                tmp[202] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172]
+                    + tmp[173];
+                tmp[203] = tmp[180] + tmp[181] + tmp[183] + tmp[184] + tmp[185]
+                    + tmp[186];
+                tmp[204] = tmp[168] + tmp[169] + tmp[170] + tmp[171] + tmp[172];
+                tmp[205] = tmp[180] + tmp[181] + tmp[183] + tmp[184] + tmp[185];
+                tmp[206] = tmp[168] + tmp[169] + tmp[170] + tmp[171];
+                tmp[207] = tmp[180] + tmp[181] + tmp[183] + tmp[184];
+                tmp[208] = tmp[168] + tmp[169] + tmp[170];
+                tmp[209] = tmp[180] + tmp[181] + tmp[183];
                 tmp[210] = tmp[168] + tmp[169];
                 tmp[211] = tmp[180] + tmp[181];
-                tmp[212] = -(2f64 * tmp[0] * l1 * l2 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l1 * l2 * theta2_dot * tmp[2];
-                tmp[213] = -(2f64 * tmp[0] * l1 * l3 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l1 * l3 * theta3_dot * tmp[2];
-                tmp[214] = -(2f64 * tmp[0] * l1 * l4 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l1 * l4 * theta4_dot * tmp[2];
-                tmp[215] = -(2f64 * tmp[0] * l1 * l5 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l1 * l5 * theta5_dot * tmp[2];
-                tmp[216] = -(2f64 * tmp[0] * l1 * l6 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l1 * l6 * theta6_dot * tmp[2];
-                tmp[217] = -(2f64 * tmp[0] * l1 * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l1 * l7 * theta7_dot * tmp[2];
-                tmp[218] = -(2f64 * tmp[0] * l1 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l1 * l8 * theta8_dot * tmp[2];
-                tmp[219] = -(2f64 * tmp[0] * l1 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l1 * l9 * theta9_dot * tmp[2];
-                tmp[220] = -(2f64 * tmp[0] * l1 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l1 * l10 * theta10_dot * tmp[2];
-                tmp[221] = -(2f64 * tmp[0] * l1 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l1 * l11 * theta11_dot * tmp[2];
-                tmp[222] = -theta1_dot + theta2_dot;
-                tmp[223] = -(2f64 * tmp[4] * l1 * l2 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l2 * theta1_dot * tmp[5];
-                tmp[224] = -(2f64 * tmp[4] * l2 * l3 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l2 * l3 * theta3_dot * tmp[5];
-                tmp[225] = -(2f64 * tmp[4] * l2 * l4 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l2 * l4 * theta4_dot * tmp[5];
-                tmp[226] = -(2f64 * tmp[4] * l2 * l5 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l2 * l5 * theta5_dot * tmp[5];
-                tmp[227] = -(2f64 * tmp[4] * l2 * l6 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l2 * l6 * theta6_dot * tmp[5];
-                tmp[228] = -(2f64 * tmp[4] * l2 * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l2 * l7 * theta7_dot * tmp[5];
-                tmp[229] = -(2f64 * tmp[4] * l2 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l2 * l8 * theta8_dot * tmp[5];
-                tmp[230] = -(2f64 * tmp[4] * l2 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l2 * l9 * theta9_dot * tmp[5];
-                tmp[231] = -(2f64 * tmp[4] * l2 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l2 * l10 * theta10_dot * tmp[5];
-                tmp[232] = -(2f64 * tmp[4] * l2 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l2 * l11 * theta11_dot * tmp[5];
-                tmp[233] = -theta2_dot + theta3_dot;
-                tmp[234] = -(2f64 * tmp[8] * l1 * l3 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l3 * theta1_dot * tmp[9];
-                tmp[235] = -(2f64 * tmp[8] * l2 * l3 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l3 * theta2_dot * tmp[9];
-                tmp[236] = -(2f64 * tmp[8] * l3 * l4 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l3 * l4 * theta4_dot * tmp[9];
-                tmp[237] = -(2f64 * tmp[8] * l3 * l5 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l3 * l5 * theta5_dot * tmp[9];
-                tmp[238] = -(2f64 * tmp[8] * l3 * l6 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l3 * l6 * theta6_dot * tmp[9];
-                tmp[239] = -(2f64 * tmp[8] * l3 * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l3 * l7 * theta7_dot * tmp[9];
-                tmp[240] = -(2f64 * tmp[8] * l3 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l3 * l8 * theta8_dot * tmp[9];
-                tmp[241] = -(2f64 * tmp[8] * l3 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l3 * l9 * theta9_dot * tmp[9];
-                tmp[242] = -(2f64 * tmp[8] * l3 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l3 * l10 * theta10_dot * tmp[9];
-                tmp[243] = -(2f64 * tmp[8] * l3 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l3 * l11 * theta11_dot * tmp[9];
-                tmp[244] = -theta3_dot + theta4_dot;
-                tmp[245] = -(2f64 * tmp[12] * l1 * l4 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l4 * theta1_dot * tmp[13];
-                tmp[246] = -(2f64 * tmp[12] * l2 * l4 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l4 * theta2_dot * tmp[13];
-                tmp[247] = -(2f64 * tmp[12] * l3 * l4 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l4 * theta3_dot * tmp[13];
-                tmp[248] = -(2f64 * tmp[12] * l4 * l5 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l4 * l5 * theta5_dot * tmp[13];
-                tmp[249] = -(2f64 * tmp[12] * l4 * l6 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l4 * l6 * theta6_dot * tmp[13];
-                tmp[250] = -(2f64 * tmp[12] * l4 * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l4 * l7 * theta7_dot * tmp[13];
-                tmp[251] = -(2f64 * tmp[12] * l4 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l4 * l8 * theta8_dot * tmp[13];
-                tmp[252] = -(2f64 * tmp[12] * l4 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l4 * l9 * theta9_dot * tmp[13];
-                tmp[253] = -(2f64 * tmp[12] * l4 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l4 * l10 * theta10_dot * tmp[13];
-                tmp[254] = -(2f64 * tmp[12] * l4 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l4 * l11 * theta11_dot * tmp[13];
-                tmp[255] = -theta4_dot + theta5_dot;
-                tmp[256] = -(2f64 * tmp[16] * l1 * l5 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l5 * theta1_dot * tmp[17];
-                tmp[257] = -(2f64 * tmp[16] * l2 * l5 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l5 * theta2_dot * tmp[17];
-                tmp[258] = -(2f64 * tmp[16] * l3 * l5 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l5 * theta3_dot * tmp[17];
-                tmp[259] = -(2f64 * tmp[16] * l4 * l5 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l5 * theta4_dot * tmp[17];
-                tmp[260] = -(2f64 * tmp[16] * l5 * l6 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l5 * l6 * theta6_dot * tmp[17];
-                tmp[261] = -(2f64 * tmp[16] * l5 * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l5 * l7 * theta7_dot * tmp[17];
-                tmp[262] = -(2f64 * tmp[16] * l5 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l5 * l8 * theta8_dot * tmp[17];
-                tmp[263] = -(2f64 * tmp[16] * l5 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l5 * l9 * theta9_dot * tmp[17];
-                tmp[264] = -(2f64 * tmp[16] * l5 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l5 * l10 * theta10_dot * tmp[17];
-                tmp[265] = -(2f64 * tmp[16] * l5 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l5 * l11 * theta11_dot * tmp[17];
-                tmp[266] = -theta5_dot + theta6_dot;
-                tmp[267] = -(2f64 * tmp[20] * l1 * l6 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l6 * theta1_dot * tmp[21];
-                tmp[268] = -(2f64 * tmp[20] * l2 * l6 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l6 * theta2_dot * tmp[21];
-                tmp[269] = -(2f64 * tmp[20] * l3 * l6 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l6 * theta3_dot * tmp[21];
-                tmp[270] = -(2f64 * tmp[20] * l4 * l6 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l6 * theta4_dot * tmp[21];
-                tmp[271] = -(2f64 * tmp[20] * l5 * l6 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l5 * l6 * theta5_dot * tmp[21];
-                tmp[272] = -(2f64 * tmp[20] * l6 * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l6 * l7 * theta7_dot * tmp[21];
-                tmp[273] = -(2f64 * tmp[20] * l6 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l6 * l8 * theta8_dot * tmp[21];
-                tmp[274] = -(2f64 * tmp[20] * l6 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l6 * l9 * theta9_dot * tmp[21];
-                tmp[275] = -(2f64 * tmp[20] * l6 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l6 * l10 * theta10_dot * tmp[21];
-                tmp[276] = -(2f64 * tmp[20] * l6 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l6 * l11 * theta11_dot * tmp[21];
-                tmp[277] = -theta6_dot + theta7_dot;
-                tmp[278] = -(2f64 * tmp[24] * l1 * l7 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l7 * theta1_dot * tmp[25];
-                tmp[279] = -(2f64 * tmp[24] * l2 * l7 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l7 * theta2_dot * tmp[25];
-                tmp[280] = -(2f64 * tmp[24] * l3 * l7 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l7 * theta3_dot * tmp[25];
-                tmp[281] = -(2f64 * tmp[24] * l4 * l7 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l7 * theta4_dot * tmp[25];
-                tmp[282] = -(2f64 * tmp[24] * l5 * l7 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l5 * l7 * theta5_dot * tmp[25];
-                tmp[283] = -(2f64 * tmp[24] * l6 * l7 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l6 * l7 * theta6_dot * tmp[25];
-                tmp[284] = -(2f64 * tmp[24] * l7 * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l7 * l8 * theta8_dot * tmp[25];
-                tmp[285] = -(2f64 * tmp[24] * l7 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l7 * l9 * theta9_dot * tmp[25];
-                tmp[286] = -(2f64 * tmp[24] * l7 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l7 * l10 * theta10_dot * tmp[25];
-                tmp[287] = -(2f64 * tmp[24] * l7 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l7 * l11 * theta11_dot * tmp[25];
-                tmp[288] = -theta7_dot + theta8_dot;
-                tmp[289] = -(2f64 * tmp[28] * l1 * l8 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l8 * theta1_dot * tmp[29];
-                tmp[290] = -(2f64 * tmp[28] * l2 * l8 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l8 * theta2_dot * tmp[29];
-                tmp[291] = -(2f64 * tmp[28] * l3 * l8 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l8 * theta3_dot * tmp[29];
-                tmp[292] = -(2f64 * tmp[28] * l4 * l8 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l8 * theta4_dot * tmp[29];
-                tmp[293] = -(2f64 * tmp[28] * l5 * l8 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l5 * l8 * theta5_dot * tmp[29];
-                tmp[294] = -(2f64 * tmp[28] * l6 * l8 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l6 * l8 * theta6_dot * tmp[29];
-                tmp[295] = -(2f64 * tmp[28] * l7 * l8 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l7 * l8 * theta7_dot * tmp[29];
-                tmp[296] = -(2f64 * tmp[28] * l8 * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l8 * l9 * theta9_dot * tmp[29];
-                tmp[297] = -(2f64 * tmp[28] * l8 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l8 * l10 * theta10_dot * tmp[29];
-                tmp[298] = -(2f64 * tmp[28] * l8 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l8 * l11 * theta11_dot * tmp[29];
-                tmp[299] = -theta8_dot + theta9_dot;
-                tmp[300] = -(2f64 * tmp[32] * l1 * l9 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l9 * theta1_dot * tmp[33];
-                tmp[301] = -(2f64 * tmp[32] * l2 * l9 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l9 * theta2_dot * tmp[33];
-                tmp[302] = -(2f64 * tmp[32] * l3 * l9 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l9 * theta3_dot * tmp[33];
-                tmp[303] = -(2f64 * tmp[32] * l4 * l9 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l9 * theta4_dot * tmp[33];
-                tmp[304] = -(2f64 * tmp[32] * l5 * l9 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l5 * l9 * theta5_dot * tmp[33];
-                tmp[305] = -(2f64 * tmp[32] * l6 * l9 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l6 * l9 * theta6_dot * tmp[33];
-                tmp[306] = -(2f64 * tmp[32] * l7 * l9 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l7 * l9 * theta7_dot * tmp[33];
-                tmp[307] = -(2f64 * tmp[32] * l8 * l9 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l8 * l9 * theta8_dot * tmp[33];
-                tmp[308] = -(2f64 * tmp[32] * l9 * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l9 * l10 * theta10_dot * tmp[33];
-                tmp[309] = -(2f64 * tmp[32] * l9 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l9 * l11 * theta11_dot * tmp[33];
-                tmp[310] = -theta9_dot + theta10_dot;
-                tmp[311] = -(2f64 * tmp[36] * l1 * l10 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l10 * theta1_dot * tmp[37];
-                tmp[312] = -(2f64 * tmp[36] * l2 * l10 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l10 * theta2_dot * tmp[37];
-                tmp[313] = -(2f64 * tmp[36] * l3 * l10 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l10 * theta3_dot * tmp[37];
-                tmp[314] = -(2f64 * tmp[36] * l4 * l10 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l10 * theta4_dot * tmp[37];
-                tmp[315] = -(2f64 * tmp[36] * l5 * l10 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l5 * l10 * theta5_dot * tmp[37];
-                tmp[316] = -(2f64 * tmp[36] * l6 * l10 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l6 * l10 * theta6_dot * tmp[37];
-                tmp[317] = -(2f64 * tmp[36] * l7 * l10 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l7 * l10 * theta7_dot * tmp[37];
-                tmp[318] = -(2f64 * tmp[36] * l8 * l10 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l8 * l10 * theta8_dot * tmp[37];
-                tmp[319] = -(2f64 * tmp[36] * l9 * l10 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l9 * l10 * theta9_dot * tmp[37];
-                tmp[320] = -(2f64 * tmp[36] * l10 * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * l10 * l11 * theta11_dot * tmp[37];
-                tmp[321] = -theta10_dot + theta11_dot;
-                tmp[322] = -(2f64 * tmp[40] * l1 * l11 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * l11 * theta1_dot * tmp[41];
-                tmp[323] = -(2f64 * tmp[40] * l2 * l11 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * l2 * l11 * theta2_dot * tmp[41];
-                tmp[324] = -(2f64 * tmp[40] * l3 * l11 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * l3 * l11 * theta3_dot * tmp[41];
-                tmp[325] = -(2f64 * tmp[40] * l4 * l11 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * l4 * l11 * theta4_dot * tmp[41];
-                tmp[326] = -(2f64 * tmp[40] * l5 * l11 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * l5 * l11 * theta5_dot * tmp[41];
-                tmp[327] = -(2f64 * tmp[40] * l6 * l11 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * l6 * l11 * theta6_dot * tmp[41];
-                tmp[328] = -(2f64 * tmp[40] * l7 * l11 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * l7 * l11 * theta7_dot * tmp[41];
-                tmp[329] = -(2f64 * tmp[40] * l8 * l11 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * l8 * l11 * theta8_dot * tmp[41];
-                tmp[330] = -(2f64 * tmp[40] * l9 * l11 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * l9 * l11 * theta9_dot * tmp[41];
-                tmp[331] = -(2f64 * tmp[40] * l10 * l11 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * l10 * l11 * theta10_dot * tmp[41];
-                tmp[332] = -(-theta11_dot + theta12_dot) * c12;
+                tmp[212] = 2f64 * tmp[4] * l1 * l2 * theta2_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l2 * theta2_dot * tmp[5];
+                tmp[213] = 2f64 * tmp[40] * l1 * l11 * theta11_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l11 * theta11_dot * tmp[41];
+                tmp[214] = 2f64 * tmp[8] * l1 * l3 * theta3_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l3 * theta3_dot * tmp[9];
+                tmp[215] = 2f64 * tmp[12] * l1 * l4 * theta4_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l4 * theta4_dot * tmp[13];
+                tmp[216] = 2f64 * tmp[16] * l1 * l5 * theta5_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l5 * theta5_dot * tmp[17];
+                tmp[217] = 2f64 * tmp[20] * l1 * l6 * theta6_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l6 * theta6_dot * tmp[21];
+                tmp[218] = 2f64 * tmp[24] * l1 * l7 * theta7_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l7 * theta7_dot * tmp[25];
+                tmp[219] = 2f64 * tmp[28] * l1 * l8 * theta8_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l8 * theta8_dot * tmp[29];
+                tmp[220] = 2f64 * tmp[32] * l1 * l9 * theta9_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l9 * theta9_dot * tmp[33];
+                tmp[221] = 2f64 * tmp[36] * l1 * l10 * theta10_dot * tmp[2]
+                    - 2f64 * tmp[0] * l1 * l10 * theta10_dot * tmp[37];
+                tmp[222] = theta2_dot - theta1_dot;
+                tmp[223] = 2f64 * tmp[0] * l1 * l2 * theta1_dot * tmp[5]
+                    - 2f64 * tmp[4] * l1 * l2 * theta1_dot * tmp[2];
+                tmp[224] = 2f64 * tmp[40] * l2 * l11 * theta11_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l11 * theta11_dot * tmp[41];
+                tmp[225] = 2f64 * tmp[8] * l2 * l3 * theta3_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l3 * theta3_dot * tmp[9];
+                tmp[226] = 2f64 * tmp[12] * l2 * l4 * theta4_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l4 * theta4_dot * tmp[13];
+                tmp[227] = 2f64 * tmp[16] * l2 * l5 * theta5_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l5 * theta5_dot * tmp[17];
+                tmp[228] = 2f64 * tmp[20] * l2 * l6 * theta6_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l6 * theta6_dot * tmp[21];
+                tmp[229] = 2f64 * tmp[24] * l2 * l7 * theta7_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l7 * theta7_dot * tmp[25];
+                tmp[230] = 2f64 * tmp[28] * l2 * l8 * theta8_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l8 * theta8_dot * tmp[29];
+                tmp[231] = 2f64 * tmp[32] * l2 * l9 * theta9_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l9 * theta9_dot * tmp[33];
+                tmp[232] = 2f64 * tmp[36] * l2 * l10 * theta10_dot * tmp[5]
+                    - 2f64 * tmp[4] * l2 * l10 * theta10_dot * tmp[37];
+                tmp[233] = theta3_dot - theta2_dot;
+                tmp[234] = 2f64 * tmp[0] * l1 * l3 * theta1_dot * tmp[9]
+                    - 2f64 * tmp[8] * l1 * l3 * theta1_dot * tmp[2];
+                tmp[235] = 2f64 * tmp[4] * l2 * l3 * theta2_dot * tmp[9]
+                    - 2f64 * tmp[8] * l2 * l3 * theta2_dot * tmp[5];
+                tmp[236] = 2f64 * tmp[40] * l3 * l11 * theta11_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l11 * theta11_dot * tmp[41];
+                tmp[237] = 2f64 * tmp[12] * l3 * l4 * theta4_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l4 * theta4_dot * tmp[13];
+                tmp[238] = 2f64 * tmp[16] * l3 * l5 * theta5_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l5 * theta5_dot * tmp[17];
+                tmp[239] = 2f64 * tmp[20] * l3 * l6 * theta6_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l6 * theta6_dot * tmp[21];
+                tmp[240] = 2f64 * tmp[24] * l3 * l7 * theta7_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l7 * theta7_dot * tmp[25];
+                tmp[241] = 2f64 * tmp[28] * l3 * l8 * theta8_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l8 * theta8_dot * tmp[29];
+                tmp[242] = 2f64 * tmp[32] * l3 * l9 * theta9_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l9 * theta9_dot * tmp[33];
+                tmp[243] = 2f64 * tmp[36] * l3 * l10 * theta10_dot * tmp[9]
+                    - 2f64 * tmp[8] * l3 * l10 * theta10_dot * tmp[37];
+                tmp[244] = theta4_dot - theta3_dot;
+                tmp[245] = 2f64 * tmp[0] * l1 * l4 * theta1_dot * tmp[13]
+                    - 2f64 * tmp[12] * l1 * l4 * theta1_dot * tmp[2];
+                tmp[246] = 2f64 * tmp[4] * l2 * l4 * theta2_dot * tmp[13]
+                    - 2f64 * tmp[12] * l2 * l4 * theta2_dot * tmp[5];
+                tmp[247] = 2f64 * tmp[40] * l4 * l11 * theta11_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l11 * theta11_dot * tmp[41];
+                tmp[248] = 2f64 * tmp[8] * l3 * l4 * theta3_dot * tmp[13]
+                    - 2f64 * tmp[12] * l3 * l4 * theta3_dot * tmp[9];
+                tmp[249] = 2f64 * tmp[16] * l4 * l5 * theta5_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l5 * theta5_dot * tmp[17];
+                tmp[250] = 2f64 * tmp[20] * l4 * l6 * theta6_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l6 * theta6_dot * tmp[21];
+                tmp[251] = 2f64 * tmp[24] * l4 * l7 * theta7_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l7 * theta7_dot * tmp[25];
+                tmp[252] = 2f64 * tmp[28] * l4 * l8 * theta8_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l8 * theta8_dot * tmp[29];
+                tmp[253] = 2f64 * tmp[32] * l4 * l9 * theta9_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l9 * theta9_dot * tmp[33];
+                tmp[254] = 2f64 * tmp[36] * l4 * l10 * theta10_dot * tmp[13]
+                    - 2f64 * tmp[12] * l4 * l10 * theta10_dot * tmp[37];
+                tmp[255] = theta5_dot - theta4_dot;
+                tmp[256] = 2f64 * tmp[0] * l1 * l5 * theta1_dot * tmp[17]
+                    - 2f64 * tmp[16] * l1 * l5 * theta1_dot * tmp[2];
+                tmp[257] = 2f64 * tmp[4] * l2 * l5 * theta2_dot * tmp[17]
+                    - 2f64 * tmp[16] * l2 * l5 * theta2_dot * tmp[5];
+                tmp[258] = 2f64 * tmp[40] * l5 * l11 * theta11_dot * tmp[17]
+                    - 2f64 * tmp[16] * l5 * l11 * theta11_dot * tmp[41];
+                tmp[259] = 2f64 * tmp[8] * l3 * l5 * theta3_dot * tmp[17]
+                    - 2f64 * tmp[16] * l3 * l5 * theta3_dot * tmp[9];
+                tmp[260] = 2f64 * tmp[12] * l4 * l5 * theta4_dot * tmp[17]
+                    - 2f64 * tmp[16] * l4 * l5 * theta4_dot * tmp[13];
+                tmp[261] = 2f64 * tmp[20] * l5 * l6 * theta6_dot * tmp[17]
+                    - 2f64 * tmp[16] * l5 * l6 * theta6_dot * tmp[21];
+                tmp[262] = 2f64 * tmp[24] * l5 * l7 * theta7_dot * tmp[17]
+                    - 2f64 * tmp[16] * l5 * l7 * theta7_dot * tmp[25];
+                tmp[263] = 2f64 * tmp[28] * l5 * l8 * theta8_dot * tmp[17]
+                    - 2f64 * tmp[16] * l5 * l8 * theta8_dot * tmp[29];
+                tmp[264] = 2f64 * tmp[32] * l5 * l9 * theta9_dot * tmp[17]
+                    - 2f64 * tmp[16] * l5 * l9 * theta9_dot * tmp[33];
+                tmp[265] = 2f64 * tmp[36] * l5 * l10 * theta10_dot * tmp[17]
+                    - 2f64 * tmp[16] * l5 * l10 * theta10_dot * tmp[37];
+                tmp[266] = theta6_dot - theta5_dot;
+                tmp[267] = 2f64 * tmp[0] * l1 * l6 * theta1_dot * tmp[21]
+                    - 2f64 * tmp[20] * l1 * l6 * theta1_dot * tmp[2];
+                tmp[268] = 2f64 * tmp[4] * l2 * l6 * theta2_dot * tmp[21]
+                    - 2f64 * tmp[20] * l2 * l6 * theta2_dot * tmp[5];
+                tmp[269] = 2f64 * tmp[40] * l6 * l11 * theta11_dot * tmp[21]
+                    - 2f64 * tmp[20] * l6 * l11 * theta11_dot * tmp[41];
+                tmp[270] = 2f64 * tmp[8] * l3 * l6 * theta3_dot * tmp[21]
+                    - 2f64 * tmp[20] * l3 * l6 * theta3_dot * tmp[9];
+                tmp[271] = 2f64 * tmp[12] * l4 * l6 * theta4_dot * tmp[21]
+                    - 2f64 * tmp[20] * l4 * l6 * theta4_dot * tmp[13];
+                tmp[272] = 2f64 * tmp[16] * l5 * l6 * theta5_dot * tmp[21]
+                    - 2f64 * tmp[20] * l5 * l6 * theta5_dot * tmp[17];
+                tmp[273] = 2f64 * tmp[24] * l6 * l7 * theta7_dot * tmp[21]
+                    - 2f64 * tmp[20] * l6 * l7 * theta7_dot * tmp[25];
+                tmp[274] = 2f64 * tmp[28] * l6 * l8 * theta8_dot * tmp[21]
+                    - 2f64 * tmp[20] * l6 * l8 * theta8_dot * tmp[29];
+                tmp[275] = 2f64 * tmp[32] * l6 * l9 * theta9_dot * tmp[21]
+                    - 2f64 * tmp[20] * l6 * l9 * theta9_dot * tmp[33];
+                tmp[276] = 2f64 * tmp[36] * l6 * l10 * theta10_dot * tmp[21]
+                    - 2f64 * tmp[20] * l6 * l10 * theta10_dot * tmp[37];
+                tmp[277] = theta7_dot - theta6_dot;
+                tmp[278] = 2f64 * tmp[0] * l1 * l7 * theta1_dot * tmp[25]
+                    - 2f64 * tmp[24] * l1 * l7 * theta1_dot * tmp[2];
+                tmp[279] = 2f64 * tmp[4] * l2 * l7 * theta2_dot * tmp[25]
+                    - 2f64 * tmp[24] * l2 * l7 * theta2_dot * tmp[5];
+                tmp[280] = 2f64 * tmp[40] * l7 * l11 * theta11_dot * tmp[25]
+                    - 2f64 * tmp[24] * l7 * l11 * theta11_dot * tmp[41];
+                tmp[281] = 2f64 * tmp[8] * l3 * l7 * theta3_dot * tmp[25]
+                    - 2f64 * tmp[24] * l3 * l7 * theta3_dot * tmp[9];
+                tmp[282] = 2f64 * tmp[12] * l4 * l7 * theta4_dot * tmp[25]
+                    - 2f64 * tmp[24] * l4 * l7 * theta4_dot * tmp[13];
+                tmp[283] = 2f64 * tmp[16] * l5 * l7 * theta5_dot * tmp[25]
+                    - 2f64 * tmp[24] * l5 * l7 * theta5_dot * tmp[17];
+                tmp[284] = 2f64 * tmp[20] * l6 * l7 * theta6_dot * tmp[25]
+                    - 2f64 * tmp[24] * l6 * l7 * theta6_dot * tmp[21];
+                tmp[285] = 2f64 * tmp[28] * l7 * l8 * theta8_dot * tmp[25]
+                    - 2f64 * tmp[24] * l7 * l8 * theta8_dot * tmp[29];
+                tmp[286] = 2f64 * tmp[32] * l7 * l9 * theta9_dot * tmp[25]
+                    - 2f64 * tmp[24] * l7 * l9 * theta9_dot * tmp[33];
+                tmp[287] = 2f64 * tmp[36] * l7 * l10 * theta10_dot * tmp[25]
+                    - 2f64 * tmp[24] * l7 * l10 * theta10_dot * tmp[37];
+                tmp[288] = theta8_dot - theta7_dot;
+                tmp[289] = 2f64 * tmp[0] * l1 * l8 * theta1_dot * tmp[29]
+                    - 2f64 * tmp[28] * l1 * l8 * theta1_dot * tmp[2];
+                tmp[290] = 2f64 * tmp[4] * l2 * l8 * theta2_dot * tmp[29]
+                    - 2f64 * tmp[28] * l2 * l8 * theta2_dot * tmp[5];
+                tmp[291] = 2f64 * tmp[40] * l8 * l11 * theta11_dot * tmp[29]
+                    - 2f64 * tmp[28] * l8 * l11 * theta11_dot * tmp[41];
+                tmp[292] = 2f64 * tmp[8] * l3 * l8 * theta3_dot * tmp[29]
+                    - 2f64 * tmp[28] * l3 * l8 * theta3_dot * tmp[9];
+                tmp[293] = 2f64 * tmp[12] * l4 * l8 * theta4_dot * tmp[29]
+                    - 2f64 * tmp[28] * l4 * l8 * theta4_dot * tmp[13];
+                tmp[294] = 2f64 * tmp[16] * l5 * l8 * theta5_dot * tmp[29]
+                    - 2f64 * tmp[28] * l5 * l8 * theta5_dot * tmp[17];
+                tmp[295] = 2f64 * tmp[20] * l6 * l8 * theta6_dot * tmp[29]
+                    - 2f64 * tmp[28] * l6 * l8 * theta6_dot * tmp[21];
+                tmp[296] = 2f64 * tmp[24] * l7 * l8 * theta7_dot * tmp[29]
+                    - 2f64 * tmp[28] * l7 * l8 * theta7_dot * tmp[25];
+                tmp[297] = 2f64 * tmp[32] * l8 * l9 * theta9_dot * tmp[29]
+                    - 2f64 * tmp[28] * l8 * l9 * theta9_dot * tmp[33];
+                tmp[298] = 2f64 * tmp[36] * l8 * l10 * theta10_dot * tmp[29]
+                    - 2f64 * tmp[28] * l8 * l10 * theta10_dot * tmp[37];
+                tmp[299] = theta9_dot - theta8_dot;
+                tmp[300] = 2f64 * tmp[0] * l1 * l9 * theta1_dot * tmp[33]
+                    - 2f64 * tmp[32] * l1 * l9 * theta1_dot * tmp[2];
+                tmp[301] = 2f64 * tmp[4] * l2 * l9 * theta2_dot * tmp[33]
+                    - 2f64 * tmp[32] * l2 * l9 * theta2_dot * tmp[5];
+                tmp[302] = 2f64 * tmp[40] * l9 * l11 * theta11_dot * tmp[33]
+                    - 2f64 * tmp[32] * l9 * l11 * theta11_dot * tmp[41];
+                tmp[303] = 2f64 * tmp[8] * l3 * l9 * theta3_dot * tmp[33]
+                    - 2f64 * tmp[32] * l3 * l9 * theta3_dot * tmp[9];
+                tmp[304] = 2f64 * tmp[12] * l4 * l9 * theta4_dot * tmp[33]
+                    - 2f64 * tmp[32] * l4 * l9 * theta4_dot * tmp[13];
+                tmp[305] = 2f64 * tmp[16] * l5 * l9 * theta5_dot * tmp[33]
+                    - 2f64 * tmp[32] * l5 * l9 * theta5_dot * tmp[17];
+                tmp[306] = 2f64 * tmp[20] * l6 * l9 * theta6_dot * tmp[33]
+                    - 2f64 * tmp[32] * l6 * l9 * theta6_dot * tmp[21];
+                tmp[307] = 2f64 * tmp[24] * l7 * l9 * theta7_dot * tmp[33]
+                    - 2f64 * tmp[32] * l7 * l9 * theta7_dot * tmp[25];
+                tmp[308] = 2f64 * tmp[28] * l8 * l9 * theta8_dot * tmp[33]
+                    - 2f64 * tmp[32] * l8 * l9 * theta8_dot * tmp[29];
+                tmp[309] = 2f64 * tmp[36] * l9 * l10 * theta10_dot * tmp[33]
+                    - 2f64 * tmp[32] * l9 * l10 * theta10_dot * tmp[37];
+                tmp[310] = theta10_dot - theta9_dot;
+                tmp[311] = 2f64 * tmp[0] * l1 * l10 * theta1_dot * tmp[37]
+                    - 2f64 * tmp[36] * l1 * l10 * theta1_dot * tmp[2];
+                tmp[312] = 2f64 * tmp[4] * l2 * l10 * theta2_dot * tmp[37]
+                    - 2f64 * tmp[36] * l2 * l10 * theta2_dot * tmp[5];
+                tmp[313] = 2f64 * tmp[40] * l10 * l11 * theta11_dot * tmp[37]
+                    - 2f64 * tmp[36] * l10 * l11 * theta11_dot * tmp[41];
+                tmp[314] = 2f64 * tmp[8] * l3 * l10 * theta3_dot * tmp[37]
+                    - 2f64 * tmp[36] * l3 * l10 * theta3_dot * tmp[9];
+                tmp[315] = 2f64 * tmp[12] * l4 * l10 * theta4_dot * tmp[37]
+                    - 2f64 * tmp[36] * l4 * l10 * theta4_dot * tmp[13];
+                tmp[316] = 2f64 * tmp[16] * l5 * l10 * theta5_dot * tmp[37]
+                    - 2f64 * tmp[36] * l5 * l10 * theta5_dot * tmp[17];
+                tmp[317] = 2f64 * tmp[20] * l6 * l10 * theta6_dot * tmp[37]
+                    - 2f64 * tmp[36] * l6 * l10 * theta6_dot * tmp[21];
+                tmp[318] = 2f64 * tmp[24] * l7 * l10 * theta7_dot * tmp[37]
+                    - 2f64 * tmp[36] * l7 * l10 * theta7_dot * tmp[25];
+                tmp[319] = 2f64 * tmp[28] * l8 * l10 * theta8_dot * tmp[37]
+                    - 2f64 * tmp[36] * l8 * l10 * theta8_dot * tmp[29];
+                tmp[320] = 2f64 * tmp[32] * l9 * l10 * theta9_dot * tmp[37]
+                    - 2f64 * tmp[36] * l9 * l10 * theta9_dot * tmp[33];
+                tmp[321] = theta11_dot - theta10_dot;
+                tmp[322] = 2f64 * tmp[0] * l1 * l11 * theta1_dot * tmp[41]
+                    - 2f64 * tmp[40] * l1 * l11 * theta1_dot * tmp[2];
+                tmp[323] = 2f64 * tmp[4] * l2 * l11 * theta2_dot * tmp[41]
+                    - 2f64 * tmp[40] * l2 * l11 * theta2_dot * tmp[5];
+                tmp[324] = 2f64 * tmp[8] * l3 * l11 * theta3_dot * tmp[41]
+                    - 2f64 * tmp[40] * l3 * l11 * theta3_dot * tmp[9];
+                tmp[325] = 2f64 * tmp[12] * l4 * l11 * theta4_dot * tmp[41]
+                    - 2f64 * tmp[40] * l4 * l11 * theta4_dot * tmp[13];
+                tmp[326] = 2f64 * tmp[16] * l5 * l11 * theta5_dot * tmp[41]
+                    - 2f64 * tmp[40] * l5 * l11 * theta5_dot * tmp[17];
+                tmp[327] = 2f64 * tmp[20] * l6 * l11 * theta6_dot * tmp[41]
+                    - 2f64 * tmp[40] * l6 * l11 * theta6_dot * tmp[21];
+                tmp[328] = 2f64 * tmp[24] * l7 * l11 * theta7_dot * tmp[41]
+                    - 2f64 * tmp[40] * l7 * l11 * theta7_dot * tmp[25];
+                tmp[329] = 2f64 * tmp[28] * l8 * l11 * theta8_dot * tmp[41]
+                    - 2f64 * tmp[40] * l8 * l11 * theta8_dot * tmp[29];
+                tmp[330] = 2f64 * tmp[32] * l9 * l11 * theta9_dot * tmp[41]
+                    - 2f64 * tmp[40] * l9 * l11 * theta9_dot * tmp[33];
+                tmp[331] = 2f64 * tmp[36] * l10 * l11 * theta10_dot * tmp[41]
+                    - 2f64 * tmp[40] * l10 * l11 * theta10_dot * tmp[37];
+                tmp[332] = -c12 * (theta12_dot - theta11_dot);
             }
             let mut tmp = [0f64; 333];
             part0(self, q, q_dot, u, &mut tmp);
@@ -1746,286 +1746,255 @@ mod __lagrange_pendulum_chain12 {
                 12,
             >>::zeros();
             forcing[0] = 0.5f64
-                * (-(2f64 * tmp[179] * l1 * theta1_dot * tmp[2])
-                    + 2f64 * tmp[0] * l1 * tmp[191] * theta1_dot) * m12
+                * (2f64 * tmp[0] * l1 * tmp[179] * theta1_dot
+                    - 2f64 * tmp[191] * l1 * theta1_dot * tmp[2]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[193] * theta1_dot) * m11
+                    * (2f64 * tmp[0] * l1 * tmp[192] * theta1_dot
+                        - 2f64 * tmp[193] * l1 * theta1_dot * tmp[2]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[195] * theta1_dot) * m10
+                    * (2f64 * tmp[0] * l1 * tmp[194] * theta1_dot
+                        - 2f64 * tmp[195] * l1 * theta1_dot * tmp[2]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[197] * theta1_dot) * m9
+                    * (2f64 * tmp[0] * l1 * tmp[196] * theta1_dot
+                        - 2f64 * tmp[197] * l1 * theta1_dot * tmp[2]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[199] * theta1_dot) * m8
+                    * (2f64 * tmp[0] * l1 * tmp[198] * theta1_dot
+                        - 2f64 * tmp[199] * l1 * theta1_dot * tmp[2]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[201] * theta1_dot) * m7
+                    * (2f64 * tmp[0] * l1 * tmp[200] * theta1_dot
+                        - 2f64 * tmp[201] * l1 * theta1_dot * tmp[2]) * m7
                 + 0.5f64
-                    * (-(2f64 * tmp[202] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[203] * theta1_dot) * m6
+                    * (2f64 * tmp[0] * l1 * tmp[202] * theta1_dot
+                        - 2f64 * tmp[203] * l1 * theta1_dot * tmp[2]) * m6
                 + 0.5f64
-                    * (-(2f64 * tmp[204] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[205] * theta1_dot) * m5
+                    * (2f64 * tmp[0] * l1 * tmp[204] * theta1_dot
+                        - 2f64 * tmp[205] * l1 * theta1_dot * tmp[2]) * m5
                 + 0.5f64
-                    * (-(2f64 * tmp[206] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[207] * theta1_dot) * m4
+                    * (2f64 * tmp[0] * l1 * tmp[206] * theta1_dot
+                        - 2f64 * tmp[207] * l1 * theta1_dot * tmp[2]) * m4
                 + 0.5f64
-                    * (-(2f64 * tmp[208] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[209] * theta1_dot) * m3
+                    * (2f64 * tmp[0] * l1 * tmp[208] * theta1_dot
+                        - 2f64 * tmp[209] * l1 * theta1_dot * tmp[2]) * m3
                 + 0.5f64
-                    * (-(2f64 * tmp[210] * l1 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * tmp[211] * theta1_dot) * m2
+                    * (2f64 * tmp[0] * l1 * tmp[210] * theta1_dot
+                        - 2f64 * tmp[211] * l1 * theta1_dot * tmp[2]) * m2 + torque1
                 - (0.5f64
-                    * (-(2f64 * tmp[179] * l1 * tmp[2]) + 2f64 * tmp[0] * l1 * tmp[191])
+                    * (2f64 * tmp[0] * l1 * tmp[179] - 2f64 * tmp[191] * l1 * tmp[2])
                     * m12
                     + 0.5f64
-                        * (-(2f64 * tmp[192] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[193]) * m11
+                        * (2f64 * tmp[0] * l1 * tmp[192] - 2f64 * tmp[193] * l1 * tmp[2])
+                        * m11
                     + 0.5f64
-                        * (-(2f64 * tmp[194] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[195]) * m10
+                        * (2f64 * tmp[0] * l1 * tmp[194] - 2f64 * tmp[195] * l1 * tmp[2])
+                        * m10
                     + 0.5f64
-                        * (-(2f64 * tmp[196] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[197]) * m9
+                        * (2f64 * tmp[0] * l1 * tmp[196] - 2f64 * tmp[197] * l1 * tmp[2])
+                        * m9
                     + 0.5f64
-                        * (-(2f64 * tmp[198] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[199]) * m8
+                        * (2f64 * tmp[0] * l1 * tmp[198] - 2f64 * tmp[199] * l1 * tmp[2])
+                        * m8
                     + 0.5f64
-                        * (-(2f64 * tmp[200] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[201]) * m7
+                        * (2f64 * tmp[0] * l1 * tmp[200] - 2f64 * tmp[201] * l1 * tmp[2])
+                        * m7
                     + 0.5f64
-                        * (-(2f64 * tmp[202] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[203]) * m6
+                        * (2f64 * tmp[0] * l1 * tmp[202] - 2f64 * tmp[203] * l1 * tmp[2])
+                        * m6
                     + 0.5f64
-                        * (-(2f64 * tmp[204] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[205]) * m5
+                        * (2f64 * tmp[0] * l1 * tmp[204] - 2f64 * tmp[205] * l1 * tmp[2])
+                        * m5
                     + 0.5f64
-                        * (-(2f64 * tmp[206] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[207]) * m4
+                        * (2f64 * tmp[0] * l1 * tmp[206] - 2f64 * tmp[207] * l1 * tmp[2])
+                        * m4
                     + 0.5f64
-                        * (-(2f64 * tmp[208] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[209]) * m3
+                        * (2f64 * tmp[0] * l1 * tmp[208] - 2f64 * tmp[209] * l1 * tmp[2])
+                        * m3
                     + 0.5f64
-                        * (-(2f64 * tmp[210] * l1 * tmp[2])
-                            + 2f64 * tmp[0] * l1 * tmp[211]) * m2) * theta1_dot
+                        * (2f64 * tmp[0] * l1 * tmp[210] - 2f64 * tmp[211] * l1 * tmp[2])
+                        * m2) * theta1_dot
                 - (0.5f64 * tmp[212] * m10 + 0.5f64 * tmp[212] * m11
                     + 0.5f64 * tmp[212] * m12 + 0.5f64 * tmp[212] * m2
                     + 0.5f64 * tmp[212] * m3 + 0.5f64 * tmp[212] * m4
                     + 0.5f64 * tmp[212] * m5 + 0.5f64 * tmp[212] * m6
                     + 0.5f64 * tmp[212] * m7 + 0.5f64 * tmp[212] * m8
                     + 0.5f64 * tmp[212] * m9) * theta2_dot
-                - (0.5f64 * tmp[213] * m10 + 0.5f64 * tmp[213] * m11
-                    + 0.5f64 * tmp[213] * m12 + 0.5f64 * tmp[213] * m3
-                    + 0.5f64 * tmp[213] * m4 + 0.5f64 * tmp[213] * m5
-                    + 0.5f64 * tmp[213] * m6 + 0.5f64 * tmp[213] * m7
-                    + 0.5f64 * tmp[213] * m8 + 0.5f64 * tmp[213] * m9) * theta3_dot
+                - (0.5f64 * tmp[213] * m11 + 0.5f64 * tmp[213] * m12) * theta11_dot
                 - (0.5f64 * tmp[214] * m10 + 0.5f64 * tmp[214] * m11
-                    + 0.5f64 * tmp[214] * m12 + 0.5f64 * tmp[214] * m4
-                    + 0.5f64 * tmp[214] * m5 + 0.5f64 * tmp[214] * m6
-                    + 0.5f64 * tmp[214] * m7 + 0.5f64 * tmp[214] * m8
-                    + 0.5f64 * tmp[214] * m9) * theta4_dot
+                    + 0.5f64 * tmp[214] * m12 + 0.5f64 * tmp[214] * m3
+                    + 0.5f64 * tmp[214] * m4 + 0.5f64 * tmp[214] * m5
+                    + 0.5f64 * tmp[214] * m6 + 0.5f64 * tmp[214] * m7
+                    + 0.5f64 * tmp[214] * m8 + 0.5f64 * tmp[214] * m9) * theta3_dot
                 - (0.5f64 * tmp[215] * m10 + 0.5f64 * tmp[215] * m11
-                    + 0.5f64 * tmp[215] * m12 + 0.5f64 * tmp[215] * m5
-                    + 0.5f64 * tmp[215] * m6 + 0.5f64 * tmp[215] * m7
-                    + 0.5f64 * tmp[215] * m8 + 0.5f64 * tmp[215] * m9) * theta5_dot
+                    + 0.5f64 * tmp[215] * m12 + 0.5f64 * tmp[215] * m4
+                    + 0.5f64 * tmp[215] * m5 + 0.5f64 * tmp[215] * m6
+                    + 0.5f64 * tmp[215] * m7 + 0.5f64 * tmp[215] * m8
+                    + 0.5f64 * tmp[215] * m9) * theta4_dot
                 - (0.5f64 * tmp[216] * m10 + 0.5f64 * tmp[216] * m11
-                    + 0.5f64 * tmp[216] * m12 + 0.5f64 * tmp[216] * m6
-                    + 0.5f64 * tmp[216] * m7 + 0.5f64 * tmp[216] * m8
-                    + 0.5f64 * tmp[216] * m9) * theta6_dot
+                    + 0.5f64 * tmp[216] * m12 + 0.5f64 * tmp[216] * m5
+                    + 0.5f64 * tmp[216] * m6 + 0.5f64 * tmp[216] * m7
+                    + 0.5f64 * tmp[216] * m8 + 0.5f64 * tmp[216] * m9) * theta5_dot
                 - (0.5f64 * tmp[217] * m10 + 0.5f64 * tmp[217] * m11
-                    + 0.5f64 * tmp[217] * m12 + 0.5f64 * tmp[217] * m7
-                    + 0.5f64 * tmp[217] * m8 + 0.5f64 * tmp[217] * m9) * theta7_dot
+                    + 0.5f64 * tmp[217] * m12 + 0.5f64 * tmp[217] * m6
+                    + 0.5f64 * tmp[217] * m7 + 0.5f64 * tmp[217] * m8
+                    + 0.5f64 * tmp[217] * m9) * theta6_dot
                 - (0.5f64 * tmp[218] * m10 + 0.5f64 * tmp[218] * m11
-                    + 0.5f64 * tmp[218] * m12 + 0.5f64 * tmp[218] * m8
-                    + 0.5f64 * tmp[218] * m9) * theta8_dot
+                    + 0.5f64 * tmp[218] * m12 + 0.5f64 * tmp[218] * m7
+                    + 0.5f64 * tmp[218] * m8 + 0.5f64 * tmp[218] * m9) * theta7_dot
                 - (0.5f64 * tmp[219] * m10 + 0.5f64 * tmp[219] * m11
-                    + 0.5f64 * tmp[219] * m12 + 0.5f64 * tmp[219] * m9) * theta9_dot
+                    + 0.5f64 * tmp[219] * m12 + 0.5f64 * tmp[219] * m8
+                    + 0.5f64 * tmp[219] * m9) * theta8_dot
                 - (0.5f64 * tmp[220] * m10 + 0.5f64 * tmp[220] * m11
-                    + 0.5f64 * tmp[220] * m12) * theta10_dot
-                - (0.5f64 * tmp[221] * m11 + 0.5f64 * tmp[221] * m12) * theta11_dot
-                - (-tmp[222] * c2 + c1 * theta1_dot)
+                    + 0.5f64 * tmp[220] * m12 + 0.5f64 * tmp[220] * m9) * theta9_dot
+                - (0.5f64 * tmp[221] * m10 + 0.5f64 * tmp[221] * m11
+                    + 0.5f64 * tmp[221] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[0] * l1 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l1 * l12 * theta12_dot * tmp[2]) * m12
+                    * (2f64 * tmp[44] * l1 * l12 * theta12_dot * tmp[2]
+                        - 2f64 * tmp[0] * l1 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m1 * l1 * tmp[2] + g * m10 * l1 * tmp[2] + g * m11 * l1 * tmp[2]
                     + g * m12 * l1 * tmp[2] + g * l1 * m2 * tmp[2] + g * l1 * m3 * tmp[2]
                     + g * l1 * m4 * tmp[2] + g * l1 * m5 * tmp[2] + g * l1 * m6 * tmp[2]
                     + g * l1 * m7 * tmp[2] + g * l1 * m8 * tmp[2] + g * l1 * m9 * tmp[2])
-                - torque2 + torque1;
+                - (c1 * theta1_dot - c2 * tmp[222]) - torque2;
             forcing[1] = 0.5f64
-                * (-(2f64 * tmp[179] * l2 * theta2_dot * tmp[5])
-                    + 2f64 * tmp[4] * tmp[191] * l2 * theta2_dot) * m12
+                * (2f64 * tmp[4] * tmp[179] * l2 * theta2_dot
+                    - 2f64 * tmp[191] * l2 * theta2_dot * tmp[5]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[193] * l2 * theta2_dot) * m11
+                    * (2f64 * tmp[4] * tmp[192] * l2 * theta2_dot
+                        - 2f64 * tmp[193] * l2 * theta2_dot * tmp[5]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[195] * l2 * theta2_dot) * m10
+                    * (2f64 * tmp[4] * tmp[194] * l2 * theta2_dot
+                        - 2f64 * tmp[195] * l2 * theta2_dot * tmp[5]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[197] * l2 * theta2_dot) * m9
+                    * (2f64 * tmp[4] * tmp[196] * l2 * theta2_dot
+                        - 2f64 * tmp[197] * l2 * theta2_dot * tmp[5]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[199] * l2 * theta2_dot) * m8
+                    * (2f64 * tmp[4] * tmp[198] * l2 * theta2_dot
+                        - 2f64 * tmp[199] * l2 * theta2_dot * tmp[5]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[201] * l2 * theta2_dot) * m7
+                    * (2f64 * tmp[4] * tmp[200] * l2 * theta2_dot
+                        - 2f64 * tmp[201] * l2 * theta2_dot * tmp[5]) * m7
                 + 0.5f64
-                    * (-(2f64 * tmp[202] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[203] * l2 * theta2_dot) * m6
+                    * (2f64 * tmp[4] * tmp[202] * l2 * theta2_dot
+                        - 2f64 * tmp[203] * l2 * theta2_dot * tmp[5]) * m6
                 + 0.5f64
-                    * (-(2f64 * tmp[204] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[205] * l2 * theta2_dot) * m5
+                    * (2f64 * tmp[4] * tmp[204] * l2 * theta2_dot
+                        - 2f64 * tmp[205] * l2 * theta2_dot * tmp[5]) * m5
                 + 0.5f64
-                    * (-(2f64 * tmp[206] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[207] * l2 * theta2_dot) * m4
+                    * (2f64 * tmp[4] * tmp[206] * l2 * theta2_dot
+                        - 2f64 * tmp[207] * l2 * theta2_dot * tmp[5]) * m4
                 + 0.5f64
-                    * (-(2f64 * tmp[208] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[209] * l2 * theta2_dot) * m3
+                    * (2f64 * tmp[4] * tmp[208] * l2 * theta2_dot
+                        - 2f64 * tmp[209] * l2 * theta2_dot * tmp[5]) * m3
                 + 0.5f64
-                    * (-(2f64 * tmp[210] * l2 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * tmp[211] * l2 * theta2_dot) * m2
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l2 * tmp[5]) + 2f64 * tmp[4] * tmp[191] * l2)
-                    * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[193] * l2) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[195] * l2) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[197] * l2) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[199] * l2) * m8
-                    + 0.5f64
-                        * (-(2f64 * tmp[200] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[201] * l2) * m7
-                    + 0.5f64
-                        * (-(2f64 * tmp[202] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[203] * l2) * m6
-                    + 0.5f64
-                        * (-(2f64 * tmp[204] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[205] * l2) * m5
-                    + 0.5f64
-                        * (-(2f64 * tmp[206] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[207] * l2) * m4
-                    + 0.5f64
-                        * (-(2f64 * tmp[208] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[209] * l2) * m3
-                    + 0.5f64
-                        * (-(2f64 * tmp[210] * l2 * tmp[5])
-                            + 2f64 * tmp[4] * tmp[211] * l2) * m2) * theta2_dot
+                    * (2f64 * tmp[4] * tmp[210] * l2 * theta2_dot
+                        - 2f64 * tmp[211] * l2 * theta2_dot * tmp[5]) * m2 + torque2
                 - (0.5f64 * tmp[223] * m10 + 0.5f64 * tmp[223] * m11
                     + 0.5f64 * tmp[223] * m12 + 0.5f64 * tmp[223] * m2
                     + 0.5f64 * tmp[223] * m3 + 0.5f64 * tmp[223] * m4
                     + 0.5f64 * tmp[223] * m5 + 0.5f64 * tmp[223] * m6
                     + 0.5f64 * tmp[223] * m7 + 0.5f64 * tmp[223] * m8
                     + 0.5f64 * tmp[223] * m9) * theta1_dot
-                - (0.5f64 * tmp[224] * m10 + 0.5f64 * tmp[224] * m11
-                    + 0.5f64 * tmp[224] * m12 + 0.5f64 * tmp[224] * m3
-                    + 0.5f64 * tmp[224] * m4 + 0.5f64 * tmp[224] * m5
-                    + 0.5f64 * tmp[224] * m6 + 0.5f64 * tmp[224] * m7
-                    + 0.5f64 * tmp[224] * m8 + 0.5f64 * tmp[224] * m9) * theta3_dot
+                - (0.5f64
+                    * (2f64 * tmp[4] * tmp[179] * l2 - 2f64 * tmp[191] * l2 * tmp[5])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[192] * l2 - 2f64 * tmp[193] * l2 * tmp[5])
+                        * m11
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[194] * l2 - 2f64 * tmp[195] * l2 * tmp[5])
+                        * m10
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[196] * l2 - 2f64 * tmp[197] * l2 * tmp[5])
+                        * m9
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[198] * l2 - 2f64 * tmp[199] * l2 * tmp[5])
+                        * m8
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[200] * l2 - 2f64 * tmp[201] * l2 * tmp[5])
+                        * m7
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[202] * l2 - 2f64 * tmp[203] * l2 * tmp[5])
+                        * m6
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[204] * l2 - 2f64 * tmp[205] * l2 * tmp[5])
+                        * m5
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[206] * l2 - 2f64 * tmp[207] * l2 * tmp[5])
+                        * m4
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[208] * l2 - 2f64 * tmp[209] * l2 * tmp[5])
+                        * m3
+                    + 0.5f64
+                        * (2f64 * tmp[4] * tmp[210] * l2 - 2f64 * tmp[211] * l2 * tmp[5])
+                        * m2) * theta2_dot
+                - (0.5f64 * tmp[224] * m11 + 0.5f64 * tmp[224] * m12) * theta11_dot
                 - (0.5f64 * tmp[225] * m10 + 0.5f64 * tmp[225] * m11
-                    + 0.5f64 * tmp[225] * m12 + 0.5f64 * tmp[225] * m4
-                    + 0.5f64 * tmp[225] * m5 + 0.5f64 * tmp[225] * m6
-                    + 0.5f64 * tmp[225] * m7 + 0.5f64 * tmp[225] * m8
-                    + 0.5f64 * tmp[225] * m9) * theta4_dot
+                    + 0.5f64 * tmp[225] * m12 + 0.5f64 * tmp[225] * m3
+                    + 0.5f64 * tmp[225] * m4 + 0.5f64 * tmp[225] * m5
+                    + 0.5f64 * tmp[225] * m6 + 0.5f64 * tmp[225] * m7
+                    + 0.5f64 * tmp[225] * m8 + 0.5f64 * tmp[225] * m9) * theta3_dot
                 - (0.5f64 * tmp[226] * m10 + 0.5f64 * tmp[226] * m11
-                    + 0.5f64 * tmp[226] * m12 + 0.5f64 * tmp[226] * m5
-                    + 0.5f64 * tmp[226] * m6 + 0.5f64 * tmp[226] * m7
-                    + 0.5f64 * tmp[226] * m8 + 0.5f64 * tmp[226] * m9) * theta5_dot
+                    + 0.5f64 * tmp[226] * m12 + 0.5f64 * tmp[226] * m4
+                    + 0.5f64 * tmp[226] * m5 + 0.5f64 * tmp[226] * m6
+                    + 0.5f64 * tmp[226] * m7 + 0.5f64 * tmp[226] * m8
+                    + 0.5f64 * tmp[226] * m9) * theta4_dot
                 - (0.5f64 * tmp[227] * m10 + 0.5f64 * tmp[227] * m11
-                    + 0.5f64 * tmp[227] * m12 + 0.5f64 * tmp[227] * m6
-                    + 0.5f64 * tmp[227] * m7 + 0.5f64 * tmp[227] * m8
-                    + 0.5f64 * tmp[227] * m9) * theta6_dot
+                    + 0.5f64 * tmp[227] * m12 + 0.5f64 * tmp[227] * m5
+                    + 0.5f64 * tmp[227] * m6 + 0.5f64 * tmp[227] * m7
+                    + 0.5f64 * tmp[227] * m8 + 0.5f64 * tmp[227] * m9) * theta5_dot
                 - (0.5f64 * tmp[228] * m10 + 0.5f64 * tmp[228] * m11
-                    + 0.5f64 * tmp[228] * m12 + 0.5f64 * tmp[228] * m7
-                    + 0.5f64 * tmp[228] * m8 + 0.5f64 * tmp[228] * m9) * theta7_dot
+                    + 0.5f64 * tmp[228] * m12 + 0.5f64 * tmp[228] * m6
+                    + 0.5f64 * tmp[228] * m7 + 0.5f64 * tmp[228] * m8
+                    + 0.5f64 * tmp[228] * m9) * theta6_dot
                 - (0.5f64 * tmp[229] * m10 + 0.5f64 * tmp[229] * m11
-                    + 0.5f64 * tmp[229] * m12 + 0.5f64 * tmp[229] * m8
-                    + 0.5f64 * tmp[229] * m9) * theta8_dot
+                    + 0.5f64 * tmp[229] * m12 + 0.5f64 * tmp[229] * m7
+                    + 0.5f64 * tmp[229] * m8 + 0.5f64 * tmp[229] * m9) * theta7_dot
                 - (0.5f64 * tmp[230] * m10 + 0.5f64 * tmp[230] * m11
-                    + 0.5f64 * tmp[230] * m12 + 0.5f64 * tmp[230] * m9) * theta9_dot
+                    + 0.5f64 * tmp[230] * m12 + 0.5f64 * tmp[230] * m8
+                    + 0.5f64 * tmp[230] * m9) * theta8_dot
                 - (0.5f64 * tmp[231] * m10 + 0.5f64 * tmp[231] * m11
-                    + 0.5f64 * tmp[231] * m12) * theta10_dot
-                - (0.5f64 * tmp[232] * m11 + 0.5f64 * tmp[232] * m12) * theta11_dot
-                - (tmp[222] * c2 - tmp[233] * c3)
+                    + 0.5f64 * tmp[231] * m12 + 0.5f64 * tmp[231] * m9) * theta9_dot
+                - (0.5f64 * tmp[232] * m10 + 0.5f64 * tmp[232] * m11
+                    + 0.5f64 * tmp[232] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[4] * l2 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l2 * l12 * theta12_dot * tmp[5]) * m12
+                    * (2f64 * tmp[44] * l2 * l12 * theta12_dot * tmp[5]
+                        - 2f64 * tmp[4] * l2 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l2 * tmp[5] + g * m11 * l2 * tmp[5] + g * m12 * l2 * tmp[5]
                     + g * l2 * m2 * tmp[5] + g * l2 * m3 * tmp[5] + g * l2 * m4 * tmp[5]
                     + g * l2 * m5 * tmp[5] + g * l2 * m6 * tmp[5] + g * l2 * m7 * tmp[5]
-                    + g * l2 * m8 * tmp[5] + g * l2 * m9 * tmp[5]) - torque3 + torque2;
+                    + g * l2 * m8 * tmp[5] + g * l2 * m9 * tmp[5])
+                - (c2 * tmp[222] - c3 * tmp[233]) - torque3;
             forcing[2] = 0.5f64
-                * (-(2f64 * tmp[179] * l3 * theta3_dot * tmp[9])
-                    + 2f64 * tmp[8] * tmp[191] * l3 * theta3_dot) * m12
+                * (2f64 * tmp[8] * tmp[179] * l3 * theta3_dot
+                    - 2f64 * tmp[191] * l3 * theta3_dot * tmp[9]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[193] * l3 * theta3_dot) * m11
+                    * (2f64 * tmp[8] * tmp[192] * l3 * theta3_dot
+                        - 2f64 * tmp[193] * l3 * theta3_dot * tmp[9]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[195] * l3 * theta3_dot) * m10
+                    * (2f64 * tmp[8] * tmp[194] * l3 * theta3_dot
+                        - 2f64 * tmp[195] * l3 * theta3_dot * tmp[9]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[197] * l3 * theta3_dot) * m9
+                    * (2f64 * tmp[8] * tmp[196] * l3 * theta3_dot
+                        - 2f64 * tmp[197] * l3 * theta3_dot * tmp[9]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[199] * l3 * theta3_dot) * m8
+                    * (2f64 * tmp[8] * tmp[198] * l3 * theta3_dot
+                        - 2f64 * tmp[199] * l3 * theta3_dot * tmp[9]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[201] * l3 * theta3_dot) * m7
+                    * (2f64 * tmp[8] * tmp[200] * l3 * theta3_dot
+                        - 2f64 * tmp[201] * l3 * theta3_dot * tmp[9]) * m7
                 + 0.5f64
-                    * (-(2f64 * tmp[202] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[203] * l3 * theta3_dot) * m6
+                    * (2f64 * tmp[8] * tmp[202] * l3 * theta3_dot
+                        - 2f64 * tmp[203] * l3 * theta3_dot * tmp[9]) * m6
                 + 0.5f64
-                    * (-(2f64 * tmp[204] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[205] * l3 * theta3_dot) * m5
+                    * (2f64 * tmp[8] * tmp[204] * l3 * theta3_dot
+                        - 2f64 * tmp[205] * l3 * theta3_dot * tmp[9]) * m5
                 + 0.5f64
-                    * (-(2f64 * tmp[206] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[207] * l3 * theta3_dot) * m4
+                    * (2f64 * tmp[8] * tmp[206] * l3 * theta3_dot
+                        - 2f64 * tmp[207] * l3 * theta3_dot * tmp[9]) * m4
                 + 0.5f64
-                    * (-(2f64 * tmp[208] * l3 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * tmp[209] * l3 * theta3_dot) * m3
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l3 * tmp[9]) + 2f64 * tmp[8] * tmp[191] * l3)
-                    * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[193] * l3) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[195] * l3) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[197] * l3) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[199] * l3) * m8
-                    + 0.5f64
-                        * (-(2f64 * tmp[200] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[201] * l3) * m7
-                    + 0.5f64
-                        * (-(2f64 * tmp[202] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[203] * l3) * m6
-                    + 0.5f64
-                        * (-(2f64 * tmp[204] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[205] * l3) * m5
-                    + 0.5f64
-                        * (-(2f64 * tmp[206] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[207] * l3) * m4
-                    + 0.5f64
-                        * (-(2f64 * tmp[208] * l3 * tmp[9])
-                            + 2f64 * tmp[8] * tmp[209] * l3) * m3) * theta3_dot
+                    * (2f64 * tmp[8] * tmp[208] * l3 * theta3_dot
+                        - 2f64 * tmp[209] * l3 * theta3_dot * tmp[9]) * m3 + torque3
                 - (0.5f64 * tmp[234] * m10 + 0.5f64 * tmp[234] * m11
                     + 0.5f64 * tmp[234] * m12 + 0.5f64 * tmp[234] * m3
                     + 0.5f64 * tmp[234] * m4 + 0.5f64 * tmp[234] * m5
@@ -2036,93 +2005,95 @@ mod __lagrange_pendulum_chain12 {
                     + 0.5f64 * tmp[235] * m4 + 0.5f64 * tmp[235] * m5
                     + 0.5f64 * tmp[235] * m6 + 0.5f64 * tmp[235] * m7
                     + 0.5f64 * tmp[235] * m8 + 0.5f64 * tmp[235] * m9) * theta2_dot
-                - (0.5f64 * tmp[236] * m10 + 0.5f64 * tmp[236] * m11
-                    + 0.5f64 * tmp[236] * m12 + 0.5f64 * tmp[236] * m4
-                    + 0.5f64 * tmp[236] * m5 + 0.5f64 * tmp[236] * m6
-                    + 0.5f64 * tmp[236] * m7 + 0.5f64 * tmp[236] * m8
-                    + 0.5f64 * tmp[236] * m9) * theta4_dot
+                - (0.5f64 * tmp[236] * m11 + 0.5f64 * tmp[236] * m12) * theta11_dot
+                - (0.5f64
+                    * (2f64 * tmp[8] * tmp[179] * l3 - 2f64 * tmp[191] * l3 * tmp[9])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[192] * l3 - 2f64 * tmp[193] * l3 * tmp[9])
+                        * m11
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[194] * l3 - 2f64 * tmp[195] * l3 * tmp[9])
+                        * m10
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[196] * l3 - 2f64 * tmp[197] * l3 * tmp[9])
+                        * m9
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[198] * l3 - 2f64 * tmp[199] * l3 * tmp[9])
+                        * m8
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[200] * l3 - 2f64 * tmp[201] * l3 * tmp[9])
+                        * m7
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[202] * l3 - 2f64 * tmp[203] * l3 * tmp[9])
+                        * m6
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[204] * l3 - 2f64 * tmp[205] * l3 * tmp[9])
+                        * m5
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[206] * l3 - 2f64 * tmp[207] * l3 * tmp[9])
+                        * m4
+                    + 0.5f64
+                        * (2f64 * tmp[8] * tmp[208] * l3 - 2f64 * tmp[209] * l3 * tmp[9])
+                        * m3) * theta3_dot
                 - (0.5f64 * tmp[237] * m10 + 0.5f64 * tmp[237] * m11
-                    + 0.5f64 * tmp[237] * m12 + 0.5f64 * tmp[237] * m5
-                    + 0.5f64 * tmp[237] * m6 + 0.5f64 * tmp[237] * m7
-                    + 0.5f64 * tmp[237] * m8 + 0.5f64 * tmp[237] * m9) * theta5_dot
+                    + 0.5f64 * tmp[237] * m12 + 0.5f64 * tmp[237] * m4
+                    + 0.5f64 * tmp[237] * m5 + 0.5f64 * tmp[237] * m6
+                    + 0.5f64 * tmp[237] * m7 + 0.5f64 * tmp[237] * m8
+                    + 0.5f64 * tmp[237] * m9) * theta4_dot
                 - (0.5f64 * tmp[238] * m10 + 0.5f64 * tmp[238] * m11
-                    + 0.5f64 * tmp[238] * m12 + 0.5f64 * tmp[238] * m6
-                    + 0.5f64 * tmp[238] * m7 + 0.5f64 * tmp[238] * m8
-                    + 0.5f64 * tmp[238] * m9) * theta6_dot
+                    + 0.5f64 * tmp[238] * m12 + 0.5f64 * tmp[238] * m5
+                    + 0.5f64 * tmp[238] * m6 + 0.5f64 * tmp[238] * m7
+                    + 0.5f64 * tmp[238] * m8 + 0.5f64 * tmp[238] * m9) * theta5_dot
                 - (0.5f64 * tmp[239] * m10 + 0.5f64 * tmp[239] * m11
-                    + 0.5f64 * tmp[239] * m12 + 0.5f64 * tmp[239] * m7
-                    + 0.5f64 * tmp[239] * m8 + 0.5f64 * tmp[239] * m9) * theta7_dot
+                    + 0.5f64 * tmp[239] * m12 + 0.5f64 * tmp[239] * m6
+                    + 0.5f64 * tmp[239] * m7 + 0.5f64 * tmp[239] * m8
+                    + 0.5f64 * tmp[239] * m9) * theta6_dot
                 - (0.5f64 * tmp[240] * m10 + 0.5f64 * tmp[240] * m11
-                    + 0.5f64 * tmp[240] * m12 + 0.5f64 * tmp[240] * m8
-                    + 0.5f64 * tmp[240] * m9) * theta8_dot
+                    + 0.5f64 * tmp[240] * m12 + 0.5f64 * tmp[240] * m7
+                    + 0.5f64 * tmp[240] * m8 + 0.5f64 * tmp[240] * m9) * theta7_dot
                 - (0.5f64 * tmp[241] * m10 + 0.5f64 * tmp[241] * m11
-                    + 0.5f64 * tmp[241] * m12 + 0.5f64 * tmp[241] * m9) * theta9_dot
+                    + 0.5f64 * tmp[241] * m12 + 0.5f64 * tmp[241] * m8
+                    + 0.5f64 * tmp[241] * m9) * theta8_dot
                 - (0.5f64 * tmp[242] * m10 + 0.5f64 * tmp[242] * m11
-                    + 0.5f64 * tmp[242] * m12) * theta10_dot
-                - (0.5f64 * tmp[243] * m11 + 0.5f64 * tmp[243] * m12) * theta11_dot
-                - (tmp[233] * c3 - tmp[244] * c4)
+                    + 0.5f64 * tmp[242] * m12 + 0.5f64 * tmp[242] * m9) * theta9_dot
+                - (0.5f64 * tmp[243] * m10 + 0.5f64 * tmp[243] * m11
+                    + 0.5f64 * tmp[243] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[8] * l3 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l3 * l12 * theta12_dot * tmp[9]) * m12
+                    * (2f64 * tmp[44] * l3 * l12 * theta12_dot * tmp[9]
+                        - 2f64 * tmp[8] * l3 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l3 * tmp[9] + g * m11 * l3 * tmp[9] + g * m12 * l3 * tmp[9]
                     + g * l3 * m3 * tmp[9] + g * l3 * m4 * tmp[9] + g * l3 * m5 * tmp[9]
                     + g * l3 * m6 * tmp[9] + g * l3 * m7 * tmp[9] + g * l3 * m8 * tmp[9]
-                    + g * l3 * m9 * tmp[9]) - torque4 + torque3;
+                    + g * l3 * m9 * tmp[9]) - (c3 * tmp[233] - c4 * tmp[244]) - torque4;
             forcing[3] = 0.5f64
-                * (-(2f64 * tmp[179] * l4 * theta4_dot * tmp[13])
-                    + 2f64 * tmp[12] * tmp[191] * l4 * theta4_dot) * m12
+                * (2f64 * tmp[12] * tmp[179] * l4 * theta4_dot
+                    - 2f64 * tmp[191] * l4 * theta4_dot * tmp[13]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[193] * l4 * theta4_dot) * m11
+                    * (2f64 * tmp[12] * tmp[192] * l4 * theta4_dot
+                        - 2f64 * tmp[193] * l4 * theta4_dot * tmp[13]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[195] * l4 * theta4_dot) * m10
+                    * (2f64 * tmp[12] * tmp[194] * l4 * theta4_dot
+                        - 2f64 * tmp[195] * l4 * theta4_dot * tmp[13]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[197] * l4 * theta4_dot) * m9
+                    * (2f64 * tmp[12] * tmp[196] * l4 * theta4_dot
+                        - 2f64 * tmp[197] * l4 * theta4_dot * tmp[13]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[199] * l4 * theta4_dot) * m8
+                    * (2f64 * tmp[12] * tmp[198] * l4 * theta4_dot
+                        - 2f64 * tmp[199] * l4 * theta4_dot * tmp[13]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[201] * l4 * theta4_dot) * m7
+                    * (2f64 * tmp[12] * tmp[200] * l4 * theta4_dot
+                        - 2f64 * tmp[201] * l4 * theta4_dot * tmp[13]) * m7
                 + 0.5f64
-                    * (-(2f64 * tmp[202] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[203] * l4 * theta4_dot) * m6
+                    * (2f64 * tmp[12] * tmp[202] * l4 * theta4_dot
+                        - 2f64 * tmp[203] * l4 * theta4_dot * tmp[13]) * m6
                 + 0.5f64
-                    * (-(2f64 * tmp[204] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[205] * l4 * theta4_dot) * m5
+                    * (2f64 * tmp[12] * tmp[204] * l4 * theta4_dot
+                        - 2f64 * tmp[205] * l4 * theta4_dot * tmp[13]) * m5
                 + 0.5f64
-                    * (-(2f64 * tmp[206] * l4 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * tmp[207] * l4 * theta4_dot) * m4
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l4 * tmp[13])
-                        + 2f64 * tmp[12] * tmp[191] * l4) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[193] * l4) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[195] * l4) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[197] * l4) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[199] * l4) * m8
-                    + 0.5f64
-                        * (-(2f64 * tmp[200] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[201] * l4) * m7
-                    + 0.5f64
-                        * (-(2f64 * tmp[202] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[203] * l4) * m6
-                    + 0.5f64
-                        * (-(2f64 * tmp[204] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[205] * l4) * m5
-                    + 0.5f64
-                        * (-(2f64 * tmp[206] * l4 * tmp[13])
-                            + 2f64 * tmp[12] * tmp[207] * l4) * m4) * theta4_dot
+                    * (2f64 * tmp[12] * tmp[206] * l4 * theta4_dot
+                        - 2f64 * tmp[207] * l4 * theta4_dot * tmp[13]) * m4 + torque4
                 - (0.5f64 * tmp[245] * m10 + 0.5f64 * tmp[245] * m11
                     + 0.5f64 * tmp[245] * m12 + 0.5f64 * tmp[245] * m4
                     + 0.5f64 * tmp[245] * m5 + 0.5f64 * tmp[245] * m6
@@ -2133,88 +2104,90 @@ mod __lagrange_pendulum_chain12 {
                     + 0.5f64 * tmp[246] * m5 + 0.5f64 * tmp[246] * m6
                     + 0.5f64 * tmp[246] * m7 + 0.5f64 * tmp[246] * m8
                     + 0.5f64 * tmp[246] * m9) * theta2_dot
-                - (0.5f64 * tmp[247] * m10 + 0.5f64 * tmp[247] * m11
-                    + 0.5f64 * tmp[247] * m12 + 0.5f64 * tmp[247] * m4
-                    + 0.5f64 * tmp[247] * m5 + 0.5f64 * tmp[247] * m6
-                    + 0.5f64 * tmp[247] * m7 + 0.5f64 * tmp[247] * m8
-                    + 0.5f64 * tmp[247] * m9) * theta3_dot
+                - (0.5f64 * tmp[247] * m11 + 0.5f64 * tmp[247] * m12) * theta11_dot
                 - (0.5f64 * tmp[248] * m10 + 0.5f64 * tmp[248] * m11
-                    + 0.5f64 * tmp[248] * m12 + 0.5f64 * tmp[248] * m5
-                    + 0.5f64 * tmp[248] * m6 + 0.5f64 * tmp[248] * m7
-                    + 0.5f64 * tmp[248] * m8 + 0.5f64 * tmp[248] * m9) * theta5_dot
+                    + 0.5f64 * tmp[248] * m12 + 0.5f64 * tmp[248] * m4
+                    + 0.5f64 * tmp[248] * m5 + 0.5f64 * tmp[248] * m6
+                    + 0.5f64 * tmp[248] * m7 + 0.5f64 * tmp[248] * m8
+                    + 0.5f64 * tmp[248] * m9) * theta3_dot
+                - (0.5f64
+                    * (2f64 * tmp[12] * tmp[179] * l4 - 2f64 * tmp[191] * l4 * tmp[13])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[192] * l4
+                            - 2f64 * tmp[193] * l4 * tmp[13]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[194] * l4
+                            - 2f64 * tmp[195] * l4 * tmp[13]) * m10
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[196] * l4
+                            - 2f64 * tmp[197] * l4 * tmp[13]) * m9
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[198] * l4
+                            - 2f64 * tmp[199] * l4 * tmp[13]) * m8
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[200] * l4
+                            - 2f64 * tmp[201] * l4 * tmp[13]) * m7
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[202] * l4
+                            - 2f64 * tmp[203] * l4 * tmp[13]) * m6
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[204] * l4
+                            - 2f64 * tmp[205] * l4 * tmp[13]) * m5
+                    + 0.5f64
+                        * (2f64 * tmp[12] * tmp[206] * l4
+                            - 2f64 * tmp[207] * l4 * tmp[13]) * m4) * theta4_dot
                 - (0.5f64 * tmp[249] * m10 + 0.5f64 * tmp[249] * m11
-                    + 0.5f64 * tmp[249] * m12 + 0.5f64 * tmp[249] * m6
-                    + 0.5f64 * tmp[249] * m7 + 0.5f64 * tmp[249] * m8
-                    + 0.5f64 * tmp[249] * m9) * theta6_dot
+                    + 0.5f64 * tmp[249] * m12 + 0.5f64 * tmp[249] * m5
+                    + 0.5f64 * tmp[249] * m6 + 0.5f64 * tmp[249] * m7
+                    + 0.5f64 * tmp[249] * m8 + 0.5f64 * tmp[249] * m9) * theta5_dot
                 - (0.5f64 * tmp[250] * m10 + 0.5f64 * tmp[250] * m11
-                    + 0.5f64 * tmp[250] * m12 + 0.5f64 * tmp[250] * m7
-                    + 0.5f64 * tmp[250] * m8 + 0.5f64 * tmp[250] * m9) * theta7_dot
+                    + 0.5f64 * tmp[250] * m12 + 0.5f64 * tmp[250] * m6
+                    + 0.5f64 * tmp[250] * m7 + 0.5f64 * tmp[250] * m8
+                    + 0.5f64 * tmp[250] * m9) * theta6_dot
                 - (0.5f64 * tmp[251] * m10 + 0.5f64 * tmp[251] * m11
-                    + 0.5f64 * tmp[251] * m12 + 0.5f64 * tmp[251] * m8
-                    + 0.5f64 * tmp[251] * m9) * theta8_dot
+                    + 0.5f64 * tmp[251] * m12 + 0.5f64 * tmp[251] * m7
+                    + 0.5f64 * tmp[251] * m8 + 0.5f64 * tmp[251] * m9) * theta7_dot
                 - (0.5f64 * tmp[252] * m10 + 0.5f64 * tmp[252] * m11
-                    + 0.5f64 * tmp[252] * m12 + 0.5f64 * tmp[252] * m9) * theta9_dot
+                    + 0.5f64 * tmp[252] * m12 + 0.5f64 * tmp[252] * m8
+                    + 0.5f64 * tmp[252] * m9) * theta8_dot
                 - (0.5f64 * tmp[253] * m10 + 0.5f64 * tmp[253] * m11
-                    + 0.5f64 * tmp[253] * m12) * theta10_dot
-                - (0.5f64 * tmp[254] * m11 + 0.5f64 * tmp[254] * m12) * theta11_dot
-                - (tmp[244] * c4 - tmp[255] * c5)
+                    + 0.5f64 * tmp[253] * m12 + 0.5f64 * tmp[253] * m9) * theta9_dot
+                - (0.5f64 * tmp[254] * m10 + 0.5f64 * tmp[254] * m11
+                    + 0.5f64 * tmp[254] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[12] * l4 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l4 * l12 * theta12_dot * tmp[13]) * m12
+                    * (2f64 * tmp[44] * l4 * l12 * theta12_dot * tmp[13]
+                        - 2f64 * tmp[12] * l4 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l4 * tmp[13] + g * m11 * l4 * tmp[13]
                     + g * m12 * l4 * tmp[13] + g * l4 * m4 * tmp[13]
                     + g * l4 * m5 * tmp[13] + g * l4 * m6 * tmp[13]
                     + g * l4 * m7 * tmp[13] + g * l4 * m8 * tmp[13]
-                    + g * l4 * m9 * tmp[13]) - torque5 + torque4;
+                    + g * l4 * m9 * tmp[13]) - (c4 * tmp[244] - c5 * tmp[255]) - torque5;
             forcing[4] = 0.5f64
-                * (-(2f64 * tmp[179] * l5 * theta5_dot * tmp[17])
-                    + 2f64 * tmp[16] * tmp[191] * l5 * theta5_dot) * m12
+                * (2f64 * tmp[16] * tmp[179] * l5 * theta5_dot
+                    - 2f64 * tmp[191] * l5 * theta5_dot * tmp[17]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[193] * l5 * theta5_dot) * m11
+                    * (2f64 * tmp[16] * tmp[192] * l5 * theta5_dot
+                        - 2f64 * tmp[193] * l5 * theta5_dot * tmp[17]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[195] * l5 * theta5_dot) * m10
+                    * (2f64 * tmp[16] * tmp[194] * l5 * theta5_dot
+                        - 2f64 * tmp[195] * l5 * theta5_dot * tmp[17]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[197] * l5 * theta5_dot) * m9
+                    * (2f64 * tmp[16] * tmp[196] * l5 * theta5_dot
+                        - 2f64 * tmp[197] * l5 * theta5_dot * tmp[17]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[199] * l5 * theta5_dot) * m8
+                    * (2f64 * tmp[16] * tmp[198] * l5 * theta5_dot
+                        - 2f64 * tmp[199] * l5 * theta5_dot * tmp[17]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[201] * l5 * theta5_dot) * m7
+                    * (2f64 * tmp[16] * tmp[200] * l5 * theta5_dot
+                        - 2f64 * tmp[201] * l5 * theta5_dot * tmp[17]) * m7
                 + 0.5f64
-                    * (-(2f64 * tmp[202] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[203] * l5 * theta5_dot) * m6
+                    * (2f64 * tmp[16] * tmp[202] * l5 * theta5_dot
+                        - 2f64 * tmp[203] * l5 * theta5_dot * tmp[17]) * m6
                 + 0.5f64
-                    * (-(2f64 * tmp[204] * l5 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * tmp[205] * l5 * theta5_dot) * m5
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l5 * tmp[17])
-                        + 2f64 * tmp[16] * tmp[191] * l5) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[193] * l5) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[195] * l5) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[197] * l5) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[199] * l5) * m8
-                    + 0.5f64
-                        * (-(2f64 * tmp[200] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[201] * l5) * m7
-                    + 0.5f64
-                        * (-(2f64 * tmp[202] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[203] * l5) * m6
-                    + 0.5f64
-                        * (-(2f64 * tmp[204] * l5 * tmp[17])
-                            + 2f64 * tmp[16] * tmp[205] * l5) * m5) * theta5_dot
+                    * (2f64 * tmp[16] * tmp[204] * l5 * theta5_dot
+                        - 2f64 * tmp[205] * l5 * theta5_dot * tmp[17]) * m5 + torque5
                 - (0.5f64 * tmp[256] * m10 + 0.5f64 * tmp[256] * m11
                     + 0.5f64 * tmp[256] * m12 + 0.5f64 * tmp[256] * m5
                     + 0.5f64 * tmp[256] * m6 + 0.5f64 * tmp[256] * m7
@@ -2223,80 +2196,83 @@ mod __lagrange_pendulum_chain12 {
                     + 0.5f64 * tmp[257] * m12 + 0.5f64 * tmp[257] * m5
                     + 0.5f64 * tmp[257] * m6 + 0.5f64 * tmp[257] * m7
                     + 0.5f64 * tmp[257] * m8 + 0.5f64 * tmp[257] * m9) * theta2_dot
-                - (0.5f64 * tmp[258] * m10 + 0.5f64 * tmp[258] * m11
-                    + 0.5f64 * tmp[258] * m12 + 0.5f64 * tmp[258] * m5
-                    + 0.5f64 * tmp[258] * m6 + 0.5f64 * tmp[258] * m7
-                    + 0.5f64 * tmp[258] * m8 + 0.5f64 * tmp[258] * m9) * theta3_dot
+                - (0.5f64 * tmp[258] * m11 + 0.5f64 * tmp[258] * m12) * theta11_dot
                 - (0.5f64 * tmp[259] * m10 + 0.5f64 * tmp[259] * m11
                     + 0.5f64 * tmp[259] * m12 + 0.5f64 * tmp[259] * m5
                     + 0.5f64 * tmp[259] * m6 + 0.5f64 * tmp[259] * m7
-                    + 0.5f64 * tmp[259] * m8 + 0.5f64 * tmp[259] * m9) * theta4_dot
+                    + 0.5f64 * tmp[259] * m8 + 0.5f64 * tmp[259] * m9) * theta3_dot
                 - (0.5f64 * tmp[260] * m10 + 0.5f64 * tmp[260] * m11
-                    + 0.5f64 * tmp[260] * m12 + 0.5f64 * tmp[260] * m6
-                    + 0.5f64 * tmp[260] * m7 + 0.5f64 * tmp[260] * m8
-                    + 0.5f64 * tmp[260] * m9) * theta6_dot
+                    + 0.5f64 * tmp[260] * m12 + 0.5f64 * tmp[260] * m5
+                    + 0.5f64 * tmp[260] * m6 + 0.5f64 * tmp[260] * m7
+                    + 0.5f64 * tmp[260] * m8 + 0.5f64 * tmp[260] * m9) * theta4_dot
+                - (0.5f64
+                    * (2f64 * tmp[16] * tmp[179] * l5 - 2f64 * tmp[191] * l5 * tmp[17])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[192] * l5
+                            - 2f64 * tmp[193] * l5 * tmp[17]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[194] * l5
+                            - 2f64 * tmp[195] * l5 * tmp[17]) * m10
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[196] * l5
+                            - 2f64 * tmp[197] * l5 * tmp[17]) * m9
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[198] * l5
+                            - 2f64 * tmp[199] * l5 * tmp[17]) * m8
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[200] * l5
+                            - 2f64 * tmp[201] * l5 * tmp[17]) * m7
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[202] * l5
+                            - 2f64 * tmp[203] * l5 * tmp[17]) * m6
+                    + 0.5f64
+                        * (2f64 * tmp[16] * tmp[204] * l5
+                            - 2f64 * tmp[205] * l5 * tmp[17]) * m5) * theta5_dot
                 - (0.5f64 * tmp[261] * m10 + 0.5f64 * tmp[261] * m11
-                    + 0.5f64 * tmp[261] * m12 + 0.5f64 * tmp[261] * m7
-                    + 0.5f64 * tmp[261] * m8 + 0.5f64 * tmp[261] * m9) * theta7_dot
+                    + 0.5f64 * tmp[261] * m12 + 0.5f64 * tmp[261] * m6
+                    + 0.5f64 * tmp[261] * m7 + 0.5f64 * tmp[261] * m8
+                    + 0.5f64 * tmp[261] * m9) * theta6_dot
                 - (0.5f64 * tmp[262] * m10 + 0.5f64 * tmp[262] * m11
-                    + 0.5f64 * tmp[262] * m12 + 0.5f64 * tmp[262] * m8
-                    + 0.5f64 * tmp[262] * m9) * theta8_dot
+                    + 0.5f64 * tmp[262] * m12 + 0.5f64 * tmp[262] * m7
+                    + 0.5f64 * tmp[262] * m8 + 0.5f64 * tmp[262] * m9) * theta7_dot
                 - (0.5f64 * tmp[263] * m10 + 0.5f64 * tmp[263] * m11
-                    + 0.5f64 * tmp[263] * m12 + 0.5f64 * tmp[263] * m9) * theta9_dot
+                    + 0.5f64 * tmp[263] * m12 + 0.5f64 * tmp[263] * m8
+                    + 0.5f64 * tmp[263] * m9) * theta8_dot
                 - (0.5f64 * tmp[264] * m10 + 0.5f64 * tmp[264] * m11
-                    + 0.5f64 * tmp[264] * m12) * theta10_dot
-                - (0.5f64 * tmp[265] * m11 + 0.5f64 * tmp[265] * m12) * theta11_dot
-                - (tmp[255] * c5 - tmp[266] * c6)
+                    + 0.5f64 * tmp[264] * m12 + 0.5f64 * tmp[264] * m9) * theta9_dot
+                - (0.5f64 * tmp[265] * m10 + 0.5f64 * tmp[265] * m11
+                    + 0.5f64 * tmp[265] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[16] * l5 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l5 * l12 * theta12_dot * tmp[17]) * m12
+                    * (2f64 * tmp[44] * l5 * l12 * theta12_dot * tmp[17]
+                        - 2f64 * tmp[16] * l5 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l5 * tmp[17] + g * m11 * l5 * tmp[17]
                     + g * m12 * l5 * tmp[17] + g * l5 * m5 * tmp[17]
                     + g * l5 * m6 * tmp[17] + g * l5 * m7 * tmp[17]
-                    + g * l5 * m8 * tmp[17] + g * l5 * m9 * tmp[17]) - torque6 + torque5;
+                    + g * l5 * m8 * tmp[17] + g * l5 * m9 * tmp[17])
+                - (c5 * tmp[255] - c6 * tmp[266]) - torque6;
             forcing[5] = 0.5f64
-                * (-(2f64 * tmp[179] * l6 * theta6_dot * tmp[21])
-                    + 2f64 * tmp[20] * tmp[191] * l6 * theta6_dot) * m12
+                * (2f64 * tmp[20] * tmp[179] * l6 * theta6_dot
+                    - 2f64 * tmp[191] * l6 * theta6_dot * tmp[21]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l6 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * tmp[193] * l6 * theta6_dot) * m11
+                    * (2f64 * tmp[20] * tmp[192] * l6 * theta6_dot
+                        - 2f64 * tmp[193] * l6 * theta6_dot * tmp[21]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l6 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * tmp[195] * l6 * theta6_dot) * m10
+                    * (2f64 * tmp[20] * tmp[194] * l6 * theta6_dot
+                        - 2f64 * tmp[195] * l6 * theta6_dot * tmp[21]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l6 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * tmp[197] * l6 * theta6_dot) * m9
+                    * (2f64 * tmp[20] * tmp[196] * l6 * theta6_dot
+                        - 2f64 * tmp[197] * l6 * theta6_dot * tmp[21]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l6 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * tmp[199] * l6 * theta6_dot) * m8
+                    * (2f64 * tmp[20] * tmp[198] * l6 * theta6_dot
+                        - 2f64 * tmp[199] * l6 * theta6_dot * tmp[21]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l6 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * tmp[201] * l6 * theta6_dot) * m7
+                    * (2f64 * tmp[20] * tmp[200] * l6 * theta6_dot
+                        - 2f64 * tmp[201] * l6 * theta6_dot * tmp[21]) * m7
                 + 0.5f64
-                    * (-(2f64 * tmp[202] * l6 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * tmp[203] * l6 * theta6_dot) * m6
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l6 * tmp[21])
-                        + 2f64 * tmp[20] * tmp[191] * l6) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l6 * tmp[21])
-                            + 2f64 * tmp[20] * tmp[193] * l6) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l6 * tmp[21])
-                            + 2f64 * tmp[20] * tmp[195] * l6) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l6 * tmp[21])
-                            + 2f64 * tmp[20] * tmp[197] * l6) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l6 * tmp[21])
-                            + 2f64 * tmp[20] * tmp[199] * l6) * m8
-                    + 0.5f64
-                        * (-(2f64 * tmp[200] * l6 * tmp[21])
-                            + 2f64 * tmp[20] * tmp[201] * l6) * m7
-                    + 0.5f64
-                        * (-(2f64 * tmp[202] * l6 * tmp[21])
-                            + 2f64 * tmp[20] * tmp[203] * l6) * m6) * theta6_dot
+                    * (2f64 * tmp[20] * tmp[202] * l6 * theta6_dot
+                        - 2f64 * tmp[203] * l6 * theta6_dot * tmp[21]) * m6 + torque6
                 - (0.5f64 * tmp[267] * m10 + 0.5f64 * tmp[267] * m11
                     + 0.5f64 * tmp[267] * m12 + 0.5f64 * tmp[267] * m6
                     + 0.5f64 * tmp[267] * m7 + 0.5f64 * tmp[267] * m8
@@ -2305,281 +2281,299 @@ mod __lagrange_pendulum_chain12 {
                     + 0.5f64 * tmp[268] * m12 + 0.5f64 * tmp[268] * m6
                     + 0.5f64 * tmp[268] * m7 + 0.5f64 * tmp[268] * m8
                     + 0.5f64 * tmp[268] * m9) * theta2_dot
-                - (0.5f64 * tmp[269] * m10 + 0.5f64 * tmp[269] * m11
-                    + 0.5f64 * tmp[269] * m12 + 0.5f64 * tmp[269] * m6
-                    + 0.5f64 * tmp[269] * m7 + 0.5f64 * tmp[269] * m8
-                    + 0.5f64 * tmp[269] * m9) * theta3_dot
+                - (0.5f64 * tmp[269] * m11 + 0.5f64 * tmp[269] * m12) * theta11_dot
                 - (0.5f64 * tmp[270] * m10 + 0.5f64 * tmp[270] * m11
                     + 0.5f64 * tmp[270] * m12 + 0.5f64 * tmp[270] * m6
                     + 0.5f64 * tmp[270] * m7 + 0.5f64 * tmp[270] * m8
-                    + 0.5f64 * tmp[270] * m9) * theta4_dot
+                    + 0.5f64 * tmp[270] * m9) * theta3_dot
                 - (0.5f64 * tmp[271] * m10 + 0.5f64 * tmp[271] * m11
                     + 0.5f64 * tmp[271] * m12 + 0.5f64 * tmp[271] * m6
                     + 0.5f64 * tmp[271] * m7 + 0.5f64 * tmp[271] * m8
-                    + 0.5f64 * tmp[271] * m9) * theta5_dot
+                    + 0.5f64 * tmp[271] * m9) * theta4_dot
                 - (0.5f64 * tmp[272] * m10 + 0.5f64 * tmp[272] * m11
-                    + 0.5f64 * tmp[272] * m12 + 0.5f64 * tmp[272] * m7
-                    + 0.5f64 * tmp[272] * m8 + 0.5f64 * tmp[272] * m9) * theta7_dot
+                    + 0.5f64 * tmp[272] * m12 + 0.5f64 * tmp[272] * m6
+                    + 0.5f64 * tmp[272] * m7 + 0.5f64 * tmp[272] * m8
+                    + 0.5f64 * tmp[272] * m9) * theta5_dot
+                - (0.5f64
+                    * (2f64 * tmp[20] * tmp[179] * l6 - 2f64 * tmp[191] * l6 * tmp[21])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[20] * tmp[192] * l6
+                            - 2f64 * tmp[193] * l6 * tmp[21]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[20] * tmp[194] * l6
+                            - 2f64 * tmp[195] * l6 * tmp[21]) * m10
+                    + 0.5f64
+                        * (2f64 * tmp[20] * tmp[196] * l6
+                            - 2f64 * tmp[197] * l6 * tmp[21]) * m9
+                    + 0.5f64
+                        * (2f64 * tmp[20] * tmp[198] * l6
+                            - 2f64 * tmp[199] * l6 * tmp[21]) * m8
+                    + 0.5f64
+                        * (2f64 * tmp[20] * tmp[200] * l6
+                            - 2f64 * tmp[201] * l6 * tmp[21]) * m7
+                    + 0.5f64
+                        * (2f64 * tmp[20] * tmp[202] * l6
+                            - 2f64 * tmp[203] * l6 * tmp[21]) * m6) * theta6_dot
                 - (0.5f64 * tmp[273] * m10 + 0.5f64 * tmp[273] * m11
-                    + 0.5f64 * tmp[273] * m12 + 0.5f64 * tmp[273] * m8
-                    + 0.5f64 * tmp[273] * m9) * theta8_dot
+                    + 0.5f64 * tmp[273] * m12 + 0.5f64 * tmp[273] * m7
+                    + 0.5f64 * tmp[273] * m8 + 0.5f64 * tmp[273] * m9) * theta7_dot
                 - (0.5f64 * tmp[274] * m10 + 0.5f64 * tmp[274] * m11
-                    + 0.5f64 * tmp[274] * m12 + 0.5f64 * tmp[274] * m9) * theta9_dot
+                    + 0.5f64 * tmp[274] * m12 + 0.5f64 * tmp[274] * m8
+                    + 0.5f64 * tmp[274] * m9) * theta8_dot
                 - (0.5f64 * tmp[275] * m10 + 0.5f64 * tmp[275] * m11
-                    + 0.5f64 * tmp[275] * m12) * theta10_dot
-                - (0.5f64 * tmp[276] * m11 + 0.5f64 * tmp[276] * m12) * theta11_dot
-                - (tmp[266] * c6 - tmp[277] * c7)
+                    + 0.5f64 * tmp[275] * m12 + 0.5f64 * tmp[275] * m9) * theta9_dot
+                - (0.5f64 * tmp[276] * m10 + 0.5f64 * tmp[276] * m11
+                    + 0.5f64 * tmp[276] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[20] * l6 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l6 * l12 * theta12_dot * tmp[21]) * m12
+                    * (2f64 * tmp[44] * l6 * l12 * theta12_dot * tmp[21]
+                        - 2f64 * tmp[20] * l6 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l6 * tmp[21] + g * m11 * l6 * tmp[21]
                     + g * m12 * l6 * tmp[21] + g * l6 * m6 * tmp[21]
                     + g * l6 * m7 * tmp[21] + g * l6 * m8 * tmp[21]
-                    + g * l6 * m9 * tmp[21]) - torque7 + torque6;
+                    + g * l6 * m9 * tmp[21]) - (c6 * tmp[266] - c7 * tmp[277]) - torque7;
             forcing[6] = 0.5f64
-                * (-(2f64 * tmp[179] * l7 * theta7_dot * tmp[25])
-                    + 2f64 * tmp[24] * tmp[191] * l7 * theta7_dot) * m12
+                * (2f64 * tmp[24] * tmp[179] * l7 * theta7_dot
+                    - 2f64 * tmp[191] * l7 * theta7_dot * tmp[25]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l7 * theta7_dot * tmp[25])
-                        + 2f64 * tmp[24] * tmp[193] * l7 * theta7_dot) * m11
+                    * (2f64 * tmp[24] * tmp[192] * l7 * theta7_dot
+                        - 2f64 * tmp[193] * l7 * theta7_dot * tmp[25]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l7 * theta7_dot * tmp[25])
-                        + 2f64 * tmp[24] * tmp[195] * l7 * theta7_dot) * m10
+                    * (2f64 * tmp[24] * tmp[194] * l7 * theta7_dot
+                        - 2f64 * tmp[195] * l7 * theta7_dot * tmp[25]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l7 * theta7_dot * tmp[25])
-                        + 2f64 * tmp[24] * tmp[197] * l7 * theta7_dot) * m9
+                    * (2f64 * tmp[24] * tmp[196] * l7 * theta7_dot
+                        - 2f64 * tmp[197] * l7 * theta7_dot * tmp[25]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l7 * theta7_dot * tmp[25])
-                        + 2f64 * tmp[24] * tmp[199] * l7 * theta7_dot) * m8
+                    * (2f64 * tmp[24] * tmp[198] * l7 * theta7_dot
+                        - 2f64 * tmp[199] * l7 * theta7_dot * tmp[25]) * m8
                 + 0.5f64
-                    * (-(2f64 * tmp[200] * l7 * theta7_dot * tmp[25])
-                        + 2f64 * tmp[24] * tmp[201] * l7 * theta7_dot) * m7
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l7 * tmp[25])
-                        + 2f64 * tmp[24] * tmp[191] * l7) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l7 * tmp[25])
-                            + 2f64 * tmp[24] * tmp[193] * l7) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l7 * tmp[25])
-                            + 2f64 * tmp[24] * tmp[195] * l7) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l7 * tmp[25])
-                            + 2f64 * tmp[24] * tmp[197] * l7) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l7 * tmp[25])
-                            + 2f64 * tmp[24] * tmp[199] * l7) * m8
-                    + 0.5f64
-                        * (-(2f64 * tmp[200] * l7 * tmp[25])
-                            + 2f64 * tmp[24] * tmp[201] * l7) * m7) * theta7_dot
+                    * (2f64 * tmp[24] * tmp[200] * l7 * theta7_dot
+                        - 2f64 * tmp[201] * l7 * theta7_dot * tmp[25]) * m7 + torque7
                 - (0.5f64 * tmp[278] * m10 + 0.5f64 * tmp[278] * m11
                     + 0.5f64 * tmp[278] * m12 + 0.5f64 * tmp[278] * m7
                     + 0.5f64 * tmp[278] * m8 + 0.5f64 * tmp[278] * m9) * theta1_dot
                 - (0.5f64 * tmp[279] * m10 + 0.5f64 * tmp[279] * m11
                     + 0.5f64 * tmp[279] * m12 + 0.5f64 * tmp[279] * m7
                     + 0.5f64 * tmp[279] * m8 + 0.5f64 * tmp[279] * m9) * theta2_dot
-                - (0.5f64 * tmp[280] * m10 + 0.5f64 * tmp[280] * m11
-                    + 0.5f64 * tmp[280] * m12 + 0.5f64 * tmp[280] * m7
-                    + 0.5f64 * tmp[280] * m8 + 0.5f64 * tmp[280] * m9) * theta3_dot
+                - (0.5f64 * tmp[280] * m11 + 0.5f64 * tmp[280] * m12) * theta11_dot
                 - (0.5f64 * tmp[281] * m10 + 0.5f64 * tmp[281] * m11
                     + 0.5f64 * tmp[281] * m12 + 0.5f64 * tmp[281] * m7
-                    + 0.5f64 * tmp[281] * m8 + 0.5f64 * tmp[281] * m9) * theta4_dot
+                    + 0.5f64 * tmp[281] * m8 + 0.5f64 * tmp[281] * m9) * theta3_dot
                 - (0.5f64 * tmp[282] * m10 + 0.5f64 * tmp[282] * m11
                     + 0.5f64 * tmp[282] * m12 + 0.5f64 * tmp[282] * m7
-                    + 0.5f64 * tmp[282] * m8 + 0.5f64 * tmp[282] * m9) * theta5_dot
+                    + 0.5f64 * tmp[282] * m8 + 0.5f64 * tmp[282] * m9) * theta4_dot
                 - (0.5f64 * tmp[283] * m10 + 0.5f64 * tmp[283] * m11
                     + 0.5f64 * tmp[283] * m12 + 0.5f64 * tmp[283] * m7
-                    + 0.5f64 * tmp[283] * m8 + 0.5f64 * tmp[283] * m9) * theta6_dot
+                    + 0.5f64 * tmp[283] * m8 + 0.5f64 * tmp[283] * m9) * theta5_dot
                 - (0.5f64 * tmp[284] * m10 + 0.5f64 * tmp[284] * m11
-                    + 0.5f64 * tmp[284] * m12 + 0.5f64 * tmp[284] * m8
-                    + 0.5f64 * tmp[284] * m9) * theta8_dot
+                    + 0.5f64 * tmp[284] * m12 + 0.5f64 * tmp[284] * m7
+                    + 0.5f64 * tmp[284] * m8 + 0.5f64 * tmp[284] * m9) * theta6_dot
+                - (0.5f64
+                    * (2f64 * tmp[24] * tmp[179] * l7 - 2f64 * tmp[191] * l7 * tmp[25])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[24] * tmp[192] * l7
+                            - 2f64 * tmp[193] * l7 * tmp[25]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[24] * tmp[194] * l7
+                            - 2f64 * tmp[195] * l7 * tmp[25]) * m10
+                    + 0.5f64
+                        * (2f64 * tmp[24] * tmp[196] * l7
+                            - 2f64 * tmp[197] * l7 * tmp[25]) * m9
+                    + 0.5f64
+                        * (2f64 * tmp[24] * tmp[198] * l7
+                            - 2f64 * tmp[199] * l7 * tmp[25]) * m8
+                    + 0.5f64
+                        * (2f64 * tmp[24] * tmp[200] * l7
+                            - 2f64 * tmp[201] * l7 * tmp[25]) * m7) * theta7_dot
                 - (0.5f64 * tmp[285] * m10 + 0.5f64 * tmp[285] * m11
-                    + 0.5f64 * tmp[285] * m12 + 0.5f64 * tmp[285] * m9) * theta9_dot
+                    + 0.5f64 * tmp[285] * m12 + 0.5f64 * tmp[285] * m8
+                    + 0.5f64 * tmp[285] * m9) * theta8_dot
                 - (0.5f64 * tmp[286] * m10 + 0.5f64 * tmp[286] * m11
-                    + 0.5f64 * tmp[286] * m12) * theta10_dot
-                - (0.5f64 * tmp[287] * m11 + 0.5f64 * tmp[287] * m12) * theta11_dot
-                - (tmp[277] * c7 - tmp[288] * c8)
+                    + 0.5f64 * tmp[286] * m12 + 0.5f64 * tmp[286] * m9) * theta9_dot
+                - (0.5f64 * tmp[287] * m10 + 0.5f64 * tmp[287] * m11
+                    + 0.5f64 * tmp[287] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[24] * l7 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l7 * l12 * theta12_dot * tmp[25]) * m12
+                    * (2f64 * tmp[44] * l7 * l12 * theta12_dot * tmp[25]
+                        - 2f64 * tmp[24] * l7 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l7 * tmp[25] + g * m11 * l7 * tmp[25]
                     + g * m12 * l7 * tmp[25] + g * l7 * m7 * tmp[25]
-                    + g * l7 * m8 * tmp[25] + g * l7 * m9 * tmp[25]) - torque8 + torque7;
+                    + g * l7 * m8 * tmp[25] + g * l7 * m9 * tmp[25])
+                - (c7 * tmp[277] - c8 * tmp[288]) - torque8;
             forcing[7] = 0.5f64
-                * (-(2f64 * tmp[179] * l8 * theta8_dot * tmp[29])
-                    + 2f64 * tmp[28] * tmp[191] * l8 * theta8_dot) * m12
+                * (2f64 * tmp[28] * tmp[179] * l8 * theta8_dot
+                    - 2f64 * tmp[191] * l8 * theta8_dot * tmp[29]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l8 * theta8_dot * tmp[29])
-                        + 2f64 * tmp[28] * tmp[193] * l8 * theta8_dot) * m11
+                    * (2f64 * tmp[28] * tmp[192] * l8 * theta8_dot
+                        - 2f64 * tmp[193] * l8 * theta8_dot * tmp[29]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l8 * theta8_dot * tmp[29])
-                        + 2f64 * tmp[28] * tmp[195] * l8 * theta8_dot) * m10
+                    * (2f64 * tmp[28] * tmp[194] * l8 * theta8_dot
+                        - 2f64 * tmp[195] * l8 * theta8_dot * tmp[29]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l8 * theta8_dot * tmp[29])
-                        + 2f64 * tmp[28] * tmp[197] * l8 * theta8_dot) * m9
+                    * (2f64 * tmp[28] * tmp[196] * l8 * theta8_dot
+                        - 2f64 * tmp[197] * l8 * theta8_dot * tmp[29]) * m9
                 + 0.5f64
-                    * (-(2f64 * tmp[198] * l8 * theta8_dot * tmp[29])
-                        + 2f64 * tmp[28] * tmp[199] * l8 * theta8_dot) * m8
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l8 * tmp[29])
-                        + 2f64 * tmp[28] * tmp[191] * l8) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l8 * tmp[29])
-                            + 2f64 * tmp[28] * tmp[193] * l8) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l8 * tmp[29])
-                            + 2f64 * tmp[28] * tmp[195] * l8) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l8 * tmp[29])
-                            + 2f64 * tmp[28] * tmp[197] * l8) * m9
-                    + 0.5f64
-                        * (-(2f64 * tmp[198] * l8 * tmp[29])
-                            + 2f64 * tmp[28] * tmp[199] * l8) * m8) * theta8_dot
+                    * (2f64 * tmp[28] * tmp[198] * l8 * theta8_dot
+                        - 2f64 * tmp[199] * l8 * theta8_dot * tmp[29]) * m8 + torque8
                 - (0.5f64 * tmp[289] * m10 + 0.5f64 * tmp[289] * m11
                     + 0.5f64 * tmp[289] * m12 + 0.5f64 * tmp[289] * m8
                     + 0.5f64 * tmp[289] * m9) * theta1_dot
                 - (0.5f64 * tmp[290] * m10 + 0.5f64 * tmp[290] * m11
                     + 0.5f64 * tmp[290] * m12 + 0.5f64 * tmp[290] * m8
                     + 0.5f64 * tmp[290] * m9) * theta2_dot
-                - (0.5f64 * tmp[291] * m10 + 0.5f64 * tmp[291] * m11
-                    + 0.5f64 * tmp[291] * m12 + 0.5f64 * tmp[291] * m8
-                    + 0.5f64 * tmp[291] * m9) * theta3_dot
+                - (0.5f64 * tmp[291] * m11 + 0.5f64 * tmp[291] * m12) * theta11_dot
                 - (0.5f64 * tmp[292] * m10 + 0.5f64 * tmp[292] * m11
                     + 0.5f64 * tmp[292] * m12 + 0.5f64 * tmp[292] * m8
-                    + 0.5f64 * tmp[292] * m9) * theta4_dot
+                    + 0.5f64 * tmp[292] * m9) * theta3_dot
                 - (0.5f64 * tmp[293] * m10 + 0.5f64 * tmp[293] * m11
                     + 0.5f64 * tmp[293] * m12 + 0.5f64 * tmp[293] * m8
-                    + 0.5f64 * tmp[293] * m9) * theta5_dot
+                    + 0.5f64 * tmp[293] * m9) * theta4_dot
                 - (0.5f64 * tmp[294] * m10 + 0.5f64 * tmp[294] * m11
                     + 0.5f64 * tmp[294] * m12 + 0.5f64 * tmp[294] * m8
-                    + 0.5f64 * tmp[294] * m9) * theta6_dot
+                    + 0.5f64 * tmp[294] * m9) * theta5_dot
                 - (0.5f64 * tmp[295] * m10 + 0.5f64 * tmp[295] * m11
                     + 0.5f64 * tmp[295] * m12 + 0.5f64 * tmp[295] * m8
-                    + 0.5f64 * tmp[295] * m9) * theta7_dot
+                    + 0.5f64 * tmp[295] * m9) * theta6_dot
                 - (0.5f64 * tmp[296] * m10 + 0.5f64 * tmp[296] * m11
-                    + 0.5f64 * tmp[296] * m12 + 0.5f64 * tmp[296] * m9) * theta9_dot
+                    + 0.5f64 * tmp[296] * m12 + 0.5f64 * tmp[296] * m8
+                    + 0.5f64 * tmp[296] * m9) * theta7_dot
+                - (0.5f64
+                    * (2f64 * tmp[28] * tmp[179] * l8 - 2f64 * tmp[191] * l8 * tmp[29])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[28] * tmp[192] * l8
+                            - 2f64 * tmp[193] * l8 * tmp[29]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[28] * tmp[194] * l8
+                            - 2f64 * tmp[195] * l8 * tmp[29]) * m10
+                    + 0.5f64
+                        * (2f64 * tmp[28] * tmp[196] * l8
+                            - 2f64 * tmp[197] * l8 * tmp[29]) * m9
+                    + 0.5f64
+                        * (2f64 * tmp[28] * tmp[198] * l8
+                            - 2f64 * tmp[199] * l8 * tmp[29]) * m8) * theta8_dot
                 - (0.5f64 * tmp[297] * m10 + 0.5f64 * tmp[297] * m11
-                    + 0.5f64 * tmp[297] * m12) * theta10_dot
-                - (0.5f64 * tmp[298] * m11 + 0.5f64 * tmp[298] * m12) * theta11_dot
-                - (tmp[288] * c8 - tmp[299] * c9)
+                    + 0.5f64 * tmp[297] * m12 + 0.5f64 * tmp[297] * m9) * theta9_dot
+                - (0.5f64 * tmp[298] * m10 + 0.5f64 * tmp[298] * m11
+                    + 0.5f64 * tmp[298] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[28] * l8 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l8 * l12 * theta12_dot * tmp[29]) * m12
+                    * (2f64 * tmp[44] * l8 * l12 * theta12_dot * tmp[29]
+                        - 2f64 * tmp[28] * l8 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l8 * tmp[29] + g * m11 * l8 * tmp[29]
                     + g * m12 * l8 * tmp[29] + g * l8 * m8 * tmp[29]
-                    + g * l8 * m9 * tmp[29]) - torque9 + torque8;
+                    + g * l8 * m9 * tmp[29]) - (c8 * tmp[288] - c9 * tmp[299]) - torque9;
             forcing[8] = 0.5f64
-                * (-(2f64 * tmp[179] * l9 * theta9_dot * tmp[33])
-                    + 2f64 * tmp[32] * tmp[191] * l9 * theta9_dot) * m12
+                * (2f64 * tmp[32] * tmp[179] * l9 * theta9_dot
+                    - 2f64 * tmp[191] * l9 * theta9_dot * tmp[33]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l9 * theta9_dot * tmp[33])
-                        + 2f64 * tmp[32] * tmp[193] * l9 * theta9_dot) * m11
+                    * (2f64 * tmp[32] * tmp[192] * l9 * theta9_dot
+                        - 2f64 * tmp[193] * l9 * theta9_dot * tmp[33]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l9 * theta9_dot * tmp[33])
-                        + 2f64 * tmp[32] * tmp[195] * l9 * theta9_dot) * m10
+                    * (2f64 * tmp[32] * tmp[194] * l9 * theta9_dot
+                        - 2f64 * tmp[195] * l9 * theta9_dot * tmp[33]) * m10
                 + 0.5f64
-                    * (-(2f64 * tmp[196] * l9 * theta9_dot * tmp[33])
-                        + 2f64 * tmp[32] * tmp[197] * l9 * theta9_dot) * m9
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l9 * tmp[33])
-                        + 2f64 * tmp[32] * tmp[191] * l9) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l9 * tmp[33])
-                            + 2f64 * tmp[32] * tmp[193] * l9) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l9 * tmp[33])
-                            + 2f64 * tmp[32] * tmp[195] * l9) * m10
-                    + 0.5f64
-                        * (-(2f64 * tmp[196] * l9 * tmp[33])
-                            + 2f64 * tmp[32] * tmp[197] * l9) * m9) * theta9_dot
+                    * (2f64 * tmp[32] * tmp[196] * l9 * theta9_dot
+                        - 2f64 * tmp[197] * l9 * theta9_dot * tmp[33]) * m9 + torque9
                 - (0.5f64 * tmp[300] * m10 + 0.5f64 * tmp[300] * m11
                     + 0.5f64 * tmp[300] * m12 + 0.5f64 * tmp[300] * m9) * theta1_dot
                 - (0.5f64 * tmp[301] * m10 + 0.5f64 * tmp[301] * m11
                     + 0.5f64 * tmp[301] * m12 + 0.5f64 * tmp[301] * m9) * theta2_dot
-                - (0.5f64 * tmp[302] * m10 + 0.5f64 * tmp[302] * m11
-                    + 0.5f64 * tmp[302] * m12 + 0.5f64 * tmp[302] * m9) * theta3_dot
+                - (0.5f64 * tmp[302] * m11 + 0.5f64 * tmp[302] * m12) * theta11_dot
                 - (0.5f64 * tmp[303] * m10 + 0.5f64 * tmp[303] * m11
-                    + 0.5f64 * tmp[303] * m12 + 0.5f64 * tmp[303] * m9) * theta4_dot
+                    + 0.5f64 * tmp[303] * m12 + 0.5f64 * tmp[303] * m9) * theta3_dot
                 - (0.5f64 * tmp[304] * m10 + 0.5f64 * tmp[304] * m11
-                    + 0.5f64 * tmp[304] * m12 + 0.5f64 * tmp[304] * m9) * theta5_dot
+                    + 0.5f64 * tmp[304] * m12 + 0.5f64 * tmp[304] * m9) * theta4_dot
                 - (0.5f64 * tmp[305] * m10 + 0.5f64 * tmp[305] * m11
-                    + 0.5f64 * tmp[305] * m12 + 0.5f64 * tmp[305] * m9) * theta6_dot
+                    + 0.5f64 * tmp[305] * m12 + 0.5f64 * tmp[305] * m9) * theta5_dot
                 - (0.5f64 * tmp[306] * m10 + 0.5f64 * tmp[306] * m11
-                    + 0.5f64 * tmp[306] * m12 + 0.5f64 * tmp[306] * m9) * theta7_dot
+                    + 0.5f64 * tmp[306] * m12 + 0.5f64 * tmp[306] * m9) * theta6_dot
                 - (0.5f64 * tmp[307] * m10 + 0.5f64 * tmp[307] * m11
-                    + 0.5f64 * tmp[307] * m12 + 0.5f64 * tmp[307] * m9) * theta8_dot
+                    + 0.5f64 * tmp[307] * m12 + 0.5f64 * tmp[307] * m9) * theta7_dot
                 - (0.5f64 * tmp[308] * m10 + 0.5f64 * tmp[308] * m11
-                    + 0.5f64 * tmp[308] * m12) * theta10_dot
-                - (0.5f64 * tmp[309] * m11 + 0.5f64 * tmp[309] * m12) * theta11_dot
-                - (tmp[299] * c9 - tmp[310] * c10)
+                    + 0.5f64 * tmp[308] * m12 + 0.5f64 * tmp[308] * m9) * theta8_dot
+                - (0.5f64
+                    * (2f64 * tmp[32] * tmp[179] * l9 - 2f64 * tmp[191] * l9 * tmp[33])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[32] * tmp[192] * l9
+                            - 2f64 * tmp[193] * l9 * tmp[33]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[32] * tmp[194] * l9
+                            - 2f64 * tmp[195] * l9 * tmp[33]) * m10
+                    + 0.5f64
+                        * (2f64 * tmp[32] * tmp[196] * l9
+                            - 2f64 * tmp[197] * l9 * tmp[33]) * m9) * theta9_dot
+                - (0.5f64 * tmp[309] * m10 + 0.5f64 * tmp[309] * m11
+                    + 0.5f64 * tmp[309] * m12) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[32] * l9 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l9 * l12 * theta12_dot * tmp[33]) * m12
+                    * (2f64 * tmp[44] * l9 * l12 * theta12_dot * tmp[33]
+                        - 2f64 * tmp[32] * l9 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l9 * tmp[33] + g * m11 * l9 * tmp[33]
-                    + g * m12 * l9 * tmp[33] + g * l9 * m9 * tmp[33]) - torque10
-                + torque9;
+                    + g * m12 * l9 * tmp[33] + g * l9 * m9 * tmp[33])
+                - (c9 * tmp[299] - c10 * tmp[310]) - torque10;
             forcing[9] = 0.5f64
-                * (-(2f64 * tmp[179] * l10 * theta10_dot * tmp[37])
-                    + 2f64 * tmp[36] * tmp[191] * l10 * theta10_dot) * m12
+                * (2f64 * tmp[36] * tmp[179] * l10 * theta10_dot
+                    - 2f64 * tmp[191] * l10 * theta10_dot * tmp[37]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l10 * theta10_dot * tmp[37])
-                        + 2f64 * tmp[36] * tmp[193] * l10 * theta10_dot) * m11
+                    * (2f64 * tmp[36] * tmp[192] * l10 * theta10_dot
+                        - 2f64 * tmp[193] * l10 * theta10_dot * tmp[37]) * m11
                 + 0.5f64
-                    * (-(2f64 * tmp[194] * l10 * theta10_dot * tmp[37])
-                        + 2f64 * tmp[36] * tmp[195] * l10 * theta10_dot) * m10
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l10 * tmp[37])
-                        + 2f64 * tmp[36] * tmp[191] * l10) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l10 * tmp[37])
-                            + 2f64 * tmp[36] * tmp[193] * l10) * m11
-                    + 0.5f64
-                        * (-(2f64 * tmp[194] * l10 * tmp[37])
-                            + 2f64 * tmp[36] * tmp[195] * l10) * m10) * theta10_dot
+                    * (2f64 * tmp[36] * tmp[194] * l10 * theta10_dot
+                        - 2f64 * tmp[195] * l10 * theta10_dot * tmp[37]) * m10 + torque10
                 - (0.5f64 * tmp[311] * m10 + 0.5f64 * tmp[311] * m11
                     + 0.5f64 * tmp[311] * m12) * theta1_dot
                 - (0.5f64 * tmp[312] * m10 + 0.5f64 * tmp[312] * m11
                     + 0.5f64 * tmp[312] * m12) * theta2_dot
-                - (0.5f64 * tmp[313] * m10 + 0.5f64 * tmp[313] * m11
-                    + 0.5f64 * tmp[313] * m12) * theta3_dot
+                - (0.5f64 * tmp[313] * m11 + 0.5f64 * tmp[313] * m12) * theta11_dot
                 - (0.5f64 * tmp[314] * m10 + 0.5f64 * tmp[314] * m11
-                    + 0.5f64 * tmp[314] * m12) * theta4_dot
+                    + 0.5f64 * tmp[314] * m12) * theta3_dot
                 - (0.5f64 * tmp[315] * m10 + 0.5f64 * tmp[315] * m11
-                    + 0.5f64 * tmp[315] * m12) * theta5_dot
+                    + 0.5f64 * tmp[315] * m12) * theta4_dot
                 - (0.5f64 * tmp[316] * m10 + 0.5f64 * tmp[316] * m11
-                    + 0.5f64 * tmp[316] * m12) * theta6_dot
+                    + 0.5f64 * tmp[316] * m12) * theta5_dot
                 - (0.5f64 * tmp[317] * m10 + 0.5f64 * tmp[317] * m11
-                    + 0.5f64 * tmp[317] * m12) * theta7_dot
+                    + 0.5f64 * tmp[317] * m12) * theta6_dot
                 - (0.5f64 * tmp[318] * m10 + 0.5f64 * tmp[318] * m11
-                    + 0.5f64 * tmp[318] * m12) * theta8_dot
+                    + 0.5f64 * tmp[318] * m12) * theta7_dot
                 - (0.5f64 * tmp[319] * m10 + 0.5f64 * tmp[319] * m11
-                    + 0.5f64 * tmp[319] * m12) * theta9_dot
-                - (0.5f64 * tmp[320] * m11 + 0.5f64 * tmp[320] * m12) * theta11_dot
-                - (tmp[310] * c10 - tmp[321] * c11)
+                    + 0.5f64 * tmp[319] * m12) * theta8_dot
+                - (0.5f64 * tmp[320] * m10 + 0.5f64 * tmp[320] * m11
+                    + 0.5f64 * tmp[320] * m12) * theta9_dot
+                - (0.5f64
+                    * (2f64 * tmp[36] * tmp[179] * l10 - 2f64 * tmp[191] * l10 * tmp[37])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[36] * tmp[192] * l10
+                            - 2f64 * tmp[193] * l10 * tmp[37]) * m11
+                    + 0.5f64
+                        * (2f64 * tmp[36] * tmp[194] * l10
+                            - 2f64 * tmp[195] * l10 * tmp[37]) * m10) * theta10_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[36] * l10 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l10 * l12 * theta12_dot * tmp[37]) * m12
+                    * (2f64 * tmp[44] * l10 * l12 * theta12_dot * tmp[37]
+                        - 2f64 * tmp[36] * l10 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot
                 - (g * m10 * l10 * tmp[37] + g * m11 * l10 * tmp[37]
-                    + g * m12 * l10 * tmp[37]) - torque11 + torque10;
+                    + g * m12 * l10 * tmp[37]) - (c10 * tmp[310] - c11 * tmp[321])
+                - torque11;
             forcing[10] = 0.5f64
-                * (-(2f64 * tmp[179] * l11 * theta11_dot * tmp[41])
-                    + 2f64 * tmp[40] * tmp[191] * l11 * theta11_dot) * m12
+                * (2f64 * tmp[40] * tmp[179] * l11 * theta11_dot
+                    - 2f64 * tmp[191] * l11 * theta11_dot * tmp[41]) * m12
                 + 0.5f64
-                    * (-(2f64 * tmp[192] * l11 * theta11_dot * tmp[41])
-                        + 2f64 * tmp[40] * tmp[193] * l11 * theta11_dot) * m11
-                - (0.5f64
-                    * (-(2f64 * tmp[179] * l11 * tmp[41])
-                        + 2f64 * tmp[40] * tmp[191] * l11) * m12
-                    + 0.5f64
-                        * (-(2f64 * tmp[192] * l11 * tmp[41])
-                            + 2f64 * tmp[40] * tmp[193] * l11) * m11) * theta11_dot
+                    * (2f64 * tmp[40] * tmp[192] * l11 * theta11_dot
+                        - 2f64 * tmp[193] * l11 * theta11_dot * tmp[41]) * m11 + torque11
                 - (0.5f64 * tmp[322] * m11 + 0.5f64 * tmp[322] * m12) * theta1_dot
                 - (0.5f64 * tmp[323] * m11 + 0.5f64 * tmp[323] * m12) * theta2_dot
+                - (0.5f64
+                    * (2f64 * tmp[40] * tmp[179] * l11 - 2f64 * tmp[191] * l11 * tmp[41])
+                    * m12
+                    + 0.5f64
+                        * (2f64 * tmp[40] * tmp[192] * l11
+                            - 2f64 * tmp[193] * l11 * tmp[41]) * m11) * theta11_dot
                 - (0.5f64 * tmp[324] * m11 + 0.5f64 * tmp[324] * m12) * theta3_dot
                 - (0.5f64 * tmp[325] * m11 + 0.5f64 * tmp[325] * m12) * theta4_dot
                 - (0.5f64 * tmp[326] * m11 + 0.5f64 * tmp[326] * m12) * theta5_dot
@@ -2588,62 +2582,61 @@ mod __lagrange_pendulum_chain12 {
                 - (0.5f64 * tmp[329] * m11 + 0.5f64 * tmp[329] * m12) * theta8_dot
                 - (0.5f64 * tmp[330] * m11 + 0.5f64 * tmp[330] * m12) * theta9_dot
                 - (0.5f64 * tmp[331] * m11 + 0.5f64 * tmp[331] * m12) * theta10_dot
-                - (tmp[321] * c11 + tmp[332])
                 - 0.5f64
-                    * (-(2f64 * tmp[40] * l11 * l12 * theta12_dot * tmp[45])
-                        + 2f64 * tmp[44] * l11 * l12 * theta12_dot * tmp[41]) * m12
+                    * (2f64 * tmp[44] * l11 * l12 * theta12_dot * tmp[41]
+                        - 2f64 * tmp[40] * l11 * l12 * theta12_dot * tmp[45]) * m12
                     * theta12_dot - (g * m11 * l11 * tmp[41] + g * m12 * l11 * tmp[41])
-                - torque12 + torque11;
+                - (c11 * tmp[321] + tmp[332]) - torque12;
             forcing[11] = 0.5f64
-                * (-(2f64 * tmp[179] * l12 * theta12_dot * tmp[45])
-                    + 2f64 * tmp[44] * tmp[191] * l12 * theta12_dot) * m12
+                * (2f64 * tmp[44] * tmp[179] * l12 * theta12_dot
+                    - 2f64 * tmp[191] * l12 * theta12_dot * tmp[45]) * m12 + torque12
                 - 0.5f64
-                    * (-(2f64 * tmp[179] * l12 * tmp[45])
-                        + 2f64 * tmp[44] * tmp[191] * l12) * m12 * theta12_dot
-                - 0.5f64
-                    * (-(2f64 * tmp[44] * l1 * l12 * theta1_dot * tmp[2])
-                        + 2f64 * tmp[0] * l1 * l12 * theta1_dot * tmp[45]) * m12
+                    * (2f64 * tmp[0] * l1 * l12 * theta1_dot * tmp[45]
+                        - 2f64 * tmp[44] * l1 * l12 * theta1_dot * tmp[2]) * m12
                     * theta1_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l2 * l12 * theta2_dot * tmp[5])
-                        + 2f64 * tmp[4] * l2 * l12 * theta2_dot * tmp[45]) * m12
+                    * (2f64 * tmp[4] * l2 * l12 * theta2_dot * tmp[45]
+                        - 2f64 * tmp[44] * l2 * l12 * theta2_dot * tmp[5]) * m12
                     * theta2_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l3 * l12 * theta3_dot * tmp[9])
-                        + 2f64 * tmp[8] * l3 * l12 * theta3_dot * tmp[45]) * m12
+                    * (2f64 * tmp[40] * l11 * l12 * theta11_dot * tmp[45]
+                        - 2f64 * tmp[44] * l11 * l12 * theta11_dot * tmp[41]) * m12
+                    * theta11_dot
+                - 0.5f64
+                    * (2f64 * tmp[44] * tmp[179] * l12 - 2f64 * tmp[191] * l12 * tmp[45])
+                    * m12 * theta12_dot
+                - 0.5f64
+                    * (2f64 * tmp[8] * l3 * l12 * theta3_dot * tmp[45]
+                        - 2f64 * tmp[44] * l3 * l12 * theta3_dot * tmp[9]) * m12
                     * theta3_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l4 * l12 * theta4_dot * tmp[13])
-                        + 2f64 * tmp[12] * l4 * l12 * theta4_dot * tmp[45]) * m12
+                    * (2f64 * tmp[12] * l4 * l12 * theta4_dot * tmp[45]
+                        - 2f64 * tmp[44] * l4 * l12 * theta4_dot * tmp[13]) * m12
                     * theta4_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l5 * l12 * theta5_dot * tmp[17])
-                        + 2f64 * tmp[16] * l5 * l12 * theta5_dot * tmp[45]) * m12
+                    * (2f64 * tmp[16] * l5 * l12 * theta5_dot * tmp[45]
+                        - 2f64 * tmp[44] * l5 * l12 * theta5_dot * tmp[17]) * m12
                     * theta5_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l6 * l12 * theta6_dot * tmp[21])
-                        + 2f64 * tmp[20] * l6 * l12 * theta6_dot * tmp[45]) * m12
+                    * (2f64 * tmp[20] * l6 * l12 * theta6_dot * tmp[45]
+                        - 2f64 * tmp[44] * l6 * l12 * theta6_dot * tmp[21]) * m12
                     * theta6_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l7 * l12 * theta7_dot * tmp[25])
-                        + 2f64 * tmp[24] * l7 * l12 * theta7_dot * tmp[45]) * m12
+                    * (2f64 * tmp[24] * l7 * l12 * theta7_dot * tmp[45]
+                        - 2f64 * tmp[44] * l7 * l12 * theta7_dot * tmp[25]) * m12
                     * theta7_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l8 * l12 * theta8_dot * tmp[29])
-                        + 2f64 * tmp[28] * l8 * l12 * theta8_dot * tmp[45]) * m12
+                    * (2f64 * tmp[28] * l8 * l12 * theta8_dot * tmp[45]
+                        - 2f64 * tmp[44] * l8 * l12 * theta8_dot * tmp[29]) * m12
                     * theta8_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l9 * l12 * theta9_dot * tmp[33])
-                        + 2f64 * tmp[32] * l9 * l12 * theta9_dot * tmp[45]) * m12
+                    * (2f64 * tmp[32] * l9 * l12 * theta9_dot * tmp[45]
+                        - 2f64 * tmp[44] * l9 * l12 * theta9_dot * tmp[33]) * m12
                     * theta9_dot
                 - 0.5f64
-                    * (-(2f64 * tmp[44] * l10 * l12 * theta10_dot * tmp[37])
-                        + 2f64 * tmp[36] * l10 * l12 * theta10_dot * tmp[45]) * m12
-                    * theta10_dot
-                - 0.5f64
-                    * (-(2f64 * tmp[44] * l11 * l12 * theta11_dot * tmp[41])
-                        + 2f64 * tmp[40] * l11 * l12 * theta11_dot * tmp[45]) * m12
-                    * theta11_dot + tmp[332] - g * m12 * l12 * tmp[45] + torque12;
+                    * (2f64 * tmp[36] * l10 * l12 * theta10_dot * tmp[45]
+                        - 2f64 * tmp[44] * l10 * l12 * theta10_dot * tmp[37]) * m12
+                    * theta10_dot - g * m12 * l12 * tmp[45] + tmp[332];
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -2899,20 +2892,20 @@ mod __lagrange_pendulum_chain12 {
             let c10 = self.c10;
             let c11 = self.c11;
             let c12 = self.c12;
-            0.5f64 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2
-                + 0.5f64 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3
-                + 0.5f64 * ((-theta11_dot + theta12_dot) * (-theta11_dot + theta12_dot))
+            0.5f64 * ((theta2_dot - theta1_dot) * (theta2_dot - theta1_dot)) * c2
+                + 0.5f64 * ((theta11_dot - theta10_dot) * (theta11_dot - theta10_dot))
+                    * c11
+                + 0.5f64 * ((theta12_dot - theta11_dot) * (theta12_dot - theta11_dot))
                     * c12
-                + 0.5f64 * ((-theta3_dot + theta4_dot) * (-theta3_dot + theta4_dot)) * c4
-                + 0.5f64 * ((-theta4_dot + theta5_dot) * (-theta4_dot + theta5_dot)) * c5
-                + 0.5f64 * ((-theta5_dot + theta6_dot) * (-theta5_dot + theta6_dot)) * c6
-                + 0.5f64 * ((-theta6_dot + theta7_dot) * (-theta6_dot + theta7_dot)) * c7
-                + 0.5f64 * ((-theta7_dot + theta8_dot) * (-theta7_dot + theta8_dot)) * c8
-                + 0.5f64 * ((-theta8_dot + theta9_dot) * (-theta8_dot + theta9_dot)) * c9
-                + 0.5f64 * ((-theta9_dot + theta10_dot) * (-theta9_dot + theta10_dot))
-                    * c10
-                + 0.5f64 * ((-theta10_dot + theta11_dot) * (-theta10_dot + theta11_dot))
-                    * c11 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
+                + 0.5f64 * ((theta3_dot - theta2_dot) * (theta3_dot - theta2_dot)) * c3
+                + 0.5f64 * ((theta4_dot - theta3_dot) * (theta4_dot - theta3_dot)) * c4
+                + 0.5f64 * ((theta5_dot - theta4_dot) * (theta5_dot - theta4_dot)) * c5
+                + 0.5f64 * ((theta6_dot - theta5_dot) * (theta6_dot - theta5_dot)) * c6
+                + 0.5f64 * ((theta7_dot - theta6_dot) * (theta7_dot - theta6_dot)) * c7
+                + 0.5f64 * ((theta8_dot - theta7_dot) * (theta8_dot - theta7_dot)) * c8
+                + 0.5f64 * ((theta9_dot - theta8_dot) * (theta9_dot - theta8_dot)) * c9
+                + 0.5f64 * ((theta10_dot - theta9_dot) * (theta10_dot - theta9_dot))
+                    * c10 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
         }
     }
     impl ::lagrange_runtime::StateSpace<24, 12> for super::PendulumChain12 {

@@ -87,10 +87,10 @@ mod __lagrange_pendulum_chain3 {
             let l2 = self.l2;
             let l3 = self.l3;
             let tmp0 = m2 + m3;
-            let tmp1 = (-theta2 + theta1).cos() * tmp0 * l1 * l2;
+            let tmp1 = (theta1 - theta2).cos() * tmp0 * l1 * l2;
             let tmp2 = -theta3;
-            let tmp3 = (tmp2 + theta1).cos() * m3 * l1 * l3;
-            let tmp4 = (tmp2 + theta2).cos() * m3 * l2 * l3;
+            let tmp3 = (theta1 - theta3).cos() * m3 * l1 * l3;
+            let tmp4 = (theta2 - theta3).cos() * m3 * l2 * l3;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -137,13 +137,13 @@ mod __lagrange_pendulum_chain3 {
             let torque2 = u[1];
             let torque3 = u[2];
             let tmp0 = m1 + m2 + m3;
-            let tmp1 = -theta2 + theta1;
+            let tmp1 = theta1 - theta2;
             let tmp2 = m2 + m3;
             let tmp3 = tmp1.cos() * tmp2 * l1 * l2;
             let tmp4 = -theta3;
-            let tmp5 = tmp4 + theta1;
+            let tmp5 = theta1 - theta3;
             let tmp6 = tmp5.cos() * m3 * l1 * l3;
-            let tmp7 = tmp4 + theta2;
+            let tmp7 = theta2 - theta3;
             let tmp8 = tmp7.cos() * m3 * l2 * l3;
             let tmp9 = theta2_dot * theta2_dot;
             let tmp10 = tmp1.sin();
@@ -169,15 +169,15 @@ mod __lagrange_pendulum_chain3 {
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            forcing[0] = -tmp2 * l1 * l2 * tmp9 * tmp10 - (c1 + c2) * theta1_dot
-                - g * tmp0 * l1 * theta1.sin() - m3 * l1 * l3 * tmp11 * tmp12 - torque2
-                + c2 * theta2_dot + torque1;
-            forcing[1] = tmp2 * l1 * l2 * tmp13 * tmp10 - (c2 + c3) * theta2_dot
-                - g * tmp2 * l2 * theta2.sin() - m3 * l2 * l3 * tmp11 * tmp14 - torque3
-                + c2 * theta1_dot + c3 * theta3_dot + torque2;
-            forcing[2] = -g * m3 * l3 * theta3.sin() - c3 * theta3_dot
-                + m3 * l1 * l3 * tmp13 * tmp12 + m3 * l2 * l3 * tmp9 * tmp14
-                + c3 * theta2_dot + torque3;
+            forcing[0] = c2 * theta2_dot + torque1 - tmp2 * l1 * l2 * tmp9 * tmp10
+                - (c1 + c2) * theta1_dot - g * tmp0 * l1 * theta1.sin()
+                - m3 * l1 * l3 * tmp11 * tmp12 - torque2;
+            forcing[1] = tmp2 * l1 * l2 * tmp13 * tmp10 + c2 * theta1_dot
+                + c3 * theta3_dot + torque2 - (c2 + c3) * theta2_dot
+                - g * tmp2 * l2 * theta2.sin() - m3 * l2 * l3 * tmp11 * tmp14 - torque3;
+            forcing[2] = m3 * l1 * l3 * tmp13 * tmp12 + m3 * l2 * l3 * tmp9 * tmp14
+                + c3 * theta2_dot + torque3 - g * m3 * l3 * theta3.sin()
+                - c3 * theta3_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -252,8 +252,8 @@ mod __lagrange_pendulum_chain3 {
             let c1 = self.c1;
             let c2 = self.c2;
             let c3 = self.c3;
-            0.5f64 * ((-theta1_dot + theta2_dot) * (-theta1_dot + theta2_dot)) * c2
-                + 0.5f64 * ((-theta2_dot + theta3_dot) * (-theta2_dot + theta3_dot)) * c3
+            0.5f64 * ((theta2_dot - theta1_dot) * (theta2_dot - theta1_dot)) * c2
+                + 0.5f64 * ((theta3_dot - theta2_dot) * (theta3_dot - theta2_dot)) * c3
                 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
         }
     }

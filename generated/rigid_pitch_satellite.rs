@@ -88,8 +88,8 @@ mod __lagrange_rigid_pitch_satellite {
                 ::core::primitive::f64,
                 1,
             >>::zeros();
-            forcing[0] = (-(3f64 * roll_inertia) + 3f64 * yaw_inertia) * theta.cos()
-                * (n0 * n0) * theta.sin();
+            forcing[0] = 3f64 * theta.cos() * (yaw_inertia - roll_inertia) * (n0 * n0)
+                * theta.sin();
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -115,16 +115,16 @@ mod __lagrange_rigid_pitch_satellite {
             let pitch_inertia = self.pitch_inertia;
             let yaw_inertia = self.yaw_inertia;
             let n0 = self.n0;
-            let tmp0 = -roll_inertia + pitch_inertia + yaw_inertia;
+            let tmp0 = roll_inertia + pitch_inertia - yaw_inertia;
             let tmp1 = theta.sin() * theta.sin();
-            let tmp2 = 0.5f64 * tmp0 * tmp1;
-            let tmp3 = -yaw_inertia + roll_inertia + pitch_inertia;
+            let tmp2 = pitch_inertia + yaw_inertia - roll_inertia;
+            let tmp3 = 0.5f64 * tmp2 * tmp1;
             let tmp4 = theta.cos() * theta.cos();
-            let tmp5 = 0.5f64 * tmp3 * tmp4;
+            let tmp5 = 0.5f64 * tmp4 * tmp0;
             0.5f64
-                * (-(3f64 * (tmp2 + tmp5)) + 0.5f64 * tmp0 * tmp4 + tmp2
-                    + 0.5f64 * (-pitch_inertia + roll_inertia + yaw_inertia) + tmp5
-                    + 0.5f64 * tmp3 * tmp1) * (n0 * n0)
+                * (0.5f64 * tmp0 * tmp1
+                    + 0.5f64 * (roll_inertia + yaw_inertia - pitch_inertia) + tmp3 + tmp5
+                    + 0.5f64 * tmp4 * tmp2 - 3f64 * (tmp3 + tmp5)) * (n0 * n0)
         }
         fn dissipation(
             &self,
@@ -205,8 +205,7 @@ mod __lagrange_rigid_pitch_satellite {
                 1,
                 1,
             >>::zeros();
-            stiffness[(0, 0)] = -(3f64 * yaw_inertia * tmp0)
-                + 3f64 * roll_inertia * tmp0;
+            stiffness[(0, 0)] = 3f64 * roll_inertia * tmp0 - 3f64 * yaw_inertia * tmp0;
             stiffness
         }
         fn linear_input(

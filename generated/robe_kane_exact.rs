@@ -157,8 +157,8 @@ mod __lagrange_robe_kane_exact {
             let tmp7 = psi3.cos();
             let tmp8 = 0.5f64 * tmp7 * m * p3;
             let tmp9 = -(0.5f64 * m * tmp1);
-            let tmp10 = -tmp3 * tmp7 * p3 + p1 * tmp2;
-            let tmp11 = 0.5f64 * tmp10 * m;
+            let tmp10 = p1 * tmp2 - tmp3 * tmp7 * p3;
+            let tmp11 = 0.5f64 * m * tmp10;
             let tmp12 = -(0.5f64 * m * p3 * tmp4);
             let tmp13 = 0.5f64 * m * p1;
             let tmp14 = tmp3 * tmp7 * tmp1 + tmp3 * p1 * tmp4;
@@ -173,58 +173,57 @@ mod __lagrange_robe_kane_exact {
             let tmp23 = tmp22 * tmp22;
             let tmp24 = th2.sin();
             let tmp25 = 0.5f64
-                * (-(2f64 * tmp18 * tmp20 * b * tmp22)
-                    + 2f64 * tmp18 * tmp20 * a * tmp22);
+                * (2f64 * tmp18 * tmp20 * a * tmp22 - 2f64 * tmp18 * tmp20 * b * tmp22);
             let tmp26 = c * tmp24;
-            let tmp27 = th1.cos();
-            let tmp28 = th1.sin();
-            let tmp29 = tmp27 * tmp24 * tmp22 + tmp20 * tmp28;
-            let tmp30 = -tmp28 * tmp24 * tmp22 + tmp27 * tmp20;
-            let tmp31 = tmp29 * tmp2 - tmp30 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
-            let tmp32 = -tmp27 * tmp20 * tmp24 + tmp28 * tmp22;
-            let tmp33 = tmp27 * tmp22 + tmp20 * tmp28 * tmp24;
-            let tmp34 = tmp32 * tmp2 - tmp33 * tmp3 * tmp4 + tmp18 * tmp20 * tmp3 * tmp7;
-            let tmp35 = tmp27 * tmp18 * tmp2 + tmp18 * tmp3 * tmp28 * tmp4
+            let tmp27 = th1.sin();
+            let tmp28 = th1.cos();
+            let tmp29 = tmp27 * tmp22 - tmp28 * tmp20 * tmp24;
+            let tmp30 = tmp28 * tmp22 + tmp20 * tmp27 * tmp24;
+            let tmp31 = tmp29 * tmp2 + tmp18 * tmp20 * tmp3 * tmp7 - tmp30 * tmp3 * tmp4;
+            let tmp32 = tmp28 * tmp18 * tmp2 + tmp18 * tmp3 * tmp27 * tmp4
                 + tmp3 * tmp7 * tmp24;
+            let tmp33 = tmp28 * tmp24 * tmp22 + tmp20 * tmp27;
+            let tmp34 = tmp28 * tmp20 - tmp27 * tmp24 * tmp22;
+            let tmp35 = tmp33 * tmp2 - tmp34 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
             let tmp36 = 0.5f64
-                * (-(2f64 * tmp31 * tmp18 * b * tmp22) + 2f64 * tmp34 * tmp18 * tmp20 * a
-                    + 2f64 * tmp35 * c * tmp24);
-            let tmp37 = tmp30 * tmp7 - tmp18 * tmp22 * tmp4;
-            let tmp38 = tmp33 * tmp7 + tmp18 * tmp20 * tmp4;
-            let tmp39 = -tmp18 * tmp7 * tmp28 + tmp24 * tmp4;
+                * (2f64 * tmp31 * tmp18 * tmp20 * a + 2f64 * tmp32 * c * tmp24
+                    - 2f64 * tmp35 * tmp18 * b * tmp22);
+            let tmp37 = tmp30 * tmp7 + tmp18 * tmp20 * tmp4;
+            let tmp38 = tmp24 * tmp4 - tmp18 * tmp7 * tmp27;
+            let tmp39 = tmp34 * tmp7 - tmp18 * tmp22 * tmp4;
             let tmp40 = 0.5f64
-                * (-(2f64 * tmp37 * tmp18 * b * tmp22) + 2f64 * tmp38 * tmp18 * tmp20 * a
-                    + 2f64 * tmp39 * c * tmp24);
+                * (2f64 * tmp37 * tmp18 * tmp20 * a + 2f64 * c * tmp24 * tmp38
+                    - 2f64 * tmp39 * tmp18 * b * tmp22);
             let tmp41 = 0.5f64
-                * (-(2f64 * tmp29 * tmp18 * b * tmp22) + 2f64 * tmp32 * tmp18 * tmp20 * a
-                    + 2f64 * tmp27 * tmp18 * c * tmp24);
-            let tmp42 = 0.5f64 * (2f64 * tmp34 * a * tmp22 + 2f64 * tmp31 * tmp20 * b);
-            let tmp43 = 0.5f64 * (2f64 * tmp37 * tmp20 * b + 2f64 * tmp38 * a * tmp22);
-            let tmp44 = 0.5f64 * (2f64 * tmp32 * a * tmp22 + 2f64 * tmp29 * tmp20 * b);
-            let tmp45 = tmp35 * c;
-            let tmp46 = tmp39 * c;
-            let tmp47 = tmp27 * tmp18 * c;
+                * (2f64 * tmp28 * tmp18 * c * tmp24 + 2f64 * tmp18 * tmp20 * a * tmp29
+                    - 2f64 * tmp33 * tmp18 * b * tmp22);
+            let tmp42 = 0.5f64 * (2f64 * tmp35 * tmp20 * b + 2f64 * tmp31 * a * tmp22);
+            let tmp43 = 0.5f64 * (2f64 * tmp39 * tmp20 * b + 2f64 * tmp37 * a * tmp22);
+            let tmp44 = 0.5f64 * (2f64 * tmp33 * tmp20 * b + 2f64 * a * tmp29 * tmp22);
+            let tmp45 = tmp32 * c;
+            let tmp46 = c * tmp38;
+            let tmp47 = tmp28 * tmp18 * c;
             let tmp48 = tmp3 * tmp3;
             let tmp49 = tmp7 * tmp7;
             let tmp50 = tmp4 * tmp4;
-            let tmp51 = 0.25f64
-                * (-(2f64 * tmp10 * p3 * tmp4) + 2f64 * tmp16 * tmp14
-                    + 2f64 * tmp5 * tmp7 * p3) * m
+            let tmp51 = 0.5f64
+                * (2f64 * tmp39 * tmp35 * b + 2f64 * tmp37 * tmp31 * a
+                    + 2f64 * tmp32 * c * tmp38)
+                + 0.25f64
+                    * (2f64 * tmp16 * tmp14 + 2f64 * tmp5 * tmp7 * p3
+                        - 2f64 * tmp10 * p3 * tmp4) * m
                 + 0.5f64
-                    * (-(2f64 * tmp3 * tmp7 * b * tmp4) + 2f64 * tmp3 * tmp7 * a * tmp4)
-                + 0.5f64
-                    * (2f64 * tmp34 * tmp38 * a + 2f64 * tmp37 * tmp31 * b
-                        + 2f64 * tmp39 * tmp35 * c);
-            let tmp52 = 0.25f64 * (-(2f64 * tmp5 * tmp1) + 2f64 * tmp10 * p1) * m
-                + 0.5f64
-                    * (2f64 * tmp34 * tmp32 * a + 2f64 * tmp31 * tmp29 * b
-                        + 2f64 * tmp27 * tmp35 * tmp18 * c) + c * tmp2;
+                    * (2f64 * tmp3 * tmp7 * a * tmp4 - 2f64 * tmp3 * tmp7 * b * tmp4);
+            let tmp52 = 0.5f64
+                * (2f64 * tmp35 * tmp33 * b + 2f64 * tmp31 * a * tmp29
+                    + 2f64 * tmp28 * tmp32 * tmp18 * c)
+                + 0.25f64 * (2f64 * p1 * tmp10 - 2f64 * tmp5 * tmp1) * m + c * tmp2;
             let tmp53 = p3 * p3;
             let tmp54 = 0.25f64 * (-(2f64 * tmp7 * tmp1 * p3) - 2f64 * p1 * p3 * tmp4)
                 * m
                 + 0.5f64
-                    * (2f64 * tmp37 * tmp29 * b + 2f64 * tmp38 * tmp32 * a
-                        + 2f64 * tmp39 * tmp27 * tmp18 * c);
+                    * (2f64 * tmp39 * tmp33 * b + 2f64 * tmp37 * a * tmp29
+                        + 2f64 * tmp28 * tmp18 * c * tmp38);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
@@ -266,11 +265,11 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(6, 4)] = tmp42;
             mass_matrix[(6, 5)] = tmp45;
             mass_matrix[(6, 6)] = 0.5f64
-                * (2f64 * (tmp34 * tmp34) * a + 2f64 * (tmp31 * tmp31) * b
-                    + 2f64 * (tmp35 * tmp35) * c)
+                * (2f64 * (tmp35 * tmp35) * b + 2f64 * (tmp31 * tmp31) * a
+                    + 2f64 * (tmp32 * tmp32) * c)
                 + 0.25f64
-                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp10 * tmp10)
-                        + 2f64 * (tmp14 * tmp14)) * m
+                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp14 * tmp14)
+                        + 2f64 * (tmp10 * tmp10)) * m
                 + 0.5f64
                     * (2f64 * tmp48 * tmp49 * a + 2f64 * tmp48 * b * tmp50
                         + 2f64 * c * (tmp2 * tmp2));
@@ -284,8 +283,8 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(7, 5)] = tmp46;
             mass_matrix[(7, 6)] = tmp51;
             mass_matrix[(7, 7)] = 0.5f64
-                * (2f64 * (tmp37 * tmp37) * b + 2f64 * (tmp38 * tmp38) * a
-                    + 2f64 * (tmp39 * tmp39) * c)
+                * (2f64 * (tmp39 * tmp39) * b + 2f64 * (tmp37 * tmp37) * a
+                    + 2f64 * (tmp38 * tmp38) * c)
                 + 0.25f64
                     * (2f64 * (tmp16 * tmp16) + 2f64 * tmp49 * tmp53
                         + 2f64 * tmp53 * tmp50) * m
@@ -299,8 +298,8 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(8, 6)] = tmp52;
             mass_matrix[(8, 7)] = tmp54;
             mass_matrix[(8, 8)] = 0.5f64
-                * (2f64 * (tmp32 * tmp32) * a + 2f64 * (tmp29 * tmp29) * b
-                    + 2f64 * (tmp27 * tmp27) * tmp19 * c)
+                * (2f64 * (tmp33 * tmp33) * b + 2f64 * (tmp29 * tmp29) * a
+                    + 2f64 * (tmp28 * tmp28) * tmp19 * c)
                 + 0.25f64 * (2f64 * (tmp1 * tmp1) + 2f64 * (p1 * p1)) * m + c;
             mass_matrix
         }
@@ -372,8 +371,8 @@ mod __lagrange_robe_kane_exact {
             let tmp7 = psi3.cos();
             let tmp8 = 0.5f64 * tmp7 * m * p3;
             let tmp9 = -(0.5f64 * m * tmp1);
-            let tmp10 = -tmp3 * tmp7 * p3 + p1 * tmp2;
-            let tmp11 = 0.5f64 * tmp10 * m;
+            let tmp10 = p1 * tmp2 - tmp3 * tmp7 * p3;
+            let tmp11 = 0.5f64 * m * tmp10;
             let tmp12 = -(0.5f64 * m * p3 * tmp4);
             let tmp13 = 0.5f64 * m * p1;
             let tmp14 = tmp3 * tmp7 * tmp1 + tmp3 * p1 * tmp4;
@@ -388,197 +387,197 @@ mod __lagrange_robe_kane_exact {
             let tmp23 = tmp22 * tmp22;
             let tmp24 = th2.sin();
             let tmp25 = 0.5f64
-                * (-(2f64 * tmp18 * tmp20 * b * tmp22)
-                    + 2f64 * tmp18 * tmp20 * a * tmp22);
+                * (2f64 * tmp18 * tmp20 * a * tmp22 - 2f64 * tmp18 * tmp20 * b * tmp22);
             let tmp26 = c * tmp24;
-            let tmp27 = th1.cos();
-            let tmp28 = th1.sin();
-            let tmp29 = tmp27 * tmp24 * tmp22 + tmp20 * tmp28;
-            let tmp30 = -tmp28 * tmp24 * tmp22 + tmp27 * tmp20;
-            let tmp31 = tmp29 * tmp2 - tmp30 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
-            let tmp32 = -tmp27 * tmp20 * tmp24 + tmp28 * tmp22;
-            let tmp33 = tmp27 * tmp22 + tmp20 * tmp28 * tmp24;
-            let tmp34 = tmp32 * tmp2 - tmp33 * tmp3 * tmp4 + tmp18 * tmp20 * tmp3 * tmp7;
-            let tmp35 = tmp27 * tmp18 * tmp2 + tmp18 * tmp3 * tmp28 * tmp4
+            let tmp27 = th1.sin();
+            let tmp28 = th1.cos();
+            let tmp29 = tmp27 * tmp22 - tmp28 * tmp20 * tmp24;
+            let tmp30 = tmp28 * tmp22 + tmp20 * tmp27 * tmp24;
+            let tmp31 = tmp29 * tmp2 + tmp18 * tmp20 * tmp3 * tmp7 - tmp30 * tmp3 * tmp4;
+            let tmp32 = tmp28 * tmp18 * tmp2 + tmp18 * tmp3 * tmp27 * tmp4
                 + tmp3 * tmp7 * tmp24;
+            let tmp33 = tmp28 * tmp24 * tmp22 + tmp20 * tmp27;
+            let tmp34 = tmp28 * tmp20 - tmp27 * tmp24 * tmp22;
+            let tmp35 = tmp33 * tmp2 - tmp34 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
             let tmp36 = 0.5f64
-                * (-(2f64 * tmp31 * tmp18 * b * tmp22) + 2f64 * tmp34 * tmp18 * tmp20 * a
-                    + 2f64 * tmp35 * c * tmp24);
-            let tmp37 = tmp30 * tmp7 - tmp18 * tmp22 * tmp4;
-            let tmp38 = tmp33 * tmp7 + tmp18 * tmp20 * tmp4;
-            let tmp39 = -tmp18 * tmp7 * tmp28 + tmp24 * tmp4;
+                * (2f64 * tmp31 * tmp18 * tmp20 * a + 2f64 * tmp32 * c * tmp24
+                    - 2f64 * tmp35 * tmp18 * b * tmp22);
+            let tmp37 = tmp30 * tmp7 + tmp18 * tmp20 * tmp4;
+            let tmp38 = tmp24 * tmp4 - tmp18 * tmp7 * tmp27;
+            let tmp39 = tmp34 * tmp7 - tmp18 * tmp22 * tmp4;
             let tmp40 = 0.5f64
-                * (-(2f64 * tmp37 * tmp18 * b * tmp22) + 2f64 * tmp38 * tmp18 * tmp20 * a
-                    + 2f64 * tmp39 * c * tmp24);
+                * (2f64 * tmp37 * tmp18 * tmp20 * a + 2f64 * c * tmp24 * tmp38
+                    - 2f64 * tmp39 * tmp18 * b * tmp22);
             let tmp41 = 0.5f64
-                * (-(2f64 * tmp29 * tmp18 * b * tmp22) + 2f64 * tmp32 * tmp18 * tmp20 * a
-                    + 2f64 * tmp27 * tmp18 * c * tmp24);
-            let tmp42 = 0.5f64 * (2f64 * tmp34 * a * tmp22 + 2f64 * tmp31 * tmp20 * b);
-            let tmp43 = 0.5f64 * (2f64 * tmp37 * tmp20 * b + 2f64 * tmp38 * a * tmp22);
-            let tmp44 = 0.5f64 * (2f64 * tmp32 * a * tmp22 + 2f64 * tmp29 * tmp20 * b);
-            let tmp45 = tmp35 * c;
-            let tmp46 = tmp39 * c;
-            let tmp47 = tmp27 * tmp18 * c;
-            let tmp48 = tmp34 * tmp34;
+                * (2f64 * tmp28 * tmp18 * c * tmp24 + 2f64 * tmp18 * tmp20 * a * tmp29
+                    - 2f64 * tmp33 * tmp18 * b * tmp22);
+            let tmp42 = 0.5f64 * (2f64 * tmp35 * tmp20 * b + 2f64 * tmp31 * a * tmp22);
+            let tmp43 = 0.5f64 * (2f64 * tmp39 * tmp20 * b + 2f64 * tmp37 * a * tmp22);
+            let tmp44 = 0.5f64 * (2f64 * tmp33 * tmp20 * b + 2f64 * a * tmp29 * tmp22);
+            let tmp45 = tmp32 * c;
+            let tmp46 = c * tmp38;
+            let tmp47 = tmp28 * tmp18 * c;
+            let tmp48 = tmp35 * tmp35;
             let tmp49 = tmp31 * tmp31;
-            let tmp50 = tmp35 * tmp35;
+            let tmp50 = tmp32 * tmp32;
             let tmp51 = tmp3 * tmp3;
             let tmp52 = tmp7 * tmp7;
             let tmp53 = tmp4 * tmp4;
             let tmp54 = tmp2 * tmp2;
-            let tmp55 = 0.25f64
-                * (-(2f64 * tmp10 * p3 * tmp4) + 2f64 * tmp16 * tmp14
-                    + 2f64 * tmp5 * tmp7 * p3) * m
+            let tmp55 = 0.5f64
+                * (2f64 * tmp39 * tmp35 * b + 2f64 * tmp37 * tmp31 * a
+                    + 2f64 * tmp32 * c * tmp38)
+                + 0.25f64
+                    * (2f64 * tmp16 * tmp14 + 2f64 * tmp5 * tmp7 * p3
+                        - 2f64 * tmp10 * p3 * tmp4) * m
                 + 0.5f64
-                    * (-(2f64 * tmp3 * tmp7 * b * tmp4) + 2f64 * tmp3 * tmp7 * a * tmp4)
-                + 0.5f64
-                    * (2f64 * tmp34 * tmp38 * a + 2f64 * tmp37 * tmp31 * b
-                        + 2f64 * tmp39 * tmp35 * c);
-            let tmp56 = 0.25f64 * (-(2f64 * tmp5 * tmp1) + 2f64 * tmp10 * p1) * m
-                + 0.5f64
-                    * (2f64 * tmp34 * tmp32 * a + 2f64 * tmp31 * tmp29 * b
-                        + 2f64 * tmp27 * tmp35 * tmp18 * c) + c * tmp2;
+                    * (2f64 * tmp3 * tmp7 * a * tmp4 - 2f64 * tmp3 * tmp7 * b * tmp4);
+            let tmp56 = 0.5f64
+                * (2f64 * tmp35 * tmp33 * b + 2f64 * tmp31 * a * tmp29
+                    + 2f64 * tmp28 * tmp32 * tmp18 * c)
+                + 0.25f64 * (2f64 * p1 * tmp10 - 2f64 * tmp5 * tmp1) * m + c * tmp2;
             let tmp57 = p3 * p3;
             let tmp58 = 0.25f64 * (-(2f64 * tmp7 * tmp1 * p3) - 2f64 * p1 * p3 * tmp4)
                 * m
                 + 0.5f64
-                    * (2f64 * tmp37 * tmp29 * b + 2f64 * tmp38 * tmp32 * a
-                        + 2f64 * tmp39 * tmp27 * tmp18 * c);
+                    * (2f64 * tmp39 * tmp33 * b + 2f64 * tmp37 * a * tmp29
+                        + 2f64 * tmp28 * tmp18 * c * tmp38);
             let tmp59 = psi1.cos();
             let tmp60 = psi1.sin();
             let tmp61 = tmp59 * tmp2 * tmp4 + tmp7 * tmp60;
             let tmp62 = tmp61 * p3 - tmp59 * tmp3 * tmp1;
             let tmp63 = 1f64 / radius;
-            let tmp64 = -tmp59 * tmp7 * tmp2 + tmp60 * tmp4;
-            let tmp65 = tmp64 * omega_orbit + tmp3 * tmp7 * psi1_dot + psi2_dot * tmp4;
-            let tmp66 = tmp61 * omega_orbit - tmp3 * psi1_dot * tmp4 + tmp7 * psi2_dot;
-            let tmp67 = tmp65 * tmp1 - tmp66 * p1 + p3_dot;
-            let tmp68 = tmp59 * tmp3 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
-            let tmp69 = tmp68 * p1 - tmp65 * p3 + p2_dot;
-            let tmp70 = -tmp60 * tmp2 * tmp4 + tmp59 * tmp7;
-            let tmp71 = tmp70 * p3 * omega_orbit + tmp3 * tmp1 * tmp60 * omega_orbit;
-            let tmp72 = (-tmp60 * tmp4 + tmp59 * tmp7 * tmp2) * omega_orbit
-                - tmp3 * tmp7 * psi1_dot - psi2_dot * tmp4;
-            let tmp73 = tmp59 * tmp3 * tmp4 * omega_orbit + psi1_dot * tmp2 * tmp4;
-            let tmp74 = -tmp59 * tmp2 * omega_orbit + tmp3 * psi1_dot;
-            let tmp75 = tmp73 * p3 - tmp74 * tmp1;
-            let tmp76 = 1f64 / radius.powi(4);
-            let tmp77 = a + b + c;
-            let tmp78 = 0.5f64 * tmp32 * p3 + 0.5f64 * tmp33 * tmp1
-                + 0.5f64 * tmp18 * tmp20 * p1;
-            let tmp79 = 1f64 / (radius * radius);
-            let tmp80 = -(0.5f64 * tmp18 * tmp1 * tmp28) + 0.5f64 * tmp27 * tmp18 * p3
-                + 0.5f64 * p1 * tmp24;
-            let tmp81 = 0.5f64 * tmp30 * tmp1 + 0.5f64 * tmp29 * p3
+            let tmp64 = tmp59 * tmp3 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
+            let tmp65 = tmp60 * tmp4 - tmp59 * tmp7 * tmp2;
+            let tmp66 = tmp65 * omega_orbit + tmp3 * tmp7 * psi1_dot + psi2_dot * tmp4;
+            let tmp67 = tmp64 * p1 + p2_dot - tmp66 * p3;
+            let tmp68 = tmp61 * omega_orbit + tmp7 * psi2_dot - tmp3 * psi1_dot * tmp4;
+            let tmp69 = tmp66 * tmp1 + p3_dot - tmp68 * p1;
+            let tmp70 = 0.5f64 * tmp31 * tmp18 * tmp20 / radius
+                + 0.5f64 * tmp32 * tmp24 / radius
+                - 0.5f64 * tmp35 * tmp18 * tmp22 / radius;
+            let tmp71 = 1f64 / radius.powi(3);
+            let tmp72 = a + b + c;
+            let tmp73 = tmp48 * b + tmp49 * a + tmp50 * c;
+            let tmp74 = tmp51 * tmp52 * a + tmp51 * b * tmp53 + c * tmp54;
+            let tmp75 = 1f64 / radius.powi(4);
+            let tmp76 = 0.5f64 * tmp3 * tmp1 * tmp4 / radius
+                - 0.5f64 * tmp3 * tmp7 * p1 / radius - 0.5f64 * p3 * tmp2 / radius;
+            let tmp77 = 1f64 / (radius * radius);
+            let tmp78 = 0.5f64 * tmp34 * tmp1 + 0.5f64 * tmp33 * p3
                 - 0.5f64 * tmp18 * p1 * tmp22;
-            let tmp82 = tmp78 * tmp34 / radius + tmp81 * tmp31 / radius
-                + tmp80 * tmp35 / radius;
-            let tmp83 = 0.5f64 * tmp34 * tmp18 * tmp20 / radius
-                + 0.5f64 * tmp35 * tmp24 / radius
-                - 0.5f64 * tmp31 * tmp18 * tmp22 / radius;
-            let tmp84 = -(0.5f64 * tmp3 * tmp7 * p1 / radius)
-                - 0.5f64 * p3 * tmp2 / radius + 0.5f64 * tmp3 * tmp1 * tmp4 / radius;
-            let tmp85 = 1f64 / radius.powi(3);
-            let tmp86 = tmp48 * a + tmp49 * b + tmp50 * c;
-            let tmp87 = tmp51 * tmp52 * a + tmp51 * b * tmp53 + c * tmp54;
-            let tmp88 = -tmp64 * p3 + tmp59 * tmp3 * p1;
-            let tmp89 = tmp66 * p3 - tmp68 * tmp1 + p1_dot;
-            let tmp90 = -tmp59 * tmp3 * tmp7 * omega_orbit - tmp7 * psi1_dot * tmp2;
-            let tmp91 = tmp74 * p1 - tmp90 * p3;
-            let tmp92 = 0.5f64 * tmp34 * tmp33 / radius + 0.5f64 * tmp31 * tmp30 / radius
-                - 0.5f64 * tmp35 * tmp18 * tmp28 / radius;
+            let tmp79 = 0.5f64 * tmp30 * tmp1 + 0.5f64 * tmp18 * tmp20 * p1
+                + 0.5f64 * p3 * tmp29;
+            let tmp80 = 0.5f64 * tmp28 * tmp18 * p3 + 0.5f64 * p1 * tmp24
+                - 0.5f64 * tmp18 * tmp1 * tmp27;
+            let tmp81 = tmp78 * tmp35 / radius + tmp79 * tmp31 / radius
+                + tmp80 * tmp32 / radius;
+            let tmp82 = tmp59 * tmp3 * tmp4 * omega_orbit + psi1_dot * tmp2 * tmp4;
+            let tmp83 = tmp3 * psi1_dot - tmp59 * tmp2 * omega_orbit;
+            let tmp84 = tmp82 * p3 - tmp83 * tmp1;
+            let tmp85 = tmp59 * tmp7 - tmp60 * tmp2 * tmp4;
+            let tmp86 = tmp85 * p3 * omega_orbit + tmp3 * tmp1 * tmp60 * omega_orbit;
+            let tmp87 = (tmp59 * tmp7 * tmp2 - tmp60 * tmp4) * omega_orbit
+                - tmp3 * tmp7 * psi1_dot - psi2_dot * tmp4;
+            let tmp88 = tmp68 * p3 + p1_dot - tmp64 * tmp1;
+            let tmp89 = tmp59 * tmp3 * p1 - p3 * tmp65;
+            let tmp90 = 0.5f64 * tmp35 * tmp34 / radius + 0.5f64 * tmp31 * tmp30 / radius
+                - 0.5f64 * tmp32 * tmp18 * tmp27 / radius;
+            let tmp91 = -tmp59 * tmp3 * tmp7 * omega_orbit - tmp7 * psi1_dot * tmp2;
+            let tmp92 = tmp83 * p1 - tmp91 * p3;
             let tmp93 = tmp59 * tmp4 + tmp7 * tmp60 * tmp2;
             let tmp94 = -tmp93 * p3 * omega_orbit - tmp3 * p1 * tmp60 * omega_orbit;
-            let tmp95 = tmp64 * tmp1 - tmp61 * p1;
-            let tmp96 = tmp66 * tmp1 - tmp72 * p1;
-            let tmp97 = tmp90 * tmp1 - tmp73 * p1;
-            let tmp98 = tmp93 * tmp1 * omega_orbit - tmp70 * p1 * omega_orbit;
-            let tmp99 = 0.5f64 * tmp34 * tmp32 / radius + 0.5f64 * tmp31 * tmp29 / radius
-                + 0.5f64 * tmp27 * tmp35 * tmp18 / radius;
-            let tmp100 = tmp30 * tmp61 + tmp29 * tmp59 * tmp3 - tmp64 * tmp18 * tmp22;
-            let tmp101 = tmp32 * tmp59 * tmp3 + tmp64 * tmp18 * tmp20 + tmp33 * tmp61;
-            let tmp102 = tmp64 * tmp24 - tmp18 * tmp61 * tmp28
-                + tmp27 * tmp18 * tmp59 * tmp3;
-            let tmp103 = tmp65 * tmp18 * tmp20 + tmp66 * tmp33 + tmp32 * tmp68
+            let tmp95 = tmp1 * tmp65 - tmp61 * p1;
+            let tmp96 = tmp68 * tmp1 - tmp87 * p1;
+            let tmp97 = tmp91 * tmp1 - tmp82 * p1;
+            let tmp98 = 0.5f64 * tmp35 * tmp33 / radius + 0.5f64 * tmp31 * tmp29 / radius
+                + 0.5f64 * tmp28 * tmp32 * tmp18 / radius;
+            let tmp99 = tmp93 * tmp1 * omega_orbit - tmp85 * p1 * omega_orbit;
+            let tmp100 = -tmp28 * tmp24 * tmp22 - tmp20 * tmp27;
+            let tmp101 = tmp68 * tmp100 + tmp34 * tmp64;
+            let tmp102 = tmp68 * tmp34 + tmp33 * tmp64 + tmp20 * th2_dot
+                - tmp66 * tmp18 * tmp22 - tmp18 * th1_dot * tmp22;
+            let tmp103 = tmp28 * tmp20 * tmp24 - tmp27 * tmp22;
+            let tmp104 = tmp68 * tmp103 + tmp30 * tmp64;
+            let tmp105 = tmp68 * tmp30 + tmp66 * tmp18 * tmp20 + tmp64 * tmp29
                 + tmp18 * tmp20 * th1_dot + th2_dot * tmp22;
-            let tmp104 = -tmp28 * tmp22 + tmp27 * tmp20 * tmp24;
-            let tmp105 = tmp66 * tmp104 + tmp33 * tmp68;
-            let tmp106 = tmp65 * tmp24 - tmp66 * tmp18 * tmp28 + tmp27 * tmp18 * tmp68
-                + th1_dot * tmp24 + th3_dot;
-            let tmp107 = -tmp66 * tmp27 * tmp18 - tmp18 * tmp68 * tmp28;
-            let tmp108 = -tmp27 * tmp24 * tmp22 - tmp20 * tmp28;
-            let tmp109 = tmp66 * tmp108 + tmp30 * tmp68;
-            let tmp110 = tmp66 * tmp30 + tmp29 * tmp68 - tmp65 * tmp18 * tmp22
-                - tmp18 * th1_dot * tmp22 + tmp20 * th2_dot;
-            let tmp111 = 0.5f64 * tmp104 * tmp1 + 0.5f64 * tmp33 * p3;
-            let tmp112 = 0.5f64 * tmp108 * tmp1 + 0.5f64 * tmp30 * p3;
-            let tmp113 = -(0.5f64 * tmp27 * tmp18 * tmp1) - 0.5f64 * tmp18 * p3 * tmp28;
-            let tmp114 = tmp33 * tmp2 - tmp104 * tmp3 * tmp4;
-            let tmp115 = tmp30 * tmp2 - tmp108 * tmp3 * tmp4;
-            let tmp116 = -tmp18 * tmp28 * tmp2 + tmp27 * tmp18 * tmp3 * tmp4;
-            let tmp117 = tmp78 * tmp114 / radius + tmp34 * tmp111 / radius
-                + tmp112 * tmp31 / radius + tmp81 * tmp115 / radius
-                + tmp113 * tmp35 / radius + tmp80 * tmp116 / radius;
-            let tmp118 = -(5f64 * tmp82) + 1f64;
-            let tmp119 = -tmp27 * tmp22 - tmp20 * tmp28 * tmp24;
-            let tmp120 = tmp66 * tmp119 + tmp104 * tmp68 - tmp65 * tmp18 * tmp20
+            let tmp106 = tmp66 * tmp24 + tmp28 * tmp18 * tmp64 + th1_dot * tmp24
+                + th3_dot - tmp68 * tmp18 * tmp27;
+            let tmp107 = -tmp68 * tmp28 * tmp18 - tmp18 * tmp64 * tmp27;
+            let tmp108 = tmp30 * tmp61 + tmp18 * tmp20 * tmp65 + tmp59 * tmp3 * tmp29;
+            let tmp109 = tmp28 * tmp18 * tmp59 * tmp3 + tmp24 * tmp65
+                - tmp18 * tmp61 * tmp27;
+            let tmp110 = tmp34 * tmp61 + tmp33 * tmp59 * tmp3 - tmp18 * tmp22 * tmp65;
+            let tmp111 = 0.5f64 * tmp100 * tmp1 + 0.5f64 * tmp34 * p3;
+            let tmp112 = tmp34 * tmp2 - tmp100 * tmp3 * tmp4;
+            let tmp113 = 0.5f64 * tmp103 * tmp1 + 0.5f64 * tmp30 * p3;
+            let tmp114 = tmp30 * tmp2 - tmp103 * tmp3 * tmp4;
+            let tmp115 = -(0.5f64 * tmp28 * tmp18 * tmp1) - 0.5f64 * tmp18 * p3 * tmp27;
+            let tmp116 = tmp28 * tmp18 * tmp3 * tmp4 - tmp18 * tmp27 * tmp2;
+            let tmp117 = tmp111 * tmp35 / radius + tmp78 * tmp112 / radius
+                + tmp113 * tmp31 / radius + tmp79 * tmp114 / radius
+                + tmp115 * tmp32 / radius + tmp116 * tmp80 / radius;
+            let tmp118 = -(5f64 * tmp81) + 1f64;
+            let tmp119 = tmp87 * tmp30 + tmp68 * tmp18 * tmp20;
+            let tmp120 = tmp68 * tmp24 - tmp87 * tmp18 * tmp27;
+            let tmp121 = tmp87 * tmp34 - tmp68 * tmp18 * tmp22;
+            let tmp122 = -tmp28 * tmp22 - tmp20 * tmp27 * tmp24;
+            let tmp123 = tmp68 * tmp122 + tmp103 * tmp64 - tmp66 * tmp18 * tmp20
                 - tmp18 * tmp20 * th1_dot - th2_dot * tmp22;
-            let tmp121 = tmp65 * tmp24 * tmp22 - tmp66 * tmp18 * tmp28 * tmp22
-                + tmp27 * tmp18 * tmp68 * tmp22 + th1_dot * tmp24 * tmp22;
-            let tmp122 = tmp65 * tmp18 + tmp66 * tmp28 * tmp24 - tmp27 * tmp68 * tmp24
-                + tmp18 * th1_dot;
-            let tmp123 = tmp66 * tmp18 * tmp20 * tmp28 - tmp65 * tmp20 * tmp24
-                - tmp27 * tmp18 * tmp20 * tmp68 - tmp20 * th1_dot * tmp24;
-            let tmp124 = tmp72 * tmp30 - tmp66 * tmp18 * tmp22;
-            let tmp125 = tmp72 * tmp33 + tmp66 * tmp18 * tmp20;
-            let tmp126 = tmp66 * tmp24 - tmp72 * tmp18 * tmp28;
-            let tmp127 = tmp74 * tmp29 + tmp30 * tmp73 - tmp90 * tmp18 * tmp22;
-            let tmp128 = tmp32 * tmp74 + tmp90 * tmp18 * tmp20 + tmp33 * tmp73;
-            let tmp129 = tmp90 * tmp24 + tmp74 * tmp27 * tmp18 - tmp18 * tmp73 * tmp28;
-            let tmp130 = tmp30 * tmp70 * omega_orbit - tmp29 * tmp3 * tmp60 * omega_orbit
+            let tmp124 = tmp68 * tmp18 * tmp20 * tmp27 - tmp66 * tmp20 * tmp24
+                - tmp28 * tmp18 * tmp20 * tmp64 - tmp20 * th1_dot * tmp24;
+            let tmp125 = tmp68 * tmp27 * tmp24 + tmp66 * tmp18 + tmp18 * th1_dot
+                - tmp28 * tmp64 * tmp24;
+            let tmp126 = tmp66 * tmp24 * tmp22 + tmp28 * tmp18 * tmp64 * tmp22
+                + th1_dot * tmp24 * tmp22 - tmp68 * tmp18 * tmp27 * tmp22;
+            let tmp127 = tmp91 * tmp18 * tmp20 + tmp30 * tmp82 + tmp83 * tmp29;
+            let tmp128 = tmp91 * tmp24 + tmp28 * tmp18 * tmp83 - tmp18 * tmp82 * tmp27;
+            let tmp129 = tmp34 * tmp82 + tmp33 * tmp83 - tmp91 * tmp18 * tmp22;
+            let tmp130 = tmp30 * tmp85 * omega_orbit
+                + tmp18 * tmp20 * tmp93 * omega_orbit
+                - tmp3 * tmp29 * tmp60 * omega_orbit;
+            let tmp131 = tmp93 * tmp24 * omega_orbit
+                - tmp28 * tmp18 * tmp3 * tmp60 * omega_orbit
+                - tmp18 * tmp85 * tmp27 * omega_orbit;
+            let tmp132 = tmp34 * tmp85 * omega_orbit - tmp33 * tmp3 * tmp60 * omega_orbit
                 - tmp18 * tmp93 * tmp22 * omega_orbit;
-            let tmp131 = tmp70 * tmp33 * omega_orbit - tmp32 * tmp3 * tmp60 * omega_orbit
-                + tmp18 * tmp20 * tmp93 * omega_orbit;
-            let tmp132 = tmp93 * tmp24 * omega_orbit
-                - tmp70 * tmp18 * tmp28 * omega_orbit
-                - tmp27 * tmp18 * tmp3 * tmp60 * omega_orbit;
-            let tmp133 = -(0.5f64 * tmp27 * tmp18 * tmp20 * p3)
-                - 0.5f64 * tmp20 * p1 * tmp24 + 0.5f64 * tmp18 * tmp20 * tmp1 * tmp28;
-            let tmp134 = -(0.5f64 * tmp18 * tmp1 * tmp28 * tmp22)
-                + 0.5f64 * tmp27 * tmp18 * p3 * tmp22 + 0.5f64 * p1 * tmp24 * tmp22;
-            let tmp135 = 0.5f64 * tmp1 * tmp28 * tmp24 - 0.5f64 * tmp27 * p3 * tmp24
-                + 0.5f64 * tmp18 * p1;
-            let tmp136 = -tmp27 * tmp18 * tmp20 * tmp2
-                - tmp18 * tmp20 * tmp3 * tmp28 * tmp4 - tmp20 * tmp3 * tmp7 * tmp24;
-            let tmp137 = tmp27 * tmp18 * tmp22 * tmp2
-                + tmp18 * tmp3 * tmp28 * tmp22 * tmp4 + tmp3 * tmp7 * tmp24 * tmp22;
-            let tmp138 = -tmp27 * tmp24 * tmp2 - tmp3 * tmp28 * tmp24 * tmp4
-                + tmp18 * tmp3 * tmp7;
-            let tmp139 = tmp78 * tmp136 / radius + tmp34 * tmp133 / radius
-                + tmp81 * tmp137 / radius + tmp31 * tmp134 / radius
-                + tmp135 * tmp35 / radius + tmp138 * tmp80 / radius;
-            let tmp140 = 0.5f64 * tmp119 * tmp1 + 0.5f64 * tmp104 * p3
+            let tmp133 = tmp28 * tmp18 * tmp22 * tmp2
+                + tmp18 * tmp3 * tmp27 * tmp22 * tmp4 + tmp3 * tmp7 * tmp24 * tmp22;
+            let tmp134 = 0.5f64 * tmp28 * tmp18 * p3 * tmp22
+                + 0.5f64 * p1 * tmp24 * tmp22 - 0.5f64 * tmp18 * tmp1 * tmp27 * tmp22;
+            let tmp135 = -tmp28 * tmp18 * tmp20 * tmp2
+                - tmp18 * tmp20 * tmp3 * tmp27 * tmp4 - tmp20 * tmp3 * tmp7 * tmp24;
+            let tmp136 = 0.5f64 * tmp1 * tmp27 * tmp24 + 0.5f64 * tmp18 * p1
+                - 0.5f64 * tmp28 * p3 * tmp24;
+            let tmp137 = 0.5f64 * tmp18 * tmp20 * tmp1 * tmp27
+                - 0.5f64 * tmp28 * tmp18 * tmp20 * p3 - 0.5f64 * tmp20 * p1 * tmp24;
+            let tmp138 = tmp18 * tmp3 * tmp7 - tmp28 * tmp24 * tmp2
+                - tmp3 * tmp27 * tmp24 * tmp4;
+            let tmp139 = tmp78 * tmp133 / radius + tmp35 * tmp134 / radius
+                + tmp79 * tmp135 / radius + tmp136 * tmp32 / radius
+                + tmp31 * tmp137 / radius + tmp80 * tmp138 / radius;
+            let tmp140 = 0.5f64 * tmp122 * tmp1 + 0.5f64 * tmp103 * p3
                 - 0.5f64 * tmp18 * tmp20 * p1;
-            let tmp141 = tmp104 * tmp2 - tmp119 * tmp3 * tmp4
+            let tmp141 = tmp103 * tmp2 - tmp122 * tmp3 * tmp4
                 - tmp18 * tmp20 * tmp3 * tmp7;
-            let tmp142 = tmp78 * tmp31 / radius + tmp34 * tmp81 / radius
-                + tmp140 * tmp31 / radius + tmp81 * tmp141 / radius;
-            let tmp143 = -tmp33 * tmp3 * tmp7 - tmp18 * tmp20 * tmp3 * tmp4;
-            let tmp144 = -tmp3 * tmp24 * tmp4 + tmp18 * tmp3 * tmp7 * tmp28;
-            let tmp145 = -tmp30 * tmp3 * tmp7 + tmp18 * tmp3 * tmp22 * tmp4;
-            let tmp146 = tmp32 * tmp3 + tmp33 * tmp2 * tmp4
-                - tmp18 * tmp20 * tmp7 * tmp2;
-            let tmp147 = -tmp18 * tmp28 * tmp2 * tmp4 - tmp7 * tmp24 * tmp2
-                + tmp27 * tmp18 * tmp3;
-            let tmp148 = tmp30 * tmp2 * tmp4 + tmp29 * tmp3
+            let tmp142 = tmp140 * tmp35 / radius + tmp78 * tmp141 / radius
+                + tmp78 * tmp31 / radius + tmp35 * tmp79 / radius;
+            let tmp143 = tmp18 * tmp3 * tmp22 * tmp4 - tmp34 * tmp3 * tmp7;
+            let tmp144 = -tmp30 * tmp3 * tmp7 - tmp18 * tmp20 * tmp3 * tmp4;
+            let tmp145 = tmp18 * tmp3 * tmp7 * tmp27 - tmp3 * tmp24 * tmp4;
+            let tmp146 = tmp34 * tmp2 * tmp4 + tmp33 * tmp3
                 + tmp18 * tmp7 * tmp22 * tmp2;
-            let tmp149 = tmp146 * tmp78 / radius + tmp81 * tmp148 / radius
-                + tmp80 * tmp147 / radius;
-            let tmp150 = -(0.5f64 * tmp1 * tmp2 * tmp4 / radius)
-                - 0.5f64 * tmp3 * p3 / radius + 0.5f64 * tmp7 * p1 * tmp2 / radius;
-            let tmp151 = -(5f64 * tmp84) + 1f64;
-            let tmp152 = tmp78 * tmp143 / radius + tmp81 * tmp145 / radius
-                + tmp80 * tmp144 / radius;
+            let tmp147 = tmp30 * tmp2 * tmp4 + tmp3 * tmp29
+                - tmp18 * tmp20 * tmp7 * tmp2;
+            let tmp148 = tmp28 * tmp18 * tmp3 - tmp18 * tmp27 * tmp2 * tmp4
+                - tmp7 * tmp24 * tmp2;
+            let tmp149 = tmp78 * tmp146 / radius + tmp79 * tmp147 / radius
+                + tmp148 * tmp80 / radius;
+            let tmp150 = -(5f64 * tmp76) + 1f64;
+            let tmp151 = 0.5f64 * tmp7 * p1 * tmp2 / radius
+                - 0.5f64 * tmp1 * tmp2 * tmp4 / radius - 0.5f64 * tmp3 * p3 / radius;
+            let tmp152 = tmp78 * tmp143 / radius + tmp79 * tmp144 / radius
+                + tmp80 * tmp145 / radius;
             let tmp153 = 0.5f64 * tmp3 * tmp7 * tmp1 / radius
                 + 0.5f64 * tmp3 * p1 * tmp4 / radius;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
@@ -622,10 +621,10 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(6, 4)] = tmp42;
             mass_matrix[(6, 5)] = tmp45;
             mass_matrix[(6, 6)] = 0.5f64
-                * (2f64 * tmp48 * a + 2f64 * tmp49 * b + 2f64 * tmp50 * c)
+                * (2f64 * tmp48 * b + 2f64 * tmp49 * a + 2f64 * tmp50 * c)
                 + 0.25f64
-                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp10 * tmp10)
-                        + 2f64 * (tmp14 * tmp14)) * m
+                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp14 * tmp14)
+                        + 2f64 * (tmp10 * tmp10)) * m
                 + 0.5f64
                     * (2f64 * tmp51 * tmp52 * a + 2f64 * tmp51 * b * tmp53
                         + 2f64 * c * tmp54);
@@ -639,8 +638,8 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(7, 5)] = tmp46;
             mass_matrix[(7, 6)] = tmp55;
             mass_matrix[(7, 7)] = 0.5f64
-                * (2f64 * (tmp37 * tmp37) * b + 2f64 * (tmp38 * tmp38) * a
-                    + 2f64 * (tmp39 * tmp39) * c)
+                * (2f64 * (tmp39 * tmp39) * b + 2f64 * (tmp37 * tmp37) * a
+                    + 2f64 * (tmp38 * tmp38) * c)
                 + 0.25f64
                     * (2f64 * (tmp16 * tmp16) + 2f64 * tmp52 * tmp57
                         + 2f64 * tmp57 * tmp53) * m
@@ -654,454 +653,452 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(8, 6)] = tmp56;
             mass_matrix[(8, 7)] = tmp58;
             mass_matrix[(8, 8)] = 0.5f64
-                * (2f64 * (tmp32 * tmp32) * a + 2f64 * (tmp29 * tmp29) * b
-                    + 2f64 * (tmp27 * tmp27) * tmp19 * c)
+                * (2f64 * (tmp33 * tmp33) * b + 2f64 * (tmp29 * tmp29) * a
+                    + 2f64 * (tmp28 * tmp28) * tmp19 * c)
                 + 0.25f64 * (2f64 * (tmp1 * tmp1) + 2f64 * (p1 * p1)) * m + c;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 9,
             >>::zeros();
             forcing[0] = tmp62 * m * omega_orbit * radius_rate / radius
-                + 0.25f64 * (-(2f64 * tmp67 * tmp66) + 2f64 * tmp69 * tmp68) * m
-                + 0.5f64 * tmp68 * m * p2_dot - 0.5f64 * tmp71 * m * psi1_dot
-                - 0.5f64 * tmp72 * m * p3 * psi3_dot - 0.5f64 * tmp75 * m * psi2_dot
-                - 0.5f64 * tmp66 * m * p3_dot
-                - (-(0.75f64 * tmp3 * tmp7 * tmp77 * gm / radius.powi(4))
-                    + 0.5f64
-                        * (2f64 * s15 * th2 + 2f64 * s16 * th3 + 2f64 * s11 * p1
-                            + 2f64 * s12 * p2 + 2f64 * s13 * p3 + 2f64 * s14 * th1)
+                + 0.25f64 * (2f64 * tmp67 * tmp64 - 2f64 * tmp69 * tmp68) * m
+                + 0.5f64 * tmp64 * m * p2_dot
+                - (0.5f64
+                    * (2f64 * s15 * th2 + 2f64 * s16 * th3 + 2f64 * s11 * p1
+                        + 2f64 * s12 * p2 + 2f64 * s13 * p3 + 2f64 * s14 * th1)
+                    + 1.5f64 * tmp70 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (2f64
+                            * (0.5f64 * tmp31 * tmp18 * tmp20 * a / radius
+                                + 0.5f64 * tmp32 * c * tmp24 / radius
+                                - 0.5f64 * tmp35 * tmp18 * b * tmp22 / radius)
+                            - 5f64 * tmp73 * tmp70) * gm / radius.powi(3)
+                    + 1.5f64
+                        * (2.5f64 * tmp3 * tmp74 * tmp7 / radius
+                            - tmp3 * tmp7 * a / radius) * gm / radius.powi(3)
+                    - 0.75f64 * tmp3 * tmp7 * tmp72 * gm / radius.powi(4)
                     - (0.5f64
-                        * (-(tmp78 * tmp18 * tmp20 / (radius * radius)
-                            + tmp80 * tmp24 / (radius * radius)
-                            - tmp81 * tmp18 * tmp22 / (radius * radius))
-                            + 6f64 * tmp82 * tmp83) - tmp83) * m * gm / radius
-                    - (0.5f64
-                        * (-(3f64 * tmp84 * tmp3 * tmp7 / radius)
+                        * (-(3f64 * tmp3 * tmp76 * tmp7 / radius)
                             - 0.5f64 * p1 / (radius * radius))
                         + 0.5f64 * tmp3 * tmp7 / radius) * m * gm / radius
-                    + 1.5f64 * tmp83 * tmp77 * gm / radius.powi(3)
-                    + 1.5f64
-                        * (-(5f64 * tmp83 * tmp86)
-                            + 2f64
-                                * (0.5f64 * tmp34 * tmp18 * tmp20 * a / radius
-                                    + 0.5f64 * tmp35 * c * tmp24 / radius
-                                    - 0.5f64 * tmp31 * tmp18 * b * tmp22 / radius)) * gm
-                        / radius.powi(3)
-                    + 1.5f64
-                        * (-tmp3 * tmp7 * a / radius
-                            + 2.5f64 * tmp3 * tmp87 * tmp7 / radius) * gm
-                        / radius.powi(3));
-            forcing[1] = 0.5f64 * tmp65 * m * p3_dot + 0.5f64 * tmp66 * m * p3 * psi3_dot
-                + tmp88 * m * omega_orbit * radius_rate / radius
-                + 0.25f64 * (-(2f64 * tmp89 * tmp68) + 2f64 * tmp67 * tmp65) * m
-                - 0.5f64 * tmp91 * m * psi2_dot
+                    - (0.5f64
+                        * (6f64 * tmp81 * tmp70
+                            - (tmp79 * tmp18 * tmp20 / (radius * radius)
+                                + tmp80 * tmp24 / (radius * radius)
+                                - tmp78 * tmp18 * tmp22 / (radius * radius))) - tmp70) * m
+                        * gm / radius) - 0.5f64 * tmp84 * m * psi2_dot
+                - 0.5f64 * tmp86 * m * psi1_dot - 0.5f64 * tmp87 * m * p3 * psi3_dot
+                - 0.5f64 * tmp68 * m * p3_dot;
+            forcing[1] = 0.5f64 * tmp68 * m * p3 * psi3_dot + 0.5f64 * tmp66 * m * p3_dot
+                + 0.25f64 * (2f64 * tmp69 * tmp66 - 2f64 * tmp88 * tmp64) * m
+                + tmp89 * m * omega_orbit * radius_rate / radius
                 - (0.5f64
                     * (2f64 * s22 * p2 + 2f64 * s23 * p3 + 2f64 * s24 * th1
                         + 2f64 * s25 * th2 + 2f64 * s26 * th3 + 2f64 * s12 * p1)
+                    + 1.5f64 * tmp90 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (2f64
+                            * (0.5f64 * tmp35 * tmp34 * b / radius
+                                + 0.5f64 * tmp31 * tmp30 * a / radius
+                                - 0.5f64 * tmp32 * tmp18 * c * tmp27 / radius)
+                            - 5f64 * tmp90 * tmp73) * gm / radius.powi(3)
+                    + 1.5f64
+                        * (tmp3 * b * tmp4 / radius
+                            - 2.5f64 * tmp3 * tmp74 * tmp4 / radius) * gm
+                        / radius.powi(3)
+                    + 0.75f64 * tmp3 * tmp72 * gm * tmp4 / radius.powi(4)
                     - (0.5f64
-                        * (-(tmp78 * tmp33 / (radius * radius)
-                            + tmp81 * tmp30 / (radius * radius)
-                            - tmp80 * tmp18 * tmp28 / (radius * radius))
-                            + 6f64 * tmp82 * tmp92) - tmp92) * m * gm / radius
-                    - (0.5f64
-                        * (-(0.5f64 * tmp1 / (radius * radius))
-                            + 3f64 * tmp84 * tmp3 * tmp4 / radius)
+                        * (3f64 * tmp3 * tmp76 * tmp4 / radius
+                            - 0.5f64 * tmp1 / (radius * radius))
                         - 0.5f64 * tmp3 * tmp4 / radius) * m * gm / radius
-                    + 1.5f64 * tmp92 * tmp77 * gm / radius.powi(3)
-                    + 1.5f64
-                        * (-(5f64 * tmp92 * tmp86)
-                            + 2f64
-                                * (0.5f64 * tmp34 * tmp33 * a / radius
-                                    + 0.5f64 * tmp31 * tmp30 * b / radius
-                                    - 0.5f64 * tmp35 * tmp18 * c * tmp28 / radius)) * gm
-                        / radius.powi(3)
-                    + 1.5f64
-                        * (-(2.5f64 * tmp3 * tmp87 * tmp4 / radius)
-                            + tmp3 * b * tmp4 / radius) * gm / radius.powi(3)
-                    + 0.75f64 * tmp3 * tmp77 * gm * tmp4 / radius.powi(4))
-                - 0.5f64 * tmp94 * m * psi1_dot - 0.5f64 * tmp68 * m * p1_dot;
-            forcing[2] = tmp95 * m * omega_orbit * radius_rate / radius
-                + 0.5f64 * tmp66 * m * p1_dot
-                + 0.25f64 * (-(2f64 * tmp65 * tmp69) + 2f64 * tmp89 * tmp66) * m
+                    - (0.5f64
+                        * (6f64 * tmp81 * tmp90
+                            - (tmp78 * tmp34 / (radius * radius)
+                                + tmp79 * tmp30 / (radius * radius)
+                                - tmp80 * tmp18 * tmp27 / (radius * radius))) - tmp90) * m
+                        * gm / radius) - 0.5f64 * tmp92 * m * psi2_dot
+                - 0.5f64 * tmp94 * m * psi1_dot - 0.5f64 * tmp64 * m * p1_dot;
+            forcing[2] = 0.5f64 * tmp68 * m * p1_dot
+                + tmp95 * m * omega_orbit * radius_rate / radius
+                + 0.25f64 * (2f64 * tmp88 * tmp68 - 2f64 * tmp67 * tmp66) * m
                 - 0.5f64 * tmp96 * m * psi3_dot - 0.5f64 * tmp97 * m * psi2_dot
-                - 0.5f64 * tmp65 * m * p2_dot - 0.5f64 * tmp98 * m * psi1_dot
-                - (-(0.75f64 * tmp77 * gm * tmp2 / radius.powi(4))
-                    + 0.5f64
-                        * (2f64 * s23 * p2 + 2f64 * s33 * p3 + 2f64 * s34 * th1
-                            + 2f64 * s35 * th2 + 2f64 * s36 * th3 + 2f64 * s13 * p1)
-                    - (0.5f64
-                        * (-(tmp78 * tmp32 / (radius * radius)
-                            + tmp81 * tmp29 / (radius * radius)
-                            + tmp80 * tmp27 * tmp18 / (radius * radius))
-                            + 6f64 * tmp82 * tmp99) - tmp99) * m * gm / radius
-                    - (0.5f64
-                        * (-(3f64 * tmp84 * tmp2 / radius)
-                            - 0.5f64 * p3 / (radius * radius)) + 0.5f64 * tmp2 / radius)
-                        * m * gm / radius + 1.5f64 * tmp99 * tmp77 * gm / radius.powi(3)
+                - (0.5f64
+                    * (2f64 * s23 * p2 + 2f64 * s33 * p3 + 2f64 * s34 * th1
+                        + 2f64 * s35 * th2 + 2f64 * s36 * th3 + 2f64 * s13 * p1)
+                    + 1.5f64 * tmp98 * tmp72 * gm / radius.powi(3)
                     + 1.5f64
-                        * (-(5f64 * tmp99 * tmp86)
-                            + 2f64
-                                * (0.5f64 * tmp34 * tmp32 * a / radius
-                                    + 0.5f64 * tmp31 * tmp29 * b / radius
-                                    + 0.5f64 * tmp27 * tmp35 * tmp18 * c / radius)) * gm
-                        / radius.powi(3)
-                    + 1.5f64 * (-c * tmp2 / radius + 2.5f64 * tmp87 * tmp2 / radius) * gm
-                        / radius.powi(3));
-            forcing[3] = (-(2f64 * tmp100 * tmp18 * b * tmp22)
-                + 2f64 * tmp101 * tmp18 * tmp20 * a + 2f64 * tmp102 * c * tmp24)
-                * omega_orbit * radius_rate / radius
-                + 0.5f64
-                    * (2f64 * tmp103 * tmp105 * a + 2f64 * tmp106 * tmp107 * c
-                        + 2f64 * tmp109 * tmp110 * b)
+                        * (2f64
+                            * (0.5f64 * tmp35 * tmp33 * b / radius
+                                + 0.5f64 * tmp31 * a * tmp29 / radius
+                                + 0.5f64 * tmp28 * tmp32 * tmp18 * c / radius)
+                            - 5f64 * tmp98 * tmp73) * gm / radius.powi(3)
+                    + 1.5f64 * (2.5f64 * tmp74 * tmp2 / radius - c * tmp2 / radius) * gm
+                        / radius.powi(3) - 0.75f64 * tmp72 * gm * tmp2 / radius.powi(4)
+                    - (0.5f64
+                        * (-(3f64 * tmp76 * tmp2 / radius)
+                            - 0.5f64 * p3 / (radius * radius)) + 0.5f64 * tmp2 / radius)
+                        * m * gm / radius
+                    - (0.5f64
+                        * (6f64 * tmp81 * tmp98
+                            - (tmp78 * tmp33 / (radius * radius)
+                                + tmp79 * tmp29 / (radius * radius)
+                                + tmp28 * tmp80 * tmp18 / (radius * radius))) - tmp98) * m
+                        * gm / radius) - 0.5f64 * tmp99 * m * psi1_dot
+                - 0.5f64 * tmp66 * m * p2_dot;
+            forcing[3] = 0.5f64
+                * (2f64 * tmp101 * tmp102 * b + 2f64 * tmp104 * tmp105 * a
+                    + 2f64 * tmp106 * tmp107 * c)
+                + (2f64 * tmp108 * tmp18 * tmp20 * a + 2f64 * tmp109 * c * tmp24
+                    - 2f64 * tmp110 * tmp18 * b * tmp22) * omega_orbit * radius_rate
+                    / radius
                 - (0.5f64
                     * (2f64 * s24 * p2 + 2f64 * s34 * p3 + 2f64 * s44 * th1
                         + 2f64 * s45 * th2 + 2f64 * s46 * th3 + 2f64 * s14 * p1)
-                    - (0.5f64
-                        * (-(2f64 * tmp78 * tmp111 / (radius * radius)
-                            + 2f64 * tmp112 * tmp81 / (radius * radius)
-                            + 2f64 * tmp113 * tmp80 / (radius * radius))
-                            + 6f64 * tmp82 * tmp117) - tmp117) * m * gm / radius
-                    + 1.5f64 * tmp117 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64 * tmp117 * tmp72 * gm / radius.powi(3)
                     + 1.5f64
-                        * (-(5f64 * tmp117 * tmp86)
-                            + tmp118
-                                * (2f64 * tmp34 * tmp114 * a + 2f64 * tmp115 * tmp31 * b
-                                    + 2f64 * tmp116 * tmp35 * c)
+                        * (tmp118
+                            * (2f64 * tmp112 * tmp35 * b + 2f64 * tmp114 * tmp31 * a
+                                + 2f64 * tmp116 * tmp32 * c)
                             + 2f64
-                                * (tmp78 * tmp114 * a / radius + tmp34 * tmp111 * a / radius
-                                    + tmp112 * tmp31 * b / radius + tmp81 * tmp115 * b / radius
-                                    + tmp113 * tmp35 * c / radius
-                                    + tmp80 * tmp116 * c / radius)) * gm / radius.powi(3))
+                                * (tmp111 * tmp35 * b / radius + tmp78 * tmp112 * b / radius
+                                    + tmp113 * tmp31 * a / radius + tmp79 * tmp114 * a / radius
+                                    + tmp115 * tmp32 * c / radius + tmp116 * tmp80 * c / radius)
+                            - 5f64 * tmp117 * tmp73) * gm / radius.powi(3)
+                    - (0.5f64
+                        * (6f64 * tmp117 * tmp81
+                            - (2f64 * tmp111 * tmp78 / (radius * radius)
+                                + 2f64 * tmp113 * tmp79 / (radius * radius)
+                                + 2f64 * tmp115 * tmp80 / (radius * radius))) - tmp117) * m
+                        * gm / radius)
                 - 0.5f64
-                    * (-(2f64 * tmp103 * tmp18 * a * tmp22)
-                        - 2f64 * tmp120 * tmp18 * b * tmp22
-                        - 2f64 * tmp110 * tmp18 * tmp20 * b
-                        + 2f64 * tmp110 * tmp18 * tmp20 * a) * th3_dot
+                    * (2f64 * tmp119 * tmp18 * tmp20 * a + 2f64 * tmp120 * c * tmp24
+                        - 2f64 * tmp121 * tmp18 * b * tmp22) * psi3_dot
                 - 0.5f64
-                    * (-(2f64 * tmp103 * tmp20 * a * tmp24)
-                        - 2f64 * tmp121 * tmp18 * b * tmp22 + 2f64 * tmp122 * c * tmp24
-                        + 2f64 * tmp106 * tmp18 * c + 2f64 * tmp110 * b * tmp24 * tmp22
-                        + 2f64 * tmp123 * tmp18 * tmp20 * a) * th2_dot
+                    * (2f64 * tmp102 * tmp18 * tmp20 * a
+                        - 2f64 * tmp123 * tmp18 * b * tmp22
+                        - 2f64 * tmp102 * tmp18 * tmp20 * b
+                        - 2f64 * tmp105 * tmp18 * a * tmp22) * th3_dot
                 - 0.5f64
-                    * (-(2f64 * tmp124 * tmp18 * b * tmp22)
-                        + 2f64 * tmp125 * tmp18 * tmp20 * a + 2f64 * tmp126 * c * tmp24)
-                    * psi3_dot
+                    * (2f64 * tmp102 * b * tmp24 * tmp22
+                        + 2f64 * tmp124 * tmp18 * tmp20 * a + 2f64 * tmp125 * c * tmp24
+                        + 2f64 * tmp106 * tmp18 * c - 2f64 * tmp105 * tmp20 * a * tmp24
+                        - 2f64 * tmp126 * tmp18 * b * tmp22) * th2_dot
                 - 0.5f64
-                    * (-(2f64 * tmp109 * tmp18 * b * tmp22)
-                        + 2f64 * tmp105 * tmp18 * tmp20 * a + 2f64 * tmp107 * c * tmp24)
-                    * th1_dot
+                    * (2f64 * tmp104 * tmp18 * tmp20 * a + 2f64 * tmp107 * c * tmp24
+                        - 2f64 * tmp101 * tmp18 * b * tmp22) * th1_dot
                 - 0.5f64
-                    * (-(2f64 * tmp127 * tmp18 * b * tmp22)
-                        + 2f64 * tmp128 * tmp18 * tmp20 * a + 2f64 * tmp129 * c * tmp24)
-                    * psi2_dot
+                    * (2f64 * tmp127 * tmp18 * tmp20 * a + 2f64 * tmp128 * c * tmp24
+                        - 2f64 * tmp129 * tmp18 * b * tmp22) * psi2_dot
                 - 0.5f64
-                    * (-(2f64 * tmp130 * tmp18 * b * tmp22)
-                        + 2f64 * tmp131 * tmp18 * tmp20 * a + 2f64 * tmp132 * c * tmp24)
-                    * psi1_dot;
+                    * (2f64 * tmp130 * tmp18 * tmp20 * a + 2f64 * tmp131 * c * tmp24
+                        - 2f64 * tmp132 * tmp18 * b * tmp22) * psi1_dot;
             forcing[4] = 0.5f64
-                * (2f64 * tmp122 * tmp106 * c + 2f64 * tmp103 * tmp123 * a
-                    + 2f64 * tmp121 * tmp110 * b)
-                + (2f64 * tmp101 * a * tmp22 + 2f64 * tmp100 * tmp20 * b) * omega_orbit
+                * (2f64 * tmp102 * tmp126 * b + 2f64 * tmp105 * tmp124 * a
+                    + 2f64 * tmp125 * tmp106 * c)
+                + (2f64 * tmp110 * tmp20 * b + 2f64 * tmp108 * a * tmp22) * omega_orbit
                     * radius_rate / radius
                 - (0.5f64
                     * (2f64 * s15 * p1 + 2f64 * s25 * p2 + 2f64 * s35 * p3
                         + 2f64 * s45 * th1 + 2f64 * s55 * th2 + 2f64 * s56 * th3)
-                    - (0.5f64
-                        * (-(2f64 * tmp78 * tmp133 / (radius * radius)
-                            + 2f64 * tmp81 * tmp134 / (radius * radius)
-                            + 2f64 * tmp135 * tmp80 / (radius * radius))
-                            + 6f64 * tmp82 * tmp139) - tmp139) * m * gm / radius
-                    + 1.5f64 * tmp139 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64 * tmp139 * tmp72 * gm / radius.powi(3)
                     + 1.5f64
-                        * (-(5f64 * tmp139 * tmp86)
-                            + tmp118
-                                * (2f64 * tmp34 * tmp136 * a + 2f64 * tmp31 * tmp137 * b
-                                    + 2f64 * tmp138 * tmp35 * c)
+                        * (tmp118
+                            * (2f64 * tmp35 * tmp133 * b + 2f64 * tmp31 * tmp135 * a
+                                + 2f64 * tmp32 * tmp138 * c)
                             + 2f64
-                                * (tmp78 * tmp136 * a / radius + tmp34 * tmp133 * a / radius
-                                    + tmp81 * tmp137 * b / radius + tmp31 * tmp134 * b / radius
-                                    + tmp135 * tmp35 * c / radius
-                                    + tmp138 * tmp80 * c / radius)) * gm / radius.powi(3))
-                - 0.5f64
-                    * (-(2f64 * tmp110 * b * tmp22) + 2f64 * tmp103 * tmp20 * a
-                        + 2f64 * tmp120 * tmp20 * b + 2f64 * tmp110 * a * tmp22)
-                    * th3_dot
-                - 0.5f64 * (2f64 * tmp121 * tmp20 * b + 2f64 * tmp123 * a * tmp22)
-                    * th2_dot
-                - 0.5f64 * (2f64 * tmp124 * tmp20 * b + 2f64 * tmp125 * a * tmp22)
+                                * (tmp78 * tmp133 * b / radius + tmp35 * tmp134 * b / radius
+                                    + tmp79 * tmp135 * a / radius + tmp136 * tmp32 * c / radius
+                                    + tmp31 * tmp137 * a / radius + tmp80 * tmp138 * c / radius)
+                            - 5f64 * tmp139 * tmp73) * gm / radius.powi(3)
+                    - (0.5f64
+                        * (6f64 * tmp81 * tmp139
+                            - (2f64 * tmp78 * tmp134 / (radius * radius)
+                                + 2f64 * tmp79 * tmp137 / (radius * radius)
+                                + 2f64 * tmp136 * tmp80 / (radius * radius))) - tmp139) * m
+                        * gm / radius)
+                - 0.5f64 * (2f64 * tmp121 * tmp20 * b + 2f64 * tmp119 * a * tmp22)
                     * psi3_dot
-                - 0.5f64 * (2f64 * tmp109 * tmp20 * b + 2f64 * tmp105 * a * tmp22)
+                - 0.5f64 * (2f64 * tmp101 * tmp20 * b + 2f64 * tmp104 * a * tmp22)
                     * th1_dot
-                - 0.5f64 * (2f64 * tmp128 * a * tmp22 + 2f64 * tmp127 * tmp20 * b)
+                - 0.5f64
+                    * (2f64 * tmp123 * tmp20 * b + 2f64 * tmp102 * a * tmp22
+                        + 2f64 * tmp105 * tmp20 * a - 2f64 * tmp102 * b * tmp22)
+                    * th3_dot
+                - 0.5f64 * (2f64 * tmp124 * a * tmp22 + 2f64 * tmp126 * tmp20 * b)
+                    * th2_dot
+                - 0.5f64 * (2f64 * tmp127 * a * tmp22 + 2f64 * tmp129 * tmp20 * b)
                     * psi2_dot
-                - 0.5f64 * (2f64 * tmp130 * tmp20 * b + 2f64 * tmp131 * a * tmp22)
+                - 0.5f64 * (2f64 * tmp132 * tmp20 * b + 2f64 * tmp130 * a * tmp22)
                     * psi1_dot;
             forcing[5] = 0.5f64
-                * (2f64 * tmp103 * tmp110 * a + 2f64 * tmp120 * tmp110 * b)
-                - tmp122 * c * th2_dot - tmp126 * c * psi3_dot - tmp129 * c * psi2_dot
+                * (2f64 * tmp123 * tmp102 * b + 2f64 * tmp102 * tmp105 * a)
+                + 2f64 * tmp109 * c * omega_orbit * radius_rate / radius
+                - tmp125 * c * th2_dot - tmp120 * c * psi3_dot - tmp128 * c * psi2_dot
                 - (0.5f64
                     * (2f64 * s16 * p1 + 2f64 * s26 * p2 + 2f64 * s36 * p3
                         + 2f64 * s46 * th1 + 2f64 * s56 * th2 + 2f64 * s66 * th3)
-                    - (0.5f64
-                        * (-(2f64 * tmp78 * tmp81 / (radius * radius)
-                            + 2f64 * tmp140 * tmp81 / (radius * radius))
-                            + 6f64 * tmp82 * tmp142) - tmp142) * m * gm / radius
-                    + 1.5f64 * tmp142 * tmp77 * gm / radius.powi(3)
+                    + 1.5f64 * tmp142 * tmp72 * gm / radius.powi(3)
                     + 1.5f64
-                        * (-(5f64 * tmp142 * tmp86)
-                            + tmp118
-                                * (2f64 * tmp34 * tmp31 * a + 2f64 * tmp141 * tmp31 * b)
+                        * (tmp118
+                            * (2f64 * tmp141 * tmp35 * b + 2f64 * tmp35 * tmp31 * a)
                             + 2f64
-                                * (tmp78 * tmp31 * a / radius + tmp34 * tmp81 * a / radius
-                                    + tmp140 * tmp31 * b / radius
-                                    + tmp81 * tmp141 * b / radius)) * gm / radius.powi(3))
-                - tmp132 * c * psi1_dot - tmp107 * c * th1_dot
-                + 2f64 * tmp102 * c * omega_orbit * radius_rate / radius;
+                                * (tmp140 * tmp35 * b / radius + tmp78 * tmp141 * b / radius
+                                    + tmp78 * tmp31 * a / radius + tmp35 * tmp79 * a / radius)
+                            - 5f64 * tmp142 * tmp73) * gm / radius.powi(3)
+                    - (0.5f64
+                        * (6f64 * tmp142 * tmp81
+                            - (2f64 * tmp140 * tmp78 / (radius * radius)
+                                + 2f64 * tmp78 * tmp79 / (radius * radius))) - tmp142) * m
+                        * gm / radius) - tmp131 * c * psi1_dot - tmp107 * c * th1_dot;
             forcing[6] = 0.5f64
-                * (-(2f64 * tmp68 * tmp3 * c * tmp60 * omega_orbit)
-                    + 2f64 * tmp65 * tmp93 * a * omega_orbit
-                    + 2f64 * tmp66 * tmp70 * b * omega_orbit)
+                * (2f64 * tmp102 * tmp132 * b + 2f64 * tmp105 * tmp130 * a
+                    + 2f64 * tmp106 * tmp131 * c)
                 + 0.25f64
-                    * (2f64 * tmp67 * tmp98 + 2f64 * tmp89 * tmp71
-                        + 2f64 * tmp69 * tmp94) * m
+                    * (2f64 * tmp88 * tmp86 + 2f64 * tmp69 * tmp99
+                        + 2f64 * tmp67 * tmp94) * m
                 + 0.5f64
-                    * (2f64 * tmp103 * tmp131 * a + 2f64 * tmp106 * tmp132 * c
-                        + 2f64 * tmp110 * tmp130 * b)
-                - (0.25f64
-                    * (-(2f64 * tmp89 * tmp3 * tmp7 * p3) - 2f64 * tmp66 * tmp10 * p3
-                        + 2f64 * tmp67 * (-tmp3 * tmp1 * tmp4 + tmp3 * tmp7 * p1)
-                        + 2f64 * tmp96 * tmp14 + 2f64 * tmp72 * tmp5 * p3
-                        + 2f64 * tmp69 * tmp3 * p3 * tmp4) * m
-                    + 0.5f64
-                        * (-(2f64 * tmp65 * tmp3 * a * tmp4)
-                            - 2f64 * tmp72 * tmp3 * b * tmp4
-                            - 2f64 * tmp66 * tmp3 * tmp7 * b
-                            + 2f64 * tmp66 * tmp3 * tmp7 * a)
-                    + 0.5f64
-                        * (2f64 * tmp103 * tmp143 * a + 2f64 * tmp106 * tmp144 * c
-                            + 2f64 * tmp124 * tmp31 * b + 2f64 * tmp125 * tmp34 * a
-                            + 2f64 * tmp110 * tmp145 * b + 2f64 * tmp126 * tmp35 * c))
-                    * psi3_dot
-                - (0.5f64
-                    * (-(2f64 * tmp65 * tmp7 * a * tmp2) - 2f64 * tmp73 * tmp3 * b * tmp4
-                        + 2f64 * tmp66 * b * tmp2 * tmp4 + 2f64 * tmp90 * tmp3 * tmp7 * a
-                        + 2f64 * tmp74 * c * tmp2 + 2f64 * tmp68 * tmp3 * c)
-                    + 0.25f64
-                        * (2f64 * tmp67 * (-tmp7 * tmp1 * tmp2 - p1 * tmp2 * tmp4)
-                            + 2f64 * tmp89 * (-tmp3 * tmp1 + p3 * tmp2 * tmp4)
-                            + 2f64 * tmp97 * tmp14 + 2f64 * tmp91 * tmp10
-                            + 2f64 * tmp75 * tmp5
-                            + 2f64 * tmp69 * (tmp3 * p1 + tmp7 * p3 * tmp2)) * m
-                    + 0.5f64
-                        * (2f64 * tmp103 * tmp146 * a + 2f64 * tmp106 * tmp147 * c
-                            + 2f64 * tmp110 * tmp148 * b + 2f64 * tmp128 * tmp34 * a
-                            + 2f64 * tmp129 * tmp35 * c + 2f64 * tmp127 * tmp31 * b))
-                    * psi2_dot
-                - (0.5f64
-                    * (-(2f64 * tmp70 * tmp3 * b * tmp4 * omega_orbit)
-                        - 2f64 * tmp3 * c * tmp60 * tmp2 * omega_orbit
-                        + 2f64 * tmp93 * tmp3 * tmp7 * a * omega_orbit)
-                    + 0.5f64
-                        * (2f64 * tmp34 * tmp131 * a + 2f64 * tmp130 * tmp31 * b
-                            + 2f64 * tmp132 * tmp35 * c)
-                    + 0.25f64
-                        * (2f64 * tmp71 * tmp5 + 2f64 * tmp98 * tmp14
-                            + 2f64 * tmp94 * tmp10) * m) * psi1_dot
-                - 0.25f64
-                    * (-(2f64 * tmp89 * tmp3 * tmp4) - 2f64 * tmp65 * tmp10
-                        - 2f64 * tmp69 * tmp3 * tmp7 + 2f64 * tmp66 * tmp5) * m * p3_dot
-                - 0.25f64
-                    * (-(2f64 * tmp89 * tmp2) - 2f64 * tmp5 * tmp68
-                        + 2f64 * tmp67 * tmp3 * tmp7 + 2f64 * tmp65 * tmp14) * m * p2_dot
-                - 0.25f64
-                    * (-(2f64 * tmp66 * tmp14) + 2f64 * tmp67 * tmp3 * tmp4
-                        + 2f64 * tmp69 * tmp2 + 2f64 * tmp10 * tmp68) * m * p1_dot
-                - 0.5f64
-                    * (2f64 * tmp122 * tmp35 * c + 2f64 * tmp103 * tmp136 * a
-                        + 2f64 * tmp106 * tmp138 * c + 2f64 * tmp121 * tmp31 * b
-                        + 2f64 * tmp110 * tmp137 * b + 2f64 * tmp123 * tmp34 * a)
-                    * th2_dot
-                - 0.5f64
-                    * (2f64 * tmp103 * tmp31 * a + 2f64 * tmp120 * tmp31 * b
-                        + 2f64 * tmp110 * tmp34 * a + 2f64 * tmp110 * tmp141 * b)
-                    * th3_dot
-                - 0.5f64
-                    * (2f64 * tmp103 * tmp114 * a + 2f64 * tmp106 * tmp116 * c
-                        + 2f64 * tmp109 * tmp31 * b + 2f64 * tmp110 * tmp115 * b
-                        + 2f64 * tmp105 * tmp34 * a + 2f64 * tmp107 * tmp35 * c)
-                    * th1_dot
+                    * (2f64 * tmp68 * tmp85 * b * omega_orbit
+                        + 2f64 * tmp66 * tmp93 * a * omega_orbit
+                        - 2f64 * tmp64 * tmp3 * c * tmp60 * omega_orbit)
                 + 2f64
                     * (0.5f64
-                        * (-(2f64 * tmp61 * tmp3 * b * tmp4)
-                            + 2f64 * tmp64 * tmp3 * tmp7 * a
-                            + 2f64 * tmp59 * tmp3 * c * tmp2)
-                        + 0.5f64
-                            * (2f64 * tmp101 * tmp34 * a + 2f64 * tmp102 * tmp35 * c
-                                + 2f64 * tmp100 * tmp31 * b)
+                        * (2f64 * tmp110 * tmp35 * b + 2f64 * tmp108 * tmp31 * a
+                            + 2f64 * tmp109 * tmp32 * c)
                         + 0.25f64
-                            * (2f64 * tmp95 * tmp14 + 2f64 * tmp62 * tmp5
-                                + 2f64 * tmp88 * tmp10) * m) * omega_orbit * radius_rate
-                    / radius;
-            forcing[7] = 0.25f64
-                * (2f64 * tmp67 * tmp97 + 2f64 * tmp89 * tmp75 + 2f64 * tmp91 * tmp69)
-                * m
-                + 0.5f64
-                    * (2f64 * tmp103 * tmp128 * a + 2f64 * tmp106 * tmp129 * c
-                        + 2f64 * tmp110 * tmp127 * b)
-                + 0.5f64
-                    * (2f64 * tmp65 * tmp90 * a + 2f64 * tmp66 * tmp73 * b
-                        + 2f64 * tmp74 * tmp68 * c)
-                - (0.25f64
-                    * (-(2f64 * tmp89 * p3 * tmp4) - 2f64 * tmp69 * tmp7 * p3
-                        + 2f64 * tmp67 * (tmp7 * tmp1 + p1 * tmp4) + 2f64 * tmp96 * tmp16
-                        + 2f64 * tmp72 * tmp7 * tmp57 + 2f64 * tmp66 * tmp57 * tmp4) * m
-                    + 0.5f64
-                        * (-(2f64 * tmp66 * b * tmp4) + 2f64 * tmp65 * tmp7 * a
-                            + 2f64 * tmp72 * tmp7 * b + 2f64 * tmp66 * a * tmp4)
-                    + 0.5f64
-                        * (2f64 * tmp103 * (-tmp33 * tmp4 + tmp18 * tmp20 * tmp7) * a
-                            + 2f64 * tmp106 * (tmp18 * tmp28 * tmp4 + tmp7 * tmp24) * c
-                            + 2f64 * tmp124 * tmp37 * b + 2f64 * tmp125 * tmp38 * a
-                            + 2f64 * tmp110 * (-tmp30 * tmp4 - tmp18 * tmp7 * tmp22) * b
-                            + 2f64 * tmp126 * tmp39 * c)) * psi3_dot
-                - (0.25f64
-                    * (-(2f64 * tmp91 * p3 * tmp4) + 2f64 * tmp97 * tmp16
-                        + 2f64 * tmp75 * tmp7 * p3) * m
-                    + 0.5f64
-                        * (2f64 * tmp128 * tmp38 * a + 2f64 * tmp129 * tmp39 * c
-                            + 2f64 * tmp127 * tmp37 * b)
-                    + 0.5f64 * (2f64 * tmp90 * a * tmp4 + 2f64 * tmp73 * tmp7 * b))
-                    * psi2_dot
-                - (0.25f64
-                    * (-(2f64 * tmp94 * p3 * tmp4) + 2f64 * tmp71 * tmp7 * p3
-                        + 2f64 * tmp98 * tmp16) * m
-                    + 0.5f64
-                        * (2f64 * tmp130 * tmp37 * b + 2f64 * tmp131 * tmp38 * a
-                            + 2f64 * tmp132 * tmp39 * c)
-                    + 0.5f64
-                        * (2f64 * tmp70 * tmp7 * b * omega_orbit
-                            + 2f64 * tmp93 * a * tmp4 * omega_orbit)) * psi1_dot
-                - (-(-tmp149 + 3f64 * tmp149 * tmp82) * m * gm / radius
-                    - (-tmp150 + 3f64 * tmp150 * tmp84) * m * gm / radius
-                    + 1.5f64 * tmp149 * tmp77 * gm / radius.powi(3)
-                    + 1.5f64
-                        * ((-(2f64 * tmp3 * tmp52 * a * tmp2)
-                            - 2f64 * tmp3 * b * tmp2 * tmp53 + 2f64 * tmp3 * c * tmp2)
-                            * tmp151 - 5f64 * tmp150 * tmp87
-                            + 2f64
-                                * (-(0.5f64 * tmp3 * c * p3 / radius)
-                                    - 0.5f64 * b * tmp1 * tmp2 * tmp4 / radius
-                                    + 0.5f64 * tmp7 * a * p1 * tmp2 / radius)) * gm
-                        / radius.powi(3) + 1.5f64 * tmp150 * tmp77 * gm / radius.powi(3)
-                    + 1.5f64
-                        * (-(5f64 * tmp149 * tmp86)
-                            + tmp118
-                                * (2f64 * tmp146 * tmp34 * a + 2f64 * tmp148 * tmp31 * b
-                                    + 2f64 * tmp147 * tmp35 * c)
-                            + 2f64
-                                * (tmp146 * tmp78 * a / radius + tmp81 * tmp148 * b / radius
-                                    + tmp80 * tmp147 * c / radius)) * gm / radius.powi(3))
-                - 0.25f64
-                    * (-(2f64 * tmp67 * tmp7) - 2f64 * tmp66 * tmp16
-                        - 2f64 * tmp68 * p3 * tmp4) * m * p1_dot
-                - 0.5f64
-                    * (-(2f64 * tmp106 * tmp27 * tmp18 * tmp7 * c)
-                        + 2f64 * tmp103 * tmp104 * tmp7 * a + 2f64 * tmp109 * tmp37 * b
-                        + 2f64 * tmp110 * tmp108 * tmp7 * b + 2f64 * tmp105 * tmp38 * a
-                        + 2f64 * tmp107 * tmp39 * c) * th1_dot
-                - 0.25f64
-                    * (-(2f64 * tmp69 * tmp4) + 2f64 * tmp89 * tmp7
-                        + 2f64 * tmp65 * p3 * tmp4 + 2f64 * tmp66 * tmp7 * p3) * m
-                    * p3_dot
-                - 0.25f64
-                    * (-(2f64 * tmp68 * tmp7 * p3) + 2f64 * tmp67 * tmp4
-                        + 2f64 * tmp65 * tmp16) * m * p2_dot
-                - 0.5f64
-                    * (2f64 * tmp122 * tmp39 * c
-                        + 2f64 * tmp103
-                            * (-tmp20 * tmp24 * tmp4 + tmp18 * tmp20 * tmp7 * tmp28) * a
-                        + 2f64 * tmp106 * (tmp18 * tmp4 + tmp7 * tmp28 * tmp24) * c
-                        + 2f64 * tmp121 * tmp37 * b
-                        + 2f64 * tmp110
-                            * (-tmp18 * tmp7 * tmp28 * tmp22 + tmp24 * tmp22 * tmp4) * b
-                        + 2f64 * tmp123 * tmp38 * a) * th2_dot
-                - 0.5f64
-                    * (2f64 * tmp103 * tmp37 * a + 2f64 * tmp120 * tmp37 * b
-                        + 2f64 * tmp110 * (tmp119 * tmp7 - tmp18 * tmp20 * tmp4) * b
-                        + 2f64 * tmp110 * tmp38 * a) * th3_dot
-                + 2f64
-                    * (0.25f64
-                        * (-(2f64 * tmp88 * p3 * tmp4) + 2f64 * tmp95 * tmp16
-                            + 2f64 * tmp62 * tmp7 * p3) * m
+                            * (2f64 * tmp62 * tmp5 + 2f64 * tmp95 * tmp14
+                                + 2f64 * tmp89 * tmp10) * m
                         + 0.5f64
-                            * (2f64 * tmp101 * tmp38 * a + 2f64 * tmp102 * tmp39 * c
-                                + 2f64 * tmp100 * tmp37 * b)
-                        + 0.5f64 * (2f64 * tmp64 * a * tmp4 + 2f64 * tmp61 * tmp7 * b))
-                    * omega_orbit * radius_rate / radius;
-            forcing[8] = 0.25f64
-                * (-(2f64 * tmp69 * tmp66 * p3) + 2f64 * tmp67 * tmp96
-                    + 2f64 * tmp89 * tmp72 * p3) * m
+                            * (2f64 * tmp59 * tmp3 * c * tmp2
+                                + 2f64 * tmp3 * tmp7 * a * tmp65
+                                - 2f64 * tmp61 * tmp3 * b * tmp4)) * omega_orbit
+                    * radius_rate / radius
+                - (0.5f64
+                    * (2f64 * tmp121 * tmp35 * b + 2f64 * tmp119 * tmp31 * a
+                        + 2f64 * tmp102 * tmp143 * b + 2f64 * tmp105 * tmp144 * a
+                        + 2f64 * tmp120 * tmp32 * c + 2f64 * tmp106 * tmp145 * c)
+                    + 0.25f64
+                        * (2f64 * tmp96 * tmp14
+                            + 2f64 * tmp69 * (tmp3 * tmp7 * p1 - tmp3 * tmp1 * tmp4)
+                            + 2f64 * tmp67 * tmp3 * p3 * tmp4 + 2f64 * tmp87 * tmp5 * p3
+                            - 2f64 * tmp88 * tmp3 * tmp7 * p3
+                            - 2f64 * tmp68 * tmp10 * p3) * m
+                    + 0.5f64
+                        * (2f64 * tmp68 * tmp3 * tmp7 * a
+                            - 2f64 * tmp87 * tmp3 * b * tmp4
+                            - 2f64 * tmp68 * tmp3 * tmp7 * b
+                            - 2f64 * tmp66 * tmp3 * a * tmp4)) * psi3_dot
+                - (0.5f64
+                    * (2f64 * tmp102 * tmp146 * b + 2f64 * tmp105 * tmp147 * a
+                        + 2f64 * tmp106 * tmp148 * c + 2f64 * tmp127 * tmp31 * a
+                        + 2f64 * tmp128 * tmp32 * c + 2f64 * tmp129 * tmp35 * b)
+                    + 0.25f64
+                        * (2f64 * tmp88 * (p3 * tmp2 * tmp4 - tmp3 * tmp1)
+                            + 2f64 * tmp69 * (-tmp7 * tmp1 * tmp2 - p1 * tmp2 * tmp4)
+                            + 2f64 * tmp97 * tmp14 + 2f64 * tmp84 * tmp5
+                            + 2f64 * tmp67 * (tmp3 * p1 + tmp7 * p3 * tmp2)
+                            + 2f64 * tmp92 * tmp10) * m
+                    + 0.5f64
+                        * (2f64 * tmp68 * b * tmp2 * tmp4
+                            + 2f64 * tmp91 * tmp3 * tmp7 * a + 2f64 * tmp64 * tmp3 * c
+                            + 2f64 * tmp83 * c * tmp2 - 2f64 * tmp66 * tmp7 * a * tmp2
+                            - 2f64 * tmp82 * tmp3 * b * tmp4)) * psi2_dot
+                - (0.5f64
+                    * (2f64 * tmp132 * tmp35 * b + 2f64 * tmp130 * tmp31 * a
+                        + 2f64 * tmp131 * tmp32 * c)
+                    + 0.25f64
+                        * (2f64 * tmp86 * tmp5 + 2f64 * tmp99 * tmp14
+                            + 2f64 * tmp94 * tmp10) * m
+                    + 0.5f64
+                        * (2f64 * tmp93 * tmp3 * tmp7 * a * omega_orbit
+                            - 2f64 * tmp85 * tmp3 * b * tmp4 * omega_orbit
+                            - 2f64 * tmp3 * c * tmp60 * tmp2 * omega_orbit)) * psi1_dot
+                - 0.5f64
+                    * (2f64 * tmp101 * tmp35 * b + 2f64 * tmp102 * tmp112 * b
+                        + 2f64 * tmp104 * tmp31 * a + 2f64 * tmp105 * tmp114 * a
+                        + 2f64 * tmp106 * tmp116 * c + 2f64 * tmp107 * tmp32 * c)
+                    * th1_dot
+                - 0.5f64
+                    * (2f64 * tmp123 * tmp35 * b + 2f64 * tmp102 * tmp141 * b
+                        + 2f64 * tmp102 * tmp31 * a + 2f64 * tmp105 * tmp35 * a)
+                    * th3_dot
+                - 0.5f64
+                    * (2f64 * tmp102 * tmp133 * b + 2f64 * tmp105 * tmp135 * a
+                        + 2f64 * tmp124 * tmp31 * a + 2f64 * tmp125 * tmp32 * c
+                        + 2f64 * tmp106 * tmp138 * c + 2f64 * tmp126 * tmp35 * b)
+                    * th2_dot
+                - 0.25f64
+                    * (2f64 * tmp69 * tmp3 * tmp7 + 2f64 * tmp66 * tmp14
+                        - 2f64 * tmp88 * tmp2 - 2f64 * tmp5 * tmp64) * m * p2_dot
+                - 0.25f64
+                    * (2f64 * tmp69 * tmp3 * tmp4 + 2f64 * tmp67 * tmp2
+                        + 2f64 * tmp64 * tmp10 - 2f64 * tmp68 * tmp14) * m * p1_dot
+                - 0.25f64
+                    * (2f64 * tmp68 * tmp5 - 2f64 * tmp88 * tmp3 * tmp4
+                        - 2f64 * tmp67 * tmp3 * tmp7 - 2f64 * tmp66 * tmp10) * m
+                    * p3_dot;
+            forcing[7] = 0.5f64
+                * (2f64 * tmp102 * tmp129 * b + 2f64 * tmp105 * tmp127 * a
+                    + 2f64 * tmp106 * tmp128 * c)
+                + 0.25f64
+                    * (2f64 * tmp88 * tmp84 + 2f64 * tmp69 * tmp97
+                        + 2f64 * tmp67 * tmp92) * m
                 + 0.5f64
-                    * (2f64 * tmp103 * tmp125 * a + 2f64 * tmp106 * tmp126 * c
-                        + 2f64 * tmp124 * tmp110 * b)
-                + 0.5f64 * (2f64 * tmp65 * tmp66 * a + 2f64 * tmp72 * tmp66 * b)
-                - (0.25f64 * (-(2f64 * tmp71 * tmp1) + 2f64 * tmp94 * p1) * m
+                    * (2f64 * tmp68 * tmp82 * b + 2f64 * tmp66 * tmp91 * a
+                        + 2f64 * tmp64 * tmp83 * c)
+                + 2f64
+                    * (0.5f64
+                        * (2f64 * tmp110 * tmp39 * b + 2f64 * tmp108 * tmp37 * a
+                            + 2f64 * tmp109 * c * tmp38)
+                        + 0.25f64
+                            * (2f64 * tmp62 * tmp7 * p3 + 2f64 * tmp95 * tmp16
+                                - 2f64 * tmp89 * p3 * tmp4) * m
+                        + 0.5f64 * (2f64 * tmp61 * tmp7 * b + 2f64 * a * tmp65 * tmp4))
+                    * omega_orbit * radius_rate / radius
+                - (0.5f64
+                    * (2f64 * tmp121 * tmp39 * b + 2f64 * tmp119 * tmp37 * a
+                        + 2f64 * tmp102 * (-tmp34 * tmp4 - tmp18 * tmp7 * tmp22) * b
+                        + 2f64 * tmp105 * (tmp18 * tmp20 * tmp7 - tmp30 * tmp4) * a
+                        + 2f64 * tmp120 * c * tmp38
+                        + 2f64 * tmp106 * (tmp18 * tmp27 * tmp4 + tmp7 * tmp24) * c)
+                    + 0.25f64
+                        * (2f64 * tmp96 * tmp16
+                            + 2f64 * tmp69 * (tmp7 * tmp1 + p1 * tmp4)
+                            + 2f64 * tmp87 * tmp7 * tmp57 + 2f64 * tmp68 * tmp57 * tmp4
+                            - 2f64 * tmp88 * p3 * tmp4 - 2f64 * tmp67 * tmp7 * p3) * m
                     + 0.5f64
-                        * (2f64 * tmp130 * tmp29 * b + 2f64 * tmp131 * tmp32 * a
-                            + 2f64 * tmp132 * tmp27 * tmp18 * c)
-                    - tmp3 * c * tmp60 * omega_orbit) * psi1_dot
-                - (0.25f64 * (-(2f64 * tmp72 * tmp1 * p3) - 2f64 * tmp66 * p1 * p3) * m
+                        * (2f64 * tmp87 * tmp7 * b + 2f64 * tmp68 * a * tmp4
+                            + 2f64 * tmp66 * tmp7 * a - 2f64 * tmp68 * b * tmp4))
+                    * psi3_dot
+                - (0.25f64
+                    * (2f64 * tmp97 * tmp16 + 2f64 * tmp84 * tmp7 * p3
+                        - 2f64 * tmp92 * p3 * tmp4) * m
                     + 0.5f64
-                        * (2f64 * tmp124 * tmp29 * b + 2f64 * tmp125 * tmp32 * a
-                            + 2f64 * tmp126 * tmp27 * tmp18 * c)) * psi3_dot
-                - (0.25f64 * (-(2f64 * tmp75 * tmp1) + 2f64 * tmp91 * p1) * m + tmp74 * c
+                        * (2f64 * tmp127 * tmp37 * a + 2f64 * tmp128 * c * tmp38
+                            + 2f64 * tmp129 * tmp39 * b)
+                    + 0.5f64 * (2f64 * tmp91 * a * tmp4 + 2f64 * tmp82 * tmp7 * b))
+                    * psi2_dot
+                - (0.5f64
+                    * (2f64 * tmp132 * tmp39 * b + 2f64 * tmp130 * tmp37 * a
+                        + 2f64 * tmp131 * c * tmp38)
+                    + 0.25f64
+                        * (2f64 * tmp86 * tmp7 * p3 + 2f64 * tmp99 * tmp16
+                            - 2f64 * tmp94 * p3 * tmp4) * m
                     + 0.5f64
-                        * (2f64 * tmp128 * tmp32 * a + 2f64 * tmp129 * tmp27 * tmp18 * c
-                            + 2f64 * tmp127 * tmp29 * b)) * psi2_dot
-                - (-(-tmp152 + 3f64 * tmp82 * tmp152) * m * gm / radius
-                    - (-tmp153 + 3f64 * tmp84 * tmp153) * m * gm / radius
-                    + 1.5f64 * tmp152 * tmp77 * gm / radius.powi(3)
+                        * (2f64 * tmp85 * tmp7 * b * omega_orbit
+                            + 2f64 * tmp93 * a * tmp4 * omega_orbit)) * psi1_dot
+                - 0.25f64
+                    * (-(2f64 * tmp69 * tmp7) - 2f64 * tmp68 * tmp16
+                        - 2f64 * tmp64 * p3 * tmp4) * m * p1_dot
+                - 0.5f64
+                    * (2f64 * tmp101 * tmp39 * b + 2f64 * tmp102 * tmp100 * tmp7 * b
+                        + 2f64 * tmp104 * tmp37 * a + 2f64 * tmp105 * tmp103 * tmp7 * a
+                        + 2f64 * tmp107 * c * tmp38
+                        - 2f64 * tmp106 * tmp28 * tmp18 * tmp7 * c) * th1_dot
+                - 0.5f64
+                    * (2f64 * tmp123 * tmp39 * b
+                        + 2f64 * tmp102 * (tmp122 * tmp7 - tmp18 * tmp20 * tmp4) * b
+                        + 2f64 * tmp102 * tmp37 * a + 2f64 * tmp105 * tmp39 * a)
+                    * th3_dot
+                - 0.5f64
+                    * (2f64 * tmp102 * b
+                        * (tmp24 * tmp22 * tmp4 - tmp18 * tmp7 * tmp27 * tmp22)
+                        + 2f64 * tmp105
+                            * (tmp18 * tmp20 * tmp7 * tmp27 - tmp20 * tmp24 * tmp4) * a
+                        + 2f64 * tmp124 * tmp37 * a + 2f64 * tmp125 * c * tmp38
+                        + 2f64 * tmp106 * (tmp18 * tmp4 + tmp7 * tmp27 * tmp24) * c
+                        + 2f64 * tmp126 * tmp39 * b) * th2_dot
+                - 0.25f64
+                    * (2f64 * tmp88 * tmp7 + 2f64 * tmp68 * tmp7 * p3
+                        + 2f64 * tmp66 * p3 * tmp4 - 2f64 * tmp67 * tmp4) * m * p3_dot
+                - 0.25f64
+                    * (2f64 * tmp69 * tmp4 + 2f64 * tmp16 * tmp66
+                        - 2f64 * tmp64 * tmp7 * p3) * m * p2_dot
+                - (1.5f64 * tmp149 * tmp72 * gm / radius.powi(3)
                     + 1.5f64
-                        * ((-(2f64 * tmp51 * tmp7 * a * tmp4)
-                            + 2f64 * tmp51 * tmp7 * b * tmp4) * tmp151
-                            - 5f64 * tmp153 * tmp87
+                        * (tmp118
+                            * (2f64 * tmp146 * tmp35 * b + 2f64 * tmp147 * tmp31 * a
+                                + 2f64 * tmp148 * tmp32 * c)
                             + 2f64
-                                * (0.5f64 * tmp3 * tmp7 * b * tmp1 / radius
-                                    + 0.5f64 * tmp3 * a * p1 * tmp4 / radius)) * gm
+                                * (tmp78 * tmp146 * b / radius + tmp79 * tmp147 * a / radius
+                                    + tmp148 * tmp80 * c / radius) - 5f64 * tmp149 * tmp73) * gm
                         / radius.powi(3)
                     + 1.5f64
-                        * (-(5f64 * tmp152 * tmp86)
-                            + tmp118
-                                * (2f64 * tmp34 * tmp143 * a + 2f64 * tmp31 * tmp145 * b
-                                    + 2f64 * tmp144 * tmp35 * c)
+                        * (tmp150
+                            * (2f64 * tmp3 * c * tmp2 - 2f64 * tmp3 * tmp52 * a * tmp2
+                                - 2f64 * tmp3 * b * tmp2 * tmp53)
                             + 2f64
-                                * (tmp78 * tmp143 * a / radius + tmp81 * tmp145 * b / radius
-                                    + tmp80 * tmp144 * c / radius)) * gm / radius.powi(3)
-                    + 1.5f64 * tmp153 * tmp77 * gm / radius.powi(3))
-                - 0.5f64
-                    * (-(2f64 * tmp103 * tmp27 * tmp18 * tmp20 * a)
-                        - 2f64 * tmp106 * tmp27 * c * tmp24
-                        + 2f64 * tmp122 * tmp27 * tmp18 * c + 2f64 * tmp121 * tmp29 * b
-                        + 2f64 * tmp110 * tmp27 * tmp18 * b * tmp22
-                        + 2f64 * tmp123 * tmp32 * a) * th2_dot
-                - 0.5f64
-                    * (-(2f64 * tmp106 * tmp18 * c * tmp28) + 2f64 * tmp103 * tmp33 * a
-                        + 2f64 * tmp109 * tmp29 * b + 2f64 * tmp110 * tmp30 * b
-                        + 2f64 * tmp105 * tmp32 * a + 2f64 * tmp107 * tmp27 * tmp18 * c)
-                    * th1_dot
-                - 0.25f64 * (-(2f64 * tmp89) + 2f64 * tmp68 * tmp1) * m * p2_dot
-                - 0.25f64 * (-(2f64 * tmp65 * p1) - 2f64 * tmp66 * tmp1) * m * p3_dot
-                - 0.5f64
-                    * (2f64 * tmp103 * tmp29 * a + 2f64 * tmp120 * tmp29 * b
-                        + 2f64 * tmp110 * tmp32 * a + 2f64 * tmp110 * tmp104 * b)
-                    * th3_dot - 0.25f64 * (2f64 * tmp69 + 2f64 * tmp68 * p1) * m * p1_dot
+                                * (0.5f64 * tmp7 * a * p1 * tmp2 / radius
+                                    - 0.5f64 * tmp3 * c * p3 / radius
+                                    - 0.5f64 * b * tmp1 * tmp2 * tmp4 / radius)
+                            - 5f64 * tmp74 * tmp151) * gm / radius.powi(3)
+                    + 1.5f64 * tmp151 * tmp72 * gm / radius.powi(3)
+                    - (3f64 * tmp149 * tmp81 - tmp149) * m * gm / radius
+                    - (3f64 * tmp76 * tmp151 - tmp151) * m * gm / radius);
+            forcing[8] = 0.5f64
+                * (2f64 * tmp121 * tmp102 * b + 2f64 * tmp119 * tmp105 * a
+                    + 2f64 * tmp120 * tmp106 * c)
+                + 0.25f64
+                    * (2f64 * tmp96 * tmp69 + 2f64 * tmp88 * tmp87 * p3
+                        - 2f64 * tmp67 * tmp68 * p3) * m
+                + 0.5f64 * (2f64 * tmp87 * tmp68 * b + 2f64 * tmp68 * tmp66 * a)
                 + 2f64
-                    * (0.25f64 * (-(2f64 * tmp62 * tmp1) + 2f64 * tmp88 * p1) * m
-                        + 0.5f64
-                            * (2f64 * tmp101 * tmp32 * a
-                                + 2f64 * tmp102 * tmp27 * tmp18 * c
-                                + 2f64 * tmp100 * tmp29 * b) + tmp59 * tmp3 * c)
-                    * omega_orbit * radius_rate / radius;
+                    * (0.5f64
+                        * (2f64 * tmp110 * tmp33 * b + 2f64 * tmp108 * a * tmp29
+                            + 2f64 * tmp28 * tmp109 * tmp18 * c)
+                        + 0.25f64 * (2f64 * tmp89 * p1 - 2f64 * tmp62 * tmp1) * m
+                        + tmp59 * tmp3 * c) * omega_orbit * radius_rate / radius
+                - (0.25f64 * (-(2f64 * tmp87 * tmp1 * p3) - 2f64 * tmp68 * p1 * p3) * m
+                    + 0.5f64
+                        * (2f64 * tmp121 * tmp33 * b + 2f64 * tmp119 * a * tmp29
+                            + 2f64 * tmp120 * tmp28 * tmp18 * c)) * psi3_dot
+                - (0.5f64
+                    * (2f64 * tmp127 * a * tmp29 + 2f64 * tmp128 * tmp28 * tmp18 * c
+                        + 2f64 * tmp129 * tmp33 * b)
+                    + 0.25f64 * (2f64 * tmp92 * p1 - 2f64 * tmp84 * tmp1) * m
+                    + tmp83 * c) * psi2_dot
+                - (0.5f64
+                    * (2f64 * tmp132 * tmp33 * b + 2f64 * tmp130 * a * tmp29
+                        + 2f64 * tmp131 * tmp28 * tmp18 * c)
+                    + 0.25f64 * (2f64 * tmp94 * p1 - 2f64 * tmp86 * tmp1) * m
+                    - tmp3 * c * tmp60 * omega_orbit) * psi1_dot
+                - 0.25f64 * (-(2f64 * tmp68 * tmp1) - 2f64 * tmp66 * p1) * m * p3_dot
+                - 0.5f64
+                    * (2f64 * tmp101 * tmp33 * b + 2f64 * tmp102 * tmp34 * b
+                        + 2f64 * tmp104 * a * tmp29 + 2f64 * tmp105 * tmp30 * a
+                        + 2f64 * tmp107 * tmp28 * tmp18 * c
+                        - 2f64 * tmp106 * tmp18 * c * tmp27) * th1_dot
+                - 0.5f64
+                    * (2f64 * tmp123 * tmp33 * b + 2f64 * tmp102 * tmp103 * b
+                        + 2f64 * tmp102 * a * tmp29 + 2f64 * tmp105 * tmp33 * a)
+                    * th3_dot
+                - 0.5f64
+                    * (2f64 * tmp102 * tmp28 * tmp18 * b * tmp22
+                        + 2f64 * tmp124 * a * tmp29 + 2f64 * tmp125 * tmp28 * tmp18 * c
+                        + 2f64 * tmp126 * tmp33 * b
+                        - 2f64 * tmp105 * tmp28 * tmp18 * tmp20 * a
+                        - 2f64 * tmp106 * tmp28 * c * tmp24) * th2_dot
+                - 0.25f64 * (2f64 * tmp67 + 2f64 * tmp64 * p1) * m * p1_dot
+                - 0.25f64 * (2f64 * tmp64 * tmp1 - 2f64 * tmp88) * m * p2_dot
+                - (1.5f64 * tmp152 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64
+                        * (tmp118
+                            * (2f64 * tmp35 * tmp143 * b + 2f64 * tmp31 * tmp144 * a
+                                + 2f64 * tmp32 * tmp145 * c)
+                            + 2f64
+                                * (tmp78 * tmp143 * b / radius + tmp79 * tmp144 * a / radius
+                                    + tmp80 * tmp145 * c / radius) - 5f64 * tmp152 * tmp73) * gm
+                        / radius.powi(3)
+                    + 1.5f64
+                        * (tmp150
+                            * (2f64 * tmp51 * tmp7 * b * tmp4
+                                - 2f64 * tmp51 * tmp7 * a * tmp4)
+                            + 2f64
+                                * (0.5f64 * tmp3 * tmp7 * b * tmp1 / radius
+                                    + 0.5f64 * tmp3 * a * p1 * tmp4 / radius)
+                            - 5f64 * tmp153 * tmp74) * gm / radius.powi(3)
+                    + 1.5f64 * tmp153 * tmp72 * gm / radius.powi(3)
+                    - (3f64 * tmp81 * tmp152 - tmp152) * m * gm / radius
+                    - (3f64 * tmp76 * tmp153 - tmp153) * m * gm / radius);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -1136,52 +1133,49 @@ mod __lagrange_robe_kane_exact {
             let l = self.l;
             let omega_orbit = u[0];
             let tmp0 = psi1.cos();
-            let tmp1 = psi3.cos();
-            let tmp2 = psi2.sin();
-            let tmp3 = psi1.sin();
-            let tmp4 = psi3.sin();
+            let tmp1 = psi2.sin();
+            let tmp2 = psi3.sin();
+            let tmp3 = psi3.cos();
+            let tmp4 = psi1.sin();
             let tmp5 = psi2.cos();
-            let tmp6 = (-tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit
-                + tmp5 * tmp1 * psi1_dot + psi2_dot * tmp4;
-            let tmp7 = l + p2;
-            let tmp8 = (tmp0 * tmp2 * tmp4 + tmp1 * tmp3) * omega_orbit
-                - tmp5 * psi1_dot * tmp4 + tmp1 * psi2_dot;
-            let tmp9 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
-            let tmp10 = th2.cos();
-            let tmp11 = th3.cos();
-            let tmp12 = th1.cos();
-            let tmp13 = th3.sin();
-            let tmp14 = th1.sin();
-            let tmp15 = th2.sin();
-            0.25f64
-                * ((tmp6 * tmp7 - tmp8 * p1 + p3_dot)
-                    * (tmp6 * tmp7 - tmp8 * p1 + p3_dot)
-                    + (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
-                        * (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
-                    + (tmp9 * p1 - tmp6 * p3 + p2_dot)
-                        * (tmp9 * p1 - tmp6 * p3 + p2_dot)) * m
-                + 0.5f64
-                    * ((tmp6 * tmp10 * tmp11
-                        + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
-                        + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
-                        + tmp10 * tmp11 * th1_dot + th2_dot * tmp13)
-                        * (tmp6 * tmp10 * tmp11
-                            + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
-                            + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
-                            + tmp10 * tmp11 * th1_dot + th2_dot * tmp13) * a
-                        + (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
-                            + th1_dot * tmp15 + th3_dot)
-                            * (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
-                                + th1_dot * tmp15 + th3_dot) * c
-                        + (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
-                            + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
-                            - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
-                            + tmp11 * th2_dot)
-                            * (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
-                                + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
-                                - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
-                                + tmp11 * th2_dot) * b)
-                + 0.5f64 * (tmp6 * tmp6 * a + tmp8 * tmp8 * b + tmp9 * tmp9 * c)
+            let tmp6 = (tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit + tmp3 * psi2_dot
+                - tmp5 * psi1_dot * tmp2;
+            let tmp7 = th1.cos();
+            let tmp8 = th3.cos();
+            let tmp9 = th1.sin();
+            let tmp10 = th2.sin();
+            let tmp11 = th3.sin();
+            let tmp12 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp1 + psi3_dot;
+            let tmp13 = (tmp4 * tmp2 - tmp0 * tmp3 * tmp1) * omega_orbit
+                + tmp5 * tmp3 * psi1_dot + psi2_dot * tmp2;
+            let tmp14 = th2.cos();
+            let tmp15 = l + p2;
+            0.5f64
+                * ((tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
+                    + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
+                    - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11)
+                    * (tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
+                        + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
+                        - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11) * b
+                    + (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10) + tmp13 * tmp14 * tmp8
+                        + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
+                        + tmp14 * tmp8 * th1_dot + th2_dot * tmp11)
+                        * (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10)
+                            + tmp13 * tmp14 * tmp8
+                            + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
+                            + tmp14 * tmp8 * th1_dot + th2_dot * tmp11) * a
+                    + (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10 + th3_dot
+                        - tmp6 * tmp14 * tmp9)
+                        * (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10
+                            + th3_dot - tmp6 * tmp14 * tmp9) * c)
+                + 0.25f64
+                    * ((tmp6 * p3 + p1_dot - tmp12 * tmp15)
+                        * (tmp6 * p3 + p1_dot - tmp12 * tmp15)
+                        + (tmp13 * tmp15 + p3_dot - tmp6 * p1)
+                            * (tmp13 * tmp15 + p3_dot - tmp6 * p1)
+                        + (tmp12 * p1 + p2_dot - tmp13 * p3)
+                            * (tmp12 * p1 + p2_dot - tmp13 * p3)) * m
+                + 0.5f64 * (tmp6 * tmp6 * b + tmp13 * tmp13 * a + tmp12 * tmp12 * c)
         }
         fn potential_energy(
             &self,
@@ -1228,41 +1222,41 @@ mod __lagrange_robe_kane_exact {
             let tmp0 = p3 * p3;
             let tmp1 = p1 * p1;
             let tmp2 = th1.cos();
-            let tmp3 = th3.cos();
-            let tmp4 = th2.sin();
-            let tmp5 = th1.sin();
-            let tmp6 = th3.sin();
-            let tmp7 = -tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
-            let tmp8 = tmp2 * tmp6 + tmp3 * tmp5 * tmp4;
-            let tmp9 = l + p2;
-            let tmp10 = th2.cos();
-            let tmp11 = 0.5f64 * tmp7 * p3 + 0.5f64 * tmp8 * tmp9
-                + 0.5f64 * tmp10 * tmp3 * p1;
-            let tmp12 = 1f64 / (radius * radius);
-            let tmp13 = -tmp5 * tmp4 * tmp6 + tmp2 * tmp3;
-            let tmp14 = tmp2 * tmp4 * tmp6 + tmp3 * tmp5;
-            let tmp15 = 0.5f64 * tmp13 * tmp9 + 0.5f64 * tmp14 * p3
-                - 0.5f64 * tmp10 * p1 * tmp6;
-            let tmp16 = -(0.5f64 * tmp10 * tmp9 * tmp5) + 0.5f64 * tmp2 * tmp10 * p3
-                + 0.5f64 * p1 * tmp4;
-            let tmp17 = psi2.sin();
-            let tmp18 = psi2.cos();
-            let tmp19 = psi3.sin();
-            let tmp20 = psi3.cos();
-            let tmp21 = tmp7 * tmp17 - tmp8 * tmp18 * tmp19
-                + tmp10 * tmp3 * tmp18 * tmp20;
-            let tmp22 = 1f64 / radius;
-            let tmp23 = tmp14 * tmp17 - tmp13 * tmp18 * tmp19
-                - tmp10 * tmp18 * tmp20 * tmp6;
-            let tmp24 = tmp2 * tmp10 * tmp17 + tmp10 * tmp18 * tmp5 * tmp19
-                + tmp18 * tmp20 * tmp4;
-            let tmp25 = tmp11 * tmp21 / radius + tmp15 * tmp23 / radius
-                + tmp16 * tmp24 / radius;
-            let tmp26 = -(0.5f64 * tmp18 * tmp20 * p1 / radius)
-                - 0.5f64 * p3 * tmp17 / radius + 0.5f64 * tmp18 * tmp9 * tmp19 / radius;
-            let tmp27 = 1f64 / radius.powi(3);
-            let tmp28 = a + b + c;
-            let tmp29 = tmp18 * tmp18;
+            let tmp3 = th2.sin();
+            let tmp4 = th3.sin();
+            let tmp5 = th3.cos();
+            let tmp6 = th1.sin();
+            let tmp7 = tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
+            let tmp8 = psi2.sin();
+            let tmp9 = tmp2 * tmp5 - tmp6 * tmp3 * tmp4;
+            let tmp10 = psi2.cos();
+            let tmp11 = psi3.sin();
+            let tmp12 = th2.cos();
+            let tmp13 = psi3.cos();
+            let tmp14 = tmp7 * tmp8 - tmp9 * tmp10 * tmp11
+                - tmp12 * tmp10 * tmp13 * tmp4;
+            let tmp15 = tmp6 * tmp4 - tmp2 * tmp5 * tmp3;
+            let tmp16 = tmp2 * tmp4 + tmp5 * tmp6 * tmp3;
+            let tmp17 = tmp15 * tmp8 + tmp12 * tmp5 * tmp10 * tmp13
+                - tmp16 * tmp10 * tmp11;
+            let tmp18 = tmp2 * tmp12 * tmp8 + tmp12 * tmp10 * tmp6 * tmp11
+                + tmp10 * tmp13 * tmp3;
+            let tmp19 = l + p2;
+            let tmp20 = 0.5f64 * tmp9 * tmp19 + 0.5f64 * tmp7 * p3
+                - 0.5f64 * tmp12 * p1 * tmp4;
+            let tmp21 = 1f64 / radius;
+            let tmp22 = 0.5f64 * tmp16 * tmp19 + 0.5f64 * tmp12 * tmp5 * p1
+                + 0.5f64 * p3 * tmp15;
+            let tmp23 = 0.5f64 * tmp2 * tmp12 * p3 + 0.5f64 * p1 * tmp3
+                - 0.5f64 * tmp12 * tmp19 * tmp6;
+            let tmp24 = tmp20 * tmp14 / radius + tmp22 * tmp17 / radius
+                + tmp23 * tmp18 / radius;
+            let tmp25 = 1f64 / radius.powi(3);
+            let tmp26 = 0.5f64 * tmp10 * tmp19 * tmp11 / radius
+                - 0.5f64 * tmp10 * tmp13 * p1 / radius - 0.5f64 * p3 * tmp8 / radius;
+            let tmp27 = tmp10 * tmp10;
+            let tmp28 = 1f64 / (radius * radius);
+            let tmp29 = a + b + c;
             0.5f64
                 * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
                     + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
@@ -1273,33 +1267,34 @@ mod __lagrange_robe_kane_exact {
                     + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
                     + s33 * tmp0 + s44 * (th1 * th1) + s55 * (th2 * th2)
                     + s66 * (th3 * th3) + s11 * tmp1)
-                - (0.5f64
-                    * (-(tmp11 * tmp11 / (radius * radius)
-                        + tmp15 * tmp15 / (radius * radius)
-                        + tmp16 * tmp16 / (radius * radius)) + 3f64 * (tmp25 * tmp25))
-                    - tmp25) * m * gm / radius
-                - (0.5f64
-                    * (-(0.25f64 * (tmp9 * tmp9) / (radius * radius)
-                        + 0.25f64 * tmp1 / (radius * radius)
-                        + 0.25f64 * tmp0 / (radius * radius)) + 3f64 * (tmp26 * tmp26))
-                    - tmp26) * m * gm / radius
-                - 0.5f64 * (-(3f64 * tmp25) + 1f64) * tmp28 * gm / radius.powi(3)
-                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp28 * gm / radius.powi(3)
                 + 1.5f64
-                    * ((tmp21 * tmp21 * a + tmp23 * tmp23 * b + tmp24 * tmp24 * c)
-                        * (-(5f64 * tmp25) + 1f64)
+                    * ((tmp14 * tmp14 * b + tmp17 * tmp17 * a + tmp18 * tmp18 * c)
+                        * (-(5f64 * tmp24) + 1f64)
                         + 2f64
-                            * (tmp11 * tmp21 * a / radius + tmp15 * tmp23 * b / radius
-                                + tmp16 * tmp24 * c / radius)) * gm / radius.powi(3)
+                            * (tmp20 * tmp14 * b / radius + tmp22 * tmp17 * a / radius
+                                + tmp23 * tmp18 * c / radius)) * gm / radius.powi(3)
                 + 1.5f64
                     * ((-(5f64 * tmp26) + 1f64)
-                        * (tmp29 * (tmp20 * tmp20) * a + tmp29 * b * (tmp19 * tmp19)
-                            + c * (tmp17 * tmp17))
+                        * (tmp27 * (tmp13 * tmp13) * a + tmp27 * b * (tmp11 * tmp11)
+                            + c * (tmp8 * tmp8))
                         + 2f64
-                            * (-(0.5f64 * tmp18 * tmp20 * a * p1 / radius)
-                                - 0.5f64 * c * p3 * tmp17 / radius
-                                + 0.5f64 * tmp18 * b * tmp9 * tmp19 / radius)) * gm
-                    / radius.powi(3)
+                            * (0.5f64 * tmp10 * b * tmp19 * tmp11 / radius
+                                - 0.5f64 * tmp10 * tmp13 * a * p1 / radius
+                                - 0.5f64 * c * p3 * tmp8 / radius)) * gm / radius.powi(3)
+                - (0.5f64
+                    * (3f64 * (tmp24 * tmp24)
+                        - (tmp20 * tmp20 / (radius * radius)
+                            + tmp22 * tmp22 / (radius * radius)
+                            + tmp23 * tmp23 / (radius * radius))) - tmp24) * m * gm
+                    / radius
+                - (0.5f64
+                    * (3f64 * (tmp26 * tmp26)
+                        - (0.25f64 * (tmp19 * tmp19) / (radius * radius)
+                            + 0.25f64 * tmp1 / (radius * radius)
+                            + 0.25f64 * tmp0 / (radius * radius))) - tmp26) * m * gm
+                    / radius
+                - 0.5f64 * (-(3f64 * tmp24) + 1f64) * tmp29 * gm / radius.powi(3)
+                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp29 * gm / radius.powi(3)
         }
         fn dissipation(
             &self,
@@ -1366,8 +1361,8 @@ mod __lagrange_robe_kane_exact {
             let tmp1 = psi3.cos();
             let tmp2 = psi3.sin();
             let tmp3 = psi2.sin();
-            let tmp4 = psi1.cos();
-            let tmp5 = psi1.sin();
+            let tmp4 = psi1.sin();
+            let tmp5 = psi1.cos();
             let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -1383,11 +1378,11 @@ mod __lagrange_robe_kane_exact {
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_offset[0] = -tmp4 * tmp1 * tmp3 * omega_orbit
-                + tmp5 * tmp2 * omega_orbit;
-            speed_offset[1] = tmp4 * tmp3 * tmp2 * omega_orbit
-                + tmp1 * tmp5 * omega_orbit;
-            speed_offset[2] = tmp4 * tmp0 * omega_orbit;
+            speed_offset[0] = tmp4 * tmp2 * omega_orbit
+                - tmp5 * tmp1 * tmp3 * omega_orbit;
+            speed_offset[1] = tmp5 * tmp3 * tmp2 * omega_orbit
+                + tmp1 * tmp4 * omega_orbit;
+            speed_offset[2] = tmp5 * tmp0 * omega_orbit;
             (speed_matrix, speed_offset)
         }
         /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
@@ -1407,37 +1402,38 @@ mod __lagrange_robe_kane_exact {
             let omega_orbit = u[0];
             let radius = u[1];
             let radius_rate = u[2];
-            let tmp0 = psi1.sin();
-            let tmp1 = psi3.sin();
-            let tmp2 = 1f64 / radius;
-            let tmp3 = psi1.cos();
-            let tmp4 = psi2.cos();
-            let tmp5 = psi3.cos();
-            let tmp6 = psi2.sin();
+            let tmp0 = psi1.cos();
+            let tmp1 = psi3.cos();
+            let tmp2 = psi2.sin();
+            let tmp3 = 1f64 / radius;
+            let tmp4 = psi3.sin();
+            let tmp5 = psi1.sin();
+            let tmp6 = psi2.cos();
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_rates[0] = -(2f64 * tmp0 * tmp1 * omega_orbit * radius_rate / radius)
-                - tmp3 * tmp4 * tmp5 * psi2_dot * omega_orbit
-                - tmp4 * psi1_dot * psi3_dot * tmp1 - tmp5 * psi1_dot * psi2_dot * tmp6
-                + 2f64 * tmp3 * tmp5 * tmp6 * omega_orbit * radius_rate / radius
-                + tmp3 * psi1_dot * tmp1 * omega_orbit
-                + tmp3 * psi3_dot * tmp6 * tmp1 * omega_orbit
-                + tmp5 * psi1_dot * tmp0 * tmp6 * omega_orbit
-                + tmp5 * psi2_dot * psi3_dot + tmp5 * psi3_dot * tmp0 * omega_orbit;
-            speed_rates[1] = -(2f64 * tmp3 * tmp6 * tmp1 * omega_orbit * radius_rate
-                / radius) - 2f64 * tmp5 * tmp0 * omega_orbit * radius_rate / radius
-                - tmp4 * tmp5 * psi1_dot * psi3_dot
-                - psi1_dot * tmp0 * tmp6 * tmp1 * omega_orbit
-                - psi2_dot * psi3_dot * tmp1 - psi3_dot * tmp0 * tmp1 * omega_orbit
-                + tmp3 * tmp4 * psi2_dot * tmp1 * omega_orbit
-                + tmp3 * tmp5 * psi1_dot * omega_orbit
-                + tmp3 * tmp5 * psi3_dot * tmp6 * omega_orbit
-                + psi1_dot * psi2_dot * tmp6 * tmp1;
-            speed_rates[2] = -(2f64 * tmp3 * tmp4 * omega_orbit * radius_rate / radius)
-                - tmp3 * psi2_dot * tmp6 * omega_orbit
-                - tmp4 * psi1_dot * tmp0 * omega_orbit + tmp4 * psi1_dot * psi2_dot;
+            speed_rates[0] = 2f64 * tmp0 * tmp1 * tmp2 * omega_orbit * radius_rate
+                / radius + tmp0 * psi1_dot * tmp4 * omega_orbit
+                + tmp0 * psi3_dot * tmp2 * tmp4 * omega_orbit
+                + tmp1 * psi1_dot * tmp5 * tmp2 * omega_orbit
+                + tmp1 * psi2_dot * psi3_dot + tmp1 * psi3_dot * tmp5 * omega_orbit
+                - 2f64 * tmp5 * tmp4 * omega_orbit * radius_rate / radius
+                - tmp0 * tmp6 * tmp1 * psi2_dot * omega_orbit
+                - tmp6 * psi1_dot * psi3_dot * tmp4 - tmp1 * psi1_dot * psi2_dot * tmp2;
+            speed_rates[1] = tmp0 * tmp6 * psi2_dot * tmp4 * omega_orbit
+                + tmp0 * tmp1 * psi1_dot * omega_orbit
+                + tmp0 * tmp1 * psi3_dot * tmp2 * omega_orbit
+                + psi1_dot * psi2_dot * tmp2 * tmp4
+                - 2f64 * tmp0 * tmp2 * tmp4 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp1 * tmp5 * omega_orbit * radius_rate / radius
+                - tmp6 * tmp1 * psi1_dot * psi3_dot
+                - psi1_dot * tmp5 * tmp2 * tmp4 * omega_orbit
+                - psi2_dot * psi3_dot * tmp4 - psi3_dot * tmp5 * tmp4 * omega_orbit;
+            speed_rates[2] = tmp6 * psi1_dot * psi2_dot
+                - 2f64 * tmp0 * tmp6 * omega_orbit * radius_rate / radius
+                - tmp0 * psi2_dot * tmp2 * omega_orbit
+                - tmp6 * psi1_dot * tmp5 * omega_orbit;
             speed_rates
         }
         /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced

@@ -156,47 +156,48 @@ mod __lagrange_robe_kane_potential_gravity {
             let tmp5 = psi3.cos();
             let tmp6 = 0.5f64 * tmp5 * m * p3;
             let tmp7 = -(0.5f64 * m * l) - 0.5f64 * m * p2;
-            let tmp8 = -(0.5f64 * tmp2 * tmp5 * m * p3) + 0.5f64 * m * p1 * tmp1;
+            let tmp8 = 0.5f64 * m * p1 * tmp1 - 0.5f64 * tmp2 * tmp5 * m * p3;
             let tmp9 = -(0.5f64 * m * p3 * tmp3);
             let tmp10 = 0.5f64 * m * p1;
             let tmp11 = 0.5f64 * tmp2 * tmp5 * m * l + 0.5f64 * tmp2 * tmp5 * m * p2
                 + 0.5f64 * tmp2 * m * p1 * tmp3;
-            let tmp12 = 0.5f64 * m * l * tmp3 - 0.5f64 * tmp5 * m * p1
-                + 0.5f64 * m * p2 * tmp3;
-            let tmp13 = -b * th3 + a * th3;
+            let tmp12 = 0.5f64 * m * l * tmp3 + 0.5f64 * m * p2 * tmp3
+                - 0.5f64 * tmp5 * m * p1;
+            let tmp13 = a * th3 - b * th3;
             let tmp14 = c * th2;
-            let tmp15 = tmp2 * tmp5 * a - tmp2 * a * th3 * tmp3 - a * th2 * tmp1
-                + tmp2 * b * th3 * tmp3 + c * th2 * tmp1;
-            let tmp16 = a * tmp3 - tmp5 * b * th3 + tmp5 * a * th3;
-            let tmp17 = -a * th2 + tmp14;
-            let tmp18 = -tmp2 * b * tmp3 - tmp2 * tmp5 * b * th3 + tmp2 * tmp5 * a * th3
-                + b * th1 * tmp1;
-            let tmp19 = tmp5 * b - b * th3 * tmp3 + a * th3 * tmp3;
+            let tmp15 = tmp2 * tmp5 * a + tmp2 * b * th3 * tmp3 + c * th2 * tmp1
+                - tmp2 * a * th3 * tmp3 - a * th2 * tmp1;
+            let tmp16 = a * tmp3 + tmp5 * a * th3 - tmp5 * b * th3;
+            let tmp17 = tmp14 - a * th2;
+            let tmp18 = -tmp2 * b * tmp3 + tmp2 * tmp5 * a * th3 + b * th1 * tmp1
+                - tmp2 * tmp5 * b * th3;
+            let tmp19 = tmp5 * b + a * th3 * tmp3 - b * th3 * tmp3;
             let tmp20 = b * th1;
             let tmp21 = tmp2 * tmp5 * c * th2;
             let tmp22 = tmp2 * c * th1 * tmp3;
             let tmp23 = c * tmp1 + tmp21 + tmp22;
-            let tmp24 = -tmp5 * c * th1;
-            let tmp25 = c * th2 * tmp3;
+            let tmp24 = c * th2 * tmp3;
+            let tmp25 = -tmp5 * c * th1;
             let tmp26 = tmp24 + tmp25;
             let tmp27 = tmp2 * tmp2;
             let tmp28 = tmp5 * tmp5;
-            let tmp29 = l * l;
-            let tmp30 = 2f64 * c;
-            let tmp31 = 0.5f64 * m * tmp29;
+            let tmp29 = 2f64 * c;
+            let tmp30 = l * l;
+            let tmp31 = 0.5f64 * m * tmp30;
             let tmp32 = m * l * p2;
-            let tmp33 = -(2f64 * tmp2 * tmp5 * b * tmp3) + 2f64 * tmp2 * tmp5 * a * tmp3
-                + 0.5f64 * tmp2 * tmp5 * m * tmp29 * tmp3 - 2f64 * tmp2 * tmp28 * b * th3
+            let tmp33 = 2f64 * tmp2 * tmp5 * a * tmp3
+                + 0.5f64 * tmp2 * tmp5 * m * tmp30 * tmp3 - 2f64 * tmp2 * tmp5 * b * tmp3
+                + 2f64 * tmp2 * tmp28 * a * th3 + tmp2 * tmp5 * m * l * p2 * tmp3
+                + 0.5f64 * tmp2 * m * l * p1 + tmp2 * b * th3 + tmp5 * b * th1 * tmp1
+                + c * th2 * tmp1 * tmp3 - 2f64 * tmp2 * tmp28 * b * th3
                 - tmp2 * tmp28 * m * l * p1 - tmp2 * a * th3
                 - 0.5f64 * tmp5 * m * l * p3 * tmp1 - tmp5 * c * th1 * tmp1
-                - a * th2 * tmp1 * tmp3 + 2f64 * tmp2 * tmp28 * a * th3
-                + tmp2 * tmp5 * m * l * p2 * tmp3 + 0.5f64 * tmp2 * m * l * p1
-                + tmp2 * b * th3 + tmp5 * b * th1 * tmp1 + c * th2 * tmp1 * tmp3;
-            let tmp34 = 2f64 * c * tmp1 + 0.5f64 * m * tmp29 * tmp1
-                - tmp2 * tmp5 * a * th2 - tmp2 * b * th1 * tmp3 + tmp21
-                + 0.5f64 * tmp2 * m * l * p3 * tmp3 + tmp22 + m * l * p2 * tmp1;
-            let tmp35 = -(0.5f64 * tmp5 * m * l * p3) + tmp24 - a * th2 * tmp3
-                + tmp5 * b * th1 + tmp25;
+                - a * th2 * tmp1 * tmp3;
+            let tmp34 = 2f64 * c * tmp1 + 0.5f64 * m * tmp30 * tmp1 + tmp21
+                + 0.5f64 * tmp2 * m * l * p3 * tmp3 + tmp22 + m * l * p2 * tmp1
+                - tmp2 * tmp5 * a * th2 - tmp2 * b * th1 * tmp3;
+            let tmp35 = tmp5 * b * th1 + tmp24 - 0.5f64 * tmp5 * m * l * p3 + tmp25
+                - a * th2 * tmp3;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
@@ -235,16 +236,16 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_matrix[(6, 3)] = tmp15;
             mass_matrix[(6, 4)] = tmp18;
             mass_matrix[(6, 5)] = tmp23;
-            mass_matrix[(6, 6)] = -(2f64 * tmp27 * tmp28 * b) - 2f64 * tmp27 * c
-                - 0.5f64 * tmp27 * m * tmp29 + 2f64 * tmp27 * tmp28 * a
-                + 2f64 * tmp27 * b + tmp30 + 0.5f64 * tmp27 * tmp28 * m * tmp29 + tmp31
-                - 2f64 * tmp2 * tmp5 * a * th2 * tmp1
-                - 2f64 * tmp2 * b * th1 * tmp1 * tmp3
-                - 2f64 * tmp27 * tmp5 * a * th3 * tmp3 - tmp27 * m * l * p2
+            mass_matrix[(6, 6)] = 2f64 * tmp27 * tmp28 * a + 2f64 * tmp27 * b + tmp29
+                + 0.5f64 * tmp27 * tmp28 * m * tmp30 + tmp31 - 2f64 * tmp27 * tmp28 * b
+                - 2f64 * tmp27 * c - 0.5f64 * tmp27 * m * tmp30
                 + 2f64 * tmp2 * tmp5 * c * th2 * tmp1
                 + 2f64 * tmp2 * c * th1 * tmp1 * tmp3
                 + 2f64 * tmp27 * tmp5 * b * th3 * tmp3 + tmp2 * m * l * p3 * tmp1 * tmp3
-                + tmp27 * tmp5 * m * l * p1 * tmp3 + tmp27 * tmp28 * m * l * p2 + tmp32;
+                + tmp27 * tmp5 * m * l * p1 * tmp3 + tmp27 * tmp28 * m * l * p2 + tmp32
+                - 2f64 * tmp2 * tmp5 * a * th2 * tmp1
+                - 2f64 * tmp2 * b * th1 * tmp1 * tmp3
+                - 2f64 * tmp27 * tmp5 * a * th3 * tmp3 - tmp27 * m * l * p2;
             mass_matrix[(6, 7)] = tmp33;
             mass_matrix[(6, 8)] = tmp34;
             mass_matrix[(7, 0)] = tmp6;
@@ -254,10 +255,10 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_matrix[(7, 4)] = tmp19;
             mass_matrix[(7, 5)] = tmp26;
             mass_matrix[(7, 6)] = tmp33;
-            mass_matrix[(7, 7)] = -(2f64 * tmp28 * a) - 0.5f64 * tmp28 * m * tmp29
-                + 2f64 * tmp28 * b + 2f64 * a + tmp31 - 2f64 * tmp5 * b * th3 * tmp3
-                - tmp5 * m * l * p1 * tmp3 - tmp28 * m * l * p2
-                + 2f64 * tmp5 * a * th3 * tmp3 + tmp32;
+            mass_matrix[(7, 7)] = 2f64 * tmp28 * b + 2f64 * a + tmp31 - 2f64 * tmp28 * a
+                - 0.5f64 * tmp28 * m * tmp30 + 2f64 * tmp5 * a * th3 * tmp3 + tmp32
+                - 2f64 * tmp5 * b * th3 * tmp3 - tmp5 * m * l * p1 * tmp3
+                - tmp28 * m * l * p2;
             mass_matrix[(7, 8)] = tmp35;
             mass_matrix[(8, 0)] = tmp7;
             mass_matrix[(8, 1)] = tmp10;
@@ -266,7 +267,7 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_matrix[(8, 5)] = c;
             mass_matrix[(8, 6)] = tmp34;
             mass_matrix[(8, 7)] = tmp35;
-            mass_matrix[(8, 8)] = tmp30 + tmp31 + tmp32;
+            mass_matrix[(8, 8)] = tmp29 + tmp31 + tmp32;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -315,52 +316,49 @@ mod __lagrange_robe_kane_potential_gravity {
             let l = self.l;
             let omega_orbit = u[0];
             let tmp0 = psi1.cos();
-            let tmp1 = psi3.cos();
-            let tmp2 = psi2.sin();
-            let tmp3 = psi1.sin();
-            let tmp4 = psi3.sin();
+            let tmp1 = psi2.sin();
+            let tmp2 = psi3.sin();
+            let tmp3 = psi3.cos();
+            let tmp4 = psi1.sin();
             let tmp5 = psi2.cos();
-            let tmp6 = (-tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit
-                + tmp5 * tmp1 * psi1_dot + psi2_dot * tmp4;
-            let tmp7 = l + p2;
-            let tmp8 = (tmp0 * tmp2 * tmp4 + tmp1 * tmp3) * omega_orbit
-                - tmp5 * psi1_dot * tmp4 + tmp1 * psi2_dot;
-            let tmp9 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
-            let tmp10 = th2.cos();
-            let tmp11 = th3.cos();
-            let tmp12 = th1.cos();
-            let tmp13 = th3.sin();
-            let tmp14 = th1.sin();
-            let tmp15 = th2.sin();
-            0.25f64
-                * ((tmp6 * tmp7 - tmp8 * p1 + p3_dot)
-                    * (tmp6 * tmp7 - tmp8 * p1 + p3_dot)
-                    + (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
-                        * (tmp8 * p3 - tmp9 * tmp7 + p1_dot)
-                    + (tmp9 * p1 - tmp6 * p3 + p2_dot)
-                        * (tmp9 * p1 - tmp6 * p3 + p2_dot)) * m
-                + 0.5f64
-                    * ((tmp6 * tmp10 * tmp11
-                        + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
-                        + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
-                        + tmp10 * tmp11 * th1_dot + th2_dot * tmp13)
-                        * (tmp6 * tmp10 * tmp11
-                            + tmp8 * (tmp12 * tmp13 + tmp11 * tmp14 * tmp15)
-                            + (-tmp12 * tmp11 * tmp15 + tmp14 * tmp13) * tmp9
-                            + tmp10 * tmp11 * th1_dot + th2_dot * tmp13) * a
-                        + (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
-                            + th1_dot * tmp15 + th3_dot)
-                            * (tmp6 * tmp15 - tmp8 * tmp10 * tmp14 + tmp12 * tmp10 * tmp9
-                                + th1_dot * tmp15 + th3_dot) * c
-                        + (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
-                            + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
-                            - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
-                            + tmp11 * th2_dot)
-                            * (tmp8 * (-tmp14 * tmp15 * tmp13 + tmp12 * tmp11)
-                                + (tmp12 * tmp15 * tmp13 + tmp11 * tmp14) * tmp9
-                                - tmp6 * tmp10 * tmp13 - tmp10 * th1_dot * tmp13
-                                + tmp11 * th2_dot) * b)
-                + 0.5f64 * (tmp6 * tmp6 * a + tmp8 * tmp8 * b + tmp9 * tmp9 * c)
+            let tmp6 = (tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit + tmp3 * psi2_dot
+                - tmp5 * psi1_dot * tmp2;
+            let tmp7 = th1.cos();
+            let tmp8 = th3.cos();
+            let tmp9 = th1.sin();
+            let tmp10 = th2.sin();
+            let tmp11 = th3.sin();
+            let tmp12 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp1 + psi3_dot;
+            let tmp13 = (tmp4 * tmp2 - tmp0 * tmp3 * tmp1) * omega_orbit
+                + tmp5 * tmp3 * psi1_dot + psi2_dot * tmp2;
+            let tmp14 = th2.cos();
+            let tmp15 = l + p2;
+            0.5f64
+                * ((tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
+                    + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
+                    - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11)
+                    * (tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
+                        + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
+                        - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11) * b
+                    + (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10) + tmp13 * tmp14 * tmp8
+                        + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
+                        + tmp14 * tmp8 * th1_dot + th2_dot * tmp11)
+                        * (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10)
+                            + tmp13 * tmp14 * tmp8
+                            + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
+                            + tmp14 * tmp8 * th1_dot + th2_dot * tmp11) * a
+                    + (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10 + th3_dot
+                        - tmp6 * tmp14 * tmp9)
+                        * (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10
+                            + th3_dot - tmp6 * tmp14 * tmp9) * c)
+                + 0.25f64
+                    * ((tmp6 * p3 + p1_dot - tmp12 * tmp15)
+                        * (tmp6 * p3 + p1_dot - tmp12 * tmp15)
+                        + (tmp13 * tmp15 + p3_dot - tmp6 * p1)
+                            * (tmp13 * tmp15 + p3_dot - tmp6 * p1)
+                        + (tmp12 * p1 + p2_dot - tmp13 * p3)
+                            * (tmp12 * p1 + p2_dot - tmp13 * p3)) * m
+                + 0.5f64 * (tmp6 * tmp6 * b + tmp13 * tmp13 * a + tmp12 * tmp12 * c)
         }
         fn potential_energy(
             &self,
@@ -407,41 +405,41 @@ mod __lagrange_robe_kane_potential_gravity {
             let tmp0 = p3 * p3;
             let tmp1 = p1 * p1;
             let tmp2 = th1.cos();
-            let tmp3 = th3.cos();
-            let tmp4 = th2.sin();
-            let tmp5 = th1.sin();
-            let tmp6 = th3.sin();
-            let tmp7 = -tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
-            let tmp8 = tmp2 * tmp6 + tmp3 * tmp5 * tmp4;
-            let tmp9 = l + p2;
-            let tmp10 = th2.cos();
-            let tmp11 = 0.5f64 * tmp7 * p3 + 0.5f64 * tmp8 * tmp9
-                + 0.5f64 * tmp10 * tmp3 * p1;
-            let tmp12 = 1f64 / (radius * radius);
-            let tmp13 = -tmp5 * tmp4 * tmp6 + tmp2 * tmp3;
-            let tmp14 = tmp2 * tmp4 * tmp6 + tmp3 * tmp5;
-            let tmp15 = 0.5f64 * tmp13 * tmp9 + 0.5f64 * tmp14 * p3
-                - 0.5f64 * tmp10 * p1 * tmp6;
-            let tmp16 = -(0.5f64 * tmp10 * tmp9 * tmp5) + 0.5f64 * tmp2 * tmp10 * p3
-                + 0.5f64 * p1 * tmp4;
-            let tmp17 = psi2.sin();
-            let tmp18 = psi2.cos();
-            let tmp19 = psi3.sin();
-            let tmp20 = psi3.cos();
-            let tmp21 = tmp7 * tmp17 - tmp8 * tmp18 * tmp19
-                + tmp10 * tmp3 * tmp18 * tmp20;
-            let tmp22 = 1f64 / radius;
-            let tmp23 = tmp14 * tmp17 - tmp13 * tmp18 * tmp19
-                - tmp10 * tmp18 * tmp20 * tmp6;
-            let tmp24 = tmp2 * tmp10 * tmp17 + tmp10 * tmp18 * tmp5 * tmp19
-                + tmp18 * tmp20 * tmp4;
-            let tmp25 = tmp11 * tmp21 / radius + tmp15 * tmp23 / radius
-                + tmp16 * tmp24 / radius;
-            let tmp26 = -(0.5f64 * tmp18 * tmp20 * p1 / radius)
-                - 0.5f64 * p3 * tmp17 / radius + 0.5f64 * tmp18 * tmp9 * tmp19 / radius;
-            let tmp27 = 1f64 / radius.powi(3);
-            let tmp28 = a + b + c;
-            let tmp29 = tmp18 * tmp18;
+            let tmp3 = th2.sin();
+            let tmp4 = th3.sin();
+            let tmp5 = th3.cos();
+            let tmp6 = th1.sin();
+            let tmp7 = tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
+            let tmp8 = psi2.sin();
+            let tmp9 = tmp2 * tmp5 - tmp6 * tmp3 * tmp4;
+            let tmp10 = psi2.cos();
+            let tmp11 = psi3.sin();
+            let tmp12 = th2.cos();
+            let tmp13 = psi3.cos();
+            let tmp14 = tmp7 * tmp8 - tmp9 * tmp10 * tmp11
+                - tmp12 * tmp10 * tmp13 * tmp4;
+            let tmp15 = tmp6 * tmp4 - tmp2 * tmp5 * tmp3;
+            let tmp16 = tmp2 * tmp4 + tmp5 * tmp6 * tmp3;
+            let tmp17 = tmp15 * tmp8 + tmp12 * tmp5 * tmp10 * tmp13
+                - tmp16 * tmp10 * tmp11;
+            let tmp18 = tmp2 * tmp12 * tmp8 + tmp12 * tmp10 * tmp6 * tmp11
+                + tmp10 * tmp13 * tmp3;
+            let tmp19 = l + p2;
+            let tmp20 = 0.5f64 * tmp9 * tmp19 + 0.5f64 * tmp7 * p3
+                - 0.5f64 * tmp12 * p1 * tmp4;
+            let tmp21 = 1f64 / radius;
+            let tmp22 = 0.5f64 * tmp16 * tmp19 + 0.5f64 * tmp12 * tmp5 * p1
+                + 0.5f64 * p3 * tmp15;
+            let tmp23 = 0.5f64 * tmp2 * tmp12 * p3 + 0.5f64 * p1 * tmp3
+                - 0.5f64 * tmp12 * tmp19 * tmp6;
+            let tmp24 = tmp20 * tmp14 / radius + tmp22 * tmp17 / radius
+                + tmp23 * tmp18 / radius;
+            let tmp25 = 1f64 / radius.powi(3);
+            let tmp26 = 0.5f64 * tmp10 * tmp19 * tmp11 / radius
+                - 0.5f64 * tmp10 * tmp13 * p1 / radius - 0.5f64 * p3 * tmp8 / radius;
+            let tmp27 = tmp10 * tmp10;
+            let tmp28 = 1f64 / (radius * radius);
+            let tmp29 = a + b + c;
             0.5f64
                 * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
                     + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
@@ -452,33 +450,34 @@ mod __lagrange_robe_kane_potential_gravity {
                     + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
                     + s33 * tmp0 + s44 * (th1 * th1) + s55 * (th2 * th2)
                     + s66 * (th3 * th3) + s11 * tmp1)
-                - (0.5f64
-                    * (-(tmp11 * tmp11 / (radius * radius)
-                        + tmp15 * tmp15 / (radius * radius)
-                        + tmp16 * tmp16 / (radius * radius)) + 3f64 * (tmp25 * tmp25))
-                    - tmp25) * m * gm / radius
-                - (0.5f64
-                    * (-(0.25f64 * (tmp9 * tmp9) / (radius * radius)
-                        + 0.25f64 * tmp1 / (radius * radius)
-                        + 0.25f64 * tmp0 / (radius * radius)) + 3f64 * (tmp26 * tmp26))
-                    - tmp26) * m * gm / radius
-                - 0.5f64 * (-(3f64 * tmp25) + 1f64) * tmp28 * gm / radius.powi(3)
-                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp28 * gm / radius.powi(3)
                 + 1.5f64
-                    * ((tmp21 * tmp21 * a + tmp23 * tmp23 * b + tmp24 * tmp24 * c)
-                        * (-(5f64 * tmp25) + 1f64)
+                    * ((tmp14 * tmp14 * b + tmp17 * tmp17 * a + tmp18 * tmp18 * c)
+                        * (-(5f64 * tmp24) + 1f64)
                         + 2f64
-                            * (tmp11 * tmp21 * a / radius + tmp15 * tmp23 * b / radius
-                                + tmp16 * tmp24 * c / radius)) * gm / radius.powi(3)
+                            * (tmp20 * tmp14 * b / radius + tmp22 * tmp17 * a / radius
+                                + tmp23 * tmp18 * c / radius)) * gm / radius.powi(3)
                 + 1.5f64
                     * ((-(5f64 * tmp26) + 1f64)
-                        * (tmp29 * (tmp20 * tmp20) * a + tmp29 * b * (tmp19 * tmp19)
-                            + c * (tmp17 * tmp17))
+                        * (tmp27 * (tmp13 * tmp13) * a + tmp27 * b * (tmp11 * tmp11)
+                            + c * (tmp8 * tmp8))
                         + 2f64
-                            * (-(0.5f64 * tmp18 * tmp20 * a * p1 / radius)
-                                - 0.5f64 * c * p3 * tmp17 / radius
-                                + 0.5f64 * tmp18 * b * tmp9 * tmp19 / radius)) * gm
-                    / radius.powi(3)
+                            * (0.5f64 * tmp10 * b * tmp19 * tmp11 / radius
+                                - 0.5f64 * tmp10 * tmp13 * a * p1 / radius
+                                - 0.5f64 * c * p3 * tmp8 / radius)) * gm / radius.powi(3)
+                - (0.5f64
+                    * (3f64 * (tmp24 * tmp24)
+                        - (tmp20 * tmp20 / (radius * radius)
+                            + tmp22 * tmp22 / (radius * radius)
+                            + tmp23 * tmp23 / (radius * radius))) - tmp24) * m * gm
+                    / radius
+                - (0.5f64
+                    * (3f64 * (tmp26 * tmp26)
+                        - (0.25f64 * (tmp19 * tmp19) / (radius * radius)
+                            + 0.25f64 * tmp1 / (radius * radius)
+                            + 0.25f64 * tmp0 / (radius * radius))) - tmp26) * m * gm
+                    / radius
+                - 0.5f64 * (-(3f64 * tmp24) + 1f64) * tmp29 * gm / radius.powi(3)
+                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp29 * gm / radius.powi(3)
         }
         fn dissipation(
             &self,
@@ -612,151 +611,153 @@ mod __lagrange_robe_kane_potential_gravity {
             let tmp13 = c * tmp1;
             let tmp14 = tmp4 * tmp4;
             let tmp15 = tmp5 * tmp5;
-            let tmp16 = l * l;
-            let tmp17 = 2f64 * c;
-            let tmp18 = 0.5f64 * m * tmp16;
-            let tmp19 = -(2f64 * tmp4 * tmp5 * b * tmp7) + 2f64 * tmp4 * tmp5 * a * tmp7
-                + 0.5f64 * tmp4 * tmp5 * m * tmp16 * tmp7;
-            let tmp20 = 2f64 * c * tmp1 + 0.5f64 * m * tmp16 * tmp1;
+            let tmp16 = 2f64 * c;
+            let tmp17 = l * l;
+            let tmp18 = 0.5f64 * m * tmp17;
+            let tmp19 = 2f64 * tmp4 * tmp5 * a * tmp7
+                + 0.5f64 * tmp4 * tmp5 * m * tmp17 * tmp7
+                - 2f64 * tmp4 * tmp5 * b * tmp7;
+            let tmp20 = 2f64 * c * tmp1 + 0.5f64 * m * tmp17 * tmp1;
             let tmp21 = -(0.5f64 * tmp4 * m * p3 * tmp7) - 0.5f64 * m * p2 * tmp1;
             let tmp22 = 0.5f64 * tmp5 * m * p3;
             let tmp23 = -(0.5f64 * m * p2);
-            let tmp24 = -(0.5f64 * tmp4 * tmp5 * m * p3) + 0.5f64 * m * p1 * tmp1;
+            let tmp24 = 0.5f64 * m * p1 * tmp1 - 0.5f64 * tmp4 * tmp5 * m * p3;
             let tmp25 = -(0.5f64 * m * p3 * tmp7);
             let tmp26 = 0.5f64 * m * p1;
             let tmp27 = 0.5f64 * tmp4 * tmp5 * m * p2 + 0.5f64 * tmp4 * m * p1 * tmp7;
-            let tmp28 = -(0.5f64 * tmp5 * m * p1) + 0.5f64 * m * p2 * tmp7;
-            let tmp29 = -b * th3 + a * th3;
+            let tmp28 = 0.5f64 * m * p2 * tmp7 - 0.5f64 * tmp5 * m * p1;
+            let tmp29 = a * th3 - b * th3;
             let tmp30 = c * th2;
-            let tmp31 = -tmp4 * a * th3 * tmp7 - a * th2 * tmp1 + tmp4 * b * th3 * tmp7
-                + c * th2 * tmp1;
-            let tmp32 = -tmp5 * b * th3 + tmp5 * a * th3;
-            let tmp33 = -a * th2 + tmp30;
-            let tmp34 = -tmp4 * tmp5 * b * th3 + tmp4 * tmp5 * a * th3 + b * th1 * tmp1;
-            let tmp35 = -b * th3 * tmp7 + a * th3 * tmp7;
+            let tmp31 = tmp4 * b * th3 * tmp7 + c * th2 * tmp1 - tmp4 * a * th3 * tmp7
+                - a * th2 * tmp1;
+            let tmp32 = tmp5 * a * th3 - tmp5 * b * th3;
+            let tmp33 = tmp30 - a * th2;
+            let tmp34 = tmp4 * tmp5 * a * th3 + b * th1 * tmp1 - tmp4 * tmp5 * b * th3;
+            let tmp35 = a * th3 * tmp7 - b * th3 * tmp7;
             let tmp36 = b * th1;
             let tmp37 = tmp4 * tmp5 * c * th2;
             let tmp38 = tmp4 * c * th1 * tmp7;
             let tmp39 = tmp37 + tmp38;
-            let tmp40 = -tmp5 * c * th1;
-            let tmp41 = c * th2 * tmp7;
+            let tmp40 = c * th2 * tmp7;
+            let tmp41 = -tmp5 * c * th1;
             let tmp42 = tmp40 + tmp41;
             let tmp43 = m * l * p2;
-            let tmp44 = -(2f64 * tmp4 * tmp15 * b * th3) - tmp4 * tmp15 * m * l * p1
-                - tmp4 * a * th3 - 0.5f64 * tmp5 * m * l * p3 * tmp1
-                - tmp5 * c * th1 * tmp1 - a * th2 * tmp1 * tmp7
-                + 2f64 * tmp4 * tmp15 * a * th3 + tmp4 * tmp5 * m * l * p2 * tmp7
+            let tmp44 = 2f64 * tmp4 * tmp15 * a * th3 + tmp4 * tmp5 * m * l * p2 * tmp7
                 + 0.5f64 * tmp4 * m * l * p1 + tmp4 * b * th3 + tmp5 * b * th1 * tmp1
-                + c * th2 * tmp1 * tmp7;
-            let tmp45 = -tmp4 * tmp5 * a * th2 - tmp4 * b * th1 * tmp7 + tmp37
-                + 0.5f64 * tmp4 * m * l * p3 * tmp7 + tmp38 + m * l * p2 * tmp1;
-            let tmp46 = -(0.5f64 * tmp5 * m * l * p3) + tmp40 - a * th2 * tmp7
-                + tmp5 * b * th1 + tmp41;
-            let tmp47 = 1f64 / radius.powi(3);
-            let tmp48 = psi1.cos();
-            let tmp49 = 1f64 / radius;
-            let tmp50 = psi1.sin();
-            let tmp51 = omega_orbit * omega_orbit;
-            let tmp52 = tmp48 * tmp48;
-            let tmp53 = psi2_dot * psi2_dot;
-            let tmp54 = psi1_dot * psi1_dot;
+                + c * th2 * tmp1 * tmp7 - 2f64 * tmp4 * tmp15 * b * th3
+                - tmp4 * tmp15 * m * l * p1 - tmp4 * a * th3
+                - 0.5f64 * tmp5 * m * l * p3 * tmp1 - tmp5 * c * th1 * tmp1
+                - a * th2 * tmp1 * tmp7;
+            let tmp45 = tmp37 + 0.5f64 * tmp4 * m * l * p3 * tmp7 + tmp38
+                + m * l * p2 * tmp1 - tmp4 * tmp5 * a * th2 - tmp4 * b * th1 * tmp7;
+            let tmp46 = tmp5 * b * th1 + tmp40 - 0.5f64 * tmp5 * m * l * p3 + tmp41
+                - a * th2 * tmp7;
+            let tmp47 = psi1.cos();
+            let tmp48 = psi1.sin();
+            let tmp49 = omega_orbit * omega_orbit;
+            let tmp50 = tmp47 * tmp47;
+            let tmp51 = psi1_dot * psi1_dot;
+            let tmp52 = 1f64 / radius.powi(3);
+            let tmp53 = 1f64 / radius;
+            let tmp54 = psi2_dot * psi2_dot;
             let tmp55 = psi3_dot * psi3_dot;
             let tmp56 = 1f64 / radius.powi(4);
             let tmp57 = tmp4.powi(3);
             let tmp58 = tmp5.powi(3);
             let tmp59 = tmp7.powi(3);
-            let tmp60 = -(7.5f64 * tmp14 * a * l * gm * th2 * tmp1 / radius.powi(4));
-            let tmp61 = -(7.5f64 * tmp57 * a * l * gm * th3 * tmp59 / radius.powi(4));
-            let tmp62 = -(2f64 * tmp48 * tmp4 * a * th3 * psi1_dot * tmp1 * omega_orbit);
-            let tmp63 = -(2f64 * tmp48 * tmp14 * tmp5 * b * th1 * psi1_dot
-                * omega_orbit);
-            let tmp64 = -(2f64 * tmp48 * tmp5 * c * th2 * tmp1 * omega_orbit
-                * radius_rate / radius);
-            let tmp65 = -(2f64 * tmp48 * c * th1 * tmp1 * tmp7 * omega_orbit
-                * radius_rate / radius);
-            let tmp66 = -(2f64 * tmp52 * tmp14 * tmp15 * b * th3 * tmp51);
-            let tmp67 = -(2f64 * tmp52 * b * th3 * tmp51);
-            let tmp68 = -(2f64 * tmp14 * tmp15 * a * th3 * tmp54);
-            let tmp69 = -(2f64 * tmp5 * c * th1 * tmp50 * omega_orbit * radius_rate
-                / radius);
-            let tmp70 = -(2f64 * tmp15 * b * th3 * tmp53);
-            let tmp71 = -(2f64 * tmp15 * b * th3 * tmp51);
-            let tmp72 = -(2f64 * a * th3 * psi2_dot * tmp50 * omega_orbit);
-            let tmp73 = -(3f64 * tmp4 * a * gm * th2 * tmp1 * tmp7 / radius.powi(3));
-            let tmp74 = -(3f64 * tmp14 * a * gm * th3 / radius.powi(3));
-            let tmp75 = -(4f64 * tmp48 * tmp4 * tmp15 * b * th3 * psi1_dot * tmp1
-                * omega_orbit);
-            let tmp76 = -(4f64 * tmp48 * tmp5 * b * th3 * psi2_dot * tmp1 * tmp7
-                * omega_orbit);
-            let tmp77 = -(4f64 * tmp48 * tmp5 * b * th3 * tmp50 * tmp1 * tmp7 * tmp51);
-            let tmp78 = -(4f64 * tmp52 * tmp15 * a * th3 * tmp51);
-            let tmp79 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp7);
-            let tmp80 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * tmp50 * tmp7
-                * omega_orbit);
-            let tmp81 = -(4f64 * tmp15 * b * th3 * psi2_dot * tmp50 * omega_orbit);
-            let tmp82 = -(6f64 * tmp14 * tmp15 * b * gm * th3 / radius.powi(3));
-            let tmp83 = -tmp48 * tmp4 * tmp5 * a * th2 * tmp50 * tmp51;
-            let tmp84 = -tmp48 * tmp4 * b * th1 * tmp50 * tmp7 * tmp51;
-            let tmp85 = -tmp48 * tmp5 * a * th2_dot * tmp1 * omega_orbit;
-            let tmp86 = -tmp48 * b * th1_dot * tmp1 * tmp7 * omega_orbit;
-            let tmp87 = -tmp52 * tmp4 * a * th2 * tmp1 * tmp7 * tmp51;
-            let tmp88 = -tmp52 * tmp14 * a * th3 * tmp51;
-            let tmp89 = -tmp4 * tmp5 * b * th1 * tmp54 * tmp1;
-            let tmp90 = -tmp4 * tmp5 * b * th2_dot * psi1_dot;
-            let tmp91 = -tmp4 * tmp5 * c * th2_dot * psi1_dot;
-            let tmp92 = -tmp4 * a * th1_dot * psi1_dot * tmp7;
-            let tmp93 = -tmp4 * c * th1_dot * psi1_dot * tmp7;
-            let tmp94 = -tmp14 * b * th3 * tmp54;
-            let tmp95 = -tmp5 * b * th1_dot * psi2_dot;
-            let tmp96 = -tmp5 * b * th1_dot * tmp50 * omega_orbit;
-            let tmp97 = -a * th3 * tmp53;
-            let tmp98 = -a * th3 * tmp51;
-            let tmp99 = -b * th2_dot * psi2_dot * tmp7;
-            let tmp100 = -b * th2_dot * tmp50 * tmp7 * omega_orbit;
-            let tmp101 = -c * th2_dot * psi2_dot * tmp7;
-            let tmp102 = -c * th2_dot * tmp50 * tmp7 * omega_orbit;
-            let tmp103 = 7.5f64 * tmp57 * b * l * gm * th3 * tmp59 / radius.powi(4);
-            let tmp104 = 2f64 * tmp48 * tmp4 * b * th3 * psi1_dot * tmp1 * omega_orbit;
-            let tmp105 = 2f64 * tmp48 * tmp14 * a * th2 * psi1_dot * tmp7 * omega_orbit;
-            let tmp106 = 2f64 * tmp52 * tmp14 * tmp15 * a * th3 * tmp51;
-            let tmp107 = 2f64 * tmp52 * a * th3 * tmp51;
-            let tmp108 = 2f64 * tmp14 * tmp15 * b * th3 * tmp54;
-            let tmp109 = 2f64 * tmp15 * a * th3 * tmp53;
-            let tmp110 = 2f64 * tmp15 * a * th3 * tmp51;
-            let tmp111 = 2f64 * b * th3 * psi2_dot * tmp50 * omega_orbit;
-            let tmp112 = 2f64 * c * th2 * tmp50 * tmp7 * omega_orbit * radius_rate
+            let tmp60 = 7.5f64 * tmp57 * b * l * gm * th3 * tmp59 / radius.powi(4);
+            let tmp61 = 2f64 * tmp47 * tmp4 * b * th3 * psi1_dot * tmp1 * omega_orbit;
+            let tmp62 = 2f64 * tmp47 * tmp14 * a * th2 * psi1_dot * tmp7 * omega_orbit;
+            let tmp63 = 2f64 * tmp50 * tmp14 * tmp15 * a * th3 * tmp49;
+            let tmp64 = 2f64 * tmp50 * a * th3 * tmp49;
+            let tmp65 = 2f64 * tmp14 * tmp15 * b * th3 * tmp51;
+            let tmp66 = 2f64 * tmp15 * a * th3 * tmp54;
+            let tmp67 = 2f64 * tmp15 * a * th3 * tmp49;
+            let tmp68 = 2f64 * b * th3 * psi2_dot * tmp48 * omega_orbit;
+            let tmp69 = 2f64 * c * th2 * tmp48 * tmp7 * omega_orbit * radius_rate
                 / radius;
-            let tmp113 = 3f64 * tmp4 * tmp5 * b * gm * th1 * tmp1 / radius.powi(3);
-            let tmp114 = 3f64 * tmp14 * b * gm * th3 / radius.powi(3);
-            let tmp115 = 4f64 * tmp48 * tmp4 * tmp15 * a * th3 * psi1_dot * tmp1
+            let tmp70 = 3f64 * tmp4 * tmp5 * b * gm * th1 * tmp1 / radius.powi(3);
+            let tmp71 = 3f64 * tmp14 * b * gm * th3 / radius.powi(3);
+            let tmp72 = 4f64 * tmp47 * tmp4 * tmp15 * a * th3 * psi1_dot * tmp1
                 * omega_orbit;
-            let tmp116 = 4f64 * tmp48 * tmp5 * a * th3 * psi2_dot * tmp1 * tmp7
+            let tmp73 = 4f64 * tmp47 * tmp5 * a * th3 * psi2_dot * tmp1 * tmp7
                 * omega_orbit;
-            let tmp117 = 4f64 * tmp48 * tmp5 * a * th3 * tmp50 * tmp1 * tmp7 * tmp51;
-            let tmp118 = 4f64 * tmp52 * tmp15 * b * th3 * tmp51;
-            let tmp119 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp7;
-            let tmp120 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * tmp50 * tmp7
+            let tmp74 = 4f64 * tmp47 * tmp5 * a * th3 * tmp48 * tmp1 * tmp7 * tmp49;
+            let tmp75 = 4f64 * tmp50 * tmp15 * b * th3 * tmp49;
+            let tmp76 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp7;
+            let tmp77 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * tmp48 * tmp7
                 * omega_orbit;
-            let tmp121 = 4f64 * tmp15 * a * th3 * psi2_dot * tmp50 * omega_orbit;
-            let tmp122 = 6f64 * tmp14 * tmp15 * a * gm * th3 / radius.powi(3);
-            let tmp123 = tmp48 * tmp5 * b * th2_dot * tmp1 * omega_orbit;
-            let tmp124 = tmp48 * tmp5 * c * th2_dot * tmp1 * omega_orbit;
-            let tmp125 = tmp48 * a * th1_dot * tmp1 * tmp7 * omega_orbit;
-            let tmp126 = tmp48 * c * th1_dot * tmp1 * tmp7 * omega_orbit;
-            let tmp127 = tmp52 * tmp4 * tmp5 * b * th1 * tmp1 * tmp51;
-            let tmp128 = tmp52 * tmp14 * b * th3 * tmp51;
-            let tmp129 = tmp4 * tmp5 * a * th2_dot * psi1_dot;
-            let tmp130 = tmp4 * a * th2 * tmp54 * tmp1 * tmp7;
-            let tmp131 = tmp4 * b * th1_dot * psi1_dot * tmp7;
-            let tmp132 = tmp14 * a * th3 * tmp54;
-            let tmp133 = tmp5 * a * th1_dot * psi2_dot;
-            let tmp134 = tmp5 * a * th1_dot * tmp50 * omega_orbit;
-            let tmp135 = tmp5 * c * th1_dot * psi2_dot;
-            let tmp136 = tmp5 * c * th1_dot * tmp50 * omega_orbit;
-            let tmp137 = a * th2_dot * psi2_dot * tmp7;
-            let tmp138 = a * th2_dot * tmp50 * tmp7 * omega_orbit;
-            let tmp139 = b * th3 * tmp53;
-            let tmp140 = b * th3 * tmp51;
+            let tmp78 = 4f64 * tmp15 * a * th3 * psi2_dot * tmp48 * omega_orbit;
+            let tmp79 = 6f64 * tmp14 * tmp15 * a * gm * th3 / radius.powi(3);
+            let tmp80 = tmp47 * tmp5 * b * th2_dot * tmp1 * omega_orbit;
+            let tmp81 = tmp47 * tmp5 * c * th2_dot * tmp1 * omega_orbit;
+            let tmp82 = tmp47 * a * th1_dot * tmp1 * tmp7 * omega_orbit;
+            let tmp83 = tmp47 * c * th1_dot * tmp1 * tmp7 * omega_orbit;
+            let tmp84 = tmp50 * tmp4 * tmp5 * b * th1 * tmp1 * tmp49;
+            let tmp85 = tmp50 * tmp14 * b * th3 * tmp49;
+            let tmp86 = tmp4 * tmp5 * a * th2_dot * psi1_dot;
+            let tmp87 = tmp4 * a * th2 * tmp51 * tmp1 * tmp7;
+            let tmp88 = tmp4 * b * th1_dot * psi1_dot * tmp7;
+            let tmp89 = tmp14 * a * th3 * tmp51;
+            let tmp90 = tmp5 * a * th1_dot * psi2_dot;
+            let tmp91 = tmp5 * a * th1_dot * tmp48 * omega_orbit;
+            let tmp92 = tmp5 * c * th1_dot * psi2_dot;
+            let tmp93 = tmp5 * c * th1_dot * tmp48 * omega_orbit;
+            let tmp94 = a * th2_dot * psi2_dot * tmp7;
+            let tmp95 = a * th2_dot * tmp48 * tmp7 * omega_orbit;
+            let tmp96 = b * th3 * tmp54;
+            let tmp97 = b * th3 * tmp49;
+            let tmp98 = -(7.5f64 * tmp14 * a * l * gm * th2 * tmp1 / radius.powi(4));
+            let tmp99 = -(7.5f64 * tmp57 * a * l * gm * th3 * tmp59 / radius.powi(4));
+            let tmp100 = -(2f64 * tmp47 * tmp4 * a * th3 * psi1_dot * tmp1
+                * omega_orbit);
+            let tmp101 = -(2f64 * tmp47 * tmp14 * tmp5 * b * th1 * psi1_dot
+                * omega_orbit);
+            let tmp102 = -(2f64 * tmp47 * tmp5 * c * th2 * tmp1 * omega_orbit
+                * radius_rate / radius);
+            let tmp103 = -(2f64 * tmp47 * c * th1 * tmp1 * tmp7 * omega_orbit
+                * radius_rate / radius);
+            let tmp104 = -(2f64 * tmp50 * tmp14 * tmp15 * b * th3 * tmp49);
+            let tmp105 = -(2f64 * tmp50 * b * th3 * tmp49);
+            let tmp106 = -(2f64 * tmp14 * tmp15 * a * th3 * tmp51);
+            let tmp107 = -(2f64 * tmp5 * c * th1 * tmp48 * omega_orbit * radius_rate
+                / radius);
+            let tmp108 = -(2f64 * tmp15 * b * th3 * tmp54);
+            let tmp109 = -(2f64 * tmp15 * b * th3 * tmp49);
+            let tmp110 = -(2f64 * a * th3 * psi2_dot * tmp48 * omega_orbit);
+            let tmp111 = -(3f64 * tmp4 * a * gm * th2 * tmp1 * tmp7 / radius.powi(3));
+            let tmp112 = -(3f64 * tmp14 * a * gm * th3 / radius.powi(3));
+            let tmp113 = -(4f64 * tmp47 * tmp4 * tmp15 * b * th3 * psi1_dot * tmp1
+                * omega_orbit);
+            let tmp114 = -(4f64 * tmp47 * tmp5 * b * th3 * psi2_dot * tmp1 * tmp7
+                * omega_orbit);
+            let tmp115 = -(4f64 * tmp47 * tmp5 * b * th3 * tmp48 * tmp1 * tmp7 * tmp49);
+            let tmp116 = -(4f64 * tmp50 * tmp15 * a * th3 * tmp49);
+            let tmp117 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp7);
+            let tmp118 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * tmp48 * tmp7
+                * omega_orbit);
+            let tmp119 = -(4f64 * tmp15 * b * th3 * psi2_dot * tmp48 * omega_orbit);
+            let tmp120 = -(6f64 * tmp14 * tmp15 * b * gm * th3 / radius.powi(3));
+            let tmp121 = -tmp47 * tmp4 * tmp5 * a * th2 * tmp48 * tmp49;
+            let tmp122 = -tmp47 * tmp4 * b * th1 * tmp48 * tmp7 * tmp49;
+            let tmp123 = -tmp47 * tmp5 * a * th2_dot * tmp1 * omega_orbit;
+            let tmp124 = -tmp47 * b * th1_dot * tmp1 * tmp7 * omega_orbit;
+            let tmp125 = -tmp50 * tmp4 * a * th2 * tmp1 * tmp7 * tmp49;
+            let tmp126 = -tmp50 * tmp14 * a * th3 * tmp49;
+            let tmp127 = -tmp4 * tmp5 * b * th1 * tmp51 * tmp1;
+            let tmp128 = -tmp4 * tmp5 * b * th2_dot * psi1_dot;
+            let tmp129 = -tmp4 * tmp5 * c * th2_dot * psi1_dot;
+            let tmp130 = -tmp4 * a * th1_dot * psi1_dot * tmp7;
+            let tmp131 = -tmp4 * c * th1_dot * psi1_dot * tmp7;
+            let tmp132 = -tmp14 * b * th3 * tmp51;
+            let tmp133 = -tmp5 * b * th1_dot * psi2_dot;
+            let tmp134 = -tmp5 * b * th1_dot * tmp48 * omega_orbit;
+            let tmp135 = -a * th3 * tmp54;
+            let tmp136 = -a * th3 * tmp49;
+            let tmp137 = -b * th2_dot * psi2_dot * tmp7;
+            let tmp138 = -b * th2_dot * tmp48 * tmp7 * omega_orbit;
+            let tmp139 = -c * th2_dot * psi2_dot * tmp7;
+            let tmp140 = -c * th2_dot * tmp48 * tmp7 * omega_orbit;
             let mut mass_zeroth = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
@@ -783,21 +784,21 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_zeroth[(6, 3)] = tmp9;
             mass_zeroth[(6, 4)] = tmp11;
             mass_zeroth[(6, 5)] = tmp13;
-            mass_zeroth[(6, 6)] = -(2f64 * tmp14 * tmp15 * b) - 2f64 * tmp14 * c
-                - 0.5f64 * tmp14 * m * tmp16 + 2f64 * tmp14 * tmp15 * a
-                + 2f64 * tmp14 * b + tmp17 + 0.5f64 * tmp14 * tmp15 * m * tmp16 + tmp18;
+            mass_zeroth[(6, 6)] = 2f64 * tmp14 * tmp15 * a + 2f64 * tmp14 * b + tmp16
+                + 0.5f64 * tmp14 * tmp15 * m * tmp17 + tmp18 - 2f64 * tmp14 * tmp15 * b
+                - 2f64 * tmp14 * c - 0.5f64 * tmp14 * m * tmp17;
             mass_zeroth[(6, 7)] = tmp19;
             mass_zeroth[(6, 8)] = tmp20;
             mass_zeroth[(7, 2)] = tmp8;
             mass_zeroth[(7, 3)] = tmp10;
             mass_zeroth[(7, 4)] = tmp12;
             mass_zeroth[(7, 6)] = tmp19;
-            mass_zeroth[(7, 7)] = -(2f64 * tmp15 * a) - 0.5f64 * tmp15 * m * tmp16
-                + 2f64 * tmp15 * b + 2f64 * a + tmp18;
+            mass_zeroth[(7, 7)] = 2f64 * tmp15 * b + 2f64 * a + tmp18 - 2f64 * tmp15 * a
+                - 0.5f64 * tmp15 * m * tmp17;
             mass_zeroth[(8, 0)] = tmp3;
             mass_zeroth[(8, 5)] = c;
             mass_zeroth[(8, 6)] = tmp20;
-            mass_zeroth[(8, 8)] = tmp17 + tmp18;
+            mass_zeroth[(8, 8)] = tmp16 + tmp18;
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
@@ -829,13 +830,13 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_first[(6, 3)] = tmp31;
             mass_first[(6, 4)] = tmp34;
             mass_first[(6, 5)] = tmp39;
-            mass_first[(6, 6)] = -(2f64 * tmp4 * tmp5 * a * th2 * tmp1)
-                - 2f64 * tmp4 * b * th1 * tmp1 * tmp7
-                - 2f64 * tmp14 * tmp5 * a * th3 * tmp7 - tmp14 * m * l * p2
-                + 2f64 * tmp4 * tmp5 * c * th2 * tmp1
+            mass_first[(6, 6)] = 2f64 * tmp4 * tmp5 * c * th2 * tmp1
                 + 2f64 * tmp4 * c * th1 * tmp1 * tmp7
                 + 2f64 * tmp14 * tmp5 * b * th3 * tmp7 + tmp4 * m * l * p3 * tmp1 * tmp7
-                + tmp14 * tmp5 * m * l * p1 * tmp7 + tmp14 * tmp15 * m * l * p2 + tmp43;
+                + tmp14 * tmp5 * m * l * p1 * tmp7 + tmp14 * tmp15 * m * l * p2 + tmp43
+                - 2f64 * tmp4 * tmp5 * a * th2 * tmp1
+                - 2f64 * tmp4 * b * th1 * tmp1 * tmp7
+                - 2f64 * tmp14 * tmp5 * a * th3 * tmp7 - tmp14 * m * l * p2;
             mass_first[(6, 7)] = tmp44;
             mass_first[(6, 8)] = tmp45;
             mass_first[(7, 0)] = tmp22;
@@ -845,9 +846,9 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_first[(7, 4)] = tmp35;
             mass_first[(7, 5)] = tmp42;
             mass_first[(7, 6)] = tmp44;
-            mass_first[(7, 7)] = -(2f64 * tmp5 * b * th3 * tmp7)
-                - tmp5 * m * l * p1 * tmp7 - tmp15 * m * l * p2
-                + 2f64 * tmp5 * a * th3 * tmp7 + tmp43;
+            mass_first[(7, 7)] = 2f64 * tmp5 * a * th3 * tmp7 + tmp43
+                - 2f64 * tmp5 * b * th3 * tmp7 - tmp5 * m * l * p1 * tmp7
+                - tmp15 * m * l * p2;
             mass_first[(7, 8)] = tmp46;
             mass_first[(8, 0)] = tmp23;
             mass_first[(8, 1)] = tmp26;
@@ -860,419 +861,446 @@ mod __lagrange_robe_kane_potential_gravity {
                 ::core::primitive::f64,
                 9,
             >>::zeros();
-            forcing_zeroth[0] = -(1.5f64 * tmp14 * tmp5 * m * l * gm * tmp7
-                / radius.powi(3))
-                - tmp48 * tmp4 * tmp5 * m * l * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp4 * m * l * omega_orbit * radius_rate / radius
-                - tmp48 * m * l * psi2_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp48 * m * l * tmp50 * tmp1 * tmp51
-                - 0.5f64 * tmp52 * tmp14 * tmp5 * m * l * tmp7 * tmp51
-                - tmp4 * tmp15 * m * l * psi1_dot * psi2_dot
-                - tmp4 * tmp15 * m * l * psi1_dot * tmp50 * omega_orbit
-                - tmp5 * m * l * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 0.5f64 * tmp5 * m * l * tmp53 * tmp7
-                - 0.5f64 * tmp5 * m * l * tmp7 * tmp51
-                + tmp48 * tmp15 * m * l * psi2_dot * tmp1 * omega_orbit
-                + tmp48 * tmp15 * m * l * tmp50 * tmp1 * tmp51
-                + tmp52 * tmp5 * m * l * tmp7 * tmp51
+            forcing_zeroth[0] = tmp47 * tmp15 * m * l * psi2_dot * tmp1 * omega_orbit
+                + tmp47 * tmp15 * m * l * tmp48 * tmp1 * tmp49
+                + tmp50 * tmp5 * m * l * tmp7 * tmp49
                 + tmp4 * m * l * psi1_dot * psi2_dot
-                + 0.5f64 * tmp14 * tmp5 * m * l * tmp54 * tmp7;
-            forcing_zeroth[1] = -(1.5f64 * tmp14 * tmp15 * m * l * gm / radius.powi(3))
-                - tmp48 * tmp4 * tmp15 * m * l * psi1_dot * tmp1 * omega_orbit
-                - tmp48 * tmp5 * m * l * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp5 * m * l * tmp50 * tmp1 * tmp7 * tmp51
-                - 0.5f64 * tmp52 * tmp14 * tmp15 * m * l * tmp51
-                - 0.5f64 * tmp52 * m * l * tmp51 - 0.5f64 * tmp14 * m * l * tmp54
-                - tmp15 * m * l * psi2_dot * tmp50 * omega_orbit
-                - 0.5f64 * tmp15 * m * l * tmp53 - 0.5f64 * tmp15 * m * l * tmp51
-                - 0.5f64 * m * l * gm / radius.powi(3)
-                + 1.5f64 * tmp14 * m * l * gm / radius.powi(3)
-                + tmp48 * tmp4 * m * l * psi1_dot * tmp1 * omega_orbit
-                + tmp48 * tmp4 * m * l * psi3_dot * omega_orbit
-                + 0.5f64 * tmp52 * tmp14 * m * l * tmp51 + tmp52 * tmp15 * m * l * tmp51
+                + 0.5f64 * tmp14 * tmp5 * m * l * tmp51 * tmp7
+                - 1.5f64 * tmp14 * tmp5 * m * l * gm * tmp7 / radius.powi(3)
+                - tmp47 * tmp4 * tmp5 * m * l * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp4 * m * l * omega_orbit * radius_rate / radius
+                - tmp47 * m * l * psi2_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp47 * m * l * tmp48 * tmp1 * tmp49
+                - 0.5f64 * tmp50 * tmp14 * tmp5 * m * l * tmp7 * tmp49
+                - tmp4 * tmp15 * m * l * psi1_dot * psi2_dot
+                - tmp4 * tmp15 * m * l * psi1_dot * tmp48 * omega_orbit
+                - tmp5 * m * l * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 0.5f64 * tmp5 * m * l * tmp54 * tmp7
+                - 0.5f64 * tmp5 * m * l * tmp7 * tmp49;
+            forcing_zeroth[1] = 1.5f64 * tmp14 * m * l * gm / radius.powi(3)
+                + tmp47 * tmp4 * m * l * psi1_dot * tmp1 * omega_orbit
+                + tmp47 * tmp4 * m * l * psi3_dot * omega_orbit
+                + 0.5f64 * tmp50 * tmp14 * m * l * tmp49 + tmp50 * tmp15 * m * l * tmp49
                 + tmp4 * tmp5 * m * l * psi1_dot * psi2_dot * tmp7
-                + tmp4 * tmp5 * m * l * psi1_dot * tmp50 * tmp7 * omega_orbit
-                + 0.5f64 * tmp14 * tmp15 * m * l * tmp54
-                + m * l * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * l * tmp54
-                + m * l * psi2_dot * tmp50 * omega_orbit + 0.5f64 * m * l * tmp53
-                + 0.5f64 * m * l * tmp55 + 0.5f64 * m * l * tmp51;
-            forcing_zeroth[2] = -(1.5f64 * tmp4 * m * l * gm * tmp1 * tmp7
-                / radius.powi(3)) - 0.5f64 * tmp48 * tmp4 * tmp5 * m * l * tmp50 * tmp51
-                - tmp48 * tmp5 * m * l * tmp1 * omega_orbit * radius_rate / radius
-                - tmp48 * m * l * psi1_dot * tmp7 * omega_orbit
-                - tmp48 * m * l * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 0.5f64 * tmp52 * tmp4 * m * l * tmp1 * tmp7 * tmp51
-                - tmp5 * m * l * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - tmp5 * m * l * psi2_dot * psi3_dot
-                - tmp5 * m * l * psi3_dot * tmp50 * omega_orbit
-                + tmp48 * tmp14 * m * l * psi1_dot * tmp7 * omega_orbit
+                + tmp4 * tmp5 * m * l * psi1_dot * tmp48 * tmp7 * omega_orbit
+                + 0.5f64 * tmp14 * tmp15 * m * l * tmp51
+                + m * l * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * l * tmp51
+                + m * l * psi2_dot * tmp48 * omega_orbit + 0.5f64 * m * l * tmp54
+                + 0.5f64 * m * l * tmp55 + 0.5f64 * m * l * tmp49
+                - 1.5f64 * tmp14 * tmp15 * m * l * gm / radius.powi(3)
+                - tmp47 * tmp4 * tmp15 * m * l * psi1_dot * tmp1 * omega_orbit
+                - tmp47 * tmp5 * m * l * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp5 * m * l * tmp48 * tmp1 * tmp7 * tmp49
+                - 0.5f64 * tmp50 * tmp14 * tmp15 * m * l * tmp49
+                - 0.5f64 * tmp50 * m * l * tmp49 - 0.5f64 * tmp14 * m * l * tmp51
+                - tmp15 * m * l * psi2_dot * tmp48 * omega_orbit
+                - 0.5f64 * tmp15 * m * l * tmp54 - 0.5f64 * tmp15 * m * l * tmp49
+                - 0.5f64 * m * l * gm / radius.powi(3);
+            forcing_zeroth[2] = tmp47 * tmp14 * m * l * psi1_dot * tmp7 * omega_orbit
                 + tmp4 * m * l * psi1_dot * psi3_dot * tmp7
-                + 0.5f64 * tmp4 * m * l * tmp54 * tmp1 * tmp7
-                + m * l * tmp50 * tmp7 * omega_orbit * radius_rate / radius;
-            forcing_zeroth[3] = -(7.5f64 * tmp14 * tmp15 * b * l * gm * tmp1
-                / radius.powi(4)) - 7.5f64 * tmp14 * c * l * gm * tmp1 / radius.powi(4)
-                - 2f64 * tmp48 * tmp14 * b * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * a * tmp1 * omega_orbit * radius_rate / radius
-                - 3f64 * tmp4 * c * gm * tmp1 * tmp7 / radius.powi(3)
-                - 1.5f64 * b * l * gm * tmp1 / radius.powi(4)
-                - tmp48 * tmp4 * tmp5 * c * psi2_dot * omega_orbit
-                - tmp48 * tmp4 * tmp5 * c * tmp50 * tmp51
-                - tmp48 * a * psi1_dot * tmp7 * omega_orbit
-                - tmp48 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * c * psi1_dot * tmp7 * omega_orbit
-                - tmp48 * c * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp52 * tmp4 * c * tmp1 * tmp7 * tmp51
-                - tmp4 * b * psi1_dot * psi3_dot * tmp7 - tmp4 * b * tmp54 * tmp1 * tmp7
-                - tmp5 * a * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - tmp5 * a * psi2_dot * psi3_dot
-                - tmp5 * a * psi3_dot * tmp50 * omega_orbit
-                - tmp5 * c * psi1_dot * psi2_dot * tmp1
-                - tmp5 * c * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - tmp5 * c * psi2_dot * psi3_dot
-                - tmp5 * c * psi3_dot * tmp50 * omega_orbit
-                + 7.5f64 * tmp14 * tmp15 * c * l * gm * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * l * gm * tmp1 / radius.powi(4)
-                + 2f64 * tmp48 * tmp14 * c * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * a * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                + 0.5f64 * tmp4 * m * l * tmp51 * tmp1 * tmp7
+                + m * l * tmp48 * tmp7 * omega_orbit * radius_rate / radius
+                - 1.5f64 * tmp4 * m * l * gm * tmp1 * tmp7 / radius.powi(3)
+                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * l * tmp48 * tmp49
+                - tmp47 * tmp5 * m * l * tmp1 * omega_orbit * radius_rate / radius
+                - tmp47 * m * l * psi1_dot * tmp7 * omega_orbit
+                - tmp47 * m * l * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 0.5f64 * tmp50 * tmp4 * m * l * tmp1 * tmp7 * tmp49
+                - tmp5 * m * l * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - tmp5 * m * l * psi2_dot * psi3_dot
+                - tmp5 * m * l * psi3_dot * tmp48 * omega_orbit;
+            forcing_zeroth[3] = 7.5f64 * tmp14 * tmp15 * c * l * gm * tmp1
+                / radius.powi(4) + 7.5f64 * tmp14 * b * l * gm * tmp1 / radius.powi(4)
+                + 2f64 * tmp47 * tmp14 * c * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * a * tmp48 * tmp7 * omega_orbit * radius_rate / radius
                 + 3f64 * tmp4 * b * gm * tmp1 * tmp7 / radius.powi(3)
                 + 1.5f64 * c * l * gm * tmp1 / radius.powi(4)
-                + tmp48 * tmp4 * tmp5 * a * psi2_dot * omega_orbit
-                + tmp48 * tmp4 * tmp5 * b * psi2_dot * omega_orbit
-                + tmp48 * tmp4 * tmp5 * b * tmp50 * tmp51
-                + tmp48 * b * psi1_dot * tmp7 * omega_orbit
-                + tmp48 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + tmp52 * tmp4 * b * tmp1 * tmp7 * tmp51
+                + tmp47 * tmp4 * tmp5 * a * psi2_dot * omega_orbit
+                + tmp47 * tmp4 * tmp5 * b * psi2_dot * omega_orbit
+                + tmp47 * tmp4 * tmp5 * b * tmp48 * tmp49
+                + tmp47 * b * psi1_dot * tmp7 * omega_orbit
+                + tmp47 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + tmp50 * tmp4 * b * tmp1 * tmp7 * tmp49
                 + tmp4 * a * psi1_dot * psi3_dot * tmp7
-                + tmp4 * c * psi1_dot * psi3_dot * tmp7 + tmp4 * c * tmp54 * tmp1 * tmp7
+                + tmp4 * c * psi1_dot * psi3_dot * tmp7 + tmp4 * c * tmp51 * tmp1 * tmp7
                 + tmp5 * a * psi1_dot * psi2_dot * tmp1
                 + tmp5 * b * psi1_dot * psi2_dot * tmp1
-                + tmp5 * b * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + tmp5 * b * psi1_dot * tmp48 * tmp1 * omega_orbit
                 + tmp5 * b * psi2_dot * psi3_dot
-                + tmp5 * b * psi3_dot * tmp50 * omega_orbit;
-            forcing_zeroth[4] = -(7.5f64 * tmp14 * tmp5 * c * l * gm * tmp1 * tmp7
-                / radius.powi(4))
-                - 2f64 * tmp48 * tmp14 * tmp5 * a * psi1_dot * omega_orbit
-                - 3f64 * tmp4 * tmp5 * c * gm * tmp1 / radius.powi(3)
-                - tmp48 * tmp4 * a * psi2_dot * tmp7 * omega_orbit
-                - tmp48 * tmp4 * a * tmp50 * tmp7 * tmp51
-                - tmp48 * tmp4 * b * psi2_dot * tmp7 * omega_orbit
-                - tmp48 * tmp5 * b * psi1_dot * omega_orbit
-                - tmp48 * tmp5 * b * psi3_dot * tmp1 * omega_orbit
-                - tmp48 * tmp5 * c * psi1_dot * omega_orbit
-                - tmp48 * tmp5 * c * psi3_dot * tmp1 * omega_orbit
-                - tmp52 * tmp4 * tmp5 * c * tmp1 * tmp51
-                - tmp4 * tmp5 * a * psi1_dot * psi3_dot - tmp4 * tmp5 * a * tmp54 * tmp1
-                - a * psi1_dot * psi2_dot * tmp1 * tmp7
-                - a * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - a * psi2_dot * psi3_dot * tmp7
-                - a * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - b * psi1_dot * psi2_dot * tmp1 * tmp7
-                + 7.5f64 * tmp14 * tmp5 * a * l * gm * tmp1 * tmp7 / radius.powi(4)
-                + 2f64 * tmp48 * tmp14 * tmp5 * c * psi1_dot * omega_orbit
-                + 2f64 * tmp48 * b * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp5 * b * tmp50 * omega_orbit * radius_rate / radius
+                + tmp5 * b * psi3_dot * tmp48 * omega_orbit
+                - 7.5f64 * tmp14 * tmp15 * b * l * gm * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp14 * c * l * gm * tmp1 / radius.powi(4)
+                - 2f64 * tmp47 * tmp14 * b * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * a * tmp1 * omega_orbit * radius_rate / radius
+                - 3f64 * tmp4 * c * gm * tmp1 * tmp7 / radius.powi(3)
+                - 1.5f64 * b * l * gm * tmp1 / radius.powi(4)
+                - tmp47 * tmp4 * tmp5 * c * psi2_dot * omega_orbit
+                - tmp47 * tmp4 * tmp5 * c * tmp48 * tmp49
+                - tmp47 * a * psi1_dot * tmp7 * omega_orbit
+                - tmp47 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * c * psi1_dot * tmp7 * omega_orbit
+                - tmp47 * c * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp50 * tmp4 * c * tmp1 * tmp7 * tmp49
+                - tmp4 * b * psi1_dot * psi3_dot * tmp7 - tmp4 * b * tmp51 * tmp1 * tmp7
+                - tmp5 * a * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - tmp5 * a * psi2_dot * psi3_dot
+                - tmp5 * a * psi3_dot * tmp48 * omega_orbit
+                - tmp5 * c * psi1_dot * psi2_dot * tmp1
+                - tmp5 * c * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - tmp5 * c * psi2_dot * psi3_dot
+                - tmp5 * c * psi3_dot * tmp48 * omega_orbit;
+            forcing_zeroth[4] = 7.5f64 * tmp14 * tmp5 * a * l * gm * tmp1 * tmp7
+                / radius.powi(4)
+                + 2f64 * tmp47 * tmp14 * tmp5 * c * psi1_dot * omega_orbit
+                + 2f64 * tmp47 * b * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp5 * b * tmp48 * omega_orbit * radius_rate / radius
                 + 3f64 * tmp4 * tmp5 * a * gm * tmp1 / radius.powi(3)
-                + tmp48 * tmp4 * c * psi2_dot * tmp7 * omega_orbit
-                + tmp48 * tmp4 * c * tmp50 * tmp7 * tmp51
-                + tmp48 * tmp5 * a * psi1_dot * omega_orbit
-                + tmp48 * tmp5 * a * psi3_dot * tmp1 * omega_orbit
-                + tmp52 * tmp4 * tmp5 * a * tmp1 * tmp51
+                + tmp47 * tmp4 * c * psi2_dot * tmp7 * omega_orbit
+                + tmp47 * tmp4 * c * tmp48 * tmp7 * tmp49
+                + tmp47 * tmp5 * a * psi1_dot * omega_orbit
+                + tmp47 * tmp5 * a * psi3_dot * tmp1 * omega_orbit
+                + tmp50 * tmp4 * tmp5 * a * tmp1 * tmp49
                 + tmp4 * tmp5 * b * psi1_dot * psi3_dot
-                + tmp4 * tmp5 * c * psi1_dot * psi3_dot + tmp4 * tmp5 * c * tmp54 * tmp1
-                + b * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + tmp4 * tmp5 * c * psi1_dot * psi3_dot + tmp4 * tmp5 * c * tmp51 * tmp1
+                + b * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 + b * psi2_dot * psi3_dot * tmp7
-                + b * psi3_dot * tmp50 * tmp7 * omega_orbit
+                + b * psi3_dot * tmp48 * tmp7 * omega_orbit
                 + c * psi1_dot * psi2_dot * tmp1 * tmp7
-                + c * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + c * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 + c * psi2_dot * psi3_dot * tmp7
-                + c * psi3_dot * tmp50 * tmp7 * omega_orbit;
-            forcing_zeroth[5] = -(7.5f64 * tmp57 * tmp5 * b * l * gm / radius.powi(4))
-                - 7.5f64 * tmp57 * tmp58 * a * l * gm / radius.powi(4)
-                - 2f64 * tmp48 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp15 * a * tmp50 * tmp1 * tmp51
-                - 2f64 * tmp52 * tmp5 * a * tmp7 * tmp51
-                - 2f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * b * psi1_dot * tmp50 * omega_orbit
-                - 2f64 * tmp5 * b * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 1.5f64 * tmp4 * tmp5 * a * l * gm / radius.powi(4)
-                - 3f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
-                - tmp48 * b * psi2_dot * tmp1 * omega_orbit
-                - tmp48 * b * tmp50 * tmp1 * tmp51
-                - tmp52 * tmp14 * tmp5 * b * tmp7 * tmp51
-                - tmp4 * a * psi1_dot * psi2_dot
-                - tmp4 * a * psi1_dot * tmp50 * omega_orbit
-                - tmp4 * c * psi1_dot * psi2_dot - tmp14 * tmp5 * a * tmp54 * tmp7
-                - tmp5 * b * tmp53 * tmp7 - tmp5 * b * tmp7 * tmp51
-                + 7.5f64 * tmp57 * tmp5 * a * l * gm / radius.powi(4)
+                + c * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - 7.5f64 * tmp14 * tmp5 * c * l * gm * tmp1 * tmp7 / radius.powi(4)
+                - 2f64 * tmp47 * tmp14 * tmp5 * a * psi1_dot * omega_orbit
+                - 3f64 * tmp4 * tmp5 * c * gm * tmp1 / radius.powi(3)
+                - tmp47 * tmp4 * a * psi2_dot * tmp7 * omega_orbit
+                - tmp47 * tmp4 * a * tmp48 * tmp7 * tmp49
+                - tmp47 * tmp4 * b * psi2_dot * tmp7 * omega_orbit
+                - tmp47 * tmp5 * b * psi1_dot * omega_orbit
+                - tmp47 * tmp5 * b * psi3_dot * tmp1 * omega_orbit
+                - tmp47 * tmp5 * c * psi1_dot * omega_orbit
+                - tmp47 * tmp5 * c * psi3_dot * tmp1 * omega_orbit
+                - tmp50 * tmp4 * tmp5 * c * tmp1 * tmp49
+                - tmp4 * tmp5 * a * psi1_dot * psi3_dot - tmp4 * tmp5 * a * tmp51 * tmp1
+                - a * psi1_dot * psi2_dot * tmp1 * tmp7
+                - a * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - a * psi2_dot * psi3_dot * tmp7
+                - a * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - b * psi1_dot * psi2_dot * tmp1 * tmp7;
+            forcing_zeroth[5] = 7.5f64 * tmp57 * tmp5 * a * l * gm / radius.powi(4)
                 + 7.5f64 * tmp57 * tmp58 * b * l * gm / radius.powi(4)
-                + 2f64 * tmp48 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * c * omega_orbit * radius_rate / radius
-                + 2f64 * tmp48 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp15 * b * tmp50 * tmp1 * tmp51
-                + 2f64 * tmp52 * tmp5 * b * tmp7 * tmp51
+                + 2f64 * tmp47 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * c * omega_orbit * radius_rate / radius
+                + 2f64 * tmp47 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp15 * b * tmp48 * tmp1 * tmp49
+                + 2f64 * tmp50 * tmp5 * b * tmp7 * tmp49
                 + 2f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * a * psi1_dot * tmp50 * omega_orbit
-                + 2f64 * tmp5 * a * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * a * psi1_dot * tmp48 * omega_orbit
+                + 2f64 * tmp5 * a * psi2_dot * tmp48 * tmp7 * omega_orbit
                 + 1.5f64 * tmp4 * tmp5 * b * l * gm / radius.powi(4)
                 + 3f64 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3)
-                + tmp48 * a * psi2_dot * tmp1 * omega_orbit
-                + tmp48 * a * tmp50 * tmp1 * tmp51
-                + tmp48 * c * psi2_dot * tmp1 * omega_orbit
-                + tmp52 * tmp14 * tmp5 * a * tmp7 * tmp51
+                + tmp47 * a * psi2_dot * tmp1 * omega_orbit
+                + tmp47 * a * tmp48 * tmp1 * tmp49
+                + tmp47 * c * psi2_dot * tmp1 * omega_orbit
+                + tmp50 * tmp14 * tmp5 * a * tmp7 * tmp49
                 + tmp4 * b * psi1_dot * psi2_dot
-                + tmp4 * b * psi1_dot * tmp50 * omega_orbit
-                + tmp4 * c * psi1_dot * tmp50 * omega_orbit
-                + tmp14 * tmp5 * b * tmp54 * tmp7 + tmp5 * a * tmp53 * tmp7
-                + tmp5 * a * tmp7 * tmp51;
-            forcing_zeroth[6] = -(2f64 * tmp48 * tmp14 * tmp15 * b * tmp50 * tmp51)
-                - 2f64 * tmp48 * tmp14 * c * tmp50 * tmp51
-                - 2f64 * tmp48 * b * psi2_dot * omega_orbit
-                - 2f64 * tmp48 * b * tmp50 * tmp51
-                - 2f64 * tmp4 * b * psi2_dot * psi3_dot
-                - 2f64 * tmp4 * b * psi3_dot * tmp50 * omega_orbit
-                - 2f64 * tmp4 * c * psi2_dot * psi3_dot
-                - 2f64 * tmp4 * c * psi3_dot * tmp50 * omega_orbit
-                - 2f64 * tmp5 * b * tmp53 * tmp1 * tmp7
-                - 2f64 * tmp5 * b * tmp1 * tmp7 * tmp51
-                - 4f64 * tmp48 * tmp4 * tmp5 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp4 * tmp15 * a * tmp1 * omega_orbit * radius_rate
+                + tmp4 * b * psi1_dot * tmp48 * omega_orbit
+                + tmp4 * c * psi1_dot * tmp48 * omega_orbit
+                + tmp14 * tmp5 * b * tmp51 * tmp7 + tmp5 * a * tmp54 * tmp7
+                + tmp5 * a * tmp7 * tmp49
+                - 7.5f64 * tmp57 * tmp5 * b * l * gm / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp58 * a * l * gm / radius.powi(4)
+                - 2f64 * tmp47 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp15 * a * tmp48 * tmp1 * tmp49
+                - 2f64 * tmp50 * tmp5 * a * tmp7 * tmp49
+                - 2f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * tmp15 * b * psi1_dot * tmp48 * omega_orbit
+                - 2f64 * tmp5 * b * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 1.5f64 * tmp4 * tmp5 * a * l * gm / radius.powi(4)
+                - 3f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
+                - tmp47 * b * psi2_dot * tmp1 * omega_orbit
+                - tmp47 * b * tmp48 * tmp1 * tmp49
+                - tmp50 * tmp14 * tmp5 * b * tmp7 * tmp49
+                - tmp4 * a * psi1_dot * psi2_dot
+                - tmp4 * a * psi1_dot * tmp48 * omega_orbit
+                - tmp4 * c * psi1_dot * psi2_dot - tmp14 * tmp5 * a * tmp51 * tmp7
+                - tmp5 * b * tmp54 * tmp7 - tmp5 * b * tmp7 * tmp49;
+            forcing_zeroth[6] = 2f64 * tmp47 * tmp14 * tmp15 * a * tmp48 * tmp49
+                + 2f64 * tmp47 * tmp14 * b * tmp48 * tmp49
+                + 2f64 * tmp47 * a * psi2_dot * omega_orbit
+                + 2f64 * tmp47 * a * tmp48 * tmp49
+                + 2f64 * tmp47 * c * psi2_dot * omega_orbit
+                + 2f64 * tmp4 * a * psi2_dot * psi3_dot
+                + 2f64 * tmp4 * a * psi3_dot * tmp48 * omega_orbit
+                + 2f64 * tmp5 * a * tmp54 * tmp1 * tmp7
+                + 2f64 * tmp5 * a * tmp1 * tmp7 * tmp49
+                + 4f64 * tmp47 * tmp4 * tmp5 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp4 * tmp15 * b * tmp1 * omega_orbit * radius_rate
                     / radius
-                - 4f64 * tmp48 * tmp4 * b * tmp1 * omega_orbit * radius_rate / radius
-                - 4f64 * tmp48 * tmp14 * tmp15 * b * psi2_dot * omega_orbit
-                - 4f64 * tmp48 * tmp14 * c * psi2_dot * omega_orbit
-                - 4f64 * tmp48 * tmp15 * a * psi2_dot * omega_orbit
-                - 4f64 * tmp48 * tmp15 * a * tmp50 * tmp51
-                - 4f64 * tmp52 * tmp5 * a * tmp1 * tmp7 * tmp51
-                - 4f64 * tmp4 * tmp5 * b * tmp50 * tmp7 * omega_orbit * radius_rate
+                + 4f64 * tmp47 * tmp4 * c * tmp1 * omega_orbit * radius_rate / radius
+                + 4f64 * tmp47 * tmp14 * tmp15 * a * psi2_dot * omega_orbit
+                + 4f64 * tmp47 * tmp14 * b * psi2_dot * omega_orbit
+                + 4f64 * tmp47 * tmp15 * b * psi2_dot * omega_orbit
+                + 4f64 * tmp47 * tmp15 * b * tmp48 * tmp49
+                + 4f64 * tmp50 * tmp5 * b * tmp1 * tmp7 * tmp49
+                + 4f64 * tmp4 * tmp5 * a * tmp48 * tmp7 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot * tmp1
+                + 4f64 * tmp4 * tmp15 * b * psi2_dot * psi3_dot
+                + 4f64 * tmp4 * tmp15 * b * psi3_dot * tmp48 * omega_orbit
+                + 4f64 * tmp4 * b * psi1_dot * psi2_dot * tmp1
+                + 4f64 * tmp14 * tmp5 * a * psi1_dot * psi3_dot * tmp7
+                + 4f64 * tmp5 * a * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                + tmp47 * tmp4 * m * tmp17 * tmp1 * omega_orbit * radius_rate / radius
+                + tmp47 * tmp14 * tmp15 * m * tmp17 * psi2_dot * omega_orbit
+                + 0.5f64 * tmp47 * tmp14 * tmp15 * m * tmp17 * tmp48 * tmp49
+                + tmp47 * m * tmp17 * psi2_dot * omega_orbit
+                + 0.5f64 * tmp47 * m * tmp17 * tmp48 * tmp49
+                + tmp4 * tmp5 * m * tmp17 * tmp48 * tmp7 * omega_orbit * radius_rate
+                    / radius + tmp4 * tmp15 * m * tmp17 * psi1_dot * psi2_dot * tmp1
+                + tmp14 * tmp5 * m * tmp17 * psi1_dot * psi3_dot * tmp7
+                + tmp5 * m * tmp17 * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                + 0.5f64 * tmp5 * m * tmp17 * tmp54 * tmp1 * tmp7
+                + 0.5f64 * tmp5 * m * tmp17 * tmp1 * tmp7 * tmp49
+                - 2f64 * tmp47 * tmp14 * tmp15 * b * tmp48 * tmp49
+                - 2f64 * tmp47 * tmp14 * c * tmp48 * tmp49
+                - 2f64 * tmp47 * b * psi2_dot * omega_orbit
+                - 2f64 * tmp47 * b * tmp48 * tmp49
+                - 2f64 * tmp4 * b * psi2_dot * psi3_dot
+                - 2f64 * tmp4 * b * psi3_dot * tmp48 * omega_orbit
+                - 2f64 * tmp4 * c * psi2_dot * psi3_dot
+                - 2f64 * tmp4 * c * psi3_dot * tmp48 * omega_orbit
+                - 2f64 * tmp5 * b * tmp54 * tmp1 * tmp7
+                - 2f64 * tmp5 * b * tmp1 * tmp7 * tmp49
+                - 4f64 * tmp47 * tmp4 * tmp5 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp4 * tmp15 * a * tmp1 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * tmp47 * tmp4 * b * tmp1 * omega_orbit * radius_rate / radius
+                - 4f64 * tmp47 * tmp14 * tmp15 * b * psi2_dot * omega_orbit
+                - 4f64 * tmp47 * tmp14 * c * psi2_dot * omega_orbit
+                - 4f64 * tmp47 * tmp15 * a * psi2_dot * omega_orbit
+                - 4f64 * tmp47 * tmp15 * a * tmp48 * tmp49
+                - 4f64 * tmp50 * tmp5 * a * tmp1 * tmp7 * tmp49
+                - 4f64 * tmp4 * tmp5 * b * tmp48 * tmp7 * omega_orbit * radius_rate
                     / radius - 4f64 * tmp4 * tmp15 * a * psi2_dot * psi3_dot
-                - 4f64 * tmp4 * tmp15 * a * psi3_dot * tmp50 * omega_orbit
+                - 4f64 * tmp4 * tmp15 * a * psi3_dot * tmp48 * omega_orbit
                 - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot * tmp1
                 - 4f64 * tmp4 * c * psi1_dot * psi2_dot * tmp1
                 - 4f64 * tmp14 * tmp5 * b * psi1_dot * psi3_dot * tmp7
-                - 4f64 * tmp5 * b * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp4 * tmp5 * m * tmp16 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp4 * tmp15 * m * tmp16 * tmp1 * omega_orbit * radius_rate
-                    / radius - tmp48 * tmp14 * m * tmp16 * psi2_dot * omega_orbit
-                - 0.5f64 * tmp48 * tmp14 * m * tmp16 * tmp50 * tmp51
-                - tmp48 * tmp15 * m * tmp16 * psi2_dot * omega_orbit
-                - tmp48 * tmp15 * m * tmp16 * tmp50 * tmp51
-                - tmp52 * tmp5 * m * tmp16 * tmp1 * tmp7 * tmp51
-                - tmp4 * tmp15 * m * tmp16 * psi2_dot * psi3_dot
-                - tmp4 * tmp15 * m * tmp16 * psi3_dot * tmp50 * omega_orbit
-                - tmp4 * m * tmp16 * psi1_dot * psi2_dot * tmp1
-                + 2f64 * tmp48 * tmp14 * tmp15 * a * tmp50 * tmp51
-                + 2f64 * tmp48 * tmp14 * b * tmp50 * tmp51
-                + 2f64 * tmp48 * a * psi2_dot * omega_orbit
-                + 2f64 * tmp48 * a * tmp50 * tmp51
-                + 2f64 * tmp48 * c * psi2_dot * omega_orbit
-                + 2f64 * tmp4 * a * psi2_dot * psi3_dot
-                + 2f64 * tmp4 * a * psi3_dot * tmp50 * omega_orbit
-                + 2f64 * tmp5 * a * tmp53 * tmp1 * tmp7
-                + 2f64 * tmp5 * a * tmp1 * tmp7 * tmp51
-                + 4f64 * tmp48 * tmp4 * tmp5 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp4 * tmp15 * b * tmp1 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp48 * tmp4 * c * tmp1 * omega_orbit * radius_rate / radius
-                + 4f64 * tmp48 * tmp14 * tmp15 * a * psi2_dot * omega_orbit
-                + 4f64 * tmp48 * tmp14 * b * psi2_dot * omega_orbit
-                + 4f64 * tmp48 * tmp15 * b * psi2_dot * omega_orbit
-                + 4f64 * tmp48 * tmp15 * b * tmp50 * tmp51
-                + 4f64 * tmp52 * tmp5 * b * tmp1 * tmp7 * tmp51
-                + 4f64 * tmp4 * tmp5 * a * tmp50 * tmp7 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot * tmp1
-                + 4f64 * tmp4 * tmp15 * b * psi2_dot * psi3_dot
-                + 4f64 * tmp4 * tmp15 * b * psi3_dot * tmp50 * omega_orbit
-                + 4f64 * tmp4 * b * psi1_dot * psi2_dot * tmp1
-                + 4f64 * tmp14 * tmp5 * a * psi1_dot * psi3_dot * tmp7
-                + 4f64 * tmp5 * a * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                + tmp48 * tmp4 * m * tmp16 * tmp1 * omega_orbit * radius_rate / radius
-                + tmp48 * tmp14 * tmp15 * m * tmp16 * psi2_dot * omega_orbit
-                + 0.5f64 * tmp48 * tmp14 * tmp15 * m * tmp16 * tmp50 * tmp51
-                + tmp48 * m * tmp16 * psi2_dot * omega_orbit
-                + 0.5f64 * tmp48 * m * tmp16 * tmp50 * tmp51
-                + tmp4 * tmp5 * m * tmp16 * tmp50 * tmp7 * omega_orbit * radius_rate
-                    / radius + tmp4 * tmp15 * m * tmp16 * psi1_dot * psi2_dot * tmp1
-                + tmp14 * tmp5 * m * tmp16 * psi1_dot * psi3_dot * tmp7
-                + tmp5 * m * tmp16 * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                + 0.5f64 * tmp5 * m * tmp16 * tmp53 * tmp1 * tmp7
-                + 0.5f64 * tmp5 * m * tmp16 * tmp1 * tmp7 * tmp51;
-            forcing_zeroth[7] = -(2f64 * tmp48 * tmp4 * tmp5 * a * tmp50 * tmp7 * tmp51)
-                - 2f64 * tmp48 * a * psi1_dot * omega_orbit
-                - 2f64 * tmp48 * a * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * c * psi1_dot * omega_orbit
-                - 2f64 * tmp48 * c * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp52 * tmp4 * tmp15 * b * tmp1 * tmp51
-                - 2f64 * tmp52 * tmp4 * c * tmp1 * tmp51
-                - 2f64 * tmp4 * tmp15 * a * tmp54 * tmp1
-                - 2f64 * tmp4 * b * psi1_dot * psi3_dot - 2f64 * tmp4 * b * tmp54 * tmp1
-                - 1.5f64 * tmp4 * m * tmp16 * gm * tmp1 / radius.powi(3)
-                - 4f64 * tmp48 * tmp14 * tmp15 * a * psi1_dot * omega_orbit
-                - 4f64 * tmp48 * tmp14 * b * psi1_dot * omega_orbit
-                - 4f64 * tmp48 * tmp5 * a * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - 4f64 * tmp48 * tmp15 * b * psi1_dot * omega_orbit
-                - 4f64 * tmp48 * tmp15 * b * psi3_dot * tmp1 * omega_orbit
-                - 4f64 * tmp4 * tmp15 * a * psi1_dot * psi3_dot
-                - 4f64 * tmp5 * a * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp5 * a * psi2_dot * psi3_dot * tmp7
-                - 4f64 * tmp5 * a * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - 4f64 * tmp15 * a * tmp50 * omega_orbit * radius_rate / radius
-                - 6f64 * tmp4 * tmp15 * b * gm * tmp1 / radius.powi(3)
-                - 6f64 * tmp4 * c * gm * tmp1 / radius.powi(3)
-                - 0.5f64 * tmp48 * tmp4 * tmp5 * m * tmp16 * tmp50 * tmp7 * tmp51
-                - tmp48 * tmp14 * tmp15 * m * tmp16 * psi1_dot * omega_orbit
-                - tmp48 * tmp5 * m * tmp16 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - tmp48 * m * tmp16 * psi1_dot * omega_orbit
-                - tmp48 * m * tmp16 * psi3_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp52 * tmp4 * m * tmp16 * tmp1 * tmp51
-                - tmp4 * tmp15 * m * tmp16 * psi1_dot * psi3_dot
-                - 0.5f64 * tmp4 * tmp15 * m * tmp16 * tmp54 * tmp1
-                - tmp5 * m * tmp16 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - tmp5 * m * tmp16 * psi2_dot * psi3_dot * tmp7
-                - tmp5 * m * tmp16 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - tmp15 * m * tmp16 * tmp50 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp48 * tmp4 * tmp5 * b * tmp50 * tmp7 * tmp51
-                + 2f64 * tmp48 * b * psi1_dot * omega_orbit
-                + 2f64 * tmp48 * b * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp52 * tmp4 * tmp15 * a * tmp1 * tmp51
-                + 2f64 * tmp52 * tmp4 * b * tmp1 * tmp51
-                + 2f64 * tmp4 * tmp15 * b * tmp54 * tmp1
+                - 4f64 * tmp5 * b * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp4 * tmp5 * m * tmp17 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp4 * tmp15 * m * tmp17 * tmp1 * omega_orbit * radius_rate
+                    / radius - tmp47 * tmp14 * m * tmp17 * psi2_dot * omega_orbit
+                - 0.5f64 * tmp47 * tmp14 * m * tmp17 * tmp48 * tmp49
+                - tmp47 * tmp15 * m * tmp17 * psi2_dot * omega_orbit
+                - tmp47 * tmp15 * m * tmp17 * tmp48 * tmp49
+                - tmp50 * tmp5 * m * tmp17 * tmp1 * tmp7 * tmp49
+                - tmp4 * tmp15 * m * tmp17 * psi2_dot * psi3_dot
+                - tmp4 * tmp15 * m * tmp17 * psi3_dot * tmp48 * omega_orbit
+                - tmp4 * m * tmp17 * psi1_dot * psi2_dot * tmp1;
+            forcing_zeroth[7] = 2f64 * tmp47 * tmp4 * tmp5 * b * tmp48 * tmp7 * tmp49
+                + 2f64 * tmp47 * b * psi1_dot * omega_orbit
+                + 2f64 * tmp47 * b * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp50 * tmp4 * tmp15 * a * tmp1 * tmp49
+                + 2f64 * tmp50 * tmp4 * b * tmp1 * tmp49
+                + 2f64 * tmp4 * tmp15 * b * tmp51 * tmp1
                 + 2f64 * tmp4 * a * psi1_dot * psi3_dot
-                + 2f64 * tmp4 * c * psi1_dot * psi3_dot + 2f64 * tmp4 * c * tmp54 * tmp1
-                + 1.5f64 * tmp4 * tmp15 * m * tmp16 * gm * tmp1 / radius.powi(3)
-                + 4f64 * tmp48 * tmp14 * tmp15 * b * psi1_dot * omega_orbit
-                + 4f64 * tmp48 * tmp14 * c * psi1_dot * omega_orbit
-                + 4f64 * tmp48 * tmp5 * b * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp48 * tmp15 * a * psi1_dot * omega_orbit
-                + 4f64 * tmp48 * tmp15 * a * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp4 * c * psi1_dot * psi3_dot + 2f64 * tmp4 * c * tmp51 * tmp1
+                + 1.5f64 * tmp4 * tmp15 * m * tmp17 * gm * tmp1 / radius.powi(3)
+                + 4f64 * tmp47 * tmp14 * tmp15 * b * psi1_dot * omega_orbit
+                + 4f64 * tmp47 * tmp14 * c * psi1_dot * omega_orbit
+                + 4f64 * tmp47 * tmp5 * b * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp47 * tmp15 * a * psi1_dot * omega_orbit
+                + 4f64 * tmp47 * tmp15 * a * psi3_dot * tmp1 * omega_orbit
                 + 4f64 * tmp4 * tmp15 * b * psi1_dot * psi3_dot
-                + 4f64 * tmp5 * b * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp5 * b * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 + 4f64 * tmp5 * b * psi2_dot * psi3_dot * tmp7
-                + 4f64 * tmp5 * b * psi3_dot * tmp50 * tmp7 * omega_orbit
-                + 4f64 * tmp15 * b * tmp50 * omega_orbit * radius_rate / radius
-                + 4f64 * a * tmp50 * omega_orbit * radius_rate / radius
+                + 4f64 * tmp5 * b * psi3_dot * tmp48 * tmp7 * omega_orbit
+                + 4f64 * tmp15 * b * tmp48 * omega_orbit * radius_rate / radius
+                + 4f64 * a * tmp48 * omega_orbit * radius_rate / radius
                 + 6f64 * tmp4 * tmp15 * a * gm * tmp1 / radius.powi(3)
                 + 6f64 * tmp4 * b * gm * tmp1 / radius.powi(3)
-                + tmp48 * tmp14 * m * tmp16 * psi1_dot * omega_orbit
-                + tmp48 * tmp15 * m * tmp16 * psi1_dot * omega_orbit
-                + tmp48 * tmp15 * m * tmp16 * psi3_dot * tmp1 * omega_orbit
-                + 0.5f64 * tmp52 * tmp4 * tmp15 * m * tmp16 * tmp1 * tmp51
-                + tmp4 * m * tmp16 * psi1_dot * psi3_dot
-                + 0.5f64 * tmp4 * m * tmp16 * tmp54 * tmp1
-                + m * tmp16 * tmp50 * omega_orbit * radius_rate / radius;
-            forcing_zeroth[8] = -(2f64 * tmp48 * b * psi2_dot * tmp1 * omega_orbit)
-                - 2f64 * tmp48 * b * tmp50 * tmp1 * tmp51
-                - 2f64 * tmp52 * tmp14 * tmp5 * b * tmp7 * tmp51
-                - 2f64 * tmp4 * a * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * a * psi1_dot * tmp50 * omega_orbit
-                - 2f64 * tmp4 * c * psi1_dot * psi2_dot
-                - 2f64 * tmp14 * tmp5 * a * tmp54 * tmp7 - 2f64 * tmp5 * b * tmp53 * tmp7
-                - 2f64 * tmp5 * b * tmp7 * tmp51
-                - 4f64 * tmp48 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
-                - 4f64 * tmp48 * tmp15 * a * tmp50 * tmp1 * tmp51
-                - 4f64 * tmp52 * tmp5 * a * tmp7 * tmp51
-                - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
-                - 4f64 * tmp4 * tmp15 * b * psi1_dot * tmp50 * omega_orbit
-                - 4f64 * tmp5 * b * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 6f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
-                - tmp48 * tmp15 * m * tmp16 * psi2_dot * tmp1 * omega_orbit
-                - tmp48 * tmp15 * m * tmp16 * tmp50 * tmp1 * tmp51
-                - tmp52 * tmp5 * m * tmp16 * tmp7 * tmp51
-                - tmp4 * m * tmp16 * psi1_dot * psi2_dot
-                - 0.5f64 * tmp14 * tmp5 * m * tmp16 * tmp54 * tmp7
-                + 2f64 * tmp48 * a * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * a * tmp50 * tmp1 * tmp51
-                + 2f64 * tmp48 * c * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp52 * tmp14 * tmp5 * a * tmp7 * tmp51
+                + tmp47 * tmp14 * m * tmp17 * psi1_dot * omega_orbit
+                + tmp47 * tmp15 * m * tmp17 * psi1_dot * omega_orbit
+                + tmp47 * tmp15 * m * tmp17 * psi3_dot * tmp1 * omega_orbit
+                + 0.5f64 * tmp50 * tmp4 * tmp15 * m * tmp17 * tmp1 * tmp49
+                + tmp4 * m * tmp17 * psi1_dot * psi3_dot
+                + 0.5f64 * tmp4 * m * tmp17 * tmp51 * tmp1
+                + m * tmp17 * tmp48 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp47 * tmp4 * tmp5 * a * tmp48 * tmp7 * tmp49
+                - 2f64 * tmp47 * a * psi1_dot * omega_orbit
+                - 2f64 * tmp47 * a * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * c * psi1_dot * omega_orbit
+                - 2f64 * tmp47 * c * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp50 * tmp4 * tmp15 * b * tmp1 * tmp49
+                - 2f64 * tmp50 * tmp4 * c * tmp1 * tmp49
+                - 2f64 * tmp4 * tmp15 * a * tmp51 * tmp1
+                - 2f64 * tmp4 * b * psi1_dot * psi3_dot - 2f64 * tmp4 * b * tmp51 * tmp1
+                - 1.5f64 * tmp4 * m * tmp17 * gm * tmp1 / radius.powi(3)
+                - 4f64 * tmp47 * tmp14 * tmp15 * a * psi1_dot * omega_orbit
+                - 4f64 * tmp47 * tmp14 * b * psi1_dot * omega_orbit
+                - 4f64 * tmp47 * tmp5 * a * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - 4f64 * tmp47 * tmp15 * b * psi1_dot * omega_orbit
+                - 4f64 * tmp47 * tmp15 * b * psi3_dot * tmp1 * omega_orbit
+                - 4f64 * tmp4 * tmp15 * a * psi1_dot * psi3_dot
+                - 4f64 * tmp5 * a * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp5 * a * psi2_dot * psi3_dot * tmp7
+                - 4f64 * tmp5 * a * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - 4f64 * tmp15 * a * tmp48 * omega_orbit * radius_rate / radius
+                - 6f64 * tmp4 * tmp15 * b * gm * tmp1 / radius.powi(3)
+                - 6f64 * tmp4 * c * gm * tmp1 / radius.powi(3)
+                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * tmp17 * tmp48 * tmp7 * tmp49
+                - tmp47 * tmp14 * tmp15 * m * tmp17 * psi1_dot * omega_orbit
+                - tmp47 * tmp5 * m * tmp17 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - tmp47 * m * tmp17 * psi1_dot * omega_orbit
+                - tmp47 * m * tmp17 * psi3_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp50 * tmp4 * m * tmp17 * tmp1 * tmp49
+                - tmp4 * tmp15 * m * tmp17 * psi1_dot * psi3_dot
+                - 0.5f64 * tmp4 * tmp15 * m * tmp17 * tmp51 * tmp1
+                - tmp5 * m * tmp17 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - tmp5 * m * tmp17 * psi2_dot * psi3_dot * tmp7
+                - tmp5 * m * tmp17 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - tmp15 * m * tmp17 * tmp48 * omega_orbit * radius_rate / radius;
+            forcing_zeroth[8] = 2f64 * tmp47 * a * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * a * tmp48 * tmp1 * tmp49
+                + 2f64 * tmp47 * c * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp50 * tmp14 * tmp5 * a * tmp7 * tmp49
                 + 2f64 * tmp4 * b * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * b * psi1_dot * tmp50 * omega_orbit
-                + 2f64 * tmp4 * c * psi1_dot * tmp50 * omega_orbit
-                + 2f64 * tmp14 * tmp5 * b * tmp54 * tmp7 + 2f64 * tmp5 * a * tmp53 * tmp7
-                + 2f64 * tmp5 * a * tmp7 * tmp51
-                + 1.5f64 * tmp14 * tmp5 * m * tmp16 * gm * tmp7 / radius.powi(3)
-                + 4f64 * tmp48 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp4 * c * omega_orbit * radius_rate / radius
-                + 4f64 * tmp48 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
-                + 4f64 * tmp48 * tmp15 * b * tmp50 * tmp1 * tmp51
-                + 4f64 * tmp52 * tmp5 * b * tmp7 * tmp51
+                + 2f64 * tmp4 * b * psi1_dot * tmp48 * omega_orbit
+                + 2f64 * tmp4 * c * psi1_dot * tmp48 * omega_orbit
+                + 2f64 * tmp14 * tmp5 * b * tmp51 * tmp7 + 2f64 * tmp5 * a * tmp54 * tmp7
+                + 2f64 * tmp5 * a * tmp7 * tmp49
+                + 1.5f64 * tmp14 * tmp5 * m * tmp17 * gm * tmp7 / radius.powi(3)
+                + 4f64 * tmp47 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp4 * c * omega_orbit * radius_rate / radius
+                + 4f64 * tmp47 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
+                + 4f64 * tmp47 * tmp15 * b * tmp48 * tmp1 * tmp49
+                + 4f64 * tmp50 * tmp5 * b * tmp7 * tmp49
                 + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot
-                + 4f64 * tmp4 * tmp15 * a * psi1_dot * tmp50 * omega_orbit
-                + 4f64 * tmp5 * a * psi2_dot * tmp50 * tmp7 * omega_orbit
+                + 4f64 * tmp4 * tmp15 * a * psi1_dot * tmp48 * omega_orbit
+                + 4f64 * tmp5 * a * psi2_dot * tmp48 * tmp7 * omega_orbit
                 + 6f64 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3)
-                + tmp48 * tmp4 * tmp5 * m * tmp16 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + tmp48 * tmp4 * m * tmp16 * omega_orbit * radius_rate / radius
-                + tmp48 * m * tmp16 * psi2_dot * tmp1 * omega_orbit
-                + 0.5f64 * tmp48 * m * tmp16 * tmp50 * tmp1 * tmp51
-                + 0.5f64 * tmp52 * tmp14 * tmp5 * m * tmp16 * tmp7 * tmp51
-                + tmp4 * tmp15 * m * tmp16 * psi1_dot * psi2_dot
-                + tmp4 * tmp15 * m * tmp16 * psi1_dot * tmp50 * omega_orbit
-                + tmp5 * m * tmp16 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                + 0.5f64 * tmp5 * m * tmp16 * tmp53 * tmp7
-                + 0.5f64 * tmp5 * m * tmp16 * tmp7 * tmp51;
+                + tmp47 * tmp4 * tmp5 * m * tmp17 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + tmp47 * tmp4 * m * tmp17 * omega_orbit * radius_rate / radius
+                + tmp47 * m * tmp17 * psi2_dot * tmp1 * omega_orbit
+                + 0.5f64 * tmp47 * m * tmp17 * tmp48 * tmp1 * tmp49
+                + 0.5f64 * tmp50 * tmp14 * tmp5 * m * tmp17 * tmp7 * tmp49
+                + tmp4 * tmp15 * m * tmp17 * psi1_dot * psi2_dot
+                + tmp4 * tmp15 * m * tmp17 * psi1_dot * tmp48 * omega_orbit
+                + tmp5 * m * tmp17 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                + 0.5f64 * tmp5 * m * tmp17 * tmp54 * tmp7
+                + 0.5f64 * tmp5 * m * tmp17 * tmp7 * tmp49
+                - 2f64 * tmp47 * b * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * b * tmp48 * tmp1 * tmp49
+                - 2f64 * tmp50 * tmp14 * tmp5 * b * tmp7 * tmp49
+                - 2f64 * tmp4 * a * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * a * psi1_dot * tmp48 * omega_orbit
+                - 2f64 * tmp4 * c * psi1_dot * psi2_dot
+                - 2f64 * tmp14 * tmp5 * a * tmp51 * tmp7 - 2f64 * tmp5 * b * tmp54 * tmp7
+                - 2f64 * tmp5 * b * tmp7 * tmp49
+                - 4f64 * tmp47 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
+                - 4f64 * tmp47 * tmp15 * a * tmp48 * tmp1 * tmp49
+                - 4f64 * tmp50 * tmp5 * a * tmp7 * tmp49
+                - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
+                - 4f64 * tmp4 * tmp15 * b * psi1_dot * tmp48 * omega_orbit
+                - 4f64 * tmp5 * b * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 6f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
+                - tmp47 * tmp15 * m * tmp17 * psi2_dot * tmp1 * omega_orbit
+                - tmp47 * tmp15 * m * tmp17 * tmp48 * tmp1 * tmp49
+                - tmp50 * tmp5 * m * tmp17 * tmp7 * tmp49
+                - tmp4 * m * tmp17 * psi1_dot * psi2_dot
+                - 0.5f64 * tmp14 * tmp5 * m * tmp17 * tmp51 * tmp7;
             let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 9,
             >>::zeros();
-            forcing_first[0] = -(7.5f64 * tmp14 * tmp5 * b * gm * th1 * tmp1 * tmp7
-                / radius.powi(4))
-                - 7.5f64 * tmp14 * tmp15 * a * gm * th2 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * a * gm * th3 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * b * gm * th3 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp14 * tmp5 * m * gm * p2 * tmp7 / radius.powi(3)
-                - 1.5f64 * c * gm * th2 * tmp1 / radius.powi(4)
-                - tmp48 * tmp4 * tmp5 * m * p2 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp4 * m * p2 * omega_orbit * radius_rate / radius
-                - tmp48 * tmp4 * m * p3 * psi2_dot * tmp7 * omega_orbit
-                - 0.5f64 * tmp48 * tmp4 * m * p3 * tmp50 * tmp7 * tmp51
-                - tmp48 * tmp14 * tmp5 * m * p3 * psi1_dot * omega_orbit
-                - tmp48 * m * p2 * psi2_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp48 * m * p2 * tmp50 * tmp1 * tmp51
-                - tmp48 * m * p3_dot * tmp1 * tmp7 * omega_orbit
-                - 0.5f64 * tmp52 * tmp14 * tmp5 * m * p2 * tmp7 * tmp51
-                - tmp52 * tmp15 * m * p1 * tmp51
-                - tmp4 * tmp5 * m * p1 * psi1_dot * psi2_dot * tmp7
-                - tmp4 * tmp5 * m * p1 * psi1_dot * tmp50 * tmp7 * omega_orbit
-                - 0.5f64 * tmp4 * tmp5 * m * p3 * tmp54 * tmp1
-                - tmp4 * tmp15 * m * p2 * psi1_dot * psi2_dot
-                - tmp4 * tmp15 * m * p2 * psi1_dot * tmp50 * omega_orbit
-                - 0.5f64 * tmp14 * tmp15 * m * p1 * tmp54
-                - tmp5 * m * p2 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 0.5f64 * tmp5 * m * p2 * tmp53 * tmp7
-                - 0.5f64 * tmp5 * m * p2 * tmp7 * tmp51 - tmp5 * m * p3_dot * psi2_dot
-                - tmp5 * m * p3_dot * tmp50 * omega_orbit
-                - 0.5f64 * m * gm * p1 / radius.powi(3)
-                - m * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 - s15 * th2 - s16 * th3
-                - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1
-                + 7.5f64 * tmp14 * tmp5 * c * gm * th1 * tmp1 * tmp7 / radius.powi(4)
+            forcing_first[0] = 7.5f64 * tmp14 * tmp5 * c * gm * th1 * tmp1 * tmp7
+                / radius.powi(4)
                 + 7.5f64 * tmp14 * tmp15 * c * gm * th2 * tmp1 / radius.powi(4)
                 + 7.5f64 * tmp57 * tmp15 * b * gm * th3 * tmp7 / radius.powi(4)
                 + 1.5f64 * tmp4 * tmp5 * m * gm * p3 * tmp1 / radius.powi(3)
                 + 1.5f64 * tmp4 * a * gm * th3 * tmp7 / radius.powi(4)
                 + 1.5f64 * tmp14 * tmp15 * m * gm * p1 / radius.powi(3)
                 + 1.5f64 * a * gm * th2 * tmp1 / radius.powi(4)
-                + tmp48 * tmp4 * tmp15 * m * p1 * psi1_dot * tmp1 * omega_orbit
-                + tmp48 * tmp4 * m * p1 * psi3_dot * omega_orbit
-                + tmp48 * tmp4 * m * p2_dot * omega_orbit
-                + tmp48 * tmp5 * m * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + tmp48 * tmp5 * m * p1 * tmp50 * tmp1 * tmp7 * tmp51
-                + tmp48 * tmp15 * m * p2 * psi2_dot * tmp1 * omega_orbit
-                + tmp48 * tmp15 * m * p2 * tmp50 * tmp1 * tmp51
-                + tmp48 * m * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                + 0.5f64 * tmp52 * tmp4 * tmp5 * m * p3 * tmp1 * tmp51
-                + 0.5f64 * tmp52 * tmp14 * tmp15 * m * p1 * tmp51
-                + tmp52 * tmp5 * m * p2 * tmp7 * tmp51 + 0.5f64 * tmp52 * m * p1 * tmp51
+                + tmp47 * tmp4 * tmp15 * m * p1 * psi1_dot * tmp1 * omega_orbit
+                + tmp47 * tmp4 * m * p1 * psi3_dot * omega_orbit
+                + tmp47 * tmp4 * m * p2_dot * omega_orbit
+                + tmp47 * tmp5 * m * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + tmp47 * tmp5 * m * p1 * tmp48 * tmp1 * tmp7 * tmp49
+                + tmp47 * tmp15 * m * p2 * psi2_dot * tmp1 * omega_orbit
+                + tmp47 * tmp15 * m * p2 * tmp48 * tmp1 * tmp49
+                + tmp47 * m * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                + 0.5f64 * tmp50 * tmp4 * tmp5 * m * p3 * tmp1 * tmp49
+                + 0.5f64 * tmp50 * tmp14 * tmp15 * m * p1 * tmp49
+                + tmp50 * tmp5 * m * p2 * tmp7 * tmp49 + 0.5f64 * tmp50 * m * p1 * tmp49
                 + tmp4 * m * p2 * psi1_dot * psi2_dot
                 + tmp4 * m * p3_dot * psi1_dot * tmp7
-                + 0.5f64 * tmp14 * tmp5 * m * p2 * tmp54 * tmp7
-                + tmp5 * m * p3 * tmp50 * omega_orbit * radius_rate / radius
-                + tmp15 * m * p1 * psi2_dot * tmp50 * omega_orbit
-                + 0.5f64 * tmp15 * m * p1 * tmp53 + 0.5f64 * tmp15 * m * p1 * tmp51
-                + m * p1 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p1 * tmp54
+                + 0.5f64 * tmp14 * tmp5 * m * p2 * tmp51 * tmp7
+                + tmp5 * m * p3 * tmp48 * omega_orbit * radius_rate / radius
+                + tmp15 * m * p1 * psi2_dot * tmp48 * omega_orbit
+                + 0.5f64 * tmp15 * m * p1 * tmp54 + 0.5f64 * tmp15 * m * p1 * tmp49
+                + m * p1 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p1 * tmp51
                 + 0.5f64 * m * p1 * tmp55 + m * p2_dot * psi1_dot * tmp1
-                + m * p2_dot * psi3_dot;
-            forcing_first[1] = -(7.5f64 * tmp14 * tmp5 * c * gm * th2 * tmp1 * tmp7
-                / radius.powi(4))
+                + m * p2_dot * psi3_dot
+                - 7.5f64 * tmp14 * tmp5 * b * gm * th1 * tmp1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp14 * tmp15 * a * gm * th2 * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp15 * a * gm * th3 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp4 * b * gm * th3 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp14 * tmp5 * m * gm * p2 * tmp7 / radius.powi(3)
+                - 1.5f64 * c * gm * th2 * tmp1 / radius.powi(4)
+                - tmp47 * tmp4 * tmp5 * m * p2 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp4 * m * p2 * omega_orbit * radius_rate / radius
+                - tmp47 * tmp4 * m * p3 * psi2_dot * tmp7 * omega_orbit
+                - 0.5f64 * tmp47 * tmp4 * m * p3 * tmp48 * tmp7 * tmp49
+                - tmp47 * tmp14 * tmp5 * m * p3 * psi1_dot * omega_orbit
+                - tmp47 * m * p2 * psi2_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp47 * m * p2 * tmp48 * tmp1 * tmp49
+                - tmp47 * m * p3_dot * tmp1 * tmp7 * omega_orbit
+                - 0.5f64 * tmp50 * tmp14 * tmp5 * m * p2 * tmp7 * tmp49
+                - tmp50 * tmp15 * m * p1 * tmp49
+                - tmp4 * tmp5 * m * p1 * psi1_dot * psi2_dot * tmp7
+                - tmp4 * tmp5 * m * p1 * psi1_dot * tmp48 * tmp7 * omega_orbit
+                - 0.5f64 * tmp4 * tmp5 * m * p3 * tmp51 * tmp1
+                - tmp4 * tmp15 * m * p2 * psi1_dot * psi2_dot
+                - tmp4 * tmp15 * m * p2 * psi1_dot * tmp48 * omega_orbit
+                - 0.5f64 * tmp14 * tmp15 * m * p1 * tmp51
+                - tmp5 * m * p2 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 0.5f64 * tmp5 * m * p2 * tmp54 * tmp7
+                - 0.5f64 * tmp5 * m * p2 * tmp7 * tmp49 - tmp5 * m * p3_dot * psi2_dot
+                - tmp5 * m * p3_dot * tmp48 * omega_orbit
+                - 0.5f64 * m * gm * p1 / radius.powi(3)
+                - m * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 - s15 * th2 - s16 * th3
+                - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1;
+            forcing_first[1] = 7.5f64 * tmp14 * tmp5 * a * gm * th2 * tmp1 * tmp7
+                / radius.powi(4)
+                + 7.5f64 * tmp14 * tmp15 * c * gm * th1 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp14 * b * gm * th1 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * gm * th3 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp58 * b * gm * th3 / radius.powi(4)
+                + 1.5f64 * tmp4 * tmp5 * b * gm * th3 / radius.powi(4)
+                + 1.5f64 * tmp14 * m * gm * p2 / radius.powi(3)
+                + 1.5f64 * c * gm * th1 * tmp1 / radius.powi(4)
+                + tmp47 * tmp4 * m * p1 * omega_orbit * radius_rate / radius
+                + tmp47 * tmp4 * m * p2 * psi1_dot * tmp1 * omega_orbit
+                + tmp47 * tmp4 * m * p2 * psi3_dot * omega_orbit
+                + tmp47 * tmp14 * m * p3 * psi1_dot * tmp7 * omega_orbit
+                + tmp47 * tmp5 * m * p3 * tmp1 * omega_orbit * radius_rate / radius
+                + tmp47 * tmp15 * m * p1 * psi2_dot * tmp1 * omega_orbit
+                + tmp47 * tmp15 * m * p1 * tmp48 * tmp1 * tmp49
+                + 0.5f64 * tmp50 * tmp14 * m * p2 * tmp49
+                + tmp50 * tmp5 * m * p1 * tmp7 * tmp49 + tmp50 * tmp15 * m * p2 * tmp49
+                + tmp4 * tmp5 * m * p2 * psi1_dot * psi2_dot * tmp7
+                + tmp4 * tmp5 * m * p2 * psi1_dot * tmp48 * tmp7 * omega_orbit
+                + tmp4 * tmp5 * m * p3_dot * psi1_dot
+                + tmp4 * m * p1 * psi1_dot * tmp48 * omega_orbit
+                + 0.5f64 * tmp4 * m * p3 * tmp51 * tmp1 * tmp7
+                + 0.5f64 * tmp14 * tmp5 * m * p1 * tmp51 * tmp7
+                + 0.5f64 * tmp14 * tmp15 * m * p2 * tmp51
+                + m * p2 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p2 * tmp51
+                + m * p2 * psi2_dot * tmp48 * omega_orbit + 0.5f64 * m * p2 * tmp54
+                + 0.5f64 * m * p2 * tmp55 + 0.5f64 * m * p2 * tmp49
+                + m * p3_dot * psi2_dot * tmp7 + m * p3_dot * tmp48 * tmp7 * omega_orbit
+                - 7.5f64 * tmp14 * tmp5 * c * gm * th2 * tmp1 * tmp7 / radius.powi(4)
                 - 7.5f64 * tmp14 * tmp15 * b * gm * th1 * tmp1 / radius.powi(4)
                 - 7.5f64 * tmp14 * c * gm * th1 * tmp1 / radius.powi(4)
                 - 7.5f64 * tmp57 * tmp5 * b * gm * th3 / radius.powi(4)
@@ -1282,179 +1310,83 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 1.5f64 * tmp14 * tmp5 * m * gm * p1 * tmp7 / radius.powi(3)
                 - 1.5f64 * tmp14 * tmp15 * m * gm * p2 / radius.powi(3)
                 - 1.5f64 * b * gm * th1 * tmp1 / radius.powi(4)
-                - tmp48 * tmp4 * tmp5 * m * p1 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp4 * tmp5 * m * p3 * psi2_dot * omega_orbit
-                - 0.5f64 * tmp48 * tmp4 * tmp5 * m * p3 * tmp50 * tmp51
-                - tmp48 * tmp4 * tmp15 * m * p2 * psi1_dot * tmp1 * omega_orbit
-                - tmp48 * tmp4 * m * p1_dot * omega_orbit
-                - tmp48 * tmp5 * m * p2 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * tmp5 * m * p2 * tmp50 * tmp1 * tmp7 * tmp51
-                - tmp48 * tmp5 * m * p3_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp48 * m * p1 * tmp50 * tmp1 * tmp51
-                - 0.5f64 * tmp52 * tmp4 * m * p3 * tmp1 * tmp7 * tmp51
-                - 0.5f64 * tmp52 * tmp14 * tmp5 * m * p1 * tmp7 * tmp51
-                - 0.5f64 * tmp52 * tmp14 * tmp15 * m * p2 * tmp51
-                - 0.5f64 * tmp52 * m * p2 * tmp51
+                - tmp47 * tmp4 * tmp5 * m * p1 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp4 * tmp5 * m * p3 * psi2_dot * omega_orbit
+                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * p3 * tmp48 * tmp49
+                - tmp47 * tmp4 * tmp15 * m * p2 * psi1_dot * tmp1 * omega_orbit
+                - tmp47 * tmp4 * m * p1_dot * omega_orbit
+                - tmp47 * tmp5 * m * p2 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * tmp5 * m * p2 * tmp48 * tmp1 * tmp7 * tmp49
+                - tmp47 * tmp5 * m * p3_dot * tmp1 * omega_orbit
+                - 0.5f64 * tmp47 * m * p1 * tmp48 * tmp1 * tmp49
+                - 0.5f64 * tmp50 * tmp4 * m * p3 * tmp1 * tmp7 * tmp49
+                - 0.5f64 * tmp50 * tmp14 * tmp5 * m * p1 * tmp7 * tmp49
+                - 0.5f64 * tmp50 * tmp14 * tmp15 * m * p2 * tmp49
+                - 0.5f64 * tmp50 * m * p2 * tmp49
                 - tmp4 * tmp15 * m * p1 * psi1_dot * psi2_dot
-                - tmp4 * tmp15 * m * p1 * psi1_dot * tmp50 * omega_orbit
-                - 0.5f64 * tmp14 * m * p2 * tmp54
-                - tmp5 * m * p1 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 0.5f64 * tmp5 * m * p1 * tmp53 * tmp7
-                - 0.5f64 * tmp5 * m * p1 * tmp7 * tmp51
+                - tmp4 * tmp15 * m * p1 * psi1_dot * tmp48 * omega_orbit
+                - 0.5f64 * tmp14 * m * p2 * tmp51
+                - tmp5 * m * p1 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 0.5f64 * tmp5 * m * p1 * tmp54 * tmp7
+                - 0.5f64 * tmp5 * m * p1 * tmp7 * tmp49
                 - tmp5 * m * p3 * psi1_dot * psi2_dot * tmp1
-                - tmp15 * m * p2 * psi2_dot * tmp50 * omega_orbit
-                - 0.5f64 * tmp15 * m * p2 * tmp53 - 0.5f64 * tmp15 * m * p2 * tmp51
+                - tmp15 * m * p2 * psi2_dot * tmp48 * omega_orbit
+                - 0.5f64 * tmp15 * m * p2 * tmp54 - 0.5f64 * tmp15 * m * p2 * tmp49
                 - 0.5f64 * m * gm * p2 / radius.powi(3) - m * p1_dot * psi1_dot * tmp1
                 - m * p1_dot * psi3_dot
-                - m * p3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius - s22 * p2
-                - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3 - s12 * p1
-                + 7.5f64 * tmp14 * tmp5 * a * gm * th2 * tmp1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * c * gm * th1 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * gm * th1 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * gm * th3 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * b * gm * th3 / radius.powi(4)
-                + 1.5f64 * tmp4 * tmp5 * b * gm * th3 / radius.powi(4)
-                + 1.5f64 * tmp14 * m * gm * p2 / radius.powi(3)
-                + 1.5f64 * c * gm * th1 * tmp1 / radius.powi(4)
-                + tmp48 * tmp4 * m * p1 * omega_orbit * radius_rate / radius
-                + tmp48 * tmp4 * m * p2 * psi1_dot * tmp1 * omega_orbit
-                + tmp48 * tmp4 * m * p2 * psi3_dot * omega_orbit
-                + tmp48 * tmp14 * m * p3 * psi1_dot * tmp7 * omega_orbit
-                + tmp48 * tmp5 * m * p3 * tmp1 * omega_orbit * radius_rate / radius
-                + tmp48 * tmp15 * m * p1 * psi2_dot * tmp1 * omega_orbit
-                + tmp48 * tmp15 * m * p1 * tmp50 * tmp1 * tmp51
-                + 0.5f64 * tmp52 * tmp14 * m * p2 * tmp51
-                + tmp52 * tmp5 * m * p1 * tmp7 * tmp51 + tmp52 * tmp15 * m * p2 * tmp51
-                + tmp4 * tmp5 * m * p2 * psi1_dot * psi2_dot * tmp7
-                + tmp4 * tmp5 * m * p2 * psi1_dot * tmp50 * tmp7 * omega_orbit
-                + tmp4 * tmp5 * m * p3_dot * psi1_dot
-                + tmp4 * m * p1 * psi1_dot * tmp50 * omega_orbit
-                + 0.5f64 * tmp4 * m * p3 * tmp54 * tmp1 * tmp7
-                + 0.5f64 * tmp14 * tmp5 * m * p1 * tmp54 * tmp7
-                + 0.5f64 * tmp14 * tmp15 * m * p2 * tmp54
-                + m * p2 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p2 * tmp54
-                + m * p2 * psi2_dot * tmp50 * omega_orbit + 0.5f64 * m * p2 * tmp53
-                + 0.5f64 * m * p2 * tmp55 + 0.5f64 * m * p2 * tmp51
-                + m * p3_dot * psi2_dot * tmp7 + m * p3_dot * tmp50 * tmp7 * omega_orbit;
-            forcing_first[2] = -(7.5f64 * tmp14 * tmp5 * a * gm * th3 * tmp1 * tmp7
-                / radius.powi(4)) - 7.5f64 * tmp57 * tmp5 * c * gm * th2 / radius.powi(4)
+                - m * p3 * tmp48 * tmp7 * omega_orbit * radius_rate / radius - s22 * p2
+                - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3 - s12 * p1;
+            forcing_first[2] = 7.5f64 * tmp14 * tmp5 * b * gm * th3 * tmp1 * tmp7
+                / radius.powi(4) + 7.5f64 * tmp57 * tmp5 * a * gm * th2 / radius.powi(4)
+                + 7.5f64 * tmp57 * b * gm * th1 * tmp7 / radius.powi(4)
+                + 1.5f64 * tmp4 * tmp5 * m * gm * p1 * tmp1 / radius.powi(3)
+                + 6f64 * tmp4 * tmp5 * c * gm * th2 / radius.powi(4)
+                + 6f64 * tmp4 * c * gm * th1 * tmp7 / radius.powi(4)
+                + tmp47 * tmp14 * m * p2 * psi1_dot * tmp7 * omega_orbit
+                + tmp47 * tmp5 * m * p1 * psi1_dot * omega_orbit
+                + tmp47 * tmp5 * m * p1 * psi3_dot * tmp1 * omega_orbit
+                + tmp47 * tmp5 * m * p2_dot * tmp1 * omega_orbit
+                + tmp47 * m * p1_dot * tmp1 * tmp7 * omega_orbit
+                + 0.5f64 * tmp50 * tmp4 * tmp5 * m * p1 * tmp1 * tmp49
+                + tmp4 * m * p2 * psi1_dot * psi3_dot * tmp7
+                + 0.5f64 * tmp4 * m * p2 * tmp51 * tmp1 * tmp7
+                + 0.5f64 * tmp14 * m * p3 * tmp51 + tmp5 * m * p1_dot * psi2_dot
+                + tmp5 * m * p1_dot * tmp48 * omega_orbit + m * gm * p3 / radius.powi(3)
+                + m * p2 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
+                + m * p3 * psi2_dot * tmp48 * omega_orbit + 0.5f64 * m * p3 * tmp54
+                + 0.5f64 * m * p3 * tmp49
+                - 7.5f64 * tmp14 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp5 * c * gm * th2 / radius.powi(4)
                 - 7.5f64 * tmp57 * c * gm * th1 * tmp7 / radius.powi(4)
                 - 1.5f64 * tmp4 * m * gm * p2 * tmp1 * tmp7 / radius.powi(3)
                 - 1.5f64 * tmp14 * m * gm * p3 / radius.powi(3)
                 - 6f64 * tmp4 * tmp5 * a * gm * th2 / radius.powi(4)
                 - 6f64 * tmp4 * b * gm * th1 * tmp7 / radius.powi(4)
-                - 0.5f64 * tmp48 * tmp4 * tmp5 * m * p2 * tmp50 * tmp51
-                - 0.5f64 * tmp48 * tmp4 * m * p1 * tmp50 * tmp7 * tmp51
-                - tmp48 * tmp4 * m * p3 * psi1_dot * tmp1 * omega_orbit
-                - tmp48 * tmp14 * tmp5 * m * p1 * psi1_dot * omega_orbit
-                - tmp48 * tmp5 * m * p2 * tmp1 * omega_orbit * radius_rate / radius
-                - tmp48 * m * p1 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                - tmp48 * m * p2 * psi1_dot * tmp7 * omega_orbit
-                - tmp48 * m * p2 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 0.5f64 * tmp52 * tmp4 * m * p2 * tmp1 * tmp7 * tmp51
-                - 0.5f64 * tmp52 * tmp14 * m * p3 * tmp51
+                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * p2 * tmp48 * tmp49
+                - 0.5f64 * tmp47 * tmp4 * m * p1 * tmp48 * tmp7 * tmp49
+                - tmp47 * tmp4 * m * p3 * psi1_dot * tmp1 * omega_orbit
+                - tmp47 * tmp14 * tmp5 * m * p1 * psi1_dot * omega_orbit
+                - tmp47 * tmp5 * m * p2 * tmp1 * omega_orbit * radius_rate / radius
+                - tmp47 * m * p1 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                - tmp47 * m * p2 * psi1_dot * tmp7 * omega_orbit
+                - tmp47 * m * p2 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 0.5f64 * tmp50 * tmp4 * m * p2 * tmp1 * tmp7 * tmp49
+                - 0.5f64 * tmp50 * tmp14 * m * p3 * tmp49
                 - tmp4 * tmp5 * m * p1 * psi1_dot * psi3_dot
-                - 0.5f64 * tmp4 * tmp5 * m * p1 * tmp54 * tmp1
+                - 0.5f64 * tmp4 * tmp5 * m * p1 * tmp51 * tmp1
                 - tmp4 * tmp5 * m * p2_dot * psi1_dot
                 - tmp4 * m * p1_dot * psi1_dot * tmp7
-                - tmp5 * m * p1 * tmp50 * omega_orbit * radius_rate / radius
-                - tmp5 * m * p2 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - tmp5 * m * p1 * tmp48 * omega_orbit * radius_rate / radius
+                - tmp5 * m * p2 * psi1_dot * tmp48 * tmp1 * omega_orbit
                 - tmp5 * m * p2 * psi2_dot * psi3_dot
-                - tmp5 * m * p2 * psi3_dot * tmp50 * omega_orbit
-                - m * p1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - tmp5 * m * p2 * psi3_dot * tmp48 * omega_orbit
+                - m * p1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 - m * p1 * psi2_dot * psi3_dot * tmp7
-                - m * p1 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - m * p2_dot * psi2_dot * tmp7 - m * p2_dot * tmp50 * tmp7 * omega_orbit
-                - s23 * p2 - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3 - s13 * p1
-                + 7.5f64 * tmp14 * tmp5 * b * gm * th3 * tmp1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * gm * th2 / radius.powi(4)
-                + 7.5f64 * tmp57 * b * gm * th1 * tmp7 / radius.powi(4)
-                + 1.5f64 * tmp4 * tmp5 * m * gm * p1 * tmp1 / radius.powi(3)
-                + 6f64 * tmp4 * tmp5 * c * gm * th2 / radius.powi(4)
-                + 6f64 * tmp4 * c * gm * th1 * tmp7 / radius.powi(4)
-                + tmp48 * tmp14 * m * p2 * psi1_dot * tmp7 * omega_orbit
-                + tmp48 * tmp5 * m * p1 * psi1_dot * omega_orbit
-                + tmp48 * tmp5 * m * p1 * psi3_dot * tmp1 * omega_orbit
-                + tmp48 * tmp5 * m * p2_dot * tmp1 * omega_orbit
-                + tmp48 * m * p1_dot * tmp1 * tmp7 * omega_orbit
-                + 0.5f64 * tmp52 * tmp4 * tmp5 * m * p1 * tmp1 * tmp51
-                + tmp4 * m * p2 * psi1_dot * psi3_dot * tmp7
-                + 0.5f64 * tmp4 * m * p2 * tmp54 * tmp1 * tmp7
-                + 0.5f64 * tmp14 * m * p3 * tmp54 + tmp5 * m * p1_dot * psi2_dot
-                + tmp5 * m * p1_dot * tmp50 * omega_orbit + m * gm * p3 / radius.powi(3)
-                + m * p2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
-                + m * p3 * psi2_dot * tmp50 * omega_orbit + 0.5f64 * m * p3 * tmp53
-                + 0.5f64 * m * p3 * tmp51;
-            forcing_first[3] = -(7.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 * tmp7
-                / radius.powi(4))
-                - 7.5f64 * tmp14 * tmp5 * b * gm * p1 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * b * gm * p2 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp14 * c * gm * p2 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th2 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * l * gm * th2 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp59 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * gm * p3 * tmp7 / radius.powi(4)
-                - 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * tmp7
-                    * omega_orbit
-                - 2f64 * tmp48 * tmp4 * tmp15 * b * th1 * psi1_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp4 * a * th2 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp48 * tmp4 * c * th1 * psi3_dot * omega_orbit
-                - 2f64 * tmp48 * tmp14 * tmp5 * b * th3 * psi1_dot * omega_orbit
-                - 2f64 * tmp48 * tmp5 * a * th3 * psi1_dot * omega_orbit
-                - 2f64 * tmp48 * tmp5 * a * th3 * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * b * th1 * tmp50 * tmp1 * tmp7 * tmp51
-                - 2f64 * tmp48 * tmp15 * a * th2 * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp15 * a * th2 * tmp50 * tmp1 * tmp51
-                - 2f64 * tmp48 * b * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - 2f64 * tmp52 * tmp14 * c * th1 * tmp51
-                - 2f64 * tmp52 * tmp5 * a * th2 * tmp7 * tmp51
-                - 2f64 * tmp52 * tmp15 * c * th1 * tmp51
-                - 2f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi2_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp50 * omega_orbit
-                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp50 * omega_orbit
-                - 2f64 * tmp14 * b * th1 * tmp54
-                - 2f64 * tmp5 * b * th3 * tmp50 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp5 * c * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp15 * b * th1 * psi2_dot * tmp50 * omega_orbit
-                - 2f64 * b * th3 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - 2f64 * b * th3 * psi2_dot * psi3_dot * tmp7
-                - 2f64 * b * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1
-                - 10.5f64 * tmp4 * b * l * gm * th1 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * tmp5 * a * l * gm * th2 / radius.powi(4)
-                - 3f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 / radius.powi(3)
-                - 3f64 * tmp14 * tmp5 * c * gm * th2 * tmp7 / radius.powi(3)
-                - 3f64 * tmp14 * tmp15 * b * gm * th1 / radius.powi(3)
-                - 1.5f64 * b * gm * p2 * tmp1 / radius.powi(4)
-                - 3f64 * b * gm * th1 / radius.powi(3)
-                - 4f64 * tmp48 * tmp4 * c * th1 * psi1_dot * tmp1 * omega_orbit
-                - 6f64 * tmp4 * b * gm * p3 * tmp7 / radius.powi(4)
-                - 6f64 * tmp14 * c * gm * th1 / radius.powi(3)
-                - tmp48 * tmp4 * b * th3 * tmp50 * tmp7 * tmp51
-                - tmp48 * tmp4 * c * th2_dot * omega_orbit
-                - tmp48 * a * th3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp48 * c * th2 * tmp50 * tmp1 * tmp51
-                - tmp48 * c * th3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp52 * tmp4 * tmp5 * a * th3 * tmp1 * tmp51
-                - tmp52 * tmp14 * tmp5 * c * th2 * tmp7 * tmp51
-                - tmp52 * tmp14 * tmp15 * b * th1 * tmp51 - tmp52 * b * th1 * tmp51
-                - tmp4 * tmp5 * b * th3 * tmp54 * tmp1
-                - tmp4 * b * th3_dot * psi1_dot * tmp7
-                - tmp14 * tmp5 * a * th2 * tmp54 * tmp7 - tmp14 * tmp15 * c * th1 * tmp54
-                - tmp5 * a * th3_dot * psi2_dot
-                - tmp5 * a * th3_dot * tmp50 * omega_orbit
-                - tmp5 * c * th2 * tmp53 * tmp7 - tmp5 * c * th2 * tmp7 * tmp51
-                - tmp5 * c * th3_dot * psi2_dot
-                - tmp5 * c * th3_dot * tmp50 * omega_orbit - tmp15 * b * th1 * tmp53
-                - tmp15 * b * th1 * tmp51 - s24 * p2 - s34 * p3 - s44 * th1 - s45 * th2
-                - s46 * th3 - c * th1 * tmp54 - c * th1 * tmp55
-                - c * th2_dot * psi1_dot * tmp1 - c * th2_dot * psi3_dot - s14 * p1
-                + 7.5f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 * tmp7 / radius.powi(4)
+                - m * p1 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - m * p2_dot * psi2_dot * tmp7 - m * p2_dot * tmp48 * tmp7 * omega_orbit
+                - s23 * p2 - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3 - s13 * p1;
+            forcing_first[3] = 7.5f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 * tmp7
+                / radius.powi(4)
                 + 7.5f64 * tmp14 * tmp5 * c * gm * p1 * tmp1 * tmp7 / radius.powi(4)
                 + 7.5f64 * tmp14 * tmp15 * c * gm * p2 * tmp1 / radius.powi(4)
                 + 7.5f64 * tmp14 * b * gm * p2 * tmp1 / radius.powi(4)
@@ -1463,35 +1395,35 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 7.5f64 * tmp57 * b * l * gm * th1 * tmp7 / radius.powi(4)
                 + 7.5f64 * tmp57 * b * l * gm * th1 * tmp59 / radius.powi(4)
                 + 7.5f64 * tmp57 * b * gm * p3 * tmp7 / radius.powi(4)
-                + 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * tmp7
+                + 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * tmp7
                     * omega_orbit
-                + 2f64 * tmp48 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * b * th1 * psi3_dot * omega_orbit
-                + 2f64 * tmp48 * tmp4 * c * th2 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp48 * tmp14 * tmp5 * a * th3 * psi1_dot * omega_orbit
-                + 2f64 * tmp48 * tmp5 * b * th3 * psi1_dot * omega_orbit
-                + 2f64 * tmp48 * tmp5 * b * th3 * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp5 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp5 * c * th1 * tmp50 * tmp1 * tmp7 * tmp51
-                + 2f64 * tmp48 * tmp15 * c * th2 * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp15 * c * th2 * tmp50 * tmp1 * tmp51
-                + 2f64 * tmp48 * a * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp52 * tmp14 * b * th1 * tmp51
-                + 2f64 * tmp52 * tmp5 * c * th2 * tmp7 * tmp51
-                + 2f64 * tmp52 * tmp15 * b * th1 * tmp51
+                + 2f64 * tmp47 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * b * th1 * psi3_dot * omega_orbit
+                + 2f64 * tmp47 * tmp4 * c * th2 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp47 * tmp14 * tmp5 * a * th3 * psi1_dot * omega_orbit
+                + 2f64 * tmp47 * tmp5 * b * th3 * psi1_dot * omega_orbit
+                + 2f64 * tmp47 * tmp5 * b * th3 * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp5 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp5 * c * th1 * tmp48 * tmp1 * tmp7 * tmp49
+                + 2f64 * tmp47 * tmp15 * c * th2 * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp15 * c * th2 * tmp48 * tmp1 * tmp49
+                + 2f64 * tmp47 * a * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp50 * tmp14 * b * th1 * tmp49
+                + 2f64 * tmp50 * tmp5 * c * th2 * tmp7 * tmp49
+                + 2f64 * tmp50 * tmp15 * b * th1 * tmp49
                 + 2f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot
                 + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp48 * tmp7 * omega_orbit
                 + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp50 * omega_orbit
-                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp50 * omega_orbit
-                + 2f64 * tmp14 * c * th1 * tmp54
-                + 2f64 * tmp5 * a * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * a * th3 * tmp50 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp15 * c * th1 * psi2_dot * tmp50 * omega_orbit
-                + 2f64 * a * th3 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp48 * omega_orbit
+                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp48 * omega_orbit
+                + 2f64 * tmp14 * c * th1 * tmp51
+                + 2f64 * tmp5 * a * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * a * th3 * tmp48 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp15 * c * th1 * psi2_dot * tmp48 * omega_orbit
+                + 2f64 * a * th3 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 + 2f64 * a * th3 * psi2_dot * psi3_dot * tmp7
-                + 2f64 * a * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * a * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
                 + 2f64 * b * th1 * psi1_dot * psi3_dot * tmp1
                 + 10.5f64 * tmp4 * c * l * gm * th1 * tmp7 / radius.powi(4)
                 + 3f64 * tmp4 * tmp5 * b * gm * th3 * tmp1 / radius.powi(3)
@@ -1500,29 +1432,170 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 3f64 * tmp14 * tmp15 * c * gm * th1 / radius.powi(3)
                 + 1.5f64 * c * gm * p2 * tmp1 / radius.powi(4)
                 + 3f64 * c * gm * th1 / radius.powi(3)
-                + 4f64 * tmp48 * tmp4 * b * th1 * psi1_dot * tmp1 * omega_orbit
+                + 4f64 * tmp47 * tmp4 * b * th1 * psi1_dot * tmp1 * omega_orbit
                 + 6f64 * tmp4 * c * gm * p3 * tmp7 / radius.powi(4)
                 + 6f64 * tmp14 * b * gm * th1 / radius.powi(3)
-                + tmp48 * tmp4 * a * th2_dot * omega_orbit
-                + tmp48 * tmp4 * a * th3 * tmp50 * tmp7 * tmp51
-                + tmp48 * tmp4 * b * th2_dot * omega_orbit
-                + tmp48 * a * th2 * tmp50 * tmp1 * tmp51
-                + tmp48 * b * th3_dot * tmp1 * tmp7 * omega_orbit
-                + tmp52 * tmp4 * tmp5 * b * th3 * tmp1 * tmp51
-                + tmp52 * tmp14 * tmp5 * a * th2 * tmp7 * tmp51
-                + tmp52 * tmp14 * tmp15 * c * th1 * tmp51 + tmp52 * c * th1 * tmp51
-                + tmp4 * tmp5 * a * th3 * tmp54 * tmp1
+                + tmp47 * tmp4 * a * th2_dot * omega_orbit
+                + tmp47 * tmp4 * a * th3 * tmp48 * tmp7 * tmp49
+                + tmp47 * tmp4 * b * th2_dot * omega_orbit
+                + tmp47 * a * th2 * tmp48 * tmp1 * tmp49
+                + tmp47 * b * th3_dot * tmp1 * tmp7 * omega_orbit
+                + tmp50 * tmp4 * tmp5 * b * th3 * tmp1 * tmp49
+                + tmp50 * tmp14 * tmp5 * a * th2 * tmp7 * tmp49
+                + tmp50 * tmp14 * tmp15 * c * th1 * tmp49 + tmp50 * c * th1 * tmp49
+                + tmp4 * tmp5 * a * th3 * tmp51 * tmp1
                 + tmp4 * a * th3_dot * psi1_dot * tmp7
                 + tmp4 * c * th3_dot * psi1_dot * tmp7
-                + tmp14 * tmp5 * c * th2 * tmp54 * tmp7 + tmp14 * tmp15 * b * th1 * tmp54
-                + tmp5 * a * th2 * tmp53 * tmp7 + tmp5 * a * th2 * tmp7 * tmp51
+                + tmp14 * tmp5 * c * th2 * tmp51 * tmp7 + tmp14 * tmp15 * b * th1 * tmp51
+                + tmp5 * a * th2 * tmp54 * tmp7 + tmp5 * a * th2 * tmp7 * tmp49
                 + tmp5 * b * th3_dot * psi2_dot
-                + tmp5 * b * th3_dot * tmp50 * omega_orbit + tmp15 * c * th1 * tmp53
-                + tmp15 * c * th1 * tmp51 + a * th2_dot * psi1_dot * tmp1
-                + a * th2_dot * psi3_dot + b * th1 * tmp54 + b * th1 * tmp55
-                + b * th2_dot * psi1_dot * tmp1 + b * th2_dot * psi3_dot;
-            forcing_first[4] = -(7.5f64 * tmp4 * a * l * gm * th2 * tmp7
-                / radius.powi(4))
+                + tmp5 * b * th3_dot * tmp48 * omega_orbit + tmp15 * c * th1 * tmp54
+                + tmp15 * c * th1 * tmp49 + a * th2_dot * psi1_dot * tmp1
+                + a * th2_dot * psi3_dot + b * th1 * tmp51 + b * th1 * tmp55
+                + b * th2_dot * psi1_dot * tmp1 + b * th2_dot * psi3_dot
+                - 7.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp14 * tmp5 * b * gm * p1 * tmp1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp14 * tmp15 * b * gm * p2 * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp14 * c * gm * p2 * tmp1 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th2 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp58 * a * l * gm * th2 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp59 / radius.powi(4)
+                - 7.5f64 * tmp57 * c * gm * p3 * tmp7 / radius.powi(4)
+                - 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                - 2f64 * tmp47 * tmp4 * tmp15 * b * th1 * psi1_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp4 * a * th2 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp47 * tmp4 * c * th1 * psi3_dot * omega_orbit
+                - 2f64 * tmp47 * tmp14 * tmp5 * b * th3 * psi1_dot * omega_orbit
+                - 2f64 * tmp47 * tmp5 * a * th3 * psi1_dot * omega_orbit
+                - 2f64 * tmp47 * tmp5 * a * th3 * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * b * th1 * tmp48 * tmp1 * tmp7 * tmp49
+                - 2f64 * tmp47 * tmp15 * a * th2 * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp15 * a * th2 * tmp48 * tmp1 * tmp49
+                - 2f64 * tmp47 * b * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - 2f64 * tmp50 * tmp14 * c * th1 * tmp49
+                - 2f64 * tmp50 * tmp5 * a * th2 * tmp7 * tmp49
+                - 2f64 * tmp50 * tmp15 * c * th1 * tmp49
+                - 2f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi2_dot * tmp7
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * psi2_dot
+                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp48 * omega_orbit
+                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp48 * omega_orbit
+                - 2f64 * tmp14 * b * th1 * tmp51
+                - 2f64 * tmp5 * b * th3 * tmp48 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp5 * c * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp15 * b * th1 * psi2_dot * tmp48 * omega_orbit
+                - 2f64 * b * th3 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - 2f64 * b * th3 * psi2_dot * psi3_dot * tmp7
+                - 2f64 * b * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1
+                - 10.5f64 * tmp4 * b * l * gm * th1 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp4 * tmp5 * a * l * gm * th2 / radius.powi(4)
+                - 3f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 / radius.powi(3)
+                - 3f64 * tmp14 * tmp5 * c * gm * th2 * tmp7 / radius.powi(3)
+                - 3f64 * tmp14 * tmp15 * b * gm * th1 / radius.powi(3)
+                - 1.5f64 * b * gm * p2 * tmp1 / radius.powi(4)
+                - 3f64 * b * gm * th1 / radius.powi(3)
+                - 4f64 * tmp47 * tmp4 * c * th1 * psi1_dot * tmp1 * omega_orbit
+                - 6f64 * tmp4 * b * gm * p3 * tmp7 / radius.powi(4)
+                - 6f64 * tmp14 * c * gm * th1 / radius.powi(3)
+                - tmp47 * tmp4 * b * th3 * tmp48 * tmp7 * tmp49
+                - tmp47 * tmp4 * c * th2_dot * omega_orbit
+                - tmp47 * a * th3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp47 * c * th2 * tmp48 * tmp1 * tmp49
+                - tmp47 * c * th3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp50 * tmp4 * tmp5 * a * th3 * tmp1 * tmp49
+                - tmp50 * tmp14 * tmp5 * c * th2 * tmp7 * tmp49
+                - tmp50 * tmp14 * tmp15 * b * th1 * tmp49 - tmp50 * b * th1 * tmp49
+                - tmp4 * tmp5 * b * th3 * tmp51 * tmp1
+                - tmp4 * b * th3_dot * psi1_dot * tmp7
+                - tmp14 * tmp5 * a * th2 * tmp51 * tmp7 - tmp14 * tmp15 * c * th1 * tmp51
+                - tmp5 * a * th3_dot * psi2_dot
+                - tmp5 * a * th3_dot * tmp48 * omega_orbit
+                - tmp5 * c * th2 * tmp54 * tmp7 - tmp5 * c * th2 * tmp7 * tmp49
+                - tmp5 * c * th3_dot * psi2_dot
+                - tmp5 * c * th3_dot * tmp48 * omega_orbit - tmp15 * b * th1 * tmp54
+                - tmp15 * b * th1 * tmp49 - s24 * p2 - s34 * p3 - s44 * th1 - s45 * th2
+                - s46 * th3 - c * th1 * tmp51 - c * th1 * tmp55
+                - c * th2_dot * psi1_dot * tmp1 - c * th2_dot * psi3_dot - s14 * p1;
+            forcing_first[4] = 7.5f64 * tmp4 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp14 * tmp5 * a * gm * p2 * tmp1 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp14 * tmp15 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp14 * tmp15 * c * gm * p1 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp14 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp5 * a * gm * p3 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp15 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                + 7.5f64 * tmp57 * tmp58 * c * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * tmp57 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                + 2f64 * tmp47 * tmp4 * tmp5 * a * th1 * psi1_dot * tmp1 * tmp7
+                    * omega_orbit
+                + 2f64 * tmp47 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * a * th2 * psi1_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * a * th2 * psi3_dot * omega_orbit
+                + 2f64 * tmp47 * tmp4 * b * th1 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp47 * tmp14 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp5 * a * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp5 * a * th2 * tmp48 * tmp1 * tmp7 * tmp49
+                + 2f64 * tmp47 * tmp5 * b * th3 * tmp1 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * tmp47 * tmp15 * c * th1 * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp15 * c * th1 * tmp48 * tmp1 * tmp49
+                + 2f64 * tmp47 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp50 * tmp5 * c * th1 * tmp7 * tmp49
+                + 2f64 * tmp50 * tmp15 * c * th2 * tmp49
+                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * tmp48 * omega_orbit
+                + 2f64 * tmp4 * a * th3 * psi1_dot * psi3_dot * tmp7
+                + 2f64 * tmp5 * a * th1 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * b * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                + 2f64 * tmp5 * b * th3 * psi2_dot * psi3_dot
+                + 2f64 * tmp5 * b * th3 * psi3_dot * tmp48 * omega_orbit
+                + 2f64 * tmp15 * a * th2 * psi2_dot * tmp48 * omega_orbit
+                + 2f64 * a * th2 * psi1_dot * psi3_dot * tmp1
+                + 2f64 * a * th3 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
+                + 2f64 * c * th2 * psi2_dot * tmp48 * omega_orbit
+                + 1.5f64 * tmp4 * tmp5 * c * l * gm * th1 / radius.powi(4)
+                + 3f64 * tmp4 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * tmp5 * a * gm * th1 * tmp7 / radius.powi(3)
+                + 3f64 * tmp14 * tmp15 * a * gm * th2 / radius.powi(3)
+                + 3f64 * tmp14 * a * gm * th2 / radius.powi(3)
+                + 1.5f64 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                + 1.5f64 * a * gm * p1 * tmp1 / radius.powi(4)
+                + 3f64 * c * gm * th2 / radius.powi(3)
+                + 6f64 * tmp4 * tmp5 * c * gm * p3 / radius.powi(4)
+                + tmp47 * tmp4 * tmp5 * b * th3 * tmp48 * tmp49
+                + tmp47 * tmp4 * c * th1_dot * omega_orbit
+                + tmp47 * tmp5 * a * th3_dot * tmp1 * omega_orbit
+                + tmp47 * a * th1 * psi2_dot * tmp1 * omega_orbit
+                + tmp47 * a * th1 * tmp48 * tmp1 * tmp49
+                + tmp47 * b * th1 * psi2_dot * tmp1 * omega_orbit
+                + tmp50 * tmp4 * b * th3 * tmp1 * tmp7 * tmp49
+                + tmp50 * tmp14 * tmp5 * a * th1 * tmp7 * tmp49
+                + tmp50 * tmp14 * tmp15 * a * th2 * tmp49
+                + tmp50 * tmp14 * a * th2 * tmp49 + tmp50 * a * th2 * tmp49
+                + tmp4 * tmp5 * b * th3_dot * psi1_dot
+                + tmp4 * tmp5 * c * th3_dot * psi1_dot
+                + tmp4 * a * th3 * tmp51 * tmp1 * tmp7
+                + tmp4 * b * th1 * psi1_dot * tmp48 * omega_orbit
+                + tmp4 * c * th1 * psi1_dot * psi2_dot
+                + tmp4 * c * th1 * psi1_dot * tmp48 * omega_orbit
+                + tmp14 * tmp5 * c * th1 * tmp51 * tmp7 + tmp14 * tmp15 * c * th2 * tmp51
+                + tmp14 * c * th2 * tmp51 + tmp5 * a * th1 * tmp54 * tmp7
+                + tmp5 * a * th1 * tmp7 * tmp49 + tmp15 * a * th2 * tmp54
+                + tmp15 * a * th2 * tmp49 + a * th2 * tmp51 + a * th2 * tmp55
+                + b * th3_dot * psi2_dot * tmp7
+                + b * th3_dot * tmp48 * tmp7 * omega_orbit
+                + c * th1_dot * psi1_dot * tmp1 + c * th1_dot * psi3_dot
+                + c * th2 * tmp54 + c * th2 * tmp49 + c * th3_dot * psi2_dot * tmp7
+                + c * th3_dot * tmp48 * tmp7 * omega_orbit
+                - 7.5f64 * tmp4 * a * l * gm * th2 * tmp7 / radius.powi(4)
                 - 7.5f64 * tmp14 * tmp5 * c * gm * p2 * tmp1 * tmp7 / radius.powi(4)
                 - 7.5f64 * tmp14 * tmp15 * a * gm * p1 * tmp1 / radius.powi(4)
                 - 7.5f64 * tmp14 * tmp15 * b * l * gm * th3 * tmp1 / radius.powi(4)
@@ -1532,34 +1605,34 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 7.5f64 * tmp57 * tmp15 * c * l * gm * th2 * tmp7 / radius.powi(4)
                 - 7.5f64 * tmp57 * tmp58 * a * l * gm * th1 / radius.powi(4)
                 - 7.5f64 * tmp57 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                - 2f64 * tmp48 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp1 * tmp7
+                - 2f64 * tmp47 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp1 * tmp7
                     * omega_orbit
-                - 2f64 * tmp48 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp4 * c * th2 * psi1_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp4 * c * th2 * psi3_dot * omega_orbit
-                - 2f64 * tmp48 * tmp14 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * a * th3 * tmp1 * omega_orbit * radius_rate
+                - 2f64 * tmp47 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp4 * c * th2 * psi1_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp4 * c * th2 * psi3_dot * omega_orbit
+                - 2f64 * tmp47 * tmp14 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * a * th3 * tmp1 * omega_orbit * radius_rate
                     / radius
-                - 2f64 * tmp48 * tmp5 * c * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * c * th2 * tmp50 * tmp1 * tmp7 * tmp51
-                - 2f64 * tmp48 * tmp15 * a * th1 * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp15 * a * th1 * tmp50 * tmp1 * tmp51
-                - 2f64 * tmp48 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp52 * tmp5 * a * th1 * tmp7 * tmp51
-                - 2f64 * tmp52 * tmp15 * a * th2 * tmp51
+                - 2f64 * tmp47 * tmp5 * c * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * c * th2 * tmp48 * tmp1 * tmp7 * tmp49
+                - 2f64 * tmp47 * tmp15 * a * th1 * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp15 * a * th1 * tmp48 * tmp1 * tmp49
+                - 2f64 * tmp47 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp50 * tmp5 * a * th1 * tmp7 * tmp49
+                - 2f64 * tmp50 * tmp15 * a * th2 * tmp49
                 - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
                 - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp48 * omega_orbit
                 - 2f64 * tmp4 * b * th3 * psi1_dot * psi3_dot * tmp7
-                - 2f64 * tmp5 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                - 2f64 * tmp5 * a * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
                 - 2f64 * tmp5 * a * th3 * psi2_dot * psi3_dot
-                - 2f64 * tmp5 * a * th3 * psi3_dot * tmp50 * omega_orbit
-                - 2f64 * tmp5 * c * th1 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp15 * c * th2 * psi2_dot * tmp50 * omega_orbit
-                - 2f64 * a * th2 * psi2_dot * tmp50 * omega_orbit
-                - 2f64 * b * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp5 * a * th3 * psi3_dot * tmp48 * omega_orbit
+                - 2f64 * tmp5 * c * th1 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp15 * c * th2 * psi2_dot * tmp48 * omega_orbit
+                - 2f64 * a * th2 * psi2_dot * tmp48 * omega_orbit
+                - 2f64 * b * th3 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
                 - 2f64 * c * th2 * psi1_dot * psi3_dot * tmp1
                 - 1.5f64 * tmp4 * tmp5 * a * l * gm * th1 / radius.powi(4)
                 - 3f64 * tmp4 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
@@ -1570,550 +1643,375 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 1.5f64 * b * l * gm * th3 * tmp1 / radius.powi(4)
                 - 1.5f64 * c * gm * p1 * tmp1 / radius.powi(4)
                 - 6f64 * tmp4 * tmp5 * a * gm * p3 / radius.powi(4)
-                - tmp48 * tmp4 * tmp5 * a * th3 * tmp50 * tmp51
-                - tmp48 * tmp4 * a * th1_dot * omega_orbit
-                - tmp48 * tmp4 * b * th1_dot * omega_orbit
-                - tmp48 * tmp5 * b * th3_dot * tmp1 * omega_orbit
-                - tmp48 * tmp5 * c * th3_dot * tmp1 * omega_orbit
-                - tmp48 * c * th1 * psi2_dot * tmp1 * omega_orbit
-                - tmp48 * c * th1 * tmp50 * tmp1 * tmp51
-                - tmp52 * tmp4 * a * th3 * tmp1 * tmp7 * tmp51
-                - tmp52 * tmp14 * tmp5 * c * th1 * tmp7 * tmp51
-                - tmp52 * tmp14 * tmp15 * c * th2 * tmp51
-                - tmp52 * tmp14 * c * th2 * tmp51 - tmp52 * c * th2 * tmp51
+                - tmp47 * tmp4 * tmp5 * a * th3 * tmp48 * tmp49
+                - tmp47 * tmp4 * a * th1_dot * omega_orbit
+                - tmp47 * tmp4 * b * th1_dot * omega_orbit
+                - tmp47 * tmp5 * b * th3_dot * tmp1 * omega_orbit
+                - tmp47 * tmp5 * c * th3_dot * tmp1 * omega_orbit
+                - tmp47 * c * th1 * psi2_dot * tmp1 * omega_orbit
+                - tmp47 * c * th1 * tmp48 * tmp1 * tmp49
+                - tmp50 * tmp4 * a * th3 * tmp1 * tmp7 * tmp49
+                - tmp50 * tmp14 * tmp5 * c * th1 * tmp7 * tmp49
+                - tmp50 * tmp14 * tmp15 * c * th2 * tmp49
+                - tmp50 * tmp14 * c * th2 * tmp49 - tmp50 * c * th2 * tmp49
                 - tmp4 * tmp5 * a * th3_dot * psi1_dot
                 - tmp4 * a * th1 * psi1_dot * psi2_dot
-                - tmp4 * a * th1 * psi1_dot * tmp50 * omega_orbit
+                - tmp4 * a * th1 * psi1_dot * tmp48 * omega_orbit
                 - tmp4 * b * th1 * psi1_dot * psi2_dot
-                - tmp4 * b * th3 * tmp54 * tmp1 * tmp7
-                - tmp14 * tmp5 * a * th1 * tmp54 * tmp7 - tmp14 * tmp15 * a * th2 * tmp54
-                - tmp14 * a * th2 * tmp54 - tmp5 * c * th1 * tmp53 * tmp7
-                - tmp5 * c * th1 * tmp7 * tmp51 - tmp15 * c * th2 * tmp53
-                - tmp15 * c * th2 * tmp51 - a * th1_dot * psi1_dot * tmp1
-                - a * th1_dot * psi3_dot - a * th2 * tmp53 - a * th2 * tmp51
+                - tmp4 * b * th3 * tmp51 * tmp1 * tmp7
+                - tmp14 * tmp5 * a * th1 * tmp51 * tmp7 - tmp14 * tmp15 * a * th2 * tmp51
+                - tmp14 * a * th2 * tmp51 - tmp5 * c * th1 * tmp54 * tmp7
+                - tmp5 * c * th1 * tmp7 * tmp49 - tmp15 * c * th2 * tmp54
+                - tmp15 * c * th2 * tmp49 - a * th1_dot * psi1_dot * tmp1
+                - a * th1_dot * psi3_dot - a * th2 * tmp54 - a * th2 * tmp49
                 - a * th3_dot * psi2_dot * tmp7
-                - a * th3_dot * tmp50 * tmp7 * omega_orbit - s15 * p1 - s25 * p2
+                - a * th3_dot * tmp48 * tmp7 * omega_orbit - s15 * p1 - s25 * p2
                 - s35 * p3 - b * th1_dot * psi1_dot * tmp1 - b * th1_dot * psi3_dot
-                - s45 * th1 - s55 * th2 - s56 * th3 - c * th2 * tmp54 - c * th2 * tmp55
-                + 7.5f64 * tmp4 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp5 * a * gm * p2 * tmp1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * c * gm * p1 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * gm * p3 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp15 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * c * l * gm * th1 / radius.powi(4)
-                + 7.5f64 * tmp57 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                + 2f64 * tmp48 * tmp4 * tmp5 * a * th1 * psi1_dot * tmp1 * tmp7
-                    * omega_orbit
-                + 2f64 * tmp48 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * a * th2 * psi1_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * a * th2 * psi3_dot * omega_orbit
-                + 2f64 * tmp48 * tmp4 * b * th1 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp48 * tmp14 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp5 * a * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp5 * a * th2 * tmp50 * tmp1 * tmp7 * tmp51
-                + 2f64 * tmp48 * tmp5 * b * th3 * tmp1 * omega_orbit * radius_rate
-                    / radius
-                + 2f64 * tmp48 * tmp15 * c * th1 * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp15 * c * th1 * tmp50 * tmp1 * tmp51
-                + 2f64 * tmp48 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp52 * tmp5 * c * th1 * tmp7 * tmp51
-                + 2f64 * tmp52 * tmp15 * c * th2 * tmp51
-                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * tmp50 * omega_orbit
-                + 2f64 * tmp4 * a * th3 * psi1_dot * psi3_dot * tmp7
-                + 2f64 * tmp5 * a * th1 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
-                + 2f64 * tmp5 * b * th3 * psi2_dot * psi3_dot
-                + 2f64 * tmp5 * b * th3 * psi3_dot * tmp50 * omega_orbit
-                + 2f64 * tmp15 * a * th2 * psi2_dot * tmp50 * omega_orbit
-                + 2f64 * a * th2 * psi1_dot * psi3_dot * tmp1
-                + 2f64 * a * th3 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
-                + 2f64 * c * th2 * psi2_dot * tmp50 * omega_orbit
-                + 1.5f64 * tmp4 * tmp5 * c * l * gm * th1 / radius.powi(4)
-                + 3f64 * tmp4 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
-                + 3f64 * tmp14 * tmp5 * a * gm * th1 * tmp7 / radius.powi(3)
-                + 3f64 * tmp14 * tmp15 * a * gm * th2 / radius.powi(3)
-                + 3f64 * tmp14 * a * gm * th2 / radius.powi(3)
-                + 1.5f64 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                + 1.5f64 * a * gm * p1 * tmp1 / radius.powi(4)
-                + 3f64 * c * gm * th2 / radius.powi(3)
-                + 6f64 * tmp4 * tmp5 * c * gm * p3 / radius.powi(4)
-                + tmp48 * tmp4 * tmp5 * b * th3 * tmp50 * tmp51
-                + tmp48 * tmp4 * c * th1_dot * omega_orbit
-                + tmp48 * tmp5 * a * th3_dot * tmp1 * omega_orbit
-                + tmp48 * a * th1 * psi2_dot * tmp1 * omega_orbit
-                + tmp48 * a * th1 * tmp50 * tmp1 * tmp51
-                + tmp48 * b * th1 * psi2_dot * tmp1 * omega_orbit
-                + tmp52 * tmp4 * b * th3 * tmp1 * tmp7 * tmp51
-                + tmp52 * tmp14 * tmp5 * a * th1 * tmp7 * tmp51
-                + tmp52 * tmp14 * tmp15 * a * th2 * tmp51
-                + tmp52 * tmp14 * a * th2 * tmp51 + tmp52 * a * th2 * tmp51
-                + tmp4 * tmp5 * b * th3_dot * psi1_dot
-                + tmp4 * tmp5 * c * th3_dot * psi1_dot
-                + tmp4 * a * th3 * tmp54 * tmp1 * tmp7
-                + tmp4 * b * th1 * psi1_dot * tmp50 * omega_orbit
-                + tmp4 * c * th1 * psi1_dot * psi2_dot
-                + tmp4 * c * th1 * psi1_dot * tmp50 * omega_orbit
-                + tmp14 * tmp5 * c * th1 * tmp54 * tmp7 + tmp14 * tmp15 * c * th2 * tmp54
-                + tmp14 * c * th2 * tmp54 + tmp5 * a * th1 * tmp53 * tmp7
-                + tmp5 * a * th1 * tmp7 * tmp51 + tmp15 * a * th2 * tmp53
-                + tmp15 * a * th2 * tmp51 + a * th2 * tmp54 + a * th2 * tmp55
-                + b * th3_dot * psi2_dot * tmp7
-                + b * th3_dot * tmp50 * tmp7 * omega_orbit
-                + c * th1_dot * psi1_dot * tmp1 + c * th1_dot * psi3_dot
-                + c * th2 * tmp53 + c * th2 * tmp51 + c * th3_dot * psi2_dot * tmp7
-                + c * th3_dot * tmp50 * tmp7 * omega_orbit;
-            forcing_first[5] = -(7.5f64 * tmp14 * tmp5 * a * l * gm * th1 * tmp1 * tmp7
-                / radius.powi(4))
-                - 7.5f64 * tmp14 * tmp5 * a * gm * p3 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * b * l * gm * th2 * tmp1 / radius.powi(4)
-                + tmp60 - 7.5f64 * tmp57 * tmp5 * b * gm * p2 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * a * gm * p1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * gm * p2 / radius.powi(4) + tmp61 + tmp62
-                + tmp63 - 2f64 * tmp48 * tmp14 * b * th2 * psi1_dot * tmp7 * omega_orbit
-                + tmp64 + tmp65 + tmp66 + tmp67 + tmp68 + tmp69 + tmp70 + tmp71 + tmp72
-                - 1.5f64 * tmp4 * tmp5 * a * gm * p2 / radius.powi(4)
-                - 3f64 * tmp4 * tmp5 * a * gm * th1 * tmp1 / radius.powi(3) + tmp73
-                - 3f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * b * gm * p1 * tmp7 / radius.powi(4) + tmp74
-                - 1.5f64 * b * l * gm * th2 * tmp1 / radius.powi(4) + tmp75 + tmp76
-                + tmp77 + tmp78 + tmp79 + tmp80 + tmp81 + tmp82
-                - tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit + tmp83
-                - tmp48 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp84
-                - tmp48 * tmp5 * a * th1 * psi1_dot * omega_orbit
-                - tmp48 * tmp5 * a * th1 * psi3_dot * tmp1 * omega_orbit + tmp85
-                - tmp48 * a * th2 * psi1_dot * tmp7 * omega_orbit
-                - tmp48 * a * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp86
-                - tmp48 * c * th2 * psi1_dot * tmp7 * omega_orbit
-                - tmp48 * c * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp52 * tmp4 * tmp5 * a * th1 * tmp1 * tmp51 + tmp87 + tmp88
-                - tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot + tmp89 + tmp90
-                - tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot + tmp91 + tmp92
-                - tmp4 * b * th2 * psi1_dot * psi3_dot * tmp7
-                - tmp4 * b * th2 * tmp54 * tmp1 * tmp7 + tmp93 + tmp94
-                - tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1
-                - tmp5 * a * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - tmp5 * a * th2 * psi2_dot * psi3_dot
-                - tmp5 * a * th2 * psi3_dot * tmp50 * omega_orbit + tmp95 + tmp96
-                - tmp5 * c * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - tmp5 * c * th2 * psi2_dot * psi3_dot
-                - tmp5 * c * th2 * psi3_dot * tmp50 * omega_orbit + tmp97 + tmp98
-                - s16 * p1 - s26 * p2 - b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                - b * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - b * th1 * psi2_dot * psi3_dot * tmp7
-                - b * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit + tmp99 + tmp100
-                - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
-                - c * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - c * th1 * psi2_dot * psi3_dot * tmp7
-                - c * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit + tmp101 + tmp102
-                + 7.5f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7 / radius.powi(4)
+                - s45 * th1 - s55 * th2 - s56 * th3 - c * th2 * tmp51 - c * th2 * tmp55;
+            forcing_first[5] = 7.5f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7
+                / radius.powi(4)
                 + 7.5f64 * tmp14 * tmp5 * b * gm * p3 * tmp1 * tmp7 / radius.powi(4)
                 + 7.5f64 * tmp14 * tmp15 * a * l * gm * th2 * tmp1 / radius.powi(4)
                 + 7.5f64 * tmp14 * b * l * gm * th2 * tmp1 / radius.powi(4)
                 + 7.5f64 * tmp57 * tmp5 * a * gm * p2 / radius.powi(4)
                 + 7.5f64 * tmp57 * tmp15 * a * l * gm * th3 * tmp7 / radius.powi(4)
                 + 7.5f64 * tmp57 * tmp15 * b * gm * p1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * b * gm * p2 / radius.powi(4) + tmp103 + tmp104
-                + 2f64 * tmp48 * tmp14 * tmp5 * a * th1 * psi1_dot * omega_orbit + tmp105
-                + tmp106 + tmp107 + tmp108 + tmp109 + tmp110 + tmp111 + tmp112
-                + 1.5f64 * tmp4 * tmp5 * b * gm * p2 / radius.powi(4) + tmp113
+                + 7.5f64 * tmp57 * tmp58 * b * gm * p2 / radius.powi(4) + tmp60 + tmp61
+                + 2f64 * tmp47 * tmp14 * tmp5 * a * th1 * psi1_dot * omega_orbit + tmp62
+                + tmp63 + tmp64 + tmp65 + tmp66 + tmp67 + tmp68 + tmp69
+                + 1.5f64 * tmp4 * tmp5 * b * gm * p2 / radius.powi(4) + tmp70
                 + 3f64 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4)
                 + 1.5f64 * tmp4 * a * gm * p1 * tmp7 / radius.powi(4)
-                + 3f64 * tmp4 * b * gm * th2 * tmp1 * tmp7 / radius.powi(3) + tmp114
-                + 1.5f64 * a * l * gm * th2 * tmp1 / radius.powi(4) + tmp115 + tmp116
-                + tmp117 + tmp118 + tmp119 + tmp120 + tmp121 + tmp122
-                + tmp48 * tmp4 * tmp5 * b * th2 * psi2_dot * omega_orbit
-                + tmp48 * tmp4 * tmp5 * b * th2 * tmp50 * tmp51
-                + tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
-                + tmp48 * tmp4 * a * th1 * psi2_dot * tmp7 * omega_orbit
-                + tmp48 * tmp4 * a * th1 * tmp50 * tmp7 * tmp51
-                + tmp48 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
-                + tmp48 * tmp5 * b * th1 * psi1_dot * omega_orbit
-                + tmp48 * tmp5 * b * th1 * psi3_dot * tmp1 * omega_orbit + tmp123
-                + tmp48 * tmp5 * c * th1 * psi1_dot * omega_orbit
-                + tmp48 * tmp5 * c * th1 * psi3_dot * tmp1 * omega_orbit + tmp124
-                + tmp125 + tmp48 * b * th2 * psi1_dot * tmp7 * omega_orbit
-                + tmp48 * b * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp126
-                + tmp127 + tmp52 * tmp4 * b * th2 * tmp1 * tmp7 * tmp51 + tmp128
+                + 3f64 * tmp4 * b * gm * th2 * tmp1 * tmp7 / radius.powi(3) + tmp71
+                + 1.5f64 * a * l * gm * th2 * tmp1 / radius.powi(4) + tmp72 + tmp73
+                + tmp74 + tmp75 + tmp76 + tmp77 + tmp78 + tmp79
+                + tmp47 * tmp4 * tmp5 * b * th2 * psi2_dot * omega_orbit
+                + tmp47 * tmp4 * tmp5 * b * th2 * tmp48 * tmp49
+                + tmp47 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
+                + tmp47 * tmp4 * a * th1 * psi2_dot * tmp7 * omega_orbit
+                + tmp47 * tmp4 * a * th1 * tmp48 * tmp7 * tmp49
+                + tmp47 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
+                + tmp47 * tmp5 * b * th1 * psi1_dot * omega_orbit
+                + tmp47 * tmp5 * b * th1 * psi3_dot * tmp1 * omega_orbit + tmp80
+                + tmp47 * tmp5 * c * th1 * psi1_dot * omega_orbit
+                + tmp47 * tmp5 * c * th1 * psi3_dot * tmp1 * omega_orbit + tmp81 + tmp82
+                + tmp47 * b * th2 * psi1_dot * tmp7 * omega_orbit
+                + tmp47 * b * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp83 + tmp84
+                + tmp50 * tmp4 * b * th2 * tmp1 * tmp7 * tmp49 + tmp85
                 + tmp4 * tmp5 * a * th1 * psi1_dot * psi3_dot
-                + tmp4 * tmp5 * a * th1 * tmp54 * tmp1 + tmp129
-                + tmp4 * a * th2 * psi1_dot * psi3_dot * tmp7 + tmp130 + tmp131
-                + tmp4 * c * th2 * psi1_dot * psi3_dot * tmp7 + tmp132 + tmp133 + tmp134
+                + tmp4 * tmp5 * a * th1 * tmp51 * tmp1 + tmp86
+                + tmp4 * a * th2 * psi1_dot * psi3_dot * tmp7 + tmp87 + tmp88
+                + tmp4 * c * th2 * psi1_dot * psi3_dot * tmp7 + tmp89 + tmp90 + tmp91
                 + tmp5 * b * th2 * psi1_dot * psi2_dot * tmp1
-                + tmp5 * b * th2 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + tmp5 * b * th2 * psi1_dot * tmp48 * tmp1 * omega_orbit
                 + tmp5 * b * th2 * psi2_dot * psi3_dot
-                + tmp5 * b * th2 * psi3_dot * tmp50 * omega_orbit + tmp135 + tmp136
+                + tmp5 * b * th2 * psi3_dot * tmp48 * omega_orbit + tmp92 + tmp93
                 + tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1
                 + a * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                + a * th1 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                + a * th1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 + a * th1 * psi2_dot * psi3_dot * tmp7
-                + a * th1 * psi3_dot * tmp50 * tmp7 * omega_orbit + tmp137 + tmp138
-                + tmp139 + tmp140 + c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7;
-            forcing_first[6] = -(2f64 * tmp48 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7
-                * omega_orbit * radius_rate / radius)
-                - 2f64 * tmp48 * tmp4 * tmp5 * m * l * p2 * psi3_dot * tmp1 * tmp7
+                + a * th1 * psi3_dot * tmp48 * tmp7 * omega_orbit + tmp94 + tmp95 + tmp96
+                + tmp97 + c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                - 7.5f64 * tmp14 * tmp5 * a * l * gm * th1 * tmp1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp14 * tmp5 * a * gm * p3 * tmp1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp14 * tmp15 * b * l * gm * th2 * tmp1 / radius.powi(4)
+                + tmp98 - 7.5f64 * tmp57 * tmp5 * b * gm * p2 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp15 * a * gm * p1 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4)
+                - 7.5f64 * tmp57 * tmp58 * a * gm * p2 / radius.powi(4) + tmp99 + tmp100
+                + tmp101 - 2f64 * tmp47 * tmp14 * b * th2 * psi1_dot * tmp7 * omega_orbit
+                + tmp102 + tmp103 + tmp104 + tmp105 + tmp106 + tmp107 + tmp108 + tmp109
+                + tmp110 - 1.5f64 * tmp4 * tmp5 * a * gm * p2 / radius.powi(4)
+                - 3f64 * tmp4 * tmp5 * a * gm * th1 * tmp1 / radius.powi(3) + tmp111
+                - 3f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4)
+                - 1.5f64 * tmp4 * b * gm * p1 * tmp7 / radius.powi(4) + tmp112
+                - 1.5f64 * b * l * gm * th2 * tmp1 / radius.powi(4) + tmp113 + tmp114
+                + tmp115 + tmp116 + tmp117 + tmp118 + tmp119 + tmp120
+                - tmp47 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit + tmp121
+                - tmp47 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp122
+                - tmp47 * tmp5 * a * th1 * psi1_dot * omega_orbit
+                - tmp47 * tmp5 * a * th1 * psi3_dot * tmp1 * omega_orbit + tmp123
+                - tmp47 * a * th2 * psi1_dot * tmp7 * omega_orbit
+                - tmp47 * a * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp124
+                - tmp47 * c * th2 * psi1_dot * tmp7 * omega_orbit
+                - tmp47 * c * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - tmp50 * tmp4 * tmp5 * a * th1 * tmp1 * tmp49 + tmp125 + tmp126
+                - tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot + tmp127 + tmp128
+                - tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot + tmp129 + tmp130
+                - tmp4 * b * th2 * psi1_dot * psi3_dot * tmp7
+                - tmp4 * b * th2 * tmp51 * tmp1 * tmp7 + tmp131 + tmp132
+                - tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1
+                - tmp5 * a * th2 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - tmp5 * a * th2 * psi2_dot * psi3_dot
+                - tmp5 * a * th2 * psi3_dot * tmp48 * omega_orbit + tmp133 + tmp134
+                - tmp5 * c * th2 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - tmp5 * c * th2 * psi2_dot * psi3_dot
+                - tmp5 * c * th2 * psi3_dot * tmp48 * omega_orbit + tmp135 + tmp136
+                - s16 * p1 - s26 * p2 - b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                - b * th1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - b * th1 * psi2_dot * psi3_dot * tmp7
+                - b * th1 * psi3_dot * tmp48 * tmp7 * omega_orbit + tmp137 + tmp138
+                - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
+                - c * th1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - c * th1 * psi2_dot * psi3_dot * tmp7
+                - c * th1 * psi3_dot * tmp48 * tmp7 * omega_orbit + tmp139 + tmp140;
+            forcing_first[6] = 2f64 * tmp47 * tmp4 * tmp5 * b * th3_dot * tmp1 * tmp7
+                * omega_orbit
+                + 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * tmp48 * tmp1 * tmp49
+                + 2f64 * tmp47 * tmp4 * tmp15 * m * l * p1 * psi3_dot * tmp1
                     * omega_orbit
-                - 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * tmp50 * tmp1 * tmp51
-                - 2f64 * tmp48 * tmp4 * tmp5 * a * th3_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp4 * tmp15 * m * l * p2 * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * m * l * p2 * tmp1 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * tmp47 * tmp4 * m * l * p3 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * a * th3 * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * c * th1 * tmp48 * tmp1 * tmp7 * tmp49
+                + 2f64 * tmp47 * tmp14 * tmp5 * m * l * p1 * psi2_dot * tmp7
+                    * omega_orbit
+                + 2f64 * tmp47 * tmp14 * tmp5 * a * th2_dot * omega_orbit
+                + 2f64 * tmp47 * tmp14 * tmp5 * b * th1 * psi3_dot * omega_orbit
+                + 2f64 * tmp47 * tmp14 * tmp5 * b * th3 * tmp48 * tmp7 * tmp49
+                + 2f64 * tmp47 * tmp14 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
+                + 2f64 * tmp47 * tmp14 * m * l * p3 * tmp7 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp47 * tmp14 * b * th1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp14 * c * th2 * psi3_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp5 * a * th2 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp47 * m * l * p2 * psi2_dot * omega_orbit
+                + 2f64 * tmp47 * b * th1 * tmp7 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp50 * tmp4 * tmp5 * b * th1 * tmp49
+                + 2f64 * tmp50 * tmp4 * c * th2 * tmp7 * tmp49
+                + 2f64 * tmp50 * tmp15 * m * l * p1 * tmp1 * tmp49
+                + 2f64 * tmp50 * a * th3 * tmp1 * tmp49
+                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                + 2f64 * tmp4 * tmp5 * m * l * p2 * tmp48 * tmp7 * omega_orbit
                     * radius_rate / radius
-                - 2f64 * tmp48 * tmp4 * b * th1 * tmp50 * tmp1 * tmp7 * tmp51
-                - 2f64 * tmp48 * tmp4 * b * th3 * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp14 * tmp5 * a * th3 * tmp50 * tmp7 * tmp51
-                - 2f64 * tmp48 * tmp14 * tmp5 * c * th1 * psi3_dot * omega_orbit
-                - 2f64 * tmp48 * tmp14 * tmp5 * c * th2_dot * omega_orbit
-                - 2f64 * tmp48 * tmp14 * m * l * p2 * psi2_dot * omega_orbit
-                - 2f64 * tmp48 * tmp14 * a * th2 * psi3_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp14 * c * th1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * m * l * p1 * psi2_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * m * l * p1 * tmp50 * tmp7 * tmp51
-                - 2f64 * tmp48 * tmp5 * c * th2 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp48 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
-                - 2f64 * tmp48 * tmp15 * m * l * p2 * tmp50 * tmp51
-                - 2f64 * tmp48 * c * th1 * tmp7 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp52 * tmp4 * tmp5 * c * th1 * tmp51
-                - 2f64 * tmp52 * tmp4 * a * th2 * tmp7 * tmp51
-                - 2f64 * tmp52 * tmp5 * m * l * p2 * tmp1 * tmp7 * tmp51
-                - 2f64 * tmp52 * b * th3 * tmp1 * tmp51
+                + 2f64 * tmp4 * tmp5 * a * th2_dot * psi1_dot * tmp1
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot * tmp1
+                + 2f64 * tmp4 * tmp5 * c * th1 * psi2_dot * tmp48 * omega_orbit
+                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot * tmp1
+                + 2f64 * tmp4 * tmp15 * b * th3_dot * psi2_dot
+                + 2f64 * tmp4 * tmp15 * b * th3_dot * tmp48 * omega_orbit
+                + 2f64 * tmp4 * a * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp4 * b * th1_dot * psi1_dot * tmp1 * tmp7
+                + 2f64 * tmp4 * b * th3 * tmp48 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp4 * c * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
+                + 2f64 * tmp14 * tmp5 * m * l * p2 * psi1_dot * psi3_dot * tmp7
+                + 2f64 * tmp14 * tmp5 * a * th3_dot * psi1_dot * tmp7
+                + 2f64 * tmp14 * b * th3 * psi1_dot * psi3_dot
+                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * b * th1 * tmp48 * tmp1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot
+                + 2f64 * tmp15 * a * th3 * tmp54 * tmp1
+                + 2f64 * tmp15 * a * th3 * tmp1 * tmp49
+                + 2f64 * b * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
+                + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * c * th2 * tmp48 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp47 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi2_dot * tmp1 * omega_orbit
+                + 4f64 * tmp47 * tmp4 * tmp15 * b * th3 * psi3_dot * tmp1 * omega_orbit
+                + 4f64 * tmp47 * tmp4 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp14 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp14 * tmp5 * c * th2 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp47 * tmp14 * c * th1 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                + 4f64 * tmp47 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp5 * a * th3 * tmp48 * tmp7 * tmp49
+                + 4f64 * tmp50 * tmp15 * b * th3 * tmp1 * tmp49
+                + 4f64 * tmp4 * tmp5 * a * th3 * psi2_dot * psi3_dot * tmp7
+                + 4f64 * tmp4 * tmp5 * a * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                + 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
+                + 4f64 * tmp4 * tmp15 * a * th3 * tmp48 * omega_orbit * radius_rate
+                    / radius + 4f64 * tmp14 * tmp5 * a * th2 * psi1_dot * psi2_dot
+                + 4f64 * tmp14 * tmp15 * a * th3 * psi1_dot * psi3_dot
+                + 4f64 * tmp14 * b * th1 * psi1_dot * psi2_dot * tmp7
+                + 4f64 * tmp15 * a * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
+                + tmp47 * tmp4 * tmp5 * m * l * p1_dot * tmp1 * tmp7 * omega_orbit
+                + tmp47 * tmp4 * tmp15 * m * l * p2_dot * tmp1 * omega_orbit
+                + tmp47 * tmp4 * m * l * p3 * tmp48 * tmp1 * tmp7 * tmp49
+                + tmp47 * tmp14 * tmp5 * m * l * p1 * tmp48 * tmp7 * tmp49
+                + tmp47 * tmp14 * tmp15 * m * l * p2 * tmp48 * tmp49
+                + tmp47 * tmp5 * b * th2_dot * omega_orbit
+                + tmp47 * tmp5 * c * th2_dot * omega_orbit
+                + tmp47 * m * l * p2 * tmp48 * tmp49
+                + tmp47 * m * l * p3_dot * tmp7 * omega_orbit
+                + tmp47 * a * th1_dot * tmp7 * omega_orbit
+                + tmp47 * c * th1_dot * tmp7 * omega_orbit
+                + tmp4 * tmp5 * m * l * p3 * psi2_dot * tmp48 * omega_orbit
+                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp54
+                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp49
+                + tmp4 * tmp5 * a * th2_dot * psi3_dot + tmp4 * tmp5 * b * th1 * tmp55
+                + tmp4 * tmp5 * b * th2_dot * psi3_dot + tmp4 * tmp5 * c * th1 * tmp54
+                + tmp4 * tmp5 * c * th1 * tmp49
+                + tmp4 * tmp15 * m * l * p1_dot * psi2_dot
+                + tmp4 * tmp15 * m * l * p1_dot * tmp48 * omega_orbit
+                + tmp4 * m * l * p1 * tmp48 * omega_orbit * radius_rate / radius
+                + tmp4 * a * th1_dot * psi3_dot * tmp7 + tmp4 * a * th2 * tmp54 * tmp7
+                + tmp4 * a * th2 * tmp7 * tmp49 + tmp4 * a * th3_dot * psi2_dot
+                + tmp4 * a * th3_dot * tmp48 * omega_orbit
+                + tmp4 * b * th1_dot * psi3_dot * tmp7 + tmp4 * c * th2 * tmp55 * tmp7
+                + tmp14 * m * l * p1 * psi1_dot * psi3_dot
+                + tmp14 * m * l * p2_dot * psi1_dot
+                + tmp5 * m * l * p2 * tmp54 * tmp1 * tmp7
+                + tmp5 * m * l * p2 * tmp1 * tmp7 * tmp49
+                + tmp5 * m * l * p3_dot * psi2_dot * tmp1
+                + tmp5 * m * l * p3_dot * tmp48 * tmp1 * omega_orbit
+                + tmp5 * a * th1_dot * psi2_dot * tmp1
+                + tmp5 * a * th1_dot * tmp48 * tmp1 * omega_orbit
+                + tmp5 * c * th1_dot * psi2_dot * tmp1
+                + tmp5 * c * th1_dot * tmp48 * tmp1 * omega_orbit
+                + m * l * p1 * psi2_dot * tmp48 * tmp1 * omega_orbit
+                + 0.5f64 * m * l * p1 * tmp54 * tmp1 + 0.5f64 * m * l * p1 * tmp1 * tmp49
+                + m * l * p3 * psi1_dot * psi2_dot * tmp7
+                + a * th2_dot * psi2_dot * tmp1 * tmp7
+                + a * th2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                + b * th3 * tmp54 * tmp1 + b * th3 * tmp1 * tmp49
+                - 2f64 * tmp47 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * tmp47 * tmp4 * tmp5 * m * l * p2 * psi3_dot * tmp1 * tmp7
+                    * omega_orbit
+                - 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * tmp48 * tmp1 * tmp49
+                - 2f64 * tmp47 * tmp4 * tmp5 * a * th3_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp4 * tmp15 * m * l * p2 * tmp1 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * tmp47 * tmp4 * b * th1 * tmp48 * tmp1 * tmp7 * tmp49
+                - 2f64 * tmp47 * tmp4 * b * th3 * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp14 * tmp5 * a * th3 * tmp48 * tmp7 * tmp49
+                - 2f64 * tmp47 * tmp14 * tmp5 * c * th1 * psi3_dot * omega_orbit
+                - 2f64 * tmp47 * tmp14 * tmp5 * c * th2_dot * omega_orbit
+                - 2f64 * tmp47 * tmp14 * m * l * p2 * psi2_dot * omega_orbit
+                - 2f64 * tmp47 * tmp14 * a * th2 * psi3_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp14 * c * th1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * m * l * p1 * psi2_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * m * l * p1 * tmp48 * tmp7 * tmp49
+                - 2f64 * tmp47 * tmp5 * c * th2 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp47 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
+                - 2f64 * tmp47 * tmp15 * m * l * p2 * tmp48 * tmp49
+                - 2f64 * tmp47 * c * th1 * tmp7 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp50 * tmp4 * tmp5 * c * th1 * tmp49
+                - 2f64 * tmp50 * tmp4 * a * th2 * tmp7 * tmp49
+                - 2f64 * tmp50 * tmp5 * m * l * p2 * tmp1 * tmp7 * tmp49
+                - 2f64 * tmp50 * b * th3 * tmp1 * tmp49
                 - 2f64 * tmp4 * tmp5 * m * l * p1 * psi2_dot * psi3_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp4 * tmp5 * b * th1 * psi2_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * tmp5 * b * th1 * psi2_dot * tmp48 * omega_orbit
                 - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot * tmp1
                 - 2f64 * tmp4 * tmp5 * c * th2_dot * psi1_dot * tmp1
-                - 2f64 * tmp4 * tmp15 * m * l * p1 * tmp50 * omega_orbit * radius_rate
+                - 2f64 * tmp4 * tmp15 * m * l * p1 * tmp48 * omega_orbit * radius_rate
                     / radius - 2f64 * tmp4 * tmp15 * m * l * p2 * psi2_dot * psi3_dot
-                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi3_dot * tmp48 * omega_orbit
                 - 2f64 * tmp4 * tmp15 * a * th3_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * a * th3_dot * tmp50 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * a * th3_dot * tmp48 * omega_orbit
                 - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot * tmp1
                 - 2f64 * tmp4 * a * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
-                - 2f64 * tmp4 * a * th3 * tmp50 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp4 * a * th3 * tmp48 * omega_orbit * radius_rate / radius
                 - 2f64 * tmp4 * c * th1_dot * psi1_dot * tmp1 * tmp7
-                - 2f64 * tmp4 * c * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
+                - 2f64 * tmp4 * c * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
                 - 2f64 * tmp14 * tmp5 * b * th3_dot * psi1_dot * tmp7
                 - 2f64 * tmp14 * tmp15 * m * l * p1 * psi1_dot * psi3_dot
                 - 2f64 * tmp14 * m * l * p3 * psi1_dot * psi2_dot * tmp7
                 - 2f64 * tmp14 * a * th3 * psi1_dot * psi3_dot
                 - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot
-                - 2f64 * tmp5 * c * th1 * tmp50 * tmp1 * omega_orbit * radius_rate
+                - 2f64 * tmp5 * c * th1 * tmp48 * tmp1 * omega_orbit * radius_rate
                     / radius
-                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp50 * tmp1 * omega_orbit
-                - 2f64 * tmp15 * b * th3 * tmp53 * tmp1
-                - 2f64 * tmp15 * b * th3 * tmp1 * tmp51
-                - 2f64 * a * th2 * tmp50 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - 2f64 * a * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
+                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp48 * tmp1 * omega_orbit
+                - 2f64 * tmp15 * b * th3 * tmp54 * tmp1
+                - 2f64 * tmp15 * b * th3 * tmp1 * tmp49
+                - 2f64 * a * th2 * tmp48 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius - 2f64 * a * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
                 - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp7
-                - 4f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * tmp1 * omega_orbit
-                - 4f64 * tmp48 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi2_dot * tmp1 * omega_orbit
+                - 4f64 * tmp47 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * omega_orbit
                     * radius_rate / radius
-                - 4f64 * tmp48 * tmp4 * tmp15 * a * th3 * psi3_dot * tmp1 * omega_orbit
-                - 4f64 * tmp48 * tmp4 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp14 * tmp5 * a * th2 * omega_orbit * radius_rate
+                - 4f64 * tmp47 * tmp4 * tmp15 * a * th3 * psi3_dot * tmp1 * omega_orbit
+                - 4f64 * tmp47 * tmp4 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp14 * tmp5 * a * th2 * omega_orbit * radius_rate
                     / radius
-                - 4f64 * tmp48 * tmp14 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp14 * b * th1 * tmp7 * omega_orbit * radius_rate
+                - 4f64 * tmp47 * tmp14 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp14 * b * th1 * tmp7 * omega_orbit * radius_rate
                     / radius
-                - 4f64 * tmp48 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp5 * b * th3 * tmp50 * tmp7 * tmp51
-                - 4f64 * tmp52 * tmp15 * a * th3 * tmp1 * tmp51
+                - 4f64 * tmp47 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp5 * b * th3 * tmp48 * tmp7 * tmp49
+                - 4f64 * tmp50 * tmp15 * a * th3 * tmp1 * tmp49
                 - 4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
                 - 4f64 * tmp4 * tmp5 * b * th3 * psi2_dot * psi3_dot * tmp7
-                - 4f64 * tmp4 * tmp5 * b * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - 4f64 * tmp4 * tmp15 * b * th3 * tmp50 * omega_orbit * radius_rate
+                - 4f64 * tmp4 * tmp5 * b * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - 4f64 * tmp4 * tmp15 * b * th3 * tmp48 * omega_orbit * radius_rate
                     / radius - 4f64 * tmp14 * tmp5 * c * th2 * psi1_dot * psi2_dot
                 - 4f64 * tmp14 * tmp15 * b * th3 * psi1_dot * psi3_dot
                 - 4f64 * tmp14 * c * th1 * psi1_dot * psi2_dot * tmp7
-                - 4f64 * tmp15 * b * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
-                - tmp48 * tmp4 * m * l * p1 * psi3_dot * tmp1 * omega_orbit
-                - tmp48 * tmp4 * m * l * p2_dot * tmp1 * omega_orbit
-                - tmp48 * tmp14 * tmp5 * m * l * p3 * psi3_dot * omega_orbit
-                - tmp48 * tmp14 * m * l * p2 * tmp50 * tmp51
-                - tmp48 * tmp14 * m * l * p3_dot * tmp7 * omega_orbit
-                - tmp48 * tmp5 * a * th2_dot * omega_orbit
-                - tmp48 * m * l * p3 * tmp7 * omega_orbit * radius_rate / radius
-                - tmp48 * b * th1_dot * tmp7 * omega_orbit
-                - tmp52 * tmp4 * tmp5 * m * l * p3 * tmp51
-                - tmp52 * m * l * p1 * tmp1 * tmp51
+                - 4f64 * tmp15 * b * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
+                - tmp47 * tmp4 * m * l * p1 * psi3_dot * tmp1 * omega_orbit
+                - tmp47 * tmp4 * m * l * p2_dot * tmp1 * omega_orbit
+                - tmp47 * tmp14 * tmp5 * m * l * p3 * psi3_dot * omega_orbit
+                - tmp47 * tmp14 * m * l * p2 * tmp48 * tmp49
+                - tmp47 * tmp14 * m * l * p3_dot * tmp7 * omega_orbit
+                - tmp47 * tmp5 * a * th2_dot * omega_orbit
+                - tmp47 * m * l * p3 * tmp7 * omega_orbit * radius_rate / radius
+                - tmp47 * b * th1_dot * tmp7 * omega_orbit
+                - tmp50 * tmp4 * tmp5 * m * l * p3 * tmp49
+                - tmp50 * m * l * p1 * tmp1 * tmp49
                 - tmp4 * tmp5 * m * l * p2_dot * psi2_dot * tmp7
-                - tmp4 * tmp5 * m * l * p2_dot * tmp50 * tmp7 * omega_orbit
+                - tmp4 * tmp5 * m * l * p2_dot * tmp48 * tmp7 * omega_orbit
                 - tmp4 * tmp5 * m * l * p3 * psi1_dot * psi3_dot * tmp1
                 - 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp55
-                - tmp4 * tmp5 * b * th1 * tmp53 - tmp4 * tmp5 * b * th1 * tmp51
+                - tmp4 * tmp5 * b * th1 * tmp54 - tmp4 * tmp5 * b * th1 * tmp49
                 - tmp4 * tmp5 * c * th1 * tmp55 - tmp4 * tmp5 * c * th2_dot * psi3_dot
                 - tmp4 * m * l * p3_dot * psi1_dot * tmp1 * tmp7
                 - tmp4 * a * th2 * tmp55 * tmp7 - tmp4 * b * th3_dot * psi2_dot
-                - tmp4 * b * th3_dot * tmp50 * omega_orbit
-                - tmp4 * c * th1_dot * psi3_dot * tmp7 - tmp4 * c * th2 * tmp53 * tmp7
-                - tmp4 * c * th2 * tmp7 * tmp51 - tmp4 * c * th3_dot * psi2_dot
-                - tmp4 * c * th3_dot * tmp50 * omega_orbit
+                - tmp4 * b * th3_dot * tmp48 * omega_orbit
+                - tmp4 * c * th1_dot * psi3_dot * tmp7 - tmp4 * c * th2 * tmp54 * tmp7
+                - tmp4 * c * th2 * tmp7 * tmp49 - tmp4 * c * th3_dot * psi2_dot
+                - tmp4 * c * th3_dot * tmp48 * omega_orbit
                 - tmp14 * tmp5 * m * l * p1_dot * psi1_dot * tmp7
                 - tmp14 * tmp15 * m * l * p2_dot * psi1_dot
-                - tmp5 * m * l * p3 * tmp50 * tmp1 * omega_orbit * radius_rate / radius
+                - tmp5 * m * l * p3 * tmp48 * tmp1 * omega_orbit * radius_rate / radius
                 - tmp5 * b * th1_dot * psi2_dot * tmp1
-                - tmp5 * b * th1_dot * tmp50 * tmp1 * omega_orbit
-                - tmp15 * m * l * p1 * tmp53 * tmp1 - tmp15 * m * l * p1 * tmp1 * tmp51
+                - tmp5 * b * th1_dot * tmp48 * tmp1 * omega_orbit
+                - tmp15 * m * l * p1 * tmp54 * tmp1 - tmp15 * m * l * p1 * tmp1 * tmp49
                 - m * l * p2_dot * psi1_dot - m * l * p2_dot * psi3_dot * tmp1
-                - a * th3 * tmp53 * tmp1 - a * th3 * tmp1 * tmp51
+                - a * th3 * tmp54 * tmp1 - a * th3 * tmp1 * tmp49
                 - b * th2_dot * psi2_dot * tmp1 * tmp7
-                - b * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
+                - b * th2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
                 - c * th2_dot * psi2_dot * tmp1 * tmp7
-                - c * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * tmp5 * b * th3_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * tmp50 * tmp1 * tmp51
-                + 2f64 * tmp48 * tmp4 * tmp15 * m * l * p1 * psi3_dot * tmp1
-                    * omega_orbit
-                + 2f64 * tmp48 * tmp4 * m * l * p2 * tmp1 * omega_orbit * radius_rate
-                    / radius
-                + 2f64 * tmp48 * tmp4 * m * l * p3 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * a * th3 * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * c * th1 * tmp50 * tmp1 * tmp7 * tmp51
-                + 2f64 * tmp48 * tmp14 * tmp5 * m * l * p1 * psi2_dot * tmp7
-                    * omega_orbit
-                + 2f64 * tmp48 * tmp14 * tmp5 * a * th2_dot * omega_orbit
-                + 2f64 * tmp48 * tmp14 * tmp5 * b * th1 * psi3_dot * omega_orbit
-                + 2f64 * tmp48 * tmp14 * tmp5 * b * th3 * tmp50 * tmp7 * tmp51
-                + 2f64 * tmp48 * tmp14 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
-                + 2f64 * tmp48 * tmp14 * m * l * p3 * tmp7 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp48 * tmp14 * b * th1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp14 * c * th2 * psi3_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp5 * a * th2 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp48 * m * l * p2 * psi2_dot * omega_orbit
-                + 2f64 * tmp48 * b * th1 * tmp7 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp52 * tmp4 * tmp5 * b * th1 * tmp51
-                + 2f64 * tmp52 * tmp4 * c * th2 * tmp7 * tmp51
-                + 2f64 * tmp52 * tmp15 * m * l * p1 * tmp1 * tmp51
-                + 2f64 * tmp52 * a * th3 * tmp1 * tmp51
-                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                + 2f64 * tmp4 * tmp5 * m * l * p2 * tmp50 * tmp7 * omega_orbit
-                    * radius_rate / radius
-                + 2f64 * tmp4 * tmp5 * a * th2_dot * psi1_dot * tmp1
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot * tmp1
-                + 2f64 * tmp4 * tmp5 * c * th1 * psi2_dot * tmp50 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot * tmp1
-                + 2f64 * tmp4 * tmp15 * b * th3_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * b * th3_dot * tmp50 * omega_orbit
-                + 2f64 * tmp4 * a * th2 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp4 * b * th1_dot * psi1_dot * tmp1 * tmp7
-                + 2f64 * tmp4 * b * th3 * tmp50 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp4 * c * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
-                + 2f64 * tmp14 * tmp5 * m * l * p2 * psi1_dot * psi3_dot * tmp7
-                + 2f64 * tmp14 * tmp5 * a * th3_dot * psi1_dot * tmp7
-                + 2f64 * tmp14 * b * th3 * psi1_dot * psi3_dot
-                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * b * th1 * tmp50 * tmp1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot
-                + 2f64 * tmp15 * a * th3 * tmp53 * tmp1
-                + 2f64 * tmp15 * a * th3 * tmp1 * tmp51
-                + 2f64 * b * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
-                + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * c * th2 * tmp50 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp48 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * omega_orbit
-                    * radius_rate / radius
-                + 4f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * tmp1 * omega_orbit
-                + 4f64 * tmp48 * tmp4 * tmp15 * b * th3 * psi3_dot * tmp1 * omega_orbit
-                + 4f64 * tmp48 * tmp4 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp14 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp14 * tmp5 * c * th2 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp48 * tmp14 * c * th1 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp48 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp5 * a * th3 * tmp50 * tmp7 * tmp51
-                + 4f64 * tmp52 * tmp15 * b * th3 * tmp1 * tmp51
-                + 4f64 * tmp4 * tmp5 * a * th3 * psi2_dot * psi3_dot * tmp7
-                + 4f64 * tmp4 * tmp5 * a * th3 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                + 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
-                + 4f64 * tmp4 * tmp15 * a * th3 * tmp50 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp14 * tmp5 * a * th2 * psi1_dot * psi2_dot
-                + 4f64 * tmp14 * tmp15 * a * th3 * psi1_dot * psi3_dot
-                + 4f64 * tmp14 * b * th1 * psi1_dot * psi2_dot * tmp7
-                + 4f64 * tmp15 * a * th3 * psi2_dot * tmp50 * tmp1 * omega_orbit
-                + tmp48 * tmp4 * tmp5 * m * l * p1_dot * tmp1 * tmp7 * omega_orbit
-                + tmp48 * tmp4 * tmp15 * m * l * p2_dot * tmp1 * omega_orbit
-                + tmp48 * tmp4 * m * l * p3 * tmp50 * tmp1 * tmp7 * tmp51
-                + tmp48 * tmp14 * tmp5 * m * l * p1 * tmp50 * tmp7 * tmp51
-                + tmp48 * tmp14 * tmp15 * m * l * p2 * tmp50 * tmp51
-                + tmp48 * tmp5 * b * th2_dot * omega_orbit
-                + tmp48 * tmp5 * c * th2_dot * omega_orbit
-                + tmp48 * m * l * p2 * tmp50 * tmp51
-                + tmp48 * m * l * p3_dot * tmp7 * omega_orbit
-                + tmp48 * a * th1_dot * tmp7 * omega_orbit
-                + tmp48 * c * th1_dot * tmp7 * omega_orbit
-                + tmp4 * tmp5 * m * l * p3 * psi2_dot * tmp50 * omega_orbit
-                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp53
-                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp51
-                + tmp4 * tmp5 * a * th2_dot * psi3_dot + tmp4 * tmp5 * b * th1 * tmp55
-                + tmp4 * tmp5 * b * th2_dot * psi3_dot + tmp4 * tmp5 * c * th1 * tmp53
-                + tmp4 * tmp5 * c * th1 * tmp51
-                + tmp4 * tmp15 * m * l * p1_dot * psi2_dot
-                + tmp4 * tmp15 * m * l * p1_dot * tmp50 * omega_orbit
-                + tmp4 * m * l * p1 * tmp50 * omega_orbit * radius_rate / radius
-                + tmp4 * a * th1_dot * psi3_dot * tmp7 + tmp4 * a * th2 * tmp53 * tmp7
-                + tmp4 * a * th2 * tmp7 * tmp51 + tmp4 * a * th3_dot * psi2_dot
-                + tmp4 * a * th3_dot * tmp50 * omega_orbit
-                + tmp4 * b * th1_dot * psi3_dot * tmp7 + tmp4 * c * th2 * tmp55 * tmp7
-                + tmp14 * m * l * p1 * psi1_dot * psi3_dot
-                + tmp14 * m * l * p2_dot * psi1_dot
-                + tmp5 * m * l * p2 * tmp53 * tmp1 * tmp7
-                + tmp5 * m * l * p2 * tmp1 * tmp7 * tmp51
-                + tmp5 * m * l * p3_dot * psi2_dot * tmp1
-                + tmp5 * m * l * p3_dot * tmp50 * tmp1 * omega_orbit
-                + tmp5 * a * th1_dot * psi2_dot * tmp1
-                + tmp5 * a * th1_dot * tmp50 * tmp1 * omega_orbit
-                + tmp5 * c * th1_dot * psi2_dot * tmp1
-                + tmp5 * c * th1_dot * tmp50 * tmp1 * omega_orbit
-                + m * l * p1 * psi2_dot * tmp50 * tmp1 * omega_orbit
-                + 0.5f64 * m * l * p1 * tmp53 * tmp1 + 0.5f64 * m * l * p1 * tmp1 * tmp51
-                + m * l * p3 * psi1_dot * psi2_dot * tmp7
-                + a * th2_dot * psi2_dot * tmp1 * tmp7
-                + a * th2_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                + b * th3 * tmp53 * tmp1 + b * th3 * tmp1 * tmp51;
-            forcing_first[7] = -(15f64 * tmp4 * tmp5 * a * l * gm * th2 * tmp7
-                / radius.powi(4))
-                - 15f64 * tmp4 * tmp15 * c * l * gm * th1 / radius.powi(4)
-                - 2f64 * tmp48 * tmp4 * tmp5 * c * th1 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi3_dot * omega_orbit
-                - 2f64 * tmp48 * tmp4 * tmp15 * a * th3 * tmp50 * tmp51
-                - 2f64 * tmp48 * tmp4 * m * l * p3 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp4 * a * th2 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp48 * tmp4 * c * th1 * psi3_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp14 * tmp5 * m * l * p1 * psi1_dot * tmp7
-                    * omega_orbit
-                - 2f64 * tmp48 * tmp14 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
-                - 2f64 * tmp48 * tmp5 * m * l * p2 * tmp1 * tmp7 * omega_orbit
-                    * radius_rate / radius
-                - 2f64 * tmp48 * tmp15 * b * th3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * m * l * p2 * psi1_dot * omega_orbit
-                - 2f64 * tmp48 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * b * th3 * tmp1 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp52 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * tmp51
-                - 2f64 * tmp52 * tmp14 * tmp5 * c * th2 * tmp51
-                - 2f64 * tmp52 * tmp14 * c * th1 * tmp7 * tmp51
-                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi3_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * b * th3 * tmp54 * tmp1 * tmp7
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp50 * omega_orbit
-                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi3_dot
-                - 2f64 * tmp4 * tmp15 * a * th3_dot * psi1_dot
-                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp14 * tmp5 * a * th2 * tmp54
-                - 2f64 * tmp14 * b * th1 * tmp54 * tmp7
-                - 2f64 * tmp5 * m * l * p1 * tmp50 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp5 * m * l * p2 * psi1_dot * tmp50 * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp5 * m * l * p2 * psi2_dot * psi3_dot * tmp7
-                - 2f64 * tmp5 * m * l * p2 * psi3_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp5 * a * th3_dot * psi2_dot * tmp7
-                - 2f64 * tmp5 * a * th3_dot * tmp50 * tmp7 * omega_orbit
-                - 2f64 * tmp5 * c * th2 * psi1_dot * psi3_dot * tmp1
-                - 2f64 * tmp15 * m * l * p2 * tmp50 * omega_orbit * radius_rate / radius
-                - 2f64 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - 2f64 * b * th3 * psi2_dot * psi3_dot
-                - 2f64 * b * th3 * psi3_dot * tmp50 * omega_orbit
-                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
-                - 3f64 * tmp4 * m * l * gm * p2 * tmp1 / radius.powi(3)
-                - 3f64 * tmp14 * m * l * gm * p3 * tmp7 / radius.powi(3)
-                - 3f64 * tmp5 * a * gm * th2 / radius.powi(3)
-                - 1.5f64 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                - 3f64 * b * gm * th1 * tmp7 / radius.powi(3)
-                - 16.5f64 * tmp4 * b * l * gm * th1 / radius.powi(4)
-                - 4f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * omega_orbit
-                - 4f64 * tmp48 * tmp4 * c * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp14 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp5 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp48 * tmp15 * a * th3 * tmp1 * omega_orbit * radius_rate
-                    / radius - 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot * tmp7
-                - 4f64 * tmp5 * b * th3 * tmp50 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 4f64 * tmp15 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - 4f64 * tmp15 * a * th3 * psi2_dot * psi3_dot
-                - 4f64 * tmp15 * a * th3 * psi3_dot * tmp50 * omega_orbit
-                - 22.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                - 22.5f64 * tmp14 * tmp58 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                - 22.5f64 * tmp57 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                - 22.5f64 * tmp57 * tmp15 * b * l * gm * th1 / radius.powi(4)
-                - 22.5f64 * tmp57 * c * l * gm * th1 / radius.powi(4)
-                - 6f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
-                - 6f64 * tmp14 * tmp5 * c * gm * th2 / radius.powi(3)
-                - 6f64 * tmp14 * c * gm * th1 * tmp7 / radius.powi(3)
-                - tmp48 * tmp4 * tmp5 * m * l * p2 * tmp50 * tmp7 * tmp51
-                - tmp48 * tmp4 * tmp5 * m * l * p3 * omega_orbit * radius_rate / radius
-                - tmp48 * tmp4 * tmp5 * a * th1_dot * omega_orbit
-                - tmp48 * tmp4 * tmp5 * b * th1_dot * omega_orbit
-                - 0.5f64 * tmp48 * tmp4 * m * l * p1 * tmp50 * tmp51
-                - tmp48 * tmp4 * m * l * p3 * psi3_dot * tmp7 * omega_orbit
-                - tmp48 * tmp4 * b * th3 * tmp50 * tmp51
-                - tmp48 * tmp4 * c * th2_dot * tmp7 * omega_orbit
-                - tmp48 * tmp5 * b * th1 * tmp50 * tmp1 * tmp51
-                - tmp48 * tmp15 * m * l * p1_dot * tmp1 * omega_orbit
-                - tmp48 * m * l * p1 * tmp1 * omega_orbit * radius_rate / radius
-                - tmp48 * a * th3_dot * tmp1 * omega_orbit
-                - tmp48 * c * th2 * tmp50 * tmp1 * tmp7 * tmp51
-                - tmp48 * c * th3_dot * tmp1 * omega_orbit
-                - tmp52 * tmp4 * m * l * p2 * tmp1 * tmp51
-                - tmp52 * tmp14 * m * l * p3 * tmp7 * tmp51
-                - tmp52 * tmp5 * a * th2 * tmp51 - tmp52 * b * th1 * tmp7 * tmp51
-                - tmp4 * tmp5 * m * l * p1 * tmp54 * tmp1 * tmp7
-                - tmp4 * tmp5 * m * l * p2_dot * psi1_dot * tmp7
-                - tmp4 * tmp5 * m * l * p3 * psi1_dot * tmp50 * omega_orbit
-                - tmp4 * tmp15 * m * l * p2 * tmp54 * tmp1
-                - tmp4 * m * l * p1_dot * psi1_dot - tmp4 * b * th3_dot * psi1_dot
-                - tmp5 * a * th1_dot * psi1_dot * tmp1 - tmp5 * a * th1_dot * psi3_dot
-                - tmp5 * b * th1_dot * psi1_dot * tmp1 - tmp5 * b * th1_dot * psi3_dot
-                - tmp5 * c * th2 * tmp54 - tmp5 * c * th2 * tmp55
-                - m * l * p1 * psi1_dot * tmp50 * tmp1 * omega_orbit
-                - m * l * p1 * psi2_dot * psi3_dot
-                - m * l * p1 * psi3_dot * tmp50 * omega_orbit - m * l * p2_dot * psi2_dot
-                - m * l * p2_dot * tmp50 * omega_orbit
-                - m * l * p3 * psi1_dot * psi3_dot * tmp1 * tmp7
-                - 0.5f64 * m * l * p3 * tmp54 * tmp7 - 0.5f64 * m * l * p3 * tmp55 * tmp7
-                - c * th1 * tmp54 * tmp7 - c * th1 * tmp55 * tmp7
-                - c * th2_dot * psi1_dot * tmp1 * tmp7 - c * th2_dot * psi3_dot * tmp7
-                + 15f64 * tmp4 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                - c * th2_dot * tmp48 * tmp1 * tmp7 * omega_orbit;
+            forcing_first[7] = 15f64 * tmp4 * tmp5 * c * l * gm * th2 * tmp7
+                / radius.powi(4)
                 + 15f64 * tmp4 * tmp15 * b * l * gm * th1 / radius.powi(4)
-                + 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi3_dot * omega_orbit
-                + 2f64 * tmp48 * tmp4 * tmp5 * b * th1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp48 * tmp4 * tmp15 * b * th3 * tmp50 * tmp51
-                + 2f64 * tmp48 * tmp4 * b * th1 * psi3_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp4 * c * th2 * tmp7 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp48 * tmp14 * m * l * p2 * psi1_dot * omega_orbit
-                + 2f64 * tmp48 * tmp5 * m * l * p1 * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp5 * m * l * p1 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp15 * m * l * p1 * tmp1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp48 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
-                + 2f64 * tmp48 * tmp15 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * tmp15 * a * th3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * a * th3 * tmp1 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp52 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * tmp51
-                + 2f64 * tmp52 * tmp14 * tmp5 * a * th2 * tmp51
-                + 2f64 * tmp52 * tmp14 * b * th1 * tmp7 * tmp51
-                + 2f64 * tmp4 * tmp5 * a * th3 * tmp54 * tmp1 * tmp7
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp50 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi3_dot * omega_orbit
+                + 2f64 * tmp47 * tmp4 * tmp5 * b * th1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp47 * tmp4 * tmp15 * b * th3 * tmp48 * tmp49
+                + 2f64 * tmp47 * tmp4 * b * th1 * psi3_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * c * th2 * tmp7 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp47 * tmp14 * m * l * p2 * psi1_dot * omega_orbit
+                + 2f64 * tmp47 * tmp5 * m * l * p1 * psi1_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp5 * m * l * p1 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp15 * m * l * p1 * tmp1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp47 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
+                + 2f64 * tmp47 * tmp15 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * tmp15 * a * th3_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * a * th3 * tmp1 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp50 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * tmp49
+                + 2f64 * tmp50 * tmp14 * tmp5 * a * th2 * tmp49
+                + 2f64 * tmp50 * tmp14 * b * th1 * tmp7 * tmp49
+                + 2f64 * tmp4 * tmp5 * a * th3 * tmp51 * tmp1 * tmp7
+                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp48 * omega_orbit
                 + 2f64 * tmp4 * tmp15 * b * th3_dot * psi1_dot
                 + 2f64 * tmp4 * m * l * p2 * psi1_dot * psi3_dot
-                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp14 * tmp5 * c * th2 * tmp54
-                + 2f64 * tmp14 * c * th1 * tmp54 * tmp7
+                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp14 * tmp5 * c * th2 * tmp51
+                + 2f64 * tmp14 * c * th1 * tmp51 * tmp7
                 + 2f64 * tmp5 * a * th2 * psi1_dot * psi3_dot * tmp1
                 + 2f64 * tmp5 * b * th3_dot * psi2_dot * tmp7
-                + 2f64 * tmp5 * b * th3_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp15 * m * l * p1 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 2f64 * tmp5 * b * th3_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp15 * m * l * p1 * psi1_dot * tmp48 * tmp1 * omega_orbit
                 + 2f64 * tmp15 * m * l * p1 * psi2_dot * psi3_dot
-                + 2f64 * tmp15 * m * l * p1 * psi3_dot * tmp50 * omega_orbit
-                + 2f64 * m * l * p2 * tmp50 * omega_orbit * radius_rate / radius
-                + 2f64 * a * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 2f64 * tmp15 * m * l * p1 * psi3_dot * tmp48 * omega_orbit
+                + 2f64 * m * l * p2 * tmp48 * omega_orbit * radius_rate / radius
+                + 2f64 * a * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
                 + 2f64 * a * th3 * psi2_dot * psi3_dot
-                + 2f64 * a * th3 * psi3_dot * tmp50 * omega_orbit
+                + 2f64 * a * th3 * psi3_dot * tmp48 * omega_orbit
                 + 2f64 * b * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
                 + 3f64 * tmp4 * tmp5 * m * l * gm * p1 * tmp1 * tmp7 / radius.powi(3)
                 + 3f64 * tmp4 * tmp15 * m * l * gm * p2 * tmp1 / radius.powi(3)
@@ -2122,18 +2020,18 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 1.5f64 * m * l * gm * p3 * tmp7 / radius.powi(3)
                 + 3f64 * c * gm * th1 * tmp7 / radius.powi(3)
                 + 16.5f64 * tmp4 * c * l * gm * th1 / radius.powi(4)
-                + 4f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * omega_orbit
-                + 4f64 * tmp48 * tmp4 * b * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp14 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp5 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp48 * tmp15 * b * th3 * tmp1 * omega_orbit * radius_rate
+                + 4f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * omega_orbit
+                + 4f64 * tmp47 * tmp4 * b * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp14 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp5 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                + 4f64 * tmp47 * tmp15 * b * th3 * tmp1 * omega_orbit * radius_rate
                     / radius + 4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot * tmp7
-                + 4f64 * tmp5 * a * th3 * tmp50 * tmp7 * omega_orbit * radius_rate
+                + 4f64 * tmp5 * a * th3 * tmp48 * tmp7 * omega_orbit * radius_rate
                     / radius
-                + 4f64 * tmp15 * b * th3 * psi1_dot * tmp50 * tmp1 * omega_orbit
+                + 4f64 * tmp15 * b * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
                 + 4f64 * tmp15 * b * th3 * psi2_dot * psi3_dot
-                + 4f64 * tmp15 * b * th3 * psi3_dot * tmp50 * omega_orbit
+                + 4f64 * tmp15 * b * th3 * psi3_dot * tmp48 * omega_orbit
                 + 22.5f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
                 + 22.5f64 * tmp14 * tmp58 * a * l * gm * th3 * tmp1 / radius.powi(4)
                 + 22.5f64 * tmp57 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4)
@@ -2142,124 +2040,226 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 6f64 * tmp4 * tmp5 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
                 + 6f64 * tmp14 * tmp5 * a * gm * th2 / radius.powi(3)
                 + 6f64 * tmp14 * b * gm * th1 * tmp7 / radius.powi(3)
-                + tmp48 * tmp4 * tmp5 * c * th1_dot * omega_orbit
-                + tmp48 * tmp4 * tmp15 * m * l * p1 * tmp50 * tmp51
-                + tmp48 * tmp4 * a * th2_dot * tmp7 * omega_orbit
-                + tmp48 * tmp4 * a * th3 * tmp50 * tmp51
-                + tmp48 * tmp4 * b * th2_dot * tmp7 * omega_orbit
-                + tmp48 * tmp5 * m * l * p2_dot * tmp1 * tmp7 * omega_orbit
-                + 0.5f64 * tmp48 * tmp5 * m * l * p3 * tmp50 * tmp1 * tmp51
-                + tmp48 * tmp5 * c * th1 * tmp50 * tmp1 * tmp51
-                + tmp48 * m * l * p1_dot * tmp1 * omega_orbit
-                + tmp48 * a * th2 * tmp50 * tmp1 * tmp7 * tmp51
-                + tmp48 * b * th3_dot * tmp1 * omega_orbit
-                + tmp52 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * tmp51
-                + tmp52 * tmp4 * tmp15 * m * l * p2 * tmp1 * tmp51
-                + tmp52 * tmp5 * c * th2 * tmp51
-                + 0.5f64 * tmp52 * m * l * p3 * tmp7 * tmp51
-                + tmp52 * c * th1 * tmp7 * tmp51
+                + tmp47 * tmp4 * tmp5 * c * th1_dot * omega_orbit
+                + tmp47 * tmp4 * tmp15 * m * l * p1 * tmp48 * tmp49
+                + tmp47 * tmp4 * a * th2_dot * tmp7 * omega_orbit
+                + tmp47 * tmp4 * a * th3 * tmp48 * tmp49
+                + tmp47 * tmp4 * b * th2_dot * tmp7 * omega_orbit
+                + tmp47 * tmp5 * m * l * p2_dot * tmp1 * tmp7 * omega_orbit
+                + 0.5f64 * tmp47 * tmp5 * m * l * p3 * tmp48 * tmp1 * tmp49
+                + tmp47 * tmp5 * c * th1 * tmp48 * tmp1 * tmp49
+                + tmp47 * m * l * p1_dot * tmp1 * omega_orbit
+                + tmp47 * a * th2 * tmp48 * tmp1 * tmp7 * tmp49
+                + tmp47 * b * th3_dot * tmp1 * omega_orbit
+                + tmp50 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * tmp49
+                + tmp50 * tmp4 * tmp15 * m * l * p2 * tmp1 * tmp49
+                + tmp50 * tmp5 * c * th2 * tmp49
+                + 0.5f64 * tmp50 * m * l * p3 * tmp7 * tmp49
+                + tmp50 * c * th1 * tmp7 * tmp49
                 + tmp4 * tmp15 * m * l * p1_dot * psi1_dot
-                + tmp4 * m * l * p2 * tmp54 * tmp1 + tmp4 * a * th3_dot * psi1_dot
-                + tmp4 * c * th3_dot * psi1_dot + tmp14 * m * l * p3 * tmp54 * tmp7
+                + tmp4 * m * l * p2 * tmp51 * tmp1 + tmp4 * a * th3_dot * psi1_dot
+                + tmp4 * c * th3_dot * psi1_dot + tmp14 * m * l * p3 * tmp51 * tmp7
                 + tmp5 * m * l * p1_dot * psi2_dot * tmp7
-                + tmp5 * m * l * p1_dot * tmp50 * tmp7 * omega_orbit
-                + tmp5 * a * th2 * tmp54 + tmp5 * a * th2 * tmp55
+                + tmp5 * m * l * p1_dot * tmp48 * tmp7 * omega_orbit
+                + tmp5 * a * th2 * tmp51 + tmp5 * a * th2 * tmp55
                 + tmp5 * c * th1_dot * psi1_dot * tmp1 + tmp5 * c * th1_dot * psi3_dot
                 + tmp15 * m * l * p2_dot * psi2_dot
-                + tmp15 * m * l * p2_dot * tmp50 * omega_orbit
+                + tmp15 * m * l * p2_dot * tmp48 * omega_orbit
                 + a * th2_dot * psi1_dot * tmp1 * tmp7 + a * th2_dot * psi3_dot * tmp7
-                + b * th1 * tmp54 * tmp7 + b * th1 * tmp55 * tmp7
-                + b * th2_dot * psi1_dot * tmp1 * tmp7 + b * th2_dot * psi3_dot * tmp7;
-            forcing_first[8] = -(15f64 * tmp14 * tmp5 * c * l * gm * th1 * tmp1 * tmp7
-                / radius.powi(4))
-                - 15f64 * tmp14 * tmp15 * c * l * gm * th2 * tmp1 / radius.powi(4)
-                + tmp60
-                - 15f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                + tmp61 - 2f64 * tmp48 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit
-                - 2f64 * tmp48 * tmp4 * tmp15 * m * l * p1 * psi1_dot * tmp1
-                    * omega_orbit + tmp62
-                - 2f64 * tmp48 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp63
-                - 2f64 * tmp48 * tmp14 * c * th2 * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * m * l * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp48 * tmp5 * m * l * p1 * tmp50 * tmp1 * tmp7 * tmp51 + tmp64
-                - 2f64 * tmp48 * tmp15 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp48 * tmp15 * m * l * p2 * tmp50 * tmp1 * tmp51 + tmp65
-                + tmp66 - 2f64 * tmp52 * tmp5 * m * l * p2 * tmp7 * tmp51 + tmp67
-                - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot + tmp68
-                - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1 + tmp69
-                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp50 * omega_orbit + tmp70
-                + tmp71
-                - 2f64 * a * th2 * tmp50 * tmp7 * omega_orbit * radius_rate / radius
-                + tmp72 - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                - 1.5f64 * tmp4 * tmp5 * m * l * gm * p3 * tmp1 / radius.powi(3)
-                - 3f64 * tmp4 * tmp5 * c * gm * th1 * tmp1 / radius.powi(3) + tmp73
-                - 1.5f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                - 3f64 * tmp14 * tmp15 * m * l * gm * p1 / radius.powi(3) + tmp74 + tmp75
-                + tmp76 + tmp77 + tmp78 + tmp79 + tmp80 + tmp81 + tmp82 + tmp83
-                - tmp48 * tmp4 * m * l * p2_dot * omega_orbit + tmp84 + tmp85
-                - tmp48 * m * l * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                + tmp86 - 0.5f64 * tmp52 * tmp4 * tmp5 * m * l * p3 * tmp1 * tmp51
-                - tmp52 * tmp4 * tmp5 * c * th1 * tmp1 * tmp51 + tmp87
-                - tmp52 * tmp14 * tmp15 * m * l * p1 * tmp51 + tmp88
-                - tmp52 * m * l * p1 * tmp51 + tmp89 + tmp90 + tmp91
-                - tmp4 * m * l * p3_dot * psi1_dot * tmp7 + tmp92 + tmp93
-                - tmp4 * c * th2 * tmp54 * tmp1 * tmp7
-                - tmp14 * tmp5 * m * l * p2 * tmp54 * tmp7
-                - 0.5f64 * tmp14 * m * l * p1 * tmp54 + tmp94
-                - tmp5 * m * l * p3 * tmp50 * omega_orbit * radius_rate / radius + tmp95
-                + tmp96 - tmp15 * m * l * p1 * tmp53 - tmp15 * m * l * p1 * tmp51
-                - m * l * p2_dot * psi1_dot * tmp1 - m * l * p2_dot * psi3_dot + tmp97
-                + tmp98 + tmp99 + tmp100 + tmp101 + tmp102
-                + 15f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7 / radius.powi(4)
+                + b * th1 * tmp51 * tmp7 + b * th1 * tmp55 * tmp7
+                + b * th2_dot * psi1_dot * tmp1 * tmp7 + b * th2_dot * psi3_dot * tmp7
+                - 15f64 * tmp4 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4)
+                - 15f64 * tmp4 * tmp15 * c * l * gm * th1 / radius.powi(4)
+                - 2f64 * tmp47 * tmp4 * tmp5 * c * th1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi3_dot * omega_orbit
+                - 2f64 * tmp47 * tmp4 * tmp15 * a * th3 * tmp48 * tmp49
+                - 2f64 * tmp47 * tmp4 * m * l * p3 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp4 * a * th2 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp47 * tmp4 * c * th1 * psi3_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp14 * tmp5 * m * l * p1 * psi1_dot * tmp7
+                    * omega_orbit
+                - 2f64 * tmp47 * tmp14 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
+                - 2f64 * tmp47 * tmp5 * m * l * p2 * tmp1 * tmp7 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * tmp47 * tmp15 * b * th3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * m * l * p2 * psi1_dot * omega_orbit
+                - 2f64 * tmp47 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * b * th3 * tmp1 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp50 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * tmp49
+                - 2f64 * tmp50 * tmp14 * tmp5 * c * th2 * tmp49
+                - 2f64 * tmp50 * tmp14 * c * th1 * tmp7 * tmp49
+                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi3_dot * tmp7
+                - 2f64 * tmp4 * tmp5 * b * th3 * tmp51 * tmp1 * tmp7
+                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp48 * omega_orbit
+                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi3_dot
+                - 2f64 * tmp4 * tmp15 * a * th3_dot * psi1_dot
+                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp14 * tmp5 * a * th2 * tmp51
+                - 2f64 * tmp14 * b * th1 * tmp51 * tmp7
+                - 2f64 * tmp5 * m * l * p1 * tmp48 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * tmp5 * m * l * p2 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp5 * m * l * p2 * psi2_dot * psi3_dot * tmp7
+                - 2f64 * tmp5 * m * l * p2 * psi3_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp5 * a * th3_dot * psi2_dot * tmp7
+                - 2f64 * tmp5 * a * th3_dot * tmp48 * tmp7 * omega_orbit
+                - 2f64 * tmp5 * c * th2 * psi1_dot * psi3_dot * tmp1
+                - 2f64 * tmp15 * m * l * p2 * tmp48 * omega_orbit * radius_rate / radius
+                - 2f64 * b * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - 2f64 * b * th3 * psi2_dot * psi3_dot
+                - 2f64 * b * th3 * psi3_dot * tmp48 * omega_orbit
+                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
+                - 3f64 * tmp4 * m * l * gm * p2 * tmp1 / radius.powi(3)
+                - 3f64 * tmp14 * m * l * gm * p3 * tmp7 / radius.powi(3)
+                - 3f64 * tmp5 * a * gm * th2 / radius.powi(3)
+                - 1.5f64 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                - 3f64 * b * gm * th1 * tmp7 / radius.powi(3)
+                - 16.5f64 * tmp4 * b * l * gm * th1 / radius.powi(4)
+                - 4f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * omega_orbit
+                - 4f64 * tmp47 * tmp4 * c * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp14 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp5 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
+                - 4f64 * tmp47 * tmp15 * a * th3 * tmp1 * omega_orbit * radius_rate
+                    / radius - 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot * tmp7
+                - 4f64 * tmp5 * b * th3 * tmp48 * tmp7 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * tmp15 * a * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - 4f64 * tmp15 * a * th3 * psi2_dot * psi3_dot
+                - 4f64 * tmp15 * a * th3 * psi3_dot * tmp48 * omega_orbit
+                - 22.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 / radius.powi(4)
+                - 22.5f64 * tmp14 * tmp58 * b * l * gm * th3 * tmp1 / radius.powi(4)
+                - 22.5f64 * tmp57 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4)
+                - 22.5f64 * tmp57 * tmp15 * b * l * gm * th1 / radius.powi(4)
+                - 22.5f64 * tmp57 * c * l * gm * th1 / radius.powi(4)
+                - 6f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
+                - 6f64 * tmp14 * tmp5 * c * gm * th2 / radius.powi(3)
+                - 6f64 * tmp14 * c * gm * th1 * tmp7 / radius.powi(3)
+                - tmp47 * tmp4 * tmp5 * m * l * p2 * tmp48 * tmp7 * tmp49
+                - tmp47 * tmp4 * tmp5 * m * l * p3 * omega_orbit * radius_rate / radius
+                - tmp47 * tmp4 * tmp5 * a * th1_dot * omega_orbit
+                - tmp47 * tmp4 * tmp5 * b * th1_dot * omega_orbit
+                - 0.5f64 * tmp47 * tmp4 * m * l * p1 * tmp48 * tmp49
+                - tmp47 * tmp4 * m * l * p3 * psi3_dot * tmp7 * omega_orbit
+                - tmp47 * tmp4 * b * th3 * tmp48 * tmp49
+                - tmp47 * tmp4 * c * th2_dot * tmp7 * omega_orbit
+                - tmp47 * tmp5 * b * th1 * tmp48 * tmp1 * tmp49
+                - tmp47 * tmp15 * m * l * p1_dot * tmp1 * omega_orbit
+                - tmp47 * m * l * p1 * tmp1 * omega_orbit * radius_rate / radius
+                - tmp47 * a * th3_dot * tmp1 * omega_orbit
+                - tmp47 * c * th2 * tmp48 * tmp1 * tmp7 * tmp49
+                - tmp47 * c * th3_dot * tmp1 * omega_orbit
+                - tmp50 * tmp4 * m * l * p2 * tmp1 * tmp49
+                - tmp50 * tmp14 * m * l * p3 * tmp7 * tmp49
+                - tmp50 * tmp5 * a * th2 * tmp49 - tmp50 * b * th1 * tmp7 * tmp49
+                - tmp4 * tmp5 * m * l * p1 * tmp51 * tmp1 * tmp7
+                - tmp4 * tmp5 * m * l * p2_dot * psi1_dot * tmp7
+                - tmp4 * tmp5 * m * l * p3 * psi1_dot * tmp48 * omega_orbit
+                - tmp4 * tmp15 * m * l * p2 * tmp51 * tmp1
+                - tmp4 * m * l * p1_dot * psi1_dot - tmp4 * b * th3_dot * psi1_dot
+                - tmp5 * a * th1_dot * psi1_dot * tmp1 - tmp5 * a * th1_dot * psi3_dot
+                - tmp5 * b * th1_dot * psi1_dot * tmp1 - tmp5 * b * th1_dot * psi3_dot
+                - tmp5 * c * th2 * tmp51 - tmp5 * c * th2 * tmp55
+                - m * l * p1 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                - m * l * p1 * psi2_dot * psi3_dot
+                - m * l * p1 * psi3_dot * tmp48 * omega_orbit - m * l * p2_dot * psi2_dot
+                - m * l * p2_dot * tmp48 * omega_orbit
+                - m * l * p3 * psi1_dot * psi3_dot * tmp1 * tmp7
+                - 0.5f64 * m * l * p3 * tmp51 * tmp7 - 0.5f64 * m * l * p3 * tmp55 * tmp7
+                - c * th1 * tmp51 * tmp7 - c * th1 * tmp55 * tmp7
+                - c * th2_dot * psi1_dot * tmp1 * tmp7 - c * th2_dot * psi3_dot * tmp7;
+            forcing_first[8] = 15f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7
+                / radius.powi(4)
                 + 15f64 * tmp14 * tmp15 * a * l * gm * th2 * tmp1 / radius.powi(4)
                 + 7.5f64 * tmp14 * c * l * gm * th2 * tmp1 / radius.powi(4)
                 + 15f64 * tmp57 * tmp15 * a * l * gm * th3 * tmp7 / radius.powi(4)
-                + tmp103
-                + 2f64 * tmp48 * tmp4 * tmp5 * m * l * p2 * psi1_dot * tmp1 * tmp7
+                + tmp60
+                + 2f64 * tmp47 * tmp4 * tmp5 * m * l * p2 * psi1_dot * tmp1 * tmp7
                     * omega_orbit
-                + 2f64 * tmp48 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
-                + 2f64 * tmp48 * tmp4 * m * l * p2 * omega_orbit * radius_rate / radius
-                + tmp104 + 2f64 * tmp48 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
-                + 2f64 * tmp48 * tmp14 * tmp5 * c * th1 * psi1_dot * omega_orbit + tmp105
-                + 2f64 * tmp48 * tmp5 * a * th2 * tmp1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp48 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp48 * b * th1 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius + tmp106 + 2f64 * tmp52 * tmp15 * m * l * p1 * tmp51
-                + tmp107 + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * tmp50 * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
+                + 2f64 * tmp47 * tmp4 * m * l * p2 * omega_orbit * radius_rate / radius
+                + tmp61 + 2f64 * tmp47 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
+                + 2f64 * tmp47 * tmp14 * tmp5 * c * th1 * psi1_dot * omega_orbit + tmp62
+                + 2f64 * tmp47 * tmp5 * a * th2 * tmp1 * omega_orbit * radius_rate
+                    / radius + 2f64 * tmp47 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
+                + 2f64 * tmp47 * b * th1 * tmp1 * tmp7 * omega_orbit * radius_rate
+                    / radius + tmp63 + 2f64 * tmp50 * tmp15 * m * l * p1 * tmp49 + tmp64
+                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp7
+                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * tmp48 * tmp7 * omega_orbit
                 + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * tmp50 * omega_orbit
-                + tmp108
-                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp50 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * b * th1 * tmp50 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1 + tmp109 + tmp110
-                + tmp111 + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp112
-                + tmp113 + 1.5f64 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4)
+                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * tmp48 * omega_orbit
+                + tmp65
+                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp48 * tmp7 * omega_orbit
+                + 2f64 * tmp5 * b * th1 * tmp48 * omega_orbit * radius_rate / radius
+                + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1 + tmp66 + tmp67
+                + tmp68 + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp69
+                + tmp70 + 1.5f64 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4)
                 + 3f64 * tmp4 * c * gm * th2 * tmp1 * tmp7 / radius.powi(3)
                 + 3f64 * tmp14 * tmp5 * m * l * gm * p2 * tmp7 / radius.powi(3)
-                + 1.5f64 * tmp14 * m * l * gm * p1 / radius.powi(3) + tmp114 + tmp115
-                + tmp116 + tmp117 + tmp118 + tmp119 + tmp120 + tmp121 + tmp122
-                + tmp48 * tmp4 * tmp5 * c * th2 * tmp50 * tmp51
-                + tmp48 * tmp4 * m * l * p1 * psi1_dot * tmp1 * omega_orbit
-                + tmp48 * tmp4 * m * l * p3 * psi2_dot * tmp7 * omega_orbit
-                + 0.5f64 * tmp48 * tmp4 * m * l * p3 * tmp50 * tmp7 * tmp51
-                + tmp48 * tmp4 * c * th1 * tmp50 * tmp7 * tmp51
-                + tmp48 * tmp14 * tmp5 * m * l * p3 * psi1_dot * omega_orbit + tmp123
-                + tmp124 + tmp48 * m * l * p2 * tmp50 * tmp1 * tmp51
-                + tmp48 * m * l * p3_dot * tmp1 * tmp7 * omega_orbit + tmp125 + tmp126
-                + tmp127 + tmp52 * tmp4 * c * th2 * tmp1 * tmp7 * tmp51
-                + tmp52 * tmp14 * tmp5 * m * l * p2 * tmp7 * tmp51
-                + 0.5f64 * tmp52 * tmp14 * m * l * p1 * tmp51 + tmp128
-                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp54 * tmp1 + tmp129
-                + tmp4 * tmp5 * c * th1 * tmp54 * tmp1 + tmp130 + tmp131
-                + tmp14 * tmp15 * m * l * p1 * tmp54 + tmp132
-                + tmp5 * m * l * p2 * tmp53 * tmp7 + tmp5 * m * l * p2 * tmp7 * tmp51
+                + 1.5f64 * tmp14 * m * l * gm * p1 / radius.powi(3) + tmp71 + tmp72
+                + tmp73 + tmp74 + tmp75 + tmp76 + tmp77 + tmp78 + tmp79
+                + tmp47 * tmp4 * tmp5 * c * th2 * tmp48 * tmp49
+                + tmp47 * tmp4 * m * l * p1 * psi1_dot * tmp1 * omega_orbit
+                + tmp47 * tmp4 * m * l * p3 * psi2_dot * tmp7 * omega_orbit
+                + 0.5f64 * tmp47 * tmp4 * m * l * p3 * tmp48 * tmp7 * tmp49
+                + tmp47 * tmp4 * c * th1 * tmp48 * tmp7 * tmp49
+                + tmp47 * tmp14 * tmp5 * m * l * p3 * psi1_dot * omega_orbit + tmp80
+                + tmp81 + tmp47 * m * l * p2 * tmp48 * tmp1 * tmp49
+                + tmp47 * m * l * p3_dot * tmp1 * tmp7 * omega_orbit + tmp82 + tmp83
+                + tmp84 + tmp50 * tmp4 * c * th2 * tmp1 * tmp7 * tmp49
+                + tmp50 * tmp14 * tmp5 * m * l * p2 * tmp7 * tmp49
+                + 0.5f64 * tmp50 * tmp14 * m * l * p1 * tmp49 + tmp85
+                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp51 * tmp1 + tmp86
+                + tmp4 * tmp5 * c * th1 * tmp51 * tmp1 + tmp87 + tmp88
+                + tmp14 * tmp15 * m * l * p1 * tmp51 + tmp89
+                + tmp5 * m * l * p2 * tmp54 * tmp7 + tmp5 * m * l * p2 * tmp7 * tmp49
                 + tmp5 * m * l * p3_dot * psi2_dot
-                + tmp5 * m * l * p3_dot * tmp50 * omega_orbit + tmp133 + tmp134 + tmp135
-                + tmp136 + m * l * p1 * psi2_dot * tmp50 * omega_orbit
-                + 0.5f64 * m * l * p1 * tmp53 + 0.5f64 * m * l * p1 * tmp51
-                + m * l * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp137 + tmp138
-                + tmp139 + tmp140;
+                + tmp5 * m * l * p3_dot * tmp48 * omega_orbit + tmp90 + tmp91 + tmp92
+                + tmp93 + m * l * p1 * psi2_dot * tmp48 * omega_orbit
+                + 0.5f64 * m * l * p1 * tmp54 + 0.5f64 * m * l * p1 * tmp49
+                + m * l * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp94 + tmp95 + tmp96
+                + tmp97
+                - 15f64 * tmp14 * tmp5 * c * l * gm * th1 * tmp1 * tmp7 / radius.powi(4)
+                - 15f64 * tmp14 * tmp15 * c * l * gm * th2 * tmp1 / radius.powi(4)
+                + tmp98
+                - 15f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4)
+                + tmp99 - 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit
+                - 2f64 * tmp47 * tmp4 * tmp15 * m * l * p1 * psi1_dot * tmp1
+                    * omega_orbit + tmp100
+                - 2f64 * tmp47 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp101
+                - 2f64 * tmp47 * tmp14 * c * th2 * psi1_dot * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * m * l * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
+                - 2f64 * tmp47 * tmp5 * m * l * p1 * tmp48 * tmp1 * tmp7 * tmp49 + tmp102
+                - 2f64 * tmp47 * tmp15 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
+                - 2f64 * tmp47 * tmp15 * m * l * p2 * tmp48 * tmp1 * tmp49 + tmp103
+                + tmp104 - 2f64 * tmp50 * tmp5 * m * l * p2 * tmp7 * tmp49 + tmp105
+                - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot + tmp106
+                - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1 + tmp107
+                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp48 * omega_orbit + tmp108
+                + tmp109
+                - 2f64 * a * th2 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
+                + tmp110 - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
+                - 1.5f64 * tmp4 * tmp5 * m * l * gm * p3 * tmp1 / radius.powi(3)
+                - 3f64 * tmp4 * tmp5 * c * gm * th1 * tmp1 / radius.powi(3) + tmp111
+                - 1.5f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4)
+                - 3f64 * tmp14 * tmp15 * m * l * gm * p1 / radius.powi(3) + tmp112
+                + tmp113 + tmp114 + tmp115 + tmp116 + tmp117 + tmp118 + tmp119 + tmp120
+                + tmp121 - tmp47 * tmp4 * m * l * p2_dot * omega_orbit + tmp122 + tmp123
+                - tmp47 * m * l * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
+                + tmp124 - 0.5f64 * tmp50 * tmp4 * tmp5 * m * l * p3 * tmp1 * tmp49
+                - tmp50 * tmp4 * tmp5 * c * th1 * tmp1 * tmp49 + tmp125
+                - tmp50 * tmp14 * tmp15 * m * l * p1 * tmp49 + tmp126
+                - tmp50 * m * l * p1 * tmp49 + tmp127 + tmp128 + tmp129
+                - tmp4 * m * l * p3_dot * psi1_dot * tmp7 + tmp130 + tmp131
+                - tmp4 * c * th2 * tmp51 * tmp1 * tmp7
+                - tmp14 * tmp5 * m * l * p2 * tmp51 * tmp7
+                - 0.5f64 * tmp14 * m * l * p1 * tmp51 + tmp132
+                - tmp5 * m * l * p3 * tmp48 * omega_orbit * radius_rate / radius + tmp133
+                + tmp134 - tmp15 * m * l * p1 * tmp54 - tmp15 * m * l * p1 * tmp49
+                - m * l * p2_dot * psi1_dot * tmp1 - m * l * p2_dot * psi3_dot + tmp135
+                + tmp136 + tmp137 + tmp138 + tmp139 + tmp140;
             (mass_zeroth, mass_first, forcing_zeroth, forcing_first)
         }
     }
@@ -2305,8 +2305,8 @@ mod __lagrange_robe_kane_potential_gravity {
             let tmp1 = psi3.cos();
             let tmp2 = psi3.sin();
             let tmp3 = psi2.sin();
-            let tmp4 = psi1.cos();
-            let tmp5 = psi1.sin();
+            let tmp4 = psi1.sin();
+            let tmp5 = psi1.cos();
             let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -2322,11 +2322,11 @@ mod __lagrange_robe_kane_potential_gravity {
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_offset[0] = -tmp4 * tmp1 * tmp3 * omega_orbit
-                + tmp5 * tmp2 * omega_orbit;
-            speed_offset[1] = tmp4 * tmp3 * tmp2 * omega_orbit
-                + tmp1 * tmp5 * omega_orbit;
-            speed_offset[2] = tmp4 * tmp0 * omega_orbit;
+            speed_offset[0] = tmp4 * tmp2 * omega_orbit
+                - tmp5 * tmp1 * tmp3 * omega_orbit;
+            speed_offset[1] = tmp5 * tmp3 * tmp2 * omega_orbit
+                + tmp1 * tmp4 * omega_orbit;
+            speed_offset[2] = tmp5 * tmp0 * omega_orbit;
             (speed_matrix, speed_offset)
         }
         /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
@@ -2346,37 +2346,38 @@ mod __lagrange_robe_kane_potential_gravity {
             let omega_orbit = u[0];
             let radius = u[1];
             let radius_rate = u[2];
-            let tmp0 = psi1.sin();
-            let tmp1 = psi3.sin();
-            let tmp2 = 1f64 / radius;
-            let tmp3 = psi1.cos();
-            let tmp4 = psi2.cos();
-            let tmp5 = psi3.cos();
-            let tmp6 = psi2.sin();
+            let tmp0 = psi1.cos();
+            let tmp1 = psi3.cos();
+            let tmp2 = psi2.sin();
+            let tmp3 = 1f64 / radius;
+            let tmp4 = psi3.sin();
+            let tmp5 = psi1.sin();
+            let tmp6 = psi2.cos();
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_rates[0] = -(2f64 * tmp0 * tmp1 * omega_orbit * radius_rate / radius)
-                - tmp3 * tmp4 * tmp5 * psi2_dot * omega_orbit
-                - tmp4 * psi1_dot * psi3_dot * tmp1 - tmp5 * psi1_dot * psi2_dot * tmp6
-                + 2f64 * tmp3 * tmp5 * tmp6 * omega_orbit * radius_rate / radius
-                + tmp3 * psi1_dot * tmp1 * omega_orbit
-                + tmp3 * psi3_dot * tmp6 * tmp1 * omega_orbit
-                + tmp5 * psi1_dot * tmp0 * tmp6 * omega_orbit
-                + tmp5 * psi2_dot * psi3_dot + tmp5 * psi3_dot * tmp0 * omega_orbit;
-            speed_rates[1] = -(2f64 * tmp3 * tmp6 * tmp1 * omega_orbit * radius_rate
-                / radius) - 2f64 * tmp5 * tmp0 * omega_orbit * radius_rate / radius
-                - tmp4 * tmp5 * psi1_dot * psi3_dot
-                - psi1_dot * tmp0 * tmp6 * tmp1 * omega_orbit
-                - psi2_dot * psi3_dot * tmp1 - psi3_dot * tmp0 * tmp1 * omega_orbit
-                + tmp3 * tmp4 * psi2_dot * tmp1 * omega_orbit
-                + tmp3 * tmp5 * psi1_dot * omega_orbit
-                + tmp3 * tmp5 * psi3_dot * tmp6 * omega_orbit
-                + psi1_dot * psi2_dot * tmp6 * tmp1;
-            speed_rates[2] = -(2f64 * tmp3 * tmp4 * omega_orbit * radius_rate / radius)
-                - tmp3 * psi2_dot * tmp6 * omega_orbit
-                - tmp4 * psi1_dot * tmp0 * omega_orbit + tmp4 * psi1_dot * psi2_dot;
+            speed_rates[0] = 2f64 * tmp0 * tmp1 * tmp2 * omega_orbit * radius_rate
+                / radius + tmp0 * psi1_dot * tmp4 * omega_orbit
+                + tmp0 * psi3_dot * tmp2 * tmp4 * omega_orbit
+                + tmp1 * psi1_dot * tmp5 * tmp2 * omega_orbit
+                + tmp1 * psi2_dot * psi3_dot + tmp1 * psi3_dot * tmp5 * omega_orbit
+                - 2f64 * tmp5 * tmp4 * omega_orbit * radius_rate / radius
+                - tmp0 * tmp6 * tmp1 * psi2_dot * omega_orbit
+                - tmp6 * psi1_dot * psi3_dot * tmp4 - tmp1 * psi1_dot * psi2_dot * tmp2;
+            speed_rates[1] = tmp0 * tmp6 * psi2_dot * tmp4 * omega_orbit
+                + tmp0 * tmp1 * psi1_dot * omega_orbit
+                + tmp0 * tmp1 * psi3_dot * tmp2 * omega_orbit
+                + psi1_dot * psi2_dot * tmp2 * tmp4
+                - 2f64 * tmp0 * tmp2 * tmp4 * omega_orbit * radius_rate / radius
+                - 2f64 * tmp1 * tmp5 * omega_orbit * radius_rate / radius
+                - tmp6 * tmp1 * psi1_dot * psi3_dot
+                - psi1_dot * tmp5 * tmp2 * tmp4 * omega_orbit
+                - psi2_dot * psi3_dot * tmp4 - psi3_dot * tmp5 * tmp4 * omega_orbit;
+            speed_rates[2] = tmp6 * psi1_dot * psi2_dot
+                - 2f64 * tmp0 * tmp6 * omega_orbit * radius_rate / radius
+                - tmp0 * psi2_dot * tmp2 * omega_orbit
+                - tmp6 * psi1_dot * tmp5 * omega_orbit;
             speed_rates
         }
         /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced

@@ -89,7 +89,7 @@ mod __lagrange_simple_pendulum {
                 ::core::primitive::f64,
                 1,
             >>::zeros();
-            forcing[0] = -m * l * g * theta.sin() - c * theta_dot + torque;
+            forcing[0] = torque - m * l * g * theta.sin() - c * theta_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

@@ -80,7 +80,7 @@ mod __lagrange_spring_mass_damper {
                 ::core::primitive::f64,
                 1,
             >>::zeros();
-            forcing[0] = -k * x - c * x_dot + force;
+            forcing[0] = force - k * x - c * x_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

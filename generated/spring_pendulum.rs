@@ -97,8 +97,8 @@ mod __lagrange_spring_pendulum {
                 ::core::primitive::f64,
                 2,
             >>::zeros();
-            forcing[0] = -k * r - c * r_dot + phi.cos() * m * g
-                + m * r * (phi_dot * phi_dot) + k * l0;
+            forcing[0] = phi.cos() * m * g + m * r * (phi_dot * phi_dot) + k * l0 - k * r
+                - c * r_dot;
             forcing[1] = -(2f64 * m * r * r_dot * phi_dot) - m * g * r * phi.sin();
             (mass_matrix, forcing)
         }
@@ -127,7 +127,7 @@ mod __lagrange_spring_pendulum {
             let k = self.k;
             let l0 = self.l0;
             let g = self.g;
-            0.5f64 * ((-l0 + r) * (-l0 + r)) * k - phi.cos() * m * g * r
+            0.5f64 * ((r - l0) * (r - l0)) * k - phi.cos() * m * g * r
         }
         fn dissipation(
             &self,

@@ -104,7 +104,7 @@ mod __lagrange_station_cable_counterweight {
             let tmp1 = -m1 * m2 * rho1 * phi1.sin() / (m1 + m2);
             let tmp2 = -m1 * m2 * rho2 * phi2.sin() / (m1 + m2);
             let tmp3 = tmp1 + tmp2;
-            let tmp4 = (-phi2 + phi1).cos();
+            let tmp4 = (phi1 - phi2).cos();
             let tmp5 = phi1.cos();
             let tmp6 = phi2.cos();
             let tmp7 = rho1 * rho1;
@@ -178,7 +178,7 @@ mod __lagrange_station_cable_counterweight {
             let tmp3 = phi2.sin();
             let tmp4 = -m1 * m2 * rho2 * tmp3 / (m1 + m2);
             let tmp5 = tmp2 + tmp4;
-            let tmp6 = -phi2 + phi1;
+            let tmp6 = phi1 - phi2;
             let tmp7 = tmp6.cos();
             let tmp8 = phi1.cos();
             let tmp9 = phi2.cos();
@@ -193,21 +193,21 @@ mod __lagrange_station_cable_counterweight {
             let tmp18 = theta_dot * theta_dot;
             let tmp19 = phi1_dot * phi1_dot;
             let tmp20 = phi2_dot * phi2_dot;
-            let tmp21 = -(2f64 * tmp8 * omega * m1 * m2 * rho1 * l_dot / (m1 + m2));
-            let tmp22 = -(2f64 * tmp8 * m1 * m2 * rho1 * l_dot * theta_dot / (m1 + m2));
-            let tmp23 = -(2f64 * tmp9 * omega * m1 * m2 * rho2 * l_dot / (m1 + m2));
-            let tmp24 = -(2f64 * tmp9 * m1 * m2 * rho2 * l_dot * theta_dot / (m1 + m2));
-            let tmp25 = tmp6.sin();
-            let tmp26 = -(2f64 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp25
-                / (m1 + m2));
-            let tmp27 = -(2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot * tmp25
-                / (m1 + m2));
-            let tmp28 = -m1 * m2 * rho1 * rho2 * tmp20 * tmp25 / (m1 + m2);
-            let tmp29 = 2f64 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp25
+            let tmp21 = tmp6.sin();
+            let tmp22 = 2f64 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp21
                 / (m1 + m2);
-            let tmp30 = 2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot * tmp25
+            let tmp23 = 2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot * tmp21
                 / (m1 + m2);
-            let tmp31 = m1 * m2 * rho1 * rho2 * tmp19 * tmp25 / (m1 + m2);
+            let tmp24 = m1 * m2 * rho1 * rho2 * tmp19 * tmp21 / (m1 + m2);
+            let tmp25 = -(2f64 * tmp8 * omega * m1 * m2 * rho1 * l_dot / (m1 + m2));
+            let tmp26 = -(2f64 * tmp8 * m1 * m2 * rho1 * l_dot * theta_dot / (m1 + m2));
+            let tmp27 = -(2f64 * tmp9 * omega * m1 * m2 * rho2 * l_dot / (m1 + m2));
+            let tmp28 = -(2f64 * tmp9 * m1 * m2 * rho2 * l_dot * theta_dot / (m1 + m2));
+            let tmp29 = -(2f64 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp21
+                / (m1 + m2));
+            let tmp30 = -(2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot * tmp21
+                / (m1 + m2));
+            let tmp31 = -m1 * m2 * rho1 * rho2 * tmp20 * tmp21 / (m1 + m2);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
@@ -237,8 +237,7 @@ mod __lagrange_station_cable_counterweight {
                 ::core::primitive::f64,
                 4,
             >>::zeros();
-            forcing[0] = -k3 * l_dot - k * l
-                + 2f64 * tmp8 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
+            forcing[0] = 2f64 * tmp8 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
                 + 2f64 * tmp8 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2)
                 + 2f64 * tmp8 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2)
                 + 2f64 * tmp9 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2)
@@ -252,31 +251,32 @@ mod __lagrange_station_cable_counterweight {
                 + tmp9 * m1 * m2 * rho2 * tmp18 / (m1 + m2)
                 + tmp9 * m1 * m2 * rho2 * tmp20 / (m1 + m2)
                 + tmp17 * m1 * m2 * l / (m1 + m2) + m1 * m2 * l * tmp18 / (m1 + m2)
-                + k * l0;
-            forcing[1] = tmp21 + tmp22 + tmp23 + tmp24 + tmp26
-                - 2f64 * omega * m1 * m2 * l * l_dot / (m1 + m2) + tmp27
-                - 2f64 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2) + tmp28 + tmp29
+                + k * l0 - k3 * l_dot - k * l;
+            forcing[1] = tmp22
                 + 2f64 * omega * m1 * m2 * rho1 * l * phi1_dot * tmp1 / (m1 + m2)
-                + 2f64 * omega * m1 * m2 * rho2 * l * phi2_dot * tmp3 / (m1 + m2) + tmp30
+                + 2f64 * omega * m1 * m2 * rho2 * l * phi2_dot * tmp3 / (m1 + m2) + tmp23
                 + 2f64 * m1 * m2 * rho1 * l * theta_dot * phi1_dot * tmp1 / (m1 + m2)
                 + 2f64 * m1 * m2 * rho2 * l * theta_dot * phi2_dot * tmp3 / (m1 + m2)
-                + tmp31 + m1 * m2 * rho1 * l * tmp19 * tmp1 / (m1 + m2)
-                + m1 * m2 * rho2 * l * tmp20 * tmp3 / (m1 + m2);
-            forcing[2] = tmp21 + tmp22
-                - 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp25 / (m1 + m2)
-                + tmp26
+                + tmp24 + m1 * m2 * rho1 * l * tmp19 * tmp1 / (m1 + m2)
+                + m1 * m2 * rho2 * l * tmp20 * tmp3 / (m1 + m2) + tmp25 + tmp26 + tmp27
+                + tmp28 + tmp29 - 2f64 * omega * m1 * m2 * l * l_dot / (m1 + m2) + tmp30
+                - 2f64 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2) + tmp31;
+            forcing[2] = tmp25 + tmp26
+                - 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp21 / (m1 + m2)
+                + tmp29
                 - 2f64 * omega * m1 * m2 * rho1 * l * theta_dot * tmp1 / (m1 + m2)
-                + tmp27 - tmp17 * m1 * m2 * rho1 * rho2 * tmp25 / (m1 + m2)
+                + tmp30 - tmp17 * m1 * m2 * rho1 * rho2 * tmp21 / (m1 + m2)
                 - tmp17 * m1 * m2 * rho1 * l * tmp1 / (m1 + m2) - c1 * phi1
-                - k1 * phi1_dot - m1 * m2 * rho1 * rho2 * tmp18 * tmp25 / (m1 + m2)
-                + tmp28 - m1 * m2 * rho1 * l * tmp18 * tmp1 / (m1 + m2);
-            forcing[3] = tmp23 + tmp24
+                - k1 * phi1_dot - m1 * m2 * rho1 * rho2 * tmp18 * tmp21 / (m1 + m2)
+                + tmp31 - m1 * m2 * rho1 * l * tmp18 * tmp1 / (m1 + m2);
+            forcing[3] = 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp21
+                / (m1 + m2) + tmp22 + tmp23
+                + tmp17 * m1 * m2 * rho1 * rho2 * tmp21 / (m1 + m2)
+                + m1 * m2 * rho1 * rho2 * tmp18 * tmp21 / (m1 + m2) + tmp24 + tmp27
+                + tmp28
                 - 2f64 * omega * m1 * m2 * rho2 * l * theta_dot * tmp3 / (m1 + m2)
                 - tmp17 * m1 * m2 * rho2 * l * tmp3 / (m1 + m2) - c2 * phi2
-                - k2 * phi2_dot - m1 * m2 * rho2 * l * tmp18 * tmp3 / (m1 + m2)
-                + 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp25 / (m1 + m2)
-                + tmp29 + tmp30 + tmp17 * m1 * m2 * rho1 * rho2 * tmp25 / (m1 + m2)
-                + m1 * m2 * rho1 * rho2 * tmp18 * tmp25 / (m1 + m2) + tmp31;
+                - k2 * phi2_dot - m1 * m2 * rho2 * l * tmp18 * tmp3 / (m1 + m2);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -307,8 +307,8 @@ mod __lagrange_station_cable_counterweight {
                     + phi2.cos() * tmp1 * rho2)
                     * ((omega + theta_dot) * l + phi1.cos() * tmp0 * rho1
                         + phi2.cos() * tmp1 * rho2)
-                    + (-tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin() + l_dot)
-                        * (-tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin() + l_dot))
+                    + (l_dot - tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin())
+                        * (l_dot - tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin()))
                 * m1 * m2 / (m1 + m2) + 0.5f64 * (tmp0 * tmp0) * i1
                 + 0.5f64 * (tmp1 * tmp1) * i2
         }
@@ -325,8 +325,8 @@ mod __lagrange_station_cable_counterweight {
             let l0 = self.l0;
             let c1 = self.c1;
             let c2 = self.c2;
-            0.5f64 * ((-l0 + l) * (-l0 + l)) * k
-                + 0.5f64 * (c1 * (phi1 * phi1) + c2 * (phi2 * phi2))
+            0.5f64 * (c1 * (phi1 * phi1) + c2 * (phi2 * phi2))
+                + 0.5f64 * ((l - l0) * (l - l0)) * k
         }
         fn dissipation(
             &self,
@@ -385,8 +385,8 @@ mod __lagrange_station_cable_counterweight {
                 + 2f64 * omega * s * m1 * m2 * rho2 + tmp0 * m1 * m2 * rho1
                 + tmp0 * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2
                 + m1 * k * l0 + m2 * k * l0)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                    + tmp1 * m1 * m2));
+                / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2 - m1 * k
+                    - m2 * k));
             let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 4,
@@ -415,8 +415,8 @@ mod __lagrange_station_cable_counterweight {
             let tmp1 = omega * omega;
             let tmp2 = s * s;
             let tmp3 = 1f64
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2);
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k);
             let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
                 + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
                 + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
@@ -425,11 +425,11 @@ mod __lagrange_station_cable_counterweight {
             let tmp6 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
             let tmp7 = m1 * m2 * rho1 * rho2 / (m1 + m2);
             let tmp8 = -tmp4 * m1 * m2 * rho1 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2) + tmp7 + tmp5 + i1;
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k) + tmp7 + tmp5 + i1;
             let tmp9 = -tmp4 * m1 * m2 * rho2 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2) + tmp7 + tmp6 + i2;
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k) + tmp7 + tmp6 + i2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
@@ -437,17 +437,17 @@ mod __lagrange_station_cable_counterweight {
             >>::zeros();
             mass[(0, 0)] = m1 * m2 / (m1 + m2);
             mass[(1, 1)] = -(2f64 * tmp4 * m1 * m2 * rho1 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2))
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k))
                 - 2f64 * tmp4 * m1 * m2 * rho2 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2) + 2f64 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k) + 2f64 * m1 * m2 * rho1 * rho2 / (m1 + m2)
                 + -tmp4
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2)
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k)
                     * (-tmp4
-                        / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                            + tmp2 * m1 * m2)) * m1 * m2 / (m1 + m2) + tmp5 + tmp6 + i1
+                        / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                            - m1 * k - m2 * k)) * m1 * m2 / (m1 + m2) + tmp5 + tmp6 + i1
                 + i2;
             mass[(1, 2)] = tmp8;
             mass[(1, 3)] = tmp9;
@@ -477,8 +477,8 @@ mod __lagrange_station_cable_counterweight {
             let tmp1 = omega * omega;
             let tmp2 = s * s;
             let tmp3 = 1f64
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2);
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k);
             let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
                 + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
                 + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
@@ -498,19 +498,19 @@ mod __lagrange_station_cable_counterweight {
             >>::zeros();
             damping[(0, 0)] = k3;
             damping[(0, 1)] = 2f64 * tmp4 * omega * m1 * m2 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2)
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k)
                 + 2f64 * tmp4 * s * m1 * m2 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2) + tmp5 + tmp6 + tmp7 + tmp8;
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k) + tmp5 + tmp6 + tmp7 + tmp8;
             damping[(0, 2)] = tmp5 + tmp7;
             damping[(0, 3)] = tmp6 + tmp8;
             damping[(1, 0)] = -(2f64 * tmp4 * omega * m1 * m2 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2))
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k))
                 - 2f64 * tmp4 * s * m1 * m2 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2) + tmp9 + tmp10 + tmp11 + tmp12;
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k) + tmp9 + tmp10 + tmp11 + tmp12;
             damping[(2, 0)] = tmp9 + tmp11;
             damping[(2, 2)] = k1;
             damping[(3, 0)] = tmp10 + tmp12;
@@ -534,8 +534,8 @@ mod __lagrange_station_cable_counterweight {
             let tmp1 = omega * omega;
             let tmp2 = s * s;
             let tmp3 = 1f64
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2);
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k);
             let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
                 + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
                 + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
@@ -551,28 +551,28 @@ mod __lagrange_station_cable_counterweight {
                 4,
                 4,
             >>::zeros();
-            stiffness[(0, 0)] = -(2f64 * omega * s * m1 * m2 / (m1 + m2))
-                - tmp1 * m1 * m2 / (m1 + m2) - tmp2 * m1 * m2 / (m1 + m2) + k;
+            stiffness[(0, 0)] = k - 2f64 * omega * s * m1 * m2 / (m1 + m2)
+                - tmp1 * m1 * m2 / (m1 + m2) - tmp2 * m1 * m2 / (m1 + m2);
             stiffness[(2, 2)] = -(2f64 * tmp4 * omega * s * m1 * m2 * rho1 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2)) + tmp5
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k)) + tmp5
                 - tmp4 * tmp1 * m1 * m2 * rho1 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2)
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k)
                 - tmp4 * tmp2 * m1 * m2 * rho1 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2) + tmp6 + c1 + tmp7;
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k) + tmp6 + c1 + tmp7;
             stiffness[(2, 3)] = tmp8;
             stiffness[(3, 2)] = tmp8;
             stiffness[(3, 3)] = -(2f64 * tmp4 * omega * s * m1 * m2 * rho2 / (m1 + m2)
-                / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                    + tmp2 * m1 * m2)) + tmp5
+                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
+                    - m2 * k)) + tmp5
                 - tmp4 * tmp1 * m1 * m2 * rho2 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2)
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k)
                 - tmp4 * tmp2 * m1 * m2 * rho2 / (m1 + m2)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2
-                        + tmp2 * m1 * m2) + tmp6 + c2 + tmp7;
+                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                        - m1 * k - m2 * k) + tmp6 + c2 + tmp7;
             stiffness
         }
         fn linear_input(
@@ -587,7 +587,7 @@ mod __lagrange_station_cable_counterweight {
         }
     }
     impl super::StationCableCounterweight {
-        /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2 + omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0)/(-m1*k - m2*k + 2*omega*s*m1*m2 + omega^2*m1*m2 + s^2*m1*m2)`.
+        /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2 + omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0)/(2*omega*s*m1*m2 + omega^2*m1*m2 + s^2*m1*m2 - m1*k - m2*k)`.
         pub const UNKNOWNS: [&'static ::core::primitive::str; 1] = ["l_eq"];
         /// The values of [`Self::UNKNOWNS`].
         pub fn unknowns(&self) -> [::core::primitive::f64; 1] {
@@ -606,8 +606,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2)),
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k)),
             ]
         }
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
@@ -659,8 +659,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2))
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k))
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -825,8 +825,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2))
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k))
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -938,8 +938,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2))
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k))
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1035,8 +1035,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2))
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k))
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1146,7 +1146,7 @@ mod __lagrange_station_cable_counterweight {
                 4,
                 4,
             >>::zeros();
-            stiffness[(0, 0)] = -tmp3 + k_bar;
+            stiffness[(0, 0)] = k_bar - tmp3;
             stiffness[(2, 2)] = tmp4 + rho1_bar * tmp3 + c1_bar;
             stiffness[(2, 3)] = tmp5;
             stiffness[(3, 2)] = tmp5;
@@ -1176,8 +1176,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2))
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k))
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1251,14 +1251,14 @@ mod __lagrange_station_cable_counterweight {
             let tmp1 = 1f64 / (i1_bar + i2_bar + tmp0);
             let tmp2 = i1_bar * i2_bar;
             let tmp3 = rho1_bar * rho1_bar;
-            let tmp4 = (-i1_bar * i2_bar - i1_bar * l_bar * rho2_bar
-                - i2_bar * l_bar * rho1_bar + i1_bar * rho1_bar * rho2_bar
-                + i2_bar * rho1_bar * rho2_bar) / (i1_bar + i2_bar + tmp0);
+            let tmp4 = (i1_bar * rho1_bar * rho2_bar + i2_bar * rho1_bar * rho2_bar
+                - i1_bar * i2_bar - i1_bar * l_bar * rho2_bar
+                - i2_bar * l_bar * rho1_bar) / (i1_bar + i2_bar + tmp0);
             let tmp5 = rho2_bar * rho2_bar;
-            let tmp6 = -i1_bar * l_bar * gamma + i1_bar * rho1_bar * gamma
-                + i2_bar * rho1_bar * gamma;
-            let tmp7 = -i2_bar * l_bar * gamma + i1_bar * rho2_bar * gamma
-                + i2_bar * rho2_bar * gamma;
+            let tmp6 = i1_bar * rho1_bar * gamma + i2_bar * rho1_bar * gamma
+                - i1_bar * l_bar * gamma;
+            let tmp7 = i1_bar * rho2_bar * gamma + i2_bar * rho2_bar * gamma
+                - i2_bar * l_bar * gamma;
             let tmp8 = gamma * gamma;
             let tmp9 = rho1_bar * rho2_bar * tmp8;
             let tmp10 = -rho1_bar * rho2_bar * tmp8;
@@ -1268,12 +1268,12 @@ mod __lagrange_station_cable_counterweight {
                 3,
             >>::zeros();
             mass[(0, 0)] = 1f64;
-            mass[(1, 1)] = (-(2f64 * i1_bar * l_bar * rho1_bar) + tmp2 + i1_bar * tmp0
-                + i1_bar * tmp3 + i2_bar * tmp3) / (i1_bar + i2_bar + tmp0);
+            mass[(1, 1)] = (tmp2 + i1_bar * tmp0 + i1_bar * tmp3 + i2_bar * tmp3
+                - 2f64 * i1_bar * l_bar * rho1_bar) / (i1_bar + i2_bar + tmp0);
             mass[(1, 2)] = tmp4;
             mass[(2, 1)] = tmp4;
-            mass[(2, 2)] = (-(2f64 * i2_bar * l_bar * rho2_bar) + tmp2 + i1_bar * tmp5
-                + i2_bar * tmp0 + i2_bar * tmp5) / (i1_bar + i2_bar + tmp0);
+            mass[(2, 2)] = (tmp2 + i1_bar * tmp5 + i2_bar * tmp0 + i2_bar * tmp5
+                - 2f64 * i2_bar * l_bar * rho2_bar) / (i1_bar + i2_bar + tmp0);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -1291,8 +1291,8 @@ mod __lagrange_station_cable_counterweight {
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = (-i1_bar * tmp8 - i2_bar * tmp8 + 3f64 * tmp0 * tmp8
-                + i1_bar * k_bar + i2_bar * k_bar + tmp0 * k_bar)
+            stiffness[(0, 0)] = (3f64 * tmp0 * tmp8 + i1_bar * k_bar + i2_bar * k_bar
+                + tmp0 * k_bar - i1_bar * tmp8 - i2_bar * tmp8)
                 / (i1_bar + i2_bar + tmp0);
             stiffness[(1, 1)] = tmp9 + rho1_bar * tmp8 + c1_bar;
             stiffness[(1, 2)] = tmp10;
@@ -1308,12 +1308,12 @@ mod __lagrange_station_cable_counterweight {
         ];
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^2` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
         pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
-            "-i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i1_bar*c2_bar*rho1_bar*gamma^4 - i1_bar*c2_bar*gamma^2*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i2_bar*c2_bar*rho1_bar*gamma^4 - i2_bar*c2_bar*gamma^2*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar + 3*c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^4 + 3*c2_bar*l_bar^2*rho1_bar*gamma^4 + 3*c2_bar*l_bar^2*gamma^2*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^6 + 3*l_bar^2*rho1_bar*rho2_bar^2*gamma^6 + 3*l_bar^2*rho1_bar^2*rho2_bar*gamma^6 + 3*l_bar^2*rho2_bar*gamma^4*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k_bar + i1_bar*c2_bar*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k_bar + i2_bar*c2_bar*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k_bar + c2_bar*l_bar^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k_bar + l_bar^2*rho2_bar*gamma^2*k_bar*c1_bar",
-            "-i1_bar*c2_bar*gamma^2*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*c2_bar*gamma^2*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k2_bar*c1_bar + 3*c2_bar*l_bar^2*gamma^2*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k2_bar + 3*l_bar^2*rho1_bar*gamma^4*k2_bar + 3*l_bar^2*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*gamma^2*k2_bar*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*c2_bar*k_bar*k1_bar + i1_bar*c2_bar*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i2_bar*c2_bar*k_bar*k1_bar + i2_bar*c2_bar*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k2_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + c2_bar*l_bar^2*k_bar*k1_bar + c2_bar*l_bar^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k3_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k3_bar + l_bar^2*rho1_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k3_bar + l_bar^2*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*k_bar*k2_bar*c1_bar",
-            "-2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar*k_bar - 2*i2_bar*c2_bar*l_bar*k_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*c1_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2*k_bar - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*c2_bar*l_bar^2*rho2_bar*gamma^2 - 2*l_bar^2*rho2_bar*gamma^2*k3_bar*k2_bar - 3*i2_bar*l_bar^2*gamma^4 - 5*i2_bar*c2_bar*l_bar*rho2_bar*gamma^2 - 5*i2_bar*c2_bar*l_bar*gamma^2 - 5*i2_bar*l_bar*rho2_bar*gamma^2*c1_bar - 5*i2_bar*l_bar^2*rho2_bar*gamma^4 - i1_bar*i2_bar*c2_bar*gamma^2 - i1_bar*i2_bar*l_bar*gamma^4 - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*l_bar^2*gamma^2*k_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - c2_bar*l_bar^2*rho2_bar^2*gamma^2 - c2_bar*l_bar^2*gamma^2 - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k1_bar - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k2_bar - l_bar^2*rho2_bar^2*gamma^2*c1_bar - l_bar^2*gamma^2*k3_bar*k2_bar - l_bar^3*rho2_bar*gamma^4 - l_bar^3*rho2_bar^2*gamma^4 + 2*i1_bar*c2_bar*rho2_bar*k_bar + 2*i1_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i1_bar*c2_bar*gamma^2 + 2*i1_bar*l_bar*rho2_bar*gamma^4 + 2*i1_bar*l_bar*rho2_bar^2*gamma^4 + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*c2_bar*rho2_bar*k_bar + 2*i2_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i2_bar*c2_bar*gamma^2 + 2*i2_bar*l_bar*rho2_bar*gamma^4 + 2*i2_bar*l_bar*rho2_bar^2*gamma^4 + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 3*i2_bar*c2_bar*l_bar^2*gamma^2 + 3*i2_bar*l_bar^2*gamma^2*c1_bar + 3*i2_bar*l_bar^3*gamma^4 + 3*l_bar^2*gamma^2*k1_bar*k2_bar + 4*i1_bar*c2_bar*rho2_bar*gamma^2 + 4*i2_bar*c2_bar*rho2_bar*gamma^2 + i1_bar*i2_bar*c2_bar*k_bar + i1_bar*i2_bar*l_bar*gamma^2*k_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*c2_bar*l_bar*rho2_bar*gamma^2 + i1_bar*c2_bar*l_bar*gamma^2 + i1_bar*c2_bar*rho2_bar^2*k_bar + i1_bar*c2_bar*k_bar + i1_bar*c2_bar*k3_bar*k1_bar + i1_bar*c2_bar*c1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar*rho2_bar*gamma^2*c1_bar + i1_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i1_bar*l_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar^2*rho2_bar*gamma^4 + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i2_bar*c2_bar*l_bar^2*k_bar + i2_bar*c2_bar*rho2_bar^2*k_bar + i2_bar*c2_bar*k_bar + i2_bar*c2_bar*k3_bar*k1_bar + i2_bar*c2_bar*c1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i2_bar*l_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar^2*k_bar*c1_bar + i2_bar*l_bar^3*gamma^2*k_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k3_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k3_bar*k1_bar + c2_bar*l_bar^2*c1_bar + c2_bar*l_bar^3*rho2_bar*gamma^2 + c2_bar*l_bar^3*gamma^2 + l_bar^2*k_bar*k1_bar*k2_bar + l_bar^2*k3_bar*k2_bar*c1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k2_bar + l_bar^3*rho2_bar*gamma^2*c1_bar + l_bar^3*gamma^2*k3_bar*k2_bar + l_bar^4*rho2_bar*gamma^4",
-            "-2*i1_bar*c2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*k_bar*k2_bar - 2*i1_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*c1_bar - 6*i1_bar*l_bar*rho1_bar*gamma^2*k2_bar - 6*i2_bar*l_bar*rho2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar + 2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*l_bar^2*gamma^2*k2_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*l_bar^2*gamma^2*k1_bar + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + i1_bar*i2_bar*c2_bar*k3_bar + i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*c2_bar*l_bar^2*k3_bar + i1_bar*c2_bar*rho1_bar^2*k3_bar + i1_bar*c2_bar*k1_bar + i1_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar^2*k3_bar + i2_bar*c2_bar*k1_bar + i2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + i2_bar*l_bar^2*k_bar*k1_bar + i2_bar*l_bar^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k2_bar + l_bar^2*rho1_bar*gamma^2*k2_bar + l_bar^2*rho2_bar*gamma^2*k1_bar + l_bar^2*k3_bar*k1_bar*k2_bar + l_bar^2*k2_bar*c1_bar",
-            "-2*i2_bar*c2_bar*l_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*c1_bar - 2*i2_bar*l_bar*k3_bar*k2_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2 - i2_bar*l_bar^2*gamma^2 + 2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*c2_bar*rho2_bar + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*c2_bar*rho2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c2_bar + i1_bar*i2_bar*l_bar*gamma^2 + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*c2_bar + i1_bar*c2_bar*rho2_bar^2 + i1_bar*l_bar*rho2_bar*gamma^2 + i1_bar*l_bar*rho2_bar^2*gamma^2 + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + i2_bar*c2_bar*rho2_bar^2 + i2_bar*l_bar*rho2_bar*gamma^2 + i2_bar*l_bar*rho2_bar^2*gamma^2 + i2_bar*l_bar^2*k3_bar*k1_bar + i2_bar*l_bar^2*k3_bar*k2_bar + i2_bar*l_bar^2*c1_bar + i2_bar*l_bar^3*gamma^2 + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*k3_bar*k2_bar + i2_bar*k1_bar*k2_bar + l_bar^2*k1_bar*k2_bar",
-            "-2*i1_bar*i2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*i2_bar*l_bar*rho2_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*k1_bar + 2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar + i1_bar*i2_bar*l_bar^2*k3_bar + i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*l_bar^2*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i2_bar*l_bar^2*k1_bar + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar",
+            "3*c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^4 + 3*c2_bar*l_bar^2*rho1_bar*gamma^4 + 3*c2_bar*l_bar^2*gamma^2*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^6 + 3*l_bar^2*rho1_bar*rho2_bar^2*gamma^6 + 3*l_bar^2*rho1_bar^2*rho2_bar*gamma^6 + 3*l_bar^2*rho2_bar*gamma^4*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k_bar + i1_bar*c2_bar*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k_bar + i2_bar*c2_bar*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k_bar + c2_bar*l_bar^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k_bar + l_bar^2*rho2_bar*gamma^2*k_bar*c1_bar - i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i1_bar*c2_bar*rho1_bar*gamma^4 - i1_bar*c2_bar*gamma^2*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i2_bar*c2_bar*rho1_bar*gamma^4 - i2_bar*c2_bar*gamma^2*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar",
+            "3*c2_bar*l_bar^2*gamma^2*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k2_bar + 3*l_bar^2*rho1_bar*gamma^4*k2_bar + 3*l_bar^2*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*gamma^2*k2_bar*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*c2_bar*k_bar*k1_bar + i1_bar*c2_bar*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i2_bar*c2_bar*k_bar*k1_bar + i2_bar*c2_bar*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k2_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + c2_bar*l_bar^2*k_bar*k1_bar + c2_bar*l_bar^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k3_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k3_bar + l_bar^2*rho1_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k3_bar + l_bar^2*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*k_bar*k2_bar*c1_bar - i1_bar*c2_bar*gamma^2*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*c2_bar*gamma^2*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k2_bar*c1_bar",
+            "2*i1_bar*c2_bar*rho2_bar*k_bar + 2*i1_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i1_bar*c2_bar*gamma^2 + 2*i1_bar*l_bar*rho2_bar*gamma^4 + 2*i1_bar*l_bar*rho2_bar^2*gamma^4 + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*c2_bar*rho2_bar*k_bar + 2*i2_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i2_bar*c2_bar*gamma^2 + 2*i2_bar*l_bar*rho2_bar*gamma^4 + 2*i2_bar*l_bar*rho2_bar^2*gamma^4 + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 3*i2_bar*c2_bar*l_bar^2*gamma^2 + 3*i2_bar*l_bar^2*gamma^2*c1_bar + 3*i2_bar*l_bar^3*gamma^4 + 3*l_bar^2*gamma^2*k1_bar*k2_bar + 4*i1_bar*c2_bar*rho2_bar*gamma^2 + 4*i2_bar*c2_bar*rho2_bar*gamma^2 + i1_bar*i2_bar*c2_bar*k_bar + i1_bar*i2_bar*l_bar*gamma^2*k_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*c2_bar*l_bar*rho2_bar*gamma^2 + i1_bar*c2_bar*l_bar*gamma^2 + i1_bar*c2_bar*rho2_bar^2*k_bar + i1_bar*c2_bar*k_bar + i1_bar*c2_bar*k3_bar*k1_bar + i1_bar*c2_bar*c1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar*rho2_bar*gamma^2*c1_bar + i1_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i1_bar*l_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar^2*rho2_bar*gamma^4 + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i2_bar*c2_bar*l_bar^2*k_bar + i2_bar*c2_bar*rho2_bar^2*k_bar + i2_bar*c2_bar*k_bar + i2_bar*c2_bar*k3_bar*k1_bar + i2_bar*c2_bar*c1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i2_bar*l_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar^2*k_bar*c1_bar + i2_bar*l_bar^3*gamma^2*k_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k3_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k3_bar*k1_bar + c2_bar*l_bar^2*c1_bar + c2_bar*l_bar^3*rho2_bar*gamma^2 + c2_bar*l_bar^3*gamma^2 + l_bar^2*k_bar*k1_bar*k2_bar + l_bar^2*k3_bar*k2_bar*c1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k2_bar + l_bar^3*rho2_bar*gamma^2*c1_bar + l_bar^3*gamma^2*k3_bar*k2_bar + l_bar^4*rho2_bar*gamma^4 - 2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar*k_bar - 2*i2_bar*c2_bar*l_bar*k_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*c1_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2*k_bar - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*c2_bar*l_bar^2*rho2_bar*gamma^2 - 2*l_bar^2*rho2_bar*gamma^2*k3_bar*k2_bar - 3*i2_bar*l_bar^2*gamma^4 - 5*i2_bar*c2_bar*l_bar*rho2_bar*gamma^2 - 5*i2_bar*c2_bar*l_bar*gamma^2 - 5*i2_bar*l_bar*rho2_bar*gamma^2*c1_bar - 5*i2_bar*l_bar^2*rho2_bar*gamma^4 - i1_bar*i2_bar*c2_bar*gamma^2 - i1_bar*i2_bar*l_bar*gamma^4 - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*l_bar^2*gamma^2*k_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - c2_bar*l_bar^2*rho2_bar^2*gamma^2 - c2_bar*l_bar^2*gamma^2 - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k1_bar - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k2_bar - l_bar^2*rho2_bar^2*gamma^2*c1_bar - l_bar^2*gamma^2*k3_bar*k2_bar - l_bar^3*rho2_bar*gamma^4 - l_bar^3*rho2_bar^2*gamma^4",
+            "2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*l_bar^2*gamma^2*k2_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*l_bar^2*gamma^2*k1_bar + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + i1_bar*i2_bar*c2_bar*k3_bar + i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*c2_bar*l_bar^2*k3_bar + i1_bar*c2_bar*rho1_bar^2*k3_bar + i1_bar*c2_bar*k1_bar + i1_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar^2*k3_bar + i2_bar*c2_bar*k1_bar + i2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + i2_bar*l_bar^2*k_bar*k1_bar + i2_bar*l_bar^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k2_bar + l_bar^2*rho1_bar*gamma^2*k2_bar + l_bar^2*rho2_bar*gamma^2*k1_bar + l_bar^2*k3_bar*k1_bar*k2_bar + l_bar^2*k2_bar*c1_bar - 2*i1_bar*c2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*k_bar*k2_bar - 2*i1_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*c1_bar - 6*i1_bar*l_bar*rho1_bar*gamma^2*k2_bar - 6*i2_bar*l_bar*rho2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar",
+            "2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*c2_bar*rho2_bar + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*c2_bar*rho2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c2_bar + i1_bar*i2_bar*l_bar*gamma^2 + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*c2_bar + i1_bar*c2_bar*rho2_bar^2 + i1_bar*l_bar*rho2_bar*gamma^2 + i1_bar*l_bar*rho2_bar^2*gamma^2 + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + i2_bar*c2_bar*rho2_bar^2 + i2_bar*l_bar*rho2_bar*gamma^2 + i2_bar*l_bar*rho2_bar^2*gamma^2 + i2_bar*l_bar^2*k3_bar*k1_bar + i2_bar*l_bar^2*k3_bar*k2_bar + i2_bar*l_bar^2*c1_bar + i2_bar*l_bar^3*gamma^2 + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*k3_bar*k2_bar + i2_bar*k1_bar*k2_bar + l_bar^2*k1_bar*k2_bar - 2*i2_bar*c2_bar*l_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*c1_bar - 2*i2_bar*l_bar*k3_bar*k2_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2 - i2_bar*l_bar^2*gamma^2",
+            "2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar + i1_bar*i2_bar*l_bar^2*k3_bar + i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*l_bar^2*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i2_bar*l_bar^2*k1_bar + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar - 2*i1_bar*i2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*i2_bar*l_bar*rho2_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*k1_bar",
             "i1_bar*i2_bar",
         ];
         /// Their values, ascending in λ.
@@ -1333,8 +1333,8 @@ mod __lagrange_station_cable_counterweight {
                     + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
                     + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (-m1 * k - m2 * k + 2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2
-                        + tmp1 * m1 * m2))
+                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                        - m1 * k - m2 * k))
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1404,289 +1404,289 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let tmp0 = gamma.powi(4);
-            let tmp1 = gamma * gamma;
-            let tmp2 = gamma.powi(6);
-            let tmp3 = rho2_bar * rho2_bar;
-            let tmp4 = rho1_bar * rho1_bar;
-            let tmp5 = l_bar * l_bar;
+            let tmp0 = l_bar * l_bar;
+            let tmp1 = gamma.powi(4);
+            let tmp2 = gamma * gamma;
+            let tmp3 = gamma.powi(6);
+            let tmp4 = rho2_bar * rho2_bar;
+            let tmp5 = rho1_bar * rho1_bar;
             let tmp6 = l_bar.powi(3);
             let tmp7 = rho2_bar.powi(3);
             let tmp8 = rho1_bar.powi(3);
             [
-                -i1_bar * c2_bar * rho1_bar * rho2_bar * tmp0
-                    - i1_bar * c2_bar * rho1_bar * tmp0 - i1_bar * c2_bar * tmp1 * c1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp0 * c1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp2
-                    - i1_bar * rho1_bar * tmp3 * tmp2 - i1_bar * tmp4 * rho2_bar * tmp2
-                    - i1_bar * rho2_bar * tmp0 * c1_bar
-                    - i2_bar * c2_bar * rho1_bar * rho2_bar * tmp0
-                    - i2_bar * c2_bar * rho1_bar * tmp0 - i2_bar * c2_bar * tmp1 * c1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp0 * c1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp2
-                    - i2_bar * rho1_bar * tmp3 * tmp2 - i2_bar * tmp4 * rho2_bar * tmp2
-                    - i2_bar * rho2_bar * tmp0 * c1_bar
-                    + 3f64 * c2_bar * tmp5 * rho1_bar * rho2_bar * tmp0
-                    + 3f64 * c2_bar * tmp5 * rho1_bar * tmp0
-                    + 3f64 * c2_bar * tmp5 * tmp1 * c1_bar
-                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp0 * c1_bar
-                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp2
-                    + 3f64 * tmp5 * rho1_bar * tmp3 * tmp2
-                    + 3f64 * tmp5 * tmp4 * rho2_bar * tmp2
-                    + 3f64 * tmp5 * rho2_bar * tmp0 * c1_bar
-                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k_bar
-                    + i1_bar * c2_bar * rho1_bar * tmp1 * k_bar
+                3f64 * c2_bar * tmp0 * rho1_bar * rho2_bar * tmp1
+                    + 3f64 * c2_bar * tmp0 * rho1_bar * tmp1
+                    + 3f64 * c2_bar * tmp0 * tmp2 * c1_bar
+                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp1 * c1_bar
+                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp3
+                    + 3f64 * tmp0 * rho1_bar * tmp4 * tmp3
+                    + 3f64 * tmp0 * tmp5 * rho2_bar * tmp3
+                    + 3f64 * tmp0 * rho2_bar * tmp1 * c1_bar
+                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k_bar
+                    + i1_bar * c2_bar * rho1_bar * tmp2 * k_bar
                     + i1_bar * c2_bar * k_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp0 * k_bar
-                    + i1_bar * rho1_bar * tmp3 * tmp0 * k_bar
-                    + i1_bar * tmp4 * rho2_bar * tmp0 * k_bar
-                    + i1_bar * rho2_bar * tmp1 * k_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k_bar
-                    + i2_bar * c2_bar * rho1_bar * tmp1 * k_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar
+                    + i1_bar * rho1_bar * tmp4 * tmp1 * k_bar
+                    + i1_bar * tmp5 * rho2_bar * tmp1 * k_bar
+                    + i1_bar * rho2_bar * tmp2 * k_bar * c1_bar
+                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k_bar
+                    + i2_bar * c2_bar * rho1_bar * tmp2 * k_bar
                     + i2_bar * c2_bar * k_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp0 * k_bar
-                    + i2_bar * rho1_bar * tmp3 * tmp0 * k_bar
-                    + i2_bar * tmp4 * rho2_bar * tmp0 * k_bar
-                    + i2_bar * rho2_bar * tmp1 * k_bar * c1_bar
-                    + c2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar
-                    + c2_bar * tmp5 * rho1_bar * tmp1 * k_bar
-                    + c2_bar * tmp5 * k_bar * c1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * c1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp0 * k_bar
-                    + tmp5 * rho1_bar * tmp3 * tmp0 * k_bar
-                    + tmp5 * tmp4 * rho2_bar * tmp0 * k_bar
-                    + tmp5 * rho2_bar * tmp1 * k_bar * c1_bar,
-                -i1_bar * c2_bar * tmp1 * k1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp0 * k1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp0 * k2_bar
-                    - i1_bar * rho1_bar * tmp0 * k2_bar
-                    - i1_bar * rho2_bar * tmp0 * k1_bar - i1_bar * tmp1 * k2_bar * c1_bar
-                    - i2_bar * c2_bar * tmp1 * k1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp0 * k1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp0 * k2_bar
-                    - i2_bar * rho1_bar * tmp0 * k2_bar
-                    - i2_bar * rho2_bar * tmp0 * k1_bar - i2_bar * tmp1 * k2_bar * c1_bar
-                    + 3f64 * c2_bar * tmp5 * tmp1 * k1_bar
-                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp0 * k1_bar
-                    + 3f64 * tmp5 * rho1_bar * rho2_bar * tmp0 * k2_bar
-                    + 3f64 * tmp5 * rho1_bar * tmp0 * k2_bar
-                    + 3f64 * tmp5 * rho2_bar * tmp0 * k1_bar
-                    + 3f64 * tmp5 * tmp1 * k2_bar * c1_bar
-                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * c2_bar * rho1_bar * tmp1 * k3_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar
+                    + i2_bar * rho1_bar * tmp4 * tmp1 * k_bar
+                    + i2_bar * tmp5 * rho2_bar * tmp1 * k_bar
+                    + i2_bar * rho2_bar * tmp2 * k_bar * c1_bar
+                    + c2_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar
+                    + c2_bar * tmp0 * rho1_bar * tmp2 * k_bar
+                    + c2_bar * tmp0 * k_bar * c1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar * c1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp1 * k_bar
+                    + tmp0 * rho1_bar * tmp4 * tmp1 * k_bar
+                    + tmp0 * tmp5 * rho2_bar * tmp1 * k_bar
+                    + tmp0 * rho2_bar * tmp2 * k_bar * c1_bar
+                    - i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1
+                    - i1_bar * c2_bar * rho1_bar * tmp1 - i1_bar * c2_bar * tmp2 * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp1 * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp3
+                    - i1_bar * rho1_bar * tmp4 * tmp3 - i1_bar * tmp5 * rho2_bar * tmp3
+                    - i1_bar * rho2_bar * tmp1 * c1_bar
+                    - i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1
+                    - i2_bar * c2_bar * rho1_bar * tmp1 - i2_bar * c2_bar * tmp2 * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp1 * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp3
+                    - i2_bar * rho1_bar * tmp4 * tmp3 - i2_bar * tmp5 * rho2_bar * tmp3
+                    - i2_bar * rho2_bar * tmp1 * c1_bar,
+                3f64 * c2_bar * tmp0 * tmp2 * k1_bar
+                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp1 * k1_bar
+                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp1 * k2_bar
+                    + 3f64 * tmp0 * rho1_bar * tmp1 * k2_bar
+                    + 3f64 * tmp0 * rho2_bar * tmp1 * k1_bar
+                    + 3f64 * tmp0 * tmp2 * k2_bar * c1_bar
+                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * c2_bar * rho1_bar * tmp2 * k3_bar
                     + i1_bar * c2_bar * k_bar * k1_bar
                     + i1_bar * c2_bar * k3_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp0 * k3_bar
-                    + i1_bar * rho1_bar * tmp3 * tmp0 * k3_bar
-                    + i1_bar * rho1_bar * tmp1 * k_bar * k2_bar
-                    + i1_bar * tmp4 * rho2_bar * tmp0 * k3_bar
-                    + i1_bar * rho2_bar * tmp1 * k_bar * k1_bar
-                    + i1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * rho1_bar * tmp4 * tmp1 * k3_bar
+                    + i1_bar * rho1_bar * tmp2 * k_bar * k2_bar
+                    + i1_bar * tmp5 * rho2_bar * tmp1 * k3_bar
+                    + i1_bar * rho2_bar * tmp2 * k_bar * k1_bar
+                    + i1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
                     + i1_bar * k_bar * k2_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + i2_bar * c2_bar * rho1_bar * tmp1 * k3_bar
+                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    + i2_bar * c2_bar * rho1_bar * tmp2 * k3_bar
                     + i2_bar * c2_bar * k_bar * k1_bar
                     + i2_bar * c2_bar * k3_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp0 * k3_bar
-                    + i2_bar * rho1_bar * tmp3 * tmp0 * k3_bar
-                    + i2_bar * rho1_bar * tmp1 * k_bar * k2_bar
-                    + i2_bar * tmp4 * rho2_bar * tmp0 * k3_bar
-                    + i2_bar * rho2_bar * tmp1 * k_bar * k1_bar
-                    + i2_bar * rho2_bar * tmp1 * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k2_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + i2_bar * rho1_bar * tmp4 * tmp1 * k3_bar
+                    + i2_bar * rho1_bar * tmp2 * k_bar * k2_bar
+                    + i2_bar * tmp5 * rho2_bar * tmp1 * k3_bar
+                    + i2_bar * rho2_bar * tmp2 * k_bar * k1_bar
+                    + i2_bar * rho2_bar * tmp2 * k3_bar * c1_bar
                     + i2_bar * k_bar * k2_bar * c1_bar
-                    + c2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + c2_bar * tmp5 * rho1_bar * tmp1 * k3_bar
-                    + c2_bar * tmp5 * k_bar * k1_bar + c2_bar * tmp5 * k3_bar * c1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * k1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k_bar * k2_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar * c1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp0 * k3_bar
-                    + tmp5 * rho1_bar * tmp3 * tmp0 * k3_bar
-                    + tmp5 * rho1_bar * tmp1 * k_bar * k2_bar
-                    + tmp5 * tmp4 * rho2_bar * tmp0 * k3_bar
-                    + tmp5 * rho2_bar * tmp1 * k_bar * k1_bar
-                    + tmp5 * rho2_bar * tmp1 * k3_bar * c1_bar
-                    + tmp5 * k_bar * k2_bar * c1_bar,
-                -(2f64 * i1_bar * rho2_bar * tmp1 * k3_bar * k2_bar)
+                    + c2_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    + c2_bar * tmp0 * rho1_bar * tmp2 * k3_bar
+                    + c2_bar * tmp0 * k_bar * k1_bar + c2_bar * tmp0 * k3_bar * c1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar * k1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar * k2_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp1 * k3_bar
+                    + tmp0 * rho1_bar * tmp4 * tmp1 * k3_bar
+                    + tmp0 * rho1_bar * tmp2 * k_bar * k2_bar
+                    + tmp0 * tmp5 * rho2_bar * tmp1 * k3_bar
+                    + tmp0 * rho2_bar * tmp2 * k_bar * k1_bar
+                    + tmp0 * rho2_bar * tmp2 * k3_bar * c1_bar
+                    + tmp0 * k_bar * k2_bar * c1_bar - i1_bar * c2_bar * tmp2 * k1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
+                    - i1_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
+                    - i1_bar * rho1_bar * tmp1 * k2_bar
+                    - i1_bar * rho2_bar * tmp1 * k1_bar - i1_bar * tmp2 * k2_bar * c1_bar
+                    - i2_bar * c2_bar * tmp2 * k1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
+                    - i2_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
+                    - i2_bar * rho1_bar * tmp1 * k2_bar
+                    - i2_bar * rho2_bar * tmp1 * k1_bar
+                    - i2_bar * tmp2 * k2_bar * c1_bar,
+                2f64 * i1_bar * c2_bar * rho2_bar * k_bar
+                    + 2f64 * i1_bar * c2_bar * tmp4 * tmp2
+                    + 2f64 * i1_bar * c2_bar * tmp2
+                    + 2f64 * i1_bar * l_bar * rho2_bar * tmp1
+                    + 2f64 * i1_bar * l_bar * tmp4 * tmp1
+                    + 2f64 * i1_bar * tmp4 * tmp2 * c1_bar
+                    + 2f64 * i2_bar * c2_bar * rho2_bar * k_bar
+                    + 2f64 * i2_bar * c2_bar * tmp4 * tmp2
+                    + 2f64 * i2_bar * c2_bar * tmp2
+                    + 2f64 * i2_bar * l_bar * rho2_bar * tmp1
+                    + 2f64 * i2_bar * l_bar * tmp4 * tmp1
+                    + 2f64 * i2_bar * tmp4 * tmp2 * c1_bar
+                    + 3f64 * i2_bar * c2_bar * tmp0 * tmp2
+                    + 3f64 * i2_bar * tmp0 * tmp2 * c1_bar + 3f64 * i2_bar * tmp6 * tmp1
+                    + 3f64 * tmp0 * tmp2 * k1_bar * k2_bar
+                    + 4f64 * i1_bar * c2_bar * rho2_bar * tmp2
+                    + 4f64 * i2_bar * c2_bar * rho2_bar * tmp2
+                    + i1_bar * i2_bar * c2_bar * k_bar
+                    + i1_bar * i2_bar * l_bar * tmp2 * k_bar + i1_bar * i2_bar * tmp1
+                    + i1_bar * i2_bar * k_bar * c1_bar
+                    + i1_bar * c2_bar * l_bar * rho2_bar * tmp2
+                    + i1_bar * c2_bar * l_bar * tmp2 + i1_bar * c2_bar * tmp4 * k_bar
+                    + i1_bar * c2_bar * k_bar + i1_bar * c2_bar * k3_bar * k1_bar
+                    + i1_bar * c2_bar * c1_bar + i1_bar * l_bar * rho2_bar * tmp2 * k_bar
+                    + i1_bar * l_bar * rho2_bar * tmp2 * k3_bar * k1_bar
+                    + i1_bar * l_bar * rho2_bar * tmp2 * k3_bar * k2_bar
+                    + i1_bar * l_bar * rho2_bar * tmp2 * c1_bar
+                    + i1_bar * l_bar * tmp4 * tmp2 * k_bar
+                    + i1_bar * l_bar * tmp2 * k3_bar * k2_bar
+                    + i1_bar * tmp0 * rho2_bar * tmp1 + i1_bar * tmp4 * k_bar * c1_bar
+                    + i1_bar * k_bar * k1_bar * k2_bar
+                    + i1_bar * k3_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp0 * k_bar
+                    + i2_bar * c2_bar * tmp4 * k_bar + i2_bar * c2_bar * k_bar
+                    + i2_bar * c2_bar * k3_bar * k1_bar + i2_bar * c2_bar * c1_bar
+                    + i2_bar * l_bar * rho2_bar * tmp2 * k_bar
+                    + i2_bar * l_bar * rho2_bar * tmp2 * k3_bar * k1_bar
+                    + i2_bar * l_bar * rho2_bar * tmp2 * k3_bar * k2_bar
+                    + i2_bar * l_bar * tmp4 * tmp2 * k_bar
+                    + i2_bar * l_bar * tmp2 * k3_bar * k2_bar
+                    + i2_bar * tmp0 * k_bar * c1_bar + i2_bar * tmp6 * tmp2 * k_bar
+                    + i2_bar * tmp4 * k_bar * c1_bar + i2_bar * k_bar * k1_bar * k2_bar
+                    + i2_bar * k3_bar * k2_bar * c1_bar + c2_bar * tmp0 * k3_bar * k1_bar
+                    + c2_bar * tmp0 * c1_bar + c2_bar * tmp6 * rho2_bar * tmp2
+                    + c2_bar * tmp6 * tmp2 + tmp0 * k_bar * k1_bar * k2_bar
+                    + tmp0 * k3_bar * k2_bar * c1_bar
+                    + tmp6 * rho2_bar * tmp2 * k3_bar * k1_bar
+                    + tmp6 * rho2_bar * tmp2 * k3_bar * k2_bar
+                    + tmp6 * rho2_bar * tmp2 * c1_bar + tmp6 * tmp2 * k3_bar * k2_bar
+                    + l_bar.powi(4) * rho2_bar * tmp1
+                    - 2f64 * i1_bar * rho2_bar * tmp2 * k3_bar * k2_bar
                     - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar * k_bar
                     - 2f64 * i2_bar * c2_bar * l_bar * k_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * c1_bar
-                    - 2f64 * i2_bar * tmp5 * rho2_bar * tmp1 * k_bar
-                    - 2f64 * i2_bar * rho2_bar * tmp1 * k3_bar * k2_bar
-                    - 2f64 * c2_bar * tmp5 * rho2_bar * tmp1
-                    - 2f64 * tmp5 * rho2_bar * tmp1 * k3_bar * k2_bar
-                    - 3f64 * i2_bar * tmp5 * tmp0
-                    - 5f64 * i2_bar * c2_bar * l_bar * rho2_bar * tmp1
-                    - 5f64 * i2_bar * c2_bar * l_bar * tmp1
-                    - 5f64 * i2_bar * l_bar * rho2_bar * tmp1 * c1_bar
-                    - 5f64 * i2_bar * tmp5 * rho2_bar * tmp0
-                    - i1_bar * i2_bar * c2_bar * tmp1 - i1_bar * i2_bar * l_bar * tmp0
-                    - i1_bar * i2_bar * tmp1 * k_bar - i1_bar * i2_bar * tmp1 * c1_bar
-                    - i1_bar * tmp3 * tmp1 * k3_bar * k1_bar
-                    - i1_bar * tmp3 * tmp1 * k3_bar * k2_bar
-                    - i1_bar * tmp1 * k3_bar * k2_bar - i1_bar * tmp1 * k1_bar * k2_bar
-                    - i2_bar * tmp5 * tmp1 * k_bar
-                    - i2_bar * tmp3 * tmp1 * k3_bar * k1_bar
-                    - i2_bar * tmp3 * tmp1 * k3_bar * k2_bar
-                    - i2_bar * tmp1 * k3_bar * k2_bar - i2_bar * tmp1 * k1_bar * k2_bar
-                    - c2_bar * tmp5 * tmp3 * tmp1 - c2_bar * tmp5 * tmp1
-                    - tmp5 * tmp3 * tmp1 * k3_bar * k1_bar
-                    - tmp5 * tmp3 * tmp1 * k3_bar * k2_bar - tmp5 * tmp3 * tmp1 * c1_bar
-                    - tmp5 * tmp1 * k3_bar * k2_bar - tmp6 * rho2_bar * tmp0
-                    - tmp6 * tmp3 * tmp0 + 2f64 * i1_bar * c2_bar * rho2_bar * k_bar
-                    + 2f64 * i1_bar * c2_bar * tmp3 * tmp1
-                    + 2f64 * i1_bar * c2_bar * tmp1
-                    + 2f64 * i1_bar * l_bar * rho2_bar * tmp0
-                    + 2f64 * i1_bar * l_bar * tmp3 * tmp0
-                    + 2f64 * i1_bar * tmp3 * tmp1 * c1_bar
-                    + 2f64 * i2_bar * c2_bar * rho2_bar * k_bar
-                    + 2f64 * i2_bar * c2_bar * tmp3 * tmp1
-                    + 2f64 * i2_bar * c2_bar * tmp1
-                    + 2f64 * i2_bar * l_bar * rho2_bar * tmp0
-                    + 2f64 * i2_bar * l_bar * tmp3 * tmp0
-                    + 2f64 * i2_bar * tmp3 * tmp1 * c1_bar
-                    + 3f64 * i2_bar * c2_bar * tmp5 * tmp1
-                    + 3f64 * i2_bar * tmp5 * tmp1 * c1_bar + 3f64 * i2_bar * tmp6 * tmp0
-                    + 3f64 * tmp5 * tmp1 * k1_bar * k2_bar
-                    + 4f64 * i1_bar * c2_bar * rho2_bar * tmp1
-                    + 4f64 * i2_bar * c2_bar * rho2_bar * tmp1
-                    + i1_bar * i2_bar * c2_bar * k_bar
-                    + i1_bar * i2_bar * l_bar * tmp1 * k_bar + i1_bar * i2_bar * tmp0
-                    + i1_bar * i2_bar * k_bar * c1_bar
-                    + i1_bar * c2_bar * l_bar * rho2_bar * tmp1
-                    + i1_bar * c2_bar * l_bar * tmp1 + i1_bar * c2_bar * tmp3 * k_bar
-                    + i1_bar * c2_bar * k_bar + i1_bar * c2_bar * k3_bar * k1_bar
-                    + i1_bar * c2_bar * c1_bar + i1_bar * l_bar * rho2_bar * tmp1 * k_bar
-                    + i1_bar * l_bar * rho2_bar * tmp1 * k3_bar * k1_bar
-                    + i1_bar * l_bar * rho2_bar * tmp1 * k3_bar * k2_bar
-                    + i1_bar * l_bar * rho2_bar * tmp1 * c1_bar
-                    + i1_bar * l_bar * tmp3 * tmp1 * k_bar
-                    + i1_bar * l_bar * tmp1 * k3_bar * k2_bar
-                    + i1_bar * tmp5 * rho2_bar * tmp0 + i1_bar * tmp3 * k_bar * c1_bar
-                    + i1_bar * k_bar * k1_bar * k2_bar
-                    + i1_bar * k3_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp5 * k_bar
-                    + i2_bar * c2_bar * tmp3 * k_bar + i2_bar * c2_bar * k_bar
-                    + i2_bar * c2_bar * k3_bar * k1_bar + i2_bar * c2_bar * c1_bar
-                    + i2_bar * l_bar * rho2_bar * tmp1 * k_bar
-                    + i2_bar * l_bar * rho2_bar * tmp1 * k3_bar * k1_bar
-                    + i2_bar * l_bar * rho2_bar * tmp1 * k3_bar * k2_bar
-                    + i2_bar * l_bar * tmp3 * tmp1 * k_bar
-                    + i2_bar * l_bar * tmp1 * k3_bar * k2_bar
-                    + i2_bar * tmp5 * k_bar * c1_bar + i2_bar * tmp6 * tmp1 * k_bar
-                    + i2_bar * tmp3 * k_bar * c1_bar + i2_bar * k_bar * k1_bar * k2_bar
-                    + i2_bar * k3_bar * k2_bar * c1_bar + c2_bar * tmp5 * k3_bar * k1_bar
-                    + c2_bar * tmp5 * c1_bar + c2_bar * tmp6 * rho2_bar * tmp1
-                    + c2_bar * tmp6 * tmp1 + tmp5 * k_bar * k1_bar * k2_bar
-                    + tmp5 * k3_bar * k2_bar * c1_bar
-                    + tmp6 * rho2_bar * tmp1 * k3_bar * k1_bar
-                    + tmp6 * rho2_bar * tmp1 * k3_bar * k2_bar
-                    + tmp6 * rho2_bar * tmp1 * c1_bar + tmp6 * tmp1 * k3_bar * k2_bar
-                    + l_bar.powi(4) * rho2_bar * tmp0,
-                -(2f64 * i1_bar * c2_bar * l_bar * rho1_bar * k3_bar)
-                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * tmp3 * tmp1 * k3_bar
+                    - 2f64 * i2_bar * tmp0 * rho2_bar * tmp2 * k_bar
+                    - 2f64 * i2_bar * rho2_bar * tmp2 * k3_bar * k2_bar
+                    - 2f64 * c2_bar * tmp0 * rho2_bar * tmp2
+                    - 2f64 * tmp0 * rho2_bar * tmp2 * k3_bar * k2_bar
+                    - 3f64 * i2_bar * tmp0 * tmp1
+                    - 5f64 * i2_bar * c2_bar * l_bar * rho2_bar * tmp2
+                    - 5f64 * i2_bar * c2_bar * l_bar * tmp2
+                    - 5f64 * i2_bar * l_bar * rho2_bar * tmp2 * c1_bar
+                    - 5f64 * i2_bar * tmp0 * rho2_bar * tmp1
+                    - i1_bar * i2_bar * c2_bar * tmp2 - i1_bar * i2_bar * l_bar * tmp1
+                    - i1_bar * i2_bar * tmp2 * k_bar - i1_bar * i2_bar * tmp2 * c1_bar
+                    - i1_bar * tmp4 * tmp2 * k3_bar * k1_bar
+                    - i1_bar * tmp4 * tmp2 * k3_bar * k2_bar
+                    - i1_bar * tmp2 * k3_bar * k2_bar - i1_bar * tmp2 * k1_bar * k2_bar
+                    - i2_bar * tmp0 * tmp2 * k_bar
+                    - i2_bar * tmp4 * tmp2 * k3_bar * k1_bar
+                    - i2_bar * tmp4 * tmp2 * k3_bar * k2_bar
+                    - i2_bar * tmp2 * k3_bar * k2_bar - i2_bar * tmp2 * k1_bar * k2_bar
+                    - c2_bar * tmp0 * tmp4 * tmp2 - c2_bar * tmp0 * tmp2
+                    - tmp0 * tmp4 * tmp2 * k3_bar * k1_bar
+                    - tmp0 * tmp4 * tmp2 * k3_bar * k2_bar - tmp0 * tmp4 * tmp2 * c1_bar
+                    - tmp0 * tmp2 * k3_bar * k2_bar - tmp6 * rho2_bar * tmp1
+                    - tmp6 * tmp4 * tmp1,
+                2f64 * i1_bar * tmp5 * tmp4 * tmp2 * k3_bar
+                    + 2f64 * i2_bar * tmp5 * tmp4 * tmp2 * k3_bar
+                    + 3f64 * i1_bar * tmp0 * tmp2 * k2_bar
+                    + 3f64 * i1_bar * tmp5 * tmp2 * k2_bar
+                    + 3f64 * i1_bar * tmp4 * tmp2 * k1_bar
+                    + 3f64 * i2_bar * tmp0 * tmp2 * k1_bar
+                    + 3f64 * i2_bar * tmp5 * tmp2 * k2_bar
+                    + 3f64 * i2_bar * tmp4 * tmp2 * k1_bar
+                    + i1_bar * i2_bar * c2_bar * k3_bar
+                    + i1_bar * i2_bar * rho1_bar * tmp2 * k3_bar
+                    + i1_bar * i2_bar * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * i2_bar * k_bar * k1_bar + i1_bar * i2_bar * k_bar * k2_bar
+                    + i1_bar * i2_bar * k3_bar * c1_bar + i1_bar * c2_bar * tmp0 * k3_bar
+                    + i1_bar * c2_bar * tmp5 * k3_bar + i1_bar * c2_bar * k1_bar
+                    + i1_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * tmp0 * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * tmp0 * k_bar * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k1_bar
+                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k2_bar
+                    + i1_bar * rho1_bar * tmp4 * tmp2 * k3_bar
+                    + i1_bar * rho1_bar * tmp7 * tmp2 * k3_bar
+                    + i1_bar * rho1_bar * tmp2 * k2_bar
+                    + i1_bar * tmp5 * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * tmp5 * k_bar * k2_bar
+                    + i1_bar * tmp8 * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * rho2_bar * tmp2 * k1_bar + i1_bar * tmp4 * k_bar * k1_bar
+                    + i1_bar * tmp4 * k3_bar * c1_bar + i1_bar * k3_bar * k1_bar * k2_bar
+                    + i1_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp5 * k3_bar
+                    + i2_bar * c2_bar * k1_bar
+                    + i2_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    + i2_bar * tmp0 * rho1_bar * tmp2 * k3_bar
+                    + i2_bar * tmp0 * k_bar * k1_bar + i2_bar * tmp0 * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k1_bar
+                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k2_bar
+                    + i2_bar * rho1_bar * tmp4 * tmp2 * k3_bar
+                    + i2_bar * rho1_bar * tmp7 * tmp2 * k3_bar
+                    + i2_bar * rho1_bar * tmp2 * k2_bar
+                    + i2_bar * tmp5 * rho2_bar * tmp2 * k3_bar
+                    + i2_bar * tmp5 * k_bar * k2_bar
+                    + i2_bar * tmp8 * rho2_bar * tmp2 * k3_bar
+                    + i2_bar * rho2_bar * tmp2 * k1_bar + i2_bar * tmp4 * k_bar * k1_bar
+                    + i2_bar * tmp4 * k3_bar * c1_bar + i2_bar * k3_bar * k1_bar * k2_bar
+                    + i2_bar * k2_bar * c1_bar + c2_bar * tmp0 * k1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k1_bar
+                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k2_bar
+                    + tmp0 * rho1_bar * tmp2 * k2_bar + tmp0 * rho2_bar * tmp2 * k1_bar
+                    + tmp0 * k3_bar * k1_bar * k2_bar + tmp0 * k2_bar * c1_bar
+                    - 2f64 * i1_bar * c2_bar * l_bar * rho1_bar * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * tmp4 * tmp2 * k3_bar
                     - 2f64 * i1_bar * l_bar * rho1_bar * k_bar * k2_bar
-                    - 2f64 * i1_bar * l_bar * tmp4 * rho2_bar * tmp1 * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar * tmp3 * tmp1 * k3_bar
-                    - 2f64 * i2_bar * l_bar * tmp4 * rho2_bar * tmp1 * k3_bar
+                    - 2f64 * i1_bar * l_bar * tmp5 * rho2_bar * tmp2 * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar * tmp4 * tmp2 * k3_bar
+                    - 2f64 * i2_bar * l_bar * tmp5 * rho2_bar * tmp2 * k3_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * k1_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * c1_bar
-                    - 6f64 * i1_bar * l_bar * rho1_bar * tmp1 * k2_bar
-                    - 6f64 * i2_bar * l_bar * rho2_bar * tmp1 * k1_bar
-                    - i1_bar * i2_bar * tmp1 * k1_bar - i1_bar * i2_bar * tmp1 * k2_bar
-                    + 2f64 * i1_bar * tmp4 * tmp3 * tmp1 * k3_bar
-                    + 2f64 * i2_bar * tmp4 * tmp3 * tmp1 * k3_bar
-                    + 3f64 * i1_bar * tmp5 * tmp1 * k2_bar
-                    + 3f64 * i1_bar * tmp4 * tmp1 * k2_bar
-                    + 3f64 * i1_bar * tmp3 * tmp1 * k1_bar
-                    + 3f64 * i2_bar * tmp5 * tmp1 * k1_bar
-                    + 3f64 * i2_bar * tmp4 * tmp1 * k2_bar
-                    + 3f64 * i2_bar * tmp3 * tmp1 * k1_bar
-                    + i1_bar * i2_bar * c2_bar * k3_bar
-                    + i1_bar * i2_bar * rho1_bar * tmp1 * k3_bar
-                    + i1_bar * i2_bar * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * i2_bar * k_bar * k1_bar + i1_bar * i2_bar * k_bar * k2_bar
-                    + i1_bar * i2_bar * k3_bar * c1_bar + i1_bar * c2_bar * tmp5 * k3_bar
-                    + i1_bar * c2_bar * tmp4 * k3_bar + i1_bar * c2_bar * k1_bar
-                    + i1_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * tmp5 * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * tmp5 * k_bar * k2_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
-                    + i1_bar * rho1_bar * tmp3 * tmp1 * k3_bar
-                    + i1_bar * rho1_bar * tmp7 * tmp1 * k3_bar
-                    + i1_bar * rho1_bar * tmp1 * k2_bar
-                    + i1_bar * tmp4 * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * tmp4 * k_bar * k2_bar
-                    + i1_bar * tmp8 * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * rho2_bar * tmp1 * k1_bar + i1_bar * tmp3 * k_bar * k1_bar
-                    + i1_bar * tmp3 * k3_bar * c1_bar + i1_bar * k3_bar * k1_bar * k2_bar
-                    + i1_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp4 * k3_bar
-                    + i2_bar * c2_bar * k1_bar
-                    + i2_bar * tmp5 * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + i2_bar * tmp5 * rho1_bar * tmp1 * k3_bar
-                    + i2_bar * tmp5 * k_bar * k1_bar + i2_bar * tmp5 * k3_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
-                    + i2_bar * rho1_bar * tmp3 * tmp1 * k3_bar
-                    + i2_bar * rho1_bar * tmp7 * tmp1 * k3_bar
-                    + i2_bar * rho1_bar * tmp1 * k2_bar
-                    + i2_bar * tmp4 * rho2_bar * tmp1 * k3_bar
-                    + i2_bar * tmp4 * k_bar * k2_bar
-                    + i2_bar * tmp8 * rho2_bar * tmp1 * k3_bar
-                    + i2_bar * rho2_bar * tmp1 * k1_bar + i2_bar * tmp3 * k_bar * k1_bar
-                    + i2_bar * tmp3 * k3_bar * c1_bar + i2_bar * k3_bar * k1_bar * k2_bar
-                    + i2_bar * k2_bar * c1_bar + c2_bar * tmp5 * k1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k1_bar
-                    + tmp5 * rho1_bar * rho2_bar * tmp1 * k2_bar
-                    + tmp5 * rho1_bar * tmp1 * k2_bar + tmp5 * rho2_bar * tmp1 * k1_bar
-                    + tmp5 * k3_bar * k1_bar * k2_bar + tmp5 * k2_bar * c1_bar,
-                -(2f64 * i2_bar * c2_bar * l_bar)
+                    - 6f64 * i1_bar * l_bar * rho1_bar * tmp2 * k2_bar
+                    - 6f64 * i2_bar * l_bar * rho2_bar * tmp2 * k1_bar
+                    - i1_bar * i2_bar * tmp2 * k1_bar - i1_bar * i2_bar * tmp2 * k2_bar,
+                2f64 * i1_bar * i2_bar * tmp2 + 2f64 * i1_bar * c2_bar * rho2_bar
+                    + 2f64 * i1_bar * rho2_bar * k3_bar * k2_bar
+                    + 2f64 * i2_bar * c2_bar * rho2_bar
+                    + 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar
+                    + i1_bar * i2_bar * c2_bar + i1_bar * i2_bar * l_bar * tmp2
+                    + i1_bar * i2_bar * k_bar + i1_bar * i2_bar * k3_bar * k1_bar
+                    + i1_bar * i2_bar * k3_bar * k2_bar + i1_bar * i2_bar * c1_bar
+                    + i1_bar * c2_bar + i1_bar * c2_bar * tmp4
+                    + i1_bar * l_bar * rho2_bar * tmp2 + i1_bar * l_bar * tmp4 * tmp2
+                    + i1_bar * tmp4 * k3_bar * k1_bar + i1_bar * tmp4 * k3_bar * k2_bar
+                    + i1_bar * tmp4 * c1_bar + i1_bar * k3_bar * k2_bar
+                    + i1_bar * k1_bar * k2_bar + i2_bar * c2_bar + i2_bar * c2_bar * tmp0
+                    + i2_bar * c2_bar * tmp4 + i2_bar * l_bar * rho2_bar * tmp2
+                    + i2_bar * l_bar * tmp4 * tmp2 + i2_bar * tmp0 * k3_bar * k1_bar
+                    + i2_bar * tmp0 * k3_bar * k2_bar + i2_bar * tmp0 * c1_bar
+                    + i2_bar * tmp6 * tmp2 + i2_bar * tmp4 * k3_bar * k1_bar
+                    + i2_bar * tmp4 * k3_bar * k2_bar + i2_bar * tmp4 * c1_bar
+                    + i2_bar * k3_bar * k2_bar + i2_bar * k1_bar * k2_bar
+                    + tmp0 * k1_bar * k2_bar - 2f64 * i2_bar * c2_bar * l_bar
                     - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k1_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k2_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * c1_bar
                     - 2f64 * i2_bar * l_bar * k3_bar * k2_bar
-                    - 2f64 * i2_bar * tmp5 * rho2_bar * tmp1 - i2_bar * tmp5 * tmp1
-                    + 2f64 * i1_bar * i2_bar * tmp1 + 2f64 * i1_bar * c2_bar * rho2_bar
-                    + 2f64 * i1_bar * rho2_bar * k3_bar * k2_bar
-                    + 2f64 * i2_bar * c2_bar * rho2_bar
-                    + 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar
-                    + i1_bar * i2_bar * c2_bar + i1_bar * i2_bar * l_bar * tmp1
-                    + i1_bar * i2_bar * k_bar + i1_bar * i2_bar * k3_bar * k1_bar
-                    + i1_bar * i2_bar * k3_bar * k2_bar + i1_bar * i2_bar * c1_bar
-                    + i1_bar * c2_bar + i1_bar * c2_bar * tmp3
-                    + i1_bar * l_bar * rho2_bar * tmp1 + i1_bar * l_bar * tmp3 * tmp1
-                    + i1_bar * tmp3 * k3_bar * k1_bar + i1_bar * tmp3 * k3_bar * k2_bar
-                    + i1_bar * tmp3 * c1_bar + i1_bar * k3_bar * k2_bar
-                    + i1_bar * k1_bar * k2_bar + i2_bar * c2_bar + i2_bar * c2_bar * tmp5
-                    + i2_bar * c2_bar * tmp3 + i2_bar * l_bar * rho2_bar * tmp1
-                    + i2_bar * l_bar * tmp3 * tmp1 + i2_bar * tmp5 * k3_bar * k1_bar
-                    + i2_bar * tmp5 * k3_bar * k2_bar + i2_bar * tmp5 * c1_bar
-                    + i2_bar * tmp6 * tmp1 + i2_bar * tmp3 * k3_bar * k1_bar
-                    + i2_bar * tmp3 * k3_bar * k2_bar + i2_bar * tmp3 * c1_bar
-                    + i2_bar * k3_bar * k2_bar + i2_bar * k1_bar * k2_bar
-                    + tmp5 * k1_bar * k2_bar,
-                -(2f64 * i1_bar * i2_bar * l_bar * rho1_bar * k3_bar)
+                    - 2f64 * i2_bar * tmp0 * rho2_bar * tmp2 - i2_bar * tmp0 * tmp2,
+                2f64 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar
+                    + i1_bar * i2_bar * tmp0 * k3_bar + i1_bar * i2_bar * tmp5 * k3_bar
+                    + i1_bar * i2_bar * tmp4 * k3_bar + i1_bar * i2_bar * k1_bar
+                    + i1_bar * i2_bar * k2_bar + i1_bar * tmp0 * k2_bar
+                    + i1_bar * tmp5 * k2_bar + i1_bar * tmp4 * k1_bar
+                    + i2_bar * tmp0 * k1_bar + i2_bar * tmp5 * k2_bar
+                    + i2_bar * tmp4 * k1_bar
+                    - 2f64 * i1_bar * i2_bar * l_bar * rho1_bar * k3_bar
                     - 2f64 * i1_bar * i2_bar * l_bar * rho2_bar * k3_bar
                     - 2f64 * i1_bar * l_bar * rho1_bar * k2_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k1_bar
-                    + 2f64 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar
-                    + i1_bar * i2_bar * tmp5 * k3_bar + i1_bar * i2_bar * tmp4 * k3_bar
-                    + i1_bar * i2_bar * tmp3 * k3_bar + i1_bar * i2_bar * k1_bar
-                    + i1_bar * i2_bar * k2_bar + i1_bar * tmp5 * k2_bar
-                    + i1_bar * tmp4 * k2_bar + i1_bar * tmp3 * k1_bar
-                    + i2_bar * tmp5 * k1_bar + i2_bar * tmp4 * k2_bar
-                    + i2_bar * tmp3 * k1_bar,
+                    - 2f64 * i2_bar * l_bar * rho2_bar * k1_bar,
                 i1_bar * i2_bar,
             ]
         }

@@ -319,9 +319,15 @@ pub fn canonical(expr: Expr) -> Expr {
     }
 }
 
-/// Numbers first, then by printed form (stable, and readable in snapshots).
-fn sort_key(expr: &Expr) -> (u8, String) {
-    (if matches!(expr, Expr::Number(_)) { 0 } else { 1 }, expr.to_string())
+/// Numbers first, then terms with a positive sign before those with a negative one (a sum
+/// reads `θ₁ − θ₂`, not `−θ₂ + θ₁`), then by printed form (stable, and readable in snapshots).
+fn sort_key(expr: &Expr) -> (u8, bool, String) {
+    // Factors are sorted first, so a product's number leads it.
+    let negative = match expr {
+        Expr::Mul(factors) => matches!(factors.first(), Some(Expr::Number(value)) if value.numerator() < 0),
+        _ => false,
+    };
+    (if matches!(expr, Expr::Number(_)) { 0 } else { 1 }, negative, expr.to_string())
 }
 
 pub fn is_zero(atom: &Atom) -> bool {

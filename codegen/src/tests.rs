@@ -210,6 +210,10 @@ fn angles_combine_and_expand_back_exactly() {
     let combined = crate::trig::combine_angles(&input, &is_parameter);
     let expected = -(&m1 + &m2) * &l * &l * sin(&c);
     assert!(combined == expected || (&combined - &expected).expand().is_zero() && combined.nterms() == 1, "{combined}");
+    // The numbers' common divisor comes out too: −3 m₁ c + 3 m₂ c = 3 (m₂ − m₁) c.
+    let input = (Atom::num(-3) * &m1 * sin(&c) + Atom::num(3) * &m2 * sin(&c)).expand();
+    let combined = crate::trig::combine_angles(&input, &is_parameter);
+    assert_eq!(combined, Atom::num(3) * (&m2 - &m1) * sin(&c), "{combined}");
     // Pseudo-random sums of products of sines and cosines of three angles and their sums:
     // combining never changes the value.
     let angles = [a.clone(), b.clone(), c.clone(), &a - &c];

@@ -192,14 +192,20 @@ fn combine_pairs(atoms: Vec<Atom>) -> Vec<Atom> {
             let partner = members[position + 1..].iter().chain(&members[..position]).find(|&&(index, first)| !first && !used[index] && index != first_index);
             let Some(&(second_index, _)) = partner else { continue };
             let (alpha, beta) = (&terms[first_index].coefficient, &terms[second_index].coefficient);
-            let (difference, sum) = (a - b, a + b);
+            let (difference, sum) = ((a - b).expand(), (a + b).expand());
+            // cos(−x) = cos x and sin(−x) = −sin x: the argument's sign taken out.
+            let cosine = |argument: &Atom| Cas::COS.call(&sign_split(argument).0);
+            let sine = |argument: &Atom| match sign_split(argument) {
+                (magnitude, true) => -Cas::SIN.call(&magnitude),
+                (magnitude, false) => Cas::SIN.call(&magnitude),
+            };
             let value = match (*cosine_family, alpha == beta, alpha == &-beta) {
                 // cos a cos b + sin a sin b = cos(a − b); with a minus, cos(a + b).
-                (true, true, _) => Cas::COS.call(&difference),
-                (true, _, true) => Cas::COS.call(&sum),
+                (true, true, _) => cosine(&difference),
+                (true, _, true) => cosine(&sum),
                 // sin a cos b + cos a sin b = sin(a + b); with a minus, sin(a − b).
-                (false, true, _) => Cas::SIN.call(&sum),
-                (false, _, true) => Cas::SIN.call(&difference),
+                (false, true, _) => sine(&sum),
+                (false, _, true) => sine(&difference),
                 _ => continue,
             };
             used[first_index] = true;
@@ -257,10 +263,37 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
         }
         // A sum of negative parts reads better with its sign outside: −(m₁ + m₂).
         let negative = parts.iter().all(|part| is_negative_number(part.coefficient.as_view()));
-        let sign = Atom::num(if negative { -1 } else { 1 });
-        let common_factor = Term { coefficient: sign.clone(), factors: common.clone() }.atom();
+        // And the numbers' greatest common divisor: 3 (k₂ − k₁), not (−3 k₁ + 3 k₂).
+        let coefficients: Option<Vec<lagrange_syntax::Rational>> = parts.iter().map(|part| rational(part.coefficient.as_view())).collect();
+        let (numerator, denominator) = coefficients.map_or((1, 1), |values| common_divisor(&values));
+        let sign = if negative { -1 } else { 1 };
+        let common_factor = Term { coefficient: Atom::num((sign * numerator, denominator)), factors: common.clone() }.atom();
         let sum = Atom::add_many(parts.iter().map(|part| part.atom() / &common_factor).collect::<Vec<_>>().iter());
         result.push(common_factor * sum * rest);
     }
     Atom::add_many(result.iter())
+}
+
+/// The greatest common divisor of rationals, `gcd(numerators) / lcm(denominators)`, as a
+/// numerator and a denominator (1 when they overflow).
+fn common_divisor(values: &[lagrange_syntax::Rational]) -> (i128, i128) {
+    fn gcd(a: i128, b: i128) -> i128 {
+        let (mut a, mut b) = (a.abs(), b.abs());
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    }
+    let mut numerator = 0i128;
+    let mut denominator = 1i128;
+    for value in values {
+        numerator = gcd(numerator, value.numerator());
+        let Some(lcm) = (denominator / gcd(denominator, value.denominator())).checked_mul(value.denominator()) else { return (1, 1) };
+        denominator = lcm;
+    }
+    if numerator == 0 {
+        (1, 1)
+    } else {
+        (numerator, denominator)
+    }
 }
