@@ -64,15 +64,15 @@ mod __lagrange_double_pendulum {
             let m2 = self.m2;
             let l1 = self.l1;
             let l2 = self.l2;
-            let tmp0 = (theta1 - theta2).cos() * m2 * l1 * l2;
+            let t_8f4694 = (theta1 - theta2).cos() * m2 * l1 * l2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 2,
                 2,
             >>::zeros();
             mass_matrix[(0, 0)] = (m1 + m2) * (l1 * l1);
-            mass_matrix[(0, 1)] = tmp0;
-            mass_matrix[(1, 0)] = tmp0;
+            mass_matrix[(0, 1)] = t_8f4694;
+            mass_matrix[(1, 0)] = t_8f4694;
             mass_matrix[(1, 1)] = m2 * (l2 * l2);
             mass_matrix
         }
@@ -95,27 +95,27 @@ mod __lagrange_double_pendulum {
             let l1 = self.l1;
             let l2 = self.l2;
             let g = self.g;
-            let tmp0 = m1 + m2;
-            let tmp1 = theta1 - theta2;
-            let tmp2 = tmp1.cos() * m2 * l1 * l2;
-            let tmp3 = tmp1.sin();
+            let m1_plus_m2 = m1 + m2;
+            let theta1_minus_theta2 = theta1 - theta2;
+            let t_8f4694 = theta1_minus_theta2.cos() * m2 * l1 * l2;
+            let sin_theta1_minus_theta2 = theta1_minus_theta2.sin();
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 2,
                 2,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp0 * (l1 * l1);
-            mass_matrix[(0, 1)] = tmp2;
-            mass_matrix[(1, 0)] = tmp2;
+            mass_matrix[(0, 0)] = m1_plus_m2 * (l1 * l1);
+            mass_matrix[(0, 1)] = t_8f4694;
+            mass_matrix[(1, 0)] = t_8f4694;
             mass_matrix[(1, 1)] = m2 * (l2 * l2);
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 2,
             >>::zeros();
-            forcing[0] = -tmp0 * l1 * g * theta1.sin()
-                - m2 * l1 * l2 * (theta2_dot * theta2_dot) * tmp3;
-            forcing[1] = m2 * l1 * l2 * (theta1_dot * theta1_dot) * tmp3
-                - m2 * l2 * g * theta2.sin();
+            forcing[0] = -m1_plus_m2 * l1 * g * theta1.sin()
+                - m2 * l1 * l2 * (theta2_dot * theta2_dot) * sin_theta1_minus_theta2;
+            forcing[1] = m2 * l1 * l2 * (theta1_dot * theta1_dot)
+                * sin_theta1_minus_theta2 - m2 * l2 * g * theta2.sin();
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -133,16 +133,19 @@ mod __lagrange_double_pendulum {
             let m2 = self.m2;
             let l1 = self.l1;
             let l2 = self.l2;
-            let tmp0 = theta1.cos();
-            let tmp1 = theta1.sin();
-            let tmp2 = l1 * l1;
-            let tmp3 = theta1_dot * theta1_dot;
+            let cos_theta1 = theta1.cos();
+            let sin_theta1 = theta1.sin();
+            let l1_sq = l1 * l1;
+            let theta1_dot_sq = theta1_dot * theta1_dot;
             0.5f64
-                * ((tmp0 * l1 * theta1_dot + theta2.cos() * l2 * theta2_dot)
-                    * (tmp0 * l1 * theta1_dot + theta2.cos() * l2 * theta2_dot)
-                    + (l1 * theta1_dot * tmp1 + l2 * theta2_dot * theta2.sin())
-                        * (l1 * theta1_dot * tmp1 + l2 * theta2_dot * theta2.sin())) * m2
-                + 0.5f64 * (tmp0 * tmp0 * tmp2 * tmp3 + tmp2 * tmp3 * (tmp1 * tmp1)) * m1
+                * ((cos_theta1 * l1 * theta1_dot + theta2.cos() * l2 * theta2_dot)
+                    * (cos_theta1 * l1 * theta1_dot + theta2.cos() * l2 * theta2_dot)
+                    + (l1 * theta1_dot * sin_theta1 + l2 * theta2_dot * theta2.sin())
+                        * (l1 * theta1_dot * sin_theta1
+                            + l2 * theta2_dot * theta2.sin())) * m2
+                + 0.5f64
+                    * (cos_theta1 * cos_theta1 * l1_sq * theta1_dot_sq
+                        + l1_sq * theta1_dot_sq * (sin_theta1 * sin_theta1)) * m1
         }
         fn potential_energy(
             &self,
@@ -157,8 +160,8 @@ mod __lagrange_double_pendulum {
             let l1 = self.l1;
             let l2 = self.l2;
             let g = self.g;
-            let tmp0 = theta1.cos();
-            (-tmp0 * l1 - theta2.cos() * l2) * m2 * g - tmp0 * m1 * l1 * g
+            let cos_theta1 = theta1.cos();
+            (-cos_theta1 * l1 - theta2.cos() * l2) * m2 * g - cos_theta1 * m1 * l1 * g
         }
         fn dissipation(
             &self,
@@ -212,16 +215,16 @@ mod __lagrange_double_pendulum {
             let m2 = self.m2;
             let l1 = self.l1;
             let l2 = self.l2;
-            let tmp0 = l1 * l1;
-            let tmp1 = m2 * l1 * l2;
+            let l1_sq = l1 * l1;
+            let m2_l1_l2 = m2 * l1 * l2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 2,
                 2,
             >>::zeros();
-            mass[(0, 0)] = m1 * tmp0 + m2 * tmp0;
-            mass[(0, 1)] = tmp1;
-            mass[(1, 0)] = tmp1;
+            mass[(0, 0)] = m1 * l1_sq + m2 * l1_sq;
+            mass[(0, 1)] = m2_l1_l2;
+            mass[(1, 0)] = m2_l1_l2;
             mass[(1, 1)] = m2 * (l2 * l2);
             mass
         }

@@ -86,93 +86,108 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let n0 = self.n0;
             let e = self.e;
-            let tmp0 = ell * ell;
-            let tmp1 = 2f64 * m_rod * (a * a) + 2f64 * m_rod * tmp0 + 2f64 * b_rod + b_b;
-            let tmp2 = n0 * n0;
-            let tmp3 = 2f64 * m_rod + m_b;
-            let tmp4 = 1f64 / tmp3;
-            let tmp5 = t.cos();
-            let tmp6 = (alpha - beta).cos();
-            let tmp7 = m_rod * m_rod;
-            let tmp8 = tmp5 * tmp5;
-            let tmp9 = e * e;
-            let tmp10 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b);
-            let tmp11 = alpha.cos();
-            let tmp12 = beta.cos();
-            let tmp13 = tmp3 * tmp7 * tmp0 * tmp2
-                / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b);
-            let tmp14 = m_rod * tmp0 + b_rod;
-            let tmp15 = tmp14 * tmp2;
-            let tmp16 = 2f64 * tmp6 * tmp7 * tmp0 * tmp2 / tmp3;
-            let tmp17 = 4f64 * tmp3 * tmp5 * e * tmp7 * tmp0 * tmp2
-                / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b);
-            let tmp18 = 4f64 * tmp3 * tmp8 * tmp9 * tmp7 * tmp0 * tmp2
-                / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b);
-            let tmp19 = 4f64 * tmp5 * e * tmp14 * tmp2;
-            let tmp20 = 4f64 * tmp8 * tmp9 * tmp14 * tmp2;
-            let tmp21 = 8f64 * tmp5 * tmp6 * e * tmp7 * tmp0 * tmp2 / tmp3;
-            let tmp22 = 8f64 * tmp8 * tmp6 * tmp9 * tmp7 * tmp0 * tmp2 / tmp3;
-            let tmp23 = -(2f64 * tmp7 * tmp0 * tmp2 / tmp3);
-            let tmp24 = -(4f64 * tmp3 * tmp5 * tmp6 * e * tmp7 * tmp0 * tmp2
-                / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b));
-            let tmp25 = -(4f64 * tmp3 * tmp8 * tmp6 * tmp9 * tmp7 * tmp0 * tmp2
-                / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b));
-            let tmp26 = -(8f64 * tmp5 * e * tmp7 * tmp0 * tmp2 / tmp3);
-            let tmp27 = -(8f64 * tmp8 * tmp9 * tmp7 * tmp0 * tmp2 / tmp3);
-            let tmp28 = -tmp3 * tmp6 * tmp7 * tmp0 * tmp2
-                / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b);
-            let tmp29 = tmp13 + tmp15 + tmp16 + tmp17 + tmp18
-                + 4f64 * tmp5 * tmp11 * e * m_rod * a * ell * tmp2 + tmp19
-                + 4f64 * tmp8 * tmp11 * tmp9 * m_rod * a * ell * tmp2 + tmp20 + tmp21
-                + tmp22 + tmp11 * m_rod * a * ell * tmp2 + tmp23 + tmp24 + tmp25 + tmp26
-                + tmp27 + tmp28;
-            let tmp30 = tmp13 + tmp15 + tmp16 + tmp17 + tmp18
-                + 4f64 * tmp5 * tmp12 * e * m_rod * a * ell * tmp2 + tmp19
-                + 4f64 * tmp8 * tmp12 * tmp9 * m_rod * a * ell * tmp2 + tmp20 + tmp21
-                + tmp22 + tmp12 * m_rod * a * ell * tmp2 + tmp23 + tmp24 + tmp25 + tmp26
-                + tmp27 + tmp28;
-            let tmp31 = tmp13 + tmp15 + tmp17 + tmp18 + tmp19 + tmp20 + tmp23 + tmp26
-                + tmp27;
-            let tmp32 = tmp16 + tmp21 + tmp22 + tmp24 + tmp25 + tmp28;
+            let ell_sq = ell * ell;
+            let t_72fe7e = 2f64 * m_rod * (a * a) + 2f64 * m_rod * ell_sq + 2f64 * b_rod
+                + b_b;
+            let n0_sq = n0 * n0;
+            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
+            let inv_2_m_rod_plus_m_b = 1f64 / _2_m_rod_plus_m_b_;
+            let cos_t = t.cos();
+            let cos_alpha_minus_beta = (alpha - beta).cos();
+            let m_rod_sq = m_rod * m_rod;
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let cos_alpha = alpha.cos();
+            let cos_beta = beta.cos();
+            let t_5da6b3 = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let m_rod_ell_sq_plus_b_rod = m_rod * ell_sq + b_rod;
+            let t_6f9dbb = m_rod_ell_sq_plus_b_rod * n0_sq;
+            let t_e30505 = 2f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                / _2_m_rod_plus_m_b_;
+            let t_ee04d3 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_af613a = 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_ee2bdb = 4f64 * cos_t * e * m_rod_ell_sq_plus_b_rod * n0_sq;
+            let t_0436b2 = 4f64 * cos_t_sq * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq;
+            let t_0ee91d = 8f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq
+                * n0_sq / _2_m_rod_plus_m_b_;
+            let t_7df8ec = 8f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq
+                * ell_sq * n0_sq / _2_m_rod_plus_m_b_;
+            let t_b39730 = -(2f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_);
+            let t_a01e9c = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e
+                * m_rod_sq * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_99a87d = -(4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta
+                * e_sq * m_rod_sq * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_9d7d75 = -(8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                / _2_m_rod_plus_m_b_);
+            let t_f7041c = -(8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                / _2_m_rod_plus_m_b_);
+            let t_c7fd57 = -_2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_02ca45 = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
+                + 4f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq + t_ee2bdb
+                + 4f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq + t_0436b2
+                + t_0ee91d + t_7df8ec + cos_alpha * m_rod * a * ell * n0_sq + t_b39730
+                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
+            let t_fc6ffe = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
+                + 4f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq + t_ee2bdb
+                + 4f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq + t_0436b2
+                + t_0ee91d + t_7df8ec + cos_beta * m_rod * a * ell * n0_sq + t_b39730
+                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
+            let t_db3d79 = t_5da6b3 + t_6f9dbb + t_ee04d3 + t_af613a + t_ee2bdb
+                + t_0436b2 + t_b39730 + t_9d7d75 + t_f7041c;
+            let t_823f90 = t_e30505 + t_0ee91d + t_7df8ec + t_a01e9c + t_99a87d
+                + t_c7fd57;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp1 * tmp2
-                + 16f64 * tmp5 * tmp6 * e * tmp7 * tmp0 * tmp2 / tmp3
-                + 16f64 * tmp8 * tmp6 * tmp9 * tmp7 * tmp0 * tmp2 / tmp3
-                + 2f64 * tmp3 * tmp7 * tmp0 * tmp2
-                    / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b)
-                + 2f64 * tmp11 * m_rod * a * ell * tmp2
-                + 2f64 * tmp12 * m_rod * a * ell * tmp2 + 4f64 * tmp1 * tmp5 * e * tmp2
-                + 4f64 * tmp1 * tmp8 * tmp9 * tmp2
-                + 4f64 * tmp6 * tmp7 * tmp0 * tmp2 / tmp3
-                + 8f64 * tmp3 * tmp5 * e * tmp7 * tmp0 * tmp2
-                    / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b)
-                + 8f64 * tmp3 * tmp8 * tmp9 * tmp7 * tmp0 * tmp2
-                    / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b)
-                + 8f64 * tmp5 * tmp11 * e * m_rod * a * ell * tmp2
-                + 8f64 * tmp5 * tmp12 * e * m_rod * a * ell * tmp2
-                + 8f64 * tmp8 * tmp11 * tmp9 * m_rod * a * ell * tmp2
-                + 8f64 * tmp8 * tmp12 * tmp9 * m_rod * a * ell * tmp2
-                - 16f64 * tmp5 * e * tmp7 * tmp0 * tmp2 / tmp3
-                - 16f64 * tmp8 * tmp9 * tmp7 * tmp0 * tmp2 / tmp3
-                - 2f64 * tmp3 * tmp6 * tmp7 * tmp0 * tmp2
-                    / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b)
-                - 4f64 * tmp7 * tmp0 * tmp2 / tmp3
-                - 8f64 * tmp3 * tmp5 * tmp6 * e * tmp7 * tmp0 * tmp2
-                    / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b)
-                - 8f64 * tmp3 * tmp8 * tmp6 * tmp9 * tmp7 * tmp0 * tmp2
-                    / (4f64 * m_b * m_rod + 4f64 * tmp7 + m_b * m_b);
-            mass_matrix[(0, 1)] = tmp29;
-            mass_matrix[(0, 2)] = tmp30;
-            mass_matrix[(1, 0)] = tmp29;
-            mass_matrix[(1, 1)] = tmp31;
-            mass_matrix[(1, 2)] = tmp32;
-            mass_matrix[(2, 0)] = tmp30;
-            mass_matrix[(2, 1)] = tmp32;
-            mass_matrix[(2, 2)] = tmp31;
+            mass_matrix[(0, 0)] = t_72fe7e * n0_sq
+                + 16f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
+                    / _2_m_rod_plus_m_b_
+                + 16f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
+                    * n0_sq / _2_m_rod_plus_m_b_
+                + 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_alpha * m_rod * a * ell * n0_sq
+                + 2f64 * cos_beta * m_rod * a * ell * n0_sq
+                + 4f64 * t_72fe7e * cos_t * e * n0_sq
+                + 4f64 * t_72fe7e * cos_t_sq * e_sq * n0_sq
+                + 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                    / _2_m_rod_plus_m_b_
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq
+                + 8f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq
+                + 8f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq
+                + 8f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq
+                - 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
+                - 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / _2_m_rod_plus_m_b_
+                - 2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e * m_rod_sq
+                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            mass_matrix[(0, 1)] = t_02ca45;
+            mass_matrix[(0, 2)] = t_fc6ffe;
+            mass_matrix[(1, 0)] = t_02ca45;
+            mass_matrix[(1, 1)] = t_db3d79;
+            mass_matrix[(1, 2)] = t_823f90;
+            mass_matrix[(2, 0)] = t_fc6ffe;
+            mass_matrix[(2, 1)] = t_823f90;
+            mass_matrix[(2, 2)] = t_db3d79;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -202,452 +217,609 @@ mod __lagrange_etkin_satellite {
             let c = self.c;
             let n0 = self.n0;
             let e = self.e;
-            let tmp0 = a * a;
-            let tmp1 = ell * ell;
-            let tmp2 = 2f64 * m_rod * tmp0 + 2f64 * m_rod * tmp1 + 2f64 * b_rod + b_b;
-            let tmp3 = n0 * n0;
-            let tmp4 = 2f64 * m_rod + m_b;
-            let tmp5 = 1f64 / tmp4;
-            let tmp6 = t.cos();
-            let tmp7 = alpha - beta;
-            let tmp8 = tmp7.cos();
-            let tmp9 = m_rod * m_rod;
-            let tmp10 = tmp6 * tmp6;
-            let tmp11 = e * e;
-            let tmp12 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp13 = alpha.cos();
-            let tmp14 = beta.cos();
-            let tmp15 = tmp4 * tmp9 * tmp1 * tmp3
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp16 = m_rod * tmp1 + b_rod;
-            let tmp17 = tmp16 * tmp3;
-            let tmp18 = 2f64 * tmp8 * tmp9 * tmp1 * tmp3 / tmp4;
-            let tmp19 = 4f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp20 = 4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp21 = 4f64 * tmp6 * e * tmp16 * tmp3;
-            let tmp22 = 4f64 * tmp10 * tmp11 * tmp16 * tmp3;
-            let tmp23 = 8f64 * tmp6 * tmp8 * e * tmp9 * tmp1 * tmp3 / tmp4;
-            let tmp24 = 8f64 * tmp10 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 / tmp4;
-            let tmp25 = -(2f64 * tmp9 * tmp1 * tmp3 / tmp4);
-            let tmp26 = -(4f64 * tmp4 * tmp6 * tmp8 * e * tmp9 * tmp1 * tmp3
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp27 = -(4f64 * tmp4 * tmp10 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp28 = -(8f64 * tmp6 * e * tmp9 * tmp1 * tmp3 / tmp4);
-            let tmp29 = -(8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 / tmp4);
-            let tmp30 = -tmp4 * tmp8 * tmp9 * tmp1 * tmp3
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp31 = tmp15 + tmp17 + tmp18 + tmp19 + tmp20
-                + 4f64 * tmp6 * tmp13 * e * m_rod * a * ell * tmp3 + tmp21
-                + 4f64 * tmp10 * tmp13 * tmp11 * m_rod * a * ell * tmp3 + tmp22 + tmp23
-                + tmp24 + tmp13 * m_rod * a * ell * tmp3 + tmp25 + tmp26 + tmp27 + tmp28
-                + tmp29 + tmp30;
-            let tmp32 = tmp15 + tmp17 + tmp18 + tmp19 + tmp20
-                + 4f64 * tmp6 * tmp14 * e * m_rod * a * ell * tmp3 + tmp21
-                + 4f64 * tmp10 * tmp14 * tmp11 * m_rod * a * ell * tmp3 + tmp22 + tmp23
-                + tmp24 + tmp14 * m_rod * a * ell * tmp3 + tmp25 + tmp26 + tmp27 + tmp28
-                + tmp29 + tmp30;
-            let tmp33 = tmp15 + tmp17 + tmp19 + tmp20 + tmp21 + tmp22 + tmp25 + tmp28
-                + tmp29;
-            let tmp34 = tmp18 + tmp23 + tmp24 + tmp26 + tmp27 + tmp30;
-            let tmp35 = beta_dot * beta_dot;
-            let tmp36 = tmp7.sin();
-            let tmp37 = tmp4 * tmp9 * tmp1 * tmp3 * tmp35 * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp38 = t.sin();
-            let tmp39 = 16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot * alpha_dot
-                * tmp36 / tmp4;
-            let tmp40 = 16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * alpha_dot * tmp36 / tmp4;
-            let tmp41 = 16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                * alpha_dot * tmp36 / tmp4;
-            let tmp42 = 16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * alpha_dot * tmp36
-                / tmp4;
-            let tmp43 = theta + alpha;
-            let tmp44 = tmp43.cos();
-            let tmp45 = tmp43.sin();
-            let tmp46 = 18f64 * tmp6 * tmp44 * e * tmp9 * tmp1 * tmp3 * tmp45 / tmp4;
-            let tmp47 = theta + beta;
-            let tmp48 = tmp47.cos();
-            let tmp49 = tmp47.sin();
-            let tmp50 = 18f64 * tmp6 * tmp48 * e * tmp9 * tmp1 * tmp3 * tmp49 / tmp4;
-            let tmp51 = 2f64 * tmp4 * e * tmp9 * tmp1 * tmp3 * alpha_dot * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp52 = 2f64 * tmp4 * e * tmp9 * tmp1 * tmp3 * beta_dot * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp53 = 2f64 * tmp4 * tmp9 * tmp1 * tmp3 * theta_dot * beta_dot * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp54 = 2f64 * tmp4 * tmp9 * tmp1 * tmp3 * beta_dot * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp55 = 2f64 * e * tmp16 * tmp3 * alpha_dot * tmp38;
-            let tmp56 = 2f64 * e * tmp16 * tmp3 * beta_dot * tmp38;
-            let tmp57 = alpha.sin();
-            let tmp58 = beta.sin();
-            let tmp59 = alpha_dot * alpha_dot;
-            let tmp60 = 2f64 * tmp9 * tmp1 * tmp3 * tmp59 * tmp36 / tmp4;
-            let tmp61 = 2f64 * theta;
-            let tmp62 = (tmp61 + alpha + beta).sin();
-            let tmp63 = theta.cos();
-            let tmp64 = c_b - 2f64 * m_rod * tmp0 - a_b;
-            let tmp65 = theta.sin();
-            let tmp66 = 4f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp35 * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp67 = 4f64 * tmp4 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * alpha_dot
-                * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp68 = 4f64 * tmp4 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * beta_dot
-                * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp69 = 4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp35 * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp70 = 4f64 * tmp6 * tmp11 * tmp16 * tmp3 * alpha_dot * tmp38;
-            let tmp71 = 4f64 * tmp6 * tmp11 * tmp16 * tmp3 * beta_dot * tmp38;
-            let tmp72 = 4f64 * tmp8 * e * tmp9 * tmp1 * tmp3 * alpha_dot * tmp38 / tmp4;
-            let tmp73 = 4f64 * tmp8 * e * tmp9 * tmp1 * tmp3 * beta_dot * tmp38 / tmp4;
-            let tmp74 = 4f64 * tmp9 * tmp1 * tmp3 * theta_dot * alpha_dot * tmp36 / tmp4;
-            let tmp75 = 4f64 * tmp9 * tmp1 * tmp3 * alpha_dot * tmp36 / tmp4;
-            let tmp76 = 6f64 * tmp44 * tmp9 * tmp1 * tmp3 * tmp45 / tmp4;
-            let tmp77 = 6f64 * tmp48 * tmp9 * tmp1 * tmp3 * tmp49 / tmp4;
-            let tmp78 = 8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot
-                * beta_dot * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp79 = 8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * beta_dot * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp80 = 8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                * beta_dot * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp81 = 8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * beta_dot
-                * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp82 = 8f64 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * alpha_dot
-                * tmp38 / tmp4;
-            let tmp83 = 8f64 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * beta_dot
-                * tmp38 / tmp4;
-            let tmp84 = 8f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp59 * tmp36 / tmp4;
-            let tmp85 = 8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp59 * tmp36 / tmp4;
-            let tmp86 = -(16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot * beta_dot
-                * tmp36 / tmp4);
-            let tmp87 = -(16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * beta_dot * tmp36
-                / tmp4);
-            let tmp88 = -(16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                * beta_dot * tmp36 / tmp4);
-            let tmp89 = -(16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * beta_dot * tmp36
-                / tmp4);
-            let tmp90 = -(2f64 * tmp4 * tmp8 * e * tmp9 * tmp1 * tmp3 * alpha_dot * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp91 = -(2f64 * tmp4 * tmp8 * e * tmp9 * tmp1 * tmp3 * beta_dot * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp92 = -(2f64 * tmp4 * tmp9 * tmp1 * tmp3 * theta_dot * alpha_dot
-                * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp93 = -(2f64 * tmp4 * tmp9 * tmp1 * tmp3 * alpha_dot * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp94 = -(2f64 * tmp9 * tmp1 * tmp3 * tmp35 * tmp36 / tmp4);
-            let tmp95 = -(3f64 * tmp4 * tmp44 * tmp9 * tmp1 * tmp3 * tmp45
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp96 = -(3f64 * tmp4 * tmp48 * tmp9 * tmp1 * tmp3 * tmp49
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp97 = -(3f64 * tmp44 * tmp16 * tmp3 * tmp45);
-            let tmp98 = -(3f64 * tmp48 * tmp16 * tmp3 * tmp49);
-            let tmp99 = (tmp61 + alpha).sin();
-            let tmp100 = (tmp61 + beta).sin();
-            let tmp101 = -(4f64 * tmp4 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3
-                * alpha_dot * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp102 = -(4f64 * tmp4 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3
-                * beta_dot * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp103 = -(4f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp59 * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp104 = -(4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp59
-                * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp105 = -(4f64 * e * tmp9 * tmp1 * tmp3 * alpha_dot * tmp38 / tmp4);
-            let tmp106 = -(4f64 * e * tmp9 * tmp1 * tmp3 * beta_dot * tmp38 / tmp4);
-            let tmp107 = -(4f64 * tmp9 * tmp1 * tmp3 * theta_dot * beta_dot * tmp36
-                / tmp4);
-            let tmp108 = -(4f64 * tmp9 * tmp1 * tmp3 * beta_dot * tmp36 / tmp4);
-            let tmp109 = -(8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot
-                * alpha_dot * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp110 = -(8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * alpha_dot
-                * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp111 = -(8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                * alpha_dot * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp112 = -(8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * alpha_dot
-                * tmp36 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp113 = -(8f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp35 * tmp36 / tmp4);
-            let tmp114 = -(8f64 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * alpha_dot * tmp38
-                / tmp4);
-            let tmp115 = -(8f64 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * beta_dot * tmp38
-                / tmp4);
-            let tmp116 = -(8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp35 * tmp36
-                / tmp4);
-            let tmp117 = -(9f64 * tmp4 * tmp6 * tmp44 * e * tmp9 * tmp1 * tmp3 * tmp45
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp118 = -(9f64 * tmp4 * tmp6 * tmp48 * e * tmp9 * tmp1 * tmp3 * tmp49
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp119 = -(9f64 * tmp6 * tmp44 * e * tmp16 * tmp3 * tmp45);
-            let tmp120 = -(9f64 * tmp6 * tmp48 * e * tmp16 * tmp3 * tmp49);
-            let tmp121 = -tmp4 * tmp9 * tmp1 * tmp3 * tmp59 * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp122 = theta_dot * theta_dot;
-            let tmp123 = 2f64 * tmp4 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp124 = 2f64 * tmp4 * e * tmp9 * tmp1 * tmp3 * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp125 = 2f64 * e * tmp16 * tmp3 * theta_dot * tmp38;
-            let tmp126 = 2f64 * e * tmp16 * tmp3 * tmp38;
-            let tmp127 = 4f64 * tmp4 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp128 = 4f64 * tmp4 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            let tmp129 = 4f64 * tmp6 * tmp11 * tmp16 * tmp3 * theta_dot * tmp38;
-            let tmp130 = 4f64 * tmp6 * tmp11 * tmp16 * tmp3 * tmp38;
-            let tmp131 = 4f64 * tmp8 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38 / tmp4;
-            let tmp132 = 4f64 * tmp8 * e * tmp9 * tmp1 * tmp3 * tmp38 / tmp4;
-            let tmp133 = 8f64 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                * tmp38 / tmp4;
-            let tmp134 = 8f64 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38 / tmp4;
-            let tmp135 = -(2f64 * tmp4 * tmp8 * e * tmp9 * tmp1 * tmp3 * theta_dot
-                * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp136 = -(2f64 * tmp4 * tmp8 * e * tmp9 * tmp1 * tmp3 * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp137 = -(4f64 * tmp4 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3
-                * theta_dot * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp138 = -(4f64 * tmp4 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b));
-            let tmp139 = -(4f64 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38 / tmp4);
-            let tmp140 = -(4f64 * e * tmp9 * tmp1 * tmp3 * tmp38 / tmp4);
-            let tmp141 = -(8f64 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp38
-                / tmp4);
-            let tmp142 = -(8f64 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38 / tmp4);
+            let a_sq = a * a;
+            let ell_sq = ell * ell;
+            let t_72fe7e = 2f64 * m_rod * a_sq + 2f64 * m_rod * ell_sq + 2f64 * b_rod
+                + b_b;
+            let n0_sq = n0 * n0;
+            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
+            let inv_2_m_rod_plus_m_b = 1f64 / _2_m_rod_plus_m_b_;
+            let cos_t = t.cos();
+            let alpha_minus_beta = alpha - beta;
+            let cos_alpha_minus_beta = alpha_minus_beta.cos();
+            let m_rod_sq = m_rod * m_rod;
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let cos_alpha = alpha.cos();
+            let cos_beta = beta.cos();
+            let t_5da6b3 = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let m_rod_ell_sq_plus_b_rod = m_rod * ell_sq + b_rod;
+            let t_6f9dbb = m_rod_ell_sq_plus_b_rod * n0_sq;
+            let t_e30505 = 2f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                / _2_m_rod_plus_m_b_;
+            let t_ee04d3 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_af613a = 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_ee2bdb = 4f64 * cos_t * e * m_rod_ell_sq_plus_b_rod * n0_sq;
+            let t_0436b2 = 4f64 * cos_t_sq * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq;
+            let t_0ee91d = 8f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq
+                * n0_sq / _2_m_rod_plus_m_b_;
+            let t_7df8ec = 8f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq
+                * ell_sq * n0_sq / _2_m_rod_plus_m_b_;
+            let t_b39730 = -(2f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_);
+            let t_a01e9c = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e
+                * m_rod_sq * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_99a87d = -(4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta
+                * e_sq * m_rod_sq * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_9d7d75 = -(8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                / _2_m_rod_plus_m_b_);
+            let t_f7041c = -(8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                / _2_m_rod_plus_m_b_);
+            let t_c7fd57 = -_2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_02ca45 = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
+                + 4f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq + t_ee2bdb
+                + 4f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq + t_0436b2
+                + t_0ee91d + t_7df8ec + cos_alpha * m_rod * a * ell * n0_sq + t_b39730
+                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
+            let t_fc6ffe = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
+                + 4f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq + t_ee2bdb
+                + 4f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq + t_0436b2
+                + t_0ee91d + t_7df8ec + cos_beta * m_rod * a * ell * n0_sq + t_b39730
+                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
+            let t_db3d79 = t_5da6b3 + t_6f9dbb + t_ee04d3 + t_af613a + t_ee2bdb
+                + t_0436b2 + t_b39730 + t_9d7d75 + t_f7041c;
+            let t_823f90 = t_e30505 + t_0ee91d + t_7df8ec + t_a01e9c + t_99a87d
+                + t_c7fd57;
+            let beta_dot_sq = beta_dot * beta_dot;
+            let sin_alpha_minus_beta = alpha_minus_beta.sin();
+            let t_4d1bcb = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let sin_t = t.sin();
+            let t_71b41a = 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                * alpha_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_e0fcbb = 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_e7896b = 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * alpha_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_74c69a = 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                * alpha_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let theta_plus_alpha = theta + alpha;
+            let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let sin_theta_plus_alpha = theta_plus_alpha.sin();
+            let t_e0ae57 = 18f64 * cos_t * cos_theta_plus_alpha * e * m_rod_sq * ell_sq
+                * n0_sq * sin_theta_plus_alpha / _2_m_rod_plus_m_b_;
+            let theta_plus_beta = theta + beta;
+            let cos_theta_plus_beta = theta_plus_beta.cos();
+            let sin_theta_plus_beta = theta_plus_beta.sin();
+            let t_d717b9 = 18f64 * cos_t * cos_theta_plus_beta * e * m_rod_sq * ell_sq
+                * n0_sq * sin_theta_plus_beta / _2_m_rod_plus_m_b_;
+            let t_4a042c = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
+                * alpha_dot * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_bfefc0 = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
+                * beta_dot * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_11df4a = 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * beta_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_30ea77 = 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                * beta_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_1e1238 = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * alpha_dot
+                * sin_t;
+            let t_39f49c = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * beta_dot * sin_t;
+            let sin_alpha = alpha.sin();
+            let sin_beta = beta.sin();
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let t_09ca9c = 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let _2_theta_ = 2f64 * theta;
+            let t_ce38ad = (_2_theta_ + alpha + beta).sin();
+            let cos_theta = theta.cos();
+            let t_bb27ef = c_b - 2f64 * m_rod * a_sq - a_b;
+            let sin_theta = theta.sin();
+            let t_c7d82b = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq * beta_dot_sq * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_dd1e98 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
+                * n0_sq * alpha_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_67d93c = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
+                * n0_sq * beta_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_f82fa2 = 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq * beta_dot_sq * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_f712a4 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq
+                * alpha_dot * sin_t;
+            let t_668728 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq
+                * beta_dot * sin_t;
+            let t_c40045 = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
+                * alpha_dot * sin_t / _2_m_rod_plus_m_b_;
+            let t_1513d5 = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
+                * beta_dot * sin_t / _2_m_rod_plus_m_b_;
+            let t_e12de1 = 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_a526ec = 4f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_27c356 = 6f64 * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq
+                * sin_theta_plus_alpha / _2_m_rod_plus_m_b_;
+            let t_75329c = 6f64 * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq
+                * sin_theta_plus_beta / _2_m_rod_plus_m_b_;
+            let t_b11b52 = 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq * theta_dot * beta_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_1446ff = 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq * beta_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_150d6f = 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq * theta_dot * beta_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_8a9112 = 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq * beta_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_29b67a = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
+                * n0_sq * alpha_dot * sin_t / _2_m_rod_plus_m_b_;
+            let t_6b9152 = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
+                * n0_sq * beta_dot * sin_t / _2_m_rod_plus_m_b_;
+            let t_179568 = 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_315501 = 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                * alpha_dot_sq * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let t_eefa5a = -(16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                * beta_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_c7cca7 = -(16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_7cbff7 = -(16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * beta_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_66c69a = -(16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                * beta_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_4b0db1 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
+                * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_6cf081 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
+                * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_d1764d = -(2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * alpha_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_41b828 = -(2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                * alpha_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_513fc4 = -(2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_08898b = -(3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_alpha * m_rod_sq
+                * ell_sq * n0_sq * sin_theta_plus_alpha
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_978f8d = -(3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_beta * m_rod_sq
+                * ell_sq * n0_sq * sin_theta_plus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_528567 = -(3f64 * cos_theta_plus_alpha * m_rod_ell_sq_plus_b_rod
+                * n0_sq * sin_theta_plus_alpha);
+            let t_d4ae39 = -(3f64 * cos_theta_plus_beta * m_rod_ell_sq_plus_b_rod * n0_sq
+                * sin_theta_plus_beta);
+            let sin_2_theta_plus_alpha = (_2_theta_ + alpha).sin();
+            let sin_2_theta_plus_beta = (_2_theta_ + beta).sin();
+            let t_60616f = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
+                * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_c405c3 = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
+                * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_4440cd = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq * alpha_dot_sq * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_ea398c = -(4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq * alpha_dot_sq * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_0aa616 = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_t
+                / _2_m_rod_plus_m_b_);
+            let t_80259e = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_t
+                / _2_m_rod_plus_m_b_);
+            let t_dc16e4 = -(4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_967ce5 = -(4f64 * m_rod_sq * ell_sq * n0_sq * beta_dot
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_298050 = -(8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq * theta_dot * alpha_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_2d7185 = -(8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
+                * n0_sq * alpha_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_a2b2f1 = -(8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq * theta_dot * alpha_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_22d25c = -(8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
+                * ell_sq * n0_sq * alpha_dot * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_cd8d11 = -(8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_1f3fa2 = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                * sin_t / _2_m_rod_plus_m_b_);
+            let t_e2060a = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                * sin_t / _2_m_rod_plus_m_b_);
+            let t_e3bfa8 = -(8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                * beta_dot_sq * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
+            let t_599fa6 = -(9f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_alpha * e
+                * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_9c8f44 = -(9f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_beta * e
+                * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_ff080e = -(9f64 * cos_t * cos_theta_plus_alpha * e
+                * m_rod_ell_sq_plus_b_rod * n0_sq * sin_theta_plus_alpha);
+            let t_04819c = -(9f64 * cos_t * cos_theta_plus_beta * e
+                * m_rod_ell_sq_plus_b_rod * n0_sq * sin_theta_plus_beta);
+            let t_5b1722 = -_2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let theta_dot_sq = theta_dot * theta_dot;
+            let t_46363d = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_7ba4ec = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
+                * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_178c79 = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * theta_dot
+                * sin_t;
+            let t_d64ce8 = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * sin_t;
+            let t_a937d9 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
+                * n0_sq * theta_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_e7d8c8 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
+                * n0_sq * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_b80135 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq
+                * theta_dot * sin_t;
+            let t_6672c4 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq * sin_t;
+            let t_0b8f8c = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * sin_t / _2_m_rod_plus_m_b_;
+            let t_2070bd = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
+                * sin_t / _2_m_rod_plus_m_b_;
+            let t_d0013b = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
+                * n0_sq * theta_dot * sin_t / _2_m_rod_plus_m_b_;
+            let t_d6e7e6 = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
+                * n0_sq * sin_t / _2_m_rod_plus_m_b_;
+            let t_8cd5d8 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
+                * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_5d6ff9 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
+                * m_rod_sq * ell_sq * n0_sq * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_b6e846 = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
+                * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_eb9f0b = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
+                * e_sq * m_rod_sq * ell_sq * n0_sq * sin_t
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+            let t_350537 = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
+                / _2_m_rod_plus_m_b_);
+            let t_efaaa2 = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * sin_t
+                / _2_m_rod_plus_m_b_);
+            let t_c747c3 = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                * sin_t / _2_m_rod_plus_m_b_);
+            let t_aedd8e = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * sin_t
+                / _2_m_rod_plus_m_b_);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp2 * tmp3
-                + 16f64 * tmp6 * tmp8 * e * tmp9 * tmp1 * tmp3 / tmp4
-                + 16f64 * tmp10 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 / tmp4
-                + 2f64 * tmp4 * tmp9 * tmp1 * tmp3
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 2f64 * tmp13 * m_rod * a * ell * tmp3
-                + 2f64 * tmp14 * m_rod * a * ell * tmp3 + 4f64 * tmp2 * tmp6 * e * tmp3
-                + 4f64 * tmp2 * tmp10 * tmp11 * tmp3
-                + 4f64 * tmp8 * tmp9 * tmp1 * tmp3 / tmp4
-                + 8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 8f64 * tmp6 * tmp13 * e * m_rod * a * ell * tmp3
-                + 8f64 * tmp6 * tmp14 * e * m_rod * a * ell * tmp3
-                + 8f64 * tmp10 * tmp13 * tmp11 * m_rod * a * ell * tmp3
-                + 8f64 * tmp10 * tmp14 * tmp11 * m_rod * a * ell * tmp3
-                - 16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 / tmp4
-                - 16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 / tmp4
-                - 2f64 * tmp4 * tmp8 * tmp9 * tmp1 * tmp3
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - 4f64 * tmp9 * tmp1 * tmp3 / tmp4
-                - 8f64 * tmp4 * tmp6 * tmp8 * e * tmp9 * tmp1 * tmp3
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - 8f64 * tmp4 * tmp10 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b);
-            mass_matrix[(0, 1)] = tmp31;
-            mass_matrix[(0, 2)] = tmp32;
-            mass_matrix[(1, 0)] = tmp31;
-            mass_matrix[(1, 1)] = tmp33;
-            mass_matrix[(1, 2)] = tmp34;
-            mass_matrix[(2, 0)] = tmp32;
-            mass_matrix[(2, 1)] = tmp34;
-            mass_matrix[(2, 2)] = tmp33;
+            mass_matrix[(0, 0)] = t_72fe7e * n0_sq
+                + 16f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
+                    / _2_m_rod_plus_m_b_
+                + 16f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
+                    * n0_sq / _2_m_rod_plus_m_b_
+                + 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_alpha * m_rod * a * ell * n0_sq
+                + 2f64 * cos_beta * m_rod * a * ell * n0_sq
+                + 4f64 * t_72fe7e * cos_t * e * n0_sq
+                + 4f64 * t_72fe7e * cos_t_sq * e_sq * n0_sq
+                + 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                    / _2_m_rod_plus_m_b_
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq
+                + 8f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq
+                + 8f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq
+                + 8f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq
+                - 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
+                - 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / _2_m_rod_plus_m_b_
+                - 2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e * m_rod_sq
+                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            mass_matrix[(0, 1)] = t_02ca45;
+            mass_matrix[(0, 2)] = t_fc6ffe;
+            mass_matrix[(1, 0)] = t_02ca45;
+            mass_matrix[(1, 1)] = t_db3d79;
+            mass_matrix[(1, 2)] = t_823f90;
+            mass_matrix[(2, 0)] = t_fc6ffe;
+            mass_matrix[(2, 1)] = t_823f90;
+            mass_matrix[(2, 2)] = t_db3d79;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            forcing[0] = tmp37
-                + 16f64 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp38
-                    / tmp4
-                + 16f64 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38 / tmp4 + tmp39
-                + tmp40 + tmp41 + tmp42 + tmp46 + tmp50 + tmp51 + tmp52 + tmp53 + tmp54
-                + 2f64 * tmp2 * e * tmp3 * theta_dot * tmp38
-                + 2f64 * tmp2 * e * tmp3 * tmp38
-                + 2f64 * tmp13 * e * m_rod * a * ell * tmp3 * alpha_dot * tmp38
-                + 2f64 * tmp14 * e * m_rod * a * ell * tmp3 * beta_dot * tmp38 + tmp55
-                + tmp56 + 2f64 * m_rod * a * ell * tmp3 * theta_dot * alpha_dot * tmp57
-                + 2f64 * m_rod * a * ell * tmp3 * theta_dot * beta_dot * tmp58
-                + 2f64 * m_rod * a * ell * tmp3 * alpha_dot * tmp57
-                + 2f64 * m_rod * a * ell * tmp3 * beta_dot * tmp58 + tmp60
-                + 3f64 * tmp4 * tmp9 * tmp1 * tmp3 * tmp62
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 3f64 * tmp63 * tmp64 * tmp3 * tmp65 + tmp66 + tmp67 + tmp68 + tmp69
-                + 4f64 * tmp4 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 4f64 * tmp4 * e * tmp9 * tmp1 * tmp3 * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 4f64 * tmp2 * tmp6 * tmp11 * tmp3 * theta_dot * tmp38
-                + 4f64 * tmp2 * tmp6 * tmp11 * tmp3 * tmp38
-                + 4f64 * tmp6 * tmp13 * tmp11 * m_rod * a * ell * tmp3 * alpha_dot
-                    * tmp38
-                + 4f64 * tmp6 * tmp14 * tmp11 * m_rod * a * ell * tmp3 * beta_dot * tmp38
-                + 4f64 * tmp6 * e * m_rod * a * ell * tmp3 * tmp59 * tmp57
-                + 4f64 * tmp6 * e * m_rod * a * ell * tmp3 * tmp35 * tmp58 + tmp70
-                + tmp71 + 4f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * tmp59 * tmp57
-                + 4f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * tmp35 * tmp58 + tmp72
-                + tmp73 + 4f64 * tmp13 * e * m_rod * a * ell * tmp3 * theta_dot * tmp38
-                + 4f64 * tmp13 * e * m_rod * a * ell * tmp3 * tmp38
-                + 4f64 * tmp14 * e * m_rod * a * ell * tmp3 * theta_dot * tmp38
-                + 4f64 * tmp14 * e * m_rod * a * ell * tmp3 * tmp38 + tmp74 + tmp75
-                + tmp76 + tmp77 + tmp78 + tmp79
-                + 8f64 * tmp4 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 8f64 * tmp4 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp80 + tmp81
-                + tmp82 + tmp83
-                + 8f64 * tmp6 * tmp13 * tmp11 * m_rod * a * ell * tmp3 * theta_dot
-                    * tmp38
-                + 8f64 * tmp6 * tmp13 * tmp11 * m_rod * a * ell * tmp3 * tmp38
-                + 8f64 * tmp6 * tmp14 * tmp11 * m_rod * a * ell * tmp3 * theta_dot
-                    * tmp38
-                + 8f64 * tmp6 * tmp14 * tmp11 * m_rod * a * ell * tmp3 * tmp38
-                + 8f64 * tmp6 * e * m_rod * a * ell * tmp3 * theta_dot * alpha_dot
-                    * tmp57
-                + 8f64 * tmp6 * e * m_rod * a * ell * tmp3 * theta_dot * beta_dot * tmp58
-                + 8f64 * tmp6 * e * m_rod * a * ell * tmp3 * alpha_dot * tmp57
-                + 8f64 * tmp6 * e * m_rod * a * ell * tmp3 * beta_dot * tmp58 + tmp84
-                + 8f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * theta_dot * alpha_dot
-                    * tmp57
-                + 8f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * theta_dot * beta_dot
-                    * tmp58
-                + 8f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * alpha_dot * tmp57
-                + 8f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * beta_dot * tmp58
-                + tmp85 + 8f64 * tmp8 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38 / tmp4
-                + 8f64 * tmp8 * e * tmp9 * tmp1 * tmp3 * tmp38 / tmp4
-                + 9f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp62
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 9f64 * tmp6 * tmp63 * e * tmp64 * tmp3 * tmp65
-                + m_rod * a * ell * tmp3 * tmp59 * tmp57
-                + m_rod * a * ell * tmp3 * tmp35 * tmp58 + tmp86 + tmp87
-                - 16f64 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp38 / tmp4
-                - 16f64 * tmp6 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38 / tmp4 + tmp88
-                + tmp89 - 18f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp62 / tmp4 + tmp90
-                + tmp91 + tmp92 + tmp93 + tmp94 + tmp95 + tmp96 + tmp97 + tmp98
-                - 3f64 * m_rod * a * ell * tmp3 * tmp99
-                - 3f64 * m_rod * a * ell * tmp3 * tmp100 + tmp101 + tmp102 + tmp103
-                + tmp104
-                - 4f64 * tmp4 * tmp8 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - 4f64 * tmp4 * tmp8 * e * tmp9 * tmp1 * tmp3 * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp105 + tmp106
-                + tmp107 + tmp108 - 6f64 * tmp9 * tmp1 * tmp3 * tmp62 / tmp4
-                - 8f64 * tmp4 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot
-                    * tmp38 / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - 8f64 * tmp4 * tmp6 * tmp8 * tmp11 * tmp9 * tmp1 * tmp3 * tmp38
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp109 + tmp110
-                + tmp111 + tmp112 + tmp113 + tmp114 + tmp115 + tmp116
-                - 8f64 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp38 / tmp4
-                - 8f64 * e * tmp9 * tmp1 * tmp3 * tmp38 / tmp4 + tmp117 + tmp118 + tmp119
-                + tmp120 - 9f64 * tmp6 * e * m_rod * a * ell * tmp3 * tmp99
-                - 9f64 * tmp6 * e * m_rod * a * ell * tmp3 * tmp100 + tmp121;
-            forcing[1] = tmp4 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp37
-                + 10f64 * tmp4 * tmp6 * tmp48 * e * tmp9 * tmp1 * tmp3 * tmp45
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp46 + tmp123
-                + tmp51 + tmp124 + tmp53
-                + 2f64 * tmp4 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp54
-                + 2f64 * tmp6 * tmp44 * e * tmp9 * tmp1 * tmp3 * tmp49 / tmp4
-                + 2f64 * tmp13 * e * m_rod * a * ell * tmp3 * theta_dot * tmp38
-                + 2f64 * tmp13 * e * m_rod * a * ell * tmp3 * tmp38 + tmp125 + tmp55
-                + tmp126
-                + 3f64 * tmp4 * tmp48 * tmp9 * tmp1 * tmp3 * tmp45
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 4f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp122 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp66 + tmp127
-                + tmp67 + tmp128
-                + 4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp69
-                + 4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                + 4f64 * tmp6 * tmp13 * tmp11 * m_rod * a * ell * tmp3 * theta_dot
-                    * tmp38
-                + 4f64 * tmp6 * tmp13 * tmp11 * m_rod * a * ell * tmp3 * tmp38 + tmp129
-                + tmp70 + tmp130 + tmp131 + tmp73 + tmp132 + tmp76 + tmp78
-                + 8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp79 + tmp80
-                + 8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp81 + tmp133
-                + tmp83 + tmp134 + tmp6 * tmp44 * e * m_rod * a * ell * tmp3 * tmp65
-                - 10f64 * tmp6 * tmp63 * e * m_rod * a * ell * tmp3 * tmp45 + tmp86
-                - 16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp36 / tmp4
-                + tmp87 + tmp88
-                - 16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36 / tmp4
-                + tmp89 + tmp135 + tmp91 + tmp136 - 2f64 * tmp6 * e * c * n0 * alpha_dot
-                - 2f64 * m_rod * a * ell * tmp3 * theta_dot * tmp57
-                - 2f64 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36 / tmp4 + tmp94
-                - 20f64 * tmp6 * tmp48 * e * tmp9 * tmp1 * tmp3 * tmp45 / tmp4 + tmp95
-                + tmp97 - 3f64 * tmp63 * m_rod * a * ell * tmp3 * tmp45 + tmp137 + tmp102
-                + tmp138 - 4f64 * tmp6 * e * m_rod * a * ell * tmp3 * tmp122 * tmp57
-                - 4f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * tmp122 * tmp57
-                - 4f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * tmp57 + tmp139 + tmp105
-                + tmp140 + tmp107 - 4f64 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36 / tmp4
-                + tmp108 - 6f64 * tmp48 * tmp9 * tmp1 * tmp3 * tmp45 / tmp4
-                - 8f64 * tmp6 * e * m_rod * a * ell * tmp3 * theta_dot * tmp57
-                - 8f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp122 * tmp36 / tmp4 + tmp113
-                + tmp141 + tmp114 + tmp142
-                - 8f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * theta_dot * tmp57
-                - 8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36 / tmp4
-                + tmp116 - 8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp36 / tmp4
-                + tmp117 + tmp119
-                - tmp4 * tmp6 * tmp44 * e * tmp9 * tmp1 * tmp3 * tmp49
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - m_rod * a * ell * tmp3 * tmp122 * tmp57 - c * n0 * alpha_dot;
-            forcing[2] = 10f64 * tmp4 * tmp6 * tmp44 * e * tmp9 * tmp1 * tmp3 * tmp49
-                / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp39
-                + 16f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp36 / tmp4
-                + tmp40 + tmp41
-                + 16f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36 / tmp4
-                + tmp42 + tmp50 + tmp123 + tmp52 + tmp124
-                + 2f64 * tmp6 * tmp48 * e * tmp9 * tmp1 * tmp3 * tmp45 / tmp4
-                + 2f64 * tmp14 * e * m_rod * a * ell * tmp3 * theta_dot * tmp38
-                + 2f64 * tmp14 * e * m_rod * a * ell * tmp3 * tmp38 + tmp125 + tmp56
-                + tmp126 + 2f64 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36 / tmp4 + tmp60
-                + 3f64 * tmp4 * tmp44 * tmp9 * tmp1 * tmp3 * tmp49
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp127 + tmp68
-                + tmp128
-                + 4f64 * tmp6 * tmp14 * tmp11 * m_rod * a * ell * tmp3 * theta_dot
-                    * tmp38
-                + 4f64 * tmp6 * tmp14 * tmp11 * m_rod * a * ell * tmp3 * tmp38 + tmp129
-                + tmp71 + tmp130 + tmp131 + tmp72 + tmp132 + tmp74
-                + 4f64 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36 / tmp4 + tmp75 + tmp77
-                + tmp133 + tmp82 + tmp134
-                + 8f64 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp122 * tmp36 / tmp4 + tmp84
-                + 8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36 / tmp4
-                + tmp85 + 8f64 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp36 / tmp4
-                + tmp6 * tmp48 * e * m_rod * a * ell * tmp3 * tmp65
-                - 10f64 * tmp6 * tmp63 * e * m_rod * a * ell * tmp3 * tmp49 + tmp135
-                + tmp90 + tmp136 + tmp92
-                - 2f64 * tmp4 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp93
-                - 2f64 * tmp6 * e * c * n0 * beta_dot
-                - 2f64 * m_rod * a * ell * tmp3 * theta_dot * tmp58
-                - 20f64 * tmp6 * tmp44 * e * tmp9 * tmp1 * tmp3 * tmp49 / tmp4 + tmp96
-                + tmp98 - 3f64 * tmp63 * m_rod * a * ell * tmp3 * tmp49 + tmp137 + tmp101
-                + tmp138
-                - 4f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * tmp122 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp103
-                - 4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp104
-                - 4f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - 4f64 * tmp6 * e * m_rod * a * ell * tmp3 * tmp122 * tmp58
-                - 4f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * tmp122 * tmp58
-                - 4f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * tmp58 + tmp139 + tmp106
-                + tmp140 - 6f64 * tmp44 * tmp9 * tmp1 * tmp3 * tmp49 / tmp4 + tmp109
-                - 8f64 * tmp4 * tmp6 * e * tmp9 * tmp1 * tmp3 * theta_dot * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp110 + tmp111
-                - 8f64 * tmp4 * tmp10 * tmp11 * tmp9 * tmp1 * tmp3 * theta_dot * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp112
-                - 8f64 * tmp6 * e * m_rod * a * ell * tmp3 * theta_dot * tmp58 + tmp141
-                + tmp115 + tmp142
-                - 8f64 * tmp10 * tmp11 * m_rod * a * ell * tmp3 * theta_dot * tmp58
-                + tmp118 + tmp120
-                - tmp4 * tmp6 * tmp48 * e * tmp9 * tmp1 * tmp3 * tmp45
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b)
-                - tmp4 * tmp9 * tmp1 * tmp3 * tmp122 * tmp36
-                    / (4f64 * m_b * m_rod + 4f64 * tmp9 + m_b * m_b) + tmp121
-                - m_rod * a * ell * tmp3 * tmp122 * tmp58 - c * n0 * beta_dot;
+            forcing[0] = t_4d1bcb
+                + 16f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * sin_t / _2_m_rod_plus_m_b_
+                + 16f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_t / _2_m_rod_plus_m_b_ + t_71b41a + t_e0fcbb + t_e7896b
+                + t_74c69a + t_e0ae57 + t_d717b9 + t_4a042c + t_bfefc0 + t_11df4a
+                + t_30ea77 + 2f64 * t_72fe7e * e * n0_sq * theta_dot * sin_t
+                + 2f64 * t_72fe7e * e * n0_sq * sin_t
+                + 2f64 * cos_alpha * e * m_rod * a * ell * n0_sq * alpha_dot * sin_t
+                + 2f64 * cos_beta * e * m_rod * a * ell * n0_sq * beta_dot * sin_t
+                + t_1e1238 + t_39f49c
+                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * alpha_dot * sin_alpha
+                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * beta_dot * sin_beta
+                + 2f64 * m_rod * a * ell * n0_sq * alpha_dot * sin_alpha
+                + 2f64 * m_rod * a * ell * n0_sq * beta_dot * sin_beta + t_09ca9c
+                + 3f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * t_ce38ad
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 3f64 * cos_theta * t_bb27ef * n0_sq * sin_theta + t_c7d82b + t_dd1e98
+                + t_67d93c + t_f82fa2
+                + 4f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq * sin_t
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * t_72fe7e * cos_t * e_sq * n0_sq * theta_dot * sin_t
+                + 4f64 * t_72fe7e * cos_t * e_sq * n0_sq * sin_t
+                + 4f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * alpha_dot
+                    * sin_t
+                + 4f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * beta_dot
+                    * sin_t
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * alpha_dot_sq * sin_alpha
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * beta_dot_sq * sin_beta
+                + t_f712a4 + t_668728
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * alpha_dot_sq
+                    * sin_alpha
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * beta_dot_sq
+                    * sin_beta + t_c40045 + t_1513d5
+                + 4f64 * cos_alpha * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
+                + 4f64 * cos_alpha * e * m_rod * a * ell * n0_sq * sin_t
+                + 4f64 * cos_beta * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
+                + 4f64 * cos_beta * e * m_rod * a * ell * n0_sq * sin_t + t_e12de1
+                + t_a526ec + t_27c356 + t_75329c + t_b11b52 + t_1446ff
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * sin_t
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + t_150d6f + t_8a9112 + t_29b67a + t_6b9152
+                + 8f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_t
+                + 8f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * sin_t
+                + 8f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_t
+                + 8f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * sin_t
+                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * alpha_dot
+                    * sin_alpha
+                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * beta_dot
+                    * sin_beta
+                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * alpha_dot * sin_alpha
+                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * beta_dot * sin_beta
+                + t_179568
+                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * alpha_dot * sin_alpha
+                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot * beta_dot
+                    * sin_beta
+                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * alpha_dot
+                    * sin_alpha
+                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * beta_dot * sin_beta
+                + t_315501
+                + 8f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_t / _2_m_rod_plus_m_b_
+                + 8f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq * sin_t
+                    / _2_m_rod_plus_m_b_
+                + 9f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    * t_ce38ad / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 9f64 * cos_t * cos_theta * e * t_bb27ef * n0_sq * sin_theta
+                + m_rod * a * ell * n0_sq * alpha_dot_sq * sin_alpha
+                + m_rod * a * ell * n0_sq * beta_dot_sq * sin_beta + t_eefa5a + t_c7cca7
+                - 16f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
+                    / _2_m_rod_plus_m_b_
+                - 16f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * sin_t
+                    / _2_m_rod_plus_m_b_ + t_7cbff7 + t_66c69a
+                - 18f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * t_ce38ad
+                    / _2_m_rod_plus_m_b_ + t_4b0db1 + t_6cf081 + t_d1764d + t_41b828
+                + t_513fc4 + t_08898b + t_978f8d + t_528567 + t_d4ae39
+                - 3f64 * m_rod * a * ell * n0_sq * sin_2_theta_plus_alpha
+                - 3f64 * m_rod * a * ell * n0_sq * sin_2_theta_plus_beta + t_60616f
+                + t_c405c3 + t_4440cd + t_ea398c
+                - 4f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot * sin_t
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e * m_rod_sq
+                    * ell_sq * n0_sq * sin_t
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_0aa616
+                + t_80259e + t_dc16e4 + t_967ce5
+                - 6f64 * m_rod_sq * ell_sq * n0_sq * t_ce38ad / _2_m_rod_plus_m_b_
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * sin_t
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_298050
+                + t_2d7185 + t_a2b2f1 + t_22d25c + t_cd8d11 + t_1f3fa2 + t_e2060a
+                + t_e3bfa8
+                - 8f64 * e * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
+                    / _2_m_rod_plus_m_b_
+                - 8f64 * e * m_rod_sq * ell_sq * n0_sq * sin_t / _2_m_rod_plus_m_b_
+                + t_599fa6 + t_9c8f44 + t_ff080e + t_04819c
+                - 9f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_2_theta_plus_alpha
+                - 9f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_2_theta_plus_beta
+                + t_5b1722;
+            forcing[1] = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                * sin_alpha_minus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_4d1bcb
+                + 10f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_beta * e * m_rod_sq
+                    * ell_sq * n0_sq * sin_theta_plus_alpha
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_e0ae57
+                + t_46363d + t_4a042c + t_7ba4ec + t_11df4a
+                + 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_30ea77
+                + 2f64 * cos_t * cos_theta_plus_alpha * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta / _2_m_rod_plus_m_b_
+                + 2f64 * cos_alpha * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
+                + 2f64 * cos_alpha * e * m_rod * a * ell * n0_sq * sin_t + t_178c79
+                + t_1e1238 + t_d64ce8
+                + 3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * sin_theta_plus_alpha
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_c7d82b
+                + t_a937d9 + t_dd1e98 + t_e7d8c8
+                + 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_f82fa2
+                + 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_t
+                + 4f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * sin_t
+                + t_b80135 + t_f712a4 + t_6672c4 + t_0b8f8c + t_1513d5 + t_2070bd
+                + t_27c356 + t_b11b52
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_1446ff
+                + t_150d6f
+                + 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_8a9112
+                + t_d0013b + t_6b9152 + t_d6e7e6
+                + cos_t * cos_theta_plus_alpha * e * m_rod * a * ell * n0_sq * sin_theta
+                - 10f64 * cos_t * cos_theta * e * m_rod * a * ell * n0_sq
+                    * sin_theta_plus_alpha + t_eefa5a
+                - 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_c7cca7 + t_7cbff7
+                - 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_66c69a + t_8cd5d8
+                + t_6cf081 + t_5d6ff9 - 2f64 * cos_t * e * c * n0 * alpha_dot
+                - 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_alpha
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_alpha_minus_beta
+                    / _2_m_rod_plus_m_b_ + t_513fc4
+                - 20f64 * cos_t * cos_theta_plus_beta * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha / _2_m_rod_plus_m_b_ + t_08898b + t_528567
+                - 3f64 * cos_theta * m_rod * a * ell * n0_sq * sin_theta_plus_alpha
+                + t_b6e846 + t_c405c3 + t_eb9f0b
+                - 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq * sin_alpha
+                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
+                    * sin_alpha
+                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_alpha + t_350537
+                + t_0aa616 + t_efaaa2 + t_dc16e4
+                - 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_alpha_minus_beta
+                    / _2_m_rod_plus_m_b_ + t_967ce5
+                - 6f64 * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha / _2_m_rod_plus_m_b_
+                - 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * sin_alpha
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_cd8d11 + t_c747c3
+                + t_1f3fa2 + t_aedd8e
+                - 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_alpha
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_e3bfa8
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_599fa6 + t_ff080e
+                - _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_alpha * e * m_rod_sq
+                    * ell_sq * n0_sq * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_rod * a * ell * n0_sq * theta_dot_sq * sin_alpha
+                - c * n0 * alpha_dot;
+            forcing[2] = 10f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_alpha * e
+                * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_71b41a
+                + 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_e0fcbb + t_e7896b
+                + 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_74c69a + t_d717b9
+                + t_46363d + t_bfefc0 + t_7ba4ec
+                + 2f64 * cos_t * cos_theta_plus_beta * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha / _2_m_rod_plus_m_b_
+                + 2f64 * cos_beta * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
+                + 2f64 * cos_beta * e * m_rod * a * ell * n0_sq * sin_t + t_178c79
+                + t_39f49c + t_d64ce8
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_alpha_minus_beta
+                    / _2_m_rod_plus_m_b_ + t_09ca9c
+                + 3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_alpha * m_rod_sq * ell_sq
+                    * n0_sq * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_a937d9
+                + t_67d93c + t_e7d8c8
+                + 4f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_t
+                + 4f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * sin_t
+                + t_b80135 + t_668728 + t_6672c4 + t_0b8f8c + t_c40045 + t_2070bd
+                + t_e12de1
+                + 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_alpha_minus_beta
+                    / _2_m_rod_plus_m_b_ + t_a526ec + t_75329c + t_d0013b + t_29b67a
+                + t_d6e7e6
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_179568
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_315501
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_
+                + cos_t * cos_theta_plus_beta * e * m_rod * a * ell * n0_sq * sin_theta
+                - 10f64 * cos_t * cos_theta * e * m_rod * a * ell * n0_sq
+                    * sin_theta_plus_beta + t_8cd5d8 + t_4b0db1 + t_5d6ff9 + t_d1764d
+                - 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_41b828
+                - 2f64 * cos_t * e * c * n0 * beta_dot
+                - 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_beta
+                - 20f64 * cos_t * cos_theta_plus_alpha * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta / _2_m_rod_plus_m_b_ + t_978f8d + t_d4ae39
+                - 3f64 * cos_theta * m_rod * a * ell * n0_sq * sin_theta_plus_beta
+                + t_b6e846 + t_60616f + t_eb9f0b
+                - 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_4440cd
+                - 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_ea398c
+                - 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq * sin_beta
+                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
+                    * sin_beta
+                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_beta + t_350537
+                + t_80259e + t_efaaa2
+                - 6f64 * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta / _2_m_rod_plus_m_b_ + t_298050
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_2d7185
+                + t_a2b2f1
+                - 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_22d25c
+                - 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * sin_beta
+                + t_c747c3 + t_e2060a + t_aedd8e
+                - 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot * sin_beta
+                + t_9c8f44 + t_04819c
+                - _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_beta * e * m_rod_sq
+                    * ell_sq * n0_sq * sin_theta_plus_alpha
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_alpha_minus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_5b1722
+                - m_rod * a * ell * n0_sq * theta_dot_sq * sin_beta - c * n0 * beta_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -671,925 +843,1236 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let n0 = self.n0;
             let e = self.e;
-            let tmp0 = 1f64 / (2f64 * m_rod + m_b);
-            let tmp1 = t.cos();
-            let tmp2 = theta + alpha;
-            let tmp3 = tmp2.cos();
-            let tmp4 = theta + beta;
-            let tmp5 = tmp4.cos();
-            let tmp6 = m_rod * m_rod;
-            let tmp7 = ell * ell;
-            let tmp8 = n0 * n0;
-            let tmp9 = tmp2.sin();
-            let tmp10 = tmp4.sin();
-            let tmp11 = tmp1 * tmp1;
-            let tmp12 = e * e;
-            let tmp13 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b);
-            let tmp14 = tmp3 * tmp3;
-            let tmp15 = theta_dot * theta_dot;
-            let tmp16 = alpha_dot * alpha_dot;
-            let tmp17 = tmp5 * tmp5;
-            let tmp18 = beta_dot * beta_dot;
-            let tmp19 = tmp9 * tmp9;
-            let tmp20 = tmp10 * tmp10;
-            let tmp21 = theta.cos();
-            let tmp22 = m_rod.powi(3);
-            let tmp23 = tmp21 * tmp21;
-            let tmp24 = a * a;
-            let tmp25 = theta.sin();
-            let tmp26 = tmp25 * tmp25;
-            16f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * theta_dot
-                / (2f64 * m_rod + m_b)
-                + 16f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 16f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (2f64 * m_rod + m_b)
-                + 16f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp1 * tmp14 * m_b * e * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * tmp14 * m_b * e * tmp6 * tmp7 * tmp8 * tmp16
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * tmp14 * m_b * e * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * tmp14 * e * m_rod * tmp7 * tmp8
-                + 2f64 * tmp1 * tmp14 * e * m_rod * tmp7 * tmp8 * tmp15
-                + 2f64 * tmp1 * tmp14 * e * m_rod * tmp7 * tmp8 * tmp16
-                + 2f64 * tmp1 * tmp17 * m_b * e * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * tmp17 * m_b * e * tmp6 * tmp7 * tmp8 * tmp18
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * tmp17 * m_b * e * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * tmp17 * e * m_rod * tmp7 * tmp8
-                + 2f64 * tmp1 * tmp17 * e * m_rod * tmp7 * tmp8 * tmp15
-                + 2f64 * tmp1 * tmp17 * e * m_rod * tmp7 * tmp8 * tmp18
-                + 2f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp1 * e * b_b * tmp8 + 2f64 * tmp1 * e * b_b * tmp8 * tmp15
-                + 2f64 * tmp1 * e * m_rod * tmp7 * tmp8 * tmp15 * tmp19
-                + 2f64 * tmp1 * e * m_rod * tmp7 * tmp8 * tmp15 * tmp20
-                + 2f64 * tmp1 * e * m_rod * tmp7 * tmp8 * tmp16 * tmp19
-                + 2f64 * tmp1 * e * m_rod * tmp7 * tmp8 * tmp18 * tmp20
-                + 2f64 * tmp1 * e * m_rod * tmp7 * tmp8 * tmp19
-                + 2f64 * tmp1 * e * m_rod * tmp7 * tmp8 * tmp20
-                + 2f64 * tmp1 * e * b_rod * tmp8 * tmp16
-                + 2f64 * tmp1 * e * b_rod * tmp8 * tmp18
-                + 2f64 * tmp11 * tmp14 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp14 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp16
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp14 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp14 * tmp12 * m_rod * tmp7 * tmp8
-                + 2f64 * tmp11 * tmp14 * tmp12 * m_rod * tmp7 * tmp8 * tmp15
-                + 2f64 * tmp11 * tmp14 * tmp12 * m_rod * tmp7 * tmp8 * tmp16
-                + 2f64 * tmp11 * tmp17 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp17 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp18
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp17 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp17 * tmp12 * m_rod * tmp7 * tmp8
-                + 2f64 * tmp11 * tmp17 * tmp12 * m_rod * tmp7 * tmp8 * tmp15
-                + 2f64 * tmp11 * tmp17 * tmp12 * m_rod * tmp7 * tmp8 * tmp18
-                + 2f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp11 * tmp12 * b_b * tmp8
-                + 2f64 * tmp11 * tmp12 * b_b * tmp8 * tmp15
-                + 2f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * tmp15 * tmp19
-                + 2f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * tmp15 * tmp20
-                + 2f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * tmp16 * tmp19
-                + 2f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * tmp18 * tmp20
-                + 2f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * tmp19
-                + 2f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * tmp20
-                + 2f64 * tmp11 * tmp12 * b_rod * tmp8 * tmp16
-                + 2f64 * tmp11 * tmp12 * b_rod * tmp8 * tmp18
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * tmp15 / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 / (2f64 * m_rod + m_b)
-                + 2f64 * tmp3 * tmp21 * m_rod * a * ell * tmp8 * theta_dot
-                + 2f64 * tmp14 * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp14 * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp14 * tmp22 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp5 * tmp21 * m_rod * a * ell * tmp8 * theta_dot
-                + 2f64 * tmp17 * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp17 * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp17 * tmp22 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp23 * m_rod * tmp24 * tmp8 * theta_dot
-                + 2f64 * m_rod * a * ell * tmp8 * theta_dot * tmp9 * tmp25
-                + 2f64 * m_rod * a * ell * tmp8 * theta_dot * tmp10 * tmp25
-                + 2f64 * m_rod * tmp24 * tmp8 * theta_dot * tmp26
-                + 2f64 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp6 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10 / (2f64 * m_rod + m_b)
-                + 2f64 * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp6 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp6 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 2f64 * tmp6 * tmp7 * tmp8 * tmp9 * tmp10 / (2f64 * m_rod + m_b)
-                + 2f64 * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp22 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp22 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp22 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * tmp22 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 2f64 * b_rod * tmp8 * theta_dot
-                + 4f64 * tmp1 * tmp3 * tmp21 * e * m_rod * a * ell * tmp8
-                + 4f64 * tmp1 * tmp3 * tmp21 * e * m_rod * a * ell * tmp8 * theta_dot
-                    * alpha_dot
-                + 4f64 * tmp1 * tmp3 * tmp21 * e * m_rod * a * ell * tmp8 * tmp15
-                + 4f64 * tmp1 * tmp3 * tmp21 * e * m_rod * a * ell * tmp8 * alpha_dot
-                + 4f64 * tmp1 * tmp14 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp14 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp14 * m_b * e * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp14 * e * m_rod * tmp7 * tmp8 * theta_dot
-                + 4f64 * tmp1 * tmp14 * e * m_rod * tmp7 * tmp8 * theta_dot * alpha_dot
-                + 4f64 * tmp1 * tmp14 * e * m_rod * tmp7 * tmp8 * alpha_dot
-                + 4f64 * tmp1 * tmp14 * e * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp14 * e * tmp22 * tmp7 * tmp8 * tmp16
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp14 * e * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp5 * tmp21 * e * m_rod * a * ell * tmp8
-                + 4f64 * tmp1 * tmp5 * tmp21 * e * m_rod * a * ell * tmp8 * theta_dot
-                    * beta_dot
-                + 4f64 * tmp1 * tmp5 * tmp21 * e * m_rod * a * ell * tmp8 * tmp15
-                + 4f64 * tmp1 * tmp5 * tmp21 * e * m_rod * a * ell * tmp8 * beta_dot
-                + 4f64 * tmp1 * tmp17 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp17 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp17 * m_b * e * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp17 * e * m_rod * tmp7 * tmp8 * theta_dot
-                + 4f64 * tmp1 * tmp17 * e * m_rod * tmp7 * tmp8 * theta_dot * beta_dot
-                + 4f64 * tmp1 * tmp17 * e * m_rod * tmp7 * tmp8 * beta_dot
-                + 4f64 * tmp1 * tmp17 * e * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp17 * e * tmp22 * tmp7 * tmp8 * tmp18
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp17 * e * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * tmp23 * e * m_rod * tmp24 * tmp8
-                + 4f64 * tmp1 * tmp23 * e * m_rod * tmp24 * tmp8 * tmp15
-                + 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp19 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp20 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * b_b * tmp8 * theta_dot
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * theta_dot * alpha_dot * tmp9
-                    * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * theta_dot * beta_dot * tmp10
-                    * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * tmp15 * tmp9 * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * tmp15 * tmp10 * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * alpha_dot * tmp9 * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * beta_dot * tmp10 * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * tmp9 * tmp25
-                + 4f64 * tmp1 * e * m_rod * a * ell * tmp8 * tmp10 * tmp25
-                + 4f64 * tmp1 * e * m_rod * tmp24 * tmp8 * tmp15 * tmp26
-                + 4f64 * tmp1 * e * m_rod * tmp24 * tmp8 * tmp26
-                + 4f64 * tmp1 * e * m_rod * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                + 4f64 * tmp1 * e * m_rod * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                + 4f64 * tmp1 * e * m_rod * tmp7 * tmp8 * theta_dot * tmp19
-                + 4f64 * tmp1 * e * m_rod * tmp7 * tmp8 * theta_dot * tmp20
-                + 4f64 * tmp1 * e * m_rod * tmp7 * tmp8 * alpha_dot * tmp19
-                + 4f64 * tmp1 * e * m_rod * tmp7 * tmp8 * beta_dot * tmp20
-                + 4f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp1 * e * b_rod * tmp8
-                + 4f64 * tmp1 * e * b_rod * tmp8 * theta_dot * alpha_dot
-                + 4f64 * tmp1 * e * b_rod * tmp8 * theta_dot * beta_dot
-                + 4f64 * tmp1 * e * b_rod * tmp8 * tmp15
-                + 4f64 * tmp1 * e * b_rod * tmp8 * alpha_dot
-                + 4f64 * tmp1 * e * b_rod * tmp8 * beta_dot
-                + 4f64 * tmp11 * tmp3 * tmp21 * tmp12 * m_rod * a * ell * tmp8
-                + 4f64 * tmp11 * tmp3 * tmp21 * tmp12 * m_rod * a * ell * tmp8
-                    * theta_dot * alpha_dot
-                + 4f64 * tmp11 * tmp3 * tmp21 * tmp12 * m_rod * a * ell * tmp8 * tmp15
-                + 4f64 * tmp11 * tmp3 * tmp21 * tmp12 * m_rod * a * ell * tmp8
-                    * alpha_dot
-                + 4f64 * tmp11 * tmp14 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp14 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp14 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp14 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot
-                + 4f64 * tmp11 * tmp14 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot
-                    * alpha_dot
-                + 4f64 * tmp11 * tmp14 * tmp12 * m_rod * tmp7 * tmp8 * alpha_dot
-                + 4f64 * tmp11 * tmp14 * tmp12 * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp14 * tmp12 * tmp22 * tmp7 * tmp8 * tmp16
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp14 * tmp12 * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp5 * tmp21 * tmp12 * m_rod * a * ell * tmp8
-                + 4f64 * tmp11 * tmp5 * tmp21 * tmp12 * m_rod * a * ell * tmp8
-                    * theta_dot * beta_dot
-                + 4f64 * tmp11 * tmp5 * tmp21 * tmp12 * m_rod * a * ell * tmp8 * tmp15
-                + 4f64 * tmp11 * tmp5 * tmp21 * tmp12 * m_rod * a * ell * tmp8 * beta_dot
-                + 4f64 * tmp11 * tmp17 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp17 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp17 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp17 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot
-                + 4f64 * tmp11 * tmp17 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot
-                    * beta_dot
-                + 4f64 * tmp11 * tmp17 * tmp12 * m_rod * tmp7 * tmp8 * beta_dot
-                + 4f64 * tmp11 * tmp17 * tmp12 * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp17 * tmp12 * tmp22 * tmp7 * tmp8 * tmp18
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp17 * tmp12 * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp23 * tmp12 * m_rod * tmp24 * tmp8
-                + 4f64 * tmp11 * tmp23 * tmp12 * m_rod * tmp24 * tmp8 * tmp15
-                + 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp19 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp20 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * b_b * tmp8 * theta_dot
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * theta_dot * alpha_dot
-                    * tmp9 * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * theta_dot * beta_dot
-                    * tmp10 * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * tmp15 * tmp9 * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * tmp15 * tmp10 * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * alpha_dot * tmp9
-                    * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * beta_dot * tmp10
-                    * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * tmp9 * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * tmp10 * tmp25
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp24 * tmp8 * tmp15 * tmp26
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp24 * tmp8 * tmp26
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp19
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp20
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot * tmp19
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * theta_dot * tmp20
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * alpha_dot * tmp19
-                + 4f64 * tmp11 * tmp12 * m_rod * tmp7 * tmp8 * beta_dot * tmp20
-                + 4f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 4f64 * tmp11 * tmp12 * b_rod * tmp8
-                + 4f64 * tmp11 * tmp12 * b_rod * tmp8 * theta_dot * alpha_dot
-                + 4f64 * tmp11 * tmp12 * b_rod * tmp8 * theta_dot * beta_dot
-                + 4f64 * tmp11 * tmp12 * b_rod * tmp8 * tmp15
-                + 4f64 * tmp11 * tmp12 * b_rod * tmp8 * alpha_dot
-                + 4f64 * tmp11 * tmp12 * b_rod * tmp8 * beta_dot
-                + 4f64 * tmp3 * tmp5 * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (2f64 * m_rod + m_b)
-                + 4f64 * tmp6 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * tmp15
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * alpha_dot
-                    * beta_dot / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp5 * e * tmp6 * tmp7 * tmp8
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * tmp3 * tmp21 * e * m_rod * a * ell * tmp8 * theta_dot
-                + 8f64 * tmp1 * tmp14 * e * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * tmp14 * e * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * tmp14 * e * tmp22 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * tmp5 * tmp21 * e * m_rod * a * ell * tmp8 * theta_dot
-                + 8f64 * tmp1 * tmp17 * e * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * tmp17 * e * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * tmp17 * e * tmp22 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * tmp23 * e * m_rod * tmp24 * tmp8 * theta_dot
-                + 8f64 * tmp1 * e * m_rod * a * ell * tmp8 * theta_dot * tmp9 * tmp25
-                + 8f64 * tmp1 * e * m_rod * a * ell * tmp8 * theta_dot * tmp10 * tmp25
-                + 8f64 * tmp1 * e * m_rod * tmp24 * tmp8 * theta_dot * tmp26
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp9
-                    * tmp10 / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp9
-                    * tmp10 / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot * tmp9
-                    * tmp10 / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp1 * e * b_rod * tmp8 * theta_dot
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * tmp15
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot
-                    * beta_dot / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp6 * tmp7 * tmp8
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp3 * tmp21 * tmp12 * m_rod * a * ell * tmp8
+            let inv_2_m_rod_plus_m_b = 1f64 / (2f64 * m_rod + m_b);
+            let cos_t = t.cos();
+            let theta_plus_alpha = theta + alpha;
+            let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let theta_plus_beta = theta + beta;
+            let cos_theta_plus_beta = theta_plus_beta.cos();
+            let m_rod_sq = m_rod * m_rod;
+            let ell_sq = ell * ell;
+            let n0_sq = n0 * n0;
+            let sin_theta_plus_alpha = theta_plus_alpha.sin();
+            let sin_theta_plus_beta = theta_plus_beta.sin();
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
+            let theta_dot_sq = theta_dot * theta_dot;
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let cos_theta_plus_beta_sq = cos_theta_plus_beta * cos_theta_plus_beta;
+            let beta_dot_sq = beta_dot * beta_dot;
+            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
+            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
+            let cos_theta = theta.cos();
+            let m_rod_pow3 = m_rod.powi(3);
+            let cos_theta_sq = cos_theta * cos_theta;
+            let a_sq = a * a;
+            let sin_theta = theta.sin();
+            let sin_theta_sq = sin_theta * sin_theta;
+            16f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e * m_rod_sq
+                * ell_sq * n0_sq * theta_dot / (2f64 * m_rod + m_b)
+                + 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 16f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot / (2f64 * m_rod + m_b)
+                + 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
+                    * theta_dot_sq
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
+                    * alpha_dot_sq
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
+                    * theta_dot_sq
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
+                    * beta_dot_sq
+                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * e * b_b * n0_sq
+                + 2f64 * cos_t * e * b_b * n0_sq * theta_dot_sq
+                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                + 2f64 * cos_t * e * b_rod * n0_sq * alpha_dot_sq
+                + 2f64 * cos_t * e * b_rod * n0_sq * beta_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * alpha_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
+                    * n0_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * theta_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * alpha_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * beta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
+                    * n0_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * theta_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * beta_dot_sq
+                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t_sq * e_sq * b_b * n0_sq
+                + 2f64 * cos_t_sq * e_sq * b_b * n0_sq * theta_dot_sq
+                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t_sq * e_sq * b_rod * n0_sq * alpha_dot_sq
+                + 2f64 * cos_t_sq * e_sq * b_rod * n0_sq * beta_dot_sq
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * alpha_dot / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * beta_dot / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot * beta_dot / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq / (2f64 * m_rod + m_b)
+                + 2f64 * cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
                     * theta_dot
-                + 8f64 * tmp11 * tmp14 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp14 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp14 * tmp12 * tmp22 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp5 * tmp21 * tmp12 * m_rod * a * ell * tmp8
-                    * theta_dot
-                + 8f64 * tmp11 * tmp17 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp17 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp17 * tmp12 * tmp22 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp23 * tmp12 * m_rod * tmp24 * tmp8 * theta_dot
-                + 8f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * theta_dot * tmp9
-                    * tmp25
-                + 8f64 * tmp11 * tmp12 * m_rod * a * ell * tmp8 * theta_dot * tmp10
-                    * tmp25
-                + 8f64 * tmp11 * tmp12 * m_rod * tmp24 * tmp8 * theta_dot * tmp26
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp9 * tmp10 / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp9
-                    * tmp10 / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot * tmp9
-                    * tmp10 / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp19 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp20 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 8f64 * tmp11 * tmp12 * b_rod * tmp8 * theta_dot
-                + tmp3 * tmp21 * m_rod * a * ell * tmp8
-                + tmp3 * tmp21 * m_rod * a * ell * tmp8 * theta_dot * alpha_dot
-                + tmp3 * tmp21 * m_rod * a * ell * tmp8 * tmp15
-                + tmp3 * tmp21 * m_rod * a * ell * tmp8 * alpha_dot
-                + tmp14 * m_b * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp14 * m_b * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * tmp14 * m_b * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp14 * m_b * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * tmp14 * m_b * tmp6 * tmp7 * tmp8 * tmp16
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * tmp14 * m_b * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp14 * m_rod * tmp7 * tmp8 * theta_dot
-                + tmp14 * m_rod * tmp7 * tmp8 * theta_dot * alpha_dot
-                + 0.5f64 * tmp14 * m_rod * tmp7 * tmp8 * tmp15
-                + tmp14 * m_rod * tmp7 * tmp8 * alpha_dot
-                + 0.5f64 * tmp14 * m_rod * tmp7 * tmp8 * tmp16
-                + 0.5f64 * tmp14 * m_rod * tmp7 * tmp8
-                + tmp14 * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp14 * tmp22 * tmp7 * tmp8 * tmp16
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp14 * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp5 * tmp21 * m_rod * a * ell * tmp8
-                + tmp5 * tmp21 * m_rod * a * ell * tmp8 * theta_dot * beta_dot
-                + tmp5 * tmp21 * m_rod * a * ell * tmp8 * tmp15
-                + tmp5 * tmp21 * m_rod * a * ell * tmp8 * beta_dot
-                + tmp17 * m_b * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp17 * m_b * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * tmp17 * m_b * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp17 * m_b * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * tmp17 * m_b * tmp6 * tmp7 * tmp8 * tmp18
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * tmp17 * m_b * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp17 * m_rod * tmp7 * tmp8 * theta_dot
-                + tmp17 * m_rod * tmp7 * tmp8 * theta_dot * beta_dot
-                + 0.5f64 * tmp17 * m_rod * tmp7 * tmp8 * tmp15
-                + tmp17 * m_rod * tmp7 * tmp8 * beta_dot
-                + 0.5f64 * tmp17 * m_rod * tmp7 * tmp8 * tmp18
-                + 0.5f64 * tmp17 * m_rod * tmp7 * tmp8
-                + tmp17 * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp17 * tmp22 * tmp7 * tmp8 * tmp18
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp17 * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp23 * m_rod * tmp24 * tmp8 + tmp23 * m_rod * tmp24 * tmp8 * tmp15
-                + m_b * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + m_b * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + m_b * tmp6 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + m_b * tmp6 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * m_b * tmp6 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * m_b * tmp6 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + m_b * tmp6 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * m_b * tmp6 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + m_b * tmp6 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * m_b * tmp6 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * m_b * tmp6 * tmp7 * tmp8 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + 0.5f64 * m_b * tmp6 * tmp7 * tmp8 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + b_b * tmp8 * theta_dot + 0.5f64 * b_b * tmp8 * tmp15
-                + 0.5f64 * b_b * tmp8
-                + m_rod * a * ell * tmp8 * theta_dot * alpha_dot * tmp9 * tmp25
-                + m_rod * a * ell * tmp8 * theta_dot * beta_dot * tmp10 * tmp25
-                + m_rod * a * ell * tmp8 * tmp15 * tmp9 * tmp25
-                + m_rod * a * ell * tmp8 * tmp15 * tmp10 * tmp25
-                + m_rod * a * ell * tmp8 * alpha_dot * tmp9 * tmp25
-                + m_rod * a * ell * tmp8 * beta_dot * tmp10 * tmp25
-                + m_rod * a * ell * tmp8 * tmp9 * tmp25
-                + m_rod * a * ell * tmp8 * tmp10 * tmp25
-                + m_rod * tmp24 * tmp8 * tmp15 * tmp26 + m_rod * tmp24 * tmp8 * tmp26
-                + m_rod * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                + m_rod * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                + m_rod * tmp7 * tmp8 * theta_dot * tmp19
-                + m_rod * tmp7 * tmp8 * theta_dot * tmp20
-                + 0.5f64 * m_rod * tmp7 * tmp8 * tmp15 * tmp19
-                + 0.5f64 * m_rod * tmp7 * tmp8 * tmp15 * tmp20
-                + m_rod * tmp7 * tmp8 * alpha_dot * tmp19
-                + 0.5f64 * m_rod * tmp7 * tmp8 * tmp16 * tmp19
-                + m_rod * tmp7 * tmp8 * beta_dot * tmp20
-                + 0.5f64 * m_rod * tmp7 * tmp8 * tmp18 * tmp20
-                + 0.5f64 * m_rod * tmp7 * tmp8 * tmp19
-                + 0.5f64 * m_rod * tmp7 * tmp8 * tmp20
-                + tmp22 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp22 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp22 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp22 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp22 * tmp7 * tmp8 * tmp19
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                + tmp22 * tmp7 * tmp8 * tmp20
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b) + b_rod * tmp8
-                + b_rod * tmp8 * theta_dot * alpha_dot
-                + b_rod * tmp8 * theta_dot * beta_dot + b_rod * tmp8 * tmp15
-                + b_rod * tmp8 * alpha_dot + 0.5f64 * b_rod * tmp8 * tmp16
-                + b_rod * tmp8 * beta_dot + 0.5f64 * b_rod * tmp8 * tmp18
-                - 16f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 16f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 16f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 16f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp14 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                - 2f64 * tmp14 * tmp6 * tmp7 * tmp8 * theta_dot / (2f64 * m_rod + m_b)
-                - 2f64 * tmp14 * tmp6 * tmp7 * tmp8 * alpha_dot / (2f64 * m_rod + m_b)
-                - 2f64 * tmp17 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                - 2f64 * tmp17 * tmp6 * tmp7 * tmp8 * theta_dot / (2f64 * m_rod + m_b)
-                - 2f64 * tmp17 * tmp6 * tmp7 * tmp8 * beta_dot / (2f64 * m_rod + m_b)
-                - 2f64 * m_b * tmp6 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 2f64 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 2f64 * tmp6 * tmp7 * tmp8 * theta_dot * tmp19 / (2f64 * m_rod + m_b)
-                - 2f64 * tmp6 * tmp7 * tmp8 * theta_dot * tmp20 / (2f64 * m_rod + m_b)
-                - 2f64 * tmp6 * tmp7 * tmp8 * alpha_dot * tmp19 / (2f64 * m_rod + m_b)
-                - 2f64 * tmp6 * tmp7 * tmp8 * beta_dot * tmp20 / (2f64 * m_rod + m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * alpha_dot * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 2f64 * tmp22 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * alpha_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * tmp14 * e * tmp6 * tmp7 * tmp8 * tmp15
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * tmp14 * e * tmp6 * tmp7 * tmp8 * tmp16
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * tmp14 * e * tmp6 * tmp7 * tmp8 / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * tmp17 * e * tmp6 * tmp7 * tmp8 * tmp15
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * tmp17 * e * tmp6 * tmp7 * tmp8 * tmp18
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * tmp17 * e * tmp6 * tmp7 * tmp8 / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp15 * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp15 * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp16 * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp19 / (2f64 * m_rod + m_b)
-                - 4f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * tmp20 / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
+                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
                     * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * theta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq
+                    * theta_dot
+                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_theta_sq * m_rod * a_sq * n0_sq * theta_dot
+                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_theta_plus_alpha
+                    * sin_theta
+                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_theta_plus_beta
+                    * sin_theta + 2f64 * m_rod * a_sq * n0_sq * theta_dot * sin_theta_sq
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * b_rod * n0_sq * theta_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
+                    * n0_sq
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
+                    * n0_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
+                    * n0_sq * theta_dot_sq
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
+                    * n0_sq * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
+                    * theta_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
+                    * theta_dot * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
+                    * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
+                    * n0_sq * alpha_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
+                    * n0_sq
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
+                    * n0_sq * theta_dot * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
+                    * n0_sq * theta_dot_sq
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
+                    * n0_sq * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
+                    * theta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
                     * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp14 * tmp12 * tmp6 * tmp7 * tmp8 * tmp15
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
+                    * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
+                    * theta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
+                    * beta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * cos_theta_sq * e * m_rod * a_sq * n0_sq
+                + 4f64 * cos_t * cos_theta_sq * e * m_rod * a_sq * n0_sq * theta_dot_sq
+                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * b_b * n0_sq * theta_dot
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_theta_plus_alpha
+                    * sin_theta
+                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_theta_plus_beta
+                    * sin_theta
+                + 4f64 * cos_t * e * m_rod * a_sq * n0_sq * theta_dot_sq * sin_theta_sq
+                + 4f64 * cos_t * e * m_rod * a_sq * n0_sq * sin_theta_sq
+                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t * e * b_rod * n0_sq
+                + 4f64 * cos_t * e * b_rod * n0_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t * e * b_rod * n0_sq * theta_dot * beta_dot
+                + 4f64 * cos_t * e * b_rod * n0_sq * theta_dot_sq
+                + 4f64 * cos_t * e * b_rod * n0_sq * alpha_dot
+                + 4f64 * cos_t * e * b_rod * n0_sq * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * theta_dot_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * theta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * alpha_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * theta_dot * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * theta_dot_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
+                    * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * theta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * theta_dot * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
+                    * n0_sq * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * beta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * cos_theta_sq * e_sq * m_rod * a_sq * n0_sq
+                + 4f64 * cos_t_sq * cos_theta_sq * e_sq * m_rod * a_sq * n0_sq
+                    * theta_dot_sq
+                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * b_b * n0_sq * theta_dot
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_theta_plus_alpha
+                    * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_theta_plus_beta
+                    * sin_theta
+                + 4f64 * cos_t_sq * e_sq * m_rod * a_sq * n0_sq * theta_dot_sq
+                    * sin_theta_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * a_sq * n0_sq * sin_theta_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq
+                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot * beta_dot
+                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot_sq
+                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * alpha_dot
+                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * beta_dot
+                + 4f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot / (2f64 * m_rod + m_b)
+                + 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp14 * tmp12 * tmp6 * tmp7 * tmp8 * tmp16
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp14 * tmp12 * tmp6 * tmp7 * tmp8
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp17 * tmp12 * tmp6 * tmp7 * tmp8 * tmp15
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq * beta_dot / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
+                    * n0_sq * theta_dot
+                + 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
+                    * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
+                    * n0_sq * theta_dot
+                + 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
+                    * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
+                    * theta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * cos_theta_sq * e * m_rod * a_sq * n0_sq * theta_dot
+                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 8f64 * cos_t * e * m_rod * a_sq * n0_sq * theta_dot * sin_theta_sq
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t * e * b_rod * n0_sq * theta_dot
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp17 * tmp12 * tmp6 * tmp7 * tmp8 * tmp18
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp17 * tmp12 * tmp6 * tmp7 * tmp8
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot * tmp9
-                    * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot * tmp9
-                    * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp15 * tmp19
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq * beta_dot / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * theta_dot
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
+                    * ell * n0_sq * theta_dot
+                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
+                    * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * cos_theta_sq * e_sq * m_rod * a_sq * n0_sq
+                    * theta_dot
+                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 8f64 * cos_t_sq * e_sq * m_rod * a_sq * n0_sq * theta_dot
+                    * sin_theta_sq
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp15 * tmp20
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp16 * tmp19
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
                     / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp18 * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * tmp3 * tmp5 * tmp22 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 4f64 * tmp22 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * alpha_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp3 * tmp5 * e * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * tmp14 * e * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * tmp14 * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * tmp14 * e * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * tmp17 * e * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * tmp17 * e * tmp6 * tmp7 * tmp8 * theta_dot
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * tmp17 * e * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * m_b * e * tmp6 * tmp7 * tmp8 * theta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * theta_dot * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * alpha_dot * tmp19
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * e * tmp6 * tmp7 * tmp8 * beta_dot * tmp20
-                    / (2f64 * m_rod + m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp9
-                    * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot * tmp9
-                    * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * alpha_dot * beta_dot * tmp9
-                    * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp1 * e * tmp22 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * m_b * tmp12 * tmp6 * tmp7 * tmp8
-                    * theta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * alpha_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp3 * tmp5 * tmp12 * tmp22 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp14 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 8f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot
+                + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
+                + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq * theta_dot
+                    * alpha_dot
+                + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
+                    * theta_dot_sq
+                + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq * alpha_dot
+                + cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * alpha_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * theta_dot
+                + cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * theta_dot
+                    * alpha_dot
+                + 0.5f64 * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * theta_dot_sq
+                + cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * alpha_dot
+                + 0.5f64 * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * alpha_dot_sq
+                + 0.5f64 * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                + cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq
+                + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq * theta_dot
+                    * beta_dot
+                + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq
+                    * theta_dot_sq
+                + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq * beta_dot
+                + cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * beta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * theta_dot
+                + cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * theta_dot * beta_dot
+                + 0.5f64 * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * theta_dot_sq
+                + cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * beta_dot
+                + 0.5f64 * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * beta_dot_sq
+                + 0.5f64 * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                + cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + cos_theta_sq * m_rod * a_sq * n0_sq
+                + cos_theta_sq * m_rod * a_sq * n0_sq * theta_dot_sq
+                + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_b * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + b_b * n0_sq * theta_dot + 0.5f64 * b_b * n0_sq * theta_dot_sq
+                + 0.5f64 * b_b * n0_sq
+                + m_rod * a * ell * n0_sq * theta_dot * alpha_dot * sin_theta_plus_alpha
+                    * sin_theta
+                + m_rod * a * ell * n0_sq * theta_dot * beta_dot * sin_theta_plus_beta
+                    * sin_theta
+                + m_rod * a * ell * n0_sq * theta_dot_sq * sin_theta_plus_alpha
+                    * sin_theta
+                + m_rod * a * ell * n0_sq * theta_dot_sq * sin_theta_plus_beta
+                    * sin_theta
+                + m_rod * a * ell * n0_sq * alpha_dot * sin_theta_plus_alpha * sin_theta
+                + m_rod * a * ell * n0_sq * beta_dot * sin_theta_plus_beta * sin_theta
+                + m_rod * a * ell * n0_sq * sin_theta_plus_alpha * sin_theta
+                + m_rod * a * ell * n0_sq * sin_theta_plus_beta * sin_theta
+                + m_rod * a_sq * n0_sq * theta_dot_sq * sin_theta_sq
+                + m_rod * a_sq * n0_sq * sin_theta_sq
+                + m_rod * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + m_rod * ell_sq * n0_sq * theta_dot * beta_dot * sin_theta_plus_beta_sq
+                + m_rod * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha_sq
+                + m_rod * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
+                + 0.5f64 * m_rod * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 0.5f64 * m_rod * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_beta_sq
+                + m_rod * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha_sq
+                + 0.5f64 * m_rod * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + m_rod * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
+                + 0.5f64 * m_rod * ell_sq * n0_sq * beta_dot_sq * sin_theta_plus_beta_sq
+                + 0.5f64 * m_rod * ell_sq * n0_sq * sin_theta_plus_alpha_sq
+                + 0.5f64 * m_rod * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                + m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_alpha_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + b_rod * n0_sq
+                + b_rod * n0_sq * theta_dot * alpha_dot
+                + b_rod * n0_sq * theta_dot * beta_dot + b_rod * n0_sq * theta_dot_sq
+                + b_rod * n0_sq * alpha_dot + 0.5f64 * b_rod * n0_sq * alpha_dot_sq
+                + b_rod * n0_sq * beta_dot + 0.5f64 * b_rod * n0_sq * beta_dot_sq
+                - 16f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 16f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 16f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 16f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq
+                    * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
                     * alpha_dot / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp14 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
+                - 2f64 * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp14 * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot
+                - 2f64 * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp17 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
+                - 2f64 * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
                     * beta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp17 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot
+                - 2f64 * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp17 * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot
+                - 2f64 * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * m_b * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * tmp9
-                    * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp19 / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp20 / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * tmp19
+                - 2f64 * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha_sq
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * theta_dot * tmp20
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * alpha_dot * tmp19
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha_sq
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp12 * tmp6 * tmp7 * tmp8 * beta_dot * tmp20
+                - 2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
                     / (2f64 * m_rod + m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * theta_dot * beta_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * alpha_dot * beta_dot
-                    * tmp9 * tmp10 / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - 8f64 * tmp11 * tmp12 * tmp22 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * tmp15
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8 * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp3 * tmp5 * m_b * tmp6 * tmp7 * tmp8
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp14 * tmp6 * tmp7 * tmp8 * tmp15 / (2f64 * m_rod + m_b)
-                - tmp14 * tmp6 * tmp7 * tmp8 * tmp16 / (2f64 * m_rod + m_b)
-                - tmp14 * tmp6 * tmp7 * tmp8 / (2f64 * m_rod + m_b)
-                - tmp17 * tmp6 * tmp7 * tmp8 * tmp15 / (2f64 * m_rod + m_b)
-                - tmp17 * tmp6 * tmp7 * tmp8 * tmp18 / (2f64 * m_rod + m_b)
-                - tmp17 * tmp6 * tmp7 * tmp8 / (2f64 * m_rod + m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * theta_dot * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * theta_dot * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * tmp15 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * alpha_dot * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * alpha_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * beta_dot * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - m_b * tmp6 * tmp7 * tmp8 * tmp9 * tmp10
-                    / (4f64 * m_b * m_rod + 4f64 * tmp6 + m_b * m_b)
-                - tmp6 * tmp7 * tmp8 * tmp15 * tmp19 / (2f64 * m_rod + m_b)
-                - tmp6 * tmp7 * tmp8 * tmp15 * tmp20 / (2f64 * m_rod + m_b)
-                - tmp6 * tmp7 * tmp8 * tmp16 * tmp19 / (2f64 * m_rod + m_b)
-                - tmp6 * tmp7 * tmp8 * tmp18 * tmp20 / (2f64 * m_rod + m_b)
-                - tmp6 * tmp7 * tmp8 * tmp19 / (2f64 * m_rod + m_b)
-                - tmp6 * tmp7 * tmp8 * tmp20 / (2f64 * m_rod + m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * alpha_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * beta_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha_sq
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                    / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 4f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
+                    * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 4f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
+                    * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
+                    * m_rod_pow3 * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * alpha_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * alpha_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot * beta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * theta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
+                    * beta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
+                    * m_rod_pow3 * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * alpha_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * beta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
+                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (2f64 * m_rod + m_b)
+                - cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                    / (2f64 * m_rod + m_b)
+                - cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    / (2f64 * m_rod + m_b)
+                - cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (2f64 * m_rod + m_b)
+                - cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                    / (2f64 * m_rod + m_b)
+                - cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    / (2f64 * m_rod + m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha_sq
+                    / (2f64 * m_rod + m_b)
+                - m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_beta_sq
+                    / (2f64 * m_rod + m_b)
+                - m_rod_sq * ell_sq * n0_sq * alpha_dot_sq * sin_theta_plus_alpha_sq
+                    / (2f64 * m_rod + m_b)
+                - m_rod_sq * ell_sq * n0_sq * beta_dot_sq * sin_theta_plus_beta_sq
+                    / (2f64 * m_rod + m_b)
+                - m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha_sq
+                    / (2f64 * m_rod + m_b)
+                - m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta_sq
+                    / (2f64 * m_rod + m_b)
         }
         fn potential_energy(
             &self,
@@ -1610,53 +2093,64 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let n0 = self.n0;
             let e = self.e;
-            let tmp0 = 2f64 * m_rod + m_b;
-            let tmp1 = 1f64 / tmp0;
-            let tmp2 = theta + alpha;
-            let tmp3 = tmp2.sin();
-            let tmp4 = theta + beta;
-            let tmp5 = tmp4.sin();
-            let tmp6 = tmp3 - tmp5;
-            let tmp7 = -m_rod * ell * tmp6 / tmp0;
-            let tmp8 = theta.sin();
-            let tmp9 = tmp2.cos();
-            let tmp10 = tmp4.cos();
-            let tmp11 = tmp9 - tmp10;
-            let tmp12 = -tmp11 * m_rod * ell / tmp0;
-            let tmp13 = theta.cos();
-            let tmp14 = 3f64 * t.cos() * e + 1f64;
-            let tmp15 = n0 * n0;
-            let tmp16 = a_b + b_b - c_b;
-            let tmp17 = tmp8 * tmp8;
-            let tmp18 = b_b + c_b - a_b;
-            let tmp19 = 0.5f64 * tmp18 * tmp17;
-            let tmp20 = tmp13 * tmp13;
-            let tmp21 = 0.5f64 * tmp20 * tmp16;
-            let tmp22 = 1f64 / (tmp0 * tmp0);
-            let tmp23 = m_rod * m_rod;
-            let tmp24 = ell * ell;
+            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
+            let inv_2_m_rod_plus_m_b = 1f64 / _2_m_rod_plus_m_b_;
+            let theta_plus_alpha = theta + alpha;
+            let sin_theta_plus_alpha = theta_plus_alpha.sin();
+            let theta_plus_beta = theta + beta;
+            let sin_theta_plus_beta = theta_plus_beta.sin();
+            let t_ecf99c = sin_theta_plus_alpha - sin_theta_plus_beta;
+            let t_0dec1b = -m_rod * ell * t_ecf99c / _2_m_rod_plus_m_b_;
+            let sin_theta = theta.sin();
+            let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let cos_theta_plus_beta = theta_plus_beta.cos();
+            let t_fccb40 = cos_theta_plus_alpha - cos_theta_plus_beta;
+            let t_b70526 = -t_fccb40 * m_rod * ell / _2_m_rod_plus_m_b_;
+            let cos_theta = theta.cos();
+            let _3_cos_t_e_plus_1_ = 3f64 * t.cos() * e + 1f64;
+            let n0_sq = n0 * n0;
+            let a_b_plus_b_b_minus_c_b = a_b + b_b - c_b;
+            let sin_theta_sq = sin_theta * sin_theta;
+            let b_b_plus_c_b_minus_a_b = b_b + c_b - a_b;
+            let t_9d35e7 = 0.5f64 * b_b_plus_c_b_minus_a_b * sin_theta_sq;
+            let cos_theta_sq = cos_theta * cos_theta;
+            let t_f67035 = 0.5f64 * cos_theta_sq * a_b_plus_b_b_minus_c_b;
+            let t_84f7c3 = 1f64 / (_2_m_rod_plus_m_b_ * _2_m_rod_plus_m_b_);
+            let m_rod_sq = m_rod * m_rod;
+            let ell_sq = ell * ell;
             0.5f64
-                * ((tmp7 - a * tmp8 - ell * tmp5) * (tmp7 - a * tmp8 - ell * tmp5)
+                * ((t_0dec1b - a * sin_theta - ell * sin_theta_plus_beta)
+                    * (t_0dec1b - a * sin_theta - ell * sin_theta_plus_beta)
                     - 2f64
-                        * ((tmp12 - tmp10 * ell - tmp13 * a)
-                            * (tmp12 - tmp10 * ell - tmp13 * a))) * tmp14 * m_rod * tmp15
+                        * ((t_b70526 - cos_theta_plus_beta * ell - cos_theta * a)
+                            * (t_b70526 - cos_theta_plus_beta * ell - cos_theta * a)))
+                * _3_cos_t_e_plus_1_ * m_rod * n0_sq
                 + 0.5f64
-                    * (0.5f64 * tmp16 * tmp17 + 0.5f64 * (a_b + c_b - b_b) + tmp19
-                        + tmp21 + 0.5f64 * tmp20 * tmp18 - 3f64 * (tmp19 + tmp21))
-                    * tmp14 * tmp15
+                    * (0.5f64 * a_b_plus_b_b_minus_c_b * sin_theta_sq
+                        + 0.5f64 * (a_b + c_b - b_b) + t_9d35e7 + t_f67035
+                        + 0.5f64 * cos_theta_sq * b_b_plus_c_b_minus_a_b
+                        - 3f64 * (t_9d35e7 + t_f67035)) * _3_cos_t_e_plus_1_ * n0_sq
                 + 0.5f64
-                    * ((a * tmp8 + ell * tmp3 + tmp7) * (a * tmp8 + ell * tmp3 + tmp7)
+                    * ((a * sin_theta + ell * sin_theta_plus_alpha + t_0dec1b)
+                        * (a * sin_theta + ell * sin_theta_plus_alpha + t_0dec1b)
                         - 2f64
-                            * ((tmp9 * ell + tmp13 * a + tmp12)
-                                * (tmp9 * ell + tmp13 * a + tmp12))) * tmp14 * m_rod * tmp15
+                            * ((cos_theta_plus_alpha * ell + cos_theta * a + t_b70526)
+                                * (cos_theta_plus_alpha * ell + cos_theta * a + t_b70526)))
+                    * _3_cos_t_e_plus_1_ * m_rod * n0_sq
                 + 0.5f64
-                    * (tmp6 * tmp6 * tmp23 * tmp24 / (tmp0 * tmp0)
-                        - 2f64 * (tmp11 * tmp11) * tmp23 * tmp24 / (tmp0 * tmp0)) * tmp14
-                    * m_b * tmp15
-                + 0.5f64 * tmp14 * (b_rod * (tmp3 * tmp3) - 2f64 * (tmp9 * tmp9) * b_rod)
-                    * tmp15
-                + 0.5f64 * tmp14
-                    * (b_rod * (tmp5 * tmp5) - 2f64 * (tmp10 * tmp10) * b_rod) * tmp15
+                    * (t_ecf99c * t_ecf99c * m_rod_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * _2_m_rod_plus_m_b_)
+                        - 2f64 * (t_fccb40 * t_fccb40) * m_rod_sq * ell_sq
+                            / (_2_m_rod_plus_m_b_ * _2_m_rod_plus_m_b_))
+                    * _3_cos_t_e_plus_1_ * m_b * n0_sq
+                + 0.5f64 * _3_cos_t_e_plus_1_
+                    * (b_rod * (sin_theta_plus_alpha * sin_theta_plus_alpha)
+                        - 2f64 * (cos_theta_plus_alpha * cos_theta_plus_alpha) * b_rod)
+                    * n0_sq
+                + 0.5f64 * _3_cos_t_e_plus_1_
+                    * (b_rod * (sin_theta_plus_beta * sin_theta_plus_beta)
+                        - 2f64 * (cos_theta_plus_beta * cos_theta_plus_beta) * b_rod)
+                    * n0_sq
         }
         fn dissipation(
             &self,
@@ -1670,16 +2164,17 @@ mod __lagrange_etkin_satellite {
             let c = self.c;
             let n0 = self.n0;
             let e = self.e;
-            let tmp0 = t.cos();
-            let tmp1 = n0 * n0;
-            let tmp2 = alpha_dot * alpha_dot;
-            let tmp3 = beta_dot * beta_dot;
-            let tmp4 = tmp0 * tmp0;
-            let tmp5 = e * e;
-            2f64 * tmp0 * e * c * tmp1 * tmp2 + 2f64 * tmp0 * e * c * tmp1 * tmp3
-                + 2f64 * tmp4 * tmp5 * c * tmp1 * tmp2
-                + 2f64 * tmp4 * tmp5 * c * tmp1 * tmp3 + 0.5f64 * c * tmp1 * tmp2
-                + 0.5f64 * c * tmp1 * tmp3
+            let cos_t = t.cos();
+            let n0_sq = n0 * n0;
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let beta_dot_sq = beta_dot * beta_dot;
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            2f64 * cos_t * e * c * n0_sq * alpha_dot_sq
+                + 2f64 * cos_t * e * c * n0_sq * beta_dot_sq
+                + 2f64 * cos_t_sq * e_sq * c * n0_sq * alpha_dot_sq
+                + 2f64 * cos_t_sq * e_sq * c * n0_sq * beta_dot_sq
+                + 0.5f64 * c * n0_sq * alpha_dot_sq + 0.5f64 * c * n0_sq * beta_dot_sq
         }
     }
     impl ::lagrange_runtime::StateSpace<6, 0> for super::EtkinSatellite {
@@ -1727,40 +2222,41 @@ mod __lagrange_etkin_satellite {
             let a = self.a;
             let ell = self.ell;
             let n0 = self.n0;
-            let tmp0 = n0 * n0;
-            let tmp1 = ell * ell;
-            let tmp2 = m_rod * tmp1 * tmp0;
-            let tmp3 = b_rod * tmp0;
-            let tmp4 = m_rod * a * ell * tmp0 + tmp2 + tmp3;
-            let tmp5 = m_rod * m_rod;
-            let tmp6 = 1f64 / (4f64 * m_b * m_rod + 4f64 * tmp5 + m_b * m_b);
-            let tmp7 = m_rod.powi(3);
-            let tmp8 = 1f64 / (2f64 * m_rod + m_b);
-            let tmp9 = 2f64 * tmp7 * tmp1 * tmp0
-                / (4f64 * m_b * m_rod + 4f64 * tmp5 + m_b * m_b)
-                + m_b * tmp5 * tmp1 * tmp0
-                    / (4f64 * m_b * m_rod + 4f64 * tmp5 + m_b * m_b) + tmp2 + tmp3
-                - 2f64 * tmp5 * tmp1 * tmp0 / (2f64 * m_rod + m_b);
-            let tmp10 = 2f64 * tmp5 * tmp1 * tmp0 / (2f64 * m_rod + m_b)
-                - 2f64 * tmp7 * tmp1 * tmp0
-                    / (4f64 * m_b * m_rod + 4f64 * tmp5 + m_b * m_b)
-                - m_b * tmp5 * tmp1 * tmp0
-                    / (4f64 * m_b * m_rod + 4f64 * tmp5 + m_b * m_b);
+            let n0_sq = n0 * n0;
+            let ell_sq = ell * ell;
+            let m_rod_ell_sq_n0_sq = m_rod * ell_sq * n0_sq;
+            let b_rod_n0_sq = b_rod * n0_sq;
+            let t_aa43ac = m_rod * a * ell * n0_sq + m_rod_ell_sq_n0_sq + b_rod_n0_sq;
+            let m_rod_sq = m_rod * m_rod;
+            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let m_rod_pow3 = m_rod.powi(3);
+            let inv_2_m_rod_plus_m_b = 1f64 / (2f64 * m_rod + m_b);
+            let t_4faa88 = 2f64 * m_rod_pow3 * ell_sq * n0_sq
+                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_b * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + m_rod_ell_sq_n0_sq + b_rod_n0_sq
+                - 2f64 * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b);
+            let t_883e1b = 2f64 * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b)
+                - 2f64 * m_rod_pow3 * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - m_b * m_rod_sq * ell_sq * n0_sq
+                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass[(0, 0)] = 2f64 * m_rod * (a * a) * tmp0 + 2f64 * m_rod * tmp1 * tmp0
-                + 2f64 * b_rod * tmp0 + 4f64 * m_rod * a * ell * tmp0 + b_b * tmp0;
-            mass[(0, 1)] = tmp4;
-            mass[(0, 2)] = tmp4;
-            mass[(1, 0)] = tmp4;
-            mass[(1, 1)] = tmp9;
-            mass[(1, 2)] = tmp10;
-            mass[(2, 0)] = tmp4;
-            mass[(2, 1)] = tmp10;
-            mass[(2, 2)] = tmp9;
+            mass[(0, 0)] = 2f64 * m_rod * (a * a) * n0_sq + 2f64 * m_rod * ell_sq * n0_sq
+                + 2f64 * b_rod * n0_sq + 4f64 * m_rod * a * ell * n0_sq + b_b * n0_sq;
+            mass[(0, 1)] = t_aa43ac;
+            mass[(0, 2)] = t_aa43ac;
+            mass[(1, 0)] = t_aa43ac;
+            mass[(1, 1)] = t_4faa88;
+            mass[(1, 2)] = t_883e1b;
+            mass[(2, 0)] = t_aa43ac;
+            mass[(2, 1)] = t_883e1b;
+            mass[(2, 2)] = t_4faa88;
             mass
         }
         fn linear_damping(
@@ -1768,14 +2264,14 @@ mod __lagrange_etkin_satellite {
         ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
             let c = self.c;
             let n0 = self.n0;
-            let tmp0 = c * n0;
+            let c_n0 = c * n0;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            damping[(1, 1)] = tmp0;
-            damping[(2, 2)] = tmp0;
+            damping[(1, 1)] = c_n0;
+            damping[(2, 2)] = c_n0;
             damping
         }
         fn linear_stiffness(
@@ -1788,24 +2284,24 @@ mod __lagrange_etkin_satellite {
             let a = self.a;
             let ell = self.ell;
             let n0 = self.n0;
-            let tmp0 = n0 * n0;
-            let tmp1 = ell * ell;
-            let tmp2 = 3f64 * m_rod * a * ell * tmp0 + 3f64 * m_rod * tmp1 * tmp0
-                + 3f64 * b_rod * tmp0;
+            let n0_sq = n0 * n0;
+            let ell_sq = ell * ell;
+            let t_c511c7 = 3f64 * m_rod * a * ell * n0_sq + 3f64 * m_rod * ell_sq * n0_sq
+                + 3f64 * b_rod * n0_sq;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = 12f64 * m_rod * a * ell * tmp0 + 3f64 * a_b * tmp0
-                + 6f64 * m_rod * (a * a) * tmp0 + 6f64 * m_rod * tmp1 * tmp0
-                + 6f64 * b_rod * tmp0 - 3f64 * c_b * tmp0;
-            stiffness[(0, 1)] = tmp2;
-            stiffness[(0, 2)] = tmp2;
-            stiffness[(1, 0)] = tmp2;
-            stiffness[(1, 1)] = tmp2;
-            stiffness[(2, 0)] = tmp2;
-            stiffness[(2, 2)] = tmp2;
+            stiffness[(0, 0)] = 12f64 * m_rod * a * ell * n0_sq + 3f64 * a_b * n0_sq
+                + 6f64 * m_rod * (a * a) * n0_sq + 6f64 * m_rod * ell_sq * n0_sq
+                + 6f64 * b_rod * n0_sq - 3f64 * c_b * n0_sq;
+            stiffness[(0, 1)] = t_c511c7;
+            stiffness[(0, 2)] = t_c511c7;
+            stiffness[(1, 0)] = t_c511c7;
+            stiffness[(1, 1)] = t_c511c7;
+            stiffness[(2, 0)] = t_c511c7;
+            stiffness[(2, 2)] = t_c511c7;
             stiffness
         }
         fn linear_input(
@@ -1875,22 +2371,23 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let c = self.c;
             let n0 = self.n0;
-            let tmp0 = 1f64 / b_b;
-            let tmp1 = 2f64 * m_rod * (a * a) / b_b;
-            let tmp2 = ell * ell;
-            let tmp3 = 2f64 * m_rod * tmp2 / b_b;
-            let tmp4 = 2f64 * b_rod / b_b;
-            let tmp5 = 4f64 * m_rod * a * ell / b_b;
-            let tmp6 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
-            let tmp7 = m_rod * m_rod * tmp2 / ((2f64 * m_rod + m_b) * b_b);
+            let inv_b_b = 1f64 / b_b;
+            let t_becf72 = 2f64 * m_rod * (a * a) / b_b;
+            let ell_sq = ell * ell;
+            let t_cbed25 = 2f64 * m_rod * ell_sq / b_b;
+            let _2_inv_b_b_b_rod_ = 2f64 * b_rod / b_b;
+            let t_a09f5e = 4f64 * m_rod * a * ell / b_b;
+            let t_9e8290 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
+            let t_9a8cb3 = m_rod * m_rod * ell_sq / ((2f64 * m_rod + m_b) * b_b);
             [
-                tmp1 + tmp3 + tmp4 + tmp5 + 1f64,
-                m_rod * a * ell / b_b + m_rod * tmp2 / b_b + b_rod / b_b,
+                t_becf72 + t_cbed25 + _2_inv_b_b_b_rod_ + t_a09f5e + 1f64,
+                m_rod * a * ell / b_b + m_rod * ell_sq / b_b + b_rod / b_b,
                 2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * b_b)
-                    + m_b * m_rod * tmp2 / ((2f64 * m_rod + m_b) * b_b)
-                    + m_b * b_rod / ((2f64 * m_rod + m_b) * b_b) + tmp7,
-                tmp7,
-                tmp1 + tmp3 + tmp4 + tmp5 + a_b / b_b - c_b / b_b,
+                    + m_b * m_rod * ell_sq / ((2f64 * m_rod + m_b) * b_b)
+                    + m_b * b_rod / ((2f64 * m_rod + m_b) * b_b) + t_9a8cb3,
+                t_9a8cb3,
+                t_becf72 + t_cbed25 + _2_inv_b_b_b_rod_ + t_a09f5e + a_b / b_b
+                    - c_b / b_b,
                 c / (b_b * n0),
             ]
         }
@@ -1916,54 +2413,57 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let c = self.c;
             let n0 = self.n0;
-            let tmp0 = 2f64 * m_rod * (a * a);
-            let tmp1 = ell * ell;
-            let tmp2 = 2f64 * m_rod * tmp1;
-            let tmp3 = 2f64 * b_rod;
-            let tmp4 = 4f64 * m_rod * a * ell;
-            let tmp5 = 1f64 / b_b;
-            let tmp6 = m_rod * a * ell + m_rod * tmp1 + b_rod;
-            let tmp7 = tmp6 / b_b;
-            let tmp8 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
-            let tmp9 = m_rod * m_rod;
-            let tmp10 = (2f64 * m_rod * b_rod + m_b * m_rod * tmp1 + m_b * b_rod
-                + tmp9 * tmp1) / ((2f64 * m_rod + m_b) * b_b);
-            let tmp11 = tmp9 * tmp1 / ((2f64 * m_rod + m_b) * b_b);
-            let tmp12 = c / (b_b * n0);
-            let tmp13 = 3f64 * tmp6 / b_b;
+            let _2_m_rod_a_sq_ = 2f64 * m_rod * (a * a);
+            let ell_sq = ell * ell;
+            let _2_m_rod_ell_sq_ = 2f64 * m_rod * ell_sq;
+            let _2_b_rod_ = 2f64 * b_rod;
+            let t_bfc86d = 4f64 * m_rod * a * ell;
+            let inv_b_b = 1f64 / b_b;
+            let t_e49947 = m_rod * a * ell + m_rod * ell_sq + b_rod;
+            let t_832265 = t_e49947 / b_b;
+            let t_9e8290 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
+            let m_rod_sq = m_rod * m_rod;
+            let t_fb3546 = (2f64 * m_rod * b_rod + m_b * m_rod * ell_sq + m_b * b_rod
+                + m_rod_sq * ell_sq) / ((2f64 * m_rod + m_b) * b_b);
+            let t_9a8cb3 = m_rod_sq * ell_sq / ((2f64 * m_rod + m_b) * b_b);
+            let inv_b_b_n0_c = c / (b_b * n0);
+            let t_e3477b = 3f64 * t_e49947 / b_b;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass[(0, 0)] = (tmp0 + tmp2 + tmp3 + tmp4 + b_b) / b_b;
-            mass[(0, 1)] = tmp7;
-            mass[(0, 2)] = tmp7;
-            mass[(1, 0)] = tmp7;
-            mass[(1, 1)] = tmp10;
-            mass[(1, 2)] = tmp11;
-            mass[(2, 0)] = tmp7;
-            mass[(2, 1)] = tmp11;
-            mass[(2, 2)] = tmp10;
+            mass[(0, 0)] = (_2_m_rod_a_sq_ + _2_m_rod_ell_sq_ + _2_b_rod_ + t_bfc86d
+                + b_b) / b_b;
+            mass[(0, 1)] = t_832265;
+            mass[(0, 2)] = t_832265;
+            mass[(1, 0)] = t_832265;
+            mass[(1, 1)] = t_fb3546;
+            mass[(1, 2)] = t_9a8cb3;
+            mass[(2, 0)] = t_832265;
+            mass[(2, 1)] = t_9a8cb3;
+            mass[(2, 2)] = t_fb3546;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            damping[(1, 1)] = tmp12;
-            damping[(2, 2)] = tmp12;
+            damping[(1, 1)] = inv_b_b_n0_c;
+            damping[(2, 2)] = inv_b_b_n0_c;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = 3f64 * (tmp0 + tmp2 + tmp3 + tmp4 + a_b - c_b) / b_b;
-            stiffness[(0, 1)] = tmp13;
-            stiffness[(0, 2)] = tmp13;
-            stiffness[(1, 0)] = tmp13;
-            stiffness[(1, 1)] = tmp13;
-            stiffness[(2, 0)] = tmp13;
-            stiffness[(2, 2)] = tmp13;
+            stiffness[(0, 0)] = 3f64
+                * (_2_m_rod_a_sq_ + _2_m_rod_ell_sq_ + _2_b_rod_ + t_bfc86d + a_b - c_b)
+                / b_b;
+            stiffness[(0, 1)] = t_e3477b;
+            stiffness[(0, 2)] = t_e3477b;
+            stiffness[(1, 0)] = t_e3477b;
+            stiffness[(1, 1)] = t_e3477b;
+            stiffness[(2, 0)] = t_e3477b;
+            stiffness[(2, 2)] = t_e3477b;
             (mass, damping, stiffness)
         }
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^0` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
@@ -1988,221 +2488,329 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let c = self.c;
             let n0 = self.n0;
-            let tmp0 = b_b.powi(3);
-            let tmp1 = 1f64 / tmp0;
-            let tmp2 = m_rod * m_rod;
-            let tmp3 = ell.powi(3);
-            let tmp4 = a.powi(3);
-            let tmp5 = m_rod.powi(3);
-            let tmp6 = a * a;
-            let tmp7 = ell.powi(4);
-            let tmp8 = ell * ell;
-            let tmp9 = b_rod * b_rod;
-            let tmp10 = ell.powi(5);
-            let tmp11 = a.powi(4);
-            let tmp12 = 1f64 / (tmp0 * n0);
-            let tmp13 = 2f64 * m_rod + m_b;
-            let tmp14 = 1f64 / (tmp13 * tmp0);
-            let tmp15 = m_rod.powi(4);
-            let tmp16 = n0 * n0;
-            let tmp17 = 1f64 / (tmp13 * tmp0 * tmp16);
-            let tmp18 = c * c;
-            let tmp19 = b_b * b_b;
-            let tmp20 = 1f64 / (tmp13 * tmp19);
-            let tmp21 = 1f64 / (tmp13 * tmp0 * n0);
-            let tmp22 = 1f64 / (tmp13 * tmp19 * n0);
-            let tmp23 = 1f64 / (tmp13 * tmp19 * tmp16);
+            let b_b_pow3 = b_b.powi(3);
+            let inv_b_b_pow3 = 1f64 / b_b_pow3;
+            let m_rod_sq = m_rod * m_rod;
+            let ell_pow3 = ell.powi(3);
+            let a_pow3 = a.powi(3);
+            let m_rod_pow3 = m_rod.powi(3);
+            let a_sq = a * a;
+            let ell_pow4 = ell.powi(4);
+            let ell_sq = ell * ell;
+            let b_rod_sq = b_rod * b_rod;
+            let ell_pow5 = ell.powi(5);
+            let a_pow4 = a.powi(4);
+            let inv_b_b_pow3_n0 = 1f64 / (b_b_pow3 * n0);
+            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
+            let t_5e83dc = 1f64 / (_2_m_rod_plus_m_b_ * b_b_pow3);
+            let m_rod_pow4 = m_rod.powi(4);
+            let n0_sq = n0 * n0;
+            let t_633f5c = 1f64 / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq);
+            let c_sq = c * c;
+            let b_b_sq = b_b * b_b;
+            let t_2982f1 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_sq);
+            let t_3e55c0 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0);
+            let t_3f5941 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_sq * n0);
+            let t_7e4101 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_sq * n0_sq);
             [
-                108f64 * tmp2 * b_rod * a * tmp3 / tmp0
-                    + 108f64 * tmp2 * b_rod * tmp4 * ell / tmp0
-                    + 162f64 * tmp5 * tmp6 * tmp7 / tmp0
-                    + 162f64 * tmp5 * tmp4 * tmp3 / tmp0
-                    + 216f64 * tmp2 * b_rod * tmp6 * tmp8 / tmp0
-                    + 27f64 * a_b * tmp2 * tmp6 * tmp8 / tmp0
-                    + 27f64 * a_b * tmp2 * tmp7 / tmp0 + 27f64 * a_b * tmp9 / tmp0
-                    + 54f64 * a_b * m_rod * b_rod * a * ell / tmp0
-                    + 54f64 * a_b * m_rod * b_rod * tmp8 / tmp0
-                    + 54f64 * a_b * tmp2 * a * tmp3 / tmp0
-                    + 54f64 * m_rod * tmp9 * a * ell / tmp0
-                    + 54f64 * m_rod * tmp9 * tmp6 / tmp0
-                    + 54f64 * tmp5 * a * tmp10 / tmp0
-                    + 54f64 * tmp5 * tmp11 * tmp8 / tmp0
-                    - 27f64 * c_b * tmp2 * tmp6 * tmp8 / tmp0
-                    - 27f64 * c_b * tmp2 * tmp7 / tmp0 - 27f64 * c_b * tmp9 / tmp0
-                    - 54f64 * c_b * m_rod * b_rod * a * ell / tmp0
-                    - 54f64 * c_b * m_rod * b_rod * tmp8 / tmp0
-                    - 54f64 * c_b * tmp2 * a * tmp3 / tmp0,
-                18f64 * a_b * m_rod * a * ell * c / (tmp0 * n0)
-                    + 18f64 * a_b * m_rod * tmp8 * c / (tmp0 * n0)
-                    + 18f64 * a_b * b_rod * c / (tmp0 * n0)
-                    + 18f64 * tmp2 * tmp7 * c / (tmp0 * n0)
-                    + 18f64 * tmp9 * c / (tmp0 * n0)
-                    + 36f64 * m_rod * b_rod * tmp6 * c / (tmp0 * n0)
-                    + 36f64 * m_rod * b_rod * tmp8 * c / (tmp0 * n0)
-                    + 36f64 * tmp2 * tmp4 * ell * c / (tmp0 * n0)
-                    + 72f64 * m_rod * b_rod * a * ell * c / (tmp0 * n0)
-                    + 72f64 * tmp2 * a * tmp3 * c / (tmp0 * n0)
-                    + 90f64 * tmp2 * tmp6 * tmp8 * c / (tmp0 * n0)
-                    - 18f64 * c_b * m_rod * a * ell * c / (tmp0 * n0)
-                    - 18f64 * c_b * m_rod * tmp8 * c / (tmp0 * n0)
-                    - 18f64 * c_b * b_rod * c / (tmp0 * n0),
-                108f64 * tmp2 * tmp9 * tmp6 / (tmp13 * tmp0)
-                    + 108f64 * tmp5 * b_rod * a * tmp3 / (tmp13 * tmp0)
-                    + 108f64 * tmp15 * tmp6 * tmp7 / (tmp13 * tmp0)
-                    + 108f64 * tmp15 * tmp4 * tmp3 / (tmp13 * tmp0)
-                    + 12f64 * m_b * m_rod * a * ell * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 12f64 * m_rod * b_rod * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 12f64 * tmp2 * tmp6 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 12f64 * tmp2 * tmp8 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 144f64 * m_b * tmp2 * b_rod * tmp6 * tmp8 / (tmp13 * tmp0)
-                    + 144f64 * tmp5 * b_rod * tmp4 * ell / (tmp13 * tmp0)
-                    + 18f64 * m_b * a_b * m_rod * b_rod * a * ell / (tmp13 * tmp0)
-                    + 18f64 * m_b * a_b * tmp2 * a * tmp3 / (tmp13 * tmp0)
-                    + 18f64 * m_b * a_b * tmp2 * tmp7 / (tmp13 * tmp0)
-                    + 18f64 * m_b * a_b * tmp9 / (tmp13 * tmp0)
-                    + 18f64 * m_b * m_rod * b_rod * a * ell / (tmp13 * tmp19)
-                    + 18f64 * m_b * m_rod * b_rod * tmp8 / (tmp13 * tmp19)
-                    + 18f64 * m_b * tmp2 * a * tmp3 / (tmp13 * tmp19)
-                    + 18f64 * m_b * tmp5 * tmp11 * tmp8 / (tmp13 * tmp0)
-                    + 18f64 * a_b * tmp5 * a * tmp3 / (tmp13 * tmp0)
-                    + 18f64 * a_b * tmp5 * tmp7 / (tmp13 * tmp0)
-                    + 18f64 * m_rod * tmp9 / (tmp13 * tmp19)
-                    + 18f64 * tmp5 * tmp6 * tmp8 / (tmp13 * tmp19)
-                    + 18f64 * tmp5 * tmp7 / (tmp13 * tmp19)
-                    + 24f64 * tmp2 * a * ell * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 252f64 * tmp5 * b_rod * tmp6 * tmp8 / (tmp13 * tmp0)
-                    + 3f64 * m_b * a_b * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 36f64 * m_b * a_b * m_rod * b_rod * tmp8 / (tmp13 * tmp0)
-                    + 36f64 * m_b * m_rod * tmp9 * a * ell / (tmp13 * tmp0)
-                    + 36f64 * m_b * tmp5 * a * tmp10 / (tmp13 * tmp0)
-                    + 36f64 * a_b * m_rod * tmp9 / (tmp13 * tmp0)
-                    + 36f64 * a_b * tmp2 * b_rod * a * ell / (tmp13 * tmp0)
-                    + 36f64 * tmp2 * b_rod * a * ell / (tmp13 * tmp19)
-                    + 36f64 * tmp2 * b_rod * tmp8 / (tmp13 * tmp19)
-                    + 36f64 * tmp5 * a * tmp3 / (tmp13 * tmp19)
-                    + 36f64 * tmp15 * a * tmp10 / (tmp13 * tmp0)
-                    + 36f64 * tmp15 * tmp11 * tmp8 / (tmp13 * tmp0)
-                    + 54f64 * m_b * m_rod * tmp9 * tmp6 / (tmp13 * tmp0)
-                    + 54f64 * a_b * tmp2 * b_rod * tmp8 / (tmp13 * tmp0)
-                    + 6f64 * m_b * m_rod * tmp6 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 6f64 * m_b * m_rod * tmp8 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 6f64 * m_b * b_rod * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 6f64 * a_b * m_rod * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 72f64 * m_b * tmp2 * b_rod * a * tmp3 / (tmp13 * tmp0)
-                    + 72f64 * m_b * tmp2 * b_rod * tmp4 * ell / (tmp13 * tmp0)
-                    + 72f64 * m_b * tmp5 * tmp4 * tmp3 / (tmp13 * tmp0)
-                    + 72f64 * tmp2 * tmp9 * a * ell / (tmp13 * tmp0)
-                    + 9f64 * m_b * tmp2 * tmp6 * tmp8 / (tmp13 * tmp19)
-                    + 9f64 * m_b * tmp2 * tmp7 / (tmp13 * tmp19)
-                    + 9f64 * m_b * tmp9 / (tmp13 * tmp19)
-                    + 90f64 * m_b * tmp5 * tmp6 * tmp7 / (tmp13 * tmp0)
-                    - 18f64 * m_b * c_b * m_rod * b_rod * a * ell / (tmp13 * tmp0)
-                    - 18f64 * m_b * c_b * tmp2 * a * tmp3 / (tmp13 * tmp0)
-                    - 18f64 * m_b * c_b * tmp2 * tmp7 / (tmp13 * tmp0)
-                    - 18f64 * m_b * c_b * tmp9 / (tmp13 * tmp0)
-                    - 18f64 * c_b * tmp5 * a * tmp3 / (tmp13 * tmp0)
-                    - 18f64 * c_b * tmp5 * tmp7 / (tmp13 * tmp0)
-                    - 3f64 * m_b * c_b * tmp18 / (tmp13 * tmp0 * tmp16)
-                    - 36f64 * m_b * c_b * m_rod * b_rod * tmp8 / (tmp13 * tmp0)
-                    - 36f64 * c_b * m_rod * tmp9 / (tmp13 * tmp0)
-                    - 36f64 * c_b * tmp2 * b_rod * a * ell / (tmp13 * tmp0)
-                    - 54f64 * c_b * tmp2 * b_rod * tmp8 / (tmp13 * tmp0)
-                    - 6f64 * c_b * m_rod * tmp18 / (tmp13 * tmp0 * tmp16),
-                12f64 * m_b * tmp2 * tmp4 * ell * c / (tmp13 * tmp0 * n0)
-                    + 12f64 * m_b * tmp2 * tmp7 * c / (tmp13 * tmp0 * n0)
-                    + 12f64 * m_b * tmp9 * c / (tmp13 * tmp0 * n0)
-                    + 12f64 * a_b * m_rod * b_rod * c / (tmp13 * tmp0 * n0)
-                    + 12f64 * m_rod * b_rod * c / (tmp13 * tmp19 * n0)
-                    + 12f64 * tmp2 * a * ell * c / (tmp13 * tmp19 * n0)
-                    + 12f64 * tmp2 * tmp8 * c / (tmp13 * tmp19 * n0)
-                    + 12f64 * tmp5 * tmp7 * c / (tmp13 * tmp0 * n0)
-                    + 24f64 * m_b * m_rod * b_rod * tmp6 * c / (tmp13 * tmp0 * n0)
-                    + 24f64 * m_b * m_rod * b_rod * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 24f64 * m_rod * tmp9 * c / (tmp13 * tmp0 * n0)
-                    + 24f64 * tmp5 * tmp4 * ell * c / (tmp13 * tmp0 * n0)
-                    + 36f64 * m_b * m_rod * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
-                    + 36f64 * m_b * tmp2 * a * tmp3 * c / (tmp13 * tmp0 * n0)
-                    + 36f64 * m_b * tmp2 * tmp6 * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 36f64 * tmp2 * b_rod * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 48f64 * tmp2 * b_rod * tmp6 * c / (tmp13 * tmp0 * n0)
-                    + 48f64 * tmp5 * a * tmp3 * c / (tmp13 * tmp0 * n0)
-                    + 6f64 * m_b * a_b * m_rod * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 6f64 * m_b * a_b * b_rod * c / (tmp13 * tmp0 * n0)
-                    + 6f64 * m_b * m_rod * a * ell * c / (tmp13 * tmp19 * n0)
-                    + 6f64 * m_b * m_rod * tmp8 * c / (tmp13 * tmp19 * n0)
-                    + 6f64 * m_b * b_rod * c / (tmp13 * tmp19 * n0)
-                    + 6f64 * a_b * tmp2 * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 60f64 * tmp5 * tmp6 * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 72f64 * tmp2 * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
-                    - 12f64 * c_b * m_rod * b_rod * c / (tmp13 * tmp0 * n0)
-                    - 6f64 * m_b * c_b * m_rod * tmp8 * c / (tmp13 * tmp0 * n0)
-                    - 6f64 * m_b * c_b * b_rod * c / (tmp13 * tmp0 * n0)
-                    - 6f64 * c_b * tmp2 * tmp8 * c / (tmp13 * tmp0 * n0),
-                12f64 * m_b * m_rod * b_rod * tmp8 / (tmp13 * tmp19)
-                    + 12f64 * m_b * tmp2 * b_rod * a * tmp3 / (tmp13 * tmp0)
-                    + 12f64 * m_b * tmp2 * b_rod * tmp4 * ell / (tmp13 * tmp0)
-                    + 12f64 * m_b * tmp5 * tmp6 * tmp7 / (tmp13 * tmp0)
-                    + 12f64 * m_rod * tmp9 / (tmp13 * tmp19)
-                    + 12f64 * tmp2 * b_rod * a * ell / (tmp13 * tmp19)
-                    + 12f64 * tmp2 * tmp9 * a * ell / (tmp13 * tmp0)
-                    + 12f64 * tmp5 * b_rod * a * tmp3 / (tmp13 * tmp0)
-                    + 18f64 * m_b * m_rod * tmp9 * tmp6 / (tmp13 * tmp0)
-                    + 18f64 * tmp2 * b_rod * tmp8 / (tmp13 * tmp19)
-                    + 2f64 * m_b * m_rod * tmp6 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 2f64 * m_b * m_rod * tmp8 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 2f64 * m_b * b_rod * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 2f64 * m_rod * tmp18 / (tmp13 * tmp19 * tmp16)
-                    + 24f64 * tmp5 * b_rod * tmp4 * ell / (tmp13 * tmp0)
-                    + 3f64 * m_b * a_b * tmp2 * tmp7 / (tmp13 * tmp0)
-                    + 3f64 * m_b * a_b * tmp9 / (tmp13 * tmp0)
-                    + 30f64 * m_b * tmp2 * b_rod * tmp6 * tmp8 / (tmp13 * tmp0)
-                    + 36f64 * tmp2 * tmp9 * tmp6 / (tmp13 * tmp0)
-                    + 36f64 * tmp5 * b_rod * tmp6 * tmp8 / (tmp13 * tmp0)
-                    + 4f64 * m_b * m_rod * a * ell * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 4f64 * m_rod * b_rod * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 4f64 * tmp2 * tmp6 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 4f64 * tmp2 * tmp8 * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + 6f64 * m_b * a_b * m_rod * b_rod * tmp8 / (tmp13 * tmp0)
-                    + 6f64 * m_b * m_rod * b_rod * a * ell / (tmp13 * tmp19)
-                    + 6f64 * m_b * m_rod * tmp9 * a * ell / (tmp13 * tmp0)
-                    + 6f64 * m_b * tmp2 * a * tmp3 / (tmp13 * tmp19)
-                    + 6f64 * m_b * tmp2 * tmp7 / (tmp13 * tmp19)
-                    + 6f64 * m_b * tmp5 * a * tmp10 / (tmp13 * tmp0)
-                    + 6f64 * m_b * tmp5 * tmp4 * tmp3 / (tmp13 * tmp0)
-                    + 6f64 * m_b * tmp9 / (tmp13 * tmp19)
-                    + 6f64 * a_b * m_rod * tmp9 / (tmp13 * tmp0)
-                    + 6f64 * a_b * tmp2 * b_rod * tmp8 / (tmp13 * tmp0)
-                    + 6f64 * tmp5 * a * tmp3 / (tmp13 * tmp19)
-                    + 6f64 * tmp5 * tmp7 / (tmp13 * tmp19)
-                    + 8f64 * tmp2 * a * ell * tmp18 / (tmp13 * tmp0 * tmp16)
-                    + m_b * tmp18 / (tmp13 * tmp19 * tmp16)
-                    - 3f64 * m_b * c_b * tmp2 * tmp7 / (tmp13 * tmp0)
-                    - 3f64 * m_b * c_b * tmp9 / (tmp13 * tmp0)
-                    - 6f64 * m_b * c_b * m_rod * b_rod * tmp8 / (tmp13 * tmp0)
-                    - 6f64 * c_b * m_rod * tmp9 / (tmp13 * tmp0)
-                    - 6f64 * c_b * tmp2 * b_rod * tmp8 / (tmp13 * tmp0),
-                2f64 * m_b * m_rod * tmp8 * c / (tmp13 * tmp19 * n0)
-                    + 2f64 * m_b * tmp2 * tmp6 * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 2f64 * m_b * tmp2 * tmp7 * c / (tmp13 * tmp0 * n0)
-                    + 2f64 * m_b * b_rod * c / (tmp13 * tmp19 * n0)
-                    + 2f64 * m_b * tmp9 * c / (tmp13 * tmp0 * n0)
-                    + 2f64 * tmp2 * tmp8 * c / (tmp13 * tmp19 * n0)
-                    + 4f64 * m_b * m_rod * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
-                    + 4f64 * m_b * m_rod * b_rod * tmp6 * c / (tmp13 * tmp0 * n0)
-                    + 4f64 * m_b * m_rod * b_rod * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 4f64 * m_b * tmp2 * a * tmp3 * c / (tmp13 * tmp0 * n0)
-                    + 4f64 * m_rod * b_rod * c / (tmp13 * tmp19 * n0)
-                    + 4f64 * m_rod * tmp9 * c / (tmp13 * tmp0 * n0)
-                    + 4f64 * tmp2 * b_rod * tmp8 * c / (tmp13 * tmp0 * n0)
-                    + 8f64 * tmp2 * b_rod * a * ell * c / (tmp13 * tmp0 * n0)
-                    + 8f64 * tmp2 * b_rod * tmp6 * c / (tmp13 * tmp0 * n0),
-                2f64 * m_b * m_rod * b_rod * tmp8 / (tmp13 * tmp19)
-                    + 2f64 * m_b * m_rod * tmp9 * tmp6 / (tmp13 * tmp0)
-                    + 2f64 * m_b * tmp2 * b_rod * tmp6 * tmp8 / (tmp13 * tmp0)
-                    + 2f64 * m_rod * tmp9 / (tmp13 * tmp19)
-                    + 2f64 * tmp2 * b_rod * tmp8 / (tmp13 * tmp19)
-                    + 4f64 * tmp2 * tmp9 * tmp6 / (tmp13 * tmp0)
-                    + m_b * tmp2 * tmp7 / (tmp13 * tmp19) + m_b * tmp9 / (tmp13 * tmp19),
+                108f64 * m_rod_sq * b_rod * a * ell_pow3 / b_b_pow3
+                    + 108f64 * m_rod_sq * b_rod * a_pow3 * ell / b_b_pow3
+                    + 162f64 * m_rod_pow3 * a_sq * ell_pow4 / b_b_pow3
+                    + 162f64 * m_rod_pow3 * a_pow3 * ell_pow3 / b_b_pow3
+                    + 216f64 * m_rod_sq * b_rod * a_sq * ell_sq / b_b_pow3
+                    + 27f64 * a_b * m_rod_sq * a_sq * ell_sq / b_b_pow3
+                    + 27f64 * a_b * m_rod_sq * ell_pow4 / b_b_pow3
+                    + 27f64 * a_b * b_rod_sq / b_b_pow3
+                    + 54f64 * a_b * m_rod * b_rod * a * ell / b_b_pow3
+                    + 54f64 * a_b * m_rod * b_rod * ell_sq / b_b_pow3
+                    + 54f64 * a_b * m_rod_sq * a * ell_pow3 / b_b_pow3
+                    + 54f64 * m_rod * b_rod_sq * a * ell / b_b_pow3
+                    + 54f64 * m_rod * b_rod_sq * a_sq / b_b_pow3
+                    + 54f64 * m_rod_pow3 * a * ell_pow5 / b_b_pow3
+                    + 54f64 * m_rod_pow3 * a_pow4 * ell_sq / b_b_pow3
+                    - 27f64 * c_b * m_rod_sq * a_sq * ell_sq / b_b_pow3
+                    - 27f64 * c_b * m_rod_sq * ell_pow4 / b_b_pow3
+                    - 27f64 * c_b * b_rod_sq / b_b_pow3
+                    - 54f64 * c_b * m_rod * b_rod * a * ell / b_b_pow3
+                    - 54f64 * c_b * m_rod * b_rod * ell_sq / b_b_pow3
+                    - 54f64 * c_b * m_rod_sq * a * ell_pow3 / b_b_pow3,
+                18f64 * a_b * m_rod * a * ell * c / (b_b_pow3 * n0)
+                    + 18f64 * a_b * m_rod * ell_sq * c / (b_b_pow3 * n0)
+                    + 18f64 * a_b * b_rod * c / (b_b_pow3 * n0)
+                    + 18f64 * m_rod_sq * ell_pow4 * c / (b_b_pow3 * n0)
+                    + 18f64 * b_rod_sq * c / (b_b_pow3 * n0)
+                    + 36f64 * m_rod * b_rod * a_sq * c / (b_b_pow3 * n0)
+                    + 36f64 * m_rod * b_rod * ell_sq * c / (b_b_pow3 * n0)
+                    + 36f64 * m_rod_sq * a_pow3 * ell * c / (b_b_pow3 * n0)
+                    + 72f64 * m_rod * b_rod * a * ell * c / (b_b_pow3 * n0)
+                    + 72f64 * m_rod_sq * a * ell_pow3 * c / (b_b_pow3 * n0)
+                    + 90f64 * m_rod_sq * a_sq * ell_sq * c / (b_b_pow3 * n0)
+                    - 18f64 * c_b * m_rod * a * ell * c / (b_b_pow3 * n0)
+                    - 18f64 * c_b * m_rod * ell_sq * c / (b_b_pow3 * n0)
+                    - 18f64 * c_b * b_rod * c / (b_b_pow3 * n0),
+                108f64 * m_rod_sq * b_rod_sq * a_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 108f64 * m_rod_pow3 * b_rod * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 108f64 * m_rod_pow4 * a_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 108f64 * m_rod_pow4 * a_pow3 * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 12f64 * m_b * m_rod * a * ell * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 12f64 * m_rod * b_rod * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 12f64 * m_rod_sq * a_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 12f64 * m_rod_sq * ell_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 144f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 144f64 * m_rod_pow3 * b_rod * a_pow3 * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_b * a_b * m_rod * b_rod * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_b * a_b * m_rod_sq * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_b * a_b * m_rod_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_b * a_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_b * m_rod * b_rod * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 18f64 * m_b * m_rod * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 18f64 * m_b * m_rod_sq * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 18f64 * m_b * m_rod_pow3 * a_pow4 * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * a_b * m_rod_pow3 * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * a_b * m_rod_pow3 * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 18f64 * m_rod_pow3 * a_sq * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 18f64 * m_rod_pow3 * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 24f64 * m_rod_sq * a * ell * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 252f64 * m_rod_pow3 * b_rod * a_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 3f64 * m_b * a_b * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 36f64 * m_b * a_b * m_rod * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * m_b * m_rod * b_rod_sq * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * m_b * m_rod_pow3 * a * ell_pow5
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * a_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * a_b * m_rod_sq * b_rod * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * m_rod_sq * b_rod * a * ell / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 36f64 * m_rod_sq * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 36f64 * m_rod_pow3 * a * ell_pow3 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 36f64 * m_rod_pow4 * a * ell_pow5 / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * m_rod_pow4 * a_pow4 * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 54f64 * m_b * m_rod * b_rod_sq * a_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 54f64 * a_b * m_rod_sq * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * m_b * m_rod * a_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 6f64 * m_b * m_rod * ell_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 6f64 * m_b * b_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 6f64 * a_b * m_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 72f64 * m_b * m_rod_sq * b_rod * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 72f64 * m_b * m_rod_sq * b_rod * a_pow3 * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 72f64 * m_b * m_rod_pow3 * a_pow3 * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 72f64 * m_rod_sq * b_rod_sq * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 9f64 * m_b * m_rod_sq * a_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 9f64 * m_b * m_rod_sq * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 9f64 * m_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 90f64 * m_b * m_rod_pow3 * a_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 18f64 * m_b * c_b * m_rod * b_rod * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 18f64 * m_b * c_b * m_rod_sq * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 18f64 * m_b * c_b * m_rod_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 18f64 * m_b * c_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 18f64 * c_b * m_rod_pow3 * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 18f64 * c_b * m_rod_pow3 * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 3f64 * m_b * c_b * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    - 36f64 * m_b * c_b * m_rod * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 36f64 * c_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 36f64 * c_b * m_rod_sq * b_rod * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 54f64 * c_b * m_rod_sq * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 6f64 * c_b * m_rod * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq),
+                12f64 * m_b * m_rod_sq * a_pow3 * ell * c
+                    / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 12f64 * m_b * m_rod_sq * ell_pow4 * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 12f64 * m_b * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 12f64 * a_b * m_rod * b_rod * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 12f64 * m_rod * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 12f64 * m_rod_sq * a * ell * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 12f64 * m_rod_sq * ell_sq * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 12f64 * m_rod_pow3 * ell_pow4 * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 24f64 * m_b * m_rod * b_rod * a_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 24f64 * m_b * m_rod * b_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 24f64 * m_rod * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 24f64 * m_rod_pow3 * a_pow3 * ell * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 36f64 * m_b * m_rod * b_rod * a * ell * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 36f64 * m_b * m_rod_sq * a * ell_pow3 * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 36f64 * m_b * m_rod_sq * a_sq * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 36f64 * m_rod_sq * b_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 48f64 * m_rod_sq * b_rod * a_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 48f64 * m_rod_pow3 * a * ell_pow3 * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 6f64 * m_b * a_b * m_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 6f64 * m_b * a_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 6f64 * m_b * m_rod * a * ell * c
+                        / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 6f64 * m_b * m_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 6f64 * m_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 6f64 * a_b * m_rod_sq * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 60f64 * m_rod_pow3 * a_sq * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 72f64 * m_rod_sq * b_rod * a * ell * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    - 12f64 * c_b * m_rod * b_rod * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    - 6f64 * m_b * c_b * m_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    - 6f64 * m_b * c_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    - 6f64 * c_b * m_rod_sq * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0),
+                12f64 * m_b * m_rod * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 12f64 * m_b * m_rod_sq * b_rod * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 12f64 * m_b * m_rod_sq * b_rod * a_pow3 * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 12f64 * m_b * m_rod_pow3 * a_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 12f64 * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 12f64 * m_rod_sq * b_rod * a * ell / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 12f64 * m_rod_sq * b_rod_sq * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 12f64 * m_rod_pow3 * b_rod * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_b * m_rod * b_rod_sq * a_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 18f64 * m_rod_sq * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 2f64 * m_b * m_rod * a_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 2f64 * m_b * m_rod * ell_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 2f64 * m_b * b_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 2f64 * m_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_sq * n0_sq)
+                    + 24f64 * m_rod_pow3 * b_rod * a_pow3 * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 3f64 * m_b * a_b * m_rod_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 3f64 * m_b * a_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 30f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * m_rod_sq * b_rod_sq * a_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 36f64 * m_rod_pow3 * b_rod * a_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 4f64 * m_b * m_rod * a * ell * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 4f64 * m_rod * b_rod * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 4f64 * m_rod_sq * a_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 4f64 * m_rod_sq * ell_sq * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + 6f64 * m_b * a_b * m_rod * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * m_b * m_rod * b_rod * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 6f64 * m_b * m_rod * b_rod_sq * a * ell
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * m_b * m_rod_sq * a * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 6f64 * m_b * m_rod_sq * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 6f64 * m_b * m_rod_pow3 * a * ell_pow5
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * m_b * m_rod_pow3 * a_pow3 * ell_pow3
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * m_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 6f64 * a_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * a_b * m_rod_sq * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 6f64 * m_rod_pow3 * a * ell_pow3 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 6f64 * m_rod_pow3 * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 8f64 * m_rod_sq * a * ell * c_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                    + m_b * c_sq / (_2_m_rod_plus_m_b_ * b_b_sq * n0_sq)
+                    - 3f64 * m_b * c_b * m_rod_sq * ell_pow4
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 3f64 * m_b * c_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 6f64 * m_b * c_b * m_rod * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 6f64 * c_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    - 6f64 * c_b * m_rod_sq * b_rod * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3),
+                2f64 * m_b * m_rod * ell_sq * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 2f64 * m_b * m_rod_sq * a_sq * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 2f64 * m_b * m_rod_sq * ell_pow4 * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 2f64 * m_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 2f64 * m_b * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 2f64 * m_rod_sq * ell_sq * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 4f64 * m_b * m_rod * b_rod * a * ell * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 4f64 * m_b * m_rod * b_rod * a_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 4f64 * m_b * m_rod * b_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 4f64 * m_b * m_rod_sq * a * ell_pow3 * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 4f64 * m_rod * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                    + 4f64 * m_rod * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 4f64 * m_rod_sq * b_rod * ell_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 8f64 * m_rod_sq * b_rod * a * ell * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                    + 8f64 * m_rod_sq * b_rod * a_sq * c
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0),
+                2f64 * m_b * m_rod * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 2f64 * m_b * m_rod * b_rod_sq * a_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 2f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
+                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + 2f64 * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 2f64 * m_rod_sq * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + 4f64 * m_rod_sq * b_rod_sq * a_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                    + m_b * m_rod_sq * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                    + m_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq),
             ]
         }
         /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
@@ -2224,45 +2832,49 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let c = self.c;
             let n0 = self.n0;
-            let tmp0 = b_b.powi(3);
-            let tmp1 = 1f64 / (tmp0 * n0);
-            let tmp2 = ell * ell;
-            let tmp3 = 1f64 / ((2f64 * m_rod + m_b) * tmp0 * n0);
-            let tmp4 = a * a;
-            let tmp5 = m_rod * m_rod;
-            let tmp6 = ell.powi(3);
-            let tmp7 = a.powi(3);
+            let b_b_pow3 = b_b.powi(3);
+            let inv_b_b_pow3_n0 = 1f64 / (b_b_pow3 * n0);
+            let ell_sq = ell * ell;
+            let t_3e55c0 = 1f64 / ((2f64 * m_rod + m_b) * b_b_pow3 * n0);
+            let a_sq = a * a;
+            let m_rod_sq = m_rod * m_rod;
+            let ell_pow3 = ell.powi(3);
+            let a_pow3 = a.powi(3);
             (
                 [
-                    3f64 * m_rod * a * ell / (tmp0 * n0)
-                        + 3f64 * m_rod * tmp2 / (tmp0 * n0) + 3f64 * b_rod / (tmp0 * n0),
-                    c / (tmp0 * (n0 * n0)),
-                    2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * tmp0 * n0)
-                        + m_b * m_rod * tmp2 / ((2f64 * m_rod + m_b) * tmp0 * n0)
-                        + m_b * b_rod / ((2f64 * m_rod + m_b) * tmp0 * n0),
+                    3f64 * m_rod * a * ell / (b_b_pow3 * n0)
+                        + 3f64 * m_rod * ell_sq / (b_b_pow3 * n0)
+                        + 3f64 * b_rod / (b_b_pow3 * n0),
+                    c / (b_b_pow3 * (n0 * n0)),
+                    2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * b_b_pow3 * n0)
+                        + m_b * m_rod * ell_sq / ((2f64 * m_rod + m_b) * b_b_pow3 * n0)
+                        + m_b * b_rod / ((2f64 * m_rod + m_b) * b_b_pow3 * n0),
                 ],
                 [
                     18f64 * m_rod * b_rod * a * ell * n0
-                        + 18f64 * m_rod * b_rod * tmp4 * n0
-                        + 18f64 * tmp5 * a * tmp6 * n0 + 18f64 * tmp5 * tmp7 * ell * n0
-                        + 36f64 * tmp5 * tmp4 * tmp2 * n0
+                        + 18f64 * m_rod * b_rod * a_sq * n0
+                        + 18f64 * m_rod_sq * a * ell_pow3 * n0
+                        + 18f64 * m_rod_sq * a_pow3 * ell * n0
+                        + 36f64 * m_rod_sq * a_sq * ell_sq * n0
                         + 9f64 * a_b * m_rod * a * ell * n0
-                        + 9f64 * a_b * m_rod * tmp2 * n0 + 9f64 * a_b * b_rod * n0
+                        + 9f64 * a_b * m_rod * ell_sq * n0 + 9f64 * a_b * b_rod * n0
                         - 9f64 * c_b * m_rod * a * ell * n0
-                        - 9f64 * c_b * m_rod * tmp2 * n0 - 9f64 * c_b * b_rod * n0,
+                        - 9f64 * c_b * m_rod * ell_sq * n0 - 9f64 * c_b * b_rod * n0,
                     12f64 * m_rod * a * ell * c + 3f64 * a_b * c
-                        + 6f64 * m_rod * tmp4 * c + 6f64 * m_rod * tmp2 * c
+                        + 6f64 * m_rod * a_sq * c + 6f64 * m_rod * ell_sq * c
                         + 6f64 * b_rod * c - 3f64 * c_b * c,
-                    12f64 * m_rod * b_rod * tmp4 * n0 + 12f64 * tmp5 * tmp4 * tmp2 * n0
-                        + 3f64 * a_b * m_rod * tmp2 * n0 + 3f64 * a_b * b_rod * n0
+                    12f64 * m_rod * b_rod * a_sq * n0
+                        + 12f64 * m_rod_sq * a_sq * ell_sq * n0
+                        + 3f64 * a_b * m_rod * ell_sq * n0 + 3f64 * a_b * b_rod * n0
                         + 3f64 * b_b * m_rod * a * ell * n0
-                        + 3f64 * b_b * m_rod * tmp2 * n0 + 3f64 * b_b * b_rod * n0
+                        + 3f64 * b_b * m_rod * ell_sq * n0 + 3f64 * b_b * b_rod * n0
                         + 6f64 * m_rod * b_rod * a * ell * n0
-                        + 6f64 * tmp5 * a * tmp6 * n0 + 6f64 * tmp5 * tmp7 * ell * n0
-                        - 3f64 * c_b * m_rod * tmp2 * n0 - 3f64 * c_b * b_rod * n0,
-                    2f64 * m_rod * tmp4 * c + 2f64 * m_rod * tmp2 * c + 2f64 * b_rod * c
-                        + 4f64 * m_rod * a * ell * c + b_b * c,
-                    2f64 * m_rod * b_rod * tmp4 * n0 + b_b * m_rod * tmp2 * n0
+                        + 6f64 * m_rod_sq * a * ell_pow3 * n0
+                        + 6f64 * m_rod_sq * a_pow3 * ell * n0
+                        - 3f64 * c_b * m_rod * ell_sq * n0 - 3f64 * c_b * b_rod * n0,
+                    2f64 * m_rod * a_sq * c + 2f64 * m_rod * ell_sq * c
+                        + 2f64 * b_rod * c + 4f64 * m_rod * a * ell * c + b_b * c,
+                    2f64 * m_rod * b_rod * a_sq * n0 + b_b * m_rod * ell_sq * n0
                         + b_b * b_rod * n0,
                 ],
             )
@@ -2279,9 +2891,9 @@ mod __lagrange_etkin_satellite {
             let b_rod = self.b_rod;
             let a = self.a;
             let ell = self.ell;
-            let tmp0 = 1f64 / b_b;
-            let tmp1 = ell * ell;
-            let tmp2 = 2f64 * m_rod * a * ell / b_b + 2f64 * m_rod * tmp1 / b_b
+            let inv_b_b = 1f64 / b_b;
+            let ell_sq = ell * ell;
+            let t_ac29e0 = 2f64 * m_rod * a * ell / b_b + 2f64 * m_rod * ell_sq / b_b
                 + 2f64 * b_rod / b_b;
             let mut cosine = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
@@ -2291,10 +2903,10 @@ mod __lagrange_etkin_satellite {
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            sine[0] = 4f64 * m_rod * (a * a) / b_b + 4f64 * m_rod * tmp1 / b_b
+            sine[0] = 4f64 * m_rod * (a * a) / b_b + 4f64 * m_rod * ell_sq / b_b
                 + 4f64 * b_rod / b_b + 8f64 * m_rod * a * ell / b_b + 2f64;
-            sine[1] = tmp2;
-            sine[2] = tmp2;
+            sine[1] = t_ac29e0;
+            sine[2] = t_ac29e0;
             (cosine, sine)
         }
     }

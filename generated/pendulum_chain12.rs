@@ -212,461 +212,538 @@ mod __lagrange_pendulum_chain12 {
             let l10 = self.l10;
             let l11 = self.l11;
             let l12 = self.l12;
-            let tmp0 = theta1.cos();
-            let tmp1 = l1 * l1;
-            let tmp2 = theta1.sin();
-            let tmp3 = 2f64 * (tmp0 * tmp0) * tmp1 + 2f64 * tmp1 * (tmp2 * tmp2);
-            let tmp4 = theta2.cos();
-            let tmp5 = theta2.sin();
-            let tmp6 = 2f64 * tmp0 * tmp4 * l1 * l2 + 2f64 * l1 * l2 * tmp2 * tmp5;
-            let tmp7 = 0.5f64 * tmp6 * m10 + 0.5f64 * tmp6 * m11 + 0.5f64 * tmp6 * m12
-                + 0.5f64 * tmp6 * m2 + 0.5f64 * tmp6 * m3 + 0.5f64 * tmp6 * m4
-                + 0.5f64 * tmp6 * m5 + 0.5f64 * tmp6 * m6 + 0.5f64 * tmp6 * m7
-                + 0.5f64 * tmp6 * m8 + 0.5f64 * tmp6 * m9;
-            let tmp8 = theta3.cos();
-            let tmp9 = theta3.sin();
-            let tmp10 = 2f64 * tmp0 * tmp8 * l1 * l3 + 2f64 * l1 * l3 * tmp2 * tmp9;
-            let tmp11 = 0.5f64 * tmp10 * m10 + 0.5f64 * tmp10 * m11
-                + 0.5f64 * tmp10 * m12 + 0.5f64 * tmp10 * m3 + 0.5f64 * tmp10 * m4
-                + 0.5f64 * tmp10 * m5 + 0.5f64 * tmp10 * m6 + 0.5f64 * tmp10 * m7
-                + 0.5f64 * tmp10 * m8 + 0.5f64 * tmp10 * m9;
-            let tmp12 = theta4.cos();
-            let tmp13 = theta4.sin();
-            let tmp14 = 2f64 * tmp0 * tmp12 * l1 * l4 + 2f64 * l1 * l4 * tmp2 * tmp13;
-            let tmp15 = 0.5f64 * tmp14 * m10 + 0.5f64 * tmp14 * m11
-                + 0.5f64 * tmp14 * m12 + 0.5f64 * tmp14 * m4 + 0.5f64 * tmp14 * m5
-                + 0.5f64 * tmp14 * m6 + 0.5f64 * tmp14 * m7 + 0.5f64 * tmp14 * m8
-                + 0.5f64 * tmp14 * m9;
-            let tmp16 = theta5.cos();
-            let tmp17 = theta5.sin();
-            let tmp18 = 2f64 * tmp0 * tmp16 * l1 * l5 + 2f64 * l1 * l5 * tmp2 * tmp17;
-            let tmp19 = 0.5f64 * tmp18 * m10 + 0.5f64 * tmp18 * m11
-                + 0.5f64 * tmp18 * m12 + 0.5f64 * tmp18 * m5 + 0.5f64 * tmp18 * m6
-                + 0.5f64 * tmp18 * m7 + 0.5f64 * tmp18 * m8 + 0.5f64 * tmp18 * m9;
-            let tmp20 = theta6.cos();
-            let tmp21 = theta6.sin();
-            let tmp22 = 2f64 * tmp0 * tmp20 * l1 * l6 + 2f64 * l1 * l6 * tmp2 * tmp21;
-            let tmp23 = 0.5f64 * tmp22 * m10 + 0.5f64 * tmp22 * m11
-                + 0.5f64 * tmp22 * m12 + 0.5f64 * tmp22 * m6 + 0.5f64 * tmp22 * m7
-                + 0.5f64 * tmp22 * m8 + 0.5f64 * tmp22 * m9;
-            let tmp24 = theta7.cos();
-            let tmp25 = theta7.sin();
-            let tmp26 = 2f64 * tmp0 * tmp24 * l1 * l7 + 2f64 * l1 * l7 * tmp2 * tmp25;
-            let tmp27 = 0.5f64 * tmp26 * m10 + 0.5f64 * tmp26 * m11
-                + 0.5f64 * tmp26 * m12 + 0.5f64 * tmp26 * m7 + 0.5f64 * tmp26 * m8
-                + 0.5f64 * tmp26 * m9;
-            let tmp28 = theta8.cos();
-            let tmp29 = theta8.sin();
-            let tmp30 = 2f64 * tmp0 * tmp28 * l1 * l8 + 2f64 * l1 * l8 * tmp2 * tmp29;
-            let tmp31 = 0.5f64 * tmp30 * m10 + 0.5f64 * tmp30 * m11
-                + 0.5f64 * tmp30 * m12 + 0.5f64 * tmp30 * m8 + 0.5f64 * tmp30 * m9;
-            let tmp32 = theta9.cos();
-            let tmp33 = theta9.sin();
-            let tmp34 = 2f64 * tmp0 * tmp32 * l1 * l9 + 2f64 * l1 * l9 * tmp2 * tmp33;
-            let tmp35 = 0.5f64 * tmp34 * m10 + 0.5f64 * tmp34 * m11
-                + 0.5f64 * tmp34 * m12 + 0.5f64 * tmp34 * m9;
-            let tmp36 = theta10.cos();
-            let tmp37 = theta10.sin();
-            let tmp38 = 2f64 * tmp0 * tmp36 * l1 * l10 + 2f64 * l1 * l10 * tmp2 * tmp37;
-            let tmp39 = 0.5f64 * tmp38 * m10 + 0.5f64 * tmp38 * m11
-                + 0.5f64 * tmp38 * m12;
-            let tmp40 = theta11.cos();
-            let tmp41 = theta11.sin();
-            let tmp42 = 2f64 * tmp0 * tmp40 * l1 * l11 + 2f64 * l1 * l11 * tmp2 * tmp41;
-            let tmp43 = 0.5f64 * tmp42 * m11 + 0.5f64 * tmp42 * m12;
-            let tmp44 = theta12.cos();
-            let tmp45 = theta12.sin();
-            let tmp46 = 0.5f64
-                * (2f64 * tmp0 * tmp44 * l1 * l12 + 2f64 * l1 * l12 * tmp2 * tmp45)
-                * m12;
-            let tmp47 = l2 * l2;
-            let tmp48 = 2f64 * (tmp4 * tmp4) * tmp47 + 2f64 * tmp47 * (tmp5 * tmp5);
-            let tmp49 = 2f64 * tmp4 * tmp8 * l2 * l3 + 2f64 * l2 * l3 * tmp5 * tmp9;
-            let tmp50 = 0.5f64 * tmp49 * m10 + 0.5f64 * tmp49 * m11
-                + 0.5f64 * tmp49 * m12 + 0.5f64 * tmp49 * m3 + 0.5f64 * tmp49 * m4
-                + 0.5f64 * tmp49 * m5 + 0.5f64 * tmp49 * m6 + 0.5f64 * tmp49 * m7
-                + 0.5f64 * tmp49 * m8 + 0.5f64 * tmp49 * m9;
-            let tmp51 = 2f64 * tmp4 * tmp12 * l2 * l4 + 2f64 * l2 * l4 * tmp5 * tmp13;
-            let tmp52 = 0.5f64 * tmp51 * m10 + 0.5f64 * tmp51 * m11
-                + 0.5f64 * tmp51 * m12 + 0.5f64 * tmp51 * m4 + 0.5f64 * tmp51 * m5
-                + 0.5f64 * tmp51 * m6 + 0.5f64 * tmp51 * m7 + 0.5f64 * tmp51 * m8
-                + 0.5f64 * tmp51 * m9;
-            let tmp53 = 2f64 * tmp4 * tmp16 * l2 * l5 + 2f64 * l2 * l5 * tmp5 * tmp17;
-            let tmp54 = 0.5f64 * tmp53 * m10 + 0.5f64 * tmp53 * m11
-                + 0.5f64 * tmp53 * m12 + 0.5f64 * tmp53 * m5 + 0.5f64 * tmp53 * m6
-                + 0.5f64 * tmp53 * m7 + 0.5f64 * tmp53 * m8 + 0.5f64 * tmp53 * m9;
-            let tmp55 = 2f64 * tmp4 * tmp20 * l2 * l6 + 2f64 * l2 * l6 * tmp5 * tmp21;
-            let tmp56 = 0.5f64 * tmp55 * m10 + 0.5f64 * tmp55 * m11
-                + 0.5f64 * tmp55 * m12 + 0.5f64 * tmp55 * m6 + 0.5f64 * tmp55 * m7
-                + 0.5f64 * tmp55 * m8 + 0.5f64 * tmp55 * m9;
-            let tmp57 = 2f64 * tmp4 * tmp24 * l2 * l7 + 2f64 * l2 * l7 * tmp5 * tmp25;
-            let tmp58 = 0.5f64 * tmp57 * m10 + 0.5f64 * tmp57 * m11
-                + 0.5f64 * tmp57 * m12 + 0.5f64 * tmp57 * m7 + 0.5f64 * tmp57 * m8
-                + 0.5f64 * tmp57 * m9;
-            let tmp59 = 2f64 * tmp4 * tmp28 * l2 * l8 + 2f64 * l2 * l8 * tmp5 * tmp29;
-            let tmp60 = 0.5f64 * tmp59 * m10 + 0.5f64 * tmp59 * m11
-                + 0.5f64 * tmp59 * m12 + 0.5f64 * tmp59 * m8 + 0.5f64 * tmp59 * m9;
-            let tmp61 = 2f64 * tmp4 * tmp32 * l2 * l9 + 2f64 * l2 * l9 * tmp5 * tmp33;
-            let tmp62 = 0.5f64 * tmp61 * m10 + 0.5f64 * tmp61 * m11
-                + 0.5f64 * tmp61 * m12 + 0.5f64 * tmp61 * m9;
-            let tmp63 = 2f64 * tmp4 * tmp36 * l2 * l10 + 2f64 * l2 * l10 * tmp5 * tmp37;
-            let tmp64 = 0.5f64 * tmp63 * m10 + 0.5f64 * tmp63 * m11
-                + 0.5f64 * tmp63 * m12;
-            let tmp65 = 2f64 * tmp4 * tmp40 * l2 * l11 + 2f64 * l2 * l11 * tmp5 * tmp41;
-            let tmp66 = 0.5f64 * tmp65 * m11 + 0.5f64 * tmp65 * m12;
-            let tmp67 = 0.5f64
-                * (2f64 * tmp4 * tmp44 * l2 * l12 + 2f64 * l2 * l12 * tmp5 * tmp45)
-                * m12;
-            let tmp68 = l3 * l3;
-            let tmp69 = 2f64 * (tmp8 * tmp8) * tmp68 + 2f64 * tmp68 * (tmp9 * tmp9);
-            let tmp70 = 2f64 * tmp8 * tmp12 * l3 * l4 + 2f64 * l3 * l4 * tmp9 * tmp13;
-            let tmp71 = 0.5f64 * tmp70 * m10 + 0.5f64 * tmp70 * m11
-                + 0.5f64 * tmp70 * m12 + 0.5f64 * tmp70 * m4 + 0.5f64 * tmp70 * m5
-                + 0.5f64 * tmp70 * m6 + 0.5f64 * tmp70 * m7 + 0.5f64 * tmp70 * m8
-                + 0.5f64 * tmp70 * m9;
-            let tmp72 = 2f64 * tmp8 * tmp16 * l3 * l5 + 2f64 * l3 * l5 * tmp9 * tmp17;
-            let tmp73 = 0.5f64 * tmp72 * m10 + 0.5f64 * tmp72 * m11
-                + 0.5f64 * tmp72 * m12 + 0.5f64 * tmp72 * m5 + 0.5f64 * tmp72 * m6
-                + 0.5f64 * tmp72 * m7 + 0.5f64 * tmp72 * m8 + 0.5f64 * tmp72 * m9;
-            let tmp74 = 2f64 * tmp8 * tmp20 * l3 * l6 + 2f64 * l3 * l6 * tmp9 * tmp21;
-            let tmp75 = 0.5f64 * tmp74 * m10 + 0.5f64 * tmp74 * m11
-                + 0.5f64 * tmp74 * m12 + 0.5f64 * tmp74 * m6 + 0.5f64 * tmp74 * m7
-                + 0.5f64 * tmp74 * m8 + 0.5f64 * tmp74 * m9;
-            let tmp76 = 2f64 * tmp8 * tmp24 * l3 * l7 + 2f64 * l3 * l7 * tmp9 * tmp25;
-            let tmp77 = 0.5f64 * tmp76 * m10 + 0.5f64 * tmp76 * m11
-                + 0.5f64 * tmp76 * m12 + 0.5f64 * tmp76 * m7 + 0.5f64 * tmp76 * m8
-                + 0.5f64 * tmp76 * m9;
-            let tmp78 = 2f64 * tmp8 * tmp28 * l3 * l8 + 2f64 * l3 * l8 * tmp9 * tmp29;
-            let tmp79 = 0.5f64 * tmp78 * m10 + 0.5f64 * tmp78 * m11
-                + 0.5f64 * tmp78 * m12 + 0.5f64 * tmp78 * m8 + 0.5f64 * tmp78 * m9;
-            let tmp80 = 2f64 * tmp8 * tmp32 * l3 * l9 + 2f64 * l3 * l9 * tmp9 * tmp33;
-            let tmp81 = 0.5f64 * tmp80 * m10 + 0.5f64 * tmp80 * m11
-                + 0.5f64 * tmp80 * m12 + 0.5f64 * tmp80 * m9;
-            let tmp82 = 2f64 * tmp8 * tmp36 * l3 * l10 + 2f64 * l3 * l10 * tmp9 * tmp37;
-            let tmp83 = 0.5f64 * tmp82 * m10 + 0.5f64 * tmp82 * m11
-                + 0.5f64 * tmp82 * m12;
-            let tmp84 = 2f64 * tmp40 * tmp8 * l3 * l11 + 2f64 * l3 * l11 * tmp41 * tmp9;
-            let tmp85 = 0.5f64 * tmp84 * m11 + 0.5f64 * tmp84 * m12;
-            let tmp86 = 0.5f64
-                * (2f64 * tmp44 * tmp8 * l3 * l12 + 2f64 * l3 * l12 * tmp45 * tmp9)
-                * m12;
-            let tmp87 = l4 * l4;
-            let tmp88 = 2f64 * (tmp12 * tmp12) * tmp87 + 2f64 * tmp87 * (tmp13 * tmp13);
-            let tmp89 = 2f64 * tmp12 * tmp16 * l4 * l5 + 2f64 * l4 * l5 * tmp13 * tmp17;
-            let tmp90 = 0.5f64 * tmp89 * m10 + 0.5f64 * tmp89 * m11
-                + 0.5f64 * tmp89 * m12 + 0.5f64 * tmp89 * m5 + 0.5f64 * tmp89 * m6
-                + 0.5f64 * tmp89 * m7 + 0.5f64 * tmp89 * m8 + 0.5f64 * tmp89 * m9;
-            let tmp91 = 2f64 * tmp12 * tmp20 * l4 * l6 + 2f64 * l4 * l6 * tmp13 * tmp21;
-            let tmp92 = 0.5f64 * tmp91 * m10 + 0.5f64 * tmp91 * m11
-                + 0.5f64 * tmp91 * m12 + 0.5f64 * tmp91 * m6 + 0.5f64 * tmp91 * m7
-                + 0.5f64 * tmp91 * m8 + 0.5f64 * tmp91 * m9;
-            let tmp93 = 2f64 * tmp12 * tmp24 * l4 * l7 + 2f64 * l4 * l7 * tmp13 * tmp25;
-            let tmp94 = 0.5f64 * tmp93 * m10 + 0.5f64 * tmp93 * m11
-                + 0.5f64 * tmp93 * m12 + 0.5f64 * tmp93 * m7 + 0.5f64 * tmp93 * m8
-                + 0.5f64 * tmp93 * m9;
-            let tmp95 = 2f64 * tmp12 * tmp28 * l4 * l8 + 2f64 * l4 * l8 * tmp13 * tmp29;
-            let tmp96 = 0.5f64 * tmp95 * m10 + 0.5f64 * tmp95 * m11
-                + 0.5f64 * tmp95 * m12 + 0.5f64 * tmp95 * m8 + 0.5f64 * tmp95 * m9;
-            let tmp97 = 2f64 * tmp12 * tmp32 * l4 * l9 + 2f64 * l4 * l9 * tmp13 * tmp33;
-            let tmp98 = 0.5f64 * tmp97 * m10 + 0.5f64 * tmp97 * m11
-                + 0.5f64 * tmp97 * m12 + 0.5f64 * tmp97 * m9;
-            let tmp99 = 2f64 * tmp12 * tmp36 * l4 * l10
-                + 2f64 * l4 * l10 * tmp13 * tmp37;
-            let tmp100 = 0.5f64 * tmp99 * m10 + 0.5f64 * tmp99 * m11
-                + 0.5f64 * tmp99 * m12;
-            let tmp101 = 2f64 * tmp40 * tmp12 * l4 * l11
-                + 2f64 * l4 * l11 * tmp41 * tmp13;
-            let tmp102 = 0.5f64 * tmp101 * m11 + 0.5f64 * tmp101 * m12;
-            let tmp103 = 0.5f64
-                * (2f64 * tmp44 * tmp12 * l4 * l12 + 2f64 * l4 * l12 * tmp45 * tmp13)
-                * m12;
-            let tmp104 = l5 * l5;
-            let tmp105 = 2f64 * (tmp16 * tmp16) * tmp104
-                + 2f64 * tmp104 * (tmp17 * tmp17);
-            let tmp106 = 2f64 * tmp16 * tmp20 * l5 * l6 + 2f64 * l5 * l6 * tmp17 * tmp21;
-            let tmp107 = 0.5f64 * tmp106 * m10 + 0.5f64 * tmp106 * m11
-                + 0.5f64 * tmp106 * m12 + 0.5f64 * tmp106 * m6 + 0.5f64 * tmp106 * m7
-                + 0.5f64 * tmp106 * m8 + 0.5f64 * tmp106 * m9;
-            let tmp108 = 2f64 * tmp16 * tmp24 * l5 * l7 + 2f64 * l5 * l7 * tmp17 * tmp25;
-            let tmp109 = 0.5f64 * tmp108 * m10 + 0.5f64 * tmp108 * m11
-                + 0.5f64 * tmp108 * m12 + 0.5f64 * tmp108 * m7 + 0.5f64 * tmp108 * m8
-                + 0.5f64 * tmp108 * m9;
-            let tmp110 = 2f64 * tmp16 * tmp28 * l5 * l8 + 2f64 * l5 * l8 * tmp17 * tmp29;
-            let tmp111 = 0.5f64 * tmp110 * m10 + 0.5f64 * tmp110 * m11
-                + 0.5f64 * tmp110 * m12 + 0.5f64 * tmp110 * m8 + 0.5f64 * tmp110 * m9;
-            let tmp112 = 2f64 * tmp16 * tmp32 * l5 * l9 + 2f64 * l5 * l9 * tmp17 * tmp33;
-            let tmp113 = 0.5f64 * tmp112 * m10 + 0.5f64 * tmp112 * m11
-                + 0.5f64 * tmp112 * m12 + 0.5f64 * tmp112 * m9;
-            let tmp114 = 2f64 * tmp16 * tmp36 * l5 * l10
-                + 2f64 * l5 * l10 * tmp17 * tmp37;
-            let tmp115 = 0.5f64 * tmp114 * m10 + 0.5f64 * tmp114 * m11
-                + 0.5f64 * tmp114 * m12;
-            let tmp116 = 2f64 * tmp40 * tmp16 * l5 * l11
-                + 2f64 * l5 * l11 * tmp41 * tmp17;
-            let tmp117 = 0.5f64 * tmp116 * m11 + 0.5f64 * tmp116 * m12;
-            let tmp118 = 0.5f64
-                * (2f64 * tmp44 * tmp16 * l5 * l12 + 2f64 * l5 * l12 * tmp45 * tmp17)
-                * m12;
-            let tmp119 = l6 * l6;
-            let tmp120 = 2f64 * (tmp20 * tmp20) * tmp119
-                + 2f64 * tmp119 * (tmp21 * tmp21);
-            let tmp121 = 2f64 * tmp20 * tmp24 * l6 * l7 + 2f64 * l6 * l7 * tmp21 * tmp25;
-            let tmp122 = 0.5f64 * tmp121 * m10 + 0.5f64 * tmp121 * m11
-                + 0.5f64 * tmp121 * m12 + 0.5f64 * tmp121 * m7 + 0.5f64 * tmp121 * m8
-                + 0.5f64 * tmp121 * m9;
-            let tmp123 = 2f64 * tmp20 * tmp28 * l6 * l8 + 2f64 * l6 * l8 * tmp21 * tmp29;
-            let tmp124 = 0.5f64 * tmp123 * m10 + 0.5f64 * tmp123 * m11
-                + 0.5f64 * tmp123 * m12 + 0.5f64 * tmp123 * m8 + 0.5f64 * tmp123 * m9;
-            let tmp125 = 2f64 * tmp20 * tmp32 * l6 * l9 + 2f64 * l6 * l9 * tmp21 * tmp33;
-            let tmp126 = 0.5f64 * tmp125 * m10 + 0.5f64 * tmp125 * m11
-                + 0.5f64 * tmp125 * m12 + 0.5f64 * tmp125 * m9;
-            let tmp127 = 2f64 * tmp20 * tmp36 * l6 * l10
-                + 2f64 * l6 * l10 * tmp21 * tmp37;
-            let tmp128 = 0.5f64 * tmp127 * m10 + 0.5f64 * tmp127 * m11
-                + 0.5f64 * tmp127 * m12;
-            let tmp129 = 2f64 * tmp40 * tmp20 * l6 * l11
-                + 2f64 * l6 * l11 * tmp41 * tmp21;
-            let tmp130 = 0.5f64 * tmp129 * m11 + 0.5f64 * tmp129 * m12;
-            let tmp131 = 0.5f64
-                * (2f64 * tmp44 * tmp20 * l6 * l12 + 2f64 * l6 * l12 * tmp45 * tmp21)
-                * m12;
-            let tmp132 = l7 * l7;
-            let tmp133 = 2f64 * (tmp24 * tmp24) * tmp132
-                + 2f64 * tmp132 * (tmp25 * tmp25);
-            let tmp134 = 2f64 * tmp24 * tmp28 * l7 * l8 + 2f64 * l7 * l8 * tmp25 * tmp29;
-            let tmp135 = 0.5f64 * tmp134 * m10 + 0.5f64 * tmp134 * m11
-                + 0.5f64 * tmp134 * m12 + 0.5f64 * tmp134 * m8 + 0.5f64 * tmp134 * m9;
-            let tmp136 = 2f64 * tmp24 * tmp32 * l7 * l9 + 2f64 * l7 * l9 * tmp25 * tmp33;
-            let tmp137 = 0.5f64 * tmp136 * m10 + 0.5f64 * tmp136 * m11
-                + 0.5f64 * tmp136 * m12 + 0.5f64 * tmp136 * m9;
-            let tmp138 = 2f64 * tmp24 * tmp36 * l7 * l10
-                + 2f64 * l7 * l10 * tmp25 * tmp37;
-            let tmp139 = 0.5f64 * tmp138 * m10 + 0.5f64 * tmp138 * m11
-                + 0.5f64 * tmp138 * m12;
-            let tmp140 = 2f64 * tmp40 * tmp24 * l7 * l11
-                + 2f64 * l7 * l11 * tmp41 * tmp25;
-            let tmp141 = 0.5f64 * tmp140 * m11 + 0.5f64 * tmp140 * m12;
-            let tmp142 = 0.5f64
-                * (2f64 * tmp44 * tmp24 * l7 * l12 + 2f64 * l7 * l12 * tmp45 * tmp25)
-                * m12;
-            let tmp143 = l8 * l8;
-            let tmp144 = 2f64 * (tmp28 * tmp28) * tmp143
-                + 2f64 * tmp143 * (tmp29 * tmp29);
-            let tmp145 = 2f64 * tmp28 * tmp32 * l8 * l9 + 2f64 * l8 * l9 * tmp29 * tmp33;
-            let tmp146 = 0.5f64 * tmp145 * m10 + 0.5f64 * tmp145 * m11
-                + 0.5f64 * tmp145 * m12 + 0.5f64 * tmp145 * m9;
-            let tmp147 = 2f64 * tmp28 * tmp36 * l8 * l10
-                + 2f64 * l8 * l10 * tmp29 * tmp37;
-            let tmp148 = 0.5f64 * tmp147 * m10 + 0.5f64 * tmp147 * m11
-                + 0.5f64 * tmp147 * m12;
-            let tmp149 = 2f64 * tmp40 * tmp28 * l8 * l11
-                + 2f64 * l8 * l11 * tmp41 * tmp29;
-            let tmp150 = 0.5f64 * tmp149 * m11 + 0.5f64 * tmp149 * m12;
-            let tmp151 = 0.5f64
-                * (2f64 * tmp44 * tmp28 * l8 * l12 + 2f64 * l8 * l12 * tmp45 * tmp29)
-                * m12;
-            let tmp152 = l9 * l9;
-            let tmp153 = 2f64 * (tmp32 * tmp32) * tmp152
-                + 2f64 * tmp152 * (tmp33 * tmp33);
-            let tmp154 = 2f64 * tmp32 * tmp36 * l9 * l10
-                + 2f64 * l9 * l10 * tmp33 * tmp37;
-            let tmp155 = 0.5f64 * tmp154 * m10 + 0.5f64 * tmp154 * m11
-                + 0.5f64 * tmp154 * m12;
-            let tmp156 = 2f64 * tmp40 * tmp32 * l9 * l11
-                + 2f64 * l9 * l11 * tmp41 * tmp33;
-            let tmp157 = 0.5f64 * tmp156 * m11 + 0.5f64 * tmp156 * m12;
-            let tmp158 = 0.5f64
-                * (2f64 * tmp44 * tmp32 * l9 * l12 + 2f64 * l9 * l12 * tmp45 * tmp33)
-                * m12;
-            let tmp159 = l10 * l10;
-            let tmp160 = 2f64 * (tmp36 * tmp36) * tmp159
-                + 2f64 * tmp159 * (tmp37 * tmp37);
-            let tmp161 = 2f64 * tmp40 * tmp36 * l10 * l11
-                + 2f64 * l10 * l11 * tmp41 * tmp37;
-            let tmp162 = 0.5f64 * tmp161 * m11 + 0.5f64 * tmp161 * m12;
-            let tmp163 = 0.5f64
-                * (2f64 * tmp44 * tmp36 * l10 * l12 + 2f64 * l10 * l12 * tmp45 * tmp37)
-                * m12;
-            let tmp164 = l11 * l11;
-            let tmp165 = 2f64 * (tmp40 * tmp40) * tmp164
-                + 2f64 * tmp164 * (tmp41 * tmp41);
-            let tmp166 = 0.5f64
-                * (2f64 * tmp40 * tmp44 * l11 * l12 + 2f64 * l11 * l12 * tmp41 * tmp45)
-                * m12;
-            let tmp167 = l12 * l12;
+            let cos_theta1 = theta1.cos();
+            let l1_sq = l1 * l1;
+            let sin_theta1 = theta1.sin();
+            let t_7a2f8e = 2f64 * (cos_theta1 * cos_theta1) * l1_sq
+                + 2f64 * l1_sq * (sin_theta1 * sin_theta1);
+            let cos_theta2 = theta2.cos();
+            let sin_theta2 = theta2.sin();
+            let t_f9d202 = 2f64 * cos_theta1 * cos_theta2 * l1 * l2
+                + 2f64 * l1 * l2 * sin_theta1 * sin_theta2;
+            let t_c3dd86 = 0.5f64 * t_f9d202 * m10 + 0.5f64 * t_f9d202 * m11
+                + 0.5f64 * t_f9d202 * m12 + 0.5f64 * t_f9d202 * m2
+                + 0.5f64 * t_f9d202 * m3 + 0.5f64 * t_f9d202 * m4
+                + 0.5f64 * t_f9d202 * m5 + 0.5f64 * t_f9d202 * m6
+                + 0.5f64 * t_f9d202 * m7 + 0.5f64 * t_f9d202 * m8
+                + 0.5f64 * t_f9d202 * m9;
+            let cos_theta3 = theta3.cos();
+            let sin_theta3 = theta3.sin();
+            let t_736a50 = 2f64 * cos_theta1 * cos_theta3 * l1 * l3
+                + 2f64 * l1 * l3 * sin_theta1 * sin_theta3;
+            let t_3c0fd9 = 0.5f64 * t_736a50 * m10 + 0.5f64 * t_736a50 * m11
+                + 0.5f64 * t_736a50 * m12 + 0.5f64 * t_736a50 * m3
+                + 0.5f64 * t_736a50 * m4 + 0.5f64 * t_736a50 * m5
+                + 0.5f64 * t_736a50 * m6 + 0.5f64 * t_736a50 * m7
+                + 0.5f64 * t_736a50 * m8 + 0.5f64 * t_736a50 * m9;
+            let cos_theta4 = theta4.cos();
+            let sin_theta4 = theta4.sin();
+            let t_12e389 = 2f64 * cos_theta1 * cos_theta4 * l1 * l4
+                + 2f64 * l1 * l4 * sin_theta1 * sin_theta4;
+            let t_1d987f = 0.5f64 * t_12e389 * m10 + 0.5f64 * t_12e389 * m11
+                + 0.5f64 * t_12e389 * m12 + 0.5f64 * t_12e389 * m4
+                + 0.5f64 * t_12e389 * m5 + 0.5f64 * t_12e389 * m6
+                + 0.5f64 * t_12e389 * m7 + 0.5f64 * t_12e389 * m8
+                + 0.5f64 * t_12e389 * m9;
+            let cos_theta5 = theta5.cos();
+            let sin_theta5 = theta5.sin();
+            let t_c20a51 = 2f64 * cos_theta1 * cos_theta5 * l1 * l5
+                + 2f64 * l1 * l5 * sin_theta1 * sin_theta5;
+            let t_42ef96 = 0.5f64 * t_c20a51 * m10 + 0.5f64 * t_c20a51 * m11
+                + 0.5f64 * t_c20a51 * m12 + 0.5f64 * t_c20a51 * m5
+                + 0.5f64 * t_c20a51 * m6 + 0.5f64 * t_c20a51 * m7
+                + 0.5f64 * t_c20a51 * m8 + 0.5f64 * t_c20a51 * m9;
+            let cos_theta6 = theta6.cos();
+            let sin_theta6 = theta6.sin();
+            let t_d86f16 = 2f64 * cos_theta1 * cos_theta6 * l1 * l6
+                + 2f64 * l1 * l6 * sin_theta1 * sin_theta6;
+            let t_ebb4b5 = 0.5f64 * t_d86f16 * m10 + 0.5f64 * t_d86f16 * m11
+                + 0.5f64 * t_d86f16 * m12 + 0.5f64 * t_d86f16 * m6
+                + 0.5f64 * t_d86f16 * m7 + 0.5f64 * t_d86f16 * m8
+                + 0.5f64 * t_d86f16 * m9;
+            let cos_theta7 = theta7.cos();
+            let sin_theta7 = theta7.sin();
+            let t_988d13 = 2f64 * cos_theta1 * cos_theta7 * l1 * l7
+                + 2f64 * l1 * l7 * sin_theta1 * sin_theta7;
+            let t_6de853 = 0.5f64 * t_988d13 * m10 + 0.5f64 * t_988d13 * m11
+                + 0.5f64 * t_988d13 * m12 + 0.5f64 * t_988d13 * m7
+                + 0.5f64 * t_988d13 * m8 + 0.5f64 * t_988d13 * m9;
+            let cos_theta8 = theta8.cos();
+            let sin_theta8 = theta8.sin();
+            let t_0130e8 = 2f64 * cos_theta1 * cos_theta8 * l1 * l8
+                + 2f64 * l1 * l8 * sin_theta1 * sin_theta8;
+            let t_1569b3 = 0.5f64 * t_0130e8 * m10 + 0.5f64 * t_0130e8 * m11
+                + 0.5f64 * t_0130e8 * m12 + 0.5f64 * t_0130e8 * m8
+                + 0.5f64 * t_0130e8 * m9;
+            let cos_theta9 = theta9.cos();
+            let sin_theta9 = theta9.sin();
+            let t_d8b5a8 = 2f64 * cos_theta1 * cos_theta9 * l1 * l9
+                + 2f64 * l1 * l9 * sin_theta1 * sin_theta9;
+            let t_ca0d89 = 0.5f64 * t_d8b5a8 * m10 + 0.5f64 * t_d8b5a8 * m11
+                + 0.5f64 * t_d8b5a8 * m12 + 0.5f64 * t_d8b5a8 * m9;
+            let cos_theta10 = theta10.cos();
+            let sin_theta10 = theta10.sin();
+            let t_4e6a8f = 2f64 * cos_theta1 * cos_theta10 * l1 * l10
+                + 2f64 * l1 * l10 * sin_theta1 * sin_theta10;
+            let t_f90ba6 = 0.5f64 * t_4e6a8f * m10 + 0.5f64 * t_4e6a8f * m11
+                + 0.5f64 * t_4e6a8f * m12;
+            let cos_theta11 = theta11.cos();
+            let sin_theta11 = theta11.sin();
+            let t_94b0d8 = 2f64 * cos_theta1 * cos_theta11 * l1 * l11
+                + 2f64 * l1 * l11 * sin_theta1 * sin_theta11;
+            let t_968208 = 0.5f64 * t_94b0d8 * m11 + 0.5f64 * t_94b0d8 * m12;
+            let cos_theta12 = theta12.cos();
+            let sin_theta12 = theta12.sin();
+            let t_480edb = 0.5f64
+                * (2f64 * cos_theta1 * cos_theta12 * l1 * l12
+                    + 2f64 * l1 * l12 * sin_theta1 * sin_theta12) * m12;
+            let l2_sq = l2 * l2;
+            let t_cc3ba8 = 2f64 * (cos_theta2 * cos_theta2) * l2_sq
+                + 2f64 * l2_sq * (sin_theta2 * sin_theta2);
+            let t_4216cb = 2f64 * cos_theta2 * cos_theta3 * l2 * l3
+                + 2f64 * l2 * l3 * sin_theta2 * sin_theta3;
+            let t_4e3e6a = 0.5f64 * t_4216cb * m10 + 0.5f64 * t_4216cb * m11
+                + 0.5f64 * t_4216cb * m12 + 0.5f64 * t_4216cb * m3
+                + 0.5f64 * t_4216cb * m4 + 0.5f64 * t_4216cb * m5
+                + 0.5f64 * t_4216cb * m6 + 0.5f64 * t_4216cb * m7
+                + 0.5f64 * t_4216cb * m8 + 0.5f64 * t_4216cb * m9;
+            let t_f632f7 = 2f64 * cos_theta2 * cos_theta4 * l2 * l4
+                + 2f64 * l2 * l4 * sin_theta2 * sin_theta4;
+            let t_b0c7e5 = 0.5f64 * t_f632f7 * m10 + 0.5f64 * t_f632f7 * m11
+                + 0.5f64 * t_f632f7 * m12 + 0.5f64 * t_f632f7 * m4
+                + 0.5f64 * t_f632f7 * m5 + 0.5f64 * t_f632f7 * m6
+                + 0.5f64 * t_f632f7 * m7 + 0.5f64 * t_f632f7 * m8
+                + 0.5f64 * t_f632f7 * m9;
+            let t_61b02b = 2f64 * cos_theta2 * cos_theta5 * l2 * l5
+                + 2f64 * l2 * l5 * sin_theta2 * sin_theta5;
+            let t_ae8ff8 = 0.5f64 * t_61b02b * m10 + 0.5f64 * t_61b02b * m11
+                + 0.5f64 * t_61b02b * m12 + 0.5f64 * t_61b02b * m5
+                + 0.5f64 * t_61b02b * m6 + 0.5f64 * t_61b02b * m7
+                + 0.5f64 * t_61b02b * m8 + 0.5f64 * t_61b02b * m9;
+            let t_f2cfe1 = 2f64 * cos_theta2 * cos_theta6 * l2 * l6
+                + 2f64 * l2 * l6 * sin_theta2 * sin_theta6;
+            let t_87f6a3 = 0.5f64 * t_f2cfe1 * m10 + 0.5f64 * t_f2cfe1 * m11
+                + 0.5f64 * t_f2cfe1 * m12 + 0.5f64 * t_f2cfe1 * m6
+                + 0.5f64 * t_f2cfe1 * m7 + 0.5f64 * t_f2cfe1 * m8
+                + 0.5f64 * t_f2cfe1 * m9;
+            let t_d71219 = 2f64 * cos_theta2 * cos_theta7 * l2 * l7
+                + 2f64 * l2 * l7 * sin_theta2 * sin_theta7;
+            let t_fd2a3e = 0.5f64 * t_d71219 * m10 + 0.5f64 * t_d71219 * m11
+                + 0.5f64 * t_d71219 * m12 + 0.5f64 * t_d71219 * m7
+                + 0.5f64 * t_d71219 * m8 + 0.5f64 * t_d71219 * m9;
+            let t_c30ee0 = 2f64 * cos_theta2 * cos_theta8 * l2 * l8
+                + 2f64 * l2 * l8 * sin_theta2 * sin_theta8;
+            let t_2aa854 = 0.5f64 * t_c30ee0 * m10 + 0.5f64 * t_c30ee0 * m11
+                + 0.5f64 * t_c30ee0 * m12 + 0.5f64 * t_c30ee0 * m8
+                + 0.5f64 * t_c30ee0 * m9;
+            let t_38d7ff = 2f64 * cos_theta2 * cos_theta9 * l2 * l9
+                + 2f64 * l2 * l9 * sin_theta2 * sin_theta9;
+            let t_c93e15 = 0.5f64 * t_38d7ff * m10 + 0.5f64 * t_38d7ff * m11
+                + 0.5f64 * t_38d7ff * m12 + 0.5f64 * t_38d7ff * m9;
+            let t_bc3a67 = 2f64 * cos_theta2 * cos_theta10 * l2 * l10
+                + 2f64 * l2 * l10 * sin_theta2 * sin_theta10;
+            let t_d4f66f = 0.5f64 * t_bc3a67 * m10 + 0.5f64 * t_bc3a67 * m11
+                + 0.5f64 * t_bc3a67 * m12;
+            let t_b25b45 = 2f64 * cos_theta2 * cos_theta11 * l2 * l11
+                + 2f64 * l2 * l11 * sin_theta2 * sin_theta11;
+            let t_a36dfb = 0.5f64 * t_b25b45 * m11 + 0.5f64 * t_b25b45 * m12;
+            let t_4683b9 = 0.5f64
+                * (2f64 * cos_theta2 * cos_theta12 * l2 * l12
+                    + 2f64 * l2 * l12 * sin_theta2 * sin_theta12) * m12;
+            let l3_sq = l3 * l3;
+            let t_32f5db = 2f64 * (cos_theta3 * cos_theta3) * l3_sq
+                + 2f64 * l3_sq * (sin_theta3 * sin_theta3);
+            let t_83372b = 2f64 * cos_theta3 * cos_theta4 * l3 * l4
+                + 2f64 * l3 * l4 * sin_theta3 * sin_theta4;
+            let t_b279b6 = 0.5f64 * t_83372b * m10 + 0.5f64 * t_83372b * m11
+                + 0.5f64 * t_83372b * m12 + 0.5f64 * t_83372b * m4
+                + 0.5f64 * t_83372b * m5 + 0.5f64 * t_83372b * m6
+                + 0.5f64 * t_83372b * m7 + 0.5f64 * t_83372b * m8
+                + 0.5f64 * t_83372b * m9;
+            let t_0472ec = 2f64 * cos_theta3 * cos_theta5 * l3 * l5
+                + 2f64 * l3 * l5 * sin_theta3 * sin_theta5;
+            let t_709aae = 0.5f64 * t_0472ec * m10 + 0.5f64 * t_0472ec * m11
+                + 0.5f64 * t_0472ec * m12 + 0.5f64 * t_0472ec * m5
+                + 0.5f64 * t_0472ec * m6 + 0.5f64 * t_0472ec * m7
+                + 0.5f64 * t_0472ec * m8 + 0.5f64 * t_0472ec * m9;
+            let t_d112d0 = 2f64 * cos_theta3 * cos_theta6 * l3 * l6
+                + 2f64 * l3 * l6 * sin_theta3 * sin_theta6;
+            let t_0b95b4 = 0.5f64 * t_d112d0 * m10 + 0.5f64 * t_d112d0 * m11
+                + 0.5f64 * t_d112d0 * m12 + 0.5f64 * t_d112d0 * m6
+                + 0.5f64 * t_d112d0 * m7 + 0.5f64 * t_d112d0 * m8
+                + 0.5f64 * t_d112d0 * m9;
+            let t_15f184 = 2f64 * cos_theta3 * cos_theta7 * l3 * l7
+                + 2f64 * l3 * l7 * sin_theta3 * sin_theta7;
+            let t_6dfa68 = 0.5f64 * t_15f184 * m10 + 0.5f64 * t_15f184 * m11
+                + 0.5f64 * t_15f184 * m12 + 0.5f64 * t_15f184 * m7
+                + 0.5f64 * t_15f184 * m8 + 0.5f64 * t_15f184 * m9;
+            let t_02c178 = 2f64 * cos_theta3 * cos_theta8 * l3 * l8
+                + 2f64 * l3 * l8 * sin_theta3 * sin_theta8;
+            let t_7d72ee = 0.5f64 * t_02c178 * m10 + 0.5f64 * t_02c178 * m11
+                + 0.5f64 * t_02c178 * m12 + 0.5f64 * t_02c178 * m8
+                + 0.5f64 * t_02c178 * m9;
+            let t_7ef5ad = 2f64 * cos_theta3 * cos_theta9 * l3 * l9
+                + 2f64 * l3 * l9 * sin_theta3 * sin_theta9;
+            let t_41af64 = 0.5f64 * t_7ef5ad * m10 + 0.5f64 * t_7ef5ad * m11
+                + 0.5f64 * t_7ef5ad * m12 + 0.5f64 * t_7ef5ad * m9;
+            let t_6c0cb9 = 2f64 * cos_theta3 * cos_theta10 * l3 * l10
+                + 2f64 * l3 * l10 * sin_theta3 * sin_theta10;
+            let t_eaf752 = 0.5f64 * t_6c0cb9 * m10 + 0.5f64 * t_6c0cb9 * m11
+                + 0.5f64 * t_6c0cb9 * m12;
+            let t_f4b2fa = 2f64 * cos_theta11 * cos_theta3 * l3 * l11
+                + 2f64 * l3 * l11 * sin_theta11 * sin_theta3;
+            let t_17f9d5 = 0.5f64 * t_f4b2fa * m11 + 0.5f64 * t_f4b2fa * m12;
+            let t_0f4235 = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta3 * l3 * l12
+                    + 2f64 * l3 * l12 * sin_theta12 * sin_theta3) * m12;
+            let l4_sq = l4 * l4;
+            let t_7c4039 = 2f64 * (cos_theta4 * cos_theta4) * l4_sq
+                + 2f64 * l4_sq * (sin_theta4 * sin_theta4);
+            let t_5bb470 = 2f64 * cos_theta4 * cos_theta5 * l4 * l5
+                + 2f64 * l4 * l5 * sin_theta4 * sin_theta5;
+            let t_21cdb5 = 0.5f64 * t_5bb470 * m10 + 0.5f64 * t_5bb470 * m11
+                + 0.5f64 * t_5bb470 * m12 + 0.5f64 * t_5bb470 * m5
+                + 0.5f64 * t_5bb470 * m6 + 0.5f64 * t_5bb470 * m7
+                + 0.5f64 * t_5bb470 * m8 + 0.5f64 * t_5bb470 * m9;
+            let t_fd8e95 = 2f64 * cos_theta4 * cos_theta6 * l4 * l6
+                + 2f64 * l4 * l6 * sin_theta4 * sin_theta6;
+            let t_57d553 = 0.5f64 * t_fd8e95 * m10 + 0.5f64 * t_fd8e95 * m11
+                + 0.5f64 * t_fd8e95 * m12 + 0.5f64 * t_fd8e95 * m6
+                + 0.5f64 * t_fd8e95 * m7 + 0.5f64 * t_fd8e95 * m8
+                + 0.5f64 * t_fd8e95 * m9;
+            let t_4543d5 = 2f64 * cos_theta4 * cos_theta7 * l4 * l7
+                + 2f64 * l4 * l7 * sin_theta4 * sin_theta7;
+            let t_ddc87e = 0.5f64 * t_4543d5 * m10 + 0.5f64 * t_4543d5 * m11
+                + 0.5f64 * t_4543d5 * m12 + 0.5f64 * t_4543d5 * m7
+                + 0.5f64 * t_4543d5 * m8 + 0.5f64 * t_4543d5 * m9;
+            let t_324893 = 2f64 * cos_theta4 * cos_theta8 * l4 * l8
+                + 2f64 * l4 * l8 * sin_theta4 * sin_theta8;
+            let t_89f24b = 0.5f64 * t_324893 * m10 + 0.5f64 * t_324893 * m11
+                + 0.5f64 * t_324893 * m12 + 0.5f64 * t_324893 * m8
+                + 0.5f64 * t_324893 * m9;
+            let t_f110a4 = 2f64 * cos_theta4 * cos_theta9 * l4 * l9
+                + 2f64 * l4 * l9 * sin_theta4 * sin_theta9;
+            let t_3eb46e = 0.5f64 * t_f110a4 * m10 + 0.5f64 * t_f110a4 * m11
+                + 0.5f64 * t_f110a4 * m12 + 0.5f64 * t_f110a4 * m9;
+            let t_df8f6b = 2f64 * cos_theta4 * cos_theta10 * l4 * l10
+                + 2f64 * l4 * l10 * sin_theta4 * sin_theta10;
+            let t_9d9745 = 0.5f64 * t_df8f6b * m10 + 0.5f64 * t_df8f6b * m11
+                + 0.5f64 * t_df8f6b * m12;
+            let t_3ad681 = 2f64 * cos_theta11 * cos_theta4 * l4 * l11
+                + 2f64 * l4 * l11 * sin_theta11 * sin_theta4;
+            let t_4b2830 = 0.5f64 * t_3ad681 * m11 + 0.5f64 * t_3ad681 * m12;
+            let t_c12374 = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta4 * l4 * l12
+                    + 2f64 * l4 * l12 * sin_theta12 * sin_theta4) * m12;
+            let l5_sq = l5 * l5;
+            let t_c50782 = 2f64 * (cos_theta5 * cos_theta5) * l5_sq
+                + 2f64 * l5_sq * (sin_theta5 * sin_theta5);
+            let t_1846a1 = 2f64 * cos_theta5 * cos_theta6 * l5 * l6
+                + 2f64 * l5 * l6 * sin_theta5 * sin_theta6;
+            let t_f10bf9 = 0.5f64 * t_1846a1 * m10 + 0.5f64 * t_1846a1 * m11
+                + 0.5f64 * t_1846a1 * m12 + 0.5f64 * t_1846a1 * m6
+                + 0.5f64 * t_1846a1 * m7 + 0.5f64 * t_1846a1 * m8
+                + 0.5f64 * t_1846a1 * m9;
+            let t_c0982c = 2f64 * cos_theta5 * cos_theta7 * l5 * l7
+                + 2f64 * l5 * l7 * sin_theta5 * sin_theta7;
+            let t_c2de13 = 0.5f64 * t_c0982c * m10 + 0.5f64 * t_c0982c * m11
+                + 0.5f64 * t_c0982c * m12 + 0.5f64 * t_c0982c * m7
+                + 0.5f64 * t_c0982c * m8 + 0.5f64 * t_c0982c * m9;
+            let t_405a89 = 2f64 * cos_theta5 * cos_theta8 * l5 * l8
+                + 2f64 * l5 * l8 * sin_theta5 * sin_theta8;
+            let t_e1c1b2 = 0.5f64 * t_405a89 * m10 + 0.5f64 * t_405a89 * m11
+                + 0.5f64 * t_405a89 * m12 + 0.5f64 * t_405a89 * m8
+                + 0.5f64 * t_405a89 * m9;
+            let t_b0a02f = 2f64 * cos_theta5 * cos_theta9 * l5 * l9
+                + 2f64 * l5 * l9 * sin_theta5 * sin_theta9;
+            let t_793f64 = 0.5f64 * t_b0a02f * m10 + 0.5f64 * t_b0a02f * m11
+                + 0.5f64 * t_b0a02f * m12 + 0.5f64 * t_b0a02f * m9;
+            let t_9ce7df = 2f64 * cos_theta5 * cos_theta10 * l5 * l10
+                + 2f64 * l5 * l10 * sin_theta5 * sin_theta10;
+            let t_4ca6cf = 0.5f64 * t_9ce7df * m10 + 0.5f64 * t_9ce7df * m11
+                + 0.5f64 * t_9ce7df * m12;
+            let t_20a086 = 2f64 * cos_theta11 * cos_theta5 * l5 * l11
+                + 2f64 * l5 * l11 * sin_theta11 * sin_theta5;
+            let t_61a459 = 0.5f64 * t_20a086 * m11 + 0.5f64 * t_20a086 * m12;
+            let t_501a04 = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta5 * l5 * l12
+                    + 2f64 * l5 * l12 * sin_theta12 * sin_theta5) * m12;
+            let l6_sq = l6 * l6;
+            let t_d89585 = 2f64 * (cos_theta6 * cos_theta6) * l6_sq
+                + 2f64 * l6_sq * (sin_theta6 * sin_theta6);
+            let t_db9e65 = 2f64 * cos_theta6 * cos_theta7 * l6 * l7
+                + 2f64 * l6 * l7 * sin_theta6 * sin_theta7;
+            let t_b97868 = 0.5f64 * t_db9e65 * m10 + 0.5f64 * t_db9e65 * m11
+                + 0.5f64 * t_db9e65 * m12 + 0.5f64 * t_db9e65 * m7
+                + 0.5f64 * t_db9e65 * m8 + 0.5f64 * t_db9e65 * m9;
+            let t_4403c3 = 2f64 * cos_theta6 * cos_theta8 * l6 * l8
+                + 2f64 * l6 * l8 * sin_theta6 * sin_theta8;
+            let t_0417dd = 0.5f64 * t_4403c3 * m10 + 0.5f64 * t_4403c3 * m11
+                + 0.5f64 * t_4403c3 * m12 + 0.5f64 * t_4403c3 * m8
+                + 0.5f64 * t_4403c3 * m9;
+            let t_4fc591 = 2f64 * cos_theta6 * cos_theta9 * l6 * l9
+                + 2f64 * l6 * l9 * sin_theta6 * sin_theta9;
+            let t_3714a7 = 0.5f64 * t_4fc591 * m10 + 0.5f64 * t_4fc591 * m11
+                + 0.5f64 * t_4fc591 * m12 + 0.5f64 * t_4fc591 * m9;
+            let t_5fa771 = 2f64 * cos_theta6 * cos_theta10 * l6 * l10
+                + 2f64 * l6 * l10 * sin_theta6 * sin_theta10;
+            let t_5e55e4 = 0.5f64 * t_5fa771 * m10 + 0.5f64 * t_5fa771 * m11
+                + 0.5f64 * t_5fa771 * m12;
+            let t_69f3ab = 2f64 * cos_theta11 * cos_theta6 * l6 * l11
+                + 2f64 * l6 * l11 * sin_theta11 * sin_theta6;
+            let t_6a2b15 = 0.5f64 * t_69f3ab * m11 + 0.5f64 * t_69f3ab * m12;
+            let t_7d7cfb = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta6 * l6 * l12
+                    + 2f64 * l6 * l12 * sin_theta12 * sin_theta6) * m12;
+            let l7_sq = l7 * l7;
+            let t_14e015 = 2f64 * (cos_theta7 * cos_theta7) * l7_sq
+                + 2f64 * l7_sq * (sin_theta7 * sin_theta7);
+            let t_b7ab0f = 2f64 * cos_theta7 * cos_theta8 * l7 * l8
+                + 2f64 * l7 * l8 * sin_theta7 * sin_theta8;
+            let t_649970 = 0.5f64 * t_b7ab0f * m10 + 0.5f64 * t_b7ab0f * m11
+                + 0.5f64 * t_b7ab0f * m12 + 0.5f64 * t_b7ab0f * m8
+                + 0.5f64 * t_b7ab0f * m9;
+            let t_4550b1 = 2f64 * cos_theta7 * cos_theta9 * l7 * l9
+                + 2f64 * l7 * l9 * sin_theta7 * sin_theta9;
+            let t_c8bd39 = 0.5f64 * t_4550b1 * m10 + 0.5f64 * t_4550b1 * m11
+                + 0.5f64 * t_4550b1 * m12 + 0.5f64 * t_4550b1 * m9;
+            let t_e46f3b = 2f64 * cos_theta7 * cos_theta10 * l7 * l10
+                + 2f64 * l7 * l10 * sin_theta7 * sin_theta10;
+            let t_b98332 = 0.5f64 * t_e46f3b * m10 + 0.5f64 * t_e46f3b * m11
+                + 0.5f64 * t_e46f3b * m12;
+            let t_06fbc8 = 2f64 * cos_theta11 * cos_theta7 * l7 * l11
+                + 2f64 * l7 * l11 * sin_theta11 * sin_theta7;
+            let t_ff39e9 = 0.5f64 * t_06fbc8 * m11 + 0.5f64 * t_06fbc8 * m12;
+            let t_ef546f = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta7 * l7 * l12
+                    + 2f64 * l7 * l12 * sin_theta12 * sin_theta7) * m12;
+            let l8_sq = l8 * l8;
+            let t_2c7da6 = 2f64 * (cos_theta8 * cos_theta8) * l8_sq
+                + 2f64 * l8_sq * (sin_theta8 * sin_theta8);
+            let t_f763eb = 2f64 * cos_theta8 * cos_theta9 * l8 * l9
+                + 2f64 * l8 * l9 * sin_theta8 * sin_theta9;
+            let t_b3a0d1 = 0.5f64 * t_f763eb * m10 + 0.5f64 * t_f763eb * m11
+                + 0.5f64 * t_f763eb * m12 + 0.5f64 * t_f763eb * m9;
+            let t_63809d = 2f64 * cos_theta8 * cos_theta10 * l8 * l10
+                + 2f64 * l8 * l10 * sin_theta8 * sin_theta10;
+            let t_52fd39 = 0.5f64 * t_63809d * m10 + 0.5f64 * t_63809d * m11
+                + 0.5f64 * t_63809d * m12;
+            let t_436939 = 2f64 * cos_theta11 * cos_theta8 * l8 * l11
+                + 2f64 * l8 * l11 * sin_theta11 * sin_theta8;
+            let t_7f7323 = 0.5f64 * t_436939 * m11 + 0.5f64 * t_436939 * m12;
+            let t_e8d9ab = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta8 * l8 * l12
+                    + 2f64 * l8 * l12 * sin_theta12 * sin_theta8) * m12;
+            let l9_sq = l9 * l9;
+            let t_0f218d = 2f64 * (cos_theta9 * cos_theta9) * l9_sq
+                + 2f64 * l9_sq * (sin_theta9 * sin_theta9);
+            let t_0553e1 = 2f64 * cos_theta9 * cos_theta10 * l9 * l10
+                + 2f64 * l9 * l10 * sin_theta9 * sin_theta10;
+            let t_8f3a76 = 0.5f64 * t_0553e1 * m10 + 0.5f64 * t_0553e1 * m11
+                + 0.5f64 * t_0553e1 * m12;
+            let t_08e925 = 2f64 * cos_theta11 * cos_theta9 * l9 * l11
+                + 2f64 * l9 * l11 * sin_theta11 * sin_theta9;
+            let t_fc865c = 0.5f64 * t_08e925 * m11 + 0.5f64 * t_08e925 * m12;
+            let t_8c7db2 = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta9 * l9 * l12
+                    + 2f64 * l9 * l12 * sin_theta12 * sin_theta9) * m12;
+            let l10_sq = l10 * l10;
+            let t_377a64 = 2f64 * (cos_theta10 * cos_theta10) * l10_sq
+                + 2f64 * l10_sq * (sin_theta10 * sin_theta10);
+            let t_6a9d0e = 2f64 * cos_theta11 * cos_theta10 * l10 * l11
+                + 2f64 * l10 * l11 * sin_theta11 * sin_theta10;
+            let t_fbaa88 = 0.5f64 * t_6a9d0e * m11 + 0.5f64 * t_6a9d0e * m12;
+            let t_f625ef = 0.5f64
+                * (2f64 * cos_theta12 * cos_theta10 * l10 * l12
+                    + 2f64 * l10 * l12 * sin_theta12 * sin_theta10) * m12;
+            let l11_sq = l11 * l11;
+            let t_9bc8cf = 2f64 * (cos_theta11 * cos_theta11) * l11_sq
+                + 2f64 * l11_sq * (sin_theta11 * sin_theta11);
+            let t_cd26d7 = 0.5f64
+                * (2f64 * cos_theta11 * cos_theta12 * l11 * l12
+                    + 2f64 * l11 * l12 * sin_theta11 * sin_theta12) * m12;
+            let l12_sq = l12 * l12;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 12,
                 12,
             >>::zeros();
-            mass_matrix[(0, 0)] = 0.5f64 * tmp3 * m1 + 0.5f64 * tmp3 * m10
-                + 0.5f64 * tmp3 * m11 + 0.5f64 * tmp3 * m12 + 0.5f64 * tmp3 * m2
-                + 0.5f64 * tmp3 * m3 + 0.5f64 * tmp3 * m4 + 0.5f64 * tmp3 * m5
-                + 0.5f64 * tmp3 * m6 + 0.5f64 * tmp3 * m7 + 0.5f64 * tmp3 * m8
-                + 0.5f64 * tmp3 * m9;
-            mass_matrix[(0, 1)] = tmp7;
-            mass_matrix[(0, 2)] = tmp11;
-            mass_matrix[(0, 3)] = tmp15;
-            mass_matrix[(0, 4)] = tmp19;
-            mass_matrix[(0, 5)] = tmp23;
-            mass_matrix[(0, 6)] = tmp27;
-            mass_matrix[(0, 7)] = tmp31;
-            mass_matrix[(0, 8)] = tmp35;
-            mass_matrix[(0, 9)] = tmp39;
-            mass_matrix[(0, 10)] = tmp43;
-            mass_matrix[(0, 11)] = tmp46;
-            mass_matrix[(1, 0)] = tmp7;
-            mass_matrix[(1, 1)] = 0.5f64 * tmp48 * m10 + 0.5f64 * tmp48 * m11
-                + 0.5f64 * tmp48 * m12 + 0.5f64 * tmp48 * m2 + 0.5f64 * tmp48 * m3
-                + 0.5f64 * tmp48 * m4 + 0.5f64 * tmp48 * m5 + 0.5f64 * tmp48 * m6
-                + 0.5f64 * tmp48 * m7 + 0.5f64 * tmp48 * m8 + 0.5f64 * tmp48 * m9;
-            mass_matrix[(1, 2)] = tmp50;
-            mass_matrix[(1, 3)] = tmp52;
-            mass_matrix[(1, 4)] = tmp54;
-            mass_matrix[(1, 5)] = tmp56;
-            mass_matrix[(1, 6)] = tmp58;
-            mass_matrix[(1, 7)] = tmp60;
-            mass_matrix[(1, 8)] = tmp62;
-            mass_matrix[(1, 9)] = tmp64;
-            mass_matrix[(1, 10)] = tmp66;
-            mass_matrix[(1, 11)] = tmp67;
-            mass_matrix[(2, 0)] = tmp11;
-            mass_matrix[(2, 1)] = tmp50;
-            mass_matrix[(2, 2)] = 0.5f64 * tmp69 * m10 + 0.5f64 * tmp69 * m11
-                + 0.5f64 * tmp69 * m12 + 0.5f64 * tmp69 * m3 + 0.5f64 * tmp69 * m4
-                + 0.5f64 * tmp69 * m5 + 0.5f64 * tmp69 * m6 + 0.5f64 * tmp69 * m7
-                + 0.5f64 * tmp69 * m8 + 0.5f64 * tmp69 * m9;
-            mass_matrix[(2, 3)] = tmp71;
-            mass_matrix[(2, 4)] = tmp73;
-            mass_matrix[(2, 5)] = tmp75;
-            mass_matrix[(2, 6)] = tmp77;
-            mass_matrix[(2, 7)] = tmp79;
-            mass_matrix[(2, 8)] = tmp81;
-            mass_matrix[(2, 9)] = tmp83;
-            mass_matrix[(2, 10)] = tmp85;
-            mass_matrix[(2, 11)] = tmp86;
-            mass_matrix[(3, 0)] = tmp15;
-            mass_matrix[(3, 1)] = tmp52;
-            mass_matrix[(3, 2)] = tmp71;
-            mass_matrix[(3, 3)] = 0.5f64 * tmp88 * m10 + 0.5f64 * tmp88 * m11
-                + 0.5f64 * tmp88 * m12 + 0.5f64 * tmp88 * m4 + 0.5f64 * tmp88 * m5
-                + 0.5f64 * tmp88 * m6 + 0.5f64 * tmp88 * m7 + 0.5f64 * tmp88 * m8
-                + 0.5f64 * tmp88 * m9;
-            mass_matrix[(3, 4)] = tmp90;
-            mass_matrix[(3, 5)] = tmp92;
-            mass_matrix[(3, 6)] = tmp94;
-            mass_matrix[(3, 7)] = tmp96;
-            mass_matrix[(3, 8)] = tmp98;
-            mass_matrix[(3, 9)] = tmp100;
-            mass_matrix[(3, 10)] = tmp102;
-            mass_matrix[(3, 11)] = tmp103;
-            mass_matrix[(4, 0)] = tmp19;
-            mass_matrix[(4, 1)] = tmp54;
-            mass_matrix[(4, 2)] = tmp73;
-            mass_matrix[(4, 3)] = tmp90;
-            mass_matrix[(4, 4)] = 0.5f64 * tmp105 * m10 + 0.5f64 * tmp105 * m11
-                + 0.5f64 * tmp105 * m12 + 0.5f64 * tmp105 * m5 + 0.5f64 * tmp105 * m6
-                + 0.5f64 * tmp105 * m7 + 0.5f64 * tmp105 * m8 + 0.5f64 * tmp105 * m9;
-            mass_matrix[(4, 5)] = tmp107;
-            mass_matrix[(4, 6)] = tmp109;
-            mass_matrix[(4, 7)] = tmp111;
-            mass_matrix[(4, 8)] = tmp113;
-            mass_matrix[(4, 9)] = tmp115;
-            mass_matrix[(4, 10)] = tmp117;
-            mass_matrix[(4, 11)] = tmp118;
-            mass_matrix[(5, 0)] = tmp23;
-            mass_matrix[(5, 1)] = tmp56;
-            mass_matrix[(5, 2)] = tmp75;
-            mass_matrix[(5, 3)] = tmp92;
-            mass_matrix[(5, 4)] = tmp107;
-            mass_matrix[(5, 5)] = 0.5f64 * tmp120 * m10 + 0.5f64 * tmp120 * m11
-                + 0.5f64 * tmp120 * m12 + 0.5f64 * tmp120 * m6 + 0.5f64 * tmp120 * m7
-                + 0.5f64 * tmp120 * m8 + 0.5f64 * tmp120 * m9;
-            mass_matrix[(5, 6)] = tmp122;
-            mass_matrix[(5, 7)] = tmp124;
-            mass_matrix[(5, 8)] = tmp126;
-            mass_matrix[(5, 9)] = tmp128;
-            mass_matrix[(5, 10)] = tmp130;
-            mass_matrix[(5, 11)] = tmp131;
-            mass_matrix[(6, 0)] = tmp27;
-            mass_matrix[(6, 1)] = tmp58;
-            mass_matrix[(6, 2)] = tmp77;
-            mass_matrix[(6, 3)] = tmp94;
-            mass_matrix[(6, 4)] = tmp109;
-            mass_matrix[(6, 5)] = tmp122;
-            mass_matrix[(6, 6)] = 0.5f64 * tmp133 * m10 + 0.5f64 * tmp133 * m11
-                + 0.5f64 * tmp133 * m12 + 0.5f64 * tmp133 * m7 + 0.5f64 * tmp133 * m8
-                + 0.5f64 * tmp133 * m9;
-            mass_matrix[(6, 7)] = tmp135;
-            mass_matrix[(6, 8)] = tmp137;
-            mass_matrix[(6, 9)] = tmp139;
-            mass_matrix[(6, 10)] = tmp141;
-            mass_matrix[(6, 11)] = tmp142;
-            mass_matrix[(7, 0)] = tmp31;
-            mass_matrix[(7, 1)] = tmp60;
-            mass_matrix[(7, 2)] = tmp79;
-            mass_matrix[(7, 3)] = tmp96;
-            mass_matrix[(7, 4)] = tmp111;
-            mass_matrix[(7, 5)] = tmp124;
-            mass_matrix[(7, 6)] = tmp135;
-            mass_matrix[(7, 7)] = 0.5f64 * tmp144 * m10 + 0.5f64 * tmp144 * m11
-                + 0.5f64 * tmp144 * m12 + 0.5f64 * tmp144 * m8 + 0.5f64 * tmp144 * m9;
-            mass_matrix[(7, 8)] = tmp146;
-            mass_matrix[(7, 9)] = tmp148;
-            mass_matrix[(7, 10)] = tmp150;
-            mass_matrix[(7, 11)] = tmp151;
-            mass_matrix[(8, 0)] = tmp35;
-            mass_matrix[(8, 1)] = tmp62;
-            mass_matrix[(8, 2)] = tmp81;
-            mass_matrix[(8, 3)] = tmp98;
-            mass_matrix[(8, 4)] = tmp113;
-            mass_matrix[(8, 5)] = tmp126;
-            mass_matrix[(8, 6)] = tmp137;
-            mass_matrix[(8, 7)] = tmp146;
-            mass_matrix[(8, 8)] = 0.5f64 * tmp153 * m10 + 0.5f64 * tmp153 * m11
-                + 0.5f64 * tmp153 * m12 + 0.5f64 * tmp153 * m9;
-            mass_matrix[(8, 9)] = tmp155;
-            mass_matrix[(8, 10)] = tmp157;
-            mass_matrix[(8, 11)] = tmp158;
-            mass_matrix[(9, 0)] = tmp39;
-            mass_matrix[(9, 1)] = tmp64;
-            mass_matrix[(9, 2)] = tmp83;
-            mass_matrix[(9, 3)] = tmp100;
-            mass_matrix[(9, 4)] = tmp115;
-            mass_matrix[(9, 5)] = tmp128;
-            mass_matrix[(9, 6)] = tmp139;
-            mass_matrix[(9, 7)] = tmp148;
-            mass_matrix[(9, 8)] = tmp155;
-            mass_matrix[(9, 9)] = 0.5f64 * tmp160 * m10 + 0.5f64 * tmp160 * m11
-                + 0.5f64 * tmp160 * m12;
-            mass_matrix[(9, 10)] = tmp162;
-            mass_matrix[(9, 11)] = tmp163;
-            mass_matrix[(10, 0)] = tmp43;
-            mass_matrix[(10, 1)] = tmp66;
-            mass_matrix[(10, 2)] = tmp85;
-            mass_matrix[(10, 3)] = tmp102;
-            mass_matrix[(10, 4)] = tmp117;
-            mass_matrix[(10, 5)] = tmp130;
-            mass_matrix[(10, 6)] = tmp141;
-            mass_matrix[(10, 7)] = tmp150;
-            mass_matrix[(10, 8)] = tmp157;
-            mass_matrix[(10, 9)] = tmp162;
-            mass_matrix[(10, 10)] = 0.5f64 * tmp165 * m11 + 0.5f64 * tmp165 * m12;
-            mass_matrix[(10, 11)] = tmp166;
-            mass_matrix[(11, 0)] = tmp46;
-            mass_matrix[(11, 1)] = tmp67;
-            mass_matrix[(11, 2)] = tmp86;
-            mass_matrix[(11, 3)] = tmp103;
-            mass_matrix[(11, 4)] = tmp118;
-            mass_matrix[(11, 5)] = tmp131;
-            mass_matrix[(11, 6)] = tmp142;
-            mass_matrix[(11, 7)] = tmp151;
-            mass_matrix[(11, 8)] = tmp158;
-            mass_matrix[(11, 9)] = tmp163;
-            mass_matrix[(11, 10)] = tmp166;
+            mass_matrix[(0, 0)] = 0.5f64 * t_7a2f8e * m1 + 0.5f64 * t_7a2f8e * m10
+                + 0.5f64 * t_7a2f8e * m11 + 0.5f64 * t_7a2f8e * m12
+                + 0.5f64 * t_7a2f8e * m2 + 0.5f64 * t_7a2f8e * m3
+                + 0.5f64 * t_7a2f8e * m4 + 0.5f64 * t_7a2f8e * m5
+                + 0.5f64 * t_7a2f8e * m6 + 0.5f64 * t_7a2f8e * m7
+                + 0.5f64 * t_7a2f8e * m8 + 0.5f64 * t_7a2f8e * m9;
+            mass_matrix[(0, 1)] = t_c3dd86;
+            mass_matrix[(0, 2)] = t_3c0fd9;
+            mass_matrix[(0, 3)] = t_1d987f;
+            mass_matrix[(0, 4)] = t_42ef96;
+            mass_matrix[(0, 5)] = t_ebb4b5;
+            mass_matrix[(0, 6)] = t_6de853;
+            mass_matrix[(0, 7)] = t_1569b3;
+            mass_matrix[(0, 8)] = t_ca0d89;
+            mass_matrix[(0, 9)] = t_f90ba6;
+            mass_matrix[(0, 10)] = t_968208;
+            mass_matrix[(0, 11)] = t_480edb;
+            mass_matrix[(1, 0)] = t_c3dd86;
+            mass_matrix[(1, 1)] = 0.5f64 * t_cc3ba8 * m10 + 0.5f64 * t_cc3ba8 * m11
+                + 0.5f64 * t_cc3ba8 * m12 + 0.5f64 * t_cc3ba8 * m2
+                + 0.5f64 * t_cc3ba8 * m3 + 0.5f64 * t_cc3ba8 * m4
+                + 0.5f64 * t_cc3ba8 * m5 + 0.5f64 * t_cc3ba8 * m6
+                + 0.5f64 * t_cc3ba8 * m7 + 0.5f64 * t_cc3ba8 * m8
+                + 0.5f64 * t_cc3ba8 * m9;
+            mass_matrix[(1, 2)] = t_4e3e6a;
+            mass_matrix[(1, 3)] = t_b0c7e5;
+            mass_matrix[(1, 4)] = t_ae8ff8;
+            mass_matrix[(1, 5)] = t_87f6a3;
+            mass_matrix[(1, 6)] = t_fd2a3e;
+            mass_matrix[(1, 7)] = t_2aa854;
+            mass_matrix[(1, 8)] = t_c93e15;
+            mass_matrix[(1, 9)] = t_d4f66f;
+            mass_matrix[(1, 10)] = t_a36dfb;
+            mass_matrix[(1, 11)] = t_4683b9;
+            mass_matrix[(2, 0)] = t_3c0fd9;
+            mass_matrix[(2, 1)] = t_4e3e6a;
+            mass_matrix[(2, 2)] = 0.5f64 * t_32f5db * m10 + 0.5f64 * t_32f5db * m11
+                + 0.5f64 * t_32f5db * m12 + 0.5f64 * t_32f5db * m3
+                + 0.5f64 * t_32f5db * m4 + 0.5f64 * t_32f5db * m5
+                + 0.5f64 * t_32f5db * m6 + 0.5f64 * t_32f5db * m7
+                + 0.5f64 * t_32f5db * m8 + 0.5f64 * t_32f5db * m9;
+            mass_matrix[(2, 3)] = t_b279b6;
+            mass_matrix[(2, 4)] = t_709aae;
+            mass_matrix[(2, 5)] = t_0b95b4;
+            mass_matrix[(2, 6)] = t_6dfa68;
+            mass_matrix[(2, 7)] = t_7d72ee;
+            mass_matrix[(2, 8)] = t_41af64;
+            mass_matrix[(2, 9)] = t_eaf752;
+            mass_matrix[(2, 10)] = t_17f9d5;
+            mass_matrix[(2, 11)] = t_0f4235;
+            mass_matrix[(3, 0)] = t_1d987f;
+            mass_matrix[(3, 1)] = t_b0c7e5;
+            mass_matrix[(3, 2)] = t_b279b6;
+            mass_matrix[(3, 3)] = 0.5f64 * t_7c4039 * m10 + 0.5f64 * t_7c4039 * m11
+                + 0.5f64 * t_7c4039 * m12 + 0.5f64 * t_7c4039 * m4
+                + 0.5f64 * t_7c4039 * m5 + 0.5f64 * t_7c4039 * m6
+                + 0.5f64 * t_7c4039 * m7 + 0.5f64 * t_7c4039 * m8
+                + 0.5f64 * t_7c4039 * m9;
+            mass_matrix[(3, 4)] = t_21cdb5;
+            mass_matrix[(3, 5)] = t_57d553;
+            mass_matrix[(3, 6)] = t_ddc87e;
+            mass_matrix[(3, 7)] = t_89f24b;
+            mass_matrix[(3, 8)] = t_3eb46e;
+            mass_matrix[(3, 9)] = t_9d9745;
+            mass_matrix[(3, 10)] = t_4b2830;
+            mass_matrix[(3, 11)] = t_c12374;
+            mass_matrix[(4, 0)] = t_42ef96;
+            mass_matrix[(4, 1)] = t_ae8ff8;
+            mass_matrix[(4, 2)] = t_709aae;
+            mass_matrix[(4, 3)] = t_21cdb5;
+            mass_matrix[(4, 4)] = 0.5f64 * t_c50782 * m10 + 0.5f64 * t_c50782 * m11
+                + 0.5f64 * t_c50782 * m12 + 0.5f64 * t_c50782 * m5
+                + 0.5f64 * t_c50782 * m6 + 0.5f64 * t_c50782 * m7
+                + 0.5f64 * t_c50782 * m8 + 0.5f64 * t_c50782 * m9;
+            mass_matrix[(4, 5)] = t_f10bf9;
+            mass_matrix[(4, 6)] = t_c2de13;
+            mass_matrix[(4, 7)] = t_e1c1b2;
+            mass_matrix[(4, 8)] = t_793f64;
+            mass_matrix[(4, 9)] = t_4ca6cf;
+            mass_matrix[(4, 10)] = t_61a459;
+            mass_matrix[(4, 11)] = t_501a04;
+            mass_matrix[(5, 0)] = t_ebb4b5;
+            mass_matrix[(5, 1)] = t_87f6a3;
+            mass_matrix[(5, 2)] = t_0b95b4;
+            mass_matrix[(5, 3)] = t_57d553;
+            mass_matrix[(5, 4)] = t_f10bf9;
+            mass_matrix[(5, 5)] = 0.5f64 * t_d89585 * m10 + 0.5f64 * t_d89585 * m11
+                + 0.5f64 * t_d89585 * m12 + 0.5f64 * t_d89585 * m6
+                + 0.5f64 * t_d89585 * m7 + 0.5f64 * t_d89585 * m8
+                + 0.5f64 * t_d89585 * m9;
+            mass_matrix[(5, 6)] = t_b97868;
+            mass_matrix[(5, 7)] = t_0417dd;
+            mass_matrix[(5, 8)] = t_3714a7;
+            mass_matrix[(5, 9)] = t_5e55e4;
+            mass_matrix[(5, 10)] = t_6a2b15;
+            mass_matrix[(5, 11)] = t_7d7cfb;
+            mass_matrix[(6, 0)] = t_6de853;
+            mass_matrix[(6, 1)] = t_fd2a3e;
+            mass_matrix[(6, 2)] = t_6dfa68;
+            mass_matrix[(6, 3)] = t_ddc87e;
+            mass_matrix[(6, 4)] = t_c2de13;
+            mass_matrix[(6, 5)] = t_b97868;
+            mass_matrix[(6, 6)] = 0.5f64 * t_14e015 * m10 + 0.5f64 * t_14e015 * m11
+                + 0.5f64 * t_14e015 * m12 + 0.5f64 * t_14e015 * m7
+                + 0.5f64 * t_14e015 * m8 + 0.5f64 * t_14e015 * m9;
+            mass_matrix[(6, 7)] = t_649970;
+            mass_matrix[(6, 8)] = t_c8bd39;
+            mass_matrix[(6, 9)] = t_b98332;
+            mass_matrix[(6, 10)] = t_ff39e9;
+            mass_matrix[(6, 11)] = t_ef546f;
+            mass_matrix[(7, 0)] = t_1569b3;
+            mass_matrix[(7, 1)] = t_2aa854;
+            mass_matrix[(7, 2)] = t_7d72ee;
+            mass_matrix[(7, 3)] = t_89f24b;
+            mass_matrix[(7, 4)] = t_e1c1b2;
+            mass_matrix[(7, 5)] = t_0417dd;
+            mass_matrix[(7, 6)] = t_649970;
+            mass_matrix[(7, 7)] = 0.5f64 * t_2c7da6 * m10 + 0.5f64 * t_2c7da6 * m11
+                + 0.5f64 * t_2c7da6 * m12 + 0.5f64 * t_2c7da6 * m8
+                + 0.5f64 * t_2c7da6 * m9;
+            mass_matrix[(7, 8)] = t_b3a0d1;
+            mass_matrix[(7, 9)] = t_52fd39;
+            mass_matrix[(7, 10)] = t_7f7323;
+            mass_matrix[(7, 11)] = t_e8d9ab;
+            mass_matrix[(8, 0)] = t_ca0d89;
+            mass_matrix[(8, 1)] = t_c93e15;
+            mass_matrix[(8, 2)] = t_41af64;
+            mass_matrix[(8, 3)] = t_3eb46e;
+            mass_matrix[(8, 4)] = t_793f64;
+            mass_matrix[(8, 5)] = t_3714a7;
+            mass_matrix[(8, 6)] = t_c8bd39;
+            mass_matrix[(8, 7)] = t_b3a0d1;
+            mass_matrix[(8, 8)] = 0.5f64 * t_0f218d * m10 + 0.5f64 * t_0f218d * m11
+                + 0.5f64 * t_0f218d * m12 + 0.5f64 * t_0f218d * m9;
+            mass_matrix[(8, 9)] = t_8f3a76;
+            mass_matrix[(8, 10)] = t_fc865c;
+            mass_matrix[(8, 11)] = t_8c7db2;
+            mass_matrix[(9, 0)] = t_f90ba6;
+            mass_matrix[(9, 1)] = t_d4f66f;
+            mass_matrix[(9, 2)] = t_eaf752;
+            mass_matrix[(9, 3)] = t_9d9745;
+            mass_matrix[(9, 4)] = t_4ca6cf;
+            mass_matrix[(9, 5)] = t_5e55e4;
+            mass_matrix[(9, 6)] = t_b98332;
+            mass_matrix[(9, 7)] = t_52fd39;
+            mass_matrix[(9, 8)] = t_8f3a76;
+            mass_matrix[(9, 9)] = 0.5f64 * t_377a64 * m10 + 0.5f64 * t_377a64 * m11
+                + 0.5f64 * t_377a64 * m12;
+            mass_matrix[(9, 10)] = t_fbaa88;
+            mass_matrix[(9, 11)] = t_f625ef;
+            mass_matrix[(10, 0)] = t_968208;
+            mass_matrix[(10, 1)] = t_a36dfb;
+            mass_matrix[(10, 2)] = t_17f9d5;
+            mass_matrix[(10, 3)] = t_4b2830;
+            mass_matrix[(10, 4)] = t_61a459;
+            mass_matrix[(10, 5)] = t_6a2b15;
+            mass_matrix[(10, 6)] = t_ff39e9;
+            mass_matrix[(10, 7)] = t_7f7323;
+            mass_matrix[(10, 8)] = t_fc865c;
+            mass_matrix[(10, 9)] = t_fbaa88;
+            mass_matrix[(10, 10)] = 0.5f64 * t_9bc8cf * m11 + 0.5f64 * t_9bc8cf * m12;
+            mass_matrix[(10, 11)] = t_cd26d7;
+            mass_matrix[(11, 0)] = t_480edb;
+            mass_matrix[(11, 1)] = t_4683b9;
+            mass_matrix[(11, 2)] = t_0f4235;
+            mass_matrix[(11, 3)] = t_c12374;
+            mass_matrix[(11, 4)] = t_501a04;
+            mass_matrix[(11, 5)] = t_7d7cfb;
+            mass_matrix[(11, 6)] = t_ef546f;
+            mass_matrix[(11, 7)] = t_e8d9ab;
+            mass_matrix[(11, 8)] = t_8c7db2;
+            mass_matrix[(11, 9)] = t_f625ef;
+            mass_matrix[(11, 10)] = t_cd26d7;
             mass_matrix[(11, 11)] = 0.5f64
-                * (2f64 * (tmp44 * tmp44) * tmp167 + 2f64 * tmp167 * (tmp45 * tmp45))
-                * m12;
+                * (2f64 * (cos_theta12 * cos_theta12) * l12_sq
+                    + 2f64 * l12_sq * (sin_theta12 * sin_theta12)) * m12;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -2694,102 +2771,213 @@ mod __lagrange_pendulum_chain12 {
             let l10 = self.l10;
             let l11 = self.l11;
             let l12 = self.l12;
-            let tmp0 = theta1.cos();
-            let tmp1 = tmp0 * l1 * theta1_dot;
-            let tmp2 = theta2.cos() * l2 * theta2_dot;
-            let tmp3 = theta11.cos() * l11 * theta11_dot;
-            let tmp4 = theta3.cos() * l3 * theta3_dot;
-            let tmp5 = theta4.cos() * l4 * theta4_dot;
-            let tmp6 = theta5.cos() * l5 * theta5_dot;
-            let tmp7 = theta6.cos() * l6 * theta6_dot;
-            let tmp8 = theta7.cos() * l7 * theta7_dot;
-            let tmp9 = theta8.cos() * l8 * theta8_dot;
-            let tmp10 = theta9.cos() * l9 * theta9_dot;
-            let tmp11 = theta10.cos() * l10 * theta10_dot;
-            let tmp12 = theta1.sin();
-            let tmp13 = l1 * theta1_dot * tmp12;
-            let tmp14 = l2 * theta2_dot * theta2.sin();
-            let tmp15 = l3 * theta3_dot * theta3.sin();
-            let tmp16 = l4 * theta4_dot * theta4.sin();
-            let tmp17 = l5 * theta5_dot * theta5.sin();
-            let tmp18 = l6 * theta6_dot * theta6.sin();
-            let tmp19 = l7 * theta7_dot * theta7.sin();
-            let tmp20 = l8 * theta8_dot * theta8.sin();
-            let tmp21 = l9 * theta9_dot * theta9.sin();
-            let tmp22 = l10 * theta10_dot * theta10.sin();
-            let tmp23 = l11 * theta11_dot * theta11.sin();
-            let tmp24 = l1 * l1;
-            let tmp25 = theta1_dot * theta1_dot;
+            let cos_theta1 = theta1.cos();
+            let cos_theta1_l1_theta1_dot = cos_theta1 * l1 * theta1_dot;
+            let cos_theta2_l2_theta2_dot = theta2.cos() * l2 * theta2_dot;
+            let cos_theta11_l11_theta11_dot = theta11.cos() * l11 * theta11_dot;
+            let cos_theta3_l3_theta3_dot = theta3.cos() * l3 * theta3_dot;
+            let cos_theta4_l4_theta4_dot = theta4.cos() * l4 * theta4_dot;
+            let cos_theta5_l5_theta5_dot = theta5.cos() * l5 * theta5_dot;
+            let cos_theta6_l6_theta6_dot = theta6.cos() * l6 * theta6_dot;
+            let cos_theta7_l7_theta7_dot = theta7.cos() * l7 * theta7_dot;
+            let cos_theta8_l8_theta8_dot = theta8.cos() * l8 * theta8_dot;
+            let cos_theta9_l9_theta9_dot = theta9.cos() * l9 * theta9_dot;
+            let cos_theta10_l10_theta10_dot = theta10.cos() * l10 * theta10_dot;
+            let sin_theta1 = theta1.sin();
+            let l1_theta1_dot_sin_theta1 = l1 * theta1_dot * sin_theta1;
+            let l2_theta2_dot_sin_theta2 = l2 * theta2_dot * theta2.sin();
+            let l3_theta3_dot_sin_theta3 = l3 * theta3_dot * theta3.sin();
+            let l4_theta4_dot_sin_theta4 = l4 * theta4_dot * theta4.sin();
+            let l5_theta5_dot_sin_theta5 = l5 * theta5_dot * theta5.sin();
+            let l6_theta6_dot_sin_theta6 = l6 * theta6_dot * theta6.sin();
+            let l7_theta7_dot_sin_theta7 = l7 * theta7_dot * theta7.sin();
+            let l8_theta8_dot_sin_theta8 = l8 * theta8_dot * theta8.sin();
+            let l9_theta9_dot_sin_theta9 = l9 * theta9_dot * theta9.sin();
+            let l10_theta10_dot_sin_theta10 = l10 * theta10_dot * theta10.sin();
+            let l11_theta11_dot_sin_theta11 = l11 * theta11_dot * theta11.sin();
+            let l1_sq = l1 * l1;
+            let theta1_dot_sq = theta1_dot * theta1_dot;
             0.5f64
-                * ((tmp1 + tmp2 + tmp3 + theta12.cos() * l12 * theta12_dot + tmp4 + tmp5
-                    + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
-                    * (tmp1 + tmp2 + tmp3 + theta12.cos() * l12 * theta12_dot + tmp4
-                        + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
-                    + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                        + tmp21 + tmp22 + tmp23 + l12 * theta12_dot * theta12.sin())
-                        * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21 + tmp22 + tmp23 + l12 * theta12_dot * theta12.sin()))
-                * m12
+                * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                    + cos_theta11_l11_theta11_dot + theta12.cos() * l12 * theta12_dot
+                    + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                    + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                    + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                    + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot)
+                    * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta11_l11_theta11_dot + theta12.cos() * l12 * theta12_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                        + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                        + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot)
+                    + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                        + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                        + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                        + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                        + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
+                        + l11_theta11_dot_sin_theta11
+                        + l12 * theta12_dot * theta12.sin())
+                        * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                            + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                            + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
+                            + l11_theta11_dot_sin_theta11
+                            + l12 * theta12_dot * theta12.sin())) * m12
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9
-                        + tmp10 + tmp11)
-                        * (tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9
-                            + tmp10 + tmp11)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21 + tmp22 + tmp23)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
-                                + tmp20 + tmp21 + tmp22 + tmp23)) * m11
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta11_l11_theta11_dot + cos_theta3_l3_theta3_dot
+                        + cos_theta4_l4_theta4_dot + cos_theta5_l5_theta5_dot
+                        + cos_theta6_l6_theta6_dot + cos_theta7_l7_theta7_dot
+                        + cos_theta8_l8_theta8_dot + cos_theta9_l9_theta9_dot
+                        + cos_theta10_l10_theta10_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta11_l11_theta11_dot + cos_theta3_l3_theta3_dot
+                            + cos_theta4_l4_theta4_dot + cos_theta5_l5_theta5_dot
+                            + cos_theta6_l6_theta6_dot + cos_theta7_l7_theta7_dot
+                            + cos_theta8_l8_theta8_dot + cos_theta9_l9_theta9_dot
+                            + cos_theta10_l10_theta10_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                            + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                            + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
+                            + l11_theta11_dot_sin_theta11)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                                + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
+                                + l11_theta11_dot_sin_theta11)) * m11
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                        + tmp11)
-                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                            + tmp11)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21 + tmp22)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
-                                + tmp20 + tmp21 + tmp22)) * m10
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                        + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                        + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                            + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                            + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                            + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                            + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                                + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10))
+                    * m10
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10)
-                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20
-                            + tmp21)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
-                                + tmp20 + tmp21)) * m9
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                        + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                        + cos_theta9_l9_theta9_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                            + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                            + cos_theta9_l9_theta9_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                            + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                            + l9_theta9_dot_sin_theta9)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                                + l9_theta9_dot_sin_theta9)) * m9
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9)
-                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19 + tmp20)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19
-                                + tmp20)) * m8
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                        + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                            + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                            + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8)) * m8
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8)
-                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18 + tmp19))
-                    * m7
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                        + cos_theta7_l7_theta7_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                            + cos_theta7_l7_theta7_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                            + l7_theta7_dot_sin_theta7)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                                + l7_theta7_dot_sin_theta7)) * m7
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7)
-                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17 + tmp18)) * m6
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6)) * m6
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5 + tmp6)
-                        * (tmp1 + tmp2 + tmp4 + tmp5 + tmp6)
-                        + (tmp13 + tmp14 + tmp15 + tmp16 + tmp17)
-                            * (tmp13 + tmp14 + tmp15 + tmp16 + tmp17)) * m5
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                            + l5_theta5_dot_sin_theta5)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                                + l5_theta5_dot_sin_theta5)) * m5
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4 + tmp5) * (tmp1 + tmp2 + tmp4 + tmp5)
-                        + (tmp13 + tmp14 + tmp15 + tmp16)
-                            * (tmp13 + tmp14 + tmp15 + tmp16)) * m4
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4)) * m4
                 + 0.5f64
-                    * ((tmp1 + tmp2 + tmp4) * (tmp1 + tmp2 + tmp4)
-                        + (tmp13 + tmp14 + tmp15) * (tmp13 + tmp14 + tmp15)) * m3
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + cos_theta3_l3_theta3_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                            + cos_theta3_l3_theta3_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3_theta3_dot_sin_theta3)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                                + l3_theta3_dot_sin_theta3)) * m3
                 + 0.5f64
-                    * ((tmp1 + tmp2) * (tmp1 + tmp2) + (tmp13 + tmp14) * (tmp13 + tmp14))
-                    * m2
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2)) * m2
                 + 0.5f64
-                    * (tmp0 * tmp0 * tmp24 * tmp25 + tmp24 * tmp25 * (tmp12 * tmp12))
-                    * m1
+                    * (cos_theta1 * cos_theta1 * l1_sq * theta1_dot_sq
+                        + l1_sq * theta1_dot_sq * (sin_theta1 * sin_theta1)) * m1
         }
         fn potential_energy(
             &self,
@@ -2834,32 +3022,51 @@ mod __lagrange_pendulum_chain12 {
             let l10 = self.l10;
             let l11 = self.l11;
             let l12 = self.l12;
-            let tmp0 = theta1.cos();
-            let tmp1 = -tmp0 * l1;
-            let tmp2 = -theta2.cos() * l2;
-            let tmp3 = -theta11.cos() * l11;
-            let tmp4 = -theta3.cos() * l3;
-            let tmp5 = -theta4.cos() * l4;
-            let tmp6 = -theta5.cos() * l5;
-            let tmp7 = -theta6.cos() * l6;
-            let tmp8 = -theta7.cos() * l7;
-            let tmp9 = -theta8.cos() * l8;
-            let tmp10 = -theta9.cos() * l9;
-            let tmp11 = -theta10.cos() * l10;
-            (tmp1 + tmp2 + tmp3 - theta12.cos() * l12 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8
-                + tmp9 + tmp10 + tmp11) * g * m12
-                + (tmp1 + tmp2 + tmp3 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10
-                    + tmp11) * g * m11
-                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10 + tmp11)
-                    * g * m10
-                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9 + tmp10) * g
-                    * m9
-                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8 + tmp9) * g * m8
-                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7 + tmp8) * g * m7
-                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6 + tmp7) * g * m6
-                + (tmp1 + tmp2 + tmp4 + tmp5 + tmp6) * g * m5
-                + (tmp1 + tmp2 + tmp4 + tmp5) * g * m4 + (tmp1 + tmp2 + tmp4) * g * m3
-                + (tmp1 + tmp2) * g * m2 - tmp0 * g * m1 * l1
+            let cos_theta1 = theta1.cos();
+            let minus_cos_theta1_l1 = -cos_theta1 * l1;
+            let minus_cos_theta2_l2 = -theta2.cos() * l2;
+            let minus_cos_theta11_l11 = -theta11.cos() * l11;
+            let minus_cos_theta3_l3 = -theta3.cos() * l3;
+            let minus_cos_theta4_l4 = -theta4.cos() * l4;
+            let minus_cos_theta5_l5 = -theta5.cos() * l5;
+            let minus_cos_theta6_l6 = -theta6.cos() * l6;
+            let minus_cos_theta7_l7 = -theta7.cos() * l7;
+            let minus_cos_theta8_l8 = -theta8.cos() * l8;
+            let minus_cos_theta9_l9 = -theta9.cos() * l9;
+            let minus_cos_theta10_l10 = -theta10.cos() * l10;
+            (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta11_l11
+                - theta12.cos() * l12 + minus_cos_theta3_l3 + minus_cos_theta4_l4
+                + minus_cos_theta5_l5 + minus_cos_theta6_l6 + minus_cos_theta7_l7
+                + minus_cos_theta8_l8 + minus_cos_theta9_l9 + minus_cos_theta10_l10) * g
+                * m12
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta11_l11
+                    + minus_cos_theta3_l3 + minus_cos_theta4_l4 + minus_cos_theta5_l5
+                    + minus_cos_theta6_l6 + minus_cos_theta7_l7 + minus_cos_theta8_l8
+                    + minus_cos_theta9_l9 + minus_cos_theta10_l10) * g * m11
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
+                    + minus_cos_theta7_l7 + minus_cos_theta8_l8 + minus_cos_theta9_l9
+                    + minus_cos_theta10_l10) * g * m10
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
+                    + minus_cos_theta7_l7 + minus_cos_theta8_l8 + minus_cos_theta9_l9)
+                    * g * m9
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
+                    + minus_cos_theta7_l7 + minus_cos_theta8_l8) * g * m8
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
+                    + minus_cos_theta7_l7) * g * m7
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6)
+                    * g * m6
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5) * g * m5
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4) * g * m4
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3) * g
+                    * m3 + (minus_cos_theta1_l1 + minus_cos_theta2_l2) * g * m2
+                - cos_theta1 * g * m1 * l1
         }
         fn dissipation(
             &self,
@@ -2970,276 +3177,276 @@ mod __lagrange_pendulum_chain12 {
             let l10 = self.l10;
             let l11 = self.l11;
             let l12 = self.l12;
-            let tmp0 = l1 * l1;
-            let tmp1 = m10 * l1 * l2 + m11 * l1 * l2 + m12 * l1 * l2 + l1 * l2 * m2
+            let l1_sq = l1 * l1;
+            let t_c82e49 = m10 * l1 * l2 + m11 * l1 * l2 + m12 * l1 * l2 + l1 * l2 * m2
                 + l1 * l2 * m3 + l1 * l2 * m4 + l1 * l2 * m5 + l1 * l2 * m6
                 + l1 * l2 * m7 + l1 * l2 * m8 + l1 * l2 * m9;
-            let tmp2 = m10 * l1 * l3 + m11 * l1 * l3 + m12 * l1 * l3 + l1 * l3 * m3
+            let t_465690 = m10 * l1 * l3 + m11 * l1 * l3 + m12 * l1 * l3 + l1 * l3 * m3
                 + l1 * l3 * m4 + l1 * l3 * m5 + l1 * l3 * m6 + l1 * l3 * m7
                 + l1 * l3 * m8 + l1 * l3 * m9;
-            let tmp3 = m10 * l1 * l4 + m11 * l1 * l4 + m12 * l1 * l4 + l1 * l4 * m4
+            let t_2cca88 = m10 * l1 * l4 + m11 * l1 * l4 + m12 * l1 * l4 + l1 * l4 * m4
                 + l1 * l4 * m5 + l1 * l4 * m6 + l1 * l4 * m7 + l1 * l4 * m8
                 + l1 * l4 * m9;
-            let tmp4 = m10 * l1 * l5 + m11 * l1 * l5 + m12 * l1 * l5 + l1 * l5 * m5
+            let t_b45214 = m10 * l1 * l5 + m11 * l1 * l5 + m12 * l1 * l5 + l1 * l5 * m5
                 + l1 * l5 * m6 + l1 * l5 * m7 + l1 * l5 * m8 + l1 * l5 * m9;
-            let tmp5 = m10 * l1 * l6 + m11 * l1 * l6 + m12 * l1 * l6 + l1 * l6 * m6
+            let t_d8a57b = m10 * l1 * l6 + m11 * l1 * l6 + m12 * l1 * l6 + l1 * l6 * m6
                 + l1 * l6 * m7 + l1 * l6 * m8 + l1 * l6 * m9;
-            let tmp6 = m10 * l1 * l7 + m11 * l1 * l7 + m12 * l1 * l7 + l1 * l7 * m7
+            let t_cf73f6 = m10 * l1 * l7 + m11 * l1 * l7 + m12 * l1 * l7 + l1 * l7 * m7
                 + l1 * l7 * m8 + l1 * l7 * m9;
-            let tmp7 = m10 * l1 * l8 + m11 * l1 * l8 + m12 * l1 * l8 + l1 * l8 * m8
+            let t_a8b0a0 = m10 * l1 * l8 + m11 * l1 * l8 + m12 * l1 * l8 + l1 * l8 * m8
                 + l1 * l8 * m9;
-            let tmp8 = m10 * l1 * l9 + m11 * l1 * l9 + m12 * l1 * l9 + l1 * l9 * m9;
-            let tmp9 = m10 * l1 * l10 + m11 * l1 * l10 + m12 * l1 * l10;
-            let tmp10 = m11 * l1 * l11 + m12 * l1 * l11;
-            let tmp11 = m12 * l1 * l12;
-            let tmp12 = l2 * l2;
-            let tmp13 = m10 * l2 * l3 + m11 * l2 * l3 + m12 * l2 * l3 + l2 * l3 * m3
+            let t_8344c3 = m10 * l1 * l9 + m11 * l1 * l9 + m12 * l1 * l9 + l1 * l9 * m9;
+            let t_1c4f46 = m10 * l1 * l10 + m11 * l1 * l10 + m12 * l1 * l10;
+            let m11_l1_l11_plus_m12_l1_l11 = m11 * l1 * l11 + m12 * l1 * l11;
+            let m12_l1_l12 = m12 * l1 * l12;
+            let l2_sq = l2 * l2;
+            let t_b72919 = m10 * l2 * l3 + m11 * l2 * l3 + m12 * l2 * l3 + l2 * l3 * m3
                 + l2 * l3 * m4 + l2 * l3 * m5 + l2 * l3 * m6 + l2 * l3 * m7
                 + l2 * l3 * m8 + l2 * l3 * m9;
-            let tmp14 = m10 * l2 * l4 + m11 * l2 * l4 + m12 * l2 * l4 + l2 * l4 * m4
+            let t_cb4ba2 = m10 * l2 * l4 + m11 * l2 * l4 + m12 * l2 * l4 + l2 * l4 * m4
                 + l2 * l4 * m5 + l2 * l4 * m6 + l2 * l4 * m7 + l2 * l4 * m8
                 + l2 * l4 * m9;
-            let tmp15 = m10 * l2 * l5 + m11 * l2 * l5 + m12 * l2 * l5 + l2 * l5 * m5
+            let t_624941 = m10 * l2 * l5 + m11 * l2 * l5 + m12 * l2 * l5 + l2 * l5 * m5
                 + l2 * l5 * m6 + l2 * l5 * m7 + l2 * l5 * m8 + l2 * l5 * m9;
-            let tmp16 = m10 * l2 * l6 + m11 * l2 * l6 + m12 * l2 * l6 + l2 * l6 * m6
+            let t_46cfd8 = m10 * l2 * l6 + m11 * l2 * l6 + m12 * l2 * l6 + l2 * l6 * m6
                 + l2 * l6 * m7 + l2 * l6 * m8 + l2 * l6 * m9;
-            let tmp17 = m10 * l2 * l7 + m11 * l2 * l7 + m12 * l2 * l7 + l2 * l7 * m7
+            let t_872c2d = m10 * l2 * l7 + m11 * l2 * l7 + m12 * l2 * l7 + l2 * l7 * m7
                 + l2 * l7 * m8 + l2 * l7 * m9;
-            let tmp18 = m10 * l2 * l8 + m11 * l2 * l8 + m12 * l2 * l8 + l2 * l8 * m8
+            let t_a73338 = m10 * l2 * l8 + m11 * l2 * l8 + m12 * l2 * l8 + l2 * l8 * m8
                 + l2 * l8 * m9;
-            let tmp19 = m10 * l2 * l9 + m11 * l2 * l9 + m12 * l2 * l9 + l2 * l9 * m9;
-            let tmp20 = m10 * l2 * l10 + m11 * l2 * l10 + m12 * l2 * l10;
-            let tmp21 = m11 * l2 * l11 + m12 * l2 * l11;
-            let tmp22 = m12 * l2 * l12;
-            let tmp23 = l3 * l3;
-            let tmp24 = m10 * l3 * l4 + m11 * l3 * l4 + m12 * l3 * l4 + l3 * l4 * m4
+            let t_e34673 = m10 * l2 * l9 + m11 * l2 * l9 + m12 * l2 * l9 + l2 * l9 * m9;
+            let t_d64700 = m10 * l2 * l10 + m11 * l2 * l10 + m12 * l2 * l10;
+            let m11_l2_l11_plus_m12_l2_l11 = m11 * l2 * l11 + m12 * l2 * l11;
+            let m12_l2_l12 = m12 * l2 * l12;
+            let l3_sq = l3 * l3;
+            let t_4cf380 = m10 * l3 * l4 + m11 * l3 * l4 + m12 * l3 * l4 + l3 * l4 * m4
                 + l3 * l4 * m5 + l3 * l4 * m6 + l3 * l4 * m7 + l3 * l4 * m8
                 + l3 * l4 * m9;
-            let tmp25 = m10 * l3 * l5 + m11 * l3 * l5 + m12 * l3 * l5 + l3 * l5 * m5
+            let t_7ca5f8 = m10 * l3 * l5 + m11 * l3 * l5 + m12 * l3 * l5 + l3 * l5 * m5
                 + l3 * l5 * m6 + l3 * l5 * m7 + l3 * l5 * m8 + l3 * l5 * m9;
-            let tmp26 = m10 * l3 * l6 + m11 * l3 * l6 + m12 * l3 * l6 + l3 * l6 * m6
+            let t_16efd2 = m10 * l3 * l6 + m11 * l3 * l6 + m12 * l3 * l6 + l3 * l6 * m6
                 + l3 * l6 * m7 + l3 * l6 * m8 + l3 * l6 * m9;
-            let tmp27 = m10 * l3 * l7 + m11 * l3 * l7 + m12 * l3 * l7 + l3 * l7 * m7
+            let t_229cb4 = m10 * l3 * l7 + m11 * l3 * l7 + m12 * l3 * l7 + l3 * l7 * m7
                 + l3 * l7 * m8 + l3 * l7 * m9;
-            let tmp28 = m10 * l3 * l8 + m11 * l3 * l8 + m12 * l3 * l8 + l3 * l8 * m8
+            let t_ad39e8 = m10 * l3 * l8 + m11 * l3 * l8 + m12 * l3 * l8 + l3 * l8 * m8
                 + l3 * l8 * m9;
-            let tmp29 = m10 * l3 * l9 + m11 * l3 * l9 + m12 * l3 * l9 + l3 * l9 * m9;
-            let tmp30 = m10 * l3 * l10 + m11 * l3 * l10 + m12 * l3 * l10;
-            let tmp31 = m11 * l3 * l11 + m12 * l3 * l11;
-            let tmp32 = m12 * l3 * l12;
-            let tmp33 = l4 * l4;
-            let tmp34 = m10 * l4 * l5 + m11 * l4 * l5 + m12 * l4 * l5 + l4 * l5 * m5
+            let t_1f2e47 = m10 * l3 * l9 + m11 * l3 * l9 + m12 * l3 * l9 + l3 * l9 * m9;
+            let t_e37b1b = m10 * l3 * l10 + m11 * l3 * l10 + m12 * l3 * l10;
+            let m11_l3_l11_plus_m12_l3_l11 = m11 * l3 * l11 + m12 * l3 * l11;
+            let m12_l3_l12 = m12 * l3 * l12;
+            let l4_sq = l4 * l4;
+            let t_aed967 = m10 * l4 * l5 + m11 * l4 * l5 + m12 * l4 * l5 + l4 * l5 * m5
                 + l4 * l5 * m6 + l4 * l5 * m7 + l4 * l5 * m8 + l4 * l5 * m9;
-            let tmp35 = m10 * l4 * l6 + m11 * l4 * l6 + m12 * l4 * l6 + l4 * l6 * m6
+            let t_084035 = m10 * l4 * l6 + m11 * l4 * l6 + m12 * l4 * l6 + l4 * l6 * m6
                 + l4 * l6 * m7 + l4 * l6 * m8 + l4 * l6 * m9;
-            let tmp36 = m10 * l4 * l7 + m11 * l4 * l7 + m12 * l4 * l7 + l4 * l7 * m7
+            let t_1bce6f = m10 * l4 * l7 + m11 * l4 * l7 + m12 * l4 * l7 + l4 * l7 * m7
                 + l4 * l7 * m8 + l4 * l7 * m9;
-            let tmp37 = m10 * l4 * l8 + m11 * l4 * l8 + m12 * l4 * l8 + l4 * l8 * m8
+            let t_6eb09b = m10 * l4 * l8 + m11 * l4 * l8 + m12 * l4 * l8 + l4 * l8 * m8
                 + l4 * l8 * m9;
-            let tmp38 = m10 * l4 * l9 + m11 * l4 * l9 + m12 * l4 * l9 + l4 * l9 * m9;
-            let tmp39 = m10 * l4 * l10 + m11 * l4 * l10 + m12 * l4 * l10;
-            let tmp40 = m11 * l4 * l11 + m12 * l4 * l11;
-            let tmp41 = m12 * l4 * l12;
-            let tmp42 = l5 * l5;
-            let tmp43 = m10 * l5 * l6 + m11 * l5 * l6 + m12 * l5 * l6 + l5 * l6 * m6
+            let t_614918 = m10 * l4 * l9 + m11 * l4 * l9 + m12 * l4 * l9 + l4 * l9 * m9;
+            let t_234c4b = m10 * l4 * l10 + m11 * l4 * l10 + m12 * l4 * l10;
+            let m11_l4_l11_plus_m12_l4_l11 = m11 * l4 * l11 + m12 * l4 * l11;
+            let m12_l4_l12 = m12 * l4 * l12;
+            let l5_sq = l5 * l5;
+            let t_afede7 = m10 * l5 * l6 + m11 * l5 * l6 + m12 * l5 * l6 + l5 * l6 * m6
                 + l5 * l6 * m7 + l5 * l6 * m8 + l5 * l6 * m9;
-            let tmp44 = m10 * l5 * l7 + m11 * l5 * l7 + m12 * l5 * l7 + l5 * l7 * m7
+            let t_f635df = m10 * l5 * l7 + m11 * l5 * l7 + m12 * l5 * l7 + l5 * l7 * m7
                 + l5 * l7 * m8 + l5 * l7 * m9;
-            let tmp45 = m10 * l5 * l8 + m11 * l5 * l8 + m12 * l5 * l8 + l5 * l8 * m8
+            let t_81cc23 = m10 * l5 * l8 + m11 * l5 * l8 + m12 * l5 * l8 + l5 * l8 * m8
                 + l5 * l8 * m9;
-            let tmp46 = m10 * l5 * l9 + m11 * l5 * l9 + m12 * l5 * l9 + l5 * l9 * m9;
-            let tmp47 = m10 * l5 * l10 + m11 * l5 * l10 + m12 * l5 * l10;
-            let tmp48 = m11 * l5 * l11 + m12 * l5 * l11;
-            let tmp49 = m12 * l5 * l12;
-            let tmp50 = l6 * l6;
-            let tmp51 = m10 * l6 * l7 + m11 * l6 * l7 + m12 * l6 * l7 + l6 * l7 * m7
+            let t_8bafeb = m10 * l5 * l9 + m11 * l5 * l9 + m12 * l5 * l9 + l5 * l9 * m9;
+            let t_cbdae0 = m10 * l5 * l10 + m11 * l5 * l10 + m12 * l5 * l10;
+            let m11_l5_l11_plus_m12_l5_l11 = m11 * l5 * l11 + m12 * l5 * l11;
+            let m12_l5_l12 = m12 * l5 * l12;
+            let l6_sq = l6 * l6;
+            let t_b083c3 = m10 * l6 * l7 + m11 * l6 * l7 + m12 * l6 * l7 + l6 * l7 * m7
                 + l6 * l7 * m8 + l6 * l7 * m9;
-            let tmp52 = m10 * l6 * l8 + m11 * l6 * l8 + m12 * l6 * l8 + l6 * l8 * m8
+            let t_199026 = m10 * l6 * l8 + m11 * l6 * l8 + m12 * l6 * l8 + l6 * l8 * m8
                 + l6 * l8 * m9;
-            let tmp53 = m10 * l6 * l9 + m11 * l6 * l9 + m12 * l6 * l9 + l6 * l9 * m9;
-            let tmp54 = m10 * l6 * l10 + m11 * l6 * l10 + m12 * l6 * l10;
-            let tmp55 = m11 * l6 * l11 + m12 * l6 * l11;
-            let tmp56 = m12 * l6 * l12;
-            let tmp57 = l7 * l7;
-            let tmp58 = m10 * l7 * l8 + m11 * l7 * l8 + m12 * l7 * l8 + l7 * l8 * m8
+            let t_6e7993 = m10 * l6 * l9 + m11 * l6 * l9 + m12 * l6 * l9 + l6 * l9 * m9;
+            let t_c0ba90 = m10 * l6 * l10 + m11 * l6 * l10 + m12 * l6 * l10;
+            let m11_l6_l11_plus_m12_l6_l11 = m11 * l6 * l11 + m12 * l6 * l11;
+            let m12_l6_l12 = m12 * l6 * l12;
+            let l7_sq = l7 * l7;
+            let t_80f63d = m10 * l7 * l8 + m11 * l7 * l8 + m12 * l7 * l8 + l7 * l8 * m8
                 + l7 * l8 * m9;
-            let tmp59 = m10 * l7 * l9 + m11 * l7 * l9 + m12 * l7 * l9 + l7 * l9 * m9;
-            let tmp60 = m10 * l7 * l10 + m11 * l7 * l10 + m12 * l7 * l10;
-            let tmp61 = m11 * l7 * l11 + m12 * l7 * l11;
-            let tmp62 = m12 * l7 * l12;
-            let tmp63 = l8 * l8;
-            let tmp64 = m10 * l8 * l9 + m11 * l8 * l9 + m12 * l8 * l9 + l8 * l9 * m9;
-            let tmp65 = m10 * l8 * l10 + m11 * l8 * l10 + m12 * l8 * l10;
-            let tmp66 = m11 * l8 * l11 + m12 * l8 * l11;
-            let tmp67 = m12 * l8 * l12;
-            let tmp68 = l9 * l9;
-            let tmp69 = m10 * l9 * l10 + m11 * l9 * l10 + m12 * l9 * l10;
-            let tmp70 = m11 * l9 * l11 + m12 * l9 * l11;
-            let tmp71 = m12 * l9 * l12;
-            let tmp72 = l10 * l10;
-            let tmp73 = m11 * l10 * l11 + m12 * l10 * l11;
-            let tmp74 = m12 * l10 * l12;
-            let tmp75 = l11 * l11;
-            let tmp76 = m12 * l11 * l12;
+            let t_f5bc59 = m10 * l7 * l9 + m11 * l7 * l9 + m12 * l7 * l9 + l7 * l9 * m9;
+            let t_0540fe = m10 * l7 * l10 + m11 * l7 * l10 + m12 * l7 * l10;
+            let m11_l7_l11_plus_m12_l7_l11 = m11 * l7 * l11 + m12 * l7 * l11;
+            let m12_l7_l12 = m12 * l7 * l12;
+            let l8_sq = l8 * l8;
+            let t_148444 = m10 * l8 * l9 + m11 * l8 * l9 + m12 * l8 * l9 + l8 * l9 * m9;
+            let t_c15a2c = m10 * l8 * l10 + m11 * l8 * l10 + m12 * l8 * l10;
+            let m11_l8_l11_plus_m12_l8_l11 = m11 * l8 * l11 + m12 * l8 * l11;
+            let m12_l8_l12 = m12 * l8 * l12;
+            let l9_sq = l9 * l9;
+            let t_79ecc6 = m10 * l9 * l10 + m11 * l9 * l10 + m12 * l9 * l10;
+            let m11_l9_l11_plus_m12_l9_l11 = m11 * l9 * l11 + m12 * l9 * l11;
+            let m12_l9_l12 = m12 * l9 * l12;
+            let l10_sq = l10 * l10;
+            let m11_l10_l11_plus_m12_l10_l11 = m11 * l10 * l11 + m12 * l10 * l11;
+            let m12_l10_l12 = m12 * l10 * l12;
+            let l11_sq = l11 * l11;
+            let m12_l11_l12 = m12 * l11 * l12;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 12,
                 12,
             >>::zeros();
-            mass[(0, 0)] = m1 * tmp0 + m10 * tmp0 + m11 * tmp0 + m12 * tmp0 + tmp0 * m2
-                + tmp0 * m3 + tmp0 * m4 + tmp0 * m5 + tmp0 * m6 + tmp0 * m7 + tmp0 * m8
-                + tmp0 * m9;
-            mass[(0, 1)] = tmp1;
-            mass[(0, 2)] = tmp2;
-            mass[(0, 3)] = tmp3;
-            mass[(0, 4)] = tmp4;
-            mass[(0, 5)] = tmp5;
-            mass[(0, 6)] = tmp6;
-            mass[(0, 7)] = tmp7;
-            mass[(0, 8)] = tmp8;
-            mass[(0, 9)] = tmp9;
-            mass[(0, 10)] = tmp10;
-            mass[(0, 11)] = tmp11;
-            mass[(1, 0)] = tmp1;
-            mass[(1, 1)] = m10 * tmp12 + m11 * tmp12 + m12 * tmp12 + tmp12 * m2
-                + tmp12 * m3 + tmp12 * m4 + tmp12 * m5 + tmp12 * m6 + tmp12 * m7
-                + tmp12 * m8 + tmp12 * m9;
-            mass[(1, 2)] = tmp13;
-            mass[(1, 3)] = tmp14;
-            mass[(1, 4)] = tmp15;
-            mass[(1, 5)] = tmp16;
-            mass[(1, 6)] = tmp17;
-            mass[(1, 7)] = tmp18;
-            mass[(1, 8)] = tmp19;
-            mass[(1, 9)] = tmp20;
-            mass[(1, 10)] = tmp21;
-            mass[(1, 11)] = tmp22;
-            mass[(2, 0)] = tmp2;
-            mass[(2, 1)] = tmp13;
-            mass[(2, 2)] = m10 * tmp23 + m11 * tmp23 + m12 * tmp23 + tmp23 * m3
-                + tmp23 * m4 + tmp23 * m5 + tmp23 * m6 + tmp23 * m7 + tmp23 * m8
-                + tmp23 * m9;
-            mass[(2, 3)] = tmp24;
-            mass[(2, 4)] = tmp25;
-            mass[(2, 5)] = tmp26;
-            mass[(2, 6)] = tmp27;
-            mass[(2, 7)] = tmp28;
-            mass[(2, 8)] = tmp29;
-            mass[(2, 9)] = tmp30;
-            mass[(2, 10)] = tmp31;
-            mass[(2, 11)] = tmp32;
-            mass[(3, 0)] = tmp3;
-            mass[(3, 1)] = tmp14;
-            mass[(3, 2)] = tmp24;
-            mass[(3, 3)] = m10 * tmp33 + m11 * tmp33 + m12 * tmp33 + tmp33 * m4
-                + tmp33 * m5 + tmp33 * m6 + tmp33 * m7 + tmp33 * m8 + tmp33 * m9;
-            mass[(3, 4)] = tmp34;
-            mass[(3, 5)] = tmp35;
-            mass[(3, 6)] = tmp36;
-            mass[(3, 7)] = tmp37;
-            mass[(3, 8)] = tmp38;
-            mass[(3, 9)] = tmp39;
-            mass[(3, 10)] = tmp40;
-            mass[(3, 11)] = tmp41;
-            mass[(4, 0)] = tmp4;
-            mass[(4, 1)] = tmp15;
-            mass[(4, 2)] = tmp25;
-            mass[(4, 3)] = tmp34;
-            mass[(4, 4)] = m10 * tmp42 + m11 * tmp42 + m12 * tmp42 + tmp42 * m5
-                + tmp42 * m6 + tmp42 * m7 + tmp42 * m8 + tmp42 * m9;
-            mass[(4, 5)] = tmp43;
-            mass[(4, 6)] = tmp44;
-            mass[(4, 7)] = tmp45;
-            mass[(4, 8)] = tmp46;
-            mass[(4, 9)] = tmp47;
-            mass[(4, 10)] = tmp48;
-            mass[(4, 11)] = tmp49;
-            mass[(5, 0)] = tmp5;
-            mass[(5, 1)] = tmp16;
-            mass[(5, 2)] = tmp26;
-            mass[(5, 3)] = tmp35;
-            mass[(5, 4)] = tmp43;
-            mass[(5, 5)] = m10 * tmp50 + m11 * tmp50 + m12 * tmp50 + tmp50 * m6
-                + tmp50 * m7 + tmp50 * m8 + tmp50 * m9;
-            mass[(5, 6)] = tmp51;
-            mass[(5, 7)] = tmp52;
-            mass[(5, 8)] = tmp53;
-            mass[(5, 9)] = tmp54;
-            mass[(5, 10)] = tmp55;
-            mass[(5, 11)] = tmp56;
-            mass[(6, 0)] = tmp6;
-            mass[(6, 1)] = tmp17;
-            mass[(6, 2)] = tmp27;
-            mass[(6, 3)] = tmp36;
-            mass[(6, 4)] = tmp44;
-            mass[(6, 5)] = tmp51;
-            mass[(6, 6)] = m10 * tmp57 + m11 * tmp57 + m12 * tmp57 + tmp57 * m7
-                + tmp57 * m8 + tmp57 * m9;
-            mass[(6, 7)] = tmp58;
-            mass[(6, 8)] = tmp59;
-            mass[(6, 9)] = tmp60;
-            mass[(6, 10)] = tmp61;
-            mass[(6, 11)] = tmp62;
-            mass[(7, 0)] = tmp7;
-            mass[(7, 1)] = tmp18;
-            mass[(7, 2)] = tmp28;
-            mass[(7, 3)] = tmp37;
-            mass[(7, 4)] = tmp45;
-            mass[(7, 5)] = tmp52;
-            mass[(7, 6)] = tmp58;
-            mass[(7, 7)] = m10 * tmp63 + m11 * tmp63 + m12 * tmp63 + tmp63 * m8
-                + tmp63 * m9;
-            mass[(7, 8)] = tmp64;
-            mass[(7, 9)] = tmp65;
-            mass[(7, 10)] = tmp66;
-            mass[(7, 11)] = tmp67;
-            mass[(8, 0)] = tmp8;
-            mass[(8, 1)] = tmp19;
-            mass[(8, 2)] = tmp29;
-            mass[(8, 3)] = tmp38;
-            mass[(8, 4)] = tmp46;
-            mass[(8, 5)] = tmp53;
-            mass[(8, 6)] = tmp59;
-            mass[(8, 7)] = tmp64;
-            mass[(8, 8)] = m10 * tmp68 + m11 * tmp68 + m12 * tmp68 + tmp68 * m9;
-            mass[(8, 9)] = tmp69;
-            mass[(8, 10)] = tmp70;
-            mass[(8, 11)] = tmp71;
-            mass[(9, 0)] = tmp9;
-            mass[(9, 1)] = tmp20;
-            mass[(9, 2)] = tmp30;
-            mass[(9, 3)] = tmp39;
-            mass[(9, 4)] = tmp47;
-            mass[(9, 5)] = tmp54;
-            mass[(9, 6)] = tmp60;
-            mass[(9, 7)] = tmp65;
-            mass[(9, 8)] = tmp69;
-            mass[(9, 9)] = m10 * tmp72 + m11 * tmp72 + m12 * tmp72;
-            mass[(9, 10)] = tmp73;
-            mass[(9, 11)] = tmp74;
-            mass[(10, 0)] = tmp10;
-            mass[(10, 1)] = tmp21;
-            mass[(10, 2)] = tmp31;
-            mass[(10, 3)] = tmp40;
-            mass[(10, 4)] = tmp48;
-            mass[(10, 5)] = tmp55;
-            mass[(10, 6)] = tmp61;
-            mass[(10, 7)] = tmp66;
-            mass[(10, 8)] = tmp70;
-            mass[(10, 9)] = tmp73;
-            mass[(10, 10)] = m11 * tmp75 + m12 * tmp75;
-            mass[(10, 11)] = tmp76;
-            mass[(11, 0)] = tmp11;
-            mass[(11, 1)] = tmp22;
-            mass[(11, 2)] = tmp32;
-            mass[(11, 3)] = tmp41;
-            mass[(11, 4)] = tmp49;
-            mass[(11, 5)] = tmp56;
-            mass[(11, 6)] = tmp62;
-            mass[(11, 7)] = tmp67;
-            mass[(11, 8)] = tmp71;
-            mass[(11, 9)] = tmp74;
-            mass[(11, 10)] = tmp76;
+            mass[(0, 0)] = m1 * l1_sq + m10 * l1_sq + m11 * l1_sq + m12 * l1_sq
+                + l1_sq * m2 + l1_sq * m3 + l1_sq * m4 + l1_sq * m5 + l1_sq * m6
+                + l1_sq * m7 + l1_sq * m8 + l1_sq * m9;
+            mass[(0, 1)] = t_c82e49;
+            mass[(0, 2)] = t_465690;
+            mass[(0, 3)] = t_2cca88;
+            mass[(0, 4)] = t_b45214;
+            mass[(0, 5)] = t_d8a57b;
+            mass[(0, 6)] = t_cf73f6;
+            mass[(0, 7)] = t_a8b0a0;
+            mass[(0, 8)] = t_8344c3;
+            mass[(0, 9)] = t_1c4f46;
+            mass[(0, 10)] = m11_l1_l11_plus_m12_l1_l11;
+            mass[(0, 11)] = m12_l1_l12;
+            mass[(1, 0)] = t_c82e49;
+            mass[(1, 1)] = m10 * l2_sq + m11 * l2_sq + m12 * l2_sq + l2_sq * m2
+                + l2_sq * m3 + l2_sq * m4 + l2_sq * m5 + l2_sq * m6 + l2_sq * m7
+                + l2_sq * m8 + l2_sq * m9;
+            mass[(1, 2)] = t_b72919;
+            mass[(1, 3)] = t_cb4ba2;
+            mass[(1, 4)] = t_624941;
+            mass[(1, 5)] = t_46cfd8;
+            mass[(1, 6)] = t_872c2d;
+            mass[(1, 7)] = t_a73338;
+            mass[(1, 8)] = t_e34673;
+            mass[(1, 9)] = t_d64700;
+            mass[(1, 10)] = m11_l2_l11_plus_m12_l2_l11;
+            mass[(1, 11)] = m12_l2_l12;
+            mass[(2, 0)] = t_465690;
+            mass[(2, 1)] = t_b72919;
+            mass[(2, 2)] = m10 * l3_sq + m11 * l3_sq + m12 * l3_sq + l3_sq * m3
+                + l3_sq * m4 + l3_sq * m5 + l3_sq * m6 + l3_sq * m7 + l3_sq * m8
+                + l3_sq * m9;
+            mass[(2, 3)] = t_4cf380;
+            mass[(2, 4)] = t_7ca5f8;
+            mass[(2, 5)] = t_16efd2;
+            mass[(2, 6)] = t_229cb4;
+            mass[(2, 7)] = t_ad39e8;
+            mass[(2, 8)] = t_1f2e47;
+            mass[(2, 9)] = t_e37b1b;
+            mass[(2, 10)] = m11_l3_l11_plus_m12_l3_l11;
+            mass[(2, 11)] = m12_l3_l12;
+            mass[(3, 0)] = t_2cca88;
+            mass[(3, 1)] = t_cb4ba2;
+            mass[(3, 2)] = t_4cf380;
+            mass[(3, 3)] = m10 * l4_sq + m11 * l4_sq + m12 * l4_sq + l4_sq * m4
+                + l4_sq * m5 + l4_sq * m6 + l4_sq * m7 + l4_sq * m8 + l4_sq * m9;
+            mass[(3, 4)] = t_aed967;
+            mass[(3, 5)] = t_084035;
+            mass[(3, 6)] = t_1bce6f;
+            mass[(3, 7)] = t_6eb09b;
+            mass[(3, 8)] = t_614918;
+            mass[(3, 9)] = t_234c4b;
+            mass[(3, 10)] = m11_l4_l11_plus_m12_l4_l11;
+            mass[(3, 11)] = m12_l4_l12;
+            mass[(4, 0)] = t_b45214;
+            mass[(4, 1)] = t_624941;
+            mass[(4, 2)] = t_7ca5f8;
+            mass[(4, 3)] = t_aed967;
+            mass[(4, 4)] = m10 * l5_sq + m11 * l5_sq + m12 * l5_sq + l5_sq * m5
+                + l5_sq * m6 + l5_sq * m7 + l5_sq * m8 + l5_sq * m9;
+            mass[(4, 5)] = t_afede7;
+            mass[(4, 6)] = t_f635df;
+            mass[(4, 7)] = t_81cc23;
+            mass[(4, 8)] = t_8bafeb;
+            mass[(4, 9)] = t_cbdae0;
+            mass[(4, 10)] = m11_l5_l11_plus_m12_l5_l11;
+            mass[(4, 11)] = m12_l5_l12;
+            mass[(5, 0)] = t_d8a57b;
+            mass[(5, 1)] = t_46cfd8;
+            mass[(5, 2)] = t_16efd2;
+            mass[(5, 3)] = t_084035;
+            mass[(5, 4)] = t_afede7;
+            mass[(5, 5)] = m10 * l6_sq + m11 * l6_sq + m12 * l6_sq + l6_sq * m6
+                + l6_sq * m7 + l6_sq * m8 + l6_sq * m9;
+            mass[(5, 6)] = t_b083c3;
+            mass[(5, 7)] = t_199026;
+            mass[(5, 8)] = t_6e7993;
+            mass[(5, 9)] = t_c0ba90;
+            mass[(5, 10)] = m11_l6_l11_plus_m12_l6_l11;
+            mass[(5, 11)] = m12_l6_l12;
+            mass[(6, 0)] = t_cf73f6;
+            mass[(6, 1)] = t_872c2d;
+            mass[(6, 2)] = t_229cb4;
+            mass[(6, 3)] = t_1bce6f;
+            mass[(6, 4)] = t_f635df;
+            mass[(6, 5)] = t_b083c3;
+            mass[(6, 6)] = m10 * l7_sq + m11 * l7_sq + m12 * l7_sq + l7_sq * m7
+                + l7_sq * m8 + l7_sq * m9;
+            mass[(6, 7)] = t_80f63d;
+            mass[(6, 8)] = t_f5bc59;
+            mass[(6, 9)] = t_0540fe;
+            mass[(6, 10)] = m11_l7_l11_plus_m12_l7_l11;
+            mass[(6, 11)] = m12_l7_l12;
+            mass[(7, 0)] = t_a8b0a0;
+            mass[(7, 1)] = t_a73338;
+            mass[(7, 2)] = t_ad39e8;
+            mass[(7, 3)] = t_6eb09b;
+            mass[(7, 4)] = t_81cc23;
+            mass[(7, 5)] = t_199026;
+            mass[(7, 6)] = t_80f63d;
+            mass[(7, 7)] = m10 * l8_sq + m11 * l8_sq + m12 * l8_sq + l8_sq * m8
+                + l8_sq * m9;
+            mass[(7, 8)] = t_148444;
+            mass[(7, 9)] = t_c15a2c;
+            mass[(7, 10)] = m11_l8_l11_plus_m12_l8_l11;
+            mass[(7, 11)] = m12_l8_l12;
+            mass[(8, 0)] = t_8344c3;
+            mass[(8, 1)] = t_e34673;
+            mass[(8, 2)] = t_1f2e47;
+            mass[(8, 3)] = t_614918;
+            mass[(8, 4)] = t_8bafeb;
+            mass[(8, 5)] = t_6e7993;
+            mass[(8, 6)] = t_f5bc59;
+            mass[(8, 7)] = t_148444;
+            mass[(8, 8)] = m10 * l9_sq + m11 * l9_sq + m12 * l9_sq + l9_sq * m9;
+            mass[(8, 9)] = t_79ecc6;
+            mass[(8, 10)] = m11_l9_l11_plus_m12_l9_l11;
+            mass[(8, 11)] = m12_l9_l12;
+            mass[(9, 0)] = t_1c4f46;
+            mass[(9, 1)] = t_d64700;
+            mass[(9, 2)] = t_e37b1b;
+            mass[(9, 3)] = t_234c4b;
+            mass[(9, 4)] = t_cbdae0;
+            mass[(9, 5)] = t_c0ba90;
+            mass[(9, 6)] = t_0540fe;
+            mass[(9, 7)] = t_c15a2c;
+            mass[(9, 8)] = t_79ecc6;
+            mass[(9, 9)] = m10 * l10_sq + m11 * l10_sq + m12 * l10_sq;
+            mass[(9, 10)] = m11_l10_l11_plus_m12_l10_l11;
+            mass[(9, 11)] = m12_l10_l12;
+            mass[(10, 0)] = m11_l1_l11_plus_m12_l1_l11;
+            mass[(10, 1)] = m11_l2_l11_plus_m12_l2_l11;
+            mass[(10, 2)] = m11_l3_l11_plus_m12_l3_l11;
+            mass[(10, 3)] = m11_l4_l11_plus_m12_l4_l11;
+            mass[(10, 4)] = m11_l5_l11_plus_m12_l5_l11;
+            mass[(10, 5)] = m11_l6_l11_plus_m12_l6_l11;
+            mass[(10, 6)] = m11_l7_l11_plus_m12_l7_l11;
+            mass[(10, 7)] = m11_l8_l11_plus_m12_l8_l11;
+            mass[(10, 8)] = m11_l9_l11_plus_m12_l9_l11;
+            mass[(10, 9)] = m11_l10_l11_plus_m12_l10_l11;
+            mass[(10, 10)] = m11 * l11_sq + m12 * l11_sq;
+            mass[(10, 11)] = m12_l11_l12;
+            mass[(11, 0)] = m12_l1_l12;
+            mass[(11, 1)] = m12_l2_l12;
+            mass[(11, 2)] = m12_l3_l12;
+            mass[(11, 3)] = m12_l4_l12;
+            mass[(11, 4)] = m12_l5_l12;
+            mass[(11, 5)] = m12_l6_l12;
+            mass[(11, 6)] = m12_l7_l12;
+            mass[(11, 7)] = m12_l8_l12;
+            mass[(11, 8)] = m12_l9_l12;
+            mass[(11, 9)] = m12_l10_l12;
+            mass[(11, 10)] = m12_l11_l12;
             mass[(11, 11)] = m12 * (l12 * l12);
             mass
         }
@@ -3258,55 +3465,55 @@ mod __lagrange_pendulum_chain12 {
             let c10 = self.c10;
             let c11 = self.c11;
             let c12 = self.c12;
-            let tmp0 = -c2;
-            let tmp1 = -c3;
-            let tmp2 = -c4;
-            let tmp3 = -c5;
-            let tmp4 = -c6;
-            let tmp5 = -c7;
-            let tmp6 = -c8;
-            let tmp7 = -c9;
-            let tmp8 = -c10;
-            let tmp9 = -c11;
-            let tmp10 = -c12;
+            let minus_c2 = -c2;
+            let minus_c3 = -c3;
+            let minus_c4 = -c4;
+            let minus_c5 = -c5;
+            let minus_c6 = -c6;
+            let minus_c7 = -c7;
+            let minus_c8 = -c8;
+            let minus_c9 = -c9;
+            let minus_c10 = -c10;
+            let minus_c11 = -c11;
+            let minus_c12 = -c12;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 12,
                 12,
             >>::zeros();
             damping[(0, 0)] = c1 + c2;
-            damping[(0, 1)] = tmp0;
-            damping[(1, 0)] = tmp0;
+            damping[(0, 1)] = minus_c2;
+            damping[(1, 0)] = minus_c2;
             damping[(1, 1)] = c2 + c3;
-            damping[(1, 2)] = tmp1;
-            damping[(2, 1)] = tmp1;
+            damping[(1, 2)] = minus_c3;
+            damping[(2, 1)] = minus_c3;
             damping[(2, 2)] = c3 + c4;
-            damping[(2, 3)] = tmp2;
-            damping[(3, 2)] = tmp2;
+            damping[(2, 3)] = minus_c4;
+            damping[(3, 2)] = minus_c4;
             damping[(3, 3)] = c4 + c5;
-            damping[(3, 4)] = tmp3;
-            damping[(4, 3)] = tmp3;
+            damping[(3, 4)] = minus_c5;
+            damping[(4, 3)] = minus_c5;
             damping[(4, 4)] = c5 + c6;
-            damping[(4, 5)] = tmp4;
-            damping[(5, 4)] = tmp4;
+            damping[(4, 5)] = minus_c6;
+            damping[(5, 4)] = minus_c6;
             damping[(5, 5)] = c6 + c7;
-            damping[(5, 6)] = tmp5;
-            damping[(6, 5)] = tmp5;
+            damping[(5, 6)] = minus_c7;
+            damping[(6, 5)] = minus_c7;
             damping[(6, 6)] = c7 + c8;
-            damping[(6, 7)] = tmp6;
-            damping[(7, 6)] = tmp6;
+            damping[(6, 7)] = minus_c8;
+            damping[(7, 6)] = minus_c8;
             damping[(7, 7)] = c8 + c9;
-            damping[(7, 8)] = tmp7;
-            damping[(8, 7)] = tmp7;
+            damping[(7, 8)] = minus_c9;
+            damping[(8, 7)] = minus_c9;
             damping[(8, 8)] = c9 + c10;
-            damping[(8, 9)] = tmp8;
-            damping[(9, 8)] = tmp8;
+            damping[(8, 9)] = minus_c10;
+            damping[(9, 8)] = minus_c10;
             damping[(9, 9)] = c10 + c11;
-            damping[(9, 10)] = tmp9;
-            damping[(10, 9)] = tmp9;
+            damping[(9, 10)] = minus_c11;
+            damping[(10, 9)] = minus_c11;
             damping[(10, 10)] = c11 + c12;
-            damping[(10, 11)] = tmp10;
-            damping[(11, 10)] = tmp10;
+            damping[(10, 11)] = minus_c12;
+            damping[(11, 10)] = minus_c12;
             damping[(11, 11)] = c12;
             damping
         }

@@ -86,24 +86,24 @@ mod __lagrange_pendulum_chain3 {
             let l1 = self.l1;
             let l2 = self.l2;
             let l3 = self.l3;
-            let tmp0 = m2 + m3;
-            let tmp1 = (theta1 - theta2).cos() * tmp0 * l1 * l2;
-            let tmp2 = -theta3;
-            let tmp3 = (theta1 - theta3).cos() * m3 * l1 * l3;
-            let tmp4 = (theta2 - theta3).cos() * m3 * l2 * l3;
+            let m2_plus_m3 = m2 + m3;
+            let t_05dba1 = (theta1 - theta2).cos() * m2_plus_m3 * l1 * l2;
+            let minus_theta3 = -theta3;
+            let t_bff1d8 = (theta1 - theta3).cos() * m3 * l1 * l3;
+            let t_31fb9d = (theta2 - theta3).cos() * m3 * l2 * l3;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
             mass_matrix[(0, 0)] = (m1 + m2 + m3) * (l1 * l1);
-            mass_matrix[(0, 1)] = tmp1;
-            mass_matrix[(0, 2)] = tmp3;
-            mass_matrix[(1, 0)] = tmp1;
-            mass_matrix[(1, 1)] = tmp0 * (l2 * l2);
-            mass_matrix[(1, 2)] = tmp4;
-            mass_matrix[(2, 0)] = tmp3;
-            mass_matrix[(2, 1)] = tmp4;
+            mass_matrix[(0, 1)] = t_05dba1;
+            mass_matrix[(0, 2)] = t_bff1d8;
+            mass_matrix[(1, 0)] = t_05dba1;
+            mass_matrix[(1, 1)] = m2_plus_m3 * (l2 * l2);
+            mass_matrix[(1, 2)] = t_31fb9d;
+            mass_matrix[(2, 0)] = t_bff1d8;
+            mass_matrix[(2, 1)] = t_31fb9d;
             mass_matrix[(2, 2)] = m3 * (l3 * l3);
             mass_matrix
         }
@@ -136,46 +136,49 @@ mod __lagrange_pendulum_chain3 {
             let torque1 = u[0];
             let torque2 = u[1];
             let torque3 = u[2];
-            let tmp0 = m1 + m2 + m3;
-            let tmp1 = theta1 - theta2;
-            let tmp2 = m2 + m3;
-            let tmp3 = tmp1.cos() * tmp2 * l1 * l2;
-            let tmp4 = -theta3;
-            let tmp5 = theta1 - theta3;
-            let tmp6 = tmp5.cos() * m3 * l1 * l3;
-            let tmp7 = theta2 - theta3;
-            let tmp8 = tmp7.cos() * m3 * l2 * l3;
-            let tmp9 = theta2_dot * theta2_dot;
-            let tmp10 = tmp1.sin();
-            let tmp11 = theta3_dot * theta3_dot;
-            let tmp12 = tmp5.sin();
-            let tmp13 = theta1_dot * theta1_dot;
-            let tmp14 = tmp7.sin();
+            let m1_plus_m2_plus_m3 = m1 + m2 + m3;
+            let theta1_minus_theta2 = theta1 - theta2;
+            let m2_plus_m3 = m2 + m3;
+            let t_05dba1 = theta1_minus_theta2.cos() * m2_plus_m3 * l1 * l2;
+            let minus_theta3 = -theta3;
+            let theta1_minus_theta3 = theta1 - theta3;
+            let t_bff1d8 = theta1_minus_theta3.cos() * m3 * l1 * l3;
+            let theta2_minus_theta3 = theta2 - theta3;
+            let t_31fb9d = theta2_minus_theta3.cos() * m3 * l2 * l3;
+            let theta2_dot_sq = theta2_dot * theta2_dot;
+            let sin_theta1_minus_theta2 = theta1_minus_theta2.sin();
+            let theta3_dot_sq = theta3_dot * theta3_dot;
+            let sin_theta1_minus_theta3 = theta1_minus_theta3.sin();
+            let theta1_dot_sq = theta1_dot * theta1_dot;
+            let sin_theta2_minus_theta3 = theta2_minus_theta3.sin();
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp0 * (l1 * l1);
-            mass_matrix[(0, 1)] = tmp3;
-            mass_matrix[(0, 2)] = tmp6;
-            mass_matrix[(1, 0)] = tmp3;
-            mass_matrix[(1, 1)] = tmp2 * (l2 * l2);
-            mass_matrix[(1, 2)] = tmp8;
-            mass_matrix[(2, 0)] = tmp6;
-            mass_matrix[(2, 1)] = tmp8;
+            mass_matrix[(0, 0)] = m1_plus_m2_plus_m3 * (l1 * l1);
+            mass_matrix[(0, 1)] = t_05dba1;
+            mass_matrix[(0, 2)] = t_bff1d8;
+            mass_matrix[(1, 0)] = t_05dba1;
+            mass_matrix[(1, 1)] = m2_plus_m3 * (l2 * l2);
+            mass_matrix[(1, 2)] = t_31fb9d;
+            mass_matrix[(2, 0)] = t_bff1d8;
+            mass_matrix[(2, 1)] = t_31fb9d;
             mass_matrix[(2, 2)] = m3 * (l3 * l3);
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            forcing[0] = c2 * theta2_dot + torque1 - tmp2 * l1 * l2 * tmp9 * tmp10
-                - (c1 + c2) * theta1_dot - g * tmp0 * l1 * theta1.sin()
-                - m3 * l1 * l3 * tmp11 * tmp12 - torque2;
-            forcing[1] = tmp2 * l1 * l2 * tmp13 * tmp10 + c2 * theta1_dot
-                + c3 * theta3_dot + torque2 - (c2 + c3) * theta2_dot
-                - g * tmp2 * l2 * theta2.sin() - m3 * l2 * l3 * tmp11 * tmp14 - torque3;
-            forcing[2] = m3 * l1 * l3 * tmp13 * tmp12 + m3 * l2 * l3 * tmp9 * tmp14
+            forcing[0] = c2 * theta2_dot + torque1
+                - m2_plus_m3 * l1 * l2 * theta2_dot_sq * sin_theta1_minus_theta2
+                - (c1 + c2) * theta1_dot - g * m1_plus_m2_plus_m3 * l1 * theta1.sin()
+                - m3 * l1 * l3 * theta3_dot_sq * sin_theta1_minus_theta3 - torque2;
+            forcing[1] = m2_plus_m3 * l1 * l2 * theta1_dot_sq * sin_theta1_minus_theta2
+                + c2 * theta1_dot + c3 * theta3_dot + torque2 - (c2 + c3) * theta2_dot
+                - g * m2_plus_m3 * l2 * theta2.sin()
+                - m3 * l2 * l3 * theta3_dot_sq * sin_theta2_minus_theta3 - torque3;
+            forcing[2] = m3 * l1 * l3 * theta1_dot_sq * sin_theta1_minus_theta3
+                + m3 * l2 * l3 * theta2_dot_sq * sin_theta2_minus_theta3
                 + c3 * theta2_dot + torque3 - g * m3 * l3 * theta3.sin()
                 - c3 * theta3_dot;
             (mass_matrix, forcing)
@@ -199,23 +202,31 @@ mod __lagrange_pendulum_chain3 {
             let l1 = self.l1;
             let l2 = self.l2;
             let l3 = self.l3;
-            let tmp0 = theta1.cos();
-            let tmp1 = tmp0 * l1 * theta1_dot;
-            let tmp2 = theta2.cos() * l2 * theta2_dot;
-            let tmp3 = theta1.sin();
-            let tmp4 = l1 * theta1_dot * tmp3;
-            let tmp5 = l2 * theta2_dot * theta2.sin();
-            let tmp6 = l1 * l1;
-            let tmp7 = theta1_dot * theta1_dot;
+            let cos_theta1 = theta1.cos();
+            let cos_theta1_l1_theta1_dot = cos_theta1 * l1 * theta1_dot;
+            let cos_theta2_l2_theta2_dot = theta2.cos() * l2 * theta2_dot;
+            let sin_theta1 = theta1.sin();
+            let l1_theta1_dot_sin_theta1 = l1 * theta1_dot * sin_theta1;
+            let l2_theta2_dot_sin_theta2 = l2 * theta2_dot * theta2.sin();
+            let l1_sq = l1 * l1;
+            let theta1_dot_sq = theta1_dot * theta1_dot;
             0.5f64
-                * ((tmp1 + tmp2 + theta3.cos() * l3 * theta3_dot)
-                    * (tmp1 + tmp2 + theta3.cos() * l3 * theta3_dot)
-                    + (tmp4 + tmp5 + l3 * theta3_dot * theta3.sin())
-                        * (tmp4 + tmp5 + l3 * theta3_dot * theta3.sin())) * m3
+                * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                    + theta3.cos() * l3 * theta3_dot)
+                    * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                        + theta3.cos() * l3 * theta3_dot)
+                    + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                        + l3 * theta3_dot * theta3.sin())
+                        * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                            + l3 * theta3_dot * theta3.sin())) * m3
                 + 0.5f64
-                    * ((tmp1 + tmp2) * (tmp1 + tmp2) + (tmp4 + tmp5) * (tmp4 + tmp5))
-                    * m2
-                + 0.5f64 * (tmp0 * tmp0 * tmp6 * tmp7 + tmp6 * tmp7 * (tmp3 * tmp3)) * m1
+                    * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot)
+                        * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot)
+                        + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2)
+                            * (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2)) * m2
+                + 0.5f64
+                    * (cos_theta1 * cos_theta1 * l1_sq * theta1_dot_sq
+                        + l1_sq * theta1_dot_sq * (sin_theta1 * sin_theta1)) * m1
         }
         fn potential_energy(
             &self,
@@ -233,11 +244,12 @@ mod __lagrange_pendulum_chain3 {
             let l1 = self.l1;
             let l2 = self.l2;
             let l3 = self.l3;
-            let tmp0 = theta1.cos();
-            let tmp1 = -tmp0 * l1;
-            let tmp2 = -theta2.cos() * l2;
-            (tmp1 + tmp2 - theta3.cos() * l3) * g * m3 + (tmp1 + tmp2) * g * m2
-                - tmp0 * g * m1 * l1
+            let cos_theta1 = theta1.cos();
+            let minus_cos_theta1_l1 = -cos_theta1 * l1;
+            let minus_cos_theta2_l2 = -theta2.cos() * l2;
+            (minus_cos_theta1_l1 + minus_cos_theta2_l2 - theta3.cos() * l3) * g * m3
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2) * g * m2
+                - cos_theta1 * g * m1 * l1
         }
         fn dissipation(
             &self,
@@ -301,24 +313,24 @@ mod __lagrange_pendulum_chain3 {
             let l1 = self.l1;
             let l2 = self.l2;
             let l3 = self.l3;
-            let tmp0 = l1 * l1;
-            let tmp1 = m2 * l1 * l2 + m3 * l1 * l2;
-            let tmp2 = m3 * l1 * l3;
-            let tmp3 = l2 * l2;
-            let tmp4 = m3 * l2 * l3;
+            let l1_sq = l1 * l1;
+            let m2_l1_l2_plus_m3_l1_l2 = m2 * l1 * l2 + m3 * l1 * l2;
+            let m3_l1_l3 = m3 * l1 * l3;
+            let l2_sq = l2 * l2;
+            let m3_l2_l3 = m3 * l2 * l3;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass[(0, 0)] = m1 * tmp0 + m2 * tmp0 + m3 * tmp0;
-            mass[(0, 1)] = tmp1;
-            mass[(0, 2)] = tmp2;
-            mass[(1, 0)] = tmp1;
-            mass[(1, 1)] = m2 * tmp3 + m3 * tmp3;
-            mass[(1, 2)] = tmp4;
-            mass[(2, 0)] = tmp2;
-            mass[(2, 1)] = tmp4;
+            mass[(0, 0)] = m1 * l1_sq + m2 * l1_sq + m3 * l1_sq;
+            mass[(0, 1)] = m2_l1_l2_plus_m3_l1_l2;
+            mass[(0, 2)] = m3_l1_l3;
+            mass[(1, 0)] = m2_l1_l2_plus_m3_l1_l2;
+            mass[(1, 1)] = m2 * l2_sq + m3 * l2_sq;
+            mass[(1, 2)] = m3_l2_l3;
+            mass[(2, 0)] = m3_l1_l3;
+            mass[(2, 1)] = m3_l2_l3;
             mass[(2, 2)] = m3 * (l3 * l3);
             mass
         }
@@ -328,19 +340,19 @@ mod __lagrange_pendulum_chain3 {
             let c1 = self.c1;
             let c2 = self.c2;
             let c3 = self.c3;
-            let tmp0 = -c2;
-            let tmp1 = -c3;
+            let minus_c2 = -c2;
+            let minus_c3 = -c3;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
             damping[(0, 0)] = c1 + c2;
-            damping[(0, 1)] = tmp0;
-            damping[(1, 0)] = tmp0;
+            damping[(0, 1)] = minus_c2;
+            damping[(1, 0)] = minus_c2;
             damping[(1, 1)] = c2 + c3;
-            damping[(1, 2)] = tmp1;
-            damping[(2, 1)] = tmp1;
+            damping[(1, 2)] = minus_c3;
+            damping[(2, 1)] = minus_c3;
             damping[(2, 2)] = c3;
             damping
         }

@@ -115,16 +115,17 @@ mod __lagrange_rigid_pitch_satellite {
             let pitch_inertia = self.pitch_inertia;
             let yaw_inertia = self.yaw_inertia;
             let n0 = self.n0;
-            let tmp0 = roll_inertia + pitch_inertia - yaw_inertia;
-            let tmp1 = theta.sin() * theta.sin();
-            let tmp2 = pitch_inertia + yaw_inertia - roll_inertia;
-            let tmp3 = 0.5f64 * tmp2 * tmp1;
-            let tmp4 = theta.cos() * theta.cos();
-            let tmp5 = 0.5f64 * tmp4 * tmp0;
+            let t_501258 = roll_inertia + pitch_inertia - yaw_inertia;
+            let sin_theta_sq = theta.sin() * theta.sin();
+            let t_48b661 = pitch_inertia + yaw_inertia - roll_inertia;
+            let t_ca683f = 0.5f64 * t_48b661 * sin_theta_sq;
+            let cos_theta_sq = theta.cos() * theta.cos();
+            let t_da1b35 = 0.5f64 * cos_theta_sq * t_501258;
             0.5f64
-                * (0.5f64 * tmp0 * tmp1
-                    + 0.5f64 * (roll_inertia + yaw_inertia - pitch_inertia) + tmp3 + tmp5
-                    + 0.5f64 * tmp4 * tmp2 - 3f64 * (tmp3 + tmp5)) * (n0 * n0)
+                * (0.5f64 * t_501258 * sin_theta_sq
+                    + 0.5f64 * (roll_inertia + yaw_inertia - pitch_inertia) + t_ca683f
+                    + t_da1b35 + 0.5f64 * cos_theta_sq * t_48b661
+                    - 3f64 * (t_ca683f + t_da1b35)) * (n0 * n0)
         }
         fn dissipation(
             &self,
@@ -199,13 +200,13 @@ mod __lagrange_rigid_pitch_satellite {
             let roll_inertia = self.roll_inertia;
             let yaw_inertia = self.yaw_inertia;
             let n0 = self.n0;
-            let tmp0 = n0 * n0;
+            let n0_sq = n0 * n0;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 1,
                 1,
             >>::zeros();
-            stiffness[(0, 0)] = 3f64 * roll_inertia * tmp0 - 3f64 * yaw_inertia * tmp0;
+            stiffness[(0, 0)] = 3f64 * roll_inertia * n0_sq - 3f64 * yaw_inertia * n0_sq;
             stiffness
         }
         fn linear_input(

@@ -147,160 +147,175 @@ mod __lagrange_robe_kane_exact {
             let b = self.b;
             let c = self.c;
             let l = self.l;
-            let tmp0 = 0.5f64 * m;
-            let tmp1 = l + p2;
-            let tmp2 = psi2.sin();
-            let tmp3 = psi2.cos();
-            let tmp4 = psi3.sin();
-            let tmp5 = -tmp1 * tmp2 - tmp3 * p3 * tmp4;
-            let tmp6 = 0.5f64 * tmp5 * m;
-            let tmp7 = psi3.cos();
-            let tmp8 = 0.5f64 * tmp7 * m * p3;
-            let tmp9 = -(0.5f64 * m * tmp1);
-            let tmp10 = p1 * tmp2 - tmp3 * tmp7 * p3;
-            let tmp11 = 0.5f64 * m * tmp10;
-            let tmp12 = -(0.5f64 * m * p3 * tmp4);
-            let tmp13 = 0.5f64 * m * p1;
-            let tmp14 = tmp3 * tmp7 * tmp1 + tmp3 * p1 * tmp4;
-            let tmp15 = 0.5f64 * tmp14 * m;
-            let tmp16 = tmp1 * tmp4 - tmp7 * p1;
-            let tmp17 = 0.5f64 * tmp16 * m;
-            let tmp18 = th2.cos();
-            let tmp19 = tmp18 * tmp18;
-            let tmp20 = th3.cos();
-            let tmp21 = tmp20 * tmp20;
-            let tmp22 = th3.sin();
-            let tmp23 = tmp22 * tmp22;
-            let tmp24 = th2.sin();
-            let tmp25 = 0.5f64
-                * (2f64 * tmp18 * tmp20 * a * tmp22 - 2f64 * tmp18 * tmp20 * b * tmp22);
-            let tmp26 = c * tmp24;
-            let tmp27 = th1.sin();
-            let tmp28 = th1.cos();
-            let tmp29 = tmp27 * tmp22 - tmp28 * tmp20 * tmp24;
-            let tmp30 = tmp28 * tmp22 + tmp20 * tmp27 * tmp24;
-            let tmp31 = tmp29 * tmp2 + tmp18 * tmp20 * tmp3 * tmp7 - tmp30 * tmp3 * tmp4;
-            let tmp32 = tmp28 * tmp18 * tmp2 + tmp18 * tmp3 * tmp27 * tmp4
-                + tmp3 * tmp7 * tmp24;
-            let tmp33 = tmp28 * tmp24 * tmp22 + tmp20 * tmp27;
-            let tmp34 = tmp28 * tmp20 - tmp27 * tmp24 * tmp22;
-            let tmp35 = tmp33 * tmp2 - tmp34 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
-            let tmp36 = 0.5f64
-                * (2f64 * tmp31 * tmp18 * tmp20 * a + 2f64 * tmp32 * c * tmp24
-                    - 2f64 * tmp35 * tmp18 * b * tmp22);
-            let tmp37 = tmp30 * tmp7 + tmp18 * tmp20 * tmp4;
-            let tmp38 = tmp24 * tmp4 - tmp18 * tmp7 * tmp27;
-            let tmp39 = tmp34 * tmp7 - tmp18 * tmp22 * tmp4;
-            let tmp40 = 0.5f64
-                * (2f64 * tmp37 * tmp18 * tmp20 * a + 2f64 * c * tmp24 * tmp38
-                    - 2f64 * tmp39 * tmp18 * b * tmp22);
-            let tmp41 = 0.5f64
-                * (2f64 * tmp28 * tmp18 * c * tmp24 + 2f64 * tmp18 * tmp20 * a * tmp29
-                    - 2f64 * tmp33 * tmp18 * b * tmp22);
-            let tmp42 = 0.5f64 * (2f64 * tmp35 * tmp20 * b + 2f64 * tmp31 * a * tmp22);
-            let tmp43 = 0.5f64 * (2f64 * tmp39 * tmp20 * b + 2f64 * tmp37 * a * tmp22);
-            let tmp44 = 0.5f64 * (2f64 * tmp33 * tmp20 * b + 2f64 * a * tmp29 * tmp22);
-            let tmp45 = tmp32 * c;
-            let tmp46 = c * tmp38;
-            let tmp47 = tmp28 * tmp18 * c;
-            let tmp48 = tmp3 * tmp3;
-            let tmp49 = tmp7 * tmp7;
-            let tmp50 = tmp4 * tmp4;
-            let tmp51 = 0.5f64
-                * (2f64 * tmp39 * tmp35 * b + 2f64 * tmp37 * tmp31 * a
-                    + 2f64 * tmp32 * c * tmp38)
+            let t_171700 = 0.5f64 * m;
+            let l_plus_p2 = l + p2;
+            let sin_psi2 = psi2.sin();
+            let cos_psi2 = psi2.cos();
+            let sin_psi3 = psi3.sin();
+            let t_f72d33 = -l_plus_p2 * sin_psi2 - cos_psi2 * p3 * sin_psi3;
+            let t_8f06e9 = 0.5f64 * t_f72d33 * m;
+            let cos_psi3 = psi3.cos();
+            let t_666988 = 0.5f64 * cos_psi3 * m * p3;
+            let t_e6e180 = -(0.5f64 * m * l_plus_p2);
+            let t_aa996f = p1 * sin_psi2 - cos_psi2 * cos_psi3 * p3;
+            let t_803acc = 0.5f64 * m * t_aa996f;
+            let t_0a6a29 = -(0.5f64 * m * p3 * sin_psi3);
+            let t_d3afeb = 0.5f64 * m * p1;
+            let t_ce7ba5 = cos_psi2 * cos_psi3 * l_plus_p2 + cos_psi2 * p1 * sin_psi3;
+            let t_74cd3a = 0.5f64 * t_ce7ba5 * m;
+            let t_f4e05e = l_plus_p2 * sin_psi3 - cos_psi3 * p1;
+            let t_974357 = 0.5f64 * t_f4e05e * m;
+            let cos_th2 = th2.cos();
+            let cos_th2_sq = cos_th2 * cos_th2;
+            let cos_th3 = th3.cos();
+            let cos_th3_sq = cos_th3 * cos_th3;
+            let sin_th3 = th3.sin();
+            let sin_th3_sq = sin_th3 * sin_th3;
+            let sin_th2 = th2.sin();
+            let t_159456 = 0.5f64
+                * (2f64 * cos_th2 * cos_th3 * a * sin_th3
+                    - 2f64 * cos_th2 * cos_th3 * b * sin_th3);
+            let c_sin_th2 = c * sin_th2;
+            let sin_th1 = th1.sin();
+            let cos_th1 = th1.cos();
+            let t_96481c = sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2;
+            let t_568c68 = cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2;
+            let t_de214e = t_96481c * sin_psi2 + cos_th2 * cos_th3 * cos_psi2 * cos_psi3
+                - t_568c68 * cos_psi2 * sin_psi3;
+            let t_073b5e = cos_th1 * cos_th2 * sin_psi2
+                + cos_th2 * cos_psi2 * sin_th1 * sin_psi3
+                + cos_psi2 * cos_psi3 * sin_th2;
+            let t_053a0a = cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1;
+            let t_238b80 = cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3;
+            let t_28ee64 = t_053a0a * sin_psi2 - t_238b80 * cos_psi2 * sin_psi3
+                - cos_th2 * cos_psi2 * cos_psi3 * sin_th3;
+            let t_bfba3d = 0.5f64
+                * (2f64 * t_de214e * cos_th2 * cos_th3 * a
+                    + 2f64 * t_073b5e * c * sin_th2
+                    - 2f64 * t_28ee64 * cos_th2 * b * sin_th3);
+            let t_0c4bda = t_568c68 * cos_psi3 + cos_th2 * cos_th3 * sin_psi3;
+            let t_e899a9 = sin_th2 * sin_psi3 - cos_th2 * cos_psi3 * sin_th1;
+            let t_c3d80d = t_238b80 * cos_psi3 - cos_th2 * sin_th3 * sin_psi3;
+            let t_fe6f04 = 0.5f64
+                * (2f64 * t_0c4bda * cos_th2 * cos_th3 * a
+                    + 2f64 * c * sin_th2 * t_e899a9
+                    - 2f64 * t_c3d80d * cos_th2 * b * sin_th3);
+            let t_1dacb2 = 0.5f64
+                * (2f64 * cos_th1 * cos_th2 * c * sin_th2
+                    + 2f64 * cos_th2 * cos_th3 * a * t_96481c
+                    - 2f64 * t_053a0a * cos_th2 * b * sin_th3);
+            let t_f21108 = 0.5f64
+                * (2f64 * t_28ee64 * cos_th3 * b + 2f64 * t_de214e * a * sin_th3);
+            let t_96a9c9 = 0.5f64
+                * (2f64 * t_c3d80d * cos_th3 * b + 2f64 * t_0c4bda * a * sin_th3);
+            let t_963cd4 = 0.5f64
+                * (2f64 * t_053a0a * cos_th3 * b + 2f64 * a * t_96481c * sin_th3);
+            let t_e6a01f = t_073b5e * c;
+            let t_c36b8b = c * t_e899a9;
+            let cos_th1_cos_th2_c = cos_th1 * cos_th2 * c;
+            let cos_psi2_sq = cos_psi2 * cos_psi2;
+            let cos_psi3_sq = cos_psi3 * cos_psi3;
+            let sin_psi3_sq = sin_psi3 * sin_psi3;
+            let t_a5c979 = 0.5f64
+                * (2f64 * t_c3d80d * t_28ee64 * b + 2f64 * t_0c4bda * t_de214e * a
+                    + 2f64 * t_073b5e * c * t_e899a9)
                 + 0.25f64
-                    * (2f64 * tmp16 * tmp14 + 2f64 * tmp5 * tmp7 * p3
-                        - 2f64 * tmp10 * p3 * tmp4) * m
+                    * (2f64 * t_f4e05e * t_ce7ba5 + 2f64 * t_f72d33 * cos_psi3 * p3
+                        - 2f64 * t_aa996f * p3 * sin_psi3) * m
                 + 0.5f64
-                    * (2f64 * tmp3 * tmp7 * a * tmp4 - 2f64 * tmp3 * tmp7 * b * tmp4);
-            let tmp52 = 0.5f64
-                * (2f64 * tmp35 * tmp33 * b + 2f64 * tmp31 * a * tmp29
-                    + 2f64 * tmp28 * tmp32 * tmp18 * c)
-                + 0.25f64 * (2f64 * p1 * tmp10 - 2f64 * tmp5 * tmp1) * m + c * tmp2;
-            let tmp53 = p3 * p3;
-            let tmp54 = 0.25f64 * (-(2f64 * tmp7 * tmp1 * p3) - 2f64 * p1 * p3 * tmp4)
-                * m
+                    * (2f64 * cos_psi2 * cos_psi3 * a * sin_psi3
+                        - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3);
+            let t_991f62 = 0.5f64
+                * (2f64 * t_28ee64 * t_053a0a * b + 2f64 * t_de214e * a * t_96481c
+                    + 2f64 * cos_th1 * t_073b5e * cos_th2 * c)
+                + 0.25f64 * (2f64 * p1 * t_aa996f - 2f64 * t_f72d33 * l_plus_p2) * m
+                + c * sin_psi2;
+            let p3_sq = p3 * p3;
+            let t_f9c86f = 0.25f64
+                * (-(2f64 * cos_psi3 * l_plus_p2 * p3) - 2f64 * p1 * p3 * sin_psi3) * m
                 + 0.5f64
-                    * (2f64 * tmp39 * tmp33 * b + 2f64 * tmp37 * a * tmp29
-                        + 2f64 * tmp28 * tmp18 * c * tmp38);
+                    * (2f64 * t_c3d80d * t_053a0a * b + 2f64 * t_0c4bda * a * t_96481c
+                        + 2f64 * cos_th1 * cos_th2 * c * t_e899a9);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
                 9,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp0;
-            mass_matrix[(0, 6)] = tmp6;
-            mass_matrix[(0, 7)] = tmp8;
-            mass_matrix[(0, 8)] = tmp9;
-            mass_matrix[(1, 1)] = tmp0;
-            mass_matrix[(1, 6)] = tmp11;
-            mass_matrix[(1, 7)] = tmp12;
-            mass_matrix[(1, 8)] = tmp13;
-            mass_matrix[(2, 2)] = tmp0;
-            mass_matrix[(2, 6)] = tmp15;
-            mass_matrix[(2, 7)] = tmp17;
+            mass_matrix[(0, 0)] = t_171700;
+            mass_matrix[(0, 6)] = t_8f06e9;
+            mass_matrix[(0, 7)] = t_666988;
+            mass_matrix[(0, 8)] = t_e6e180;
+            mass_matrix[(1, 1)] = t_171700;
+            mass_matrix[(1, 6)] = t_803acc;
+            mass_matrix[(1, 7)] = t_0a6a29;
+            mass_matrix[(1, 8)] = t_d3afeb;
+            mass_matrix[(2, 2)] = t_171700;
+            mass_matrix[(2, 6)] = t_74cd3a;
+            mass_matrix[(2, 7)] = t_974357;
             mass_matrix[(3, 3)] = 0.5f64
-                * (2f64 * tmp19 * tmp21 * a + 2f64 * tmp19 * b * tmp23
-                    + 2f64 * c * (tmp24 * tmp24));
-            mass_matrix[(3, 4)] = tmp25;
-            mass_matrix[(3, 5)] = tmp26;
-            mass_matrix[(3, 6)] = tmp36;
-            mass_matrix[(3, 7)] = tmp40;
-            mass_matrix[(3, 8)] = tmp41;
-            mass_matrix[(4, 3)] = tmp25;
-            mass_matrix[(4, 4)] = 0.5f64 * (2f64 * tmp21 * b + 2f64 * a * tmp23);
-            mass_matrix[(4, 6)] = tmp42;
-            mass_matrix[(4, 7)] = tmp43;
-            mass_matrix[(4, 8)] = tmp44;
-            mass_matrix[(5, 3)] = tmp26;
+                * (2f64 * cos_th2_sq * cos_th3_sq * a
+                    + 2f64 * cos_th2_sq * b * sin_th3_sq
+                    + 2f64 * c * (sin_th2 * sin_th2));
+            mass_matrix[(3, 4)] = t_159456;
+            mass_matrix[(3, 5)] = c_sin_th2;
+            mass_matrix[(3, 6)] = t_bfba3d;
+            mass_matrix[(3, 7)] = t_fe6f04;
+            mass_matrix[(3, 8)] = t_1dacb2;
+            mass_matrix[(4, 3)] = t_159456;
+            mass_matrix[(4, 4)] = 0.5f64
+                * (2f64 * cos_th3_sq * b + 2f64 * a * sin_th3_sq);
+            mass_matrix[(4, 6)] = t_f21108;
+            mass_matrix[(4, 7)] = t_96a9c9;
+            mass_matrix[(4, 8)] = t_963cd4;
+            mass_matrix[(5, 3)] = c_sin_th2;
             mass_matrix[(5, 5)] = c;
-            mass_matrix[(5, 6)] = tmp45;
-            mass_matrix[(5, 7)] = tmp46;
-            mass_matrix[(5, 8)] = tmp47;
-            mass_matrix[(6, 0)] = tmp6;
-            mass_matrix[(6, 1)] = tmp11;
-            mass_matrix[(6, 2)] = tmp15;
-            mass_matrix[(6, 3)] = tmp36;
-            mass_matrix[(6, 4)] = tmp42;
-            mass_matrix[(6, 5)] = tmp45;
+            mass_matrix[(5, 6)] = t_e6a01f;
+            mass_matrix[(5, 7)] = t_c36b8b;
+            mass_matrix[(5, 8)] = cos_th1_cos_th2_c;
+            mass_matrix[(6, 0)] = t_8f06e9;
+            mass_matrix[(6, 1)] = t_803acc;
+            mass_matrix[(6, 2)] = t_74cd3a;
+            mass_matrix[(6, 3)] = t_bfba3d;
+            mass_matrix[(6, 4)] = t_f21108;
+            mass_matrix[(6, 5)] = t_e6a01f;
             mass_matrix[(6, 6)] = 0.5f64
-                * (2f64 * (tmp35 * tmp35) * b + 2f64 * (tmp31 * tmp31) * a
-                    + 2f64 * (tmp32 * tmp32) * c)
+                * (2f64 * (t_28ee64 * t_28ee64) * b + 2f64 * (t_de214e * t_de214e) * a
+                    + 2f64 * (t_073b5e * t_073b5e) * c)
                 + 0.25f64
-                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp14 * tmp14)
-                        + 2f64 * (tmp10 * tmp10)) * m
+                    * (2f64 * (t_f72d33 * t_f72d33) + 2f64 * (t_ce7ba5 * t_ce7ba5)
+                        + 2f64 * (t_aa996f * t_aa996f)) * m
                 + 0.5f64
-                    * (2f64 * tmp48 * tmp49 * a + 2f64 * tmp48 * b * tmp50
-                        + 2f64 * c * (tmp2 * tmp2));
-            mass_matrix[(6, 7)] = tmp51;
-            mass_matrix[(6, 8)] = tmp52;
-            mass_matrix[(7, 0)] = tmp8;
-            mass_matrix[(7, 1)] = tmp12;
-            mass_matrix[(7, 2)] = tmp17;
-            mass_matrix[(7, 3)] = tmp40;
-            mass_matrix[(7, 4)] = tmp43;
-            mass_matrix[(7, 5)] = tmp46;
-            mass_matrix[(7, 6)] = tmp51;
+                    * (2f64 * cos_psi2_sq * cos_psi3_sq * a
+                        + 2f64 * cos_psi2_sq * b * sin_psi3_sq
+                        + 2f64 * c * (sin_psi2 * sin_psi2));
+            mass_matrix[(6, 7)] = t_a5c979;
+            mass_matrix[(6, 8)] = t_991f62;
+            mass_matrix[(7, 0)] = t_666988;
+            mass_matrix[(7, 1)] = t_0a6a29;
+            mass_matrix[(7, 2)] = t_974357;
+            mass_matrix[(7, 3)] = t_fe6f04;
+            mass_matrix[(7, 4)] = t_96a9c9;
+            mass_matrix[(7, 5)] = t_c36b8b;
+            mass_matrix[(7, 6)] = t_a5c979;
             mass_matrix[(7, 7)] = 0.5f64
-                * (2f64 * (tmp39 * tmp39) * b + 2f64 * (tmp37 * tmp37) * a
-                    + 2f64 * (tmp38 * tmp38) * c)
+                * (2f64 * (t_c3d80d * t_c3d80d) * b + 2f64 * (t_0c4bda * t_0c4bda) * a
+                    + 2f64 * (t_e899a9 * t_e899a9) * c)
                 + 0.25f64
-                    * (2f64 * (tmp16 * tmp16) + 2f64 * tmp49 * tmp53
-                        + 2f64 * tmp53 * tmp50) * m
-                + 0.5f64 * (2f64 * tmp49 * b + 2f64 * a * tmp50);
-            mass_matrix[(7, 8)] = tmp54;
-            mass_matrix[(8, 0)] = tmp9;
-            mass_matrix[(8, 1)] = tmp13;
-            mass_matrix[(8, 3)] = tmp41;
-            mass_matrix[(8, 4)] = tmp44;
-            mass_matrix[(8, 5)] = tmp47;
-            mass_matrix[(8, 6)] = tmp52;
-            mass_matrix[(8, 7)] = tmp54;
+                    * (2f64 * (t_f4e05e * t_f4e05e) + 2f64 * cos_psi3_sq * p3_sq
+                        + 2f64 * p3_sq * sin_psi3_sq) * m
+                + 0.5f64 * (2f64 * cos_psi3_sq * b + 2f64 * a * sin_psi3_sq);
+            mass_matrix[(7, 8)] = t_f9c86f;
+            mass_matrix[(8, 0)] = t_e6e180;
+            mass_matrix[(8, 1)] = t_d3afeb;
+            mass_matrix[(8, 3)] = t_1dacb2;
+            mass_matrix[(8, 4)] = t_963cd4;
+            mass_matrix[(8, 5)] = cos_th1_cos_th2_c;
+            mass_matrix[(8, 6)] = t_991f62;
+            mass_matrix[(8, 7)] = t_f9c86f;
             mass_matrix[(8, 8)] = 0.5f64
-                * (2f64 * (tmp33 * tmp33) * b + 2f64 * (tmp29 * tmp29) * a
-                    + 2f64 * (tmp28 * tmp28) * tmp19 * c)
-                + 0.25f64 * (2f64 * (tmp1 * tmp1) + 2f64 * (p1 * p1)) * m + c;
+                * (2f64 * (t_053a0a * t_053a0a) * b + 2f64 * (t_96481c * t_96481c) * a
+                    + 2f64 * (cos_th1 * cos_th1) * cos_th2_sq * c)
+                + 0.25f64 * (2f64 * (l_plus_p2 * l_plus_p2) + 2f64 * (p1 * p1)) * m + c;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -361,744 +376,867 @@ mod __lagrange_robe_kane_exact {
             let omega_orbit = u[0];
             let radius = u[1];
             let radius_rate = u[2];
-            let tmp0 = 0.5f64 * m;
-            let tmp1 = l + p2;
-            let tmp2 = psi2.sin();
-            let tmp3 = psi2.cos();
-            let tmp4 = psi3.sin();
-            let tmp5 = -tmp1 * tmp2 - tmp3 * p3 * tmp4;
-            let tmp6 = 0.5f64 * tmp5 * m;
-            let tmp7 = psi3.cos();
-            let tmp8 = 0.5f64 * tmp7 * m * p3;
-            let tmp9 = -(0.5f64 * m * tmp1);
-            let tmp10 = p1 * tmp2 - tmp3 * tmp7 * p3;
-            let tmp11 = 0.5f64 * m * tmp10;
-            let tmp12 = -(0.5f64 * m * p3 * tmp4);
-            let tmp13 = 0.5f64 * m * p1;
-            let tmp14 = tmp3 * tmp7 * tmp1 + tmp3 * p1 * tmp4;
-            let tmp15 = 0.5f64 * tmp14 * m;
-            let tmp16 = tmp1 * tmp4 - tmp7 * p1;
-            let tmp17 = 0.5f64 * tmp16 * m;
-            let tmp18 = th2.cos();
-            let tmp19 = tmp18 * tmp18;
-            let tmp20 = th3.cos();
-            let tmp21 = tmp20 * tmp20;
-            let tmp22 = th3.sin();
-            let tmp23 = tmp22 * tmp22;
-            let tmp24 = th2.sin();
-            let tmp25 = 0.5f64
-                * (2f64 * tmp18 * tmp20 * a * tmp22 - 2f64 * tmp18 * tmp20 * b * tmp22);
-            let tmp26 = c * tmp24;
-            let tmp27 = th1.sin();
-            let tmp28 = th1.cos();
-            let tmp29 = tmp27 * tmp22 - tmp28 * tmp20 * tmp24;
-            let tmp30 = tmp28 * tmp22 + tmp20 * tmp27 * tmp24;
-            let tmp31 = tmp29 * tmp2 + tmp18 * tmp20 * tmp3 * tmp7 - tmp30 * tmp3 * tmp4;
-            let tmp32 = tmp28 * tmp18 * tmp2 + tmp18 * tmp3 * tmp27 * tmp4
-                + tmp3 * tmp7 * tmp24;
-            let tmp33 = tmp28 * tmp24 * tmp22 + tmp20 * tmp27;
-            let tmp34 = tmp28 * tmp20 - tmp27 * tmp24 * tmp22;
-            let tmp35 = tmp33 * tmp2 - tmp34 * tmp3 * tmp4 - tmp18 * tmp3 * tmp7 * tmp22;
-            let tmp36 = 0.5f64
-                * (2f64 * tmp31 * tmp18 * tmp20 * a + 2f64 * tmp32 * c * tmp24
-                    - 2f64 * tmp35 * tmp18 * b * tmp22);
-            let tmp37 = tmp30 * tmp7 + tmp18 * tmp20 * tmp4;
-            let tmp38 = tmp24 * tmp4 - tmp18 * tmp7 * tmp27;
-            let tmp39 = tmp34 * tmp7 - tmp18 * tmp22 * tmp4;
-            let tmp40 = 0.5f64
-                * (2f64 * tmp37 * tmp18 * tmp20 * a + 2f64 * c * tmp24 * tmp38
-                    - 2f64 * tmp39 * tmp18 * b * tmp22);
-            let tmp41 = 0.5f64
-                * (2f64 * tmp28 * tmp18 * c * tmp24 + 2f64 * tmp18 * tmp20 * a * tmp29
-                    - 2f64 * tmp33 * tmp18 * b * tmp22);
-            let tmp42 = 0.5f64 * (2f64 * tmp35 * tmp20 * b + 2f64 * tmp31 * a * tmp22);
-            let tmp43 = 0.5f64 * (2f64 * tmp39 * tmp20 * b + 2f64 * tmp37 * a * tmp22);
-            let tmp44 = 0.5f64 * (2f64 * tmp33 * tmp20 * b + 2f64 * a * tmp29 * tmp22);
-            let tmp45 = tmp32 * c;
-            let tmp46 = c * tmp38;
-            let tmp47 = tmp28 * tmp18 * c;
-            let tmp48 = tmp35 * tmp35;
-            let tmp49 = tmp31 * tmp31;
-            let tmp50 = tmp32 * tmp32;
-            let tmp51 = tmp3 * tmp3;
-            let tmp52 = tmp7 * tmp7;
-            let tmp53 = tmp4 * tmp4;
-            let tmp54 = tmp2 * tmp2;
-            let tmp55 = 0.5f64
-                * (2f64 * tmp39 * tmp35 * b + 2f64 * tmp37 * tmp31 * a
-                    + 2f64 * tmp32 * c * tmp38)
+            let t_171700 = 0.5f64 * m;
+            let l_plus_p2 = l + p2;
+            let sin_psi2 = psi2.sin();
+            let cos_psi2 = psi2.cos();
+            let sin_psi3 = psi3.sin();
+            let t_f72d33 = -l_plus_p2 * sin_psi2 - cos_psi2 * p3 * sin_psi3;
+            let t_8f06e9 = 0.5f64 * t_f72d33 * m;
+            let cos_psi3 = psi3.cos();
+            let t_666988 = 0.5f64 * cos_psi3 * m * p3;
+            let t_e6e180 = -(0.5f64 * m * l_plus_p2);
+            let t_aa996f = p1 * sin_psi2 - cos_psi2 * cos_psi3 * p3;
+            let t_803acc = 0.5f64 * m * t_aa996f;
+            let t_0a6a29 = -(0.5f64 * m * p3 * sin_psi3);
+            let t_d3afeb = 0.5f64 * m * p1;
+            let t_ce7ba5 = cos_psi2 * cos_psi3 * l_plus_p2 + cos_psi2 * p1 * sin_psi3;
+            let t_74cd3a = 0.5f64 * t_ce7ba5 * m;
+            let t_f4e05e = l_plus_p2 * sin_psi3 - cos_psi3 * p1;
+            let t_974357 = 0.5f64 * t_f4e05e * m;
+            let cos_th2 = th2.cos();
+            let cos_th2_sq = cos_th2 * cos_th2;
+            let cos_th3 = th3.cos();
+            let cos_th3_sq = cos_th3 * cos_th3;
+            let sin_th3 = th3.sin();
+            let sin_th3_sq = sin_th3 * sin_th3;
+            let sin_th2 = th2.sin();
+            let t_159456 = 0.5f64
+                * (2f64 * cos_th2 * cos_th3 * a * sin_th3
+                    - 2f64 * cos_th2 * cos_th3 * b * sin_th3);
+            let c_sin_th2 = c * sin_th2;
+            let sin_th1 = th1.sin();
+            let cos_th1 = th1.cos();
+            let t_96481c = sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2;
+            let t_568c68 = cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2;
+            let t_de214e = t_96481c * sin_psi2 + cos_th2 * cos_th3 * cos_psi2 * cos_psi3
+                - t_568c68 * cos_psi2 * sin_psi3;
+            let t_073b5e = cos_th1 * cos_th2 * sin_psi2
+                + cos_th2 * cos_psi2 * sin_th1 * sin_psi3
+                + cos_psi2 * cos_psi3 * sin_th2;
+            let t_053a0a = cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1;
+            let t_238b80 = cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3;
+            let t_28ee64 = t_053a0a * sin_psi2 - t_238b80 * cos_psi2 * sin_psi3
+                - cos_th2 * cos_psi2 * cos_psi3 * sin_th3;
+            let t_bfba3d = 0.5f64
+                * (2f64 * t_de214e * cos_th2 * cos_th3 * a
+                    + 2f64 * t_073b5e * c * sin_th2
+                    - 2f64 * t_28ee64 * cos_th2 * b * sin_th3);
+            let t_0c4bda = t_568c68 * cos_psi3 + cos_th2 * cos_th3 * sin_psi3;
+            let t_e899a9 = sin_th2 * sin_psi3 - cos_th2 * cos_psi3 * sin_th1;
+            let t_c3d80d = t_238b80 * cos_psi3 - cos_th2 * sin_th3 * sin_psi3;
+            let t_fe6f04 = 0.5f64
+                * (2f64 * t_0c4bda * cos_th2 * cos_th3 * a
+                    + 2f64 * c * sin_th2 * t_e899a9
+                    - 2f64 * t_c3d80d * cos_th2 * b * sin_th3);
+            let t_1dacb2 = 0.5f64
+                * (2f64 * cos_th1 * cos_th2 * c * sin_th2
+                    + 2f64 * cos_th2 * cos_th3 * a * t_96481c
+                    - 2f64 * t_053a0a * cos_th2 * b * sin_th3);
+            let t_f21108 = 0.5f64
+                * (2f64 * t_28ee64 * cos_th3 * b + 2f64 * t_de214e * a * sin_th3);
+            let t_96a9c9 = 0.5f64
+                * (2f64 * t_c3d80d * cos_th3 * b + 2f64 * t_0c4bda * a * sin_th3);
+            let t_963cd4 = 0.5f64
+                * (2f64 * t_053a0a * cos_th3 * b + 2f64 * a * t_96481c * sin_th3);
+            let t_e6a01f = t_073b5e * c;
+            let t_c36b8b = c * t_e899a9;
+            let cos_th1_cos_th2_c = cos_th1 * cos_th2 * c;
+            let t_5f4a14 = t_28ee64 * t_28ee64;
+            let t_9bffc9 = t_de214e * t_de214e;
+            let t_351a89 = t_073b5e * t_073b5e;
+            let cos_psi2_sq = cos_psi2 * cos_psi2;
+            let cos_psi3_sq = cos_psi3 * cos_psi3;
+            let sin_psi3_sq = sin_psi3 * sin_psi3;
+            let sin_psi2_sq = sin_psi2 * sin_psi2;
+            let t_a5c979 = 0.5f64
+                * (2f64 * t_c3d80d * t_28ee64 * b + 2f64 * t_0c4bda * t_de214e * a
+                    + 2f64 * t_073b5e * c * t_e899a9)
                 + 0.25f64
-                    * (2f64 * tmp16 * tmp14 + 2f64 * tmp5 * tmp7 * p3
-                        - 2f64 * tmp10 * p3 * tmp4) * m
+                    * (2f64 * t_f4e05e * t_ce7ba5 + 2f64 * t_f72d33 * cos_psi3 * p3
+                        - 2f64 * t_aa996f * p3 * sin_psi3) * m
                 + 0.5f64
-                    * (2f64 * tmp3 * tmp7 * a * tmp4 - 2f64 * tmp3 * tmp7 * b * tmp4);
-            let tmp56 = 0.5f64
-                * (2f64 * tmp35 * tmp33 * b + 2f64 * tmp31 * a * tmp29
-                    + 2f64 * tmp28 * tmp32 * tmp18 * c)
-                + 0.25f64 * (2f64 * p1 * tmp10 - 2f64 * tmp5 * tmp1) * m + c * tmp2;
-            let tmp57 = p3 * p3;
-            let tmp58 = 0.25f64 * (-(2f64 * tmp7 * tmp1 * p3) - 2f64 * p1 * p3 * tmp4)
-                * m
+                    * (2f64 * cos_psi2 * cos_psi3 * a * sin_psi3
+                        - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3);
+            let t_991f62 = 0.5f64
+                * (2f64 * t_28ee64 * t_053a0a * b + 2f64 * t_de214e * a * t_96481c
+                    + 2f64 * cos_th1 * t_073b5e * cos_th2 * c)
+                + 0.25f64 * (2f64 * p1 * t_aa996f - 2f64 * t_f72d33 * l_plus_p2) * m
+                + c * sin_psi2;
+            let p3_sq = p3 * p3;
+            let t_f9c86f = 0.25f64
+                * (-(2f64 * cos_psi3 * l_plus_p2 * p3) - 2f64 * p1 * p3 * sin_psi3) * m
                 + 0.5f64
-                    * (2f64 * tmp39 * tmp33 * b + 2f64 * tmp37 * a * tmp29
-                        + 2f64 * tmp28 * tmp18 * c * tmp38);
-            let tmp59 = psi1.cos();
-            let tmp60 = psi1.sin();
-            let tmp61 = tmp59 * tmp2 * tmp4 + tmp7 * tmp60;
-            let tmp62 = tmp61 * p3 - tmp59 * tmp3 * tmp1;
-            let tmp63 = 1f64 / radius;
-            let tmp64 = tmp59 * tmp3 * omega_orbit + psi1_dot * tmp2 + psi3_dot;
-            let tmp65 = tmp60 * tmp4 - tmp59 * tmp7 * tmp2;
-            let tmp66 = tmp65 * omega_orbit + tmp3 * tmp7 * psi1_dot + psi2_dot * tmp4;
-            let tmp67 = tmp64 * p1 + p2_dot - tmp66 * p3;
-            let tmp68 = tmp61 * omega_orbit + tmp7 * psi2_dot - tmp3 * psi1_dot * tmp4;
-            let tmp69 = tmp66 * tmp1 + p3_dot - tmp68 * p1;
-            let tmp70 = 0.5f64 * tmp31 * tmp18 * tmp20 / radius
-                + 0.5f64 * tmp32 * tmp24 / radius
-                - 0.5f64 * tmp35 * tmp18 * tmp22 / radius;
-            let tmp71 = 1f64 / radius.powi(3);
-            let tmp72 = a + b + c;
-            let tmp73 = tmp48 * b + tmp49 * a + tmp50 * c;
-            let tmp74 = tmp51 * tmp52 * a + tmp51 * b * tmp53 + c * tmp54;
-            let tmp75 = 1f64 / radius.powi(4);
-            let tmp76 = 0.5f64 * tmp3 * tmp1 * tmp4 / radius
-                - 0.5f64 * tmp3 * tmp7 * p1 / radius - 0.5f64 * p3 * tmp2 / radius;
-            let tmp77 = 1f64 / (radius * radius);
-            let tmp78 = 0.5f64 * tmp34 * tmp1 + 0.5f64 * tmp33 * p3
-                - 0.5f64 * tmp18 * p1 * tmp22;
-            let tmp79 = 0.5f64 * tmp30 * tmp1 + 0.5f64 * tmp18 * tmp20 * p1
-                + 0.5f64 * p3 * tmp29;
-            let tmp80 = 0.5f64 * tmp28 * tmp18 * p3 + 0.5f64 * p1 * tmp24
-                - 0.5f64 * tmp18 * tmp1 * tmp27;
-            let tmp81 = tmp78 * tmp35 / radius + tmp79 * tmp31 / radius
-                + tmp80 * tmp32 / radius;
-            let tmp82 = tmp59 * tmp3 * tmp4 * omega_orbit + psi1_dot * tmp2 * tmp4;
-            let tmp83 = tmp3 * psi1_dot - tmp59 * tmp2 * omega_orbit;
-            let tmp84 = tmp82 * p3 - tmp83 * tmp1;
-            let tmp85 = tmp59 * tmp7 - tmp60 * tmp2 * tmp4;
-            let tmp86 = tmp85 * p3 * omega_orbit + tmp3 * tmp1 * tmp60 * omega_orbit;
-            let tmp87 = (tmp59 * tmp7 * tmp2 - tmp60 * tmp4) * omega_orbit
-                - tmp3 * tmp7 * psi1_dot - psi2_dot * tmp4;
-            let tmp88 = tmp68 * p3 + p1_dot - tmp64 * tmp1;
-            let tmp89 = tmp59 * tmp3 * p1 - p3 * tmp65;
-            let tmp90 = 0.5f64 * tmp35 * tmp34 / radius + 0.5f64 * tmp31 * tmp30 / radius
-                - 0.5f64 * tmp32 * tmp18 * tmp27 / radius;
-            let tmp91 = -tmp59 * tmp3 * tmp7 * omega_orbit - tmp7 * psi1_dot * tmp2;
-            let tmp92 = tmp83 * p1 - tmp91 * p3;
-            let tmp93 = tmp59 * tmp4 + tmp7 * tmp60 * tmp2;
-            let tmp94 = -tmp93 * p3 * omega_orbit - tmp3 * p1 * tmp60 * omega_orbit;
-            let tmp95 = tmp1 * tmp65 - tmp61 * p1;
-            let tmp96 = tmp68 * tmp1 - tmp87 * p1;
-            let tmp97 = tmp91 * tmp1 - tmp82 * p1;
-            let tmp98 = 0.5f64 * tmp35 * tmp33 / radius + 0.5f64 * tmp31 * tmp29 / radius
-                + 0.5f64 * tmp28 * tmp32 * tmp18 / radius;
-            let tmp99 = tmp93 * tmp1 * omega_orbit - tmp85 * p1 * omega_orbit;
-            let tmp100 = -tmp28 * tmp24 * tmp22 - tmp20 * tmp27;
-            let tmp101 = tmp68 * tmp100 + tmp34 * tmp64;
-            let tmp102 = tmp68 * tmp34 + tmp33 * tmp64 + tmp20 * th2_dot
-                - tmp66 * tmp18 * tmp22 - tmp18 * th1_dot * tmp22;
-            let tmp103 = tmp28 * tmp20 * tmp24 - tmp27 * tmp22;
-            let tmp104 = tmp68 * tmp103 + tmp30 * tmp64;
-            let tmp105 = tmp68 * tmp30 + tmp66 * tmp18 * tmp20 + tmp64 * tmp29
-                + tmp18 * tmp20 * th1_dot + th2_dot * tmp22;
-            let tmp106 = tmp66 * tmp24 + tmp28 * tmp18 * tmp64 + th1_dot * tmp24
-                + th3_dot - tmp68 * tmp18 * tmp27;
-            let tmp107 = -tmp68 * tmp28 * tmp18 - tmp18 * tmp64 * tmp27;
-            let tmp108 = tmp30 * tmp61 + tmp18 * tmp20 * tmp65 + tmp59 * tmp3 * tmp29;
-            let tmp109 = tmp28 * tmp18 * tmp59 * tmp3 + tmp24 * tmp65
-                - tmp18 * tmp61 * tmp27;
-            let tmp110 = tmp34 * tmp61 + tmp33 * tmp59 * tmp3 - tmp18 * tmp22 * tmp65;
-            let tmp111 = 0.5f64 * tmp100 * tmp1 + 0.5f64 * tmp34 * p3;
-            let tmp112 = tmp34 * tmp2 - tmp100 * tmp3 * tmp4;
-            let tmp113 = 0.5f64 * tmp103 * tmp1 + 0.5f64 * tmp30 * p3;
-            let tmp114 = tmp30 * tmp2 - tmp103 * tmp3 * tmp4;
-            let tmp115 = -(0.5f64 * tmp28 * tmp18 * tmp1) - 0.5f64 * tmp18 * p3 * tmp27;
-            let tmp116 = tmp28 * tmp18 * tmp3 * tmp4 - tmp18 * tmp27 * tmp2;
-            let tmp117 = tmp111 * tmp35 / radius + tmp78 * tmp112 / radius
-                + tmp113 * tmp31 / radius + tmp79 * tmp114 / radius
-                + tmp115 * tmp32 / radius + tmp116 * tmp80 / radius;
-            let tmp118 = -(5f64 * tmp81) + 1f64;
-            let tmp119 = tmp87 * tmp30 + tmp68 * tmp18 * tmp20;
-            let tmp120 = tmp68 * tmp24 - tmp87 * tmp18 * tmp27;
-            let tmp121 = tmp87 * tmp34 - tmp68 * tmp18 * tmp22;
-            let tmp122 = -tmp28 * tmp22 - tmp20 * tmp27 * tmp24;
-            let tmp123 = tmp68 * tmp122 + tmp103 * tmp64 - tmp66 * tmp18 * tmp20
-                - tmp18 * tmp20 * th1_dot - th2_dot * tmp22;
-            let tmp124 = tmp68 * tmp18 * tmp20 * tmp27 - tmp66 * tmp20 * tmp24
-                - tmp28 * tmp18 * tmp20 * tmp64 - tmp20 * th1_dot * tmp24;
-            let tmp125 = tmp68 * tmp27 * tmp24 + tmp66 * tmp18 + tmp18 * th1_dot
-                - tmp28 * tmp64 * tmp24;
-            let tmp126 = tmp66 * tmp24 * tmp22 + tmp28 * tmp18 * tmp64 * tmp22
-                + th1_dot * tmp24 * tmp22 - tmp68 * tmp18 * tmp27 * tmp22;
-            let tmp127 = tmp91 * tmp18 * tmp20 + tmp30 * tmp82 + tmp83 * tmp29;
-            let tmp128 = tmp91 * tmp24 + tmp28 * tmp18 * tmp83 - tmp18 * tmp82 * tmp27;
-            let tmp129 = tmp34 * tmp82 + tmp33 * tmp83 - tmp91 * tmp18 * tmp22;
-            let tmp130 = tmp30 * tmp85 * omega_orbit
-                + tmp18 * tmp20 * tmp93 * omega_orbit
-                - tmp3 * tmp29 * tmp60 * omega_orbit;
-            let tmp131 = tmp93 * tmp24 * omega_orbit
-                - tmp28 * tmp18 * tmp3 * tmp60 * omega_orbit
-                - tmp18 * tmp85 * tmp27 * omega_orbit;
-            let tmp132 = tmp34 * tmp85 * omega_orbit - tmp33 * tmp3 * tmp60 * omega_orbit
-                - tmp18 * tmp93 * tmp22 * omega_orbit;
-            let tmp133 = tmp28 * tmp18 * tmp22 * tmp2
-                + tmp18 * tmp3 * tmp27 * tmp22 * tmp4 + tmp3 * tmp7 * tmp24 * tmp22;
-            let tmp134 = 0.5f64 * tmp28 * tmp18 * p3 * tmp22
-                + 0.5f64 * p1 * tmp24 * tmp22 - 0.5f64 * tmp18 * tmp1 * tmp27 * tmp22;
-            let tmp135 = -tmp28 * tmp18 * tmp20 * tmp2
-                - tmp18 * tmp20 * tmp3 * tmp27 * tmp4 - tmp20 * tmp3 * tmp7 * tmp24;
-            let tmp136 = 0.5f64 * tmp1 * tmp27 * tmp24 + 0.5f64 * tmp18 * p1
-                - 0.5f64 * tmp28 * p3 * tmp24;
-            let tmp137 = 0.5f64 * tmp18 * tmp20 * tmp1 * tmp27
-                - 0.5f64 * tmp28 * tmp18 * tmp20 * p3 - 0.5f64 * tmp20 * p1 * tmp24;
-            let tmp138 = tmp18 * tmp3 * tmp7 - tmp28 * tmp24 * tmp2
-                - tmp3 * tmp27 * tmp24 * tmp4;
-            let tmp139 = tmp78 * tmp133 / radius + tmp35 * tmp134 / radius
-                + tmp79 * tmp135 / radius + tmp136 * tmp32 / radius
-                + tmp31 * tmp137 / radius + tmp80 * tmp138 / radius;
-            let tmp140 = 0.5f64 * tmp122 * tmp1 + 0.5f64 * tmp103 * p3
-                - 0.5f64 * tmp18 * tmp20 * p1;
-            let tmp141 = tmp103 * tmp2 - tmp122 * tmp3 * tmp4
-                - tmp18 * tmp20 * tmp3 * tmp7;
-            let tmp142 = tmp140 * tmp35 / radius + tmp78 * tmp141 / radius
-                + tmp78 * tmp31 / radius + tmp35 * tmp79 / radius;
-            let tmp143 = tmp18 * tmp3 * tmp22 * tmp4 - tmp34 * tmp3 * tmp7;
-            let tmp144 = -tmp30 * tmp3 * tmp7 - tmp18 * tmp20 * tmp3 * tmp4;
-            let tmp145 = tmp18 * tmp3 * tmp7 * tmp27 - tmp3 * tmp24 * tmp4;
-            let tmp146 = tmp34 * tmp2 * tmp4 + tmp33 * tmp3
-                + tmp18 * tmp7 * tmp22 * tmp2;
-            let tmp147 = tmp30 * tmp2 * tmp4 + tmp3 * tmp29
-                - tmp18 * tmp20 * tmp7 * tmp2;
-            let tmp148 = tmp28 * tmp18 * tmp3 - tmp18 * tmp27 * tmp2 * tmp4
-                - tmp7 * tmp24 * tmp2;
-            let tmp149 = tmp78 * tmp146 / radius + tmp79 * tmp147 / radius
-                + tmp148 * tmp80 / radius;
-            let tmp150 = -(5f64 * tmp76) + 1f64;
-            let tmp151 = 0.5f64 * tmp7 * p1 * tmp2 / radius
-                - 0.5f64 * tmp1 * tmp2 * tmp4 / radius - 0.5f64 * tmp3 * p3 / radius;
-            let tmp152 = tmp78 * tmp143 / radius + tmp79 * tmp144 / radius
-                + tmp80 * tmp145 / radius;
-            let tmp153 = 0.5f64 * tmp3 * tmp7 * tmp1 / radius
-                + 0.5f64 * tmp3 * p1 * tmp4 / radius;
+                    * (2f64 * t_c3d80d * t_053a0a * b + 2f64 * t_0c4bda * a * t_96481c
+                        + 2f64 * cos_th1 * cos_th2 * c * t_e899a9);
+            let cos_psi1 = psi1.cos();
+            let sin_psi1 = psi1.sin();
+            let t_2f1af2 = cos_psi1 * sin_psi2 * sin_psi3 + cos_psi3 * sin_psi1;
+            let t_efed28 = t_2f1af2 * p3 - cos_psi1 * cos_psi2 * l_plus_p2;
+            let inv_radius = 1f64 / radius;
+            let t_13b9fc = cos_psi1 * cos_psi2 * omega_orbit + psi1_dot * sin_psi2
+                + psi3_dot;
+            let t_80ad97 = sin_psi1 * sin_psi3 - cos_psi1 * cos_psi3 * sin_psi2;
+            let t_844f1d = t_80ad97 * omega_orbit + cos_psi2 * cos_psi3 * psi1_dot
+                + psi2_dot * sin_psi3;
+            let t_199982 = t_13b9fc * p1 + p2_dot - t_844f1d * p3;
+            let t_ef9ca9 = t_2f1af2 * omega_orbit + cos_psi3 * psi2_dot
+                - cos_psi2 * psi1_dot * sin_psi3;
+            let t_673958 = t_844f1d * l_plus_p2 + p3_dot - t_ef9ca9 * p1;
+            let t_17ec3d = 0.5f64 * t_de214e * cos_th2 * cos_th3 / radius
+                + 0.5f64 * t_073b5e * sin_th2 / radius
+                - 0.5f64 * t_28ee64 * cos_th2 * sin_th3 / radius;
+            let inv_radius_pow3 = 1f64 / radius.powi(3);
+            let a_plus_b_plus_c = a + b + c;
+            let t_e61000 = t_5f4a14 * b + t_9bffc9 * a + t_351a89 * c;
+            let t_52936c = cos_psi2_sq * cos_psi3_sq * a + cos_psi2_sq * b * sin_psi3_sq
+                + c * sin_psi2_sq;
+            let inv_radius_pow4 = 1f64 / radius.powi(4);
+            let t_b69177 = 0.5f64 * cos_psi2 * l_plus_p2 * sin_psi3 / radius
+                - 0.5f64 * cos_psi2 * cos_psi3 * p1 / radius
+                - 0.5f64 * p3 * sin_psi2 / radius;
+            let inv_radius_sq = 1f64 / (radius * radius);
+            let t_35b62a = 0.5f64 * t_238b80 * l_plus_p2 + 0.5f64 * t_053a0a * p3
+                - 0.5f64 * cos_th2 * p1 * sin_th3;
+            let t_b5f808 = 0.5f64 * t_568c68 * l_plus_p2
+                + 0.5f64 * cos_th2 * cos_th3 * p1 + 0.5f64 * p3 * t_96481c;
+            let t_663f15 = 0.5f64 * cos_th1 * cos_th2 * p3 + 0.5f64 * p1 * sin_th2
+                - 0.5f64 * cos_th2 * l_plus_p2 * sin_th1;
+            let t_59e0b5 = t_35b62a * t_28ee64 / radius + t_b5f808 * t_de214e / radius
+                + t_663f15 * t_073b5e / radius;
+            let t_9f7d4b = cos_psi1 * cos_psi2 * sin_psi3 * omega_orbit
+                + psi1_dot * sin_psi2 * sin_psi3;
+            let t_31b7aa = cos_psi2 * psi1_dot - cos_psi1 * sin_psi2 * omega_orbit;
+            let t_7187ab = t_9f7d4b * p3 - t_31b7aa * l_plus_p2;
+            let t_d6a0ba = cos_psi1 * cos_psi3 - sin_psi1 * sin_psi2 * sin_psi3;
+            let t_a19f52 = t_d6a0ba * p3 * omega_orbit
+                + cos_psi2 * l_plus_p2 * sin_psi1 * omega_orbit;
+            let t_173f30 = (cos_psi1 * cos_psi3 * sin_psi2 - sin_psi1 * sin_psi3)
+                * omega_orbit - cos_psi2 * cos_psi3 * psi1_dot - psi2_dot * sin_psi3;
+            let t_efd577 = t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2;
+            let t_972de1 = cos_psi1 * cos_psi2 * p1 - p3 * t_80ad97;
+            let t_98368e = 0.5f64 * t_28ee64 * t_238b80 / radius
+                + 0.5f64 * t_de214e * t_568c68 / radius
+                - 0.5f64 * t_073b5e * cos_th2 * sin_th1 / radius;
+            let t_4ed635 = -cos_psi1 * cos_psi2 * cos_psi3 * omega_orbit
+                - cos_psi3 * psi1_dot * sin_psi2;
+            let t_5d9cae = t_31b7aa * p1 - t_4ed635 * p3;
+            let t_3e9092 = cos_psi1 * sin_psi3 + cos_psi3 * sin_psi1 * sin_psi2;
+            let t_20ce10 = -t_3e9092 * p3 * omega_orbit
+                - cos_psi2 * p1 * sin_psi1 * omega_orbit;
+            let t_97c19b = l_plus_p2 * t_80ad97 - t_2f1af2 * p1;
+            let t_1cde9b = t_ef9ca9 * l_plus_p2 - t_173f30 * p1;
+            let t_4b1634 = t_4ed635 * l_plus_p2 - t_9f7d4b * p1;
+            let t_fab9f3 = 0.5f64 * t_28ee64 * t_053a0a / radius
+                + 0.5f64 * t_de214e * t_96481c / radius
+                + 0.5f64 * cos_th1 * t_073b5e * cos_th2 / radius;
+            let t_aaa98d = t_3e9092 * l_plus_p2 * omega_orbit
+                - t_d6a0ba * p1 * omega_orbit;
+            let t_dea003 = -cos_th1 * sin_th2 * sin_th3 - cos_th3 * sin_th1;
+            let t_89d69e = t_ef9ca9 * t_dea003 + t_238b80 * t_13b9fc;
+            let t_3185ef = t_ef9ca9 * t_238b80 + t_053a0a * t_13b9fc + cos_th3 * th2_dot
+                - t_844f1d * cos_th2 * sin_th3 - cos_th2 * th1_dot * sin_th3;
+            let t_7c1349 = cos_th1 * cos_th3 * sin_th2 - sin_th1 * sin_th3;
+            let t_38c9ff = t_ef9ca9 * t_7c1349 + t_568c68 * t_13b9fc;
+            let t_64e654 = t_ef9ca9 * t_568c68 + t_844f1d * cos_th2 * cos_th3
+                + t_13b9fc * t_96481c + cos_th2 * cos_th3 * th1_dot + th2_dot * sin_th3;
+            let t_ab9529 = t_844f1d * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
+                + th1_dot * sin_th2 + th3_dot - t_ef9ca9 * cos_th2 * sin_th1;
+            let t_aa11e4 = -t_ef9ca9 * cos_th1 * cos_th2 - cos_th2 * t_13b9fc * sin_th1;
+            let t_491038 = t_568c68 * t_2f1af2 + cos_th2 * cos_th3 * t_80ad97
+                + cos_psi1 * cos_psi2 * t_96481c;
+            let t_2cab8f = cos_th1 * cos_th2 * cos_psi1 * cos_psi2 + sin_th2 * t_80ad97
+                - cos_th2 * t_2f1af2 * sin_th1;
+            let t_7a927e = t_238b80 * t_2f1af2 + t_053a0a * cos_psi1 * cos_psi2
+                - cos_th2 * sin_th3 * t_80ad97;
+            let t_cb1bf7 = 0.5f64 * t_dea003 * l_plus_p2 + 0.5f64 * t_238b80 * p3;
+            let t_3353be = t_238b80 * sin_psi2 - t_dea003 * cos_psi2 * sin_psi3;
+            let t_8e39d5 = 0.5f64 * t_7c1349 * l_plus_p2 + 0.5f64 * t_568c68 * p3;
+            let t_21ecd6 = t_568c68 * sin_psi2 - t_7c1349 * cos_psi2 * sin_psi3;
+            let t_3c840a = -(0.5f64 * cos_th1 * cos_th2 * l_plus_p2)
+                - 0.5f64 * cos_th2 * p3 * sin_th1;
+            let t_f16290 = cos_th1 * cos_th2 * cos_psi2 * sin_psi3
+                - cos_th2 * sin_th1 * sin_psi2;
+            let t_e3d840 = t_cb1bf7 * t_28ee64 / radius + t_35b62a * t_3353be / radius
+                + t_8e39d5 * t_de214e / radius + t_b5f808 * t_21ecd6 / radius
+                + t_3c840a * t_073b5e / radius + t_f16290 * t_663f15 / radius;
+            let t_2e32c5 = -(5f64 * t_59e0b5) + 1f64;
+            let t_21d517 = t_173f30 * t_568c68 + t_ef9ca9 * cos_th2 * cos_th3;
+            let t_797f9f = t_ef9ca9 * sin_th2 - t_173f30 * cos_th2 * sin_th1;
+            let t_c755c5 = t_173f30 * t_238b80 - t_ef9ca9 * cos_th2 * sin_th3;
+            let t_6fc420 = -cos_th1 * sin_th3 - cos_th3 * sin_th1 * sin_th2;
+            let t_80110e = t_ef9ca9 * t_6fc420 + t_7c1349 * t_13b9fc
+                - t_844f1d * cos_th2 * cos_th3 - cos_th2 * cos_th3 * th1_dot
+                - th2_dot * sin_th3;
+            let t_295d37 = t_ef9ca9 * cos_th2 * cos_th3 * sin_th1
+                - t_844f1d * cos_th3 * sin_th2 - cos_th1 * cos_th2 * cos_th3 * t_13b9fc
+                - cos_th3 * th1_dot * sin_th2;
+            let t_e17440 = t_ef9ca9 * sin_th1 * sin_th2 + t_844f1d * cos_th2
+                + cos_th2 * th1_dot - cos_th1 * t_13b9fc * sin_th2;
+            let t_26b024 = t_844f1d * sin_th2 * sin_th3
+                + cos_th1 * cos_th2 * t_13b9fc * sin_th3 + th1_dot * sin_th2 * sin_th3
+                - t_ef9ca9 * cos_th2 * sin_th1 * sin_th3;
+            let t_1f374d = t_4ed635 * cos_th2 * cos_th3 + t_568c68 * t_9f7d4b
+                + t_31b7aa * t_96481c;
+            let t_e6c99b = t_4ed635 * sin_th2 + cos_th1 * cos_th2 * t_31b7aa
+                - cos_th2 * t_9f7d4b * sin_th1;
+            let t_c75246 = t_238b80 * t_9f7d4b + t_053a0a * t_31b7aa
+                - t_4ed635 * cos_th2 * sin_th3;
+            let t_71896a = t_568c68 * t_d6a0ba * omega_orbit
+                + cos_th2 * cos_th3 * t_3e9092 * omega_orbit
+                - cos_psi2 * t_96481c * sin_psi1 * omega_orbit;
+            let t_67831b = t_3e9092 * sin_th2 * omega_orbit
+                - cos_th1 * cos_th2 * cos_psi2 * sin_psi1 * omega_orbit
+                - cos_th2 * t_d6a0ba * sin_th1 * omega_orbit;
+            let t_a8b054 = t_238b80 * t_d6a0ba * omega_orbit
+                - t_053a0a * cos_psi2 * sin_psi1 * omega_orbit
+                - cos_th2 * t_3e9092 * sin_th3 * omega_orbit;
+            let t_2b34a2 = cos_th1 * cos_th2 * sin_th3 * sin_psi2
+                + cos_th2 * cos_psi2 * sin_th1 * sin_th3 * sin_psi3
+                + cos_psi2 * cos_psi3 * sin_th2 * sin_th3;
+            let t_86688d = 0.5f64 * cos_th1 * cos_th2 * p3 * sin_th3
+                + 0.5f64 * p1 * sin_th2 * sin_th3
+                - 0.5f64 * cos_th2 * l_plus_p2 * sin_th1 * sin_th3;
+            let t_8d334a = -cos_th1 * cos_th2 * cos_th3 * sin_psi2
+                - cos_th2 * cos_th3 * cos_psi2 * sin_th1 * sin_psi3
+                - cos_th3 * cos_psi2 * cos_psi3 * sin_th2;
+            let t_2ced47 = 0.5f64 * l_plus_p2 * sin_th1 * sin_th2 + 0.5f64 * cos_th2 * p1
+                - 0.5f64 * cos_th1 * p3 * sin_th2;
+            let t_6dcf94 = 0.5f64 * cos_th2 * cos_th3 * l_plus_p2 * sin_th1
+                - 0.5f64 * cos_th1 * cos_th2 * cos_th3 * p3
+                - 0.5f64 * cos_th3 * p1 * sin_th2;
+            let t_ad8d4b = cos_th2 * cos_psi2 * cos_psi3 - cos_th1 * sin_th2 * sin_psi2
+                - cos_psi2 * sin_th1 * sin_th2 * sin_psi3;
+            let t_84d3ae = t_35b62a * t_2b34a2 / radius + t_28ee64 * t_86688d / radius
+                + t_b5f808 * t_8d334a / radius + t_2ced47 * t_073b5e / radius
+                + t_de214e * t_6dcf94 / radius + t_663f15 * t_ad8d4b / radius;
+            let t_c26db6 = 0.5f64 * t_6fc420 * l_plus_p2 + 0.5f64 * t_7c1349 * p3
+                - 0.5f64 * cos_th2 * cos_th3 * p1;
+            let t_17f6b1 = t_7c1349 * sin_psi2 - t_6fc420 * cos_psi2 * sin_psi3
+                - cos_th2 * cos_th3 * cos_psi2 * cos_psi3;
+            let t_aaf1b3 = t_c26db6 * t_28ee64 / radius + t_35b62a * t_17f6b1 / radius
+                + t_35b62a * t_de214e / radius + t_28ee64 * t_b5f808 / radius;
+            let t_705eab = cos_th2 * cos_psi2 * sin_th3 * sin_psi3
+                - t_238b80 * cos_psi2 * cos_psi3;
+            let t_411c04 = -t_568c68 * cos_psi2 * cos_psi3
+                - cos_th2 * cos_th3 * cos_psi2 * sin_psi3;
+            let t_f04e96 = cos_th2 * cos_psi2 * cos_psi3 * sin_th1
+                - cos_psi2 * sin_th2 * sin_psi3;
+            let t_6113c8 = t_238b80 * sin_psi2 * sin_psi3 + t_053a0a * cos_psi2
+                + cos_th2 * cos_psi3 * sin_th3 * sin_psi2;
+            let t_ede6dd = t_568c68 * sin_psi2 * sin_psi3 + cos_psi2 * t_96481c
+                - cos_th2 * cos_th3 * cos_psi3 * sin_psi2;
+            let t_87b8b2 = cos_th1 * cos_th2 * cos_psi2
+                - cos_th2 * sin_th1 * sin_psi2 * sin_psi3
+                - cos_psi3 * sin_th2 * sin_psi2;
+            let t_d4da5b = t_35b62a * t_6113c8 / radius + t_b5f808 * t_ede6dd / radius
+                + t_87b8b2 * t_663f15 / radius;
+            let t_adb27d = -(5f64 * t_b69177) + 1f64;
+            let t_361913 = 0.5f64 * cos_psi3 * p1 * sin_psi2 / radius
+                - 0.5f64 * l_plus_p2 * sin_psi2 * sin_psi3 / radius
+                - 0.5f64 * cos_psi2 * p3 / radius;
+            let t_fb20a8 = t_35b62a * t_705eab / radius + t_b5f808 * t_411c04 / radius
+                + t_663f15 * t_f04e96 / radius;
+            let t_67608d = 0.5f64 * cos_psi2 * cos_psi3 * l_plus_p2 / radius
+                + 0.5f64 * cos_psi2 * p1 * sin_psi3 / radius;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
                 9,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp0;
-            mass_matrix[(0, 6)] = tmp6;
-            mass_matrix[(0, 7)] = tmp8;
-            mass_matrix[(0, 8)] = tmp9;
-            mass_matrix[(1, 1)] = tmp0;
-            mass_matrix[(1, 6)] = tmp11;
-            mass_matrix[(1, 7)] = tmp12;
-            mass_matrix[(1, 8)] = tmp13;
-            mass_matrix[(2, 2)] = tmp0;
-            mass_matrix[(2, 6)] = tmp15;
-            mass_matrix[(2, 7)] = tmp17;
+            mass_matrix[(0, 0)] = t_171700;
+            mass_matrix[(0, 6)] = t_8f06e9;
+            mass_matrix[(0, 7)] = t_666988;
+            mass_matrix[(0, 8)] = t_e6e180;
+            mass_matrix[(1, 1)] = t_171700;
+            mass_matrix[(1, 6)] = t_803acc;
+            mass_matrix[(1, 7)] = t_0a6a29;
+            mass_matrix[(1, 8)] = t_d3afeb;
+            mass_matrix[(2, 2)] = t_171700;
+            mass_matrix[(2, 6)] = t_74cd3a;
+            mass_matrix[(2, 7)] = t_974357;
             mass_matrix[(3, 3)] = 0.5f64
-                * (2f64 * tmp19 * tmp21 * a + 2f64 * tmp19 * b * tmp23
-                    + 2f64 * c * (tmp24 * tmp24));
-            mass_matrix[(3, 4)] = tmp25;
-            mass_matrix[(3, 5)] = tmp26;
-            mass_matrix[(3, 6)] = tmp36;
-            mass_matrix[(3, 7)] = tmp40;
-            mass_matrix[(3, 8)] = tmp41;
-            mass_matrix[(4, 3)] = tmp25;
-            mass_matrix[(4, 4)] = 0.5f64 * (2f64 * tmp21 * b + 2f64 * a * tmp23);
-            mass_matrix[(4, 6)] = tmp42;
-            mass_matrix[(4, 7)] = tmp43;
-            mass_matrix[(4, 8)] = tmp44;
-            mass_matrix[(5, 3)] = tmp26;
+                * (2f64 * cos_th2_sq * cos_th3_sq * a
+                    + 2f64 * cos_th2_sq * b * sin_th3_sq
+                    + 2f64 * c * (sin_th2 * sin_th2));
+            mass_matrix[(3, 4)] = t_159456;
+            mass_matrix[(3, 5)] = c_sin_th2;
+            mass_matrix[(3, 6)] = t_bfba3d;
+            mass_matrix[(3, 7)] = t_fe6f04;
+            mass_matrix[(3, 8)] = t_1dacb2;
+            mass_matrix[(4, 3)] = t_159456;
+            mass_matrix[(4, 4)] = 0.5f64
+                * (2f64 * cos_th3_sq * b + 2f64 * a * sin_th3_sq);
+            mass_matrix[(4, 6)] = t_f21108;
+            mass_matrix[(4, 7)] = t_96a9c9;
+            mass_matrix[(4, 8)] = t_963cd4;
+            mass_matrix[(5, 3)] = c_sin_th2;
             mass_matrix[(5, 5)] = c;
-            mass_matrix[(5, 6)] = tmp45;
-            mass_matrix[(5, 7)] = tmp46;
-            mass_matrix[(5, 8)] = tmp47;
-            mass_matrix[(6, 0)] = tmp6;
-            mass_matrix[(6, 1)] = tmp11;
-            mass_matrix[(6, 2)] = tmp15;
-            mass_matrix[(6, 3)] = tmp36;
-            mass_matrix[(6, 4)] = tmp42;
-            mass_matrix[(6, 5)] = tmp45;
+            mass_matrix[(5, 6)] = t_e6a01f;
+            mass_matrix[(5, 7)] = t_c36b8b;
+            mass_matrix[(5, 8)] = cos_th1_cos_th2_c;
+            mass_matrix[(6, 0)] = t_8f06e9;
+            mass_matrix[(6, 1)] = t_803acc;
+            mass_matrix[(6, 2)] = t_74cd3a;
+            mass_matrix[(6, 3)] = t_bfba3d;
+            mass_matrix[(6, 4)] = t_f21108;
+            mass_matrix[(6, 5)] = t_e6a01f;
             mass_matrix[(6, 6)] = 0.5f64
-                * (2f64 * tmp48 * b + 2f64 * tmp49 * a + 2f64 * tmp50 * c)
+                * (2f64 * t_5f4a14 * b + 2f64 * t_9bffc9 * a + 2f64 * t_351a89 * c)
                 + 0.25f64
-                    * (2f64 * (tmp5 * tmp5) + 2f64 * (tmp14 * tmp14)
-                        + 2f64 * (tmp10 * tmp10)) * m
+                    * (2f64 * (t_f72d33 * t_f72d33) + 2f64 * (t_ce7ba5 * t_ce7ba5)
+                        + 2f64 * (t_aa996f * t_aa996f)) * m
                 + 0.5f64
-                    * (2f64 * tmp51 * tmp52 * a + 2f64 * tmp51 * b * tmp53
-                        + 2f64 * c * tmp54);
-            mass_matrix[(6, 7)] = tmp55;
-            mass_matrix[(6, 8)] = tmp56;
-            mass_matrix[(7, 0)] = tmp8;
-            mass_matrix[(7, 1)] = tmp12;
-            mass_matrix[(7, 2)] = tmp17;
-            mass_matrix[(7, 3)] = tmp40;
-            mass_matrix[(7, 4)] = tmp43;
-            mass_matrix[(7, 5)] = tmp46;
-            mass_matrix[(7, 6)] = tmp55;
+                    * (2f64 * cos_psi2_sq * cos_psi3_sq * a
+                        + 2f64 * cos_psi2_sq * b * sin_psi3_sq + 2f64 * c * sin_psi2_sq);
+            mass_matrix[(6, 7)] = t_a5c979;
+            mass_matrix[(6, 8)] = t_991f62;
+            mass_matrix[(7, 0)] = t_666988;
+            mass_matrix[(7, 1)] = t_0a6a29;
+            mass_matrix[(7, 2)] = t_974357;
+            mass_matrix[(7, 3)] = t_fe6f04;
+            mass_matrix[(7, 4)] = t_96a9c9;
+            mass_matrix[(7, 5)] = t_c36b8b;
+            mass_matrix[(7, 6)] = t_a5c979;
             mass_matrix[(7, 7)] = 0.5f64
-                * (2f64 * (tmp39 * tmp39) * b + 2f64 * (tmp37 * tmp37) * a
-                    + 2f64 * (tmp38 * tmp38) * c)
+                * (2f64 * (t_c3d80d * t_c3d80d) * b + 2f64 * (t_0c4bda * t_0c4bda) * a
+                    + 2f64 * (t_e899a9 * t_e899a9) * c)
                 + 0.25f64
-                    * (2f64 * (tmp16 * tmp16) + 2f64 * tmp52 * tmp57
-                        + 2f64 * tmp57 * tmp53) * m
-                + 0.5f64 * (2f64 * tmp52 * b + 2f64 * a * tmp53);
-            mass_matrix[(7, 8)] = tmp58;
-            mass_matrix[(8, 0)] = tmp9;
-            mass_matrix[(8, 1)] = tmp13;
-            mass_matrix[(8, 3)] = tmp41;
-            mass_matrix[(8, 4)] = tmp44;
-            mass_matrix[(8, 5)] = tmp47;
-            mass_matrix[(8, 6)] = tmp56;
-            mass_matrix[(8, 7)] = tmp58;
+                    * (2f64 * (t_f4e05e * t_f4e05e) + 2f64 * cos_psi3_sq * p3_sq
+                        + 2f64 * p3_sq * sin_psi3_sq) * m
+                + 0.5f64 * (2f64 * cos_psi3_sq * b + 2f64 * a * sin_psi3_sq);
+            mass_matrix[(7, 8)] = t_f9c86f;
+            mass_matrix[(8, 0)] = t_e6e180;
+            mass_matrix[(8, 1)] = t_d3afeb;
+            mass_matrix[(8, 3)] = t_1dacb2;
+            mass_matrix[(8, 4)] = t_963cd4;
+            mass_matrix[(8, 5)] = cos_th1_cos_th2_c;
+            mass_matrix[(8, 6)] = t_991f62;
+            mass_matrix[(8, 7)] = t_f9c86f;
             mass_matrix[(8, 8)] = 0.5f64
-                * (2f64 * (tmp33 * tmp33) * b + 2f64 * (tmp29 * tmp29) * a
-                    + 2f64 * (tmp28 * tmp28) * tmp19 * c)
-                + 0.25f64 * (2f64 * (tmp1 * tmp1) + 2f64 * (p1 * p1)) * m + c;
+                * (2f64 * (t_053a0a * t_053a0a) * b + 2f64 * (t_96481c * t_96481c) * a
+                    + 2f64 * (cos_th1 * cos_th1) * cos_th2_sq * c)
+                + 0.25f64 * (2f64 * (l_plus_p2 * l_plus_p2) + 2f64 * (p1 * p1)) * m + c;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 9,
             >>::zeros();
-            forcing[0] = tmp62 * m * omega_orbit * radius_rate / radius
-                + 0.25f64 * (2f64 * tmp67 * tmp64 - 2f64 * tmp69 * tmp68) * m
-                + 0.5f64 * tmp64 * m * p2_dot
+            forcing[0] = t_efed28 * m * omega_orbit * radius_rate / radius
+                + 0.25f64 * (2f64 * t_199982 * t_13b9fc - 2f64 * t_673958 * t_ef9ca9) * m
+                + 0.5f64 * t_13b9fc * m * p2_dot
                 - (0.5f64
                     * (2f64 * s15 * th2 + 2f64 * s16 * th3 + 2f64 * s11 * p1
                         + 2f64 * s12 * p2 + 2f64 * s13 * p3 + 2f64 * s14 * th1)
-                    + 1.5f64 * tmp70 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64 * t_17ec3d * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
                         * (2f64
-                            * (0.5f64 * tmp31 * tmp18 * tmp20 * a / radius
-                                + 0.5f64 * tmp32 * c * tmp24 / radius
-                                - 0.5f64 * tmp35 * tmp18 * b * tmp22 / radius)
-                            - 5f64 * tmp73 * tmp70) * gm / radius.powi(3)
+                            * (0.5f64 * t_de214e * cos_th2 * cos_th3 * a / radius
+                                + 0.5f64 * t_073b5e * c * sin_th2 / radius
+                                - 0.5f64 * t_28ee64 * cos_th2 * b * sin_th3 / radius)
+                            - 5f64 * t_e61000 * t_17ec3d) * gm / radius.powi(3)
                     + 1.5f64
-                        * (2.5f64 * tmp3 * tmp74 * tmp7 / radius
-                            - tmp3 * tmp7 * a / radius) * gm / radius.powi(3)
-                    - 0.75f64 * tmp3 * tmp7 * tmp72 * gm / radius.powi(4)
+                        * (2.5f64 * cos_psi2 * t_52936c * cos_psi3 / radius
+                            - cos_psi2 * cos_psi3 * a / radius) * gm / radius.powi(3)
+                    - 0.75f64 * cos_psi2 * cos_psi3 * a_plus_b_plus_c * gm
+                        / radius.powi(4)
                     - (0.5f64
-                        * (-(3f64 * tmp3 * tmp76 * tmp7 / radius)
+                        * (-(3f64 * cos_psi2 * t_b69177 * cos_psi3 / radius)
                             - 0.5f64 * p1 / (radius * radius))
-                        + 0.5f64 * tmp3 * tmp7 / radius) * m * gm / radius
+                        + 0.5f64 * cos_psi2 * cos_psi3 / radius) * m * gm / radius
                     - (0.5f64
-                        * (6f64 * tmp81 * tmp70
-                            - (tmp79 * tmp18 * tmp20 / (radius * radius)
-                                + tmp80 * tmp24 / (radius * radius)
-                                - tmp78 * tmp18 * tmp22 / (radius * radius))) - tmp70) * m
-                        * gm / radius) - 0.5f64 * tmp84 * m * psi2_dot
-                - 0.5f64 * tmp86 * m * psi1_dot - 0.5f64 * tmp87 * m * p3 * psi3_dot
-                - 0.5f64 * tmp68 * m * p3_dot;
-            forcing[1] = 0.5f64 * tmp68 * m * p3 * psi3_dot + 0.5f64 * tmp66 * m * p3_dot
-                + 0.25f64 * (2f64 * tmp69 * tmp66 - 2f64 * tmp88 * tmp64) * m
-                + tmp89 * m * omega_orbit * radius_rate / radius
+                        * (6f64 * t_59e0b5 * t_17ec3d
+                            - (t_b5f808 * cos_th2 * cos_th3 / (radius * radius)
+                                + t_663f15 * sin_th2 / (radius * radius)
+                                - t_35b62a * cos_th2 * sin_th3 / (radius * radius)))
+                        - t_17ec3d) * m * gm / radius) - 0.5f64 * t_7187ab * m * psi2_dot
+                - 0.5f64 * t_a19f52 * m * psi1_dot
+                - 0.5f64 * t_173f30 * m * p3 * psi3_dot - 0.5f64 * t_ef9ca9 * m * p3_dot;
+            forcing[1] = 0.5f64 * t_ef9ca9 * m * p3 * psi3_dot
+                + 0.5f64 * t_844f1d * m * p3_dot
+                + 0.25f64 * (2f64 * t_673958 * t_844f1d - 2f64 * t_efd577 * t_13b9fc) * m
+                + t_972de1 * m * omega_orbit * radius_rate / radius
                 - (0.5f64
                     * (2f64 * s22 * p2 + 2f64 * s23 * p3 + 2f64 * s24 * th1
                         + 2f64 * s25 * th2 + 2f64 * s26 * th3 + 2f64 * s12 * p1)
-                    + 1.5f64 * tmp90 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64 * t_98368e * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
                         * (2f64
-                            * (0.5f64 * tmp35 * tmp34 * b / radius
-                                + 0.5f64 * tmp31 * tmp30 * a / radius
-                                - 0.5f64 * tmp32 * tmp18 * c * tmp27 / radius)
-                            - 5f64 * tmp90 * tmp73) * gm / radius.powi(3)
+                            * (0.5f64 * t_28ee64 * t_238b80 * b / radius
+                                + 0.5f64 * t_de214e * t_568c68 * a / radius
+                                - 0.5f64 * t_073b5e * cos_th2 * c * sin_th1 / radius)
+                            - 5f64 * t_98368e * t_e61000) * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp3 * b * tmp4 / radius
-                            - 2.5f64 * tmp3 * tmp74 * tmp4 / radius) * gm
+                        * (cos_psi2 * b * sin_psi3 / radius
+                            - 2.5f64 * cos_psi2 * t_52936c * sin_psi3 / radius) * gm
                         / radius.powi(3)
-                    + 0.75f64 * tmp3 * tmp72 * gm * tmp4 / radius.powi(4)
+                    + 0.75f64 * cos_psi2 * a_plus_b_plus_c * gm * sin_psi3
+                        / radius.powi(4)
                     - (0.5f64
-                        * (3f64 * tmp3 * tmp76 * tmp4 / radius
-                            - 0.5f64 * tmp1 / (radius * radius))
-                        - 0.5f64 * tmp3 * tmp4 / radius) * m * gm / radius
+                        * (3f64 * cos_psi2 * t_b69177 * sin_psi3 / radius
+                            - 0.5f64 * l_plus_p2 / (radius * radius))
+                        - 0.5f64 * cos_psi2 * sin_psi3 / radius) * m * gm / radius
                     - (0.5f64
-                        * (6f64 * tmp81 * tmp90
-                            - (tmp78 * tmp34 / (radius * radius)
-                                + tmp79 * tmp30 / (radius * radius)
-                                - tmp80 * tmp18 * tmp27 / (radius * radius))) - tmp90) * m
-                        * gm / radius) - 0.5f64 * tmp92 * m * psi2_dot
-                - 0.5f64 * tmp94 * m * psi1_dot - 0.5f64 * tmp64 * m * p1_dot;
-            forcing[2] = 0.5f64 * tmp68 * m * p1_dot
-                + tmp95 * m * omega_orbit * radius_rate / radius
-                + 0.25f64 * (2f64 * tmp88 * tmp68 - 2f64 * tmp67 * tmp66) * m
-                - 0.5f64 * tmp96 * m * psi3_dot - 0.5f64 * tmp97 * m * psi2_dot
+                        * (6f64 * t_59e0b5 * t_98368e
+                            - (t_35b62a * t_238b80 / (radius * radius)
+                                + t_b5f808 * t_568c68 / (radius * radius)
+                                - t_663f15 * cos_th2 * sin_th1 / (radius * radius)))
+                        - t_98368e) * m * gm / radius) - 0.5f64 * t_5d9cae * m * psi2_dot
+                - 0.5f64 * t_20ce10 * m * psi1_dot - 0.5f64 * t_13b9fc * m * p1_dot;
+            forcing[2] = 0.5f64 * t_ef9ca9 * m * p1_dot
+                + t_97c19b * m * omega_orbit * radius_rate / radius
+                + 0.25f64 * (2f64 * t_efd577 * t_ef9ca9 - 2f64 * t_199982 * t_844f1d) * m
+                - 0.5f64 * t_1cde9b * m * psi3_dot - 0.5f64 * t_4b1634 * m * psi2_dot
                 - (0.5f64
                     * (2f64 * s23 * p2 + 2f64 * s33 * p3 + 2f64 * s34 * th1
                         + 2f64 * s35 * th2 + 2f64 * s36 * th3 + 2f64 * s13 * p1)
-                    + 1.5f64 * tmp98 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64 * t_fab9f3 * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
                         * (2f64
-                            * (0.5f64 * tmp35 * tmp33 * b / radius
-                                + 0.5f64 * tmp31 * a * tmp29 / radius
-                                + 0.5f64 * tmp28 * tmp32 * tmp18 * c / radius)
-                            - 5f64 * tmp98 * tmp73) * gm / radius.powi(3)
-                    + 1.5f64 * (2.5f64 * tmp74 * tmp2 / radius - c * tmp2 / radius) * gm
-                        / radius.powi(3) - 0.75f64 * tmp72 * gm * tmp2 / radius.powi(4)
+                            * (0.5f64 * t_28ee64 * t_053a0a * b / radius
+                                + 0.5f64 * t_de214e * a * t_96481c / radius
+                                + 0.5f64 * cos_th1 * t_073b5e * cos_th2 * c / radius)
+                            - 5f64 * t_fab9f3 * t_e61000) * gm / radius.powi(3)
+                    + 1.5f64
+                        * (2.5f64 * t_52936c * sin_psi2 / radius - c * sin_psi2 / radius)
+                        * gm / radius.powi(3)
+                    - 0.75f64 * a_plus_b_plus_c * gm * sin_psi2 / radius.powi(4)
                     - (0.5f64
-                        * (-(3f64 * tmp76 * tmp2 / radius)
-                            - 0.5f64 * p3 / (radius * radius)) + 0.5f64 * tmp2 / radius)
-                        * m * gm / radius
+                        * (-(3f64 * t_b69177 * sin_psi2 / radius)
+                            - 0.5f64 * p3 / (radius * radius))
+                        + 0.5f64 * sin_psi2 / radius) * m * gm / radius
                     - (0.5f64
-                        * (6f64 * tmp81 * tmp98
-                            - (tmp78 * tmp33 / (radius * radius)
-                                + tmp79 * tmp29 / (radius * radius)
-                                + tmp28 * tmp80 * tmp18 / (radius * radius))) - tmp98) * m
-                        * gm / radius) - 0.5f64 * tmp99 * m * psi1_dot
-                - 0.5f64 * tmp66 * m * p2_dot;
+                        * (6f64 * t_59e0b5 * t_fab9f3
+                            - (t_35b62a * t_053a0a / (radius * radius)
+                                + t_b5f808 * t_96481c / (radius * radius)
+                                + cos_th1 * t_663f15 * cos_th2 / (radius * radius)))
+                        - t_fab9f3) * m * gm / radius) - 0.5f64 * t_aaa98d * m * psi1_dot
+                - 0.5f64 * t_844f1d * m * p2_dot;
             forcing[3] = 0.5f64
-                * (2f64 * tmp101 * tmp102 * b + 2f64 * tmp104 * tmp105 * a
-                    + 2f64 * tmp106 * tmp107 * c)
-                + (2f64 * tmp108 * tmp18 * tmp20 * a + 2f64 * tmp109 * c * tmp24
-                    - 2f64 * tmp110 * tmp18 * b * tmp22) * omega_orbit * radius_rate
-                    / radius
+                * (2f64 * t_89d69e * t_3185ef * b + 2f64 * t_38c9ff * t_64e654 * a
+                    + 2f64 * t_ab9529 * t_aa11e4 * c)
+                + (2f64 * t_491038 * cos_th2 * cos_th3 * a
+                    + 2f64 * t_2cab8f * c * sin_th2
+                    - 2f64 * t_7a927e * cos_th2 * b * sin_th3) * omega_orbit
+                    * radius_rate / radius
                 - (0.5f64
                     * (2f64 * s24 * p2 + 2f64 * s34 * p3 + 2f64 * s44 * th1
                         + 2f64 * s45 * th2 + 2f64 * s46 * th3 + 2f64 * s14 * p1)
-                    + 1.5f64 * tmp117 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64 * t_e3d840 * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp118
-                            * (2f64 * tmp112 * tmp35 * b + 2f64 * tmp114 * tmp31 * a
-                                + 2f64 * tmp116 * tmp32 * c)
+                        * (t_2e32c5
+                            * (2f64 * t_3353be * t_28ee64 * b
+                                + 2f64 * t_21ecd6 * t_de214e * a
+                                + 2f64 * t_f16290 * t_073b5e * c)
                             + 2f64
-                                * (tmp111 * tmp35 * b / radius + tmp78 * tmp112 * b / radius
-                                    + tmp113 * tmp31 * a / radius + tmp79 * tmp114 * a / radius
-                                    + tmp115 * tmp32 * c / radius + tmp116 * tmp80 * c / radius)
-                            - 5f64 * tmp117 * tmp73) * gm / radius.powi(3)
+                                * (t_cb1bf7 * t_28ee64 * b / radius
+                                    + t_35b62a * t_3353be * b / radius
+                                    + t_8e39d5 * t_de214e * a / radius
+                                    + t_b5f808 * t_21ecd6 * a / radius
+                                    + t_3c840a * t_073b5e * c / radius
+                                    + t_f16290 * t_663f15 * c / radius)
+                            - 5f64 * t_e3d840 * t_e61000) * gm / radius.powi(3)
                     - (0.5f64
-                        * (6f64 * tmp117 * tmp81
-                            - (2f64 * tmp111 * tmp78 / (radius * radius)
-                                + 2f64 * tmp113 * tmp79 / (radius * radius)
-                                + 2f64 * tmp115 * tmp80 / (radius * radius))) - tmp117) * m
-                        * gm / radius)
+                        * (6f64 * t_e3d840 * t_59e0b5
+                            - (2f64 * t_cb1bf7 * t_35b62a / (radius * radius)
+                                + 2f64 * t_8e39d5 * t_b5f808 / (radius * radius)
+                                + 2f64 * t_3c840a * t_663f15 / (radius * radius)))
+                        - t_e3d840) * m * gm / radius)
                 - 0.5f64
-                    * (2f64 * tmp119 * tmp18 * tmp20 * a + 2f64 * tmp120 * c * tmp24
-                        - 2f64 * tmp121 * tmp18 * b * tmp22) * psi3_dot
+                    * (2f64 * t_21d517 * cos_th2 * cos_th3 * a
+                        + 2f64 * t_797f9f * c * sin_th2
+                        - 2f64 * t_c755c5 * cos_th2 * b * sin_th3) * psi3_dot
                 - 0.5f64
-                    * (2f64 * tmp102 * tmp18 * tmp20 * a
-                        - 2f64 * tmp123 * tmp18 * b * tmp22
-                        - 2f64 * tmp102 * tmp18 * tmp20 * b
-                        - 2f64 * tmp105 * tmp18 * a * tmp22) * th3_dot
+                    * (2f64 * t_3185ef * cos_th2 * cos_th3 * a
+                        - 2f64 * t_80110e * cos_th2 * b * sin_th3
+                        - 2f64 * t_3185ef * cos_th2 * cos_th3 * b
+                        - 2f64 * t_64e654 * cos_th2 * a * sin_th3) * th3_dot
                 - 0.5f64
-                    * (2f64 * tmp102 * b * tmp24 * tmp22
-                        + 2f64 * tmp124 * tmp18 * tmp20 * a + 2f64 * tmp125 * c * tmp24
-                        + 2f64 * tmp106 * tmp18 * c - 2f64 * tmp105 * tmp20 * a * tmp24
-                        - 2f64 * tmp126 * tmp18 * b * tmp22) * th2_dot
+                    * (2f64 * t_3185ef * b * sin_th2 * sin_th3
+                        + 2f64 * t_295d37 * cos_th2 * cos_th3 * a
+                        + 2f64 * t_e17440 * c * sin_th2 + 2f64 * t_ab9529 * cos_th2 * c
+                        - 2f64 * t_64e654 * cos_th3 * a * sin_th2
+                        - 2f64 * t_26b024 * cos_th2 * b * sin_th3) * th2_dot
                 - 0.5f64
-                    * (2f64 * tmp104 * tmp18 * tmp20 * a + 2f64 * tmp107 * c * tmp24
-                        - 2f64 * tmp101 * tmp18 * b * tmp22) * th1_dot
+                    * (2f64 * t_38c9ff * cos_th2 * cos_th3 * a
+                        + 2f64 * t_aa11e4 * c * sin_th2
+                        - 2f64 * t_89d69e * cos_th2 * b * sin_th3) * th1_dot
                 - 0.5f64
-                    * (2f64 * tmp127 * tmp18 * tmp20 * a + 2f64 * tmp128 * c * tmp24
-                        - 2f64 * tmp129 * tmp18 * b * tmp22) * psi2_dot
+                    * (2f64 * t_1f374d * cos_th2 * cos_th3 * a
+                        + 2f64 * t_e6c99b * c * sin_th2
+                        - 2f64 * t_c75246 * cos_th2 * b * sin_th3) * psi2_dot
                 - 0.5f64
-                    * (2f64 * tmp130 * tmp18 * tmp20 * a + 2f64 * tmp131 * c * tmp24
-                        - 2f64 * tmp132 * tmp18 * b * tmp22) * psi1_dot;
+                    * (2f64 * t_71896a * cos_th2 * cos_th3 * a
+                        + 2f64 * t_67831b * c * sin_th2
+                        - 2f64 * t_a8b054 * cos_th2 * b * sin_th3) * psi1_dot;
             forcing[4] = 0.5f64
-                * (2f64 * tmp102 * tmp126 * b + 2f64 * tmp105 * tmp124 * a
-                    + 2f64 * tmp125 * tmp106 * c)
-                + (2f64 * tmp110 * tmp20 * b + 2f64 * tmp108 * a * tmp22) * omega_orbit
-                    * radius_rate / radius
+                * (2f64 * t_3185ef * t_26b024 * b + 2f64 * t_64e654 * t_295d37 * a
+                    + 2f64 * t_e17440 * t_ab9529 * c)
+                + (2f64 * t_7a927e * cos_th3 * b + 2f64 * t_491038 * a * sin_th3)
+                    * omega_orbit * radius_rate / radius
                 - (0.5f64
                     * (2f64 * s15 * p1 + 2f64 * s25 * p2 + 2f64 * s35 * p3
                         + 2f64 * s45 * th1 + 2f64 * s55 * th2 + 2f64 * s56 * th3)
-                    + 1.5f64 * tmp139 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64 * t_84d3ae * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp118
-                            * (2f64 * tmp35 * tmp133 * b + 2f64 * tmp31 * tmp135 * a
-                                + 2f64 * tmp32 * tmp138 * c)
+                        * (t_2e32c5
+                            * (2f64 * t_28ee64 * t_2b34a2 * b
+                                + 2f64 * t_de214e * t_8d334a * a
+                                + 2f64 * t_073b5e * t_ad8d4b * c)
                             + 2f64
-                                * (tmp78 * tmp133 * b / radius + tmp35 * tmp134 * b / radius
-                                    + tmp79 * tmp135 * a / radius + tmp136 * tmp32 * c / radius
-                                    + tmp31 * tmp137 * a / radius + tmp80 * tmp138 * c / radius)
-                            - 5f64 * tmp139 * tmp73) * gm / radius.powi(3)
+                                * (t_35b62a * t_2b34a2 * b / radius
+                                    + t_28ee64 * t_86688d * b / radius
+                                    + t_b5f808 * t_8d334a * a / radius
+                                    + t_2ced47 * t_073b5e * c / radius
+                                    + t_de214e * t_6dcf94 * a / radius
+                                    + t_663f15 * t_ad8d4b * c / radius)
+                            - 5f64 * t_84d3ae * t_e61000) * gm / radius.powi(3)
                     - (0.5f64
-                        * (6f64 * tmp81 * tmp139
-                            - (2f64 * tmp78 * tmp134 / (radius * radius)
-                                + 2f64 * tmp79 * tmp137 / (radius * radius)
-                                + 2f64 * tmp136 * tmp80 / (radius * radius))) - tmp139) * m
-                        * gm / radius)
-                - 0.5f64 * (2f64 * tmp121 * tmp20 * b + 2f64 * tmp119 * a * tmp22)
+                        * (6f64 * t_59e0b5 * t_84d3ae
+                            - (2f64 * t_35b62a * t_86688d / (radius * radius)
+                                + 2f64 * t_b5f808 * t_6dcf94 / (radius * radius)
+                                + 2f64 * t_2ced47 * t_663f15 / (radius * radius)))
+                        - t_84d3ae) * m * gm / radius)
+                - 0.5f64
+                    * (2f64 * t_c755c5 * cos_th3 * b + 2f64 * t_21d517 * a * sin_th3)
                     * psi3_dot
-                - 0.5f64 * (2f64 * tmp101 * tmp20 * b + 2f64 * tmp104 * a * tmp22)
+                - 0.5f64
+                    * (2f64 * t_89d69e * cos_th3 * b + 2f64 * t_38c9ff * a * sin_th3)
                     * th1_dot
                 - 0.5f64
-                    * (2f64 * tmp123 * tmp20 * b + 2f64 * tmp102 * a * tmp22
-                        + 2f64 * tmp105 * tmp20 * a - 2f64 * tmp102 * b * tmp22)
+                    * (2f64 * t_80110e * cos_th3 * b + 2f64 * t_3185ef * a * sin_th3
+                        + 2f64 * t_64e654 * cos_th3 * a - 2f64 * t_3185ef * b * sin_th3)
                     * th3_dot
-                - 0.5f64 * (2f64 * tmp124 * a * tmp22 + 2f64 * tmp126 * tmp20 * b)
+                - 0.5f64
+                    * (2f64 * t_295d37 * a * sin_th3 + 2f64 * t_26b024 * cos_th3 * b)
                     * th2_dot
-                - 0.5f64 * (2f64 * tmp127 * a * tmp22 + 2f64 * tmp129 * tmp20 * b)
+                - 0.5f64
+                    * (2f64 * t_1f374d * a * sin_th3 + 2f64 * t_c75246 * cos_th3 * b)
                     * psi2_dot
-                - 0.5f64 * (2f64 * tmp132 * tmp20 * b + 2f64 * tmp130 * a * tmp22)
+                - 0.5f64
+                    * (2f64 * t_a8b054 * cos_th3 * b + 2f64 * t_71896a * a * sin_th3)
                     * psi1_dot;
             forcing[5] = 0.5f64
-                * (2f64 * tmp123 * tmp102 * b + 2f64 * tmp102 * tmp105 * a)
-                + 2f64 * tmp109 * c * omega_orbit * radius_rate / radius
-                - tmp125 * c * th2_dot - tmp120 * c * psi3_dot - tmp128 * c * psi2_dot
+                * (2f64 * t_80110e * t_3185ef * b + 2f64 * t_3185ef * t_64e654 * a)
+                + 2f64 * t_2cab8f * c * omega_orbit * radius_rate / radius
+                - t_e17440 * c * th2_dot - t_797f9f * c * psi3_dot
+                - t_e6c99b * c * psi2_dot
                 - (0.5f64
                     * (2f64 * s16 * p1 + 2f64 * s26 * p2 + 2f64 * s36 * p3
                         + 2f64 * s46 * th1 + 2f64 * s56 * th2 + 2f64 * s66 * th3)
-                    + 1.5f64 * tmp142 * tmp72 * gm / radius.powi(3)
+                    + 1.5f64 * t_aaf1b3 * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp118
-                            * (2f64 * tmp141 * tmp35 * b + 2f64 * tmp35 * tmp31 * a)
+                        * (t_2e32c5
+                            * (2f64 * t_17f6b1 * t_28ee64 * b
+                                + 2f64 * t_28ee64 * t_de214e * a)
                             + 2f64
-                                * (tmp140 * tmp35 * b / radius + tmp78 * tmp141 * b / radius
-                                    + tmp78 * tmp31 * a / radius + tmp35 * tmp79 * a / radius)
-                            - 5f64 * tmp142 * tmp73) * gm / radius.powi(3)
+                                * (t_c26db6 * t_28ee64 * b / radius
+                                    + t_35b62a * t_17f6b1 * b / radius
+                                    + t_35b62a * t_de214e * a / radius
+                                    + t_28ee64 * t_b5f808 * a / radius)
+                            - 5f64 * t_aaf1b3 * t_e61000) * gm / radius.powi(3)
                     - (0.5f64
-                        * (6f64 * tmp142 * tmp81
-                            - (2f64 * tmp140 * tmp78 / (radius * radius)
-                                + 2f64 * tmp78 * tmp79 / (radius * radius))) - tmp142) * m
-                        * gm / radius) - tmp131 * c * psi1_dot - tmp107 * c * th1_dot;
+                        * (6f64 * t_aaf1b3 * t_59e0b5
+                            - (2f64 * t_c26db6 * t_35b62a / (radius * radius)
+                                + 2f64 * t_35b62a * t_b5f808 / (radius * radius)))
+                        - t_aaf1b3) * m * gm / radius) - t_67831b * c * psi1_dot
+                - t_aa11e4 * c * th1_dot;
             forcing[6] = 0.5f64
-                * (2f64 * tmp102 * tmp132 * b + 2f64 * tmp105 * tmp130 * a
-                    + 2f64 * tmp106 * tmp131 * c)
+                * (2f64 * t_3185ef * t_a8b054 * b + 2f64 * t_64e654 * t_71896a * a
+                    + 2f64 * t_ab9529 * t_67831b * c)
                 + 0.25f64
-                    * (2f64 * tmp88 * tmp86 + 2f64 * tmp69 * tmp99
-                        + 2f64 * tmp67 * tmp94) * m
+                    * (2f64 * t_efd577 * t_a19f52 + 2f64 * t_673958 * t_aaa98d
+                        + 2f64 * t_199982 * t_20ce10) * m
                 + 0.5f64
-                    * (2f64 * tmp68 * tmp85 * b * omega_orbit
-                        + 2f64 * tmp66 * tmp93 * a * omega_orbit
-                        - 2f64 * tmp64 * tmp3 * c * tmp60 * omega_orbit)
+                    * (2f64 * t_ef9ca9 * t_d6a0ba * b * omega_orbit
+                        + 2f64 * t_844f1d * t_3e9092 * a * omega_orbit
+                        - 2f64 * t_13b9fc * cos_psi2 * c * sin_psi1 * omega_orbit)
                 + 2f64
                     * (0.5f64
-                        * (2f64 * tmp110 * tmp35 * b + 2f64 * tmp108 * tmp31 * a
-                            + 2f64 * tmp109 * tmp32 * c)
+                        * (2f64 * t_7a927e * t_28ee64 * b
+                            + 2f64 * t_491038 * t_de214e * a
+                            + 2f64 * t_2cab8f * t_073b5e * c)
                         + 0.25f64
-                            * (2f64 * tmp62 * tmp5 + 2f64 * tmp95 * tmp14
-                                + 2f64 * tmp89 * tmp10) * m
+                            * (2f64 * t_efed28 * t_f72d33 + 2f64 * t_97c19b * t_ce7ba5
+                                + 2f64 * t_972de1 * t_aa996f) * m
                         + 0.5f64
-                            * (2f64 * tmp59 * tmp3 * c * tmp2
-                                + 2f64 * tmp3 * tmp7 * a * tmp65
-                                - 2f64 * tmp61 * tmp3 * b * tmp4)) * omega_orbit
+                            * (2f64 * cos_psi1 * cos_psi2 * c * sin_psi2
+                                + 2f64 * cos_psi2 * cos_psi3 * a * t_80ad97
+                                - 2f64 * t_2f1af2 * cos_psi2 * b * sin_psi3)) * omega_orbit
                     * radius_rate / radius
                 - (0.5f64
-                    * (2f64 * tmp121 * tmp35 * b + 2f64 * tmp119 * tmp31 * a
-                        + 2f64 * tmp102 * tmp143 * b + 2f64 * tmp105 * tmp144 * a
-                        + 2f64 * tmp120 * tmp32 * c + 2f64 * tmp106 * tmp145 * c)
+                    * (2f64 * t_c755c5 * t_28ee64 * b + 2f64 * t_21d517 * t_de214e * a
+                        + 2f64 * t_3185ef * t_705eab * b + 2f64 * t_64e654 * t_411c04 * a
+                        + 2f64 * t_797f9f * t_073b5e * c
+                        + 2f64 * t_ab9529 * t_f04e96 * c)
                     + 0.25f64
-                        * (2f64 * tmp96 * tmp14
-                            + 2f64 * tmp69 * (tmp3 * tmp7 * p1 - tmp3 * tmp1 * tmp4)
-                            + 2f64 * tmp67 * tmp3 * p3 * tmp4 + 2f64 * tmp87 * tmp5 * p3
-                            - 2f64 * tmp88 * tmp3 * tmp7 * p3
-                            - 2f64 * tmp68 * tmp10 * p3) * m
+                        * (2f64 * t_1cde9b * t_ce7ba5
+                            + 2f64 * t_673958
+                                * (cos_psi2 * cos_psi3 * p1
+                                    - cos_psi2 * l_plus_p2 * sin_psi3)
+                            + 2f64 * t_199982 * cos_psi2 * p3 * sin_psi3
+                            + 2f64 * t_173f30 * t_f72d33 * p3
+                            - 2f64 * t_efd577 * cos_psi2 * cos_psi3 * p3
+                            - 2f64 * t_ef9ca9 * t_aa996f * p3) * m
                     + 0.5f64
-                        * (2f64 * tmp68 * tmp3 * tmp7 * a
-                            - 2f64 * tmp87 * tmp3 * b * tmp4
-                            - 2f64 * tmp68 * tmp3 * tmp7 * b
-                            - 2f64 * tmp66 * tmp3 * a * tmp4)) * psi3_dot
+                        * (2f64 * t_ef9ca9 * cos_psi2 * cos_psi3 * a
+                            - 2f64 * t_173f30 * cos_psi2 * b * sin_psi3
+                            - 2f64 * t_ef9ca9 * cos_psi2 * cos_psi3 * b
+                            - 2f64 * t_844f1d * cos_psi2 * a * sin_psi3)) * psi3_dot
                 - (0.5f64
-                    * (2f64 * tmp102 * tmp146 * b + 2f64 * tmp105 * tmp147 * a
-                        + 2f64 * tmp106 * tmp148 * c + 2f64 * tmp127 * tmp31 * a
-                        + 2f64 * tmp128 * tmp32 * c + 2f64 * tmp129 * tmp35 * b)
+                    * (2f64 * t_3185ef * t_6113c8 * b + 2f64 * t_64e654 * t_ede6dd * a
+                        + 2f64 * t_ab9529 * t_87b8b2 * c + 2f64 * t_1f374d * t_de214e * a
+                        + 2f64 * t_e6c99b * t_073b5e * c
+                        + 2f64 * t_c75246 * t_28ee64 * b)
                     + 0.25f64
-                        * (2f64 * tmp88 * (p3 * tmp2 * tmp4 - tmp3 * tmp1)
-                            + 2f64 * tmp69 * (-tmp7 * tmp1 * tmp2 - p1 * tmp2 * tmp4)
-                            + 2f64 * tmp97 * tmp14 + 2f64 * tmp84 * tmp5
-                            + 2f64 * tmp67 * (tmp3 * p1 + tmp7 * p3 * tmp2)
-                            + 2f64 * tmp92 * tmp10) * m
+                        * (2f64 * t_efd577
+                            * (p3 * sin_psi2 * sin_psi3 - cos_psi2 * l_plus_p2)
+                            + 2f64 * t_673958
+                                * (-cos_psi3 * l_plus_p2 * sin_psi2
+                                    - p1 * sin_psi2 * sin_psi3) + 2f64 * t_4b1634 * t_ce7ba5
+                            + 2f64 * t_7187ab * t_f72d33
+                            + 2f64 * t_199982
+                                * (cos_psi2 * p1 + cos_psi3 * p3 * sin_psi2)
+                            + 2f64 * t_5d9cae * t_aa996f) * m
                     + 0.5f64
-                        * (2f64 * tmp68 * b * tmp2 * tmp4
-                            + 2f64 * tmp91 * tmp3 * tmp7 * a + 2f64 * tmp64 * tmp3 * c
-                            + 2f64 * tmp83 * c * tmp2 - 2f64 * tmp66 * tmp7 * a * tmp2
-                            - 2f64 * tmp82 * tmp3 * b * tmp4)) * psi2_dot
+                        * (2f64 * t_ef9ca9 * b * sin_psi2 * sin_psi3
+                            + 2f64 * t_4ed635 * cos_psi2 * cos_psi3 * a
+                            + 2f64 * t_13b9fc * cos_psi2 * c
+                            + 2f64 * t_31b7aa * c * sin_psi2
+                            - 2f64 * t_844f1d * cos_psi3 * a * sin_psi2
+                            - 2f64 * t_9f7d4b * cos_psi2 * b * sin_psi3)) * psi2_dot
                 - (0.5f64
-                    * (2f64 * tmp132 * tmp35 * b + 2f64 * tmp130 * tmp31 * a
-                        + 2f64 * tmp131 * tmp32 * c)
+                    * (2f64 * t_a8b054 * t_28ee64 * b + 2f64 * t_71896a * t_de214e * a
+                        + 2f64 * t_67831b * t_073b5e * c)
                     + 0.25f64
-                        * (2f64 * tmp86 * tmp5 + 2f64 * tmp99 * tmp14
-                            + 2f64 * tmp94 * tmp10) * m
+                        * (2f64 * t_a19f52 * t_f72d33 + 2f64 * t_aaa98d * t_ce7ba5
+                            + 2f64 * t_20ce10 * t_aa996f) * m
                     + 0.5f64
-                        * (2f64 * tmp93 * tmp3 * tmp7 * a * omega_orbit
-                            - 2f64 * tmp85 * tmp3 * b * tmp4 * omega_orbit
-                            - 2f64 * tmp3 * c * tmp60 * tmp2 * omega_orbit)) * psi1_dot
+                        * (2f64 * t_3e9092 * cos_psi2 * cos_psi3 * a * omega_orbit
+                            - 2f64 * t_d6a0ba * cos_psi2 * b * sin_psi3 * omega_orbit
+                            - 2f64 * cos_psi2 * c * sin_psi1 * sin_psi2 * omega_orbit))
+                    * psi1_dot
                 - 0.5f64
-                    * (2f64 * tmp101 * tmp35 * b + 2f64 * tmp102 * tmp112 * b
-                        + 2f64 * tmp104 * tmp31 * a + 2f64 * tmp105 * tmp114 * a
-                        + 2f64 * tmp106 * tmp116 * c + 2f64 * tmp107 * tmp32 * c)
-                    * th1_dot
+                    * (2f64 * t_89d69e * t_28ee64 * b + 2f64 * t_3185ef * t_3353be * b
+                        + 2f64 * t_38c9ff * t_de214e * a + 2f64 * t_64e654 * t_21ecd6 * a
+                        + 2f64 * t_ab9529 * t_f16290 * c
+                        + 2f64 * t_aa11e4 * t_073b5e * c) * th1_dot
                 - 0.5f64
-                    * (2f64 * tmp123 * tmp35 * b + 2f64 * tmp102 * tmp141 * b
-                        + 2f64 * tmp102 * tmp31 * a + 2f64 * tmp105 * tmp35 * a)
-                    * th3_dot
+                    * (2f64 * t_80110e * t_28ee64 * b + 2f64 * t_3185ef * t_17f6b1 * b
+                        + 2f64 * t_3185ef * t_de214e * a
+                        + 2f64 * t_64e654 * t_28ee64 * a) * th3_dot
                 - 0.5f64
-                    * (2f64 * tmp102 * tmp133 * b + 2f64 * tmp105 * tmp135 * a
-                        + 2f64 * tmp124 * tmp31 * a + 2f64 * tmp125 * tmp32 * c
-                        + 2f64 * tmp106 * tmp138 * c + 2f64 * tmp126 * tmp35 * b)
-                    * th2_dot
+                    * (2f64 * t_3185ef * t_2b34a2 * b + 2f64 * t_64e654 * t_8d334a * a
+                        + 2f64 * t_295d37 * t_de214e * a + 2f64 * t_e17440 * t_073b5e * c
+                        + 2f64 * t_ab9529 * t_ad8d4b * c
+                        + 2f64 * t_26b024 * t_28ee64 * b) * th2_dot
                 - 0.25f64
-                    * (2f64 * tmp69 * tmp3 * tmp7 + 2f64 * tmp66 * tmp14
-                        - 2f64 * tmp88 * tmp2 - 2f64 * tmp5 * tmp64) * m * p2_dot
+                    * (2f64 * t_673958 * cos_psi2 * cos_psi3 + 2f64 * t_844f1d * t_ce7ba5
+                        - 2f64 * t_efd577 * sin_psi2 - 2f64 * t_f72d33 * t_13b9fc) * m
+                    * p2_dot
                 - 0.25f64
-                    * (2f64 * tmp69 * tmp3 * tmp4 + 2f64 * tmp67 * tmp2
-                        + 2f64 * tmp64 * tmp10 - 2f64 * tmp68 * tmp14) * m * p1_dot
+                    * (2f64 * t_673958 * cos_psi2 * sin_psi3 + 2f64 * t_199982 * sin_psi2
+                        + 2f64 * t_13b9fc * t_aa996f - 2f64 * t_ef9ca9 * t_ce7ba5) * m
+                    * p1_dot
                 - 0.25f64
-                    * (2f64 * tmp68 * tmp5 - 2f64 * tmp88 * tmp3 * tmp4
-                        - 2f64 * tmp67 * tmp3 * tmp7 - 2f64 * tmp66 * tmp10) * m
-                    * p3_dot;
+                    * (2f64 * t_ef9ca9 * t_f72d33 - 2f64 * t_efd577 * cos_psi2 * sin_psi3
+                        - 2f64 * t_199982 * cos_psi2 * cos_psi3
+                        - 2f64 * t_844f1d * t_aa996f) * m * p3_dot;
             forcing[7] = 0.5f64
-                * (2f64 * tmp102 * tmp129 * b + 2f64 * tmp105 * tmp127 * a
-                    + 2f64 * tmp106 * tmp128 * c)
+                * (2f64 * t_3185ef * t_c75246 * b + 2f64 * t_64e654 * t_1f374d * a
+                    + 2f64 * t_ab9529 * t_e6c99b * c)
                 + 0.25f64
-                    * (2f64 * tmp88 * tmp84 + 2f64 * tmp69 * tmp97
-                        + 2f64 * tmp67 * tmp92) * m
+                    * (2f64 * t_efd577 * t_7187ab + 2f64 * t_673958 * t_4b1634
+                        + 2f64 * t_199982 * t_5d9cae) * m
                 + 0.5f64
-                    * (2f64 * tmp68 * tmp82 * b + 2f64 * tmp66 * tmp91 * a
-                        + 2f64 * tmp64 * tmp83 * c)
+                    * (2f64 * t_ef9ca9 * t_9f7d4b * b + 2f64 * t_844f1d * t_4ed635 * a
+                        + 2f64 * t_13b9fc * t_31b7aa * c)
                 + 2f64
                     * (0.5f64
-                        * (2f64 * tmp110 * tmp39 * b + 2f64 * tmp108 * tmp37 * a
-                            + 2f64 * tmp109 * c * tmp38)
+                        * (2f64 * t_7a927e * t_c3d80d * b
+                            + 2f64 * t_491038 * t_0c4bda * a
+                            + 2f64 * t_2cab8f * c * t_e899a9)
                         + 0.25f64
-                            * (2f64 * tmp62 * tmp7 * p3 + 2f64 * tmp95 * tmp16
-                                - 2f64 * tmp89 * p3 * tmp4) * m
-                        + 0.5f64 * (2f64 * tmp61 * tmp7 * b + 2f64 * a * tmp65 * tmp4))
-                    * omega_orbit * radius_rate / radius
+                            * (2f64 * t_efed28 * cos_psi3 * p3
+                                + 2f64 * t_97c19b * t_f4e05e
+                                - 2f64 * t_972de1 * p3 * sin_psi3) * m
+                        + 0.5f64
+                            * (2f64 * t_2f1af2 * cos_psi3 * b
+                                + 2f64 * a * t_80ad97 * sin_psi3)) * omega_orbit
+                    * radius_rate / radius
                 - (0.5f64
-                    * (2f64 * tmp121 * tmp39 * b + 2f64 * tmp119 * tmp37 * a
-                        + 2f64 * tmp102 * (-tmp34 * tmp4 - tmp18 * tmp7 * tmp22) * b
-                        + 2f64 * tmp105 * (tmp18 * tmp20 * tmp7 - tmp30 * tmp4) * a
-                        + 2f64 * tmp120 * c * tmp38
-                        + 2f64 * tmp106 * (tmp18 * tmp27 * tmp4 + tmp7 * tmp24) * c)
+                    * (2f64 * t_c755c5 * t_c3d80d * b + 2f64 * t_21d517 * t_0c4bda * a
+                        + 2f64 * t_3185ef
+                            * (-t_238b80 * sin_psi3 - cos_th2 * cos_psi3 * sin_th3) * b
+                        + 2f64 * t_64e654
+                            * (cos_th2 * cos_th3 * cos_psi3 - t_568c68 * sin_psi3) * a
+                        + 2f64 * t_797f9f * c * t_e899a9
+                        + 2f64 * t_ab9529
+                            * (cos_th2 * sin_th1 * sin_psi3 + cos_psi3 * sin_th2) * c)
                     + 0.25f64
-                        * (2f64 * tmp96 * tmp16
-                            + 2f64 * tmp69 * (tmp7 * tmp1 + p1 * tmp4)
-                            + 2f64 * tmp87 * tmp7 * tmp57 + 2f64 * tmp68 * tmp57 * tmp4
-                            - 2f64 * tmp88 * p3 * tmp4 - 2f64 * tmp67 * tmp7 * p3) * m
+                        * (2f64 * t_1cde9b * t_f4e05e
+                            + 2f64 * t_673958 * (cos_psi3 * l_plus_p2 + p1 * sin_psi3)
+                            + 2f64 * t_173f30 * cos_psi3 * p3_sq
+                            + 2f64 * t_ef9ca9 * p3_sq * sin_psi3
+                            - 2f64 * t_efd577 * p3 * sin_psi3
+                            - 2f64 * t_199982 * cos_psi3 * p3) * m
                     + 0.5f64
-                        * (2f64 * tmp87 * tmp7 * b + 2f64 * tmp68 * a * tmp4
-                            + 2f64 * tmp66 * tmp7 * a - 2f64 * tmp68 * b * tmp4))
-                    * psi3_dot
+                        * (2f64 * t_173f30 * cos_psi3 * b
+                            + 2f64 * t_ef9ca9 * a * sin_psi3
+                            + 2f64 * t_844f1d * cos_psi3 * a
+                            - 2f64 * t_ef9ca9 * b * sin_psi3)) * psi3_dot
                 - (0.25f64
-                    * (2f64 * tmp97 * tmp16 + 2f64 * tmp84 * tmp7 * p3
-                        - 2f64 * tmp92 * p3 * tmp4) * m
+                    * (2f64 * t_4b1634 * t_f4e05e + 2f64 * t_7187ab * cos_psi3 * p3
+                        - 2f64 * t_5d9cae * p3 * sin_psi3) * m
                     + 0.5f64
-                        * (2f64 * tmp127 * tmp37 * a + 2f64 * tmp128 * c * tmp38
-                            + 2f64 * tmp129 * tmp39 * b)
-                    + 0.5f64 * (2f64 * tmp91 * a * tmp4 + 2f64 * tmp82 * tmp7 * b))
-                    * psi2_dot
+                        * (2f64 * t_1f374d * t_0c4bda * a
+                            + 2f64 * t_e6c99b * c * t_e899a9
+                            + 2f64 * t_c75246 * t_c3d80d * b)
+                    + 0.5f64
+                        * (2f64 * t_4ed635 * a * sin_psi3
+                            + 2f64 * t_9f7d4b * cos_psi3 * b)) * psi2_dot
                 - (0.5f64
-                    * (2f64 * tmp132 * tmp39 * b + 2f64 * tmp130 * tmp37 * a
-                        + 2f64 * tmp131 * c * tmp38)
+                    * (2f64 * t_a8b054 * t_c3d80d * b + 2f64 * t_71896a * t_0c4bda * a
+                        + 2f64 * t_67831b * c * t_e899a9)
                     + 0.25f64
-                        * (2f64 * tmp86 * tmp7 * p3 + 2f64 * tmp99 * tmp16
-                            - 2f64 * tmp94 * p3 * tmp4) * m
+                        * (2f64 * t_a19f52 * cos_psi3 * p3 + 2f64 * t_aaa98d * t_f4e05e
+                            - 2f64 * t_20ce10 * p3 * sin_psi3) * m
                     + 0.5f64
-                        * (2f64 * tmp85 * tmp7 * b * omega_orbit
-                            + 2f64 * tmp93 * a * tmp4 * omega_orbit)) * psi1_dot
+                        * (2f64 * t_d6a0ba * cos_psi3 * b * omega_orbit
+                            + 2f64 * t_3e9092 * a * sin_psi3 * omega_orbit)) * psi1_dot
                 - 0.25f64
-                    * (-(2f64 * tmp69 * tmp7) - 2f64 * tmp68 * tmp16
-                        - 2f64 * tmp64 * p3 * tmp4) * m * p1_dot
+                    * (-(2f64 * t_673958 * cos_psi3) - 2f64 * t_ef9ca9 * t_f4e05e
+                        - 2f64 * t_13b9fc * p3 * sin_psi3) * m * p1_dot
                 - 0.5f64
-                    * (2f64 * tmp101 * tmp39 * b + 2f64 * tmp102 * tmp100 * tmp7 * b
-                        + 2f64 * tmp104 * tmp37 * a + 2f64 * tmp105 * tmp103 * tmp7 * a
-                        + 2f64 * tmp107 * c * tmp38
-                        - 2f64 * tmp106 * tmp28 * tmp18 * tmp7 * c) * th1_dot
+                    * (2f64 * t_89d69e * t_c3d80d * b
+                        + 2f64 * t_3185ef * t_dea003 * cos_psi3 * b
+                        + 2f64 * t_38c9ff * t_0c4bda * a
+                        + 2f64 * t_64e654 * t_7c1349 * cos_psi3 * a
+                        + 2f64 * t_aa11e4 * c * t_e899a9
+                        - 2f64 * t_ab9529 * cos_th1 * cos_th2 * cos_psi3 * c) * th1_dot
                 - 0.5f64
-                    * (2f64 * tmp123 * tmp39 * b
-                        + 2f64 * tmp102 * (tmp122 * tmp7 - tmp18 * tmp20 * tmp4) * b
-                        + 2f64 * tmp102 * tmp37 * a + 2f64 * tmp105 * tmp39 * a)
-                    * th3_dot
+                    * (2f64 * t_80110e * t_c3d80d * b
+                        + 2f64 * t_3185ef
+                            * (t_6fc420 * cos_psi3 - cos_th2 * cos_th3 * sin_psi3) * b
+                        + 2f64 * t_3185ef * t_0c4bda * a
+                        + 2f64 * t_64e654 * t_c3d80d * a) * th3_dot
                 - 0.5f64
-                    * (2f64 * tmp102 * b
-                        * (tmp24 * tmp22 * tmp4 - tmp18 * tmp7 * tmp27 * tmp22)
-                        + 2f64 * tmp105
-                            * (tmp18 * tmp20 * tmp7 * tmp27 - tmp20 * tmp24 * tmp4) * a
-                        + 2f64 * tmp124 * tmp37 * a + 2f64 * tmp125 * c * tmp38
-                        + 2f64 * tmp106 * (tmp18 * tmp4 + tmp7 * tmp27 * tmp24) * c
-                        + 2f64 * tmp126 * tmp39 * b) * th2_dot
+                    * (2f64 * t_3185ef * b
+                        * (sin_th2 * sin_th3 * sin_psi3
+                            - cos_th2 * cos_psi3 * sin_th1 * sin_th3)
+                        + 2f64 * t_64e654
+                            * (cos_th2 * cos_th3 * cos_psi3 * sin_th1
+                                - cos_th3 * sin_th2 * sin_psi3) * a
+                        + 2f64 * t_295d37 * t_0c4bda * a + 2f64 * t_e17440 * c * t_e899a9
+                        + 2f64 * t_ab9529
+                            * (cos_th2 * sin_psi3 + cos_psi3 * sin_th1 * sin_th2) * c
+                        + 2f64 * t_26b024 * t_c3d80d * b) * th2_dot
                 - 0.25f64
-                    * (2f64 * tmp88 * tmp7 + 2f64 * tmp68 * tmp7 * p3
-                        + 2f64 * tmp66 * p3 * tmp4 - 2f64 * tmp67 * tmp4) * m * p3_dot
+                    * (2f64 * t_efd577 * cos_psi3 + 2f64 * t_ef9ca9 * cos_psi3 * p3
+                        + 2f64 * t_844f1d * p3 * sin_psi3 - 2f64 * t_199982 * sin_psi3)
+                    * m * p3_dot
                 - 0.25f64
-                    * (2f64 * tmp69 * tmp4 + 2f64 * tmp16 * tmp66
-                        - 2f64 * tmp64 * tmp7 * p3) * m * p2_dot
-                - (1.5f64 * tmp149 * tmp72 * gm / radius.powi(3)
+                    * (2f64 * t_673958 * sin_psi3 + 2f64 * t_f4e05e * t_844f1d
+                        - 2f64 * t_13b9fc * cos_psi3 * p3) * m * p2_dot
+                - (1.5f64 * t_d4da5b * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp118
-                            * (2f64 * tmp146 * tmp35 * b + 2f64 * tmp147 * tmp31 * a
-                                + 2f64 * tmp148 * tmp32 * c)
+                        * (t_2e32c5
+                            * (2f64 * t_6113c8 * t_28ee64 * b
+                                + 2f64 * t_ede6dd * t_de214e * a
+                                + 2f64 * t_87b8b2 * t_073b5e * c)
                             + 2f64
-                                * (tmp78 * tmp146 * b / radius + tmp79 * tmp147 * a / radius
-                                    + tmp148 * tmp80 * c / radius) - 5f64 * tmp149 * tmp73) * gm
-                        / radius.powi(3)
+                                * (t_35b62a * t_6113c8 * b / radius
+                                    + t_b5f808 * t_ede6dd * a / radius
+                                    + t_87b8b2 * t_663f15 * c / radius)
+                            - 5f64 * t_d4da5b * t_e61000) * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp150
-                            * (2f64 * tmp3 * c * tmp2 - 2f64 * tmp3 * tmp52 * a * tmp2
-                                - 2f64 * tmp3 * b * tmp2 * tmp53)
+                        * (t_adb27d
+                            * (2f64 * cos_psi2 * c * sin_psi2
+                                - 2f64 * cos_psi2 * cos_psi3_sq * a * sin_psi2
+                                - 2f64 * cos_psi2 * b * sin_psi2 * sin_psi3_sq)
                             + 2f64
-                                * (0.5f64 * tmp7 * a * p1 * tmp2 / radius
-                                    - 0.5f64 * tmp3 * c * p3 / radius
-                                    - 0.5f64 * b * tmp1 * tmp2 * tmp4 / radius)
-                            - 5f64 * tmp74 * tmp151) * gm / radius.powi(3)
-                    + 1.5f64 * tmp151 * tmp72 * gm / radius.powi(3)
-                    - (3f64 * tmp149 * tmp81 - tmp149) * m * gm / radius
-                    - (3f64 * tmp76 * tmp151 - tmp151) * m * gm / radius);
+                                * (0.5f64 * cos_psi3 * a * p1 * sin_psi2 / radius
+                                    - 0.5f64 * cos_psi2 * c * p3 / radius
+                                    - 0.5f64 * b * l_plus_p2 * sin_psi2 * sin_psi3 / radius)
+                            - 5f64 * t_52936c * t_361913) * gm / radius.powi(3)
+                    + 1.5f64 * t_361913 * a_plus_b_plus_c * gm / radius.powi(3)
+                    - (3f64 * t_d4da5b * t_59e0b5 - t_d4da5b) * m * gm / radius
+                    - (3f64 * t_b69177 * t_361913 - t_361913) * m * gm / radius);
             forcing[8] = 0.5f64
-                * (2f64 * tmp121 * tmp102 * b + 2f64 * tmp119 * tmp105 * a
-                    + 2f64 * tmp120 * tmp106 * c)
+                * (2f64 * t_c755c5 * t_3185ef * b + 2f64 * t_21d517 * t_64e654 * a
+                    + 2f64 * t_797f9f * t_ab9529 * c)
                 + 0.25f64
-                    * (2f64 * tmp96 * tmp69 + 2f64 * tmp88 * tmp87 * p3
-                        - 2f64 * tmp67 * tmp68 * p3) * m
-                + 0.5f64 * (2f64 * tmp87 * tmp68 * b + 2f64 * tmp68 * tmp66 * a)
+                    * (2f64 * t_1cde9b * t_673958 + 2f64 * t_efd577 * t_173f30 * p3
+                        - 2f64 * t_199982 * t_ef9ca9 * p3) * m
+                + 0.5f64
+                    * (2f64 * t_173f30 * t_ef9ca9 * b + 2f64 * t_ef9ca9 * t_844f1d * a)
                 + 2f64
                     * (0.5f64
-                        * (2f64 * tmp110 * tmp33 * b + 2f64 * tmp108 * a * tmp29
-                            + 2f64 * tmp28 * tmp109 * tmp18 * c)
-                        + 0.25f64 * (2f64 * tmp89 * p1 - 2f64 * tmp62 * tmp1) * m
-                        + tmp59 * tmp3 * c) * omega_orbit * radius_rate / radius
-                - (0.25f64 * (-(2f64 * tmp87 * tmp1 * p3) - 2f64 * tmp68 * p1 * p3) * m
+                        * (2f64 * t_7a927e * t_053a0a * b
+                            + 2f64 * t_491038 * a * t_96481c
+                            + 2f64 * cos_th1 * t_2cab8f * cos_th2 * c)
+                        + 0.25f64 * (2f64 * t_972de1 * p1 - 2f64 * t_efed28 * l_plus_p2)
+                            * m + cos_psi1 * cos_psi2 * c) * omega_orbit * radius_rate
+                    / radius
+                - (0.25f64
+                    * (-(2f64 * t_173f30 * l_plus_p2 * p3) - 2f64 * t_ef9ca9 * p1 * p3)
+                    * m
                     + 0.5f64
-                        * (2f64 * tmp121 * tmp33 * b + 2f64 * tmp119 * a * tmp29
-                            + 2f64 * tmp120 * tmp28 * tmp18 * c)) * psi3_dot
+                        * (2f64 * t_c755c5 * t_053a0a * b
+                            + 2f64 * t_21d517 * a * t_96481c
+                            + 2f64 * t_797f9f * cos_th1 * cos_th2 * c)) * psi3_dot
                 - (0.5f64
-                    * (2f64 * tmp127 * a * tmp29 + 2f64 * tmp128 * tmp28 * tmp18 * c
-                        + 2f64 * tmp129 * tmp33 * b)
-                    + 0.25f64 * (2f64 * tmp92 * p1 - 2f64 * tmp84 * tmp1) * m
-                    + tmp83 * c) * psi2_dot
+                    * (2f64 * t_1f374d * a * t_96481c
+                        + 2f64 * t_e6c99b * cos_th1 * cos_th2 * c
+                        + 2f64 * t_c75246 * t_053a0a * b)
+                    + 0.25f64 * (2f64 * t_5d9cae * p1 - 2f64 * t_7187ab * l_plus_p2) * m
+                    + t_31b7aa * c) * psi2_dot
                 - (0.5f64
-                    * (2f64 * tmp132 * tmp33 * b + 2f64 * tmp130 * a * tmp29
-                        + 2f64 * tmp131 * tmp28 * tmp18 * c)
-                    + 0.25f64 * (2f64 * tmp94 * p1 - 2f64 * tmp86 * tmp1) * m
-                    - tmp3 * c * tmp60 * omega_orbit) * psi1_dot
-                - 0.25f64 * (-(2f64 * tmp68 * tmp1) - 2f64 * tmp66 * p1) * m * p3_dot
+                    * (2f64 * t_a8b054 * t_053a0a * b + 2f64 * t_71896a * a * t_96481c
+                        + 2f64 * t_67831b * cos_th1 * cos_th2 * c)
+                    + 0.25f64 * (2f64 * t_20ce10 * p1 - 2f64 * t_a19f52 * l_plus_p2) * m
+                    - cos_psi2 * c * sin_psi1 * omega_orbit) * psi1_dot
+                - 0.25f64 * (-(2f64 * t_ef9ca9 * l_plus_p2) - 2f64 * t_844f1d * p1) * m
+                    * p3_dot
                 - 0.5f64
-                    * (2f64 * tmp101 * tmp33 * b + 2f64 * tmp102 * tmp34 * b
-                        + 2f64 * tmp104 * a * tmp29 + 2f64 * tmp105 * tmp30 * a
-                        + 2f64 * tmp107 * tmp28 * tmp18 * c
-                        - 2f64 * tmp106 * tmp18 * c * tmp27) * th1_dot
+                    * (2f64 * t_89d69e * t_053a0a * b + 2f64 * t_3185ef * t_238b80 * b
+                        + 2f64 * t_38c9ff * a * t_96481c + 2f64 * t_64e654 * t_568c68 * a
+                        + 2f64 * t_aa11e4 * cos_th1 * cos_th2 * c
+                        - 2f64 * t_ab9529 * cos_th2 * c * sin_th1) * th1_dot
                 - 0.5f64
-                    * (2f64 * tmp123 * tmp33 * b + 2f64 * tmp102 * tmp103 * b
-                        + 2f64 * tmp102 * a * tmp29 + 2f64 * tmp105 * tmp33 * a)
-                    * th3_dot
+                    * (2f64 * t_80110e * t_053a0a * b + 2f64 * t_3185ef * t_7c1349 * b
+                        + 2f64 * t_3185ef * a * t_96481c
+                        + 2f64 * t_64e654 * t_053a0a * a) * th3_dot
                 - 0.5f64
-                    * (2f64 * tmp102 * tmp28 * tmp18 * b * tmp22
-                        + 2f64 * tmp124 * a * tmp29 + 2f64 * tmp125 * tmp28 * tmp18 * c
-                        + 2f64 * tmp126 * tmp33 * b
-                        - 2f64 * tmp105 * tmp28 * tmp18 * tmp20 * a
-                        - 2f64 * tmp106 * tmp28 * c * tmp24) * th2_dot
-                - 0.25f64 * (2f64 * tmp67 + 2f64 * tmp64 * p1) * m * p1_dot
-                - 0.25f64 * (2f64 * tmp64 * tmp1 - 2f64 * tmp88) * m * p2_dot
-                - (1.5f64 * tmp152 * tmp72 * gm / radius.powi(3)
+                    * (2f64 * t_3185ef * cos_th1 * cos_th2 * b * sin_th3
+                        + 2f64 * t_295d37 * a * t_96481c
+                        + 2f64 * t_e17440 * cos_th1 * cos_th2 * c
+                        + 2f64 * t_26b024 * t_053a0a * b
+                        - 2f64 * t_64e654 * cos_th1 * cos_th2 * cos_th3 * a
+                        - 2f64 * t_ab9529 * cos_th1 * c * sin_th2) * th2_dot
+                - 0.25f64 * (2f64 * t_199982 + 2f64 * t_13b9fc * p1) * m * p1_dot
+                - 0.25f64 * (2f64 * t_13b9fc * l_plus_p2 - 2f64 * t_efd577) * m * p2_dot
+                - (1.5f64 * t_fb20a8 * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp118
-                            * (2f64 * tmp35 * tmp143 * b + 2f64 * tmp31 * tmp144 * a
-                                + 2f64 * tmp32 * tmp145 * c)
+                        * (t_2e32c5
+                            * (2f64 * t_28ee64 * t_705eab * b
+                                + 2f64 * t_de214e * t_411c04 * a
+                                + 2f64 * t_073b5e * t_f04e96 * c)
                             + 2f64
-                                * (tmp78 * tmp143 * b / radius + tmp79 * tmp144 * a / radius
-                                    + tmp80 * tmp145 * c / radius) - 5f64 * tmp152 * tmp73) * gm
-                        / radius.powi(3)
+                                * (t_35b62a * t_705eab * b / radius
+                                    + t_b5f808 * t_411c04 * a / radius
+                                    + t_663f15 * t_f04e96 * c / radius)
+                            - 5f64 * t_fb20a8 * t_e61000) * gm / radius.powi(3)
                     + 1.5f64
-                        * (tmp150
-                            * (2f64 * tmp51 * tmp7 * b * tmp4
-                                - 2f64 * tmp51 * tmp7 * a * tmp4)
+                        * (t_adb27d
+                            * (2f64 * cos_psi2_sq * cos_psi3 * b * sin_psi3
+                                - 2f64 * cos_psi2_sq * cos_psi3 * a * sin_psi3)
                             + 2f64
-                                * (0.5f64 * tmp3 * tmp7 * b * tmp1 / radius
-                                    + 0.5f64 * tmp3 * a * p1 * tmp4 / radius)
-                            - 5f64 * tmp153 * tmp74) * gm / radius.powi(3)
-                    + 1.5f64 * tmp153 * tmp72 * gm / radius.powi(3)
-                    - (3f64 * tmp81 * tmp152 - tmp152) * m * gm / radius
-                    - (3f64 * tmp76 * tmp153 - tmp153) * m * gm / radius);
+                                * (0.5f64 * cos_psi2 * cos_psi3 * b * l_plus_p2 / radius
+                                    + 0.5f64 * cos_psi2 * a * p1 * sin_psi3 / radius)
+                            - 5f64 * t_67608d * t_52936c) * gm / radius.powi(3)
+                    + 1.5f64 * t_67608d * a_plus_b_plus_c * gm / radius.powi(3)
+                    - (3f64 * t_59e0b5 * t_fb20a8 - t_fb20a8) * m * gm / radius
+                    - (3f64 * t_b69177 * t_67608d - t_67608d) * m * gm / radius);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -1132,50 +1270,58 @@ mod __lagrange_robe_kane_exact {
             let c = self.c;
             let l = self.l;
             let omega_orbit = u[0];
-            let tmp0 = psi1.cos();
-            let tmp1 = psi2.sin();
-            let tmp2 = psi3.sin();
-            let tmp3 = psi3.cos();
-            let tmp4 = psi1.sin();
-            let tmp5 = psi2.cos();
-            let tmp6 = (tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit + tmp3 * psi2_dot
-                - tmp5 * psi1_dot * tmp2;
-            let tmp7 = th1.cos();
-            let tmp8 = th3.cos();
-            let tmp9 = th1.sin();
-            let tmp10 = th2.sin();
-            let tmp11 = th3.sin();
-            let tmp12 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp1 + psi3_dot;
-            let tmp13 = (tmp4 * tmp2 - tmp0 * tmp3 * tmp1) * omega_orbit
-                + tmp5 * tmp3 * psi1_dot + psi2_dot * tmp2;
-            let tmp14 = th2.cos();
-            let tmp15 = l + p2;
+            let cos_psi1 = psi1.cos();
+            let sin_psi2 = psi2.sin();
+            let sin_psi3 = psi3.sin();
+            let cos_psi3 = psi3.cos();
+            let sin_psi1 = psi1.sin();
+            let cos_psi2 = psi2.cos();
+            let t_ef9ca9 = (cos_psi1 * sin_psi2 * sin_psi3 + cos_psi3 * sin_psi1)
+                * omega_orbit + cos_psi3 * psi2_dot - cos_psi2 * psi1_dot * sin_psi3;
+            let cos_th1 = th1.cos();
+            let cos_th3 = th3.cos();
+            let sin_th1 = th1.sin();
+            let sin_th2 = th2.sin();
+            let sin_th3 = th3.sin();
+            let t_13b9fc = cos_psi1 * cos_psi2 * omega_orbit + psi1_dot * sin_psi2
+                + psi3_dot;
+            let t_844f1d = (sin_psi1 * sin_psi3 - cos_psi1 * cos_psi3 * sin_psi2)
+                * omega_orbit + cos_psi2 * cos_psi3 * psi1_dot + psi2_dot * sin_psi3;
+            let cos_th2 = th2.cos();
+            let l_plus_p2 = l + p2;
             0.5f64
-                * ((tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
-                    + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
-                    - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11)
-                    * (tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
-                        + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
-                        - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11) * b
-                    + (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10) + tmp13 * tmp14 * tmp8
-                        + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
-                        + tmp14 * tmp8 * th1_dot + th2_dot * tmp11)
-                        * (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10)
-                            + tmp13 * tmp14 * tmp8
-                            + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
-                            + tmp14 * tmp8 * th1_dot + th2_dot * tmp11) * a
-                    + (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10 + th3_dot
-                        - tmp6 * tmp14 * tmp9)
-                        * (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10
-                            + th3_dot - tmp6 * tmp14 * tmp9) * c)
+                * ((t_ef9ca9 * (cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3)
+                    + (cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1) * t_13b9fc
+                    + cos_th3 * th2_dot - t_844f1d * cos_th2 * sin_th3
+                    - cos_th2 * th1_dot * sin_th3)
+                    * (t_ef9ca9 * (cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3)
+                        + (cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1) * t_13b9fc
+                        + cos_th3 * th2_dot - t_844f1d * cos_th2 * sin_th3
+                        - cos_th2 * th1_dot * sin_th3) * b
+                    + (t_ef9ca9 * (cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2)
+                        + t_844f1d * cos_th2 * cos_th3
+                        + t_13b9fc * (sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2)
+                        + cos_th2 * cos_th3 * th1_dot + th2_dot * sin_th3)
+                        * (t_ef9ca9 * (cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2)
+                            + t_844f1d * cos_th2 * cos_th3
+                            + t_13b9fc
+                                * (sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2)
+                            + cos_th2 * cos_th3 * th1_dot + th2_dot * sin_th3) * a
+                    + (t_844f1d * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
+                        + th1_dot * sin_th2 + th3_dot - t_ef9ca9 * cos_th2 * sin_th1)
+                        * (t_844f1d * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
+                            + th1_dot * sin_th2 + th3_dot - t_ef9ca9 * cos_th2 * sin_th1)
+                        * c)
                 + 0.25f64
-                    * ((tmp6 * p3 + p1_dot - tmp12 * tmp15)
-                        * (tmp6 * p3 + p1_dot - tmp12 * tmp15)
-                        + (tmp13 * tmp15 + p3_dot - tmp6 * p1)
-                            * (tmp13 * tmp15 + p3_dot - tmp6 * p1)
-                        + (tmp12 * p1 + p2_dot - tmp13 * p3)
-                            * (tmp12 * p1 + p2_dot - tmp13 * p3)) * m
-                + 0.5f64 * (tmp6 * tmp6 * b + tmp13 * tmp13 * a + tmp12 * tmp12 * c)
+                    * ((t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2)
+                        * (t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2)
+                        + (t_844f1d * l_plus_p2 + p3_dot - t_ef9ca9 * p1)
+                            * (t_844f1d * l_plus_p2 + p3_dot - t_ef9ca9 * p1)
+                        + (t_13b9fc * p1 + p2_dot - t_844f1d * p3)
+                            * (t_13b9fc * p1 + p2_dot - t_844f1d * p3)) * m
+                + 0.5f64
+                    * (t_ef9ca9 * t_ef9ca9 * b + t_844f1d * t_844f1d * a
+                        + t_13b9fc * t_13b9fc * c)
         }
         fn potential_energy(
             &self,
@@ -1219,44 +1365,46 @@ mod __lagrange_robe_kane_exact {
             let s56 = self.s56;
             let s66 = self.s66;
             let radius = u[1];
-            let tmp0 = p3 * p3;
-            let tmp1 = p1 * p1;
-            let tmp2 = th1.cos();
-            let tmp3 = th2.sin();
-            let tmp4 = th3.sin();
-            let tmp5 = th3.cos();
-            let tmp6 = th1.sin();
-            let tmp7 = tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
-            let tmp8 = psi2.sin();
-            let tmp9 = tmp2 * tmp5 - tmp6 * tmp3 * tmp4;
-            let tmp10 = psi2.cos();
-            let tmp11 = psi3.sin();
-            let tmp12 = th2.cos();
-            let tmp13 = psi3.cos();
-            let tmp14 = tmp7 * tmp8 - tmp9 * tmp10 * tmp11
-                - tmp12 * tmp10 * tmp13 * tmp4;
-            let tmp15 = tmp6 * tmp4 - tmp2 * tmp5 * tmp3;
-            let tmp16 = tmp2 * tmp4 + tmp5 * tmp6 * tmp3;
-            let tmp17 = tmp15 * tmp8 + tmp12 * tmp5 * tmp10 * tmp13
-                - tmp16 * tmp10 * tmp11;
-            let tmp18 = tmp2 * tmp12 * tmp8 + tmp12 * tmp10 * tmp6 * tmp11
-                + tmp10 * tmp13 * tmp3;
-            let tmp19 = l + p2;
-            let tmp20 = 0.5f64 * tmp9 * tmp19 + 0.5f64 * tmp7 * p3
-                - 0.5f64 * tmp12 * p1 * tmp4;
-            let tmp21 = 1f64 / radius;
-            let tmp22 = 0.5f64 * tmp16 * tmp19 + 0.5f64 * tmp12 * tmp5 * p1
-                + 0.5f64 * p3 * tmp15;
-            let tmp23 = 0.5f64 * tmp2 * tmp12 * p3 + 0.5f64 * p1 * tmp3
-                - 0.5f64 * tmp12 * tmp19 * tmp6;
-            let tmp24 = tmp20 * tmp14 / radius + tmp22 * tmp17 / radius
-                + tmp23 * tmp18 / radius;
-            let tmp25 = 1f64 / radius.powi(3);
-            let tmp26 = 0.5f64 * tmp10 * tmp19 * tmp11 / radius
-                - 0.5f64 * tmp10 * tmp13 * p1 / radius - 0.5f64 * p3 * tmp8 / radius;
-            let tmp27 = tmp10 * tmp10;
-            let tmp28 = 1f64 / (radius * radius);
-            let tmp29 = a + b + c;
+            let p3_sq = p3 * p3;
+            let p1_sq = p1 * p1;
+            let cos_th1 = th1.cos();
+            let sin_th2 = th2.sin();
+            let sin_th3 = th3.sin();
+            let cos_th3 = th3.cos();
+            let sin_th1 = th1.sin();
+            let t_053a0a = cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1;
+            let sin_psi2 = psi2.sin();
+            let t_238b80 = cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3;
+            let cos_psi2 = psi2.cos();
+            let sin_psi3 = psi3.sin();
+            let cos_th2 = th2.cos();
+            let cos_psi3 = psi3.cos();
+            let t_28ee64 = t_053a0a * sin_psi2 - t_238b80 * cos_psi2 * sin_psi3
+                - cos_th2 * cos_psi2 * cos_psi3 * sin_th3;
+            let t_96481c = sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2;
+            let t_568c68 = cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2;
+            let t_de214e = t_96481c * sin_psi2 + cos_th2 * cos_th3 * cos_psi2 * cos_psi3
+                - t_568c68 * cos_psi2 * sin_psi3;
+            let t_073b5e = cos_th1 * cos_th2 * sin_psi2
+                + cos_th2 * cos_psi2 * sin_th1 * sin_psi3
+                + cos_psi2 * cos_psi3 * sin_th2;
+            let l_plus_p2 = l + p2;
+            let t_35b62a = 0.5f64 * t_238b80 * l_plus_p2 + 0.5f64 * t_053a0a * p3
+                - 0.5f64 * cos_th2 * p1 * sin_th3;
+            let inv_radius = 1f64 / radius;
+            let t_b5f808 = 0.5f64 * t_568c68 * l_plus_p2
+                + 0.5f64 * cos_th2 * cos_th3 * p1 + 0.5f64 * p3 * t_96481c;
+            let t_663f15 = 0.5f64 * cos_th1 * cos_th2 * p3 + 0.5f64 * p1 * sin_th2
+                - 0.5f64 * cos_th2 * l_plus_p2 * sin_th1;
+            let t_59e0b5 = t_35b62a * t_28ee64 / radius + t_b5f808 * t_de214e / radius
+                + t_663f15 * t_073b5e / radius;
+            let inv_radius_pow3 = 1f64 / radius.powi(3);
+            let t_b69177 = 0.5f64 * cos_psi2 * l_plus_p2 * sin_psi3 / radius
+                - 0.5f64 * cos_psi2 * cos_psi3 * p1 / radius
+                - 0.5f64 * p3 * sin_psi2 / radius;
+            let cos_psi2_sq = cos_psi2 * cos_psi2;
+            let inv_radius_sq = 1f64 / (radius * radius);
+            let a_plus_b_plus_c = a + b + c;
             0.5f64
                 * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
                     + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
@@ -1265,36 +1413,41 @@ mod __lagrange_robe_kane_exact {
                     + 2f64 * s45 * th1 * th2 + 2f64 * s46 * th1 * th3
                     + 2f64 * s56 * th2 * th3 + 2f64 * s12 * p1 * p2
                     + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
-                    + s33 * tmp0 + s44 * (th1 * th1) + s55 * (th2 * th2)
-                    + s66 * (th3 * th3) + s11 * tmp1)
+                    + s33 * p3_sq + s44 * (th1 * th1) + s55 * (th2 * th2)
+                    + s66 * (th3 * th3) + s11 * p1_sq)
                 + 1.5f64
-                    * ((tmp14 * tmp14 * b + tmp17 * tmp17 * a + tmp18 * tmp18 * c)
-                        * (-(5f64 * tmp24) + 1f64)
+                    * ((t_28ee64 * t_28ee64 * b + t_de214e * t_de214e * a
+                        + t_073b5e * t_073b5e * c) * (-(5f64 * t_59e0b5) + 1f64)
                         + 2f64
-                            * (tmp20 * tmp14 * b / radius + tmp22 * tmp17 * a / radius
-                                + tmp23 * tmp18 * c / radius)) * gm / radius.powi(3)
+                            * (t_35b62a * t_28ee64 * b / radius
+                                + t_b5f808 * t_de214e * a / radius
+                                + t_663f15 * t_073b5e * c / radius)) * gm / radius.powi(3)
                 + 1.5f64
-                    * ((-(5f64 * tmp26) + 1f64)
-                        * (tmp27 * (tmp13 * tmp13) * a + tmp27 * b * (tmp11 * tmp11)
-                            + c * (tmp8 * tmp8))
+                    * ((-(5f64 * t_b69177) + 1f64)
+                        * (cos_psi2_sq * (cos_psi3 * cos_psi3) * a
+                            + cos_psi2_sq * b * (sin_psi3 * sin_psi3)
+                            + c * (sin_psi2 * sin_psi2))
                         + 2f64
-                            * (0.5f64 * tmp10 * b * tmp19 * tmp11 / radius
-                                - 0.5f64 * tmp10 * tmp13 * a * p1 / radius
-                                - 0.5f64 * c * p3 * tmp8 / radius)) * gm / radius.powi(3)
+                            * (0.5f64 * cos_psi2 * b * l_plus_p2 * sin_psi3 / radius
+                                - 0.5f64 * cos_psi2 * cos_psi3 * a * p1 / radius
+                                - 0.5f64 * c * p3 * sin_psi2 / radius)) * gm
+                    / radius.powi(3)
                 - (0.5f64
-                    * (3f64 * (tmp24 * tmp24)
-                        - (tmp20 * tmp20 / (radius * radius)
-                            + tmp22 * tmp22 / (radius * radius)
-                            + tmp23 * tmp23 / (radius * radius))) - tmp24) * m * gm
-                    / radius
+                    * (3f64 * (t_59e0b5 * t_59e0b5)
+                        - (t_35b62a * t_35b62a / (radius * radius)
+                            + t_b5f808 * t_b5f808 / (radius * radius)
+                            + t_663f15 * t_663f15 / (radius * radius))) - t_59e0b5) * m
+                    * gm / radius
                 - (0.5f64
-                    * (3f64 * (tmp26 * tmp26)
-                        - (0.25f64 * (tmp19 * tmp19) / (radius * radius)
-                            + 0.25f64 * tmp1 / (radius * radius)
-                            + 0.25f64 * tmp0 / (radius * radius))) - tmp26) * m * gm
+                    * (3f64 * (t_b69177 * t_b69177)
+                        - (0.25f64 * (l_plus_p2 * l_plus_p2) / (radius * radius)
+                            + 0.25f64 * p1_sq / (radius * radius)
+                            + 0.25f64 * p3_sq / (radius * radius))) - t_b69177) * m * gm
                     / radius
-                - 0.5f64 * (-(3f64 * tmp24) + 1f64) * tmp29 * gm / radius.powi(3)
-                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp29 * gm / radius.powi(3)
+                - 0.5f64 * (-(3f64 * t_59e0b5) + 1f64) * a_plus_b_plus_c * gm
+                    / radius.powi(3)
+                - 0.5f64 * (-(3f64 * t_b69177) + 1f64) * a_plus_b_plus_c * gm
+                    / radius.powi(3)
         }
         fn dissipation(
             &self,
@@ -1357,32 +1510,32 @@ mod __lagrange_robe_kane_exact {
             let psi2 = q[7];
             let psi3 = q[8];
             let omega_orbit = u[0];
-            let tmp0 = psi2.cos();
-            let tmp1 = psi3.cos();
-            let tmp2 = psi3.sin();
-            let tmp3 = psi2.sin();
-            let tmp4 = psi1.sin();
-            let tmp5 = psi1.cos();
+            let cos_psi2 = psi2.cos();
+            let cos_psi3 = psi3.cos();
+            let sin_psi3 = psi3.sin();
+            let sin_psi2 = psi2.sin();
+            let sin_psi1 = psi1.sin();
+            let cos_psi1 = psi1.cos();
             let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            speed_matrix[(0, 0)] = tmp0 * tmp1;
-            speed_matrix[(0, 1)] = tmp2;
-            speed_matrix[(1, 0)] = -tmp0 * tmp2;
-            speed_matrix[(1, 1)] = tmp1;
-            speed_matrix[(2, 0)] = tmp3;
+            speed_matrix[(0, 0)] = cos_psi2 * cos_psi3;
+            speed_matrix[(0, 1)] = sin_psi3;
+            speed_matrix[(1, 0)] = -cos_psi2 * sin_psi3;
+            speed_matrix[(1, 1)] = cos_psi3;
+            speed_matrix[(2, 0)] = sin_psi2;
             speed_matrix[(2, 2)] = 1f64;
             let mut speed_offset = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_offset[0] = tmp4 * tmp2 * omega_orbit
-                - tmp5 * tmp1 * tmp3 * omega_orbit;
-            speed_offset[1] = tmp5 * tmp3 * tmp2 * omega_orbit
-                + tmp1 * tmp4 * omega_orbit;
-            speed_offset[2] = tmp5 * tmp0 * omega_orbit;
+            speed_offset[0] = sin_psi1 * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit;
+            speed_offset[1] = cos_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi3 * sin_psi1 * omega_orbit;
+            speed_offset[2] = cos_psi1 * cos_psi2 * omega_orbit;
             (speed_matrix, speed_offset)
         }
         /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
@@ -1402,38 +1555,42 @@ mod __lagrange_robe_kane_exact {
             let omega_orbit = u[0];
             let radius = u[1];
             let radius_rate = u[2];
-            let tmp0 = psi1.cos();
-            let tmp1 = psi3.cos();
-            let tmp2 = psi2.sin();
-            let tmp3 = 1f64 / radius;
-            let tmp4 = psi3.sin();
-            let tmp5 = psi1.sin();
-            let tmp6 = psi2.cos();
+            let cos_psi1 = psi1.cos();
+            let cos_psi3 = psi3.cos();
+            let sin_psi2 = psi2.sin();
+            let inv_radius = 1f64 / radius;
+            let sin_psi3 = psi3.sin();
+            let sin_psi1 = psi1.sin();
+            let cos_psi2 = psi2.cos();
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_rates[0] = 2f64 * tmp0 * tmp1 * tmp2 * omega_orbit * radius_rate
-                / radius + tmp0 * psi1_dot * tmp4 * omega_orbit
-                + tmp0 * psi3_dot * tmp2 * tmp4 * omega_orbit
-                + tmp1 * psi1_dot * tmp5 * tmp2 * omega_orbit
-                + tmp1 * psi2_dot * psi3_dot + tmp1 * psi3_dot * tmp5 * omega_orbit
-                - 2f64 * tmp5 * tmp4 * omega_orbit * radius_rate / radius
-                - tmp0 * tmp6 * tmp1 * psi2_dot * omega_orbit
-                - tmp6 * psi1_dot * psi3_dot * tmp4 - tmp1 * psi1_dot * psi2_dot * tmp2;
-            speed_rates[1] = tmp0 * tmp6 * psi2_dot * tmp4 * omega_orbit
-                + tmp0 * tmp1 * psi1_dot * omega_orbit
-                + tmp0 * tmp1 * psi3_dot * tmp2 * omega_orbit
-                + psi1_dot * psi2_dot * tmp2 * tmp4
-                - 2f64 * tmp0 * tmp2 * tmp4 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp1 * tmp5 * omega_orbit * radius_rate / radius
-                - tmp6 * tmp1 * psi1_dot * psi3_dot
-                - psi1_dot * tmp5 * tmp2 * tmp4 * omega_orbit
-                - psi2_dot * psi3_dot * tmp4 - psi3_dot * tmp5 * tmp4 * omega_orbit;
-            speed_rates[2] = tmp6 * psi1_dot * psi2_dot
-                - 2f64 * tmp0 * tmp6 * omega_orbit * radius_rate / radius
-                - tmp0 * psi2_dot * tmp2 * omega_orbit
-                - tmp6 * psi1_dot * tmp5 * omega_orbit;
+            speed_rates[0] = 2f64 * cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit
+                * radius_rate / radius + cos_psi1 * psi1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi3 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * psi2_dot * psi3_dot
+                + cos_psi3 * psi3_dot * sin_psi1 * omega_orbit
+                - 2f64 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                - cos_psi1 * cos_psi2 * cos_psi3 * psi2_dot * omega_orbit
+                - cos_psi2 * psi1_dot * psi3_dot * sin_psi3
+                - cos_psi3 * psi1_dot * psi2_dot * sin_psi2;
+            speed_rates[1] = cos_psi1 * cos_psi2 * psi2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * psi3_dot * sin_psi2 * omega_orbit
+                + psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi1 * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi3 * sin_psi1 * omega_orbit * radius_rate / radius
+                - cos_psi2 * cos_psi3 * psi1_dot * psi3_dot
+                - psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - psi2_dot * psi3_dot * sin_psi3
+                - psi3_dot * sin_psi1 * sin_psi3 * omega_orbit;
+            speed_rates[2] = cos_psi2 * psi1_dot * psi2_dot
+                - 2f64 * cos_psi1 * cos_psi2 * omega_orbit * radius_rate / radius
+                - cos_psi1 * psi2_dot * sin_psi2 * omega_orbit
+                - cos_psi2 * psi1_dot * sin_psi1 * omega_orbit;
             speed_rates
         }
         /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced

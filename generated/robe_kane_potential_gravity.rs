@@ -147,127 +147,140 @@ mod __lagrange_robe_kane_potential_gravity {
             let b = self.b;
             let c = self.c;
             let l = self.l;
-            let tmp0 = 0.5f64 * m;
-            let tmp1 = psi2.sin();
-            let tmp2 = psi2.cos();
-            let tmp3 = psi3.sin();
-            let tmp4 = -(0.5f64 * m * l * tmp1) - 0.5f64 * tmp2 * m * p3 * tmp3
-                - 0.5f64 * m * p2 * tmp1;
-            let tmp5 = psi3.cos();
-            let tmp6 = 0.5f64 * tmp5 * m * p3;
-            let tmp7 = -(0.5f64 * m * l) - 0.5f64 * m * p2;
-            let tmp8 = 0.5f64 * m * p1 * tmp1 - 0.5f64 * tmp2 * tmp5 * m * p3;
-            let tmp9 = -(0.5f64 * m * p3 * tmp3);
-            let tmp10 = 0.5f64 * m * p1;
-            let tmp11 = 0.5f64 * tmp2 * tmp5 * m * l + 0.5f64 * tmp2 * tmp5 * m * p2
-                + 0.5f64 * tmp2 * m * p1 * tmp3;
-            let tmp12 = 0.5f64 * m * l * tmp3 + 0.5f64 * m * p2 * tmp3
-                - 0.5f64 * tmp5 * m * p1;
-            let tmp13 = a * th3 - b * th3;
-            let tmp14 = c * th2;
-            let tmp15 = tmp2 * tmp5 * a + tmp2 * b * th3 * tmp3 + c * th2 * tmp1
-                - tmp2 * a * th3 * tmp3 - a * th2 * tmp1;
-            let tmp16 = a * tmp3 + tmp5 * a * th3 - tmp5 * b * th3;
-            let tmp17 = tmp14 - a * th2;
-            let tmp18 = -tmp2 * b * tmp3 + tmp2 * tmp5 * a * th3 + b * th1 * tmp1
-                - tmp2 * tmp5 * b * th3;
-            let tmp19 = tmp5 * b + a * th3 * tmp3 - b * th3 * tmp3;
-            let tmp20 = b * th1;
-            let tmp21 = tmp2 * tmp5 * c * th2;
-            let tmp22 = tmp2 * c * th1 * tmp3;
-            let tmp23 = c * tmp1 + tmp21 + tmp22;
-            let tmp24 = c * th2 * tmp3;
-            let tmp25 = -tmp5 * c * th1;
-            let tmp26 = tmp24 + tmp25;
-            let tmp27 = tmp2 * tmp2;
-            let tmp28 = tmp5 * tmp5;
-            let tmp29 = 2f64 * c;
-            let tmp30 = l * l;
-            let tmp31 = 0.5f64 * m * tmp30;
-            let tmp32 = m * l * p2;
-            let tmp33 = 2f64 * tmp2 * tmp5 * a * tmp3
-                + 0.5f64 * tmp2 * tmp5 * m * tmp30 * tmp3 - 2f64 * tmp2 * tmp5 * b * tmp3
-                + 2f64 * tmp2 * tmp28 * a * th3 + tmp2 * tmp5 * m * l * p2 * tmp3
-                + 0.5f64 * tmp2 * m * l * p1 + tmp2 * b * th3 + tmp5 * b * th1 * tmp1
-                + c * th2 * tmp1 * tmp3 - 2f64 * tmp2 * tmp28 * b * th3
-                - tmp2 * tmp28 * m * l * p1 - tmp2 * a * th3
-                - 0.5f64 * tmp5 * m * l * p3 * tmp1 - tmp5 * c * th1 * tmp1
-                - a * th2 * tmp1 * tmp3;
-            let tmp34 = 2f64 * c * tmp1 + 0.5f64 * m * tmp30 * tmp1 + tmp21
-                + 0.5f64 * tmp2 * m * l * p3 * tmp3 + tmp22 + m * l * p2 * tmp1
-                - tmp2 * tmp5 * a * th2 - tmp2 * b * th1 * tmp3;
-            let tmp35 = tmp5 * b * th1 + tmp24 - 0.5f64 * tmp5 * m * l * p3 + tmp25
-                - a * th2 * tmp3;
+            let t_171700 = 0.5f64 * m;
+            let sin_psi2 = psi2.sin();
+            let cos_psi2 = psi2.cos();
+            let sin_psi3 = psi3.sin();
+            let t_26e560 = -(0.5f64 * m * l * sin_psi2)
+                - 0.5f64 * cos_psi2 * m * p3 * sin_psi3 - 0.5f64 * m * p2 * sin_psi2;
+            let cos_psi3 = psi3.cos();
+            let t_666988 = 0.5f64 * cos_psi3 * m * p3;
+            let t_ebda5a = -(0.5f64 * m * l) - 0.5f64 * m * p2;
+            let t_29699a = 0.5f64 * m * p1 * sin_psi2
+                - 0.5f64 * cos_psi2 * cos_psi3 * m * p3;
+            let t_0a6a29 = -(0.5f64 * m * p3 * sin_psi3);
+            let t_d3afeb = 0.5f64 * m * p1;
+            let t_a7be5e = 0.5f64 * cos_psi2 * cos_psi3 * m * l
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * p2
+                + 0.5f64 * cos_psi2 * m * p1 * sin_psi3;
+            let t_170f79 = 0.5f64 * m * l * sin_psi3 + 0.5f64 * m * p2 * sin_psi3
+                - 0.5f64 * cos_psi3 * m * p1;
+            let a_th3_minus_b_th3 = a * th3 - b * th3;
+            let c_th2 = c * th2;
+            let t_2f2dc2 = cos_psi2 * cos_psi3 * a + cos_psi2 * b * th3 * sin_psi3
+                + c * th2 * sin_psi2 - cos_psi2 * a * th3 * sin_psi3
+                - a * th2 * sin_psi2;
+            let t_7817aa = a * sin_psi3 + cos_psi3 * a * th3 - cos_psi3 * b * th3;
+            let c_th2_minus_a_th2 = c_th2 - a * th2;
+            let t_2adff1 = -cos_psi2 * b * sin_psi3 + cos_psi2 * cos_psi3 * a * th3
+                + b * th1 * sin_psi2 - cos_psi2 * cos_psi3 * b * th3;
+            let t_c09abf = cos_psi3 * b + a * th3 * sin_psi3 - b * th3 * sin_psi3;
+            let b_th1 = b * th1;
+            let t_55f461 = cos_psi2 * cos_psi3 * c * th2;
+            let t_5bd74b = cos_psi2 * c * th1 * sin_psi3;
+            let t_f1ae49 = c * sin_psi2 + t_55f461 + t_5bd74b;
+            let c_th2_sin_psi3 = c * th2 * sin_psi3;
+            let t_3e17df = -cos_psi3 * c * th1;
+            let t_53ac7c = c_th2_sin_psi3 + t_3e17df;
+            let cos_psi2_sq = cos_psi2 * cos_psi2;
+            let cos_psi3_sq = cos_psi3 * cos_psi3;
+            let _2_c_ = 2f64 * c;
+            let l_sq = l * l;
+            let t_97442a = 0.5f64 * m * l_sq;
+            let m_l_p2 = m * l * p2;
+            let t_bce2c7 = 2f64 * cos_psi2 * cos_psi3 * a * sin_psi3
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l_sq * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th3
+                + cos_psi2 * cos_psi3 * m * l * p2 * sin_psi3
+                + 0.5f64 * cos_psi2 * m * l * p1 + cos_psi2 * b * th3
+                + cos_psi3 * b * th1 * sin_psi2 + c * th2 * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3_sq * b * th3
+                - cos_psi2 * cos_psi3_sq * m * l * p1 - cos_psi2 * a * th3
+                - 0.5f64 * cos_psi3 * m * l * p3 * sin_psi2
+                - cos_psi3 * c * th1 * sin_psi2 - a * th2 * sin_psi2 * sin_psi3;
+            let t_dc0685 = 2f64 * c * sin_psi2 + 0.5f64 * m * l_sq * sin_psi2 + t_55f461
+                + 0.5f64 * cos_psi2 * m * l * p3 * sin_psi3 + t_5bd74b
+                + m * l * p2 * sin_psi2 - cos_psi2 * cos_psi3 * a * th2
+                - cos_psi2 * b * th1 * sin_psi3;
+            let t_3feaa7 = cos_psi3 * b * th1 + c_th2_sin_psi3
+                - 0.5f64 * cos_psi3 * m * l * p3 + t_3e17df - a * th2 * sin_psi3;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
                 9,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp0;
-            mass_matrix[(0, 6)] = tmp4;
-            mass_matrix[(0, 7)] = tmp6;
-            mass_matrix[(0, 8)] = tmp7;
-            mass_matrix[(1, 1)] = tmp0;
-            mass_matrix[(1, 6)] = tmp8;
-            mass_matrix[(1, 7)] = tmp9;
-            mass_matrix[(1, 8)] = tmp10;
-            mass_matrix[(2, 2)] = tmp0;
-            mass_matrix[(2, 6)] = tmp11;
-            mass_matrix[(2, 7)] = tmp12;
+            mass_matrix[(0, 0)] = t_171700;
+            mass_matrix[(0, 6)] = t_26e560;
+            mass_matrix[(0, 7)] = t_666988;
+            mass_matrix[(0, 8)] = t_ebda5a;
+            mass_matrix[(1, 1)] = t_171700;
+            mass_matrix[(1, 6)] = t_29699a;
+            mass_matrix[(1, 7)] = t_0a6a29;
+            mass_matrix[(1, 8)] = t_d3afeb;
+            mass_matrix[(2, 2)] = t_171700;
+            mass_matrix[(2, 6)] = t_a7be5e;
+            mass_matrix[(2, 7)] = t_170f79;
             mass_matrix[(3, 3)] = a;
-            mass_matrix[(3, 4)] = tmp13;
-            mass_matrix[(3, 5)] = tmp14;
-            mass_matrix[(3, 6)] = tmp15;
-            mass_matrix[(3, 7)] = tmp16;
-            mass_matrix[(3, 8)] = tmp17;
-            mass_matrix[(4, 3)] = tmp13;
+            mass_matrix[(3, 4)] = a_th3_minus_b_th3;
+            mass_matrix[(3, 5)] = c_th2;
+            mass_matrix[(3, 6)] = t_2f2dc2;
+            mass_matrix[(3, 7)] = t_7817aa;
+            mass_matrix[(3, 8)] = c_th2_minus_a_th2;
+            mass_matrix[(4, 3)] = a_th3_minus_b_th3;
             mass_matrix[(4, 4)] = b;
-            mass_matrix[(4, 6)] = tmp18;
-            mass_matrix[(4, 7)] = tmp19;
-            mass_matrix[(4, 8)] = tmp20;
-            mass_matrix[(5, 3)] = tmp14;
+            mass_matrix[(4, 6)] = t_2adff1;
+            mass_matrix[(4, 7)] = t_c09abf;
+            mass_matrix[(4, 8)] = b_th1;
+            mass_matrix[(5, 3)] = c_th2;
             mass_matrix[(5, 5)] = c;
-            mass_matrix[(5, 6)] = tmp23;
-            mass_matrix[(5, 7)] = tmp26;
+            mass_matrix[(5, 6)] = t_f1ae49;
+            mass_matrix[(5, 7)] = t_53ac7c;
             mass_matrix[(5, 8)] = c;
-            mass_matrix[(6, 0)] = tmp4;
-            mass_matrix[(6, 1)] = tmp8;
-            mass_matrix[(6, 2)] = tmp11;
-            mass_matrix[(6, 3)] = tmp15;
-            mass_matrix[(6, 4)] = tmp18;
-            mass_matrix[(6, 5)] = tmp23;
-            mass_matrix[(6, 6)] = 2f64 * tmp27 * tmp28 * a + 2f64 * tmp27 * b + tmp29
-                + 0.5f64 * tmp27 * tmp28 * m * tmp30 + tmp31 - 2f64 * tmp27 * tmp28 * b
-                - 2f64 * tmp27 * c - 0.5f64 * tmp27 * m * tmp30
-                + 2f64 * tmp2 * tmp5 * c * th2 * tmp1
-                + 2f64 * tmp2 * c * th1 * tmp1 * tmp3
-                + 2f64 * tmp27 * tmp5 * b * th3 * tmp3 + tmp2 * m * l * p3 * tmp1 * tmp3
-                + tmp27 * tmp5 * m * l * p1 * tmp3 + tmp27 * tmp28 * m * l * p2 + tmp32
-                - 2f64 * tmp2 * tmp5 * a * th2 * tmp1
-                - 2f64 * tmp2 * b * th1 * tmp1 * tmp3
-                - 2f64 * tmp27 * tmp5 * a * th3 * tmp3 - tmp27 * m * l * p2;
-            mass_matrix[(6, 7)] = tmp33;
-            mass_matrix[(6, 8)] = tmp34;
-            mass_matrix[(7, 0)] = tmp6;
-            mass_matrix[(7, 1)] = tmp9;
-            mass_matrix[(7, 2)] = tmp12;
-            mass_matrix[(7, 3)] = tmp16;
-            mass_matrix[(7, 4)] = tmp19;
-            mass_matrix[(7, 5)] = tmp26;
-            mass_matrix[(7, 6)] = tmp33;
-            mass_matrix[(7, 7)] = 2f64 * tmp28 * b + 2f64 * a + tmp31 - 2f64 * tmp28 * a
-                - 0.5f64 * tmp28 * m * tmp30 + 2f64 * tmp5 * a * th3 * tmp3 + tmp32
-                - 2f64 * tmp5 * b * th3 * tmp3 - tmp5 * m * l * p1 * tmp3
-                - tmp28 * m * l * p2;
-            mass_matrix[(7, 8)] = tmp35;
-            mass_matrix[(8, 0)] = tmp7;
-            mass_matrix[(8, 1)] = tmp10;
-            mass_matrix[(8, 3)] = tmp17;
-            mass_matrix[(8, 4)] = tmp20;
+            mass_matrix[(6, 0)] = t_26e560;
+            mass_matrix[(6, 1)] = t_29699a;
+            mass_matrix[(6, 2)] = t_a7be5e;
+            mass_matrix[(6, 3)] = t_2f2dc2;
+            mass_matrix[(6, 4)] = t_2adff1;
+            mass_matrix[(6, 5)] = t_f1ae49;
+            mass_matrix[(6, 6)] = 2f64 * cos_psi2_sq * cos_psi3_sq * a
+                + 2f64 * cos_psi2_sq * b + _2_c_
+                + 0.5f64 * cos_psi2_sq * cos_psi3_sq * m * l_sq + t_97442a
+                - 2f64 * cos_psi2_sq * cos_psi3_sq * b - 2f64 * cos_psi2_sq * c
+                - 0.5f64 * cos_psi2_sq * m * l_sq
+                + 2f64 * cos_psi2 * cos_psi3 * c * th2 * sin_psi2
+                + 2f64 * cos_psi2 * c * th1 * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi3
+                + cos_psi2 * m * l * p3 * sin_psi2 * sin_psi3
+                + cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi3
+                + cos_psi2_sq * cos_psi3_sq * m * l * p2 + m_l_p2
+                - 2f64 * cos_psi2 * cos_psi3 * a * th2 * sin_psi2
+                - 2f64 * cos_psi2 * b * th1 * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi2_sq * cos_psi3 * a * th3 * sin_psi3
+                - cos_psi2_sq * m * l * p2;
+            mass_matrix[(6, 7)] = t_bce2c7;
+            mass_matrix[(6, 8)] = t_dc0685;
+            mass_matrix[(7, 0)] = t_666988;
+            mass_matrix[(7, 1)] = t_0a6a29;
+            mass_matrix[(7, 2)] = t_170f79;
+            mass_matrix[(7, 3)] = t_7817aa;
+            mass_matrix[(7, 4)] = t_c09abf;
+            mass_matrix[(7, 5)] = t_53ac7c;
+            mass_matrix[(7, 6)] = t_bce2c7;
+            mass_matrix[(7, 7)] = 2f64 * cos_psi3_sq * b + 2f64 * a + t_97442a
+                - 2f64 * cos_psi3_sq * a - 0.5f64 * cos_psi3_sq * m * l_sq
+                + 2f64 * cos_psi3 * a * th3 * sin_psi3 + m_l_p2
+                - 2f64 * cos_psi3 * b * th3 * sin_psi3 - cos_psi3 * m * l * p1 * sin_psi3
+                - cos_psi3_sq * m * l * p2;
+            mass_matrix[(7, 8)] = t_3feaa7;
+            mass_matrix[(8, 0)] = t_ebda5a;
+            mass_matrix[(8, 1)] = t_d3afeb;
+            mass_matrix[(8, 3)] = c_th2_minus_a_th2;
+            mass_matrix[(8, 4)] = b_th1;
             mass_matrix[(8, 5)] = c;
-            mass_matrix[(8, 6)] = tmp34;
-            mass_matrix[(8, 7)] = tmp35;
-            mass_matrix[(8, 8)] = tmp29 + tmp31 + tmp32;
+            mass_matrix[(8, 6)] = t_dc0685;
+            mass_matrix[(8, 7)] = t_3feaa7;
+            mass_matrix[(8, 8)] = _2_c_ + t_97442a + m_l_p2;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -315,50 +328,58 @@ mod __lagrange_robe_kane_potential_gravity {
             let c = self.c;
             let l = self.l;
             let omega_orbit = u[0];
-            let tmp0 = psi1.cos();
-            let tmp1 = psi2.sin();
-            let tmp2 = psi3.sin();
-            let tmp3 = psi3.cos();
-            let tmp4 = psi1.sin();
-            let tmp5 = psi2.cos();
-            let tmp6 = (tmp0 * tmp1 * tmp2 + tmp3 * tmp4) * omega_orbit + tmp3 * psi2_dot
-                - tmp5 * psi1_dot * tmp2;
-            let tmp7 = th1.cos();
-            let tmp8 = th3.cos();
-            let tmp9 = th1.sin();
-            let tmp10 = th2.sin();
-            let tmp11 = th3.sin();
-            let tmp12 = tmp0 * tmp5 * omega_orbit + psi1_dot * tmp1 + psi3_dot;
-            let tmp13 = (tmp4 * tmp2 - tmp0 * tmp3 * tmp1) * omega_orbit
-                + tmp5 * tmp3 * psi1_dot + psi2_dot * tmp2;
-            let tmp14 = th2.cos();
-            let tmp15 = l + p2;
+            let cos_psi1 = psi1.cos();
+            let sin_psi2 = psi2.sin();
+            let sin_psi3 = psi3.sin();
+            let cos_psi3 = psi3.cos();
+            let sin_psi1 = psi1.sin();
+            let cos_psi2 = psi2.cos();
+            let t_ef9ca9 = (cos_psi1 * sin_psi2 * sin_psi3 + cos_psi3 * sin_psi1)
+                * omega_orbit + cos_psi3 * psi2_dot - cos_psi2 * psi1_dot * sin_psi3;
+            let cos_th1 = th1.cos();
+            let cos_th3 = th3.cos();
+            let sin_th1 = th1.sin();
+            let sin_th2 = th2.sin();
+            let sin_th3 = th3.sin();
+            let t_13b9fc = cos_psi1 * cos_psi2 * omega_orbit + psi1_dot * sin_psi2
+                + psi3_dot;
+            let t_844f1d = (sin_psi1 * sin_psi3 - cos_psi1 * cos_psi3 * sin_psi2)
+                * omega_orbit + cos_psi2 * cos_psi3 * psi1_dot + psi2_dot * sin_psi3;
+            let cos_th2 = th2.cos();
+            let l_plus_p2 = l + p2;
             0.5f64
-                * ((tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
-                    + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
-                    - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11)
-                    * (tmp6 * (tmp7 * tmp8 - tmp9 * tmp10 * tmp11)
-                        + (tmp7 * tmp10 * tmp11 + tmp8 * tmp9) * tmp12 + tmp8 * th2_dot
-                        - tmp13 * tmp14 * tmp11 - tmp14 * th1_dot * tmp11) * b
-                    + (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10) + tmp13 * tmp14 * tmp8
-                        + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
-                        + tmp14 * tmp8 * th1_dot + th2_dot * tmp11)
-                        * (tmp6 * (tmp7 * tmp11 + tmp8 * tmp9 * tmp10)
-                            + tmp13 * tmp14 * tmp8
-                            + tmp12 * (tmp9 * tmp11 - tmp7 * tmp8 * tmp10)
-                            + tmp14 * tmp8 * th1_dot + th2_dot * tmp11) * a
-                    + (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10 + th3_dot
-                        - tmp6 * tmp14 * tmp9)
-                        * (tmp13 * tmp10 + tmp7 * tmp14 * tmp12 + th1_dot * tmp10
-                            + th3_dot - tmp6 * tmp14 * tmp9) * c)
+                * ((t_ef9ca9 * (cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3)
+                    + (cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1) * t_13b9fc
+                    + cos_th3 * th2_dot - t_844f1d * cos_th2 * sin_th3
+                    - cos_th2 * th1_dot * sin_th3)
+                    * (t_ef9ca9 * (cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3)
+                        + (cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1) * t_13b9fc
+                        + cos_th3 * th2_dot - t_844f1d * cos_th2 * sin_th3
+                        - cos_th2 * th1_dot * sin_th3) * b
+                    + (t_ef9ca9 * (cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2)
+                        + t_844f1d * cos_th2 * cos_th3
+                        + t_13b9fc * (sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2)
+                        + cos_th2 * cos_th3 * th1_dot + th2_dot * sin_th3)
+                        * (t_ef9ca9 * (cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2)
+                            + t_844f1d * cos_th2 * cos_th3
+                            + t_13b9fc
+                                * (sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2)
+                            + cos_th2 * cos_th3 * th1_dot + th2_dot * sin_th3) * a
+                    + (t_844f1d * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
+                        + th1_dot * sin_th2 + th3_dot - t_ef9ca9 * cos_th2 * sin_th1)
+                        * (t_844f1d * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
+                            + th1_dot * sin_th2 + th3_dot - t_ef9ca9 * cos_th2 * sin_th1)
+                        * c)
                 + 0.25f64
-                    * ((tmp6 * p3 + p1_dot - tmp12 * tmp15)
-                        * (tmp6 * p3 + p1_dot - tmp12 * tmp15)
-                        + (tmp13 * tmp15 + p3_dot - tmp6 * p1)
-                            * (tmp13 * tmp15 + p3_dot - tmp6 * p1)
-                        + (tmp12 * p1 + p2_dot - tmp13 * p3)
-                            * (tmp12 * p1 + p2_dot - tmp13 * p3)) * m
-                + 0.5f64 * (tmp6 * tmp6 * b + tmp13 * tmp13 * a + tmp12 * tmp12 * c)
+                    * ((t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2)
+                        * (t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2)
+                        + (t_844f1d * l_plus_p2 + p3_dot - t_ef9ca9 * p1)
+                            * (t_844f1d * l_plus_p2 + p3_dot - t_ef9ca9 * p1)
+                        + (t_13b9fc * p1 + p2_dot - t_844f1d * p3)
+                            * (t_13b9fc * p1 + p2_dot - t_844f1d * p3)) * m
+                + 0.5f64
+                    * (t_ef9ca9 * t_ef9ca9 * b + t_844f1d * t_844f1d * a
+                        + t_13b9fc * t_13b9fc * c)
         }
         fn potential_energy(
             &self,
@@ -402,44 +423,46 @@ mod __lagrange_robe_kane_potential_gravity {
             let s56 = self.s56;
             let s66 = self.s66;
             let radius = u[1];
-            let tmp0 = p3 * p3;
-            let tmp1 = p1 * p1;
-            let tmp2 = th1.cos();
-            let tmp3 = th2.sin();
-            let tmp4 = th3.sin();
-            let tmp5 = th3.cos();
-            let tmp6 = th1.sin();
-            let tmp7 = tmp2 * tmp3 * tmp4 + tmp5 * tmp6;
-            let tmp8 = psi2.sin();
-            let tmp9 = tmp2 * tmp5 - tmp6 * tmp3 * tmp4;
-            let tmp10 = psi2.cos();
-            let tmp11 = psi3.sin();
-            let tmp12 = th2.cos();
-            let tmp13 = psi3.cos();
-            let tmp14 = tmp7 * tmp8 - tmp9 * tmp10 * tmp11
-                - tmp12 * tmp10 * tmp13 * tmp4;
-            let tmp15 = tmp6 * tmp4 - tmp2 * tmp5 * tmp3;
-            let tmp16 = tmp2 * tmp4 + tmp5 * tmp6 * tmp3;
-            let tmp17 = tmp15 * tmp8 + tmp12 * tmp5 * tmp10 * tmp13
-                - tmp16 * tmp10 * tmp11;
-            let tmp18 = tmp2 * tmp12 * tmp8 + tmp12 * tmp10 * tmp6 * tmp11
-                + tmp10 * tmp13 * tmp3;
-            let tmp19 = l + p2;
-            let tmp20 = 0.5f64 * tmp9 * tmp19 + 0.5f64 * tmp7 * p3
-                - 0.5f64 * tmp12 * p1 * tmp4;
-            let tmp21 = 1f64 / radius;
-            let tmp22 = 0.5f64 * tmp16 * tmp19 + 0.5f64 * tmp12 * tmp5 * p1
-                + 0.5f64 * p3 * tmp15;
-            let tmp23 = 0.5f64 * tmp2 * tmp12 * p3 + 0.5f64 * p1 * tmp3
-                - 0.5f64 * tmp12 * tmp19 * tmp6;
-            let tmp24 = tmp20 * tmp14 / radius + tmp22 * tmp17 / radius
-                + tmp23 * tmp18 / radius;
-            let tmp25 = 1f64 / radius.powi(3);
-            let tmp26 = 0.5f64 * tmp10 * tmp19 * tmp11 / radius
-                - 0.5f64 * tmp10 * tmp13 * p1 / radius - 0.5f64 * p3 * tmp8 / radius;
-            let tmp27 = tmp10 * tmp10;
-            let tmp28 = 1f64 / (radius * radius);
-            let tmp29 = a + b + c;
+            let p3_sq = p3 * p3;
+            let p1_sq = p1 * p1;
+            let cos_th1 = th1.cos();
+            let sin_th2 = th2.sin();
+            let sin_th3 = th3.sin();
+            let cos_th3 = th3.cos();
+            let sin_th1 = th1.sin();
+            let t_053a0a = cos_th1 * sin_th2 * sin_th3 + cos_th3 * sin_th1;
+            let sin_psi2 = psi2.sin();
+            let t_238b80 = cos_th1 * cos_th3 - sin_th1 * sin_th2 * sin_th3;
+            let cos_psi2 = psi2.cos();
+            let sin_psi3 = psi3.sin();
+            let cos_th2 = th2.cos();
+            let cos_psi3 = psi3.cos();
+            let t_28ee64 = t_053a0a * sin_psi2 - t_238b80 * cos_psi2 * sin_psi3
+                - cos_th2 * cos_psi2 * cos_psi3 * sin_th3;
+            let t_96481c = sin_th1 * sin_th3 - cos_th1 * cos_th3 * sin_th2;
+            let t_568c68 = cos_th1 * sin_th3 + cos_th3 * sin_th1 * sin_th2;
+            let t_de214e = t_96481c * sin_psi2 + cos_th2 * cos_th3 * cos_psi2 * cos_psi3
+                - t_568c68 * cos_psi2 * sin_psi3;
+            let t_073b5e = cos_th1 * cos_th2 * sin_psi2
+                + cos_th2 * cos_psi2 * sin_th1 * sin_psi3
+                + cos_psi2 * cos_psi3 * sin_th2;
+            let l_plus_p2 = l + p2;
+            let t_35b62a = 0.5f64 * t_238b80 * l_plus_p2 + 0.5f64 * t_053a0a * p3
+                - 0.5f64 * cos_th2 * p1 * sin_th3;
+            let inv_radius = 1f64 / radius;
+            let t_b5f808 = 0.5f64 * t_568c68 * l_plus_p2
+                + 0.5f64 * cos_th2 * cos_th3 * p1 + 0.5f64 * p3 * t_96481c;
+            let t_663f15 = 0.5f64 * cos_th1 * cos_th2 * p3 + 0.5f64 * p1 * sin_th2
+                - 0.5f64 * cos_th2 * l_plus_p2 * sin_th1;
+            let t_59e0b5 = t_35b62a * t_28ee64 / radius + t_b5f808 * t_de214e / radius
+                + t_663f15 * t_073b5e / radius;
+            let inv_radius_pow3 = 1f64 / radius.powi(3);
+            let t_b69177 = 0.5f64 * cos_psi2 * l_plus_p2 * sin_psi3 / radius
+                - 0.5f64 * cos_psi2 * cos_psi3 * p1 / radius
+                - 0.5f64 * p3 * sin_psi2 / radius;
+            let cos_psi2_sq = cos_psi2 * cos_psi2;
+            let inv_radius_sq = 1f64 / (radius * radius);
+            let a_plus_b_plus_c = a + b + c;
             0.5f64
                 * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
                     + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
@@ -448,36 +471,41 @@ mod __lagrange_robe_kane_potential_gravity {
                     + 2f64 * s45 * th1 * th2 + 2f64 * s46 * th1 * th3
                     + 2f64 * s56 * th2 * th3 + 2f64 * s12 * p1 * p2
                     + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
-                    + s33 * tmp0 + s44 * (th1 * th1) + s55 * (th2 * th2)
-                    + s66 * (th3 * th3) + s11 * tmp1)
+                    + s33 * p3_sq + s44 * (th1 * th1) + s55 * (th2 * th2)
+                    + s66 * (th3 * th3) + s11 * p1_sq)
                 + 1.5f64
-                    * ((tmp14 * tmp14 * b + tmp17 * tmp17 * a + tmp18 * tmp18 * c)
-                        * (-(5f64 * tmp24) + 1f64)
+                    * ((t_28ee64 * t_28ee64 * b + t_de214e * t_de214e * a
+                        + t_073b5e * t_073b5e * c) * (-(5f64 * t_59e0b5) + 1f64)
                         + 2f64
-                            * (tmp20 * tmp14 * b / radius + tmp22 * tmp17 * a / radius
-                                + tmp23 * tmp18 * c / radius)) * gm / radius.powi(3)
+                            * (t_35b62a * t_28ee64 * b / radius
+                                + t_b5f808 * t_de214e * a / radius
+                                + t_663f15 * t_073b5e * c / radius)) * gm / radius.powi(3)
                 + 1.5f64
-                    * ((-(5f64 * tmp26) + 1f64)
-                        * (tmp27 * (tmp13 * tmp13) * a + tmp27 * b * (tmp11 * tmp11)
-                            + c * (tmp8 * tmp8))
+                    * ((-(5f64 * t_b69177) + 1f64)
+                        * (cos_psi2_sq * (cos_psi3 * cos_psi3) * a
+                            + cos_psi2_sq * b * (sin_psi3 * sin_psi3)
+                            + c * (sin_psi2 * sin_psi2))
                         + 2f64
-                            * (0.5f64 * tmp10 * b * tmp19 * tmp11 / radius
-                                - 0.5f64 * tmp10 * tmp13 * a * p1 / radius
-                                - 0.5f64 * c * p3 * tmp8 / radius)) * gm / radius.powi(3)
+                            * (0.5f64 * cos_psi2 * b * l_plus_p2 * sin_psi3 / radius
+                                - 0.5f64 * cos_psi2 * cos_psi3 * a * p1 / radius
+                                - 0.5f64 * c * p3 * sin_psi2 / radius)) * gm
+                    / radius.powi(3)
                 - (0.5f64
-                    * (3f64 * (tmp24 * tmp24)
-                        - (tmp20 * tmp20 / (radius * radius)
-                            + tmp22 * tmp22 / (radius * radius)
-                            + tmp23 * tmp23 / (radius * radius))) - tmp24) * m * gm
-                    / radius
+                    * (3f64 * (t_59e0b5 * t_59e0b5)
+                        - (t_35b62a * t_35b62a / (radius * radius)
+                            + t_b5f808 * t_b5f808 / (radius * radius)
+                            + t_663f15 * t_663f15 / (radius * radius))) - t_59e0b5) * m
+                    * gm / radius
                 - (0.5f64
-                    * (3f64 * (tmp26 * tmp26)
-                        - (0.25f64 * (tmp19 * tmp19) / (radius * radius)
-                            + 0.25f64 * tmp1 / (radius * radius)
-                            + 0.25f64 * tmp0 / (radius * radius))) - tmp26) * m * gm
+                    * (3f64 * (t_b69177 * t_b69177)
+                        - (0.25f64 * (l_plus_p2 * l_plus_p2) / (radius * radius)
+                            + 0.25f64 * p1_sq / (radius * radius)
+                            + 0.25f64 * p3_sq / (radius * radius))) - t_b69177) * m * gm
                     / radius
-                - 0.5f64 * (-(3f64 * tmp24) + 1f64) * tmp29 * gm / radius.powi(3)
-                - 0.5f64 * (-(3f64 * tmp26) + 1f64) * tmp29 * gm / radius.powi(3)
+                - 0.5f64 * (-(3f64 * t_59e0b5) + 1f64) * a_plus_b_plus_c * gm
+                    / radius.powi(3)
+                - 0.5f64 * (-(3f64 * t_b69177) + 1f64) * a_plus_b_plus_c * gm
+                    / radius.powi(3)
         }
         fn dissipation(
             &self,
@@ -595,1671 +623,2129 @@ mod __lagrange_robe_kane_potential_gravity {
             let omega_orbit = u[0];
             let radius = u[1];
             let radius_rate = u[2];
-            let tmp0 = 0.5f64 * m;
-            let tmp1 = psi2.sin();
-            let tmp2 = -(0.5f64 * m * l * tmp1);
-            let tmp3 = -(0.5f64 * m * l);
-            let tmp4 = psi2.cos();
-            let tmp5 = psi3.cos();
-            let tmp6 = 0.5f64 * tmp4 * tmp5 * m * l;
-            let tmp7 = psi3.sin();
-            let tmp8 = 0.5f64 * m * l * tmp7;
-            let tmp9 = tmp4 * tmp5 * a;
-            let tmp10 = a * tmp7;
-            let tmp11 = -tmp4 * b * tmp7;
-            let tmp12 = tmp5 * b;
-            let tmp13 = c * tmp1;
-            let tmp14 = tmp4 * tmp4;
-            let tmp15 = tmp5 * tmp5;
-            let tmp16 = 2f64 * c;
-            let tmp17 = l * l;
-            let tmp18 = 0.5f64 * m * tmp17;
-            let tmp19 = 2f64 * tmp4 * tmp5 * a * tmp7
-                + 0.5f64 * tmp4 * tmp5 * m * tmp17 * tmp7
-                - 2f64 * tmp4 * tmp5 * b * tmp7;
-            let tmp20 = 2f64 * c * tmp1 + 0.5f64 * m * tmp17 * tmp1;
-            let tmp21 = -(0.5f64 * tmp4 * m * p3 * tmp7) - 0.5f64 * m * p2 * tmp1;
-            let tmp22 = 0.5f64 * tmp5 * m * p3;
-            let tmp23 = -(0.5f64 * m * p2);
-            let tmp24 = 0.5f64 * m * p1 * tmp1 - 0.5f64 * tmp4 * tmp5 * m * p3;
-            let tmp25 = -(0.5f64 * m * p3 * tmp7);
-            let tmp26 = 0.5f64 * m * p1;
-            let tmp27 = 0.5f64 * tmp4 * tmp5 * m * p2 + 0.5f64 * tmp4 * m * p1 * tmp7;
-            let tmp28 = 0.5f64 * m * p2 * tmp7 - 0.5f64 * tmp5 * m * p1;
-            let tmp29 = a * th3 - b * th3;
-            let tmp30 = c * th2;
-            let tmp31 = tmp4 * b * th3 * tmp7 + c * th2 * tmp1 - tmp4 * a * th3 * tmp7
-                - a * th2 * tmp1;
-            let tmp32 = tmp5 * a * th3 - tmp5 * b * th3;
-            let tmp33 = tmp30 - a * th2;
-            let tmp34 = tmp4 * tmp5 * a * th3 + b * th1 * tmp1 - tmp4 * tmp5 * b * th3;
-            let tmp35 = a * th3 * tmp7 - b * th3 * tmp7;
-            let tmp36 = b * th1;
-            let tmp37 = tmp4 * tmp5 * c * th2;
-            let tmp38 = tmp4 * c * th1 * tmp7;
-            let tmp39 = tmp37 + tmp38;
-            let tmp40 = c * th2 * tmp7;
-            let tmp41 = -tmp5 * c * th1;
-            let tmp42 = tmp40 + tmp41;
-            let tmp43 = m * l * p2;
-            let tmp44 = 2f64 * tmp4 * tmp15 * a * th3 + tmp4 * tmp5 * m * l * p2 * tmp7
-                + 0.5f64 * tmp4 * m * l * p1 + tmp4 * b * th3 + tmp5 * b * th1 * tmp1
-                + c * th2 * tmp1 * tmp7 - 2f64 * tmp4 * tmp15 * b * th3
-                - tmp4 * tmp15 * m * l * p1 - tmp4 * a * th3
-                - 0.5f64 * tmp5 * m * l * p3 * tmp1 - tmp5 * c * th1 * tmp1
-                - a * th2 * tmp1 * tmp7;
-            let tmp45 = tmp37 + 0.5f64 * tmp4 * m * l * p3 * tmp7 + tmp38
-                + m * l * p2 * tmp1 - tmp4 * tmp5 * a * th2 - tmp4 * b * th1 * tmp7;
-            let tmp46 = tmp5 * b * th1 + tmp40 - 0.5f64 * tmp5 * m * l * p3 + tmp41
-                - a * th2 * tmp7;
-            let tmp47 = psi1.cos();
-            let tmp48 = psi1.sin();
-            let tmp49 = omega_orbit * omega_orbit;
-            let tmp50 = tmp47 * tmp47;
-            let tmp51 = psi1_dot * psi1_dot;
-            let tmp52 = 1f64 / radius.powi(3);
-            let tmp53 = 1f64 / radius;
-            let tmp54 = psi2_dot * psi2_dot;
-            let tmp55 = psi3_dot * psi3_dot;
-            let tmp56 = 1f64 / radius.powi(4);
-            let tmp57 = tmp4.powi(3);
-            let tmp58 = tmp5.powi(3);
-            let tmp59 = tmp7.powi(3);
-            let tmp60 = 7.5f64 * tmp57 * b * l * gm * th3 * tmp59 / radius.powi(4);
-            let tmp61 = 2f64 * tmp47 * tmp4 * b * th3 * psi1_dot * tmp1 * omega_orbit;
-            let tmp62 = 2f64 * tmp47 * tmp14 * a * th2 * psi1_dot * tmp7 * omega_orbit;
-            let tmp63 = 2f64 * tmp50 * tmp14 * tmp15 * a * th3 * tmp49;
-            let tmp64 = 2f64 * tmp50 * a * th3 * tmp49;
-            let tmp65 = 2f64 * tmp14 * tmp15 * b * th3 * tmp51;
-            let tmp66 = 2f64 * tmp15 * a * th3 * tmp54;
-            let tmp67 = 2f64 * tmp15 * a * th3 * tmp49;
-            let tmp68 = 2f64 * b * th3 * psi2_dot * tmp48 * omega_orbit;
-            let tmp69 = 2f64 * c * th2 * tmp48 * tmp7 * omega_orbit * radius_rate
-                / radius;
-            let tmp70 = 3f64 * tmp4 * tmp5 * b * gm * th1 * tmp1 / radius.powi(3);
-            let tmp71 = 3f64 * tmp14 * b * gm * th3 / radius.powi(3);
-            let tmp72 = 4f64 * tmp47 * tmp4 * tmp15 * a * th3 * psi1_dot * tmp1
+            let t_171700 = 0.5f64 * m;
+            let sin_psi2 = psi2.sin();
+            let t_8bc195 = -(0.5f64 * m * l * sin_psi2);
+            let t_ef7c65 = -(0.5f64 * m * l);
+            let cos_psi2 = psi2.cos();
+            let cos_psi3 = psi3.cos();
+            let t_de589d = 0.5f64 * cos_psi2 * cos_psi3 * m * l;
+            let sin_psi3 = psi3.sin();
+            let t_ebc813 = 0.5f64 * m * l * sin_psi3;
+            let cos_psi2_cos_psi3_a = cos_psi2 * cos_psi3 * a;
+            let a_sin_psi3 = a * sin_psi3;
+            let t_57cb6d = -cos_psi2 * b * sin_psi3;
+            let cos_psi3_b = cos_psi3 * b;
+            let c_sin_psi2 = c * sin_psi2;
+            let cos_psi2_sq = cos_psi2 * cos_psi2;
+            let cos_psi3_sq = cos_psi3 * cos_psi3;
+            let _2_c_ = 2f64 * c;
+            let l_sq = l * l;
+            let t_97442a = 0.5f64 * m * l_sq;
+            let t_ebfa39 = 2f64 * cos_psi2 * cos_psi3 * a * sin_psi3
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l_sq * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3;
+            let t_e73dfc = 2f64 * c * sin_psi2 + 0.5f64 * m * l_sq * sin_psi2;
+            let t_3daef0 = -(0.5f64 * cos_psi2 * m * p3 * sin_psi3)
+                - 0.5f64 * m * p2 * sin_psi2;
+            let t_666988 = 0.5f64 * cos_psi3 * m * p3;
+            let t_c73ead = -(0.5f64 * m * p2);
+            let t_29699a = 0.5f64 * m * p1 * sin_psi2
+                - 0.5f64 * cos_psi2 * cos_psi3 * m * p3;
+            let t_0a6a29 = -(0.5f64 * m * p3 * sin_psi3);
+            let t_d3afeb = 0.5f64 * m * p1;
+            let t_1eda1e = 0.5f64 * cos_psi2 * cos_psi3 * m * p2
+                + 0.5f64 * cos_psi2 * m * p1 * sin_psi3;
+            let t_662363 = 0.5f64 * m * p2 * sin_psi3 - 0.5f64 * cos_psi3 * m * p1;
+            let a_th3_minus_b_th3 = a * th3 - b * th3;
+            let c_th2 = c * th2;
+            let t_2068a6 = cos_psi2 * b * th3 * sin_psi3 + c * th2 * sin_psi2
+                - cos_psi2 * a * th3 * sin_psi3 - a * th2 * sin_psi2;
+            let t_092480 = cos_psi3 * a * th3 - cos_psi3 * b * th3;
+            let c_th2_minus_a_th2 = c_th2 - a * th2;
+            let t_88eca5 = cos_psi2 * cos_psi3 * a * th3 + b * th1 * sin_psi2
+                - cos_psi2 * cos_psi3 * b * th3;
+            let t_10c988 = a * th3 * sin_psi3 - b * th3 * sin_psi3;
+            let b_th1 = b * th1;
+            let t_55f461 = cos_psi2 * cos_psi3 * c * th2;
+            let t_5bd74b = cos_psi2 * c * th1 * sin_psi3;
+            let t_795f6a = t_55f461 + t_5bd74b;
+            let c_th2_sin_psi3 = c * th2 * sin_psi3;
+            let t_3e17df = -cos_psi3 * c * th1;
+            let t_53ac7c = c_th2_sin_psi3 + t_3e17df;
+            let m_l_p2 = m * l * p2;
+            let t_7d3894 = 2f64 * cos_psi2 * cos_psi3_sq * a * th3
+                + cos_psi2 * cos_psi3 * m * l * p2 * sin_psi3
+                + 0.5f64 * cos_psi2 * m * l * p1 + cos_psi2 * b * th3
+                + cos_psi3 * b * th1 * sin_psi2 + c * th2 * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3_sq * b * th3
+                - cos_psi2 * cos_psi3_sq * m * l * p1 - cos_psi2 * a * th3
+                - 0.5f64 * cos_psi3 * m * l * p3 * sin_psi2
+                - cos_psi3 * c * th1 * sin_psi2 - a * th2 * sin_psi2 * sin_psi3;
+            let t_cd237f = t_55f461 + 0.5f64 * cos_psi2 * m * l * p3 * sin_psi3
+                + t_5bd74b + m * l * p2 * sin_psi2 - cos_psi2 * cos_psi3 * a * th2
+                - cos_psi2 * b * th1 * sin_psi3;
+            let t_3feaa7 = cos_psi3 * b * th1 + c_th2_sin_psi3
+                - 0.5f64 * cos_psi3 * m * l * p3 + t_3e17df - a * th2 * sin_psi3;
+            let cos_psi1 = psi1.cos();
+            let sin_psi1 = psi1.sin();
+            let omega_orbit_sq = omega_orbit * omega_orbit;
+            let cos_psi1_sq = cos_psi1 * cos_psi1;
+            let psi1_dot_sq = psi1_dot * psi1_dot;
+            let inv_radius_pow3 = 1f64 / radius.powi(3);
+            let inv_radius = 1f64 / radius;
+            let psi2_dot_sq = psi2_dot * psi2_dot;
+            let psi3_dot_sq = psi3_dot * psi3_dot;
+            let inv_radius_pow4 = 1f64 / radius.powi(4);
+            let cos_psi2_pow3 = cos_psi2.powi(3);
+            let cos_psi3_pow3 = cos_psi3.powi(3);
+            let sin_psi3_pow3 = sin_psi3.powi(3);
+            let t_b65a69 = 7.5f64 * cos_psi2_pow3 * b * l * gm * th3 * sin_psi3_pow3
+                / radius.powi(4);
+            let t_1fa9fe = 2f64 * cos_psi1 * cos_psi2 * b * th3 * psi1_dot * sin_psi2
                 * omega_orbit;
-            let tmp73 = 4f64 * tmp47 * tmp5 * a * th3 * psi2_dot * tmp1 * tmp7
+            let t_5be38c = 2f64 * cos_psi1 * cos_psi2_sq * a * th2 * psi1_dot * sin_psi3
                 * omega_orbit;
-            let tmp74 = 4f64 * tmp47 * tmp5 * a * th3 * tmp48 * tmp1 * tmp7 * tmp49;
-            let tmp75 = 4f64 * tmp50 * tmp15 * b * th3 * tmp49;
-            let tmp76 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp7;
-            let tmp77 = 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * tmp48 * tmp7
+            let t_2b84e3 = 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * a * th3
+                * omega_orbit_sq;
+            let t_c8f36c = 2f64 * cos_psi1_sq * a * th3 * omega_orbit_sq;
+            let t_b86e95 = 2f64 * cos_psi2_sq * cos_psi3_sq * b * th3 * psi1_dot_sq;
+            let t_3ba00d = 2f64 * cos_psi3_sq * a * th3 * psi2_dot_sq;
+            let t_18caba = 2f64 * cos_psi3_sq * a * th3 * omega_orbit_sq;
+            let t_9689d3 = 2f64 * b * th3 * psi2_dot * sin_psi1 * omega_orbit;
+            let t_fec403 = 2f64 * c * th2 * sin_psi1 * sin_psi3 * omega_orbit
+                * radius_rate / radius;
+            let t_9a2525 = 3f64 * cos_psi2 * cos_psi3 * b * gm * th1 * sin_psi2
+                / radius.powi(3);
+            let t_472b40 = 3f64 * cos_psi2_sq * b * gm * th3 / radius.powi(3);
+            let t_a5fad8 = 4f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * a * th3 * psi1_dot
+                * sin_psi2 * omega_orbit;
+            let t_3a2447 = 4f64 * cos_psi1 * cos_psi3 * a * th3 * psi2_dot * sin_psi2
+                * sin_psi3 * omega_orbit;
+            let t_e08af8 = 4f64 * cos_psi1 * cos_psi3 * a * th3 * sin_psi1 * sin_psi2
+                * sin_psi3 * omega_orbit_sq;
+            let t_77360e = 4f64 * cos_psi1_sq * cos_psi3_sq * b * th3 * omega_orbit_sq;
+            let t_0df3e4 = 4f64 * cos_psi2 * cos_psi3 * b * th3 * psi1_dot * psi2_dot
+                * sin_psi3;
+            let t_19cbcb = 4f64 * cos_psi2 * cos_psi3 * b * th3 * psi1_dot * sin_psi1
+                * sin_psi3 * omega_orbit;
+            let t_89df89 = 4f64 * cos_psi3_sq * a * th3 * psi2_dot * sin_psi1
                 * omega_orbit;
-            let tmp78 = 4f64 * tmp15 * a * th3 * psi2_dot * tmp48 * omega_orbit;
-            let tmp79 = 6f64 * tmp14 * tmp15 * a * gm * th3 / radius.powi(3);
-            let tmp80 = tmp47 * tmp5 * b * th2_dot * tmp1 * omega_orbit;
-            let tmp81 = tmp47 * tmp5 * c * th2_dot * tmp1 * omega_orbit;
-            let tmp82 = tmp47 * a * th1_dot * tmp1 * tmp7 * omega_orbit;
-            let tmp83 = tmp47 * c * th1_dot * tmp1 * tmp7 * omega_orbit;
-            let tmp84 = tmp50 * tmp4 * tmp5 * b * th1 * tmp1 * tmp49;
-            let tmp85 = tmp50 * tmp14 * b * th3 * tmp49;
-            let tmp86 = tmp4 * tmp5 * a * th2_dot * psi1_dot;
-            let tmp87 = tmp4 * a * th2 * tmp51 * tmp1 * tmp7;
-            let tmp88 = tmp4 * b * th1_dot * psi1_dot * tmp7;
-            let tmp89 = tmp14 * a * th3 * tmp51;
-            let tmp90 = tmp5 * a * th1_dot * psi2_dot;
-            let tmp91 = tmp5 * a * th1_dot * tmp48 * omega_orbit;
-            let tmp92 = tmp5 * c * th1_dot * psi2_dot;
-            let tmp93 = tmp5 * c * th1_dot * tmp48 * omega_orbit;
-            let tmp94 = a * th2_dot * psi2_dot * tmp7;
-            let tmp95 = a * th2_dot * tmp48 * tmp7 * omega_orbit;
-            let tmp96 = b * th3 * tmp54;
-            let tmp97 = b * th3 * tmp49;
-            let tmp98 = -(7.5f64 * tmp14 * a * l * gm * th2 * tmp1 / radius.powi(4));
-            let tmp99 = -(7.5f64 * tmp57 * a * l * gm * th3 * tmp59 / radius.powi(4));
-            let tmp100 = -(2f64 * tmp47 * tmp4 * a * th3 * psi1_dot * tmp1
+            let t_ab65c0 = 6f64 * cos_psi2_sq * cos_psi3_sq * a * gm * th3
+                / radius.powi(3);
+            let t_7e2a7f = cos_psi1 * cos_psi3 * b * th2_dot * sin_psi2 * omega_orbit;
+            let t_343f51 = cos_psi1 * cos_psi3 * c * th2_dot * sin_psi2 * omega_orbit;
+            let t_af9836 = cos_psi1 * a * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
+            let t_8f8341 = cos_psi1 * c * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
+            let t_7e980f = cos_psi1_sq * cos_psi2 * cos_psi3 * b * th1 * sin_psi2
+                * omega_orbit_sq;
+            let t_7dd65a = cos_psi1_sq * cos_psi2_sq * b * th3 * omega_orbit_sq;
+            let t_86120c = cos_psi2 * cos_psi3 * a * th2_dot * psi1_dot;
+            let t_3bfe0b = cos_psi2 * a * th2 * psi1_dot_sq * sin_psi2 * sin_psi3;
+            let t_ef56ad = cos_psi2 * b * th1_dot * psi1_dot * sin_psi3;
+            let t_21b318 = cos_psi2_sq * a * th3 * psi1_dot_sq;
+            let t_172f04 = cos_psi3 * a * th1_dot * psi2_dot;
+            let t_57e6f3 = cos_psi3 * a * th1_dot * sin_psi1 * omega_orbit;
+            let t_cf80d3 = cos_psi3 * c * th1_dot * psi2_dot;
+            let t_a254fc = cos_psi3 * c * th1_dot * sin_psi1 * omega_orbit;
+            let t_62ec8c = a * th2_dot * psi2_dot * sin_psi3;
+            let t_14aea3 = a * th2_dot * sin_psi1 * sin_psi3 * omega_orbit;
+            let b_th3_psi2_dot_sq = b * th3 * psi2_dot_sq;
+            let b_th3_omega_orbit_sq = b * th3 * omega_orbit_sq;
+            let t_60dd9b = -(7.5f64 * cos_psi2_sq * a * l * gm * th2 * sin_psi2
+                / radius.powi(4));
+            let t_bd41c4 = -(7.5f64 * cos_psi2_pow3 * a * l * gm * th3 * sin_psi3_pow3
+                / radius.powi(4));
+            let t_797a20 = -(2f64 * cos_psi1 * cos_psi2 * a * th3 * psi1_dot * sin_psi2
                 * omega_orbit);
-            let tmp101 = -(2f64 * tmp47 * tmp14 * tmp5 * b * th1 * psi1_dot
-                * omega_orbit);
-            let tmp102 = -(2f64 * tmp47 * tmp5 * c * th2 * tmp1 * omega_orbit
+            let t_179aa0 = -(2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th1
+                * psi1_dot * omega_orbit);
+            let t_5506c5 = -(2f64 * cos_psi1 * cos_psi3 * c * th2 * sin_psi2
+                * omega_orbit * radius_rate / radius);
+            let t_eb84f3 = -(2f64 * cos_psi1 * c * th1 * sin_psi2 * sin_psi3
+                * omega_orbit * radius_rate / radius);
+            let t_bdb99d = -(2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * b * th3
+                * omega_orbit_sq);
+            let t_496e7e = -(2f64 * cos_psi1_sq * b * th3 * omega_orbit_sq);
+            let t_b5195f = -(2f64 * cos_psi2_sq * cos_psi3_sq * a * th3 * psi1_dot_sq);
+            let t_728b0a = -(2f64 * cos_psi3 * c * th1 * sin_psi1 * omega_orbit
                 * radius_rate / radius);
-            let tmp103 = -(2f64 * tmp47 * c * th1 * tmp1 * tmp7 * omega_orbit
-                * radius_rate / radius);
-            let tmp104 = -(2f64 * tmp50 * tmp14 * tmp15 * b * th3 * tmp49);
-            let tmp105 = -(2f64 * tmp50 * b * th3 * tmp49);
-            let tmp106 = -(2f64 * tmp14 * tmp15 * a * th3 * tmp51);
-            let tmp107 = -(2f64 * tmp5 * c * th1 * tmp48 * omega_orbit * radius_rate
-                / radius);
-            let tmp108 = -(2f64 * tmp15 * b * th3 * tmp54);
-            let tmp109 = -(2f64 * tmp15 * b * th3 * tmp49);
-            let tmp110 = -(2f64 * a * th3 * psi2_dot * tmp48 * omega_orbit);
-            let tmp111 = -(3f64 * tmp4 * a * gm * th2 * tmp1 * tmp7 / radius.powi(3));
-            let tmp112 = -(3f64 * tmp14 * a * gm * th3 / radius.powi(3));
-            let tmp113 = -(4f64 * tmp47 * tmp4 * tmp15 * b * th3 * psi1_dot * tmp1
+            let t_1073f3 = -(2f64 * cos_psi3_sq * b * th3 * psi2_dot_sq);
+            let t_05d914 = -(2f64 * cos_psi3_sq * b * th3 * omega_orbit_sq);
+            let t_3da1f9 = -(2f64 * a * th3 * psi2_dot * sin_psi1 * omega_orbit);
+            let t_35130e = -(3f64 * cos_psi2 * a * gm * th2 * sin_psi2 * sin_psi3
+                / radius.powi(3));
+            let t_ad4761 = -(3f64 * cos_psi2_sq * a * gm * th3 / radius.powi(3));
+            let t_b7ff10 = -(4f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * b * th3
+                * psi1_dot * sin_psi2 * omega_orbit);
+            let t_b67cbb = -(4f64 * cos_psi1 * cos_psi3 * b * th3 * psi2_dot * sin_psi2
+                * sin_psi3 * omega_orbit);
+            let t_5cd7b4 = -(4f64 * cos_psi1 * cos_psi3 * b * th3 * sin_psi1 * sin_psi2
+                * sin_psi3 * omega_orbit_sq);
+            let t_49ec3a = -(4f64 * cos_psi1_sq * cos_psi3_sq * a * th3
+                * omega_orbit_sq);
+            let t_69aa68 = -(4f64 * cos_psi2 * cos_psi3 * a * th3 * psi1_dot * psi2_dot
+                * sin_psi3);
+            let t_546bc7 = -(4f64 * cos_psi2 * cos_psi3 * a * th3 * psi1_dot * sin_psi1
+                * sin_psi3 * omega_orbit);
+            let t_ae1fe9 = -(4f64 * cos_psi3_sq * b * th3 * psi2_dot * sin_psi1
                 * omega_orbit);
-            let tmp114 = -(4f64 * tmp47 * tmp5 * b * th3 * psi2_dot * tmp1 * tmp7
-                * omega_orbit);
-            let tmp115 = -(4f64 * tmp47 * tmp5 * b * th3 * tmp48 * tmp1 * tmp7 * tmp49);
-            let tmp116 = -(4f64 * tmp50 * tmp15 * a * th3 * tmp49);
-            let tmp117 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp7);
-            let tmp118 = -(4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * tmp48 * tmp7
-                * omega_orbit);
-            let tmp119 = -(4f64 * tmp15 * b * th3 * psi2_dot * tmp48 * omega_orbit);
-            let tmp120 = -(6f64 * tmp14 * tmp15 * b * gm * th3 / radius.powi(3));
-            let tmp121 = -tmp47 * tmp4 * tmp5 * a * th2 * tmp48 * tmp49;
-            let tmp122 = -tmp47 * tmp4 * b * th1 * tmp48 * tmp7 * tmp49;
-            let tmp123 = -tmp47 * tmp5 * a * th2_dot * tmp1 * omega_orbit;
-            let tmp124 = -tmp47 * b * th1_dot * tmp1 * tmp7 * omega_orbit;
-            let tmp125 = -tmp50 * tmp4 * a * th2 * tmp1 * tmp7 * tmp49;
-            let tmp126 = -tmp50 * tmp14 * a * th3 * tmp49;
-            let tmp127 = -tmp4 * tmp5 * b * th1 * tmp51 * tmp1;
-            let tmp128 = -tmp4 * tmp5 * b * th2_dot * psi1_dot;
-            let tmp129 = -tmp4 * tmp5 * c * th2_dot * psi1_dot;
-            let tmp130 = -tmp4 * a * th1_dot * psi1_dot * tmp7;
-            let tmp131 = -tmp4 * c * th1_dot * psi1_dot * tmp7;
-            let tmp132 = -tmp14 * b * th3 * tmp51;
-            let tmp133 = -tmp5 * b * th1_dot * psi2_dot;
-            let tmp134 = -tmp5 * b * th1_dot * tmp48 * omega_orbit;
-            let tmp135 = -a * th3 * tmp54;
-            let tmp136 = -a * th3 * tmp49;
-            let tmp137 = -b * th2_dot * psi2_dot * tmp7;
-            let tmp138 = -b * th2_dot * tmp48 * tmp7 * omega_orbit;
-            let tmp139 = -c * th2_dot * psi2_dot * tmp7;
-            let tmp140 = -c * th2_dot * tmp48 * tmp7 * omega_orbit;
+            let t_f9a29c = -(6f64 * cos_psi2_sq * cos_psi3_sq * b * gm * th3
+                / radius.powi(3));
+            let t_de8e2e = -cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * sin_psi1
+                * omega_orbit_sq;
+            let t_e8eac5 = -cos_psi1 * cos_psi2 * b * th1 * sin_psi1 * sin_psi3
+                * omega_orbit_sq;
+            let t_b7a814 = -cos_psi1 * cos_psi3 * a * th2_dot * sin_psi2 * omega_orbit;
+            let t_2f4f89 = -cos_psi1 * b * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
+            let t_f32a7e = -cos_psi1_sq * cos_psi2 * a * th2 * sin_psi2 * sin_psi3
+                * omega_orbit_sq;
+            let t_22e255 = -cos_psi1_sq * cos_psi2_sq * a * th3 * omega_orbit_sq;
+            let t_43430e = -cos_psi2 * cos_psi3 * b * th1 * psi1_dot_sq * sin_psi2;
+            let t_59f56f = -cos_psi2 * cos_psi3 * b * th2_dot * psi1_dot;
+            let t_446991 = -cos_psi2 * cos_psi3 * c * th2_dot * psi1_dot;
+            let t_cdf50a = -cos_psi2 * a * th1_dot * psi1_dot * sin_psi3;
+            let t_a1c0e9 = -cos_psi2 * c * th1_dot * psi1_dot * sin_psi3;
+            let t_4e4ef3 = -cos_psi2_sq * b * th3 * psi1_dot_sq;
+            let t_08fe03 = -cos_psi3 * b * th1_dot * psi2_dot;
+            let t_ff72ac = -cos_psi3 * b * th1_dot * sin_psi1 * omega_orbit;
+            let t_ce9ae3 = -a * th3 * psi2_dot_sq;
+            let t_eeeb04 = -a * th3 * omega_orbit_sq;
+            let t_952d3f = -b * th2_dot * psi2_dot * sin_psi3;
+            let t_cf7468 = -b * th2_dot * sin_psi1 * sin_psi3 * omega_orbit;
+            let t_abdc95 = -c * th2_dot * psi2_dot * sin_psi3;
+            let t_a362f2 = -c * th2_dot * sin_psi1 * sin_psi3 * omega_orbit;
             let mut mass_zeroth = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
                 9,
             >>::zeros();
-            mass_zeroth[(0, 0)] = tmp0;
-            mass_zeroth[(0, 6)] = tmp2;
-            mass_zeroth[(0, 8)] = tmp3;
-            mass_zeroth[(1, 1)] = tmp0;
-            mass_zeroth[(2, 2)] = tmp0;
-            mass_zeroth[(2, 6)] = tmp6;
-            mass_zeroth[(2, 7)] = tmp8;
+            mass_zeroth[(0, 0)] = t_171700;
+            mass_zeroth[(0, 6)] = t_8bc195;
+            mass_zeroth[(0, 8)] = t_ef7c65;
+            mass_zeroth[(1, 1)] = t_171700;
+            mass_zeroth[(2, 2)] = t_171700;
+            mass_zeroth[(2, 6)] = t_de589d;
+            mass_zeroth[(2, 7)] = t_ebc813;
             mass_zeroth[(3, 3)] = a;
-            mass_zeroth[(3, 6)] = tmp9;
-            mass_zeroth[(3, 7)] = tmp10;
+            mass_zeroth[(3, 6)] = cos_psi2_cos_psi3_a;
+            mass_zeroth[(3, 7)] = a_sin_psi3;
             mass_zeroth[(4, 4)] = b;
-            mass_zeroth[(4, 6)] = tmp11;
-            mass_zeroth[(4, 7)] = tmp12;
+            mass_zeroth[(4, 6)] = t_57cb6d;
+            mass_zeroth[(4, 7)] = cos_psi3_b;
             mass_zeroth[(5, 5)] = c;
-            mass_zeroth[(5, 6)] = tmp13;
+            mass_zeroth[(5, 6)] = c_sin_psi2;
             mass_zeroth[(5, 8)] = c;
-            mass_zeroth[(6, 0)] = tmp2;
-            mass_zeroth[(6, 2)] = tmp6;
-            mass_zeroth[(6, 3)] = tmp9;
-            mass_zeroth[(6, 4)] = tmp11;
-            mass_zeroth[(6, 5)] = tmp13;
-            mass_zeroth[(6, 6)] = 2f64 * tmp14 * tmp15 * a + 2f64 * tmp14 * b + tmp16
-                + 0.5f64 * tmp14 * tmp15 * m * tmp17 + tmp18 - 2f64 * tmp14 * tmp15 * b
-                - 2f64 * tmp14 * c - 0.5f64 * tmp14 * m * tmp17;
-            mass_zeroth[(6, 7)] = tmp19;
-            mass_zeroth[(6, 8)] = tmp20;
-            mass_zeroth[(7, 2)] = tmp8;
-            mass_zeroth[(7, 3)] = tmp10;
-            mass_zeroth[(7, 4)] = tmp12;
-            mass_zeroth[(7, 6)] = tmp19;
-            mass_zeroth[(7, 7)] = 2f64 * tmp15 * b + 2f64 * a + tmp18 - 2f64 * tmp15 * a
-                - 0.5f64 * tmp15 * m * tmp17;
-            mass_zeroth[(8, 0)] = tmp3;
+            mass_zeroth[(6, 0)] = t_8bc195;
+            mass_zeroth[(6, 2)] = t_de589d;
+            mass_zeroth[(6, 3)] = cos_psi2_cos_psi3_a;
+            mass_zeroth[(6, 4)] = t_57cb6d;
+            mass_zeroth[(6, 5)] = c_sin_psi2;
+            mass_zeroth[(6, 6)] = 2f64 * cos_psi2_sq * cos_psi3_sq * a
+                + 2f64 * cos_psi2_sq * b + _2_c_
+                + 0.5f64 * cos_psi2_sq * cos_psi3_sq * m * l_sq + t_97442a
+                - 2f64 * cos_psi2_sq * cos_psi3_sq * b - 2f64 * cos_psi2_sq * c
+                - 0.5f64 * cos_psi2_sq * m * l_sq;
+            mass_zeroth[(6, 7)] = t_ebfa39;
+            mass_zeroth[(6, 8)] = t_e73dfc;
+            mass_zeroth[(7, 2)] = t_ebc813;
+            mass_zeroth[(7, 3)] = a_sin_psi3;
+            mass_zeroth[(7, 4)] = cos_psi3_b;
+            mass_zeroth[(7, 6)] = t_ebfa39;
+            mass_zeroth[(7, 7)] = 2f64 * cos_psi3_sq * b + 2f64 * a + t_97442a
+                - 2f64 * cos_psi3_sq * a - 0.5f64 * cos_psi3_sq * m * l_sq;
+            mass_zeroth[(8, 0)] = t_ef7c65;
             mass_zeroth[(8, 5)] = c;
-            mass_zeroth[(8, 6)] = tmp20;
-            mass_zeroth[(8, 8)] = tmp16 + tmp18;
+            mass_zeroth[(8, 6)] = t_e73dfc;
+            mass_zeroth[(8, 8)] = _2_c_ + t_97442a;
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
                 9,
             >>::zeros();
-            mass_first[(0, 6)] = tmp21;
-            mass_first[(0, 7)] = tmp22;
-            mass_first[(0, 8)] = tmp23;
-            mass_first[(1, 6)] = tmp24;
-            mass_first[(1, 7)] = tmp25;
-            mass_first[(1, 8)] = tmp26;
-            mass_first[(2, 6)] = tmp27;
-            mass_first[(2, 7)] = tmp28;
-            mass_first[(3, 4)] = tmp29;
-            mass_first[(3, 5)] = tmp30;
-            mass_first[(3, 6)] = tmp31;
-            mass_first[(3, 7)] = tmp32;
-            mass_first[(3, 8)] = tmp33;
-            mass_first[(4, 3)] = tmp29;
-            mass_first[(4, 6)] = tmp34;
-            mass_first[(4, 7)] = tmp35;
-            mass_first[(4, 8)] = tmp36;
-            mass_first[(5, 3)] = tmp30;
-            mass_first[(5, 6)] = tmp39;
-            mass_first[(5, 7)] = tmp42;
-            mass_first[(6, 0)] = tmp21;
-            mass_first[(6, 1)] = tmp24;
-            mass_first[(6, 2)] = tmp27;
-            mass_first[(6, 3)] = tmp31;
-            mass_first[(6, 4)] = tmp34;
-            mass_first[(6, 5)] = tmp39;
-            mass_first[(6, 6)] = 2f64 * tmp4 * tmp5 * c * th2 * tmp1
-                + 2f64 * tmp4 * c * th1 * tmp1 * tmp7
-                + 2f64 * tmp14 * tmp5 * b * th3 * tmp7 + tmp4 * m * l * p3 * tmp1 * tmp7
-                + tmp14 * tmp5 * m * l * p1 * tmp7 + tmp14 * tmp15 * m * l * p2 + tmp43
-                - 2f64 * tmp4 * tmp5 * a * th2 * tmp1
-                - 2f64 * tmp4 * b * th1 * tmp1 * tmp7
-                - 2f64 * tmp14 * tmp5 * a * th3 * tmp7 - tmp14 * m * l * p2;
-            mass_first[(6, 7)] = tmp44;
-            mass_first[(6, 8)] = tmp45;
-            mass_first[(7, 0)] = tmp22;
-            mass_first[(7, 1)] = tmp25;
-            mass_first[(7, 2)] = tmp28;
-            mass_first[(7, 3)] = tmp32;
-            mass_first[(7, 4)] = tmp35;
-            mass_first[(7, 5)] = tmp42;
-            mass_first[(7, 6)] = tmp44;
-            mass_first[(7, 7)] = 2f64 * tmp5 * a * th3 * tmp7 + tmp43
-                - 2f64 * tmp5 * b * th3 * tmp7 - tmp5 * m * l * p1 * tmp7
-                - tmp15 * m * l * p2;
-            mass_first[(7, 8)] = tmp46;
-            mass_first[(8, 0)] = tmp23;
-            mass_first[(8, 1)] = tmp26;
-            mass_first[(8, 3)] = tmp33;
-            mass_first[(8, 4)] = tmp36;
-            mass_first[(8, 6)] = tmp45;
-            mass_first[(8, 7)] = tmp46;
-            mass_first[(8, 8)] = tmp43;
+            mass_first[(0, 6)] = t_3daef0;
+            mass_first[(0, 7)] = t_666988;
+            mass_first[(0, 8)] = t_c73ead;
+            mass_first[(1, 6)] = t_29699a;
+            mass_first[(1, 7)] = t_0a6a29;
+            mass_first[(1, 8)] = t_d3afeb;
+            mass_first[(2, 6)] = t_1eda1e;
+            mass_first[(2, 7)] = t_662363;
+            mass_first[(3, 4)] = a_th3_minus_b_th3;
+            mass_first[(3, 5)] = c_th2;
+            mass_first[(3, 6)] = t_2068a6;
+            mass_first[(3, 7)] = t_092480;
+            mass_first[(3, 8)] = c_th2_minus_a_th2;
+            mass_first[(4, 3)] = a_th3_minus_b_th3;
+            mass_first[(4, 6)] = t_88eca5;
+            mass_first[(4, 7)] = t_10c988;
+            mass_first[(4, 8)] = b_th1;
+            mass_first[(5, 3)] = c_th2;
+            mass_first[(5, 6)] = t_795f6a;
+            mass_first[(5, 7)] = t_53ac7c;
+            mass_first[(6, 0)] = t_3daef0;
+            mass_first[(6, 1)] = t_29699a;
+            mass_first[(6, 2)] = t_1eda1e;
+            mass_first[(6, 3)] = t_2068a6;
+            mass_first[(6, 4)] = t_88eca5;
+            mass_first[(6, 5)] = t_795f6a;
+            mass_first[(6, 6)] = 2f64 * cos_psi2 * cos_psi3 * c * th2 * sin_psi2
+                + 2f64 * cos_psi2 * c * th1 * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi3
+                + cos_psi2 * m * l * p3 * sin_psi2 * sin_psi3
+                + cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi3
+                + cos_psi2_sq * cos_psi3_sq * m * l * p2 + m_l_p2
+                - 2f64 * cos_psi2 * cos_psi3 * a * th2 * sin_psi2
+                - 2f64 * cos_psi2 * b * th1 * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi2_sq * cos_psi3 * a * th3 * sin_psi3
+                - cos_psi2_sq * m * l * p2;
+            mass_first[(6, 7)] = t_7d3894;
+            mass_first[(6, 8)] = t_cd237f;
+            mass_first[(7, 0)] = t_666988;
+            mass_first[(7, 1)] = t_0a6a29;
+            mass_first[(7, 2)] = t_662363;
+            mass_first[(7, 3)] = t_092480;
+            mass_first[(7, 4)] = t_10c988;
+            mass_first[(7, 5)] = t_53ac7c;
+            mass_first[(7, 6)] = t_7d3894;
+            mass_first[(7, 7)] = 2f64 * cos_psi3 * a * th3 * sin_psi3 + m_l_p2
+                - 2f64 * cos_psi3 * b * th3 * sin_psi3 - cos_psi3 * m * l * p1 * sin_psi3
+                - cos_psi3_sq * m * l * p2;
+            mass_first[(7, 8)] = t_3feaa7;
+            mass_first[(8, 0)] = t_c73ead;
+            mass_first[(8, 1)] = t_d3afeb;
+            mass_first[(8, 3)] = c_th2_minus_a_th2;
+            mass_first[(8, 4)] = b_th1;
+            mass_first[(8, 6)] = t_cd237f;
+            mass_first[(8, 7)] = t_3feaa7;
+            mass_first[(8, 8)] = m_l_p2;
             let mut forcing_zeroth = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 9,
             >>::zeros();
-            forcing_zeroth[0] = tmp47 * tmp15 * m * l * psi2_dot * tmp1 * omega_orbit
-                + tmp47 * tmp15 * m * l * tmp48 * tmp1 * tmp49
-                + tmp50 * tmp5 * m * l * tmp7 * tmp49
-                + tmp4 * m * l * psi1_dot * psi2_dot
-                + 0.5f64 * tmp14 * tmp5 * m * l * tmp51 * tmp7
-                - 1.5f64 * tmp14 * tmp5 * m * l * gm * tmp7 / radius.powi(3)
-                - tmp47 * tmp4 * tmp5 * m * l * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp4 * m * l * omega_orbit * radius_rate / radius
-                - tmp47 * m * l * psi2_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp47 * m * l * tmp48 * tmp1 * tmp49
-                - 0.5f64 * tmp50 * tmp14 * tmp5 * m * l * tmp7 * tmp49
-                - tmp4 * tmp15 * m * l * psi1_dot * psi2_dot
-                - tmp4 * tmp15 * m * l * psi1_dot * tmp48 * omega_orbit
-                - tmp5 * m * l * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 0.5f64 * tmp5 * m * l * tmp54 * tmp7
-                - 0.5f64 * tmp5 * m * l * tmp7 * tmp49;
-            forcing_zeroth[1] = 1.5f64 * tmp14 * m * l * gm / radius.powi(3)
-                + tmp47 * tmp4 * m * l * psi1_dot * tmp1 * omega_orbit
-                + tmp47 * tmp4 * m * l * psi3_dot * omega_orbit
-                + 0.5f64 * tmp50 * tmp14 * m * l * tmp49 + tmp50 * tmp15 * m * l * tmp49
-                + tmp4 * tmp5 * m * l * psi1_dot * psi2_dot * tmp7
-                + tmp4 * tmp5 * m * l * psi1_dot * tmp48 * tmp7 * omega_orbit
-                + 0.5f64 * tmp14 * tmp15 * m * l * tmp51
-                + m * l * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * l * tmp51
-                + m * l * psi2_dot * tmp48 * omega_orbit + 0.5f64 * m * l * tmp54
-                + 0.5f64 * m * l * tmp55 + 0.5f64 * m * l * tmp49
-                - 1.5f64 * tmp14 * tmp15 * m * l * gm / radius.powi(3)
-                - tmp47 * tmp4 * tmp15 * m * l * psi1_dot * tmp1 * omega_orbit
-                - tmp47 * tmp5 * m * l * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp5 * m * l * tmp48 * tmp1 * tmp7 * tmp49
-                - 0.5f64 * tmp50 * tmp14 * tmp15 * m * l * tmp49
-                - 0.5f64 * tmp50 * m * l * tmp49 - 0.5f64 * tmp14 * m * l * tmp51
-                - tmp15 * m * l * psi2_dot * tmp48 * omega_orbit
-                - 0.5f64 * tmp15 * m * l * tmp54 - 0.5f64 * tmp15 * m * l * tmp49
+            forcing_zeroth[0] = cos_psi1 * cos_psi3_sq * m * l * psi2_dot * sin_psi2
+                * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * l * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi3 * m * l * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * m * l * psi1_dot * psi2_dot
+                + 0.5f64 * cos_psi2_sq * cos_psi3 * m * l * psi1_dot_sq * sin_psi3
+                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * l * gm * sin_psi3
+                    / radius.powi(3)
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * l * psi1_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - cos_psi1 * cos_psi2 * m * l * omega_orbit * radius_rate / radius
+                - cos_psi1 * m * l * psi2_dot * sin_psi2 * omega_orbit
+                - 0.5f64 * cos_psi1 * m * l * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi2 * cos_psi3_sq * m * l * psi1_dot * psi2_dot
+                - cos_psi2 * cos_psi3_sq * m * l * psi1_dot * sin_psi1 * omega_orbit
+                - cos_psi3 * m * l * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi3 * m * l * psi2_dot_sq * sin_psi3
+                - 0.5f64 * cos_psi3 * m * l * sin_psi3 * omega_orbit_sq;
+            forcing_zeroth[1] = 1.5f64 * cos_psi2_sq * m * l * gm / radius.powi(3)
+                + cos_psi1 * cos_psi2 * m * l * psi1_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l * psi3_dot * omega_orbit
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * l * omega_orbit_sq
+                + cos_psi1_sq * cos_psi3_sq * m * l * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * m * l * psi1_dot * psi2_dot * sin_psi3
+                + cos_psi2 * cos_psi3 * m * l * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 0.5f64 * cos_psi2_sq * cos_psi3_sq * m * l * psi1_dot_sq
+                + m * l * psi1_dot * psi3_dot * sin_psi2 + 0.5f64 * m * l * psi1_dot_sq
+                + m * l * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * m * l * psi2_dot_sq + 0.5f64 * m * l * psi3_dot_sq
+                + 0.5f64 * m * l * omega_orbit_sq
+                - 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * l * gm / radius.powi(3)
+                - cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * psi1_dot * sin_psi2
+                    * omega_orbit
+                - cos_psi1 * cos_psi3 * m * l * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - cos_psi1 * cos_psi3 * m * l * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * m * l
+                    * omega_orbit_sq - 0.5f64 * cos_psi1_sq * m * l * omega_orbit_sq
+                - 0.5f64 * cos_psi2_sq * m * l * psi1_dot_sq
+                - cos_psi3_sq * m * l * psi2_dot * sin_psi1 * omega_orbit
+                - 0.5f64 * cos_psi3_sq * m * l * psi2_dot_sq
+                - 0.5f64 * cos_psi3_sq * m * l * omega_orbit_sq
                 - 0.5f64 * m * l * gm / radius.powi(3);
-            forcing_zeroth[2] = tmp47 * tmp14 * m * l * psi1_dot * tmp7 * omega_orbit
-                + tmp4 * m * l * psi1_dot * psi3_dot * tmp7
-                + 0.5f64 * tmp4 * m * l * tmp51 * tmp1 * tmp7
-                + m * l * tmp48 * tmp7 * omega_orbit * radius_rate / radius
-                - 1.5f64 * tmp4 * m * l * gm * tmp1 * tmp7 / radius.powi(3)
-                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * l * tmp48 * tmp49
-                - tmp47 * tmp5 * m * l * tmp1 * omega_orbit * radius_rate / radius
-                - tmp47 * m * l * psi1_dot * tmp7 * omega_orbit
-                - tmp47 * m * l * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 0.5f64 * tmp50 * tmp4 * m * l * tmp1 * tmp7 * tmp49
-                - tmp5 * m * l * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp5 * m * l * psi2_dot * psi3_dot
-                - tmp5 * m * l * psi3_dot * tmp48 * omega_orbit;
-            forcing_zeroth[3] = 7.5f64 * tmp14 * tmp15 * c * l * gm * tmp1
-                / radius.powi(4) + 7.5f64 * tmp14 * b * l * gm * tmp1 / radius.powi(4)
-                + 2f64 * tmp47 * tmp14 * c * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * a * tmp48 * tmp7 * omega_orbit * radius_rate / radius
-                + 3f64 * tmp4 * b * gm * tmp1 * tmp7 / radius.powi(3)
-                + 1.5f64 * c * l * gm * tmp1 / radius.powi(4)
-                + tmp47 * tmp4 * tmp5 * a * psi2_dot * omega_orbit
-                + tmp47 * tmp4 * tmp5 * b * psi2_dot * omega_orbit
-                + tmp47 * tmp4 * tmp5 * b * tmp48 * tmp49
-                + tmp47 * b * psi1_dot * tmp7 * omega_orbit
-                + tmp47 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + tmp50 * tmp4 * b * tmp1 * tmp7 * tmp49
-                + tmp4 * a * psi1_dot * psi3_dot * tmp7
-                + tmp4 * c * psi1_dot * psi3_dot * tmp7 + tmp4 * c * tmp51 * tmp1 * tmp7
-                + tmp5 * a * psi1_dot * psi2_dot * tmp1
-                + tmp5 * b * psi1_dot * psi2_dot * tmp1
-                + tmp5 * b * psi1_dot * tmp48 * tmp1 * omega_orbit
-                + tmp5 * b * psi2_dot * psi3_dot
-                + tmp5 * b * psi3_dot * tmp48 * omega_orbit
-                - 7.5f64 * tmp14 * tmp15 * b * l * gm * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp14 * c * l * gm * tmp1 / radius.powi(4)
-                - 2f64 * tmp47 * tmp14 * b * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * a * tmp1 * omega_orbit * radius_rate / radius
-                - 3f64 * tmp4 * c * gm * tmp1 * tmp7 / radius.powi(3)
-                - 1.5f64 * b * l * gm * tmp1 / radius.powi(4)
-                - tmp47 * tmp4 * tmp5 * c * psi2_dot * omega_orbit
-                - tmp47 * tmp4 * tmp5 * c * tmp48 * tmp49
-                - tmp47 * a * psi1_dot * tmp7 * omega_orbit
-                - tmp47 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * c * psi1_dot * tmp7 * omega_orbit
-                - tmp47 * c * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp50 * tmp4 * c * tmp1 * tmp7 * tmp49
-                - tmp4 * b * psi1_dot * psi3_dot * tmp7 - tmp4 * b * tmp51 * tmp1 * tmp7
-                - tmp5 * a * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp5 * a * psi2_dot * psi3_dot
-                - tmp5 * a * psi3_dot * tmp48 * omega_orbit
-                - tmp5 * c * psi1_dot * psi2_dot * tmp1
-                - tmp5 * c * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp5 * c * psi2_dot * psi3_dot
-                - tmp5 * c * psi3_dot * tmp48 * omega_orbit;
-            forcing_zeroth[4] = 7.5f64 * tmp14 * tmp5 * a * l * gm * tmp1 * tmp7
+            forcing_zeroth[2] = cos_psi1 * cos_psi2_sq * m * l * psi1_dot * sin_psi3
+                * omega_orbit + cos_psi2 * m * l * psi1_dot * psi3_dot * sin_psi3
+                + 0.5f64 * cos_psi2 * m * l * psi1_dot_sq * sin_psi2 * sin_psi3
+                + m * l * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                - 1.5f64 * cos_psi2 * m * l * gm * sin_psi2 * sin_psi3 / radius.powi(3)
+                - 0.5f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * sin_psi1
+                    * omega_orbit_sq
+                - cos_psi1 * cos_psi3 * m * l * sin_psi2 * omega_orbit * radius_rate
+                    / radius - cos_psi1 * m * l * psi1_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * m * l * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi1_sq * cos_psi2 * m * l * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi3 * m * l * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3 * m * l * psi2_dot * psi3_dot
+                - cos_psi3 * m * l * psi3_dot * sin_psi1 * omega_orbit;
+            forcing_zeroth[3] = 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * l * gm
+                * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * l * gm * sin_psi2 / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2_sq * c * psi1_dot * sin_psi3 * omega_orbit
+                + 2f64 * a * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                + 3f64 * cos_psi2 * b * gm * sin_psi2 * sin_psi3 / radius.powi(3)
+                + 1.5f64 * c * l * gm * sin_psi2 / radius.powi(4)
+                + cos_psi1 * cos_psi2 * cos_psi3 * a * psi2_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3 * b * psi2_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3 * b * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * b * psi1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * b * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * b * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * a * psi1_dot * psi3_dot * sin_psi3
+                + cos_psi2 * c * psi1_dot * psi3_dot * sin_psi3
+                + cos_psi2 * c * psi1_dot_sq * sin_psi2 * sin_psi3
+                + cos_psi3 * a * psi1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * b * psi1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * b * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * b * psi2_dot * psi3_dot
+                + cos_psi3 * b * psi3_dot * sin_psi1 * omega_orbit
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * c * l * gm * sin_psi2 / radius.powi(4)
+                - 2f64 * cos_psi1 * cos_psi2_sq * b * psi1_dot * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * a * sin_psi2 * omega_orbit * radius_rate
+                    / radius
+                - 3f64 * cos_psi2 * c * gm * sin_psi2 * sin_psi3 / radius.powi(3)
+                - 1.5f64 * b * l * gm * sin_psi2 / radius.powi(4)
+                - cos_psi1 * cos_psi2 * cos_psi3 * c * psi2_dot * omega_orbit
+                - cos_psi1 * cos_psi2 * cos_psi3 * c * sin_psi1 * omega_orbit_sq
+                - cos_psi1 * a * psi1_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * a * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - cos_psi1 * c * psi1_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * c * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - cos_psi1_sq * cos_psi2 * c * sin_psi2 * sin_psi3 * omega_orbit_sq
+                - cos_psi2 * b * psi1_dot * psi3_dot * sin_psi3
+                - cos_psi2 * b * psi1_dot_sq * sin_psi2 * sin_psi3
+                - cos_psi3 * a * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3 * a * psi2_dot * psi3_dot
+                - cos_psi3 * a * psi3_dot * sin_psi1 * omega_orbit
+                - cos_psi3 * c * psi1_dot * psi2_dot * sin_psi2
+                - cos_psi3 * c * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3 * c * psi2_dot * psi3_dot
+                - cos_psi3 * c * psi3_dot * sin_psi1 * omega_orbit;
+            forcing_zeroth[4] = 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * sin_psi2
+                * sin_psi3 / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * psi1_dot * omega_orbit
+                + 2f64 * cos_psi1 * b * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * cos_psi3 * b * sin_psi1 * omega_orbit * radius_rate / radius
+                + 3f64 * cos_psi2 * cos_psi3 * a * gm * sin_psi2 / radius.powi(3)
+                + cos_psi1 * cos_psi2 * c * psi2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * c * sin_psi1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * cos_psi3 * a * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * a * psi3_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * cos_psi3 * a * sin_psi2 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * b * psi1_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * c * psi1_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * c * psi1_dot_sq * sin_psi2
+                + b * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + b * psi2_dot * psi3_dot * sin_psi3
+                + b * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + c * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                + c * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + c * psi2_dot * psi3_dot * sin_psi3
+                + c * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * l * gm * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * psi1_dot * omega_orbit
+                - 3f64 * cos_psi2 * cos_psi3 * c * gm * sin_psi2 / radius.powi(3)
+                - cos_psi1 * cos_psi2 * a * psi2_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi2 * a * sin_psi1 * sin_psi3 * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * b * psi2_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi3 * b * psi1_dot * omega_orbit
+                - cos_psi1 * cos_psi3 * b * psi3_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * cos_psi3 * c * psi1_dot * omega_orbit
+                - cos_psi1 * cos_psi3 * c * psi3_dot * sin_psi2 * omega_orbit
+                - cos_psi1_sq * cos_psi2 * cos_psi3 * c * sin_psi2 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * a * psi1_dot * psi3_dot
+                - cos_psi2 * cos_psi3 * a * psi1_dot_sq * sin_psi2
+                - a * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                - a * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - a * psi2_dot * psi3_dot * sin_psi3
+                - a * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - b * psi1_dot * psi2_dot * sin_psi2 * sin_psi3;
+            forcing_zeroth[5] = 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm
                 / radius.powi(4)
-                + 2f64 * tmp47 * tmp14 * tmp5 * c * psi1_dot * omega_orbit
-                + 2f64 * tmp47 * b * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp5 * b * tmp48 * omega_orbit * radius_rate / radius
-                + 3f64 * tmp4 * tmp5 * a * gm * tmp1 / radius.powi(3)
-                + tmp47 * tmp4 * c * psi2_dot * tmp7 * omega_orbit
-                + tmp47 * tmp4 * c * tmp48 * tmp7 * tmp49
-                + tmp47 * tmp5 * a * psi1_dot * omega_orbit
-                + tmp47 * tmp5 * a * psi3_dot * tmp1 * omega_orbit
-                + tmp50 * tmp4 * tmp5 * a * tmp1 * tmp49
-                + tmp4 * tmp5 * b * psi1_dot * psi3_dot
-                + tmp4 * tmp5 * c * psi1_dot * psi3_dot + tmp4 * tmp5 * c * tmp51 * tmp1
-                + b * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + b * psi2_dot * psi3_dot * tmp7
-                + b * psi3_dot * tmp48 * tmp7 * omega_orbit
-                + c * psi1_dot * psi2_dot * tmp1 * tmp7
-                + c * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + c * psi2_dot * psi3_dot * tmp7
-                + c * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - 7.5f64 * tmp14 * tmp5 * c * l * gm * tmp1 * tmp7 / radius.powi(4)
-                - 2f64 * tmp47 * tmp14 * tmp5 * a * psi1_dot * omega_orbit
-                - 3f64 * tmp4 * tmp5 * c * gm * tmp1 / radius.powi(3)
-                - tmp47 * tmp4 * a * psi2_dot * tmp7 * omega_orbit
-                - tmp47 * tmp4 * a * tmp48 * tmp7 * tmp49
-                - tmp47 * tmp4 * b * psi2_dot * tmp7 * omega_orbit
-                - tmp47 * tmp5 * b * psi1_dot * omega_orbit
-                - tmp47 * tmp5 * b * psi3_dot * tmp1 * omega_orbit
-                - tmp47 * tmp5 * c * psi1_dot * omega_orbit
-                - tmp47 * tmp5 * c * psi3_dot * tmp1 * omega_orbit
-                - tmp50 * tmp4 * tmp5 * c * tmp1 * tmp49
-                - tmp4 * tmp5 * a * psi1_dot * psi3_dot - tmp4 * tmp5 * a * tmp51 * tmp1
-                - a * psi1_dot * psi2_dot * tmp1 * tmp7
-                - a * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - a * psi2_dot * psi3_dot * tmp7
-                - a * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - b * psi1_dot * psi2_dot * tmp1 * tmp7;
-            forcing_zeroth[5] = 7.5f64 * tmp57 * tmp5 * a * l * gm / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * b * l * gm / radius.powi(4)
-                + 2f64 * tmp47 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * c * omega_orbit * radius_rate / radius
-                + 2f64 * tmp47 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp15 * b * tmp48 * tmp1 * tmp49
-                + 2f64 * tmp50 * tmp5 * b * tmp7 * tmp49
-                + 2f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * a * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp5 * a * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 1.5f64 * tmp4 * tmp5 * b * l * gm / radius.powi(4)
-                + 3f64 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3)
-                + tmp47 * a * psi2_dot * tmp1 * omega_orbit
-                + tmp47 * a * tmp48 * tmp1 * tmp49
-                + tmp47 * c * psi2_dot * tmp1 * omega_orbit
-                + tmp50 * tmp14 * tmp5 * a * tmp7 * tmp49
-                + tmp4 * b * psi1_dot * psi2_dot
-                + tmp4 * b * psi1_dot * tmp48 * omega_orbit
-                + tmp4 * c * psi1_dot * tmp48 * omega_orbit
-                + tmp14 * tmp5 * b * tmp51 * tmp7 + tmp5 * a * tmp54 * tmp7
-                + tmp5 * a * tmp7 * tmp49
-                - 7.5f64 * tmp57 * tmp5 * b * l * gm / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * l * gm / radius.powi(4)
-                - 2f64 * tmp47 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp15 * a * tmp48 * tmp1 * tmp49
-                - 2f64 * tmp50 * tmp5 * a * tmp7 * tmp49
-                - 2f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * b * psi1_dot * tmp48 * omega_orbit
-                - 2f64 * tmp5 * b * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 1.5f64 * tmp4 * tmp5 * a * l * gm / radius.powi(4)
-                - 3f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
-                - tmp47 * b * psi2_dot * tmp1 * omega_orbit
-                - tmp47 * b * tmp48 * tmp1 * tmp49
-                - tmp50 * tmp14 * tmp5 * b * tmp7 * tmp49
-                - tmp4 * a * psi1_dot * psi2_dot
-                - tmp4 * a * psi1_dot * tmp48 * omega_orbit
-                - tmp4 * c * psi1_dot * psi2_dot - tmp14 * tmp5 * a * tmp51 * tmp7
-                - tmp5 * b * tmp54 * tmp7 - tmp5 * b * tmp7 * tmp49;
-            forcing_zeroth[6] = 2f64 * tmp47 * tmp14 * tmp15 * a * tmp48 * tmp49
-                + 2f64 * tmp47 * tmp14 * b * tmp48 * tmp49
-                + 2f64 * tmp47 * a * psi2_dot * omega_orbit
-                + 2f64 * tmp47 * a * tmp48 * tmp49
-                + 2f64 * tmp47 * c * psi2_dot * omega_orbit
-                + 2f64 * tmp4 * a * psi2_dot * psi3_dot
-                + 2f64 * tmp4 * a * psi3_dot * tmp48 * omega_orbit
-                + 2f64 * tmp5 * a * tmp54 * tmp1 * tmp7
-                + 2f64 * tmp5 * a * tmp1 * tmp7 * tmp49
-                + 4f64 * tmp47 * tmp4 * tmp5 * b * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp4 * tmp15 * b * tmp1 * omega_orbit * radius_rate
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * l * gm / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * c * omega_orbit * radius_rate / radius
+                + 2f64 * cos_psi1 * cos_psi3_sq * b * psi2_dot * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3_sq * b * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi3 * b * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * psi2_dot
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi3 * a * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 1.5f64 * cos_psi2 * cos_psi3 * b * l * gm / radius.powi(4)
+                + 3f64 * cos_psi2_sq * cos_psi3 * a * gm * sin_psi3 / radius.powi(3)
+                + cos_psi1 * a * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * c * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * b * psi1_dot * psi2_dot
+                + cos_psi2 * b * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * c * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2_sq * cos_psi3 * b * psi1_dot_sq * sin_psi3
+                + cos_psi3 * a * psi2_dot_sq * sin_psi3
+                + cos_psi3 * a * sin_psi3 * omega_orbit_sq
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * b * l * gm / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm / radius.powi(4)
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3_sq * a * psi2_dot * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3_sq * a * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi3 * a * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot * psi2_dot
+                - 2f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi3 * b * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * l * gm / radius.powi(4)
+                - 3f64 * cos_psi2_sq * cos_psi3 * b * gm * sin_psi3 / radius.powi(3)
+                - cos_psi1 * b * psi2_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * b * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * cos_psi3 * b * sin_psi3 * omega_orbit_sq
+                - cos_psi2 * a * psi1_dot * psi2_dot
+                - cos_psi2 * a * psi1_dot * sin_psi1 * omega_orbit
+                - cos_psi2 * c * psi1_dot * psi2_dot
+                - cos_psi2_sq * cos_psi3 * a * psi1_dot_sq * sin_psi3
+                - cos_psi3 * b * psi2_dot_sq * sin_psi3
+                - cos_psi3 * b * sin_psi3 * omega_orbit_sq;
+            forcing_zeroth[6] = 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * a
+                * sin_psi1 * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2_sq * b * sin_psi1 * omega_orbit_sq
+                + 2f64 * cos_psi1 * a * psi2_dot * omega_orbit
+                + 2f64 * cos_psi1 * a * sin_psi1 * omega_orbit_sq
+                + 2f64 * cos_psi1 * c * psi2_dot * omega_orbit
+                + 2f64 * cos_psi2 * a * psi2_dot * psi3_dot
+                + 2f64 * cos_psi2 * a * psi3_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi3 * a * psi2_dot_sq * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi3 * a * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * psi3_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * b * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi2 * c * sin_psi2 * omega_orbit * radius_rate
                     / radius
-                + 4f64 * tmp47 * tmp4 * c * tmp1 * omega_orbit * radius_rate / radius
-                + 4f64 * tmp47 * tmp14 * tmp15 * a * psi2_dot * omega_orbit
-                + 4f64 * tmp47 * tmp14 * b * psi2_dot * omega_orbit
-                + 4f64 * tmp47 * tmp15 * b * psi2_dot * omega_orbit
-                + 4f64 * tmp47 * tmp15 * b * tmp48 * tmp49
-                + 4f64 * tmp50 * tmp5 * b * tmp1 * tmp7 * tmp49
-                + 4f64 * tmp4 * tmp5 * a * tmp48 * tmp7 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot * tmp1
-                + 4f64 * tmp4 * tmp15 * b * psi2_dot * psi3_dot
-                + 4f64 * tmp4 * tmp15 * b * psi3_dot * tmp48 * omega_orbit
-                + 4f64 * tmp4 * b * psi1_dot * psi2_dot * tmp1
-                + 4f64 * tmp14 * tmp5 * a * psi1_dot * psi3_dot * tmp7
-                + 4f64 * tmp5 * a * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + tmp47 * tmp4 * m * tmp17 * tmp1 * omega_orbit * radius_rate / radius
-                + tmp47 * tmp14 * tmp15 * m * tmp17 * psi2_dot * omega_orbit
-                + 0.5f64 * tmp47 * tmp14 * tmp15 * m * tmp17 * tmp48 * tmp49
-                + tmp47 * m * tmp17 * psi2_dot * omega_orbit
-                + 0.5f64 * tmp47 * m * tmp17 * tmp48 * tmp49
-                + tmp4 * tmp5 * m * tmp17 * tmp48 * tmp7 * omega_orbit * radius_rate
-                    / radius + tmp4 * tmp15 * m * tmp17 * psi1_dot * psi2_dot * tmp1
-                + tmp14 * tmp5 * m * tmp17 * psi1_dot * psi3_dot * tmp7
-                + tmp5 * m * tmp17 * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + 0.5f64 * tmp5 * m * tmp17 * tmp54 * tmp1 * tmp7
-                + 0.5f64 * tmp5 * m * tmp17 * tmp1 * tmp7 * tmp49
-                - 2f64 * tmp47 * tmp14 * tmp15 * b * tmp48 * tmp49
-                - 2f64 * tmp47 * tmp14 * c * tmp48 * tmp49
-                - 2f64 * tmp47 * b * psi2_dot * omega_orbit
-                - 2f64 * tmp47 * b * tmp48 * tmp49
-                - 2f64 * tmp4 * b * psi2_dot * psi3_dot
-                - 2f64 * tmp4 * b * psi3_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * c * psi2_dot * psi3_dot
-                - 2f64 * tmp4 * c * psi3_dot * tmp48 * omega_orbit
-                - 2f64 * tmp5 * b * tmp54 * tmp1 * tmp7
-                - 2f64 * tmp5 * b * tmp1 * tmp7 * tmp49
-                - 4f64 * tmp47 * tmp4 * tmp5 * a * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp4 * tmp15 * a * tmp1 * omega_orbit * radius_rate
+                + 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * a * psi2_dot
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2_sq * b * psi2_dot * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3_sq * b * psi2_dot * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3_sq * b * sin_psi1 * omega_orbit_sq
+                + 4f64 * cos_psi1_sq * cos_psi3 * b * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + 4f64 * cos_psi2 * cos_psi3 * a * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * psi2_dot * sin_psi2
+                + 4f64 * cos_psi2 * cos_psi3_sq * b * psi2_dot * psi3_dot
+                + 4f64 * cos_psi2 * cos_psi3_sq * b * psi3_dot * sin_psi1 * omega_orbit
+                + 4f64 * cos_psi2 * b * psi1_dot * psi2_dot * sin_psi2
+                + 4f64 * cos_psi2_sq * cos_psi3 * a * psi1_dot * psi3_dot * sin_psi3
+                + 4f64 * cos_psi3 * a * psi2_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l_sq * sin_psi2 * omega_orbit * radius_rate
                     / radius
-                - 4f64 * tmp47 * tmp4 * b * tmp1 * omega_orbit * radius_rate / radius
-                - 4f64 * tmp47 * tmp14 * tmp15 * b * psi2_dot * omega_orbit
-                - 4f64 * tmp47 * tmp14 * c * psi2_dot * omega_orbit
-                - 4f64 * tmp47 * tmp15 * a * psi2_dot * omega_orbit
-                - 4f64 * tmp47 * tmp15 * a * tmp48 * tmp49
-                - 4f64 * tmp50 * tmp5 * a * tmp1 * tmp7 * tmp49
-                - 4f64 * tmp4 * tmp5 * b * tmp48 * tmp7 * omega_orbit * radius_rate
-                    / radius - 4f64 * tmp4 * tmp15 * a * psi2_dot * psi3_dot
-                - 4f64 * tmp4 * tmp15 * a * psi3_dot * tmp48 * omega_orbit
-                - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot * tmp1
-                - 4f64 * tmp4 * c * psi1_dot * psi2_dot * tmp1
-                - 4f64 * tmp14 * tmp5 * b * psi1_dot * psi3_dot * tmp7
-                - 4f64 * tmp5 * b * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp4 * tmp5 * m * tmp17 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp4 * tmp15 * m * tmp17 * tmp1 * omega_orbit * radius_rate
-                    / radius - tmp47 * tmp14 * m * tmp17 * psi2_dot * omega_orbit
-                - 0.5f64 * tmp47 * tmp14 * m * tmp17 * tmp48 * tmp49
-                - tmp47 * tmp15 * m * tmp17 * psi2_dot * omega_orbit
-                - tmp47 * tmp15 * m * tmp17 * tmp48 * tmp49
-                - tmp50 * tmp5 * m * tmp17 * tmp1 * tmp7 * tmp49
-                - tmp4 * tmp15 * m * tmp17 * psi2_dot * psi3_dot
-                - tmp4 * tmp15 * m * tmp17 * psi3_dot * tmp48 * omega_orbit
-                - tmp4 * m * tmp17 * psi1_dot * psi2_dot * tmp1;
-            forcing_zeroth[7] = 2f64 * tmp47 * tmp4 * tmp5 * b * tmp48 * tmp7 * tmp49
-                + 2f64 * tmp47 * b * psi1_dot * omega_orbit
-                + 2f64 * tmp47 * b * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp50 * tmp4 * tmp15 * a * tmp1 * tmp49
-                + 2f64 * tmp50 * tmp4 * b * tmp1 * tmp49
-                + 2f64 * tmp4 * tmp15 * b * tmp51 * tmp1
-                + 2f64 * tmp4 * a * psi1_dot * psi3_dot
-                + 2f64 * tmp4 * c * psi1_dot * psi3_dot + 2f64 * tmp4 * c * tmp51 * tmp1
-                + 1.5f64 * tmp4 * tmp15 * m * tmp17 * gm * tmp1 / radius.powi(3)
-                + 4f64 * tmp47 * tmp14 * tmp15 * b * psi1_dot * omega_orbit
-                + 4f64 * tmp47 * tmp14 * c * psi1_dot * omega_orbit
-                + 4f64 * tmp47 * tmp5 * b * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp47 * tmp15 * a * psi1_dot * omega_orbit
-                + 4f64 * tmp47 * tmp15 * a * psi3_dot * tmp1 * omega_orbit
-                + 4f64 * tmp4 * tmp15 * b * psi1_dot * psi3_dot
-                + 4f64 * tmp5 * b * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp5 * b * psi2_dot * psi3_dot * tmp7
-                + 4f64 * tmp5 * b * psi3_dot * tmp48 * tmp7 * omega_orbit
-                + 4f64 * tmp15 * b * tmp48 * omega_orbit * radius_rate / radius
-                + 4f64 * a * tmp48 * omega_orbit * radius_rate / radius
-                + 6f64 * tmp4 * tmp15 * a * gm * tmp1 / radius.powi(3)
-                + 6f64 * tmp4 * b * gm * tmp1 / radius.powi(3)
-                + tmp47 * tmp14 * m * tmp17 * psi1_dot * omega_orbit
-                + tmp47 * tmp15 * m * tmp17 * psi1_dot * omega_orbit
-                + tmp47 * tmp15 * m * tmp17 * psi3_dot * tmp1 * omega_orbit
-                + 0.5f64 * tmp50 * tmp4 * tmp15 * m * tmp17 * tmp1 * tmp49
-                + tmp4 * m * tmp17 * psi1_dot * psi3_dot
-                + 0.5f64 * tmp4 * m * tmp17 * tmp51 * tmp1
-                + m * tmp17 * tmp48 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp47 * tmp4 * tmp5 * a * tmp48 * tmp7 * tmp49
-                - 2f64 * tmp47 * a * psi1_dot * omega_orbit
-                - 2f64 * tmp47 * a * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * c * psi1_dot * omega_orbit
-                - 2f64 * tmp47 * c * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp50 * tmp4 * tmp15 * b * tmp1 * tmp49
-                - 2f64 * tmp50 * tmp4 * c * tmp1 * tmp49
-                - 2f64 * tmp4 * tmp15 * a * tmp51 * tmp1
-                - 2f64 * tmp4 * b * psi1_dot * psi3_dot - 2f64 * tmp4 * b * tmp51 * tmp1
-                - 1.5f64 * tmp4 * m * tmp17 * gm * tmp1 / radius.powi(3)
-                - 4f64 * tmp47 * tmp14 * tmp15 * a * psi1_dot * omega_orbit
-                - 4f64 * tmp47 * tmp14 * b * psi1_dot * omega_orbit
-                - 4f64 * tmp47 * tmp5 * a * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - 4f64 * tmp47 * tmp15 * b * psi1_dot * omega_orbit
-                - 4f64 * tmp47 * tmp15 * b * psi3_dot * tmp1 * omega_orbit
-                - 4f64 * tmp4 * tmp15 * a * psi1_dot * psi3_dot
-                - 4f64 * tmp5 * a * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp5 * a * psi2_dot * psi3_dot * tmp7
-                - 4f64 * tmp5 * a * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - 4f64 * tmp15 * a * tmp48 * omega_orbit * radius_rate / radius
-                - 6f64 * tmp4 * tmp15 * b * gm * tmp1 / radius.powi(3)
-                - 6f64 * tmp4 * c * gm * tmp1 / radius.powi(3)
-                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * tmp17 * tmp48 * tmp7 * tmp49
-                - tmp47 * tmp14 * tmp15 * m * tmp17 * psi1_dot * omega_orbit
-                - tmp47 * tmp5 * m * tmp17 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - tmp47 * m * tmp17 * psi1_dot * omega_orbit
-                - tmp47 * m * tmp17 * psi3_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp50 * tmp4 * m * tmp17 * tmp1 * tmp49
-                - tmp4 * tmp15 * m * tmp17 * psi1_dot * psi3_dot
-                - 0.5f64 * tmp4 * tmp15 * m * tmp17 * tmp51 * tmp1
-                - tmp5 * m * tmp17 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - tmp5 * m * tmp17 * psi2_dot * psi3_dot * tmp7
-                - tmp5 * m * tmp17 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - tmp15 * m * tmp17 * tmp48 * omega_orbit * radius_rate / radius;
-            forcing_zeroth[8] = 2f64 * tmp47 * a * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * a * tmp48 * tmp1 * tmp49
-                + 2f64 * tmp47 * c * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp50 * tmp14 * tmp5 * a * tmp7 * tmp49
-                + 2f64 * tmp4 * b * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * b * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp4 * c * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp14 * tmp5 * b * tmp51 * tmp7 + 2f64 * tmp5 * a * tmp54 * tmp7
-                + 2f64 * tmp5 * a * tmp7 * tmp49
-                + 1.5f64 * tmp14 * tmp5 * m * tmp17 * gm * tmp7 / radius.powi(3)
-                + 4f64 * tmp47 * tmp4 * tmp5 * a * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp4 * c * omega_orbit * radius_rate / radius
-                + 4f64 * tmp47 * tmp15 * b * psi2_dot * tmp1 * omega_orbit
-                + 4f64 * tmp47 * tmp15 * b * tmp48 * tmp1 * tmp49
-                + 4f64 * tmp50 * tmp5 * b * tmp7 * tmp49
-                + 4f64 * tmp4 * tmp15 * a * psi1_dot * psi2_dot
-                + 4f64 * tmp4 * tmp15 * a * psi1_dot * tmp48 * omega_orbit
-                + 4f64 * tmp5 * a * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 6f64 * tmp14 * tmp5 * a * gm * tmp7 / radius.powi(3)
-                + tmp47 * tmp4 * tmp5 * m * tmp17 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + tmp47 * tmp4 * m * tmp17 * omega_orbit * radius_rate / radius
-                + tmp47 * m * tmp17 * psi2_dot * tmp1 * omega_orbit
-                + 0.5f64 * tmp47 * m * tmp17 * tmp48 * tmp1 * tmp49
-                + 0.5f64 * tmp50 * tmp14 * tmp5 * m * tmp17 * tmp7 * tmp49
-                + tmp4 * tmp15 * m * tmp17 * psi1_dot * psi2_dot
-                + tmp4 * tmp15 * m * tmp17 * psi1_dot * tmp48 * omega_orbit
-                + tmp5 * m * tmp17 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 0.5f64 * tmp5 * m * tmp17 * tmp54 * tmp7
-                + 0.5f64 * tmp5 * m * tmp17 * tmp7 * tmp49
-                - 2f64 * tmp47 * b * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * b * tmp48 * tmp1 * tmp49
-                - 2f64 * tmp50 * tmp14 * tmp5 * b * tmp7 * tmp49
-                - 2f64 * tmp4 * a * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * a * psi1_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * c * psi1_dot * psi2_dot
-                - 2f64 * tmp14 * tmp5 * a * tmp51 * tmp7 - 2f64 * tmp5 * b * tmp54 * tmp7
-                - 2f64 * tmp5 * b * tmp7 * tmp49
-                - 4f64 * tmp47 * tmp4 * tmp5 * b * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp15 * a * psi2_dot * tmp1 * omega_orbit
-                - 4f64 * tmp47 * tmp15 * a * tmp48 * tmp1 * tmp49
-                - 4f64 * tmp50 * tmp5 * a * tmp7 * tmp49
-                - 4f64 * tmp4 * tmp15 * b * psi1_dot * psi2_dot
-                - 4f64 * tmp4 * tmp15 * b * psi1_dot * tmp48 * omega_orbit
-                - 4f64 * tmp5 * b * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 6f64 * tmp14 * tmp5 * b * gm * tmp7 / radius.powi(3)
-                - tmp47 * tmp15 * m * tmp17 * psi2_dot * tmp1 * omega_orbit
-                - tmp47 * tmp15 * m * tmp17 * tmp48 * tmp1 * tmp49
-                - tmp50 * tmp5 * m * tmp17 * tmp7 * tmp49
-                - tmp4 * m * tmp17 * psi1_dot * psi2_dot
-                - 0.5f64 * tmp14 * tmp5 * m * tmp17 * tmp51 * tmp7;
+                + cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * psi2_dot
+                    * omega_orbit
+                + 0.5f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * sin_psi1
+                    * omega_orbit_sq + cos_psi1 * m * l_sq * psi2_dot * omega_orbit
+                + 0.5f64 * cos_psi1 * m * l_sq * sin_psi1 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * m * l_sq * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi2_dot * sin_psi2
+                + cos_psi2_sq * cos_psi3 * m * l_sq * psi1_dot * psi3_dot * sin_psi3
+                + cos_psi3 * m * l_sq * psi2_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 0.5f64 * cos_psi3 * m * l_sq * psi2_dot_sq * sin_psi2 * sin_psi3
+                + 0.5f64 * cos_psi3 * m * l_sq * sin_psi2 * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * b * sin_psi1
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2_sq * c * sin_psi1 * omega_orbit_sq
+                - 2f64 * cos_psi1 * b * psi2_dot * omega_orbit
+                - 2f64 * cos_psi1 * b * sin_psi1 * omega_orbit_sq
+                - 2f64 * cos_psi2 * b * psi2_dot * psi3_dot
+                - 2f64 * cos_psi2 * b * psi3_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi2 * c * psi2_dot * psi3_dot
+                - 2f64 * cos_psi2 * c * psi3_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi3 * b * psi2_dot_sq * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi3 * b * sin_psi2 * sin_psi3 * omega_orbit_sq
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * psi3_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * a * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi1 * cos_psi2 * b * sin_psi2 * omega_orbit * radius_rate
+                    / radius
+                - 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * b * psi2_dot
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2_sq * c * psi2_dot * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3_sq * a * psi2_dot * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3_sq * a * sin_psi1 * omega_orbit_sq
+                - 4f64 * cos_psi1_sq * cos_psi3 * a * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 4f64 * cos_psi2 * cos_psi3 * b * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi2 * cos_psi3_sq * a * psi2_dot * psi3_dot
+                - 4f64 * cos_psi2 * cos_psi3_sq * a * psi3_dot * sin_psi1 * omega_orbit
+                - 4f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot * psi2_dot * sin_psi2
+                - 4f64 * cos_psi2 * c * psi1_dot * psi2_dot * sin_psi2
+                - 4f64 * cos_psi2_sq * cos_psi3 * b * psi1_dot * psi3_dot * sin_psi3
+                - 4f64 * cos_psi3 * b * psi2_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * l_sq * psi3_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi2 * cos_psi3_sq * m * l_sq * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                - cos_psi1 * cos_psi2_sq * m * l_sq * psi2_dot * omega_orbit
+                - 0.5f64 * cos_psi1 * cos_psi2_sq * m * l_sq * sin_psi1 * omega_orbit_sq
+                - cos_psi1 * cos_psi3_sq * m * l_sq * psi2_dot * omega_orbit
+                - cos_psi1 * cos_psi3_sq * m * l_sq * sin_psi1 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi3 * m * l_sq * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi2 * cos_psi3_sq * m * l_sq * psi2_dot * psi3_dot
+                - cos_psi2 * cos_psi3_sq * m * l_sq * psi3_dot * sin_psi1 * omega_orbit
+                - cos_psi2 * m * l_sq * psi1_dot * psi2_dot * sin_psi2;
+            forcing_zeroth[7] = 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * sin_psi1
+                * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1 * b * psi1_dot * omega_orbit
+                + 2f64 * cos_psi1 * b * psi3_dot * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3_sq * a * sin_psi2
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi2 * b * sin_psi2 * omega_orbit_sq
+                + 2f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot_sq * sin_psi2
+                + 2f64 * cos_psi2 * a * psi1_dot * psi3_dot
+                + 2f64 * cos_psi2 * c * psi1_dot * psi3_dot
+                + 2f64 * cos_psi2 * c * psi1_dot_sq * sin_psi2
+                + 1.5f64 * cos_psi2 * cos_psi3_sq * m * l_sq * gm * sin_psi2
+                    / radius.powi(3)
+                + 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * b * psi1_dot
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2_sq * c * psi1_dot * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3 * b * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi3_sq * a * psi1_dot * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3_sq * a * psi3_dot * sin_psi2 * omega_orbit
+                + 4f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot * psi3_dot
+                + 4f64 * cos_psi3 * b * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit + 4f64 * cos_psi3 * b * psi2_dot * psi3_dot * sin_psi3
+                + 4f64 * cos_psi3 * b * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 4f64 * cos_psi3_sq * b * sin_psi1 * omega_orbit * radius_rate / radius
+                + 4f64 * a * sin_psi1 * omega_orbit * radius_rate / radius
+                + 6f64 * cos_psi2 * cos_psi3_sq * a * gm * sin_psi2 / radius.powi(3)
+                + 6f64 * cos_psi2 * b * gm * sin_psi2 / radius.powi(3)
+                + cos_psi1 * cos_psi2_sq * m * l_sq * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * l_sq * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * l_sq * psi3_dot * sin_psi2 * omega_orbit
+                + 0.5f64 * cos_psi1_sq * cos_psi2 * cos_psi3_sq * m * l_sq * sin_psi2
+                    * omega_orbit_sq + cos_psi2 * m * l_sq * psi1_dot * psi3_dot
+                + 0.5f64 * cos_psi2 * m * l_sq * psi1_dot_sq * sin_psi2
+                + m * l_sq * sin_psi1 * omega_orbit * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * sin_psi1 * sin_psi3
+                    * omega_orbit_sq - 2f64 * cos_psi1 * a * psi1_dot * omega_orbit
+                - 2f64 * cos_psi1 * a * psi3_dot * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * c * psi1_dot * omega_orbit
+                - 2f64 * cos_psi1 * c * psi3_dot * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3_sq * b * sin_psi2
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi2 * c * sin_psi2 * omega_orbit_sq
+                - 2f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot_sq * sin_psi2
+                - 2f64 * cos_psi2 * b * psi1_dot * psi3_dot
+                - 2f64 * cos_psi2 * b * psi1_dot_sq * sin_psi2
+                - 1.5f64 * cos_psi2 * m * l_sq * gm * sin_psi2 / radius.powi(3)
+                - 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * a * psi1_dot
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2_sq * b * psi1_dot * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3 * a * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi1 * cos_psi3_sq * b * psi1_dot * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3_sq * b * psi3_dot * sin_psi2 * omega_orbit
+                - 4f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * psi3_dot
+                - 4f64 * cos_psi3 * a * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit - 4f64 * cos_psi3 * a * psi2_dot * psi3_dot * sin_psi3
+                - 4f64 * cos_psi3 * a * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 4f64 * cos_psi3_sq * a * sin_psi1 * omega_orbit * radius_rate / radius
+                - 6f64 * cos_psi2 * cos_psi3_sq * b * gm * sin_psi2 / radius.powi(3)
+                - 6f64 * cos_psi2 * c * gm * sin_psi2 / radius.powi(3)
+                - 0.5f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l_sq * sin_psi1
+                    * sin_psi3 * omega_orbit_sq
+                - cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * psi1_dot
+                    * omega_orbit
+                - cos_psi1 * cos_psi3 * m * l_sq * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius - cos_psi1 * m * l_sq * psi1_dot * omega_orbit
+                - cos_psi1 * m * l_sq * psi3_dot * sin_psi2 * omega_orbit
+                - 0.5f64 * cos_psi1_sq * cos_psi2 * m * l_sq * sin_psi2 * omega_orbit_sq
+                - cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi3_dot
+                - 0.5f64 * cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot_sq * sin_psi2
+                - cos_psi3 * m * l_sq * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit - cos_psi3 * m * l_sq * psi2_dot * psi3_dot * sin_psi3
+                - cos_psi3 * m * l_sq * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - cos_psi3_sq * m * l_sq * sin_psi1 * omega_orbit * radius_rate / radius;
+            forcing_zeroth[8] = 2f64 * cos_psi1 * a * psi2_dot * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * a * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + 2f64 * cos_psi1 * c * psi2_dot * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * sin_psi3
+                    * omega_orbit_sq + 2f64 * cos_psi2 * b * psi1_dot * psi2_dot
+                + 2f64 * cos_psi2 * b * psi1_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi2 * c * psi1_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi2_sq * cos_psi3 * b * psi1_dot_sq * sin_psi3
+                + 2f64 * cos_psi3 * a * psi2_dot_sq * sin_psi3
+                + 2f64 * cos_psi3 * a * sin_psi3 * omega_orbit_sq
+                + 1.5f64 * cos_psi2_sq * cos_psi3 * m * l_sq * gm * sin_psi3
+                    / radius.powi(3)
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2 * c * omega_orbit * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi3_sq * b * psi2_dot * sin_psi2 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3_sq * b * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + 4f64 * cos_psi1_sq * cos_psi3 * b * sin_psi3 * omega_orbit_sq
+                + 4f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * psi2_dot
+                + 4f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * sin_psi1 * omega_orbit
+                + 4f64 * cos_psi3 * a * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 6f64 * cos_psi2_sq * cos_psi3 * a * gm * sin_psi3 / radius.powi(3)
+                + cos_psi1 * cos_psi2 * cos_psi3 * m * l_sq * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l_sq * omega_orbit * radius_rate / radius
+                + cos_psi1 * m * l_sq * psi2_dot * sin_psi2 * omega_orbit
+                + 0.5f64 * cos_psi1 * m * l_sq * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l_sq * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi2_dot
+                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi3 * m * l_sq * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 0.5f64 * cos_psi3 * m * l_sq * psi2_dot_sq * sin_psi3
+                + 0.5f64 * cos_psi3 * m * l_sq * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1 * b * psi2_dot * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * b * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * b * sin_psi3
+                    * omega_orbit_sq - 2f64 * cos_psi2 * a * psi1_dot * psi2_dot
+                - 2f64 * cos_psi2 * a * psi1_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi2 * c * psi1_dot * psi2_dot
+                - 2f64 * cos_psi2_sq * cos_psi3 * a * psi1_dot_sq * sin_psi3
+                - 2f64 * cos_psi3 * b * psi2_dot_sq * sin_psi3
+                - 2f64 * cos_psi3 * b * sin_psi3 * omega_orbit_sq
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3_sq * a * psi2_dot * sin_psi2 * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3_sq * a * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                - 4f64 * cos_psi1_sq * cos_psi3 * a * sin_psi3 * omega_orbit_sq
+                - 4f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot * psi2_dot
+                - 4f64 * cos_psi2 * cos_psi3_sq * b * psi1_dot * sin_psi1 * omega_orbit
+                - 4f64 * cos_psi3 * b * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 6f64 * cos_psi2_sq * cos_psi3 * b * gm * sin_psi3 / radius.powi(3)
+                - cos_psi1 * cos_psi3_sq * m * l_sq * psi2_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * cos_psi3_sq * m * l_sq * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                - cos_psi1_sq * cos_psi3 * m * l_sq * sin_psi3 * omega_orbit_sq
+                - cos_psi2 * m * l_sq * psi1_dot * psi2_dot
+                - 0.5f64 * cos_psi2_sq * cos_psi3 * m * l_sq * psi1_dot_sq * sin_psi3;
             let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 9,
             >>::zeros();
-            forcing_first[0] = 7.5f64 * tmp14 * tmp5 * c * gm * th1 * tmp1 * tmp7
-                / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * c * gm * th2 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp15 * b * gm * th3 * tmp7 / radius.powi(4)
-                + 1.5f64 * tmp4 * tmp5 * m * gm * p3 * tmp1 / radius.powi(3)
-                + 1.5f64 * tmp4 * a * gm * th3 * tmp7 / radius.powi(4)
-                + 1.5f64 * tmp14 * tmp15 * m * gm * p1 / radius.powi(3)
-                + 1.5f64 * a * gm * th2 * tmp1 / radius.powi(4)
-                + tmp47 * tmp4 * tmp15 * m * p1 * psi1_dot * tmp1 * omega_orbit
-                + tmp47 * tmp4 * m * p1 * psi3_dot * omega_orbit
-                + tmp47 * tmp4 * m * p2_dot * omega_orbit
-                + tmp47 * tmp5 * m * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + tmp47 * tmp5 * m * p1 * tmp48 * tmp1 * tmp7 * tmp49
-                + tmp47 * tmp15 * m * p2 * psi2_dot * tmp1 * omega_orbit
-                + tmp47 * tmp15 * m * p2 * tmp48 * tmp1 * tmp49
-                + tmp47 * m * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                + 0.5f64 * tmp50 * tmp4 * tmp5 * m * p3 * tmp1 * tmp49
-                + 0.5f64 * tmp50 * tmp14 * tmp15 * m * p1 * tmp49
-                + tmp50 * tmp5 * m * p2 * tmp7 * tmp49 + 0.5f64 * tmp50 * m * p1 * tmp49
-                + tmp4 * m * p2 * psi1_dot * psi2_dot
-                + tmp4 * m * p3_dot * psi1_dot * tmp7
-                + 0.5f64 * tmp14 * tmp5 * m * p2 * tmp51 * tmp7
-                + tmp5 * m * p3 * tmp48 * omega_orbit * radius_rate / radius
-                + tmp15 * m * p1 * psi2_dot * tmp48 * omega_orbit
-                + 0.5f64 * tmp15 * m * p1 * tmp54 + 0.5f64 * tmp15 * m * p1 * tmp49
-                + m * p1 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p1 * tmp51
-                + 0.5f64 * m * p1 * tmp55 + m * p2_dot * psi1_dot * tmp1
+            forcing_first[0] = 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * th1 * sin_psi2
+                * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * gm * th3 * sin_psi3
+                    / radius.powi(4)
+                + 1.5f64 * cos_psi2 * cos_psi3 * m * gm * p3 * sin_psi2 / radius.powi(3)
+                + 1.5f64 * cos_psi2 * a * gm * th3 * sin_psi3 / radius.powi(4)
+                + 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * gm * p1 / radius.powi(3)
+                + 1.5f64 * a * gm * th2 * sin_psi2 / radius.powi(4)
+                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * p1 * psi1_dot * sin_psi2
+                    * omega_orbit + cos_psi1 * cos_psi2 * m * p1 * psi3_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * m * p2_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * m * p1 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + cos_psi1 * cos_psi3 * m * p1 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi3_sq * m * p2 * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * p2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * m * p3 * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                + 0.5f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * m * p3 * sin_psi2
+                    * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * m * p1
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi3 * m * p2 * sin_psi3 * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * m * p1 * omega_orbit_sq
+                + cos_psi2 * m * p2 * psi1_dot * psi2_dot
+                + cos_psi2 * m * p3_dot * psi1_dot * sin_psi3
+                + 0.5f64 * cos_psi2_sq * cos_psi3 * m * p2 * psi1_dot_sq * sin_psi3
+                + cos_psi3 * m * p3 * sin_psi1 * omega_orbit * radius_rate / radius
+                + cos_psi3_sq * m * p1 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * cos_psi3_sq * m * p1 * psi2_dot_sq
+                + 0.5f64 * cos_psi3_sq * m * p1 * omega_orbit_sq
+                + m * p1 * psi1_dot * psi3_dot * sin_psi2 + 0.5f64 * m * p1 * psi1_dot_sq
+                + 0.5f64 * m * p1 * psi3_dot_sq + m * p2_dot * psi1_dot * sin_psi2
                 + m * p2_dot * psi3_dot
-                - 7.5f64 * tmp14 * tmp5 * b * gm * th1 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * a * gm * th2 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * a * gm * th3 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * b * gm * th3 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp14 * tmp5 * m * gm * p2 * tmp7 / radius.powi(3)
-                - 1.5f64 * c * gm * th2 * tmp1 / radius.powi(4)
-                - tmp47 * tmp4 * tmp5 * m * p2 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp4 * m * p2 * omega_orbit * radius_rate / radius
-                - tmp47 * tmp4 * m * p3 * psi2_dot * tmp7 * omega_orbit
-                - 0.5f64 * tmp47 * tmp4 * m * p3 * tmp48 * tmp7 * tmp49
-                - tmp47 * tmp14 * tmp5 * m * p3 * psi1_dot * omega_orbit
-                - tmp47 * m * p2 * psi2_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp47 * m * p2 * tmp48 * tmp1 * tmp49
-                - tmp47 * m * p3_dot * tmp1 * tmp7 * omega_orbit
-                - 0.5f64 * tmp50 * tmp14 * tmp5 * m * p2 * tmp7 * tmp49
-                - tmp50 * tmp15 * m * p1 * tmp49
-                - tmp4 * tmp5 * m * p1 * psi1_dot * psi2_dot * tmp7
-                - tmp4 * tmp5 * m * p1 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                - 0.5f64 * tmp4 * tmp5 * m * p3 * tmp51 * tmp1
-                - tmp4 * tmp15 * m * p2 * psi1_dot * psi2_dot
-                - tmp4 * tmp15 * m * p2 * psi1_dot * tmp48 * omega_orbit
-                - 0.5f64 * tmp14 * tmp15 * m * p1 * tmp51
-                - tmp5 * m * p2 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 0.5f64 * tmp5 * m * p2 * tmp54 * tmp7
-                - 0.5f64 * tmp5 * m * p2 * tmp7 * tmp49 - tmp5 * m * p3_dot * psi2_dot
-                - tmp5 * m * p3_dot * tmp48 * omega_orbit
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * th1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * gm * th3 * sin_psi3
+                    / radius.powi(4)
+                - 1.5f64 * cos_psi2 * b * gm * th3 * sin_psi3 / radius.powi(4)
+                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * gm * p2 * sin_psi3
+                    / radius.powi(3) - 1.5f64 * c * gm * th2 * sin_psi2 / radius.powi(4)
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * p2 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi2 * m * p2 * omega_orbit * radius_rate / radius
+                - cos_psi1 * cos_psi2 * m * p3 * psi2_dot * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi1 * cos_psi2 * m * p3 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1 * cos_psi2_sq * cos_psi3 * m * p3 * psi1_dot * omega_orbit
+                - cos_psi1 * m * p2 * psi2_dot * sin_psi2 * omega_orbit
+                - 0.5f64 * cos_psi1 * m * p2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - cos_psi1 * m * p3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * p2 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1_sq * cos_psi3_sq * m * p1 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * m * p1 * psi1_dot * psi2_dot * sin_psi3
+                - cos_psi2 * cos_psi3 * m * p1 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 0.5f64 * cos_psi2 * cos_psi3 * m * p3 * psi1_dot_sq * sin_psi2
+                - cos_psi2 * cos_psi3_sq * m * p2 * psi1_dot * psi2_dot
+                - cos_psi2 * cos_psi3_sq * m * p2 * psi1_dot * sin_psi1 * omega_orbit
+                - 0.5f64 * cos_psi2_sq * cos_psi3_sq * m * p1 * psi1_dot_sq
+                - cos_psi3 * m * p2 * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi3 * m * p2 * psi2_dot_sq * sin_psi3
+                - 0.5f64 * cos_psi3 * m * p2 * sin_psi3 * omega_orbit_sq
+                - cos_psi3 * m * p3_dot * psi2_dot
+                - cos_psi3 * m * p3_dot * sin_psi1 * omega_orbit
                 - 0.5f64 * m * gm * p1 / radius.powi(3)
-                - m * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 - s15 * th2 - s16 * th3
-                - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1;
-            forcing_first[1] = 7.5f64 * tmp14 * tmp5 * a * gm * th2 * tmp1 * tmp7
-                / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * c * gm * th1 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * gm * th1 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * gm * th3 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * b * gm * th3 / radius.powi(4)
-                + 1.5f64 * tmp4 * tmp5 * b * gm * th3 / radius.powi(4)
-                + 1.5f64 * tmp14 * m * gm * p2 / radius.powi(3)
-                + 1.5f64 * c * gm * th1 * tmp1 / radius.powi(4)
-                + tmp47 * tmp4 * m * p1 * omega_orbit * radius_rate / radius
-                + tmp47 * tmp4 * m * p2 * psi1_dot * tmp1 * omega_orbit
-                + tmp47 * tmp4 * m * p2 * psi3_dot * omega_orbit
-                + tmp47 * tmp14 * m * p3 * psi1_dot * tmp7 * omega_orbit
-                + tmp47 * tmp5 * m * p3 * tmp1 * omega_orbit * radius_rate / radius
-                + tmp47 * tmp15 * m * p1 * psi2_dot * tmp1 * omega_orbit
-                + tmp47 * tmp15 * m * p1 * tmp48 * tmp1 * tmp49
-                + 0.5f64 * tmp50 * tmp14 * m * p2 * tmp49
-                + tmp50 * tmp5 * m * p1 * tmp7 * tmp49 + tmp50 * tmp15 * m * p2 * tmp49
-                + tmp4 * tmp5 * m * p2 * psi1_dot * psi2_dot * tmp7
-                + tmp4 * tmp5 * m * p2 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                + tmp4 * tmp5 * m * p3_dot * psi1_dot
-                + tmp4 * m * p1 * psi1_dot * tmp48 * omega_orbit
-                + 0.5f64 * tmp4 * m * p3 * tmp51 * tmp1 * tmp7
-                + 0.5f64 * tmp14 * tmp5 * m * p1 * tmp51 * tmp7
-                + 0.5f64 * tmp14 * tmp15 * m * p2 * tmp51
-                + m * p2 * psi1_dot * psi3_dot * tmp1 + 0.5f64 * m * p2 * tmp51
-                + m * p2 * psi2_dot * tmp48 * omega_orbit + 0.5f64 * m * p2 * tmp54
-                + 0.5f64 * m * p2 * tmp55 + 0.5f64 * m * p2 * tmp49
-                + m * p3_dot * psi2_dot * tmp7 + m * p3_dot * tmp48 * tmp7 * omega_orbit
-                - 7.5f64 * tmp14 * tmp5 * c * gm * th2 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * b * gm * th1 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp14 * c * gm * th1 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp5 * b * gm * th3 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * gm * th3 / radius.powi(4)
-                - 1.5f64 * tmp4 * tmp5 * a * gm * th3 / radius.powi(4)
-                - 1.5f64 * tmp4 * m * gm * p3 * tmp1 * tmp7 / radius.powi(3)
-                - 1.5f64 * tmp14 * tmp5 * m * gm * p1 * tmp7 / radius.powi(3)
-                - 1.5f64 * tmp14 * tmp15 * m * gm * p2 / radius.powi(3)
-                - 1.5f64 * b * gm * th1 * tmp1 / radius.powi(4)
-                - tmp47 * tmp4 * tmp5 * m * p1 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp4 * tmp5 * m * p3 * psi2_dot * omega_orbit
-                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * p3 * tmp48 * tmp49
-                - tmp47 * tmp4 * tmp15 * m * p2 * psi1_dot * tmp1 * omega_orbit
-                - tmp47 * tmp4 * m * p1_dot * omega_orbit
-                - tmp47 * tmp5 * m * p2 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * tmp5 * m * p2 * tmp48 * tmp1 * tmp7 * tmp49
-                - tmp47 * tmp5 * m * p3_dot * tmp1 * omega_orbit
-                - 0.5f64 * tmp47 * m * p1 * tmp48 * tmp1 * tmp49
-                - 0.5f64 * tmp50 * tmp4 * m * p3 * tmp1 * tmp7 * tmp49
-                - 0.5f64 * tmp50 * tmp14 * tmp5 * m * p1 * tmp7 * tmp49
-                - 0.5f64 * tmp50 * tmp14 * tmp15 * m * p2 * tmp49
-                - 0.5f64 * tmp50 * m * p2 * tmp49
-                - tmp4 * tmp15 * m * p1 * psi1_dot * psi2_dot
-                - tmp4 * tmp15 * m * p1 * psi1_dot * tmp48 * omega_orbit
-                - 0.5f64 * tmp14 * m * p2 * tmp51
-                - tmp5 * m * p1 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 0.5f64 * tmp5 * m * p1 * tmp54 * tmp7
-                - 0.5f64 * tmp5 * m * p1 * tmp7 * tmp49
-                - tmp5 * m * p3 * psi1_dot * psi2_dot * tmp1
-                - tmp15 * m * p2 * psi2_dot * tmp48 * omega_orbit
-                - 0.5f64 * tmp15 * m * p2 * tmp54 - 0.5f64 * tmp15 * m * p2 * tmp49
-                - 0.5f64 * m * gm * p2 / radius.powi(3) - m * p1_dot * psi1_dot * tmp1
-                - m * p1_dot * psi3_dot
-                - m * p3 * tmp48 * tmp7 * omega_orbit * radius_rate / radius - s22 * p2
-                - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3 - s12 * p1;
-            forcing_first[2] = 7.5f64 * tmp14 * tmp5 * b * gm * th3 * tmp1 * tmp7
-                / radius.powi(4) + 7.5f64 * tmp57 * tmp5 * a * gm * th2 / radius.powi(4)
-                + 7.5f64 * tmp57 * b * gm * th1 * tmp7 / radius.powi(4)
-                + 1.5f64 * tmp4 * tmp5 * m * gm * p1 * tmp1 / radius.powi(3)
-                + 6f64 * tmp4 * tmp5 * c * gm * th2 / radius.powi(4)
-                + 6f64 * tmp4 * c * gm * th1 * tmp7 / radius.powi(4)
-                + tmp47 * tmp14 * m * p2 * psi1_dot * tmp7 * omega_orbit
-                + tmp47 * tmp5 * m * p1 * psi1_dot * omega_orbit
-                + tmp47 * tmp5 * m * p1 * psi3_dot * tmp1 * omega_orbit
-                + tmp47 * tmp5 * m * p2_dot * tmp1 * omega_orbit
-                + tmp47 * m * p1_dot * tmp1 * tmp7 * omega_orbit
-                + 0.5f64 * tmp50 * tmp4 * tmp5 * m * p1 * tmp1 * tmp49
-                + tmp4 * m * p2 * psi1_dot * psi3_dot * tmp7
-                + 0.5f64 * tmp4 * m * p2 * tmp51 * tmp1 * tmp7
-                + 0.5f64 * tmp14 * m * p3 * tmp51 + tmp5 * m * p1_dot * psi2_dot
-                + tmp5 * m * p1_dot * tmp48 * omega_orbit + m * gm * p3 / radius.powi(3)
-                + m * p2 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
-                + m * p3 * psi2_dot * tmp48 * omega_orbit + 0.5f64 * m * p3 * tmp54
-                + 0.5f64 * m * p3 * tmp49
-                - 7.5f64 * tmp14 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp5 * c * gm * th2 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * gm * th1 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * m * gm * p2 * tmp1 * tmp7 / radius.powi(3)
-                - 1.5f64 * tmp14 * m * gm * p3 / radius.powi(3)
-                - 6f64 * tmp4 * tmp5 * a * gm * th2 / radius.powi(4)
-                - 6f64 * tmp4 * b * gm * th1 * tmp7 / radius.powi(4)
-                - 0.5f64 * tmp47 * tmp4 * tmp5 * m * p2 * tmp48 * tmp49
-                - 0.5f64 * tmp47 * tmp4 * m * p1 * tmp48 * tmp7 * tmp49
-                - tmp47 * tmp4 * m * p3 * psi1_dot * tmp1 * omega_orbit
-                - tmp47 * tmp14 * tmp5 * m * p1 * psi1_dot * omega_orbit
-                - tmp47 * tmp5 * m * p2 * tmp1 * omega_orbit * radius_rate / radius
-                - tmp47 * m * p1 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                - tmp47 * m * p2 * psi1_dot * tmp7 * omega_orbit
-                - tmp47 * m * p2 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 0.5f64 * tmp50 * tmp4 * m * p2 * tmp1 * tmp7 * tmp49
-                - 0.5f64 * tmp50 * tmp14 * m * p3 * tmp49
-                - tmp4 * tmp5 * m * p1 * psi1_dot * psi3_dot
-                - 0.5f64 * tmp4 * tmp5 * m * p1 * tmp51 * tmp1
-                - tmp4 * tmp5 * m * p2_dot * psi1_dot
-                - tmp4 * m * p1_dot * psi1_dot * tmp7
-                - tmp5 * m * p1 * tmp48 * omega_orbit * radius_rate / radius
-                - tmp5 * m * p2 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp5 * m * p2 * psi2_dot * psi3_dot
-                - tmp5 * m * p2 * psi3_dot * tmp48 * omega_orbit
-                - m * p1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - m * p1 * psi2_dot * psi3_dot * tmp7
-                - m * p1 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - m * p2_dot * psi2_dot * tmp7 - m * p2_dot * tmp48 * tmp7 * omega_orbit
-                - s23 * p2 - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3 - s13 * p1;
-            forcing_first[3] = 7.5f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 * tmp7
-                / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp5 * c * gm * p1 * tmp1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * c * gm * p2 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * gm * p2 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th2 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * c * l * gm * th2 / radius.powi(4)
-                + 7.5f64 * tmp57 * b * l * gm * th1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * b * l * gm * th1 * tmp59 / radius.powi(4)
-                + 7.5f64 * tmp57 * b * gm * p3 * tmp7 / radius.powi(4)
-                + 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * tmp7
+                - m * p3 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 - s15 * th2
+                - s16 * th3 - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1;
+            forcing_first[1] = 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 * sin_psi2
+                * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th1 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * gm * th1 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * th3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * gm * th3 / radius.powi(4)
+                + 1.5f64 * cos_psi2 * cos_psi3 * b * gm * th3 / radius.powi(4)
+                + 1.5f64 * cos_psi2_sq * m * gm * p2 / radius.powi(3)
+                + 1.5f64 * c * gm * th1 * sin_psi2 / radius.powi(4)
+                + cos_psi1 * cos_psi2 * m * p1 * omega_orbit * radius_rate / radius
+                + cos_psi1 * cos_psi2 * m * p2 * psi1_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * p2 * psi3_dot * omega_orbit
+                + cos_psi1 * cos_psi2_sq * m * p3 * psi1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * m * p3 * sin_psi2 * omega_orbit * radius_rate
+                    / radius
+                + cos_psi1 * cos_psi3_sq * m * p1 * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * p1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * p2 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi3 * m * p1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi3_sq * m * p2 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * m * p2 * psi1_dot * psi2_dot * sin_psi3
+                + cos_psi2 * cos_psi3 * m * p2 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit + cos_psi2 * cos_psi3 * m * p3_dot * psi1_dot
+                + cos_psi2 * m * p1 * psi1_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * cos_psi2 * m * p3 * psi1_dot_sq * sin_psi2 * sin_psi3
+                + 0.5f64 * cos_psi2_sq * cos_psi3 * m * p1 * psi1_dot_sq * sin_psi3
+                + 0.5f64 * cos_psi2_sq * cos_psi3_sq * m * p2 * psi1_dot_sq
+                + m * p2 * psi1_dot * psi3_dot * sin_psi2 + 0.5f64 * m * p2 * psi1_dot_sq
+                + m * p2 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * m * p2 * psi2_dot_sq + 0.5f64 * m * p2 * psi3_dot_sq
+                + 0.5f64 * m * p2 * omega_orbit_sq + m * p3_dot * psi2_dot * sin_psi3
+                + m * p3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * gm * th1 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * c * gm * th1 * sin_psi2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * b * gm * th3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * gm * th3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * gm * th3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * m * gm * p3 * sin_psi2 * sin_psi3 / radius.powi(3)
+                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * gm * p1 * sin_psi3
+                    / radius.powi(3)
+                - 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * gm * p2 / radius.powi(3)
+                - 1.5f64 * b * gm * th1 * sin_psi2 / radius.powi(4)
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * p1 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * p3 * psi2_dot * omega_orbit
+                - 0.5f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * p3 * sin_psi1
+                    * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * cos_psi3_sq * m * p2 * psi1_dot * sin_psi2
+                    * omega_orbit - cos_psi1 * cos_psi2 * m * p1_dot * omega_orbit
+                - cos_psi1 * cos_psi3 * m * p2 * psi2_dot * sin_psi2 * sin_psi3
                     * omega_orbit
-                + 2f64 * tmp47 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * b * th1 * psi3_dot * omega_orbit
-                + 2f64 * tmp47 * tmp4 * c * th2 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp47 * tmp14 * tmp5 * a * th3 * psi1_dot * omega_orbit
-                + 2f64 * tmp47 * tmp5 * b * th3 * psi1_dot * omega_orbit
-                + 2f64 * tmp47 * tmp5 * b * th3 * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp5 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp5 * c * th1 * tmp48 * tmp1 * tmp7 * tmp49
-                + 2f64 * tmp47 * tmp15 * c * th2 * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp15 * c * th2 * tmp48 * tmp1 * tmp49
-                + 2f64 * tmp47 * a * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp50 * tmp14 * b * th1 * tmp49
-                + 2f64 * tmp50 * tmp5 * c * th2 * tmp7 * tmp49
-                + 2f64 * tmp50 * tmp15 * b * th1 * tmp49
-                + 2f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp14 * c * th1 * tmp51
-                + 2f64 * tmp5 * a * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * a * th3 * tmp48 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp15 * c * th1 * psi2_dot * tmp48 * omega_orbit
-                + 2f64 * a * th3 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + 2f64 * a * th3 * psi2_dot * psi3_dot * tmp7
-                + 2f64 * a * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * b * th1 * psi1_dot * psi3_dot * tmp1
-                + 10.5f64 * tmp4 * c * l * gm * th1 * tmp7 / radius.powi(4)
-                + 3f64 * tmp4 * tmp5 * b * gm * th3 * tmp1 / radius.powi(3)
-                + 1.5f64 * tmp4 * tmp5 * c * l * gm * th2 / radius.powi(4)
-                + 3f64 * tmp14 * tmp5 * a * gm * th2 * tmp7 / radius.powi(3)
-                + 3f64 * tmp14 * tmp15 * c * gm * th1 / radius.powi(3)
-                + 1.5f64 * c * gm * p2 * tmp1 / radius.powi(4)
+                - cos_psi1 * cos_psi3 * m * p2 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1 * cos_psi3 * m * p3_dot * sin_psi2 * omega_orbit
+                - 0.5f64 * cos_psi1 * m * p1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - 0.5f64 * cos_psi1_sq * cos_psi2 * m * p3 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * p1 * sin_psi3
+                    * omega_orbit_sq
+                - 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * m * p2
+                    * omega_orbit_sq - 0.5f64 * cos_psi1_sq * m * p2 * omega_orbit_sq
+                - cos_psi2 * cos_psi3_sq * m * p1 * psi1_dot * psi2_dot
+                - cos_psi2 * cos_psi3_sq * m * p1 * psi1_dot * sin_psi1 * omega_orbit
+                - 0.5f64 * cos_psi2_sq * m * p2 * psi1_dot_sq
+                - cos_psi3 * m * p1 * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi3 * m * p1 * psi2_dot_sq * sin_psi3
+                - 0.5f64 * cos_psi3 * m * p1 * sin_psi3 * omega_orbit_sq
+                - cos_psi3 * m * p3 * psi1_dot * psi2_dot * sin_psi2
+                - cos_psi3_sq * m * p2 * psi2_dot * sin_psi1 * omega_orbit
+                - 0.5f64 * cos_psi3_sq * m * p2 * psi2_dot_sq
+                - 0.5f64 * cos_psi3_sq * m * p2 * omega_orbit_sq
+                - 0.5f64 * m * gm * p2 / radius.powi(3)
+                - m * p1_dot * psi1_dot * sin_psi2 - m * p1_dot * psi3_dot
+                - m * p3 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                - s22 * p2 - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3 - s12 * p1;
+            forcing_first[2] = 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * th3 * sin_psi2
+                * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * th2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * gm * th1 * sin_psi3 / radius.powi(4)
+                + 1.5f64 * cos_psi2 * cos_psi3 * m * gm * p1 * sin_psi2 / radius.powi(3)
+                + 6f64 * cos_psi2 * cos_psi3 * c * gm * th2 / radius.powi(4)
+                + 6f64 * cos_psi2 * c * gm * th1 * sin_psi3 / radius.powi(4)
+                + cos_psi1 * cos_psi2_sq * m * p2 * psi1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * m * p1 * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * m * p1 * psi3_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi3 * m * p2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * m * p1_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + 0.5f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * m * p1 * sin_psi2
+                    * omega_orbit_sq + cos_psi2 * m * p2 * psi1_dot * psi3_dot * sin_psi3
+                + 0.5f64 * cos_psi2 * m * p2 * psi1_dot_sq * sin_psi2 * sin_psi3
+                + 0.5f64 * cos_psi2_sq * m * p3 * psi1_dot_sq
+                + cos_psi3 * m * p1_dot * psi2_dot
+                + cos_psi3 * m * p1_dot * sin_psi1 * omega_orbit
+                + m * gm * p3 / radius.powi(3)
+                + m * p2 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                + m * p3 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * m * p3 * psi2_dot_sq + 0.5f64 * m * p3 * omega_orbit_sq
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * th3 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * gm * th2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * gm * th1 * sin_psi3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * m * gm * p2 * sin_psi2 * sin_psi3 / radius.powi(3)
+                - 1.5f64 * cos_psi2_sq * m * gm * p3 / radius.powi(3)
+                - 6f64 * cos_psi2 * cos_psi3 * a * gm * th2 / radius.powi(4)
+                - 6f64 * cos_psi2 * b * gm * th1 * sin_psi3 / radius.powi(4)
+                - 0.5f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * p2 * sin_psi1
+                    * omega_orbit_sq
+                - 0.5f64 * cos_psi1 * cos_psi2 * m * p1 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * m * p3 * psi1_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * cos_psi2_sq * cos_psi3 * m * p1 * psi1_dot * omega_orbit
+                - cos_psi1 * cos_psi3 * m * p2 * sin_psi2 * omega_orbit * radius_rate
+                    / radius
+                - cos_psi1 * m * p1 * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius - cos_psi1 * m * p2 * psi1_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * m * p2 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - 0.5f64 * cos_psi1_sq * cos_psi2 * m * p2 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * p3 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * m * p1 * psi1_dot * psi3_dot
+                - 0.5f64 * cos_psi2 * cos_psi3 * m * p1 * psi1_dot_sq * sin_psi2
+                - cos_psi2 * cos_psi3 * m * p2_dot * psi1_dot
+                - cos_psi2 * m * p1_dot * psi1_dot * sin_psi3
+                - cos_psi3 * m * p1 * sin_psi1 * omega_orbit * radius_rate / radius
+                - cos_psi3 * m * p2 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3 * m * p2 * psi2_dot * psi3_dot
+                - cos_psi3 * m * p2 * psi3_dot * sin_psi1 * omega_orbit
+                - m * p1 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - m * p1 * psi2_dot * psi3_dot * sin_psi3
+                - m * p1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - m * p2_dot * psi2_dot * sin_psi3
+                - m * p2_dot * sin_psi1 * sin_psi3 * omega_orbit - s23 * p2 - s33 * p3
+                - s34 * th1 - s35 * th2 - s36 * th3 - s13 * p1;
+            forcing_first[3] = 7.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th3
+                * sin_psi2 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * p1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * p2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * gm * p2 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * c * l * gm * th2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * l * gm * th1 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * l * gm * th1 * sin_psi3_pow3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * gm * p3 * sin_psi3 / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * c * th1 * psi1_dot
+                    * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * b * th1 * psi3_dot * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * c * th2 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th3 * psi1_dot
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * b * th3 * psi1_dot * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * b * th3 * psi3_dot * sin_psi2
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * c * th1 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * c * th1 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi3_sq * c * th2 * psi2_dot * sin_psi2
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3_sq * c * th2 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * a * th3 * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi1_sq * cos_psi2_sq * b * th1 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi3 * c * th2 * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi3_sq * b * th1 * omega_orbit_sq
+                + 2f64 * cos_psi2 * cos_psi3 * a * th3 * psi1_dot * psi3_dot
+                + 2f64 * cos_psi2 * cos_psi3 * b * th1 * psi1_dot * psi2_dot * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3 * b * th1 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th2 * psi1_dot * psi2_dot
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th2 * psi1_dot * sin_psi1
+                    * omega_orbit
+                + 2f64 * cos_psi2 * c * th2 * psi1_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi2_sq * c * th1 * psi1_dot_sq
+                + 2f64 * cos_psi3 * a * th2 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi3 * a * th3 * sin_psi1 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * cos_psi3_sq * c * th1 * psi2_dot * sin_psi1 * omega_orbit
+                + 2f64 * a * th3 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit + 2f64 * a * th3 * psi2_dot * psi3_dot * sin_psi3
+                + 2f64 * a * th3 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 2f64 * b * th1 * psi1_dot * psi3_dot * sin_psi2
+                + 10.5f64 * cos_psi2 * c * l * gm * th1 * sin_psi3 / radius.powi(4)
+                + 3f64 * cos_psi2 * cos_psi3 * b * gm * th3 * sin_psi2 / radius.powi(3)
+                + 1.5f64 * cos_psi2 * cos_psi3 * c * l * gm * th2 / radius.powi(4)
+                + 3f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 * sin_psi3
+                    / radius.powi(3)
+                + 3f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th1 / radius.powi(3)
+                + 1.5f64 * c * gm * p2 * sin_psi2 / radius.powi(4)
                 + 3f64 * c * gm * th1 / radius.powi(3)
-                + 4f64 * tmp47 * tmp4 * b * th1 * psi1_dot * tmp1 * omega_orbit
-                + 6f64 * tmp4 * c * gm * p3 * tmp7 / radius.powi(4)
-                + 6f64 * tmp14 * b * gm * th1 / radius.powi(3)
-                + tmp47 * tmp4 * a * th2_dot * omega_orbit
-                + tmp47 * tmp4 * a * th3 * tmp48 * tmp7 * tmp49
-                + tmp47 * tmp4 * b * th2_dot * omega_orbit
-                + tmp47 * a * th2 * tmp48 * tmp1 * tmp49
-                + tmp47 * b * th3_dot * tmp1 * tmp7 * omega_orbit
-                + tmp50 * tmp4 * tmp5 * b * th3 * tmp1 * tmp49
-                + tmp50 * tmp14 * tmp5 * a * th2 * tmp7 * tmp49
-                + tmp50 * tmp14 * tmp15 * c * th1 * tmp49 + tmp50 * c * th1 * tmp49
-                + tmp4 * tmp5 * a * th3 * tmp51 * tmp1
-                + tmp4 * a * th3_dot * psi1_dot * tmp7
-                + tmp4 * c * th3_dot * psi1_dot * tmp7
-                + tmp14 * tmp5 * c * th2 * tmp51 * tmp7 + tmp14 * tmp15 * b * th1 * tmp51
-                + tmp5 * a * th2 * tmp54 * tmp7 + tmp5 * a * th2 * tmp7 * tmp49
-                + tmp5 * b * th3_dot * psi2_dot
-                + tmp5 * b * th3_dot * tmp48 * omega_orbit + tmp15 * c * th1 * tmp54
-                + tmp15 * c * th1 * tmp49 + a * th2_dot * psi1_dot * tmp1
-                + a * th2_dot * psi3_dot + b * th1 * tmp51 + b * th1 * tmp55
-                + b * th2_dot * psi1_dot * tmp1 + b * th2_dot * psi3_dot
-                - 7.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp5 * b * gm * p1 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * b * gm * p2 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp14 * c * gm * p2 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th2 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * l * gm * th2 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * l * gm * th1 * tmp59 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * gm * p3 * tmp7 / radius.powi(4)
-                - 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * tmp7
+                + 4f64 * cos_psi1 * cos_psi2 * b * th1 * psi1_dot * sin_psi2
                     * omega_orbit
-                - 2f64 * tmp47 * tmp4 * tmp15 * b * th1 * psi1_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp4 * a * th2 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp47 * tmp4 * c * th1 * psi3_dot * omega_orbit
-                - 2f64 * tmp47 * tmp14 * tmp5 * b * th3 * psi1_dot * omega_orbit
-                - 2f64 * tmp47 * tmp5 * a * th3 * psi1_dot * omega_orbit
-                - 2f64 * tmp47 * tmp5 * a * th3 * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * b * th1 * tmp48 * tmp1 * tmp7 * tmp49
-                - 2f64 * tmp47 * tmp15 * a * th2 * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp15 * a * th2 * tmp48 * tmp1 * tmp49
-                - 2f64 * tmp47 * b * th3 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - 2f64 * tmp50 * tmp14 * c * th1 * tmp49
-                - 2f64 * tmp50 * tmp5 * a * th2 * tmp7 * tmp49
-                - 2f64 * tmp50 * tmp15 * c * th1 * tmp49
-                - 2f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi2_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp48 * omega_orbit
-                - 2f64 * tmp14 * b * th1 * tmp51
-                - 2f64 * tmp5 * b * th3 * tmp48 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp5 * c * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp15 * b * th1 * psi2_dot * tmp48 * omega_orbit
-                - 2f64 * b * th3 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - 2f64 * b * th3 * psi2_dot * psi3_dot * tmp7
-                - 2f64 * b * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1
-                - 10.5f64 * tmp4 * b * l * gm * th1 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * tmp5 * a * l * gm * th2 / radius.powi(4)
-                - 3f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 / radius.powi(3)
-                - 3f64 * tmp14 * tmp5 * c * gm * th2 * tmp7 / radius.powi(3)
-                - 3f64 * tmp14 * tmp15 * b * gm * th1 / radius.powi(3)
-                - 1.5f64 * b * gm * p2 * tmp1 / radius.powi(4)
+                + 6f64 * cos_psi2 * c * gm * p3 * sin_psi3 / radius.powi(4)
+                + 6f64 * cos_psi2_sq * b * gm * th1 / radius.powi(3)
+                + cos_psi1 * cos_psi2 * a * th2_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * a * th3 * sin_psi1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * b * th2_dot * omega_orbit
+                + cos_psi1 * a * th2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * b * th3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * cos_psi3 * b * th3 * sin_psi2 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * c * th1 * omega_orbit_sq
+                + cos_psi1_sq * c * th1 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * a * th3 * psi1_dot_sq * sin_psi2
+                + cos_psi2 * a * th3_dot * psi1_dot * sin_psi3
+                + cos_psi2 * c * th3_dot * psi1_dot * sin_psi3
+                + cos_psi2_sq * cos_psi3 * c * th2 * psi1_dot_sq * sin_psi3
+                + cos_psi2_sq * cos_psi3_sq * b * th1 * psi1_dot_sq
+                + cos_psi3 * a * th2 * psi2_dot_sq * sin_psi3
+                + cos_psi3 * a * th2 * sin_psi3 * omega_orbit_sq
+                + cos_psi3 * b * th3_dot * psi2_dot
+                + cos_psi3 * b * th3_dot * sin_psi1 * omega_orbit
+                + cos_psi3_sq * c * th1 * psi2_dot_sq
+                + cos_psi3_sq * c * th1 * omega_orbit_sq
+                + a * th2_dot * psi1_dot * sin_psi2 + a * th2_dot * psi3_dot
+                + b * th1 * psi1_dot_sq + b * th1 * psi3_dot_sq
+                + b * th2_dot * psi1_dot * sin_psi2 + b * th2_dot * psi3_dot
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th3 * sin_psi2
+                    * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * p1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * gm * p2 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * c * gm * p2 * sin_psi2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm * th2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th1 * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th1 * sin_psi3_pow3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * gm * p3 * sin_psi3 / radius.powi(4)
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * b * th1 * psi1_dot
+                    * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * a * th2 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi1 * cos_psi2 * c * th1 * psi3_dot * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th3 * psi1_dot
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * a * th3 * psi1_dot * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * a * th3 * psi3_dot * sin_psi2
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * b * th1 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * b * th1 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi3_sq * a * th2 * psi2_dot * sin_psi2
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3_sq * a * th2 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * b * th3 * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi1_sq * cos_psi2_sq * c * th1 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi3 * a * th2 * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi3_sq * c * th1 * omega_orbit_sq
+                - 2f64 * cos_psi2 * cos_psi3 * b * th3 * psi1_dot * psi3_dot
+                - 2f64 * cos_psi2 * cos_psi3 * c * th1 * psi1_dot * psi2_dot * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * c * th1 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi2 * cos_psi3_sq * c * th2 * psi1_dot * psi2_dot
+                - 2f64 * cos_psi2 * cos_psi3_sq * c * th2 * psi1_dot * sin_psi1
+                    * omega_orbit
+                - 2f64 * cos_psi2 * a * th2 * psi1_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi2_sq * b * th1 * psi1_dot_sq
+                - 2f64 * cos_psi3 * b * th3 * sin_psi1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi3 * c * th2 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi3_sq * b * th1 * psi2_dot * sin_psi1 * omega_orbit
+                - 2f64 * b * th3 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit - 2f64 * b * th3 * psi2_dot * psi3_dot * sin_psi3
+                - 2f64 * b * th3 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 2f64 * c * th1 * psi1_dot * psi3_dot * sin_psi2
+                - 10.5f64 * cos_psi2 * b * l * gm * th1 * sin_psi3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * l * gm * th2 / radius.powi(4)
+                - 3f64 * cos_psi2 * cos_psi3 * a * gm * th3 * sin_psi2 / radius.powi(3)
+                - 3f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 * sin_psi3
+                    / radius.powi(3)
+                - 3f64 * cos_psi2_sq * cos_psi3_sq * b * gm * th1 / radius.powi(3)
+                - 1.5f64 * b * gm * p2 * sin_psi2 / radius.powi(4)
                 - 3f64 * b * gm * th1 / radius.powi(3)
-                - 4f64 * tmp47 * tmp4 * c * th1 * psi1_dot * tmp1 * omega_orbit
-                - 6f64 * tmp4 * b * gm * p3 * tmp7 / radius.powi(4)
-                - 6f64 * tmp14 * c * gm * th1 / radius.powi(3)
-                - tmp47 * tmp4 * b * th3 * tmp48 * tmp7 * tmp49
-                - tmp47 * tmp4 * c * th2_dot * omega_orbit
-                - tmp47 * a * th3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp47 * c * th2 * tmp48 * tmp1 * tmp49
-                - tmp47 * c * th3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp50 * tmp4 * tmp5 * a * th3 * tmp1 * tmp49
-                - tmp50 * tmp14 * tmp5 * c * th2 * tmp7 * tmp49
-                - tmp50 * tmp14 * tmp15 * b * th1 * tmp49 - tmp50 * b * th1 * tmp49
-                - tmp4 * tmp5 * b * th3 * tmp51 * tmp1
-                - tmp4 * b * th3_dot * psi1_dot * tmp7
-                - tmp14 * tmp5 * a * th2 * tmp51 * tmp7 - tmp14 * tmp15 * c * th1 * tmp51
-                - tmp5 * a * th3_dot * psi2_dot
-                - tmp5 * a * th3_dot * tmp48 * omega_orbit
-                - tmp5 * c * th2 * tmp54 * tmp7 - tmp5 * c * th2 * tmp7 * tmp49
-                - tmp5 * c * th3_dot * psi2_dot
-                - tmp5 * c * th3_dot * tmp48 * omega_orbit - tmp15 * b * th1 * tmp54
-                - tmp15 * b * th1 * tmp49 - s24 * p2 - s34 * p3 - s44 * th1 - s45 * th2
-                - s46 * th3 - c * th1 * tmp51 - c * th1 * tmp55
-                - c * th2_dot * psi1_dot * tmp1 - c * th2_dot * psi3_dot - s14 * p1;
-            forcing_first[4] = 7.5f64 * tmp4 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp5 * a * gm * p2 * tmp1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * c * gm * p1 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * l * gm * th1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * gm * p3 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp15 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * c * l * gm * th1 / radius.powi(4)
-                + 7.5f64 * tmp57 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                + 2f64 * tmp47 * tmp4 * tmp5 * a * th1 * psi1_dot * tmp1 * tmp7
+                - 4f64 * cos_psi1 * cos_psi2 * c * th1 * psi1_dot * sin_psi2
                     * omega_orbit
-                + 2f64 * tmp47 * tmp4 * tmp15 * a * th2 * psi1_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * a * th2 * psi1_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * a * th2 * psi3_dot * omega_orbit
-                + 2f64 * tmp47 * tmp4 * b * th1 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp47 * tmp14 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp5 * a * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp5 * a * th2 * tmp48 * tmp1 * tmp7 * tmp49
-                + 2f64 * tmp47 * tmp5 * b * th3 * tmp1 * omega_orbit * radius_rate
+                - 6f64 * cos_psi2 * b * gm * p3 * sin_psi3 / radius.powi(4)
+                - 6f64 * cos_psi2_sq * c * gm * th1 / radius.powi(3)
+                - cos_psi1 * cos_psi2 * b * th3 * sin_psi1 * sin_psi3 * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * c * th2_dot * omega_orbit
+                - cos_psi1 * a * th3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - cos_psi1 * c * th2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - cos_psi1 * c * th3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - cos_psi1_sq * cos_psi2 * cos_psi3 * a * th3 * sin_psi2 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * cos_psi3 * c * th2 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * b * th1 * omega_orbit_sq
+                - cos_psi1_sq * b * th1 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * b * th3 * psi1_dot_sq * sin_psi2
+                - cos_psi2 * b * th3_dot * psi1_dot * sin_psi3
+                - cos_psi2_sq * cos_psi3 * a * th2 * psi1_dot_sq * sin_psi3
+                - cos_psi2_sq * cos_psi3_sq * c * th1 * psi1_dot_sq
+                - cos_psi3 * a * th3_dot * psi2_dot
+                - cos_psi3 * a * th3_dot * sin_psi1 * omega_orbit
+                - cos_psi3 * c * th2 * psi2_dot_sq * sin_psi3
+                - cos_psi3 * c * th2 * sin_psi3 * omega_orbit_sq
+                - cos_psi3 * c * th3_dot * psi2_dot
+                - cos_psi3 * c * th3_dot * sin_psi1 * omega_orbit
+                - cos_psi3_sq * b * th1 * psi2_dot_sq
+                - cos_psi3_sq * b * th1 * omega_orbit_sq - s24 * p2 - s34 * p3
+                - s44 * th1 - s45 * th2 - s46 * th3 - c * th1 * psi1_dot_sq
+                - c * th1 * psi3_dot_sq - c * th2_dot * psi1_dot * sin_psi2
+                - c * th2_dot * psi3_dot - s14 * p1;
+            forcing_first[4] = 7.5f64 * cos_psi2 * c * l * gm * th2 * sin_psi3
+                / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * p2 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * p1 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * l * gm * th3 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * p3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * c * l * gm * th1
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * a * l * gm * th2 * sin_psi3 / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th1 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * a * th2 * psi1_dot
+                    * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * a * th2 * psi1_dot * sin_psi2
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * a * th2 * psi3_dot * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * b * th1 * omega_orbit * radius_rate
                     / radius
-                + 2f64 * tmp47 * tmp15 * c * th1 * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp15 * c * th1 * tmp48 * tmp1 * tmp49
-                + 2f64 * tmp47 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp50 * tmp5 * c * th1 * tmp7 * tmp49
-                + 2f64 * tmp50 * tmp15 * c * th2 * tmp49
-                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * a * th1 * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp4 * a * th3 * psi1_dot * psi3_dot * tmp7
-                + 2f64 * tmp5 * a * th1 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * b * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                + 2f64 * tmp5 * b * th3 * psi2_dot * psi3_dot
-                + 2f64 * tmp5 * b * th3 * psi3_dot * tmp48 * omega_orbit
-                + 2f64 * tmp15 * a * th2 * psi2_dot * tmp48 * omega_orbit
-                + 2f64 * a * th2 * psi1_dot * psi3_dot * tmp1
-                + 2f64 * a * th3 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
-                + 2f64 * c * th2 * psi2_dot * tmp48 * omega_orbit
-                + 1.5f64 * tmp4 * tmp5 * c * l * gm * th1 / radius.powi(4)
-                + 3f64 * tmp4 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
-                + 3f64 * tmp14 * tmp5 * a * gm * th1 * tmp7 / radius.powi(3)
-                + 3f64 * tmp14 * tmp15 * a * gm * th2 / radius.powi(3)
-                + 3f64 * tmp14 * a * gm * th2 / radius.powi(3)
-                + 1.5f64 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                + 1.5f64 * a * gm * p1 * tmp1 / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2_sq * a * th3 * psi1_dot * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * a * th2 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * a * th2 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi3 * b * th3 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi1 * cos_psi3_sq * c * th1 * psi2_dot * sin_psi2
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3_sq * c * th1 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * b * th3 * psi1_dot * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * b * th3 * psi3_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi1_sq * cos_psi3 * c * th1 * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi3_sq * c * th2 * omega_orbit_sq
+                + 2f64 * cos_psi2 * cos_psi3 * c * th2 * psi1_dot * psi2_dot * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3 * c * th2 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th1 * psi1_dot * psi2_dot
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th1 * psi1_dot * sin_psi1
+                    * omega_orbit
+                + 2f64 * cos_psi2 * a * th3 * psi1_dot * psi3_dot * sin_psi3
+                + 2f64 * cos_psi3 * a * th1 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi3 * b * th3 * psi1_dot * sin_psi1 * sin_psi2
+                    * omega_orbit + 2f64 * cos_psi3 * b * th3 * psi2_dot * psi3_dot
+                + 2f64 * cos_psi3 * b * th3 * psi3_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi3_sq * a * th2 * psi2_dot * sin_psi1 * omega_orbit
+                + 2f64 * a * th2 * psi1_dot * psi3_dot * sin_psi2
+                + 2f64 * a * th3 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate
+                    / radius + 2f64 * c * th2 * psi2_dot * sin_psi1 * omega_orbit
+                + 1.5f64 * cos_psi2 * cos_psi3 * c * l * gm * th1 / radius.powi(4)
+                + 3f64 * cos_psi2 * b * gm * th3 * sin_psi2 * sin_psi3 / radius.powi(3)
+                + 3f64 * cos_psi2_sq * cos_psi3 * a * gm * th1 * sin_psi3
+                    / radius.powi(3)
+                + 3f64 * cos_psi2_sq * cos_psi3_sq * a * gm * th2 / radius.powi(3)
+                + 3f64 * cos_psi2_sq * a * gm * th2 / radius.powi(3)
+                + 1.5f64 * a * l * gm * th3 * sin_psi2 / radius.powi(4)
+                + 1.5f64 * a * gm * p1 * sin_psi2 / radius.powi(4)
                 + 3f64 * c * gm * th2 / radius.powi(3)
-                + 6f64 * tmp4 * tmp5 * c * gm * p3 / radius.powi(4)
-                + tmp47 * tmp4 * tmp5 * b * th3 * tmp48 * tmp49
-                + tmp47 * tmp4 * c * th1_dot * omega_orbit
-                + tmp47 * tmp5 * a * th3_dot * tmp1 * omega_orbit
-                + tmp47 * a * th1 * psi2_dot * tmp1 * omega_orbit
-                + tmp47 * a * th1 * tmp48 * tmp1 * tmp49
-                + tmp47 * b * th1 * psi2_dot * tmp1 * omega_orbit
-                + tmp50 * tmp4 * b * th3 * tmp1 * tmp7 * tmp49
-                + tmp50 * tmp14 * tmp5 * a * th1 * tmp7 * tmp49
-                + tmp50 * tmp14 * tmp15 * a * th2 * tmp49
-                + tmp50 * tmp14 * a * th2 * tmp49 + tmp50 * a * th2 * tmp49
-                + tmp4 * tmp5 * b * th3_dot * psi1_dot
-                + tmp4 * tmp5 * c * th3_dot * psi1_dot
-                + tmp4 * a * th3 * tmp51 * tmp1 * tmp7
-                + tmp4 * b * th1 * psi1_dot * tmp48 * omega_orbit
-                + tmp4 * c * th1 * psi1_dot * psi2_dot
-                + tmp4 * c * th1 * psi1_dot * tmp48 * omega_orbit
-                + tmp14 * tmp5 * c * th1 * tmp51 * tmp7 + tmp14 * tmp15 * c * th2 * tmp51
-                + tmp14 * c * th2 * tmp51 + tmp5 * a * th1 * tmp54 * tmp7
-                + tmp5 * a * th1 * tmp7 * tmp49 + tmp15 * a * th2 * tmp54
-                + tmp15 * a * th2 * tmp49 + a * th2 * tmp51 + a * th2 * tmp55
-                + b * th3_dot * psi2_dot * tmp7
-                + b * th3_dot * tmp48 * tmp7 * omega_orbit
-                + c * th1_dot * psi1_dot * tmp1 + c * th1_dot * psi3_dot
-                + c * th2 * tmp54 + c * th2 * tmp49 + c * th3_dot * psi2_dot * tmp7
-                + c * th3_dot * tmp48 * tmp7 * omega_orbit
-                - 7.5f64 * tmp4 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp5 * c * gm * p2 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * a * gm * p1 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp14 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp5 * c * l * gm * th1 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp5 * c * gm * p3 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * l * gm * th1 / radius.powi(4)
-                - 7.5f64 * tmp57 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                - 2f64 * tmp47 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp1 * tmp7
+                + 6f64 * cos_psi2 * cos_psi3 * c * gm * p3 / radius.powi(4)
+                + cos_psi1 * cos_psi2 * cos_psi3 * b * th3 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * c * th1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * a * th3_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * th1 * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * b * th1 * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * b * th3 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th1 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * a * th2 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * a * th2 * omega_orbit_sq
+                + cos_psi1_sq * a * th2 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * b * th3_dot * psi1_dot
+                + cos_psi2 * cos_psi3 * c * th3_dot * psi1_dot
+                + cos_psi2 * a * th3 * psi1_dot_sq * sin_psi2 * sin_psi3
+                + cos_psi2 * b * th1 * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * c * th1 * psi1_dot * psi2_dot
+                + cos_psi2 * c * th1 * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2_sq * cos_psi3 * c * th1 * psi1_dot_sq * sin_psi3
+                + cos_psi2_sq * cos_psi3_sq * c * th2 * psi1_dot_sq
+                + cos_psi2_sq * c * th2 * psi1_dot_sq
+                + cos_psi3 * a * th1 * psi2_dot_sq * sin_psi3
+                + cos_psi3 * a * th1 * sin_psi3 * omega_orbit_sq
+                + cos_psi3_sq * a * th2 * psi2_dot_sq
+                + cos_psi3_sq * a * th2 * omega_orbit_sq + a * th2 * psi1_dot_sq
+                + a * th2 * psi3_dot_sq + b * th3_dot * psi2_dot * sin_psi3
+                + b * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + c * th1_dot * psi1_dot * sin_psi2 + c * th1_dot * psi3_dot
+                + c * th2 * psi2_dot_sq + c * th2 * omega_orbit_sq
+                + c * th3_dot * psi2_dot * sin_psi3
+                + c * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 7.5f64 * cos_psi2 * a * l * gm * th2 * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * p2 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * gm * p1 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * a * l * gm * th3 * sin_psi2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th1 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * gm * p3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * c * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm * th1
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th2 * sin_psi3 / radius.powi(4)
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th1 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * c * th2 * psi1_dot
+                    * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * c * th2 * psi1_dot * sin_psi2
                     * omega_orbit
-                - 2f64 * tmp47 * tmp4 * tmp15 * c * th2 * psi1_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp4 * c * th2 * psi1_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp4 * c * th2 * psi3_dot * omega_orbit
-                - 2f64 * tmp47 * tmp14 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * a * th3 * tmp1 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp47 * tmp5 * c * th2 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * c * th2 * tmp48 * tmp1 * tmp7 * tmp49
-                - 2f64 * tmp47 * tmp15 * a * th1 * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp15 * a * th1 * tmp48 * tmp1 * tmp49
-                - 2f64 * tmp47 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp50 * tmp5 * a * th1 * tmp7 * tmp49
-                - 2f64 * tmp50 * tmp15 * a * th2 * tmp49
-                - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * c * th1 * psi1_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * b * th3 * psi1_dot * psi3_dot * tmp7
-                - 2f64 * tmp5 * a * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - 2f64 * tmp5 * a * th3 * psi2_dot * psi3_dot
-                - 2f64 * tmp5 * a * th3 * psi3_dot * tmp48 * omega_orbit
-                - 2f64 * tmp5 * c * th1 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp15 * c * th2 * psi2_dot * tmp48 * omega_orbit
-                - 2f64 * a * th2 * psi2_dot * tmp48 * omega_orbit
-                - 2f64 * b * th3 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
-                - 2f64 * c * th2 * psi1_dot * psi3_dot * tmp1
-                - 1.5f64 * tmp4 * tmp5 * a * l * gm * th1 / radius.powi(4)
-                - 3f64 * tmp4 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
-                - 3f64 * tmp14 * tmp5 * c * gm * th1 * tmp7 / radius.powi(3)
-                - 3f64 * tmp14 * tmp15 * c * gm * th2 / radius.powi(3)
-                - 3f64 * tmp14 * c * gm * th2 / radius.powi(3)
+                - 2f64 * cos_psi1 * cos_psi2 * c * th2 * psi3_dot * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * b * th3 * psi1_dot * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * a * th3 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi3 * c * th2 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * c * th2 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi3_sq * a * th1 * psi2_dot * sin_psi2
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3_sq * a * th1 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * a * th3 * psi1_dot * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * a * th3 * psi3_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1_sq * cos_psi3 * a * th1 * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi3_sq * a * th2 * omega_orbit_sq
+                - 2f64 * cos_psi2 * cos_psi3 * a * th2 * psi1_dot * psi2_dot * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * a * th2 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi2 * cos_psi3_sq * c * th1 * psi1_dot * psi2_dot
+                - 2f64 * cos_psi2 * cos_psi3_sq * c * th1 * psi1_dot * sin_psi1
+                    * omega_orbit
+                - 2f64 * cos_psi2 * b * th3 * psi1_dot * psi3_dot * sin_psi3
+                - 2f64 * cos_psi3 * a * th3 * psi1_dot * sin_psi1 * sin_psi2
+                    * omega_orbit - 2f64 * cos_psi3 * a * th3 * psi2_dot * psi3_dot
+                - 2f64 * cos_psi3 * a * th3 * psi3_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi3 * c * th1 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi3_sq * c * th2 * psi2_dot * sin_psi1 * omega_orbit
+                - 2f64 * a * th2 * psi2_dot * sin_psi1 * omega_orbit
+                - 2f64 * b * th3 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate
+                    / radius - 2f64 * c * th2 * psi1_dot * psi3_dot * sin_psi2
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * l * gm * th1 / radius.powi(4)
+                - 3f64 * cos_psi2 * a * gm * th3 * sin_psi2 * sin_psi3 / radius.powi(3)
+                - 3f64 * cos_psi2_sq * cos_psi3 * c * gm * th1 * sin_psi3
+                    / radius.powi(3)
+                - 3f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th2 / radius.powi(3)
+                - 3f64 * cos_psi2_sq * c * gm * th2 / radius.powi(3)
                 - 3f64 * a * gm * th2 / radius.powi(3)
-                - 1.5f64 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                - 1.5f64 * c * gm * p1 * tmp1 / radius.powi(4)
-                - 6f64 * tmp4 * tmp5 * a * gm * p3 / radius.powi(4)
-                - tmp47 * tmp4 * tmp5 * a * th3 * tmp48 * tmp49
-                - tmp47 * tmp4 * a * th1_dot * omega_orbit
-                - tmp47 * tmp4 * b * th1_dot * omega_orbit
-                - tmp47 * tmp5 * b * th3_dot * tmp1 * omega_orbit
-                - tmp47 * tmp5 * c * th3_dot * tmp1 * omega_orbit
-                - tmp47 * c * th1 * psi2_dot * tmp1 * omega_orbit
-                - tmp47 * c * th1 * tmp48 * tmp1 * tmp49
-                - tmp50 * tmp4 * a * th3 * tmp1 * tmp7 * tmp49
-                - tmp50 * tmp14 * tmp5 * c * th1 * tmp7 * tmp49
-                - tmp50 * tmp14 * tmp15 * c * th2 * tmp49
-                - tmp50 * tmp14 * c * th2 * tmp49 - tmp50 * c * th2 * tmp49
-                - tmp4 * tmp5 * a * th3_dot * psi1_dot
-                - tmp4 * a * th1 * psi1_dot * psi2_dot
-                - tmp4 * a * th1 * psi1_dot * tmp48 * omega_orbit
-                - tmp4 * b * th1 * psi1_dot * psi2_dot
-                - tmp4 * b * th3 * tmp51 * tmp1 * tmp7
-                - tmp14 * tmp5 * a * th1 * tmp51 * tmp7 - tmp14 * tmp15 * a * th2 * tmp51
-                - tmp14 * a * th2 * tmp51 - tmp5 * c * th1 * tmp54 * tmp7
-                - tmp5 * c * th1 * tmp7 * tmp49 - tmp15 * c * th2 * tmp54
-                - tmp15 * c * th2 * tmp49 - a * th1_dot * psi1_dot * tmp1
-                - a * th1_dot * psi3_dot - a * th2 * tmp54 - a * th2 * tmp49
-                - a * th3_dot * psi2_dot * tmp7
-                - a * th3_dot * tmp48 * tmp7 * omega_orbit - s15 * p1 - s25 * p2
-                - s35 * p3 - b * th1_dot * psi1_dot * tmp1 - b * th1_dot * psi3_dot
-                - s45 * th1 - s55 * th2 - s56 * th3 - c * th2 * tmp51 - c * th2 * tmp55;
-            forcing_first[5] = 7.5f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7
+                - 1.5f64 * b * l * gm * th3 * sin_psi2 / radius.powi(4)
+                - 1.5f64 * c * gm * p1 * sin_psi2 / radius.powi(4)
+                - 6f64 * cos_psi2 * cos_psi3 * a * gm * p3 / radius.powi(4)
+                - cos_psi1 * cos_psi2 * cos_psi3 * a * th3 * sin_psi1 * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * a * th1_dot * omega_orbit
+                - cos_psi1 * cos_psi2 * b * th1_dot * omega_orbit
+                - cos_psi1 * cos_psi3 * b * th3_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * cos_psi3 * c * th3_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * c * th1 * psi2_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * c * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2 * a * th3 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * cos_psi3 * c * th1 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * c * th2 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * c * th2 * omega_orbit_sq
+                - cos_psi1_sq * c * th2 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * a * th3_dot * psi1_dot
+                - cos_psi2 * a * th1 * psi1_dot * psi2_dot
+                - cos_psi2 * a * th1 * psi1_dot * sin_psi1 * omega_orbit
+                - cos_psi2 * b * th1 * psi1_dot * psi2_dot
+                - cos_psi2 * b * th3 * psi1_dot_sq * sin_psi2 * sin_psi3
+                - cos_psi2_sq * cos_psi3 * a * th1 * psi1_dot_sq * sin_psi3
+                - cos_psi2_sq * cos_psi3_sq * a * th2 * psi1_dot_sq
+                - cos_psi2_sq * a * th2 * psi1_dot_sq
+                - cos_psi3 * c * th1 * psi2_dot_sq * sin_psi3
+                - cos_psi3 * c * th1 * sin_psi3 * omega_orbit_sq
+                - cos_psi3_sq * c * th2 * psi2_dot_sq
+                - cos_psi3_sq * c * th2 * omega_orbit_sq
+                - a * th1_dot * psi1_dot * sin_psi2 - a * th1_dot * psi3_dot
+                - a * th2 * psi2_dot_sq - a * th2 * omega_orbit_sq
+                - a * th3_dot * psi2_dot * sin_psi3
+                - a * th3_dot * sin_psi1 * sin_psi3 * omega_orbit - s15 * p1 - s25 * p2
+                - s35 * p3 - b * th1_dot * psi1_dot * sin_psi2 - b * th1_dot * psi3_dot
+                - s45 * th1 - s55 * th2 - s56 * th3 - c * th2 * psi1_dot_sq
+                - c * th2 * psi3_dot_sq;
+            forcing_first[5] = 7.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th1
+                * sin_psi2 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * p3 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * l * gm * th2 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * p2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th3 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * gm * p1 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * gm * p2 / radius.powi(4)
+                + t_b65a69 + t_1fa9fe
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th1 * psi1_dot
+                    * omega_orbit + t_5be38c + t_2b84e3 + t_c8f36c + t_b86e95 + t_3ba00d
+                + t_18caba + t_9689d3 + t_fec403
+                + 1.5f64 * cos_psi2 * cos_psi3 * b * gm * p2 / radius.powi(4) + t_9a2525
+                + 3f64 * cos_psi2 * a * l * gm * th3 * sin_psi3 / radius.powi(4)
+                + 1.5f64 * cos_psi2 * a * gm * p1 * sin_psi3 / radius.powi(4)
+                + 3f64 * cos_psi2 * b * gm * th2 * sin_psi2 * sin_psi3 / radius.powi(3)
+                + t_472b40 + 1.5f64 * a * l * gm * th2 * sin_psi2 / radius.powi(4)
+                + t_a5fad8 + t_3a2447 + t_e08af8 + t_77360e + t_0df3e4 + t_19cbcb
+                + t_89df89 + t_ab65c0
+                + cos_psi1 * cos_psi2 * cos_psi3 * b * th2 * psi2_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3 * b * th2 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi2_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * a * th1 * psi2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * a * th1 * sin_psi1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * c * th1 * psi2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * b * th1 * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * b * th1 * psi3_dot * sin_psi2 * omega_orbit
+                + t_7e2a7f + cos_psi1 * cos_psi3 * c * th1 * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * c * th1 * psi3_dot * sin_psi2 * omega_orbit
+                + t_343f51 + t_af9836
+                + cos_psi1 * b * th2 * psi1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * b * th2 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + t_8f8341 + t_7e980f
+                + cos_psi1_sq * cos_psi2 * b * th2 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + t_7dd65a + cos_psi2 * cos_psi3 * a * th1 * psi1_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * a * th1 * psi1_dot_sq * sin_psi2 + t_86120c
+                + cos_psi2 * a * th2 * psi1_dot * psi3_dot * sin_psi3 + t_3bfe0b
+                + t_ef56ad + cos_psi2 * c * th2 * psi1_dot * psi3_dot * sin_psi3
+                + t_21b318 + t_172f04 + t_57e6f3
+                + cos_psi3 * b * th2 * psi1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * b * th2 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * b * th2 * psi2_dot * psi3_dot
+                + cos_psi3 * b * th2 * psi3_dot * sin_psi1 * omega_orbit + t_cf80d3
+                + t_a254fc + cos_psi3 * c * th2 * psi1_dot * psi2_dot * sin_psi2
+                + a * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                + a * th1 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + a * th1 * psi2_dot * psi3_dot * sin_psi3
+                + a * th1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit + t_62ec8c
+                + t_14aea3 + b_th3_psi2_dot_sq + b_th3_omega_orbit_sq
+                + c * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th1 * sin_psi2
+                    * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * p3 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * th2 * sin_psi2
+                    / radius.powi(4) + t_60dd9b
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * b * gm * p2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * gm * p1 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th3 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * gm * p2 / radius.powi(4)
+                + t_bd41c4 + t_797a20 + t_179aa0
+                - 2f64 * cos_psi1 * cos_psi2_sq * b * th2 * psi1_dot * sin_psi3
+                    * omega_orbit + t_5506c5 + t_eb84f3 + t_bdb99d + t_496e7e + t_b5195f
+                + t_728b0a + t_1073f3 + t_05d914 + t_3da1f9
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * gm * p2 / radius.powi(4)
+                - 3f64 * cos_psi2 * cos_psi3 * a * gm * th1 * sin_psi2 / radius.powi(3)
+                + t_35130e
+                - 3f64 * cos_psi2 * b * l * gm * th3 * sin_psi3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * b * gm * p1 * sin_psi3 / radius.powi(4) + t_ad4761
+                - 1.5f64 * b * l * gm * th2 * sin_psi2 / radius.powi(4) + t_b7ff10
+                + t_b67cbb + t_5cd7b4 + t_49ec3a + t_69aa68 + t_546bc7 + t_ae1fe9
+                + t_f9a29c
+                - cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi2_dot * omega_orbit
+                + t_de8e2e
+                - cos_psi1 * cos_psi2 * b * th1 * psi2_dot * sin_psi3 * omega_orbit
+                + t_e8eac5 - cos_psi1 * cos_psi3 * a * th1 * psi1_dot * omega_orbit
+                - cos_psi1 * cos_psi3 * a * th1 * psi3_dot * sin_psi2 * omega_orbit
+                + t_b7a814 - cos_psi1 * a * th2 * psi1_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * a * th2 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + t_2f4f89 - cos_psi1 * c * th2 * psi1_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * c * th2 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                - cos_psi1_sq * cos_psi2 * cos_psi3 * a * th1 * sin_psi2 * omega_orbit_sq
+                + t_f32a7e + t_22e255
+                - cos_psi2 * cos_psi3 * b * th1 * psi1_dot * psi3_dot + t_43430e
+                + t_59f56f - cos_psi2 * cos_psi3 * c * th1 * psi1_dot * psi3_dot
+                + t_446991 + t_cdf50a
+                - cos_psi2 * b * th2 * psi1_dot * psi3_dot * sin_psi3
+                - cos_psi2 * b * th2 * psi1_dot_sq * sin_psi2 * sin_psi3 + t_a1c0e9
+                + t_4e4ef3 - cos_psi3 * a * th2 * psi1_dot * psi2_dot * sin_psi2
+                - cos_psi3 * a * th2 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3 * a * th2 * psi2_dot * psi3_dot
+                - cos_psi3 * a * th2 * psi3_dot * sin_psi1 * omega_orbit + t_08fe03
+                + t_ff72ac
+                - cos_psi3 * c * th2 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3 * c * th2 * psi2_dot * psi3_dot
+                - cos_psi3 * c * th2 * psi3_dot * sin_psi1 * omega_orbit + t_ce9ae3
+                + t_eeeb04 - s16 * p1 - s26 * p2
+                - b * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                - b * th1 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - b * th1 * psi2_dot * psi3_dot * sin_psi3
+                - b * th1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit + t_952d3f
+                + t_cf7468 - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
+                - c * th1 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - c * th1 * psi2_dot * psi3_dot * sin_psi3
+                - c * th1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit + t_abdc95
+                + t_a362f2;
+            forcing_first[6] = 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * th3_dot
+                * sin_psi2 * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * psi3_dot
+                    * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * m * l * p2 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi1 * cos_psi2 * m * l * p3 * psi2_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * a * th3 * psi3_dot * sin_psi2
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * c * th1 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p1 * psi2_dot
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th2_dot * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th1 * psi3_dot
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi1
+                    * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l * p2 * psi2_dot
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2_sq * m * l * p3 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi1 * cos_psi2_sq * b * th1_dot * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2_sq * c * th2 * psi3_dot * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * a * th2 * omega_orbit * radius_rate
+                    / radius + 2f64 * cos_psi1 * m * l * p2 * psi2_dot * omega_orbit
+                + 2f64 * cos_psi1 * b * th1 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * b * th1 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi2 * c * th2 * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi3_sq * m * l * p1 * sin_psi2
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * a * th3 * sin_psi2 * omega_orbit_sq
+                + 2f64 * cos_psi2 * cos_psi3 * m * l * p1 * psi1_dot * psi2_dot
+                    * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3 * m * l * p2 * sin_psi1 * sin_psi3
+                    * omega_orbit * radius_rate / radius
+                + 2f64 * cos_psi2 * cos_psi3 * a * th2_dot * psi1_dot * sin_psi2
+                + 2f64 * cos_psi2 * cos_psi3 * b * th1 * psi1_dot * psi3_dot * sin_psi2
+                + 2f64 * cos_psi2 * cos_psi3 * c * th1 * psi2_dot * sin_psi1
+                    * omega_orbit
+                + 2f64 * cos_psi2 * cos_psi3_sq * m * l * p2 * psi1_dot * psi2_dot
+                    * sin_psi2 + 2f64 * cos_psi2 * cos_psi3_sq * b * th3_dot * psi2_dot
+                + 2f64 * cos_psi2 * cos_psi3_sq * b * th3_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi2 * a * th2 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi2 * b * th1_dot * psi1_dot * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2 * b * th3 * sin_psi1 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * cos_psi2 * c * th2 * psi1_dot * psi3_dot * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2_sq * cos_psi3 * m * l * p2 * psi1_dot * psi3_dot
+                    * sin_psi3
+                + 2f64 * cos_psi2_sq * cos_psi3 * a * th3_dot * psi1_dot * sin_psi3
+                + 2f64 * cos_psi2_sq * b * th3 * psi1_dot * psi3_dot
+                + 2f64 * cos_psi3 * m * l * p2 * psi2_dot * sin_psi1 * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi3 * b * th1 * sin_psi1 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi3 * c * th2 * psi1_dot * psi2_dot
+                + 2f64 * cos_psi3_sq * a * th3 * psi2_dot_sq * sin_psi2
+                + 2f64 * cos_psi3_sq * a * th3 * sin_psi2 * omega_orbit_sq
+                + 2f64 * b * th3 * psi2_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + 2f64 * c * th1 * psi1_dot * psi2_dot * sin_psi3
+                + 2f64 * c * th2 * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th3 * sin_psi2 * sin_psi3
+                    * omega_orbit * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi2_dot * sin_psi2
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * b * th3 * psi3_dot
+                    * sin_psi2 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2 * c * th1 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th3 * psi2_dot
+                    * sin_psi3 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * th2 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi2_sq * c * th1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi1 * cos_psi3 * a * th3 * psi2_dot * sin_psi3
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3 * a * th3 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                + 4f64 * cos_psi1_sq * cos_psi3_sq * b * th3 * sin_psi2 * omega_orbit_sq
+                + 4f64 * cos_psi2 * cos_psi3 * a * th3 * psi2_dot * psi3_dot * sin_psi3
+                + 4f64 * cos_psi2 * cos_psi3 * a * th3 * psi3_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 4f64 * cos_psi2 * cos_psi3 * b * th3 * psi1_dot * psi2_dot * sin_psi2
+                    * sin_psi3
+                + 4f64 * cos_psi2 * cos_psi3_sq * a * th3 * sin_psi1 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi2_sq * cos_psi3 * a * th2 * psi1_dot * psi2_dot
+                + 4f64 * cos_psi2_sq * cos_psi3_sq * a * th3 * psi1_dot * psi3_dot
+                + 4f64 * cos_psi2_sq * b * th1 * psi1_dot * psi2_dot * sin_psi3
+                + 4f64 * cos_psi3_sq * a * th3 * psi2_dot * sin_psi1 * sin_psi2
+                    * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3 * m * l * p1_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p2_dot * sin_psi2
+                    * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l * p3 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l * p2 * sin_psi1
+                    * omega_orbit_sq + cos_psi1 * cos_psi3 * b * th2_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * c * th2_dot * omega_orbit
+                + cos_psi1 * m * l * p2 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * m * l * p3_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * a * th1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * c * th1_dot * sin_psi3 * omega_orbit
+                + cos_psi2 * cos_psi3 * m * l * p3 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi2_dot_sq
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * a * th2_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * b * th1 * psi3_dot_sq
+                + cos_psi2 * cos_psi3 * b * th2_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * c * th1 * psi2_dot_sq
+                + cos_psi2 * cos_psi3 * c * th1 * omega_orbit_sq
+                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * psi2_dot
+                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * m * l * p1 * sin_psi1 * omega_orbit * radius_rate / radius
+                + cos_psi2 * a * th1_dot * psi3_dot * sin_psi3
+                + cos_psi2 * a * th2 * psi2_dot_sq * sin_psi3
+                + cos_psi2 * a * th2 * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * a * th3_dot * psi2_dot
+                + cos_psi2 * a * th3_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * b * th1_dot * psi3_dot * sin_psi3
+                + cos_psi2 * c * th2 * psi3_dot_sq * sin_psi3
+                + cos_psi2_sq * m * l * p1 * psi1_dot * psi3_dot
+                + cos_psi2_sq * m * l * p2_dot * psi1_dot
+                + cos_psi3 * m * l * p2 * psi2_dot_sq * sin_psi2 * sin_psi3
+                + cos_psi3 * m * l * p2 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi3 * m * l * p3_dot * psi2_dot * sin_psi2
+                + cos_psi3 * m * l * p3_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * a * th1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * a * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * c * th1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * c * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + m * l * p1 * psi2_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + 0.5f64 * m * l * p1 * psi2_dot_sq * sin_psi2
+                + 0.5f64 * m * l * p1 * sin_psi2 * omega_orbit_sq
+                + m * l * p3 * psi1_dot * psi2_dot * sin_psi3
+                + a * th2_dot * psi2_dot * sin_psi2 * sin_psi3
+                + a * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + b * th3 * psi2_dot_sq * sin_psi2 + b * th3 * sin_psi2 * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * p1 * sin_psi2
+                    * sin_psi3 * omega_orbit * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * p2 * psi3_dot
+                    * sin_psi2 * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th3_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p2 * sin_psi2
+                    * omega_orbit * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi2 * b * th1 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2 * b * th3 * psi3_dot * sin_psi2
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th3 * sin_psi1
+                    * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * th1 * psi3_dot
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * th2_dot * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * m * l * p2 * psi2_dot * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * a * th2 * psi3_dot * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * c * th1_dot * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * m * l * p1 * psi2_dot * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * m * l * p1 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi3 * c * th2 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi1 * cos_psi3_sq * m * l * p2 * psi2_dot * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3_sq * m * l * p2 * sin_psi1 * omega_orbit_sq
+                - 2f64 * cos_psi1 * c * th1 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * c * th1 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi2 * a * th2 * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi3 * m * l * p2 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * b * th3 * sin_psi2 * omega_orbit_sq
+                - 2f64 * cos_psi2 * cos_psi3 * m * l * p1 * psi2_dot * psi3_dot
+                    * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * m * l * p1 * psi3_dot * sin_psi1
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi2 * cos_psi3 * b * th1 * psi2_dot * sin_psi1
+                    * omega_orbit
+                - 2f64 * cos_psi2 * cos_psi3 * c * th1 * psi1_dot * psi3_dot * sin_psi2
+                - 2f64 * cos_psi2 * cos_psi3 * c * th2_dot * psi1_dot * sin_psi2
+                - 2f64 * cos_psi2 * cos_psi3_sq * m * l * p1 * sin_psi1 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi2 * cos_psi3_sq * m * l * p2 * psi2_dot * psi3_dot
+                - 2f64 * cos_psi2 * cos_psi3_sq * m * l * p2 * psi3_dot * sin_psi1
+                    * omega_orbit
+                - 2f64 * cos_psi2 * cos_psi3_sq * a * th3_dot * psi2_dot
+                - 2f64 * cos_psi2 * cos_psi3_sq * a * th3_dot * sin_psi1 * omega_orbit
+                - 2f64 * cos_psi2 * m * l * p2 * psi1_dot * psi2_dot * sin_psi2
+                - 2f64 * cos_psi2 * a * th2 * psi1_dot * psi3_dot * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi2 * a * th3 * sin_psi1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi2 * c * th1_dot * psi1_dot * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi2 * c * th2 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi2_sq * cos_psi3 * b * th3_dot * psi1_dot * sin_psi3
+                - 2f64 * cos_psi2_sq * cos_psi3_sq * m * l * p1 * psi1_dot * psi3_dot
+                - 2f64 * cos_psi2_sq * m * l * p3 * psi1_dot * psi2_dot * sin_psi3
+                - 2f64 * cos_psi2_sq * a * th3 * psi1_dot * psi3_dot
+                - 2f64 * cos_psi3 * a * th2 * psi1_dot * psi2_dot
+                - 2f64 * cos_psi3 * c * th1 * sin_psi1 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi3_sq * m * l * p1 * psi2_dot * sin_psi1 * sin_psi2
+                    * omega_orbit - 2f64 * cos_psi3_sq * b * th3 * psi2_dot_sq * sin_psi2
+                - 2f64 * cos_psi3_sq * b * th3 * sin_psi2 * omega_orbit_sq
+                - 2f64 * a * th2 * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * a * th3 * psi2_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - 2f64 * b * th1 * psi1_dot * psi2_dot * sin_psi3
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi2_dot * sin_psi2
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * th3 * sin_psi2 * sin_psi3
+                    * omega_orbit * radius_rate / radius
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * a * th3 * psi3_dot
+                    * sin_psi2 * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2 * b * th1 * psi2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th2 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th3 * psi2_dot
+                    * sin_psi3 * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2_sq * b * th1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi1 * cos_psi3 * b * th3 * psi2_dot * sin_psi3
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3 * b * th3 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                - 4f64 * cos_psi1_sq * cos_psi3_sq * a * th3 * sin_psi2 * omega_orbit_sq
+                - 4f64 * cos_psi2 * cos_psi3 * a * th3 * psi1_dot * psi2_dot * sin_psi2
+                    * sin_psi3
+                - 4f64 * cos_psi2 * cos_psi3 * b * th3 * psi2_dot * psi3_dot * sin_psi3
+                - 4f64 * cos_psi2 * cos_psi3 * b * th3 * psi3_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - 4f64 * cos_psi2 * cos_psi3_sq * b * th3 * sin_psi1 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi2_sq * cos_psi3 * c * th2 * psi1_dot * psi2_dot
+                - 4f64 * cos_psi2_sq * cos_psi3_sq * b * th3 * psi1_dot * psi3_dot
+                - 4f64 * cos_psi2_sq * c * th1 * psi1_dot * psi2_dot * sin_psi3
+                - 4f64 * cos_psi3_sq * b * th3 * psi2_dot * sin_psi1 * sin_psi2
+                    * omega_orbit
+                - cos_psi1 * cos_psi2 * m * l * p1 * psi3_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * cos_psi2 * m * l * p2_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p3 * psi3_dot * omega_orbit
+                - cos_psi1 * cos_psi2_sq * m * l * p2 * sin_psi1 * omega_orbit_sq
+                - cos_psi1 * cos_psi2_sq * m * l * p3_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi3 * a * th2_dot * omega_orbit
+                - cos_psi1 * m * l * p3 * sin_psi3 * omega_orbit * radius_rate / radius
+                - cos_psi1 * b * th1_dot * sin_psi3 * omega_orbit
+                - cos_psi1_sq * cos_psi2 * cos_psi3 * m * l * p3 * omega_orbit_sq
+                - cos_psi1_sq * m * l * p1 * sin_psi2 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * m * l * p2_dot * psi2_dot * sin_psi3
+                - cos_psi2 * cos_psi3 * m * l * p2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                - cos_psi2 * cos_psi3 * m * l * p3 * psi1_dot * psi3_dot * sin_psi2
+                - 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi3_dot_sq
+                - cos_psi2 * cos_psi3 * b * th1 * psi2_dot_sq
+                - cos_psi2 * cos_psi3 * b * th1 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * c * th1 * psi3_dot_sq
+                - cos_psi2 * cos_psi3 * c * th2_dot * psi3_dot
+                - cos_psi2 * m * l * p3_dot * psi1_dot * sin_psi2 * sin_psi3
+                - cos_psi2 * a * th2 * psi3_dot_sq * sin_psi3
+                - cos_psi2 * b * th3_dot * psi2_dot
+                - cos_psi2 * b * th3_dot * sin_psi1 * omega_orbit
+                - cos_psi2 * c * th1_dot * psi3_dot * sin_psi3
+                - cos_psi2 * c * th2 * psi2_dot_sq * sin_psi3
+                - cos_psi2 * c * th2 * sin_psi3 * omega_orbit_sq
+                - cos_psi2 * c * th3_dot * psi2_dot
+                - cos_psi2 * c * th3_dot * sin_psi1 * omega_orbit
+                - cos_psi2_sq * cos_psi3 * m * l * p1_dot * psi1_dot * sin_psi3
+                - cos_psi2_sq * cos_psi3_sq * m * l * p2_dot * psi1_dot
+                - cos_psi3 * m * l * p3 * sin_psi1 * sin_psi2 * omega_orbit * radius_rate
+                    / radius - cos_psi3 * b * th1_dot * psi2_dot * sin_psi2
+                - cos_psi3 * b * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - cos_psi3_sq * m * l * p1 * psi2_dot_sq * sin_psi2
+                - cos_psi3_sq * m * l * p1 * sin_psi2 * omega_orbit_sq
+                - m * l * p2_dot * psi1_dot - m * l * p2_dot * psi3_dot * sin_psi2
+                - a * th3 * psi2_dot_sq * sin_psi2 - a * th3 * sin_psi2 * omega_orbit_sq
+                - b * th2_dot * psi2_dot * sin_psi2 * sin_psi3
+                - b * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - c * th2_dot * psi2_dot * sin_psi2 * sin_psi3
+                - c * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit;
+            forcing_first[7] = 15f64 * cos_psi2 * cos_psi3 * c * l * gm * th2 * sin_psi3
                 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp5 * b * gm * p3 * tmp1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp14 * tmp15 * a * l * gm * th2 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * b * l * gm * th2 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp5 * a * gm * p2 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp15 * a * l * gm * th3 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp15 * b * gm * p1 * tmp7 / radius.powi(4)
-                + 7.5f64 * tmp57 * tmp58 * b * gm * p2 / radius.powi(4) + tmp60 + tmp61
-                + 2f64 * tmp47 * tmp14 * tmp5 * a * th1 * psi1_dot * omega_orbit + tmp62
-                + tmp63 + tmp64 + tmp65 + tmp66 + tmp67 + tmp68 + tmp69
-                + 1.5f64 * tmp4 * tmp5 * b * gm * p2 / radius.powi(4) + tmp70
-                + 3f64 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4)
-                + 1.5f64 * tmp4 * a * gm * p1 * tmp7 / radius.powi(4)
-                + 3f64 * tmp4 * b * gm * th2 * tmp1 * tmp7 / radius.powi(3) + tmp71
-                + 1.5f64 * a * l * gm * th2 * tmp1 / radius.powi(4) + tmp72 + tmp73
-                + tmp74 + tmp75 + tmp76 + tmp77 + tmp78 + tmp79
-                + tmp47 * tmp4 * tmp5 * b * th2 * psi2_dot * omega_orbit
-                + tmp47 * tmp4 * tmp5 * b * th2 * tmp48 * tmp49
-                + tmp47 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
-                + tmp47 * tmp4 * a * th1 * psi2_dot * tmp7 * omega_orbit
-                + tmp47 * tmp4 * a * th1 * tmp48 * tmp7 * tmp49
-                + tmp47 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
-                + tmp47 * tmp5 * b * th1 * psi1_dot * omega_orbit
-                + tmp47 * tmp5 * b * th1 * psi3_dot * tmp1 * omega_orbit + tmp80
-                + tmp47 * tmp5 * c * th1 * psi1_dot * omega_orbit
-                + tmp47 * tmp5 * c * th1 * psi3_dot * tmp1 * omega_orbit + tmp81 + tmp82
-                + tmp47 * b * th2 * psi1_dot * tmp7 * omega_orbit
-                + tmp47 * b * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp83 + tmp84
-                + tmp50 * tmp4 * b * th2 * tmp1 * tmp7 * tmp49 + tmp85
-                + tmp4 * tmp5 * a * th1 * psi1_dot * psi3_dot
-                + tmp4 * tmp5 * a * th1 * tmp51 * tmp1 + tmp86
-                + tmp4 * a * th2 * psi1_dot * psi3_dot * tmp7 + tmp87 + tmp88
-                + tmp4 * c * th2 * psi1_dot * psi3_dot * tmp7 + tmp89 + tmp90 + tmp91
-                + tmp5 * b * th2 * psi1_dot * psi2_dot * tmp1
-                + tmp5 * b * th2 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                + tmp5 * b * th2 * psi2_dot * psi3_dot
-                + tmp5 * b * th2 * psi3_dot * tmp48 * omega_orbit + tmp92 + tmp93
-                + tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1
-                + a * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                + a * th1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + a * th1 * psi2_dot * psi3_dot * tmp7
-                + a * th1 * psi3_dot * tmp48 * tmp7 * omega_orbit + tmp94 + tmp95 + tmp96
-                + tmp97 + c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                - 7.5f64 * tmp14 * tmp5 * a * l * gm * th1 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp5 * a * gm * p3 * tmp1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp14 * tmp15 * b * l * gm * th2 * tmp1 / radius.powi(4)
-                + tmp98 - 7.5f64 * tmp57 * tmp5 * b * gm * p2 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * a * gm * p1 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                - 7.5f64 * tmp57 * tmp58 * a * gm * p2 / radius.powi(4) + tmp99 + tmp100
-                + tmp101 - 2f64 * tmp47 * tmp14 * b * th2 * psi1_dot * tmp7 * omega_orbit
-                + tmp102 + tmp103 + tmp104 + tmp105 + tmp106 + tmp107 + tmp108 + tmp109
-                + tmp110 - 1.5f64 * tmp4 * tmp5 * a * gm * p2 / radius.powi(4)
-                - 3f64 * tmp4 * tmp5 * a * gm * th1 * tmp1 / radius.powi(3) + tmp111
-                - 3f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                - 1.5f64 * tmp4 * b * gm * p1 * tmp7 / radius.powi(4) + tmp112
-                - 1.5f64 * b * l * gm * th2 * tmp1 / radius.powi(4) + tmp113 + tmp114
-                + tmp115 + tmp116 + tmp117 + tmp118 + tmp119 + tmp120
-                - tmp47 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit + tmp121
-                - tmp47 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp122
-                - tmp47 * tmp5 * a * th1 * psi1_dot * omega_orbit
-                - tmp47 * tmp5 * a * th1 * psi3_dot * tmp1 * omega_orbit + tmp123
-                - tmp47 * a * th2 * psi1_dot * tmp7 * omega_orbit
-                - tmp47 * a * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit + tmp124
-                - tmp47 * c * th2 * psi1_dot * tmp7 * omega_orbit
-                - tmp47 * c * th2 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - tmp50 * tmp4 * tmp5 * a * th1 * tmp1 * tmp49 + tmp125 + tmp126
-                - tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot + tmp127 + tmp128
-                - tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot + tmp129 + tmp130
-                - tmp4 * b * th2 * psi1_dot * psi3_dot * tmp7
-                - tmp4 * b * th2 * tmp51 * tmp1 * tmp7 + tmp131 + tmp132
-                - tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1
-                - tmp5 * a * th2 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp5 * a * th2 * psi2_dot * psi3_dot
-                - tmp5 * a * th2 * psi3_dot * tmp48 * omega_orbit + tmp133 + tmp134
-                - tmp5 * c * th2 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp5 * c * th2 * psi2_dot * psi3_dot
-                - tmp5 * c * th2 * psi3_dot * tmp48 * omega_orbit + tmp135 + tmp136
-                - s16 * p1 - s26 * p2 - b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                - b * th1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - b * th1 * psi2_dot * psi3_dot * tmp7
-                - b * th1 * psi3_dot * tmp48 * tmp7 * omega_orbit + tmp137 + tmp138
-                - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
-                - c * th1 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - c * th1 * psi2_dot * psi3_dot * tmp7
-                - c * th1 * psi3_dot * tmp48 * tmp7 * omega_orbit + tmp139 + tmp140;
-            forcing_first[6] = 2f64 * tmp47 * tmp4 * tmp5 * b * th3_dot * tmp1 * tmp7
-                * omega_orbit
-                + 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * tmp48 * tmp1 * tmp49
-                + 2f64 * tmp47 * tmp4 * tmp15 * m * l * p1 * psi3_dot * tmp1
+                + 15f64 * cos_psi2 * cos_psi3_sq * b * l * gm * th1 / radius.powi(4)
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi3_dot
                     * omega_orbit
-                + 2f64 * tmp47 * tmp4 * m * l * p2 * tmp1 * omega_orbit * radius_rate
-                    / radius
-                + 2f64 * tmp47 * tmp4 * m * l * p3 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * a * th3 * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * c * th1 * tmp48 * tmp1 * tmp7 * tmp49
-                + 2f64 * tmp47 * tmp14 * tmp5 * m * l * p1 * psi2_dot * tmp7
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * th1 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * b * th3 * sin_psi1
+                    * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2 * b * th1 * psi3_dot * sin_psi3
                     * omega_orbit
-                + 2f64 * tmp47 * tmp14 * tmp5 * a * th2_dot * omega_orbit
-                + 2f64 * tmp47 * tmp14 * tmp5 * b * th1 * psi3_dot * omega_orbit
-                + 2f64 * tmp47 * tmp14 * tmp5 * b * th3 * tmp48 * tmp7 * tmp49
-                + 2f64 * tmp47 * tmp14 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
-                + 2f64 * tmp47 * tmp14 * m * l * p3 * tmp7 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp47 * tmp14 * b * th1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp14 * c * th2 * psi3_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp5 * a * th2 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp47 * m * l * p2 * psi2_dot * omega_orbit
-                + 2f64 * tmp47 * b * th1 * tmp7 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp50 * tmp4 * tmp5 * b * th1 * tmp49
-                + 2f64 * tmp50 * tmp4 * c * th2 * tmp7 * tmp49
-                + 2f64 * tmp50 * tmp15 * m * l * p1 * tmp1 * tmp49
-                + 2f64 * tmp50 * a * th3 * tmp1 * tmp49
-                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                + 2f64 * tmp4 * tmp5 * m * l * p2 * tmp48 * tmp7 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * c * th2 * sin_psi3 * omega_orbit
                     * radius_rate / radius
-                + 2f64 * tmp4 * tmp5 * a * th2_dot * psi1_dot * tmp1
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * psi3_dot * tmp1
-                + 2f64 * tmp4 * tmp5 * c * th1 * psi2_dot * tmp48 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot * tmp1
-                + 2f64 * tmp4 * tmp15 * b * th3_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * b * th3_dot * tmp48 * omega_orbit
-                + 2f64 * tmp4 * a * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp4 * b * th1_dot * psi1_dot * tmp1 * tmp7
-                + 2f64 * tmp4 * b * th3 * tmp48 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp4 * c * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
-                + 2f64 * tmp14 * tmp5 * m * l * p2 * psi1_dot * psi3_dot * tmp7
-                + 2f64 * tmp14 * tmp5 * a * th3_dot * psi1_dot * tmp7
-                + 2f64 * tmp14 * b * th3 * psi1_dot * psi3_dot
-                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * b * th1 * tmp48 * tmp1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot
-                + 2f64 * tmp15 * a * th3 * tmp54 * tmp1
-                + 2f64 * tmp15 * a * th3 * tmp1 * tmp49
-                + 2f64 * b * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
-                + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * c * th2 * tmp48 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp47 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * omega_orbit
-                    * radius_rate / radius
-                + 4f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi2_dot * tmp1 * omega_orbit
-                + 4f64 * tmp47 * tmp4 * tmp15 * b * th3 * psi3_dot * tmp1 * omega_orbit
-                + 4f64 * tmp47 * tmp4 * c * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp14 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp14 * tmp5 * c * th2 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp47 * tmp14 * c * th1 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp47 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp5 * a * th3 * tmp48 * tmp7 * tmp49
-                + 4f64 * tmp50 * tmp15 * b * th3 * tmp1 * tmp49
-                + 4f64 * tmp4 * tmp5 * a * th3 * psi2_dot * psi3_dot * tmp7
-                + 4f64 * tmp4 * tmp5 * a * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                + 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
-                + 4f64 * tmp4 * tmp15 * a * th3 * tmp48 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp14 * tmp5 * a * th2 * psi1_dot * psi2_dot
-                + 4f64 * tmp14 * tmp15 * a * th3 * psi1_dot * psi3_dot
-                + 4f64 * tmp14 * b * th1 * psi1_dot * psi2_dot * tmp7
-                + 4f64 * tmp15 * a * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
-                + tmp47 * tmp4 * tmp5 * m * l * p1_dot * tmp1 * tmp7 * omega_orbit
-                + tmp47 * tmp4 * tmp15 * m * l * p2_dot * tmp1 * omega_orbit
-                + tmp47 * tmp4 * m * l * p3 * tmp48 * tmp1 * tmp7 * tmp49
-                + tmp47 * tmp14 * tmp5 * m * l * p1 * tmp48 * tmp7 * tmp49
-                + tmp47 * tmp14 * tmp15 * m * l * p2 * tmp48 * tmp49
-                + tmp47 * tmp5 * b * th2_dot * omega_orbit
-                + tmp47 * tmp5 * c * th2_dot * omega_orbit
-                + tmp47 * m * l * p2 * tmp48 * tmp49
-                + tmp47 * m * l * p3_dot * tmp7 * omega_orbit
-                + tmp47 * a * th1_dot * tmp7 * omega_orbit
-                + tmp47 * c * th1_dot * tmp7 * omega_orbit
-                + tmp4 * tmp5 * m * l * p3 * psi2_dot * tmp48 * omega_orbit
-                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp54
-                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp49
-                + tmp4 * tmp5 * a * th2_dot * psi3_dot + tmp4 * tmp5 * b * th1 * tmp55
-                + tmp4 * tmp5 * b * th2_dot * psi3_dot + tmp4 * tmp5 * c * th1 * tmp54
-                + tmp4 * tmp5 * c * th1 * tmp49
-                + tmp4 * tmp15 * m * l * p1_dot * psi2_dot
-                + tmp4 * tmp15 * m * l * p1_dot * tmp48 * omega_orbit
-                + tmp4 * m * l * p1 * tmp48 * omega_orbit * radius_rate / radius
-                + tmp4 * a * th1_dot * psi3_dot * tmp7 + tmp4 * a * th2 * tmp54 * tmp7
-                + tmp4 * a * th2 * tmp7 * tmp49 + tmp4 * a * th3_dot * psi2_dot
-                + tmp4 * a * th3_dot * tmp48 * omega_orbit
-                + tmp4 * b * th1_dot * psi3_dot * tmp7 + tmp4 * c * th2 * tmp55 * tmp7
-                + tmp14 * m * l * p1 * psi1_dot * psi3_dot
-                + tmp14 * m * l * p2_dot * psi1_dot
-                + tmp5 * m * l * p2 * tmp54 * tmp1 * tmp7
-                + tmp5 * m * l * p2 * tmp1 * tmp7 * tmp49
-                + tmp5 * m * l * p3_dot * psi2_dot * tmp1
-                + tmp5 * m * l * p3_dot * tmp48 * tmp1 * omega_orbit
-                + tmp5 * a * th1_dot * psi2_dot * tmp1
-                + tmp5 * a * th1_dot * tmp48 * tmp1 * omega_orbit
-                + tmp5 * c * th1_dot * psi2_dot * tmp1
-                + tmp5 * c * th1_dot * tmp48 * tmp1 * omega_orbit
-                + m * l * p1 * psi2_dot * tmp48 * tmp1 * omega_orbit
-                + 0.5f64 * m * l * p1 * tmp54 * tmp1 + 0.5f64 * m * l * p1 * tmp1 * tmp49
-                + m * l * p3 * psi1_dot * psi2_dot * tmp7
-                + a * th2_dot * psi2_dot * tmp1 * tmp7
-                + a * th2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                + b * th3 * tmp54 * tmp1 + b * th3 * tmp1 * tmp49
-                - 2f64 * tmp47 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * omega_orbit
-                    * radius_rate / radius
-                - 2f64 * tmp47 * tmp4 * tmp5 * m * l * p2 * psi3_dot * tmp1 * tmp7
+                + 2f64 * cos_psi1 * cos_psi2_sq * m * l * p2 * psi1_dot * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * m * l * p1 * psi1_dot * sin_psi3
                     * omega_orbit
-                - 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * tmp48 * tmp1 * tmp49
-                - 2f64 * tmp47 * tmp4 * tmp5 * a * th3_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp4 * tmp15 * m * l * p2 * tmp1 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * m * l * p1 * psi3_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3_sq * m * l * p1 * sin_psi2 * omega_orbit
                     * radius_rate / radius
-                - 2f64 * tmp47 * tmp4 * b * th1 * tmp48 * tmp1 * tmp7 * tmp49
-                - 2f64 * tmp47 * tmp4 * b * th3 * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp14 * tmp5 * a * th3 * tmp48 * tmp7 * tmp49
-                - 2f64 * tmp47 * tmp14 * tmp5 * c * th1 * psi3_dot * omega_orbit
-                - 2f64 * tmp47 * tmp14 * tmp5 * c * th2_dot * omega_orbit
-                - 2f64 * tmp47 * tmp14 * m * l * p2 * psi2_dot * omega_orbit
-                - 2f64 * tmp47 * tmp14 * a * th2 * psi3_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp14 * c * th1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * m * l * p1 * psi2_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * m * l * p1 * tmp48 * tmp7 * tmp49
-                - 2f64 * tmp47 * tmp5 * c * th2 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp47 * tmp15 * m * l * p2 * psi2_dot * omega_orbit
-                - 2f64 * tmp47 * tmp15 * m * l * p2 * tmp48 * tmp49
-                - 2f64 * tmp47 * c * th1 * tmp7 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp50 * tmp4 * tmp5 * c * th1 * tmp49
-                - 2f64 * tmp50 * tmp4 * a * th2 * tmp7 * tmp49
-                - 2f64 * tmp50 * tmp5 * m * l * p2 * tmp1 * tmp7 * tmp49
-                - 2f64 * tmp50 * b * th3 * tmp1 * tmp49
-                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi2_dot * psi3_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp4 * tmp5 * b * th1 * psi2_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * psi3_dot * tmp1
-                - 2f64 * tmp4 * tmp5 * c * th2_dot * psi1_dot * tmp1
-                - 2f64 * tmp4 * tmp15 * m * l * p1 * tmp48 * omega_orbit * radius_rate
-                    / radius - 2f64 * tmp4 * tmp15 * m * l * p2 * psi2_dot * psi3_dot
-                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi3_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * tmp15 * a * th3_dot * psi2_dot
-                - 2f64 * tmp4 * tmp15 * a * th3_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot * tmp1
-                - 2f64 * tmp4 * a * th2 * psi1_dot * psi3_dot * tmp1 * tmp7
-                - 2f64 * tmp4 * a * th3 * tmp48 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp4 * c * th1_dot * psi1_dot * tmp1 * tmp7
-                - 2f64 * tmp4 * c * th2 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp14 * tmp5 * b * th3_dot * psi1_dot * tmp7
-                - 2f64 * tmp14 * tmp15 * m * l * p1 * psi1_dot * psi3_dot
-                - 2f64 * tmp14 * m * l * p3 * psi1_dot * psi2_dot * tmp7
-                - 2f64 * tmp14 * a * th3 * psi1_dot * psi3_dot
-                - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot
-                - 2f64 * tmp5 * c * th1 * tmp48 * tmp1 * omega_orbit * radius_rate
+                + 2f64 * cos_psi1 * cos_psi3_sq * m * l * p2 * psi1_dot * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3_sq * m * l * p2 * psi3_dot * sin_psi2
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3_sq * a * th3_dot * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * a * th3 * sin_psi2 * omega_orbit * radius_rate
                     / radius
-                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp48 * tmp1 * omega_orbit
-                - 2f64 * tmp15 * b * th3 * tmp54 * tmp1
-                - 2f64 * tmp15 * b * th3 * tmp1 * tmp49
-                - 2f64 * a * th2 * tmp48 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius - 2f64 * a * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
-                - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp7
-                - 4f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi2_dot * tmp1 * omega_orbit
-                - 4f64 * tmp47 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * omega_orbit
-                    * radius_rate / radius
-                - 4f64 * tmp47 * tmp4 * tmp15 * a * th3 * psi3_dot * tmp1 * omega_orbit
-                - 4f64 * tmp47 * tmp4 * b * th1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp14 * tmp5 * a * th2 * omega_orbit * radius_rate
-                    / radius
-                - 4f64 * tmp47 * tmp14 * tmp5 * a * th3 * psi2_dot * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp14 * b * th1 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 4f64 * tmp47 * tmp5 * b * th3 * psi2_dot * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp5 * b * th3 * tmp48 * tmp7 * tmp49
-                - 4f64 * tmp50 * tmp15 * a * th3 * tmp1 * tmp49
-                - 4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi2_dot * tmp1 * tmp7
-                - 4f64 * tmp4 * tmp5 * b * th3 * psi2_dot * psi3_dot * tmp7
-                - 4f64 * tmp4 * tmp5 * b * th3 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - 4f64 * tmp4 * tmp15 * b * th3 * tmp48 * omega_orbit * radius_rate
-                    / radius - 4f64 * tmp14 * tmp5 * c * th2 * psi1_dot * psi2_dot
-                - 4f64 * tmp14 * tmp15 * b * th3 * psi1_dot * psi3_dot
-                - 4f64 * tmp14 * c * th1 * psi1_dot * psi2_dot * tmp7
-                - 4f64 * tmp15 * b * th3 * psi2_dot * tmp48 * tmp1 * omega_orbit
-                - tmp47 * tmp4 * m * l * p1 * psi3_dot * tmp1 * omega_orbit
-                - tmp47 * tmp4 * m * l * p2_dot * tmp1 * omega_orbit
-                - tmp47 * tmp14 * tmp5 * m * l * p3 * psi3_dot * omega_orbit
-                - tmp47 * tmp14 * m * l * p2 * tmp48 * tmp49
-                - tmp47 * tmp14 * m * l * p3_dot * tmp7 * omega_orbit
-                - tmp47 * tmp5 * a * th2_dot * omega_orbit
-                - tmp47 * m * l * p3 * tmp7 * omega_orbit * radius_rate / radius
-                - tmp47 * b * th1_dot * tmp7 * omega_orbit
-                - tmp50 * tmp4 * tmp5 * m * l * p3 * tmp49
-                - tmp50 * m * l * p1 * tmp1 * tmp49
-                - tmp4 * tmp5 * m * l * p2_dot * psi2_dot * tmp7
-                - tmp4 * tmp5 * m * l * p2_dot * tmp48 * tmp7 * omega_orbit
-                - tmp4 * tmp5 * m * l * p3 * psi1_dot * psi3_dot * tmp1
-                - 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp55
-                - tmp4 * tmp5 * b * th1 * tmp54 - tmp4 * tmp5 * b * th1 * tmp49
-                - tmp4 * tmp5 * c * th1 * tmp55 - tmp4 * tmp5 * c * th2_dot * psi3_dot
-                - tmp4 * m * l * p3_dot * psi1_dot * tmp1 * tmp7
-                - tmp4 * a * th2 * tmp55 * tmp7 - tmp4 * b * th3_dot * psi2_dot
-                - tmp4 * b * th3_dot * tmp48 * omega_orbit
-                - tmp4 * c * th1_dot * psi3_dot * tmp7 - tmp4 * c * th2 * tmp54 * tmp7
-                - tmp4 * c * th2 * tmp7 * tmp49 - tmp4 * c * th3_dot * psi2_dot
-                - tmp4 * c * th3_dot * tmp48 * omega_orbit
-                - tmp14 * tmp5 * m * l * p1_dot * psi1_dot * tmp7
-                - tmp14 * tmp15 * m * l * p2_dot * psi1_dot
-                - tmp5 * m * l * p3 * tmp48 * tmp1 * omega_orbit * radius_rate / radius
-                - tmp5 * b * th1_dot * psi2_dot * tmp1
-                - tmp5 * b * th1_dot * tmp48 * tmp1 * omega_orbit
-                - tmp15 * m * l * p1 * tmp54 * tmp1 - tmp15 * m * l * p1 * tmp1 * tmp49
-                - m * l * p2_dot * psi1_dot - m * l * p2_dot * psi3_dot * tmp1
-                - a * th3 * tmp54 * tmp1 - a * th3 * tmp1 * tmp49
-                - b * th2_dot * psi2_dot * tmp1 * tmp7
-                - b * th2_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - c * th2_dot * psi2_dot * tmp1 * tmp7
-                - c * th2_dot * tmp48 * tmp1 * tmp7 * omega_orbit;
-            forcing_first[7] = 15f64 * tmp4 * tmp5 * c * l * gm * th2 * tmp7
-                / radius.powi(4)
-                + 15f64 * tmp4 * tmp15 * b * l * gm * th1 / radius.powi(4)
-                + 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi3_dot * omega_orbit
-                + 2f64 * tmp47 * tmp4 * tmp5 * b * th1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp47 * tmp4 * tmp15 * b * th3 * tmp48 * tmp49
-                + 2f64 * tmp47 * tmp4 * b * th1 * psi3_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp4 * c * th2 * tmp7 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp47 * tmp14 * m * l * p2 * psi1_dot * omega_orbit
-                + 2f64 * tmp47 * tmp5 * m * l * p1 * psi1_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp5 * m * l * p1 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp15 * m * l * p1 * tmp1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp47 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
-                + 2f64 * tmp47 * tmp15 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * tmp15 * a * th3_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * a * th3 * tmp1 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp50 * tmp4 * tmp5 * b * th3 * tmp1 * tmp7 * tmp49
-                + 2f64 * tmp50 * tmp14 * tmp5 * a * th2 * tmp49
-                + 2f64 * tmp50 * tmp14 * b * th1 * tmp7 * tmp49
-                + 2f64 * tmp4 * tmp5 * a * th3 * tmp51 * tmp1 * tmp7
-                + 2f64 * tmp4 * tmp5 * b * th1 * psi1_dot * tmp48 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * b * th3_dot * psi1_dot
-                + 2f64 * tmp4 * m * l * p2 * psi1_dot * psi3_dot
-                + 2f64 * tmp4 * c * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp14 * tmp5 * c * th2 * tmp51
-                + 2f64 * tmp14 * c * th1 * tmp51 * tmp7
-                + 2f64 * tmp5 * a * th2 * psi1_dot * psi3_dot * tmp1
-                + 2f64 * tmp5 * b * th3_dot * psi2_dot * tmp7
-                + 2f64 * tmp5 * b * th3_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp15 * m * l * p1 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                + 2f64 * tmp15 * m * l * p1 * psi2_dot * psi3_dot
-                + 2f64 * tmp15 * m * l * p1 * psi3_dot * tmp48 * omega_orbit
-                + 2f64 * m * l * p2 * tmp48 * omega_orbit * radius_rate / radius
-                + 2f64 * a * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
+                + 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * b * th3 * sin_psi2
+                    * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th2 * omega_orbit_sq
+                + 2f64 * cos_psi1_sq * cos_psi2_sq * b * th1 * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi2 * cos_psi3 * a * th3 * psi1_dot_sq * sin_psi2
+                    * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3 * b * th1 * psi1_dot * sin_psi1
+                    * omega_orbit
+                + 2f64 * cos_psi2 * cos_psi3_sq * b * th3_dot * psi1_dot
+                + 2f64 * cos_psi2 * m * l * p2 * psi1_dot * psi3_dot
+                + 2f64 * cos_psi2 * c * th2 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit + 2f64 * cos_psi2_sq * cos_psi3 * c * th2 * psi1_dot_sq
+                + 2f64 * cos_psi2_sq * c * th1 * psi1_dot_sq * sin_psi3
+                + 2f64 * cos_psi3 * a * th2 * psi1_dot * psi3_dot * sin_psi2
+                + 2f64 * cos_psi3 * b * th3_dot * psi2_dot * sin_psi3
+                + 2f64 * cos_psi3 * b * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi3_sq * m * l * p1 * psi1_dot * sin_psi1 * sin_psi2
+                    * omega_orbit + 2f64 * cos_psi3_sq * m * l * p1 * psi2_dot * psi3_dot
+                + 2f64 * cos_psi3_sq * m * l * p1 * psi3_dot * sin_psi1 * omega_orbit
+                + 2f64 * m * l * p2 * sin_psi1 * omega_orbit * radius_rate / radius
+                + 2f64 * a * th3 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 + 2f64 * a * th3 * psi2_dot * psi3_dot
-                + 2f64 * a * th3 * psi3_dot * tmp48 * omega_orbit
-                + 2f64 * b * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
-                + 3f64 * tmp4 * tmp5 * m * l * gm * p1 * tmp1 * tmp7 / radius.powi(3)
-                + 3f64 * tmp4 * tmp15 * m * l * gm * p2 * tmp1 / radius.powi(3)
-                + 1.5f64 * tmp5 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                + 3f64 * tmp5 * c * gm * th2 / radius.powi(3)
-                + 1.5f64 * m * l * gm * p3 * tmp7 / radius.powi(3)
-                + 3f64 * c * gm * th1 * tmp7 / radius.powi(3)
-                + 16.5f64 * tmp4 * c * l * gm * th1 / radius.powi(4)
-                + 4f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi1_dot * tmp1 * omega_orbit
-                + 4f64 * tmp47 * tmp4 * b * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp14 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp5 * b * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                + 4f64 * tmp47 * tmp15 * b * th3 * tmp1 * omega_orbit * radius_rate
-                    / radius + 4f64 * tmp4 * tmp5 * a * th3 * psi1_dot * psi3_dot * tmp7
-                + 4f64 * tmp5 * a * th3 * tmp48 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                + 4f64 * tmp15 * b * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                + 4f64 * tmp15 * b * th3 * psi2_dot * psi3_dot
-                + 4f64 * tmp15 * b * th3 * psi3_dot * tmp48 * omega_orbit
-                + 22.5f64 * tmp14 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                + 22.5f64 * tmp14 * tmp58 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                + 22.5f64 * tmp57 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                + 22.5f64 * tmp57 * tmp15 * c * l * gm * th1 / radius.powi(4)
-                + 22.5f64 * tmp57 * b * l * gm * th1 / radius.powi(4)
-                + 6f64 * tmp4 * tmp5 * b * gm * th3 * tmp1 * tmp7 / radius.powi(3)
-                + 6f64 * tmp14 * tmp5 * a * gm * th2 / radius.powi(3)
-                + 6f64 * tmp14 * b * gm * th1 * tmp7 / radius.powi(3)
-                + tmp47 * tmp4 * tmp5 * c * th1_dot * omega_orbit
-                + tmp47 * tmp4 * tmp15 * m * l * p1 * tmp48 * tmp49
-                + tmp47 * tmp4 * a * th2_dot * tmp7 * omega_orbit
-                + tmp47 * tmp4 * a * th3 * tmp48 * tmp49
-                + tmp47 * tmp4 * b * th2_dot * tmp7 * omega_orbit
-                + tmp47 * tmp5 * m * l * p2_dot * tmp1 * tmp7 * omega_orbit
-                + 0.5f64 * tmp47 * tmp5 * m * l * p3 * tmp48 * tmp1 * tmp49
-                + tmp47 * tmp5 * c * th1 * tmp48 * tmp1 * tmp49
-                + tmp47 * m * l * p1_dot * tmp1 * omega_orbit
-                + tmp47 * a * th2 * tmp48 * tmp1 * tmp7 * tmp49
-                + tmp47 * b * th3_dot * tmp1 * omega_orbit
-                + tmp50 * tmp4 * tmp5 * m * l * p1 * tmp1 * tmp7 * tmp49
-                + tmp50 * tmp4 * tmp15 * m * l * p2 * tmp1 * tmp49
-                + tmp50 * tmp5 * c * th2 * tmp49
-                + 0.5f64 * tmp50 * m * l * p3 * tmp7 * tmp49
-                + tmp50 * c * th1 * tmp7 * tmp49
-                + tmp4 * tmp15 * m * l * p1_dot * psi1_dot
-                + tmp4 * m * l * p2 * tmp51 * tmp1 + tmp4 * a * th3_dot * psi1_dot
-                + tmp4 * c * th3_dot * psi1_dot + tmp14 * m * l * p3 * tmp51 * tmp7
-                + tmp5 * m * l * p1_dot * psi2_dot * tmp7
-                + tmp5 * m * l * p1_dot * tmp48 * tmp7 * omega_orbit
-                + tmp5 * a * th2 * tmp51 + tmp5 * a * th2 * tmp55
-                + tmp5 * c * th1_dot * psi1_dot * tmp1 + tmp5 * c * th1_dot * psi3_dot
-                + tmp15 * m * l * p2_dot * psi2_dot
-                + tmp15 * m * l * p2_dot * tmp48 * omega_orbit
-                + a * th2_dot * psi1_dot * tmp1 * tmp7 + a * th2_dot * psi3_dot * tmp7
-                + b * th1 * tmp51 * tmp7 + b * th1 * tmp55 * tmp7
-                + b * th2_dot * psi1_dot * tmp1 * tmp7 + b * th2_dot * psi3_dot * tmp7
-                - 15f64 * tmp4 * tmp5 * a * l * gm * th2 * tmp7 / radius.powi(4)
-                - 15f64 * tmp4 * tmp15 * c * l * gm * th1 / radius.powi(4)
-                - 2f64 * tmp47 * tmp4 * tmp5 * c * th1 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi3_dot * omega_orbit
-                - 2f64 * tmp47 * tmp4 * tmp15 * a * th3 * tmp48 * tmp49
-                - 2f64 * tmp47 * tmp4 * m * l * p3 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp4 * a * th2 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp47 * tmp4 * c * th1 * psi3_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp14 * tmp5 * m * l * p1 * psi1_dot * tmp7
+                + 2f64 * a * th3 * psi3_dot * sin_psi1 * omega_orbit
+                + 2f64 * b * th1 * psi1_dot * psi3_dot * sin_psi2 * sin_psi3
+                + 3f64 * cos_psi2 * cos_psi3 * m * l * gm * p1 * sin_psi2 * sin_psi3
+                    / radius.powi(3)
+                + 3f64 * cos_psi2 * cos_psi3_sq * m * l * gm * p2 * sin_psi2
+                    / radius.powi(3)
+                + 1.5f64 * cos_psi3 * a * l * gm * th3 * sin_psi2 / radius.powi(4)
+                + 3f64 * cos_psi3 * c * gm * th2 / radius.powi(3)
+                + 1.5f64 * m * l * gm * p3 * sin_psi3 / radius.powi(3)
+                + 3f64 * c * gm * th1 * sin_psi3 / radius.powi(3)
+                + 16.5f64 * cos_psi2 * c * l * gm * th1 / radius.powi(4)
+                + 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi1_dot * sin_psi2
                     * omega_orbit
-                - 2f64 * tmp47 * tmp14 * tmp15 * m * l * p2 * psi1_dot * omega_orbit
-                - 2f64 * tmp47 * tmp5 * m * l * p2 * tmp1 * tmp7 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2 * b * th1 * psi1_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th3 * psi1_dot
+                    * sin_psi3 * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3 * b * th3 * psi1_dot * sin_psi3
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3 * b * th3 * psi3_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 4f64 * cos_psi1 * cos_psi3_sq * b * th3 * sin_psi2 * omega_orbit
                     * radius_rate / radius
-                - 2f64 * tmp47 * tmp15 * b * th3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * m * l * p2 * psi1_dot * omega_orbit
-                - 2f64 * tmp47 * m * l * p2 * psi3_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * b * th3 * tmp1 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp50 * tmp4 * tmp5 * a * th3 * tmp1 * tmp7 * tmp49
-                - 2f64 * tmp50 * tmp14 * tmp5 * c * th2 * tmp49
-                - 2f64 * tmp50 * tmp14 * c * th1 * tmp7 * tmp49
-                - 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi3_dot * tmp7
-                - 2f64 * tmp4 * tmp5 * b * th3 * tmp51 * tmp1 * tmp7
-                - 2f64 * tmp4 * tmp5 * c * th1 * psi1_dot * tmp48 * omega_orbit
-                - 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi3_dot
-                - 2f64 * tmp4 * tmp15 * a * th3_dot * psi1_dot
-                - 2f64 * tmp4 * a * th2 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp14 * tmp5 * a * th2 * tmp51
-                - 2f64 * tmp14 * b * th1 * tmp51 * tmp7
-                - 2f64 * tmp5 * m * l * p1 * tmp48 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 2f64 * tmp5 * m * l * p2 * psi1_dot * tmp48 * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp5 * m * l * p2 * psi2_dot * psi3_dot * tmp7
-                - 2f64 * tmp5 * m * l * p2 * psi3_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp5 * a * th3_dot * psi2_dot * tmp7
-                - 2f64 * tmp5 * a * th3_dot * tmp48 * tmp7 * omega_orbit
-                - 2f64 * tmp5 * c * th2 * psi1_dot * psi3_dot * tmp1
-                - 2f64 * tmp15 * m * l * p2 * tmp48 * omega_orbit * radius_rate / radius
-                - 2f64 * b * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - 2f64 * b * th3 * psi2_dot * psi3_dot
-                - 2f64 * b * th3 * psi3_dot * tmp48 * omega_orbit
-                - 2f64 * c * th1 * psi1_dot * psi3_dot * tmp1 * tmp7
-                - 3f64 * tmp4 * m * l * gm * p2 * tmp1 / radius.powi(3)
-                - 3f64 * tmp14 * m * l * gm * p3 * tmp7 / radius.powi(3)
-                - 3f64 * tmp5 * a * gm * th2 / radius.powi(3)
-                - 1.5f64 * tmp5 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                - 3f64 * b * gm * th1 * tmp7 / radius.powi(3)
-                - 16.5f64 * tmp4 * b * l * gm * th1 / radius.powi(4)
-                - 4f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi1_dot * tmp1 * omega_orbit
-                - 4f64 * tmp47 * tmp4 * c * th1 * psi1_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp14 * tmp5 * b * th3 * psi1_dot * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp5 * a * th3 * psi1_dot * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp5 * a * th3 * psi3_dot * tmp1 * tmp7 * omega_orbit
-                - 4f64 * tmp47 * tmp15 * a * th3 * tmp1 * omega_orbit * radius_rate
-                    / radius - 4f64 * tmp4 * tmp5 * b * th3 * psi1_dot * psi3_dot * tmp7
-                - 4f64 * tmp5 * b * th3 * tmp48 * tmp7 * omega_orbit * radius_rate
-                    / radius
-                - 4f64 * tmp15 * a * th3 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - 4f64 * tmp15 * a * th3 * psi2_dot * psi3_dot
-                - 4f64 * tmp15 * a * th3 * psi3_dot * tmp48 * omega_orbit
-                - 22.5f64 * tmp14 * tmp5 * a * l * gm * th3 * tmp1 / radius.powi(4)
-                - 22.5f64 * tmp14 * tmp58 * b * l * gm * th3 * tmp1 / radius.powi(4)
-                - 22.5f64 * tmp57 * tmp5 * c * l * gm * th2 * tmp7 / radius.powi(4)
-                - 22.5f64 * tmp57 * tmp15 * b * l * gm * th1 / radius.powi(4)
-                - 22.5f64 * tmp57 * c * l * gm * th1 / radius.powi(4)
-                - 6f64 * tmp4 * tmp5 * a * gm * th3 * tmp1 * tmp7 / radius.powi(3)
-                - 6f64 * tmp14 * tmp5 * c * gm * th2 / radius.powi(3)
-                - 6f64 * tmp14 * c * gm * th1 * tmp7 / radius.powi(3)
-                - tmp47 * tmp4 * tmp5 * m * l * p2 * tmp48 * tmp7 * tmp49
-                - tmp47 * tmp4 * tmp5 * m * l * p3 * omega_orbit * radius_rate / radius
-                - tmp47 * tmp4 * tmp5 * a * th1_dot * omega_orbit
-                - tmp47 * tmp4 * tmp5 * b * th1_dot * omega_orbit
-                - 0.5f64 * tmp47 * tmp4 * m * l * p1 * tmp48 * tmp49
-                - tmp47 * tmp4 * m * l * p3 * psi3_dot * tmp7 * omega_orbit
-                - tmp47 * tmp4 * b * th3 * tmp48 * tmp49
-                - tmp47 * tmp4 * c * th2_dot * tmp7 * omega_orbit
-                - tmp47 * tmp5 * b * th1 * tmp48 * tmp1 * tmp49
-                - tmp47 * tmp15 * m * l * p1_dot * tmp1 * omega_orbit
-                - tmp47 * m * l * p1 * tmp1 * omega_orbit * radius_rate / radius
-                - tmp47 * a * th3_dot * tmp1 * omega_orbit
-                - tmp47 * c * th2 * tmp48 * tmp1 * tmp7 * tmp49
-                - tmp47 * c * th3_dot * tmp1 * omega_orbit
-                - tmp50 * tmp4 * m * l * p2 * tmp1 * tmp49
-                - tmp50 * tmp14 * m * l * p3 * tmp7 * tmp49
-                - tmp50 * tmp5 * a * th2 * tmp49 - tmp50 * b * th1 * tmp7 * tmp49
-                - tmp4 * tmp5 * m * l * p1 * tmp51 * tmp1 * tmp7
-                - tmp4 * tmp5 * m * l * p2_dot * psi1_dot * tmp7
-                - tmp4 * tmp5 * m * l * p3 * psi1_dot * tmp48 * omega_orbit
-                - tmp4 * tmp15 * m * l * p2 * tmp51 * tmp1
-                - tmp4 * m * l * p1_dot * psi1_dot - tmp4 * b * th3_dot * psi1_dot
-                - tmp5 * a * th1_dot * psi1_dot * tmp1 - tmp5 * a * th1_dot * psi3_dot
-                - tmp5 * b * th1_dot * psi1_dot * tmp1 - tmp5 * b * th1_dot * psi3_dot
-                - tmp5 * c * th2 * tmp51 - tmp5 * c * th2 * tmp55
-                - m * l * p1 * psi1_dot * tmp48 * tmp1 * omega_orbit
-                - m * l * p1 * psi2_dot * psi3_dot
-                - m * l * p1 * psi3_dot * tmp48 * omega_orbit - m * l * p2_dot * psi2_dot
-                - m * l * p2_dot * tmp48 * omega_orbit
-                - m * l * p3 * psi1_dot * psi3_dot * tmp1 * tmp7
-                - 0.5f64 * m * l * p3 * tmp51 * tmp7 - 0.5f64 * m * l * p3 * tmp55 * tmp7
-                - c * th1 * tmp51 * tmp7 - c * th1 * tmp55 * tmp7
-                - c * th2_dot * psi1_dot * tmp1 * tmp7 - c * th2_dot * psi3_dot * tmp7;
-            forcing_first[8] = 15f64 * tmp14 * tmp5 * b * l * gm * th1 * tmp1 * tmp7
-                / radius.powi(4)
-                + 15f64 * tmp14 * tmp15 * a * l * gm * th2 * tmp1 / radius.powi(4)
-                + 7.5f64 * tmp14 * c * l * gm * th2 * tmp1 / radius.powi(4)
-                + 15f64 * tmp57 * tmp15 * a * l * gm * th3 * tmp7 / radius.powi(4)
-                + tmp60
-                + 2f64 * tmp47 * tmp4 * tmp5 * m * l * p2 * psi1_dot * tmp1 * tmp7
+                + 4f64 * cos_psi2 * cos_psi3 * a * th3 * psi1_dot * psi3_dot * sin_psi3
+                + 4f64 * cos_psi3 * a * th3 * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + 4f64 * cos_psi3_sq * b * th3 * psi1_dot * sin_psi1 * sin_psi2
+                    * omega_orbit + 4f64 * cos_psi3_sq * b * th3 * psi2_dot * psi3_dot
+                + 4f64 * cos_psi3_sq * b * th3 * psi3_dot * sin_psi1 * omega_orbit
+                + 22.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                + 22.5f64 * cos_psi2_sq * cos_psi3_pow3 * a * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                + 22.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                + 22.5f64 * cos_psi2_pow3 * cos_psi3_sq * c * l * gm * th1
+                    / radius.powi(4)
+                + 22.5f64 * cos_psi2_pow3 * b * l * gm * th1 / radius.powi(4)
+                + 6f64 * cos_psi2 * cos_psi3 * b * gm * th3 * sin_psi2 * sin_psi3
+                    / radius.powi(3)
+                + 6f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 / radius.powi(3)
+                + 6f64 * cos_psi2_sq * b * gm * th1 * sin_psi3 / radius.powi(3)
+                + cos_psi1 * cos_psi2 * cos_psi3 * c * th1_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * sin_psi1
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * a * th2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * a * th3 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * b * th2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * m * l * p2_dot * sin_psi2 * sin_psi3
                     * omega_orbit
-                + 2f64 * tmp47 * tmp4 * tmp5 * c * th2 * psi2_dot * omega_orbit
-                + 2f64 * tmp47 * tmp4 * m * l * p2 * omega_orbit * radius_rate / radius
-                + tmp61 + 2f64 * tmp47 * tmp4 * c * th1 * psi2_dot * tmp7 * omega_orbit
-                + 2f64 * tmp47 * tmp14 * tmp5 * c * th1 * psi1_dot * omega_orbit + tmp62
-                + 2f64 * tmp47 * tmp5 * a * th2 * tmp1 * omega_orbit * radius_rate
-                    / radius + 2f64 * tmp47 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
-                + 2f64 * tmp47 * b * th1 * tmp1 * tmp7 * omega_orbit * radius_rate
-                    / radius + tmp63 + 2f64 * tmp50 * tmp15 * m * l * p1 * tmp49 + tmp64
-                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * psi2_dot * tmp7
-                + 2f64 * tmp4 * tmp5 * m * l * p1 * psi1_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * psi2_dot
-                + 2f64 * tmp4 * tmp15 * m * l * p2 * psi1_dot * tmp48 * omega_orbit
-                + tmp65
-                + 2f64 * tmp5 * m * l * p2 * psi2_dot * tmp48 * tmp7 * omega_orbit
-                + 2f64 * tmp5 * b * th1 * tmp48 * omega_orbit * radius_rate / radius
-                + 2f64 * tmp5 * c * th2 * psi1_dot * psi2_dot * tmp1 + tmp66 + tmp67
-                + tmp68 + 2f64 * c * th1 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp69
-                + tmp70 + 1.5f64 * tmp4 * a * l * gm * th3 * tmp7 / radius.powi(4)
-                + 3f64 * tmp4 * c * gm * th2 * tmp1 * tmp7 / radius.powi(3)
-                + 3f64 * tmp14 * tmp5 * m * l * gm * p2 * tmp7 / radius.powi(3)
-                + 1.5f64 * tmp14 * m * l * gm * p1 / radius.powi(3) + tmp71 + tmp72
-                + tmp73 + tmp74 + tmp75 + tmp76 + tmp77 + tmp78 + tmp79
-                + tmp47 * tmp4 * tmp5 * c * th2 * tmp48 * tmp49
-                + tmp47 * tmp4 * m * l * p1 * psi1_dot * tmp1 * omega_orbit
-                + tmp47 * tmp4 * m * l * p3 * psi2_dot * tmp7 * omega_orbit
-                + 0.5f64 * tmp47 * tmp4 * m * l * p3 * tmp48 * tmp7 * tmp49
-                + tmp47 * tmp4 * c * th1 * tmp48 * tmp7 * tmp49
-                + tmp47 * tmp14 * tmp5 * m * l * p3 * psi1_dot * omega_orbit + tmp80
-                + tmp81 + tmp47 * m * l * p2 * tmp48 * tmp1 * tmp49
-                + tmp47 * m * l * p3_dot * tmp1 * tmp7 * omega_orbit + tmp82 + tmp83
-                + tmp84 + tmp50 * tmp4 * c * th2 * tmp1 * tmp7 * tmp49
-                + tmp50 * tmp14 * tmp5 * m * l * p2 * tmp7 * tmp49
-                + 0.5f64 * tmp50 * tmp14 * m * l * p1 * tmp49 + tmp85
-                + 0.5f64 * tmp4 * tmp5 * m * l * p3 * tmp51 * tmp1 + tmp86
-                + tmp4 * tmp5 * c * th1 * tmp51 * tmp1 + tmp87 + tmp88
-                + tmp14 * tmp15 * m * l * p1 * tmp51 + tmp89
-                + tmp5 * m * l * p2 * tmp54 * tmp7 + tmp5 * m * l * p2 * tmp7 * tmp49
-                + tmp5 * m * l * p3_dot * psi2_dot
-                + tmp5 * m * l * p3_dot * tmp48 * omega_orbit + tmp90 + tmp91 + tmp92
-                + tmp93 + m * l * p1 * psi2_dot * tmp48 * omega_orbit
-                + 0.5f64 * m * l * p1 * tmp54 + 0.5f64 * m * l * p1 * tmp49
-                + m * l * p3 * psi1_dot * psi2_dot * tmp1 * tmp7 + tmp94 + tmp95 + tmp96
-                + tmp97
-                - 15f64 * tmp14 * tmp5 * c * l * gm * th1 * tmp1 * tmp7 / radius.powi(4)
-                - 15f64 * tmp14 * tmp15 * c * l * gm * th2 * tmp1 / radius.powi(4)
-                + tmp98
-                - 15f64 * tmp57 * tmp15 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                + tmp99 - 2f64 * tmp47 * tmp4 * tmp5 * a * th2 * psi2_dot * omega_orbit
-                - 2f64 * tmp47 * tmp4 * tmp15 * m * l * p1 * psi1_dot * tmp1
-                    * omega_orbit + tmp100
-                - 2f64 * tmp47 * tmp4 * b * th1 * psi2_dot * tmp7 * omega_orbit + tmp101
-                - 2f64 * tmp47 * tmp14 * c * th2 * psi1_dot * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * m * l * p1 * psi2_dot * tmp1 * tmp7 * omega_orbit
-                - 2f64 * tmp47 * tmp5 * m * l * p1 * tmp48 * tmp1 * tmp7 * tmp49 + tmp102
-                - 2f64 * tmp47 * tmp15 * m * l * p2 * psi2_dot * tmp1 * omega_orbit
-                - 2f64 * tmp47 * tmp15 * m * l * p2 * tmp48 * tmp1 * tmp49 + tmp103
-                + tmp104 - 2f64 * tmp50 * tmp5 * m * l * p2 * tmp7 * tmp49 + tmp105
-                - 2f64 * tmp4 * m * l * p2 * psi1_dot * psi2_dot + tmp106
-                - 2f64 * tmp5 * a * th2 * psi1_dot * psi2_dot * tmp1 + tmp107
-                - 2f64 * tmp15 * m * l * p1 * psi2_dot * tmp48 * omega_orbit + tmp108
-                + tmp109
-                - 2f64 * a * th2 * tmp48 * tmp7 * omega_orbit * radius_rate / radius
-                + tmp110 - 2f64 * b * th1 * psi1_dot * psi2_dot * tmp1 * tmp7
-                - 1.5f64 * tmp4 * tmp5 * m * l * gm * p3 * tmp1 / radius.powi(3)
-                - 3f64 * tmp4 * tmp5 * c * gm * th1 * tmp1 / radius.powi(3) + tmp111
-                - 1.5f64 * tmp4 * b * l * gm * th3 * tmp7 / radius.powi(4)
-                - 3f64 * tmp14 * tmp15 * m * l * gm * p1 / radius.powi(3) + tmp112
-                + tmp113 + tmp114 + tmp115 + tmp116 + tmp117 + tmp118 + tmp119 + tmp120
-                + tmp121 - tmp47 * tmp4 * m * l * p2_dot * omega_orbit + tmp122 + tmp123
-                - tmp47 * m * l * p3 * tmp1 * tmp7 * omega_orbit * radius_rate / radius
-                + tmp124 - 0.5f64 * tmp50 * tmp4 * tmp5 * m * l * p3 * tmp1 * tmp49
-                - tmp50 * tmp4 * tmp5 * c * th1 * tmp1 * tmp49 + tmp125
-                - tmp50 * tmp14 * tmp15 * m * l * p1 * tmp49 + tmp126
-                - tmp50 * m * l * p1 * tmp49 + tmp127 + tmp128 + tmp129
-                - tmp4 * m * l * p3_dot * psi1_dot * tmp7 + tmp130 + tmp131
-                - tmp4 * c * th2 * tmp51 * tmp1 * tmp7
-                - tmp14 * tmp5 * m * l * p2 * tmp51 * tmp7
-                - 0.5f64 * tmp14 * m * l * p1 * tmp51 + tmp132
-                - tmp5 * m * l * p3 * tmp48 * omega_orbit * radius_rate / radius + tmp133
-                + tmp134 - tmp15 * m * l * p1 * tmp54 - tmp15 * m * l * p1 * tmp49
-                - m * l * p2_dot * psi1_dot * tmp1 - m * l * p2_dot * psi3_dot + tmp135
-                + tmp136 + tmp137 + tmp138 + tmp139 + tmp140;
+                + 0.5f64 * cos_psi1 * cos_psi3 * m * l * p3 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi3 * c * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * m * l * p1_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * th2 * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * b * th3_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * cos_psi3 * m * l * p1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2 * cos_psi3_sq * m * l * p2 * sin_psi2
+                    * omega_orbit_sq + cos_psi1_sq * cos_psi3 * c * th2 * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * m * l * p3 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * c * th1 * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * psi1_dot
+                + cos_psi2 * m * l * p2 * psi1_dot_sq * sin_psi2
+                + cos_psi2 * a * th3_dot * psi1_dot + cos_psi2 * c * th3_dot * psi1_dot
+                + cos_psi2_sq * m * l * p3 * psi1_dot_sq * sin_psi3
+                + cos_psi3 * m * l * p1_dot * psi2_dot * sin_psi3
+                + cos_psi3 * m * l * p1_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + cos_psi3 * a * th2 * psi1_dot_sq + cos_psi3 * a * th2 * psi3_dot_sq
+                + cos_psi3 * c * th1_dot * psi1_dot * sin_psi2
+                + cos_psi3 * c * th1_dot * psi3_dot
+                + cos_psi3_sq * m * l * p2_dot * psi2_dot
+                + cos_psi3_sq * m * l * p2_dot * sin_psi1 * omega_orbit
+                + a * th2_dot * psi1_dot * sin_psi2 * sin_psi3
+                + a * th2_dot * psi3_dot * sin_psi3 + b * th1 * psi1_dot_sq * sin_psi3
+                + b * th1 * psi3_dot_sq * sin_psi3
+                + b * th2_dot * psi1_dot * sin_psi2 * sin_psi3
+                + b * th2_dot * psi3_dot * sin_psi3
+                - 15f64 * cos_psi2 * cos_psi3 * a * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                - 15f64 * cos_psi2 * cos_psi3_sq * c * l * gm * th1 / radius.powi(4)
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th1 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi3_dot
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * a * th3 * sin_psi1
+                    * omega_orbit_sq
+                - 2f64 * cos_psi1 * cos_psi2 * m * l * p3 * psi1_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * a * th2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi2 * c * th1 * psi3_dot * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p1 * psi1_dot
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l * p2 * psi1_dot
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * m * l * p2 * sin_psi2 * sin_psi3
+                    * omega_orbit * radius_rate / radius
+                - 2f64 * cos_psi1 * cos_psi3_sq * b * th3_dot * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * m * l * p2 * psi1_dot * omega_orbit
+                - 2f64 * cos_psi1 * m * l * p2 * psi3_dot * sin_psi2 * omega_orbit
+                - 2f64 * cos_psi1 * b * th3 * sin_psi2 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * a * th3 * sin_psi2
+                    * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * c * th2 * omega_orbit_sq
+                - 2f64 * cos_psi1_sq * cos_psi2_sq * c * th1 * sin_psi3 * omega_orbit_sq
+                - 2f64 * cos_psi2 * cos_psi3 * m * l * p1 * psi1_dot * psi3_dot
+                    * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * b * th3 * psi1_dot_sq * sin_psi2
+                    * sin_psi3
+                - 2f64 * cos_psi2 * cos_psi3 * c * th1 * psi1_dot * sin_psi1
+                    * omega_orbit
+                - 2f64 * cos_psi2 * cos_psi3_sq * m * l * p2 * psi1_dot * psi3_dot
+                - 2f64 * cos_psi2 * cos_psi3_sq * a * th3_dot * psi1_dot
+                - 2f64 * cos_psi2 * a * th2 * psi1_dot * sin_psi1 * sin_psi3
+                    * omega_orbit - 2f64 * cos_psi2_sq * cos_psi3 * a * th2 * psi1_dot_sq
+                - 2f64 * cos_psi2_sq * b * th1 * psi1_dot_sq * sin_psi3
+                - 2f64 * cos_psi3 * m * l * p1 * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 2f64 * cos_psi3 * m * l * p2 * psi1_dot * sin_psi1 * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi3 * m * l * p2 * psi2_dot * psi3_dot * sin_psi3
+                - 2f64 * cos_psi3 * m * l * p2 * psi3_dot * sin_psi1 * sin_psi3
+                    * omega_orbit - 2f64 * cos_psi3 * a * th3_dot * psi2_dot * sin_psi3
+                - 2f64 * cos_psi3 * a * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi3 * c * th2 * psi1_dot * psi3_dot * sin_psi2
+                - 2f64 * cos_psi3_sq * m * l * p2 * sin_psi1 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * b * th3 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - 2f64 * b * th3 * psi2_dot * psi3_dot
+                - 2f64 * b * th3 * psi3_dot * sin_psi1 * omega_orbit
+                - 2f64 * c * th1 * psi1_dot * psi3_dot * sin_psi2 * sin_psi3
+                - 3f64 * cos_psi2 * m * l * gm * p2 * sin_psi2 / radius.powi(3)
+                - 3f64 * cos_psi2_sq * m * l * gm * p3 * sin_psi3 / radius.powi(3)
+                - 3f64 * cos_psi3 * a * gm * th2 / radius.powi(3)
+                - 1.5f64 * cos_psi3 * b * l * gm * th3 * sin_psi2 / radius.powi(4)
+                - 3f64 * b * gm * th1 * sin_psi3 / radius.powi(3)
+                - 16.5f64 * cos_psi2 * b * l * gm * th1 / radius.powi(4)
+                - 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi1_dot * sin_psi2
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2 * c * th1 * psi1_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th3 * psi1_dot
+                    * sin_psi3 * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3 * a * th3 * psi1_dot * sin_psi3
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3 * a * th3 * psi3_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                - 4f64 * cos_psi1 * cos_psi3_sq * a * th3 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi2 * cos_psi3 * b * th3 * psi1_dot * psi3_dot * sin_psi3
+                - 4f64 * cos_psi3 * b * th3 * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                - 4f64 * cos_psi3_sq * a * th3 * psi1_dot * sin_psi1 * sin_psi2
+                    * omega_orbit - 4f64 * cos_psi3_sq * a * th3 * psi2_dot * psi3_dot
+                - 4f64 * cos_psi3_sq * a * th3 * psi3_dot * sin_psi1 * omega_orbit
+                - 22.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                - 22.5f64 * cos_psi2_sq * cos_psi3_pow3 * b * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                - 22.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                - 22.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th1
+                    / radius.powi(4)
+                - 22.5f64 * cos_psi2_pow3 * c * l * gm * th1 / radius.powi(4)
+                - 6f64 * cos_psi2 * cos_psi3 * a * gm * th3 * sin_psi2 * sin_psi3
+                    / radius.powi(3)
+                - 6f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 / radius.powi(3)
+                - 6f64 * cos_psi2_sq * c * gm * th1 * sin_psi3 / radius.powi(3)
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * l * p2 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * cos_psi3 * m * l * p3 * omega_orbit * radius_rate
+                    / radius - cos_psi1 * cos_psi2 * cos_psi3 * a * th1_dot * omega_orbit
+                - cos_psi1 * cos_psi2 * cos_psi3 * b * th1_dot * omega_orbit
+                - 0.5f64 * cos_psi1 * cos_psi2 * m * l * p1 * sin_psi1 * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * m * l * p3 * psi3_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi2 * b * th3 * sin_psi1 * omega_orbit_sq
+                - cos_psi1 * cos_psi2 * c * th2_dot * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi3 * b * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                - cos_psi1 * cos_psi3_sq * m * l * p1_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * m * l * p1 * sin_psi2 * omega_orbit * radius_rate / radius
+                - cos_psi1 * a * th3_dot * sin_psi2 * omega_orbit
+                - cos_psi1 * c * th2 * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                - cos_psi1 * c * th3_dot * sin_psi2 * omega_orbit
+                - cos_psi1_sq * cos_psi2 * m * l * p2 * sin_psi2 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2_sq * m * l * p3 * sin_psi3 * omega_orbit_sq
+                - cos_psi1_sq * cos_psi3 * a * th2 * omega_orbit_sq
+                - cos_psi1_sq * b * th1 * sin_psi3 * omega_orbit_sq
+                - cos_psi2 * cos_psi3 * m * l * p1 * psi1_dot_sq * sin_psi2 * sin_psi3
+                - cos_psi2 * cos_psi3 * m * l * p2_dot * psi1_dot * sin_psi3
+                - cos_psi2 * cos_psi3 * m * l * p3 * psi1_dot * sin_psi1 * omega_orbit
+                - cos_psi2 * cos_psi3_sq * m * l * p2 * psi1_dot_sq * sin_psi2
+                - cos_psi2 * m * l * p1_dot * psi1_dot
+                - cos_psi2 * b * th3_dot * psi1_dot
+                - cos_psi3 * a * th1_dot * psi1_dot * sin_psi2
+                - cos_psi3 * a * th1_dot * psi3_dot
+                - cos_psi3 * b * th1_dot * psi1_dot * sin_psi2
+                - cos_psi3 * b * th1_dot * psi3_dot - cos_psi3 * c * th2 * psi1_dot_sq
+                - cos_psi3 * c * th2 * psi3_dot_sq
+                - m * l * p1 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                - m * l * p1 * psi2_dot * psi3_dot
+                - m * l * p1 * psi3_dot * sin_psi1 * omega_orbit
+                - m * l * p2_dot * psi2_dot - m * l * p2_dot * sin_psi1 * omega_orbit
+                - m * l * p3 * psi1_dot * psi3_dot * sin_psi2 * sin_psi3
+                - 0.5f64 * m * l * p3 * psi1_dot_sq * sin_psi3
+                - 0.5f64 * m * l * p3 * psi3_dot_sq * sin_psi3
+                - c * th1 * psi1_dot_sq * sin_psi3 - c * th1 * psi3_dot_sq * sin_psi3
+                - c * th2_dot * psi1_dot * sin_psi2 * sin_psi3
+                - c * th2_dot * psi3_dot * sin_psi3;
+            forcing_first[8] = 15f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th1
+                * sin_psi2 * sin_psi3 / radius.powi(4)
+                + 15f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * c * l * gm * th2 * sin_psi2 / radius.powi(4)
+                + 15f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th3 * sin_psi3
+                    / radius.powi(4) + t_b65a69
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * p2 * psi1_dot
+                    * sin_psi2 * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi2_dot
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2 * m * l * p2 * omega_orbit * radius_rate
+                    / radius + t_1fa9fe
+                + 2f64 * cos_psi1 * cos_psi2 * c * th1 * psi2_dot * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * th1 * psi1_dot
+                    * omega_orbit + t_5be38c
+                + 2f64 * cos_psi1 * cos_psi3 * a * th2 * sin_psi2 * omega_orbit
+                    * radius_rate / radius
+                + 2f64 * cos_psi1 * m * l * p2 * psi2_dot * sin_psi2 * omega_orbit
+                + 2f64 * cos_psi1 * b * th1 * sin_psi2 * sin_psi3 * omega_orbit
+                    * radius_rate / radius + t_2b84e3
+                + 2f64 * cos_psi1_sq * cos_psi3_sq * m * l * p1 * omega_orbit_sq
+                + t_c8f36c
+                + 2f64 * cos_psi2 * cos_psi3 * m * l * p1 * psi1_dot * psi2_dot
+                    * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3 * m * l * p1 * psi1_dot * sin_psi1
+                    * sin_psi3 * omega_orbit
+                + 2f64 * cos_psi2 * cos_psi3_sq * m * l * p2 * psi1_dot * psi2_dot
+                + 2f64 * cos_psi2 * cos_psi3_sq * m * l * p2 * psi1_dot * sin_psi1
+                    * omega_orbit + t_b86e95
+                + 2f64 * cos_psi3 * m * l * p2 * psi2_dot * sin_psi1 * sin_psi3
+                    * omega_orbit
+                + 2f64 * cos_psi3 * b * th1 * sin_psi1 * omega_orbit * radius_rate
+                    / radius + 2f64 * cos_psi3 * c * th2 * psi1_dot * psi2_dot * sin_psi2
+                + t_3ba00d + t_18caba + t_9689d3
+                + 2f64 * c * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 + t_fec403
+                + t_9a2525
+                + 1.5f64 * cos_psi2 * a * l * gm * th3 * sin_psi3 / radius.powi(4)
+                + 3f64 * cos_psi2 * c * gm * th2 * sin_psi2 * sin_psi3 / radius.powi(3)
+                + 3f64 * cos_psi2_sq * cos_psi3 * m * l * gm * p2 * sin_psi3
+                    / radius.powi(3)
+                + 1.5f64 * cos_psi2_sq * m * l * gm * p1 / radius.powi(3) + t_472b40
+                + t_a5fad8 + t_3a2447 + t_e08af8 + t_77360e + t_0df3e4 + t_19cbcb
+                + t_89df89 + t_ab65c0
+                + cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * m * l * p1 * psi1_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l * p3 * psi2_dot * sin_psi3 * omega_orbit
+                + 0.5f64 * cos_psi1 * cos_psi2 * m * l * p3 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * c * th1 * sin_psi1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p3 * psi1_dot * omega_orbit
+                + t_7e2a7f + t_343f51
+                + cos_psi1 * m * l * p2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * m * l * p3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + t_af9836 + t_8f8341 + t_7e980f
+                + cos_psi1_sq * cos_psi2 * c * th2 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l * p2 * sin_psi3
+                    * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * l * p1 * omega_orbit_sq
+                + t_7dd65a
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi1_dot_sq * sin_psi2
+                + t_86120c + cos_psi2 * cos_psi3 * c * th1 * psi1_dot_sq * sin_psi2
+                + t_3bfe0b + t_ef56ad
+                + cos_psi2_sq * cos_psi3_sq * m * l * p1 * psi1_dot_sq + t_21b318
+                + cos_psi3 * m * l * p2 * psi2_dot_sq * sin_psi3
+                + cos_psi3 * m * l * p2 * sin_psi3 * omega_orbit_sq
+                + cos_psi3 * m * l * p3_dot * psi2_dot
+                + cos_psi3 * m * l * p3_dot * sin_psi1 * omega_orbit + t_172f04
+                + t_57e6f3 + t_cf80d3 + t_a254fc
+                + m * l * p1 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * m * l * p1 * psi2_dot_sq
+                + 0.5f64 * m * l * p1 * omega_orbit_sq
+                + m * l * p3 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 + t_62ec8c
+                + t_14aea3 + b_th3_psi2_dot_sq + b_th3_omega_orbit_sq
+                - 15f64 * cos_psi2_sq * cos_psi3 * c * l * gm * th1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 15f64 * cos_psi2_sq * cos_psi3_sq * c * l * gm * th2 * sin_psi2
+                    / radius.powi(4) + t_60dd9b
+                - 15f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th3 * sin_psi3
+                    / radius.powi(4) + t_bd41c4
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi2_dot
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * psi1_dot
+                    * sin_psi2 * omega_orbit + t_797a20
+                - 2f64 * cos_psi1 * cos_psi2 * b * th1 * psi2_dot * sin_psi3
+                    * omega_orbit + t_179aa0
+                - 2f64 * cos_psi1 * cos_psi2_sq * c * th2 * psi1_dot * sin_psi3
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * m * l * p1 * psi2_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3 * m * l * p1 * sin_psi1 * sin_psi2
+                    * sin_psi3 * omega_orbit_sq + t_5506c5
+                - 2f64 * cos_psi1 * cos_psi3_sq * m * l * p2 * psi2_dot * sin_psi2
+                    * omega_orbit
+                - 2f64 * cos_psi1 * cos_psi3_sq * m * l * p2 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq + t_eb84f3 + t_bdb99d
+                - 2f64 * cos_psi1_sq * cos_psi3 * m * l * p2 * sin_psi3 * omega_orbit_sq
+                + t_496e7e - 2f64 * cos_psi2 * m * l * p2 * psi1_dot * psi2_dot
+                + t_b5195f - 2f64 * cos_psi3 * a * th2 * psi1_dot * psi2_dot * sin_psi2
+                + t_728b0a
+                - 2f64 * cos_psi3_sq * m * l * p1 * psi2_dot * sin_psi1 * omega_orbit
+                + t_1073f3 + t_05d914
+                - 2f64 * a * th2 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate
+                    / radius + t_3da1f9
+                - 2f64 * b * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                - 1.5f64 * cos_psi2 * cos_psi3 * m * l * gm * p3 * sin_psi2
+                    / radius.powi(3)
+                - 3f64 * cos_psi2 * cos_psi3 * c * gm * th1 * sin_psi2 / radius.powi(3)
+                + t_35130e
+                - 1.5f64 * cos_psi2 * b * l * gm * th3 * sin_psi3 / radius.powi(4)
+                - 3f64 * cos_psi2_sq * cos_psi3_sq * m * l * gm * p1 / radius.powi(3)
+                + t_ad4761 + t_b7ff10 + t_b67cbb + t_5cd7b4 + t_49ec3a + t_69aa68
+                + t_546bc7 + t_ae1fe9 + t_f9a29c + t_de8e2e
+                - cos_psi1 * cos_psi2 * m * l * p2_dot * omega_orbit + t_e8eac5
+                + t_b7a814
+                - cos_psi1 * m * l * p3 * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius + t_2f4f89
+                - 0.5f64 * cos_psi1_sq * cos_psi2 * cos_psi3 * m * l * p3 * sin_psi2
+                    * omega_orbit_sq
+                - cos_psi1_sq * cos_psi2 * cos_psi3 * c * th1 * sin_psi2 * omega_orbit_sq
+                + t_f32a7e
+                - cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * m * l * p1 * omega_orbit_sq
+                + t_22e255 - cos_psi1_sq * m * l * p1 * omega_orbit_sq + t_43430e
+                + t_59f56f + t_446991 - cos_psi2 * m * l * p3_dot * psi1_dot * sin_psi3
+                + t_cdf50a + t_a1c0e9
+                - cos_psi2 * c * th2 * psi1_dot_sq * sin_psi2 * sin_psi3
+                - cos_psi2_sq * cos_psi3 * m * l * p2 * psi1_dot_sq * sin_psi3
+                - 0.5f64 * cos_psi2_sq * m * l * p1 * psi1_dot_sq + t_4e4ef3
+                - cos_psi3 * m * l * p3 * sin_psi1 * omega_orbit * radius_rate / radius
+                + t_08fe03 + t_ff72ac - cos_psi3_sq * m * l * p1 * psi2_dot_sq
+                - cos_psi3_sq * m * l * p1 * omega_orbit_sq
+                - m * l * p2_dot * psi1_dot * sin_psi2 - m * l * p2_dot * psi3_dot
+                + t_ce9ae3 + t_eeeb04 + t_952d3f + t_cf7468 + t_abdc95 + t_a362f2;
             (mass_zeroth, mass_first, forcing_zeroth, forcing_first)
         }
     }
@@ -2301,32 +2787,32 @@ mod __lagrange_robe_kane_potential_gravity {
             let psi2 = q[7];
             let psi3 = q[8];
             let omega_orbit = u[0];
-            let tmp0 = psi2.cos();
-            let tmp1 = psi3.cos();
-            let tmp2 = psi3.sin();
-            let tmp3 = psi2.sin();
-            let tmp4 = psi1.sin();
-            let tmp5 = psi1.cos();
+            let cos_psi2 = psi2.cos();
+            let cos_psi3 = psi3.cos();
+            let sin_psi3 = psi3.sin();
+            let sin_psi2 = psi2.sin();
+            let sin_psi1 = psi1.sin();
+            let cos_psi1 = psi1.cos();
             let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            speed_matrix[(0, 0)] = tmp0 * tmp1;
-            speed_matrix[(0, 1)] = tmp2;
-            speed_matrix[(1, 0)] = -tmp0 * tmp2;
-            speed_matrix[(1, 1)] = tmp1;
-            speed_matrix[(2, 0)] = tmp3;
+            speed_matrix[(0, 0)] = cos_psi2 * cos_psi3;
+            speed_matrix[(0, 1)] = sin_psi3;
+            speed_matrix[(1, 0)] = -cos_psi2 * sin_psi3;
+            speed_matrix[(1, 1)] = cos_psi3;
+            speed_matrix[(2, 0)] = sin_psi2;
             speed_matrix[(2, 2)] = 1f64;
             let mut speed_offset = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_offset[0] = tmp4 * tmp2 * omega_orbit
-                - tmp5 * tmp1 * tmp3 * omega_orbit;
-            speed_offset[1] = tmp5 * tmp3 * tmp2 * omega_orbit
-                + tmp1 * tmp4 * omega_orbit;
-            speed_offset[2] = tmp5 * tmp0 * omega_orbit;
+            speed_offset[0] = sin_psi1 * sin_psi3 * omega_orbit
+                - cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit;
+            speed_offset[1] = cos_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi3 * sin_psi1 * omega_orbit;
+            speed_offset[2] = cos_psi1 * cos_psi2 * omega_orbit;
             (speed_matrix, speed_offset)
         }
         /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
@@ -2346,38 +2832,42 @@ mod __lagrange_robe_kane_potential_gravity {
             let omega_orbit = u[0];
             let radius = u[1];
             let radius_rate = u[2];
-            let tmp0 = psi1.cos();
-            let tmp1 = psi3.cos();
-            let tmp2 = psi2.sin();
-            let tmp3 = 1f64 / radius;
-            let tmp4 = psi3.sin();
-            let tmp5 = psi1.sin();
-            let tmp6 = psi2.cos();
+            let cos_psi1 = psi1.cos();
+            let cos_psi3 = psi3.cos();
+            let sin_psi2 = psi2.sin();
+            let inv_radius = 1f64 / radius;
+            let sin_psi3 = psi3.sin();
+            let sin_psi1 = psi1.sin();
+            let cos_psi2 = psi2.cos();
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_rates[0] = 2f64 * tmp0 * tmp1 * tmp2 * omega_orbit * radius_rate
-                / radius + tmp0 * psi1_dot * tmp4 * omega_orbit
-                + tmp0 * psi3_dot * tmp2 * tmp4 * omega_orbit
-                + tmp1 * psi1_dot * tmp5 * tmp2 * omega_orbit
-                + tmp1 * psi2_dot * psi3_dot + tmp1 * psi3_dot * tmp5 * omega_orbit
-                - 2f64 * tmp5 * tmp4 * omega_orbit * radius_rate / radius
-                - tmp0 * tmp6 * tmp1 * psi2_dot * omega_orbit
-                - tmp6 * psi1_dot * psi3_dot * tmp4 - tmp1 * psi1_dot * psi2_dot * tmp2;
-            speed_rates[1] = tmp0 * tmp6 * psi2_dot * tmp4 * omega_orbit
-                + tmp0 * tmp1 * psi1_dot * omega_orbit
-                + tmp0 * tmp1 * psi3_dot * tmp2 * omega_orbit
-                + psi1_dot * psi2_dot * tmp2 * tmp4
-                - 2f64 * tmp0 * tmp2 * tmp4 * omega_orbit * radius_rate / radius
-                - 2f64 * tmp1 * tmp5 * omega_orbit * radius_rate / radius
-                - tmp6 * tmp1 * psi1_dot * psi3_dot
-                - psi1_dot * tmp5 * tmp2 * tmp4 * omega_orbit
-                - psi2_dot * psi3_dot * tmp4 - psi3_dot * tmp5 * tmp4 * omega_orbit;
-            speed_rates[2] = tmp6 * psi1_dot * psi2_dot
-                - 2f64 * tmp0 * tmp6 * omega_orbit * radius_rate / radius
-                - tmp0 * psi2_dot * tmp2 * omega_orbit
-                - tmp6 * psi1_dot * tmp5 * omega_orbit;
+            speed_rates[0] = 2f64 * cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit
+                * radius_rate / radius + cos_psi1 * psi1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi3 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * psi2_dot * psi3_dot
+                + cos_psi3 * psi3_dot * sin_psi1 * omega_orbit
+                - 2f64 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                - cos_psi1 * cos_psi2 * cos_psi3 * psi2_dot * omega_orbit
+                - cos_psi2 * psi1_dot * psi3_dot * sin_psi3
+                - cos_psi3 * psi1_dot * psi2_dot * sin_psi2;
+            speed_rates[1] = cos_psi1 * cos_psi2 * psi2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * psi3_dot * sin_psi2 * omega_orbit
+                + psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                - 2f64 * cos_psi1 * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                - 2f64 * cos_psi3 * sin_psi1 * omega_orbit * radius_rate / radius
+                - cos_psi2 * cos_psi3 * psi1_dot * psi3_dot
+                - psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                - psi2_dot * psi3_dot * sin_psi3
+                - psi3_dot * sin_psi1 * sin_psi3 * omega_orbit;
+            speed_rates[2] = cos_psi2 * psi1_dot * psi2_dot
+                - 2f64 * cos_psi1 * cos_psi2 * omega_orbit * radius_rate / radius
+                - cos_psi1 * psi2_dot * sin_psi2 * omega_orbit
+                - cos_psi2 * psi1_dot * sin_psi1 * omega_orbit;
             speed_rates
         }
         /// The right-hand side of the first-order system in [`Self::SPEED_STATE`]: the replaced

@@ -100,45 +100,47 @@ mod __lagrange_station_cable_counterweight {
             let rho2 = self.rho2;
             let i1 = self.i1;
             let i2 = self.i2;
-            let tmp0 = 1f64 / (m1 + m2);
-            let tmp1 = -m1 * m2 * rho1 * phi1.sin() / (m1 + m2);
-            let tmp2 = -m1 * m2 * rho2 * phi2.sin() / (m1 + m2);
-            let tmp3 = tmp1 + tmp2;
-            let tmp4 = (phi1 - phi2).cos();
-            let tmp5 = phi1.cos();
-            let tmp6 = phi2.cos();
-            let tmp7 = rho1 * rho1;
-            let tmp8 = rho2 * rho2;
-            let tmp9 = tmp4 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let tmp10 = m1 * m2 * tmp7 / (m1 + m2);
-            let tmp11 = tmp9 + tmp5 * m1 * m2 * rho1 * l / (m1 + m2) + tmp10 + i1;
-            let tmp12 = m1 * m2 * tmp8 / (m1 + m2);
-            let tmp13 = tmp9 + tmp6 * m1 * m2 * rho2 * l / (m1 + m2) + tmp12 + i2;
+            let inv_m1_plus_m2 = 1f64 / (m1 + m2);
+            let t_bdf741 = -m1 * m2 * rho1 * phi1.sin() / (m1 + m2);
+            let t_31b843 = -m1 * m2 * rho2 * phi2.sin() / (m1 + m2);
+            let t_6fddfe = t_bdf741 + t_31b843;
+            let cos_phi1_minus_phi2 = (phi1 - phi2).cos();
+            let cos_phi1 = phi1.cos();
+            let cos_phi2 = phi2.cos();
+            let rho1_sq = rho1 * rho1;
+            let rho2_sq = rho2 * rho2;
+            let t_702eed = cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_7cc844 = m1 * m2 * rho1_sq / (m1 + m2);
+            let t_0e06b1 = t_702eed + cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
+                + t_7cc844 + i1;
+            let t_e6c849 = m1 * m2 * rho2_sq / (m1 + m2);
+            let t_099746 = t_702eed + cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2)
+                + t_e6c849 + i2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
             mass_matrix[(0, 0)] = m1 * m2 / (m1 + m2);
-            mass_matrix[(0, 1)] = tmp3;
-            mass_matrix[(0, 2)] = tmp1;
-            mass_matrix[(0, 3)] = tmp2;
-            mass_matrix[(1, 0)] = tmp3;
-            mass_matrix[(1, 1)] = 2f64 * tmp4 * m1 * m2 * rho1 * rho2 / (m1 + m2)
-                + 2f64 * tmp5 * m1 * m2 * rho1 * l / (m1 + m2)
-                + 2f64 * tmp6 * m1 * m2 * rho2 * l / (m1 + m2)
-                + m1 * m2 * (tmp7 + tmp8) / (m1 + m2) + m1 * m2 * (l * l) / (m1 + m2)
-                + i1 + i2;
-            mass_matrix[(1, 2)] = tmp11;
-            mass_matrix[(1, 3)] = tmp13;
-            mass_matrix[(2, 0)] = tmp1;
-            mass_matrix[(2, 1)] = tmp11;
-            mass_matrix[(2, 2)] = tmp10 + i1;
-            mass_matrix[(2, 3)] = tmp9;
-            mass_matrix[(3, 0)] = tmp2;
-            mass_matrix[(3, 1)] = tmp13;
-            mass_matrix[(3, 2)] = tmp9;
-            mass_matrix[(3, 3)] = tmp12 + i2;
+            mass_matrix[(0, 1)] = t_6fddfe;
+            mass_matrix[(0, 2)] = t_bdf741;
+            mass_matrix[(0, 3)] = t_31b843;
+            mass_matrix[(1, 0)] = t_6fddfe;
+            mass_matrix[(1, 1)] = 2f64 * cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2
+                / (m1 + m2) + 2f64 * cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
+                + 2f64 * cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2)
+                + m1 * m2 * (rho1_sq + rho2_sq) / (m1 + m2)
+                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2;
+            mass_matrix[(1, 2)] = t_0e06b1;
+            mass_matrix[(1, 3)] = t_099746;
+            mass_matrix[(2, 0)] = t_bdf741;
+            mass_matrix[(2, 1)] = t_0e06b1;
+            mass_matrix[(2, 2)] = t_7cc844 + i1;
+            mass_matrix[(2, 3)] = t_702eed;
+            mass_matrix[(3, 0)] = t_31b843;
+            mass_matrix[(3, 1)] = t_099746;
+            mass_matrix[(3, 2)] = t_702eed;
+            mass_matrix[(3, 3)] = t_e6c849 + i2;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -172,111 +174,124 @@ mod __lagrange_station_cable_counterweight {
             let k1 = self.k1;
             let k2 = self.k2;
             let k3 = self.k3;
-            let tmp0 = 1f64 / (m1 + m2);
-            let tmp1 = phi1.sin();
-            let tmp2 = -m1 * m2 * rho1 * tmp1 / (m1 + m2);
-            let tmp3 = phi2.sin();
-            let tmp4 = -m1 * m2 * rho2 * tmp3 / (m1 + m2);
-            let tmp5 = tmp2 + tmp4;
-            let tmp6 = phi1 - phi2;
-            let tmp7 = tmp6.cos();
-            let tmp8 = phi1.cos();
-            let tmp9 = phi2.cos();
-            let tmp10 = rho1 * rho1;
-            let tmp11 = rho2 * rho2;
-            let tmp12 = tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let tmp13 = m1 * m2 * tmp10 / (m1 + m2);
-            let tmp14 = tmp12 + tmp8 * m1 * m2 * rho1 * l / (m1 + m2) + tmp13 + i1;
-            let tmp15 = m1 * m2 * tmp11 / (m1 + m2);
-            let tmp16 = tmp12 + tmp9 * m1 * m2 * rho2 * l / (m1 + m2) + tmp15 + i2;
-            let tmp17 = omega * omega;
-            let tmp18 = theta_dot * theta_dot;
-            let tmp19 = phi1_dot * phi1_dot;
-            let tmp20 = phi2_dot * phi2_dot;
-            let tmp21 = tmp6.sin();
-            let tmp22 = 2f64 * omega * m1 * m2 * rho1 * rho2 * phi1_dot * tmp21
+            let inv_m1_plus_m2 = 1f64 / (m1 + m2);
+            let sin_phi1 = phi1.sin();
+            let t_bdf741 = -m1 * m2 * rho1 * sin_phi1 / (m1 + m2);
+            let sin_phi2 = phi2.sin();
+            let t_31b843 = -m1 * m2 * rho2 * sin_phi2 / (m1 + m2);
+            let t_6fddfe = t_bdf741 + t_31b843;
+            let phi1_minus_phi2 = phi1 - phi2;
+            let cos_phi1_minus_phi2 = phi1_minus_phi2.cos();
+            let cos_phi1 = phi1.cos();
+            let cos_phi2 = phi2.cos();
+            let rho1_sq = rho1 * rho1;
+            let rho2_sq = rho2 * rho2;
+            let t_702eed = cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_7cc844 = m1 * m2 * rho1_sq / (m1 + m2);
+            let t_0e06b1 = t_702eed + cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
+                + t_7cc844 + i1;
+            let t_e6c849 = m1 * m2 * rho2_sq / (m1 + m2);
+            let t_099746 = t_702eed + cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2)
+                + t_e6c849 + i2;
+            let omega_sq = omega * omega;
+            let theta_dot_sq = theta_dot * theta_dot;
+            let phi1_dot_sq = phi1_dot * phi1_dot;
+            let phi2_dot_sq = phi2_dot * phi2_dot;
+            let sin_phi1_minus_phi2 = phi1_minus_phi2.sin();
+            let t_62bbf7 = 2f64 * omega * m1 * m2 * rho1 * rho2 * phi1_dot
+                * sin_phi1_minus_phi2 / (m1 + m2);
+            let t_3fb66e = 2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot
+                * sin_phi1_minus_phi2 / (m1 + m2);
+            let t_be95df = m1 * m2 * rho1 * rho2 * phi1_dot_sq * sin_phi1_minus_phi2
                 / (m1 + m2);
-            let tmp23 = 2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot * tmp21
+            let t_957c45 = -(2f64 * cos_phi1 * omega * m1 * m2 * rho1 * l_dot
+                / (m1 + m2));
+            let t_65fcf0 = -(2f64 * cos_phi1 * m1 * m2 * rho1 * l_dot * theta_dot
+                / (m1 + m2));
+            let t_66f9a0 = -(2f64 * cos_phi2 * omega * m1 * m2 * rho2 * l_dot
+                / (m1 + m2));
+            let t_3fffe9 = -(2f64 * cos_phi2 * m1 * m2 * rho2 * l_dot * theta_dot
+                / (m1 + m2));
+            let t_11e82f = -(2f64 * omega * m1 * m2 * rho1 * rho2 * phi2_dot
+                * sin_phi1_minus_phi2 / (m1 + m2));
+            let t_c1bbc2 = -(2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot
+                * sin_phi1_minus_phi2 / (m1 + m2));
+            let t_3090e0 = -m1 * m2 * rho1 * rho2 * phi2_dot_sq * sin_phi1_minus_phi2
                 / (m1 + m2);
-            let tmp24 = m1 * m2 * rho1 * rho2 * tmp19 * tmp21 / (m1 + m2);
-            let tmp25 = -(2f64 * tmp8 * omega * m1 * m2 * rho1 * l_dot / (m1 + m2));
-            let tmp26 = -(2f64 * tmp8 * m1 * m2 * rho1 * l_dot * theta_dot / (m1 + m2));
-            let tmp27 = -(2f64 * tmp9 * omega * m1 * m2 * rho2 * l_dot / (m1 + m2));
-            let tmp28 = -(2f64 * tmp9 * m1 * m2 * rho2 * l_dot * theta_dot / (m1 + m2));
-            let tmp29 = -(2f64 * omega * m1 * m2 * rho1 * rho2 * phi2_dot * tmp21
-                / (m1 + m2));
-            let tmp30 = -(2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi2_dot * tmp21
-                / (m1 + m2));
-            let tmp31 = -m1 * m2 * rho1 * rho2 * tmp20 * tmp21 / (m1 + m2);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
             mass_matrix[(0, 0)] = m1 * m2 / (m1 + m2);
-            mass_matrix[(0, 1)] = tmp5;
-            mass_matrix[(0, 2)] = tmp2;
-            mass_matrix[(0, 3)] = tmp4;
-            mass_matrix[(1, 0)] = tmp5;
-            mass_matrix[(1, 1)] = 2f64 * tmp7 * m1 * m2 * rho1 * rho2 / (m1 + m2)
-                + 2f64 * tmp8 * m1 * m2 * rho1 * l / (m1 + m2)
-                + 2f64 * tmp9 * m1 * m2 * rho2 * l / (m1 + m2)
-                + m1 * m2 * (tmp10 + tmp11) / (m1 + m2) + m1 * m2 * (l * l) / (m1 + m2)
-                + i1 + i2;
-            mass_matrix[(1, 2)] = tmp14;
-            mass_matrix[(1, 3)] = tmp16;
-            mass_matrix[(2, 0)] = tmp2;
-            mass_matrix[(2, 1)] = tmp14;
-            mass_matrix[(2, 2)] = tmp13 + i1;
-            mass_matrix[(2, 3)] = tmp12;
-            mass_matrix[(3, 0)] = tmp4;
-            mass_matrix[(3, 1)] = tmp16;
-            mass_matrix[(3, 2)] = tmp12;
-            mass_matrix[(3, 3)] = tmp15 + i2;
+            mass_matrix[(0, 1)] = t_6fddfe;
+            mass_matrix[(0, 2)] = t_bdf741;
+            mass_matrix[(0, 3)] = t_31b843;
+            mass_matrix[(1, 0)] = t_6fddfe;
+            mass_matrix[(1, 1)] = 2f64 * cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2
+                / (m1 + m2) + 2f64 * cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
+                + 2f64 * cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2)
+                + m1 * m2 * (rho1_sq + rho2_sq) / (m1 + m2)
+                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2;
+            mass_matrix[(1, 2)] = t_0e06b1;
+            mass_matrix[(1, 3)] = t_099746;
+            mass_matrix[(2, 0)] = t_bdf741;
+            mass_matrix[(2, 1)] = t_0e06b1;
+            mass_matrix[(2, 2)] = t_7cc844 + i1;
+            mass_matrix[(2, 3)] = t_702eed;
+            mass_matrix[(3, 0)] = t_31b843;
+            mass_matrix[(3, 1)] = t_099746;
+            mass_matrix[(3, 2)] = t_702eed;
+            mass_matrix[(3, 3)] = t_e6c849 + i2;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 4,
             >>::zeros();
-            forcing[0] = 2f64 * tmp8 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
-                + 2f64 * tmp8 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2)
-                + 2f64 * tmp8 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2)
-                + 2f64 * tmp9 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2)
-                + 2f64 * tmp9 * omega * m1 * m2 * rho2 * phi2_dot / (m1 + m2)
-                + 2f64 * tmp9 * m1 * m2 * rho2 * theta_dot * phi2_dot / (m1 + m2)
+            forcing[0] = 2f64 * cos_phi1 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
+                + 2f64 * cos_phi1 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2)
+                + 2f64 * cos_phi1 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2)
+                + 2f64 * cos_phi2 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2)
+                + 2f64 * cos_phi2 * omega * m1 * m2 * rho2 * phi2_dot / (m1 + m2)
+                + 2f64 * cos_phi2 * m1 * m2 * rho2 * theta_dot * phi2_dot / (m1 + m2)
                 + 2f64 * omega * m1 * m2 * l * theta_dot / (m1 + m2)
-                + tmp8 * tmp17 * m1 * m2 * rho1 / (m1 + m2)
-                + tmp8 * m1 * m2 * rho1 * tmp18 / (m1 + m2)
-                + tmp8 * m1 * m2 * rho1 * tmp19 / (m1 + m2)
-                + tmp9 * tmp17 * m1 * m2 * rho2 / (m1 + m2)
-                + tmp9 * m1 * m2 * rho2 * tmp18 / (m1 + m2)
-                + tmp9 * m1 * m2 * rho2 * tmp20 / (m1 + m2)
-                + tmp17 * m1 * m2 * l / (m1 + m2) + m1 * m2 * l * tmp18 / (m1 + m2)
-                + k * l0 - k3 * l_dot - k * l;
-            forcing[1] = tmp22
-                + 2f64 * omega * m1 * m2 * rho1 * l * phi1_dot * tmp1 / (m1 + m2)
-                + 2f64 * omega * m1 * m2 * rho2 * l * phi2_dot * tmp3 / (m1 + m2) + tmp23
-                + 2f64 * m1 * m2 * rho1 * l * theta_dot * phi1_dot * tmp1 / (m1 + m2)
-                + 2f64 * m1 * m2 * rho2 * l * theta_dot * phi2_dot * tmp3 / (m1 + m2)
-                + tmp24 + m1 * m2 * rho1 * l * tmp19 * tmp1 / (m1 + m2)
-                + m1 * m2 * rho2 * l * tmp20 * tmp3 / (m1 + m2) + tmp25 + tmp26 + tmp27
-                + tmp28 + tmp29 - 2f64 * omega * m1 * m2 * l * l_dot / (m1 + m2) + tmp30
-                - 2f64 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2) + tmp31;
-            forcing[2] = tmp25 + tmp26
-                - 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp21 / (m1 + m2)
-                + tmp29
-                - 2f64 * omega * m1 * m2 * rho1 * l * theta_dot * tmp1 / (m1 + m2)
-                + tmp30 - tmp17 * m1 * m2 * rho1 * rho2 * tmp21 / (m1 + m2)
-                - tmp17 * m1 * m2 * rho1 * l * tmp1 / (m1 + m2) - c1 * phi1
-                - k1 * phi1_dot - m1 * m2 * rho1 * rho2 * tmp18 * tmp21 / (m1 + m2)
-                + tmp31 - m1 * m2 * rho1 * l * tmp18 * tmp1 / (m1 + m2);
-            forcing[3] = 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * tmp21
-                / (m1 + m2) + tmp22 + tmp23
-                + tmp17 * m1 * m2 * rho1 * rho2 * tmp21 / (m1 + m2)
-                + m1 * m2 * rho1 * rho2 * tmp18 * tmp21 / (m1 + m2) + tmp24 + tmp27
-                + tmp28
-                - 2f64 * omega * m1 * m2 * rho2 * l * theta_dot * tmp3 / (m1 + m2)
-                - tmp17 * m1 * m2 * rho2 * l * tmp3 / (m1 + m2) - c2 * phi2
-                - k2 * phi2_dot - m1 * m2 * rho2 * l * tmp18 * tmp3 / (m1 + m2);
+                + cos_phi1 * omega_sq * m1 * m2 * rho1 / (m1 + m2)
+                + cos_phi1 * m1 * m2 * rho1 * theta_dot_sq / (m1 + m2)
+                + cos_phi1 * m1 * m2 * rho1 * phi1_dot_sq / (m1 + m2)
+                + cos_phi2 * omega_sq * m1 * m2 * rho2 / (m1 + m2)
+                + cos_phi2 * m1 * m2 * rho2 * theta_dot_sq / (m1 + m2)
+                + cos_phi2 * m1 * m2 * rho2 * phi2_dot_sq / (m1 + m2)
+                + omega_sq * m1 * m2 * l / (m1 + m2)
+                + m1 * m2 * l * theta_dot_sq / (m1 + m2) + k * l0 - k3 * l_dot - k * l;
+            forcing[1] = t_62bbf7
+                + 2f64 * omega * m1 * m2 * rho1 * l * phi1_dot * sin_phi1 / (m1 + m2)
+                + 2f64 * omega * m1 * m2 * rho2 * l * phi2_dot * sin_phi2 / (m1 + m2)
+                + t_3fb66e
+                + 2f64 * m1 * m2 * rho1 * l * theta_dot * phi1_dot * sin_phi1 / (m1 + m2)
+                + 2f64 * m1 * m2 * rho2 * l * theta_dot * phi2_dot * sin_phi2 / (m1 + m2)
+                + t_be95df + m1 * m2 * rho1 * l * phi1_dot_sq * sin_phi1 / (m1 + m2)
+                + m1 * m2 * rho2 * l * phi2_dot_sq * sin_phi2 / (m1 + m2) + t_957c45
+                + t_65fcf0 + t_66f9a0 + t_3fffe9 + t_11e82f
+                - 2f64 * omega * m1 * m2 * l * l_dot / (m1 + m2) + t_c1bbc2
+                - 2f64 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2) + t_3090e0;
+            forcing[2] = t_957c45 + t_65fcf0
+                - 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * sin_phi1_minus_phi2
+                    / (m1 + m2) + t_11e82f
+                - 2f64 * omega * m1 * m2 * rho1 * l * theta_dot * sin_phi1 / (m1 + m2)
+                + t_c1bbc2
+                - omega_sq * m1 * m2 * rho1 * rho2 * sin_phi1_minus_phi2 / (m1 + m2)
+                - omega_sq * m1 * m2 * rho1 * l * sin_phi1 / (m1 + m2) - c1 * phi1
+                - k1 * phi1_dot
+                - m1 * m2 * rho1 * rho2 * theta_dot_sq * sin_phi1_minus_phi2 / (m1 + m2)
+                + t_3090e0 - m1 * m2 * rho1 * l * theta_dot_sq * sin_phi1 / (m1 + m2);
+            forcing[3] = 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot
+                * sin_phi1_minus_phi2 / (m1 + m2) + t_62bbf7 + t_3fb66e
+                + omega_sq * m1 * m2 * rho1 * rho2 * sin_phi1_minus_phi2 / (m1 + m2)
+                + m1 * m2 * rho1 * rho2 * theta_dot_sq * sin_phi1_minus_phi2 / (m1 + m2)
+                + t_be95df + t_66f9a0 + t_3fffe9
+                - 2f64 * omega * m1 * m2 * rho2 * l * theta_dot * sin_phi2 / (m1 + m2)
+                - omega_sq * m1 * m2 * rho2 * l * sin_phi2 / (m1 + m2) - c2 * phi2
+                - k2 * phi2_dot
+                - m1 * m2 * rho2 * l * theta_dot_sq * sin_phi2 / (m1 + m2);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -300,17 +315,19 @@ mod __lagrange_station_cable_counterweight {
             let rho2 = self.rho2;
             let i1 = self.i1;
             let i2 = self.i2;
-            let tmp0 = omega + theta_dot + phi1_dot;
-            let tmp1 = omega + theta_dot + phi2_dot;
+            let t_0a9281 = omega + theta_dot + phi1_dot;
+            let t_e2d386 = omega + theta_dot + phi2_dot;
             0.5f64
-                * (((omega + theta_dot) * l + phi1.cos() * tmp0 * rho1
-                    + phi2.cos() * tmp1 * rho2)
-                    * ((omega + theta_dot) * l + phi1.cos() * tmp0 * rho1
-                        + phi2.cos() * tmp1 * rho2)
-                    + (l_dot - tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin())
-                        * (l_dot - tmp0 * rho1 * phi1.sin() - tmp1 * rho2 * phi2.sin()))
-                * m1 * m2 / (m1 + m2) + 0.5f64 * (tmp0 * tmp0) * i1
-                + 0.5f64 * (tmp1 * tmp1) * i2
+                * (((omega + theta_dot) * l + phi1.cos() * t_0a9281 * rho1
+                    + phi2.cos() * t_e2d386 * rho2)
+                    * ((omega + theta_dot) * l + phi1.cos() * t_0a9281 * rho1
+                        + phi2.cos() * t_e2d386 * rho2)
+                    + (l_dot - t_0a9281 * rho1 * phi1.sin()
+                        - t_e2d386 * rho2 * phi2.sin())
+                        * (l_dot - t_0a9281 * rho1 * phi1.sin()
+                            - t_e2d386 * rho2 * phi2.sin())) * m1 * m2 / (m1 + m2)
+                + 0.5f64 * (t_0a9281 * t_0a9281) * i1
+                + 0.5f64 * (t_e2d386 * t_e2d386) * i2
         }
         fn potential_energy(
             &self,
@@ -375,18 +392,18 @@ mod __lagrange_station_cable_counterweight {
             let rho2 = self.rho2;
             let k = self.k;
             let l0 = self.l0;
-            let tmp0 = omega * omega;
-            let tmp1 = s * s;
+            let omega_sq = omega * omega;
+            let s_sq = s * s;
             let mut q = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 4,
             >>::zeros();
             q[0] = -((2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + tmp0 * m1 * m2 * rho1
-                + tmp0 * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2
-                + m1 * k * l0 + m2 * k * l0)
-                / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2 - m1 * k
-                    - m2 * k));
+                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
+                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
+                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k));
             let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 4,
@@ -411,52 +428,52 @@ mod __lagrange_station_cable_counterweight {
             let i2 = self.i2;
             let k = self.k;
             let l0 = self.l0;
-            let tmp0 = 1f64 / (m1 + m2);
-            let tmp1 = omega * omega;
-            let tmp2 = s * s;
-            let tmp3 = 1f64
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k);
-            let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
-                + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
-                + m1 * k * l0 + m2 * k * l0;
-            let tmp5 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
-            let tmp6 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
-            let tmp7 = m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let tmp8 = -tmp4 * m1 * m2 * rho1 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k) + tmp7 + tmp5 + i1;
-            let tmp9 = -tmp4 * m1 * m2 * rho2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k) + tmp7 + tmp6 + i2;
+            let inv_m1_plus_m2 = 1f64 / (m1 + m2);
+            let omega_sq = omega * omega;
+            let s_sq = s * s;
+            let t_d12389 = 1f64
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k);
+            let t_cdb91a = 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
+                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
+                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0;
+            let t_7cc844 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
+            let t_e6c849 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
+            let t_bcec8b = m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_7f9793 = -t_cdb91a * m1 * m2 * rho1 / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k) + t_bcec8b + t_7cc844 + i1;
+            let t_4b6d37 = -t_cdb91a * m1 * m2 * rho2 / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k) + t_bcec8b + t_e6c849 + i2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
             mass[(0, 0)] = m1 * m2 / (m1 + m2);
-            mass[(1, 1)] = -(2f64 * tmp4 * m1 * m2 * rho1 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k))
-                - 2f64 * tmp4 * m1 * m2 * rho2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+            mass[(1, 1)] = -(2f64 * t_cdb91a * m1 * m2 * rho1 / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k))
+                - 2f64 * t_cdb91a * m1 * m2 * rho2 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k) + 2f64 * m1 * m2 * rho1 * rho2 / (m1 + m2)
-                + -tmp4
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                + -t_cdb91a
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k)
-                    * (-tmp4
-                        / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
-                            - m1 * k - m2 * k)) * m1 * m2 / (m1 + m2) + tmp5 + tmp6 + i1
-                + i2;
-            mass[(1, 2)] = tmp8;
-            mass[(1, 3)] = tmp9;
-            mass[(2, 1)] = tmp8;
-            mass[(2, 2)] = tmp5 + i1;
-            mass[(2, 3)] = tmp7;
-            mass[(3, 1)] = tmp9;
-            mass[(3, 2)] = tmp7;
-            mass[(3, 3)] = tmp6 + i2;
+                    * (-t_cdb91a
+                        / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2
+                            + s_sq * m1 * m2 - m1 * k - m2 * k)) * m1 * m2 / (m1 + m2)
+                + t_7cc844 + t_e6c849 + i1 + i2;
+            mass[(1, 2)] = t_7f9793;
+            mass[(1, 3)] = t_4b6d37;
+            mass[(2, 1)] = t_7f9793;
+            mass[(2, 2)] = t_7cc844 + i1;
+            mass[(2, 3)] = t_bcec8b;
+            mass[(3, 1)] = t_4b6d37;
+            mass[(3, 2)] = t_bcec8b;
+            mass[(3, 3)] = t_e6c849 + i2;
             mass
         }
         fn linear_damping(
@@ -473,47 +490,47 @@ mod __lagrange_station_cable_counterweight {
             let k1 = self.k1;
             let k2 = self.k2;
             let k3 = self.k3;
-            let tmp0 = 1f64 / (m1 + m2);
-            let tmp1 = omega * omega;
-            let tmp2 = s * s;
-            let tmp3 = 1f64
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k);
-            let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
-                + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
-                + m1 * k * l0 + m2 * k * l0;
-            let tmp5 = -(2f64 * omega * m1 * m2 * rho1 / (m1 + m2));
-            let tmp6 = -(2f64 * omega * m1 * m2 * rho2 / (m1 + m2));
-            let tmp7 = -(2f64 * s * m1 * m2 * rho1 / (m1 + m2));
-            let tmp8 = -(2f64 * s * m1 * m2 * rho2 / (m1 + m2));
-            let tmp9 = 2f64 * omega * m1 * m2 * rho1 / (m1 + m2);
-            let tmp10 = 2f64 * omega * m1 * m2 * rho2 / (m1 + m2);
-            let tmp11 = 2f64 * s * m1 * m2 * rho1 / (m1 + m2);
-            let tmp12 = 2f64 * s * m1 * m2 * rho2 / (m1 + m2);
+            let inv_m1_plus_m2 = 1f64 / (m1 + m2);
+            let omega_sq = omega * omega;
+            let s_sq = s * s;
+            let t_d12389 = 1f64
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k);
+            let t_cdb91a = 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
+                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
+                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0;
+            let t_79fa6e = -(2f64 * omega * m1 * m2 * rho1 / (m1 + m2));
+            let t_9ead25 = -(2f64 * omega * m1 * m2 * rho2 / (m1 + m2));
+            let t_114bb4 = -(2f64 * s * m1 * m2 * rho1 / (m1 + m2));
+            let t_aac42f = -(2f64 * s * m1 * m2 * rho2 / (m1 + m2));
+            let t_9e8cd1 = 2f64 * omega * m1 * m2 * rho1 / (m1 + m2);
+            let t_12dcb6 = 2f64 * omega * m1 * m2 * rho2 / (m1 + m2);
+            let t_431fe3 = 2f64 * s * m1 * m2 * rho1 / (m1 + m2);
+            let t_bc001c = 2f64 * s * m1 * m2 * rho2 / (m1 + m2);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
             damping[(0, 0)] = k3;
-            damping[(0, 1)] = 2f64 * tmp4 * omega * m1 * m2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k)
-                + 2f64 * tmp4 * s * m1 * m2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
-                        - m1 * k - m2 * k) + tmp5 + tmp6 + tmp7 + tmp8;
-            damping[(0, 2)] = tmp5 + tmp7;
-            damping[(0, 3)] = tmp6 + tmp8;
-            damping[(1, 0)] = -(2f64 * tmp4 * omega * m1 * m2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k))
-                - 2f64 * tmp4 * s * m1 * m2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
-                        - m1 * k - m2 * k) + tmp9 + tmp10 + tmp11 + tmp12;
-            damping[(2, 0)] = tmp9 + tmp11;
+            damping[(0, 1)] = 2f64 * t_cdb91a * omega * m1 * m2 / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k)
+                + 2f64 * t_cdb91a * s * m1 * m2 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                        - m1 * k - m2 * k) + t_79fa6e + t_9ead25 + t_114bb4 + t_aac42f;
+            damping[(0, 2)] = t_79fa6e + t_114bb4;
+            damping[(0, 3)] = t_9ead25 + t_aac42f;
+            damping[(1, 0)] = -(2f64 * t_cdb91a * omega * m1 * m2 / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k))
+                - 2f64 * t_cdb91a * s * m1 * m2 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                        - m1 * k - m2 * k) + t_9e8cd1 + t_12dcb6 + t_431fe3 + t_bc001c;
+            damping[(2, 0)] = t_9e8cd1 + t_431fe3;
             damping[(2, 2)] = k1;
-            damping[(3, 0)] = tmp10 + tmp12;
+            damping[(3, 0)] = t_12dcb6 + t_bc001c;
             damping[(3, 3)] = k2;
             damping
         }
@@ -530,49 +547,51 @@ mod __lagrange_station_cable_counterweight {
             let l0 = self.l0;
             let c1 = self.c1;
             let c2 = self.c2;
-            let tmp0 = 1f64 / (m1 + m2);
-            let tmp1 = omega * omega;
-            let tmp2 = s * s;
-            let tmp3 = 1f64
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k);
-            let tmp4 = 2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + tmp1 * m1 * m2 * rho1
-                + tmp1 * m1 * m2 * rho2 + tmp2 * m1 * m2 * rho1 + tmp2 * m1 * m2 * rho2
-                + m1 * k * l0 + m2 * k * l0;
-            let tmp5 = 2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let tmp6 = tmp1 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let tmp7 = tmp2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let tmp8 = -(2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2))
-                - tmp1 * m1 * m2 * rho1 * rho2 / (m1 + m2)
-                - tmp2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let inv_m1_plus_m2 = 1f64 / (m1 + m2);
+            let omega_sq = omega * omega;
+            let s_sq = s * s;
+            let t_d12389 = 1f64
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k);
+            let t_cdb91a = 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
+                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
+                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0;
+            let t_0577f2 = 2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_29b212 = omega_sq * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_1d9fc7 = s_sq * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_b00926 = -(2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2))
+                - omega_sq * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                - s_sq * m1 * m2 * rho1 * rho2 / (m1 + m2);
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
             stiffness[(0, 0)] = k - 2f64 * omega * s * m1 * m2 / (m1 + m2)
-                - tmp1 * m1 * m2 / (m1 + m2) - tmp2 * m1 * m2 / (m1 + m2);
-            stiffness[(2, 2)] = -(2f64 * tmp4 * omega * s * m1 * m2 * rho1 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k)) + tmp5
-                - tmp4 * tmp1 * m1 * m2 * rho1 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                - omega_sq * m1 * m2 / (m1 + m2) - s_sq * m1 * m2 / (m1 + m2);
+            stiffness[(2, 2)] = -(2f64 * t_cdb91a * omega * s * m1 * m2 * rho1
+                / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k)) + t_0577f2
+                - t_cdb91a * omega_sq * m1 * m2 * rho1 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k)
-                - tmp4 * tmp2 * m1 * m2 * rho1 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
-                        - m1 * k - m2 * k) + tmp6 + c1 + tmp7;
-            stiffness[(2, 3)] = tmp8;
-            stiffness[(3, 2)] = tmp8;
-            stiffness[(3, 3)] = -(2f64 * tmp4 * omega * s * m1 * m2 * rho2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2 - m1 * k
-                    - m2 * k)) + tmp5
-                - tmp4 * tmp1 * m1 * m2 * rho2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
+                - t_cdb91a * s_sq * m1 * m2 * rho1 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                        - m1 * k - m2 * k) + t_29b212 + c1 + t_1d9fc7;
+            stiffness[(2, 3)] = t_b00926;
+            stiffness[(3, 2)] = t_b00926;
+            stiffness[(3, 3)] = -(2f64 * t_cdb91a * omega * s * m1 * m2 * rho2
+                / (m1 + m2)
+                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                    - m1 * k - m2 * k)) + t_0577f2
+                - t_cdb91a * omega_sq * m1 * m2 * rho2 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k)
-                - tmp4 * tmp2 * m1 * m2 * rho2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + tmp1 * m1 * m2 + tmp2 * m1 * m2
-                        - m1 * k - m2 * k) + tmp6 + c2 + tmp7;
+                - t_cdb91a * s_sq * m1 * m2 * rho2 / (m1 + m2)
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                        - m1 * k - m2 * k) + t_29b212 + c2 + t_1d9fc7;
             stiffness
         }
         fn linear_input(
@@ -599,14 +618,14 @@ mod __lagrange_station_cable_counterweight {
             let rho2 = self.rho2;
             let k = self.k;
             let l0 = self.l0;
-            let tmp0 = omega * omega;
-            let tmp1 = s * s;
+            let omega_sq = omega * omega;
+            let s_sq = s * s;
             [
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k)),
             ]
         }
@@ -653,13 +672,13 @@ mod __lagrange_station_cable_counterweight {
                 let rho2 = self.rho2;
                 let k = self.k;
                 let l0 = self.l0;
-                let tmp0 = omega * omega;
-                let tmp1 = s * s;
+                let omega_sq = omega * omega;
+                let s_sq = s * s;
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k))
             };
             let i1_bar = {
@@ -819,13 +838,13 @@ mod __lagrange_station_cable_counterweight {
                 let rho2 = self.rho2;
                 let k = self.k;
                 let l0 = self.l0;
-                let tmp0 = omega * omega;
-                let tmp1 = s * s;
+                let omega_sq = omega * omega;
+                let s_sq = s * s;
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k))
             };
             let i1_bar = {
@@ -896,27 +915,27 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let tmp0 = i1_bar + l_bar * rho1_bar;
-            let tmp1 = i2_bar + l_bar * rho2_bar;
-            let tmp2 = gamma * gamma;
-            let tmp3 = rho1_bar * rho2_bar * tmp2;
+            let i1_bar_plus_l_bar_rho1_bar = i1_bar + l_bar * rho1_bar;
+            let i2_bar_plus_l_bar_rho2_bar = i2_bar + l_bar * rho2_bar;
+            let gamma_sq = gamma * gamma;
+            let rho1_bar_rho2_bar_gamma_sq = rho1_bar * rho2_bar * gamma_sq;
             [
                 i1_bar + i2_bar + l_bar * l_bar,
-                tmp0,
-                tmp1,
+                i1_bar_plus_l_bar_rho1_bar,
+                i2_bar_plus_l_bar_rho2_bar,
                 2f64 * l_bar * gamma,
                 k3_bar,
-                -tmp2,
+                -gamma_sq,
                 i1_bar + rho1_bar * rho1_bar,
                 k1_bar,
-                tmp3 + rho1_bar * tmp2 + c1_bar,
-                tmp0,
+                rho1_bar_rho2_bar_gamma_sq + rho1_bar * gamma_sq + c1_bar,
+                i1_bar_plus_l_bar_rho1_bar,
                 2f64 * rho1_bar * gamma,
                 rho1_bar * rho2_bar,
                 i2_bar + rho2_bar * rho2_bar,
                 k2_bar,
-                c2_bar + tmp3 + rho2_bar * tmp2,
-                tmp1,
+                c2_bar + rho1_bar_rho2_bar_gamma_sq + rho2_bar * gamma_sq,
+                i2_bar_plus_l_bar_rho2_bar,
                 2f64 * rho2_bar * gamma,
                 k_bar,
             ]
@@ -932,13 +951,13 @@ mod __lagrange_station_cable_counterweight {
                 let rho2 = self.rho2;
                 let k = self.k;
                 let l0 = self.l0;
-                let tmp0 = omega * omega;
-                let tmp1 = s * s;
+                let omega_sq = omega * omega;
+                let s_sq = s * s;
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k))
             };
             let i1_bar = {
@@ -1029,13 +1048,13 @@ mod __lagrange_station_cable_counterweight {
                 let rho2 = self.rho2;
                 let k = self.k;
                 let l0 = self.l0;
-                let tmp0 = omega * omega;
-                let tmp1 = s * s;
+                let omega_sq = omega * omega;
+                let s_sq = s * s;
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k))
             };
             let i1_bar = {
@@ -1106,12 +1125,12 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let tmp0 = i1_bar + l_bar * rho1_bar;
-            let tmp1 = i2_bar + l_bar * rho2_bar;
-            let tmp2 = rho1_bar * rho2_bar;
-            let tmp3 = gamma * gamma;
-            let tmp4 = rho1_bar * rho2_bar * tmp3;
-            let tmp5 = -rho1_bar * rho2_bar * tmp3;
+            let i1_bar_plus_l_bar_rho1_bar = i1_bar + l_bar * rho1_bar;
+            let i2_bar_plus_l_bar_rho2_bar = i2_bar + l_bar * rho2_bar;
+            let rho1_bar_rho2_bar = rho1_bar * rho2_bar;
+            let gamma_sq = gamma * gamma;
+            let rho1_bar_rho2_bar_gamma_sq = rho1_bar * rho2_bar * gamma_sq;
+            let t_f5fbe7 = -rho1_bar * rho2_bar * gamma_sq;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
@@ -1119,13 +1138,13 @@ mod __lagrange_station_cable_counterweight {
             >>::zeros();
             mass[(0, 0)] = 1f64;
             mass[(1, 1)] = i1_bar + i2_bar + l_bar * l_bar;
-            mass[(1, 2)] = tmp0;
-            mass[(1, 3)] = tmp1;
-            mass[(2, 1)] = tmp0;
+            mass[(1, 2)] = i1_bar_plus_l_bar_rho1_bar;
+            mass[(1, 3)] = i2_bar_plus_l_bar_rho2_bar;
+            mass[(2, 1)] = i1_bar_plus_l_bar_rho1_bar;
             mass[(2, 2)] = i1_bar + rho1_bar * rho1_bar;
-            mass[(2, 3)] = tmp2;
-            mass[(3, 1)] = tmp1;
-            mass[(3, 2)] = tmp2;
+            mass[(2, 3)] = rho1_bar_rho2_bar;
+            mass[(3, 1)] = i2_bar_plus_l_bar_rho2_bar;
+            mass[(3, 2)] = rho1_bar_rho2_bar;
             mass[(3, 3)] = i2_bar + rho2_bar * rho2_bar;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
@@ -1146,11 +1165,13 @@ mod __lagrange_station_cable_counterweight {
                 4,
                 4,
             >>::zeros();
-            stiffness[(0, 0)] = k_bar - tmp3;
-            stiffness[(2, 2)] = tmp4 + rho1_bar * tmp3 + c1_bar;
-            stiffness[(2, 3)] = tmp5;
-            stiffness[(3, 2)] = tmp5;
-            stiffness[(3, 3)] = c2_bar + tmp4 + rho2_bar * tmp3;
+            stiffness[(0, 0)] = k_bar - gamma_sq;
+            stiffness[(2, 2)] = rho1_bar_rho2_bar_gamma_sq + rho1_bar * gamma_sq
+                + c1_bar;
+            stiffness[(2, 3)] = t_f5fbe7;
+            stiffness[(3, 2)] = t_f5fbe7;
+            stiffness[(3, 3)] = c2_bar + rho1_bar_rho2_bar_gamma_sq
+                + rho2_bar * gamma_sq;
             (mass, damping, stiffness)
         }
         /// `(M, C, K)` of the nondimensional linear equations with the cyclic coordinates eliminated (their first integrals held at zero).
@@ -1170,13 +1191,13 @@ mod __lagrange_station_cable_counterweight {
                 let rho2 = self.rho2;
                 let k = self.k;
                 let l0 = self.l0;
-                let tmp0 = omega * omega;
-                let tmp1 = s * s;
+                let omega_sq = omega * omega;
+                let s_sq = s * s;
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k))
             };
             let i1_bar = {
@@ -1247,57 +1268,61 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let tmp0 = l_bar * l_bar;
-            let tmp1 = 1f64 / (i1_bar + i2_bar + tmp0);
-            let tmp2 = i1_bar * i2_bar;
-            let tmp3 = rho1_bar * rho1_bar;
-            let tmp4 = (i1_bar * rho1_bar * rho2_bar + i2_bar * rho1_bar * rho2_bar
+            let l_bar_sq = l_bar * l_bar;
+            let t_ab3db4 = 1f64 / (i1_bar + i2_bar + l_bar_sq);
+            let i1_bar_i2_bar = i1_bar * i2_bar;
+            let rho1_bar_sq = rho1_bar * rho1_bar;
+            let t_ce990c = (i1_bar * rho1_bar * rho2_bar + i2_bar * rho1_bar * rho2_bar
                 - i1_bar * i2_bar - i1_bar * l_bar * rho2_bar
-                - i2_bar * l_bar * rho1_bar) / (i1_bar + i2_bar + tmp0);
-            let tmp5 = rho2_bar * rho2_bar;
-            let tmp6 = i1_bar * rho1_bar * gamma + i2_bar * rho1_bar * gamma
+                - i2_bar * l_bar * rho1_bar) / (i1_bar + i2_bar + l_bar_sq);
+            let rho2_bar_sq = rho2_bar * rho2_bar;
+            let t_84fb7d = i1_bar * rho1_bar * gamma + i2_bar * rho1_bar * gamma
                 - i1_bar * l_bar * gamma;
-            let tmp7 = i1_bar * rho2_bar * gamma + i2_bar * rho2_bar * gamma
+            let t_e9d43a = i1_bar * rho2_bar * gamma + i2_bar * rho2_bar * gamma
                 - i2_bar * l_bar * gamma;
-            let tmp8 = gamma * gamma;
-            let tmp9 = rho1_bar * rho2_bar * tmp8;
-            let tmp10 = -rho1_bar * rho2_bar * tmp8;
+            let gamma_sq = gamma * gamma;
+            let rho1_bar_rho2_bar_gamma_sq = rho1_bar * rho2_bar * gamma_sq;
+            let t_f5fbe7 = -rho1_bar * rho2_bar * gamma_sq;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
             mass[(0, 0)] = 1f64;
-            mass[(1, 1)] = (tmp2 + i1_bar * tmp0 + i1_bar * tmp3 + i2_bar * tmp3
-                - 2f64 * i1_bar * l_bar * rho1_bar) / (i1_bar + i2_bar + tmp0);
-            mass[(1, 2)] = tmp4;
-            mass[(2, 1)] = tmp4;
-            mass[(2, 2)] = (tmp2 + i1_bar * tmp5 + i2_bar * tmp0 + i2_bar * tmp5
-                - 2f64 * i2_bar * l_bar * rho2_bar) / (i1_bar + i2_bar + tmp0);
+            mass[(1, 1)] = (i1_bar_i2_bar + i1_bar * l_bar_sq + i1_bar * rho1_bar_sq
+                + i2_bar * rho1_bar_sq - 2f64 * i1_bar * l_bar * rho1_bar)
+                / (i1_bar + i2_bar + l_bar_sq);
+            mass[(1, 2)] = t_ce990c;
+            mass[(2, 1)] = t_ce990c;
+            mass[(2, 2)] = (i1_bar_i2_bar + i1_bar * rho2_bar_sq + i2_bar * l_bar_sq
+                + i2_bar * rho2_bar_sq - 2f64 * i2_bar * l_bar * rho2_bar)
+                / (i1_bar + i2_bar + l_bar_sq);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
             damping[(0, 0)] = k3_bar;
-            damping[(0, 1)] = -(2f64 * tmp6 / (i1_bar + i2_bar + tmp0));
-            damping[(0, 2)] = -(2f64 * tmp7 / (i1_bar + i2_bar + tmp0));
-            damping[(1, 0)] = 2f64 * tmp6 / (i1_bar + i2_bar + tmp0);
+            damping[(0, 1)] = -(2f64 * t_84fb7d / (i1_bar + i2_bar + l_bar_sq));
+            damping[(0, 2)] = -(2f64 * t_e9d43a / (i1_bar + i2_bar + l_bar_sq));
+            damping[(1, 0)] = 2f64 * t_84fb7d / (i1_bar + i2_bar + l_bar_sq);
             damping[(1, 1)] = k1_bar;
-            damping[(2, 0)] = 2f64 * tmp7 / (i1_bar + i2_bar + tmp0);
+            damping[(2, 0)] = 2f64 * t_e9d43a / (i1_bar + i2_bar + l_bar_sq);
             damping[(2, 2)] = k2_bar;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = (3f64 * tmp0 * tmp8 + i1_bar * k_bar + i2_bar * k_bar
-                + tmp0 * k_bar - i1_bar * tmp8 - i2_bar * tmp8)
-                / (i1_bar + i2_bar + tmp0);
-            stiffness[(1, 1)] = tmp9 + rho1_bar * tmp8 + c1_bar;
-            stiffness[(1, 2)] = tmp10;
-            stiffness[(2, 1)] = tmp10;
-            stiffness[(2, 2)] = c2_bar + tmp9 + rho2_bar * tmp8;
+            stiffness[(0, 0)] = (3f64 * l_bar_sq * gamma_sq + i1_bar * k_bar
+                + i2_bar * k_bar + l_bar_sq * k_bar - i1_bar * gamma_sq
+                - i2_bar * gamma_sq) / (i1_bar + i2_bar + l_bar_sq);
+            stiffness[(1, 1)] = rho1_bar_rho2_bar_gamma_sq + rho1_bar * gamma_sq
+                + c1_bar;
+            stiffness[(1, 2)] = t_f5fbe7;
+            stiffness[(2, 1)] = t_f5fbe7;
+            stiffness[(2, 2)] = c2_bar + rho1_bar_rho2_bar_gamma_sq
+                + rho2_bar * gamma_sq;
             (mass, damping, stiffness)
         }
         /// The coordinates of [`Self::reduced_linear`].
@@ -1327,13 +1352,13 @@ mod __lagrange_station_cable_counterweight {
                 let rho2 = self.rho2;
                 let k = self.k;
                 let l0 = self.l0;
-                let tmp0 = omega * omega;
-                let tmp1 = s * s;
+                let omega_sq = omega * omega;
+                let s_sq = s * s;
                 -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + tmp0 * m1 * m2 * rho1 + tmp0 * m1 * m2 * rho2
-                    + tmp1 * m1 * m2 * rho1 + tmp1 * m1 * m2 * rho2 + m1 * k * l0
+                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                    + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
                     + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + tmp0 * m1 * m2 + tmp1 * m1 * m2
+                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
                         - m1 * k - m2 * k))
             };
             let i1_bar = {
@@ -1404,285 +1429,322 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let tmp0 = l_bar * l_bar;
-            let tmp1 = gamma.powi(4);
-            let tmp2 = gamma * gamma;
-            let tmp3 = gamma.powi(6);
-            let tmp4 = rho2_bar * rho2_bar;
-            let tmp5 = rho1_bar * rho1_bar;
-            let tmp6 = l_bar.powi(3);
-            let tmp7 = rho2_bar.powi(3);
-            let tmp8 = rho1_bar.powi(3);
+            let l_bar_sq = l_bar * l_bar;
+            let gamma_pow4 = gamma.powi(4);
+            let gamma_sq = gamma * gamma;
+            let gamma_pow6 = gamma.powi(6);
+            let rho2_bar_sq = rho2_bar * rho2_bar;
+            let rho1_bar_sq = rho1_bar * rho1_bar;
+            let l_bar_pow3 = l_bar.powi(3);
+            let rho2_bar_pow3 = rho2_bar.powi(3);
+            let rho1_bar_pow3 = rho1_bar.powi(3);
             [
-                3f64 * c2_bar * tmp0 * rho1_bar * rho2_bar * tmp1
-                    + 3f64 * c2_bar * tmp0 * rho1_bar * tmp1
-                    + 3f64 * c2_bar * tmp0 * tmp2 * c1_bar
-                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp1 * c1_bar
-                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp3
-                    + 3f64 * tmp0 * rho1_bar * tmp4 * tmp3
-                    + 3f64 * tmp0 * tmp5 * rho2_bar * tmp3
-                    + 3f64 * tmp0 * rho2_bar * tmp1 * c1_bar
-                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k_bar
-                    + i1_bar * c2_bar * rho1_bar * tmp2 * k_bar
+                3f64 * c2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4
+                    + 3f64 * c2_bar * l_bar_sq * rho1_bar * gamma_pow4
+                    + 3f64 * c2_bar * l_bar_sq * gamma_sq * c1_bar
+                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * c1_bar
+                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow6
+                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar_sq * gamma_pow6
+                    + 3f64 * l_bar_sq * rho1_bar_sq * rho2_bar * gamma_pow6
+                    + 3f64 * l_bar_sq * rho2_bar * gamma_pow4 * c1_bar
+                    + i1_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar
+                    + i1_bar * c2_bar * rho1_bar * gamma_sq * k_bar
                     + i1_bar * c2_bar * k_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k_bar
-                    + i1_bar * rho1_bar * tmp4 * tmp1 * k_bar
-                    + i1_bar * tmp5 * rho2_bar * tmp1 * k_bar
-                    + i1_bar * rho2_bar * tmp2 * k_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k_bar
-                    + i2_bar * c2_bar * rho1_bar * tmp2 * k_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k_bar
+                    + i1_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar
+                    + i1_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar
+                    + i1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + i2_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar
+                    + i2_bar * c2_bar * rho1_bar * gamma_sq * k_bar
                     + i2_bar * c2_bar * k_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k_bar
-                    + i2_bar * rho1_bar * tmp4 * tmp1 * k_bar
-                    + i2_bar * tmp5 * rho2_bar * tmp1 * k_bar
-                    + i2_bar * rho2_bar * tmp2 * k_bar * c1_bar
-                    + c2_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar
-                    + c2_bar * tmp0 * rho1_bar * tmp2 * k_bar
-                    + c2_bar * tmp0 * k_bar * c1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar * c1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp1 * k_bar
-                    + tmp0 * rho1_bar * tmp4 * tmp1 * k_bar
-                    + tmp0 * tmp5 * rho2_bar * tmp1 * k_bar
-                    + tmp0 * rho2_bar * tmp2 * k_bar * c1_bar
-                    - i1_bar * c2_bar * rho1_bar * rho2_bar * tmp1
-                    - i1_bar * c2_bar * rho1_bar * tmp1 - i1_bar * c2_bar * tmp2 * c1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp1 * c1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp3
-                    - i1_bar * rho1_bar * tmp4 * tmp3 - i1_bar * tmp5 * rho2_bar * tmp3
-                    - i1_bar * rho2_bar * tmp1 * c1_bar
-                    - i2_bar * c2_bar * rho1_bar * rho2_bar * tmp1
-                    - i2_bar * c2_bar * rho1_bar * tmp1 - i2_bar * c2_bar * tmp2 * c1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp1 * c1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp3
-                    - i2_bar * rho1_bar * tmp4 * tmp3 - i2_bar * tmp5 * rho2_bar * tmp3
-                    - i2_bar * rho2_bar * tmp1 * c1_bar,
-                3f64 * c2_bar * tmp0 * tmp2 * k1_bar
-                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp1 * k1_bar
-                    + 3f64 * tmp0 * rho1_bar * rho2_bar * tmp1 * k2_bar
-                    + 3f64 * tmp0 * rho1_bar * tmp1 * k2_bar
-                    + 3f64 * tmp0 * rho2_bar * tmp1 * k1_bar
-                    + 3f64 * tmp0 * tmp2 * k2_bar * c1_bar
-                    + i1_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    + i1_bar * c2_bar * rho1_bar * tmp2 * k3_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k_bar
+                    + i2_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar
+                    + i2_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar
+                    + i2_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + c2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar
+                    + c2_bar * l_bar_sq * rho1_bar * gamma_sq * k_bar
+                    + c2_bar * l_bar_sq * k_bar * c1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k_bar
+                    + l_bar_sq * rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar
+                    + l_bar_sq * rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar
+                    + l_bar_sq * rho2_bar * gamma_sq * k_bar * c1_bar
+                    - i1_bar * c2_bar * rho1_bar * rho2_bar * gamma_pow4
+                    - i1_bar * c2_bar * rho1_bar * gamma_pow4
+                    - i1_bar * c2_bar * gamma_sq * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * gamma_pow6
+                    - i1_bar * rho1_bar * rho2_bar_sq * gamma_pow6
+                    - i1_bar * rho1_bar_sq * rho2_bar * gamma_pow6
+                    - i1_bar * rho2_bar * gamma_pow4 * c1_bar
+                    - i2_bar * c2_bar * rho1_bar * rho2_bar * gamma_pow4
+                    - i2_bar * c2_bar * rho1_bar * gamma_pow4
+                    - i2_bar * c2_bar * gamma_sq * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * gamma_pow6
+                    - i2_bar * rho1_bar * rho2_bar_sq * gamma_pow6
+                    - i2_bar * rho1_bar_sq * rho2_bar * gamma_pow6
+                    - i2_bar * rho2_bar * gamma_pow4 * c1_bar,
+                3f64 * c2_bar * l_bar_sq * gamma_sq * k1_bar
+                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k1_bar
+                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k2_bar
+                    + 3f64 * l_bar_sq * rho1_bar * gamma_pow4 * k2_bar
+                    + 3f64 * l_bar_sq * rho2_bar * gamma_pow4 * k1_bar
+                    + 3f64 * l_bar_sq * gamma_sq * k2_bar * c1_bar
+                    + i1_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    + i1_bar * c2_bar * rho1_bar * gamma_sq * k3_bar
                     + i1_bar * c2_bar * k_bar * k1_bar
                     + i1_bar * c2_bar * k3_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k2_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * rho1_bar * tmp4 * tmp1 * k3_bar
-                    + i1_bar * rho1_bar * tmp2 * k_bar * k2_bar
-                    + i1_bar * tmp5 * rho2_bar * tmp1 * k3_bar
-                    + i1_bar * rho2_bar * tmp2 * k_bar * k1_bar
-                    + i1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k3_bar
+                    + i1_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar
+                    + i1_bar * rho1_bar * gamma_sq * k_bar * k2_bar
+                    + i1_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar
+                    + i1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
+                    + i1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
                     + i1_bar * k_bar * k2_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    + i2_bar * c2_bar * rho1_bar * tmp2 * k3_bar
+                    + i2_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    + i2_bar * c2_bar * rho1_bar * gamma_sq * k3_bar
                     + i2_bar * c2_bar * k_bar * k1_bar
                     + i2_bar * c2_bar * k3_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k_bar * k2_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + i2_bar * rho1_bar * tmp4 * tmp1 * k3_bar
-                    + i2_bar * rho1_bar * tmp2 * k_bar * k2_bar
-                    + i2_bar * tmp5 * rho2_bar * tmp1 * k3_bar
-                    + i2_bar * rho2_bar * tmp2 * k_bar * k1_bar
-                    + i2_bar * rho2_bar * tmp2 * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k3_bar
+                    + i2_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar
+                    + i2_bar * rho1_bar * gamma_sq * k_bar * k2_bar
+                    + i2_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar
+                    + i2_bar * rho2_bar * gamma_sq * k_bar * k1_bar
+                    + i2_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
                     + i2_bar * k_bar * k2_bar * c1_bar
-                    + c2_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    + c2_bar * tmp0 * rho1_bar * tmp2 * k3_bar
-                    + c2_bar * tmp0 * k_bar * k1_bar + c2_bar * tmp0 * k3_bar * c1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar * k1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k_bar * k2_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar * c1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp1 * k3_bar
-                    + tmp0 * rho1_bar * tmp4 * tmp1 * k3_bar
-                    + tmp0 * rho1_bar * tmp2 * k_bar * k2_bar
-                    + tmp0 * tmp5 * rho2_bar * tmp1 * k3_bar
-                    + tmp0 * rho2_bar * tmp2 * k_bar * k1_bar
-                    + tmp0 * rho2_bar * tmp2 * k3_bar * c1_bar
-                    + tmp0 * k_bar * k2_bar * c1_bar - i1_bar * c2_bar * tmp2 * k1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
-                    - i1_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
-                    - i1_bar * rho1_bar * tmp1 * k2_bar
-                    - i1_bar * rho2_bar * tmp1 * k1_bar - i1_bar * tmp2 * k2_bar * c1_bar
-                    - i2_bar * c2_bar * tmp2 * k1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp1 * k1_bar
-                    - i2_bar * rho1_bar * rho2_bar * tmp1 * k2_bar
-                    - i2_bar * rho1_bar * tmp1 * k2_bar
-                    - i2_bar * rho2_bar * tmp1 * k1_bar
-                    - i2_bar * tmp2 * k2_bar * c1_bar,
+                    + c2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    + c2_bar * l_bar_sq * rho1_bar * gamma_sq * k3_bar
+                    + c2_bar * l_bar_sq * k_bar * k1_bar
+                    + c2_bar * l_bar_sq * k3_bar * c1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k3_bar
+                    + l_bar_sq * rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar
+                    + l_bar_sq * rho1_bar * gamma_sq * k_bar * k2_bar
+                    + l_bar_sq * rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar
+                    + l_bar_sq * rho2_bar * gamma_sq * k_bar * k1_bar
+                    + l_bar_sq * rho2_bar * gamma_sq * k3_bar * c1_bar
+                    + l_bar_sq * k_bar * k2_bar * c1_bar
+                    - i1_bar * c2_bar * gamma_sq * k1_bar
+                    - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k1_bar
+                    - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k2_bar
+                    - i1_bar * rho1_bar * gamma_pow4 * k2_bar
+                    - i1_bar * rho2_bar * gamma_pow4 * k1_bar
+                    - i1_bar * gamma_sq * k2_bar * c1_bar
+                    - i2_bar * c2_bar * gamma_sq * k1_bar
+                    - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k1_bar
+                    - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k2_bar
+                    - i2_bar * rho1_bar * gamma_pow4 * k2_bar
+                    - i2_bar * rho2_bar * gamma_pow4 * k1_bar
+                    - i2_bar * gamma_sq * k2_bar * c1_bar,
                 2f64 * i1_bar * c2_bar * rho2_bar * k_bar
-                    + 2f64 * i1_bar * c2_bar * tmp4 * tmp2
-                    + 2f64 * i1_bar * c2_bar * tmp2
-                    + 2f64 * i1_bar * l_bar * rho2_bar * tmp1
-                    + 2f64 * i1_bar * l_bar * tmp4 * tmp1
-                    + 2f64 * i1_bar * tmp4 * tmp2 * c1_bar
+                    + 2f64 * i1_bar * c2_bar * rho2_bar_sq * gamma_sq
+                    + 2f64 * i1_bar * c2_bar * gamma_sq
+                    + 2f64 * i1_bar * l_bar * rho2_bar * gamma_pow4
+                    + 2f64 * i1_bar * l_bar * rho2_bar_sq * gamma_pow4
+                    + 2f64 * i1_bar * rho2_bar_sq * gamma_sq * c1_bar
                     + 2f64 * i2_bar * c2_bar * rho2_bar * k_bar
-                    + 2f64 * i2_bar * c2_bar * tmp4 * tmp2
-                    + 2f64 * i2_bar * c2_bar * tmp2
-                    + 2f64 * i2_bar * l_bar * rho2_bar * tmp1
-                    + 2f64 * i2_bar * l_bar * tmp4 * tmp1
-                    + 2f64 * i2_bar * tmp4 * tmp2 * c1_bar
-                    + 3f64 * i2_bar * c2_bar * tmp0 * tmp2
-                    + 3f64 * i2_bar * tmp0 * tmp2 * c1_bar + 3f64 * i2_bar * tmp6 * tmp1
-                    + 3f64 * tmp0 * tmp2 * k1_bar * k2_bar
-                    + 4f64 * i1_bar * c2_bar * rho2_bar * tmp2
-                    + 4f64 * i2_bar * c2_bar * rho2_bar * tmp2
+                    + 2f64 * i2_bar * c2_bar * rho2_bar_sq * gamma_sq
+                    + 2f64 * i2_bar * c2_bar * gamma_sq
+                    + 2f64 * i2_bar * l_bar * rho2_bar * gamma_pow4
+                    + 2f64 * i2_bar * l_bar * rho2_bar_sq * gamma_pow4
+                    + 2f64 * i2_bar * rho2_bar_sq * gamma_sq * c1_bar
+                    + 3f64 * i2_bar * c2_bar * l_bar_sq * gamma_sq
+                    + 3f64 * i2_bar * l_bar_sq * gamma_sq * c1_bar
+                    + 3f64 * i2_bar * l_bar_pow3 * gamma_pow4
+                    + 3f64 * l_bar_sq * gamma_sq * k1_bar * k2_bar
+                    + 4f64 * i1_bar * c2_bar * rho2_bar * gamma_sq
+                    + 4f64 * i2_bar * c2_bar * rho2_bar * gamma_sq
                     + i1_bar * i2_bar * c2_bar * k_bar
-                    + i1_bar * i2_bar * l_bar * tmp2 * k_bar + i1_bar * i2_bar * tmp1
-                    + i1_bar * i2_bar * k_bar * c1_bar
-                    + i1_bar * c2_bar * l_bar * rho2_bar * tmp2
-                    + i1_bar * c2_bar * l_bar * tmp2 + i1_bar * c2_bar * tmp4 * k_bar
-                    + i1_bar * c2_bar * k_bar + i1_bar * c2_bar * k3_bar * k1_bar
-                    + i1_bar * c2_bar * c1_bar + i1_bar * l_bar * rho2_bar * tmp2 * k_bar
-                    + i1_bar * l_bar * rho2_bar * tmp2 * k3_bar * k1_bar
-                    + i1_bar * l_bar * rho2_bar * tmp2 * k3_bar * k2_bar
-                    + i1_bar * l_bar * rho2_bar * tmp2 * c1_bar
-                    + i1_bar * l_bar * tmp4 * tmp2 * k_bar
-                    + i1_bar * l_bar * tmp2 * k3_bar * k2_bar
-                    + i1_bar * tmp0 * rho2_bar * tmp1 + i1_bar * tmp4 * k_bar * c1_bar
+                    + i1_bar * i2_bar * l_bar * gamma_sq * k_bar
+                    + i1_bar * i2_bar * gamma_pow4 + i1_bar * i2_bar * k_bar * c1_bar
+                    + i1_bar * c2_bar * l_bar * rho2_bar * gamma_sq
+                    + i1_bar * c2_bar * l_bar * gamma_sq
+                    + i1_bar * c2_bar * rho2_bar_sq * k_bar + i1_bar * c2_bar * k_bar
+                    + i1_bar * c2_bar * k3_bar * k1_bar + i1_bar * c2_bar * c1_bar
+                    + i1_bar * l_bar * rho2_bar * gamma_sq * k_bar
+                    + i1_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k1_bar
+                    + i1_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
+                    + i1_bar * l_bar * rho2_bar * gamma_sq * c1_bar
+                    + i1_bar * l_bar * rho2_bar_sq * gamma_sq * k_bar
+                    + i1_bar * l_bar * gamma_sq * k3_bar * k2_bar
+                    + i1_bar * l_bar_sq * rho2_bar * gamma_pow4
+                    + i1_bar * rho2_bar_sq * k_bar * c1_bar
                     + i1_bar * k_bar * k1_bar * k2_bar
-                    + i1_bar * k3_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp0 * k_bar
-                    + i2_bar * c2_bar * tmp4 * k_bar + i2_bar * c2_bar * k_bar
+                    + i1_bar * k3_bar * k2_bar * c1_bar
+                    + i2_bar * c2_bar * l_bar_sq * k_bar
+                    + i2_bar * c2_bar * rho2_bar_sq * k_bar + i2_bar * c2_bar * k_bar
                     + i2_bar * c2_bar * k3_bar * k1_bar + i2_bar * c2_bar * c1_bar
-                    + i2_bar * l_bar * rho2_bar * tmp2 * k_bar
-                    + i2_bar * l_bar * rho2_bar * tmp2 * k3_bar * k1_bar
-                    + i2_bar * l_bar * rho2_bar * tmp2 * k3_bar * k2_bar
-                    + i2_bar * l_bar * tmp4 * tmp2 * k_bar
-                    + i2_bar * l_bar * tmp2 * k3_bar * k2_bar
-                    + i2_bar * tmp0 * k_bar * c1_bar + i2_bar * tmp6 * tmp2 * k_bar
-                    + i2_bar * tmp4 * k_bar * c1_bar + i2_bar * k_bar * k1_bar * k2_bar
-                    + i2_bar * k3_bar * k2_bar * c1_bar + c2_bar * tmp0 * k3_bar * k1_bar
-                    + c2_bar * tmp0 * c1_bar + c2_bar * tmp6 * rho2_bar * tmp2
-                    + c2_bar * tmp6 * tmp2 + tmp0 * k_bar * k1_bar * k2_bar
-                    + tmp0 * k3_bar * k2_bar * c1_bar
-                    + tmp6 * rho2_bar * tmp2 * k3_bar * k1_bar
-                    + tmp6 * rho2_bar * tmp2 * k3_bar * k2_bar
-                    + tmp6 * rho2_bar * tmp2 * c1_bar + tmp6 * tmp2 * k3_bar * k2_bar
-                    + l_bar.powi(4) * rho2_bar * tmp1
-                    - 2f64 * i1_bar * rho2_bar * tmp2 * k3_bar * k2_bar
+                    + i2_bar * l_bar * rho2_bar * gamma_sq * k_bar
+                    + i2_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k1_bar
+                    + i2_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
+                    + i2_bar * l_bar * rho2_bar_sq * gamma_sq * k_bar
+                    + i2_bar * l_bar * gamma_sq * k3_bar * k2_bar
+                    + i2_bar * l_bar_sq * k_bar * c1_bar
+                    + i2_bar * l_bar_pow3 * gamma_sq * k_bar
+                    + i2_bar * rho2_bar_sq * k_bar * c1_bar
+                    + i2_bar * k_bar * k1_bar * k2_bar
+                    + i2_bar * k3_bar * k2_bar * c1_bar
+                    + c2_bar * l_bar_sq * k3_bar * k1_bar + c2_bar * l_bar_sq * c1_bar
+                    + c2_bar * l_bar_pow3 * rho2_bar * gamma_sq
+                    + c2_bar * l_bar_pow3 * gamma_sq + l_bar_sq * k_bar * k1_bar * k2_bar
+                    + l_bar_sq * k3_bar * k2_bar * c1_bar
+                    + l_bar_pow3 * rho2_bar * gamma_sq * k3_bar * k1_bar
+                    + l_bar_pow3 * rho2_bar * gamma_sq * k3_bar * k2_bar
+                    + l_bar_pow3 * rho2_bar * gamma_sq * c1_bar
+                    + l_bar_pow3 * gamma_sq * k3_bar * k2_bar
+                    + l_bar.powi(4) * rho2_bar * gamma_pow4
+                    - 2f64 * i1_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
                     - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar * k_bar
                     - 2f64 * i2_bar * c2_bar * l_bar * k_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * c1_bar
-                    - 2f64 * i2_bar * tmp0 * rho2_bar * tmp2 * k_bar
-                    - 2f64 * i2_bar * rho2_bar * tmp2 * k3_bar * k2_bar
-                    - 2f64 * c2_bar * tmp0 * rho2_bar * tmp2
-                    - 2f64 * tmp0 * rho2_bar * tmp2 * k3_bar * k2_bar
-                    - 3f64 * i2_bar * tmp0 * tmp1
-                    - 5f64 * i2_bar * c2_bar * l_bar * rho2_bar * tmp2
-                    - 5f64 * i2_bar * c2_bar * l_bar * tmp2
-                    - 5f64 * i2_bar * l_bar * rho2_bar * tmp2 * c1_bar
-                    - 5f64 * i2_bar * tmp0 * rho2_bar * tmp1
-                    - i1_bar * i2_bar * c2_bar * tmp2 - i1_bar * i2_bar * l_bar * tmp1
-                    - i1_bar * i2_bar * tmp2 * k_bar - i1_bar * i2_bar * tmp2 * c1_bar
-                    - i1_bar * tmp4 * tmp2 * k3_bar * k1_bar
-                    - i1_bar * tmp4 * tmp2 * k3_bar * k2_bar
-                    - i1_bar * tmp2 * k3_bar * k2_bar - i1_bar * tmp2 * k1_bar * k2_bar
-                    - i2_bar * tmp0 * tmp2 * k_bar
-                    - i2_bar * tmp4 * tmp2 * k3_bar * k1_bar
-                    - i2_bar * tmp4 * tmp2 * k3_bar * k2_bar
-                    - i2_bar * tmp2 * k3_bar * k2_bar - i2_bar * tmp2 * k1_bar * k2_bar
-                    - c2_bar * tmp0 * tmp4 * tmp2 - c2_bar * tmp0 * tmp2
-                    - tmp0 * tmp4 * tmp2 * k3_bar * k1_bar
-                    - tmp0 * tmp4 * tmp2 * k3_bar * k2_bar - tmp0 * tmp4 * tmp2 * c1_bar
-                    - tmp0 * tmp2 * k3_bar * k2_bar - tmp6 * rho2_bar * tmp1
-                    - tmp6 * tmp4 * tmp1,
-                2f64 * i1_bar * tmp5 * tmp4 * tmp2 * k3_bar
-                    + 2f64 * i2_bar * tmp5 * tmp4 * tmp2 * k3_bar
-                    + 3f64 * i1_bar * tmp0 * tmp2 * k2_bar
-                    + 3f64 * i1_bar * tmp5 * tmp2 * k2_bar
-                    + 3f64 * i1_bar * tmp4 * tmp2 * k1_bar
-                    + 3f64 * i2_bar * tmp0 * tmp2 * k1_bar
-                    + 3f64 * i2_bar * tmp5 * tmp2 * k2_bar
-                    + 3f64 * i2_bar * tmp4 * tmp2 * k1_bar
+                    - 2f64 * i2_bar * l_bar_sq * rho2_bar * gamma_sq * k_bar
+                    - 2f64 * i2_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
+                    - 2f64 * c2_bar * l_bar_sq * rho2_bar * gamma_sq
+                    - 2f64 * l_bar_sq * rho2_bar * gamma_sq * k3_bar * k2_bar
+                    - 3f64 * i2_bar * l_bar_sq * gamma_pow4
+                    - 5f64 * i2_bar * c2_bar * l_bar * rho2_bar * gamma_sq
+                    - 5f64 * i2_bar * c2_bar * l_bar * gamma_sq
+                    - 5f64 * i2_bar * l_bar * rho2_bar * gamma_sq * c1_bar
+                    - 5f64 * i2_bar * l_bar_sq * rho2_bar * gamma_pow4
+                    - i1_bar * i2_bar * c2_bar * gamma_sq
+                    - i1_bar * i2_bar * l_bar * gamma_pow4
+                    - i1_bar * i2_bar * gamma_sq * k_bar
+                    - i1_bar * i2_bar * gamma_sq * c1_bar
+                    - i1_bar * rho2_bar_sq * gamma_sq * k3_bar * k1_bar
+                    - i1_bar * rho2_bar_sq * gamma_sq * k3_bar * k2_bar
+                    - i1_bar * gamma_sq * k3_bar * k2_bar
+                    - i1_bar * gamma_sq * k1_bar * k2_bar
+                    - i2_bar * l_bar_sq * gamma_sq * k_bar
+                    - i2_bar * rho2_bar_sq * gamma_sq * k3_bar * k1_bar
+                    - i2_bar * rho2_bar_sq * gamma_sq * k3_bar * k2_bar
+                    - i2_bar * gamma_sq * k3_bar * k2_bar
+                    - i2_bar * gamma_sq * k1_bar * k2_bar
+                    - c2_bar * l_bar_sq * rho2_bar_sq * gamma_sq
+                    - c2_bar * l_bar_sq * gamma_sq
+                    - l_bar_sq * rho2_bar_sq * gamma_sq * k3_bar * k1_bar
+                    - l_bar_sq * rho2_bar_sq * gamma_sq * k3_bar * k2_bar
+                    - l_bar_sq * rho2_bar_sq * gamma_sq * c1_bar
+                    - l_bar_sq * gamma_sq * k3_bar * k2_bar
+                    - l_bar_pow3 * rho2_bar * gamma_pow4
+                    - l_bar_pow3 * rho2_bar_sq * gamma_pow4,
+                2f64 * i1_bar * rho1_bar_sq * rho2_bar_sq * gamma_sq * k3_bar
+                    + 2f64 * i2_bar * rho1_bar_sq * rho2_bar_sq * gamma_sq * k3_bar
+                    + 3f64 * i1_bar * l_bar_sq * gamma_sq * k2_bar
+                    + 3f64 * i1_bar * rho1_bar_sq * gamma_sq * k2_bar
+                    + 3f64 * i1_bar * rho2_bar_sq * gamma_sq * k1_bar
+                    + 3f64 * i2_bar * l_bar_sq * gamma_sq * k1_bar
+                    + 3f64 * i2_bar * rho1_bar_sq * gamma_sq * k2_bar
+                    + 3f64 * i2_bar * rho2_bar_sq * gamma_sq * k1_bar
                     + i1_bar * i2_bar * c2_bar * k3_bar
-                    + i1_bar * i2_bar * rho1_bar * tmp2 * k3_bar
-                    + i1_bar * i2_bar * rho2_bar * tmp2 * k3_bar
+                    + i1_bar * i2_bar * rho1_bar * gamma_sq * k3_bar
+                    + i1_bar * i2_bar * rho2_bar * gamma_sq * k3_bar
                     + i1_bar * i2_bar * k_bar * k1_bar + i1_bar * i2_bar * k_bar * k2_bar
-                    + i1_bar * i2_bar * k3_bar * c1_bar + i1_bar * c2_bar * tmp0 * k3_bar
-                    + i1_bar * c2_bar * tmp5 * k3_bar + i1_bar * c2_bar * k1_bar
-                    + i1_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    + i1_bar * tmp0 * rho2_bar * tmp2 * k3_bar
-                    + i1_bar * tmp0 * k_bar * k2_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k1_bar
-                    + i1_bar * rho1_bar * rho2_bar * tmp2 * k2_bar
-                    + i1_bar * rho1_bar * tmp4 * tmp2 * k3_bar
-                    + i1_bar * rho1_bar * tmp7 * tmp2 * k3_bar
-                    + i1_bar * rho1_bar * tmp2 * k2_bar
-                    + i1_bar * tmp5 * rho2_bar * tmp2 * k3_bar
-                    + i1_bar * tmp5 * k_bar * k2_bar
-                    + i1_bar * tmp8 * rho2_bar * tmp2 * k3_bar
-                    + i1_bar * rho2_bar * tmp2 * k1_bar + i1_bar * tmp4 * k_bar * k1_bar
-                    + i1_bar * tmp4 * k3_bar * c1_bar + i1_bar * k3_bar * k1_bar * k2_bar
-                    + i1_bar * k2_bar * c1_bar + i2_bar * c2_bar * tmp5 * k3_bar
-                    + i2_bar * c2_bar * k1_bar
-                    + i2_bar * tmp0 * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    + i2_bar * tmp0 * rho1_bar * tmp2 * k3_bar
-                    + i2_bar * tmp0 * k_bar * k1_bar + i2_bar * tmp0 * k3_bar * c1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k1_bar
-                    + i2_bar * rho1_bar * rho2_bar * tmp2 * k2_bar
-                    + i2_bar * rho1_bar * tmp4 * tmp2 * k3_bar
-                    + i2_bar * rho1_bar * tmp7 * tmp2 * k3_bar
-                    + i2_bar * rho1_bar * tmp2 * k2_bar
-                    + i2_bar * tmp5 * rho2_bar * tmp2 * k3_bar
-                    + i2_bar * tmp5 * k_bar * k2_bar
-                    + i2_bar * tmp8 * rho2_bar * tmp2 * k3_bar
-                    + i2_bar * rho2_bar * tmp2 * k1_bar + i2_bar * tmp4 * k_bar * k1_bar
-                    + i2_bar * tmp4 * k3_bar * c1_bar + i2_bar * k3_bar * k1_bar * k2_bar
-                    + i2_bar * k2_bar * c1_bar + c2_bar * tmp0 * k1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k1_bar
-                    + tmp0 * rho1_bar * rho2_bar * tmp2 * k2_bar
-                    + tmp0 * rho1_bar * tmp2 * k2_bar + tmp0 * rho2_bar * tmp2 * k1_bar
-                    + tmp0 * k3_bar * k1_bar * k2_bar + tmp0 * k2_bar * c1_bar
+                    + i1_bar * i2_bar * k3_bar * c1_bar
+                    + i1_bar * c2_bar * l_bar_sq * k3_bar
+                    + i1_bar * c2_bar * rho1_bar_sq * k3_bar + i1_bar * c2_bar * k1_bar
+                    + i1_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    + i1_bar * l_bar_sq * rho2_bar * gamma_sq * k3_bar
+                    + i1_bar * l_bar_sq * k_bar * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k2_bar
+                    + i1_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
+                    + i1_bar * rho1_bar * rho2_bar_pow3 * gamma_sq * k3_bar
+                    + i1_bar * rho1_bar * gamma_sq * k2_bar
+                    + i1_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
+                    + i1_bar * rho1_bar_sq * k_bar * k2_bar
+                    + i1_bar * rho1_bar_pow3 * rho2_bar * gamma_sq * k3_bar
+                    + i1_bar * rho2_bar * gamma_sq * k1_bar
+                    + i1_bar * rho2_bar_sq * k_bar * k1_bar
+                    + i1_bar * rho2_bar_sq * k3_bar * c1_bar
+                    + i1_bar * k3_bar * k1_bar * k2_bar + i1_bar * k2_bar * c1_bar
+                    + i2_bar * c2_bar * rho1_bar_sq * k3_bar + i2_bar * c2_bar * k1_bar
+                    + i2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    + i2_bar * l_bar_sq * rho1_bar * gamma_sq * k3_bar
+                    + i2_bar * l_bar_sq * k_bar * k1_bar
+                    + i2_bar * l_bar_sq * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k2_bar
+                    + i2_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
+                    + i2_bar * rho1_bar * rho2_bar_pow3 * gamma_sq * k3_bar
+                    + i2_bar * rho1_bar * gamma_sq * k2_bar
+                    + i2_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
+                    + i2_bar * rho1_bar_sq * k_bar * k2_bar
+                    + i2_bar * rho1_bar_pow3 * rho2_bar * gamma_sq * k3_bar
+                    + i2_bar * rho2_bar * gamma_sq * k1_bar
+                    + i2_bar * rho2_bar_sq * k_bar * k1_bar
+                    + i2_bar * rho2_bar_sq * k3_bar * c1_bar
+                    + i2_bar * k3_bar * k1_bar * k2_bar + i2_bar * k2_bar * c1_bar
+                    + c2_bar * l_bar_sq * k1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k1_bar
+                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k2_bar
+                    + l_bar_sq * rho1_bar * gamma_sq * k2_bar
+                    + l_bar_sq * rho2_bar * gamma_sq * k1_bar
+                    + l_bar_sq * k3_bar * k1_bar * k2_bar + l_bar_sq * k2_bar * c1_bar
                     - 2f64 * i1_bar * c2_bar * l_bar * rho1_bar * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * tmp4 * tmp2 * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
                     - 2f64 * i1_bar * l_bar * rho1_bar * k_bar * k2_bar
-                    - 2f64 * i1_bar * l_bar * tmp5 * rho2_bar * tmp2 * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar * tmp2 * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar * tmp4 * tmp2 * k3_bar
-                    - 2f64 * i2_bar * l_bar * tmp5 * rho2_bar * tmp2 * k3_bar
+                    - 2f64 * i1_bar * l_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
+                    - 2f64 * i2_bar * l_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * k1_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * c1_bar
-                    - 6f64 * i1_bar * l_bar * rho1_bar * tmp2 * k2_bar
-                    - 6f64 * i2_bar * l_bar * rho2_bar * tmp2 * k1_bar
-                    - i1_bar * i2_bar * tmp2 * k1_bar - i1_bar * i2_bar * tmp2 * k2_bar,
-                2f64 * i1_bar * i2_bar * tmp2 + 2f64 * i1_bar * c2_bar * rho2_bar
+                    - 6f64 * i1_bar * l_bar * rho1_bar * gamma_sq * k2_bar
+                    - 6f64 * i2_bar * l_bar * rho2_bar * gamma_sq * k1_bar
+                    - i1_bar * i2_bar * gamma_sq * k1_bar
+                    - i1_bar * i2_bar * gamma_sq * k2_bar,
+                2f64 * i1_bar * i2_bar * gamma_sq + 2f64 * i1_bar * c2_bar * rho2_bar
                     + 2f64 * i1_bar * rho2_bar * k3_bar * k2_bar
                     + 2f64 * i2_bar * c2_bar * rho2_bar
                     + 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar
-                    + i1_bar * i2_bar * c2_bar + i1_bar * i2_bar * l_bar * tmp2
+                    + i1_bar * i2_bar * c2_bar + i1_bar * i2_bar * l_bar * gamma_sq
                     + i1_bar * i2_bar * k_bar + i1_bar * i2_bar * k3_bar * k1_bar
                     + i1_bar * i2_bar * k3_bar * k2_bar + i1_bar * i2_bar * c1_bar
-                    + i1_bar * c2_bar + i1_bar * c2_bar * tmp4
-                    + i1_bar * l_bar * rho2_bar * tmp2 + i1_bar * l_bar * tmp4 * tmp2
-                    + i1_bar * tmp4 * k3_bar * k1_bar + i1_bar * tmp4 * k3_bar * k2_bar
-                    + i1_bar * tmp4 * c1_bar + i1_bar * k3_bar * k2_bar
-                    + i1_bar * k1_bar * k2_bar + i2_bar * c2_bar + i2_bar * c2_bar * tmp0
-                    + i2_bar * c2_bar * tmp4 + i2_bar * l_bar * rho2_bar * tmp2
-                    + i2_bar * l_bar * tmp4 * tmp2 + i2_bar * tmp0 * k3_bar * k1_bar
-                    + i2_bar * tmp0 * k3_bar * k2_bar + i2_bar * tmp0 * c1_bar
-                    + i2_bar * tmp6 * tmp2 + i2_bar * tmp4 * k3_bar * k1_bar
-                    + i2_bar * tmp4 * k3_bar * k2_bar + i2_bar * tmp4 * c1_bar
-                    + i2_bar * k3_bar * k2_bar + i2_bar * k1_bar * k2_bar
-                    + tmp0 * k1_bar * k2_bar - 2f64 * i2_bar * c2_bar * l_bar
+                    + i1_bar * c2_bar + i1_bar * c2_bar * rho2_bar_sq
+                    + i1_bar * l_bar * rho2_bar * gamma_sq
+                    + i1_bar * l_bar * rho2_bar_sq * gamma_sq
+                    + i1_bar * rho2_bar_sq * k3_bar * k1_bar
+                    + i1_bar * rho2_bar_sq * k3_bar * k2_bar
+                    + i1_bar * rho2_bar_sq * c1_bar + i1_bar * k3_bar * k2_bar
+                    + i1_bar * k1_bar * k2_bar + i2_bar * c2_bar
+                    + i2_bar * c2_bar * l_bar_sq + i2_bar * c2_bar * rho2_bar_sq
+                    + i2_bar * l_bar * rho2_bar * gamma_sq
+                    + i2_bar * l_bar * rho2_bar_sq * gamma_sq
+                    + i2_bar * l_bar_sq * k3_bar * k1_bar
+                    + i2_bar * l_bar_sq * k3_bar * k2_bar + i2_bar * l_bar_sq * c1_bar
+                    + i2_bar * l_bar_pow3 * gamma_sq
+                    + i2_bar * rho2_bar_sq * k3_bar * k1_bar
+                    + i2_bar * rho2_bar_sq * k3_bar * k2_bar
+                    + i2_bar * rho2_bar_sq * c1_bar + i2_bar * k3_bar * k2_bar
+                    + i2_bar * k1_bar * k2_bar + l_bar_sq * k1_bar * k2_bar
+                    - 2f64 * i2_bar * c2_bar * l_bar
                     - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k1_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k2_bar
                     - 2f64 * i2_bar * l_bar * rho2_bar * c1_bar
                     - 2f64 * i2_bar * l_bar * k3_bar * k2_bar
-                    - 2f64 * i2_bar * tmp0 * rho2_bar * tmp2 - i2_bar * tmp0 * tmp2,
+                    - 2f64 * i2_bar * l_bar_sq * rho2_bar * gamma_sq
+                    - i2_bar * l_bar_sq * gamma_sq,
                 2f64 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar
-                    + i1_bar * i2_bar * tmp0 * k3_bar + i1_bar * i2_bar * tmp5 * k3_bar
-                    + i1_bar * i2_bar * tmp4 * k3_bar + i1_bar * i2_bar * k1_bar
-                    + i1_bar * i2_bar * k2_bar + i1_bar * tmp0 * k2_bar
-                    + i1_bar * tmp5 * k2_bar + i1_bar * tmp4 * k1_bar
-                    + i2_bar * tmp0 * k1_bar + i2_bar * tmp5 * k2_bar
-                    + i2_bar * tmp4 * k1_bar
+                    + i1_bar * i2_bar * l_bar_sq * k3_bar
+                    + i1_bar * i2_bar * rho1_bar_sq * k3_bar
+                    + i1_bar * i2_bar * rho2_bar_sq * k3_bar + i1_bar * i2_bar * k1_bar
+                    + i1_bar * i2_bar * k2_bar + i1_bar * l_bar_sq * k2_bar
+                    + i1_bar * rho1_bar_sq * k2_bar + i1_bar * rho2_bar_sq * k1_bar
+                    + i2_bar * l_bar_sq * k1_bar + i2_bar * rho1_bar_sq * k2_bar
+                    + i2_bar * rho2_bar_sq * k1_bar
                     - 2f64 * i1_bar * i2_bar * l_bar * rho1_bar * k3_bar
                     - 2f64 * i1_bar * i2_bar * l_bar * rho2_bar * k3_bar
                     - 2f64 * i1_bar * l_bar * rho1_bar * k2_bar

@@ -363,6 +363,9 @@ struct Body<'a> {
     before_cse: usize,
 }
 
+/// The longest spelled-out name of a temporary; longer ones are named by their content hash.
+const MAX_SPELLED: usize = 28;
+
 /// Bodies with more shared temporaries than this are split into part functions.
 const SPLIT_ABOVE: usize = 300;
 
@@ -431,6 +434,8 @@ impl<'a> Body<'a> {
                 )
             });
         let mut statements = bindings(&quote!(self));
+        let hashes = self.content_hashes();
+        let mut used_names: BTreeSet<String> = self.names.taken.clone();
         let mut parts: Vec<Vec<TokenStream>> = Vec::new();
         // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
         let mut rendered: Vec<Code> = Vec::with_capacity(self.dag.nodes.len());
@@ -458,7 +463,7 @@ impl<'a> Body<'a> {
                 }
                 rendered.push(Code { tokens: quote!(tmp[#slot]), prec: Prec::Postfix, literal: false });
             } else {
-                let name = format_ident!("tmp{}", temporaries);
+                let name = self.temporary_name(id, &hashes, &mut used_names);
                 statements.push(quote!(let #name = #value;));
                 rendered.push(Code::atom(quote!(#name)));
             }
@@ -504,6 +509,90 @@ impl<'a> Body<'a> {
         operations.after_cse += after_cse;
         let outputs = self.outputs.iter().map(|id| rendered[*id].clone()).collect();
         (statements, outputs)
+    }
+
+    /// A hash of what each node computes (its kind, numbers, the names of its symbols and its
+    /// children's hashes), independent of where in the DAG it stands.
+    fn content_hashes(&self) -> Vec<u64> {
+        // FNV-1a: stable across runs and platforms, unlike the standard library's hasher.
+        fn mix(hash: u64, bytes: &[u8]) -> u64 {
+            bytes.iter().fold(hash, |hash, byte| (hash ^ u64::from(*byte)).wrapping_mul(0x100000001b3))
+        }
+        let mut hashes: Vec<u64> = Vec::with_capacity(self.dag.nodes.len());
+        for node in &self.dag.nodes {
+            let start = 0xcbf29ce484222325u64;
+            let children = |hash: u64, ids: &[NodeId]| ids.iter().fold(hash, |hash, id| mix(hash, &hashes[*id].to_le_bytes()));
+            let hash = match node {
+                Node::Number(value) => mix(mix(start, b"n"), value.to_string().as_bytes()),
+                Node::Symbol(symbol) => {
+                    let name = self.names.symbols.get(symbol).map_or_else(|| format!("{symbol:?}"), |local| local.to_string());
+                    mix(mix(start, b"s"), name.as_bytes())
+                }
+                Node::Add(items) => children(mix(start, b"+"), items),
+                Node::Mul(items) => children(mix(start, b"*"), items),
+                Node::Pow(base, exponent) => children(mix(start, b"^"), &[*base, *exponent]),
+                Node::Call(function, argument) => children(mix(start, function.name().as_bytes()), &[*argument]),
+            };
+            hashes.push(hash);
+        }
+        hashes
+    }
+
+    /// The local of a shared temporary, named after what it computes so that an edit of the
+    /// model renames only the temporaries it changes: spelled out when short (`m1_plus_m2`,
+    /// `cos_theta1_minus_theta2`, `l1_sq`), otherwise `t_` and six hex digits of its content
+    /// hash; `_` is appended while the name is taken.
+    fn temporary_name(&self, id: NodeId, hashes: &[u64], used: &mut BTreeSet<String>) -> Ident {
+        let mut name = self.spelled(id, 4).filter(|name| name.len() <= MAX_SPELLED).unwrap_or_else(|| format!("t_{:06x}", hashes[id] & 0xff_ffff));
+        while used.contains(&name) {
+            name.push('_');
+        }
+        used.insert(name.clone());
+        ident(&name)
+    }
+
+    /// A node spelled out in words, for a temporary's name, if it is small (`depth` levels).
+    fn spelled(&self, id: NodeId, depth: usize) -> Option<String> {
+        if depth == 0 {
+            return None;
+        }
+        let inner = |child: NodeId| self.spelled(child, depth - 1);
+        match &self.dag.nodes[id] {
+            Node::Symbol(Symbol::Pi) => Some("pi".into()),
+            Node::Symbol(symbol) => self.names.symbols.get(symbol).map(|local| local.to_string().trim_start_matches("r#").to_string()),
+            Node::Number(value) if value.is_integer() && value.numerator() >= 0 => Some(value.numerator().to_string()),
+            Node::Number(_) => None,
+            Node::Call(function, argument) => inner(*argument).map(|argument| format!("{}_{argument}", function.name())),
+            Node::Pow(base, exponent) => {
+                let base = inner(*base)?;
+                match &self.dag.nodes[*exponent] {
+                    Node::Number(value) if *value == Rational::integer(2) => Some(format!("{base}_sq")),
+                    Node::Number(value) if *value == Rational::integer(-1) => Some(format!("inv_{base}")),
+                    Node::Number(value) if value.is_integer() && value.numerator() > 2 => Some(format!("{base}_pow{}", value.numerator())),
+                    _ => None,
+                }
+            }
+            Node::Mul(factors) if factors.len() <= 3 => {
+                // −x is the product of −1 and x.
+                let (negative, rest): (Vec<NodeId>, Vec<NodeId>) =
+                    factors.iter().partition(|factor| matches!(&self.dag.nodes[**factor], Node::Number(value) if *value == Rational::integer(-1)));
+                let words = rest.iter().map(|factor| inner(*factor)).collect::<Option<Vec<_>>>()?.join("_");
+                Some(if negative.is_empty() { words } else { format!("minus_{words}") })
+            }
+            Node::Add(terms) if terms.len() <= 3 => {
+                let mut words = String::new();
+                for (index, term) in terms.iter().enumerate() {
+                    let word = inner(*term)?;
+                    match (index, word.strip_prefix("minus_")) {
+                        (0, _) => words.push_str(&word),
+                        (_, Some(subtracted)) => words.push_str(&format!("_minus_{subtracted}")),
+                        (_, None) => words.push_str(&format!("_plus_{word}")),
+                    }
+                }
+                Some(words)
+            }
+            _ => None,
+        }
     }
 
     /// The expression of one node, its children already rendered.

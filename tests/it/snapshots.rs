@@ -7,8 +7,16 @@ use lagrange_syntax::{families, models_in_source, Model};
 /// The models of `models/src/`, read as text the way the xtask reads them, and the
 /// builder-made chain.
 fn workspace_models() -> Vec<Model> {
-    let sources = [include_str!("../../models/src/lib.rs"), include_str!("../../models/src/station.rs"), include_str!("../../models/src/robe_kane.rs")];
-    let mut models: Vec<Model> = sources.iter().flat_map(|source| models_in_source(source).unwrap()).map(|found| found.model.unwrap()).collect();
+    let sources = [
+        include_str!("../../models/src/lib.rs"),
+        include_str!("../../models/src/station.rs"),
+        include_str!("../../models/src/robe_kane.rs"),
+    ];
+    let mut models: Vec<Model> = sources
+        .iter()
+        .flat_map(|source| models_in_source(source).unwrap())
+        .map(|found| found.model.unwrap())
+        .collect();
     models.extend(families::workspace_models());
     models
 }
@@ -24,8 +32,14 @@ fn check(model: &Model) {
     }
     let equations = lagrange_codegen::derive_equations(model).unwrap();
     let linear = lagrange_codegen::linearize(model, &equations).unwrap();
-    insta::assert_snapshot!(format!("{stem}__equations"), lagrange_codegen::equations_text(model, &equations));
-    insta::assert_snapshot!(format!("{stem}__linear"), lagrange_codegen::linear_text(model, &linear));
+    insta::assert_snapshot!(
+        format!("{stem}__equations"),
+        lagrange_codegen::equations_text(model, &equations)
+    );
+    insta::assert_snapshot!(
+        format!("{stem}__linear"),
+        lagrange_codegen::linear_text(model, &linear)
+    );
 }
 
 #[test]
@@ -42,16 +56,97 @@ fn every_model_at_every_stage() {
 #[test]
 fn builder_models_match_their_generated_code() {
     let chain = families::pendulum_chain(3).unwrap();
-    assert_eq!(lagrange_models::PendulumChain3::FINGERPRINT, lagrange_syntax::fingerprint(&chain), "generated/pendulum_chain3.rs is stale; run `cargo xtask generate`");
+    assert_eq!(
+        lagrange_models::PendulumChain3::FINGERPRINT,
+        lagrange_syntax::fingerprint(&chain),
+        "generated/pendulum_chain3.rs is stale; run `cargo xtask generate`"
+    );
     let chain12 = families::pendulum_chain(12).unwrap();
-    assert_eq!(lagrange_models::PendulumChain12::FINGERPRINT, lagrange_syntax::fingerprint(&chain12), "generated/pendulum_chain12.rs is stale; run `cargo xtask generate`");
+    assert_eq!(
+        lagrange_models::PendulumChain12::FINGERPRINT,
+        lagrange_syntax::fingerprint(&chain12),
+        "generated/pendulum_chain12.rs is stale; run `cargo xtask generate`"
+    );
     let etkin = families::etkin_satellite().unwrap();
-    assert_eq!(lagrange_models::EtkinSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&etkin), "generated/etkin_satellite.rs is stale; run `cargo xtask generate`");
+    assert_eq!(
+        lagrange_models::EtkinSatellite::FINGERPRINT,
+        lagrange_syntax::fingerprint(&etkin),
+        "generated/etkin_satellite.rs is stale; run `cargo xtask generate`"
+    );
     let rigid = families::rigid_pitch_satellite().unwrap();
-    assert_eq!(lagrange_models::RigidPitchSatellite::FINGERPRINT, lagrange_syntax::fingerprint(&rigid), "generated/rigid_pitch_satellite.rs is stale; run `cargo xtask generate`");
+    assert_eq!(
+        lagrange_models::RigidPitchSatellite::FINGERPRINT,
+        lagrange_syntax::fingerprint(&rigid),
+        "generated/rigid_pitch_satellite.rs is stale; run `cargo xtask generate`"
+    );
     use families::{robe_kane_satellite, RobeKaneGravity};
     let stale = "generated/robe_kane_*.rs is stale; run `cargo xtask generate`";
-    assert_eq!(lagrange_models::RobeKanePaperGravity::FINGERPRINT, lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Paper).unwrap()), "{stale}");
-    assert_eq!(lagrange_models::RobeKanePotentialGravity::FINGERPRINT, lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Potential).unwrap()), "{stale}");
-    assert_eq!(lagrange_models::RobeKaneExact::FINGERPRINT, lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Exact).unwrap()), "{stale}");
+    assert_eq!(
+        lagrange_models::RobeKanePaperGravity::FINGERPRINT,
+        lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Paper).unwrap()),
+        "{stale}"
+    );
+    assert_eq!(
+        lagrange_models::RobeKanePotentialGravity::FINGERPRINT,
+        lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Potential).unwrap()),
+        "{stale}"
+    );
+    assert_eq!(
+        lagrange_models::RobeKaneExact::FINGERPRINT,
+        lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Exact).unwrap()),
+        "{stale}"
+    );
+}
+
+/// A one-term edit of a model changes few lines of its generated file: temporaries are named
+/// after what they compute, not numbered by position (a new temporary once renumbered every
+/// later `tmpN`). Measured on the three-link chain, with a term `m1 g l1 cos(θ1 + θ3)` added to
+/// V: 13 of 400 lines change, where positional names (`tmpN`) changed 24 of 387.
+#[test]
+fn a_one_term_edit_gives_a_small_diff() {
+    use lagrange_syntax::{Expr, Symbol};
+    let chain = families::pendulum_chain(3).unwrap();
+    let mut edited = chain.clone();
+    let p = |index| Expr::symbol(Symbol::Parameter(index));
+    let angle = Expr::symbol(Symbol::Coordinate(0)) + Expr::symbol(Symbol::Coordinate(2));
+    let g = chain
+        .parameters
+        .iter()
+        .position(|parameter| parameter.name == "g")
+        .unwrap();
+    let (m1, l1) = (
+        chain
+            .parameters
+            .iter()
+            .position(|parameter| parameter.name == "m1")
+            .unwrap(),
+        chain
+            .parameters
+            .iter()
+            .position(|parameter| parameter.name == "l1")
+            .unwrap(),
+    );
+    edited.potential = edited.potential.clone() + p(m1) * p(g) * p(l1) * angle.cos();
+    let text = |model: &lagrange_syntax::Model| {
+        lagrange_codegen::generate(model, "tests/it/snapshots.rs")
+            .unwrap()
+            .text
+    };
+    let (before, after) = (text(&chain), text(&edited));
+    // Lines of the edited file that the original lacks (a multiset difference: an upper bound on
+    // a line diff's insertions).
+    let mut remaining: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for line in before.lines() {
+        *remaining.entry(line).or_default() += 1;
+    }
+    let mut changed = 0;
+    for line in after.lines() {
+        match remaining.get_mut(line) {
+            Some(count) if *count > 0 => *count -= 1,
+            _ => changed += 1,
+        }
+    }
+    let total = after.lines().count();
+    eprintln!("{changed} of {total} lines changed");
+    assert!(changed * 10 < total, "{changed} of {total} lines changed");
 }
