@@ -280,7 +280,7 @@ pub(crate) fn determinant(matrix: &[Vec<Atom>]) -> Atom {
             let minor = &minors[mask & !(1 << column)];
             if !matrix[row][column].is_zero() && !minor.is_zero() {
                 let term = &matrix[row][column] * minor;
-                sum = if sign_position % 2 == 0 { sum + term } else { sum - term };
+                sum = if sign_position.is_multiple_of(2) { sum + term } else { sum - term };
             }
             sign_position += 1;
         }
@@ -298,7 +298,7 @@ fn polynomial_coefficients(polynomial: &Atom, variable: symbolica::atom::Symbol,
         let at_zero = derivative.replace(Atom::var(variable)).with(Atom::num(0)).expand();
         coefficients.push((at_zero / &factorial).expand());
         derivative = derivative.derivative(variable).expand();
-        factorial = factorial * Atom::num(power as i64 + 1);
+        factorial *= Atom::num(power as i64 + 1);
     }
     if !derivative.is_zero() {
         return Err(DerivationError::Unsupported("the characteristic polynomial has a higher degree than its size allows".into()));
@@ -422,7 +422,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         let mut polynomial = Atom::num(0);
         for (power, coefficient) in full[zero_roots..].iter().enumerate() {
             characteristic_polynomial.push(from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)?);
-            polynomial = polynomial + coefficient * lam.pow(Atom::num(power as i64));
+            polynomial += coefficient * lam.pow(Atom::num(power as i64));
         }
         characteristic_factors = factors_in(&rational(&polynomial), lam_symbol, 2 * (count - cyclic.len()))?
             .iter()
@@ -452,7 +452,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         if let Some(form) = &model.analysis.nondimensional {
             let unit = to_atom(&model.expand(&form.coordinate_scales[integral.coordinate]))? * to_atom(&model.expand(&form.time_rate))?
                 / to_atom(&model.expand(&form.energy))?;
-            momentum = momentum * unit;
+            momentum *= unit;
         }
         let mut steady = normal(&crate::lagrange::simplify(&momentum));
         if !model.analysis.groups.is_empty() {
@@ -506,7 +506,7 @@ fn factors_in(polynomial: &Atom, variable: symbolica::atom::Symbol, degree: usiz
                 with_variable.push(base.clone());
             }
         } else {
-            constant = constant * item;
+            constant *= item;
         }
     }
     if with_variable.is_empty() {

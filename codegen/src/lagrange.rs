@@ -465,21 +465,21 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
                 let name = (0..count).find(|&j| rates[j] == *rate).map_or_else(String::new, |j| format!("{}.dot()", model.coordinates[j].name));
                 return Err(DerivationError::PowerNotLinearInRates { coordinate: model.coordinates[i].name.clone(), rate: name });
             }
-            force = force + generalized;
+            force += generalized;
         }
         applied.push(force.clone());
         force = force + kinetic.derivative(coordinates[i]) - potential.derivative(coordinates[i]) - dissipation.derivative(rates[i]);
         for j in 0..count {
-            force = force - momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
+            force -= momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
         }
-        force = force - momenta[i].derivative(time);
+        force -= momenta[i].derivative(time);
         for (input, rate) in &input_rates {
             // A prescribed input u(t) in T: ∂p/∂u u̇.
-            force = force - momenta[i].derivative(*input) * rate;
+            force -= momenta[i].derivative(*input) * rate;
         }
         if let Some(rate) = &independent_rate {
             // The explicit time dependence through ν(t): ∂p/∂ν ν̇.
-            force = force - momenta[i].derivative(cas_symbol(Symbol::Independent)) * rate;
+            force -= momenta[i].derivative(cas_symbol(Symbol::Independent)) * rate;
         }
         forcing.push(tidy(&force));
     }
@@ -502,7 +502,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         for i in 0..count {
             let mut transformed = to_new_rates(&forcing[i]);
             for j in 0..count {
-                transformed = transformed - rate * &slope * &mass_atoms[i][j] * &rate_atoms[j];
+                transformed -= rate * &slope * &mass_atoms[i][j] * &rate_atoms[j];
             }
             forcing[i] = tidy(&transformed);
         }
@@ -649,7 +649,7 @@ fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom
         // du/dt at q̈ = 0: Σ ∂u/∂q q̇ + Σ ∂u/∂(prescribed input) u̇ + ∂u/∂t.
         let mut derivative = value.derivative(cas_symbol(Symbol::Time));
         for j in 0..count {
-            derivative = derivative + value.derivative(cas_symbol(Symbol::Coordinate(j))) * Atom::var(cas_symbol(Symbol::Rate(j)));
+            derivative += value.derivative(cas_symbol(Symbol::Coordinate(j))) * Atom::var(cas_symbol(Symbol::Rate(j)));
         }
         for (index, input) in model.inputs.iter().enumerate() {
             let symbol = cas_symbol(Symbol::Input(index));
@@ -662,7 +662,7 @@ fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom
                     speed.name, input.name
                 )));
             };
-            derivative = derivative + value.derivative(symbol) * input_rate;
+            derivative += value.derivative(symbol) * input_rate;
         }
         rate.push(simplify(&derivative));
         matrix.push(row);

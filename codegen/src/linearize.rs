@@ -290,6 +290,8 @@ fn check_mass_matrix(samples: &[(String, Vec<Vec<f64>>)], place: &str) -> Result
                 let sum: f64 = (0..j).map(|k| lower[i][k] * lower[j][k]).sum();
                 if i == j {
                     let pivot = values[i][i] - sum;
+                    // Negated so that a NaN pivot fails too.
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
                     if !(pivot > 1e-12 * scale.max(f64::MIN_POSITIVE)) {
                         let determinant = (0..i).map(|k| lower[k][k] * lower[k][k]).product::<f64>() * pivot;
                         if pivot.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {

@@ -94,7 +94,7 @@ fn hurwitz_text(degree: usize, order: usize) -> String {
         }
         for i in 0..k {
             permutations(k - 1, items, out);
-            let swap = if k % 2 == 0 { i } else { 0 };
+            let swap = if k.is_multiple_of(2) { i } else { 0 };
             items.swap(swap, k - 1);
         }
     }

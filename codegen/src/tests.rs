@@ -228,9 +228,9 @@ fn angles_combine_and_expand_back_exactly() {
             let mut term = Atom::num(next(5) as i64 - 2) * &parameters[next(3) as usize];
             for _ in 0..(1 + next(3)) {
                 let angle = &angles[next(4) as usize];
-                term = term * if next(2) == 0 { sin(angle) } else { cos(angle) };
+                term *= if next(2) == 0 { sin(angle) } else { cos(angle) };
             }
-            sum = sum + term;
+            sum += term;
         }
         let expanded = crate::trig::expand_angles(&sum).expand();
         let combined = crate::trig::combine_angles(&expanded, &is_parameter);

@@ -102,10 +102,13 @@ pub(crate) fn combine_angles(atom: &Atom, is_parameter: &dyn Fn(Cas) -> bool) ->
     collect_parameters(terms, is_parameter)
 }
 
-/// A term as its numeric coefficient and its other factors (bases with exponents).
+/// Factors as bases with exponents.
+type Factors = Vec<(Atom, Atom)>;
+
+/// A term as its numeric coefficient and its other factors.
 struct Term {
     coefficient: Atom,
-    factors: Vec<(Atom, Atom)>,
+    factors: Factors,
 }
 
 impl Term {
@@ -231,7 +234,7 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
     let mut order: Vec<Atom> = Vec::new();
     for atom in &atoms {
         let term = Term::of(atom);
-        let (parameters, rest): (Vec<(Atom, Atom)>, Vec<(Atom, Atom)>) =
+        let (parameters, rest): (Factors, Factors) =
             term.factors.into_iter().partition(|(base, exponent)| constant(base) && matches!(exponent.as_view(), AtomView::Num(_)));
         let rest = Term { coefficient: Atom::num(1), factors: rest }.atom();
         if !groups.contains_key(&rest) {

@@ -112,7 +112,7 @@ impl ModelBuilder {
     /// Adds the power `Σ F·v + T·ω` of applied, rate-independent forces; their generalized
     /// forces are its partial derivatives in the rates. See [`crate::Formulation::power`].
     pub fn power(&mut self, value: Expr) -> &mut Self {
-        let previous = std::mem::replace(&mut self.formulation.power, Expr::zero());
+        let previous = std::mem::take(&mut self.formulation.power);
         self.formulation.power = if previous.is_zero() { value } else { previous + value };
         self
     }

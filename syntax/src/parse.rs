@@ -77,7 +77,7 @@ fn normalize_identifiers(tokens: TokenStream) -> TokenStream {
         .map(|token| match token {
             TokenTree::Ident(ident) => {
                 let name = identifier_name(&ident);
-                if name == ident.to_string() {
+                if ident == name {
                     TokenTree::Ident(ident)
                 } else {
                     let normalized = match name.strip_prefix("r#") {
@@ -776,6 +776,8 @@ impl Lowering<'_> {
 
 /// A value of the model language's 3-D kinematics: a scalar, a 3-vector or a 3×3 matrix (rows).
 #[derive(Clone, Debug)]
+// Values live only while one expression is lowered; boxing the matrix would buy nothing.
+#[allow(clippy::large_enum_variant)]
 enum Value {
     Scalar(Expr),
     Vector([Expr; 3]),
