@@ -106,7 +106,7 @@ impl Dag {
     }
 }
 
-fn tree_operations(expr: &Expr) -> usize {
+pub(crate) fn tree_operations(expr: &Expr) -> usize {
     match expr {
         Expr::Number(_) | Expr::Symbol(_) => 0,
         Expr::Add(items) | Expr::Mul(items) => items.len().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>(),

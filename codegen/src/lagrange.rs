@@ -547,7 +547,18 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             from_atom(&crate::trig::combine_angles(atom, &|symbol| parameters.contains(&symbol)))
         }
     };
-    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
+    // The mass matrix is often small even multiplied out (an n-link chain's entries have O(n)
+    // terms, while its forcing grows like n⁴), so larger models get its textbook form too,
+    // `(m2 + … + m12) l1 l2 cos(θ1 − θ2)`, wherever that is not longer than the structural one.
+    let present_mass = |atom: &Atom| -> Result<Expr, DerivationError> {
+        if !structural {
+            return present(atom);
+        }
+        let kept = from_atom(atom)?;
+        let textbook = from_atom(&crate::trig::combine_angles(&simplify(atom), &|symbol| parameters.contains(&symbol)))?;
+        Ok(if crate::emit::tree_operations(&textbook) <= crate::emit::tree_operations(&kept) { textbook } else { kept })
+    };
+    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present_mass).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     Ok(Equations {
         applied_forces: if power.is_zero() { Vec::new() } else { applied.iter().map(|force| from_atom(&tidy(force))).collect::<Result<_, _>>()? },
         first_order,
