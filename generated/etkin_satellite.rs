@@ -87,107 +87,109 @@ mod __lagrange_etkin_satellite {
             let n0 = self.n0;
             let e = self.e;
             let ell_sq = ell * ell;
-            let t_72fe7e = 2f64 * m_rod * (a * a) + 2f64 * m_rod * ell_sq + 2f64 * b_rod
-                + b_b;
+            let t_03199a = b_b + 2f64 * m_rod * (a * a) + 2f64 * m_rod * ell_sq
+                + 2f64 * b_rod;
             let n0_sq = n0 * n0;
-            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
-            let inv_2_m_rod_plus_m_b = 1f64 / _2_m_rod_plus_m_b_;
-            let cos_t = t.cos();
-            let cos_alpha_minus_beta = (alpha - beta).cos();
             let m_rod_sq = m_rod * m_rod;
-            let cos_t_sq = cos_t * cos_t;
-            let e_sq = e * e;
-            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
             let cos_alpha = alpha.cos();
             let cos_beta = beta.cos();
-            let t_5da6b3 = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let cos_t = t.cos();
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            let inv_m_b_plus_2_m_rod = 1f64 / m_b_plus_2_m_rod;
+            let cos_alpha_minus_beta = (alpha - beta).cos();
+            let t_8172d0 = m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let m_rod_ell_sq_plus_b_rod = m_rod * ell_sq + b_rod;
             let t_6f9dbb = m_rod_ell_sq_plus_b_rod * n0_sq;
-            let t_e30505 = 2f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
-                / _2_m_rod_plus_m_b_;
-            let t_ee04d3 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_af613a = 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_ee2bdb = 4f64 * cos_t * e * m_rod_ell_sq_plus_b_rod * n0_sq;
-            let t_0436b2 = 4f64 * cos_t_sq * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq;
-            let t_0ee91d = 8f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq
-                * n0_sq / _2_m_rod_plus_m_b_;
-            let t_7df8ec = 8f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq
-                * ell_sq * n0_sq / _2_m_rod_plus_m_b_;
-            let t_b39730 = -(2f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_);
-            let t_a01e9c = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e
-                * m_rod_sq * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_99a87d = -(4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta
-                * e_sq * m_rod_sq * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_9d7d75 = -(8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq
-                / _2_m_rod_plus_m_b_);
-            let t_f7041c = -(8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                / _2_m_rod_plus_m_b_);
-            let t_c7fd57 = -_2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
-                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_02ca45 = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
-                + 4f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq + t_ee2bdb
-                + 4f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq + t_0436b2
-                + t_0ee91d + t_7df8ec + cos_alpha * m_rod * a * ell * n0_sq + t_b39730
-                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
-            let t_fc6ffe = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
-                + 4f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq + t_ee2bdb
-                + 4f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq + t_0436b2
-                + t_0ee91d + t_7df8ec + cos_beta * m_rod * a * ell * n0_sq + t_b39730
-                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
-            let t_db3d79 = t_5da6b3 + t_6f9dbb + t_ee04d3 + t_af613a + t_ee2bdb
-                + t_0436b2 + t_b39730 + t_9d7d75 + t_f7041c;
-            let t_823f90 = t_e30505 + t_0ee91d + t_7df8ec + t_a01e9c + t_99a87d
-                + t_c7fd57;
+            let t_34b488 = 2f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                / m_b_plus_2_m_rod;
+            let t_8c3e48 = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_e64a8f = 4f64 * cos_t * m_rod_ell_sq_plus_b_rod * n0_sq * e;
+            let t_548e1d = 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_01fcea = 4f64 * cos_t_sq * m_rod_ell_sq_plus_b_rod * n0_sq * e_sq;
+            let t_f39c34 = 8f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e / m_b_plus_2_m_rod;
+            let t_0f3115 = 8f64 * cos_t_sq * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e_sq / m_b_plus_2_m_rod;
+            let t_865705 = -(2f64 * m_rod_sq * ell_sq * n0_sq / m_b_plus_2_m_rod);
+            let t_e1d3c3 = -(4f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_7db916 = -(4f64 * cos_t_sq * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_201924 = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e
+                / m_b_plus_2_m_rod);
+            let t_a564ad = -(8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                / m_b_plus_2_m_rod);
+            let t_d5e9b8 = -cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                * n0_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_ed3f16 = t_8172d0 + t_6f9dbb + cos_alpha * m_rod * a * ell * n0_sq
+                + t_34b488 + t_8c3e48 + t_e64a8f
+                + 4f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e + t_548e1d
+                + t_01fcea + 4f64 * cos_t_sq * cos_alpha * m_rod * a * ell * n0_sq * e_sq
+                + t_f39c34 + t_0f3115 + t_865705 + t_e1d3c3 + t_7db916 + t_201924
+                + t_a564ad + t_d5e9b8;
+            let t_b3e955 = t_8172d0 + t_6f9dbb + cos_beta * m_rod * a * ell * n0_sq
+                + t_34b488 + t_8c3e48 + t_e64a8f
+                + 4f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e + t_548e1d
+                + t_01fcea + 4f64 * cos_t_sq * cos_beta * m_rod * a * ell * n0_sq * e_sq
+                + t_f39c34 + t_0f3115 + t_865705 + t_e1d3c3 + t_7db916 + t_201924
+                + t_a564ad + t_d5e9b8;
+            let t_0e33a0 = t_8172d0 + t_6f9dbb + t_8c3e48 + t_e64a8f + t_548e1d
+                + t_01fcea + t_865705 + t_201924 + t_a564ad;
+            let t_e294e2 = t_34b488 + t_f39c34 + t_0f3115 + t_e1d3c3 + t_7db916
+                + t_d5e9b8;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = t_72fe7e * n0_sq
-                + 16f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
-                    / _2_m_rod_plus_m_b_
-                + 16f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
-                    * n0_sq / _2_m_rod_plus_m_b_
-                + 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+            mass_matrix[(0, 0)] = t_03199a * n0_sq
+                + 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 2f64 * cos_alpha * m_rod * a * ell * n0_sq
                 + 2f64 * cos_beta * m_rod * a * ell * n0_sq
-                + 4f64 * t_72fe7e * cos_t * e * n0_sq
-                + 4f64 * t_72fe7e * cos_t_sq * e_sq * n0_sq
+                + 4f64 * cos_t * t_03199a * n0_sq * e
+                + 4f64 * cos_t_sq * t_03199a * n0_sq * e_sq
                 + 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
-                    / _2_m_rod_plus_m_b_
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq
-                + 8f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq
-                + 8f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq
-                + 8f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq
-                - 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
-                - 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    / _2_m_rod_plus_m_b_
-                - 2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e * m_rod_sq
-                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            mass_matrix[(0, 1)] = t_02ca45;
-            mass_matrix[(0, 2)] = t_fc6ffe;
-            mass_matrix[(1, 0)] = t_02ca45;
-            mass_matrix[(1, 1)] = t_db3d79;
-            mass_matrix[(1, 2)] = t_823f90;
-            mass_matrix[(2, 0)] = t_fc6ffe;
-            mass_matrix[(2, 1)] = t_823f90;
-            mass_matrix[(2, 2)] = t_db3d79;
+                    / m_b_plus_2_m_rod
+                + 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e
+                + 8f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e
+                + 8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_alpha * m_rod * a * ell * n0_sq * e_sq
+                + 8f64 * cos_t_sq * cos_beta * m_rod * a * ell * n0_sq * e_sq
+                + 16f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e
+                    / m_b_plus_2_m_rod
+                + 16f64 * cos_t_sq * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                    * e_sq / m_b_plus_2_m_rod
+                - 2f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                    * n0_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * m_rod_sq * ell_sq * n0_sq / m_b_plus_2_m_rod
+                - 8f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e / m_b_plus_2_m_rod
+                - 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq / m_b_plus_2_m_rod;
+            mass_matrix[(0, 1)] = t_ed3f16;
+            mass_matrix[(0, 2)] = t_b3e955;
+            mass_matrix[(1, 0)] = t_ed3f16;
+            mass_matrix[(1, 1)] = t_0e33a0;
+            mass_matrix[(1, 2)] = t_e294e2;
+            mass_matrix[(2, 0)] = t_b3e955;
+            mass_matrix[(2, 1)] = t_e294e2;
+            mass_matrix[(2, 2)] = t_0e33a0;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -219,606 +221,604 @@ mod __lagrange_etkin_satellite {
             let e = self.e;
             let a_sq = a * a;
             let ell_sq = ell * ell;
-            let t_72fe7e = 2f64 * m_rod * a_sq + 2f64 * m_rod * ell_sq + 2f64 * b_rod
-                + b_b;
+            let t_03199a = b_b + 2f64 * m_rod * a_sq + 2f64 * m_rod * ell_sq
+                + 2f64 * b_rod;
             let n0_sq = n0 * n0;
-            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
-            let inv_2_m_rod_plus_m_b = 1f64 / _2_m_rod_plus_m_b_;
-            let cos_t = t.cos();
-            let alpha_minus_beta = alpha - beta;
-            let cos_alpha_minus_beta = alpha_minus_beta.cos();
             let m_rod_sq = m_rod * m_rod;
-            let cos_t_sq = cos_t * cos_t;
-            let e_sq = e * e;
-            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
             let cos_alpha = alpha.cos();
             let cos_beta = beta.cos();
-            let t_5da6b3 = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let cos_t = t.cos();
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            let inv_m_b_plus_2_m_rod = 1f64 / m_b_plus_2_m_rod;
+            let alpha_minus_beta = alpha - beta;
+            let cos_alpha_minus_beta = alpha_minus_beta.cos();
+            let t_8172d0 = m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let m_rod_ell_sq_plus_b_rod = m_rod * ell_sq + b_rod;
             let t_6f9dbb = m_rod_ell_sq_plus_b_rod * n0_sq;
-            let t_e30505 = 2f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
-                / _2_m_rod_plus_m_b_;
-            let t_ee04d3 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_af613a = 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_ee2bdb = 4f64 * cos_t * e * m_rod_ell_sq_plus_b_rod * n0_sq;
-            let t_0436b2 = 4f64 * cos_t_sq * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq;
-            let t_0ee91d = 8f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq
-                * n0_sq / _2_m_rod_plus_m_b_;
-            let t_7df8ec = 8f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq
-                * ell_sq * n0_sq / _2_m_rod_plus_m_b_;
-            let t_b39730 = -(2f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_);
-            let t_a01e9c = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e
-                * m_rod_sq * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_99a87d = -(4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta
-                * e_sq * m_rod_sq * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_9d7d75 = -(8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq
-                / _2_m_rod_plus_m_b_);
-            let t_f7041c = -(8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                / _2_m_rod_plus_m_b_);
-            let t_c7fd57 = -_2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
-                * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_02ca45 = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
-                + 4f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq + t_ee2bdb
-                + 4f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq + t_0436b2
-                + t_0ee91d + t_7df8ec + cos_alpha * m_rod * a * ell * n0_sq + t_b39730
-                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
-            let t_fc6ffe = t_5da6b3 + t_6f9dbb + t_e30505 + t_ee04d3 + t_af613a
-                + 4f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq + t_ee2bdb
-                + 4f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq + t_0436b2
-                + t_0ee91d + t_7df8ec + cos_beta * m_rod * a * ell * n0_sq + t_b39730
-                + t_a01e9c + t_99a87d + t_9d7d75 + t_f7041c + t_c7fd57;
-            let t_db3d79 = t_5da6b3 + t_6f9dbb + t_ee04d3 + t_af613a + t_ee2bdb
-                + t_0436b2 + t_b39730 + t_9d7d75 + t_f7041c;
-            let t_823f90 = t_e30505 + t_0ee91d + t_7df8ec + t_a01e9c + t_99a87d
-                + t_c7fd57;
+            let t_34b488 = 2f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                / m_b_plus_2_m_rod;
+            let t_8c3e48 = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_e64a8f = 4f64 * cos_t * m_rod_ell_sq_plus_b_rod * n0_sq * e;
+            let t_548e1d = 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_01fcea = 4f64 * cos_t_sq * m_rod_ell_sq_plus_b_rod * n0_sq * e_sq;
+            let t_f39c34 = 8f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e / m_b_plus_2_m_rod;
+            let t_0f3115 = 8f64 * cos_t_sq * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e_sq / m_b_plus_2_m_rod;
+            let t_865705 = -(2f64 * m_rod_sq * ell_sq * n0_sq / m_b_plus_2_m_rod);
+            let t_e1d3c3 = -(4f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_7db916 = -(4f64 * cos_t_sq * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_201924 = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e
+                / m_b_plus_2_m_rod);
+            let t_a564ad = -(8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                / m_b_plus_2_m_rod);
+            let t_d5e9b8 = -cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                * n0_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_ed3f16 = t_8172d0 + t_6f9dbb + cos_alpha * m_rod * a * ell * n0_sq
+                + t_34b488 + t_8c3e48 + t_e64a8f
+                + 4f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e + t_548e1d
+                + t_01fcea + 4f64 * cos_t_sq * cos_alpha * m_rod * a * ell * n0_sq * e_sq
+                + t_f39c34 + t_0f3115 + t_865705 + t_e1d3c3 + t_7db916 + t_201924
+                + t_a564ad + t_d5e9b8;
+            let t_b3e955 = t_8172d0 + t_6f9dbb + cos_beta * m_rod * a * ell * n0_sq
+                + t_34b488 + t_8c3e48 + t_e64a8f
+                + 4f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e + t_548e1d
+                + t_01fcea + 4f64 * cos_t_sq * cos_beta * m_rod * a * ell * n0_sq * e_sq
+                + t_f39c34 + t_0f3115 + t_865705 + t_e1d3c3 + t_7db916 + t_201924
+                + t_a564ad + t_d5e9b8;
+            let t_0e33a0 = t_8172d0 + t_6f9dbb + t_8c3e48 + t_e64a8f + t_548e1d
+                + t_01fcea + t_865705 + t_201924 + t_a564ad;
+            let t_e294e2 = t_34b488 + t_f39c34 + t_0f3115 + t_e1d3c3 + t_7db916
+                + t_d5e9b8;
             let beta_dot_sq = beta_dot * beta_dot;
             let sin_alpha_minus_beta = alpha_minus_beta.sin();
-            let t_4d1bcb = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+            let t_ab9a24 = m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
                 * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let sin_t = t.sin();
-            let t_71b41a = 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                * alpha_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_e0fcbb = 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_e7896b = 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                * theta_dot * alpha_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_74c69a = 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                * alpha_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let theta_plus_alpha = theta + alpha;
-            let cos_theta_plus_alpha = theta_plus_alpha.cos();
-            let sin_theta_plus_alpha = theta_plus_alpha.sin();
-            let t_e0ae57 = 18f64 * cos_t * cos_theta_plus_alpha * e * m_rod_sq * ell_sq
-                * n0_sq * sin_theta_plus_alpha / _2_m_rod_plus_m_b_;
-            let theta_plus_beta = theta + beta;
-            let cos_theta_plus_beta = theta_plus_beta.cos();
-            let sin_theta_plus_beta = theta_plus_beta.sin();
-            let t_d717b9 = 18f64 * cos_t * cos_theta_plus_beta * e * m_rod_sq * ell_sq
-                * n0_sq * sin_theta_plus_beta / _2_m_rod_plus_m_b_;
-            let t_4a042c = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
-                * alpha_dot * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_bfefc0 = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
-                * beta_dot * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_11df4a = 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
-                * theta_dot * beta_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_30ea77 = 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
-                * beta_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_1e1238 = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * alpha_dot
-                * sin_t;
-            let t_39f49c = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * beta_dot * sin_t;
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let alpha_dot_sq = alpha_dot * alpha_dot;
             let sin_alpha = alpha.sin();
             let sin_beta = beta.sin();
-            let alpha_dot_sq = alpha_dot * alpha_dot;
-            let t_09ca9c = 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
+            let sin_t = t.sin();
+            let t_7dd7ef = 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                * alpha_dot * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_875c43 = 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                * beta_dot * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_423a8d = 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * theta_dot * beta_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_84859c = 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * beta_dot
+                * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_8f1284 = 2f64 * m_rod_ell_sq_plus_b_rod * n0_sq * e * alpha_dot
+                * sin_t;
+            let t_29f4c8 = 2f64 * m_rod_ell_sq_plus_b_rod * n0_sq * e * beta_dot * sin_t;
+            let t_0355bd = 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod;
             let _2_theta_ = 2f64 * theta;
-            let t_ce38ad = (_2_theta_ + alpha + beta).sin();
+            let t_f8687d = (alpha + beta + _2_theta_).sin();
             let cos_theta = theta.cos();
             let t_bb27ef = c_b - 2f64 * m_rod * a_sq - a_b;
             let sin_theta = theta.sin();
-            let t_c7d82b = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq * beta_dot_sq * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_dd1e98 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
-                * n0_sq * alpha_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_67d93c = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
-                * n0_sq * beta_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_f82fa2 = 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq * beta_dot_sq * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_f712a4 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq
+            let t_f8241c = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e * beta_dot_sq * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_65e06b = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * alpha_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_cc0cdf = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * beta_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_b8673c = 4f64 * cos_t * m_rod_ell_sq_plus_b_rod * n0_sq * e_sq
                 * alpha_dot * sin_t;
-            let t_668728 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq
+            let t_b2c3d0 = 4f64 * cos_t * m_rod_ell_sq_plus_b_rod * n0_sq * e_sq
                 * beta_dot * sin_t;
-            let t_c40045 = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
-                * alpha_dot * sin_t / _2_m_rod_plus_m_b_;
-            let t_1513d5 = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
-                * beta_dot * sin_t / _2_m_rod_plus_m_b_;
-            let t_e12de1 = 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_a526ec = 4f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_27c356 = 6f64 * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq
-                * sin_theta_plus_alpha / _2_m_rod_plus_m_b_;
-            let t_75329c = 6f64 * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq
-                * sin_theta_plus_beta / _2_m_rod_plus_m_b_;
-            let t_b11b52 = 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq * theta_dot * beta_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_1446ff = 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq * beta_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_150d6f = 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq * theta_dot * beta_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_8a9112 = 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq * beta_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_29b67a = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
-                * n0_sq * alpha_dot * sin_t / _2_m_rod_plus_m_b_;
-            let t_6b9152 = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
-                * n0_sq * beta_dot * sin_t / _2_m_rod_plus_m_b_;
-            let t_179568 = 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_315501 = 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                * alpha_dot_sq * sin_alpha_minus_beta / _2_m_rod_plus_m_b_;
-            let t_eefa5a = -(16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                * beta_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_c7cca7 = -(16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_7cbff7 = -(16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                * theta_dot * beta_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_66c69a = -(16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                * beta_dot * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_4b0db1 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
-                * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_6cf081 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
-                * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_d1764d = -(2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+            let t_0d6e79 = 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * beta_dot_sq * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_47c36c = 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e
+                * alpha_dot * sin_t / m_b_plus_2_m_rod;
+            let t_71f900 = 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e
+                * beta_dot * sin_t / m_b_plus_2_m_rod;
+            let t_a3c930 = 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_5b5d65 = 4f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let theta_plus_alpha = theta + alpha;
+            let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let sin_theta_plus_alpha = theta_plus_alpha.sin();
+            let t_486573 = 6f64 * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq
+                * sin_theta_plus_alpha / m_b_plus_2_m_rod;
+            let theta_plus_beta = theta + beta;
+            let cos_theta_plus_beta = theta_plus_beta.cos();
+            let sin_theta_plus_beta = theta_plus_beta.sin();
+            let t_01be95 = 6f64 * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq
+                * sin_theta_plus_beta / m_b_plus_2_m_rod;
+            let t_02ef45 = 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e * theta_dot * beta_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_f9b6f4 = 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e * beta_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_13b66f = 8f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e_sq * alpha_dot * sin_t / m_b_plus_2_m_rod;
+            let t_775ac3 = 8f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e_sq * beta_dot * sin_t / m_b_plus_2_m_rod;
+            let t_23ef95 = 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * alpha_dot_sq
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_8b3814 = 8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * theta_dot * beta_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_9aeb75 = 8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * beta_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_5b962c = 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                * alpha_dot_sq * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_d8dce3 = 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                * alpha_dot * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_f4cd12 = 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_76b392 = 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                * theta_dot * alpha_dot * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_553bd3 = 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                * alpha_dot * sin_alpha_minus_beta / m_b_plus_2_m_rod;
+            let t_dd6a66 = 18f64 * cos_t * cos_theta_plus_alpha * m_rod_sq * ell_sq
+                * n0_sq * e * sin_theta_plus_alpha / m_b_plus_2_m_rod;
+            let t_45a644 = 18f64 * cos_t * cos_theta_plus_beta * m_rod_sq * ell_sq
+                * n0_sq * e * sin_theta_plus_beta / m_b_plus_2_m_rod;
+            let t_3273a2 = -(2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
                 * theta_dot * alpha_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_41b828 = -(2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_7933c3 = -(2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
                 * alpha_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_513fc4 = -(2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_08898b = -(3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_alpha * m_rod_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_fdf83e = -(2f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                * ell_sq * n0_sq * e * alpha_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_2aca56 = -(2f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                * ell_sq * n0_sq * e * beta_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_003a81 = -(2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_0d13f8 = -(3f64 * cos_theta_plus_alpha * m_b_plus_2_m_rod * m_rod_sq
                 * ell_sq * n0_sq * sin_theta_plus_alpha
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_978f8d = -(3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_beta * m_rod_sq
-                * ell_sq * n0_sq * sin_theta_plus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
             let t_528567 = -(3f64 * cos_theta_plus_alpha * m_rod_ell_sq_plus_b_rod
                 * n0_sq * sin_theta_plus_alpha);
+            let t_06eb86 = -(3f64 * cos_theta_plus_beta * m_b_plus_2_m_rod * m_rod_sq
+                * ell_sq * n0_sq * sin_theta_plus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
             let t_d4ae39 = -(3f64 * cos_theta_plus_beta * m_rod_ell_sq_plus_b_rod * n0_sq
                 * sin_theta_plus_beta);
-            let sin_2_theta_plus_alpha = (_2_theta_ + alpha).sin();
-            let sin_2_theta_plus_beta = (_2_theta_ + beta).sin();
-            let t_60616f = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
-                * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_c405c3 = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
-                * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_4440cd = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq * alpha_dot_sq * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_ea398c = -(4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq * alpha_dot_sq * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_0aa616 = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_t
-                / _2_m_rod_plus_m_b_);
-            let t_80259e = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_t
-                / _2_m_rod_plus_m_b_);
-            let t_dc16e4 = -(4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_967ce5 = -(4f64 * m_rod_sq * ell_sq * n0_sq * beta_dot
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_298050 = -(8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq * theta_dot * alpha_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_2d7185 = -(8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq
-                * n0_sq * alpha_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_a2b2f1 = -(8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq * theta_dot * alpha_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_22d25c = -(8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq
-                * ell_sq * n0_sq * alpha_dot * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_cd8d11 = -(8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_1f3fa2 = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                * sin_t / _2_m_rod_plus_m_b_);
-            let t_e2060a = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
-                * sin_t / _2_m_rod_plus_m_b_);
-            let t_e3bfa8 = -(8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                * beta_dot_sq * sin_alpha_minus_beta / _2_m_rod_plus_m_b_);
-            let t_599fa6 = -(9f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_alpha * e
-                * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_9c8f44 = -(9f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_beta * e
-                * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_ff080e = -(9f64 * cos_t * cos_theta_plus_alpha * e
-                * m_rod_ell_sq_plus_b_rod * n0_sq * sin_theta_plus_alpha);
-            let t_04819c = -(9f64 * cos_t * cos_theta_plus_beta * e
-                * m_rod_ell_sq_plus_b_rod * n0_sq * sin_theta_plus_beta);
-            let t_5b1722 = -_2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
+            let sin_alpha_plus_2_theta = (alpha + _2_theta_).sin();
+            let sin_beta_plus_2_theta = (beta + _2_theta_).sin();
+            let t_98fe16 = -(4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e * alpha_dot_sq * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_3f5428 = -(4f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_3ec9cc = -(4f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_b27403 = -(4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                * n0_sq * e_sq * alpha_dot_sq * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_bb90a3 = -(4f64 * m_rod_sq * ell_sq * n0_sq * e * alpha_dot * sin_t
+                / m_b_plus_2_m_rod);
+            let t_b85c47 = -(4f64 * m_rod_sq * ell_sq * n0_sq * e * beta_dot * sin_t
+                / m_b_plus_2_m_rod);
+            let t_795de9 = -(4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_ef3978 = -(4f64 * m_rod_sq * ell_sq * n0_sq * beta_dot
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_40f827 = -(8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e * theta_dot * alpha_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_afe6b6 = -(8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e * alpha_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_c4af30 = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * beta_dot_sq
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_f29fbf = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
+                * sin_t / m_b_plus_2_m_rod);
+            let t_b52f53 = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot
+                * sin_t / m_b_plus_2_m_rod);
+            let t_e46eb2 = -(8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                * n0_sq * e_sq * theta_dot * alpha_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_3dff73 = -(8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                * n0_sq * e_sq * alpha_dot * sin_alpha_minus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_dfd4e9 = -(8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                * beta_dot_sq * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_70e06d = -(9f64 * cos_t * cos_theta_plus_alpha * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e * sin_theta_plus_alpha
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_21ce1a = -(9f64 * cos_t * cos_theta_plus_alpha
+                * m_rod_ell_sq_plus_b_rod * n0_sq * e * sin_theta_plus_alpha);
+            let t_842c5f = -(9f64 * cos_t * cos_theta_plus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e * sin_theta_plus_beta
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_168de0 = -(9f64 * cos_t * cos_theta_plus_beta * m_rod_ell_sq_plus_b_rod
+                * n0_sq * e * sin_theta_plus_beta);
+            let t_0b17cf = -(16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                * beta_dot * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_4488f2 = -(16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * beta_dot
+                * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_111bf2 = -(16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                * theta_dot * beta_dot * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_d10e1f = -(16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                * beta_dot * sin_alpha_minus_beta / m_b_plus_2_m_rod);
+            let t_ae8951 = -m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
                 * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let theta_dot_sq = theta_dot * theta_dot;
-            let t_46363d = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
-                * theta_dot * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_7ba4ec = 2f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq
-                * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_178c79 = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * theta_dot
+            let t_016ec6 = 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                * theta_dot * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_64848b = 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_b3f095 = 2f64 * m_rod_ell_sq_plus_b_rod * n0_sq * e * theta_dot
                 * sin_t;
-            let t_d64ce8 = 2f64 * e * m_rod_ell_sq_plus_b_rod * n0_sq * sin_t;
-            let t_a937d9 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
-                * n0_sq * theta_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_e7d8c8 = 4f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq
-                * n0_sq * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let t_b80135 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq
+            let t_1064a4 = 2f64 * m_rod_ell_sq_plus_b_rod * n0_sq * e * sin_t;
+            let t_7812a2 = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * theta_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_9209b7 = 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                * e_sq * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let t_2f54ed = 4f64 * cos_t * m_rod_ell_sq_plus_b_rod * n0_sq * e_sq
                 * theta_dot * sin_t;
-            let t_6672c4 = 4f64 * cos_t * e_sq * m_rod_ell_sq_plus_b_rod * n0_sq * sin_t;
-            let t_0b8f8c = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
-                * theta_dot * sin_t / _2_m_rod_plus_m_b_;
-            let t_2070bd = 4f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
-                * sin_t / _2_m_rod_plus_m_b_;
-            let t_d0013b = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
-                * n0_sq * theta_dot * sin_t / _2_m_rod_plus_m_b_;
-            let t_d6e7e6 = 8f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
-                * n0_sq * sin_t / _2_m_rod_plus_m_b_;
-            let t_8cd5d8 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
-                * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_5d6ff9 = -(2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e
-                * m_rod_sq * ell_sq * n0_sq * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_b6e846 = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
-                * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_eb9f0b = -(4f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta
-                * e_sq * m_rod_sq * ell_sq * n0_sq * sin_t
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b));
-            let t_350537 = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
-                / _2_m_rod_plus_m_b_);
-            let t_efaaa2 = -(4f64 * e * m_rod_sq * ell_sq * n0_sq * sin_t
-                / _2_m_rod_plus_m_b_);
-            let t_c747c3 = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                * sin_t / _2_m_rod_plus_m_b_);
-            let t_aedd8e = -(8f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * sin_t
-                / _2_m_rod_plus_m_b_);
+            let t_7c3c3c = 4f64 * cos_t * m_rod_ell_sq_plus_b_rod * n0_sq * e_sq * sin_t;
+            let t_0614fd = 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e
+                * theta_dot * sin_t / m_b_plus_2_m_rod;
+            let t_714eac = 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e
+                * sin_t / m_b_plus_2_m_rod;
+            let t_6a3d46 = 8f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e_sq * theta_dot * sin_t / m_b_plus_2_m_rod;
+            let t_f6540b = 8f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq
+                * n0_sq * e_sq * sin_t / m_b_plus_2_m_rod;
+            let t_fd90ff = -(2f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                * ell_sq * n0_sq * e * theta_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_6077ea = -(2f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                * ell_sq * n0_sq * e * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_328949 = -(4f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_3d2358 = -(4f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod
+                * m_rod_sq * ell_sq * n0_sq * e_sq * sin_t
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
+            let t_9e55da = -(4f64 * m_rod_sq * ell_sq * n0_sq * e * theta_dot * sin_t
+                / m_b_plus_2_m_rod);
+            let t_2d872f = -(4f64 * m_rod_sq * ell_sq * n0_sq * e * sin_t
+                / m_b_plus_2_m_rod);
+            let t_8718b6 = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                * sin_t / m_b_plus_2_m_rod);
+            let t_bcae5b = -(8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e_sq * sin_t
+                / m_b_plus_2_m_rod);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = t_72fe7e * n0_sq
-                + 16f64 * cos_t * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq
-                    / _2_m_rod_plus_m_b_
-                + 16f64 * cos_t_sq * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq
-                    * n0_sq / _2_m_rod_plus_m_b_
-                + 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+            mass_matrix[(0, 0)] = t_03199a * n0_sq
+                + 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 2f64 * cos_alpha * m_rod * a * ell * n0_sq
                 + 2f64 * cos_beta * m_rod * a * ell * n0_sq
-                + 4f64 * t_72fe7e * cos_t * e * n0_sq
-                + 4f64 * t_72fe7e * cos_t_sq * e_sq * n0_sq
+                + 4f64 * cos_t * t_03199a * n0_sq * e
+                + 4f64 * cos_t_sq * t_03199a * n0_sq * e_sq
                 + 4f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
-                    / _2_m_rod_plus_m_b_
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_alpha * e * m_rod * a * ell * n0_sq
-                + 8f64 * cos_t * cos_beta * e * m_rod * a * ell * n0_sq
-                + 8f64 * cos_t_sq * cos_alpha * e_sq * m_rod * a * ell * n0_sq
-                + 8f64 * cos_t_sq * cos_beta * e_sq * m_rod * a * ell * n0_sq
-                - 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
-                - 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    / _2_m_rod_plus_m_b_
-                - 2f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * m_rod_sq * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * m_rod_sq * ell_sq * n0_sq / _2_m_rod_plus_m_b_
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e * m_rod_sq
-                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * cos_alpha_minus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            mass_matrix[(0, 1)] = t_02ca45;
-            mass_matrix[(0, 2)] = t_fc6ffe;
-            mass_matrix[(1, 0)] = t_02ca45;
-            mass_matrix[(1, 1)] = t_db3d79;
-            mass_matrix[(1, 2)] = t_823f90;
-            mass_matrix[(2, 0)] = t_fc6ffe;
-            mass_matrix[(2, 1)] = t_823f90;
-            mass_matrix[(2, 2)] = t_db3d79;
+                    / m_b_plus_2_m_rod
+                + 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e
+                + 8f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e
+                + 8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_alpha * m_rod * a * ell * n0_sq * e_sq
+                + 8f64 * cos_t_sq * cos_beta * m_rod * a * ell * n0_sq * e_sq
+                + 16f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e
+                    / m_b_plus_2_m_rod
+                + 16f64 * cos_t_sq * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq
+                    * e_sq / m_b_plus_2_m_rod
+                - 2f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                    * n0_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * m_rod_sq * ell_sq * n0_sq / m_b_plus_2_m_rod
+                - 8f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e / m_b_plus_2_m_rod
+                - 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq / m_b_plus_2_m_rod;
+            mass_matrix[(0, 1)] = t_ed3f16;
+            mass_matrix[(0, 2)] = t_b3e955;
+            mass_matrix[(1, 0)] = t_ed3f16;
+            mass_matrix[(1, 1)] = t_0e33a0;
+            mass_matrix[(1, 2)] = t_e294e2;
+            mass_matrix[(2, 0)] = t_b3e955;
+            mass_matrix[(2, 1)] = t_e294e2;
+            mass_matrix[(2, 2)] = t_0e33a0;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            forcing[0] = t_4d1bcb
-                + 16f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot * sin_t / _2_m_rod_plus_m_b_
-                + 16f64 * cos_t * cos_alpha_minus_beta * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_t / _2_m_rod_plus_m_b_ + t_71b41a + t_e0fcbb + t_e7896b
-                + t_74c69a + t_e0ae57 + t_d717b9 + t_4a042c + t_bfefc0 + t_11df4a
-                + t_30ea77 + 2f64 * t_72fe7e * e * n0_sq * theta_dot * sin_t
-                + 2f64 * t_72fe7e * e * n0_sq * sin_t
-                + 2f64 * cos_alpha * e * m_rod * a * ell * n0_sq * alpha_dot * sin_t
-                + 2f64 * cos_beta * e * m_rod * a * ell * n0_sq * beta_dot * sin_t
-                + t_1e1238 + t_39f49c
+            forcing[0] = t_ab9a24 + m_rod * a * ell * n0_sq * alpha_dot_sq * sin_alpha
+                + m_rod * a * ell * n0_sq * beta_dot_sq * sin_beta + t_7dd7ef + t_875c43
+                + t_423a8d + t_84859c + 2f64 * t_03199a * n0_sq * e * theta_dot * sin_t
+                + 2f64 * t_03199a * n0_sq * e * sin_t + t_8f1284 + t_29f4c8
+                + 2f64 * cos_alpha * m_rod * a * ell * n0_sq * e * alpha_dot * sin_t
+                + 2f64 * cos_beta * m_rod * a * ell * n0_sq * e * beta_dot * sin_t
                 + 2f64 * m_rod * a * ell * n0_sq * theta_dot * alpha_dot * sin_alpha
                 + 2f64 * m_rod * a * ell * n0_sq * theta_dot * beta_dot * sin_beta
                 + 2f64 * m_rod * a * ell * n0_sq * alpha_dot * sin_alpha
-                + 2f64 * m_rod * a * ell * n0_sq * beta_dot * sin_beta + t_09ca9c
-                + 3f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * t_ce38ad
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 3f64 * cos_theta * t_bb27ef * n0_sq * sin_theta + t_c7d82b + t_dd1e98
-                + t_67d93c + t_f82fa2
-                + 4f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * _2_m_rod_plus_m_b_ * e * m_rod_sq * ell_sq * n0_sq * sin_t
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * t_72fe7e * cos_t * e_sq * n0_sq * theta_dot * sin_t
-                + 4f64 * t_72fe7e * cos_t * e_sq * n0_sq * sin_t
-                + 4f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * alpha_dot
+                + 2f64 * m_rod * a * ell * n0_sq * beta_dot * sin_beta + t_0355bd
+                + 3f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * t_f8687d
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 3f64 * cos_theta * t_bb27ef * n0_sq * sin_theta
+                + 4f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e * sin_t
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_f8241c
+                + t_65e06b + t_cc0cdf
+                + 4f64 * cos_t * t_03199a * n0_sq * e_sq * theta_dot * sin_t
+                + 4f64 * cos_t * t_03199a * n0_sq * e_sq * sin_t + t_b8673c + t_b2c3d0
+                + 4f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e_sq * alpha_dot
                     * sin_t
-                + 4f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * beta_dot
+                + 4f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e_sq * beta_dot
                     * sin_t
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * alpha_dot_sq * sin_alpha
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * beta_dot_sq * sin_beta
-                + t_f712a4 + t_668728
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * alpha_dot_sq
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * alpha_dot_sq * sin_alpha
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * beta_dot_sq * sin_beta
+                + t_0d6e79
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * alpha_dot_sq
                     * sin_alpha
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * beta_dot_sq
-                    * sin_beta + t_c40045 + t_1513d5
-                + 4f64 * cos_alpha * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
-                + 4f64 * cos_alpha * e * m_rod * a * ell * n0_sq * sin_t
-                + 4f64 * cos_beta * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
-                + 4f64 * cos_beta * e * m_rod * a * ell * n0_sq * sin_t + t_e12de1
-                + t_a526ec + t_27c356 + t_75329c + t_b11b52 + t_1446ff
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * beta_dot_sq
+                    * sin_beta + t_47c36c + t_71f900
+                + 4f64 * cos_alpha * m_rod * a * ell * n0_sq * e * theta_dot * sin_t
+                + 4f64 * cos_alpha * m_rod * a * ell * n0_sq * e * sin_t
+                + 4f64 * cos_beta * m_rod * a * ell * n0_sq * e * theta_dot * sin_t
+                + 4f64 * cos_beta * m_rod * a * ell * n0_sq * e * sin_t + t_a3c930
+                + t_5b5d65 + t_486573 + t_01be95 + t_02ef45 + t_f9b6f4
+                + 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
                     * theta_dot * sin_t
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_t / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + t_150d6f + t_8a9112 + t_29b67a + t_6b9152
-                + 8f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_t / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + t_13b66f + t_775ac3
+                + 8f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e_sq * theta_dot
                     * sin_t
-                + 8f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * sin_t
-                + 8f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                + 8f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e_sq * sin_t
+                + 8f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e_sq * theta_dot
                     * sin_t
-                + 8f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * sin_t
-                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * alpha_dot
+                + 8f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e_sq * sin_t
+                + 8f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot * alpha_dot
                     * sin_alpha
-                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * beta_dot
+                + 8f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot * beta_dot
                     * sin_beta
-                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * alpha_dot * sin_alpha
-                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * beta_dot * sin_beta
-                + t_179568
-                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                + 8f64 * cos_t * m_rod * a * ell * n0_sq * e * alpha_dot * sin_alpha
+                + 8f64 * cos_t * m_rod * a * ell * n0_sq * e * beta_dot * sin_beta
+                + t_23ef95 + t_8b3814 + t_9aeb75
+                + 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot
                     * alpha_dot * sin_alpha
-                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot * beta_dot
+                + 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot * beta_dot
                     * sin_beta
-                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * alpha_dot
+                + 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * alpha_dot
                     * sin_alpha
-                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * beta_dot * sin_beta
-                + t_315501
-                + 8f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_t / _2_m_rod_plus_m_b_
-                + 8f64 * cos_alpha_minus_beta * e * m_rod_sq * ell_sq * n0_sq * sin_t
-                    / _2_m_rod_plus_m_b_
-                + 9f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
-                    * t_ce38ad / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 9f64 * cos_t * cos_theta * e * t_bb27ef * n0_sq * sin_theta
-                + m_rod * a * ell * n0_sq * alpha_dot_sq * sin_alpha
-                + m_rod * a * ell * n0_sq * beta_dot_sq * sin_beta + t_eefa5a + t_c7cca7
-                - 16f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
-                    / _2_m_rod_plus_m_b_
-                - 16f64 * cos_t * e_sq * m_rod_sq * ell_sq * n0_sq * sin_t
-                    / _2_m_rod_plus_m_b_ + t_7cbff7 + t_66c69a
-                - 18f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * t_ce38ad
-                    / _2_m_rod_plus_m_b_ + t_4b0db1 + t_6cf081 + t_d1764d + t_41b828
-                + t_513fc4 + t_08898b + t_978f8d + t_528567 + t_d4ae39
-                - 3f64 * m_rod * a * ell * n0_sq * sin_2_theta_plus_alpha
-                - 3f64 * m_rod * a * ell * n0_sq * sin_2_theta_plus_beta + t_60616f
-                + t_c405c3 + t_4440cd + t_ea398c
-                - 4f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot * sin_t
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * _2_m_rod_plus_m_b_ * cos_alpha_minus_beta * e * m_rod_sq
-                    * ell_sq * n0_sq * sin_t
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_0aa616
-                + t_80259e + t_dc16e4 + t_967ce5
-                - 6f64 * m_rod_sq * ell_sq * n0_sq * t_ce38ad / _2_m_rod_plus_m_b_
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * cos_alpha_minus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * sin_t
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_298050
-                + t_2d7185 + t_a2b2f1 + t_22d25c + t_cd8d11 + t_1f3fa2 + t_e2060a
-                + t_e3bfa8
-                - 8f64 * e * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_t
-                    / _2_m_rod_plus_m_b_
-                - 8f64 * e * m_rod_sq * ell_sq * n0_sq * sin_t / _2_m_rod_plus_m_b_
-                + t_599fa6 + t_9c8f44 + t_ff080e + t_04819c
-                - 9f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_2_theta_plus_alpha
-                - 9f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_2_theta_plus_beta
-                + t_5b1722;
-            forcing[1] = _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                + 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * beta_dot * sin_beta
+                + t_5b962c
+                + 8f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_t / m_b_plus_2_m_rod
+                + 8f64 * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e * sin_t
+                    / m_b_plus_2_m_rod
+                + 9f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
+                    * t_f8687d / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 9f64 * cos_t * cos_theta * t_bb27ef * n0_sq * e * sin_theta
+                + 16f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * theta_dot * sin_t / m_b_plus_2_m_rod
+                + 16f64 * cos_t * cos_alpha_minus_beta * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_t / m_b_plus_2_m_rod + t_d8dce3 + t_f4cd12 + t_76b392
+                + t_553bd3 + t_dd6a66 + t_45a644 + t_3273a2 + t_7933c3 + t_fdf83e
+                + t_2aca56 + t_003a81 + t_0d13f8 + t_528567 + t_06eb86 + t_d4ae39
+                - 3f64 * m_rod * a * ell * n0_sq * sin_alpha_plus_2_theta
+                - 3f64 * m_rod * a * ell * n0_sq * sin_beta_plus_2_theta + t_98fe16
+                + t_3f5428 + t_3ec9cc + t_b27403
+                - 4f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                    * n0_sq * e * theta_dot * sin_t
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                    * n0_sq * e * sin_t
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_bb90a3
+                + t_b85c47 + t_795de9 + t_ef3978
+                - 6f64 * m_rod_sq * ell_sq * n0_sq * t_f8687d / m_b_plus_2_m_rod
+                + t_40f827 + t_afe6b6
+                - 8f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * theta_dot * sin_t
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_alpha_minus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * sin_t
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_c4af30
+                + t_f29fbf + t_b52f53 + t_e46eb2 + t_3dff73 + t_dfd4e9
+                - 8f64 * m_rod_sq * ell_sq * n0_sq * e * theta_dot * sin_t
+                    / m_b_plus_2_m_rod
+                - 8f64 * m_rod_sq * ell_sq * n0_sq * e * sin_t / m_b_plus_2_m_rod
+                + t_70e06d + t_21ce1a + t_842c5f + t_168de0
+                - 9f64 * cos_t * m_rod * a * ell * n0_sq * e * sin_alpha_plus_2_theta
+                - 9f64 * cos_t * m_rod * a * ell * n0_sq * e * sin_beta_plus_2_theta
+                + t_0b17cf + t_4488f2
+                - 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot * sin_t
+                    / m_b_plus_2_m_rod
+                - 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e_sq * sin_t
+                    / m_b_plus_2_m_rod + t_111bf2 + t_d10e1f
+                - 18f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * t_f8687d
+                    / m_b_plus_2_m_rod + t_ae8951;
+            forcing[1] = m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
                 * sin_alpha_minus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_4d1bcb
-                + 10f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_beta * e * m_rod_sq
-                    * ell_sq * n0_sq * sin_theta_plus_alpha
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_e0ae57
-                + t_46363d + t_4a042c + t_7ba4ec + t_11df4a
-                + 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_ab9a24
+                + cos_t * cos_theta_plus_alpha * m_rod * a * ell * n0_sq * e * sin_theta
+                + t_016ec6 + t_7dd7ef + t_64848b + t_423a8d
+                + 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * theta_dot
                     * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_30ea77
-                + 2f64 * cos_t * cos_theta_plus_alpha * e * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_beta / _2_m_rod_plus_m_b_
-                + 2f64 * cos_alpha * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
-                + 2f64 * cos_alpha * e * m_rod * a * ell * n0_sq * sin_t + t_178c79
-                + t_1e1238 + t_d64ce8
-                + 3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_84859c
+                + t_b3f095 + t_8f1284 + t_1064a4
+                + 2f64 * cos_t * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq * e
+                    * sin_theta_plus_beta / m_b_plus_2_m_rod
+                + 2f64 * cos_alpha * m_rod * a * ell * n0_sq * e * theta_dot * sin_t
+                + 2f64 * cos_alpha * m_rod * a * ell * n0_sq * e * sin_t
+                + 3f64 * cos_theta_plus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
                     * n0_sq * sin_theta_plus_alpha
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
                     * theta_dot_sq * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_c7d82b
-                + t_a937d9 + t_dd1e98 + t_e7d8c8
-                + 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot_sq * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_f82fa2
-                + 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_f8241c
+                + t_7812a2 + t_65e06b + t_9209b7 + t_2f54ed + t_b8673c + t_7c3c3c
+                + 4f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e_sq * theta_dot
                     * sin_t
-                + 4f64 * cos_t * cos_alpha * e_sq * m_rod * a * ell * n0_sq * sin_t
-                + t_b80135 + t_f712a4 + t_6672c4 + t_0b8f8c + t_1513d5 + t_2070bd
-                + t_27c356 + t_b11b52
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                + 4f64 * cos_t * cos_alpha * m_rod * a * ell * n0_sq * e_sq * sin_t
+                + 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * theta_dot_sq * sin_alpha_minus_beta
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_0d6e79
+                + 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_alpha_minus_beta
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_0614fd
+                + t_71f900 + t_714eac + t_486573 + t_02ef45
+                + 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
                     * theta_dot * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_1446ff
-                + t_150d6f
-                + 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_f9b6f4
+                + t_6a3d46 + t_775ac3 + t_f6540b + t_8b3814
+                + 8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
                     * theta_dot * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_8a9112
-                + t_d0013b + t_6b9152 + t_d6e7e6
-                + cos_t * cos_theta_plus_alpha * e * m_rod * a * ell * n0_sq * sin_theta
-                - 10f64 * cos_t * cos_theta * e * m_rod * a * ell * n0_sq
-                    * sin_theta_plus_alpha + t_eefa5a
-                - 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_c7cca7 + t_7cbff7
-                - 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_66c69a + t_8cd5d8
-                + t_6cf081 + t_5d6ff9 - 2f64 * cos_t * e * c * n0 * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_9aeb75
+                + 10f64 * cos_t * cos_theta_plus_beta * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e * sin_theta_plus_alpha
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_dd6a66
+                - 2f64 * cos_t * c * n0 * e * alpha_dot + t_fd90ff + t_2aca56 + t_6077ea
                 - 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_alpha
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_alpha_minus_beta
-                    / _2_m_rod_plus_m_b_ + t_513fc4
-                - 20f64 * cos_t * cos_theta_plus_beta * e * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha / _2_m_rod_plus_m_b_ + t_08898b + t_528567
+                    / m_b_plus_2_m_rod + t_003a81 + t_0d13f8 + t_528567
                 - 3f64 * cos_theta * m_rod * a * ell * n0_sq * sin_theta_plus_alpha
-                + t_b6e846 + t_c405c3 + t_eb9f0b
-                - 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq * sin_alpha
-                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
+                + t_328949 + t_3ec9cc + t_3d2358
+                - 4f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot_sq * sin_alpha
+                - 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot_sq
                     * sin_alpha
-                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_alpha + t_350537
-                + t_0aa616 + t_efaaa2 + t_dc16e4
+                - 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * sin_alpha + t_9e55da
+                + t_bb90a3 + t_2d872f + t_795de9
                 - 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_alpha_minus_beta
-                    / _2_m_rod_plus_m_b_ + t_967ce5
+                    / m_b_plus_2_m_rod + t_ef3978
                 - 6f64 * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha / _2_m_rod_plus_m_b_
-                - 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * sin_alpha
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_cd8d11 + t_c747c3
-                + t_1f3fa2 + t_aedd8e
-                - 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    * sin_theta_plus_alpha / m_b_plus_2_m_rod
+                - 8f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot * sin_alpha
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_c4af30 + t_8718b6
+                + t_f29fbf + t_bcae5b
+                - 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot
                     * sin_alpha
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_e3bfa8
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_599fa6 + t_ff080e
-                - _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_alpha * e * m_rod_sq
-                    * ell_sq * n0_sq * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_dfd4e9
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_70e06d + t_21ce1a
+                - 10f64 * cos_t * cos_theta * m_rod * a * ell * n0_sq * e
+                    * sin_theta_plus_alpha + t_0b17cf
+                - 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_4488f2 + t_111bf2
+                - 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_d10e1f
+                - 20f64 * cos_t * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq * e
+                    * sin_theta_plus_alpha / m_b_plus_2_m_rod
+                - cos_t * cos_theta_plus_alpha * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                    * n0_sq * e * sin_theta_plus_beta
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_rod * a * ell * n0_sq * theta_dot_sq * sin_alpha
                 - c * n0 * alpha_dot;
-            forcing[2] = 10f64 * _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_alpha * e
-                * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_71b41a
-                + 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_e0fcbb + t_e7896b
-                + 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_74c69a + t_d717b9
-                + t_46363d + t_bfefc0 + t_7ba4ec
-                + 2f64 * cos_t * cos_theta_plus_beta * e * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha / _2_m_rod_plus_m_b_
-                + 2f64 * cos_beta * e * m_rod * a * ell * n0_sq * theta_dot * sin_t
-                + 2f64 * cos_beta * e * m_rod * a * ell * n0_sq * sin_t + t_178c79
-                + t_39f49c + t_d64ce8
+            forcing[2] = cos_t * cos_theta_plus_beta * m_rod * a * ell * n0_sq * e
+                * sin_theta + t_016ec6 + t_875c43 + t_64848b + t_b3f095 + t_29f4c8
+                + t_1064a4
+                + 2f64 * cos_t * cos_theta_plus_beta * m_rod_sq * ell_sq * n0_sq * e
+                    * sin_theta_plus_alpha / m_b_plus_2_m_rod
+                + 2f64 * cos_beta * m_rod * a * ell * n0_sq * e * theta_dot * sin_t
+                + 2f64 * cos_beta * m_rod * a * ell * n0_sq * e * sin_t
                 + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_alpha_minus_beta
-                    / _2_m_rod_plus_m_b_ + t_09ca9c
-                + 3f64 * _2_m_rod_plus_m_b_ * cos_theta_plus_alpha * m_rod_sq * ell_sq
+                    / m_b_plus_2_m_rod + t_0355bd
+                + 3f64 * cos_theta_plus_alpha * m_b_plus_2_m_rod * m_rod_sq * ell_sq
                     * n0_sq * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_a937d9
-                + t_67d93c + t_e7d8c8
-                + 4f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_7812a2
+                + t_cc0cdf + t_9209b7 + t_2f54ed + t_b2c3d0 + t_7c3c3c
+                + 4f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e_sq * theta_dot
                     * sin_t
-                + 4f64 * cos_t * cos_beta * e_sq * m_rod * a * ell * n0_sq * sin_t
-                + t_b80135 + t_668728 + t_6672c4 + t_0b8f8c + t_c40045 + t_2070bd
-                + t_e12de1
+                + 4f64 * cos_t * cos_beta * m_rod * a * ell * n0_sq * e_sq * sin_t
+                + t_0614fd + t_47c36c + t_714eac + t_a3c930
                 + 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_alpha_minus_beta
-                    / _2_m_rod_plus_m_b_ + t_a526ec + t_75329c + t_d0013b + t_29b67a
-                + t_d6e7e6
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_179568
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_ + t_315501
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_alpha_minus_beta / _2_m_rod_plus_m_b_
-                + cos_t * cos_theta_plus_beta * e * m_rod * a * ell * n0_sq * sin_theta
-                - 10f64 * cos_t * cos_theta * e * m_rod * a * ell * n0_sq
-                    * sin_theta_plus_beta + t_8cd5d8 + t_4b0db1 + t_5d6ff9 + t_d1764d
-                - 2f64 * _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / m_b_plus_2_m_rod + t_5b5d65 + t_01be95 + t_6a3d46 + t_13b66f
+                + t_f6540b
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_23ef95
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_5b962c
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod
+                + 10f64 * cos_t * cos_theta_plus_alpha * m_b_plus_2_m_rod * m_rod_sq
+                    * ell_sq * n0_sq * e * sin_theta_plus_beta
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_d8dce3
+                + 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_f4cd12 + t_76b392
+                + 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_alpha_minus_beta / m_b_plus_2_m_rod + t_553bd3 + t_45a644
+                + t_3273a2
+                - 2f64 * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * theta_dot
                     * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_41b828
-                - 2f64 * cos_t * e * c * n0 * beta_dot
-                - 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_beta
-                - 20f64 * cos_t * cos_theta_plus_alpha * e * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_beta / _2_m_rod_plus_m_b_ + t_978f8d + t_d4ae39
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_7933c3
+                - 2f64 * cos_t * c * n0 * e * beta_dot + t_fd90ff + t_fdf83e + t_6077ea
+                - 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_beta + t_06eb86
+                + t_d4ae39
                 - 3f64 * cos_theta * m_rod * a * ell * n0_sq * sin_theta_plus_beta
-                + t_b6e846 + t_60616f + t_eb9f0b
-                - 4f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                - 4f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
                     * theta_dot_sq * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_4440cd
-                - 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_98fe16
+                + t_328949 + t_3f5428 + t_3d2358
+                - 4f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot_sq * sin_beta
+                - 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
                     * theta_dot_sq * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_ea398c
-                - 4f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_b27403
+                - 4f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
                     * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq * sin_beta
-                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot_sq
                     * sin_beta
-                - 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_beta + t_350537
-                + t_80259e + t_efaaa2
+                - 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * sin_beta + t_9e55da
+                + t_b85c47 + t_2d872f
                 - 6f64 * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_beta / _2_m_rod_plus_m_b_ + t_298050
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t * e * m_rod_sq * ell_sq * n0_sq
+                    * sin_theta_plus_beta / m_b_plus_2_m_rod + t_40f827
+                - 8f64 * cos_t * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e
                     * theta_dot * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_2d7185
-                + t_a2b2f1
-                - 8f64 * _2_m_rod_plus_m_b_ * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_afe6b6
+                - 8f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot * sin_beta
+                + t_8718b6 + t_b52f53 + t_bcae5b + t_e46eb2
+                - 8f64 * cos_t_sq * m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * e_sq
                     * theta_dot * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_22d25c
-                - 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * sin_beta
-                + t_c747c3 + t_e2060a + t_aedd8e
-                - 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot * sin_beta
-                + t_9c8f44 + t_04819c
-                - _2_m_rod_plus_m_b_ * cos_t * cos_theta_plus_beta * e * m_rod_sq
-                    * ell_sq * n0_sq * sin_theta_plus_alpha
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - _2_m_rod_plus_m_b_ * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_3dff73
+                - 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot * sin_beta
+                + t_842c5f + t_168de0
+                - 10f64 * cos_t * cos_theta * m_rod * a * ell * n0_sq * e
+                    * sin_theta_plus_beta
+                - 20f64 * cos_t * cos_theta_plus_alpha * m_rod_sq * ell_sq * n0_sq * e
+                    * sin_theta_plus_beta / m_b_plus_2_m_rod
+                - m_b_plus_2_m_rod * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
                     * sin_alpha_minus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + t_5b1722
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + t_ae8951
+                - cos_t * cos_theta_plus_beta * m_b_plus_2_m_rod * m_rod_sq * ell_sq
+                    * n0_sq * e * sin_theta_plus_alpha
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_rod * a * ell * n0_sq * theta_dot_sq * sin_beta - c * n0 * beta_dot;
             (mass_matrix, forcing)
         }
@@ -843,682 +843,51 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let n0 = self.n0;
             let e = self.e;
-            let inv_2_m_rod_plus_m_b = 1f64 / (2f64 * m_rod + m_b);
-            let cos_t = t.cos();
             let theta_plus_alpha = theta + alpha;
             let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let cos_theta = theta.cos();
+            let n0_sq = n0 * n0;
+            let theta_dot_sq = theta_dot * theta_dot;
+            let m_rod_sq = m_rod * m_rod;
+            let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
+            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
+            let ell_sq = ell * ell;
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let m_rod_pow3 = m_rod.powi(3);
             let theta_plus_beta = theta + beta;
             let cos_theta_plus_beta = theta_plus_beta.cos();
-            let m_rod_sq = m_rod * m_rod;
-            let ell_sq = ell * ell;
-            let n0_sq = n0 * n0;
-            let sin_theta_plus_alpha = theta_plus_alpha.sin();
-            let sin_theta_plus_beta = theta_plus_beta.sin();
-            let cos_t_sq = cos_t * cos_t;
-            let e_sq = e * e;
-            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
-            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
-            let theta_dot_sq = theta_dot * theta_dot;
-            let alpha_dot_sq = alpha_dot * alpha_dot;
             let cos_theta_plus_beta_sq = cos_theta_plus_beta * cos_theta_plus_beta;
             let beta_dot_sq = beta_dot * beta_dot;
-            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
-            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
-            let cos_theta = theta.cos();
-            let m_rod_pow3 = m_rod.powi(3);
             let cos_theta_sq = cos_theta * cos_theta;
             let a_sq = a * a;
+            let sin_theta_plus_alpha = theta_plus_alpha.sin();
+            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
+            let sin_theta_plus_beta = theta_plus_beta.sin();
+            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
             let sin_theta = theta.sin();
             let sin_theta_sq = sin_theta * sin_theta;
-            16f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e * m_rod_sq
-                * ell_sq * n0_sq * theta_dot / (2f64 * m_rod + m_b)
-                + 16f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 16f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot / (2f64 * m_rod + m_b)
-                + 16f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * alpha_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
-                + 2f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
-                    * theta_dot_sq
-                + 2f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
-                    * alpha_dot_sq
-                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * beta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
-                + 2f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
-                    * theta_dot_sq
-                + 2f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
-                    * beta_dot_sq
-                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t * e * b_b * n0_sq
-                + 2f64 * cos_t * e * b_b * n0_sq * theta_dot_sq
-                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq
-                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq
-                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq
-                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq
-                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * sin_theta_plus_alpha_sq
-                + 2f64 * cos_t * e * m_rod * ell_sq * n0_sq * sin_theta_plus_beta_sq
-                + 2f64 * cos_t * e * b_rod * n0_sq * alpha_dot_sq
-                + 2f64 * cos_t * e * b_rod * n0_sq * beta_dot_sq
-                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * alpha_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
-                    * n0_sq
-                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * theta_dot_sq
-                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * alpha_dot_sq
-                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * beta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
-                    * n0_sq
-                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * theta_dot_sq
-                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * beta_dot_sq
-                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_t_sq * e_sq * b_b * n0_sq
-                + 2f64 * cos_t_sq * e_sq * b_b * n0_sq * theta_dot_sq
-                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq
-                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq
-                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq
-                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq
-                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq
-                    * sin_theta_plus_alpha_sq
-                + 2f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq
-                    * sin_theta_plus_beta_sq
-                + 2f64 * cos_t_sq * e_sq * b_rod * n0_sq * alpha_dot_sq
-                + 2f64 * cos_t_sq * e_sq * b_rod * n0_sq * beta_dot_sq
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot * alpha_dot / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot * beta_dot / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * alpha_dot * beta_dot / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * beta_dot / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq / (2f64 * m_rod + m_b)
-                + 2f64 * cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
-                    * theta_dot
-                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
-                    * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
-                    * theta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq
-                    * theta_dot
-                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * cos_theta_sq * m_rod * a_sq * n0_sq * theta_dot
-                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_theta_plus_alpha
-                    * sin_theta
-                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_theta_plus_beta
-                    * sin_theta + 2f64 * m_rod * a_sq * n0_sq * theta_dot * sin_theta_sq
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha
-                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
-                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
-                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
-                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 2f64 * b_rod * n0_sq * theta_dot
-                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
-                    * n0_sq
-                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
-                    * n0_sq * theta_dot * alpha_dot
-                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
-                    * n0_sq * theta_dot_sq
-                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
-                    * n0_sq * alpha_dot
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
-                    * theta_dot
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
-                    * theta_dot * alpha_dot
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod * ell_sq * n0_sq
-                    * alpha_dot
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
-                    * n0_sq * alpha_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
-                    * n0_sq
-                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
-                    * n0_sq * theta_dot * beta_dot
-                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
-                    * n0_sq * theta_dot_sq
-                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
-                    * n0_sq * beta_dot
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * e * m_rod_sq * ell_sq
-                    * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
-                    * theta_dot
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
-                    * theta_dot * beta_dot
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod * ell_sq * n0_sq
-                    * beta_dot
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
-                    * theta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
-                    * beta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * cos_theta_sq * e * m_rod * a_sq * n0_sq
-                + 4f64 * cos_t * cos_theta_sq * e * m_rod * a_sq * n0_sq * theta_dot_sq
-                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * alpha_dot * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * beta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * b_b * n0_sq * theta_dot
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * beta_dot
-                    * sin_theta_plus_beta * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_theta_plus_alpha
-                    * sin_theta
-                + 4f64 * cos_t * e * m_rod * a * ell * n0_sq * sin_theta_plus_beta
-                    * sin_theta
-                + 4f64 * cos_t * e * m_rod * a_sq * n0_sq * theta_dot_sq * sin_theta_sq
-                + 4f64 * cos_t * e * m_rod * a_sq * n0_sq * sin_theta_sq
-                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta_sq
-                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq
-                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                + 4f64 * cos_t * e * m_rod * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq
-                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t * e * b_rod * n0_sq
-                + 4f64 * cos_t * e * b_rod * n0_sq * theta_dot * alpha_dot
-                + 4f64 * cos_t * e * b_rod * n0_sq * theta_dot * beta_dot
-                + 4f64 * cos_t * e * b_rod * n0_sq * theta_dot_sq
-                + 4f64 * cos_t * e * b_rod * n0_sq * alpha_dot
-                + 4f64 * cos_t * e * b_rod * n0_sq * beta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * theta_dot * alpha_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * theta_dot_sq
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * alpha_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * theta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * theta_dot * alpha_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * alpha_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * alpha_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq
-                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * theta_dot * beta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * theta_dot_sq
-                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * beta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * e_sq * m_rod_sq
-                    * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * theta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * theta_dot * beta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod * ell_sq
-                    * n0_sq * beta_dot
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * beta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * cos_theta_sq * e_sq * m_rod * a_sq * n0_sq
-                + 4f64 * cos_t_sq * cos_theta_sq * e_sq * m_rod * a_sq * n0_sq
-                    * theta_dot_sq
-                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * alpha_dot * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * beta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * b_b * n0_sq * theta_dot
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
-                    * alpha_dot * sin_theta_plus_alpha * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * beta_dot
-                    * sin_theta_plus_beta * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_theta_plus_alpha
-                    * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * sin_theta_plus_beta
-                    * sin_theta
-                + 4f64 * cos_t_sq * e_sq * m_rod * a_sq * n0_sq * theta_dot_sq
-                    * sin_theta_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * a_sq * n0_sq * sin_theta_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq
-                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq
-                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot * alpha_dot
-                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot * beta_dot
-                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot_sq
-                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * alpha_dot
-                + 4f64 * cos_t_sq * e_sq * b_rod * n0_sq * beta_dot
-                + 4f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot / (2f64 * m_rod + m_b)
-                + 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha
-                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq * beta_dot / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta * e * m_rod * a * ell
-                    * n0_sq * theta_dot
-                + 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_pow3 * ell_sq
-                    * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_theta_plus_beta * cos_theta * e * m_rod * a * ell
-                    * n0_sq * theta_dot
-                + 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
-                    * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
-                    * theta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_pow3 * ell_sq * n0_sq
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * cos_theta_sq * e * m_rod * a_sq * n0_sq * theta_dot
-                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot
-                    * sin_theta_plus_alpha * sin_theta
-                + 8f64 * cos_t * e * m_rod * a * ell * n0_sq * theta_dot
-                    * sin_theta_plus_beta * sin_theta
-                + 8f64 * cos_t * e * m_rod * a_sq * n0_sq * theta_dot * sin_theta_sq
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
-                    * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t * e * b_rod * n0_sq * theta_dot
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq * beta_dot / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * theta_dot
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * e_sq * m_rod * a
-                    * ell * n0_sq * theta_dot
-                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_pow3 * ell_sq
-                    * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * cos_theta_sq * e_sq * m_rod * a_sq * n0_sq
-                    * theta_dot
-                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
-                    * sin_theta_plus_alpha * sin_theta
-                + 8f64 * cos_t_sq * e_sq * m_rod * a * ell * n0_sq * theta_dot
-                    * sin_theta_plus_beta * sin_theta
-                + 8f64 * cos_t_sq * e_sq * m_rod * a_sq * n0_sq * theta_dot
-                    * sin_theta_sq
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha * sin_theta_plus_beta / (2f64 * m_rod + m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * alpha_dot * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * beta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + 8f64 * cos_t_sq * e_sq * b_rod * n0_sq * theta_dot
-                + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
+            let cos_t = t.cos();
+            let cos_t_sq = cos_t * cos_t;
+            let e_sq = e * e;
+            let inv_m_b_plus_2_m_rod = 1f64 / (m_b + 2f64 * m_rod);
+            cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
                 + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq * theta_dot
                     * alpha_dot
                 + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
                     * theta_dot_sq
                 + cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq * alpha_dot
                 + cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * alpha_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * alpha_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * theta_dot_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq
-                    * alpha_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * alpha_dot_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * theta_dot
                 + cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * theta_dot
                     * alpha_dot
@@ -1529,11 +898,11 @@ mod __lagrange_etkin_satellite {
                     * alpha_dot_sq
                 + 0.5f64 * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
                 + cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq
                 + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq * theta_dot
                     * beta_dot
@@ -1541,17 +910,17 @@ mod __lagrange_etkin_satellite {
                     * theta_dot_sq
                 + cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq * beta_dot
                 + cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * beta_dot / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * beta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * theta_dot_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
-                    * beta_dot_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * beta_dot_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * theta_dot
                 + cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * theta_dot * beta_dot
                 + 0.5f64 * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * theta_dot_sq
@@ -1559,43 +928,43 @@ mod __lagrange_etkin_satellite {
                 + 0.5f64 * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * beta_dot_sq
                 + 0.5f64 * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
                 + cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + cos_theta_sq * m_rod * a_sq * n0_sq
                 + cos_theta_sq * m_rod * a_sq * n0_sq * theta_dot_sq
                 + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
                     * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
                     * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
                     * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
                     * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
                     * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_b * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
                     * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + 0.5f64 * m_b * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + b_b * n0_sq * theta_dot + 0.5f64 * b_b * n0_sq * theta_dot_sq
                 + 0.5f64 * b_b * n0_sq
                 + m_rod * a * ell * n0_sq * theta_dot * alpha_dot * sin_theta_plus_alpha
@@ -1628,451 +997,1073 @@ mod __lagrange_etkin_satellite {
                 + 0.5f64 * m_rod * ell_sq * n0_sq * sin_theta_plus_alpha_sq
                 + 0.5f64 * m_rod * ell_sq * n0_sq * sin_theta_plus_beta_sq
                 + m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_rod_pow3 * ell_sq * n0_sq * alpha_dot_sq * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_rod_pow3 * ell_sq * n0_sq * beta_dot_sq * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_alpha_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 + m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_beta_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b) + b_rod * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + b_rod * n0_sq
                 + b_rod * n0_sq * theta_dot * alpha_dot
                 + b_rod * n0_sq * theta_dot * beta_dot + b_rod * n0_sq * theta_dot_sq
                 + b_rod * n0_sq * alpha_dot + 0.5f64 * b_rod * n0_sq * alpha_dot_sq
                 + b_rod * n0_sq * beta_dot + 0.5f64 * b_rod * n0_sq * beta_dot_sq
-                - 16f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 16f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 16f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 16f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e * alpha_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * e
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * e
+                    * theta_dot_sq
+                + 2f64 * cos_t * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * e
+                    * alpha_dot_sq
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * e * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * e * beta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * e / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * e
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * e
+                    * theta_dot_sq
+                + 2f64 * cos_t * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * e
+                    * beta_dot_sq
+                + 2f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t * b_b * n0_sq * e
+                + 2f64 * cos_t * b_b * n0_sq * e * theta_dot_sq
+                + 2f64 * cos_t * m_rod * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t * m_rod * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t * m_rod * ell_sq * n0_sq * e * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t * m_rod * ell_sq * n0_sq * e * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t * m_rod * ell_sq * n0_sq * e * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t * m_rod * ell_sq * n0_sq * e * sin_theta_plus_beta_sq
+                + 2f64 * cos_t * b_rod * n0_sq * e * alpha_dot_sq
+                + 2f64 * cos_t * b_rod * n0_sq * e * beta_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * alpha_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * e_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * theta_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * alpha_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * beta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                    * e_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * theta_dot_sq
+                + 2f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * beta_dot_sq
+                + 2f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_t_sq * b_b * n0_sq * e_sq
+                + 2f64 * cos_t_sq * b_b * n0_sq * e_sq * theta_dot_sq
+                + 2f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_alpha_sq
+                + 2f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_beta_sq
+                + 2f64 * cos_t_sq * b_rod * n0_sq * e_sq * alpha_dot_sq
+                + 2f64 * cos_t_sq * b_rod * n0_sq * e_sq * beta_dot_sq
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * alpha_dot / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot * beta_dot / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot_sq / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot * beta_dot / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * alpha_dot / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * beta_dot / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq / (m_b + 2f64 * m_rod)
+                + 2f64 * cos_theta_plus_alpha * cos_theta * m_rod * a * ell * n0_sq
+                    * theta_dot
+                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * theta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * alpha_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_theta_plus_beta * cos_theta * m_rod * a * ell * n0_sq
+                    * theta_dot
+                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * beta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * cos_theta_sq * m_rod * a_sq * n0_sq * theta_dot
+                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_theta_plus_alpha
+                    * sin_theta
+                + 2f64 * m_rod * a * ell * n0_sq * theta_dot * sin_theta_plus_beta
+                    * sin_theta + 2f64 * m_rod * a_sq * n0_sq * theta_dot * sin_theta_sq
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 2f64 * b_rod * n0_sq * theta_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e * theta_dot * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e * theta_dot_sq
+                + 4f64 * cos_t * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * e
+                    * theta_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * e
+                    * theta_dot * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq * e
+                    * alpha_dot
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e * alpha_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e * theta_dot * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e * theta_dot_sq
+                + 4f64 * cos_t * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * e * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * e * theta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq * n0_sq
+                    * e * beta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * e
+                    * theta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * e
+                    * theta_dot * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq * e
+                    * beta_dot
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * e
+                    * theta_dot_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * e
+                    * beta_dot_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * cos_theta_sq * m_rod * a_sq * n0_sq * e
+                + 4f64 * cos_t * cos_theta_sq * m_rod * a_sq * n0_sq * e * theta_dot_sq
+                + 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * b_b * n0_sq * e * theta_dot
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * sin_theta_plus_alpha
+                    * sin_theta
+                + 4f64 * cos_t * m_rod * a * ell * n0_sq * e * sin_theta_plus_beta
+                    * sin_theta
+                + 4f64 * cos_t * m_rod * a_sq * n0_sq * e * theta_dot_sq * sin_theta_sq
+                + 4f64 * cos_t * m_rod * a_sq * n0_sq * e * sin_theta_sq
+                + 4f64 * cos_t * m_rod * ell_sq * n0_sq * e * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t * m_rod * ell_sq * n0_sq * e * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t * m_rod * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t * m_rod * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t * m_rod * ell_sq * n0_sq * e * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t * m_rod * ell_sq * n0_sq * e * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t * b_rod * n0_sq * e
+                + 4f64 * cos_t * b_rod * n0_sq * e * theta_dot * alpha_dot
+                + 4f64 * cos_t * b_rod * n0_sq * e * theta_dot * beta_dot
+                + 4f64 * cos_t * b_rod * n0_sq * e * theta_dot_sq
+                + 4f64 * cos_t * b_rod * n0_sq * e * alpha_dot
+                + 4f64 * cos_t * b_rod * n0_sq * e * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * theta_dot_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * theta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * alpha_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * alpha_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * theta_dot * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * theta_dot_sq
+                + 4f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_b * m_rod_sq * ell_sq
+                    * n0_sq * e_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * theta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * theta_dot * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod * ell_sq * n0_sq
+                    * e_sq * beta_dot
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * beta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * cos_theta_sq * m_rod * a_sq * n0_sq * e_sq
+                + 4f64 * cos_t_sq * cos_theta_sq * m_rod * a_sq * n0_sq * e_sq
+                    * theta_dot_sq
+                + 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * b_b * n0_sq * e_sq * theta_dot
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * beta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * sin_theta_plus_alpha
+                    * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * sin_theta_plus_beta
+                    * sin_theta
+                + 4f64 * cos_t_sq * m_rod * a_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_sq
+                + 4f64 * cos_t_sq * m_rod * a_sq * n0_sq * e_sq * sin_theta_sq
+                + 4f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                + 4f64 * cos_t_sq * m_rod * ell_sq * n0_sq * e_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                + 4f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 4f64 * cos_t_sq * b_rod * n0_sq * e_sq
+                + 4f64 * cos_t_sq * b_rod * n0_sq * e_sq * theta_dot * alpha_dot
+                + 4f64 * cos_t_sq * b_rod * n0_sq * e_sq * theta_dot * beta_dot
+                + 4f64 * cos_t_sq * b_rod * n0_sq * e_sq * theta_dot_sq
+                + 4f64 * cos_t_sq * b_rod * n0_sq * e_sq * alpha_dot
+                + 4f64 * cos_t_sq * b_rod * n0_sq * e_sq * beta_dot
+                + 4f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq * ell_sq
+                    * n0_sq * theta_dot / (m_b + 2f64 * m_rod)
+                + 4f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * theta_dot * alpha_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * theta_dot * beta_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * theta_dot_sq / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * alpha_dot * beta_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * alpha_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * beta_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e * theta_dot
+                + 8f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e * theta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e * alpha_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e * theta_dot
+                + 8f64 * cos_t * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * e
+                    * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * e
+                    * theta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq * e
+                    * beta_dot / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * cos_theta_sq * m_rod * a_sq * n0_sq * e * theta_dot
+                + 8f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 8f64 * cos_t * m_rod * a * ell * n0_sq * e * theta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 8f64 * cos_t * m_rod * a_sq * n0_sq * e * theta_dot * sin_theta_sq
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * alpha_dot * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * sin_theta_plus_alpha
+                    * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t * b_rod * n0_sq * e * theta_dot
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * theta_dot * alpha_dot
+                    / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * theta_dot * beta_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * theta_dot_sq / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * alpha_dot * beta_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * alpha_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq * beta_dot / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e_sq / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * theta_dot
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_theta_plus_beta * cos_theta * m_rod * a * ell
+                    * n0_sq * e_sq * theta_dot
+                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_pow3 * ell_sq * n0_sq
+                    * e_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * cos_theta_sq * m_rod * a_sq * n0_sq * e_sq
+                    * theta_dot
+                + 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta
+                + 8f64 * cos_t_sq * m_rod * a * ell * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_beta * sin_theta
+                + 8f64 * cos_t_sq * m_rod * a_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_sq
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
+                    * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * beta_dot
+                    * sin_theta_plus_beta_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                + 8f64 * cos_t_sq * b_rod * n0_sq * e_sq * theta_dot
+                + 16f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_sq
+                    * ell_sq * n0_sq * e * theta_dot / (m_b + 2f64 * m_rod)
+                + 16f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
+                + 16f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot / (m_b + 2f64 * m_rod)
+                + 16f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta / (m_b + 2f64 * m_rod)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq
                     * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * n0_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * alpha_dot / (2f64 * m_rod + m_b)
+                    * alpha_dot / (m_b + 2f64 * m_rod)
                 - 2f64 * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * beta_dot / (2f64 * m_rod + m_b)
+                    * beta_dot / (m_b + 2f64 * m_rod)
                 - 2f64 * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * m_b * m_rod_sq * ell_sq * n0_sq * theta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * theta_dot * sin_theta_plus_beta_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_beta_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * alpha_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * beta_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * alpha_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * theta_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * alpha_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * e
+                    / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * theta_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * beta_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * e
+                    / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
                     * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
                     * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
                     * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha_sq
-                    / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot_sq
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * beta_dot_sq
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * sin_theta_plus_alpha_sq
+                    / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * sin_theta_plus_beta_sq
+                    / (m_b + 2f64 * m_rod)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * alpha_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * beta_dot_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * m_rod_sq * ell_sq * n0_sq * e_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * theta_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * alpha_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * theta_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * beta_dot_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
                     * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
                     * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
                     * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 4f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 4f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot_sq
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot_sq
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 4f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
                 - 4f64 * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3 * ell_sq
                     * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 4f64 * m_rod_pow3 * ell_sq * n0_sq * theta_dot * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b * e
-                    * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * e
-                    * m_rod_pow3 * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot * alpha_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * cos_theta_plus_alpha_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * alpha_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot * beta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * theta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * cos_theta_plus_beta_sq * e * m_rod_sq * ell_sq * n0_sq
-                    * beta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * m_b * e * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
+                    * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * alpha_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * theta_dot * alpha_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * theta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * alpha_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * theta_dot * beta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * theta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * e
+                    * beta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_b * m_rod_sq * ell_sq * n0_sq * e * theta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * e * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot * alpha_dot
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot * beta_dot
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * alpha_dot
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_rod_sq * ell_sq * n0_sq * e * beta_dot
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * alpha_dot * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t * e * m_rod_pow3 * ell_sq * n0_sq * sin_theta_plus_alpha
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * m_b
-                    * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta * e_sq
-                    * m_rod_pow3 * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot * alpha_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * alpha_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot * beta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * theta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * e_sq * m_rod_sq * ell_sq
-                    * n0_sq * beta_dot / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * m_b * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
+                    * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * alpha_dot * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * theta_dot * alpha_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * theta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * alpha_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * theta_dot * beta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * theta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
+                    * e_sq * beta_dot / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_b * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * alpha_dot * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * beta_dot * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * theta_dot
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot
-                    * sin_theta_plus_alpha_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_sq * ell_sq * n0_sq * beta_dot
-                    * sin_theta_plus_beta_sq / (2f64 * m_rod + m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * alpha_dot * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * beta_dot * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * alpha_dot
+                    * sin_theta_plus_alpha_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_rod_sq * ell_sq * n0_sq * e_sq * beta_dot
+                    * sin_theta_plus_beta_sq / (m_b + 2f64 * m_rod)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
                     * alpha_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
                     * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * theta_dot_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * alpha_dot
                     * beta_dot * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * alpha_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq * beta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                - 8f64 * cos_t_sq * e_sq * m_rod_pow3 * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 8f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 16f64 * cos_t * cos_theta_plus_alpha * cos_theta_plus_beta * m_rod_pow3
+                    * ell_sq * n0_sq * e * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 16f64 * cos_t * m_rod_pow3 * ell_sq * n0_sq * e * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 16f64 * cos_t_sq * cos_theta_plus_alpha * cos_theta_plus_beta
+                    * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 16f64 * cos_t_sq * m_rod_pow3 * ell_sq * n0_sq * e_sq * theta_dot
+                    * sin_theta_plus_alpha * sin_theta_plus_beta
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
                     * n0_sq * theta_dot * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
                     * n0_sq * theta_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
                     * n0_sq * theta_dot_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
                     * n0_sq * alpha_dot * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
                     * n0_sq * alpha_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
                     * n0_sq * beta_dot
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha * cos_theta_plus_beta * m_b * m_rod_sq * ell_sq
-                    * n0_sq / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    * n0_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq * alpha_dot_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - cos_theta_plus_alpha_sq * m_rod_sq * ell_sq * n0_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * theta_dot_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq * beta_dot_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - cos_theta_plus_beta_sq * m_rod_sq * ell_sq * n0_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * alpha_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq * theta_dot * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot * beta_dot
                     * sin_theta_plus_alpha * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq * alpha_dot * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq * beta_dot * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha
                     * sin_theta_plus_beta
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_alpha_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - m_rod_sq * ell_sq * n0_sq * theta_dot_sq * sin_theta_plus_beta_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - m_rod_sq * ell_sq * n0_sq * alpha_dot_sq * sin_theta_plus_alpha_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - m_rod_sq * ell_sq * n0_sq * beta_dot_sq * sin_theta_plus_beta_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - m_rod_sq * ell_sq * n0_sq * sin_theta_plus_alpha_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
                 - m_rod_sq * ell_sq * n0_sq * sin_theta_plus_beta_sq
-                    / (2f64 * m_rod + m_b)
+                    / (m_b + 2f64 * m_rod)
         }
         fn potential_energy(
             &self,
@@ -2093,64 +2084,64 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let n0 = self.n0;
             let e = self.e;
-            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
-            let inv_2_m_rod_plus_m_b = 1f64 / _2_m_rod_plus_m_b_;
+            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
+            let inv_m_b_plus_2_m_rod = 1f64 / m_b_plus_2_m_rod;
             let theta_plus_alpha = theta + alpha;
             let sin_theta_plus_alpha = theta_plus_alpha.sin();
             let theta_plus_beta = theta + beta;
             let sin_theta_plus_beta = theta_plus_beta.sin();
             let t_ecf99c = sin_theta_plus_alpha - sin_theta_plus_beta;
-            let t_0dec1b = -m_rod * ell * t_ecf99c / _2_m_rod_plus_m_b_;
+            let t_60f382 = -m_rod * ell * t_ecf99c / m_b_plus_2_m_rod;
             let sin_theta = theta.sin();
             let cos_theta_plus_alpha = theta_plus_alpha.cos();
             let cos_theta_plus_beta = theta_plus_beta.cos();
             let t_fccb40 = cos_theta_plus_alpha - cos_theta_plus_beta;
-            let t_b70526 = -t_fccb40 * m_rod * ell / _2_m_rod_plus_m_b_;
+            let t_54ce27 = -t_fccb40 * m_rod * ell / m_b_plus_2_m_rod;
             let cos_theta = theta.cos();
-            let _3_cos_t_e_plus_1_ = 3f64 * t.cos() * e + 1f64;
             let n0_sq = n0 * n0;
+            let _3_cos_t_e_plus_1_ = 3f64 * t.cos() * e + 1f64;
             let a_b_plus_b_b_minus_c_b = a_b + b_b - c_b;
             let sin_theta_sq = sin_theta * sin_theta;
             let b_b_plus_c_b_minus_a_b = b_b + c_b - a_b;
             let t_9d35e7 = 0.5f64 * b_b_plus_c_b_minus_a_b * sin_theta_sq;
             let cos_theta_sq = cos_theta * cos_theta;
             let t_f67035 = 0.5f64 * cos_theta_sq * a_b_plus_b_b_minus_c_b;
-            let t_84f7c3 = 1f64 / (_2_m_rod_plus_m_b_ * _2_m_rod_plus_m_b_);
+            let t_16129a = 1f64 / (m_b_plus_2_m_rod * m_b_plus_2_m_rod);
             let m_rod_sq = m_rod * m_rod;
             let ell_sq = ell * ell;
             0.5f64
-                * ((t_0dec1b - a * sin_theta - ell * sin_theta_plus_beta)
-                    * (t_0dec1b - a * sin_theta - ell * sin_theta_plus_beta)
+                * ((t_60f382 - a * sin_theta - ell * sin_theta_plus_beta)
+                    * (t_60f382 - a * sin_theta - ell * sin_theta_plus_beta)
                     - 2f64
-                        * ((t_b70526 - cos_theta_plus_beta * ell - cos_theta * a)
-                            * (t_b70526 - cos_theta_plus_beta * ell - cos_theta * a)))
-                * _3_cos_t_e_plus_1_ * m_rod * n0_sq
+                        * ((t_54ce27 - cos_theta_plus_beta * ell - cos_theta * a)
+                            * (t_54ce27 - cos_theta_plus_beta * ell - cos_theta * a)))
+                * m_rod * n0_sq * _3_cos_t_e_plus_1_
                 + 0.5f64
                     * (0.5f64 * a_b_plus_b_b_minus_c_b * sin_theta_sq
                         + 0.5f64 * (a_b + c_b - b_b) + t_9d35e7 + t_f67035
                         + 0.5f64 * cos_theta_sq * b_b_plus_c_b_minus_a_b
-                        - 3f64 * (t_9d35e7 + t_f67035)) * _3_cos_t_e_plus_1_ * n0_sq
+                        - 3f64 * (t_9d35e7 + t_f67035)) * n0_sq * _3_cos_t_e_plus_1_
                 + 0.5f64
-                    * ((a * sin_theta + ell * sin_theta_plus_alpha + t_0dec1b)
-                        * (a * sin_theta + ell * sin_theta_plus_alpha + t_0dec1b)
+                    * ((a * sin_theta + ell * sin_theta_plus_alpha + t_60f382)
+                        * (a * sin_theta + ell * sin_theta_plus_alpha + t_60f382)
                         - 2f64
-                            * ((cos_theta_plus_alpha * ell + cos_theta * a + t_b70526)
-                                * (cos_theta_plus_alpha * ell + cos_theta * a + t_b70526)))
-                    * _3_cos_t_e_plus_1_ * m_rod * n0_sq
+                            * ((cos_theta_plus_alpha * ell + cos_theta * a + t_54ce27)
+                                * (cos_theta_plus_alpha * ell + cos_theta * a + t_54ce27)))
+                    * m_rod * n0_sq * _3_cos_t_e_plus_1_
                 + 0.5f64
                     * (t_ecf99c * t_ecf99c * m_rod_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * _2_m_rod_plus_m_b_)
+                        / (m_b_plus_2_m_rod * m_b_plus_2_m_rod)
                         - 2f64 * (t_fccb40 * t_fccb40) * m_rod_sq * ell_sq
-                            / (_2_m_rod_plus_m_b_ * _2_m_rod_plus_m_b_))
-                    * _3_cos_t_e_plus_1_ * m_b * n0_sq
-                + 0.5f64 * _3_cos_t_e_plus_1_
+                            / (m_b_plus_2_m_rod * m_b_plus_2_m_rod)) * m_b * n0_sq
+                    * _3_cos_t_e_plus_1_
+                + 0.5f64
                     * (b_rod * (sin_theta_plus_alpha * sin_theta_plus_alpha)
                         - 2f64 * (cos_theta_plus_alpha * cos_theta_plus_alpha) * b_rod)
-                    * n0_sq
-                + 0.5f64 * _3_cos_t_e_plus_1_
+                    * n0_sq * _3_cos_t_e_plus_1_
+                + 0.5f64
                     * (b_rod * (sin_theta_plus_beta * sin_theta_plus_beta)
                         - 2f64 * (cos_theta_plus_beta * cos_theta_plus_beta) * b_rod)
-                    * n0_sq
+                    * n0_sq * _3_cos_t_e_plus_1_
         }
         fn dissipation(
             &self,
@@ -2164,17 +2155,17 @@ mod __lagrange_etkin_satellite {
             let c = self.c;
             let n0 = self.n0;
             let e = self.e;
-            let cos_t = t.cos();
             let n0_sq = n0 * n0;
             let alpha_dot_sq = alpha_dot * alpha_dot;
             let beta_dot_sq = beta_dot * beta_dot;
+            let cos_t = t.cos();
             let cos_t_sq = cos_t * cos_t;
             let e_sq = e * e;
-            2f64 * cos_t * e * c * n0_sq * alpha_dot_sq
-                + 2f64 * cos_t * e * c * n0_sq * beta_dot_sq
-                + 2f64 * cos_t_sq * e_sq * c * n0_sq * alpha_dot_sq
-                + 2f64 * cos_t_sq * e_sq * c * n0_sq * beta_dot_sq
-                + 0.5f64 * c * n0_sq * alpha_dot_sq + 0.5f64 * c * n0_sq * beta_dot_sq
+            0.5f64 * c * n0_sq * alpha_dot_sq + 0.5f64 * c * n0_sq * beta_dot_sq
+                + 2f64 * cos_t * c * n0_sq * e * alpha_dot_sq
+                + 2f64 * cos_t * c * n0_sq * e * beta_dot_sq
+                + 2f64 * cos_t_sq * c * n0_sq * e_sq * alpha_dot_sq
+                + 2f64 * cos_t_sq * c * n0_sq * e_sq * beta_dot_sq
         }
     }
     impl ::lagrange_runtime::StateSpace<6, 0> for super::EtkinSatellite {
@@ -2228,35 +2219,36 @@ mod __lagrange_etkin_satellite {
             let b_rod_n0_sq = b_rod * n0_sq;
             let t_aa43ac = m_rod * a * ell * n0_sq + m_rod_ell_sq_n0_sq + b_rod_n0_sq;
             let m_rod_sq = m_rod * m_rod;
-            let t_8ea29a = 1f64 / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+            let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let m_rod_pow3 = m_rod.powi(3);
-            let inv_2_m_rod_plus_m_b = 1f64 / (2f64 * m_rod + m_b);
-            let t_4faa88 = 2f64 * m_rod_pow3 * ell_sq * n0_sq
-                / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + m_b * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
-                + m_rod_ell_sq_n0_sq + b_rod_n0_sq
-                - 2f64 * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b);
-            let t_883e1b = 2f64 * m_rod_sq * ell_sq * n0_sq / (2f64 * m_rod + m_b)
+            let inv_m_b_plus_2_m_rod = 1f64 / (m_b + 2f64 * m_rod);
+            let t_9f87cb = m_b * m_rod_sq * ell_sq * n0_sq
+                / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) + m_rod_ell_sq_n0_sq
+                + b_rod_n0_sq
+                + 2f64 * m_rod_pow3 * ell_sq * n0_sq
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                - 2f64 * m_rod_sq * ell_sq * n0_sq / (m_b + 2f64 * m_rod);
+            let t_b34447 = 2f64 * m_rod_sq * ell_sq * n0_sq / (m_b + 2f64 * m_rod)
                 - 2f64 * m_rod_pow3 * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b)
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 - m_b * m_rod_sq * ell_sq * n0_sq
-                    / (4f64 * m_b * m_rod + 4f64 * m_rod_sq + m_b * m_b);
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass[(0, 0)] = 2f64 * m_rod * (a * a) * n0_sq + 2f64 * m_rod * ell_sq * n0_sq
-                + 2f64 * b_rod * n0_sq + 4f64 * m_rod * a * ell * n0_sq + b_b * n0_sq;
+            mass[(0, 0)] = b_b * n0_sq + 2f64 * m_rod * (a * a) * n0_sq
+                + 2f64 * m_rod * ell_sq * n0_sq + 2f64 * b_rod * n0_sq
+                + 4f64 * m_rod * a * ell * n0_sq;
             mass[(0, 1)] = t_aa43ac;
             mass[(0, 2)] = t_aa43ac;
             mass[(1, 0)] = t_aa43ac;
-            mass[(1, 1)] = t_4faa88;
-            mass[(1, 2)] = t_883e1b;
+            mass[(1, 1)] = t_9f87cb;
+            mass[(1, 2)] = t_b34447;
             mass[(2, 0)] = t_aa43ac;
-            mass[(2, 1)] = t_883e1b;
-            mass[(2, 2)] = t_4faa88;
+            mass[(2, 1)] = t_b34447;
+            mass[(2, 2)] = t_9f87cb;
             mass
         }
         fn linear_damping(
@@ -2293,9 +2285,9 @@ mod __lagrange_etkin_satellite {
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = 12f64 * m_rod * a * ell * n0_sq + 3f64 * a_b * n0_sq
-                + 6f64 * m_rod * (a * a) * n0_sq + 6f64 * m_rod * ell_sq * n0_sq
-                + 6f64 * b_rod * n0_sq - 3f64 * c_b * n0_sq;
+            stiffness[(0, 0)] = 3f64 * a_b * n0_sq + 6f64 * m_rod * (a * a) * n0_sq
+                + 6f64 * m_rod * ell_sq * n0_sq + 6f64 * b_rod * n0_sq
+                + 12f64 * m_rod * a * ell * n0_sq - 3f64 * c_b * n0_sq;
             stiffness[(0, 1)] = t_c511c7;
             stiffness[(0, 2)] = t_c511c7;
             stiffness[(1, 0)] = t_c511c7;
@@ -2354,9 +2346,9 @@ mod __lagrange_etkin_satellite {
         pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 6] = [
             "2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + 1",
             "m_rod*a*ell/b_b + m_rod*ell^2/b_b + b_rod/b_b",
-            "2*m_rod*b_rod/((2*m_rod + m_b)*b_b) + m_b*m_rod*ell^2/((2*m_rod + m_b)*b_b) + m_b*b_rod/((2*m_rod + m_b)*b_b) + m_rod^2*ell^2/((2*m_rod + m_b)*b_b)",
-            "m_rod^2*ell^2/((2*m_rod + m_b)*b_b)",
-            "2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + a_b/b_b - c_b/b_b",
+            "m_b*m_rod*ell^2/((m_b + 2*m_rod)*b_b) + m_b*b_rod/((m_b + 2*m_rod)*b_b) + m_rod^2*ell^2/((m_b + 2*m_rod)*b_b) + 2*m_rod*b_rod/((m_b + 2*m_rod)*b_b)",
+            "m_rod^2*ell^2/((m_b + 2*m_rod)*b_b)",
+            "a_b/b_b + 2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b - c_b/b_b",
             "c/(b_b*n0)",
         ];
         /// Their values.
@@ -2377,16 +2369,16 @@ mod __lagrange_etkin_satellite {
             let t_cbed25 = 2f64 * m_rod * ell_sq / b_b;
             let _2_inv_b_b_b_rod_ = 2f64 * b_rod / b_b;
             let t_a09f5e = 4f64 * m_rod * a * ell / b_b;
-            let t_9e8290 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
-            let t_9a8cb3 = m_rod * m_rod * ell_sq / ((2f64 * m_rod + m_b) * b_b);
+            let t_4c8d10 = 1f64 / ((m_b + 2f64 * m_rod) * b_b);
+            let t_c22615 = m_rod * m_rod * ell_sq / ((m_b + 2f64 * m_rod) * b_b);
             [
                 t_becf72 + t_cbed25 + _2_inv_b_b_b_rod_ + t_a09f5e + 1f64,
                 m_rod * a * ell / b_b + m_rod * ell_sq / b_b + b_rod / b_b,
-                2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * b_b)
-                    + m_b * m_rod * ell_sq / ((2f64 * m_rod + m_b) * b_b)
-                    + m_b * b_rod / ((2f64 * m_rod + m_b) * b_b) + t_9a8cb3,
-                t_9a8cb3,
-                t_becf72 + t_cbed25 + _2_inv_b_b_b_rod_ + t_a09f5e + a_b / b_b
+                m_b * m_rod * ell_sq / ((m_b + 2f64 * m_rod) * b_b)
+                    + m_b * b_rod / ((m_b + 2f64 * m_rod) * b_b) + t_c22615
+                    + 2f64 * m_rod * b_rod / ((m_b + 2f64 * m_rod) * b_b),
+                t_c22615,
+                a_b / b_b + t_becf72 + t_cbed25 + _2_inv_b_b_b_rod_ + t_a09f5e
                     - c_b / b_b,
                 c / (b_b * n0),
             ]
@@ -2421,11 +2413,11 @@ mod __lagrange_etkin_satellite {
             let inv_b_b = 1f64 / b_b;
             let t_e49947 = m_rod * a * ell + m_rod * ell_sq + b_rod;
             let t_832265 = t_e49947 / b_b;
-            let t_9e8290 = 1f64 / ((2f64 * m_rod + m_b) * b_b);
+            let t_4c8d10 = 1f64 / ((m_b + 2f64 * m_rod) * b_b);
             let m_rod_sq = m_rod * m_rod;
-            let t_fb3546 = (2f64 * m_rod * b_rod + m_b * m_rod * ell_sq + m_b * b_rod
-                + m_rod_sq * ell_sq) / ((2f64 * m_rod + m_b) * b_b);
-            let t_9a8cb3 = m_rod_sq * ell_sq / ((2f64 * m_rod + m_b) * b_b);
+            let t_11aa8d = (m_b * m_rod * ell_sq + m_b * b_rod + m_rod_sq * ell_sq
+                + 2f64 * m_rod * b_rod) / ((m_b + 2f64 * m_rod) * b_b);
+            let t_c22615 = m_rod_sq * ell_sq / ((m_b + 2f64 * m_rod) * b_b);
             let inv_b_b_n0_c = c / (b_b * n0);
             let t_e3477b = 3f64 * t_e49947 / b_b;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
@@ -2433,16 +2425,16 @@ mod __lagrange_etkin_satellite {
                 3,
                 3,
             >>::zeros();
-            mass[(0, 0)] = (_2_m_rod_a_sq_ + _2_m_rod_ell_sq_ + _2_b_rod_ + t_bfc86d
-                + b_b) / b_b;
+            mass[(0, 0)] = (b_b + _2_m_rod_a_sq_ + _2_m_rod_ell_sq_ + _2_b_rod_
+                + t_bfc86d) / b_b;
             mass[(0, 1)] = t_832265;
             mass[(0, 2)] = t_832265;
             mass[(1, 0)] = t_832265;
-            mass[(1, 1)] = t_fb3546;
-            mass[(1, 2)] = t_9a8cb3;
+            mass[(1, 1)] = t_11aa8d;
+            mass[(1, 2)] = t_c22615;
             mass[(2, 0)] = t_832265;
-            mass[(2, 1)] = t_9a8cb3;
-            mass[(2, 2)] = t_fb3546;
+            mass[(2, 1)] = t_c22615;
+            mass[(2, 2)] = t_11aa8d;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -2456,7 +2448,7 @@ mod __lagrange_etkin_satellite {
                 3,
             >>::zeros();
             stiffness[(0, 0)] = 3f64
-                * (_2_m_rod_a_sq_ + _2_m_rod_ell_sq_ + _2_b_rod_ + t_bfc86d + a_b - c_b)
+                * (a_b + _2_m_rod_a_sq_ + _2_m_rod_ell_sq_ + _2_b_rod_ + t_bfc86d - c_b)
                 / b_b;
             stiffness[(0, 1)] = t_e3477b;
             stiffness[(0, 2)] = t_e3477b;
@@ -2468,13 +2460,13 @@ mod __lagrange_etkin_satellite {
         }
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^0` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
         pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
-            "108*m_rod^2*b_rod*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a^3*ell/(b_b^3) + 162*m_rod^3*a^2*ell^4/(b_b^3) + 162*m_rod^3*a^3*ell^3/(b_b^3) + 216*m_rod^2*b_rod*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*ell^4/(b_b^3) + 27*a_b*b_rod^2/(b_b^3) + 54*a_b*m_rod*b_rod*a*ell/(b_b^3) + 54*a_b*m_rod*b_rod*ell^2/(b_b^3) + 54*a_b*m_rod^2*a*ell^3/(b_b^3) + 54*m_rod*b_rod^2*a*ell/(b_b^3) + 54*m_rod*b_rod^2*a^2/(b_b^3) + 54*m_rod^3*a*ell^5/(b_b^3) + 54*m_rod^3*a^4*ell^2/(b_b^3) - 27*c_b*m_rod^2*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*ell^4/(b_b^3) - 27*c_b*b_rod^2/(b_b^3) - 54*c_b*m_rod*b_rod*a*ell/(b_b^3) - 54*c_b*m_rod*b_rod*ell^2/(b_b^3) - 54*c_b*m_rod^2*a*ell^3/(b_b^3)",
+            "27*a_b*m_rod^2*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*ell^4/(b_b^3) + 27*a_b*b_rod^2/(b_b^3) + 54*a_b*m_rod*b_rod*a*ell/(b_b^3) + 54*a_b*m_rod*b_rod*ell^2/(b_b^3) + 54*a_b*m_rod^2*a*ell^3/(b_b^3) + 54*m_rod*b_rod^2*a*ell/(b_b^3) + 54*m_rod*b_rod^2*a^2/(b_b^3) + 54*m_rod^3*a*ell^5/(b_b^3) + 54*m_rod^3*a^4*ell^2/(b_b^3) + 108*m_rod^2*b_rod*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a^3*ell/(b_b^3) + 162*m_rod^3*a^2*ell^4/(b_b^3) + 162*m_rod^3*a^3*ell^3/(b_b^3) + 216*m_rod^2*b_rod*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*ell^4/(b_b^3) - 27*c_b*b_rod^2/(b_b^3) - 54*c_b*m_rod*b_rod*a*ell/(b_b^3) - 54*c_b*m_rod*b_rod*ell^2/(b_b^3) - 54*c_b*m_rod^2*a*ell^3/(b_b^3)",
             "18*a_b*m_rod*a*ell*c/(b_b^3*n0) + 18*a_b*m_rod*ell^2*c/(b_b^3*n0) + 18*a_b*b_rod*c/(b_b^3*n0) + 18*m_rod^2*ell^4*c/(b_b^3*n0) + 18*b_rod^2*c/(b_b^3*n0) + 36*m_rod*b_rod*a^2*c/(b_b^3*n0) + 36*m_rod*b_rod*ell^2*c/(b_b^3*n0) + 36*m_rod^2*a^3*ell*c/(b_b^3*n0) + 72*m_rod*b_rod*a*ell*c/(b_b^3*n0) + 72*m_rod^2*a*ell^3*c/(b_b^3*n0) + 90*m_rod^2*a^2*ell^2*c/(b_b^3*n0) - 18*c_b*m_rod*a*ell*c/(b_b^3*n0) - 18*c_b*m_rod*ell^2*c/(b_b^3*n0) - 18*c_b*b_rod*c/(b_b^3*n0)",
-            "108*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 108*m_rod^3*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 108*m_rod^4*a^2*ell^4/((2*m_rod + m_b)*b_b^3) + 108*m_rod^4*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod^2*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 12*m_rod^2*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 144*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 144*m_rod^3*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) + 18*m_b*a_b*b_rod^2/((2*m_rod + m_b)*b_b^3) + 18*m_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^2) + 18*m_b*m_rod^3*a^4*ell^2/((2*m_rod + m_b)*b_b^3) + 18*a_b*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*a_b*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^3) + 18*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 18*m_rod^3*a^2*ell^2/((2*m_rod + m_b)*b_b^2) + 18*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^2) + 24*m_rod^2*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 252*m_rod^3*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 36*m_b*a_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 36*m_b*m_rod*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 36*m_b*m_rod^3*a*ell^5/((2*m_rod + m_b)*b_b^3) + 36*a_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) + 36*a_b*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) + 36*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 36*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 36*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^2) + 36*m_rod^4*a*ell^5/((2*m_rod + m_b)*b_b^3) + 36*m_rod^4*a^4*ell^2/((2*m_rod + m_b)*b_b^3) + 54*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 54*a_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*m_rod*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*a_b*m_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 72*m_b*m_rod^2*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 72*m_b*m_rod^2*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 72*m_b*m_rod^3*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 72*m_rod^2*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 9*m_b*m_rod^2*a^2*ell^2/((2*m_rod + m_b)*b_b^2) + 9*m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + 9*m_b*b_rod^2/((2*m_rod + m_b)*b_b^2) + 90*m_b*m_rod^3*a^2*ell^4/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) - 18*m_b*c_b*b_rod^2/((2*m_rod + m_b)*b_b^3) - 18*c_b*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^3) - 18*c_b*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^3) - 3*m_b*c_b*c^2/((2*m_rod + m_b)*b_b^3*n0^2) - 36*m_b*c_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 36*c_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) - 36*c_b*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^3) - 54*c_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2)",
-            "12*m_b*m_rod^2*a^3*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*m_rod^2*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_b*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 12*a_b*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) + 12*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^2*a*ell*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 12*m_rod^3*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_b*m_rod*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_b*m_rod*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_rod*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 24*m_rod^3*a^3*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod^2*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_b*m_rod^2*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 36*m_rod^2*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 48*m_rod^2*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 48*m_rod^3*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*a_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*a_b*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) + 6*m_b*m_rod*a*ell*c/((2*m_rod + m_b)*b_b^2*n0) + 6*m_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 6*m_b*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 6*a_b*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 60*m_rod^3*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 72*m_rod^2*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) - 12*c_b*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) - 6*m_b*c_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) - 6*m_b*c_b*b_rod*c/((2*m_rod + m_b)*b_b^3*n0) - 6*c_b*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0)",
-            "12*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 12*m_b*m_rod^2*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod^2*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 12*m_b*m_rod^3*a^2*ell^4/((2*m_rod + m_b)*b_b^3) + 12*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 12*m_rod^2*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 12*m_rod^2*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 12*m_rod^3*b_rod*a*ell^3/((2*m_rod + m_b)*b_b^3) + 18*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 18*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 2*m_b*m_rod*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_b*m_rod*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_b*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 2*m_rod*c^2/((2*m_rod + m_b)*b_b^2*n0^2) + 24*m_rod^3*b_rod*a^3*ell/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) + 3*m_b*a_b*b_rod^2/((2*m_rod + m_b)*b_b^3) + 30*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 36*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 36*m_rod^3*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 4*m_b*m_rod*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod*b_rod*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod^2*a^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 4*m_rod^2*ell^2*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + 6*m_b*a_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod*b_rod*a*ell/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod*b_rod^2*a*ell/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod^2*a*ell^3/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + 6*m_b*m_rod^3*a*ell^5/((2*m_rod + m_b)*b_b^3) + 6*m_b*m_rod^3*a^3*ell^3/((2*m_rod + m_b)*b_b^3) + 6*m_b*b_rod^2/((2*m_rod + m_b)*b_b^2) + 6*a_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) + 6*a_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) + 6*m_rod^3*a*ell^3/((2*m_rod + m_b)*b_b^2) + 6*m_rod^3*ell^4/((2*m_rod + m_b)*b_b^2) + 8*m_rod^2*a*ell*c^2/((2*m_rod + m_b)*b_b^3*n0^2) + m_b*c^2/((2*m_rod + m_b)*b_b^2*n0^2) - 3*m_b*c_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^3) - 3*m_b*c_b*b_rod^2/((2*m_rod + m_b)*b_b^3) - 6*m_b*c_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^3) - 6*c_b*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^3)",
-            "2*m_b*m_rod*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 2*m_b*m_rod^2*a^2*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_b*m_rod^2*ell^4*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_b*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 2*m_b*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 2*m_rod^2*ell^2*c/((2*m_rod + m_b)*b_b^2*n0) + 4*m_b*m_rod*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_b*m_rod^2*a*ell^3*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_rod*b_rod*c/((2*m_rod + m_b)*b_b^2*n0) + 4*m_rod*b_rod^2*c/((2*m_rod + m_b)*b_b^3*n0) + 4*m_rod^2*b_rod*ell^2*c/((2*m_rod + m_b)*b_b^3*n0) + 8*m_rod^2*b_rod*a*ell*c/((2*m_rod + m_b)*b_b^3*n0) + 8*m_rod^2*b_rod*a^2*c/((2*m_rod + m_b)*b_b^3*n0)",
-            "2*m_b*m_rod*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 2*m_b*m_rod*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + 2*m_b*m_rod^2*b_rod*a^2*ell^2/((2*m_rod + m_b)*b_b^3) + 2*m_rod*b_rod^2/((2*m_rod + m_b)*b_b^2) + 2*m_rod^2*b_rod*ell^2/((2*m_rod + m_b)*b_b^2) + 4*m_rod^2*b_rod^2*a^2/((2*m_rod + m_b)*b_b^3) + m_b*m_rod^2*ell^4/((2*m_rod + m_b)*b_b^2) + m_b*b_rod^2/((2*m_rod + m_b)*b_b^2)",
+            "3*m_b*a_b*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*m_rod*a^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*m_rod*ell^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*b_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*a_b*m_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 9*m_b*m_rod^2*a^2*ell^2/((m_b + 2*m_rod)*b_b^2) + 9*m_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^2) + 9*m_b*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 12*m_b*m_rod*a*ell*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_rod*b_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_rod^2*a^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_rod^2*ell^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 18*m_b*a_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) + 18*m_b*a_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 18*m_b*a_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 18*m_b*a_b*b_rod^2/((m_b + 2*m_rod)*b_b^3) + 18*m_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^2) + 18*m_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 18*m_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^2) + 18*m_b*m_rod^3*a^4*ell^2/((m_b + 2*m_rod)*b_b^3) + 18*a_b*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 18*a_b*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^3) + 18*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 18*m_rod^3*a^2*ell^2/((m_b + 2*m_rod)*b_b^2) + 18*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^2) + 24*m_rod^2*a*ell*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 36*m_b*a_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) + 36*m_b*m_rod*b_rod^2*a*ell/((m_b + 2*m_rod)*b_b^3) + 36*m_b*m_rod^3*a*ell^5/((m_b + 2*m_rod)*b_b^3) + 36*a_b*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^3) + 36*a_b*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) + 36*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^2) + 36*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 36*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^2) + 36*m_rod^4*a*ell^5/((m_b + 2*m_rod)*b_b^3) + 36*m_rod^4*a^4*ell^2/((m_b + 2*m_rod)*b_b^3) + 54*m_b*m_rod*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 54*a_b*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) + 72*m_b*m_rod^2*b_rod*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 72*m_b*m_rod^2*b_rod*a^3*ell/((m_b + 2*m_rod)*b_b^3) + 72*m_b*m_rod^3*a^3*ell^3/((m_b + 2*m_rod)*b_b^3) + 72*m_rod^2*b_rod^2*a*ell/((m_b + 2*m_rod)*b_b^3) + 90*m_b*m_rod^3*a^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^2*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^3*b_rod*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^4*a^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^4*a^3*ell^3/((m_b + 2*m_rod)*b_b^3) + 144*m_b*m_rod^2*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) + 144*m_rod^3*b_rod*a^3*ell/((m_b + 2*m_rod)*b_b^3) + 252*m_rod^3*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) - 3*m_b*c_b*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) - 6*c_b*m_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) - 18*m_b*c_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) - 18*m_b*c_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^3) - 18*m_b*c_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^3) - 18*m_b*c_b*b_rod^2/((m_b + 2*m_rod)*b_b^3) - 18*c_b*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^3) - 18*c_b*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^3) - 36*m_b*c_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) - 36*c_b*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^3) - 36*c_b*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) - 54*c_b*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3)",
+            "6*m_b*a_b*m_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 6*m_b*a_b*b_rod*c/((m_b + 2*m_rod)*b_b^3*n0) + 6*m_b*m_rod*a*ell*c/((m_b + 2*m_rod)*b_b^2*n0) + 6*m_b*m_rod*ell^2*c/((m_b + 2*m_rod)*b_b^2*n0) + 6*m_b*b_rod*c/((m_b + 2*m_rod)*b_b^2*n0) + 6*a_b*m_rod^2*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 12*m_b*m_rod^2*a^3*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 12*m_b*m_rod^2*ell^4*c/((m_b + 2*m_rod)*b_b^3*n0) + 12*m_b*b_rod^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 12*a_b*m_rod*b_rod*c/((m_b + 2*m_rod)*b_b^3*n0) + 12*m_rod*b_rod*c/((m_b + 2*m_rod)*b_b^2*n0) + 12*m_rod^2*a*ell*c/((m_b + 2*m_rod)*b_b^2*n0) + 12*m_rod^2*ell^2*c/((m_b + 2*m_rod)*b_b^2*n0) + 12*m_rod^3*ell^4*c/((m_b + 2*m_rod)*b_b^3*n0) + 24*m_b*m_rod*b_rod*a^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 24*m_b*m_rod*b_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 24*m_rod*b_rod^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 24*m_rod^3*a^3*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 36*m_b*m_rod*b_rod*a*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 36*m_b*m_rod^2*a*ell^3*c/((m_b + 2*m_rod)*b_b^3*n0) + 36*m_b*m_rod^2*a^2*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 36*m_rod^2*b_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 48*m_rod^2*b_rod*a^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 48*m_rod^3*a*ell^3*c/((m_b + 2*m_rod)*b_b^3*n0) + 60*m_rod^3*a^2*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 72*m_rod^2*b_rod*a*ell*c/((m_b + 2*m_rod)*b_b^3*n0) - 6*m_b*c_b*m_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) - 6*m_b*c_b*b_rod*c/((m_b + 2*m_rod)*b_b^3*n0) - 6*c_b*m_rod^2*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) - 12*c_b*m_rod*b_rod*c/((m_b + 2*m_rod)*b_b^3*n0)",
+            "m_b*c^2/((m_b + 2*m_rod)*b_b^2*n0^2) + 2*m_b*m_rod*a^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 2*m_b*m_rod*ell^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 2*m_b*b_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 2*m_rod*c^2/((m_b + 2*m_rod)*b_b^2*n0^2) + 3*m_b*a_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 3*m_b*a_b*b_rod^2/((m_b + 2*m_rod)*b_b^3) + 4*m_b*m_rod*a*ell*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 4*m_rod*b_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 4*m_rod^2*a^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 4*m_rod^2*ell^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*a_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) + 6*m_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^2) + 6*m_b*m_rod*b_rod^2*a*ell/((m_b + 2*m_rod)*b_b^3) + 6*m_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^2) + 6*m_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^2) + 6*m_b*m_rod^3*a*ell^5/((m_b + 2*m_rod)*b_b^3) + 6*m_b*m_rod^3*a^3*ell^3/((m_b + 2*m_rod)*b_b^3) + 6*m_b*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 6*a_b*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^3) + 6*a_b*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) + 6*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^2) + 6*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^2) + 8*m_rod^2*a*ell*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 12*m_b*m_rod^2*b_rod*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 12*m_b*m_rod^2*b_rod*a^3*ell/((m_b + 2*m_rod)*b_b^3) + 12*m_b*m_rod^3*a^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 12*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 12*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^2) + 12*m_rod^2*b_rod^2*a*ell/((m_b + 2*m_rod)*b_b^3) + 12*m_rod^3*b_rod*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 18*m_b*m_rod*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 18*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 24*m_rod^3*b_rod*a^3*ell/((m_b + 2*m_rod)*b_b^3) + 30*m_b*m_rod^2*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) + 36*m_rod^2*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 36*m_rod^3*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) - 3*m_b*c_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^3) - 3*m_b*c_b*b_rod^2/((m_b + 2*m_rod)*b_b^3) - 6*m_b*c_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) - 6*c_b*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^3) - 6*c_b*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3)",
+            "2*m_b*m_rod*ell^2*c/((m_b + 2*m_rod)*b_b^2*n0) + 2*m_b*m_rod^2*a^2*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_b*m_rod^2*ell^4*c/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_b*b_rod*c/((m_b + 2*m_rod)*b_b^2*n0) + 2*m_b*b_rod^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_rod^2*ell^2*c/((m_b + 2*m_rod)*b_b^2*n0) + 4*m_b*m_rod*b_rod*a*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_b*m_rod*b_rod*a^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_b*m_rod*b_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_b*m_rod^2*a*ell^3*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_rod*b_rod*c/((m_b + 2*m_rod)*b_b^2*n0) + 4*m_rod*b_rod^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_rod^2*b_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 8*m_rod^2*b_rod*a*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 8*m_rod^2*b_rod*a^2*c/((m_b + 2*m_rod)*b_b^3*n0)",
+            "m_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^2) + m_b*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 2*m_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 2*m_b*m_rod*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 2*m_b*m_rod^2*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) + 2*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 2*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 4*m_rod^2*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3)",
         ];
         /// Their values, ascending in λ.
         pub fn characteristic_polynomial(&self) -> [::core::primitive::f64; 7] {
@@ -2491,34 +2483,29 @@ mod __lagrange_etkin_satellite {
             let b_b_pow3 = b_b.powi(3);
             let inv_b_b_pow3 = 1f64 / b_b_pow3;
             let m_rod_sq = m_rod * m_rod;
-            let ell_pow3 = ell.powi(3);
-            let a_pow3 = a.powi(3);
-            let m_rod_pow3 = m_rod.powi(3);
             let a_sq = a * a;
-            let ell_pow4 = ell.powi(4);
             let ell_sq = ell * ell;
+            let ell_pow4 = ell.powi(4);
             let b_rod_sq = b_rod * b_rod;
+            let ell_pow3 = ell.powi(3);
+            let m_rod_pow3 = m_rod.powi(3);
             let ell_pow5 = ell.powi(5);
             let a_pow4 = a.powi(4);
+            let a_pow3 = a.powi(3);
             let inv_b_b_pow3_n0 = 1f64 / (b_b_pow3 * n0);
-            let _2_m_rod_plus_m_b_ = 2f64 * m_rod + m_b;
-            let t_5e83dc = 1f64 / (_2_m_rod_plus_m_b_ * b_b_pow3);
-            let m_rod_pow4 = m_rod.powi(4);
+            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
             let n0_sq = n0 * n0;
-            let t_633f5c = 1f64 / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq);
+            let t_2507fc = 1f64 / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq);
             let c_sq = c * c;
             let b_b_sq = b_b * b_b;
-            let t_2982f1 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_sq);
-            let t_3e55c0 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0);
-            let t_3f5941 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_sq * n0);
-            let t_7e4101 = 1f64 / (_2_m_rod_plus_m_b_ * b_b_sq * n0_sq);
+            let t_105688 = 1f64 / (m_b_plus_2_m_rod * b_b_sq);
+            let t_a368f2 = 1f64 / (m_b_plus_2_m_rod * b_b_pow3);
+            let m_rod_pow4 = m_rod.powi(4);
+            let t_a4136b = 1f64 / (m_b_plus_2_m_rod * b_b_pow3 * n0);
+            let t_f58d94 = 1f64 / (m_b_plus_2_m_rod * b_b_sq * n0);
+            let t_70c5ed = 1f64 / (m_b_plus_2_m_rod * b_b_sq * n0_sq);
             [
-                108f64 * m_rod_sq * b_rod * a * ell_pow3 / b_b_pow3
-                    + 108f64 * m_rod_sq * b_rod * a_pow3 * ell / b_b_pow3
-                    + 162f64 * m_rod_pow3 * a_sq * ell_pow4 / b_b_pow3
-                    + 162f64 * m_rod_pow3 * a_pow3 * ell_pow3 / b_b_pow3
-                    + 216f64 * m_rod_sq * b_rod * a_sq * ell_sq / b_b_pow3
-                    + 27f64 * a_b * m_rod_sq * a_sq * ell_sq / b_b_pow3
+                27f64 * a_b * m_rod_sq * a_sq * ell_sq / b_b_pow3
                     + 27f64 * a_b * m_rod_sq * ell_pow4 / b_b_pow3
                     + 27f64 * a_b * b_rod_sq / b_b_pow3
                     + 54f64 * a_b * m_rod * b_rod * a * ell / b_b_pow3
@@ -2528,6 +2515,11 @@ mod __lagrange_etkin_satellite {
                     + 54f64 * m_rod * b_rod_sq * a_sq / b_b_pow3
                     + 54f64 * m_rod_pow3 * a * ell_pow5 / b_b_pow3
                     + 54f64 * m_rod_pow3 * a_pow4 * ell_sq / b_b_pow3
+                    + 108f64 * m_rod_sq * b_rod * a * ell_pow3 / b_b_pow3
+                    + 108f64 * m_rod_sq * b_rod * a_pow3 * ell / b_b_pow3
+                    + 162f64 * m_rod_pow3 * a_sq * ell_pow4 / b_b_pow3
+                    + 162f64 * m_rod_pow3 * a_pow3 * ell_pow3 / b_b_pow3
+                    + 216f64 * m_rod_sq * b_rod * a_sq * ell_sq / b_b_pow3
                     - 27f64 * c_b * m_rod_sq * a_sq * ell_sq / b_b_pow3
                     - 27f64 * c_b * m_rod_sq * ell_pow4 / b_b_pow3
                     - 27f64 * c_b * b_rod_sq / b_b_pow3
@@ -2548,275 +2540,262 @@ mod __lagrange_etkin_satellite {
                     - 18f64 * c_b * m_rod * a * ell * c / (b_b_pow3 * n0)
                     - 18f64 * c_b * m_rod * ell_sq * c / (b_b_pow3 * n0)
                     - 18f64 * c_b * b_rod * c / (b_b_pow3 * n0),
-                108f64 * m_rod_sq * b_rod_sq * a_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 108f64 * m_rod_pow3 * b_rod * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 108f64 * m_rod_pow4 * a_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 108f64 * m_rod_pow4 * a_pow3 * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 12f64 * m_b * m_rod * a * ell * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 12f64 * m_rod * b_rod * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 12f64 * m_rod_sq * a_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 12f64 * m_rod_sq * ell_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 144f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 144f64 * m_rod_pow3 * b_rod * a_pow3 * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_b * a_b * m_rod * b_rod * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_b * a_b * m_rod_sq * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_b * a_b * m_rod_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_b * a_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_b * m_rod * b_rod * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 18f64 * m_b * m_rod * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 18f64 * m_b * m_rod_sq * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 18f64 * m_b * m_rod_pow3 * a_pow4 * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * a_b * m_rod_pow3 * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * a_b * m_rod_pow3 * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 18f64 * m_rod_pow3 * a_sq * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 18f64 * m_rod_pow3 * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 24f64 * m_rod_sq * a * ell * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 252f64 * m_rod_pow3 * b_rod * a_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 3f64 * m_b * a_b * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 36f64 * m_b * a_b * m_rod * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * m_b * m_rod * b_rod_sq * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * m_b * m_rod_pow3 * a * ell_pow5
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * a_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * a_b * m_rod_sq * b_rod * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * m_rod_sq * b_rod * a * ell / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 36f64 * m_rod_sq * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 36f64 * m_rod_pow3 * a * ell_pow3 / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 36f64 * m_rod_pow4 * a * ell_pow5 / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * m_rod_pow4 * a_pow4 * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 54f64 * m_b * m_rod * b_rod_sq * a_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 54f64 * a_b * m_rod_sq * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                3f64 * m_b * a_b * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     + 6f64 * m_b * m_rod * a_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     + 6f64 * m_b * m_rod * ell_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 6f64 * m_b * b_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 6f64 * a_b * m_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 6f64 * m_b * b_rod * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 6f64 * a_b * m_rod * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 9f64 * m_b * m_rod_sq * a_sq * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 9f64 * m_b * m_rod_sq * ell_pow4 / (m_b_plus_2_m_rod * b_b_sq)
+                    + 9f64 * m_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 12f64 * m_b * m_rod * a * ell * c_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 12f64 * m_rod * b_rod * c_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 12f64 * m_rod_sq * a_sq * c_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 12f64 * m_rod_sq * ell_sq * c_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 18f64 * m_b * a_b * m_rod * b_rod * a * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_b * a_b * m_rod_sq * a * ell_pow3
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_b * a_b * m_rod_sq * ell_pow4
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_b * a_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_b * m_rod * b_rod * a * ell / (m_b_plus_2_m_rod * b_b_sq)
+                    + 18f64 * m_b * m_rod * b_rod * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 18f64 * m_b * m_rod_sq * a * ell_pow3 / (m_b_plus_2_m_rod * b_b_sq)
+                    + 18f64 * m_b * m_rod_pow3 * a_pow4 * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * a_b * m_rod_pow3 * a * ell_pow3
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * a_b * m_rod_pow3 * ell_pow4 / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 18f64 * m_rod_pow3 * a_sq * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 18f64 * m_rod_pow3 * ell_pow4 / (m_b_plus_2_m_rod * b_b_sq)
+                    + 24f64 * m_rod_sq * a * ell * c_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 36f64 * m_b * a_b * m_rod * b_rod * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * m_b * m_rod * b_rod_sq * a * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * m_b * m_rod_pow3 * a * ell_pow5
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * a_b * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * a_b * m_rod_sq * b_rod * a * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * m_rod_sq * b_rod * a * ell / (m_b_plus_2_m_rod * b_b_sq)
+                    + 36f64 * m_rod_sq * b_rod * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 36f64 * m_rod_pow3 * a * ell_pow3 / (m_b_plus_2_m_rod * b_b_sq)
+                    + 36f64 * m_rod_pow4 * a * ell_pow5 / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * m_rod_pow4 * a_pow4 * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 54f64 * m_b * m_rod * b_rod_sq * a_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 54f64 * a_b * m_rod_sq * b_rod * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 72f64 * m_b * m_rod_sq * b_rod * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 72f64 * m_b * m_rod_sq * b_rod * a_pow3 * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 72f64 * m_b * m_rod_pow3 * a_pow3 * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 72f64 * m_rod_sq * b_rod_sq * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 9f64 * m_b * m_rod_sq * a_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 9f64 * m_b * m_rod_sq * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 9f64 * m_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 90f64 * m_b * m_rod_pow3 * a_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 108f64 * m_rod_sq * b_rod_sq * a_sq / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 108f64 * m_rod_pow3 * b_rod * a * ell_pow3
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 108f64 * m_rod_pow4 * a_sq * ell_pow4
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 108f64 * m_rod_pow4 * a_pow3 * ell_pow3
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 144f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 144f64 * m_rod_pow3 * b_rod * a_pow3 * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 252f64 * m_rod_pow3 * b_rod * a_sq * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    - 3f64 * m_b * c_b * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    - 6f64 * c_b * m_rod * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     - 18f64 * m_b * c_b * m_rod * b_rod * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     - 18f64 * m_b * c_b * m_rod_sq * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     - 18f64 * m_b * c_b * m_rod_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 18f64 * m_b * c_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    - 18f64 * m_b * c_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
                     - 18f64 * c_b * m_rod_pow3 * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 18f64 * c_b * m_rod_pow3 * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 3f64 * m_b * c_b * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    - 18f64 * c_b * m_rod_pow3 * ell_pow4 / (m_b_plus_2_m_rod * b_b_pow3)
                     - 36f64 * m_b * c_b * m_rod * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 36f64 * c_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    - 36f64 * c_b * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
                     - 36f64 * c_b * m_rod_sq * b_rod * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     - 54f64 * c_b * m_rod_sq * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 6f64 * c_b * m_rod * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq),
-                12f64 * m_b * m_rod_sq * a_pow3 * ell * c
-                    / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 12f64 * m_b * m_rod_sq * ell_pow4 * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 12f64 * m_b * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 12f64 * a_b * m_rod * b_rod * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 12f64 * m_rod * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 12f64 * m_rod_sq * a * ell * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 12f64 * m_rod_sq * ell_sq * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 12f64 * m_rod_pow3 * ell_pow4 * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 24f64 * m_b * m_rod * b_rod * a_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 24f64 * m_b * m_rod * b_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 24f64 * m_rod * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 24f64 * m_rod_pow3 * a_pow3 * ell * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 36f64 * m_b * m_rod * b_rod * a * ell * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 36f64 * m_b * m_rod_sq * a * ell_pow3 * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 36f64 * m_b * m_rod_sq * a_sq * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 36f64 * m_rod_sq * b_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 48f64 * m_rod_sq * b_rod * a_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 48f64 * m_rod_pow3 * a * ell_pow3 * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 6f64 * m_b * a_b * m_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 6f64 * m_b * a_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 6f64 * m_b * m_rod * a * ell * c
-                        / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 6f64 * m_b * m_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 6f64 * m_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3),
+                6f64 * m_b * a_b * m_rod * ell_sq * c
+                    / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 6f64 * m_b * a_b * b_rod * c / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 6f64 * m_b * m_rod * a * ell * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 6f64 * m_b * m_rod * ell_sq * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 6f64 * m_b * b_rod * c / (m_b_plus_2_m_rod * b_b_sq * n0)
                     + 6f64 * a_b * m_rod_sq * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 12f64 * m_b * m_rod_sq * a_pow3 * ell * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 12f64 * m_b * m_rod_sq * ell_pow4 * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 12f64 * m_b * b_rod_sq * c / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 12f64 * a_b * m_rod * b_rod * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 12f64 * m_rod * b_rod * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 12f64 * m_rod_sq * a * ell * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 12f64 * m_rod_sq * ell_sq * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 12f64 * m_rod_pow3 * ell_pow4 * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 24f64 * m_b * m_rod * b_rod * a_sq * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 24f64 * m_b * m_rod * b_rod * ell_sq * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 24f64 * m_rod * b_rod_sq * c / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 24f64 * m_rod_pow3 * a_pow3 * ell * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 36f64 * m_b * m_rod * b_rod * a * ell * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 36f64 * m_b * m_rod_sq * a * ell_pow3 * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 36f64 * m_b * m_rod_sq * a_sq * ell_sq * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 36f64 * m_rod_sq * b_rod * ell_sq * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 48f64 * m_rod_sq * b_rod * a_sq * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 48f64 * m_rod_pow3 * a * ell_pow3 * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 60f64 * m_rod_pow3 * a_sq * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 72f64 * m_rod_sq * b_rod * a * ell * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    - 12f64 * c_b * m_rod * b_rod * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     - 6f64 * m_b * c_b * m_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    - 6f64 * m_b * c_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    - 6f64 * m_b * c_b * b_rod * c / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     - 6f64 * c_b * m_rod_sq * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0),
-                12f64 * m_b * m_rod * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 12f64 * m_b * m_rod_sq * b_rod * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 12f64 * m_b * m_rod_sq * b_rod * a_pow3 * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 12f64 * m_b * m_rod_pow3 * a_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 12f64 * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 12f64 * m_rod_sq * b_rod * a * ell / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 12f64 * m_rod_sq * b_rod_sq * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 12f64 * m_rod_pow3 * b_rod * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_b * m_rod * b_rod_sq * a_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 18f64 * m_rod_sq * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    - 12f64 * c_b * m_rod * b_rod * c
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0),
+                m_b * c_sq / (m_b_plus_2_m_rod * b_b_sq * n0_sq)
                     + 2f64 * m_b * m_rod * a_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     + 2f64 * m_b * m_rod * ell_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 2f64 * m_b * b_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 2f64 * m_rod * c_sq / (_2_m_rod_plus_m_b_ * b_b_sq * n0_sq)
-                    + 24f64 * m_rod_pow3 * b_rod * a_pow3 * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 2f64 * m_b * b_rod * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 2f64 * m_rod * c_sq / (m_b_plus_2_m_rod * b_b_sq * n0_sq)
                     + 3f64 * m_b * a_b * m_rod_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 3f64 * m_b * a_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 30f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * m_rod_sq * b_rod_sq * a_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 36f64 * m_rod_pow3 * b_rod * a_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 3f64 * m_b * a_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
                     + 4f64 * m_b * m_rod * a * ell * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + 4f64 * m_rod * b_rod * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 4f64 * m_rod * b_rod * c_sq / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     + 4f64 * m_rod_sq * a_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     + 4f64 * m_rod_sq * ell_sq * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
                     + 6f64 * m_b * a_b * m_rod * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 6f64 * m_b * m_rod * b_rod * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 6f64 * m_b * m_rod * b_rod * a * ell / (m_b_plus_2_m_rod * b_b_sq)
                     + 6f64 * m_b * m_rod * b_rod_sq * a * ell
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 6f64 * m_b * m_rod_sq * a * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 6f64 * m_b * m_rod_sq * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 6f64 * m_b * m_rod_sq * a * ell_pow3 / (m_b_plus_2_m_rod * b_b_sq)
+                    + 6f64 * m_b * m_rod_sq * ell_pow4 / (m_b_plus_2_m_rod * b_b_sq)
                     + 6f64 * m_b * m_rod_pow3 * a * ell_pow5
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 6f64 * m_b * m_rod_pow3 * a_pow3 * ell_pow3
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 6f64 * m_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 6f64 * a_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 6f64 * m_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 6f64 * a_b * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
                     + 6f64 * a_b * m_rod_sq * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 6f64 * m_rod_pow3 * a * ell_pow3 / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 6f64 * m_rod_pow3 * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 6f64 * m_rod_pow3 * a * ell_pow3 / (m_b_plus_2_m_rod * b_b_sq)
+                    + 6f64 * m_rod_pow3 * ell_pow4 / (m_b_plus_2_m_rod * b_b_sq)
                     + 8f64 * m_rod_sq * a * ell * c_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0_sq)
-                    + m_b * c_sq / (_2_m_rod_plus_m_b_ * b_b_sq * n0_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0_sq)
+                    + 12f64 * m_b * m_rod * b_rod * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 12f64 * m_b * m_rod_sq * b_rod * a * ell_pow3
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 12f64 * m_b * m_rod_sq * b_rod * a_pow3 * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 12f64 * m_b * m_rod_pow3 * a_sq * ell_pow4
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 12f64 * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 12f64 * m_rod_sq * b_rod * a * ell / (m_b_plus_2_m_rod * b_b_sq)
+                    + 12f64 * m_rod_sq * b_rod_sq * a * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 12f64 * m_rod_pow3 * b_rod * a * ell_pow3
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_b * m_rod * b_rod_sq * a_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 18f64 * m_rod_sq * b_rod * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 24f64 * m_rod_pow3 * b_rod * a_pow3 * ell
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 30f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * m_rod_sq * b_rod_sq * a_sq / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 36f64 * m_rod_pow3 * b_rod * a_sq * ell_sq
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     - 3f64 * m_b * c_b * m_rod_sq * ell_pow4
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 3f64 * m_b * c_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    - 3f64 * m_b * c_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
                     - 6f64 * m_b * c_b * m_rod * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    - 6f64 * c_b * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    - 6f64 * c_b * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_pow3)
                     - 6f64 * c_b * m_rod_sq * b_rod * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3),
-                2f64 * m_b * m_rod * ell_sq * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3),
+                2f64 * m_b * m_rod * ell_sq * c / (m_b_plus_2_m_rod * b_b_sq * n0)
                     + 2f64 * m_b * m_rod_sq * a_sq * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 2f64 * m_b * m_rod_sq * ell_pow4 * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 2f64 * m_b * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 2f64 * m_b * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 2f64 * m_rod_sq * ell_sq * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 2f64 * m_b * b_rod * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 2f64 * m_b * b_rod_sq * c / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 2f64 * m_rod_sq * ell_sq * c / (m_b_plus_2_m_rod * b_b_sq * n0)
                     + 4f64 * m_b * m_rod * b_rod * a * ell * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 4f64 * m_b * m_rod * b_rod * a_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 4f64 * m_b * m_rod * b_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 4f64 * m_b * m_rod_sq * a * ell_pow3 * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
-                    + 4f64 * m_rod * b_rod * c / (_2_m_rod_plus_m_b_ * b_b_sq * n0)
-                    + 4f64 * m_rod * b_rod_sq * c / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
+                    + 4f64 * m_rod * b_rod * c / (m_b_plus_2_m_rod * b_b_sq * n0)
+                    + 4f64 * m_rod * b_rod_sq * c / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 4f64 * m_rod_sq * b_rod * ell_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 8f64 * m_rod_sq * b_rod * a * ell * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0)
                     + 8f64 * m_rod_sq * b_rod * a_sq * c
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3 * n0),
-                2f64 * m_b * m_rod * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
+                        / (m_b_plus_2_m_rod * b_b_pow3 * n0),
+                m_b * m_rod_sq * ell_pow4 / (m_b_plus_2_m_rod * b_b_sq)
+                    + m_b * b_rod_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 2f64 * m_b * m_rod * b_rod * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
                     + 2f64 * m_b * m_rod * b_rod_sq * a_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
+                        / (m_b_plus_2_m_rod * b_b_pow3)
                     + 2f64 * m_b * m_rod_sq * b_rod * a_sq * ell_sq
-                        / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + 2f64 * m_rod * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 2f64 * m_rod_sq * b_rod * ell_sq / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + 4f64 * m_rod_sq * b_rod_sq * a_sq / (_2_m_rod_plus_m_b_ * b_b_pow3)
-                    + m_b * m_rod_sq * ell_pow4 / (_2_m_rod_plus_m_b_ * b_b_sq)
-                    + m_b * b_rod_sq / (_2_m_rod_plus_m_b_ * b_b_sq),
+                        / (m_b_plus_2_m_rod * b_b_pow3)
+                    + 2f64 * m_rod * b_rod_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 2f64 * m_rod_sq * b_rod * ell_sq / (m_b_plus_2_m_rod * b_b_sq)
+                    + 4f64 * m_rod_sq * b_rod_sq * a_sq / (m_b_plus_2_m_rod * b_b_pow3),
             ]
         }
         /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
         pub const CHARACTERISTIC_FACTORS: [&'static ::core::primitive::str; 2] = [
-            "(3*m_rod*a*ell/(b_b^3*n0) + 3*m_rod*ell^2/(b_b^3*n0) + 3*b_rod/(b_b^3*n0))*λ^0 + (c/(b_b^3*n0^2))*λ^1 + (2*m_rod*b_rod/((2*m_rod + m_b)*b_b^3*n0) + m_b*m_rod*ell^2/((2*m_rod + m_b)*b_b^3*n0) + m_b*b_rod/((2*m_rod + m_b)*b_b^3*n0))*λ^2",
-            "(18*m_rod*b_rod*a*ell*n0 + 18*m_rod*b_rod*a^2*n0 + 18*m_rod^2*a*ell^3*n0 + 18*m_rod^2*a^3*ell*n0 + 36*m_rod^2*a^2*ell^2*n0 + 9*a_b*m_rod*a*ell*n0 + 9*a_b*m_rod*ell^2*n0 + 9*a_b*b_rod*n0 - 9*c_b*m_rod*a*ell*n0 - 9*c_b*m_rod*ell^2*n0 - 9*c_b*b_rod*n0)*λ^0 + (12*m_rod*a*ell*c + 3*a_b*c + 6*m_rod*a^2*c + 6*m_rod*ell^2*c + 6*b_rod*c - 3*c_b*c)*λ^1 + (12*m_rod*b_rod*a^2*n0 + 12*m_rod^2*a^2*ell^2*n0 + 3*a_b*m_rod*ell^2*n0 + 3*a_b*b_rod*n0 + 3*b_b*m_rod*a*ell*n0 + 3*b_b*m_rod*ell^2*n0 + 3*b_b*b_rod*n0 + 6*m_rod*b_rod*a*ell*n0 + 6*m_rod^2*a*ell^3*n0 + 6*m_rod^2*a^3*ell*n0 - 3*c_b*m_rod*ell^2*n0 - 3*c_b*b_rod*n0)*λ^2 + (2*m_rod*a^2*c + 2*m_rod*ell^2*c + 2*b_rod*c + 4*m_rod*a*ell*c + b_b*c)*λ^3 + (2*m_rod*b_rod*a^2*n0 + b_b*m_rod*ell^2*n0 + b_b*b_rod*n0)*λ^4",
+            "(3*m_rod*a*ell/(b_b^3*n0) + 3*m_rod*ell^2/(b_b^3*n0) + 3*b_rod/(b_b^3*n0))*λ^0 + (c/(b_b^3*n0^2))*λ^1 + (m_b*m_rod*ell^2/((m_b + 2*m_rod)*b_b^3*n0) + m_b*b_rod/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_rod*b_rod/((m_b + 2*m_rod)*b_b^3*n0))*λ^2",
+            "(9*a_b*m_rod*a*ell*n0 + 9*a_b*m_rod*ell^2*n0 + 9*a_b*b_rod*n0 + 18*m_rod*b_rod*a*ell*n0 + 18*m_rod*b_rod*a^2*n0 + 18*m_rod^2*a*ell^3*n0 + 18*m_rod^2*a^3*ell*n0 + 36*m_rod^2*a^2*ell^2*n0 - 9*c_b*m_rod*a*ell*n0 - 9*c_b*m_rod*ell^2*n0 - 9*c_b*b_rod*n0)*λ^0 + (3*a_b*c + 6*m_rod*a^2*c + 6*m_rod*ell^2*c + 6*b_rod*c + 12*m_rod*a*ell*c - 3*c_b*c)*λ^1 + (3*a_b*m_rod*ell^2*n0 + 3*a_b*b_rod*n0 + 3*b_b*m_rod*a*ell*n0 + 3*b_b*m_rod*ell^2*n0 + 3*b_b*b_rod*n0 + 6*m_rod*b_rod*a*ell*n0 + 6*m_rod^2*a*ell^3*n0 + 6*m_rod^2*a^3*ell*n0 + 12*m_rod*b_rod*a^2*n0 + 12*m_rod^2*a^2*ell^2*n0 - 3*c_b*m_rod*ell^2*n0 - 3*c_b*b_rod*n0)*λ^2 + (b_b*c + 2*m_rod*a^2*c + 2*m_rod*ell^2*c + 2*b_rod*c + 4*m_rod*a*ell*c)*λ^3 + (b_b*m_rod*ell^2*n0 + b_b*b_rod*n0 + 2*m_rod*b_rod*a^2*n0)*λ^4",
         ];
         /// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].
         pub fn characteristic_factors(
@@ -2835,7 +2814,7 @@ mod __lagrange_etkin_satellite {
             let b_b_pow3 = b_b.powi(3);
             let inv_b_b_pow3_n0 = 1f64 / (b_b_pow3 * n0);
             let ell_sq = ell * ell;
-            let t_3e55c0 = 1f64 / ((2f64 * m_rod + m_b) * b_b_pow3 * n0);
+            let t_a4136b = 1f64 / ((m_b + 2f64 * m_rod) * b_b_pow3 * n0);
             let a_sq = a * a;
             let m_rod_sq = m_rod * m_rod;
             let ell_pow3 = ell.powi(3);
@@ -2846,36 +2825,35 @@ mod __lagrange_etkin_satellite {
                         + 3f64 * m_rod * ell_sq / (b_b_pow3 * n0)
                         + 3f64 * b_rod / (b_b_pow3 * n0),
                     c / (b_b_pow3 * (n0 * n0)),
-                    2f64 * m_rod * b_rod / ((2f64 * m_rod + m_b) * b_b_pow3 * n0)
-                        + m_b * m_rod * ell_sq / ((2f64 * m_rod + m_b) * b_b_pow3 * n0)
-                        + m_b * b_rod / ((2f64 * m_rod + m_b) * b_b_pow3 * n0),
+                    m_b * m_rod * ell_sq / ((m_b + 2f64 * m_rod) * b_b_pow3 * n0)
+                        + m_b * b_rod / ((m_b + 2f64 * m_rod) * b_b_pow3 * n0)
+                        + 2f64 * m_rod * b_rod / ((m_b + 2f64 * m_rod) * b_b_pow3 * n0),
                 ],
                 [
-                    18f64 * m_rod * b_rod * a * ell * n0
+                    9f64 * a_b * m_rod * a * ell * n0 + 9f64 * a_b * m_rod * ell_sq * n0
+                        + 9f64 * a_b * b_rod * n0 + 18f64 * m_rod * b_rod * a * ell * n0
                         + 18f64 * m_rod * b_rod * a_sq * n0
                         + 18f64 * m_rod_sq * a * ell_pow3 * n0
                         + 18f64 * m_rod_sq * a_pow3 * ell * n0
                         + 36f64 * m_rod_sq * a_sq * ell_sq * n0
-                        + 9f64 * a_b * m_rod * a * ell * n0
-                        + 9f64 * a_b * m_rod * ell_sq * n0 + 9f64 * a_b * b_rod * n0
                         - 9f64 * c_b * m_rod * a * ell * n0
                         - 9f64 * c_b * m_rod * ell_sq * n0 - 9f64 * c_b * b_rod * n0,
-                    12f64 * m_rod * a * ell * c + 3f64 * a_b * c
-                        + 6f64 * m_rod * a_sq * c + 6f64 * m_rod * ell_sq * c
-                        + 6f64 * b_rod * c - 3f64 * c_b * c,
-                    12f64 * m_rod * b_rod * a_sq * n0
-                        + 12f64 * m_rod_sq * a_sq * ell_sq * n0
-                        + 3f64 * a_b * m_rod * ell_sq * n0 + 3f64 * a_b * b_rod * n0
+                    3f64 * a_b * c + 6f64 * m_rod * a_sq * c + 6f64 * m_rod * ell_sq * c
+                        + 6f64 * b_rod * c + 12f64 * m_rod * a * ell * c
+                        - 3f64 * c_b * c,
+                    3f64 * a_b * m_rod * ell_sq * n0 + 3f64 * a_b * b_rod * n0
                         + 3f64 * b_b * m_rod * a * ell * n0
                         + 3f64 * b_b * m_rod * ell_sq * n0 + 3f64 * b_b * b_rod * n0
                         + 6f64 * m_rod * b_rod * a * ell * n0
                         + 6f64 * m_rod_sq * a * ell_pow3 * n0
                         + 6f64 * m_rod_sq * a_pow3 * ell * n0
+                        + 12f64 * m_rod * b_rod * a_sq * n0
+                        + 12f64 * m_rod_sq * a_sq * ell_sq * n0
                         - 3f64 * c_b * m_rod * ell_sq * n0 - 3f64 * c_b * b_rod * n0,
-                    2f64 * m_rod * a_sq * c + 2f64 * m_rod * ell_sq * c
-                        + 2f64 * b_rod * c + 4f64 * m_rod * a * ell * c + b_b * c,
-                    2f64 * m_rod * b_rod * a_sq * n0 + b_b * m_rod * ell_sq * n0
-                        + b_b * b_rod * n0,
+                    b_b * c + 2f64 * m_rod * a_sq * c + 2f64 * m_rod * ell_sq * c
+                        + 2f64 * b_rod * c + 4f64 * m_rod * a * ell * c,
+                    b_b * m_rod * ell_sq * n0 + b_b * b_rod * n0
+                        + 2f64 * m_rod * b_rod * a_sq * n0,
                 ],
             )
         }

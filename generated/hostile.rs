@@ -131,9 +131,9 @@ mod __lagrange_hostile {
             let g = self.g;
             let l = self.l;
             let eps = self.eps;
-            2f64 * (-ψ.cos() + 1f64) * m * g * l
-                * (0.16666666666666666f64 * ::core::f64::consts::PI).sin()
-                + 0.5f64 * r#type * (x * x) * 2f64.sqrt() + eps * x.powf(3000000000f64)
+            0.5f64 * r#type * (x * x) * 2f64.sqrt() + eps * x.powf(3000000000f64)
+                + 2f64 * (-ψ.cos() + 1f64) * m * g * l
+                    * (0.16666666666666666f64 * ::core::f64::consts::PI).sin()
         }
         fn dissipation(
             &self,

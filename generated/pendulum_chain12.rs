@@ -212,29 +212,29 @@ mod __lagrange_pendulum_chain12 {
             let l10 = self.l10;
             let l11 = self.l11;
             let l12 = self.l12;
-            let t_2b6e06 = m10 + m11 + m12 + m2 + m3 + m4 + m5 + m6 + m7 + m8 + m9;
-            let t_6e4456 = (theta1 - theta2).cos() * t_2b6e06 * l1 * l2;
+            let t_e0dbae = m2 + m3 + m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_fd83fb = (theta1 - theta2).cos() * t_e0dbae * l1 * l2;
             let minus_theta3 = -theta3;
-            let t_7a4b37 = m10 + m11 + m12 + m3 + m4 + m5 + m6 + m7 + m8 + m9;
-            let t_e67806 = (theta1 - theta3).cos() * t_7a4b37 * l1 * l3;
+            let t_d67e17 = m3 + m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_6a0a78 = (theta1 - theta3).cos() * t_d67e17 * l1 * l3;
             let minus_theta4 = -theta4;
-            let t_a67698 = m10 + m11 + m12 + m4 + m5 + m6 + m7 + m8 + m9;
-            let t_380b8f = (theta1 - theta4).cos() * t_a67698 * l1 * l4;
+            let t_53ba98 = m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_821d24 = (theta1 - theta4).cos() * t_53ba98 * l1 * l4;
             let minus_theta5 = -theta5;
-            let t_d1c777 = m10 + m11 + m12 + m5 + m6 + m7 + m8 + m9;
-            let t_3424d3 = (theta1 - theta5).cos() * t_d1c777 * l1 * l5;
+            let t_fa26d7 = m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_366f9e = (theta1 - theta5).cos() * t_fa26d7 * l1 * l5;
             let minus_theta6 = -theta6;
-            let t_8d0606 = m10 + m11 + m12 + m6 + m7 + m8 + m9;
-            let t_d81d9b = (theta1 - theta6).cos() * t_8d0606 * l1 * l6;
+            let t_59e34e = m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_09ba9c = (theta1 - theta6).cos() * t_59e34e * l1 * l6;
             let minus_theta7 = -theta7;
-            let t_3a9df8 = m10 + m11 + m12 + m7 + m8 + m9;
-            let t_a0d7af = (theta1 - theta7).cos() * t_3a9df8 * l1 * l7;
+            let t_75a778 = m7 + m8 + m9 + m10 + m11 + m12;
+            let t_85f9b0 = (theta1 - theta7).cos() * t_75a778 * l1 * l7;
             let minus_theta8 = -theta8;
-            let t_c4636c = m10 + m11 + m12 + m8 + m9;
-            let t_ed153f = (theta1 - theta8).cos() * t_c4636c * l1 * l8;
+            let t_fb6284 = m8 + m9 + m10 + m11 + m12;
+            let t_fe470b = (theta1 - theta8).cos() * t_fb6284 * l1 * l8;
             let minus_theta9 = -theta9;
-            let t_408ab8 = m10 + m11 + m12 + m9;
-            let t_db7610 = (theta1 - theta9).cos() * t_408ab8 * l1 * l9;
+            let t_4408f8 = m9 + m10 + m11 + m12;
+            let t_7fe3b4 = (theta1 - theta9).cos() * t_4408f8 * l1 * l9;
             let minus_theta10 = -theta10;
             let m10_plus_m11_plus_m12 = m10 + m11 + m12;
             let t_81581d = (theta1 - theta10).cos() * m10_plus_m11_plus_m12 * l1 * l10;
@@ -243,52 +243,52 @@ mod __lagrange_pendulum_chain12 {
             let t_a0ef41 = (theta1 - theta11).cos() * m11_plus_m12 * l1 * l11;
             let minus_theta12 = -theta12;
             let t_512eda = (theta1 - theta12).cos() * m12 * l1 * l12;
-            let t_1e1cef = (theta2 - theta3).cos() * t_7a4b37 * l2 * l3;
-            let t_ff1f67 = (theta2 - theta4).cos() * t_a67698 * l2 * l4;
-            let t_7c3995 = (theta2 - theta5).cos() * t_d1c777 * l2 * l5;
-            let t_88d98e = (theta2 - theta6).cos() * t_8d0606 * l2 * l6;
-            let t_5c42ac = (theta2 - theta7).cos() * t_3a9df8 * l2 * l7;
-            let t_7ff470 = (theta2 - theta8).cos() * t_c4636c * l2 * l8;
-            let t_8fd482 = (theta2 - theta9).cos() * t_408ab8 * l2 * l9;
+            let t_2524a1 = (theta2 - theta3).cos() * t_d67e17 * l2 * l3;
+            let t_95ac38 = (theta2 - theta4).cos() * t_53ba98 * l2 * l4;
+            let t_82f61c = (theta2 - theta5).cos() * t_fa26d7 * l2 * l5;
+            let t_742865 = (theta2 - theta6).cos() * t_59e34e * l2 * l6;
+            let t_4685ff = (theta2 - theta7).cos() * t_75a778 * l2 * l7;
+            let t_d5d694 = (theta2 - theta8).cos() * t_fb6284 * l2 * l8;
+            let t_92d696 = (theta2 - theta9).cos() * t_4408f8 * l2 * l9;
             let t_8670c1 = (theta2 - theta10).cos() * m10_plus_m11_plus_m12 * l2 * l10;
             let t_5b0e82 = (theta2 - theta11).cos() * m11_plus_m12 * l2 * l11;
             let t_d96d93 = (theta2 - theta12).cos() * m12 * l2 * l12;
-            let t_688e2c = (theta3 - theta4).cos() * t_a67698 * l3 * l4;
-            let t_e4068c = (theta3 - theta5).cos() * t_d1c777 * l3 * l5;
-            let t_05f0c1 = (theta3 - theta6).cos() * t_8d0606 * l3 * l6;
-            let t_d532be = (theta3 - theta7).cos() * t_3a9df8 * l3 * l7;
-            let t_e6e13b = (theta3 - theta8).cos() * t_c4636c * l3 * l8;
-            let t_e240d7 = (theta3 - theta9).cos() * t_408ab8 * l3 * l9;
+            let t_e3328b = (theta3 - theta4).cos() * t_53ba98 * l3 * l4;
+            let t_c35851 = (theta3 - theta5).cos() * t_fa26d7 * l3 * l5;
+            let t_f040fa = (theta3 - theta6).cos() * t_59e34e * l3 * l6;
+            let t_52c225 = (theta3 - theta7).cos() * t_75a778 * l3 * l7;
+            let t_a4c263 = (theta3 - theta8).cos() * t_fb6284 * l3 * l8;
+            let t_7a7acb = (theta3 - theta9).cos() * t_4408f8 * l3 * l9;
             let t_41c93e = (theta3 - theta10).cos() * m10_plus_m11_plus_m12 * l3 * l10;
             let t_8028be = (theta3 - theta11).cos() * m11_plus_m12 * l3 * l11;
             let t_075afa = (theta3 - theta12).cos() * m12 * l3 * l12;
-            let t_abb7ed = (theta4 - theta5).cos() * t_d1c777 * l4 * l5;
-            let t_e6593f = (theta4 - theta6).cos() * t_8d0606 * l4 * l6;
-            let t_5ebd62 = (theta4 - theta7).cos() * t_3a9df8 * l4 * l7;
-            let t_49ec6f = (theta4 - theta8).cos() * t_c4636c * l4 * l8;
-            let t_e180a5 = (theta4 - theta9).cos() * t_408ab8 * l4 * l9;
+            let t_90c0a4 = (theta4 - theta5).cos() * t_fa26d7 * l4 * l5;
+            let t_59969c = (theta4 - theta6).cos() * t_59e34e * l4 * l6;
+            let t_ee1339 = (theta4 - theta7).cos() * t_75a778 * l4 * l7;
+            let t_a73cc3 = (theta4 - theta8).cos() * t_fb6284 * l4 * l8;
+            let t_c9f979 = (theta4 - theta9).cos() * t_4408f8 * l4 * l9;
             let t_956946 = (theta4 - theta10).cos() * m10_plus_m11_plus_m12 * l4 * l10;
             let t_8bc663 = (theta4 - theta11).cos() * m11_plus_m12 * l4 * l11;
             let t_9c33e4 = (theta4 - theta12).cos() * m12 * l4 * l12;
-            let t_e6ef07 = (theta5 - theta6).cos() * t_8d0606 * l5 * l6;
-            let t_dbb4d9 = (theta5 - theta7).cos() * t_3a9df8 * l5 * l7;
-            let t_fe89f7 = (theta5 - theta8).cos() * t_c4636c * l5 * l8;
-            let t_1a5a95 = (theta5 - theta9).cos() * t_408ab8 * l5 * l9;
+            let t_2b71d4 = (theta5 - theta6).cos() * t_59e34e * l5 * l6;
+            let t_a9551a = (theta5 - theta7).cos() * t_75a778 * l5 * l7;
+            let t_97e1bb = (theta5 - theta8).cos() * t_fb6284 * l5 * l8;
+            let t_5bcce1 = (theta5 - theta9).cos() * t_4408f8 * l5 * l9;
             let t_9c5050 = (theta5 - theta10).cos() * m10_plus_m11_plus_m12 * l5 * l10;
             let t_9953a1 = (theta5 - theta11).cos() * m11_plus_m12 * l5 * l11;
             let t_0c4329 = (theta5 - theta12).cos() * m12 * l5 * l12;
-            let t_a1ce15 = (theta6 - theta7).cos() * t_3a9df8 * l6 * l7;
-            let t_8abb96 = (theta6 - theta8).cos() * t_c4636c * l6 * l8;
-            let t_970796 = (theta6 - theta9).cos() * t_408ab8 * l6 * l9;
+            let t_6b6e1e = (theta6 - theta7).cos() * t_75a778 * l6 * l7;
+            let t_7ab122 = (theta6 - theta8).cos() * t_fb6284 * l6 * l8;
+            let t_4c98e2 = (theta6 - theta9).cos() * t_4408f8 * l6 * l9;
             let t_688f2b = (theta6 - theta10).cos() * m10_plus_m11_plus_m12 * l6 * l10;
             let t_656579 = (theta6 - theta11).cos() * m11_plus_m12 * l6 * l11;
             let t_dec5ed = (theta6 - theta12).cos() * m12 * l6 * l12;
-            let t_f228ea = (theta7 - theta8).cos() * t_c4636c * l7 * l8;
-            let t_0de49b = (theta7 - theta9).cos() * t_408ab8 * l7 * l9;
+            let t_2457c6 = (theta7 - theta8).cos() * t_fb6284 * l7 * l8;
+            let t_7c4fbf = (theta7 - theta9).cos() * t_4408f8 * l7 * l9;
             let t_f70c13 = (theta7 - theta10).cos() * m10_plus_m11_plus_m12 * l7 * l10;
             let t_6e0382 = (theta7 - theta11).cos() * m11_plus_m12 * l7 * l11;
             let t_add6ae = (theta7 - theta12).cos() * m12 * l7 * l12;
-            let t_00ac3f = (theta8 - theta9).cos() * t_408ab8 * l8 * l9;
+            let t_f1594b = (theta8 - theta9).cos() * t_4408f8 * l8 * l9;
             let t_d121af = (theta8 - theta10).cos() * m10_plus_m11_plus_m12 * l8 * l10;
             let t_cf7e57 = (theta8 - theta11).cos() * m11_plus_m12 * l8 * l11;
             let t_0607ca = (theta8 - theta12).cos() * m12 * l8 * l12;
@@ -303,112 +303,112 @@ mod __lagrange_pendulum_chain12 {
                 12,
                 12,
             >>::zeros();
-            mass_matrix[(0, 0)] = (m1 + m10 + m11 + m12 + m2 + m3 + m4 + m5 + m6 + m7
-                + m8 + m9) * (l1 * l1);
-            mass_matrix[(0, 1)] = t_6e4456;
-            mass_matrix[(0, 2)] = t_e67806;
-            mass_matrix[(0, 3)] = t_380b8f;
-            mass_matrix[(0, 4)] = t_3424d3;
-            mass_matrix[(0, 5)] = t_d81d9b;
-            mass_matrix[(0, 6)] = t_a0d7af;
-            mass_matrix[(0, 7)] = t_ed153f;
-            mass_matrix[(0, 8)] = t_db7610;
+            mass_matrix[(0, 0)] = (m1 + m2 + m3 + m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11
+                + m12) * (l1 * l1);
+            mass_matrix[(0, 1)] = t_fd83fb;
+            mass_matrix[(0, 2)] = t_6a0a78;
+            mass_matrix[(0, 3)] = t_821d24;
+            mass_matrix[(0, 4)] = t_366f9e;
+            mass_matrix[(0, 5)] = t_09ba9c;
+            mass_matrix[(0, 6)] = t_85f9b0;
+            mass_matrix[(0, 7)] = t_fe470b;
+            mass_matrix[(0, 8)] = t_7fe3b4;
             mass_matrix[(0, 9)] = t_81581d;
             mass_matrix[(0, 10)] = t_a0ef41;
             mass_matrix[(0, 11)] = t_512eda;
-            mass_matrix[(1, 0)] = t_6e4456;
-            mass_matrix[(1, 1)] = t_2b6e06 * (l2 * l2);
-            mass_matrix[(1, 2)] = t_1e1cef;
-            mass_matrix[(1, 3)] = t_ff1f67;
-            mass_matrix[(1, 4)] = t_7c3995;
-            mass_matrix[(1, 5)] = t_88d98e;
-            mass_matrix[(1, 6)] = t_5c42ac;
-            mass_matrix[(1, 7)] = t_7ff470;
-            mass_matrix[(1, 8)] = t_8fd482;
+            mass_matrix[(1, 0)] = t_fd83fb;
+            mass_matrix[(1, 1)] = t_e0dbae * (l2 * l2);
+            mass_matrix[(1, 2)] = t_2524a1;
+            mass_matrix[(1, 3)] = t_95ac38;
+            mass_matrix[(1, 4)] = t_82f61c;
+            mass_matrix[(1, 5)] = t_742865;
+            mass_matrix[(1, 6)] = t_4685ff;
+            mass_matrix[(1, 7)] = t_d5d694;
+            mass_matrix[(1, 8)] = t_92d696;
             mass_matrix[(1, 9)] = t_8670c1;
             mass_matrix[(1, 10)] = t_5b0e82;
             mass_matrix[(1, 11)] = t_d96d93;
-            mass_matrix[(2, 0)] = t_e67806;
-            mass_matrix[(2, 1)] = t_1e1cef;
-            mass_matrix[(2, 2)] = t_7a4b37 * (l3 * l3);
-            mass_matrix[(2, 3)] = t_688e2c;
-            mass_matrix[(2, 4)] = t_e4068c;
-            mass_matrix[(2, 5)] = t_05f0c1;
-            mass_matrix[(2, 6)] = t_d532be;
-            mass_matrix[(2, 7)] = t_e6e13b;
-            mass_matrix[(2, 8)] = t_e240d7;
+            mass_matrix[(2, 0)] = t_6a0a78;
+            mass_matrix[(2, 1)] = t_2524a1;
+            mass_matrix[(2, 2)] = t_d67e17 * (l3 * l3);
+            mass_matrix[(2, 3)] = t_e3328b;
+            mass_matrix[(2, 4)] = t_c35851;
+            mass_matrix[(2, 5)] = t_f040fa;
+            mass_matrix[(2, 6)] = t_52c225;
+            mass_matrix[(2, 7)] = t_a4c263;
+            mass_matrix[(2, 8)] = t_7a7acb;
             mass_matrix[(2, 9)] = t_41c93e;
             mass_matrix[(2, 10)] = t_8028be;
             mass_matrix[(2, 11)] = t_075afa;
-            mass_matrix[(3, 0)] = t_380b8f;
-            mass_matrix[(3, 1)] = t_ff1f67;
-            mass_matrix[(3, 2)] = t_688e2c;
-            mass_matrix[(3, 3)] = t_a67698 * (l4 * l4);
-            mass_matrix[(3, 4)] = t_abb7ed;
-            mass_matrix[(3, 5)] = t_e6593f;
-            mass_matrix[(3, 6)] = t_5ebd62;
-            mass_matrix[(3, 7)] = t_49ec6f;
-            mass_matrix[(3, 8)] = t_e180a5;
+            mass_matrix[(3, 0)] = t_821d24;
+            mass_matrix[(3, 1)] = t_95ac38;
+            mass_matrix[(3, 2)] = t_e3328b;
+            mass_matrix[(3, 3)] = t_53ba98 * (l4 * l4);
+            mass_matrix[(3, 4)] = t_90c0a4;
+            mass_matrix[(3, 5)] = t_59969c;
+            mass_matrix[(3, 6)] = t_ee1339;
+            mass_matrix[(3, 7)] = t_a73cc3;
+            mass_matrix[(3, 8)] = t_c9f979;
             mass_matrix[(3, 9)] = t_956946;
             mass_matrix[(3, 10)] = t_8bc663;
             mass_matrix[(3, 11)] = t_9c33e4;
-            mass_matrix[(4, 0)] = t_3424d3;
-            mass_matrix[(4, 1)] = t_7c3995;
-            mass_matrix[(4, 2)] = t_e4068c;
-            mass_matrix[(4, 3)] = t_abb7ed;
-            mass_matrix[(4, 4)] = t_d1c777 * (l5 * l5);
-            mass_matrix[(4, 5)] = t_e6ef07;
-            mass_matrix[(4, 6)] = t_dbb4d9;
-            mass_matrix[(4, 7)] = t_fe89f7;
-            mass_matrix[(4, 8)] = t_1a5a95;
+            mass_matrix[(4, 0)] = t_366f9e;
+            mass_matrix[(4, 1)] = t_82f61c;
+            mass_matrix[(4, 2)] = t_c35851;
+            mass_matrix[(4, 3)] = t_90c0a4;
+            mass_matrix[(4, 4)] = t_fa26d7 * (l5 * l5);
+            mass_matrix[(4, 5)] = t_2b71d4;
+            mass_matrix[(4, 6)] = t_a9551a;
+            mass_matrix[(4, 7)] = t_97e1bb;
+            mass_matrix[(4, 8)] = t_5bcce1;
             mass_matrix[(4, 9)] = t_9c5050;
             mass_matrix[(4, 10)] = t_9953a1;
             mass_matrix[(4, 11)] = t_0c4329;
-            mass_matrix[(5, 0)] = t_d81d9b;
-            mass_matrix[(5, 1)] = t_88d98e;
-            mass_matrix[(5, 2)] = t_05f0c1;
-            mass_matrix[(5, 3)] = t_e6593f;
-            mass_matrix[(5, 4)] = t_e6ef07;
-            mass_matrix[(5, 5)] = t_8d0606 * (l6 * l6);
-            mass_matrix[(5, 6)] = t_a1ce15;
-            mass_matrix[(5, 7)] = t_8abb96;
-            mass_matrix[(5, 8)] = t_970796;
+            mass_matrix[(5, 0)] = t_09ba9c;
+            mass_matrix[(5, 1)] = t_742865;
+            mass_matrix[(5, 2)] = t_f040fa;
+            mass_matrix[(5, 3)] = t_59969c;
+            mass_matrix[(5, 4)] = t_2b71d4;
+            mass_matrix[(5, 5)] = t_59e34e * (l6 * l6);
+            mass_matrix[(5, 6)] = t_6b6e1e;
+            mass_matrix[(5, 7)] = t_7ab122;
+            mass_matrix[(5, 8)] = t_4c98e2;
             mass_matrix[(5, 9)] = t_688f2b;
             mass_matrix[(5, 10)] = t_656579;
             mass_matrix[(5, 11)] = t_dec5ed;
-            mass_matrix[(6, 0)] = t_a0d7af;
-            mass_matrix[(6, 1)] = t_5c42ac;
-            mass_matrix[(6, 2)] = t_d532be;
-            mass_matrix[(6, 3)] = t_5ebd62;
-            mass_matrix[(6, 4)] = t_dbb4d9;
-            mass_matrix[(6, 5)] = t_a1ce15;
-            mass_matrix[(6, 6)] = t_3a9df8 * (l7 * l7);
-            mass_matrix[(6, 7)] = t_f228ea;
-            mass_matrix[(6, 8)] = t_0de49b;
+            mass_matrix[(6, 0)] = t_85f9b0;
+            mass_matrix[(6, 1)] = t_4685ff;
+            mass_matrix[(6, 2)] = t_52c225;
+            mass_matrix[(6, 3)] = t_ee1339;
+            mass_matrix[(6, 4)] = t_a9551a;
+            mass_matrix[(6, 5)] = t_6b6e1e;
+            mass_matrix[(6, 6)] = t_75a778 * (l7 * l7);
+            mass_matrix[(6, 7)] = t_2457c6;
+            mass_matrix[(6, 8)] = t_7c4fbf;
             mass_matrix[(6, 9)] = t_f70c13;
             mass_matrix[(6, 10)] = t_6e0382;
             mass_matrix[(6, 11)] = t_add6ae;
-            mass_matrix[(7, 0)] = t_ed153f;
-            mass_matrix[(7, 1)] = t_7ff470;
-            mass_matrix[(7, 2)] = t_e6e13b;
-            mass_matrix[(7, 3)] = t_49ec6f;
-            mass_matrix[(7, 4)] = t_fe89f7;
-            mass_matrix[(7, 5)] = t_8abb96;
-            mass_matrix[(7, 6)] = t_f228ea;
-            mass_matrix[(7, 7)] = t_c4636c * (l8 * l8);
-            mass_matrix[(7, 8)] = t_00ac3f;
+            mass_matrix[(7, 0)] = t_fe470b;
+            mass_matrix[(7, 1)] = t_d5d694;
+            mass_matrix[(7, 2)] = t_a4c263;
+            mass_matrix[(7, 3)] = t_a73cc3;
+            mass_matrix[(7, 4)] = t_97e1bb;
+            mass_matrix[(7, 5)] = t_7ab122;
+            mass_matrix[(7, 6)] = t_2457c6;
+            mass_matrix[(7, 7)] = t_fb6284 * (l8 * l8);
+            mass_matrix[(7, 8)] = t_f1594b;
             mass_matrix[(7, 9)] = t_d121af;
             mass_matrix[(7, 10)] = t_cf7e57;
             mass_matrix[(7, 11)] = t_0607ca;
-            mass_matrix[(8, 0)] = t_db7610;
-            mass_matrix[(8, 1)] = t_8fd482;
-            mass_matrix[(8, 2)] = t_e240d7;
-            mass_matrix[(8, 3)] = t_e180a5;
-            mass_matrix[(8, 4)] = t_1a5a95;
-            mass_matrix[(8, 5)] = t_970796;
-            mass_matrix[(8, 6)] = t_0de49b;
-            mass_matrix[(8, 7)] = t_00ac3f;
-            mass_matrix[(8, 8)] = t_408ab8 * (l9 * l9);
+            mass_matrix[(8, 0)] = t_7fe3b4;
+            mass_matrix[(8, 1)] = t_92d696;
+            mass_matrix[(8, 2)] = t_7a7acb;
+            mass_matrix[(8, 3)] = t_c9f979;
+            mass_matrix[(8, 4)] = t_5bcce1;
+            mass_matrix[(8, 5)] = t_4c98e2;
+            mass_matrix[(8, 6)] = t_7c4fbf;
+            mass_matrix[(8, 7)] = t_f1594b;
+            mass_matrix[(8, 8)] = t_4408f8 * (l9 * l9);
             mass_matrix[(8, 9)] = t_2bc603;
             mass_matrix[(8, 10)] = t_3db7f7;
             mass_matrix[(8, 11)] = t_51406b;
@@ -533,29 +533,29 @@ mod __lagrange_pendulum_chain12 {
             let torque10 = u[9];
             let torque11 = u[10];
             let torque12 = u[11];
-            let t_2b6e06 = m10 + m11 + m12 + m2 + m3 + m4 + m5 + m6 + m7 + m8 + m9;
-            let t_6e4456 = (theta1 - theta2).cos() * t_2b6e06 * l1 * l2;
+            let t_e0dbae = m2 + m3 + m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_fd83fb = (theta1 - theta2).cos() * t_e0dbae * l1 * l2;
             let minus_theta3 = -theta3;
-            let t_7a4b37 = m10 + m11 + m12 + m3 + m4 + m5 + m6 + m7 + m8 + m9;
-            let t_e67806 = (theta1 - theta3).cos() * t_7a4b37 * l1 * l3;
+            let t_d67e17 = m3 + m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_6a0a78 = (theta1 - theta3).cos() * t_d67e17 * l1 * l3;
             let minus_theta4 = -theta4;
-            let t_a67698 = m10 + m11 + m12 + m4 + m5 + m6 + m7 + m8 + m9;
-            let t_380b8f = (theta1 - theta4).cos() * t_a67698 * l1 * l4;
+            let t_53ba98 = m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_821d24 = (theta1 - theta4).cos() * t_53ba98 * l1 * l4;
             let minus_theta5 = -theta5;
-            let t_d1c777 = m10 + m11 + m12 + m5 + m6 + m7 + m8 + m9;
-            let t_3424d3 = (theta1 - theta5).cos() * t_d1c777 * l1 * l5;
+            let t_fa26d7 = m5 + m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_366f9e = (theta1 - theta5).cos() * t_fa26d7 * l1 * l5;
             let minus_theta6 = -theta6;
-            let t_8d0606 = m10 + m11 + m12 + m6 + m7 + m8 + m9;
-            let t_d81d9b = (theta1 - theta6).cos() * t_8d0606 * l1 * l6;
+            let t_59e34e = m6 + m7 + m8 + m9 + m10 + m11 + m12;
+            let t_09ba9c = (theta1 - theta6).cos() * t_59e34e * l1 * l6;
             let minus_theta7 = -theta7;
-            let t_3a9df8 = m10 + m11 + m12 + m7 + m8 + m9;
-            let t_a0d7af = (theta1 - theta7).cos() * t_3a9df8 * l1 * l7;
+            let t_75a778 = m7 + m8 + m9 + m10 + m11 + m12;
+            let t_85f9b0 = (theta1 - theta7).cos() * t_75a778 * l1 * l7;
             let minus_theta8 = -theta8;
-            let t_c4636c = m10 + m11 + m12 + m8 + m9;
-            let t_ed153f = (theta1 - theta8).cos() * t_c4636c * l1 * l8;
+            let t_fb6284 = m8 + m9 + m10 + m11 + m12;
+            let t_fe470b = (theta1 - theta8).cos() * t_fb6284 * l1 * l8;
             let minus_theta9 = -theta9;
-            let t_408ab8 = m10 + m11 + m12 + m9;
-            let t_db7610 = (theta1 - theta9).cos() * t_408ab8 * l1 * l9;
+            let t_4408f8 = m9 + m10 + m11 + m12;
+            let t_7fe3b4 = (theta1 - theta9).cos() * t_4408f8 * l1 * l9;
             let minus_theta10 = -theta10;
             let m10_plus_m11_plus_m12 = m10 + m11 + m12;
             let t_81581d = (theta1 - theta10).cos() * m10_plus_m11_plus_m12 * l1 * l10;
@@ -564,52 +564,52 @@ mod __lagrange_pendulum_chain12 {
             let t_a0ef41 = (theta1 - theta11).cos() * m11_plus_m12 * l1 * l11;
             let minus_theta12 = -theta12;
             let t_512eda = (theta1 - theta12).cos() * m12 * l1 * l12;
-            let t_1e1cef = (theta2 - theta3).cos() * t_7a4b37 * l2 * l3;
-            let t_ff1f67 = (theta2 - theta4).cos() * t_a67698 * l2 * l4;
-            let t_7c3995 = (theta2 - theta5).cos() * t_d1c777 * l2 * l5;
-            let t_88d98e = (theta2 - theta6).cos() * t_8d0606 * l2 * l6;
-            let t_5c42ac = (theta2 - theta7).cos() * t_3a9df8 * l2 * l7;
-            let t_7ff470 = (theta2 - theta8).cos() * t_c4636c * l2 * l8;
-            let t_8fd482 = (theta2 - theta9).cos() * t_408ab8 * l2 * l9;
+            let t_2524a1 = (theta2 - theta3).cos() * t_d67e17 * l2 * l3;
+            let t_95ac38 = (theta2 - theta4).cos() * t_53ba98 * l2 * l4;
+            let t_82f61c = (theta2 - theta5).cos() * t_fa26d7 * l2 * l5;
+            let t_742865 = (theta2 - theta6).cos() * t_59e34e * l2 * l6;
+            let t_4685ff = (theta2 - theta7).cos() * t_75a778 * l2 * l7;
+            let t_d5d694 = (theta2 - theta8).cos() * t_fb6284 * l2 * l8;
+            let t_92d696 = (theta2 - theta9).cos() * t_4408f8 * l2 * l9;
             let t_8670c1 = (theta2 - theta10).cos() * m10_plus_m11_plus_m12 * l2 * l10;
             let t_5b0e82 = (theta2 - theta11).cos() * m11_plus_m12 * l2 * l11;
             let t_d96d93 = (theta2 - theta12).cos() * m12 * l2 * l12;
-            let t_688e2c = (theta3 - theta4).cos() * t_a67698 * l3 * l4;
-            let t_e4068c = (theta3 - theta5).cos() * t_d1c777 * l3 * l5;
-            let t_05f0c1 = (theta3 - theta6).cos() * t_8d0606 * l3 * l6;
-            let t_d532be = (theta3 - theta7).cos() * t_3a9df8 * l3 * l7;
-            let t_e6e13b = (theta3 - theta8).cos() * t_c4636c * l3 * l8;
-            let t_e240d7 = (theta3 - theta9).cos() * t_408ab8 * l3 * l9;
+            let t_e3328b = (theta3 - theta4).cos() * t_53ba98 * l3 * l4;
+            let t_c35851 = (theta3 - theta5).cos() * t_fa26d7 * l3 * l5;
+            let t_f040fa = (theta3 - theta6).cos() * t_59e34e * l3 * l6;
+            let t_52c225 = (theta3 - theta7).cos() * t_75a778 * l3 * l7;
+            let t_a4c263 = (theta3 - theta8).cos() * t_fb6284 * l3 * l8;
+            let t_7a7acb = (theta3 - theta9).cos() * t_4408f8 * l3 * l9;
             let t_41c93e = (theta3 - theta10).cos() * m10_plus_m11_plus_m12 * l3 * l10;
             let t_8028be = (theta3 - theta11).cos() * m11_plus_m12 * l3 * l11;
             let t_075afa = (theta3 - theta12).cos() * m12 * l3 * l12;
-            let t_abb7ed = (theta4 - theta5).cos() * t_d1c777 * l4 * l5;
-            let t_e6593f = (theta4 - theta6).cos() * t_8d0606 * l4 * l6;
-            let t_5ebd62 = (theta4 - theta7).cos() * t_3a9df8 * l4 * l7;
-            let t_49ec6f = (theta4 - theta8).cos() * t_c4636c * l4 * l8;
-            let t_e180a5 = (theta4 - theta9).cos() * t_408ab8 * l4 * l9;
+            let t_90c0a4 = (theta4 - theta5).cos() * t_fa26d7 * l4 * l5;
+            let t_59969c = (theta4 - theta6).cos() * t_59e34e * l4 * l6;
+            let t_ee1339 = (theta4 - theta7).cos() * t_75a778 * l4 * l7;
+            let t_a73cc3 = (theta4 - theta8).cos() * t_fb6284 * l4 * l8;
+            let t_c9f979 = (theta4 - theta9).cos() * t_4408f8 * l4 * l9;
             let t_956946 = (theta4 - theta10).cos() * m10_plus_m11_plus_m12 * l4 * l10;
             let t_8bc663 = (theta4 - theta11).cos() * m11_plus_m12 * l4 * l11;
             let t_9c33e4 = (theta4 - theta12).cos() * m12 * l4 * l12;
-            let t_e6ef07 = (theta5 - theta6).cos() * t_8d0606 * l5 * l6;
-            let t_dbb4d9 = (theta5 - theta7).cos() * t_3a9df8 * l5 * l7;
-            let t_fe89f7 = (theta5 - theta8).cos() * t_c4636c * l5 * l8;
-            let t_1a5a95 = (theta5 - theta9).cos() * t_408ab8 * l5 * l9;
+            let t_2b71d4 = (theta5 - theta6).cos() * t_59e34e * l5 * l6;
+            let t_a9551a = (theta5 - theta7).cos() * t_75a778 * l5 * l7;
+            let t_97e1bb = (theta5 - theta8).cos() * t_fb6284 * l5 * l8;
+            let t_5bcce1 = (theta5 - theta9).cos() * t_4408f8 * l5 * l9;
             let t_9c5050 = (theta5 - theta10).cos() * m10_plus_m11_plus_m12 * l5 * l10;
             let t_9953a1 = (theta5 - theta11).cos() * m11_plus_m12 * l5 * l11;
             let t_0c4329 = (theta5 - theta12).cos() * m12 * l5 * l12;
-            let t_a1ce15 = (theta6 - theta7).cos() * t_3a9df8 * l6 * l7;
-            let t_8abb96 = (theta6 - theta8).cos() * t_c4636c * l6 * l8;
-            let t_970796 = (theta6 - theta9).cos() * t_408ab8 * l6 * l9;
+            let t_6b6e1e = (theta6 - theta7).cos() * t_75a778 * l6 * l7;
+            let t_7ab122 = (theta6 - theta8).cos() * t_fb6284 * l6 * l8;
+            let t_4c98e2 = (theta6 - theta9).cos() * t_4408f8 * l6 * l9;
             let t_688f2b = (theta6 - theta10).cos() * m10_plus_m11_plus_m12 * l6 * l10;
             let t_656579 = (theta6 - theta11).cos() * m11_plus_m12 * l6 * l11;
             let t_dec5ed = (theta6 - theta12).cos() * m12 * l6 * l12;
-            let t_f228ea = (theta7 - theta8).cos() * t_c4636c * l7 * l8;
-            let t_0de49b = (theta7 - theta9).cos() * t_408ab8 * l7 * l9;
+            let t_2457c6 = (theta7 - theta8).cos() * t_fb6284 * l7 * l8;
+            let t_7c4fbf = (theta7 - theta9).cos() * t_4408f8 * l7 * l9;
             let t_f70c13 = (theta7 - theta10).cos() * m10_plus_m11_plus_m12 * l7 * l10;
             let t_6e0382 = (theta7 - theta11).cos() * m11_plus_m12 * l7 * l11;
             let t_add6ae = (theta7 - theta12).cos() * m12 * l7 * l12;
-            let t_00ac3f = (theta8 - theta9).cos() * t_408ab8 * l8 * l9;
+            let t_f1594b = (theta8 - theta9).cos() * t_4408f8 * l8 * l9;
             let t_d121af = (theta8 - theta10).cos() * m10_plus_m11_plus_m12 * l8 * l10;
             let t_cf7e57 = (theta8 - theta11).cos() * m11_plus_m12 * l8 * l11;
             let t_0607ca = (theta8 - theta12).cos() * m12 * l8 * l12;
@@ -624,24 +624,115 @@ mod __lagrange_pendulum_chain12 {
             let l1_theta1_dot_sin_theta1 = l1 * theta1_dot * sin_theta1;
             let sin_theta2 = theta2.sin();
             let l2_theta2_dot_sin_theta2 = l2 * theta2_dot * sin_theta2;
+            let t_c83447 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2;
+            let cos_theta1_l1_theta1_dot = cos_theta1 * l1 * theta1_dot;
+            let cos_theta2 = theta2.cos();
+            let cos_theta2_l2_theta2_dot = cos_theta2 * l2 * theta2_dot;
+            let t_40987d = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot;
             let sin_theta3 = theta3.sin();
             let l3_theta3_dot_sin_theta3 = l3 * theta3_dot * sin_theta3;
+            let t_e4b81b = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3;
+            let cos_theta3 = theta3.cos();
+            let cos_theta3_l3_theta3_dot = cos_theta3 * l3 * theta3_dot;
+            let t_1b93af = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot;
             let sin_theta4 = theta4.sin();
             let l4_theta4_dot_sin_theta4 = l4 * theta4_dot * sin_theta4;
+            let t_6bc2ef = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4;
+            let cos_theta4 = theta4.cos();
+            let cos_theta4_l4_theta4_dot = cos_theta4 * l4 * theta4_dot;
+            let t_61cc42 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot;
             let sin_theta5 = theta5.sin();
             let l5_theta5_dot_sin_theta5 = l5 * theta5_dot * sin_theta5;
+            let t_136538 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5;
+            let cos_theta5 = theta5.cos();
+            let cos_theta5_l5_theta5_dot = cos_theta5 * l5 * theta5_dot;
+            let t_4895a6 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot;
             let sin_theta6 = theta6.sin();
             let l6_theta6_dot_sin_theta6 = l6 * theta6_dot * sin_theta6;
+            let t_2c106d = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6;
+            let cos_theta6 = theta6.cos();
+            let cos_theta6_l6_theta6_dot = cos_theta6 * l6 * theta6_dot;
+            let t_1bcf1c = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot;
             let sin_theta7 = theta7.sin();
             let l7_theta7_dot_sin_theta7 = l7 * theta7_dot * sin_theta7;
+            let t_315b3e = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                + l7_theta7_dot_sin_theta7;
+            let cos_theta7 = theta7.cos();
+            let cos_theta7_l7_theta7_dot = cos_theta7 * l7 * theta7_dot;
+            let t_108faf = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                + cos_theta7_l7_theta7_dot;
             let sin_theta8 = theta8.sin();
             let l8_theta8_dot_sin_theta8 = l8 * theta8_dot * sin_theta8;
+            let t_d51aee = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8;
+            let cos_theta8 = theta8.cos();
+            let cos_theta8_l8_theta8_dot = cos_theta8 * l8 * theta8_dot;
+            let t_49720e = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot;
             let sin_theta9 = theta9.sin();
             let l9_theta9_dot_sin_theta9 = l9 * theta9_dot * sin_theta9;
+            let t_30adf3 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                + l9_theta9_dot_sin_theta9;
+            let cos_theta9 = theta9.cos();
+            let cos_theta9_l9_theta9_dot = cos_theta9 * l9 * theta9_dot;
+            let t_dcbcd3 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                + cos_theta9_l9_theta9_dot;
             let sin_theta10 = theta10.sin();
             let l10_theta10_dot_sin_theta10 = l10 * theta10_dot * sin_theta10;
+            let t_00a313 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10;
+            let cos_theta10 = theta10.cos();
+            let cos_theta10_l10_theta10_dot = cos_theta10 * l10 * theta10_dot;
+            let t_c80a0c = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot;
             let sin_theta11 = theta11.sin();
             let l11_theta11_dot_sin_theta11 = l11 * theta11_dot * sin_theta11;
+            let t_09775f = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
+                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
+                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
+                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
+                + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
+                + l11_theta11_dot_sin_theta11;
+            let cos_theta11 = theta11.cos();
+            let cos_theta11_l11_theta11_dot = cos_theta11 * l11 * theta11_dot;
+            let t_d961d5 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
+                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot
+                + cos_theta11_l11_theta11_dot;
             let sin_theta12 = theta12.sin();
             let t_374e09 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
                 + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
@@ -649,108 +740,15 @@ mod __lagrange_pendulum_chain12 {
                 + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
                 + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
                 + l11_theta11_dot_sin_theta11 + l12 * theta12_dot * sin_theta12;
-            let cos_theta1_l1_theta1_dot = cos_theta1 * l1 * theta1_dot;
-            let cos_theta2 = theta2.cos();
-            let cos_theta2_l2_theta2_dot = cos_theta2 * l2 * theta2_dot;
-            let cos_theta11 = theta11.cos();
-            let cos_theta11_l11_theta11_dot = cos_theta11 * l11 * theta11_dot;
             let cos_theta12 = theta12.cos();
-            let cos_theta3 = theta3.cos();
-            let cos_theta3_l3_theta3_dot = cos_theta3 * l3 * theta3_dot;
-            let cos_theta4 = theta4.cos();
-            let cos_theta4_l4_theta4_dot = cos_theta4 * l4 * theta4_dot;
-            let cos_theta5 = theta5.cos();
-            let cos_theta5_l5_theta5_dot = cos_theta5 * l5 * theta5_dot;
-            let cos_theta6 = theta6.cos();
-            let cos_theta6_l6_theta6_dot = cos_theta6 * l6 * theta6_dot;
-            let cos_theta7 = theta7.cos();
-            let cos_theta7_l7_theta7_dot = cos_theta7 * l7 * theta7_dot;
-            let cos_theta8 = theta8.cos();
-            let cos_theta8_l8_theta8_dot = cos_theta8 * l8 * theta8_dot;
-            let cos_theta9 = theta9.cos();
-            let cos_theta9_l9_theta9_dot = cos_theta9 * l9 * theta9_dot;
-            let cos_theta10 = theta10.cos();
-            let cos_theta10_l10_theta10_dot = cos_theta10 * l10 * theta10_dot;
-            let t_703ac1 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta11_l11_theta11_dot + cos_theta12 * l12 * theta12_dot
+            let t_5a979d = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
                 + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
                 + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
                 + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
-                + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot;
-            let t_09775f = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
-                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
-                + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10
-                + l11_theta11_dot_sin_theta11;
-            let t_89b741 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta11_l11_theta11_dot + cos_theta3_l3_theta3_dot
-                + cos_theta4_l4_theta4_dot + cos_theta5_l5_theta5_dot
-                + cos_theta6_l6_theta6_dot + cos_theta7_l7_theta7_dot
-                + cos_theta8_l8_theta8_dot + cos_theta9_l9_theta9_dot
-                + cos_theta10_l10_theta10_dot;
-            let t_00a313 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
-                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
-                + l9_theta9_dot_sin_theta9 + l10_theta10_dot_sin_theta10;
-            let t_c80a0c = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
-                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
-                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
-                + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot;
-            let t_30adf3 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
-                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8
-                + l9_theta9_dot_sin_theta9;
-            let t_dcbcd3 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
-                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
-                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
-                + cos_theta9_l9_theta9_dot;
-            let t_d51aee = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
-                + l7_theta7_dot_sin_theta7 + l8_theta8_dot_sin_theta8;
-            let t_49720e = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
-                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
-                + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot;
-            let t_315b3e = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
-                + l7_theta7_dot_sin_theta7;
-            let t_108faf = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
-                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
-                + cos_theta7_l7_theta7_dot;
-            let t_2c106d = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6;
-            let t_1bcf1c = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
-                + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot;
-            let t_136538 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
-                + l5_theta5_dot_sin_theta5;
-            let t_4895a6 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
-                + cos_theta5_l5_theta5_dot;
-            let t_6bc2ef = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4;
-            let t_61cc42 = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot;
-            let t_e4b81b = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
-                + l3_theta3_dot_sin_theta3;
-            let t_1b93af = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                + cos_theta3_l3_theta3_dot;
-            let t_c83447 = l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2;
-            let t_40987d = cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot;
+                + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot
+                + cos_theta11_l11_theta11_dot + cos_theta12 * l12 * theta12_dot;
             let t_4efc79 = 2f64 * cos_theta2 * l1 * l2 * theta2_dot * sin_theta1
                 - 2f64 * cos_theta1 * l1 * l2 * theta2_dot * sin_theta2;
-            let t_e1cc70 = 2f64 * cos_theta11 * l1 * l11 * theta11_dot * sin_theta1
-                - 2f64 * cos_theta1 * l1 * l11 * theta11_dot * sin_theta11;
             let t_e58363 = 2f64 * cos_theta3 * l1 * l3 * theta3_dot * sin_theta1
                 - 2f64 * cos_theta1 * l1 * l3 * theta3_dot * sin_theta3;
             let t_fbf784 = 2f64 * cos_theta4 * l1 * l4 * theta4_dot * sin_theta1
@@ -767,11 +765,11 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta1 * l1 * l9 * theta9_dot * sin_theta9;
             let t_7e6364 = 2f64 * cos_theta10 * l1 * l10 * theta10_dot * sin_theta1
                 - 2f64 * cos_theta1 * l1 * l10 * theta10_dot * sin_theta10;
+            let t_e1cc70 = 2f64 * cos_theta11 * l1 * l11 * theta11_dot * sin_theta1
+                - 2f64 * cos_theta1 * l1 * l11 * theta11_dot * sin_theta11;
             let theta2_dot_minus_theta1_dot = theta2_dot - theta1_dot;
             let t_207e01 = 2f64 * cos_theta1 * l1 * l2 * theta1_dot * sin_theta2
                 - 2f64 * cos_theta2 * l1 * l2 * theta1_dot * sin_theta1;
-            let t_996ac8 = 2f64 * cos_theta11 * l2 * l11 * theta11_dot * sin_theta2
-                - 2f64 * cos_theta2 * l2 * l11 * theta11_dot * sin_theta11;
             let t_fd3a90 = 2f64 * cos_theta3 * l2 * l3 * theta3_dot * sin_theta2
                 - 2f64 * cos_theta2 * l2 * l3 * theta3_dot * sin_theta3;
             let t_582a3f = 2f64 * cos_theta4 * l2 * l4 * theta4_dot * sin_theta2
@@ -788,13 +786,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta2 * l2 * l9 * theta9_dot * sin_theta9;
             let t_0e88f1 = 2f64 * cos_theta10 * l2 * l10 * theta10_dot * sin_theta2
                 - 2f64 * cos_theta2 * l2 * l10 * theta10_dot * sin_theta10;
+            let t_996ac8 = 2f64 * cos_theta11 * l2 * l11 * theta11_dot * sin_theta2
+                - 2f64 * cos_theta2 * l2 * l11 * theta11_dot * sin_theta11;
             let theta3_dot_minus_theta2_dot = theta3_dot - theta2_dot;
             let t_76e951 = 2f64 * cos_theta1 * l1 * l3 * theta1_dot * sin_theta3
                 - 2f64 * cos_theta3 * l1 * l3 * theta1_dot * sin_theta1;
             let t_8fb146 = 2f64 * cos_theta2 * l2 * l3 * theta2_dot * sin_theta3
                 - 2f64 * cos_theta3 * l2 * l3 * theta2_dot * sin_theta2;
-            let t_d9d3eb = 2f64 * cos_theta11 * l3 * l11 * theta11_dot * sin_theta3
-                - 2f64 * cos_theta3 * l3 * l11 * theta11_dot * sin_theta11;
             let t_b13cea = 2f64 * cos_theta4 * l3 * l4 * theta4_dot * sin_theta3
                 - 2f64 * cos_theta3 * l3 * l4 * theta4_dot * sin_theta4;
             let t_7a40c9 = 2f64 * cos_theta5 * l3 * l5 * theta5_dot * sin_theta3
@@ -809,13 +807,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta3 * l3 * l9 * theta9_dot * sin_theta9;
             let t_7da756 = 2f64 * cos_theta10 * l3 * l10 * theta10_dot * sin_theta3
                 - 2f64 * cos_theta3 * l3 * l10 * theta10_dot * sin_theta10;
+            let t_d9d3eb = 2f64 * cos_theta11 * l3 * l11 * theta11_dot * sin_theta3
+                - 2f64 * cos_theta3 * l3 * l11 * theta11_dot * sin_theta11;
             let theta4_dot_minus_theta3_dot = theta4_dot - theta3_dot;
             let t_cc7574 = 2f64 * cos_theta1 * l1 * l4 * theta1_dot * sin_theta4
                 - 2f64 * cos_theta4 * l1 * l4 * theta1_dot * sin_theta1;
             let t_3df338 = 2f64 * cos_theta2 * l2 * l4 * theta2_dot * sin_theta4
                 - 2f64 * cos_theta4 * l2 * l4 * theta2_dot * sin_theta2;
-            let t_7a825e = 2f64 * cos_theta11 * l4 * l11 * theta11_dot * sin_theta4
-                - 2f64 * cos_theta4 * l4 * l11 * theta11_dot * sin_theta11;
             let t_af2525 = 2f64 * cos_theta3 * l3 * l4 * theta3_dot * sin_theta4
                 - 2f64 * cos_theta4 * l3 * l4 * theta3_dot * sin_theta3;
             let t_86df91 = 2f64 * cos_theta5 * l4 * l5 * theta5_dot * sin_theta4
@@ -830,13 +828,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta4 * l4 * l9 * theta9_dot * sin_theta9;
             let t_c2a434 = 2f64 * cos_theta10 * l4 * l10 * theta10_dot * sin_theta4
                 - 2f64 * cos_theta4 * l4 * l10 * theta10_dot * sin_theta10;
+            let t_7a825e = 2f64 * cos_theta11 * l4 * l11 * theta11_dot * sin_theta4
+                - 2f64 * cos_theta4 * l4 * l11 * theta11_dot * sin_theta11;
             let theta5_dot_minus_theta4_dot = theta5_dot - theta4_dot;
             let t_57d813 = 2f64 * cos_theta1 * l1 * l5 * theta1_dot * sin_theta5
                 - 2f64 * cos_theta5 * l1 * l5 * theta1_dot * sin_theta1;
             let t_288235 = 2f64 * cos_theta2 * l2 * l5 * theta2_dot * sin_theta5
                 - 2f64 * cos_theta5 * l2 * l5 * theta2_dot * sin_theta2;
-            let t_4f2c92 = 2f64 * cos_theta11 * l5 * l11 * theta11_dot * sin_theta5
-                - 2f64 * cos_theta5 * l5 * l11 * theta11_dot * sin_theta11;
             let t_592350 = 2f64 * cos_theta3 * l3 * l5 * theta3_dot * sin_theta5
                 - 2f64 * cos_theta5 * l3 * l5 * theta3_dot * sin_theta3;
             let t_6198e7 = 2f64 * cos_theta4 * l4 * l5 * theta4_dot * sin_theta5
@@ -851,13 +849,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta5 * l5 * l9 * theta9_dot * sin_theta9;
             let t_3dbff9 = 2f64 * cos_theta10 * l5 * l10 * theta10_dot * sin_theta5
                 - 2f64 * cos_theta5 * l5 * l10 * theta10_dot * sin_theta10;
+            let t_4f2c92 = 2f64 * cos_theta11 * l5 * l11 * theta11_dot * sin_theta5
+                - 2f64 * cos_theta5 * l5 * l11 * theta11_dot * sin_theta11;
             let theta6_dot_minus_theta5_dot = theta6_dot - theta5_dot;
             let t_e77a51 = 2f64 * cos_theta1 * l1 * l6 * theta1_dot * sin_theta6
                 - 2f64 * cos_theta6 * l1 * l6 * theta1_dot * sin_theta1;
             let t_59d770 = 2f64 * cos_theta2 * l2 * l6 * theta2_dot * sin_theta6
                 - 2f64 * cos_theta6 * l2 * l6 * theta2_dot * sin_theta2;
-            let t_be16fd = 2f64 * cos_theta11 * l6 * l11 * theta11_dot * sin_theta6
-                - 2f64 * cos_theta6 * l6 * l11 * theta11_dot * sin_theta11;
             let t_af2e47 = 2f64 * cos_theta3 * l3 * l6 * theta3_dot * sin_theta6
                 - 2f64 * cos_theta6 * l3 * l6 * theta3_dot * sin_theta3;
             let t_365abc = 2f64 * cos_theta4 * l4 * l6 * theta4_dot * sin_theta6
@@ -872,13 +870,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta6 * l6 * l9 * theta9_dot * sin_theta9;
             let t_903bbd = 2f64 * cos_theta10 * l6 * l10 * theta10_dot * sin_theta6
                 - 2f64 * cos_theta6 * l6 * l10 * theta10_dot * sin_theta10;
+            let t_be16fd = 2f64 * cos_theta11 * l6 * l11 * theta11_dot * sin_theta6
+                - 2f64 * cos_theta6 * l6 * l11 * theta11_dot * sin_theta11;
             let theta7_dot_minus_theta6_dot = theta7_dot - theta6_dot;
             let t_81e362 = 2f64 * cos_theta1 * l1 * l7 * theta1_dot * sin_theta7
                 - 2f64 * cos_theta7 * l1 * l7 * theta1_dot * sin_theta1;
             let t_d6e623 = 2f64 * cos_theta2 * l2 * l7 * theta2_dot * sin_theta7
                 - 2f64 * cos_theta7 * l2 * l7 * theta2_dot * sin_theta2;
-            let t_90be42 = 2f64 * cos_theta11 * l7 * l11 * theta11_dot * sin_theta7
-                - 2f64 * cos_theta7 * l7 * l11 * theta11_dot * sin_theta11;
             let t_932ac7 = 2f64 * cos_theta3 * l3 * l7 * theta3_dot * sin_theta7
                 - 2f64 * cos_theta7 * l3 * l7 * theta3_dot * sin_theta3;
             let t_465c77 = 2f64 * cos_theta4 * l4 * l7 * theta4_dot * sin_theta7
@@ -893,13 +891,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta7 * l7 * l9 * theta9_dot * sin_theta9;
             let t_10114b = 2f64 * cos_theta10 * l7 * l10 * theta10_dot * sin_theta7
                 - 2f64 * cos_theta7 * l7 * l10 * theta10_dot * sin_theta10;
+            let t_90be42 = 2f64 * cos_theta11 * l7 * l11 * theta11_dot * sin_theta7
+                - 2f64 * cos_theta7 * l7 * l11 * theta11_dot * sin_theta11;
             let theta8_dot_minus_theta7_dot = theta8_dot - theta7_dot;
             let t_092610 = 2f64 * cos_theta1 * l1 * l8 * theta1_dot * sin_theta8
                 - 2f64 * cos_theta8 * l1 * l8 * theta1_dot * sin_theta1;
             let t_659620 = 2f64 * cos_theta2 * l2 * l8 * theta2_dot * sin_theta8
                 - 2f64 * cos_theta8 * l2 * l8 * theta2_dot * sin_theta2;
-            let t_c10fae = 2f64 * cos_theta11 * l8 * l11 * theta11_dot * sin_theta8
-                - 2f64 * cos_theta8 * l8 * l11 * theta11_dot * sin_theta11;
             let t_07d1f5 = 2f64 * cos_theta3 * l3 * l8 * theta3_dot * sin_theta8
                 - 2f64 * cos_theta8 * l3 * l8 * theta3_dot * sin_theta3;
             let t_b0b8e2 = 2f64 * cos_theta4 * l4 * l8 * theta4_dot * sin_theta8
@@ -914,13 +912,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta8 * l8 * l9 * theta9_dot * sin_theta9;
             let t_ec2ffc = 2f64 * cos_theta10 * l8 * l10 * theta10_dot * sin_theta8
                 - 2f64 * cos_theta8 * l8 * l10 * theta10_dot * sin_theta10;
+            let t_c10fae = 2f64 * cos_theta11 * l8 * l11 * theta11_dot * sin_theta8
+                - 2f64 * cos_theta8 * l8 * l11 * theta11_dot * sin_theta11;
             let theta9_dot_minus_theta8_dot = theta9_dot - theta8_dot;
             let t_33a8e5 = 2f64 * cos_theta1 * l1 * l9 * theta1_dot * sin_theta9
                 - 2f64 * cos_theta9 * l1 * l9 * theta1_dot * sin_theta1;
             let t_cb00f6 = 2f64 * cos_theta2 * l2 * l9 * theta2_dot * sin_theta9
                 - 2f64 * cos_theta9 * l2 * l9 * theta2_dot * sin_theta2;
-            let t_7f3ad8 = 2f64 * cos_theta11 * l9 * l11 * theta11_dot * sin_theta9
-                - 2f64 * cos_theta9 * l9 * l11 * theta11_dot * sin_theta11;
             let t_924084 = 2f64 * cos_theta3 * l3 * l9 * theta3_dot * sin_theta9
                 - 2f64 * cos_theta9 * l3 * l9 * theta3_dot * sin_theta3;
             let t_2f5dc7 = 2f64 * cos_theta4 * l4 * l9 * theta4_dot * sin_theta9
@@ -935,13 +933,13 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta9 * l8 * l9 * theta8_dot * sin_theta8;
             let t_bc99de = 2f64 * cos_theta10 * l9 * l10 * theta10_dot * sin_theta9
                 - 2f64 * cos_theta9 * l9 * l10 * theta10_dot * sin_theta10;
+            let t_7f3ad8 = 2f64 * cos_theta11 * l9 * l11 * theta11_dot * sin_theta9
+                - 2f64 * cos_theta9 * l9 * l11 * theta11_dot * sin_theta11;
             let theta10_dot_minus_theta9_dot = theta10_dot - theta9_dot;
             let t_e12a4f = 2f64 * cos_theta1 * l1 * l10 * theta1_dot * sin_theta10
                 - 2f64 * cos_theta10 * l1 * l10 * theta1_dot * sin_theta1;
             let t_b2a39b = 2f64 * cos_theta2 * l2 * l10 * theta2_dot * sin_theta10
                 - 2f64 * cos_theta10 * l2 * l10 * theta2_dot * sin_theta2;
-            let t_f4c40d = 2f64 * cos_theta11 * l10 * l11 * theta11_dot * sin_theta10
-                - 2f64 * cos_theta10 * l10 * l11 * theta11_dot * sin_theta11;
             let t_317bda = 2f64 * cos_theta3 * l3 * l10 * theta3_dot * sin_theta10
                 - 2f64 * cos_theta10 * l3 * l10 * theta3_dot * sin_theta3;
             let t_657b19 = 2f64 * cos_theta4 * l4 * l10 * theta4_dot * sin_theta10
@@ -956,6 +954,8 @@ mod __lagrange_pendulum_chain12 {
                 - 2f64 * cos_theta10 * l8 * l10 * theta8_dot * sin_theta8;
             let t_fb8909 = 2f64 * cos_theta9 * l9 * l10 * theta9_dot * sin_theta10
                 - 2f64 * cos_theta10 * l9 * l10 * theta9_dot * sin_theta9;
+            let t_f4c40d = 2f64 * cos_theta11 * l10 * l11 * theta11_dot * sin_theta10
+                - 2f64 * cos_theta10 * l10 * l11 * theta11_dot * sin_theta11;
             let t_4a70a7 = theta11_dot - theta10_dot;
             let t_f61331 = 2f64 * cos_theta1 * l1 * l11 * theta1_dot * sin_theta11
                 - 2f64 * cos_theta11 * l1 * l11 * theta1_dot * sin_theta1;
@@ -983,112 +983,112 @@ mod __lagrange_pendulum_chain12 {
                 12,
                 12,
             >>::zeros();
-            mass_matrix[(0, 0)] = (m1 + m10 + m11 + m12 + m2 + m3 + m4 + m5 + m6 + m7
-                + m8 + m9) * (l1 * l1);
-            mass_matrix[(0, 1)] = t_6e4456;
-            mass_matrix[(0, 2)] = t_e67806;
-            mass_matrix[(0, 3)] = t_380b8f;
-            mass_matrix[(0, 4)] = t_3424d3;
-            mass_matrix[(0, 5)] = t_d81d9b;
-            mass_matrix[(0, 6)] = t_a0d7af;
-            mass_matrix[(0, 7)] = t_ed153f;
-            mass_matrix[(0, 8)] = t_db7610;
+            mass_matrix[(0, 0)] = (m1 + m2 + m3 + m4 + m5 + m6 + m7 + m8 + m9 + m10 + m11
+                + m12) * (l1 * l1);
+            mass_matrix[(0, 1)] = t_fd83fb;
+            mass_matrix[(0, 2)] = t_6a0a78;
+            mass_matrix[(0, 3)] = t_821d24;
+            mass_matrix[(0, 4)] = t_366f9e;
+            mass_matrix[(0, 5)] = t_09ba9c;
+            mass_matrix[(0, 6)] = t_85f9b0;
+            mass_matrix[(0, 7)] = t_fe470b;
+            mass_matrix[(0, 8)] = t_7fe3b4;
             mass_matrix[(0, 9)] = t_81581d;
             mass_matrix[(0, 10)] = t_a0ef41;
             mass_matrix[(0, 11)] = t_512eda;
-            mass_matrix[(1, 0)] = t_6e4456;
-            mass_matrix[(1, 1)] = t_2b6e06 * (l2 * l2);
-            mass_matrix[(1, 2)] = t_1e1cef;
-            mass_matrix[(1, 3)] = t_ff1f67;
-            mass_matrix[(1, 4)] = t_7c3995;
-            mass_matrix[(1, 5)] = t_88d98e;
-            mass_matrix[(1, 6)] = t_5c42ac;
-            mass_matrix[(1, 7)] = t_7ff470;
-            mass_matrix[(1, 8)] = t_8fd482;
+            mass_matrix[(1, 0)] = t_fd83fb;
+            mass_matrix[(1, 1)] = t_e0dbae * (l2 * l2);
+            mass_matrix[(1, 2)] = t_2524a1;
+            mass_matrix[(1, 3)] = t_95ac38;
+            mass_matrix[(1, 4)] = t_82f61c;
+            mass_matrix[(1, 5)] = t_742865;
+            mass_matrix[(1, 6)] = t_4685ff;
+            mass_matrix[(1, 7)] = t_d5d694;
+            mass_matrix[(1, 8)] = t_92d696;
             mass_matrix[(1, 9)] = t_8670c1;
             mass_matrix[(1, 10)] = t_5b0e82;
             mass_matrix[(1, 11)] = t_d96d93;
-            mass_matrix[(2, 0)] = t_e67806;
-            mass_matrix[(2, 1)] = t_1e1cef;
-            mass_matrix[(2, 2)] = t_7a4b37 * (l3 * l3);
-            mass_matrix[(2, 3)] = t_688e2c;
-            mass_matrix[(2, 4)] = t_e4068c;
-            mass_matrix[(2, 5)] = t_05f0c1;
-            mass_matrix[(2, 6)] = t_d532be;
-            mass_matrix[(2, 7)] = t_e6e13b;
-            mass_matrix[(2, 8)] = t_e240d7;
+            mass_matrix[(2, 0)] = t_6a0a78;
+            mass_matrix[(2, 1)] = t_2524a1;
+            mass_matrix[(2, 2)] = t_d67e17 * (l3 * l3);
+            mass_matrix[(2, 3)] = t_e3328b;
+            mass_matrix[(2, 4)] = t_c35851;
+            mass_matrix[(2, 5)] = t_f040fa;
+            mass_matrix[(2, 6)] = t_52c225;
+            mass_matrix[(2, 7)] = t_a4c263;
+            mass_matrix[(2, 8)] = t_7a7acb;
             mass_matrix[(2, 9)] = t_41c93e;
             mass_matrix[(2, 10)] = t_8028be;
             mass_matrix[(2, 11)] = t_075afa;
-            mass_matrix[(3, 0)] = t_380b8f;
-            mass_matrix[(3, 1)] = t_ff1f67;
-            mass_matrix[(3, 2)] = t_688e2c;
-            mass_matrix[(3, 3)] = t_a67698 * (l4 * l4);
-            mass_matrix[(3, 4)] = t_abb7ed;
-            mass_matrix[(3, 5)] = t_e6593f;
-            mass_matrix[(3, 6)] = t_5ebd62;
-            mass_matrix[(3, 7)] = t_49ec6f;
-            mass_matrix[(3, 8)] = t_e180a5;
+            mass_matrix[(3, 0)] = t_821d24;
+            mass_matrix[(3, 1)] = t_95ac38;
+            mass_matrix[(3, 2)] = t_e3328b;
+            mass_matrix[(3, 3)] = t_53ba98 * (l4 * l4);
+            mass_matrix[(3, 4)] = t_90c0a4;
+            mass_matrix[(3, 5)] = t_59969c;
+            mass_matrix[(3, 6)] = t_ee1339;
+            mass_matrix[(3, 7)] = t_a73cc3;
+            mass_matrix[(3, 8)] = t_c9f979;
             mass_matrix[(3, 9)] = t_956946;
             mass_matrix[(3, 10)] = t_8bc663;
             mass_matrix[(3, 11)] = t_9c33e4;
-            mass_matrix[(4, 0)] = t_3424d3;
-            mass_matrix[(4, 1)] = t_7c3995;
-            mass_matrix[(4, 2)] = t_e4068c;
-            mass_matrix[(4, 3)] = t_abb7ed;
-            mass_matrix[(4, 4)] = t_d1c777 * (l5 * l5);
-            mass_matrix[(4, 5)] = t_e6ef07;
-            mass_matrix[(4, 6)] = t_dbb4d9;
-            mass_matrix[(4, 7)] = t_fe89f7;
-            mass_matrix[(4, 8)] = t_1a5a95;
+            mass_matrix[(4, 0)] = t_366f9e;
+            mass_matrix[(4, 1)] = t_82f61c;
+            mass_matrix[(4, 2)] = t_c35851;
+            mass_matrix[(4, 3)] = t_90c0a4;
+            mass_matrix[(4, 4)] = t_fa26d7 * (l5 * l5);
+            mass_matrix[(4, 5)] = t_2b71d4;
+            mass_matrix[(4, 6)] = t_a9551a;
+            mass_matrix[(4, 7)] = t_97e1bb;
+            mass_matrix[(4, 8)] = t_5bcce1;
             mass_matrix[(4, 9)] = t_9c5050;
             mass_matrix[(4, 10)] = t_9953a1;
             mass_matrix[(4, 11)] = t_0c4329;
-            mass_matrix[(5, 0)] = t_d81d9b;
-            mass_matrix[(5, 1)] = t_88d98e;
-            mass_matrix[(5, 2)] = t_05f0c1;
-            mass_matrix[(5, 3)] = t_e6593f;
-            mass_matrix[(5, 4)] = t_e6ef07;
-            mass_matrix[(5, 5)] = t_8d0606 * (l6 * l6);
-            mass_matrix[(5, 6)] = t_a1ce15;
-            mass_matrix[(5, 7)] = t_8abb96;
-            mass_matrix[(5, 8)] = t_970796;
+            mass_matrix[(5, 0)] = t_09ba9c;
+            mass_matrix[(5, 1)] = t_742865;
+            mass_matrix[(5, 2)] = t_f040fa;
+            mass_matrix[(5, 3)] = t_59969c;
+            mass_matrix[(5, 4)] = t_2b71d4;
+            mass_matrix[(5, 5)] = t_59e34e * (l6 * l6);
+            mass_matrix[(5, 6)] = t_6b6e1e;
+            mass_matrix[(5, 7)] = t_7ab122;
+            mass_matrix[(5, 8)] = t_4c98e2;
             mass_matrix[(5, 9)] = t_688f2b;
             mass_matrix[(5, 10)] = t_656579;
             mass_matrix[(5, 11)] = t_dec5ed;
-            mass_matrix[(6, 0)] = t_a0d7af;
-            mass_matrix[(6, 1)] = t_5c42ac;
-            mass_matrix[(6, 2)] = t_d532be;
-            mass_matrix[(6, 3)] = t_5ebd62;
-            mass_matrix[(6, 4)] = t_dbb4d9;
-            mass_matrix[(6, 5)] = t_a1ce15;
-            mass_matrix[(6, 6)] = t_3a9df8 * (l7 * l7);
-            mass_matrix[(6, 7)] = t_f228ea;
-            mass_matrix[(6, 8)] = t_0de49b;
+            mass_matrix[(6, 0)] = t_85f9b0;
+            mass_matrix[(6, 1)] = t_4685ff;
+            mass_matrix[(6, 2)] = t_52c225;
+            mass_matrix[(6, 3)] = t_ee1339;
+            mass_matrix[(6, 4)] = t_a9551a;
+            mass_matrix[(6, 5)] = t_6b6e1e;
+            mass_matrix[(6, 6)] = t_75a778 * (l7 * l7);
+            mass_matrix[(6, 7)] = t_2457c6;
+            mass_matrix[(6, 8)] = t_7c4fbf;
             mass_matrix[(6, 9)] = t_f70c13;
             mass_matrix[(6, 10)] = t_6e0382;
             mass_matrix[(6, 11)] = t_add6ae;
-            mass_matrix[(7, 0)] = t_ed153f;
-            mass_matrix[(7, 1)] = t_7ff470;
-            mass_matrix[(7, 2)] = t_e6e13b;
-            mass_matrix[(7, 3)] = t_49ec6f;
-            mass_matrix[(7, 4)] = t_fe89f7;
-            mass_matrix[(7, 5)] = t_8abb96;
-            mass_matrix[(7, 6)] = t_f228ea;
-            mass_matrix[(7, 7)] = t_c4636c * (l8 * l8);
-            mass_matrix[(7, 8)] = t_00ac3f;
+            mass_matrix[(7, 0)] = t_fe470b;
+            mass_matrix[(7, 1)] = t_d5d694;
+            mass_matrix[(7, 2)] = t_a4c263;
+            mass_matrix[(7, 3)] = t_a73cc3;
+            mass_matrix[(7, 4)] = t_97e1bb;
+            mass_matrix[(7, 5)] = t_7ab122;
+            mass_matrix[(7, 6)] = t_2457c6;
+            mass_matrix[(7, 7)] = t_fb6284 * (l8 * l8);
+            mass_matrix[(7, 8)] = t_f1594b;
             mass_matrix[(7, 9)] = t_d121af;
             mass_matrix[(7, 10)] = t_cf7e57;
             mass_matrix[(7, 11)] = t_0607ca;
-            mass_matrix[(8, 0)] = t_db7610;
-            mass_matrix[(8, 1)] = t_8fd482;
-            mass_matrix[(8, 2)] = t_e240d7;
-            mass_matrix[(8, 3)] = t_e180a5;
-            mass_matrix[(8, 4)] = t_1a5a95;
-            mass_matrix[(8, 5)] = t_970796;
-            mass_matrix[(8, 6)] = t_0de49b;
-            mass_matrix[(8, 7)] = t_00ac3f;
-            mass_matrix[(8, 8)] = t_408ab8 * (l9 * l9);
+            mass_matrix[(8, 0)] = t_7fe3b4;
+            mass_matrix[(8, 1)] = t_92d696;
+            mass_matrix[(8, 2)] = t_7a7acb;
+            mass_matrix[(8, 3)] = t_c9f979;
+            mass_matrix[(8, 4)] = t_5bcce1;
+            mass_matrix[(8, 5)] = t_4c98e2;
+            mass_matrix[(8, 6)] = t_7c4fbf;
+            mass_matrix[(8, 7)] = t_f1594b;
+            mass_matrix[(8, 8)] = t_4408f8 * (l9 * l9);
             mass_matrix[(8, 9)] = t_2bc603;
             mass_matrix[(8, 10)] = t_3db7f7;
             mass_matrix[(8, 11)] = t_51406b;
@@ -1132,918 +1132,898 @@ mod __lagrange_pendulum_chain12 {
                 ::core::primitive::f64,
                 12,
             >>::zeros();
-            forcing[0] = 0.5f64
-                * (2f64 * cos_theta1 * l1 * t_374e09 * theta1_dot
-                    - 2f64 * t_703ac1 * l1 * theta1_dot * sin_theta1) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_09775f * theta1_dot
-                        - 2f64 * t_89b741 * l1 * theta1_dot * sin_theta1) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_00a313 * theta1_dot
-                        - 2f64 * t_c80a0c * l1 * theta1_dot * sin_theta1) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_30adf3 * theta1_dot
-                        - 2f64 * t_dcbcd3 * l1 * theta1_dot * sin_theta1) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_d51aee * theta1_dot
-                        - 2f64 * t_49720e * l1 * theta1_dot * sin_theta1) * m8
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_315b3e * theta1_dot
-                        - 2f64 * t_108faf * l1 * theta1_dot * sin_theta1) * m7
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_2c106d * theta1_dot
-                        - 2f64 * t_1bcf1c * l1 * theta1_dot * sin_theta1) * m6
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_136538 * theta1_dot
-                        - 2f64 * t_4895a6 * l1 * theta1_dot * sin_theta1) * m5
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_6bc2ef * theta1_dot
-                        - 2f64 * t_61cc42 * l1 * theta1_dot * sin_theta1) * m4
-                + 0.5f64
+            forcing[0] = 0.5f64 * m2
+                * (2f64 * cos_theta1 * l1 * t_c83447 * theta1_dot
+                    - 2f64 * t_40987d * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m3
                     * (2f64 * cos_theta1 * l1 * t_e4b81b * theta1_dot
-                        - 2f64 * t_1b93af * l1 * theta1_dot * sin_theta1) * m3
-                + 0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_c83447 * theta1_dot
-                        - 2f64 * t_40987d * l1 * theta1_dot * sin_theta1) * m2 + torque1
-                - (0.5f64
-                    * (2f64 * cos_theta1 * l1 * t_374e09
-                        - 2f64 * t_703ac1 * l1 * sin_theta1) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_09775f
-                            - 2f64 * t_89b741 * l1 * sin_theta1) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_00a313
-                            - 2f64 * t_c80a0c * l1 * sin_theta1) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_30adf3
-                            - 2f64 * t_dcbcd3 * l1 * sin_theta1) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_d51aee
-                            - 2f64 * t_49720e * l1 * sin_theta1) * m8
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_315b3e
-                            - 2f64 * t_108faf * l1 * sin_theta1) * m7
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_2c106d
-                            - 2f64 * t_1bcf1c * l1 * sin_theta1) * m6
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_136538
-                            - 2f64 * t_4895a6 * l1 * sin_theta1) * m5
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_6bc2ef
-                            - 2f64 * t_61cc42 * l1 * sin_theta1) * m4
-                    + 0.5f64
+                        - 2f64 * t_1b93af * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m4
+                    * (2f64 * cos_theta1 * l1 * t_6bc2ef * theta1_dot
+                        - 2f64 * t_61cc42 * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m5
+                    * (2f64 * cos_theta1 * l1 * t_136538 * theta1_dot
+                        - 2f64 * t_4895a6 * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m6
+                    * (2f64 * cos_theta1 * l1 * t_2c106d * theta1_dot
+                        - 2f64 * t_1bcf1c * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m7
+                    * (2f64 * cos_theta1 * l1 * t_315b3e * theta1_dot
+                        - 2f64 * t_108faf * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m8
+                    * (2f64 * cos_theta1 * l1 * t_d51aee * theta1_dot
+                        - 2f64 * t_49720e * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta1 * l1 * t_30adf3 * theta1_dot
+                        - 2f64 * t_dcbcd3 * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta1 * l1 * t_00a313 * theta1_dot
+                        - 2f64 * t_c80a0c * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta1 * l1 * t_09775f * theta1_dot
+                        - 2f64 * t_d961d5 * l1 * theta1_dot * sin_theta1)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta1 * l1 * t_374e09 * theta1_dot
+                        - 2f64 * t_5a979d * l1 * theta1_dot * sin_theta1) + torque1
+                - (g * m1 * l1 * sin_theta1 + g * m2 * l1 * sin_theta1
+                    + g * m3 * l1 * sin_theta1 + g * m4 * l1 * sin_theta1
+                    + g * m5 * l1 * sin_theta1 + g * m6 * l1 * sin_theta1
+                    + g * m7 * l1 * sin_theta1 + g * m8 * l1 * sin_theta1
+                    + g * m9 * l1 * sin_theta1 + g * m10 * l1 * sin_theta1
+                    + g * m11 * l1 * sin_theta1 + g * m12 * l1 * sin_theta1)
+                - (0.5f64 * m2
+                    * (2f64 * cos_theta1 * l1 * t_c83447
+                        - 2f64 * t_40987d * l1 * sin_theta1)
+                    + 0.5f64 * m3
                         * (2f64 * cos_theta1 * l1 * t_e4b81b
-                            - 2f64 * t_1b93af * l1 * sin_theta1) * m3
-                    + 0.5f64
-                        * (2f64 * cos_theta1 * l1 * t_c83447
-                            - 2f64 * t_40987d * l1 * sin_theta1) * m2) * theta1_dot
-                - (0.5f64 * t_4efc79 * m10 + 0.5f64 * t_4efc79 * m11
-                    + 0.5f64 * t_4efc79 * m12 + 0.5f64 * t_4efc79 * m2
-                    + 0.5f64 * t_4efc79 * m3 + 0.5f64 * t_4efc79 * m4
-                    + 0.5f64 * t_4efc79 * m5 + 0.5f64 * t_4efc79 * m6
-                    + 0.5f64 * t_4efc79 * m7 + 0.5f64 * t_4efc79 * m8
-                    + 0.5f64 * t_4efc79 * m9) * theta2_dot
-                - (0.5f64 * t_e1cc70 * m11 + 0.5f64 * t_e1cc70 * m12) * theta11_dot
-                - (0.5f64 * t_e58363 * m10 + 0.5f64 * t_e58363 * m11
-                    + 0.5f64 * t_e58363 * m12 + 0.5f64 * t_e58363 * m3
-                    + 0.5f64 * t_e58363 * m4 + 0.5f64 * t_e58363 * m5
-                    + 0.5f64 * t_e58363 * m6 + 0.5f64 * t_e58363 * m7
-                    + 0.5f64 * t_e58363 * m8 + 0.5f64 * t_e58363 * m9) * theta3_dot
-                - (0.5f64 * t_fbf784 * m10 + 0.5f64 * t_fbf784 * m11
-                    + 0.5f64 * t_fbf784 * m12 + 0.5f64 * t_fbf784 * m4
-                    + 0.5f64 * t_fbf784 * m5 + 0.5f64 * t_fbf784 * m6
-                    + 0.5f64 * t_fbf784 * m7 + 0.5f64 * t_fbf784 * m8
-                    + 0.5f64 * t_fbf784 * m9) * theta4_dot
-                - (0.5f64 * t_58ab21 * m10 + 0.5f64 * t_58ab21 * m11
-                    + 0.5f64 * t_58ab21 * m12 + 0.5f64 * t_58ab21 * m5
-                    + 0.5f64 * t_58ab21 * m6 + 0.5f64 * t_58ab21 * m7
-                    + 0.5f64 * t_58ab21 * m8 + 0.5f64 * t_58ab21 * m9) * theta5_dot
-                - (0.5f64 * t_bfadd9 * m10 + 0.5f64 * t_bfadd9 * m11
-                    + 0.5f64 * t_bfadd9 * m12 + 0.5f64 * t_bfadd9 * m6
-                    + 0.5f64 * t_bfadd9 * m7 + 0.5f64 * t_bfadd9 * m8
-                    + 0.5f64 * t_bfadd9 * m9) * theta6_dot
-                - (0.5f64 * t_e2f72d * m10 + 0.5f64 * t_e2f72d * m11
-                    + 0.5f64 * t_e2f72d * m12 + 0.5f64 * t_e2f72d * m7
-                    + 0.5f64 * t_e2f72d * m8 + 0.5f64 * t_e2f72d * m9) * theta7_dot
-                - (0.5f64 * t_15ab02 * m10 + 0.5f64 * t_15ab02 * m11
-                    + 0.5f64 * t_15ab02 * m12 + 0.5f64 * t_15ab02 * m8
-                    + 0.5f64 * t_15ab02 * m9) * theta8_dot
-                - (0.5f64 * t_b21a52 * m10 + 0.5f64 * t_b21a52 * m11
-                    + 0.5f64 * t_b21a52 * m12 + 0.5f64 * t_b21a52 * m9) * theta9_dot
-                - (0.5f64 * t_7e6364 * m10 + 0.5f64 * t_7e6364 * m11
-                    + 0.5f64 * t_7e6364 * m12) * theta10_dot
-                - 0.5f64
+                            - 2f64 * t_1b93af * l1 * sin_theta1)
+                    + 0.5f64 * m4
+                        * (2f64 * cos_theta1 * l1 * t_6bc2ef
+                            - 2f64 * t_61cc42 * l1 * sin_theta1)
+                    + 0.5f64 * m5
+                        * (2f64 * cos_theta1 * l1 * t_136538
+                            - 2f64 * t_4895a6 * l1 * sin_theta1)
+                    + 0.5f64 * m6
+                        * (2f64 * cos_theta1 * l1 * t_2c106d
+                            - 2f64 * t_1bcf1c * l1 * sin_theta1)
+                    + 0.5f64 * m7
+                        * (2f64 * cos_theta1 * l1 * t_315b3e
+                            - 2f64 * t_108faf * l1 * sin_theta1)
+                    + 0.5f64 * m8
+                        * (2f64 * cos_theta1 * l1 * t_d51aee
+                            - 2f64 * t_49720e * l1 * sin_theta1)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta1 * l1 * t_30adf3
+                            - 2f64 * t_dcbcd3 * l1 * sin_theta1)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta1 * l1 * t_00a313
+                            - 2f64 * t_c80a0c * l1 * sin_theta1)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta1 * l1 * t_09775f
+                            - 2f64 * t_d961d5 * l1 * sin_theta1)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta1 * l1 * t_374e09
+                            - 2f64 * t_5a979d * l1 * sin_theta1)) * theta1_dot
+                - (0.5f64 * m2 * t_4efc79 + 0.5f64 * m3 * t_4efc79
+                    + 0.5f64 * m4 * t_4efc79 + 0.5f64 * m5 * t_4efc79
+                    + 0.5f64 * m6 * t_4efc79 + 0.5f64 * m7 * t_4efc79
+                    + 0.5f64 * m8 * t_4efc79 + 0.5f64 * m9 * t_4efc79
+                    + 0.5f64 * m10 * t_4efc79 + 0.5f64 * m11 * t_4efc79
+                    + 0.5f64 * m12 * t_4efc79) * theta2_dot
+                - (0.5f64 * m3 * t_e58363 + 0.5f64 * m4 * t_e58363
+                    + 0.5f64 * m5 * t_e58363 + 0.5f64 * m6 * t_e58363
+                    + 0.5f64 * m7 * t_e58363 + 0.5f64 * m8 * t_e58363
+                    + 0.5f64 * m9 * t_e58363 + 0.5f64 * m10 * t_e58363
+                    + 0.5f64 * m11 * t_e58363 + 0.5f64 * m12 * t_e58363) * theta3_dot
+                - (0.5f64 * m4 * t_fbf784 + 0.5f64 * m5 * t_fbf784
+                    + 0.5f64 * m6 * t_fbf784 + 0.5f64 * m7 * t_fbf784
+                    + 0.5f64 * m8 * t_fbf784 + 0.5f64 * m9 * t_fbf784
+                    + 0.5f64 * m10 * t_fbf784 + 0.5f64 * m11 * t_fbf784
+                    + 0.5f64 * m12 * t_fbf784) * theta4_dot
+                - (0.5f64 * m5 * t_58ab21 + 0.5f64 * m6 * t_58ab21
+                    + 0.5f64 * m7 * t_58ab21 + 0.5f64 * m8 * t_58ab21
+                    + 0.5f64 * m9 * t_58ab21 + 0.5f64 * m10 * t_58ab21
+                    + 0.5f64 * m11 * t_58ab21 + 0.5f64 * m12 * t_58ab21) * theta5_dot
+                - (0.5f64 * m6 * t_bfadd9 + 0.5f64 * m7 * t_bfadd9
+                    + 0.5f64 * m8 * t_bfadd9 + 0.5f64 * m9 * t_bfadd9
+                    + 0.5f64 * m10 * t_bfadd9 + 0.5f64 * m11 * t_bfadd9
+                    + 0.5f64 * m12 * t_bfadd9) * theta6_dot
+                - (0.5f64 * m7 * t_e2f72d + 0.5f64 * m8 * t_e2f72d
+                    + 0.5f64 * m9 * t_e2f72d + 0.5f64 * m10 * t_e2f72d
+                    + 0.5f64 * m11 * t_e2f72d + 0.5f64 * m12 * t_e2f72d) * theta7_dot
+                - (0.5f64 * m8 * t_15ab02 + 0.5f64 * m9 * t_15ab02
+                    + 0.5f64 * m10 * t_15ab02 + 0.5f64 * m11 * t_15ab02
+                    + 0.5f64 * m12 * t_15ab02) * theta8_dot
+                - (0.5f64 * m9 * t_b21a52 + 0.5f64 * m10 * t_b21a52
+                    + 0.5f64 * m11 * t_b21a52 + 0.5f64 * m12 * t_b21a52) * theta9_dot
+                - (0.5f64 * m10 * t_7e6364 + 0.5f64 * m11 * t_7e6364
+                    + 0.5f64 * m12 * t_7e6364) * theta10_dot
+                - (0.5f64 * m11 * t_e1cc70 + 0.5f64 * m12 * t_e1cc70) * theta11_dot
+                - (c1 * theta1_dot - c2 * theta2_dot_minus_theta1_dot)
+                - 0.5f64 * m12 * theta12_dot
                     * (2f64 * cos_theta12 * l1 * l12 * theta12_dot * sin_theta1
-                        - 2f64 * cos_theta1 * l1 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m1 * l1 * sin_theta1 + g * m10 * l1 * sin_theta1
-                    + g * m11 * l1 * sin_theta1 + g * m12 * l1 * sin_theta1
-                    + g * l1 * m2 * sin_theta1 + g * l1 * m3 * sin_theta1
-                    + g * l1 * m4 * sin_theta1 + g * l1 * m5 * sin_theta1
-                    + g * l1 * m6 * sin_theta1 + g * l1 * m7 * sin_theta1
-                    + g * l1 * m8 * sin_theta1 + g * l1 * m9 * sin_theta1)
-                - (c1 * theta1_dot - c2 * theta2_dot_minus_theta1_dot) - torque2;
-            forcing[1] = 0.5f64
-                * (2f64 * cos_theta2 * t_374e09 * l2 * theta2_dot
-                    - 2f64 * t_703ac1 * l2 * theta2_dot * sin_theta2) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_09775f * l2 * theta2_dot
-                        - 2f64 * t_89b741 * l2 * theta2_dot * sin_theta2) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_00a313 * l2 * theta2_dot
-                        - 2f64 * t_c80a0c * l2 * theta2_dot * sin_theta2) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_30adf3 * l2 * theta2_dot
-                        - 2f64 * t_dcbcd3 * l2 * theta2_dot * sin_theta2) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_d51aee * l2 * theta2_dot
-                        - 2f64 * t_49720e * l2 * theta2_dot * sin_theta2) * m8
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_315b3e * l2 * theta2_dot
-                        - 2f64 * t_108faf * l2 * theta2_dot * sin_theta2) * m7
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_2c106d * l2 * theta2_dot
-                        - 2f64 * t_1bcf1c * l2 * theta2_dot * sin_theta2) * m6
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_136538 * l2 * theta2_dot
-                        - 2f64 * t_4895a6 * l2 * theta2_dot * sin_theta2) * m5
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_6bc2ef * l2 * theta2_dot
-                        - 2f64 * t_61cc42 * l2 * theta2_dot * sin_theta2) * m4
-                + 0.5f64
+                        - 2f64 * cos_theta1 * l1 * l12 * theta12_dot * sin_theta12)
+                - torque2;
+            forcing[1] = 0.5f64 * m2
+                * (2f64 * cos_theta2 * t_c83447 * l2 * theta2_dot
+                    - 2f64 * t_40987d * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m3
                     * (2f64 * cos_theta2 * t_e4b81b * l2 * theta2_dot
-                        - 2f64 * t_1b93af * l2 * theta2_dot * sin_theta2) * m3
-                + 0.5f64
-                    * (2f64 * cos_theta2 * t_c83447 * l2 * theta2_dot
-                        - 2f64 * t_40987d * l2 * theta2_dot * sin_theta2) * m2 + torque2
-                - (0.5f64 * t_207e01 * m10 + 0.5f64 * t_207e01 * m11
-                    + 0.5f64 * t_207e01 * m12 + 0.5f64 * t_207e01 * m2
-                    + 0.5f64 * t_207e01 * m3 + 0.5f64 * t_207e01 * m4
-                    + 0.5f64 * t_207e01 * m5 + 0.5f64 * t_207e01 * m6
-                    + 0.5f64 * t_207e01 * m7 + 0.5f64 * t_207e01 * m8
-                    + 0.5f64 * t_207e01 * m9) * theta1_dot
-                - (0.5f64
-                    * (2f64 * cos_theta2 * t_374e09 * l2
-                        - 2f64 * t_703ac1 * l2 * sin_theta2) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_09775f * l2
-                            - 2f64 * t_89b741 * l2 * sin_theta2) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_00a313 * l2
-                            - 2f64 * t_c80a0c * l2 * sin_theta2) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_30adf3 * l2
-                            - 2f64 * t_dcbcd3 * l2 * sin_theta2) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_d51aee * l2
-                            - 2f64 * t_49720e * l2 * sin_theta2) * m8
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_315b3e * l2
-                            - 2f64 * t_108faf * l2 * sin_theta2) * m7
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_2c106d * l2
-                            - 2f64 * t_1bcf1c * l2 * sin_theta2) * m6
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_136538 * l2
-                            - 2f64 * t_4895a6 * l2 * sin_theta2) * m5
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_6bc2ef * l2
-                            - 2f64 * t_61cc42 * l2 * sin_theta2) * m4
-                    + 0.5f64
+                        - 2f64 * t_1b93af * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m4
+                    * (2f64 * cos_theta2 * t_6bc2ef * l2 * theta2_dot
+                        - 2f64 * t_61cc42 * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m5
+                    * (2f64 * cos_theta2 * t_136538 * l2 * theta2_dot
+                        - 2f64 * t_4895a6 * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m6
+                    * (2f64 * cos_theta2 * t_2c106d * l2 * theta2_dot
+                        - 2f64 * t_1bcf1c * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m7
+                    * (2f64 * cos_theta2 * t_315b3e * l2 * theta2_dot
+                        - 2f64 * t_108faf * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m8
+                    * (2f64 * cos_theta2 * t_d51aee * l2 * theta2_dot
+                        - 2f64 * t_49720e * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta2 * t_30adf3 * l2 * theta2_dot
+                        - 2f64 * t_dcbcd3 * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta2 * t_00a313 * l2 * theta2_dot
+                        - 2f64 * t_c80a0c * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta2 * t_09775f * l2 * theta2_dot
+                        - 2f64 * t_d961d5 * l2 * theta2_dot * sin_theta2)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta2 * t_374e09 * l2 * theta2_dot
+                        - 2f64 * t_5a979d * l2 * theta2_dot * sin_theta2) + torque2
+                - (g * m2 * l2 * sin_theta2 + g * m3 * l2 * sin_theta2
+                    + g * m4 * l2 * sin_theta2 + g * m5 * l2 * sin_theta2
+                    + g * m6 * l2 * sin_theta2 + g * m7 * l2 * sin_theta2
+                    + g * m8 * l2 * sin_theta2 + g * m9 * l2 * sin_theta2
+                    + g * m10 * l2 * sin_theta2 + g * m11 * l2 * sin_theta2
+                    + g * m12 * l2 * sin_theta2)
+                - (0.5f64 * m2 * t_207e01 + 0.5f64 * m3 * t_207e01
+                    + 0.5f64 * m4 * t_207e01 + 0.5f64 * m5 * t_207e01
+                    + 0.5f64 * m6 * t_207e01 + 0.5f64 * m7 * t_207e01
+                    + 0.5f64 * m8 * t_207e01 + 0.5f64 * m9 * t_207e01
+                    + 0.5f64 * m10 * t_207e01 + 0.5f64 * m11 * t_207e01
+                    + 0.5f64 * m12 * t_207e01) * theta1_dot
+                - (0.5f64 * m2
+                    * (2f64 * cos_theta2 * t_c83447 * l2
+                        - 2f64 * t_40987d * l2 * sin_theta2)
+                    + 0.5f64 * m3
                         * (2f64 * cos_theta2 * t_e4b81b * l2
-                            - 2f64 * t_1b93af * l2 * sin_theta2) * m3
-                    + 0.5f64
-                        * (2f64 * cos_theta2 * t_c83447 * l2
-                            - 2f64 * t_40987d * l2 * sin_theta2) * m2) * theta2_dot
-                - (0.5f64 * t_996ac8 * m11 + 0.5f64 * t_996ac8 * m12) * theta11_dot
-                - (0.5f64 * t_fd3a90 * m10 + 0.5f64 * t_fd3a90 * m11
-                    + 0.5f64 * t_fd3a90 * m12 + 0.5f64 * t_fd3a90 * m3
-                    + 0.5f64 * t_fd3a90 * m4 + 0.5f64 * t_fd3a90 * m5
-                    + 0.5f64 * t_fd3a90 * m6 + 0.5f64 * t_fd3a90 * m7
-                    + 0.5f64 * t_fd3a90 * m8 + 0.5f64 * t_fd3a90 * m9) * theta3_dot
-                - (0.5f64 * t_582a3f * m10 + 0.5f64 * t_582a3f * m11
-                    + 0.5f64 * t_582a3f * m12 + 0.5f64 * t_582a3f * m4
-                    + 0.5f64 * t_582a3f * m5 + 0.5f64 * t_582a3f * m6
-                    + 0.5f64 * t_582a3f * m7 + 0.5f64 * t_582a3f * m8
-                    + 0.5f64 * t_582a3f * m9) * theta4_dot
-                - (0.5f64 * t_d77af6 * m10 + 0.5f64 * t_d77af6 * m11
-                    + 0.5f64 * t_d77af6 * m12 + 0.5f64 * t_d77af6 * m5
-                    + 0.5f64 * t_d77af6 * m6 + 0.5f64 * t_d77af6 * m7
-                    + 0.5f64 * t_d77af6 * m8 + 0.5f64 * t_d77af6 * m9) * theta5_dot
-                - (0.5f64 * t_fb8472 * m10 + 0.5f64 * t_fb8472 * m11
-                    + 0.5f64 * t_fb8472 * m12 + 0.5f64 * t_fb8472 * m6
-                    + 0.5f64 * t_fb8472 * m7 + 0.5f64 * t_fb8472 * m8
-                    + 0.5f64 * t_fb8472 * m9) * theta6_dot
-                - (0.5f64 * t_152aec * m10 + 0.5f64 * t_152aec * m11
-                    + 0.5f64 * t_152aec * m12 + 0.5f64 * t_152aec * m7
-                    + 0.5f64 * t_152aec * m8 + 0.5f64 * t_152aec * m9) * theta7_dot
-                - (0.5f64 * t_c2f842 * m10 + 0.5f64 * t_c2f842 * m11
-                    + 0.5f64 * t_c2f842 * m12 + 0.5f64 * t_c2f842 * m8
-                    + 0.5f64 * t_c2f842 * m9) * theta8_dot
-                - (0.5f64 * t_2ea0bc * m10 + 0.5f64 * t_2ea0bc * m11
-                    + 0.5f64 * t_2ea0bc * m12 + 0.5f64 * t_2ea0bc * m9) * theta9_dot
-                - (0.5f64 * t_0e88f1 * m10 + 0.5f64 * t_0e88f1 * m11
-                    + 0.5f64 * t_0e88f1 * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l2 * l12 * theta12_dot * sin_theta2
-                        - 2f64 * cos_theta2 * l2 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l2 * sin_theta2 + g * m11 * l2 * sin_theta2
-                    + g * m12 * l2 * sin_theta2 + g * l2 * m2 * sin_theta2
-                    + g * l2 * m3 * sin_theta2 + g * l2 * m4 * sin_theta2
-                    + g * l2 * m5 * sin_theta2 + g * l2 * m6 * sin_theta2
-                    + g * l2 * m7 * sin_theta2 + g * l2 * m8 * sin_theta2
-                    + g * l2 * m9 * sin_theta2)
+                            - 2f64 * t_1b93af * l2 * sin_theta2)
+                    + 0.5f64 * m4
+                        * (2f64 * cos_theta2 * t_6bc2ef * l2
+                            - 2f64 * t_61cc42 * l2 * sin_theta2)
+                    + 0.5f64 * m5
+                        * (2f64 * cos_theta2 * t_136538 * l2
+                            - 2f64 * t_4895a6 * l2 * sin_theta2)
+                    + 0.5f64 * m6
+                        * (2f64 * cos_theta2 * t_2c106d * l2
+                            - 2f64 * t_1bcf1c * l2 * sin_theta2)
+                    + 0.5f64 * m7
+                        * (2f64 * cos_theta2 * t_315b3e * l2
+                            - 2f64 * t_108faf * l2 * sin_theta2)
+                    + 0.5f64 * m8
+                        * (2f64 * cos_theta2 * t_d51aee * l2
+                            - 2f64 * t_49720e * l2 * sin_theta2)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta2 * t_30adf3 * l2
+                            - 2f64 * t_dcbcd3 * l2 * sin_theta2)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta2 * t_00a313 * l2
+                            - 2f64 * t_c80a0c * l2 * sin_theta2)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta2 * t_09775f * l2
+                            - 2f64 * t_d961d5 * l2 * sin_theta2)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta2 * t_374e09 * l2
+                            - 2f64 * t_5a979d * l2 * sin_theta2)) * theta2_dot
+                - (0.5f64 * m3 * t_fd3a90 + 0.5f64 * m4 * t_fd3a90
+                    + 0.5f64 * m5 * t_fd3a90 + 0.5f64 * m6 * t_fd3a90
+                    + 0.5f64 * m7 * t_fd3a90 + 0.5f64 * m8 * t_fd3a90
+                    + 0.5f64 * m9 * t_fd3a90 + 0.5f64 * m10 * t_fd3a90
+                    + 0.5f64 * m11 * t_fd3a90 + 0.5f64 * m12 * t_fd3a90) * theta3_dot
+                - (0.5f64 * m4 * t_582a3f + 0.5f64 * m5 * t_582a3f
+                    + 0.5f64 * m6 * t_582a3f + 0.5f64 * m7 * t_582a3f
+                    + 0.5f64 * m8 * t_582a3f + 0.5f64 * m9 * t_582a3f
+                    + 0.5f64 * m10 * t_582a3f + 0.5f64 * m11 * t_582a3f
+                    + 0.5f64 * m12 * t_582a3f) * theta4_dot
+                - (0.5f64 * m5 * t_d77af6 + 0.5f64 * m6 * t_d77af6
+                    + 0.5f64 * m7 * t_d77af6 + 0.5f64 * m8 * t_d77af6
+                    + 0.5f64 * m9 * t_d77af6 + 0.5f64 * m10 * t_d77af6
+                    + 0.5f64 * m11 * t_d77af6 + 0.5f64 * m12 * t_d77af6) * theta5_dot
+                - (0.5f64 * m6 * t_fb8472 + 0.5f64 * m7 * t_fb8472
+                    + 0.5f64 * m8 * t_fb8472 + 0.5f64 * m9 * t_fb8472
+                    + 0.5f64 * m10 * t_fb8472 + 0.5f64 * m11 * t_fb8472
+                    + 0.5f64 * m12 * t_fb8472) * theta6_dot
+                - (0.5f64 * m7 * t_152aec + 0.5f64 * m8 * t_152aec
+                    + 0.5f64 * m9 * t_152aec + 0.5f64 * m10 * t_152aec
+                    + 0.5f64 * m11 * t_152aec + 0.5f64 * m12 * t_152aec) * theta7_dot
+                - (0.5f64 * m8 * t_c2f842 + 0.5f64 * m9 * t_c2f842
+                    + 0.5f64 * m10 * t_c2f842 + 0.5f64 * m11 * t_c2f842
+                    + 0.5f64 * m12 * t_c2f842) * theta8_dot
+                - (0.5f64 * m9 * t_2ea0bc + 0.5f64 * m10 * t_2ea0bc
+                    + 0.5f64 * m11 * t_2ea0bc + 0.5f64 * m12 * t_2ea0bc) * theta9_dot
+                - (0.5f64 * m10 * t_0e88f1 + 0.5f64 * m11 * t_0e88f1
+                    + 0.5f64 * m12 * t_0e88f1) * theta10_dot
+                - (0.5f64 * m11 * t_996ac8 + 0.5f64 * m12 * t_996ac8) * theta11_dot
                 - (c2 * theta2_dot_minus_theta1_dot - c3 * theta3_dot_minus_theta2_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l2 * l12 * theta12_dot * sin_theta2
+                        - 2f64 * cos_theta2 * l2 * l12 * theta12_dot * sin_theta12)
                 - torque3;
-            forcing[2] = 0.5f64
-                * (2f64 * cos_theta3 * t_374e09 * l3 * theta3_dot
-                    - 2f64 * t_703ac1 * l3 * theta3_dot * sin_theta3) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_09775f * l3 * theta3_dot
-                        - 2f64 * t_89b741 * l3 * theta3_dot * sin_theta3) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_00a313 * l3 * theta3_dot
-                        - 2f64 * t_c80a0c * l3 * theta3_dot * sin_theta3) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_30adf3 * l3 * theta3_dot
-                        - 2f64 * t_dcbcd3 * l3 * theta3_dot * sin_theta3) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_d51aee * l3 * theta3_dot
-                        - 2f64 * t_49720e * l3 * theta3_dot * sin_theta3) * m8
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_315b3e * l3 * theta3_dot
-                        - 2f64 * t_108faf * l3 * theta3_dot * sin_theta3) * m7
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_2c106d * l3 * theta3_dot
-                        - 2f64 * t_1bcf1c * l3 * theta3_dot * sin_theta3) * m6
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_136538 * l3 * theta3_dot
-                        - 2f64 * t_4895a6 * l3 * theta3_dot * sin_theta3) * m5
-                + 0.5f64
+            forcing[2] = 0.5f64 * m3
+                * (2f64 * cos_theta3 * t_e4b81b * l3 * theta3_dot
+                    - 2f64 * t_1b93af * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m4
                     * (2f64 * cos_theta3 * t_6bc2ef * l3 * theta3_dot
-                        - 2f64 * t_61cc42 * l3 * theta3_dot * sin_theta3) * m4
-                + 0.5f64
-                    * (2f64 * cos_theta3 * t_e4b81b * l3 * theta3_dot
-                        - 2f64 * t_1b93af * l3 * theta3_dot * sin_theta3) * m3 + torque3
-                - (0.5f64 * t_76e951 * m10 + 0.5f64 * t_76e951 * m11
-                    + 0.5f64 * t_76e951 * m12 + 0.5f64 * t_76e951 * m3
-                    + 0.5f64 * t_76e951 * m4 + 0.5f64 * t_76e951 * m5
-                    + 0.5f64 * t_76e951 * m6 + 0.5f64 * t_76e951 * m7
-                    + 0.5f64 * t_76e951 * m8 + 0.5f64 * t_76e951 * m9) * theta1_dot
-                - (0.5f64 * t_8fb146 * m10 + 0.5f64 * t_8fb146 * m11
-                    + 0.5f64 * t_8fb146 * m12 + 0.5f64 * t_8fb146 * m3
-                    + 0.5f64 * t_8fb146 * m4 + 0.5f64 * t_8fb146 * m5
-                    + 0.5f64 * t_8fb146 * m6 + 0.5f64 * t_8fb146 * m7
-                    + 0.5f64 * t_8fb146 * m8 + 0.5f64 * t_8fb146 * m9) * theta2_dot
-                - (0.5f64 * t_d9d3eb * m11 + 0.5f64 * t_d9d3eb * m12) * theta11_dot
-                - (0.5f64
-                    * (2f64 * cos_theta3 * t_374e09 * l3
-                        - 2f64 * t_703ac1 * l3 * sin_theta3) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_09775f * l3
-                            - 2f64 * t_89b741 * l3 * sin_theta3) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_00a313 * l3
-                            - 2f64 * t_c80a0c * l3 * sin_theta3) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_30adf3 * l3
-                            - 2f64 * t_dcbcd3 * l3 * sin_theta3) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_d51aee * l3
-                            - 2f64 * t_49720e * l3 * sin_theta3) * m8
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_315b3e * l3
-                            - 2f64 * t_108faf * l3 * sin_theta3) * m7
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_2c106d * l3
-                            - 2f64 * t_1bcf1c * l3 * sin_theta3) * m6
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_136538 * l3
-                            - 2f64 * t_4895a6 * l3 * sin_theta3) * m5
-                    + 0.5f64
+                        - 2f64 * t_61cc42 * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m5
+                    * (2f64 * cos_theta3 * t_136538 * l3 * theta3_dot
+                        - 2f64 * t_4895a6 * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m6
+                    * (2f64 * cos_theta3 * t_2c106d * l3 * theta3_dot
+                        - 2f64 * t_1bcf1c * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m7
+                    * (2f64 * cos_theta3 * t_315b3e * l3 * theta3_dot
+                        - 2f64 * t_108faf * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m8
+                    * (2f64 * cos_theta3 * t_d51aee * l3 * theta3_dot
+                        - 2f64 * t_49720e * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta3 * t_30adf3 * l3 * theta3_dot
+                        - 2f64 * t_dcbcd3 * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta3 * t_00a313 * l3 * theta3_dot
+                        - 2f64 * t_c80a0c * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta3 * t_09775f * l3 * theta3_dot
+                        - 2f64 * t_d961d5 * l3 * theta3_dot * sin_theta3)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta3 * t_374e09 * l3 * theta3_dot
+                        - 2f64 * t_5a979d * l3 * theta3_dot * sin_theta3) + torque3
+                - (g * m3 * l3 * sin_theta3 + g * m4 * l3 * sin_theta3
+                    + g * m5 * l3 * sin_theta3 + g * m6 * l3 * sin_theta3
+                    + g * m7 * l3 * sin_theta3 + g * m8 * l3 * sin_theta3
+                    + g * m9 * l3 * sin_theta3 + g * m10 * l3 * sin_theta3
+                    + g * m11 * l3 * sin_theta3 + g * m12 * l3 * sin_theta3)
+                - (0.5f64 * m3 * t_76e951 + 0.5f64 * m4 * t_76e951
+                    + 0.5f64 * m5 * t_76e951 + 0.5f64 * m6 * t_76e951
+                    + 0.5f64 * m7 * t_76e951 + 0.5f64 * m8 * t_76e951
+                    + 0.5f64 * m9 * t_76e951 + 0.5f64 * m10 * t_76e951
+                    + 0.5f64 * m11 * t_76e951 + 0.5f64 * m12 * t_76e951) * theta1_dot
+                - (0.5f64 * m3 * t_8fb146 + 0.5f64 * m4 * t_8fb146
+                    + 0.5f64 * m5 * t_8fb146 + 0.5f64 * m6 * t_8fb146
+                    + 0.5f64 * m7 * t_8fb146 + 0.5f64 * m8 * t_8fb146
+                    + 0.5f64 * m9 * t_8fb146 + 0.5f64 * m10 * t_8fb146
+                    + 0.5f64 * m11 * t_8fb146 + 0.5f64 * m12 * t_8fb146) * theta2_dot
+                - (0.5f64 * m3
+                    * (2f64 * cos_theta3 * t_e4b81b * l3
+                        - 2f64 * t_1b93af * l3 * sin_theta3)
+                    + 0.5f64 * m4
                         * (2f64 * cos_theta3 * t_6bc2ef * l3
-                            - 2f64 * t_61cc42 * l3 * sin_theta3) * m4
-                    + 0.5f64
-                        * (2f64 * cos_theta3 * t_e4b81b * l3
-                            - 2f64 * t_1b93af * l3 * sin_theta3) * m3) * theta3_dot
-                - (0.5f64 * t_b13cea * m10 + 0.5f64 * t_b13cea * m11
-                    + 0.5f64 * t_b13cea * m12 + 0.5f64 * t_b13cea * m4
-                    + 0.5f64 * t_b13cea * m5 + 0.5f64 * t_b13cea * m6
-                    + 0.5f64 * t_b13cea * m7 + 0.5f64 * t_b13cea * m8
-                    + 0.5f64 * t_b13cea * m9) * theta4_dot
-                - (0.5f64 * t_7a40c9 * m10 + 0.5f64 * t_7a40c9 * m11
-                    + 0.5f64 * t_7a40c9 * m12 + 0.5f64 * t_7a40c9 * m5
-                    + 0.5f64 * t_7a40c9 * m6 + 0.5f64 * t_7a40c9 * m7
-                    + 0.5f64 * t_7a40c9 * m8 + 0.5f64 * t_7a40c9 * m9) * theta5_dot
-                - (0.5f64 * t_e2c58c * m10 + 0.5f64 * t_e2c58c * m11
-                    + 0.5f64 * t_e2c58c * m12 + 0.5f64 * t_e2c58c * m6
-                    + 0.5f64 * t_e2c58c * m7 + 0.5f64 * t_e2c58c * m8
-                    + 0.5f64 * t_e2c58c * m9) * theta6_dot
-                - (0.5f64 * t_35177f * m10 + 0.5f64 * t_35177f * m11
-                    + 0.5f64 * t_35177f * m12 + 0.5f64 * t_35177f * m7
-                    + 0.5f64 * t_35177f * m8 + 0.5f64 * t_35177f * m9) * theta7_dot
-                - (0.5f64 * t_b3a024 * m10 + 0.5f64 * t_b3a024 * m11
-                    + 0.5f64 * t_b3a024 * m12 + 0.5f64 * t_b3a024 * m8
-                    + 0.5f64 * t_b3a024 * m9) * theta8_dot
-                - (0.5f64 * t_d30742 * m10 + 0.5f64 * t_d30742 * m11
-                    + 0.5f64 * t_d30742 * m12 + 0.5f64 * t_d30742 * m9) * theta9_dot
-                - (0.5f64 * t_7da756 * m10 + 0.5f64 * t_7da756 * m11
-                    + 0.5f64 * t_7da756 * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l3 * l12 * theta12_dot * sin_theta3
-                        - 2f64 * cos_theta3 * l3 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l3 * sin_theta3 + g * m11 * l3 * sin_theta3
-                    + g * m12 * l3 * sin_theta3 + g * l3 * m3 * sin_theta3
-                    + g * l3 * m4 * sin_theta3 + g * l3 * m5 * sin_theta3
-                    + g * l3 * m6 * sin_theta3 + g * l3 * m7 * sin_theta3
-                    + g * l3 * m8 * sin_theta3 + g * l3 * m9 * sin_theta3)
+                            - 2f64 * t_61cc42 * l3 * sin_theta3)
+                    + 0.5f64 * m5
+                        * (2f64 * cos_theta3 * t_136538 * l3
+                            - 2f64 * t_4895a6 * l3 * sin_theta3)
+                    + 0.5f64 * m6
+                        * (2f64 * cos_theta3 * t_2c106d * l3
+                            - 2f64 * t_1bcf1c * l3 * sin_theta3)
+                    + 0.5f64 * m7
+                        * (2f64 * cos_theta3 * t_315b3e * l3
+                            - 2f64 * t_108faf * l3 * sin_theta3)
+                    + 0.5f64 * m8
+                        * (2f64 * cos_theta3 * t_d51aee * l3
+                            - 2f64 * t_49720e * l3 * sin_theta3)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta3 * t_30adf3 * l3
+                            - 2f64 * t_dcbcd3 * l3 * sin_theta3)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta3 * t_00a313 * l3
+                            - 2f64 * t_c80a0c * l3 * sin_theta3)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta3 * t_09775f * l3
+                            - 2f64 * t_d961d5 * l3 * sin_theta3)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta3 * t_374e09 * l3
+                            - 2f64 * t_5a979d * l3 * sin_theta3)) * theta3_dot
+                - (0.5f64 * m4 * t_b13cea + 0.5f64 * m5 * t_b13cea
+                    + 0.5f64 * m6 * t_b13cea + 0.5f64 * m7 * t_b13cea
+                    + 0.5f64 * m8 * t_b13cea + 0.5f64 * m9 * t_b13cea
+                    + 0.5f64 * m10 * t_b13cea + 0.5f64 * m11 * t_b13cea
+                    + 0.5f64 * m12 * t_b13cea) * theta4_dot
+                - (0.5f64 * m5 * t_7a40c9 + 0.5f64 * m6 * t_7a40c9
+                    + 0.5f64 * m7 * t_7a40c9 + 0.5f64 * m8 * t_7a40c9
+                    + 0.5f64 * m9 * t_7a40c9 + 0.5f64 * m10 * t_7a40c9
+                    + 0.5f64 * m11 * t_7a40c9 + 0.5f64 * m12 * t_7a40c9) * theta5_dot
+                - (0.5f64 * m6 * t_e2c58c + 0.5f64 * m7 * t_e2c58c
+                    + 0.5f64 * m8 * t_e2c58c + 0.5f64 * m9 * t_e2c58c
+                    + 0.5f64 * m10 * t_e2c58c + 0.5f64 * m11 * t_e2c58c
+                    + 0.5f64 * m12 * t_e2c58c) * theta6_dot
+                - (0.5f64 * m7 * t_35177f + 0.5f64 * m8 * t_35177f
+                    + 0.5f64 * m9 * t_35177f + 0.5f64 * m10 * t_35177f
+                    + 0.5f64 * m11 * t_35177f + 0.5f64 * m12 * t_35177f) * theta7_dot
+                - (0.5f64 * m8 * t_b3a024 + 0.5f64 * m9 * t_b3a024
+                    + 0.5f64 * m10 * t_b3a024 + 0.5f64 * m11 * t_b3a024
+                    + 0.5f64 * m12 * t_b3a024) * theta8_dot
+                - (0.5f64 * m9 * t_d30742 + 0.5f64 * m10 * t_d30742
+                    + 0.5f64 * m11 * t_d30742 + 0.5f64 * m12 * t_d30742) * theta9_dot
+                - (0.5f64 * m10 * t_7da756 + 0.5f64 * m11 * t_7da756
+                    + 0.5f64 * m12 * t_7da756) * theta10_dot
+                - (0.5f64 * m11 * t_d9d3eb + 0.5f64 * m12 * t_d9d3eb) * theta11_dot
                 - (c3 * theta3_dot_minus_theta2_dot - c4 * theta4_dot_minus_theta3_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l3 * l12 * theta12_dot * sin_theta3
+                        - 2f64 * cos_theta3 * l3 * l12 * theta12_dot * sin_theta12)
                 - torque4;
-            forcing[3] = 0.5f64
-                * (2f64 * cos_theta4 * t_374e09 * l4 * theta4_dot
-                    - 2f64 * t_703ac1 * l4 * theta4_dot * sin_theta4) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_09775f * l4 * theta4_dot
-                        - 2f64 * t_89b741 * l4 * theta4_dot * sin_theta4) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_00a313 * l4 * theta4_dot
-                        - 2f64 * t_c80a0c * l4 * theta4_dot * sin_theta4) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_30adf3 * l4 * theta4_dot
-                        - 2f64 * t_dcbcd3 * l4 * theta4_dot * sin_theta4) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_d51aee * l4 * theta4_dot
-                        - 2f64 * t_49720e * l4 * theta4_dot * sin_theta4) * m8
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_315b3e * l4 * theta4_dot
-                        - 2f64 * t_108faf * l4 * theta4_dot * sin_theta4) * m7
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_2c106d * l4 * theta4_dot
-                        - 2f64 * t_1bcf1c * l4 * theta4_dot * sin_theta4) * m6
-                + 0.5f64
+            forcing[3] = 0.5f64 * m4
+                * (2f64 * cos_theta4 * t_6bc2ef * l4 * theta4_dot
+                    - 2f64 * t_61cc42 * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m5
                     * (2f64 * cos_theta4 * t_136538 * l4 * theta4_dot
-                        - 2f64 * t_4895a6 * l4 * theta4_dot * sin_theta4) * m5
-                + 0.5f64
-                    * (2f64 * cos_theta4 * t_6bc2ef * l4 * theta4_dot
-                        - 2f64 * t_61cc42 * l4 * theta4_dot * sin_theta4) * m4 + torque4
-                - (0.5f64 * t_cc7574 * m10 + 0.5f64 * t_cc7574 * m11
-                    + 0.5f64 * t_cc7574 * m12 + 0.5f64 * t_cc7574 * m4
-                    + 0.5f64 * t_cc7574 * m5 + 0.5f64 * t_cc7574 * m6
-                    + 0.5f64 * t_cc7574 * m7 + 0.5f64 * t_cc7574 * m8
-                    + 0.5f64 * t_cc7574 * m9) * theta1_dot
-                - (0.5f64 * t_3df338 * m10 + 0.5f64 * t_3df338 * m11
-                    + 0.5f64 * t_3df338 * m12 + 0.5f64 * t_3df338 * m4
-                    + 0.5f64 * t_3df338 * m5 + 0.5f64 * t_3df338 * m6
-                    + 0.5f64 * t_3df338 * m7 + 0.5f64 * t_3df338 * m8
-                    + 0.5f64 * t_3df338 * m9) * theta2_dot
-                - (0.5f64 * t_7a825e * m11 + 0.5f64 * t_7a825e * m12) * theta11_dot
-                - (0.5f64 * t_af2525 * m10 + 0.5f64 * t_af2525 * m11
-                    + 0.5f64 * t_af2525 * m12 + 0.5f64 * t_af2525 * m4
-                    + 0.5f64 * t_af2525 * m5 + 0.5f64 * t_af2525 * m6
-                    + 0.5f64 * t_af2525 * m7 + 0.5f64 * t_af2525 * m8
-                    + 0.5f64 * t_af2525 * m9) * theta3_dot
-                - (0.5f64
-                    * (2f64 * cos_theta4 * t_374e09 * l4
-                        - 2f64 * t_703ac1 * l4 * sin_theta4) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_09775f * l4
-                            - 2f64 * t_89b741 * l4 * sin_theta4) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_00a313 * l4
-                            - 2f64 * t_c80a0c * l4 * sin_theta4) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_30adf3 * l4
-                            - 2f64 * t_dcbcd3 * l4 * sin_theta4) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_d51aee * l4
-                            - 2f64 * t_49720e * l4 * sin_theta4) * m8
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_315b3e * l4
-                            - 2f64 * t_108faf * l4 * sin_theta4) * m7
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_2c106d * l4
-                            - 2f64 * t_1bcf1c * l4 * sin_theta4) * m6
-                    + 0.5f64
+                        - 2f64 * t_4895a6 * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m6
+                    * (2f64 * cos_theta4 * t_2c106d * l4 * theta4_dot
+                        - 2f64 * t_1bcf1c * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m7
+                    * (2f64 * cos_theta4 * t_315b3e * l4 * theta4_dot
+                        - 2f64 * t_108faf * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m8
+                    * (2f64 * cos_theta4 * t_d51aee * l4 * theta4_dot
+                        - 2f64 * t_49720e * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta4 * t_30adf3 * l4 * theta4_dot
+                        - 2f64 * t_dcbcd3 * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta4 * t_00a313 * l4 * theta4_dot
+                        - 2f64 * t_c80a0c * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta4 * t_09775f * l4 * theta4_dot
+                        - 2f64 * t_d961d5 * l4 * theta4_dot * sin_theta4)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta4 * t_374e09 * l4 * theta4_dot
+                        - 2f64 * t_5a979d * l4 * theta4_dot * sin_theta4) + torque4
+                - (g * m4 * l4 * sin_theta4 + g * m5 * l4 * sin_theta4
+                    + g * m6 * l4 * sin_theta4 + g * m7 * l4 * sin_theta4
+                    + g * m8 * l4 * sin_theta4 + g * m9 * l4 * sin_theta4
+                    + g * m10 * l4 * sin_theta4 + g * m11 * l4 * sin_theta4
+                    + g * m12 * l4 * sin_theta4)
+                - (0.5f64 * m4 * t_cc7574 + 0.5f64 * m5 * t_cc7574
+                    + 0.5f64 * m6 * t_cc7574 + 0.5f64 * m7 * t_cc7574
+                    + 0.5f64 * m8 * t_cc7574 + 0.5f64 * m9 * t_cc7574
+                    + 0.5f64 * m10 * t_cc7574 + 0.5f64 * m11 * t_cc7574
+                    + 0.5f64 * m12 * t_cc7574) * theta1_dot
+                - (0.5f64 * m4 * t_3df338 + 0.5f64 * m5 * t_3df338
+                    + 0.5f64 * m6 * t_3df338 + 0.5f64 * m7 * t_3df338
+                    + 0.5f64 * m8 * t_3df338 + 0.5f64 * m9 * t_3df338
+                    + 0.5f64 * m10 * t_3df338 + 0.5f64 * m11 * t_3df338
+                    + 0.5f64 * m12 * t_3df338) * theta2_dot
+                - (0.5f64 * m4 * t_af2525 + 0.5f64 * m5 * t_af2525
+                    + 0.5f64 * m6 * t_af2525 + 0.5f64 * m7 * t_af2525
+                    + 0.5f64 * m8 * t_af2525 + 0.5f64 * m9 * t_af2525
+                    + 0.5f64 * m10 * t_af2525 + 0.5f64 * m11 * t_af2525
+                    + 0.5f64 * m12 * t_af2525) * theta3_dot
+                - (0.5f64 * m4
+                    * (2f64 * cos_theta4 * t_6bc2ef * l4
+                        - 2f64 * t_61cc42 * l4 * sin_theta4)
+                    + 0.5f64 * m5
                         * (2f64 * cos_theta4 * t_136538 * l4
-                            - 2f64 * t_4895a6 * l4 * sin_theta4) * m5
-                    + 0.5f64
-                        * (2f64 * cos_theta4 * t_6bc2ef * l4
-                            - 2f64 * t_61cc42 * l4 * sin_theta4) * m4) * theta4_dot
-                - (0.5f64 * t_86df91 * m10 + 0.5f64 * t_86df91 * m11
-                    + 0.5f64 * t_86df91 * m12 + 0.5f64 * t_86df91 * m5
-                    + 0.5f64 * t_86df91 * m6 + 0.5f64 * t_86df91 * m7
-                    + 0.5f64 * t_86df91 * m8 + 0.5f64 * t_86df91 * m9) * theta5_dot
-                - (0.5f64 * t_019651 * m10 + 0.5f64 * t_019651 * m11
-                    + 0.5f64 * t_019651 * m12 + 0.5f64 * t_019651 * m6
-                    + 0.5f64 * t_019651 * m7 + 0.5f64 * t_019651 * m8
-                    + 0.5f64 * t_019651 * m9) * theta6_dot
-                - (0.5f64 * t_0a49f5 * m10 + 0.5f64 * t_0a49f5 * m11
-                    + 0.5f64 * t_0a49f5 * m12 + 0.5f64 * t_0a49f5 * m7
-                    + 0.5f64 * t_0a49f5 * m8 + 0.5f64 * t_0a49f5 * m9) * theta7_dot
-                - (0.5f64 * t_bdd2fd * m10 + 0.5f64 * t_bdd2fd * m11
-                    + 0.5f64 * t_bdd2fd * m12 + 0.5f64 * t_bdd2fd * m8
-                    + 0.5f64 * t_bdd2fd * m9) * theta8_dot
-                - (0.5f64 * t_a705ef * m10 + 0.5f64 * t_a705ef * m11
-                    + 0.5f64 * t_a705ef * m12 + 0.5f64 * t_a705ef * m9) * theta9_dot
-                - (0.5f64 * t_c2a434 * m10 + 0.5f64 * t_c2a434 * m11
-                    + 0.5f64 * t_c2a434 * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l4 * l12 * theta12_dot * sin_theta4
-                        - 2f64 * cos_theta4 * l4 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l4 * sin_theta4 + g * m11 * l4 * sin_theta4
-                    + g * m12 * l4 * sin_theta4 + g * l4 * m4 * sin_theta4
-                    + g * l4 * m5 * sin_theta4 + g * l4 * m6 * sin_theta4
-                    + g * l4 * m7 * sin_theta4 + g * l4 * m8 * sin_theta4
-                    + g * l4 * m9 * sin_theta4)
+                            - 2f64 * t_4895a6 * l4 * sin_theta4)
+                    + 0.5f64 * m6
+                        * (2f64 * cos_theta4 * t_2c106d * l4
+                            - 2f64 * t_1bcf1c * l4 * sin_theta4)
+                    + 0.5f64 * m7
+                        * (2f64 * cos_theta4 * t_315b3e * l4
+                            - 2f64 * t_108faf * l4 * sin_theta4)
+                    + 0.5f64 * m8
+                        * (2f64 * cos_theta4 * t_d51aee * l4
+                            - 2f64 * t_49720e * l4 * sin_theta4)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta4 * t_30adf3 * l4
+                            - 2f64 * t_dcbcd3 * l4 * sin_theta4)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta4 * t_00a313 * l4
+                            - 2f64 * t_c80a0c * l4 * sin_theta4)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta4 * t_09775f * l4
+                            - 2f64 * t_d961d5 * l4 * sin_theta4)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta4 * t_374e09 * l4
+                            - 2f64 * t_5a979d * l4 * sin_theta4)) * theta4_dot
+                - (0.5f64 * m5 * t_86df91 + 0.5f64 * m6 * t_86df91
+                    + 0.5f64 * m7 * t_86df91 + 0.5f64 * m8 * t_86df91
+                    + 0.5f64 * m9 * t_86df91 + 0.5f64 * m10 * t_86df91
+                    + 0.5f64 * m11 * t_86df91 + 0.5f64 * m12 * t_86df91) * theta5_dot
+                - (0.5f64 * m6 * t_019651 + 0.5f64 * m7 * t_019651
+                    + 0.5f64 * m8 * t_019651 + 0.5f64 * m9 * t_019651
+                    + 0.5f64 * m10 * t_019651 + 0.5f64 * m11 * t_019651
+                    + 0.5f64 * m12 * t_019651) * theta6_dot
+                - (0.5f64 * m7 * t_0a49f5 + 0.5f64 * m8 * t_0a49f5
+                    + 0.5f64 * m9 * t_0a49f5 + 0.5f64 * m10 * t_0a49f5
+                    + 0.5f64 * m11 * t_0a49f5 + 0.5f64 * m12 * t_0a49f5) * theta7_dot
+                - (0.5f64 * m8 * t_bdd2fd + 0.5f64 * m9 * t_bdd2fd
+                    + 0.5f64 * m10 * t_bdd2fd + 0.5f64 * m11 * t_bdd2fd
+                    + 0.5f64 * m12 * t_bdd2fd) * theta8_dot
+                - (0.5f64 * m9 * t_a705ef + 0.5f64 * m10 * t_a705ef
+                    + 0.5f64 * m11 * t_a705ef + 0.5f64 * m12 * t_a705ef) * theta9_dot
+                - (0.5f64 * m10 * t_c2a434 + 0.5f64 * m11 * t_c2a434
+                    + 0.5f64 * m12 * t_c2a434) * theta10_dot
+                - (0.5f64 * m11 * t_7a825e + 0.5f64 * m12 * t_7a825e) * theta11_dot
                 - (c4 * theta4_dot_minus_theta3_dot - c5 * theta5_dot_minus_theta4_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l4 * l12 * theta12_dot * sin_theta4
+                        - 2f64 * cos_theta4 * l4 * l12 * theta12_dot * sin_theta12)
                 - torque5;
-            forcing[4] = 0.5f64
-                * (2f64 * cos_theta5 * t_374e09 * l5 * theta5_dot
-                    - 2f64 * t_703ac1 * l5 * theta5_dot * sin_theta5) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta5 * t_09775f * l5 * theta5_dot
-                        - 2f64 * t_89b741 * l5 * theta5_dot * sin_theta5) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta5 * t_00a313 * l5 * theta5_dot
-                        - 2f64 * t_c80a0c * l5 * theta5_dot * sin_theta5) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta5 * t_30adf3 * l5 * theta5_dot
-                        - 2f64 * t_dcbcd3 * l5 * theta5_dot * sin_theta5) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta5 * t_d51aee * l5 * theta5_dot
-                        - 2f64 * t_49720e * l5 * theta5_dot * sin_theta5) * m8
-                + 0.5f64
-                    * (2f64 * cos_theta5 * t_315b3e * l5 * theta5_dot
-                        - 2f64 * t_108faf * l5 * theta5_dot * sin_theta5) * m7
-                + 0.5f64
+            forcing[4] = 0.5f64 * m5
+                * (2f64 * cos_theta5 * t_136538 * l5 * theta5_dot
+                    - 2f64 * t_4895a6 * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m6
                     * (2f64 * cos_theta5 * t_2c106d * l5 * theta5_dot
-                        - 2f64 * t_1bcf1c * l5 * theta5_dot * sin_theta5) * m6
-                + 0.5f64
-                    * (2f64 * cos_theta5 * t_136538 * l5 * theta5_dot
-                        - 2f64 * t_4895a6 * l5 * theta5_dot * sin_theta5) * m5 + torque5
-                - (0.5f64 * t_57d813 * m10 + 0.5f64 * t_57d813 * m11
-                    + 0.5f64 * t_57d813 * m12 + 0.5f64 * t_57d813 * m5
-                    + 0.5f64 * t_57d813 * m6 + 0.5f64 * t_57d813 * m7
-                    + 0.5f64 * t_57d813 * m8 + 0.5f64 * t_57d813 * m9) * theta1_dot
-                - (0.5f64 * t_288235 * m10 + 0.5f64 * t_288235 * m11
-                    + 0.5f64 * t_288235 * m12 + 0.5f64 * t_288235 * m5
-                    + 0.5f64 * t_288235 * m6 + 0.5f64 * t_288235 * m7
-                    + 0.5f64 * t_288235 * m8 + 0.5f64 * t_288235 * m9) * theta2_dot
-                - (0.5f64 * t_4f2c92 * m11 + 0.5f64 * t_4f2c92 * m12) * theta11_dot
-                - (0.5f64 * t_592350 * m10 + 0.5f64 * t_592350 * m11
-                    + 0.5f64 * t_592350 * m12 + 0.5f64 * t_592350 * m5
-                    + 0.5f64 * t_592350 * m6 + 0.5f64 * t_592350 * m7
-                    + 0.5f64 * t_592350 * m8 + 0.5f64 * t_592350 * m9) * theta3_dot
-                - (0.5f64 * t_6198e7 * m10 + 0.5f64 * t_6198e7 * m11
-                    + 0.5f64 * t_6198e7 * m12 + 0.5f64 * t_6198e7 * m5
-                    + 0.5f64 * t_6198e7 * m6 + 0.5f64 * t_6198e7 * m7
-                    + 0.5f64 * t_6198e7 * m8 + 0.5f64 * t_6198e7 * m9) * theta4_dot
-                - (0.5f64
-                    * (2f64 * cos_theta5 * t_374e09 * l5
-                        - 2f64 * t_703ac1 * l5 * sin_theta5) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta5 * t_09775f * l5
-                            - 2f64 * t_89b741 * l5 * sin_theta5) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta5 * t_00a313 * l5
-                            - 2f64 * t_c80a0c * l5 * sin_theta5) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta5 * t_30adf3 * l5
-                            - 2f64 * t_dcbcd3 * l5 * sin_theta5) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta5 * t_d51aee * l5
-                            - 2f64 * t_49720e * l5 * sin_theta5) * m8
-                    + 0.5f64
-                        * (2f64 * cos_theta5 * t_315b3e * l5
-                            - 2f64 * t_108faf * l5 * sin_theta5) * m7
-                    + 0.5f64
+                        - 2f64 * t_1bcf1c * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m7
+                    * (2f64 * cos_theta5 * t_315b3e * l5 * theta5_dot
+                        - 2f64 * t_108faf * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m8
+                    * (2f64 * cos_theta5 * t_d51aee * l5 * theta5_dot
+                        - 2f64 * t_49720e * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta5 * t_30adf3 * l5 * theta5_dot
+                        - 2f64 * t_dcbcd3 * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta5 * t_00a313 * l5 * theta5_dot
+                        - 2f64 * t_c80a0c * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta5 * t_09775f * l5 * theta5_dot
+                        - 2f64 * t_d961d5 * l5 * theta5_dot * sin_theta5)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta5 * t_374e09 * l5 * theta5_dot
+                        - 2f64 * t_5a979d * l5 * theta5_dot * sin_theta5) + torque5
+                - (g * m5 * l5 * sin_theta5 + g * m6 * l5 * sin_theta5
+                    + g * m7 * l5 * sin_theta5 + g * m8 * l5 * sin_theta5
+                    + g * m9 * l5 * sin_theta5 + g * m10 * l5 * sin_theta5
+                    + g * m11 * l5 * sin_theta5 + g * m12 * l5 * sin_theta5)
+                - (0.5f64 * m5 * t_57d813 + 0.5f64 * m6 * t_57d813
+                    + 0.5f64 * m7 * t_57d813 + 0.5f64 * m8 * t_57d813
+                    + 0.5f64 * m9 * t_57d813 + 0.5f64 * m10 * t_57d813
+                    + 0.5f64 * m11 * t_57d813 + 0.5f64 * m12 * t_57d813) * theta1_dot
+                - (0.5f64 * m5 * t_288235 + 0.5f64 * m6 * t_288235
+                    + 0.5f64 * m7 * t_288235 + 0.5f64 * m8 * t_288235
+                    + 0.5f64 * m9 * t_288235 + 0.5f64 * m10 * t_288235
+                    + 0.5f64 * m11 * t_288235 + 0.5f64 * m12 * t_288235) * theta2_dot
+                - (0.5f64 * m5 * t_592350 + 0.5f64 * m6 * t_592350
+                    + 0.5f64 * m7 * t_592350 + 0.5f64 * m8 * t_592350
+                    + 0.5f64 * m9 * t_592350 + 0.5f64 * m10 * t_592350
+                    + 0.5f64 * m11 * t_592350 + 0.5f64 * m12 * t_592350) * theta3_dot
+                - (0.5f64 * m5 * t_6198e7 + 0.5f64 * m6 * t_6198e7
+                    + 0.5f64 * m7 * t_6198e7 + 0.5f64 * m8 * t_6198e7
+                    + 0.5f64 * m9 * t_6198e7 + 0.5f64 * m10 * t_6198e7
+                    + 0.5f64 * m11 * t_6198e7 + 0.5f64 * m12 * t_6198e7) * theta4_dot
+                - (0.5f64 * m5
+                    * (2f64 * cos_theta5 * t_136538 * l5
+                        - 2f64 * t_4895a6 * l5 * sin_theta5)
+                    + 0.5f64 * m6
                         * (2f64 * cos_theta5 * t_2c106d * l5
-                            - 2f64 * t_1bcf1c * l5 * sin_theta5) * m6
-                    + 0.5f64
-                        * (2f64 * cos_theta5 * t_136538 * l5
-                            - 2f64 * t_4895a6 * l5 * sin_theta5) * m5) * theta5_dot
-                - (0.5f64 * t_0fd580 * m10 + 0.5f64 * t_0fd580 * m11
-                    + 0.5f64 * t_0fd580 * m12 + 0.5f64 * t_0fd580 * m6
-                    + 0.5f64 * t_0fd580 * m7 + 0.5f64 * t_0fd580 * m8
-                    + 0.5f64 * t_0fd580 * m9) * theta6_dot
-                - (0.5f64 * t_1d47d6 * m10 + 0.5f64 * t_1d47d6 * m11
-                    + 0.5f64 * t_1d47d6 * m12 + 0.5f64 * t_1d47d6 * m7
-                    + 0.5f64 * t_1d47d6 * m8 + 0.5f64 * t_1d47d6 * m9) * theta7_dot
-                - (0.5f64 * t_cfc0d4 * m10 + 0.5f64 * t_cfc0d4 * m11
-                    + 0.5f64 * t_cfc0d4 * m12 + 0.5f64 * t_cfc0d4 * m8
-                    + 0.5f64 * t_cfc0d4 * m9) * theta8_dot
-                - (0.5f64 * t_483aba * m10 + 0.5f64 * t_483aba * m11
-                    + 0.5f64 * t_483aba * m12 + 0.5f64 * t_483aba * m9) * theta9_dot
-                - (0.5f64 * t_3dbff9 * m10 + 0.5f64 * t_3dbff9 * m11
-                    + 0.5f64 * t_3dbff9 * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l5 * l12 * theta12_dot * sin_theta5
-                        - 2f64 * cos_theta5 * l5 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l5 * sin_theta5 + g * m11 * l5 * sin_theta5
-                    + g * m12 * l5 * sin_theta5 + g * l5 * m5 * sin_theta5
-                    + g * l5 * m6 * sin_theta5 + g * l5 * m7 * sin_theta5
-                    + g * l5 * m8 * sin_theta5 + g * l5 * m9 * sin_theta5)
+                            - 2f64 * t_1bcf1c * l5 * sin_theta5)
+                    + 0.5f64 * m7
+                        * (2f64 * cos_theta5 * t_315b3e * l5
+                            - 2f64 * t_108faf * l5 * sin_theta5)
+                    + 0.5f64 * m8
+                        * (2f64 * cos_theta5 * t_d51aee * l5
+                            - 2f64 * t_49720e * l5 * sin_theta5)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta5 * t_30adf3 * l5
+                            - 2f64 * t_dcbcd3 * l5 * sin_theta5)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta5 * t_00a313 * l5
+                            - 2f64 * t_c80a0c * l5 * sin_theta5)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta5 * t_09775f * l5
+                            - 2f64 * t_d961d5 * l5 * sin_theta5)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta5 * t_374e09 * l5
+                            - 2f64 * t_5a979d * l5 * sin_theta5)) * theta5_dot
+                - (0.5f64 * m6 * t_0fd580 + 0.5f64 * m7 * t_0fd580
+                    + 0.5f64 * m8 * t_0fd580 + 0.5f64 * m9 * t_0fd580
+                    + 0.5f64 * m10 * t_0fd580 + 0.5f64 * m11 * t_0fd580
+                    + 0.5f64 * m12 * t_0fd580) * theta6_dot
+                - (0.5f64 * m7 * t_1d47d6 + 0.5f64 * m8 * t_1d47d6
+                    + 0.5f64 * m9 * t_1d47d6 + 0.5f64 * m10 * t_1d47d6
+                    + 0.5f64 * m11 * t_1d47d6 + 0.5f64 * m12 * t_1d47d6) * theta7_dot
+                - (0.5f64 * m8 * t_cfc0d4 + 0.5f64 * m9 * t_cfc0d4
+                    + 0.5f64 * m10 * t_cfc0d4 + 0.5f64 * m11 * t_cfc0d4
+                    + 0.5f64 * m12 * t_cfc0d4) * theta8_dot
+                - (0.5f64 * m9 * t_483aba + 0.5f64 * m10 * t_483aba
+                    + 0.5f64 * m11 * t_483aba + 0.5f64 * m12 * t_483aba) * theta9_dot
+                - (0.5f64 * m10 * t_3dbff9 + 0.5f64 * m11 * t_3dbff9
+                    + 0.5f64 * m12 * t_3dbff9) * theta10_dot
+                - (0.5f64 * m11 * t_4f2c92 + 0.5f64 * m12 * t_4f2c92) * theta11_dot
                 - (c5 * theta5_dot_minus_theta4_dot - c6 * theta6_dot_minus_theta5_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l5 * l12 * theta12_dot * sin_theta5
+                        - 2f64 * cos_theta5 * l5 * l12 * theta12_dot * sin_theta12)
                 - torque6;
-            forcing[5] = 0.5f64
-                * (2f64 * cos_theta6 * t_374e09 * l6 * theta6_dot
-                    - 2f64 * t_703ac1 * l6 * theta6_dot * sin_theta6) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta6 * t_09775f * l6 * theta6_dot
-                        - 2f64 * t_89b741 * l6 * theta6_dot * sin_theta6) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta6 * t_00a313 * l6 * theta6_dot
-                        - 2f64 * t_c80a0c * l6 * theta6_dot * sin_theta6) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta6 * t_30adf3 * l6 * theta6_dot
-                        - 2f64 * t_dcbcd3 * l6 * theta6_dot * sin_theta6) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta6 * t_d51aee * l6 * theta6_dot
-                        - 2f64 * t_49720e * l6 * theta6_dot * sin_theta6) * m8
-                + 0.5f64
+            forcing[5] = 0.5f64 * m6
+                * (2f64 * cos_theta6 * t_2c106d * l6 * theta6_dot
+                    - 2f64 * t_1bcf1c * l6 * theta6_dot * sin_theta6)
+                + 0.5f64 * m7
                     * (2f64 * cos_theta6 * t_315b3e * l6 * theta6_dot
-                        - 2f64 * t_108faf * l6 * theta6_dot * sin_theta6) * m7
-                + 0.5f64
-                    * (2f64 * cos_theta6 * t_2c106d * l6 * theta6_dot
-                        - 2f64 * t_1bcf1c * l6 * theta6_dot * sin_theta6) * m6 + torque6
-                - (0.5f64 * t_e77a51 * m10 + 0.5f64 * t_e77a51 * m11
-                    + 0.5f64 * t_e77a51 * m12 + 0.5f64 * t_e77a51 * m6
-                    + 0.5f64 * t_e77a51 * m7 + 0.5f64 * t_e77a51 * m8
-                    + 0.5f64 * t_e77a51 * m9) * theta1_dot
-                - (0.5f64 * t_59d770 * m10 + 0.5f64 * t_59d770 * m11
-                    + 0.5f64 * t_59d770 * m12 + 0.5f64 * t_59d770 * m6
-                    + 0.5f64 * t_59d770 * m7 + 0.5f64 * t_59d770 * m8
-                    + 0.5f64 * t_59d770 * m9) * theta2_dot
-                - (0.5f64 * t_be16fd * m11 + 0.5f64 * t_be16fd * m12) * theta11_dot
-                - (0.5f64 * t_af2e47 * m10 + 0.5f64 * t_af2e47 * m11
-                    + 0.5f64 * t_af2e47 * m12 + 0.5f64 * t_af2e47 * m6
-                    + 0.5f64 * t_af2e47 * m7 + 0.5f64 * t_af2e47 * m8
-                    + 0.5f64 * t_af2e47 * m9) * theta3_dot
-                - (0.5f64 * t_365abc * m10 + 0.5f64 * t_365abc * m11
-                    + 0.5f64 * t_365abc * m12 + 0.5f64 * t_365abc * m6
-                    + 0.5f64 * t_365abc * m7 + 0.5f64 * t_365abc * m8
-                    + 0.5f64 * t_365abc * m9) * theta4_dot
-                - (0.5f64 * t_50dc93 * m10 + 0.5f64 * t_50dc93 * m11
-                    + 0.5f64 * t_50dc93 * m12 + 0.5f64 * t_50dc93 * m6
-                    + 0.5f64 * t_50dc93 * m7 + 0.5f64 * t_50dc93 * m8
-                    + 0.5f64 * t_50dc93 * m9) * theta5_dot
-                - (0.5f64
-                    * (2f64 * cos_theta6 * t_374e09 * l6
-                        - 2f64 * t_703ac1 * l6 * sin_theta6) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta6 * t_09775f * l6
-                            - 2f64 * t_89b741 * l6 * sin_theta6) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta6 * t_00a313 * l6
-                            - 2f64 * t_c80a0c * l6 * sin_theta6) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta6 * t_30adf3 * l6
-                            - 2f64 * t_dcbcd3 * l6 * sin_theta6) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta6 * t_d51aee * l6
-                            - 2f64 * t_49720e * l6 * sin_theta6) * m8
-                    + 0.5f64
+                        - 2f64 * t_108faf * l6 * theta6_dot * sin_theta6)
+                + 0.5f64 * m8
+                    * (2f64 * cos_theta6 * t_d51aee * l6 * theta6_dot
+                        - 2f64 * t_49720e * l6 * theta6_dot * sin_theta6)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta6 * t_30adf3 * l6 * theta6_dot
+                        - 2f64 * t_dcbcd3 * l6 * theta6_dot * sin_theta6)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta6 * t_00a313 * l6 * theta6_dot
+                        - 2f64 * t_c80a0c * l6 * theta6_dot * sin_theta6)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta6 * t_09775f * l6 * theta6_dot
+                        - 2f64 * t_d961d5 * l6 * theta6_dot * sin_theta6)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta6 * t_374e09 * l6 * theta6_dot
+                        - 2f64 * t_5a979d * l6 * theta6_dot * sin_theta6) + torque6
+                - (g * m6 * l6 * sin_theta6 + g * m7 * l6 * sin_theta6
+                    + g * m8 * l6 * sin_theta6 + g * m9 * l6 * sin_theta6
+                    + g * m10 * l6 * sin_theta6 + g * m11 * l6 * sin_theta6
+                    + g * m12 * l6 * sin_theta6)
+                - (0.5f64 * m6 * t_e77a51 + 0.5f64 * m7 * t_e77a51
+                    + 0.5f64 * m8 * t_e77a51 + 0.5f64 * m9 * t_e77a51
+                    + 0.5f64 * m10 * t_e77a51 + 0.5f64 * m11 * t_e77a51
+                    + 0.5f64 * m12 * t_e77a51) * theta1_dot
+                - (0.5f64 * m6 * t_59d770 + 0.5f64 * m7 * t_59d770
+                    + 0.5f64 * m8 * t_59d770 + 0.5f64 * m9 * t_59d770
+                    + 0.5f64 * m10 * t_59d770 + 0.5f64 * m11 * t_59d770
+                    + 0.5f64 * m12 * t_59d770) * theta2_dot
+                - (0.5f64 * m6 * t_af2e47 + 0.5f64 * m7 * t_af2e47
+                    + 0.5f64 * m8 * t_af2e47 + 0.5f64 * m9 * t_af2e47
+                    + 0.5f64 * m10 * t_af2e47 + 0.5f64 * m11 * t_af2e47
+                    + 0.5f64 * m12 * t_af2e47) * theta3_dot
+                - (0.5f64 * m6 * t_365abc + 0.5f64 * m7 * t_365abc
+                    + 0.5f64 * m8 * t_365abc + 0.5f64 * m9 * t_365abc
+                    + 0.5f64 * m10 * t_365abc + 0.5f64 * m11 * t_365abc
+                    + 0.5f64 * m12 * t_365abc) * theta4_dot
+                - (0.5f64 * m6 * t_50dc93 + 0.5f64 * m7 * t_50dc93
+                    + 0.5f64 * m8 * t_50dc93 + 0.5f64 * m9 * t_50dc93
+                    + 0.5f64 * m10 * t_50dc93 + 0.5f64 * m11 * t_50dc93
+                    + 0.5f64 * m12 * t_50dc93) * theta5_dot
+                - (0.5f64 * m6
+                    * (2f64 * cos_theta6 * t_2c106d * l6
+                        - 2f64 * t_1bcf1c * l6 * sin_theta6)
+                    + 0.5f64 * m7
                         * (2f64 * cos_theta6 * t_315b3e * l6
-                            - 2f64 * t_108faf * l6 * sin_theta6) * m7
-                    + 0.5f64
-                        * (2f64 * cos_theta6 * t_2c106d * l6
-                            - 2f64 * t_1bcf1c * l6 * sin_theta6) * m6) * theta6_dot
-                - (0.5f64 * t_0ecd41 * m10 + 0.5f64 * t_0ecd41 * m11
-                    + 0.5f64 * t_0ecd41 * m12 + 0.5f64 * t_0ecd41 * m7
-                    + 0.5f64 * t_0ecd41 * m8 + 0.5f64 * t_0ecd41 * m9) * theta7_dot
-                - (0.5f64 * t_173afc * m10 + 0.5f64 * t_173afc * m11
-                    + 0.5f64 * t_173afc * m12 + 0.5f64 * t_173afc * m8
-                    + 0.5f64 * t_173afc * m9) * theta8_dot
-                - (0.5f64 * t_36838a * m10 + 0.5f64 * t_36838a * m11
-                    + 0.5f64 * t_36838a * m12 + 0.5f64 * t_36838a * m9) * theta9_dot
-                - (0.5f64 * t_903bbd * m10 + 0.5f64 * t_903bbd * m11
-                    + 0.5f64 * t_903bbd * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l6 * l12 * theta12_dot * sin_theta6
-                        - 2f64 * cos_theta6 * l6 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l6 * sin_theta6 + g * m11 * l6 * sin_theta6
-                    + g * m12 * l6 * sin_theta6 + g * l6 * m6 * sin_theta6
-                    + g * l6 * m7 * sin_theta6 + g * l6 * m8 * sin_theta6
-                    + g * l6 * m9 * sin_theta6)
+                            - 2f64 * t_108faf * l6 * sin_theta6)
+                    + 0.5f64 * m8
+                        * (2f64 * cos_theta6 * t_d51aee * l6
+                            - 2f64 * t_49720e * l6 * sin_theta6)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta6 * t_30adf3 * l6
+                            - 2f64 * t_dcbcd3 * l6 * sin_theta6)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta6 * t_00a313 * l6
+                            - 2f64 * t_c80a0c * l6 * sin_theta6)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta6 * t_09775f * l6
+                            - 2f64 * t_d961d5 * l6 * sin_theta6)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta6 * t_374e09 * l6
+                            - 2f64 * t_5a979d * l6 * sin_theta6)) * theta6_dot
+                - (0.5f64 * m7 * t_0ecd41 + 0.5f64 * m8 * t_0ecd41
+                    + 0.5f64 * m9 * t_0ecd41 + 0.5f64 * m10 * t_0ecd41
+                    + 0.5f64 * m11 * t_0ecd41 + 0.5f64 * m12 * t_0ecd41) * theta7_dot
+                - (0.5f64 * m8 * t_173afc + 0.5f64 * m9 * t_173afc
+                    + 0.5f64 * m10 * t_173afc + 0.5f64 * m11 * t_173afc
+                    + 0.5f64 * m12 * t_173afc) * theta8_dot
+                - (0.5f64 * m9 * t_36838a + 0.5f64 * m10 * t_36838a
+                    + 0.5f64 * m11 * t_36838a + 0.5f64 * m12 * t_36838a) * theta9_dot
+                - (0.5f64 * m10 * t_903bbd + 0.5f64 * m11 * t_903bbd
+                    + 0.5f64 * m12 * t_903bbd) * theta10_dot
+                - (0.5f64 * m11 * t_be16fd + 0.5f64 * m12 * t_be16fd) * theta11_dot
                 - (c6 * theta6_dot_minus_theta5_dot - c7 * theta7_dot_minus_theta6_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l6 * l12 * theta12_dot * sin_theta6
+                        - 2f64 * cos_theta6 * l6 * l12 * theta12_dot * sin_theta12)
                 - torque7;
-            forcing[6] = 0.5f64
-                * (2f64 * cos_theta7 * t_374e09 * l7 * theta7_dot
-                    - 2f64 * t_703ac1 * l7 * theta7_dot * sin_theta7) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta7 * t_09775f * l7 * theta7_dot
-                        - 2f64 * t_89b741 * l7 * theta7_dot * sin_theta7) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta7 * t_00a313 * l7 * theta7_dot
-                        - 2f64 * t_c80a0c * l7 * theta7_dot * sin_theta7) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta7 * t_30adf3 * l7 * theta7_dot
-                        - 2f64 * t_dcbcd3 * l7 * theta7_dot * sin_theta7) * m9
-                + 0.5f64
+            forcing[6] = 0.5f64 * m7
+                * (2f64 * cos_theta7 * t_315b3e * l7 * theta7_dot
+                    - 2f64 * t_108faf * l7 * theta7_dot * sin_theta7)
+                + 0.5f64 * m8
                     * (2f64 * cos_theta7 * t_d51aee * l7 * theta7_dot
-                        - 2f64 * t_49720e * l7 * theta7_dot * sin_theta7) * m8
-                + 0.5f64
-                    * (2f64 * cos_theta7 * t_315b3e * l7 * theta7_dot
-                        - 2f64 * t_108faf * l7 * theta7_dot * sin_theta7) * m7 + torque7
-                - (0.5f64 * t_81e362 * m10 + 0.5f64 * t_81e362 * m11
-                    + 0.5f64 * t_81e362 * m12 + 0.5f64 * t_81e362 * m7
-                    + 0.5f64 * t_81e362 * m8 + 0.5f64 * t_81e362 * m9) * theta1_dot
-                - (0.5f64 * t_d6e623 * m10 + 0.5f64 * t_d6e623 * m11
-                    + 0.5f64 * t_d6e623 * m12 + 0.5f64 * t_d6e623 * m7
-                    + 0.5f64 * t_d6e623 * m8 + 0.5f64 * t_d6e623 * m9) * theta2_dot
-                - (0.5f64 * t_90be42 * m11 + 0.5f64 * t_90be42 * m12) * theta11_dot
-                - (0.5f64 * t_932ac7 * m10 + 0.5f64 * t_932ac7 * m11
-                    + 0.5f64 * t_932ac7 * m12 + 0.5f64 * t_932ac7 * m7
-                    + 0.5f64 * t_932ac7 * m8 + 0.5f64 * t_932ac7 * m9) * theta3_dot
-                - (0.5f64 * t_465c77 * m10 + 0.5f64 * t_465c77 * m11
-                    + 0.5f64 * t_465c77 * m12 + 0.5f64 * t_465c77 * m7
-                    + 0.5f64 * t_465c77 * m8 + 0.5f64 * t_465c77 * m9) * theta4_dot
-                - (0.5f64 * t_eb787c * m10 + 0.5f64 * t_eb787c * m11
-                    + 0.5f64 * t_eb787c * m12 + 0.5f64 * t_eb787c * m7
-                    + 0.5f64 * t_eb787c * m8 + 0.5f64 * t_eb787c * m9) * theta5_dot
-                - (0.5f64 * t_9dd6b0 * m10 + 0.5f64 * t_9dd6b0 * m11
-                    + 0.5f64 * t_9dd6b0 * m12 + 0.5f64 * t_9dd6b0 * m7
-                    + 0.5f64 * t_9dd6b0 * m8 + 0.5f64 * t_9dd6b0 * m9) * theta6_dot
-                - (0.5f64
-                    * (2f64 * cos_theta7 * t_374e09 * l7
-                        - 2f64 * t_703ac1 * l7 * sin_theta7) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta7 * t_09775f * l7
-                            - 2f64 * t_89b741 * l7 * sin_theta7) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta7 * t_00a313 * l7
-                            - 2f64 * t_c80a0c * l7 * sin_theta7) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta7 * t_30adf3 * l7
-                            - 2f64 * t_dcbcd3 * l7 * sin_theta7) * m9
-                    + 0.5f64
+                        - 2f64 * t_49720e * l7 * theta7_dot * sin_theta7)
+                + 0.5f64 * m9
+                    * (2f64 * cos_theta7 * t_30adf3 * l7 * theta7_dot
+                        - 2f64 * t_dcbcd3 * l7 * theta7_dot * sin_theta7)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta7 * t_00a313 * l7 * theta7_dot
+                        - 2f64 * t_c80a0c * l7 * theta7_dot * sin_theta7)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta7 * t_09775f * l7 * theta7_dot
+                        - 2f64 * t_d961d5 * l7 * theta7_dot * sin_theta7)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta7 * t_374e09 * l7 * theta7_dot
+                        - 2f64 * t_5a979d * l7 * theta7_dot * sin_theta7) + torque7
+                - (g * m7 * l7 * sin_theta7 + g * m8 * l7 * sin_theta7
+                    + g * m9 * l7 * sin_theta7 + g * m10 * l7 * sin_theta7
+                    + g * m11 * l7 * sin_theta7 + g * m12 * l7 * sin_theta7)
+                - (0.5f64 * m7 * t_81e362 + 0.5f64 * m8 * t_81e362
+                    + 0.5f64 * m9 * t_81e362 + 0.5f64 * m10 * t_81e362
+                    + 0.5f64 * m11 * t_81e362 + 0.5f64 * m12 * t_81e362) * theta1_dot
+                - (0.5f64 * m7 * t_d6e623 + 0.5f64 * m8 * t_d6e623
+                    + 0.5f64 * m9 * t_d6e623 + 0.5f64 * m10 * t_d6e623
+                    + 0.5f64 * m11 * t_d6e623 + 0.5f64 * m12 * t_d6e623) * theta2_dot
+                - (0.5f64 * m7 * t_932ac7 + 0.5f64 * m8 * t_932ac7
+                    + 0.5f64 * m9 * t_932ac7 + 0.5f64 * m10 * t_932ac7
+                    + 0.5f64 * m11 * t_932ac7 + 0.5f64 * m12 * t_932ac7) * theta3_dot
+                - (0.5f64 * m7 * t_465c77 + 0.5f64 * m8 * t_465c77
+                    + 0.5f64 * m9 * t_465c77 + 0.5f64 * m10 * t_465c77
+                    + 0.5f64 * m11 * t_465c77 + 0.5f64 * m12 * t_465c77) * theta4_dot
+                - (0.5f64 * m7 * t_eb787c + 0.5f64 * m8 * t_eb787c
+                    + 0.5f64 * m9 * t_eb787c + 0.5f64 * m10 * t_eb787c
+                    + 0.5f64 * m11 * t_eb787c + 0.5f64 * m12 * t_eb787c) * theta5_dot
+                - (0.5f64 * m7 * t_9dd6b0 + 0.5f64 * m8 * t_9dd6b0
+                    + 0.5f64 * m9 * t_9dd6b0 + 0.5f64 * m10 * t_9dd6b0
+                    + 0.5f64 * m11 * t_9dd6b0 + 0.5f64 * m12 * t_9dd6b0) * theta6_dot
+                - (0.5f64 * m7
+                    * (2f64 * cos_theta7 * t_315b3e * l7
+                        - 2f64 * t_108faf * l7 * sin_theta7)
+                    + 0.5f64 * m8
                         * (2f64 * cos_theta7 * t_d51aee * l7
-                            - 2f64 * t_49720e * l7 * sin_theta7) * m8
-                    + 0.5f64
-                        * (2f64 * cos_theta7 * t_315b3e * l7
-                            - 2f64 * t_108faf * l7 * sin_theta7) * m7) * theta7_dot
-                - (0.5f64 * t_43bddf * m10 + 0.5f64 * t_43bddf * m11
-                    + 0.5f64 * t_43bddf * m12 + 0.5f64 * t_43bddf * m8
-                    + 0.5f64 * t_43bddf * m9) * theta8_dot
-                - (0.5f64 * t_0645a9 * m10 + 0.5f64 * t_0645a9 * m11
-                    + 0.5f64 * t_0645a9 * m12 + 0.5f64 * t_0645a9 * m9) * theta9_dot
-                - (0.5f64 * t_10114b * m10 + 0.5f64 * t_10114b * m11
-                    + 0.5f64 * t_10114b * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l7 * l12 * theta12_dot * sin_theta7
-                        - 2f64 * cos_theta7 * l7 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l7 * sin_theta7 + g * m11 * l7 * sin_theta7
-                    + g * m12 * l7 * sin_theta7 + g * l7 * m7 * sin_theta7
-                    + g * l7 * m8 * sin_theta7 + g * l7 * m9 * sin_theta7)
+                            - 2f64 * t_49720e * l7 * sin_theta7)
+                    + 0.5f64 * m9
+                        * (2f64 * cos_theta7 * t_30adf3 * l7
+                            - 2f64 * t_dcbcd3 * l7 * sin_theta7)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta7 * t_00a313 * l7
+                            - 2f64 * t_c80a0c * l7 * sin_theta7)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta7 * t_09775f * l7
+                            - 2f64 * t_d961d5 * l7 * sin_theta7)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta7 * t_374e09 * l7
+                            - 2f64 * t_5a979d * l7 * sin_theta7)) * theta7_dot
+                - (0.5f64 * m8 * t_43bddf + 0.5f64 * m9 * t_43bddf
+                    + 0.5f64 * m10 * t_43bddf + 0.5f64 * m11 * t_43bddf
+                    + 0.5f64 * m12 * t_43bddf) * theta8_dot
+                - (0.5f64 * m9 * t_0645a9 + 0.5f64 * m10 * t_0645a9
+                    + 0.5f64 * m11 * t_0645a9 + 0.5f64 * m12 * t_0645a9) * theta9_dot
+                - (0.5f64 * m10 * t_10114b + 0.5f64 * m11 * t_10114b
+                    + 0.5f64 * m12 * t_10114b) * theta10_dot
+                - (0.5f64 * m11 * t_90be42 + 0.5f64 * m12 * t_90be42) * theta11_dot
                 - (c7 * theta7_dot_minus_theta6_dot - c8 * theta8_dot_minus_theta7_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l7 * l12 * theta12_dot * sin_theta7
+                        - 2f64 * cos_theta7 * l7 * l12 * theta12_dot * sin_theta12)
                 - torque8;
-            forcing[7] = 0.5f64
-                * (2f64 * cos_theta8 * t_374e09 * l8 * theta8_dot
-                    - 2f64 * t_703ac1 * l8 * theta8_dot * sin_theta8) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta8 * t_09775f * l8 * theta8_dot
-                        - 2f64 * t_89b741 * l8 * theta8_dot * sin_theta8) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta8 * t_00a313 * l8 * theta8_dot
-                        - 2f64 * t_c80a0c * l8 * theta8_dot * sin_theta8) * m10
-                + 0.5f64
+            forcing[7] = 0.5f64 * m8
+                * (2f64 * cos_theta8 * t_d51aee * l8 * theta8_dot
+                    - 2f64 * t_49720e * l8 * theta8_dot * sin_theta8)
+                + 0.5f64 * m9
                     * (2f64 * cos_theta8 * t_30adf3 * l8 * theta8_dot
-                        - 2f64 * t_dcbcd3 * l8 * theta8_dot * sin_theta8) * m9
-                + 0.5f64
-                    * (2f64 * cos_theta8 * t_d51aee * l8 * theta8_dot
-                        - 2f64 * t_49720e * l8 * theta8_dot * sin_theta8) * m8 + torque8
-                - (0.5f64 * t_092610 * m10 + 0.5f64 * t_092610 * m11
-                    + 0.5f64 * t_092610 * m12 + 0.5f64 * t_092610 * m8
-                    + 0.5f64 * t_092610 * m9) * theta1_dot
-                - (0.5f64 * t_659620 * m10 + 0.5f64 * t_659620 * m11
-                    + 0.5f64 * t_659620 * m12 + 0.5f64 * t_659620 * m8
-                    + 0.5f64 * t_659620 * m9) * theta2_dot
-                - (0.5f64 * t_c10fae * m11 + 0.5f64 * t_c10fae * m12) * theta11_dot
-                - (0.5f64 * t_07d1f5 * m10 + 0.5f64 * t_07d1f5 * m11
-                    + 0.5f64 * t_07d1f5 * m12 + 0.5f64 * t_07d1f5 * m8
-                    + 0.5f64 * t_07d1f5 * m9) * theta3_dot
-                - (0.5f64 * t_b0b8e2 * m10 + 0.5f64 * t_b0b8e2 * m11
-                    + 0.5f64 * t_b0b8e2 * m12 + 0.5f64 * t_b0b8e2 * m8
-                    + 0.5f64 * t_b0b8e2 * m9) * theta4_dot
-                - (0.5f64 * t_203f8f * m10 + 0.5f64 * t_203f8f * m11
-                    + 0.5f64 * t_203f8f * m12 + 0.5f64 * t_203f8f * m8
-                    + 0.5f64 * t_203f8f * m9) * theta5_dot
-                - (0.5f64 * t_8c993d * m10 + 0.5f64 * t_8c993d * m11
-                    + 0.5f64 * t_8c993d * m12 + 0.5f64 * t_8c993d * m8
-                    + 0.5f64 * t_8c993d * m9) * theta6_dot
-                - (0.5f64 * t_7240f2 * m10 + 0.5f64 * t_7240f2 * m11
-                    + 0.5f64 * t_7240f2 * m12 + 0.5f64 * t_7240f2 * m8
-                    + 0.5f64 * t_7240f2 * m9) * theta7_dot
-                - (0.5f64
-                    * (2f64 * cos_theta8 * t_374e09 * l8
-                        - 2f64 * t_703ac1 * l8 * sin_theta8) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta8 * t_09775f * l8
-                            - 2f64 * t_89b741 * l8 * sin_theta8) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta8 * t_00a313 * l8
-                            - 2f64 * t_c80a0c * l8 * sin_theta8) * m10
-                    + 0.5f64
+                        - 2f64 * t_dcbcd3 * l8 * theta8_dot * sin_theta8)
+                + 0.5f64 * m10
+                    * (2f64 * cos_theta8 * t_00a313 * l8 * theta8_dot
+                        - 2f64 * t_c80a0c * l8 * theta8_dot * sin_theta8)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta8 * t_09775f * l8 * theta8_dot
+                        - 2f64 * t_d961d5 * l8 * theta8_dot * sin_theta8)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta8 * t_374e09 * l8 * theta8_dot
+                        - 2f64 * t_5a979d * l8 * theta8_dot * sin_theta8) + torque8
+                - (g * m8 * l8 * sin_theta8 + g * m9 * l8 * sin_theta8
+                    + g * m10 * l8 * sin_theta8 + g * m11 * l8 * sin_theta8
+                    + g * m12 * l8 * sin_theta8)
+                - (0.5f64 * m8 * t_092610 + 0.5f64 * m9 * t_092610
+                    + 0.5f64 * m10 * t_092610 + 0.5f64 * m11 * t_092610
+                    + 0.5f64 * m12 * t_092610) * theta1_dot
+                - (0.5f64 * m8 * t_659620 + 0.5f64 * m9 * t_659620
+                    + 0.5f64 * m10 * t_659620 + 0.5f64 * m11 * t_659620
+                    + 0.5f64 * m12 * t_659620) * theta2_dot
+                - (0.5f64 * m8 * t_07d1f5 + 0.5f64 * m9 * t_07d1f5
+                    + 0.5f64 * m10 * t_07d1f5 + 0.5f64 * m11 * t_07d1f5
+                    + 0.5f64 * m12 * t_07d1f5) * theta3_dot
+                - (0.5f64 * m8 * t_b0b8e2 + 0.5f64 * m9 * t_b0b8e2
+                    + 0.5f64 * m10 * t_b0b8e2 + 0.5f64 * m11 * t_b0b8e2
+                    + 0.5f64 * m12 * t_b0b8e2) * theta4_dot
+                - (0.5f64 * m8 * t_203f8f + 0.5f64 * m9 * t_203f8f
+                    + 0.5f64 * m10 * t_203f8f + 0.5f64 * m11 * t_203f8f
+                    + 0.5f64 * m12 * t_203f8f) * theta5_dot
+                - (0.5f64 * m8 * t_8c993d + 0.5f64 * m9 * t_8c993d
+                    + 0.5f64 * m10 * t_8c993d + 0.5f64 * m11 * t_8c993d
+                    + 0.5f64 * m12 * t_8c993d) * theta6_dot
+                - (0.5f64 * m8 * t_7240f2 + 0.5f64 * m9 * t_7240f2
+                    + 0.5f64 * m10 * t_7240f2 + 0.5f64 * m11 * t_7240f2
+                    + 0.5f64 * m12 * t_7240f2) * theta7_dot
+                - (0.5f64 * m8
+                    * (2f64 * cos_theta8 * t_d51aee * l8
+                        - 2f64 * t_49720e * l8 * sin_theta8)
+                    + 0.5f64 * m9
                         * (2f64 * cos_theta8 * t_30adf3 * l8
-                            - 2f64 * t_dcbcd3 * l8 * sin_theta8) * m9
-                    + 0.5f64
-                        * (2f64 * cos_theta8 * t_d51aee * l8
-                            - 2f64 * t_49720e * l8 * sin_theta8) * m8) * theta8_dot
-                - (0.5f64 * t_c9b15d * m10 + 0.5f64 * t_c9b15d * m11
-                    + 0.5f64 * t_c9b15d * m12 + 0.5f64 * t_c9b15d * m9) * theta9_dot
-                - (0.5f64 * t_ec2ffc * m10 + 0.5f64 * t_ec2ffc * m11
-                    + 0.5f64 * t_ec2ffc * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l8 * l12 * theta12_dot * sin_theta8
-                        - 2f64 * cos_theta8 * l8 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l8 * sin_theta8 + g * m11 * l8 * sin_theta8
-                    + g * m12 * l8 * sin_theta8 + g * l8 * m8 * sin_theta8
-                    + g * l8 * m9 * sin_theta8)
+                            - 2f64 * t_dcbcd3 * l8 * sin_theta8)
+                    + 0.5f64 * m10
+                        * (2f64 * cos_theta8 * t_00a313 * l8
+                            - 2f64 * t_c80a0c * l8 * sin_theta8)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta8 * t_09775f * l8
+                            - 2f64 * t_d961d5 * l8 * sin_theta8)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta8 * t_374e09 * l8
+                            - 2f64 * t_5a979d * l8 * sin_theta8)) * theta8_dot
+                - (0.5f64 * m9 * t_c9b15d + 0.5f64 * m10 * t_c9b15d
+                    + 0.5f64 * m11 * t_c9b15d + 0.5f64 * m12 * t_c9b15d) * theta9_dot
+                - (0.5f64 * m10 * t_ec2ffc + 0.5f64 * m11 * t_ec2ffc
+                    + 0.5f64 * m12 * t_ec2ffc) * theta10_dot
+                - (0.5f64 * m11 * t_c10fae + 0.5f64 * m12 * t_c10fae) * theta11_dot
                 - (c8 * theta8_dot_minus_theta7_dot - c9 * theta9_dot_minus_theta8_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l8 * l12 * theta12_dot * sin_theta8
+                        - 2f64 * cos_theta8 * l8 * l12 * theta12_dot * sin_theta12)
                 - torque9;
-            forcing[8] = 0.5f64
-                * (2f64 * cos_theta9 * t_374e09 * l9 * theta9_dot
-                    - 2f64 * t_703ac1 * l9 * theta9_dot * sin_theta9) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta9 * t_09775f * l9 * theta9_dot
-                        - 2f64 * t_89b741 * l9 * theta9_dot * sin_theta9) * m11
-                + 0.5f64
+            forcing[8] = 0.5f64 * m9
+                * (2f64 * cos_theta9 * t_30adf3 * l9 * theta9_dot
+                    - 2f64 * t_dcbcd3 * l9 * theta9_dot * sin_theta9)
+                + 0.5f64 * m10
                     * (2f64 * cos_theta9 * t_00a313 * l9 * theta9_dot
-                        - 2f64 * t_c80a0c * l9 * theta9_dot * sin_theta9) * m10
-                + 0.5f64
-                    * (2f64 * cos_theta9 * t_30adf3 * l9 * theta9_dot
-                        - 2f64 * t_dcbcd3 * l9 * theta9_dot * sin_theta9) * m9 + torque9
-                - (0.5f64 * t_33a8e5 * m10 + 0.5f64 * t_33a8e5 * m11
-                    + 0.5f64 * t_33a8e5 * m12 + 0.5f64 * t_33a8e5 * m9) * theta1_dot
-                - (0.5f64 * t_cb00f6 * m10 + 0.5f64 * t_cb00f6 * m11
-                    + 0.5f64 * t_cb00f6 * m12 + 0.5f64 * t_cb00f6 * m9) * theta2_dot
-                - (0.5f64 * t_7f3ad8 * m11 + 0.5f64 * t_7f3ad8 * m12) * theta11_dot
-                - (0.5f64 * t_924084 * m10 + 0.5f64 * t_924084 * m11
-                    + 0.5f64 * t_924084 * m12 + 0.5f64 * t_924084 * m9) * theta3_dot
-                - (0.5f64 * t_2f5dc7 * m10 + 0.5f64 * t_2f5dc7 * m11
-                    + 0.5f64 * t_2f5dc7 * m12 + 0.5f64 * t_2f5dc7 * m9) * theta4_dot
-                - (0.5f64 * t_0a7136 * m10 + 0.5f64 * t_0a7136 * m11
-                    + 0.5f64 * t_0a7136 * m12 + 0.5f64 * t_0a7136 * m9) * theta5_dot
-                - (0.5f64 * t_b93625 * m10 + 0.5f64 * t_b93625 * m11
-                    + 0.5f64 * t_b93625 * m12 + 0.5f64 * t_b93625 * m9) * theta6_dot
-                - (0.5f64 * t_83e29f * m10 + 0.5f64 * t_83e29f * m11
-                    + 0.5f64 * t_83e29f * m12 + 0.5f64 * t_83e29f * m9) * theta7_dot
-                - (0.5f64 * t_6ca2fb * m10 + 0.5f64 * t_6ca2fb * m11
-                    + 0.5f64 * t_6ca2fb * m12 + 0.5f64 * t_6ca2fb * m9) * theta8_dot
-                - (0.5f64
-                    * (2f64 * cos_theta9 * t_374e09 * l9
-                        - 2f64 * t_703ac1 * l9 * sin_theta9) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta9 * t_09775f * l9
-                            - 2f64 * t_89b741 * l9 * sin_theta9) * m11
-                    + 0.5f64
+                        - 2f64 * t_c80a0c * l9 * theta9_dot * sin_theta9)
+                + 0.5f64 * m11
+                    * (2f64 * cos_theta9 * t_09775f * l9 * theta9_dot
+                        - 2f64 * t_d961d5 * l9 * theta9_dot * sin_theta9)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta9 * t_374e09 * l9 * theta9_dot
+                        - 2f64 * t_5a979d * l9 * theta9_dot * sin_theta9) + torque9
+                - (g * m9 * l9 * sin_theta9 + g * m10 * l9 * sin_theta9
+                    + g * m11 * l9 * sin_theta9 + g * m12 * l9 * sin_theta9)
+                - (0.5f64 * m9 * t_33a8e5 + 0.5f64 * m10 * t_33a8e5
+                    + 0.5f64 * m11 * t_33a8e5 + 0.5f64 * m12 * t_33a8e5) * theta1_dot
+                - (0.5f64 * m9 * t_cb00f6 + 0.5f64 * m10 * t_cb00f6
+                    + 0.5f64 * m11 * t_cb00f6 + 0.5f64 * m12 * t_cb00f6) * theta2_dot
+                - (0.5f64 * m9 * t_924084 + 0.5f64 * m10 * t_924084
+                    + 0.5f64 * m11 * t_924084 + 0.5f64 * m12 * t_924084) * theta3_dot
+                - (0.5f64 * m9 * t_2f5dc7 + 0.5f64 * m10 * t_2f5dc7
+                    + 0.5f64 * m11 * t_2f5dc7 + 0.5f64 * m12 * t_2f5dc7) * theta4_dot
+                - (0.5f64 * m9 * t_0a7136 + 0.5f64 * m10 * t_0a7136
+                    + 0.5f64 * m11 * t_0a7136 + 0.5f64 * m12 * t_0a7136) * theta5_dot
+                - (0.5f64 * m9 * t_b93625 + 0.5f64 * m10 * t_b93625
+                    + 0.5f64 * m11 * t_b93625 + 0.5f64 * m12 * t_b93625) * theta6_dot
+                - (0.5f64 * m9 * t_83e29f + 0.5f64 * m10 * t_83e29f
+                    + 0.5f64 * m11 * t_83e29f + 0.5f64 * m12 * t_83e29f) * theta7_dot
+                - (0.5f64 * m9 * t_6ca2fb + 0.5f64 * m10 * t_6ca2fb
+                    + 0.5f64 * m11 * t_6ca2fb + 0.5f64 * m12 * t_6ca2fb) * theta8_dot
+                - (0.5f64 * m9
+                    * (2f64 * cos_theta9 * t_30adf3 * l9
+                        - 2f64 * t_dcbcd3 * l9 * sin_theta9)
+                    + 0.5f64 * m10
                         * (2f64 * cos_theta9 * t_00a313 * l9
-                            - 2f64 * t_c80a0c * l9 * sin_theta9) * m10
-                    + 0.5f64
-                        * (2f64 * cos_theta9 * t_30adf3 * l9
-                            - 2f64 * t_dcbcd3 * l9 * sin_theta9) * m9) * theta9_dot
-                - (0.5f64 * t_bc99de * m10 + 0.5f64 * t_bc99de * m11
-                    + 0.5f64 * t_bc99de * m12) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l9 * l12 * theta12_dot * sin_theta9
-                        - 2f64 * cos_theta9 * l9 * l12 * theta12_dot * sin_theta12) * m12
-                    * theta12_dot
-                - (g * m10 * l9 * sin_theta9 + g * m11 * l9 * sin_theta9
-                    + g * m12 * l9 * sin_theta9 + g * l9 * m9 * sin_theta9)
+                            - 2f64 * t_c80a0c * l9 * sin_theta9)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta9 * t_09775f * l9
+                            - 2f64 * t_d961d5 * l9 * sin_theta9)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta9 * t_374e09 * l9
+                            - 2f64 * t_5a979d * l9 * sin_theta9)) * theta9_dot
+                - (0.5f64 * m10 * t_bc99de + 0.5f64 * m11 * t_bc99de
+                    + 0.5f64 * m12 * t_bc99de) * theta10_dot
+                - (0.5f64 * m11 * t_7f3ad8 + 0.5f64 * m12 * t_7f3ad8) * theta11_dot
                 - (c9 * theta9_dot_minus_theta8_dot - c10 * theta10_dot_minus_theta9_dot)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l9 * l12 * theta12_dot * sin_theta9
+                        - 2f64 * cos_theta9 * l9 * l12 * theta12_dot * sin_theta12)
                 - torque10;
-            forcing[9] = 0.5f64
-                * (2f64 * cos_theta10 * t_374e09 * l10 * theta10_dot
-                    - 2f64 * t_703ac1 * l10 * theta10_dot * sin_theta10) * m12
-                + 0.5f64
+            forcing[9] = 0.5f64 * m10
+                * (2f64 * cos_theta10 * t_00a313 * l10 * theta10_dot
+                    - 2f64 * t_c80a0c * l10 * theta10_dot * sin_theta10)
+                + 0.5f64 * m11
                     * (2f64 * cos_theta10 * t_09775f * l10 * theta10_dot
-                        - 2f64 * t_89b741 * l10 * theta10_dot * sin_theta10) * m11
-                + 0.5f64
-                    * (2f64 * cos_theta10 * t_00a313 * l10 * theta10_dot
-                        - 2f64 * t_c80a0c * l10 * theta10_dot * sin_theta10) * m10
-                + torque10
-                - (0.5f64 * t_e12a4f * m10 + 0.5f64 * t_e12a4f * m11
-                    + 0.5f64 * t_e12a4f * m12) * theta1_dot
-                - (0.5f64 * t_b2a39b * m10 + 0.5f64 * t_b2a39b * m11
-                    + 0.5f64 * t_b2a39b * m12) * theta2_dot
-                - (0.5f64 * t_f4c40d * m11 + 0.5f64 * t_f4c40d * m12) * theta11_dot
-                - (0.5f64 * t_317bda * m10 + 0.5f64 * t_317bda * m11
-                    + 0.5f64 * t_317bda * m12) * theta3_dot
-                - (0.5f64 * t_657b19 * m10 + 0.5f64 * t_657b19 * m11
-                    + 0.5f64 * t_657b19 * m12) * theta4_dot
-                - (0.5f64 * t_f633ca * m10 + 0.5f64 * t_f633ca * m11
-                    + 0.5f64 * t_f633ca * m12) * theta5_dot
-                - (0.5f64 * t_de4352 * m10 + 0.5f64 * t_de4352 * m11
-                    + 0.5f64 * t_de4352 * m12) * theta6_dot
-                - (0.5f64 * t_919c7e * m10 + 0.5f64 * t_919c7e * m11
-                    + 0.5f64 * t_919c7e * m12) * theta7_dot
-                - (0.5f64 * t_5015a3 * m10 + 0.5f64 * t_5015a3 * m11
-                    + 0.5f64 * t_5015a3 * m12) * theta8_dot
-                - (0.5f64 * t_fb8909 * m10 + 0.5f64 * t_fb8909 * m11
-                    + 0.5f64 * t_fb8909 * m12) * theta9_dot
-                - (0.5f64
-                    * (2f64 * cos_theta10 * t_374e09 * l10
-                        - 2f64 * t_703ac1 * l10 * sin_theta10) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta10 * t_09775f * l10
-                            - 2f64 * t_89b741 * l10 * sin_theta10) * m11
-                    + 0.5f64
-                        * (2f64 * cos_theta10 * t_00a313 * l10
-                            - 2f64 * t_c80a0c * l10 * sin_theta10) * m10) * theta10_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * l10 * l12 * theta12_dot * sin_theta10
-                        - 2f64 * cos_theta10 * l10 * l12 * theta12_dot * sin_theta12)
-                    * m12 * theta12_dot
+                        - 2f64 * t_d961d5 * l10 * theta10_dot * sin_theta10)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta10 * t_374e09 * l10 * theta10_dot
+                        - 2f64 * t_5a979d * l10 * theta10_dot * sin_theta10) + torque10
                 - (g * m10 * l10 * sin_theta10 + g * m11 * l10 * sin_theta10
                     + g * m12 * l10 * sin_theta10)
-                - (c10 * theta10_dot_minus_theta9_dot - c11 * t_4a70a7) - torque11;
-            forcing[10] = 0.5f64
-                * (2f64 * cos_theta11 * t_374e09 * l11 * theta11_dot
-                    - 2f64 * t_703ac1 * l11 * theta11_dot * sin_theta11) * m12
-                + 0.5f64
-                    * (2f64 * cos_theta11 * t_09775f * l11 * theta11_dot
-                        - 2f64 * t_89b741 * l11 * theta11_dot * sin_theta11) * m11
-                + torque11
-                - (0.5f64 * t_f61331 * m11 + 0.5f64 * t_f61331 * m12) * theta1_dot
-                - (0.5f64 * t_bc8261 * m11 + 0.5f64 * t_bc8261 * m12) * theta2_dot
-                - (0.5f64
-                    * (2f64 * cos_theta11 * t_374e09 * l11
-                        - 2f64 * t_703ac1 * l11 * sin_theta11) * m12
-                    + 0.5f64
-                        * (2f64 * cos_theta11 * t_09775f * l11
-                            - 2f64 * t_89b741 * l11 * sin_theta11) * m11) * theta11_dot
-                - (0.5f64 * t_78cab3 * m11 + 0.5f64 * t_78cab3 * m12) * theta3_dot
-                - (0.5f64 * t_dbf5ea * m11 + 0.5f64 * t_dbf5ea * m12) * theta4_dot
-                - (0.5f64 * t_15e420 * m11 + 0.5f64 * t_15e420 * m12) * theta5_dot
-                - (0.5f64 * t_44b884 * m11 + 0.5f64 * t_44b884 * m12) * theta6_dot
-                - (0.5f64 * t_0091cd * m11 + 0.5f64 * t_0091cd * m12) * theta7_dot
-                - (0.5f64 * t_f65a91 * m11 + 0.5f64 * t_f65a91 * m12) * theta8_dot
-                - (0.5f64 * t_dc6f97 * m11 + 0.5f64 * t_dc6f97 * m12) * theta9_dot
-                - (0.5f64 * t_1f56e5 * m11 + 0.5f64 * t_1f56e5 * m12) * theta10_dot
-                - 0.5f64
+                - (0.5f64 * m10 * t_e12a4f + 0.5f64 * m11 * t_e12a4f
+                    + 0.5f64 * m12 * t_e12a4f) * theta1_dot
+                - (0.5f64 * m10 * t_b2a39b + 0.5f64 * m11 * t_b2a39b
+                    + 0.5f64 * m12 * t_b2a39b) * theta2_dot
+                - (0.5f64 * m10 * t_317bda + 0.5f64 * m11 * t_317bda
+                    + 0.5f64 * m12 * t_317bda) * theta3_dot
+                - (0.5f64 * m10 * t_657b19 + 0.5f64 * m11 * t_657b19
+                    + 0.5f64 * m12 * t_657b19) * theta4_dot
+                - (0.5f64 * m10 * t_f633ca + 0.5f64 * m11 * t_f633ca
+                    + 0.5f64 * m12 * t_f633ca) * theta5_dot
+                - (0.5f64 * m10 * t_de4352 + 0.5f64 * m11 * t_de4352
+                    + 0.5f64 * m12 * t_de4352) * theta6_dot
+                - (0.5f64 * m10 * t_919c7e + 0.5f64 * m11 * t_919c7e
+                    + 0.5f64 * m12 * t_919c7e) * theta7_dot
+                - (0.5f64 * m10 * t_5015a3 + 0.5f64 * m11 * t_5015a3
+                    + 0.5f64 * m12 * t_5015a3) * theta8_dot
+                - (0.5f64 * m10 * t_fb8909 + 0.5f64 * m11 * t_fb8909
+                    + 0.5f64 * m12 * t_fb8909) * theta9_dot
+                - (0.5f64 * m10
+                    * (2f64 * cos_theta10 * t_00a313 * l10
+                        - 2f64 * t_c80a0c * l10 * sin_theta10)
+                    + 0.5f64 * m11
+                        * (2f64 * cos_theta10 * t_09775f * l10
+                            - 2f64 * t_d961d5 * l10 * sin_theta10)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta10 * t_374e09 * l10
+                            - 2f64 * t_5a979d * l10 * sin_theta10)) * theta10_dot
+                - (0.5f64 * m11 * t_f4c40d + 0.5f64 * m12 * t_f4c40d) * theta11_dot
+                - (c10 * theta10_dot_minus_theta9_dot - c11 * t_4a70a7)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * l10 * l12 * theta12_dot * sin_theta10
+                        - 2f64 * cos_theta10 * l10 * l12 * theta12_dot * sin_theta12)
+                - torque11;
+            forcing[10] = 0.5f64 * m11
+                * (2f64 * cos_theta11 * t_09775f * l11 * theta11_dot
+                    - 2f64 * t_d961d5 * l11 * theta11_dot * sin_theta11)
+                + 0.5f64 * m12
+                    * (2f64 * cos_theta11 * t_374e09 * l11 * theta11_dot
+                        - 2f64 * t_5a979d * l11 * theta11_dot * sin_theta11) + torque11
+                - (g * m11 * l11 * sin_theta11 + g * m12 * l11 * sin_theta11)
+                - (0.5f64 * m11 * t_f61331 + 0.5f64 * m12 * t_f61331) * theta1_dot
+                - (0.5f64 * m11 * t_bc8261 + 0.5f64 * m12 * t_bc8261) * theta2_dot
+                - (0.5f64 * m11 * t_78cab3 + 0.5f64 * m12 * t_78cab3) * theta3_dot
+                - (0.5f64 * m11 * t_dbf5ea + 0.5f64 * m12 * t_dbf5ea) * theta4_dot
+                - (0.5f64 * m11 * t_15e420 + 0.5f64 * m12 * t_15e420) * theta5_dot
+                - (0.5f64 * m11 * t_44b884 + 0.5f64 * m12 * t_44b884) * theta6_dot
+                - (0.5f64 * m11 * t_0091cd + 0.5f64 * m12 * t_0091cd) * theta7_dot
+                - (0.5f64 * m11 * t_f65a91 + 0.5f64 * m12 * t_f65a91) * theta8_dot
+                - (0.5f64 * m11 * t_dc6f97 + 0.5f64 * m12 * t_dc6f97) * theta9_dot
+                - (0.5f64 * m11 * t_1f56e5 + 0.5f64 * m12 * t_1f56e5) * theta10_dot
+                - (0.5f64 * m11
+                    * (2f64 * cos_theta11 * t_09775f * l11
+                        - 2f64 * t_d961d5 * l11 * sin_theta11)
+                    + 0.5f64 * m12
+                        * (2f64 * cos_theta11 * t_374e09 * l11
+                            - 2f64 * t_5a979d * l11 * sin_theta11)) * theta11_dot
+                - (c11 * t_4a70a7 + t_3eca59)
+                - 0.5f64 * m12 * theta12_dot
                     * (2f64 * cos_theta12 * l11 * l12 * theta12_dot * sin_theta11
                         - 2f64 * cos_theta11 * l11 * l12 * theta12_dot * sin_theta12)
-                    * m12 * theta12_dot
-                - (g * m11 * l11 * sin_theta11 + g * m12 * l11 * sin_theta11)
-                - (c11 * t_4a70a7 + t_3eca59) - torque12;
-            forcing[11] = 0.5f64
+                - torque12;
+            forcing[11] = 0.5f64 * m12
                 * (2f64 * cos_theta12 * t_374e09 * l12 * theta12_dot
-                    - 2f64 * t_703ac1 * l12 * theta12_dot * sin_theta12) * m12 + torque12
-                - 0.5f64
+                    - 2f64 * t_5a979d * l12 * theta12_dot * sin_theta12) + torque12
+                - g * m12 * l12 * sin_theta12
+                - 0.5f64 * m12 * theta1_dot
                     * (2f64 * cos_theta1 * l1 * l12 * theta1_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l1 * l12 * theta1_dot * sin_theta1) * m12
-                    * theta1_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l1 * l12 * theta1_dot * sin_theta1)
+                - 0.5f64 * m12 * theta2_dot
                     * (2f64 * cos_theta2 * l2 * l12 * theta2_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l2 * l12 * theta2_dot * sin_theta2) * m12
-                    * theta2_dot
-                - 0.5f64
-                    * (2f64 * cos_theta11 * l11 * l12 * theta11_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l11 * l12 * theta11_dot * sin_theta11)
-                    * m12 * theta11_dot
-                - 0.5f64
-                    * (2f64 * cos_theta12 * t_374e09 * l12
-                        - 2f64 * t_703ac1 * l12 * sin_theta12) * m12 * theta12_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l2 * l12 * theta2_dot * sin_theta2)
+                - 0.5f64 * m12 * theta3_dot
                     * (2f64 * cos_theta3 * l3 * l12 * theta3_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l3 * l12 * theta3_dot * sin_theta3) * m12
-                    * theta3_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l3 * l12 * theta3_dot * sin_theta3)
+                - 0.5f64 * m12 * theta4_dot
                     * (2f64 * cos_theta4 * l4 * l12 * theta4_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l4 * l12 * theta4_dot * sin_theta4) * m12
-                    * theta4_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l4 * l12 * theta4_dot * sin_theta4)
+                - 0.5f64 * m12 * theta5_dot
                     * (2f64 * cos_theta5 * l5 * l12 * theta5_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l5 * l12 * theta5_dot * sin_theta5) * m12
-                    * theta5_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l5 * l12 * theta5_dot * sin_theta5)
+                - 0.5f64 * m12 * theta6_dot
                     * (2f64 * cos_theta6 * l6 * l12 * theta6_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l6 * l12 * theta6_dot * sin_theta6) * m12
-                    * theta6_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l6 * l12 * theta6_dot * sin_theta6)
+                - 0.5f64 * m12 * theta7_dot
                     * (2f64 * cos_theta7 * l7 * l12 * theta7_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l7 * l12 * theta7_dot * sin_theta7) * m12
-                    * theta7_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l7 * l12 * theta7_dot * sin_theta7)
+                - 0.5f64 * m12 * theta8_dot
                     * (2f64 * cos_theta8 * l8 * l12 * theta8_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l8 * l12 * theta8_dot * sin_theta8) * m12
-                    * theta8_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l8 * l12 * theta8_dot * sin_theta8)
+                - 0.5f64 * m12 * theta9_dot
                     * (2f64 * cos_theta9 * l9 * l12 * theta9_dot * sin_theta12
-                        - 2f64 * cos_theta12 * l9 * l12 * theta9_dot * sin_theta9) * m12
-                    * theta9_dot
-                - 0.5f64
+                        - 2f64 * cos_theta12 * l9 * l12 * theta9_dot * sin_theta9)
+                - 0.5f64 * m12 * theta10_dot
                     * (2f64 * cos_theta10 * l10 * l12 * theta10_dot * sin_theta12
                         - 2f64 * cos_theta12 * l10 * l12 * theta10_dot * sin_theta10)
-                    * m12 * theta10_dot - g * m12 * l12 * sin_theta12 + t_3eca59;
+                - 0.5f64 * m12 * theta11_dot
+                    * (2f64 * cos_theta11 * l11 * l12 * theta11_dot * sin_theta12
+                        - 2f64 * cos_theta12 * l11 * l12 * theta11_dot * sin_theta11)
+                - 0.5f64 * m12 * theta12_dot
+                    * (2f64 * cos_theta12 * t_374e09 * l12
+                        - 2f64 * t_5a979d * l12 * sin_theta12) + t_3eca59;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -2104,7 +2084,6 @@ mod __lagrange_pendulum_chain12 {
             let cos_theta1 = theta1.cos();
             let cos_theta1_l1_theta1_dot = cos_theta1 * l1 * theta1_dot;
             let cos_theta2_l2_theta2_dot = theta2.cos() * l2 * theta2_dot;
-            let cos_theta11_l11_theta11_dot = theta11.cos() * l11 * theta11_dot;
             let cos_theta3_l3_theta3_dot = theta3.cos() * l3 * theta3_dot;
             let cos_theta4_l4_theta4_dot = theta4.cos() * l4 * theta4_dot;
             let cos_theta5_l5_theta5_dot = theta5.cos() * l5 * theta5_dot;
@@ -2113,6 +2092,7 @@ mod __lagrange_pendulum_chain12 {
             let cos_theta8_l8_theta8_dot = theta8.cos() * l8 * theta8_dot;
             let cos_theta9_l9_theta9_dot = theta9.cos() * l9 * theta9_dot;
             let cos_theta10_l10_theta10_dot = theta10.cos() * l10 * theta10_dot;
+            let cos_theta11_l11_theta11_dot = theta11.cos() * l11 * theta11_dot;
             let sin_theta1 = theta1.sin();
             let l1_theta1_dot_sin_theta1 = l1 * theta1_dot * sin_theta1;
             let l2_theta2_dot_sin_theta2 = l2 * theta2_dot * theta2.sin();
@@ -2129,17 +2109,18 @@ mod __lagrange_pendulum_chain12 {
             let theta1_dot_sq = theta1_dot * theta1_dot;
             0.5f64
                 * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                    + cos_theta11_l11_theta11_dot + theta12.cos() * l12 * theta12_dot
                     + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
                     + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
                     + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
-                    + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot)
+                    + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot
+                    + cos_theta11_l11_theta11_dot + theta12.cos() * l12 * theta12_dot)
                     * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                        + cos_theta11_l11_theta11_dot + theta12.cos() * l12 * theta12_dot
                         + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
                         + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
                         + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
-                        + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot)
+                        + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot
+                        + cos_theta11_l11_theta11_dot
+                        + theta12.cos() * l12 * theta12_dot)
                     + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
                         + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
                         + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
@@ -2156,17 +2137,17 @@ mod __lagrange_pendulum_chain12 {
                             + l12 * theta12_dot * theta12.sin())) * m12
                 + 0.5f64
                     * ((cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                        + cos_theta11_l11_theta11_dot + cos_theta3_l3_theta3_dot
-                        + cos_theta4_l4_theta4_dot + cos_theta5_l5_theta5_dot
-                        + cos_theta6_l6_theta6_dot + cos_theta7_l7_theta7_dot
-                        + cos_theta8_l8_theta8_dot + cos_theta9_l9_theta9_dot
-                        + cos_theta10_l10_theta10_dot)
+                        + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                        + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                        + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                        + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot
+                        + cos_theta11_l11_theta11_dot)
                         * (cos_theta1_l1_theta1_dot + cos_theta2_l2_theta2_dot
-                            + cos_theta11_l11_theta11_dot + cos_theta3_l3_theta3_dot
-                            + cos_theta4_l4_theta4_dot + cos_theta5_l5_theta5_dot
-                            + cos_theta6_l6_theta6_dot + cos_theta7_l7_theta7_dot
-                            + cos_theta8_l8_theta8_dot + cos_theta9_l9_theta9_dot
-                            + cos_theta10_l10_theta10_dot)
+                            + cos_theta3_l3_theta3_dot + cos_theta4_l4_theta4_dot
+                            + cos_theta5_l5_theta5_dot + cos_theta6_l6_theta6_dot
+                            + cos_theta7_l7_theta7_dot + cos_theta8_l8_theta8_dot
+                            + cos_theta9_l9_theta9_dot + cos_theta10_l10_theta10_dot
+                            + cos_theta11_l11_theta11_dot)
                         + (l1_theta1_dot_sin_theta1 + l2_theta2_dot_sin_theta2
                             + l3_theta3_dot_sin_theta3 + l4_theta4_dot_sin_theta4
                             + l5_theta5_dot_sin_theta5 + l6_theta6_dot_sin_theta6
@@ -2355,7 +2336,6 @@ mod __lagrange_pendulum_chain12 {
             let cos_theta1 = theta1.cos();
             let minus_cos_theta1_l1 = -cos_theta1 * l1;
             let minus_cos_theta2_l2 = -theta2.cos() * l2;
-            let minus_cos_theta11_l11 = -theta11.cos() * l11;
             let minus_cos_theta3_l3 = -theta3.cos() * l3;
             let minus_cos_theta4_l4 = -theta4.cos() * l4;
             let minus_cos_theta5_l5 = -theta5.cos() * l5;
@@ -2364,15 +2344,16 @@ mod __lagrange_pendulum_chain12 {
             let minus_cos_theta8_l8 = -theta8.cos() * l8;
             let minus_cos_theta9_l9 = -theta9.cos() * l9;
             let minus_cos_theta10_l10 = -theta10.cos() * l10;
-            (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta11_l11
-                - theta12.cos() * l12 + minus_cos_theta3_l3 + minus_cos_theta4_l4
-                + minus_cos_theta5_l5 + minus_cos_theta6_l6 + minus_cos_theta7_l7
-                + minus_cos_theta8_l8 + minus_cos_theta9_l9 + minus_cos_theta10_l10) * g
-                * m12
-                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta11_l11
-                    + minus_cos_theta3_l3 + minus_cos_theta4_l4 + minus_cos_theta5_l5
-                    + minus_cos_theta6_l6 + minus_cos_theta7_l7 + minus_cos_theta8_l8
-                    + minus_cos_theta9_l9 + minus_cos_theta10_l10) * g * m11
+            let minus_cos_theta11_l11 = -theta11.cos() * l11;
+            (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
+                + minus_cos_theta7_l7 + minus_cos_theta8_l8 + minus_cos_theta9_l9
+                + minus_cos_theta10_l10 + minus_cos_theta11_l11 - theta12.cos() * l12)
+                * g * m12
+                + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
+                    + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
+                    + minus_cos_theta7_l7 + minus_cos_theta8_l8 + minus_cos_theta9_l9
+                    + minus_cos_theta10_l10 + minus_cos_theta11_l11) * g * m11
                 + (minus_cos_theta1_l1 + minus_cos_theta2_l2 + minus_cos_theta3_l3
                     + minus_cos_theta4_l4 + minus_cos_theta5_l5 + minus_cos_theta6_l6
                     + minus_cos_theta7_l7 + minus_cos_theta8_l8 + minus_cos_theta9_l9
@@ -2430,10 +2411,6 @@ mod __lagrange_pendulum_chain12 {
             let c11 = self.c11;
             let c12 = self.c12;
             0.5f64 * ((theta2_dot - theta1_dot) * (theta2_dot - theta1_dot)) * c2
-                + 0.5f64 * ((theta11_dot - theta10_dot) * (theta11_dot - theta10_dot))
-                    * c11
-                + 0.5f64 * ((theta12_dot - theta11_dot) * (theta12_dot - theta11_dot))
-                    * c12
                 + 0.5f64 * ((theta3_dot - theta2_dot) * (theta3_dot - theta2_dot)) * c3
                 + 0.5f64 * ((theta4_dot - theta3_dot) * (theta4_dot - theta3_dot)) * c4
                 + 0.5f64 * ((theta5_dot - theta4_dot) * (theta5_dot - theta4_dot)) * c5
@@ -2442,7 +2419,11 @@ mod __lagrange_pendulum_chain12 {
                 + 0.5f64 * ((theta8_dot - theta7_dot) * (theta8_dot - theta7_dot)) * c8
                 + 0.5f64 * ((theta9_dot - theta8_dot) * (theta9_dot - theta8_dot)) * c9
                 + 0.5f64 * ((theta10_dot - theta9_dot) * (theta10_dot - theta9_dot))
-                    * c10 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
+                    * c10
+                + 0.5f64 * ((theta11_dot - theta10_dot) * (theta11_dot - theta10_dot))
+                    * c11
+                + 0.5f64 * ((theta12_dot - theta11_dot) * (theta12_dot - theta11_dot))
+                    * c12 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
         }
     }
     impl ::lagrange_runtime::StateSpace<24, 12> for super::PendulumChain12 {
@@ -2508,104 +2489,104 @@ mod __lagrange_pendulum_chain12 {
             let l11 = self.l11;
             let l12 = self.l12;
             let l1_sq = l1 * l1;
-            let t_c82e49 = m10 * l1 * l2 + m11 * l1 * l2 + m12 * l1 * l2 + l1 * l2 * m2
-                + l1 * l2 * m3 + l1 * l2 * m4 + l1 * l2 * m5 + l1 * l2 * m6
-                + l1 * l2 * m7 + l1 * l2 * m8 + l1 * l2 * m9;
-            let t_465690 = m10 * l1 * l3 + m11 * l1 * l3 + m12 * l1 * l3 + l1 * l3 * m3
-                + l1 * l3 * m4 + l1 * l3 * m5 + l1 * l3 * m6 + l1 * l3 * m7
-                + l1 * l3 * m8 + l1 * l3 * m9;
-            let t_2cca88 = m10 * l1 * l4 + m11 * l1 * l4 + m12 * l1 * l4 + l1 * l4 * m4
-                + l1 * l4 * m5 + l1 * l4 * m6 + l1 * l4 * m7 + l1 * l4 * m8
-                + l1 * l4 * m9;
-            let t_b45214 = m10 * l1 * l5 + m11 * l1 * l5 + m12 * l1 * l5 + l1 * l5 * m5
-                + l1 * l5 * m6 + l1 * l5 * m7 + l1 * l5 * m8 + l1 * l5 * m9;
-            let t_d8a57b = m10 * l1 * l6 + m11 * l1 * l6 + m12 * l1 * l6 + l1 * l6 * m6
-                + l1 * l6 * m7 + l1 * l6 * m8 + l1 * l6 * m9;
-            let t_cf73f6 = m10 * l1 * l7 + m11 * l1 * l7 + m12 * l1 * l7 + l1 * l7 * m7
-                + l1 * l7 * m8 + l1 * l7 * m9;
-            let t_a8b0a0 = m10 * l1 * l8 + m11 * l1 * l8 + m12 * l1 * l8 + l1 * l8 * m8
-                + l1 * l8 * m9;
-            let t_8344c3 = m10 * l1 * l9 + m11 * l1 * l9 + m12 * l1 * l9 + l1 * l9 * m9;
+            let t_4424da = m2 * l1 * l2 + m3 * l1 * l2 + m4 * l1 * l2 + m5 * l1 * l2
+                + m6 * l1 * l2 + m7 * l1 * l2 + m8 * l1 * l2 + m9 * l1 * l2
+                + m10 * l1 * l2 + m11 * l1 * l2 + m12 * l1 * l2;
+            let t_bf2e2e = m3 * l1 * l3 + m4 * l1 * l3 + m5 * l1 * l3 + m6 * l1 * l3
+                + m7 * l1 * l3 + m8 * l1 * l3 + m9 * l1 * l3 + m10 * l1 * l3
+                + m11 * l1 * l3 + m12 * l1 * l3;
+            let t_eee1a7 = m4 * l1 * l4 + m5 * l1 * l4 + m6 * l1 * l4 + m7 * l1 * l4
+                + m8 * l1 * l4 + m9 * l1 * l4 + m10 * l1 * l4 + m11 * l1 * l4
+                + m12 * l1 * l4;
+            let t_2f89b6 = m5 * l1 * l5 + m6 * l1 * l5 + m7 * l1 * l5 + m8 * l1 * l5
+                + m9 * l1 * l5 + m10 * l1 * l5 + m11 * l1 * l5 + m12 * l1 * l5;
+            let t_9bf9e1 = m6 * l1 * l6 + m7 * l1 * l6 + m8 * l1 * l6 + m9 * l1 * l6
+                + m10 * l1 * l6 + m11 * l1 * l6 + m12 * l1 * l6;
+            let t_9553f2 = m7 * l1 * l7 + m8 * l1 * l7 + m9 * l1 * l7 + m10 * l1 * l7
+                + m11 * l1 * l7 + m12 * l1 * l7;
+            let t_2396b1 = m8 * l1 * l8 + m9 * l1 * l8 + m10 * l1 * l8 + m11 * l1 * l8
+                + m12 * l1 * l8;
+            let t_fc1ca0 = m9 * l1 * l9 + m10 * l1 * l9 + m11 * l1 * l9 + m12 * l1 * l9;
             let t_1c4f46 = m10 * l1 * l10 + m11 * l1 * l10 + m12 * l1 * l10;
             let m11_l1_l11_plus_m12_l1_l11 = m11 * l1 * l11 + m12 * l1 * l11;
             let m12_l1_l12 = m12 * l1 * l12;
             let l2_sq = l2 * l2;
-            let t_b72919 = m10 * l2 * l3 + m11 * l2 * l3 + m12 * l2 * l3 + l2 * l3 * m3
-                + l2 * l3 * m4 + l2 * l3 * m5 + l2 * l3 * m6 + l2 * l3 * m7
-                + l2 * l3 * m8 + l2 * l3 * m9;
-            let t_cb4ba2 = m10 * l2 * l4 + m11 * l2 * l4 + m12 * l2 * l4 + l2 * l4 * m4
-                + l2 * l4 * m5 + l2 * l4 * m6 + l2 * l4 * m7 + l2 * l4 * m8
-                + l2 * l4 * m9;
-            let t_624941 = m10 * l2 * l5 + m11 * l2 * l5 + m12 * l2 * l5 + l2 * l5 * m5
-                + l2 * l5 * m6 + l2 * l5 * m7 + l2 * l5 * m8 + l2 * l5 * m9;
-            let t_46cfd8 = m10 * l2 * l6 + m11 * l2 * l6 + m12 * l2 * l6 + l2 * l6 * m6
-                + l2 * l6 * m7 + l2 * l6 * m8 + l2 * l6 * m9;
-            let t_872c2d = m10 * l2 * l7 + m11 * l2 * l7 + m12 * l2 * l7 + l2 * l7 * m7
-                + l2 * l7 * m8 + l2 * l7 * m9;
-            let t_a73338 = m10 * l2 * l8 + m11 * l2 * l8 + m12 * l2 * l8 + l2 * l8 * m8
-                + l2 * l8 * m9;
-            let t_e34673 = m10 * l2 * l9 + m11 * l2 * l9 + m12 * l2 * l9 + l2 * l9 * m9;
+            let t_d1420a = m3 * l2 * l3 + m4 * l2 * l3 + m5 * l2 * l3 + m6 * l2 * l3
+                + m7 * l2 * l3 + m8 * l2 * l3 + m9 * l2 * l3 + m10 * l2 * l3
+                + m11 * l2 * l3 + m12 * l2 * l3;
+            let t_b43a7c = m4 * l2 * l4 + m5 * l2 * l4 + m6 * l2 * l4 + m7 * l2 * l4
+                + m8 * l2 * l4 + m9 * l2 * l4 + m10 * l2 * l4 + m11 * l2 * l4
+                + m12 * l2 * l4;
+            let t_3742a2 = m5 * l2 * l5 + m6 * l2 * l5 + m7 * l2 * l5 + m8 * l2 * l5
+                + m9 * l2 * l5 + m10 * l2 * l5 + m11 * l2 * l5 + m12 * l2 * l5;
+            let t_a8ed1f = m6 * l2 * l6 + m7 * l2 * l6 + m8 * l2 * l6 + m9 * l2 * l6
+                + m10 * l2 * l6 + m11 * l2 * l6 + m12 * l2 * l6;
+            let t_1d7481 = m7 * l2 * l7 + m8 * l2 * l7 + m9 * l2 * l7 + m10 * l2 * l7
+                + m11 * l2 * l7 + m12 * l2 * l7;
+            let t_30d706 = m8 * l2 * l8 + m9 * l2 * l8 + m10 * l2 * l8 + m11 * l2 * l8
+                + m12 * l2 * l8;
+            let t_916395 = m9 * l2 * l9 + m10 * l2 * l9 + m11 * l2 * l9 + m12 * l2 * l9;
             let t_d64700 = m10 * l2 * l10 + m11 * l2 * l10 + m12 * l2 * l10;
             let m11_l2_l11_plus_m12_l2_l11 = m11 * l2 * l11 + m12 * l2 * l11;
             let m12_l2_l12 = m12 * l2 * l12;
             let l3_sq = l3 * l3;
-            let t_4cf380 = m10 * l3 * l4 + m11 * l3 * l4 + m12 * l3 * l4 + l3 * l4 * m4
-                + l3 * l4 * m5 + l3 * l4 * m6 + l3 * l4 * m7 + l3 * l4 * m8
-                + l3 * l4 * m9;
-            let t_7ca5f8 = m10 * l3 * l5 + m11 * l3 * l5 + m12 * l3 * l5 + l3 * l5 * m5
-                + l3 * l5 * m6 + l3 * l5 * m7 + l3 * l5 * m8 + l3 * l5 * m9;
-            let t_16efd2 = m10 * l3 * l6 + m11 * l3 * l6 + m12 * l3 * l6 + l3 * l6 * m6
-                + l3 * l6 * m7 + l3 * l6 * m8 + l3 * l6 * m9;
-            let t_229cb4 = m10 * l3 * l7 + m11 * l3 * l7 + m12 * l3 * l7 + l3 * l7 * m7
-                + l3 * l7 * m8 + l3 * l7 * m9;
-            let t_ad39e8 = m10 * l3 * l8 + m11 * l3 * l8 + m12 * l3 * l8 + l3 * l8 * m8
-                + l3 * l8 * m9;
-            let t_1f2e47 = m10 * l3 * l9 + m11 * l3 * l9 + m12 * l3 * l9 + l3 * l9 * m9;
+            let t_34e8c5 = m4 * l3 * l4 + m5 * l3 * l4 + m6 * l3 * l4 + m7 * l3 * l4
+                + m8 * l3 * l4 + m9 * l3 * l4 + m10 * l3 * l4 + m11 * l3 * l4
+                + m12 * l3 * l4;
+            let t_f8e2e6 = m5 * l3 * l5 + m6 * l3 * l5 + m7 * l3 * l5 + m8 * l3 * l5
+                + m9 * l3 * l5 + m10 * l3 * l5 + m11 * l3 * l5 + m12 * l3 * l5;
+            let t_00fc99 = m6 * l3 * l6 + m7 * l3 * l6 + m8 * l3 * l6 + m9 * l3 * l6
+                + m10 * l3 * l6 + m11 * l3 * l6 + m12 * l3 * l6;
+            let t_7884d4 = m7 * l3 * l7 + m8 * l3 * l7 + m9 * l3 * l7 + m10 * l3 * l7
+                + m11 * l3 * l7 + m12 * l3 * l7;
+            let t_fe2dad = m8 * l3 * l8 + m9 * l3 * l8 + m10 * l3 * l8 + m11 * l3 * l8
+                + m12 * l3 * l8;
+            let t_27b80b = m9 * l3 * l9 + m10 * l3 * l9 + m11 * l3 * l9 + m12 * l3 * l9;
             let t_e37b1b = m10 * l3 * l10 + m11 * l3 * l10 + m12 * l3 * l10;
             let m11_l3_l11_plus_m12_l3_l11 = m11 * l3 * l11 + m12 * l3 * l11;
             let m12_l3_l12 = m12 * l3 * l12;
             let l4_sq = l4 * l4;
-            let t_aed967 = m10 * l4 * l5 + m11 * l4 * l5 + m12 * l4 * l5 + l4 * l5 * m5
-                + l4 * l5 * m6 + l4 * l5 * m7 + l4 * l5 * m8 + l4 * l5 * m9;
-            let t_084035 = m10 * l4 * l6 + m11 * l4 * l6 + m12 * l4 * l6 + l4 * l6 * m6
-                + l4 * l6 * m7 + l4 * l6 * m8 + l4 * l6 * m9;
-            let t_1bce6f = m10 * l4 * l7 + m11 * l4 * l7 + m12 * l4 * l7 + l4 * l7 * m7
-                + l4 * l7 * m8 + l4 * l7 * m9;
-            let t_6eb09b = m10 * l4 * l8 + m11 * l4 * l8 + m12 * l4 * l8 + l4 * l8 * m8
-                + l4 * l8 * m9;
-            let t_614918 = m10 * l4 * l9 + m11 * l4 * l9 + m12 * l4 * l9 + l4 * l9 * m9;
+            let t_2cbd2c = m5 * l4 * l5 + m6 * l4 * l5 + m7 * l4 * l5 + m8 * l4 * l5
+                + m9 * l4 * l5 + m10 * l4 * l5 + m11 * l4 * l5 + m12 * l4 * l5;
+            let t_191207 = m6 * l4 * l6 + m7 * l4 * l6 + m8 * l4 * l6 + m9 * l4 * l6
+                + m10 * l4 * l6 + m11 * l4 * l6 + m12 * l4 * l6;
+            let t_68ce81 = m7 * l4 * l7 + m8 * l4 * l7 + m9 * l4 * l7 + m10 * l4 * l7
+                + m11 * l4 * l7 + m12 * l4 * l7;
+            let t_6cc8d0 = m8 * l4 * l8 + m9 * l4 * l8 + m10 * l4 * l8 + m11 * l4 * l8
+                + m12 * l4 * l8;
+            let t_7795ab = m9 * l4 * l9 + m10 * l4 * l9 + m11 * l4 * l9 + m12 * l4 * l9;
             let t_234c4b = m10 * l4 * l10 + m11 * l4 * l10 + m12 * l4 * l10;
             let m11_l4_l11_plus_m12_l4_l11 = m11 * l4 * l11 + m12 * l4 * l11;
             let m12_l4_l12 = m12 * l4 * l12;
             let l5_sq = l5 * l5;
-            let t_afede7 = m10 * l5 * l6 + m11 * l5 * l6 + m12 * l5 * l6 + l5 * l6 * m6
-                + l5 * l6 * m7 + l5 * l6 * m8 + l5 * l6 * m9;
-            let t_f635df = m10 * l5 * l7 + m11 * l5 * l7 + m12 * l5 * l7 + l5 * l7 * m7
-                + l5 * l7 * m8 + l5 * l7 * m9;
-            let t_81cc23 = m10 * l5 * l8 + m11 * l5 * l8 + m12 * l5 * l8 + l5 * l8 * m8
-                + l5 * l8 * m9;
-            let t_8bafeb = m10 * l5 * l9 + m11 * l5 * l9 + m12 * l5 * l9 + l5 * l9 * m9;
+            let t_4b943c = m6 * l5 * l6 + m7 * l5 * l6 + m8 * l5 * l6 + m9 * l5 * l6
+                + m10 * l5 * l6 + m11 * l5 * l6 + m12 * l5 * l6;
+            let t_6b006e = m7 * l5 * l7 + m8 * l5 * l7 + m9 * l5 * l7 + m10 * l5 * l7
+                + m11 * l5 * l7 + m12 * l5 * l7;
+            let t_456666 = m8 * l5 * l8 + m9 * l5 * l8 + m10 * l5 * l8 + m11 * l5 * l8
+                + m12 * l5 * l8;
+            let t_784fae = m9 * l5 * l9 + m10 * l5 * l9 + m11 * l5 * l9 + m12 * l5 * l9;
             let t_cbdae0 = m10 * l5 * l10 + m11 * l5 * l10 + m12 * l5 * l10;
             let m11_l5_l11_plus_m12_l5_l11 = m11 * l5 * l11 + m12 * l5 * l11;
             let m12_l5_l12 = m12 * l5 * l12;
             let l6_sq = l6 * l6;
-            let t_b083c3 = m10 * l6 * l7 + m11 * l6 * l7 + m12 * l6 * l7 + l6 * l7 * m7
-                + l6 * l7 * m8 + l6 * l7 * m9;
-            let t_199026 = m10 * l6 * l8 + m11 * l6 * l8 + m12 * l6 * l8 + l6 * l8 * m8
-                + l6 * l8 * m9;
-            let t_6e7993 = m10 * l6 * l9 + m11 * l6 * l9 + m12 * l6 * l9 + l6 * l9 * m9;
+            let t_79a6c2 = m7 * l6 * l7 + m8 * l6 * l7 + m9 * l6 * l7 + m10 * l6 * l7
+                + m11 * l6 * l7 + m12 * l6 * l7;
+            let t_833da5 = m8 * l6 * l8 + m9 * l6 * l8 + m10 * l6 * l8 + m11 * l6 * l8
+                + m12 * l6 * l8;
+            let t_263f80 = m9 * l6 * l9 + m10 * l6 * l9 + m11 * l6 * l9 + m12 * l6 * l9;
             let t_c0ba90 = m10 * l6 * l10 + m11 * l6 * l10 + m12 * l6 * l10;
             let m11_l6_l11_plus_m12_l6_l11 = m11 * l6 * l11 + m12 * l6 * l11;
             let m12_l6_l12 = m12 * l6 * l12;
             let l7_sq = l7 * l7;
-            let t_80f63d = m10 * l7 * l8 + m11 * l7 * l8 + m12 * l7 * l8 + l7 * l8 * m8
-                + l7 * l8 * m9;
-            let t_f5bc59 = m10 * l7 * l9 + m11 * l7 * l9 + m12 * l7 * l9 + l7 * l9 * m9;
+            let t_de39ad = m8 * l7 * l8 + m9 * l7 * l8 + m10 * l7 * l8 + m11 * l7 * l8
+                + m12 * l7 * l8;
+            let t_9a5d13 = m9 * l7 * l9 + m10 * l7 * l9 + m11 * l7 * l9 + m12 * l7 * l9;
             let t_0540fe = m10 * l7 * l10 + m11 * l7 * l10 + m12 * l7 * l10;
             let m11_l7_l11_plus_m12_l7_l11 = m11 * l7 * l11 + m12 * l7 * l11;
             let m12_l7_l12 = m12 * l7 * l12;
             let l8_sq = l8 * l8;
-            let t_148444 = m10 * l8 * l9 + m11 * l8 * l9 + m12 * l8 * l9 + l8 * l9 * m9;
+            let t_24e9a1 = m9 * l8 * l9 + m10 * l8 * l9 + m11 * l8 * l9 + m12 * l8 * l9;
             let t_c15a2c = m10 * l8 * l10 + m11 * l8 * l10 + m12 * l8 * l10;
             let m11_l8_l11_plus_m12_l8_l11 = m11 * l8 * l11 + m12 * l8 * l11;
             let m12_l8_l12 = m12 * l8 * l12;
@@ -2623,122 +2604,121 @@ mod __lagrange_pendulum_chain12 {
                 12,
                 12,
             >>::zeros();
-            mass[(0, 0)] = m1 * l1_sq + m10 * l1_sq + m11 * l1_sq + m12 * l1_sq
-                + l1_sq * m2 + l1_sq * m3 + l1_sq * m4 + l1_sq * m5 + l1_sq * m6
-                + l1_sq * m7 + l1_sq * m8 + l1_sq * m9;
-            mass[(0, 1)] = t_c82e49;
-            mass[(0, 2)] = t_465690;
-            mass[(0, 3)] = t_2cca88;
-            mass[(0, 4)] = t_b45214;
-            mass[(0, 5)] = t_d8a57b;
-            mass[(0, 6)] = t_cf73f6;
-            mass[(0, 7)] = t_a8b0a0;
-            mass[(0, 8)] = t_8344c3;
+            mass[(0, 0)] = m1 * l1_sq + m2 * l1_sq + m3 * l1_sq + m4 * l1_sq + m5 * l1_sq
+                + m6 * l1_sq + m7 * l1_sq + m8 * l1_sq + m9 * l1_sq + m10 * l1_sq
+                + m11 * l1_sq + m12 * l1_sq;
+            mass[(0, 1)] = t_4424da;
+            mass[(0, 2)] = t_bf2e2e;
+            mass[(0, 3)] = t_eee1a7;
+            mass[(0, 4)] = t_2f89b6;
+            mass[(0, 5)] = t_9bf9e1;
+            mass[(0, 6)] = t_9553f2;
+            mass[(0, 7)] = t_2396b1;
+            mass[(0, 8)] = t_fc1ca0;
             mass[(0, 9)] = t_1c4f46;
             mass[(0, 10)] = m11_l1_l11_plus_m12_l1_l11;
             mass[(0, 11)] = m12_l1_l12;
-            mass[(1, 0)] = t_c82e49;
-            mass[(1, 1)] = m10 * l2_sq + m11 * l2_sq + m12 * l2_sq + l2_sq * m2
-                + l2_sq * m3 + l2_sq * m4 + l2_sq * m5 + l2_sq * m6 + l2_sq * m7
-                + l2_sq * m8 + l2_sq * m9;
-            mass[(1, 2)] = t_b72919;
-            mass[(1, 3)] = t_cb4ba2;
-            mass[(1, 4)] = t_624941;
-            mass[(1, 5)] = t_46cfd8;
-            mass[(1, 6)] = t_872c2d;
-            mass[(1, 7)] = t_a73338;
-            mass[(1, 8)] = t_e34673;
+            mass[(1, 0)] = t_4424da;
+            mass[(1, 1)] = m2 * l2_sq + m3 * l2_sq + m4 * l2_sq + m5 * l2_sq + m6 * l2_sq
+                + m7 * l2_sq + m8 * l2_sq + m9 * l2_sq + m10 * l2_sq + m11 * l2_sq
+                + m12 * l2_sq;
+            mass[(1, 2)] = t_d1420a;
+            mass[(1, 3)] = t_b43a7c;
+            mass[(1, 4)] = t_3742a2;
+            mass[(1, 5)] = t_a8ed1f;
+            mass[(1, 6)] = t_1d7481;
+            mass[(1, 7)] = t_30d706;
+            mass[(1, 8)] = t_916395;
             mass[(1, 9)] = t_d64700;
             mass[(1, 10)] = m11_l2_l11_plus_m12_l2_l11;
             mass[(1, 11)] = m12_l2_l12;
-            mass[(2, 0)] = t_465690;
-            mass[(2, 1)] = t_b72919;
-            mass[(2, 2)] = m10 * l3_sq + m11 * l3_sq + m12 * l3_sq + l3_sq * m3
-                + l3_sq * m4 + l3_sq * m5 + l3_sq * m6 + l3_sq * m7 + l3_sq * m8
-                + l3_sq * m9;
-            mass[(2, 3)] = t_4cf380;
-            mass[(2, 4)] = t_7ca5f8;
-            mass[(2, 5)] = t_16efd2;
-            mass[(2, 6)] = t_229cb4;
-            mass[(2, 7)] = t_ad39e8;
-            mass[(2, 8)] = t_1f2e47;
+            mass[(2, 0)] = t_bf2e2e;
+            mass[(2, 1)] = t_d1420a;
+            mass[(2, 2)] = m3 * l3_sq + m4 * l3_sq + m5 * l3_sq + m6 * l3_sq + m7 * l3_sq
+                + m8 * l3_sq + m9 * l3_sq + m10 * l3_sq + m11 * l3_sq + m12 * l3_sq;
+            mass[(2, 3)] = t_34e8c5;
+            mass[(2, 4)] = t_f8e2e6;
+            mass[(2, 5)] = t_00fc99;
+            mass[(2, 6)] = t_7884d4;
+            mass[(2, 7)] = t_fe2dad;
+            mass[(2, 8)] = t_27b80b;
             mass[(2, 9)] = t_e37b1b;
             mass[(2, 10)] = m11_l3_l11_plus_m12_l3_l11;
             mass[(2, 11)] = m12_l3_l12;
-            mass[(3, 0)] = t_2cca88;
-            mass[(3, 1)] = t_cb4ba2;
-            mass[(3, 2)] = t_4cf380;
-            mass[(3, 3)] = m10 * l4_sq + m11 * l4_sq + m12 * l4_sq + l4_sq * m4
-                + l4_sq * m5 + l4_sq * m6 + l4_sq * m7 + l4_sq * m8 + l4_sq * m9;
-            mass[(3, 4)] = t_aed967;
-            mass[(3, 5)] = t_084035;
-            mass[(3, 6)] = t_1bce6f;
-            mass[(3, 7)] = t_6eb09b;
-            mass[(3, 8)] = t_614918;
+            mass[(3, 0)] = t_eee1a7;
+            mass[(3, 1)] = t_b43a7c;
+            mass[(3, 2)] = t_34e8c5;
+            mass[(3, 3)] = m4 * l4_sq + m5 * l4_sq + m6 * l4_sq + m7 * l4_sq + m8 * l4_sq
+                + m9 * l4_sq + m10 * l4_sq + m11 * l4_sq + m12 * l4_sq;
+            mass[(3, 4)] = t_2cbd2c;
+            mass[(3, 5)] = t_191207;
+            mass[(3, 6)] = t_68ce81;
+            mass[(3, 7)] = t_6cc8d0;
+            mass[(3, 8)] = t_7795ab;
             mass[(3, 9)] = t_234c4b;
             mass[(3, 10)] = m11_l4_l11_plus_m12_l4_l11;
             mass[(3, 11)] = m12_l4_l12;
-            mass[(4, 0)] = t_b45214;
-            mass[(4, 1)] = t_624941;
-            mass[(4, 2)] = t_7ca5f8;
-            mass[(4, 3)] = t_aed967;
-            mass[(4, 4)] = m10 * l5_sq + m11 * l5_sq + m12 * l5_sq + l5_sq * m5
-                + l5_sq * m6 + l5_sq * m7 + l5_sq * m8 + l5_sq * m9;
-            mass[(4, 5)] = t_afede7;
-            mass[(4, 6)] = t_f635df;
-            mass[(4, 7)] = t_81cc23;
-            mass[(4, 8)] = t_8bafeb;
+            mass[(4, 0)] = t_2f89b6;
+            mass[(4, 1)] = t_3742a2;
+            mass[(4, 2)] = t_f8e2e6;
+            mass[(4, 3)] = t_2cbd2c;
+            mass[(4, 4)] = m5 * l5_sq + m6 * l5_sq + m7 * l5_sq + m8 * l5_sq + m9 * l5_sq
+                + m10 * l5_sq + m11 * l5_sq + m12 * l5_sq;
+            mass[(4, 5)] = t_4b943c;
+            mass[(4, 6)] = t_6b006e;
+            mass[(4, 7)] = t_456666;
+            mass[(4, 8)] = t_784fae;
             mass[(4, 9)] = t_cbdae0;
             mass[(4, 10)] = m11_l5_l11_plus_m12_l5_l11;
             mass[(4, 11)] = m12_l5_l12;
-            mass[(5, 0)] = t_d8a57b;
-            mass[(5, 1)] = t_46cfd8;
-            mass[(5, 2)] = t_16efd2;
-            mass[(5, 3)] = t_084035;
-            mass[(5, 4)] = t_afede7;
-            mass[(5, 5)] = m10 * l6_sq + m11 * l6_sq + m12 * l6_sq + l6_sq * m6
-                + l6_sq * m7 + l6_sq * m8 + l6_sq * m9;
-            mass[(5, 6)] = t_b083c3;
-            mass[(5, 7)] = t_199026;
-            mass[(5, 8)] = t_6e7993;
+            mass[(5, 0)] = t_9bf9e1;
+            mass[(5, 1)] = t_a8ed1f;
+            mass[(5, 2)] = t_00fc99;
+            mass[(5, 3)] = t_191207;
+            mass[(5, 4)] = t_4b943c;
+            mass[(5, 5)] = m6 * l6_sq + m7 * l6_sq + m8 * l6_sq + m9 * l6_sq
+                + m10 * l6_sq + m11 * l6_sq + m12 * l6_sq;
+            mass[(5, 6)] = t_79a6c2;
+            mass[(5, 7)] = t_833da5;
+            mass[(5, 8)] = t_263f80;
             mass[(5, 9)] = t_c0ba90;
             mass[(5, 10)] = m11_l6_l11_plus_m12_l6_l11;
             mass[(5, 11)] = m12_l6_l12;
-            mass[(6, 0)] = t_cf73f6;
-            mass[(6, 1)] = t_872c2d;
-            mass[(6, 2)] = t_229cb4;
-            mass[(6, 3)] = t_1bce6f;
-            mass[(6, 4)] = t_f635df;
-            mass[(6, 5)] = t_b083c3;
-            mass[(6, 6)] = m10 * l7_sq + m11 * l7_sq + m12 * l7_sq + l7_sq * m7
-                + l7_sq * m8 + l7_sq * m9;
-            mass[(6, 7)] = t_80f63d;
-            mass[(6, 8)] = t_f5bc59;
+            mass[(6, 0)] = t_9553f2;
+            mass[(6, 1)] = t_1d7481;
+            mass[(6, 2)] = t_7884d4;
+            mass[(6, 3)] = t_68ce81;
+            mass[(6, 4)] = t_6b006e;
+            mass[(6, 5)] = t_79a6c2;
+            mass[(6, 6)] = m7 * l7_sq + m8 * l7_sq + m9 * l7_sq + m10 * l7_sq
+                + m11 * l7_sq + m12 * l7_sq;
+            mass[(6, 7)] = t_de39ad;
+            mass[(6, 8)] = t_9a5d13;
             mass[(6, 9)] = t_0540fe;
             mass[(6, 10)] = m11_l7_l11_plus_m12_l7_l11;
             mass[(6, 11)] = m12_l7_l12;
-            mass[(7, 0)] = t_a8b0a0;
-            mass[(7, 1)] = t_a73338;
-            mass[(7, 2)] = t_ad39e8;
-            mass[(7, 3)] = t_6eb09b;
-            mass[(7, 4)] = t_81cc23;
-            mass[(7, 5)] = t_199026;
-            mass[(7, 6)] = t_80f63d;
-            mass[(7, 7)] = m10 * l8_sq + m11 * l8_sq + m12 * l8_sq + l8_sq * m8
-                + l8_sq * m9;
-            mass[(7, 8)] = t_148444;
+            mass[(7, 0)] = t_2396b1;
+            mass[(7, 1)] = t_30d706;
+            mass[(7, 2)] = t_fe2dad;
+            mass[(7, 3)] = t_6cc8d0;
+            mass[(7, 4)] = t_456666;
+            mass[(7, 5)] = t_833da5;
+            mass[(7, 6)] = t_de39ad;
+            mass[(7, 7)] = m8 * l8_sq + m9 * l8_sq + m10 * l8_sq + m11 * l8_sq
+                + m12 * l8_sq;
+            mass[(7, 8)] = t_24e9a1;
             mass[(7, 9)] = t_c15a2c;
             mass[(7, 10)] = m11_l8_l11_plus_m12_l8_l11;
             mass[(7, 11)] = m12_l8_l12;
-            mass[(8, 0)] = t_8344c3;
-            mass[(8, 1)] = t_e34673;
-            mass[(8, 2)] = t_1f2e47;
-            mass[(8, 3)] = t_614918;
-            mass[(8, 4)] = t_8bafeb;
-            mass[(8, 5)] = t_6e7993;
-            mass[(8, 6)] = t_f5bc59;
-            mass[(8, 7)] = t_148444;
-            mass[(8, 8)] = m10 * l9_sq + m11 * l9_sq + m12 * l9_sq + l9_sq * m9;
+            mass[(8, 0)] = t_fc1ca0;
+            mass[(8, 1)] = t_916395;
+            mass[(8, 2)] = t_27b80b;
+            mass[(8, 3)] = t_7795ab;
+            mass[(8, 4)] = t_784fae;
+            mass[(8, 5)] = t_263f80;
+            mass[(8, 6)] = t_9a5d13;
+            mass[(8, 7)] = t_24e9a1;
+            mass[(8, 8)] = m9 * l9_sq + m10 * l9_sq + m11 * l9_sq + m12 * l9_sq;
             mass[(8, 9)] = t_79ecc6;
             mass[(8, 10)] = m11_l9_l11_plus_m12_l9_l11;
             mass[(8, 11)] = m12_l9_l12;
@@ -2880,26 +2860,26 @@ mod __lagrange_pendulum_chain12 {
                 12,
                 12,
             >>::zeros();
-            stiffness[(0, 0)] = g * m1 * l1 + g * m10 * l1 + g * m11 * l1 + g * m12 * l1
-                + g * l1 * m2 + g * l1 * m3 + g * l1 * m4 + g * l1 * m5 + g * l1 * m6
-                + g * l1 * m7 + g * l1 * m8 + g * l1 * m9;
-            stiffness[(1, 1)] = g * m10 * l2 + g * m11 * l2 + g * m12 * l2 + g * l2 * m2
-                + g * l2 * m3 + g * l2 * m4 + g * l2 * m5 + g * l2 * m6 + g * l2 * m7
-                + g * l2 * m8 + g * l2 * m9;
-            stiffness[(2, 2)] = g * m10 * l3 + g * m11 * l3 + g * m12 * l3 + g * l3 * m3
-                + g * l3 * m4 + g * l3 * m5 + g * l3 * m6 + g * l3 * m7 + g * l3 * m8
-                + g * l3 * m9;
-            stiffness[(3, 3)] = g * m10 * l4 + g * m11 * l4 + g * m12 * l4 + g * l4 * m4
-                + g * l4 * m5 + g * l4 * m6 + g * l4 * m7 + g * l4 * m8 + g * l4 * m9;
-            stiffness[(4, 4)] = g * m10 * l5 + g * m11 * l5 + g * m12 * l5 + g * l5 * m5
-                + g * l5 * m6 + g * l5 * m7 + g * l5 * m8 + g * l5 * m9;
-            stiffness[(5, 5)] = g * m10 * l6 + g * m11 * l6 + g * m12 * l6 + g * l6 * m6
-                + g * l6 * m7 + g * l6 * m8 + g * l6 * m9;
-            stiffness[(6, 6)] = g * m10 * l7 + g * m11 * l7 + g * m12 * l7 + g * l7 * m7
-                + g * l7 * m8 + g * l7 * m9;
-            stiffness[(7, 7)] = g * m10 * l8 + g * m11 * l8 + g * m12 * l8 + g * l8 * m8
-                + g * l8 * m9;
-            stiffness[(8, 8)] = g * m10 * l9 + g * m11 * l9 + g * m12 * l9 + g * l9 * m9;
+            stiffness[(0, 0)] = g * m1 * l1 + g * m2 * l1 + g * m3 * l1 + g * m4 * l1
+                + g * m5 * l1 + g * m6 * l1 + g * m7 * l1 + g * m8 * l1 + g * m9 * l1
+                + g * m10 * l1 + g * m11 * l1 + g * m12 * l1;
+            stiffness[(1, 1)] = g * m2 * l2 + g * m3 * l2 + g * m4 * l2 + g * m5 * l2
+                + g * m6 * l2 + g * m7 * l2 + g * m8 * l2 + g * m9 * l2 + g * m10 * l2
+                + g * m11 * l2 + g * m12 * l2;
+            stiffness[(2, 2)] = g * m3 * l3 + g * m4 * l3 + g * m5 * l3 + g * m6 * l3
+                + g * m7 * l3 + g * m8 * l3 + g * m9 * l3 + g * m10 * l3 + g * m11 * l3
+                + g * m12 * l3;
+            stiffness[(3, 3)] = g * m4 * l4 + g * m5 * l4 + g * m6 * l4 + g * m7 * l4
+                + g * m8 * l4 + g * m9 * l4 + g * m10 * l4 + g * m11 * l4 + g * m12 * l4;
+            stiffness[(4, 4)] = g * m5 * l5 + g * m6 * l5 + g * m7 * l5 + g * m8 * l5
+                + g * m9 * l5 + g * m10 * l5 + g * m11 * l5 + g * m12 * l5;
+            stiffness[(5, 5)] = g * m6 * l6 + g * m7 * l6 + g * m8 * l6 + g * m9 * l6
+                + g * m10 * l6 + g * m11 * l6 + g * m12 * l6;
+            stiffness[(6, 6)] = g * m7 * l7 + g * m8 * l7 + g * m9 * l7 + g * m10 * l7
+                + g * m11 * l7 + g * m12 * l7;
+            stiffness[(7, 7)] = g * m8 * l8 + g * m9 * l8 + g * m10 * l8 + g * m11 * l8
+                + g * m12 * l8;
+            stiffness[(8, 8)] = g * m9 * l9 + g * m10 * l9 + g * m11 * l9 + g * m12 * l9;
             stiffness[(9, 9)] = g * m10 * l10 + g * m11 * l10 + g * m12 * l10;
             stiffness[(10, 10)] = g * m11 * l11 + g * m12 * l11;
             stiffness[(11, 11)] = g * m12 * l12;

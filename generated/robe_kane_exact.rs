@@ -229,19 +229,19 @@ mod __lagrange_robe_kane_exact {
             let sin_psi3_sq = sin_psi3 * sin_psi3;
             let t_c3d80d = t_238b80 * cos_psi3 - cos_th2 * sin_th3 * sin_psi3;
             let t_0c4bda = t_568c68 * cos_psi3 + cos_th2 * cos_th3 * sin_psi3;
-            let t_a5c979 = 0.5f64
+            let t_2ee482 = 0.5f64
                 * (2f64 * t_c3d80d * t_28ee64 * b + 2f64 * t_0c4bda * t_de214e * a
                     + 2f64 * t_073b5e * c * t_e899a9)
-                + 0.25f64
-                    * (2f64 * t_f4e05e * t_ce7ba5 + 2f64 * t_f72d33 * cos_psi3 * p3
-                        - 2f64 * t_aa996f * p3 * sin_psi3) * m
                 + 0.5f64
                     * (2f64 * cos_psi2 * cos_psi3 * a * sin_psi3
-                        - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3);
-            let t_991f62 = 0.5f64
+                        - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3)
+                + 0.25f64 * m
+                    * (2f64 * t_f4e05e * t_ce7ba5 + 2f64 * t_f72d33 * cos_psi3 * p3
+                        - 2f64 * t_aa996f * p3 * sin_psi3);
+            let t_1378d2 = 0.5f64
                 * (2f64 * t_28ee64 * t_053a0a * b + 2f64 * t_de214e * a * t_96481c
                     + 2f64 * cos_th1 * t_073b5e * cos_th2 * c)
-                + 0.25f64 * (2f64 * p1 * t_aa996f - 2f64 * t_f72d33 * l_plus_p2) * m
+                + 0.25f64 * m * (2f64 * p1 * t_aa996f - 2f64 * t_f72d33 * l_plus_p2)
                 + c * sin_psi2;
             let p3_sq = p3 * p3;
             let t_f9c86f = 0.25f64
@@ -291,41 +291,41 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(6, 6)] = 0.5f64
                 * (2f64 * (t_28ee64 * t_28ee64) * b + 2f64 * (t_de214e * t_de214e) * a
                     + 2f64 * (t_073b5e * t_073b5e) * c)
-                + 0.25f64
-                    * (2f64 * (t_f72d33 * t_f72d33) + 2f64 * (t_ce7ba5 * t_ce7ba5)
-                        + 2f64 * (t_aa996f * t_aa996f)) * m
                 + 0.5f64
                     * (2f64 * cos_psi2_sq * cos_psi3_sq * a
                         + 2f64 * cos_psi2_sq * b * sin_psi3_sq
-                        + 2f64 * c * (sin_psi2 * sin_psi2));
-            mass_matrix[(6, 7)] = t_a5c979;
-            mass_matrix[(6, 8)] = t_991f62;
+                        + 2f64 * c * (sin_psi2 * sin_psi2))
+                + 0.25f64 * m
+                    * (2f64 * (t_f72d33 * t_f72d33) + 2f64 * (t_ce7ba5 * t_ce7ba5)
+                        + 2f64 * (t_aa996f * t_aa996f));
+            mass_matrix[(6, 7)] = t_2ee482;
+            mass_matrix[(6, 8)] = t_1378d2;
             mass_matrix[(7, 0)] = t_666988;
             mass_matrix[(7, 1)] = t_0a6a29;
             mass_matrix[(7, 2)] = t_974357;
             mass_matrix[(7, 3)] = t_1faa4e;
             mass_matrix[(7, 4)] = t_479725;
             mass_matrix[(7, 5)] = t_c36b8b;
-            mass_matrix[(7, 6)] = t_a5c979;
+            mass_matrix[(7, 6)] = t_2ee482;
             mass_matrix[(7, 7)] = 0.5f64
                 * (2f64 * (t_c3d80d * t_c3d80d) * b + 2f64 * (t_0c4bda * t_0c4bda) * a
                     + 2f64 * (t_e899a9 * t_e899a9) * c)
-                + 0.25f64
+                + 0.5f64 * (2f64 * cos_psi3_sq * b + 2f64 * a * sin_psi3_sq)
+                + 0.25f64 * m
                     * (2f64 * (t_f4e05e * t_f4e05e) + 2f64 * cos_psi3_sq * p3_sq
-                        + 2f64 * p3_sq * sin_psi3_sq) * m
-                + 0.5f64 * (2f64 * cos_psi3_sq * b + 2f64 * a * sin_psi3_sq);
+                        + 2f64 * p3_sq * sin_psi3_sq);
             mass_matrix[(7, 8)] = t_f9c86f;
             mass_matrix[(8, 0)] = t_e6e180;
             mass_matrix[(8, 1)] = t_d3afeb;
             mass_matrix[(8, 3)] = t_50a06a;
             mass_matrix[(8, 4)] = t_998127;
             mass_matrix[(8, 5)] = cos_th1_cos_th2_c;
-            mass_matrix[(8, 6)] = t_991f62;
+            mass_matrix[(8, 6)] = t_1378d2;
             mass_matrix[(8, 7)] = t_f9c86f;
             mass_matrix[(8, 8)] = 0.5f64
                 * (2f64 * (t_053a0a * t_053a0a) * b + 2f64 * (t_96481c * t_96481c) * a
                     + 2f64 * (cos_th1 * cos_th1) * cos_th2_sq * c)
-                + 0.25f64 * (2f64 * (l_plus_p2 * l_plus_p2) + 2f64 * (p1 * p1)) * m + c;
+                + 0.25f64 * m * (2f64 * (l_plus_p2 * l_plus_p2) + 2f64 * (p1 * p1)) + c;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -472,19 +472,19 @@ mod __lagrange_robe_kane_exact {
             let sin_psi2_sq = sin_psi2 * sin_psi2;
             let t_c3d80d = t_238b80 * cos_psi3 - cos_th2 * sin_th3 * sin_psi3;
             let t_0c4bda = t_568c68 * cos_psi3 + cos_th2 * cos_th3 * sin_psi3;
-            let t_a5c979 = 0.5f64
+            let t_2ee482 = 0.5f64
                 * (2f64 * t_c3d80d * t_28ee64 * b + 2f64 * t_0c4bda * t_de214e * a
                     + 2f64 * t_073b5e * c * t_e899a9)
-                + 0.25f64
-                    * (2f64 * t_f4e05e * t_ce7ba5 + 2f64 * t_f72d33 * cos_psi3 * p3
-                        - 2f64 * t_aa996f * p3 * sin_psi3) * m
                 + 0.5f64
                     * (2f64 * cos_psi2 * cos_psi3 * a * sin_psi3
-                        - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3);
-            let t_991f62 = 0.5f64
+                        - 2f64 * cos_psi2 * cos_psi3 * b * sin_psi3)
+                + 0.25f64 * m
+                    * (2f64 * t_f4e05e * t_ce7ba5 + 2f64 * t_f72d33 * cos_psi3 * p3
+                        - 2f64 * t_aa996f * p3 * sin_psi3);
+            let t_1378d2 = 0.5f64
                 * (2f64 * t_28ee64 * t_053a0a * b + 2f64 * t_de214e * a * t_96481c
                     + 2f64 * cos_th1 * t_073b5e * cos_th2 * c)
-                + 0.25f64 * (2f64 * p1 * t_aa996f - 2f64 * t_f72d33 * l_plus_p2) * m
+                + 0.25f64 * m * (2f64 * p1 * t_aa996f - 2f64 * t_f72d33 * l_plus_p2)
                 + c * sin_psi2;
             let p3_sq = p3 * p3;
             let t_f9c86f = 0.25f64
@@ -506,6 +506,15 @@ mod __lagrange_robe_kane_exact {
             let t_ef9ca9 = t_2f1af2 * omega_orbit + cos_psi3 * psi2_dot
                 - cos_psi2 * psi1_dot * sin_psi3;
             let t_673958 = t_844f1d * l_plus_p2 + p3_dot - t_ef9ca9 * p1;
+            let t_9f7d4b = cos_psi1 * cos_psi2 * sin_psi3 * omega_orbit
+                + psi1_dot * sin_psi2 * sin_psi3;
+            let t_31b7aa = cos_psi2 * psi1_dot - cos_psi1 * sin_psi2 * omega_orbit;
+            let t_7187ab = t_9f7d4b * p3 - t_31b7aa * l_plus_p2;
+            let t_d6a0ba = cos_psi1 * cos_psi3 - sin_psi1 * sin_psi2 * sin_psi3;
+            let t_a19f52 = t_d6a0ba * p3 * omega_orbit
+                + cos_psi2 * l_plus_p2 * sin_psi1 * omega_orbit;
+            let t_173f30 = (cos_psi1 * cos_psi3 * sin_psi2 - sin_psi1 * sin_psi3)
+                * omega_orbit - cos_psi2 * cos_psi3 * psi1_dot - psi2_dot * sin_psi3;
             let t_17ec3d = 0.5f64 * t_de214e * cos_th2 * cos_th3 / radius
                 + 0.5f64 * t_073b5e * sin_th2 / radius
                 - 0.5f64 * t_28ee64 * cos_th2 * sin_th3 / radius;
@@ -527,34 +536,25 @@ mod __lagrange_robe_kane_exact {
                 - 0.5f64 * cos_th2 * l_plus_p2 * sin_th1;
             let t_59e0b5 = t_35b62a * t_28ee64 / radius + t_b5f808 * t_de214e / radius
                 + t_663f15 * t_073b5e / radius;
-            let t_9f7d4b = cos_psi1 * cos_psi2 * sin_psi3 * omega_orbit
-                + psi1_dot * sin_psi2 * sin_psi3;
-            let t_31b7aa = cos_psi2 * psi1_dot - cos_psi1 * sin_psi2 * omega_orbit;
-            let t_7187ab = t_9f7d4b * p3 - t_31b7aa * l_plus_p2;
-            let t_d6a0ba = cos_psi1 * cos_psi3 - sin_psi1 * sin_psi2 * sin_psi3;
-            let t_a19f52 = t_d6a0ba * p3 * omega_orbit
-                + cos_psi2 * l_plus_p2 * sin_psi1 * omega_orbit;
-            let t_173f30 = (cos_psi1 * cos_psi3 * sin_psi2 - sin_psi1 * sin_psi3)
-                * omega_orbit - cos_psi2 * cos_psi3 * psi1_dot - psi2_dot * sin_psi3;
-            let t_efd577 = t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2;
             let t_972de1 = cos_psi1 * cos_psi2 * p1 - p3 * t_80ad97;
-            let t_98368e = 0.5f64 * t_28ee64 * t_238b80 / radius
-                + 0.5f64 * t_de214e * t_568c68 / radius
-                - 0.5f64 * t_073b5e * cos_th2 * sin_th1 / radius;
+            let t_efd577 = t_ef9ca9 * p3 + p1_dot - t_13b9fc * l_plus_p2;
             let t_4ed635 = -cos_psi1 * cos_psi2 * cos_psi3 * omega_orbit
                 - cos_psi3 * psi1_dot * sin_psi2;
             let t_5d9cae = t_31b7aa * p1 - t_4ed635 * p3;
+            let t_98368e = 0.5f64 * t_28ee64 * t_238b80 / radius
+                + 0.5f64 * t_de214e * t_568c68 / radius
+                - 0.5f64 * t_073b5e * cos_th2 * sin_th1 / radius;
             let t_3e9092 = cos_psi1 * sin_psi3 + cos_psi3 * sin_psi1 * sin_psi2;
             let t_20ce10 = -t_3e9092 * p3 * omega_orbit
                 - cos_psi2 * p1 * sin_psi1 * omega_orbit;
             let t_97c19b = l_plus_p2 * t_80ad97 - t_2f1af2 * p1;
             let t_1cde9b = t_ef9ca9 * l_plus_p2 - t_173f30 * p1;
             let t_4b1634 = t_4ed635 * l_plus_p2 - t_9f7d4b * p1;
+            let t_aaa98d = t_3e9092 * l_plus_p2 * omega_orbit
+                - t_d6a0ba * p1 * omega_orbit;
             let t_fab9f3 = 0.5f64 * t_28ee64 * t_053a0a / radius
                 + 0.5f64 * t_de214e * t_96481c / radius
                 + 0.5f64 * cos_th1 * t_073b5e * cos_th2 / radius;
-            let t_aaa98d = t_3e9092 * l_plus_p2 * omega_orbit
-                - t_d6a0ba * p1 * omega_orbit;
             let t_dea003 = -cos_th1 * sin_th2 * sin_th3 - cos_th3 * sin_th1;
             let t_89d69e = t_ef9ca9 * t_dea003 + t_238b80 * t_13b9fc;
             let t_3185ef = t_ef9ca9 * t_238b80 + t_053a0a * t_13b9fc + cos_th3 * th2_dot
@@ -584,13 +584,6 @@ mod __lagrange_robe_kane_exact {
                 + t_8e39d5 * t_de214e / radius + t_b5f808 * t_21ecd6 / radius
                 + t_3c840a * t_073b5e / radius + t_f16290 * t_663f15 / radius;
             let t_2e32c5 = -(5f64 * t_59e0b5) + 1f64;
-            let t_21d517 = t_173f30 * t_568c68 + t_ef9ca9 * cos_th2 * cos_th3;
-            let t_797f9f = t_ef9ca9 * sin_th2 - t_173f30 * cos_th2 * sin_th1;
-            let t_c755c5 = t_173f30 * t_238b80 - t_ef9ca9 * cos_th2 * sin_th3;
-            let t_6fc420 = -cos_th1 * sin_th3 - cos_th3 * sin_th1 * sin_th2;
-            let t_80110e = t_ef9ca9 * t_6fc420 + t_7c1349 * t_13b9fc
-                - t_844f1d * cos_th2 * cos_th3 - cos_th2 * cos_th3 * th1_dot
-                - th2_dot * sin_th3;
             let t_295d37 = t_ef9ca9 * cos_th2 * cos_th3 * sin_th1
                 - t_844f1d * cos_th3 * sin_th2 - cos_th1 * cos_th2 * cos_th3 * t_13b9fc
                 - cos_th3 * th1_dot * sin_th2;
@@ -599,12 +592,10 @@ mod __lagrange_robe_kane_exact {
             let t_26b024 = t_844f1d * sin_th2 * sin_th3
                 + cos_th1 * cos_th2 * t_13b9fc * sin_th3 + th1_dot * sin_th2 * sin_th3
                 - t_ef9ca9 * cos_th2 * sin_th1 * sin_th3;
-            let t_1f374d = t_4ed635 * cos_th2 * cos_th3 + t_568c68 * t_9f7d4b
-                + t_31b7aa * t_96481c;
-            let t_e6c99b = t_4ed635 * sin_th2 + cos_th1 * cos_th2 * t_31b7aa
-                - cos_th2 * t_9f7d4b * sin_th1;
-            let t_c75246 = t_238b80 * t_9f7d4b + t_053a0a * t_31b7aa
-                - t_4ed635 * cos_th2 * sin_th3;
+            let t_6fc420 = -cos_th1 * sin_th3 - cos_th3 * sin_th1 * sin_th2;
+            let t_80110e = t_ef9ca9 * t_6fc420 + t_7c1349 * t_13b9fc
+                - t_844f1d * cos_th2 * cos_th3 - cos_th2 * cos_th3 * th1_dot
+                - th2_dot * sin_th3;
             let t_71896a = t_568c68 * t_d6a0ba * omega_orbit
                 + cos_th2 * cos_th3 * t_3e9092 * omega_orbit
                 - cos_psi2 * t_96481c * sin_psi1 * omega_orbit;
@@ -614,6 +605,15 @@ mod __lagrange_robe_kane_exact {
             let t_a8b054 = t_238b80 * t_d6a0ba * omega_orbit
                 - t_053a0a * cos_psi2 * sin_psi1 * omega_orbit
                 - cos_th2 * t_3e9092 * sin_th3 * omega_orbit;
+            let t_1f374d = t_4ed635 * cos_th2 * cos_th3 + t_568c68 * t_9f7d4b
+                + t_31b7aa * t_96481c;
+            let t_e6c99b = t_4ed635 * sin_th2 + cos_th1 * cos_th2 * t_31b7aa
+                - cos_th2 * t_9f7d4b * sin_th1;
+            let t_c75246 = t_238b80 * t_9f7d4b + t_053a0a * t_31b7aa
+                - t_4ed635 * cos_th2 * sin_th3;
+            let t_21d517 = t_173f30 * t_568c68 + t_ef9ca9 * cos_th2 * cos_th3;
+            let t_797f9f = t_ef9ca9 * sin_th2 - t_173f30 * cos_th2 * sin_th1;
+            let t_c755c5 = t_173f30 * t_238b80 - t_ef9ca9 * cos_th2 * sin_th3;
             let t_2b34a2 = cos_th1 * cos_th2 * sin_th3 * sin_psi2
                 + cos_th2 * cos_psi2 * sin_th1 * sin_th3 * sin_psi3
                 + cos_psi2 * cos_psi3 * sin_th2 * sin_th3;
@@ -703,60 +703,62 @@ mod __lagrange_robe_kane_exact {
             mass_matrix[(6, 5)] = t_e6a01f;
             mass_matrix[(6, 6)] = 0.5f64
                 * (2f64 * t_5f4a14 * b + 2f64 * t_9bffc9 * a + 2f64 * t_351a89 * c)
-                + 0.25f64
-                    * (2f64 * (t_f72d33 * t_f72d33) + 2f64 * (t_ce7ba5 * t_ce7ba5)
-                        + 2f64 * (t_aa996f * t_aa996f)) * m
                 + 0.5f64
                     * (2f64 * cos_psi2_sq * cos_psi3_sq * a
-                        + 2f64 * cos_psi2_sq * b * sin_psi3_sq + 2f64 * c * sin_psi2_sq);
-            mass_matrix[(6, 7)] = t_a5c979;
-            mass_matrix[(6, 8)] = t_991f62;
+                        + 2f64 * cos_psi2_sq * b * sin_psi3_sq + 2f64 * c * sin_psi2_sq)
+                + 0.25f64 * m
+                    * (2f64 * (t_f72d33 * t_f72d33) + 2f64 * (t_ce7ba5 * t_ce7ba5)
+                        + 2f64 * (t_aa996f * t_aa996f));
+            mass_matrix[(6, 7)] = t_2ee482;
+            mass_matrix[(6, 8)] = t_1378d2;
             mass_matrix[(7, 0)] = t_666988;
             mass_matrix[(7, 1)] = t_0a6a29;
             mass_matrix[(7, 2)] = t_974357;
             mass_matrix[(7, 3)] = t_1faa4e;
             mass_matrix[(7, 4)] = t_479725;
             mass_matrix[(7, 5)] = t_c36b8b;
-            mass_matrix[(7, 6)] = t_a5c979;
+            mass_matrix[(7, 6)] = t_2ee482;
             mass_matrix[(7, 7)] = 0.5f64
                 * (2f64 * (t_c3d80d * t_c3d80d) * b + 2f64 * (t_0c4bda * t_0c4bda) * a
                     + 2f64 * (t_e899a9 * t_e899a9) * c)
-                + 0.25f64
+                + 0.5f64 * (2f64 * cos_psi3_sq * b + 2f64 * a * sin_psi3_sq)
+                + 0.25f64 * m
                     * (2f64 * (t_f4e05e * t_f4e05e) + 2f64 * cos_psi3_sq * p3_sq
-                        + 2f64 * p3_sq * sin_psi3_sq) * m
-                + 0.5f64 * (2f64 * cos_psi3_sq * b + 2f64 * a * sin_psi3_sq);
+                        + 2f64 * p3_sq * sin_psi3_sq);
             mass_matrix[(7, 8)] = t_f9c86f;
             mass_matrix[(8, 0)] = t_e6e180;
             mass_matrix[(8, 1)] = t_d3afeb;
             mass_matrix[(8, 3)] = t_50a06a;
             mass_matrix[(8, 4)] = t_998127;
             mass_matrix[(8, 5)] = cos_th1_cos_th2_c;
-            mass_matrix[(8, 6)] = t_991f62;
+            mass_matrix[(8, 6)] = t_1378d2;
             mass_matrix[(8, 7)] = t_f9c86f;
             mass_matrix[(8, 8)] = 0.5f64
                 * (2f64 * (t_053a0a * t_053a0a) * b + 2f64 * (t_96481c * t_96481c) * a
                     + 2f64 * (cos_th1 * cos_th1) * cos_th2_sq * c)
-                + 0.25f64 * (2f64 * (l_plus_p2 * l_plus_p2) + 2f64 * (p1 * p1)) * m + c;
+                + 0.25f64 * m * (2f64 * (l_plus_p2 * l_plus_p2) + 2f64 * (p1 * p1)) + c;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 9,
             >>::zeros();
             forcing[0] = t_efed28 * m * omega_orbit * radius_rate / radius
-                + 0.25f64 * (2f64 * t_199982 * t_13b9fc - 2f64 * t_673958 * t_ef9ca9) * m
                 + 0.5f64 * t_13b9fc * m * p2_dot
+                + 0.25f64 * m * (2f64 * t_199982 * t_13b9fc - 2f64 * t_673958 * t_ef9ca9)
+                - 0.5f64 * t_7187ab * m * psi2_dot - 0.5f64 * t_a19f52 * m * psi1_dot
+                - 0.5f64 * t_173f30 * m * p3 * psi3_dot - 0.5f64 * t_ef9ca9 * m * p3_dot
                 - (0.5f64
-                    * (2f64 * s15 * th2 + 2f64 * s16 * th3 + 2f64 * s11 * p1
-                        + 2f64 * s12 * p2 + 2f64 * s13 * p3 + 2f64 * s14 * th1)
+                    * (2f64 * s11 * p1 + 2f64 * s12 * p2 + 2f64 * s13 * p3
+                        + 2f64 * s14 * th1 + 2f64 * s15 * th2 + 2f64 * s16 * th3)
                     + 1.5f64 * t_17ec3d * a_plus_b_plus_c * gm / radius.powi(3)
-                    + 1.5f64
+                    + 1.5f64 * gm
                         * (2f64
                             * (0.5f64 * t_de214e * cos_th2 * cos_th3 * a / radius
                                 + 0.5f64 * t_073b5e * c * sin_th2 / radius
                                 - 0.5f64 * t_28ee64 * cos_th2 * b * sin_th3 / radius)
-                            - 5f64 * t_e61000 * t_17ec3d) * gm / radius.powi(3)
-                    + 1.5f64
+                            - 5f64 * t_e61000 * t_17ec3d) / radius.powi(3)
+                    + 1.5f64 * gm
                         * (2.5f64 * cos_psi2 * t_52936c * cos_psi3 / radius
-                            - cos_psi2 * cos_psi3 * a / radius) * gm / radius.powi(3)
+                            - cos_psi2 * cos_psi3 * a / radius) / radius.powi(3)
                     - 0.75f64 * cos_psi2 * cos_psi3 * a_plus_b_plus_c * gm
                         / radius.powi(4)
                     - (0.5f64
@@ -768,29 +770,28 @@ mod __lagrange_robe_kane_exact {
                             - (t_b5f808 * cos_th2 * cos_th3 / (radius * radius)
                                 + t_663f15 * sin_th2 / (radius * radius)
                                 - t_35b62a * cos_th2 * sin_th3 / (radius * radius)))
-                        - t_17ec3d) * m * gm / radius) - 0.5f64 * t_7187ab * m * psi2_dot
-                - 0.5f64 * t_a19f52 * m * psi1_dot
-                - 0.5f64 * t_173f30 * m * p3 * psi3_dot - 0.5f64 * t_ef9ca9 * m * p3_dot;
+                        - t_17ec3d) * m * gm / radius);
             forcing[1] = 0.5f64 * t_ef9ca9 * m * p3 * psi3_dot
                 + 0.5f64 * t_844f1d * m * p3_dot
-                + 0.25f64 * (2f64 * t_673958 * t_844f1d - 2f64 * t_efd577 * t_13b9fc) * m
                 + t_972de1 * m * omega_orbit * radius_rate / radius
+                + 0.25f64 * m * (2f64 * t_673958 * t_844f1d - 2f64 * t_efd577 * t_13b9fc)
+                - 0.5f64 * t_5d9cae * m * psi2_dot
                 - (0.5f64
-                    * (2f64 * s22 * p2 + 2f64 * s23 * p3 + 2f64 * s24 * th1
-                        + 2f64 * s25 * th2 + 2f64 * s26 * th3 + 2f64 * s12 * p1)
+                    * (2f64 * s12 * p1 + 2f64 * s22 * p2 + 2f64 * s23 * p3
+                        + 2f64 * s24 * th1 + 2f64 * s25 * th2 + 2f64 * s26 * th3)
                     + 1.5f64 * t_98368e * a_plus_b_plus_c * gm / radius.powi(3)
-                    + 1.5f64
-                        * (2f64
-                            * (0.5f64 * t_28ee64 * t_238b80 * b / radius
-                                + 0.5f64 * t_de214e * t_568c68 * a / radius
-                                - 0.5f64 * t_073b5e * cos_th2 * c * sin_th1 / radius)
-                            - 5f64 * t_98368e * t_e61000) * gm / radius.powi(3)
                     + 1.5f64
                         * (cos_psi2 * b * sin_psi3 / radius
                             - 2.5f64 * cos_psi2 * t_52936c * sin_psi3 / radius) * gm
                         / radius.powi(3)
                     + 0.75f64 * cos_psi2 * a_plus_b_plus_c * gm * sin_psi3
                         / radius.powi(4)
+                    + 1.5f64 * gm
+                        * (2f64
+                            * (0.5f64 * t_28ee64 * t_238b80 * b / radius
+                                + 0.5f64 * t_de214e * t_568c68 * a / radius
+                                - 0.5f64 * t_073b5e * cos_th2 * c * sin_th1 / radius)
+                            - 5f64 * t_98368e * t_e61000) / radius.powi(3)
                     - (0.5f64
                         * (3f64 * cos_psi2 * t_b69177 * sin_psi3 / radius
                             - 0.5f64 * l_plus_p2 / (radius * radius))
@@ -800,25 +801,26 @@ mod __lagrange_robe_kane_exact {
                             - (t_35b62a * t_238b80 / (radius * radius)
                                 + t_b5f808 * t_568c68 / (radius * radius)
                                 - t_663f15 * cos_th2 * sin_th1 / (radius * radius)))
-                        - t_98368e) * m * gm / radius) - 0.5f64 * t_5d9cae * m * psi2_dot
-                - 0.5f64 * t_20ce10 * m * psi1_dot - 0.5f64 * t_13b9fc * m * p1_dot;
+                        - t_98368e) * m * gm / radius) - 0.5f64 * t_20ce10 * m * psi1_dot
+                - 0.5f64 * t_13b9fc * m * p1_dot;
             forcing[2] = 0.5f64 * t_ef9ca9 * m * p1_dot
                 + t_97c19b * m * omega_orbit * radius_rate / radius
-                + 0.25f64 * (2f64 * t_efd577 * t_ef9ca9 - 2f64 * t_199982 * t_844f1d) * m
+                + 0.25f64 * m * (2f64 * t_efd577 * t_ef9ca9 - 2f64 * t_199982 * t_844f1d)
                 - 0.5f64 * t_1cde9b * m * psi3_dot - 0.5f64 * t_4b1634 * m * psi2_dot
+                - 0.5f64 * t_aaa98d * m * psi1_dot - 0.5f64 * t_844f1d * m * p2_dot
                 - (0.5f64
-                    * (2f64 * s23 * p2 + 2f64 * s33 * p3 + 2f64 * s34 * th1
-                        + 2f64 * s35 * th2 + 2f64 * s36 * th3 + 2f64 * s13 * p1)
+                    * (2f64 * s13 * p1 + 2f64 * s23 * p2 + 2f64 * s33 * p3
+                        + 2f64 * s34 * th1 + 2f64 * s35 * th2 + 2f64 * s36 * th3)
                     + 1.5f64 * t_fab9f3 * a_plus_b_plus_c * gm / radius.powi(3)
-                    + 1.5f64
+                    + 1.5f64 * gm
                         * (2f64
                             * (0.5f64 * t_28ee64 * t_053a0a * b / radius
                                 + 0.5f64 * t_de214e * a * t_96481c / radius
                                 + 0.5f64 * cos_th1 * t_073b5e * cos_th2 * c / radius)
-                            - 5f64 * t_fab9f3 * t_e61000) * gm / radius.powi(3)
-                    + 1.5f64
+                            - 5f64 * t_fab9f3 * t_e61000) / radius.powi(3)
+                    + 1.5f64 * gm
                         * (2.5f64 * t_52936c * sin_psi2 / radius - c * sin_psi2 / radius)
-                        * gm / radius.powi(3)
+                        / radius.powi(3)
                     - 0.75f64 * a_plus_b_plus_c * gm * sin_psi2 / radius.powi(4)
                     - (0.5f64
                         * (-(3f64 * t_b69177 * sin_psi2 / radius)
@@ -829,18 +831,17 @@ mod __lagrange_robe_kane_exact {
                             - (t_35b62a * t_053a0a / (radius * radius)
                                 + t_b5f808 * t_96481c / (radius * radius)
                                 + cos_th1 * t_663f15 * cos_th2 / (radius * radius)))
-                        - t_fab9f3) * m * gm / radius) - 0.5f64 * t_aaa98d * m * psi1_dot
-                - 0.5f64 * t_844f1d * m * p2_dot;
+                        - t_fab9f3) * m * gm / radius);
             forcing[3] = 0.5f64
                 * (2f64 * t_89d69e * t_3185ef * b + 2f64 * t_38c9ff * t_64e654 * a
                     + 2f64 * t_ab9529 * t_aa11e4 * c)
-                + (2f64 * t_491038 * cos_th2 * cos_th3 * a
-                    + 2f64 * t_2cab8f * c * sin_th2
-                    - 2f64 * t_7a927e * cos_th2 * b * sin_th3) * omega_orbit
-                    * radius_rate / radius
+                + omega_orbit * radius_rate
+                    * (2f64 * t_491038 * cos_th2 * cos_th3 * a
+                        + 2f64 * t_2cab8f * c * sin_th2
+                        - 2f64 * t_7a927e * cos_th2 * b * sin_th3) / radius
                 - (0.5f64
-                    * (2f64 * s24 * p2 + 2f64 * s34 * p3 + 2f64 * s44 * th1
-                        + 2f64 * s45 * th2 + 2f64 * s46 * th3 + 2f64 * s14 * p1)
+                    * (2f64 * s14 * p1 + 2f64 * s24 * p2 + 2f64 * s34 * p3
+                        + 2f64 * s44 * th1 + 2f64 * s45 * th2 + 2f64 * s46 * th3)
                     + 1.5f64 * t_e3d840 * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
                         * (t_2e32c5
@@ -861,38 +862,39 @@ mod __lagrange_robe_kane_exact {
                                 + 2f64 * t_8e39d5 * t_b5f808 / (radius * radius)
                                 + 2f64 * t_3c840a * t_663f15 / (radius * radius)))
                         - t_e3d840) * m * gm / radius)
-                - 0.5f64
-                    * (2f64 * t_21d517 * cos_th2 * cos_th3 * a
-                        + 2f64 * t_797f9f * c * sin_th2
-                        - 2f64 * t_c755c5 * cos_th2 * b * sin_th3) * psi3_dot
-                - 0.5f64
-                    * (2f64 * t_3185ef * cos_th2 * cos_th3 * a
-                        - 2f64 * t_80110e * cos_th2 * b * sin_th3
-                        - 2f64 * t_3185ef * cos_th2 * cos_th3 * b
-                        - 2f64 * t_64e654 * cos_th2 * a * sin_th3) * th3_dot
-                - 0.5f64
+                - 0.5f64 * th1_dot
+                    * (2f64 * t_38c9ff * cos_th2 * cos_th3 * a
+                        + 2f64 * t_aa11e4 * c * sin_th2
+                        - 2f64 * t_89d69e * cos_th2 * b * sin_th3)
+                - 0.5f64 * th2_dot
                     * (2f64 * t_3185ef * b * sin_th2 * sin_th3
                         + 2f64 * t_295d37 * cos_th2 * cos_th3 * a
                         + 2f64 * t_e17440 * c * sin_th2 + 2f64 * t_ab9529 * cos_th2 * c
                         - 2f64 * t_64e654 * cos_th3 * a * sin_th2
-                        - 2f64 * t_26b024 * cos_th2 * b * sin_th3) * th2_dot
-                - 0.5f64
-                    * (2f64 * t_38c9ff * cos_th2 * cos_th3 * a
-                        + 2f64 * t_aa11e4 * c * sin_th2
-                        - 2f64 * t_89d69e * cos_th2 * b * sin_th3) * th1_dot
-                - 0.5f64
-                    * (2f64 * t_1f374d * cos_th2 * cos_th3 * a
-                        + 2f64 * t_e6c99b * c * sin_th2
-                        - 2f64 * t_c75246 * cos_th2 * b * sin_th3) * psi2_dot
-                - 0.5f64
+                        - 2f64 * t_26b024 * cos_th2 * b * sin_th3)
+                - 0.5f64 * th3_dot
+                    * (2f64 * t_3185ef * cos_th2 * cos_th3 * a
+                        - 2f64 * t_80110e * cos_th2 * b * sin_th3
+                        - 2f64 * t_3185ef * cos_th2 * cos_th3 * b
+                        - 2f64 * t_64e654 * cos_th2 * a * sin_th3)
+                - 0.5f64 * psi1_dot
                     * (2f64 * t_71896a * cos_th2 * cos_th3 * a
                         + 2f64 * t_67831b * c * sin_th2
-                        - 2f64 * t_a8b054 * cos_th2 * b * sin_th3) * psi1_dot;
+                        - 2f64 * t_a8b054 * cos_th2 * b * sin_th3)
+                - 0.5f64 * psi2_dot
+                    * (2f64 * t_1f374d * cos_th2 * cos_th3 * a
+                        + 2f64 * t_e6c99b * c * sin_th2
+                        - 2f64 * t_c75246 * cos_th2 * b * sin_th3)
+                - 0.5f64 * psi3_dot
+                    * (2f64 * t_21d517 * cos_th2 * cos_th3 * a
+                        + 2f64 * t_797f9f * c * sin_th2
+                        - 2f64 * t_c755c5 * cos_th2 * b * sin_th3);
             forcing[4] = 0.5f64
                 * (2f64 * t_3185ef * t_26b024 * b + 2f64 * t_64e654 * t_295d37 * a
                     + 2f64 * t_e17440 * t_ab9529 * c)
-                + (2f64 * t_7a927e * cos_th3 * b + 2f64 * t_491038 * a * sin_th3)
-                    * omega_orbit * radius_rate / radius
+                + omega_orbit * radius_rate
+                    * (2f64 * t_7a927e * cos_th3 * b + 2f64 * t_491038 * a * sin_th3)
+                    / radius
                 - (0.5f64
                     * (2f64 * s15 * p1 + 2f64 * s25 * p2 + 2f64 * s35 * p3
                         + 2f64 * s45 * th1 + 2f64 * s55 * th2 + 2f64 * s56 * th3)
@@ -916,30 +918,24 @@ mod __lagrange_robe_kane_exact {
                                 + 2f64 * t_b5f808 * t_6dcf94 / (radius * radius)
                                 + 2f64 * t_2ced47 * t_663f15 / (radius * radius)))
                         - t_84d3ae) * m * gm / radius)
-                - 0.5f64
-                    * (2f64 * t_c755c5 * cos_th3 * b + 2f64 * t_21d517 * a * sin_th3)
-                    * psi3_dot
-                - 0.5f64
+                - 0.5f64 * th1_dot
                     * (2f64 * t_89d69e * cos_th3 * b + 2f64 * t_38c9ff * a * sin_th3)
-                    * th1_dot
-                - 0.5f64
+                - 0.5f64 * th2_dot
+                    * (2f64 * t_295d37 * a * sin_th3 + 2f64 * t_26b024 * cos_th3 * b)
+                - 0.5f64 * th3_dot
                     * (2f64 * t_80110e * cos_th3 * b + 2f64 * t_3185ef * a * sin_th3
                         + 2f64 * t_64e654 * cos_th3 * a - 2f64 * t_3185ef * b * sin_th3)
-                    * th3_dot
-                - 0.5f64
-                    * (2f64 * t_295d37 * a * sin_th3 + 2f64 * t_26b024 * cos_th3 * b)
-                    * th2_dot
-                - 0.5f64
-                    * (2f64 * t_1f374d * a * sin_th3 + 2f64 * t_c75246 * cos_th3 * b)
-                    * psi2_dot
-                - 0.5f64
+                - 0.5f64 * psi1_dot
                     * (2f64 * t_a8b054 * cos_th3 * b + 2f64 * t_71896a * a * sin_th3)
-                    * psi1_dot;
+                - 0.5f64 * psi2_dot
+                    * (2f64 * t_1f374d * a * sin_th3 + 2f64 * t_c75246 * cos_th3 * b)
+                - 0.5f64 * psi3_dot
+                    * (2f64 * t_c755c5 * cos_th3 * b + 2f64 * t_21d517 * a * sin_th3);
             forcing[5] = 0.5f64
                 * (2f64 * t_80110e * t_3185ef * b + 2f64 * t_3185ef * t_64e654 * a)
                 + 2f64 * t_2cab8f * c * omega_orbit * radius_rate / radius
                 - t_e17440 * c * th2_dot - t_797f9f * c * psi3_dot
-                - t_e6c99b * c * psi2_dot
+                - t_e6c99b * c * psi2_dot - t_67831b * c * psi1_dot
                 - (0.5f64
                     * (2f64 * s16 * p1 + 2f64 * s26 * p2 + 2f64 * s36 * p3
                         + 2f64 * s46 * th1 + 2f64 * s56 * th2 + 2f64 * s66 * th3)
@@ -958,37 +954,41 @@ mod __lagrange_robe_kane_exact {
                         * (6f64 * t_aaf1b3 * t_59e0b5
                             - (2f64 * t_c26db6 * t_35b62a / (radius * radius)
                                 + 2f64 * t_35b62a * t_b5f808 / (radius * radius)))
-                        - t_aaf1b3) * m * gm / radius) - t_67831b * c * psi1_dot
-                - t_aa11e4 * c * th1_dot;
+                        - t_aaf1b3) * m * gm / radius) - t_aa11e4 * c * th1_dot;
             forcing[6] = 0.5f64
                 * (2f64 * t_3185ef * t_a8b054 * b + 2f64 * t_64e654 * t_71896a * a
                     + 2f64 * t_ab9529 * t_67831b * c)
-                + 0.25f64
-                    * (2f64 * t_efd577 * t_a19f52 + 2f64 * t_673958 * t_aaa98d
-                        + 2f64 * t_199982 * t_20ce10) * m
                 + 0.5f64
                     * (2f64 * t_ef9ca9 * t_d6a0ba * b * omega_orbit
                         + 2f64 * t_844f1d * t_3e9092 * a * omega_orbit
                         - 2f64 * t_13b9fc * cos_psi2 * c * sin_psi1 * omega_orbit)
+                + 0.25f64 * m
+                    * (2f64 * t_efd577 * t_a19f52 + 2f64 * t_673958 * t_aaa98d
+                        + 2f64 * t_199982 * t_20ce10)
                 + 2f64
                     * (0.5f64
                         * (2f64 * t_7a927e * t_28ee64 * b
                             + 2f64 * t_491038 * t_de214e * a
                             + 2f64 * t_2cab8f * t_073b5e * c)
-                        + 0.25f64
-                            * (2f64 * t_efed28 * t_f72d33 + 2f64 * t_97c19b * t_ce7ba5
-                                + 2f64 * t_972de1 * t_aa996f) * m
                         + 0.5f64
                             * (2f64 * cos_psi1 * cos_psi2 * c * sin_psi2
                                 + 2f64 * cos_psi2 * cos_psi3 * a * t_80ad97
-                                - 2f64 * t_2f1af2 * cos_psi2 * b * sin_psi3)) * omega_orbit
-                    * radius_rate / radius
+                                - 2f64 * t_2f1af2 * cos_psi2 * b * sin_psi3)
+                        + 0.25f64 * m
+                            * (2f64 * t_efed28 * t_f72d33 + 2f64 * t_97c19b * t_ce7ba5
+                                + 2f64 * t_972de1 * t_aa996f)) * omega_orbit * radius_rate
+                    / radius
                 - (0.5f64
                     * (2f64 * t_c755c5 * t_28ee64 * b + 2f64 * t_21d517 * t_de214e * a
                         + 2f64 * t_3185ef * t_705eab * b + 2f64 * t_64e654 * t_411c04 * a
                         + 2f64 * t_797f9f * t_073b5e * c
                         + 2f64 * t_ab9529 * t_f04e96 * c)
-                    + 0.25f64
+                    + 0.5f64
+                        * (2f64 * t_ef9ca9 * cos_psi2 * cos_psi3 * a
+                            - 2f64 * t_173f30 * cos_psi2 * b * sin_psi3
+                            - 2f64 * t_ef9ca9 * cos_psi2 * cos_psi3 * b
+                            - 2f64 * t_844f1d * cos_psi2 * a * sin_psi3)
+                    + 0.25f64 * m
                         * (2f64 * t_1cde9b * t_ce7ba5
                             + 2f64 * t_673958
                                 * (cos_psi2 * cos_psi3 * p1
@@ -996,18 +996,20 @@ mod __lagrange_robe_kane_exact {
                             + 2f64 * t_199982 * cos_psi2 * p3 * sin_psi3
                             + 2f64 * t_173f30 * t_f72d33 * p3
                             - 2f64 * t_efd577 * cos_psi2 * cos_psi3 * p3
-                            - 2f64 * t_ef9ca9 * t_aa996f * p3) * m
-                    + 0.5f64
-                        * (2f64 * t_ef9ca9 * cos_psi2 * cos_psi3 * a
-                            - 2f64 * t_173f30 * cos_psi2 * b * sin_psi3
-                            - 2f64 * t_ef9ca9 * cos_psi2 * cos_psi3 * b
-                            - 2f64 * t_844f1d * cos_psi2 * a * sin_psi3)) * psi3_dot
+                            - 2f64 * t_ef9ca9 * t_aa996f * p3)) * psi3_dot
                 - (0.5f64
                     * (2f64 * t_3185ef * t_6113c8 * b + 2f64 * t_64e654 * t_ede6dd * a
                         + 2f64 * t_ab9529 * t_87b8b2 * c + 2f64 * t_1f374d * t_de214e * a
                         + 2f64 * t_e6c99b * t_073b5e * c
                         + 2f64 * t_c75246 * t_28ee64 * b)
-                    + 0.25f64
+                    + 0.5f64
+                        * (2f64 * t_ef9ca9 * b * sin_psi2 * sin_psi3
+                            + 2f64 * t_4ed635 * cos_psi2 * cos_psi3 * a
+                            + 2f64 * t_13b9fc * cos_psi2 * c
+                            + 2f64 * t_31b7aa * c * sin_psi2
+                            - 2f64 * t_844f1d * cos_psi3 * a * sin_psi2
+                            - 2f64 * t_9f7d4b * cos_psi2 * b * sin_psi3)
+                    + 0.25f64 * m
                         * (2f64 * t_efd577
                             * (p3 * sin_psi2 * sin_psi3 - cos_psi2 * l_plus_p2)
                             + 2f64 * t_673958
@@ -1016,72 +1018,62 @@ mod __lagrange_robe_kane_exact {
                             + 2f64 * t_7187ab * t_f72d33
                             + 2f64 * t_199982
                                 * (cos_psi2 * p1 + cos_psi3 * p3 * sin_psi2)
-                            + 2f64 * t_5d9cae * t_aa996f) * m
-                    + 0.5f64
-                        * (2f64 * t_ef9ca9 * b * sin_psi2 * sin_psi3
-                            + 2f64 * t_4ed635 * cos_psi2 * cos_psi3 * a
-                            + 2f64 * t_13b9fc * cos_psi2 * c
-                            + 2f64 * t_31b7aa * c * sin_psi2
-                            - 2f64 * t_844f1d * cos_psi3 * a * sin_psi2
-                            - 2f64 * t_9f7d4b * cos_psi2 * b * sin_psi3)) * psi2_dot
+                            + 2f64 * t_5d9cae * t_aa996f)) * psi2_dot
                 - (0.5f64
                     * (2f64 * t_a8b054 * t_28ee64 * b + 2f64 * t_71896a * t_de214e * a
                         + 2f64 * t_67831b * t_073b5e * c)
-                    + 0.25f64
-                        * (2f64 * t_a19f52 * t_f72d33 + 2f64 * t_aaa98d * t_ce7ba5
-                            + 2f64 * t_20ce10 * t_aa996f) * m
                     + 0.5f64
                         * (2f64 * t_3e9092 * cos_psi2 * cos_psi3 * a * omega_orbit
                             - 2f64 * t_d6a0ba * cos_psi2 * b * sin_psi3 * omega_orbit
-                            - 2f64 * cos_psi2 * c * sin_psi1 * sin_psi2 * omega_orbit))
-                    * psi1_dot
-                - 0.5f64
+                            - 2f64 * cos_psi2 * c * sin_psi1 * sin_psi2 * omega_orbit)
+                    + 0.25f64 * m
+                        * (2f64 * t_a19f52 * t_f72d33 + 2f64 * t_aaa98d * t_ce7ba5
+                            + 2f64 * t_20ce10 * t_aa996f)) * psi1_dot
+                - 0.25f64 * m * p1_dot
+                    * (2f64 * t_673958 * cos_psi2 * sin_psi3 + 2f64 * t_199982 * sin_psi2
+                        + 2f64 * t_13b9fc * t_aa996f - 2f64 * t_ef9ca9 * t_ce7ba5)
+                - 0.25f64 * m * p2_dot
+                    * (2f64 * t_673958 * cos_psi2 * cos_psi3 + 2f64 * t_844f1d * t_ce7ba5
+                        - 2f64 * t_efd577 * sin_psi2 - 2f64 * t_f72d33 * t_13b9fc)
+                - 0.25f64 * m * p3_dot
+                    * (2f64 * t_ef9ca9 * t_f72d33 - 2f64 * t_efd577 * cos_psi2 * sin_psi3
+                        - 2f64 * t_199982 * cos_psi2 * cos_psi3
+                        - 2f64 * t_844f1d * t_aa996f)
+                - 0.5f64 * th1_dot
                     * (2f64 * t_89d69e * t_28ee64 * b + 2f64 * t_3185ef * t_3353be * b
                         + 2f64 * t_38c9ff * t_de214e * a + 2f64 * t_64e654 * t_21ecd6 * a
                         + 2f64 * t_ab9529 * t_f16290 * c
-                        + 2f64 * t_aa11e4 * t_073b5e * c) * th1_dot
-                - 0.5f64
-                    * (2f64 * t_80110e * t_28ee64 * b + 2f64 * t_3185ef * t_17f6b1 * b
-                        + 2f64 * t_3185ef * t_de214e * a
-                        + 2f64 * t_64e654 * t_28ee64 * a) * th3_dot
-                - 0.5f64
+                        + 2f64 * t_aa11e4 * t_073b5e * c)
+                - 0.5f64 * th2_dot
                     * (2f64 * t_3185ef * t_2b34a2 * b + 2f64 * t_64e654 * t_8d334a * a
                         + 2f64 * t_295d37 * t_de214e * a + 2f64 * t_e17440 * t_073b5e * c
                         + 2f64 * t_ab9529 * t_ad8d4b * c
-                        + 2f64 * t_26b024 * t_28ee64 * b) * th2_dot
-                - 0.25f64
-                    * (2f64 * t_673958 * cos_psi2 * cos_psi3 + 2f64 * t_844f1d * t_ce7ba5
-                        - 2f64 * t_efd577 * sin_psi2 - 2f64 * t_f72d33 * t_13b9fc) * m
-                    * p2_dot
-                - 0.25f64
-                    * (2f64 * t_673958 * cos_psi2 * sin_psi3 + 2f64 * t_199982 * sin_psi2
-                        + 2f64 * t_13b9fc * t_aa996f - 2f64 * t_ef9ca9 * t_ce7ba5) * m
-                    * p1_dot
-                - 0.25f64
-                    * (2f64 * t_ef9ca9 * t_f72d33 - 2f64 * t_efd577 * cos_psi2 * sin_psi3
-                        - 2f64 * t_199982 * cos_psi2 * cos_psi3
-                        - 2f64 * t_844f1d * t_aa996f) * m * p3_dot;
+                        + 2f64 * t_26b024 * t_28ee64 * b)
+                - 0.5f64 * th3_dot
+                    * (2f64 * t_80110e * t_28ee64 * b + 2f64 * t_3185ef * t_17f6b1 * b
+                        + 2f64 * t_3185ef * t_de214e * a
+                        + 2f64 * t_64e654 * t_28ee64 * a);
             forcing[7] = 0.5f64
                 * (2f64 * t_3185ef * t_c75246 * b + 2f64 * t_64e654 * t_1f374d * a
                     + 2f64 * t_ab9529 * t_e6c99b * c)
-                + 0.25f64
-                    * (2f64 * t_efd577 * t_7187ab + 2f64 * t_673958 * t_4b1634
-                        + 2f64 * t_199982 * t_5d9cae) * m
                 + 0.5f64
                     * (2f64 * t_ef9ca9 * t_9f7d4b * b + 2f64 * t_844f1d * t_4ed635 * a
                         + 2f64 * t_13b9fc * t_31b7aa * c)
+                + 0.25f64 * m
+                    * (2f64 * t_efd577 * t_7187ab + 2f64 * t_673958 * t_4b1634
+                        + 2f64 * t_199982 * t_5d9cae)
                 + 2f64
                     * (0.5f64
                         * (2f64 * t_7a927e * t_c3d80d * b
                             + 2f64 * t_491038 * t_0c4bda * a
                             + 2f64 * t_2cab8f * c * t_e899a9)
-                        + 0.25f64
-                            * (2f64 * t_efed28 * cos_psi3 * p3
-                                + 2f64 * t_97c19b * t_f4e05e
-                                - 2f64 * t_972de1 * p3 * sin_psi3) * m
                         + 0.5f64
                             * (2f64 * t_2f1af2 * cos_psi3 * b
-                                + 2f64 * a * t_80ad97 * sin_psi3)) * omega_orbit
+                                + 2f64 * a * t_80ad97 * sin_psi3)
+                        + 0.25f64 * m
+                            * (2f64 * t_efed28 * cos_psi3 * p3
+                                + 2f64 * t_97c19b * t_f4e05e
+                                - 2f64 * t_972de1 * p3 * sin_psi3)) * omega_orbit
                     * radius_rate / radius
                 - (0.5f64
                     * (2f64 * t_c755c5 * t_c3d80d * b + 2f64 * t_21d517 * t_0c4bda * a
@@ -1092,71 +1084,39 @@ mod __lagrange_robe_kane_exact {
                         + 2f64 * t_797f9f * c * t_e899a9
                         + 2f64 * t_ab9529
                             * (cos_th2 * sin_th1 * sin_psi3 + cos_psi3 * sin_th2) * c)
-                    + 0.25f64
+                    + 0.5f64
+                        * (2f64 * t_173f30 * cos_psi3 * b
+                            + 2f64 * t_ef9ca9 * a * sin_psi3
+                            + 2f64 * t_844f1d * cos_psi3 * a
+                            - 2f64 * t_ef9ca9 * b * sin_psi3)
+                    + 0.25f64 * m
                         * (2f64 * t_1cde9b * t_f4e05e
                             + 2f64 * t_673958 * (cos_psi3 * l_plus_p2 + p1 * sin_psi3)
                             + 2f64 * t_173f30 * cos_psi3 * p3_sq
                             + 2f64 * t_ef9ca9 * p3_sq * sin_psi3
                             - 2f64 * t_efd577 * p3 * sin_psi3
-                            - 2f64 * t_199982 * cos_psi3 * p3) * m
-                    + 0.5f64
-                        * (2f64 * t_173f30 * cos_psi3 * b
-                            + 2f64 * t_ef9ca9 * a * sin_psi3
-                            + 2f64 * t_844f1d * cos_psi3 * a
-                            - 2f64 * t_ef9ca9 * b * sin_psi3)) * psi3_dot
-                - (0.25f64
-                    * (2f64 * t_4b1634 * t_f4e05e + 2f64 * t_7187ab * cos_psi3 * p3
-                        - 2f64 * t_5d9cae * p3 * sin_psi3) * m
-                    + 0.5f64
-                        * (2f64 * t_1f374d * t_0c4bda * a
-                            + 2f64 * t_e6c99b * c * t_e899a9
-                            + 2f64 * t_c75246 * t_c3d80d * b)
+                            - 2f64 * t_199982 * cos_psi3 * p3)) * psi3_dot
+                - (0.5f64
+                    * (2f64 * t_1f374d * t_0c4bda * a + 2f64 * t_e6c99b * c * t_e899a9
+                        + 2f64 * t_c75246 * t_c3d80d * b)
                     + 0.5f64
                         * (2f64 * t_4ed635 * a * sin_psi3
-                            + 2f64 * t_9f7d4b * cos_psi3 * b)) * psi2_dot
+                            + 2f64 * t_9f7d4b * cos_psi3 * b)
+                    + 0.25f64 * m
+                        * (2f64 * t_4b1634 * t_f4e05e + 2f64 * t_7187ab * cos_psi3 * p3
+                            - 2f64 * t_5d9cae * p3 * sin_psi3)) * psi2_dot
                 - (0.5f64
                     * (2f64 * t_a8b054 * t_c3d80d * b + 2f64 * t_71896a * t_0c4bda * a
                         + 2f64 * t_67831b * c * t_e899a9)
-                    + 0.25f64
-                        * (2f64 * t_a19f52 * cos_psi3 * p3 + 2f64 * t_aaa98d * t_f4e05e
-                            - 2f64 * t_20ce10 * p3 * sin_psi3) * m
                     + 0.5f64
                         * (2f64 * t_d6a0ba * cos_psi3 * b * omega_orbit
-                            + 2f64 * t_3e9092 * a * sin_psi3 * omega_orbit)) * psi1_dot
+                            + 2f64 * t_3e9092 * a * sin_psi3 * omega_orbit)
+                    + 0.25f64 * m
+                        * (2f64 * t_a19f52 * cos_psi3 * p3 + 2f64 * t_aaa98d * t_f4e05e
+                            - 2f64 * t_20ce10 * p3 * sin_psi3)) * psi1_dot
                 - 0.25f64
                     * (-(2f64 * t_673958 * cos_psi3) - 2f64 * t_ef9ca9 * t_f4e05e
                         - 2f64 * t_13b9fc * p3 * sin_psi3) * m * p1_dot
-                - 0.5f64
-                    * (2f64 * t_89d69e * t_c3d80d * b
-                        + 2f64 * t_3185ef * t_dea003 * cos_psi3 * b
-                        + 2f64 * t_38c9ff * t_0c4bda * a
-                        + 2f64 * t_64e654 * t_7c1349 * cos_psi3 * a
-                        + 2f64 * t_aa11e4 * c * t_e899a9
-                        - 2f64 * t_ab9529 * cos_th1 * cos_th2 * cos_psi3 * c) * th1_dot
-                - 0.5f64
-                    * (2f64 * t_80110e * t_c3d80d * b
-                        + 2f64 * t_3185ef
-                            * (t_6fc420 * cos_psi3 - cos_th2 * cos_th3 * sin_psi3) * b
-                        + 2f64 * t_3185ef * t_0c4bda * a
-                        + 2f64 * t_64e654 * t_c3d80d * a) * th3_dot
-                - 0.5f64
-                    * (2f64 * t_3185ef * b
-                        * (sin_th2 * sin_th3 * sin_psi3
-                            - cos_th2 * cos_psi3 * sin_th1 * sin_th3)
-                        + 2f64 * t_64e654
-                            * (cos_th2 * cos_th3 * cos_psi3 * sin_th1
-                                - cos_th3 * sin_th2 * sin_psi3) * a
-                        + 2f64 * t_295d37 * t_0c4bda * a + 2f64 * t_e17440 * c * t_e899a9
-                        + 2f64 * t_ab9529
-                            * (cos_th2 * sin_psi3 + cos_psi3 * sin_th1 * sin_th2) * c
-                        + 2f64 * t_26b024 * t_c3d80d * b) * th2_dot
-                - 0.25f64
-                    * (2f64 * t_efd577 * cos_psi3 + 2f64 * t_ef9ca9 * cos_psi3 * p3
-                        + 2f64 * t_844f1d * p3 * sin_psi3 - 2f64 * t_199982 * sin_psi3)
-                    * m * p3_dot
-                - 0.25f64
-                    * (2f64 * t_673958 * sin_psi3 + 2f64 * t_f4e05e * t_844f1d
-                        - 2f64 * t_13b9fc * cos_psi3 * p3) * m * p2_dot
                 - (1.5f64 * t_d4da5b * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
                         * (t_2e32c5
@@ -1179,24 +1139,55 @@ mod __lagrange_robe_kane_exact {
                                     - 0.5f64 * b * l_plus_p2 * sin_psi2 * sin_psi3 / radius)
                             - 5f64 * t_52936c * t_361913) * gm / radius.powi(3)
                     + 1.5f64 * t_361913 * a_plus_b_plus_c * gm / radius.powi(3)
-                    - (3f64 * t_d4da5b * t_59e0b5 - t_d4da5b) * m * gm / radius
-                    - (3f64 * t_b69177 * t_361913 - t_361913) * m * gm / radius);
+                    - m * gm * (3f64 * t_d4da5b * t_59e0b5 - t_d4da5b) / radius
+                    - m * gm * (3f64 * t_b69177 * t_361913 - t_361913) / radius)
+                - 0.25f64 * m * p2_dot
+                    * (2f64 * t_673958 * sin_psi3 + 2f64 * t_f4e05e * t_844f1d
+                        - 2f64 * t_13b9fc * cos_psi3 * p3)
+                - 0.25f64 * m * p3_dot
+                    * (2f64 * t_efd577 * cos_psi3 + 2f64 * t_ef9ca9 * cos_psi3 * p3
+                        + 2f64 * t_844f1d * p3 * sin_psi3 - 2f64 * t_199982 * sin_psi3)
+                - 0.5f64 * th1_dot
+                    * (2f64 * t_89d69e * t_c3d80d * b
+                        + 2f64 * t_3185ef * t_dea003 * cos_psi3 * b
+                        + 2f64 * t_38c9ff * t_0c4bda * a
+                        + 2f64 * t_64e654 * t_7c1349 * cos_psi3 * a
+                        + 2f64 * t_aa11e4 * c * t_e899a9
+                        - 2f64 * t_ab9529 * cos_th1 * cos_th2 * cos_psi3 * c)
+                - 0.5f64 * th2_dot
+                    * (2f64 * t_3185ef * b
+                        * (sin_th2 * sin_th3 * sin_psi3
+                            - cos_th2 * cos_psi3 * sin_th1 * sin_th3)
+                        + 2f64 * t_64e654
+                            * (cos_th2 * cos_th3 * cos_psi3 * sin_th1
+                                - cos_th3 * sin_th2 * sin_psi3) * a
+                        + 2f64 * t_295d37 * t_0c4bda * a + 2f64 * t_e17440 * c * t_e899a9
+                        + 2f64 * t_ab9529
+                            * (cos_th2 * sin_psi3 + cos_psi3 * sin_th1 * sin_th2) * c
+                        + 2f64 * t_26b024 * t_c3d80d * b)
+                - 0.5f64 * th3_dot
+                    * (2f64 * t_80110e * t_c3d80d * b
+                        + 2f64 * t_3185ef
+                            * (t_6fc420 * cos_psi3 - cos_th2 * cos_th3 * sin_psi3) * b
+                        + 2f64 * t_3185ef * t_0c4bda * a
+                        + 2f64 * t_64e654 * t_c3d80d * a);
             forcing[8] = 0.5f64
                 * (2f64 * t_c755c5 * t_3185ef * b + 2f64 * t_21d517 * t_64e654 * a
                     + 2f64 * t_797f9f * t_ab9529 * c)
-                + 0.25f64
-                    * (2f64 * t_1cde9b * t_673958 + 2f64 * t_efd577 * t_173f30 * p3
-                        - 2f64 * t_199982 * t_ef9ca9 * p3) * m
                 + 0.5f64
                     * (2f64 * t_173f30 * t_ef9ca9 * b + 2f64 * t_ef9ca9 * t_844f1d * a)
+                + 0.25f64 * m
+                    * (2f64 * t_1cde9b * t_673958 + 2f64 * t_efd577 * t_173f30 * p3
+                        - 2f64 * t_199982 * t_ef9ca9 * p3)
                 + 2f64
                     * (0.5f64
                         * (2f64 * t_7a927e * t_053a0a * b
                             + 2f64 * t_491038 * a * t_96481c
                             + 2f64 * cos_th1 * t_2cab8f * cos_th2 * c)
-                        + 0.25f64 * (2f64 * t_972de1 * p1 - 2f64 * t_efed28 * l_plus_p2)
-                            * m + cos_psi1 * cos_psi2 * c) * omega_orbit * radius_rate
-                    / radius
+                        + cos_psi1 * cos_psi2 * c
+                        + 0.25f64 * m
+                            * (2f64 * t_972de1 * p1 - 2f64 * t_efed28 * l_plus_p2))
+                    * omega_orbit * radius_rate / radius
                 - (0.25f64
                     * (-(2f64 * t_173f30 * l_plus_p2 * p3) - 2f64 * t_ef9ca9 * p1 * p3)
                     * m
@@ -1204,37 +1195,20 @@ mod __lagrange_robe_kane_exact {
                         * (2f64 * t_c755c5 * t_053a0a * b
                             + 2f64 * t_21d517 * a * t_96481c
                             + 2f64 * t_797f9f * cos_th1 * cos_th2 * c)) * psi3_dot
-                - (0.5f64
-                    * (2f64 * t_1f374d * a * t_96481c
-                        + 2f64 * t_e6c99b * cos_th1 * cos_th2 * c
-                        + 2f64 * t_c75246 * t_053a0a * b)
-                    + 0.25f64 * (2f64 * t_5d9cae * p1 - 2f64 * t_7187ab * l_plus_p2) * m
-                    + t_31b7aa * c) * psi2_dot
+                - (t_31b7aa * c
+                    + 0.5f64
+                        * (2f64 * t_1f374d * a * t_96481c
+                            + 2f64 * t_e6c99b * cos_th1 * cos_th2 * c
+                            + 2f64 * t_c75246 * t_053a0a * b)
+                    + 0.25f64 * m * (2f64 * t_5d9cae * p1 - 2f64 * t_7187ab * l_plus_p2))
+                    * psi2_dot
                 - (0.5f64
                     * (2f64 * t_a8b054 * t_053a0a * b + 2f64 * t_71896a * a * t_96481c
                         + 2f64 * t_67831b * cos_th1 * cos_th2 * c)
-                    + 0.25f64 * (2f64 * t_20ce10 * p1 - 2f64 * t_a19f52 * l_plus_p2) * m
+                    + 0.25f64 * m * (2f64 * t_20ce10 * p1 - 2f64 * t_a19f52 * l_plus_p2)
                     - cos_psi2 * c * sin_psi1 * omega_orbit) * psi1_dot
                 - 0.25f64 * (-(2f64 * t_ef9ca9 * l_plus_p2) - 2f64 * t_844f1d * p1) * m
                     * p3_dot
-                - 0.5f64
-                    * (2f64 * t_89d69e * t_053a0a * b + 2f64 * t_3185ef * t_238b80 * b
-                        + 2f64 * t_38c9ff * a * t_96481c + 2f64 * t_64e654 * t_568c68 * a
-                        + 2f64 * t_aa11e4 * cos_th1 * cos_th2 * c
-                        - 2f64 * t_ab9529 * cos_th2 * c * sin_th1) * th1_dot
-                - 0.5f64
-                    * (2f64 * t_80110e * t_053a0a * b + 2f64 * t_3185ef * t_7c1349 * b
-                        + 2f64 * t_3185ef * a * t_96481c
-                        + 2f64 * t_64e654 * t_053a0a * a) * th3_dot
-                - 0.5f64
-                    * (2f64 * t_3185ef * cos_th1 * cos_th2 * b * sin_th3
-                        + 2f64 * t_295d37 * a * t_96481c
-                        + 2f64 * t_e17440 * cos_th1 * cos_th2 * c
-                        + 2f64 * t_26b024 * t_053a0a * b
-                        - 2f64 * t_64e654 * cos_th1 * cos_th2 * cos_th3 * a
-                        - 2f64 * t_ab9529 * cos_th1 * c * sin_th2) * th2_dot
-                - 0.25f64 * (2f64 * t_199982 + 2f64 * t_13b9fc * p1) * m * p1_dot
-                - 0.25f64 * (2f64 * t_13b9fc * l_plus_p2 - 2f64 * t_efd577) * m * p2_dot
                 - (1.5f64 * t_fb20a8 * a_plus_b_plus_c * gm / radius.powi(3)
                     + 1.5f64
                         * (t_2e32c5
@@ -1255,8 +1229,26 @@ mod __lagrange_robe_kane_exact {
                                     + 0.5f64 * cos_psi2 * a * p1 * sin_psi3 / radius)
                             - 5f64 * t_67608d * t_52936c) * gm / radius.powi(3)
                     + 1.5f64 * t_67608d * a_plus_b_plus_c * gm / radius.powi(3)
-                    - (3f64 * t_59e0b5 * t_fb20a8 - t_fb20a8) * m * gm / radius
-                    - (3f64 * t_b69177 * t_67608d - t_67608d) * m * gm / radius);
+                    - m * gm * (3f64 * t_59e0b5 * t_fb20a8 - t_fb20a8) / radius
+                    - m * gm * (3f64 * t_b69177 * t_67608d - t_67608d) / radius)
+                - 0.25f64 * m * p1_dot * (2f64 * t_199982 + 2f64 * t_13b9fc * p1)
+                - 0.25f64 * m * p2_dot * (2f64 * t_13b9fc * l_plus_p2 - 2f64 * t_efd577)
+                - 0.5f64 * th1_dot
+                    * (2f64 * t_89d69e * t_053a0a * b + 2f64 * t_3185ef * t_238b80 * b
+                        + 2f64 * t_38c9ff * a * t_96481c + 2f64 * t_64e654 * t_568c68 * a
+                        + 2f64 * t_aa11e4 * cos_th1 * cos_th2 * c
+                        - 2f64 * t_ab9529 * cos_th2 * c * sin_th1)
+                - 0.5f64 * th2_dot
+                    * (2f64 * t_3185ef * cos_th1 * cos_th2 * b * sin_th3
+                        + 2f64 * t_295d37 * a * t_96481c
+                        + 2f64 * t_e17440 * cos_th1 * cos_th2 * c
+                        + 2f64 * t_26b024 * t_053a0a * b
+                        - 2f64 * t_64e654 * cos_th1 * cos_th2 * cos_th3 * a
+                        - 2f64 * t_ab9529 * cos_th1 * c * sin_th2)
+                - 0.5f64 * th3_dot
+                    * (2f64 * t_80110e * t_053a0a * b + 2f64 * t_3185ef * t_7c1349 * b
+                        + 2f64 * t_3185ef * a * t_96481c
+                        + 2f64 * t_64e654 * t_053a0a * a);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -1385,8 +1377,8 @@ mod __lagrange_robe_kane_exact {
             let s56 = self.s56;
             let s66 = self.s66;
             let radius = u[1];
-            let p3_sq = p3 * p3;
             let p1_sq = p1 * p1;
+            let p3_sq = p3 * p3;
             let cos_th1 = th1.cos();
             let sin_th2 = th2.sin();
             let sin_th3 = th3.sin();
@@ -1426,15 +1418,15 @@ mod __lagrange_robe_kane_exact {
             let inv_radius_sq = 1f64 / (radius * radius);
             let a_plus_b_plus_c = a + b + c;
             0.5f64
-                * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
-                    + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
-                    + 2f64 * s26 * p2 * th3 + 2f64 * s34 * p3 * th1
-                    + 2f64 * s35 * p3 * th2 + 2f64 * s36 * p3 * th3
-                    + 2f64 * s45 * th1 * th2 + 2f64 * s46 * th1 * th3
-                    + 2f64 * s56 * th2 * th3 + 2f64 * s12 * p1 * p2
-                    + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
-                    + s33 * p3_sq + s44 * (th1 * th1) + s55 * (th2 * th2)
-                    + s66 * (th3 * th3) + s11 * p1_sq)
+                * (s11 * p1_sq + s22 * (p2 * p2) + s33 * p3_sq + s44 * (th1 * th1)
+                    + s55 * (th2 * th2) + s66 * (th3 * th3) + 2f64 * s12 * p1 * p2
+                    + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1
+                    + 2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3
+                    + 2f64 * s23 * p2 * p3 + 2f64 * s24 * p2 * th1
+                    + 2f64 * s25 * p2 * th2 + 2f64 * s26 * p2 * th3
+                    + 2f64 * s34 * p3 * th1 + 2f64 * s35 * p3 * th2
+                    + 2f64 * s36 * p3 * th3 + 2f64 * s45 * th1 * th2
+                    + 2f64 * s46 * th1 * th3 + 2f64 * s56 * th2 * th3)
                 + 1.5f64
                     * ((t_28ee64 * t_28ee64 * b + t_de214e * t_de214e * a
                         + t_073b5e * t_073b5e * c) * (-(5f64 * t_59e0b5) + 1f64)
@@ -1576,22 +1568,23 @@ mod __lagrange_robe_kane_exact {
             let radius = u[1];
             let radius_rate = u[2];
             let cos_psi1 = psi1.cos();
-            let cos_psi3 = psi3.cos();
-            let sin_psi2 = psi2.sin();
-            let inv_radius = 1f64 / radius;
             let sin_psi3 = psi3.sin();
+            let sin_psi2 = psi2.sin();
+            let cos_psi3 = psi3.cos();
             let sin_psi1 = psi1.sin();
+            let inv_radius = 1f64 / radius;
             let cos_psi2 = psi2.cos();
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_rates[0] = 2f64 * cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit
-                * radius_rate / radius + cos_psi1 * psi1_dot * sin_psi3 * omega_orbit
+            speed_rates[0] = cos_psi1 * psi1_dot * sin_psi3 * omega_orbit
                 + cos_psi1 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
                 + cos_psi3 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 + cos_psi3 * psi2_dot * psi3_dot
                 + cos_psi3 * psi3_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit * radius_rate
+                    / radius
                 - 2f64 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
                 - cos_psi1 * cos_psi2 * cos_psi3 * psi2_dot * omega_orbit
                 - cos_psi2 * psi1_dot * psi3_dot * sin_psi3

@@ -182,27 +182,27 @@ mod __lagrange_robe_kane_potential_gravity {
             let c_th2_sin_psi3 = c * th2 * sin_psi3;
             let t_3e17df = -cos_psi3 * c * th1;
             let t_53ac7c = c_th2_sin_psi3 + t_3e17df;
-            let _4_a_ = 4f64 * a;
             let l_sq = l * l;
             let m_l_sq = m * l_sq;
-            let t_e85d5e = _4_a_ + m_l_sq - 4f64 * b;
+            let m_l_sq_plus_4_c = m_l_sq + 4f64 * c;
+            let t_a61d8f = 0.5f64 * m_l_sq_plus_4_c;
             let cos_psi2_sq = cos_psi2 * cos_psi2;
-            let cos_psi3_sq = cos_psi3 * cos_psi3;
             let _4_b_ = 4f64 * b;
             let minus_m_l_sq = -m * l_sq;
-            let _4_c_plus_m_l_sq_ = 4f64 * c + m_l_sq;
-            let t_867d04 = 0.5f64 * _4_c_plus_m_l_sq_;
+            let cos_psi3_sq = cos_psi3 * cos_psi3;
+            let _4_a_ = 4f64 * a;
+            let t_873d22 = m_l_sq + _4_a_ - 4f64 * b;
             let m_l_p2 = m * l * p2;
-            let t_47e822 = 0.5f64 * t_e85d5e * cos_psi2 * cos_psi3 * sin_psi3
-                + 2f64 * cos_psi2 * cos_psi3_sq * a * th3
+            let t_8f86a0 = 0.5f64 * cos_psi2 * cos_psi3 * t_873d22 * sin_psi3
                 + cos_psi2 * cos_psi3 * m * l * p2 * sin_psi3
                 + 0.5f64 * cos_psi2 * m * l * p1 + cos_psi2 * b * th3
                 + cos_psi3 * b * th1 * sin_psi2 + c * th2 * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th3
                 - 2f64 * cos_psi2 * cos_psi3_sq * b * th3
                 - cos_psi2 * cos_psi3_sq * m * l * p1 - cos_psi2 * a * th3
                 - 0.5f64 * cos_psi3 * m * l * p3 * sin_psi2
                 - cos_psi3 * c * th1 * sin_psi2 - a * th2 * sin_psi2 * sin_psi3;
-            let t_f756fb = 0.5f64 * _4_c_plus_m_l_sq_ * sin_psi2 + t_55f461
+            let t_4025ea = 0.5f64 * m_l_sq_plus_4_c * sin_psi2 + t_55f461
                 + 0.5f64 * cos_psi2 * m * l * p3 * sin_psi3 + t_5bd74b
                 + m * l * p2 * sin_psi2 - cos_psi2 * cos_psi3 * a * th2
                 - cos_psi2 * b * th1 * sin_psi3;
@@ -246,30 +246,31 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_matrix[(6, 3)] = t_2f2dc2;
             mass_matrix[(6, 4)] = t_2adff1;
             mass_matrix[(6, 5)] = t_f1ae49;
-            mass_matrix[(6, 6)] = 0.5f64 * t_e85d5e * cos_psi2_sq * cos_psi3_sq
-                + 0.5f64 * (_4_b_ - 4f64 * c + minus_m_l_sq) * cos_psi2_sq + t_867d04
-                + 2f64 * cos_psi2 * cos_psi3 * c * th2 * sin_psi2
-                + 2f64 * cos_psi2 * c * th1 * sin_psi2 * sin_psi3
-                + 2f64 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi3
+            mass_matrix[(6, 6)] = t_a61d8f
+                + 0.5f64 * cos_psi2_sq * (_4_b_ - 4f64 * c + minus_m_l_sq)
+                + 0.5f64 * cos_psi2_sq * cos_psi3_sq * t_873d22
                 + cos_psi2 * m * l * p3 * sin_psi2 * sin_psi3
                 + cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi3
                 + cos_psi2_sq * cos_psi3_sq * m * l * p2 + m_l_p2
+                + 2f64 * cos_psi2 * cos_psi3 * c * th2 * sin_psi2
+                + 2f64 * cos_psi2 * c * th1 * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi3
                 - 2f64 * cos_psi2 * cos_psi3 * a * th2 * sin_psi2
                 - 2f64 * cos_psi2 * b * th1 * sin_psi2 * sin_psi3
                 - 2f64 * cos_psi2_sq * cos_psi3 * a * th3 * sin_psi3
                 - cos_psi2_sq * m * l * p2;
-            mass_matrix[(6, 7)] = t_47e822;
-            mass_matrix[(6, 8)] = t_f756fb;
+            mass_matrix[(6, 7)] = t_8f86a0;
+            mass_matrix[(6, 8)] = t_4025ea;
             mass_matrix[(7, 0)] = t_666988;
             mass_matrix[(7, 1)] = t_0a6a29;
             mass_matrix[(7, 2)] = t_170f79;
             mass_matrix[(7, 3)] = t_7817aa;
             mass_matrix[(7, 4)] = t_c09abf;
             mass_matrix[(7, 5)] = t_53ac7c;
-            mass_matrix[(7, 6)] = t_47e822;
-            mass_matrix[(7, 7)] = 0.5f64 * (_4_a_ + m_l_sq)
-                + 0.5f64 * (_4_b_ - 4f64 * a + minus_m_l_sq) * cos_psi3_sq
-                + 2f64 * cos_psi3 * a * th3 * sin_psi3 + m_l_p2
+            mass_matrix[(7, 6)] = t_8f86a0;
+            mass_matrix[(7, 7)] = 0.5f64 * (m_l_sq + _4_a_)
+                + 0.5f64 * cos_psi3_sq * (_4_b_ - 4f64 * a + minus_m_l_sq) + m_l_p2
+                + 2f64 * cos_psi3 * a * th3 * sin_psi3
                 - 2f64 * cos_psi3 * b * th3 * sin_psi3 - cos_psi3 * m * l * p1 * sin_psi3
                 - cos_psi3_sq * m * l * p2;
             mass_matrix[(7, 8)] = t_3feaa7;
@@ -278,9 +279,9 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_matrix[(8, 3)] = c_th2_minus_a_th2;
             mass_matrix[(8, 4)] = b_th1;
             mass_matrix[(8, 5)] = c;
-            mass_matrix[(8, 6)] = t_f756fb;
+            mass_matrix[(8, 6)] = t_4025ea;
             mass_matrix[(8, 7)] = t_3feaa7;
-            mass_matrix[(8, 8)] = t_867d04 + m_l_p2;
+            mass_matrix[(8, 8)] = t_a61d8f + m_l_p2;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -423,8 +424,8 @@ mod __lagrange_robe_kane_potential_gravity {
             let s56 = self.s56;
             let s66 = self.s66;
             let radius = u[1];
-            let p3_sq = p3 * p3;
             let p1_sq = p1 * p1;
+            let p3_sq = p3 * p3;
             let cos_th1 = th1.cos();
             let sin_th2 = th2.sin();
             let sin_th3 = th3.sin();
@@ -464,15 +465,15 @@ mod __lagrange_robe_kane_potential_gravity {
             let inv_radius_sq = 1f64 / (radius * radius);
             let a_plus_b_plus_c = a + b + c;
             0.5f64
-                * (2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3 + 2f64 * s23 * p2 * p3
-                    + 2f64 * s24 * p2 * th1 + 2f64 * s25 * p2 * th2
-                    + 2f64 * s26 * p2 * th3 + 2f64 * s34 * p3 * th1
-                    + 2f64 * s35 * p3 * th2 + 2f64 * s36 * p3 * th3
-                    + 2f64 * s45 * th1 * th2 + 2f64 * s46 * th1 * th3
-                    + 2f64 * s56 * th2 * th3 + 2f64 * s12 * p1 * p2
-                    + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1 + s22 * (p2 * p2)
-                    + s33 * p3_sq + s44 * (th1 * th1) + s55 * (th2 * th2)
-                    + s66 * (th3 * th3) + s11 * p1_sq)
+                * (s11 * p1_sq + s22 * (p2 * p2) + s33 * p3_sq + s44 * (th1 * th1)
+                    + s55 * (th2 * th2) + s66 * (th3 * th3) + 2f64 * s12 * p1 * p2
+                    + 2f64 * s13 * p1 * p3 + 2f64 * s14 * p1 * th1
+                    + 2f64 * s15 * p1 * th2 + 2f64 * s16 * p1 * th3
+                    + 2f64 * s23 * p2 * p3 + 2f64 * s24 * p2 * th1
+                    + 2f64 * s25 * p2 * th2 + 2f64 * s26 * p2 * th3
+                    + 2f64 * s34 * p3 * th1 + 2f64 * s35 * p3 * th2
+                    + 2f64 * s36 * p3 * th3 + 2f64 * s45 * th1 * th2
+                    + 2f64 * s46 * th1 * th3 + 2f64 * s56 * th2 * th3)
                 + 1.5f64
                     * ((t_28ee64 * t_28ee64 * b + t_de214e * t_de214e * a
                         + t_073b5e * t_073b5e * c) * (-(5f64 * t_59e0b5) + 1f64)
@@ -637,18 +638,18 @@ mod __lagrange_robe_kane_potential_gravity {
             let t_57cb6d = -cos_psi2 * b * sin_psi3;
             let cos_psi3_b = cos_psi3 * b;
             let c_sin_psi2 = c * sin_psi2;
-            let _4_a_ = 4f64 * a;
             let l_sq = l * l;
             let m_l_sq = m * l_sq;
-            let t_e85d5e = _4_a_ + m_l_sq - 4f64 * b;
+            let m_l_sq_plus_4_c = m_l_sq + 4f64 * c;
+            let t_a61d8f = 0.5f64 * m_l_sq_plus_4_c;
             let cos_psi2_sq = cos_psi2 * cos_psi2;
-            let cos_psi3_sq = cos_psi3 * cos_psi3;
             let _4_b_ = 4f64 * b;
             let minus_m_l_sq = -m * l_sq;
-            let _4_c_plus_m_l_sq_ = 4f64 * c + m_l_sq;
-            let t_867d04 = 0.5f64 * _4_c_plus_m_l_sq_;
-            let t_e33097 = 0.5f64 * t_e85d5e * cos_psi2 * cos_psi3 * sin_psi3;
-            let t_90aa14 = 0.5f64 * _4_c_plus_m_l_sq_ * sin_psi2;
+            let cos_psi3_sq = cos_psi3 * cos_psi3;
+            let _4_a_ = 4f64 * a;
+            let t_873d22 = m_l_sq + _4_a_ - 4f64 * b;
+            let t_1eadb1 = 0.5f64 * cos_psi2 * cos_psi3 * t_873d22 * sin_psi3;
+            let t_e5b9a7 = 0.5f64 * m_l_sq_plus_4_c * sin_psi2;
             let t_3daef0 = -(0.5f64 * cos_psi2 * m * p3 * sin_psi3)
                 - 0.5f64 * m * p2 * sin_psi2;
             let t_666988 = 0.5f64 * cos_psi3 * m * p3;
@@ -677,10 +678,10 @@ mod __lagrange_robe_kane_potential_gravity {
             let t_3e17df = -cos_psi3 * c * th1;
             let t_53ac7c = c_th2_sin_psi3 + t_3e17df;
             let m_l_p2 = m * l * p2;
-            let t_7d3894 = 2f64 * cos_psi2 * cos_psi3_sq * a * th3
-                + cos_psi2 * cos_psi3 * m * l * p2 * sin_psi3
+            let t_d84c74 = cos_psi2 * cos_psi3 * m * l * p2 * sin_psi3
                 + 0.5f64 * cos_psi2 * m * l * p1 + cos_psi2 * b * th3
                 + cos_psi3 * b * th1 * sin_psi2 + c * th2 * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2 * cos_psi3_sq * a * th3
                 - 2f64 * cos_psi2 * cos_psi3_sq * b * th3
                 - cos_psi2 * cos_psi3_sq * m * l * p1 - cos_psi2 * a * th3
                 - 0.5f64 * cos_psi3 * m * l * p3 * sin_psi2
@@ -703,8 +704,25 @@ mod __lagrange_robe_kane_potential_gravity {
             let cos_psi2_pow3 = cos_psi2.powi(3);
             let cos_psi3_pow3 = cos_psi3.powi(3);
             let sin_psi3_pow3 = sin_psi3.powi(3);
-            let t_b65a69 = 7.5f64 * cos_psi2_pow3 * b * l * gm * th3 * sin_psi3_pow3
-                / radius.powi(4);
+            let t_7e2a7f = cos_psi1 * cos_psi3 * b * th2_dot * sin_psi2 * omega_orbit;
+            let t_343f51 = cos_psi1 * cos_psi3 * c * th2_dot * sin_psi2 * omega_orbit;
+            let t_af9836 = cos_psi1 * a * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
+            let t_8f8341 = cos_psi1 * c * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
+            let t_7e980f = cos_psi1_sq * cos_psi2 * cos_psi3 * b * th1 * sin_psi2
+                * omega_orbit_sq;
+            let t_7dd65a = cos_psi1_sq * cos_psi2_sq * b * th3 * omega_orbit_sq;
+            let t_86120c = cos_psi2 * cos_psi3 * a * th2_dot * psi1_dot;
+            let t_3bfe0b = cos_psi2 * a * th2 * psi1_dot_sq * sin_psi2 * sin_psi3;
+            let t_ef56ad = cos_psi2 * b * th1_dot * psi1_dot * sin_psi3;
+            let t_21b318 = cos_psi2_sq * a * th3 * psi1_dot_sq;
+            let t_172f04 = cos_psi3 * a * th1_dot * psi2_dot;
+            let t_57e6f3 = cos_psi3 * a * th1_dot * sin_psi1 * omega_orbit;
+            let t_cf80d3 = cos_psi3 * c * th1_dot * psi2_dot;
+            let t_a254fc = cos_psi3 * c * th1_dot * sin_psi1 * omega_orbit;
+            let t_62ec8c = a * th2_dot * psi2_dot * sin_psi3;
+            let t_14aea3 = a * th2_dot * sin_psi1 * sin_psi3 * omega_orbit;
+            let b_th3_psi2_dot_sq = b * th3 * psi2_dot_sq;
+            let b_th3_omega_orbit_sq = b * th3 * omega_orbit_sq;
             let t_1fa9fe = 2f64 * cos_psi1 * cos_psi2 * b * th3 * psi1_dot * sin_psi2
                 * omega_orbit;
             let t_5be38c = 2f64 * cos_psi1 * cos_psi2_sq * a * th2 * psi1_dot * sin_psi3
@@ -736,29 +754,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 * omega_orbit;
             let t_ab65c0 = 6f64 * cos_psi2_sq * cos_psi3_sq * a * gm * th3
                 / radius.powi(3);
-            let t_7e2a7f = cos_psi1 * cos_psi3 * b * th2_dot * sin_psi2 * omega_orbit;
-            let t_343f51 = cos_psi1 * cos_psi3 * c * th2_dot * sin_psi2 * omega_orbit;
-            let t_af9836 = cos_psi1 * a * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
-            let t_8f8341 = cos_psi1 * c * th1_dot * sin_psi2 * sin_psi3 * omega_orbit;
-            let t_7e980f = cos_psi1_sq * cos_psi2 * cos_psi3 * b * th1 * sin_psi2
-                * omega_orbit_sq;
-            let t_7dd65a = cos_psi1_sq * cos_psi2_sq * b * th3 * omega_orbit_sq;
-            let t_86120c = cos_psi2 * cos_psi3 * a * th2_dot * psi1_dot;
-            let t_3bfe0b = cos_psi2 * a * th2 * psi1_dot_sq * sin_psi2 * sin_psi3;
-            let t_ef56ad = cos_psi2 * b * th1_dot * psi1_dot * sin_psi3;
-            let t_21b318 = cos_psi2_sq * a * th3 * psi1_dot_sq;
-            let t_172f04 = cos_psi3 * a * th1_dot * psi2_dot;
-            let t_57e6f3 = cos_psi3 * a * th1_dot * sin_psi1 * omega_orbit;
-            let t_cf80d3 = cos_psi3 * c * th1_dot * psi2_dot;
-            let t_a254fc = cos_psi3 * c * th1_dot * sin_psi1 * omega_orbit;
-            let t_62ec8c = a * th2_dot * psi2_dot * sin_psi3;
-            let t_14aea3 = a * th2_dot * sin_psi1 * sin_psi3 * omega_orbit;
-            let b_th3_psi2_dot_sq = b * th3 * psi2_dot_sq;
-            let b_th3_omega_orbit_sq = b * th3 * omega_orbit_sq;
-            let t_60dd9b = -(7.5f64 * cos_psi2_sq * a * l * gm * th2 * sin_psi2
-                / radius.powi(4));
-            let t_bd41c4 = -(7.5f64 * cos_psi2_pow3 * a * l * gm * th3 * sin_psi3_pow3
-                / radius.powi(4));
+            let t_b65a69 = 7.5f64 * cos_psi2_pow3 * b * l * gm * th3 * sin_psi3_pow3
+                / radius.powi(4);
             let t_797a20 = -(2f64 * cos_psi1 * cos_psi2 * a * th3 * psi1_dot * sin_psi2
                 * omega_orbit);
             let t_179aa0 = -(2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * b * th1
@@ -795,6 +792,10 @@ mod __lagrange_robe_kane_potential_gravity {
                 * omega_orbit);
             let t_f9a29c = -(6f64 * cos_psi2_sq * cos_psi3_sq * b * gm * th3
                 / radius.powi(3));
+            let t_60dd9b = -(7.5f64 * cos_psi2_sq * a * l * gm * th2 * sin_psi2
+                / radius.powi(4));
+            let t_bd41c4 = -(7.5f64 * cos_psi2_pow3 * a * l * gm * th3 * sin_psi3_pow3
+                / radius.powi(4));
             let t_de8e2e = -cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * sin_psi1
                 * omega_orbit_sq;
             let t_e8eac5 = -cos_psi1 * cos_psi2 * b * th1 * sin_psi1 * sin_psi3
@@ -844,20 +845,21 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_zeroth[(6, 3)] = cos_psi2_cos_psi3_a;
             mass_zeroth[(6, 4)] = t_57cb6d;
             mass_zeroth[(6, 5)] = c_sin_psi2;
-            mass_zeroth[(6, 6)] = 0.5f64 * t_e85d5e * cos_psi2_sq * cos_psi3_sq
-                + 0.5f64 * (_4_b_ - 4f64 * c + minus_m_l_sq) * cos_psi2_sq + t_867d04;
-            mass_zeroth[(6, 7)] = t_e33097;
-            mass_zeroth[(6, 8)] = t_90aa14;
+            mass_zeroth[(6, 6)] = t_a61d8f
+                + 0.5f64 * cos_psi2_sq * (_4_b_ - 4f64 * c + minus_m_l_sq)
+                + 0.5f64 * cos_psi2_sq * cos_psi3_sq * t_873d22;
+            mass_zeroth[(6, 7)] = t_1eadb1;
+            mass_zeroth[(6, 8)] = t_e5b9a7;
             mass_zeroth[(7, 2)] = t_ebc813;
             mass_zeroth[(7, 3)] = a_sin_psi3;
             mass_zeroth[(7, 4)] = cos_psi3_b;
-            mass_zeroth[(7, 6)] = t_e33097;
-            mass_zeroth[(7, 7)] = 0.5f64 * (_4_a_ + m_l_sq)
-                + 0.5f64 * (_4_b_ - 4f64 * a + minus_m_l_sq) * cos_psi3_sq;
+            mass_zeroth[(7, 6)] = t_1eadb1;
+            mass_zeroth[(7, 7)] = 0.5f64 * (m_l_sq + _4_a_)
+                + 0.5f64 * cos_psi3_sq * (_4_b_ - 4f64 * a + minus_m_l_sq);
             mass_zeroth[(8, 0)] = t_ef7c65;
             mass_zeroth[(8, 5)] = c;
-            mass_zeroth[(8, 6)] = t_90aa14;
-            mass_zeroth[(8, 8)] = t_867d04;
+            mass_zeroth[(8, 6)] = t_e5b9a7;
+            mass_zeroth[(8, 8)] = t_a61d8f;
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 9,
@@ -889,17 +891,17 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_first[(6, 3)] = t_2068a6;
             mass_first[(6, 4)] = t_88eca5;
             mass_first[(6, 5)] = t_795f6a;
-            mass_first[(6, 6)] = 2f64 * cos_psi2 * cos_psi3 * c * th2 * sin_psi2
-                + 2f64 * cos_psi2 * c * th1 * sin_psi2 * sin_psi3
-                + 2f64 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi3
-                + cos_psi2 * m * l * p3 * sin_psi2 * sin_psi3
+            mass_first[(6, 6)] = cos_psi2 * m * l * p3 * sin_psi2 * sin_psi3
                 + cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi3
                 + cos_psi2_sq * cos_psi3_sq * m * l * p2 + m_l_p2
+                + 2f64 * cos_psi2 * cos_psi3 * c * th2 * sin_psi2
+                + 2f64 * cos_psi2 * c * th1 * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi2_sq * cos_psi3 * b * th3 * sin_psi3
                 - 2f64 * cos_psi2 * cos_psi3 * a * th2 * sin_psi2
                 - 2f64 * cos_psi2 * b * th1 * sin_psi2 * sin_psi3
                 - 2f64 * cos_psi2_sq * cos_psi3 * a * th3 * sin_psi3
                 - cos_psi2_sq * m * l * p2;
-            mass_first[(6, 7)] = t_7d3894;
+            mass_first[(6, 7)] = t_d84c74;
             mass_first[(6, 8)] = t_cd237f;
             mass_first[(7, 0)] = t_666988;
             mass_first[(7, 1)] = t_0a6a29;
@@ -907,8 +909,8 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_first[(7, 3)] = t_092480;
             mass_first[(7, 4)] = t_10c988;
             mass_first[(7, 5)] = t_53ac7c;
-            mass_first[(7, 6)] = t_7d3894;
-            mass_first[(7, 7)] = 2f64 * cos_psi3 * a * th3 * sin_psi3 + m_l_p2
+            mass_first[(7, 6)] = t_d84c74;
+            mass_first[(7, 7)] = m_l_p2 + 2f64 * cos_psi3 * a * th3 * sin_psi3
                 - 2f64 * cos_psi3 * b * th3 * sin_psi3 - cos_psi3 * m * l * p1 * sin_psi3
                 - cos_psi3_sq * m * l * p2;
             mass_first[(7, 8)] = t_3feaa7;
@@ -943,9 +945,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi3 * m * l * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
                 - 0.5f64 * cos_psi3 * m * l * psi2_dot_sq * sin_psi3
                 - 0.5f64 * cos_psi3 * m * l * sin_psi3 * omega_orbit_sq;
-            forcing_zeroth[1] = 1.5f64 * cos_psi2_sq * m * l * gm / radius.powi(3)
-                + cos_psi1 * cos_psi2 * m * l * psi1_dot * sin_psi2 * omega_orbit
-                + cos_psi1 * cos_psi2 * m * l * psi3_dot * omega_orbit
+            forcing_zeroth[1] = cos_psi1 * cos_psi2 * m * l * psi1_dot * sin_psi2
+                * omega_orbit + cos_psi1 * cos_psi2 * m * l * psi3_dot * omega_orbit
                 + 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * l * omega_orbit_sq
                 + cos_psi1_sq * cos_psi3_sq * m * l * omega_orbit_sq
                 + cos_psi2 * cos_psi3 * m * l * psi1_dot * psi2_dot * sin_psi3
@@ -956,6 +957,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 + m * l * psi2_dot * sin_psi1 * omega_orbit
                 + 0.5f64 * m * l * psi2_dot_sq + 0.5f64 * m * l * psi3_dot_sq
                 + 0.5f64 * m * l * omega_orbit_sq
+                + 1.5f64 * cos_psi2_sq * m * l * gm / radius.powi(3)
                 - 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * l * gm / radius.powi(3)
                 - cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * psi1_dot * sin_psi2
                     * omega_orbit
@@ -985,14 +987,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi3 * m * l * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 - cos_psi3 * m * l * psi2_dot * psi3_dot
                 - cos_psi3 * m * l * psi3_dot * sin_psi1 * omega_orbit;
-            forcing_zeroth[3] = 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * l * gm
-                * sin_psi2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * b * l * gm * sin_psi2 / radius.powi(4)
-                + 2f64 * cos_psi1 * cos_psi2_sq * c * psi1_dot * sin_psi3 * omega_orbit
-                + 2f64 * a * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
-                + 3f64 * cos_psi2 * b * gm * sin_psi2 * sin_psi3 / radius.powi(3)
-                + 1.5f64 * c * l * gm * sin_psi2 / radius.powi(4)
-                + cos_psi1 * cos_psi2 * cos_psi3 * a * psi2_dot * omega_orbit
+            forcing_zeroth[3] = cos_psi1 * cos_psi2 * cos_psi3 * a * psi2_dot
+                * omega_orbit
                 + cos_psi1 * cos_psi2 * cos_psi3 * b * psi2_dot * omega_orbit
                 + cos_psi1 * cos_psi2 * cos_psi3 * b * sin_psi1 * omega_orbit_sq
                 + cos_psi1 * b * psi1_dot * sin_psi3 * omega_orbit
@@ -1006,14 +1002,21 @@ mod __lagrange_robe_kane_potential_gravity {
                 + cos_psi3 * b * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 + cos_psi3 * b * psi2_dot * psi3_dot
                 + cos_psi3 * b * psi3_dot * sin_psi1 * omega_orbit
-                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * sin_psi2
+                + 2f64 * cos_psi1 * cos_psi2_sq * c * psi1_dot * sin_psi3 * omega_orbit
+                + 2f64 * a * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
+                + 3f64 * cos_psi2 * b * gm * sin_psi2 * sin_psi3 / radius.powi(3)
+                + 1.5f64 * c * l * gm * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * l * gm * sin_psi2
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * c * l * gm * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * l * gm * sin_psi2 / radius.powi(4)
                 - 2f64 * cos_psi1 * cos_psi2_sq * b * psi1_dot * sin_psi3 * omega_orbit
                 - 2f64 * cos_psi1 * cos_psi3 * a * sin_psi2 * omega_orbit * radius_rate
                     / radius
                 - 3f64 * cos_psi2 * c * gm * sin_psi2 * sin_psi3 / radius.powi(3)
                 - 1.5f64 * b * l * gm * sin_psi2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * c * l * gm * sin_psi2 / radius.powi(4)
                 - cos_psi1 * cos_psi2 * cos_psi3 * c * psi2_dot * omega_orbit
                 - cos_psi1 * cos_psi2 * cos_psi3 * c * sin_psi1 * omega_orbit_sq
                 - cos_psi1 * a * psi1_dot * sin_psi3 * omega_orbit
@@ -1030,14 +1033,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi3 * c * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 - cos_psi3 * c * psi2_dot * psi3_dot
                 - cos_psi3 * c * psi3_dot * sin_psi1 * omega_orbit;
-            forcing_zeroth[4] = 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * sin_psi2
-                * sin_psi3 / radius.powi(4)
-                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * psi1_dot * omega_orbit
-                + 2f64 * cos_psi1 * b * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
-                    / radius
-                + 2f64 * cos_psi3 * b * sin_psi1 * omega_orbit * radius_rate / radius
-                + 3f64 * cos_psi2 * cos_psi3 * a * gm * sin_psi2 / radius.powi(3)
-                + cos_psi1 * cos_psi2 * c * psi2_dot * sin_psi3 * omega_orbit
+            forcing_zeroth[4] = cos_psi1 * cos_psi2 * c * psi2_dot * sin_psi3
+                * omega_orbit
                 + cos_psi1 * cos_psi2 * c * sin_psi1 * sin_psi3 * omega_orbit_sq
                 + cos_psi1 * cos_psi3 * a * psi1_dot * omega_orbit
                 + cos_psi1 * cos_psi3 * a * psi3_dot * sin_psi2 * omega_orbit
@@ -1052,10 +1049,17 @@ mod __lagrange_robe_kane_potential_gravity {
                 + c * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
                 + c * psi2_dot * psi3_dot * sin_psi3
                 + c * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
-                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * l * gm * sin_psi2 * sin_psi3
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * c * psi1_dot * omega_orbit
+                + 2f64 * cos_psi1 * b * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
+                    / radius
+                + 2f64 * cos_psi3 * b * sin_psi1 * omega_orbit * radius_rate / radius
+                + 3f64 * cos_psi2 * cos_psi3 * a * gm * sin_psi2 / radius.powi(3)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * sin_psi2 * sin_psi3
                     / radius.powi(4)
                 - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * psi1_dot * omega_orbit
                 - 3f64 * cos_psi2 * cos_psi3 * c * gm * sin_psi2 / radius.powi(3)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * l * gm * sin_psi2 * sin_psi3
+                    / radius.powi(4)
                 - cos_psi1 * cos_psi2 * a * psi2_dot * sin_psi3 * omega_orbit
                 - cos_psi1 * cos_psi2 * a * sin_psi1 * sin_psi3 * omega_orbit_sq
                 - cos_psi1 * cos_psi2 * b * psi2_dot * sin_psi3 * omega_orbit
@@ -1071,9 +1075,16 @@ mod __lagrange_robe_kane_potential_gravity {
                 - a * psi2_dot * psi3_dot * sin_psi3
                 - a * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
                 - b * psi1_dot * psi2_dot * sin_psi2 * sin_psi3;
-            forcing_zeroth[5] = 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm
-                / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * l * gm / radius.powi(4)
+            forcing_zeroth[5] = cos_psi1 * a * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * c * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * b * psi1_dot * psi2_dot
+                + cos_psi2 * b * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * c * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2_sq * cos_psi3 * b * psi1_dot_sq * sin_psi3
+                + cos_psi3 * a * psi2_dot_sq * sin_psi3
+                + cos_psi3 * a * sin_psi3 * omega_orbit_sq
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * c * omega_orbit * radius_rate / radius
@@ -1086,18 +1097,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 2f64 * cos_psi3 * a * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
                 + 1.5f64 * cos_psi2 * cos_psi3 * b * l * gm / radius.powi(4)
                 + 3f64 * cos_psi2_sq * cos_psi3 * a * gm * sin_psi3 / radius.powi(3)
-                + cos_psi1 * a * psi2_dot * sin_psi2 * omega_orbit
-                + cos_psi1 * a * sin_psi1 * sin_psi2 * omega_orbit_sq
-                + cos_psi1 * c * psi2_dot * sin_psi2 * omega_orbit
-                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * sin_psi3 * omega_orbit_sq
-                + cos_psi2 * b * psi1_dot * psi2_dot
-                + cos_psi2 * b * psi1_dot * sin_psi1 * omega_orbit
-                + cos_psi2 * c * psi1_dot * sin_psi1 * omega_orbit
-                + cos_psi2_sq * cos_psi3 * b * psi1_dot_sq * sin_psi3
-                + cos_psi3 * a * psi2_dot_sq * sin_psi3
-                + cos_psi3 * a * sin_psi3 * omega_orbit_sq
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * b * l * gm / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * l * gm / radius.powi(4)
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 - 2f64 * cos_psi1 * cos_psi3_sq * a * psi2_dot * sin_psi2 * omega_orbit
@@ -1109,6 +1110,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 2f64 * cos_psi3 * b * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
                 - 1.5f64 * cos_psi2 * cos_psi3 * a * l * gm / radius.powi(4)
                 - 3f64 * cos_psi2_sq * cos_psi3 * b * gm * sin_psi3 / radius.powi(3)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * b * l * gm / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm / radius.powi(4)
                 - cos_psi1 * b * psi2_dot * sin_psi2 * omega_orbit
                 - cos_psi1 * b * sin_psi1 * sin_psi2 * omega_orbit_sq
                 - cos_psi1_sq * cos_psi2_sq * cos_psi3 * b * sin_psi3 * omega_orbit_sq
@@ -1118,8 +1121,23 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi2_sq * cos_psi3 * a * psi1_dot_sq * sin_psi3
                 - cos_psi3 * b * psi2_dot_sq * sin_psi3
                 - cos_psi3 * b * sin_psi3 * omega_orbit_sq;
-            forcing_zeroth[6] = 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * a
-                * sin_psi1 * omega_orbit_sq
+            forcing_zeroth[6] = cos_psi1 * cos_psi2 * m * l_sq * sin_psi2 * omega_orbit
+                * radius_rate / radius
+                + cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * psi2_dot
+                    * omega_orbit
+                + 0.5f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * sin_psi1
+                    * omega_orbit_sq + cos_psi1 * m * l_sq * psi2_dot * omega_orbit
+                + 0.5f64 * cos_psi1 * m * l_sq * sin_psi1 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * m * l_sq * sin_psi1 * sin_psi3 * omega_orbit
+                    * radius_rate / radius
+                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi2_dot * sin_psi2
+                + cos_psi2_sq * cos_psi3 * m * l_sq * psi1_dot * psi3_dot * sin_psi3
+                + cos_psi3 * m * l_sq * psi2_dot * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 0.5f64 * cos_psi3 * m * l_sq * psi2_dot_sq * sin_psi2 * sin_psi3
+                + 0.5f64 * cos_psi3 * m * l_sq * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * a * sin_psi1
+                    * omega_orbit_sq
                 + 2f64 * cos_psi1 * cos_psi2_sq * b * sin_psi1 * omega_orbit_sq
                 + 2f64 * cos_psi1 * a * psi2_dot * omega_orbit
                 + 2f64 * cos_psi1 * a * sin_psi1 * omega_orbit_sq
@@ -1150,21 +1168,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 4f64 * cos_psi2_sq * cos_psi3 * a * psi1_dot * psi3_dot * sin_psi3
                 + 4f64 * cos_psi3 * a * psi2_dot * sin_psi1 * sin_psi2 * sin_psi3
                     * omega_orbit
-                + cos_psi1 * cos_psi2 * m * l_sq * sin_psi2 * omega_orbit * radius_rate
-                    / radius
-                + cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * psi2_dot
-                    * omega_orbit
-                + 0.5f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l_sq * sin_psi1
-                    * omega_orbit_sq + cos_psi1 * m * l_sq * psi2_dot * omega_orbit
-                + 0.5f64 * cos_psi1 * m * l_sq * sin_psi1 * omega_orbit_sq
-                + cos_psi2 * cos_psi3 * m * l_sq * sin_psi1 * sin_psi3 * omega_orbit
-                    * radius_rate / radius
-                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi2_dot * sin_psi2
-                + cos_psi2_sq * cos_psi3 * m * l_sq * psi1_dot * psi3_dot * sin_psi3
-                + cos_psi3 * m * l_sq * psi2_dot * sin_psi1 * sin_psi2 * sin_psi3
-                    * omega_orbit
-                + 0.5f64 * cos_psi3 * m * l_sq * psi2_dot_sq * sin_psi2 * sin_psi3
-                + 0.5f64 * cos_psi3 * m * l_sq * sin_psi2 * sin_psi3 * omega_orbit_sq
                 - 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3_sq * b * sin_psi1
                     * omega_orbit_sq
                 - 2f64 * cos_psi1 * cos_psi2_sq * c * sin_psi1 * omega_orbit_sq
@@ -1211,9 +1214,16 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi2 * cos_psi3_sq * m * l_sq * psi2_dot * psi3_dot
                 - cos_psi2 * cos_psi3_sq * m * l_sq * psi3_dot * sin_psi1 * omega_orbit
                 - cos_psi2 * m * l_sq * psi1_dot * psi2_dot * sin_psi2;
-            forcing_zeroth[7] = 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * sin_psi1
-                * sin_psi3 * omega_orbit_sq
-                + 2f64 * cos_psi1 * b * psi1_dot * omega_orbit
+            forcing_zeroth[7] = cos_psi1 * cos_psi2_sq * m * l_sq * psi1_dot
+                * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * l_sq * psi1_dot * omega_orbit
+                + cos_psi1 * cos_psi3_sq * m * l_sq * psi3_dot * sin_psi2 * omega_orbit
+                + 0.5f64 * cos_psi1_sq * cos_psi2 * cos_psi3_sq * m * l_sq * sin_psi2
+                    * omega_orbit_sq + cos_psi2 * m * l_sq * psi1_dot * psi3_dot
+                + 0.5f64 * cos_psi2 * m * l_sq * psi1_dot_sq * sin_psi2
+                + m * l_sq * sin_psi1 * omega_orbit * radius_rate / radius
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * sin_psi1 * sin_psi3
+                    * omega_orbit_sq + 2f64 * cos_psi1 * b * psi1_dot * omega_orbit
                 + 2f64 * cos_psi1 * b * psi3_dot * sin_psi2 * omega_orbit
                 + 2f64 * cos_psi1_sq * cos_psi2 * cos_psi3_sq * a * sin_psi2
                     * omega_orbit_sq
@@ -1239,13 +1249,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 4f64 * a * sin_psi1 * omega_orbit * radius_rate / radius
                 + 6f64 * cos_psi2 * cos_psi3_sq * a * gm * sin_psi2 / radius.powi(3)
                 + 6f64 * cos_psi2 * b * gm * sin_psi2 / radius.powi(3)
-                + cos_psi1 * cos_psi2_sq * m * l_sq * psi1_dot * omega_orbit
-                + cos_psi1 * cos_psi3_sq * m * l_sq * psi1_dot * omega_orbit
-                + cos_psi1 * cos_psi3_sq * m * l_sq * psi3_dot * sin_psi2 * omega_orbit
-                + 0.5f64 * cos_psi1_sq * cos_psi2 * cos_psi3_sq * m * l_sq * sin_psi2
-                    * omega_orbit_sq + cos_psi2 * m * l_sq * psi1_dot * psi3_dot
-                + 0.5f64 * cos_psi2 * m * l_sq * psi1_dot_sq * sin_psi2
-                + m * l_sq * sin_psi1 * omega_orbit * radius_rate / radius
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * sin_psi1 * sin_psi3
                     * omega_orbit_sq - 2f64 * cos_psi1 * a * psi1_dot * omega_orbit
                 - 2f64 * cos_psi1 * a * psi3_dot * sin_psi2 * omega_orbit
@@ -1286,7 +1289,19 @@ mod __lagrange_robe_kane_potential_gravity {
                     * omega_orbit - cos_psi3 * m * l_sq * psi2_dot * psi3_dot * sin_psi3
                 - cos_psi3 * m * l_sq * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
                 - cos_psi3_sq * m * l_sq * sin_psi1 * omega_orbit * radius_rate / radius;
-            forcing_zeroth[8] = 2f64 * cos_psi1 * a * psi2_dot * sin_psi2 * omega_orbit
+            forcing_zeroth[8] = cos_psi1 * cos_psi2 * cos_psi3 * m * l_sq * psi1_dot
+                * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l_sq * omega_orbit * radius_rate / radius
+                + cos_psi1 * m * l_sq * psi2_dot * sin_psi2 * omega_orbit
+                + 0.5f64 * cos_psi1 * m * l_sq * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l_sq * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi2_dot
+                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi3 * m * l_sq * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 0.5f64 * cos_psi3 * m * l_sq * psi2_dot_sq * sin_psi3
+                + 0.5f64 * cos_psi3 * m * l_sq * sin_psi3 * omega_orbit_sq
+                + 2f64 * cos_psi1 * a * psi2_dot * sin_psi2 * omega_orbit
                 + 2f64 * cos_psi1 * a * sin_psi1 * sin_psi2 * omega_orbit_sq
                 + 2f64 * cos_psi1 * c * psi2_dot * sin_psi2 * omega_orbit
                 + 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * sin_psi3
@@ -1309,18 +1324,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 4f64 * cos_psi2 * cos_psi3_sq * a * psi1_dot * sin_psi1 * omega_orbit
                 + 4f64 * cos_psi3 * a * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
                 + 6f64 * cos_psi2_sq * cos_psi3 * a * gm * sin_psi3 / radius.powi(3)
-                + cos_psi1 * cos_psi2 * cos_psi3 * m * l_sq * psi1_dot * sin_psi2
-                    * sin_psi3 * omega_orbit
-                + cos_psi1 * cos_psi2 * m * l_sq * omega_orbit * radius_rate / radius
-                + cos_psi1 * m * l_sq * psi2_dot * sin_psi2 * omega_orbit
-                + 0.5f64 * cos_psi1 * m * l_sq * sin_psi1 * sin_psi2 * omega_orbit_sq
-                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l_sq * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * psi2_dot
-                + cos_psi2 * cos_psi3_sq * m * l_sq * psi1_dot * sin_psi1 * omega_orbit
-                + cos_psi3 * m * l_sq * psi2_dot * sin_psi1 * sin_psi3 * omega_orbit
-                + 0.5f64 * cos_psi3 * m * l_sq * psi2_dot_sq * sin_psi3
-                + 0.5f64 * cos_psi3 * m * l_sq * sin_psi3 * omega_orbit_sq
                 - 2f64 * cos_psi1 * b * psi2_dot * sin_psi2 * omega_orbit
                 - 2f64 * cos_psi1 * b * sin_psi1 * sin_psi2 * omega_orbit_sq
                 - 2f64 * cos_psi1_sq * cos_psi2_sq * cos_psi3 * b * sin_psi3
@@ -1350,18 +1353,9 @@ mod __lagrange_robe_kane_potential_gravity {
                 ::core::primitive::f64,
                 9,
             >>::zeros();
-            forcing_first[0] = 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * th1 * sin_psi2
-                * sin_psi3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th2 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * gm * th3 * sin_psi3
-                    / radius.powi(4)
-                + 1.5f64 * cos_psi2 * cos_psi3 * m * gm * p3 * sin_psi2 / radius.powi(3)
-                + 1.5f64 * cos_psi2 * a * gm * th3 * sin_psi3 / radius.powi(4)
-                + 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * gm * p1 / radius.powi(3)
-                + 1.5f64 * a * gm * th2 * sin_psi2 / radius.powi(4)
-                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * p1 * psi1_dot * sin_psi2
-                    * omega_orbit + cos_psi1 * cos_psi2 * m * p1 * psi3_dot * omega_orbit
+            forcing_first[0] = cos_psi1 * cos_psi2 * cos_psi3_sq * m * p1 * psi1_dot
+                * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * p1 * psi3_dot * omega_orbit
                 + cos_psi1 * cos_psi2 * m * p2_dot * omega_orbit
                 + cos_psi1 * cos_psi3 * m * p1 * psi2_dot * sin_psi2 * sin_psi3
                     * omega_orbit
@@ -1387,15 +1381,25 @@ mod __lagrange_robe_kane_potential_gravity {
                 + m * p1 * psi1_dot * psi3_dot * sin_psi2 + 0.5f64 * m * p1 * psi1_dot_sq
                 + 0.5f64 * m * p1 * psi3_dot_sq + m * p2_dot * psi1_dot * sin_psi2
                 + m * p2_dot * psi3_dot
+                + 1.5f64 * cos_psi2 * cos_psi3 * m * gm * p3 * sin_psi2 / radius.powi(3)
+                + 1.5f64 * cos_psi2 * a * gm * th3 * sin_psi3 / radius.powi(4)
+                + 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * gm * p1 / radius.powi(3)
+                + 1.5f64 * a * gm * th2 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * th1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * gm * th3 * sin_psi3
+                    / radius.powi(4)
+                - 1.5f64 * cos_psi2 * b * gm * th3 * sin_psi3 / radius.powi(4)
+                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * gm * p2 * sin_psi3
+                    / radius.powi(3) - 1.5f64 * c * gm * th2 * sin_psi2 / radius.powi(4)
                 - 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * th1 * sin_psi2 * sin_psi3
                     / radius.powi(4)
                 - 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * gm * th2 * sin_psi2
                     / radius.powi(4)
                 - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * gm * th3 * sin_psi3
                     / radius.powi(4)
-                - 1.5f64 * cos_psi2 * b * gm * th3 * sin_psi3 / radius.powi(4)
-                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * gm * p2 * sin_psi3
-                    / radius.powi(3) - 1.5f64 * c * gm * th2 * sin_psi2 / radius.powi(4)
                 - cos_psi1 * cos_psi2 * cos_psi3 * m * p2 * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 - cos_psi1 * cos_psi2 * m * p2 * omega_orbit * radius_rate / radius
@@ -1422,19 +1426,10 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi3 * m * p3_dot * psi2_dot
                 - cos_psi3 * m * p3_dot * sin_psi1 * omega_orbit
                 - 0.5f64 * m * gm * p1 / radius.powi(3)
-                - m * p3 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 - s15 * th2
-                - s16 * th3 - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1;
-            forcing_first[1] = 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 * sin_psi2
-                * sin_psi3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th1 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * b * gm * th1 * sin_psi2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * th3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * gm * th3 / radius.powi(4)
-                + 1.5f64 * cos_psi2 * cos_psi3 * b * gm * th3 / radius.powi(4)
-                + 1.5f64 * cos_psi2_sq * m * gm * p2 / radius.powi(3)
-                + 1.5f64 * c * gm * th1 * sin_psi2 / radius.powi(4)
-                + cos_psi1 * cos_psi2 * m * p1 * omega_orbit * radius_rate / radius
+                - m * p3 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 - s11 * p1
+                - s12 * p2 - s13 * p3 - s14 * th1 - s15 * th2 - s16 * th3;
+            forcing_first[1] = cos_psi1 * cos_psi2 * m * p1 * omega_orbit * radius_rate
+                / radius
                 + cos_psi1 * cos_psi2 * m * p2 * psi1_dot * sin_psi2 * omega_orbit
                 + cos_psi1 * cos_psi2 * m * p2 * psi3_dot * omega_orbit
                 + cos_psi1 * cos_psi2_sq * m * p3 * psi1_dot * sin_psi3 * omega_orbit
@@ -1457,6 +1452,22 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 0.5f64 * m * p2 * psi2_dot_sq + 0.5f64 * m * p2 * psi3_dot_sq
                 + 0.5f64 * m * p2 * omega_orbit_sq + m * p3_dot * psi2_dot * sin_psi3
                 + m * p3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + 1.5f64 * cos_psi2 * cos_psi3 * b * gm * th3 / radius.powi(4)
+                + 1.5f64 * cos_psi2_sq * m * gm * p2 / radius.powi(3)
+                + 1.5f64 * c * gm * th1 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * th1 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * gm * th1 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * th3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * gm * th3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * gm * th3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * m * gm * p3 * sin_psi2 * sin_psi3 / radius.powi(3)
+                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * gm * p1 * sin_psi3
+                    / radius.powi(3)
+                - 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * gm * p2 / radius.powi(3)
+                - 1.5f64 * b * gm * th1 * sin_psi2 / radius.powi(4)
                 - 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 * sin_psi2 * sin_psi3
                     / radius.powi(4)
                 - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * gm * th1 * sin_psi2
@@ -1464,12 +1475,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 7.5f64 * cos_psi2_sq * c * gm * th1 * sin_psi2 / radius.powi(4)
                 - 7.5f64 * cos_psi2_pow3 * cos_psi3 * b * gm * th3 / radius.powi(4)
                 - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * gm * th3 / radius.powi(4)
-                - 1.5f64 * cos_psi2 * cos_psi3 * a * gm * th3 / radius.powi(4)
-                - 1.5f64 * cos_psi2 * m * gm * p3 * sin_psi2 * sin_psi3 / radius.powi(3)
-                - 1.5f64 * cos_psi2_sq * cos_psi3 * m * gm * p1 * sin_psi3
-                    / radius.powi(3)
-                - 1.5f64 * cos_psi2_sq * cos_psi3_sq * m * gm * p2 / radius.powi(3)
-                - 1.5f64 * b * gm * th1 * sin_psi2 / radius.powi(4)
                 - cos_psi1 * cos_psi2 * cos_psi3 * m * p1 * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 - cos_psi1 * cos_psi2 * cos_psi3 * m * p3 * psi2_dot * omega_orbit
@@ -1502,16 +1507,9 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 0.5f64 * m * gm * p2 / radius.powi(3)
                 - m * p1_dot * psi1_dot * sin_psi2 - m * p1_dot * psi3_dot
                 - m * p3 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
-                - s22 * p2 - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3 - s12 * p1;
-            forcing_first[2] = 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * th3 * sin_psi2
-                * sin_psi3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * th2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * b * gm * th1 * sin_psi3 / radius.powi(4)
-                + 1.5f64 * cos_psi2 * cos_psi3 * m * gm * p1 * sin_psi2 / radius.powi(3)
-                + 6f64 * cos_psi2 * cos_psi3 * c * gm * th2 / radius.powi(4)
-                + 6f64 * cos_psi2 * c * gm * th1 * sin_psi3 / radius.powi(4)
-                + cos_psi1 * cos_psi2_sq * m * p2 * psi1_dot * sin_psi3 * omega_orbit
-                + cos_psi1 * cos_psi3 * m * p1 * psi1_dot * omega_orbit
+                - s12 * p1 - s22 * p2 - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3;
+            forcing_first[2] = cos_psi1 * cos_psi2_sq * m * p2 * psi1_dot * sin_psi3
+                * omega_orbit + cos_psi1 * cos_psi3 * m * p1 * psi1_dot * omega_orbit
                 + cos_psi1 * cos_psi3 * m * p1 * psi3_dot * sin_psi2 * omega_orbit
                 + cos_psi1 * cos_psi3 * m * p2_dot * sin_psi2 * omega_orbit
                 + cos_psi1 * m * p1_dot * sin_psi2 * sin_psi3 * omega_orbit
@@ -1525,14 +1523,21 @@ mod __lagrange_robe_kane_potential_gravity {
                 + m * p2 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
                 + m * p3 * psi2_dot * sin_psi1 * omega_orbit
                 + 0.5f64 * m * p3 * psi2_dot_sq + 0.5f64 * m * p3 * omega_orbit_sq
-                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * th3 * sin_psi2 * sin_psi3
+                + 1.5f64 * cos_psi2 * cos_psi3 * m * gm * p1 * sin_psi2 / radius.powi(3)
+                + 6f64 * cos_psi2 * cos_psi3 * c * gm * th2 / radius.powi(4)
+                + 6f64 * cos_psi2 * c * gm * th1 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * th3 * sin_psi2 * sin_psi3
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * gm * th2 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * c * gm * th1 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * th2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * gm * th1 * sin_psi3 / radius.powi(4)
                 - 1.5f64 * cos_psi2 * m * gm * p2 * sin_psi2 * sin_psi3 / radius.powi(3)
                 - 1.5f64 * cos_psi2_sq * m * gm * p3 / radius.powi(3)
                 - 6f64 * cos_psi2 * cos_psi3 * a * gm * th2 / radius.powi(4)
                 - 6f64 * cos_psi2 * b * gm * th1 * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * th3 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * gm * th2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * gm * th1 * sin_psi3 / radius.powi(4)
                 - 0.5f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * p2 * sin_psi1
                     * omega_orbit_sq
                 - 0.5f64 * cos_psi1 * cos_psi2 * m * p1 * sin_psi1 * sin_psi3
@@ -1559,22 +1564,32 @@ mod __lagrange_robe_kane_potential_gravity {
                 - m * p1 * psi2_dot * psi3_dot * sin_psi3
                 - m * p1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
                 - m * p2_dot * psi2_dot * sin_psi3
-                - m * p2_dot * sin_psi1 * sin_psi3 * omega_orbit - s23 * p2 - s33 * p3
-                - s34 * th1 - s35 * th2 - s36 * th3 - s13 * p1;
-            forcing_first[3] = 7.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th3
-                * sin_psi2 * sin_psi3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * p1 * sin_psi2 * sin_psi3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * p2 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * b * gm * p2 * sin_psi2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * c * l * gm * th2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * b * l * gm * th1 * sin_psi3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * b * l * gm * th1 * sin_psi3_pow3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * b * gm * p3 * sin_psi3 / radius.powi(4)
+                - m * p2_dot * sin_psi1 * sin_psi3 * omega_orbit - s13 * p1 - s23 * p2
+                - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3;
+            forcing_first[3] = cos_psi1 * cos_psi2 * a * th2_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * a * th3 * sin_psi1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * b * th2_dot * omega_orbit
+                + cos_psi1 * a * th2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * b * th3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * cos_psi3 * b * th3 * sin_psi2 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * c * th1 * omega_orbit_sq
+                + cos_psi1_sq * c * th1 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * a * th3 * psi1_dot_sq * sin_psi2
+                + cos_psi2 * a * th3_dot * psi1_dot * sin_psi3
+                + cos_psi2 * c * th3_dot * psi1_dot * sin_psi3
+                + cos_psi2_sq * cos_psi3 * c * th2 * psi1_dot_sq * sin_psi3
+                + cos_psi2_sq * cos_psi3_sq * b * th1 * psi1_dot_sq
+                + cos_psi3 * a * th2 * psi2_dot_sq * sin_psi3
+                + cos_psi3 * a * th2 * sin_psi3 * omega_orbit_sq
+                + cos_psi3 * b * th3_dot * psi2_dot
+                + cos_psi3 * b * th3_dot * sin_psi1 * omega_orbit
+                + cos_psi3_sq * c * th1 * psi2_dot_sq
+                + cos_psi3_sq * c * th1 * omega_orbit_sq
+                + a * th2_dot * psi1_dot * sin_psi2 + a * th2_dot * psi3_dot
+                + b * th1 * psi1_dot_sq + b * th1 * psi3_dot_sq
+                + b * th2_dot * psi1_dot * sin_psi2 + b * th2_dot * psi3_dot
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * c * th1 * psi1_dot
@@ -1618,7 +1633,6 @@ mod __lagrange_robe_kane_potential_gravity {
                     * omega_orbit + 2f64 * a * th3 * psi2_dot * psi3_dot * sin_psi3
                 + 2f64 * a * th3 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
                 + 2f64 * b * th1 * psi1_dot * psi3_dot * sin_psi2
-                + 10.5f64 * cos_psi2 * c * l * gm * th1 * sin_psi3 / radius.powi(4)
                 + 3f64 * cos_psi2 * cos_psi3 * b * gm * th3 * sin_psi2 / radius.powi(3)
                 + 1.5f64 * cos_psi2 * cos_psi3 * c * l * gm * th2 / radius.powi(4)
                 + 3f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 * sin_psi3
@@ -1630,44 +1644,21 @@ mod __lagrange_robe_kane_potential_gravity {
                     * omega_orbit
                 + 6f64 * cos_psi2 * c * gm * p3 * sin_psi3 / radius.powi(4)
                 + 6f64 * cos_psi2_sq * b * gm * th1 / radius.powi(3)
-                + cos_psi1 * cos_psi2 * a * th2_dot * omega_orbit
-                + cos_psi1 * cos_psi2 * a * th3 * sin_psi1 * sin_psi3 * omega_orbit_sq
-                + cos_psi1 * cos_psi2 * b * th2_dot * omega_orbit
-                + cos_psi1 * a * th2 * sin_psi1 * sin_psi2 * omega_orbit_sq
-                + cos_psi1 * b * th3_dot * sin_psi2 * sin_psi3 * omega_orbit
-                + cos_psi1_sq * cos_psi2 * cos_psi3 * b * th3 * sin_psi2 * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th2 * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * c * th1 * omega_orbit_sq
-                + cos_psi1_sq * c * th1 * omega_orbit_sq
-                + cos_psi2 * cos_psi3 * a * th3 * psi1_dot_sq * sin_psi2
-                + cos_psi2 * a * th3_dot * psi1_dot * sin_psi3
-                + cos_psi2 * c * th3_dot * psi1_dot * sin_psi3
-                + cos_psi2_sq * cos_psi3 * c * th2 * psi1_dot_sq * sin_psi3
-                + cos_psi2_sq * cos_psi3_sq * b * th1 * psi1_dot_sq
-                + cos_psi3 * a * th2 * psi2_dot_sq * sin_psi3
-                + cos_psi3 * a * th2 * sin_psi3 * omega_orbit_sq
-                + cos_psi3 * b * th3_dot * psi2_dot
-                + cos_psi3 * b * th3_dot * sin_psi1 * omega_orbit
-                + cos_psi3_sq * c * th1 * psi2_dot_sq
-                + cos_psi3_sq * c * th1 * omega_orbit_sq
-                + a * th2_dot * psi1_dot * sin_psi2 + a * th2_dot * psi3_dot
-                + b * th1 * psi1_dot_sq + b * th1 * psi3_dot_sq
-                + b * th2_dot * psi1_dot * sin_psi2 + b * th2_dot * psi3_dot
-                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th3 * sin_psi2
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th3 * sin_psi2
                     * sin_psi3 / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * p1 * sin_psi2 * sin_psi3
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * p1 * sin_psi2 * sin_psi3
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * gm * p2 * sin_psi2
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * p2 * sin_psi2
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * c * gm * p2 * sin_psi2 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th2 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm * th2
+                + 7.5f64 * cos_psi2_sq * b * gm * p2 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * c * l * gm * th2
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th1 * sin_psi3 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th1 * sin_psi3_pow3
+                + 7.5f64 * cos_psi2_pow3 * b * l * gm * th1 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * l * gm * th1 * sin_psi3_pow3
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * c * gm * p3 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * b * gm * p3 * sin_psi3 / radius.powi(4)
+                + 10.5f64 * cos_psi2 * c * l * gm * th1 * sin_psi3 / radius.powi(4)
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * b * th1 * psi1_dot
@@ -1711,7 +1702,6 @@ mod __lagrange_robe_kane_potential_gravity {
                     * omega_orbit - 2f64 * b * th3 * psi2_dot * psi3_dot * sin_psi3
                 - 2f64 * b * th3 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit
                 - 2f64 * c * th1 * psi1_dot * psi3_dot * sin_psi2
-                - 10.5f64 * cos_psi2 * b * l * gm * th1 * sin_psi3 / radius.powi(4)
                 - 1.5f64 * cos_psi2 * cos_psi3 * a * l * gm * th2 / radius.powi(4)
                 - 3f64 * cos_psi2 * cos_psi3 * a * gm * th3 * sin_psi2 / radius.powi(3)
                 - 3f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 * sin_psi3
@@ -1723,6 +1713,21 @@ mod __lagrange_robe_kane_potential_gravity {
                     * omega_orbit
                 - 6f64 * cos_psi2 * b * gm * p3 * sin_psi3 / radius.powi(4)
                 - 6f64 * cos_psi2_sq * c * gm * th1 / radius.powi(3)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th3 * sin_psi2
+                    * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * p1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * gm * p2 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * c * gm * p2 * sin_psi2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm * th2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th1 * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th1 * sin_psi3_pow3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * gm * p3 * sin_psi3 / radius.powi(4)
+                - 10.5f64 * cos_psi2 * b * l * gm * th1 * sin_psi3 / radius.powi(4)
                 - cos_psi1 * cos_psi2 * b * th3 * sin_psi1 * sin_psi3 * omega_orbit_sq
                 - cos_psi1 * cos_psi2 * c * th2_dot * omega_orbit
                 - cos_psi1 * a * th3_dot * sin_psi2 * sin_psi3 * omega_orbit
@@ -1744,26 +1749,41 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi3 * c * th3_dot * psi2_dot
                 - cos_psi3 * c * th3_dot * sin_psi1 * omega_orbit
                 - cos_psi3_sq * b * th1 * psi2_dot_sq
-                - cos_psi3_sq * b * th1 * omega_orbit_sq - s24 * p2 - s34 * p3
-                - s44 * th1 - s45 * th2 - s46 * th3 - c * th1 * psi1_dot_sq
+                - cos_psi3_sq * b * th1 * omega_orbit_sq - c * th1 * psi1_dot_sq
                 - c * th1 * psi3_dot_sq - c * th2_dot * psi1_dot * sin_psi2
-                - c * th2_dot * psi3_dot - s14 * p1;
-            forcing_first[4] = 7.5f64 * cos_psi2 * c * l * gm * th2 * sin_psi3
-                / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * p2 * sin_psi2 * sin_psi3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th3 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * p1 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * b * l * gm * th3 * sin_psi2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th1 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * p3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th2 * sin_psi3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * c * l * gm * th1
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * a * l * gm * th2 * sin_psi3 / radius.powi(4)
+                - c * th2_dot * psi3_dot - s14 * p1 - s24 * p2 - s34 * p3 - s44 * th1
+                - s45 * th2 - s46 * th3;
+            forcing_first[4] = cos_psi1 * cos_psi2 * cos_psi3 * b * th3 * sin_psi1
+                * omega_orbit_sq + cos_psi1 * cos_psi2 * c * th1_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * a * th3_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * th1 * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * b * th1 * psi2_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * b * th3 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th1 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * a * th2 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * a * th2 * omega_orbit_sq
+                + cos_psi1_sq * a * th2 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * b * th3_dot * psi1_dot
+                + cos_psi2 * cos_psi3 * c * th3_dot * psi1_dot
+                + cos_psi2 * a * th3 * psi1_dot_sq * sin_psi2 * sin_psi3
+                + cos_psi2 * b * th1 * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * c * th1 * psi1_dot * psi2_dot
+                + cos_psi2 * c * th1 * psi1_dot * sin_psi1 * omega_orbit
+                + cos_psi2_sq * cos_psi3 * c * th1 * psi1_dot_sq * sin_psi3
+                + cos_psi2_sq * cos_psi3_sq * c * th2 * psi1_dot_sq
+                + cos_psi2_sq * c * th2 * psi1_dot_sq
+                + cos_psi3 * a * th1 * psi2_dot_sq * sin_psi3
+                + cos_psi3 * a * th1 * sin_psi3 * omega_orbit_sq
+                + cos_psi3_sq * a * th2 * psi2_dot_sq
+                + cos_psi3_sq * a * th2 * omega_orbit_sq + a * th2 * psi1_dot_sq
+                + a * th2 * psi3_dot_sq + b * th3_dot * psi2_dot * sin_psi3
+                + b * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + c * th1_dot * psi1_dot * sin_psi2 + c * th1_dot * psi3_dot
+                + c * th2 * psi2_dot_sq + c * th2 * omega_orbit_sq
+                + c * th3_dot * psi2_dot * sin_psi3
+                + c * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th1 * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * a * th2 * psi1_dot
@@ -1816,52 +1836,21 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 1.5f64 * a * gm * p1 * sin_psi2 / radius.powi(4)
                 + 3f64 * c * gm * th2 / radius.powi(3)
                 + 6f64 * cos_psi2 * cos_psi3 * c * gm * p3 / radius.powi(4)
-                + cos_psi1 * cos_psi2 * cos_psi3 * b * th3 * sin_psi1 * omega_orbit_sq
-                + cos_psi1 * cos_psi2 * c * th1_dot * omega_orbit
-                + cos_psi1 * cos_psi3 * a * th3_dot * sin_psi2 * omega_orbit
-                + cos_psi1 * a * th1 * psi2_dot * sin_psi2 * omega_orbit
-                + cos_psi1 * a * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
-                + cos_psi1 * b * th1 * psi2_dot * sin_psi2 * omega_orbit
-                + cos_psi1_sq * cos_psi2 * b * th3 * sin_psi2 * sin_psi3 * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * a * th1 * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2_sq * cos_psi3_sq * a * th2 * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2_sq * a * th2 * omega_orbit_sq
-                + cos_psi1_sq * a * th2 * omega_orbit_sq
-                + cos_psi2 * cos_psi3 * b * th3_dot * psi1_dot
-                + cos_psi2 * cos_psi3 * c * th3_dot * psi1_dot
-                + cos_psi2 * a * th3 * psi1_dot_sq * sin_psi2 * sin_psi3
-                + cos_psi2 * b * th1 * psi1_dot * sin_psi1 * omega_orbit
-                + cos_psi2 * c * th1 * psi1_dot * psi2_dot
-                + cos_psi2 * c * th1 * psi1_dot * sin_psi1 * omega_orbit
-                + cos_psi2_sq * cos_psi3 * c * th1 * psi1_dot_sq * sin_psi3
-                + cos_psi2_sq * cos_psi3_sq * c * th2 * psi1_dot_sq
-                + cos_psi2_sq * c * th2 * psi1_dot_sq
-                + cos_psi3 * a * th1 * psi2_dot_sq * sin_psi3
-                + cos_psi3 * a * th1 * sin_psi3 * omega_orbit_sq
-                + cos_psi3_sq * a * th2 * psi2_dot_sq
-                + cos_psi3_sq * a * th2 * omega_orbit_sq + a * th2 * psi1_dot_sq
-                + a * th2 * psi3_dot_sq + b * th3_dot * psi2_dot * sin_psi3
-                + b * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
-                + c * th1_dot * psi1_dot * sin_psi2 + c * th1_dot * psi3_dot
-                + c * th2 * psi2_dot_sq + c * th2 * omega_orbit_sq
-                + c * th3_dot * psi2_dot * sin_psi3
-                + c * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
-                - 7.5f64 * cos_psi2 * a * l * gm * th2 * sin_psi3 / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * p2 * sin_psi2 * sin_psi3
+                + 7.5f64 * cos_psi2 * c * l * gm * th2 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * p2 * sin_psi2 * sin_psi3
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * gm * p1 * sin_psi2
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th3 * sin_psi2
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * th3 * sin_psi2
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * c * gm * p1 * sin_psi2
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_sq * a * l * gm * th3 * sin_psi2 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th1 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * gm * p3 / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * c * l * gm * th2 * sin_psi3
+                + 7.5f64 * cos_psi2_sq * b * l * gm * th3 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * l * gm * th1 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * p3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th2 * sin_psi3
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm * th1
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * c * l * gm * th1
                     / radius.powi(4)
-                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th2 * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * a * l * gm * th2 * sin_psi3 / radius.powi(4)
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th1 * psi1_dot * sin_psi2
                     * sin_psi3 * omega_orbit
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * c * th2 * psi1_dot
@@ -1912,6 +1901,21 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 1.5f64 * b * l * gm * th3 * sin_psi2 / radius.powi(4)
                 - 1.5f64 * c * gm * p1 * sin_psi2 / radius.powi(4)
                 - 6f64 * cos_psi2 * cos_psi3 * a * gm * p3 / radius.powi(4)
+                - 7.5f64 * cos_psi2 * a * l * gm * th2 * sin_psi3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3 * c * gm * p2 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * gm * p1 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * cos_psi3_sq * b * l * gm * th3 * sin_psi2
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_sq * a * l * gm * th3 * sin_psi2 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * l * gm * th1 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3 * c * gm * p3 / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * c * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * l * gm * th1
+                    / radius.powi(4)
+                - 7.5f64 * cos_psi2_pow3 * c * l * gm * th2 * sin_psi3 / radius.powi(4)
                 - cos_psi1 * cos_psi2 * cos_psi3 * a * th3 * sin_psi1 * omega_orbit_sq
                 - cos_psi1 * cos_psi2 * a * th1_dot * omega_orbit
                 - cos_psi1 * cos_psi2 * b * th1_dot * omega_orbit
@@ -1940,35 +1944,12 @@ mod __lagrange_robe_kane_potential_gravity {
                 - a * th1_dot * psi1_dot * sin_psi2 - a * th1_dot * psi3_dot
                 - a * th2 * psi2_dot_sq - a * th2 * omega_orbit_sq
                 - a * th3_dot * psi2_dot * sin_psi3
-                - a * th3_dot * sin_psi1 * sin_psi3 * omega_orbit - s15 * p1 - s25 * p2
-                - s35 * p3 - b * th1_dot * psi1_dot * sin_psi2 - b * th1_dot * psi3_dot
-                - s45 * th1 - s55 * th2 - s56 * th3 - c * th2 * psi1_dot_sq
-                - c * th2 * psi3_dot_sq;
-            forcing_first[5] = 7.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th1
-                * sin_psi2 * sin_psi3 / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * p3 * sin_psi2 * sin_psi3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th2 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * b * l * gm * th2 * sin_psi2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * p2 / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th3 * sin_psi3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * gm * p1 * sin_psi3
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * gm * p2 / radius.powi(4)
-                + t_b65a69 + t_1fa9fe
-                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th1 * psi1_dot
-                    * omega_orbit + t_5be38c + t_2b84e3 + t_c8f36c + t_b86e95 + t_3ba00d
-                + t_18caba + t_9689d3 + t_fec403
-                + 1.5f64 * cos_psi2 * cos_psi3 * b * gm * p2 / radius.powi(4) + t_9a2525
-                + 3f64 * cos_psi2 * a * l * gm * th3 * sin_psi3 / radius.powi(4)
-                + 1.5f64 * cos_psi2 * a * gm * p1 * sin_psi3 / radius.powi(4)
-                + 3f64 * cos_psi2 * b * gm * th2 * sin_psi2 * sin_psi3 / radius.powi(3)
-                + t_472b40 + 1.5f64 * a * l * gm * th2 * sin_psi2 / radius.powi(4)
-                + t_a5fad8 + t_3a2447 + t_e08af8 + t_77360e + t_0df3e4 + t_19cbcb
-                + t_89df89 + t_ab65c0
-                + cos_psi1 * cos_psi2 * cos_psi3 * b * th2 * psi2_dot * omega_orbit
+                - a * th3_dot * sin_psi1 * sin_psi3 * omega_orbit
+                - b * th1_dot * psi1_dot * sin_psi2 - b * th1_dot * psi3_dot
+                - c * th2 * psi1_dot_sq - c * th2 * psi3_dot_sq - s15 * p1 - s25 * p2
+                - s35 * p3 - s45 * th1 - s55 * th2 - s56 * th3;
+            forcing_first[5] = cos_psi1 * cos_psi2 * cos_psi3 * b * th2 * psi2_dot
+                * omega_orbit
                 + cos_psi1 * cos_psi2 * cos_psi3 * b * th2 * sin_psi1 * omega_orbit_sq
                 + cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi2_dot * omega_orbit
                 + cos_psi1 * cos_psi2 * a * th1 * psi2_dot * sin_psi3 * omega_orbit
@@ -1998,7 +1979,42 @@ mod __lagrange_robe_kane_potential_gravity {
                 + a * th1 * psi2_dot * psi3_dot * sin_psi3
                 + a * th1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit + t_62ec8c
                 + t_14aea3 + b_th3_psi2_dot_sq + b_th3_omega_orbit_sq
-                + c * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                + c * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 + t_1fa9fe
+                + 2f64 * cos_psi1 * cos_psi2_sq * cos_psi3 * a * th1 * psi1_dot
+                    * omega_orbit + t_5be38c + t_2b84e3 + t_c8f36c + t_b86e95 + t_3ba00d
+                + t_18caba + t_9689d3 + t_fec403
+                + 1.5f64 * cos_psi2 * cos_psi3 * b * gm * p2 / radius.powi(4) + t_9a2525
+                + 3f64 * cos_psi2 * a * l * gm * th3 * sin_psi3 / radius.powi(4)
+                + 1.5f64 * cos_psi2 * a * gm * p1 * sin_psi3 / radius.powi(4)
+                + 3f64 * cos_psi2 * b * gm * th2 * sin_psi2 * sin_psi3 / radius.powi(3)
+                + t_472b40 + 1.5f64 * a * l * gm * th2 * sin_psi2 / radius.powi(4)
+                + t_a5fad8 + t_3a2447 + t_e08af8 + t_77360e + t_0df3e4 + t_19cbcb
+                + t_89df89 + t_ab65c0
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th1 * sin_psi2
+                    * sin_psi3 / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3 * b * gm * p3 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * b * l * gm * th2 * sin_psi2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3 * a * gm * p2 / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th3 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * gm * p1 * sin_psi3
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * b * gm * p2 / radius.powi(4)
+                + t_b65a69 + t_797a20 + t_179aa0
+                - 2f64 * cos_psi1 * cos_psi2_sq * b * th2 * psi1_dot * sin_psi3
+                    * omega_orbit + t_5506c5 + t_eb84f3 + t_bdb99d + t_496e7e + t_b5195f
+                + t_728b0a + t_1073f3 + t_05d914 + t_3da1f9
+                - 1.5f64 * cos_psi2 * cos_psi3 * a * gm * p2 / radius.powi(4)
+                - 3f64 * cos_psi2 * cos_psi3 * a * gm * th1 * sin_psi2 / radius.powi(3)
+                + t_35130e
+                - 3f64 * cos_psi2 * b * l * gm * th3 * sin_psi3 / radius.powi(4)
+                - 1.5f64 * cos_psi2 * b * gm * p1 * sin_psi3 / radius.powi(4) + t_ad4761
+                - 1.5f64 * b * l * gm * th2 * sin_psi2 / radius.powi(4) + t_b7ff10
+                + t_b67cbb + t_5cd7b4 + t_49ec3a + t_69aa68 + t_546bc7 + t_ae1fe9
+                + t_f9a29c
                 - 7.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th1 * sin_psi2
                     * sin_psi3 / radius.powi(4)
                 - 7.5f64 * cos_psi2_sq * cos_psi3 * a * gm * p3 * sin_psi2 * sin_psi3
@@ -2011,18 +2027,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 7.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th3 * sin_psi3
                     / radius.powi(4)
                 - 7.5f64 * cos_psi2_pow3 * cos_psi3_pow3 * a * gm * p2 / radius.powi(4)
-                + t_bd41c4 + t_797a20 + t_179aa0
-                - 2f64 * cos_psi1 * cos_psi2_sq * b * th2 * psi1_dot * sin_psi3
-                    * omega_orbit + t_5506c5 + t_eb84f3 + t_bdb99d + t_496e7e + t_b5195f
-                + t_728b0a + t_1073f3 + t_05d914 + t_3da1f9
-                - 1.5f64 * cos_psi2 * cos_psi3 * a * gm * p2 / radius.powi(4)
-                - 3f64 * cos_psi2 * cos_psi3 * a * gm * th1 * sin_psi2 / radius.powi(3)
-                + t_35130e
-                - 3f64 * cos_psi2 * b * l * gm * th3 * sin_psi3 / radius.powi(4)
-                - 1.5f64 * cos_psi2 * b * gm * p1 * sin_psi3 / radius.powi(4) + t_ad4761
-                - 1.5f64 * b * l * gm * th2 * sin_psi2 / radius.powi(4) + t_b7ff10
-                + t_b67cbb + t_5cd7b4 + t_49ec3a + t_69aa68 + t_546bc7 + t_ae1fe9
-                + t_f9a29c
+                + t_bd41c4
                 - cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi2_dot * omega_orbit
                 + t_de8e2e
                 - cos_psi1 * cos_psi2 * b * th1 * psi2_dot * sin_psi3 * omega_orbit
@@ -2047,18 +2052,68 @@ mod __lagrange_robe_kane_potential_gravity {
                 - cos_psi3 * c * th2 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 - cos_psi3 * c * th2 * psi2_dot * psi3_dot
                 - cos_psi3 * c * th2 * psi3_dot * sin_psi1 * omega_orbit + t_ce9ae3
-                + t_eeeb04 - s16 * p1 - s26 * p2
-                - b * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
+                + t_eeeb04 - b * th1 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3
                 - b * th1 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
                 - b * th1 * psi2_dot * psi3_dot * sin_psi3
                 - b * th1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit + t_952d3f
-                + t_cf7468 - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
+                + t_cf7468
                 - c * th1 * psi1_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
                 - c * th1 * psi2_dot * psi3_dot * sin_psi3
                 - c * th1 * psi3_dot * sin_psi1 * sin_psi3 * omega_orbit + t_abdc95
-                + t_a362f2;
-            forcing_first[6] = 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * th3_dot
-                * sin_psi2 * sin_psi3 * omega_orbit
+                + t_a362f2 - s16 * p1 - s26 * p2 - s36 * p3 - s46 * th1 - s56 * th2
+                - s66 * th3;
+            forcing_first[6] = cos_psi1 * cos_psi2 * cos_psi3 * m * l * p1_dot * sin_psi2
+                * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p2_dot * sin_psi2
+                    * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l * p3 * sin_psi1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l * p2 * sin_psi1
+                    * omega_orbit_sq + cos_psi1 * cos_psi3 * b * th2_dot * omega_orbit
+                + cos_psi1 * cos_psi3 * c * th2_dot * omega_orbit
+                + cos_psi1 * m * l * p2 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * m * l * p3_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * a * th1_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * c * th1_dot * sin_psi3 * omega_orbit
+                + cos_psi2 * cos_psi3 * m * l * p3 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi2_dot_sq
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * omega_orbit_sq
+                + cos_psi2 * cos_psi3 * a * th2_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * b * th1 * psi3_dot_sq
+                + cos_psi2 * cos_psi3 * b * th2_dot * psi3_dot
+                + cos_psi2 * cos_psi3 * c * th1 * psi2_dot_sq
+                + cos_psi2 * cos_psi3 * c * th1 * omega_orbit_sq
+                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * psi2_dot
+                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * m * l * p1 * sin_psi1 * omega_orbit * radius_rate / radius
+                + cos_psi2 * a * th1_dot * psi3_dot * sin_psi3
+                + cos_psi2 * a * th2 * psi2_dot_sq * sin_psi3
+                + cos_psi2 * a * th2 * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * a * th3_dot * psi2_dot
+                + cos_psi2 * a * th3_dot * sin_psi1 * omega_orbit
+                + cos_psi2 * b * th1_dot * psi3_dot * sin_psi3
+                + cos_psi2 * c * th2 * psi3_dot_sq * sin_psi3
+                + cos_psi2_sq * m * l * p1 * psi1_dot * psi3_dot
+                + cos_psi2_sq * m * l * p2_dot * psi1_dot
+                + cos_psi3 * m * l * p2 * psi2_dot_sq * sin_psi2 * sin_psi3
+                + cos_psi3 * m * l * p2 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi3 * m * l * p3_dot * psi2_dot * sin_psi2
+                + cos_psi3 * m * l * p3_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * a * th1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * a * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + cos_psi3 * c * th1_dot * psi2_dot * sin_psi2
+                + cos_psi3 * c * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + m * l * p1 * psi2_dot * sin_psi1 * sin_psi2 * omega_orbit
+                + 0.5f64 * m * l * p1 * psi2_dot_sq * sin_psi2
+                + 0.5f64 * m * l * p1 * sin_psi2 * omega_orbit_sq
+                + m * l * p3 * psi1_dot * psi2_dot * sin_psi3
+                + a * th2_dot * psi2_dot * sin_psi2 * sin_psi3
+                + a * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
+                + b * th3 * psi2_dot_sq * sin_psi2 + b * th3 * sin_psi2 * omega_orbit_sq
+                + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * th3_dot * sin_psi2
+                    * sin_psi3 * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * sin_psi1 * sin_psi2
                     * omega_orbit_sq
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * psi3_dot
@@ -2157,56 +2212,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 4f64 * cos_psi2_sq * b * th1 * psi1_dot * psi2_dot * sin_psi3
                 + 4f64 * cos_psi3_sq * a * th3 * psi2_dot * sin_psi1 * sin_psi2
                     * omega_orbit
-                + cos_psi1 * cos_psi2 * cos_psi3 * m * l * p1_dot * sin_psi2 * sin_psi3
-                    * omega_orbit
-                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p2_dot * sin_psi2
-                    * omega_orbit
-                + cos_psi1 * cos_psi2 * m * l * p3 * sin_psi1 * sin_psi2 * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p1 * sin_psi1 * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi1 * cos_psi2_sq * cos_psi3_sq * m * l * p2 * sin_psi1
-                    * omega_orbit_sq + cos_psi1 * cos_psi3 * b * th2_dot * omega_orbit
-                + cos_psi1 * cos_psi3 * c * th2_dot * omega_orbit
-                + cos_psi1 * m * l * p2 * sin_psi1 * omega_orbit_sq
-                + cos_psi1 * m * l * p3_dot * sin_psi3 * omega_orbit
-                + cos_psi1 * a * th1_dot * sin_psi3 * omega_orbit
-                + cos_psi1 * c * th1_dot * sin_psi3 * omega_orbit
-                + cos_psi2 * cos_psi3 * m * l * p3 * psi2_dot * sin_psi1 * omega_orbit
-                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi2_dot_sq
-                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * omega_orbit_sq
-                + cos_psi2 * cos_psi3 * a * th2_dot * psi3_dot
-                + cos_psi2 * cos_psi3 * b * th1 * psi3_dot_sq
-                + cos_psi2 * cos_psi3 * b * th2_dot * psi3_dot
-                + cos_psi2 * cos_psi3 * c * th1 * psi2_dot_sq
-                + cos_psi2 * cos_psi3 * c * th1 * omega_orbit_sq
-                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * psi2_dot
-                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * sin_psi1 * omega_orbit
-                + cos_psi2 * m * l * p1 * sin_psi1 * omega_orbit * radius_rate / radius
-                + cos_psi2 * a * th1_dot * psi3_dot * sin_psi3
-                + cos_psi2 * a * th2 * psi2_dot_sq * sin_psi3
-                + cos_psi2 * a * th2 * sin_psi3 * omega_orbit_sq
-                + cos_psi2 * a * th3_dot * psi2_dot
-                + cos_psi2 * a * th3_dot * sin_psi1 * omega_orbit
-                + cos_psi2 * b * th1_dot * psi3_dot * sin_psi3
-                + cos_psi2 * c * th2 * psi3_dot_sq * sin_psi3
-                + cos_psi2_sq * m * l * p1 * psi1_dot * psi3_dot
-                + cos_psi2_sq * m * l * p2_dot * psi1_dot
-                + cos_psi3 * m * l * p2 * psi2_dot_sq * sin_psi2 * sin_psi3
-                + cos_psi3 * m * l * p2 * sin_psi2 * sin_psi3 * omega_orbit_sq
-                + cos_psi3 * m * l * p3_dot * psi2_dot * sin_psi2
-                + cos_psi3 * m * l * p3_dot * sin_psi1 * sin_psi2 * omega_orbit
-                + cos_psi3 * a * th1_dot * psi2_dot * sin_psi2
-                + cos_psi3 * a * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
-                + cos_psi3 * c * th1_dot * psi2_dot * sin_psi2
-                + cos_psi3 * c * th1_dot * sin_psi1 * sin_psi2 * omega_orbit
-                + m * l * p1 * psi2_dot * sin_psi1 * sin_psi2 * omega_orbit
-                + 0.5f64 * m * l * p1 * psi2_dot_sq * sin_psi2
-                + 0.5f64 * m * l * p1 * sin_psi2 * omega_orbit_sq
-                + m * l * p3 * psi1_dot * psi2_dot * sin_psi3
-                + a * th2_dot * psi2_dot * sin_psi2 * sin_psi3
-                + a * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
-                + b * th3 * psi2_dot_sq * sin_psi2 + b * th3 * sin_psi2 * omega_orbit_sq
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * p1 * sin_psi2
                     * sin_psi3 * omega_orbit * radius_rate / radius
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * p2 * psi3_dot
@@ -2353,9 +2358,42 @@ mod __lagrange_robe_kane_potential_gravity {
                 - b * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit
                 - c * th2_dot * psi2_dot * sin_psi2 * sin_psi3
                 - c * th2_dot * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit;
-            forcing_first[7] = 15f64 * cos_psi2 * cos_psi3 * c * l * gm * th2 * sin_psi3
-                / radius.powi(4)
-                + 15f64 * cos_psi2 * cos_psi3_sq * b * l * gm * th1 / radius.powi(4)
+            forcing_first[7] = cos_psi1 * cos_psi2 * cos_psi3 * c * th1_dot * omega_orbit
+                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * sin_psi1
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * a * th2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi2 * a * th3 * sin_psi1 * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * b * th2_dot * sin_psi3 * omega_orbit
+                + cos_psi1 * cos_psi3 * m * l * p2_dot * sin_psi2 * sin_psi3
+                    * omega_orbit
+                + 0.5f64 * cos_psi1 * cos_psi3 * m * l * p3 * sin_psi1 * sin_psi2
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi3 * c * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * m * l * p1_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * a * th2 * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * b * th3_dot * sin_psi2 * omega_orbit
+                + cos_psi1_sq * cos_psi2 * cos_psi3 * m * l * p1 * sin_psi2 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2 * cos_psi3_sq * m * l * p2 * sin_psi2
+                    * omega_orbit_sq + cos_psi1_sq * cos_psi3 * c * th2 * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * m * l * p3 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * c * th1 * sin_psi3 * omega_orbit_sq
+                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * psi1_dot
+                + cos_psi2 * m * l * p2 * psi1_dot_sq * sin_psi2
+                + cos_psi2 * a * th3_dot * psi1_dot + cos_psi2 * c * th3_dot * psi1_dot
+                + cos_psi2_sq * m * l * p3 * psi1_dot_sq * sin_psi3
+                + cos_psi3 * m * l * p1_dot * psi2_dot * sin_psi3
+                + cos_psi3 * m * l * p1_dot * sin_psi1 * sin_psi3 * omega_orbit
+                + cos_psi3 * a * th2 * psi1_dot_sq + cos_psi3 * a * th2 * psi3_dot_sq
+                + cos_psi3 * c * th1_dot * psi1_dot * sin_psi2
+                + cos_psi3 * c * th1_dot * psi3_dot
+                + cos_psi3_sq * m * l * p2_dot * psi2_dot
+                + cos_psi3_sq * m * l * p2_dot * sin_psi1 * omega_orbit
+                + a * th2_dot * psi1_dot * sin_psi2 * sin_psi3
+                + a * th2_dot * psi3_dot * sin_psi3 + b * th1 * psi1_dot_sq * sin_psi3
+                + b * th1 * psi3_dot_sq * sin_psi3
+                + b * th2_dot * psi1_dot * sin_psi2 * sin_psi3
+                + b * th2_dot * psi3_dot * sin_psi3
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi3_dot
                     * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * b * th1 * omega_orbit
@@ -2411,7 +2449,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 3f64 * cos_psi3 * c * gm * th2 / radius.powi(3)
                 + 1.5f64 * m * l * gm * p3 * sin_psi3 / radius.powi(3)
                 + 3f64 * c * gm * th1 * sin_psi3 / radius.powi(3)
-                + 16.5f64 * cos_psi2 * c * l * gm * th1 / radius.powi(4)
                 + 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi1_dot * sin_psi2
                     * omega_orbit
                 + 4f64 * cos_psi1 * cos_psi2 * b * th1 * psi1_dot * sin_psi2 * sin_psi3
@@ -2430,6 +2467,14 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 4f64 * cos_psi3_sq * b * th3 * psi1_dot * sin_psi1 * sin_psi2
                     * omega_orbit + 4f64 * cos_psi3_sq * b * th3 * psi2_dot * psi3_dot
                 + 4f64 * cos_psi3_sq * b * th3 * psi3_dot * sin_psi1 * omega_orbit
+                + 6f64 * cos_psi2 * cos_psi3 * b * gm * th3 * sin_psi2 * sin_psi3
+                    / radius.powi(3)
+                + 6f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 / radius.powi(3)
+                + 6f64 * cos_psi2_sq * b * gm * th1 * sin_psi3 / radius.powi(3)
+                + 15f64 * cos_psi2 * cos_psi3 * c * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                + 15f64 * cos_psi2 * cos_psi3_sq * b * l * gm * th1 / radius.powi(4)
+                + 16.5f64 * cos_psi2 * c * l * gm * th1 / radius.powi(4)
                 + 22.5f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th3 * sin_psi2
                     / radius.powi(4)
                 + 22.5f64 * cos_psi2_sq * cos_psi3_pow3 * a * l * gm * th3 * sin_psi2
@@ -2439,49 +2484,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 22.5f64 * cos_psi2_pow3 * cos_psi3_sq * c * l * gm * th1
                     / radius.powi(4)
                 + 22.5f64 * cos_psi2_pow3 * b * l * gm * th1 / radius.powi(4)
-                + 6f64 * cos_psi2 * cos_psi3 * b * gm * th3 * sin_psi2 * sin_psi3
-                    / radius.powi(3)
-                + 6f64 * cos_psi2_sq * cos_psi3 * a * gm * th2 / radius.powi(3)
-                + 6f64 * cos_psi2_sq * b * gm * th1 * sin_psi3 / radius.powi(3)
-                + cos_psi1 * cos_psi2 * cos_psi3 * c * th1_dot * omega_orbit
-                + cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * sin_psi1
-                    * omega_orbit_sq
-                + cos_psi1 * cos_psi2 * a * th2_dot * sin_psi3 * omega_orbit
-                + cos_psi1 * cos_psi2 * a * th3 * sin_psi1 * omega_orbit_sq
-                + cos_psi1 * cos_psi2 * b * th2_dot * sin_psi3 * omega_orbit
-                + cos_psi1 * cos_psi3 * m * l * p2_dot * sin_psi2 * sin_psi3
-                    * omega_orbit
-                + 0.5f64 * cos_psi1 * cos_psi3 * m * l * p3 * sin_psi1 * sin_psi2
-                    * omega_orbit_sq
-                + cos_psi1 * cos_psi3 * c * th1 * sin_psi1 * sin_psi2 * omega_orbit_sq
-                + cos_psi1 * m * l * p1_dot * sin_psi2 * omega_orbit
-                + cos_psi1 * a * th2 * sin_psi1 * sin_psi2 * sin_psi3 * omega_orbit_sq
-                + cos_psi1 * b * th3_dot * sin_psi2 * omega_orbit
-                + cos_psi1_sq * cos_psi2 * cos_psi3 * m * l * p1 * sin_psi2 * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2 * cos_psi3_sq * m * l * p2 * sin_psi2
-                    * omega_orbit_sq + cos_psi1_sq * cos_psi3 * c * th2 * omega_orbit_sq
-                + 0.5f64 * cos_psi1_sq * m * l * p3 * sin_psi3 * omega_orbit_sq
-                + cos_psi1_sq * c * th1 * sin_psi3 * omega_orbit_sq
-                + cos_psi2 * cos_psi3_sq * m * l * p1_dot * psi1_dot
-                + cos_psi2 * m * l * p2 * psi1_dot_sq * sin_psi2
-                + cos_psi2 * a * th3_dot * psi1_dot + cos_psi2 * c * th3_dot * psi1_dot
-                + cos_psi2_sq * m * l * p3 * psi1_dot_sq * sin_psi3
-                + cos_psi3 * m * l * p1_dot * psi2_dot * sin_psi3
-                + cos_psi3 * m * l * p1_dot * sin_psi1 * sin_psi3 * omega_orbit
-                + cos_psi3 * a * th2 * psi1_dot_sq + cos_psi3 * a * th2 * psi3_dot_sq
-                + cos_psi3 * c * th1_dot * psi1_dot * sin_psi2
-                + cos_psi3 * c * th1_dot * psi3_dot
-                + cos_psi3_sq * m * l * p2_dot * psi2_dot
-                + cos_psi3_sq * m * l * p2_dot * sin_psi1 * omega_orbit
-                + a * th2_dot * psi1_dot * sin_psi2 * sin_psi3
-                + a * th2_dot * psi3_dot * sin_psi3 + b * th1 * psi1_dot_sq * sin_psi3
-                + b * th1 * psi3_dot_sq * sin_psi3
-                + b * th2_dot * psi1_dot * sin_psi2 * sin_psi3
-                + b * th2_dot * psi3_dot * sin_psi3
-                - 15f64 * cos_psi2 * cos_psi3 * a * l * gm * th2 * sin_psi3
-                    / radius.powi(4)
-                - 15f64 * cos_psi2 * cos_psi3_sq * c * l * gm * th1 / radius.powi(4)
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th1 * omega_orbit
                     * radius_rate / radius
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi3_dot
@@ -2540,7 +2542,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 3f64 * cos_psi3 * a * gm * th2 / radius.powi(3)
                 - 1.5f64 * cos_psi3 * b * l * gm * th3 * sin_psi2 / radius.powi(4)
                 - 3f64 * b * gm * th1 * sin_psi3 / radius.powi(3)
-                - 16.5f64 * cos_psi2 * b * l * gm * th1 / radius.powi(4)
                 - 4f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi1_dot * sin_psi2
                     * omega_orbit
                 - 4f64 * cos_psi1 * cos_psi2 * c * th1 * psi1_dot * sin_psi2 * sin_psi3
@@ -2559,6 +2560,14 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 4f64 * cos_psi3_sq * a * th3 * psi1_dot * sin_psi1 * sin_psi2
                     * omega_orbit - 4f64 * cos_psi3_sq * a * th3 * psi2_dot * psi3_dot
                 - 4f64 * cos_psi3_sq * a * th3 * psi3_dot * sin_psi1 * omega_orbit
+                - 6f64 * cos_psi2 * cos_psi3 * a * gm * th3 * sin_psi2 * sin_psi3
+                    / radius.powi(3)
+                - 6f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 / radius.powi(3)
+                - 6f64 * cos_psi2_sq * c * gm * th1 * sin_psi3 / radius.powi(3)
+                - 15f64 * cos_psi2 * cos_psi3 * a * l * gm * th2 * sin_psi3
+                    / radius.powi(4)
+                - 15f64 * cos_psi2 * cos_psi3_sq * c * l * gm * th1 / radius.powi(4)
+                - 16.5f64 * cos_psi2 * b * l * gm * th1 / radius.powi(4)
                 - 22.5f64 * cos_psi2_sq * cos_psi3 * a * l * gm * th3 * sin_psi2
                     / radius.powi(4)
                 - 22.5f64 * cos_psi2_sq * cos_psi3_pow3 * b * l * gm * th3 * sin_psi2
@@ -2568,10 +2577,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 22.5f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th1
                     / radius.powi(4)
                 - 22.5f64 * cos_psi2_pow3 * c * l * gm * th1 / radius.powi(4)
-                - 6f64 * cos_psi2 * cos_psi3 * a * gm * th3 * sin_psi2 * sin_psi3
-                    / radius.powi(3)
-                - 6f64 * cos_psi2_sq * cos_psi3 * c * gm * th2 / radius.powi(3)
-                - 6f64 * cos_psi2_sq * c * gm * th1 * sin_psi3 / radius.powi(3)
                 - cos_psi1 * cos_psi2 * cos_psi3 * m * l * p2 * sin_psi1 * sin_psi3
                     * omega_orbit_sq
                 - cos_psi1 * cos_psi2 * cos_psi3 * m * l * p3 * omega_orbit * radius_rate
@@ -2612,13 +2617,37 @@ mod __lagrange_robe_kane_potential_gravity {
                 - c * th1 * psi1_dot_sq * sin_psi3 - c * th1 * psi3_dot_sq * sin_psi3
                 - c * th2_dot * psi1_dot * sin_psi2 * sin_psi3
                 - c * th2_dot * psi3_dot * sin_psi3;
-            forcing_first[8] = 15f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th1
-                * sin_psi2 * sin_psi3 / radius.powi(4)
-                + 15f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th2 * sin_psi2
-                    / radius.powi(4)
-                + 7.5f64 * cos_psi2_sq * c * l * gm * th2 * sin_psi2 / radius.powi(4)
-                + 15f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th3 * sin_psi3
-                    / radius.powi(4) + t_b65a69
+            forcing_first[8] = cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * sin_psi1
+                * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * m * l * p1 * psi1_dot * sin_psi2 * omega_orbit
+                + cos_psi1 * cos_psi2 * m * l * p3 * psi2_dot * sin_psi3 * omega_orbit
+                + 0.5f64 * cos_psi1 * cos_psi2 * m * l * p3 * sin_psi1 * sin_psi3
+                    * omega_orbit_sq
+                + cos_psi1 * cos_psi2 * c * th1 * sin_psi1 * sin_psi3 * omega_orbit_sq
+                + cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p3 * psi1_dot * omega_orbit
+                + t_7e2a7f + t_343f51
+                + cos_psi1 * m * l * p2 * sin_psi1 * sin_psi2 * omega_orbit_sq
+                + cos_psi1 * m * l * p3_dot * sin_psi2 * sin_psi3 * omega_orbit
+                + t_af9836 + t_8f8341 + t_7e980f
+                + cos_psi1_sq * cos_psi2 * c * th2 * sin_psi2 * sin_psi3 * omega_orbit_sq
+                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l * p2 * sin_psi3
+                    * omega_orbit_sq
+                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * l * p1 * omega_orbit_sq
+                + t_7dd65a
+                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi1_dot_sq * sin_psi2
+                + t_86120c + cos_psi2 * cos_psi3 * c * th1 * psi1_dot_sq * sin_psi2
+                + t_3bfe0b + t_ef56ad
+                + cos_psi2_sq * cos_psi3_sq * m * l * p1 * psi1_dot_sq + t_21b318
+                + cos_psi3 * m * l * p2 * psi2_dot_sq * sin_psi3
+                + cos_psi3 * m * l * p2 * sin_psi3 * omega_orbit_sq
+                + cos_psi3 * m * l * p3_dot * psi2_dot
+                + cos_psi3 * m * l * p3_dot * sin_psi1 * omega_orbit + t_172f04
+                + t_57e6f3 + t_cf80d3 + t_a254fc
+                + m * l * p1 * psi2_dot * sin_psi1 * omega_orbit
+                + 0.5f64 * m * l * p1 * psi2_dot_sq
+                + 0.5f64 * m * l * p1 * omega_orbit_sq
+                + m * l * p3 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 + t_62ec8c
+                + t_14aea3 + b_th3_psi2_dot_sq + b_th3_omega_orbit_sq
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * m * l * p2 * psi1_dot
                     * sin_psi2 * sin_psi3 * omega_orbit
                 + 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * psi2_dot
@@ -2657,42 +2686,13 @@ mod __lagrange_robe_kane_potential_gravity {
                 + 1.5f64 * cos_psi2_sq * m * l * gm * p1 / radius.powi(3) + t_472b40
                 + t_a5fad8 + t_3a2447 + t_e08af8 + t_77360e + t_0df3e4 + t_19cbcb
                 + t_89df89 + t_ab65c0
-                + cos_psi1 * cos_psi2 * cos_psi3 * c * th2 * sin_psi1 * omega_orbit_sq
-                + cos_psi1 * cos_psi2 * m * l * p1 * psi1_dot * sin_psi2 * omega_orbit
-                + cos_psi1 * cos_psi2 * m * l * p3 * psi2_dot * sin_psi3 * omega_orbit
-                + 0.5f64 * cos_psi1 * cos_psi2 * m * l * p3 * sin_psi1 * sin_psi3
-                    * omega_orbit_sq
-                + cos_psi1 * cos_psi2 * c * th1 * sin_psi1 * sin_psi3 * omega_orbit_sq
-                + cos_psi1 * cos_psi2_sq * cos_psi3 * m * l * p3 * psi1_dot * omega_orbit
-                + t_7e2a7f + t_343f51
-                + cos_psi1 * m * l * p2 * sin_psi1 * sin_psi2 * omega_orbit_sq
-                + cos_psi1 * m * l * p3_dot * sin_psi2 * sin_psi3 * omega_orbit
-                + t_af9836 + t_8f8341 + t_7e980f
-                + cos_psi1_sq * cos_psi2 * c * th2 * sin_psi2 * sin_psi3 * omega_orbit_sq
-                + cos_psi1_sq * cos_psi2_sq * cos_psi3 * m * l * p2 * sin_psi3
-                    * omega_orbit_sq
-                + 0.5f64 * cos_psi1_sq * cos_psi2_sq * m * l * p1 * omega_orbit_sq
-                + t_7dd65a
-                + 0.5f64 * cos_psi2 * cos_psi3 * m * l * p3 * psi1_dot_sq * sin_psi2
-                + t_86120c + cos_psi2 * cos_psi3 * c * th1 * psi1_dot_sq * sin_psi2
-                + t_3bfe0b + t_ef56ad
-                + cos_psi2_sq * cos_psi3_sq * m * l * p1 * psi1_dot_sq + t_21b318
-                + cos_psi3 * m * l * p2 * psi2_dot_sq * sin_psi3
-                + cos_psi3 * m * l * p2 * sin_psi3 * omega_orbit_sq
-                + cos_psi3 * m * l * p3_dot * psi2_dot
-                + cos_psi3 * m * l * p3_dot * sin_psi1 * omega_orbit + t_172f04
-                + t_57e6f3 + t_cf80d3 + t_a254fc
-                + m * l * p1 * psi2_dot * sin_psi1 * omega_orbit
-                + 0.5f64 * m * l * p1 * psi2_dot_sq
-                + 0.5f64 * m * l * p1 * omega_orbit_sq
-                + m * l * p3 * psi1_dot * psi2_dot * sin_psi2 * sin_psi3 + t_62ec8c
-                + t_14aea3 + b_th3_psi2_dot_sq + b_th3_omega_orbit_sq
-                - 15f64 * cos_psi2_sq * cos_psi3 * c * l * gm * th1 * sin_psi2 * sin_psi3
+                + 15f64 * cos_psi2_sq * cos_psi3 * b * l * gm * th1 * sin_psi2 * sin_psi3
                     / radius.powi(4)
-                - 15f64 * cos_psi2_sq * cos_psi3_sq * c * l * gm * th2 * sin_psi2
-                    / radius.powi(4) + t_60dd9b
-                - 15f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th3 * sin_psi3
-                    / radius.powi(4) + t_bd41c4
+                + 15f64 * cos_psi2_sq * cos_psi3_sq * a * l * gm * th2 * sin_psi2
+                    / radius.powi(4)
+                + 7.5f64 * cos_psi2_sq * c * l * gm * th2 * sin_psi2 / radius.powi(4)
+                + 15f64 * cos_psi2_pow3 * cos_psi3_sq * a * l * gm * th3 * sin_psi3
+                    / radius.powi(4) + t_b65a69
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3 * a * th2 * psi2_dot
                     * omega_orbit
                 - 2f64 * cos_psi1 * cos_psi2 * cos_psi3_sq * m * l * p1 * psi1_dot
@@ -2725,7 +2725,13 @@ mod __lagrange_robe_kane_potential_gravity {
                 - 1.5f64 * cos_psi2 * b * l * gm * th3 * sin_psi3 / radius.powi(4)
                 - 3f64 * cos_psi2_sq * cos_psi3_sq * m * l * gm * p1 / radius.powi(3)
                 + t_ad4761 + t_b7ff10 + t_b67cbb + t_5cd7b4 + t_49ec3a + t_69aa68
-                + t_546bc7 + t_ae1fe9 + t_f9a29c + t_de8e2e
+                + t_546bc7 + t_ae1fe9 + t_f9a29c
+                - 15f64 * cos_psi2_sq * cos_psi3 * c * l * gm * th1 * sin_psi2 * sin_psi3
+                    / radius.powi(4)
+                - 15f64 * cos_psi2_sq * cos_psi3_sq * c * l * gm * th2 * sin_psi2
+                    / radius.powi(4) + t_60dd9b
+                - 15f64 * cos_psi2_pow3 * cos_psi3_sq * b * l * gm * th3 * sin_psi3
+                    / radius.powi(4) + t_bd41c4 + t_de8e2e
                 - cos_psi1 * cos_psi2 * m * l * p2_dot * omega_orbit + t_e8eac5
                 + t_b7a814
                 - cos_psi1 * m * l * p3 * sin_psi2 * sin_psi3 * omega_orbit * radius_rate
@@ -2833,22 +2839,23 @@ mod __lagrange_robe_kane_potential_gravity {
             let radius = u[1];
             let radius_rate = u[2];
             let cos_psi1 = psi1.cos();
-            let cos_psi3 = psi3.cos();
-            let sin_psi2 = psi2.sin();
-            let inv_radius = 1f64 / radius;
             let sin_psi3 = psi3.sin();
+            let sin_psi2 = psi2.sin();
+            let cos_psi3 = psi3.cos();
             let sin_psi1 = psi1.sin();
+            let inv_radius = 1f64 / radius;
             let cos_psi2 = psi2.cos();
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            speed_rates[0] = 2f64 * cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit
-                * radius_rate / radius + cos_psi1 * psi1_dot * sin_psi3 * omega_orbit
+            speed_rates[0] = cos_psi1 * psi1_dot * sin_psi3 * omega_orbit
                 + cos_psi1 * psi3_dot * sin_psi2 * sin_psi3 * omega_orbit
                 + cos_psi3 * psi1_dot * sin_psi1 * sin_psi2 * omega_orbit
                 + cos_psi3 * psi2_dot * psi3_dot
                 + cos_psi3 * psi3_dot * sin_psi1 * omega_orbit
+                + 2f64 * cos_psi1 * cos_psi3 * sin_psi2 * omega_orbit * radius_rate
+                    / radius
                 - 2f64 * sin_psi1 * sin_psi3 * omega_orbit * radius_rate / radius
                 - cos_psi1 * cos_psi2 * cos_psi3 * psi2_dot * omega_orbit
                 - cos_psi2 * psi1_dot * psi3_dot * sin_psi3

@@ -194,8 +194,8 @@ mod __lagrange_spring_pendulum {
                 2,
             >>::zeros();
             mass[(0, 0)] = m;
-            mass[(1, 1)] = 2f64 * (m * m) * l0 * g / k + m * (l0 * l0)
-                + m.powi(3) * (g * g) / (k * k);
+            mass[(1, 1)] = m * (l0 * l0) + m.powi(3) * (g * g) / (k * k)
+                + 2f64 * (m * m) * l0 * g / k;
             mass
         }
         fn linear_damping(

@@ -104,11 +104,11 @@ mod __lagrange_station_cable_counterweight {
             let t_bdf741 = -m1 * m2 * rho1 * phi1.sin() / (m1 + m2);
             let t_31b843 = -m1 * m2 * rho2 * phi2.sin() / (m1 + m2);
             let t_6fddfe = t_bdf741 + t_31b843;
+            let rho1_sq = rho1 * rho1;
+            let rho2_sq = rho2 * rho2;
             let cos_phi1_minus_phi2 = (phi1 - phi2).cos();
             let cos_phi1 = phi1.cos();
             let cos_phi2 = phi2.cos();
-            let rho1_sq = rho1 * rho1;
-            let rho2_sq = rho2 * rho2;
             let t_702eed = cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
             let t_7cc844 = m1 * m2 * rho1_sq / (m1 + m2);
             let t_0e06b1 = t_702eed + cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
@@ -126,11 +126,11 @@ mod __lagrange_station_cable_counterweight {
             mass_matrix[(0, 2)] = t_bdf741;
             mass_matrix[(0, 3)] = t_31b843;
             mass_matrix[(1, 0)] = t_6fddfe;
-            mass_matrix[(1, 1)] = 2f64 * cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2
-                / (m1 + m2) + 2f64 * cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
-                + 2f64 * cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2)
-                + m1 * m2 * (rho1_sq + rho2_sq) / (m1 + m2)
-                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2;
+            mass_matrix[(1, 1)] = m1 * m2 * (rho1_sq + rho2_sq) / (m1 + m2)
+                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2
+                + 2f64 * cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                + 2f64 * cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
+                + 2f64 * cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2);
             mass_matrix[(1, 2)] = t_0e06b1;
             mass_matrix[(1, 3)] = t_099746;
             mass_matrix[(2, 0)] = t_bdf741;
@@ -180,12 +180,12 @@ mod __lagrange_station_cable_counterweight {
             let sin_phi2 = phi2.sin();
             let t_31b843 = -m1 * m2 * rho2 * sin_phi2 / (m1 + m2);
             let t_6fddfe = t_bdf741 + t_31b843;
+            let rho1_sq = rho1 * rho1;
+            let rho2_sq = rho2 * rho2;
             let phi1_minus_phi2 = phi1 - phi2;
             let cos_phi1_minus_phi2 = phi1_minus_phi2.cos();
             let cos_phi1 = phi1.cos();
             let cos_phi2 = phi2.cos();
-            let rho1_sq = rho1 * rho1;
-            let rho2_sq = rho2 * rho2;
             let t_702eed = cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2 / (m1 + m2);
             let t_7cc844 = m1 * m2 * rho1_sq / (m1 + m2);
             let t_0e06b1 = t_702eed + cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
@@ -198,12 +198,12 @@ mod __lagrange_station_cable_counterweight {
             let phi1_dot_sq = phi1_dot * phi1_dot;
             let phi2_dot_sq = phi2_dot * phi2_dot;
             let sin_phi1_minus_phi2 = phi1_minus_phi2.sin();
+            let t_be95df = m1 * m2 * rho1 * rho2 * phi1_dot_sq * sin_phi1_minus_phi2
+                / (m1 + m2);
             let t_62bbf7 = 2f64 * omega * m1 * m2 * rho1 * rho2 * phi1_dot
                 * sin_phi1_minus_phi2 / (m1 + m2);
             let t_3fb66e = 2f64 * m1 * m2 * rho1 * rho2 * theta_dot * phi1_dot
                 * sin_phi1_minus_phi2 / (m1 + m2);
-            let t_be95df = m1 * m2 * rho1 * rho2 * phi1_dot_sq * sin_phi1_minus_phi2
-                / (m1 + m2);
             let t_957c45 = -(2f64 * cos_phi1 * omega * m1 * m2 * rho1 * l_dot
                 / (m1 + m2));
             let t_65fcf0 = -(2f64 * cos_phi1 * m1 * m2 * rho1 * l_dot * theta_dot
@@ -228,11 +228,11 @@ mod __lagrange_station_cable_counterweight {
             mass_matrix[(0, 2)] = t_bdf741;
             mass_matrix[(0, 3)] = t_31b843;
             mass_matrix[(1, 0)] = t_6fddfe;
-            mass_matrix[(1, 1)] = 2f64 * cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2
-                / (m1 + m2) + 2f64 * cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
-                + 2f64 * cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2)
-                + m1 * m2 * (rho1_sq + rho2_sq) / (m1 + m2)
-                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2;
+            mass_matrix[(1, 1)] = m1 * m2 * (rho1_sq + rho2_sq) / (m1 + m2)
+                + m1 * m2 * (l * l) / (m1 + m2) + i1 + i2
+                + 2f64 * cos_phi1_minus_phi2 * m1 * m2 * rho1 * rho2 / (m1 + m2)
+                + 2f64 * cos_phi1 * m1 * m2 * rho1 * l / (m1 + m2)
+                + 2f64 * cos_phi2 * m1 * m2 * rho2 * l / (m1 + m2);
             mass_matrix[(1, 2)] = t_0e06b1;
             mass_matrix[(1, 3)] = t_099746;
             mass_matrix[(2, 0)] = t_bdf741;
@@ -247,30 +247,31 @@ mod __lagrange_station_cable_counterweight {
                 ::core::primitive::f64,
                 4,
             >>::zeros();
-            forcing[0] = 2f64 * cos_phi1 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
-                + 2f64 * cos_phi1 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2)
-                + 2f64 * cos_phi1 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2)
-                + 2f64 * cos_phi2 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2)
-                + 2f64 * cos_phi2 * omega * m1 * m2 * rho2 * phi2_dot / (m1 + m2)
-                + 2f64 * cos_phi2 * m1 * m2 * rho2 * theta_dot * phi2_dot / (m1 + m2)
-                + 2f64 * omega * m1 * m2 * l * theta_dot / (m1 + m2)
-                + cos_phi1 * omega_sq * m1 * m2 * rho1 / (m1 + m2)
+            forcing[0] = cos_phi1 * omega_sq * m1 * m2 * rho1 / (m1 + m2)
                 + cos_phi1 * m1 * m2 * rho1 * theta_dot_sq / (m1 + m2)
                 + cos_phi1 * m1 * m2 * rho1 * phi1_dot_sq / (m1 + m2)
                 + cos_phi2 * omega_sq * m1 * m2 * rho2 / (m1 + m2)
                 + cos_phi2 * m1 * m2 * rho2 * theta_dot_sq / (m1 + m2)
                 + cos_phi2 * m1 * m2 * rho2 * phi2_dot_sq / (m1 + m2)
                 + omega_sq * m1 * m2 * l / (m1 + m2)
-                + m1 * m2 * l * theta_dot_sq / (m1 + m2) + k * l0 - k3 * l_dot - k * l;
-            forcing[1] = t_62bbf7
+                + m1 * m2 * l * theta_dot_sq / (m1 + m2) + k * l0
+                + 2f64 * cos_phi1 * omega * m1 * m2 * rho1 * theta_dot / (m1 + m2)
+                + 2f64 * cos_phi1 * omega * m1 * m2 * rho1 * phi1_dot / (m1 + m2)
+                + 2f64 * cos_phi1 * m1 * m2 * rho1 * theta_dot * phi1_dot / (m1 + m2)
+                + 2f64 * cos_phi2 * omega * m1 * m2 * rho2 * theta_dot / (m1 + m2)
+                + 2f64 * cos_phi2 * omega * m1 * m2 * rho2 * phi2_dot / (m1 + m2)
+                + 2f64 * cos_phi2 * m1 * m2 * rho2 * theta_dot * phi2_dot / (m1 + m2)
+                + 2f64 * omega * m1 * m2 * l * theta_dot / (m1 + m2) - k * l
+                - k3 * l_dot;
+            forcing[1] = t_be95df
+                + m1 * m2 * rho1 * l * phi1_dot_sq * sin_phi1 / (m1 + m2)
+                + m1 * m2 * rho2 * l * phi2_dot_sq * sin_phi2 / (m1 + m2) + t_62bbf7
                 + 2f64 * omega * m1 * m2 * rho1 * l * phi1_dot * sin_phi1 / (m1 + m2)
                 + 2f64 * omega * m1 * m2 * rho2 * l * phi2_dot * sin_phi2 / (m1 + m2)
                 + t_3fb66e
                 + 2f64 * m1 * m2 * rho1 * l * theta_dot * phi1_dot * sin_phi1 / (m1 + m2)
                 + 2f64 * m1 * m2 * rho2 * l * theta_dot * phi2_dot * sin_phi2 / (m1 + m2)
-                + t_be95df + m1 * m2 * rho1 * l * phi1_dot_sq * sin_phi1 / (m1 + m2)
-                + m1 * m2 * rho2 * l * phi2_dot_sq * sin_phi2 / (m1 + m2) + t_957c45
-                + t_65fcf0 + t_66f9a0 + t_3fffe9 + t_11e82f
+                + t_957c45 + t_65fcf0 + t_66f9a0 + t_3fffe9 + t_11e82f
                 - 2f64 * omega * m1 * m2 * l * l_dot / (m1 + m2) + t_c1bbc2
                 - 2f64 * m1 * m2 * l * l_dot * theta_dot / (m1 + m2) + t_3090e0;
             forcing[2] = t_957c45 + t_65fcf0
@@ -279,19 +280,20 @@ mod __lagrange_station_cable_counterweight {
                 - 2f64 * omega * m1 * m2 * rho1 * l * theta_dot * sin_phi1 / (m1 + m2)
                 + t_c1bbc2
                 - omega_sq * m1 * m2 * rho1 * rho2 * sin_phi1_minus_phi2 / (m1 + m2)
-                - omega_sq * m1 * m2 * rho1 * l * sin_phi1 / (m1 + m2) - c1 * phi1
-                - k1 * phi1_dot
+                - omega_sq * m1 * m2 * rho1 * l * sin_phi1 / (m1 + m2)
                 - m1 * m2 * rho1 * rho2 * theta_dot_sq * sin_phi1_minus_phi2 / (m1 + m2)
-                + t_3090e0 - m1 * m2 * rho1 * l * theta_dot_sq * sin_phi1 / (m1 + m2);
-            forcing[3] = 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot
-                * sin_phi1_minus_phi2 / (m1 + m2) + t_62bbf7 + t_3fb66e
-                + omega_sq * m1 * m2 * rho1 * rho2 * sin_phi1_minus_phi2 / (m1 + m2)
+                + t_3090e0 - m1 * m2 * rho1 * l * theta_dot_sq * sin_phi1 / (m1 + m2)
+                - c1 * phi1 - k1 * phi1_dot;
+            forcing[3] = omega_sq * m1 * m2 * rho1 * rho2 * sin_phi1_minus_phi2
+                / (m1 + m2)
                 + m1 * m2 * rho1 * rho2 * theta_dot_sq * sin_phi1_minus_phi2 / (m1 + m2)
-                + t_be95df + t_66f9a0 + t_3fffe9
+                + t_be95df
+                + 2f64 * omega * m1 * m2 * rho1 * rho2 * theta_dot * sin_phi1_minus_phi2
+                    / (m1 + m2) + t_62bbf7 + t_3fb66e + t_66f9a0 + t_3fffe9
                 - 2f64 * omega * m1 * m2 * rho2 * l * theta_dot * sin_phi2 / (m1 + m2)
-                - omega_sq * m1 * m2 * rho2 * l * sin_phi2 / (m1 + m2) - c2 * phi2
-                - k2 * phi2_dot
-                - m1 * m2 * rho2 * l * theta_dot_sq * sin_phi2 / (m1 + m2);
+                - omega_sq * m1 * m2 * rho2 * l * sin_phi2 / (m1 + m2)
+                - m1 * m2 * rho2 * l * theta_dot_sq * sin_phi2 / (m1 + m2) - c2 * phi2
+                - k2 * phi2_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -398,12 +400,12 @@ mod __lagrange_station_cable_counterweight {
                 ::core::primitive::f64,
                 4,
             >>::zeros();
-            q[0] = -((2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
-                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
-                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                    - m1 * k - m2 * k));
+            q[0] = -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
+                + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                    - m1 * k - m2 * k);
             let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 4,
@@ -431,21 +433,21 @@ mod __lagrange_station_cable_counterweight {
             let inv_m1_plus_m2 = 1f64 / (m1 + m2);
             let omega_sq = omega * omega;
             let s_sq = s * s;
-            let t_d12389 = 1f64
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            let t_5a328f = 1f64
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k);
-            let t_cdb91a = 2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
-                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
-                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0;
+            let t_6583ee = omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
+                + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2;
             let t_7cc844 = m1 * m2 * (rho1 * rho1) / (m1 + m2);
             let t_e6c849 = m1 * m2 * (rho2 * rho2) / (m1 + m2);
             let t_bcec8b = m1 * m2 * rho1 * rho2 / (m1 + m2);
-            let t_7f9793 = -t_cdb91a * m1 * m2 * rho1 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            let t_cb8164 = -t_6583ee * m1 * m2 * rho1 / (m1 + m2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k) + t_bcec8b + t_7cc844 + i1;
-            let t_4b6d37 = -t_cdb91a * m1 * m2 * rho2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            let t_1a49ef = -t_6583ee * m1 * m2 * rho2 / (m1 + m2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k) + t_bcec8b + t_e6c849 + i2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
@@ -453,25 +455,25 @@ mod __lagrange_station_cable_counterweight {
                 4,
             >>::zeros();
             mass[(0, 0)] = m1 * m2 / (m1 + m2);
-            mass[(1, 1)] = -(2f64 * t_cdb91a * m1 * m2 * rho1 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                    - m1 * k - m2 * k))
-                - 2f64 * t_cdb91a * m1 * m2 * rho2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k) + 2f64 * m1 * m2 * rho1 * rho2 / (m1 + m2)
-                + -t_cdb91a
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            mass[(1, 1)] = -t_6583ee
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                    - m1 * k - m2 * k)
+                * (-t_6583ee
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)) * m1 * m2 / (m1 + m2) + t_7cc844 + t_e6c849
+                + i1 + i2
+                - 2f64 * t_6583ee * m1 * m2 * rho1 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                         - m1 * k - m2 * k)
-                    * (-t_cdb91a
-                        / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2
-                            + s_sq * m1 * m2 - m1 * k - m2 * k)) * m1 * m2 / (m1 + m2)
-                + t_7cc844 + t_e6c849 + i1 + i2;
-            mass[(1, 2)] = t_7f9793;
-            mass[(1, 3)] = t_4b6d37;
-            mass[(2, 1)] = t_7f9793;
+                - 2f64 * t_6583ee * m1 * m2 * rho2 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k) + 2f64 * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            mass[(1, 2)] = t_cb8164;
+            mass[(1, 3)] = t_1a49ef;
+            mass[(2, 1)] = t_cb8164;
             mass[(2, 2)] = t_7cc844 + i1;
             mass[(2, 3)] = t_bcec8b;
-            mass[(3, 1)] = t_4b6d37;
+            mass[(3, 1)] = t_1a49ef;
             mass[(3, 2)] = t_bcec8b;
             mass[(3, 3)] = t_e6c849 + i2;
             mass
@@ -493,13 +495,13 @@ mod __lagrange_station_cable_counterweight {
             let inv_m1_plus_m2 = 1f64 / (m1 + m2);
             let omega_sq = omega * omega;
             let s_sq = s * s;
-            let t_d12389 = 1f64
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            let t_5a328f = 1f64
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k);
-            let t_cdb91a = 2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
-                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
-                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0;
+            let t_6583ee = omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
+                + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2;
             let t_79fa6e = -(2f64 * omega * m1 * m2 * rho1 / (m1 + m2));
             let t_9ead25 = -(2f64 * omega * m1 * m2 * rho2 / (m1 + m2));
             let t_114bb4 = -(2f64 * s * m1 * m2 * rho1 / (m1 + m2));
@@ -514,19 +516,19 @@ mod __lagrange_station_cable_counterweight {
                 4,
             >>::zeros();
             damping[(0, 0)] = k3;
-            damping[(0, 1)] = 2f64 * t_cdb91a * omega * m1 * m2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            damping[(0, 1)] = 2f64 * t_6583ee * omega * m1 * m2 / (m1 + m2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k)
-                + 2f64 * t_cdb91a * s * m1 * m2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                + 2f64 * t_6583ee * s * m1 * m2 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                         - m1 * k - m2 * k) + t_79fa6e + t_9ead25 + t_114bb4 + t_aac42f;
             damping[(0, 2)] = t_79fa6e + t_114bb4;
             damping[(0, 3)] = t_9ead25 + t_aac42f;
-            damping[(1, 0)] = -(2f64 * t_cdb91a * omega * m1 * m2 / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            damping[(1, 0)] = -(2f64 * t_6583ee * omega * m1 * m2 / (m1 + m2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k))
-                - 2f64 * t_cdb91a * s * m1 * m2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+                - 2f64 * t_6583ee * s * m1 * m2 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                         - m1 * k - m2 * k) + t_9e8cd1 + t_12dcb6 + t_431fe3 + t_bc001c;
             damping[(2, 0)] = t_9e8cd1 + t_431fe3;
             damping[(2, 2)] = k1;
@@ -550,16 +552,16 @@ mod __lagrange_station_cable_counterweight {
             let inv_m1_plus_m2 = 1f64 / (m1 + m2);
             let omega_sq = omega * omega;
             let s_sq = s * s;
-            let t_d12389 = 1f64
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
+            let t_5a328f = 1f64
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
                     - m1 * k - m2 * k);
-            let t_cdb91a = 2f64 * omega * s * m1 * m2 * rho1
-                + 2f64 * omega * s * m1 * m2 * rho2 + omega_sq * m1 * m2 * rho1
-                + omega_sq * m1 * m2 * rho2 + s_sq * m1 * m2 * rho1
-                + s_sq * m1 * m2 * rho2 + m1 * k * l0 + m2 * k * l0;
-            let t_0577f2 = 2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_6583ee = omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
+                + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                + 2f64 * omega * s * m1 * m2 * rho2;
             let t_29b212 = omega_sq * m1 * m2 * rho1 * rho2 / (m1 + m2);
             let t_1d9fc7 = s_sq * m1 * m2 * rho1 * rho2 / (m1 + m2);
+            let t_0577f2 = 2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2);
             let t_b00926 = -(2f64 * omega * s * m1 * m2 * rho1 * rho2 / (m1 + m2))
                 - omega_sq * m1 * m2 * rho1 * rho2 / (m1 + m2)
                 - s_sq * m1 * m2 * rho1 * rho2 / (m1 + m2);
@@ -570,28 +572,26 @@ mod __lagrange_station_cable_counterweight {
             >>::zeros();
             stiffness[(0, 0)] = k - 2f64 * omega * s * m1 * m2 / (m1 + m2)
                 - omega_sq * m1 * m2 / (m1 + m2) - s_sq * m1 * m2 / (m1 + m2);
-            stiffness[(2, 2)] = -(2f64 * t_cdb91a * omega * s * m1 * m2 * rho1
-                / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                    - m1 * k - m2 * k)) + t_0577f2
-                - t_cdb91a * omega_sq * m1 * m2 * rho1 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k)
-                - t_cdb91a * s_sq * m1 * m2 * rho1 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k) + t_29b212 + c1 + t_1d9fc7;
+            stiffness[(2, 2)] = -t_6583ee * omega_sq * m1 * m2 * rho1 / (m1 + m2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                    - m1 * k - m2 * k)
+                - t_6583ee * s_sq * m1 * m2 * rho1 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k) + t_29b212 + t_1d9fc7 + c1
+                - 2f64 * t_6583ee * omega * s * m1 * m2 * rho1 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k) + t_0577f2;
             stiffness[(2, 3)] = t_b00926;
             stiffness[(3, 2)] = t_b00926;
-            stiffness[(3, 3)] = -(2f64 * t_cdb91a * omega * s * m1 * m2 * rho2
-                / (m1 + m2)
-                / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                    - m1 * k - m2 * k)) + t_0577f2
-                - t_cdb91a * omega_sq * m1 * m2 * rho2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k)
-                - t_cdb91a * s_sq * m1 * m2 * rho2 / (m1 + m2)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k) + t_29b212 + c2 + t_1d9fc7;
+            stiffness[(3, 3)] = -t_6583ee * omega_sq * m1 * m2 * rho2 / (m1 + m2)
+                / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                    - m1 * k - m2 * k)
+                - t_6583ee * s_sq * m1 * m2 * rho2 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k) + t_29b212 + t_1d9fc7 + c2
+                - 2f64 * t_6583ee * omega * s * m1 * m2 * rho2 / (m1 + m2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k) + t_0577f2;
             stiffness
         }
         fn linear_input(
@@ -606,7 +606,7 @@ mod __lagrange_station_cable_counterweight {
         }
     }
     impl super::StationCableCounterweight {
-        /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2 + omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0)/(2*omega*s*m1*m2 + omega^2*m1*m2 + s^2*m1*m2 - m1*k - m2*k)`.
+        /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0 + 2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2)/(omega^2*m1*m2 + s^2*m1*m2 + 2*omega*s*m1*m2 - m1*k - m2*k)`.
         pub const UNKNOWNS: [&'static ::core::primitive::str; 1] = ["l_eq"];
         /// The values of [`Self::UNKNOWNS`].
         pub fn unknowns(&self) -> [::core::primitive::f64; 1] {
@@ -621,12 +621,12 @@ mod __lagrange_station_cable_counterweight {
             let omega_sq = omega * omega;
             let s_sq = s * s;
             [
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k)),
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k),
             ]
         }
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
@@ -674,12 +674,12 @@ mod __lagrange_station_cable_counterweight {
                 let l0 = self.l0;
                 let omega_sq = omega * omega;
                 let s_sq = s * s;
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k))
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -809,21 +809,21 @@ mod __lagrange_station_cable_counterweight {
         /// Their derived values, in the groups.
         pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 18] = [
             "i1_bar + i2_bar + l_bar^2",
-            "i1_bar + l_bar*rho1_bar",
-            "i2_bar + l_bar*rho2_bar",
-            "2*l_bar*gamma",
+            "i1_bar + rho1_bar*l_bar",
+            "i2_bar + rho2_bar*l_bar",
+            "2*gamma*l_bar",
             "k3_bar",
             "-gamma^2",
             "i1_bar + rho1_bar^2",
             "k1_bar",
             "rho1_bar*rho2_bar*gamma^2 + rho1_bar*gamma^2 + c1_bar",
-            "i1_bar + l_bar*rho1_bar",
+            "i1_bar + rho1_bar*l_bar",
             "2*rho1_bar*gamma",
             "rho1_bar*rho2_bar",
             "i2_bar + rho2_bar^2",
             "k2_bar",
-            "c2_bar + rho1_bar*rho2_bar*gamma^2 + rho2_bar*gamma^2",
-            "i2_bar + l_bar*rho2_bar",
+            "rho1_bar*rho2_bar*gamma^2 + rho2_bar*gamma^2 + c2_bar",
+            "i2_bar + rho2_bar*l_bar",
             "2*rho2_bar*gamma",
             "k_bar",
         ];
@@ -840,12 +840,12 @@ mod __lagrange_station_cable_counterweight {
                 let l0 = self.l0;
                 let omega_sq = omega * omega;
                 let s_sq = s * s;
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k))
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -915,27 +915,27 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let i1_bar_plus_l_bar_rho1_bar = i1_bar + l_bar * rho1_bar;
-            let i2_bar_plus_l_bar_rho2_bar = i2_bar + l_bar * rho2_bar;
+            let i1_bar_plus_rho1_bar_l_bar = i1_bar + rho1_bar * l_bar;
+            let i2_bar_plus_rho2_bar_l_bar = i2_bar + rho2_bar * l_bar;
             let gamma_sq = gamma * gamma;
             let rho1_bar_rho2_bar_gamma_sq = rho1_bar * rho2_bar * gamma_sq;
             [
                 i1_bar + i2_bar + l_bar * l_bar,
-                i1_bar_plus_l_bar_rho1_bar,
-                i2_bar_plus_l_bar_rho2_bar,
-                2f64 * l_bar * gamma,
+                i1_bar_plus_rho1_bar_l_bar,
+                i2_bar_plus_rho2_bar_l_bar,
+                2f64 * gamma * l_bar,
                 k3_bar,
                 -gamma_sq,
                 i1_bar + rho1_bar * rho1_bar,
                 k1_bar,
                 rho1_bar_rho2_bar_gamma_sq + rho1_bar * gamma_sq + c1_bar,
-                i1_bar_plus_l_bar_rho1_bar,
+                i1_bar_plus_rho1_bar_l_bar,
                 2f64 * rho1_bar * gamma,
                 rho1_bar * rho2_bar,
                 i2_bar + rho2_bar * rho2_bar,
                 k2_bar,
-                c2_bar + rho1_bar_rho2_bar_gamma_sq + rho2_bar * gamma_sq,
-                i2_bar_plus_l_bar_rho2_bar,
+                rho1_bar_rho2_bar_gamma_sq + rho2_bar * gamma_sq + c2_bar,
+                i2_bar_plus_rho2_bar_l_bar,
                 2f64 * rho2_bar * gamma,
                 k_bar,
             ]
@@ -953,12 +953,12 @@ mod __lagrange_station_cable_counterweight {
                 let l0 = self.l0;
                 let omega_sq = omega * omega;
                 let s_sq = s * s;
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k))
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1050,12 +1050,12 @@ mod __lagrange_station_cable_counterweight {
                 let l0 = self.l0;
                 let omega_sq = omega * omega;
                 let s_sq = s * s;
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k))
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1125,8 +1125,8 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let i1_bar_plus_l_bar_rho1_bar = i1_bar + l_bar * rho1_bar;
-            let i2_bar_plus_l_bar_rho2_bar = i2_bar + l_bar * rho2_bar;
+            let i1_bar_plus_rho1_bar_l_bar = i1_bar + rho1_bar * l_bar;
+            let i2_bar_plus_rho2_bar_l_bar = i2_bar + rho2_bar * l_bar;
             let rho1_bar_rho2_bar = rho1_bar * rho2_bar;
             let gamma_sq = gamma * gamma;
             let rho1_bar_rho2_bar_gamma_sq = rho1_bar * rho2_bar * gamma_sq;
@@ -1138,12 +1138,12 @@ mod __lagrange_station_cable_counterweight {
             >>::zeros();
             mass[(0, 0)] = 1f64;
             mass[(1, 1)] = i1_bar + i2_bar + l_bar * l_bar;
-            mass[(1, 2)] = i1_bar_plus_l_bar_rho1_bar;
-            mass[(1, 3)] = i2_bar_plus_l_bar_rho2_bar;
-            mass[(2, 1)] = i1_bar_plus_l_bar_rho1_bar;
+            mass[(1, 2)] = i1_bar_plus_rho1_bar_l_bar;
+            mass[(1, 3)] = i2_bar_plus_rho2_bar_l_bar;
+            mass[(2, 1)] = i1_bar_plus_rho1_bar_l_bar;
             mass[(2, 2)] = i1_bar + rho1_bar * rho1_bar;
             mass[(2, 3)] = rho1_bar_rho2_bar;
-            mass[(3, 1)] = i2_bar_plus_l_bar_rho2_bar;
+            mass[(3, 1)] = i2_bar_plus_rho2_bar_l_bar;
             mass[(3, 2)] = rho1_bar_rho2_bar;
             mass[(3, 3)] = i2_bar + rho2_bar * rho2_bar;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
@@ -1152,10 +1152,10 @@ mod __lagrange_station_cable_counterweight {
                 4,
             >>::zeros();
             damping[(0, 0)] = k3_bar;
-            damping[(0, 1)] = -(2f64 * l_bar * gamma);
+            damping[(0, 1)] = -(2f64 * gamma * l_bar);
             damping[(0, 2)] = -(2f64 * rho1_bar * gamma);
             damping[(0, 3)] = -(2f64 * rho2_bar * gamma);
-            damping[(1, 0)] = 2f64 * l_bar * gamma;
+            damping[(1, 0)] = 2f64 * gamma * l_bar;
             damping[(2, 0)] = 2f64 * rho1_bar * gamma;
             damping[(2, 2)] = k1_bar;
             damping[(3, 0)] = 2f64 * rho2_bar * gamma;
@@ -1170,8 +1170,8 @@ mod __lagrange_station_cable_counterweight {
                 + c1_bar;
             stiffness[(2, 3)] = t_f5fbe7;
             stiffness[(3, 2)] = t_f5fbe7;
-            stiffness[(3, 3)] = c2_bar + rho1_bar_rho2_bar_gamma_sq
-                + rho2_bar * gamma_sq;
+            stiffness[(3, 3)] = rho1_bar_rho2_bar_gamma_sq + rho2_bar * gamma_sq
+                + c2_bar;
             (mass, damping, stiffness)
         }
         /// `(M, C, K)` of the nondimensional linear equations with the cyclic coordinates eliminated (their first integrals held at zero).
@@ -1193,12 +1193,12 @@ mod __lagrange_station_cable_counterweight {
                 let l0 = self.l0;
                 let omega_sq = omega * omega;
                 let s_sq = s * s;
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k))
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1272,14 +1272,14 @@ mod __lagrange_station_cable_counterweight {
             let t_ab3db4 = 1f64 / (i1_bar + i2_bar + l_bar_sq);
             let i1_bar_i2_bar = i1_bar * i2_bar;
             let rho1_bar_sq = rho1_bar * rho1_bar;
-            let t_ce990c = (i1_bar * rho1_bar * rho2_bar + i2_bar * rho1_bar * rho2_bar
-                - i1_bar * i2_bar - i1_bar * l_bar * rho2_bar
-                - i2_bar * l_bar * rho1_bar) / (i1_bar + i2_bar + l_bar_sq);
+            let t_a4c602 = (i1_bar * rho1_bar * rho2_bar + i2_bar * rho1_bar * rho2_bar
+                - i1_bar * i2_bar - i1_bar * rho2_bar * l_bar
+                - i2_bar * rho1_bar * l_bar) / (i1_bar + i2_bar + l_bar_sq);
             let rho2_bar_sq = rho2_bar * rho2_bar;
-            let t_84fb7d = i1_bar * rho1_bar * gamma + i2_bar * rho1_bar * gamma
-                - i1_bar * l_bar * gamma;
-            let t_e9d43a = i1_bar * rho2_bar * gamma + i2_bar * rho2_bar * gamma
-                - i2_bar * l_bar * gamma;
+            let t_76c01c = i1_bar * rho1_bar * gamma + i2_bar * rho1_bar * gamma
+                - i1_bar * gamma * l_bar;
+            let t_88936b = i1_bar * rho2_bar * gamma + i2_bar * rho2_bar * gamma
+                - i2_bar * gamma * l_bar;
             let gamma_sq = gamma * gamma;
             let rho1_bar_rho2_bar_gamma_sq = rho1_bar * rho2_bar * gamma_sq;
             let t_f5fbe7 = -rho1_bar * rho2_bar * gamma_sq;
@@ -1289,13 +1289,13 @@ mod __lagrange_station_cable_counterweight {
                 3,
             >>::zeros();
             mass[(0, 0)] = 1f64;
-            mass[(1, 1)] = (i1_bar_i2_bar + i1_bar * l_bar_sq + i1_bar * rho1_bar_sq
-                + i2_bar * rho1_bar_sq - 2f64 * i1_bar * l_bar * rho1_bar)
+            mass[(1, 1)] = (i1_bar_i2_bar + i1_bar * rho1_bar_sq + i1_bar * l_bar_sq
+                + i2_bar * rho1_bar_sq - 2f64 * i1_bar * rho1_bar * l_bar)
                 / (i1_bar + i2_bar + l_bar_sq);
-            mass[(1, 2)] = t_ce990c;
-            mass[(2, 1)] = t_ce990c;
-            mass[(2, 2)] = (i1_bar_i2_bar + i1_bar * rho2_bar_sq + i2_bar * l_bar_sq
-                + i2_bar * rho2_bar_sq - 2f64 * i2_bar * l_bar * rho2_bar)
+            mass[(1, 2)] = t_a4c602;
+            mass[(2, 1)] = t_a4c602;
+            mass[(2, 2)] = (i1_bar_i2_bar + i1_bar * rho2_bar_sq + i2_bar * rho2_bar_sq
+                + i2_bar * l_bar_sq - 2f64 * i2_bar * rho2_bar * l_bar)
                 / (i1_bar + i2_bar + l_bar_sq);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
@@ -1303,26 +1303,26 @@ mod __lagrange_station_cable_counterweight {
                 3,
             >>::zeros();
             damping[(0, 0)] = k3_bar;
-            damping[(0, 1)] = -(2f64 * t_84fb7d / (i1_bar + i2_bar + l_bar_sq));
-            damping[(0, 2)] = -(2f64 * t_e9d43a / (i1_bar + i2_bar + l_bar_sq));
-            damping[(1, 0)] = 2f64 * t_84fb7d / (i1_bar + i2_bar + l_bar_sq);
+            damping[(0, 1)] = -(2f64 * t_76c01c / (i1_bar + i2_bar + l_bar_sq));
+            damping[(0, 2)] = -(2f64 * t_88936b / (i1_bar + i2_bar + l_bar_sq));
+            damping[(1, 0)] = 2f64 * t_76c01c / (i1_bar + i2_bar + l_bar_sq);
             damping[(1, 1)] = k1_bar;
-            damping[(2, 0)] = 2f64 * t_e9d43a / (i1_bar + i2_bar + l_bar_sq);
+            damping[(2, 0)] = 2f64 * t_88936b / (i1_bar + i2_bar + l_bar_sq);
             damping[(2, 2)] = k2_bar;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = (3f64 * l_bar_sq * gamma_sq + i1_bar * k_bar
-                + i2_bar * k_bar + l_bar_sq * k_bar - i1_bar * gamma_sq
-                - i2_bar * gamma_sq) / (i1_bar + i2_bar + l_bar_sq);
+            stiffness[(0, 0)] = (i1_bar * k_bar + i2_bar * k_bar + k_bar * l_bar_sq
+                + 3f64 * gamma_sq * l_bar_sq - i1_bar * gamma_sq - i2_bar * gamma_sq)
+                / (i1_bar + i2_bar + l_bar_sq);
             stiffness[(1, 1)] = rho1_bar_rho2_bar_gamma_sq + rho1_bar * gamma_sq
                 + c1_bar;
             stiffness[(1, 2)] = t_f5fbe7;
             stiffness[(2, 1)] = t_f5fbe7;
-            stiffness[(2, 2)] = c2_bar + rho1_bar_rho2_bar_gamma_sq
-                + rho2_bar * gamma_sq;
+            stiffness[(2, 2)] = rho1_bar_rho2_bar_gamma_sq + rho2_bar * gamma_sq
+                + c2_bar;
             (mass, damping, stiffness)
         }
         /// The coordinates of [`Self::reduced_linear`].
@@ -1333,12 +1333,12 @@ mod __lagrange_station_cable_counterweight {
         ];
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^2` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
         pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
-            "3*c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^4 + 3*c2_bar*l_bar^2*rho1_bar*gamma^4 + 3*c2_bar*l_bar^2*gamma^2*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*c1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^6 + 3*l_bar^2*rho1_bar*rho2_bar^2*gamma^6 + 3*l_bar^2*rho1_bar^2*rho2_bar*gamma^6 + 3*l_bar^2*rho2_bar*gamma^4*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k_bar + i1_bar*c2_bar*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k_bar + i2_bar*c2_bar*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k_bar + c2_bar*l_bar^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k_bar + l_bar^2*rho2_bar*gamma^2*k_bar*c1_bar - i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i1_bar*c2_bar*rho1_bar*gamma^4 - i1_bar*c2_bar*gamma^2*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^4 - i2_bar*c2_bar*rho1_bar*gamma^4 - i2_bar*c2_bar*gamma^2*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar",
-            "3*c2_bar*l_bar^2*gamma^2*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*rho1_bar*rho2_bar*gamma^4*k2_bar + 3*l_bar^2*rho1_bar*gamma^4*k2_bar + 3*l_bar^2*rho2_bar*gamma^4*k1_bar + 3*l_bar^2*gamma^2*k2_bar*c1_bar + i1_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*c2_bar*k_bar*k1_bar + i1_bar*c2_bar*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*c2_bar*rho1_bar*gamma^2*k3_bar + i2_bar*c2_bar*k_bar*k1_bar + i2_bar*c2_bar*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k2_bar*c1_bar + c2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + c2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + c2_bar*l_bar^2*k_bar*k1_bar + c2_bar*l_bar^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^4*k3_bar + l_bar^2*rho1_bar*rho2_bar^2*gamma^4*k3_bar + l_bar^2*rho1_bar*gamma^2*k_bar*k2_bar + l_bar^2*rho1_bar^2*rho2_bar*gamma^4*k3_bar + l_bar^2*rho2_bar*gamma^2*k_bar*k1_bar + l_bar^2*rho2_bar*gamma^2*k3_bar*c1_bar + l_bar^2*k_bar*k2_bar*c1_bar - i1_bar*c2_bar*gamma^2*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*c2_bar*gamma^2*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k2_bar*c1_bar",
-            "2*i1_bar*c2_bar*rho2_bar*k_bar + 2*i1_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i1_bar*c2_bar*gamma^2 + 2*i1_bar*l_bar*rho2_bar*gamma^4 + 2*i1_bar*l_bar*rho2_bar^2*gamma^4 + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*c2_bar*rho2_bar*k_bar + 2*i2_bar*c2_bar*rho2_bar^2*gamma^2 + 2*i2_bar*c2_bar*gamma^2 + 2*i2_bar*l_bar*rho2_bar*gamma^4 + 2*i2_bar*l_bar*rho2_bar^2*gamma^4 + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 3*i2_bar*c2_bar*l_bar^2*gamma^2 + 3*i2_bar*l_bar^2*gamma^2*c1_bar + 3*i2_bar*l_bar^3*gamma^4 + 3*l_bar^2*gamma^2*k1_bar*k2_bar + 4*i1_bar*c2_bar*rho2_bar*gamma^2 + 4*i2_bar*c2_bar*rho2_bar*gamma^2 + i1_bar*i2_bar*c2_bar*k_bar + i1_bar*i2_bar*l_bar*gamma^2*k_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*c2_bar*l_bar*rho2_bar*gamma^2 + i1_bar*c2_bar*l_bar*gamma^2 + i1_bar*c2_bar*rho2_bar^2*k_bar + i1_bar*c2_bar*k_bar + i1_bar*c2_bar*k3_bar*k1_bar + i1_bar*c2_bar*c1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i1_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar*rho2_bar*gamma^2*c1_bar + i1_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i1_bar*l_bar*gamma^2*k3_bar*k2_bar + i1_bar*l_bar^2*rho2_bar*gamma^4 + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i2_bar*c2_bar*l_bar^2*k_bar + i2_bar*c2_bar*rho2_bar^2*k_bar + i2_bar*c2_bar*k_bar + i2_bar*c2_bar*k3_bar*k1_bar + i2_bar*c2_bar*c1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k1_bar + i2_bar*l_bar*rho2_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar*rho2_bar^2*gamma^2*k_bar + i2_bar*l_bar*gamma^2*k3_bar*k2_bar + i2_bar*l_bar^2*k_bar*c1_bar + i2_bar*l_bar^3*gamma^2*k_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k3_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k3_bar*k1_bar + c2_bar*l_bar^2*c1_bar + c2_bar*l_bar^3*rho2_bar*gamma^2 + c2_bar*l_bar^3*gamma^2 + l_bar^2*k_bar*k1_bar*k2_bar + l_bar^2*k3_bar*k2_bar*c1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k1_bar + l_bar^3*rho2_bar*gamma^2*k3_bar*k2_bar + l_bar^3*rho2_bar*gamma^2*c1_bar + l_bar^3*gamma^2*k3_bar*k2_bar + l_bar^4*rho2_bar*gamma^4 - 2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar*k_bar - 2*i2_bar*c2_bar*l_bar*k_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*c1_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2*k_bar - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*c2_bar*l_bar^2*rho2_bar*gamma^2 - 2*l_bar^2*rho2_bar*gamma^2*k3_bar*k2_bar - 3*i2_bar*l_bar^2*gamma^4 - 5*i2_bar*c2_bar*l_bar*rho2_bar*gamma^2 - 5*i2_bar*c2_bar*l_bar*gamma^2 - 5*i2_bar*l_bar*rho2_bar*gamma^2*c1_bar - 5*i2_bar*l_bar^2*rho2_bar*gamma^4 - i1_bar*i2_bar*c2_bar*gamma^2 - i1_bar*i2_bar*l_bar*gamma^4 - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*l_bar^2*gamma^2*k_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - c2_bar*l_bar^2*rho2_bar^2*gamma^2 - c2_bar*l_bar^2*gamma^2 - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k1_bar - l_bar^2*rho2_bar^2*gamma^2*k3_bar*k2_bar - l_bar^2*rho2_bar^2*gamma^2*c1_bar - l_bar^2*gamma^2*k3_bar*k2_bar - l_bar^3*rho2_bar*gamma^4 - l_bar^3*rho2_bar^2*gamma^4",
-            "2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*l_bar^2*gamma^2*k2_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*l_bar^2*gamma^2*k1_bar + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + i1_bar*i2_bar*c2_bar*k3_bar + i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*c2_bar*l_bar^2*k3_bar + i1_bar*c2_bar*rho1_bar^2*k3_bar + i1_bar*c2_bar*k1_bar + i1_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*l_bar^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k2_bar*c1_bar + i2_bar*c2_bar*rho1_bar^2*k3_bar + i2_bar*c2_bar*k1_bar + i2_bar*l_bar^2*rho1_bar*rho2_bar*gamma^2*k3_bar + i2_bar*l_bar^2*rho1_bar*gamma^2*k3_bar + i2_bar*l_bar^2*k_bar*k1_bar + i2_bar*l_bar^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k2_bar*c1_bar + c2_bar*l_bar^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k1_bar + l_bar^2*rho1_bar*rho2_bar*gamma^2*k2_bar + l_bar^2*rho1_bar*gamma^2*k2_bar + l_bar^2*rho2_bar*gamma^2*k1_bar + l_bar^2*k3_bar*k1_bar*k2_bar + l_bar^2*k2_bar*c1_bar - 2*i1_bar*c2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i1_bar*l_bar*rho1_bar*k_bar*k2_bar - 2*i1_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar - 2*i2_bar*l_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar - 2*i2_bar*l_bar*rho2_bar*k_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*c1_bar - 6*i1_bar*l_bar*rho1_bar*gamma^2*k2_bar - 6*i2_bar*l_bar*rho2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar",
-            "2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*c2_bar*rho2_bar + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*c2_bar*rho2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c2_bar + i1_bar*i2_bar*l_bar*gamma^2 + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*c2_bar + i1_bar*c2_bar*rho2_bar^2 + i1_bar*l_bar*rho2_bar*gamma^2 + i1_bar*l_bar*rho2_bar^2*gamma^2 + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + i2_bar*c2_bar*rho2_bar^2 + i2_bar*l_bar*rho2_bar*gamma^2 + i2_bar*l_bar*rho2_bar^2*gamma^2 + i2_bar*l_bar^2*k3_bar*k1_bar + i2_bar*l_bar^2*k3_bar*k2_bar + i2_bar*l_bar^2*c1_bar + i2_bar*l_bar^3*gamma^2 + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*k3_bar*k2_bar + i2_bar*k1_bar*k2_bar + l_bar^2*k1_bar*k2_bar - 2*i2_bar*c2_bar*l_bar - 2*i2_bar*c2_bar*l_bar*rho2_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k1_bar - 2*i2_bar*l_bar*rho2_bar*k3_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*c1_bar - 2*i2_bar*l_bar*k3_bar*k2_bar - 2*i2_bar*l_bar^2*rho2_bar*gamma^2 - i2_bar*l_bar^2*gamma^2",
-            "2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar + i1_bar*i2_bar*l_bar^2*k3_bar + i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*l_bar^2*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i2_bar*l_bar^2*k1_bar + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar - 2*i1_bar*i2_bar*l_bar*rho1_bar*k3_bar - 2*i1_bar*i2_bar*l_bar*rho2_bar*k3_bar - 2*i1_bar*l_bar*rho1_bar*k2_bar - 2*i2_bar*l_bar*rho2_bar*k1_bar",
+            "i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar*gamma^2*k_bar*c2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*k_bar*c1_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar*gamma^2*k_bar*c2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*k_bar*c1_bar*c2_bar + rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^4*k_bar*l_bar^2 + rho1_bar*rho2_bar^2*gamma^4*k_bar*l_bar^2 + rho1_bar*gamma^2*k_bar*c2_bar*l_bar^2 + rho1_bar^2*rho2_bar*gamma^4*k_bar*l_bar^2 + rho2_bar*gamma^2*k_bar*c1_bar*l_bar^2 + k_bar*c1_bar*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*c1_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^6*l_bar^2 + 3*rho1_bar*rho2_bar^2*gamma^6*l_bar^2 + 3*rho1_bar*gamma^4*c2_bar*l_bar^2 + 3*rho1_bar^2*rho2_bar*gamma^6*l_bar^2 + 3*rho2_bar*gamma^4*c1_bar*l_bar^2 + 3*gamma^2*c1_bar*c2_bar*l_bar^2 - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c2_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar*gamma^4*c2_bar - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*gamma^2*c1_bar*c2_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c2_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar*gamma^4*c2_bar - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar - i2_bar*gamma^2*c1_bar*c2_bar",
+            "i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*gamma^2*k3_bar*c2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k1_bar*c2_bar + i1_bar*k_bar*k2_bar*c1_bar + i1_bar*k3_bar*c1_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*gamma^2*k3_bar*c2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k1_bar*c2_bar + i2_bar*k_bar*k2_bar*c1_bar + i2_bar*k3_bar*c1_bar*c2_bar + rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^4*k3_bar*l_bar^2 + rho1_bar*rho2_bar^2*gamma^4*k3_bar*l_bar^2 + rho1_bar*gamma^2*k_bar*k2_bar*l_bar^2 + rho1_bar*gamma^2*k3_bar*c2_bar*l_bar^2 + rho1_bar^2*rho2_bar*gamma^4*k3_bar*l_bar^2 + rho2_bar*gamma^2*k_bar*k1_bar*l_bar^2 + rho2_bar*gamma^2*k3_bar*c1_bar*l_bar^2 + k_bar*k1_bar*c2_bar*l_bar^2 + k_bar*k2_bar*c1_bar*l_bar^2 + k3_bar*c1_bar*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*k1_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*k2_bar*l_bar^2 + 3*rho1_bar*gamma^4*k2_bar*l_bar^2 + 3*rho2_bar*gamma^4*k1_bar*l_bar^2 + 3*gamma^2*k1_bar*c2_bar*l_bar^2 + 3*gamma^2*k2_bar*c1_bar*l_bar^2 - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k1_bar*c2_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k1_bar*c2_bar - i2_bar*gamma^2*k2_bar*c1_bar",
+            "i1_bar*i2_bar*gamma^2*k_bar*l_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*i2_bar*k_bar*c2_bar + i1_bar*rho2_bar*gamma^2*k_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*rho2_bar*gamma^2*c1_bar*l_bar + i1_bar*rho2_bar*gamma^2*c2_bar*l_bar + i1_bar*rho2_bar*gamma^4*l_bar^2 + i1_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*rho2_bar^2*k_bar*c2_bar + i1_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*gamma^2*c2_bar*l_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k_bar*c2_bar + i1_bar*k3_bar*k1_bar*c2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i1_bar*c1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*k_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*rho2_bar^2*k_bar*c2_bar + i2_bar*gamma^2*k_bar*l_bar^3 + i2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k_bar*c1_bar*l_bar^2 + i2_bar*k_bar*c2_bar + i2_bar*k_bar*c2_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*c2_bar + i2_bar*k3_bar*k2_bar*c1_bar + i2_bar*c1_bar*c2_bar + rho2_bar*gamma^2*k3_bar*k1_bar*l_bar^3 + rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^3 + rho2_bar*gamma^2*c1_bar*l_bar^3 + rho2_bar*gamma^2*c2_bar*l_bar^3 + rho2_bar*gamma^4*l_bar^4 + gamma^2*k3_bar*k2_bar*l_bar^3 + gamma^2*c2_bar*l_bar^3 + k_bar*k1_bar*k2_bar*l_bar^2 + k3_bar*k1_bar*c2_bar*l_bar^2 + k3_bar*k2_bar*c1_bar*l_bar^2 + c1_bar*c2_bar*l_bar^2 + 2*i1_bar*rho2_bar*gamma^4*l_bar + 2*i1_bar*rho2_bar*k_bar*c2_bar + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i1_bar*rho2_bar^2*gamma^2*c2_bar + 2*i1_bar*rho2_bar^2*gamma^4*l_bar + 2*i1_bar*gamma^2*c2_bar + 2*i2_bar*rho2_bar*gamma^4*l_bar + 2*i2_bar*rho2_bar*k_bar*c2_bar + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*rho2_bar^2*gamma^2*c2_bar + 2*i2_bar*rho2_bar^2*gamma^4*l_bar + 2*i2_bar*gamma^2*c2_bar + 3*i2_bar*gamma^2*c1_bar*l_bar^2 + 3*i2_bar*gamma^2*c2_bar*l_bar^2 + 3*i2_bar*gamma^4*l_bar^3 + 3*gamma^2*k1_bar*k2_bar*l_bar^2 + 4*i1_bar*rho2_bar*gamma^2*c2_bar + 4*i2_bar*rho2_bar*gamma^2*c2_bar - 2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*gamma^2*k_bar*l_bar^2 - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*k_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*c2_bar*l_bar - 2*i2_bar*k_bar*c2_bar*l_bar - 2*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^2 - 2*rho2_bar*gamma^2*c2_bar*l_bar^2 - 3*i2_bar*gamma^4*l_bar^2 - 5*i2_bar*rho2_bar*gamma^2*c1_bar*l_bar - 5*i2_bar*rho2_bar*gamma^2*c2_bar*l_bar - 5*i2_bar*rho2_bar*gamma^4*l_bar^2 - 5*i2_bar*gamma^2*c2_bar*l_bar - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*i2_bar*gamma^2*c2_bar - i1_bar*i2_bar*gamma^4*l_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k_bar*l_bar^2 - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - rho2_bar*gamma^4*l_bar^3 - rho2_bar^2*gamma^2*k3_bar*k1_bar*l_bar^2 - rho2_bar^2*gamma^2*k3_bar*k2_bar*l_bar^2 - rho2_bar^2*gamma^2*c1_bar*l_bar^2 - rho2_bar^2*gamma^2*c2_bar*l_bar^2 - rho2_bar^2*gamma^4*l_bar^3 - gamma^2*k3_bar*k2_bar*l_bar^2 - gamma^2*c2_bar*l_bar^2",
+            "i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*i2_bar*k3_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^2*k3_bar*c2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*l_bar^2 + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k3_bar*c2_bar*l_bar^2 + i1_bar*k1_bar*c2_bar + i1_bar*k2_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k3_bar*l_bar^2 + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^2*k3_bar*c2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k_bar*k1_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k3_bar*c1_bar*l_bar^2 + i2_bar*k1_bar*c2_bar + i2_bar*k2_bar*c1_bar + rho1_bar*rho2_bar*gamma^2*k1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k2_bar*l_bar^2 + rho1_bar*gamma^2*k2_bar*l_bar^2 + rho2_bar*gamma^2*k1_bar*l_bar^2 + k3_bar*k1_bar*k2_bar*l_bar^2 + k1_bar*c2_bar*l_bar^2 + k2_bar*c1_bar*l_bar^2 + 2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i1_bar*gamma^2*k2_bar*l_bar^2 + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*gamma^2*k1_bar*l_bar^2 - 2*i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar - 2*i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar*l_bar - 2*i1_bar*rho1_bar*k_bar*k2_bar*l_bar - 2*i1_bar*rho1_bar*k3_bar*c2_bar*l_bar - 2*i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*k1_bar*l_bar - 2*i2_bar*rho2_bar*k3_bar*c1_bar*l_bar - 6*i1_bar*rho1_bar*gamma^2*k2_bar*l_bar - 6*i2_bar*rho2_bar*gamma^2*k1_bar*l_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar",
+            "i1_bar*i2_bar*gamma^2*l_bar + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*i2_bar*c2_bar + i1_bar*rho2_bar*gamma^2*l_bar + i1_bar*rho2_bar^2*gamma^2*l_bar + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*rho2_bar^2*c2_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*l_bar + i2_bar*rho2_bar^2*gamma^2*l_bar + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*rho2_bar^2*c2_bar + i2_bar*gamma^2*l_bar^3 + i2_bar*k3_bar*k1_bar*l_bar^2 + i2_bar*k3_bar*k2_bar + i2_bar*k3_bar*k2_bar*l_bar^2 + i2_bar*k1_bar*k2_bar + i2_bar*c1_bar*l_bar^2 + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + k1_bar*k2_bar*l_bar^2 + 2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i1_bar*rho2_bar*c2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*rho2_bar*c2_bar - 2*i2_bar*rho2_bar*gamma^2*l_bar^2 - 2*i2_bar*rho2_bar*k3_bar*k1_bar*l_bar - 2*i2_bar*rho2_bar*k3_bar*k2_bar*l_bar - 2*i2_bar*rho2_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*c2_bar*l_bar - 2*i2_bar*k3_bar*k2_bar*l_bar - 2*i2_bar*c2_bar*l_bar - i2_bar*gamma^2*l_bar^2",
+            "i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k3_bar*l_bar^2 + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i1_bar*k2_bar*l_bar^2 + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar + i2_bar*k1_bar*l_bar^2 + 2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar - 2*i1_bar*i2_bar*rho1_bar*k3_bar*l_bar - 2*i1_bar*i2_bar*rho2_bar*k3_bar*l_bar - 2*i1_bar*rho1_bar*k2_bar*l_bar - 2*i2_bar*rho2_bar*k1_bar*l_bar",
             "i1_bar*i2_bar",
         ];
         /// Their values, ascending in λ.
@@ -1354,12 +1354,12 @@ mod __lagrange_station_cable_counterweight {
                 let l0 = self.l0;
                 let omega_sq = omega * omega;
                 let s_sq = s * s;
-                -((2f64 * omega * s * m1 * m2 * rho1 + 2f64 * omega * s * m1 * m2 * rho2
-                    + omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
+                -(omega_sq * m1 * m2 * rho1 + omega_sq * m1 * m2 * rho2
                     + s_sq * m1 * m2 * rho1 + s_sq * m1 * m2 * rho2 + m1 * k * l0
-                    + m2 * k * l0)
-                    / (2f64 * omega * s * m1 * m2 + omega_sq * m1 * m2 + s_sq * m1 * m2
-                        - m1 * k - m2 * k))
+                    + m2 * k * l0 + 2f64 * omega * s * m1 * m2 * rho1
+                    + 2f64 * omega * s * m1 * m2 * rho2)
+                    / (omega_sq * m1 * m2 + s_sq * m1 * m2 + 2f64 * omega * s * m1 * m2
+                        - m1 * k - m2 * k)
             };
             let i1_bar = {
                 let m1 = self.m1;
@@ -1429,233 +1429,218 @@ mod __lagrange_station_cable_counterweight {
                 c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
-            let l_bar_sq = l_bar * l_bar;
-            let gamma_pow4 = gamma.powi(4);
             let gamma_sq = gamma * gamma;
-            let gamma_pow6 = gamma.powi(6);
+            let gamma_pow4 = gamma.powi(4);
             let rho2_bar_sq = rho2_bar * rho2_bar;
             let rho1_bar_sq = rho1_bar * rho1_bar;
+            let l_bar_sq = l_bar * l_bar;
+            let gamma_pow6 = gamma.powi(6);
             let l_bar_pow3 = l_bar.powi(3);
             let rho2_bar_pow3 = rho2_bar.powi(3);
             let rho1_bar_pow3 = rho1_bar.powi(3);
             [
-                3f64 * c2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4
-                    + 3f64 * c2_bar * l_bar_sq * rho1_bar * gamma_pow4
-                    + 3f64 * c2_bar * l_bar_sq * gamma_sq * c1_bar
-                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * c1_bar
-                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow6
-                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar_sq * gamma_pow6
-                    + 3f64 * l_bar_sq * rho1_bar_sq * rho2_bar * gamma_pow6
-                    + 3f64 * l_bar_sq * rho2_bar * gamma_pow4 * c1_bar
-                    + i1_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar
-                    + i1_bar * c2_bar * rho1_bar * gamma_sq * k_bar
-                    + i1_bar * c2_bar * k_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c2_bar
                     + i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k_bar
                     + i1_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar
+                    + i1_bar * rho1_bar * gamma_sq * k_bar * c2_bar
                     + i1_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar
                     + i1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar
-                    + i2_bar * c2_bar * rho1_bar * gamma_sq * k_bar
-                    + i2_bar * c2_bar * k_bar * c1_bar
+                    + i1_bar * k_bar * c1_bar * c2_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * c2_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k_bar
                     + i2_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar
+                    + i2_bar * rho1_bar * gamma_sq * k_bar * c2_bar
                     + i2_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar
                     + i2_bar * rho2_bar * gamma_sq * k_bar * c1_bar
-                    + c2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar
-                    + c2_bar * l_bar_sq * rho1_bar * gamma_sq * k_bar
-                    + c2_bar * l_bar_sq * k_bar * c1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k_bar
-                    + l_bar_sq * rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar
-                    + l_bar_sq * rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar
-                    + l_bar_sq * rho2_bar * gamma_sq * k_bar * c1_bar
-                    - i1_bar * c2_bar * rho1_bar * rho2_bar * gamma_pow4
-                    - i1_bar * c2_bar * rho1_bar * gamma_pow4
-                    - i1_bar * c2_bar * gamma_sq * c1_bar
+                    + i2_bar * k_bar * c1_bar * c2_bar
+                    + rho1_bar * rho2_bar * gamma_sq * k_bar * c1_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_sq * k_bar * c2_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_pow4 * k_bar * l_bar_sq
+                    + rho1_bar * rho2_bar_sq * gamma_pow4 * k_bar * l_bar_sq
+                    + rho1_bar * gamma_sq * k_bar * c2_bar * l_bar_sq
+                    + rho1_bar_sq * rho2_bar * gamma_pow4 * k_bar * l_bar_sq
+                    + rho2_bar * gamma_sq * k_bar * c1_bar * l_bar_sq
+                    + k_bar * c1_bar * c2_bar * l_bar_sq
+                    + 3f64 * rho1_bar * rho2_bar * gamma_pow4 * c1_bar * l_bar_sq
+                    + 3f64 * rho1_bar * rho2_bar * gamma_pow4 * c2_bar * l_bar_sq
+                    + 3f64 * rho1_bar * rho2_bar * gamma_pow6 * l_bar_sq
+                    + 3f64 * rho1_bar * rho2_bar_sq * gamma_pow6 * l_bar_sq
+                    + 3f64 * rho1_bar * gamma_pow4 * c2_bar * l_bar_sq
+                    + 3f64 * rho1_bar_sq * rho2_bar * gamma_pow6 * l_bar_sq
+                    + 3f64 * rho2_bar * gamma_pow4 * c1_bar * l_bar_sq
+                    + 3f64 * gamma_sq * c1_bar * c2_bar * l_bar_sq
                     - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * c1_bar
+                    - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * c2_bar
                     - i1_bar * rho1_bar * rho2_bar * gamma_pow6
                     - i1_bar * rho1_bar * rho2_bar_sq * gamma_pow6
+                    - i1_bar * rho1_bar * gamma_pow4 * c2_bar
                     - i1_bar * rho1_bar_sq * rho2_bar * gamma_pow6
                     - i1_bar * rho2_bar * gamma_pow4 * c1_bar
-                    - i2_bar * c2_bar * rho1_bar * rho2_bar * gamma_pow4
-                    - i2_bar * c2_bar * rho1_bar * gamma_pow4
-                    - i2_bar * c2_bar * gamma_sq * c1_bar
+                    - i1_bar * gamma_sq * c1_bar * c2_bar
                     - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * c1_bar
+                    - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * c2_bar
                     - i2_bar * rho1_bar * rho2_bar * gamma_pow6
                     - i2_bar * rho1_bar * rho2_bar_sq * gamma_pow6
+                    - i2_bar * rho1_bar * gamma_pow4 * c2_bar
                     - i2_bar * rho1_bar_sq * rho2_bar * gamma_pow6
-                    - i2_bar * rho2_bar * gamma_pow4 * c1_bar,
-                3f64 * c2_bar * l_bar_sq * gamma_sq * k1_bar
-                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k1_bar
-                    + 3f64 * l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k2_bar
-                    + 3f64 * l_bar_sq * rho1_bar * gamma_pow4 * k2_bar
-                    + 3f64 * l_bar_sq * rho2_bar * gamma_pow4 * k1_bar
-                    + 3f64 * l_bar_sq * gamma_sq * k2_bar * c1_bar
-                    + i1_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    + i1_bar * c2_bar * rho1_bar * gamma_sq * k3_bar
-                    + i1_bar * c2_bar * k_bar * k1_bar
-                    + i1_bar * c2_bar * k3_bar * c1_bar
-                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
+                    - i2_bar * rho2_bar * gamma_pow4 * c1_bar
+                    - i2_bar * gamma_sq * c1_bar * c2_bar,
+                i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
                     + i1_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar
                     + i1_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * c2_bar
                     + i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k3_bar
                     + i1_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar
                     + i1_bar * rho1_bar * gamma_sq * k_bar * k2_bar
+                    + i1_bar * rho1_bar * gamma_sq * k3_bar * c2_bar
                     + i1_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar
                     + i1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
                     + i1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
-                    + i1_bar * k_bar * k2_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    + i2_bar * c2_bar * rho1_bar * gamma_sq * k3_bar
-                    + i2_bar * c2_bar * k_bar * k1_bar
-                    + i2_bar * c2_bar * k3_bar * c1_bar
+                    + i1_bar * k_bar * k1_bar * c2_bar + i1_bar * k_bar * k2_bar * c1_bar
+                    + i1_bar * k3_bar * c1_bar * c2_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * c2_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k3_bar
                     + i2_bar * rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar
                     + i2_bar * rho1_bar * gamma_sq * k_bar * k2_bar
+                    + i2_bar * rho1_bar * gamma_sq * k3_bar * c2_bar
                     + i2_bar * rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar
                     + i2_bar * rho2_bar * gamma_sq * k_bar * k1_bar
                     + i2_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
-                    + i2_bar * k_bar * k2_bar * c1_bar
-                    + c2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    + c2_bar * l_bar_sq * rho1_bar * gamma_sq * k3_bar
-                    + c2_bar * l_bar_sq * k_bar * k1_bar
-                    + c2_bar * l_bar_sq * k3_bar * c1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_pow4 * k3_bar
-                    + l_bar_sq * rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar
-                    + l_bar_sq * rho1_bar * gamma_sq * k_bar * k2_bar
-                    + l_bar_sq * rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar
-                    + l_bar_sq * rho2_bar * gamma_sq * k_bar * k1_bar
-                    + l_bar_sq * rho2_bar * gamma_sq * k3_bar * c1_bar
-                    + l_bar_sq * k_bar * k2_bar * c1_bar
-                    - i1_bar * c2_bar * gamma_sq * k1_bar
+                    + i2_bar * k_bar * k1_bar * c2_bar + i2_bar * k_bar * k2_bar * c1_bar
+                    + i2_bar * k3_bar * c1_bar * c2_bar
+                    + rho1_bar * rho2_bar * gamma_sq * k_bar * k1_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_sq * k_bar * k2_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_sq * k3_bar * c1_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_sq * k3_bar * c2_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_pow4 * k3_bar * l_bar_sq
+                    + rho1_bar * rho2_bar_sq * gamma_pow4 * k3_bar * l_bar_sq
+                    + rho1_bar * gamma_sq * k_bar * k2_bar * l_bar_sq
+                    + rho1_bar * gamma_sq * k3_bar * c2_bar * l_bar_sq
+                    + rho1_bar_sq * rho2_bar * gamma_pow4 * k3_bar * l_bar_sq
+                    + rho2_bar * gamma_sq * k_bar * k1_bar * l_bar_sq
+                    + rho2_bar * gamma_sq * k3_bar * c1_bar * l_bar_sq
+                    + k_bar * k1_bar * c2_bar * l_bar_sq
+                    + k_bar * k2_bar * c1_bar * l_bar_sq
+                    + k3_bar * c1_bar * c2_bar * l_bar_sq
+                    + 3f64 * rho1_bar * rho2_bar * gamma_pow4 * k1_bar * l_bar_sq
+                    + 3f64 * rho1_bar * rho2_bar * gamma_pow4 * k2_bar * l_bar_sq
+                    + 3f64 * rho1_bar * gamma_pow4 * k2_bar * l_bar_sq
+                    + 3f64 * rho2_bar * gamma_pow4 * k1_bar * l_bar_sq
+                    + 3f64 * gamma_sq * k1_bar * c2_bar * l_bar_sq
+                    + 3f64 * gamma_sq * k2_bar * c1_bar * l_bar_sq
                     - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k1_bar
                     - i1_bar * rho1_bar * rho2_bar * gamma_pow4 * k2_bar
                     - i1_bar * rho1_bar * gamma_pow4 * k2_bar
                     - i1_bar * rho2_bar * gamma_pow4 * k1_bar
+                    - i1_bar * gamma_sq * k1_bar * c2_bar
                     - i1_bar * gamma_sq * k2_bar * c1_bar
-                    - i2_bar * c2_bar * gamma_sq * k1_bar
                     - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k1_bar
                     - i2_bar * rho1_bar * rho2_bar * gamma_pow4 * k2_bar
                     - i2_bar * rho1_bar * gamma_pow4 * k2_bar
                     - i2_bar * rho2_bar * gamma_pow4 * k1_bar
+                    - i2_bar * gamma_sq * k1_bar * c2_bar
                     - i2_bar * gamma_sq * k2_bar * c1_bar,
-                2f64 * i1_bar * c2_bar * rho2_bar * k_bar
-                    + 2f64 * i1_bar * c2_bar * rho2_bar_sq * gamma_sq
-                    + 2f64 * i1_bar * c2_bar * gamma_sq
-                    + 2f64 * i1_bar * l_bar * rho2_bar * gamma_pow4
-                    + 2f64 * i1_bar * l_bar * rho2_bar_sq * gamma_pow4
-                    + 2f64 * i1_bar * rho2_bar_sq * gamma_sq * c1_bar
-                    + 2f64 * i2_bar * c2_bar * rho2_bar * k_bar
-                    + 2f64 * i2_bar * c2_bar * rho2_bar_sq * gamma_sq
-                    + 2f64 * i2_bar * c2_bar * gamma_sq
-                    + 2f64 * i2_bar * l_bar * rho2_bar * gamma_pow4
-                    + 2f64 * i2_bar * l_bar * rho2_bar_sq * gamma_pow4
-                    + 2f64 * i2_bar * rho2_bar_sq * gamma_sq * c1_bar
-                    + 3f64 * i2_bar * c2_bar * l_bar_sq * gamma_sq
-                    + 3f64 * i2_bar * l_bar_sq * gamma_sq * c1_bar
-                    + 3f64 * i2_bar * l_bar_pow3 * gamma_pow4
-                    + 3f64 * l_bar_sq * gamma_sq * k1_bar * k2_bar
-                    + 4f64 * i1_bar * c2_bar * rho2_bar * gamma_sq
-                    + 4f64 * i2_bar * c2_bar * rho2_bar * gamma_sq
-                    + i1_bar * i2_bar * c2_bar * k_bar
-                    + i1_bar * i2_bar * l_bar * gamma_sq * k_bar
-                    + i1_bar * i2_bar * gamma_pow4 + i1_bar * i2_bar * k_bar * c1_bar
-                    + i1_bar * c2_bar * l_bar * rho2_bar * gamma_sq
-                    + i1_bar * c2_bar * l_bar * gamma_sq
-                    + i1_bar * c2_bar * rho2_bar_sq * k_bar + i1_bar * c2_bar * k_bar
-                    + i1_bar * c2_bar * k3_bar * k1_bar + i1_bar * c2_bar * c1_bar
-                    + i1_bar * l_bar * rho2_bar * gamma_sq * k_bar
-                    + i1_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k1_bar
-                    + i1_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
-                    + i1_bar * l_bar * rho2_bar * gamma_sq * c1_bar
-                    + i1_bar * l_bar * rho2_bar_sq * gamma_sq * k_bar
-                    + i1_bar * l_bar * gamma_sq * k3_bar * k2_bar
-                    + i1_bar * l_bar_sq * rho2_bar * gamma_pow4
+                i1_bar * i2_bar * gamma_sq * k_bar * l_bar + i1_bar * i2_bar * gamma_pow4
+                    + i1_bar * i2_bar * k_bar * c1_bar + i1_bar * i2_bar * k_bar * c2_bar
+                    + i1_bar * rho2_bar * gamma_sq * k_bar * l_bar
+                    + i1_bar * rho2_bar * gamma_sq * k3_bar * k1_bar * l_bar
+                    + i1_bar * rho2_bar * gamma_sq * k3_bar * k2_bar * l_bar
+                    + i1_bar * rho2_bar * gamma_sq * c1_bar * l_bar
+                    + i1_bar * rho2_bar * gamma_sq * c2_bar * l_bar
+                    + i1_bar * rho2_bar * gamma_pow4 * l_bar_sq
+                    + i1_bar * rho2_bar_sq * gamma_sq * k_bar * l_bar
                     + i1_bar * rho2_bar_sq * k_bar * c1_bar
-                    + i1_bar * k_bar * k1_bar * k2_bar
-                    + i1_bar * k3_bar * k2_bar * c1_bar
-                    + i2_bar * c2_bar * l_bar_sq * k_bar
-                    + i2_bar * c2_bar * rho2_bar_sq * k_bar + i2_bar * c2_bar * k_bar
-                    + i2_bar * c2_bar * k3_bar * k1_bar + i2_bar * c2_bar * c1_bar
-                    + i2_bar * l_bar * rho2_bar * gamma_sq * k_bar
-                    + i2_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k1_bar
-                    + i2_bar * l_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
-                    + i2_bar * l_bar * rho2_bar_sq * gamma_sq * k_bar
-                    + i2_bar * l_bar * gamma_sq * k3_bar * k2_bar
-                    + i2_bar * l_bar_sq * k_bar * c1_bar
-                    + i2_bar * l_bar_pow3 * gamma_sq * k_bar
+                    + i1_bar * rho2_bar_sq * k_bar * c2_bar
+                    + i1_bar * gamma_sq * k3_bar * k2_bar * l_bar
+                    + i1_bar * gamma_sq * c2_bar * l_bar
+                    + i1_bar * k_bar * k1_bar * k2_bar + i1_bar * k_bar * c2_bar
+                    + i1_bar * k3_bar * k1_bar * c2_bar
+                    + i1_bar * k3_bar * k2_bar * c1_bar + i1_bar * c1_bar * c2_bar
+                    + i2_bar * rho2_bar * gamma_sq * k_bar * l_bar
+                    + i2_bar * rho2_bar * gamma_sq * k3_bar * k1_bar * l_bar
+                    + i2_bar * rho2_bar * gamma_sq * k3_bar * k2_bar * l_bar
+                    + i2_bar * rho2_bar_sq * gamma_sq * k_bar * l_bar
                     + i2_bar * rho2_bar_sq * k_bar * c1_bar
+                    + i2_bar * rho2_bar_sq * k_bar * c2_bar
+                    + i2_bar * gamma_sq * k_bar * l_bar_pow3
+                    + i2_bar * gamma_sq * k3_bar * k2_bar * l_bar
                     + i2_bar * k_bar * k1_bar * k2_bar
-                    + i2_bar * k3_bar * k2_bar * c1_bar
-                    + c2_bar * l_bar_sq * k3_bar * k1_bar + c2_bar * l_bar_sq * c1_bar
-                    + c2_bar * l_bar_pow3 * rho2_bar * gamma_sq
-                    + c2_bar * l_bar_pow3 * gamma_sq + l_bar_sq * k_bar * k1_bar * k2_bar
-                    + l_bar_sq * k3_bar * k2_bar * c1_bar
-                    + l_bar_pow3 * rho2_bar * gamma_sq * k3_bar * k1_bar
-                    + l_bar_pow3 * rho2_bar * gamma_sq * k3_bar * k2_bar
-                    + l_bar_pow3 * rho2_bar * gamma_sq * c1_bar
-                    + l_bar_pow3 * gamma_sq * k3_bar * k2_bar
-                    + l_bar.powi(4) * rho2_bar * gamma_pow4
+                    + i2_bar * k_bar * c1_bar * l_bar_sq + i2_bar * k_bar * c2_bar
+                    + i2_bar * k_bar * c2_bar * l_bar_sq
+                    + i2_bar * k3_bar * k1_bar * c2_bar
+                    + i2_bar * k3_bar * k2_bar * c1_bar + i2_bar * c1_bar * c2_bar
+                    + rho2_bar * gamma_sq * k3_bar * k1_bar * l_bar_pow3
+                    + rho2_bar * gamma_sq * k3_bar * k2_bar * l_bar_pow3
+                    + rho2_bar * gamma_sq * c1_bar * l_bar_pow3
+                    + rho2_bar * gamma_sq * c2_bar * l_bar_pow3
+                    + rho2_bar * gamma_pow4 * l_bar.powi(4)
+                    + gamma_sq * k3_bar * k2_bar * l_bar_pow3
+                    + gamma_sq * c2_bar * l_bar_pow3 + k_bar * k1_bar * k2_bar * l_bar_sq
+                    + k3_bar * k1_bar * c2_bar * l_bar_sq
+                    + k3_bar * k2_bar * c1_bar * l_bar_sq + c1_bar * c2_bar * l_bar_sq
+                    + 2f64 * i1_bar * rho2_bar * gamma_pow4 * l_bar
+                    + 2f64 * i1_bar * rho2_bar * k_bar * c2_bar
+                    + 2f64 * i1_bar * rho2_bar_sq * gamma_sq * c1_bar
+                    + 2f64 * i1_bar * rho2_bar_sq * gamma_sq * c2_bar
+                    + 2f64 * i1_bar * rho2_bar_sq * gamma_pow4 * l_bar
+                    + 2f64 * i1_bar * gamma_sq * c2_bar
+                    + 2f64 * i2_bar * rho2_bar * gamma_pow4 * l_bar
+                    + 2f64 * i2_bar * rho2_bar * k_bar * c2_bar
+                    + 2f64 * i2_bar * rho2_bar_sq * gamma_sq * c1_bar
+                    + 2f64 * i2_bar * rho2_bar_sq * gamma_sq * c2_bar
+                    + 2f64 * i2_bar * rho2_bar_sq * gamma_pow4 * l_bar
+                    + 2f64 * i2_bar * gamma_sq * c2_bar
+                    + 3f64 * i2_bar * gamma_sq * c1_bar * l_bar_sq
+                    + 3f64 * i2_bar * gamma_sq * c2_bar * l_bar_sq
+                    + 3f64 * i2_bar * gamma_pow4 * l_bar_pow3
+                    + 3f64 * gamma_sq * k1_bar * k2_bar * l_bar_sq
+                    + 4f64 * i1_bar * rho2_bar * gamma_sq * c2_bar
+                    + 4f64 * i2_bar * rho2_bar * gamma_sq * c2_bar
                     - 2f64 * i1_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
-                    - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar * k_bar
-                    - 2f64 * i2_bar * c2_bar * l_bar * k_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * c1_bar
-                    - 2f64 * i2_bar * l_bar_sq * rho2_bar * gamma_sq * k_bar
+                    - 2f64 * i2_bar * rho2_bar * gamma_sq * k_bar * l_bar_sq
                     - 2f64 * i2_bar * rho2_bar * gamma_sq * k3_bar * k2_bar
-                    - 2f64 * c2_bar * l_bar_sq * rho2_bar * gamma_sq
-                    - 2f64 * l_bar_sq * rho2_bar * gamma_sq * k3_bar * k2_bar
-                    - 3f64 * i2_bar * l_bar_sq * gamma_pow4
-                    - 5f64 * i2_bar * c2_bar * l_bar * rho2_bar * gamma_sq
-                    - 5f64 * i2_bar * c2_bar * l_bar * gamma_sq
-                    - 5f64 * i2_bar * l_bar * rho2_bar * gamma_sq * c1_bar
-                    - 5f64 * i2_bar * l_bar_sq * rho2_bar * gamma_pow4
-                    - i1_bar * i2_bar * c2_bar * gamma_sq
-                    - i1_bar * i2_bar * l_bar * gamma_pow4
+                    - 2f64 * i2_bar * rho2_bar * k_bar * c1_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * k_bar * c2_bar * l_bar
+                    - 2f64 * i2_bar * k_bar * c2_bar * l_bar
+                    - 2f64 * rho2_bar * gamma_sq * k3_bar * k2_bar * l_bar_sq
+                    - 2f64 * rho2_bar * gamma_sq * c2_bar * l_bar_sq
+                    - 3f64 * i2_bar * gamma_pow4 * l_bar_sq
+                    - 5f64 * i2_bar * rho2_bar * gamma_sq * c1_bar * l_bar
+                    - 5f64 * i2_bar * rho2_bar * gamma_sq * c2_bar * l_bar
+                    - 5f64 * i2_bar * rho2_bar * gamma_pow4 * l_bar_sq
+                    - 5f64 * i2_bar * gamma_sq * c2_bar * l_bar
                     - i1_bar * i2_bar * gamma_sq * k_bar
                     - i1_bar * i2_bar * gamma_sq * c1_bar
+                    - i1_bar * i2_bar * gamma_sq * c2_bar
+                    - i1_bar * i2_bar * gamma_pow4 * l_bar
                     - i1_bar * rho2_bar_sq * gamma_sq * k3_bar * k1_bar
                     - i1_bar * rho2_bar_sq * gamma_sq * k3_bar * k2_bar
                     - i1_bar * gamma_sq * k3_bar * k2_bar
                     - i1_bar * gamma_sq * k1_bar * k2_bar
-                    - i2_bar * l_bar_sq * gamma_sq * k_bar
                     - i2_bar * rho2_bar_sq * gamma_sq * k3_bar * k1_bar
                     - i2_bar * rho2_bar_sq * gamma_sq * k3_bar * k2_bar
+                    - i2_bar * gamma_sq * k_bar * l_bar_sq
                     - i2_bar * gamma_sq * k3_bar * k2_bar
                     - i2_bar * gamma_sq * k1_bar * k2_bar
-                    - c2_bar * l_bar_sq * rho2_bar_sq * gamma_sq
-                    - c2_bar * l_bar_sq * gamma_sq
-                    - l_bar_sq * rho2_bar_sq * gamma_sq * k3_bar * k1_bar
-                    - l_bar_sq * rho2_bar_sq * gamma_sq * k3_bar * k2_bar
-                    - l_bar_sq * rho2_bar_sq * gamma_sq * c1_bar
-                    - l_bar_sq * gamma_sq * k3_bar * k2_bar
-                    - l_bar_pow3 * rho2_bar * gamma_pow4
-                    - l_bar_pow3 * rho2_bar_sq * gamma_pow4,
-                2f64 * i1_bar * rho1_bar_sq * rho2_bar_sq * gamma_sq * k3_bar
-                    + 2f64 * i2_bar * rho1_bar_sq * rho2_bar_sq * gamma_sq * k3_bar
-                    + 3f64 * i1_bar * l_bar_sq * gamma_sq * k2_bar
-                    + 3f64 * i1_bar * rho1_bar_sq * gamma_sq * k2_bar
-                    + 3f64 * i1_bar * rho2_bar_sq * gamma_sq * k1_bar
-                    + 3f64 * i2_bar * l_bar_sq * gamma_sq * k1_bar
-                    + 3f64 * i2_bar * rho1_bar_sq * gamma_sq * k2_bar
-                    + 3f64 * i2_bar * rho2_bar_sq * gamma_sq * k1_bar
-                    + i1_bar * i2_bar * c2_bar * k3_bar
-                    + i1_bar * i2_bar * rho1_bar * gamma_sq * k3_bar
+                    - rho2_bar * gamma_pow4 * l_bar_pow3
+                    - rho2_bar_sq * gamma_sq * k3_bar * k1_bar * l_bar_sq
+                    - rho2_bar_sq * gamma_sq * k3_bar * k2_bar * l_bar_sq
+                    - rho2_bar_sq * gamma_sq * c1_bar * l_bar_sq
+                    - rho2_bar_sq * gamma_sq * c2_bar * l_bar_sq
+                    - rho2_bar_sq * gamma_pow4 * l_bar_pow3
+                    - gamma_sq * k3_bar * k2_bar * l_bar_sq
+                    - gamma_sq * c2_bar * l_bar_sq,
+                i1_bar * i2_bar * rho1_bar * gamma_sq * k3_bar
                     + i1_bar * i2_bar * rho2_bar * gamma_sq * k3_bar
                     + i1_bar * i2_bar * k_bar * k1_bar + i1_bar * i2_bar * k_bar * k2_bar
                     + i1_bar * i2_bar * k3_bar * c1_bar
-                    + i1_bar * c2_bar * l_bar_sq * k3_bar
-                    + i1_bar * c2_bar * rho1_bar_sq * k3_bar + i1_bar * c2_bar * k1_bar
-                    + i1_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    + i1_bar * l_bar_sq * rho2_bar * gamma_sq * k3_bar
-                    + i1_bar * l_bar_sq * k_bar * k2_bar
+                    + i1_bar * i2_bar * k3_bar * c2_bar
+                    + i1_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * l_bar_sq
                     + i1_bar * rho1_bar * rho2_bar * gamma_sq * k1_bar
                     + i1_bar * rho1_bar * rho2_bar * gamma_sq * k2_bar
                     + i1_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
@@ -1663,92 +1648,105 @@ mod __lagrange_station_cable_counterweight {
                     + i1_bar * rho1_bar * gamma_sq * k2_bar
                     + i1_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
                     + i1_bar * rho1_bar_sq * k_bar * k2_bar
+                    + i1_bar * rho1_bar_sq * k3_bar * c2_bar
                     + i1_bar * rho1_bar_pow3 * rho2_bar * gamma_sq * k3_bar
+                    + i1_bar * rho2_bar * gamma_sq * k3_bar * l_bar_sq
                     + i1_bar * rho2_bar * gamma_sq * k1_bar
                     + i1_bar * rho2_bar_sq * k_bar * k1_bar
                     + i1_bar * rho2_bar_sq * k3_bar * c1_bar
-                    + i1_bar * k3_bar * k1_bar * k2_bar + i1_bar * k2_bar * c1_bar
-                    + i2_bar * c2_bar * rho1_bar_sq * k3_bar + i2_bar * c2_bar * k1_bar
-                    + i2_bar * l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    + i2_bar * l_bar_sq * rho1_bar * gamma_sq * k3_bar
-                    + i2_bar * l_bar_sq * k_bar * k1_bar
-                    + i2_bar * l_bar_sq * k3_bar * c1_bar
+                    + i1_bar * k_bar * k2_bar * l_bar_sq
+                    + i1_bar * k3_bar * k1_bar * k2_bar
+                    + i1_bar * k3_bar * c2_bar * l_bar_sq + i1_bar * k1_bar * c2_bar
+                    + i1_bar * k2_bar * c1_bar
+                    + i2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * l_bar_sq
                     + i2_bar * rho1_bar * rho2_bar * gamma_sq * k1_bar
                     + i2_bar * rho1_bar * rho2_bar * gamma_sq * k2_bar
                     + i2_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
                     + i2_bar * rho1_bar * rho2_bar_pow3 * gamma_sq * k3_bar
+                    + i2_bar * rho1_bar * gamma_sq * k3_bar * l_bar_sq
                     + i2_bar * rho1_bar * gamma_sq * k2_bar
                     + i2_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
                     + i2_bar * rho1_bar_sq * k_bar * k2_bar
+                    + i2_bar * rho1_bar_sq * k3_bar * c2_bar
                     + i2_bar * rho1_bar_pow3 * rho2_bar * gamma_sq * k3_bar
                     + i2_bar * rho2_bar * gamma_sq * k1_bar
                     + i2_bar * rho2_bar_sq * k_bar * k1_bar
                     + i2_bar * rho2_bar_sq * k3_bar * c1_bar
-                    + i2_bar * k3_bar * k1_bar * k2_bar + i2_bar * k2_bar * c1_bar
-                    + c2_bar * l_bar_sq * k1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k1_bar
-                    + l_bar_sq * rho1_bar * rho2_bar * gamma_sq * k2_bar
-                    + l_bar_sq * rho1_bar * gamma_sq * k2_bar
-                    + l_bar_sq * rho2_bar * gamma_sq * k1_bar
-                    + l_bar_sq * k3_bar * k1_bar * k2_bar + l_bar_sq * k2_bar * c1_bar
-                    - 2f64 * i1_bar * c2_bar * l_bar * rho1_bar * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * k_bar * k2_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k_bar * k1_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * c1_bar
-                    - 6f64 * i1_bar * l_bar * rho1_bar * gamma_sq * k2_bar
-                    - 6f64 * i2_bar * l_bar * rho2_bar * gamma_sq * k1_bar
+                    + i2_bar * k_bar * k1_bar * l_bar_sq
+                    + i2_bar * k3_bar * k1_bar * k2_bar
+                    + i2_bar * k3_bar * c1_bar * l_bar_sq + i2_bar * k1_bar * c2_bar
+                    + i2_bar * k2_bar * c1_bar
+                    + rho1_bar * rho2_bar * gamma_sq * k1_bar * l_bar_sq
+                    + rho1_bar * rho2_bar * gamma_sq * k2_bar * l_bar_sq
+                    + rho1_bar * gamma_sq * k2_bar * l_bar_sq
+                    + rho2_bar * gamma_sq * k1_bar * l_bar_sq
+                    + k3_bar * k1_bar * k2_bar * l_bar_sq + k1_bar * c2_bar * l_bar_sq
+                    + k2_bar * c1_bar * l_bar_sq
+                    + 2f64 * i1_bar * rho1_bar_sq * rho2_bar_sq * gamma_sq * k3_bar
+                    + 2f64 * i2_bar * rho1_bar_sq * rho2_bar_sq * gamma_sq * k3_bar
+                    + 3f64 * i1_bar * rho1_bar_sq * gamma_sq * k2_bar
+                    + 3f64 * i1_bar * rho2_bar_sq * gamma_sq * k1_bar
+                    + 3f64 * i1_bar * gamma_sq * k2_bar * l_bar_sq
+                    + 3f64 * i2_bar * rho1_bar_sq * gamma_sq * k2_bar
+                    + 3f64 * i2_bar * rho2_bar_sq * gamma_sq * k1_bar
+                    + 3f64 * i2_bar * gamma_sq * k1_bar * l_bar_sq
+                    - 2f64 * i1_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * l_bar
+                    - 2f64 * i1_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar * l_bar
+                    - 2f64 * i1_bar * rho1_bar * k_bar * k2_bar * l_bar
+                    - 2f64 * i1_bar * rho1_bar * k3_bar * c2_bar * l_bar
+                    - 2f64 * i1_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar * l_bar
+                    - 2f64 * i2_bar * rho1_bar * rho2_bar * gamma_sq * k3_bar * l_bar
+                    - 2f64 * i2_bar * rho1_bar * rho2_bar_sq * gamma_sq * k3_bar * l_bar
+                    - 2f64 * i2_bar * rho1_bar_sq * rho2_bar * gamma_sq * k3_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * k_bar * k1_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * k3_bar * c1_bar * l_bar
+                    - 6f64 * i1_bar * rho1_bar * gamma_sq * k2_bar * l_bar
+                    - 6f64 * i2_bar * rho2_bar * gamma_sq * k1_bar * l_bar
                     - i1_bar * i2_bar * gamma_sq * k1_bar
                     - i1_bar * i2_bar * gamma_sq * k2_bar,
-                2f64 * i1_bar * i2_bar * gamma_sq + 2f64 * i1_bar * c2_bar * rho2_bar
-                    + 2f64 * i1_bar * rho2_bar * k3_bar * k2_bar
-                    + 2f64 * i2_bar * c2_bar * rho2_bar
-                    + 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar
-                    + i1_bar * i2_bar * c2_bar + i1_bar * i2_bar * l_bar * gamma_sq
-                    + i1_bar * i2_bar * k_bar + i1_bar * i2_bar * k3_bar * k1_bar
+                i1_bar * i2_bar * gamma_sq * l_bar + i1_bar * i2_bar * k_bar
+                    + i1_bar * i2_bar * k3_bar * k1_bar
                     + i1_bar * i2_bar * k3_bar * k2_bar + i1_bar * i2_bar * c1_bar
-                    + i1_bar * c2_bar + i1_bar * c2_bar * rho2_bar_sq
-                    + i1_bar * l_bar * rho2_bar * gamma_sq
-                    + i1_bar * l_bar * rho2_bar_sq * gamma_sq
+                    + i1_bar * i2_bar * c2_bar + i1_bar * rho2_bar * gamma_sq * l_bar
+                    + i1_bar * rho2_bar_sq * gamma_sq * l_bar
                     + i1_bar * rho2_bar_sq * k3_bar * k1_bar
                     + i1_bar * rho2_bar_sq * k3_bar * k2_bar
-                    + i1_bar * rho2_bar_sq * c1_bar + i1_bar * k3_bar * k2_bar
-                    + i1_bar * k1_bar * k2_bar + i2_bar * c2_bar
-                    + i2_bar * c2_bar * l_bar_sq + i2_bar * c2_bar * rho2_bar_sq
-                    + i2_bar * l_bar * rho2_bar * gamma_sq
-                    + i2_bar * l_bar * rho2_bar_sq * gamma_sq
-                    + i2_bar * l_bar_sq * k3_bar * k1_bar
-                    + i2_bar * l_bar_sq * k3_bar * k2_bar + i2_bar * l_bar_sq * c1_bar
-                    + i2_bar * l_bar_pow3 * gamma_sq
+                    + i1_bar * rho2_bar_sq * c1_bar + i1_bar * rho2_bar_sq * c2_bar
+                    + i1_bar * k3_bar * k2_bar + i1_bar * k1_bar * k2_bar
+                    + i1_bar * c2_bar + i2_bar * rho2_bar * gamma_sq * l_bar
+                    + i2_bar * rho2_bar_sq * gamma_sq * l_bar
                     + i2_bar * rho2_bar_sq * k3_bar * k1_bar
                     + i2_bar * rho2_bar_sq * k3_bar * k2_bar
-                    + i2_bar * rho2_bar_sq * c1_bar + i2_bar * k3_bar * k2_bar
-                    + i2_bar * k1_bar * k2_bar + l_bar_sq * k1_bar * k2_bar
-                    - 2f64 * i2_bar * c2_bar * l_bar
-                    - 2f64 * i2_bar * c2_bar * l_bar * rho2_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k1_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k3_bar * k2_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * c1_bar
-                    - 2f64 * i2_bar * l_bar * k3_bar * k2_bar
-                    - 2f64 * i2_bar * l_bar_sq * rho2_bar * gamma_sq
-                    - i2_bar * l_bar_sq * gamma_sq,
-                2f64 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar
-                    + i1_bar * i2_bar * l_bar_sq * k3_bar
-                    + i1_bar * i2_bar * rho1_bar_sq * k3_bar
-                    + i1_bar * i2_bar * rho2_bar_sq * k3_bar + i1_bar * i2_bar * k1_bar
-                    + i1_bar * i2_bar * k2_bar + i1_bar * l_bar_sq * k2_bar
-                    + i1_bar * rho1_bar_sq * k2_bar + i1_bar * rho2_bar_sq * k1_bar
-                    + i2_bar * l_bar_sq * k1_bar + i2_bar * rho1_bar_sq * k2_bar
-                    + i2_bar * rho2_bar_sq * k1_bar
-                    - 2f64 * i1_bar * i2_bar * l_bar * rho1_bar * k3_bar
-                    - 2f64 * i1_bar * i2_bar * l_bar * rho2_bar * k3_bar
-                    - 2f64 * i1_bar * l_bar * rho1_bar * k2_bar
-                    - 2f64 * i2_bar * l_bar * rho2_bar * k1_bar,
+                    + i2_bar * rho2_bar_sq * c1_bar + i2_bar * rho2_bar_sq * c2_bar
+                    + i2_bar * gamma_sq * l_bar_pow3
+                    + i2_bar * k3_bar * k1_bar * l_bar_sq + i2_bar * k3_bar * k2_bar
+                    + i2_bar * k3_bar * k2_bar * l_bar_sq + i2_bar * k1_bar * k2_bar
+                    + i2_bar * c1_bar * l_bar_sq + i2_bar * c2_bar
+                    + i2_bar * c2_bar * l_bar_sq + k1_bar * k2_bar * l_bar_sq
+                    + 2f64 * i1_bar * i2_bar * gamma_sq
+                    + 2f64 * i1_bar * rho2_bar * k3_bar * k2_bar
+                    + 2f64 * i1_bar * rho2_bar * c2_bar
+                    + 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar
+                    + 2f64 * i2_bar * rho2_bar * c2_bar
+                    - 2f64 * i2_bar * rho2_bar * gamma_sq * l_bar_sq
+                    - 2f64 * i2_bar * rho2_bar * k3_bar * k1_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * k3_bar * k2_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * c1_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * c2_bar * l_bar
+                    - 2f64 * i2_bar * k3_bar * k2_bar * l_bar
+                    - 2f64 * i2_bar * c2_bar * l_bar - i2_bar * gamma_sq * l_bar_sq,
+                i1_bar * i2_bar * rho1_bar_sq * k3_bar
+                    + i1_bar * i2_bar * rho2_bar_sq * k3_bar
+                    + i1_bar * i2_bar * k3_bar * l_bar_sq + i1_bar * i2_bar * k1_bar
+                    + i1_bar * i2_bar * k2_bar + i1_bar * rho1_bar_sq * k2_bar
+                    + i1_bar * rho2_bar_sq * k1_bar + i1_bar * k2_bar * l_bar_sq
+                    + i2_bar * rho1_bar_sq * k2_bar + i2_bar * rho2_bar_sq * k1_bar
+                    + i2_bar * k1_bar * l_bar_sq
+                    + 2f64 * i1_bar * i2_bar * rho1_bar * rho2_bar * k3_bar
+                    - 2f64 * i1_bar * i2_bar * rho1_bar * k3_bar * l_bar
+                    - 2f64 * i1_bar * i2_bar * rho2_bar * k3_bar * l_bar
+                    - 2f64 * i1_bar * rho1_bar * k2_bar * l_bar
+                    - 2f64 * i2_bar * rho2_bar * k1_bar * l_bar,
                 i1_bar * i2_bar,
             ]
         }

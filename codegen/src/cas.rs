@@ -320,14 +320,41 @@ pub fn canonical(expr: Expr) -> Expr {
 }
 
 /// Numbers first, then terms with a positive sign before those with a negative one (a sum
-/// reads `θ₁ − θ₂`, not `−θ₂ + θ₁`), then by printed form (stable, and readable in snapshots).
-fn sort_key(expr: &Expr) -> (u8, bool, String) {
+/// reads `θ₁ − θ₂`, not `−θ₂ + θ₁`), then by printed form with runs of digits compared as
+/// numbers (`m2 + m3 + … + m12`, not `m10 + m11 + m12 + m2`): stable, and readable.
+fn sort_key(expr: &Expr) -> (u8, bool, Vec<NaturalChunk>) {
     // Factors are sorted first, so a product's number leads it.
     let negative = match expr {
         Expr::Mul(factors) => matches!(factors.first(), Some(Expr::Number(value)) if value.numerator() < 0),
         _ => false,
     };
-    (if matches!(expr, Expr::Number(_)) { 0 } else { 1 }, negative, expr.to_string())
+    (if matches!(expr, Expr::Number(_)) { 0 } else { 1 }, negative, natural_chunks(&expr.to_string()))
+}
+
+/// A piece of text for natural ordering: a run of digits (by length, then digit by digit, so
+/// that any length compares as a number) or a single other character.
+#[derive(PartialEq, Eq, PartialOrd, Ord)]
+enum NaturalChunk {
+    Character(char),
+    Digits(usize, String),
+}
+
+fn natural_chunks(text: &str) -> Vec<NaturalChunk> {
+    let mut chunks = Vec::new();
+    let mut characters = text.chars().peekable();
+    while let Some(character) = characters.next() {
+        if character.is_ascii_digit() {
+            let mut digits = character.to_string();
+            while let Some(next) = characters.next_if(char::is_ascii_digit) {
+                digits.push(next);
+            }
+            let significant = digits.trim_start_matches('0').to_string();
+            chunks.push(NaturalChunk::Digits(significant.len(), digits));
+        } else {
+            chunks.push(NaturalChunk::Character(character));
+        }
+    }
+    chunks
 }
 
 pub fn is_zero(atom: &Atom) -> bool {
