@@ -11,8 +11,8 @@ mod emit;
 mod lagrange;
 mod linearize;
 mod lock;
-mod trig;
 mod render;
+mod trig;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};

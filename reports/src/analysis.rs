@@ -4,8 +4,8 @@
 use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, DMatrix};
 use lagrange_runtime::{
-    eigenvalues, eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues, routh_hurwitz,
-    second_order_characteristic_polynomial, second_order_state_matrix, RouthHurwitz,
+    eigenvalues, eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues,
+    routh_hurwitz, second_order_characteristic_polynomial, second_order_state_matrix, RouthHurwitz,
 };
 
 use crate::{Group, StationModel, StationParameters, PRINTED_COEFFICIENTS};
@@ -133,7 +133,8 @@ pub struct CaseAnalysis {
 /// The reduced roots of a model, τ units.
 pub fn reduced_roots_tau<M: StationModel>(model: &M) -> Result<Vec<Complex<f64>>> {
     let (mass, damping, stiffness) = model.reduced_matrices();
-    let state_matrix = second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).context("reduced state matrix")?;
+    let state_matrix = second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness)
+        .context("reduced state matrix")?;
     eigenvalues(&state_matrix).context("reduced roots")
 }
 
@@ -143,7 +144,9 @@ pub fn reduced_roots_tau<M: StationModel>(model: &M) -> Result<Vec<Complex<f64>>
 /// # Errors
 ///
 /// When there is no equilibrium, or an eigenvalue computation fails.
-pub fn least_damped_time_constant_s<M: StationModel>(parameters: &StationParameters) -> Result<Option<f64>> {
+pub fn least_damped_time_constant_s<M: StationModel>(
+    parameters: &StationParameters,
+) -> Result<Option<f64>> {
     let model = M::from_parameters(parameters);
     equilibrium(parameters, model.equilibrium_length())?;
     let roots = reduced_roots_tau(&model)?;
@@ -180,11 +183,15 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
         .collect();
     let least_damped = least_damped_time_constant(&reduced_roots)?.map(|tau| tau * seconds_per_tau);
 
-    let full_eigenvalues = model.full_eigenvalues_tau().context("full 4-DOF eigenvalues")?;
+    let full_eigenvalues = model
+        .full_eigenvalues_tau()
+        .context("full 4-DOF eigenvalues")?;
     let (without_zero_roots, zero_roots_magnitude) = drop_zero_roots(&full_eigenvalues)?;
     let (mass, damping, stiffness) = model.nondimensional_matrices();
-    let nondimensional_eigenvalues =
-        eigenvalues(&second_order_state_matrix::<4, 8>(&mass, &damping, &stiffness).context("4-DOF state matrix")?)?;
+    let nondimensional_eigenvalues = eigenvalues(
+        &second_order_state_matrix::<4, 8>(&mass, &damping, &stiffness)
+            .context("4-DOF state matrix")?,
+    )?;
     let (nondimensional_without_zero_roots, _) = drop_zero_roots(&nondimensional_eigenvalues)?;
 
     let polynomial = model.characteristic_polynomial();
@@ -193,13 +200,18 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
     let polynomial_roots = polynomial_roots(&polynomial)?;
     let (reduced_mass_matrix, reduced_damping, reduced_stiffness) = model.reduced_matrices();
     let a1 = model.coefficient_values()[0];
-    let from_matrices: Vec<f64> =
-        second_order_characteristic_polynomial::<3, 6>(&reduced_mass_matrix, &reduced_damping, &reduced_stiffness)?
-            .iter()
-            .rev()
-            .map(|coefficient| a1 * coefficient)
-            .collect();
-    let largest_coefficient = polynomial.iter().fold(0.0_f64, |largest, value| largest.max(value.abs()));
+    let from_matrices: Vec<f64> = second_order_characteristic_polynomial::<3, 6>(
+        &reduced_mass_matrix,
+        &reduced_damping,
+        &reduced_stiffness,
+    )?
+    .iter()
+    .rev()
+    .map(|coefficient| a1 * coefficient)
+    .collect();
+    let largest_coefficient = polynomial
+        .iter()
+        .fold(0.0_f64, |largest, value| largest.max(value.abs()));
     let polynomial_difference = polynomial
         .iter()
         .zip(&from_matrices)
@@ -247,7 +259,11 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
 ///
 /// When there are fewer than two eigenvalues.
 pub fn drop_zero_roots(full_eigenvalues: &[Complex<f64>]) -> Result<(Vec<Complex<f64>>, f64)> {
-    ensure!(full_eigenvalues.len() >= 2, "the full system has {} eigenvalues, not at least two", full_eigenvalues.len());
+    ensure!(
+        full_eigenvalues.len() >= 2,
+        "the full system has {} eigenvalues, not at least two",
+        full_eigenvalues.len()
+    );
     let mut by_magnitude = full_eigenvalues.to_vec();
     by_magnitude.sort_by(|left, right| left.norm().total_cmp(&right.norm()));
     let zero_roots_magnitude = by_magnitude[1].norm();
@@ -261,8 +277,13 @@ pub fn drop_zero_roots(full_eigenvalues: &[Complex<f64>]) -> Result<(Vec<Complex
 ///
 /// When the leading coefficient is zero or the eigenvalue computation fails.
 pub fn polynomial_roots(ascending: &[f64]) -> Result<Vec<Complex<f64>>> {
-    let Some((&leading, lower)) = ascending.split_last() else { bail!("the polynomial has no coefficients") };
-    ensure!(leading != 0.0, "the leading coefficient of the characteristic polynomial is zero");
+    let Some((&leading, lower)) = ascending.split_last() else {
+        bail!("the polynomial has no coefficients")
+    };
+    ensure!(
+        leading != 0.0,
+        "the leading coefficient of the characteristic polynomial is zero"
+    );
     let degree = lower.len();
     let companion = DMatrix::from_fn(degree, degree, |row, column| {
         if row + 1 == degree {
@@ -283,14 +304,23 @@ pub fn root_distance(left: &[Complex<f64>], right: &[Complex<f64>]) -> f64 {
     if left.len() != right.len() {
         return f64::INFINITY;
     }
-    let scale = left.iter().chain(right).fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
+    let scale = left
+        .iter()
+        .chain(right)
+        .fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
     let mut matched = vec![false; right.len()];
     let mut largest_distance = 0.0_f64;
     for root in left {
         let nearest = (0..right.len())
             .filter(|&index| !matched[index])
-            .min_by(|&a, &b| (right[a] - root).norm().total_cmp(&(right[b] - root).norm()));
-        let Some(index) = nearest else { return f64::INFINITY };
+            .min_by(|&a, &b| {
+                (right[a] - root)
+                    .norm()
+                    .total_cmp(&(right[b] - root).norm())
+            });
+        let Some(index) = nearest else {
+            return f64::INFINITY;
+        };
         matched[index] = true;
         largest_distance = largest_distance.max((right[index] - root).norm());
     }

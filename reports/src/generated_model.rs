@@ -11,11 +11,44 @@ use lagrange_runtime::{eigenvalues, Linearized};
 use crate::{Group, StationModel, StationParameters};
 
 impl StationModel for StationCableCounterweight {
-    const SOURCE: &'static str = "generated: lagrange_models::StationCableCounterweight (cargo xtask generate)";
+    const SOURCE: &'static str =
+        "generated: lagrange_models::StationCableCounterweight (cargo xtask generate)";
 
     fn from_parameters(parameters: &StationParameters) -> Self {
-        let StationParameters { omega, s, m1, m2, rho1, rho2, i1, i2, k, l0, c1, c2, k1, k2, k3 } = *parameters;
-        StationCableCounterweight { omega, s, m1, m2, rho1, rho2, i1, i2, k, l0, c1, c2, k1, k2, k3 }
+        let StationParameters {
+            omega,
+            s,
+            m1,
+            m2,
+            rho1,
+            rho2,
+            i1,
+            i2,
+            k,
+            l0,
+            c1,
+            c2,
+            k1,
+            k2,
+            k3,
+        } = *parameters;
+        StationCableCounterweight {
+            omega,
+            s,
+            m1,
+            m2,
+            rho1,
+            rho2,
+            i1,
+            i2,
+            k,
+            l0,
+            c1,
+            c2,
+            k1,
+            k2,
+            k3,
+        }
     }
 
     fn equilibrium_length(&self) -> f64 {
@@ -33,7 +66,11 @@ impl StationModel for StationCableCounterweight {
             .iter()
             .zip(Self::GROUP_EXPRESSIONS.iter())
             .zip(values)
-            .map(|((&name, &expression), value)| Group { name, expression, value })
+            .map(|((&name, &expression), value)| Group {
+                name,
+                expression,
+                value,
+            })
             .collect()
     }
 
@@ -66,7 +103,10 @@ impl StationModel for StationCableCounterweight {
         // lasts `time_scale` seconds, so λ_τ = λ · time_scale.
         let state_matrix = Linearized::<4, 8, 0>::state_matrix(self)?;
         let time_scale = StationCableCounterweight::time_scale(self);
-        Ok(eigenvalues(&state_matrix)?.into_iter().map(|value| value * time_scale).collect())
+        Ok(eigenvalues(&state_matrix)?
+            .into_iter()
+            .map(|value| value * time_scale)
+            .collect())
     }
 
     fn characteristic_polynomial(&self) -> [f64; 7] {
@@ -87,7 +127,10 @@ impl StationModel for StationCableCounterweight {
 mod tests {
     use lagrange_models::StationCableCounterweight;
 
-    use crate::{analyse, drop_zero_roots, reduced_roots_tau, root_distance, Case, Reference, StationModel, StationParameters};
+    use crate::{
+        analyse, drop_zero_roots, reduced_roots_tau, root_distance, Case, Reference, StationModel,
+        StationParameters,
+    };
 
     /// The parameter sets compared: the two nominal cases, and two far from them.
     fn parameter_sets() -> Vec<StationParameters> {
@@ -95,8 +138,21 @@ mod tests {
         vec![
             nonsymmetric,
             Case::Symmetric.nominal(),
-            StationParameters { k: 300.0, k3: 5.0, c1: 0.0, c2: 20_000.0, k1: 1000.0, ..nonsymmetric },
-            StationParameters { omega: -0.3 * nonsymmetric.s, rho2: 30.0, i2: 5000.0, k2: 30_000.0, ..nonsymmetric },
+            StationParameters {
+                k: 300.0,
+                k3: 5.0,
+                c1: 0.0,
+                c2: 20_000.0,
+                k1: 1000.0,
+                ..nonsymmetric
+            },
+            StationParameters {
+                omega: -0.3 * nonsymmetric.s,
+                rho2: 30.0,
+                i2: 5000.0,
+                k2: 30_000.0,
+                ..nonsymmetric
+            },
         ]
     }
 
@@ -112,11 +168,24 @@ mod tests {
         for parameters in parameter_sets() {
             let generated = StationCableCounterweight::from_parameters(&parameters);
             let reference = Reference::from_parameters(&parameters);
-            assert_relative(generated.equilibrium_length(), reference.equilibrium_length(), 1e-12, "l_eq");
-            assert_relative(generated.seconds_per_tau(), reference.seconds_per_tau(), 1e-15, "time scale");
+            assert_relative(
+                generated.equilibrium_length(),
+                reference.equilibrium_length(),
+                1e-12,
+                "l_eq",
+            );
+            assert_relative(
+                generated.seconds_per_tau(),
+                reference.seconds_per_tau(),
+                1e-15,
+                "time scale",
+            );
             let names = generated.coefficient_names();
-            for (index, (value, expected)) in
-                generated.coefficient_values().iter().zip(reference.coefficients()).enumerate()
+            for (index, (value, expected)) in generated
+                .coefficient_values()
+                .iter()
+                .zip(reference.coefficients())
+                .enumerate()
             {
                 assert_relative(*value, expected, 1e-12, names[index]);
             }
@@ -130,14 +199,27 @@ mod tests {
             let reference = Reference::from_parameters(&parameters);
             let roots = reduced_roots_tau(&generated).expect("generated reduced roots");
             let expected = reduced_roots_tau(&reference).expect("reference reduced roots");
-            assert!(root_distance(&roots, &expected) < 1e-10, "reduced roots {roots:?} vs {expected:?}");
+            assert!(
+                root_distance(&roots, &expected) < 1e-10,
+                "reduced roots {roots:?} vs {expected:?}"
+            );
             // The dimensional 4-DOF linearisation, scaled to τ, without its two zero roots.
-            let (full, _) = drop_zero_roots(&generated.full_eigenvalues_tau().expect("full eigenvalues")).expect("eight");
-            assert!(root_distance(&full, &expected) < 1e-8, "full eigenvalues {full:?} vs {expected:?}");
+            let (full, _) =
+                drop_zero_roots(&generated.full_eigenvalues_tau().expect("full eigenvalues"))
+                    .expect("eight");
+            assert!(
+                root_distance(&full, &expected) < 1e-8,
+                "full eigenvalues {full:?} vs {expected:?}"
+            );
             // Same normalisation, a1·det(Mλ² + Cλ + K): the coefficients agree one by one.
             let polynomial = generated.characteristic_polynomial();
             for (power, value) in polynomial.iter().enumerate() {
-                assert_relative(*value, reference.characteristic_polynomial()[power], 1e-9, &format!("λ^{power}"));
+                assert_relative(
+                    *value,
+                    reference.characteristic_polynomial()[power],
+                    1e-9,
+                    &format!("λ^{power}"),
+                );
             }
         }
     }
@@ -146,7 +228,12 @@ mod tests {
     fn generated_model_analyses_consistently() {
         for case in Case::ALL {
             let analysis = analyse::<StationCableCounterweight>(&case.nominal()).expect("analysis");
-            assert!(analysis.consistency.consistent, "{} case: {:?}", case.name(), analysis.consistency);
+            assert!(
+                analysis.consistency.consistent,
+                "{} case: {:?}",
+                case.name(),
+                analysis.consistency
+            );
         }
     }
 }

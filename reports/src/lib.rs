@@ -24,7 +24,8 @@ mod printed;
 mod reference;
 pub mod robe_kane;
 mod study;
-#[cfg(test)] mod tests;
+#[cfg(test)]
+mod tests;
 
 pub use analysis::*;
 pub use plot::plot_studies;

@@ -6,7 +6,9 @@ use lagrange_runtime::nalgebra::Complex;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
-use crate::{paper_numbers, printed_group_definition, CaseAnalysis, Case, Study, PRINTED_COEFFICIENTS};
+use crate::{
+    paper_numbers, printed_group_definition, Case, CaseAnalysis, Study, PRINTED_COEFFICIENTS,
+};
 
 /// The file names the report writes into its output directory.
 pub mod files {
@@ -62,8 +64,15 @@ pub type Analyses = [(Case, CaseAnalysis)];
 /// # Errors
 ///
 /// When serialisation fails (it does not for these types).
-pub fn report_json(source: &'static str, analyses: &Analyses, studies: &[Study]) -> serde_json::Result<String> {
-    let parameters = analyses.iter().map(|(case, analysis)| (case.name().to_owned(), json!(analysis.parameters))).collect();
+pub fn report_json(
+    source: &'static str,
+    analyses: &Analyses,
+    studies: &[Study],
+) -> serde_json::Result<String> {
+    let parameters = analyses
+        .iter()
+        .map(|(case, analysis)| (case.name().to_owned(), json!(analysis.parameters)))
+        .collect();
     let equilibrium = analyses
         .iter()
         .map(|(case, analysis)| {
@@ -107,7 +116,9 @@ pub fn report_json(source: &'static str, analyses: &Analyses, studies: &[Study])
         .iter()
         .enumerate()
         .map(|(index, printed)| {
-            let derived = analyses.first().map(|(_, first)| first.coefficient_expressions[index]);
+            let derived = analyses
+                .first()
+                .map(|(_, first)| first.coefficient_expressions[index]);
             let mut value = json!({
                 "derived": derived,
                 "printed": printed.printed,
@@ -120,7 +131,10 @@ pub fn report_json(source: &'static str, analyses: &Analyses, studies: &[Study])
             (printed.name.to_owned(), value)
         })
         .collect();
-    let cases = analyses.iter().map(|(case, analysis)| (case.name().to_owned(), case_json(analysis))).collect();
+    let cases = analyses
+        .iter()
+        .map(|(case, analysis)| (case.name().to_owned(), case_json(analysis)))
+        .collect();
     let damping_study = json!({
         "csv": files::STUDY_CSV,
         "plots": { "symmetric": files::SYMMETRIC_PLOT, "nonsymmetric": files::NONSYMMETRIC_PLOT },
@@ -229,7 +243,11 @@ fn significant(value: f64, digits: i32) -> String {
 /// A complex root as `re ± im i`.
 fn complex_text(value: &Complex<f64>) -> String {
     let sign = if value.im < 0.0 { '−' } else { '+' };
-    format!("{} {sign} {}i", significant(value.re, 6), significant(value.im.abs(), 6))
+    format!(
+        "{} {sign} {}i",
+        significant(value.re, 6),
+        significant(value.im.abs(), 6)
+    )
 }
 
 /// An optional time in seconds.
@@ -241,7 +259,10 @@ fn seconds(time: Option<f64>) -> String {
 pub fn text_report(source: &str, analyses: &Analyses, studies: &[Study]) -> String {
     let mut out = String::new();
     // Writing to a String cannot fail, so the results of `writeln!` are ignored throughout.
-    let _ = writeln!(out, "Bainum station–cable–counterweight: linear stability and damping design");
+    let _ = writeln!(
+        out,
+        "Bainum station–cable–counterweight: linear stability and damping design"
+    );
     let _ = writeln!(out, "model: {source}");
     let _ = writeln!(out, "units: slug, ft, lb, s, rad; τ = s·t\n");
     equilibrium_table(&mut out, analyses);
@@ -265,11 +286,27 @@ fn equilibrium_table(out: &mut String, analyses: &Analyses) {
     type Row = (&'static str, fn(&CaseAnalysis) -> f64, Option<f64>);
     let rows: [Row; 6] = [
         ("μ, slug", |a| a.equilibrium.reduced_mass, None),
-        ("μ(ω+s)² (least k), lb/ft", |a| a.equilibrium.mu_omega_s_squared, Some(paper_numbers::MU_OMEGA_S_SQUARED)),
+        (
+            "μ(ω+s)² (least k), lb/ft",
+            |a| a.equilibrium.mu_omega_s_squared,
+            Some(paper_numbers::MU_OMEGA_S_SQUARED),
+        ),
         ("l_eq, ft", |a| a.equilibrium.l_eq, None),
-        ("L = l_eq + ρ1 + ρ2, ft", |a| a.equilibrium.separation, Some(paper_numbers::SEPARATION)),
-        ("tension k(l_eq − l0), lb", |a| a.equilibrium.tension, Some(paper_numbers::TENSION)),
-        ("station acceleration, g", |a| a.equilibrium.station_acceleration_g, Some(1.0)),
+        (
+            "L = l_eq + ρ1 + ρ2, ft",
+            |a| a.equilibrium.separation,
+            Some(paper_numbers::SEPARATION),
+        ),
+        (
+            "tension k(l_eq − l0), lb",
+            |a| a.equilibrium.tension,
+            Some(paper_numbers::TENSION),
+        ),
+        (
+            "station acceleration, g",
+            |a| a.equilibrium.station_acceleration_g,
+            Some(1.0),
+        ),
     ];
     for (label, value_of, paper) in rows {
         let mut line = format!("  {label:<34}");
@@ -284,9 +321,20 @@ fn equilibrium_table(out: &mut String, analyses: &Analyses) {
 
 /// The coefficients: values per case, the derived expression, and the paper's printed one.
 fn coefficient_table(out: &mut String, analyses: &Analyses) {
-    let _ = writeln!(out, "Coefficients a1 … a18 (derived vs the paper's printed Appendix)");
-    let expressions = analyses.first().map(|(_, first)| first.coefficient_expressions).unwrap_or([""; 18]);
-    let width = expressions.iter().map(|text| text.chars().count()).max().unwrap_or(0).max(7);
+    let _ = writeln!(
+        out,
+        "Coefficients a1 … a18 (derived vs the paper's printed Appendix)"
+    );
+    let expressions = analyses
+        .first()
+        .map(|(_, first)| first.coefficient_expressions)
+        .unwrap_or([""; 18]);
+    let width = expressions
+        .iter()
+        .map(|text| text.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(7);
     let mut header = format!("  {:<4}", "a");
     for (case, _) in analyses {
         let _ = write!(header, "{:>14}", case.name());
@@ -298,9 +346,16 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
             let _ = write!(line, "{:>14}", significant(analysis.coefficients[index], 6));
         }
         let mark = if printed.correct { "same " } else { "WRONG" };
-        let _ = writeln!(out, "{line}  {:<width$}  {mark} {}", expressions[index], printed.printed);
+        let _ = writeln!(
+            out,
+            "{line}  {:<width$}  {mark} {}",
+            expressions[index], printed.printed
+        );
     }
-    for printed in PRINTED_COEFFICIENTS.iter().filter(|printed| !printed.note.is_empty()) {
+    for printed in PRINTED_COEFFICIENTS
+        .iter()
+        .filter(|printed| !printed.note.is_empty())
+    {
         let _ = writeln!(out, "  {}: {}", printed.name, printed.note);
     }
     let _ = writeln!(out);
@@ -325,7 +380,11 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
         let root = if mode.eigenvalue_tau.im == 0.0 {
             significant(mode.eigenvalue_tau.re, 6)
         } else {
-            format!("{} ± {}i", significant(mode.eigenvalue_tau.re, 6), significant(mode.eigenvalue_tau.im, 6))
+            format!(
+                "{} ± {}i",
+                significant(mode.eigenvalue_tau.re, 6),
+                significant(mode.eigenvalue_tau.im, 6)
+            )
         };
         let _ = writeln!(
             out,
@@ -336,14 +395,42 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
             seconds(mode.period_s)
         );
     }
-    let _ = writeln!(out, "  least-damped time constant: {} s", seconds(analysis.least_damped_time_constant_s));
-    let full: Vec<String> = analysis.full_eigenvalues_tau.iter().map(complex_text).collect();
-    let _ = writeln!(out, "  full 4-DOF eigenvalues (τ units): {}", full.join(", "));
-    let polynomial: Vec<String> = analysis.characteristic_polynomial.iter().map(|c| significant(*c, 6)).collect();
-    let _ = writeln!(out, "  a1·det(Mλ² + Cλ + K), λ⁰ … λ⁶: {}", polynomial.join(", "));
-    let determinants: Vec<String> =
-        analysis.routh_hurwitz.hurwitz_determinants.iter().map(|d| significant(*d, 6)).collect();
-    let _ = writeln!(out, "  Hurwitz determinants Δ1 … Δ6: {}", determinants.join(", "));
+    let _ = writeln!(
+        out,
+        "  least-damped time constant: {} s",
+        seconds(analysis.least_damped_time_constant_s)
+    );
+    let full: Vec<String> = analysis
+        .full_eigenvalues_tau
+        .iter()
+        .map(complex_text)
+        .collect();
+    let _ = writeln!(
+        out,
+        "  full 4-DOF eigenvalues (τ units): {}",
+        full.join(", ")
+    );
+    let polynomial: Vec<String> = analysis
+        .characteristic_polynomial
+        .iter()
+        .map(|c| significant(*c, 6))
+        .collect();
+    let _ = writeln!(
+        out,
+        "  a1·det(Mλ² + Cλ + K), λ⁰ … λ⁶: {}",
+        polynomial.join(", ")
+    );
+    let determinants: Vec<String> = analysis
+        .routh_hurwitz
+        .hurwitz_determinants
+        .iter()
+        .map(|d| significant(*d, 6))
+        .collect();
+    let _ = writeln!(
+        out,
+        "  Hurwitz determinants Δ1 … Δ6: {}",
+        determinants.join(", ")
+    );
     let _ = writeln!(out, "  Routh–Hurwitz: {}", verdict(analysis));
     let c = &analysis.consistency;
     let _ = writeln!(
@@ -363,7 +450,10 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
 /// The damping study's summary: the time constant at the nominal value and the optimum of each
 /// sweep (a range where the curve is flat to within [`crate::OPTIMUM_TOLERANCE`]).
 fn study_table(out: &mut String, studies: &[Study]) {
-    let _ = writeln!(out, "Damping design (least-damped time constant; the other constants nominal)");
+    let _ = writeln!(
+        out,
+        "Damping design (least-damped time constant; the other constants nominal)"
+    );
     let _ = writeln!(
         out,
         "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
@@ -372,7 +462,9 @@ fn study_table(out: &mut String, studies: &[Study]) {
     for study in studies {
         let optimum = study.optimum();
         let optimum_text = match study.optimal_range() {
-            Some((low, high)) if low != high => format!("{}–{}", significant(low, 4), significant(high, 4)),
+            Some((low, high)) if low != high => {
+                format!("{}–{}", significant(low, 4), significant(high, 4))
+            }
             _ => optimum.map_or_else(|| "—".to_owned(), |(value, _)| significant(value, 5)),
         };
         let _ = writeln!(

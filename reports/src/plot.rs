@@ -29,7 +29,10 @@ pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) ->
     let size = (1200, 40 + 430 * rows as u32);
     let root = SVGBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
-    let title = format!("Least-damped time constant, {} case (cf. the paper's {figure})", case.name());
+    let title = format!(
+        "Least-damped time constant, {} case (cf. the paper's {figure})",
+        case.name()
+    );
     let root = root.titled(&title, (FONT, 24)).map_err(plot_error)?;
     for (panel, study) in root.split_evenly((rows, columns)).iter().zip(&studies) {
         plot_study(panel, study)?;
@@ -45,7 +48,10 @@ const Y_CAP_OVER_NOMINAL: f64 = 4.0;
 /// One panel: the time constant against the swept value, broken where some mode does not decay
 /// (those values are marked on the axis in red) and clipped at the top of the axis, with the
 /// nominal value as a dashed line.
-fn plot_study<DB: DrawingBackend>(panel: &DrawingArea<DB, plotters::coord::Shift>, study: &Study) -> Result<()>
+fn plot_study<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, plotters::coord::Shift>,
+    study: &Study,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -59,9 +65,20 @@ where
     let at_nominal = study.at_nominal().unwrap_or(largest);
     let top = (1.1 * largest).min(Y_CAP_OVER_NOMINAL * at_nominal);
     let top = if top > 0.0 { top } else { 1.0 };
-    let clipped = if largest > top { format!(", clipped at {top:.0} s") } else { String::new() };
+    let clipped = if largest > top {
+        format!(", clipped at {top:.0} s")
+    } else {
+        String::new()
+    };
     let mut chart = ChartBuilder::on(panel)
-        .caption(format!("{} (nominal {}{clipped})", study.parameter.label(), study.nominal), (FONT, 18))
+        .caption(
+            format!(
+                "{} (nominal {}{clipped})",
+                study.parameter.label(),
+                study.nominal
+            ),
+            (FONT, 18),
+        )
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(70)
@@ -83,7 +100,9 @@ where
         ))
         .map_err(plot_error)?;
     for segment in stable_segments(study, top) {
-        chart.draw_series(LineSeries::new(segment, BLUE.stroke_width(2))).map_err(plot_error)?;
+        chart
+            .draw_series(LineSeries::new(segment, BLUE.stroke_width(2)))
+            .map_err(plot_error)?;
     }
     let unstable = study.points.iter().filter(|point| !point.stable());
     chart
@@ -99,7 +118,9 @@ fn stable_segments(study: &Study, top: f64) -> Vec<Vec<(f64, f64)>> {
     let mut current: Vec<(f64, f64)> = Vec::new();
     let mut previous: Option<(f64, f64)> = None;
     for point in &study.points {
-        let here = point.least_damped_time_constant_s.map(|time| (point.value, time));
+        let here = point
+            .least_damped_time_constant_s
+            .map(|time| (point.value, time));
         match (previous, here) {
             (Some((x0, y0)), Some((x1, y1))) if (y0 > top) != (y1 > top) => {
                 let crossing = (x0 + (x1 - x0) * (top - y0) / (y1 - y0), top);

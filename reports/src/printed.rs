@@ -23,28 +23,78 @@ pub struct PrintedCoefficient {
 /// The paper's Appendix coefficients, in order.
 pub const PRINTED_COEFFICIENTS: [PrintedCoefficient; 18] = [
     printed("a1", "Ī1 + Ī2 + (1 + ρ̄1 + ρ̄2)²", true, ""),
-    printed("a2", "Ī1", false, "wrong: Ī1 + ρ̄1L̄ (= a10); the paper drops μL ρ1 φ̈1 from Eq. (17) (reference §6 B2)"),
-    printed("a3", "Ī2", false, "wrong: Ī2 + ρ̄2L̄ (= a16); the paper drops μL ρ2 φ̈2 from Eq. (17) (reference §6 B2)"),
-    printed("a4", "2(ω/8 + 1)(1 + ρ̄1 + ρ̄2)", true, "OCR slip: ω/8 is ω/s, so a4 = 2ΓL̄ (reference §6 A3)"),
-    printed("a5", "k̄3", true, "k̄3 = k3/(μs) is not defined in the Appendix (reference §2)"),
+    printed(
+        "a2",
+        "Ī1",
+        false,
+        "wrong: Ī1 + ρ̄1L̄ (= a10); the paper drops μL ρ1 φ̈1 from Eq. (17) (reference §6 B2)",
+    ),
+    printed(
+        "a3",
+        "Ī2",
+        false,
+        "wrong: Ī2 + ρ̄2L̄ (= a16); the paper drops μL ρ2 φ̈2 from Eq. (17) (reference §6 B2)",
+    ),
+    printed(
+        "a4",
+        "2(ω/8 + 1)(1 + ρ̄1 + ρ̄2)",
+        true,
+        "OCR slip: ω/8 is ω/s, so a4 = 2ΓL̄ (reference §6 A3)",
+    ),
+    printed(
+        "a5",
+        "k̄3",
+        true,
+        "k̄3 = k3/(μs) is not defined in the Appendix (reference §2)",
+    ),
     printed("a6", "−(ω/s + 1)²", true, ""),
     printed("a7", "Ī1 + ρ̄1²", true, ""),
-    printed("a8", "k̄1", true, "printed k̄1 = k1/(μ l_eq s) lacks a power of l_eq (reference §2)"),
-    printed("a9", "ρ̄1(ω/s + 1)²(1 + ρ̄2) + c̄1", true, "printed c̄1 = c1/(μ l_eq s²) lacks a power of l_eq (reference §2)"),
+    printed(
+        "a8",
+        "k̄1",
+        true,
+        "printed k̄1 = k1/(μ l_eq s) lacks a power of l_eq (reference §2)",
+    ),
+    printed(
+        "a9",
+        "ρ̄1(ω/s + 1)²(1 + ρ̄2) + c̄1",
+        true,
+        "printed c̄1 = c1/(μ l_eq s²) lacks a power of l_eq (reference §2)",
+    ),
     printed("a10", "Ī1 + ρ̄1(1 + ρ̄1 + ρ̄2)", true, ""),
     printed("a11", "2(ω/s + 1)ρ̄1", true, ""),
     printed("a12", "ρ̄1ρ̄2", true, ""),
     printed("a13", "Ī2 + ρ̄2²", true, ""),
-    printed("a14", "k̄2", true, "printed k̄2 = k2/(μ l_eq s) lacks a power of l_eq (reference §2)"),
-    printed("a15", "ρ̄2(ω/s + 1)²(1 + ρ̄1) + c̄2", true, "printed c̄2 = c2/(μ l_eq s²) lacks a power of l_eq (reference §2)"),
+    printed(
+        "a14",
+        "k̄2",
+        true,
+        "printed k̄2 = k2/(μ l_eq s) lacks a power of l_eq (reference §2)",
+    ),
+    printed(
+        "a15",
+        "ρ̄2(ω/s + 1)²(1 + ρ̄1) + c̄2",
+        true,
+        "printed c̄2 = c2/(μ l_eq s²) lacks a power of l_eq (reference §2)",
+    ),
     printed("a16", "Ī2 + ρ̄2(1 + ρ̄1 + ρ̄2)", true, ""),
     printed("a17", "2(ω/s + 1)ρ̄2", true, ""),
     printed("a18", "k̄", true, ""),
 ];
 
 /// One printed coefficient (a `const fn` so that the table reads as one line per coefficient).
-const fn printed(name: &'static str, printed: &'static str, correct: bool, note: &'static str) -> PrintedCoefficient {
-    PrintedCoefficient { name, printed, correct, note }
+const fn printed(
+    name: &'static str,
+    printed: &'static str,
+    correct: bool,
+    note: &'static str,
+) -> PrintedCoefficient {
+    PrintedCoefficient {
+        name,
+        printed,
+        correct,
+        note,
+    }
 }
 
 /// The paper's definition of a nondimensional group, by the name the generated code gives it;

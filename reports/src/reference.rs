@@ -63,8 +63,10 @@ const GROUP_DEFINITIONS: [(&str, &str); 12] = [
 ];
 
 /// The coefficients' names.
-const COEFFICIENT_NAMES: [&str; 18] =
-    ["a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8", "a9", "a10", "a11", "a12", "a13", "a14", "a15", "a16", "a17", "a18"];
+const COEFFICIENT_NAMES: [&str; 18] = [
+    "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8", "a9", "a10", "a11", "a12", "a13", "a14", "a15",
+    "a16", "a17", "a18",
+];
 
 /// The correct coefficients of the §3 table, in the groups.
 const COEFFICIENT_EXPRESSIONS: [&str; 18] = [
@@ -162,7 +164,8 @@ impl Reference {
     /// the others by `μ l_eq² s²`, so that `M` is symmetric and the l̄–β and l̄–φ rate couplings
     /// are skew.
     pub fn full_matrices(&self) -> (Matrix4<f64>, Matrix4<f64>, Matrix4<f64>) {
-        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] = self.coefficients();
+        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] =
+            self.coefficients();
         #[rustfmt::skip]
         let mass = Matrix4::new(
             1.0, 0.0, 0.0, 0.0,
@@ -190,7 +193,8 @@ impl Reference {
     /// The reduced equations of §4 as `(M, C, K)` in `(l̄, φ1, φ2)`, after substituting
     /// `β' = −(a10 φ1' + a16 φ2' + a4 l̄)/a1` from `δp_θ = 0`.
     pub fn reduced(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
-        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] = self.coefficients();
+        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] =
+            self.coefficients();
         // The gyroscopic couplings g1 = a4 a10/a1 − a11 and g2 = a4 a16/a1 − a17 of §4.
         let g1 = a4 * a10 / a1 - a11;
         let g2 = a4 * a16 / a1 - a17;
@@ -222,12 +226,24 @@ impl Reference {
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
         let a1 = self.coefficients()[0];
         let (mass, damping, stiffness) = self.reduced();
-        let entry = |row: usize, column: usize| vec![stiffness[(row, column)], damping[(row, column)], mass[(row, column)]];
+        let entry = |row: usize, column: usize| {
+            vec![
+                stiffness[(row, column)],
+                damping[(row, column)],
+                mass[(row, column)],
+            ]
+        };
         let minor = |r1: usize, r2: usize, c1: usize, c2: usize| {
-            subtract(&multiply(&entry(r1, c1), &entry(r2, c2)), &multiply(&entry(r1, c2), &entry(r2, c1)))
+            subtract(
+                &multiply(&entry(r1, c1), &entry(r2, c2)),
+                &multiply(&entry(r1, c2), &entry(r2, c1)),
+            )
         };
         let determinant = add(
-            &subtract(&multiply(&entry(0, 0), &minor(1, 2, 1, 2)), &multiply(&entry(0, 1), &minor(1, 2, 0, 2))),
+            &subtract(
+                &multiply(&entry(0, 0), &minor(1, 2, 1, 2)),
+                &multiply(&entry(0, 1), &minor(1, 2, 0, 2)),
+            ),
             &multiply(&entry(0, 2), &minor(1, 2, 0, 1)),
         );
         let mut coefficients = [0.0; 7];
@@ -238,12 +254,14 @@ impl Reference {
     }
 }
 
-
 impl StationModel for Reference {
-    const SOURCE: &'static str = "Reference: hand implementation of shared/reference/bainum-coefficients.md §2–§4";
+    const SOURCE: &'static str =
+        "Reference: hand implementation of shared/reference/bainum-coefficients.md §2–§4";
 
     fn from_parameters(parameters: &StationParameters) -> Self {
-        Reference { parameters: *parameters }
+        Reference {
+            parameters: *parameters,
+        }
     }
 
     fn equilibrium_length(&self) -> f64 {
@@ -257,13 +275,17 @@ impl StationModel for Reference {
     fn groups(&self) -> Vec<Group> {
         let g = self.reference_groups();
         let values = [
-            g.i1_bar, g.i2_bar, g.rho1_bar, g.rho2_bar, g.l_bar, g.gamma, g.k_bar, g.k3_bar, g.k1_bar, g.k2_bar,
-            g.c1_bar, g.c2_bar,
+            g.i1_bar, g.i2_bar, g.rho1_bar, g.rho2_bar, g.l_bar, g.gamma, g.k_bar, g.k3_bar,
+            g.k1_bar, g.k2_bar, g.c1_bar, g.c2_bar,
         ];
         GROUP_DEFINITIONS
             .iter()
             .zip(values)
-            .map(|(&(name, expression), value)| Group { name, expression, value })
+            .map(|(&(name, expression), value)| Group {
+                name,
+                expression,
+                value,
+            })
             .collect()
     }
 
@@ -293,7 +315,9 @@ impl StationModel for Reference {
 
     fn full_eigenvalues_tau(&self) -> Result<Vec<Complex<f64>>, lagrange_runtime::Error> {
         let (mass, damping, stiffness) = self.full_matrices();
-        eigenvalues(&second_order_state_matrix::<4, 8>(&mass, &damping, &stiffness)?)
+        eigenvalues(&second_order_state_matrix::<4, 8>(
+            &mass, &damping, &stiffness,
+        )?)
     }
 
     fn characteristic_polynomial(&self) -> [f64; 7] {

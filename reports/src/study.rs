@@ -124,7 +124,10 @@ pub const OPTIMUM_TOLERANCE: f64 = 1e-3;
 impl Study {
     /// The least-damped time constant at the nominal value, s.
     pub fn at_nominal(&self) -> Option<f64> {
-        self.points.iter().find(|point| point.value == self.nominal).and_then(|point| point.least_damped_time_constant_s)
+        self.points
+            .iter()
+            .find(|point| point.value == self.nominal)
+            .and_then(|point| point.least_damped_time_constant_s)
     }
 
     /// The smallest and largest values whose time constant is within [`OPTIMUM_TOLERANCE`] of the
@@ -134,7 +137,11 @@ impl Study {
         let near: Vec<f64> = self
             .points
             .iter()
-            .filter(|point| point.least_damped_time_constant_s.is_some_and(|time| time <= shortest * (1.0 + OPTIMUM_TOLERANCE)))
+            .filter(|point| {
+                point
+                    .least_damped_time_constant_s
+                    .is_some_and(|time| time <= shortest * (1.0 + OPTIMUM_TOLERANCE))
+            })
             .map(|point| point.value)
             .collect();
         Some((*near.first()?, *near.last()?))
@@ -144,7 +151,11 @@ impl Study {
     pub fn optimum(&self) -> Option<(f64, f64)> {
         self.points
             .iter()
-            .filter_map(|point| point.least_damped_time_constant_s.map(|time| (point.value, time)))
+            .filter_map(|point| {
+                point
+                    .least_damped_time_constant_s
+                    .map(|time| (point.value, time))
+            })
             .min_by(|left, right| left.1.total_cmp(&right.1))
     }
 }
@@ -154,7 +165,9 @@ impl Study {
 pub fn study_values(parameter: SweptParameter, nominal: f64, count: usize) -> Vec<f64> {
     let (low, high) = parameter.range();
     let steps = count.max(2) - 1;
-    let mut values: Vec<f64> = (0..=steps).map(|step| low + (high - low) * step as f64 / steps as f64).collect();
+    let mut values: Vec<f64> = (0..=steps)
+        .map(|step| low + (high - low) * step as f64 / steps as f64)
+        .collect();
     if !values.contains(&nominal) {
         values.push(nominal);
         values.sort_by(f64::total_cmp);
@@ -173,7 +186,12 @@ pub fn run_studies<M: StationModel>(count: usize, progress: &ProgressBar) -> Res
         .iter()
         .map(|&(case, parameter)| {
             let nominal = parameter.value(&case.nominal());
-            (case, parameter, nominal, study_values(parameter, nominal, count))
+            (
+                case,
+                parameter,
+                nominal,
+                study_values(parameter, nominal, count),
+            )
         })
         .collect();
     let work: Vec<(usize, f64)> = plans
@@ -203,7 +221,10 @@ pub fn run_studies<M: StationModel>(count: usize, progress: &ProgressBar) -> Res
             nominal,
             points: values
                 .into_iter()
-                .map(|value| StudyPoint { value, least_damped_time_constant_s: results.next().flatten() })
+                .map(|value| StudyPoint {
+                    value,
+                    least_damped_time_constant_s: results.next().flatten(),
+                })
                 .collect(),
         })
         .collect())
@@ -216,7 +237,10 @@ pub fn studies_csv(studies: &[Study]) -> String {
     let mut csv = String::from("case,parameter,value,least_damped_time_constant_s,stable\n");
     for study in studies {
         for point in &study.points {
-            let time_constant = point.least_damped_time_constant_s.map(|time| time.to_string()).unwrap_or_default();
+            let time_constant = point
+                .least_damped_time_constant_s
+                .map(|time| time.to_string())
+                .unwrap_or_default();
             // Writing to a String cannot fail.
             let _ = writeln!(
                 csv,

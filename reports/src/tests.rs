@@ -32,7 +32,8 @@ fn reference(case: Case) -> Reference {
 }
 
 fn nominal_equilibrium(case: Case) -> Equilibrium {
-    equilibrium(&case.nominal(), reference(case).equilibrium_length()).expect("the nominal cases have an equilibrium")
+    equilibrium(&case.nominal(), reference(case).equilibrium_length())
+        .expect("the nominal cases have an equilibrium")
 }
 
 /// The product of two polynomials with ascending coefficients.
@@ -54,14 +55,29 @@ fn nominal_equilibria_match_the_reference_numbers() {
     // μ(ω+s)² = 86.36 lb/ft, l_eq = 254.01 ft, L = 278.0 ft, tension 24,010 lb, station
     // acceleration 0.969 g; each to the precision printed there.
     let parameters = Case::Nonsymmetric.nominal();
-    assert_within(parameters.omega + parameters.s, 0.559465, 5e-7, "ω + s, rad/s");
+    assert_within(
+        parameters.omega + parameters.s,
+        0.559465,
+        5e-7,
+        "ω + s, rad/s",
+    );
     let nonsymmetric = nominal_equilibrium(Case::Nonsymmetric);
     assert_within(nonsymmetric.reduced_mass, 275.917, 5e-4, "μ, slug");
-    assert_within(nonsymmetric.mu_omega_s_squared, 86.36, 5e-3, "μ(ω+s)², lb/ft");
+    assert_within(
+        nonsymmetric.mu_omega_s_squared,
+        86.36,
+        5e-3,
+        "μ(ω+s)², lb/ft",
+    );
     assert_within(nonsymmetric.l_eq, 254.01, 5e-3, "l_eq, ft");
     assert_within(nonsymmetric.separation, 278.0, 5e-2, "L, ft");
     assert_within(nonsymmetric.tension, 24_010.0, 5.0, "tension, lb");
-    assert_within(nonsymmetric.station_acceleration_g, 0.969, 5e-4, "station acceleration, g");
+    assert_within(
+        nonsymmetric.station_acceleration_g,
+        0.969,
+        5e-4,
+        "station acceleration, g",
+    );
     // §7, symmetric case: μ = 300 slug, μ(ω+s)² = 93.90 lb/ft, l_eq = 256.32 ft, tension
     // 26,322 lb.
     let symmetric = nominal_equilibrium(Case::Symmetric);
@@ -83,25 +99,63 @@ fn paper_equilibrium_numbers_differ_from_its_data_as_the_reference_says() {
     // the reference's rounded numbers (86.36 vs 86.94, 24,010 vs 25,000, 278.0 vs 275).
     let computed = nominal_equilibrium(Case::Nonsymmetric);
     let stiffness_shortfall = 1.0 - computed.mu_omega_s_squared / paper_numbers::MU_OMEGA_S_SQUARED;
-    assert_within(stiffness_shortfall, 0.007, 5e-4, "μ(ω+s)² below the paper's 86.94");
-    assert_within(stiffness_shortfall, 1.0 - 86.36 / 86.94, 1e-4, "μ(ω+s)² below the paper's 86.94");
+    assert_within(
+        stiffness_shortfall,
+        0.007,
+        5e-4,
+        "μ(ω+s)² below the paper's 86.94",
+    );
+    assert_within(
+        stiffness_shortfall,
+        1.0 - 86.36 / 86.94,
+        1e-4,
+        "μ(ω+s)² below the paper's 86.94",
+    );
     let tension_excess = paper_numbers::TENSION / computed.tension - 1.0;
-    assert_within(tension_excess, 25_000.0 / 24_010.0 - 1.0, 3e-4, "paper's 25,000 lb over the tension");
-    assert_within(tension_excess, 0.041, 5e-4, "paper's 25,000 lb over the tension");
+    assert_within(
+        tension_excess,
+        25_000.0 / 24_010.0 - 1.0,
+        3e-4,
+        "paper's 25,000 lb over the tension",
+    );
+    assert_within(
+        tension_excess,
+        0.041,
+        5e-4,
+        "paper's 25,000 lb over the tension",
+    );
     let separation_shortfall = 1.0 - paper_numbers::SEPARATION / computed.separation;
-    assert_within(separation_shortfall, 1.0 - 275.0 / 278.0, 2e-4, "paper's L = 275 ft below L");
-    assert_within(separation_shortfall, 0.011, 5e-4, "paper's L = 275 ft below L");
+    assert_within(
+        separation_shortfall,
+        1.0 - 275.0 / 278.0,
+        2e-4,
+        "paper's L = 275 ft below L",
+    );
+    assert_within(
+        separation_shortfall,
+        0.011,
+        5e-4,
+        "paper's L = 275 ft below L",
+    );
     // The reference's two comparisons for the tension: m1·g = 24,774 lb and
     // μ · 275 ft · (ω+s)² = 23,750 lb.
     let parameters = Case::Nonsymmetric.nominal();
     assert_within(parameters.m1 * STANDARD_GRAVITY, 24_774.0, 0.5, "m1 g, lb");
-    assert_within(computed.mu_omega_s_squared * paper_numbers::SEPARATION, 23_750.0, 5.0, "μ 275 ft (ω+s)², lb");
+    assert_within(
+        computed.mu_omega_s_squared * paper_numbers::SEPARATION,
+        23_750.0,
+        5.0,
+        "μ 275 ft (ω+s)², lb",
+    );
 }
 
 #[test]
 fn no_equilibrium_below_the_least_cable_stiffness() {
     // §6 C: "k > μ(ω+s)²" is the condition for an equilibrium to exist; 86.36 lb/ft here.
-    let parameters = StationParameters { k: 80.0, ..Case::Nonsymmetric.nominal() };
+    let parameters = StationParameters {
+        k: 80.0,
+        ..Case::Nonsymmetric.nominal()
+    };
     let error = analyse::<Reference>(&parameters).expect_err("no equilibrium for k below μ(ω+s)²");
     assert!(error.to_string().contains("μ(ω+s)²"), "{error}");
     assert!(least_damped_time_constant_s::<Reference>(&parameters).is_err());
@@ -114,7 +168,8 @@ fn reference_coefficients_satisfy_the_identities_of_sections_3_and_4() {
     for case in Case::ALL {
         let model = reference(case);
         let g = model.reference_groups();
-        let [a1, a2, a3, a4, _, a6, _, _, _, a10, a11, _, _, _, _, a16, a17, _] = model.coefficients();
+        let [a1, a2, a3, a4, _, a6, _, _, _, a10, a11, _, _, _, _, a16, a17, _] =
+            model.coefficients();
         // §3: the correct a2 and a3 are a10 and a16.
         assert_eq!(a2, a10);
         assert_eq!(a3, a16);
@@ -128,7 +183,12 @@ fn reference_coefficients_satisfy_the_identities_of_sections_3_and_4() {
     // The paper's symmetric-case statements: a11 = a17, a10 = a16, a7 = a13, a8 = a14, a9 = a15.
     let a = reference(Case::Symmetric).coefficients();
     for (left, right) in [(11, 17), (10, 16), (7, 13), (8, 14), (9, 15)] {
-        assert_relative(a[left - 1], a[right - 1], 1e-14, &format!("a{left} = a{right}"));
+        assert_relative(
+            a[left - 1],
+            a[right - 1],
+            1e-14,
+            &format!("a{left} = a{right}"),
+        );
     }
 }
 
@@ -140,9 +200,18 @@ fn reference_full_system_has_the_structure_of_section_3() {
         let (mass, damping, _) = model.full_matrices();
         let g = model.reference_groups();
         assert_eq!(mass, mass.transpose());
-        assert_relative(mass.determinant(), g.i1_bar * g.i2_bar, 1e-10, "det M = Ī1Ī2");
+        assert_relative(
+            mass.determinant(),
+            g.i1_bar * g.i2_bar,
+            1e-10,
+            "det M = Ī1Ī2",
+        );
         for column in 1..4 {
-            assert_eq!(damping[(0, column)], -damping[(column, 0)], "skew l̄ coupling in column {column}");
+            assert_eq!(
+                damping[(0, column)],
+                -damping[(column, 0)],
+                "skew l̄ coupling in column {column}"
+            );
         }
     }
 }
@@ -150,7 +219,8 @@ fn reference_full_system_has_the_structure_of_section_3() {
 /// The Lagrangian `T − V` of §1 in `x = (l, θ, φ1, φ2, l̇, θ̇, φ̇1, φ̇2)`.
 fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
     let p = parameters;
-    let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) = (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
+    let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) =
+        (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
     let gamma = p.omega + theta_dot;
     let (omega1, omega2) = (gamma + phi1_dot, gamma + phi2_dot);
     let u_a = l_dot - omega1 * p.rho1 * phi1.sin() - omega2 * p.rho2 * phi2.sin();
@@ -158,7 +228,8 @@ fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
     let kinetic = 0.5 * p.i1 * omega1 * omega1
         + 0.5 * p.i2 * omega2 * omega2
         + 0.5 * p.reduced_mass() * (u_a * u_a + u_b * u_b);
-    let potential = 0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
+    let potential =
+        0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
     kinetic - potential
 }
 
@@ -187,19 +258,30 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
             lagrangian(&parameters, &x)
         };
         let second = |a: usize, b: usize| {
-            (shifted(&[(a, 1.0), (b, 1.0)]) - shifted(&[(a, 1.0), (b, -1.0)]) - shifted(&[(a, -1.0), (b, 1.0)])
+            (shifted(&[(a, 1.0), (b, 1.0)])
+                - shifted(&[(a, 1.0), (b, -1.0)])
+                - shifted(&[(a, -1.0), (b, 1.0)])
                 + shifted(&[(a, -1.0), (b, -1.0)]))
                 / (4.0 * steps[a] * steps[b])
         };
         let residual = (shifted(&[(0, 1.0)]) - shifted(&[(0, -1.0)])) / (2.0 * steps[0]);
         // Eq. (21)/(47): ∂L/∂l vanishes at l_eq (relative to the tension it balances).
-        assert!(residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0), "equilibrium residual {residual}");
+        assert!(
+            residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0),
+            "equilibrium residual {residual}"
+        );
 
         let dissipation = [parameters.k3, 0.0, parameters.k1, parameters.k2];
         let mu = parameters.reduced_mass();
         let s = parameters.s;
         let coordinate_scale = [l_eq, 1.0, 1.0, 1.0];
-        let row_scale = |row: usize| if row == 0 { mu * l_eq * s * s } else { mu * l_eq * l_eq * s * s };
+        let row_scale = |row: usize| {
+            if row == 0 {
+                mu * l_eq * s * s
+            } else {
+                mu * l_eq * l_eq * s * s
+            }
+        };
         let mut mass = Matrix4::zeros();
         let mut damping = Matrix4::zeros();
         let mut stiffness = Matrix4::zeros();
@@ -214,9 +296,11 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
             }
         }
         let (expected_mass, expected_damping, expected_stiffness) = model.full_matrices();
-        for (name, numeric, expected) in
-            [("M", mass, expected_mass), ("C", damping, expected_damping), ("K", stiffness, expected_stiffness)]
-        {
+        for (name, numeric, expected) in [
+            ("M", mass, expected_mass),
+            ("C", damping, expected_damping),
+            ("K", stiffness, expected_stiffness),
+        ] {
             for i in 0..4 {
                 for j in 0..4 {
                     let (value, wanted) = (numeric[(i, j)], expected[(i, j)]);
@@ -235,18 +319,35 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
     // §3–§4: eliminating β by δp_θ = 0 removes exactly the double zero root of the cyclic β and
     // its first integral. Checked at both nominal cases and at a point far from them.
-    let far = StationParameters { k: 300.0, k3: 5.0, c1: 0.0, c2: 20_000.0, k1: 1000.0, ..Case::Nonsymmetric.nominal() };
+    let far = StationParameters {
+        k: 300.0,
+        k3: 5.0,
+        c1: 0.0,
+        c2: 20_000.0,
+        k1: 1000.0,
+        ..Case::Nonsymmetric.nominal()
+    };
     for parameters in [Case::Nonsymmetric.nominal(), Case::Symmetric.nominal(), far] {
         let model = Reference::from_parameters(&parameters);
         let reduced = reduced_roots_tau(&model).expect("reduced roots");
         let full = model.full_eigenvalues_tau().expect("full eigenvalues");
         assert_eq!((reduced.len(), full.len()), (6, 8));
-        let (without_zero_roots, zero_magnitude) = drop_zero_roots(&full).expect("eight eigenvalues");
-        let smallest_reduced = reduced.iter().map(|root| root.norm()).fold(f64::INFINITY, f64::min);
+        let (without_zero_roots, zero_magnitude) =
+            drop_zero_roots(&full).expect("eight eigenvalues");
+        let smallest_reduced = reduced
+            .iter()
+            .map(|root| root.norm())
+            .fold(f64::INFINITY, f64::min);
         // A double (defective) zero root comes out of the eigenvalue iteration at about √ε.
-        assert!(zero_magnitude < 1e-6 && smallest_reduced > 1e-2, "zero roots {zero_magnitude}, reduced {smallest_reduced}");
+        assert!(
+            zero_magnitude < 1e-6 && smallest_reduced > 1e-2,
+            "zero roots {zero_magnitude}, reduced {smallest_reduced}"
+        );
         let distance = root_distance(&reduced, &without_zero_roots);
-        assert!(distance < 1e-10, "reduced and full roots differ by {distance:e}");
+        assert!(
+            distance < 1e-10,
+            "reduced and full roots differ by {distance:e}"
+        );
     }
 }
 
@@ -265,9 +366,15 @@ fn characteristic_polynomial_matches_section_4() {
         // The cofactor expansion agrees with det M · det(λI − A) from the runtime.
         let (mass, damping, stiffness) = model.reduced();
         let descending =
-            second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness).expect("runtime polynomial");
+            second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
+                .expect("runtime polynomial");
         for (power, value) in descending.iter().rev().enumerate() {
-            assert_relative(a1 * value, polynomial[power], 1e-9, &format!("λ^{power} coefficient"));
+            assert_relative(
+                a1 * value,
+                polynomial[power],
+                1e-9,
+                &format!("λ^{power} coefficient"),
+            );
         }
     }
 }
@@ -275,12 +382,21 @@ fn characteristic_polynomial_matches_section_4() {
 #[test]
 fn constant_term_without_restoring_springs_is_gamma_to_the_fourth_rho_rho_l() {
     // §4: with c1 = c2 = 0, a9a15 − a6²a12² = Γ⁴ρ̄1ρ̄2L̄ (so it vanishes only for Γ = 0).
-    let parameters = StationParameters { c1: 0.0, c2: 0.0, ..Case::Nonsymmetric.nominal() };
+    let parameters = StationParameters {
+        c1: 0.0,
+        c2: 0.0,
+        ..Case::Nonsymmetric.nominal()
+    };
     let model = Reference::from_parameters(&parameters);
     let g = model.reference_groups();
     let [_, _, _, _, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, _] = model.coefficients();
     let expected = g.gamma.powi(4) * g.rho1_bar * g.rho2_bar * g.l_bar;
-    assert_relative(a9 * a15 - a6 * a6 * a12 * a12, expected, 1e-12, "a9a15 − a6²a12²");
+    assert_relative(
+        a9 * a15 - a6 * a6 * a12 * a12,
+        expected,
+        1e-12,
+        "a9a15 − a6²a12²",
+    );
 }
 
 #[test]
@@ -292,7 +408,11 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     let g = model.reference_groups();
     let [a1, _, _, a4, a5, a6, _, a8, a9, _, _, a12, _, _, _, _, _, a18] = model.coefficients();
     let (i_bar, rho_bar) = (g.i1_bar, g.rho1_bar);
-    let antiphase = [rho_bar * g.gamma * g.gamma * (1.0 + 2.0 * rho_bar) + g.c1_bar, g.k1_bar, i_bar];
+    let antiphase = [
+        rho_bar * g.gamma * g.gamma * (1.0 + 2.0 * rho_bar) + g.c1_bar,
+        g.k1_bar,
+        i_bar,
+    ];
     let b = a6 + a4 * a4 / a1 + a18;
     let g1 = 2.0 * g.gamma * i_bar / a1;
     let mut in_phase = multiply(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
@@ -316,22 +436,43 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
     // 2I/k1 = 2 · 86,400 / 13,000 s.
     let expected = 2.0 * 86_400.0 / 13_000.0;
     for c in [0.0, 2500.0, 5000.0, 10_000.0] {
-        let parameters = StationParameters { c1: c, c2: c, ..Case::Symmetric.nominal() };
-        let time_constant =
-            least_damped_time_constant_s::<Reference>(&parameters).expect("analysis").expect("stable");
-        assert_relative(time_constant, expected, 1e-10, &format!("least-damped time constant at c = {c}"));
+        let parameters = StationParameters {
+            c1: c,
+            c2: c,
+            ..Case::Symmetric.nominal()
+        };
+        let time_constant = least_damped_time_constant_s::<Reference>(&parameters)
+            .expect("analysis")
+            .expect("stable");
+        assert_relative(
+            time_constant,
+            expected,
+            1e-10,
+            &format!("least-damped time constant at c = {c}"),
+        );
     }
 }
 
 #[test]
 fn point_mass_limit_gives_the_cable_equation() {
     // §5: with I = ρ = 0 the l-row is l̄'' + k̄3 l̄' + (k̄ + 3Γ²) l̄ = 0, uncoupled from φ.
-    let parameters = StationParameters { i1: 0.0, i2: 0.0, rho1: 0.0, rho2: 0.0, ..Case::Nonsymmetric.nominal() };
+    let parameters = StationParameters {
+        i1: 0.0,
+        i2: 0.0,
+        rho1: 0.0,
+        rho2: 0.0,
+        ..Case::Nonsymmetric.nominal()
+    };
     let model = Reference::from_parameters(&parameters);
     let g = model.reference_groups();
     let (_, damping, stiffness) = model.reduced();
     assert_relative(damping[(0, 0)], g.k3_bar, 1e-15, "k̄3");
-    assert_relative(stiffness[(0, 0)], g.k_bar + 3.0 * g.gamma * g.gamma, 1e-14, "k̄ + 3Γ²");
+    assert_relative(
+        stiffness[(0, 0)],
+        g.k_bar + 3.0 * g.gamma * g.gamma,
+        1e-14,
+        "k̄ + 3Γ²",
+    );
     assert_eq!((damping[(0, 1)], damping[(0, 2)]), (0.0, 0.0));
 }
 
@@ -343,18 +484,31 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
         assert!(analysis.routh_hurwitz.stable, "{} case", case.name());
         assert_eq!(analysis.routh_hurwitz.unstable_root_count, Some(0));
         assert!(analysis.least_damped_time_constant_s.is_some());
-        assert!(analysis.consistency.consistent, "{:?}", analysis.consistency);
+        assert!(
+            analysis.consistency.consistent,
+            "{:?}",
+            analysis.consistency
+        );
     }
     // Without rotary damping (k1 = k2 = 0) the symmetric antiphase mode is undamped (§5): not
     // stable, and no time constant.
-    let undamped = StationParameters { k1: 0.0, k2: 0.0, ..Case::Symmetric.nominal() };
+    let undamped = StationParameters {
+        k1: 0.0,
+        k2: 0.0,
+        ..Case::Symmetric.nominal()
+    };
     let analysis = analyse::<Reference>(&undamped).expect("analysis");
     assert!(!analysis.routh_hurwitz.stable);
     assert_eq!(analysis.least_damped_time_constant_s, None);
     // With c1 = c2 = 0 and the spin equal and opposite to the orbital rate (Γ = 0) the constant
     // term vanishes (§4 and the paper's remark): a zero root, not stable.
     let parameters = Case::Nonsymmetric.nominal();
-    let counter_spinning = StationParameters { c1: 0.0, c2: 0.0, s: -parameters.omega, ..parameters };
+    let counter_spinning = StationParameters {
+        c1: 0.0,
+        c2: 0.0,
+        s: -parameters.omega,
+        ..parameters
+    };
     let model = Reference::from_parameters(&counter_spinning);
     assert_eq!(model.reference_groups().gamma, 0.0);
     assert_eq!(model.characteristic_polynomial()[0], 0.0);
@@ -367,14 +521,21 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
 #[test]
 fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     // §3: "16 of the 18 Appendix coefficients are reproduced exactly; a2 and a3 are not."
-    let wrong: Vec<&str> = PRINTED_COEFFICIENTS.iter().filter(|c| !c.correct).map(|c| c.name).collect();
+    let wrong: Vec<&str> = PRINTED_COEFFICIENTS
+        .iter()
+        .filter(|c| !c.correct)
+        .map(|c| c.name)
+        .collect();
     assert_eq!(wrong, ["a2", "a3"]);
     assert_eq!(PRINTED_COEFFICIENTS[1].printed, "Ī1");
     assert_eq!(PRINTED_COEFFICIENTS[2].printed, "Ī2");
     let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
     let printed_names: Vec<&str> = PRINTED_COEFFICIENTS.iter().map(|c| c.name).collect();
     assert_eq!(printed_names, names);
-    assert_eq!(reference(Case::Symmetric).coefficient_names().to_vec(), printed_names);
+    assert_eq!(
+        reference(Case::Symmetric).coefficient_names().to_vec(),
+        printed_names
+    );
     assert_eq!(printed_group_definition("k3_bar"), None);
 }
 
@@ -384,18 +545,37 @@ fn printed_appendix_is_wrong_in_a2_and_a3_only() {
 fn polynomial_roots_and_root_distance_match_closed_forms() {
     // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
     let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).expect("roots");
-    let expected = [Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0), Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)];
+    let expected = [
+        Complex::new(-1.0, 0.0),
+        Complex::new(-2.0, 0.0),
+        Complex::new(-1.0, 2.0),
+        Complex::new(-1.0, -2.0),
+    ];
     assert!(root_distance(&roots, &expected) < 1e-12);
     // Scaling the polynomial does not move the roots.
     let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).expect("roots");
     assert!(root_distance(&scaled, &expected) < 1e-12);
     assert!(polynomial_roots(&[1.0, 0.0]).is_err());
     // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
-    let moved = [expected[0], expected[1], expected[2], Complex::new(-1.01, -2.0)];
-    assert_relative(root_distance(&moved, &expected), 0.01 / (1.01_f64.powi(2) + 4.0).sqrt(), 1e-9, "distance");
+    let moved = [
+        expected[0],
+        expected[1],
+        expected[2],
+        Complex::new(-1.01, -2.0),
+    ];
+    assert_relative(
+        root_distance(&moved, &expected),
+        0.01 / (1.01_f64.powi(2) + 4.0).sqrt(),
+        1e-9,
+        "distance",
+    );
     assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
-    let (rest, zero_magnitude) =
-        drop_zero_roots(&[Complex::new(-1.0, 0.0), Complex::new(1e-9, 0.0), Complex::new(0.0, -1e-9)]).expect("three");
+    let (rest, zero_magnitude) = drop_zero_roots(&[
+        Complex::new(-1.0, 0.0),
+        Complex::new(1e-9, 0.0),
+        Complex::new(0.0, -1e-9),
+    ])
+    .expect("three");
     assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
     assert_eq!(zero_magnitude, 1e-9);
 }
@@ -415,7 +595,10 @@ fn study_values_span_the_range_and_include_the_nominal_value() {
 #[test]
 fn studies_run_on_every_case_and_parameter_and_write_csv() {
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
-    let keys: Vec<(&str, &str)> = studies.iter().map(|study| (study.case.name(), study.parameter.name())).collect();
+    let keys: Vec<(&str, &str)> = studies
+        .iter()
+        .map(|study| (study.case.name(), study.parameter.name()))
+        .collect();
     assert_eq!(
         keys,
         [
@@ -431,12 +614,17 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
     assert!(!studies[1].points[0].stable());
     // At every study's nominal point the time constant is the nominal design's.
     for study in &studies {
-        let nominal = least_damped_time_constant_s::<Reference>(&study.case.nominal()).expect("nominal").expect("stable");
+        let nominal = least_damped_time_constant_s::<Reference>(&study.case.nominal())
+            .expect("nominal")
+            .expect("stable");
         assert_eq!(study.at_nominal(), Some(nominal));
     }
     let csv = studies_csv(&studies);
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("case,parameter,value,least_damped_time_constant_s,stable"));
+    assert_eq!(
+        lines.next(),
+        Some("case,parameter,value,least_damped_time_constant_s,stable")
+    );
     assert!(csv.contains("symmetric,k1,0,,false\n"), "{csv}");
     let points: usize = studies.iter().map(|study| study.points.len()).sum();
     assert_eq!(lines.count(), points);
@@ -445,7 +633,8 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
 #[test]
 fn plots_are_svg_with_text_and_no_fonts_needed() {
     let studies = run_studies::<Reference>(5, &indicatif::ProgressBar::hidden()).expect("studies");
-    let directory = std::env::temp_dir().join(format!("lagrange-reports-test-{}", std::process::id()));
+    let directory =
+        std::env::temp_dir().join(format!("lagrange-reports-test-{}", std::process::id()));
     std::fs::create_dir_all(&directory).expect("temporary directory");
     let path = directory.join("symmetric.svg");
     plot_studies(&studies, Case::Symmetric, "Fig. 4", &path).expect("plot");
@@ -458,8 +647,15 @@ fn plots_are_svg_with_text_and_no_fonts_needed() {
 
 #[test]
 fn report_json_has_the_required_fields() {
-    let analyses: Vec<(Case, CaseAnalysis)> =
-        Case::ALL.iter().map(|&case| (case, analyse::<Reference>(&case.nominal()).expect("analysis"))).collect();
+    let analyses: Vec<(Case, CaseAnalysis)> = Case::ALL
+        .iter()
+        .map(|&case| {
+            (
+                case,
+                analyse::<Reference>(&case.nominal()).expect("analysis"),
+            )
+        })
+        .collect();
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
     let text = report_json(Reference::SOURCE, &analyses, &studies).expect("json");
     let json: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
@@ -468,20 +664,42 @@ fn report_json_has_the_required_fields() {
         for key in ["mu_omega_s_squared", "l_eq", "tension"] {
             assert!(equilibrium[key].is_f64(), "equilibrium.{case}.{key}");
         }
-        let roots = json["cases"][case]["roots_tau"].as_array().expect("roots_tau");
+        let roots = json["cases"][case]["roots_tau"]
+            .as_array()
+            .expect("roots_tau");
         assert_eq!(roots.len(), 6);
-        assert!(roots.iter().all(|root| root.as_array().is_some_and(|pair| pair.len() == 2)));
+        assert!(roots
+            .iter()
+            .all(|root| root.as_array().is_some_and(|pair| pair.len() == 2)));
         assert!(json["cases"][case]["least_damped_time_constant_s"].is_f64());
-        assert_eq!(json["cases"][case]["full_eigenvalues_tau"].as_array().map(Vec::len), Some(8));
-        assert_eq!(json["cases"][case]["characteristic_polynomial"]["ascending"].as_array().map(Vec::len), Some(7));
-        assert_eq!(json["cases"][case]["routh_hurwitz"]["hurwitz_determinants"].as_array().map(Vec::len), Some(6));
+        assert_eq!(
+            json["cases"][case]["full_eigenvalues_tau"]
+                .as_array()
+                .map(Vec::len),
+            Some(8)
+        );
+        assert_eq!(
+            json["cases"][case]["characteristic_polynomial"]["ascending"]
+                .as_array()
+                .map(Vec::len),
+            Some(7)
+        );
+        assert_eq!(
+            json["cases"][case]["routh_hurwitz"]["hurwitz_determinants"]
+                .as_array()
+                .map(Vec::len),
+            Some(6)
+        );
         assert_eq!(json["cases"][case]["routh_hurwitz"]["stable"], true);
         for index in 1..=18 {
             assert!(json["coefficients"][format!("a{index}")][format!("value_{case}")].is_f64());
         }
     }
     assert_eq!(json["coefficients"]["a2"]["printed"], "Ī1");
-    assert_eq!(json["coefficients"]["a2"]["derived"], "i1_bar + rho1_bar*l_bar");
+    assert_eq!(
+        json["coefficients"]["a2"]["derived"],
+        "i1_bar + rho1_bar*l_bar"
+    );
     // The coefficients keep their order: a9 before a10.
     assert!(text.find("\"a9\"") < text.find("\"a10\""));
     // The least-damped time constant is the time scale over the smallest decay rate of the roots.
@@ -493,9 +711,16 @@ fn report_json_has_the_required_fields() {
         .map(|root| -root[0].as_f64().expect("re"))
         .fold(f64::INFINITY, f64::min);
     let time_scale = nonsymmetric["time_scale_s"].as_f64().expect("time scale");
-    assert_relative(time_scale, 1.0 / (32.0 * std::f64::consts::PI / 180.0), 1e-15, "1/s");
     assert_relative(
-        nonsymmetric["least_damped_time_constant_s"].as_f64().expect("time constant"),
+        time_scale,
+        1.0 / (32.0 * std::f64::consts::PI / 180.0),
+        1e-15,
+        "1/s",
+    );
+    assert_relative(
+        nonsymmetric["least_damped_time_constant_s"]
+            .as_f64()
+            .expect("time constant"),
         time_scale / slowest,
         1e-15,
         "time constant",

@@ -113,21 +113,32 @@ impl ModelBuilder {
     /// forces are its partial derivatives in the rates. See [`crate::Formulation::power`].
     pub fn power(&mut self, value: Expr) -> &mut Self {
         let previous = std::mem::take(&mut self.formulation.power);
-        self.formulation.power = if previous.is_zero() { value } else { previous + value };
+        self.formulation.power = if previous.is_zero() {
+            value
+        } else {
+            previous + value
+        };
         self
     }
 
     /// Takes the equations to first order in these coordinates and their rates, the others
     /// staying exact. See [`crate::Formulation::linear_in`].
     pub fn linear_in(&mut self, coordinates: &[CoordinateHandle]) -> &mut Self {
-        self.formulation.linear_in = coordinates.iter().map(|coordinate| coordinate.index).collect();
+        self.formulation.linear_in = coordinates
+            .iter()
+            .map(|coordinate| coordinate.index)
+            .collect();
         self
     }
 
     /// Declares a generalized speed, linear in some coordinate rates, which it replaces in the
     /// first-order state; returns its state entry.
     pub fn speed(&mut self, name: &str, docs: &str, value: Expr) -> crate::StateEntry {
-        self.formulation.speeds.push(Definition { name: name.into(), docs: docs.into(), value });
+        self.formulation.speeds.push(Definition {
+            name: name.into(),
+            docs: docs.into(),
+            value,
+        });
         crate::StateEntry::Speed(self.formulation.speeds.len() - 1)
     }
 
@@ -147,7 +158,11 @@ impl ModelBuilder {
     /// Declares the prescribed independent variable ν and returns it; its rate `ν̇(ν)` is given
     /// with [`ModelBuilder::independent_rate`]. See [`crate::Independent`].
     pub fn independent_variable(&mut self, name: &str, docs: &str) -> Expr {
-        self.independent = Some(crate::model::Independent { name: name.into(), docs: docs.into(), rate: Expr::zero() });
+        self.independent = Some(crate::model::Independent {
+            name: name.into(),
+            docs: docs.into(),
+            rate: Expr::zero(),
+        });
         Expr::Symbol(Symbol::Independent)
     }
 
@@ -172,42 +187,70 @@ impl ModelBuilder {
     /// coordinate unscaled); see [`crate::Nondimensional`].
     pub fn nondimensional(&mut self, time_rate: Expr, energy: Expr) -> &mut Self {
         let scales = vec![Expr::one(); self.coordinates.len()];
-        self.analysis.nondimensional = Some(crate::Nondimensional { time_rate, energy, coordinate_scales: scales });
+        self.analysis.nondimensional = Some(crate::Nondimensional {
+            time_rate,
+            energy,
+            coordinate_scales: scales,
+        });
         self
     }
 
     /// An entry of the analysed linear equations, for [`ModelBuilder::coefficient`].
-    pub fn entry(&self, matrix: crate::Matrix, row: CoordinateHandle, column: CoordinateHandle) -> Expr {
+    pub fn entry(
+        &self,
+        matrix: crate::Matrix,
+        row: CoordinateHandle,
+        column: CoordinateHandle,
+    ) -> Expr {
         Expr::Symbol(Symbol::Entry(matrix, row.index, column.index))
     }
 
     /// Names a coefficient of the analysed linear equations and returns it.
     pub fn coefficient(&mut self, name: &str, docs: &str, value: Expr) -> Expr {
-        self.analysis.coefficients.push(Definition { name: name.into(), docs: docs.into(), value });
+        self.analysis.coefficients.push(Definition {
+            name: name.into(),
+            docs: docs.into(),
+            value,
+        });
         Expr::Symbol(Symbol::Coefficient(self.analysis.coefficients.len() - 1))
     }
 
     /// Declares a generalized coordinate.
     pub fn coordinate(&mut self, name: &str, docs: &str) -> CoordinateHandle {
-        self.coordinates.push(Declaration { name: name.into(), docs: docs.into() });
-        CoordinateHandle { index: self.coordinates.len() - 1 }
+        self.coordinates.push(Declaration {
+            name: name.into(),
+            docs: docs.into(),
+        });
+        CoordinateHandle {
+            index: self.coordinates.len() - 1,
+        }
     }
 
     /// Declares a parameter and returns it as an expression.
     pub fn parameter(&mut self, name: &str, docs: &str) -> Expr {
-        self.parameters.push(Declaration { name: name.into(), docs: docs.into() });
+        self.parameters.push(Declaration {
+            name: name.into(),
+            docs: docs.into(),
+        });
         Expr::Symbol(Symbol::Parameter(self.parameters.len() - 1))
     }
 
     /// Declares an input and returns it as an expression.
     pub fn input(&mut self, name: &str, docs: &str) -> Expr {
-        self.inputs.push(Declaration { name: name.into(), docs: docs.into() });
+        self.inputs.push(Declaration {
+            name: name.into(),
+            docs: docs.into(),
+        });
         Expr::Symbol(Symbol::Input(self.inputs.len() - 1))
     }
 
     /// Adds a named definition and returns a reference to it.
     pub fn define(&mut self, name: &str, docs: &str, value: Expr) -> Expr {
-        self.definitions.push(Definition { name: name.into(), docs: docs.into(), value });
+        self.definitions.push(Definition {
+            name: name.into(),
+            docs: docs.into(),
+            value,
+        });
         Expr::Symbol(Symbol::Definition(self.definitions.len() - 1))
     }
 
@@ -236,7 +279,12 @@ impl ModelBuilder {
     }
 
     /// Sets the operating-point value and rate of `coordinate` (both default to zero).
-    pub fn operating_point(&mut self, coordinate: CoordinateHandle, value: Expr, rate: Expr) -> &mut Self {
+    pub fn operating_point(
+        &mut self,
+        coordinate: CoordinateHandle,
+        value: Expr,
+        rate: Expr,
+    ) -> &mut Self {
         self.operating_point.push((coordinate.index, value, rate));
         self
     }
@@ -260,7 +308,12 @@ impl ModelBuilder {
             .chain(&self.inputs)
             .map(|declaration| &declaration.name)
             .chain(self.definitions.iter().map(|definition| &definition.name))
-            .chain(self.analysis.coefficients.iter().map(|coefficient| &coefficient.name))
+            .chain(
+                self.analysis
+                    .coefficients
+                    .iter()
+                    .map(|coefficient| &coefficient.name),
+            )
             .chain(self.formulation.speeds.iter().map(|speed| &speed.name))
             .chain(self.independent.iter().map(|independent| &independent.name));
         for name in all_names {
@@ -273,10 +326,16 @@ impl ModelBuilder {
             }
         }
         if syn::parse_str::<syn::Ident>(&self.name).is_err() {
-            messages.push(format!("model name `{}` is not a valid identifier", self.name));
+            messages.push(format!(
+                "model name `{}` is not a valid identifier",
+                self.name
+            ));
         }
         if self.coordinates.is_empty() {
-            messages.push(format!("model `{}` declares no generalized coordinates", self.name));
+            messages.push(format!(
+                "model `{}` declares no generalized coordinates",
+                self.name
+            ));
         }
         if self.kinetic.is_none() {
             messages.push(format!("model `{}` has no kinetic energy", self.name));
@@ -288,7 +347,9 @@ impl ModelBuilder {
             if index < count {
                 true
             } else {
-                messages.push(format!("{what} refers to coordinate {index}, but the model has {count}"));
+                messages.push(format!(
+                    "{what} refers to coordinate {index}, but the model has {count}"
+                ));
                 false
             }
         };
@@ -297,7 +358,12 @@ impl ModelBuilder {
                 forces[index] = value;
             }
         }
-        let mut operating_point = OperatingPoint { coordinates: vec![Expr::zero(); count], rates: vec![Expr::zero(); count], inputs: vec![Expr::zero(); self.inputs.len()], unknowns: Vec::new() };
+        let mut operating_point = OperatingPoint {
+            coordinates: vec![Expr::zero(); count],
+            rates: vec![Expr::zero(); count],
+            inputs: vec![Expr::zero(); self.inputs.len()],
+            unknowns: Vec::new(),
+        };
         for (index, value, rate) in self.operating_point {
             if place("an operating-point value", index) {
                 operating_point.coordinates[index] = value;
@@ -308,7 +374,10 @@ impl ModelBuilder {
             if index < self.inputs.len() {
                 operating_point.inputs[index] = value;
             } else {
-                messages.push(format!("an operating-point input refers to input {index}, but the model has {}", self.inputs.len()));
+                messages.push(format!(
+                    "an operating-point input refers to input {index}, but the model has {}",
+                    self.inputs.len()
+                ));
             }
         }
         let model = Model {
@@ -329,39 +398,93 @@ impl ModelBuilder {
         };
         check_places(&model, &mut messages);
         check_formulation(&model, &mut messages);
-        if messages.is_empty() { Ok(model) } else { Err(BuildError { messages }) }
+        if messages.is_empty() {
+            Ok(model)
+        } else {
+            Err(BuildError { messages })
+        }
     }
 }
 
 /// The checks on where symbols may appear, on the expanded expressions.
 fn check_places(model: &Model, messages: &mut Vec<String>) {
-    if let Some(independent) = model.independent.as_ref().filter(|independent| independent.rate.is_zero()) {
-        messages.push(format!("the independent variable `{}` has no rate; set it with `independent_rate`", independent.name));
+    if let Some(independent) = model
+        .independent
+        .as_ref()
+        .filter(|independent| independent.rate.is_zero())
+    {
+        messages.push(format!(
+            "the independent variable `{}` has no rate; set it with `independent_rate`",
+            independent.name
+        ));
     }
     let mut check = |what: &str, expr: &Expr, forbidden: &dyn Fn(Symbol) -> bool| {
         let expanded = model.expand(expr);
-        if let Some(symbol) = expanded.symbols().into_iter().find(|symbol| forbidden(*symbol)) {
-            messages.push(format!("{what} cannot depend on `{}`", model.symbol_name(symbol)));
+        if let Some(symbol) = expanded
+            .symbols()
+            .into_iter()
+            .find(|symbol| forbidden(*symbol))
+        {
+            messages.push(format!(
+                "{what} cannot depend on `{}`",
+                model.symbol_name(symbol)
+            ));
         }
     };
     if model.independent.is_some() {
-        for (what, expr) in [("the kinetic energy", &model.kinetic), ("the potential energy", &model.potential), ("the dissipation function", &model.dissipation)] {
-            check(&format!("{what} of a model with an independent variable"), expr, &|symbol| symbol == Symbol::Time);
+        for (what, expr) in [
+            ("the kinetic energy", &model.kinetic),
+            ("the potential energy", &model.potential),
+            ("the dissipation function", &model.dissipation),
+        ] {
+            check(
+                &format!("{what} of a model with an independent variable"),
+                expr,
+                &|symbol| symbol == Symbol::Time,
+            );
         }
         if let Some(independent) = &model.independent {
-            check("the independent variable's rate", &independent.rate, &|symbol| !matches!(symbol, Symbol::Independent | Symbol::Parameter(_) | Symbol::Pi | Symbol::Definition(_)));
-
+            check(
+                "the independent variable's rate",
+                &independent.rate,
+                &|symbol| {
+                    !matches!(
+                        symbol,
+                        Symbol::Independent
+                            | Symbol::Parameter(_)
+                            | Symbol::Pi
+                            | Symbol::Definition(_)
+                    )
+                },
+            );
         }
     }
     // Only prescribed inputs (with a declared rate) may enter the energies, whose time
     // derivatives Lagrange's equations take.
-    let is_unprescribed_input = |symbol| matches!(symbol, Symbol::Input(index) if model.input_rate(index).is_none());
+    let is_unprescribed_input =
+        |symbol| matches!(symbol, Symbol::Input(index) if model.input_rate(index).is_none());
     check("the kinetic energy", &model.kinetic, &is_unprescribed_input);
-    check("the dissipation function", &model.dissipation, &is_unprescribed_input);
-    check("the potential energy", &model.potential, &|symbol| is_unprescribed_input(symbol) || matches!(symbol, Symbol::Rate(_)));
+    check(
+        "the dissipation function",
+        &model.dissipation,
+        &is_unprescribed_input,
+    );
+    check("the potential energy", &model.potential, &|symbol| {
+        is_unprescribed_input(symbol) || matches!(symbol, Symbol::Rate(_))
+    });
     let point = &model.operating_point;
-    for value in point.coordinates.iter().chain(&point.rates).chain(&point.inputs) {
-        check("an operating-point value", value, &|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time));
+    for value in point
+        .coordinates
+        .iter()
+        .chain(&point.rates)
+        .chain(&point.inputs)
+    {
+        check("an operating-point value", value, &|symbol| {
+            matches!(
+                symbol,
+                Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time
+            )
+        });
     }
 }
 
@@ -375,11 +498,29 @@ pub(crate) fn check_formulation(model: &Model, messages: &mut Vec<String>) {
 fn check_input_rates(model: &Model, messages: &mut Vec<String>) {
     let formulation = &model.formulation;
     if formulation.input_rates.len() > model.inputs.len() {
-        messages.push(format!("an input rate refers to input {}, but the model has {}", formulation.input_rates.len() - 1, model.inputs.len()));
+        messages.push(format!(
+            "an input rate refers to input {}, but the model has {}",
+            formulation.input_rates.len() - 1,
+            model.inputs.len()
+        ));
     }
     for (index, rate) in formulation.input_rates.iter().enumerate() {
-        if let Some(symbol) = rate.as_ref().and_then(|rate| model.expand(rate).symbols().into_iter().find(|symbol| !matches!(symbol, Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi))) {
-            messages.push(format!("the rate of input `{}` cannot depend on `{}`", model.inputs.get(index).map_or("?", |input| input.name.as_str()), model.symbol_name(symbol)));
+        if let Some(symbol) = rate.as_ref().and_then(|rate| {
+            model.expand(rate).symbols().into_iter().find(|symbol| {
+                !matches!(
+                    symbol,
+                    Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi
+                )
+            })
+        }) {
+            messages.push(format!(
+                "the rate of input `{}` cannot depend on `{}`",
+                model
+                    .inputs
+                    .get(index)
+                    .map_or("?", |input| input.name.as_str()),
+                model.symbol_name(symbol)
+            ));
         }
     }
 }
@@ -390,7 +531,9 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
     let formulation = &model.formulation;
     let count = model.coordinates.len();
     if let Some(index) = formulation.linear_in.iter().find(|&&index| index >= count) {
-        messages.push(format!("a first-order coordinate refers to coordinate {index}, but the model has {count}"));
+        messages.push(format!(
+            "a first-order coordinate refers to coordinate {index}, but the model has {count}"
+        ));
         return;
     }
     // The rates the speeds replace: every rate a speed depends on.
@@ -401,13 +544,25 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
                 Symbol::Rate(index) => {
                     replaced.insert(index);
                 }
-                Symbol::Coordinate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi => {}
-                other => messages.push(format!("the speed `{}` cannot depend on `{}`", speed.name, model.symbol_name(other))),
+                Symbol::Coordinate(_)
+                | Symbol::Parameter(_)
+                | Symbol::Input(_)
+                | Symbol::Time
+                | Symbol::Pi => {}
+                other => messages.push(format!(
+                    "the speed `{}` cannot depend on `{}`",
+                    speed.name,
+                    model.symbol_name(other)
+                )),
             }
         }
     }
     if !formulation.speeds.is_empty() && replaced.len() != formulation.speeds.len() {
-        messages.push(format!("{} speeds depend on {} coordinate rates; each speed must replace one rate", formulation.speeds.len(), replaced.len()));
+        messages.push(format!(
+            "{} speeds depend on {} coordinate rates; each speed must replace one rate",
+            formulation.speeds.len(),
+            replaced.len()
+        ));
     }
     if formulation.state_layout.is_empty() {
         if !formulation.speeds.is_empty() {
@@ -415,8 +570,13 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
         }
         return;
     }
-    let mut expected: Vec<crate::StateEntry> = (0..count).map(crate::StateEntry::Coordinate).collect();
-    expected.extend((0..count).filter(|index| !replaced.contains(index)).map(crate::StateEntry::Rate));
+    let mut expected: Vec<crate::StateEntry> =
+        (0..count).map(crate::StateEntry::Coordinate).collect();
+    expected.extend(
+        (0..count)
+            .filter(|index| !replaced.contains(index))
+            .map(crate::StateEntry::Rate),
+    );
     expected.extend((0..formulation.speeds.len()).map(crate::StateEntry::Speed));
     let mut given = formulation.state_layout.clone();
     let in_range = given.iter().all(|entry| match *entry {
@@ -424,13 +584,25 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
         crate::StateEntry::Speed(index) => index < formulation.speeds.len(),
     });
     if !in_range {
-        messages.push("the state layout refers to a coordinate or speed the model does not have".to_string());
+        messages.push(
+            "the state layout refers to a coordinate or speed the model does not have".to_string(),
+        );
         return;
     }
-    let names = |entries: &[crate::StateEntry]| entries.iter().map(|&entry| model.state_entry_name(entry)).collect::<Vec<_>>().join(", ");
+    let names = |entries: &[crate::StateEntry]| {
+        entries
+            .iter()
+            .map(|&entry| model.state_entry_name(entry))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     given.sort_by_key(|entry| format!("{entry:?}"));
     expected.sort_by_key(|entry| format!("{entry:?}"));
     if given != expected {
-        messages.push(format!("the state layout must hold each of ({}) once; it holds ({})", names(&expected), names(&formulation.state_layout)));
+        messages.push(format!(
+            "the state layout must hold each of ({}) once; it holds ({})",
+            names(&expected),
+            names(&formulation.state_layout)
+        ));
     }
 }

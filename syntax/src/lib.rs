@@ -27,18 +27,21 @@
 mod builder;
 mod expr;
 pub mod families;
-pub mod layout;
 mod fingerprint;
+pub mod layout;
 mod model;
 pub mod orbital;
-pub mod space;
 mod parse;
 mod source;
+pub mod space;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{Expr, Function, Matrix, Rational, Symbol};
 pub use fingerprint::fingerprint;
-pub use model::{Analysis, Declaration, Definition, Formulation, Independent, Model, Nondimensional, OperatingPoint, StateEntry, Unknown};
+pub use model::{
+    Analysis, Declaration, Definition, Formulation, Independent, Model, Nondimensional,
+    OperatingPoint, StateEntry, Unknown,
+};
 pub use parse::{parse_model, MAX_NESTING};
 pub use source::{models_in_source, FoundInvocation};
 

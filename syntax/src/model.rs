@@ -135,7 +135,12 @@ pub struct Formulation {
 impl Formulation {
     /// Whether the model uses any of it (models without keep their fingerprints).
     pub fn is_empty(&self) -> bool {
-        self.input_rates.iter().all(Option::is_none) && self.power.is_zero() && self.linear_in.is_empty() && self.speeds.is_empty() && self.state_layout.is_empty() && !self.without_operating_point
+        self.input_rates.iter().all(Option::is_none)
+            && self.power.is_zero()
+            && self.linear_in.is_empty()
+            && self.speeds.is_empty()
+            && self.state_layout.is_empty()
+            && !self.without_operating_point
     }
 }
 
@@ -195,14 +200,25 @@ impl Model {
             Symbol::Unknown(i) => self.operating_point.unknowns[i].name.clone(),
             Symbol::Group(i) => self.analysis.groups[i].name.clone(),
             Symbol::Coefficient(i) => self.analysis.coefficients[i].name.clone(),
-            Symbol::Entry(matrix, row, column) => format!("{}({}, {})", matrix.name(), self.coordinates[row].name, self.coordinates[column].name),
-            Symbol::Independent => self.independent.as_ref().map_or_else(|| "nu".to_string(), |independent| independent.name.clone()),
+            Symbol::Entry(matrix, row, column) => format!(
+                "{}({}, {})",
+                matrix.name(),
+                self.coordinates[row].name,
+                self.coordinates[column].name
+            ),
+            Symbol::Independent => self
+                .independent
+                .as_ref()
+                .map_or_else(|| "nu".to_string(), |independent| independent.name.clone()),
         }
     }
 
     /// The declared rate of input `index`, if it is a prescribed signal.
     pub fn input_rate(&self, index: usize) -> Option<&Expr> {
-        self.formulation.input_rates.get(index).and_then(Option::as_ref)
+        self.formulation
+            .input_rates
+            .get(index)
+            .and_then(Option::as_ref)
     }
 
     /// The name of a state entry (`theta`, `theta.dot()`, `w1`).
@@ -258,7 +274,11 @@ impl Model {
         for line in self.docs.lines() {
             let _ = writeln!(out, "/// {line}");
         }
-        for (heading, list) in [("coordinates", &self.coordinates), ("parameters", &self.parameters), ("inputs", &self.inputs)] {
+        for (heading, list) in [
+            ("coordinates", &self.coordinates),
+            ("parameters", &self.parameters),
+            ("inputs", &self.inputs),
+        ] {
             let _ = writeln!(out, "{heading}:");
             for declaration in list {
                 docs(&mut out, &declaration.docs);
@@ -268,7 +288,12 @@ impl Model {
         let _ = writeln!(out, "definitions:");
         for definition in &self.definitions {
             docs(&mut out, &definition.docs);
-            let _ = writeln!(out, "  {} = {}", definition.name, self.display(&definition.value));
+            let _ = writeln!(
+                out,
+                "  {} = {}",
+                definition.name,
+                self.display(&definition.value)
+            );
         }
         let _ = writeln!(out, "kinetic = {}", self.display(&self.kinetic));
         let _ = writeln!(out, "potential = {}", self.display(&self.potential));
@@ -278,27 +303,61 @@ impl Model {
             let _ = writeln!(out, "  {}: {}", coordinate.name, self.display(force));
         }
         let _ = writeln!(out, "operating point:");
-        for (coordinate, (value, rate)) in self.coordinates.iter().zip(self.operating_point.coordinates.iter().zip(&self.operating_point.rates)) {
-            let _ = writeln!(out, "  {} = {}, {}.dot() = {}", coordinate.name, self.display(value), coordinate.name, self.display(rate));
+        for (coordinate, (value, rate)) in self.coordinates.iter().zip(
+            self.operating_point
+                .coordinates
+                .iter()
+                .zip(&self.operating_point.rates),
+        ) {
+            let _ = writeln!(
+                out,
+                "  {} = {}, {}.dot() = {}",
+                coordinate.name,
+                self.display(value),
+                coordinate.name,
+                self.display(rate)
+            );
         }
         for (input, value) in self.inputs.iter().zip(&self.operating_point.inputs) {
             let _ = writeln!(out, "  {} = {}", input.name, self.display(value));
         }
         // Written only when present, so that models without them keep their fingerprints.
         for unknown in &self.operating_point.unknowns {
-            let _ = writeln!(out, "  {} solved from the equation of {}", unknown.name, self.coordinates[unknown.coordinate].name);
+            let _ = writeln!(
+                out,
+                "  {} solved from the equation of {}",
+                unknown.name, self.coordinates[unknown.coordinate].name
+            );
         }
         if let Some(nondimensional) = &self.analysis.nondimensional {
             let _ = writeln!(out, "nondimensional:");
-            let _ = writeln!(out, "  tau = ({})*t", self.display(&nondimensional.time_rate));
+            let _ = writeln!(
+                out,
+                "  tau = ({})*t",
+                self.display(&nondimensional.time_rate)
+            );
             let _ = writeln!(out, "  energy = {}", self.display(&nondimensional.energy));
-            for (coordinate, scale) in self.coordinates.iter().zip(&nondimensional.coordinate_scales) {
-                let _ = writeln!(out, "  {} scaled by {}", coordinate.name, self.display(scale));
+            for (coordinate, scale) in self
+                .coordinates
+                .iter()
+                .zip(&nondimensional.coordinate_scales)
+            {
+                let _ = writeln!(
+                    out,
+                    "  {} scaled by {}",
+                    coordinate.name,
+                    self.display(scale)
+                );
             }
         }
         if let Some(independent) = &self.independent {
             docs(&mut out, &independent.docs);
-            let _ = writeln!(out, "independent variable {} with rate {}", independent.name, self.display(&independent.rate));
+            let _ = writeln!(
+                out,
+                "independent variable {} with rate {}",
+                independent.name,
+                self.display(&independent.rate)
+            );
         }
         if let Some(small) = self.analysis.small_parameter {
             let _ = writeln!(out, "small parameter {}", self.parameters[small].name);
@@ -315,29 +374,50 @@ impl Model {
                 let _ = writeln!(out, "  power = {}", self.display(&formulation.power));
             }
             if !formulation.linear_in.is_empty() {
-                let names: Vec<&str> = formulation.linear_in.iter().map(|&i| self.coordinates[i].name.as_str()).collect();
+                let names: Vec<&str> = formulation
+                    .linear_in
+                    .iter()
+                    .map(|&i| self.coordinates[i].name.as_str())
+                    .collect();
                 let _ = writeln!(out, "  first order in {}", names.join(", "));
             }
             for speed in &formulation.speeds {
                 docs(&mut out, &speed.docs);
-                let _ = writeln!(out, "  speed {} = {}", speed.name, self.display(&speed.value));
+                let _ = writeln!(
+                    out,
+                    "  speed {} = {}",
+                    speed.name,
+                    self.display(&speed.value)
+                );
             }
             if !formulation.state_layout.is_empty() {
-                let names: Vec<String> = formulation.state_layout.iter().map(|&entry| self.state_entry_name(entry)).collect();
+                let names: Vec<String> = formulation
+                    .state_layout
+                    .iter()
+                    .map(|&entry| self.state_entry_name(entry))
+                    .collect();
                 let _ = writeln!(out, "  state ({})", names.join(", "));
             }
             if formulation.without_operating_point {
                 let _ = writeln!(out, "  no operating point");
             }
         }
-        for (heading, list) in [("groups", &self.analysis.groups), ("coefficients", &self.analysis.coefficients)] {
+        for (heading, list) in [
+            ("groups", &self.analysis.groups),
+            ("coefficients", &self.analysis.coefficients),
+        ] {
             if list.is_empty() {
                 continue;
             }
             let _ = writeln!(out, "{heading}:");
             for definition in list {
                 docs(&mut out, &definition.docs);
-                let _ = writeln!(out, "  {} = {}", definition.name, self.display(&definition.value));
+                let _ = writeln!(
+                    out,
+                    "  {} = {}",
+                    definition.name,
+                    self.display(&definition.value)
+                );
             }
         }
         out
@@ -351,8 +431,11 @@ pub(crate) fn file_stem_of(name: &str) -> String {
     let characters: Vec<char> = name.chars().collect();
     for (index, character) in characters.iter().enumerate() {
         if character.is_uppercase() {
-            let previous_lower = index > 0 && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
-            let next_lower = characters.get(index + 1).is_some_and(|next| next.is_lowercase());
+            let previous_lower = index > 0
+                && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
+            let next_lower = characters
+                .get(index + 1)
+                .is_some_and(|next| next.is_lowercase());
             if index > 0 && (previous_lower || next_lower) && !stem.ends_with('_') {
                 stem.push('_');
             }

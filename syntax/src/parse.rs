@@ -5,7 +5,9 @@
 //! the offending token, as serde's `Ctxt` does.
 
 use crate::expr::{Expr, Function, Matrix, Rational, Symbol};
-use crate::model::{Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown};
+use crate::model::{
+    Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown,
+};
 use proc_macro2::{Span, TokenStream};
 use quote::ToTokens;
 use std::collections::BTreeMap;
@@ -61,7 +63,11 @@ fn identifier_name(ident: &Ident) -> String {
         // `r#type` must stay raw: only the raw form can spell a keyword.
         Some(bare) => {
             let bare: String = bare.nfc().collect();
-            if syn::parse_str::<Ident>(&bare).is_ok() { bare } else { format!("r#{bare}") }
+            if syn::parse_str::<Ident>(&bare).is_ok() {
+                bare
+            } else {
+                format!("r#{bare}")
+            }
         }
         None => text.nfc().collect(),
     }
@@ -88,7 +94,10 @@ fn normalize_identifiers(tokens: TokenStream) -> TokenStream {
                 }
             }
             TokenTree::Group(group) => {
-                let mut rebuilt = proc_macro2::Group::new(group.delimiter(), normalize_identifiers(group.stream()));
+                let mut rebuilt = proc_macro2::Group::new(
+                    group.delimiter(),
+                    normalize_identifiers(group.stream()),
+                );
                 rebuilt.set_span(group.span());
                 TokenTree::Group(rebuilt)
             }
@@ -101,9 +110,12 @@ fn normalize_identifiers(tokens: TokenStream) -> TokenStream {
 /// groups inside groups, prefix operators in a row, and method calls in a chain.
 fn check_nesting(tokens: &TokenStream) -> syn::Result<()> {
     use proc_macro2::{Delimiter, TokenTree};
-    let too_deep = |span: Span, what: &str| syn::Error::new(span, format!("nested too deeply: more than {MAX_NESTING} {what}; name intermediate results with `let`"));
+    let too_deep = |span: Span, what: &str| {
+        syn::Error::new(span, format!("nested too deeply: more than {MAX_NESTING} {what}; name intermediate results with `let`"))
+    };
     let is_prefix = |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if matches!(punct.as_char(), '-' | '!' | '*' | '&'));
-    let is_dot = |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if punct.as_char() == '.');
+    let is_dot =
+        |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if punct.as_char() == '.');
     let mut stack: Vec<(Vec<TokenTree>, usize)> = vec![(tokens.clone().into_iter().collect(), 0)];
     while let Some((level, position)) = stack.last_mut() {
         let Some(token) = level.get(*position).cloned() else {
@@ -115,13 +127,21 @@ fn check_nesting(tokens: &TokenStream) -> syn::Result<()> {
         match &token {
             TokenTree::Group(group) => {
                 if stack.len() > MAX_NESTING {
-                    return Err(too_deep(group.span(), "levels of parentheses, brackets or braces"));
+                    return Err(too_deep(
+                        group.span(),
+                        "levels of parentheses, brackets or braces",
+                    ));
                 }
                 stack.push((group.stream().into_iter().collect(), 0));
             }
-            TokenTree::Punct(punct) if is_prefix(&token) && (at == 0 || !is_prefix(&level[at - 1])) => {
+            TokenTree::Punct(punct)
+                if is_prefix(&token) && (at == 0 || !is_prefix(&level[at - 1])) =>
+            {
                 // A run of prefix operators parses recursively.
-                let run = level[at..].iter().take_while(|next| is_prefix(next)).count();
+                let run = level[at..]
+                    .iter()
+                    .take_while(|next| is_prefix(next))
+                    .count();
                 if run > MAX_NESTING {
                     return Err(too_deep(punct.span(), "operators in a row"));
                 }
@@ -155,7 +175,10 @@ struct RawDeclaration {
 
 impl Parse for RawDeclaration {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        Ok(RawDeclaration { attrs: input.call(Attribute::parse_outer)?, name: input.parse()? })
+        Ok(RawDeclaration {
+            attrs: input.call(Attribute::parse_outer)?,
+            name: input.parse()?,
+        })
     }
 }
 
@@ -168,25 +191,56 @@ impl Parse for RawForce {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let coordinate = input.parse()?;
         input.parse::<Token![:]>()?;
-        Ok(RawForce { coordinate, value: input.parse()? })
+        Ok(RawForce {
+            coordinate,
+            value: input.parse()?,
+        })
     }
 }
 
 enum RawSection {
-    Declarations { keyword: Ident, items: Vec<RawDeclaration> },
-    Definition { attrs: Vec<Attribute>, name: Ident, value: syn::Expr },
-    Energy { keyword: Ident, value: syn::Expr },
-    Forces { keyword: Ident, items: Vec<RawForce> },
-    OperatingPoint { keyword: Ident, items: Vec<syn::Expr> },
+    Declarations {
+        keyword: Ident,
+        items: Vec<RawDeclaration>,
+    },
+    Definition {
+        attrs: Vec<Attribute>,
+        name: Ident,
+        value: syn::Expr,
+    },
+    Energy {
+        keyword: Ident,
+        value: syn::Expr,
+    },
+    Forces {
+        keyword: Ident,
+        items: Vec<RawForce>,
+    },
+    OperatingPoint {
+        keyword: Ident,
+        items: Vec<syn::Expr>,
+    },
     /// `nondimensional`, `groups` or `coefficients`: `name = value` entries.
-    Analysis { keyword: Ident, items: Vec<RawAssignment> },
+    Analysis {
+        keyword: Ident,
+        items: Vec<RawAssignment>,
+    },
     /// `independent { nu.dot() = rate }`.
-    Independent { keyword: Ident, items: Vec<syn::Expr> },
+    Independent {
+        keyword: Ident,
+        items: Vec<syn::Expr>,
+    },
     /// `small_parameter = e;`.
-    SmallParameter { keyword: Ident, value: syn::Expr },
+    SmallParameter {
+        keyword: Ident,
+        value: syn::Expr,
+    },
     /// `prescribed { u.dot() = … }`, `speeds { w = … }`, `first_order_in { q, … }`,
     /// `state { q, q.dot(), w, … }`.
-    Formulation { keyword: Ident, items: Vec<syn::Expr> },
+    Formulation {
+        keyword: Ident,
+        items: Vec<syn::Expr>,
+    },
 }
 
 /// `name = value`, with doc comments.
@@ -201,7 +255,11 @@ impl Parse for RawAssignment {
         let attrs = input.call(Attribute::parse_outer)?;
         let name = input.parse()?;
         input.parse::<Token![=]>()?;
-        Ok(RawAssignment { attrs, name, value: input.parse()? })
+        Ok(RawAssignment {
+            attrs,
+            name,
+            value: input.parse()?,
+        })
     }
 }
 
@@ -214,7 +272,9 @@ struct RawModel {
 fn braced<T: Parse>(input: ParseStream) -> syn::Result<Vec<T>> {
     let content;
     syn::braced!(content in input);
-    Ok(Punctuated::<T, Token![,]>::parse_terminated(&content)?.into_iter().collect())
+    Ok(Punctuated::<T, Token![,]>::parse_terminated(&content)?
+        .into_iter()
+        .collect())
 }
 
 impl Parse for RawModel {
@@ -222,7 +282,10 @@ impl Parse for RawModel {
         let attrs = input.call(Attribute::parse_outer)?;
         input.parse::<syn::Visibility>()?;
         input.parse::<Token![struct]>().map_err(|error| {
-            syn::Error::new(error.span(), "a model starts with `pub struct Name;`, the name of the generated type")
+            syn::Error::new(
+                error.span(),
+                "a model starts with `pub struct Name;`, the name of the generated type",
+            )
         })?;
         let name: Ident = input.parse()?;
         input.parse::<Token![;]>()?;
@@ -238,23 +301,49 @@ impl Parse for RawModel {
                 sections.push(RawSection::Definition { attrs, name, value });
                 continue;
             }
-            let keyword: Ident = input.parse().map_err(|error| syn::Error::new(error.span(), format!("expected a section: one of {SECTIONS}")))?;
+            let keyword: Ident = input.parse().map_err(|error| {
+                syn::Error::new(
+                    error.span(),
+                    format!("expected a section: one of {SECTIONS}"),
+                )
+            })?;
             if let Some(attr) = attrs.first() {
-                return Err(syn::Error::new(attr.span(), "doc comments go on `let` definitions and on declared names, not on sections"));
+                return Err(syn::Error::new(
+                    attr.span(),
+                    "doc comments go on `let` definitions and on declared names, not on sections",
+                ));
             }
             let section = match keyword.to_string().as_str() {
-                "coordinates" | "parameters" | "inputs" => RawSection::Declarations { items: braced(input)?, keyword },
+                "coordinates" | "parameters" | "inputs" => RawSection::Declarations {
+                    items: braced(input)?,
+                    keyword,
+                },
                 "kinetic" | "potential" | "dissipation" => {
                     input.parse::<Token![=]>()?;
                     let value = input.parse()?;
                     input.parse::<Token![;]>()?;
                     RawSection::Energy { keyword, value }
                 }
-                "forces" => RawSection::Forces { items: braced(input)?, keyword },
-                "operating_point" => RawSection::OperatingPoint { items: braced(input)?, keyword },
-                "nondimensional" | "groups" | "coefficients" => RawSection::Analysis { items: braced(input)?, keyword },
-                "independent" => RawSection::Independent { items: braced(input)?, keyword },
-                "prescribed" | "speeds" | "first_order_in" | "state" => RawSection::Formulation { items: braced(input)?, keyword },
+                "forces" => RawSection::Forces {
+                    items: braced(input)?,
+                    keyword,
+                },
+                "operating_point" => RawSection::OperatingPoint {
+                    items: braced(input)?,
+                    keyword,
+                },
+                "nondimensional" | "groups" | "coefficients" => RawSection::Analysis {
+                    items: braced(input)?,
+                    keyword,
+                },
+                "independent" => RawSection::Independent {
+                    items: braced(input)?,
+                    keyword,
+                },
+                "prescribed" | "speeds" | "first_order_in" | "state" => RawSection::Formulation {
+                    items: braced(input)?,
+                    keyword,
+                },
                 "power" => {
                     input.parse::<Token![=]>()?;
                     let value = input.parse()?;
@@ -268,12 +357,19 @@ impl Parse for RawModel {
                     RawSection::SmallParameter { keyword, value }
                 }
                 other => {
-                    return Err(syn::Error::new(keyword.span(), format!("unknown section `{other}`; expected one of {SECTIONS}")));
+                    return Err(syn::Error::new(
+                        keyword.span(),
+                        format!("unknown section `{other}`; expected one of {SECTIONS}"),
+                    ));
                 }
             };
             sections.push(section);
         }
-        Ok(RawModel { attrs, name, sections })
+        Ok(RawModel {
+            attrs,
+            name,
+            sections,
+        })
     }
 }
 
@@ -283,9 +379,18 @@ fn doc_text(attrs: &[Attribute]) -> String {
     for attr in attrs {
         if let syn::Meta::NameValue(name_value) = &attr.meta {
             if name_value.path.is_ident("doc") {
-                if let syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(text), .. }) = &name_value.value {
+                if let syn::Expr::Lit(syn::ExprLit {
+                    lit: syn::Lit::Str(text),
+                    ..
+                }) = &name_value.value
+                {
                     let line = text.value();
-                    lines.push(line.strip_prefix(' ').unwrap_or(&line).trim_end().to_string());
+                    lines.push(
+                        line.strip_prefix(' ')
+                            .unwrap_or(&line)
+                            .trim_end()
+                            .to_string(),
+                    );
                 }
             }
         }
@@ -307,7 +412,8 @@ impl Ctxt {
     /// An error over all of `tokens`: on stable Rust a macro cannot join spans, but
     /// `new_spanned` underlines from the first token to the last.
     fn error_spanned(&mut self, tokens: impl ToTokens, message: impl Into<String>) {
-        self.errors.push(syn::Error::new_spanned(tokens, message.into()));
+        self.errors
+            .push(syn::Error::new_spanned(tokens, message.into()));
     }
 
     fn finish<T>(self, value: T) -> syn::Result<T> {
@@ -408,7 +514,12 @@ impl Lowering<'_> {
         match expr {
             syn::Expr::Paren(inner) => self.value(&inner.expr),
             syn::Expr::Group(inner) => self.value(&inner.expr),
-            syn::Expr::Path(path) => match path.path.get_ident().and_then(|ident| self.scope.values.get(&ident.to_string()).map(|value| (ident, value.clone()))) {
+            syn::Expr::Path(path) => match path.path.get_ident().and_then(|ident| {
+                self.scope
+                    .values
+                    .get(&ident.to_string())
+                    .map(|value| (ident, value.clone()))
+            }) {
                 Some((ident, value)) => {
                     // Each component is a definition: check it like one.
                     for symbol in value.components().iter().flat_map(Expr::symbols) {
@@ -420,11 +531,25 @@ impl Lowering<'_> {
             },
             syn::Expr::Array(array) => self.array(array),
             syn::Expr::Index(index) => self.index(index),
-            syn::Expr::Unary(syn::ExprUnary { op: syn::UnOp::Neg(_), expr: operand, .. }) => {
+            syn::Expr::Unary(syn::ExprUnary {
+                op: syn::UnOp::Neg(_),
+                expr: operand,
+                ..
+            }) => {
                 let value = self.value(operand);
                 value.map(&|component| -component)
             }
-            syn::Expr::Binary(binary) if matches!(binary.op, syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::Mul(_) | syn::BinOp::Div(_)) => self.chain(expr, binary),
+            syn::Expr::Binary(binary)
+                if matches!(
+                    binary.op,
+                    syn::BinOp::Add(_)
+                        | syn::BinOp::Sub(_)
+                        | syn::BinOp::Mul(_)
+                        | syn::BinOp::Div(_)
+                ) =>
+            {
+                self.chain(expr, binary)
+            }
             syn::Expr::Call(call) => match self.vector_function(call) {
                 Some(value) => value,
                 None => Value::Scalar(self.function_call(call)),
@@ -438,7 +563,8 @@ impl Lowering<'_> {
     /// not recurse that deep), and all-scalar chains become one flat sum or product.
     fn chain(&mut self, expr: &syn::Expr, binary: &syn::ExprBinary) -> Value {
         let additive = |op: &syn::BinOp| matches!(op, syn::BinOp::Add(_) | syn::BinOp::Sub(_));
-        let multiplicative = |op: &syn::BinOp| matches!(op, syn::BinOp::Mul(_) | syn::BinOp::Div(_));
+        let multiplicative =
+            |op: &syn::BinOp| matches!(op, syn::BinOp::Mul(_) | syn::BinOp::Div(_));
         let is_additive = additive(&binary.op);
         let mut operands: Vec<(syn::BinOp, &syn::Expr)> = Vec::new();
         let mut leftmost = expr;
@@ -452,14 +578,23 @@ impl Lowering<'_> {
         }
         operands.reverse();
         let first = self.value(leftmost);
-        let rest: Vec<(syn::BinOp, &syn::Expr, Value)> = operands.into_iter().map(|(op, operand)| (op, operand, self.value(operand))).collect();
+        let rest: Vec<(syn::BinOp, &syn::Expr, Value)> = operands
+            .into_iter()
+            .map(|(op, operand)| (op, operand, self.value(operand)))
+            .collect();
         for (op, operand, value) in &rest {
-            if matches!(op, syn::BinOp::Div(_)) && matches!(value, Value::Scalar(divisor) if divisor.is_zero()) {
+            if matches!(op, syn::BinOp::Div(_))
+                && matches!(value, Value::Scalar(divisor) if divisor.is_zero())
+            {
                 self.ctxt.error_spanned(operand, "division by zero");
                 return Value::Scalar(Expr::zero());
             }
         }
-        if matches!(first, Value::Scalar(_)) && rest.iter().all(|(_, _, value)| matches!(value, Value::Scalar(_))) {
+        if matches!(first, Value::Scalar(_))
+            && rest
+                .iter()
+                .all(|(_, _, value)| matches!(value, Value::Scalar(_)))
+        {
             let scalar = |value: Value| match value {
                 Value::Scalar(scalar) => scalar,
                 _ => Expr::zero(),
@@ -473,7 +608,11 @@ impl Lowering<'_> {
                     _ => value,
                 });
             }
-            return Value::Scalar(if is_additive { Expr::sum(items) } else { Expr::product(items) });
+            return Value::Scalar(if is_additive {
+                Expr::sum(items)
+            } else {
+                Expr::product(items)
+            });
         }
         let mut value = first;
         for (op, _, right) in rest {
@@ -495,7 +634,11 @@ impl Lowering<'_> {
                 Some(ident) if path.qself.is_none() => self.identifier(ident),
                 _ => self.unsupported(expr, "a path; use plain names declared in the model"),
             },
-            syn::Expr::Unary(syn::ExprUnary { op: syn::UnOp::Neg(_), expr: operand, .. }) => -self.lower(operand),
+            syn::Expr::Unary(syn::ExprUnary {
+                op: syn::UnOp::Neg(_),
+                expr: operand,
+                ..
+            }) => -self.lower(operand),
             syn::Expr::Binary(binary) => {
                 let left = self.lower(&binary.left);
                 let right = self.lower(&binary.right);
@@ -521,27 +664,39 @@ impl Lowering<'_> {
     }
 
     fn unsupported(&mut self, expr: &syn::Expr, what: &str) -> Expr {
-        self.ctxt.error_spanned(expr, format!("unsupported in a model expression: {what}"));
+        self.ctxt
+            .error_spanned(expr, format!("unsupported in a model expression: {what}"));
         Expr::zero()
     }
 
     fn literal(&mut self, literal: &syn::ExprLit) -> Expr {
         let parsed = match &literal.lit {
-            syn::Lit::Int(int) if int.suffix().is_empty() => Rational::parse_decimal(int.base10_digits()),
-            syn::Lit::Float(float) if float.suffix().is_empty() => Rational::parse_decimal(float.base10_digits()),
+            syn::Lit::Int(int) if int.suffix().is_empty() => {
+                Rational::parse_decimal(int.base10_digits())
+            }
+            syn::Lit::Float(float) if float.suffix().is_empty() => {
+                Rational::parse_decimal(float.base10_digits())
+            }
             syn::Lit::Int(_) | syn::Lit::Float(_) => {
-                self.ctxt.error(literal.span(), "numbers in a model are exact and take no type suffix");
+                self.ctxt.error(
+                    literal.span(),
+                    "numbers in a model are exact and take no type suffix",
+                );
                 return Expr::zero();
             }
             _ => {
-                self.ctxt.error(literal.span(), "only numeric literals can appear in a model expression");
+                self.ctxt.error(
+                    literal.span(),
+                    "only numeric literals can appear in a model expression",
+                );
                 return Expr::zero();
             }
         };
         match parsed {
             Some(value) => Expr::Number(value),
             None => {
-                self.ctxt.error(literal.span(), "number is too large to represent exactly");
+                self.ctxt
+                    .error(literal.span(), "number is too large to represent exactly");
                 Expr::zero()
             }
         }
@@ -555,7 +710,11 @@ impl Lowering<'_> {
             _ => match self.scope.names.get(&name) {
                 Some(symbol) => *symbol,
                 None => {
-                    let hint = if RESERVED.contains(&name.as_str()) { "; functions are called, e.g. `sin(x)` or `x.sin()`" } else { "" };
+                    let hint = if RESERVED.contains(&name.as_str()) {
+                        "; functions are called, e.g. `sin(x)` or `x.sin()`"
+                    } else {
+                        ""
+                    };
                     self.ctxt.error(ident.span(), format!("unknown identifier `{name}`: declare it under `coordinates`, `parameters` or `inputs`, or define it with `let` before this use{hint}"));
                     return Expr::zero();
                 }
@@ -567,13 +726,34 @@ impl Lowering<'_> {
 
     fn check_symbol(&mut self, symbol: Symbol, tokens: &dyn ToTokens, name: &str) {
         let dependencies = match symbol {
-            Symbol::Coordinate(_) | Symbol::Time => Dependencies { state: true, ..Default::default() },
-            Symbol::Rate(_) => Dependencies { state: true, rates: true, ..Default::default() },
-            Symbol::Input(index) => Dependencies { inputs: true, unprescribed_inputs: !self.scope.prescribed.contains(&index), ..Default::default() },
+            Symbol::Coordinate(_) | Symbol::Time => Dependencies {
+                state: true,
+                ..Default::default()
+            },
+            Symbol::Rate(_) => Dependencies {
+                state: true,
+                rates: true,
+                ..Default::default()
+            },
+            Symbol::Input(index) => Dependencies {
+                inputs: true,
+                unprescribed_inputs: !self.scope.prescribed.contains(&index),
+                ..Default::default()
+            },
             Symbol::Definition(index) => self.scope.definition_dependencies[index],
-            Symbol::Unknown(_) => Dependencies { unknowns: true, ..Default::default() },
-            Symbol::Parameter(_) | Symbol::Pi | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => Dependencies::default(),
-            Symbol::Independent => Dependencies { state: true, ..Default::default() },
+            Symbol::Unknown(_) => Dependencies {
+                unknowns: true,
+                ..Default::default()
+            },
+            Symbol::Parameter(_)
+            | Symbol::Pi
+            | Symbol::Group(_)
+            | Symbol::Coefficient(_)
+            | Symbol::Entry(..) => Dependencies::default(),
+            Symbol::Independent => Dependencies {
+                state: true,
+                ..Default::default()
+            },
         };
         let place = self.place.describe();
         let unprescribed = match symbol {
@@ -581,20 +761,42 @@ impl Lowering<'_> {
             Symbol::Definition(_) => dependencies.unprescribed_inputs,
             _ => false,
         };
-        if unprescribed && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
+        if unprescribed
+            && matches!(
+                self.place,
+                Place::Kinetic | Place::Potential | Place::Dissipation
+            )
+        {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`, or declare the input's rate under `prescribed`"));
         }
         if dependencies.rates && self.place == Place::Potential {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
         }
-        if dependencies.state && matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient) && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent)) {
+        if dependencies.state
+            && matches!(
+                self.place,
+                Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient
+            )
+            && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent))
+        {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
         }
-        let constant = matches!(self.place, Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient);
+        let constant = matches!(
+            self.place,
+            Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient
+        );
         if dependencies.inputs && constant {
-            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on inputs (`{name}`)"));
+            self.ctxt.error_spanned(
+                tokens.to_token_stream(),
+                format!("{place} must be a constant: it cannot depend on inputs (`{name}`)"),
+            );
         }
-        if dependencies.unknowns && !matches!(self.place, Place::Definition | Place::Scale | Place::Group | Place::Coefficient) {
+        if dependencies.unknowns
+            && !matches!(
+                self.place,
+                Place::Definition | Place::Scale | Place::Group | Place::Coefficient
+            )
+        {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot use the operating point's unknown (`{name}`): it is solved from the equations of motion, so only the analysis sections (`nondimensional`, `groups`, `coefficients`) may use it"));
         }
         self.dependencies.state |= dependencies.state;
@@ -609,7 +811,13 @@ impl Lowering<'_> {
         let arguments: Vec<&syn::Expr> = call.args.iter().collect();
         let arity = |this: &mut Self, expected: usize| {
             if arguments.len() != expected {
-                this.ctxt.error(call.method.span(), format!("`.{method}()` takes {expected} argument{}", if expected == 1 { "" } else { "s" }));
+                this.ctxt.error(
+                    call.method.span(),
+                    format!(
+                        "`.{method}()` takes {expected} argument{}",
+                        if expected == 1 { "" } else { "s" }
+                    ),
+                );
                 false
             } else {
                 true
@@ -628,7 +836,11 @@ impl Lowering<'_> {
             }
             "sqrt" => {
                 let receiver = self.lower(&call.receiver);
-                if arity(self, 0) { receiver.sqrt() } else { Expr::zero() }
+                if arity(self, 0) {
+                    receiver.sqrt()
+                } else {
+                    Expr::zero()
+                }
             }
             "powi" | "powf" | "pow" => {
                 let receiver = self.lower(&call.receiver);
@@ -638,13 +850,21 @@ impl Lowering<'_> {
                 let exponent = self.lower(arguments[0]);
                 self.power(receiver, exponent, call.method.span())
             }
-            name => match Function::ALL.iter().find(|function| function.name() == name) {
+            name => match Function::ALL
+                .iter()
+                .find(|function| function.name() == name)
+            {
                 Some(function) => {
                     let receiver = self.lower(&call.receiver);
-                    if arity(self, 0) { receiver.call(*function) } else { Expr::zero() }
+                    if arity(self, 0) {
+                        receiver.call(*function)
+                    } else {
+                        Expr::zero()
+                    }
                 }
                 None => {
-                    self.ctxt.error(call.method.span(), unsupported_function(name));
+                    self.ctxt
+                        .error(call.method.span(), unsupported_function(name));
                     Expr::zero()
                 }
             },
@@ -654,7 +874,8 @@ impl Lowering<'_> {
     /// `base ^ exponent`, with zero to a negative power an error (it is a division by zero).
     fn power(&mut self, base: Expr, exponent: Expr, span: Span) -> Expr {
         if base.is_zero() && matches!(&exponent, Expr::Number(value) if value.numerator() < 0) {
-            self.ctxt.error(span, "division by zero: zero to a negative power");
+            self.ctxt
+                .error(span, "division by zero: zero to a negative power");
             return Expr::zero();
         }
         base.pow(exponent)
@@ -670,7 +891,10 @@ impl Lowering<'_> {
             _ => None,
         };
         let Some(ident) = receiver else {
-            self.ctxt.error(call.receiver.span(), "`.dot()` applies to a generalized coordinate, e.g. `theta.dot()`");
+            self.ctxt.error(
+                call.receiver.span(),
+                "`.dot()` applies to a generalized coordinate, e.g. `theta.dot()`",
+            );
             return Expr::zero();
         };
         match self.scope.names.get(&ident.to_string()) {
@@ -687,11 +911,21 @@ impl Lowering<'_> {
                 None => Expr::zero(),
             },
             Some(_) => {
-                self.ctxt.error(ident.span(), format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"));
+                self.ctxt.error(
+                    ident.span(),
+                    format!(
+                        "`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"
+                    ),
+                );
                 Expr::zero()
             }
             None if RESERVED.contains(&ident.to_string().as_str()) => {
-                self.ctxt.error(ident.span(), format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"));
+                self.ctxt.error(
+                    ident.span(),
+                    format!(
+                        "`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"
+                    ),
+                );
                 Expr::zero()
             }
             None => self.identifier(&ident),
@@ -709,20 +943,39 @@ impl Lowering<'_> {
             _ => None,
         };
         let Some(name) = name else {
-            return self.unsupported(&call.func, "a call of something other than a named function");
+            return self.unsupported(
+                &call.func,
+                "a call of something other than a named function",
+            );
         };
-        if let Some(matrix) = [Matrix::Mass, Matrix::Damping, Matrix::Stiffness].into_iter().find(|matrix| matrix.name() == name) {
+        if let Some(matrix) = [Matrix::Mass, Matrix::Damping, Matrix::Stiffness]
+            .into_iter()
+            .find(|matrix| matrix.name() == name)
+        {
             return self.entry(call, matrix);
         }
-        let arguments: Vec<Expr> = call.args.iter().map(|argument| self.lower(argument)).collect();
+        let arguments: Vec<Expr> = call
+            .args
+            .iter()
+            .map(|argument| self.lower(argument))
+            .collect();
         let expected = if name == "pow" { 2 } else { 1 };
-        let known = name == "pow" || name == "sqrt" || Function::ALL.iter().any(|function| function.name() == name);
+        let known = name == "pow"
+            || name == "sqrt"
+            || Function::ALL.iter().any(|function| function.name() == name);
         if !known {
-            self.ctxt.error(call.func.span(), unsupported_function(&name));
+            self.ctxt
+                .error(call.func.span(), unsupported_function(&name));
             return Expr::zero();
         }
         if arguments.len() != expected {
-            self.ctxt.error(call.func.span(), format!("`{name}` takes {expected} argument{}", if expected == 1 { "" } else { "s" }));
+            self.ctxt.error(
+                call.func.span(),
+                format!(
+                    "`{name}` takes {expected} argument{}",
+                    if expected == 1 { "" } else { "s" }
+                ),
+            );
             return Expr::zero();
         }
         let mut arguments = arguments.into_iter();
@@ -733,7 +986,10 @@ impl Lowering<'_> {
                 self.power(first, exponent, call.func.span())
             }
             "sqrt" => first.sqrt(),
-            _ => match Function::ALL.iter().find(|function| function.name() == name) {
+            _ => match Function::ALL
+                .iter()
+                .find(|function| function.name() == name)
+            {
                 Some(function) => first.call(*function),
                 None => Expr::zero(),
             },
@@ -752,9 +1008,11 @@ impl Lowering<'_> {
         let mut indices = Vec::new();
         for argument in &call.args {
             let coordinate = match argument {
-                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
-                    Some(Symbol::Coordinate(index)) => Some(*index),
-                    _ => None,
+                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                    match self.scope.names.get(&ident.to_string()) {
+                        Some(Symbol::Coordinate(index)) => Some(*index),
+                        _ => None,
+                    }
                 }),
                 _ => None,
             };
@@ -764,7 +1022,10 @@ impl Lowering<'_> {
             }
         }
         if call.args.len() != 2 {
-            self.ctxt.error(call.func.span(), format!("`{name}` takes 2 arguments, the row and the column coordinates"));
+            self.ctxt.error(
+                call.func.span(),
+                format!("`{name}` takes 2 arguments, the row and the column coordinates"),
+            );
             return Expr::zero();
         }
         match indices[..] {
@@ -812,21 +1073,43 @@ impl Value {
     fn binary(left: Value, op: syn::BinOp, right: Value) -> Result<Value, String> {
         use crate::space;
         let (left_kind, right_kind) = (left.kind(), right.kind());
-        let mismatch = |symbol: &str| format!("cannot apply `{symbol}` to a {left_kind} and a {right_kind}");
+        let mismatch =
+            |symbol: &str| format!("cannot apply `{symbol}` to a {left_kind} and a {right_kind}");
         Ok(match (op, left, right) {
             (syn::BinOp::Add(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a + b),
             (syn::BinOp::Sub(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a - b),
             (syn::BinOp::Mul(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a * b),
             (syn::BinOp::Div(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a / b),
-            (syn::BinOp::Add(_), Value::Vector(a), Value::Vector(b)) => Value::Vector(space::add(&a, &b)),
-            (syn::BinOp::Sub(_), Value::Vector(a), Value::Vector(b)) => Value::Vector(space::sub(&a, &b)),
-            (syn::BinOp::Add(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix([0, 1, 2].map(|i| space::add(&a[i], &b[i]))),
-            (syn::BinOp::Sub(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix([0, 1, 2].map(|i| space::sub(&a[i], &b[i]))),
-            (syn::BinOp::Mul(_), Value::Scalar(a), value) | (syn::BinOp::Mul(_), value, Value::Scalar(a)) => value.map(&|component| a.clone() * component),
-            (syn::BinOp::Div(_), value, Value::Scalar(a)) => value.map(&|component| component / a.clone()),
-            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Vector(b)) => Value::Vector(space::apply(&a, &b)),
-            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix(space::multiply(&a, &b)),
-            (syn::BinOp::Mul(_), Value::Vector(_), Value::Vector(_)) => return Err("`*` of two vectors is ambiguous; write `dot(a, b)` or `cross(a, b)`".into()),
+            (syn::BinOp::Add(_), Value::Vector(a), Value::Vector(b)) => {
+                Value::Vector(space::add(&a, &b))
+            }
+            (syn::BinOp::Sub(_), Value::Vector(a), Value::Vector(b)) => {
+                Value::Vector(space::sub(&a, &b))
+            }
+            (syn::BinOp::Add(_), Value::Matrix(a), Value::Matrix(b)) => {
+                Value::Matrix([0, 1, 2].map(|i| space::add(&a[i], &b[i])))
+            }
+            (syn::BinOp::Sub(_), Value::Matrix(a), Value::Matrix(b)) => {
+                Value::Matrix([0, 1, 2].map(|i| space::sub(&a[i], &b[i])))
+            }
+            (syn::BinOp::Mul(_), Value::Scalar(a), value)
+            | (syn::BinOp::Mul(_), value, Value::Scalar(a)) => {
+                value.map(&|component| a.clone() * component)
+            }
+            (syn::BinOp::Div(_), value, Value::Scalar(a)) => {
+                value.map(&|component| component / a.clone())
+            }
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Vector(b)) => {
+                Value::Vector(space::apply(&a, &b))
+            }
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Matrix(b)) => {
+                Value::Matrix(space::multiply(&a, &b))
+            }
+            (syn::BinOp::Mul(_), Value::Vector(_), Value::Vector(_)) => {
+                return Err(
+                    "`*` of two vectors is ambiguous; write `dot(a, b)` or `cross(a, b)`".into(),
+                )
+            }
             (syn::BinOp::Add(_), ..) => return Err(mismatch("+")),
             (syn::BinOp::Sub(_), ..) => return Err(mismatch("-")),
             (syn::BinOp::Mul(_), ..) => return Err(mismatch("*")),
@@ -853,13 +1136,38 @@ const VECTOR_FUNCTIONS: [(&str, usize, &str); 12] = [
 
 impl Lowering<'_> {
     fn array(&mut self, array: &syn::ExprArray) -> Value {
-        let elements: Vec<Value> = array.elems.iter().map(|element| self.value(element)).collect();
+        let elements: Vec<Value> = array
+            .elems
+            .iter()
+            .map(|element| self.value(element))
+            .collect();
         if elements.len() != 3 {
-            self.ctxt.error_spanned(array, "a vector has three components `[x, y, z]`, a matrix three rows");
+            self.ctxt.error_spanned(
+                array,
+                "a vector has three components `[x, y, z]`, a matrix three rows",
+            );
             return Value::Scalar(Expr::zero());
         }
-        let scalars: Vec<Expr> = elements.iter().filter_map(|value| if let Value::Scalar(scalar) = value { Some(scalar.clone()) } else { None }).collect();
-        let rows: Vec<[Expr; 3]> = elements.iter().filter_map(|value| if let Value::Vector(row) = value { Some(row.clone()) } else { None }).collect();
+        let scalars: Vec<Expr> = elements
+            .iter()
+            .filter_map(|value| {
+                if let Value::Scalar(scalar) = value {
+                    Some(scalar.clone())
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let rows: Vec<[Expr; 3]> = elements
+            .iter()
+            .filter_map(|value| {
+                if let Value::Vector(row) = value {
+                    Some(row.clone())
+                } else {
+                    None
+                }
+            })
+            .collect();
         match (scalars.len(), rows.len()) {
             (3, _) => Value::Vector([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()]),
             (_, 3) => Value::Matrix([rows[0].clone(), rows[1].clone(), rows[2].clone()]),
@@ -873,18 +1181,26 @@ impl Lowering<'_> {
     fn index(&mut self, index: &syn::ExprIndex) -> Value {
         let value = self.value(&index.expr);
         let position = match &*index.index {
-            syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(int), .. }) => int.base10_parse::<usize>().ok().filter(|position| *position < 3),
+            syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Int(int),
+                ..
+            }) => int
+                .base10_parse::<usize>()
+                .ok()
+                .filter(|position| *position < 3),
             _ => None,
         };
         let Some(position) = position else {
-            self.ctxt.error_spanned(&index.index, "an index is a literal 0, 1 or 2");
+            self.ctxt
+                .error_spanned(&index.index, "an index is a literal 0, 1 or 2");
             return Value::Scalar(Expr::zero());
         };
         match value {
             Value::Vector(vector) => Value::Scalar(vector[position].clone()),
             Value::Matrix(matrix) => Value::Vector(matrix[position].clone()),
             Value::Scalar(_) => {
-                self.ctxt.error_spanned(&index.expr, "only a vector or a matrix can be indexed");
+                self.ctxt
+                    .error_spanned(&index.expr, "only a vector or a matrix can be indexed");
                 Value::Scalar(Expr::zero())
             }
         }
@@ -893,14 +1209,19 @@ impl Lowering<'_> {
     /// The coordinate a kinematics function's angle argument names, or an error.
     fn angle_coordinate(&mut self, argument: &syn::Expr, function: &str) -> Option<usize> {
         let coordinate = match argument {
-            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
-                Some(Symbol::Coordinate(index)) => Some(*index),
-                _ => None,
+            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                match self.scope.names.get(&ident.to_string()) {
+                    Some(Symbol::Coordinate(index)) => Some(*index),
+                    _ => None,
+                }
             }),
             _ => None,
         };
         if coordinate.is_none() {
-            self.ctxt.error_spanned(argument, format!("`{function}` takes generalized coordinates, whose rates it uses"));
+            self.ctxt.error_spanned(
+                argument,
+                format!("`{function}` takes generalized coordinates, whose rates it uses"),
+            );
         }
         coordinate
     }
@@ -912,32 +1233,57 @@ impl Lowering<'_> {
             syn::Expr::Path(path) => path.path.get_ident()?.to_string(),
             _ => return None,
         };
-        let (_, arity, usage) = VECTOR_FUNCTIONS.iter().find(|(candidate, ..)| *candidate == name)?;
+        let (_, arity, usage) = VECTOR_FUNCTIONS
+            .iter()
+            .find(|(candidate, ..)| *candidate == name)?;
         let arguments: Vec<&syn::Expr> = call.args.iter().collect();
         if arguments.len() != *arity {
-            self.ctxt.error(call.func.span(), format!("`{name}` takes {arity} arguments: {usage}"));
+            self.ctxt.error(
+                call.func.span(),
+                format!("`{name}` takes {arity} arguments: {usage}"),
+            );
             return Some(Value::Scalar(Expr::zero()));
         }
         if name.starts_with("angular_velocity") || name.starts_with("rotation") {
-            let sequence = if name.ends_with("123") { space::XYZ } else { space::ZYX };
-            let coordinates: Vec<usize> = arguments.iter().filter_map(|argument| self.angle_coordinate(argument, &name)).collect();
+            let sequence = if name.ends_with("123") {
+                space::XYZ
+            } else {
+                space::ZYX
+            };
+            let coordinates: Vec<usize> = arguments
+                .iter()
+                .filter_map(|argument| self.angle_coordinate(argument, &name))
+                .collect();
             if coordinates.len() != 3 {
                 return Some(Value::Scalar(Expr::zero()));
             }
             let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(coordinates[i])));
             for (argument, &index) in arguments.iter().zip(&coordinates) {
-                self.check_symbol(Symbol::Coordinate(index), argument, &argument.to_token_stream().to_string());
+                self.check_symbol(
+                    Symbol::Coordinate(index),
+                    argument,
+                    &argument.to_token_stream().to_string(),
+                );
             }
             if name.starts_with("rotation") {
                 return Some(Value::Matrix(space::body_fixed(sequence, &angles)));
             }
             for (argument, &index) in arguments.iter().zip(&coordinates) {
-                self.check_symbol(Symbol::Rate(index), argument, &format!("{}.dot()", argument.to_token_stream()));
+                self.check_symbol(
+                    Symbol::Rate(index),
+                    argument,
+                    &format!("{}.dot()", argument.to_token_stream()),
+                );
             }
             let rates = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Rate(coordinates[i])));
-            return Some(Value::Vector(space::angular_velocity(sequence, &angles, &rates)));
+            return Some(Value::Vector(space::angular_velocity(
+                sequence, &angles, &rates,
+            )));
         }
-        let values: Vec<Value> = arguments.iter().map(|argument| self.value(argument)).collect();
+        let values: Vec<Value> = arguments
+            .iter()
+            .map(|argument| self.value(argument))
+            .collect();
         let mut scalars = Vec::new();
         let mut vectors = Vec::new();
         let mut matrices = Vec::new();
@@ -956,21 +1302,65 @@ impl Lowering<'_> {
             "diag" => &["scalar", "scalar", "scalar"],
             "tidal_force" => &["scalar", "scalar", "3-vector", "3-vector", "scalar"],
             "gravity_torque" => &["scalar", "scalar", "3-vector", "3-vector", "3×3 matrix"],
-            _ => &["scalar", "scalar", "3-vector", "3-vector", "scalar", "3×3 matrix"],
+            _ => &[
+                "scalar",
+                "scalar",
+                "3-vector",
+                "3-vector",
+                "scalar",
+                "3×3 matrix",
+            ],
         };
         if kinds != expected {
-            self.ctxt.error_spanned(call, format!("`{name}` takes ({}), given ({}): {usage}", expected.join(", "), kinds.join(", ")));
+            self.ctxt.error_spanned(
+                call,
+                format!(
+                    "`{name}` takes ({}), given ({}): {usage}",
+                    expected.join(", "),
+                    kinds.join(", ")
+                ),
+            );
             return Some(Value::Scalar(Expr::zero()));
         }
         Some(match name.as_str() {
             "dot" => Value::Scalar(space::dot(&vectors[0], &vectors[1])),
             "cross" => Value::Vector(space::cross(&vectors[0], &vectors[1])),
             "transpose" => Value::Matrix(space::transpose(&matrices[0])),
-            "diag" => Value::Matrix(space::diagonal([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
-            "small_rotation" => Value::Matrix(space::small_rotation(&[scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
-            "tidal_force" => Value::Vector(space::central_gravity_force(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2]).1),
-            "gravity_torque" => Value::Vector(space::central_gravity_torque(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &matrices[0])),
-            _ => Value::Scalar(space::central_gravity_potential(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2], &matrices[0])),
+            "diag" => Value::Matrix(space::diagonal([
+                scalars[0].clone(),
+                scalars[1].clone(),
+                scalars[2].clone(),
+            ])),
+            "small_rotation" => Value::Matrix(space::small_rotation(&[
+                scalars[0].clone(),
+                scalars[1].clone(),
+                scalars[2].clone(),
+            ])),
+            "tidal_force" => Value::Vector(
+                space::central_gravity_force(
+                    &scalars[0],
+                    &scalars[1],
+                    &vectors[0],
+                    &vectors[1],
+                    &scalars[2],
+                )
+                .1,
+            ),
+            "gravity_torque" => Value::Vector(space::central_gravity_torque(
+                &scalars[0],
+                &scalars[1],
+                &vectors[0],
+                &vectors[1],
+                &matrices[0],
+            )),
+            _ => Value::Scalar(space::central_gravity_potential(
+                &scalars[0],
+                &scalars[1],
+                &vectors[0],
+                &vectors[1],
+                &scalars[2],
+                &matrices[0],
+            )),
         })
     }
 }
@@ -981,14 +1371,27 @@ fn unsupported_function(name: &str) -> String {
 
 fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut ctxt = Ctxt::default();
-    let mut scope = Scope { names: BTreeMap::new(), values: BTreeMap::new(), prescribed: Default::default(), definition_dependencies: Vec::new(), independent_rate: None };
+    let mut scope = Scope {
+        names: BTreeMap::new(),
+        values: BTreeMap::new(),
+        prescribed: Default::default(),
+        definition_dependencies: Vec::new(),
+        independent_rate: None,
+    };
     let mut first_use: BTreeMap<String, &'static str> = BTreeMap::new();
-    let mut declare = |ctxt: &mut Ctxt, scope: &mut Scope, ident: &Ident, kind: &'static str, symbol: Symbol| {
+    let mut declare = |ctxt: &mut Ctxt,
+                       scope: &mut Scope,
+                       ident: &Ident,
+                       kind: &'static str,
+                       symbol: Symbol| {
         let name = ident.to_string();
         if RESERVED.contains(&name.as_str()) {
             ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name"));
         } else if let Some(previous) = first_use.get(&name) {
-            ctxt.error(ident.span(), format!("duplicate name `{name}`: already declared as {previous}"));
+            ctxt.error(
+                ident.span(),
+                format!("duplicate name `{name}`: already declared as {previous}"),
+            );
         } else {
             first_use.insert(name.clone(), kind);
             scope.names.insert(name, symbol);
@@ -1002,28 +1405,62 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
     for section in &raw.sections {
         let keyword = match section {
-            RawSection::Declarations { keyword, .. } | RawSection::Energy { keyword, .. } | RawSection::Forces { keyword, .. } | RawSection::OperatingPoint { keyword, .. } | RawSection::Analysis { keyword, .. } | RawSection::Independent { keyword, .. } | RawSection::SmallParameter { keyword, .. } | RawSection::Formulation { keyword, .. } => keyword,
+            RawSection::Declarations { keyword, .. }
+            | RawSection::Energy { keyword, .. }
+            | RawSection::Forces { keyword, .. }
+            | RawSection::OperatingPoint { keyword, .. }
+            | RawSection::Analysis { keyword, .. }
+            | RawSection::Independent { keyword, .. }
+            | RawSection::SmallParameter { keyword, .. }
+            | RawSection::Formulation { keyword, .. } => keyword,
             RawSection::Definition { .. } => continue,
         };
-        if seen_sections.insert(keyword.to_string(), keyword.span()).is_some() {
-            ctxt.error(keyword.span(), format!("duplicate section `{keyword}`; a model has one of each"));
+        if seen_sections
+            .insert(keyword.to_string(), keyword.span())
+            .is_some()
+        {
+            ctxt.error(
+                keyword.span(),
+                format!("duplicate section `{keyword}`; a model has one of each"),
+            );
         }
     }
     for section in &raw.sections {
         if let RawSection::Declarations { keyword, items } = section {
             for item in items {
-                let declaration = Declaration { name: item.name.to_string(), docs: doc_text(&item.attrs) };
+                let declaration = Declaration {
+                    name: item.name.to_string(),
+                    docs: doc_text(&item.attrs),
+                };
                 match keyword.to_string().as_str() {
                     "coordinates" => {
-                        declare(&mut ctxt, &mut scope, &item.name, "a coordinate", Symbol::Coordinate(coordinates.len()));
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            &item.name,
+                            "a coordinate",
+                            Symbol::Coordinate(coordinates.len()),
+                        );
                         coordinates.push(declaration);
                     }
                     "parameters" => {
-                        declare(&mut ctxt, &mut scope, &item.name, "a parameter", Symbol::Parameter(parameters.len()));
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            &item.name,
+                            "a parameter",
+                            Symbol::Parameter(parameters.len()),
+                        );
                         parameters.push(declaration);
                     }
                     _ => {
-                        declare(&mut ctxt, &mut scope, &item.name, "an input", Symbol::Input(inputs.len()));
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            &item.name,
+                            "an input",
+                            Symbol::Input(inputs.len()),
+                        );
                         inputs.push(declaration);
                     }
                 }
@@ -1031,7 +1468,13 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         }
     }
     if coordinates.is_empty() {
-        ctxt.error(raw.name.span(), format!("model `{}` declares no generalized coordinates; add `coordinates {{ q }}`", raw.name));
+        ctxt.error(
+            raw.name.span(),
+            format!(
+                "model `{}` declares no generalized coordinates; add `coordinates {{ q }}`",
+                raw.name
+            ),
+        );
     }
     // The independent variable's name is declared with the others; its rate is read below.
     let mut independent_rate: Option<(&Ident, Ident, &syn::Expr)> = None;
@@ -1040,18 +1483,35 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             let malformed = "`independent` holds one entry, `nu.dot() = rate`: the independent variable and its rate as a function of it";
             let entry = match &items[..] {
                 [syn::Expr::Assign(assign)] => match &*assign.left {
-                    syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
-                        syn::Expr::Path(path) => path.path.get_ident().cloned().map(|name| (name, &*assign.right)),
-                        _ => None,
-                    },
+                    syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                        match &*call.receiver {
+                            syn::Expr::Path(path) => path
+                                .path
+                                .get_ident()
+                                .cloned()
+                                .map(|name| (name, &*assign.right)),
+                            _ => None,
+                        }
+                    }
                     _ => None,
                 },
                 _ => None,
             };
             match entry {
                 Some((name, rate)) => {
-                    declare(&mut ctxt, &mut scope, &name, "the independent variable", Symbol::Independent);
-                    let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
+                    declare(
+                        &mut ctxt,
+                        &mut scope,
+                        &name,
+                        "the independent variable",
+                        Symbol::Independent,
+                    );
+                    let mut lowering = Lowering {
+                        scope: &scope,
+                        ctxt: &mut ctxt,
+                        place: Place::Definition,
+                        dependencies: Dependencies::default(),
+                    };
                     let value = lowering.lower(rate);
                     scope.independent_rate = Some(value);
                     independent_rate = Some((keyword, name, rate));
@@ -1071,13 +1531,21 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             for item in items {
                 let target = match item {
                     syn::Expr::Assign(assign) => match &*assign.left {
-                        syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
-                            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
-                                Some(Symbol::Input(index)) => Some((*index, &*assign.right)),
+                        syn::Expr::MethodCall(call)
+                            if call.method == "dot" && call.args.is_empty() =>
+                        {
+                            match &*call.receiver {
+                                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                                    match scope.names.get(&ident.to_string()) {
+                                        Some(Symbol::Input(index)) => {
+                                            Some((*index, &*assign.right))
+                                        }
+                                        _ => None,
+                                    }
+                                }),
                                 _ => None,
-                            }),
-                            _ => None,
-                        },
+                            }
+                        }
                         _ => None,
                     },
                     _ => None,
@@ -1086,10 +1554,18 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     ctxt.error_spanned(item, "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs");
                     continue;
                 };
-                let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place: Place::Definition,
+                    dependencies: Dependencies::default(),
+                };
                 let value = lowering.lower(rate);
                 if lowering.dependencies.state {
-                    ctxt.error_spanned(rate, "an input's rate may depend only on parameters and inputs");
+                    ctxt.error_spanned(
+                        rate,
+                        "an input's rate may depend only on parameters and inputs",
+                    );
                 }
                 if input_rates[index].replace(value).is_some() {
                     ctxt.error_spanned(item, "this input's rate is given twice");
@@ -1114,32 +1590,68 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         match section {
             RawSection::Declarations { .. } => {}
             RawSection::Definition { attrs, name, value } => {
-                let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Definition, dependencies: Dependencies::default() };
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place: Place::Definition,
+                    dependencies: Dependencies::default(),
+                };
                 let value = lowering.value(value);
                 let dependencies = lowering.dependencies;
                 match value {
                     Value::Scalar(value) => {
-                        declare(&mut ctxt, &mut scope, name, "a definition", Symbol::Definition(definitions.len()));
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            name,
+                            "a definition",
+                            Symbol::Definition(definitions.len()),
+                        );
                         scope.definition_dependencies.push(dependencies);
-                        definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
+                        definitions.push(Definition {
+                            name: name.to_string(),
+                            docs: doc_text(attrs),
+                            value,
+                        });
                     }
                     vector_or_matrix => {
                         // One scalar definition per component, named `rho[0]` or `c[0][1]`.
                         let suffixes: Vec<String> = match &vector_or_matrix {
                             Value::Vector(_) => (0..3).map(|i| format!("[{i}]")).collect(),
-                            _ => (0..3).flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]"))).collect(),
+                            _ => (0..3)
+                                .flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]")))
+                                .collect(),
                         };
                         let mut symbols = Vec::new();
-                        for (suffix, component) in suffixes.iter().zip(vector_or_matrix.components()) {
+                        for (suffix, component) in
+                            suffixes.iter().zip(vector_or_matrix.components())
+                        {
                             symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
                             scope.definition_dependencies.push(dependencies);
-                            definitions.push(Definition { name: format!("{name}{suffix}"), docs: doc_text(attrs), value: component });
+                            definitions.push(Definition {
+                                name: format!("{name}{suffix}"),
+                                docs: doc_text(attrs),
+                                value: component,
+                            });
                         }
                         let value = match vector_or_matrix {
-                            Value::Vector(_) => Value::Vector([symbols[0].clone(), symbols[1].clone(), symbols[2].clone()]),
-                            _ => Value::Matrix([0, 1, 2].map(|i| [symbols[3 * i].clone(), symbols[3 * i + 1].clone(), symbols[3 * i + 2].clone()])),
+                            Value::Vector(_) => Value::Vector([
+                                symbols[0].clone(),
+                                symbols[1].clone(),
+                                symbols[2].clone(),
+                            ]),
+                            _ => Value::Matrix([0, 1, 2].map(|i| {
+                                [
+                                    symbols[3 * i].clone(),
+                                    symbols[3 * i + 1].clone(),
+                                    symbols[3 * i + 2].clone(),
+                                ]
+                            })),
                         };
-                        if RESERVED.contains(&name.to_string().as_str()) || scope.names.contains_key(&name.to_string()) || scope.values.contains_key(&name.to_string()) {
+                        if RESERVED.contains(&name.to_string().as_str())
+                            || scope.names.contains_key(&name.to_string())
+                            || scope.values.contains_key(&name.to_string())
+                        {
                             ctxt.error(name.span(), format!("duplicate or reserved name `{name}`"));
                         }
                         scope.values.insert(name.to_string(), value);
@@ -1153,14 +1665,24 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     "power" => Place::Force,
                     _ => Place::Dissipation,
                 };
-                let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place, dependencies: Dependencies::default() };
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place,
+                    dependencies: Dependencies::default(),
+                };
                 let value = lowering.lower(value);
                 energies.insert(keyword.to_string(), value);
             }
             RawSection::Forces { items, .. } => {
                 let mut assigned = vec![false; coordinates.len()];
                 for item in items {
-                    let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Force, dependencies: Dependencies::default() };
+                    let mut lowering = Lowering {
+                        scope: &scope,
+                        ctxt: &mut ctxt,
+                        place: Place::Force,
+                        dependencies: Dependencies::default(),
+                    };
                     let value = lowering.lower(&item.value);
                     match scope.names.get(&item.coordinate.to_string()) {
                         Some(Symbol::Coordinate(index)) if assigned[*index] => {
@@ -1174,27 +1696,46 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     }
                 }
             }
-            RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")) => {
+            RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")) =>
+            {
                 without_operating_point = true;
             }
             RawSection::OperatingPoint { items, .. } => {
-                for (ident, coordinate) in lower_operating_point(items, &scope, &mut ctxt, &mut operating_point) {
-                    declare(&mut ctxt, &mut scope, &ident, "an unknown of the operating point", Symbol::Unknown(operating_point.unknowns.len()));
-                    operating_point.unknowns.push(Unknown { name: ident.to_string(), coordinate });
+                for (ident, coordinate) in
+                    lower_operating_point(items, &scope, &mut ctxt, &mut operating_point)
+                {
+                    declare(
+                        &mut ctxt,
+                        &mut scope,
+                        &ident,
+                        "an unknown of the operating point",
+                        Symbol::Unknown(operating_point.unknowns.len()),
+                    );
+                    operating_point.unknowns.push(Unknown {
+                        name: ident.to_string(),
+                        coordinate,
+                    });
                 }
             }
-            RawSection::Analysis { .. } | RawSection::Independent { .. } | RawSection::Formulation { .. } => {}
+            RawSection::Analysis { .. }
+            | RawSection::Independent { .. }
+            | RawSection::Formulation { .. } => {}
             RawSection::SmallParameter { value, .. } => {
                 let parameter = match value {
-                    syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
-                        Some(Symbol::Parameter(index)) => Some(*index),
-                        _ => None,
+                    syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                        match scope.names.get(&ident.to_string()) {
+                            Some(Symbol::Parameter(index)) => Some(*index),
+                            _ => None,
+                        }
                     }),
                     _ => None,
                 };
                 match parameter {
                     Some(index) => small_parameter = Some(index),
-                    None => ctxt.error_spanned(value, "`small_parameter = name;` takes one of the model's parameters"),
+                    None => ctxt.error_spanned(
+                        value,
+                        "`small_parameter = name;` takes one of the model's parameters",
+                    ),
                 }
             }
         }
@@ -1213,7 +1754,10 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     });
     // The analysis sections refer to everything above, so they are read last, in the order
     // nondimensional, groups, coefficients.
-    let mut analysis = Analysis { small_parameter, ..Analysis::default() };
+    let mut analysis = Analysis {
+        small_parameter,
+        ..Analysis::default()
+    };
     let analysis_section = |wanted: &str| {
         raw.sections.iter().find_map(|section| match section {
             RawSection::Analysis { keyword, items } if keyword == wanted => Some((keyword, items)),
@@ -1221,29 +1765,73 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         })
     };
     if let Some((keyword, items)) = analysis_section("nondimensional") {
-        analysis.nondimensional = lower_nondimensional(keyword, items, &scope, &mut ctxt, coordinates.len());
+        analysis.nondimensional =
+            lower_nondimensional(keyword, items, &scope, &mut ctxt, coordinates.len());
     }
     if let Some((_, items)) = analysis_section("groups") {
         for item in items {
-            let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Group, dependencies: Dependencies::default() };
+            let mut lowering = Lowering {
+                scope: &scope,
+                ctxt: &mut ctxt,
+                place: Place::Group,
+                dependencies: Dependencies::default(),
+            };
             let value = lowering.lower(&item.value);
-            declare(&mut ctxt, &mut scope, &item.name, "a group", Symbol::Group(analysis.groups.len()));
-            analysis.groups.push(Definition { name: item.name.to_string(), docs: doc_text(&item.attrs), value });
+            declare(
+                &mut ctxt,
+                &mut scope,
+                &item.name,
+                "a group",
+                Symbol::Group(analysis.groups.len()),
+            );
+            analysis.groups.push(Definition {
+                name: item.name.to_string(),
+                docs: doc_text(&item.attrs),
+                value,
+            });
         }
     }
     if let Some((_, items)) = analysis_section("coefficients") {
         for item in items {
-            let mut lowering = Lowering { scope: &scope, ctxt: &mut ctxt, place: Place::Coefficient, dependencies: Dependencies::default() };
+            let mut lowering = Lowering {
+                scope: &scope,
+                ctxt: &mut ctxt,
+                place: Place::Coefficient,
+                dependencies: Dependencies::default(),
+            };
             let value = lowering.lower(&item.value);
-            declare(&mut ctxt, &mut scope, &item.name, "a coefficient", Symbol::Coefficient(analysis.coefficients.len()));
-            analysis.coefficients.push(Definition { name: item.name.to_string(), docs: doc_text(&item.attrs), value });
+            declare(
+                &mut ctxt,
+                &mut scope,
+                &item.name,
+                "a coefficient",
+                Symbol::Coefficient(analysis.coefficients.len()),
+            );
+            analysis.coefficients.push(Definition {
+                name: item.name.to_string(),
+                docs: doc_text(&item.attrs),
+                value,
+            });
         }
     }
     let kinetic = energies.remove("kinetic");
     if kinetic.is_none() {
-        ctxt.error(raw.name.span(), format!("model `{}` has no kinetic energy; add `kinetic = …;`", raw.name));
+        ctxt.error(
+            raw.name.span(),
+            format!(
+                "model `{}` has no kinetic energy; add `kinetic = …;`",
+                raw.name
+            ),
+        );
     }
-    let formulation = lower_formulation(&raw, &scope, &mut ctxt, input_rates, energies.remove("power").unwrap_or_else(Expr::zero), without_operating_point);
+    let formulation = lower_formulation(
+        &raw,
+        &scope,
+        &mut ctxt,
+        input_rates,
+        energies.remove("power").unwrap_or_else(Expr::zero),
+        without_operating_point,
+    );
     let model = Model {
         name: raw.name.to_string(),
         docs: doc_text(&raw.attrs),
@@ -1269,8 +1857,20 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
 }
 
 /// `speeds { w = … }`, `first_order_in { q, … }` and `state { q, q.dot(), w, … }`.
-fn lower_formulation(raw: &RawModel, scope: &Scope, ctxt: &mut Ctxt, input_rates: Vec<Option<Expr>>, power: Expr, without_operating_point: bool) -> crate::Formulation {
-    let mut formulation = crate::Formulation { input_rates, power, without_operating_point, ..Default::default() };
+fn lower_formulation(
+    raw: &RawModel,
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    input_rates: Vec<Option<Expr>>,
+    power: Expr,
+    without_operating_point: bool,
+) -> crate::Formulation {
+    let mut formulation = crate::Formulation {
+        input_rates,
+        power,
+        without_operating_point,
+        ..Default::default()
+    };
     let section = |wanted: &str| {
         raw.sections.iter().find_map(|section| match section {
             RawSection::Formulation { keyword, items } if keyword == wanted => Some(items),
@@ -1278,32 +1878,53 @@ fn lower_formulation(raw: &RawModel, scope: &Scope, ctxt: &mut Ctxt, input_rates
         })
     };
     let coordinate = |expr: &syn::Expr| match expr {
-        syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
-            Some(Symbol::Coordinate(index)) => Some(*index),
-            _ => None,
-        }),
+        syn::Expr::Path(path) => {
+            path.path
+                .get_ident()
+                .and_then(|ident| match scope.names.get(&ident.to_string()) {
+                    Some(Symbol::Coordinate(index)) => Some(*index),
+                    _ => None,
+                })
+        }
         _ => None,
     };
     let mut speed_names: BTreeMap<String, usize> = BTreeMap::new();
     for item in section("speeds").into_iter().flatten() {
         let entry = match item {
             syn::Expr::Assign(assign) => match &*assign.left {
-                syn::Expr::Path(path) => path.path.get_ident().map(|ident| (ident.clone(), &*assign.right)),
+                syn::Expr::Path(path) => path
+                    .path
+                    .get_ident()
+                    .map(|ident| (ident.clone(), &*assign.right)),
                 _ => None,
             },
             _ => None,
         };
         let Some((name, value)) = entry else {
-            ctxt.error_spanned(item, "a `speeds` entry is `name = value`, linear in the rates it replaces");
+            ctxt.error_spanned(
+                item,
+                "a `speeds` entry is `name = value`, linear in the rates it replaces",
+            );
             continue;
         };
-        if scope.names.contains_key(&name.to_string()) || speed_names.contains_key(&name.to_string()) {
+        if scope.names.contains_key(&name.to_string())
+            || speed_names.contains_key(&name.to_string())
+        {
             ctxt.error(name.span(), format!("duplicate name `{name}`"));
         }
-        let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::Force, dependencies: Dependencies::default() };
+        let mut lowering = Lowering {
+            scope,
+            ctxt: &mut *ctxt,
+            place: Place::Force,
+            dependencies: Dependencies::default(),
+        };
         let value = lowering.lower(value);
         speed_names.insert(name.to_string(), formulation.speeds.len());
-        formulation.speeds.push(Definition { name: name.to_string(), docs: String::new(), value });
+        formulation.speeds.push(Definition {
+            name: name.to_string(),
+            docs: String::new(),
+            value,
+        });
     }
     for item in section("first_order_in").into_iter().flatten() {
         match coordinate(item) {
@@ -1312,21 +1933,40 @@ fn lower_formulation(raw: &RawModel, scope: &Scope, ctxt: &mut Ctxt, input_rates
         }
     }
     for item in section("state").into_iter().flatten() {
-        let entry = match item {
-            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => coordinate(&call.receiver).map(crate::StateEntry::Rate),
-            syn::Expr::Path(path) => coordinate(item).map(crate::StateEntry::Coordinate).or_else(|| path.path.get_ident().and_then(|ident| speed_names.get(&ident.to_string())).map(|&index| crate::StateEntry::Speed(index))),
-            _ => None,
-        };
+        let entry =
+            match item {
+                syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                    coordinate(&call.receiver).map(crate::StateEntry::Rate)
+                }
+                syn::Expr::Path(path) => coordinate(item)
+                    .map(crate::StateEntry::Coordinate)
+                    .or_else(|| {
+                        path.path
+                            .get_ident()
+                            .and_then(|ident| speed_names.get(&ident.to_string()))
+                            .map(|&index| crate::StateEntry::Speed(index))
+                    }),
+                _ => None,
+            };
         match entry {
             Some(entry) => formulation.state_layout.push(entry),
-            None => ctxt.error_spanned(item, "a `state` entry is a coordinate `q`, its rate `q.dot()` or a speed"),
+            None => ctxt.error_spanned(
+                item,
+                "a `state` entry is a coordinate `q`, its rate `q.dot()` or a speed",
+            ),
         }
     }
     formulation
 }
 
 /// `nondimensional { time = s * t, energy = …, q = scale, … }`.
-fn lower_nondimensional(keyword: &Ident, items: &[RawAssignment], scope: &Scope, ctxt: &mut Ctxt, coordinates: usize) -> Option<Nondimensional> {
+fn lower_nondimensional(
+    keyword: &Ident,
+    items: &[RawAssignment],
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    coordinates: usize,
+) -> Option<Nondimensional> {
     let mut time_rate = None;
     let mut energy = None;
     let mut coordinate_scales = vec![Expr::one(); coordinates];
@@ -1334,10 +1974,18 @@ fn lower_nondimensional(keyword: &Ident, items: &[RawAssignment], scope: &Scope,
     for item in items {
         let name = item.name.to_string();
         if assigned.insert(name.clone(), ()).is_some() {
-            ctxt.error(item.name.span(), format!("`{name}` is given twice in `nondimensional`"));
+            ctxt.error(
+                item.name.span(),
+                format!("`{name}` is given twice in `nondimensional`"),
+            );
             continue;
         }
-        let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::Scale, dependencies: Dependencies::default() };
+        let mut lowering = Lowering {
+            scope,
+            ctxt: &mut *ctxt,
+            place: Place::Scale,
+            dependencies: Dependencies::default(),
+        };
         let value = lowering.lower(&item.value);
         let uses_time = lowering.dependencies.state;
         match (name.as_str(), scope.names.get(&name)) {
@@ -1352,10 +2000,24 @@ fn lower_nondimensional(keyword: &Ident, items: &[RawAssignment], scope: &Scope,
         }
     }
     match (time_rate, energy) {
-        (Some(time_rate), Some(energy)) => Some(Nondimensional { time_rate, energy, coordinate_scales }),
+        (Some(time_rate), Some(energy)) => Some(Nondimensional {
+            time_rate,
+            energy,
+            coordinate_scales,
+        }),
         (time_rate, energy) => {
-            let missing: Vec<&str> = [(time_rate.is_none(), "`time = rate * t`"), (energy.is_none(), "`energy = …`")].into_iter().filter(|(absent, _)| *absent).map(|(_, what)| what).collect();
-            ctxt.error(keyword.span(), format!("`nondimensional` needs {}", missing.join(" and ")));
+            let missing: Vec<&str> = [
+                (time_rate.is_none(), "`time = rate * t`"),
+                (energy.is_none(), "`energy = …`"),
+            ]
+            .into_iter()
+            .filter(|(absent, _)| *absent)
+            .map(|(_, what)| what)
+            .collect();
+            ctxt.error(
+                keyword.span(),
+                format!("`nondimensional` needs {}", missing.join(" and ")),
+            );
             None
         }
     }
@@ -1365,11 +2027,16 @@ fn lower_nondimensional(keyword: &Ident, items: &[RawAssignment], scope: &Scope,
 fn rate_of_time(value: &Expr) -> Option<Expr> {
     // With an independent variable ν the analysed time may be written in it: `time = nu`.
     let is_time = |expr: &Expr| matches!(expr, Expr::Symbol(Symbol::Time | Symbol::Independent));
-    let constant = |expr: &Expr| !expr.contains(Symbol::Time) && !expr.contains(Symbol::Independent);
+    let constant =
+        |expr: &Expr| !expr.contains(Symbol::Time) && !expr.contains(Symbol::Independent);
     match value {
         expr if is_time(expr) => Some(Expr::one()),
         Expr::Mul(factors) if factors.iter().filter(|factor| is_time(factor)).count() == 1 => {
-            let rest: Vec<Expr> = factors.iter().filter(|factor| !is_time(factor)).cloned().collect();
+            let rest: Vec<Expr> = factors
+                .iter()
+                .filter(|factor| !is_time(factor))
+                .cloned()
+                .collect();
             rest.iter().all(constant).then(|| Expr::product(rest))
         }
         _ => None,
@@ -1378,7 +2045,12 @@ fn rate_of_time(value: &Expr) -> Option<Expr> {
 
 /// Lowers the operating point; returns the unknowns it declares (`l = solve(l_eq)`), with their
 /// coordinates, for the caller to add to the scope.
-fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, operating_point: &mut OperatingPoint) -> Vec<(Ident, usize)> {
+fn lower_operating_point(
+    items: &[syn::Expr],
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    operating_point: &mut OperatingPoint,
+) -> Vec<(Ident, usize)> {
     let malformed = "an operating-point entry is `q = value`, `q = solve(name)`, `q.dot() = value` or `input = value`";
     let mut unknowns: Vec<(Ident, usize)> = Vec::new();
     let mut assigned = BTreeMap::new();
@@ -1389,10 +2061,12 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
         };
         let (name, is_rate) = match &*assign.left {
             syn::Expr::Path(path) => (path.path.get_ident().cloned(), false),
-            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
-                syn::Expr::Path(path) => (path.path.get_ident().cloned(), true),
-                _ => (None, true),
-            },
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                match &*call.receiver {
+                    syn::Expr::Path(path) => (path.path.get_ident().cloned(), true),
+                    _ => (None, true),
+                }
+            }
             _ => (None, false),
         };
         let Some(name) = name else {
@@ -1416,20 +2090,34 @@ fn lower_operating_point(items: &[syn::Expr], scope: &Scope, ctxt: &mut Ctxt, op
                 continue;
             }
         }
-        let mut lowering = Lowering { scope, ctxt: &mut *ctxt, place: Place::OperatingPoint, dependencies: Dependencies::default() };
+        let mut lowering = Lowering {
+            scope,
+            ctxt: &mut *ctxt,
+            place: Place::OperatingPoint,
+            dependencies: Dependencies::default(),
+        };
         let value = lowering.lower(&assign.right);
         let target = match (scope.names.get(&name.to_string()), is_rate) {
             (Some(Symbol::Coordinate(index)), false) => &mut operating_point.coordinates[*index],
             (Some(Symbol::Coordinate(index)), true) => &mut operating_point.rates[*index],
             (Some(Symbol::Input(index)), false) => &mut operating_point.inputs[*index],
             _ => {
-                ctxt.error_spanned(&assign.left, format!("`{}` is not a coordinate, a coordinate rate or an input; {malformed}", assign.left.to_token_stream()));
+                ctxt.error_spanned(
+                    &assign.left,
+                    format!(
+                        "`{}` is not a coordinate, a coordinate rate or an input; {malformed}",
+                        assign.left.to_token_stream()
+                    ),
+                );
                 continue;
             }
         };
         let key = assign.left.to_token_stream().to_string();
         if assigned.insert(key.clone(), ()).is_some() {
-            ctxt.error_spanned(&assign.left, format!("`{key}` is given twice in the operating point"));
+            ctxt.error_spanned(
+                &assign.left,
+                format!("`{key}` is given twice in the operating point"),
+            );
             continue;
         }
         *target = value;

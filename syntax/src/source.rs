@@ -32,15 +32,30 @@ struct MacroFinder {
 
 impl<'ast> Visit<'ast> for MacroFinder {
     fn visit_macro(&mut self, mac: &'ast syn::Macro) {
-        if mac.path.segments.last().is_some_and(|segment| segment.ident == "model") {
-            let line = mac.path.segments.first().map(|segment| segment.ident.span().start().line).unwrap_or(0);
+        if mac
+            .path
+            .segments
+            .last()
+            .is_some_and(|segment| segment.ident == "model")
+        {
+            let line = mac
+                .path
+                .segments
+                .first()
+                .map(|segment| segment.ident.span().start().line)
+                .unwrap_or(0);
             let model = parse_model(mac.tokens.clone());
             let name = match &model {
                 Ok(model) => Some(model.name.clone()),
                 Err(_) => crate::parse::declared_name(&mac.tokens),
             };
             let file_stem = name.as_deref().map(crate::model::file_stem_of);
-            self.found.push(FoundInvocation { line, model, name, file_stem });
+            self.found.push(FoundInvocation {
+                line,
+                model,
+                name,
+                file_stem,
+            });
         }
         syn::visit::visit_macro(self, mac);
     }

@@ -27,20 +27,43 @@ fn parses_a_pendulum() {
     let model = parse_model(pendulum_tokens()).unwrap();
     assert_eq!(model.name, "SimplePendulum");
     assert_eq!(model.file_stem(), "simple_pendulum");
-    assert_eq!(model.coordinates[0].docs, "Angle from the downward vertical.");
-    assert_eq!(model.display(&model.kinetic).to_string(), "m*(l*theta.dot())^2/2");
+    assert_eq!(
+        model.coordinates[0].docs,
+        "Angle from the downward vertical."
+    );
+    assert_eq!(
+        model.display(&model.kinetic).to_string(),
+        "m*(l*theta.dot())^2/2"
+    );
     assert_eq!(model.display(&model.potential).to_string(), "m*g*height");
-    assert_eq!(model.display(&model.expand(&model.potential)).to_string(), "-m*g*l*cos(theta)");
+    assert_eq!(
+        model.display(&model.expand(&model.potential)).to_string(),
+        "-m*g*l*cos(theta)"
+    );
     assert_eq!(model.display(&model.forces[0]).to_string(), "torque");
 }
 
 #[test]
 fn fingerprint_ignores_formatting_but_not_content() {
     let model = parse_model(pendulum_tokens()).unwrap();
-    let spaced: proc_macro2::TokenStream = pendulum_tokens().to_string().replace(" * ", "*").parse().unwrap();
-    assert_eq!(fingerprint(&model), fingerprint(&parse_model(spaced).unwrap()));
-    let changed: proc_macro2::TokenStream = pendulum_tokens().to_string().replace("c / 2", "c / 3").parse().unwrap();
-    assert_ne!(fingerprint(&model), fingerprint(&parse_model(changed).unwrap()));
+    let spaced: proc_macro2::TokenStream = pendulum_tokens()
+        .to_string()
+        .replace(" * ", "*")
+        .parse()
+        .unwrap();
+    assert_eq!(
+        fingerprint(&model),
+        fingerprint(&parse_model(spaced).unwrap())
+    );
+    let changed: proc_macro2::TokenStream = pendulum_tokens()
+        .to_string()
+        .replace("c / 2", "c / 3")
+        .parse()
+        .unwrap();
+    assert_ne!(
+        fingerprint(&model),
+        fingerprint(&parse_model(changed).unwrap())
+    );
     assert_eq!(fingerprint(&model).len(), 32);
 }
 
@@ -59,11 +82,21 @@ fn collects_every_error_at_once() {
     let messages: Vec<String> = error.into_iter().map(|error| error.to_string()).collect();
     assert_eq!(messages.len(), 6, "{messages:#?}");
     assert!(messages[0].starts_with("duplicate name `x`"));
-    assert!(messages.iter().any(|message| message.starts_with("accelerations cannot appear in the kinetic energy")));
-    assert!(messages.iter().any(|message| message.starts_with("unknown identifier `unknown`")));
-    assert!(messages.iter().any(|message| message.starts_with("the potential energy cannot depend on rates")));
-    assert!(messages.iter().any(|message| message.starts_with("unsupported function `foo`")));
-    assert!(messages.iter().any(|message| message.starts_with("`m` is not a coordinate")));
+    assert!(messages
+        .iter()
+        .any(|message| message.starts_with("accelerations cannot appear in the kinetic energy")));
+    assert!(messages
+        .iter()
+        .any(|message| message.starts_with("unknown identifier `unknown`")));
+    assert!(messages
+        .iter()
+        .any(|message| message.starts_with("the potential energy cannot depend on rates")));
+    assert!(messages
+        .iter()
+        .any(|message| message.starts_with("unsupported function `foo`")));
+    assert!(messages
+        .iter()
+        .any(|message| message.starts_with("`m` is not a coordinate")));
 }
 
 #[test]
@@ -77,7 +110,12 @@ fn definitions_carry_their_dependencies() {
         potential = m * speed;
     })
     .unwrap_err();
-    assert!(error.to_string().starts_with("the potential energy cannot depend on rates (`speed`)"), "{error}");
+    assert!(
+        error
+            .to_string()
+            .starts_with("the potential energy cannot depend on rates (`speed`)"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -88,7 +126,10 @@ fn decimals_are_exact() {
         kinetic = 0.055 * x.dot().powi(2) + 1.5e-3 * x.dot().powi(2);
     })
     .unwrap();
-    assert_eq!(model.display(&model.kinetic).to_string(), "11*x.dot()^2/200 + 3*x.dot()^2/2000");
+    assert_eq!(
+        model.display(&model.kinetic).to_string(),
+        "11*x.dot()^2/200 + 3*x.dot()^2/2000"
+    );
 }
 
 #[test]
@@ -119,7 +160,14 @@ fn builder_reports_every_problem() {
     let u = builder.input("u", "");
     builder.potential(x.rate() + u);
     let error = builder.build().unwrap_err();
-    assert_eq!(error.messages, ["duplicate name `x`", "model `Bad` has no kinetic energy", "the potential energy cannot depend on `x.dot()`"]);
+    assert_eq!(
+        error.messages,
+        [
+            "duplicate name `x`",
+            "model `Bad` has no kinetic energy",
+            "the potential energy cannot depend on `x.dot()`"
+        ]
+    );
 }
 
 #[test]
@@ -132,7 +180,10 @@ fn builder_rejects_handles_of_another_model() {
     builder.kinetic(x.rate().powi(2));
     builder.force(foreign, Expr::from(1));
     let error = builder.build().unwrap_err();
-    assert_eq!(error.messages, ["a force refers to coordinate 1, but the model has 1"]);
+    assert_eq!(
+        error.messages,
+        ["a force refers to coordinate 1, but the model has 1"]
+    );
 }
 
 /// A rigid body in a frame turning at a prescribed rate, in the model language's 3-D
@@ -156,16 +207,35 @@ fn vector_definitions_expand_to_the_builders_scalars() {
     .unwrap();
     assert!(model.formulation.without_operating_point);
     assert_eq!(model.formulation.speeds.len(), 3);
-    assert_eq!(model.definitions.iter().map(|definition| definition.name.as_str()).take(4).collect::<Vec<_>>(), ["orientation[0][0]", "orientation[0][1]", "orientation[0][2]", "orientation[1][0]"]);
+    assert_eq!(
+        model
+            .definitions
+            .iter()
+            .map(|definition| definition.name.as_str())
+            .take(4)
+            .collect::<Vec<_>>(),
+        [
+            "orientation[0][0]",
+            "orientation[0][1]",
+            "orientation[0][2]",
+            "orientation[1][0]"
+        ]
+    );
     use crate::space::{self, XYZ};
     use crate::Symbol;
     let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(i)));
     let rates = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Rate(i)));
     let orientation = space::body_fixed(XYZ, &angles);
-    let omega = space::add(&space::angular_velocity(XYZ, &angles, &rates), &space::scale(&Expr::Symbol(Symbol::Input(0)), &orientation[2]));
+    let omega = space::add(
+        &space::angular_velocity(XYZ, &angles, &rates),
+        &space::scale(&Expr::Symbol(Symbol::Input(0)), &orientation[2]),
+    );
     let inertia = space::diagonal([0, 1, 2].map(|i| Expr::Symbol(Symbol::Parameter(i))));
     let by_hand = space::half() * space::quadratic_form(&omega, &inertia)
-        + space::dot(&space::cross(&omega, &space::unit(space::Axis::X)), &space::apply_transpose(&orientation, &space::unit(space::Axis::Z)));
+        + space::dot(
+            &space::cross(&omega, &space::unit(space::Axis::X)),
+            &space::apply_transpose(&orientation, &space::unit(space::Axis::Z)),
+        );
     let values = |symbol: Symbol| match symbol {
         Symbol::Coordinate(i) => [0.3, -0.7, 1.1][i],
         Symbol::Rate(i) => [0.2, 0.5, -0.4][i],
@@ -174,7 +244,11 @@ fn vector_definitions_expand_to_the_builders_scalars() {
         _ => f64::NAN,
     };
     let declared = model.expand(&model.kinetic).eval(&values);
-    assert!((declared - by_hand.eval(&values)).abs() < 1e-13, "{declared} vs {}", by_hand.eval(&values));
+    assert!(
+        (declared - by_hand.eval(&values)).abs() < 1e-13,
+        "{declared} vs {}",
+        by_hand.eval(&values)
+    );
 }
 
 #[test]
@@ -187,7 +261,12 @@ fn vector_misuse_is_reported_with_its_span() {
         kinetic = a * v * v;
     })
     .unwrap_err();
-    assert!(error.to_string().contains("`*` of two vectors is ambiguous"), "{error}");
+    assert!(
+        error
+            .to_string()
+            .contains("`*` of two vectors is ambiguous"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -207,7 +286,10 @@ fn small_rotation_is_the_first_order_part_of_every_sequence() {
             };
             for i in 0..3 {
                 for j in 0..3 {
-                    assert!((exact[i][j].eval(&values) - small[i][j].eval(&values)).abs() < 2.0 * h * h, "{i}{j} at {h}");
+                    assert!(
+                        (exact[i][j].eval(&values) - small[i][j].eval(&values)).abs() < 2.0 * h * h,
+                        "{i}{j} at {h}"
+                    );
                 }
             }
         }

@@ -25,8 +25,16 @@ fn tilted_pendulum_is_not_an_equilibrium() {
         operating_point { theta = 1 }
     });
     // The residual is the gravity torque −m g l sin(1) at θ = 1.
-    assert_eq!(error, DerivationError::NotAnOperatingPoint { coordinate: "theta".into(), residual: "-m*l*g*sin(1)".into() });
-    assert!(error.to_string().contains("not an equilibrium or steady motion"));
+    assert_eq!(
+        error,
+        DerivationError::NotAnOperatingPoint {
+            coordinate: "theta".into(),
+            residual: "-m*l*g*sin(1)".into()
+        }
+    );
+    assert!(error
+        .to_string()
+        .contains("not an equilibrium or steady motion"));
 }
 
 #[test]
@@ -41,7 +49,10 @@ fn spinning_spring_needs_its_stretched_length() {
         potential = k / 2 * (r - l0).powi(2);
         operating_point { r = l0, phi.dot() = s }
     });
-    assert!(matches!(unbalanced, DerivationError::NotAnOperatingPoint { ref coordinate, .. } if coordinate == "r"), "{unbalanced}");
+    assert!(
+        matches!(unbalanced, DerivationError::NotAnOperatingPoint { ref coordinate, .. } if coordinate == "r"),
+        "{unbalanced}"
+    );
     let model = parse_model(quote! {
         pub struct Spinner;
         coordinates { r, phi }
@@ -57,10 +68,12 @@ fn spinning_spring_needs_its_stretched_length() {
     // f_φ = −2 m r ṙ φ̇ (with m r² φ̈ on the left), C₀ = −∂f/∂q̇ has C₀[r][φ] = −2 m r₀ s and
     // C₀[φ][r] = +2 m r₀ s, with r₀ = k l0 / (k − m s²).
     let (m, k, l0, s) = (1.5, 40.0, 0.8, 2.0);
-    let value = |expr: &lagrange_syntax::Expr| expr.eval(&|symbol| match symbol {
-        lagrange_syntax::Symbol::Parameter(index) => [m, k, l0, s][index],
-        _ => f64::NAN,
-    });
+    let value = |expr: &lagrange_syntax::Expr| {
+        expr.eval(&|symbol| match symbol {
+            lagrange_syntax::Symbol::Parameter(index) => [m, k, l0, s][index],
+            _ => f64::NAN,
+        })
+    };
     let radius = k * l0 / (k - m * s * s);
     assert!((value(&linear.damping[0][1]) + 2.0 * m * radius * s).abs() < 1e-12);
     assert!((value(&linear.damping[1][0]) - 2.0 * m * radius * s).abs() < 1e-12);
@@ -76,7 +89,10 @@ fn missing_rate_gives_a_singular_mass_matrix() {
         kinetic = m / 2 * x.dot().powi(2);
         potential = k / 2 * (x.powi(2) + y.powi(2));
     });
-    assert!(matches!(error, DerivationError::SingularMassMatrix { .. }), "{error}");
+    assert!(
+        matches!(error, DerivationError::SingularMassMatrix { .. }),
+        "{error}"
+    );
 }
 
 #[test]
@@ -87,7 +103,10 @@ fn negative_kinetic_energy_is_not_positive_definite() {
         parameters { m }
         kinetic = -m / 2 * x.dot().powi(2);
     });
-    assert!(matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }), "{error}");
+    assert!(
+        matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }),
+        "{error}"
+    );
 }
 
 #[test]
@@ -98,12 +117,21 @@ fn quartic_kinetic_energy_is_not_quadratic() {
         parameters { m }
         kinetic = m * x.dot().powi(4);
     });
-    assert_eq!(error, DerivationError::NotQuadraticInRates { entry: "M[x][x]".into(), rate: "x.dot()".into() });
+    assert_eq!(
+        error,
+        DerivationError::NotQuadraticInRates {
+            entry: "M[x][x]".into(),
+            rate: "x.dot()".into()
+        }
+    );
 }
 
 /// A mass on a spring in a plane, whirling at rate `s`: the steady radius is solved from the
 /// radial equation, k (r − 1) = m r s², so r_eq = k / (k − m s²) (closed form).
-fn whirling_spring(groups: proc_macro2::TokenStream, radial_force: proc_macro2::TokenStream) -> lagrange_syntax::Model {
+fn whirling_spring(
+    groups: proc_macro2::TokenStream,
+    radial_force: proc_macro2::TokenStream,
+) -> lagrange_syntax::Model {
     parse_model(quote! {
         pub struct Whirl;
         coordinates { r, theta }
@@ -124,15 +152,31 @@ fn steady_radius_is_solved_and_theta_is_cyclic() {
     let equations = derive_equations(&model).unwrap();
     let linear = linearize(&model, &equations).unwrap();
     let analysis = lagrange_codegen::analyze(&model, &equations, &linear).unwrap();
-    let closed_form = lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(1)) / (lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(1)) - lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(0)) * lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(2)).pow(lagrange_syntax::Expr::integer(2)));
-    assert!(lagrange_codegen::symbolically_equal(&linear.unknowns[0], &closed_form).unwrap(), "{}", model.display(&linear.unknowns[0]));
+    let closed_form = lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(1))
+        / (lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(1))
+            - lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(0))
+                * lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Parameter(2))
+                    .pow(lagrange_syntax::Expr::integer(2)));
+    assert!(
+        lagrange_codegen::symbolically_equal(&linear.unknowns[0], &closed_form).unwrap(),
+        "{}",
+        model.display(&linear.unknowns[0])
+    );
     assert_eq!(analysis.cyclic, [1]);
     // Radial stiffness (k − m s²) over m s², plus 4 from eliminating θ' (the Coriolis coupling
     // 2 r s squared over the r² inertia): r̄'' + (k̄ + 3) r̄ = 0, the point-mass case of Bainum's
     // paper with Γ = 1.
     let reduced = analysis.reduced.unwrap();
     let k_bar = lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Group(0));
-    assert!(lagrange_codegen::symbolically_equal(&reduced.stiffness[0][0], &(k_bar + lagrange_syntax::Expr::integer(3))).unwrap(), "{}", model.display(&reduced.stiffness[0][0]));
+    assert!(
+        lagrange_codegen::symbolically_equal(
+            &reduced.stiffness[0][0],
+            &(k_bar + lagrange_syntax::Expr::integer(3))
+        )
+        .unwrap(),
+        "{}",
+        model.display(&reduced.stiffness[0][0])
+    );
 }
 
 #[test]
@@ -142,14 +186,27 @@ fn an_entry_outside_the_groups_is_an_error() {
     let equations = derive_equations(&model).unwrap();
     let linear = linearize(&model, &equations).unwrap();
     let error = lagrange_codegen::analyze(&model, &equations, &linear).unwrap_err();
-    assert!(matches!(&error, DerivationError::NotInGroups { entry, remainder } if entry == "stiffness(r, r)" && remainder.contains("still depends on s")), "{error}");
+    assert!(
+        matches!(&error, DerivationError::NotInGroups { entry, remainder } if entry == "stiffness(r, r)" && remainder.contains("still depends on s")),
+        "{error}"
+    );
 }
 
 #[test]
 fn an_unknown_that_enters_nonlinearly_is_an_error() {
     // A radial force −c r³ makes the steady-radius equation cubic in r_eq.
-    let model = whirling_spring(quote! { k_bar = k / (m * s.powi(2)) }, quote! { -k * r.powi(3) });
+    let model = whirling_spring(
+        quote! { k_bar = k / (m * s.powi(2)) },
+        quote! { -k * r.powi(3) },
+    );
     let equations = derive_equations(&model).unwrap();
     let error = linearize(&model, &equations).unwrap_err();
-    assert_eq!(error, DerivationError::UnknownNotSolvable { unknown: "r_eq".into(), coordinate: "r".into(), reason: "the equation is not linear in it".into() });
+    assert_eq!(
+        error,
+        DerivationError::UnknownNotSolvable {
+            unknown: "r_eq".into(),
+            coordinate: "r".into(),
+            reason: "the equation is not linear in it".into()
+        }
+    );
 }

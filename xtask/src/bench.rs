@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const USAGE: &str = "usage: cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
+const USAGE: &str =
+    "usage: cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
        cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]";
 
 /// The tools compared, in table order.
@@ -57,12 +58,28 @@ struct Options {
 }
 
 fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options> {
-    let mut options = Options { sizes: vec![1, 2, 4, 8, 16, 30], json: false, peers: true, timeout: Duration::from_secs(300), paper_models: false, points: 1_000_000 };
+    let mut options = Options {
+        sizes: vec![1, 2, 4, 8, 16, 30],
+        json: false,
+        peers: true,
+        timeout: Duration::from_secs(300),
+        paper_models: false,
+        points: 1_000_000,
+    };
     while let Some(argument) = arguments.next() {
         match argument.as_str() {
             "--n" => {
-                let Some(list) = arguments.next() else { bail!("`--n` needs a list such as 1,2,4\n{USAGE}") };
-                options.sizes = list.split(',').map(|item| item.trim().parse::<usize>().with_context(|| format!("`{item}` is not a size"))).collect::<Result<_>>()?;
+                let Some(list) = arguments.next() else {
+                    bail!("`--n` needs a list such as 1,2,4\n{USAGE}")
+                };
+                options.sizes = list
+                    .split(',')
+                    .map(|item| {
+                        item.trim()
+                            .parse::<usize>()
+                            .with_context(|| format!("`{item}` is not a size"))
+                    })
+                    .collect::<Result<_>>()?;
                 if options.sizes.contains(&0) {
                     bail!("chain sizes start at 1");
                 }
@@ -70,13 +87,23 @@ fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options>
             "--json" => options.json = true,
             "--paper-models" => options.paper_models = true,
             "--points" => {
-                let Some(points) = arguments.next() else { bail!("`--points` needs a number\n{USAGE}") };
-                options.points = points.parse().with_context(|| format!("`{points}` is not a number of points"))?;
+                let Some(points) = arguments.next() else {
+                    bail!("`--points` needs a number\n{USAGE}")
+                };
+                options.points = points
+                    .parse()
+                    .with_context(|| format!("`{points}` is not a number of points"))?;
             }
             "--no-peers" => options.peers = false,
             "--timeout" => {
-                let Some(seconds) = arguments.next() else { bail!("`--timeout` needs seconds\n{USAGE}") };
-                options.timeout = Duration::from_secs_f64(seconds.parse().with_context(|| format!("`{seconds}` is not a number of seconds"))?);
+                let Some(seconds) = arguments.next() else {
+                    bail!("`--timeout` needs seconds\n{USAGE}")
+                };
+                options.timeout = Duration::from_secs_f64(
+                    seconds
+                        .parse()
+                        .with_context(|| format!("`{seconds}` is not a number of seconds"))?,
+                );
             }
             other => bail!("unknown argument `{other}`\n{USAGE}"),
         }
@@ -100,8 +127,14 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     if options.paper_models {
         return paper_models(&options, &directory);
     }
-    let progress = crate::progress::Progress::new(options.sizes.len() * if options.peers { TOOLS.len() } else { 1 });
-    let python = if options.peers { Some(python_environment(&directory, &progress)?) } else { None };
+    let progress = crate::progress::Progress::new(
+        options.sizes.len() * if options.peers { TOOLS.len() } else { 1 },
+    );
+    let python = if options.peers {
+        Some(python_environment(&directory, &progress)?)
+    } else {
+        None
+    };
     let mut rows = Vec::new();
     for &n in &options.sizes {
         progress.step(&format!("lagrange n = {n}"));
@@ -132,8 +165,18 @@ fn ours(n: usize, options: &Options, directory: &Path) -> Result<Row> {
     let generated = directory.join(format!("pendulum_chain{n}.rs"));
     let executable = std::env::current_exe()?;
     let started = Instant::now();
-    let mut child = Command::new(&executable).arg("bench-derive").arg(n.to_string()).arg(&results).arg(&generated).stdout(Stdio::null()).spawn()?;
-    let mut row = Row { n, tool: "lagrange".into(), ..Row::default() };
+    let mut child = Command::new(&executable)
+        .arg("bench-derive")
+        .arg(n.to_string())
+        .arg(&results)
+        .arg(&generated)
+        .stdout(Stdio::null())
+        .spawn()?;
+    let mut row = Row {
+        n,
+        tool: "lagrange".into(),
+        ..Row::default()
+    };
     if !wait_bounded(&mut child, options.timeout, started)? {
         row.stopped = true;
         return Ok(row);
@@ -150,7 +193,11 @@ fn ours(n: usize, options: &Options, directory: &Path) -> Result<Row> {
 }
 
 /// Waits for `child` until `timeout` from `started`; kills it and returns false past that.
-fn wait_bounded(child: &mut std::process::Child, timeout: Duration, started: Instant) -> Result<bool> {
+fn wait_bounded(
+    child: &mut std::process::Child,
+    timeout: Duration,
+    started: Instant,
+) -> Result<bool> {
     loop {
         if let Some(status) = child.try_wait()? {
             if !status.success() {
@@ -171,18 +218,31 @@ fn wait_bounded(child: &mut std::process::Child, timeout: Duration, started: Ins
 /// writing `key value` lines to RESULTS and the emitted file to GENERATED. Runs Symbolica, so it
 /// is a process of its own.
 pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let (Some(n), Some(results), Some(generated)) = (arguments.next(), arguments.next(), arguments.next()) else { bail!("usage: xtask bench-derive N RESULTS GENERATED") };
+    let (Some(n), Some(results), Some(generated)) =
+        (arguments.next(), arguments.next(), arguments.next())
+    else {
+        bail!("usage: xtask bench-derive N RESULTS GENERATED")
+    };
     let n: usize = n.parse()?;
-    let model = lagrange_syntax::families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let model =
+        lagrange_syntax::families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
     let started = Instant::now();
-    let equations = lagrange_codegen::derive_equations(&model).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let equations =
+        lagrange_codegen::derive_equations(&model).map_err(|error| anyhow::anyhow!("{error}"))?;
     let derived = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let linear = lagrange_codegen::linearize(&model, &equations).map_err(|error| anyhow::anyhow!("{error}"))?;
-    let analysis = lagrange_codegen::analyze(&model, &equations, &linear).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let linear = lagrange_codegen::linearize(&model, &equations)
+        .map_err(|error| anyhow::anyhow!("{error}"))?;
+    let analysis = lagrange_codegen::analyze(&model, &equations, &linear)
+        .map_err(|error| anyhow::anyhow!("{error}"))?;
     let linearized = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let emitted = lagrange_codegen::emit(&model, "lagrange_syntax::families::pendulum_chain", &equations, Some((&linear, &analysis)));
+    let emitted = lagrange_codegen::emit(
+        &model,
+        "lagrange_syntax::families::pendulum_chain",
+        &equations,
+        Some((&linear, &analysis)),
+    );
     let emit = started.elapsed().as_secs_f64();
     std::fs::write(&generated, &emitted.text)?;
     let mut out = String::new();
@@ -191,7 +251,11 @@ pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let _ = writeln!(out, "emit_s {emit}");
     let _ = writeln!(out, "total_s {}", derived + linearized + emit);
     // (M, f), the function a right-hand side evaluates, as the peers count theirs.
-    let _ = writeln!(out, "ops_before_cse {}", emitted.mass_and_forcing.before_cse);
+    let _ = writeln!(
+        out,
+        "ops_before_cse {}",
+        emitted.mass_and_forcing.before_cse
+    );
     let _ = writeln!(out, "ops_after_cse {}", emitted.mass_and_forcing.after_cse);
     let _ = writeln!(out, "peak_mib {}", peak_memory_mib().unwrap_or(f64::NAN));
     std::fs::write(results, out)?;
@@ -222,7 +286,16 @@ fn compile_and_time(n: usize, generated: &Path, directory: &Path) -> Result<(f64
         std::fs::copy(workspace().join("Cargo.lock"), crate_dir.join("Cargo.lock"))?;
     }
     std::fs::copy(generated, crate_dir.join("src").join("model.rs"))?;
-    let fields: String = (1..=n).map(|i| format!("m{i}: {:.3}, l{i}: {:.3}, c{i}: {:.3}, ", 1.0 + 0.1 * i as f64, 0.5 + 0.05 * i as f64, 0.01 * i as f64)).collect();
+    let fields: String = (1..=n)
+        .map(|i| {
+            format!(
+                "m{i}: {:.3}, l{i}: {:.3}, c{i}: {:.3}, ",
+                1.0 + 0.1 * i as f64,
+                0.5 + 0.05 * i as f64,
+                0.01 * i as f64
+            )
+        })
+        .collect();
     let main = format!(
         r#"//! Times the generated right-hand side of the {n}-link chain. Generated by `cargo xtask bench`.
 include!("model.rs");
@@ -261,7 +334,16 @@ fn main() {{
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let build = |quiet: bool| -> Result<f64> {
         let started = Instant::now();
-        let status = Command::new(&cargo).current_dir(&crate_dir).env("CARGO_TARGET_DIR", &target).args(["build", "--release", "--quiet"]).stderr(if quiet { Stdio::null() } else { Stdio::inherit() }).status()?;
+        let status = Command::new(&cargo)
+            .current_dir(&crate_dir)
+            .env("CARGO_TARGET_DIR", &target)
+            .args(["build", "--release", "--quiet"])
+            .stderr(if quiet {
+                Stdio::null()
+            } else {
+                Stdio::inherit()
+            })
+            .status()?;
         if !status.success() {
             bail!("the emitted code of n = {n} did not compile");
         }
@@ -270,12 +352,18 @@ fn main() {{
     // Dependencies first (nalgebra and the runtime), then only the bench crate is timed: touch
     // its main so cargo recompiles it alone.
     build(false)?;
-    let touched = std::fs::File::options().write(true).open(crate_dir.join("src").join("main.rs"))?;
+    let touched = std::fs::File::options()
+        .write(true)
+        .open(crate_dir.join("src").join("main.rs"))?;
     touched.set_modified(std::time::SystemTime::now())?;
     let compile = build(false)?;
     let output = Command::new(target.join("release").join("lagrange-bench-rhs")).output()?;
     let text = String::from_utf8_lossy(&output.stdout);
-    let rhs: f64 = text.split_whitespace().next().context("the timing binary printed nothing")?.parse()?;
+    let rhs: f64 = text
+        .split_whitespace()
+        .next()
+        .context("the timing binary printed nothing")?
+        .parse()?;
     Ok((compile, rhs))
 }
 
@@ -283,18 +371,31 @@ fn main() {{
 fn python_environment(directory: &Path, progress: &crate::progress::Progress) -> Result<PathBuf> {
     let venv = directory.join("venv");
     let python = venv.join("bin").join("python");
-    let requirements = workspace().join("bench").join("peers").join("requirements.txt");
+    let requirements = workspace()
+        .join("bench")
+        .join("peers")
+        .join("requirements.txt");
     let stamp = venv.join("installed.txt");
     let wanted = std::fs::read_to_string(&requirements)?;
     if std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
         return Ok(python);
     }
     progress.note("installing the Python peers (pip, once)");
-    let status = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().context("python3 is needed for the peers (or pass --no-peers)")?;
+    let status = Command::new("python3")
+        .args(["-m", "venv"])
+        .arg(&venv)
+        .status()
+        .context("python3 is needed for the peers (or pass --no-peers)")?;
     if !status.success() {
-        bail!("cannot create a Python virtual environment at {}", venv.display());
+        bail!(
+            "cannot create a Python virtual environment at {}",
+            venv.display()
+        );
     }
-    let status = Command::new(&python).args(["-m", "pip", "install", "--quiet", "-r"]).arg(&requirements).status()?;
+    let status = Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "-r"])
+        .arg(&requirements)
+        .status()?;
     if !status.success() {
         bail!("pip could not install {}", requirements.display());
     }
@@ -304,12 +405,25 @@ fn python_environment(directory: &Path, progress: &crate::progress::Progress) ->
 
 /// One peer at one n: `python bench/peers/<tool>_chain.py N OUT`, bounded in time.
 fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path) -> Result<Row> {
-    let script = workspace().join("bench").join("peers").join(format!("{tool}_chain.py"));
+    let script = workspace()
+        .join("bench")
+        .join("peers")
+        .join(format!("{tool}_chain.py"));
     let results = directory.join(format!("{tool}-{n}.txt"));
     let _ = std::fs::remove_file(&results);
     let started = Instant::now();
-    let mut child = Command::new(python).arg(&script).arg(n.to_string()).arg(&results).arg(directory).stdout(Stdio::null()).spawn()?;
-    let mut row = Row { n, tool: tool.into(), ..Row::default() };
+    let mut child = Command::new(python)
+        .arg(&script)
+        .arg(n.to_string())
+        .arg(&results)
+        .arg(directory)
+        .stdout(Stdio::null())
+        .spawn()?;
+    let mut row = Row {
+        n,
+        tool: tool.into(),
+        ..Row::default()
+    };
     let finished = match wait_bounded(&mut child, options.timeout, started) {
         Ok(finished) => finished,
         Err(error) => {
@@ -318,7 +432,10 @@ fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path
         }
     };
     // A stopped peer still reports the steps it finished before its bound.
-    for line in std::fs::read_to_string(&results).unwrap_or_default().lines() {
+    for line in std::fs::read_to_string(&results)
+        .unwrap_or_default()
+        .lines()
+    {
         match line.split_once(' ') {
             Some(("note", note)) => row.note = note.to_string(),
             Some(("stopped", _)) => row.stopped = true,
@@ -338,9 +455,21 @@ fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path
 }
 
 fn machine_description() -> String {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|text| text.lines().find(|line| line.starts_with("model name")).and_then(|line| line.split(':').nth(1)).map(|name| name.trim().to_string())).unwrap_or_else(|| "unknown CPU".into());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .find(|line| line.starts_with("model name"))
+                .and_then(|line| line.split(':').nth(1))
+                .map(|name| name.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
     let cores = std::thread::available_parallelism().map_or(0, |cores| cores.get());
-    format!("{cpu}, {cores} cores, {} {}", std::env::consts::OS, std::env::consts::ARCH)
+    format!(
+        "{cpu}, {cores} cores, {} {}",
+        std::env::consts::OS,
+        std::env::consts::ARCH
+    )
 }
 
 fn format_figure(key: &str, value: f64) -> String {
@@ -356,24 +485,74 @@ fn format_figure(key: &str, value: f64) -> String {
 fn markdown(rows: &[Row], machine: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "Pendulum chain benchmark ({machine})\n");
-    let _ = writeln!(out, "| n | tool | {} | note |", COLUMNS.iter().map(|(_, heading)| *heading).collect::<Vec<_>>().join(" | "));
+    let _ = writeln!(
+        out,
+        "| n | tool | {} | note |",
+        COLUMNS
+            .iter()
+            .map(|(_, heading)| *heading)
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
     let _ = writeln!(out, "|---|---|{}---|", "---|".repeat(COLUMNS.len()));
     for row in rows {
-        let cells: Vec<String> = COLUMNS.iter().map(|(key, _)| row.figures.get(*key).map_or_else(|| "—".to_string(), |value| format_figure(key, *value))).collect();
-        let note = if row.stopped && row.note.is_empty() { "stopped".to_string() } else { row.note.clone() };
-        let _ = writeln!(out, "| {} | {} | {} | {note} |", row.n, row.tool, cells.join(" | "));
+        let cells: Vec<String> = COLUMNS
+            .iter()
+            .map(|(key, _)| {
+                row.figures
+                    .get(*key)
+                    .map_or_else(|| "—".to_string(), |value| format_figure(key, *value))
+            })
+            .collect();
+        let note = if row.stopped && row.note.is_empty() {
+            "stopped".to_string()
+        } else {
+            row.note.clone()
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {note} |",
+            row.n,
+            row.tool,
+            cells.join(" | ")
+        );
     }
-    let _ = writeln!(out, "\nRatios, lagrange / peer (below 1: lagrange is faster or smaller):\n");
-    let ratio_columns = ["derive_s", "linearize_s", "total_s", "rhs_ns", "ops_after_cse"];
+    let _ = writeln!(
+        out,
+        "\nRatios, lagrange / peer (below 1: lagrange is faster or smaller):\n"
+    );
+    let ratio_columns = [
+        "derive_s",
+        "linearize_s",
+        "total_s",
+        "rhs_ns",
+        "ops_after_cse",
+    ];
     let _ = writeln!(out, "| n | peer | {} |", ratio_columns.join(" | "));
     let _ = writeln!(out, "|---|---|{}", "---|".repeat(ratio_columns.len()));
     for ours in rows.iter().filter(|row| row.tool == "lagrange") {
-        for peer in rows.iter().filter(|row| row.n == ours.n && row.tool != "lagrange") {
-            let cells: Vec<String> = ratio_columns.iter().map(|key| match (ours.figures.get(*key), peer.figures.get(*key)) {
-                (Some(mine), Some(theirs)) if *theirs > 0.0 => format!("{:.3}", mine / theirs),
-                _ => "—".to_string(),
-            }).collect();
-            let _ = writeln!(out, "| {} | {} | {} |", ours.n, peer.tool, cells.join(" | "));
+        for peer in rows
+            .iter()
+            .filter(|row| row.n == ours.n && row.tool != "lagrange")
+        {
+            let cells: Vec<String> = ratio_columns
+                .iter()
+                .map(
+                    |key| match (ours.figures.get(*key), peer.figures.get(*key)) {
+                        (Some(mine), Some(theirs)) if *theirs > 0.0 => {
+                            format!("{:.3}", mine / theirs)
+                        }
+                        _ => "—".to_string(),
+                    },
+                )
+                .collect();
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} |",
+                ours.n,
+                peer.tool,
+                cells.join(" | ")
+            );
         }
     }
     out.push_str(&verdicts(rows));
@@ -382,34 +561,88 @@ fn markdown(rows: &[Row], machine: &str) -> String {
 
 /// The issue's targets, each met or missed by this run, with the numbers.
 fn verdicts(rows: &[Row]) -> String {
-    let figure = |tool: &str, n: usize, key: &str| rows.iter().find(|row| row.tool == tool && row.n == n).and_then(|row| row.figures.get(key).copied());
-    let sizes: Vec<usize> = rows.iter().filter(|row| row.tool == "lagrange").map(|row| row.n).collect();
+    let figure = |tool: &str, n: usize, key: &str| {
+        rows.iter()
+            .find(|row| row.tool == tool && row.n == n)
+            .and_then(|row| row.figures.get(key).copied())
+    };
+    let sizes: Vec<usize> = rows
+        .iter()
+        .filter(|row| row.tool == "lagrange")
+        .map(|row| row.n)
+        .collect();
     let mut out = String::from("\nTargets:\n\n");
     let mut line = |text: String, met: bool| {
         let _ = writeln!(out, "- {}: {text}", if met { "met" } else { "MISSED" });
     };
-    let both = |tool: &str, n: usize| Some(figure(tool, n, "derive_s")? + figure(tool, n, "linearize_s")?);
-    let sympy: Vec<(usize, f64)> = sizes.iter().filter_map(|&n| Some((n, both("lagrange", n)? / both("sympy", n)?))).collect();
+    let both =
+        |tool: &str, n: usize| Some(figure(tool, n, "derive_s")? + figure(tool, n, "linearize_s")?);
+    let sympy: Vec<(usize, f64)> = sizes
+        .iter()
+        .filter_map(|&n| Some((n, both("lagrange", n)? / both("sympy", n)?)))
+        .collect();
     if !sympy.is_empty() {
-        let shown = sympy.iter().map(|(n, ratio)| format!("n = {n}: {:.0}×", 1.0 / ratio)).collect::<Vec<_>>().join(", ");
-        line(format!("derive + linearise ≥ 1000× faster than SymPy where it finishes ({shown})"), sympy.iter().all(|(_, ratio)| *ratio <= 1e-3));
+        let shown = sympy
+            .iter()
+            .map(|(n, ratio)| format!("n = {n}: {:.0}×", 1.0 / ratio))
+            .collect::<Vec<_>>()
+            .join(", ");
+        line(
+            format!("derive + linearise ≥ 1000× faster than SymPy where it finishes ({shown})"),
+            sympy.iter().all(|(_, ratio)| *ratio <= 1e-3),
+        );
     }
-    let casadi: Vec<(usize, f64)> = sizes.iter().filter_map(|&n| Some((n, both("lagrange", n)? / both("casadi", n)?))).collect();
+    let casadi: Vec<(usize, f64)> = sizes
+        .iter()
+        .filter_map(|&n| Some((n, both("lagrange", n)? / both("casadi", n)?)))
+        .collect();
     if !casadi.is_empty() {
-        let shown = casadi.iter().map(|(n, ratio)| format!("n = {n}: {ratio:.2}")).collect::<Vec<_>>().join(", ");
-        line(format!("derive + linearise within 2× of CasADi (ours/CasADi {shown})"), casadi.iter().all(|(_, ratio)| *ratio <= 2.0));
+        let shown = casadi
+            .iter()
+            .map(|(n, ratio)| format!("n = {n}: {ratio:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        line(
+            format!("derive + linearise within 2× of CasADi (ours/CasADi {shown})"),
+            casadi.iter().all(|(_, ratio)| *ratio <= 2.0),
+        );
     }
-    if let (Some(total), Some(peak)) = (figure("lagrange", 30, "total_s"), figure("lagrange", 30, "peak_mib")) {
+    if let (Some(total), Some(peak)) = (
+        figure("lagrange", 30, "total_s"),
+        figure("lagrange", 30, "peak_mib"),
+    ) {
         line(format!("n = 30 derive + linearise + emit under 10 s ({total:.1} s) and under 1 GiB ({peak:.0} MiB)"), total < 10.0 && peak < 1024.0);
     }
     if let Some(compile) = figure("lagrange", 30, "compile_s") {
-        line(format!("n = 30 emitted file compiles in under 10 s ({compile:.1} s)"), compile < 10.0);
+        line(
+            format!("n = 30 emitted file compiles in under 10 s ({compile:.1} s)"),
+            compile < 10.0,
+        );
     }
-    for (key, what) in [("rhs_ns", "right-hand side at least as fast as CasADi's -O3 C"), ("ops_after_cse", "operations after CSE no more than CasADi's")] {
-        let ratios: Vec<(usize, f64)> = sizes.iter().filter_map(|&n| Some((n, figure("lagrange", n, key)? / figure("casadi", n, key)?))).collect();
+    for (key, what) in [
+        (
+            "rhs_ns",
+            "right-hand side at least as fast as CasADi's -O3 C",
+        ),
+        (
+            "ops_after_cse",
+            "operations after CSE no more than CasADi's",
+        ),
+    ] {
+        let ratios: Vec<(usize, f64)> = sizes
+            .iter()
+            .filter_map(|&n| Some((n, figure("lagrange", n, key)? / figure("casadi", n, key)?)))
+            .collect();
         if !ratios.is_empty() {
-            let shown = ratios.iter().map(|(n, ratio)| format!("n = {n}: {ratio:.2}")).collect::<Vec<_>>().join(", ");
-            line(format!("{what} (ours/CasADi {shown})"), ratios.iter().all(|(_, ratio)| *ratio <= 1.0));
+            let shown = ratios
+                .iter()
+                .map(|(n, ratio)| format!("n = {n}: {ratio:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            line(
+                format!("{what} (ours/CasADi {shown})"),
+                ratios.iter().all(|(_, ratio)| *ratio <= 1.0),
+            );
         }
     }
     out
@@ -435,16 +668,27 @@ fn json_string(text: &str) -> String {
 fn json(rows: &[Row], machine: &str) -> String {
     let mut items = Vec::new();
     for row in rows {
-        let mut fields = vec![format!("\"n\": {}", row.n), format!("\"tool\": {}", json_string(&row.tool))];
+        let mut fields = vec![
+            format!("\"n\": {}", row.n),
+            format!("\"tool\": {}", json_string(&row.tool)),
+        ];
         for (key, _) in COLUMNS {
-            let value = row.figures.get(key).filter(|value| value.is_finite()).map_or_else(|| "null".to_string(), |value| format!("{value}"));
+            let value = row
+                .figures
+                .get(key)
+                .filter(|value| value.is_finite())
+                .map_or_else(|| "null".to_string(), |value| format!("{value}"));
             fields.push(format!("{}: {value}", json_string(key)));
         }
         fields.push(format!("\"stopped\": {}", row.stopped));
         fields.push(format!("\"note\": {}", json_string(&row.note)));
         items.push(format!("{{{}}}", fields.join(", ")));
     }
-    format!("{{\"machine\": {}, \"rows\": [{}]}}", json_string(machine), items.join(", "))
+    format!(
+        "{{\"machine\": {}, \"rows\": [{}]}}",
+        json_string(machine),
+        items.join(", ")
+    )
 }
 
 /// `--paper-models`: `generate` time per workspace model (in a child process), then the sweep
@@ -455,7 +699,11 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
     progress.step("generate time per model");
     let timings = directory.join("models.txt");
     let executable = std::env::current_exe()?;
-    let status = Command::new(&executable).arg("bench-models").arg(&timings).stdout(Stdio::null()).status()?;
+    let status = Command::new(&executable)
+        .arg("bench-models")
+        .arg(&timings)
+        .stdout(Stdio::null())
+        .status()?;
     if !status.success() {
         bail!("timing the models failed ({status})");
     }
@@ -463,7 +711,17 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let output = Command::new(&cargo)
         .current_dir(workspace())
-        .args(["run", "--quiet", "--release", "--package", "lagrange-reports", "--bin", "sweep_throughput", "--", "--points"])
+        .args([
+            "run",
+            "--quiet",
+            "--release",
+            "--package",
+            "lagrange-reports",
+            "--bin",
+            "sweep_throughput",
+            "--",
+            "--points",
+        ])
         .arg(options.points.to_string())
         .stderr(Stdio::inherit())
         .output()?;
@@ -479,11 +737,28 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
         let _ = std::fs::remove_file(&results);
         let started = Instant::now();
         let points = options.points.min(100_000);
-        let mut child = Command::new(&python).arg(workspace().join("bench").join("peers").join("numpy_sweep.py")).arg(points.to_string()).arg(&results).stdout(Stdio::null()).spawn()?;
+        let mut child = Command::new(&python)
+            .arg(
+                workspace()
+                    .join("bench")
+                    .join("peers")
+                    .join("numpy_sweep.py"),
+            )
+            .arg(points.to_string())
+            .arg(&results)
+            .stdout(Stdio::null())
+            .spawn()?;
         let finished = wait_bounded(&mut child, options.timeout, started)?;
-        numpy = std::fs::read_to_string(&results).unwrap_or_default().lines().collect::<Vec<_>>().join(", ");
+        numpy = std::fs::read_to_string(&results)
+            .unwrap_or_default()
+            .lines()
+            .collect::<Vec<_>>()
+            .join(", ");
         if !finished {
-            numpy.push_str(&format!(" (stopped after {:.0} s)", options.timeout.as_secs_f64()));
+            numpy.push_str(&format!(
+                " (stopped after {:.0} s)",
+                options.timeout.as_secs_f64()
+            ));
         }
     }
     progress.finish();
@@ -506,12 +781,20 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
 /// model of the workspace, timed; `name milliseconds` lines. Runs Symbolica, so it is a process
 /// of its own.
 pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let Some(results) = arguments.next() else { bail!("usage: xtask bench-models RESULTS") };
+    let Some(results) = arguments.next() else {
+        bail!("usage: xtask bench-models RESULTS")
+    };
     let mut out = String::new();
     for found in crate::generate::find_models(&workspace())?.models {
         let started = Instant::now();
-        lagrange_codegen::generate(&found.model, &found.source).map_err(|error| anyhow::anyhow!("{}: {error}", found.model.name))?;
-        let _ = writeln!(out, "{} {:.1}", found.model.name, started.elapsed().as_secs_f64() * 1e3);
+        lagrange_codegen::generate(&found.model, &found.source)
+            .map_err(|error| anyhow::anyhow!("{}: {error}", found.model.name))?;
+        let _ = writeln!(
+            out,
+            "{} {:.1}",
+            found.model.name,
+            started.elapsed().as_secs_f64() * 1e3
+        );
     }
     std::fs::write(results, out)?;
     Ok(())

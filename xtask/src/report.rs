@@ -20,10 +20,26 @@ struct Report {
 
 /// The reports there are.
 const REPORTS: [Report; 4] = [
-    Report { name: "bainum", binary: "bainum", writes_files: true },
-    Report { name: "etkin", binary: "etkin", writes_files: true },
-    Report { name: "robe-kane", binary: "robe_kane", writes_files: false },
-    Report { name: "robe-kane-station", binary: "robe_kane_station", writes_files: true },
+    Report {
+        name: "bainum",
+        binary: "bainum",
+        writes_files: true,
+    },
+    Report {
+        name: "etkin",
+        binary: "etkin",
+        writes_files: true,
+    },
+    Report {
+        name: "robe-kane",
+        binary: "robe_kane",
+        writes_files: false,
+    },
+    Report {
+        name: "robe-kane-station",
+        binary: "robe_kane_station",
+        writes_files: true,
+    },
 ];
 
 /// Runs the report `name`, writing its files into `out` if it writes any; `extra` is passed on
@@ -31,7 +47,10 @@ const REPORTS: [Report; 4] = [
 pub fn run(name: &str, out: Option<&Path>, extra: &[OsString]) -> Result<()> {
     let Some(report) = REPORTS.iter().find(|report| report.name == name) else {
         let names: Vec<&str> = REPORTS.iter().map(|report| report.name).collect();
-        bail!("unknown report `{name}`; the reports are: {}", names.join(", "));
+        bail!(
+            "unknown report `{name}`; the reports are: {}",
+            names.join(", ")
+        );
     };
     // The report runs in the workspace root, so relative paths (`out`, and the file after
     // `--cases`) are resolved here, where the user typed them.
@@ -59,7 +78,15 @@ pub fn run(name: &str, out: Option<&Path>, extra: &[OsString]) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| OsString::from("cargo"));
     let status = Command::new(&cargo)
         .current_dir(&workspace)
-        .args(["run", "--quiet", "--package", "lagrange-reports", "--bin", report.binary, "--"])
+        .args([
+            "run",
+            "--quiet",
+            "--package",
+            "lagrange-reports",
+            "--bin",
+            report.binary,
+            "--",
+        ])
         .args(&arguments)
         .status()
         .with_context(|| format!("cannot run `{}`", cargo.to_string_lossy()))?;

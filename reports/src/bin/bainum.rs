@@ -41,12 +41,20 @@ fn main() -> Result<()> {
             other => bail!("unknown argument `{other}`\n{USAGE}"),
         }
     }
-    let Some(out) = out else { bail!("`--out DIR` is required\n{USAGE}") };
+    let Some(out) = out else {
+        bail!("`--out DIR` is required\n{USAGE}")
+    };
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
 
     let analyses = Case::ALL
         .iter()
-        .map(|&case| Ok((case, analyse::<Model>(&case.nominal()).with_context(|| format!("{} case", case.name()))?)))
+        .map(|&case| {
+            Ok((
+                case,
+                analyse::<Model>(&case.nominal())
+                    .with_context(|| format!("{} case", case.name()))?,
+            ))
+        })
         .collect::<Result<Vec<_>>>()?;
 
     // Progress goes to stderr, and only to a terminal, so that logs stay clean.
@@ -63,14 +71,27 @@ fn main() -> Result<()> {
 
     let json_path = out.join(files::JSON);
     let json = report_json(Model::SOURCE, &analyses, &studies).context("serialising the report")?;
-    std::fs::write(&json_path, json + "\n").with_context(|| format!("cannot write `{}`", json_path.display()))?;
+    std::fs::write(&json_path, json + "\n")
+        .with_context(|| format!("cannot write `{}`", json_path.display()))?;
     let csv_path = out.join(files::STUDY_CSV);
-    std::fs::write(&csv_path, studies_csv(&studies)).with_context(|| format!("cannot write `{}`", csv_path.display()))?;
-    let plots = [(Case::Symmetric, "Fig. 4", files::SYMMETRIC_PLOT), (Case::Nonsymmetric, "Fig. 5", files::NONSYMMETRIC_PLOT)];
+    std::fs::write(&csv_path, studies_csv(&studies))
+        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    let plots = [
+        (Case::Symmetric, "Fig. 4", files::SYMMETRIC_PLOT),
+        (Case::Nonsymmetric, "Fig. 5", files::NONSYMMETRIC_PLOT),
+    ];
     for (case, figure, name) in plots {
         let path = out.join(name);
-        plot_studies(&studies, case, figure, &path).with_context(|| format!("cannot plot `{}`", path.display()))?;
+        plot_studies(&studies, case, figure, &path)
+            .with_context(|| format!("cannot plot `{}`", path.display()))?;
     }
-    println!("\nwrote {}, {}, {} and {} in {}", files::JSON, files::STUDY_CSV, files::SYMMETRIC_PLOT, files::NONSYMMETRIC_PLOT, out.display());
+    println!(
+        "\nwrote {}, {}, {} and {} in {}",
+        files::JSON,
+        files::STUDY_CSV,
+        files::SYMMETRIC_PLOT,
+        files::NONSYMMETRIC_PLOT,
+        out.display()
+    );
     Ok(())
 }

@@ -14,8 +14,8 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
 use lagrange_reports::etkin::{
-    anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps, run_response_sweep,
-    run_table, Convention, EtkinModel, EtkinParameters, ModePlot, ResponsePlot,
+    anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
+    run_response_sweep, run_table, Convention, EtkinModel, EtkinParameters, ModePlot, ResponsePlot,
 };
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
@@ -42,13 +42,15 @@ fn main() -> Result<()> {
             other => bail!("unknown argument `{other}`\n{USAGE}"),
         }
     }
-    let Some(out) = out else { bail!("`--out DIR` is required\n{USAGE}") };
+    let Some(out) = out else {
+        bail!("`--out DIR` is required\n{USAGE}")
+    };
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
 
     // Progress goes to stderr, and only to a terminal, so that logs stay clean.
     let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
-        let style =
-            ProgressStyle::with_template("etkin {bar:40} {pos}/{len} points").context("progress bar template")?;
+        let style = ProgressStyle::with_template("etkin {bar:40} {pos}/{len} points")
+            .context("progress bar template")?;
         ProgressBar::new(0).with_style(style)
     } else {
         ProgressBar::hidden()
@@ -77,17 +79,23 @@ fn main() -> Result<()> {
 
     let json_path = out.join(files::JSON);
     let json = report_json(&report).context("serialising the report")?;
-    std::fs::write(&json_path, json + "\n").with_context(|| format!("cannot write `{}`", json_path.display()))?;
+    std::fs::write(&json_path, json + "\n")
+        .with_context(|| format!("cannot write `{}`", json_path.display()))?;
     let csv_path = out.join(files::MODES_CSV);
-    std::fs::write(&csv_path, modes_csv(&table)).with_context(|| format!("cannot write `{}`", csv_path.display()))?;
-    for (quantity, name) in
-        [(ModePlot::OrbitsToHalf, files::HALF_AMPLITUDE_PLOT), (ModePlot::Period, files::PERIOD_PLOT)]
-    {
+    std::fs::write(&csv_path, modes_csv(&table))
+        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    for (quantity, name) in [
+        (ModePlot::OrbitsToHalf, files::HALF_AMPLITUDE_PLOT),
+        (ModePlot::Period, files::PERIOD_PLOT),
+    ] {
         let path = out.join(name);
         plot_damping(&sweeps, quantity, convention, &path)
             .with_context(|| format!("cannot plot `{}`", path.display()))?;
     }
-    for (amplitude, name) in [(ResponsePlot::Theta, files::THETA_PLOT), (ResponsePlot::Alpha, files::ALPHA_PLOT)] {
+    for (amplitude, name) in [
+        (ResponsePlot::Theta, files::THETA_PLOT),
+        (ResponsePlot::Alpha, files::ALPHA_PLOT),
+    ] {
         let path = out.join(name);
         plot_response(&response, &resonances, amplitude, convention, &path)
             .with_context(|| format!("cannot plot `{}`", path.display()))?;

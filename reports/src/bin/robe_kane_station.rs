@@ -38,9 +38,16 @@ fn main() -> Result<()> {
             other => bail!("unknown argument `{other}`\n{USAGE}"),
         }
     }
-    let Some(out) = out else { bail!("`--out DIR` is required\n{USAGE}") };
+    let Some(out) = out else {
+        bail!("`--out DIR` is required\n{USAGE}")
+    };
     let model = model_for(gravity);
-    let summary = run_station(model.as_ref(), &run, &out, Progress::Bar("station".to_owned()))?;
+    let summary = run_station(
+        model.as_ref(),
+        &run,
+        &out,
+        Progress::Bar("station".to_owned()),
+    )?;
     print!("gravity: {}\n{summary}", gravity.name());
     Ok(())
 }

@@ -15,17 +15,42 @@ const DEGREE: f64 = std::f64::consts::PI / 180.0;
 
 /// The paper's nonsymmetric nominal station with the given damping constants.
 fn station(c: f64, k1: f64, k3: f64) -> StationCableCounterweight {
-    StationCableCounterweight { omega: 0.055 * DEGREE, s: 32.0 * DEGREE, m1: 770.0, m2: 430.0, rho1: 15.0, rho2: 9.0, i1: 173_250.0, i2: 34_830.0, k: 1000.0, l0: 230.0, c1: c, c2: c, k1, k2: k1, k3 }
+    StationCableCounterweight {
+        omega: 0.055 * DEGREE,
+        s: 32.0 * DEGREE,
+        m1: 770.0,
+        m2: 430.0,
+        rho1: 15.0,
+        rho2: 9.0,
+        i1: 173_250.0,
+        i2: 34_830.0,
+        k: 1000.0,
+        l0: 230.0,
+        c1: c,
+        c2: c,
+        k1,
+        k2: k1,
+        k3,
+    }
 }
 
 /// The slowest decay rate −max Re λ of the reduced system (τ units); NaN when it fails.
 fn station_point(index: usize, side: usize) -> f64 {
     let (i, j, k) = (index % side, (index / side) % side, index / (side * side));
     let fraction = |step: usize| step as f64 / (side.max(2) - 1) as f64;
-    let model = station(20_000.0 * fraction(i), 1000.0 + 39_000.0 * fraction(j), 5.0 + 295.0 * fraction(k));
+    let model = station(
+        20_000.0 * fraction(i),
+        1000.0 + 39_000.0 * fraction(j),
+        5.0 + 295.0 * fraction(k),
+    );
     let (mass, damping, stiffness) = model.reduced_linear();
-    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros()).and_then(|(a, _)| eigenvalues(&a)) {
-        Ok(roots) => -roots.iter().map(|root| root.re).fold(f64::NEG_INFINITY, f64::max),
+    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
+        .and_then(|(a, _)| eigenvalues(&a))
+    {
+        Ok(roots) => -roots
+            .iter()
+            .map(|root| root.re)
+            .fold(f64::NEG_INFINITY, f64::max),
         Err(_) => f64::NAN,
     }
 }
@@ -33,10 +58,27 @@ fn station_point(index: usize, side: usize) -> f64 {
 /// Table I's satellite (reference §9) at one grid point; the slowest decay rate per radian of ν.
 fn etkin_point(b_over_a: f64, r: f64) -> f64 {
     let m_rod = 0.005 * b_over_a;
-    let model = EtkinSatellite { m_b: 1.0, a_b: 0.6, b_b: 0.6, c_b: 0.6, m_rod, b_rod: m_rod * b_over_a * b_over_a / 3.0, a: 1.0, ell: b_over_a, c: r * 0.6, n0: 1.0, e: 0.0 };
+    let model = EtkinSatellite {
+        m_b: 1.0,
+        a_b: 0.6,
+        b_b: 0.6,
+        c_b: 0.6,
+        m_rod,
+        b_rod: m_rod * b_over_a * b_over_a / 3.0,
+        a: 1.0,
+        ell: b_over_a,
+        c: r * 0.6,
+        n0: 1.0,
+        e: 0.0,
+    };
     let (mass, damping, stiffness) = model.analysed_linear();
-    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros()).and_then(|(a, _)| eigenvalues(&a)) {
-        Ok(roots) => -roots.iter().map(|root| root.re).fold(f64::NEG_INFINITY, f64::max),
+    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
+        .and_then(|(a, _)| eigenvalues(&a))
+    {
+        Ok(roots) => -roots
+            .iter()
+            .map(|root| root.re)
+            .fold(f64::NEG_INFINITY, f64::max),
         Err(_) => f64::NAN,
     }
 }
@@ -46,23 +88,38 @@ fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
     while let Some(argument) = arguments.next() {
         match argument.as_str() {
-            "--points" => points = arguments.next().context("`--points` needs a number")?.parse().context("`--points` needs a number")?,
+            "--points" => {
+                points = arguments
+                    .next()
+                    .context("`--points` needs a number")?
+                    .parse()
+                    .context("`--points` needs a number")?
+            }
             other => bail!("unknown argument `{other}`; usage: sweep_throughput [--points N]"),
         }
     }
     let side = (points as f64).cbrt().round().max(2.0) as usize;
     let station_points = side * side * side;
     let started = Instant::now();
-    let rates: Vec<f64> = (0..station_points).into_par_iter().map(|index| station_point(index, side)).collect();
+    let rates: Vec<f64> = (0..station_points)
+        .into_par_iter()
+        .map(|index| station_point(index, side))
+        .collect();
     let station_seconds = started.elapsed().as_secs_f64();
     let failed = rates.iter().filter(|rate| !rate.is_finite()).count();
 
     let ratios = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0];
     let dampings = [0.0, 0.05, 0.1, 0.15, 0.2, 0.4, 0.6, 0.8, 1.0];
-    let grid: Vec<(f64, f64)> = ratios.iter().flat_map(|&b| dampings.iter().map(move |&r| (b, r))).collect();
+    let grid: Vec<(f64, f64)> = ratios
+        .iter()
+        .flat_map(|&b| dampings.iter().map(move |&r| (b, r)))
+        .collect();
     let passes = 1000;
     let started = Instant::now();
-    let etkin_rates: Vec<f64> = (0..passes * grid.len()).into_par_iter().map(|index| etkin_point(grid[index % grid.len()].0, grid[index % grid.len()].1)).collect();
+    let etkin_rates: Vec<f64> = (0..passes * grid.len())
+        .into_par_iter()
+        .map(|index| etkin_point(grid[index % grid.len()].0, grid[index % grid.len()].1))
+        .collect();
     let etkin_seconds = started.elapsed().as_secs_f64();
     println!(
         "{{\"threads\": {}, \"bainum\": {{\"points\": {station_points}, \"seconds\": {station_seconds}, \"points_per_second\": {}, \"failed\": {failed}}}, \"etkin\": {{\"points\": {}, \"grid\": {}, \"seconds\": {etkin_seconds}, \"points_per_second\": {}, \"failed\": {}}}}}",

@@ -5,8 +5,8 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues, harmonic_response_to_cos_sin, modes_from_eigenvalues, second_order_characteristic_polynomial,
-    second_order_state_matrix, Error, ModeKind,
+    eigenvalues, harmonic_response_to_cos_sin, modes_from_eigenvalues,
+    second_order_characteristic_polynomial, second_order_state_matrix, Error, ModeKind,
 };
 
 use super::{Convention, EtkinModel, EtkinParameters, Family};
@@ -76,8 +76,14 @@ fn relative_difference(actual: &[f64], expected: &[f64]) -> f64 {
     if actual.len() != expected.len() {
         return f64::INFINITY;
     }
-    let scale = expected.iter().fold(f64::MIN_POSITIVE, |largest, value| largest.max(value.abs()));
-    actual.iter().zip(expected).fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs())) / scale
+    let scale = expected
+        .iter()
+        .fold(f64::MIN_POSITIVE, |largest, value| largest.max(value.abs()));
+    actual
+        .iter()
+        .zip(expected)
+        .fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs()))
+        / scale
 }
 
 /// The polynomial divided by its leading coefficient.
@@ -102,7 +108,10 @@ pub fn symmetry_factors(
     stiffness: &Matrix3<f64>,
 ) -> Result<([f64; 3], [f64; 5])> {
     for (name, matrix) in [("M", mass), ("C", damping), ("K", stiffness)] {
-        ensure!(matrix.iter().all(|value| value.is_finite()), "{name} has a non-finite entry");
+        ensure!(
+            matrix.iter().all(|value| value.is_finite()),
+            "{name} has a non-finite entry"
+        );
         let mut mirrored = *matrix;
         mirrored.swap_rows(1, 2);
         mirrored.swap_columns(1, 2);
@@ -155,10 +164,22 @@ impl ConventionSystem {
             Convention::Consistent => (model.analysed_linear(), model.characteristic_factors()),
             Convention::Paper => {
                 let (mass, damping, stiffness) = section5_matrices(&coefficients);
-                ((mass, damping, stiffness), symmetry_factors(&mass, &damping, &stiffness)?)
+                (
+                    (mass, damping, stiffness),
+                    symmetry_factors(&mass, &damping, &stiffness)?,
+                )
             }
         };
-        Ok(ConventionSystem { convention, coefficients, mass, damping, stiffness, forcing_cos, forcing_sin, factors })
+        Ok(ConventionSystem {
+            convention,
+            coefficients,
+            mass,
+            damping,
+            stiffness,
+            forcing_cos,
+            forcing_sin,
+            factors,
+        })
     }
 
     /// The roots of the symmetric (quadratic) factor, sorted by real then imaginary part.
@@ -176,8 +197,13 @@ impl ConventionSystem {
     ///
     /// When the leading coefficient is zero or the eigenvalue computation fails.
     pub fn antisymmetric_roots(&self) -> Result<Vec<Complex<f64>>> {
-        let mut roots = polynomial_roots(&self.factors.1).context("roots of the antisymmetric quartic")?;
-        roots.sort_by(|left, right| left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im)));
+        let mut roots =
+            polynomial_roots(&self.factors.1).context("roots of the antisymmetric quartic")?;
+        roots.sort_by(|left, right| {
+            left.re
+                .total_cmp(&right.re)
+                .then(left.im.total_cmp(&right.im))
+        });
         Ok(roots)
     }
 
@@ -189,7 +215,11 @@ impl ConventionSystem {
     /// As the root computations.
     pub fn modes(&self) -> Result<Vec<ModalQuantities>> {
         let mut modes = family_modes(Family::Symmetric, &self.symmetric_roots()?, self.convention)?;
-        modes.extend(family_modes(Family::Antisymmetric, &self.antisymmetric_roots()?, self.convention)?);
+        modes.extend(family_modes(
+            Family::Antisymmetric,
+            &self.antisymmetric_roots()?,
+            self.convention,
+        )?);
         Ok(modes)
     }
 
@@ -212,7 +242,11 @@ impl ConventionSystem {
             Ok(amplitude) => {
                 // q = Re(q̂ e^{iν}) = Im(i q̂ e^{iν}): Etkin's form has q0 = i q̂.
                 let etkin = amplitude.map(|value| Complex::new(0.0, 1.0) * value);
-                Ok(Some(Response { theta: etkin[0], alpha: etkin[1], beta: etkin[2] }))
+                Ok(Some(Response {
+                    theta: etkin[0],
+                    alpha: etkin[1],
+                    beta: etkin[2],
+                }))
             }
             Err(Error::SingularMatrix) => Ok(None),
             Err(error) => Err(error).context("steady response to orbit ellipticity"),
@@ -228,8 +262,14 @@ impl ConventionSystem {
 /// When `c2 = 0` or a coefficient is not finite.
 pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>> {
     let [c0, c1, c2] = *coefficients;
-    ensure!(coefficients.iter().all(|value| value.is_finite()), "the quadratic {coefficients:?} is not finite");
-    ensure!(c2 != 0.0, "the quadratic {coefficients:?} has a zero leading coefficient");
+    ensure!(
+        coefficients.iter().all(|value| value.is_finite()),
+        "the quadratic {coefficients:?} is not finite"
+    );
+    ensure!(
+        c2 != 0.0,
+        "the quadratic {coefficients:?} has a zero leading coefficient"
+    );
     let discriminant = c1 * c1 - 4.0 * c2 * c0;
     let mut roots = if discriminant < 0.0 {
         let (re, im) = (-c1 / (2.0 * c2), (-discriminant).sqrt() / (2.0 * c2).abs());
@@ -243,7 +283,11 @@ pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>> {
             vec![Complex::new(q / c2, 0.0), Complex::new(c0 / q, 0.0)]
         }
     };
-    roots.sort_by(|left, right| left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im)));
+    roots.sort_by(|left, right| {
+        left.re
+            .total_cmp(&right.re)
+            .then(left.im.total_cmp(&right.im))
+    });
     Ok(roots)
 }
 
@@ -271,7 +315,12 @@ pub struct ModalQuantities {
 
 impl ModalQuantities {
     /// The quantities of the mode with root `root` (either member of a pair).
-    pub fn new(family: Family, root: Complex<f64>, kind: ModeKind, convention: Convention) -> ModalQuantities {
+    pub fn new(
+        family: Family,
+        root: Complex<f64>,
+        kind: ModeKind,
+        convention: Convention,
+    ) -> ModalQuantities {
         let root = Complex::new(root.re, root.im.abs());
         // σ = −Re λ, without the negative zero of an undamped root.
         let (sigma, omega) = (0.0 - root.re, root.im);
@@ -310,7 +359,11 @@ impl ModalQuantities {
 /// # Errors
 ///
 /// When a root is not finite or a complex root has no conjugate.
-pub fn family_modes(family: Family, roots: &[Complex<f64>], convention: Convention) -> Result<Vec<ModalQuantities>> {
+pub fn family_modes(
+    family: Family,
+    roots: &[Complex<f64>],
+    convention: Convention,
+) -> Result<Vec<ModalQuantities>> {
     let mut modes: Vec<ModalQuantities> = modes_from_eigenvalues(roots)
         .with_context(|| format!("modes of the {} family", family.name()))?
         .iter()
@@ -328,7 +381,11 @@ pub fn family_modes(family: Family, roots: &[Complex<f64>], convention: Conventi
 
 /// The mode of `family` that decays slowest (least `σ`), if the family has any.
 pub fn least_damped(modes: &[ModalQuantities], family: Family) -> Option<ModalQuantities> {
-    modes.iter().filter(|mode| mode.family == family).copied().min_by(|left, right| left.sigma.total_cmp(&right.sigma))
+    modes
+        .iter()
+        .filter(|mode| mode.family == family)
+        .copied()
+        .min_by(|left, right| left.sigma.total_cmp(&right.sigma))
 }
 
 /// The steady response to orbit ellipticity per unit `e`, as complex amplitudes in Etkin's form
@@ -395,7 +452,11 @@ pub struct PointAnalysis {
 /// # Errors
 ///
 /// As [`ConventionSystem::new`].
-pub fn table_i_system<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> Result<ConventionSystem> {
+pub fn table_i_system<M: EtkinModel>(
+    b_over_a: f64,
+    r: f64,
+    convention: Convention,
+) -> Result<ConventionSystem> {
     let parameters = EtkinParameters::table_i(b_over_a, r);
     ConventionSystem::new(&M::from_parameters(&parameters), &parameters, convention)
 }
@@ -405,7 +466,11 @@ pub fn table_i_system<M: EtkinModel>(b_over_a: f64, r: f64, convention: Conventi
 /// # Errors
 ///
 /// When the coefficients are not named `i, i1, i2, i3, i4, r` in order, or a numeric step fails.
-pub fn analyse_point<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> Result<PointAnalysis> {
+pub fn analyse_point<M: EtkinModel>(
+    b_over_a: f64,
+    r: f64,
+    convention: Convention,
+) -> Result<PointAnalysis> {
     let parameters = EtkinParameters::table_i(b_over_a, r);
     let model = M::from_parameters(&parameters);
     let names = model.coefficient_names();
@@ -418,24 +483,37 @@ pub fn analyse_point<M: EtkinModel>(b_over_a: f64, r: f64, convention: Conventio
     let antisymmetric_roots = system.antisymmetric_roots()?;
     let modes = system.modes()?;
     let response = system.response()?;
-    let roots: Vec<Complex<f64>> = symmetric_roots.iter().chain(&antisymmetric_roots).copied().collect();
+    let roots: Vec<Complex<f64>> = symmetric_roots
+        .iter()
+        .chain(&antisymmetric_roots)
+        .copied()
+        .collect();
 
     let product = multiply(&system.factors.0, &system.factors.1);
-    let determinant: Vec<f64> =
-        second_order_characteristic_polynomial::<3, 6>(&system.mass, &system.damping, &system.stiffness)
-            .context("det(Mλ² + Cλ + K)")?
-            .into_iter()
-            .rev()
-            .collect();
-    let state_eigenvalues =
-        eigenvalues(&second_order_state_matrix::<3, 6>(&system.mass, &system.damping, &system.stiffness)?)?;
+    let determinant: Vec<f64> = second_order_characteristic_polynomial::<3, 6>(
+        &system.mass,
+        &system.damping,
+        &system.stiffness,
+    )
+    .context("det(Mλ² + Cλ + K)")?
+    .into_iter()
+    .rev()
+    .collect();
+    let state_eigenvalues = eigenvalues(&second_order_state_matrix::<3, 6>(
+        &system.mass,
+        &system.damping,
+        &system.stiffness,
+    )?)?;
 
     let (model_mass, model_damping, model_stiffness) = model.analysed_linear();
     let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
     let (model_cos, model_sin) = model.forcing();
     let [i, i1, ..] = model.coefficients();
     let form_sin = 2.0 * Vector3::new(i, i1, i1);
-    let scale = model_mass.amax().max(model_stiffness.amax()).max(model_sin.amax());
+    let scale = model_mass
+        .amax()
+        .max(model_stiffness.amax())
+        .max(model_sin.amax());
     let structure = [
         (model_mass - form_mass).amax(),
         (model_damping - form_damping).amax(),
@@ -447,30 +525,43 @@ pub fn analyse_point<M: EtkinModel>(b_over_a: f64, r: f64, convention: Conventio
     .fold(0.0_f64, f64::max)
         / scale;
 
-    let (model_factors_vs_symmetry_split, model_polynomial_vs_determinant, linearized_vs_analysed) = match convention {
-        Convention::Consistent => {
-            let (split_symmetric, split_antisymmetric) =
-                symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
-            let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
-            let split = relative_difference(&monic(&model_symmetric), &monic(&split_symmetric))
-                .max(relative_difference(&monic(&model_antisymmetric), &monic(&split_antisymmetric)));
-            let polynomial = relative_difference(&model.characteristic_polynomial(), &determinant);
-            let linearized: Vec<Complex<f64>> = eigenvalues(&model.linearized_state_matrix()?)?
-                .into_iter()
-                .map(|value| value * model.time_scale())
-                .collect();
-            (Some(split), Some(polynomial), Some(root_distance(&linearized, &roots)))
-        }
-        Convention::Paper => (None, None, None),
-    };
+    let (model_factors_vs_symmetry_split, model_polynomial_vs_determinant, linearized_vs_analysed) =
+        match convention {
+            Convention::Consistent => {
+                let (split_symmetric, split_antisymmetric) =
+                    symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
+                let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
+                let split = relative_difference(&monic(&model_symmetric), &monic(&split_symmetric))
+                    .max(relative_difference(
+                        &monic(&model_antisymmetric),
+                        &monic(&split_antisymmetric),
+                    ));
+                let polynomial =
+                    relative_difference(&model.characteristic_polynomial(), &determinant);
+                let linearized: Vec<Complex<f64>> = eigenvalues(&model.linearized_state_matrix()?)?
+                    .into_iter()
+                    .map(|value| value * model.time_scale())
+                    .collect();
+                (
+                    Some(split),
+                    Some(polynomial),
+                    Some(root_distance(&linearized, &roots)),
+                )
+            }
+            Convention::Paper => (None, None, None),
+        };
     let factors_vs_determinant = relative_difference(&product, &determinant);
     let roots_vs_state_eigenvalues = root_distance(&roots, &state_eigenvalues);
-    let consistent = [factors_vs_determinant, roots_vs_state_eigenvalues, structure]
-        .into_iter()
-        .chain(model_factors_vs_symmetry_split)
-        .chain(model_polynomial_vs_determinant)
-        .chain(linearized_vs_analysed)
-        .all(|distance| distance < CONSISTENCY_TOLERANCE);
+    let consistent = [
+        factors_vs_determinant,
+        roots_vs_state_eigenvalues,
+        structure,
+    ]
+    .into_iter()
+    .chain(model_factors_vs_symmetry_split)
+    .chain(model_polynomial_vs_determinant)
+    .chain(linearized_vs_analysed)
+    .all(|distance| distance < CONSISTENCY_TOLERANCE);
 
     Ok(PointAnalysis {
         b_over_a,

@@ -15,11 +15,36 @@ use lagrange_runtime::Linearized;
 use super::{EtkinModel, EtkinParameters};
 
 impl EtkinModel for EtkinSatellite {
-    const SOURCE: &'static str = "generated: lagrange_models::EtkinSatellite (cargo xtask generate)";
+    const SOURCE: &'static str =
+        "generated: lagrange_models::EtkinSatellite (cargo xtask generate)";
 
     fn from_parameters(parameters: &EtkinParameters) -> Self {
-        let EtkinParameters { m_b, a_b, b_b, c_b, m_rod, b_rod, a, ell, c, n0, e } = *parameters;
-        EtkinSatellite { m_b, a_b, b_b, c_b, m_rod, b_rod, a, ell, c, n0, e }
+        let EtkinParameters {
+            m_b,
+            a_b,
+            b_b,
+            c_b,
+            m_rod,
+            b_rod,
+            a,
+            ell,
+            c,
+            n0,
+            e,
+        } = *parameters;
+        EtkinSatellite {
+            m_b,
+            a_b,
+            b_b,
+            c_b,
+            m_rod,
+            b_rod,
+            a,
+            ell,
+            c,
+            n0,
+            e,
+        }
     }
 
     fn coefficient_names(&self) -> [&'static str; 6] {
@@ -95,7 +120,12 @@ mod tests {
             EtkinParameters::table_i(5.0, 0.4),
             EtkinParameters::table_i(11.0, 1.0),
             general,
-            EtkinParameters { c_b: 0.3, n0: 7.0, c: 2.0, ..general },
+            EtkinParameters {
+                c_b: 0.3,
+                n0: 7.0,
+                c: 2.0,
+                ..general
+            },
         ]
     }
 
@@ -117,7 +147,10 @@ mod tests {
         for parameters in parameter_sets() {
             let generated = EtkinSatellite::from_parameters(&parameters);
             let reference = Reference::from_parameters(&parameters);
-            assert_eq!(generated.coefficient_names(), ["i", "i1", "i2", "i3", "i4", "r"]);
+            assert_eq!(
+                generated.coefficient_names(),
+                ["i", "i1", "i2", "i3", "i4", "r"]
+            );
             let expected = reference.coefficients();
             for (index, value) in EtkinModel::coefficients(&generated).iter().enumerate() {
                 assert_relative(
@@ -129,19 +162,29 @@ mod tests {
                 );
             }
             let (mass, damping, stiffness) = EtkinModel::analysed_linear(&generated);
-            let (expected_mass, expected_damping, expected_stiffness) = reference.analysed_matrices();
-            for (name, value, wanted) in
-                [("M", mass, expected_mass), ("C", damping, expected_damping), ("K", stiffness, expected_stiffness)]
-            {
+            let (expected_mass, expected_damping, expected_stiffness) =
+                reference.analysed_matrices();
+            for (name, value, wanted) in [
+                ("M", mass, expected_mass),
+                ("C", damping, expected_damping),
+                ("K", stiffness, expected_stiffness),
+            ] {
                 assert!(
-                    (value - wanted).amax() <= 1e-12 * expected_mass.amax().max(expected_stiffness.amax()),
+                    (value - wanted).amax()
+                        <= 1e-12 * expected_mass.amax().max(expected_stiffness.amax()),
                     "{name}: {value} vs {wanted}"
                 );
             }
             let (cosine, sine) = generated.forcing();
             let (expected_cosine, expected_sine) = reference.forcing();
-            assert!((cosine - expected_cosine).amax() <= 1e-12 * expected_sine.amax(), "f_cos {cosine}");
-            assert!((sine - expected_sine).amax() <= 1e-12 * expected_sine.amax(), "f_sin {sine} vs {expected_sine}");
+            assert!(
+                (cosine - expected_cosine).amax() <= 1e-12 * expected_sine.amax(),
+                "f_cos {cosine}"
+            );
+            assert!(
+                (sine - expected_sine).amax() <= 1e-12 * expected_sine.amax(),
+                "f_sin {sine} vs {expected_sine}"
+            );
         }
     }
 
@@ -152,19 +195,39 @@ mod tests {
             let reference = Reference::from_parameters(&parameters);
             let polynomial = EtkinModel::characteristic_polynomial(&generated);
             let expected = reference.characteristic_polynomial();
-            let scale = expected.iter().fold(0.0_f64, |largest, value| largest.max(value.abs()));
+            let scale = expected
+                .iter()
+                .fold(0.0_f64, |largest, value| largest.max(value.abs()));
             for power in 0..7 {
-                assert_relative(polynomial[power], expected[power], 1e-10, scale, &format!("λ^{power}"));
+                assert_relative(
+                    polynomial[power],
+                    expected[power],
+                    1e-10,
+                    scale,
+                    &format!("λ^{power}"),
+                );
             }
             // The factors may be normalised differently from §7's; made monic they agree, and
             // their product is the characteristic polynomial.
             let (quadratic, quartic) = EtkinModel::characteristic_factors(&generated);
             let (expected_quadratic, expected_quartic) = reference.section7_factors();
             for (value, wanted) in monic(&quadratic).iter().zip(monic(&expected_quadratic)) {
-                assert_relative(*value, wanted, 1e-12, wanted.abs().max(1.0), "monic quadratic");
+                assert_relative(
+                    *value,
+                    wanted,
+                    1e-12,
+                    wanted.abs().max(1.0),
+                    "monic quadratic",
+                );
             }
             for (value, wanted) in monic(&quartic).iter().zip(monic(&expected_quartic)) {
-                assert_relative(*value, wanted, 1e-10, wanted.abs().max(1.0), "monic quartic");
+                assert_relative(
+                    *value,
+                    wanted,
+                    1e-10,
+                    wanted.abs().max(1.0),
+                    "monic quartic",
+                );
             }
             let mut product = [0.0; 7];
             for (i, a) in quadratic.iter().enumerate() {
@@ -172,9 +235,17 @@ mod tests {
                     product[i + j] += a * b;
                 }
             }
-            let scale = polynomial.iter().fold(0.0_f64, |largest, value| largest.max(value.abs()));
+            let scale = polynomial
+                .iter()
+                .fold(0.0_f64, |largest, value| largest.max(value.abs()));
             for power in 0..7 {
-                assert_relative(product[power], polynomial[power], 1e-12, scale, &format!("factor product λ^{power}"));
+                assert_relative(
+                    product[power],
+                    polynomial[power],
+                    1e-12,
+                    scale,
+                    &format!("factor product λ^{power}"),
+                );
             }
         }
     }
@@ -184,17 +255,22 @@ mod tests {
         for parameters in parameter_sets() {
             let generated = EtkinSatellite::from_parameters(&parameters);
             let reference = Reference::from_parameters(&parameters);
-            let roots: Vec<Complex<f64>> = eigenvalues(&generated.linearized_state_matrix().expect("state matrix"))
-                .expect("eigenvalues")
-                .into_iter()
-                .map(|value| value * EtkinModel::time_scale(&generated))
-                .collect();
-            let expected: Vec<Complex<f64>> = eigenvalues(&reference.linearized_state_matrix().expect("state matrix"))
-                .expect("eigenvalues")
-                .into_iter()
-                .map(|value| value * reference.time_scale())
-                .collect();
-            assert!(root_distance(&roots, &expected) < 1e-10, "{roots:?} vs {expected:?}");
+            let roots: Vec<Complex<f64>> =
+                eigenvalues(&generated.linearized_state_matrix().expect("state matrix"))
+                    .expect("eigenvalues")
+                    .into_iter()
+                    .map(|value| value * EtkinModel::time_scale(&generated))
+                    .collect();
+            let expected: Vec<Complex<f64>> =
+                eigenvalues(&reference.linearized_state_matrix().expect("state matrix"))
+                    .expect("eigenvalues")
+                    .into_iter()
+                    .map(|value| value * reference.time_scale())
+                    .collect();
+            assert!(
+                root_distance(&roots, &expected) < 1e-10,
+                "{roots:?} vs {expected:?}"
+            );
             // The operating point is q = 0 at rest.
             let (q, q_dot, _) = generated.operating_point();
             assert_eq!((q.amax(), q_dot.amax()), (0.0, 0.0));
@@ -205,15 +281,28 @@ mod tests {
     fn generated_model_analyses_consistently_in_both_conventions() {
         for convention in Convention::ALL {
             for (b_over_a, r) in [(1.0, 0.05), (5.0, 0.4), (8.0, 1.0)] {
-                let generated = analyse_point::<EtkinSatellite>(b_over_a, r, convention).expect("analysis");
-                let reference = analyse_point::<Reference>(b_over_a, r, convention).expect("analysis");
-                assert!(generated.consistency.consistent, "{convention:?} {b_over_a} {r}: {:?}", generated.consistency);
+                let generated =
+                    analyse_point::<EtkinSatellite>(b_over_a, r, convention).expect("analysis");
+                let reference =
+                    analyse_point::<Reference>(b_over_a, r, convention).expect("analysis");
+                assert!(
+                    generated.consistency.consistent,
+                    "{convention:?} {b_over_a} {r}: {:?}",
+                    generated.consistency
+                );
                 let roots = |point: &crate::etkin::PointAnalysis| {
-                    point.symmetric_roots.iter().chain(&point.antisymmetric_roots).copied().collect::<Vec<_>>()
+                    point
+                        .symmetric_roots
+                        .iter()
+                        .chain(&point.antisymmetric_roots)
+                        .copied()
+                        .collect::<Vec<_>>()
                 };
                 assert!(root_distance(&roots(&generated), &roots(&reference)) < 1e-10);
-                let (response, expected) =
-                    (generated.response.expect("response"), reference.response.expect("response"));
+                let (response, expected) = (
+                    generated.response.expect("response"),
+                    reference.response.expect("response"),
+                );
                 assert!((response.theta - expected.theta).norm() < 1e-10 * expected.theta.norm());
                 assert!((response.alpha - expected.alpha).norm() < 1e-10 * expected.theta.norm());
             }

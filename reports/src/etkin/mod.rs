@@ -93,7 +93,8 @@ impl EtkinParameters {
 }
 
 /// The Table I values of `b/a` (reference §9).
-pub const TABLE_I_B_OVER_A: [f64; 12] = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0];
+pub const TABLE_I_B_OVER_A: [f64; 12] =
+    [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0];
 
 /// The Table I values of the damping parameter `r = 0.2 n`, n = 0, 1/4, …, 5 (reference §9, §13.6).
 pub const TABLE_I_R: [f64; 9] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.4, 0.6, 0.8, 1.0];
@@ -124,7 +125,9 @@ impl Convention {
 
     /// The convention named `name`, if any.
     pub fn from_name(name: &str) -> Option<Convention> {
-        Convention::ALL.into_iter().find(|convention| convention.name() == name)
+        Convention::ALL
+            .into_iter()
+            .find(|convention| convention.name() == name)
     }
 
     /// `κ` in `t_½ = κ/σ` orbits: `ln 2/(2π)` = 0.110318 (exact), or the paper's rounded 0.110.
@@ -138,8 +141,12 @@ impl Convention {
     /// The formula for `I2/B_b` the convention uses.
     pub fn i2_formula(self) -> &'static str {
         match self {
-            Convention::Consistent => "the model's: (B_alpha + m_alpha*ell^2*(1 - m_alpha/m))/B_b, m = m_b + 2*m_alpha",
-            Convention::Paper => "(B_alpha + m_alpha*ell^2*(1 - m_alpha/m_b))/B_b (reference §10.1; I3 keeps m)",
+            Convention::Consistent => {
+                "the model's: (B_alpha + m_alpha*ell^2*(1 - m_alpha/m))/B_b, m = m_b + 2*m_alpha"
+            }
+            Convention::Paper => {
+                "(B_alpha + m_alpha*ell^2*(1 - m_alpha/m_b))/B_b (reference §10.1; I3 keeps m)"
+            }
         }
     }
 
@@ -153,13 +160,18 @@ impl Convention {
 
     /// The coefficients `[I, I1, I2, I3, I4, r]` of this convention, from the model's: the
     /// paper's convention replaces `I2` by `(B_α + m_α ℓ² (1 − m_α/m_b))/B_b` (§10.1).
-    pub fn coefficients(self, model_coefficients: [f64; 6], parameters: &EtkinParameters) -> [f64; 6] {
+    pub fn coefficients(
+        self,
+        model_coefficients: [f64; 6],
+        parameters: &EtkinParameters,
+    ) -> [f64; 6] {
         match self {
             Convention::Consistent => model_coefficients,
             Convention::Paper => {
                 let p = parameters;
                 let mut coefficients = model_coefficients;
-                coefficients[2] = (p.b_rod + p.m_rod * p.ell * p.ell * (1.0 - p.m_rod / p.m_b)) / p.b_b;
+                coefficients[2] =
+                    (p.b_rod + p.m_rod * p.ell * p.ell * (1.0 - p.m_rod / p.m_b)) / p.b_b;
                 coefficients
             }
         }

@@ -6,8 +6,8 @@ use lagrange_runtime::nalgebra::Complex;
 use serde_json::{json, Map, Value};
 
 use super::{
-    Anchors, Convention, DampingSweep, Family, ModalQuantities, PointAnalysis, Resonances, ResponseSweep,
-    ANCHOR_B_OVER_A, ANCHOR_R, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A, TABLE_I_R,
+    Anchors, Convention, DampingSweep, Family, ModalQuantities, PointAnalysis, Resonances,
+    ResponseSweep, ANCHOR_B_OVER_A, ANCHOR_R, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A, TABLE_I_R,
 };
 
 /// The file names the report writes into its output directory.
@@ -176,7 +176,11 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         .iter()
         .map(|sweep| {
             let modes = |pick: fn(&super::SweepPoint) -> &ModalQuantities| {
-                sweep.points.iter().map(|point| mode_json(pick(point))).collect::<Vec<_>>()
+                sweep
+                    .points
+                    .iter()
+                    .map(|point| mode_json(pick(point)))
+                    .collect::<Vec<_>>()
             };
             json!({
                 "b_over_a": sweep.b_over_a,
@@ -294,9 +298,18 @@ fn fixed(value: Option<f64>, decimals: usize) -> String {
 fn cell(mode: &ModalQuantities) -> String {
     match mode.period_orbits {
         Some(period) => {
-            format!("{period:>7.4} {:>6.4} {:>7}", mode.damping_ratio.unwrap_or(0.0), fixed(mode.orbits_to_half, 4))
+            format!(
+                "{period:>7.4} {:>6.4} {:>7}",
+                mode.damping_ratio.unwrap_or(0.0),
+                fixed(mode.orbits_to_half, 4)
+            )
         }
-        None => format!("{:>7} {:>6} {:>7}", "real", "", fixed(mode.orbits_to_half, 4)),
+        None => format!(
+            "{:>7} {:>6} {:>7}",
+            "real",
+            "",
+            fixed(mode.orbits_to_half, 4)
+        ),
     }
 }
 
@@ -327,18 +340,30 @@ pub fn text_report(report: &Report<'_>) -> String {
     mode_table(&mut out, report.table);
     consistency_line(&mut out, report.table);
     resonance_lines(&mut out, report.resonances);
-    anchor_lines(&mut out, report.convention, report.anchors, report.resonances);
+    anchor_lines(
+        &mut out,
+        report.convention,
+        report.anchors,
+        report.resonances,
+    );
     out
 }
 
 /// The coefficients per b/a (they do not depend on r, apart from r itself).
 fn coefficient_table(out: &mut String, table: &[PointAnalysis]) {
     let _ = writeln!(out, "Coefficients divided by B_b");
-    let _ = writeln!(out, "  {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}", "b/a", "I", "I1", "I2", "I3", "I4");
+    let _ = writeln!(
+        out,
+        "  {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "b/a", "I", "I1", "I2", "I3", "I4"
+    );
     for &b_over_a in &TABLE_I_B_OVER_A {
         if let Some(point) = table.iter().find(|point| point.b_over_a == b_over_a) {
             let [i, i1, i2, i3, i4, _] = point.system.coefficients;
-            let _ = writeln!(out, "  {b_over_a:>5.1} {i:>10.6} {i1:>10.6} {i2:>10.6} {i3:>10.6} {i4:>10.6}");
+            let _ = writeln!(
+                out,
+                "  {b_over_a:>5.1} {i:>10.6} {i1:>10.6} {i2:>10.6} {i3:>10.6} {i4:>10.6}"
+            );
         }
     }
     let _ = writeln!(out);
@@ -346,13 +371,35 @@ fn coefficient_table(out: &mut String, table: &[PointAnalysis]) {
 
 /// The modes of the grid, one line per point, in the manner of Table I.
 fn mode_table(out: &mut String, table: &[PointAnalysis]) {
-    let count = |point: &PointAnalysis, family: Family| point.modes.iter().filter(|mode| mode.family == family).count();
-    let symmetric_cells = table.iter().map(|point| count(point, Family::Symmetric)).max().unwrap_or(1);
-    let antisymmetric_cells = table.iter().map(|point| count(point, Family::Antisymmetric)).max().unwrap_or(2);
-    let _ = writeln!(out, "Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude");
+    let count = |point: &PointAnalysis, family: Family| {
+        point
+            .modes
+            .iter()
+            .filter(|mode| mode.family == family)
+            .count()
+    };
+    let symmetric_cells = table
+        .iter()
+        .map(|point| count(point, Family::Symmetric))
+        .max()
+        .unwrap_or(1);
+    let antisymmetric_cells = table
+        .iter()
+        .map(|point| count(point, Family::Antisymmetric))
+        .max()
+        .unwrap_or(2);
+    let _ = writeln!(
+        out,
+        "Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude"
+    );
     let heading = format!("{:>7} {:>6} {:>7}", "T", "ζ", "t½");
-    let _ =
-        writeln!(out, "  {:>11} │ {:<width$}│ antisymmetric", "", "symmetric", width = (CELL + 1) * symmetric_cells);
+    let _ = writeln!(
+        out,
+        "  {:>11} │ {:<width$}│ antisymmetric",
+        "",
+        "symmetric",
+        width = (CELL + 1) * symmetric_cells
+    );
     let _ = writeln!(
         out,
         "  {:>5} {:>5} │ {}│ {}",
@@ -393,7 +440,8 @@ fn mode_table(out: &mut String, table: &[PointAnalysis]) {
 
 /// The cross-checks, summed up over the grid.
 fn consistency_line(out: &mut String, table: &[PointAnalysis]) {
-    let text = |value: Option<f64>| value.map_or_else(|| "—".to_owned(), |value| format!("{value:.1e}"));
+    let text =
+        |value: Option<f64>| value.map_or_else(|| "—".to_owned(), |value| format!("{value:.1e}"));
     let all = table.iter().all(|point| point.consistency.consistent);
     let _ = writeln!(
         out,
@@ -414,41 +462,80 @@ fn locations(values: &[f64]) -> String {
     if values.is_empty() {
         return "none in 1 ≤ b/a ≤ 11".to_owned();
     }
-    values.iter().map(|value| format!("{value:.4}")).collect::<Vec<_>>().join(", ")
+    values
+        .iter()
+        .map(|value| format!("{value:.4}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The resonance conditions and the response peaks.
 fn resonance_lines(out: &mut String, resonances: &Resonances) {
-    let _ = writeln!(out, "Resonances (a natural period of one orbit; reference §11)");
-    let _ = writeln!(out, "  free hinge, r = 0 (quartic root λ = i): b/a = {}", locations(&resonances.free_hinge));
-    let _ = writeln!(out, "  hinges locked (3 I4 = I):               b/a = {}", locations(&resonances.locked));
-    let _ = writeln!(out, "  peaks of |θ0/e| and |α0/e| along b/a (b/a: amplitude per unit e):");
+    let _ = writeln!(
+        out,
+        "Resonances (a natural period of one orbit; reference §11)"
+    );
+    let _ = writeln!(
+        out,
+        "  free hinge, r = 0 (quartic root λ = i): b/a = {}",
+        locations(&resonances.free_hinge)
+    );
+    let _ = writeln!(
+        out,
+        "  hinges locked (3 I4 = I):               b/a = {}",
+        locations(&resonances.locked)
+    );
+    let _ = writeln!(
+        out,
+        "  peaks of |θ0/e| and |α0/e| along b/a (b/a: amplitude per unit e):"
+    );
     for peaks in &resonances.peaks {
         let list = |peaks: &[super::Peak]| {
             peaks
                 .iter()
                 .map(|peak| {
                     // Undamped, the search closes in on a pole of the response.
-                    let amplitude = if peak.amplitude < 1e6 { fixed(Some(peak.amplitude), 2) } else { format!("{:.1e}", peak.amplitude) };
+                    let amplitude = if peak.amplitude < 1e6 {
+                        fixed(Some(peak.amplitude), 2)
+                    } else {
+                        format!("{:.1e}", peak.amplitude)
+                    };
                     format!("{:.3}: {amplitude}", peak.b_over_a)
                 })
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let _ = writeln!(out, "    r = {:<5} |θ0/e| {:<40} |α0/e| {}", peaks.r, list(&peaks.theta), list(&peaks.alpha));
+        let _ = writeln!(
+            out,
+            "    r = {:<5} |θ0/e| {:<40} |α0/e| {}",
+            peaks.r,
+            list(&peaks.theta),
+            list(&peaks.alpha)
+        );
     }
     let _ = writeln!(out);
 }
 
 /// The statements of §11–§12, computed against printed.
-fn anchor_lines(out: &mut String, convention: Convention, anchors: &Anchors, resonances: &Resonances) {
+fn anchor_lines(
+    out: &mut String,
+    convention: Convention,
+    anchors: &Anchors,
+    resonances: &Resonances,
+) {
     let _ = writeln!(
         out,
         "Anchors at b/a = {ANCHOR_B_OVER_A}, r = {ANCHOR_R} (reference §11–§12; paper values in brackets)"
     );
     let reference_half = match convention {
-        Convention::Paper => format!("{} with these conventions", printed::REFERENCE_ORBITS_TO_HALF),
-        Convention::Consistent => format!("{} with the paper's conventions", printed::REFERENCE_ORBITS_TO_HALF),
+        Convention::Paper => format!(
+            "{} with these conventions",
+            printed::REFERENCE_ORBITS_TO_HALF
+        ),
+        Convention::Consistent => format!(
+            "{} with the paper's conventions",
+            printed::REFERENCE_ORBITS_TO_HALF
+        ),
     };
     let _ = writeln!(
         out,
@@ -485,16 +572,33 @@ fn anchor_lines(out: &mut String, convention: Convention, anchors: &Anchors, res
         printed::REFERENCE_ABS_THETA.0,
         printed::REFERENCE_ABS_THETA.1
     );
-    let _ = writeln!(out, "  |α0/e| = {:.3} [reference {}]", anchors.abs_alpha0_over_e, printed::REFERENCE_ABS_ALPHA);
+    let _ = writeln!(
+        out,
+        "  |α0/e| = {:.3} [reference {}]",
+        anchors.abs_alpha0_over_e,
+        printed::REFERENCE_ABS_ALPHA
+    );
     let near = |values: &[f64], target: f64| {
-        values.iter().copied().min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+        values
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
     };
     let peak_near = |r: f64, target: f64| {
         resonances
             .peaks
             .iter()
             .find(|peaks| peaks.r == r)
-            .and_then(|peaks| near(&peaks.theta.iter().map(|peak| peak.b_over_a).collect::<Vec<_>>(), target))
+            .and_then(|peaks| {
+                near(
+                    &peaks
+                        .theta
+                        .iter()
+                        .map(|peak| peak.b_over_a)
+                        .collect::<Vec<_>>(),
+                    target,
+                )
+            })
     };
     let _ = writeln!(
         out,

@@ -8,7 +8,9 @@ use std::path::Path;
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 
-use super::{Convention, DampingSweep, ModalQuantities, Resonances, ResponseSweep, ANCHOR_B_OVER_A};
+use super::{
+    Convention, DampingSweep, ModalQuantities, Resonances, ResponseSweep, ANCHOR_B_OVER_A,
+};
 
 /// The font family asked of the SVG viewer.
 const FONT: &str = "sans-serif";
@@ -63,7 +65,12 @@ type ModeValue = fn(&ModalQuantities) -> Option<f64>;
 /// # Errors
 ///
 /// When the file cannot be written.
-pub fn plot_damping(sweeps: &[DampingSweep], quantity: ModePlot, convention: Convention, path: &Path) -> Result<()> {
+pub fn plot_damping(
+    sweeps: &[DampingSweep],
+    quantity: ModePlot,
+    convention: Convention,
+    path: &Path,
+) -> Result<()> {
     let (title, y_label, value, top): (&str, &str, ModeValue, f64) = match quantity {
         ModePlot::OrbitsToHalf => (
             "Orbits to half amplitude, least-damped antisymmetric mode (cf. the paper's Fig. 3.2)",
@@ -76,7 +83,10 @@ pub fn plot_damping(sweeps: &[DampingSweep], quantity: ModePlot, convention: Con
                 .iter()
                 .flat_map(|sweep| &sweep.points)
                 .flat_map(|point| {
-                    [point.least_damped_antisymmetric.period_orbits, point.least_damped_symmetric.period_orbits]
+                    [
+                        point.least_damped_antisymmetric.period_orbits,
+                        point.least_damped_symmetric.period_orbits,
+                    ]
                 })
                 .flatten()
                 .fold(0.1_f64, f64::max);
@@ -90,7 +100,12 @@ pub fn plot_damping(sweeps: &[DampingSweep], quantity: ModePlot, convention: Con
     };
     let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
-    let root = root.titled(&format!("{title}, {} convention", convention.name()), (FONT, 20)).map_err(plot_error)?;
+    let root = root
+        .titled(
+            &format!("{title}, {} convention", convention.name()),
+            (FONT, 20),
+        )
+        .map_err(plot_error)?;
     let mut chart = ChartBuilder::on(&root)
         .margin(16)
         .x_label_area_size(45)
@@ -112,15 +127,32 @@ pub fn plot_damping(sweeps: &[DampingSweep], quantity: ModePlot, convention: Con
             .points
             .iter()
             .map(|point| {
-                let key = if quantity == ModePlot::Period { point.least_damped_branch } else { 0 };
+                let key = if quantity == ModePlot::Period {
+                    point.least_damped_branch
+                } else {
+                    0
+                };
                 (point.r, value(&point.least_damped_antisymmetric), key)
             })
             .collect();
-        draw_broken(&mut chart, &points, top, colour, &format!("b/a = {}", sweep.b_over_a), false)?;
+        draw_broken(
+            &mut chart,
+            &points,
+            top,
+            colour,
+            &format!("b/a = {}", sweep.b_over_a),
+            false,
+        )?;
     }
-    if let Some(sweep) = sweeps.iter().find(|sweep| sweep.b_over_a == ANCHOR_B_OVER_A) {
-        let points: Vec<(f64, Option<f64>, usize)> =
-            sweep.points.iter().map(|point| (point.r, value(&point.least_damped_symmetric), 0)).collect();
+    if let Some(sweep) = sweeps
+        .iter()
+        .find(|sweep| sweep.b_over_a == ANCHOR_B_OVER_A)
+    {
+        let points: Vec<(f64, Option<f64>, usize)> = sweep
+            .points
+            .iter()
+            .map(|point| (point.r, value(&point.least_damped_symmetric), 0))
+            .collect();
         let label = format!("b/a = {}, symmetric mode", sweep.b_over_a);
         draw_broken(&mut chart, &points, top, SYMMETRIC_COLOUR, &label, true)?;
     }
@@ -143,14 +175,25 @@ pub fn plot_response(
     path: &Path,
 ) -> Result<()> {
     let (title, y_label) = match amplitude {
-        ResponsePlot::Theta => ("Body pitch amplitude |θ0/e| (cf. the paper's Fig. 3.4)", "|θ0/e|"),
-        ResponsePlot::Alpha => ("Stabilizer amplitude |α0/e| (cf. the paper's Fig. 3.5)", "|α0/e|"),
+        ResponsePlot::Theta => (
+            "Body pitch amplitude |θ0/e| (cf. the paper's Fig. 3.4)",
+            "|θ0/e|",
+        ),
+        ResponsePlot::Alpha => (
+            "Stabilizer amplitude |α0/e| (cf. the paper's Fig. 3.5)",
+            "|α0/e|",
+        ),
     };
     let low = sweep.b_over_a.first().copied().unwrap_or(1.0);
     let high = sweep.b_over_a.last().copied().unwrap_or(11.0);
     let root = SVGBackend::new(path, (1100, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
-    let root = root.titled(&format!("{title}, {} convention", convention.name()), (FONT, 20)).map_err(plot_error)?;
+    let root = root
+        .titled(
+            &format!("{title}, {} convention", convention.name()),
+            (FONT, 20),
+        )
+        .map_err(plot_error)?;
     let plotted: Vec<f64> = sweep
         .curves
         .iter()
@@ -180,29 +223,56 @@ pub fn plot_response(
         .label_style((FONT, 14))
         .draw()
         .map_err(plot_error)?;
-    let marks = [(&resonances.free_hinge, "free hinge, r = 0"), (&resonances.locked, "hinges locked")];
+    let marks = [
+        (&resonances.free_hinge, "free hinge, r = 0"),
+        (&resonances.locked, "hinges locked"),
+    ];
     for (mark_index, (locations, label)) in marks.iter().enumerate() {
-        let colour = if mark_index == 0 { RGBColor(120, 120, 120) } else { RGBColor(0, 0, 0) };
+        let colour = if mark_index == 0 {
+            RGBColor(120, 120, 120)
+        } else {
+            RGBColor(0, 0, 0)
+        };
         for (index, &x) in locations.iter().enumerate() {
             let series = chart
-                .draw_series(DashedLineSeries::new([(x, bottom), (x, top)], 4, 4, colour.stroke_width(1)))
+                .draw_series(DashedLineSeries::new(
+                    [(x, bottom), (x, top)],
+                    4,
+                    4,
+                    colour.stroke_width(1),
+                ))
                 .map_err(plot_error)?;
             if index == 0 {
                 series
                     .label(format!("resonance, {label}"))
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(1)));
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(1))
+                    });
             }
         }
     }
     for (index, &r) in RESPONSE_PLOT_R.iter().enumerate() {
-        let Some(curve) = sweep.curves.iter().find(|curve| curve.r == r) else { continue };
+        let Some(curve) = sweep.curves.iter().find(|curve| curve.r == r) else {
+            continue;
+        };
         let values = match amplitude {
             ResponsePlot::Theta => &curve.theta,
             ResponsePlot::Alpha => &curve.alpha,
         };
-        let points: Vec<(f64, Option<f64>, usize)> =
-            sweep.b_over_a.iter().zip(values).map(|(&x, &value)| (x, value, 0)).collect();
-        draw_broken(&mut chart, &points, top, PALETTE[index % PALETTE.len()], &format!("r = {r}"), false)?;
+        let points: Vec<(f64, Option<f64>, usize)> = sweep
+            .b_over_a
+            .iter()
+            .zip(values)
+            .map(|(&x, &value)| (x, value, 0))
+            .collect();
+        draw_broken(
+            &mut chart,
+            &points,
+            top,
+            PALETTE[index % PALETTE.len()],
+            &format!("r = {r}"),
+            false,
+        )?;
     }
     draw_legend(&mut chart)?;
     root.present().map_err(plot_error)?;
@@ -229,13 +299,19 @@ where
     let mut labelled = false;
     for segment in clipped_segments(points, top) {
         let series = if dashed {
-            chart.draw_series(DashedLineSeries::new(segment, 8, 5, style)).map_err(plot_error)?
+            chart
+                .draw_series(DashedLineSeries::new(segment, 8, 5, style))
+                .map_err(plot_error)?
         } else {
-            chart.draw_series(LineSeries::new(segment, style)).map_err(plot_error)?
+            chart
+                .draw_series(LineSeries::new(segment, style))
+                .map_err(plot_error)?
         };
         if !labelled {
             labelled = true;
-            series.label(label.to_owned()).legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+            series
+                .label(label.to_owned())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
         }
     }
     Ok(())
@@ -249,7 +325,9 @@ fn clipped_segments(points: &[(f64, Option<f64>, usize)], top: f64) -> Vec<Vec<(
     for &(x, value, key) in points {
         let here = value.map(|y| (x, y, key));
         match (previous, here) {
-            (Some((x0, y0, key0)), Some((x1, y1, key1))) if key0 == key1 && (y0 > top) != (y1 > top) => {
+            (Some((x0, y0, key0)), Some((x1, y1, key1)))
+                if key0 == key1 && (y0 > top) != (y1 > top) =>
+            {
                 // Where the straight line between the two points crosses `top`; at an infinite
                 // value the crossing is taken at the finite point.
                 let crossing = if y0.is_finite() && y1.is_finite() {
@@ -291,7 +369,9 @@ fn clipped_segments(points: &[(f64, Option<f64>, usize)], top: f64) -> Vec<Vec<(
 }
 
 /// The legend, top right.
-fn draw_legend<'a, DB: DrawingBackend + 'a, X, Y>(chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>) -> Result<()>
+fn draw_legend<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
     X: Ranged<ValueType = f64>,

@@ -91,7 +91,11 @@ impl Reference {
     pub fn analysed_matrices(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
         let p = &self.parameters;
         let (mass, damping, stiffness) = self.dimensional_matrices();
-        (mass / p.b_b, damping / (p.n0 * p.b_b), stiffness / (p.n0 * p.n0 * p.b_b))
+        (
+            mass / p.b_b,
+            damping / (p.n0 * p.b_b),
+            stiffness / (p.n0 * p.n0 * p.b_b),
+        )
     }
 
     /// The §5 forcing per unit `e` in our +z convention, `2 sin ν (I, I1, I1)`, as
@@ -117,13 +121,24 @@ impl Reference {
     /// expansion in polynomial arithmetic (no factorisation and no eigenvalues involved).
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
         let (mass, damping, stiffness) = self.analysed_matrices();
-        let entry =
-            |row: usize, column: usize| vec![stiffness[(row, column)], damping[(row, column)], mass[(row, column)]];
+        let entry = |row: usize, column: usize| {
+            vec![
+                stiffness[(row, column)],
+                damping[(row, column)],
+                mass[(row, column)],
+            ]
+        };
         let minor = |r1: usize, r2: usize, c1: usize, c2: usize| {
-            subtract(&multiply(&entry(r1, c1), &entry(r2, c2)), &multiply(&entry(r1, c2), &entry(r2, c1)))
+            subtract(
+                &multiply(&entry(r1, c1), &entry(r2, c2)),
+                &multiply(&entry(r1, c2), &entry(r2, c1)),
+            )
         };
         let determinant = add(
-            &subtract(&multiply(&entry(0, 0), &minor(1, 2, 1, 2)), &multiply(&entry(0, 1), &minor(1, 2, 0, 2))),
+            &subtract(
+                &multiply(&entry(0, 0), &minor(1, 2, 1, 2)),
+                &multiply(&entry(0, 1), &minor(1, 2, 0, 2)),
+            ),
             &multiply(&entry(0, 2), &minor(1, 2, 0, 1)),
         );
         let mut coefficients = [0.0; 7];
@@ -152,12 +167,14 @@ impl Reference {
     }
 }
 
-
 impl EtkinModel for Reference {
-    const SOURCE: &'static str = "Reference: hand implementation of shared/reference/etkin-model.md §5–§11";
+    const SOURCE: &'static str =
+        "Reference: hand implementation of shared/reference/etkin-model.md §5–§11";
 
     fn from_parameters(parameters: &EtkinParameters) -> Self {
-        Reference { parameters: *parameters }
+        Reference {
+            parameters: *parameters,
+        }
     }
 
     fn coefficient_names(&self) -> [&'static str; 6] {

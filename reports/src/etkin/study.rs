@@ -9,8 +9,8 @@ use lagrange_runtime::nalgebra::Complex;
 use rayon::prelude::*;
 
 use super::{
-    analyse_point, least_damped, table_i_system, Convention, EtkinModel, Family, ModalQuantities, PointAnalysis,
-    TABLE_I_B_OVER_A, TABLE_I_R,
+    analyse_point, least_damped, table_i_system, Convention, EtkinModel, Family, ModalQuantities,
+    PointAnalysis, TABLE_I_B_OVER_A, TABLE_I_R,
 };
 
 /// The values of `b/a` of the damping sweeps (the paper's Fig. 3.2 shows 1, 5 and 8).
@@ -39,14 +39,19 @@ pub fn response_b_over_a_values() -> Vec<f64> {
 /// # Errors
 ///
 /// When a point's analysis fails.
-pub fn run_table<M: EtkinModel>(convention: Convention, progress: &ProgressBar) -> Result<Vec<PointAnalysis>> {
-    let grid: Vec<(f64, f64)> =
-        TABLE_I_B_OVER_A.iter().flat_map(|&b_over_a| TABLE_I_R.iter().map(move |&r| (b_over_a, r))).collect();
+pub fn run_table<M: EtkinModel>(
+    convention: Convention,
+    progress: &ProgressBar,
+) -> Result<Vec<PointAnalysis>> {
+    let grid: Vec<(f64, f64)> = TABLE_I_B_OVER_A
+        .iter()
+        .flat_map(|&b_over_a| TABLE_I_R.iter().map(move |&r| (b_over_a, r)))
+        .collect();
     progress.inc_length(grid.len() as u64);
     grid.par_iter()
         .map(|&(b_over_a, r)| {
-            let analysis =
-                analyse_point::<M>(b_over_a, r, convention).with_context(|| format!("b/a = {b_over_a}, r = {r}"));
+            let analysis = analyse_point::<M>(b_over_a, r, convention)
+                .with_context(|| format!("b/a = {b_over_a}, r = {r}"));
             progress.inc(1);
             analysis
         })
@@ -81,10 +86,15 @@ pub struct DampingSweep {
 }
 
 /// The least-damped mode of each family at one `(b/a, r)`.
-fn least_damped_pair<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> Result<SweepPoint> {
+fn least_damped_pair<M: EtkinModel>(
+    b_over_a: f64,
+    r: f64,
+    convention: Convention,
+) -> Result<SweepPoint> {
     let modes = table_i_system::<M>(b_over_a, r, convention)?.modes()?;
     let pick = |family: Family| {
-        least_damped(&modes, family).with_context(|| format!("no {} mode at b/a = {b_over_a}, r = {r}", family.name()))
+        least_damped(&modes, family)
+            .with_context(|| format!("no {} mode at b/a = {b_over_a}, r = {r}", family.name()))
     };
     Ok(SweepPoint {
         r,
@@ -119,10 +129,15 @@ fn number_branches(points: &mut [SweepPoint]) {
 /// # Errors
 ///
 /// When a point's roots cannot be computed.
-pub fn run_damping_sweeps<M: EtkinModel>(convention: Convention, progress: &ProgressBar) -> Result<Vec<DampingSweep>> {
+pub fn run_damping_sweeps<M: EtkinModel>(
+    convention: Convention,
+    progress: &ProgressBar,
+) -> Result<Vec<DampingSweep>> {
     let r_values = sweep_r_values();
-    let work: Vec<(f64, f64)> =
-        SWEEP_B_OVER_A.iter().flat_map(|&b_over_a| r_values.iter().map(move |&r| (b_over_a, r))).collect();
+    let work: Vec<(f64, f64)> = SWEEP_B_OVER_A
+        .iter()
+        .flat_map(|&b_over_a| r_values.iter().map(move |&r| (b_over_a, r)))
+        .collect();
     progress.inc_length(work.len() as u64);
     let points: Vec<SweepPoint> = work
         .par_iter()
@@ -165,7 +180,11 @@ pub struct ResponseSweep {
 }
 
 /// `(|θ0/e|, |α0/e|)` at one Table I point, `None` where the response does not exist.
-fn amplitudes<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> Result<Option<(f64, f64)>> {
+fn amplitudes<M: EtkinModel>(
+    b_over_a: f64,
+    r: f64,
+    convention: Convention,
+) -> Result<Option<(f64, f64)>> {
     let response = table_i_system::<M>(b_over_a, r, convention)?.response()?;
     Ok(response.map(|response| (response.theta.norm(), response.alpha.norm())))
 }
@@ -175,14 +194,21 @@ fn amplitudes<M: EtkinModel>(b_over_a: f64, r: f64, convention: Convention) -> R
 /// # Errors
 ///
 /// When a point's response cannot be computed.
-pub fn run_response_sweep<M: EtkinModel>(convention: Convention, progress: &ProgressBar) -> Result<ResponseSweep> {
+pub fn run_response_sweep<M: EtkinModel>(
+    convention: Convention,
+    progress: &ProgressBar,
+) -> Result<ResponseSweep> {
     let b_over_a = response_b_over_a_values();
-    let work: Vec<(f64, f64)> = TABLE_I_R.iter().flat_map(|&r| b_over_a.iter().map(move |&x| (x, r))).collect();
+    let work: Vec<(f64, f64)> = TABLE_I_R
+        .iter()
+        .flat_map(|&r| b_over_a.iter().map(move |&x| (x, r)))
+        .collect();
     progress.inc_length(work.len() as u64);
     let values: Vec<Option<(f64, f64)>> = work
         .par_iter()
         .map(|&(x, r)| {
-            let value = amplitudes::<M>(x, r, convention).with_context(|| format!("response at b/a = {x}, r = {r}"));
+            let value = amplitudes::<M>(x, r, convention)
+                .with_context(|| format!("response at b/a = {x}, r = {r}"));
             progress.inc(1);
             value
         })
@@ -192,8 +218,14 @@ pub fn run_response_sweep<M: EtkinModel>(convention: Convention, progress: &Prog
         .zip(values.chunks(b_over_a.len()))
         .map(|(&r, chunk)| ResponseCurve {
             r,
-            theta: chunk.iter().map(|value| value.map(|(theta, _)| theta)).collect(),
-            alpha: chunk.iter().map(|value| value.map(|(_, alpha)| alpha)).collect(),
+            theta: chunk
+                .iter()
+                .map(|value| value.map(|(theta, _)| theta))
+                .collect(),
+            alpha: chunk
+                .iter()
+                .map(|value| value.map(|(_, alpha)| alpha))
+                .collect(),
         })
         .collect();
     Ok(ResponseSweep { b_over_a, curves })
@@ -267,7 +299,11 @@ fn zeros(grid: &[f64], function: impl Fn(f64) -> Result<f64>) -> Result<Vec<f64>
 
 /// The maximum of `function` in `[low, high]` by golden-section search (the function is
 /// unimodal there: a local maximum of the grid lies between its neighbours).
-fn golden_maximum(mut low: f64, mut high: f64, function: impl Fn(f64) -> Result<f64>) -> Result<Peak> {
+fn golden_maximum(
+    mut low: f64,
+    mut high: f64,
+    function: impl Fn(f64) -> Result<f64>,
+) -> Result<Peak> {
     let ratio = 0.5 * (5.0_f64.sqrt() - 1.0);
     let mut left = high - ratio * (high - low);
     let mut right = low + ratio * (high - low);
@@ -286,7 +322,10 @@ fn golden_maximum(mut low: f64, mut high: f64, function: impl Fn(f64) -> Result<
         }
     }
     let b_over_a = 0.5 * (low + high);
-    Ok(Peak { b_over_a, amplitude: function(b_over_a)? })
+    Ok(Peak {
+        b_over_a,
+        amplitude: function(b_over_a)?,
+    })
 }
 
 /// The local maxima of one amplitude curve, refined on the model. A grid point where the
@@ -303,7 +342,10 @@ fn peaks_of<M: EtkinModel>(
     let mut peaks = Vec::new();
     for index in 1..grid.len().saturating_sub(1) {
         if curve[index].is_none() {
-            peaks.push(Peak { b_over_a: grid[index], amplitude: f64::INFINITY });
+            peaks.push(Peak {
+                b_over_a: grid[index],
+                amplitude: f64::INFINITY,
+            });
         } else if value(index) > value(index - 1) && value(index) >= value(index + 1) {
             peaks.push(golden_maximum(grid[index - 1], grid[index + 1], amplitude)?);
         }
@@ -316,7 +358,10 @@ fn peaks_of<M: EtkinModel>(
 /// # Errors
 ///
 /// When the sweep is not over [`TABLE_I_R`] or a model evaluation fails.
-pub fn find_resonances<M: EtkinModel>(convention: Convention, sweep: &ResponseSweep) -> Result<Resonances> {
+pub fn find_resonances<M: EtkinModel>(
+    convention: Convention,
+    sweep: &ResponseSweep,
+) -> Result<Resonances> {
     let grid = &sweep.b_over_a;
     let free_hinge = zeros(grid, |x| {
         let quartic = table_i_system::<M>(x, 0.0, convention)?.factors.1;
@@ -343,7 +388,11 @@ pub fn find_resonances<M: EtkinModel>(convention: Convention, sweep: &ResponseSw
             })
         })
         .collect::<Result<_>>()?;
-    Ok(Resonances { free_hinge, locked, peaks })
+    Ok(Resonances {
+        free_hinge,
+        locked,
+        peaks,
+    })
 }
 
 /// The report's numbers for the statements of §11–§12 at `b/a = 5` (and `r = 0.4`).
@@ -371,20 +420,25 @@ pub struct Anchors {
 /// When a model evaluation fails or the response at the anchor does not exist.
 pub fn anchors<M: EtkinModel>(convention: Convention) -> Result<Anchors> {
     let at_anchor = least_damped_pair::<M>(ANCHOR_B_OVER_A, ANCHOR_R, convention)?;
-    let least_damped_orbits_to_half =
-        at_anchor.least_damped_antisymmetric.orbits_to_half.context("the least-damped antisymmetric mode grows")?;
+    let least_damped_orbits_to_half = at_anchor
+        .least_damped_antisymmetric
+        .orbits_to_half
+        .context("the least-damped antisymmetric mode grows")?;
     let periods: Vec<f64> = TABLE_I_R
         .iter()
         .map(|&r| {
             let modes = table_i_system::<M>(ANCHOR_B_OVER_A, r, convention)?.modes()?;
             least_damped(&modes, Family::Symmetric)
                 .and_then(|mode| mode.period_orbits)
-                .with_context(|| format!("the symmetric mode does not oscillate at b/a = 5, r = {r}"))
+                .with_context(|| {
+                    format!("the symmetric mode does not oscillate at b/a = 5, r = {r}")
+                })
         })
         .collect::<Result<_>>()?;
-    let symmetric_period_range = periods
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &period| (low.min(period), high.max(period)));
+    let symmetric_period_range = periods.iter().fold(
+        (f64::INFINITY, f64::NEG_INFINITY),
+        |(low, high), &period| (low.min(period), high.max(period)),
+    );
     // σ_symmetric − σ_antisymmetric; r = 0 is left out, where both vanish.
     let decay_difference = |r: f64| {
         let point = least_damped_pair::<M>(ANCHOR_B_OVER_A, r, convention)?;
@@ -413,7 +467,8 @@ fn csv_number(value: Option<f64>) -> String {
 /// `b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio`, one row per oscillatory
 /// pair or real root; blank where a quantity is not defined, `inf` when a mode is undamped.
 pub fn modes_csv(table: &[PointAnalysis]) -> String {
-    let mut csv = String::from("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio\n");
+    let mut csv =
+        String::from("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio\n");
     for point in table {
         for mode in &point.modes {
             // Writing to a String cannot fail.

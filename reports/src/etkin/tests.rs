@@ -25,8 +25,18 @@ fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
 
 /// Asserts that two complex numbers agree to `tolerance` in both parts.
 fn assert_complex(actual: Complex<f64>, expected: Complex<f64>, tolerance: f64, what: &str) {
-    assert_within(actual.re, expected.re, tolerance, &format!("{what} (real part)"));
-    assert_within(actual.im, expected.im, tolerance, &format!("{what} (imaginary part)"));
+    assert_within(
+        actual.re,
+        expected.re,
+        tolerance,
+        &format!("{what} (real part)"),
+    );
+    assert_within(
+        actual.im,
+        expected.im,
+        tolerance,
+        &format!("{what} (imaginary part)"),
+    );
 }
 
 fn reference(b_over_a: f64, r: f64) -> Reference {
@@ -72,7 +82,12 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
         let model = Reference::from_parameters(&parameters);
         let paper = Convention::Paper.coefficients(model.coefficients(), &parameters);
         for (index, name) in ["I", "I1", "I2", "I3", "I4"].iter().enumerate() {
-            assert_within(paper[index], expected[index], 1e-6, &format!("b/a = {b_over_a}, Table I {name}"));
+            assert_within(
+                paper[index],
+                expected[index],
+                1e-6,
+                &format!("b/a = {b_over_a}, Table I {name}"),
+            );
         }
         // r = c/(n0 B_b) is the grid's r.
         assert_within(paper[5], 0.4, 1e-15, "r");
@@ -83,7 +98,12 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
         }
     }
     // §9: "In the consistent model I2 = 1.364087" at b/a = 5.
-    assert_within(reference(5.0, 0.0).coefficients()[2], 1.364087, 1e-6, "consistent I2 at b/a = 5");
+    assert_within(
+        reference(5.0, 0.0).coefficients()[2],
+        1.364087,
+        1e-6,
+        "consistent I2 at b/a = 5",
+    );
     // At b/a = 1 the consistent I2 is §9's formula with m_alpha/m = X/(1+2X).
     assert_within(
         reference(1.0, 0.0).coefficients()[2],
@@ -101,8 +121,10 @@ fn general_coefficients_reduce_to_the_section9_closed_forms_on_the_table_i_grid(
         let model = Reference::from_parameters(&parameters);
         let consistent = model.coefficients();
         let paper = Convention::Paper.coefficients(consistent, &parameters);
-        let (closed_consistent, closed_paper) =
-            (section9_coefficients(b_over_a, false), section9_coefficients(b_over_a, true));
+        let (closed_consistent, closed_paper) = (
+            section9_coefficients(b_over_a, false),
+            section9_coefficients(b_over_a, true),
+        );
         for index in 0..5 {
             assert_within(
                 consistent[index],
@@ -110,11 +132,21 @@ fn general_coefficients_reduce_to_the_section9_closed_forms_on_the_table_i_grid(
                 1e-12,
                 &format!("b/a = {b_over_a}, consistent [{index}]"),
             );
-            assert_within(paper[index], closed_paper[index], 1e-12, &format!("b/a = {b_over_a}, Table I [{index}]"));
+            assert_within(
+                paper[index],
+                closed_paper[index],
+                1e-12,
+                &format!("b/a = {b_over_a}, Table I [{index}]"),
+            );
         }
         // §9: B_alpha/B_b = X L²/1.8.
         let (x, l) = (0.005 * b_over_a, b_over_a);
-        assert_within(parameters.b_rod / parameters.b_b, x * l * l / 1.8, 1e-15, "B_alpha/B_b");
+        assert_within(
+            parameters.b_rod / parameters.b_b,
+            x * l * l / 1.8,
+            1e-15,
+            "B_alpha/B_b",
+        );
         // §10.1: the two I2 differ by (X/0.6) L² (X − X/(1+2X)), which grows like X².
         let difference = (x / 0.6) * l * l * (x - x / (1.0 + 2.0 * x));
         assert_within(consistent[2] - paper[2], difference, 1e-13, "I2 difference");
@@ -140,18 +172,30 @@ fn lagrangian(p: &EtkinParameters, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, ti
     let (u_lower, d_lower) = unit(lower);
     let k = p.m_rod * p.ell / p.total_mass();
     let combine = |terms: &[(f64, [f64; 2])]| {
-        terms
-            .iter()
-            .fold([0.0, 0.0], |sum, (factor, vector)| [sum[0] + factor * vector[0], sum[1] + factor * vector[1]])
+        terms.iter().fold([0.0, 0.0], |sum, (factor, vector)| {
+            [sum[0] + factor * vector[0], sum[1] + factor * vector[1]]
+        })
     };
     // §3: the mass-centre positions and their rates relative to the frame.
     let rho_b = combine(&[(-k, u_upper), (k, u_lower)]);
     let rho_b_dot = combine(&[(-k * upper_dot, d_upper), (k * lower_dot, d_lower)]);
     let rho_u = combine(&[(1.0, rho_b), (p.a, u_body), (p.ell, u_upper)]);
-    let rho_u_dot = combine(&[(1.0, rho_b_dot), (p.a * theta_dot, d_body), (p.ell * upper_dot, d_upper)]);
+    let rho_u_dot = combine(&[
+        (1.0, rho_b_dot),
+        (p.a * theta_dot, d_body),
+        (p.ell * upper_dot, d_upper),
+    ]);
     let rho_l = combine(&[(1.0, rho_b), (-p.a, u_body), (-p.ell, u_lower)]);
-    let rho_l_dot = combine(&[(1.0, rho_b_dot), (-p.a * theta_dot, d_body), (-p.ell * lower_dot, d_lower)]);
-    let bodies = [(p.m_b, rho_b, rho_b_dot), (p.m_rod, rho_u, rho_u_dot), (p.m_rod, rho_l, rho_l_dot)];
+    let rho_l_dot = combine(&[
+        (1.0, rho_b_dot),
+        (-p.a * theta_dot, d_body),
+        (-p.ell * lower_dot, d_lower),
+    ]);
+    let bodies = [
+        (p.m_b, rho_b, rho_b_dot),
+        (p.m_rod, rho_u, rho_u_dot),
+        (p.m_rod, rho_l, rho_l_dot),
+    ];
     let mut kinetic = 0.5 * p.b_b * (nu_dot + theta_dot).powi(2)
         + 0.5 * p.b_rod * (nu_dot + upper_dot).powi(2)
         + 0.5 * p.b_rod * (nu_dot + lower_dot).powi(2);
@@ -189,15 +233,30 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         e: 0.0,
     };
     for parameters in [table_point, general] {
-        let (n0, steps) =
-            (parameters.n0, [2e-4, 2e-4, 2e-4, 0.1 * parameters.n0, 0.1 * parameters.n0, 0.1 * parameters.n0]);
+        let (n0, steps) = (
+            parameters.n0,
+            [
+                2e-4,
+                2e-4,
+                2e-4,
+                0.1 * parameters.n0,
+                0.1 * parameters.n0,
+                0.1 * parameters.n0,
+            ],
+        );
         // x = (q, q̇); the value of L with the listed shifts of x by ± one step.
         let shifted = |shifts: &[(usize, f64)], nu_dot: f64| {
             let mut x = [0.0; 6];
             for &(index, sign) in shifts {
                 x[index] += sign * steps[index];
             }
-            lagrangian(&parameters, [x[0], x[1], x[2]], [x[3], x[4], x[5]], nu_dot, n0 * n0)
+            lagrangian(
+                &parameters,
+                [x[0], x[1], x[2]],
+                [x[3], x[4], x[5]],
+                nu_dot,
+                n0 * n0,
+            )
         };
         let second = |a: usize, b: usize| {
             (shifted(&[(a, 1.0), (b, 1.0)], n0)
@@ -219,9 +278,11 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 stiffness[(i, j)] = -second(i, j);
             }
         }
-        for (name, numeric, expected) in
-            [("M", mass, expected_mass), ("C", damping, expected_damping), ("K", stiffness, expected_stiffness)]
-        {
+        for (name, numeric, expected) in [
+            ("M", mass, expected_mass),
+            ("C", damping, expected_damping),
+            ("K", stiffness, expected_stiffness),
+        ] {
             let scale = expected.amax();
             assert!(
                 (numeric - expected).amax() <= 1e-6 * scale,
@@ -248,7 +309,12 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         let (forcing_cos, forcing_sin) = Reference::from_parameters(&parameters).forcing();
         assert_eq!(forcing_cos, Vector3::zeros());
         for index in 0..3 {
-            assert_within(forcing_sin[index], 2.0 * g[index] / parameters.b_b, 1e-6 * forcing_sin.amax(), "f_sin");
+            assert_within(
+                forcing_sin[index],
+                2.0 * g[index] / parameters.b_b,
+                1e-6 * forcing_sin.amax(),
+                "f_sin",
+            );
         }
         // q = 0 is an equilibrium whatever the frame rate and the tidal factor.
         for (nu_dot, tidal) in [(n0, n0 * n0), (1.3 * n0, 1.6 * n0 * n0)] {
@@ -260,7 +326,10 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 let slope = (lagrangian(&parameters, plus, [0.0; 3], nu_dot, tidal)
                     - lagrangian(&parameters, minus, [0.0; 3], nu_dot, tidal))
                     / 2e-4;
-                assert!(slope.abs() < 1e-9 * i * n0 * n0, "∂L/∂q[{index}] = {slope} at q = 0");
+                assert!(
+                    slope.abs() < 1e-9 * i * n0 * n0,
+                    "∂L/∂q[{index}] = {slope} at q = 0"
+                );
             }
         }
     }
@@ -270,22 +339,40 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
     // §5–§6: with d/dt = n0 d/dν, the roots in ν are the roots in t times 1/n0, and the
     // analysed matrices are §5's with r = c/(n0 B_b).
-    let parameters = EtkinParameters { n0: 2.3e-3, c: 4.0e-4, ..EtkinParameters::table_i(4.5, 0.0) };
+    let parameters = EtkinParameters {
+        n0: 2.3e-3,
+        c: 4.0e-4,
+        ..EtkinParameters::table_i(4.5, 0.0)
+    };
     let model = Reference::from_parameters(&parameters);
     let (mass, damping, stiffness) = model.analysed_matrices();
     let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
     assert!((mass - form_mass).amax() < 1e-15 && (damping - form_damping).amax() < 1e-15);
     assert!((stiffness - form_stiffness).amax() < 1e-14);
-    assert_within(model.coefficients()[5], 4.0e-4 / (2.3e-3 * parameters.b_b), 1e-12, "r");
-    let time_roots: Vec<Complex<f64>> = eigenvalues(&model.linearized_state_matrix().expect("state matrix"))
-        .expect("eigenvalues")
+    assert_within(
+        model.coefficients()[5],
+        4.0e-4 / (2.3e-3 * parameters.b_b),
+        1e-12,
+        "r",
+    );
+    let time_roots: Vec<Complex<f64>> =
+        eigenvalues(&model.linearized_state_matrix().expect("state matrix"))
+            .expect("eigenvalues")
+            .into_iter()
+            .map(|value| value * model.time_scale())
+            .collect();
+    let system =
+        ConventionSystem::new(&model, &parameters, Convention::Consistent).expect("system");
+    let roots: Vec<Complex<f64>> = system
+        .symmetric_roots()
+        .unwrap()
         .into_iter()
-        .map(|value| value * model.time_scale())
+        .chain(system.antisymmetric_roots().unwrap())
         .collect();
-    let system = ConventionSystem::new(&model, &parameters, Convention::Consistent).expect("system");
-    let roots: Vec<Complex<f64>> =
-        system.symmetric_roots().unwrap().into_iter().chain(system.antisymmetric_roots().unwrap()).collect();
-    assert!(crate::root_distance(&time_roots, &roots) < 1e-10, "{time_roots:?} vs {roots:?}");
+    assert!(
+        crate::root_distance(&time_roots, &roots) < 1e-10,
+        "{time_roots:?} vs {roots:?}"
+    );
 }
 
 // The characteristic equation, §7.
@@ -297,7 +384,9 @@ fn section7_factors_multiply_to_the_determinant() {
         let (quadratic, quartic) = model.section7_factors();
         let product = multiply(&quadratic, &quartic);
         let determinant = model.characteristic_polynomial();
-        let scale = determinant.iter().fold(0.0_f64, |largest, value| largest.max(value.abs()));
+        let scale = determinant
+            .iter()
+            .fold(0.0_f64, |largest, value| largest.max(value.abs()));
         for power in 0..7 {
             assert_within(
                 product[power],
@@ -308,18 +397,32 @@ fn section7_factors_multiply_to_the_determinant() {
         }
         // And against the runtime's det M · det(λI − A).
         let (mass, damping, stiffness) = model.analysed_matrices();
-        let runtime = second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness).expect("polynomial");
+        let runtime = second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
+            .expect("polynomial");
         for (power, value) in runtime.iter().rev().enumerate() {
-            assert_within(*value, determinant[power], 1e-9 * scale, &format!("runtime λ^{power}"));
+            assert_within(
+                *value,
+                determinant[power],
+                1e-9 * scale,
+                &format!("runtime λ^{power}"),
+            );
         }
         // §7: the quartic is (Iλ² + 3I4)((I2+I3)λ² + rλ + 3I1) − 2I1²(λ² + 3)².
         let [i, i1, i2, i3, i4, r] = model.coefficients();
         let mut expected = multiply(&[3.0 * i4, 0.0, i], &[3.0 * i1, r, i2 + i3]);
-        for (power, value) in multiply(&[3.0, 0.0, 1.0], &[3.0, 0.0, 1.0]).iter().enumerate() {
+        for (power, value) in multiply(&[3.0, 0.0, 1.0], &[3.0, 0.0, 1.0])
+            .iter()
+            .enumerate()
+        {
             expected[power] -= 2.0 * i1 * i1 * value;
         }
         for power in 0..5 {
-            assert_within(quartic[power], expected[power], 1e-12 * scale, &format!("quartic λ^{power}"));
+            assert_within(
+                quartic[power],
+                expected[power],
+                1e-12 * scale,
+                &format!("quartic λ^{power}"),
+            );
         }
     }
 }
@@ -333,7 +436,12 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
         let (quadratic, quartic) = symmetry_factors(&mass, &damping, &stiffness).expect("split");
         let (expected_quadratic, expected_quartic) = model.section7_factors();
         for power in 0..3 {
-            assert_within(quadratic[power], expected_quadratic[power], 1e-14, "quadratic");
+            assert_within(
+                quadratic[power],
+                expected_quadratic[power],
+                1e-14,
+                "quadratic",
+            );
         }
         for power in 0..5 {
             assert_within(quartic[power], expected_quartic[power], 1e-12, "quartic");
@@ -341,7 +449,12 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
         // The paper's convention: the split of §5's matrices with the Table I I2 is §7 with it.
         let system = ConventionSystem::new(&model, &parameters, Convention::Paper).expect("system");
         let [i, i1, i2, i3, i4, r] = system.coefficients;
-        assert_within(i2, section9_coefficients(b_over_a, true)[2], 1e-12, "Table I I2");
+        assert_within(
+            i2,
+            section9_coefficients(b_over_a, true)[2],
+            1e-12,
+            "Table I I2",
+        );
         let expected_quartic = [
             9.0 * i1 * (i4 - 2.0 * i1),
             3.0 * i4 * r,
@@ -352,7 +465,12 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
         let (quadratic, quartic) = system.factors;
         assert_eq!(quadratic, [3.0 * i1, r, i2 - i3]);
         for power in 0..5 {
-            assert_within(quartic[power], expected_quartic[power], 1e-12, "paper quartic");
+            assert_within(
+                quartic[power],
+                expected_quartic[power],
+                1e-12,
+                "paper quartic",
+            );
         }
     }
     // A system that is not symmetric under α ↔ β has no such split.
@@ -368,18 +486,30 @@ fn modes_split_by_symmetry_have_the_mode_shapes_of_section7() {
     let model = reference(5.0, 0.4);
     let (mass, damping, stiffness) = model.analysed_matrices();
     let [i, i1, _, _, i4, _] = model.coefficients();
-    let system = ConventionSystem::new(&model, &model.parameters, Convention::Consistent).expect("system");
+    let system =
+        ConventionSystem::new(&model, &model.parameters, Convention::Consistent).expect("system");
     let complex = |matrix: &Matrix3<f64>| matrix.map(|value| Complex::new(value, 0.0));
-    let pencil =
-        |lambda: Complex<f64>| complex(&mass) * lambda * lambda + complex(&damping) * lambda + complex(&stiffness);
+    let pencil = |lambda: Complex<f64>| {
+        complex(&mass) * lambda * lambda + complex(&damping) * lambda + complex(&stiffness)
+    };
     for lambda in system.symmetric_roots().expect("roots") {
-        let shape = Vector3::new(Complex::new(0.0, 0.0), Complex::new(1.0, 0.0), Complex::new(-1.0, 0.0));
-        assert!((pencil(lambda) * shape).norm() < 1e-12, "symmetric shape at {lambda}");
+        let shape = Vector3::new(
+            Complex::new(0.0, 0.0),
+            Complex::new(1.0, 0.0),
+            Complex::new(-1.0, 0.0),
+        );
+        assert!(
+            (pencil(lambda) * shape).norm() < 1e-12,
+            "symmetric shape at {lambda}"
+        );
     }
     for lambda in system.antisymmetric_roots().expect("roots") {
         let theta = -2.0 * i1 * (lambda * lambda + 3.0) / (i * lambda * lambda + 3.0 * i4);
         let shape = Vector3::new(theta, Complex::new(1.0, 0.0), Complex::new(1.0, 0.0));
-        assert!((pencil(lambda) * shape).norm() < 1e-10, "antisymmetric shape at {lambda}");
+        assert!(
+            (pencil(lambda) * shape).norm() < 1e-10,
+            "antisymmetric shape at {lambda}"
+        );
     }
 }
 
@@ -392,7 +522,10 @@ fn undamped_system_is_neutrally_stable_exactly_when_i4_exceeds_twice_i1() {
         let [i, i1, _, _, i4, _] = reference(b_over_a, 0.0).coefficients();
         assert!(i4 > 2.0 * i1, "I4 > 2 I1 at b/a = {b_over_a}");
         assert!(i > 0.0);
-        let modes = table_i_system::<Reference>(b_over_a, 0.0, Convention::Consistent).unwrap().modes().unwrap();
+        let modes = table_i_system::<Reference>(b_over_a, 0.0, Convention::Consistent)
+            .unwrap()
+            .modes()
+            .unwrap();
         assert_eq!(modes.len(), 3);
         for mode in modes {
             assert_eq!(mode.kind, ModeKind::Oscillatory);
@@ -403,11 +536,17 @@ fn undamped_system_is_neutrally_stable_exactly_when_i4_exceeds_twice_i1() {
     }
     // A body with a strong negative gravity-gradient stiffness of its own (C_b ≫ A_b) breaks the
     // condition: a real root is positive, and that mode has no time to half amplitude.
-    let parameters = EtkinParameters { c_b: 5.0, ..EtkinParameters::table_i(2.0, 0.0) };
+    let parameters = EtkinParameters {
+        c_b: 5.0,
+        ..EtkinParameters::table_i(2.0, 0.0)
+    };
     let model = Reference::from_parameters(&parameters);
     let [_, i1, _, _, i4, _] = model.coefficients();
     assert!(i4 < 2.0 * i1);
-    let modes = ConventionSystem::new(&model, &parameters, Convention::Consistent).unwrap().modes().unwrap();
+    let modes = ConventionSystem::new(&model, &parameters, Convention::Consistent)
+        .unwrap()
+        .modes()
+        .unwrap();
     let growing: Vec<&ModalQuantities> = modes.iter().filter(|mode| mode.sigma < 0.0).collect();
     assert!(!growing.is_empty(), "{modes:?}");
     assert!(growing.iter().all(|mode| mode.orbits_to_half.is_none()));
@@ -419,8 +558,14 @@ fn symmetric_mode_damping_ratio_is_the_closed_form_of_section13() {
     for convention in Convention::ALL {
         let system = table_i_system::<Reference>(5.0, 0.4, convention).expect("system");
         let [_, i1, i2, i3, _, r] = system.coefficients;
-        let mode = least_damped(&system.modes().unwrap(), Family::Symmetric).expect("symmetric mode");
-        assert_within(mode.damping_ratio.unwrap(), r / (2.0 * (3.0 * i1 * (i2 - i3)).sqrt()), 1e-12, "ζ_S");
+        let mode =
+            least_damped(&system.modes().unwrap(), Family::Symmetric).expect("symmetric mode");
+        assert_within(
+            mode.damping_ratio.unwrap(),
+            r / (2.0 * (3.0 * i1 * (i2 - i3)).sqrt()),
+            1e-12,
+            "ζ_S",
+        );
     }
 }
 
@@ -432,14 +577,38 @@ fn roots_at_b_over_a_5_and_r_0_4_match_section9() {
     // −0.326936 ± 1.703108i and −0.337999 ± 1.256307i.
     let system = table_i_system::<Reference>(5.0, 0.4, Convention::Paper).expect("system");
     let symmetric = system.symmetric_roots().expect("roots");
-    assert_complex(symmetric[0], Complex::new(-0.149472, -1.886465), 1e-6, "symmetric root");
-    assert_complex(symmetric[1], Complex::new(-0.149472, 1.886465), 1e-6, "symmetric root");
+    assert_complex(
+        symmetric[0],
+        Complex::new(-0.149472, -1.886465),
+        1e-6,
+        "symmetric root",
+    );
+    assert_complex(
+        symmetric[1],
+        Complex::new(-0.149472, 1.886465),
+        1e-6,
+        "symmetric root",
+    );
     let antisymmetric = system.antisymmetric_roots().expect("roots");
-    let mut upper: Vec<Complex<f64>> = antisymmetric.iter().copied().filter(|root| root.im > 0.0).collect();
+    let mut upper: Vec<Complex<f64>> = antisymmetric
+        .iter()
+        .copied()
+        .filter(|root| root.im > 0.0)
+        .collect();
     upper.sort_by(|a, b| b.im.total_cmp(&a.im));
     assert_eq!(upper.len(), 2);
-    assert_complex(upper[0], Complex::new(-0.326936, 1.703108), 1e-6, "antisymmetric root");
-    assert_complex(upper[1], Complex::new(-0.337999, 1.256307), 1e-6, "antisymmetric root");
+    assert_complex(
+        upper[0],
+        Complex::new(-0.326936, 1.703108),
+        1e-6,
+        "antisymmetric root",
+    );
+    assert_complex(
+        upper[1],
+        Complex::new(-0.337999, 1.256307),
+        1e-6,
+        "antisymmetric root",
+    );
     assert_eq!(antisymmetric.len(), 4);
 }
 
@@ -447,37 +616,102 @@ fn roots_at_b_over_a_5_and_r_0_4_match_section9() {
 fn modal_quantities_follow_section8() {
     // §8: T = 1/ω, ζ = σ/|λ|, t½ = ln2/(2πσ) (exact) or 0.110/σ (Table I).
     let root = Complex::new(-0.326936, 1.703108);
-    let consistent = ModalQuantities::new(Family::Antisymmetric, root, ModeKind::Oscillatory, Convention::Consistent);
-    let paper = ModalQuantities::new(Family::Antisymmetric, root.conj(), ModeKind::Oscillatory, Convention::Paper);
+    let consistent = ModalQuantities::new(
+        Family::Antisymmetric,
+        root,
+        ModeKind::Oscillatory,
+        Convention::Consistent,
+    );
+    let paper = ModalQuantities::new(
+        Family::Antisymmetric,
+        root.conj(),
+        ModeKind::Oscillatory,
+        Convention::Paper,
+    );
     assert_eq!(paper.root, root);
-    assert_within(consistent.period_orbits.unwrap(), 1.0 / 1.703108, 1e-15, "period");
-    assert_within(consistent.damping_ratio.unwrap(), 0.326936 / root.norm(), 1e-15, "ζ");
-    assert_within(consistent.orbits_to_half.unwrap(), LN_2 / (TAU * 0.326936), 1e-15, "exact t½");
-    assert_within(paper.orbits_to_half.unwrap(), 0.110 / 0.326936, 1e-15, "Table I t½");
+    assert_within(
+        consistent.period_orbits.unwrap(),
+        1.0 / 1.703108,
+        1e-15,
+        "period",
+    );
+    assert_within(
+        consistent.damping_ratio.unwrap(),
+        0.326936 / root.norm(),
+        1e-15,
+        "ζ",
+    );
+    assert_within(
+        consistent.orbits_to_half.unwrap(),
+        LN_2 / (TAU * 0.326936),
+        1e-15,
+        "exact t½",
+    );
+    assert_within(
+        paper.orbits_to_half.unwrap(),
+        0.110 / 0.326936,
+        1e-15,
+        "Table I t½",
+    );
     // §8: 0.110318/σ is the exact constant, and the paper's is 0.288 % below it (§10.2).
-    assert_within(Convention::Consistent.half_amplitude_constant(), 0.110318, 5e-7, "ln2/2π");
-    assert_within(1.0 - 0.110 / Convention::Consistent.half_amplitude_constant(), 0.00288, 5e-6, "0.288 %");
+    assert_within(
+        Convention::Consistent.half_amplitude_constant(),
+        0.110318,
+        5e-7,
+        "ln2/2π",
+    );
+    assert_within(
+        1.0 - 0.110 / Convention::Consistent.half_amplitude_constant(),
+        0.00288,
+        5e-6,
+        "0.288 %",
+    );
     // Real roots have neither period nor damping ratio; σ = 0 is undamped; σ < 0 grows.
-    let real = ModalQuantities::new(Family::Symmetric, Complex::new(-0.5, 0.0), ModeKind::Real, Convention::Paper);
+    let real = ModalQuantities::new(
+        Family::Symmetric,
+        Complex::new(-0.5, 0.0),
+        ModeKind::Real,
+        Convention::Paper,
+    );
     assert_eq!((real.period_orbits, real.damping_ratio), (None, None));
     assert_within(real.orbits_to_half.unwrap(), 0.22, 1e-15, "real-root t½");
-    let undamped =
-        ModalQuantities::new(Family::Symmetric, Complex::new(0.0, 2.0), ModeKind::Oscillatory, Convention::Paper);
-    assert_eq!((undamped.orbits_to_half, undamped.damping_ratio), (Some(f64::INFINITY), Some(0.0)));
-    let growing =
-        ModalQuantities::new(Family::Symmetric, Complex::new(0.1, 2.0), ModeKind::Oscillatory, Convention::Paper);
+    let undamped = ModalQuantities::new(
+        Family::Symmetric,
+        Complex::new(0.0, 2.0),
+        ModeKind::Oscillatory,
+        Convention::Paper,
+    );
+    assert_eq!(
+        (undamped.orbits_to_half, undamped.damping_ratio),
+        (Some(f64::INFINITY), Some(0.0))
+    );
+    let growing = ModalQuantities::new(
+        Family::Symmetric,
+        Complex::new(0.1, 2.0),
+        ModeKind::Oscillatory,
+        Convention::Paper,
+    );
     assert_eq!(growing.orbits_to_half, None);
 }
 
 #[test]
 fn quadratic_roots_match_closed_forms() {
     // λ² + 2λ + 5: −1 ± 2i; 2λ² − 6λ + 4: 1 and 2; 3λ² + 12: ±2i exactly.
-    assert_eq!(quadratic_roots(&[5.0, 2.0, 1.0]).unwrap(), [Complex::new(-1.0, -2.0), Complex::new(-1.0, 2.0)]);
+    assert_eq!(
+        quadratic_roots(&[5.0, 2.0, 1.0]).unwrap(),
+        [Complex::new(-1.0, -2.0), Complex::new(-1.0, 2.0)]
+    );
     let real = quadratic_roots(&[4.0, -6.0, 2.0]).unwrap();
     assert_complex(real[0], Complex::new(1.0, 0.0), 1e-15, "root");
     assert_complex(real[1], Complex::new(2.0, 0.0), 1e-15, "root");
-    assert_eq!(quadratic_roots(&[12.0, 0.0, 3.0]).unwrap(), [Complex::new(0.0, -2.0), Complex::new(0.0, 2.0)]);
-    assert_eq!(quadratic_roots(&[0.0, 0.0, 1.0]).unwrap(), [Complex::new(0.0, 0.0); 2]);
+    assert_eq!(
+        quadratic_roots(&[12.0, 0.0, 3.0]).unwrap(),
+        [Complex::new(0.0, -2.0), Complex::new(0.0, 2.0)]
+    );
+    assert_eq!(
+        quadratic_roots(&[0.0, 0.0, 1.0]).unwrap(),
+        [Complex::new(0.0, 0.0); 2]
+    );
     assert!(quadratic_roots(&[1.0, 1.0, 0.0]).is_err());
     assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
 }
@@ -494,15 +728,26 @@ struct Run {
 
 fn run(convention: Convention) -> &'static Run {
     static RUNS: [OnceLock<Run>; 2] = [OnceLock::new(), OnceLock::new()];
-    let index = Convention::ALL.iter().position(|&c| c == convention).expect("a convention");
+    let index = Convention::ALL
+        .iter()
+        .position(|&c| c == convention)
+        .expect("a convention");
     RUNS[index].get_or_init(|| {
         let progress = ProgressBar::hidden();
         let table = run_table::<Reference>(convention, &progress).expect("table");
-        let sweeps = run_damping_sweeps::<Reference>(convention, &progress).expect("damping sweeps");
-        let response = run_response_sweep::<Reference>(convention, &progress).expect("response sweep");
+        let sweeps =
+            run_damping_sweeps::<Reference>(convention, &progress).expect("damping sweeps");
+        let response =
+            run_response_sweep::<Reference>(convention, &progress).expect("response sweep");
         let resonances = find_resonances::<Reference>(convention, &response).expect("resonances");
         let anchors = anchors::<Reference>(convention).expect("anchors");
-        Run { table, sweeps, response, resonances, anchors }
+        Run {
+            table,
+            sweeps,
+            response,
+            resonances,
+            anchors,
+        }
     })
 }
 
@@ -530,18 +775,41 @@ fn anchors_match_section12() {
     let paper = &run(Convention::Paper).anchors;
     // "the least-damped antisymmetric mode halves in 0.3365 orbits" (paper 0.34), and "the model
     // gives 0.127" after one orbit (paper ≈ 1/8).
-    assert_within(paper.least_damped_orbits_to_half, 0.3365, 5e-5, "orbits to half amplitude");
-    assert_within(paper.amplitude_after_one_orbit, 0.127, 5e-4, "amplitude after one orbit");
+    assert_within(
+        paper.least_damped_orbits_to_half,
+        0.3365,
+        5e-5,
+        "orbits to half amplitude",
+    );
+    assert_within(
+        paper.amplitude_after_one_orbit,
+        0.127,
+        5e-4,
+        "amplitude after one orbit",
+    );
     for convention in Convention::ALL {
         let anchors = &run(convention).anchors;
         // "the period is 0.528–0.539 orbits for all r" (paper ≈ 0.53).
         let (low, high) = anchors.symmetric_period_range;
-        assert!(low >= 0.528 - 5e-4 && high <= 0.539 + 5e-4 && high > low, "{convention:?}: {low}–{high}");
+        assert!(
+            low >= 0.528 - 5e-4 && high <= 0.539 + 5e-4 && high > low,
+            "{convention:?}: {low}–{high}"
+        );
         assert_within(high, 0.539, 5e-4, "longest symmetric period");
         // "the symmetric mode decays faster … for r > 0.565" (paper 0.57).
-        assert_within(anchors.symmetric_faster_above_r.expect("a crossing"), 0.565, 5e-4, "crossing r");
+        assert_within(
+            anchors.symmetric_faster_above_r.expect("a crossing"),
+            0.565,
+            5e-4,
+            "crossing r",
+        );
     }
-    assert_within(run(Convention::Paper).anchors.symmetric_period_range.0, 0.528, 5e-4, "shortest symmetric period");
+    assert_within(
+        run(Convention::Paper).anchors.symmetric_period_range.0,
+        0.528,
+        5e-4,
+        "shortest symmetric period",
+    );
 }
 
 // The steady response, §11.
@@ -552,21 +820,49 @@ fn response_matches_the_closed_forms_of_section11() {
     for (b_over_a, r) in [(1.5, 0.05), (2.3, 0.4), (5.0, 0.4), (8.0, 1.0)] {
         for convention in Convention::ALL {
             let system = table_i_system::<Reference>(b_over_a, r, convention).expect("system");
-            let response = system.response().expect("response").expect("not at a resonance");
+            let response = system
+                .response()
+                .expect("response")
+                .expect("not at a resonance");
             let (theta, alpha) = Reference::etkin_amplitudes_for(&system.coefficients);
             assert_complex(response.theta, -theta, 1e-12 * theta.norm(), "θ0/e");
             assert_complex(response.alpha, -alpha, 1e-12 * theta.norm(), "α0/e");
-            assert_complex(response.beta, response.alpha, 1e-12 * theta.norm(), "β0/e = α0/e");
+            assert_complex(
+                response.beta,
+                response.alpha,
+                1e-12 * theta.norm(),
+                "β0/e = α0/e",
+            );
         }
     }
     // b/a = 5, r = 0.4: |θ0/e| = 4.210 (Table I) or 4.212 (consistent), |α0/e| = 3.32; and the
     // nonlinear integration's 4.2115 and 3.3259 agree with the consistent model to 4 digits.
     let paper = run(Convention::Paper).anchors;
     let consistent = run(Convention::Consistent).anchors;
-    assert_within(paper.abs_theta0_over_e, 4.210, 5e-4, "|θ0/e|, Table I convention");
-    assert_within(consistent.abs_theta0_over_e, 4.212, 5e-4, "|θ0/e|, consistent");
-    assert_within(consistent.abs_theta0_over_e, 4.2115, 5e-4, "|θ0/e| against the nonlinear integration");
-    assert_within(consistent.abs_alpha0_over_e, 3.3259, 5e-4, "|α0/e| against the nonlinear integration");
+    assert_within(
+        paper.abs_theta0_over_e,
+        4.210,
+        5e-4,
+        "|θ0/e|, Table I convention",
+    );
+    assert_within(
+        consistent.abs_theta0_over_e,
+        4.212,
+        5e-4,
+        "|θ0/e|, consistent",
+    );
+    assert_within(
+        consistent.abs_theta0_over_e,
+        4.2115,
+        5e-4,
+        "|θ0/e| against the nonlinear integration",
+    );
+    assert_within(
+        consistent.abs_alpha0_over_e,
+        3.3259,
+        5e-4,
+        "|α0/e| against the nonlinear integration",
+    );
     for anchors in [paper, consistent] {
         assert_within(anchors.abs_alpha0_over_e, 3.32, 1e-2, "|α0/e|");
     }
@@ -580,9 +876,23 @@ fn resonances_match_section11() {
         assert_eq!(resonances.locked.len(), 1, "{:?}", resonances.locked);
         assert_within(resonances.locked[0], 2.328, 5e-4, "locked resonance");
         // "The quartic has a root at λ² = −1 with r = 0 when b/a = 4.195".
-        assert_eq!(resonances.free_hinge.len(), 1, "{:?}", resonances.free_hinge);
-        let tolerance = if convention == Convention::Paper { 5e-4 } else { 5e-3 };
-        assert_within(resonances.free_hinge[0], 4.195, tolerance, "free-hinge resonance");
+        assert_eq!(
+            resonances.free_hinge.len(),
+            1,
+            "{:?}",
+            resonances.free_hinge
+        );
+        let tolerance = if convention == Convention::Paper {
+            5e-4
+        } else {
+            5e-3
+        };
+        assert_within(
+            resonances.free_hinge[0],
+            4.195,
+            tolerance,
+            "free-hinge resonance",
+        );
         for peaks in &resonances.peaks {
             let nearest = |target: f64| {
                 peaks
@@ -594,12 +904,20 @@ fn resonances_match_section11() {
             // "The |θ0/e| peak is at b/a ≈ 4.18–4.20 for r ≤ 0.2" (two decimals).
             if peaks.r > 0.0 && peaks.r <= 0.2 {
                 let peak = nearest(4.2).expect("a peak");
-                assert!((4.175..=4.205).contains(&peak), "r = {}: peak at {peak}", peaks.r);
+                assert!(
+                    (4.175..=4.205).contains(&peak),
+                    "r = {}: peak at {peak}",
+                    peaks.r
+                );
             }
             // "at b/a ≈ 2.29–2.33 for r ≥ 0.4 (2.300 at r = 0.4 …)" (two decimals).
             if peaks.r >= 0.4 {
                 let peak = nearest(2.3).expect("a peak");
-                assert!((2.285..=2.335).contains(&peak), "r = {}: peak at {peak}", peaks.r);
+                assert!(
+                    (2.285..=2.335).contains(&peak),
+                    "r = {}: peak at {peak}",
+                    peaks.r
+                );
             }
             if peaks.r == 0.4 {
                 assert_within(nearest(2.3).unwrap(), 2.300, 5e-4, "peak at r = 0.4");
@@ -610,8 +928,11 @@ fn resonances_match_section11() {
     let peak = (0..=300)
         .map(|step| 2.2 + step as f64 * 1e-3)
         .map(|b_over_a| {
-            let response =
-                table_i_system::<Reference>(b_over_a, 1000.0, Convention::Paper).unwrap().response().unwrap().unwrap();
+            let response = table_i_system::<Reference>(b_over_a, 1000.0, Convention::Paper)
+                .unwrap()
+                .response()
+                .unwrap()
+                .unwrap();
             (b_over_a, response.theta.norm())
         })
         .max_by(|a, b| a.1.total_cmp(&b.1))
@@ -635,13 +956,28 @@ fn every_grid_point_is_consistent() {
             assert_eq!(point.symmetric_roots.len(), 2);
             assert_eq!(point.antisymmetric_roots.len(), 4);
             // One mode per pair or real root: 2 roots per oscillatory mode, 1 per real one.
-            let roots: usize =
-                point.modes.iter().map(|mode| if mode.kind == ModeKind::Oscillatory { 2 } else { 1 }).sum();
+            let roots: usize = point
+                .modes
+                .iter()
+                .map(|mode| {
+                    if mode.kind == ModeKind::Oscillatory {
+                        2
+                    } else {
+                        1
+                    }
+                })
+                .sum();
             assert_eq!(roots, 6);
         }
         let consistency = run.table[0].consistency;
-        let only_consistent = [consistency.model_factors_vs_symmetry_split, consistency.linearized_vs_analysed];
-        assert_eq!(only_consistent.iter().all(Option::is_some), convention == Convention::Consistent);
+        let only_consistent = [
+            consistency.model_factors_vs_symmetry_split,
+            consistency.linearized_vs_analysed,
+        ];
+        assert_eq!(
+            only_consistent.iter().all(Option::is_some),
+            convention == Convention::Consistent
+        );
     }
 }
 
@@ -649,34 +985,61 @@ fn every_grid_point_is_consistent() {
 fn modes_csv_has_the_required_format() {
     let csv = modes_csv(&run(Convention::Paper).table);
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio"));
+    assert_eq!(
+        lines.next(),
+        Some("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio")
+    );
     let rows: Vec<Vec<&str>> = lines.map(|line| line.split(',').collect()).collect();
-    let modes: usize = run(Convention::Paper).table.iter().map(|point| point.modes.len()).sum();
+    let modes: usize = run(Convention::Paper)
+        .table
+        .iter()
+        .map(|point| point.modes.len())
+        .sum();
     assert_eq!(rows.len(), modes);
     for row in &rows {
         assert_eq!(row.len(), 7, "{row:?}");
         assert!(["symmetric", "antisymmetric"].contains(&row[2]), "{row:?}");
         match row[3] {
             // A real root has only the time to half amplitude.
-            "real" => assert!(row[5].is_empty() && row[6].is_empty() && !row[4].is_empty(), "{row:?}"),
-            "oscillatory" => assert!(!row[4].is_empty() && !row[5].is_empty() && !row[6].is_empty(), "{row:?}"),
+            "real" => assert!(
+                row[5].is_empty() && row[6].is_empty() && !row[4].is_empty(),
+                "{row:?}"
+            ),
+            "oscillatory" => assert!(
+                !row[4].is_empty() && !row[5].is_empty() && !row[6].is_empty(),
+                "{row:?}"
+            ),
             other => panic!("unknown kind `{other}`"),
         }
-        for field in [row[0], row[1]].into_iter().chain(row[4..].iter().copied().filter(|field| !field.is_empty())) {
-            assert!(field == "inf" || field.parse::<f64>().is_ok_and(f64::is_finite), "{row:?}");
+        for field in [row[0], row[1]]
+            .into_iter()
+            .chain(row[4..].iter().copied().filter(|field| !field.is_empty()))
+        {
+            assert!(
+                field == "inf" || field.parse::<f64>().is_ok_and(f64::is_finite),
+                "{row:?}"
+            );
         }
     }
     // At r = 0 every mode is undamped: `inf` orbits to half amplitude, ζ = 0.
     let undamped: Vec<&Vec<&str>> = rows.iter().filter(|row| row[1] == "0").collect();
     assert_eq!(undamped.len(), 3 * TABLE_I_B_OVER_A.len());
-    assert!(undamped.iter().all(|row| row[4] == "inf" && row[6] == "0"), "{undamped:?}");
+    assert!(
+        undamped.iter().all(|row| row[4] == "inf" && row[6] == "0"),
+        "{undamped:?}"
+    );
     // b/a = 5, r = 0.4: the least-damped antisymmetric mode, 0.110/0.326936 orbits (§9, §12).
     let least_damped = rows
         .iter()
         .filter(|row| row[0] == "5" && row[1] == "0.4" && row[2] == "antisymmetric")
         .map(|row| row[4].parse::<f64>().expect("a number"))
         .fold(0.0_f64, f64::max);
-    assert_within(least_damped, 0.110 / 0.326936, 1e-6, "least-damped orbits to half at b/a = 5, r = 0.4");
+    assert_within(
+        least_damped,
+        0.110 / 0.326936,
+        1e-6,
+        "least-damped orbits to half at b/a = 5, r = 0.4",
+    );
     // The grid covers Table I.
     for b_over_a in TABLE_I_B_OVER_A {
         assert!(rows.iter().any(|row| row[0].parse::<f64>() == Ok(b_over_a)));
@@ -697,29 +1060,77 @@ fn report_json_has_the_required_fields() {
             for name in ["i", "i1", "i2", "i3", "i4", "r"] {
                 assert!(point["coefficients"][name].is_f64(), "coefficient {name}");
             }
-            assert_eq!(point["factors"]["symmetric"].as_array().map(Vec::len), Some(3));
-            assert_eq!(point["factors"]["antisymmetric"].as_array().map(Vec::len), Some(5));
-            assert_eq!(point["roots"]["symmetric"].as_array().map(Vec::len), Some(2));
-            assert_eq!(point["roots"]["antisymmetric"].as_array().map(Vec::len), Some(4));
-            assert!(point["modes"].as_array().is_some_and(|modes| !modes.is_empty()));
+            assert_eq!(
+                point["factors"]["symmetric"].as_array().map(Vec::len),
+                Some(3)
+            );
+            assert_eq!(
+                point["factors"]["antisymmetric"].as_array().map(Vec::len),
+                Some(5)
+            );
+            assert_eq!(
+                point["roots"]["symmetric"].as_array().map(Vec::len),
+                Some(2)
+            );
+            assert_eq!(
+                point["roots"]["antisymmetric"].as_array().map(Vec::len),
+                Some(4)
+            );
+            assert!(point["modes"]
+                .as_array()
+                .is_some_and(|modes| !modes.is_empty()));
             assert!(point["response"]["abs_theta0_over_e"].is_f64());
             assert_eq!(point["consistency"]["consistent"], true);
             assert!(point["parameters"]["m_rod"].is_f64());
         }
         // b/a = 5, r = 0.4 (index 8 · 9 + 5): its coefficients and the response.
         let anchor = &points[8 * 9 + 5];
-        assert_eq!((anchor["b_over_a"].as_f64(), anchor["r"].as_f64()), (Some(5.0), Some(0.4)));
-        assert_within(anchor["coefficients"]["i"].as_f64().unwrap(), 4.694444, 1e-6, "I");
+        assert_eq!(
+            (anchor["b_over_a"].as_f64(), anchor["r"].as_f64()),
+            (Some(5.0), Some(0.4))
+        );
+        assert_within(
+            anchor["coefficients"]["i"].as_f64().unwrap(),
+            4.694444,
+            1e-6,
+            "I",
+        );
         let theta = anchor["response"]["abs_theta0_over_e"].as_f64().unwrap();
-        assert_within(theta, if convention == Convention::Paper { 4.210 } else { 4.212 }, 5e-4, "|θ0/e|");
+        assert_within(
+            theta,
+            if convention == Convention::Paper {
+                4.210
+            } else {
+                4.212
+            },
+            5e-4,
+            "|θ0/e|",
+        );
         // Undamped modes are written as "inf".
         assert_eq!(points[0]["modes"][0]["orbits_to_half"], "inf");
-        assert_eq!(json["response_sweep"]["b_over_a"].as_array().map(Vec::len), Some(1001));
-        assert_eq!(json["response_sweep"]["curves"].as_array().map(Vec::len), Some(9));
-        assert_eq!(json["damping_sweeps"].as_array().map(Vec::len), Some(SWEEP_B_OVER_A.len()));
+        assert_eq!(
+            json["response_sweep"]["b_over_a"].as_array().map(Vec::len),
+            Some(1001)
+        );
+        assert_eq!(
+            json["response_sweep"]["curves"].as_array().map(Vec::len),
+            Some(9)
+        );
+        assert_eq!(
+            json["damping_sweeps"].as_array().map(Vec::len),
+            Some(SWEEP_B_OVER_A.len())
+        );
         assert!(json["resonances"]["free_hinge_r0"][0].is_f64());
-        assert_within(json["resonances"]["locked"][0].as_f64().unwrap(), 2.328, 5e-4, "locked");
-        assert_eq!(json["resonances"]["peaks"].as_array().map(Vec::len), Some(9));
+        assert_within(
+            json["resonances"]["locked"][0].as_f64().unwrap(),
+            2.328,
+            5e-4,
+            "locked",
+        );
+        assert_eq!(
+            json["resonances"]["peaks"].as_array().map(Vec::len),
+            Some(9)
+        );
         assert!(json["anchors"]["least_damped_antisymmetric_orbits_to_half"].is_f64());
         assert_eq!(json["coefficients"]["names"][2], "i2");
         assert!(json["coefficients"]["expressions"]["i2"].is_string());
@@ -734,51 +1145,87 @@ fn text_report_has_the_table_and_the_anchors() {
     assert!(text.contains("symmetric") && text.contains("antisymmetric"));
     assert!(text.contains("halves in 0.3365 orbits"), "{text}");
     assert!(text.contains("|θ0/e| = 4.210"));
-    assert!(text.contains("b/a = 4.1951") && text.contains("b/a = 2.3283"), "{text}");
+    assert!(
+        text.contains("b/a = 4.1951") && text.contains("b/a = 2.3283"),
+        "{text}"
+    );
     // One table line per grid point.
-    let lines = text.lines().filter(|line| line.contains(" │ ") && !line.contains("b/a")).count();
+    let lines = text
+        .lines()
+        .filter(|line| line.contains(" │ ") && !line.contains("b/a"))
+        .count();
     assert_eq!(lines, 108 + 1);
 }
 
 #[test]
 fn plots_are_svg_with_text() {
     let run = run(Convention::Consistent);
-    let directory = std::env::temp_dir().join(format!("lagrange-reports-etkin-test-{}", std::process::id()));
+    let directory = std::env::temp_dir().join(format!(
+        "lagrange-reports-etkin-test-{}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&directory).expect("temporary directory");
     let mut texts = Vec::new();
-    for (quantity, name) in [(ModePlot::OrbitsToHalf, "half.svg"), (ModePlot::Period, "period.svg")] {
+    for (quantity, name) in [
+        (ModePlot::OrbitsToHalf, "half.svg"),
+        (ModePlot::Period, "period.svg"),
+    ] {
         let path = directory.join(name);
         plot_damping(&run.sweeps, quantity, Convention::Consistent, &path).expect("plot");
         texts.push(std::fs::read_to_string(&path).expect("read the plot"));
     }
-    for (amplitude, name) in [(ResponsePlot::Theta, "theta.svg"), (ResponsePlot::Alpha, "alpha.svg")] {
+    for (amplitude, name) in [
+        (ResponsePlot::Theta, "theta.svg"),
+        (ResponsePlot::Alpha, "alpha.svg"),
+    ] {
         let path = directory.join(name);
-        plot_response(&run.response, &run.resonances, amplitude, Convention::Consistent, &path).expect("plot");
+        plot_response(
+            &run.response,
+            &run.resonances,
+            amplitude,
+            Convention::Consistent,
+            &path,
+        )
+        .expect("plot");
         texts.push(std::fs::read_to_string(&path).expect("read the plot"));
     }
     std::fs::remove_dir_all(&directory).expect("remove the temporary directory");
     for svg in &texts {
-        assert!(svg.starts_with("<svg") && svg.contains("<text"), "not an SVG with text");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<text"),
+            "not an SVG with text"
+        );
         assert!(svg.contains("consistent convention"));
     }
-    assert!(texts[0].contains("Orbits to half amplitude") && texts[0].contains("b/a = 5, symmetric mode"));
+    assert!(
+        texts[0].contains("Orbits to half amplitude")
+            && texts[0].contains("b/a = 5, symmetric mode")
+    );
     assert!(texts[1].contains("Period of the least-damped antisymmetric mode"));
     assert!(
-        texts[2].contains("|θ0/e|") && texts[2].contains("r = 0.4") && texts[2].contains("resonance, hinges locked")
+        texts[2].contains("|θ0/e|")
+            && texts[2].contains("r = 0.4")
+            && texts[2].contains("resonance, hinges locked")
     );
     assert!(texts[3].contains("|α0/e|"));
 }
 
 #[test]
 fn conventions_have_names_and_constants() {
-    assert_eq!(Convention::from_name("consistent"), Some(Convention::Consistent));
+    assert_eq!(
+        Convention::from_name("consistent"),
+        Some(Convention::Consistent)
+    );
     assert_eq!(Convention::from_name("paper"), Some(Convention::Paper));
     assert_eq!(Convention::from_name("both"), None);
     assert_eq!(Convention::Paper.half_amplitude_constant(), 0.110);
     assert_eq!(Convention::Consistent.half_amplitude_constant(), LN_2 / TAU);
     // The Table I recipe of §9.
     let parameters = EtkinParameters::table_i(5.0, 0.4);
-    assert_eq!((parameters.a, parameters.m_b, parameters.ell, parameters.b_b), (1.0, 1.0, 5.0, 0.6));
+    assert_eq!(
+        (parameters.a, parameters.m_b, parameters.ell, parameters.b_b),
+        (1.0, 1.0, 5.0, 0.6)
+    );
     assert_within(parameters.m_rod, 0.025, 1e-15, "m_rod");
     assert_within(parameters.b_rod, 0.025 * 25.0 / 3.0, 1e-15, "b_rod");
     assert_within(parameters.c, 0.4 * 0.6, 1e-15, "c");

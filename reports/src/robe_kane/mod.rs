@@ -79,7 +79,11 @@ pub struct Orbit {
 impl Orbit {
     /// The circular orbit of radius `radius` about `gm`: `Ω = √(GM/R³)`, `Ṙ = 0`.
     pub fn circular(gm: f64, radius: f64) -> Orbit {
-        Orbit { radius, omega: (gm / radius.powi(3)).sqrt(), radius_rate: 0.0 }
+        Orbit {
+            radius,
+            omega: (gm / radius.powi(3)).sqrt(),
+            radius_rate: 0.0,
+        }
     }
 
     /// `Ω̇ = −2ṘΩ/R`.
@@ -111,7 +115,9 @@ impl Gravity {
 
     /// The gravity named `name`, if any.
     pub fn from_name(name: &str) -> Option<Gravity> {
-        Gravity::ALL.into_iter().find(|gravity| gravity.name() == name)
+        Gravity::ALL
+            .into_iter()
+            .find(|gravity| gravity.name() == name)
     }
 }
 
@@ -175,13 +181,30 @@ impl State {
     /// The named parts of `y`.
     pub fn from_vector(y: &[f64; 18]) -> State {
         let part = |start: usize| [y[start], y[start + 1], y[start + 2]];
-        State { p: part(0), p_dot: part(3), omega: part(6), theta: part(9), theta_dot: part(12), psi: part(15) }
+        State {
+            p: part(0),
+            p_dot: part(3),
+            omega: part(6),
+            theta: part(9),
+            theta_dot: part(12),
+            psi: part(15),
+        }
     }
 
     /// `y`.
     pub fn to_vector(&self) -> [f64; 18] {
         let mut y = [0.0; 18];
-        for (index, part) in [self.p, self.p_dot, self.omega, self.theta, self.theta_dot, self.psi].iter().enumerate() {
+        for (index, part) in [
+            self.p,
+            self.p_dot,
+            self.omega,
+            self.theta,
+            self.theta_dot,
+            self.psi,
+        ]
+        .iter()
+        .enumerate()
+        {
             y[3 * index..3 * index + 3].copy_from_slice(part);
         }
         y

@@ -5,7 +5,10 @@
 use anyhow::{bail, ensure, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::{GeneratedPaperGravity, GeneratedPotentialGravity, Gravity, Orbit, RobeKaneModel, RobeKaneParameters};
+use super::{
+    GeneratedPaperGravity, GeneratedPotentialGravity, Gravity, Orbit, RobeKaneModel,
+    RobeKaneParameters,
+};
 
 /// The command line of `robe_kane`.
 pub const USAGE: &str = "usage: robe_kane --gravity paper|potential --cases FILE";
@@ -61,7 +64,8 @@ pub struct Derivatives {
 ///
 /// When the text is not a cases file.
 pub fn parse_cases(text: &str) -> Result<Vec<Case>> {
-    let file: CasesFile = serde_json::from_str(text).context("not a cases file (robe-kane-vectors.json format)")?;
+    let file: CasesFile =
+        serde_json::from_str(text).context("not a cases file (robe-kane-vectors.json format)")?;
     Ok(file.cases)
 }
 
@@ -83,7 +87,10 @@ pub fn derivatives(model: &dyn RobeKaneModel, cases: &[Case]) -> Result<Derivati
                 "case `{}`: the derivative is not finite: {derivative:?}",
                 case.name
             );
-            Ok(CaseDerivative { name: case.name.clone(), derivative })
+            Ok(CaseDerivative {
+                name: case.name.clone(),
+                derivative,
+            })
         })
         .collect::<Result<_>>()?;
     Ok(Derivatives { cases })
@@ -112,9 +119,14 @@ pub fn run(arguments: impl IntoIterator<Item = String>) -> Result<String> {
             other => bail!("unknown argument `{other}`\n{USAGE}"),
         }
     }
-    let Some(gravity) = gravity else { bail!("`--gravity paper|potential` is required\n{USAGE}") };
-    let Some(cases_path) = cases_path else { bail!("`--cases FILE` is required\n{USAGE}") };
-    let text = std::fs::read_to_string(&cases_path).with_context(|| format!("cannot read `{cases_path}`"))?;
+    let Some(gravity) = gravity else {
+        bail!("`--gravity paper|potential` is required\n{USAGE}")
+    };
+    let Some(cases_path) = cases_path else {
+        bail!("`--cases FILE` is required\n{USAGE}")
+    };
+    let text = std::fs::read_to_string(&cases_path)
+        .with_context(|| format!("cannot read `{cases_path}`"))?;
     let cases = parse_cases(&text).with_context(|| format!("`{cases_path}`"))?;
     let result = derivatives(model_for(gravity).as_ref(), &cases)?;
     serde_json::to_string(&result).context("serialising the derivatives")

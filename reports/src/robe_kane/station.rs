@@ -105,7 +105,11 @@ impl Station {
         let (m, radius, height, l) = (50_000.0, 4.2, 10.0, 100.0);
         let axial = m * radius * radius / 2.0;
         let transverse = m * (3.0 * radius * radius + height * height) / 12.0;
-        let beam = Beam { ea: 5.6e8, ei: 5.6e8, gj: 1e8 };
+        let beam = Beam {
+            ea: 5.6e8,
+            ei: 5.6e8,
+            gj: 1e8,
+        };
         let parameters = RobeKaneParameters {
             m,
             a: axial,
@@ -123,7 +127,11 @@ impl Station {
             theta_dot: [0.0; 3],
             psi: [0.0; 3],
         };
-        Station { parameters, orbit: Orbit::circular(GM_EARTH, ORBIT_RADIUS), initial_state: state.to_vector() }
+        Station {
+            parameters,
+            orbit: Orbit::circular(GM_EARTH, ORBIT_RADIUS),
+            initial_state: state.to_vector(),
+        }
     }
 
     /// The orbital period `2π/Ω`, s.
@@ -149,8 +157,14 @@ impl StationRun {
     /// The steps (about 0.02 s) are set by the axial mode (period 0.4 s): with the oracle this
     /// takes about 5 million evaluations and 1.6 s; 1e-8 and 1e-10 take 8 million and change
     /// the deformation histories by about 0.1 % after three orbits.
-    pub const DEFAULT: StationRun =
-        StationRun { orbits: 3.0, output_step: 2.0, tolerances: Tolerances { relative: 1e-7, absolute: 1e-9 } };
+    pub const DEFAULT: StationRun = StationRun {
+        orbits: 3.0,
+        output_step: 2.0,
+        tolerances: Tolerances {
+            relative: 1e-7,
+            absolute: 1e-9,
+        },
+    };
 }
 
 /// The recorded histories.
@@ -181,15 +195,38 @@ pub fn simulate_station(
     let (parameters, orbit) = (station.parameters, station.orbit);
     let rhs = |_time: f64, y: &SVector<f64, 18>| -> Result<SVector<f64, 18>> {
         let state: [f64; 18] = std::array::from_fn(|index| y[index]);
-        Ok(SVector::from(model.derivative(&parameters, &orbit, &state)?))
+        Ok(SVector::from(model.derivative(
+            &parameters,
+            &orbit,
+            &state,
+        )?))
     };
     let t1 = run.orbits * station.orbital_period();
-    let trajectory =
-        integrate(rhs, 0.0, t1, SVector::from(station.initial_state), run.output_step, run.tolerances, progress)
-            .context("integrating the station")?;
-    let states: Vec<[f64; 18]> = trajectory.states.iter().map(|y| std::array::from_fn(|index| y[index])).collect();
-    let jacobi = states.iter().map(|y| invariants::jacobi_integral(&parameters, &orbit, y)).collect();
-    Ok(StationHistory { times: trajectory.times, states, jacobi, statistics: trajectory.statistics })
+    let trajectory = integrate(
+        rhs,
+        0.0,
+        t1,
+        SVector::from(station.initial_state),
+        run.output_step,
+        run.tolerances,
+        progress,
+    )
+    .context("integrating the station")?;
+    let states: Vec<[f64; 18]> = trajectory
+        .states
+        .iter()
+        .map(|y| std::array::from_fn(|index| y[index]))
+        .collect();
+    let jacobi = states
+        .iter()
+        .map(|y| invariants::jacobi_integral(&parameters, &orbit, y))
+        .collect();
+    Ok(StationHistory {
+        times: trajectory.times,
+        states,
+        jacobi,
+        statistics: trajectory.statistics,
+    })
 }
 
 /// The column names of [`station_csv`].
@@ -221,7 +258,12 @@ pub const CSV_COLUMNS: [&str; 21] = [
 pub fn station_csv(station: &Station, history: &StationHistory) -> String {
     let mut csv = CSV_COLUMNS.join(",") + "\n";
     let period = station.orbital_period();
-    for ((time, state), jacobi) in history.times.iter().zip(&history.states).zip(&history.jacobi) {
+    for ((time, state), jacobi) in history
+        .times
+        .iter()
+        .zip(&history.states)
+        .zip(&history.jacobi)
+    {
         let _ = write!(csv, "{time},{}", time / period);
         for value in state {
             let _ = write!(csv, ",{value}");
@@ -241,7 +283,9 @@ pub fn station_extremes(history: &StationHistory) -> (f64, f64, f64, f64) {
     for (y, h) in history.states.iter().zip(&history.jacobi) {
         let state = State::from_vector(y);
         // n3·c0 = C_33 = cos ψ1 cos ψ2.
-        let nutation = (state.psi[0].cos() * state.psi[1].cos()).clamp(-1.0, 1.0).acos();
+        let nutation = (state.psi[0].cos() * state.psi[1].cos())
+            .clamp(-1.0, 1.0)
+            .acos();
         extremes.0 = extremes.0.max(norm(state.p));
         extremes.1 = extremes.1.max(norm(state.theta));
         extremes.2 = extremes.2.max(nutation);
@@ -254,7 +298,11 @@ pub fn station_extremes(history: &StationHistory) -> (f64, f64, f64, f64) {
 const FONT: &str = "sans-serif";
 
 /// Colours of the three components.
-const PALETTE: [RGBColor; 3] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
+const PALETTE: [RGBColor; 3] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+];
 
 /// One panel: a title, a y label, and named curves against orbits.
 struct Panel<'a> {
@@ -270,9 +318,10 @@ fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
     let root = root.titled(title, (FONT, 20)).map_err(plot_error)?;
     for (area, panel) in root.split_evenly((panels.len(), 1)).iter().zip(panels) {
         let points = panel.curves.iter().flat_map(|(_, points)| points);
-        let (x_max, y_min, y_max) = points.fold((0.0_f64, f64::INFINITY, f64::NEG_INFINITY), |(x, low, high), p| {
-            (x.max(p.0), low.min(p.1), high.max(p.1))
-        });
+        let (x_max, y_min, y_max) = points.fold(
+            (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
+            |(x, low, high), p| (x.max(p.0), low.min(p.1), high.max(p.1)),
+        );
         let (y_min, y_max) = if y_min.is_finite() && y_max > y_min {
             let margin = 0.05 * (y_max - y_min);
             (y_min - margin, y_max + margin)
@@ -324,8 +373,12 @@ fn curves(
     let period = station.orbital_period();
     (0..3)
         .map(|j| {
-            let points =
-                history.times.iter().zip(&history.states).map(|(&t, y)| (t / period, value(t, y, j))).collect();
+            let points = history
+                .times
+                .iter()
+                .zip(&history.states)
+                .map(|(&t, y)| (t / period, value(t, y, j)))
+                .collect();
             (names[j].to_owned(), points)
         })
         .collect()
@@ -341,15 +394,28 @@ pub fn plot_attitude(station: &Station, history: &StationHistory, path: &Path) -
     let degrees = 180.0 / std::f64::consts::PI;
     let relative_spin = station.initial_state[8] - station.orbit.omega;
     let psi3_0 = station.initial_state[17];
-    let mut tilt = curves(station, history, ["ψ1", "ψ2", ""], |_, y, j| degrees * y[15 + j]);
-    tilt.truncate(2);
-    let mut phase = curves(station, history, ["ψ3 − ψ3(0) − (ω3(0) − Ω)t", "", ""], |t, y, _| {
-        degrees * (y[17] - psi3_0 - relative_spin * t)
+    let mut tilt = curves(station, history, ["ψ1", "ψ2", ""], |_, y, j| {
+        degrees * y[15 + j]
     });
+    tilt.truncate(2);
+    let mut phase = curves(
+        station,
+        history,
+        ["ψ3 − ψ3(0) − (ω3(0) − Ω)t", "", ""],
+        |t, y, _| degrees * (y[17] - psi3_0 - relative_spin * t),
+    );
     phase.truncate(1);
     let panels = [
-        Panel { title: "attitude of R0 relative to the orbital frame (1-2-3)", y_label: "degrees", curves: tilt },
-        Panel { title: "spin phase less the nominal relative spin", y_label: "degrees", curves: phase },
+        Panel {
+            title: "attitude of R0 relative to the orbital frame (1-2-3)",
+            y_label: "degrees",
+            curves: tilt,
+        },
+        Panel {
+            title: "spin phase less the nominal relative spin",
+            y_label: "degrees",
+            curves: phase,
+        },
     ];
     plot_panels(path, "Spinning station: attitude ψ(t)", &panels)
 }
@@ -361,10 +427,20 @@ pub fn plot_attitude(station: &Station, history: &StationHistory, path: &Path) -
 /// When the file cannot be written.
 pub fn plot_deformation(station: &Station, history: &StationHistory, path: &Path) -> Result<()> {
     let p = curves(station, history, ["p1", "p2", "p3"], |_, y, j| 1e3 * y[j]);
-    let theta = curves(station, history, ["θ1", "θ2", "θ3"], |_, y, j| 1e3 * y[9 + j]);
+    let theta = curves(station, history, ["θ1", "θ2", "θ3"], |_, y, j| {
+        1e3 * y[9 + j]
+    });
     let panels = [
-        Panel { title: "displacement p of P1 (on a0, b0, c0)", y_label: "mm", curves: p },
-        Panel { title: "relative rotation θ of R1 (1-2-3)", y_label: "mrad", curves: theta },
+        Panel {
+            title: "displacement p of P1 (on a0, b0, c0)",
+            y_label: "mm",
+            curves: p,
+        },
+        Panel {
+            title: "relative rotation θ of R1 (1-2-3)",
+            y_label: "mrad",
+            curves: theta,
+        },
     ];
     plot_panels(path, "Spinning station: deformation p(t), θ(t)", &panels)
 }
@@ -389,7 +465,12 @@ pub mod files {
 /// # Errors
 ///
 /// When the integration fails or a file cannot be written.
-pub fn run_station(model: &dyn RobeKaneModel, run: &StationRun, out: &Path, progress: Progress) -> Result<String> {
+pub fn run_station(
+    model: &dyn RobeKaneModel,
+    run: &StationRun,
+    out: &Path,
+    progress: Progress,
+) -> Result<String> {
     let station = Station::example();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
     let started = std::time::Instant::now();
@@ -409,7 +490,11 @@ pub fn run_station(model: &dyn RobeKaneModel, run: &StationRun, out: &Path, prog
     let (max_p, max_theta, max_nutation, jacobi_change) = station_extremes(&history);
     let mut text = String::new();
     let _ = writeln!(text, "Spinning station (Robe–Kane elastic satellite)");
-    let _ = writeln!(text, "  modules: m = {} kg, A = {:.0}, B = C = {:.0} kg·m², L = {} m", p.m, p.a, p.b, p.l);
+    let _ = writeln!(
+        text,
+        "  modules: m = {} kg, A = {:.0}, B = C = {:.0} kg·m², L = {} m",
+        p.m, p.a, p.b, p.l
+    );
     let _ = writeln!(
         text,
         "  I* = ({:.4e}, {:.4e}, {:.4e}) kg·m²",
