@@ -150,7 +150,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
 
     // M and f may read as a textbook writes them (cos(θ₁ − θ₂)); the linearisation works on
     // their normal form, products of sines and cosines of single angles.
-    let normal_atom = |expr: &Expr| to_atom(expr).map(|atom| crate::trig::expand_angles(&atom).expand());
+    let normal_atom = |expr: &Expr| to_atom(expr).map(|atom| crate::trig::expand_angles(&atom));
     let forcing: Vec<Atom> = equations.forcing.iter().map(normal_atom).collect::<Result<_, _>>()?;
     let residual_atoms: Vec<Atom> = forcing.iter().map(|force| force.replace_multiple(&replacements)).collect();
     let unknowns = solve_unknowns(model, &residual_atoms)?;

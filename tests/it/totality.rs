@@ -388,8 +388,8 @@ fn exact_numbers_are_bounded_at_the_operating_point() {
         matches!(error, DerivationError::NumberTooLarge { .. }),
         "{error}"
     );
-    // Ordinary numbers pass: 2^100 x² at x = 3 has a 100-bit coefficient (and an equilibrium
-    // at x = 0, so the point is shifted there).
+    // Ordinary numbers pass: k 2^100 (x − 3)² has a 100-bit coefficient and its equilibrium at
+    // x = 3.
     let model = parse_model(quote! {
         pub struct ModestPower;
         coordinates { x }
