@@ -163,10 +163,14 @@ fn docs(text: &str) -> TokenStream {
 /// The emitter's own locals and arguments, and the prelude's variants (a `let` of one of those
 /// would be a pattern): no local of a model's symbol is named like them.
 const TAKEN: &str = "t q q_dot u mass_matrix forcing mass damping stiffness input cosine sine mass_zeroth mass_first forcing_zeroth \
-    forcing_first speed_matrix speed_offset speed_rates speeds replaced q_ddot y y_dot tmp this Some None Ok Err";
+    forcing_first speed_matrix speed_offset speed_rates speeds replaced q_ddot y y_dot tmp this Some None Ok Err \
+    constraint_residuals constraint_matrix constraint_bias constraint_acceleration forcing_by_coordinates forcing_by_rates \
+    forcing_by_inputs velocity_by_coordinates acceleration_by_coordinates acceleration_by_rates";
 
 fn is_temporary_name(name: &str) -> bool {
-    ["tmp", "part"].iter().any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
+    ["tmp", "part", "constraint_hessian"]
+        .iter()
+        .any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
 }
 
 /// The identifiers of the generated functions: the type, the struct's fields, and a local for
@@ -1063,6 +1067,77 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, op
     }
 }
 
+/// The `Constrained` impl of a model with constraints: the constraint rows, their acceleration
+/// form, the Jacobians of the run-time linearisation, and the operating point.
+fn constrained_impl(names: &Names, model: &Model, constraints: &crate::ConstraintEquations, operations: &mut OperationCount) -> TokenStream {
+    let formulation = &model.formulation;
+    let (nq, nc, nu) = (model.coordinates.len(), formulation.constraints.len(), model.inputs.len());
+    let holonomic = formulation.holonomic_count();
+    let residual_entries: Vec<Expr> = (0..nc).map(|j| constraints.holonomic.get(j).cloned().unwrap_or_else(Expr::zero)).collect();
+    let residuals = function_body(names, &[("constraint_residuals", nc, None, residual_entries.iter().collect())], quote!(constraint_residuals), operations);
+    let (rows, bias) = (row_major(&constraints.matrix), &constraints.bias);
+    let blocks = [("constraint_matrix", nc, Some(nq), rows.iter().collect()), ("constraint_bias", nc, None, bias.iter().collect())];
+    let matrix_and_bias = function_body(names, &blocks, quote!((constraint_matrix, constraint_bias)), operations);
+    let acceleration =
+        function_body(names, &[("constraint_acceleration", nc, None, constraints.acceleration.iter().collect())], quote!(constraint_acceleration), operations);
+    let jacobian_parts = [
+        ("forcing_by_coordinates", nq, nq, row_major(&constraints.forcing_by_coordinates)),
+        ("forcing_by_rates", nq, nq, row_major(&constraints.forcing_by_rates)),
+        ("forcing_by_inputs", nq, nu, row_major(&constraints.forcing_by_inputs)),
+        ("velocity_by_coordinates", nc, nq, row_major(&constraints.velocity_jacobian)),
+        ("acceleration_by_coordinates", nc, nq, row_major(&constraints.acceleration_by_coordinates)),
+        ("acceleration_by_rates", nc, nq, row_major(&constraints.acceleration_by_rates)),
+    ];
+    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
+        jacobian_parts.iter().map(|(name, rows, columns, entries)| (*name, *rows, Some(*columns), entries.iter().collect())).collect();
+    let fields: Vec<Ident> = jacobian_parts.iter().map(|(name, ..)| format_ident!("{}", name)).collect();
+    let jacobians = function_body(names, &blocks, quote!(::lagrange_runtime::ConstrainedJacobians { #(#fields),* }), operations);
+    let hessian_entries: Vec<Vec<Expr>> = constraints.hessians.iter().map(|hessian| row_major(hessian)).collect();
+    let hessian_names: Vec<String> = (0..nc).map(|j| format!("constraint_hessian{j}")).collect();
+    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
+        hessian_names.iter().zip(&hessian_entries).map(|(name, entries)| (name.as_str(), nq, Some(nq), entries.iter().collect())).collect();
+    let hessian_idents = hessian_names.iter().map(|name| format_ident!("{}", name));
+    let hessians = function_body(names, &blocks, quote!([#(#hessian_idents),*]), operations);
+    let operating_point = if formulation.without_operating_point {
+        quote!(::core::option::Option::None)
+    } else {
+        let point = &model.operating_point;
+        let expand = |entries: &[Expr]| -> Vec<Expr> { entries.iter().map(|expr| model.expand(expr)).collect() };
+        let (coordinates, rates, inputs) = (expand(&point.coordinates), expand(&point.rates), expand(&point.inputs));
+        let blocks = [("q", nq, None, coordinates.iter().collect()), ("q_dot", nq, None, rates.iter().collect()), ("u", nu, None, inputs.iter().collect())];
+        let body = function_body(names, &blocks, quote!(::core::option::Option::Some((q, q_dot, u))), operations);
+        quote!({ #body })
+    };
+    let constraint_names = formulation.constraints.iter().map(|constraint| constraint.name.as_str());
+    let dependent_coordinates = formulation.dependent_coordinates.iter().map(|&at| index(at));
+    let dependent_rates = formulation.dependent_rates.iter().map(|&at| index(at));
+    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
+    let (state, input, constraint_vector) = (vector(nq), vector(nu), vector(nc));
+    let (rows_matrix, square) = (matrix(nc, nq), matrix(nq, nq));
+    let (nq, nc, nu, holonomic) = (index(nq), index(nc), index(nu), index(holonomic));
+    quote! {
+        impl ::lagrange_runtime::Constrained<#nq, #nc, #nu> for #ty {
+            const CONSTRAINTS: [&'static ::core::primitive::str; #nc] = [#(#constraint_names),*];
+            const HOLONOMIC: ::core::primitive::usize = #holonomic;
+            const COORDINATE_NAMES: [&'static ::core::primitive::str; #nq] = Self::COORDINATES;
+            const DEPENDENT_COORDINATES: &'static [::core::primitive::usize] = &[#(#dependent_coordinates),*];
+            const DEPENDENT_RATES: &'static [::core::primitive::usize] = &[#(#dependent_rates),*];
+
+            fn holonomic_residuals(&self, t: #real, q: &#state) -> #constraint_vector { #residuals }
+
+            fn constraint_rows(&self, t: #real, q: &#state) -> (#rows_matrix, #constraint_vector) { #matrix_and_bias }
+
+            fn constraint_acceleration(&self, t: #real, q: &#state, q_dot: &#state) -> #constraint_vector { #acceleration }
+
+            fn constrained_jacobians(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::lagrange_runtime::ConstrainedJacobians<#nq, #nc, #nu> { #jacobians }
+
+            fn constraint_hessians(&self, t: #real, q: &#state) -> [#square; #nc] { #hessians }
+
+            fn constrained_operating_point(&self) -> ::core::option::Option<(#state, #state, #input)> { #operating_point }
+        }
+    }
+}
+
 /// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
 /// for a model without an operating point.
 pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
@@ -1099,6 +1174,20 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(
     let (first_order_code, accelerations) = match &equations.first_order {
         Some(first) => first_order_impl(&names, model, equations, first, &mut operations),
         None => (quote!(), quote!()),
+    };
+    let (constrained_code, accelerations) = match &equations.constraints {
+        Some(constraints) => {
+            let (state, input, real) = (vector(nq), vector(nu), quote!(::core::primitive::f64));
+            let accelerations = quote! {
+                /// The constrained accelerations: `M q̈ = f + Cᵀ λ` and `C q̈ = γ` solved together
+                /// (no stabilisation; see `lagrange_runtime::simulate_constrained`).
+                fn accelerations(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::core::result::Result<#state, ::lagrange_runtime::Error> {
+                    ::lagrange_runtime::constrained_accelerations(self, t, q, q_dot, u).map(|(q_ddot, _)| q_ddot)
+                }
+            };
+            (constrained_impl(&names, model, constraints, &mut operations), accelerations)
+        }
+        None => (quote!(), accelerations),
     };
     let speeds_code = match &equations.speeds {
         Some(speeds) => speeds_impl(&names, model, speeds, &mut operations),
@@ -1183,6 +1272,7 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(
             #first_order_code
             #speeds_code
             #applied_code
+            #constrained_code
         }
     };
     let formatted = match syn::parse2::<syn::File>(code.clone()) {

@@ -370,6 +370,9 @@ fn check_parts(model: &Model, bound: std::collections::HashMap<Symbol, Measure>,
     for (coordinate, force) in model.coordinates.iter().zip(&model.forces) {
         parts.push((format!("the generalized force on `{}`", coordinate.name), force, false));
     }
+    for constraint in &model.formulation.constraints {
+        parts.push((format!("the constraint `{}`", constraint.name), &constraint.value, false));
+    }
     for (what, expr, first_by_rates) in parts {
         let measure = if first_by_rates { by_rates.of(expr) } else { by_any.of(expr) };
         let what = format!("{what}{place}");
@@ -559,7 +562,9 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         Ok(if crate::emit::tree_operations(&textbook) <= crate::emit::tree_operations(&kept) { textbook } else { kept })
     };
     let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present_mass).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
+    let constraints = crate::constraints::constraint_equations(model, &forcing, &tidy, &present)?;
     Ok(Equations {
+        constraints,
         applied_forces: if power.is_zero() { Vec::new() } else { applied.iter().map(|force| from_atom(&tidy(force))).collect::<Result<_, _>>()? },
         first_order,
         speeds,

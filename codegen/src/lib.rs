@@ -7,6 +7,7 @@
 
 mod analysis;
 mod cas;
+mod constraints;
 mod emit;
 mod lagrange;
 mod linearize;
@@ -49,6 +50,37 @@ pub struct Equations {
     pub first_order: Option<FirstOrder>,
     /// The kinematics of the generalized speeds, if the model declares them.
     pub speeds: Option<SpeedKinematics>,
+    /// The constraints' rows and Jacobians, if the model has constraints.
+    pub constraints: Option<ConstraintEquations>,
+}
+
+/// A constrained model's `M q̈ = f + Cᵀ λ` with `C q̇ + c = 0` and `C q̈ = γ`, holonomic rows
+/// first, and the Jacobians that linearise it about any point with `q̈ = 0`, all functions of
+/// the state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintEquations {
+    /// `Φ` of the holonomic constraints.
+    pub holonomic: Vec<Expr>,
+    /// `C`: `∂Φ/∂q` for holonomic rows, the rates' coefficients for rolling ones.
+    pub matrix: Vec<Vec<Expr>>,
+    /// `c`: `∂Φ/∂t`, or the rolling constraint at zero rates.
+    pub bias: Vec<Expr>,
+    /// `γ = −(∂h/∂q q̇ + ∂h/∂t)`, `h = C q̇ + c`.
+    pub acceleration: Vec<Expr>,
+    /// `∂h/∂q`.
+    pub velocity_jacobian: Vec<Vec<Expr>>,
+    /// `∂γ/∂q`.
+    pub acceleration_by_coordinates: Vec<Vec<Expr>>,
+    /// `∂γ/∂q̇`.
+    pub acceleration_by_rates: Vec<Vec<Expr>>,
+    /// `∂f/∂q`.
+    pub forcing_by_coordinates: Vec<Vec<Expr>>,
+    /// `∂f/∂q̇`.
+    pub forcing_by_rates: Vec<Vec<Expr>>,
+    /// `∂f/∂u`.
+    pub forcing_by_inputs: Vec<Vec<Expr>>,
+    /// Per constraint `j`, `∂Cⱼᵀ/∂q`: entry `(i, k)` is `∂C_ji/∂q_k`.
+    pub hessians: Vec<Vec<Vec<Expr>>>,
 }
 
 /// `M₁` and `f₁` of a partially linearised model: `M = M₀ + M₁`, `f = f₀ + f₁`.
@@ -184,6 +216,13 @@ pub enum DerivationError {
         /// Its depth.
         depth: String,
     },
+    /// A constraint is malformed or violated where it must hold.
+    Constraint {
+        /// The constraint's name.
+        constraint: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The computer-algebra system produced something this toolkit cannot represent.
     Unsupported(String),
 }
@@ -234,6 +273,7 @@ impl fmt::Display for DerivationError {
                 "{what} nests {depth} deep with its definitions substituted, more than the derivation's limit of {} (a chain of definitions each wrapping the previous one)",
                 crate::lagrange::MAX_SUBSTITUTED_DEPTH
             ),
+            DerivationError::Constraint { constraint, reason } => write!(f, "the constraint `{constraint}`: {reason}"),
             DerivationError::Unsupported(what) => write!(f, "unsupported in a derivation: {what}"),
         }
     }
@@ -244,6 +284,12 @@ impl std::error::Error for DerivationError {}
 /// The generated file of a model, with its operation counts.
 pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError> {
     let equations = derive_equations(model)?;
+    if let Some(constraints) = &equations.constraints {
+        // Constrained models are linearised at run time, in independent coordinates and
+        // speeds chosen there, about points found there.
+        constraints::check_operating_point(model, constraints)?;
+        return Ok(emit(model, source, &equations, None));
+    }
     if model.formulation.without_operating_point {
         linearize::check_mass_matrix_anywhere(model, &equations)?;
         return Ok(emit(model, source, &equations, None));

@@ -9,7 +9,7 @@ use symbolica::atom::{Atom, AtomCore};
 
 /// Parameter samples for numeric checks: deterministic pseudo-random values in [0.5, 2), so the
 /// outcome is reproducible. Physical parameters (masses, lengths, stiffnesses) are positive.
-fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
+pub(crate) fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
     (0..3)
         .map(|_| {
@@ -64,7 +64,7 @@ fn shortened(text: &str) -> String {
 
 /// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at
 /// isolated times only).
-const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
+pub(crate) const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
 
 /// Deterministic pseudo-random values in [−1, 1) for coordinates, rates and inputs.
 fn state_samples(count: usize, seed: u64) -> Vec<f64> {

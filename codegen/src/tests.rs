@@ -22,6 +22,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         applied_forces: vec![],
         first_order: None,
         speeds: None,
+        constraints: None,
     };
     let linear = Linear {
         operating_point: OperatingPoint { coordinates: vec![Expr::zero()], rates: vec![Expr::zero()], inputs: vec![], unknowns: vec![] },
@@ -110,6 +111,7 @@ fn hostile_emission() -> String {
         applied_forces: vec![],
         first_order: None,
         speeds: None,
+        constraints: None,
     };
     emit(&model, "test", &equations, None).text
 }

@@ -3,12 +3,14 @@
 //! Each is declared once, by its energies, with [`lagrange_runtime::model!`]; its code is in
 //! `generated/`, written by `cargo xtask generate`.
 
+mod constrained;
 mod etkin;
 mod hostile;
 mod pendulum_chain;
 mod robe_kane;
 mod station;
 
+pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};

@@ -32,6 +32,29 @@ pub enum Error {
     },
     /// An argument is out of its domain; the text says which and why.
     InvalidArgument(String),
+    /// A constraint repeats the others where it is evaluated (its row of `C` is a combination
+    /// of theirs), so its multiplier is not determined: the constraint Jacobian is singular.
+    RedundantConstraint {
+        /// The constraint's name.
+        constraint: String,
+        /// The configuration, `name = value, …`.
+        configuration: String,
+    },
+    /// Newton's method found no configuration satisfying the holonomic constraints (or no
+    /// equilibrium) near the start: the mechanism cannot be assembled there.
+    NotAssemblable {
+        /// The largest constraint (or force) residual reached.
+        residual: f64,
+        /// The configuration reached, `name = value, …`.
+        configuration: String,
+    },
+    /// A point to linearise about is not an equilibrium or steady motion on the constraints.
+    NotSteady {
+        /// What fails there.
+        what: String,
+        /// The configuration, `name = value, …`.
+        configuration: String,
+    },
 }
 
 impl fmt::Display for Error {
@@ -43,6 +66,15 @@ impl fmt::Display for Error {
             Error::NoConvergence => write!(f, "eigenvalue iteration did not converge"),
             Error::StepSizeTooSmall { t } => write!(f, "step size fell below its minimum at t = {t}"),
             Error::InvalidArgument(why) => write!(f, "invalid argument: {why}"),
+            Error::RedundantConstraint { constraint, configuration } => write!(
+                f,
+                "the constraint `{constraint}` is redundant with the ones before it at {configuration}: the constraint Jacobian is singular there"
+            ),
+            Error::NotAssemblable { residual, configuration } => write!(
+                f,
+                "no configuration satisfies the constraints near {configuration} (residual {residual:e}): the mechanism cannot be assembled there"
+            ),
+            Error::NotSteady { what, configuration } => write!(f, "cannot linearise at {configuration}: {what}"),
         }
     }
 }

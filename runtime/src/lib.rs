@@ -36,6 +36,7 @@ pub use lagrange_derive::model;
 pub use nalgebra;
 
 mod analysis;
+mod constrained;
 mod error;
 mod integrate;
 mod linear;
@@ -45,6 +46,7 @@ mod second_order;
 mod tests;
 
 pub use analysis::*;
+pub use constrained::*;
 pub use error::Error;
 pub use integrate::*;
 pub use response::*;

@@ -39,8 +39,8 @@ pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{Expr, Function, Matrix, Rational, Symbol};
 pub use fingerprint::fingerprint;
 pub use model::{
-    Analysis, Declaration, Definition, Formulation, Independent, Model, Nondimensional,
-    OperatingPoint, StateEntry, Unknown,
+    Analysis, Constraint, ConstraintKind, Declaration, Definition, Formulation, Independent, Model,
+    Nondimensional, OperatingPoint, StateEntry, Unknown,
 };
 pub use parse::{parse_model, MAX_NESTING};
 pub use source::{models_in_source, FoundInvocation};

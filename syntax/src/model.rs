@@ -106,6 +106,28 @@ pub enum StateEntry {
     Speed(usize),
 }
 
+/// Whether a constraint restricts the configuration or only the motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ConstraintKind {
+    /// `Φ(q, t) = 0`: a closed loop, a Cartesian pendulum's rod.
+    Holonomic,
+    /// `Σ_j A_j(q, t) q̇_j + a(q, t) = 0`, linear in the rates: rolling without slipping.
+    Rolling,
+}
+
+/// A constraint equation `value = 0`, named (its Lagrange multiplier carries the name).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Constraint {
+    /// The name, as written.
+    pub name: String,
+    /// The doc comment.
+    pub docs: String,
+    /// Holonomic or rolling.
+    pub kind: ConstraintKind,
+    /// The expression that must stay zero.
+    pub value: Expr,
+}
+
 /// How the equations are formulated beyond Lagrange's equations in coordinate rates: the rates
 /// of prescribed inputs, the virtual power of applied forces, partial linearisation and
 /// generalized speeds. Empty (the default) for most models.
@@ -130,6 +152,15 @@ pub struct Formulation {
     pub state_layout: Vec<StateEntry>,
     /// The model has no operating point: no linearisation and no analysis is generated.
     pub without_operating_point: bool,
+    /// Constraints, holonomic ones first: the equations become `M q̈ = f + Cᵀ λ` with the
+    /// constraints' rows `C` (`∂Φ/∂q` for holonomic ones, `∂(A q̇ + a)/∂q̇` for rolling ones).
+    pub constraints: Vec<Constraint>,
+    /// The coordinates the holonomic constraints determine, one per holonomic constraint, if
+    /// the model chooses them (`dependent { y }`); empty: chosen at run time by pivoting.
+    pub dependent_coordinates: Vec<usize>,
+    /// The rates the rolling constraints determine, one per rolling constraint, if the model
+    /// chooses them (`dependent { x.dot() }`).
+    pub dependent_rates: Vec<usize>,
 }
 
 impl Formulation {
@@ -141,6 +172,17 @@ impl Formulation {
             && self.speeds.is_empty()
             && self.state_layout.is_empty()
             && !self.without_operating_point
+            && self.constraints.is_empty()
+            && self.dependent_coordinates.is_empty()
+            && self.dependent_rates.is_empty()
+    }
+
+    /// The number of holonomic constraints, which come first in [`Formulation::constraints`].
+    pub fn holonomic_count(&self) -> usize {
+        self.constraints
+            .iter()
+            .filter(|constraint| constraint.kind == ConstraintKind::Holonomic)
+            .count()
     }
 }
 
@@ -400,6 +442,33 @@ impl Model {
             }
             if formulation.without_operating_point {
                 let _ = writeln!(out, "  no operating point");
+            }
+            for constraint in &formulation.constraints {
+                docs(&mut out, &constraint.docs);
+                let kind = match constraint.kind {
+                    ConstraintKind::Holonomic => "holonomic",
+                    ConstraintKind::Rolling => "rolling",
+                };
+                let _ = writeln!(
+                    out,
+                    "  {kind} constraint {}: {} = 0",
+                    constraint.name,
+                    self.display(&constraint.value)
+                );
+            }
+            let dependent: Vec<String> = formulation
+                .dependent_coordinates
+                .iter()
+                .map(|&i| self.coordinates[i].name.clone())
+                .chain(
+                    formulation
+                        .dependent_rates
+                        .iter()
+                        .map(|&i| format!("{}.dot()", self.coordinates[i].name)),
+                )
+                .collect();
+            if !dependent.is_empty() {
+                let _ = writeln!(out, "  dependent {}", dependent.join(", "));
             }
         }
         for (heading, list) in [

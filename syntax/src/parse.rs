@@ -17,7 +17,7 @@ use syn::spanned::Spanned;
 use syn::{Attribute, Ident, Token};
 
 /// Section keywords, for the error that lists them.
-const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `power`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`, `prescribed`, `speeds`, `first_order_in`, `state`";
+const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `power`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`, `prescribed`, `speeds`, `first_order_in`, `state`, `constraints`, `rolling`, `dependent`";
 
 /// Names with a fixed meaning in expressions.
 pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
@@ -182,6 +182,31 @@ impl Parse for RawDeclaration {
     }
 }
 
+/// `name: value` of `constraints` and `rolling`, with doc comments.
+struct RawConstraint {
+    attrs: Vec<Attribute>,
+    name: Ident,
+    value: syn::Expr,
+}
+
+impl Parse for RawConstraint {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(Attribute::parse_outer)?;
+        let name = input.parse()?;
+        input.parse::<Token![:]>().map_err(|error| {
+            syn::Error::new(
+                error.span(),
+                "a constraint is `name: expression`, the expression that must stay zero",
+            )
+        })?;
+        Ok(RawConstraint {
+            attrs,
+            name,
+            value: input.parse()?,
+        })
+    }
+}
+
 struct RawForce {
     coordinate: Ident,
     value: syn::Expr,
@@ -240,6 +265,11 @@ enum RawSection {
     Formulation {
         keyword: Ident,
         items: Vec<syn::Expr>,
+    },
+    /// `constraints { name: Φ }` or `rolling { name: A q̇ + a }`.
+    Constraints {
+        keyword: Ident,
+        items: Vec<RawConstraint>,
     },
 }
 
@@ -340,10 +370,16 @@ impl Parse for RawModel {
                     items: braced(input)?,
                     keyword,
                 },
-                "prescribed" | "speeds" | "first_order_in" | "state" => RawSection::Formulation {
+                "constraints" | "rolling" => RawSection::Constraints {
                     items: braced(input)?,
                     keyword,
                 },
+                "prescribed" | "speeds" | "first_order_in" | "state" | "dependent" => {
+                    RawSection::Formulation {
+                        items: braced(input)?,
+                        keyword,
+                    }
+                }
                 "power" => {
                     input.parse::<Token![=]>()?;
                     let value = input.parse()?;
@@ -443,6 +479,8 @@ enum Place {
     Scale,
     Group,
     Coefficient,
+    Holonomic,
+    Rolling,
 }
 
 impl Place {
@@ -457,6 +495,8 @@ impl Place {
             Place::Scale => "a nondimensional scale",
             Place::Group => "a group",
             Place::Coefficient => "a coefficient",
+            Place::Holonomic => "a holonomic constraint",
+            Place::Rolling => "a rolling constraint",
         }
     }
 }
@@ -768,6 +808,12 @@ impl Lowering<'_> {
             )
         {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`, or declare the input's rate under `prescribed`"));
+        }
+        if dependencies.inputs && matches!(self.place, Place::Holonomic | Place::Rolling) {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); it may depend on the coordinates, parameters and `t`"));
+        }
+        if dependencies.rates && self.place == Place::Holonomic {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("a holonomic constraint depends on the coordinates and `t` only (`{name}`); a constraint linear in the rates belongs in `rolling`"));
         }
         if dependencies.rates && self.place == Place::Potential {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
@@ -1412,7 +1458,8 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             | RawSection::Analysis { keyword, .. }
             | RawSection::Independent { keyword, .. }
             | RawSection::SmallParameter { keyword, .. }
-            | RawSection::Formulation { keyword, .. } => keyword,
+            | RawSection::Formulation { keyword, .. }
+            | RawSection::Constraints { keyword, .. } => keyword,
             RawSection::Definition { .. } => continue,
         };
         if seen_sections
@@ -1719,7 +1766,8 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             }
             RawSection::Analysis { .. }
             | RawSection::Independent { .. }
-            | RawSection::Formulation { .. } => {}
+            | RawSection::Formulation { .. }
+            | RawSection::Constraints { .. } => {}
             RawSection::SmallParameter { value, .. } => {
                 let parameter = match value {
                     syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
@@ -1848,12 +1896,138 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         independent,
         formulation,
     };
+    check_constraints(&raw, &model, &mut ctxt);
     let mut messages = Vec::new();
     crate::builder::check_layout(&model, &mut messages);
     for message in messages {
         ctxt.error(raw.name.span(), message);
     }
     ctxt.finish(model)
+}
+
+/// The polynomial degree of `expr` in the rates as written (definitions expanded), or `None`
+/// when a rate stands inside a function, a denominator or a non-integer power.
+fn rate_degree(expr: &Expr) -> Option<u32> {
+    match expr {
+        Expr::Number(_) => Some(0),
+        Expr::Symbol(symbol) => Some(u32::from(matches!(symbol, Symbol::Rate(_)))),
+        Expr::Add(terms) => terms
+            .iter()
+            .try_fold(0, |degree, term| Some(degree.max(rate_degree(term)?))),
+        Expr::Mul(factors) => factors.iter().try_fold(0u32, |degree, factor| {
+            degree.checked_add(rate_degree(factor)?)
+        }),
+        Expr::Pow(base, exponent) => match (rate_degree(base)?, rate_degree(exponent)?) {
+            (0, 0) => Some(0),
+            (_, 0) => match **exponent {
+                Expr::Number(power) if power.is_integer() && power.numerator() >= 0 => {
+                    u32::try_from(power.numerator())
+                        .ok()
+                        .and_then(|power| rate_degree(base)?.checked_mul(power))
+                }
+                _ => None,
+            },
+            _ => None,
+        },
+        Expr::Call(_, argument) => (rate_degree(argument)? == 0).then_some(0),
+    }
+}
+
+/// What the constraints need beyond their own expressions: rolling constraints linear in the
+/// rates, a `dependent` list that matches them, and no section the constrained derivation does
+/// not support.
+fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
+    let formulation = &model.formulation;
+    let raw_constraints: Vec<&RawConstraint> = ["constraints", "rolling"]
+        .iter()
+        .flat_map(|wanted| {
+            raw.sections
+                .iter()
+                .filter_map(move |section| match section {
+                    RawSection::Constraints { keyword, items } if keyword == wanted => {
+                        Some(items.iter())
+                    }
+                    _ => None,
+                })
+        })
+        .flatten()
+        .collect();
+    for (constraint, item) in formulation.constraints.iter().zip(&raw_constraints) {
+        let expanded = model.expand(&constraint.value);
+        let symbols = expanded.symbols();
+        if constraint.kind == crate::ConstraintKind::Rolling {
+            match rate_degree(&expanded) {
+                Some(0) => ctxt.error_spanned(&item.value, format!("the rolling constraint `{}` has no rates; a constraint on the coordinates alone belongs in `constraints`", constraint.name)),
+                None => ctxt.error_spanned(&item.value, format!("the rolling constraint `{}` is not linear in the rates: a rate stands inside a function, a denominator or a fractional power", constraint.name)),
+                // A higher degree as written may still cancel; the derivation decides exactly.
+                Some(_) => {}
+            }
+        } else if !symbols
+            .iter()
+            .any(|symbol| matches!(symbol, Symbol::Coordinate(_)))
+        {
+            ctxt.error_spanned(
+                &item.value,
+                format!(
+                    "the constraint `{}` does not involve any coordinate",
+                    constraint.name
+                ),
+            );
+        }
+    }
+    let constrained = !formulation.constraints.is_empty();
+    let dependent = raw.sections.iter().find_map(|section| match section {
+        RawSection::Formulation { keyword, .. } if keyword == "dependent" => Some(keyword),
+        _ => None,
+    });
+    if let Some(keyword) = dependent {
+        let (holonomic, rolling) = (
+            formulation.holonomic_count(),
+            formulation.constraints.len() - formulation.holonomic_count(),
+        );
+        if formulation.dependent_coordinates.len() != holonomic
+            || formulation.dependent_rates.len() != rolling
+        {
+            ctxt.error(
+                keyword.span(),
+                format!(
+                    "`dependent` lists one coordinate per holonomic constraint ({holonomic}) and one rate per rolling constraint ({rolling}); it lists {} and {}",
+                    formulation.dependent_coordinates.len(),
+                    formulation.dependent_rates.len()
+                ),
+            );
+        }
+        if let Some(&index) = formulation
+            .dependent_rates
+            .iter()
+            .find(|index| formulation.dependent_coordinates.contains(index))
+        {
+            ctxt.error(keyword.span(), format!("`{}` is a dependent coordinate, so its rate is dependent already; list another rate", model.coordinates[index].name));
+        }
+    }
+    if !constrained {
+        return;
+    }
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Independent { keyword, .. }
+            | RawSection::SmallParameter { keyword, .. }
+            | RawSection::Analysis { keyword, .. } => keyword,
+            RawSection::Formulation { keyword, .. }
+                if keyword == "speeds"
+                    || keyword == "first_order_in"
+                    || keyword == "state"
+                    || keyword == "prescribed" =>
+            {
+                keyword
+            }
+            _ => continue,
+        };
+        ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with constraints: a constrained model is linearised at run time, in its independent coordinates and speeds"));
+    }
+    if let Some(unknown) = model.operating_point.unknowns.first() {
+        ctxt.error(raw.name.span(), format!("a constrained model's operating point cannot have unknowns (`{}`); find the point at run time (`lagrange_runtime::constrained_equilibrium`)", unknown.name));
+    }
 }
 
 /// `speeds { w = … }`, `first_order_in { q, … }` and `state { q, q.dot(), w, … }`.
@@ -1925,6 +2099,67 @@ fn lower_formulation(
             docs: String::new(),
             value,
         });
+    }
+    // Holonomic constraints first, whatever the order of the sections: the runtime's rows of
+    // `C` are `∂Φ/∂q` then the rolling constraints' rate coefficients.
+    let mut constraint_names: BTreeMap<String, Span> = BTreeMap::new();
+    for (wanted, kind, place) in [
+        (
+            "constraints",
+            crate::ConstraintKind::Holonomic,
+            Place::Holonomic,
+        ),
+        ("rolling", crate::ConstraintKind::Rolling, Place::Rolling),
+    ] {
+        let items = raw.sections.iter().find_map(|section| match section {
+            RawSection::Constraints { keyword, items } if keyword == wanted => Some(items),
+            _ => None,
+        });
+        for item in items.into_iter().flatten() {
+            let name = item.name.to_string();
+            if scope.names.contains_key(&name)
+                || speed_names.contains_key(&name)
+                || constraint_names
+                    .insert(name.clone(), item.name.span())
+                    .is_some()
+            {
+                ctxt.error(
+                    item.name.span(),
+                    format!(
+                        "duplicate name `{name}`; a constraint's name also names its multiplier"
+                    ),
+                );
+            }
+            let mut lowering = Lowering {
+                scope,
+                ctxt: &mut *ctxt,
+                place,
+                dependencies: Dependencies::default(),
+            };
+            let value = lowering.lower(&item.value);
+            formulation.constraints.push(crate::Constraint {
+                name,
+                docs: doc_text(&item.attrs),
+                kind,
+                value,
+            });
+        }
+    }
+    for item in section("dependent").into_iter().flatten() {
+        match item {
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                match coordinate(&call.receiver) {
+                    Some(index) if formulation.dependent_rates.contains(&index) => ctxt.error_spanned(item, "this rate is listed twice"),
+                    Some(index) => formulation.dependent_rates.push(index),
+                    None => ctxt.error_spanned(item, "`dependent` lists coordinates `q` (determined by the holonomic constraints) and rates `q.dot()` (determined by the rolling ones)"),
+                }
+            }
+            _ => match coordinate(item) {
+                Some(index) if formulation.dependent_coordinates.contains(&index) => ctxt.error_spanned(item, "this coordinate is listed twice"),
+                Some(index) => formulation.dependent_coordinates.push(index),
+                None => ctxt.error_spanned(item, "`dependent` lists coordinates `q` (determined by the holonomic constraints) and rates `q.dot()` (determined by the rolling ones)"),
+            },
+        }
     }
     for item in section("first_order_in").into_iter().flatten() {
         match coordinate(item) {

@@ -5,6 +5,7 @@
 
 mod bainum;
 mod closed_form;
+mod constrained;
 mod derivation_errors;
 mod etkin;
 mod hostile;

@@ -1,0 +1,173 @@
+//! Constraints: the rows `C` of `M q̈ = f + Cᵀ λ`, their acceleration form `C q̈ = γ`, and the
+//! Jacobians the run-time linearisation of the constrained equations needs.
+//!
+//! A holonomic constraint `Φ(q, t) = 0` has the row `∂Φ/∂q` and bias `∂Φ/∂t`; a rolling one
+//! `g = A(q, t) q̇ + a(q, t) = 0` has the row `∂g/∂q̇` and bias `a`. Either way the velocity
+//! constraint is `h = C q̇ + c = 0`, and differentiating it once more gives
+//! `C q̈ = γ = −(∂h/∂q q̇ + ∂h/∂t)`.
+//!
+//! Linearisation happens at run time, about any equilibrium or steady motion (`q̈₀ = 0`) the
+//! user finds numerically (a four-bar's equilibrium has no closed form), so what is generated
+//! are the Jacobians as functions of the state: `∂f/∂q`, `∂f/∂q̇`, `∂f/∂u`, `∂h/∂q`, `∂γ/∂q`,
+//! `∂γ/∂q̇`, and each constraint's `∂Cⱼᵀ/∂q`, which the multipliers weight.
+
+use crate::cas::{cas_symbol, from_atom, is_zero, to_atom};
+use crate::{ConstraintEquations, DerivationError};
+use lagrange_syntax::{ConstraintKind, Expr, Model, Symbol};
+use symbolica::atom::{Atom, AtomCore};
+
+/// The constraint rows, their acceleration form and the linearisation's Jacobians.
+/// `forcing` is `f` as the derivation keeps it (before its textbook presentation); `tidy`
+/// simplifies as the derivation does for a model of this size, and `present` gives the
+/// textbook form.
+pub(crate) fn constraint_equations(
+    model: &Model,
+    forcing: &[Atom],
+    tidy: &dyn Fn(&Atom) -> Atom,
+    present: &dyn Fn(&Atom) -> Result<Expr, DerivationError>,
+) -> Result<Option<ConstraintEquations>, DerivationError> {
+    let constraints = &model.formulation.constraints;
+    if constraints.is_empty() {
+        return Ok(None);
+    }
+    let count = model.coordinates.len();
+    let coordinates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Coordinate(i))).collect();
+    let rates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Rate(i))).collect();
+    let inputs: Vec<_> = (0..model.inputs.len()).map(|k| cas_symbol(Symbol::Input(k))).collect();
+    let time = cas_symbol(Symbol::Time);
+    let failure = |name: &str, reason: String| DerivationError::Constraint { constraint: name.to_string(), reason };
+
+    let mut holonomic = Vec::new();
+    let mut rows: Vec<Vec<Atom>> = Vec::new();
+    let mut biases: Vec<Atom> = Vec::new();
+    for constraint in constraints {
+        let value = to_atom(&model.expand(&constraint.value))?;
+        match constraint.kind {
+            ConstraintKind::Holonomic => {
+                let row: Vec<Atom> = coordinates.iter().map(|q| tidy(&value.derivative(*q))).collect();
+                if row.iter().all(is_zero) {
+                    return Err(failure(&constraint.name, "it does not depend on the coordinates".into()));
+                }
+                biases.push(tidy(&value.derivative(time)));
+                holonomic.push(present(&tidy(&value))?);
+                rows.push(row);
+            }
+            ConstraintKind::Rolling => {
+                let row: Vec<Atom> = rates.iter().map(|v| tidy(&value.derivative(*v))).collect();
+                if row.iter().all(is_zero) {
+                    return Err(failure(
+                        &constraint.name,
+                        "it does not depend on the rates (a constraint on the coordinates alone belongs in `constraints`)".into(),
+                    ));
+                }
+                for (entry, _) in row.iter().zip(&rates) {
+                    if let Some(k) = rates.iter().position(|rate| entry.contains_symbol(*rate) && !is_zero(&entry.derivative(*rate).expand())) {
+                        return Err(failure(
+                            &constraint.name,
+                            format!("it is not linear in the rates: its coefficient of a rate depends on `{}.dot()`", model.coordinates[k].name),
+                        ));
+                    }
+                }
+                // a = g − A q̇, which no longer holds a rate.
+                let mut bias = value.clone();
+                for (entry, rate) in row.iter().zip(&rates) {
+                    bias -= entry * Atom::var(*rate);
+                }
+                biases.push(tidy(&bias));
+                rows.push(row);
+            }
+        }
+    }
+    // h = C q̇ + c and γ = −(∂h/∂q q̇ + ∂h/∂t).
+    let velocity: Vec<Atom> = rows
+        .iter()
+        .zip(&biases)
+        .map(|(row, bias)| {
+            let mut h = bias.clone();
+            for (entry, rate) in row.iter().zip(&rates) {
+                h += entry * Atom::var(*rate);
+            }
+            h
+        })
+        .collect();
+    let acceleration: Vec<Atom> = velocity
+        .iter()
+        .map(|h| {
+            let mut gamma = -h.derivative(time);
+            for (q, rate) in coordinates.iter().zip(&rates) {
+                gamma -= h.derivative(*q) * Atom::var(*rate);
+            }
+            tidy(&gamma)
+        })
+        .collect();
+    let jacobian = |entries: &[Atom], by: &[symbolica::atom::Symbol]| -> Vec<Vec<Atom>> {
+        entries.iter().map(|entry| by.iter().map(|variable| tidy(&entry.derivative(*variable))).collect()).collect()
+    };
+    let shown = |rows: Vec<Vec<Atom>>| -> Result<Vec<Vec<Expr>>, DerivationError> { rows.iter().map(|row| row.iter().map(present).collect()).collect() };
+    // ∂Cⱼᵀ/∂q: entry (i, k) is ∂C_ji/∂q_k.
+    let hessians = rows.iter().map(|row| shown(jacobian(row, &coordinates))).collect::<Result<Vec<_>, _>>()?;
+    Ok(Some(ConstraintEquations {
+        holonomic,
+        matrix: shown(rows.clone())?,
+        bias: biases.iter().map(present).collect::<Result<_, _>>()?,
+        acceleration: acceleration.iter().map(present).collect::<Result<_, _>>()?,
+        velocity_jacobian: shown(jacobian(&velocity, &coordinates))?,
+        acceleration_by_coordinates: shown(jacobian(&acceleration, &coordinates))?,
+        acceleration_by_rates: shown(jacobian(&acceleration, &rates))?,
+        forcing_by_coordinates: shown(jacobian(forcing, &coordinates))?,
+        forcing_by_rates: shown(jacobian(forcing, &rates))?,
+        forcing_by_inputs: shown(jacobian(forcing, &inputs))?,
+        hessians,
+    }))
+}
+
+/// The constraints' values at the operating point, which must vanish: an operating point off
+/// the constraint manifold (or moving across it) is a mistake the derivation can see. Exact
+/// when the CAS shows the value is zero, else numeric at sampled parameters and times.
+pub(crate) fn check_operating_point(model: &Model, constraints: &ConstraintEquations) -> Result<(), DerivationError> {
+    if model.formulation.without_operating_point {
+        return Ok(());
+    }
+    let point = &model.operating_point;
+    let at_point = |expr: &Expr| -> Expr {
+        model.expand(&expr.map_symbols(&mut |symbol| match symbol {
+            Symbol::Coordinate(i) => point.coordinates[i].clone(),
+            Symbol::Rate(i) => point.rates[i].clone(),
+            other => Expr::Symbol(other),
+        }))
+    };
+    let holonomic = model.formulation.holonomic_count();
+    for (j, constraint) in model.formulation.constraints.iter().enumerate() {
+        // A holonomic constraint holds at the point and moves with it (Φ = 0, Φ̇ = 0); a
+        // rolling one is a velocity constraint.
+        let velocity = Expr::sum(
+            constraints.matrix[j].iter().enumerate().map(|(k, entry)| entry.clone() * Expr::symbol(Symbol::Rate(k))).chain([constraints.bias[j].clone()]),
+        );
+        let mut residuals = vec![("its value", velocity)];
+        if j < holonomic {
+            residuals.insert(0, ("its value", constraints.holonomic[j].clone()));
+            residuals[1].0 = "its rate";
+        }
+        for (what, residual) in residuals {
+            let residual = at_point(&residual);
+            let atom = crate::lagrange::simplify(&crate::trig::expand_angles(&to_atom(&residual)?));
+            if is_zero(&atom) {
+                continue;
+            }
+            let samples = crate::linearize::parameter_samples(model.parameters.len());
+            let vanishes = samples.iter().all(|parameters| {
+                crate::linearize::SAMPLE_TIMES.iter().all(|&time| {
+                    let sample = crate::linearize::Sample { parameters, solutions: &[], time, coordinates: &[], rates: &[], inputs: &[] };
+                    crate::linearize::evaluate(&residual, &sample).abs() <= 1e-9
+                })
+            });
+            if !vanishes {
+                return Err(DerivationError::Constraint {
+                    constraint: constraint.name.clone(),
+                    reason: format!("the operating point violates it: {what} there is {}, not 0", model.display(&from_atom(&atom)?)),
+                });
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,929 @@
+//! Constrained systems: `M q̈ = f + Cᵀ λ` with velocity constraints `C q̇ + c = 0` (holonomic
+//! rows `∂Φ/∂q` first, then rolling ones) and their acceleration form `C q̈ = γ`.
+//!
+//! Generated code gives the constraint rows and the Jacobians as functions of the state; this
+//! module does the numerics that depend on where the system is:
+//!
+//! - [`constrained_accelerations`]: `q̈` and the multipliers `λ`, from `[M −Cᵀ; C 0]`;
+//! - [`partition`]: which coordinates and rates are dependent (declared, or chosen by pivoting);
+//! - [`assemble`] and [`consistent_rates`]: the dependent coordinates by Newton's method, the
+//!   dependent rates from the constraint rows;
+//! - [`reduced_equations`] and [`reduced_rhs`]: the minimal equations `M_r v̇ = f_r` in the
+//!   independent speeds `v` (Kane's form: `q̇ = B v + b`, `M_r = Bᵀ M B`);
+//! - [`constrained_equilibrium`] and [`linearize_constrained`]: equilibria, and `A`, `B` in the
+//!   independent coordinates and speeds about an equilibrium or steady motion;
+//! - [`simulate_constrained`]: the multiplier form integrated with Baumgarte stabilisation or
+//!   projection, reporting the drift.
+
+use crate::{integrate_at, linear, modal_analysis_dynamic, Error, Mechanical, Mode, StepLimits, Tolerances};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+
+/// The Jacobians of a constrained model's equations at a state, as generated: with them and
+/// the multipliers' weights `∂Cⱼᵀ/∂q` ([`Constrained::constraint_hessians`]),
+/// [`linearize_constrained`] linearises about any point where `q̈ = 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstrainedJacobians<const NQ: usize, const NC: usize, const NU: usize> {
+    /// `∂f/∂q`.
+    pub forcing_by_coordinates: SMatrix<f64, NQ, NQ>,
+    /// `∂f/∂q̇`.
+    pub forcing_by_rates: SMatrix<f64, NQ, NQ>,
+    /// `∂f/∂u`.
+    pub forcing_by_inputs: SMatrix<f64, NQ, NU>,
+    /// `∂h/∂q` of the velocity constraints `h = C q̇ + c`.
+    pub velocity_by_coordinates: SMatrix<f64, NC, NQ>,
+    /// `∂γ/∂q`.
+    pub acceleration_by_coordinates: SMatrix<f64, NC, NQ>,
+    /// `∂γ/∂q̇`.
+    pub acceleration_by_rates: SMatrix<f64, NC, NQ>,
+}
+
+/// A mechanical system with `NC` constraints: `M q̈ = f + Cᵀ λ`, `C q̇ + c = 0`. The first
+/// [`Constrained::HOLONOMIC`] rows are holonomic (`Φ(q, t) = 0`, `C = ∂Φ/∂q`), the others
+/// rolling (linear in the rates). Generated code implements it for models with `constraints`
+/// or `rolling` sections; its [`Mechanical::accelerations`] are then the constrained ones.
+pub trait Constrained<const NQ: usize, const NC: usize, const NU: usize>: Mechanical<NQ, NU> {
+    /// The constraints' names, which also name their multipliers.
+    const CONSTRAINTS: [&'static str; NC];
+    /// How many of the constraints (the first ones) are holonomic.
+    const HOLONOMIC: usize;
+    /// The coordinates' names.
+    const COORDINATE_NAMES: [&'static str; NQ];
+    /// The coordinates the model declares dependent (one per holonomic constraint), or none.
+    const DEPENDENT_COORDINATES: &'static [usize];
+    /// The rates the model declares dependent (one per rolling constraint), or none.
+    const DEPENDENT_RATES: &'static [usize];
+
+    /// `Φ(q, t)` of the holonomic constraints; the rolling constraints' rows are zero.
+    fn holonomic_residuals(&self, t: f64, q: &SVector<f64, NQ>) -> SVector<f64, NC>;
+    /// `(C, c)` of the velocity constraints `C q̇ + c = 0`.
+    fn constraint_rows(&self, t: f64, q: &SVector<f64, NQ>) -> (SMatrix<f64, NC, NQ>, SVector<f64, NC>);
+    /// `γ` of the acceleration constraints `C q̈ = γ`.
+    fn constraint_acceleration(&self, t: f64, q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>) -> SVector<f64, NC>;
+    /// The Jacobians of `f`, `h` and `γ` at a state.
+    fn constrained_jacobians(
+        &self,
+        t: f64,
+        q: &SVector<f64, NQ>,
+        q_dot: &SVector<f64, NQ>,
+        u: &SVector<f64, NU>,
+    ) -> ConstrainedJacobians<NQ, NC, NU>;
+    /// Per constraint `j`, `∂Cⱼᵀ/∂q` (entry `(i, k)` is `∂C_ji/∂q_k`): what the multipliers
+    /// weight in the linearised forces `Σ λⱼ ∂Cⱼᵀ/∂q`.
+    fn constraint_hessians(&self, t: f64, q: &SVector<f64, NQ>) -> [SMatrix<f64, NQ, NQ>; NC];
+    /// The model's operating point `(q₀, q̇₀, u₀)`, if it declares one.
+    fn constrained_operating_point(&self) -> Option<(SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>)>;
+}
+
+/// A configuration as text for error messages: `theta = 0.1, x = 2`.
+fn configuration<const NQ: usize>(names: &[&str; NQ], q: &SVector<f64, NQ>) -> String {
+    names.iter().zip(q.iter()).map(|(name, value)| format!("{name} = {value}")).collect::<Vec<_>>().join(", ")
+}
+
+/// The largest magnitude of the entries, 0 for none.
+fn largest<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
+    values.into_iter().fold(0.0, |largest: f64, value| largest.max(value.abs()))
+}
+
+/// The first constraint row (in order) that is numerically a combination of the rows before
+/// it, by Gram–Schmidt on rows scaled to unit length.
+fn redundant_row(rows: &DMatrix<f64>) -> Option<usize> {
+    let mut basis: Vec<DVector<f64>> = Vec::new();
+    for (index, row) in rows.row_iter().enumerate() {
+        let row: DVector<f64> = row.transpose();
+        let norm = row.norm();
+        if norm == 0.0 {
+            return Some(index);
+        }
+        let mut rest = row / norm;
+        for _ in 0..2 {
+            for direction in &basis {
+                let along = direction.dot(&rest);
+                rest -= direction * along;
+            }
+        }
+        let remaining = rest.norm();
+        if remaining < 1e-9 {
+            return Some(index);
+        }
+        basis.push(rest / remaining);
+    }
+    None
+}
+
+/// The error for constraint rows that are singular where they are evaluated: the first
+/// redundant constraint by name, with the configuration.
+fn singular_constraints<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    rows: &DMatrix<f64>,
+    q: &SVector<f64, NQ>,
+) -> Error {
+    let constraint = redundant_row(rows)
+        .map_or_else(|| "(the constraints together)".to_string(), |index| S::CONSTRAINTS[index].to_string());
+    Error::RedundantConstraint { constraint, configuration: configuration(&S::COORDINATE_NAMES, q) }
+}
+
+/// Solves a square system by LU with full pivoting, or `None` when it is singular to working
+/// precision (its residual is not small against the system's scale).
+fn solve_checked(matrix: &DMatrix<f64>, rhs: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let solution = matrix.clone().full_piv_lu().solve(rhs)?;
+    if !solution.iter().all(|value| value.is_finite()) {
+        return None;
+    }
+    let scale = largest(matrix.iter()) * largest(solution.iter()) + largest(rhs.iter());
+    let residual = largest((matrix * &solution - rhs).iter());
+    (residual <= 1e-9 * scale.max(f64::MIN_POSITIVE)).then_some(solution)
+}
+
+/// `[M −Cᵀ; C 0]`.
+fn saddle_matrix<const NQ: usize, const NC: usize>(
+    mass: &SMatrix<f64, NQ, NQ>,
+    rows: &SMatrix<f64, NC, NQ>,
+) -> DMatrix<f64> {
+    let mut matrix = DMatrix::zeros(NQ + NC, NQ + NC);
+    matrix.view_mut((0, 0), (NQ, NQ)).copy_from(mass);
+    matrix.view_mut((0, NQ), (NQ, NC)).copy_from(&(-rows.transpose()));
+    matrix.view_mut((NQ, 0), (NC, NQ)).copy_from(rows);
+    matrix
+}
+
+fn dynamic<const R: usize, const C: usize>(matrix: &SMatrix<f64, R, C>) -> DMatrix<f64> {
+    DMatrix::from_column_slice(R, C, matrix.as_slice())
+}
+
+/// The accelerations and multipliers of `M q̈ = f + Cᵀ λ`, `C q̈ = γ`, solved together (`M`
+/// may be singular where the constraints fix the motion).
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if the state, `M`, `f`, `C` or `γ` is NaN or infinite, and
+/// [`Error::RedundantConstraint`] if the system is singular: a constraint that repeats the
+/// others there (named, with the configuration), or a mass matrix singular on the motions the
+/// constraints allow.
+pub fn constrained_accelerations<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    q_dot: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NC>), Error> {
+    accelerations_with(system, t, q, q_dot, u, &SVector::zeros())
+}
+
+/// As [`constrained_accelerations`], with `γ + correction` on the right of `C q̈` (Baumgarte).
+fn accelerations_with<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    q_dot: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+    correction: &SVector<f64, NC>,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NC>), Error> {
+    linear::check_finite(q.iter(), "the coordinates")?;
+    linear::check_finite(q_dot.iter(), "the rates")?;
+    let (mass, forcing) = system.mass_matrix_and_forcing(t, q, q_dot, u);
+    let (rows, _) = system.constraint_rows(t, q);
+    let gamma = system.constraint_acceleration(t, q, q_dot) + correction;
+    linear::check_finite(mass.iter(), "the mass matrix")?;
+    linear::check_finite(forcing.iter(), "the forcing")?;
+    linear::check_finite(rows.iter(), "the constraint rows")?;
+    linear::check_finite(gamma.iter(), "the constraint accelerations")?;
+    let mut rhs = DMatrix::zeros(NQ + NC, 1);
+    rhs.view_mut((0, 0), (NQ, 1)).copy_from(&forcing);
+    rhs.view_mut((NQ, 0), (NC, 1)).copy_from(&gamma);
+    let solution = solve_checked(&saddle_matrix(&mass, &rows), &rhs)
+        .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&dynamic(&rows), q))?;
+    let q_ddot = SVector::<f64, NQ>::from_iterator(solution.iter().take(NQ).copied());
+    let multipliers = SVector::<f64, NC>::from_iterator(solution.iter().skip(NQ).copied());
+    Ok((q_ddot, multipliers))
+}
+
+/// Which coordinates and rates the constraints determine, and which stay independent.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Partition {
+    /// The coordinates the holonomic constraints determine, one per holonomic constraint.
+    pub dependent_coordinates: Vec<usize>,
+    /// The rates the rolling constraints determine, one per rolling constraint.
+    pub dependent_rates: Vec<usize>,
+    /// The other coordinates, ascending: the configuration's independent coordinates.
+    pub independent_coordinates: Vec<usize>,
+    /// The rates of neither kind, ascending: the independent speeds.
+    pub independent_speeds: Vec<usize>,
+}
+
+impl Partition {
+    fn new<const NQ: usize>(dependent_coordinates: Vec<usize>, dependent_rates: Vec<usize>) -> Partition {
+        let independent_coordinates = (0..NQ).filter(|i| !dependent_coordinates.contains(i)).collect();
+        let independent_speeds =
+            (0..NQ).filter(|i| !dependent_coordinates.contains(i) && !dependent_rates.contains(i)).collect();
+        Partition { dependent_coordinates, dependent_rates, independent_coordinates, independent_speeds }
+    }
+
+    /// Every dependent rate: the dependent coordinates' and the rolling constraints'.
+    fn dependent(&self) -> Vec<usize> {
+        self.dependent_coordinates.iter().chain(&self.dependent_rates).copied().collect()
+    }
+
+    /// The names of the reduced state: the independent coordinates, then the independent
+    /// speeds as `q.dot()`.
+    pub fn state_names(&self, coordinates: &[&str]) -> Vec<String> {
+        self.independent_coordinates
+            .iter()
+            .map(|&i| coordinates[i].to_string())
+            .chain(self.independent_speeds.iter().map(|&i| format!("{}.dot()", coordinates[i])))
+            .collect()
+    }
+}
+
+fn columns(matrix: &DMatrix<f64>, rows: std::ops::Range<usize>, columns: &[usize]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows.len(), columns.len(), |row, column| matrix[(rows.start + row, columns[column])])
+}
+
+/// The dependent coordinates and rates at `q`: the model's declared ones, else chosen by
+/// Gaussian elimination with complete pivoting on the constraint rows (holonomic rows first,
+/// each pivot's column becoming dependent), which picks the best-conditioned choice there.
+///
+/// # Errors
+///
+/// [`Error::RedundantConstraint`] if the rows are singular at `q` (a redundant constraint,
+/// named, or the declared dependent coordinates or rates that the constraints cannot
+/// determine there), and [`Error::NonFinite`] if `C` is NaN or infinite.
+pub fn partition<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+) -> Result<Partition, Error> {
+    let (rows, _) = system.constraint_rows(t, q);
+    linear::check_finite(rows.iter(), "the constraint rows")?;
+    let rows = dynamic(&rows);
+    let holonomic = S::HOLONOMIC.min(NC);
+    let singular = || singular_constraints::<NQ, NC, NU, S>(&rows, q);
+    if !S::DEPENDENT_COORDINATES.is_empty() || !S::DEPENDENT_RATES.is_empty() {
+        let chosen = Partition::new::<NQ>(S::DEPENDENT_COORDINATES.to_vec(), S::DEPENDENT_RATES.to_vec());
+        let square = columns(&rows, 0..NC, &chosen.dependent());
+        let block = columns(&rows, 0..holonomic, &chosen.dependent_coordinates);
+        if square.nrows() != square.ncols()
+            || solve_checked(&square, &DMatrix::identity(NC, NC)).is_none()
+            || solve_checked(&block, &DMatrix::identity(holonomic, holonomic)).is_none()
+        {
+            if redundant_row(&rows).is_some() {
+                return Err(singular());
+            }
+            return Err(Error::InvalidArgument(format!(
+                "the declared dependent coordinates and rates cannot be solved from the constraints at {}",
+                configuration(&S::COORDINATE_NAMES, q)
+            )));
+        }
+        return Ok(chosen);
+    }
+    let mut work = rows.clone();
+    let mut pivot_rows: Vec<usize> = Vec::new();
+    let mut pivot_columns: Vec<usize> = Vec::new();
+    // Rows scaled to unit largest entry, so the pivots compare across constraints' units.
+    for mut row in work.row_iter_mut() {
+        let scale = largest(row.iter());
+        if scale > 0.0 {
+            row /= scale;
+        }
+    }
+    for step in 0..NC {
+        let candidates = if step < holonomic { 0..holonomic } else { holonomic..NC };
+        let mut best: Option<(usize, usize, f64)> = None;
+        for row in candidates.filter(|row| !pivot_rows.contains(row)) {
+            for column in (0..NQ).filter(|column| !pivot_columns.contains(column)) {
+                let value = work[(row, column)].abs();
+                if best.is_none_or(|(_, _, largest)| value > largest) {
+                    best = Some((row, column, value));
+                }
+            }
+        }
+        let Some((row, column, value)) = best.filter(|best| best.2 > 1e-9) else {
+            return Err(singular());
+        };
+        let _ = value;
+        for other in 0..NC {
+            if other != row && !pivot_rows.contains(&other) {
+                let factor = work[(other, column)] / work[(row, column)];
+                let pivot_row = work.row(row).clone_owned();
+                let mut target = work.row_mut(other);
+                target -= pivot_row * factor;
+            }
+        }
+        pivot_rows.push(row);
+        pivot_columns.push(column);
+    }
+    let (mut coordinates, mut rates) = (pivot_columns[..holonomic].to_vec(), pivot_columns[holonomic..].to_vec());
+    coordinates.sort_unstable();
+    rates.sort_unstable();
+    Ok(Partition::new::<NQ>(coordinates, rates))
+}
+
+/// The configuration with its dependent coordinates solved from the holonomic constraints by
+/// Newton's method, starting from their values in `q`; the independent ones are kept.
+///
+/// # Errors
+///
+/// [`Error::NotAssemblable`] if Newton's method does not bring `Φ` to zero (no configuration
+/// with these independent coordinates, or a start too far away), with the residual and the
+/// configuration reached; [`Error::RedundantConstraint`] if the Jacobian is singular.
+pub fn assemble<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    partition: &Partition,
+) -> Result<SVector<f64, NQ>, Error> {
+    let holonomic = S::HOLONOMIC.min(NC);
+    let mut q = *q;
+    linear::check_finite(q.iter(), "the coordinates")?;
+    if holonomic == 0 {
+        return Ok(q);
+    }
+    let residual_of = |q: &SVector<f64, NQ>| -> DVector<f64> {
+        DVector::from_iterator(holonomic, system.holonomic_residuals(t, q).iter().take(holonomic).copied())
+    };
+    let scale = 1.0 + largest(q.iter());
+    let mut residual = residual_of(&q);
+    for _ in 0..100 {
+        let size = largest(residual.iter());
+        if size <= 1e-13 * scale {
+            return Ok(q);
+        }
+        let (rows, _) = system.constraint_rows(t, &q);
+        let jacobian = columns(&dynamic(&rows), 0..holonomic, &partition.dependent_coordinates);
+        let Some(step) = solve_checked(&jacobian, &DMatrix::from_column_slice(holonomic, 1, residual.as_slice()))
+        else {
+            return Err(singular_constraints::<NQ, NC, NU, S>(&dynamic(&rows), &q));
+        };
+        // Halve the step until the residual falls: a full step can overshoot far from the root.
+        let mut fraction = 1.0;
+        loop {
+            let mut trial = q;
+            for (k, &coordinate) in partition.dependent_coordinates.iter().enumerate() {
+                trial[coordinate] -= fraction * step[k];
+            }
+            let trial_residual = residual_of(&trial);
+            if trial_residual.iter().all(|value| value.is_finite()) && largest(trial_residual.iter()) < size {
+                q = trial;
+                residual = trial_residual;
+                break;
+            }
+            fraction /= 2.0;
+            if fraction < 1e-6 {
+                return Err(Error::NotAssemblable {
+                    residual: size,
+                    configuration: configuration(&S::COORDINATE_NAMES, &q),
+                });
+            }
+        }
+    }
+    let size = largest(residual.iter());
+    if size <= 1e-10 * scale {
+        Ok(q)
+    } else {
+        Err(Error::NotAssemblable { residual: size, configuration: configuration(&S::COORDINATE_NAMES, &q) })
+    }
+}
+
+/// The rates with the dependent ones solved from `C q̇ + c = 0`; the independent speeds are
+/// kept.
+///
+/// # Errors
+///
+/// [`Error::RedundantConstraint`] if the dependent rates cannot be solved at `q`.
+pub fn consistent_rates<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    q_dot: &SVector<f64, NQ>,
+    partition: &Partition,
+) -> Result<SVector<f64, NQ>, Error> {
+    let (rows, bias) = system.constraint_rows(t, q);
+    let rows_dynamic = dynamic(&rows);
+    let dependent = partition.dependent();
+    let mut rhs = -bias;
+    for &speed in &partition.independent_speeds {
+        rhs -= rows.column(speed) * q_dot[speed];
+    }
+    let solution =
+        solve_checked(&columns(&rows_dynamic, 0..NC, &dependent), &DMatrix::from_column_slice(NC, 1, rhs.as_slice()))
+            .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&rows_dynamic, q))?;
+    let mut rates = *q_dot;
+    for (k, &rate) in dependent.iter().enumerate() {
+        rates[rate] = solution[k];
+    }
+    Ok(rates)
+}
+
+/// `q̇ = B v + b` over the independent speeds `v`: `B` (`NQ × nv`) and `b`.
+fn speed_map<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    partition: &Partition,
+) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
+    let (rows, bias) = system.constraint_rows(t, q);
+    let rows = dynamic(&rows);
+    let (dependent, speeds) = (partition.dependent(), &partition.independent_speeds);
+    let mut rhs = DMatrix::zeros(NC, speeds.len() + 1);
+    for (k, &speed) in speeds.iter().enumerate() {
+        rhs.set_column(k, &(-rows.column(speed)));
+    }
+    rhs.set_column(speeds.len(), &DVector::from_column_slice(&(-bias).as_slice()[..NC]));
+    let solution = solve_checked(&columns(&rows, 0..NC, &dependent), &rhs)
+        .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&rows, q))?;
+    let mut map = DMatrix::zeros(NQ, speeds.len());
+    let mut offset = DVector::zeros(NQ);
+    for (k, &speed) in speeds.iter().enumerate() {
+        map[(speed, k)] = 1.0;
+    }
+    for (row, &rate) in dependent.iter().enumerate() {
+        for k in 0..speeds.len() {
+            map[(rate, k)] = solution[(row, k)];
+        }
+        offset[rate] = solution[(row, speeds.len())];
+    }
+    Ok((map, offset))
+}
+
+/// The minimal equations `M_r v̇ = f_r` in the independent speeds `v` at a consistent state
+/// (Kane's form): with `q̇ = B v + b` and `q̈ = B v̇ + a₀` (`a₀` the accelerations at `v̇ = 0`),
+/// `M_r = Bᵀ M B` and `f_r = Bᵀ (f − M a₀)`; the multipliers drop out since `C B = 0`.
+///
+/// # Errors
+///
+/// As [`consistent_rates`], and [`Error::NonFinite`] for a NaN or infinite `M`, `f` or `γ`.
+pub fn reduced_equations<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    q_dot: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+    partition: &Partition,
+) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
+    let (map, _) = speed_map(system, t, q, partition)?;
+    let (mass, forcing) = system.mass_matrix_and_forcing(t, q, q_dot, u);
+    let gamma = system.constraint_acceleration(t, q, q_dot);
+    linear::check_finite(mass.iter(), "the mass matrix")?;
+    linear::check_finite(forcing.iter(), "the forcing")?;
+    linear::check_finite(gamma.iter(), "the constraint accelerations")?;
+    let (rows, _) = system.constraint_rows(t, q);
+    let rows = dynamic(&rows);
+    let dependent = partition.dependent();
+    let at_rest =
+        solve_checked(&columns(&rows, 0..NC, &dependent), &DMatrix::from_column_slice(NC, 1, gamma.as_slice()))
+            .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&rows, q))?;
+    let mut accelerations_at_rest = DVector::zeros(NQ);
+    for (row, &rate) in dependent.iter().enumerate() {
+        accelerations_at_rest[rate] = at_rest[row];
+    }
+    let (mass, forcing) = (dynamic(&mass), DVector::from_column_slice(forcing.as_slice()));
+    let reduced_mass = map.transpose() * &mass * &map;
+    let reduced_forcing = map.transpose() * (forcing - &mass * accelerations_at_rest);
+    Ok((reduced_mass, reduced_forcing))
+}
+
+/// The right-hand side of the minimal first-order system in the state
+/// `y = (q_I, v)` of [`Partition::state_names`]: the dependent coordinates by Newton's method
+/// from `guess` (updated, so that a caller stepping along a trajectory passes the last
+/// configuration), the dependent rates from the constraints, and `v̇` from
+/// [`reduced_equations`].
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] if `y` has the wrong length, and as [`assemble`],
+/// [`reduced_equations`] and [`linear`] solves ([`Error::SingularMatrix`] for a singular `M_r`).
+pub fn reduced_rhs<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    y: &DVector<f64>,
+    u: &SVector<f64, NU>,
+    partition: &Partition,
+    guess: &mut SVector<f64, NQ>,
+) -> Result<DVector<f64>, Error> {
+    let (coordinates, speeds) = (&partition.independent_coordinates, &partition.independent_speeds);
+    if y.len() != coordinates.len() + speeds.len() {
+        return Err(Error::InvalidArgument(format!(
+            "the reduced state has {} entries, not {}",
+            coordinates.len() + speeds.len(),
+            y.len()
+        )));
+    }
+    linear::check_finite(y.iter(), "the reduced state")?;
+    let mut q = *guess;
+    for (k, &coordinate) in coordinates.iter().enumerate() {
+        q[coordinate] = y[k];
+    }
+    let q = assemble(system, t, &q, partition)?;
+    *guess = q;
+    let mut q_dot = SVector::<f64, NQ>::zeros();
+    for (k, &speed) in speeds.iter().enumerate() {
+        q_dot[speed] = y[coordinates.len() + k];
+    }
+    let q_dot = consistent_rates(system, t, &q, &q_dot, partition)?;
+    let (mass, forcing) = reduced_equations(system, t, &q, &q_dot, u, partition)?;
+    let speed_rates = mass
+        .lu()
+        .solve(&forcing)
+        .filter(|rates| rates.iter().all(|value| value.is_finite()))
+        .ok_or(Error::SingularMatrix)?;
+    let mut y_dot = DVector::zeros(y.len());
+    for (k, &coordinate) in coordinates.iter().enumerate() {
+        y_dot[k] = q_dot[coordinate];
+    }
+    y_dot.rows_mut(coordinates.len(), speeds.len()).copy_from(&speed_rates);
+    Ok(y_dot)
+}
+
+/// An equilibrium at rest near `q`: `f(q, 0, u) + Cᵀ λ = 0` with `Φ(q) = 0`, by Gauss–Newton
+/// from `q` (least squares, so that rolling constraints, which leave positions free, are
+/// allowed). Returns the configuration and the multipliers, the constraint forces holding it.
+///
+/// # Errors
+///
+/// [`Error::NotAssemblable`] if the iteration does not converge (its residual and the
+/// configuration reached are given), and [`Error::NonFinite`] for NaN or infinite values.
+pub fn constrained_equilibrium<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NC>), Error> {
+    let holonomic = S::HOLONOMIC.min(NC);
+    let rest = SVector::<f64, NQ>::zeros();
+    let mut q = *q;
+    let mut multipliers = SVector::<f64, NC>::zeros();
+    linear::check_finite(q.iter(), "the coordinates")?;
+    let residual_of = |q: &SVector<f64, NQ>, multipliers: &SVector<f64, NC>| -> DVector<f64> {
+        let (_, forcing) = system.mass_matrix_and_forcing(t, q, &rest, u);
+        let (rows, _) = system.constraint_rows(t, q);
+        let balance = forcing + rows.transpose() * multipliers;
+        let residuals = system.holonomic_residuals(t, q);
+        DVector::from_iterator(NQ + holonomic, balance.iter().copied().chain(residuals.iter().take(holonomic).copied()))
+    };
+    let mut residual = residual_of(&q, &multipliers);
+    let force_scale = {
+        let (mass, forcing) = system.mass_matrix_and_forcing(t, &q, &rest, u);
+        largest(forcing.iter()) + largest(mass.iter()) * 1e-300
+    };
+    let tolerance = |q: &SVector<f64, NQ>| 1e-12 * (1.0 + force_scale + largest(q.iter()));
+    for _ in 0..200 {
+        linear::check_finite(residual.iter(), "the equilibrium residual")?;
+        let size = largest(residual.iter());
+        if size <= tolerance(&q) {
+            return Ok((q, multipliers));
+        }
+        let jacobians = system.constrained_jacobians(t, &q, &rest, u);
+        let hessians = system.constraint_hessians(t, &q);
+        let (rows, _) = system.constraint_rows(t, &q);
+        let mut stiffness = jacobians.forcing_by_coordinates;
+        for (weight, hessian) in multipliers.iter().zip(hessians.iter()) {
+            stiffness += hessian * *weight;
+        }
+        let mut jacobian = DMatrix::zeros(NQ + holonomic, NQ + NC);
+        jacobian.view_mut((0, 0), (NQ, NQ)).copy_from(&stiffness);
+        jacobian.view_mut((0, NQ), (NQ, NC)).copy_from(&rows.transpose());
+        jacobian.view_mut((NQ, 0), (holonomic, NQ)).copy_from(&rows.rows(0, holonomic));
+        let step = jacobian.svd(true, true).solve(&residual, 1e-12).map_err(|_| Error::NoConvergence)?;
+        let mut fraction = 1.0;
+        loop {
+            let trial_q = q - SVector::<f64, NQ>::from_iterator(step.iter().take(NQ).map(|value| value * fraction));
+            let trial_multipliers =
+                multipliers - SVector::<f64, NC>::from_iterator(step.iter().skip(NQ).map(|value| value * fraction));
+            let trial = residual_of(&trial_q, &trial_multipliers);
+            if trial.iter().all(|value| value.is_finite()) && largest(trial.iter()) < size {
+                q = trial_q;
+                multipliers = trial_multipliers;
+                residual = trial;
+                break;
+            }
+            fraction /= 2.0;
+            if fraction < 1e-8 {
+                return Err(Error::NotAssemblable {
+                    residual: size,
+                    configuration: configuration(&S::COORDINATE_NAMES, &q),
+                });
+            }
+        }
+    }
+    Err(Error::NotAssemblable {
+        residual: largest(residual.iter()),
+        configuration: configuration(&S::COORDINATE_NAMES, &q),
+    })
+}
+
+/// A constrained system linearised about an equilibrium or steady motion, in its independent
+/// coordinates and speeds: `δẏ = A δy + B δu`, `y` as [`Partition::state_names`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstrainedLinearization {
+    /// The dependent and independent coordinates and speeds used.
+    pub partition: Partition,
+    /// The names of the reduced state.
+    pub state_names: Vec<String>,
+    /// `A`.
+    pub state_matrix: DMatrix<f64>,
+    /// `B`.
+    pub input_matrix: DMatrix<f64>,
+    /// The multipliers at the point, by constraint: the constraint forces of the steady state.
+    pub multipliers: Vec<f64>,
+}
+
+impl ConstrainedLinearization {
+    /// The modes of `A`.
+    ///
+    /// # Errors
+    ///
+    /// As [`modal_analysis_dynamic`].
+    pub fn modes(&self) -> Result<Vec<Mode>, Error> {
+        modal_analysis_dynamic(&self.state_matrix)
+    }
+}
+
+/// Linearises the constrained equations about `(q₀, q̇₀, u₀)`, an equilibrium or a steady
+/// motion (`q̈₀ = 0` with the constraints satisfied), in the independent coordinates `q_I` and
+/// speeds `v` of `partition` (or of [`partition`] at `q₀`), as SymPy's `Linearizer` does:
+/// `δq = P δq_I` on the holonomic constraints' tangent, `δq̇ = V_q δq_I + V_v δv` from
+/// `∂h/∂q δq + C δq̇ = 0`, and `δq̈` from
+/// `[M −Cᵀ; C 0] [δq̈; δλ] = [(∂f/∂q + Σ λⱼ ∂Cⱼᵀ/∂q) δq + ∂f/∂q̇ δq̇ + ∂f/∂u δu; ∂γ/∂q δq + ∂γ/∂q̇ δq̇]`.
+///
+/// # Errors
+///
+/// [`Error::NotSteady`] if the constraints do not hold at the point or its accelerations are
+/// not zero (with the configuration), and as [`constrained_accelerations`] and [`partition`].
+pub fn linearize_constrained<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    q_dot: &SVector<f64, NQ>,
+    u: &SVector<f64, NU>,
+    partition: Option<&Partition>,
+) -> Result<ConstrainedLinearization, Error> {
+    linear::check_finite(u.iter(), "the input")?;
+    let holonomic = S::HOLONOMIC.min(NC);
+    let here = || configuration(&S::COORDINATE_NAMES, q);
+    let position_scale = 1.0 + largest(q.iter());
+    let residuals = system.holonomic_residuals(t, q);
+    let (rows, bias) = system.constraint_rows(t, q);
+    let velocity = rows * q_dot + bias;
+    let velocity_scale = largest(q_dot.iter()) * largest(rows.iter()) + largest(bias.iter());
+    if largest(residuals.iter().take(holonomic)) > 1e-8 * position_scale
+        || largest(velocity.iter()) > 1e-8 * velocity_scale.max(1e-300) + 1e-12
+    {
+        return Err(Error::NotSteady { what: "the constraints do not hold there".to_string(), configuration: here() });
+    }
+    let (q_ddot, multipliers) = constrained_accelerations(system, t, q, q_dot, u)?;
+    let (mass, forcing) = system.mass_matrix_and_forcing(t, q, q_dot, u);
+    let acceleration_scale = (largest(forcing.iter()) + largest((rows.transpose() * multipliers).iter()))
+        / largest(mass.diagonal().iter()).max(f64::MIN_POSITIVE);
+    if largest(q_ddot.iter()) > 1e-8 * acceleration_scale + 1e-12 {
+        return Err(Error::NotSteady {
+            what: format!(
+                "the accelerations are not zero there (largest {:e}): not an equilibrium or steady motion",
+                largest(q_ddot.iter())
+            ),
+            configuration: here(),
+        });
+    }
+    let partition = match partition {
+        Some(partition) => partition.clone(),
+        None => self::partition(system, t, q)?,
+    };
+    let rows_dynamic = dynamic(&rows);
+    let (coordinates, speeds, dependent) =
+        (&partition.independent_coordinates, &partition.independent_speeds, partition.dependent());
+    let (n_coordinates, n_speeds) = (coordinates.len(), speeds.len());
+    let singular = || singular_constraints::<NQ, NC, NU, S>(&rows_dynamic, q);
+    // δq = P δq_I.
+    let mut position_map = DMatrix::zeros(NQ, n_coordinates);
+    for (k, &coordinate) in coordinates.iter().enumerate() {
+        position_map[(coordinate, k)] = 1.0;
+    }
+    if holonomic > 0 {
+        let block = columns(&rows_dynamic, 0..holonomic, &partition.dependent_coordinates);
+        let rhs = -columns(&rows_dynamic, 0..holonomic, coordinates);
+        let solved = solve_checked(&block, &rhs).ok_or_else(singular)?;
+        for (row, &coordinate) in partition.dependent_coordinates.iter().enumerate() {
+            for k in 0..n_coordinates {
+                position_map[(coordinate, k)] = solved[(row, k)];
+            }
+        }
+    }
+    let jacobians = system.constrained_jacobians(t, q, q_dot, u);
+    // δq̇ = V_q δq_I + V_v δv: C_D δq̇_D = −C_J δv − ∂h/∂q P δq_I.
+    let velocity_by_coordinates = dynamic(&jacobians.velocity_by_coordinates) * &position_map;
+    let mut rhs = DMatrix::zeros(NC, n_coordinates + n_speeds);
+    rhs.view_mut((0, 0), (NC, n_coordinates)).copy_from(&(-&velocity_by_coordinates));
+    rhs.view_mut((0, n_coordinates), (NC, n_speeds)).copy_from(&(-columns(&rows_dynamic, 0..NC, speeds)));
+    let solved = solve_checked(&columns(&rows_dynamic, 0..NC, &dependent), &rhs).ok_or_else(singular)?;
+    let mut rate_map = DMatrix::zeros(NQ, n_coordinates + n_speeds);
+    for (k, &speed) in speeds.iter().enumerate() {
+        rate_map[(speed, n_coordinates + k)] = 1.0;
+    }
+    for (row, &rate) in dependent.iter().enumerate() {
+        rate_map.row_mut(rate).copy_from(&solved.row(row));
+    }
+    // δq over the whole reduced state (zero for the speeds' columns).
+    let mut coordinate_map = DMatrix::zeros(NQ, n_coordinates + n_speeds);
+    coordinate_map.view_mut((0, 0), (NQ, n_coordinates)).copy_from(&position_map);
+    let mut stiffness = jacobians.forcing_by_coordinates;
+    for (weight, hessian) in multipliers.iter().zip(system.constraint_hessians(t, q).iter()) {
+        stiffness += hessian * *weight;
+    }
+    let (n_state, n_input) = (n_coordinates + n_speeds, NU);
+    let mut right = DMatrix::zeros(NQ + NC, n_state + n_input);
+    let dynamics = dynamic(&stiffness) * &coordinate_map + dynamic(&jacobians.forcing_by_rates) * &rate_map;
+    let kinematics = dynamic(&jacobians.acceleration_by_coordinates) * &coordinate_map
+        + dynamic(&jacobians.acceleration_by_rates) * &rate_map;
+    right.view_mut((0, 0), (NQ, n_state)).copy_from(&dynamics);
+    right.view_mut((NQ, 0), (NC, n_state)).copy_from(&kinematics);
+    right.view_mut((0, n_state), (NQ, n_input)).copy_from(&dynamic(&jacobians.forcing_by_inputs));
+    linear::check_finite(right.iter(), "the Jacobians")?;
+    let solved = solve_checked(&saddle_matrix(&mass, &rows), &right).ok_or_else(singular)?;
+    let mut state_matrix = DMatrix::zeros(n_state, n_state);
+    let mut input_matrix = DMatrix::zeros(n_state, n_input);
+    for (k, &coordinate) in coordinates.iter().enumerate() {
+        state_matrix.row_mut(k).copy_from(&rate_map.row(coordinate));
+    }
+    for (k, &speed) in speeds.iter().enumerate() {
+        state_matrix.row_mut(n_coordinates + k).copy_from(&solved.view((speed, 0), (1, n_state)));
+        input_matrix.row_mut(n_coordinates + k).copy_from(&solved.view((speed, n_state), (1, n_input)));
+    }
+    linear::check_finite(state_matrix.iter(), "the state matrix")?;
+    Ok(ConstrainedLinearization {
+        state_names: partition.state_names(&S::COORDINATE_NAMES),
+        partition,
+        state_matrix,
+        input_matrix,
+        multipliers: multipliers.iter().copied().collect(),
+    })
+}
+
+/// How [`simulate_constrained`] keeps a trajectory on the constraints, which integrating
+/// `C q̈ = γ` alone lets drift.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stabilization {
+    /// None: the drift grows with the integration error.
+    None,
+    /// Baumgarte's: `C q̈ = γ − 2α h − β² Φ`, which makes the drift decay like a damped
+    /// oscillator (`α`, `β` in 1/s; `α = β` is critically damped).
+    Baumgarte {
+        /// The damping of the drift.
+        alpha: f64,
+        /// The stiffness of the drift.
+        beta: f64,
+    },
+    /// At each output time the state is projected back: `q` onto `Φ = 0` (least-norm
+    /// Gauss–Newton) and `q̇` onto `C q̇ + c = 0` (least-norm).
+    Projection,
+}
+
+/// A constrained trajectory at the requested times, with its drift from the constraints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstrainedTrajectory<const NQ: usize> {
+    /// The output times.
+    pub times: Vec<f64>,
+    /// The coordinates at each time.
+    pub coordinates: Vec<SVector<f64, NQ>>,
+    /// The rates at each time.
+    pub rates: Vec<SVector<f64, NQ>>,
+    /// The largest `|Φ|` of the returned states.
+    pub position_drift: f64,
+    /// The largest `|C q̇ + c|` of the returned states.
+    pub velocity_drift: f64,
+}
+
+/// Projects `(q, q̇)` onto the constraints: least-norm Gauss–Newton on `Φ(q) = 0`, then the
+/// least-norm correction of `q̇` onto `C q̇ + c = 0`.
+fn project<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    q: &SVector<f64, NQ>,
+    q_dot: &SVector<f64, NQ>,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NQ>), Error> {
+    let holonomic = S::HOLONOMIC.min(NC);
+    let mut q = *q;
+    for _ in 0..20 {
+        let residual = system.holonomic_residuals(t, &q);
+        if largest(residual.iter().take(holonomic)) <= 1e-14 * (1.0 + largest(q.iter())) || holonomic == 0 {
+            break;
+        }
+        let (rows, _) = system.constraint_rows(t, &q);
+        let rows = dynamic(&rows).rows(0, holonomic).clone_owned();
+        let normal = &rows * rows.transpose();
+        let weights =
+            solve_checked(&normal, &DMatrix::from_iterator(holonomic, 1, residual.iter().take(holonomic).copied()))
+                .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&rows, &q))?;
+        let correction = rows.transpose() * weights;
+        q -= SVector::<f64, NQ>::from_iterator(correction.iter().copied());
+    }
+    let (rows, bias) = system.constraint_rows(t, &q);
+    let residual = rows * q_dot + bias;
+    let rows_dynamic = dynamic(&rows);
+    let normal = &rows_dynamic * rows_dynamic.transpose();
+    let weights = solve_checked(&normal, &DMatrix::from_column_slice(NC, 1, residual.as_slice()))
+        .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&rows_dynamic, &q))?;
+    let correction = rows_dynamic.transpose() * weights;
+    let q_dot = q_dot - SVector::<f64, NQ>::from_iterator(correction.iter().copied());
+    Ok((q, q_dot))
+}
+
+/// Integrates the constrained equations (`M q̈ = f + Cᵀ λ`, `C q̈ = γ`, solved together) under a
+/// constant input from `(q₀, q̇₀)` at `times[0]`, returning the state at each of `times` and the
+/// drift from the constraints. `NX` must be `2 NQ` (the integrated state is `(q, q̇)`).
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, `times` is empty or decreases, or a Baumgarte
+/// constant is negative or not finite; and as [`integrate_at`] and [`constrained_accelerations`].
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_constrained<
+    const NQ: usize,
+    const NC: usize,
+    const NU: usize,
+    const NX: usize,
+    S: Constrained<NQ, NC, NU>,
+>(
+    system: &S,
+    u: &SVector<f64, NU>,
+    times: &[f64],
+    q0: &SVector<f64, NQ>,
+    q_dot0: &SVector<f64, NQ>,
+    tolerances: &Tolerances,
+    stabilization: Stabilization,
+) -> Result<ConstrainedTrajectory<NQ>, Error> {
+    if NX != 2 * NQ {
+        return Err(Error::InvalidArgument(format!(
+            "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
+            2 * NQ
+        )));
+    }
+    if let Stabilization::Baumgarte { alpha, beta } = stabilization {
+        if !(alpha.is_finite() && beta.is_finite() && alpha >= 0.0 && beta >= 0.0) {
+            return Err(Error::InvalidArgument(format!(
+                "Baumgarte's constants must be finite and non-negative, not α = {alpha}, β = {beta}"
+            )));
+        }
+    }
+    linear::check_finite(u.iter(), "the input")?;
+    let holonomic = S::HOLONOMIC.min(NC);
+    let rhs = |t: f64, x: &SVector<f64, NX>| -> Result<SVector<f64, NX>, Error> {
+        let q = SVector::<f64, NQ>::from_iterator(x.iter().take(NQ).copied());
+        let q_dot = SVector::<f64, NQ>::from_iterator(x.iter().skip(NQ).copied());
+        let correction = match stabilization {
+            Stabilization::Baumgarte { alpha, beta } => {
+                let (rows, bias) = system.constraint_rows(t, &q);
+                let mut correction = (rows * q_dot + bias) * (-2.0 * alpha);
+                let residuals = system.holonomic_residuals(t, &q);
+                for j in 0..holonomic {
+                    correction[j] -= beta * beta * residuals[j];
+                }
+                correction
+            }
+            _ => SVector::zeros(),
+        };
+        let (q_ddot, _) = accelerations_with(system, t, &q, &q_dot, u, &correction)?;
+        Ok(SVector::<f64, NX>::from_iterator(q_dot.iter().chain(q_ddot.iter()).copied()))
+    };
+    let pack = |q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>| {
+        SVector::<f64, NX>::from_iterator(q.iter().chain(q_dot.iter()).copied())
+    };
+    let unpack = |x: &SVector<f64, NX>| {
+        (
+            SVector::<f64, NQ>::from_iterator(x.iter().take(NQ).copied()),
+            SVector::<f64, NQ>::from_iterator(x.iter().skip(NQ).copied()),
+        )
+    };
+    let states: Vec<SVector<f64, NX>> = if stabilization == Stabilization::Projection {
+        let Some(&t0) = times.first() else {
+            return Err(Error::InvalidArgument("no output times: the first one is the initial time".to_owned()));
+        };
+        let mut states = vec![pack(q0, q_dot0)];
+        let mut previous = t0;
+        for &time in &times[1..] {
+            let start = *states.last().unwrap_or(&pack(q0, q_dot0));
+            let segment = integrate_at(&rhs, start, &[previous, time], tolerances, &StepLimits::default())?;
+            let end = segment.last().copied().unwrap_or(start);
+            let (q, q_dot) = unpack(&end);
+            let (q, q_dot) = project(system, time, &q, &q_dot)?;
+            states.push(pack(&q, &q_dot));
+            previous = time;
+        }
+        states
+    } else {
+        integrate_at(&rhs, pack(q0, q_dot0), times, tolerances, &StepLimits::default())?
+    };
+    let mut trajectory = ConstrainedTrajectory {
+        times: times.to_vec(),
+        coordinates: Vec::new(),
+        rates: Vec::new(),
+        position_drift: 0.0,
+        velocity_drift: 0.0,
+    };
+    for (state, &time) in states.iter().zip(times) {
+        let (q, q_dot) = unpack(state);
+        let (rows, bias) = system.constraint_rows(time, &q);
+        trajectory.position_drift =
+            trajectory.position_drift.max(largest(system.holonomic_residuals(time, &q).iter().take(holonomic)));
+        trajectory.velocity_drift = trajectory.velocity_drift.max(largest((rows * q_dot + bias).iter()));
+        trajectory.coordinates.push(q);
+        trajectory.rates.push(q_dot);
+    }
+    Ok(trajectory)
+}

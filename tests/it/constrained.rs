@@ -1,0 +1,631 @@
+//! Constrained models against independent derivations: the Cartesian pendulum against the
+//! angle model, the four-bar linkage against a closed-form position analysis in its crank
+//! angle, and the rolling disc against SymPy's `KanesMethod` and the classical critical speed.
+
+use lagrange_models::{CartesianPendulum, FourBar, RollingDisc, SimplePendulum};
+use lagrange_runtime::nalgebra::{DMatrix, SMatrix, SVector};
+use lagrange_runtime::{
+    assemble, consistent_rates, constrained_accelerations, constrained_equilibrium,
+    eigenvalues_dynamic, integrate_at, linearize_constrained, partition, reduced_equations,
+    simulate_constrained, Constrained, ConstrainedJacobians, Error, Linearized, Mechanical,
+    Stabilization, StepLimits, Tolerances,
+};
+
+fn close(actual: f64, expected: f64, tolerance: f64, what: &str) {
+    assert!(
+        (actual - expected).abs() <= tolerance * expected.abs().max(1.0),
+        "{what}: {actual} vs {expected}"
+    );
+}
+
+#[test]
+fn cartesian_pendulum_has_the_angle_models_frequency() {
+    let pendulum = CartesianPendulum {
+        m: 1.3,
+        l: 0.8,
+        g: 9.81,
+    };
+    let (q, q_dot, u) = pendulum.constrained_operating_point().unwrap();
+    let linear = linearize_constrained(&pendulum, 0.0, &q, &q_dot, &u, None).unwrap();
+    // At the bottom the rod is vertical, so y is the coordinate it determines.
+    assert_eq!(linear.partition.dependent_coordinates, vec![1]);
+    assert_eq!(linear.state_names, ["x", "x.dot()"]);
+    // The rod's tension holds the bob: λ ∂Φ/∂y = λ (2y) = −2 l λ balances −m g, so
+    // λ = −m g / (2 l).
+    close(
+        linear.multipliers[0],
+        -1.3 * 9.81 / (2.0 * 0.8),
+        1e-12,
+        "multiplier",
+    );
+    let modes = linear.modes().unwrap();
+    let angle = SimplePendulum {
+        m: 1.3,
+        l: 0.8,
+        g: 9.81,
+        c: 0.0,
+    };
+    let angle_modes = lagrange_runtime::modal_analysis(&angle.state_matrix().unwrap()).unwrap();
+    assert_eq!(modes.len(), 1);
+    close(
+        modes[0].natural_frequency,
+        (9.81f64 / 0.8).sqrt(),
+        1e-12,
+        "ω = √(g/l)",
+    );
+    close(
+        modes[0].natural_frequency,
+        angle_modes[0].natural_frequency,
+        1e-12,
+        "against the angle model",
+    );
+}
+
+#[test]
+fn cartesian_pendulum_follows_the_angle_models_trajectory_and_conserves_energy() {
+    let (m, l, g) = (0.9, 1.1, 9.81);
+    let pendulum = CartesianPendulum { m, l, g };
+    let angle = SimplePendulum { m, l, g, c: 0.0 };
+    // A large swing from rest at 1.2 rad: far from linear.
+    let theta0 = 1.2f64;
+    let times: Vec<f64> = (0..=200).map(|k| 0.05 * k as f64).collect();
+    let tolerances = Tolerances::new(1e-12, 1e-14);
+    let reference = integrate_at(
+        |t, x: &SVector<f64, 2>| lagrange_runtime::StateSpace::rhs(&angle, t, x, &SVector::zeros()),
+        SVector::from([theta0, 0.0]),
+        &times,
+        &tolerances,
+        &StepLimits::default(),
+    )
+    .unwrap();
+    let q0 = SVector::from([l * theta0.sin(), -l * theta0.cos()]);
+    let energy = |q: &SVector<f64, 2>, q_dot: &SVector<f64, 2>| {
+        pendulum.kinetic_energy(0.0, q, q_dot, &SVector::zeros())
+            + pendulum.potential_energy(0.0, q, &SVector::zeros())
+    };
+    let initial_energy = energy(&q0, &SVector::zeros());
+    for stabilization in [
+        Stabilization::None,
+        Stabilization::Baumgarte {
+            alpha: 5.0,
+            beta: 5.0,
+        },
+        Stabilization::Projection,
+    ] {
+        let trajectory = simulate_constrained::<2, 1, 0, 4, _>(
+            &pendulum,
+            &SVector::zeros(),
+            &times,
+            &q0,
+            &SVector::zeros(),
+            &tolerances,
+            stabilization,
+        )
+        .unwrap();
+        for ((q, q_dot), angle_state) in trajectory
+            .coordinates
+            .iter()
+            .zip(&trajectory.rates)
+            .zip(&reference)
+        {
+            let theta = angle_state[0];
+            assert!(
+                (q[0] - l * theta.sin()).abs() < 1e-8 && (q[1] + l * theta.cos()).abs() < 1e-8,
+                "{stabilization:?}: {q} vs θ = {theta}"
+            );
+            let drift = (energy(q, q_dot) - initial_energy).abs() / initial_energy.abs();
+            assert!(
+                drift < 1e-9,
+                "{stabilization:?}: energy drifts by {drift:e}"
+            );
+        }
+        assert!(
+            trajectory.position_drift < 1e-9,
+            "{stabilization:?}: drift {}",
+            trajectory.position_drift
+        );
+    }
+}
+
+/// The four-bar linkage of the constrained report: pivots at the origin and (1, 0), crank 0.4,
+/// coupler 1.2, rocker 0.8, uniform rods of 1 kg.
+fn four_bar() -> FourBar {
+    FourBar {
+        l1: 0.4,
+        l2: 1.2,
+        l3: 0.8,
+        d: 1.0,
+        m1: 1.0,
+        m2: 1.0,
+        m3: 1.0,
+        g: 9.81,
+    }
+}
+
+/// An independent position analysis: the coupler–rocker joint B at distance l2 from the crank's
+/// end A and l3 from the rocker's pivot, on the side of the line from A to the pivot given by
+/// `side` (±1). Returns (θ2, θ3).
+fn closed_form_angles(bar: &FourBar, crank: f64, side: f64) -> (f64, f64) {
+    let (ax, ay) = (bar.l1 * crank.cos(), bar.l1 * crank.sin());
+    let (dx, dy) = (bar.d - ax, -ay);
+    let e = dx.hypot(dy);
+    let along = (bar.l2 * bar.l2 - bar.l3 * bar.l3 + e * e) / (2.0 * e);
+    let across = (bar.l2 * bar.l2 - along * along).sqrt();
+    let (ux, uy) = (dx / e, dy / e);
+    let (bx, by) = (
+        ax + along * ux - side * across * uy,
+        ay + along * uy + side * across * ux,
+    );
+    ((by - ay).atan2(bx - ax), by.atan2(bx - bar.d))
+}
+
+/// The potential energy in the crank angle alone, from the closed-form position analysis.
+fn closed_form_potential(bar: &FourBar, crank: f64, side: f64) -> f64 {
+    let (coupler, rocker) = closed_form_angles(bar, crank, side);
+    bar.g
+        * (bar.m1 * bar.l1 / 2.0 * crank.sin()
+            + bar.m2 * (bar.l1 * crank.sin() + bar.l2 / 2.0 * coupler.sin())
+            + bar.m3 * bar.l3 / 2.0 * rocker.sin())
+}
+
+/// The generalized mass in the crank angle, `2T/θ̇1²`, with the velocity ratios by central
+/// differences of the closed-form angles.
+fn closed_form_mass(bar: &FourBar, crank: f64, side: f64) -> f64 {
+    let h = 1e-6;
+    let (plus, minus) = (
+        closed_form_angles(bar, crank + h, side),
+        closed_form_angles(bar, crank - h, side),
+    );
+    let ratio = |a: f64, b: f64| {
+        let mut difference = a - b;
+        // The angles come from atan2: unwrap across ±π.
+        if difference > std::f64::consts::PI {
+            difference -= 2.0 * std::f64::consts::PI;
+        } else if difference < -std::f64::consts::PI {
+            difference += 2.0 * std::f64::consts::PI;
+        }
+        difference / (2.0 * h)
+    };
+    let (coupler_rate, rocker_rate) = (ratio(plus.0, minus.0), ratio(plus.1, minus.1));
+    let (coupler, _) = closed_form_angles(bar, crank, side);
+    let vx = -bar.l1 * crank.sin() - bar.l2 / 2.0 * coupler.sin() * coupler_rate;
+    let vy = bar.l1 * crank.cos() + bar.l2 / 2.0 * coupler.cos() * coupler_rate;
+    bar.m1 * bar.l1 * bar.l1 / 3.0
+        + bar.m2 * (vx * vx + vy * vy)
+        + bar.m2 * bar.l2 * bar.l2 / 12.0 * coupler_rate * coupler_rate
+        + bar.m3 * bar.l3 * bar.l3 / 3.0 * rocker_rate * rocker_rate
+}
+
+/// The toolkit's lowest equilibrium: the crank swept in small steps (each configuration
+/// assembled from the last, which keeps the branch), the lowest one refined by
+/// `constrained_equilibrium`.
+fn lowest_equilibrium(bar: &FourBar) -> SVector<f64, 3> {
+    let mut q = SVector::from([std::f64::consts::FRAC_PI_2, 0.33, 1.4]);
+    let split = partition(bar, 0.0, &q).unwrap();
+    let (mut lowest, mut best) = (f64::INFINITY, q);
+    for step in 0..720 {
+        q[0] = std::f64::consts::FRAC_PI_2 + step as f64 * std::f64::consts::TAU / 720.0;
+        q = assemble(bar, 0.0, &q, &split).unwrap();
+        let energy = bar.potential_energy(0.0, &q, &SVector::zeros());
+        if energy < lowest {
+            (lowest, best) = (energy, q);
+        }
+    }
+    constrained_equilibrium(bar, 0.0, &best, &SVector::zeros())
+        .unwrap()
+        .0
+}
+
+#[test]
+fn four_bar_equilibrium_and_frequency_match_a_minimal_coordinate_derivation() {
+    let bar = four_bar();
+    let q = lowest_equilibrium(&bar);
+    // The joint is above the x axis, on the side the closed form calls +1.
+    assert!(bar.l3 * q[2].sin() > 0.0);
+    let side = 1.0;
+    let (coupler, rocker) = closed_form_angles(&bar, q[0], side);
+    close(q[1].sin(), coupler.sin(), 1e-10, "coupler angle");
+    close(q[2].cos(), rocker.cos(), 1e-10, "rocker angle");
+    // The closed form's own minimum: a dense sweep refined by golden sections.
+    let potential = |crank: f64| closed_form_potential(&bar, crank, side);
+    let mut best = (0..36000)
+        .map(|k| k as f64 * std::f64::consts::TAU / 36000.0)
+        .min_by(|a, b| potential(*a).total_cmp(&potential(*b)))
+        .unwrap();
+    let (mut low, mut high) = (best - 1e-3, best + 1e-3);
+    let golden = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..100 {
+        let (a, b) = (high - golden * (high - low), low + golden * (high - low));
+        if potential(a) < potential(b) {
+            high = b;
+        } else {
+            low = a;
+        }
+        best = (low + high) / 2.0;
+    }
+    let crank = q[0].rem_euclid(std::f64::consts::TAU);
+    close(crank, best, 1e-6, "equilibrium crank angle");
+    // ω² = V''/m at the minimum, V'' by central differences.
+    let h = 1e-4;
+    let curvature = (potential(best + h) - 2.0 * potential(best) + potential(best - h)) / (h * h);
+    let expected = (curvature / closed_form_mass(&bar, best, side)).sqrt();
+    let linear =
+        linearize_constrained(&bar, 0.0, &q, &SVector::zeros(), &SVector::zeros(), None).unwrap();
+    assert_eq!(linear.state_names, ["th1", "th1.dot()"]);
+    let modes = linear.modes().unwrap();
+    assert_eq!(modes.len(), 1);
+    close(
+        modes[0].natural_frequency,
+        expected,
+        1e-6,
+        "small-oscillation frequency",
+    );
+}
+
+#[test]
+fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
+    let bar = four_bar();
+    let equilibrium = lowest_equilibrium(&bar);
+    let linear = linearize_constrained(
+        &bar,
+        0.0,
+        &equilibrium,
+        &SVector::zeros(),
+        &SVector::zeros(),
+        None,
+    )
+    .unwrap();
+    let period = std::f64::consts::TAU / linear.modes().unwrap()[0].natural_frequency;
+    let mut q0 = equilibrium;
+    q0[0] += 0.3;
+    let q0 = assemble(&bar, 0.0, &q0, &linear.partition).unwrap();
+    let times: Vec<f64> = (0..=2000).map(|k| period * k as f64 / 20.0).collect();
+    let energy = |q: &SVector<f64, 3>, q_dot: &SVector<f64, 3>| {
+        bar.kinetic_energy(0.0, q, q_dot, &SVector::zeros())
+            + bar.potential_energy(0.0, q, &SVector::zeros())
+    };
+    let initial_energy = energy(&q0, &SVector::zeros());
+    let tolerances = Tolerances::new(1e-12, 1e-14);
+    let mut drifts = Vec::new();
+    for stabilization in [
+        Stabilization::None,
+        Stabilization::Baumgarte {
+            alpha: 10.0,
+            beta: 10.0,
+        },
+        Stabilization::Projection,
+    ] {
+        let trajectory = simulate_constrained::<3, 2, 0, 6, _>(
+            &bar,
+            &SVector::zeros(),
+            &times,
+            &q0,
+            &SVector::zeros(),
+            &tolerances,
+            stabilization,
+        )
+        .unwrap();
+        let energy_drift = trajectory
+            .coordinates
+            .iter()
+            .zip(&trajectory.rates)
+            .map(|(q, q_dot)| (energy(q, q_dot) - initial_energy).abs())
+            .fold(0.0, f64::max);
+        // Unstabilised, the state leaves the constraints as the integration error accumulates
+        // (3·10⁻⁸ at a tolerance of 10⁻¹¹), and its energy with it; stabilised, both stay at the tolerance.
+        if stabilization != Stabilization::None {
+            assert!(
+                energy_drift / initial_energy.abs() < 1e-9,
+                "{stabilization:?}: energy drifts by {energy_drift:e}"
+            );
+        }
+        drifts.push(trajectory.position_drift);
+    }
+    assert!(drifts[0] < 1e-6, "unstabilised drift {}", drifts[0]);
+    assert!(
+        drifts[1] < drifts[0] / 100.0 && drifts[2] < drifts[0] / 100.0,
+        "stabilised drifts {drifts:?}"
+    );
+}
+
+/// The non-zero eigenvalues of `a`, sorted by real then imaginary part: states that no
+/// derivative depends on (exactly zero columns, the cyclic coordinates) are removed first,
+/// each an exact zero eigenvalue.
+fn nonzero_eigenvalues(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
+    let mut a = a.clone();
+    while let Some(column) =
+        (0..a.ncols()).find(|&column| a.column(column).iter().all(|value| *value == 0.0))
+    {
+        a = a.remove_row(column).remove_column(column);
+    }
+    let scale = a
+        .iter()
+        .fold(1.0f64, |largest, value| largest.max(value.abs()));
+    let mut values: Vec<(f64, f64)> = eigenvalues_dynamic(&a)
+        .unwrap()
+        .into_iter()
+        .filter(|value| value.norm() > 1e-6 * scale)
+        .map(|value| (value.re, value.im))
+        .collect();
+    values.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    values
+}
+
+#[test]
+fn rolling_disc_linearisation_matches_kanes_method() {
+    // From `python3 tests/data/rolling_disc_kane.py` (SymPy 1.14 `KanesMethod`, three angles and
+    // three body-rate speeds): the non-zero eigenvalues of upright rolling, r = 0.5, m = 2, g = 9.81.
+    let kane: [(f64, [(f64, f64); 2]); 3] = [
+        (2.0, [(-2.4690078979217542, 0.0), (2.4690078979217542, 0.0)]),
+        (5.0, [(0.0, -6.656124998826269), (0.0, 6.656124998826269)]),
+        (
+            10.0,
+            [(0.0, -14.976782030863639), (0.0, 14.976782030863639)],
+        ),
+    ];
+    for (spin, expected) in kane {
+        let disc = RollingDisc {
+            m: 2.0,
+            r: 0.5,
+            g: 9.81,
+            spin,
+        };
+        let (q, q_dot, u) = disc.constrained_operating_point().unwrap();
+        let linear = linearize_constrained(&disc, 0.0, &q, &q_dot, &u, None).unwrap();
+        // The contact point's coordinates are what the rolling constraints determine.
+        assert_eq!(linear.partition.dependent_rates, vec![0, 1]);
+        let values = nonzero_eigenvalues(&linear.state_matrix);
+        assert_eq!(values.len(), 2, "spin {spin}: {values:?}");
+        for (actual, wanted) in values.iter().zip(expected) {
+            assert!(
+                (actual.0 - wanted.0).abs() < 1e-9 && (actual.1 - wanted.1).abs() < 1e-9,
+                "spin {spin}: {actual:?} vs {wanted:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn rolling_disc_critical_speed_is_the_classical_one() {
+    // Upright rolling of a thin disc is stable for spin² > g/(3r) (e.g. Goldstein; the same
+    // λ⁴(λ² + 12/5 s² − g/(r 5/6 …)) factor comes out of the Kane script above).
+    let (r, g) = (0.5, 9.81);
+    let largest_real = |spin: f64| {
+        let disc = RollingDisc { m: 2.0, r, g, spin };
+        let (q, q_dot, u) = disc.constrained_operating_point().unwrap();
+        let linear = linearize_constrained(&disc, 0.0, &q, &q_dot, &u, None).unwrap();
+        nonzero_eigenvalues(&linear.state_matrix)
+            .iter()
+            .map(|value| value.0)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (mut unstable, mut stable) = (1.0, 4.0);
+    assert!(largest_real(unstable) > 1e-6 && largest_real(stable) < 1e-9);
+    for _ in 0..60 {
+        let middle = (unstable + stable) / 2.0;
+        if largest_real(middle) > 1e-6 {
+            unstable = middle;
+        } else {
+            stable = middle;
+        }
+    }
+    close(stable, (g / (3.0 * r)).sqrt(), 1e-6, "critical spin rate");
+}
+
+#[test]
+fn rolling_disc_conserves_energy_and_rolls_without_slipping() {
+    let disc = RollingDisc {
+        m: 2.0,
+        r: 0.5,
+        g: 9.81,
+        spin: 5.0,
+    };
+    let (q, mut q_dot, u) = disc.constrained_operating_point().unwrap();
+    // A lean and a yaw rate off the steady motion, the contact rates made consistent.
+    let mut q0 = q;
+    q0[3] = 0.2;
+    q_dot[2] = 0.5;
+    let split = partition(&disc, 0.0, &q0).unwrap();
+    let q_dot0 = consistent_rates(&disc, 0.0, &q0, &q_dot, &split).unwrap();
+    let times: Vec<f64> = (0..=400).map(|k| 0.025 * k as f64).collect();
+    let energy = |q: &SVector<f64, 5>, q_dot: &SVector<f64, 5>| {
+        disc.kinetic_energy(0.0, q, q_dot, &u) + disc.potential_energy(0.0, q, &u)
+    };
+    let initial = energy(&q0, &q_dot0);
+    let trajectory = simulate_constrained::<5, 2, 0, 10, _>(
+        &disc,
+        &u,
+        &times,
+        &q0,
+        &q_dot0,
+        &Tolerances::new(1e-12, 1e-14),
+        Stabilization::None,
+    )
+    .unwrap();
+    for (q, q_dot) in trajectory.coordinates.iter().zip(&trajectory.rates) {
+        assert!(
+            (energy(q, q_dot) - initial).abs() < 1e-9 * initial.abs(),
+            "energy {} vs {initial}",
+            energy(q, q_dot)
+        );
+    }
+    assert!(
+        trajectory.velocity_drift < 1e-9,
+        "slip {}",
+        trajectory.velocity_drift
+    );
+}
+
+#[test]
+fn reduced_equations_give_the_multiplier_forms_accelerations() {
+    let bar = four_bar();
+    let mut q = SVector::from([0.7, 0.33, 1.4]);
+    let split = partition(&bar, 0.0, &q).unwrap();
+    q = assemble(&bar, 0.0, &q, &split).unwrap();
+    let q_dot = consistent_rates(&bar, 0.0, &q, &SVector::from([1.3, 0.0, 0.0]), &split).unwrap();
+    let (q_ddot, _) = constrained_accelerations(&bar, 0.0, &q, &q_dot, &SVector::zeros()).unwrap();
+    let (mass, forcing) =
+        reduced_equations(&bar, 0.0, &q, &q_dot, &SVector::zeros(), &split).unwrap();
+    let speed_rate = mass.lu().solve(&forcing).unwrap();
+    close(speed_rate[0], q_ddot[0], 1e-11, "the crank's acceleration");
+}
+
+/// A hand-written constrained system: a point mass in the plane with the same constraint twice
+/// (two rods of one length), or a rod that cannot reach.
+struct TwoRods {
+    first: f64,
+    second: f64,
+}
+
+impl Mechanical<2, 0> for TwoRods {
+    fn mass_matrix(&self, _: f64, _: &SVector<f64, 2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::identity()
+    }
+    fn mass_matrix_and_forcing(
+        &self,
+        _: f64,
+        _: &SVector<f64, 2>,
+        _: &SVector<f64, 2>,
+        _: &SVector<f64, 0>,
+    ) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+        (SMatrix::identity(), SVector::from([0.0, -1.0]))
+    }
+    fn kinetic_energy(
+        &self,
+        _: f64,
+        _: &SVector<f64, 2>,
+        q_dot: &SVector<f64, 2>,
+        _: &SVector<f64, 0>,
+    ) -> f64 {
+        q_dot.norm_squared() / 2.0
+    }
+    fn potential_energy(&self, _: f64, q: &SVector<f64, 2>, _: &SVector<f64, 0>) -> f64 {
+        q[1]
+    }
+    fn dissipation(
+        &self,
+        _: f64,
+        _: &SVector<f64, 2>,
+        _: &SVector<f64, 2>,
+        _: &SVector<f64, 0>,
+    ) -> f64 {
+        0.0
+    }
+}
+
+impl Constrained<2, 2, 0> for TwoRods {
+    const CONSTRAINTS: [&'static str; 2] = ["first_rod", "second_rod"];
+    const HOLONOMIC: usize = 2;
+    const COORDINATE_NAMES: [&'static str; 2] = ["x", "y"];
+    const DEPENDENT_COORDINATES: &'static [usize] = &[];
+    const DEPENDENT_RATES: &'static [usize] = &[];
+    fn holonomic_residuals(&self, _: f64, q: &SVector<f64, 2>) -> SVector<f64, 2> {
+        SVector::from([
+            q.norm_squared() - self.first * self.first,
+            q.norm_squared() - self.second * self.second,
+        ])
+    }
+    fn constraint_rows(
+        &self,
+        _: f64,
+        q: &SVector<f64, 2>,
+    ) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+        (
+            SMatrix::from_rows(&[(2.0 * q).transpose(), (2.0 * q).transpose()]),
+            SVector::zeros(),
+        )
+    }
+    fn constraint_acceleration(
+        &self,
+        _: f64,
+        _: &SVector<f64, 2>,
+        q_dot: &SVector<f64, 2>,
+    ) -> SVector<f64, 2> {
+        SVector::from([-2.0 * q_dot.norm_squared(), -2.0 * q_dot.norm_squared()])
+    }
+    fn constrained_jacobians(
+        &self,
+        _: f64,
+        _: &SVector<f64, 2>,
+        _: &SVector<f64, 2>,
+        _: &SVector<f64, 0>,
+    ) -> ConstrainedJacobians<2, 2, 0> {
+        ConstrainedJacobians {
+            forcing_by_coordinates: SMatrix::zeros(),
+            forcing_by_rates: SMatrix::zeros(),
+            forcing_by_inputs: SMatrix::zeros(),
+            velocity_by_coordinates: SMatrix::zeros(),
+            acceleration_by_coordinates: SMatrix::zeros(),
+            acceleration_by_rates: SMatrix::zeros(),
+        }
+    }
+    fn constraint_hessians(&self, _: f64, _: &SVector<f64, 2>) -> [SMatrix<f64, 2, 2>; 2] {
+        [SMatrix::identity() * 2.0, SMatrix::identity() * 2.0]
+    }
+    fn constrained_operating_point(
+        &self,
+    ) -> Option<(SVector<f64, 2>, SVector<f64, 2>, SVector<f64, 0>)> {
+        None
+    }
+}
+
+#[test]
+fn redundant_constraints_are_named_with_the_configuration() {
+    let rods = TwoRods {
+        first: 1.0,
+        second: 1.0,
+    };
+    let q = SVector::from([0.6, -0.8]);
+    let error = constrained_accelerations(&rods, 0.0, &q, &SVector::zeros(), &SVector::zeros())
+        .unwrap_err();
+    assert_eq!(
+        error,
+        Error::RedundantConstraint {
+            constraint: "second_rod".into(),
+            configuration: "x = 0.6, y = -0.8".into()
+        }
+    );
+    assert!(
+        error.to_string().contains("`second_rod` is redundant"),
+        "{error}"
+    );
+    assert!(matches!(
+        partition(&rods, 0.0, &q),
+        Err(Error::RedundantConstraint { .. })
+    ));
+}
+
+#[test]
+fn an_unreachable_configuration_is_not_assemblable() {
+    // The Cartesian pendulum with x beyond the rod's reach: no y satisfies x² + y² = l².
+    let pendulum = CartesianPendulum {
+        m: 1.0,
+        l: 1.0,
+        g: 9.81,
+    };
+    let split = partition(&pendulum, 0.0, &SVector::from([0.0, -1.0])).unwrap();
+    let error = assemble(&pendulum, 0.0, &SVector::from([1.5, -0.5]), &split).unwrap_err();
+    assert!(matches!(error, Error::NotAssemblable { .. }), "{error:?}");
+    assert!(error.to_string().contains("cannot be assembled"), "{error}");
+    // And a point off the constraints, or not at rest, is not linearised.
+    let off = linearize_constrained(
+        &pendulum,
+        0.0,
+        &SVector::from([0.0, -0.9]),
+        &SVector::zeros(),
+        &SVector::zeros(),
+        None,
+    )
+    .unwrap_err();
+    assert!(matches!(off, Error::NotSteady { .. }), "{off:?}");
+    let moving = linearize_constrained(
+        &pendulum,
+        0.0,
+        &SVector::from([0.6, -0.8]),
+        &SVector::zeros(),
+        &SVector::zeros(),
+        None,
+    )
+    .unwrap_err();
+    assert!(matches!(moving, Error::NotSteady { .. }), "{moving:?}");
+}
