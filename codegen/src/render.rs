@@ -28,6 +28,25 @@ pub fn equations_text(model: &Model, equations: &Equations) -> String {
     for (force, coordinate) in equations.forcing.iter().zip(&model.coordinates) {
         let _ = writeln!(out, "  [{}] = {}", coordinate.name, model.display(force));
     }
+    if let Some(constraints) = &equations.constraints {
+        let _ = writeln!(out, "M q'' = f + C^T lambda, C q' + c = 0, C q'' = gamma");
+        let coordinates = names(&model.coordinates);
+        for (j, constraint) in model.formulation.constraints.iter().enumerate() {
+            let _ = writeln!(out, "constraint {}:", constraint.name);
+            if let Some(value) = constraints.holonomic.get(j).filter(|_| j < model.formulation.holonomic_count()) {
+                let _ = writeln!(out, "  Phi = {}", model.display(value));
+            }
+            for (entry, name) in constraints.matrix[j].iter().zip(&coordinates) {
+                if !entry.is_zero() {
+                    let _ = writeln!(out, "  C[{name}] = {}", model.display(entry));
+                }
+            }
+            if !constraints.bias[j].is_zero() {
+                let _ = writeln!(out, "  c = {}", model.display(&constraints.bias[j]));
+            }
+            let _ = writeln!(out, "  gamma = {}", model.display(&constraints.acceleration[j]));
+        }
+    }
     out
 }
 

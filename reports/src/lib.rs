@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 mod analysis;
+pub mod constrained;
 pub mod etkin;
 // The impl of `StationModel` for the generated type.
 mod generated_model;

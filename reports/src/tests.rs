@@ -726,3 +726,34 @@ fn report_json_has_the_required_fields() {
         "time constant",
     );
 }
+
+/// The constrained report's critical spin rate of a thin disc's upright rolling is the
+/// classical `√(g/(3r))` (Routh; and exactly `√654/10` from the independent SymPy `KanesMethod`
+/// derivation in `tests/data/rolling_disc_kane.py`).
+#[test]
+fn constrained_report_critical_spin_rate_is_the_classical_one() {
+    let critical = crate::constrained::critical_spin_rate().unwrap();
+    let expected = (9.81f64 / (3.0 * 0.5)).sqrt();
+    assert!(
+        (critical - expected).abs() < 1e-9 * expected,
+        "{critical} vs {expected}"
+    );
+}
+
+#[test]
+fn constrained_report_has_every_field_the_issue_names() {
+    let report = serde_json::to_value(crate::constrained::report().unwrap()).unwrap();
+    for spin in ["2", "5", "10"] {
+        let pairs = report["rolling_disc"]["eigenvalues"][spin]
+            .as_array()
+            .unwrap();
+        assert_eq!(pairs.len(), 2, "spin {spin}: {pairs:?}");
+    }
+    let angle = report["four_bar"]["equilibrium_crank_angle"]
+        .as_f64()
+        .unwrap();
+    assert!((0.0..std::f64::consts::TAU).contains(&angle));
+    // ω = √(g/l) for l = 1.
+    let frequency = report["cartesian_pendulum"]["frequency"].as_f64().unwrap();
+    assert!((frequency - 9.81f64.sqrt()).abs() < 1e-12);
+}

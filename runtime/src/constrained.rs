@@ -15,8 +15,10 @@
 //! - [`simulate_constrained`]: the multiplier form integrated with Baumgarte stabilisation or
 //!   projection, reporting the drift.
 
-use crate::{integrate_at, linear, modal_analysis_dynamic, Error, Mechanical, Mode, StepLimits, Tolerances};
-use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use crate::{
+    eigenvalues_dynamic, integrate_at, linear, modal_analysis_dynamic, Error, Mechanical, Mode, StepLimits, Tolerances,
+};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
 
 /// The Jacobians of a constrained model's equations at a state, as generated: with them and
 /// the multipliers' weights `∂Cⱼᵀ/∂q` ([`Constrained::constraint_hessians`]),
@@ -633,6 +635,39 @@ impl ConstrainedLinearization {
     /// As [`modal_analysis_dynamic`].
     pub fn modes(&self) -> Result<Vec<Mode>, Error> {
         modal_analysis_dynamic(&self.state_matrix)
+    }
+
+    /// `A` without the states that no derivative depends on (an exactly zero column: a cyclic
+    /// coordinate such as a rolling disc's contact point or spin angle), removed one after
+    /// another, with the names of the states kept. Each removed state is an exact zero
+    /// eigenvalue of `A`; the others are the eigenvalues of what is kept.
+    pub fn essential_state_matrix(&self) -> (DMatrix<f64>, Vec<String>) {
+        let (mut a, mut names) = (self.state_matrix.clone(), self.state_names.clone());
+        while let Some(column) = (0..a.ncols()).find(|&column| a.column(column).iter().all(|value| *value == 0.0)) {
+            a = a.remove_row(column).remove_column(column);
+            names.remove(column);
+        }
+        (a, names)
+    }
+
+    /// The eigenvalues of `A` other than zero, sorted by real part, then imaginary part: those
+    /// of [`ConstrainedLinearization::essential_state_matrix`] above `10⁻⁶` of its largest entry
+    /// (a zero eigenvalue of multiplicity k comes out of the Schur iteration at about `ε^{1/k}`
+    /// times `A`, so a root passing through zero is resolved only to about that).
+    ///
+    /// # Errors
+    ///
+    /// As [`eigenvalues_dynamic`].
+    pub fn nonzero_eigenvalues(&self) -> Result<Vec<Complex<f64>>, Error> {
+        let (a, _) = self.essential_state_matrix();
+        if a.is_empty() {
+            return Ok(Vec::new());
+        }
+        let scale = largest(a.iter()).max(f64::MIN_POSITIVE);
+        let mut values: Vec<Complex<f64>> =
+            eigenvalues_dynamic(&a)?.into_iter().filter(|value| value.norm() > 1e-6 * scale).collect();
+        values.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        Ok(values)
     }
 }
 

@@ -3,12 +3,11 @@
 //! angle, and the rolling disc against SymPy's `KanesMethod` and the classical critical speed.
 
 use lagrange_models::{CartesianPendulum, FourBar, RollingDisc, SimplePendulum};
-use lagrange_runtime::nalgebra::{DMatrix, SMatrix, SVector};
+use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::{
-    assemble, consistent_rates, constrained_accelerations, constrained_equilibrium,
-    eigenvalues_dynamic, integrate_at, linearize_constrained, partition, reduced_equations,
-    simulate_constrained, Constrained, ConstrainedJacobians, Error, Linearized, Mechanical,
-    Stabilization, StepLimits, Tolerances,
+    assemble, consistent_rates, constrained_accelerations, constrained_equilibrium, integrate_at,
+    linearize_constrained, partition, reduced_equations, simulate_constrained, Constrained,
+    ConstrainedJacobians, Error, Linearized, Mechanical, Stabilization, StepLimits, Tolerances,
 };
 
 fn close(actual: f64, expected: f64, tolerance: f64, what: &str) {
@@ -328,27 +327,13 @@ fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
     );
 }
 
-/// The non-zero eigenvalues of `a`, sorted by real then imaginary part: states that no
-/// derivative depends on (exactly zero columns, the cyclic coordinates) are removed first,
-/// each an exact zero eigenvalue.
-fn nonzero_eigenvalues(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
-    let mut a = a.clone();
-    while let Some(column) =
-        (0..a.ncols()).find(|&column| a.column(column).iter().all(|value| *value == 0.0))
-    {
-        a = a.remove_row(column).remove_column(column);
-    }
-    let scale = a
-        .iter()
-        .fold(1.0f64, |largest, value| largest.max(value.abs()));
-    let mut values: Vec<(f64, f64)> = eigenvalues_dynamic(&a)
+fn nonzero_eigenvalues(linear: &lagrange_runtime::ConstrainedLinearization) -> Vec<(f64, f64)> {
+    linear
+        .nonzero_eigenvalues()
         .unwrap()
-        .into_iter()
-        .filter(|value| value.norm() > 1e-6 * scale)
+        .iter()
         .map(|value| (value.re, value.im))
-        .collect();
-    values.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    values
+        .collect()
 }
 
 #[test]
@@ -374,7 +359,7 @@ fn rolling_disc_linearisation_matches_kanes_method() {
         let linear = linearize_constrained(&disc, 0.0, &q, &q_dot, &u, None).unwrap();
         // The contact point's coordinates are what the rolling constraints determine.
         assert_eq!(linear.partition.dependent_rates, vec![0, 1]);
-        let values = nonzero_eigenvalues(&linear.state_matrix);
+        let values = nonzero_eigenvalues(&linear);
         assert_eq!(values.len(), 2, "spin {spin}: {values:?}");
         for (actual, wanted) in values.iter().zip(expected) {
             assert!(
@@ -387,14 +372,16 @@ fn rolling_disc_linearisation_matches_kanes_method() {
 
 #[test]
 fn rolling_disc_critical_speed_is_the_classical_one() {
-    // Upright rolling of a thin disc is stable for spin² > g/(3r) (e.g. Goldstein; the same
-    // λ⁴(λ² + 12/5 s² − g/(r 5/6 …)) factor comes out of the Kane script above).
+    // Upright rolling of a thin disc is stable for spin² > g/(3r), the classical condition (Routh,
+    // Advanced Dynamics of a System of Rigid Bodies, on the rolling disc); the Kane script above
+    // gives the same exactly: det = λ⁴(125λ² + 300 s² − 1962)/125 at r = 0.5, g = 9.81, whose
+    // quadratic factor changes sign at s = √654/10 = √(g/(3r)).
     let (r, g) = (0.5, 9.81);
     let largest_real = |spin: f64| {
         let disc = RollingDisc { m: 2.0, r, g, spin };
         let (q, q_dot, u) = disc.constrained_operating_point().unwrap();
         let linear = linearize_constrained(&disc, 0.0, &q, &q_dot, &u, None).unwrap();
-        nonzero_eigenvalues(&linear.state_matrix)
+        nonzero_eigenvalues(&linear)
             .iter()
             .map(|value| value.0)
             .fold(f64::NEG_INFINITY, f64::max)

@@ -11,6 +11,7 @@ fn workspace_models() -> Vec<Model> {
         include_str!("../../models/src/lib.rs"),
         include_str!("../../models/src/station.rs"),
         include_str!("../../models/src/robe_kane.rs"),
+        include_str!("../../models/src/constrained.rs"),
     ];
     let mut models: Vec<Model> = sources
         .iter()
@@ -24,18 +25,24 @@ fn workspace_models() -> Vec<Model> {
 fn check(model: &Model) {
     let stem = model.file_stem();
     insta::assert_snapshot!(format!("{stem}__ir"), model.canonical_text());
-    if model.formulation.without_operating_point || model.coordinates.len() > 9 {
+    if (model.formulation.without_operating_point && model.formulation.constraints.is_empty())
+        || model.coordinates.len() > 9
+    {
         // Nothing to linearise, or equations that run to pages (the 3-D models, the 12-link
         // chain): `generated/` holds them, and their checks are the test vectors, the gravity
         // snapshot of `robe_kane.rs` and the independent evaluation of `independent.rs`.
         return;
     }
     let equations = lagrange_codegen::derive_equations(model).unwrap();
-    let linear = lagrange_codegen::linearize(model, &equations).unwrap();
     insta::assert_snapshot!(
         format!("{stem}__equations"),
         lagrange_codegen::equations_text(model, &equations)
     );
+    if !model.formulation.constraints.is_empty() {
+        // Constrained models are linearised at run time (`tests/it/constrained.rs`).
+        return;
+    }
+    let linear = lagrange_codegen::linearize(model, &equations).unwrap();
     insta::assert_snapshot!(
         format!("{stem}__linear"),
         lagrange_codegen::linear_text(model, &linear)
@@ -45,7 +52,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 13);
+    assert_eq!(models.len(), 16);
     for model in &models {
         check(model);
     }

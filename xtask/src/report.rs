@@ -19,7 +19,7 @@ struct Report {
 }
 
 /// The reports there are.
-const REPORTS: [Report; 4] = [
+const REPORTS: [Report; 5] = [
     Report {
         name: "bainum",
         binary: "bainum",
@@ -34,6 +34,11 @@ const REPORTS: [Report; 4] = [
         name: "robe-kane",
         binary: "robe_kane",
         writes_files: false,
+    },
+    Report {
+        name: "constrained",
+        binary: "constrained",
+        writes_files: true,
     },
     Report {
         name: "robe-kane-station",

@@ -1030,7 +1030,7 @@ impl<'a> Generator<'a> {
             .operating_point
             .as_ref()
             .is_some_and(|entries| entries.first().map(String::as_str) != Some("none"));
-        let choice = self.rng.random_range(0..30);
+        let choice = self.rng.random_range(0..32);
         match choice {
             0 => {
                 // A typo'd name in T.
@@ -1344,6 +1344,63 @@ impl<'a> Generator<'a> {
                     format!("a {}-digit literal", coefficient.len()),
                     Expect::Any,
                 )
+            }
+            29..=30 => {
+                // Constraints, holonomic or rolling, from the model's own terms: often valid,
+                // sometimes violated at the operating point, redundant, or not linear in the
+                // rates.
+                let last = spec
+                    .coordinates
+                    .last()
+                    .cloned()
+                    .unwrap_or_else(|| first.clone());
+                let holonomic = [
+                    format!("{first}.powi(2) + {last}.powi(2) - {parameter}.powi(2)"),
+                    format!("{first} - {parameter} * sin({last})"),
+                    format!("{first} - {last}"),
+                    format!("{first} * {parameter} - cos({last} + t)"),
+                    spec.potential
+                        .first()
+                        .cloned()
+                        .unwrap_or_else(|| format!("{first} - 1")),
+                ];
+                let rolling = [
+                    format!("{first}.dot() - {parameter} * cos({last}) * {last}.dot()"),
+                    format!("{first}.dot() + {last}.dot() - {parameter}"),
+                    format!("sin({first}.dot()) - {last}.dot()"),
+                    format!("{first}.dot().powi(2) - {last}.dot()"),
+                    format!("{parameter} * {first}"),
+                ];
+                let section = if choice == 29 {
+                    let count = self.rng.random_range(1..=2);
+                    let entries: Vec<String> = (0..count)
+                        .map(|k| {
+                            format!(
+                                "c{k}: {}",
+                                holonomic.choose(self.rng).cloned().unwrap_or_default()
+                            )
+                        })
+                        .collect();
+                    format!("constraints {{ {} }}", entries.join(", "))
+                } else {
+                    format!(
+                        "rolling {{ r0: {} }}",
+                        rolling.choose(self.rng).cloned().unwrap_or_default()
+                    )
+                };
+                if self.rng.random_bool(0.7) {
+                    // The sections a constrained model cannot have.
+                    spec.extra.retain(|section| {
+                        !section.starts_with("nondimensional")
+                            && !section.starts_with("groups")
+                            && !section.starts_with("coefficients")
+                            && !section.starts_with("small_parameter")
+                    });
+                    spec.analysis = false;
+                    spec.solved = None;
+                }
+                spec.extra.push(section.clone());
+                (format!("constrained: {section}"), Expect::Any)
             }
             28 => {
                 spec.operating_point = Some(vec!["none".into()]);

@@ -1,0 +1,48 @@
+//! `constrained --out DIR`: the constrained systems' report. Writes `constrained.json` into
+//! DIR and prints a summary. Run it as `cargo xtask report constrained --out DIR`.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+
+const USAGE: &str = "usage: constrained --out DIR";
+
+fn main() -> Result<()> {
+    let mut arguments = std::env::args().skip(1);
+    let out = match (
+        arguments.next().as_deref(),
+        arguments.next(),
+        arguments.next(),
+    ) {
+        (Some("--out"), Some(path), None) => PathBuf::from(path),
+        _ => bail!("{USAGE}"),
+    };
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let report = lagrange_reports::constrained::report()?;
+    let path = out.join("constrained.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n")
+        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    let disc = &report.rolling_disc;
+    println!(
+        "rolling disc (r = {} m, m = {} kg): upright rolling stable above {:.9} rad/s",
+        disc.radius, disc.mass, disc.critical_spin_rate
+    );
+    for (spin, values) in &disc.eigenvalues {
+        let shown: Vec<String> = values
+            .iter()
+            .map(|[re, im]| format!("{re:.9} {im:+.9}i"))
+            .collect();
+        println!("  spin {spin:>2} rad/s: {}", shown.join(", "));
+    }
+    let bar = &report.four_bar;
+    println!(
+        "four-bar: equilibrium crank angle {:.9} rad, frequency {:.9} rad/s",
+        bar.equilibrium_crank_angle, bar.frequency
+    );
+    println!(
+        "Cartesian pendulum: frequency {:.9} rad/s",
+        report.cartesian_pendulum.frequency
+    );
+    println!("wrote {}", path.display());
+    Ok(())
+}
