@@ -310,14 +310,12 @@ fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
             .zip(&trajectory.rates)
             .map(|(q, q_dot)| (energy(q, q_dot) - initial_energy).abs())
             .fold(0.0, f64::max);
-        // Unstabilised, the state leaves the constraints as the integration error accumulates
-        // (3·10⁻⁸ at a tolerance of 10⁻¹¹), and its energy with it; stabilised, both stay at the tolerance.
-        if stabilization != Stabilization::None {
-            assert!(
-                energy_drift / initial_energy.abs() < 1e-9,
-                "{stabilization:?}: energy drifts by {energy_drift:e}"
-            );
-        }
+        // Energy holds to 10⁻⁹ with or without stabilisation at this tolerance; the drift
+        // from the constraints is what stabilisation removes (below).
+        assert!(
+            energy_drift / initial_energy.abs() < 1e-9,
+            "{stabilization:?}: energy drifts by {energy_drift:e}"
+        );
         drifts.push(trajectory.position_drift);
     }
     assert!(drifts[0] < 1e-6, "unstabilised drift {}", drifts[0]);

@@ -210,3 +210,74 @@ fn an_unknown_that_enters_nonlinearly_is_an_error() {
         }
     );
 }
+
+/// Through `generate`, which is where a constrained model's operating point is checked.
+fn generation_error(tokens: proc_macro2::TokenStream) -> DerivationError {
+    let model = parse_model(tokens).unwrap();
+    lagrange_codegen::generate(&model, "test")
+        .map(|_| ())
+        .unwrap_err()
+}
+
+#[test]
+fn a_rolling_constraint_quadratic_in_the_rates_is_an_error() {
+    // `(x.dot() + 1)^2 − x.dot()^2` would be linear; `x.dot()^2` is not, which only the
+    // multiplied-out form shows.
+    let error = generation_error(quote! {
+        pub struct Skid;
+        coordinates { x, y }
+        parameters { m, r }
+        kinetic = m / 2 * (x.dot().powi(2) + y.dot().powi(2));
+        rolling { skid: x.dot().powi(2) - r * y.dot() }
+        operating_point { none }
+    });
+    assert!(
+        matches!(&error, DerivationError::Constraint { constraint, .. } if constraint == "skid"),
+        "{error:?}"
+    );
+    assert!(
+        error.to_string().contains("not linear in the rates"),
+        "{error}"
+    );
+    // Linear once multiplied out: accepted.
+    let model = parse_model(quote! {
+        pub struct Slide;
+        coordinates { x, y }
+        parameters { m, r }
+        kinetic = m / 2 * (x.dot().powi(2) + y.dot().powi(2));
+        rolling { slide: (x.dot() + r).powi(2) - x.dot().powi(2) - y.dot() }
+        operating_point { none }
+    })
+    .unwrap();
+    lagrange_codegen::generate(&model, "test").unwrap();
+}
+
+#[test]
+fn an_operating_point_off_the_constraints_is_an_error() {
+    let error = generation_error(quote! {
+        pub struct Off;
+        coordinates { x, y }
+        parameters { m, l, g }
+        kinetic = m / 2 * (x.dot().powi(2) + y.dot().powi(2));
+        potential = m * g * y;
+        constraints { rod: x.powi(2) + y.powi(2) - l.powi(2) }
+        operating_point { y = -2 * l }
+    });
+    assert!(
+        matches!(&error, DerivationError::Constraint { constraint, reason } if constraint == "rod" && reason.contains("violates")),
+        "{error:?}"
+    );
+    // A rolling constraint is a velocity constraint: the point's rates must satisfy it.
+    let slipping = generation_error(quote! {
+        pub struct Wheel;
+        coordinates { x, phi }
+        parameters { m, r, w }
+        kinetic = m / 2 * (x.dot().powi(2) + (r * phi.dot()).powi(2));
+        rolling { no_slip: x.dot() - r * phi.dot() }
+        operating_point { phi.dot() = w }
+    });
+    assert!(
+        matches!(&slipping, DerivationError::Constraint { constraint, .. } if constraint == "no_slip"),
+        "{slipping:?}"
+    );
+}
