@@ -219,6 +219,28 @@ impl Partition {
         Partition { dependent_coordinates, dependent_rates, independent_coordinates, independent_speeds }
     }
 
+    /// Checks that the partition fits a system of `NQ` coordinates, `holonomic` holonomic and
+    /// `rolling` rolling constraints: one dependent coordinate per holonomic constraint, one
+    /// dependent rate per rolling one, all distinct and in range, and the independent lists
+    /// their complements (its fields are public, so it may be built by hand).
+    fn check<const NQ: usize>(&self, holonomic: usize, rolling: usize) -> Result<(), Error> {
+        let dependent = self.dependent();
+        let mut seen = [false; NQ];
+        let distinct = dependent.iter().all(|&index| index < NQ && !std::mem::replace(&mut seen[index], true));
+        let expected = Partition::new::<NQ>(self.dependent_coordinates.clone(), self.dependent_rates.clone());
+        if !distinct
+            || self.dependent_coordinates.len() != holonomic
+            || self.dependent_rates.len() != rolling
+            || expected.independent_coordinates != self.independent_coordinates
+            || expected.independent_speeds != self.independent_speeds
+        {
+            return Err(Error::InvalidArgument(format!(
+                "the partition {self:?} does not fit {NQ} coordinates with {holonomic} holonomic and {rolling} rolling constraints: it needs one distinct dependent coordinate per holonomic constraint, one dependent rate per rolling one, and the others independent"
+            )));
+        }
+        Ok(())
+    }
+
     /// Every dependent rate: the dependent coordinates' and the rolling constraints'.
     fn dependent(&self) -> Vec<usize> {
         self.dependent_coordinates.iter().chain(&self.dependent_rates).copied().collect()
@@ -260,6 +282,7 @@ pub fn partition<const NQ: usize, const NC: usize, const NU: usize, S: Constrain
     let singular = || singular_constraints::<NQ, NC, NU, S>(&rows, q);
     if !S::DEPENDENT_COORDINATES.is_empty() || !S::DEPENDENT_RATES.is_empty() {
         let chosen = Partition::new::<NQ>(S::DEPENDENT_COORDINATES.to_vec(), S::DEPENDENT_RATES.to_vec());
+        chosen.check::<NQ>(holonomic, NC - holonomic)?;
         let square = columns(&rows, 0..NC, &chosen.dependent());
         let block = columns(&rows, 0..holonomic, &chosen.dependent_coordinates);
         if square.nrows() != square.ncols()
@@ -332,6 +355,7 @@ pub fn assemble<const NQ: usize, const NC: usize, const NU: usize, S: Constraine
     q: &SVector<f64, NQ>,
     partition: &Partition,
 ) -> Result<SVector<f64, NQ>, Error> {
+    partition.check::<NQ>(S::HOLONOMIC.min(NC), NC - S::HOLONOMIC.min(NC))?;
     let holonomic = S::HOLONOMIC.min(NC);
     let mut q = *q;
     linear::check_finite(q.iter(), "the coordinates")?;
@@ -397,6 +421,7 @@ pub fn consistent_rates<const NQ: usize, const NC: usize, const NU: usize, S: Co
     q_dot: &SVector<f64, NQ>,
     partition: &Partition,
 ) -> Result<SVector<f64, NQ>, Error> {
+    partition.check::<NQ>(S::HOLONOMIC.min(NC), NC - S::HOLONOMIC.min(NC))?;
     let (rows, bias) = system.constraint_rows(t, q);
     let rows_dynamic = dynamic(&rows);
     let dependent = partition.dependent();
@@ -421,6 +446,7 @@ fn speed_map<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<N
     q: &SVector<f64, NQ>,
     partition: &Partition,
 ) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
+    partition.check::<NQ>(S::HOLONOMIC.min(NC), NC - S::HOLONOMIC.min(NC))?;
     let (rows, bias) = system.constraint_rows(t, q);
     let rows = dynamic(&rows);
     let (dependent, speeds) = (partition.dependent(), &partition.independent_speeds);
@@ -500,6 +526,7 @@ pub fn reduced_rhs<const NQ: usize, const NC: usize, const NU: usize, S: Constra
     partition: &Partition,
     guess: &mut SVector<f64, NQ>,
 ) -> Result<DVector<f64>, Error> {
+    partition.check::<NQ>(S::HOLONOMIC.min(NC), NC - S::HOLONOMIC.min(NC))?;
     let (coordinates, speeds) = (&partition.independent_coordinates, &partition.independent_speeds);
     if y.len() != coordinates.len() + speeds.len() {
         return Err(Error::InvalidArgument(format!(
@@ -720,6 +747,7 @@ pub fn linearize_constrained<const NQ: usize, const NC: usize, const NU: usize, 
         Some(partition) => partition.clone(),
         None => self::partition(system, t, q)?,
     };
+    partition.check::<NQ>(holonomic, NC - holonomic)?;
     let rows_dynamic = dynamic(&rows);
     let (coordinates, speeds, dependent) =
         (&partition.independent_coordinates, &partition.independent_speeds, partition.dependent());

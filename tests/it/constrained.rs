@@ -614,3 +614,34 @@ fn an_unreachable_configuration_is_not_assemblable() {
     .unwrap_err();
     assert!(matches!(moving, Error::NotSteady { .. }), "{moving:?}");
 }
+
+#[test]
+fn a_partition_that_does_not_fit_is_an_error_not_a_panic() {
+    let pendulum = CartesianPendulum {
+        m: 1.0,
+        l: 1.0,
+        g: 9.81,
+    };
+    let mut split = partition(&pendulum, 0.0, &SVector::from([0.0, -1.0])).unwrap();
+    split.dependent_coordinates = vec![7];
+    let q = SVector::from([0.0, -1.0]);
+    assert!(matches!(
+        assemble(&pendulum, 0.0, &q, &split),
+        Err(Error::InvalidArgument(_))
+    ));
+    assert!(matches!(
+        consistent_rates(&pendulum, 0.0, &q, &SVector::zeros(), &split),
+        Err(Error::InvalidArgument(_))
+    ));
+    assert!(matches!(
+        linearize_constrained(
+            &pendulum,
+            0.0,
+            &q,
+            &SVector::zeros(),
+            &SVector::zeros(),
+            Some(&split)
+        ),
+        Err(Error::InvalidArgument(_))
+    ));
+}
