@@ -908,10 +908,8 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     quote!(impl #ty { #(#items)* })
 }
 
-/// The `Linearized` impl and the analysis of a model with an operating point.
-fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> TokenStream {
-    let nq = model.coordinates.len();
-    let nu = model.inputs.len();
+/// The linearisation with the operating point's unknowns written out in the parameters.
+fn resolved(linear: &Linear) -> Linear {
     // The operating point's unknowns are written out in the parameters.
     let resolve = |expr: &Expr| -> Expr {
         expr.map_symbols(&mut |symbol| match symbol {
@@ -920,7 +918,7 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
         })
     };
     let resolve_matrix = |rows: &Vec<Vec<Expr>>| -> Vec<Vec<Expr>> { rows.iter().map(|row| row.iter().map(resolve).collect()).collect() };
-    let linear = &Linear {
+    Linear {
         operating_point: lagrange_syntax::OperatingPoint {
             coordinates: linear.operating_point.coordinates.iter().map(resolve).collect(),
             ..linear.operating_point.clone()
@@ -931,7 +929,14 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
         damping: resolve_matrix(&linear.damping),
         stiffness: resolve_matrix(&linear.stiffness),
         input: resolve_matrix(&linear.input),
-    };
+    }
+}
+
+/// The `Linearized` impl and the analysis of a model with an operating point.
+fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> TokenStream {
+    let nq = model.coordinates.len();
+    let nu = model.inputs.len();
+    let linear = &resolved(linear);
     let point = &linear.operating_point;
     let blocks = [
         ("q", nq, None, point.coordinates.iter().collect()),
@@ -959,6 +964,43 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
             fn linear_input(&self) -> #input_matrix { #linear_input }
         }
         #analysis_code
+    }
+}
+
+/// The `PeriodicLinearized` impl of a model with a declared period: the linear matrices as
+/// functions of time (or of the independent variable).
+fn periodic_impl(names: &Names, model: &Model, linear: &Linear, period: &Expr, operations: &mut OperationCount) -> TokenStream {
+    let linear = &resolved(linear);
+    let nq = model.coordinates.len();
+    let nu = model.inputs.len();
+    let point = &linear.operating_point;
+    let blocks = [
+        ("q", nq, None, point.coordinates.iter().collect()),
+        ("q_dot", nq, None, point.rates.iter().collect()),
+        ("u", nu, None, point.inputs.iter().collect()),
+    ];
+    let operating_point = function_body(names, &blocks, quote!((q, q_dot, u)), operations);
+    let period = scalar_body(names, &model.expand(period), operations);
+    let mut block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize| {
+        let (entries, result) = (row_major(rows), Ident::new(name, Span::call_site()));
+        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], quote!(#result), operations)
+    };
+    let mass = block("mass", &linear.mass, nq);
+    let damping = block("damping", &linear.damping, nq);
+    let stiffness = block("stiffness", &linear.stiffness, nq);
+    let input = block("input", &linear.input, nu);
+    let (ty, real, state, input_vector, square, input_matrix) =
+        (&names.ty, quote!(::core::primitive::f64), vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
+    let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
+    quote! {
+        impl ::lagrange_runtime::PeriodicLinearized<#nq, #nx, #nu> for #ty {
+            fn period(&self) -> #real { #period }
+            fn operating_point(&self) -> (#state, #state, #input_vector) { #operating_point }
+            fn linear_mass_at(&self, t: #real) -> #square { #mass }
+            fn linear_damping_at(&self, t: #real) -> #square { #damping }
+            fn linear_stiffness_at(&self, t: #real) -> #square { #stiffness }
+            fn linear_input_at(&self, t: #real) -> #input_matrix { #input }
+        }
     }
 }
 
@@ -1141,6 +1183,23 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
 /// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
 /// for a model without an operating point.
 pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
+    emit_parts(model, source, equations, linear.map_or(LinearPart::None, |(linear, analysis)| LinearPart::Constant(linear, analysis)))
+}
+
+/// The text of `generated/<model>.rs` for a model with periodic coefficients: its linear
+/// matrices are functions of time (`PeriodicLinearized`).
+pub(crate) fn emit_periodic(model: &Model, source: &str, equations: &Equations, linear: &Linear) -> Emitted {
+    emit_parts(model, source, equations, LinearPart::Periodic(linear))
+}
+
+/// What of the linearisation a generated file holds.
+enum LinearPart<'a> {
+    None,
+    Constant(&'a Linear, &'a LinearAnalysis),
+    Periodic(&'a Linear),
+}
+
+fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: LinearPart) -> Emitted {
     let names = Names::new(model);
     let mut operations = OperationCount::default();
     let nq = model.coordinates.len();
@@ -1206,9 +1265,10 @@ pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(
             }
         }
     };
-    let linear_code = match linear {
-        Some((linear, analysis)) => linear_impl(&names, model, linear, analysis, &mut operations),
-        None => quote!(),
+    let linear_code = match (linear, &model.analysis.period) {
+        (LinearPart::Constant(linear, analysis), _) => linear_impl(&names, model, linear, analysis, &mut operations),
+        (LinearPart::Periodic(linear), Some(period)) => periodic_impl(&names, model, linear, period, &mut operations),
+        _ => quote!(),
     };
     let (name, module) = (ident(&model.name), ident(&format!("__lagrange_{}", model.file_stem())));
     let model_docs = docs(&if model.docs.is_empty() { format!("The model `{}`.", model.name) } else { model.docs.clone() });

@@ -257,7 +257,7 @@ impl fmt::Display for DerivationError {
             DerivationError::Analysis(what) => write!(f, "{what}"),
             DerivationError::TimeDependentLinearization { entry, variable } => write!(
                 f,
-                "the linearisation depends on `{variable}`: {entry}; linear equations with periodic or time-varying coefficients are not supported (linearise about a point where they are constant, or declare `operating_point {{ none }}` for the nonlinear equations alone)"
+                "the linearisation depends on `{variable}`: {entry}; declare the period of periodic coefficients (`period = 2 * pi / w;`) for a Floquet analysis, linearise about a point where they are constant, or declare `operating_point {{ none }}` for the nonlinear equations alone"
             ),
             DerivationError::TooLarge { what, size, limit } => write!(
                 f,
@@ -295,6 +295,11 @@ pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError>
         return Ok(emit(model, source, &equations, None));
     }
     let linear = linearize(model, &equations)?;
+    if model.analysis.period.is_some() {
+        // Periodic coefficients: the matrices are emitted as functions of time for a Floquet
+        // analysis at run time; the constant-coefficient analysis does not apply.
+        return Ok(emit::emit_periodic(model, source, &equations, &linear));
+    }
     let analysis = analyze(model, &equations, &linear)?;
     Ok(emit(model, source, &equations, Some((&linear, &analysis))))
 }

@@ -219,7 +219,9 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             input[i][k] = at_point(&forcing[i].derivative(cas_symbol(Symbol::Input(k))))?;
         }
     }
-    check_constant_coefficients(model, &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)])?;
+    if model.analysis.period.is_none() {
+        check_constant_coefficients(model, &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)])?;
+    }
     let mass_values: Vec<(String, Vec<Vec<f64>>)> = samples
         .iter()
         .map(|parameters| {

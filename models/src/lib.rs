@@ -7,6 +7,7 @@ mod constrained;
 mod etkin;
 mod hostile;
 mod pendulum_chain;
+mod periodic;
 mod robe_kane;
 mod station;
 
@@ -14,6 +15,7 @@ pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
+pub use periodic::Mathieu;
 pub use robe_kane::{
     ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity,
 };

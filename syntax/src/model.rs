@@ -92,6 +92,10 @@ pub struct Analysis {
     /// state jointly, products dropped, so that it appears as a forcing `ε g(t)` with the
     /// matrices taken at ε = 0.
     pub small_parameter: Option<usize>,
+    /// The period of a linearisation with periodic coefficients (`period = 2 * pi / w;`, in
+    /// time, or in the independent variable ν): the linear matrices are then generated as
+    /// functions of time, for a Floquet analysis. A constant.
+    pub period: Option<Expr>,
 }
 
 /// One entry of a first-order state layout: a coordinate, a coordinate's rate, or a
@@ -403,6 +407,9 @@ impl Model {
         }
         if let Some(small) = self.analysis.small_parameter {
             let _ = writeln!(out, "small parameter {}", self.parameters[small].name);
+        }
+        if let Some(period) = &self.analysis.period {
+            let _ = writeln!(out, "period {}", self.display(period));
         }
         let formulation = &self.formulation;
         if !formulation.is_empty() {

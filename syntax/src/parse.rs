@@ -17,7 +17,7 @@ use syn::spanned::Spanned;
 use syn::{Attribute, Ident, Token};
 
 /// Section keywords, for the error that lists them.
-const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `power`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`, `prescribed`, `speeds`, `first_order_in`, `state`, `constraints`, `rolling`, `dependent`";
+const SECTIONS: &str = "`coordinates`, `parameters`, `inputs`, `let`, `kinetic`, `potential`, `dissipation`, `forces`, `power`, `operating_point`, `independent`, `small_parameter`, `nondimensional`, `groups`, `coefficients`, `prescribed`, `speeds`, `first_order_in`, `state`, `constraints`, `rolling`, `dependent`, `period`";
 
 /// Names with a fixed meaning in expressions.
 pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
@@ -266,6 +266,11 @@ enum RawSection {
         keyword: Ident,
         items: Vec<syn::Expr>,
     },
+    /// `period = 2 * pi / w;`: the period of a linearisation with periodic coefficients.
+    Period {
+        keyword: Ident,
+        value: syn::Expr,
+    },
     /// `constraints { name: Φ }` or `rolling { name: A q̇ + a }`.
     Constraints {
         keyword: Ident,
@@ -392,6 +397,12 @@ impl Parse for RawModel {
                     input.parse::<Token![;]>()?;
                     RawSection::SmallParameter { keyword, value }
                 }
+                "period" => {
+                    input.parse::<Token![=]>()?;
+                    let value = input.parse()?;
+                    input.parse::<Token![;]>()?;
+                    RawSection::Period { keyword, value }
+                }
                 other => {
                     return Err(syn::Error::new(
                         keyword.span(),
@@ -481,6 +492,7 @@ enum Place {
     Coefficient,
     Holonomic,
     Rolling,
+    Period,
 }
 
 impl Place {
@@ -497,6 +509,7 @@ impl Place {
             Place::Coefficient => "a coefficient",
             Place::Holonomic => "a holonomic constraint",
             Place::Rolling => "a rolling constraint",
+            Place::Period => "the period",
         }
     }
 }
@@ -821,7 +834,11 @@ impl Lowering<'_> {
         if dependencies.state
             && matches!(
                 self.place,
-                Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient
+                Place::OperatingPoint
+                    | Place::Scale
+                    | Place::Group
+                    | Place::Coefficient
+                    | Place::Period
             )
             && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent))
         {
@@ -829,7 +846,11 @@ impl Lowering<'_> {
         }
         let constant = matches!(
             self.place,
-            Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient
+            Place::OperatingPoint
+                | Place::Scale
+                | Place::Group
+                | Place::Coefficient
+                | Place::Period
         );
         if dependencies.inputs && constant {
             self.ctxt.error_spanned(
@@ -1459,6 +1480,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             | RawSection::Independent { keyword, .. }
             | RawSection::SmallParameter { keyword, .. }
             | RawSection::Formulation { keyword, .. }
+            | RawSection::Period { keyword, .. }
             | RawSection::Constraints { keyword, .. } => keyword,
             RawSection::Definition { .. } => continue,
         };
@@ -1627,6 +1649,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     let mut energies: BTreeMap<String, Expr> = BTreeMap::new();
     let mut forces = vec![Expr::zero(); coordinates.len()];
     let mut small_parameter = None;
+    let mut period = None;
     let mut operating_point = OperatingPoint {
         coordinates: vec![Expr::zero(); coordinates.len()],
         rates: vec![Expr::zero(); coordinates.len()],
@@ -1768,6 +1791,15 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
             | RawSection::Independent { .. }
             | RawSection::Formulation { .. }
             | RawSection::Constraints { .. } => {}
+            RawSection::Period { value, .. } => {
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place: Place::Period,
+                    dependencies: Dependencies::default(),
+                };
+                period = Some(lowering.lower(value));
+            }
             RawSection::SmallParameter { value, .. } => {
                 let parameter = match value {
                     syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
@@ -1804,6 +1836,7 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
     // nondimensional, groups, coefficients.
     let mut analysis = Analysis {
         small_parameter,
+        period,
         ..Analysis::default()
     };
     let analysis_section = |wanted: &str| {

@@ -8,6 +8,7 @@ mod closed_form;
 mod constrained;
 mod derivation_errors;
 mod etkin;
+mod floquet;
 mod hostile;
 mod independent;
 mod properties;

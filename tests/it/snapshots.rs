@@ -12,6 +12,7 @@ fn workspace_models() -> Vec<Model> {
         include_str!("../../models/src/station.rs"),
         include_str!("../../models/src/robe_kane.rs"),
         include_str!("../../models/src/constrained.rs"),
+        include_str!("../../models/src/periodic.rs"),
     ];
     let mut models: Vec<Model> = sources
         .iter()
@@ -52,7 +53,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 16);
+    assert_eq!(models.len(), 17);
     for model in &models {
         check(model);
     }

@@ -1,0 +1,280 @@
+//! Linear systems with periodic coefficients, `δẋ = A(t) δx (+ b(t))`, `A(t + T) = A(t)`:
+//! the monodromy matrix over one period, Floquet multipliers and characteristic exponents, a
+//! stability verdict, the periodic forced response by shooting, and stability boundaries by
+//! bisection.
+
+use crate::{eigenvalues_dynamic, integrate_at, linear, state_space, Error, StepLimits, Tolerances};
+use nalgebra::{Complex, DMatrix, SMatrix, SVector};
+
+/// The linearisation of a model with periodic coefficients about its operating point:
+/// `M(t) δq̈ + C(t) δq̇ + K(t) δq = B(t) δu` with period [`PeriodicLinearized::period`].
+/// Generated code implements it for models that declare `period = …;`; with an independent
+/// variable ν the argument `t` is ν.
+pub trait PeriodicLinearized<const NQ: usize, const NX: usize, const NU: usize> {
+    /// The period `T` of the coefficients.
+    fn period(&self) -> f64;
+    /// The operating point `(q₀, q̇₀, u₀)`.
+    fn operating_point(&self) -> (SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>);
+    /// `M(t)`.
+    fn linear_mass_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
+    /// `C(t) = −∂f/∂q̇` at the operating point.
+    fn linear_damping_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
+    /// `K(t) = −∂f/∂q` at the operating point.
+    fn linear_stiffness_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
+    /// `B(t) = ∂f/∂u` at the operating point.
+    fn linear_input_at(&self, t: f64) -> SMatrix<f64, NQ, NU>;
+
+    /// `A(t) = [[0, I], [−M⁻¹K, −M⁻¹C]]`.
+    ///
+    /// # Errors
+    ///
+    /// As [`state_space`].
+    fn state_matrix_at(&self, t: f64) -> Result<SMatrix<f64, NX, NX>, Error> {
+        Ok(state_space(
+            &self.linear_mass_at(t),
+            &self.linear_damping_at(t),
+            &self.linear_stiffness_at(t),
+            &self.linear_input_at(t),
+        )?
+        .0)
+    }
+
+    /// `B(t) = [[0], [M⁻¹B]]`.
+    ///
+    /// # Errors
+    ///
+    /// As [`state_space`].
+    fn input_matrix_at(&self, t: f64) -> Result<SMatrix<f64, NX, NU>, Error> {
+        Ok(state_space(
+            &self.linear_mass_at(t),
+            &self.linear_damping_at(t),
+            &self.linear_stiffness_at(t),
+            &self.linear_input_at(t),
+        )?
+        .1)
+    }
+}
+
+/// Whether the periodic system is stable, by its largest multiplier modulus `ρ`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FloquetStability {
+    /// `ρ < 1 − tolerance`: every solution decays.
+    AsymptoticallyStable,
+    /// `ρ` within the tolerance of 1: bounded (a conservative system's stable region), or on a
+    /// boundary.
+    Marginal,
+    /// `ρ > 1 + tolerance`: some solution grows.
+    Unstable,
+}
+
+/// The Floquet analysis of `ẋ = A(t) x` over one period.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Floquet {
+    /// The period `T`.
+    pub period: f64,
+    /// The monodromy matrix `Φ(T)`, `Φ(0) = I`.
+    pub monodromy: DMatrix<f64>,
+    /// The multipliers (eigenvalues of `Φ(T)`), by decreasing modulus, a conjugate pair with
+    /// the positive imaginary part first.
+    pub multipliers: Vec<Complex<f64>>,
+    /// The characteristic exponents `ln μ / T`, in the multipliers' order (imaginary parts in
+    /// `(−π/T, π/T]`).
+    pub exponents: Vec<Complex<f64>>,
+    /// The largest multiplier modulus `ρ`.
+    pub largest_modulus: f64,
+    /// How far `det Φ(T)` is from Liouville's `exp(∫ tr A dt)`, relative: a measure of what the
+    /// integration's tolerance leaves of the multipliers' accuracy.
+    pub liouville_error: f64,
+    /// The verdict, with the tolerance `max(10⁻⁸, 100 · liouville_error)` around `ρ = 1`.
+    pub stability: FloquetStability,
+}
+
+impl Floquet {
+    /// A warning when the integration's tolerance limits the multipliers' accuracy (the
+    /// Liouville error exceeds 10⁻⁶), else `None`.
+    pub fn accuracy_warning(&self) -> Option<String> {
+        (self.liouville_error > 1e-6).then(|| {
+            format!(
+                "det Φ(T) differs from Liouville's exp(∫ tr A) by {:.1e} (relative): tighten the integration tolerance for multipliers this close",
+                self.liouville_error
+            )
+        })
+    }
+}
+
+/// The default tolerances of a Floquet analysis: tight, since multipliers near the unit circle
+/// decide stability.
+pub fn floquet_tolerances() -> Tolerances {
+    Tolerances::new(1e-12, 1e-14)
+}
+
+/// The monodromy matrix of `ẋ = A(t) x` from `t0` over `period`, column by column.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for a period that is not positive and finite, and any error of
+/// `a` or of [`integrate_at`].
+pub fn monodromy<const NX: usize>(
+    a: &impl Fn(f64) -> Result<SMatrix<f64, NX, NX>, Error>,
+    t0: f64,
+    period: f64,
+    tolerances: &Tolerances,
+) -> Result<SMatrix<f64, NX, NX>, Error> {
+    if !(period.is_finite() && period > 0.0) || !t0.is_finite() {
+        return Err(Error::InvalidArgument(format!(
+            "a Floquet analysis needs a positive, finite period and start time, not T = {period}, t0 = {t0}"
+        )));
+    }
+    let mut result = SMatrix::<f64, NX, NX>::zeros();
+    for column in 0..NX {
+        let mut start = SVector::<f64, NX>::zeros();
+        start[column] = 1.0;
+        let states = integrate_at(
+            |t, x: &SVector<f64, NX>| Ok(a(t)? * x),
+            start,
+            &[t0, t0 + period],
+            tolerances,
+            &StepLimits::default(),
+        )?;
+        let end = states.last().copied().unwrap_or(start);
+        result.set_column(column, &end);
+    }
+    linear::check_finite(result.iter(), "the monodromy matrix")?;
+    Ok(result)
+}
+
+/// The Floquet analysis of `ẋ = A(t) x` with period `period`, from `t0`.
+///
+/// # Errors
+///
+/// As [`monodromy`], and [`Error::NoConvergence`] if the eigenvalues do not converge.
+pub fn floquet<const NX: usize>(
+    a: &impl Fn(f64) -> Result<SMatrix<f64, NX, NX>, Error>,
+    t0: f64,
+    period: f64,
+    tolerances: &Tolerances,
+) -> Result<Floquet, Error> {
+    let phi = monodromy(a, t0, period, tolerances)?;
+    // Liouville: det Φ(T) = exp(∫ tr A dt), the integral by the same integrator.
+    let traces = integrate_at(
+        |t, _: &SVector<f64, 1>| Ok(SVector::from([a(t)?.trace()])),
+        SVector::zeros(),
+        &[t0, t0 + period],
+        tolerances,
+        &StepLimits::default(),
+    )?;
+    let expected = traces.last().map_or(1.0, |trace| trace[0].exp());
+    let monodromy = DMatrix::from_column_slice(NX, NX, phi.as_slice());
+    let determinant = monodromy.determinant();
+    let liouville_error: f64 = (determinant - expected).abs() / expected.abs().max(f64::MIN_POSITIVE);
+    let mut multipliers = eigenvalues_dynamic(&monodromy)?;
+    multipliers.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
+    let exponents = multipliers.iter().map(|multiplier| multiplier.ln() / period).collect();
+    let largest_modulus = multipliers.first().map_or(0.0, |multiplier| multiplier.norm());
+    let tolerance = (100.0 * liouville_error).max(1e-8);
+    let stability = if largest_modulus > 1.0 + tolerance {
+        FloquetStability::Unstable
+    } else if largest_modulus < 1.0 - tolerance {
+        FloquetStability::AsymptoticallyStable
+    } else {
+        FloquetStability::Marginal
+    };
+    Ok(Floquet { period, monodromy, multipliers, exponents, largest_modulus, liouville_error, stability })
+}
+
+/// The Floquet analysis of a generated periodic linearisation, over one period from `t = 0`.
+///
+/// # Errors
+///
+/// As [`floquet`], and those of [`PeriodicLinearized::state_matrix_at`].
+pub fn floquet_of<const NQ: usize, const NX: usize, const NU: usize>(
+    system: &impl PeriodicLinearized<NQ, NX, NU>,
+    tolerances: &Tolerances,
+) -> Result<Floquet, Error> {
+    floquet(&|t| system.state_matrix_at(t), 0.0, system.period(), tolerances)
+}
+
+/// The periodic solution of `ẋ = A(t) x + b(t)` (both of period `period`), by shooting: with
+/// `x_p` the solution from `x_p(t0) = 0`, the periodic one starts at `(I − Φ(T))⁻¹ x_p(t0 + T)`.
+/// Returns its state at `times` (within one period from `t0`).
+///
+/// # Errors
+///
+/// [`Error::SingularMatrix`] if 1 is a multiplier to within 10⁻⁹ (a resonance: no periodic
+/// solution, or many), and as [`monodromy`] and [`integrate_at`].
+pub fn periodic_response<const NX: usize>(
+    a: &impl Fn(f64) -> Result<SMatrix<f64, NX, NX>, Error>,
+    b: &impl Fn(f64) -> Result<SVector<f64, NX>, Error>,
+    t0: f64,
+    period: f64,
+    times: &[f64],
+    tolerances: &Tolerances,
+) -> Result<Vec<SVector<f64, NX>>, Error> {
+    let phi = monodromy(a, t0, period, tolerances)?;
+    let forced = |t: f64, x: &SVector<f64, NX>| -> Result<SVector<f64, NX>, Error> { Ok(a(t)? * x + b(t)?) };
+    let particular = integrate_at(forced, SVector::zeros(), &[t0, t0 + period], tolerances, &StepLimits::default())?;
+    let end = particular.last().copied().unwrap_or_else(SVector::zeros);
+    // A multiplier at 1 (a resonance) makes I − Φ(T) singular relative to Φ(T), whatever
+    // its own scale: judged by its smallest singular value.
+    let shooting = SMatrix::<f64, NX, NX>::identity() - phi;
+    let singular_values = DMatrix::from_column_slice(NX, NX, shooting.as_slice()).singular_values();
+    let smallest = singular_values.iter().copied().fold(f64::INFINITY, f64::min);
+    if smallest <= 1e-9 * phi.norm().max(1.0) {
+        return Err(Error::SingularMatrix);
+    }
+    let start = crate::solve_general(shooting, &end)?;
+    let mut output_times = vec![t0];
+    output_times.extend_from_slice(times);
+    let states = integrate_at(forced, start, &output_times, tolerances, &StepLimits::default())?;
+    Ok(states.into_iter().skip(1).collect())
+}
+
+/// The root of a sign change of `f` in `[low, high]` by bisection, to `tolerance` in the
+/// argument: a stability boundary where `f` is, say, the largest multiplier modulus minus one,
+/// or a monodromy trace minus two.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] if `f` has the same sign at both ends (or is not finite there),
+/// and any error of `f`.
+pub fn bisect(mut f: impl FnMut(f64) -> Result<f64, Error>, low: f64, high: f64, tolerance: f64) -> Result<f64, Error> {
+    let (mut low, mut high) = (low, high);
+    let (low_value, high_value) = (f(low)?, f(high)?);
+    if !(low_value.is_finite() && high_value.is_finite()) || low_value.signum() == high_value.signum() {
+        return Err(Error::InvalidArgument(format!(
+            "no sign change to bisect: f({low}) = {low_value}, f({high}) = {high_value}"
+        )));
+    }
+    let low_sign = low_value.signum();
+    for _ in 0..200 {
+        if (high - low).abs() <= tolerance {
+            break;
+        }
+        let middle = 0.5 * (low + high);
+        let value = f(middle)?;
+        if !value.is_finite() {
+            return Err(Error::NonFinite { what: "the bisected function" });
+        }
+        if value.signum() == low_sign {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    Ok(0.5 * (low + high))
+}
+
+/// The largest multiplier modulus at each point of a two-parameter grid (`rows[i][j]` at
+/// `(first[i], second[j])`): a stability chart. `largest` computes
+/// one point (a generated model built from the two values, analysed by [`floquet_of`]).
+///
+/// # Errors
+///
+/// The first error of `largest`.
+pub fn stability_chart(
+    first: &[f64],
+    second: &[f64],
+    mut largest: impl FnMut(f64, f64) -> Result<f64, Error>,
+) -> Result<Vec<Vec<f64>>, Error> {
+    first.iter().map(|&a| second.iter().map(|&b| largest(a, b)).collect()).collect()
+}
