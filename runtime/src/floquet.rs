@@ -120,7 +120,7 @@ pub fn monodromy<const NX: usize>(
     period: f64,
     tolerances: &Tolerances,
 ) -> Result<SMatrix<f64, NX, NX>, Error> {
-    if !(period.is_finite() && period > 0.0) || !t0.is_finite() {
+    if !(period.is_finite() && period > 0.0 && t0.is_finite()) {
         return Err(Error::InvalidArgument(format!(
             "a Floquet analysis needs a positive, finite period and start time, not T = {period}, t0 = {t0}"
         )));
