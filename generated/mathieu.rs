@@ -195,5 +195,15 @@ mod __lagrange_mathieu {
             >>::zeros();
             input
         }
+        fn linear_forcing_at(
+            &self,
+            t: ::core::primitive::f64,
+        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1> {
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
+                ::core::primitive::f64,
+                1,
+            >>::zeros();
+            forcing
+        }
     }
 }

@@ -925,6 +925,7 @@ fn resolved(linear: &Linear) -> Linear {
         },
         unknowns: linear.unknowns.clone(),
         forcing: linear.forcing.clone(),
+        residual: linear.residual.iter().map(resolve).collect(),
         mass: resolve_matrix(&linear.mass),
         damping: resolve_matrix(&linear.damping),
         stiffness: resolve_matrix(&linear.stiffness),
@@ -989,6 +990,8 @@ fn periodic_impl(names: &Names, model: &Model, linear: &Linear, period: &Expr, o
     let damping = block("damping", &linear.damping, nq);
     let stiffness = block("stiffness", &linear.stiffness, nq);
     let input = block("input", &linear.input, nu);
+    let residual: Vec<Expr> = (0..nq).map(|i| linear.residual.get(i).cloned().unwrap_or_else(Expr::zero)).collect();
+    let forcing = function_body(names, &[("forcing", nq, None, residual.iter().collect())], quote!(forcing), operations);
     let (ty, real, state, input_vector, square, input_matrix) =
         (&names.ty, quote!(::core::primitive::f64), vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
     let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
@@ -1000,6 +1003,7 @@ fn periodic_impl(names: &Names, model: &Model, linear: &Linear, period: &Expr, o
             fn linear_damping_at(&self, t: #real) -> #square { #damping }
             fn linear_stiffness_at(&self, t: #real) -> #square { #stiffness }
             fn linear_input_at(&self, t: #real) -> #input_matrix { #input }
+            fn linear_forcing_at(&self, t: #real) -> #state { #forcing }
         }
     }
 }

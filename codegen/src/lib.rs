@@ -126,6 +126,10 @@ pub struct Linear {
     /// With a small parameter ε: `∂f/∂ε` at the operating point and ε = 0, the forcing per unit
     /// ε (a function of time or of the independent variable); empty otherwise.
     pub forcing: Vec<Expr>,
+    /// With periodic coefficients (a declared period): `f` at the operating point, which need
+    /// not vanish there; it is the forcing `r(t)` of `M δq̈ + C δq̇ + K δq = B δu + r(t)` (an
+    /// elliptic orbit's forcing of the pitch). Empty otherwise, where it must vanish.
+    pub residual: Vec<Expr>,
 }
 
 /// Why a derivation failed: a property of the model that only the derivation can see.

@@ -158,6 +158,8 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     for (index, solution) in unknowns.iter().enumerate() {
         solved.push((Atom::var(cas_symbol(Symbol::Unknown(index))), to_atom(solution)?));
     }
+    let periodic = model.analysis.period.is_some();
+    let mut periodic_residual = Vec::new();
     for (i, residual_atom) in residual_atoms.iter().enumerate() {
         let mut with_solutions = residual_atom.clone();
         for (symbol, replacement) in &solved {
@@ -167,6 +169,12 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             with_solutions = crate::analysis::rational(&with_solutions);
         }
         let residual = from_atom(&simplify(&with_solutions))?;
+        if periodic {
+            // With periodic coefficients the point is a reference motion, and what it leaves
+            // of the equations is the linear system's forcing.
+            periodic_residual.push(residual);
+            continue;
+        }
         if residual.is_zero() {
             continue;
         }
@@ -222,20 +230,30 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     if model.analysis.period.is_none() {
         check_constant_coefficients(model, &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)])?;
     }
-    let mass_values: Vec<(String, Vec<Vec<f64>>)> = samples
-        .iter()
-        .map(|parameters| {
-            let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
-            (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect())
-        })
-        .collect();
-    check_mass_matrix(&mass_values, "at the operating point")?;
+    let mass_at = |samples: &[Vec<f64>]| -> Vec<(String, Vec<Vec<f64>>)> {
+        samples
+            .iter()
+            .map(|parameters| {
+                let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+                (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect())
+            })
+            .collect()
+    };
+    if let Err(error) = check_mass_matrix(&mass_at(&samples), "at the operating point") {
+        // Parameters of [0.5, 2) may lie outside their domain (an eccentricity must be below 1,
+        // and `(1 − e²)³` in M changes sign at 1): the model passes if M is positive definite
+        // at parameters that are all fractions, in [0.05, 0.95), instead.
+        let fractions: Vec<Vec<f64>> = samples.iter().map(|parameters| parameters.iter().map(|value| 0.05 + 0.6 * (value - 0.5)).collect()).collect();
+        if check_mass_matrix(&mass_at(&fractions), "at the operating point").is_err() {
+            return Err(error);
+        }
+    }
     // ∂f/∂ε at the operating point and ε = 0.
     let small_forcing = match small {
         Some(small) => forcing.iter().map(|force| at_point(&force.derivative(small))).collect::<Result<_, _>>()?,
         None => Vec::new(),
     };
-    Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input, forcing: small_forcing })
+    Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input, forcing: small_forcing, residual: periodic_residual })
 }
 
 /// The linear matrices must not depend on time or the independent variable: a linearisation

@@ -32,6 +32,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         stiffness: vec![vec![stiffness]],
         input: vec![vec![]],
         forcing: vec![],
+        residual: vec![],
     };
     (model, equations, linear)
 }

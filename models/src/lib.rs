@@ -15,7 +15,7 @@ pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, RigidPitchSatellite};
 pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
-pub use periodic::Mathieu;
+pub use periodic::{EllipticPitchSatellite, Mathieu};
 pub use robe_kane::{
     ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity,
 };

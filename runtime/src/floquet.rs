@@ -23,6 +23,9 @@ pub trait PeriodicLinearized<const NQ: usize, const NX: usize, const NU: usize> 
     fn linear_stiffness_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
     /// `B(t) = ∂f/∂u` at the operating point.
     fn linear_input_at(&self, t: f64) -> SMatrix<f64, NQ, NU>;
+    /// `r(t)`, what the operating point leaves of the equations: the forcing of
+    /// `M δq̈ + C δq̇ + K δq = B δu + r(t)` (zero at an equilibrium).
+    fn linear_forcing_at(&self, t: f64) -> SVector<f64, NQ>;
 
     /// `A(t) = [[0, I], [−M⁻¹K, −M⁻¹C]]`.
     ///
@@ -37,6 +40,22 @@ pub trait PeriodicLinearized<const NQ: usize, const NX: usize, const NU: usize> 
             &self.linear_input_at(t),
         )?
         .0)
+    }
+
+    /// `b(t) = [0; M⁻¹ r(t)]` of `δẋ = A(t) δx + b(t)`.
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::solve_general`]: a singular `M(t)`, or NaN or infinite values.
+    fn forcing_vector_at(&self, t: f64) -> Result<SVector<f64, NX>, Error> {
+        let accelerations = crate::solve_general(self.linear_mass_at(t), &self.linear_forcing_at(t))?;
+        let mut forcing = SVector::<f64, NX>::zeros();
+        for (i, value) in accelerations.iter().enumerate() {
+            if let Some(entry) = forcing.get_mut(NQ + i) {
+                *entry = *value;
+            }
+        }
+        Ok(forcing)
     }
 
     /// `B(t) = [[0], [M⁻¹B]]`.
@@ -227,6 +246,27 @@ pub fn periodic_response<const NX: usize>(
     output_times.extend_from_slice(times);
     let states = integrate_at(forced, start, &output_times, tolerances, &StepLimits::default())?;
     Ok(states.into_iter().skip(1).collect())
+}
+
+/// The periodic response of a generated periodic linearisation to its own forcing `r(t)`
+/// ([`periodic_response`] from `t = 0`), at `times`.
+///
+/// # Errors
+///
+/// As [`periodic_response`].
+pub fn periodic_response_of<const NQ: usize, const NX: usize, const NU: usize>(
+    system: &impl PeriodicLinearized<NQ, NX, NU>,
+    times: &[f64],
+    tolerances: &Tolerances,
+) -> Result<Vec<SVector<f64, NX>>, Error> {
+    periodic_response(
+        &|t| system.state_matrix_at(t),
+        &|t| system.forcing_vector_at(t),
+        0.0,
+        system.period(),
+        times,
+        tolerances,
+    )
 }
 
 /// The root of a sign change of `f` in `[low, high]` by bisection, to `tolerance` in the

@@ -188,3 +188,109 @@ fn periodic_response_of_a_forced_oscillator_is_the_closed_form() {
     )
     .is_err());
 }
+
+use lagrange_models::EllipticPitchSatellite;
+
+fn pitch(k: f64, e: f64) -> EllipticPitchSatellite {
+    EllipticPitchSatellite { k, e, n: 1.0 }
+}
+
+#[test]
+fn elliptic_pitch_is_the_textbook_equation() {
+    // (1 + e cos ν) θ'' − 2 e sin ν (θ' + 1) + 3 k θ = 0 to first order in θ: the generated
+    // M, C, K and r agree with it up to the common factor.
+    let (k, e) = (0.4, 0.3);
+    let satellite = pitch(k, e);
+    for nu in [0.0, 0.7, 2.0, 4.4] {
+        let (m, c, stiffness, r) = (
+            satellite.linear_mass_at(nu)[(0, 0)],
+            satellite.linear_damping_at(nu)[(0, 0)],
+            satellite.linear_stiffness_at(nu)[(0, 0)],
+            satellite.linear_forcing_at(nu)[0],
+        );
+        let leading = 1.0 + e * nu.cos();
+        assert!(
+            (c / m - -2.0 * e * nu.sin() / leading).abs() < 1e-12,
+            "C/M at ν = {nu}"
+        );
+        assert!(
+            (stiffness / m - 3.0 * k / leading).abs() < 1e-12,
+            "K/M at ν = {nu}"
+        );
+        assert!(
+            (r / m - 2.0 * e * nu.sin() / leading).abs() < 1e-12,
+            "r/M at ν = {nu}"
+        );
+    }
+    assert_eq!(satellite.period(), std::f64::consts::TAU);
+}
+
+/// `tr Φ(2π)` of the pitch linearised about θ = 0 (det Φ = 1: the ν-form's damping −2e sin ν/(1 + e cos ν) integrates to zero).
+fn pitch_trace(k: f64, e: f64) -> Result<f64, Error> {
+    Ok(floquet_of(&pitch(k, e), &floquet_tolerances())?
+        .monodromy
+        .trace())
+}
+
+#[test]
+fn elliptic_pitch_first_tongue_starts_at_3k_equal_one_quarter() {
+    // The first tongue of parametric resonance starts at e = 0 where the pitch frequency √(3k)
+    // (per orbit) is 1/2: k = 1/12. Its edges are where tr Φ = −2; it narrows like e.
+    let centre = 1.0 / 12.0;
+    let mut widths = Vec::new();
+    for e in [0.04, 0.02] {
+        assert!(
+            pitch_trace(centre, e).unwrap() < -2.0,
+            "e = {e}: stable at k = 1/12"
+        );
+        let edge = |k: f64| Ok(pitch_trace(k, e)? + 2.0);
+        let (low, high) = (
+            bisect(edge, centre - 0.05, centre, 1e-9).unwrap(),
+            bisect(edge, centre, centre + 0.05, 1e-9).unwrap(),
+        );
+        assert!(
+            ((low + high) / 2.0 - centre).abs() < 0.25 * (high - low),
+            "e = {e}: the tongue {low}..{high} leaves k = 1/12"
+        );
+        widths.push(high - low);
+    }
+    assert!(
+        (widths[0] / widths[1] - 2.0).abs() < 0.1,
+        "the width is linear in e: {widths:?}"
+    );
+}
+
+#[test]
+fn elliptic_pitch_second_tongue_is_closed_at_every_eccentricity() {
+    // The issue expected a tongue from 3k = m²/4 for every m; for m = 2 there is none. With
+    // θ = φ / (1 + e cos ν) the linear equation becomes φ'' + [1 + (3k − 1)/(1 + e cos ν)] φ = 0
+    // (checked with SymPy), which at 3k = 1 is φ'' + φ = 0: both solutions are 2π-periodic
+    // (coexistence), so Φ(2π) = I for every e and the tongue has zero width.
+    for e in [0.05, 0.3, 0.6] {
+        let analysis = floquet_of(&pitch(1.0 / 3.0, e), &floquet_tolerances()).unwrap();
+        let distance = (analysis.monodromy.clone() - DMatrix::identity(2, 2)).amax();
+        assert!(distance < 1e-8, "e = {e}: Φ(2π) − I = {distance:e}");
+        // Next to it, the motion is bounded on both sides (|tr Φ| < 2).
+        for k in [1.0 / 3.0 - 0.01, 1.0 / 3.0 + 0.01] {
+            assert!(pitch_trace(k, e).unwrap().abs() < 2.0, "e = {e}, k = {k}");
+        }
+    }
+}
+
+#[test]
+fn elliptic_pitch_forced_response_at_small_e_is_the_first_order_one() {
+    // To first order in e: θ'' + 3kθ = 2e sin ν, so θ = 2e sin ν / (3k − 1).
+    let (k, e) = (0.5, 1e-4);
+    let times = [std::f64::consts::FRAC_PI_2, 2.0, 4.0];
+    let states =
+        lagrange_runtime::periodic_response_of(&pitch(k, e), &times, &floquet_tolerances())
+            .unwrap();
+    for (state, nu) in states.iter().zip(times) {
+        let first_order = 2.0 * e * nu.sin() / (3.0 * k - 1.0);
+        assert!(
+            (state[0] - first_order).abs() < 1e-3 * (2.0 * e / (3.0 * k - 1.0)),
+            "ν = {nu}: {} vs {first_order}",
+            state[0]
+        );
+    }
+}

@@ -53,7 +53,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 17);
+    assert_eq!(models.len(), 18);
     for model in &models {
         check(model);
     }
