@@ -19,6 +19,7 @@ pub mod etkin;
 // The impl of `StationModel` for the generated type.
 mod generated_model;
 pub mod output;
+pub mod pitch_stability;
 mod plot;
 mod polynomial;
 mod printed;

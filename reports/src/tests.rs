@@ -757,3 +757,29 @@ fn constrained_report_has_every_field_the_issue_names() {
     let frequency = report["cartesian_pendulum"]["frequency"].as_f64().unwrap();
     assert!((frequency - 9.81f64.sqrt()).abs() < 1e-12);
 }
+
+/// The pitch chart on a few points: inside the first tongue (K = 1/12 at e = 0.1) unstable,
+/// between the tongues bounded, and the CSV has the issue's columns.
+#[test]
+fn pitch_stability_chart_marks_the_first_tongue() {
+    use crate::pitch_stability::{chart, csv, grid};
+    let points = chart(
+        &[1.0 / 12.0, 0.2],
+        &[0.1],
+        &indicatif::ProgressBar::hidden(),
+    )
+    .unwrap();
+    assert!(
+        !points[0].stable && points[0].max_multiplier > 1.01,
+        "{:?}",
+        points[0]
+    );
+    assert!(
+        points[1].stable && (points[1].max_multiplier - 1.0).abs() < 1e-8,
+        "{:?}",
+        points[1]
+    );
+    assert!(csv(&points).starts_with("K,e,max_multiplier,stable\n"));
+    assert_eq!(grid(0.01, 0.5).len(), 51);
+    assert_eq!(grid(0.01, 1.0).last(), Some(&1.0));
+}

@@ -19,7 +19,7 @@ struct Report {
 }
 
 /// The reports there are.
-const REPORTS: [Report; 5] = [
+const REPORTS: [Report; 6] = [
     Report {
         name: "bainum",
         binary: "bainum",
@@ -38,6 +38,11 @@ const REPORTS: [Report; 5] = [
     Report {
         name: "constrained",
         binary: "constrained",
+        writes_files: true,
+    },
+    Report {
+        name: "pitch-stability",
+        binary: "pitch_stability",
         writes_files: true,
     },
     Report {
