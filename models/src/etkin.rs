@@ -13,3 +13,7 @@ include!(concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../generated/rigid_pitch_satellite.rs"
 ));
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../generated/etkin_satellite_eccentric.rs"
+));

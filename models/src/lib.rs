@@ -12,7 +12,7 @@ mod robe_kane;
 mod station;
 
 pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
-pub use etkin::{EtkinSatellite, RigidPitchSatellite};
+pub use etkin::{EtkinSatellite, EtkinSatelliteEccentric, RigidPitchSatellite};
 pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use periodic::{EllipticPitchSatellite, Mathieu};

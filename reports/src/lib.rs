@@ -16,6 +16,7 @@
 mod analysis;
 pub mod constrained;
 pub mod etkin;
+pub mod etkin_eccentric;
 // The impl of `StationModel` for the generated type.
 mod generated_model;
 pub mod output;

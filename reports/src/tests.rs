@@ -783,3 +783,45 @@ fn pitch_stability_chart_marks_the_first_tongue() {
     assert_eq!(grid(0.01, 0.5).len(), 51);
     assert_eq!(grid(0.01, 1.0).last(), Some(&1.0));
 }
+
+/// Etkin's satellite in an exact Kepler orbit (the generated `EtkinSatelliteEccentric`): as
+/// e → 0 its Floquet multipliers are `exp(2π λ)` of the circular orbit's eigenvalues (the
+/// generated `EtkinSatellite`'s state matrix, in ν), and the forced pitch amplitude over e is
+/// the first-order |θ0/e|, 4.212 in the consistent conventions (reference §11; 4.2115 by the
+/// nonlinear integration of `etkin::tests`).
+#[test]
+fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
+    use lagrange_runtime::{eigenvalues, floquet_of, floquet_tolerances, Linearized};
+    let circular = <lagrange_models::EtkinSatellite as crate::etkin::EtkinModel>::from_parameters(
+        &crate::etkin::EtkinParameters::table_i(5.0, 0.4),
+    );
+    let mut expected: Vec<Complex<f64>> = eigenvalues(&circular.state_matrix().unwrap())
+        .unwrap()
+        .iter()
+        .map(|lambda| (lambda * std::f64::consts::TAU).exp())
+        .collect();
+    expected.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
+    for e in [0.0, 1e-7] {
+        let analysis = floquet_of(
+            &crate::etkin_eccentric::satellite(5.0, 0.4, e),
+            &floquet_tolerances(),
+        )
+        .unwrap();
+        eprintln!("e = {e}: {:?}", analysis.multipliers);
+        for (multiplier, wanted) in analysis.multipliers.iter().zip(&expected) {
+            assert!(
+                (multiplier - wanted).norm() < 1e-8,
+                "e = {e}: {multiplier} vs exp(2πλ) = {wanted}"
+            );
+        }
+    }
+    let far = floquet_of(
+        &crate::etkin_eccentric::satellite(5.0, 0.4, 0.3),
+        &floquet_tolerances(),
+    )
+    .unwrap();
+    eprintln!("e = 0.3: {:?}", far.multipliers);
+    let point = crate::etkin_eccentric::point(5.0, 0.4, 1e-4).unwrap();
+    eprintln!("slope {}", point.theta_amplitude / 1e-4);
+    assert_within(point.theta_amplitude / 1e-4, 4.2115, 5e-4, "|θ|/e as e → 0");
+}

@@ -183,6 +183,13 @@ impl ModelBuilder {
         self
     }
 
+    /// Declares the period of a linearisation with periodic coefficients (see
+    /// [`crate::Analysis::period`]).
+    pub fn period(&mut self, period: Expr) -> &mut Self {
+        self.analysis.period = Some(period);
+        self
+    }
+
     /// Analyses the linear equations in `τ = time_rate · t` with `energy` as the unit (every
     /// coordinate unscaled); see [`crate::Nondimensional`].
     pub fn nondimensional(&mut self, time_rate: Expr, energy: Expr) -> &mut Self {

@@ -1,6 +1,6 @@
 //! Families of models built with [`ModelBuilder`], for any size.
 
-use crate::{Expr, Model, ModelBuilder, StateEntry};
+use crate::{Expr, Model, ModelBuilder, StateEntry, Symbol};
 
 /// The planar n-link pendulum chain: point masses `m_i` on massless links of length `l_i`,
 /// absolute angles `theta_i` from the downward vertical, gravity `g`, and viscous joint
@@ -96,11 +96,30 @@ pub fn pendulum_chain(n: usize) -> Result<Model, crate::BuildError> {
 /// second order in the satellite's size; the true anomaly ν is the independent variable; the
 /// linearisation is first order in the state and in e jointly, so ellipticity is a forcing.
 pub fn etkin_satellite() -> Result<Model, crate::BuildError> {
+    etkin_satellite_in(EtkinOrbit::FirstOrder)
+}
+
+/// The orbit of [`etkin_satellite_in`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EtkinOrbit {
+    /// Kepler's orbit to first order in e, e a small parameter (the paper's; `EtkinSatellite`).
+    FirstOrder,
+    /// Kepler's orbit exactly for any e < 1, the linearisation periodic in ν with period 2π
+    /// (`EtkinSatelliteEccentric`, for a Floquet analysis).
+    Exact,
+}
+
+/// Etkin's articulated satellite in the given orbit: [`etkin_satellite`] for the paper's first
+/// order in e (with its groups and coefficients), or the exact orbit with periodic coefficients.
+pub fn etkin_satellite_in(orbit: EtkinOrbit) -> Result<Model, crate::BuildError> {
     use crate::orbital::{
-        add, gravity_gradient_body, inertial_velocity, kepler_first_order, planar_position,
-        planar_position_rate, planar_second_moments, point_kinetic_energy, scale,
+        add, gravity_gradient_body, inertial_velocity, kepler_exact, kepler_first_order,
+        planar_position, planar_position_rate, planar_second_moments, point_kinetic_energy, scale,
     };
-    let mut builder = ModelBuilder::new("EtkinSatellite", "Etkin's articulated gravity-oriented satellite: a body and two hinged, damped rods, pitching in an eccentric orbit (independent variable: the true anomaly).");
+    let mut builder = match orbit {
+        EtkinOrbit::FirstOrder => ModelBuilder::new("EtkinSatellite", "Etkin's articulated gravity-oriented satellite: a body and two hinged, damped rods, pitching in an eccentric orbit (independent variable: the true anomaly)."),
+        EtkinOrbit::Exact => ModelBuilder::new("EtkinSatelliteEccentric", "Etkin's articulated gravity-oriented satellite in a Kepler orbit of any eccentricity below 1, exactly: linearised about the local vertical, its coefficients are periodic in the true anomaly (period 2π), and the orbit forces the pitch."),
+    };
     let theta = builder.coordinate(
         "theta",
         "Body pitch from the local vertical, positive about the orbit normal, rad.",
@@ -132,12 +151,22 @@ pub fn etkin_satellite() -> Result<Model, crate::BuildError> {
         "Hinge friction: couple per unit relative angular rate.",
     );
     let n0 = builder.parameter("n0", "Mean motion of the orbit, rad per unit time.");
-    let e = builder.parameter("e", "Orbit eccentricity (small).");
+    let e = builder.parameter(
+        "e",
+        if orbit == EtkinOrbit::Exact {
+            "Orbit eccentricity, below 1."
+        } else {
+            "Orbit eccentricity (small)."
+        },
+    );
     let nu = builder.independent_variable("nu", "True anomaly, rad (0 at perigee).");
-    let (nu_rate, tidal) = kepler_first_order(&n0, &e, &nu);
+    let ((nu_rate, tidal), order) = match orbit {
+        EtkinOrbit::FirstOrder => (kepler_first_order(&n0, &e, &nu), "to first order in e"),
+        EtkinOrbit::Exact => (kepler_exact(&n0, &e, &nu), "exactly"),
+    };
     builder.independent_rate(nu_rate.clone());
-    let nu_rate = builder.define("nu_rate", "Orbit rate ν̇ to first order in e.", nu_rate);
-    let tidal = builder.define("tidal", "μ/R³ to first order in e.", tidal);
+    let nu_rate = builder.define("nu_rate", &format!("Orbit rate ν̇ {order}."), nu_rate);
+    let tidal = builder.define("tidal", &format!("μ/R³ {order}."), tidal);
     let total_mass = builder.define(
         "total_mass",
         "m = m_b + 2 m_rod.",
@@ -225,6 +254,10 @@ pub fn etkin_satellite() -> Result<Model, crate::BuildError> {
     builder.kinetic(kinetic);
     builder.potential(potential);
     builder.dissipation(half() * c * (alpha.rate().powi(2) + beta.rate().powi(2)));
+    if orbit == EtkinOrbit::Exact {
+        builder.period(Expr::from(2) * Expr::symbol(Symbol::Pi));
+        return builder.build();
+    }
     builder.small_parameter(&e);
     // Etkin divides by n0² B_b; ν is already the time variable.
     builder.nondimensional(Expr::from(1), n0.powi(2) * b_b);
@@ -304,6 +337,7 @@ pub fn workspace_models() -> Vec<Model> {
         pendulum_chain(3),
         pendulum_chain(12),
         etkin_satellite(),
+        etkin_satellite_in(EtkinOrbit::Exact),
         rigid_pitch_satellite(),
     ]
     .into_iter()

@@ -169,3 +169,17 @@ pub fn kepler_first_order(
         * (Expr::from(1) + Expr::from(3) * eccentricity.clone() * cosine);
     (rate, tidal)
 }
+
+/// A Kepler orbit of any eccentricity `0 ≤ e < 1`, exactly, as functions of the true anomaly
+/// `ν` with mean motion `n0`: `ν̇ = n0 (1 + e cos ν)² / (1 − e²)^{3/2}` and
+/// `μ/R³ = n0² (1 + e cos ν)³ / (1 − e²)³` (with `R = a (1 − e²)/(1 + e cos ν)`, `μ = n0² a³`).
+pub fn kepler_exact(mean_motion: &Expr, eccentricity: &Expr, true_anomaly: &Expr) -> (Expr, Expr) {
+    let factor = Expr::from(1) + eccentricity.clone() * true_anomaly.clone().cos();
+    let one_minus_e_squared = Expr::from(1) - eccentricity.clone().powi(2);
+    let rate = mean_motion.clone() * factor.clone().powi(2)
+        / one_minus_e_squared
+            .clone()
+            .pow(Expr::from(3) / Expr::from(2));
+    let tidal = mean_motion.clone().powi(2) * factor.powi(3) / one_minus_e_squared.powi(3);
+    (rate, tidal)
+}

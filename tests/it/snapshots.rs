@@ -35,10 +35,13 @@ fn check(model: &Model) {
         return;
     }
     let equations = lagrange_codegen::derive_equations(model).unwrap();
-    insta::assert_snapshot!(
-        format!("{stem}__equations"),
-        lagrange_codegen::equations_text(model, &equations)
-    );
+    let text = lagrange_codegen::equations_text(model, &equations);
+    if text.len() > 20_000 {
+        // Equations that run to pages (Etkin's satellite in the exact orbit): `generated/`
+        // holds them, and the reports' tests check them against the circular orbit.
+        return;
+    }
+    insta::assert_snapshot!(format!("{stem}__equations"), text);
     if !model.formulation.constraints.is_empty() {
         // Constrained models are linearised at run time (`tests/it/constrained.rs`).
         return;
@@ -53,7 +56,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 18);
+    assert_eq!(models.len(), 19);
     for model in &models {
         check(model);
     }

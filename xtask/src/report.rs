@@ -19,7 +19,7 @@ struct Report {
 }
 
 /// The reports there are.
-const REPORTS: [Report; 6] = [
+const REPORTS: [Report; 7] = [
     Report {
         name: "bainum",
         binary: "bainum",
@@ -38,6 +38,11 @@ const REPORTS: [Report; 6] = [
     Report {
         name: "constrained",
         binary: "constrained",
+        writes_files: true,
+    },
+    Report {
+        name: "etkin-eccentric",
+        binary: "etkin_eccentric",
         writes_files: true,
     },
     Report {
