@@ -39,6 +39,27 @@ pub use study::*;
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Matrix4};
 use serde::Serialize;
 
+/// The output directory of a report whose only argument is `--out DIR`, created if missing.
+///
+/// # Errors
+///
+/// With `usage` when the arguments are not exactly `--out DIR`, or when the directory cannot
+/// be created.
+pub fn out_directory_argument(usage: &str) -> anyhow::Result<std::path::PathBuf> {
+    use anyhow::Context;
+    let mut arguments = std::env::args().skip(1);
+    let out = match (
+        arguments.next().as_deref(),
+        arguments.next(),
+        arguments.next(),
+    ) {
+        (Some("--out"), Some(path), None) => std::path::PathBuf::from(path),
+        _ => anyhow::bail!("{usage}"),
+    };
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    Ok(out)
+}
+
 /// One degree in radians.
 const DEGREE: f64 = std::f64::consts::PI / 180.0;
 

@@ -177,10 +177,25 @@ fn a_periodic_linearisation_is_a_clear_error() {
         "{error}"
     );
     assert!(
-        error
-            .to_string()
-            .contains("periodic or time-varying coefficients"),
+        error.to_string().contains("declare the period of periodic coefficients (`period = 2 * pi / w;`) for a Floquet analysis"),
         "{error}"
+    );
+    // With its period declared it generates, its linear matrices functions of time.
+    let model = lagrange_syntax::parse_model(quote! {
+        pub struct Mathieu;
+        coordinates { x }
+        parameters { m, k, eps, w }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * (1 + eps * cos(w * t)) * x.powi(2);
+        operating_point { x = 0 }
+        period = 2 * pi / w;
+    })
+    .unwrap();
+    let emitted = lagrange_codegen::generate(&model, "test").unwrap();
+    assert!(
+        emitted.text.contains("PeriodicLinearized<1, 2, 0>"),
+        "{}",
+        emitted.text
     );
 }
 

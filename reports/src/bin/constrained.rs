@@ -1,23 +1,12 @@
 //! `constrained --out DIR`: the constrained systems' report. Writes `constrained.json` into
 //! DIR and prints a summary. Run it as `cargo xtask report constrained --out DIR`.
 
-use std::path::PathBuf;
-
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 
 const USAGE: &str = "usage: constrained --out DIR";
 
 fn main() -> Result<()> {
-    let mut arguments = std::env::args().skip(1);
-    let out = match (
-        arguments.next().as_deref(),
-        arguments.next(),
-        arguments.next(),
-    ) {
-        (Some("--out"), Some(path), None) => PathBuf::from(path),
-        _ => bail!("{USAGE}"),
-    };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let out = lagrange_reports::out_directory_argument(USAGE)?;
     let report = lagrange_reports::constrained::report()?;
     let path = out.join("constrained.json");
     std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n")

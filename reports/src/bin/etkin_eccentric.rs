@@ -3,24 +3,13 @@
 //! `etkin_eccentric.csv` (`e,max_multiplier,theta_amplitude`) and plots. Run it as
 //! `cargo xtask report etkin-eccentric --out DIR`.
 
-use std::path::PathBuf;
-
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use lagrange_reports::etkin_eccentric::{csv, plot, sweep};
 
 const USAGE: &str = "usage: etkin_eccentric --out DIR";
 
 fn main() -> Result<()> {
-    let mut arguments = std::env::args().skip(1);
-    let out = match (
-        arguments.next().as_deref(),
-        arguments.next(),
-        arguments.next(),
-    ) {
-        (Some("--out"), Some(path), None) => PathBuf::from(path),
-        _ => bail!("{USAGE}"),
-    };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let out = lagrange_reports::out_directory_argument(USAGE)?;
     let eccentricities: Vec<f64> = (0..=30).map(|k| k as f64 / 100.0).collect();
     let points = sweep(5.0, 0.4, &eccentricities)?;
     let path = out.join("etkin_eccentric.csv");

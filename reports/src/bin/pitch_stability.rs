@@ -3,26 +3,15 @@
 //! 1 and e = 0, 0.01, …, 0.5) and the chart as PNG and SVG. Run it as
 //! `cargo xtask report pitch-stability --out DIR`.
 
-use std::io::IsTerminal;
-use std::path::PathBuf;
-
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::pitch_stability::{chart, csv, grid, plot};
+use std::io::IsTerminal;
 
 const USAGE: &str = "usage: pitch_stability --out DIR";
 
 fn main() -> Result<()> {
-    let mut arguments = std::env::args().skip(1);
-    let out = match (
-        arguments.next().as_deref(),
-        arguments.next(),
-        arguments.next(),
-    ) {
-        (Some("--out"), Some(path), None) => PathBuf::from(path),
-        _ => bail!("{USAGE}"),
-    };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let out = lagrange_reports::out_directory_argument(USAGE)?;
     let progress = if std::io::stderr().is_terminal() {
         ProgressBar::new(0).with_style(
             ProgressStyle::with_template("pitch stability {bar:40} {pos}/{len} points")
