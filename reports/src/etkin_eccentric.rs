@@ -92,6 +92,9 @@ pub fn csv(points: &[EccentricPoint]) -> String {
     out
 }
 
+/// A plotted quantity: its label and how to read it off a point.
+type Series = (&'static str, fn(&EccentricPoint) -> f64);
+
 fn plot_error<E: std::fmt::Debug>(error: E) -> anyhow::Error {
     anyhow!("plotting failed: {error:?}")
 }
@@ -111,7 +114,7 @@ where
         .map(|point| point.e)
         .fold(0.0, f64::max)
         .max(1e-9);
-    let series: [(&str, fn(&EccentricPoint) -> f64); 2] = [
+    let series: [Series; 2] = [
         ("largest Floquet multiplier", |point| point.max_multiplier),
         ("forced pitch amplitude |θ|, rad", |point| {
             point.theta_amplitude
