@@ -3,6 +3,7 @@
 //! Each is declared once, by its energies, with [`lagrange_runtime::model!`]; its code is in
 //! `generated/`, written by `cargo xtask generate`.
 
+mod attitude;
 mod constrained;
 mod etkin;
 mod hostile;
@@ -11,6 +12,7 @@ mod periodic;
 mod robe_kane;
 mod station;
 
+pub use attitude::GravityGradientAttitude;
 pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, EtkinSatelliteEccentric, RigidPitchSatellite};
 pub use hostile::Hostile;

@@ -3,6 +3,7 @@
 //! Tests that derive equations run Symbolica; `.cargo/config.toml` sets `RUST_TEST_THREADS=1`
 //! because unlicensed Symbolica allows one thread per user.
 
+mod attitude;
 mod bainum;
 mod closed_form;
 mod constrained;

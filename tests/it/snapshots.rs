@@ -13,6 +13,7 @@ fn workspace_models() -> Vec<Model> {
         include_str!("../../models/src/robe_kane.rs"),
         include_str!("../../models/src/constrained.rs"),
         include_str!("../../models/src/periodic.rs"),
+        include_str!("../../models/src/attitude.rs"),
     ];
     let mut models: Vec<Model> = sources
         .iter()
@@ -56,7 +57,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 19);
+    assert_eq!(models.len(), 20);
     for model in &models {
         check(model);
     }
