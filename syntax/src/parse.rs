@@ -1930,12 +1930,34 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
         formulation,
     };
     check_constraints(&raw, &model, &mut ctxt);
+    check_period(&raw, &mut ctxt);
     let mut messages = Vec::new();
     crate::builder::check_layout(&model, &mut messages);
     for message in messages {
         ctxt.error(raw.name.span(), message);
     }
     ctxt.finish(model)
+}
+
+/// A periodic linearisation is analysed at run time (Floquet), so the sections that analyse
+/// constant linear equations symbolically do not apply to it.
+fn check_period(raw: &RawModel, ctxt: &mut Ctxt) {
+    if !raw
+        .sections
+        .iter()
+        .any(|section| matches!(section, RawSection::Period { .. }))
+    {
+        return;
+    }
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Analysis { keyword, .. } | RawSection::SmallParameter { keyword, .. } => {
+                keyword
+            }
+            _ => continue,
+        };
+        ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with `period`: a linearisation with periodic coefficients is analysed at run time (Floquet), not symbolically"));
+    }
 }
 
 /// The polynomial degree of `expr` in the rates as written (definitions expanded), or `None`

@@ -1030,7 +1030,7 @@ impl<'a> Generator<'a> {
             .operating_point
             .as_ref()
             .is_some_and(|entries| entries.first().map(String::as_str) != Some("none"));
-        let choice = self.rng.random_range(0..32);
+        let choice = self.rng.random_range(0..33);
         match choice {
             0 => {
                 // A typo'd name in T.
@@ -1401,6 +1401,24 @@ impl<'a> Generator<'a> {
                 }
                 spec.extra.push(section.clone());
                 (format!("constrained: {section}"), Expect::Any)
+            }
+            31 => {
+                // A declared period: periodic coefficients for a Floquet analysis (with time in
+                // the potential), or a period that is not a constant.
+                let period = [
+                    "period = 2 * pi;".to_string(),
+                    format!("period = {parameter};"),
+                    format!("period = {first};"),
+                    "period = 0;".to_string(),
+                ]
+                .choose(self.rng)
+                .cloned()
+                .unwrap_or_default();
+                spec.potential.push(format!(
+                    "{parameter} * (1 + cos(2 * t)) * {first}.powi(2) / 2"
+                ));
+                spec.extra.push(period.clone());
+                (format!("periodic: {period}"), Expect::Any)
             }
             28 => {
                 spec.operating_point = Some(vec!["none".into()]);
