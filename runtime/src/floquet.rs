@@ -109,6 +109,31 @@ pub struct Floquet {
 }
 
 impl Floquet {
+    /// The multipliers paired as those of a conservative (Hamiltonian) system come, `μ` with
+    /// `1/μ` (a conjugate pair on the unit circle pairs with itself): greedily, in the order of
+    /// [`Floquet::multipliers`], each with the unpaired one that brings `μ μ'` nearest 1, within
+    /// `10⁻⁶`. Multipliers without such a partner (a damped system's) are left out.
+    pub fn reciprocal_pairs(&self) -> Vec<(Complex<f64>, Complex<f64>)> {
+        let mut paired = vec![false; self.multipliers.len()];
+        let mut pairs = Vec::new();
+        for (i, &first) in self.multipliers.iter().enumerate() {
+            if paired[i] {
+                continue;
+            }
+            let partner = (i + 1..self.multipliers.len())
+                .filter(|&j| !paired[j])
+                .map(|j| (j, (first * self.multipliers[j] - 1.0).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .filter(|(_, distance)| *distance < 1e-6);
+            if let Some((j, _)) = partner {
+                paired[i] = true;
+                paired[j] = true;
+                pairs.push((first, self.multipliers[j]));
+            }
+        }
+        pairs
+    }
+
     /// A warning when the integration's tolerance limits the multipliers' accuracy (the
     /// Liouville error exceeds 10⁻⁶), else `None`.
     pub fn accuracy_warning(&self) -> Option<String> {

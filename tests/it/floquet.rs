@@ -110,6 +110,10 @@ fn mathieu_verdicts_and_multipliers() {
         "{:?}",
         bounded.accuracy_warning()
     );
+    // A conservative system's multipliers pair as μ and 1/μ.
+    let pairs = unstable.reciprocal_pairs();
+    assert_eq!(pairs.len(), 1);
+    assert!((pairs[0].0 * pairs[0].1 - 1.0).norm() < 1e-9);
     // The exponents are ln μ / T.
     let exponent = unstable.exponents[0];
     assert!(
