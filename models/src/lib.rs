@@ -12,7 +12,7 @@ mod periodic;
 mod robe_kane;
 mod station;
 
-pub use attitude::GravityGradientAttitude;
+pub use attitude::{EtkinSatellite3d, GravityGradientAttitude};
 pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, EtkinSatelliteEccentric, RigidPitchSatellite};
 pub use hostile::Hostile;

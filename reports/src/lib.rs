@@ -17,6 +17,7 @@ mod analysis;
 pub mod constrained;
 pub mod etkin;
 pub mod etkin_eccentric;
+pub mod etkin_lateral;
 // The impl of `StationModel` for the generated type.
 mod generated_model;
 pub mod output;

@@ -825,3 +825,85 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
     eprintln!("slope {}", point.theta_amplitude / 1e-4);
     assert_within(point.theta_amplitude / 1e-4, 4.2115, 5e-4, "|θ|/e as e → 0");
 }
+
+/// Etkin's satellite in three dimensions (the generated `EtkinSatellite3d`): its pitch plane
+/// is the planar model's (the generated `EtkinSatellite`, Eq. 2.43) entry for entry, its
+/// roll–yaw block decouples, and with the hinges fixed laterally (they turn about the pitch
+/// axis only) roll–yaw is a rigid body of the composite inertias, whose modes are the
+/// roll–yaw quartic's, undamped.
+#[test]
+fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
+    use crate::etkin_lateral::{
+        block, lateral_modes, lateral_state_matrix, rigid_roll_yaw_frequencies, satellite,
+        PITCH_PLANE,
+    };
+    use lagrange_runtime::Linearized;
+    for (b_over_a, r) in [(5.0, 0.4), (2.0, 0.1), (9.0, 1.0)] {
+        let spatial = satellite(b_over_a, r);
+        let planar = <lagrange_models::EtkinSatellite as crate::etkin::EtkinModel>::from_parameters(
+            &crate::etkin::EtkinParameters::table_i(b_over_a, r),
+        );
+        for (name, spatial_matrix, planar_matrix) in [
+            (
+                "M",
+                block(&spatial.linear_mass(), PITCH_PLANE),
+                planar.linear_mass(),
+            ),
+            (
+                "C",
+                block(&spatial.linear_damping(), PITCH_PLANE),
+                planar.linear_damping(),
+            ),
+            (
+                "K",
+                block(&spatial.linear_stiffness(), PITCH_PLANE),
+                planar.linear_stiffness(),
+            ),
+        ] {
+            let difference = (spatial_matrix - planar_matrix).amax();
+            assert!(
+                difference < 1e-12 * planar_matrix.amax().max(1e-300),
+                "b/a = {b_over_a}, r = {r}, {name}: {spatial_matrix} vs {planar_matrix}"
+            );
+        }
+        let p = crate::etkin::EtkinParameters::table_i(b_over_a, r);
+        let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
+        let expected = rigid_roll_yaw_frequencies(p.a_b + 2.0 * arm, p.b_b + 2.0 * arm, p.c_b);
+        // Eigenvalues ±i s for each root (a double zero root, a neutral yaw, is resolved to
+        // about √ε).
+        let mut actual =
+            lagrange_runtime::eigenvalues(&lateral_state_matrix(b_over_a, r).unwrap()).unwrap();
+        let mut wanted: Vec<Complex<f64>> = expected
+            .iter()
+            .flat_map(|s| [Complex::new(0.0, *s), Complex::new(0.0, -*s)])
+            .collect();
+        let order =
+            |x: &Complex<f64>, y: &Complex<f64>| x.im.total_cmp(&y.im).then(x.re.total_cmp(&y.re));
+        actual.sort_by(order);
+        wanted.sort_by(order);
+        for (value, target) in actual.iter().zip(&wanted) {
+            assert!(
+                (value - target).norm() < 1e-6,
+                "b/a = {b_over_a}, r = {r}: {actual:?} vs {wanted:?}"
+            );
+        }
+    }
+    // Table I's body has equal moments (A_b = B_b = C_b), and the rods add the same to roll and
+    // pitch, so k₃ = (B − A)/C = 0: yaw is neutral, and roll oscillates at √(1 + 3k₁).
+    let modes = lateral_modes(5.0, 0.4).unwrap();
+    let oscillating: Vec<f64> = modes
+        .iter()
+        .filter(|mode| mode.natural_frequency > 1e-6)
+        .map(|mode| mode.natural_frequency)
+        .collect();
+    let p = crate::etkin::EtkinParameters::table_i(5.0, 0.4);
+    let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
+    let k1 = (p.b_b + 2.0 * arm - p.c_b) / (p.a_b + 2.0 * arm);
+    assert_eq!(oscillating.len(), 1, "{modes:?}");
+    assert_within(
+        oscillating[0],
+        (1.0 + 3.0 * k1).sqrt(),
+        1e-9,
+        "roll frequency at b/a = 5",
+    );
+}

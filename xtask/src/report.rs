@@ -19,7 +19,7 @@ struct Report {
 }
 
 /// The reports there are.
-const REPORTS: [Report; 7] = [
+const REPORTS: [Report; 8] = [
     Report {
         name: "bainum",
         binary: "bainum",
@@ -43,6 +43,11 @@ const REPORTS: [Report; 7] = [
     Report {
         name: "etkin-eccentric",
         binary: "etkin_eccentric",
+        writes_files: true,
+    },
+    Report {
+        name: "etkin-lateral",
+        binary: "etkin_lateral",
         writes_files: true,
     },
     Report {

@@ -1,0 +1,31 @@
+//! `etkin_lateral --out DIR`: the roll–yaw modes of Etkin's articulated satellite in three
+//! dimensions, at r = 0.4 over b/a = 1, 1.5, …, 10. Writes `etkin_lateral.csv`
+//! (`b_over_a,mode,frequency,damping_ratio`, frequency in units of the orbit rate) and a plot.
+//! Run it as `cargo xtask report etkin-lateral --out DIR`.
+
+use anyhow::{Context, Result};
+use lagrange_reports::etkin_lateral::{csv, plot, sweep};
+
+const USAGE: &str = "usage: etkin_lateral --out DIR";
+
+fn main() -> Result<()> {
+    let out = lagrange_reports::out_directory_argument(USAGE)?;
+    let ratios: Vec<f64> = (2..=20).map(|k| k as f64 / 2.0).collect();
+    let rows = sweep(&ratios, 0.4)?;
+    let path = out.join("etkin_lateral.csv");
+    std::fs::write(&path, csv(&rows))
+        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    plot(&rows, &out)?;
+    println!(" b/a  mode  ω/n          ζ");
+    for row in rows
+        .iter()
+        .filter(|row| row.b_over_a == 5.0 || row.b_over_a == 1.0 || row.b_over_a == 10.0)
+    {
+        println!(
+            "{:4.1}  {}     {:.9}  {:.3e}",
+            row.b_over_a, row.mode, row.frequency, row.damping_ratio
+        );
+    }
+    println!("wrote {}", path.display());
+    Ok(())
+}
