@@ -109,6 +109,35 @@ pub struct Floquet {
 }
 
 impl Floquet {
+    /// The period of each exponent's oscillation, `2π / |Im ρ|`, in the unit of the independent
+    /// variable (time, or the true anomaly ν), `None` where it does not oscillate. The
+    /// exponents' imaginary parts are defined modulo `2π/T`; these are the principal ones.
+    pub fn oscillation_periods(&self) -> Vec<Option<f64>> {
+        self.exponents
+            .iter()
+            .map(|exponent| {
+                (exponent.im.abs() > 1e-12 / self.period).then(|| std::f64::consts::TAU / exponent.im.abs())
+            })
+            .collect()
+    }
+
+    /// For a model in the true anomaly ν: the oscillation periods in orbits (2π of ν each).
+    pub fn oscillation_periods_in_orbits(&self) -> Vec<Option<f64>> {
+        self.oscillation_periods()
+            .into_iter()
+            .map(|period| period.map(|period| period / std::f64::consts::TAU))
+            .collect()
+    }
+
+    /// For a model in the true anomaly ν: the oscillation periods in seconds, for an orbit of
+    /// mean motion `mean_motion` (rad/s; one orbit lasts 2π/n).
+    pub fn oscillation_periods_in_seconds(&self, mean_motion: f64) -> Vec<Option<f64>> {
+        self.oscillation_periods_in_orbits()
+            .into_iter()
+            .map(|orbits| orbits.map(|orbits| orbits * std::f64::consts::TAU / mean_motion))
+            .collect()
+    }
+
     /// The multipliers paired as those of a conservative (Hamiltonian) system come, `μ` with
     /// `1/μ` (a conjugate pair on the unit circle pairs with itself): greedily, in the order of
     /// [`Floquet::multipliers`], each with the unpaired one that brings `μ μ'` nearest 1, within

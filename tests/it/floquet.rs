@@ -128,6 +128,20 @@ fn mathieu_verdicts_and_multipliers() {
         free.multipliers
     );
     assert_eq!(Mathieu { a: 2.0, q: 0.0 }.period(), std::f64::consts::PI);
+    // Its oscillation: y'' + 2 y = 0 has period 2π/√2, which the principal exponent gives
+    // modulo 2π/T = 2 (|Im ρ| = 2 − √2 here, as √2 lies above the branch's 1).
+    let periods = free.oscillation_periods();
+    let principal = std::f64::consts::TAU / (2.0 - 2f64.sqrt());
+    assert!(
+        periods
+            .iter()
+            .all(|period| period.is_some_and(|period| (period - principal).abs() < 1e-9)),
+        "{periods:?}"
+    );
+    let orbits = free.oscillation_periods_in_orbits()[0].unwrap();
+    assert!((orbits * std::f64::consts::TAU - principal).abs() < 1e-9);
+    let seconds = free.oscillation_periods_in_seconds(2.0)[0].unwrap();
+    assert!((seconds - orbits * std::f64::consts::PI).abs() < 1e-9);
 }
 
 #[test]
