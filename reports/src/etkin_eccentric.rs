@@ -6,13 +6,14 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 use lagrange_models::EtkinSatelliteEccentric;
 use lagrange_runtime::{floquet_of, floquet_tolerances, periodic_response_of};
 use plotters::prelude::*;
 use rayon::prelude::*;
 
 use crate::etkin::EtkinParameters;
+use crate::plot::{plot_error, write_svg_and_png, Figure};
 
 /// One eccentricity's results.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,62 +96,64 @@ pub fn csv(points: &[EccentricPoint]) -> String {
 /// A plotted quantity: its label and how to read it off a point.
 type Series = (&'static str, fn(&EccentricPoint) -> f64);
 
-fn plot_error<E: std::fmt::Debug>(error: E) -> anyhow::Error {
-    anyhow!("plotting failed: {error:?}")
-}
+/// The two panels against e.
+struct EccentricFigure<'a>(&'a [EccentricPoint]);
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    points: &[EccentricPoint],
-    text: bool,
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(plot_error)?;
-    let panels = root.split_evenly((1, 2));
-    let e_last = points
-        .iter()
-        .map(|point| point.e)
-        .fold(0.0, f64::max)
-        .max(1e-9);
-    let series: [Series; 2] = [
-        ("largest Floquet multiplier", |point| point.max_multiplier),
-        ("forced pitch amplitude |θ|, rad", |point| {
-            point.theta_amplitude
-        }),
-    ];
-    for (panel, (label, value)) in panels.iter().zip(series) {
-        let low = points.iter().map(value).fold(f64::INFINITY, f64::min);
-        let high = points.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
-        let pad = 0.05 * (high - low).max(1e-12);
-        let mut builder = ChartBuilder::on(panel);
-        builder.margin(20);
-        if text {
-            builder
-                .caption(label, ("sans-serif", 18))
-                .x_label_area_size(40)
-                .y_label_area_size(60);
+impl Figure for EccentricFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        text: bool,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let points = self.0;
+        root.fill(&WHITE).map_err(plot_error)?;
+        let panels = root.split_evenly((1, 2));
+        let e_last = points
+            .iter()
+            .map(|point| point.e)
+            .fold(0.0, f64::max)
+            .max(1e-9);
+        let series: [Series; 2] = [
+            ("largest Floquet multiplier", |point| point.max_multiplier),
+            ("forced pitch amplitude |θ|, rad", |point| {
+                point.theta_amplitude
+            }),
+        ];
+        for (panel, (label, value)) in panels.iter().zip(series) {
+            let low = points.iter().map(value).fold(f64::INFINITY, f64::min);
+            let high = points.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
+            let pad = 0.05 * (high - low).max(1e-12);
+            let mut builder = ChartBuilder::on(panel);
+            builder.margin(20);
+            if text {
+                builder
+                    .caption(label, ("sans-serif", 18))
+                    .x_label_area_size(40)
+                    .y_label_area_size(60);
+            }
+            let mut chart = builder
+                .build_cartesian_2d(0.0..e_last, (low - pad)..(high + pad))
+                .map_err(plot_error)?;
+            let mut mesh = chart.configure_mesh();
+            if text {
+                mesh.x_desc("eccentricity e");
+            } else {
+                mesh.x_labels(0).y_labels(0);
+            }
+            mesh.draw().map_err(plot_error)?;
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().map(|point| (point.e, value(point))),
+                    BLUE.stroke_width(2),
+                ))
+                .map_err(plot_error)?;
         }
-        let mut chart = builder
-            .build_cartesian_2d(0.0..e_last, (low - pad)..(high + pad))
-            .map_err(plot_error)?;
-        let mut mesh = chart.configure_mesh();
-        if text {
-            mesh.x_desc("eccentricity e");
-        } else {
-            mesh.x_labels(0).y_labels(0);
-        }
-        mesh.draw().map_err(plot_error)?;
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|point| (point.e, value(point))),
-                BLUE.stroke_width(2),
-            ))
-            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+        Ok(())
     }
-    root.present().map_err(plot_error)?;
-    Ok(())
 }
 
 /// Writes `etkin_eccentric.svg` and `etkin_eccentric.png` (no text: the bitmap backend needs a
@@ -160,16 +163,10 @@ where
 ///
 /// When a file cannot be written.
 pub fn plot(points: &[EccentricPoint], out: &Path) -> Result<()> {
-    let size = (1000, 420);
-    draw(
-        SVGBackend::new(&out.join("etkin_eccentric.svg"), size).into_drawing_area(),
-        points,
-        true,
-    )?;
-    draw(
-        BitMapBackend::new(&out.join("etkin_eccentric.png"), size).into_drawing_area(),
-        points,
-        false,
-    )?;
-    Ok(())
+    write_svg_and_png(
+        &EccentricFigure(points),
+        out,
+        "etkin_eccentric",
+        (1000, 420),
+    )
 }

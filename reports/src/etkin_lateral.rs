@@ -5,13 +5,14 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use lagrange_models::EtkinSatellite3d;
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::{modal_analysis, state_space, Linearized, Mode};
 use plotters::prelude::*;
 
 use crate::etkin::EtkinParameters;
+use crate::plot::{plot_error, write_svg_and_png, Figure};
 
 /// The coordinates of `EtkinSatellite3d`: yaw, pitch, roll, then the two hinge angles.
 pub const LATERAL: [usize; 2] = [0, 2];
@@ -131,58 +132,60 @@ pub fn csv(rows: &[LateralRow]) -> String {
     out
 }
 
-fn plot_error<E: std::fmt::Debug>(error: E) -> anyhow::Error {
-    anyhow!("plotting failed: {error:?}")
-}
+/// The roll–yaw frequencies against b/a.
+struct LateralFigure<'a>(&'a [LateralRow]);
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    rows: &[LateralRow],
-    text: bool,
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(plot_error)?;
-    let last = rows.iter().map(|row| row.b_over_a).fold(0.0, f64::max);
-    let first = rows
-        .iter()
-        .map(|row| row.b_over_a)
-        .fold(f64::INFINITY, f64::min);
-    let top = rows.iter().map(|row| row.frequency).fold(0.0, f64::max) * 1.1;
-    let mut builder = ChartBuilder::on(&root);
-    builder.margin(20);
-    if text {
-        builder
-            .caption(
-                "Etkin's satellite: roll–yaw natural frequencies (units of the orbit rate)",
-                ("sans-serif", 18),
-            )
-            .x_label_area_size(40)
-            .y_label_area_size(50);
-    }
-    let mut chart = builder
-        .build_cartesian_2d(first..last, 0.0..top.max(1e-9))
-        .map_err(plot_error)?;
-    let mut mesh = chart.configure_mesh();
-    if text {
-        mesh.x_desc("b/a").y_desc("ω / n");
-    } else {
-        mesh.x_labels(0).y_labels(0);
-    }
-    mesh.draw().map_err(plot_error)?;
-    let modes = rows.iter().map(|row| row.mode).max().unwrap_or(0);
-    for (mode, colour) in (1..=modes).zip([BLUE, RED, GREEN, BLACK].iter().cycle()) {
-        let points = rows
+impl Figure for LateralFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        text: bool,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let rows = self.0;
+        root.fill(&WHITE).map_err(plot_error)?;
+        let last = rows.iter().map(|row| row.b_over_a).fold(0.0, f64::max);
+        let first = rows
             .iter()
-            .filter(|row| row.mode == mode)
-            .map(|row| (row.b_over_a, row.frequency));
-        chart
-            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map(|row| row.b_over_a)
+            .fold(f64::INFINITY, f64::min);
+        let top = rows.iter().map(|row| row.frequency).fold(0.0, f64::max) * 1.1;
+        let mut builder = ChartBuilder::on(&root);
+        builder.margin(20);
+        if text {
+            builder
+                .caption(
+                    "Etkin's satellite: roll–yaw natural frequencies (units of the orbit rate)",
+                    ("sans-serif", 18),
+                )
+                .x_label_area_size(40)
+                .y_label_area_size(50);
+        }
+        let mut chart = builder
+            .build_cartesian_2d(first..last, 0.0..top.max(1e-9))
             .map_err(plot_error)?;
+        let mut mesh = chart.configure_mesh();
+        if text {
+            mesh.x_desc("b/a").y_desc("ω / n");
+        } else {
+            mesh.x_labels(0).y_labels(0);
+        }
+        mesh.draw().map_err(plot_error)?;
+        let modes = rows.iter().map(|row| row.mode).max().unwrap_or(0);
+        for (mode, colour) in (1..=modes).zip([BLUE, RED, GREEN, BLACK].iter().cycle()) {
+            let points = rows
+                .iter()
+                .filter(|row| row.mode == mode)
+                .map(|row| (row.b_over_a, row.frequency));
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(plot_error)?;
+        }
+        root.present().map_err(plot_error)?;
+        Ok(())
     }
-    root.present().map_err(plot_error)?;
-    Ok(())
 }
 
 /// Writes `etkin_lateral.svg` and `etkin_lateral.png` (no text: the bitmap backend needs a font
@@ -192,18 +195,7 @@ where
 ///
 /// When a file cannot be written.
 pub fn plot(rows: &[LateralRow], out: &Path) -> Result<()> {
-    let size = (800, 480);
-    draw(
-        SVGBackend::new(&out.join("etkin_lateral.svg"), size).into_drawing_area(),
-        rows,
-        true,
-    )?;
-    draw(
-        BitMapBackend::new(&out.join("etkin_lateral.png"), size).into_drawing_area(),
-        rows,
-        false,
-    )?;
-    Ok(())
+    write_svg_and_png(&LateralFigure(rows), out, "etkin_lateral", (800, 480))
 }
 
 /// The roll–yaw quartic's natural frequencies of a rigid body with principal inertias

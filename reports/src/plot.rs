@@ -148,6 +148,42 @@ fn stable_segments(study: &Study, top: f64) -> Vec<Vec<(f64, f64)>> {
 }
 
 /// plotters' errors borrow nothing but are generic over the backend; they become text here.
-fn plot_error<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> anyhow::Error {
+pub(crate) fn plot_error<E: std::error::Error + Send + Sync>(
+    error: DrawingAreaErrorKind<E>,
+) -> anyhow::Error {
     anyhow!("cannot draw the plot: {error}")
+}
+
+/// A figure drawn on any plotters backend, with its text or without (the bitmap backend
+/// rasterises text with a font it must be given, and the workspace ships none).
+pub(crate) trait Figure {
+    /// Draws the figure on `root`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        text: bool,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Writes `figure` as `<stem>.svg` (labelled) and `<stem>.png` (without text) into `out`.
+///
+/// # Errors
+///
+/// When a file cannot be written or drawing fails.
+pub(crate) fn write_svg_and_png(
+    figure: &impl Figure,
+    out: &Path,
+    stem: &str,
+    size: (u32, u32),
+) -> Result<()> {
+    figure.draw(
+        SVGBackend::new(&out.join(format!("{stem}.svg")), size).into_drawing_area(),
+        true,
+    )?;
+    figure.draw(
+        BitMapBackend::new(&out.join(format!("{stem}.png")), size).into_drawing_area(),
+        false,
+    )
 }
