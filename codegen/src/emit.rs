@@ -939,20 +939,8 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
     let nu = model.inputs.len();
     let linear = &resolved(linear);
     let point = &linear.operating_point;
-    let blocks = [
-        ("q", nq, None, point.coordinates.iter().collect()),
-        ("q_dot", nq, None, point.rates.iter().collect()),
-        ("u", nu, None, point.inputs.iter().collect()),
-    ];
-    let operating_point = function_body(names, &blocks, quote!((q, q_dot, u)), operations);
-    let mut linear_block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize| {
-        let (entries, result) = (row_major(rows), Ident::new(name, Span::call_site()));
-        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], quote!(#result), operations)
-    };
-    let linear_mass = linear_block("mass", &linear.mass, nq);
-    let linear_damping = linear_block("damping", &linear.damping, nq);
-    let linear_stiffness = linear_block("stiffness", &linear.stiffness, nq);
-    let linear_input = linear_block("input", &linear.input, nu);
+    let operating_point = point_body(names, &point.coordinates, &point.rates, &point.inputs, quote!((q, q_dot, u)), operations);
+    let [linear_mass, linear_damping, linear_stiffness, linear_input] = linear_matrix_bodies(names, linear, operations);
     let analysis_code = if analysis.is_trivial(model) { quote!() } else { analysis_impl(model, names, linear, analysis, operations) };
     let (ty, state, input, square, input_matrix) = (&names.ty, vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
     let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
@@ -968,6 +956,27 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
     }
 }
 
+/// The body of an operating point function: `q`, `q_dot` and `u` filled in, then `result`.
+fn point_body(names: &Names, coordinates: &[Expr], rates: &[Expr], inputs: &[Expr], result: TokenStream, operations: &mut OperationCount) -> TokenStream {
+    let blocks = [
+        ("q", coordinates.len(), None, coordinates.iter().collect()),
+        ("q_dot", rates.len(), None, rates.iter().collect()),
+        ("u", inputs.len(), None, inputs.iter().collect()),
+    ];
+    function_body(names, &blocks, result, operations)
+}
+
+/// The bodies of the four functions returning `M₀`, `C₀`, `K₀` and `B₀` (constant or of time).
+fn linear_matrix_bodies(names: &Names, linear: &Linear, operations: &mut OperationCount) -> [TokenStream; 4] {
+    let nq = linear.mass.len();
+    let nu = linear.input.first().map_or(0, Vec::len);
+    let mut block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize| {
+        let (entries, result) = (row_major(rows), Ident::new(name, Span::call_site()));
+        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], quote!(#result), operations)
+    };
+    [block("mass", &linear.mass, nq), block("damping", &linear.damping, nq), block("stiffness", &linear.stiffness, nq), block("input", &linear.input, nu)]
+}
+
 /// The `PeriodicLinearized` impl of a model with a declared period: the linear matrices as
 /// functions of time (or of the independent variable).
 fn periodic_impl(names: &Names, model: &Model, linear: &Linear, period: &Expr, operations: &mut OperationCount) -> TokenStream {
@@ -975,21 +984,9 @@ fn periodic_impl(names: &Names, model: &Model, linear: &Linear, period: &Expr, o
     let nq = model.coordinates.len();
     let nu = model.inputs.len();
     let point = &linear.operating_point;
-    let blocks = [
-        ("q", nq, None, point.coordinates.iter().collect()),
-        ("q_dot", nq, None, point.rates.iter().collect()),
-        ("u", nu, None, point.inputs.iter().collect()),
-    ];
-    let operating_point = function_body(names, &blocks, quote!((q, q_dot, u)), operations);
+    let operating_point = point_body(names, &point.coordinates, &point.rates, &point.inputs, quote!((q, q_dot, u)), operations);
     let period = scalar_body(names, &model.expand(period), operations);
-    let mut block = |name: &str, rows: &Vec<Vec<Expr>>, columns: usize| {
-        let (entries, result) = (row_major(rows), Ident::new(name, Span::call_site()));
-        function_body(names, &[(name, nq, Some(columns), entries.iter().collect())], quote!(#result), operations)
-    };
-    let mass = block("mass", &linear.mass, nq);
-    let damping = block("damping", &linear.damping, nq);
-    let stiffness = block("stiffness", &linear.stiffness, nq);
-    let input = block("input", &linear.input, nu);
+    let [mass, damping, stiffness, input] = linear_matrix_bodies(names, linear, operations);
     let residual: Vec<Expr> = (0..nq).map(|i| linear.residual.get(i).cloned().unwrap_or_else(Expr::zero)).collect();
     let forcing = function_body(names, &[("forcing", nq, None, residual.iter().collect())], quote!(forcing), operations);
     let (ty, real, state, input_vector, square, input_matrix) =
@@ -1150,8 +1147,7 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
         let point = &model.operating_point;
         let expand = |entries: &[Expr]| -> Vec<Expr> { entries.iter().map(|expr| model.expand(expr)).collect() };
         let (coordinates, rates, inputs) = (expand(&point.coordinates), expand(&point.rates), expand(&point.inputs));
-        let blocks = [("q", nq, None, coordinates.iter().collect()), ("q_dot", nq, None, rates.iter().collect()), ("u", nu, None, inputs.iter().collect())];
-        let body = function_body(names, &blocks, quote!(::core::option::Option::Some((q, q_dot, u))), operations);
+        let body = point_body(names, &coordinates, &rates, &inputs, quote!(::core::option::Option::Some((q, q_dot, u))), operations);
         quote!({ #body })
     };
     let constraint_names = formulation.constraints.iter().map(|constraint| constraint.name.as_str());
