@@ -230,24 +230,10 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     if model.analysis.period.is_none() {
         check_constant_coefficients(model, &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)])?;
     }
-    let mass_at = |samples: &[Vec<f64>]| -> Vec<(String, Vec<Vec<f64>>)> {
-        samples
-            .iter()
-            .map(|parameters| {
-                let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
-                (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect())
-            })
-            .collect()
-    };
-    if let Err(error) = check_mass_matrix(&mass_at(&samples), "at the operating point") {
-        // Parameters of [0.5, 2) may lie outside their domain (an eccentricity must be below 1,
-        // and `(1 − e²)³` in M changes sign at 1): the model passes if M is positive definite
-        // at parameters that are all fractions, in [0.05, 0.95), instead.
-        let fractions: Vec<Vec<f64>> = samples.iter().map(|parameters| parameters.iter().map(|value| 0.05 + 0.6 * (value - 0.5)).collect()).collect();
-        if check_mass_matrix(&mass_at(&fractions), "at the operating point").is_err() {
-            return Err(error);
-        }
-    }
+    check_mass_matrix_over_parameters(model.parameters.len(), "at the operating point", |parameters, _| {
+        let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+        (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect())
+    })?;
     // ∂f/∂ε at the operating point and ε = 0.
     let small_forcing = match small {
         Some(small) => forcing.iter().map(|force| at_point(&force.derivative(small))).collect::<Result<_, _>>()?,
@@ -282,8 +268,7 @@ fn describe_parameters(model: &Model, values: &[f64]) -> String {
 /// equations are integrated: checked at sampled states, times, inputs and parameters.
 pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -> Result<(), DerivationError> {
     let count = model.coordinates.len();
-    let mut sampled = Vec::new();
-    for (index, parameters) in parameter_samples(model.parameters.len()).iter().enumerate() {
+    check_mass_matrix_over_parameters(model.parameters.len(), "at a sampled state", |parameters, index| {
         let coordinates = state_samples(count, 17 + index as u64);
         let inputs = state_samples(model.inputs.len(), 91 + index as u64);
         let sample =
@@ -291,9 +276,22 @@ pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -
         let values = equations.mass_matrix.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect();
         let shown_state =
             model.coordinates.iter().zip(&coordinates).map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name)).collect::<Vec<_>>().join(", ");
-        sampled.push((format!("{}; {shown_state}", describe_parameters(model, parameters)), values));
-    }
-    check_mass_matrix(&sampled, "at a sampled state")
+        (format!("{}; {shown_state}", describe_parameters(model, parameters)), values)
+    })
+}
+
+/// [`check_mass_matrix`] at the parameter samples, `mass_at(parameters, sample index)` giving
+/// each sample's description and `M`. Parameters of [0.5, 2) may lie outside their domain (an
+/// eccentricity must be below 1, and `(1 − e²)³` in M changes sign at 1): the model passes if
+/// M is positive definite at parameters that are all fractions, in [0.05, 0.95), instead; the
+/// error reported is the first one's.
+fn check_mass_matrix_over_parameters(count: usize, place: &str, mass_at: impl Fn(&[f64], usize) -> (String, Vec<Vec<f64>>)) -> Result<(), DerivationError> {
+    let samples = parameter_samples(count);
+    let evaluated =
+        |samples: &[Vec<f64>]| -> Vec<(String, Vec<Vec<f64>>)> { samples.iter().enumerate().map(|(index, parameters)| mass_at(parameters, index)).collect() };
+    let Err(error) = check_mass_matrix(&evaluated(&samples), place) else { return Ok(()) };
+    let fractions: Vec<Vec<f64>> = samples.iter().map(|parameters| parameters.iter().map(|value| 0.05 + 0.6 * (value - 0.5)).collect()).collect();
+    check_mass_matrix(&evaluated(&fractions), place).map_err(|_| error)
 }
 
 /// `M` must be finite and positive definite: Cholesky at each sample `(description, values)`.
