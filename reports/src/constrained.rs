@@ -106,7 +106,7 @@ fn about_operating_point<
 /// coefficient that is not structurally zero (the product of the other eigenvalues), between a
 /// spin where the disc is unstable and one where it is stable.
 pub fn critical_spin_rate() -> Result<f64> {
-    let (mut unstable, mut stable) = (0.5, 20.0);
+    let (unstable, stable) = (0.5, 20.0);
     let at = |spin: f64| about_operating_point(&rolling_disc(spin));
     let unstable_at = |spin: f64| -> Result<bool> {
         Ok(at(spin)?
@@ -125,19 +125,9 @@ pub fn critical_spin_rate() -> Result<f64> {
         let coefficients = lagrange_runtime::characteristic_polynomial_of_dynamic(&essential)?;
         Ok(coefficients[coefficients.len() - 1 - zeros])
     };
-    let stable_sign = lowest(stable)?.signum();
-    if lowest(unstable)?.signum() == stable_sign {
-        bail!("the characteristic polynomial's lowest coefficient does not change sign between {unstable} and {stable} rad/s");
-    }
-    while stable - unstable > 1e-13 * stable {
-        let middle = (unstable + stable) / 2.0;
-        if lowest(middle)?.signum() == stable_sign {
-            stable = middle;
-        } else {
-            unstable = middle;
-        }
-    }
-    Ok(stable)
+    let root = lagrange_runtime::bisect(|spin| lowest(spin).map_err(|error| lagrange_runtime::Error::InvalidArgument(format!("{error:#}"))), unstable, stable, 1e-13 * stable)
+        .context("the characteristic polynomial's lowest coefficient must change sign between the unstable and the stable spin")?;
+    Ok(root)
 }
 
 /// The four-bar's equilibrium of least potential energy, with the joint between coupler and

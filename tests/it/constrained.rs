@@ -384,16 +384,15 @@ fn rolling_disc_critical_speed_is_the_classical_one() {
             .map(|value| value.0)
             .fold(f64::NEG_INFINITY, f64::max)
     };
-    let (mut unstable, mut stable) = (1.0, 4.0);
+    let (unstable, stable) = (1.0, 4.0);
     assert!(largest_real(unstable) > 1e-6 && largest_real(stable) < 1e-9);
-    for _ in 0..60 {
-        let middle = (unstable + stable) / 2.0;
-        if largest_real(middle) > 1e-6 {
-            unstable = middle;
-        } else {
-            stable = middle;
-        }
-    }
+    let stable = lagrange_runtime::bisect(
+        |spin| Ok(if largest_real(spin) > 1e-6 { 1.0 } else { -1.0 }),
+        unstable,
+        stable,
+        1e-12,
+    )
+    .unwrap();
     close(stable, (g / (3.0 * r)).sqrt(), 1e-6, "critical spin rate");
 }
 
