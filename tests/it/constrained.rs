@@ -3,11 +3,15 @@
 //! angle, and the rolling disc against SymPy's `KanesMethod` and the classical critical speed.
 
 use lagrange_models::{CartesianPendulum, FourBar, RollingDisc, SimplePendulum};
+// The report's four-bar (crank 0.4, coupler 1.2, rocker 0.8, pivots 1 m apart, 1 kg rods) and
+// its lowest equilibrium: the crank swept through a turn, each configuration assembled from
+// the last, the lowest refined by `constrained_equilibrium`.
+use lagrange_reports::constrained::{four_bar, lowest_four_bar_equilibrium};
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::{
-    assemble, consistent_rates, constrained_accelerations, constrained_equilibrium, integrate_at,
-    linearize_constrained, partition, reduced_equations, simulate_constrained, Constrained,
-    ConstrainedJacobians, Error, Linearized, Mechanical, Stabilization, StepLimits, Tolerances,
+    assemble, consistent_rates, constrained_accelerations, integrate_at, linearize_constrained,
+    partition, reduced_equations, simulate_constrained, Constrained, ConstrainedJacobians, Error,
+    Linearized, Mechanical, Stabilization, StepLimits, Tolerances,
 };
 
 fn close(actual: f64, expected: f64, tolerance: f64, what: &str) {
@@ -126,21 +130,6 @@ fn cartesian_pendulum_follows_the_angle_models_trajectory_and_conserves_energy()
     }
 }
 
-/// The four-bar linkage of the constrained report: pivots at the origin and (1, 0), crank 0.4,
-/// coupler 1.2, rocker 0.8, uniform rods of 1 kg.
-fn four_bar() -> FourBar {
-    FourBar {
-        l1: 0.4,
-        l2: 1.2,
-        l3: 0.8,
-        d: 1.0,
-        m1: 1.0,
-        m2: 1.0,
-        m3: 1.0,
-        g: 9.81,
-    }
-}
-
 /// An independent position analysis: the coupler–rocker joint B at distance l2 from the crank's
 /// end A and l3 from the rocker's pivot, on the side of the line from A to the pivot given by
 /// `side` (±1). Returns (θ2, θ3).
@@ -195,30 +184,10 @@ fn closed_form_mass(bar: &FourBar, crank: f64, side: f64) -> f64 {
         + bar.m3 * bar.l3 * bar.l3 / 3.0 * rocker_rate * rocker_rate
 }
 
-/// The toolkit's lowest equilibrium: the crank swept in small steps (each configuration
-/// assembled from the last, which keeps the branch), the lowest one refined by
-/// `constrained_equilibrium`.
-fn lowest_equilibrium(bar: &FourBar) -> SVector<f64, 3> {
-    let mut q = SVector::from([std::f64::consts::FRAC_PI_2, 0.33, 1.4]);
-    let split = partition(bar, 0.0, &q).unwrap();
-    let (mut lowest, mut best) = (f64::INFINITY, q);
-    for step in 0..720 {
-        q[0] = std::f64::consts::FRAC_PI_2 + step as f64 * std::f64::consts::TAU / 720.0;
-        q = assemble(bar, 0.0, &q, &split).unwrap();
-        let energy = bar.potential_energy(0.0, &q, &SVector::zeros());
-        if energy < lowest {
-            (lowest, best) = (energy, q);
-        }
-    }
-    constrained_equilibrium(bar, 0.0, &best, &SVector::zeros())
-        .unwrap()
-        .0
-}
-
 #[test]
 fn four_bar_equilibrium_and_frequency_match_a_minimal_coordinate_derivation() {
     let bar = four_bar();
-    let q = lowest_equilibrium(&bar);
+    let q = lowest_four_bar_equilibrium(&bar).unwrap();
     // The joint is above the x axis, on the side the closed form calls +1.
     assert!(bar.l3 * q[2].sin() > 0.0);
     let side = 1.0;
@@ -264,7 +233,7 @@ fn four_bar_equilibrium_and_frequency_match_a_minimal_coordinate_derivation() {
 #[test]
 fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
     let bar = four_bar();
-    let equilibrium = lowest_equilibrium(&bar);
+    let equilibrium = lowest_four_bar_equilibrium(&bar).unwrap();
     let linear = linearize_constrained(
         &bar,
         0.0,
