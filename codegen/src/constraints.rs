@@ -60,7 +60,7 @@ pub(crate) fn constraint_equations(
                         "it does not depend on the rates (a constraint on the coordinates alone belongs in `constraints`)".into(),
                     ));
                 }
-                for (entry, _) in row.iter().zip(&rates) {
+                for entry in &row {
                     if let Some(k) = rates.iter().position(|rate| entry.contains_symbol(*rate) && !is_zero(&entry.derivative(*rate).expand())) {
                         return Err(failure(
                             &constraint.name,
