@@ -6,11 +6,10 @@
 //! (`τ = r t`, `q_i = q_i₀ + σ_i q̄_i`, equation `i` multiplied by `σ_i / E`, so `M̄` stays
 //! symmetric), and the dimensional `M₀, C₀, K₀` otherwise.
 
-use crate::cas::{from_atom, to_atom};
-use crate::lagrange::cas_symbol;
+use crate::cas::algebra::{determinant, factors_in, normal, polynomial_coefficients, rational};
+use crate::cas::{cas_symbol, from_atom, to_atom, Atom, AtomCore};
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Matrix, Model, Symbol};
-use symbolica::atom::{Atom, AtomCore};
 
 /// The first integral of a cyclic coordinate's linear equation:
 /// `δp = Σ_j rates[j] q̄_j' + Σ_j coordinates[j] q̄_j`, constant (zero for the perturbations the
@@ -86,49 +85,9 @@ fn asks_for_analysis(model: &Model, cyclic: &[usize]) -> bool {
     !cyclic.is_empty() || !model.operating_point.unknowns.is_empty() || model.analysis != Default::default() || model.independent.is_some()
 }
 
-/// Largest system whose characteristic polynomial is expanded symbolically.
-const MAX_CHARACTERISTIC_SIZE: usize = 6;
-
-fn lambda() -> Atom {
-    Atom::var(symbolica::symbol!("lam"))
-}
-
-/// Rational normal form: one fraction, common factors cancelled, numerator expanded.
-pub(crate) fn rational(atom: &Atom) -> Atom {
-    // What the polynomial routines cannot take stays as it is (a later conversion reports it).
-    if !crate::cas::polynomial_safe(atom) {
-        return atom.clone();
-    }
-    // `together` itself can create an infinity (a denominator that cancels to zero).
-    let combined = atom.together();
-    if !crate::cas::polynomial_safe(&combined) {
-        return combined;
-    }
-    crate::cas::guarded(|| combined.cancel()).unwrap_or(combined)
-}
-
-/// A polynomial's expanded form, or the rational normal form (one fraction) when it has a
-/// denominator.
-fn normal(atom: &Atom) -> Atom {
-    let normal = rational(atom);
-    let has_denominator = from_atom(&normal).is_ok_and(|expr| has_symbolic_denominator(&expr));
-    if has_denominator {
-        normal
-    } else {
-        normal.expand()
-    }
-}
-
-fn has_symbolic_denominator(expr: &Expr) -> bool {
-    match expr {
-        Expr::Number(_) | Expr::Symbol(_) => false,
-        Expr::Pow(base, exponent) => {
-            matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty() || has_symbolic_denominator(base)
-        }
-        Expr::Add(items) | Expr::Mul(items) => items.iter().any(has_symbolic_denominator),
-        Expr::Call(_, argument) => has_symbolic_denominator(argument),
-    }
-}
+/// Largest system whose characteristic polynomial is expanded symbolically (by fraction-free
+/// elimination, which also bounds the size of its entries).
+const MAX_CHARACTERISTIC_SIZE: usize = 12;
 
 fn atoms(matrix: &[Vec<Expr>]) -> Result<Vec<Vec<Atom>>, DerivationError> {
     matrix.iter().map(|row| row.iter().map(to_atom).collect()).collect()
@@ -262,50 +221,6 @@ pub(crate) fn collapse(model: &Model, atom: &Atom, derived_groups: &[usize]) -> 
     Ok(best)
 }
 
-/// The determinant by expansion in minors over column subsets (`2ⁿ n` products).
-pub(crate) fn determinant(matrix: &[Vec<Atom>]) -> Atom {
-    let size = matrix.len();
-    // minors[mask]: determinant of the rows 0..popcount(mask) and the columns in mask.
-    let mut minors: Vec<Atom> = vec![Atom::num(0); 1 << size];
-    minors[0] = Atom::num(1);
-    for mask in 1usize..(1 << size) {
-        let row = mask.count_ones() as usize - 1;
-        let mut sum = Atom::num(0);
-        // Laplace along the minor's last row: the sign of (row, k-th chosen column) is (−1)^(row+k).
-        let mut sign_position = row;
-        for column in 0..size {
-            if mask & (1 << column) == 0 {
-                continue;
-            }
-            let minor = &minors[mask & !(1 << column)];
-            if !matrix[row][column].is_zero() && !minor.is_zero() {
-                let term = &matrix[row][column] * minor;
-                sum = if sign_position.is_multiple_of(2) { sum + term } else { sum - term };
-            }
-            sign_position += 1;
-        }
-        minors[mask] = sum.expand();
-    }
-    minors[(1 << size) - 1].clone()
-}
-
-/// The coefficients of a polynomial in `variable`, ascending, by repeated differentiation.
-fn polynomial_coefficients(polynomial: &Atom, variable: symbolica::atom::Symbol, degree: usize) -> Result<Vec<Atom>, DerivationError> {
-    let mut coefficients = Vec::with_capacity(degree + 1);
-    let mut derivative = polynomial.expand();
-    let mut factorial = Atom::num(1);
-    for power in 0..=degree {
-        let at_zero = derivative.replace(Atom::var(variable)).with(Atom::num(0)).expand();
-        coefficients.push((at_zero / &factorial).expand());
-        derivative = derivative.derivative(variable).expand();
-        factorial *= Atom::num(power as i64 + 1);
-    }
-    if !derivative.is_zero() {
-        return Err(DerivationError::Unsupported("the characteristic polynomial has a higher degree than its size allows".into()));
-    }
-    Ok(coefficients)
-}
-
 /// Eliminates each cyclic coordinate by its first integral set to zero.
 fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize], model: &Model) -> Result<(Vec<FirstIntegral>, System), DerivationError> {
     let [mut mass, mut damping, mut stiffness] = system.clone();
@@ -408,17 +323,19 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     let mut characteristic_polynomial = Vec::new();
     let mut characteristic_factors = Vec::new();
     // Only an analysis the model asks for (or a cyclic coordinate) is worth a symbolic
-    // determinant and its factorisation, which grow fast with the size.
-    if asks_for_analysis(model, &cyclic) && count <= MAX_CHARACTERISTIC_SIZE {
-        let lam = lambda();
-        let pencil: Vec<Vec<Atom>> =
-            (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect();
-        let full = polynomial_coefficients(&determinant(&pencil), symbolica::symbol!("lam"), 2 * count)?;
+    // determinant and its factorisation; a determinant too large to expand is left out.
+    let lam_symbol = crate::cas::variable("lam");
+    let lam = Atom::var(lam_symbol);
+    let pencil = || -> Vec<Vec<Atom>> {
+        (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect()
+    };
+    let characteristic = if asks_for_analysis(model, &cyclic) && count <= MAX_CHARACTERISTIC_SIZE { determinant(&pencil()) } else { None };
+    if let Some(characteristic) = characteristic {
+        let full = polynomial_coefficients(&characteristic, lam_symbol, 2 * count)?;
         let zero_roots = 2 * cyclic.len();
         if full[..zero_roots].iter().any(|coefficient| !rational(coefficient).is_zero()) {
             return Err(DerivationError::Analysis("the characteristic polynomial lacks the zero roots of the cyclic coordinates".into()));
         }
-        let lam_symbol = symbolica::symbol!("lam");
         let mut polynomial = Atom::num(0);
         for (power, coefficient) in full[zero_roots..].iter().enumerate() {
             characteristic_polynomial.push(from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)?);
@@ -475,61 +392,6 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     })
 }
 
-/// The factors of a polynomial in `variable` (over the rationals, through Symbolica's `factor`)
-/// that contain it, as ascending coefficient lists, lowest degree first, the remaining constant
-/// folded into the first. A polynomial that does not factor gives itself.
-fn factors_in(polynomial: &Atom, variable: symbolica::atom::Symbol, degree: usize) -> Result<Vec<Vec<Atom>>, DerivationError> {
-    if !crate::cas::polynomial_safe(polynomial) {
-        return Ok(vec![]);
-    }
-    let factored = polynomial.factor();
-    let items: Vec<Atom> = match factored.as_mul_view() {
-        Some(product) => product.iter().map(|factor| factor.to_owned()).collect(),
-        None => vec![factored.clone()],
-    };
-    let mut constant = Atom::num(1);
-    let mut with_variable: Vec<Atom> = Vec::new();
-    for item in items {
-        // A repeated factor comes as a power: expand it into copies.
-        let (base, copies) = match item.as_view() {
-            symbolica::atom::AtomView::Pow(power) => {
-                let (base, exponent) = power.get_base_exp();
-                match from_atom(&exponent.to_owned())? {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => (base.to_owned(), value.numerator() as usize),
-                    _ => (item.clone(), 1),
-                }
-            }
-            _ => (item.clone(), 1),
-        };
-        if base.contains_symbol(variable) {
-            for _ in 0..copies {
-                with_variable.push(base.clone());
-            }
-        } else {
-            constant *= item;
-        }
-    }
-    if with_variable.is_empty() {
-        return Ok(Vec::new());
-    }
-    let mut coefficient_lists = Vec::new();
-    for factor in &with_variable {
-        coefficient_lists.push(polynomial_coefficients(factor, variable, degree)?);
-    }
-    for list in &mut coefficient_lists {
-        while list.len() > 1 && list.last().is_some_and(|coefficient| coefficient.is_zero()) {
-            list.pop();
-        }
-    }
-    coefficient_lists.sort_by_key(|list| list.len());
-    if let Some(first) = coefficient_lists.first_mut() {
-        for coefficient in first.iter_mut() {
-            *coefficient = rational(&(&*coefficient * &constant));
-        }
-    }
-    Ok(coefficient_lists)
-}
-
 /// The forcing per unit small parameter in the analysed units, split as `a cos ν + b sin ν`
 /// (`a` its value at 0, `b` its slope there), checked to be exactly that.
 fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination], derived_groups: &[usize]) -> Result<(Vec<Expr>, Vec<Expr>), DerivationError> {
@@ -567,26 +429,10 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
 /// Whether two expressions are equal as rational functions of their symbols.
 pub fn symbolically_equal(left: &Expr, right: &Expr) -> Result<bool, DerivationError> {
     crate::hold_symbolica_lock();
-    let difference = rational(&crate::trig::expand_angles(&(to_atom(left)? - to_atom(right)?)));
-    let mut reduced = difference.expand();
+    let difference = rational(&crate::cas::trig::expand_angles(&(to_atom(left)? - to_atom(right)?)));
+    let reduced = difference.expand();
     if reduced.is_zero() {
         return Ok(true);
     }
-    // Trigonometric identities: with every power sin(x)^k (k ≥ 2) rewritten through
-    // sin² = 1 − cos², a polynomial in the sines and cosines of independent angles is in normal
-    // form (sines of degree at most one), so it is zero exactly when the difference is.
-    for _ in 0..8 {
-        let mut next = reduced.clone();
-        for power in 2..=8 {
-            let pattern = symbolica::parse!(&format!("sin(x_)^{power}"));
-            let replacement = symbolica::parse!(&format!("sin(x_)^{}*(1 - cos(x_)^2)", power - 2));
-            next = next.replace(pattern).with(replacement);
-        }
-        let next = next.expand();
-        if next == reduced {
-            break;
-        }
-        reduced = next;
-    }
-    Ok(rational(&reduced).expand().is_zero())
+    Ok(rational(&crate::cas::algebra::without_sine_powers(&reduced)).expand().is_zero())
 }

@@ -11,10 +11,9 @@
 //! are the Jacobians as functions of the state: `∂f/∂q`, `∂f/∂q̇`, `∂f/∂u`, `∂h/∂q`, `∂γ/∂q`,
 //! `∂γ/∂q̇`, and each constraint's `∂Cⱼᵀ/∂q`, which the multipliers weight.
 
-use crate::cas::{cas_symbol, from_atom, is_zero, to_atom};
+use crate::cas::{cas_symbol, from_atom, is_zero, to_atom, Atom, AtomCore, Variable};
 use crate::{ConstraintEquations, DerivationError};
 use lagrange_syntax::{ConstraintKind, Expr, Model, Symbol};
-use symbolica::atom::{Atom, AtomCore};
 
 /// The constraint rows, their acceleration form and the linearisation's Jacobians.
 /// `forcing` is `f` as the derivation keeps it (before its textbook presentation); `tidy`
@@ -100,7 +99,7 @@ pub(crate) fn constraint_equations(
             tidy(&gamma)
         })
         .collect();
-    let jacobian = |entries: &[Atom], by: &[symbolica::atom::Symbol]| -> Vec<Vec<Atom>> {
+    let jacobian = |entries: &[Atom], by: &[Variable]| -> Vec<Vec<Atom>> {
         entries.iter().map(|entry| by.iter().map(|variable| tidy(&entry.derivative(*variable))).collect()).collect()
     };
     let shown = |rows: Vec<Vec<Atom>>| -> Result<Vec<Vec<Expr>>, DerivationError> { rows.iter().map(|row| row.iter().map(present).collect()).collect() };
@@ -150,7 +149,7 @@ pub(crate) fn check_operating_point(model: &Model, constraints: &ConstraintEquat
         }
         for (what, residual) in residuals {
             let residual = at_point(&residual);
-            let atom = crate::lagrange::simplify(&crate::trig::expand_angles(&to_atom(&residual)?));
+            let atom = crate::lagrange::simplify(&crate::cas::trig::expand_angles(&to_atom(&residual)?));
             if is_zero(&atom) {
                 continue;
             }

@@ -106,6 +106,144 @@ impl Dag {
     }
 }
 
+/// Rounds of [`Dag::with_common_pairs`] at most (each makes the pairs of one count).
+const MAX_PAIR_ROUNDS: usize = 4096;
+
+/// Sums and products with more operands than this are left out of pair counting (their pairs
+/// grow quadratically; the sums and products that share pairs are short).
+const MAX_PAIRED_OPERANDS: usize = 64;
+
+impl Dag {
+    /// Common-pair elimination: a pair of operands that occurs together in several sums (or
+    /// several products) becomes a node of its own, shared by all of them, most frequent pairs
+    /// first, one count per round, until no pair occurs twice. Hash-consing shares only equal
+    /// subexpressions; this shares parts of them, so the chain's mass sums `m_j + … + m_n`
+    /// become suffix sums and its `μ_j l_i l_j` one product used by M and f. Returns the new DAG
+    /// (rebuilt, so ids stay topological) and the outputs' ids in it.
+    fn with_common_pairs(self, outputs: &[NodeId]) -> (Dag, Vec<NodeId>) {
+        let mut nodes = self.nodes;
+        for _round in 0..MAX_PAIR_ROUNDS {
+            let reachable = reachable_from(&nodes, outputs);
+            // (is a product, first, second) → how many nodes hold both; and each operand's nodes.
+            let mut counts: HashMap<(bool, NodeId, NodeId), usize> = HashMap::new();
+            let mut holders: HashMap<(bool, NodeId), Vec<NodeId>> = HashMap::new();
+            for id in (0..nodes.len()).filter(|&id| reachable[id]) {
+                let (product, items) = match &nodes[id] {
+                    Node::Add(items) => (false, items),
+                    Node::Mul(items) => (true, items),
+                    _ => continue,
+                };
+                if items.len() < 3 || items.len() > MAX_PAIRED_OPERANDS {
+                    continue;
+                }
+                let distinct: BTreeSet<NodeId> = items.iter().copied().collect();
+                let distinct: Vec<NodeId> = distinct.into_iter().collect();
+                for (position, &first) in distinct.iter().enumerate() {
+                    holders.entry((product, first)).or_default().push(id);
+                    for &second in &distinct[position + 1..] {
+                        *counts.entry((product, first, second)).or_default() += 1;
+                    }
+                }
+            }
+            let mut candidates: Vec<((bool, NodeId, NodeId), usize)> = counts.into_iter().filter(|(_, count)| *count >= 2).collect();
+            if candidates.is_empty() {
+                break;
+            }
+            candidates.sort_by(|(left, left_count), (right, right_count)| right_count.cmp(left_count).then(left.cmp(right)));
+            let mut changed = false;
+            for ((product, first, second), _) in candidates {
+                let Some(first_holders) = holders.get(&(product, first)) else { continue };
+                // Verified again: earlier pairs of this round may have taken an operand away.
+                let holding: Vec<NodeId> = first_holders
+                    .iter()
+                    .copied()
+                    .filter(|&id| match &nodes[id] {
+                        Node::Add(items) | Node::Mul(items) => items.len() >= 3 && items.contains(&first) && items.contains(&second),
+                        _ => false,
+                    })
+                    .collect();
+                if holding.len() < 2 {
+                    continue;
+                }
+                let pair = nodes.len();
+                nodes.push(if product { Node::Mul(vec![first, second]) } else { Node::Add(vec![first, second]) });
+                for id in holding {
+                    if let Node::Add(items) | Node::Mul(items) = &mut nodes[id] {
+                        let at = items.iter().position(|&item| item == first || item == second).unwrap_or(0);
+                        let other = if items[at] == first { second } else { first };
+                        items[at] = pair;
+                        if let Some(other_at) = items.iter().position(|&item| item == other) {
+                            items.remove(other_at);
+                        }
+                    }
+                }
+                changed = true;
+            }
+            if !changed {
+                break;
+            }
+        }
+        rebuild(&nodes, outputs)
+    }
+}
+
+/// Which nodes the outputs reach (ids need not be topological).
+fn reachable_from(nodes: &[Node], outputs: &[NodeId]) -> Vec<bool> {
+    let mut reachable = vec![false; nodes.len()];
+    let mut stack: Vec<NodeId> = outputs.to_vec();
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut reachable[id], true) {
+            continue;
+        }
+        match &nodes[id] {
+            Node::Number(_) | Node::Symbol(_) => {}
+            Node::Add(items) | Node::Mul(items) => stack.extend(items),
+            Node::Pow(base, exponent) => stack.extend([*base, *exponent]),
+            Node::Call(_, argument) => stack.push(*argument),
+        }
+    }
+    reachable
+}
+
+/// A hash-consed, topologically ordered DAG of what `outputs` reach in `nodes`, built by an
+/// explicit post-order walk (expressions can be deeper than the stack allows recursion).
+fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>) {
+    let mut dag = Dag::default();
+    let mut new_id: Vec<Option<NodeId>> = vec![None; nodes.len()];
+    let children = |id: NodeId| -> Vec<NodeId> {
+        match &nodes[id] {
+            Node::Number(_) | Node::Symbol(_) => Vec::new(),
+            Node::Add(items) | Node::Mul(items) => items.clone(),
+            Node::Pow(base, exponent) => vec![*base, *exponent],
+            Node::Call(_, argument) => vec![*argument],
+        }
+    };
+    for &output in outputs {
+        let mut stack: Vec<(NodeId, bool)> = vec![(output, false)];
+        while let Some((id, expanded)) = stack.pop() {
+            if new_id[id].is_some() {
+                continue;
+            }
+            if !expanded {
+                stack.push((id, true));
+                stack.extend(children(id).into_iter().filter(|&child| new_id[child].is_none()).map(|child| (child, false)));
+                continue;
+            }
+            let map = |child: &NodeId| new_id[*child].unwrap_or_default();
+            let node = match &nodes[id] {
+                Node::Add(items) => Node::Add(items.iter().map(map).collect()),
+                Node::Mul(items) => Node::Mul(items.iter().map(map).collect()),
+                Node::Pow(base, exponent) => Node::Pow(map(base), map(exponent)),
+                Node::Call(function, argument) => Node::Call(*function, map(argument)),
+                leaf => leaf.clone(),
+            };
+            new_id[id] = Some(dag.intern(node));
+        }
+    }
+    let ids = outputs.iter().map(|output| new_id[*output].unwrap_or_default()).collect();
+    (dag, ids)
+}
+
 pub(crate) fn tree_operations(expr: &Expr) -> usize {
     match expr {
         Expr::Number(_) | Expr::Symbol(_) => 0,
@@ -379,7 +517,8 @@ const PART_SIZE: usize = 200;
 impl<'a> Body<'a> {
     fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
         let mut dag = Dag::default();
-        let ids = outputs.iter().map(|expr| dag.insert(expr)).collect();
+        let ids: Vec<NodeId> = outputs.iter().map(|expr| dag.insert(expr)).collect();
+        let (dag, ids) = dag.with_common_pairs(&ids);
         Body { dag, names, outputs: ids, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum() }
     }
 

@@ -4,19 +4,11 @@
 //! `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = Q` becomes `M q̈ = f` with `M_ij = ∂p_i/∂q̇_j` and
 //! `f_i = Q_i + ∂T/∂q_i − ∂V/∂q_i − ∂D/∂q̇_i − Σ_j (∂p_i/∂q_j) q̇_j − ∂p_i/∂t`.
 
+pub(crate) use crate::cas::algebra::simplify;
 pub(crate) use crate::cas::cas_symbol;
-use crate::cas::{from_atom, is_zero, to_atom};
+use crate::cas::{from_atom, is_zero, to_atom, Atom, AtomCore, Substitution, Variable};
 use crate::{DerivationError, Equations};
 use lagrange_syntax::{Expr, Model, Symbol};
-use symbolica::atom::{Atom, AtomCore};
-
-/// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
-/// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
-pub(crate) fn simplify(atom: &Atom) -> Atom {
-    let expanded = atom.expand();
-    let rewritten = expanded.replace(symbolica::parse!("sin(x_)^2")).with(symbolica::parse!("1 - cos(x_)^2"));
-    rewritten.expand()
-}
 
 /// Models with more coordinates than this keep Symbolica's structural form: expanding products
 /// of sums grows the n-link chain's equations like n⁴, while the unexpanded form grows like n³
@@ -421,7 +413,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let power = to_atom(&model.expand(&model.formulation.power))?;
     let coordinates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Coordinate(i))).collect();
     let rates: Vec<_> = (0..count).map(|i| cas_symbol(Symbol::Rate(i))).collect();
-    let input_rates: Vec<(symbolica::atom::Symbol, Atom)> = (0..model.inputs.len())
+    let input_rates: Vec<(Variable, Atom)> = (0..model.inputs.len())
         .filter_map(|index| model.input_rate(index).map(|rate| (index, rate)))
         .map(|(index, rate)| Ok((cas_symbol(Symbol::Input(index)), to_atom(&model.expand(rate))?)))
         .collect::<Result<_, DerivationError>>()?;
@@ -456,6 +448,48 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             }
         }
     }
+    let parameters: std::collections::BTreeSet<Variable> = (0..model.parameters.len()).map(|i| cas_symbol(Symbol::Parameter(i))).collect();
+    let is_parameter = |symbol: Variable| parameters.contains(&symbol);
+    // The mass matrix is often small even multiplied out (an n-link chain's entries have O(n)
+    // terms, while its forcing grows like n⁴), so larger models get its textbook form too,
+    // `(m2 + … + m12) l1 l2 cos(θ1 − θ2)`, wherever that is not longer than the structural one.
+    let mut textbook_mass = structural;
+    if structural {
+        for i in 0..count {
+            for j in i..count {
+                let textbook = crate::cas::trig::combine_angles(&simplify(&mass_atoms[i][j]), &is_parameter);
+                if crate::emit::tree_operations(&from_atom(&textbook)?) <= crate::emit::tree_operations(&from_atom(&mass_atoms[i][j])?) {
+                    mass_atoms[i][j] = textbook;
+                } else {
+                    textbook_mass = false;
+                }
+                mass_atoms[j][i] = mass_atoms[i][j].clone();
+            }
+        }
+    }
+    // When all of M took its textbook form, T's parts by degree in the rates,
+    // T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀, give f in terms of that M: its velocity-quadratic part is
+    // −Σ_jk Γ_ijk q̇_j q̇_k with the Christoffel symbols Γ_ijk = ∂M_ij/∂q_k − ½ ∂M_jk/∂q_i, so f
+    // shares M's sines, cosines and mass sums instead of differentiating T's kinematics. Where
+    // M stays structural (its multiplied-out form is longer, as for chained 3-D rotations), the
+    // derivatives of T share more, and f comes from them as for every other model.
+    let split_kinetic = if textbook_mass { Some(KineticParts::of(&kinetic, &momenta, &rate_atoms)) } else { None };
+    let explicit_rate = |atom: &Atom| -> Atom {
+        // ∂/∂t, and through prescribed inputs u(t) and the independent variable ν(t).
+        let mut derivative = atom.derivative(time);
+        for (input, rate) in &input_rates {
+            if atom.contains_symbol(*input) {
+                derivative += atom.derivative(*input) * rate;
+            }
+        }
+        if let Some(rate) = &independent_rate {
+            let independent = cas_symbol(Symbol::Independent);
+            if atom.contains_symbol(independent) {
+                derivative += atom.derivative(independent) * rate;
+            }
+        }
+        derivative
+    };
     let mut forcing = Vec::with_capacity(count);
     let mut applied = Vec::with_capacity(count);
     for i in 0..count {
@@ -471,19 +505,24 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             force += generalized;
         }
         applied.push(force.clone());
-        force = force + kinetic.derivative(coordinates[i]) - potential.derivative(coordinates[i]) - dissipation.derivative(rates[i]);
+        force = force - potential.derivative(coordinates[i]) - dissipation.derivative(rates[i]);
+        if let Some(parts) = &split_kinetic {
+            // Multiplied out and gathered, the Christoffel terms often collapse (the chain's
+            // `θ̇_i θ̇_j` terms cancel, leaving `Σ_j μ l_i l_j sin(θ_i − θ_j) θ̇_j²`): kept where
+            // that is shorter.
+            // The applied, potential and dissipative part likewise (gravity on a chain becomes
+            // `g l_i (m_i + … + m_n) sin θ_i`).
+            let inertial = parts.forcing(i, &mass_atoms, &coordinates, &rate_atoms, &explicit_rate);
+            forcing.push(textbook_if_shorter(&force, &is_parameter)? + textbook_if_shorter(&inertial, &is_parameter)?);
+            continue;
+        }
+        force += kinetic.derivative(coordinates[i]);
         for j in 0..count {
             force -= momenta[i].derivative(coordinates[j]) * &rate_atoms[j];
         }
-        force -= momenta[i].derivative(time);
-        for (input, rate) in &input_rates {
-            // A prescribed input u(t) in T: ∂p/∂u u̇.
-            force -= momenta[i].derivative(*input) * rate;
-        }
-        if let Some(rate) = &independent_rate {
-            // The explicit time dependence through ν(t): ∂p/∂ν ν̇.
-            force -= momenta[i].derivative(cas_symbol(Symbol::Independent)) * rate;
-        }
+        // The explicit time dependence of the momentum: ∂p/∂t, ∂p/∂u u̇ for a prescribed input
+        // u(t) in T, ∂p/∂ν ν̇ through ν(t).
+        force -= explicit_rate(&momenta[i]);
         forcing.push(tidy(&force));
     }
     let (mut kinetic, mut dissipation) = (kinetic, dissipation);
@@ -493,7 +532,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         let slope = rate.derivative(cas_symbol(Symbol::Independent));
         let to_new_rates = |atom: &Atom| -> Atom {
             let mut value = atom.clone();
-            let staged: Vec<Atom> = (0..count).map(|j| Atom::var(symbolica::symbol!(&format!("staged{j}")))).collect();
+            let staged: Vec<Atom> = (0..count).map(|j| Atom::var(crate::cas::variable(&format!("staged{j}")))).collect();
             for j in 0..count {
                 value = value.replace(rate_atoms[j].clone()).with(&staged[j] * rate);
             }
@@ -542,26 +581,14 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let speeds = speed_kinematics(model, &input_rates)?;
     // Expanded M and f read as a textbook writes them: products of sines and cosines gathered
     // into sines and cosines of sums and differences, terms collected over the parameters.
-    let parameters: std::collections::BTreeSet<symbolica::atom::Symbol> = (0..model.parameters.len()).map(|i| cas_symbol(Symbol::Parameter(i))).collect();
     let present = |atom: &Atom| -> Result<Expr, DerivationError> {
         if structural {
             from_atom(atom)
         } else {
-            from_atom(&crate::trig::combine_angles(atom, &|symbol| parameters.contains(&symbol)))
+            from_atom(&crate::cas::trig::combine_angles(atom, &is_parameter))
         }
     };
-    // The mass matrix is often small even multiplied out (an n-link chain's entries have O(n)
-    // terms, while its forcing grows like n⁴), so larger models get its textbook form too,
-    // `(m2 + … + m12) l1 l2 cos(θ1 − θ2)`, wherever that is not longer than the structural one.
-    let present_mass = |atom: &Atom| -> Result<Expr, DerivationError> {
-        if !structural {
-            return present(atom);
-        }
-        let kept = from_atom(atom)?;
-        let textbook = from_atom(&crate::trig::combine_angles(&simplify(atom), &|symbol| parameters.contains(&symbol)))?;
-        Ok(if crate::emit::tree_operations(&textbook) <= crate::emit::tree_operations(&kept) { textbook } else { kept })
-    };
-    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present_mass).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
+    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
     let constraints = crate::constraints::constraint_equations(model, &forcing, &tidy, &present)?;
     Ok(Equations {
         constraints,
@@ -576,11 +603,81 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     })
 }
 
+/// `atom` multiplied out and gathered as a textbook writes it (sines and cosines of sums,
+/// terms collected over the parameters), if that has fewer operations, else `atom`.
+fn textbook_if_shorter(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<Atom, DerivationError> {
+    let textbook = crate::cas::trig::combine_angles(&simplify(atom), is_parameter);
+    let shorter = crate::emit::tree_operations(&from_atom(&textbook)?) < crate::emit::tree_operations(&from_atom(atom)?);
+    Ok(if shorter { textbook } else { atom.clone() })
+}
+
+/// The kinetic energy by degree in the rates, `T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀`, for forcing in terms of
+/// a given `M`.
+struct KineticParts {
+    /// `b_i = ∂T/∂q̇_i` at zero rates.
+    linear: Vec<Atom>,
+    /// `T₀`, T at zero rates.
+    rest: Atom,
+}
+
+impl KineticParts {
+    fn of(kinetic: &Atom, momenta: &[Atom], rates: &[Atom]) -> KineticParts {
+        let at_rest = Substitution::new(rates.iter().map(|rate| (rate.clone(), Atom::num(0))));
+        KineticParts { linear: momenta.iter().map(|momentum| at_rest.apply(momentum)).collect(), rest: at_rest.apply(kinetic) }
+    }
+
+    /// `∂T/∂q_i − d/dt ∂T/∂q̇_i` without the accelerations: the Christoffel terms of `M`,
+    /// `−Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k − Σ_j (∂M_ij/∂t)ₑ q̇_j`, the gyroscopic
+    /// terms of b, `Σ_j (∂b_j/∂q_i − ∂b_i/∂q_j) q̇_j − (∂b_i/∂t)ₑ`, and `∂T₀/∂q_i`, where
+    /// `(∂/∂t)ₑ` is the explicit time derivative (through t, prescribed inputs and ν).
+    fn forcing(&self, i: usize, mass: &[Vec<Atom>], coordinates: &[Variable], rates: &[Atom], explicit_rate: &dyn Fn(&Atom) -> Atom) -> Atom {
+        let count = coordinates.len();
+        let half = Atom::num((1, 2));
+        let mut terms: Vec<Atom> = Vec::new();
+        for j in 0..count {
+            for k in 0..count {
+                let mut christoffel = Atom::num(0);
+                if mass[i][j].contains_symbol(coordinates[k]) {
+                    christoffel += mass[i][j].derivative(coordinates[k]);
+                }
+                if mass[j][k].contains_symbol(coordinates[i]) {
+                    christoffel -= &half * mass[j][k].derivative(coordinates[i]);
+                }
+                if !christoffel.is_zero() {
+                    terms.push(-christoffel * &rates[j] * &rates[k]);
+                }
+            }
+            let moving = explicit_rate(&mass[i][j]);
+            if !moving.is_zero() {
+                terms.push(-moving * &rates[j]);
+            }
+            let mut gyroscopic = Atom::num(0);
+            if self.linear[j].contains_symbol(coordinates[i]) {
+                gyroscopic += self.linear[j].derivative(coordinates[i]);
+            }
+            if self.linear[i].contains_symbol(coordinates[j]) {
+                gyroscopic -= self.linear[i].derivative(coordinates[j]);
+            }
+            if !gyroscopic.is_zero() {
+                terms.push(gyroscopic * &rates[j]);
+            }
+        }
+        terms.push(-explicit_rate(&self.linear[i]));
+        terms.push(self.rest.derivative(coordinates[i]));
+        terms.retain(|term| !term.is_zero());
+        if terms.is_empty() {
+            Atom::num(0)
+        } else {
+            Atom::add_many(terms.iter())
+        }
+    }
+}
+
 /// The partial linearisation of [`lagrange_syntax::Formulation::linear_in`]: the deformation
 /// coordinates and their rates scaled by ε, expressions taken as series in ε.
 struct Truncation {
-    scaled: Vec<symbolica::id::Replacement>,
-    epsilon: symbolica::atom::Symbol,
+    scaled: Substitution,
+    epsilon: Variable,
 }
 
 /// `expr` to first order in the given coordinates and their rates (the value at zero plus the
@@ -601,21 +698,17 @@ impl Truncation {
     }
 
     fn over(coordinates: &[usize]) -> Truncation {
-        let epsilon = symbolica::symbol!("lagrange_deformation_scale");
-        let scaled = coordinates
-            .iter()
-            .flat_map(|&index| [Symbol::Coordinate(index), Symbol::Rate(index)])
-            .map(|symbol| {
-                let variable = Atom::var(cas_symbol(symbol));
-                symbolica::id::Replacement::new(variable.to_pattern(), Atom::var(epsilon) * &variable)
-            })
-            .collect();
+        let epsilon = crate::cas::variable("lagrange_deformation_scale");
+        let scaled = Substitution::new(coordinates.iter().flat_map(|&index| [Symbol::Coordinate(index), Symbol::Rate(index)]).map(|symbol| {
+            let variable = Atom::var(cas_symbol(symbol));
+            (variable.clone(), Atom::var(epsilon) * &variable)
+        }));
         Truncation { scaled, epsilon }
     }
 
     /// The Taylor coefficients `[f(0), f'(0), …]` of `f(ε) = atom(ε x)` up to `order`.
     fn coefficients(&self, atom: &Atom, order: usize) -> Vec<Atom> {
-        let mut derivative = atom.replace_multiple(&self.scaled);
+        let mut derivative = self.scaled.apply(atom);
         let mut coefficients = Vec::with_capacity(order + 1);
         let mut factorial = 1i64;
         for n in 0..=order {
@@ -640,7 +733,7 @@ impl Truncation {
 
 /// The kinematics of the generalized speeds: `u = W q̇_r + Z` over the rates `q̇_r` they replace,
 /// and `u̇ = W q̈_r + b` with `b = du/dt` at `q̈ = 0`.
-fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom)]) -> Result<Option<crate::SpeedKinematics>, DerivationError> {
+fn speed_kinematics(model: &Model, input_rates: &[(Variable, Atom)]) -> Result<Option<crate::SpeedKinematics>, DerivationError> {
     let speeds = &model.formulation.speeds;
     if speeds.is_empty() {
         return Ok(None);
@@ -648,8 +741,7 @@ fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom
     let count = model.coordinates.len();
     let values: Vec<Atom> = speeds.iter().map(|speed| to_atom(&model.expand(&speed.value))).collect::<Result<_, _>>()?;
     let replaced: Vec<usize> = (0..count).filter(|&j| values.iter().any(|value| value.contains_symbol(cas_symbol(Symbol::Rate(j))))).collect();
-    let zero_rates: Vec<symbolica::id::Replacement> =
-        replaced.iter().map(|&j| symbolica::id::Replacement::new(Atom::var(cas_symbol(Symbol::Rate(j))).to_pattern(), Atom::num(0))).collect();
+    let zero_rates = Substitution::new(replaced.iter().map(|&j| (Atom::var(cas_symbol(Symbol::Rate(j))), Atom::num(0))));
     let mut matrix = Vec::with_capacity(speeds.len());
     let mut offset = Vec::with_capacity(speeds.len());
     let mut rate = Vec::with_capacity(speeds.len());
@@ -661,7 +753,7 @@ fn speed_kinematics(model: &Model, input_rates: &[(symbolica::atom::Symbol, Atom
                 return Err(DerivationError::Unsupported(format!("the speed `{}` is not linear in `{}.dot()`", speed.name, model.coordinates[j].name)));
             }
         }
-        offset.push(simplify(&value.replace_multiple(&zero_rates)));
+        offset.push(simplify(&zero_rates.apply(value)));
         // du/dt at q̈ = 0: Σ ∂u/∂q q̇ + Σ ∂u/∂(prescribed input) u̇ + ∂u/∂t.
         let mut derivative = value.derivative(cas_symbol(Symbol::Time));
         for j in 0..count {

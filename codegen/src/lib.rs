@@ -13,7 +13,6 @@ mod lagrange;
 mod linearize;
 mod lock;
 mod render;
-mod trig;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};

@@ -1,11 +1,10 @@
 //! Linearisation about the model's operating point, with the checks that only the derivation
 //! can make: the point is an equilibrium or steady motion, and `M₀` is positive definite.
 
-use crate::cas::{from_atom, to_atom};
+use crate::cas::{from_atom, to_atom, Atom, AtomCore, Substitution};
 use crate::lagrange::{cas_symbol, simplify};
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Model, OperatingPoint, Symbol};
-use symbolica::atom::{Atom, AtomCore};
 
 /// Parameter samples for numeric checks: deterministic pseudo-random values in [0.5, 2), so the
 /// outcome is reproducible. Physical parameters (masses, lengths, stiffnesses) are positive.
@@ -140,19 +139,18 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         substitutions.push((Atom::var(small), Atom::num(0)));
     }
     // One simultaneous pass over each expression (the values are constants).
-    let replacements: Vec<symbolica::id::Replacement> =
-        substitutions.iter().map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone())).collect();
+    let replacements = Substitution::new(substitutions.iter().cloned());
     let at_point = |atom: &Atom| -> Result<Expr, DerivationError> {
-        let value = atom.replace_multiple(&replacements);
+        let value = replacements.apply(atom);
         from_atom(&simplify(&value))
     };
     let samples = parameter_samples(model.parameters.len());
 
     // M and f may read as a textbook writes them (cos(θ₁ − θ₂)); the linearisation works on
     // their normal form, products of sines and cosines of single angles.
-    let normal_atom = |expr: &Expr| to_atom(expr).map(|atom| crate::trig::expand_angles(&atom));
+    let normal_atom = |expr: &Expr| to_atom(expr).map(|atom| crate::cas::trig::expand_angles(&atom));
     let forcing: Vec<Atom> = equations.forcing.iter().map(normal_atom).collect::<Result<_, _>>()?;
-    let residual_atoms: Vec<Atom> = forcing.iter().map(|force| force.replace_multiple(&replacements)).collect();
+    let residual_atoms: Vec<Atom> = forcing.iter().map(|force| replacements.apply(force)).collect();
     let unknowns = solve_unknowns(model, &residual_atoms)?;
     let mut solved: Vec<(Atom, Atom)> = Vec::new();
     for (index, solution) in unknowns.iter().enumerate() {
@@ -166,7 +164,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             with_solutions = with_solutions.replace(symbol.clone()).with(replacement.clone());
         }
         if !solved.is_empty() {
-            with_solutions = crate::analysis::rational(&with_solutions);
+            with_solutions = crate::cas::algebra::rational(&with_solutions);
         }
         let residual = from_atom(&simplify(&with_solutions))?;
         if periodic {
@@ -207,17 +205,11 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     // ∂f/∂q at the point is ∂/∂q of f with the rates (and inputs) already at the point, and
     // likewise for ∂f/∂q̇: substituting the other variables first keeps the expressions small.
     let is_rate = |symbol: &Atom| (0..count).any(|j| *symbol == Atom::var(cas_symbol(Symbol::Rate(j))));
-    let partial = |keep_rates: bool| -> Vec<symbolica::id::Replacement> {
-        substitutions
-            .iter()
-            .filter(|(symbol, _)| is_rate(symbol) != keep_rates)
-            .map(|(symbol, value)| symbolica::id::Replacement::new(symbol.to_pattern(), value.clone()))
-            .collect()
-    };
+    let partial = |keep_rates: bool| Substitution::new(substitutions.iter().filter(|(symbol, _)| is_rate(symbol) != keep_rates).cloned());
     let (rates_at_point, coordinates_at_point) = (partial(false), partial(true));
     for i in 0..count {
-        let with_rates_at_point = simplify(&forcing[i].replace_multiple(&rates_at_point));
-        let with_coordinates_at_point = simplify(&forcing[i].replace_multiple(&coordinates_at_point));
+        let with_rates_at_point = simplify(&rates_at_point.apply(&forcing[i]));
+        let with_coordinates_at_point = simplify(&coordinates_at_point.apply(&forcing[i]));
         for j in 0..count {
             mass[i][j] = at_point(&normal_atom(&equations.mass_matrix[i][j])?)?;
             stiffness[i][j] = at_point(&-with_rates_at_point.derivative(cas_symbol(Symbol::Coordinate(j))))?;

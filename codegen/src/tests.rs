@@ -56,27 +56,6 @@ fn emission_is_deterministic() {
     assert_eq!(first, second);
 }
 
-#[test]
-fn determinant_has_the_right_sign_at_every_size() {
-    crate::hold_symbolica_lock();
-    use symbolica::atom::{Atom, AtomCore};
-    // diag(2, 3, 5, 7) with one off-diagonal pair: closed forms 2, 6, 2·(15 − 1), 2·(15 − 1)·7.
-    let entry = |i: usize, j: usize| -> Atom {
-        match (i, j) {
-            (i, j) if i == j => Atom::num([2, 3, 5, 7][i]),
-            (1, 2) | (2, 1) => Atom::num(1),
-            _ => Atom::num(0),
-        }
-    };
-    for (size, expected) in [(1, 2), (2, 6), (3, 28), (4, 196)] {
-        let matrix: Vec<Vec<Atom>> = (0..size).map(|i| (0..size).map(|j| entry(i, j)).collect()).collect();
-        assert_eq!(crate::analysis::determinant(&matrix).expand(), Atom::num(expected), "size {size}");
-    }
-    // An antidiagonal 3×3 of ones has determinant −1.
-    let antidiagonal: Vec<Vec<Atom>> = (0..3).map(|i| (0..3).map(|j| Atom::num(if i + j == 2 { 1 } else { 0 })).collect()).collect();
-    assert_eq!(crate::analysis::determinant(&antidiagonal).expand(), Atom::num(-1));
-}
-
 /// A one-coordinate model named to collide with everything a module may hold, and forcing
 /// terms that exercise the literals, powers and signs of the emitter.
 fn hostile_emission() -> String {
@@ -182,61 +161,47 @@ fn emission_never_panics_on_names_or_symbols() {
     }
 }
 
-/// The angle-sum identities, both ways: combined products read as sines and cosines of sums
-/// and differences, parameters are collected, and expanding the result again (through
-/// `expand_angles`) gives back exactly the expansion it came from, on pseudo-random sums too.
+/// ARCHITECTURE.md's invariant "one boundary to the CAS": no source file of this crate outside
+/// `src/cas/` names the `symbolica` crate, and no other crate of the workspace depends on it.
 #[test]
-fn angles_combine_and_expand_back_exactly() {
-    crate::hold_symbolica_lock();
-    use symbolica::atom::{Atom, AtomCore, Symbol as Cas};
-    let variable = |name: &str| Atom::var(symbolica::symbol!(name));
-    let (a, b, c) = (variable("trig_a"), variable("trig_b"), variable("trig_c"));
-    let (m1, m2, l) = (variable("trig_m1"), variable("trig_m2"), variable("trig_l"));
-    let parameters = [m1.clone(), m2.clone(), l.clone()];
-    let is_parameter = |symbol: Cas| parameters.iter().any(|parameter| parameter == &Atom::var(symbol));
-    let (sin, cos) = (|x: &Atom| Cas::SIN.call(x), |x: &Atom| Cas::COS.call(x));
-    let same = |left: &Atom, right: &Atom| (crate::trig::expand_angles(left) - crate::trig::expand_angles(right)).expand().is_zero();
-    // The four identities, each with a common factor.
-    let cases = [
-        (&cos(&a) * &cos(&b) + &sin(&a) * &sin(&b), cos(&(&a - &b))),
-        (&cos(&a) * &cos(&b) - &sin(&a) * &sin(&b), cos(&(&a + &b))),
-        (&sin(&a) * &cos(&b) + &cos(&a) * &sin(&b), sin(&(&a + &b))),
-        (&sin(&a) * &cos(&b) - &cos(&a) * &sin(&b), sin(&(&a - &b))),
-    ];
-    for (products, expected) in cases {
-        let input = (&m2 * &l * &products).expand();
-        let combined = crate::trig::combine_angles(&input, &is_parameter);
-        assert!((&combined - &m2 * &l * &expected).expand().is_zero(), "{products} gave {combined}");
-    }
-    // Parameters collected, a common factor taken out, the sign outside.
-    let input = (-&m1 * &l * &l * sin(&c) - &m2 * &l * &l * sin(&c)).expand();
-    let combined = crate::trig::combine_angles(&input, &is_parameter);
-    let expected = -(&m1 + &m2) * &l * &l * sin(&c);
-    assert!(combined == expected || (&combined - &expected).expand().is_zero() && combined.nterms() == 1, "{combined}");
-    // The numbers' common divisor comes out too: −3 m₁ c + 3 m₂ c = 3 (m₂ − m₁) c.
-    let input = (Atom::num(-3) * &m1 * sin(&c) + Atom::num(3) * &m2 * sin(&c)).expand();
-    let combined = crate::trig::combine_angles(&input, &is_parameter);
-    assert_eq!(combined, Atom::num(3) * (&m2 - &m1) * sin(&c), "{combined}");
-    // Pseudo-random sums of products of sines and cosines of three angles and their sums:
-    // combining never changes the value.
-    let angles = [a.clone(), b.clone(), c.clone(), &a - &c];
-    let mut state = 7u64;
-    let mut next = |below: u64| {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (state >> 33) % below
-    };
-    for _ in 0..40 {
-        let mut sum = Atom::num(0);
-        for _ in 0..(1 + next(6)) {
-            let mut term = Atom::num(next(5) as i64 - 2) * &parameters[next(3) as usize];
-            for _ in 0..(1 + next(3)) {
-                let angle = &angles[next(4) as usize];
-                term *= if next(2) == 0 { sin(angle) } else { cos(angle) };
+fn only_the_cas_module_names_symbolica() {
+    fn sources(directory: &std::path::Path, found: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(directory).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                sources(&path, found);
+            } else if path.extension().is_some_and(|extension| extension == "rs") {
+                found.push(path);
             }
-            sum += term;
         }
-        let expanded = crate::trig::expand_angles(&sum).expand();
-        let combined = crate::trig::combine_angles(&expanded, &is_parameter);
-        assert!(same(&combined, &expanded), "{expanded} gave {combined}");
+    }
+    let crate_root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let boundary = crate_root.join("src").join("cas");
+    let mut files = Vec::new();
+    sources(&crate_root.join("src"), &mut files);
+    assert!(files.iter().any(|file| file.starts_with(&boundary)), "the boundary module moved");
+    for file in files.iter().filter(|file| !file.starts_with(&boundary)) {
+        let text = std::fs::read_to_string(file).unwrap();
+        let compact: String = text.chars().filter(|character| !character.is_whitespace()).collect();
+        // Spelled in pieces, so that this file does not name the crate itself.
+        let (cas, numeric) = (["symbo", "lica"].concat(), ["nume", "rica"].concat());
+        for naming in [format!("{cas}::"), format!("use{cas}"), format!("externcrate{cas}"), format!("{numeric}::")] {
+            assert!(!compact.contains(&naming), "{} names the CAS (`{naming}`) outside src/cas/", file.display());
+        }
+    }
+    let workspace = crate_root.parent().unwrap();
+    for entry in std::fs::read_dir(workspace).unwrap() {
+        let manifest = entry.unwrap().path().join("Cargo.toml");
+        let Ok(text) = std::fs::read_to_string(&manifest) else { continue };
+        if manifest.parent() == Some(crate_root) {
+            continue;
+        }
+        let depends = text.lines().any(|line| {
+            let line = line.trim_start();
+            line.starts_with("symbolica") || line.starts_with("numerica") || line.contains("symbolica.workspace") || line.contains("package = \"symbolica\"")
+        });
+        // The workspace manifest pins the version for codegen; it is not a crate that uses it.
+        let is_workspace_root = manifest.parent() == Some(workspace);
+        assert!(is_workspace_root || !depends, "{} depends on Symbolica", manifest.display());
     }
 }

@@ -77,3 +77,66 @@ fn double_pendulum_mode_frequencies() {
     assert_close(frequencies[0], slow, "slow mode");
     assert_close(frequencies[1], fast, "fast mode");
 }
+
+/// A 12-coordinate model's symbolic analysis: twelve equal masses `m` between equal springs `k`,
+/// both ends fixed. `det(M λ² + K) = det(m λ² I + k T)` with `T = tridiag(−1, 2, −1)`, so the
+/// coefficient of `λ^2j` is `c_j m^j k^(12−j)`, where `c_j` are those of the continuant
+/// `p_n(x) = (x + 2) p_(n−1)(x) − p_(n−2)(x)`, `p_0 = 1`, `p_1 = x + 2`; odd powers vanish.
+/// (Before fraction-free elimination, analyses stopped at six coordinates.)
+#[test]
+fn a_twelve_mass_chain_has_the_continuant_characteristic_polynomial() {
+    use lagrange_syntax::{Expr, Symbol};
+    let n = 12;
+    let names: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+    let kinetic: Vec<String> = names.iter().map(|x| format!("{x}.dot().powi(2)")).collect();
+    let mut springs = vec![
+        format!("{}.powi(2)", names[0]),
+        format!("{}.powi(2)", names[n - 1]),
+    ];
+    springs.extend((1..n).map(|i| format!("({} - {}).powi(2)", names[i], names[i - 1])));
+    let text = format!(
+        "pub struct SpringChain12; coordinates {{ {} }} parameters {{ m, k }} \
+         kinetic = m / 2 * ({}); potential = k / 2 * ({}); \
+         operating_point {{ }} coefficients {{ a1 = mass(x1, x1) }}",
+        names.join(", "),
+        kinetic.join(" + "),
+        springs.join(" + ")
+    );
+    let tokens: proc_macro2::TokenStream = text.parse().unwrap();
+    let model = lagrange_syntax::parse_model(tokens).unwrap();
+    let equations = lagrange_codegen::derive_equations(&model).unwrap();
+    let linear = lagrange_codegen::linearize(&model, &equations).unwrap();
+    let analysis = lagrange_codegen::analyze(&model, &equations, &linear).unwrap();
+    let polynomial = &analysis.characteristic_polynomial;
+    assert_eq!(polynomial.len(), 2 * n + 1);
+    let (mut previous, mut current) = (vec![1i64], vec![2i64, 1]);
+    for _ in 2..=n {
+        let mut next = vec![0; current.len() + 1];
+        for (power, coefficient) in current.iter().enumerate() {
+            next[power] += 2 * coefficient;
+            next[power + 1] += coefficient;
+        }
+        for (power, coefficient) in previous.iter().enumerate() {
+            next[power] -= coefficient;
+        }
+        previous = std::mem::replace(&mut current, next);
+    }
+    let (m, k) = (
+        Expr::Symbol(Symbol::Parameter(0)),
+        Expr::Symbol(Symbol::Parameter(1)),
+    );
+    for (power, coefficient) in polynomial.iter().enumerate() {
+        let expected = if power % 2 == 1 {
+            Expr::zero()
+        } else {
+            let j = power / 2;
+            Expr::integer(i128::from(current[j]))
+                * m.clone().powi(j as i32)
+                * k.clone().powi((n - j) as i32)
+        };
+        assert!(
+            lagrange_codegen::symbolically_equal(coefficient, &expected).unwrap(),
+            "λ^{power}: {coefficient} against {expected}"
+        );
+    }
+}

@@ -10,6 +10,7 @@ mod constrained;
 mod derivation_errors;
 mod etkin;
 mod floquet;
+mod hand_chain;
 mod hostile;
 mod independent;
 mod properties;

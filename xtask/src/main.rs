@@ -21,6 +21,7 @@
 mod bench;
 mod fuzz;
 mod generate;
+mod one_build;
 mod progress;
 mod report;
 

@@ -7,12 +7,45 @@
 //! Mangled names (`q0`, `v0`, `p0`, `u0`) keep user names from colliding with Symbolica's
 //! built-in functions and constants. Terms and factors are sorted on the way back, so the
 //! result does not depend on Symbolica's internal symbol order.
+//!
+//! This module is the one place that names `symbolica` (an invariant of ARCHITECTURE.md,
+//! checked by a test): the derivation, linearisation and analysis work on its [`Atom`]s and
+//! [`Variable`]s through the re-exports and functions here, and [`algebra`] and [`trig`] hold
+//! the rewriting that walks atoms.
+
+pub(crate) mod algebra;
+#[cfg(test)]
+mod tests;
+pub(crate) mod trig;
 
 use crate::DerivationError;
 use lagrange_syntax::{Expr, Function, Rational, Symbol};
-use symbolica::atom::{Atom, AtomCore, AtomView};
+pub(crate) use symbolica::atom::{Atom, AtomCore, AtomView};
 use symbolica::coefficient::{CoefficientView, SerializedRational};
 use symbolica::domains::integer::Integer;
+
+/// A variable of the CAS (a model symbol's mangled name, or one of the derivation's own such
+/// as the characteristic polynomial's λ).
+pub(crate) type Variable = symbolica::atom::Symbol;
+
+/// A variable of the derivation's own, by name (registered after the model's symbols).
+pub(crate) fn variable(name: &str) -> Variable {
+    register_symbols();
+    symbolica::symbol!(name)
+}
+
+/// Simultaneous substitutions: every occurrence of each atom replaced by its value, in one pass.
+pub(crate) struct Substitution(Vec<symbolica::id::Replacement>);
+
+impl Substitution {
+    pub(crate) fn new(pairs: impl IntoIterator<Item = (Atom, Atom)>) -> Substitution {
+        Substitution(pairs.into_iter().map(|(from, to)| symbolica::id::Replacement::new(from.to_pattern(), to)).collect())
+    }
+
+    pub(crate) fn apply(&self, atom: &Atom) -> Atom {
+        atom.replace_multiple(&self.0)
+    }
+}
 
 /// The Symbolica name of a model symbol.
 pub fn symbol_name(symbol: Symbol) -> String {
@@ -34,7 +67,7 @@ pub fn symbol_name(symbol: Symbol) -> String {
 }
 
 /// The Symbolica symbol of a model symbol.
-pub(crate) fn cas_symbol(symbol: Symbol) -> symbolica::atom::Symbol {
+pub(crate) fn cas_symbol(symbol: Symbol) -> Variable {
     register_symbols();
     symbolica::symbol!(&symbol_name(symbol))
 }

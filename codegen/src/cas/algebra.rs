@@ -1,0 +1,224 @@
+//! Algebra on atoms: rational normal forms, the Pythagorean simplification, determinants by
+//! fraction-free elimination, and polynomials in one variable (coefficients, factors).
+
+use super::{from_atom, guarded, polynomial_safe, Atom, AtomCore, AtomView, Variable};
+use crate::DerivationError;
+use lagrange_syntax::Expr;
+
+/// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
+/// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
+pub(crate) fn simplify(atom: &Atom) -> Atom {
+    let expanded = atom.expand();
+    let rewritten = expanded.replace(symbolica::parse!("sin(x_)^2")).with(symbolica::parse!("1 - cos(x_)^2"));
+    rewritten.expand()
+}
+
+/// Rational normal form: one fraction, common factors cancelled, numerator expanded.
+pub(crate) fn rational(atom: &Atom) -> Atom {
+    // What the polynomial routines cannot take stays as it is (a later conversion reports it).
+    if !polynomial_safe(atom) {
+        return atom.clone();
+    }
+    // `together` itself can create an infinity (a denominator that cancels to zero).
+    let combined = atom.together();
+    if !polynomial_safe(&combined) {
+        return combined;
+    }
+    guarded(|| combined.cancel()).unwrap_or(combined)
+}
+
+/// A polynomial's expanded form, or the rational normal form (one fraction) when it has a
+/// denominator.
+pub(crate) fn normal(atom: &Atom) -> Atom {
+    let normal = rational(atom);
+    let has_denominator = from_atom(&normal).is_ok_and(|expr| has_symbolic_denominator(&expr));
+    if has_denominator {
+        normal
+    } else {
+        normal.expand()
+    }
+}
+
+fn has_symbolic_denominator(expr: &Expr) -> bool {
+    match expr {
+        Expr::Number(_) | Expr::Symbol(_) => false,
+        Expr::Pow(base, exponent) => {
+            matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty() || has_symbolic_denominator(base)
+        }
+        Expr::Add(items) | Expr::Mul(items) => items.iter().any(has_symbolic_denominator),
+        Expr::Call(_, argument) => has_symbolic_denominator(argument),
+    }
+}
+
+/// How many terms an entry of the elimination may reach before [`determinant`] gives up: the
+/// determinant of a dense symbolic matrix has up to n! terms, and a model whose analysis would
+/// need one that large gets no symbolic characteristic polynomial rather than a hang.
+pub(crate) const MAX_ELIMINATION_TERMS: usize = 50_000;
+
+/// The determinant by fraction-free Gaussian elimination (Bareiss): `n³/3` entry updates
+/// `a_ij ← (a_kk a_ij − a_ik a_kj) / a_(k−1)(k−1)`, each division exact (by Sylvester's
+/// identity every intermediate entry is a minor of the matrix), carried out by cancelling the
+/// rational normal form. Entries may be rational functions; sines and cosines are independent
+/// indeterminates here, which keeps the identity exact. `None` when an intermediate entry
+/// exceeds [`MAX_ELIMINATION_TERMS`].
+pub(crate) fn determinant(matrix: &[Vec<Atom>]) -> Option<Atom> {
+    let size = matrix.len();
+    let mut rows: Vec<Vec<Atom>> = matrix.iter().map(|row| row.iter().map(rational).collect()).collect();
+    let mut negated = false;
+    let mut previous = Atom::num(1);
+    for k in 0..size {
+        // The pivot: a non-zero entry of column k at or below the diagonal, the shortest one
+        // (fewer terms keep the exact divisions cheap).
+        let Some(pivot) = (k..size).filter(|&i| !rows[i][k].is_zero()).min_by_key(|&i| rows[i][k].nterms()) else {
+            return Some(Atom::num(0));
+        };
+        if pivot != k {
+            rows.swap(pivot, k);
+            negated = !negated;
+        }
+        for i in k + 1..size {
+            for j in k + 1..size {
+                let updated = rational(&((&rows[k][k] * &rows[i][j] - &rows[i][k] * &rows[k][j]) / &previous));
+                if updated.nterms() > MAX_ELIMINATION_TERMS {
+                    return None;
+                }
+                rows[i][j] = updated;
+            }
+        }
+        previous = rows[k][k].clone();
+    }
+    let determinant = if size == 0 { Atom::num(1) } else { previous };
+    Some(if negated { -determinant } else { determinant })
+}
+
+/// The coefficients of a polynomial in `variable`, ascending (`degree + 1` of them), read off
+/// the terms of its expansion.
+pub(crate) fn polynomial_coefficients(polynomial: &Atom, variable: Variable, degree: usize) -> Result<Vec<Atom>, DerivationError> {
+    let not_polynomial = || DerivationError::Unsupported("the characteristic polynomial is not a polynomial of the degree its size allows".into());
+    let expanded = polynomial.expand();
+    let mut terms: Vec<Vec<Atom>> = vec![Vec::new(); degree + 1];
+    let mut add = |term: AtomView<'_>| -> Result<(), DerivationError> {
+        let (power, rest) = power_of(term, variable).ok_or_else(not_polynomial)?;
+        terms.get_mut(power).ok_or_else(not_polynomial)?.push(rest);
+        Ok(())
+    };
+    match expanded.as_view() {
+        AtomView::Add(sum) => sum.iter().try_for_each(&mut add)?,
+        term => add(term)?,
+    }
+    Ok(terms.iter().map(|parts| if parts.is_empty() { Atom::num(0) } else { Atom::add_many(parts.iter()) }).collect())
+}
+
+/// A term of an expanded polynomial as `(k, c)` with `term = c variable^k`, `c` free of the
+/// variable; `None` if the term is not of that form (a negative or symbolic power).
+fn power_of(term: AtomView<'_>, variable: Variable) -> Option<(usize, Atom)> {
+    let factor_power = |factor: AtomView<'_>| -> Option<Option<usize>> {
+        match factor {
+            AtomView::Var(name) if name.get_symbol() == variable => Some(Some(1)),
+            AtomView::Pow(power) => {
+                let (base, exponent) = power.get_base_exp();
+                if !matches!(base, AtomView::Var(name) if name.get_symbol() == variable) {
+                    return (!factor.to_owned().contains_symbol(variable)).then_some(None);
+                }
+                match from_atom(&exponent.to_owned()).ok()? {
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => Some(Some(usize::try_from(value.numerator()).ok()?)),
+                    _ => None,
+                }
+            }
+            other => (!other.to_owned().contains_symbol(variable)).then_some(None),
+        }
+    };
+    match term {
+        AtomView::Mul(product) => {
+            let mut power = 0;
+            let mut rest = Vec::new();
+            for factor in product.iter() {
+                match factor_power(factor)? {
+                    Some(exponent) => power += exponent,
+                    None => rest.push(factor.to_owned()),
+                }
+            }
+            Some((power, if rest.is_empty() { Atom::num(1) } else { Atom::mul_many(rest.iter()) }))
+        }
+        single => Some(match factor_power(single)? {
+            Some(exponent) => (exponent, Atom::num(1)),
+            None => (0, single.to_owned()),
+        }),
+    }
+}
+
+/// The factors of a polynomial in `variable` (over the rationals, through Symbolica's `factor`)
+/// that contain it, as ascending coefficient lists, lowest degree first, the remaining constant
+/// folded into the first. A polynomial that does not factor gives itself.
+pub(crate) fn factors_in(polynomial: &Atom, variable: Variable, degree: usize) -> Result<Vec<Vec<Atom>>, DerivationError> {
+    if !polynomial_safe(polynomial) {
+        return Ok(vec![]);
+    }
+    let factored = polynomial.factor();
+    let items: Vec<Atom> = match factored.as_mul_view() {
+        Some(product) => product.iter().map(|factor| factor.to_owned()).collect(),
+        None => vec![factored.clone()],
+    };
+    let mut constant = Atom::num(1);
+    let mut with_variable: Vec<Atom> = Vec::new();
+    for item in items {
+        // A repeated factor comes as a power: expand it into copies.
+        let (base, copies) = match item.as_view() {
+            AtomView::Pow(power) => {
+                let (base, exponent) = power.get_base_exp();
+                match from_atom(&exponent.to_owned())? {
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => (base.to_owned(), value.numerator() as usize),
+                    _ => (item.clone(), 1),
+                }
+            }
+            _ => (item.clone(), 1),
+        };
+        if base.contains_symbol(variable) {
+            for _ in 0..copies {
+                with_variable.push(base.clone());
+            }
+        } else {
+            constant *= item;
+        }
+    }
+    if with_variable.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut coefficient_lists = Vec::new();
+    for factor in &with_variable {
+        coefficient_lists.push(polynomial_coefficients(factor, variable, degree)?);
+    }
+    for list in &mut coefficient_lists {
+        while list.len() > 1 && list.last().is_some_and(|coefficient| coefficient.is_zero()) {
+            list.pop();
+        }
+    }
+    coefficient_lists.sort_by_key(|list| list.len());
+    if let Some(first) = coefficient_lists.first_mut() {
+        for coefficient in first.iter_mut() {
+            *coefficient = rational(&(&*coefficient * &constant));
+        }
+    }
+    Ok(coefficient_lists)
+}
+
+/// `atom` (expanded) with every power `sin(x)^k`, k ≥ 2, rewritten through `sin² = 1 − cos²`
+/// and expanded: a polynomial in the sines and cosines of independent angles is then in a
+/// normal form (sines of degree at most one), zero exactly when the polynomial is.
+pub(crate) fn without_sine_powers(atom: &Atom) -> Atom {
+    let mut reduced = atom.expand();
+    for _ in 0..8 {
+        let mut next = reduced.clone();
+        for power in 2..=8 {
+            let pattern = symbolica::parse!(&format!("sin(x_)^{power}"));
+            let replacement = symbolica::parse!(&format!("sin(x_)^{}*(1 - cos(x_)^2)", power - 2));
+            next = next.replace(pattern).with(replacement);
+        }
+        let next = next.expand();
+        if next == reduced {
+            break;
+        }
+        reduced = next;
+    }
+    reduced
+}
