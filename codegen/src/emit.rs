@@ -13,7 +13,7 @@
 
 use crate::{Equations, Linear, LinearAnalysis};
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
-use lagrange_syntax::{fingerprint, Expr, Model, Rational, StateEntry, Symbol};
+use lagrange_syntax::{fingerprint, Expr, Function, Model, Rational, StateEntry, Symbol};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -97,10 +97,13 @@ impl Dag {
         }
     }
 
+    /// Operations of one node. A product's factor −1 is free: it makes the sum that holds the
+    /// product subtract it (`a − b` is one operation, as peers count it).
     fn own_operations(&self, id: NodeId) -> usize {
         match &self.nodes[id] {
             Node::Number(_) | Node::Symbol(_) => 0,
-            Node::Add(items) | Node::Mul(items) => items.len().saturating_sub(1),
+            Node::Add(items) => items.len().saturating_sub(1),
+            Node::Mul(items) => items.iter().filter(|&&item| self.nodes[item] != Node::Number(Rational::integer(-1))).count().saturating_sub(1),
             Node::Pow(..) | Node::Call(..) => 1,
         }
     }
@@ -136,7 +139,10 @@ impl Dag {
                 if items.len() < 3 || items.len() > MAX_PAIRED_OPERANDS {
                     continue;
                 }
-                let distinct: BTreeSet<NodeId> = items.iter().copied().collect();
+                // A product's −1 is not paired: in a sum it is a subtraction, which costs
+                // nothing, and `a - l1 * b` reads better than `a + minus_l1 * b`.
+                let distinct: BTreeSet<NodeId> =
+                    items.iter().copied().filter(|&item| !(product && nodes[item] == Node::Number(Rational::integer(-1)))).collect();
                 let distinct: Vec<NodeId> = distinct.into_iter().collect();
                 for (position, &first) in distinct.iter().enumerate() {
                     holders.entry((product, first)).or_default().push(id);
@@ -145,13 +151,16 @@ impl Dag {
                     }
                 }
             }
-            let mut candidates: Vec<((bool, NodeId, NodeId), usize)> = counts.into_iter().filter(|(_, count)| *count >= 2).collect();
-            if candidates.is_empty() {
+            // Only the most frequent pairs in a round: a pair made now changes the counts of the
+            // pairs it takes part in (the chain's `(m11 + m12) + m10` is counted next round).
+            let best = counts.values().copied().max().unwrap_or(0);
+            if best < 2 {
                 break;
             }
-            candidates.sort_by(|(left, left_count), (right, right_count)| right_count.cmp(left_count).then(left.cmp(right)));
+            let mut candidates: Vec<(bool, NodeId, NodeId)> = counts.into_iter().filter(|(_, count)| *count == best).map(|(pair, _)| pair).collect();
+            candidates.sort();
             let mut changed = false;
-            for ((product, first, second), _) in candidates {
+            for (product, first, second) in candidates {
                 let Some(first_holders) = holders.get(&(product, first)) else { continue };
                 // Verified again: earlier pairs of this round may have taken an operand away.
                 let holding: Vec<NodeId> = first_holders
@@ -183,7 +192,96 @@ impl Dag {
                 break;
             }
         }
-        rebuild(&nodes, outputs)
+        let (dag, ids, _) = rebuild(&nodes, outputs);
+        (dag, ids)
+    }
+
+    /// Sines and cosines of `±a ± b` (two angles) written through the sines and cosines of
+    /// `a` and `b`, when that takes fewer transcendental calls than it saves (an n-link chain
+    /// has n(n − 1) of them over n angles): `cos(a − b) = cos a cos b + sin a sin b`, three
+    /// multiplications and additions instead of a call. Returns the new DAG, the outputs' ids
+    /// and, for each rewritten node, the call it stands for (its temporary keeps that name).
+    fn with_angle_sums_expanded(self, outputs: &[NodeId]) -> (Dag, Vec<NodeId>, HashMap<NodeId, NodeId>) {
+        let reachable = reachable_from(&self.nodes, outputs);
+        let signed_symbol = |id: NodeId| -> Option<(bool, NodeId)> {
+            match &self.nodes[id] {
+                Node::Symbol(_) => Some((false, id)),
+                Node::Mul(factors) if factors.len() == 2 => match (&self.nodes[factors[0]], &self.nodes[factors[1]]) {
+                    (Node::Number(value), Node::Symbol(_)) if *value == Rational::integer(-1) => Some((true, factors[1])),
+                    (Node::Symbol(_), Node::Number(value)) if *value == Rational::integer(-1) => Some((true, factors[0])),
+                    _ => None,
+                },
+                _ => None,
+            }
+        };
+        // (call, function, (negated, angle) twice) for every reachable sine or cosine of two angles.
+        let mut sums = Vec::new();
+        for id in (0..self.nodes.len()).filter(|&id| reachable[id]) {
+            let Node::Call(function, argument) = &self.nodes[id] else { continue };
+            if !matches!(function, Function::Sin | Function::Cos) {
+                continue;
+            }
+            let Node::Add(terms) = &self.nodes[*argument] else { continue };
+            if let [first, second] = terms[..] {
+                if let (Some(a), Some(b)) = (signed_symbol(first), signed_symbol(second)) {
+                    sums.push((id, *function, a, b));
+                }
+            }
+        }
+        let angles: BTreeSet<NodeId> = sums.iter().flat_map(|(_, _, (_, a), (_, b))| [*a, *b]).collect();
+        let present = |function: Function, angle: NodeId| self.ids.get(&Node::Call(function, angle)).is_some_and(|id| reachable[*id]);
+        let new_calls =
+            angles.iter().map(|&angle| [Function::Sin, Function::Cos].into_iter().filter(|&function| !present(function, angle)).count()).sum::<usize>();
+        let mut dag = self;
+        if new_calls >= sums.len() {
+            let (dag, ids, _) = rebuild(&dag.nodes, outputs);
+            return (dag, ids, HashMap::new());
+        }
+        let minus_one = dag.intern(Node::Number(Rational::integer(-1)));
+        let mut replacement: HashMap<NodeId, NodeId> = HashMap::new();
+        for (call, function, (negate_a, a), (negate_b, b)) in sums {
+            let (sin_a, cos_a) = (dag.intern(Node::Call(Function::Sin, a)), dag.intern(Node::Call(Function::Cos, a)));
+            let (sin_b, cos_b) = (dag.intern(Node::Call(Function::Sin, b)), dag.intern(Node::Call(Function::Cos, b)));
+            let mut product = |negative: bool, factors: [NodeId; 2]| -> NodeId {
+                let mut items = Vec::with_capacity(3);
+                if negative {
+                    items.push(minus_one);
+                }
+                items.extend(factors);
+                dag.intern(Node::Mul(items))
+            };
+            // cos(±a ± b) = cos a cos b ∓∓ sin a sin b; sin(±a ± b) = ±sin a cos b ± cos a sin b.
+            let terms = match function {
+                Function::Cos => [product(false, [cos_a, cos_b]), product(negate_a == negate_b, [sin_a, sin_b])],
+                _ => [product(negate_a, [sin_a, cos_b]), product(negate_b, [cos_a, sin_b])],
+            };
+            replacement.insert(call, dag.intern(Node::Add(terms.to_vec())));
+        }
+        let swap = |id: &mut NodeId| {
+            if let Some(new) = replacement.get(id) {
+                *id = *new;
+            }
+        };
+        for node in dag.nodes.iter_mut() {
+            match node {
+                Node::Add(items) | Node::Mul(items) => items.iter_mut().for_each(swap),
+                Node::Pow(base, exponent) => {
+                    swap(base);
+                    swap(exponent);
+                }
+                Node::Call(_, argument) => swap(argument),
+                Node::Number(_) | Node::Symbol(_) => {}
+            }
+        }
+        let mut outputs = outputs.to_vec();
+        outputs.iter_mut().for_each(swap);
+        // The calls themselves are kept (unreachable) so that their names can be spelled; the
+        // rebuild below keeps what the outputs reach, plus the calls, as extra roots.
+        let calls: Vec<NodeId> = replacement.keys().copied().collect();
+        let roots: Vec<NodeId> = outputs.iter().copied().chain(calls.iter().copied()).collect();
+        let (dag, ids, map) = rebuild(&dag.nodes, &roots);
+        let aliases = calls.iter().filter_map(|call| Some((map[replacement[call]]?, map[*call]?))).collect();
+        (dag, ids[..outputs.len()].to_vec(), aliases)
     }
 }
 
@@ -207,7 +305,7 @@ fn reachable_from(nodes: &[Node], outputs: &[NodeId]) -> Vec<bool> {
 
 /// A hash-consed, topologically ordered DAG of what `outputs` reach in `nodes`, built by an
 /// explicit post-order walk (expressions can be deeper than the stack allows recursion).
-fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>) {
+fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>, Vec<Option<NodeId>>) {
     let mut dag = Dag::default();
     let mut new_id: Vec<Option<NodeId>> = vec![None; nodes.len()];
     let children = |id: NodeId| -> Vec<NodeId> {
@@ -241,13 +339,18 @@ fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>) {
         }
     }
     let ids = outputs.iter().map(|output| new_id[*output].unwrap_or_default()).collect();
-    (dag, ids)
+    (dag, ids, new_id)
 }
 
 pub(crate) fn tree_operations(expr: &Expr) -> usize {
     match expr {
         Expr::Number(_) | Expr::Symbol(_) => 0,
-        Expr::Add(items) | Expr::Mul(items) => items.len().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>(),
+        Expr::Add(items) => items.len().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>(),
+        // As in `own_operations`, a factor −1 is free.
+        Expr::Mul(items) => {
+            let minus_one = Expr::Number(Rational::integer(-1));
+            items.iter().filter(|item| **item != minus_one).count().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>()
+        }
         Expr::Pow(base, exponent) => 1 + tree_operations(base) + tree_operations(exponent),
         Expr::Call(_, argument) => 1 + tree_operations(argument),
     }
@@ -503,6 +606,9 @@ struct Body<'a> {
     names: &'a Names,
     outputs: Vec<NodeId>,
     before_cse: usize,
+    /// Nodes that stand for another (unreachable) one, whose name they take: a sine of a
+    /// difference computed through products.
+    aliases: HashMap<NodeId, NodeId>,
 }
 
 /// The longest spelled-out name of a temporary; longer ones are named by their content hash.
@@ -519,7 +625,8 @@ impl<'a> Body<'a> {
         let mut dag = Dag::default();
         let ids: Vec<NodeId> = outputs.iter().map(|expr| dag.insert(expr)).collect();
         let (dag, ids) = dag.with_common_pairs(&ids);
-        Body { dag, names, outputs: ids, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum() }
+        let (dag, ids, aliases) = dag.with_angle_sums_expanded(&ids);
+        Body { dag, names, outputs: ids, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum(), aliases }
     }
 
     /// The statements (`let` bindings of inputs and temporaries) and one expression per output.
@@ -686,7 +793,9 @@ impl<'a> Body<'a> {
     /// `cos_theta1_minus_theta2`, `l1_sq`), otherwise `t_` and six hex digits of its content
     /// hash; `_` is appended while the name is taken.
     fn temporary_name(&self, id: NodeId, hashes: &[u64], used: &mut BTreeSet<String>) -> Ident {
-        let mut name = self.spelled(id, 4).filter(|name| name.len() <= MAX_SPELLED).unwrap_or_else(|| format!("t_{:06x}", hashes[id] & 0xff_ffff));
+        let spelled_as = self.aliases.get(&id).copied().unwrap_or(id);
+        let mut name =
+            self.spelled(spelled_as, 4).filter(|name| name.len() <= MAX_SPELLED).unwrap_or_else(|| format!("t_{:06x}", hashes[spelled_as] & 0xff_ffff));
         while used.contains(&name) {
             name.push('_');
         }
