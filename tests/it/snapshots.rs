@@ -116,8 +116,21 @@ fn builder_models_match_their_generated_code() {
 /// V: 13 of 400 lines change, where positional names (`tmpN`) changed 24 of 387.
 #[test]
 fn a_one_term_edit_gives_a_small_diff() {
+    one_term_edit_changes_few_lines(3);
+}
+
+/// The same edit of the 12-link chain (issue "Structure-preserving derivation", item 3), whose
+/// bodies share sums and products across rows and are split into part functions.
+#[test]
+fn a_one_term_edit_of_the_twelve_link_chain_gives_a_small_diff() {
+    one_term_edit_changes_few_lines(12);
+}
+
+/// Adds `m1 g l1 cos(θ1 + θ3)` to the n-link chain's V and asserts that fewer than a tenth of
+/// the generated file's lines change.
+fn one_term_edit_changes_few_lines(links: usize) {
     use lagrange_syntax::{Expr, Symbol};
-    let chain = families::pendulum_chain(3).unwrap();
+    let chain = families::pendulum_chain(links).unwrap();
     let mut edited = chain.clone();
     let p = |index| Expr::symbol(Symbol::Parameter(index));
     let angle = Expr::symbol(Symbol::Coordinate(0)) + Expr::symbol(Symbol::Coordinate(2));
@@ -159,6 +172,6 @@ fn a_one_term_edit_gives_a_small_diff() {
         }
     }
     let total = after.lines().count();
-    eprintln!("{changed} of {total} lines changed");
+    eprintln!("{links} links: {changed} of {total} lines changed");
     assert!(changed * 10 < total, "{changed} of {total} lines changed");
 }

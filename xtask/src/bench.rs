@@ -352,26 +352,36 @@ mod hand {{
 use lagrange_runtime::nalgebra::SVector;
 use lagrange_runtime::StateSpace;
 
-/// Median ns per call of `evaluate` over 31 batches, each call at a new pseudo-random state (so
-/// nothing is constant-folded or cached), and a checksum that keeps the results alive.
-fn time(mut evaluate: impl FnMut(&SVector<f64, {nx}>) -> f64) -> (f64, f64) {{
+/// Median ns per call of each of two functions over 31 batches, their batches interleaved so
+/// that both see the same machine (a shared host's speed drifts), each call at a new
+/// pseudo-random state (so nothing is constant-folded or cached), and a checksum that keeps
+/// the results alive.
+fn time_both(
+    mut first: impl FnMut(&SVector<f64, {nx}>) -> f64,
+    mut second: impl FnMut(&SVector<f64, {nx}>) -> f64,
+) -> (f64, f64, f64) {{
     let mut state = SVector::<f64, {nx}>::from_fn(|i, _| 0.1 + 0.01 * i as f64);
     let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
     let calls = (2_000_000 / ({n} * {n})).max(2_000);
-    let mut batches = Vec::new();
+    let mut batches = [Vec::new(), Vec::new()];
     let mut checksum = 0.0;
     for _ in 0..31 {{
-        let started = std::time::Instant::now();
-        for _ in 0..calls {{
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            let index = (seed >> 33) as usize % {nx};
-            state[index] = ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
-            checksum += evaluate(std::hint::black_box(&state));
+        for (which, batch) in batches.iter_mut().enumerate() {{
+            let started = std::time::Instant::now();
+            for _ in 0..calls {{
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let index = (seed >> 33) as usize % {nx};
+                state[index] = ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
+                let state = std::hint::black_box(&state);
+                checksum += if which == 0 {{ first(state) }} else {{ second(state) }};
+            }}
+            batch.push(started.elapsed().as_secs_f64() * 1e9 / calls as f64);
         }}
-        batches.push(started.elapsed().as_secs_f64() * 1e9 / calls as f64);
     }}
-    batches.sort_by(f64::total_cmp);
-    (batches[batches.len() / 2], checksum)
+    let [mut first_batches, mut second_batches] = batches;
+    first_batches.sort_by(f64::total_cmp);
+    second_batches.sort_by(f64::total_cmp);
+    (first_batches[first_batches.len() / 2], second_batches[second_batches.len() / 2], checksum)
 }}
 
 fn main() {{
@@ -393,12 +403,14 @@ fn main() {{
             assert!((generated[{n} + i] - by_hand[i]).abs() <= 1e-9 * scale, "the hand-written chain disagrees at {{i}}");
         }}
     }}
-    let (generated_ns, generated_sum) = time(|state| model.rhs(0.0, state, &input).unwrap()[{nx} - 1]);
-    let (hand_ns, hand_sum) = time(|state| {{
-        let (q, q_dot) = split(state);
-        hand.accelerations(&q, &q_dot, &torque).unwrap()[{n} - 1]
-    }});
-    println!("{{}} {{}} {{}} {{}}", generated_ns, hand_ns, hand.operations(), generated_sum + hand_sum);
+    let (generated_ns, hand_ns, checksum) = time_both(
+        |state| model.rhs(0.0, state, &input).unwrap()[{nx} - 1],
+        |state| {{
+            let (q, q_dot) = split(state);
+            hand.accelerations(&q, &q_dot, &torque).unwrap()[{n} - 1]
+        }},
+    );
+    println!("{{}} {{}} {{}} {{}}", generated_ns, hand_ns, hand.operations(), checksum);
 }}
 "#,
         nx = 2 * n
