@@ -136,7 +136,8 @@ impl Dag {
                     Node::Mul(items) => (true, items),
                     _ => continue,
                 };
-                if items.len() < 3 || items.len() > MAX_PAIRED_OPERANDS {
+                // A two-operand node counts as a holder of its pair (and then stands for it).
+                if items.len() < 2 || items.len() > MAX_PAIRED_OPERANDS {
                     continue;
                 }
                 // A product's −1 is not paired: in a sum it is a subtraction, which costs
@@ -167,16 +168,27 @@ impl Dag {
                     .iter()
                     .copied()
                     .filter(|&id| match &nodes[id] {
-                        Node::Add(items) | Node::Mul(items) => items.len() >= 3 && items.contains(&first) && items.contains(&second),
+                        Node::Add(items) | Node::Mul(items) => items.contains(&first) && items.contains(&second),
                         _ => false,
                     })
                     .collect();
                 if holding.len() < 2 {
                     continue;
                 }
-                let pair = nodes.len();
-                nodes.push(if product { Node::Mul(vec![first, second]) } else { Node::Add(vec![first, second]) });
-                for id in holding {
+                let (exact, larger): (Vec<NodeId>, Vec<NodeId>) =
+                    holding.into_iter().partition(|&id| matches!(&nodes[id], Node::Add(items) | Node::Mul(items) if items.len() == 2));
+                if larger.is_empty() {
+                    continue;
+                }
+                // The pair is the existing two-operand node where there is one.
+                let pair = match exact.first() {
+                    Some(&existing) => existing,
+                    None => {
+                        nodes.push(if product { Node::Mul(vec![first, second]) } else { Node::Add(vec![first, second]) });
+                        nodes.len() - 1
+                    }
+                };
+                for id in larger {
                     if let Node::Add(items) | Node::Mul(items) = &mut nodes[id] {
                         let at = items.iter().position(|&item| item == first || item == second).unwrap_or(0);
                         let other = if items[at] == first { second } else { first };
