@@ -330,6 +330,47 @@ fn exponent_expansion_is_bounded() {
     assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
 }
 
+/// Found by the fuzzer (seed 21, case 166): an exponent beyond 64 bits made the CAS panic.
+/// Powers of −1, 0 and 1 are exact at any size; a symbol to such a power is a readable error.
+#[test]
+fn exponents_beyond_64_bits_are_exact_or_an_error() {
+    let model = parse_model(quote! {
+        pub struct HugeExponents;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2) * (2 + (-1).powi(100000000000000000001) + pow(1, 100000000000000000000));
+        potential = k / 2 * x.powi(2) * (2 + (-1).powi(100000000000000000000)) + pow(0, 100000000000000000000) * x;
+        operating_point { x = 0 }
+    })
+    .unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+    // M₀ = m (2 − 1 + 1) = 2m and K₀ = k (2 + 1) = 3k, by the exponents' parities.
+    let equations = derive_equations(&model).unwrap();
+    let linear = linearize(&model, &equations).unwrap();
+    let at = |expr: &lagrange_syntax::Expr| {
+        expr.eval(&|symbol| match symbol {
+            lagrange_syntax::Symbol::Parameter(0) => 1.5,
+            lagrange_syntax::Symbol::Parameter(1) => 7.0,
+            _ => f64::NAN,
+        })
+    };
+    assert_eq!(at(&linear.mass[0][0]), 2.0 * 1.5);
+    assert_eq!(at(&linear.stiffness[0][0]), 3.0 * 7.0);
+    let error = generation_error(quote! {
+        pub struct HugeSymbolicExponent;
+        coordinates { x }
+        parameters { m, k }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = k / 2 * x.powi(2) + x.powi(100000000000000000000);
+        operating_point { x = 0 }
+    });
+    assert!(
+        error.to_string().contains("does not fit in 64 bits"),
+        "{error}"
+    );
+    assert_readable(&error.to_string());
+}
+
 #[test]
 fn chained_definitions_are_measured_not_expanded() {
     // Each definition uses the previous one twice: substituted, a60 has 2^60 nodes.

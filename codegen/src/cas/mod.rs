@@ -120,24 +120,34 @@ fn symbol_from_name(name: &str) -> Option<Symbol> {
 /// The Symbolica atom of an expression.
 pub fn to_atom(expr: &Expr) -> Result<Atom, DerivationError> {
     register_symbols();
-    Ok(build(expr))
+    build(expr)
 }
 
-fn build(expr: &Expr) -> Atom {
-    match expr {
+fn build(expr: &Expr) -> Result<Atom, DerivationError> {
+    Ok(match expr {
         Expr::Number(value) => Atom::num((value.numerator(), value.denominator())),
         Expr::Symbol(symbol) => Atom::var(cas_symbol(*symbol)),
         Expr::Add(terms) => {
-            let terms: Vec<Atom> = terms.iter().map(build).collect();
+            let terms: Vec<Atom> = terms.iter().map(build).collect::<Result<_, _>>()?;
             Atom::add_many(terms.iter())
         }
         Expr::Mul(factors) => {
-            let factors: Vec<Atom> = factors.iter().map(build).collect();
+            let factors: Vec<Atom> = factors.iter().map(build).collect::<Result<_, _>>()?;
             Atom::mul_many(factors.iter())
         }
-        Expr::Pow(base, exponent) => build(base).pow(build(exponent)),
+        Expr::Pow(base, exponent) => match (&**base, &**exponent) {
+            // The CAS takes exponents of 64 bits (a larger one made it panic): beyond that only
+            // the powers that stay small, of 0, 1 and −1, are exact; the others are errors.
+            (base, Expr::Number(power)) if i64::try_from(power.numerator()).is_err() || i64::try_from(power.denominator()).is_err() => match base {
+                Expr::Number(value) if *value == Rational::integer(1) => Atom::num(1),
+                Expr::Number(value) if *value == Rational::integer(0) && power.numerator() > 0 => Atom::num(0),
+                Expr::Number(value) if *value == Rational::integer(-1) && power.is_integer() => Atom::num(if power.numerator() % 2 == 0 { 1 } else { -1 }),
+                _ => return Err(DerivationError::Unsupported(format!("the exponent {power} does not fit in 64 bits"))),
+            },
+            _ => build(base)?.pow(build(exponent)?),
+        },
         Expr::Call(function, argument) => {
-            let argument = build(argument);
+            let argument = build(argument)?;
             let cas = symbolica::atom::Symbol::call;
             match function {
                 Function::Sin => cas(symbolica::atom::Symbol::SIN, &argument),
@@ -147,7 +157,7 @@ fn build(expr: &Expr) -> Atom {
                 Function::Ln => cas(symbolica::atom::Symbol::LOG, &argument),
             }
         }
-    }
+    })
 }
 
 /// The expression of a Symbolica atom, in canonical (sorted) order.

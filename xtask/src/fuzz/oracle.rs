@@ -170,10 +170,14 @@ impl Interpreter<'_> {
 }
 
 /// `base^n` by repeated squaring of hyper-dual numbers (exact derivatives, no `n (n − 1)`
-/// overflow), or by `powf` past 2^16.
+/// overflow), or by `powf` past 2^16, of the magnitude with the sign of the exponent's parity
+/// (a negative base has no real logarithm, and `n as f64` loses the parity past 2^53).
 fn integer_power(base: HyperDual64, n: i128) -> HyperDual64 {
     if n.unsigned_abs() > 1 << 16 {
-        return base.powf(n as f64);
+        let negative = base.re < 0.0;
+        let magnitude = if negative { -base } else { base };
+        let sign = if negative && n % 2 != 0 { -1.0 } else { 1.0 };
+        return magnitude.powf(n as f64) * sign;
     }
     let mut result = HyperDual64::new(1.0, 0.0, 0.0, 0.0);
     let mut square = base;
