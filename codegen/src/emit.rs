@@ -58,6 +58,17 @@ enum Node {
     Call(lagrange_syntax::Function, NodeId),
 }
 
+impl Node {
+    fn children(&self) -> Vec<NodeId> {
+        match self {
+            Node::Number(_) | Node::Symbol(_) => Vec::new(),
+            Node::Add(items) | Node::Mul(items) => items.clone(),
+            Node::Pow(base, exponent) => vec![*base, *exponent],
+            Node::Call(_, argument) => vec![*argument],
+        }
+    }
+}
+
 /// A hash-consed expression DAG: equal subexpressions get one id, and ids are topologically
 /// ordered (children before parents).
 #[derive(Default)]
@@ -89,12 +100,7 @@ impl Dag {
     }
 
     fn children(&self, id: NodeId) -> Vec<NodeId> {
-        match &self.nodes[id] {
-            Node::Number(_) | Node::Symbol(_) => Vec::new(),
-            Node::Add(items) | Node::Mul(items) => items.clone(),
-            Node::Pow(base, exponent) => vec![*base, *exponent],
-            Node::Call(_, argument) => vec![*argument],
-        }
+        self.nodes[id].children()
     }
 
     /// Operations of one node. A product's factor −1 is free: it makes the sum that holds the
@@ -305,12 +311,7 @@ fn reachable_from(nodes: &[Node], outputs: &[NodeId]) -> Vec<bool> {
         if std::mem::replace(&mut reachable[id], true) {
             continue;
         }
-        match &nodes[id] {
-            Node::Number(_) | Node::Symbol(_) => {}
-            Node::Add(items) | Node::Mul(items) => stack.extend(items),
-            Node::Pow(base, exponent) => stack.extend([*base, *exponent]),
-            Node::Call(_, argument) => stack.push(*argument),
-        }
+        stack.extend(nodes[id].children());
     }
     reachable
 }
@@ -320,14 +321,6 @@ fn reachable_from(nodes: &[Node], outputs: &[NodeId]) -> Vec<bool> {
 fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>, Vec<Option<NodeId>>) {
     let mut dag = Dag::default();
     let mut new_id: Vec<Option<NodeId>> = vec![None; nodes.len()];
-    let children = |id: NodeId| -> Vec<NodeId> {
-        match &nodes[id] {
-            Node::Number(_) | Node::Symbol(_) => Vec::new(),
-            Node::Add(items) | Node::Mul(items) => items.clone(),
-            Node::Pow(base, exponent) => vec![*base, *exponent],
-            Node::Call(_, argument) => vec![*argument],
-        }
-    };
     for &output in outputs {
         let mut stack: Vec<(NodeId, bool)> = vec![(output, false)];
         while let Some((id, expanded)) = stack.pop() {
@@ -336,7 +329,7 @@ fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>, Vec<Option<
             }
             if !expanded {
                 stack.push((id, true));
-                stack.extend(children(id).into_iter().filter(|&child| new_id[child].is_none()).map(|child| (child, false)));
+                stack.extend(nodes[id].children().into_iter().filter(|&child| new_id[child].is_none()).map(|child| (child, false)));
                 continue;
             }
             let map = |child: &NodeId| new_id[*child].unwrap_or_default();

@@ -457,8 +457,8 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     if structural {
         for i in 0..count {
             for j in i..count {
-                let textbook = crate::cas::trig::combine_angles(&simplify(&mass_atoms[i][j]), &is_parameter);
-                if crate::emit::tree_operations(&from_atom(&textbook)?) <= crate::emit::tree_operations(&from_atom(&mass_atoms[i][j])?) {
+                let (textbook, length) = textbook_form(&mass_atoms[i][j], &is_parameter)?;
+                if length.is_le() {
                     mass_atoms[i][j] = textbook;
                 } else {
                     textbook_mass = false;
@@ -476,7 +476,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     let split_kinetic = if textbook_mass { Some(KineticParts::of(&kinetic, &momenta, &rate_atoms)) } else { None };
     let explicit_rate = |atom: &Atom| -> Atom {
         // ∂/∂t, and through prescribed inputs u(t) and the independent variable ν(t).
-        let mut derivative = atom.derivative(time);
+        let mut derivative = if atom.contains_symbol(time) { atom.derivative(time) } else { Atom::num(0) };
         for (input, rate) in &input_rates {
             if atom.contains_symbol(*input) {
                 derivative += atom.derivative(*input) * rate;
@@ -604,11 +604,17 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
 }
 
 /// `atom` multiplied out and gathered as a textbook writes it (sines and cosines of sums,
-/// terms collected over the parameters), if that has fewer operations, else `atom`.
-fn textbook_if_shorter(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<Atom, DerivationError> {
+/// terms collected over the parameters), and how its operations compare with `atom`'s.
+fn textbook_form(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<(Atom, std::cmp::Ordering), DerivationError> {
     let textbook = crate::cas::trig::combine_angles(&simplify(atom), is_parameter);
-    let shorter = crate::emit::tree_operations(&from_atom(&textbook)?) < crate::emit::tree_operations(&from_atom(atom)?);
-    Ok(if shorter { textbook } else { atom.clone() })
+    let length = crate::emit::tree_operations(&from_atom(&textbook)?).cmp(&crate::emit::tree_operations(&from_atom(atom)?));
+    Ok((textbook, length))
+}
+
+/// The textbook form of `atom` if it has fewer operations, else `atom`.
+fn textbook_if_shorter(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<Atom, DerivationError> {
+    let (textbook, length) = textbook_form(atom, is_parameter)?;
+    Ok(if length.is_lt() { textbook } else { atom.clone() })
 }
 
 /// The kinetic energy by degree in the rates, `T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀`, for forcing in terms of

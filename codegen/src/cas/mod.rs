@@ -255,7 +255,7 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
 /// The largest exponent the rational-function routines are given: their cost grows fast with
 /// the degree (`exp(710)`, which the CAS writes as `𝑒^710`, a polynomial of degree 710 in `𝑒`,
 /// took minutes in `together`; `𝑒^300` takes half a second), while a characteristic polynomial
-/// (at most six coordinates) has degree 12.
+/// (at most twelve coordinates) has degree 24.
 pub(crate) const MAX_POLYNOMIAL_EXPONENT: u64 = 256;
 
 /// Whether Symbolica's rational-function routines (`together`, `cancel`, `factor`) can take the
