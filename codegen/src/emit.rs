@@ -1433,6 +1433,93 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
     }
 }
 
+/// The `Model` impl: the model through run-time-sized values (names, parameters by name, the
+/// linear system and the analysis), for studies that treat every model alike.
+fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &LinearPart) -> TokenStream {
+    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
+    let model_name = &model.name;
+    let fields = &names.fields;
+    let count = model.parameters.len();
+    let positions = (0..count).map(index);
+    let listed = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| declaration.name.clone()).collect::<Vec<_>>();
+    let (coordinates, parameters, inputs) = (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
+    let count_literal = index(count);
+    let named = |names: TokenStream, expressions: Vec<String>, values: TokenStream| quote!(::lagrange_runtime::named(&#names, &[#(#expressions),*], &#values));
+    let (nq, nx, nu) = (index(model.coordinates.len()), index(2 * model.coordinates.len()), index(model.inputs.len()));
+    let analysis_items = match linear {
+        LinearPart::Constant(linear, analysis) => {
+            let mut items = vec![quote! {
+                fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
+                    ::lagrange_runtime::LinearSystem::of::<#nq, #nx, #nu, Self>(self)
+                }
+            }];
+            if !analysis.is_trivial(model) {
+                let shown = |expr: &Expr| model.display(expr).to_string();
+                let unknowns = named(quote!(Self::UNKNOWNS), linear.unknowns.iter().map(shown).collect(), quote!(Self::unknowns(self)));
+                let groups = named(quote!(Self::GROUPS), model.analysis.groups.iter().map(|group| shown(&group.value)).collect(), quote!(Self::groups(self)));
+                let coefficients = named(quote!(Self::COEFFICIENTS), analysis.coefficients.iter().map(shown).collect(), quote!(Self::coefficients(self)));
+                items.push(quote! {
+                    fn unknowns(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> { #unknowns }
+                    fn groups(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> { #groups }
+                    fn coefficients(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> { #coefficients }
+                    fn time_scale(&self) -> #real { Self::time_scale(self) }
+                    fn analysed_linear(&self) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
+                        ::core::option::Option::Some(::lagrange_runtime::SecondOrderSystem::new(&Self::COORDINATES, Self::analysed_linear(self)))
+                    }
+                });
+                if analysis.reduced.is_some() {
+                    items.push(quote! {
+                        fn reduced_linear(&self) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
+                            ::core::option::Option::Some(::lagrange_runtime::SecondOrderSystem::new(&Self::REDUCED_COORDINATES, Self::reduced_linear(self)))
+                        }
+                    });
+                }
+                if !analysis.characteristic_polynomial.is_empty() {
+                    let powers: Vec<String> = (0..analysis.characteristic_polynomial.len()).map(|power| format!("lambda^{power}")).collect();
+                    items.push(quote! {
+                        fn characteristic_polynomial(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
+                            ::lagrange_runtime::named(&[#(#powers),*], &Self::CHARACTERISTIC_POLYNOMIAL, &Self::characteristic_polynomial(self))
+                        }
+                    });
+                }
+            }
+            items
+        }
+        other => {
+            let why = match other {
+                LinearPart::Periodic(_) => "it has periodic coefficients: its stability is a Floquet analysis (`lagrange_runtime::floquet_of`)",
+                _ if equations.constraints.is_some() => {
+                    "it has constraints: linearise it about a configuration on them with `lagrange_runtime::linearize_constrained`"
+                }
+                _ => "it is declared without an operating point",
+            };
+            vec![quote! {
+                fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
+                    ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized { model: #model_name, why: #why })
+                }
+            }]
+        }
+    };
+    quote! {
+        impl ::lagrange_runtime::Model for #ty {
+            fn model_name() -> &'static ::core::primitive::str { #model_name }
+            fn coordinate_names() -> &'static [&'static ::core::primitive::str] { &[#(#coordinates),*] }
+            fn parameter_names() -> &'static [&'static ::core::primitive::str] { &[#(#parameters),*] }
+            fn input_names() -> &'static [&'static ::core::primitive::str] { &[#(#inputs),*] }
+            fn parameter_values(&self) -> ::std::vec::Vec<#real> { ::std::vec::Vec::from([#(self.#fields),*]) }
+            fn from_parameter_values(values: &[#real]) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
+                if values.len() != #count_literal {
+                    return ::core::result::Result::Err(::lagrange_runtime::Error::InvalidArgument(::std::format!(
+                        "`{}` has {} parameters, not {}", #model_name, #count_literal, values.len()
+                    )));
+                }
+                ::core::result::Result::Ok(Self { #(#fields: values[#positions]),* })
+            }
+            #(#analysis_items)*
+        }
+    }
+}
+
 /// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
 /// for a model without an operating point.
 pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
@@ -1518,6 +1605,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
             }
         }
     };
+    let model_code = model_impl(&names, model, equations, &linear);
     let linear_code = match (linear, &model.analysis.period) {
         (LinearPart::Constant(linear, analysis), _) => linear_impl(&names, model, linear, analysis, &mut operations),
         (LinearPart::Periodic(linear), Some(period)) => periodic_impl(&names, model, linear, period, &mut operations),
@@ -1537,7 +1625,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
     let code = quote! {
         #model_docs
         ///
-        /// Generated from the model's energies by `cargo xtask generate`; the fields are its parameters.
+        /// Generated from the model's energies by `cargo lagrange generate`; the fields are its parameters.
         #[derive(::core::clone::Clone, ::core::marker::Copy, ::core::fmt::Debug, ::core::cmp::PartialEq)]
         pub struct #name { #(#fields)* }
 
@@ -1581,6 +1669,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
                 }
             }
 
+            #model_code
             #linear_code
             #first_order_code
             #speeds_code

@@ -211,3 +211,139 @@ pub fn canonical_text(model: &Model, expr: &Expr) -> Result<String, crate::Deriv
     let text = model.display(&simplified).to_string();
     Ok(text)
 }
+
+/// One `align*` environment of `name &= value` rows.
+fn align(out: &mut String, comment: &str, rows: &[(String, String)]) {
+    let _ = writeln!(out, "% {comment}");
+    if rows.is_empty() {
+        let _ = writeln!(out, "% (none)");
+        return;
+    }
+    let _ = writeln!(out, "\\begin{{align*}}");
+    for (index, (name, value)) in rows.iter().enumerate() {
+        let end = if index + 1 < rows.len() { " \\\\" } else { "" };
+        let _ = writeln!(out, "  {name} &= {value}{end}");
+    }
+    let _ = writeln!(out, "\\end{{align*}}");
+}
+
+/// The nonzero entries of a matrix over the coordinates as `align` rows, `M_{\theta,\phi}`.
+fn matrix_rows(model: &Model, letter: &str, rows: &[Vec<Expr>], columns: &[String]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (row, coordinate) in rows.iter().zip(&model.coordinates) {
+        for (entry, column) in row.iter().zip(columns) {
+            if !entry.is_zero() {
+                out.push((format!("{letter}_{{{},{column}}}", lagrange_syntax::latex_name(&coordinate.name)), model.latex(entry)));
+            }
+        }
+    }
+    out
+}
+
+fn latex_names(list: &[lagrange_syntax::Declaration]) -> Vec<String> {
+    list.iter().map(|declaration| lagrange_syntax::latex_name(&declaration.name)).collect()
+}
+
+/// `M` and `f` of `M(q, t) q̈ = f(q, q̇, t, u)` (and the constraints) as LaTeX.
+pub fn equations_latex(model: &Model, equations: &Equations) -> String {
+    let mut out = String::new();
+    let coordinates = latex_names(&model.coordinates);
+    let _ = writeln!(out, "% {}: equations of motion M(q, t) \\ddot q = f(q, \\dot q, t, u), derived by cargo lagrange", model.name);
+    align(&mut out, "mass matrix M (symmetric; the upper triangle)", &{
+        let mut rows = Vec::new();
+        for (i, row) in equations.mass_matrix.iter().enumerate() {
+            for (j, entry) in row.iter().enumerate().skip(i) {
+                if !entry.is_zero() {
+                    rows.push((format!("M_{{{},{}}}", coordinates[i], coordinates[j]), model.latex(entry)));
+                }
+            }
+        }
+        rows
+    });
+    let forcing: Vec<(String, String)> =
+        equations.forcing.iter().zip(&coordinates).map(|(force, name)| (format!("f_{{{name}}}"), model.latex(force))).collect();
+    align(&mut out, "forcing f", &forcing);
+    if let Some(constraints) = &equations.constraints {
+        for (j, constraint) in model.formulation.constraints.iter().enumerate() {
+            let mut rows = Vec::new();
+            let name = lagrange_syntax::latex_name(&constraint.name);
+            if let Some(value) = constraints.holonomic.get(j).filter(|_| j < model.formulation.holonomic_count()) {
+                rows.push((format!("\\Phi_{{{name}}}"), model.latex(value)));
+            }
+            for (entry, coordinate) in constraints.matrix[j].iter().zip(&coordinates) {
+                if !entry.is_zero() {
+                    rows.push((format!("C_{{{name},{coordinate}}}"), model.latex(entry)));
+                }
+            }
+            if !constraints.bias[j].is_zero() {
+                rows.push((format!("c_{{{name}}}"), model.latex(&constraints.bias[j])));
+            }
+            rows.push((format!("\\gamma_{{{name}}}"), model.latex(&constraints.acceleration[j])));
+            align(&mut out, &format!("constraint {} (M q'' = f + C^T lambda, C q' + c = 0, C q'' = gamma)", constraint.name), &rows);
+        }
+    }
+    out
+}
+
+/// The operating point and `M₀, C₀, K₀, B₀` as LaTeX.
+pub fn linear_latex(model: &Model, linear: &Linear) -> String {
+    let mut out = String::new();
+    let mut point = Vec::new();
+    for ((coordinate, value), rate) in model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates) {
+        let name = lagrange_syntax::latex_name(&coordinate.name);
+        // Braced, so that a subscripted name takes a second subscript: `{\theta_{1}}_{0}`.
+        point.push((format!("{{{name}}}_{{0}}"), model.latex(value)));
+        if !rate.is_zero() {
+            point.push((format!("{{\\dot{{{name}}}}}_{{0}}"), model.latex(rate)));
+        }
+    }
+    for (input, value) in model.inputs.iter().zip(&linear.operating_point.inputs) {
+        point.push((format!("{{{}}}_{{0}}", lagrange_syntax::latex_name(&input.name)), model.latex(value)));
+    }
+    for (unknown, value) in linear.operating_point.unknowns.iter().zip(&linear.unknowns) {
+        point.push((lagrange_syntax::latex_name(&unknown.name), model.latex(value)));
+    }
+    align(&mut out, &format!("{}: operating point (M0 dq'' + C0 dq' + K0 dq = B0 du about it)", model.name), &point);
+    let coordinates = latex_names(&model.coordinates);
+    align(&mut out, "M0", &matrix_rows(model, "M^0", &linear.mass, &coordinates));
+    align(&mut out, "C0", &matrix_rows(model, "C^0", &linear.damping, &coordinates));
+    align(&mut out, "K0", &matrix_rows(model, "K^0", &linear.stiffness, &coordinates));
+    align(&mut out, "B0", &matrix_rows(model, "B^0", &linear.input, &latex_names(&model.inputs)));
+    out
+}
+
+/// The analysis of the linear equations as LaTeX: groups, coefficients and the characteristic
+/// polynomial.
+pub fn analysis_latex(model: &Model, analysis: &LinearAnalysis) -> String {
+    let mut out = String::new();
+    let groups: Vec<(String, String)> =
+        model.analysis.groups.iter().map(|group| (lagrange_syntax::latex_name(&group.name), model.latex(&group.value))).collect();
+    if !groups.is_empty() {
+        align(&mut out, &format!("{}: groups", model.name), &groups);
+    }
+    let coefficients: Vec<(String, String)> = model
+        .analysis
+        .coefficients
+        .iter()
+        .zip(&analysis.coefficients)
+        .map(|(coefficient, value)| (lagrange_syntax::latex_name(&coefficient.name), model.latex(value)))
+        .collect();
+    if !coefficients.is_empty() {
+        align(&mut out, "coefficients", &coefficients);
+    }
+    if !analysis.characteristic_polynomial.is_empty() {
+        let rows: Vec<(String, String)> =
+            analysis.characteristic_polynomial.iter().enumerate().map(|(power, coefficient)| (format!("c_{{{power}}}"), model.latex(coefficient))).collect();
+        align(
+            &mut out,
+            &format!(
+                "{}: characteristic polynomial det(M lambda^2 + C lambda + K) / lambda^{} = sum_i c_i lambda^i of the {} linear equations",
+                model.name,
+                2 * analysis.cyclic.len(),
+                if analysis.nondimensional { "nondimensional" } else { "dimensional" }
+            ),
+            &rows,
+        );
+    }
+    out
+}

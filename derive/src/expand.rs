@@ -19,18 +19,18 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
     let expected = fingerprint_line(&fingerprint(&model));
     let message = match std::fs::read_to_string(&path) {
         Err(error) if error.kind() == std::io::ErrorKind::NotFound => format!(
-            "{shown} does not exist: model `{}` has not been generated; run `cargo xtask generate`",
+            "{shown} does not exist: model `{}` has not been generated; run `cargo lagrange generate`",
             model.name
         ),
         Err(error) => format!(
-            "{shown} cannot be read ({error}); run `cargo xtask generate` to write it again"
+            "{shown} cannot be read ({error}); run `cargo lagrange generate` to write it again"
         ),
         Ok(contents) => {
             let mut lines = contents.lines();
             if lines.next() == Some(HEADER) && lines.next() == Some(expected.as_str()) {
                 return quote! { include!(#path_text); };
             }
-            format!("{shown} is stale: model `{}` changed since it was generated; run `cargo xtask generate`", model.name)
+            format!("{shown} is stale: model `{}` changed since it was generated; run `cargo lagrange generate`", model.name)
         }
     };
     let error = syn::Error::new(name_span, message).into_compile_error();
@@ -121,7 +121,7 @@ mod tests {
             missing.contains("generated/oscillator.rs does not exist"),
             "{missing}"
         );
-        assert!(missing.contains("run `cargo xtask generate`"));
+        assert!(missing.contains("run `cargo lagrange generate`"));
         assert!(
             missing.contains("pub struct Oscillator"),
             "fallback type is emitted: {missing}"

@@ -1,5 +1,5 @@
 //! The `model!` macro. It parses the model with `lagrange_syntax`, computes its fingerprint and
-//! includes `generated/<model>.rs`, or reports a spanned error naming `cargo xtask generate`.
+//! includes `generated/<model>.rs`, or reports a spanned error naming `cargo lagrange generate`.
 //!
 //! It never runs the computer-algebra system: rustc runs many macro expansions at once, and
 //! unlicensed Symbolica allows one thread per user. Use it through `lagrange_runtime::model!`.

@@ -5,7 +5,7 @@
 //!
 //! Written from the paper's own definitions only: T from its Eqs. (1)–(8), V from (10) and
 //! (12), the Rayleigh function from (14) (with the paper's typo `k2 φ̇1²` read as `k2 φ̇2²`).
-//! Nothing of its equations of motion is typed in; `cargo xtask generate` derives them, finds
+//! Nothing of its equations of motion is typed in; `cargo lagrange generate` derives them, finds
 //! the steady spin's cable length (Eq. 47), removes the cyclic angle θ by its first integral
 //! (Eqs. 20/26), and writes the linear equations in the paper's groups and coefficients
 //! a1–a18 (Appendix). See `../shared/reference/bainum-coefficients.md` for the paper's errors.

@@ -55,6 +55,24 @@ pub enum Error {
         /// The configuration, `name = value, …`.
         configuration: String,
     },
+    /// A name (of a parameter, a coordinate, an input, a model) that the model does not have.
+    UnknownName {
+        /// What kind of name: "parameter", "model", …
+        kind: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The model asked.
+        model: &'static str,
+        /// The names it has.
+        known: Vec<&'static str>,
+    },
+    /// The model has no constant-coefficient linearisation to analyse.
+    NotLinearized {
+        /// The model.
+        model: &'static str,
+        /// Why not.
+        why: &'static str,
+    },
 }
 
 impl fmt::Display for Error {
@@ -75,8 +93,40 @@ impl fmt::Display for Error {
                 "no configuration satisfies the constraints near {configuration} (residual {residual:e}): the mechanism cannot be assembled there"
             ),
             Error::NotSteady { what, configuration } => write!(f, "cannot linearise at {configuration}: {what}"),
+            Error::UnknownName { kind, name, model, known } => {
+                write!(f, "`{model}` has no {kind} `{name}`")?;
+                if let Some(close) = closest(name, known) {
+                    write!(f, " (did you mean `{close}`?)")?;
+                }
+                write!(f, "; its {kind}s are: {}", if known.is_empty() { "none".to_string() } else { known.join(", ") })
+            }
+            Error::NotLinearized { model, why } => write!(f, "`{model}` cannot be analysed linearly: {why}"),
         }
     }
 }
 
 impl std::error::Error for Error {}
+
+/// The name in `known` nearest to `name` by edit distance, if it is close (a typo).
+fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
+    let distance = |left: &str, right: &str| -> usize {
+        let right: Vec<char> = right.chars().collect();
+        let mut row: Vec<usize> = (0..=right.len()).collect();
+        for (i, left_char) in left.chars().enumerate() {
+            let mut diagonal = row[0];
+            row[0] = i + 1;
+            for (j, &right_char) in right.iter().enumerate() {
+                let substitution = diagonal + usize::from(left_char != right_char);
+                diagonal = row[j + 1];
+                row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+            }
+        }
+        row[right.len()]
+    };
+    known
+        .iter()
+        .map(|&candidate| (distance(name, candidate), candidate))
+        .filter(|&(distance, candidate)| distance <= (candidate.chars().count().max(name.chars().count()) / 3).max(1))
+        .min_by_key(|&(distance, _)| distance)
+        .map(|(_, candidate)| candidate)
+}

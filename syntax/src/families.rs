@@ -322,7 +322,7 @@ pub fn rigid_pitch_satellite() -> Result<Model, crate::BuildError> {
     builder.build()
 }
 
-/// The models built in code that `cargo xtask generate` writes for this workspace.
+/// The models built in code that `cargo lagrange generate` writes for this workspace.
 pub fn workspace_models() -> Vec<Model> {
     // n = 3 is the size the toolkit's own tests use; benchmarks build any n.
     let robe_kane = [

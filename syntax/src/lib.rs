@@ -1,5 +1,5 @@
 //! The model language of `lagrange`: one definition of "what a model is", shared by the
-//! `model!` macro and by `cargo xtask generate`.
+//! `model!` macro and by `cargo lagrange generate`.
 //!
 //! [`parse_model`] turns the tokens inside `model! { … }` into a [`Model`], reporting every
 //! error it can see at once, each with the span of the offending token. [`ModelBuilder`]
@@ -28,6 +28,7 @@ mod builder;
 mod expr;
 pub mod families;
 mod fingerprint;
+mod latex;
 pub mod layout;
 mod model;
 pub mod orbital;
@@ -38,6 +39,7 @@ pub mod space;
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{Expr, Function, Matrix, Rational, Symbol};
 pub use fingerprint::fingerprint;
+pub use latex::{latex, latex_name};
 pub use model::{
     Analysis, Constraint, ConstraintKind, Declaration, Definition, Formulation, Independent, Model,
     Nondimensional, OperatingPoint, StateEntry, Unknown,

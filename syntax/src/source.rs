@@ -1,5 +1,5 @@
 //! Finding `model!` invocations in Rust source text, for tools that read model sources
-//! without compiling them (`cargo xtask generate`, the snapshot tests).
+//! without compiling them (`cargo lagrange generate`, the snapshot tests).
 
 use crate::{parse_model, Model};
 use syn::visit::Visit;

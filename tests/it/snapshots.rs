@@ -1,6 +1,6 @@
 //! Readable snapshots of every model at each stage: the IR, Lagrange's equations, and the
 //! linearisation. The generated Rust is not snapshotted here: `generated/` is that snapshot,
-//! and `cargo xtask generate --check` guards it.
+//! and `cargo lagrange generate --check` guards it.
 
 use lagrange_syntax::{families, models_in_source, Model};
 
@@ -71,28 +71,28 @@ fn builder_models_match_their_generated_code() {
     assert_eq!(
         lagrange_models::PendulumChain3::FINGERPRINT,
         lagrange_syntax::fingerprint(&chain),
-        "generated/pendulum_chain3.rs is stale; run `cargo xtask generate`"
+        "generated/pendulum_chain3.rs is stale; run `cargo lagrange generate`"
     );
     let chain12 = families::pendulum_chain(12).unwrap();
     assert_eq!(
         lagrange_models::PendulumChain12::FINGERPRINT,
         lagrange_syntax::fingerprint(&chain12),
-        "generated/pendulum_chain12.rs is stale; run `cargo xtask generate`"
+        "generated/pendulum_chain12.rs is stale; run `cargo lagrange generate`"
     );
     let etkin = families::etkin_satellite().unwrap();
     assert_eq!(
         lagrange_models::EtkinSatellite::FINGERPRINT,
         lagrange_syntax::fingerprint(&etkin),
-        "generated/etkin_satellite.rs is stale; run `cargo xtask generate`"
+        "generated/etkin_satellite.rs is stale; run `cargo lagrange generate`"
     );
     let rigid = families::rigid_pitch_satellite().unwrap();
     assert_eq!(
         lagrange_models::RigidPitchSatellite::FINGERPRINT,
         lagrange_syntax::fingerprint(&rigid),
-        "generated/rigid_pitch_satellite.rs is stale; run `cargo xtask generate`"
+        "generated/rigid_pitch_satellite.rs is stale; run `cargo lagrange generate`"
     );
     use families::{robe_kane_satellite, RobeKaneGravity};
-    let stale = "generated/robe_kane_*.rs is stale; run `cargo xtask generate`";
+    let stale = "generated/robe_kane_*.rs is stale; run `cargo lagrange generate`";
     assert_eq!(
         lagrange_models::RobeKanePaperGravity::FINGERPRINT,
         lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Paper).unwrap()),

@@ -1049,7 +1049,7 @@ pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     };
     let wanted: Vec<String> = arguments.collect();
     let mut out = String::new();
-    for found in crate::generate::find_models(&workspace())?.models {
+    for found in cargo_lagrange::generate::find_models(&workspace())?.models {
         if !wanted.is_empty() && !wanted.contains(&found.model.name) {
             continue;
         }

@@ -1,6 +1,7 @@
 //! Project automation, run as `cargo xtask <command>` (see matklad/cargo-xtask).
 //!
-//! `cargo xtask generate [--check] [--manifest-path PATH]` finds every `model!` in a workspace,
+//! `cargo xtask generate [--check] [--manifest-path PATH]` is `cargo lagrange generate` for this
+//! workspace (crates/cargo-lagrange): it finds every `model!` in a workspace,
 //! derives its equations with the computer-algebra system, and writes `generated/<model>.rs`.
 //! It is the only program of this project that runs Symbolica, and it never links `models/` or
 //! `generated/`: it reads model sources as text. The derivations run in a child process
@@ -20,7 +21,6 @@
 
 mod bench;
 mod fuzz;
-mod generate;
 mod one_build;
 mod progress;
 mod report;
@@ -44,42 +44,22 @@ fn main() -> Result<()> {
     };
     match command.as_str() {
         "generate" => {
-            let mut check = false;
-            let mut manifest_path = None;
-            let mut timeout = generate::DEFAULT_TIMEOUT;
-            while let Some(argument) = arguments.next() {
-                match argument.as_str() {
-                    "--check" => check = true,
-                    "--timeout" => match arguments
-                        .next()
-                        .and_then(|seconds| seconds.parse::<f64>().ok())
-                        .filter(|seconds| seconds.is_finite() && *seconds > 0.0)
-                    {
-                        Some(seconds) => timeout = std::time::Duration::from_secs_f64(seconds),
-                        None => bail!("`--timeout` needs a positive number of seconds\n{USAGE}"),
-                    },
-                    "--manifest-path" => match arguments.next() {
-                        Some(path) => manifest_path = Some(PathBuf::from(path)),
-                        None => bail!("`--manifest-path` needs a path\n{USAGE}"),
-                    },
-                    other => bail!("unknown argument `{other}`\n{USAGE}"),
-                }
+            // `cargo lagrange generate`, with this workspace as the default.
+            let mut forwarded = vec!["cargo-lagrange".to_string(), "generate".to_string()];
+            let mut with_manifest = false;
+            for argument in arguments {
+                with_manifest |= argument == "--manifest-path";
+                forwarded.push(argument);
             }
-            let manifest_dir = match manifest_path {
-                Some(path) => {
-                    let path = std::fs::canonicalize(&path).map_err(|error| {
-                        anyhow::anyhow!("cannot open `{}`: {error}", path.display())
-                    })?;
-                    path.parent().map(PathBuf::from).unwrap_or(path)
-                }
-                // The lagrange workspace itself.
-                None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."),
+            if !with_manifest {
+                forwarded.push("--manifest-path".into());
+                forwarded.push(concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into());
+            }
+            let cli = match <cargo_lagrange::Cli as clap::Parser>::try_parse_from(forwarded) {
+                Ok(cli) => cli,
+                Err(error) => bail!("{error}\n{USAGE}"),
             };
-            generate::run(
-                &manifest_dir,
-                check,
-                generate::Derivation::Supervised { timeout },
-            )
+            cargo_lagrange::run(cli)
         }
         "report" => {
             let Some(name) = arguments.next() else {
@@ -103,7 +83,17 @@ fn main() -> Result<()> {
         "bench-derive" => bench::derive_child(&mut arguments),
         "bench-models" => bench::models_child(&mut arguments),
         // The child process of `generate` that runs Symbolica; not for direct use.
-        "generate-child" => generate::child(&mut arguments),
+        "generate-child" => {
+            let (Some(root), Some(from), Some(results)) =
+                (arguments.next(), arguments.next(), arguments.next())
+            else {
+                bail!("usage: xtask generate-child ROOT FROM RESULTS")
+            };
+            let from: usize = from
+                .parse()
+                .map_err(|_| anyhow::anyhow!("FROM is a model index"))?;
+            cargo_lagrange::generate::child(&PathBuf::from(root), from, &PathBuf::from(results))
+        }
         "fuzz" => fuzz::run(&mut arguments),
         // The child process of `fuzz` that runs Symbolica; not for direct use.
         "fuzz-child" => fuzz::child(&mut arguments),

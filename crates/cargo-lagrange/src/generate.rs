@@ -1,4 +1,4 @@
-//! `cargo xtask generate`: model sources in, `generated/*.rs` out.
+//! `cargo lagrange generate`: model sources in, `generated/*.rs` out.
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,7 +20,7 @@ const SKIPPED_DIRECTORIES: [&str; 3] = ["target", "generated", "ui"];
 
 /// The stack of the thread that derives: deep expressions recurse in the derivation and in
 /// Symbolica, and a stack overflow would abort the whole run.
-const DERIVATION_STACK: usize = 512 << 20;
+pub(crate) const DERIVATION_STACK: usize = 512 << 20;
 
 /// How long one model's derivation may take before it is stopped and reported as failed, unless
 /// `--timeout` says otherwise: the workspace's largest model takes seconds.
@@ -28,7 +28,7 @@ pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(600);
 
 /// Where the models are derived.
 pub enum Derivation {
-    /// In child processes (`xtask generate-child`), one model at a time under a timeout: a
+    /// In child processes (`cargo-lagrange generate-child`, or the xtask's), one model at a time under a timeout: a
     /// derivation that hangs or crashes (the CAS cannot be interrupted) is killed and reported,
     /// and a new child goes on with the next model.
     Supervised { timeout: Duration },
@@ -41,7 +41,7 @@ pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation) -> Result<(
     let root = workspace_root(manifest_dir);
     match derivation {
         Derivation::Supervised { timeout } => {
-            let executable = std::env::current_exe().context("finding the xtask executable")?;
+            let executable = std::env::current_exe().context("finding this executable")?;
             let command = |from: usize, results: &Path| {
                 let mut command = std::process::Command::new(&executable);
                 command
@@ -126,19 +126,12 @@ fn derive_one(found: &FoundModel) -> std::result::Result<Derived, String> {
     }
 }
 
-/// `xtask generate-child ROOT FROM RESULTS`: derives the models of ROOT from index FROM on, and
+/// `generate-child ROOT FROM RESULTS`: derives the models of ROOT from index FROM on, and
 /// appends to RESULTS a `started` line before each and a `done` line (JSON) after it, flushed,
 /// so that its parent can tell which model hung or crashed it. Only this process runs
 /// Symbolica, whose licence banner goes to its standard output, which the parent discards.
-pub fn child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let (Some(root), Some(from), Some(results)) =
-        (arguments.next(), arguments.next(), arguments.next())
-    else {
-        bail!("usage: xtask generate-child ROOT FROM RESULTS")
-    };
-    let root = PathBuf::from(root);
-    let from: usize = from.parse().context("FROM is a model index")?;
-    let results = PathBuf::from(results);
+pub fn child(root: &Path, from: usize, results: &Path) -> Result<()> {
+    let (root, results) = (root.to_path_buf(), results.to_path_buf());
     std::thread::Builder::new()
         .name("generate".into())
         .stack_size(DERIVATION_STACK)
@@ -384,7 +377,7 @@ fn run_with(
     }
     if !stale.is_empty() {
         bail!(
-            "generated code is out of date: {}; run `cargo xtask generate`",
+            "generated code is out of date: {}; run `cargo lagrange generate`",
             stale.join(", ")
         );
     }
@@ -472,7 +465,7 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
         }
     }
     // Built-in families only belong to the lagrange workspace itself.
-    if root.join("xtask").join("src").join("generate.rs").exists() {
+    if is_lagrange_workspace(root) {
         for model in lagrange_syntax::families::workspace_models() {
             declared_stems.insert(model.file_stem());
             models.push(FoundModel {
@@ -499,6 +492,16 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
         models,
         errors,
         declared_stems,
+    })
+}
+
+/// Whether `root` is the lagrange workspace, whose models include those built in code
+/// (`lagrange_syntax::families`).
+fn is_lagrange_workspace(root: &Path) -> bool {
+    std::fs::read_to_string(root.join("models").join("Cargo.toml")).is_ok_and(|manifest| {
+        manifest
+            .lines()
+            .any(|line| line.trim() == "name = \"lagrange-models\"")
     })
 }
 
@@ -573,10 +576,10 @@ pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<
 
 #[cfg(test)]
 mod tests {
-    /// `cargo test` fails when generated/ is stale, as `cargo xtask generate --check` does.
+    /// `cargo test` fails when generated/ is stale, as `cargo lagrange generate --check` does.
     #[test]
     fn generated_code_is_up_to_date() {
-        let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+        let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
         if let Err(error) = super::run(&root, true, super::Derivation::InProcess) {
             panic!("{error}");
         }

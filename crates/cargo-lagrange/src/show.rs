@@ -1,0 +1,141 @@
+//! `cargo lagrange show MODEL`: a model's equations of motion, its linearisation about the
+//! operating point and the analysis of the linear equations, as text or LaTeX.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+
+use crate::generate::find_models;
+
+/// How `show` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Plain text, in the model's names (what the snapshots hold).
+    Text,
+    /// LaTeX `align*` environments.
+    Latex,
+}
+
+impl Format {
+    fn name(self) -> &'static str {
+        match self {
+            Format::Text => "text",
+            Format::Latex => "latex",
+        }
+    }
+}
+
+/// The text of model `name` of the workspace at `root`, derived in a child process (the one
+/// that runs Symbolica, whose licence banner goes to its discarded stdout).
+///
+/// # Errors
+///
+/// An unknown model, a derivation error, or a failure of the child process.
+pub fn show(root: &Path, name: &str, format: Format) -> Result<String> {
+    let out = std::env::temp_dir().join(format!("lagrange-show-{}.txt", std::process::id()));
+    let executable = std::env::current_exe().context("finding this executable")?;
+    let status = std::process::Command::new(executable)
+        .arg("show-child")
+        .arg(root)
+        .arg(name)
+        .arg(format.name())
+        .arg(&out)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .status()
+        .context("starting the derivation process")?;
+    let written = std::fs::read_to_string(&out);
+    let _ = std::fs::remove_file(&out);
+    let written =
+        written.with_context(|| format!("the derivation process ({status}) wrote no result"))?;
+    match written.strip_prefix("error: ") {
+        Some(error) => bail!("{}", error.trim_end()),
+        None if status.success() => Ok(written),
+        None => bail!("the derivation process failed ({status})"),
+    }
+}
+
+/// `show-child ROOT MODEL FORMAT OUT`: writes the text, or `error: …`, to OUT.
+///
+/// # Errors
+///
+/// Failing to write OUT.
+pub fn child(root: &Path, name: &str, format: &str, out: &Path) -> Result<()> {
+    let format = match format {
+        "latex" => Format::Latex,
+        _ => Format::Text,
+    };
+    let (root, name) = (root.to_path_buf(), name.to_string());
+    let rendered = std::thread::Builder::new()
+        .name("show".into())
+        .stack_size(crate::generate::DERIVATION_STACK)
+        .spawn(move || {
+            lagrange_codegen::hold_symbolica_lock();
+            render(&root, &name, format)
+        })
+        .context("starting the derivation thread")?
+        .join()
+        .unwrap_or_else(|_| {
+            bail!("internal error (a bug in lagrange, please report it): the derivation panicked")
+        });
+    let text = rendered.unwrap_or_else(|error| format!("error: {error:#}\n"));
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))
+}
+
+/// The text of model `name` of the workspace at `root`, derived in this process (which must be
+/// the only one running Symbolica).
+///
+/// # Errors
+///
+/// An unknown model (the known ones listed), or a derivation error naming the model's source.
+pub fn render(root: &Path, name: &str, format: Format) -> Result<String> {
+    let found = find_models(root)?;
+    let Some(found) = found.models.iter().find(|found| found.model.name == name) else {
+        let mut known: Vec<&str> = found
+            .models
+            .iter()
+            .map(|found| found.model.name.as_str())
+            .collect();
+        known.sort_unstable();
+        bail!(
+            "no model `{name}` in {}; the models are: {}",
+            root.display(),
+            if known.is_empty() {
+                "none".to_string()
+            } else {
+                known.join(", ")
+            }
+        )
+    };
+    let model = &found.model;
+    let failed = |error: lagrange_codegen::DerivationError| {
+        anyhow::anyhow!("model `{name}` ({}): {error}", found.source)
+    };
+    let equations = lagrange_codegen::derive_equations(model).map_err(failed)?;
+    let latex = format == Format::Latex;
+    let mut text = if latex {
+        lagrange_codegen::equations_latex(model, &equations)
+    } else {
+        lagrange_codegen::equations_text(model, &equations)
+    };
+    if equations.constraints.is_some() || model.formulation.without_operating_point {
+        return Ok(text);
+    }
+    let linear = lagrange_codegen::linearize(model, &equations).map_err(failed)?;
+    text.push('\n');
+    text.push_str(&if latex {
+        lagrange_codegen::linear_latex(model, &linear)
+    } else {
+        lagrange_codegen::linear_text(model, &linear)
+    });
+    if model.analysis.period.is_none() {
+        let analysis = lagrange_codegen::analyze(model, &equations, &linear).map_err(failed)?;
+        text.push('\n');
+        text.push_str(&if latex {
+            lagrange_codegen::analysis_latex(model, &analysis)
+        } else {
+            lagrange_codegen::analysis_text(model, &analysis)
+        });
+    }
+    Ok(text)
+}

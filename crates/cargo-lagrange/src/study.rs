@@ -1,0 +1,426 @@
+//! `cargo lagrange study MODEL …`: the study runs in a small runner crate that this command
+//! writes under the workspace's `target/lagrange-study/<package>/` and builds against the
+//! model's crate. Its `main` is `lagrange_study::main` over every model of that crate it can
+//! name, so one build serves all of them; cargo rebuilds it only when the crate changes.
+//!
+//! The runner names a model by its path in the crate: the module path of the file declaring it
+//! (through public modules), or the crate root where the crate re-exports it (`pub use`).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use serde_json::Value;
+
+use crate::generate::{ensure_file_contents, find_models};
+
+/// The study crate the runner depends on: the one this command was built with.
+const STUDY_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../study");
+/// The runtime that study crate depends on; the model's crate must use the same one, or the two
+/// `Model` traits would be different traits.
+const RUNTIME_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../runtime");
+
+/// A library package of the workspace, as `cargo metadata` describes it.
+struct Package {
+    name: String,
+    manifest_dir: PathBuf,
+    /// The library's crate name (`my_models`) and root file.
+    library: Option<(String, PathBuf)>,
+    /// Where its `lagrange-runtime` dependency comes from: a path, or a description.
+    runtime: Option<Result<PathBuf, String>>,
+}
+
+fn packages(root: &Path) -> Result<Vec<Package>> {
+    let output =
+        std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+            .args([
+                "metadata",
+                "--format-version",
+                "1",
+                "--no-deps",
+                "--manifest-path",
+            ])
+            .arg(root.join("Cargo.toml"))
+            .stderr(std::process::Stdio::inherit())
+            .output()
+            .context("running `cargo metadata`")?;
+    if !output.status.success() {
+        bail!("`cargo metadata` failed for {}", root.display())
+    }
+    let metadata: Value =
+        serde_json::from_slice(&output.stdout).context("reading `cargo metadata`")?;
+    let empty = Vec::new();
+    Ok(metadata["packages"]
+        .as_array()
+        .unwrap_or(&empty)
+        .iter()
+        .map(|package| {
+            let manifest = PathBuf::from(package["manifest_path"].as_str().unwrap_or_default());
+            let library = package["targets"]
+                .as_array()
+                .unwrap_or(&empty)
+                .iter()
+                .find_map(|target| {
+                    let kinds = target["kind"].as_array()?;
+                    kinds
+                        .iter()
+                        .any(|kind| kind == "lib" || kind == "rlib")
+                        .then(|| {
+                            (
+                                target["name"]
+                                    .as_str()
+                                    .unwrap_or_default()
+                                    .replace('-', "_"),
+                                PathBuf::from(target["src_path"].as_str().unwrap_or_default()),
+                            )
+                        })
+                });
+            let runtime = package["dependencies"]
+                .as_array()
+                .unwrap_or(&empty)
+                .iter()
+                .find(|dependency| dependency["name"] == "lagrange-runtime")
+                .map(|dependency| match dependency["path"].as_str() {
+                    Some(path) => Ok(PathBuf::from(path)),
+                    None => Err(format!(
+                        "{} {}",
+                        dependency["source"].as_str().unwrap_or("a registry"),
+                        dependency["req"].as_str().unwrap_or("")
+                    )),
+                });
+            Package {
+                name: package["name"].as_str().unwrap_or_default().to_string(),
+                manifest_dir: manifest.parent().map(Path::to_path_buf).unwrap_or_default(),
+                library,
+                runtime,
+            }
+        })
+        .collect())
+}
+
+/// The paths a `use` item makes public, each as its segments (`*` for a glob).
+fn use_paths(tree: &syn::UseTree, prefix: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+    match tree {
+        syn::UseTree::Path(path) => {
+            prefix.push(path.ident.to_string());
+            use_paths(&path.tree, prefix, out);
+            prefix.pop();
+        }
+        syn::UseTree::Name(name) => {
+            out.push([prefix.clone(), vec![name.ident.to_string()]].concat())
+        }
+        syn::UseTree::Glob(_) => out.push([prefix.clone(), vec!["*".to_string()]].concat()),
+        syn::UseTree::Group(group) => group
+            .items
+            .iter()
+            .for_each(|item| use_paths(item, prefix, out)),
+        // A renamed re-export is public under another name, which the runner does not guess.
+        syn::UseTree::Rename(_) => {}
+    }
+}
+
+/// Whether the file `items` re-exports `name` from its child module `child` (`None`: from
+/// anywhere) publicly.
+fn reexports(items: &[syn::Item], child: Option<&str>, name: &str) -> bool {
+    items.iter().any(|item| {
+        let syn::Item::Use(item) = item else {
+            return false;
+        };
+        if !matches!(item.vis, syn::Visibility::Public(_)) {
+            return false;
+        }
+        let mut paths = Vec::new();
+        use_paths(&item.tree, &mut Vec::new(), &mut paths);
+        paths.iter().any(|path| {
+            let path: Vec<&str> = path
+                .iter()
+                .map(String::as_str)
+                .skip_while(|segment| *segment == "self" || *segment == "crate")
+                .collect();
+            let last = path.last().copied();
+            let starts = match child {
+                Some(child) => path.first() == Some(&child),
+                None => true,
+            };
+            starts && (last == Some(name) || (child.is_some() && last == Some("*")))
+        })
+    })
+}
+
+/// The path of `name`, declared in the module `segments` below the module in `file` (whose
+/// children live in `directory`), as the crate's users can write it.
+fn resolve(
+    file: &Path,
+    directory: &Path,
+    segments: &[String],
+    name: &str,
+) -> Result<Vec<String>, String> {
+    let Some((next, rest)) = segments.split_first() else {
+        return Ok(Vec::new());
+    };
+    let text = std::fs::read_to_string(file)
+        .map_err(|error| format!("cannot read {}: {error}", file.display()))?;
+    let parsed = syn::parse_file(&text)
+        .map_err(|error| format!("cannot parse {}: {error}", file.display()))?;
+    let public_module = parsed.items.iter().any(|item| matches!(item, syn::Item::Mod(module) if module.ident == next && matches!(module.vis, syn::Visibility::Public(_))));
+    if public_module {
+        let child_dir = directory.join(next);
+        let child_file = [
+            directory.join(format!("{next}.rs")),
+            child_dir.join("mod.rs"),
+        ]
+        .into_iter()
+        .find(|path| path.is_file());
+        let child_file = child_file.ok_or_else(|| {
+            format!(
+                "the file of module `{next}` is not found in {}",
+                directory.display()
+            )
+        })?;
+        return resolve(&child_file, &child_dir, rest, name)
+            .map(|path| [vec![next.clone()], path].concat());
+    }
+    if reexports(&parsed.items, Some(next), name) {
+        return Ok(Vec::new());
+    }
+    Err(format!("module `{next}` in {} is private and `{name}` is not re-exported from it (`pub mod {next};` or `pub use {next}::{name};`)", file.display()))
+}
+
+/// The Rust path of a found model in its package's library, or why there is none.
+fn model_path(package: &Package, file: Option<&Path>, name: &str) -> Result<String, String> {
+    let Some((crate_name, root_file)) = &package.library else {
+        return Err(format!(
+            "package `{}` has no library target for the runner to link",
+            package.name
+        ));
+    };
+    let root_dir = root_file.parent().unwrap_or(Path::new(""));
+    let segments: Vec<String> = match file {
+        // A model built in code: only a re-export at the crate root names it.
+        None => {
+            let text = std::fs::read_to_string(root_file).unwrap_or_default();
+            let parsed = syn::parse_file(&text).map_err(|error| error.to_string())?;
+            return if reexports(&parsed.items, None, name) {
+                Ok(format!("{crate_name}::{name}"))
+            } else {
+                Err(format!(
+                    "`{name}` is built in code and not re-exported at the root of `{}`",
+                    package.name
+                ))
+            };
+        }
+        Some(file) if file == root_file => Vec::new(),
+        Some(file) => {
+            let relative = file.strip_prefix(root_dir).map_err(|_| {
+                format!(
+                    "{} is outside the library's source directory {}",
+                    file.display(),
+                    root_dir.display()
+                )
+            })?;
+            let mut segments: Vec<String> = relative
+                .with_extension("")
+                .components()
+                .map(|component| component.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            if segments.last().is_some_and(|last| last == "mod") {
+                segments.pop();
+            }
+            segments
+        }
+    };
+    let path = resolve(root_file, root_dir, &segments, name)?;
+    Ok(std::iter::once(crate_name.clone())
+        .chain(path)
+        .chain(std::iter::once(name.to_string()))
+        .collect::<Vec<_>>()
+        .join("::"))
+}
+
+fn quoted(path: &Path) -> String {
+    serde_json::to_string(&path.display().to_string()).unwrap_or_default()
+}
+
+/// Writes the runner for `package` with `paths` (the models' Rust paths) and returns its
+/// manifest.
+fn write_runner(root: &Path, package: &Package, paths: &[String]) -> Result<PathBuf> {
+    let directory = root
+        .join("target")
+        .join("lagrange-study")
+        .join(&package.name);
+    let study = std::fs::canonicalize(STUDY_DIR).with_context(|| format!("the study crate this command was built with is gone ({STUDY_DIR}); reinstall cargo-lagrange"))?;
+    let manifest = format!(
+        "# Written by `cargo lagrange study`; rewritten when the models change.\n[package]\nname = \"lagrange-study-runner\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[dependencies]\nmodels = {{ package = \"{}\", path = {} }}\nlagrange-study = {{ path = {} }}\n\n# A workspace of its own, outside the studied one.\n[workspace]\n",
+        package.name,
+        quoted(&package.manifest_dir),
+        quoted(&study)
+    );
+    let entries: Vec<String> = paths
+        .iter()
+        .map(|path| {
+            format!(
+                "        lagrange_study::entry::<{}>(),\n",
+                path.replacen(
+                    &format!(
+                        "{}::",
+                        package
+                            .library
+                            .as_ref()
+                            .map_or("", |library| library.0.as_str())
+                    ),
+                    "models::",
+                    1
+                )
+            )
+        })
+        .collect();
+    let main = format!(
+        "//! Written by `cargo lagrange study`: the studies of the models of `{}`.\n\nfn main() -> std::process::ExitCode {{\n    lagrange_study::main(&[\n{}    ])\n}}\n",
+        package.name,
+        entries.concat()
+    );
+    ensure_file_contents(&directory.join("Cargo.toml"), &manifest, false)?;
+    ensure_file_contents(&directory.join("src").join("main.rs"), &main, false)?;
+    Ok(directory.join("Cargo.toml"))
+}
+
+/// The study's arguments again, for the runner.
+fn forwarded(arguments: &lagrange_study::StudyArgs) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = vec![arguments.model.clone().into()];
+    for assignment in &arguments.set {
+        out.extend(["--set".into(), assignment.into()]);
+    }
+    if let Some(path) = &arguments.parameters {
+        out.extend(["--parameters".into(), path.into()]);
+    }
+    for sweep in &arguments.vary {
+        out.extend(["--vary".into(), sweep.into()]);
+    }
+    if let Some(frequencies) = &arguments.frequencies {
+        out.extend(["--frequencies".into(), frequencies.into()]);
+    }
+    out.extend(["--out".into(), arguments.out.clone().into()]);
+    out
+}
+
+/// Runs the study of `arguments.model` in the workspace at `root`.
+///
+/// # Errors
+///
+/// An unknown model, a model the runner cannot name, a crate on another `lagrange-runtime`, a
+/// build failure, or the study's own errors.
+pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
+    let found = find_models(root)?;
+    let Some(model) = found
+        .models
+        .iter()
+        .find(|found| found.model.name == arguments.model)
+    else {
+        let mut known: Vec<&str> = found
+            .models
+            .iter()
+            .map(|found| found.model.name.as_str())
+            .collect();
+        known.sort_unstable();
+        bail!(
+            "no model `{}` in {}; the models are: {}",
+            arguments.model,
+            root.display(),
+            if known.is_empty() {
+                "none".to_string()
+            } else {
+                known.join(", ")
+            }
+        )
+    };
+    let file_of = |source: &str| -> Option<PathBuf> {
+        let (path, line) = source.rsplit_once(':')?;
+        line.parse::<usize>().ok()?;
+        Some(root.join(path))
+    };
+    let packages = packages(root)?;
+    let package_of = |file: Option<&Path>| -> Option<&Package> {
+        match file {
+            Some(file) => packages
+                .iter()
+                .filter(|package| file.starts_with(&package.manifest_dir))
+                .max_by_key(|package| package.manifest_dir.components().count()),
+            // A model built in code belongs to the workspace's `models` package, which
+            // re-exports it.
+            None => packages
+                .iter()
+                .find(|package| package.manifest_dir == root.join("models")),
+        }
+    };
+    let file = file_of(&model.source);
+    let file = file
+        .as_deref()
+        .map(|file| std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf()));
+    let Some(package) = package_of(file.as_deref()) else {
+        bail!(
+            "model `{}` ({}) is in no package of the workspace",
+            arguments.model,
+            model.source
+        )
+    };
+    match &package.runtime {
+        None => bail!("package `{}` does not depend on lagrange-runtime", package.name),
+        Some(Err(source)) => bail!("package `{}` takes lagrange-runtime from {source}; this cargo-lagrange studies models built against {RUNTIME_DIR}", package.name),
+        Some(Ok(path)) => {
+            let (theirs, ours) = (std::fs::canonicalize(path).unwrap_or_else(|_| path.clone()), std::fs::canonicalize(RUNTIME_DIR).unwrap_or_else(|_| PathBuf::from(RUNTIME_DIR)));
+            if theirs != ours {
+                bail!(
+                    "package `{}` uses lagrange-runtime at {}, but this cargo-lagrange was built with the one at {}; depend on that one (`lagrange-runtime = {{ path = {} }}`) or install cargo-lagrange from the other",
+                    package.name,
+                    theirs.display(),
+                    ours.display(),
+                    quoted(&ours)
+                )
+            }
+        }
+    }
+    let requested = model_path(package, file.as_deref(), &arguments.model)
+        .map_err(|why| anyhow::anyhow!("cannot study `{}`: {why}", arguments.model))?;
+    // Every other model of the package the runner can name, so one build serves them all.
+    let mut paths = vec![requested];
+    for other in &found.models {
+        if other.model.name == arguments.model {
+            continue;
+        }
+        let file = file_of(&other.source).map(|file| std::fs::canonicalize(&file).unwrap_or(file));
+        if package_of(file.as_deref()).is_some_and(|owner| owner.name == package.name) {
+            if let Ok(path) = model_path(package, file.as_deref(), &other.model.name) {
+                paths.push(path);
+            }
+        }
+    }
+    paths.sort();
+    let manifest = write_runner(root, package, &paths)?;
+    let status =
+        std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+            .args(["run", "--release", "--manifest-path"])
+            .arg(&manifest)
+            .arg("--target-dir")
+            .arg(root.join("target").join("lagrange-study").join("target"))
+            .arg("--")
+            .args(forwarded(arguments))
+            .status()
+            .context("running the study")?;
+    if !status.success() {
+        bail!("the study of `{}` failed", arguments.model)
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_study_and_runtime_crates_are_where_the_runner_expects_them() {
+        assert!(std::path::Path::new(super::STUDY_DIR)
+            .join("Cargo.toml")
+            .is_file());
+        let runtime =
+            std::fs::read_to_string(std::path::Path::new(super::RUNTIME_DIR).join("Cargo.toml"))
+                .unwrap();
+        assert!(runtime.contains("name = \"lagrange-runtime\""));
+    }
+}

@@ -1,0 +1,416 @@
+//! General studies of generated models: the modes (with their shapes) at one point or over a
+//! sweep of one or two parameters, root loci, two-parameter stability charts with their
+//! boundaries located by bisection, and frequency responses, written as CSV, JSON and plots.
+//!
+//! It works through [`lagrange_runtime::Model`], which every generated model implements, so no
+//! model needs an adapter. `cargo lagrange study` builds a small runner against the user's crate
+//! whose `main` is [`main`] over that crate's models; [`run`] is the same study called from Rust.
+
+mod args;
+mod output;
+mod plot;
+
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lagrange_runtime::nalgebra::Complex;
+use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape, Model, Named};
+use rayon::prelude::*;
+
+pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
+
+/// One model a runner can study: its name and the study monomorphised for it.
+pub struct Entry {
+    name: &'static str,
+    run: fn(&StudyArgs) -> Result<Study>,
+}
+
+/// The entry of model `M`.
+pub fn entry<M: Model + 'static>() -> Entry {
+    Entry {
+        name: M::model_name(),
+        run: run::<M>,
+    }
+}
+
+/// The runner's `main`: parses the study's command line (the model's name first) and studies
+/// that one of `entries`, reporting an error on stderr and in the exit code.
+pub fn main(entries: &[Entry]) -> ExitCode {
+    #[derive(clap::Parser)]
+    #[command(name = "cargo lagrange study", about = "Study a generated model")]
+    struct Command {
+        #[command(flatten)]
+        study: StudyArgs,
+    }
+    let arguments = <Command as clap::Parser>::parse().study;
+    match study_named(entries, &arguments) {
+        Ok(study) => {
+            println!("{}", study.summary);
+            ExitCode::SUCCESS
+        }
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The study of the entry named in `arguments`.
+///
+/// # Errors
+///
+/// An unknown model (the known ones listed), and the study's errors.
+pub fn study_named(entries: &[Entry], arguments: &StudyArgs) -> Result<Study> {
+    match entries.iter().find(|entry| entry.name == arguments.model) {
+        Some(entry) => (entry.run)(arguments),
+        None => {
+            let mut known: Vec<&str> = entries.iter().map(|entry| entry.name).collect();
+            known.sort_unstable();
+            bail!(
+                "no model `{}` here; the models are: {}",
+                arguments.model,
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            )
+        }
+    }
+}
+
+/// What a study computed and wrote.
+pub struct Study {
+    /// The swept parameters.
+    pub sweeps: Vec<Sweep>,
+    /// One result per point, the first sweep outermost.
+    pub points: Vec<Point>,
+    /// The stability boundary of a two-parameter chart.
+    pub boundary: Vec<BoundaryPoint>,
+    /// The files written, relative to the output directory.
+    pub files: Vec<String>,
+    /// A text table of the modes at the first point, and what was written.
+    pub summary: String,
+}
+
+/// One point of a study: the swept parameters' values and the analysis there.
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The swept parameters' values, in the order of the sweeps.
+    pub values: Vec<f64>,
+    /// The analysis, or why it failed at this point.
+    pub outcome: Result<Analysed, String>,
+}
+
+/// The linear analysis at one point.
+#[derive(Clone, Debug)]
+pub struct Analysed {
+    /// The modes with their shapes, by natural frequency.
+    pub modes: Vec<ModeShape>,
+    /// All eigenvalues of the state matrix.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// The operating point's solved unknowns.
+    pub unknowns: Vec<Named>,
+    /// Whether no eigenvalue has a positive real part (beyond rounding).
+    pub stable: bool,
+}
+
+/// A point of a two-parameter stability boundary: at `second`, stability changes at `first`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundaryPoint {
+    /// The second parameter's grid value.
+    pub second: f64,
+    /// The first parameter's value at the boundary, bisected between grid values.
+    pub first: f64,
+    /// Whether the system is stable below `first` (and unstable above), or the reverse.
+    pub stable_below: bool,
+}
+
+/// The model with `values` (declaration order) and the analysis there.
+fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error> {
+    let model = M::from_parameter_values(values)?;
+    let system = model.linear_system()?;
+    let eigenvalues = system.eigenvalues()?;
+    Ok(Analysed {
+        modes: system.modes()?,
+        stable: is_stable(&eigenvalues),
+        eigenvalues,
+        unknowns: model.unknowns(),
+    })
+}
+
+/// The study of model `M` that `arguments` describe, written to `arguments.out`.
+///
+/// # Errors
+///
+/// Unknown or missing parameters, malformed sweeps, a model without a linearisation, an
+/// analysis failing at the first point, and failures to write.
+pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
+    let names = M::parameter_names();
+    let mut values: Vec<Option<f64>> = vec![None; names.len()];
+    if let Some(path) = &arguments.parameters {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let object: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
+            .with_context(|| {
+                format!("{}: not a JSON object of parameter values", path.display())
+            })?;
+        for (name, value) in object {
+            let number = value.as_f64().filter(|number| number.is_finite());
+            let number = number.with_context(|| {
+                format!(
+                    "{}: the value of `{name}` is not a finite number",
+                    path.display()
+                )
+            })?;
+            values[parameter_index::<M>(&name)?] = Some(number);
+        }
+    }
+    for assignment in &arguments.set {
+        let (name, value) = parse_assignment(assignment)?;
+        values[parameter_index::<M>(&name)?] = Some(value);
+    }
+    let sweeps: Vec<Sweep> = arguments
+        .vary
+        .iter()
+        .map(|text| parse_sweep(text))
+        .collect::<Result<_>>()?;
+    if sweeps.len() > 2 {
+        bail!("at most two parameters can be varied (a sweep, or a two-parameter chart); {} were given", sweeps.len())
+    }
+    let mut swept = Vec::new();
+    for sweep in &sweeps {
+        let index = parameter_index::<M>(&sweep.name)?;
+        if swept.contains(&index) {
+            bail!("`{}` is varied twice", sweep.name)
+        }
+        swept.push(index);
+        values[index].get_or_insert(sweep.values[0]);
+    }
+    let missing: Vec<&str> = names
+        .iter()
+        .zip(&values)
+        .filter(|(_, value)| value.is_none())
+        .map(|(&name, _)| name)
+        .collect();
+    if !missing.is_empty() {
+        bail!(
+            "`{}` needs a value for every parameter; missing: {} (give them with `--set NAME=VALUE` or `--parameters FILE.json`)",
+            M::model_name(),
+            missing.join(", ")
+        )
+    }
+    let base: Vec<f64> = values
+        .into_iter()
+        .map(|value| value.unwrap_or_default())
+        .collect();
+    // The first point fails fast: a model without a linearisation, or one that fails at its
+    // nominal values, is one error rather than a table of them.
+    let nominal = analyse::<M>(&base)
+        .with_context(|| format!("analysing `{}` at the given parameters", M::model_name()))?;
+
+    let grid: Vec<Vec<f64>> = match sweeps.as_slice() {
+        [] => vec![Vec::new()],
+        [first] => first.values.iter().map(|&value| vec![value]).collect(),
+        [first, second, ..] => first
+            .values
+            .iter()
+            .flat_map(|&a| second.values.iter().map(move |&b| vec![a, b]))
+            .collect(),
+    };
+    let with = |point: &[f64]| -> Vec<f64> {
+        let mut values = base.clone();
+        for (&index, &value) in swept.iter().zip(point) {
+            values[index] = value;
+        }
+        values
+    };
+    let progress = progress_bar(grid.len(), "analysing");
+    let points: Vec<Point> = grid
+        .par_iter()
+        .map(|point| {
+            let outcome = analyse::<M>(&with(point)).map_err(|error| error.to_string());
+            progress.inc(1);
+            Point {
+                values: point.clone(),
+                outcome,
+            }
+        })
+        .collect();
+    progress.finish_and_clear();
+
+    let boundary = if let [first, second] = sweeps.as_slice() {
+        boundary::<M>(first, second, &points, &with)
+    } else {
+        Vec::new()
+    };
+    let out = &arguments.out;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut files = Vec::new();
+    let mut write = |name: &str, contents: String| -> Result<()> {
+        let path = out.join(name);
+        std::fs::write(&path, contents).with_context(|| format!("writing {}", path.display()))?;
+        files.push(name.to_string());
+        Ok(())
+    };
+    let coordinates = M::coordinate_names();
+    write("modes.csv", output::modes_csv(&sweeps, &points))?;
+    write(
+        "mode_shapes.csv",
+        output::mode_shapes_csv(&sweeps, &points, coordinates),
+    )?;
+    let parameters: Vec<(&str, f64)> = names.iter().copied().zip(base.iter().copied()).collect();
+    write(
+        "modes.json",
+        output::modes_json(M::model_name(), &parameters, &sweeps, &points, coordinates)?,
+    )?;
+    let has_unknowns = !nominal.unknowns.is_empty();
+    if has_unknowns {
+        write("unknowns.csv", output::unknowns_csv(&sweeps, &points))?;
+    }
+    let mut plots = Vec::new();
+    if let [sweep] = sweeps.as_slice() {
+        plot::sweep_plots(
+            out,
+            M::model_name(),
+            sweep,
+            &points,
+            has_unknowns,
+            &mut plots,
+        )?;
+    }
+    if let [first, second] = sweeps.as_slice() {
+        write(
+            "stability.csv",
+            output::stability_csv(first, second, &points),
+        )?;
+        write(
+            "boundary.csv",
+            output::boundary_csv(first, second, &boundary),
+        )?;
+        plot::stability_chart(
+            out,
+            M::model_name(),
+            first,
+            second,
+            &points,
+            &boundary,
+            &mut plots,
+        )?;
+    }
+    if !M::input_names().is_empty() {
+        let model = M::from_parameter_values(&base)?;
+        let system = model.linear_system()?;
+        let frequencies = match &arguments.frequencies {
+            Some(text) => parse_range(text, true).context("`--frequencies`")?,
+            None => default_frequencies(&nominal.modes),
+        };
+        let response = output::frequency_response(&system, &frequencies);
+        write(
+            "frequency_response.csv",
+            output::frequency_response_csv(&response),
+        )?;
+        plot::bode(out, M::model_name(), &response, &mut plots)?;
+    }
+    files.extend(plots);
+    let failed = points.iter().filter(|point| point.outcome.is_err()).count();
+    let summary = output::summary(
+        M::model_name(),
+        &parameters,
+        &nominal,
+        coordinates,
+        points.len(),
+        failed,
+        out,
+        &files,
+    );
+    Ok(Study {
+        sweeps,
+        points,
+        boundary,
+        files,
+        summary,
+    })
+}
+
+/// The stability boundary of a two-parameter chart: along each row of the first parameter (the
+/// second held at a grid value), every change of verdict between neighbouring grid points,
+/// bisected to a millionth of the first parameter's range.
+fn boundary<M: Model>(
+    first: &Sweep,
+    second: &Sweep,
+    points: &[Point],
+    with: &(dyn Fn(&[f64]) -> Vec<f64> + Sync),
+) -> Vec<BoundaryPoint> {
+    let columns = second.values.len();
+    let verdict = |i: usize, j: usize| {
+        points[i * columns + j]
+            .outcome
+            .as_ref()
+            .ok()
+            .map(|analysed| analysed.stable)
+    };
+    let span = (first.values[first.values.len() - 1] - first.values[0]).abs();
+    let tolerance = 1e-6 * span.max(f64::MIN_POSITIVE);
+    let found: Vec<Vec<BoundaryPoint>> = (0..columns)
+        .into_par_iter()
+        .map(|j| {
+            let b = second.values[j];
+            (1..first.values.len())
+                .filter_map(|i| {
+                    let (Some(low), Some(high)) = (verdict(i - 1, j), verdict(i, j)) else {
+                        return None;
+                    };
+                    if low == high {
+                        return None;
+                    }
+                    let stable =
+                        |a: f64| analyse::<M>(&with(&[a, b])).map(|analysed| analysed.stable);
+                    stability_boundary(stable, first.values[i - 1], first.values[i], tolerance)
+                        .ok()
+                        .map(|at| BoundaryPoint {
+                            second: b,
+                            first: at,
+                            stable_below: low,
+                        })
+                })
+                .collect()
+        })
+        .collect();
+    found.into_iter().flatten().collect()
+}
+
+/// A decade below the lowest and above the highest natural frequency, 400 points.
+fn default_frequencies(modes: &[ModeShape]) -> Vec<f64> {
+    let positive: Vec<f64> = modes
+        .iter()
+        .map(|shape| shape.mode.natural_frequency)
+        .filter(|&omega| omega > 0.0 && omega.is_finite())
+        .collect();
+    let (low, high) = match (
+        positive.iter().copied().reduce(f64::min),
+        positive.iter().copied().reduce(f64::max),
+    ) {
+        (Some(low), Some(high)) => (low / 10.0, high * 10.0),
+        _ => (1e-2, 1e2),
+    };
+    parse_range(&format!("{low}:{high}:400"), true).unwrap_or_default()
+}
+
+/// A progress bar on a terminal's stderr, hidden otherwise (logs, pipes).
+fn progress_bar(steps: usize, message: &'static str) -> ProgressBar {
+    use std::io::IsTerminal;
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(steps as u64), target);
+    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
+    {
+        bar.set_style(style);
+    }
+    bar.set_message(message);
+    bar
+}

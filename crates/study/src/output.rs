@@ -1,0 +1,392 @@
+//! The study's tables: CSV for plotting and diffing, JSON with the same data and the shapes,
+//! and the text summary.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Result;
+use lagrange_runtime::nalgebra::Complex;
+use lagrange_runtime::LinearSystem;
+use serde_json::{json, Map, Value};
+
+use crate::{Analysed, BoundaryPoint, Point, Sweep};
+
+/// A number as CSV and JSON write it: shortest round-trip form.
+fn number(value: f64) -> String {
+    format!("{value}")
+}
+
+fn header(sweeps: &[Sweep], rest: &[&str]) -> String {
+    let mut columns: Vec<&str> = sweeps.iter().map(|sweep| sweep.name.as_str()).collect();
+    columns.extend_from_slice(rest);
+    columns.join(",") + "\n"
+}
+
+fn leading(point: &Point) -> String {
+    point
+        .values
+        .iter()
+        .map(|&value| number(value) + ",")
+        .collect()
+}
+
+/// `modes.csv`: one row per point and mode: the swept parameters, then `mode`, `eigenvalue_re`,
+/// `eigenvalue_im`, `natural_frequency`, `damping_ratio`. Points where the analysis failed have
+/// no rows (their errors are in `modes.json`).
+pub fn modes_csv(sweeps: &[Sweep], points: &[Point]) -> String {
+    let mut out = header(
+        sweeps,
+        &[
+            "mode",
+            "eigenvalue_re",
+            "eigenvalue_im",
+            "natural_frequency",
+            "damping_ratio",
+        ],
+    );
+    for point in points {
+        let Ok(analysed) = &point.outcome else {
+            continue;
+        };
+        for (index, shape) in analysed.modes.iter().enumerate() {
+            let mode = &shape.mode;
+            let _ = writeln!(
+                out,
+                "{}{},{},{},{},{}",
+                leading(point),
+                index + 1,
+                number(mode.eigenvalue.re),
+                number(mode.eigenvalue.im),
+                number(mode.natural_frequency),
+                number(mode.damping_ratio)
+            );
+        }
+    }
+    out
+}
+
+/// `mode_shapes.csv`: one row per point, mode and coordinate: the amplitude (largest 1) and the
+/// phase in degrees.
+pub fn mode_shapes_csv(sweeps: &[Sweep], points: &[Point], coordinates: &[&str]) -> String {
+    let mut out = header(sweeps, &["mode", "coordinate", "amplitude", "phase_deg"]);
+    for point in points {
+        let Ok(analysed) = &point.outcome else {
+            continue;
+        };
+        for (index, shape) in analysed.modes.iter().enumerate() {
+            for (coordinate, value) in coordinates.iter().zip(&shape.shape) {
+                let _ = writeln!(
+                    out,
+                    "{}{},{coordinate},{},{}",
+                    leading(point),
+                    index + 1,
+                    number(value.norm()),
+                    number(value.arg().to_degrees())
+                );
+            }
+        }
+    }
+    out
+}
+
+/// `unknowns.csv`: the operating point's solved unknowns against the swept parameters.
+pub fn unknowns_csv(sweeps: &[Sweep], points: &[Point]) -> String {
+    let names: Vec<&str> = points
+        .iter()
+        .find_map(|point| point.outcome.as_ref().ok())
+        .map(|analysed| {
+            analysed
+                .unknowns
+                .iter()
+                .map(|unknown| unknown.name)
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut out = header(sweeps, &names);
+    for point in points {
+        let Ok(analysed) = &point.outcome else {
+            continue;
+        };
+        let values: Vec<String> = analysed
+            .unknowns
+            .iter()
+            .map(|unknown| number(unknown.value))
+            .collect();
+        let _ = writeln!(out, "{}{}", leading(point), values.join(","));
+    }
+    out
+}
+
+fn complex(value: Complex<f64>) -> Value {
+    json!({ "re": value.re, "im": value.im })
+}
+
+fn analysed_json(analysed: &Analysed, coordinates: &[&str]) -> Value {
+    let modes: Vec<Value> = analysed
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(index, shape)| {
+            let mode = &shape.mode;
+            let amplitudes: Map<String, Value> = coordinates
+                .iter()
+                .zip(&shape.shape)
+                .map(|(coordinate, value)| {
+                    (coordinate.to_string(), json!({ "re": value.re, "im": value.im, "amplitude": value.norm(), "phase_deg": value.arg().to_degrees() }))
+                })
+                .collect();
+            json!({
+                "mode": index + 1,
+                "eigenvalue_re": mode.eigenvalue.re,
+                "eigenvalue_im": mode.eigenvalue.im,
+                "natural_frequency": mode.natural_frequency,
+                "damping_ratio": mode.damping_ratio,
+                "oscillatory": mode.kind == lagrange_runtime::ModeKind::Oscillatory,
+                "shape": amplitudes,
+            })
+        })
+        .collect();
+    let unknowns: Map<String, Value> = analysed
+        .unknowns
+        .iter()
+        .map(|unknown| (unknown.name.to_string(), json!(unknown.value)))
+        .collect();
+    json!({
+        "stable": analysed.stable,
+        "modes": modes,
+        "eigenvalues": analysed.eigenvalues.iter().copied().map(complex).collect::<Vec<_>>(),
+        "unknowns": unknowns,
+    })
+}
+
+/// `modes.json`: the model, its parameters, the sweeps and, per point, the modes with their
+/// shapes, the eigenvalues, the unknowns and the verdict (or the error).
+pub fn modes_json(
+    model: &str,
+    parameters: &[(&str, f64)],
+    sweeps: &[Sweep],
+    points: &[Point],
+    coordinates: &[&str],
+) -> Result<String> {
+    let parameters: Map<String, Value> = parameters
+        .iter()
+        .map(|&(name, value)| (name.to_string(), json!(value)))
+        .collect();
+    let sweeps_json: Vec<Value> = sweeps
+        .iter()
+        .map(|sweep| json!({ "name": sweep.name, "values": sweep.values }))
+        .collect();
+    let points: Vec<Value> = points
+        .iter()
+        .map(|point| {
+            let values: Map<String, Value> = sweeps
+                .iter()
+                .zip(&point.values)
+                .map(|(sweep, &value)| (sweep.name.clone(), json!(value)))
+                .collect();
+            let mut entry = json!({ "parameters": values });
+            match &point.outcome {
+                Ok(analysed) => {
+                    if let (Value::Object(entry), Value::Object(analysed)) =
+                        (&mut entry, analysed_json(analysed, coordinates))
+                    {
+                        entry.extend(analysed);
+                    }
+                }
+                Err(error) => entry["error"] = json!(error),
+            }
+            entry
+        })
+        .collect();
+    let document = json!({
+        "model": model,
+        "coordinates": coordinates,
+        "parameters": parameters,
+        "sweeps": sweeps_json,
+        "points": points,
+    });
+    Ok(serde_json::to_string_pretty(&document)? + "\n")
+}
+
+/// `stability.csv`: the two-parameter grid with the largest real part and the verdict.
+pub fn stability_csv(first: &Sweep, second: &Sweep, points: &[Point]) -> String {
+    let mut out = format!("{},{},largest_real_part,stable\n", first.name, second.name);
+    for point in points {
+        let Ok(analysed) = &point.outcome else {
+            continue;
+        };
+        let largest = lagrange_runtime::spectral_abscissa(&analysed.eigenvalues);
+        let _ = writeln!(
+            out,
+            "{}{},{}",
+            leading(point),
+            number(largest),
+            analysed.stable
+        );
+    }
+    out
+}
+
+/// `boundary.csv`: where stability changes along the first parameter, per value of the second.
+pub fn boundary_csv(first: &Sweep, second: &Sweep, boundary: &[BoundaryPoint]) -> String {
+    let mut out = format!("{},{},stable_below\n", second.name, first.name);
+    for point in boundary {
+        let _ = writeln!(
+            out,
+            "{},{},{}",
+            number(point.second),
+            number(point.first),
+            point.stable_below
+        );
+    }
+    out
+}
+
+/// The frequency response of every input–output pair (outputs: the coordinates).
+pub struct FrequencyResponse {
+    /// The input and output names of each pair.
+    pub pairs: Vec<(String, String)>,
+    /// Per frequency, the response of each pair; `None` where the dynamic stiffness is singular
+    /// (at an undamped resonance).
+    pub rows: Vec<(f64, Option<Vec<Complex<f64>>>)>,
+}
+
+/// `H(iω)` of `system` at each of `frequencies`.
+pub fn frequency_response(system: &LinearSystem, frequencies: &[f64]) -> FrequencyResponse {
+    let mut pairs = Vec::new();
+    for input in &system.inputs {
+        for output in &system.coordinates {
+            pairs.push((input.to_string(), output.to_string()));
+        }
+    }
+    let rows = frequencies
+        .iter()
+        .map(|&omega| {
+            let values = system.frequency_response(omega).ok().map(|h| {
+                let mut values = Vec::new();
+                for input in 0..system.inputs.len() {
+                    for output in 0..system.coordinates.len() {
+                        values.push(h[(output, input)]);
+                    }
+                }
+                values
+            });
+            (omega, values)
+        })
+        .collect();
+    FrequencyResponse { pairs, rows }
+}
+
+/// `frequency_response.csv`: per frequency and pair, magnitude (and in dB) and phase (degrees,
+/// unwrapped along the frequencies).
+pub fn frequency_response_csv(response: &FrequencyResponse) -> String {
+    let mut out = String::from("angular_frequency,input,output,magnitude,magnitude_db,phase_deg\n");
+    let phases = unwrapped_phases(response);
+    for (row, (omega, values)) in response.rows.iter().enumerate() {
+        let Some(values) = values else { continue };
+        for (pair, value) in values.iter().enumerate() {
+            let (input, output) = &response.pairs[pair];
+            let _ = writeln!(
+                out,
+                "{},{input},{output},{},{},{}",
+                number(*omega),
+                number(value.norm()),
+                number(20.0 * value.norm().log10()),
+                number(phases[pair][row].unwrap_or(f64::NAN))
+            );
+        }
+    }
+    out
+}
+
+/// Each pair's phase in degrees along the frequencies, unwrapped (no jumps of 360°).
+pub fn unwrapped_phases(response: &FrequencyResponse) -> Vec<Vec<Option<f64>>> {
+    (0..response.pairs.len())
+        .map(|pair| {
+            let mut previous: Option<f64> = None;
+            response
+                .rows
+                .iter()
+                .map(|(_, values)| {
+                    let value = values.as_ref()?[pair];
+                    let mut phase = value.arg().to_degrees();
+                    if let Some(last) = previous {
+                        phase += 360.0 * ((last - phase) / 360.0).round();
+                    }
+                    previous = Some(phase);
+                    Some(phase)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The text printed at the end: the modes at the given parameters, and the files written.
+#[allow(clippy::too_many_arguments)]
+pub fn summary(
+    model: &str,
+    parameters: &[(&str, f64)],
+    nominal: &Analysed,
+    coordinates: &[&str],
+    points: usize,
+    failed: usize,
+    out: &Path,
+    files: &[String],
+) -> String {
+    let mut text = String::new();
+    let shown: Vec<String> = parameters
+        .iter()
+        .map(|(name, value)| format!("{name} = {value}"))
+        .collect();
+    let _ = writeln!(text, "{model} at {}", shown.join(", "));
+    let _ = writeln!(
+        text,
+        "{:>4}  {:>26}  {:>14}  {:>12}  largest in",
+        "mode", "eigenvalue", "ω_n", "ζ"
+    );
+    for (index, shape) in nominal.modes.iter().enumerate() {
+        let mode = &shape.mode;
+        let largest = shape
+            .shape
+            .iter()
+            .position(|value| *value == Complex::new(1.0, 0.0))
+            .and_then(|index| coordinates.get(index))
+            .copied()
+            .unwrap_or("");
+        let eigenvalue = format!("{:.6e} {:+.6e}i", mode.eigenvalue.re, mode.eigenvalue.im);
+        let _ = writeln!(
+            text,
+            "{:>4}  {:>26}  {:>14.6e}  {:>12.6}  {largest}",
+            index + 1,
+            eigenvalue,
+            mode.natural_frequency,
+            mode.damping_ratio
+        );
+    }
+    for unknown in &nominal.unknowns {
+        let _ = writeln!(text, "{} = {}", unknown.name, unknown.value);
+    }
+    let _ = writeln!(
+        text,
+        "{}",
+        if nominal.stable {
+            "stable (no eigenvalue with a positive real part)"
+        } else {
+            "UNSTABLE"
+        }
+    );
+    if failed > 0 {
+        let _ = writeln!(
+            text,
+            "{failed} of {points} points could not be analysed (their errors are in modes.json)"
+        );
+    }
+    let _ = write!(
+        text,
+        "{points} point{} written to {}: {}",
+        if points == 1 { "" } else { "s" },
+        out.display(),
+        files.join(", ")
+    );
+    text
+}

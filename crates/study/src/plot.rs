@@ -1,0 +1,517 @@
+//! The study's plots, each written as PNG and SVG from one description.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::output::{unwrapped_phases, FrequencyResponse};
+use crate::{BoundaryPoint, Point, Sweep};
+
+/// The font PNG text is drawn with (SVG text is left to the viewer): DejaVu Sans, whose licence
+/// is beside it in `fonts/`.
+const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+
+const SIZE: (u32, u32) = (900, 600);
+
+/// One line chart: named series of (x, y) points; a `None` y breaks the line.
+struct LineChart {
+    title: String,
+    x_label: String,
+    y_label: String,
+    log_x: bool,
+    series: Vec<(String, Vec<(f64, Option<f64>)>)>,
+    /// Draw points instead of lines (for values that may jump between neighbours).
+    markers: bool,
+}
+
+fn register_font() {
+    static REGISTERED: std::sync::Once = std::sync::Once::new();
+    REGISTERED.call_once(|| {
+        // A font that does not load only loses the PNG's text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+fn plotting<E: std::fmt::Debug>(error: E) -> anyhow::Error {
+    anyhow!("drawing a plot: {error:?}")
+}
+
+/// Writes `charts` (stacked vertically) as `stem.png` and `stem.svg`.
+fn save_charts(
+    out: &Path,
+    stem: &str,
+    charts: &[LineChart],
+    files: &mut Vec<String>,
+) -> Result<()> {
+    register_font();
+    // Stacked charts share the width and take three quarters of the height each.
+    let size = if charts.len() > 1 {
+        (SIZE.0, SIZE.1 * 3 / 4 * charts.len() as u32)
+    } else {
+        SIZE
+    };
+    let png = out.join(format!("{stem}.png"));
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_charts(&root, charts)?;
+        root.present().map_err(plotting)?;
+    }
+    let svg = out.join(format!("{stem}.svg"));
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw_charts(&root, charts)?;
+        root.present().map_err(plotting)?;
+    }
+    files.push(format!("{stem}.png"));
+    files.push(format!("{stem}.svg"));
+    Ok(())
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for value in values.filter(|value| value.is_finite()) {
+        low = low.min(value);
+        high = high.max(value);
+    }
+    if !low.is_finite() {
+        return (0.0, 1.0);
+    }
+    if high - low <= 1e-12 * low.abs().max(high.abs()).max(1e-300) {
+        let pad = if low == 0.0 { 1.0 } else { 0.05 * low.abs() };
+        return (low - pad, high + pad);
+    }
+    let pad = 0.04 * (high - low);
+    (low - pad, high + pad)
+}
+
+fn draw_charts<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    charts: &[LineChart],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plotting)?;
+    let areas = root.split_evenly((charts.len().max(1), 1));
+    for (area, chart) in areas.iter().zip(charts) {
+        draw_chart(area, chart)?;
+    }
+    Ok(())
+}
+
+fn segments(points: &[(f64, Option<f64>)]) -> Vec<Vec<(f64, f64)>> {
+    let mut segments = vec![Vec::new()];
+    for &(x, y) in points {
+        match y.filter(|y| y.is_finite()) {
+            Some(y) => segments
+                .last_mut()
+                .map(|segment| segment.push((x, y)))
+                .unwrap_or_default(),
+            None => segments.push(Vec::new()),
+        }
+    }
+    segments.retain(|segment| !segment.is_empty());
+    segments
+}
+
+fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &LineChart) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let xs = chart
+        .series
+        .iter()
+        .flat_map(|(_, points)| points.iter().map(|point| point.0));
+    let ys = chart
+        .series
+        .iter()
+        .flat_map(|(_, points)| points.iter().filter_map(|point| point.1));
+    let (x_low, x_high) = if chart.log_x {
+        let (low, high) = xs
+            .filter(|x| *x > 0.0)
+            .fold((f64::INFINITY, 0.0f64), |(low, high), x| {
+                (low.min(x), high.max(x))
+            });
+        if low.is_finite() && high > low {
+            (low, high)
+        } else {
+            (1e-2, 1e2)
+        }
+    } else {
+        range(xs)
+    };
+    let (y_low, y_high) = range(ys);
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .caption(&chart.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(70);
+    macro_rules! finish {
+        ($context:expr) => {{
+            let mut context = $context;
+            context
+                .configure_mesh()
+                .x_desc(chart.x_label.as_str())
+                .y_desc(chart.y_label.as_str())
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(plotting)?;
+            for (index, (name, points)) in chart.series.iter().enumerate() {
+                let color = Palette99::pick(index).to_rgba();
+                let style = ShapeStyle::from(&color).stroke_width(2);
+                let mut first = true;
+                for segment in segments(points) {
+                    let drawn = if chart.markers {
+                        context
+                            .draw_series(
+                                segment
+                                    .iter()
+                                    .map(|&point| Circle::new(point, 2, style.filled())),
+                            )
+                            .map_err(plotting)?
+                    } else {
+                        context
+                            .draw_series(LineSeries::new(segment, style))
+                            .map_err(plotting)?
+                    };
+                    if first {
+                        drawn.label(name.as_str()).legend(move |(x, y)| {
+                            PathElement::new(
+                                vec![(x, y), (x + 18, y)],
+                                ShapeStyle::from(&color).stroke_width(2),
+                            )
+                        });
+                        first = false;
+                    }
+                }
+            }
+            if chart.series.len() > 1 && chart.series.len() <= 12 {
+                context
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 13))
+                    .draw()
+                    .map_err(plotting)?;
+            }
+        }};
+    }
+    if chart.log_x {
+        finish!(builder
+            .build_cartesian_2d((x_low..x_high).log_scale(), y_low..y_high)
+            .map_err(plotting)?);
+    } else {
+        finish!(builder
+            .build_cartesian_2d(x_low..x_high, y_low..y_high)
+            .map_err(plotting)?);
+    }
+    Ok(())
+}
+
+/// The plots of a one-parameter sweep: natural frequency and damping ratio of each mode, the
+/// root locus, and the solved unknowns.
+pub fn sweep_plots(
+    out: &Path,
+    model: &str,
+    sweep: &Sweep,
+    points: &[Point],
+    has_unknowns: bool,
+    files: &mut Vec<String>,
+) -> Result<()> {
+    let modes = points
+        .iter()
+        .filter_map(|point| point.outcome.as_ref().ok())
+        .map(|analysed| analysed.modes.len())
+        .max()
+        .unwrap_or(0);
+    let per_mode =
+        |value: &dyn Fn(&lagrange_runtime::Mode) -> f64| -> Vec<(String, Vec<(f64, Option<f64>)>)> {
+            (0..modes)
+                .map(|index| {
+                    let points = points
+                        .iter()
+                        .map(|point| {
+                            (
+                                point.values[0],
+                                point
+                                    .outcome
+                                    .as_ref()
+                                    .ok()
+                                    .and_then(|analysed| analysed.modes.get(index))
+                                    .map(|shape| value(&shape.mode)),
+                            )
+                        })
+                        .collect();
+                    (format!("mode {}", index + 1), points)
+                })
+                .collect()
+        };
+    let chart = |title: &str, y_label: &str, series| LineChart {
+        title: format!("{model}: {title}"),
+        x_label: sweep.name.clone(),
+        y_label: y_label.to_string(),
+        log_x: false,
+        series,
+        markers: true,
+    };
+    save_charts(
+        out,
+        "frequency",
+        &[chart(
+            "natural frequencies",
+            "ω_n, rad per unit time",
+            per_mode(&|mode| mode.natural_frequency),
+        )],
+        files,
+    )?;
+    save_charts(
+        out,
+        "damping",
+        &[chart(
+            "damping ratios",
+            "ζ",
+            per_mode(&|mode| mode.damping_ratio),
+        )],
+        files,
+    )?;
+
+    // The root locus: every eigenvalue's branch, followed from point to point.
+    let eigenvalues: Vec<Vec<lagrange_runtime::nalgebra::Complex<f64>>> = points
+        .iter()
+        .filter_map(|point| point.outcome.as_ref().ok())
+        .map(|analysed| analysed.eigenvalues.clone())
+        .collect();
+    let branches = lagrange_runtime::track_branches(&eigenvalues).unwrap_or_default();
+    let series = branches
+        .iter()
+        .enumerate()
+        .map(|(index, branch)| {
+            (
+                format!("branch {}", index + 1),
+                branch
+                    .iter()
+                    .map(|value| (value.re, Some(value.im)))
+                    .collect(),
+            )
+        })
+        .collect();
+    let locus = LineChart {
+        title: format!(
+            "{model}: root locus over {} = {} … {}",
+            sweep.name,
+            sweep.values[0],
+            sweep.values[sweep.values.len() - 1]
+        ),
+        x_label: "Re λ".to_string(),
+        y_label: "Im λ".to_string(),
+        log_x: false,
+        series,
+        markers: true,
+    };
+    save_charts(out, "root_locus", &[locus], files)?;
+
+    if has_unknowns {
+        let names: Vec<&str> = points
+            .iter()
+            .find_map(|point| point.outcome.as_ref().ok())
+            .map(|analysed| {
+                analysed
+                    .unknowns
+                    .iter()
+                    .map(|unknown| unknown.name)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let series = names
+            .iter()
+            .enumerate()
+            .map(|(index, name)| {
+                let values = points
+                    .iter()
+                    .map(|point| {
+                        (
+                            point.values[0],
+                            point
+                                .outcome
+                                .as_ref()
+                                .ok()
+                                .and_then(|analysed| analysed.unknowns.get(index))
+                                .map(|unknown| unknown.value),
+                        )
+                    })
+                    .collect();
+                (name.to_string(), values)
+            })
+            .collect();
+        let chart = LineChart {
+            title: format!("{model}: the operating point's unknowns"),
+            x_label: sweep.name.clone(),
+            y_label: names.join(", "),
+            log_x: false,
+            series,
+            markers: false,
+        };
+        save_charts(out, "unknowns", &[chart], files)?;
+    }
+    Ok(())
+}
+
+/// The Bode plot: magnitude in dB and phase in degrees of every input–output pair.
+pub fn bode(
+    out: &Path,
+    model: &str,
+    response: &FrequencyResponse,
+    files: &mut Vec<String>,
+) -> Result<()> {
+    let phases = unwrapped_phases(response);
+    let label = |(input, output): &(String, String)| format!("{output} / {input}");
+    let magnitude = response
+        .pairs
+        .iter()
+        .enumerate()
+        .map(|(pair, names)| {
+            let points = response
+                .rows
+                .iter()
+                .map(|(omega, values)| {
+                    (
+                        *omega,
+                        values
+                            .as_ref()
+                            .map(|values| 20.0 * values[pair].norm().log10()),
+                    )
+                })
+                .collect();
+            (label(names), points)
+        })
+        .collect();
+    let phase = response
+        .pairs
+        .iter()
+        .enumerate()
+        .map(|(pair, names)| {
+            (
+                label(names),
+                response
+                    .rows
+                    .iter()
+                    .zip(&phases[pair])
+                    .map(|((omega, _), phase)| (*omega, *phase))
+                    .collect(),
+            )
+        })
+        .collect();
+    let charts = [
+        LineChart {
+            title: format!("{model}: frequency response"),
+            x_label: "ω, rad per unit time".into(),
+            y_label: "magnitude, dB".into(),
+            log_x: true,
+            series: magnitude,
+            markers: false,
+        },
+        LineChart {
+            title: String::new(),
+            x_label: "ω, rad per unit time".into(),
+            y_label: "phase, degrees".into(),
+            log_x: true,
+            series: phase,
+            markers: false,
+        },
+    ];
+    save_charts(out, "frequency_response", &charts, files)
+}
+
+/// The two-parameter stability chart: the grid's verdicts and the bisected boundary.
+pub fn stability_chart(
+    out: &Path,
+    model: &str,
+    first: &Sweep,
+    second: &Sweep,
+    points: &[Point],
+    boundary: &[BoundaryPoint],
+    files: &mut Vec<String>,
+) -> Result<()> {
+    register_font();
+    let png = out.join("stability.png");
+    {
+        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        draw_stability(&root, model, first, second, points, boundary)?;
+        root.present().map_err(plotting)?;
+    }
+    let svg = out.join("stability.svg");
+    {
+        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        draw_stability(&root, model, first, second, points, boundary)?;
+        root.present().map_err(plotting)?;
+    }
+    files.push("stability.png".into());
+    files.push("stability.svg".into());
+    Ok(())
+}
+
+fn draw_stability<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    model: &str,
+    first: &Sweep,
+    second: &Sweep,
+    points: &[Point],
+    boundary: &[BoundaryPoint],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plotting)?;
+    let (x_low, x_high) = range(first.values.iter().copied());
+    let (y_low, y_high) = range(second.values.iter().copied());
+    let mut context = ChartBuilder::on(root)
+        .caption(
+            format!("{model}: stability (blue stable, red unstable, black boundary)"),
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_low..x_high, y_low..y_high)
+        .map_err(plotting)?;
+    context
+        .configure_mesh()
+        .x_desc(first.name.as_str())
+        .y_desc(second.name.as_str())
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(plotting)?;
+    let half = |values: &[f64]| {
+        if values.len() > 1 {
+            0.5 * (values[values.len() - 1] - values[0]).abs() / (values.len() - 1) as f64
+        } else {
+            0.5
+        }
+    };
+    let (dx, dy) = (half(&first.values), half(&second.values));
+    let stable = RGBColor(150, 190, 235);
+    let unstable = RGBColor(235, 150, 150);
+    let failed = RGBColor(200, 200, 200);
+    context
+        .draw_series(points.iter().map(|point| {
+            let (a, b) = (point.values[0], point.values[1]);
+            let color = match &point.outcome {
+                Ok(analysed) if analysed.stable => stable,
+                Ok(_) => unstable,
+                Err(_) => failed,
+            };
+            Rectangle::new([(a - dx, b - dy), (a + dx, b + dy)], color.filled())
+        }))
+        .map_err(plotting)?;
+    context
+        .draw_series(
+            boundary
+                .iter()
+                .map(|point| Circle::new((point.first, point.second), 3, BLACK.filled())),
+        )
+        .map_err(plotting)?;
+    Ok(())
+}

@@ -1,0 +1,383 @@
+//! The run-time-sized face of a generated model: its names, its parameters by name, and what it
+//! offers of the linear analysis, so that general studies (sweeps, mode tables, charts) apply to
+//! any model without an adapter written per model.
+
+use nalgebra::{Complex, DMatrix, SMatrix};
+
+use crate::analysis::{modal_analysis_dynamic, Mode};
+use crate::{Error, Linearized};
+
+/// A generated model, seen through run-time-sized values. `cargo lagrange generate` implements
+/// it for every model; the provided methods look parameters up by name.
+///
+/// The fixed-size traits ([`crate::Mechanical`], [`Linearized`], …) stay the fast path; this one
+/// is for studies and tools that handle many models alike.
+pub trait Model: Sized + Clone + Send + Sync {
+    /// The model's name, as declared (`SimplePendulum`).
+    fn model_name() -> &'static str;
+    /// The generalized coordinates, in state order.
+    fn coordinate_names() -> &'static [&'static str];
+    /// The parameters, in declaration order (the struct's fields).
+    fn parameter_names() -> &'static [&'static str];
+    /// The inputs, in order.
+    fn input_names() -> &'static [&'static str];
+    /// The parameters' values, in the order of [`Model::parameter_names`].
+    fn parameter_values(&self) -> Vec<f64>;
+    /// The model with these parameter values, in the order of [`Model::parameter_names`].
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] if there are not as many values as parameters.
+    fn from_parameter_values(values: &[f64]) -> Result<Self, Error>;
+
+    /// The value of the parameter `name`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] if the model has no such parameter.
+    fn parameter(&self, name: &str) -> Result<f64, Error> {
+        let index = parameter_index::<Self>(name)?;
+        Ok(self.parameter_values()[index])
+    }
+
+    /// Sets the parameter `name` to `value`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownName`] if the model has no such parameter.
+    fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        let index = parameter_index::<Self>(name)?;
+        let mut values = self.parameter_values();
+        values[index] = value;
+        *self = Self::from_parameter_values(&values)?;
+        Ok(())
+    }
+
+    /// The linearisation about the operating point, as run-time-sized matrices.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotLinearized`] for a model without a constant-coefficient linearisation
+    /// (declared without an operating point, with constraints, or with periodic coefficients),
+    /// and the errors of evaluating it.
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        Err(Error::NotLinearized {
+            model: Self::model_name(),
+            why: "it has no constant-coefficient linearisation (no operating point, constraints, or periodic coefficients)",
+        })
+    }
+
+    /// The operating point's unknowns solved from the equations of motion (an equilibrium cable
+    /// length, say), by name.
+    fn unknowns(&self) -> Vec<Named> {
+        Vec::new()
+    }
+
+    /// The model's named groups (dimensionless parameters) with their definitions and values.
+    fn groups(&self) -> Vec<Named> {
+        Vec::new()
+    }
+
+    /// The model's named coefficients with their derived expressions and values.
+    fn coefficients(&self) -> Vec<Named> {
+        Vec::new()
+    }
+
+    /// The coefficients of the characteristic polynomial the derivation found, ascending in λ,
+    /// with their expressions; empty when it found none.
+    fn characteristic_polynomial(&self) -> Vec<Named> {
+        Vec::new()
+    }
+
+    /// The analysed (nondimensional where the model declares scales) second-order system over
+    /// all coordinates, in the analysed time.
+    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
+        None
+    }
+
+    /// The analysed system with the cyclic coordinates eliminated by their first integrals.
+    fn reduced_linear(&self) -> Option<SecondOrderSystem> {
+        None
+    }
+
+    /// Seconds (model time units) per unit of the analysed time τ; 1 without scales.
+    fn time_scale(&self) -> f64 {
+        1.0
+    }
+}
+
+/// The position of the parameter `name` in [`Model::parameter_names`].
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] listing the model's parameters if it has none of that name.
+pub fn parameter_index<M: Model>(name: &str) -> Result<usize, Error> {
+    M::parameter_names().iter().position(|&known| known == name).ok_or_else(|| Error::UnknownName {
+        kind: "parameter",
+        name: name.to_string(),
+        model: M::model_name(),
+        known: M::parameter_names().to_vec(),
+    })
+}
+
+/// A named value with the expression it was derived from (empty when there is none).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Named {
+    /// The name, as the model declares it (`l_eq`, `mu1`, `c3`).
+    pub name: &'static str,
+    /// Its expression in the model's names, as the derivation wrote it.
+    pub expression: &'static str,
+    /// Its value.
+    pub value: f64,
+}
+
+/// Zips names, expressions and values into [`Named`]s (what generated code returns).
+pub fn named(names: &[&'static str], expressions: &[&'static str], values: &[f64]) -> Vec<Named> {
+    names
+        .iter()
+        .zip(expressions)
+        .zip(values)
+        .map(|((&name, &expression), &value)| Named { name, expression, value })
+        .collect()
+}
+
+/// `M q̈ + C q̇ + K q = 0` over named coordinates (of the analysed or reduced system).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SecondOrderSystem {
+    /// The coordinates, in order.
+    pub coordinates: Vec<&'static str>,
+    /// `M`.
+    pub mass: DMatrix<f64>,
+    /// `C`.
+    pub damping: DMatrix<f64>,
+    /// `K`.
+    pub stiffness: DMatrix<f64>,
+}
+
+impl SecondOrderSystem {
+    /// A system from fixed-size matrices (what generated code returns).
+    pub fn new<const N: usize>(
+        coordinates: &[&'static str],
+        (mass, damping, stiffness): (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>),
+    ) -> SecondOrderSystem {
+        SecondOrderSystem {
+            coordinates: coordinates.to_vec(),
+            mass: dynamic(&mass),
+            damping: dynamic(&damping),
+            stiffness: dynamic(&stiffness),
+        }
+    }
+
+    /// Its state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SingularMatrix`] if `M` is singular, [`Error::NonFinite`] for a non-finite entry.
+    pub fn state_matrix(&self) -> Result<DMatrix<f64>, Error> {
+        let n = self.coordinates.len();
+        let mass_inverse_stiffness = solve_real(&self.mass, &self.stiffness)?;
+        let mass_inverse_damping = solve_real(&self.mass, &self.damping)?;
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -mass_inverse_stiffness[(i, j)];
+                a[(n + i, n + j)] = -mass_inverse_damping[(i, j)];
+            }
+        }
+        Ok(a)
+    }
+}
+
+fn dynamic<const R: usize, const C: usize>(matrix: &SMatrix<f64, R, C>) -> DMatrix<f64> {
+    DMatrix::from_column_slice(R, C, matrix.as_slice())
+}
+
+/// The linearisation `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu` about a model's operating point, with its
+/// state-space form `δẋ = A δx + B δu`, as run-time-sized matrices over named coordinates and
+/// inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearSystem {
+    /// The coordinates, in state order.
+    pub coordinates: Vec<&'static str>,
+    /// The inputs.
+    pub inputs: Vec<&'static str>,
+    /// `M₀`.
+    pub mass: DMatrix<f64>,
+    /// `C₀`.
+    pub damping: DMatrix<f64>,
+    /// `K₀`.
+    pub stiffness: DMatrix<f64>,
+    /// `B₀`.
+    pub input: DMatrix<f64>,
+    /// `A`, of the state `x = (q, q̇)`.
+    pub state_matrix: DMatrix<f64>,
+    /// `B` of the state equation.
+    pub input_matrix: DMatrix<f64>,
+}
+
+/// A mode with its shape: the coordinates' complex amplitudes in the eigenvector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeShape {
+    /// The mode (its eigenvalue, frequencies and damping ratio).
+    pub mode: Mode,
+    /// The amplitude of each coordinate (in [`LinearSystem::coordinates`] order), scaled so that
+    /// the largest is exactly 1: `|shape[i]|` is the relative amplitude of coordinate `i` and
+    /// `arg shape[i]` its phase lead over the largest.
+    pub shape: Vec<Complex<f64>>,
+}
+
+impl LinearSystem {
+    /// The linearisation of a model with a constant-coefficient operating point.
+    ///
+    /// # Errors
+    ///
+    /// The errors of [`Linearized::state_matrix`] (a singular `M₀`, non-finite entries).
+    pub fn of<const NQ: usize, const NX: usize, const NU: usize, S>(model: &S) -> Result<LinearSystem, Error>
+    where
+        S: Linearized<NQ, NX, NU> + Model,
+    {
+        let (state_matrix, input_matrix) = crate::state_space::<NQ, NX, NU>(
+            &model.linear_mass(),
+            &model.linear_damping(),
+            &model.linear_stiffness(),
+            &model.linear_input(),
+        )?;
+        Ok(LinearSystem {
+            coordinates: S::coordinate_names().to_vec(),
+            inputs: S::input_names().to_vec(),
+            mass: dynamic(&model.linear_mass()),
+            damping: dynamic(&model.linear_damping()),
+            stiffness: dynamic(&model.linear_stiffness()),
+            input: dynamic(&model.linear_input()),
+            state_matrix: dynamic(&state_matrix),
+            input_matrix: dynamic(&input_matrix),
+        })
+    }
+
+    /// The eigenvalues of `A`, sorted by real part then imaginary part.
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::eigenvalues_dynamic`].
+    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, Error> {
+        crate::eigenvalues_dynamic(&self.state_matrix)
+    }
+
+    /// The modes of `A`, sorted by natural frequency, each with its shape over the coordinates.
+    ///
+    /// The shape is the null vector of `A − λI` (the right singular vector of its smallest
+    /// singular value), whose first `NQ` entries are the coordinates' amplitudes; for a
+    /// repeated eigenvalue it is one vector of its eigenspace.
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::modal_analysis_dynamic`], and [`Error::NoConvergence`] if the singular value
+    /// decomposition fails.
+    pub fn modes(&self) -> Result<Vec<ModeShape>, Error> {
+        let n = self.coordinates.len();
+        modal_analysis_dynamic(&self.state_matrix)?
+            .into_iter()
+            .map(|mode| {
+                let shifted = DMatrix::from_fn(2 * n, 2 * n, |row, column| {
+                    let entry = Complex::new(self.state_matrix[(row, column)], 0.0);
+                    if row == column {
+                        entry - mode.eigenvalue
+                    } else {
+                        entry
+                    }
+                });
+                let svd = shifted.try_svd(false, true, f64::EPSILON, 0).ok_or(Error::NoConvergence)?;
+                let v_t = svd.v_t.ok_or(Error::NoConvergence)?;
+                let smallest = svd
+                    .singular_values
+                    .iter()
+                    .enumerate()
+                    .min_by(|left, right| left.1.total_cmp(right.1))
+                    .map(|(index, _)| index)
+                    .ok_or(Error::NoConvergence)?;
+                // The rows of Vᴴ are conjugated right singular vectors.
+                let vector: Vec<Complex<f64>> = (0..n).map(|i| v_t[(smallest, i)].conj()).collect();
+                Ok(ModeShape { mode, shape: normalised(vector) })
+            })
+            .collect()
+    }
+
+    /// The frequency response `H(iω)`, `NQ × NU`: the steady amplitude of each coordinate per
+    /// unit amplitude of each input at angular frequency `ω`, from `(K₀ − ω² M₀ + iω C₀) H = B₀`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SingularMatrix`] at a resonance of an undamped system (or ω = 0 with a singular
+    /// `K₀`), and [`Error::NonFinite`] for a non-finite frequency or result.
+    pub fn frequency_response(&self, angular_frequency: f64) -> Result<DMatrix<Complex<f64>>, Error> {
+        if !angular_frequency.is_finite() {
+            return Err(Error::NonFinite { what: "the angular frequency" });
+        }
+        let n = self.coordinates.len();
+        let squared = angular_frequency * angular_frequency;
+        let dynamic_stiffness = DMatrix::from_fn(n, n, |row, column| {
+            Complex::new(
+                self.stiffness[(row, column)] - squared * self.mass[(row, column)],
+                angular_frequency * self.damping[(row, column)],
+            )
+        });
+        let right = self.input.map(|value| Complex::new(value, 0.0));
+        solve_complex(&dynamic_stiffness, &right)
+    }
+}
+
+/// `vector` divided by its entry of largest magnitude (the first of equal ones), so that entry
+/// is exactly 1 and the shape does not depend on the eigenvector's arbitrary scale and phase.
+fn normalised(vector: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+    let mut largest = 0;
+    for (index, value) in vector.iter().enumerate() {
+        if value.norm() > vector[largest].norm() {
+            largest = index;
+        }
+    }
+    let Some(&scale) = vector.get(largest).filter(|scale| scale.norm() > 0.0) else {
+        return vector;
+    };
+    vector
+        .iter()
+        .enumerate()
+        .map(|(index, &value)| if index == largest { Complex::new(1.0, 0.0) } else { value / scale })
+        .collect()
+}
+
+/// Solves `A X = B` by LU with partial pivoting after scaling the rows of `A` to unit largest
+/// entry (by powers of two), so that singularity is judged independently of the equations'
+/// units.
+fn solve_real(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
+    let complex = |matrix: &DMatrix<f64>| matrix.map(|value| Complex::new(value, 0.0));
+    Ok(solve_complex(&complex(a), &complex(b))?.map(|value| value.re))
+}
+
+fn solve_complex(a: &DMatrix<Complex<f64>>, b: &DMatrix<Complex<f64>>) -> Result<DMatrix<Complex<f64>>, Error> {
+    if !a.iter().chain(b.iter()).all(|value| value.re.is_finite() && value.im.is_finite()) {
+        return Err(Error::NonFinite { what: "a matrix" });
+    }
+    let (mut a, mut b) = (a.clone(), b.clone());
+    for row in 0..a.nrows() {
+        let largest = a.row(row).iter().map(|value| value.norm()).fold(0.0, f64::max);
+        if largest == 0.0 {
+            return Err(Error::SingularMatrix);
+        }
+        let scale = 2f64.powi(-crate::linear::binary_exponent(largest));
+        a.row_mut(row).iter_mut().for_each(|value| *value *= scale);
+        b.row_mut(row).iter_mut().for_each(|value| *value *= scale);
+    }
+    let lu = a.clone().full_piv_lu();
+    // Pivots below n·ε of the (unit-scaled) rows count as zero.
+    let u = lu.u();
+    let level = a.nrows() as f64 * f64::EPSILON * 8.0;
+    if (0..u.nrows()).any(|i| u[(i, i)].norm() <= level) {
+        return Err(Error::SingularMatrix);
+    }
+    let solution = lu.solve(&b).ok_or(Error::SingularMatrix)?;
+    if !solution.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
+        return Err(Error::NonFinite { what: "the solution" });
+    }
+    Ok(solution)
+}
