@@ -6,9 +6,10 @@ use nalgebra::Complex;
 use crate::Error;
 
 /// Relative size of the largest real part, against the largest eigenvalue modulus, below which a
-/// system counts as marginally stable (an undamped or gyroscopic system's roots sit on the
-/// imaginary axis up to rounding).
-pub const MARGINAL_TOLERANCE: f64 = 1e-9;
+/// system counts as marginally stable: an undamped or gyroscopic system's roots sit on the
+/// imaginary axis up to rounding, and a rigid-body (cyclic) coordinate's double zero root, being
+/// defective, splits by about √ε of the scale (1.5e-8), not ε.
+pub const MARGINAL_TOLERANCE: f64 = 1e-6;
 
 /// The largest real part of `eigenvalues` (the spectral abscissa); −∞ for none.
 pub fn spectral_abscissa(eigenvalues: &[Complex<f64>]) -> f64 {

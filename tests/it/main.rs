@@ -16,4 +16,5 @@ mod independent;
 mod properties;
 mod robe_kane;
 mod snapshots;
+mod study;
 mod totality;

@@ -3,6 +3,9 @@
 //! model's crate. Its `main` is `lagrange_study::main` over every model of that crate it can
 //! name, so one build serves all of them; cargo rebuilds it only when the crate changes.
 //!
+//! The runner's build goes to `target/lagrange-study/target` (or `$LAGRANGE_STUDY_TARGET_DIR`,
+//! which lets several workspaces share the study's dependencies).
+//!
 //! The runner names a model by its path in the crate: the module path of the file declaring it
 //! (through public modules), or the crate root where the crate re-exports it (`pub use`).
 

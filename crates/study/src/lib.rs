@@ -116,14 +116,17 @@ pub struct Analysed {
     pub stable: bool,
 }
 
-/// A point of a two-parameter stability boundary: at `second`, stability changes at `first`.
+/// A point of a two-parameter stability boundary, bisected along one axis between neighbouring
+/// grid points whose verdicts differ.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundaryPoint {
-    /// The second parameter's grid value.
-    pub second: f64,
-    /// The first parameter's value at the boundary, bisected between grid values.
+    /// The first parameter's value.
     pub first: f64,
-    /// Whether the system is stable below `first` (and unstable above), or the reverse.
+    /// The second parameter's value.
+    pub second: f64,
+    /// The parameter bisected: 0 for the first (the second at a grid value), 1 for the second.
+    pub along: usize,
+    /// Whether the system is stable on the lower side of the bisected parameter.
     pub stable_below: bool,
 }
 
@@ -334,16 +337,16 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     })
 }
 
-/// The stability boundary of a two-parameter chart: along each row of the first parameter (the
-/// second held at a grid value), every change of verdict between neighbouring grid points,
-/// bisected to a millionth of the first parameter's range.
+/// The stability boundary of a two-parameter chart: along every row and every column of the
+/// grid, each change of verdict between neighbouring grid points, bisected to a millionth of
+/// that parameter's range.
 fn boundary<M: Model>(
     first: &Sweep,
     second: &Sweep,
     points: &[Point],
     with: &(dyn Fn(&[f64]) -> Vec<f64> + Sync),
 ) -> Vec<BoundaryPoint> {
-    let columns = second.values.len();
+    let (rows, columns) = (first.values.len(), second.values.len());
     let verdict = |i: usize, j: usize| {
         points[i * columns + j]
             .outcome
@@ -351,34 +354,54 @@ fn boundary<M: Model>(
             .ok()
             .map(|analysed| analysed.stable)
     };
-    let span = (first.values[first.values.len() - 1] - first.values[0]).abs();
-    let tolerance = 1e-6 * span.max(f64::MIN_POSITIVE);
-    let found: Vec<Vec<BoundaryPoint>> = (0..columns)
+    let tolerance = |sweep: &Sweep| {
+        1e-6 * (sweep.values[sweep.values.len() - 1] - sweep.values[0])
+            .abs()
+            .max(f64::MIN_POSITIVE)
+    };
+    // Every pair of neighbours with different verdicts: (along, i, j) of the upper one.
+    let mut segments = Vec::new();
+    for i in 0..rows {
+        for j in 0..columns {
+            if i > 0
+                && matches!((verdict(i - 1, j), verdict(i, j)), (Some(low), Some(high)) if low != high)
+            {
+                segments.push((0, i, j));
+            }
+            if j > 0
+                && matches!((verdict(i, j - 1), verdict(i, j)), (Some(low), Some(high)) if low != high)
+            {
+                segments.push((1, i, j));
+            }
+        }
+    }
+    segments
         .into_par_iter()
-        .map(|j| {
-            let b = second.values[j];
-            (1..first.values.len())
-                .filter_map(|i| {
-                    let (Some(low), Some(high)) = (verdict(i - 1, j), verdict(i, j)) else {
-                        return None;
-                    };
-                    if low == high {
-                        return None;
-                    }
-                    let stable =
-                        |a: f64| analyse::<M>(&with(&[a, b])).map(|analysed| analysed.stable);
-                    stability_boundary(stable, first.values[i - 1], first.values[i], tolerance)
-                        .ok()
-                        .map(|at| BoundaryPoint {
-                            second: b,
-                            first: at,
-                            stable_below: low,
-                        })
+        .filter_map(|(along, i, j)| {
+            let (a, b) = (first.values[i], second.values[j]);
+            if along == 0 {
+                let stable = |x: f64| analyse::<M>(&with(&[x, b])).map(|analysed| analysed.stable);
+                let at =
+                    stability_boundary(stable, first.values[i - 1], a, tolerance(first)).ok()?;
+                Some(BoundaryPoint {
+                    first: at,
+                    second: b,
+                    along,
+                    stable_below: verdict(i - 1, j)?,
                 })
-                .collect()
+            } else {
+                let stable = |y: f64| analyse::<M>(&with(&[a, y])).map(|analysed| analysed.stable);
+                let at =
+                    stability_boundary(stable, second.values[j - 1], b, tolerance(second)).ok()?;
+                Some(BoundaryPoint {
+                    first: a,
+                    second: at,
+                    along,
+                    stable_below: verdict(i, j - 1)?,
+                })
+            }
         })
-        .collect();
-    found.into_iter().flatten().collect()
+        .collect()
 }
 
 /// A decade below the lowest and above the highest natural frequency, 400 points.

@@ -227,15 +227,21 @@ pub fn stability_csv(first: &Sweep, second: &Sweep, points: &[Point]) -> String 
     out
 }
 
-/// `boundary.csv`: where stability changes along the first parameter, per value of the second.
+/// `boundary.csv`: the bisected points where stability changes: both parameters, which one
+/// was bisected, and whether the lower side of it is the stable one.
 pub fn boundary_csv(first: &Sweep, second: &Sweep, boundary: &[BoundaryPoint]) -> String {
-    let mut out = format!("{},{},stable_below\n", second.name, first.name);
+    let mut out = format!("{},{},bisected,stable_below\n", first.name, second.name);
     for point in boundary {
+        let bisected = if point.along == 0 {
+            &first.name
+        } else {
+            &second.name
+        };
         let _ = writeln!(
             out,
-            "{},{},{}",
-            number(point.second),
+            "{},{},{bisected},{}",
             number(point.first),
+            number(point.second),
             point.stable_below
         );
     }

@@ -1,0 +1,152 @@
+//! A crate outside this workspace, as a new user makes it: one dependency on lagrange-runtime, a
+//! model, then `cargo lagrange generate` and `cargo lagrange study` with the installed binary.
+//! Its `cargo tree` has no Symbolica.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn cargo_lagrange(directory: &Path, arguments: &[&str]) -> std::process::Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_cargo-lagrange"))
+        .arg("lagrange")
+        .args(arguments)
+        .current_dir(directory)
+        // The study's runner shares this workspace's build of its dependencies.
+        .env(
+            "LAGRANGE_STUDY_TARGET_DIR",
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/lagrange-study/target"),
+        )
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "cargo lagrange {arguments:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+#[test]
+fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
+    let workspace =
+        std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).unwrap();
+    let directory: PathBuf =
+        std::env::temp_dir().join(format!("lagrange-outside-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&directory);
+    std::fs::create_dir_all(directory.join("src/machines")).unwrap();
+    let runtime = serde_json::to_string(&workspace.join("runtime").display().to_string()).unwrap();
+    std::fs::write(
+        directory.join("Cargo.toml"),
+        format!("[package]\nname = \"my-machines\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\nlagrange-runtime = {{ path = {runtime} }}\n"),
+    )
+    .unwrap();
+    // The workspace's lock, so that the outside crate resolves the same versions.
+    std::fs::copy(workspace.join("Cargo.lock"), directory.join("Cargo.lock")).unwrap();
+    std::fs::write(
+        directory.join("src/lib.rs"),
+        "//! My machines.\n\npub mod machines;\n",
+    )
+    .unwrap();
+    std::fs::write(
+        directory.join("src/machines/mod.rs"),
+        "mod cart;\npub use cart::Cart;\n",
+    )
+    .unwrap();
+    std::fs::write(
+        directory.join("src/machines/cart.rs"),
+        r#"lagrange_runtime::model! {
+    /// A cart on a spring with a damper, pushed by a force.
+    pub struct Cart;
+    coordinates { x }
+    parameters { m, k, c }
+    inputs { push }
+    kinetic = m / 2 * x.dot().powi(2);
+    potential = k / 2 * x.powi(2);
+    dissipation = c / 2 * x.dot().powi(2);
+    forces { x: push }
+    operating_point { x = 0 }
+}
+"#,
+    )
+    .unwrap();
+
+    let generated = cargo_lagrange(&directory, &["generate"]);
+    assert!(
+        String::from_utf8_lossy(&generated.stdout).contains("1 models, generated/ written"),
+        "{}",
+        String::from_utf8_lossy(&generated.stdout)
+    );
+    assert!(directory.join("generated/cart.rs").is_file());
+    cargo_lagrange(&directory, &["generate", "--check"]);
+
+    let out = directory.join("study");
+    let studied = cargo_lagrange(
+        &directory,
+        &[
+            "study",
+            "Cart",
+            "--set",
+            "m=2,c=4",
+            "--vary",
+            "k=10:90:9",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let summary = String::from_utf8_lossy(&studied.stdout);
+    assert!(summary.contains("9 points written"), "{summary}");
+    for file in [
+        "modes.csv",
+        "modes.json",
+        "mode_shapes.csv",
+        "frequency.png",
+        "frequency.svg",
+        "damping.png",
+        "root_locus.png",
+        "frequency_response.csv",
+        "frequency_response.png",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    // ω_n = √(k/m) at k = 50 (the fifth point).
+    let modes = std::fs::read_to_string(out.join("modes.csv")).unwrap();
+    let row = modes.lines().nth(5).unwrap();
+    let columns: Vec<&str> = row.split(',').collect();
+    assert_eq!(columns[0], "50");
+    assert!(
+        (columns[4].parse::<f64>().unwrap() - 5.0).abs() < 1e-12,
+        "{row}"
+    );
+
+    // An unknown model is a readable error.
+    let unknown = Command::new(env!("CARGO_BIN_EXE_cargo-lagrange"))
+        .args(["lagrange", "study", "Kart"])
+        .current_dir(&directory)
+        .output()
+        .unwrap();
+    assert!(!unknown.status.success());
+    assert!(
+        String::from_utf8_lossy(&unknown.stderr).contains("no model `Kart`"),
+        "{}",
+        String::from_utf8_lossy(&unknown.stderr)
+    );
+
+    // The user's crate never builds the computer-algebra system.
+    let tree = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+        .args(["tree", "--edges", "normal,build"])
+        .current_dir(&directory)
+        .output()
+        .unwrap();
+    assert!(
+        tree.status.success(),
+        "{}",
+        String::from_utf8_lossy(&tree.stderr)
+    );
+    let tree = String::from_utf8_lossy(&tree.stdout);
+    assert!(tree.contains("lagrange-runtime"), "{tree}");
+    assert!(
+        !tree.contains("symbolica") && !tree.contains("numerica"),
+        "{tree}"
+    );
+    let _ = std::fs::remove_dir_all(&directory);
+}
