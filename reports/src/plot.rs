@@ -1,8 +1,9 @@
 //! SVG plots of the damping-design study, one file per case with one panel per swept parameter.
 //!
-//! plotters is used without default features: the SVG backend writes text as SVG `<text>`
-//! elements that the viewer renders with its own fonts, and without a font feature plotters lays
-//! text out with a built-in size estimate, so no system font and no font file is needed.
+//! plotters is used without default features and with the font the study crate ships
+//! (`lagrange_study::register_font`): the SVG backend writes text as SVG `<text>` elements that
+//! the viewer renders with its own fonts, and the bitmap backend draws it with that font, so no
+//! system font is needed.
 
 use std::path::Path;
 
@@ -27,6 +28,7 @@ pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) ->
     let columns = 2;
     let rows = studies.len().div_ceil(columns);
     let size = (1200, 40 + 430 * rows as u32);
+    lagrange_study::register_font();
     let root = SVGBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let title = format!(
@@ -167,7 +169,7 @@ pub(crate) trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Writes `figure` as `<stem>.svg` (labelled) and `<stem>.png` (without text) into `out`.
+/// Writes `figure` as `<stem>.svg` and `<stem>.png`, both labelled, into `out`.
 ///
 /// # Errors
 ///
@@ -178,12 +180,13 @@ pub(crate) fn write_svg_and_png(
     stem: &str,
     size: (u32, u32),
 ) -> Result<()> {
+    lagrange_study::register_font();
     figure.draw(
         SVGBackend::new(&out.join(format!("{stem}.svg")), size).into_drawing_area(),
         true,
     )?;
     figure.draw(
         BitMapBackend::new(&out.join(format!("{stem}.png")), size).into_drawing_area(),
-        false,
+        true,
     )
 }

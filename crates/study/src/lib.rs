@@ -19,6 +19,7 @@ use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape
 use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
+pub use plot::register_font;
 
 /// One model a runner can study: its name and the study monomorphised for it.
 pub struct Entry {

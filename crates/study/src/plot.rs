@@ -26,7 +26,9 @@ struct LineChart {
     markers: bool,
 }
 
-fn register_font() {
+/// Registers the font plots draw their text in (plotters looks fonts up by family name, and this
+/// workspace ships no system font configuration); idempotent.
+pub fn register_font() {
     static REGISTERED: std::sync::Once = std::sync::Once::new();
     REGISTERED.call_once(|| {
         // A font that does not load only loses the PNG's text.

@@ -98,6 +98,7 @@ pub fn plot_damping(
             )
         }
     };
+    lagrange_study::register_font();
     let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let root = root
@@ -186,6 +187,7 @@ pub fn plot_response(
     };
     let low = sweep.b_over_a.first().copied().unwrap_or(1.0);
     let high = sweep.b_over_a.last().copied().unwrap_or(11.0);
+    lagrange_study::register_font();
     let root = SVGBackend::new(path, (1100, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let root = root

@@ -313,6 +313,7 @@ struct Panel<'a> {
 
 /// Draws `panels` stacked vertically into an SVG file.
 fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
+    lagrange_study::register_font();
     let root = SVGBackend::new(path, (1100, 420 * panels.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
     let root = root.titled(title, (FONT, 20)).map_err(plot_error)?;
