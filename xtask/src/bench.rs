@@ -302,7 +302,7 @@ fn peak_memory_mib() -> Option<f64> {
 fn compile_and_time(n: usize, generated: &Path, directory: &Path) -> Result<Timed> {
     let crate_dir = directory.join("rhs");
     std::fs::create_dir_all(crate_dir.join("src"))?;
-    let runtime = workspace().join("runtime").canonicalize()?;
+    let runtime = workspace().join("crates").join("runtime").canonicalize()?;
     let manifest = format!(
         "[package]\nname = \"lagrange-bench-rhs\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.release]\nopt-level = 3\ncodegen-units = 1\n",
         runtime.display().to_string()

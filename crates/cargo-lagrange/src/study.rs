@@ -20,7 +20,7 @@ use crate::generate::{ensure_file_contents, find_models};
 const STUDY_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../study");
 /// The runtime that study crate depends on; the model's crate must use the same one, or the two
 /// `Model` traits would be different traits.
-const RUNTIME_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../runtime");
+const RUNTIME_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../runtime");
 
 /// A library package of the workspace, as `cargo metadata` describes it.
 struct Package {

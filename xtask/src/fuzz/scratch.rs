@@ -256,7 +256,7 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
     let _ = std::fs::remove_dir_all(&src);
     std::fs::create_dir_all(src.join("cases"))?;
     std::fs::create_dir_all(src.join("generated"))?;
-    let runtime = workspace.join("runtime").canonicalize()?;
+    let runtime = workspace.join("crates").join("runtime").canonicalize()?;
     let manifest = format!(
         "[package]\nname = \"lagrange-fuzz-scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.dev]\ndebug = false\n",
         runtime.display().to_string()

@@ -189,9 +189,15 @@ fn only_the_cas_module_names_symbolica() {
             assert!(!compact.contains(&naming), "{} names the CAS (`{naming}`) outside src/cas/", file.display());
         }
     }
-    let workspace = crate_root.parent().unwrap();
-    for entry in std::fs::read_dir(workspace).unwrap() {
-        let manifest = entry.unwrap().path().join("Cargo.toml");
+    // Every manifest of the workspace: its root's folders and those of `crates/`.
+    let workspace = lagrange_syntax::layout::workspace_root(crate_root);
+    let folders = |directory: &std::path::Path| -> Vec<std::path::PathBuf> {
+        std::fs::read_dir(directory).map(|entries| entries.filter_map(|entry| entry.ok().map(|entry| entry.path())).collect()).unwrap_or_default()
+    };
+    let mut manifests: Vec<std::path::PathBuf> = folders(&workspace).into_iter().chain(folders(&workspace.join("crates"))).map(|folder| folder.join("Cargo.toml")).collect();
+    manifests.push(workspace.join("Cargo.toml"));
+    assert!(manifests.iter().filter(|manifest| manifest.is_file()).count() > 8, "the workspace's manifests are found");
+    for manifest in manifests {
         let Ok(text) = std::fs::read_to_string(&manifest) else { continue };
         if manifest.parent() == Some(crate_root) {
             continue;
@@ -201,7 +207,7 @@ fn only_the_cas_module_names_symbolica() {
             line.starts_with("symbolica") || line.starts_with("numerica") || line.contains("symbolica.workspace") || line.contains("package = \"symbolica\"")
         });
         // The workspace manifest pins the version for codegen; it is not a crate that uses it.
-        let is_workspace_root = manifest.parent() == Some(workspace);
+        let is_workspace_root = manifest.parent() == Some(workspace.as_path());
         assert!(is_workspace_root || !depends, "{} depends on Symbolica", manifest.display());
     }
 }
