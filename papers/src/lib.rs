@@ -15,6 +15,7 @@
 
 mod analysis;
 pub mod constrained;
+pub mod equilibrium;
 pub mod etkin;
 pub mod etkin_eccentric;
 pub mod etkin_lateral;

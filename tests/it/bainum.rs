@@ -474,3 +474,59 @@ fn generated_matrices_match_the_references_corrected_equations() {
         }
     }
 }
+
+/// Figs. 2 and 3 from the general study of the generated model against the paper's Eq. (47):
+/// the lengths the derivation solves agree with the closed form over the whole k and s sweeps,
+/// s = −ω (spinning against the orbit) gives l_eq = l₀ exactly as the paper says, and the
+/// bisected stiffness of Fig. 3 holds the nominal length by Eq. (47).
+#[test]
+fn bainum_figures_2_and_3_follow_the_papers_equilibrium() {
+    use lagrange_reports::equilibrium::{figures, paper_length};
+    use lagrange_reports::Case;
+    let out = std::env::temp_dir().join(format!("lagrange-bainum-figures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let figures = figures(&out, 21).unwrap();
+    let nominal = Case::Nonsymmetric.nominal();
+    for &(k, length) in &figures.length_against_stiffness {
+        let expected = paper_length(&lagrange_reports::StationParameters { k, ..nominal });
+        assert!(
+            (length - expected).abs() < 1e-9 * expected,
+            "k = {k}: {length} against {expected}"
+        );
+    }
+    for &(s, length) in &figures.length_against_spin {
+        let expected = paper_length(&lagrange_reports::StationParameters { s, ..nominal });
+        assert!(
+            (length - expected).abs() < 1e-9 * expected,
+            "s = {s}: {length} against {expected}"
+        );
+    }
+    let (s, length) = figures.length_against_spin[0];
+    assert_eq!(s, -nominal.omega);
+    assert!((length - nominal.l0).abs() < 1e-9 * nominal.l0, "{length}");
+    assert!(
+        (figures.nominal_length - paper_length(&nominal)).abs() < 1e-9 * figures.nominal_length
+    );
+    for &(s, k) in &figures.stiffness_against_spin {
+        let held = paper_length(&lagrange_reports::StationParameters { s, k, ..nominal });
+        assert!(
+            (held - figures.nominal_length).abs() < 1e-6 * figures.nominal_length,
+            "s = {s}, k = {k}: {held}"
+        );
+    }
+    // k grows with the spin (the paper's remark on Fig. 3).
+    assert!(figures
+        .stiffness_against_spin
+        .windows(2)
+        .all(|pair| pair[1].1 > pair[0].1));
+    for file in [
+        "fig2_length_against_stiffness.png",
+        "fig2_length_against_spin.svg",
+        "fig3_stiffness_against_spin.csv",
+        "fig2_stiffness/unknowns.csv",
+        "fig2_spin/modes.csv",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+}

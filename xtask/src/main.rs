@@ -33,6 +33,7 @@ const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH
        cargo xtask report etkin --conventions consistent|paper --out DIR
        cargo xtask report robe-kane --gravity paper|potential --cases FILE
        cargo xtask report robe-kane-station --out DIR [--gravity paper|potential] [--orbits N]
+       cargo xtask figures   (the README's figures, into docs/)
        cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
        cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]
        cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--first INDEX] [--only INDEX] [--file PATH]…";
@@ -78,6 +79,7 @@ fn main() -> Result<()> {
             }
             report::run(&name, out.as_deref(), &extra)
         }
+        "figures" => report::figures(),
         "bench" => bench::run(&mut arguments),
         // The child process of `bench` that runs Symbolica; not for direct use.
         "bench-derive" => bench::derive_child(&mut arguments),

@@ -115,3 +115,62 @@ pub fn run(name: &str, out: Option<&Path>, extra: &[OsString]) -> Result<()> {
     }
     Ok(())
 }
+
+/// `cargo xtask figures`: the README's figure of each paper (and of the studies), regenerated
+/// into `docs/` from the reports and a study, through `target/figures/`.
+///
+/// # Errors
+///
+/// A failing report or study, or a figure it did not write.
+pub fn figures() -> Result<()> {
+    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let scratch = workspace.join("target").join("figures");
+    let docs = workspace.join("docs");
+    std::fs::create_dir_all(&docs).context("creating docs/")?;
+    let runs: [(&str, &[&str]); 4] = [
+        ("bainum", &["--points", "41"]),
+        ("etkin", &["--conventions", "consistent"]),
+        ("robe-kane-station", &[]),
+        ("pitch-stability", &[]),
+    ];
+    for (name, extra) in runs {
+        let extra: Vec<OsString> = extra.iter().map(OsString::from).collect();
+        run(name, Some(&scratch.join(name)), &extra)?;
+    }
+    // The DeBra–Delp chart, from the general study (`cargo lagrange study`).
+    let study = lagrange_study_arguments(&scratch.join("debra-delp"));
+    cargo_lagrange::study::run(&workspace, &study)?;
+    let copies = [
+        (
+            "bainum/fig2_length_against_stiffness.png",
+            "bainum_fig2.png",
+        ),
+        ("etkin/etkin_orbits_to_half.png", "etkin_orbits_to_half.png"),
+        (
+            "robe-kane-station/robe_kane_station_attitude.png",
+            "robe_kane_station_attitude.png",
+        ),
+        ("pitch-stability/pitch_stability.png", "pitch_stability.png"),
+        ("debra-delp/stability.png", "debra_delp.png"),
+    ];
+    for (from, to) in copies {
+        std::fs::copy(scratch.join(from), docs.join(to))
+            .with_context(|| format!("copying {from} to docs/{to}"))?;
+        println!("docs/{to}");
+    }
+    Ok(())
+}
+
+fn lagrange_study_arguments(out: &Path) -> cargo_lagrange::StudyArgs {
+    cargo_lagrange::StudyArgs {
+        model: "GravityGradientAttitude".into(),
+        set: vec!["pitch_inertia=1".into(), "n=1".into()],
+        parameters: None,
+        vary: vec![
+            "roll_inertia=0.05:1.95:40".into(),
+            "yaw_inertia=0.05:1.95:40".into(),
+        ],
+        frequencies: None,
+        out: out.to_path_buf(),
+    }
+}

@@ -15,6 +15,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
+pub use lagrange_study::StudyArgs;
+
 /// The command line, parsed by clap.
 #[derive(Debug, clap::Parser)]
 #[command(

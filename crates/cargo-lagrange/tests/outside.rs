@@ -34,7 +34,14 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
         std::env::temp_dir().join(format!("lagrange-outside-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
     std::fs::create_dir_all(directory.join("src/machines")).unwrap();
-    let runtime = serde_json::to_string(&workspace.join("crates").join("runtime").display().to_string()).unwrap();
+    let runtime = serde_json::to_string(
+        &workspace
+            .join("crates")
+            .join("runtime")
+            .display()
+            .to_string(),
+    )
+    .unwrap();
     std::fs::write(
         directory.join("Cargo.toml"),
         format!("[package]\nname = \"my-machines\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\nlagrange-runtime = {{ path = {runtime} }}\n"),

@@ -194,7 +194,8 @@ fn only_the_cas_module_names_symbolica() {
     let folders = |directory: &std::path::Path| -> Vec<std::path::PathBuf> {
         std::fs::read_dir(directory).map(|entries| entries.filter_map(|entry| entry.ok().map(|entry| entry.path())).collect()).unwrap_or_default()
     };
-    let mut manifests: Vec<std::path::PathBuf> = folders(&workspace).into_iter().chain(folders(&workspace.join("crates"))).map(|folder| folder.join("Cargo.toml")).collect();
+    let mut manifests: Vec<std::path::PathBuf> =
+        folders(&workspace).into_iter().chain(folders(&workspace.join("crates"))).map(|folder| folder.join("Cargo.toml")).collect();
     manifests.push(workspace.join("Cargo.toml"));
     assert!(manifests.iter().filter(|manifest| manifest.is_file()).count() > 8, "the workspace's manifests are found");
     for manifest in manifests {

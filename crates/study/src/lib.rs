@@ -19,7 +19,10 @@ use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape
 use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
-pub use plot::register_font;
+pub use plot::{line_chart, register_font};
+
+/// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
+pub const MAX_POINTS: usize = 4_000_000;
 
 /// One model a runner can study: its name and the study monomorphised for it.
 pub struct Entry {
@@ -182,6 +185,10 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         .collect::<Result<_>>()?;
     if sweeps.len() > 2 {
         bail!("at most two parameters can be varied (a sweep, or a two-parameter chart); {} were given", sweeps.len())
+    }
+    let total: usize = sweeps.iter().map(|sweep| sweep.values.len()).product();
+    if total > MAX_POINTS {
+        bail!("{total} points is more than a study's limit of {MAX_POINTS}; use fewer values per sweep")
     }
     let mut swept = Vec::new();
     for sweep in &sweeps {

@@ -213,6 +213,41 @@ where
     Ok(())
 }
 
+/// A line chart of named curves as `stem.png` and `stem.svg` in `out`, for reports built on the
+/// studies (a paper's figure); the file names are added to `files`.
+///
+/// # Errors
+///
+/// Failing to draw or write.
+pub fn line_chart(
+    out: &Path,
+    stem: &str,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[(String, Vec<(f64, f64)>)],
+    files: &mut Vec<String>,
+) -> Result<()> {
+    let series = curves
+        .iter()
+        .map(|(name, points)| {
+            (
+                name.clone(),
+                points.iter().map(|&(x, y)| (x, Some(y))).collect(),
+            )
+        })
+        .collect();
+    let chart = LineChart {
+        title: title.to_string(),
+        x_label: x_label.to_string(),
+        y_label: y_label.to_string(),
+        log_x: false,
+        series,
+        markers: false,
+    };
+    save_charts(out, stem, &[chart], files)
+}
+
 /// The plots of a one-parameter sweep: natural frequency and damping ratio of each mode, the
 /// root locus, and the solved unknowns.
 pub fn sweep_plots(

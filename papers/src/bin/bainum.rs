@@ -3,7 +3,8 @@
 //!
 //! Prints the equilibrium, the coefficients (derived against the paper's printed Appendix), the
 //! roots and time constants of both nominal cases and their Routh–Hurwitz verdict, and writes
-//! `bainum.json`, `damping_study.csv` and one SVG plot per case into DIR. Run it as
+//! `bainum.json`, `damping_study.csv` and one SVG plot per case into DIR, and the equilibrium's
+//! Figs. 2 and 3 (`fig2_*`, `fig3_*`). Run it as
 //! `cargo xtask report bainum --out DIR`.
 
 use std::io::IsTerminal;
@@ -85,8 +86,18 @@ fn main() -> Result<()> {
         plot_studies(&studies, case, figure, &path)
             .with_context(|| format!("cannot plot `{}`", path.display()))?;
     }
+    let figures =
+        lagrange_reports::equilibrium::figures(&out, points.min(101)).context("Figs. 2 and 3")?;
     println!(
-        "\nwrote {}, {}, {} and {} in {}",
+        "\nFigs. 2 and 3: l_eq from {:.1} ft (k = 100 lb/ft) to {:.1} ft (k = 5000 lb/ft); the nominal {:.2} ft is held by k from {:.1} to {:.1} lb/ft over s = 0 … 64 deg/s",
+        figures.length_against_stiffness[0].1,
+        figures.length_against_stiffness[figures.length_against_stiffness.len() - 1].1,
+        figures.nominal_length,
+        figures.stiffness_against_spin[0].1,
+        figures.stiffness_against_spin[figures.stiffness_against_spin.len() - 1].1
+    );
+    println!(
+        "\nwrote {}, {}, {} and {}, and Figs. 2 and 3 (fig2_*, fig3_*: CSV, PNG, SVG, and each sweep's study), in {}",
         files::JSON,
         files::STUDY_CSV,
         files::SYMMETRIC_PLOT,

@@ -60,7 +60,7 @@ pub enum ResponsePlot {
 type ModeValue = fn(&ModalQuantities) -> Option<f64>;
 
 /// Plots the least-damped antisymmetric mode against `r` for each swept `b/a`, and the
-/// symmetric mode at `b/a = 5` dashed, into an SVG file at `path`.
+/// symmetric mode at `b/a = 5` dashed, as SVG at `path` and PNG beside it.
 ///
 /// # Errors
 ///
@@ -99,66 +99,74 @@ pub fn plot_damping(
         }
     };
     lagrange_study::register_font();
-    let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
-    let root = root
-        .titled(
-            &format!("{title}, {} convention", convention.name()),
-            (FONT, 20),
-        )
-        .map_err(plot_error)?;
-    let mut chart = ChartBuilder::on(&root)
-        .margin(16)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, 0.0..top)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("hinge damping r = c/(n0 B_b)")
-        .y_desc(y_label)
-        .label_style((FONT, 14))
-        .draw()
-        .map_err(plot_error)?;
-    for (index, sweep) in sweeps.iter().enumerate() {
-        let colour = PALETTE[index % PALETTE.len()];
-        // The period curve is broken where another mode becomes the least damped (its period
-        // jumps there); the time to half amplitude is continuous across such a switch.
-        let points: Vec<(f64, Option<f64>, usize)> = sweep
-            .points
-            .iter()
-            .map(|point| {
-                let key = if quantity == ModePlot::Period {
-                    point.least_damped_branch
-                } else {
-                    0
-                };
-                (point.r, value(&point.least_damped_antisymmetric), key)
-            })
-            .collect();
-        draw_broken(
-            &mut chart,
-            &points,
-            top,
-            colour,
-            &format!("b/a = {}", sweep.b_over_a),
-            false,
-        )?;
+    // The same drawing as SVG at `path` and as PNG beside it.
+    let png = path.with_extension("png");
+    macro_rules! draw {
+        ($root:expr) => {{
+            let root = $root;
+            root.fill(&WHITE).map_err(plot_error)?;
+            let root = root
+                .titled(
+                    &format!("{title}, {} convention", convention.name()),
+                    (FONT, 20),
+                )
+                .map_err(plot_error)?;
+            let mut chart = ChartBuilder::on(&root)
+                .margin(16)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..1.0, 0.0..top)
+                .map_err(plot_error)?;
+            chart
+                .configure_mesh()
+                .x_desc("hinge damping r = c/(n0 B_b)")
+                .y_desc(y_label)
+                .label_style((FONT, 14))
+                .draw()
+                .map_err(plot_error)?;
+            for (index, sweep) in sweeps.iter().enumerate() {
+                let colour = PALETTE[index % PALETTE.len()];
+                // The period curve is broken where another mode becomes the least damped (its period
+                // jumps there); the time to half amplitude is continuous across such a switch.
+                let points: Vec<(f64, Option<f64>, usize)> = sweep
+                    .points
+                    .iter()
+                    .map(|point| {
+                        let key = if quantity == ModePlot::Period {
+                            point.least_damped_branch
+                        } else {
+                            0
+                        };
+                        (point.r, value(&point.least_damped_antisymmetric), key)
+                    })
+                    .collect();
+                draw_broken(
+                    &mut chart,
+                    &points,
+                    top,
+                    colour,
+                    &format!("b/a = {}", sweep.b_over_a),
+                    false,
+                )?;
+            }
+            if let Some(sweep) = sweeps
+                .iter()
+                .find(|sweep| sweep.b_over_a == ANCHOR_B_OVER_A)
+            {
+                let points: Vec<(f64, Option<f64>, usize)> = sweep
+                    .points
+                    .iter()
+                    .map(|point| (point.r, value(&point.least_damped_symmetric), 0))
+                    .collect();
+                let label = format!("b/a = {}, symmetric mode", sweep.b_over_a);
+                draw_broken(&mut chart, &points, top, SYMMETRIC_COLOUR, &label, true)?;
+            }
+            draw_legend(&mut chart)?;
+            root.present().map_err(plot_error)?;
+        }};
     }
-    if let Some(sweep) = sweeps
-        .iter()
-        .find(|sweep| sweep.b_over_a == ANCHOR_B_OVER_A)
-    {
-        let points: Vec<(f64, Option<f64>, usize)> = sweep
-            .points
-            .iter()
-            .map(|point| (point.r, value(&point.least_damped_symmetric), 0))
-            .collect();
-        let label = format!("b/a = {}, symmetric mode", sweep.b_over_a);
-        draw_broken(&mut chart, &points, top, SYMMETRIC_COLOUR, &label, true)?;
-    }
-    draw_legend(&mut chart)?;
-    root.present().map_err(plot_error)?;
+    draw!(SVGBackend::new(path, (1000, 700)).into_drawing_area());
+    draw!(BitMapBackend::new(&png, (1000, 700)).into_drawing_area());
     Ok(())
 }
 
@@ -188,96 +196,104 @@ pub fn plot_response(
     let low = sweep.b_over_a.first().copied().unwrap_or(1.0);
     let high = sweep.b_over_a.last().copied().unwrap_or(11.0);
     lagrange_study::register_font();
-    let root = SVGBackend::new(path, (1100, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
-    let root = root
-        .titled(
-            &format!("{title}, {} convention", convention.name()),
-            (FONT, 20),
-        )
-        .map_err(plot_error)?;
-    let plotted: Vec<f64> = sweep
-        .curves
-        .iter()
-        .filter(|curve| RESPONSE_PLOT_R.contains(&curve.r))
-        .flat_map(|curve| match amplitude {
-            ResponsePlot::Theta => &curve.theta,
-            ResponsePlot::Alpha => &curve.alpha,
-        })
-        .flatten()
-        .copied()
-        .filter(|value| value.is_finite() && *value > 0.0)
-        .collect();
-    // Whole decades around the curves.
-    let decade = |value: f64, round: fn(f64) -> f64| 10f64.powf(round(value.log10()));
-    let bottom = decade(plotted.iter().copied().fold(1.0, f64::min), f64::floor);
-    let top = decade(plotted.iter().copied().fold(10.0, f64::max), f64::ceil);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(16)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(low..high, (bottom..top).log_scale())
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("b/a")
-        .y_desc(format!("{y_label} (per unit eccentricity)"))
-        .label_style((FONT, 14))
-        .draw()
-        .map_err(plot_error)?;
-    let marks = [
-        (&resonances.free_hinge, "free hinge, r = 0"),
-        (&resonances.locked, "hinges locked"),
-    ];
-    for (mark_index, (locations, label)) in marks.iter().enumerate() {
-        let colour = if mark_index == 0 {
-            RGBColor(120, 120, 120)
-        } else {
-            RGBColor(0, 0, 0)
-        };
-        for (index, &x) in locations.iter().enumerate() {
-            let series = chart
-                .draw_series(DashedLineSeries::new(
-                    [(x, bottom), (x, top)],
-                    4,
-                    4,
-                    colour.stroke_width(1),
-                ))
+    // The same drawing as SVG at `path` and as PNG beside it.
+    let png = path.with_extension("png");
+    macro_rules! draw {
+        ($root:expr) => {{
+            let root = $root;
+            root.fill(&WHITE).map_err(plot_error)?;
+            let root = root
+                .titled(
+                    &format!("{title}, {} convention", convention.name()),
+                    (FONT, 20),
+                )
                 .map_err(plot_error)?;
-            if index == 0 {
-                series
-                    .label(format!("resonance, {label}"))
-                    .legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(1))
-                    });
+            let plotted: Vec<f64> = sweep
+                .curves
+                .iter()
+                .filter(|curve| RESPONSE_PLOT_R.contains(&curve.r))
+                .flat_map(|curve| match amplitude {
+                    ResponsePlot::Theta => &curve.theta,
+                    ResponsePlot::Alpha => &curve.alpha,
+                })
+                .flatten()
+                .copied()
+                .filter(|value| value.is_finite() && *value > 0.0)
+                .collect();
+            // Whole decades around the curves.
+            let decade = |value: f64, round: fn(f64) -> f64| 10f64.powf(round(value.log10()));
+            let bottom = decade(plotted.iter().copied().fold(1.0, f64::min), f64::floor);
+            let top = decade(plotted.iter().copied().fold(10.0, f64::max), f64::ceil);
+            let mut chart = ChartBuilder::on(&root)
+                .margin(16)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(low..high, (bottom..top).log_scale())
+                .map_err(plot_error)?;
+            chart
+                .configure_mesh()
+                .x_desc("b/a")
+                .y_desc(format!("{y_label} (per unit eccentricity)"))
+                .label_style((FONT, 14))
+                .draw()
+                .map_err(plot_error)?;
+            let marks = [
+                (&resonances.free_hinge, "free hinge, r = 0"),
+                (&resonances.locked, "hinges locked"),
+            ];
+            for (mark_index, (locations, label)) in marks.iter().enumerate() {
+                let colour = if mark_index == 0 {
+                    RGBColor(120, 120, 120)
+                } else {
+                    RGBColor(0, 0, 0)
+                };
+                for (index, &x) in locations.iter().enumerate() {
+                    let series = chart
+                        .draw_series(DashedLineSeries::new(
+                            [(x, bottom), (x, top)],
+                            4,
+                            4,
+                            colour.stroke_width(1),
+                        ))
+                        .map_err(plot_error)?;
+                    if index == 0 {
+                        series
+                            .label(format!("resonance, {label}"))
+                            .legend(move |(x, y)| {
+                                PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(1))
+                            });
+                    }
+                }
             }
-        }
+            for (index, &r) in RESPONSE_PLOT_R.iter().enumerate() {
+                let Some(curve) = sweep.curves.iter().find(|curve| curve.r == r) else {
+                    continue;
+                };
+                let values = match amplitude {
+                    ResponsePlot::Theta => &curve.theta,
+                    ResponsePlot::Alpha => &curve.alpha,
+                };
+                let points: Vec<(f64, Option<f64>, usize)> = sweep
+                    .b_over_a
+                    .iter()
+                    .zip(values)
+                    .map(|(&x, &value)| (x, value, 0))
+                    .collect();
+                draw_broken(
+                    &mut chart,
+                    &points,
+                    top,
+                    PALETTE[index % PALETTE.len()],
+                    &format!("r = {r}"),
+                    false,
+                )?;
+            }
+            draw_legend(&mut chart)?;
+            root.present().map_err(plot_error)?;
+        }};
     }
-    for (index, &r) in RESPONSE_PLOT_R.iter().enumerate() {
-        let Some(curve) = sweep.curves.iter().find(|curve| curve.r == r) else {
-            continue;
-        };
-        let values = match amplitude {
-            ResponsePlot::Theta => &curve.theta,
-            ResponsePlot::Alpha => &curve.alpha,
-        };
-        let points: Vec<(f64, Option<f64>, usize)> = sweep
-            .b_over_a
-            .iter()
-            .zip(values)
-            .map(|(&x, &value)| (x, value, 0))
-            .collect();
-        draw_broken(
-            &mut chart,
-            &points,
-            top,
-            PALETTE[index % PALETTE.len()],
-            &format!("r = {r}"),
-            false,
-        )?;
-    }
-    draw_legend(&mut chart)?;
-    root.present().map_err(plot_error)?;
+    draw!(SVGBackend::new(path, (1100, 700)).into_drawing_area());
+    draw!(BitMapBackend::new(&png, (1100, 700)).into_drawing_area());
     Ok(())
 }
 

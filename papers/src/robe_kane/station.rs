@@ -311,56 +311,67 @@ struct Panel<'a> {
     curves: Vec<(String, Vec<(f64, f64)>)>,
 }
 
-/// Draws `panels` stacked vertically into an SVG file.
+/// Draws `panels` stacked vertically, as SVG at `path` and PNG beside it.
 fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
     lagrange_study::register_font();
-    let root = SVGBackend::new(path, (1100, 420 * panels.len() as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
-    let root = root.titled(title, (FONT, 20)).map_err(plot_error)?;
-    for (area, panel) in root.split_evenly((panels.len(), 1)).iter().zip(panels) {
-        let points = panel.curves.iter().flat_map(|(_, points)| points);
-        let (x_max, y_min, y_max) = points.fold(
-            (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
-            |(x, low, high), p| (x.max(p.0), low.min(p.1), high.max(p.1)),
-        );
-        let (y_min, y_max) = if y_min.is_finite() && y_max > y_min {
-            let margin = 0.05 * (y_max - y_min);
-            (y_min - margin, y_max + margin)
-        } else {
-            (y_min.min(0.0) - 1.0, y_max.max(0.0) + 1.0)
-        };
-        let mut chart = ChartBuilder::on(area)
-            .caption(panel.title, (FONT, 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0.0..x_max.max(1e-9), y_min..y_max)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("time, orbits")
-            .y_desc(panel.y_label)
-            .label_style((FONT, 13))
-            .draw()
-            .map_err(plot_error)?;
-        for (index, (name, points)) in panel.curves.iter().enumerate() {
-            let style = PALETTE[index % PALETTE.len()].stroke_width(1);
-            chart
-                .draw_series(LineSeries::new(points.iter().copied(), style))
-                .map_err(plot_error)?
-                .label(name.clone())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(plot_error)?;
+    // The same drawing as SVG at `path` and as PNG beside it.
+    let (png, size) = (
+        path.with_extension("png"),
+        (1100, 420 * panels.len() as u32),
+    );
+    macro_rules! draw {
+        ($root:expr) => {{
+            let root = $root;
+            root.fill(&WHITE).map_err(plot_error)?;
+            let root = root.titled(title, (FONT, 20)).map_err(plot_error)?;
+            for (area, panel) in root.split_evenly((panels.len(), 1)).iter().zip(panels) {
+                let points = panel.curves.iter().flat_map(|(_, points)| points);
+                let (x_max, y_min, y_max) = points.fold(
+                    (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
+                    |(x, low, high), p| (x.max(p.0), low.min(p.1), high.max(p.1)),
+                );
+                let (y_min, y_max) = if y_min.is_finite() && y_max > y_min {
+                    let margin = 0.05 * (y_max - y_min);
+                    (y_min - margin, y_max + margin)
+                } else {
+                    (y_min.min(0.0) - 1.0, y_max.max(0.0) + 1.0)
+                };
+                let mut chart = ChartBuilder::on(area)
+                    .caption(panel.title, (FONT, 16))
+                    .margin(12)
+                    .x_label_area_size(40)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d(0.0..x_max.max(1e-9), y_min..y_max)
+                    .map_err(plot_error)?;
+                chart
+                    .configure_mesh()
+                    .x_desc("time, orbits")
+                    .y_desc(panel.y_label)
+                    .label_style((FONT, 13))
+                    .draw()
+                    .map_err(plot_error)?;
+                for (index, (name, points)) in panel.curves.iter().enumerate() {
+                    let style = PALETTE[index % PALETTE.len()].stroke_width(1);
+                    chart
+                        .draw_series(LineSeries::new(points.iter().copied(), style))
+                        .map_err(plot_error)?
+                        .label(name.clone())
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+                }
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font((FONT, 13))
+                    .draw()
+                    .map_err(plot_error)?;
+            }
+            root.present().map_err(plot_error)?;
+        }};
     }
-    root.present().map_err(plot_error)?;
+    draw!(SVGBackend::new(path, size).into_drawing_area());
+    draw!(BitMapBackend::new(&png, size).into_drawing_area());
     Ok(())
 }
 

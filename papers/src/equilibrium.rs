@@ -1,0 +1,250 @@
+//! Bainum et al.'s Figs. 2 and 3: the equilibrium cable length `l_eq` against the cable
+//! stiffness k and against the spin rate s, and the stiffness that holds the nominal length
+//! against s. The lengths are the generated model's solved unknown, through the general study
+//! (`lagrange_study::run`, which also writes the modes over each sweep); the paper's closed form,
+//! Eq. (47), is [`paper_length`], for the comparison.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use lagrange_models::StationCableCounterweight;
+use lagrange_runtime::{bisect, Model};
+use lagrange_study::{line_chart, run, StudyArgs};
+
+use crate::{Case, StationParameters};
+
+/// Eq. (47) of the paper, `l_eq = [k l₀ + μ(ρ₁ + ρ₂)(ω + s)²] / [k − μ(ω + s)²]` with
+/// `μ = m₁m₂/(m₁ + m₂)` (the scan prints the denominator's bracket as `/k − μ(ω + s)²`; with the
+/// bracket the nominal case gives the paper's 254 ft and its tension of about 24,000 lb).
+pub fn paper_length(parameters: &StationParameters) -> f64 {
+    let StationParameters {
+        omega,
+        s,
+        m1,
+        m2,
+        rho1,
+        rho2,
+        k,
+        l0,
+        ..
+    } = *parameters;
+    let mu_spin = m1 * m2 / (m1 + m2) * (omega + s).powi(2);
+    (k * l0 + mu_spin * (rho1 + rho2)) / (k - mu_spin)
+}
+
+fn assignments(parameters: &StationParameters, except: &str) -> Vec<String> {
+    let StationParameters {
+        omega,
+        s,
+        m1,
+        m2,
+        rho1,
+        rho2,
+        i1,
+        i2,
+        k,
+        l0,
+        c1,
+        c2,
+        k1,
+        k2,
+        k3,
+    } = *parameters;
+    [
+        ("omega", omega),
+        ("s", s),
+        ("m1", m1),
+        ("m2", m2),
+        ("rho1", rho1),
+        ("rho2", rho2),
+        ("i1", i1),
+        ("i2", i2),
+        ("k", k),
+        ("l0", l0),
+        ("c1", c1),
+        ("c2", c2),
+        ("k1", k1),
+        ("k2", k2),
+        ("k3", k3),
+    ]
+    .iter()
+    .filter(|(name, _)| *name != except)
+    .map(|(name, value)| format!("{name}={value}"))
+    .collect()
+}
+
+/// The figures' curves.
+pub struct EquilibriumFigures {
+    /// Fig. 2: `(k, l_eq)` at the nominal spin.
+    pub length_against_stiffness: Vec<(f64, f64)>,
+    /// Fig. 2: `(s, l_eq)` at the nominal stiffness.
+    pub length_against_spin: Vec<(f64, f64)>,
+    /// Fig. 3: `(s, k)` holding the nominal `l_eq`.
+    pub stiffness_against_spin: Vec<(f64, f64)>,
+    /// The nominal length Fig. 3 holds.
+    pub nominal_length: f64,
+}
+
+/// The solved `l_eq` of each point of a study.
+fn lengths(study: &lagrange_study::Study) -> Result<Vec<(f64, f64)>> {
+    study
+        .points
+        .iter()
+        .map(|point| {
+            let analysed = point
+                .outcome
+                .as_ref()
+                .map_err(|error| anyhow::anyhow!("{error}"))?;
+            let length = analysed
+                .unknowns
+                .iter()
+                .find(|unknown| unknown.name == "l_eq")
+                .context("the model solves no l_eq")?;
+            Ok((point.values[0], length.value))
+        })
+        .collect()
+}
+
+/// Computes Figs. 2 and 3 for the nonsymmetric nominal case, with `points` per curve, writing
+/// each sweep's study under `out/fig2_stiffness/` and `out/fig2_spin/` and the figures (CSV, PNG,
+/// SVG) into `out`.
+///
+/// # Errors
+///
+/// A failing study, bisection or write.
+pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
+    let nominal = Case::Nonsymmetric.nominal();
+    let study = |name: &str, sweep: String, folder: &str| -> Result<lagrange_study::Study> {
+        let arguments = StudyArgs {
+            model: "StationCableCounterweight".into(),
+            set: assignments(&nominal, name),
+            parameters: None,
+            vary: vec![sweep],
+            frequencies: None,
+            out: out.join(folder),
+        };
+        run::<StationCableCounterweight>(&arguments)
+            .with_context(|| format!("the study over {name}"))
+    };
+    // The paper's k axis runs from just above the limit μ(ω + s)² ≈ 86 lb/ft, where l_eq grows
+    // fast: geometric spacing.
+    let length_against_stiffness = lengths(&study(
+        "k",
+        format!("k=100:5000:{points}:log"),
+        "fig2_stiffness",
+    )?)?;
+    // Spin from against the orbit (s = −ω: l_eq = l₀) to twice the nominal.
+    let length_against_spin = lengths(&study(
+        "s",
+        format!("s={}:{}:{points}", -nominal.omega, 2.0 * nominal.s),
+        "fig2_spin",
+    )?)?;
+
+    let mut model = StationCableCounterweight::from_parameter_values(&[0.0; 15])?;
+    for assignment in assignments(&nominal, "") {
+        let (name, value) = lagrange_study::parse_assignment(&assignment)?;
+        model.set_parameter(&name, value)?;
+    }
+    let length = |model: &StationCableCounterweight| -> f64 {
+        Model::unknowns(model)
+            .first()
+            .map_or(f64::NAN, |unknown| unknown.value)
+    };
+    let nominal_length = length(&model);
+    // Fig. 3: for each spin the stiffness whose equilibrium is the nominal length, by bisection
+    // between the limit μ(ω + s)², where l_eq → ∞, and a stiffness where l_eq is near l₀.
+    let spins: Vec<f64> = (0..points)
+        .map(|index| 2.0 * nominal.s * (index + 1) as f64 / points as f64)
+        .collect();
+    let stiffness_against_spin = spins
+        .iter()
+        .map(|&s| {
+            let mut model = model;
+            model.set_parameter("s", s)?;
+            let limit =
+                nominal.m1 * nominal.m2 / (nominal.m1 + nominal.m2) * (nominal.omega + s).powi(2);
+            let k = bisect(
+                |k| {
+                    let mut model = model;
+                    model.set_parameter("k", k)?;
+                    Ok(length(&model) - nominal_length)
+                },
+                limit * (1.0 + 1e-9),
+                1e4 * limit.max(1.0),
+                1e-9 * limit.max(1.0),
+            )?;
+            Ok((s, k))
+        })
+        .collect::<Result<Vec<_>>>()?;
+
+    let mut files = Vec::new();
+    let degrees = |curve: &[(f64, f64)]| {
+        curve
+            .iter()
+            .map(|&(s, y)| (s.to_degrees(), y))
+            .collect::<Vec<_>>()
+    };
+    line_chart(
+        out,
+        "fig2_length_against_stiffness",
+        "Bainum Fig. 2: equilibrium cable length against stiffness",
+        "k, lb/ft",
+        "l_eq, ft",
+        &[("l_eq".into(), length_against_stiffness.clone())],
+        &mut files,
+    )?;
+    line_chart(
+        out,
+        "fig2_length_against_spin",
+        "Bainum Fig. 2: equilibrium cable length against spin rate",
+        "s, deg/s",
+        "l_eq, ft",
+        &[("l_eq".into(), degrees(&length_against_spin))],
+        &mut files,
+    )?;
+    let title = format!(
+        "Bainum Fig. 3: the stiffness that holds l_eq = {nominal_length:.1} ft against spin rate"
+    );
+    line_chart(
+        out,
+        "fig3_stiffness_against_spin",
+        &title,
+        "s, deg/s",
+        "k, lb/ft",
+        &[("k".into(), degrees(&stiffness_against_spin))],
+        &mut files,
+    )?;
+    let csv = |header: &str, curve: &[(f64, f64)]| -> String {
+        std::iter::once(header.to_string())
+            .chain(curve.iter().map(|(x, y)| format!("{x},{y}")))
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n"
+    };
+    for (name, header, curve) in [
+        (
+            "fig2_length_against_stiffness.csv",
+            "k,l_eq",
+            &length_against_stiffness,
+        ),
+        (
+            "fig2_length_against_spin.csv",
+            "s,l_eq",
+            &length_against_spin,
+        ),
+        (
+            "fig3_stiffness_against_spin.csv",
+            "s,k",
+            &stiffness_against_spin,
+        ),
+    ] {
+        std::fs::write(out.join(name), csv(header, curve))
+            .with_context(|| format!("writing {name}"))?;
+    }
+    Ok(EquilibriumFigures {
+        length_against_stiffness,
+        length_against_spin,
+        stiffness_against_spin,
+        nominal_length,
+    })
+}
