@@ -15,13 +15,16 @@ const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
 const SIZE: (u32, u32) = (900, 600);
 
+/// A named curve; a `None` y breaks the line.
+type Series = (String, Vec<(f64, Option<f64>)>);
+
 /// One line chart: named series of (x, y) points; a `None` y breaks the line.
 struct LineChart {
     title: String,
     x_label: String,
     y_label: String,
     log_x: bool,
-    series: Vec<(String, Vec<(f64, Option<f64>)>)>,
+    series: Vec<Series>,
     /// Draw points instead of lines (for values that may jump between neighbours).
     markers: bool,
 }
@@ -264,28 +267,27 @@ pub fn sweep_plots(
         .map(|analysed| analysed.modes.len())
         .max()
         .unwrap_or(0);
-    let per_mode =
-        |value: &dyn Fn(&lagrange_runtime::Mode) -> f64| -> Vec<(String, Vec<(f64, Option<f64>)>)> {
-            (0..modes)
-                .map(|index| {
-                    let points = points
-                        .iter()
-                        .map(|point| {
-                            (
-                                point.values[0],
-                                point
-                                    .outcome
-                                    .as_ref()
-                                    .ok()
-                                    .and_then(|analysed| analysed.modes.get(index))
-                                    .map(|shape| value(&shape.mode)),
-                            )
-                        })
-                        .collect();
-                    (format!("mode {}", index + 1), points)
-                })
-                .collect()
-        };
+    let per_mode = |value: &dyn Fn(&lagrange_runtime::Mode) -> f64| -> Vec<Series> {
+        (0..modes)
+            .map(|index| {
+                let points = points
+                    .iter()
+                    .map(|point| {
+                        (
+                            point.values[0],
+                            point
+                                .outcome
+                                .as_ref()
+                                .ok()
+                                .and_then(|analysed| analysed.modes.get(index))
+                                .map(|shape| value(&shape.mode)),
+                        )
+                    })
+                    .collect();
+                (format!("mode {}", index + 1), points)
+            })
+            .collect()
+    };
     let chart = |title: &str, y_label: &str, series| LineChart {
         title: format!("{model}: {title}"),
         x_label: sweep.name.clone(),
