@@ -11,7 +11,7 @@ use lagrange_models::StationCableCounterweight;
 use lagrange_runtime::{bisect, Model};
 use lagrange_study::{line_chart, run, StudyArgs};
 
-use crate::{Case, StationParameters};
+use crate::{Case, StationModel, StationParameters};
 
 /// Eq. (47) of the paper, `l_eq = [k l₀ + μ(ρ₁ + ρ₂)(ω + s)²] / [k − μ(ω + s)²]` with
 /// `μ = m₁m₂/(m₁ + m₂)` (the scan prints the denominator's bracket as `/k − μ(ω + s)²`; with the
@@ -32,45 +32,14 @@ pub fn paper_length(parameters: &StationParameters) -> f64 {
     (k * l0 + mu_spin * (rho1 + rho2)) / (k - mu_spin)
 }
 
-fn assignments(parameters: &StationParameters, except: &str) -> Vec<String> {
-    let StationParameters {
-        omega,
-        s,
-        m1,
-        m2,
-        rho1,
-        rho2,
-        i1,
-        i2,
-        k,
-        l0,
-        c1,
-        c2,
-        k1,
-        k2,
-        k3,
-    } = *parameters;
-    [
-        ("omega", omega),
-        ("s", s),
-        ("m1", m1),
-        ("m2", m2),
-        ("rho1", rho1),
-        ("rho2", rho2),
-        ("i1", i1),
-        ("i2", i2),
-        ("k", k),
-        ("l0", l0),
-        ("c1", c1),
-        ("c2", c2),
-        ("k1", k1),
-        ("k2", k2),
-        ("k3", k3),
-    ]
-    .iter()
-    .filter(|(name, _)| *name != except)
-    .map(|(name, value)| format!("{name}={value}"))
-    .collect()
+/// The study's `--set NAME=VALUE` of every parameter of `model` but `except`.
+fn assignments(model: &StationCableCounterweight, except: &str) -> Vec<String> {
+    StationCableCounterweight::parameter_names()
+        .iter()
+        .zip(model.parameter_values())
+        .filter(|(name, _)| **name != except)
+        .map(|(name, value)| format!("{name}={value}"))
+        .collect()
 }
 
 /// The figures' curves.
@@ -114,10 +83,11 @@ fn lengths(study: &lagrange_study::Study) -> Result<Vec<(f64, f64)>> {
 /// A failing study, bisection or write.
 pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
     let nominal = Case::Nonsymmetric.nominal();
+    let model = StationCableCounterweight::from_parameters(&nominal);
     let study = |name: &str, sweep: String, folder: &str| -> Result<lagrange_study::Study> {
         let arguments = StudyArgs {
             model: "StationCableCounterweight".into(),
-            set: assignments(&nominal, name),
+            set: assignments(&model, name),
             parameters: None,
             vary: vec![sweep],
             frequencies: None,
@@ -140,11 +110,6 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
         "fig2_spin",
     )?)?;
 
-    let mut model = StationCableCounterweight::from_parameter_values(&[0.0; 15])?;
-    for assignment in assignments(&nominal, "") {
-        let (name, value) = lagrange_study::parse_assignment(&assignment)?;
-        model.set_parameter(&name, value)?;
-    }
     let length = |model: &StationCableCounterweight| -> f64 {
         Model::unknowns(model)
             .first()
