@@ -384,7 +384,7 @@ pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
     let requested = model_path(package, file.as_deref(), &arguments.model)
         .map_err(|why| anyhow::anyhow!("cannot study `{}`: {why}", arguments.model))?;
     // Every other model of the package the runner can name, so one build serves them all.
-    let mut paths = vec![requested];
+    let mut paths = vec![requested.clone()];
     for other in &found.models {
         if other.model.name == arguments.model {
             continue;
@@ -397,17 +397,45 @@ pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
         }
     }
     paths.sort();
-    let manifest = write_runner(root, package, &paths)?;
-    let status =
-        std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
-            .args(["run", "--release", "--manifest-path"])
-            .arg(&manifest)
-            .arg("--target-dir")
-            .arg(root.join("target").join("lagrange-study").join("target"))
-            .arg("--")
-            .args(forwarded(arguments))
-            .status()
-            .context("running the study")?;
+    let target_dir = std::env::var_os("LAGRANGE_STUDY_TARGET_DIR").map_or_else(
+        || root.join("target").join("lagrange-study").join("target"),
+        PathBuf::from,
+    );
+    let build = |paths: &[String]| -> Result<bool> {
+        let manifest = write_runner(root, package, paths)?;
+        let status =
+            std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+                .args(["build", "--release", "--manifest-path"])
+                .arg(&manifest)
+                .arg("--target-dir")
+                .arg(&target_dir)
+                .status()
+                .context("building the study's runner")?;
+        Ok(status.success())
+    };
+    // Every model of the package in one runner, so that one build serves them all; if one of
+    // them cannot be named after all (a module behind a `cfg`, a path this command misread),
+    // the requested model alone.
+    if !build(&paths)? {
+        if paths.len() == 1 {
+            bail!(
+                "the study's runner for `{}` does not build (above)",
+                arguments.model
+            )
+        }
+        eprintln!("note: the runner naming every model of `{}` does not build; building it for `{}` alone", package.name, arguments.model);
+        if !build(std::slice::from_ref(&requested))? {
+            bail!("the study's runner for `{}` ({requested}) does not build (above); is the model public at that path?", arguments.model)
+        }
+    }
+    let runner = target_dir.join("release").join(format!(
+        "lagrange-study-runner{}",
+        std::env::consts::EXE_SUFFIX
+    ));
+    let status = std::process::Command::new(&runner)
+        .args(forwarded(arguments))
+        .status()
+        .with_context(|| format!("running {}", runner.display()))?;
     if !status.success() {
         bail!("the study of `{}` failed", arguments.model)
     }

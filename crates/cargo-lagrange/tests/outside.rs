@@ -49,9 +49,16 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
     .unwrap();
     // The workspace's lock, so that the outside crate resolves the same versions.
     std::fs::copy(workspace.join("Cargo.lock"), directory.join("Cargo.lock")).unwrap();
+    // A module compiled out: its model is found and generated, but the runner cannot name it, so
+    // the study retries with the requested model alone.
     std::fs::write(
         directory.join("src/lib.rs"),
-        "//! My machines.\n\npub mod machines;\n",
+        "//! My machines.\n\npub mod machines;\n#[cfg(any())]\npub mod drafts;\n",
+    )
+    .unwrap();
+    std::fs::write(
+        directory.join("src/drafts.rs"),
+        "lagrange_runtime::model! {\n    pub struct Draft;\n    coordinates { y }\n    parameters { m, k }\n    kinetic = m / 2 * y.dot().powi(2);\n    potential = k / 2 * y.powi(2);\n    operating_point { y = 0 }\n}\n",
     )
     .unwrap();
     std::fs::write(
@@ -79,11 +86,14 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
 
     let generated = cargo_lagrange(&directory, &["generate"]);
     assert!(
-        String::from_utf8_lossy(&generated.stdout).contains("1 models, generated/ written"),
+        String::from_utf8_lossy(&generated.stdout).contains("2 models, generated/ written"),
         "{}",
         String::from_utf8_lossy(&generated.stdout)
     );
-    assert!(directory.join("generated/cart.rs").is_file());
+    assert!(
+        directory.join("generated/cart.rs").is_file()
+            && directory.join("generated/draft.rs").is_file()
+    );
     cargo_lagrange(&directory, &["generate", "--check"]);
 
     let out = directory.join("study");
@@ -101,6 +111,8 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
         ],
     );
     let summary = String::from_utf8_lossy(&studied.stdout);
+    let notes = String::from_utf8_lossy(&studied.stderr);
+    assert!(notes.contains("building it for `Cart` alone"), "{notes}");
     assert!(summary.contains("9 points written"), "{summary}");
     for file in [
         "modes.csv",
