@@ -139,3 +139,53 @@ pub fn render(root: &Path, name: &str, format: Format) -> Result<String> {
     }
     Ok(text)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{render, Format};
+
+    fn workspace() -> std::path::PathBuf {
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    /// The double pendulum as a textbook writes it: `M₁₂ = m₂ l₁ l₂ cos(θ₁ − θ₂)`, in text and
+    /// LaTeX, with the linearisation and its analysis after it.
+    #[test]
+    fn the_double_pendulum_shows_its_textbook_equations() {
+        let text = render(&workspace(), "DoublePendulum", Format::Text).unwrap();
+        assert!(
+            text.contains("[theta1, theta2] = cos(theta1 - theta2)*m2*l1*l2"),
+            "{text}"
+        );
+        assert!(text.contains("M0 dq'' + C0 dq' + K0 dq = B0 du"), "{text}");
+        assert!(
+            text.contains("dimensional linear equations M q'' + C q' + K q = 0"),
+            "{text}"
+        );
+        let latex = render(&workspace(), "DoublePendulum", Format::Latex).unwrap();
+        assert!(latex.contains("M_{\\theta_{1},\\theta_{2}} &= \\cos\\left(\\theta_{1} - \\theta_{2}\\right) \\, m_{2} \\, l_{1} \\, l_{2}"), "{latex}");
+        assert!(
+            latex.contains(
+                "M_{\\theta_{1},\\theta_{1}} &= \\left(m_{1} + m_{2}\\right) \\, l_{1}^{2}"
+            ),
+            "{latex}"
+        );
+        assert!(latex.contains("{\\theta_{1}}_{0} &= 0"), "{latex}");
+        assert_eq!(
+            latex.matches("\\begin{align*}").count(),
+            latex.matches("\\end{align*}").count()
+        );
+    }
+
+    /// An unknown model lists the models there are.
+    #[test]
+    fn an_unknown_model_lists_the_known_ones() {
+        let error = render(&workspace(), "DoublePendulm", Format::Text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("no model `DoublePendulm`") && error.contains("DoublePendulum, "),
+            "{error}"
+        );
+    }
+}

@@ -96,6 +96,23 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
     );
     cargo_lagrange(&directory, &["generate", "--check"]);
 
+    // `show` derives in a child process; the text is the model's own names, the LaTeX its letters.
+    let shown =
+        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart"]).stdout).into_owned();
+    assert!(shown.contains("[x] = push - k*x - c*x.dot()"), "{shown}");
+    assert!(shown.contains("[x, x] = k"), "K0: {shown}");
+    let latex =
+        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart", "--latex"]).stdout)
+            .into_owned();
+    assert!(
+        latex.contains("f_{x} &= \\mathrm{push} - k \\, x - c \\, \\dot{x}"),
+        "{latex}"
+    );
+    assert!(
+        !latex.contains("Symbolica") && !shown.contains("Symbolica"),
+        "no licence banner in the output"
+    );
+
     let out = directory.join("study");
     let studied = cargo_lagrange(
         &directory,
