@@ -1,4 +1,4 @@
-//! The 3- and 12-link pendulum chains, built in code by `lagrange_syntax::families::pendulum_chain`
+//! The 3- and 12-link pendulum chains, built in code by `lagrange_families::pendulum_chain`
 //! rather than declared with `model!`; its code is generated like every other model's.
 //! The tests check that the generated fingerprint matches the builder's model.
 

@@ -1,5 +1,5 @@
 //! Robe and Kane's elastic satellite, built in code by
-//! `lagrange_syntax::families::robe_kane_satellite` with the 3-D kinematics and central-gravity
+//! `lagrange_families::robe_kane_satellite` with the 3-D kinematics and central-gravity
 //! helpers of `lagrange_syntax::space`: two rigid bodies on an elastic connector, attitude by
 //! 1-2-3 angles, the system mass centre on a prescribed Kepler orbit (inputs Ω, R, Ṙ).
 //!

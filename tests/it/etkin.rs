@@ -1,14 +1,15 @@
-//! Etkin's articulated gravity-oriented satellite (`lagrange_syntax::families::etkin_satellite`),
+//! Etkin's articulated gravity-oriented satellite (`lagrange_families::etkin_satellite`),
 //! derived from its energies in the orbiting frame, against `shared/reference/etkin-model.md`
 //! (which restates the paper's garbled OCR and re-derives it): the Eq. 2.43 form and its
 //! coefficients (§5), the factored characteristic equation (§7), the test vectors (§9), the
 //! ellipticity response (§11) and the text anchors (§12).
 
 use lagrange_codegen::{analyze, derive_equations, linearize, symbolically_equal, LinearAnalysis};
+use lagrange_families as families;
 use lagrange_models::{EtkinSatellite, RigidPitchSatellite};
 use lagrange_runtime::nalgebra::{Complex, SMatrix, SVector};
 use lagrange_runtime::{eigenvalues, harmonic_response_to_force, state_space, Linearized};
-use lagrange_syntax::{families, Expr, Model, Symbol};
+use lagrange_syntax::{Expr, Model, Symbol};
 
 fn analysed(model: &Model) -> LinearAnalysis {
     let equations = derive_equations(model).unwrap();

@@ -2,7 +2,8 @@
 //! linearisation. The generated Rust is not snapshotted here: `generated/` is that snapshot,
 //! and `cargo lagrange generate --check` guards it.
 
-use lagrange_syntax::{families, models_in_source, Model};
+use lagrange_families as families;
+use lagrange_syntax::{models_in_source, Model};
 
 /// The models of `models/src/`, read as text the way the xtask reads them, and the
 /// builder-made chain.

@@ -1,5 +1,5 @@
 //! `cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]`: the
-//! n-link pendulum chain (`lagrange_syntax::families::pendulum_chain`) derived, linearised and
+//! n-link pendulum chain (`lagrange_families::pendulum_chain`) derived, linearised and
 //! emitted by this toolkit, the emitted file compiled and its right-hand side timed, side by side
 //! with SymPy's `LagrangesMethod`, a hand-written symengine derivation and CasADi SX (C code by
 //! gcc -O3), all measured in the same run.
@@ -249,8 +249,7 @@ pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
         bail!("usage: xtask bench-derive N RESULTS GENERATED")
     };
     let n: usize = n.parse()?;
-    let model =
-        lagrange_syntax::families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let model = lagrange_families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
     let started = Instant::now();
     let equations =
         lagrange_codegen::derive_equations(&model).map_err(|error| anyhow::anyhow!("{error}"))?;
@@ -264,7 +263,7 @@ pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let started = Instant::now();
     let emitted = lagrange_codegen::emit(
         &model,
-        "lagrange_syntax::families::pendulum_chain",
+        "lagrange_families::pendulum_chain",
         &equations,
         Some((&linear, &analysis)),
     );
@@ -1049,7 +1048,7 @@ pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     };
     let wanted: Vec<String> = arguments.collect();
     let mut out = String::new();
-    for found in cargo_lagrange::generate::find_models(&workspace())?.models {
+    for found in cargo_lagrange::generate::find_models(&workspace(), crate::FAMILIES)?.models {
         if !wanted.is_empty() && !wanted.contains(&found.model.name) {
             continue;
         }

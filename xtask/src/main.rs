@@ -38,6 +38,13 @@ const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH
        cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]
        cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--first INDEX] [--only INDEX] [--file PATH]…";
 
+/// This workspace's models built in code, which `cargo xtask generate` derives beside those
+/// declared in sources.
+const FAMILIES: cargo_lagrange::generate::Built = cargo_lagrange::generate::Built {
+    label: "lagrange_families",
+    models: lagrange_families::workspace_models,
+};
+
 fn main() -> Result<()> {
     let mut arguments = std::env::args().skip(1);
     let Some(command) = arguments.next() else {
@@ -60,7 +67,7 @@ fn main() -> Result<()> {
                 Ok(cli) => cli,
                 Err(error) => bail!("{error}\n{USAGE}"),
             };
-            cargo_lagrange::run(cli)
+            cargo_lagrange::run_with(cli, FAMILIES)
         }
         "report" => {
             let Some(name) = arguments.next() else {
@@ -94,7 +101,12 @@ fn main() -> Result<()> {
             let from: usize = from
                 .parse()
                 .map_err(|_| anyhow::anyhow!("FROM is a model index"))?;
-            cargo_lagrange::generate::child(&PathBuf::from(root), from, &PathBuf::from(results))
+            cargo_lagrange::generate::child(
+                &PathBuf::from(root),
+                from,
+                &PathBuf::from(results),
+                FAMILIES,
+            )
         }
         "fuzz" => fuzz::run(&mut arguments),
         // The child process of `fuzz` that runs Symbolica; not for direct use.

@@ -26,6 +26,27 @@ pub(crate) const DERIVATION_STACK: usize = 512 << 20;
 /// `--timeout` says otherwise: the workspace's largest model takes seconds.
 pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(600);
 
+/// Models a generator builds in code, beside those declared in sources: this workspace's
+/// families (`lagrange_families`), which `cargo xtask generate` passes; the general CLI passes
+/// [`NONE`]. A generated file whose model was built in code is never swept as an orphan by a
+/// generator that does not build it.
+#[derive(Clone, Copy)]
+pub struct Built {
+    /// Where they come from, for the generated files' third line (`lagrange_families`).
+    pub label: &'static str,
+    /// The models.
+    pub models: fn() -> Vec<Model>,
+}
+
+/// No models built in code.
+pub const NONE: Built = Built {
+    label: "",
+    models: Vec::new,
+};
+
+/// The third line of a generated file names its source; for a model built in code it starts so.
+const BUILT_IN_CODE: &str = "built in code by";
+
 /// Where the models are derived.
 pub enum Derivation {
     /// In child processes (`cargo-lagrange generate-child`, or the xtask's), one model at a time under a timeout: a
@@ -37,7 +58,7 @@ pub enum Derivation {
     InProcess,
 }
 
-pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation) -> Result<()> {
+pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation, built: Built) -> Result<()> {
     let root = workspace_root(manifest_dir);
     match derivation {
         Derivation::Supervised { timeout } => {
@@ -51,7 +72,7 @@ pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation) -> Result<(
                     .arg(results);
                 command
             };
-            run_with(&root, check, |found, report| {
+            run_with(&root, check, built, |found, report| {
                 let names: Vec<String> = found
                     .models
                     .iter()
@@ -66,7 +87,7 @@ pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation) -> Result<(
                 .name("generate".into())
                 .stack_size(DERIVATION_STACK)
                 .spawn(move || {
-                    run_with(&root, check, |found, report| {
+                    run_with(&root, check, built, |found, report| {
                         lagrange_codegen::hold_symbolica_lock();
                         for (index, model) in found.models.iter().enumerate() {
                             report(Event::Started(index))?;
@@ -130,7 +151,7 @@ fn derive_one(found: &FoundModel) -> std::result::Result<Derived, String> {
 /// appends to RESULTS a `started` line before each and a `done` line (JSON) after it, flushed,
 /// so that its parent can tell which model hung or crashed it. Only this process runs
 /// Symbolica, whose licence banner goes to its standard output, which the parent discards.
-pub fn child(root: &Path, from: usize, results: &Path) -> Result<()> {
+pub fn child(root: &Path, from: usize, results: &Path, built: Built) -> Result<()> {
     let (root, results) = (root.to_path_buf(), results.to_path_buf());
     std::thread::Builder::new()
         .name("generate".into())
@@ -138,7 +159,7 @@ pub fn child(root: &Path, from: usize, results: &Path) -> Result<()> {
         .spawn(move || -> Result<()> {
             use std::io::Write;
             lagrange_codegen::hold_symbolica_lock();
-            let found = find_models(&root)?;
+            let found = find_models(&root, built)?;
             let mut file = std::fs::File::options().append(true).open(&results).with_context(|| format!("opening {}", results.display()))?;
             for (index, model) in found.models.iter().enumerate().skip(from) {
                 writeln!(file, "{}", serde_json::json!({ "started": index, "name": model.model.name }))?;
@@ -263,9 +284,10 @@ pub fn supervise(
 fn run_with(
     root: &Path,
     check: bool,
+    built: Built,
     derive: impl FnOnce(&FoundModels, &mut dyn FnMut(Event) -> Result<()>) -> Result<()>,
 ) -> Result<()> {
-    let found = find_models(root)?;
+    let found = find_models(root, built)?;
     let models = &found.models;
     let declared_stems = &found.declared_stems;
     let mut failures = found.errors.clone();
@@ -340,6 +362,7 @@ fn run_with(
                 path.extension().is_some_and(|ext| ext == "rs")
                     && !declared_stems.contains(&stem)
                     && is_generated_file(path)
+                    && !is_built_in_code(path)
             })
             .collect();
         orphans.sort();
@@ -405,7 +428,7 @@ const INVALID: &str = "error: invalid model";
 /// Every model of the workspace: each `model!` in its Rust sources, in path order, then the
 /// models it builds in code. An invalid model or an unparseable file is an error line, and the
 /// others are still found.
-pub fn find_models(root: &Path) -> Result<FoundModels> {
+pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
     let mut files = Vec::new();
     collect_rust_files(root, &mut files)?;
     files.sort();
@@ -464,15 +487,12 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
             }
         }
     }
-    // Built-in families only belong to the lagrange workspace itself.
-    if is_lagrange_workspace(root) {
-        for model in lagrange_syntax::families::workspace_models() {
-            declared_stems.insert(model.file_stem());
-            models.push(FoundModel {
-                source: format!("lagrange_syntax::families ({})", model.name),
-                model,
-            });
-        }
+    for model in (built.models)() {
+        declared_stems.insert(model.file_stem());
+        models.push(FoundModel {
+            source: format!("{BUILT_IN_CODE} {} ({})", built.label, model.name),
+            model,
+        });
     }
     let mut names = std::collections::BTreeMap::new();
     let mut clashing = std::collections::BTreeSet::new();
@@ -495,16 +515,6 @@ pub fn find_models(root: &Path) -> Result<FoundModels> {
     })
 }
 
-/// Whether `root` is the lagrange workspace, whose models include those built in code
-/// (`lagrange_syntax::families`).
-fn is_lagrange_workspace(root: &Path) -> bool {
-    std::fs::read_to_string(root.join("models").join("Cargo.toml")).is_ok_and(|manifest| {
-        manifest
-            .lines()
-            .any(|line| line.trim() == "name = \"lagrange-models\"")
-    })
-}
-
 /// Whether `path` was written by this tool: its first line is the `@generated` header.
 fn is_generated_file(path: &Path) -> bool {
     use std::io::BufRead;
@@ -514,6 +524,16 @@ fn is_generated_file(path: &Path) -> bool {
     let mut first = String::new();
     std::io::BufReader::new(file).read_line(&mut first).is_ok()
         && first.trim_end() == lagrange_syntax::layout::GENERATED_HEADER
+}
+
+/// Whether the generated file at `path` is of a model built in code (its third line says so):
+/// only the generator that builds the model may remove it.
+fn is_built_in_code(path: &Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|text| {
+        text.lines()
+            .nth(2)
+            .is_some_and(|line| line.contains(&format!("from {BUILT_IN_CODE} ")))
+    })
 }
 
 fn collect_rust_files(directory: &Path, files: &mut Vec<PathBuf>) -> Result<()> {
@@ -580,7 +600,15 @@ mod tests {
     #[test]
     fn generated_code_is_up_to_date() {
         let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-        if let Err(error) = super::run(&root, true, super::Derivation::InProcess) {
+        if let Err(error) = super::run(
+            &root,
+            true,
+            super::Derivation::InProcess,
+            super::Built {
+                label: "lagrange_families",
+                models: lagrange_families::workspace_models,
+            },
+        ) {
             panic!("{error}");
         }
     }
@@ -594,7 +622,7 @@ mod tests {
         std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
         let source = "//! A model whose operating point is not an equilibrium.\n\nlagrange_runtime::model! {\n    pub struct Tilted;\n    coordinates { theta }\n    parameters { m, l, g }\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point { theta = 1 }\n}\n";
         std::fs::write(root.join("src/lib.rs"), source).unwrap();
-        let error = super::run(&root, false, super::Derivation::InProcess)
+        let error = super::run(&root, false, super::Derivation::InProcess, super::NONE)
             .unwrap_err()
             .to_string();
         assert!(
@@ -624,7 +652,7 @@ mod tests {
             format!("{}{}", model("Hanging", "0"), model("Swinging", "0")),
         )
         .unwrap();
-        super::run(&root, false, super::Derivation::InProcess).unwrap();
+        super::run(&root, false, super::Derivation::InProcess, super::NONE).unwrap();
         let good = std::fs::read_to_string(root.join("generated/swinging.rs")).unwrap();
         // A hand-written file in generated/ that this tool did not write is never touched.
         std::fs::write(root.join("generated/notes.rs"), "// written by hand\n").unwrap();
@@ -640,7 +668,7 @@ mod tests {
             ),
         )
         .unwrap();
-        let error = super::run(&root, false, super::Derivation::InProcess)
+        let error = super::run(&root, false, super::Derivation::InProcess, super::NONE)
             .unwrap_err()
             .to_string();
         assert!(

@@ -109,6 +109,16 @@ pub fn workspace_of(manifest_path: Option<&Path>) -> Result<PathBuf> {
 ///
 /// The command's errors.
 pub fn run(cli: Cli) -> Result<()> {
+    run_with(cli, generate::NONE)
+}
+
+/// Runs a parsed command line, generating the models `built` in code too (the lagrange
+/// workspace's xtask passes its families).
+///
+/// # Errors
+///
+/// The command's errors.
+pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
     match cli.command {
         Command::Generate {
             check,
@@ -125,6 +135,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 generate::Derivation::Supervised {
                     timeout: std::time::Duration::from_secs_f64(timeout),
                 },
+                built,
             )
         }
         Command::Show {
@@ -153,7 +164,7 @@ pub fn run(cli: Cli) -> Result<()> {
             root,
             from,
             results,
-        } => generate::child(&root, from, &results),
+        } => generate::child(&root, from, &results, built),
         Command::ShowChild {
             root,
             model,

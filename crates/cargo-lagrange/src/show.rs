@@ -89,7 +89,7 @@ pub fn child(root: &Path, name: &str, format: &str, out: &Path) -> Result<()> {
 ///
 /// An unknown model (the known ones listed), or a derivation error naming the model's source.
 pub fn render(root: &Path, name: &str, format: Format) -> Result<String> {
-    let found = find_models(root)?;
+    let found = find_models(root, crate::generate::NONE)?;
     let Some(found) = found.models.iter().find(|found| found.model.name == name) else {
         let mut known: Vec<&str> = found
             .models

@@ -312,7 +312,7 @@ fn forwarded(arguments: &lagrange_study::StudyArgs) -> Vec<std::ffi::OsString> {
 /// An unknown model, a model the runner cannot name, a crate on another `lagrange-runtime`, a
 /// build failure, or the study's own errors.
 pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
-    let found = find_models(root)?;
+    let found = find_models(root, crate::generate::NONE)?;
     let Some(model) = found
         .models
         .iter()

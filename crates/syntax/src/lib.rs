@@ -26,7 +26,6 @@
 
 mod builder;
 mod expr;
-pub mod families;
 mod fingerprint;
 mod latex;
 pub mod layout;

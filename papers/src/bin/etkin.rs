@@ -19,7 +19,7 @@ use lagrange_reports::etkin::{
 };
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
-/// `lagrange_syntax::families::etkin_satellite`. (`lagrange_reports::etkin::Reference`, the
+/// `lagrange_families::etkin_satellite`. (`lagrange_reports::etkin::Reference`, the
 /// reference document's equations by hand, is the oracle its tests compare with.)
 type Model = lagrange_models::EtkinSatellite;
 

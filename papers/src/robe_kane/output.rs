@@ -15,7 +15,7 @@ pub const USAGE: &str = "usage: robe_kane --gravity paper|potential --cases FILE
 
 /// The model that computes the derivatives for `gravity`; the one place that chooses it.
 pub fn model_for(gravity: Gravity) -> Box<dyn RobeKaneModel> {
-    // Both are linearised in the deformation only; see `lagrange_syntax::families::RobeKaneGravity`.
+    // Both are linearised in the deformation only; see `lagrange_families::RobeKaneGravity`.
     match gravity {
         Gravity::Paper => Box::new(GeneratedPaperGravity),
         Gravity::Potential => Box::new(GeneratedPotentialGravity),

@@ -1,6 +1,6 @@
 //! Families of models built with [`ModelBuilder`], for any size.
 
-use crate::{Expr, Model, ModelBuilder, StateEntry, Symbol};
+use lagrange_syntax::{Expr, Model, ModelBuilder, StateEntry, Symbol};
 
 /// The planar n-link pendulum chain: point masses `m_i` on massless links of length `l_i`,
 /// absolute angles `theta_i` from the downward vertical, gravity `g`, and viscous joint
@@ -9,7 +9,7 @@ use crate::{Expr, Model, ModelBuilder, StateEntry, Symbol};
 /// The operating point is the hanging equilibrium.
 ///
 /// Returns the builder's error for `n = 0`.
-pub fn pendulum_chain(n: usize) -> Result<Model, crate::BuildError> {
+pub fn pendulum_chain(n: usize) -> Result<Model, lagrange_syntax::BuildError> {
     let mut builder = ModelBuilder::new(&format!("PendulumChain{n}"), &format!("A planar {n}-link pendulum chain of point masses, with viscous joint damping and joint torques."));
     let angles: Vec<_> = (1..=n)
         .map(|i| {
@@ -95,7 +95,7 @@ pub fn pendulum_chain(n: usize) -> Result<Model, crate::BuildError> {
 /// T is the inertial kinetic energy in the orbiting frame, V the gravity-gradient potential to
 /// second order in the satellite's size; the true anomaly ν is the independent variable; the
 /// linearisation is first order in the state and in e jointly, so ellipticity is a forcing.
-pub fn etkin_satellite() -> Result<Model, crate::BuildError> {
+pub fn etkin_satellite() -> Result<Model, lagrange_syntax::BuildError> {
     etkin_satellite_in(EtkinOrbit::FirstOrder)
 }
 
@@ -111,8 +111,8 @@ pub enum EtkinOrbit {
 
 /// Etkin's articulated satellite in the given orbit: [`etkin_satellite`] for the paper's first
 /// order in e (with its groups and coefficients), or the exact orbit with periodic coefficients.
-pub fn etkin_satellite_in(orbit: EtkinOrbit) -> Result<Model, crate::BuildError> {
-    use crate::orbital::{
+pub fn etkin_satellite_in(orbit: EtkinOrbit) -> Result<Model, lagrange_syntax::BuildError> {
+    use lagrange_syntax::orbital::{
         add, gravity_gradient_body, inertial_velocity, kepler_exact, kepler_first_order,
         planar_position, planar_position_rate, planar_second_moments, point_kinetic_energy, scale,
     };
@@ -261,7 +261,7 @@ pub fn etkin_satellite_in(orbit: EtkinOrbit) -> Result<Model, crate::BuildError>
     builder.small_parameter(&e);
     // Etkin divides by n0² B_b; ν is already the time variable.
     builder.nondimensional(Expr::from(1), n0.powi(2) * b_b);
-    use crate::Matrix::{Damping, Mass, Stiffness};
+    use lagrange_syntax::Matrix::{Damping, Mass, Stiffness};
     let mass = |builder: &ModelBuilder, row, column| builder.entry(Mass, row, column);
     let value = mass(&builder, theta, theta);
     builder.coefficient(
@@ -288,8 +288,8 @@ pub fn etkin_satellite_in(orbit: EtkinOrbit) -> Result<Model, crate::BuildError>
 
 /// A single rigid body pitching in a circular orbit of rate n0 (principal inertias: roll A,
 /// pitch B, yaw C): the classical libration ω = n0 √(3(A − C)/B).
-pub fn rigid_pitch_satellite() -> Result<Model, crate::BuildError> {
-    use crate::orbital::{gravity_gradient_body, planar_second_moments};
+pub fn rigid_pitch_satellite() -> Result<Model, lagrange_syntax::BuildError> {
+    use lagrange_syntax::orbital::{gravity_gradient_body, planar_second_moments};
     let mut builder = ModelBuilder::new(
         "RigidPitchSatellite",
         "A rigid satellite pitching in a circular orbit under the gravity gradient.",
@@ -369,8 +369,8 @@ pub enum RobeKaneGravity {
 /// R0, body-fixed 1-2-3, exact), ψ (R0 relative to the orbital frame, body-fixed 1-2-3). The
 /// generalized speeds w = ω, the inertial angular velocity of R0 on a0, replace ψ̇; the state is
 /// the paper's (p, ṗ, w, θ, θ̇, ψ).
-pub fn robe_kane_satellite(gravity: RobeKaneGravity) -> Result<Model, crate::BuildError> {
-    use crate::space::{self, Axis, XYZ};
+pub fn robe_kane_satellite(gravity: RobeKaneGravity) -> Result<Model, lagrange_syntax::BuildError> {
+    use lagrange_syntax::space::{self, Axis, XYZ};
     let (name, docs) = match gravity {
         RobeKaneGravity::Paper => ("RobeKanePaperGravity", "Robe and Kane's elastic satellite, first order in the deformation, with the paper's gravity force system (2.42)–(2.43)."),
         RobeKaneGravity::Potential => ("RobeKanePotentialGravity", "Robe and Kane's elastic satellite, first order in the deformation, with the gravity potential of the same order in L/R."),
