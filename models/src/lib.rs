@@ -18,9 +18,7 @@ pub use etkin::{EtkinSatellite, EtkinSatelliteEccentric, RigidPitchSatellite};
 pub use hostile::Hostile;
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use periodic::{EllipticPitchSatellite, Mathieu};
-pub use robe_kane::{
-    ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity,
-};
+pub use robe_kane::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 pub use station::StationCableCounterweight;
 
 use lagrange_runtime::model;

@@ -1,14 +1,11 @@
-//! Robe and Kane's elastic satellite, built in code by
-//! `lagrange_families::robe_kane_satellite` with the 3-D kinematics and central-gravity
-//! helpers of `lagrange_syntax::space`: two rigid bodies on an elastic connector, attitude by
-//! 1-2-3 angles, the system mass centre on a prescribed Kepler orbit (inputs Ω, R, Ṙ).
+//! Robe and Kane's elastic satellite: two rigid bodies on an elastic connector, attitude by
+//! 1-2-3 angles, the system mass centre on a prescribed Kepler orbit (inputs Ω, R, Ṙ). The
+//! paper-gravity model is written below in the model language; the consistent-potential and
+//! exact-gravity variants are built in code by `lagrange_families::robe_kane_satellite` with the
+//! 3-D kinematics and central-gravity helpers of `lagrange_syntax::space`.
 //!
 //! `speed_state_rhs` gives d/dt of the paper's state (p, ṗ, ω, θ, θ̇, ψ) in dimensional time.
 
-include!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../generated/robe_kane_paper_gravity.rs"
-));
 include!(concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../generated/robe_kane_potential_gravity.rs"
@@ -22,9 +19,11 @@ use lagrange_runtime::model;
 
 model! {
     /// Robe and Kane's elastic satellite with the paper's gravity force system, first order in
-    /// the deformation: the same model as `RobeKanePaperGravity`, written in the model language
-    /// with its 3-D kinematics instead of the builder.
-    pub struct ElasticSatellite;
+    /// the deformation, written in the model language with its 3-D kinematics. (The builder's
+    /// `lagrange_families::robe_kane_satellite(RobeKaneGravity::Paper)` is the same model; it
+    /// agreed with this one to 1e-13 of the state's scales on every vector case, and only this
+    /// one is generated: one model per physical system.)
+    pub struct RobeKanePaperGravity;
     coordinates {
         /// Displacement of P1 from its undeformed place L b0, on a0, b0, c0, m.
         p1, p2, p3,

@@ -5,9 +5,7 @@
 //! associated rigid body (2.50)–(2.51), and the state derivative in the paper's layout.
 
 use lagrange_codegen::symbolically_equal;
-use lagrange_models::{
-    ElasticSatellite, RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity,
-};
+use lagrange_models::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 use lagrange_runtime::nalgebra::SVector;
 use lagrange_runtime::Mechanical;
 use lagrange_syntax::space::{self, Axis, Vector, XYZ};
@@ -158,31 +156,6 @@ fn paper_gravity_model_equals_the_paper_plus_the_kinematic_term() {
         if case["params"]["GM"].as_f64().unwrap() == 0.0 {
             assert_matches(case, "linear_2_87_2_98", &derivative, 1e-10);
         }
-    }
-}
-
-/// The same model written in the `model!` language (`models/src/robe_kane.rs`: vectors,
-/// rotations, angular velocities and gravity as expressions) gives the same derivative as the
-/// builder-made one, and so the paper plus the kinematic term.
-#[test]
-fn the_model_language_version_equals_the_builder_version() {
-    for case in vectors()["cases"].as_array().unwrap() {
-        let declared = from_parameters!(ElasticSatellite, parameters(case));
-        let built = from_parameters!(RobeKanePaperGravity, parameters(case));
-        let (y, u) = (state(case), orbit(case));
-        let derivative = declared.speed_state_rhs(0.0, &y, &u).unwrap();
-        let expected = built.speed_state_rhs(0.0, &y, &u).unwrap();
-        let scales = numbers(&case["scales"]);
-        for i in 0..18 {
-            assert!(
-                (derivative[i] - expected[i]).abs() <= 1e-13 * scales[i],
-                "{}: entry {i}: {} vs {}",
-                case["name"],
-                derivative[i],
-                expected[i]
-            );
-        }
-        assert_matches(case, "energy_paper_gravity_linearized", &derivative, 1e-10);
     }
 }
 

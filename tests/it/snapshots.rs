@@ -58,7 +58,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 21);
+    assert_eq!(models.len(), 20);
     for model in &models {
         check(model);
     }
@@ -94,11 +94,6 @@ fn builder_models_match_their_generated_code() {
     );
     use families::{robe_kane_satellite, RobeKaneGravity};
     let stale = "generated/robe_kane_*.rs is stale; run `cargo lagrange generate`";
-    assert_eq!(
-        lagrange_models::RobeKanePaperGravity::FINGERPRINT,
-        lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Paper).unwrap()),
-        "{stale}"
-    );
     assert_eq!(
         lagrange_models::RobeKanePotentialGravity::FINGERPRINT,
         lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Potential).unwrap()),

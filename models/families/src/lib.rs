@@ -325,12 +325,8 @@ pub fn rigid_pitch_satellite() -> Result<Model, lagrange_syntax::BuildError> {
 /// The models built in code that `cargo lagrange generate` writes for this workspace.
 pub fn workspace_models() -> Vec<Model> {
     // n = 3 is the size the toolkit's own tests use; benchmarks build any n.
-    let robe_kane = [
-        RobeKaneGravity::Paper,
-        RobeKaneGravity::Potential,
-        RobeKaneGravity::Exact,
-    ]
-    .map(robe_kane_satellite);
+    // The paper-gravity variant is written in the model language (`models/src/robe_kane.rs`).
+    let robe_kane = [RobeKaneGravity::Potential, RobeKaneGravity::Exact].map(robe_kane_satellite);
     // n = 12 is large enough that the emitted bodies are split into part functions, so that path
     // is generated, compiled and tested in the workspace too.
     [
