@@ -102,3 +102,49 @@ pub fn stability_boundary(
     }
     Ok(0.5 * (low + high))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// λ = σ ± iω_d of a mass with a spring and a damper as the damping grows: the branches stay
+    /// continuous through the crossing of the points' sort order, and each point's set is kept.
+    #[test]
+    fn branches_follow_the_nearest_eigenvalue() {
+        // Two branches crossing: a(p) = p, b(p) = 1 − p, listed sorted at each point (so their
+        // order flips at p = 1/2), on the real axis with a small imaginary offset to tell them
+        // apart.
+        let points: Vec<Vec<Complex<f64>>> = (0..11)
+            .map(|index| {
+                let p = index as f64 / 10.0;
+                let mut values = vec![Complex::new(p, 0.01), Complex::new(1.0 - p, -0.01)];
+                values.sort_by(|x, y| x.re.total_cmp(&y.re));
+                values
+            })
+            .collect();
+        let branches = track_branches(&points).unwrap();
+        assert_eq!(branches.len(), 2);
+        for (index, value) in branches[0].iter().enumerate() {
+            assert_eq!(value.im, 0.01, "branch 0 keeps its identity at point {index}");
+        }
+        assert!(track_branches(&[vec![Complex::new(0.0, 0.0)], vec![]]).is_err());
+        assert!(track_branches(&[]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn stability_verdicts_and_boundaries() {
+        // Marginal (undamped) is stable; a real part of 1e-3 of the scale is not.
+        assert!(is_stable(&[Complex::new(0.0, 2.0), Complex::new(0.0, -2.0)]));
+        assert!(!is_stable(&[Complex::new(2e-3, 2.0), Complex::new(2e-3, -2.0)]));
+        assert_eq!(spectral_abscissa(&[]), f64::NEG_INFINITY);
+        // A damper c with a negative part: σ = (c0 − c)/2, stable for c > c0 = 0.3.
+        let verdict = |c: f64| -> Result<bool, Error> {
+            Ok(is_stable(&[Complex::new((0.3 - c) / 2.0, 1.0), Complex::new((0.3 - c) / 2.0, -1.0)]))
+        };
+        let boundary = stability_boundary(verdict, 0.0, 1.0, 1e-12).unwrap();
+        // The verdict admits σ up to MARGINAL_TOLERANCE·|λ| (|λ| = 1 there to 1e-12), so the
+        // boundary is at c = c0 − 2·MARGINAL_TOLERANCE.
+        assert!((boundary - (0.3 - 2.0 * MARGINAL_TOLERANCE)).abs() < 1e-9, "{boundary}");
+        assert!(stability_boundary(verdict, 0.5, 1.0, 1e-9).is_err(), "no change on the segment");
+    }
+}

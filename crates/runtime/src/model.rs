@@ -4,7 +4,7 @@
 
 use nalgebra::{Complex, DMatrix, SMatrix};
 
-use crate::analysis::{modal_analysis_dynamic, Mode};
+use crate::analysis::{modes_from_eigenvalues, Mode};
 use crate::{Error, Linearized};
 
 /// A generated model, seen through run-time-sized values. `cargo lagrange generate` implements
@@ -216,6 +216,11 @@ pub struct LinearSystem {
     pub input_matrix: DMatrix<f64>,
 }
 
+/// Eigenvalues of a [`LinearSystem`] at most this fraction of the largest modulus are zero
+/// (rigid-body modes); a genuine mode this much slower than the fastest is beyond what double
+/// precision resolves beside it anyway (a defective double root splits by √ε ≈ 1.5e-8).
+pub const RIGID_BODY_TOLERANCE: f64 = 1e-7;
+
 /// A mode with its shape: the coordinates' complex amplitudes in the eigenvector.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModeShape {
@@ -260,8 +265,19 @@ impl LinearSystem {
     /// # Errors
     ///
     /// As [`crate::eigenvalues_dynamic`].
+    ///
+    /// An eigenvalue within [`RIGID_BODY_TOLERANCE`] of the largest modulus is exactly zero: a
+    /// rigid-body (cyclic) coordinate's double zero root is defective and comes out of the Schur
+    /// iteration split by about √ε of the scale, as a spurious slow oscillation.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, Error> {
-        crate::eigenvalues_dynamic(&self.state_matrix)
+        let mut values = crate::eigenvalues_dynamic(&self.state_matrix)?;
+        let scale = values.iter().map(|value| value.norm()).fold(0.0, f64::max);
+        for value in values.iter_mut() {
+            if value.norm() <= RIGID_BODY_TOLERANCE * scale {
+                *value = Complex::new(0.0, 0.0);
+            }
+        }
+        Ok(values)
     }
 
     /// The modes of `A`, sorted by natural frequency, each with its shape over the coordinates.
@@ -276,7 +292,7 @@ impl LinearSystem {
     /// decomposition fails.
     pub fn modes(&self) -> Result<Vec<ModeShape>, Error> {
         let n = self.coordinates.len();
-        modal_analysis_dynamic(&self.state_matrix)?
+        modes_from_eigenvalues(&self.eigenvalues()?)?
             .into_iter()
             .map(|mode| {
                 let shifted = DMatrix::from_fn(2 * n, 2 * n, |row, column| {
@@ -327,15 +343,13 @@ impl LinearSystem {
     }
 }
 
-/// `vector` divided by its entry of largest magnitude (the first of equal ones), so that entry
+/// `vector` divided by its entry of largest magnitude (the first of equal ones, to rounding), so that entry
 /// is exactly 1 and the shape does not depend on the eigenvector's arbitrary scale and phase.
 fn normalised(vector: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
-    let mut largest = 0;
-    for (index, value) in vector.iter().enumerate() {
-        if value.norm() > vector[largest].norm() {
-            largest = index;
-        }
-    }
+    // The first entry as large as the largest to rounding, so that equal amplitudes (a
+    // symmetric mode) always pick the same coordinate.
+    let top = vector.iter().map(|value| value.norm()).fold(0.0, f64::max);
+    let largest = vector.iter().position(|value| value.norm() >= top * (1.0 - 1e-9)).unwrap_or(0);
     let Some(&scale) = vector.get(largest).filter(|scale| scale.norm() > 0.0) else {
         return vector;
     };
@@ -380,4 +394,65 @@ fn solve_complex(a: &DMatrix<Complex<f64>>, b: &DMatrix<Complex<f64>>) -> Result
         return Err(Error::NonFinite { what: "the solution" });
     }
     Ok(solution)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two masses m on a spring k, free in space: a rigid-body mode (λ = 0, both masses alike,
+    /// shape (1, 1)) and one elastic mode at ω² = 2k/m with the masses in opposition, shape
+    /// (1, −1); the response of the first mass to a force on it is
+    /// (k − mω²)/((k − mω²)² − k²) (from det(K − ω²M) with K = k[[1, −1], [−1, 1]]).
+    #[test]
+    fn free_masses_have_a_rigid_body_mode_and_an_opposed_elastic_one() {
+        let (m, k) = (3.0, 12.0);
+        let mass = DMatrix::from_row_slice(2, 2, &[m, 0.0, 0.0, m]);
+        let stiffness = DMatrix::from_row_slice(2, 2, &[k, -k, -k, k]);
+        let damping = DMatrix::zeros(2, 2);
+        let input = DMatrix::from_row_slice(2, 1, &[1.0, 0.0]);
+        let second_order = SecondOrderSystem {
+            coordinates: vec!["x1", "x2"],
+            mass: mass.clone(),
+            damping: damping.clone(),
+            stiffness: stiffness.clone(),
+        };
+        let state_matrix = second_order.state_matrix().unwrap();
+        let mut input_matrix = DMatrix::zeros(4, 1);
+        input_matrix[(2, 0)] = 1.0 / m;
+        let system = LinearSystem {
+            coordinates: vec!["x1", "x2"],
+            inputs: vec!["f"],
+            mass,
+            damping,
+            stiffness,
+            input,
+            state_matrix,
+            input_matrix,
+        };
+        let modes = system.modes().unwrap();
+        assert_eq!(modes.len(), 3, "two real zero modes and one oscillatory: {modes:?}");
+        for rigid in &modes[..2] {
+            assert_eq!(rigid.mode.eigenvalue, Complex::new(0.0, 0.0));
+            assert!((rigid.shape[0] - rigid.shape[1]).norm() < 1e-9, "{rigid:?}");
+        }
+        let elastic = &modes[2];
+        assert!((elastic.mode.natural_frequency - (2.0 * k / m).sqrt()).abs() < 1e-12);
+        assert_eq!(elastic.shape[0], Complex::new(1.0, 0.0));
+        assert!((elastic.shape[1] + 1.0).norm() < 1e-9, "{elastic:?}");
+        for omega in [0.5, 1.7, 3.1] {
+            let h = system.frequency_response(omega).unwrap();
+            let d = k - m * omega * omega;
+            assert!((h[(0, 0)].re - d / (d * d - k * k)).abs() < 1e-12, "ω = {omega}: {}", h[(0, 0)]);
+            assert!(h[(0, 0)].im.abs() < 1e-12);
+        }
+        // At the resonance of the undamped system the dynamic stiffness is singular.
+        assert_eq!(system.frequency_response((2.0 * k / m).sqrt()), Err(Error::SingularMatrix));
+    }
+
+    #[test]
+    fn named_values_and_parameter_names() {
+        let named = named(&["a", "b"], &["x + y", "2*x"], &[1.0, 2.0]);
+        assert_eq!(named[1], Named { name: "b", expression: "2*x", value: 2.0 });
+    }
 }
