@@ -183,10 +183,7 @@ mod __lagrange_cartesian_pendulum {
             ::lagrange_runtime::LinearSystem,
             ::lagrange_runtime::Error,
         > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "CartesianPendulum",
-                why: "it has constraints: linearise it about a configuration on them with `lagrange_runtime::linearize_constrained`",
-            })
+            ::lagrange_runtime::LinearSystem::of_constrained::<2, 1, 0, Self>(self)
         }
     }
     impl ::lagrange_runtime::Constrained<2, 1, 0> for super::CartesianPendulum {

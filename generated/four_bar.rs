@@ -282,10 +282,7 @@ mod __lagrange_four_bar {
             ::lagrange_runtime::LinearSystem,
             ::lagrange_runtime::Error,
         > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "FourBar",
-                why: "it has constraints: linearise it about a configuration on them with `lagrange_runtime::linearize_constrained`",
-            })
+            ::lagrange_runtime::LinearSystem::of_constrained::<3, 2, 0, Self>(self)
         }
     }
     impl ::lagrange_runtime::Constrained<3, 2, 0> for super::FourBar {

@@ -308,10 +308,7 @@ mod __lagrange_rolling_disc {
             ::lagrange_runtime::LinearSystem,
             ::lagrange_runtime::Error,
         > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "RollingDisc",
-                why: "it has constraints: linearise it about a configuration on them with `lagrange_runtime::linearize_constrained`",
-            })
+            ::lagrange_runtime::LinearSystem::of_constrained::<5, 2, 0, Self>(self)
         }
     }
     impl ::lagrange_runtime::Constrained<5, 2, 0> for super::RollingDisc {

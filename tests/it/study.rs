@@ -352,3 +352,43 @@ fn bad_study_arguments_are_readable_errors() {
         "{message}"
     );
 }
+
+/// A constrained model is studied in its independent coordinates and speeds at the declared
+/// operating point: the upright rolling disc's one-parameter sweep over the spin finds its
+/// stability boundary at the classical critical spin of a thin disc, √(g/(3r)) (e.g. Neĭmark &
+/// Fufaev, Dynamics of Nonholonomic Systems, ch. II), to the bisection's tolerance.
+#[test]
+fn the_rolling_disc_sweep_finds_the_critical_spin() {
+    let args = arguments(
+        "RollingDisc",
+        &["m=2", "r=0.5", "g=9.81"],
+        &["spin=0.5:6:23"],
+        "disc",
+    );
+    let study = run::<lagrange_models::RollingDisc>(&args).unwrap();
+    let critical = (9.81f64 / (3.0 * 0.5)).sqrt();
+    assert_eq!(study.boundary.len(), 1, "{:?}", study.boundary);
+    let boundary = &study.boundary[0];
+    assert!(
+        (boundary.first - critical).abs() < 1e-5 * critical,
+        "{} against {critical}",
+        boundary.first
+    );
+    assert!(!boundary.stable_below, "unstable below the critical spin");
+    for point in &study.points {
+        let analysed = point.outcome.as_ref().unwrap();
+        assert_eq!(
+            analysed.stable,
+            point.values[0] > critical,
+            "spin {}",
+            point.values[0]
+        );
+        assert!(analysed
+            .coordinates
+            .iter()
+            .all(|name| ["x", "y", "psi", "theta", "phi"].contains(name)));
+    }
+    let (header, rows) = csv(&args.out.join("boundary.csv"));
+    assert_eq!(header, ["spin", "stable_below"]);
+    assert_eq!(rows.len(), 1);
+}

@@ -1485,12 +1485,19 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
             }
             items
         }
+        LinearPart::None if equations.constraints.is_some() => {
+            // Linearised at run time, in the independent coordinates and speeds chosen at the
+            // declared operating point.
+            let nc = index(model.formulation.constraints.len());
+            vec![quote! {
+                fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
+                    ::lagrange_runtime::LinearSystem::of_constrained::<#nq, #nc, #nu, Self>(self)
+                }
+            }]
+        }
         other => {
             let why = match other {
                 LinearPart::Periodic(_) => "it has periodic coefficients: its stability is a Floquet analysis (`lagrange_runtime::floquet_of`)",
-                _ if equations.constraints.is_some() => {
-                    "it has constraints: linearise it about a configuration on them with `lagrange_runtime::linearize_constrained`"
-                }
                 _ => "it is declared without an operating point",
             };
             vec![quote! {

@@ -58,12 +58,13 @@ pub trait Model: Sized + Clone + Send + Sync {
     /// # Errors
     ///
     /// [`Error::NotLinearized`] for a model without a constant-coefficient linearisation
-    /// (declared without an operating point, with constraints, or with periodic coefficients),
-    /// and the errors of evaluating it.
+    /// (declared without an operating point, or with periodic coefficients), and the errors of
+    /// evaluating it. A constrained model is linearised at run time about its declared point
+    /// ([`LinearSystem::of_constrained`]).
     fn linear_system(&self) -> Result<LinearSystem, Error> {
         Err(Error::NotLinearized {
             model: Self::model_name(),
-            why: "it has no constant-coefficient linearisation (no operating point, constraints, or periodic coefficients)",
+            why: "it has no constant-coefficient linearisation (no operating point, or periodic coefficients)",
         })
     }
 
@@ -193,15 +194,28 @@ fn dynamic<const R: usize, const C: usize>(matrix: &SMatrix<f64, R, C>) -> DMatr
     DMatrix::from_column_slice(R, C, matrix.as_slice())
 }
 
-/// The linearisation `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu` about a model's operating point, with its
-/// state-space form `δẋ = A δx + B δu`, as run-time-sized matrices over named coordinates and
-/// inputs.
+/// A model's linearisation about its operating point, `δẋ = A δx + B δu`, as run-time-sized
+/// matrices over named coordinates and inputs: the state is `x = (q, q̇)` of an unconstrained
+/// model (with its second-order form `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`), or the independent
+/// coordinates and speeds of a constrained one. Either way the state starts with
+/// [`LinearSystem::coordinates`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinearSystem {
-    /// The coordinates, in state order.
+    /// The coordinates of the state's first entries, in order.
     pub coordinates: Vec<&'static str>,
     /// The inputs.
     pub inputs: Vec<&'static str>,
+    /// `A`.
+    pub state_matrix: DMatrix<f64>,
+    /// `B`.
+    pub input_matrix: DMatrix<f64>,
+    /// `(M₀, C₀, K₀, B₀)` of an unconstrained model.
+    pub second_order: Option<SecondOrderForm>,
+}
+
+/// `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SecondOrderForm {
     /// `M₀`.
     pub mass: DMatrix<f64>,
     /// `C₀`.
@@ -210,10 +224,6 @@ pub struct LinearSystem {
     pub stiffness: DMatrix<f64>,
     /// `B₀`.
     pub input: DMatrix<f64>,
-    /// `A`, of the state `x = (q, q̇)`.
-    pub state_matrix: DMatrix<f64>,
-    /// `B` of the state equation.
-    pub input_matrix: DMatrix<f64>,
 }
 
 /// Eigenvalues of a [`LinearSystem`] at most this fraction of the largest modulus are zero
@@ -251,13 +261,76 @@ impl LinearSystem {
         Ok(LinearSystem {
             coordinates: S::coordinate_names().to_vec(),
             inputs: S::input_names().to_vec(),
-            mass: dynamic(&model.linear_mass()),
-            damping: dynamic(&model.linear_damping()),
-            stiffness: dynamic(&model.linear_stiffness()),
-            input: dynamic(&model.linear_input()),
             state_matrix: dynamic(&state_matrix),
             input_matrix: dynamic(&input_matrix),
+            second_order: Some(SecondOrderForm {
+                mass: dynamic(&model.linear_mass()),
+                damping: dynamic(&model.linear_damping()),
+                stiffness: dynamic(&model.linear_stiffness()),
+                input: dynamic(&model.linear_input()),
+            }),
         })
+    }
+
+    /// The linearisation of a constrained model about its declared operating point, in the
+    /// independent coordinates and speeds [`crate::linearize_constrained`] chooses there,
+    /// without the states no derivative depends on
+    /// ([`crate::ConstrainedLinearization::essential_state_matrix`]).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotLinearized`] for a model without an operating point, and the errors of
+    /// [`crate::linearize_constrained`] (a point off the constraints or not steady).
+    pub fn of_constrained<const NQ: usize, const NC: usize, const NU: usize, S>(
+        model: &S,
+    ) -> Result<LinearSystem, Error>
+    where
+        S: crate::Constrained<NQ, NC, NU> + Model,
+    {
+        let Some((q, q_dot, u)) = model.constrained_operating_point() else {
+            return Err(Error::NotLinearized {
+                model: S::model_name(),
+                why: "it has constraints and declares no operating point to linearise about",
+            });
+        };
+        let linear = crate::linearize_constrained(model, 0.0, &q, &q_dot, &u, None)?;
+        // Without the states nothing depends on (a rolling disc's contact point and spin
+        // angle): each is an exact zero eigenvalue, and a cluster of them would blur the others'
+        // real parts (a k-fold zero comes out at about ε^{1/k}).
+        let (state_matrix, kept) = linear.essential_state_matrix();
+        let rows: Vec<usize> =
+            kept.iter().filter_map(|name| linear.state_names.iter().position(|state| state == name)).collect();
+        let input_matrix = DMatrix::from_fn(rows.len(), linear.input_matrix.ncols(), |row, column| {
+            linear.input_matrix[(rows[row], column)]
+        });
+        let names = S::coordinate_names();
+        let independent: Vec<&'static str> =
+            linear.partition.independent_coordinates.iter().filter_map(|&index| names.get(index).copied()).collect();
+        let coordinates =
+            kept.iter().filter_map(|state| independent.iter().copied().find(|name| *name == state.as_str())).collect();
+        Ok(LinearSystem {
+            coordinates,
+            inputs: S::input_names().to_vec(),
+            state_matrix,
+            input_matrix,
+            second_order: None,
+        })
+    }
+
+    /// The state's dimension and the number of coordinates at its start, checked: `A` square and
+    /// at least as large as the coordinates (the fields are public, so the system may be built
+    /// by hand).
+    fn shape(&self) -> Result<(usize, usize), Error> {
+        let dimension = self.state_matrix.nrows();
+        if self.state_matrix.ncols() != dimension || self.coordinates.len() > dimension {
+            return Err(Error::InvalidArgument(format!(
+                "a {}×{} state matrix for {} coordinates: A must be square and the coordinates its first states",
+                dimension,
+                self.state_matrix.ncols(),
+                self.coordinates.len()
+            )));
+        }
+        Ok((dimension, self.coordinates.len()))
     }
 
     /// The eigenvalues of `A`, sorted by real part then imaginary part.
@@ -270,6 +343,7 @@ impl LinearSystem {
     /// rigid-body (cyclic) coordinate's double zero root is defective and comes out of the Schur
     /// iteration split by about √ε of the scale, as a spurious slow oscillation.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, Error> {
+        self.shape()?;
         let mut values = crate::eigenvalues_dynamic(&self.state_matrix)?;
         let scale = values.iter().map(|value| value.norm()).fold(0.0, f64::max);
         for value in values.iter_mut() {
@@ -291,11 +365,11 @@ impl LinearSystem {
     /// As [`crate::modal_analysis_dynamic`], and [`Error::NoConvergence`] if the singular value
     /// decomposition fails.
     pub fn modes(&self) -> Result<Vec<ModeShape>, Error> {
-        let n = self.coordinates.len();
+        let (dimension, n) = self.shape()?;
         modes_from_eigenvalues(&self.eigenvalues()?)?
             .into_iter()
             .map(|mode| {
-                let shifted = DMatrix::from_fn(2 * n, 2 * n, |row, column| {
+                let shifted = DMatrix::from_fn(dimension, dimension, |row, column| {
                     let entry = Complex::new(self.state_matrix[(row, column)], 0.0);
                     if row == column {
                         entry - mode.eigenvalue
@@ -319,27 +393,33 @@ impl LinearSystem {
             .collect()
     }
 
-    /// The frequency response `H(iω)`, `NQ × NU`: the steady amplitude of each coordinate per
-    /// unit amplitude of each input at angular frequency `ω`, from `(K₀ − ω² M₀ + iω C₀) H = B₀`.
+    /// The frequency response `H(iω)`, coordinates × inputs: the steady amplitude of each
+    /// coordinate per unit amplitude of each input at angular frequency `ω`, the coordinates'
+    /// rows of `(iωI − A)⁻¹ B` (for an unconstrained model, `(K₀ − ω² M₀ + iω C₀)⁻¹ B₀`).
     ///
     /// # Errors
     ///
-    /// [`Error::SingularMatrix`] at a resonance of an undamped system (or ω = 0 with a singular
-    /// `K₀`), and [`Error::NonFinite`] for a non-finite frequency or result.
+    /// [`Error::SingularMatrix`] at a resonance of an undamped system (or ω = 0 with a
+    /// rigid-body mode), and [`Error::NonFinite`] for a non-finite frequency or result.
     pub fn frequency_response(&self, angular_frequency: f64) -> Result<DMatrix<Complex<f64>>, Error> {
         if !angular_frequency.is_finite() {
             return Err(Error::NonFinite { what: "the angular frequency" });
         }
-        let n = self.coordinates.len();
-        let squared = angular_frequency * angular_frequency;
-        let dynamic_stiffness = DMatrix::from_fn(n, n, |row, column| {
-            Complex::new(
-                self.stiffness[(row, column)] - squared * self.mass[(row, column)],
-                angular_frequency * self.damping[(row, column)],
-            )
+        let (n, coordinates) = self.shape()?;
+        if self.input_matrix.nrows() != n {
+            return Err(Error::InvalidArgument(format!("B has {} rows for a state of {n}", self.input_matrix.nrows())));
+        }
+        let shifted = DMatrix::from_fn(n, n, |row, column| {
+            let entry = Complex::new(-self.state_matrix[(row, column)], 0.0);
+            if row == column {
+                entry + Complex::new(0.0, angular_frequency)
+            } else {
+                entry
+            }
         });
-        let right = self.input.map(|value| Complex::new(value, 0.0));
-        solve_complex(&dynamic_stiffness, &right)
+        let right = self.input_matrix.map(|value| Complex::new(value, 0.0));
+        let states = solve_complex(&shifted, &right)?;
+        Ok(states.rows(0, coordinates).into_owned())
     }
 }
 
@@ -423,12 +503,9 @@ mod tests {
         let system = LinearSystem {
             coordinates: vec!["x1", "x2"],
             inputs: vec!["f"],
-            mass,
-            damping,
-            stiffness,
-            input,
             state_matrix,
             input_matrix,
+            second_order: Some(SecondOrderForm { mass, damping, stiffness, input }),
         };
         let modes = system.modes().unwrap();
         assert_eq!(modes.len(), 3, "two real zero modes and one oscillatory: {modes:?}");

@@ -118,6 +118,8 @@ pub struct Analysed {
     pub unknowns: Vec<Named>,
     /// Whether no eigenvalue has a positive real part (beyond rounding).
     pub stable: bool,
+    /// The coordinates the shapes are over (a constrained model's independent ones).
+    pub coordinates: Vec<&'static str>,
 }
 
 /// A point of a two-parameter stability boundary, bisected along one axis between neighbouring
@@ -144,6 +146,7 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         stable: is_stable(&eigenvalues),
         eigenvalues,
         unknowns: model.unknowns(),
+        coordinates: system.coordinates,
     })
 }
 
@@ -251,10 +254,10 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         .collect();
     progress.finish_and_clear();
 
-    let boundary = if let [first, second] = sweeps.as_slice() {
-        boundary::<M>(first, second, &points, &with)
-    } else {
-        Vec::new()
+    let boundary = match sweeps.as_slice() {
+        [first, second] => boundary::<M>(first, second, &points, &with),
+        [sweep] => boundary_along::<M>(sweep, &points, &with),
+        _ => Vec::new(),
     };
     let out = &arguments.out;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -265,12 +268,9 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         files.push(name.to_string());
         Ok(())
     };
-    let coordinates = M::coordinate_names();
+    let coordinates = nominal.coordinates.as_slice();
     write("modes.csv", output::modes_csv(&sweeps, &points))?;
-    write(
-        "mode_shapes.csv",
-        output::mode_shapes_csv(&sweeps, &points, coordinates),
-    )?;
+    write("mode_shapes.csv", output::mode_shapes_csv(&sweeps, &points))?;
     let parameters: Vec<(&str, f64)> = names.iter().copied().zip(base.iter().copied()).collect();
     write(
         "modes.json",
@@ -282,6 +282,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     }
     let mut plots = Vec::new();
     if let [sweep] = sweeps.as_slice() {
+        write("boundary.csv", output::boundary_along_csv(sweep, &boundary))?;
         plot::sweep_plots(
             out,
             M::model_name(),
@@ -408,6 +409,44 @@ fn boundary<M: Model>(
                     stable_below: verdict(i, j - 1)?,
                 })
             }
+        })
+        .collect()
+}
+
+/// The stability boundary of a one-parameter sweep: each change of verdict between neighbours,
+/// bisected to a millionth of the range (`second` is unused, 0).
+fn boundary_along<M: Model>(
+    sweep: &Sweep,
+    points: &[Point],
+    with: &(dyn Fn(&[f64]) -> Vec<f64> + Sync),
+) -> Vec<BoundaryPoint> {
+    let verdict = |i: usize| {
+        points[i]
+            .outcome
+            .as_ref()
+            .ok()
+            .map(|analysed| analysed.stable)
+    };
+    let tolerance = 1e-6
+        * (sweep.values[sweep.values.len() - 1] - sweep.values[0])
+            .abs()
+            .max(f64::MIN_POSITIVE);
+    (1..points.len())
+        .into_par_iter()
+        .filter_map(|i| {
+            let (low, high) = (verdict(i - 1)?, verdict(i)?);
+            if low == high {
+                return None;
+            }
+            let stable = |x: f64| analyse::<M>(&with(&[x])).map(|analysed| analysed.stable);
+            let at =
+                stability_boundary(stable, sweep.values[i - 1], sweep.values[i], tolerance).ok()?;
+            Some(BoundaryPoint {
+                first: at,
+                second: 0.0,
+                along: 0,
+                stable_below: low,
+            })
         })
         .collect()
 }

@@ -67,14 +67,14 @@ pub fn modes_csv(sweeps: &[Sweep], points: &[Point]) -> String {
 
 /// `mode_shapes.csv`: one row per point, mode and coordinate: the amplitude (largest 1) and the
 /// phase in degrees.
-pub fn mode_shapes_csv(sweeps: &[Sweep], points: &[Point], coordinates: &[&str]) -> String {
+pub fn mode_shapes_csv(sweeps: &[Sweep], points: &[Point]) -> String {
     let mut out = header(sweeps, &["mode", "coordinate", "amplitude", "phase_deg"]);
     for point in points {
         let Ok(analysed) = &point.outcome else {
             continue;
         };
         for (index, shape) in analysed.modes.iter().enumerate() {
-            for (coordinate, value) in coordinates.iter().zip(&shape.shape) {
+            for (coordinate, value) in analysed.coordinates.iter().zip(&shape.shape) {
                 let _ = writeln!(
                     out,
                     "{}{},{coordinate},{},{}",
@@ -244,6 +244,16 @@ pub fn boundary_csv(first: &Sweep, second: &Sweep, boundary: &[BoundaryPoint]) -
             number(point.second),
             point.stable_below
         );
+    }
+    out
+}
+
+/// `boundary.csv` of a one-parameter sweep: where stability changes, bisected, and whether the
+/// lower side is the stable one.
+pub fn boundary_along_csv(sweep: &Sweep, boundary: &[BoundaryPoint]) -> String {
+    let mut out = format!("{},stable_below\n", sweep.name);
+    for point in boundary {
+        let _ = writeln!(out, "{},{}", number(point.first), point.stable_below);
     }
     out
 }
