@@ -420,6 +420,34 @@ pub struct FoundModels {
     pub declared_stems: std::collections::BTreeSet<String>,
 }
 
+impl FoundModels {
+    /// The model called `name`.
+    ///
+    /// # Errors
+    ///
+    /// None of that name: the error lists the models there are.
+    pub fn named(&self, name: &str, root: &Path) -> Result<&FoundModel> {
+        if let Some(found) = self.models.iter().find(|found| found.model.name == name) {
+            return Ok(found);
+        }
+        let mut known: Vec<&str> = self
+            .models
+            .iter()
+            .map(|found| found.model.name.as_str())
+            .collect();
+        known.sort_unstable();
+        bail!(
+            "no model `{name}` in {}; the models are: {}",
+            root.display(),
+            if known.is_empty() {
+                "none".to_string()
+            } else {
+                known.join(", ")
+            }
+        )
+    }
+}
+
 /// The prefix of an error about a source file that could not be read as Rust.
 const UNREADABLE: &str = "error: cannot read models from";
 /// The prefix of an error about an invalid model.

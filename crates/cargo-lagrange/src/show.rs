@@ -89,24 +89,8 @@ pub fn child(root: &Path, name: &str, format: &str, out: &Path) -> Result<()> {
 ///
 /// An unknown model (the known ones listed), or a derivation error naming the model's source.
 pub fn render(root: &Path, name: &str, format: Format) -> Result<String> {
-    let found = find_models(root, crate::generate::NONE)?;
-    let Some(found) = found.models.iter().find(|found| found.model.name == name) else {
-        let mut known: Vec<&str> = found
-            .models
-            .iter()
-            .map(|found| found.model.name.as_str())
-            .collect();
-        known.sort_unstable();
-        bail!(
-            "no model `{name}` in {}; the models are: {}",
-            root.display(),
-            if known.is_empty() {
-                "none".to_string()
-            } else {
-                known.join(", ")
-            }
-        )
-    };
+    let models = find_models(root, crate::generate::NONE)?;
+    let found = models.named(name, root)?;
     let model = &found.model;
     let failed = |error: lagrange_codegen::DerivationError| {
         anyhow::anyhow!("model `{name}` ({}): {error}", found.source)

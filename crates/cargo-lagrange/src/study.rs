@@ -313,28 +313,7 @@ fn forwarded(arguments: &lagrange_study::StudyArgs) -> Vec<std::ffi::OsString> {
 /// build failure, or the study's own errors.
 pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
     let found = find_models(root, crate::generate::NONE)?;
-    let Some(model) = found
-        .models
-        .iter()
-        .find(|found| found.model.name == arguments.model)
-    else {
-        let mut known: Vec<&str> = found
-            .models
-            .iter()
-            .map(|found| found.model.name.as_str())
-            .collect();
-        known.sort_unstable();
-        bail!(
-            "no model `{}` in {}; the models are: {}",
-            arguments.model,
-            root.display(),
-            if known.is_empty() {
-                "none".to_string()
-            } else {
-                known.join(", ")
-            }
-        )
-    };
+    let model = found.named(&arguments.model, root)?;
     let file_of = |source: &str| -> Option<PathBuf> {
         let (path, line) = source.rsplit_once(':')?;
         line.parse::<usize>().ok()?;

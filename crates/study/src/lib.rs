@@ -136,6 +136,21 @@ pub struct BoundaryPoint {
     pub stable_below: bool,
 }
 
+/// The names of the unknowns the points solved (those of the first point analysed).
+pub(crate) fn unknown_names(points: &[Point]) -> Vec<&'static str> {
+    points
+        .iter()
+        .find_map(|point| point.outcome.as_ref().ok())
+        .map(|analysed| {
+            analysed
+                .unknowns
+                .iter()
+                .map(|unknown| unknown.name)
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 /// The model with `values` (declaration order) and the analysis there.
 fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error> {
     let model = M::from_parameter_values(values)?;

@@ -91,17 +91,7 @@ pub fn mode_shapes_csv(sweeps: &[Sweep], points: &[Point]) -> String {
 
 /// `unknowns.csv`: the operating point's solved unknowns against the swept parameters.
 pub fn unknowns_csv(sweeps: &[Sweep], points: &[Point]) -> String {
-    let names: Vec<&str> = points
-        .iter()
-        .find_map(|point| point.outcome.as_ref().ok())
-        .map(|analysed| {
-            analysed
-                .unknowns
-                .iter()
-                .map(|unknown| unknown.name)
-                .collect()
-        })
-        .unwrap_or_default();
+    let names: Vec<&str> = crate::unknown_names(points);
     let mut out = header(sweeps, &names);
     for point in points {
         let Ok(analysed) = &point.outcome else {

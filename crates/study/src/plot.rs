@@ -353,17 +353,7 @@ pub fn sweep_plots(
     save_charts(out, "root_locus", &[locus], files)?;
 
     if has_unknowns {
-        let names: Vec<&str> = points
-            .iter()
-            .find_map(|point| point.outcome.as_ref().ok())
-            .map(|analysed| {
-                analysed
-                    .unknowns
-                    .iter()
-                    .map(|unknown| unknown.name)
-                    .collect()
-            })
-            .unwrap_or_default();
+        let names: Vec<&str> = crate::unknown_names(points);
         let series = names
             .iter()
             .enumerate()
