@@ -1603,8 +1603,24 @@ mod __lagrange_etkin_satellite_eccentric {
         > {
             ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
                 model: "EtkinSatelliteEccentric",
-                why: "it has periodic coefficients: its stability is a Floquet analysis (`lagrange_runtime::floquet_of`)",
+                why: "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
             })
+        }
+        fn floquet(
+            &self,
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Floquet,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::floquet_of::<
+                    3,
+                    6,
+                    0,
+                >(self, &::lagrange_runtime::floquet_tolerances()),
+            )
         }
     }
     impl ::lagrange_runtime::PeriodicLinearized<3, 6, 0>

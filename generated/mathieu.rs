@@ -160,8 +160,24 @@ mod __lagrange_mathieu {
         > {
             ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
                 model: "Mathieu",
-                why: "it has periodic coefficients: its stability is a Floquet analysis (`lagrange_runtime::floquet_of`)",
+                why: "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
             })
+        }
+        fn floquet(
+            &self,
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Floquet,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::floquet_of::<
+                    1,
+                    2,
+                    0,
+                >(self, &::lagrange_runtime::floquet_tolerances()),
+            )
         }
     }
     impl ::lagrange_runtime::PeriodicLinearized<1, 2, 0> for super::Mathieu {

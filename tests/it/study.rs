@@ -392,3 +392,35 @@ fn the_rolling_disc_sweep_finds_the_critical_spin() {
     assert_eq!(header, ["spin", "stable_below"]);
     assert_eq!(rows.len(), 1);
 }
+
+/// A model with periodic coefficients is studied through its Floquet multipliers: a sweep of
+/// the Mathieu equation y'' + (a − 2q cos 2t) y = 0 over a at q = 1 finds the characteristic
+/// values where stability changes, Abramowitz & Stegun Table 20.1 (q = 1): a₀ = −0.455138670,
+/// b₁ = −0.110248816, a₁ = 1.859108072, b₂ = 3.917024773, a₂ = 4.371300982.
+#[test]
+fn a_mathieu_sweep_finds_the_characteristic_values() {
+    let args = arguments("Mathieu", &["q=1"], &["a=-1:4.6:57"], "mathieu");
+    let study = run::<lagrange_models::Mathieu>(&args).unwrap();
+    let expected = [
+        (-0.455138670, false),
+        (-0.110248816, true),
+        (1.859108072, false),
+        (3.917024773, true),
+        (4.371300982, false),
+    ];
+    let found: Vec<(f64, bool)> = study
+        .boundary
+        .iter()
+        .map(|point| (point.first, point.stable_below))
+        .collect();
+    assert_eq!(found.len(), expected.len(), "{found:?}");
+    for ((at, stable_below), (value, expected_below)) in found.iter().zip(expected) {
+        // The bisection's tolerance is a millionth of the range, 5.6e-6.
+        assert!((at - value).abs() < 1e-5, "{at} against {value}");
+        assert_eq!(*stable_below, expected_below, "at {value}");
+    }
+    // The modes are the characteristic exponents: at a = −1 (unstable) a real pair ±μ.
+    let first = study.points[0].outcome.as_ref().unwrap();
+    assert!(!first.stable && first.modes.len() == 2);
+    assert!((first.modes[0].mode.eigenvalue.re + first.modes[1].mode.eigenvalue.re).abs() < 1e-8);
+}

@@ -1497,14 +1497,22 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
         }
         other => {
             let why = match other {
-                LinearPart::Periodic(_) => "it has periodic coefficients: its stability is a Floquet analysis (`lagrange_runtime::floquet_of`)",
+                LinearPart::Periodic(_) => "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
                 _ => "it is declared without an operating point",
             };
-            vec![quote! {
+            let mut items = vec![quote! {
                 fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
                     ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized { model: #model_name, why: #why })
                 }
-            }]
+            }];
+            if let LinearPart::Periodic(_) = other {
+                items.push(quote! {
+                    fn floquet(&self) -> ::core::option::Option<::core::result::Result<::lagrange_runtime::Floquet, ::lagrange_runtime::Error>> {
+                        ::core::option::Option::Some(::lagrange_runtime::floquet_of::<#nq, #nx, #nu>(self, &::lagrange_runtime::floquet_tolerances()))
+                    }
+                });
+            }
+            items
         }
     };
     quote! {

@@ -68,6 +68,12 @@ pub trait Model: Sized + Clone + Send + Sync {
         })
     }
 
+    /// The Floquet analysis of a model with periodic coefficients over one period (at the
+    /// tolerances of [`crate::floquet_tolerances`]); `None` for any other model.
+    fn floquet(&self) -> Option<Result<crate::Floquet, Error>> {
+        None
+    }
+
     /// The operating point's unknowns solved from the equations of motion (an equilibrium cable
     /// length, say), by name.
     fn unknowns(&self) -> Vec<Named> {

@@ -154,7 +154,15 @@ pub(crate) fn unknown_names(points: &[Point]) -> Vec<&'static str> {
 /// The model with `values` (declaration order) and the analysis there.
 fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error> {
     let model = M::from_parameter_values(values)?;
-    let system = model.linear_system()?;
+    let system = match model.linear_system() {
+        Ok(system) => system,
+        // Periodic coefficients: the modes are the characteristic exponents ln μ / T.
+        Err(error @ lagrange_runtime::Error::NotLinearized { .. }) => match model.floquet() {
+            Some(floquet) => return floquet.map(|floquet| periodic(&model, &floquet)),
+            None => return Err(error),
+        },
+        Err(error) => return Err(error),
+    };
     let eigenvalues = system.eigenvalues()?;
     Ok(Analysed {
         modes: system.modes()?,
@@ -163,6 +171,29 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         unknowns: model.unknowns(),
         coordinates: system.coordinates,
     })
+}
+
+/// The analysis of a periodic model from its Floquet multipliers: a mode per conjugate pair or
+/// real multiplier, of its characteristic exponent (no shapes), stable unless a multiplier lies
+/// outside the unit circle beyond the analysis's accuracy.
+fn periodic<M: Model>(model: &M, floquet: &lagrange_runtime::Floquet) -> Analysed {
+    let modes = floquet
+        .multipliers
+        .iter()
+        .zip(&floquet.exponents)
+        .filter(|(multiplier, _)| multiplier.im >= 0.0)
+        .map(|(_, &exponent)| ModeShape {
+            mode: lagrange_runtime::Mode::new(exponent),
+            shape: Vec::new(),
+        })
+        .collect();
+    Analysed {
+        modes,
+        eigenvalues: floquet.exponents.clone(),
+        stable: floquet.stability != lagrange_runtime::FloquetStability::Unstable,
+        unknowns: model.unknowns(),
+        coordinates: Vec::new(),
+    }
 }
 
 /// The study of model `M` that `arguments` describe, written to `arguments.out`.
@@ -326,9 +357,8 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
             &mut plots,
         )?;
     }
-    if !M::input_names().is_empty() {
-        let model = M::from_parameter_values(&base)?;
-        let system = model.linear_system()?;
+    let constant = M::from_parameter_values(&base)?.linear_system();
+    if let (false, Ok(system)) = (M::input_names().is_empty(), constant) {
         let frequencies = match &arguments.frequencies {
             Some(text) => parse_range(text, true).context("`--frequencies`")?,
             None => default_frequencies(&nominal.modes),
