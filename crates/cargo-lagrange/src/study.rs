@@ -4,7 +4,8 @@
 //! name, so one build serves all of them; cargo rebuilds it only when the crate changes.
 //!
 //! The runner's build goes to `target/lagrange-study/target` (or `$LAGRANGE_STUDY_TARGET_DIR`,
-//! which lets several workspaces share the study's dependencies).
+//! which lets several workspaces share the study's dependencies), in release (or the dev
+//! profile with `LAGRANGE_STUDY_PROFILE=dev`, a quicker first build).
 //!
 //! The runner names a model by its path in the crate: the module path of the file declaring it
 //! (through public modules), or the crate root where the crate re-exports it (`pub use`).
@@ -380,11 +381,15 @@ pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
         || root.join("target").join("lagrange-study").join("target"),
         PathBuf::from,
     );
+    // Release unless `LAGRANGE_STUDY_PROFILE=dev` (a quicker first build, for tests).
+    let release = std::env::var("LAGRANGE_STUDY_PROFILE").map_or(true, |profile| profile != "dev");
     let build = |paths: &[String]| -> Result<bool> {
         let manifest = write_runner(root, package, paths)?;
         let status =
             std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
-                .args(["build", "--release", "--manifest-path"])
+                .arg("build")
+                .args(release.then_some("--release"))
+                .arg("--manifest-path")
                 .arg(&manifest)
                 .arg("--target-dir")
                 .arg(&target_dir)
@@ -407,10 +412,12 @@ pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
             bail!("the study's runner for `{}` ({requested}) does not build (above); is the model public at that path?", arguments.model)
         }
     }
-    let runner = target_dir.join("release").join(format!(
-        "lagrange-study-runner{}",
-        std::env::consts::EXE_SUFFIX
-    ));
+    let runner = target_dir
+        .join(if release { "release" } else { "debug" })
+        .join(format!(
+            "lagrange-study-runner{}",
+            std::env::consts::EXE_SUFFIX
+        ));
     let status = std::process::Command::new(&runner)
         .args(forwarded(arguments))
         .status()

@@ -10,7 +10,9 @@ fn cargo_lagrange(directory: &Path, arguments: &[&str]) -> std::process::Output 
         .arg("lagrange")
         .args(arguments)
         .current_dir(directory)
-        // The study's runner shares this workspace's build of its dependencies.
+        // A dev build of the runner, the quicker first build in a fresh clone; it shares this
+        // workspace's build of its dependencies.
+        .env("LAGRANGE_STUDY_PROFILE", "dev")
         .env(
             "LAGRANGE_STUDY_TARGET_DIR",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/lagrange-study/target"),
