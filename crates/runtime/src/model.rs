@@ -371,8 +371,18 @@ impl LinearSystem {
     /// As [`crate::modal_analysis_dynamic`], and [`Error::NoConvergence`] if the singular value
     /// decomposition fails.
     pub fn modes(&self) -> Result<Vec<ModeShape>, Error> {
+        self.modes_of(&self.eigenvalues()?)
+    }
+
+    /// [`LinearSystem::modes`] from eigenvalues already computed by
+    /// [`LinearSystem::eigenvalues`], so that a caller needing both decomposes `A` once.
+    ///
+    /// # Errors
+    ///
+    /// As [`LinearSystem::modes`].
+    pub fn modes_of(&self, eigenvalues: &[Complex<f64>]) -> Result<Vec<ModeShape>, Error> {
         let (dimension, n) = self.shape()?;
-        modes_from_eigenvalues(&self.eigenvalues()?)?
+        modes_from_eigenvalues(eigenvalues)?
             .into_iter()
             .map(|mode| {
                 let shifted = DMatrix::from_fn(dimension, dimension, |row, column| {

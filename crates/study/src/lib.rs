@@ -165,7 +165,7 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
     };
     let eigenvalues = system.eigenvalues()?;
     Ok(Analysed {
-        modes: system.modes()?,
+        modes: system.modes_of(&eigenvalues)?,
         stable: is_stable(&eigenvalues),
         eigenvalues,
         unknowns: model.unknowns(),
