@@ -139,12 +139,11 @@ mod __lagrange_double_pendulum {
             let cos_theta1 = theta1.cos();
             let l2_theta2_dot = l2 * theta2_dot;
             let l1_theta1_dot = l1 * theta1_dot;
-            0.5f64
-                * ((cos_theta1 * l1_theta1_dot + theta2.cos() * l2_theta2_dot)
-                    * (cos_theta1 * l1_theta1_dot + theta2.cos() * l2_theta2_dot)
-                    + (l1_theta1_dot * sin_theta1 + l2_theta2_dot * theta2.sin())
-                        * (l1_theta1_dot * sin_theta1 + l2_theta2_dot * theta2.sin()))
-                * m2
+            let vy1 = l1_theta1_dot * sin_theta1;
+            let vy2 = vy1 + l2_theta2_dot * theta2.sin();
+            let vx1 = cos_theta1 * l1_theta1_dot;
+            let vx2 = vx1 + theta2.cos() * l2_theta2_dot;
+            0.5f64 * (vx2 * vx2 + vy2 * vy2) * m2
                 + 0.5f64
                     * (cos_theta1 * cos_theta1 * l1_sq_theta1_dot_sq
                         + l1_sq_theta1_dot_sq * (sin_theta1 * sin_theta1)) * m1
@@ -162,8 +161,9 @@ mod __lagrange_double_pendulum {
             let l1 = self.l1;
             let l2 = self.l2;
             let g = self.g;
-            let cos_theta1_l1 = theta1.cos() * l1;
-            (-cos_theta1_l1 - theta2.cos() * l2) * m2 * g - cos_theta1_l1 * m1 * g
+            let y1 = -theta1.cos() * l1;
+            let y2 = y1 - theta2.cos() * l2;
+            y2 * m2 * g + y1 * m1 * g
         }
         fn dissipation(
             &self,

@@ -165,8 +165,9 @@ mod __lagrange_elliptic_pitch_satellite {
             let k = self.k;
             let e = self.e;
             let n = self.n;
-            1.5f64 * (t.cos() * e + 1f64).powi(3) * k * (n * n)
-                * (theta.sin() * theta.sin()) / (-(e * e) + 1f64).powi(3)
+            let tidal = (t.cos() * e + 1f64).powi(3) * (n * n)
+                / (-(e * e) + 1f64).powi(3);
+            1.5f64 * tidal * k * (theta.sin() * theta.sin())
         }
         fn dissipation(
             &self,

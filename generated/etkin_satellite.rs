@@ -93,12 +93,12 @@ mod __lagrange_etkin_satellite {
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_ell_sq_n0_sq = m_rod_sq * (ell_sq * n0_sq);
             let _2_m_rod_ = 2f64 * m_rod;
-            let m_b_plus_2_m_rod = m_b + _2_m_rod_;
-            let t_aeb235 = m_rod_sq_ell_sq_n0_sq / m_b_plus_2_m_rod;
+            let total_mass = m_b + _2_m_rod_;
+            let t_aeb235 = m_rod_sq_ell_sq_n0_sq / total_mass;
             let t_d08b70 = -(16f64 * t_aeb235);
             let cos_t_e = cos_t * e;
             let cos_alpha_minus_beta = (alpha - beta).cos();
-            let t_185315 = m_b_plus_2_m_rod
+            let t_185315 = total_mass
                 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let t_1be893 = t_185315 * (cos_alpha_minus_beta * m_rod_sq_ell_sq_n0_sq);
             let t_df387f = -(8f64 * cos_t_sq_e_sq);
@@ -183,15 +183,15 @@ mod __lagrange_etkin_satellite {
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_ell_sq_n0_sq = m_rod_sq * (ell_sq * n0_sq);
             let _2_m_rod_ = 2f64 * m_rod;
-            let m_b_plus_2_m_rod = m_b + _2_m_rod_;
-            let t_aeb235 = m_rod_sq_ell_sq_n0_sq / m_b_plus_2_m_rod;
+            let total_mass = m_b + _2_m_rod_;
+            let t_aeb235 = m_rod_sq_ell_sq_n0_sq / total_mass;
             let e_sq = e * e;
             let cos_t = t.cos();
             let cos_t_sq_e_sq = cos_t * cos_t * e_sq;
             let t_5b687e = -(16f64 * cos_t_sq_e_sq);
             let cos_t_e = cos_t * e;
             let t_8cdf25 = t_aeb235 * cos_t_e;
-            let t_13b9ad = m_b_plus_2_m_rod
+            let t_13b9ad = total_mass
                 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 * m_rod_sq_ell_sq_n0_sq;
             let sin_beta = beta.sin();
@@ -550,7 +550,8 @@ mod __lagrange_etkin_satellite {
             let n0_sq_ell_sq = n0_sq * (ell * ell);
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
-            let t_4281ca = m_rod_sq_n0_sq_ell_sq / (m_b + 2f64 * m_rod);
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_4281ca = m_rod_sq_n0_sq_ell_sq / total_mass;
             let theta_plus_alpha = theta + alpha;
             let sin_theta_plus_alpha = theta_plus_alpha.sin();
             let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
@@ -971,50 +972,50 @@ mod __lagrange_etkin_satellite {
             let cos_theta_plus_beta = theta_plus_beta.cos();
             let t_126f6a = -(2f64 * b_rod);
             let sin_theta_plus_beta = theta_plus_beta.sin();
-            let t_b6c510 = (3f64 * t.cos() * e + 1f64) * (0.5f64 * (n0 * n0));
+            let tidal = n0 * n0 * (3f64 * t.cos() * e + 1f64);
+            let t_2e975b = 0.5f64 * tidal;
             let theta_plus_alpha = theta + alpha;
             let cos_theta_plus_alpha = theta_plus_alpha.cos();
             let sin_theta_plus_alpha = theta_plus_alpha.sin();
             let t_fccb40 = cos_theta_plus_alpha - cos_theta_plus_beta;
-            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
-            let t_67a43c = ell * ell
-                * (m_rod * m_rod / (m_b_plus_2_m_rod * m_b_plus_2_m_rod));
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_67a43c = ell * ell * (m_rod * m_rod / (total_mass * total_mass));
             let t_ecf99c = sin_theta_plus_alpha - sin_theta_plus_beta;
-            let t_4d0a37 = ell * (m_rod / m_b_plus_2_m_rod);
-            let t_62fafe = -t_4d0a37 * t_fccb40;
+            let ell_m_rod_inv_total_mass = ell * (m_rod / total_mass);
+            let t_62fafe = -ell_m_rod_inv_total_mass * t_fccb40;
             let cos_theta = theta.cos();
             let cos_theta_a = cos_theta * a;
-            let t_56334b = -t_4d0a37 * t_ecf99c;
+            let t_56334b = -ell_m_rod_inv_total_mass * t_ecf99c;
             let sin_theta = theta.sin();
             let a_sin_theta = a * sin_theta;
-            let t_14a7e6 = m_rod * t_b6c510;
+            let t_a752fe = m_rod * t_2e975b;
             let cos_theta_sq = cos_theta * cos_theta;
             let t_35dab4 = 0.5f64 * (a_b + b_b - c_b);
             let sin_theta_sq = sin_theta * sin_theta;
             let t_e1aea1 = 0.5f64 * (b_b + c_b - a_b);
             let t_0add0a = t_e1aea1 * sin_theta_sq + t_35dab4 * cos_theta_sq;
-            t_14a7e6
+            t_a752fe
                 * ((t_56334b - a_sin_theta - ell * sin_theta_plus_beta)
                     * (t_56334b - a_sin_theta - ell * sin_theta_plus_beta)
                     - 2f64
                         * ((t_62fafe - cos_theta_plus_beta * ell - cos_theta_a)
                             * (t_62fafe - cos_theta_plus_beta * ell - cos_theta_a)))
-                + t_b6c510
+                + t_2e975b
                     * (t_35dab4 * sin_theta_sq + 0.5f64 * (a_b + c_b - b_b) + t_0add0a
                         + t_e1aea1 * cos_theta_sq - 3f64 * t_0add0a)
-                + t_14a7e6
+                + t_a752fe
                     * ((a_sin_theta + ell * sin_theta_plus_alpha + t_56334b)
                         * (a_sin_theta + ell * sin_theta_plus_alpha + t_56334b)
                         - 2f64
                             * ((cos_theta_plus_alpha * ell + cos_theta_a + t_62fafe)
                                 * (cos_theta_plus_alpha * ell + cos_theta_a + t_62fafe)))
-                + t_b6c510
+                + t_2e975b
                     * (t_67a43c * (t_ecf99c * t_ecf99c)
                         - 2f64 * t_67a43c * (t_fccb40 * t_fccb40)) * m_b
-                + t_b6c510
+                + t_2e975b
                     * (b_rod * (sin_theta_plus_alpha * sin_theta_plus_alpha)
                         + t_126f6a * (cos_theta_plus_alpha * cos_theta_plus_alpha))
-                + t_b6c510
+                + t_2e975b
                     * (b_rod * (sin_theta_plus_beta * sin_theta_plus_beta)
                         + t_126f6a * (cos_theta_plus_beta * cos_theta_plus_beta))
         }
@@ -1213,7 +1214,8 @@ mod __lagrange_etkin_satellite {
             let t_14fd42 = n0_sq_m_rod_a_ell + t_2cff4b;
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
-            let t_4281ca = m_rod_sq_n0_sq_ell_sq / (m_b + _2_m_rod_);
+            let total_mass = m_b + _2_m_rod_;
+            let t_4281ca = m_rod_sq_n0_sq_ell_sq / total_mass;
             let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let t_69e1b2 = m_rod.powi(3)
                 * (n0_sq_ell_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
@@ -1365,15 +1367,16 @@ mod __lagrange_etkin_satellite {
             let t_c28820 = _2_inv_b_b_m_rod_ * (a * a) + _2_inv_b_b_m_rod_ * ell_sq
                 + (2f64 * inv_b_b_b_rod + 4f64 * inv_b_b_m_rod_a_ell);
             let _2_m_rod_ = 2f64 * m_rod;
-            let t_4c8d10 = 1f64 / ((m_b + _2_m_rod_) * b_b);
-            let t_6e88fc = b_rod / ((m_b + _2_m_rod_) * b_b);
-            let t_9ad83f = ell_sq / ((m_b + _2_m_rod_) * b_b);
-            let t_393e98 = t_9ad83f * (m_rod * m_rod);
+            let total_mass = m_b + _2_m_rod_;
+            let inv_total_mass_b_b = 1f64 / (total_mass * b_b);
+            let b_rod_inv_total_mass_b_b = b_rod / (total_mass * b_b);
+            let ell_sq_inv_total_mass_b_b = ell_sq / (total_mass * b_b);
+            let t_393e98 = ell_sq_inv_total_mass_b_b * (m_rod * m_rod);
             [
                 t_c28820 + 1f64,
                 inv_b_b_m_rod_a_ell + inv_b_b_m_rod * ell_sq + inv_b_b_b_rod,
-                t_9ad83f * m_b * m_rod + t_6e88fc * m_b + t_393e98
-                    + _2_m_rod_ * t_6e88fc,
+                ell_sq_inv_total_mass_b_b * m_b * m_rod + b_rod_inv_total_mass_b_b * m_b
+                    + t_393e98 + _2_m_rod_ * b_rod_inv_total_mass_b_b,
                 t_393e98,
                 a_b / b_b + t_c28820 - c_b / b_b,
                 c / (b_b * n0),
@@ -1410,10 +1413,11 @@ mod __lagrange_etkin_satellite {
             let m_rod_ell_sq = m_rod * ell_sq;
             let t_652aa8 = (m_rod_a_ell + m_rod_ell_sq + b_rod) / b_b;
             let m_rod_sq_ell_sq = m_rod * m_rod * ell_sq;
-            let t_4c8d10 = 1f64 / ((m_b + _2_m_rod_) * b_b);
+            let total_mass = m_b + _2_m_rod_;
+            let inv_total_mass_b_b = 1f64 / (total_mass * b_b);
             let t_609e67 = (m_b * m_rod_ell_sq + m_b * b_rod + m_rod_sq_ell_sq
-                + _2_m_rod_ * b_rod) / ((m_b + _2_m_rod_) * b_b);
-            let t_177c90 = m_rod_sq_ell_sq / ((m_b + _2_m_rod_) * b_b);
+                + _2_m_rod_ * b_rod) / (total_mass * b_b);
+            let t_177c90 = m_rod_sq_ell_sq / (total_mass * b_b);
             let inv_b_b_n0_c = c / (b_b * n0);
             let t_c830a9 = 3f64 * t_652aa8;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
@@ -1523,16 +1527,16 @@ mod __lagrange_etkin_satellite {
             let t_93961c = t_876327 * a_b_18;
             let ell_sq_m_rod_sq_b_rod = ell_sq * m_rod_sq_b_rod;
             let _2_m_rod_ = 2f64 * m_rod;
-            let m_b_plus_2_m_rod = m_b + _2_m_rod_;
-            let m_b_plus_2_m_rod_b_b_pow3 = m_b_plus_2_m_rod * b_b_pow3;
-            let t_a368f2 = 1f64 / m_b_plus_2_m_rod_b_b_pow3;
-            let t_451cd1 = ell_sq_m_rod_sq_b_rod / m_b_plus_2_m_rod_b_b_pow3;
+            let total_mass = m_b + _2_m_rod_;
+            let total_mass_b_b_pow3 = total_mass * b_b_pow3;
+            let inv_total_mass_b_b_pow3 = 1f64 / total_mass_b_b_pow3;
+            let t_451cd1 = ell_sq_m_rod_sq_b_rod / total_mass_b_b_pow3;
             let a_ell_m_rod_sq_b_rod = a_ell * m_rod_sq_b_rod;
             let t_cf46a5 = -c_b * 36f64;
-            let t_e77c94 = m_rod_b_rod_sq / m_b_plus_2_m_rod_b_b_pow3;
-            let t_e295ff = m_b / m_b_plus_2_m_rod_b_b_pow3;
+            let t_e77c94 = m_rod_b_rod_sq / total_mass_b_b_pow3;
+            let t_e295ff = m_b / total_mass_b_b_pow3;
             let t_e2a05b = t_e295ff * ell_sq_m_rod_b_rod;
-            let t_23fcf4 = m_rod_pow3 / m_b_plus_2_m_rod_b_b_pow3;
+            let t_23fcf4 = m_rod_pow3 / total_mass_b_b_pow3;
             let t_1fa5a2 = ell_pow4 * t_23fcf4;
             let t_805e20 = a_ell_pow3 * t_23fcf4;
             let t_b63d93 = b_rod_sq * t_e295ff;
@@ -1540,7 +1544,7 @@ mod __lagrange_etkin_satellite {
             let t_83c5ce = t_e295ff * t_f17501;
             let c_sq = c * c;
             let n0_sq = n0 * n0;
-            let t_04cbfb = c_sq / (m_b_plus_2_m_rod_b_b_pow3 * n0_sq);
+            let t_04cbfb = c_sq / (total_mass_b_b_pow3 * n0_sq);
             let t_7c5dfd = m_rod * t_04cbfb;
             let t_fdcb37 = -c_b * 6f64;
             let t_16dfa0 = m_b * t_04cbfb;
@@ -1550,8 +1554,8 @@ mod __lagrange_etkin_satellite {
             let t_5152ee = t_e295ff * m_rod_sq_b_rod;
             let t_36dd07 = a_sq_ell_sq * t_5152ee;
             let m_rod_pow4 = m_rod.powi(4);
-            let t_7e60be = m_rod_pow4 * (108f64 / m_b_plus_2_m_rod_b_b_pow3);
-            let t_f346f1 = b_rod_sq / m_b_plus_2_m_rod_b_b_pow3;
+            let t_7e60be = m_rod_pow4 * (108f64 / total_mass_b_b_pow3);
+            let t_f346f1 = b_rod_sq / total_mass_b_b_pow3;
             let t_533b69 = m_rod_sq * t_f346f1;
             let t_41f90c = a_sq * t_533b69;
             let t_4bdb5e = m_rod_pow3 * t_e295ff;
@@ -1559,21 +1563,21 @@ mod __lagrange_etkin_satellite {
             let t_57e359 = 72f64 * t_5152ee;
             let t_3a63b2 = t_e295ff * m_rod_b_rod_sq;
             let t_f57abd = a_sq * t_3a63b2;
-            let t_255cac = 36f64 / m_b_plus_2_m_rod_b_b_pow3;
+            let t_255cac = 36f64 / total_mass_b_b_pow3;
             let t_88b6e4 = m_rod_pow4 * t_255cac;
-            let m_b_plus_2_m_rod_b_b_sq = m_b_plus_2_m_rod * (b_b * b_b);
-            let t_105688 = 1f64 / m_b_plus_2_m_rod_b_b_sq;
-            let t_ebe37d = m_rod_pow3 / m_b_plus_2_m_rod_b_b_sq;
+            let total_mass_b_b_sq = total_mass * (b_b * b_b);
+            let inv_total_mass_b_b_sq = 1f64 / total_mass_b_b_sq;
+            let t_ebe37d = m_rod_pow3 / total_mass_b_b_sq;
             let t_de67fc = a_ell_pow3 * t_ebe37d;
-            let t_13d000 = ell_sq_m_rod_sq_b_rod / m_b_plus_2_m_rod_b_b_sq;
-            let t_719112 = a_ell_m_rod_sq_b_rod / m_b_plus_2_m_rod_b_b_sq;
+            let t_13d000 = ell_sq_m_rod_sq_b_rod / total_mass_b_b_sq;
+            let t_719112 = a_ell_m_rod_sq_b_rod / total_mass_b_b_sq;
             let t_b40f57 = a_b * t_255cac;
             let t_6c509e = a_ell * t_3a63b2;
             let t_2abd83 = m_rod_sq * t_04cbfb;
             let t_6d59f7 = a_ell * t_2abd83;
             let t_4c7256 = ell_pow4 * t_ebe37d;
-            let t_da807d = m_rod_b_rod_sq / m_b_plus_2_m_rod_b_b_sq;
-            let t_c74182 = m_b / m_b_plus_2_m_rod_b_b_sq;
+            let t_da807d = m_rod_b_rod_sq / total_mass_b_b_sq;
+            let t_c74182 = m_b / total_mass_b_b_sq;
             let t_8f7186 = 18f64 * t_c74182;
             let t_7797f2 = t_e295ff * a_b_18;
             let m_rod_sq_ell_sq = m_rod_sq * ell_sq;
@@ -1585,7 +1589,7 @@ mod __lagrange_etkin_satellite {
             let a_b_6 = a_b * 6f64;
             let t_11b2e5 = 6f64 * t_16dfa0;
             let _3_a_b_ = 3f64 * a_b;
-            let t_de7d26 = c / (m_b_plus_2_m_rod_b_b_pow3 * n0);
+            let t_de7d26 = c / (total_mass_b_b_pow3 * n0);
             let t_aba392 = t_de7d26 * m_rod_sq_ell_sq;
             let t_716860 = m_b * t_de7d26;
             let t_fb1b3e = b_rod * t_716860;
@@ -1596,7 +1600,7 @@ mod __lagrange_etkin_satellite {
             let t_58869b = 36f64 * t_716860;
             let _24_ell_a_pow3_ = 24f64 * ell_a_pow3;
             let t_a3dfcf = 24f64 * t_716860;
-            let t_8a1acb = c / (m_b_plus_2_m_rod_b_b_sq * n0);
+            let t_8a1acb = c / (total_mass_b_b_sq * n0);
             let a_ell_m_rod_sq_12 = a_ell * m_rod_sq_12;
             let t_070361 = 12f64 * t_716860;
             let t_afe7a7 = m_b * t_8a1acb;
@@ -1606,7 +1610,7 @@ mod __lagrange_etkin_satellite {
             let t_f2cc24 = 6f64 * t_c74182;
             let t_d02f1e = 6f64 * t_4bdb5e;
             let _4_m_rod_b_rod_ = 4f64 * m_rod_b_rod;
-            let t_681cde = c_sq / (m_b_plus_2_m_rod_b_b_sq * n0_sq);
+            let t_681cde = c_sq / (total_mass_b_b_sq * n0_sq);
             let t_28ac7a = 2f64 * t_16dfa0;
             let t_436f12 = 4f64 * t_de7d26;
             let t_1e6eae = 4f64 * t_716860;
@@ -1659,7 +1663,7 @@ mod __lagrange_etkin_satellite {
                     + t_83c5ce * m_rod_b_rod_a_ell + t_83c5ce * m_rod_sq_a_ell_pow3
                     + t_f17501 * t_8f2845 + t_f17501 * t_b63d93 + t_f17501 * t_805e20
                     + t_f17501 * t_1fa5a2 + t_cf46a5 * t_e2a05b + t_cf46a5 * t_e77c94
-                    + t_cf46a5 * a_ell_m_rod_sq_b_rod / m_b_plus_2_m_rod_b_b_pow3
+                    + t_cf46a5 * a_ell_m_rod_sq_b_rod / total_mass_b_b_pow3
                     - 54f64 * t_451cd1 * c_b,
                 a_b_6 * t_526122 + a_b_6 * t_fb1b3e + t_368b60 * m_rod_a_ell
                     + t_368b60 * m_rod_ell_sq + t_368b60 * b_rod + a_b_6 * t_aba392
@@ -1730,8 +1734,9 @@ mod __lagrange_etkin_satellite {
             let m_rod_ell_sq = m_rod * ell_sq;
             let a_ell = a * ell;
             let _2_m_rod_ = 2f64 * m_rod;
-            let t_48836b = 1f64 / ((m_b + _2_m_rod_) * b_b_pow3_n0);
-            let t_8b218c = b_rod / ((m_b + _2_m_rod_) * b_b_pow3_n0);
+            let total_mass = m_b + _2_m_rod_;
+            let t_48836b = 1f64 / (total_mass * b_b_pow3_n0);
+            let t_8b218c = b_rod / (total_mass * b_b_pow3_n0);
             let n0_b_rod = n0 * b_rod;
             let t_269996 = -(9f64 * c_b);
             let n0_m_rod = n0 * m_rod;
@@ -1761,8 +1766,8 @@ mod __lagrange_etkin_satellite {
                     t_023b3c * m_rod * a_ell + t_023b3c * m_rod_ell_sq
                         + t_023b3c * b_rod,
                     c / (b_b_pow3 * (n0 * n0)),
-                    m_b * m_rod_ell_sq / ((m_b + _2_m_rod_) * b_b_pow3_n0)
-                        + t_8b218c * m_b + _2_m_rod_ * t_8b218c,
+                    m_b * m_rod_ell_sq / (total_mass * b_b_pow3_n0) + t_8b218c * m_b
+                        + _2_m_rod_ * t_8b218c,
                 ],
                 [
                     _9_a_b_ * n0_m_rod_a_ell + _9_a_b_ * ell_sq_n0_m_rod

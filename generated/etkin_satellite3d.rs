@@ -113,34 +113,34 @@ mod __lagrange_etkin_satellite3d {
             let sin_alpha = alpha.sin();
             let cos_alpha = alpha.cos();
             let t_577e76 = cos_theta_cos_phi * cos_alpha - sin_theta * sin_alpha;
-            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
-            let inv_m_b_plus_2_m_rod = 1f64 / m_b_plus_2_m_rod;
-            let t_73e198 = m_rod / m_b_plus_2_m_rod;
-            let minus_ell_sin_beta = -ell * sin_beta;
-            let ell_sin_alpha = ell * sin_alpha;
-            let t_edd864 = ell_sin_alpha + minus_ell_sin_beta;
-            let t_06610a = t_edd864 * t_73e198;
-            let t_4c4005 = -t_06610a;
-            let t_cf41bd = ell_sin_alpha - t_06610a;
-            let t_d9138f = t_cf41bd * t_cf41bd;
+            let total_mass = m_b + 2f64 * m_rod;
+            let inv_total_mass = 1f64 / total_mass;
+            let m_rod_inv_total_mass = m_rod / total_mass;
+            let lower_relative_0 = -ell * sin_beta;
+            let upper_relative_0 = ell * sin_alpha;
+            let t_edd864 = upper_relative_0 + lower_relative_0;
+            let t_06610a = t_edd864 * m_rod_inv_total_mass;
+            let body_0 = -t_06610a;
+            let upper_0 = upper_relative_0 - t_06610a;
+            let upper_0_sq = upper_0 * upper_0;
             let minus_cos_beta_ell = -cos_beta * ell;
             let cos_alpha_ell = cos_alpha * ell;
             let t_837a27 = cos_alpha_ell + minus_cos_beta_ell;
-            let t_33dea4 = t_837a27 * t_73e198;
-            let t_17bda3 = -t_33dea4;
-            let t_80c5f9 = cos_alpha_ell + a - t_33dea4;
-            let t_93899f = t_80c5f9 * t_80c5f9;
-            let t_25ca5b = t_4c4005 + minus_ell_sin_beta;
-            let t_4a860c = t_25ca5b * t_25ca5b;
-            let t_2bc519 = t_17bda3 + minus_cos_beta_ell - a;
-            let t_91c825 = t_2bc519 * t_2bc519;
-            let t_540f28 = t_80c5f9 * sin_theta + cos_theta_cos_phi * t_cf41bd;
-            let t_311cf8 = t_2bc519 * sin_theta + t_25ca5b * cos_theta_cos_phi;
+            let t_33dea4 = t_837a27 * m_rod_inv_total_mass;
+            let body_2 = -t_33dea4;
+            let upper_2 = cos_alpha_ell + a - t_33dea4;
+            let upper_2_sq = upper_2 * upper_2;
+            let lower_0 = body_0 + lower_relative_0;
+            let lower_0_sq = lower_0 * lower_0;
+            let lower_2 = body_2 + minus_cos_beta_ell - a;
+            let lower_2_sq = lower_2 * lower_2;
+            let t_540f28 = upper_2 * sin_theta + cos_theta_cos_phi * upper_0;
+            let t_311cf8 = lower_2 * sin_theta + lower_0 * cos_theta_cos_phi;
             let t_1b6a05 = 0.5f64 * m_rod;
             let m_rod_sq = m_rod * m_rod;
-            let t_e7914f = m_rod_sq / (m_b_plus_2_m_rod * m_b_plus_2_m_rod);
-            let t_e518a0 = t_edd864 * t_edd864 * t_e7914f;
-            let t_a22409 = t_837a27 * t_837a27 * t_e7914f;
+            let inv_total_mass_sq_m_rod_sq = m_rod_sq / (total_mass * total_mass);
+            let t_e518a0 = t_edd864 * t_edd864 * inv_total_mass_sq_m_rod_sq;
+            let t_a22409 = t_837a27 * t_837a27 * inv_total_mass_sq_m_rod_sq;
             let t_437f01 = -t_33dea4 * sin_theta - t_06610a * cos_theta_cos_phi;
             let t_e60ba8 = 0.5f64 * m_b;
             let sin_phi_b_rod = sin_phi * b_rod;
@@ -160,16 +160,15 @@ mod __lagrange_etkin_satellite3d {
                         + cos_theta_sin_phi_2_cos_phi * t_a22409
                         + cos_theta_sin_phi_2_cos_phi * t_e518a0)
                 + t_1b6a05
-                    * (cos_theta_sin_phi_2_cos_phi * t_91c825
-                        + cos_theta_sin_phi_2_cos_phi * t_4a860c
-                        + cos_theta_sin_phi_2_cos_phi * t_93899f
-                        + cos_theta_sin_phi_2_cos_phi * t_d9138f
-                        + t_e65d9b * t_311cf8 * t_25ca5b
-                        + t_e65d9b * t_540f28 * t_cf41bd)
+                    * (cos_theta_sin_phi_2_cos_phi * lower_2_sq
+                        + cos_theta_sin_phi_2_cos_phi * lower_0_sq
+                        + cos_theta_sin_phi_2_cos_phi * upper_2_sq
+                        + cos_theta_sin_phi_2_cos_phi * upper_0_sq
+                        + t_e65d9b * t_311cf8 * lower_0 + t_e65d9b * t_540f28 * upper_0)
                 - cos_beta_sin_phi_b_rod * t_ccde31;
             let t_c4a714 = -(2f64 * sin_theta);
             let t_4de229 = t_33dea4 * t_437f01 * m_b
-                + t_1b6a05 * (-(2f64 * t_311cf8 * t_2bc519) - 2f64 * t_540f28 * t_80c5f9)
+                + t_1b6a05 * (-(2f64 * t_311cf8 * lower_2) - 2f64 * t_540f28 * upper_2)
                 + t_72c6b2 * (-(2f64 * t_577e76 * sin_alpha) + t_c4a714)
                 + t_72c6b2 * (2f64 * t_ccde31 * sin_beta + t_c4a714) - a_b * sin_theta;
             let a_m_rod_ell = a * (m_rod * ell);
@@ -177,12 +176,12 @@ mod __lagrange_etkin_satellite3d {
             let ell_sq = ell * ell;
             let m_rod_ell_sq_plus_b_rod = m_rod * ell_sq + b_rod;
             let m_rod_sq_ell_sq = m_rod_sq * ell_sq;
-            let t_9b5009 = m_b_plus_2_m_rod
+            let t_9b5009 = total_mass
                 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let t_a63767 = t_9b5009 * m_rod_sq_ell_sq;
             let cos_alpha_minus_beta = cos_alpha * cos_beta + sin_alpha * sin_beta;
             let t_81bbec = t_9b5009 * (cos_alpha_minus_beta * m_rod_sq_ell_sq);
-            let t_0ac10b = m_rod_sq_ell_sq / m_b_plus_2_m_rod;
+            let t_0ac10b = m_rod_sq_ell_sq / total_mass;
             let t_5c22cf = -(2f64 * t_0ac10b);
             let t_ba5eb5 = cos_alpha_minus_beta * t_0ac10b;
             let t_c1dabd = 2f64 * t_ba5eb5;
@@ -194,11 +193,12 @@ mod __lagrange_etkin_satellite3d {
             let t_abb5e5 = t_9af3c0 + t_c460ee * cos_beta;
             let t_8c8956 = -sin_phi_sq * 2f64;
             let t_1a053b = _2_cos_phi_sq_ + _2_sin_phi_sq_;
-            let t_587eed = t_e7914f * t_837a27 * m_b * t_edd864 * sin_phi
-                + cos_alpha_sin_phi_b_rod * sin_alpha + cos_beta_sin_phi_b_rod * sin_beta
+            let t_587eed = inv_total_mass_sq_m_rod_sq * t_837a27 * m_b * t_edd864
+                * sin_phi + cos_alpha_sin_phi_b_rod * sin_alpha
+                + cos_beta_sin_phi_b_rod * sin_beta
                 + t_1b6a05
-                    * (_2_sin_phi_ * t_2bc519 * t_25ca5b
-                        + _2_sin_phi_ * t_80c5f9 * t_cf41bd);
+                    * (_2_sin_phi_ * lower_2 * lower_0
+                        + _2_sin_phi_ * upper_2 * upper_0);
             let cos_phi_a_m_rod_ell = cos_phi * a_m_rod_ell;
             let t_6e6e15 = _2_cos_phi_ * t_ba5eb5 + t_5c22cf * cos_phi
                 + (-t_81bbec * cos_phi
@@ -219,8 +219,8 @@ mod __lagrange_etkin_satellite3d {
                         + t_354442 * t_e518a0)
                 + t_1b6a05
                     * (2f64 * (t_311cf8 * t_311cf8) + 2f64 * (t_540f28 * t_540f28)
-                        + t_354442 * t_91c825 + t_354442 * t_4a860c + t_354442 * t_93899f
-                        + t_354442 * t_d9138f)
+                        + t_354442 * lower_2_sq + t_354442 * lower_0_sq
+                        + t_354442 * upper_2_sq + t_354442 * upper_0_sq)
                 + t_72c6b2 * (t_499543 - 2f64 * (t_577e76 * t_577e76))
                 + t_72c6b2 * (t_499543 - 2f64 * (t_ccde31 * t_ccde31));
             mass_matrix[(0, 1)] = t_2ad1d4;
@@ -233,9 +233,9 @@ mod __lagrange_etkin_satellite3d {
                     * (_2_cos_phi_sq_ * t_a22409 + _2_cos_phi_sq_ * t_e518a0
                         + _2_sin_phi_sq_ * t_e518a0)
                 + t_1b6a05
-                    * (_2_cos_phi_sq_ * t_91c825 + _2_cos_phi_sq_ * t_4a860c
-                        + _2_sin_phi_sq_ * t_4a860c + _2_cos_phi_sq_ * t_93899f
-                        + _2_cos_phi_sq_ * t_d9138f + _2_sin_phi_sq_ * t_d9138f)
+                    * (_2_cos_phi_sq_ * lower_2_sq + _2_cos_phi_sq_ * lower_0_sq
+                        + _2_sin_phi_sq_ * lower_0_sq + _2_cos_phi_sq_ * upper_2_sq
+                        + _2_cos_phi_sq_ * upper_0_sq + _2_sin_phi_sq_ * upper_0_sq)
                 + t_72c6b2 * (t_1a053b + t_8c8956 * (cos_alpha * cos_alpha))
                 + t_72c6b2 * (t_1a053b + t_8c8956 * (cos_beta * cos_beta));
             mass_matrix[(1, 2)] = t_587eed;
@@ -245,7 +245,7 @@ mod __lagrange_etkin_satellite3d {
             mass_matrix[(2, 1)] = t_587eed;
             mass_matrix[(2, 2)] = t_72c6b2 * (-(2f64 * (sin_alpha * sin_alpha)) + 2f64)
                 + t_72c6b2 * (-(2f64 * (sin_beta * sin_beta)) + 2f64) + t_a22409 * m_b
-                + a_b + t_1b6a05 * (2f64 * t_91c825 + 2f64 * t_93899f);
+                + a_b + t_1b6a05 * (2f64 * lower_2_sq + 2f64 * upper_2_sq);
             mass_matrix[(3, 0)] = t_981119;
             mass_matrix[(3, 1)] = t_5a8855;
             mass_matrix[(3, 3)] = t_4b75f3;
@@ -271,7 +271,7 @@ mod __lagrange_etkin_satellite3d {
                 this: &super::EtkinSatellite3d,
                 q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                tmp: &mut [::core::primitive::f64; 329],
+                tmp: &mut [::core::primitive::f64; 332],
             ) {
                 let psi = q[0];
                 let theta = q[1];
@@ -422,102 +422,100 @@ mod __lagrange_etkin_satellite3d {
                 tmp[111] = tmp[108] * tmp[103];
                 tmp[112] = tmp[5] * tmp[105];
                 tmp[113] = tmp[8] * tmp[5];
-                tmp[114] = n0 * (tmp[104] * tmp[113] - tmp[1] * tmp[106]);
-                tmp[115] = tmp[85] * tmp[114];
-                tmp[116] = tmp[115] + (2f64 * tmp[112] + tmp[64] * tmp[111]);
-                tmp[117] = tmp[109] * tmp[0] + tmp[105] * tmp[4];
-                tmp[118] = -(2f64 * tmp[6]);
-                tmp[119] = tmp[105] * tmp[37] - tmp[109] * tmp[29];
-                tmp[120] = 2f64 * tmp[43];
-                tmp[121] = tmp[41] * tmp[105] - tmp[39] * tmp[109];
-                tmp[122] = 2f64 * tmp[44];
-                tmp[123] = tmp[27] * tmp[109] - tmp[35] * tmp[105];
-                tmp[124] = 2f64 * tmp[50];
-                tmp[125] = tmp[106] * tmp[113];
-                tmp[126] = tmp[104] * tmp[1];
-                tmp[127] = tmp[1] * theta_dot;
-                tmp[128] = tmp[60] * psi_dot;
-                tmp[129] = tmp[128] + tmp[127] - (tmp[126] + tmp[125]) * n0;
-                tmp[130] = tmp[129] + beta_dot;
-                tmp[131] = tmp[5] * tmp[56];
-                tmp[132] = tmp[2] * tmp[4] + tmp[107] * tmp[0];
-                tmp[133] = phi_dot - tmp[103] * tmp[106] - psi_dot * tmp[5];
-                tmp[134] = tmp[3] * psi_dot
-                    - (tmp[107] * tmp[106] - tmp[104] * tmp[8]) * n0
-                    - theta_dot * tmp[8];
-                tmp[135] = -tmp[134] * tmp[0] - tmp[133] * tmp[4];
-                tmp[136] = -(2f64 * tmp[135]);
-                tmp[137] = tmp[106] * n0;
-                tmp[138] = tmp[137] * tmp[5] - tmp[2] * psi_dot;
-                tmp[139] = -tmp[3] * tmp[137] - tmp[107] * psi_dot;
-                tmp[140] = -tmp[139] * tmp[0] - tmp[138] * tmp[4];
-                tmp[141] = -tmp[60] * tmp[137] - psi_dot * tmp[113];
-                tmp[142] = tmp[87] * tmp[141];
-                tmp[143] = tmp[2] * tmp[59];
-                tmp[144] = -(2f64 * tmp[133]);
-                tmp[145] = tmp[144] * tmp[2];
-                tmp[146] = tmp[5] * tmp[134];
-                tmp[147] = tmp[64] * tmp[146] + tmp[68] * tmp[138]
-                    + (tmp[145] + (tmp[143] * tmp[139] + tmp[142]));
-                tmp[148] = tmp[129] + alpha_dot;
-                tmp[149] = -tmp[2] * tmp[17] - tmp[107] * tmp[18];
-                tmp[150] = tmp[134] * tmp[18] + tmp[133] * tmp[17];
-                tmp[151] = -(2f64 * tmp[150]);
-                tmp[152] = tmp[139] * tmp[18] + tmp[138] * tmp[17];
-                tmp[153] = tmp[31] * beta_dot;
-                tmp[154] = -tmp[153];
-                tmp[155] = tmp[33] * alpha_dot;
-                tmp[156] = -tmp[22] * (tmp[155] - tmp[153]);
-                tmp[157] = tmp[129] * tmp[37] + tmp[155] + tmp[156];
-                tmp[158] = tmp[37] * tmp[157];
-                tmp[159] = tmp[41] * tmp[129] + tmp[156] - tmp[153];
-                tmp[160] = tmp[41] * tmp[159];
-                tmp[161] = -tmp[25] * alpha_dot;
-                tmp[162] = tmp[23] * beta_dot;
-                tmp[163] = -tmp[22] * (tmp[162] + tmp[161]);
-                tmp[164] = tmp[162] - tmp[39] * tmp[129] + tmp[163];
-                tmp[165] = tmp[39] * tmp[164];
-                tmp[166] = tmp[5] * tmp[62];
-                tmp[167] = -tmp[129] * tmp[29] + tmp[163] + tmp[161];
-                tmp[168] = tmp[29] * tmp[167];
-                tmp[169] = tmp[134] * tmp[29] - tmp[37] * tmp[133];
-                tmp[170] = 2f64 * tmp[169];
-                tmp[171] = tmp[139] * tmp[29] - tmp[37] * tmp[138];
-                tmp[172] = tmp[139] * tmp[39] - tmp[41] * tmp[138];
-                tmp[173] = tmp[39] * tmp[134] - tmp[41] * tmp[133];
-                tmp[174] = 2f64 * tmp[173];
-                tmp[175] = tmp[27] * tmp[129] + tmp[163];
-                tmp[176] = tmp[175] * tmp[27];
-                tmp[177] = -tmp[35] * tmp[129] + tmp[156];
-                tmp[178] = tmp[177] * tmp[35];
-                tmp[179] = tmp[35] * tmp[133] - tmp[27] * tmp[134];
-                tmp[180] = 2f64 * tmp[179];
-                tmp[181] = tmp[35] * tmp[138] - tmp[27] * tmp[139];
-                tmp[182] = a_b * tmp[138];
-                tmp[183] = b_b * tmp[129];
-                tmp[184] = c_b * tmp[139];
-                tmp[185] = tmp[0] * tmp[135];
-                tmp[186] = -(-tmp[126] - tmp[125]) * n0 - tmp[128] - tmp[127];
-                tmp[187] = 2f64 * tmp[186];
-                tmp[188] = tmp[143] * tmp[186];
-                tmp[189] = tmp[18] * tmp[186];
-                tmp[190] = tmp[18] * tmp[150];
-                tmp[191] = tmp[2] * tmp[64];
-                tmp[192] = tmp[29] * tmp[85];
-                tmp[193] = tmp[39] * tmp[85];
-                tmp[194] = tmp[134] * tmp[87];
-                tmp[195] = tmp[29] * tmp[186];
-                tmp[196] = tmp[39] * tmp[186];
-                tmp[197] = -(2f64 * tmp[186]);
-                tmp[198] = tmp[179] * tmp[27];
-                tmp[199] = c_b * tmp[186];
+                tmp[114] = tmp[104] * tmp[113] - tmp[1] * tmp[106];
+                tmp[115] = n0 * tmp[114];
+                tmp[116] = tmp[85] * tmp[115];
+                tmp[117] = tmp[116] + (2f64 * tmp[112] + tmp[64] * tmp[111]);
+                tmp[118] = tmp[109] * tmp[0] + tmp[105] * tmp[4];
+                tmp[119] = -(2f64 * tmp[6]);
+                tmp[120] = tmp[105] * tmp[37] - tmp[109] * tmp[29];
+                tmp[121] = 2f64 * tmp[43];
+                tmp[122] = tmp[41] * tmp[105] - tmp[39] * tmp[109];
+                tmp[123] = 2f64 * tmp[44];
+                tmp[124] = tmp[27] * tmp[109] - tmp[35] * tmp[105];
+                tmp[125] = 2f64 * tmp[50];
+                tmp[126] = tmp[106] * tmp[113];
+                tmp[127] = tmp[104] * tmp[1];
+                tmp[128] = tmp[127] + tmp[126];
+                tmp[129] = tmp[1] * theta_dot;
+                tmp[130] = tmp[60] * psi_dot;
+                tmp[131] = tmp[130] + tmp[129] - tmp[128] * n0;
+                tmp[132] = tmp[131] + beta_dot;
+                tmp[133] = tmp[5] * tmp[56];
+                tmp[134] = tmp[2] * tmp[4] + tmp[107] * tmp[0];
+                tmp[135] = phi_dot - tmp[103] * tmp[106] - psi_dot * tmp[5];
+                tmp[136] = tmp[107] * tmp[106] - tmp[104] * tmp[8];
+                tmp[137] = tmp[3] * psi_dot - tmp[136] * n0 - theta_dot * tmp[8];
+                tmp[138] = -tmp[137] * tmp[0] - tmp[135] * tmp[4];
+                tmp[139] = -(2f64 * tmp[138]);
+                tmp[140] = tmp[106] * n0;
+                tmp[141] = tmp[140] * tmp[5] - tmp[2] * psi_dot;
+                tmp[142] = -tmp[3] * tmp[140] - tmp[107] * psi_dot;
+                tmp[143] = -tmp[142] * tmp[0] - tmp[141] * tmp[4];
+                tmp[144] = -tmp[60] * tmp[140] - psi_dot * tmp[113];
+                tmp[145] = tmp[87] * tmp[144];
+                tmp[146] = tmp[2] * tmp[59];
+                tmp[147] = -(2f64 * tmp[135]);
+                tmp[148] = tmp[147] * tmp[2];
+                tmp[149] = tmp[5] * tmp[137];
+                tmp[150] = tmp[64] * tmp[149] + tmp[68] * tmp[141]
+                    + (tmp[148] + (tmp[146] * tmp[142] + tmp[145]));
+                tmp[151] = tmp[131] + alpha_dot;
+                tmp[152] = -tmp[2] * tmp[17] - tmp[107] * tmp[18];
+                tmp[153] = tmp[137] * tmp[18] + tmp[135] * tmp[17];
+                tmp[154] = -(2f64 * tmp[153]);
+                tmp[155] = tmp[142] * tmp[18] + tmp[141] * tmp[17];
+                tmp[156] = tmp[31] * beta_dot;
+                tmp[157] = -tmp[156];
+                tmp[158] = tmp[33] * alpha_dot;
+                tmp[159] = -tmp[22] * (tmp[158] - tmp[156]);
+                tmp[160] = tmp[131] * tmp[37] + tmp[158] + tmp[159];
+                tmp[161] = tmp[37] * tmp[160];
+                tmp[162] = tmp[41] * tmp[131] + tmp[159] - tmp[156];
+                tmp[163] = tmp[41] * tmp[162];
+                tmp[164] = -tmp[25] * alpha_dot;
+                tmp[165] = tmp[23] * beta_dot;
+                tmp[166] = -tmp[22] * (tmp[165] + tmp[164]);
+                tmp[167] = tmp[165] - tmp[39] * tmp[131] + tmp[166];
+                tmp[168] = tmp[39] * tmp[167];
+                tmp[169] = tmp[5] * tmp[62];
+                tmp[170] = -tmp[131] * tmp[29] + tmp[166] + tmp[164];
+                tmp[171] = tmp[29] * tmp[170];
+                tmp[172] = tmp[137] * tmp[29] - tmp[37] * tmp[135];
+                tmp[173] = 2f64 * tmp[172];
+                tmp[174] = tmp[142] * tmp[29] - tmp[37] * tmp[141];
+                tmp[175] = tmp[142] * tmp[39] - tmp[41] * tmp[141];
+                tmp[176] = tmp[39] * tmp[137] - tmp[41] * tmp[135];
+                tmp[177] = 2f64 * tmp[176];
+                tmp[178] = tmp[27] * tmp[131] + tmp[166];
+                tmp[179] = tmp[178] * tmp[27];
+                tmp[180] = -tmp[35] * tmp[131] + tmp[159];
+                tmp[181] = tmp[180] * tmp[35];
+                tmp[182] = tmp[35] * tmp[135] - tmp[27] * tmp[137];
+                tmp[183] = 2f64 * tmp[182];
+                tmp[184] = tmp[35] * tmp[141] - tmp[27] * tmp[142];
+                tmp[185] = a_b * tmp[141];
+                tmp[186] = b_b * tmp[131];
+                tmp[187] = c_b * tmp[142];
+                tmp[188] = tmp[0] * tmp[138];
+                tmp[189] = -(-tmp[127] - tmp[126]) * n0 - tmp[130] - tmp[129];
+                tmp[190] = 2f64 * tmp[189];
+                tmp[191] = tmp[146] * tmp[189];
+                tmp[192] = tmp[18] * tmp[189];
+                tmp[193] = tmp[18] * tmp[153];
+                tmp[194] = tmp[2] * tmp[64];
+                tmp[195] = tmp[29] * tmp[85];
+                tmp[196] = tmp[39] * tmp[85];
+                tmp[197] = tmp[137] * tmp[87];
+                tmp[198] = tmp[29] * tmp[189];
+                tmp[199] = tmp[39] * tmp[189];
             }
             #[inline(never)]
             fn part1(
                 this: &super::EtkinSatellite3d,
                 q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                tmp: &mut [::core::primitive::f64; 329],
+                tmp: &mut [::core::primitive::f64; 332],
             ) {
                 let psi = q[0];
                 let theta = q[1];
@@ -539,137 +537,140 @@ mod __lagrange_etkin_satellite3d {
                 let ell = this.ell;
                 let c = this.c;
                 let n0 = this.n0;
-                tmp[200] = ell * tmp[22];
-                tmp[201] = tmp[200] * tmp[0];
-                tmp[202] = tmp[201] - tmp[31];
-                tmp[203] = tmp[164] * tmp[202];
-                tmp[204] = -tmp[201] * beta_dot;
-                tmp[205] = tmp[153] - tmp[129] * tmp[202] + tmp[204];
-                tmp[206] = -tmp[201] * tmp[129] + tmp[204];
-                tmp[207] = tmp[167] * tmp[201];
-                tmp[208] = tmp[4] * tmp[200];
-                tmp[209] = tmp[157] * tmp[208];
-                tmp[210] = -tmp[208] * beta_dot;
-                tmp[211] = -tmp[208] * tmp[129] + tmp[210];
-                tmp[212] = tmp[37] * tmp[211];
-                tmp[213] = tmp[23] - tmp[208];
-                tmp[214] = tmp[129] * tmp[213] + tmp[162] + tmp[210];
-                tmp[215] = tmp[41] * tmp[214];
-                tmp[216] = tmp[201] * tmp[134] + tmp[208] * tmp[133];
-                tmp[217] = tmp[201] * tmp[3] - tmp[208] * tmp[5];
-                tmp[218] = tmp[134] * tmp[202] - tmp[213] * tmp[133];
-                tmp[219] = tmp[159] * tmp[213];
-                tmp[220] = tmp[211] * tmp[35];
-                tmp[221] = tmp[177] * tmp[208];
-                tmp[222] = tmp[175] * tmp[201];
-                tmp[223] = tmp[87] * tmp[27];
-                tmp[224] = tmp[3] * tmp[4] + tmp[0] * tmp[5];
-                tmp[225] = tmp[134] * tmp[4] - tmp[0] * tmp[133];
-                tmp[226] = tmp[200] * tmp[18];
-                tmp[227] = tmp[33] - tmp[226];
-                tmp[228] = tmp[226] * alpha_dot;
-                tmp[229] = tmp[228] - tmp[129] * tmp[227] - tmp[155];
-                tmp[230] = tmp[167] * tmp[227];
-                tmp[231] = tmp[226] * tmp[129] + tmp[228];
-                tmp[232] = tmp[164] * tmp[226];
-                tmp[233] = tmp[200] * tmp[17];
-                tmp[234] = tmp[233] * alpha_dot;
-                tmp[235] = tmp[233] * tmp[129] + tmp[234];
-                tmp[236] = tmp[41] * tmp[235];
-                tmp[237] = tmp[233] - tmp[25];
-                tmp[238] = tmp[129] * tmp[237] + tmp[234] + tmp[161];
-                tmp[239] = tmp[37] * tmp[238];
-                tmp[240] = tmp[157] * tmp[237];
-                tmp[241] = tmp[134] * tmp[227] - tmp[237] * tmp[133];
-                tmp[242] = tmp[233] * tmp[5] - tmp[226] * tmp[3];
-                tmp[243] = -tmp[226] * tmp[134] - tmp[233] * tmp[133];
-                tmp[244] = tmp[159] * tmp[233];
-                tmp[245] = tmp[235] * tmp[35];
-                tmp[246] = tmp[177] * tmp[233];
-                tmp[247] = tmp[175] * tmp[226];
-                tmp[248] = tmp[18] * tmp[133] - tmp[134] * tmp[17];
-                tmp[249] = -tmp[3] * tmp[17] - tmp[18] * tmp[5];
-                tmp[250] = -(2f64 * tmp[114]);
-                tmp[251] = 2f64 * tmp[114];
-                tmp[252] = a_b * tmp[105];
-                tmp[253] = c_b * tmp[109];
-                tmp[254] = -(2f64 * tmp[134]);
-                tmp[255] = tmp[254] * tmp[109] + tmp[144] * tmp[105];
-                tmp[256] = tmp[18] * tmp[62];
-                tmp[257] = tmp[29] * tmp[64];
-                tmp[258] = tmp[39] * tmp[64];
-                tmp[259] = tmp[169] * tmp[56];
-                tmp[260] = tmp[226] * tmp[62];
-                tmp[261] = tmp[59] * tmp[27];
-                tmp[262] = tmp[0] * tmp[56];
-                tmp[263] = tmp[56] * tmp[186];
-                tmp[264] = tmp[186] * tmp[62];
-                tmp[265] = tmp[134] * tmp[59];
-                tmp[266] = tmp[59] * tmp[141];
-                tmp[267] = tmp[266] + tmp[56] * tmp[139];
-                tmp[268] = tmp[2] * tmp[68];
-                tmp[269] = b_rod * tmp[6];
-                tmp[270] = n0 * n0;
-                tmp[271] = tmp[270] * 1.5f64;
-                tmp[272] = -(6f64 * (tmp[27] * tmp[5] - tmp[35] * tmp[3]));
-                tmp[273] = tmp[3] * tmp[37] - tmp[29] * tmp[5];
-                tmp[274] = -(6f64 * tmp[273]);
-                tmp[275] = tmp[41] * tmp[3] - tmp[39] * tmp[5];
-                tmp[276] = -(6f64 * tmp[275]);
-                tmp[277] = 0.5f64 * tmp[270];
-                tmp[278] = tmp[64] * tmp[114];
-                tmp[279] = tmp[62] * tmp[109] + tmp[278];
-                tmp[280] = 2f64 * tmp[141];
-                tmp[281] = 2f64 * tmp[138];
-                tmp[282] = 2f64 * tmp[134];
-                tmp[283] = tmp[282] * tmp[139] + tmp[281] * tmp[133];
-                tmp[284] = -(2f64 * tmp[141]);
-                tmp[285] = tmp[0] * b_rod;
-                tmp[286] = tmp[18] * b_rod;
-                tmp[287] = 6f64 * (m_rod * tmp[60]);
-                tmp[288] = m_b * tmp[179];
-                tmp[289] = -tmp[17] * 2f64;
-                tmp[290] = -(2f64 * tmp[173]);
-                tmp[291] = -(2f64 * tmp[105]);
-                tmp[292] = tmp[282] * tmp[186];
-                tmp[293] = -(2f64 * tmp[226]);
-                tmp[294] = 2f64 * tmp[233];
-                tmp[295] = 2f64 * tmp[211];
-                tmp[296] = 2f64 * tmp[237];
-                tmp[297] = 2f64 * tmp[164];
-                tmp[298] = 2f64 * tmp[167];
-                tmp[299] = tmp[294] * tmp[231] + tmp[293] * tmp[235];
-                tmp[300] = 2f64 * tmp[227];
-                tmp[301] = 2f64 * tmp[175];
-                tmp[302] = -tmp[270] * 3f64;
-                tmp[303] = tmp[233] * tmp[3] + tmp[226] * tmp[5];
-                tmp[304] = ell * tmp[47];
-                tmp[305] = tmp[34] * tmp[304];
-                tmp[306] = tmp[26] * tmp[304];
-                tmp[307] = tmp[29] * tmp[237];
-                tmp[308] = tmp[39] * tmp[233];
-                tmp[309] = tmp[41] * tmp[226];
-                tmp[310] = tmp[37] * tmp[227];
-                tmp[311] = tmp[17] * tmp[306];
-                tmp[312] = tmp[18] * tmp[305];
-                tmp[313] = tmp[134] * b_rod;
-                tmp[314] = -tmp[114] * b_rod;
-                tmp[315] = tmp[141] * b_rod;
-                tmp[316] = 2f64 * tmp[235];
-                tmp[317] = tmp[29] * tmp[208];
-                tmp[318] = tmp[37] * tmp[201];
-                tmp[319] = tmp[41] * tmp[202];
-                tmp[320] = tmp[39] * tmp[213];
-                tmp[321] = tmp[4] * tmp[306];
-                tmp[322] = tmp[0] * tmp[305];
-                tmp[323] = -(2f64 * tmp[208]);
-                tmp[324] = 2f64 * tmp[213];
-                tmp[325] = tmp[295] * tmp[201] + tmp[323] * tmp[206];
-                tmp[326] = 2f64 * tmp[202];
-                tmp[327] = 2f64 * tmp[201];
-                tmp[328] = -tmp[208] * tmp[3] - tmp[201] * tmp[5];
+                tmp[200] = -(2f64 * tmp[189]);
+                tmp[201] = tmp[182] * tmp[27];
+                tmp[202] = c_b * tmp[189];
+                tmp[203] = ell * tmp[22];
+                tmp[204] = tmp[203] * tmp[0];
+                tmp[205] = tmp[204] - tmp[31];
+                tmp[206] = tmp[167] * tmp[205];
+                tmp[207] = -tmp[204] * beta_dot;
+                tmp[208] = tmp[156] - tmp[131] * tmp[205] + tmp[207];
+                tmp[209] = -tmp[204] * tmp[131] + tmp[207];
+                tmp[210] = tmp[170] * tmp[204];
+                tmp[211] = tmp[4] * tmp[203];
+                tmp[212] = tmp[160] * tmp[211];
+                tmp[213] = -tmp[211] * beta_dot;
+                tmp[214] = -tmp[211] * tmp[131] + tmp[213];
+                tmp[215] = tmp[37] * tmp[214];
+                tmp[216] = tmp[23] - tmp[211];
+                tmp[217] = tmp[131] * tmp[216] + tmp[165] + tmp[213];
+                tmp[218] = tmp[41] * tmp[217];
+                tmp[219] = tmp[204] * tmp[137] + tmp[211] * tmp[135];
+                tmp[220] = tmp[204] * tmp[3] - tmp[211] * tmp[5];
+                tmp[221] = tmp[137] * tmp[205] - tmp[216] * tmp[135];
+                tmp[222] = tmp[162] * tmp[216];
+                tmp[223] = tmp[214] * tmp[35];
+                tmp[224] = tmp[180] * tmp[211];
+                tmp[225] = tmp[178] * tmp[204];
+                tmp[226] = tmp[87] * tmp[27];
+                tmp[227] = tmp[3] * tmp[4] + tmp[0] * tmp[5];
+                tmp[228] = tmp[137] * tmp[4] - tmp[0] * tmp[135];
+                tmp[229] = tmp[203] * tmp[18];
+                tmp[230] = tmp[33] - tmp[229];
+                tmp[231] = tmp[229] * alpha_dot;
+                tmp[232] = tmp[231] - tmp[131] * tmp[230] - tmp[158];
+                tmp[233] = tmp[170] * tmp[230];
+                tmp[234] = tmp[229] * tmp[131] + tmp[231];
+                tmp[235] = tmp[167] * tmp[229];
+                tmp[236] = tmp[203] * tmp[17];
+                tmp[237] = tmp[236] * alpha_dot;
+                tmp[238] = tmp[236] * tmp[131] + tmp[237];
+                tmp[239] = tmp[41] * tmp[238];
+                tmp[240] = tmp[236] - tmp[25];
+                tmp[241] = tmp[131] * tmp[240] + tmp[237] + tmp[164];
+                tmp[242] = tmp[37] * tmp[241];
+                tmp[243] = tmp[160] * tmp[240];
+                tmp[244] = tmp[137] * tmp[230] - tmp[240] * tmp[135];
+                tmp[245] = tmp[236] * tmp[5] - tmp[229] * tmp[3];
+                tmp[246] = -tmp[229] * tmp[137] - tmp[236] * tmp[135];
+                tmp[247] = tmp[162] * tmp[236];
+                tmp[248] = tmp[238] * tmp[35];
+                tmp[249] = tmp[180] * tmp[236];
+                tmp[250] = tmp[178] * tmp[229];
+                tmp[251] = tmp[18] * tmp[135] - tmp[137] * tmp[17];
+                tmp[252] = -tmp[3] * tmp[17] - tmp[18] * tmp[5];
+                tmp[253] = -(2f64 * tmp[115]);
+                tmp[254] = 2f64 * tmp[115];
+                tmp[255] = a_b * tmp[105];
+                tmp[256] = c_b * tmp[109];
+                tmp[257] = -(2f64 * tmp[137]);
+                tmp[258] = tmp[257] * tmp[109] + tmp[147] * tmp[105];
+                tmp[259] = tmp[18] * tmp[62];
+                tmp[260] = tmp[29] * tmp[64];
+                tmp[261] = tmp[39] * tmp[64];
+                tmp[262] = tmp[172] * tmp[56];
+                tmp[263] = tmp[229] * tmp[62];
+                tmp[264] = tmp[59] * tmp[27];
+                tmp[265] = tmp[0] * tmp[56];
+                tmp[266] = tmp[56] * tmp[189];
+                tmp[267] = tmp[189] * tmp[62];
+                tmp[268] = tmp[137] * tmp[59];
+                tmp[269] = tmp[59] * tmp[144];
+                tmp[270] = tmp[269] + tmp[56] * tmp[142];
+                tmp[271] = tmp[2] * tmp[68];
+                tmp[272] = b_rod * tmp[6];
+                tmp[273] = n0 * n0;
+                tmp[274] = tmp[273] * 1.5f64;
+                tmp[275] = -(6f64 * (tmp[27] * tmp[5] - tmp[35] * tmp[3]));
+                tmp[276] = tmp[3] * tmp[37] - tmp[29] * tmp[5];
+                tmp[277] = -(6f64 * tmp[276]);
+                tmp[278] = tmp[41] * tmp[3] - tmp[39] * tmp[5];
+                tmp[279] = -(6f64 * tmp[278]);
+                tmp[280] = 0.5f64 * tmp[273];
+                tmp[281] = tmp[64] * tmp[115];
+                tmp[282] = tmp[62] * tmp[109] + tmp[281];
+                tmp[283] = 2f64 * tmp[144];
+                tmp[284] = 2f64 * tmp[141];
+                tmp[285] = 2f64 * tmp[137];
+                tmp[286] = tmp[285] * tmp[142] + tmp[284] * tmp[135];
+                tmp[287] = -(2f64 * tmp[144]);
+                tmp[288] = tmp[0] * b_rod;
+                tmp[289] = tmp[18] * b_rod;
+                tmp[290] = 6f64 * (m_rod * tmp[60]);
+                tmp[291] = m_b * tmp[182];
+                tmp[292] = -tmp[17] * 2f64;
+                tmp[293] = -(2f64 * tmp[176]);
+                tmp[294] = -(2f64 * tmp[105]);
+                tmp[295] = tmp[285] * tmp[189];
+                tmp[296] = -(2f64 * tmp[229]);
+                tmp[297] = 2f64 * tmp[236];
+                tmp[298] = 2f64 * tmp[214];
+                tmp[299] = 2f64 * tmp[240];
+                tmp[300] = 2f64 * tmp[167];
+                tmp[301] = 2f64 * tmp[170];
+                tmp[302] = tmp[297] * tmp[234] + tmp[296] * tmp[238];
+                tmp[303] = 2f64 * tmp[230];
+                tmp[304] = 2f64 * tmp[178];
+                tmp[305] = -tmp[273] * 3f64;
+                tmp[306] = tmp[236] * tmp[3] + tmp[229] * tmp[5];
+                tmp[307] = ell * tmp[47];
+                tmp[308] = tmp[34] * tmp[307];
+                tmp[309] = tmp[26] * tmp[307];
+                tmp[310] = tmp[29] * tmp[240];
+                tmp[311] = tmp[39] * tmp[236];
+                tmp[312] = tmp[41] * tmp[229];
+                tmp[313] = tmp[37] * tmp[230];
+                tmp[314] = tmp[17] * tmp[309];
+                tmp[315] = tmp[18] * tmp[308];
+                tmp[316] = tmp[137] * b_rod;
+                tmp[317] = -tmp[115] * b_rod;
+                tmp[318] = tmp[144] * b_rod;
+                tmp[319] = 2f64 * tmp[238];
+                tmp[320] = tmp[29] * tmp[211];
+                tmp[321] = tmp[37] * tmp[204];
+                tmp[322] = tmp[41] * tmp[205];
+                tmp[323] = tmp[39] * tmp[216];
+                tmp[324] = tmp[4] * tmp[309];
+                tmp[325] = tmp[0] * tmp[308];
+                tmp[326] = -(2f64 * tmp[211]);
+                tmp[327] = 2f64 * tmp[216];
+                tmp[328] = tmp[298] * tmp[204] + tmp[326] * tmp[209];
+                tmp[329] = 2f64 * tmp[205];
+                tmp[330] = 2f64 * tmp[204];
+                tmp[331] = -tmp[211] * tmp[3] - tmp[204] * tmp[5];
             }
-            let mut tmp = [0f64; 329];
+            let mut tmp = [0f64; 332];
             part0(self, q, q_dot, &mut tmp);
             part1(self, q, q_dot, &mut tmp);
             let psi = q[0];
@@ -740,290 +741,290 @@ mod __lagrange_etkin_satellite3d {
                 ::core::primitive::f64,
                 5,
             >>::zeros();
-            forcing[0] = tmp[16] * (tmp[136] * tmp[117] + tmp[255] + tmp[250] * tmp[130])
-                + tmp[16] * (tmp[151] * tmp[110] + tmp[255] + tmp[250] * tmp[148])
+            forcing[0] = tmp[16] * (tmp[139] * tmp[118] + tmp[258] + tmp[253] * tmp[132])
+                + tmp[16] * (tmp[154] * tmp[110] + tmp[258] + tmp[253] * tmp[151])
                 + 0.5f64
-                    * (tmp[254] * tmp[253] + tmp[250] * tmp[183] + tmp[144] * tmp[252])
+                    * (tmp[257] * tmp[256] + tmp[253] * tmp[186] + tmp[147] * tmp[255])
                 + tmp[51]
-                    * (tmp[180] * tmp[123] + tmp[251] * tmp[178] + tmp[250] * tmp[176])
+                    * (tmp[183] * tmp[124] + tmp[254] * tmp[181] + tmp[253] * tmp[179])
                 + tmp[45]
-                    * (tmp[174] * tmp[121] + tmp[170] * tmp[119] + tmp[251] * tmp[168]
-                        + tmp[251] * tmp[165] + tmp[250] * tmp[160]
-                        + tmp[250] * tmp[158])
-                - (tmp[16] * (tmp[151] * tmp[249] + tmp[70] * tmp[248])
+                    * (tmp[177] * tmp[122] + tmp[173] * tmp[120] + tmp[254] * tmp[171]
+                        + tmp[254] * tmp[168] + tmp[253] * tmp[163]
+                        + tmp[253] * tmp[161])
+                - (tmp[16] * (tmp[154] * tmp[252] + tmp[70] * tmp[251])
                     + tmp[51]
-                        * (tmp[223] * tmp[231] + tmp[87] * tmp[247] + tmp[180] * tmp[242]
-                            + tmp[124] * tmp[243] + tmp[87] * tmp[246]
-                            + tmp[85] * tmp[245])
+                        * (tmp[226] * tmp[234] + tmp[87] * tmp[250] + tmp[183] * tmp[245]
+                            + tmp[125] * tmp[246] + tmp[87] * tmp[249]
+                            + tmp[85] * tmp[248])
                     + tmp[45]
-                        * (tmp[87] * tmp[244] + tmp[122] * tmp[243] + tmp[174] * tmp[242]
-                            + tmp[120] * tmp[241]
-                            + tmp[170] * (tmp[237] * tmp[5] + tmp[3] * tmp[227])
-                            + tmp[87] * tmp[240] + tmp[87] * tmp[239]
-                            + tmp[87] * tmp[236] + tmp[87] * tmp[232]
-                            + tmp[193] * tmp[231] + tmp[85] * tmp[230]
-                            + tmp[192] * tmp[229])) * alpha_dot
-                - (tmp[16] * (tmp[118] * tmp[225] + tmp[136] * tmp[224])
+                        * (tmp[87] * tmp[247] + tmp[123] * tmp[246] + tmp[177] * tmp[245]
+                            + tmp[121] * tmp[244]
+                            + tmp[173] * (tmp[240] * tmp[5] + tmp[3] * tmp[230])
+                            + tmp[87] * tmp[243] + tmp[87] * tmp[242]
+                            + tmp[87] * tmp[239] + tmp[87] * tmp[235]
+                            + tmp[196] * tmp[234] + tmp[85] * tmp[233]
+                            + tmp[195] * tmp[232])) * alpha_dot
+                - (tmp[16] * (tmp[119] * tmp[228] + tmp[139] * tmp[227])
                     + tmp[51]
-                        * (tmp[124] * tmp[216] + tmp[180] * tmp[217]
-                            + tmp[223] * tmp[206] + tmp[85] * tmp[222]
-                            + tmp[85] * tmp[221] + tmp[85] * tmp[220])
+                        * (tmp[125] * tmp[219] + tmp[183] * tmp[220]
+                            + tmp[226] * tmp[209] + tmp[85] * tmp[225]
+                            + tmp[85] * tmp[224] + tmp[85] * tmp[223])
                     + tmp[45]
-                        * (tmp[87] * tmp[219] + tmp[122] * tmp[218]
-                            + tmp[174] * (tmp[213] * tmp[5] + tmp[3] * tmp[202])
-                            + tmp[170] * tmp[217] + tmp[120] * tmp[216]
-                            + tmp[87] * tmp[215] + tmp[87] * tmp[212]
-                            + tmp[85] * tmp[209] + tmp[85] * tmp[207]
-                            + tmp[192] * tmp[206] + tmp[193] * tmp[205]
-                            + tmp[85] * tmp[203])) * beta_dot
+                        * (tmp[87] * tmp[222] + tmp[123] * tmp[221]
+                            + tmp[177] * (tmp[216] * tmp[5] + tmp[3] * tmp[205])
+                            + tmp[173] * tmp[220] + tmp[121] * tmp[219]
+                            + tmp[87] * tmp[218] + tmp[87] * tmp[215]
+                            + tmp[85] * tmp[212] + tmp[85] * tmp[210]
+                            + tmp[195] * tmp[209] + tmp[196] * tmp[208]
+                            + tmp[85] * tmp[206])) * beta_dot
                 - (0.5f64
-                    * (tmp[143] * tmp[199] + tmp[194] * b_b + tmp[143] * tmp[183]
-                        + tmp[85] * tmp[134] * c_b)
+                    * (tmp[146] * tmp[202] + tmp[197] * b_b + tmp[146] * tmp[186]
+                        + tmp[85] * tmp[137] * c_b)
                     + tmp[51]
-                        * (tmp[143] * tmp[176] + tmp[87] * tmp[198] + tmp[194] * tmp[49]
-                            + tmp[194] * tmp[48] + tmp[197] * tmp[27] * tmp[50]
-                            + tmp[191] * tmp[178])
+                        * (tmp[146] * tmp[179] + tmp[87] * tmp[201] + tmp[197] * tmp[49]
+                            + tmp[197] * tmp[48] + tmp[200] * tmp[27] * tmp[50]
+                            + tmp[194] * tmp[181])
                     + tmp[45]
-                        * (tmp[143] * tmp[160] + tmp[122] * tmp[196]
-                            + tmp[143] * tmp[158] + tmp[120] * tmp[195]
-                            + tmp[194] * tmp[42] + tmp[194] * tmp[40]
-                            + tmp[194] * tmp[38] + tmp[194] * tmp[30]
-                            + tmp[193] * tmp[173] + tmp[192] * tmp[169]
-                            + tmp[191] * tmp[168] + tmp[191] * tmp[165])
+                        * (tmp[146] * tmp[163] + tmp[123] * tmp[199]
+                            + tmp[146] * tmp[161] + tmp[121] * tmp[198]
+                            + tmp[197] * tmp[42] + tmp[197] * tmp[40]
+                            + tmp[197] * tmp[38] + tmp[197] * tmp[30]
+                            + tmp[196] * tmp[176] + tmp[195] * tmp[172]
+                            + tmp[194] * tmp[171] + tmp[194] * tmp[168])
                     + tmp[16]
-                        * (tmp[87] * tmp[190] + tmp[188] + tmp[143] * tmp[148]
-                            + tmp[70] * tmp[189])
+                        * (tmp[87] * tmp[193] + tmp[191] + tmp[146] * tmp[151]
+                            + tmp[70] * tmp[192])
                     + tmp[16]
-                        * (tmp[188] + tmp[187] * tmp[55] + tmp[143] * tmp[130]
-                            + tmp[85] * tmp[185])) * phi_dot
+                        * (tmp[191] + tmp[190] * tmp[55] + tmp[146] * tmp[132]
+                            + tmp[85] * tmp[188])) * phi_dot
                 - (0.5f64
-                    * (tmp[143] * tmp[184] + tmp[142] * b_b + tmp[65] * tmp[146]
-                        + tmp[131] * tmp[183] + tmp[145] * a_b + tmp[68] * tmp[182])
+                    * (tmp[146] * tmp[187] + tmp[145] * b_b + tmp[65] * tmp[149]
+                        + tmp[133] * tmp[186] + tmp[148] * a_b + tmp[68] * tmp[185])
                     + tmp[51]
-                        * (tmp[124] * tmp[181]
-                            + tmp[180] * (tmp[27] * tmp[107] - tmp[35] * tmp[2])
-                            + tmp[166] * tmp[178] + tmp[142] * tmp[49]
-                            + tmp[142] * tmp[48] + tmp[131] * tmp[176])
+                        * (tmp[125] * tmp[184]
+                            + tmp[183] * (tmp[27] * tmp[107] - tmp[35] * tmp[2])
+                            + tmp[169] * tmp[181] + tmp[145] * tmp[49]
+                            + tmp[145] * tmp[48] + tmp[133] * tmp[179])
                     + tmp[45]
-                        * (tmp[174] * (tmp[41] * tmp[2] - tmp[39] * tmp[107])
-                            + tmp[122] * tmp[172] + tmp[120] * tmp[171]
-                            + tmp[170] * (tmp[2] * tmp[37] - tmp[107] * tmp[29])
-                            + tmp[166] * tmp[168] + tmp[142] * tmp[42]
-                            + tmp[166] * tmp[165] + tmp[142] * tmp[40]
-                            + tmp[142] * tmp[38] + tmp[142] * tmp[30]
-                            + tmp[131] * tmp[160] + tmp[131] * tmp[158])
+                        * (tmp[177] * (tmp[41] * tmp[2] - tmp[39] * tmp[107])
+                            + tmp[123] * tmp[175] + tmp[121] * tmp[174]
+                            + tmp[173] * (tmp[2] * tmp[37] - tmp[107] * tmp[29])
+                            + tmp[169] * tmp[171] + tmp[145] * tmp[42]
+                            + tmp[169] * tmp[168] + tmp[145] * tmp[40]
+                            + tmp[145] * tmp[38] + tmp[145] * tmp[30]
+                            + tmp[133] * tmp[163] + tmp[133] * tmp[161])
                     + tmp[16]
-                        * (tmp[147] + tmp[70] * tmp[152] + tmp[151] * tmp[149]
-                            + tmp[131] * tmp[148])
+                        * (tmp[150] + tmp[70] * tmp[155] + tmp[154] * tmp[152]
+                            + tmp[133] * tmp[151])
                     + tmp[16]
-                        * (tmp[147] + tmp[118] * tmp[140] + tmp[136] * tmp[132]
-                            + tmp[131] * tmp[130])) * theta_dot
-                - (0.5f64 * (tmp[52] * tmp[112] + tmp[65] * tmp[111] + tmp[115] * b_b)
+                        * (tmp[150] + tmp[119] * tmp[143] + tmp[139] * tmp[134]
+                            + tmp[133] * tmp[132])) * theta_dot
+                - (0.5f64 * (tmp[52] * tmp[112] + tmp[65] * tmp[111] + tmp[116] * b_b)
                     + tmp[51]
-                        * (tmp[124] * tmp[123] + tmp[115] * tmp[49] + tmp[115] * tmp[48])
+                        * (tmp[125] * tmp[124] + tmp[116] * tmp[49] + tmp[116] * tmp[48])
                     + tmp[45]
-                        * (tmp[122] * tmp[121] + tmp[120] * tmp[119] + tmp[115] * tmp[42]
-                            + tmp[115] * tmp[40] + tmp[115] * tmp[38]
-                            + tmp[115] * tmp[30])
-                    + tmp[16] * (tmp[116] + tmp[118] * tmp[117])
-                    + tmp[16] * (tmp[116] + tmp[70] * tmp[110])) * psi_dot;
+                        * (tmp[123] * tmp[122] + tmp[121] * tmp[120] + tmp[116] * tmp[42]
+                            + tmp[116] * tmp[40] + tmp[116] * tmp[38]
+                            + tmp[116] * tmp[30])
+                    + tmp[16] * (tmp[117] + tmp[119] * tmp[118])
+                    + tmp[16] * (tmp[117] + tmp[70] * tmp[110])) * psi_dot;
             forcing[1] = 0.5f64
-                * (tmp[282] * tmp[184] + tmp[280] * tmp[183]
-                    + tmp[52] * tmp[138] * tmp[133])
+                * (tmp[285] * tmp[187] + tmp[283] * tmp[186]
+                    + tmp[52] * tmp[141] * tmp[135])
                 + tmp[51]
-                    * (tmp[280] * tmp[176] + tmp[180] * tmp[181] + tmp[284] * tmp[178])
+                    * (tmp[283] * tmp[179] + tmp[183] * tmp[184] + tmp[287] * tmp[181])
                 + tmp[45]
-                    * (tmp[280] * tmp[160] + tmp[174] * tmp[172] + tmp[170] * tmp[171]
-                        + tmp[280] * tmp[158] + tmp[284] * tmp[168]
-                        + tmp[284] * tmp[165])
-                + tmp[16] * (tmp[283] + tmp[280] * tmp[148] + tmp[151] * tmp[152])
-                + tmp[16] * (tmp[283] + tmp[280] * tmp[130] + tmp[136] * tmp[140])
+                    * (tmp[283] * tmp[163] + tmp[177] * tmp[175] + tmp[173] * tmp[174]
+                        + tmp[283] * tmp[161] + tmp[287] * tmp[171]
+                        + tmp[287] * tmp[168])
+                + tmp[16] * (tmp[286] + tmp[283] * tmp[151] + tmp[154] * tmp[155])
+                + tmp[16] * (tmp[286] + tmp[283] * tmp[132] + tmp[139] * tmp[143])
                 - (tmp[45]
-                    * (tmp[58] * tmp[121] + tmp[278] * tmp[42] + tmp[278] * tmp[40]
-                        + tmp[57] * tmp[119] + tmp[278] * tmp[38] + tmp[278] * tmp[30])
-                    + 0.5f64 * (tmp[62] * tmp[253] + tmp[278] * b_b)
+                    * (tmp[58] * tmp[122] + tmp[281] * tmp[42] + tmp[281] * tmp[40]
+                        + tmp[57] * tmp[120] + tmp[281] * tmp[38] + tmp[281] * tmp[30])
+                    + 0.5f64 * (tmp[62] * tmp[256] + tmp[281] * b_b)
                     + tmp[51]
-                        * (tmp[63] * tmp[123] + tmp[278] * tmp[49] + tmp[278] * tmp[48])
-                    + tmp[16] * (tmp[256] * tmp[110] + tmp[279])
-                    + tmp[16] * (tmp[279] + tmp[262] * tmp[117])) * psi_dot
-                - (tmp[277]
-                    * (tmp[276] * (-tmp[41] * tmp[107] - tmp[39] * tmp[2]) * m_rod
-                        + tmp[274] * (-tmp[2] * tmp[29] - tmp[107] * tmp[37]) * m_rod
-                        + tmp[272] * (tmp[27] * tmp[2] + tmp[35] * tmp[107]) * m_b)
-                    + tmp[271]
-                        * (tmp[52] * tmp[2] * tmp[5] + tmp[70] * tmp[149] * b_rod
-                            - 2f64 * tmp[132] * tmp[269] + tmp[268] * tmp[12] * c_b
-                            + tmp[268] * b_b * tmp[9]))
-                - (0.5f64 * (tmp[266] * b_b + tmp[56] * tmp[184])
+                        * (tmp[63] * tmp[124] + tmp[281] * tmp[49] + tmp[281] * tmp[48])
+                    + tmp[16] * (tmp[259] * tmp[110] + tmp[282])
+                    + tmp[16] * (tmp[282] + tmp[265] * tmp[118])) * psi_dot
+                - (tmp[280]
+                    * (tmp[279] * (-tmp[41] * tmp[107] - tmp[39] * tmp[2]) * m_rod
+                        + tmp[277] * (-tmp[2] * tmp[29] - tmp[107] * tmp[37]) * m_rod
+                        + tmp[275] * (tmp[27] * tmp[2] + tmp[35] * tmp[107]) * m_b)
+                    + tmp[274]
+                        * (tmp[52] * tmp[2] * tmp[5] + tmp[70] * tmp[152] * b_rod
+                            - 2f64 * tmp[134] * tmp[272] + tmp[271] * tmp[12] * c_b
+                            + tmp[271] * b_b * tmp[9]))
+                - (0.5f64 * (tmp[269] * b_b + tmp[56] * tmp[187])
                     + tmp[51]
-                        * (tmp[63] * tmp[181] + tmp[266] * tmp[49] + tmp[266] * tmp[48])
+                        * (tmp[63] * tmp[184] + tmp[269] * tmp[49] + tmp[269] * tmp[48])
                     + tmp[45]
-                        * (tmp[266] * tmp[42] + tmp[266] * tmp[40] + tmp[266] * tmp[38]
-                            + tmp[266] * tmp[30] + tmp[58] * tmp[172]
-                            + tmp[57] * tmp[171])
-                    + tmp[16] * (tmp[256] * tmp[152] + tmp[267])
-                    + tmp[16] * (tmp[267] + tmp[262] * tmp[140])) * theta_dot
+                        * (tmp[269] * tmp[42] + tmp[269] * tmp[40] + tmp[269] * tmp[38]
+                            + tmp[269] * tmp[30] + tmp[58] * tmp[175]
+                            + tmp[57] * tmp[174])
+                    + tmp[16] * (tmp[259] * tmp[155] + tmp[270])
+                    + tmp[16] * (tmp[270] + tmp[265] * tmp[143])) * theta_dot
                 - (0.5f64
-                    * (tmp[265] * b_b + tmp[263] * c_b + tmp[65] * tmp[134]
-                        + tmp[56] * tmp[183])
+                    * (tmp[268] * b_b + tmp[266] * c_b + tmp[65] * tmp[137]
+                        + tmp[56] * tmp[186])
                     + tmp[51]
-                        * (tmp[59] * tmp[198] + tmp[62] * tmp[178] + tmp[265] * tmp[49]
-                            + tmp[265] * tmp[48] + tmp[56] * tmp[176]
-                            + tmp[263] * tmp[48])
+                        * (tmp[59] * tmp[201] + tmp[62] * tmp[181] + tmp[268] * tmp[49]
+                            + tmp[268] * tmp[48] + tmp[56] * tmp[179]
+                            + tmp[266] * tmp[48])
                     + tmp[45]
-                        * (tmp[62] * tmp[168] + tmp[265] * tmp[42] + tmp[62] * tmp[165]
-                            + tmp[265] * tmp[40] + tmp[265] * tmp[38]
-                            + tmp[265] * tmp[30] + tmp[56] * tmp[160]
-                            + tmp[258] * tmp[173] + tmp[257] * tmp[169]
-                            + tmp[56] * tmp[158] + tmp[263] * tmp[40]
-                            + tmp[263] * tmp[30])
+                        * (tmp[62] * tmp[171] + tmp[268] * tmp[42] + tmp[62] * tmp[168]
+                            + tmp[268] * tmp[40] + tmp[268] * tmp[38]
+                            + tmp[268] * tmp[30] + tmp[56] * tmp[163]
+                            + tmp[261] * tmp[176] + tmp[260] * tmp[172]
+                            + tmp[56] * tmp[161] + tmp[266] * tmp[40]
+                            + tmp[266] * tmp[30])
                     + tmp[16]
-                        * (tmp[59] * tmp[190] + tmp[264] * tmp[94] + tmp[263]
-                            + tmp[56] * tmp[148])
+                        * (tmp[59] * tmp[193] + tmp[267] * tmp[94] + tmp[266]
+                            + tmp[56] * tmp[151])
                     + tmp[16]
-                        * (tmp[264] * tmp[91] + tmp[263] + tmp[64] * tmp[185]
-                            + tmp[56] * tmp[130])) * phi_dot
+                        * (tmp[267] * tmp[91] + tmp[266] + tmp[64] * tmp[188]
+                            + tmp[56] * tmp[132])) * phi_dot
                 - (tmp[51]
-                    * (tmp[63] * tmp[216] + tmp[261] * tmp[206] + tmp[64] * tmp[222]
-                        + tmp[56] * tmp[179] * tmp[201] + tmp[64] * tmp[221]
-                        + tmp[64] * tmp[220])
+                    * (tmp[63] * tmp[219] + tmp[264] * tmp[209] + tmp[64] * tmp[225]
+                        + tmp[56] * tmp[182] * tmp[204] + tmp[64] * tmp[224]
+                        + tmp[64] * tmp[223])
                     + tmp[45]
-                        * (tmp[59] * tmp[219] + tmp[59] * tmp[215] + tmp[59] * tmp[212]
-                            + tmp[56] * tmp[173] * tmp[202] + tmp[58] * tmp[218]
-                            + tmp[259] * tmp[201] + tmp[57] * tmp[216]
-                            + tmp[64] * tmp[209] + tmp[64] * tmp[207]
-                            + tmp[257] * tmp[206] + tmp[258] * tmp[205]
-                            + tmp[64] * tmp[203])
-                    + tmp[16] * (tmp[62] * tmp[135] * tmp[4] + tmp[262] * tmp[225]))
+                        * (tmp[59] * tmp[222] + tmp[59] * tmp[218] + tmp[59] * tmp[215]
+                            + tmp[56] * tmp[176] * tmp[205] + tmp[58] * tmp[221]
+                            + tmp[262] * tmp[204] + tmp[57] * tmp[219]
+                            + tmp[64] * tmp[212] + tmp[64] * tmp[210]
+                            + tmp[260] * tmp[209] + tmp[261] * tmp[208]
+                            + tmp[64] * tmp[206])
+                    + tmp[16] * (tmp[62] * tmp[138] * tmp[4] + tmp[265] * tmp[228]))
                     * beta_dot
                 - (tmp[51]
-                    * (tmp[261] * tmp[231] + tmp[59] * tmp[247] + tmp[260] * tmp[179]
-                        + tmp[63] * tmp[243] + tmp[59] * tmp[246] + tmp[64] * tmp[245])
+                    * (tmp[264] * tmp[234] + tmp[59] * tmp[250] + tmp[263] * tmp[182]
+                        + tmp[63] * tmp[246] + tmp[59] * tmp[249] + tmp[64] * tmp[248])
                     + tmp[45]
-                        * (tmp[59] * tmp[244] + tmp[260] * tmp[173] + tmp[59] * tmp[240]
-                            + tmp[59] * tmp[239] + tmp[59] * tmp[236]
-                            + tmp[59] * tmp[232] + tmp[57] * tmp[241]
-                            + tmp[259] * tmp[227] + tmp[258] * tmp[231]
-                            + tmp[58] * tmp[243] + tmp[64] * tmp[230]
-                            + tmp[257] * tmp[229])
-                    + tmp[16] * (tmp[256] * tmp[248] + tmp[56] * tmp[150] * tmp[17]))
+                        * (tmp[59] * tmp[247] + tmp[263] * tmp[176] + tmp[59] * tmp[243]
+                            + tmp[59] * tmp[242] + tmp[59] * tmp[239]
+                            + tmp[59] * tmp[235] + tmp[57] * tmp[244]
+                            + tmp[262] * tmp[230] + tmp[261] * tmp[234]
+                            + tmp[58] * tmp[246] + tmp[64] * tmp[233]
+                            + tmp[260] * tmp[232])
+                    + tmp[16] * (tmp[259] * tmp[251] + tmp[56] * tmp[153] * tmp[17]))
                     * alpha_dot;
-            forcing[2] = 0.5f64 * (tmp[282] * tmp[199] + tmp[282] * tmp[183])
+            forcing[2] = 0.5f64 * (tmp[285] * tmp[202] + tmp[285] * tmp[186])
                 + tmp[51]
-                    * (tmp[282] * tmp[176] + tmp[197] * tmp[198] + tmp[254] * tmp[178])
+                    * (tmp[285] * tmp[179] + tmp[200] * tmp[201] + tmp[257] * tmp[181])
                 + tmp[45]
-                    * (tmp[282] * tmp[160] + tmp[174] * tmp[196] + tmp[170] * tmp[195]
-                        + tmp[282] * tmp[158] + tmp[254] * tmp[168]
-                        + tmp[254] * tmp[165])
-                + tmp[16] * (tmp[187] * tmp[185] + tmp[292] + tmp[282] * tmp[130])
-                + tmp[16] * (tmp[292] + tmp[282] * tmp[148] + tmp[151] * tmp[189])
-                - (tmp[123] * tmp[73]
-                    + tmp[45] * (tmp[72] * tmp[121] + tmp[71] * tmp[119])
-                    + tmp[16] * (tmp[289] * tmp[110] + tmp[291])
-                    + tmp[16] * (tmp[69] * tmp[117] + tmp[291]) - tmp[252]) * psi_dot
-                - (tmp[216] * tmp[73] + tmp[288] * tmp[208]
+                    * (tmp[285] * tmp[163] + tmp[177] * tmp[199] + tmp[173] * tmp[198]
+                        + tmp[285] * tmp[161] + tmp[257] * tmp[171]
+                        + tmp[257] * tmp[168])
+                + tmp[16] * (tmp[190] * tmp[188] + tmp[295] + tmp[285] * tmp[132])
+                + tmp[16] * (tmp[295] + tmp[285] * tmp[151] + tmp[154] * tmp[192])
+                - (tmp[124] * tmp[73]
+                    + tmp[45] * (tmp[72] * tmp[122] + tmp[71] * tmp[120])
+                    + tmp[16] * (tmp[292] * tmp[110] + tmp[294])
+                    + tmp[16] * (tmp[69] * tmp[118] + tmp[294]) - tmp[255]) * psi_dot
+                - (tmp[219] * tmp[73] + tmp[291] * tmp[211]
                     + tmp[45]
-                        * (tmp[170] * tmp[208] + tmp[290] * tmp[213] + tmp[72] * tmp[218]
-                            + tmp[71] * tmp[216])
-                    + tmp[16] * (tmp[69] * tmp[225] + 2f64 * tmp[185])) * beta_dot
-                - (tmp[181] * tmp[73]
-                    + tmp[45] * (tmp[72] * tmp[172] + tmp[71] * tmp[171]) + tmp[182]
-                    + tmp[16] * (tmp[69] * tmp[140] + tmp[281])
-                    + tmp[16] * (tmp[281] + tmp[289] * tmp[152])) * theta_dot
-                - (tmp[73] * tmp[243]
+                        * (tmp[173] * tmp[211] + tmp[293] * tmp[216] + tmp[72] * tmp[221]
+                            + tmp[71] * tmp[219])
+                    + tmp[16] * (tmp[69] * tmp[228] + 2f64 * tmp[188])) * beta_dot
+                - (tmp[184] * tmp[73]
+                    + tmp[45] * (tmp[72] * tmp[175] + tmp[71] * tmp[174]) + tmp[185]
+                    + tmp[16] * (tmp[69] * tmp[143] + tmp[284])
+                    + tmp[16] * (tmp[284] + tmp[292] * tmp[155])) * theta_dot
+                - (tmp[73] * tmp[246]
                     + tmp[45]
-                        * (tmp[290] * tmp[233] + tmp[71] * tmp[241]
-                            - 2f64 * tmp[169] * tmp[237] + tmp[72] * tmp[243])
-                    + tmp[16] * (tmp[151] * tmp[18] + tmp[289] * tmp[248])
-                    - tmp[288] * tmp[233]) * alpha_dot
-                - (tmp[45] * (tmp[72] * tmp[196] + tmp[71] * tmp[195])
-                    - tmp[95] * tmp[186] - tmp[186] * tmp[286] * tmp[17]
-                    - tmp[186] * tmp[285] * tmp[4]) * phi_dot
-                - (tmp[277]
-                    * (tmp[287] * tmp[275] * tmp[41] + tmp[287] * tmp[273] * tmp[37]
-                        + tmp[272] * tmp[73] * tmp[60])
-                    + tmp[271]
-                        * (tmp[87] * tmp[19] * tmp[286] + tmp[59] * tmp[7] * b_b * tmp[8]
-                            + tmp[85] * tmp[285] * tmp[6] + tmp[56] * tmp[53] * tmp[1]));
+                        * (tmp[293] * tmp[236] + tmp[71] * tmp[244]
+                            - 2f64 * tmp[172] * tmp[240] + tmp[72] * tmp[246])
+                    + tmp[16] * (tmp[154] * tmp[18] + tmp[292] * tmp[251])
+                    - tmp[291] * tmp[236]) * alpha_dot
+                - (tmp[45] * (tmp[72] * tmp[199] + tmp[71] * tmp[198])
+                    - tmp[95] * tmp[189] - tmp[189] * tmp[289] * tmp[17]
+                    - tmp[189] * tmp[288] * tmp[4]) * phi_dot
+                - (tmp[280]
+                    * (tmp[290] * tmp[278] * tmp[41] + tmp[290] * tmp[276] * tmp[37]
+                        + tmp[275] * tmp[73] * tmp[60])
+                    + tmp[274]
+                        * (tmp[87] * tmp[19] * tmp[289] + tmp[59] * tmp[7] * b_b * tmp[8]
+                            + tmp[85] * tmp[288] * tmp[6] + tmp[56] * tmp[53] * tmp[1]));
             forcing[3] = tmp[51]
-                * (tmp[301] * tmp[231] + tmp[316] * tmp[177] + tmp[180] * tmp[243])
+                * (tmp[304] * tmp[234] + tmp[319] * tmp[180] + tmp[183] * tmp[246])
                 + tmp[45]
-                    * (tmp[316] * tmp[159] + tmp[174] * tmp[243] + tmp[170] * tmp[241]
-                        + 2f64 * tmp[157] * tmp[238] + tmp[297] * tmp[231]
-                        + tmp[298] * tmp[229])
-                - (tmp[315] + tmp[51] * (tmp[280] * tmp[312] + tmp[280] * tmp[311])
+                    * (tmp[319] * tmp[162] + tmp[177] * tmp[246] + tmp[173] * tmp[244]
+                        + 2f64 * tmp[160] * tmp[241] + tmp[300] * tmp[234]
+                        + tmp[301] * tmp[232])
+                - (tmp[318] + tmp[51] * (tmp[283] * tmp[315] + tmp[283] * tmp[314])
                     + tmp[45]
-                        * (tmp[280] * tmp[310] + tmp[284] * tmp[309]
-                            + tmp[284] * tmp[308] + tmp[284] * tmp[307])) * theta_dot
-                - (tmp[51] * (tmp[250] * tmp[312] + tmp[250] * tmp[311])
+                        * (tmp[283] * tmp[313] + tmp[287] * tmp[312]
+                            + tmp[287] * tmp[311] + tmp[287] * tmp[310])) * theta_dot
+                - (tmp[51] * (tmp[253] * tmp[315] + tmp[253] * tmp[314])
                     + tmp[45]
-                        * (tmp[251] * tmp[309] + tmp[251] * tmp[308]
-                            + tmp[251] * tmp[307] + tmp[250] * tmp[310]) + tmp[314])
-                    * psi_dot - tmp[150] * tmp[248] * b_rod
-                - (tmp[313] + tmp[51] * (tmp[282] * tmp[312] + tmp[282] * tmp[311])
+                        * (tmp[254] * tmp[312] + tmp[254] * tmp[311]
+                            + tmp[254] * tmp[310] + tmp[253] * tmp[313]) + tmp[317])
+                    * psi_dot - tmp[153] * tmp[251] * b_rod
+                - (tmp[316] + tmp[51] * (tmp[285] * tmp[315] + tmp[285] * tmp[314])
                     + tmp[45]
-                        * (tmp[282] * tmp[310] + tmp[254] * tmp[309]
-                            + tmp[254] * tmp[308] + tmp[254] * tmp[307])) * phi_dot
-                - (tmp[277]
+                        * (tmp[285] * tmp[313] + tmp[257] * tmp[312]
+                            + tmp[257] * tmp[311] + tmp[257] * tmp[310])) * phi_dot
+                - (tmp[280]
                     * (m_b
-                        * (2f64 * tmp[306] * tmp[18] + tmp[289] * tmp[305]
-                            + tmp[272] * tmp[303])
+                        * (2f64 * tmp[309] * tmp[18] + tmp[292] * tmp[308]
+                            + tmp[275] * tmp[306])
                         + m_rod
-                            * (tmp[294] * tmp[41] + tmp[293] * tmp[39]
-                                + tmp[276] * tmp[303])
+                            * (tmp[297] * tmp[41] + tmp[296] * tmp[39]
+                                + tmp[279] * tmp[306])
                         + m_rod
-                            * (tmp[296] * tmp[37] + tmp[300] * tmp[29]
-                                + tmp[274] * (tmp[3] * tmp[237] - tmp[227] * tmp[5])))
-                    + tmp[302] * tmp[249] * tmp[19] * b_rod)
-                - (tmp[51] * (tmp[299] + tmp[301] * tmp[226] + tmp[294] * tmp[177])
+                            * (tmp[299] * tmp[37] + tmp[303] * tmp[29]
+                                + tmp[277] * (tmp[3] * tmp[240] - tmp[230] * tmp[5])))
+                    + tmp[305] * tmp[252] * tmp[19] * b_rod)
+                - (tmp[51] * (tmp[302] + tmp[304] * tmp[229] + tmp[297] * tmp[180])
                     + tmp[45]
-                        * (tmp[294] * tmp[159] + tmp[296] * tmp[157]
-                            + tmp[300] * tmp[238] + tmp[299]
-                            + tmp[298] * (tmp[226] - tmp[33]) + tmp[296] * tmp[229]
-                            + tmp[297] * tmp[226])) * alpha_dot
-                - (tmp[51] * (tmp[294] * tmp[206] + tmp[293] * tmp[211])
+                        * (tmp[297] * tmp[162] + tmp[299] * tmp[160]
+                            + tmp[303] * tmp[241] + tmp[302]
+                            + tmp[301] * (tmp[229] - tmp[33]) + tmp[299] * tmp[232]
+                            + tmp[300] * tmp[229])) * alpha_dot
+                - (tmp[51] * (tmp[297] * tmp[209] + tmp[296] * tmp[214])
                     + tmp[45]
-                        * (tmp[296] * tmp[206] + tmp[295] * tmp[227]
-                            + tmp[294] * tmp[205] + tmp[293] * tmp[214])) * beta_dot
+                        * (tmp[299] * tmp[209] + tmp[298] * tmp[230]
+                            + tmp[297] * tmp[208] + tmp[296] * tmp[217])) * beta_dot
                 - c * alpha_dot;
             forcing[4] = tmp[51]
-                * (tmp[180] * tmp[216] + tmp[301] * tmp[206] + tmp[295] * tmp[177])
+                * (tmp[183] * tmp[219] + tmp[304] * tmp[209] + tmp[298] * tmp[180])
                 + tmp[45]
-                    * (2f64 * tmp[159] * tmp[214] + tmp[174] * tmp[218]
-                        + tmp[170] * tmp[216] + tmp[295] * tmp[157] + tmp[298] * tmp[206]
-                        + tmp[297] * tmp[205])
-                - (tmp[315] + tmp[51] * (tmp[284] * tmp[322] + tmp[284] * tmp[321])
+                    * (2f64 * tmp[162] * tmp[217] + tmp[177] * tmp[221]
+                        + tmp[173] * tmp[219] + tmp[298] * tmp[160] + tmp[301] * tmp[209]
+                        + tmp[300] * tmp[208])
+                - (tmp[318] + tmp[51] * (tmp[287] * tmp[325] + tmp[287] * tmp[324])
                     + tmp[45]
-                        * (tmp[280] * tmp[319] + tmp[280] * tmp[318]
-                            + tmp[280] * tmp[317] + tmp[284] * tmp[320])) * theta_dot
-                - (tmp[51] * (tmp[254] * tmp[322] + tmp[254] * tmp[321]) + tmp[313]
+                        * (tmp[283] * tmp[322] + tmp[283] * tmp[321]
+                            + tmp[283] * tmp[320] + tmp[287] * tmp[323])) * theta_dot
+                - (tmp[51] * (tmp[257] * tmp[325] + tmp[257] * tmp[324]) + tmp[316]
                     + tmp[45]
-                        * (tmp[282] * tmp[319] + tmp[282] * tmp[318]
-                            + tmp[282] * tmp[317] + tmp[254] * tmp[320])) * phi_dot
-                - tmp[225] * tmp[135] * b_rod
-                - (tmp[277]
+                        * (tmp[285] * tmp[322] + tmp[285] * tmp[321]
+                            + tmp[285] * tmp[320] + tmp[257] * tmp[323])) * phi_dot
+                - tmp[228] * tmp[138] * b_rod
+                - (tmp[280]
                     * (m_b
-                        * (tmp[69] * tmp[305] - 2f64 * tmp[306] * tmp[0]
-                            + tmp[272] * tmp[328])
+                        * (tmp[69] * tmp[308] - 2f64 * tmp[309] * tmp[0]
+                            + tmp[275] * tmp[331])
                         + m_rod
-                            * (tmp[324] * tmp[41] + tmp[326] * tmp[39]
-                                + tmp[276] * (tmp[3] * tmp[213] - tmp[202] * tmp[5]))
+                            * (tmp[327] * tmp[41] + tmp[329] * tmp[39]
+                                + tmp[279] * (tmp[3] * tmp[216] - tmp[205] * tmp[5]))
                         + m_rod
-                            * (tmp[327] * tmp[29] + tmp[71] * tmp[208]
-                                + tmp[274] * tmp[328])) + tmp[302] * tmp[224] * tmp[269])
-                - (tmp[51] * (tmp[316] * tmp[201] + tmp[323] * tmp[231])
+                            * (tmp[330] * tmp[29] + tmp[71] * tmp[211]
+                                + tmp[277] * tmp[331])) + tmp[305] * tmp[227] * tmp[272])
+                - (tmp[51] * (tmp[319] * tmp[204] + tmp[326] * tmp[234])
                     + tmp[45]
-                        * (tmp[327] * tmp[238] + tmp[324] * tmp[231]
-                            + tmp[316] * tmp[202] + tmp[323] * tmp[229])) * alpha_dot
-                - (tmp[51] * (tmp[325] - 2f64 * tmp[222] + tmp[323] * tmp[177])
+                        * (tmp[330] * tmp[241] + tmp[327] * tmp[234]
+                            + tmp[319] * tmp[205] + tmp[326] * tmp[232])) * alpha_dot
+                - (tmp[51] * (tmp[328] - 2f64 * tmp[225] + tmp[326] * tmp[180])
                     + tmp[45]
-                        * (tmp[324] * tmp[159] + tmp[326] * tmp[214] + tmp[325]
-                            + tmp[297] * (tmp[31] - tmp[201]) + tmp[324] * tmp[205]
-                            + tmp[323] * tmp[157] - 2f64 * tmp[207])) * beta_dot
-                - (tmp[51] * (tmp[251] * tmp[322] + tmp[251] * tmp[321])
+                        * (tmp[327] * tmp[162] + tmp[329] * tmp[217] + tmp[328]
+                            + tmp[300] * (tmp[31] - tmp[204]) + tmp[327] * tmp[208]
+                            + tmp[326] * tmp[160] - 2f64 * tmp[210])) * beta_dot
+                - (tmp[51] * (tmp[254] * tmp[325] + tmp[254] * tmp[324])
                     + tmp[45]
-                        * (tmp[251] * tmp[320] + tmp[250] * tmp[319]
-                            + tmp[250] * tmp[318] + tmp[250] * tmp[317]) + tmp[314])
+                        * (tmp[254] * tmp[323] + tmp[253] * tmp[322]
+                            + tmp[253] * tmp[321] + tmp[253] * tmp[320]) + tmp[317])
                     * psi_dot - c * beta_dot;
             (mass_matrix, forcing)
         }
@@ -1056,77 +1057,86 @@ mod __lagrange_etkin_satellite3d {
             let sin_theta = theta.sin();
             let sin_psi = psi.sin();
             let cos_theta = theta.cos();
-            let t_f7e46e = phi_dot - cos_theta * n0 * sin_psi - psi_dot * sin_theta;
-            let t_63f720 = t_f7e46e * t_f7e46e;
+            let omega_0 = phi_dot - cos_theta * n0 * sin_psi - psi_dot * sin_theta;
+            let omega_0_sq = omega_0 * omega_0;
             let sin_phi = phi.sin();
             let sin_psi_sin_theta = sin_psi * sin_theta;
             let cos_phi = phi.cos();
             let cos_psi = psi.cos();
+            let attitude_1_1 = cos_psi * cos_phi + sin_psi_sin_theta * sin_phi;
             let cos_theta_psi_dot = cos_theta * psi_dot;
-            let t_1cfdd7 = cos_theta_psi_dot * sin_phi + cos_phi * theta_dot
-                - (cos_psi * cos_phi + sin_psi_sin_theta * sin_phi) * n0;
-            let t_ef7138 = cos_theta_psi_dot * cos_phi
-                - (cos_phi * sin_psi_sin_theta - cos_psi * sin_phi) * n0
+            let omega_1 = cos_theta_psi_dot * sin_phi + cos_phi * theta_dot
+                - attitude_1_1 * n0;
+            let attitude_1_2 = cos_phi * sin_psi_sin_theta - cos_psi * sin_phi;
+            let omega_2 = cos_theta_psi_dot * cos_phi - attitude_1_2 * n0
                 - theta_dot * sin_phi;
-            let t_292f69 = t_ef7138 * t_ef7138;
+            let omega_2_sq = omega_2 * omega_2;
             let sin_beta = beta.sin();
             let cos_beta = beta.cos();
-            let t_46ea04 = t_292f69 + t_63f720;
+            let lower_omega_1 = omega_1 + beta_dot;
+            let omega_2_sq_plus_omega_0_sq = omega_2_sq + omega_0_sq;
             let t_72c6b2 = 0.5f64 * b_rod;
             let sin_alpha = alpha.sin();
             let cos_alpha = alpha.cos();
+            let upper_omega_1 = omega_1 + alpha_dot;
             let ell_cos_beta = ell * cos_beta;
-            let minus_ell_cos_beta_beta_dot = -ell_cos_beta * beta_dot;
+            let lower_relative_rate_0 = -ell_cos_beta * beta_dot;
             let cos_alpha_ell = cos_alpha * ell;
-            let cos_alpha_ell_alpha_dot = cos_alpha_ell * alpha_dot;
-            let t_73e198 = m_rod / (m_b + 2f64 * m_rod);
-            let t_476409 = -t_73e198
-                * (cos_alpha_ell_alpha_dot + minus_ell_cos_beta_beta_dot);
+            let upper_relative_rate_0 = cos_alpha_ell * alpha_dot;
+            let total_mass = m_b + 2f64 * m_rod;
+            let m_rod_inv_total_mass = m_rod / total_mass;
+            let body_rate_0 = -m_rod_inv_total_mass
+                * (upper_relative_rate_0 + lower_relative_rate_0);
             let minus_ell_cos_beta = -ell_cos_beta;
-            let t_c8bef7 = (cos_alpha_ell - ell_cos_beta) * t_73e198;
+            let t_c8bef7 = (cos_alpha_ell - ell_cos_beta) * m_rod_inv_total_mass;
+            let body_velocity_0 = -t_c8bef7 * omega_1 + body_rate_0;
             let ell_sin_beta = ell * sin_beta;
-            let minus_ell_sin_beta = -ell_sin_beta;
-            let ell_sin_alpha = ell * sin_alpha;
-            let t_d8d893 = (ell_sin_alpha - ell_sin_beta) * t_73e198;
-            let t_28712a = -ell_sin_alpha * alpha_dot;
-            let ell_sin_beta_beta_dot = ell_sin_beta * beta_dot;
-            let t_7ca8c8 = -t_73e198 * (ell_sin_beta_beta_dot + t_28712a);
-            let t_37d0a8 = -t_d8d893;
-            let t_471a12 = t_37d0a8 - ell_sin_beta;
-            let t_8ae6d3 = ell_sin_alpha - t_d8d893;
-            let t_acc43b = -t_c8bef7;
-            let t_e04534 = cos_alpha_ell + a - t_c8bef7;
-            let t_77d20a = t_acc43b - ell_cos_beta - a;
+            let lower_relative_0 = -ell_sin_beta;
+            let upper_relative_0 = ell * sin_alpha;
+            let t_d8d893 = (upper_relative_0 - ell_sin_beta) * m_rod_inv_total_mass;
+            let body_velocity_1 = t_c8bef7 * omega_0 - t_d8d893 * omega_2;
+            let upper_relative_rate_2 = -upper_relative_0 * alpha_dot;
+            let lower_relative_rate_2 = ell_sin_beta * beta_dot;
+            let body_rate_2 = -m_rod_inv_total_mass
+                * (lower_relative_rate_2 + upper_relative_rate_2);
+            let body_velocity_2 = t_d8d893 * omega_1 + body_rate_2;
+            let body_0 = -t_d8d893;
+            let lower_0 = body_0 - ell_sin_beta;
+            let lower_velocity_2 = lower_relative_rate_2 - lower_0 * omega_1
+                + body_rate_2;
+            let upper_0 = upper_relative_0 - t_d8d893;
+            let upper_velocity_2 = -omega_1 * upper_0 + body_rate_2
+                + upper_relative_rate_2;
+            let body_2 = -t_c8bef7;
+            let upper_2 = cos_alpha_ell + a - t_c8bef7;
+            let upper_velocity_0 = omega_1 * upper_2 + upper_relative_rate_0
+                + body_rate_0;
+            let upper_velocity_1 = omega_2 * upper_0 - upper_2 * omega_0;
+            let lower_2 = body_2 - ell_cos_beta - a;
+            let lower_velocity_1 = lower_0 * omega_2 - lower_2 * omega_0;
+            let lower_velocity_0 = lower_2 * omega_1 + body_rate_0
+                + lower_relative_rate_0;
             0.5f64
-                * ((t_77d20a * t_1cfdd7 + t_476409 + minus_ell_cos_beta_beta_dot)
-                    * (t_77d20a * t_1cfdd7 + t_476409 + minus_ell_cos_beta_beta_dot)
-                    + (t_471a12 * t_ef7138 - t_77d20a * t_f7e46e)
-                        * (t_471a12 * t_ef7138 - t_77d20a * t_f7e46e)
-                    + (t_ef7138 * t_8ae6d3 - t_e04534 * t_f7e46e)
-                        * (t_ef7138 * t_8ae6d3 - t_e04534 * t_f7e46e)
-                    + (t_1cfdd7 * t_e04534 + cos_alpha_ell_alpha_dot + t_476409)
-                        * (t_1cfdd7 * t_e04534 + cos_alpha_ell_alpha_dot + t_476409)
-                    + (-t_1cfdd7 * t_8ae6d3 + t_7ca8c8 + t_28712a)
-                        * (-t_1cfdd7 * t_8ae6d3 + t_7ca8c8 + t_28712a)
-                    + (ell_sin_beta_beta_dot - t_471a12 * t_1cfdd7 + t_7ca8c8)
-                        * (ell_sin_beta_beta_dot - t_471a12 * t_1cfdd7 + t_7ca8c8))
-                * m_rod
+                * (lower_velocity_0 * lower_velocity_0
+                    + lower_velocity_1 * lower_velocity_1
+                    + upper_velocity_1 * upper_velocity_1
+                    + upper_velocity_0 * upper_velocity_0
+                    + upper_velocity_2 * upper_velocity_2
+                    + lower_velocity_2 * lower_velocity_2) * m_rod
                 + 0.5f64
-                    * ((t_d8d893 * t_1cfdd7 + t_7ca8c8)
-                        * (t_d8d893 * t_1cfdd7 + t_7ca8c8)
-                        + (t_c8bef7 * t_f7e46e - t_d8d893 * t_ef7138)
-                            * (t_c8bef7 * t_f7e46e - t_d8d893 * t_ef7138)
-                        + (-t_c8bef7 * t_1cfdd7 + t_476409)
-                            * (-t_c8bef7 * t_1cfdd7 + t_476409)) * m_b
+                    * (body_velocity_2 * body_velocity_2
+                        + body_velocity_1 * body_velocity_1
+                        + body_velocity_0 * body_velocity_0) * m_b
                 + t_72c6b2
-                    * (t_46ea04 + (t_1cfdd7 + alpha_dot) * (t_1cfdd7 + alpha_dot)
-                        - (t_ef7138 * cos_alpha + t_f7e46e * sin_alpha)
-                            * (t_ef7138 * cos_alpha + t_f7e46e * sin_alpha))
+                    * (omega_2_sq_plus_omega_0_sq + upper_omega_1 * upper_omega_1
+                        - (omega_2 * cos_alpha + omega_0 * sin_alpha)
+                            * (omega_2 * cos_alpha + omega_0 * sin_alpha))
                 + t_72c6b2
-                    * (t_46ea04 + (t_1cfdd7 + beta_dot) * (t_1cfdd7 + beta_dot)
-                        - (-t_ef7138 * cos_beta - t_f7e46e * sin_beta)
-                            * (-t_ef7138 * cos_beta - t_f7e46e * sin_beta))
-                + 0.5f64 * (t_292f69 * c_b + t_1cfdd7 * t_1cfdd7 * b_b + t_63f720 * a_b)
+                    * (omega_2_sq_plus_omega_0_sq + lower_omega_1 * lower_omega_1
+                        - (-omega_2 * cos_beta - omega_0 * sin_beta)
+                            * (-omega_2 * cos_beta - omega_0 * sin_beta))
+                + 0.5f64
+                    * (omega_2_sq * c_b + omega_1 * omega_1 * b_b + omega_0_sq * a_b)
         }
         fn potential_energy(
             &self,
@@ -1157,36 +1167,36 @@ mod __lagrange_etkin_satellite3d {
             let sin_alpha = alpha.sin();
             let cos_alpha = alpha.cos();
             let cos_theta_sq = cos_theta * cos_theta;
-            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
-            let t_73e198 = m_rod / m_b_plus_2_m_rod;
+            let total_mass = m_b + 2f64 * m_rod;
+            let m_rod_inv_total_mass = m_rod / total_mass;
             let minus_cos_beta_ell = -cos_beta * ell;
             let cos_alpha_ell = cos_alpha * ell;
             let t_837a27 = cos_alpha_ell + minus_cos_beta_ell;
-            let t_33dea4 = t_837a27 * t_73e198;
-            let minus_ell_sin_beta = -ell * sin_beta;
-            let ell_sin_alpha = ell * sin_alpha;
-            let t_edd864 = ell_sin_alpha + minus_ell_sin_beta;
-            let t_06610a = t_edd864 * t_73e198;
-            let t_e7914f = m_rod * m_rod / (m_b_plus_2_m_rod * m_b_plus_2_m_rod);
-            let t_4c4005 = -t_06610a;
-            let t_cf41bd = ell_sin_alpha - t_06610a;
-            let t_17bda3 = -t_33dea4;
-            let t_80c5f9 = cos_alpha_ell + a - t_33dea4;
-            let t_25ca5b = t_4c4005 + minus_ell_sin_beta;
-            let t_2bc519 = t_17bda3 + minus_cos_beta_ell - a;
+            let t_33dea4 = t_837a27 * m_rod_inv_total_mass;
+            let lower_relative_0 = -ell * sin_beta;
+            let upper_relative_0 = ell * sin_alpha;
+            let t_edd864 = upper_relative_0 + lower_relative_0;
+            let t_06610a = t_edd864 * m_rod_inv_total_mass;
+            let inv_total_mass_sq_m_rod_sq = m_rod * m_rod / (total_mass * total_mass);
+            let body_0 = -t_06610a;
+            let upper_0 = upper_relative_0 - t_06610a;
+            let body_2 = -t_33dea4;
+            let upper_2 = cos_alpha_ell + a - t_33dea4;
+            let lower_0 = body_0 + lower_relative_0;
+            let lower_2 = body_2 + minus_cos_beta_ell - a;
             0.5f64
-                * ((t_2bc519 * t_2bc519 + t_25ca5b * t_25ca5b
+                * ((lower_2 * lower_2 + lower_0 * lower_0
                     - 3f64
-                        * ((t_2bc519 * cos_theta_cos_phi - t_25ca5b * sin_theta)
-                            * (t_2bc519 * cos_theta_cos_phi - t_25ca5b * sin_theta)))
+                        * ((lower_2 * cos_theta_cos_phi - lower_0 * sin_theta)
+                            * (lower_2 * cos_theta_cos_phi - lower_0 * sin_theta)))
                     * m_rod
-                    + (t_80c5f9 * t_80c5f9 + t_cf41bd * t_cf41bd
+                    + (upper_2 * upper_2 + upper_0 * upper_0
                         - 3f64
-                            * ((cos_theta_cos_phi * t_80c5f9 - t_cf41bd * sin_theta)
-                                * (cos_theta_cos_phi * t_80c5f9 - t_cf41bd * sin_theta)))
+                            * ((cos_theta_cos_phi * upper_2 - upper_0 * sin_theta)
+                                * (cos_theta_cos_phi * upper_2 - upper_0 * sin_theta)))
                         * m_rod
-                    + (t_e7914f * (t_837a27 * t_837a27)
-                        + t_e7914f * (t_edd864 * t_edd864)
+                    + (inv_total_mass_sq_m_rod_sq * (t_837a27 * t_837a27)
+                        + inv_total_mass_sq_m_rod_sq * (t_edd864 * t_edd864)
                         - 3f64
                             * ((t_06610a * sin_theta - t_33dea4 * cos_theta_cos_phi)
                                 * (t_06610a * sin_theta - t_33dea4 * cos_theta_cos_phi)))
@@ -1332,7 +1342,8 @@ mod __lagrange_etkin_satellite3d {
             let t_9735e5 = m_rod_a_ell + b_rod_plus_m_rod_ell_sq;
             let m_rod_sq = m_rod * m_rod;
             let ell_sq_m_rod_sq = ell_sq * m_rod_sq;
-            let t_85de38 = ell_sq_m_rod_sq / (m_b + _2_m_rod_);
+            let total_mass = m_b + _2_m_rod_;
+            let t_85de38 = ell_sq_m_rod_sq / total_mass;
             let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let t_7bffc2 = m_rod.powi(3)
                 * (ell_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));

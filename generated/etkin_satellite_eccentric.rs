@@ -96,13 +96,13 @@ mod __lagrange_etkin_satellite_eccentric {
             let e_pow4 = e.powi(4);
             let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
             let _2_m_rod_ = 2f64 * m_rod;
-            let m_b_plus_2_m_rod = m_b + _2_m_rod_;
-            let t_4f9b49 = m_rod_sq_ell_sq_n0_sq / (m_b_plus_2_m_rod * t_4d3b9d);
+            let total_mass = m_b + _2_m_rod_;
+            let t_4f9b49 = m_rod_sq_ell_sq_n0_sq / (total_mass * t_4d3b9d);
             let cos_t_pow3_e_pow3 = cos_t.powi(3) * e.powi(3);
             let t_17be23 = -(16f64 * t_4f9b49);
             let e_cos_t = e * cos_t;
             let cos_alpha_minus_beta = (alpha - beta).cos();
-            let t_8967c9 = m_b_plus_2_m_rod
+            let t_8967c9 = total_mass
                 / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d);
             let t_80ea92 = t_8967c9 * (cos_alpha_minus_beta * m_rod_sq_ell_sq_n0_sq);
             let t_6d6427 = -(12f64 * e_sq_cos_t_sq);
@@ -839,7 +839,8 @@ mod __lagrange_etkin_satellite_eccentric {
             let e_sq = e * e;
             let e_pow4 = e.powi(4);
             let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
-            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / ((m_b + 2f64 * m_rod) * t_4d3b9d);
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / (total_mass * t_4d3b9d);
             let theta_plus_alpha = theta + alpha;
             let sin_theta_plus_alpha = theta_plus_alpha.sin();
             let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
@@ -1450,51 +1451,51 @@ mod __lagrange_etkin_satellite_eccentric {
             let cos_theta_plus_beta = theta_plus_beta.cos();
             let t_126f6a = -(2f64 * b_rod);
             let sin_theta_plus_beta = theta_plus_beta.sin();
-            let t_dffb08 = 0.5f64 / (-(e * e) + 1f64).powi(3)
-                * ((t.cos() * e + 1f64).powi(3) * (n0 * n0));
+            let tidal = (t.cos() * e + 1f64).powi(3) * (n0 * n0)
+                / (-(e * e) + 1f64).powi(3);
+            let t_27e6f5 = 0.5f64 * tidal;
             let theta_plus_alpha = theta + alpha;
             let cos_theta_plus_alpha = theta_plus_alpha.cos();
             let sin_theta_plus_alpha = theta_plus_alpha.sin();
             let t_fccb40 = cos_theta_plus_alpha - cos_theta_plus_beta;
-            let m_b_plus_2_m_rod = m_b + 2f64 * m_rod;
-            let t_67a43c = ell * ell
-                * (m_rod * m_rod / (m_b_plus_2_m_rod * m_b_plus_2_m_rod));
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_67a43c = ell * ell * (m_rod * m_rod / (total_mass * total_mass));
             let t_ecf99c = sin_theta_plus_alpha - sin_theta_plus_beta;
-            let t_4d0a37 = ell * (m_rod / m_b_plus_2_m_rod);
-            let t_62fafe = -t_4d0a37 * t_fccb40;
+            let ell_m_rod_inv_total_mass = ell * (m_rod / total_mass);
+            let t_62fafe = -ell_m_rod_inv_total_mass * t_fccb40;
             let cos_theta = theta.cos();
             let cos_theta_a = cos_theta * a;
-            let t_56334b = -t_4d0a37 * t_ecf99c;
+            let t_56334b = -ell_m_rod_inv_total_mass * t_ecf99c;
             let sin_theta = theta.sin();
             let a_sin_theta = a * sin_theta;
-            let t_892ce1 = m_rod * t_dffb08;
+            let t_98d4b5 = m_rod * t_27e6f5;
             let cos_theta_sq = cos_theta * cos_theta;
             let t_35dab4 = 0.5f64 * (a_b + b_b - c_b);
             let sin_theta_sq = sin_theta * sin_theta;
             let t_e1aea1 = 0.5f64 * (b_b + c_b - a_b);
             let t_0add0a = t_e1aea1 * sin_theta_sq + t_35dab4 * cos_theta_sq;
-            t_892ce1
+            t_98d4b5
                 * ((t_56334b - a_sin_theta - ell * sin_theta_plus_beta)
                     * (t_56334b - a_sin_theta - ell * sin_theta_plus_beta)
                     - 2f64
                         * ((t_62fafe - cos_theta_plus_beta * ell - cos_theta_a)
                             * (t_62fafe - cos_theta_plus_beta * ell - cos_theta_a)))
-                + t_dffb08
+                + t_27e6f5
                     * (t_35dab4 * sin_theta_sq + 0.5f64 * (a_b + c_b - b_b) + t_0add0a
                         + t_e1aea1 * cos_theta_sq - 3f64 * t_0add0a)
-                + t_892ce1
+                + t_98d4b5
                     * ((a_sin_theta + ell * sin_theta_plus_alpha + t_56334b)
                         * (a_sin_theta + ell * sin_theta_plus_alpha + t_56334b)
                         - 2f64
                             * ((cos_theta_plus_alpha * ell + cos_theta_a + t_62fafe)
                                 * (cos_theta_plus_alpha * ell + cos_theta_a + t_62fafe)))
-                + t_dffb08
+                + t_27e6f5
                     * (t_67a43c * (t_ecf99c * t_ecf99c)
                         - 2f64 * t_67a43c * (t_fccb40 * t_fccb40)) * m_b
-                + t_dffb08
+                + t_27e6f5
                     * (b_rod * (sin_theta_plus_alpha * sin_theta_plus_alpha)
                         + t_126f6a * (cos_theta_plus_alpha * cos_theta_plus_alpha))
-                + t_dffb08
+                + t_27e6f5
                     * (b_rod * (sin_theta_plus_beta * sin_theta_plus_beta)
                         + t_126f6a * (cos_theta_plus_beta * cos_theta_plus_beta))
         }
@@ -1697,7 +1698,8 @@ mod __lagrange_etkin_satellite_eccentric {
             let n0_sq_ell_sq = n0_sq * ell_sq;
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
-            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / ((m_b + 2f64 * m_rod) * t_4d3b9d);
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / (total_mass * t_4d3b9d);
             let t_6d6427 = -(12f64 * e_sq_cos_t_sq);
             let t_80e385 = -(8f64 * cos_t_pow3_e_pow3);
             let t_4a8d43 = -(8f64 * e_cos_t);
@@ -1803,7 +1805,8 @@ mod __lagrange_etkin_satellite_eccentric {
             let t_316504 = t_fb722c
                 * (m_b
                     / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
-            let t_100a19 = t_fb722c / ((m_b + 2f64 * m_rod) * t_4d3b9d);
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_100a19 = t_fb722c / (total_mass * t_4d3b9d);
             let t_247c20 = 12f64 * cos_t_sq_e_pow3;
             let _12_e_sq_cos_t_ = 12f64 * e_sq_cos_t;
             let e_4 = e * 4f64;
@@ -1911,7 +1914,8 @@ mod __lagrange_etkin_satellite_eccentric {
             let t_5d3a9d = e_sq_cos_t_sq * t_1d398f;
             let t_da524e = -(2f64 * e_pow4_cos_t_pow4);
             let t_de37ed = -(2f64 * e_cos_t);
-            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / ((m_b + 2f64 * m_rod) * t_4d3b9d);
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / (total_mass * t_4d3b9d);
             let t_dad02e = 6f64 * e_sq_cos_t_sq;
             let t_5035a9 = 2f64 * e_pow4_cos_t_pow4;
             let _2_e_cos_t_ = 2f64 * e_cos_t;

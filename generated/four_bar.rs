@@ -161,12 +161,10 @@ mod __lagrange_four_bar {
             let m3 = self.m3;
             let l2_th2_dot = l2 * th2_dot;
             let l1_th1_dot = l1 * th1_dot;
-            0.5f64
-                * ((-l1_th1_dot * th1.sin() - 0.5f64 * l2_th2_dot * th2.sin())
-                    * (-l1_th1_dot * th1.sin() - 0.5f64 * l2_th2_dot * th2.sin())
-                    + (th1.cos() * l1_th1_dot + 0.5f64 * th2.cos() * l2_th2_dot)
-                        * (th1.cos() * l1_th1_dot + 0.5f64 * th2.cos() * l2_th2_dot))
-                * m2 + 0.16666666666666666f64 * (l1 * l1) * m1 * (th1_dot * th1_dot)
+            let coupler_vy = th1.cos() * l1_th1_dot + 0.5f64 * th2.cos() * l2_th2_dot;
+            let coupler_vx = -l1_th1_dot * th1.sin() - 0.5f64 * l2_th2_dot * th2.sin();
+            0.5f64 * (coupler_vx * coupler_vx + coupler_vy * coupler_vy) * m2
+                + 0.16666666666666666f64 * (l1 * l1) * m1 * (th1_dot * th1_dot)
                 + 0.041666666666666664f64 * (l2 * l2) * m2 * (th2_dot * th2_dot)
                 + 0.16666666666666666f64 * (l3 * l3) * m3 * (th3_dot * th3_dot)
         }
@@ -187,8 +185,9 @@ mod __lagrange_four_bar {
             let m3 = self.m3;
             let g = self.g;
             let l1_sin_th1 = l1 * th1.sin();
-            ((l1_sin_th1 + 0.5f64 * l2 * th2.sin()) * m2 + 0.5f64 * l1_sin_th1 * m1
-                + 0.5f64 * l3 * m3 * th3.sin()) * g
+            let coupler_y = l1_sin_th1 + 0.5f64 * l2 * th2.sin();
+            (coupler_y * m2 + 0.5f64 * l1_sin_th1 * m1 + 0.5f64 * l3 * m3 * th3.sin())
+                * g
         }
         fn dissipation(
             &self,

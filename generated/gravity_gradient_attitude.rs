@@ -241,26 +241,21 @@ mod __lagrange_gravity_gradient_attitude {
             let sin_theta = theta.sin();
             let sin_psi = psi.sin();
             let cos_theta = theta.cos();
+            let omega_0 = phi_dot - cos_theta * n * sin_psi - psi_dot * sin_theta;
             let sin_phi = phi.sin();
             let sin_psi_sin_theta = sin_psi * sin_theta;
             let cos_phi = phi.cos();
             let cos_psi = psi.cos();
+            let attitude_1_1 = cos_psi * cos_phi + sin_psi_sin_theta * sin_phi;
             let cos_theta_psi_dot = cos_theta * psi_dot;
+            let omega_1 = cos_theta_psi_dot * sin_phi + cos_phi * theta_dot
+                - attitude_1_1 * n;
+            let attitude_1_2 = cos_phi * sin_psi_sin_theta - cos_psi * sin_phi;
+            let omega_2 = cos_theta_psi_dot * cos_phi - attitude_1_2 * n
+                - theta_dot * sin_phi;
             0.5f64
-                * ((cos_theta_psi_dot * cos_phi
-                    - (cos_phi * sin_psi_sin_theta - cos_psi * sin_phi) * n
-                    - theta_dot * sin_phi)
-                    * (cos_theta_psi_dot * cos_phi
-                        - (cos_phi * sin_psi_sin_theta - cos_psi * sin_phi) * n
-                        - theta_dot * sin_phi) * yaw_inertia
-                    + (cos_theta_psi_dot * sin_phi + cos_phi * theta_dot
-                        - (cos_psi * cos_phi + sin_psi_sin_theta * sin_phi) * n)
-                        * (cos_theta_psi_dot * sin_phi + cos_phi * theta_dot
-                            - (cos_psi * cos_phi + sin_psi_sin_theta * sin_phi) * n)
-                        * pitch_inertia
-                    + (phi_dot - cos_theta * n * sin_psi - psi_dot * sin_theta)
-                        * (phi_dot - cos_theta * n * sin_psi - psi_dot * sin_theta)
-                        * roll_inertia)
+                * (omega_2 * omega_2 * yaw_inertia + omega_1 * omega_1 * pitch_inertia
+                    + omega_0 * omega_0 * roll_inertia)
         }
         fn potential_energy(
             &self,

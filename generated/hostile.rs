@@ -88,6 +88,7 @@ mod __lagrange_hostile {
             let l = self.l;
             let eps = self.eps;
             let Some_ = u[0];
+            let G = m * g * l;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 2,
@@ -101,7 +102,7 @@ mod __lagrange_hostile {
             >>::zeros();
             forcing[0] = Some_ - 3000000000f64 * eps * x.powf(2999999999f64)
                 - r#type * x * 2f64.sqrt();
-            forcing[1] = -(2f64 * m * g * l
+            forcing[1] = -(2f64 * G
                 * (0.16666666666666666f64 * ::core::f64::consts::PI).sin() * ψ.sin());
             (mass_matrix, forcing)
         }
@@ -131,8 +132,9 @@ mod __lagrange_hostile {
             let g = self.g;
             let l = self.l;
             let eps = self.eps;
+            let G = m * g * l;
             0.5f64 * r#type * (x * x) * 2f64.sqrt() + eps * x.powf(3000000000f64)
-                + 2f64 * (-ψ.cos() + 1f64) * m * g * l
+                + 2f64 * (-ψ.cos() + 1f64) * G
                     * (0.16666666666666666f64 * ::core::f64::consts::PI).sin()
         }
         fn dissipation(
@@ -258,13 +260,14 @@ mod __lagrange_hostile {
             let r#type = self.r#type;
             let g = self.g;
             let l = self.l;
+            let G = m * g * l;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 2,
                 2,
             >>::zeros();
             stiffness[(0, 0)] = r#type * 2f64.sqrt();
-            stiffness[(1, 1)] = 2f64 * m * g * l
+            stiffness[(1, 1)] = 2f64 * G
                 * (0.16666666666666666f64 * ::core::f64::consts::PI).sin();
             stiffness
         }

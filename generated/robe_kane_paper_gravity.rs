@@ -333,62 +333,55 @@ mod __lagrange_robe_kane_paper_gravity {
             let sin_psi2 = psi2.sin();
             let cos_psi2 = psi2.cos();
             let cos_psi1 = psi1.cos();
-            let t_13b9fc = cos_psi1 * cos_psi2 * omega_orbit + psi1_dot * sin_psi2
+            let omega_2 = cos_psi1 * cos_psi2 * omega_orbit + psi1_dot * sin_psi2
                 + psi3_dot;
             let sin_psi3 = psi3.sin();
             let cos_psi3 = psi3.cos();
             let cos_psi2_psi1_dot = cos_psi2 * psi1_dot;
             let cos_psi1_sin_psi2 = cos_psi1 * sin_psi2;
             let sin_psi1 = psi1.sin();
-            let t_38d89c = (sin_psi1 * sin_psi3 - cos_psi1_sin_psi2 * cos_psi3)
-                * omega_orbit + cos_psi2_psi1_dot * cos_psi3 + psi2_dot * sin_psi3;
-            let t_e8b60a = (cos_psi1_sin_psi2 * sin_psi3 + cos_psi3 * sin_psi1)
-                * omega_orbit + cos_psi3 * psi2_dot - cos_psi2_psi1_dot * sin_psi3;
-            let l_plus_p2 = l + p2;
+            let orbital_2_0 = sin_psi1 * sin_psi3 - cos_psi1_sin_psi2 * cos_psi3;
+            let omega_0 = orbital_2_0 * omega_orbit + cos_psi2_psi1_dot * cos_psi3
+                + psi2_dot * sin_psi3;
+            let orbital_2_1 = cos_psi1_sin_psi2 * sin_psi3 + cos_psi3 * sin_psi1;
+            let omega_1 = orbital_2_1 * omega_orbit + cos_psi3 * psi2_dot
+                - cos_psi2_psi1_dot * sin_psi3;
+            let rho_rate_1 = omega_2 * p1 + p2_dot - omega_0 * p3;
+            let rho_1 = l + p2;
+            let rho_rate_2 = omega_0 * rho_1 + p3_dot - omega_1 * p1;
+            let rho_rate_0 = omega_1 * p3 + p1_dot - omega_2 * rho_1;
             let sin_th1 = th1.sin();
             let cos_th2 = th2.cos();
             let sin_th2 = th2.sin();
             let cos_th1 = th1.cos();
+            let omega1_2 = omega_0 * sin_th2 + cos_th1 * cos_th2 * omega_2
+                + th1_dot * sin_th2 + th3_dot - omega_1 * cos_th2 * sin_th1;
             let sin_th3 = th3.sin();
             let cos_th3 = th3.cos();
             let cos_th3_cos_th2 = cos_th3 * cos_th2;
             let cos_th1_cos_th3 = cos_th1 * cos_th3;
             let sin_th1_sin_th3 = sin_th1 * sin_th3;
+            let relative_2_0 = sin_th1_sin_th3 - cos_th1_cos_th3 * sin_th2;
             let cos_th3_sin_th1 = cos_th3 * sin_th1;
             let cos_th1_sin_th3 = cos_th1 * sin_th3;
+            let relative_1_0 = cos_th1_sin_th3 + cos_th3_sin_th1 * sin_th2;
+            let omega1_0 = omega_1 * relative_1_0 + omega_0 * cos_th3_cos_th2
+                + omega_2 * relative_2_0 + cos_th3_cos_th2 * th1_dot + th2_dot * sin_th3;
             let sin_th3_cos_th2 = sin_th3 * cos_th2;
+            let relative_2_1 = cos_th1_sin_th3 * sin_th2 + cos_th3_sin_th1;
+            let relative_1_1 = cos_th1_cos_th3 - sin_th1_sin_th3 * sin_th2;
+            let omega1_1 = omega_1 * relative_1_1 + relative_2_1 * omega_2
+                + cos_th3 * th2_dot - omega_0 * sin_th3_cos_th2
+                - sin_th3_cos_th2 * th1_dot;
             0.5f64
-                * ((t_e8b60a * (cos_th1_cos_th3 - sin_th1_sin_th3 * sin_th2)
-                    + (cos_th1_sin_th3 * sin_th2 + cos_th3_sin_th1) * t_13b9fc
-                    + cos_th3 * th2_dot - t_38d89c * sin_th3_cos_th2
-                    - sin_th3_cos_th2 * th1_dot)
-                    * (t_e8b60a * (cos_th1_cos_th3 - sin_th1_sin_th3 * sin_th2)
-                        + (cos_th1_sin_th3 * sin_th2 + cos_th3_sin_th1) * t_13b9fc
-                        + cos_th3 * th2_dot - t_38d89c * sin_th3_cos_th2
-                        - sin_th3_cos_th2 * th1_dot) * b
-                    + (t_e8b60a * (cos_th1_sin_th3 + cos_th3_sin_th1 * sin_th2)
-                        + t_38d89c * cos_th3_cos_th2
-                        + t_13b9fc * (sin_th1_sin_th3 - cos_th1_cos_th3 * sin_th2)
-                        + cos_th3_cos_th2 * th1_dot + th2_dot * sin_th3)
-                        * (t_e8b60a * (cos_th1_sin_th3 + cos_th3_sin_th1 * sin_th2)
-                            + t_38d89c * cos_th3_cos_th2
-                            + t_13b9fc * (sin_th1_sin_th3 - cos_th1_cos_th3 * sin_th2)
-                            + cos_th3_cos_th2 * th1_dot + th2_dot * sin_th3) * a
-                    + (t_38d89c * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
-                        + th1_dot * sin_th2 + th3_dot - t_e8b60a * cos_th2 * sin_th1)
-                        * (t_38d89c * sin_th2 + cos_th1 * cos_th2 * t_13b9fc
-                            + th1_dot * sin_th2 + th3_dot - t_e8b60a * cos_th2 * sin_th1)
-                        * c)
+                * (omega1_1 * omega1_1 * b + omega1_0 * omega1_0 * a
+                    + omega1_2 * omega1_2 * c)
                 + 0.25f64
-                    * ((t_e8b60a * p3 + p1_dot - t_13b9fc * l_plus_p2)
-                        * (t_e8b60a * p3 + p1_dot - t_13b9fc * l_plus_p2)
-                        + (t_38d89c * l_plus_p2 + p3_dot - t_e8b60a * p1)
-                            * (t_38d89c * l_plus_p2 + p3_dot - t_e8b60a * p1)
-                        + (t_13b9fc * p1 + p2_dot - t_38d89c * p3)
-                            * (t_13b9fc * p1 + p2_dot - t_38d89c * p3)) * m
+                    * (rho_rate_0 * rho_rate_0 + rho_rate_2 * rho_rate_2
+                        + rho_rate_1 * rho_rate_1) * m
                 + 0.5f64
-                    * (t_e8b60a * t_e8b60a * b + t_38d89c * t_38d89c * a
-                        + t_13b9fc * t_13b9fc * c)
+                    * (omega_1 * omega_1 * b + omega_0 * omega_0 * a
+                        + omega_2 * omega_2 * c)
         }
         fn potential_energy(
             &self,
@@ -2196,7 +2189,9 @@ mod __lagrange_robe_kane_paper_gravity {
             let omega_orbit = u[0];
             let cos_psi3 = psi3.cos();
             let cos_psi2 = psi2.cos();
+            let orbital_0_0 = cos_psi2 * cos_psi3;
             let sin_psi3 = psi3.sin();
+            let orbital_0_1 = -cos_psi2 * sin_psi3;
             let sin_psi2 = psi2.sin();
             let omega_orbit_cos_psi1 = omega_orbit * psi1.cos();
             let t_591067 = sin_psi2 * omega_orbit_cos_psi1;
@@ -2206,9 +2201,9 @@ mod __lagrange_robe_kane_paper_gravity {
                 3,
                 3,
             >>::zeros();
-            speed_matrix[(0, 0)] = cos_psi2 * cos_psi3;
+            speed_matrix[(0, 0)] = orbital_0_0;
             speed_matrix[(0, 1)] = sin_psi3;
-            speed_matrix[(1, 0)] = -cos_psi2 * sin_psi3;
+            speed_matrix[(1, 0)] = orbital_0_1;
             speed_matrix[(1, 1)] = cos_psi3;
             speed_matrix[(2, 0)] = sin_psi2;
             speed_matrix[(2, 2)] = 1f64;
@@ -2401,7 +2396,8 @@ mod __lagrange_robe_kane_paper_gravity {
             let t_6ed099 = m * inv_radius_pow3_gm;
             let t_c03985 = t_6ed099 * t_d6b833;
             let t_2c6ff2 = t_c03985 * t_4171da;
-            let t_6056ec = (0.5f64 * l + t_d6b833 * cos_psi2_sq * (sin_psi3 * sin_psi3))
+            let offset_1 = 0.5f64 * l;
+            let t_6056ec = (offset_1 + t_d6b833 * cos_psi2_sq * (sin_psi3 * sin_psi3))
                 * t_6ed099;
             let cos_psi2_sin_psi3 = cos_psi2 * sin_psi3;
             let sin_psi2 = psi2.sin();
@@ -2423,23 +2419,23 @@ mod __lagrange_robe_kane_paper_gravity {
             let t_ccd387 = -(0.5f64 * l_inv_radius);
             let sin_th2_sin_th1 = sin_th2 * sin_th1;
             let cos_th3 = th3.cos();
-            let t_16bf15 = cos_th1 * sin_th3 + cos_th3 * sin_th2_sin_th1;
-            let t_da0834 = t_16bf15 * t_ccd387;
+            let relative_1_0 = cos_th1 * sin_th3 + cos_th3 * sin_th2_sin_th1;
+            let t_da0834 = relative_1_0 * t_ccd387;
             let cos_th3_cos_th2 = cos_th3 * cos_th2;
             let cos_th1_sin_th2 = cos_th1 * sin_th2;
-            let t_2cc4f4 = sin_th1 * sin_th3 - cos_th1_sin_th2 * cos_th3;
-            let t_964c84 = t_2cc4f4 * sin_psi2 + cos_th3_cos_th2 * cos_psi2_cos_psi3
-                - t_16bf15 * cos_psi2_sin_psi3;
+            let relative_2_0 = sin_th1 * sin_th3 - cos_th1_sin_th2 * cos_th3;
+            let t_964c84 = relative_2_0 * sin_psi2 + cos_th3_cos_th2 * cos_psi2_cos_psi3
+                - relative_1_0 * cos_psi2_sin_psi3;
             let t_14381d = t_964c84 * a;
             let t_8c8e60 = t_ccd387 * sin_th1_cos_th2;
             let t_5c15b5 = 0.5f64 * l_inv_radius;
-            let t_99b4db = t_16bf15 * t_5c15b5;
+            let t_99b4db = relative_1_0 * t_5c15b5;
             let t_a0a2ef = t_5c15b5 * sin_th1_cos_th2;
-            let t_84f907 = cos_th1 * cos_th3 - sin_th2_sin_th1 * sin_th3;
-            let t_c8740a = cos_th1_sin_th2 * sin_th3 + cos_th3 * sin_th1;
-            let t_52bf1b = t_c8740a * sin_psi2 - t_84f907 * cos_psi2_sin_psi3
+            let relative_1_1 = cos_th1 * cos_th3 - sin_th2_sin_th1 * sin_th3;
+            let relative_2_1 = cos_th1_sin_th2 * sin_th3 + cos_th3 * sin_th1;
+            let t_52bf1b = relative_2_1 * sin_psi2 - relative_1_1 * cos_psi2_sin_psi3
                 - sin_th3_cos_th2 * cos_psi2_cos_psi3;
-            let t_3e9712 = t_84f907 * t_5c15b5;
+            let t_3e9712 = relative_1_1 * t_5c15b5;
             let t_aff273 = -(5f64
                 * (t_3e9712 * t_52bf1b + t_99b4db * t_964c84 + t_8c8e60 * t_04fa00))
                 + 1f64;
@@ -2448,7 +2444,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 + t_da0834 * t_c04e61;
             let t_1012c2 = -(3f64 * inv_radius_pow3_gm);
             let t_efb5be = 3f64 * inv_radius_pow3_gm;
-            let t_31f4c5 = t_84f907 * t_ccd387;
+            let t_31f4c5 = relative_1_1 * t_ccd387;
             let t_255b48 = t_52bf1b * b;
             let t_776d23 = ((t_52bf1b * t_c04e61 - t_255b48 * t_04fa00) * t_aff273
                 + t_a0a2ef * t_255b48 + t_3e9712 * t_c04e61 + t_8c8e60 * t_52bf1b * c
@@ -2456,10 +2452,10 @@ mod __lagrange_robe_kane_paper_gravity {
             let t_ea9f49 = b * t_5c15b5;
             let t_4d84dd = t_efb5be
                 * ((t_255b48 * t_964c84 - t_52bf1b * t_14381d) * t_aff273
-                    + t_99b4db * t_255b48 + t_ea9f49 * t_964c84 * t_84f907
+                    + t_99b4db * t_255b48 + t_ea9f49 * t_964c84 * relative_1_1
                     + t_da0834 * t_52bf1b * a + t_31f4c5 * t_14381d);
             let t_b4edc7 = t_5d5f8e * t_efb5be;
-            let l_plus_p2 = l + p2;
+            let rho_1 = l + p2;
             let sin_psi2_c = sin_psi2 * c;
             let a_cos_psi2_cos_psi3 = a * cos_psi2_cos_psi3;
             let t_8a408b = -(2.5f64 * cos_psi2_sin_psi3 * l_inv_radius) + 1f64;
@@ -2484,20 +2480,20 @@ mod __lagrange_robe_kane_paper_gravity {
             forcing[5] = t_4d84dd;
             forcing[6] = t_4d84dd * t_04fa00 + t_776d23 * t_964c84 + t_b4edc7 * t_52bf1b
                 + t_2b80ae * cos_psi2_cos_psi3 + t_314f57 * sin_psi2
-                + t_2c6ff2 * (-l_plus_p2 * sin_psi2 - cos_psi2_sin_psi3 * p3)
+                + t_2c6ff2 * (-rho_1 * sin_psi2 - cos_psi2_sin_psi3 * p3)
                 + t_1012c2 * t_be266f * cos_psi2_sin_psi3
-                + t_58b559 * (cos_psi2_cos_psi3 * l_plus_p2 + cos_psi2_sin_psi3 * p1)
+                + t_58b559 * (cos_psi2_cos_psi3 * rho_1 + cos_psi2_sin_psi3 * p1)
                 - t_6056ec * (p1 * sin_psi2 - cos_psi2_cos_psi3 * p3);
             forcing[7] = t_6056ec * p3 * sin_psi3
                 + t_4d84dd * (sin_th2 * sin_psi3 - sin_th1_cos_th2 * cos_psi3)
-                + t_776d23 * (t_16bf15 * cos_psi3 + cos_th3_cos_th2 * sin_psi3)
-                + t_b4edc7 * (t_84f907 * cos_psi3 - sin_th3_cos_th2 * sin_psi3)
+                + t_776d23 * (relative_1_0 * cos_psi3 + cos_th3_cos_th2 * sin_psi3)
+                + t_b4edc7 * (relative_1_1 * cos_psi3 - sin_th3_cos_th2 * sin_psi3)
                 + t_2b80ae * sin_psi3 + t_efb5be * t_be266f * cos_psi3
-                + t_58b559 * (l_plus_p2 * sin_psi3 - cos_psi3 * p1)
+                + t_58b559 * (rho_1 * sin_psi3 - cos_psi3 * p1)
                 + t_c03985 * cos_psi2_sq_sin_psi3 * (cos_psi3 * cos_psi3) * p3;
-            forcing[8] = t_4d84dd * cos_th1_cos_th2 + t_776d23 * t_2cc4f4
-                + t_b4edc7 * t_c8740a + t_314f57
-                + 1.5f64 * t_6ed099 * t_4171da * l * l_plus_p2 - t_6056ec * p1;
+            forcing[8] = t_4d84dd * cos_th1_cos_th2 + t_776d23 * relative_2_0
+                + t_b4edc7 * relative_2_1 + t_314f57
+                + 1.5f64 * t_6ed099 * t_4171da * l * rho_1 - t_6056ec * p1;
             forcing
         }
     }

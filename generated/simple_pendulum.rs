@@ -114,7 +114,8 @@ mod __lagrange_simple_pendulum {
             let m = self.m;
             let l = self.l;
             let g = self.g;
-            -theta.cos() * m * l * g
+            let height = -theta.cos() * l;
+            height * m * g
         }
         fn dissipation(
             &self,

@@ -100,50 +100,49 @@ mod __lagrange_station_cable_counterweight {
             let rho2 = self.rho2;
             let i1 = self.i1;
             let i2 = self.i2;
-            let inv_m1_plus_m2_m1_m2 = m1 * m2 / (m1 + m2);
+            let mu = m1 * m2 / (m1 + m2);
             let sin_phi2 = phi2.sin();
-            let t_58ccb6 = inv_m1_plus_m2_m1_m2 * rho2;
-            let t_a8cb3d = -t_58ccb6 * sin_phi2;
+            let mu_rho2 = mu * rho2;
+            let minus_mu_rho2_sin_phi2 = -mu_rho2 * sin_phi2;
             let sin_phi1 = phi1.sin();
-            let t_e47cd1 = inv_m1_plus_m2_m1_m2 * rho1;
-            let t_a3d246 = -t_e47cd1 * sin_phi1;
-            let t_3a88f2 = t_a3d246 + t_a8cb3d;
+            let mu_rho1 = mu * rho1;
+            let minus_mu_rho1_sin_phi1 = -mu_rho1 * sin_phi1;
+            let t_269acb = minus_mu_rho1_sin_phi1 + minus_mu_rho2_sin_phi2;
             let cos_phi2 = phi2.cos();
-            let t_26de8f = cos_phi2 * t_58ccb6;
+            let cos_phi2_mu_rho2 = cos_phi2 * mu_rho2;
             let _2_l_ = 2f64 * l;
             let cos_phi1 = phi1.cos();
-            let t_2595ef = cos_phi1 * t_e47cd1;
-            let t_603455 = t_e47cd1
+            let cos_phi1_mu_rho1 = cos_phi1 * mu_rho1;
+            let t_d7145a = mu_rho1
                 * (rho2 * (cos_phi1 * cos_phi2 + sin_phi1 * sin_phi2));
             let rho2_sq = rho2 * rho2;
             let rho1_sq = rho1 * rho1;
-            let t_154332 = inv_m1_plus_m2_m1_m2 * rho1_sq + i1;
-            let t_2e4bbe = t_603455 + t_2595ef * l + t_154332;
-            let t_b106b1 = inv_m1_plus_m2_m1_m2 * rho2_sq + i2;
-            let t_a25fa0 = t_603455 + t_26de8f * l + t_b106b1;
+            let mu_rho1_sq_plus_i1 = mu * rho1_sq + i1;
+            let t_c844f7 = t_d7145a + cos_phi1_mu_rho1 * l + mu_rho1_sq_plus_i1;
+            let mu_rho2_sq_plus_i2 = mu * rho2_sq + i2;
+            let t_2a861e = t_d7145a + cos_phi2_mu_rho2 * l + mu_rho2_sq_plus_i2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
-            mass_matrix[(0, 0)] = inv_m1_plus_m2_m1_m2;
-            mass_matrix[(0, 1)] = t_3a88f2;
-            mass_matrix[(0, 2)] = t_a3d246;
-            mass_matrix[(0, 3)] = t_a8cb3d;
-            mass_matrix[(1, 0)] = t_3a88f2;
-            mass_matrix[(1, 1)] = inv_m1_plus_m2_m1_m2 * (rho1_sq + rho2_sq)
-                + inv_m1_plus_m2_m1_m2 * (l * l) + i1 + i2 + 2f64 * t_603455
-                + _2_l_ * t_2595ef + _2_l_ * t_26de8f;
-            mass_matrix[(1, 2)] = t_2e4bbe;
-            mass_matrix[(1, 3)] = t_a25fa0;
-            mass_matrix[(2, 0)] = t_a3d246;
-            mass_matrix[(2, 1)] = t_2e4bbe;
-            mass_matrix[(2, 2)] = t_154332;
-            mass_matrix[(2, 3)] = t_603455;
-            mass_matrix[(3, 0)] = t_a8cb3d;
-            mass_matrix[(3, 1)] = t_a25fa0;
-            mass_matrix[(3, 2)] = t_603455;
-            mass_matrix[(3, 3)] = t_b106b1;
+            mass_matrix[(0, 0)] = mu;
+            mass_matrix[(0, 1)] = t_269acb;
+            mass_matrix[(0, 2)] = minus_mu_rho1_sin_phi1;
+            mass_matrix[(0, 3)] = minus_mu_rho2_sin_phi2;
+            mass_matrix[(1, 0)] = t_269acb;
+            mass_matrix[(1, 1)] = mu * (rho1_sq + rho2_sq) + mu * (l * l) + i1 + i2
+                + 2f64 * t_d7145a + _2_l_ * cos_phi1_mu_rho1 + _2_l_ * cos_phi2_mu_rho2;
+            mass_matrix[(1, 2)] = t_c844f7;
+            mass_matrix[(1, 3)] = t_2a861e;
+            mass_matrix[(2, 0)] = minus_mu_rho1_sin_phi1;
+            mass_matrix[(2, 1)] = t_c844f7;
+            mass_matrix[(2, 2)] = mu_rho1_sq_plus_i1;
+            mass_matrix[(2, 3)] = t_d7145a;
+            mass_matrix[(3, 0)] = minus_mu_rho2_sin_phi2;
+            mass_matrix[(3, 1)] = t_2a861e;
+            mass_matrix[(3, 2)] = t_d7145a;
+            mass_matrix[(3, 3)] = mu_rho2_sq_plus_i2;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -177,33 +176,33 @@ mod __lagrange_station_cable_counterweight {
             let k1 = self.k1;
             let k2 = self.k2;
             let k3 = self.k3;
-            let inv_m1_plus_m2_m1_m2 = m1 * m2 / (m1 + m2);
-            let t_58ccb6 = inv_m1_plus_m2_m1_m2 * rho2;
+            let mu = m1 * m2 / (m1 + m2);
+            let mu_rho2 = mu * rho2;
             let sin_phi2 = phi2.sin();
-            let t_f0a4cf = sin_phi2 * t_58ccb6;
-            let t_d919c4 = -t_f0a4cf;
-            let t_e47cd1 = inv_m1_plus_m2_m1_m2 * rho1;
+            let sin_phi2_mu_rho2 = sin_phi2 * mu_rho2;
+            let minus_sin_phi2_mu_rho2 = -sin_phi2_mu_rho2;
+            let mu_rho1 = mu * rho1;
             let sin_phi1 = phi1.sin();
-            let t_fa3834 = sin_phi1 * t_e47cd1;
-            let t_790596 = -t_fa3834;
-            let t_7967cf = t_790596 - t_f0a4cf;
+            let sin_phi1_mu_rho1 = sin_phi1 * mu_rho1;
+            let minus_sin_phi1_mu_rho1 = -sin_phi1_mu_rho1;
+            let t_91c128 = minus_sin_phi1_mu_rho1 - sin_phi2_mu_rho2;
             let cos_phi2 = phi2.cos();
-            let t_26de8f = cos_phi2 * t_58ccb6;
+            let cos_phi2_mu_rho2 = cos_phi2 * mu_rho2;
             let _2_l_ = 2f64 * l;
             let cos_phi1 = phi1.cos();
-            let t_2595ef = cos_phi1 * t_e47cd1;
-            let t_4953b0 = rho2 * t_e47cd1;
-            let t_58c386 = t_4953b0 * (cos_phi1 * cos_phi2 + sin_phi1 * sin_phi2);
+            let cos_phi1_mu_rho1 = cos_phi1 * mu_rho1;
+            let rho2_mu_rho1 = rho2 * mu_rho1;
+            let t_49e072 = rho2_mu_rho1 * (cos_phi1 * cos_phi2 + sin_phi1 * sin_phi2);
             let rho2_sq = rho2 * rho2;
             let rho1_sq = rho1 * rho1;
-            let t_154332 = inv_m1_plus_m2_m1_m2 * rho1_sq + i1;
-            let t_7dad2b = t_58c386 + t_2595ef * l + t_154332;
-            let t_b106b1 = inv_m1_plus_m2_m1_m2 * rho2_sq + i2;
-            let t_d325f5 = t_58c386 + t_26de8f * l + t_b106b1;
-            let t_37f560 = inv_m1_plus_m2_m1_m2 * l;
+            let mu_rho1_sq_plus_i1 = mu * rho1_sq + i1;
+            let t_b769fc = t_49e072 + cos_phi1_mu_rho1 * l + mu_rho1_sq_plus_i1;
+            let mu_rho2_sq_plus_i2 = mu * rho2_sq + i2;
+            let t_f8be99 = t_49e072 + cos_phi2_mu_rho2 * l + mu_rho2_sq_plus_i2;
+            let mu_l = mu * l;
             let _2_omega_ = 2f64 * omega;
             let theta_dot_2_omega = theta_dot * _2_omega_;
-            let t_fa1622 = phi2_dot * t_26de8f;
+            let phi2_dot_cos_phi2_mu_rho2 = phi2_dot * cos_phi2_mu_rho2;
             let _2_theta_dot_ = 2f64 * theta_dot;
             let phi1_dot_2_theta_dot = phi1_dot * _2_theta_dot_;
             let phi1_dot_2_omega = phi1_dot * _2_omega_;
@@ -215,64 +214,68 @@ mod __lagrange_station_cable_counterweight {
             let t_41e213 = l_dot * t_b38abc;
             let t_a4f251 = -omega * 2f64;
             let t_b17ba0 = l_dot * t_a4f251;
-            let t_5afcc7 = (sin_phi1 * cos_phi2 - cos_phi1 * sin_phi2) * t_4953b0;
-            let t_e9cf69 = phi2_dot * t_5afcc7;
-            let t_b0cc3c = t_a4f251 * t_e9cf69 + t_b38abc * t_e9cf69
-                + (-t_5afcc7 * phi2_dot_sq
-                    + (t_b17ba0 * t_2595ef + t_41e213 * t_2595ef));
-            let t_545645 = l * t_f0a4cf;
-            let t_e8f537 = phi2_dot * t_545645;
-            let t_7efa8b = l * t_fa3834;
-            let t_867d25 = phi1_dot_2_theta_dot * t_5afcc7 + t_b17ba0 * t_26de8f
-                + (t_41e213 * t_26de8f
-                    + (t_5afcc7 * phi1_dot_sq + phi1_dot_2_omega * t_5afcc7));
-            let t_8f4280 = t_5afcc7 * theta_dot_sq;
-            let t_43e661 = t_5afcc7 * omega_sq;
+            let t_1ce077 = (sin_phi1 * cos_phi2 - cos_phi1 * sin_phi2) * rho2_mu_rho1;
+            let t_23ac2c = phi2_dot * t_1ce077;
+            let t_8ea38c = t_a4f251 * t_23ac2c + t_b38abc * t_23ac2c
+                + (-t_1ce077 * phi2_dot_sq
+                    + (t_b17ba0 * cos_phi1_mu_rho1 + t_41e213 * cos_phi1_mu_rho1));
+            let l_sin_phi2_mu_rho2 = l * sin_phi2_mu_rho2;
+            let t_71596f = phi2_dot * l_sin_phi2_mu_rho2;
+            let l_sin_phi1_mu_rho1 = l * sin_phi1_mu_rho1;
+            let t_ffc20f = phi1_dot_2_theta_dot * t_1ce077 + t_b17ba0 * cos_phi2_mu_rho2
+                + (t_41e213 * cos_phi2_mu_rho2
+                    + (t_1ce077 * phi1_dot_sq + phi1_dot_2_omega * t_1ce077));
+            let t_8824d9 = t_1ce077 * theta_dot_sq;
+            let t_270c8c = t_1ce077 * omega_sq;
             let t_25b000 = theta_dot * t_a4f251;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
-            mass_matrix[(0, 0)] = inv_m1_plus_m2_m1_m2;
-            mass_matrix[(0, 1)] = t_7967cf;
-            mass_matrix[(0, 2)] = t_790596;
-            mass_matrix[(0, 3)] = t_d919c4;
-            mass_matrix[(1, 0)] = t_7967cf;
-            mass_matrix[(1, 1)] = inv_m1_plus_m2_m1_m2 * (rho1_sq + rho2_sq)
-                + inv_m1_plus_m2_m1_m2 * (l * l) + i1 + i2 + 2f64 * t_58c386
-                + _2_l_ * t_2595ef + _2_l_ * t_26de8f;
-            mass_matrix[(1, 2)] = t_7dad2b;
-            mass_matrix[(1, 3)] = t_d325f5;
-            mass_matrix[(2, 0)] = t_790596;
-            mass_matrix[(2, 1)] = t_7dad2b;
-            mass_matrix[(2, 2)] = t_154332;
-            mass_matrix[(2, 3)] = t_58c386;
-            mass_matrix[(3, 0)] = t_d919c4;
-            mass_matrix[(3, 1)] = t_d325f5;
-            mass_matrix[(3, 2)] = t_58c386;
-            mass_matrix[(3, 3)] = t_b106b1;
+            mass_matrix[(0, 0)] = mu;
+            mass_matrix[(0, 1)] = t_91c128;
+            mass_matrix[(0, 2)] = minus_sin_phi1_mu_rho1;
+            mass_matrix[(0, 3)] = minus_sin_phi2_mu_rho2;
+            mass_matrix[(1, 0)] = t_91c128;
+            mass_matrix[(1, 1)] = mu * (rho1_sq + rho2_sq) + mu * (l * l) + i1 + i2
+                + 2f64 * t_49e072 + _2_l_ * cos_phi1_mu_rho1 + _2_l_ * cos_phi2_mu_rho2;
+            mass_matrix[(1, 2)] = t_b769fc;
+            mass_matrix[(1, 3)] = t_f8be99;
+            mass_matrix[(2, 0)] = minus_sin_phi1_mu_rho1;
+            mass_matrix[(2, 1)] = t_b769fc;
+            mass_matrix[(2, 2)] = mu_rho1_sq_plus_i1;
+            mass_matrix[(2, 3)] = t_49e072;
+            mass_matrix[(3, 0)] = minus_sin_phi2_mu_rho2;
+            mass_matrix[(3, 1)] = t_f8be99;
+            mass_matrix[(3, 2)] = t_49e072;
+            mass_matrix[(3, 3)] = mu_rho2_sq_plus_i2;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 4,
             >>::zeros();
-            forcing[0] = t_2595ef * omega_sq + t_2595ef * theta_dot_sq
-                + t_2595ef * phi1_dot_sq + t_26de8f * omega_sq + t_26de8f * theta_dot_sq
-                + t_26de8f * phi2_dot_sq + t_37f560 * omega_sq + t_37f560 * theta_dot_sq
-                + k * l0 + theta_dot_2_omega * t_2595ef + phi1_dot_2_omega * t_2595ef
-                + phi1_dot_2_theta_dot * t_2595ef + theta_dot_2_omega * t_26de8f
-                + _2_omega_ * t_fa1622 + _2_theta_dot_ * t_fa1622
-                + theta_dot_2_omega * t_37f560 - k * l - k3 * l_dot;
-            forcing[1] = t_867d25 + t_7efa8b * phi1_dot_sq + t_545645 * phi2_dot_sq
-                + phi1_dot_2_omega * t_7efa8b + _2_omega_ * t_e8f537
-                + phi1_dot_2_theta_dot * t_7efa8b + _2_theta_dot_ * t_e8f537 + t_b0cc3c
-                + t_b17ba0 * t_37f560 + t_41e213 * t_37f560;
-            forcing[2] = t_b0cc3c + t_25b000 * t_5afcc7 + t_25b000 * t_7efa8b - t_43e661
-                - t_7efa8b * omega_sq - t_8f4280 - t_7efa8b * theta_dot_sq - c1 * phi1
-                - k1 * phi1_dot;
-            forcing[3] = t_43e661 + t_8f4280 + t_867d25 + theta_dot_2_omega * t_5afcc7
-                + t_25b000 * t_545645 - t_545645 * omega_sq - t_545645 * theta_dot_sq
-                - c2 * phi2 - k2 * phi2_dot;
+            forcing[0] = cos_phi1_mu_rho1 * omega_sq + cos_phi1_mu_rho1 * theta_dot_sq
+                + cos_phi1_mu_rho1 * phi1_dot_sq + cos_phi2_mu_rho2 * omega_sq
+                + cos_phi2_mu_rho2 * theta_dot_sq + cos_phi2_mu_rho2 * phi2_dot_sq
+                + mu_l * omega_sq + mu_l * theta_dot_sq + k * l0
+                + theta_dot_2_omega * cos_phi1_mu_rho1
+                + phi1_dot_2_omega * cos_phi1_mu_rho1
+                + phi1_dot_2_theta_dot * cos_phi1_mu_rho1
+                + theta_dot_2_omega * cos_phi2_mu_rho2
+                + _2_omega_ * phi2_dot_cos_phi2_mu_rho2
+                + _2_theta_dot_ * phi2_dot_cos_phi2_mu_rho2 + theta_dot_2_omega * mu_l
+                - k * l - k3 * l_dot;
+            forcing[1] = t_ffc20f + l_sin_phi1_mu_rho1 * phi1_dot_sq
+                + l_sin_phi2_mu_rho2 * phi2_dot_sq
+                + phi1_dot_2_omega * l_sin_phi1_mu_rho1 + _2_omega_ * t_71596f
+                + phi1_dot_2_theta_dot * l_sin_phi1_mu_rho1 + _2_theta_dot_ * t_71596f
+                + t_8ea38c + t_b17ba0 * mu_l + t_41e213 * mu_l;
+            forcing[2] = t_8ea38c + t_25b000 * t_1ce077 + t_25b000 * l_sin_phi1_mu_rho1
+                - t_270c8c - l_sin_phi1_mu_rho1 * omega_sq - t_8824d9
+                - l_sin_phi1_mu_rho1 * theta_dot_sq - c1 * phi1 - k1 * phi1_dot;
+            forcing[3] = t_270c8c + t_8824d9 + t_ffc20f + theta_dot_2_omega * t_1ce077
+                + t_25b000 * l_sin_phi2_mu_rho2 - l_sin_phi2_mu_rho2 * omega_sq
+                - l_sin_phi2_mu_rho2 * theta_dot_sq - c2 * phi2 - k2 * phi2_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -296,20 +299,19 @@ mod __lagrange_station_cable_counterweight {
             let rho2 = self.rho2;
             let i1 = self.i1;
             let i2 = self.i2;
-            let omega_plus_theta_dot = omega + theta_dot;
-            let t_9fd58b = omega_plus_theta_dot + phi2_dot;
-            let t_77dfd0 = omega_plus_theta_dot + phi1_dot;
-            let t_4a7f0b = t_9fd58b * rho2;
-            let t_069776 = t_77dfd0 * rho1;
-            0.5f64
-                * ((omega_plus_theta_dot * l + phi1.cos() * t_069776
-                    + phi2.cos() * t_4a7f0b)
-                    * (omega_plus_theta_dot * l + phi1.cos() * t_069776
-                        + phi2.cos() * t_4a7f0b)
-                    + (l_dot - t_069776 * phi1.sin() - t_4a7f0b * phi2.sin())
-                        * (l_dot - t_069776 * phi1.sin() - t_4a7f0b * phi2.sin())) * m1
-                * m2 / (m1 + m2) + 0.5f64 * (t_77dfd0 * t_77dfd0) * i1
-                + 0.5f64 * (t_9fd58b * t_9fd58b) * i2
+            let gamma_rate = omega + theta_dot;
+            let body2_rate = gamma_rate + phi2_dot;
+            let body1_rate = gamma_rate + phi1_dot;
+            let mu = m1 * m2 / (m1 + m2);
+            let body2_rate_rho2 = body2_rate * rho2;
+            let body1_rate_rho1 = body1_rate * rho1;
+            let u_along = l_dot - body1_rate_rho1 * phi1.sin()
+                - body2_rate_rho2 * phi2.sin();
+            let u_across = gamma_rate * l + phi1.cos() * body1_rate_rho1
+                + phi2.cos() * body2_rate_rho2;
+            0.5f64 * (u_across * u_across + u_along * u_along) * mu
+                + 0.5f64 * (body1_rate * body1_rate) * i1
+                + 0.5f64 * (body2_rate * body2_rate) * i2
         }
         fn potential_energy(
             &self,
@@ -596,10 +598,10 @@ mod __lagrange_station_cable_counterweight {
             let k = self.k;
             let l0 = self.l0;
             let m1_m2 = m1 * m2;
-            let inv_m1_plus_m2_m1_m2 = m1_m2 / (m1 + m2);
-            let t_e47cd1 = inv_m1_plus_m2_m1_m2 * rho1;
-            let t_c9a850 = t_e47cd1 * rho2;
-            let t_58ccb6 = inv_m1_plus_m2_m1_m2 * rho2;
+            let mu = m1_m2 / (m1 + m2);
+            let mu_rho1 = mu * rho1;
+            let mu_rho1_rho2 = mu_rho1 * rho2;
+            let mu_rho2 = mu * rho2;
             let omega_2_s_m1_m2 = omega * 2f64 * (s * m1_m2);
             let m2_k = m2 * k;
             let m1_k = m1 * k;
@@ -610,26 +612,27 @@ mod __lagrange_station_cable_counterweight {
                 + omega_2_s_m1_m2 * rho1 + omega_2_s_m1_m2 * rho2)
                 / (omega_sq_m1_m2 + s_sq_m1_m2 + omega_2_s_m1_m2 - m1_k - m2_k);
             let t_c7d28a = -(2f64 * t_d19dc3);
-            let t_b106b1 = inv_m1_plus_m2_m1_m2 * (rho2 * rho2) + i2;
-            let t_154332 = inv_m1_plus_m2_m1_m2 * (rho1 * rho1) + i1;
-            let t_da7485 = -t_e47cd1 * t_d19dc3 + t_c9a850 + t_154332;
-            let t_a3fcd9 = -t_58ccb6 * t_d19dc3 + t_c9a850 + t_b106b1;
+            let mu_rho2_sq_plus_i2 = mu * (rho2 * rho2) + i2;
+            let mu_rho1_sq_plus_i1 = mu * (rho1 * rho1) + i1;
+            let t_da7485 = -mu_rho1 * t_d19dc3 + mu_rho1_rho2 + mu_rho1_sq_plus_i1;
+            let t_a3fcd9 = -mu_rho2 * t_d19dc3 + mu_rho1_rho2 + mu_rho2_sq_plus_i2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
-            mass[(0, 0)] = inv_m1_plus_m2_m1_m2;
-            mass[(1, 1)] = inv_m1_plus_m2_m1_m2 * (-t_d19dc3 * (-t_d19dc3)) + t_154332
-                + t_b106b1 + t_c7d28a * t_e47cd1 + t_c7d28a * t_58ccb6 + 2f64 * t_c9a850;
+            mass[(0, 0)] = mu;
+            mass[(1, 1)] = mu * (-t_d19dc3 * (-t_d19dc3)) + mu_rho1_sq_plus_i1
+                + mu_rho2_sq_plus_i2 + t_c7d28a * mu_rho1 + t_c7d28a * mu_rho2
+                + 2f64 * mu_rho1_rho2;
             mass[(1, 2)] = t_da7485;
             mass[(1, 3)] = t_a3fcd9;
             mass[(2, 1)] = t_da7485;
-            mass[(2, 2)] = t_154332;
-            mass[(2, 3)] = t_c9a850;
+            mass[(2, 2)] = mu_rho1_sq_plus_i1;
+            mass[(2, 3)] = mu_rho1_rho2;
             mass[(3, 1)] = t_a3fcd9;
-            mass[(3, 2)] = t_c9a850;
-            mass[(3, 3)] = t_b106b1;
+            mass[(3, 2)] = mu_rho1_rho2;
+            mass[(3, 3)] = mu_rho2_sq_plus_i2;
             mass
         }
         fn linear_damping(
@@ -647,9 +650,9 @@ mod __lagrange_station_cable_counterweight {
             let k2 = self.k2;
             let k3 = self.k3;
             let m1_m2 = m1 * m2;
-            let inv_m1_plus_m2_m1_m2 = m1_m2 / (m1 + m2);
-            let t_10a823 = -(2f64 * (s * inv_m1_plus_m2_m1_m2));
-            let t_1e09ad = -(2f64 * (omega * inv_m1_plus_m2_m1_m2));
+            let mu = m1_m2 / (m1 + m2);
+            let t_10a823 = -(2f64 * (s * mu));
+            let t_1e09ad = -(2f64 * (omega * mu));
             let t_cd5fbf = t_1e09ad * rho2 + t_10a823 * rho2;
             let t_2a3404 = t_1e09ad * rho1 + t_10a823 * rho1;
             let _2_omega_ = 2f64 * omega;
@@ -662,17 +665,17 @@ mod __lagrange_station_cable_counterweight {
                 + s_sq_m1_m2 * rho1 + s_sq_m1_m2 * rho2 + m1_k * l0 + m2_k * l0
                 + _2_omega_s_m1_m2_ * rho1 + _2_omega_s_m1_m2_ * rho2)
                 / (omega_sq_m1_m2 + s_sq_m1_m2 + _2_omega_s_m1_m2_ - m1_k - m2_k);
-            let t_2353ef = inv_m1_plus_m2_m1_m2 * (2f64 * s);
-            let t_9b3504 = inv_m1_plus_m2_m1_m2 * _2_omega_;
-            let t_17186a = t_9b3504 * rho2 + t_2353ef * rho2;
-            let t_0e7a90 = t_9b3504 * rho1 + t_2353ef * rho1;
+            let mu_2_s = mu * (2f64 * s);
+            let mu_2_omega = mu * _2_omega_;
+            let t_17186a = mu_2_omega * rho2 + mu_2_s * rho2;
+            let t_0e7a90 = mu_2_omega * rho1 + mu_2_s * rho1;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
             damping[(0, 0)] = k3;
-            damping[(0, 1)] = t_9b3504 * t_2efe07 + t_2353ef * t_2efe07 + t_2a3404
+            damping[(0, 1)] = mu_2_omega * t_2efe07 + mu_2_s * t_2efe07 + t_2a3404
                 + t_cd5fbf;
             damping[(0, 2)] = t_2a3404;
             damping[(0, 3)] = t_cd5fbf;
@@ -699,7 +702,7 @@ mod __lagrange_station_cable_counterweight {
             let c2 = self.c2;
             let s_sq = s * s;
             let m1_m2 = m1 * m2;
-            let inv_m1_plus_m2_m1_m2 = m1_m2 / (m1 + m2);
+            let mu = m1_m2 / (m1 + m2);
             let omega_sq = omega * omega;
             let omega_s = omega * s;
             let t_96f46c = -(2f64 * omega_s);
@@ -713,21 +716,22 @@ mod __lagrange_station_cable_counterweight {
                 + s_sq_m1_m2 * rho1 + s_sq_m1_m2 * rho2 + k_m1 * l0 + k_m2 * l0
                 + _2_omega_s_m1_m2_ * rho1 + _2_omega_s_m1_m2_ * rho2)
                 / (omega_sq_m1_m2 + s_sq_m1_m2 + _2_omega_s_m1_m2_ - k_m1 - k_m2);
-            let t_45b119 = rho1 * inv_m1_plus_m2_m1_m2;
-            let t_97bf19 = t_45b119 * t_21fecc;
-            let t_a91640 = rho2 * t_45b119;
-            let t_688139 = t_a91640 * s_sq;
-            let t_fdfe00 = t_a91640 * omega_sq;
-            let t_9e071e = _2_omega_s_ * t_a91640 + (t_fdfe00 + t_688139);
-            let t_6fe102 = t_96f46c * t_a91640 - t_fdfe00 - t_688139;
-            let t_76348e = rho2 * inv_m1_plus_m2_m1_m2 * t_21fecc;
+            let rho1_mu = rho1 * mu;
+            let t_97bf19 = rho1_mu * t_21fecc;
+            let rho2_rho1_mu = rho2 * rho1_mu;
+            let rho2_rho1_mu_s_sq = rho2_rho1_mu * s_sq;
+            let rho2_rho1_mu_omega_sq = rho2_rho1_mu * omega_sq;
+            let t_9e071e = _2_omega_s_ * rho2_rho1_mu
+                + (rho2_rho1_mu_omega_sq + rho2_rho1_mu_s_sq);
+            let t_6fe102 = t_96f46c * rho2_rho1_mu - rho2_rho1_mu_omega_sq
+                - rho2_rho1_mu_s_sq;
+            let t_76348e = rho2 * mu * t_21fecc;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
-            stiffness[(0, 0)] = k + t_96f46c * inv_m1_plus_m2_m1_m2
-                - inv_m1_plus_m2_m1_m2 * omega_sq - inv_m1_plus_m2_m1_m2 * s_sq;
+            stiffness[(0, 0)] = k + t_96f46c * mu - mu * omega_sq - mu * s_sq;
             stiffness[(2, 2)] = -t_97bf19 * omega_sq - t_97bf19 * s_sq + t_9e071e + c1
                 + t_96f46c * t_97bf19;
             stiffness[(2, 3)] = t_6fe102;
@@ -831,13 +835,15 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i1 = self.i1;
-                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i1 / (mu * (l_eq * l_eq))
             };
             let i2_bar = {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i2 = self.i2;
-                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i2 / (mu * (l_eq * l_eq))
             };
             let rho1_bar = {
                 let rho1 = self.rho1;
@@ -857,42 +863,48 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k = self.k;
-                k / (m1 * m2 * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k / (mu * (s * s))
             };
             let k3_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k3 = self.k3;
-                k3 / (m1 * m2 * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k3 / (mu * s)
             };
             let k1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k1 = self.k1;
-                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k1 / (mu * (l_eq * l_eq) * s)
             };
             let k2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k2 = self.k2;
-                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k2 / (mu * (l_eq * l_eq) * s)
             };
             let c1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c1 = self.c1;
-                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c1 / (mu * (l_eq * l_eq) * (s * s))
             };
             let c2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c2 = self.c2;
-                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c2 / (mu * (l_eq * l_eq) * (s * s))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
             [
@@ -999,13 +1011,15 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i1 = self.i1;
-                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i1 / (mu * (l_eq * l_eq))
             };
             let i2_bar = {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i2 = self.i2;
-                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i2 / (mu * (l_eq * l_eq))
             };
             let rho1_bar = {
                 let rho1 = self.rho1;
@@ -1025,42 +1039,48 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k = self.k;
-                k / (m1 * m2 * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k / (mu * (s * s))
             };
             let k3_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k3 = self.k3;
-                k3 / (m1 * m2 * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k3 / (mu * s)
             };
             let k1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k1 = self.k1;
-                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k1 / (mu * (l_eq * l_eq) * s)
             };
             let k2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k2 = self.k2;
-                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k2 / (mu * (l_eq * l_eq) * s)
             };
             let c1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c1 = self.c1;
-                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c1 / (mu * (l_eq * l_eq) * (s * s))
             };
             let c2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c2 = self.c2;
-                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c2 / (mu * (l_eq * l_eq) * (s * s))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
             let i1_bar_plus_rho1_bar_l_bar = i1_bar + rho1_bar * l_bar;
@@ -1116,13 +1136,15 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i1 = self.i1;
-                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i1 / (mu * (l_eq * l_eq))
             };
             let i2_bar = {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i2 = self.i2;
-                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i2 / (mu * (l_eq * l_eq))
             };
             let rho1_bar = {
                 let rho1 = self.rho1;
@@ -1142,42 +1164,48 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k = self.k;
-                k / (m1 * m2 * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k / (mu * (s * s))
             };
             let k3_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k3 = self.k3;
-                k3 / (m1 * m2 * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k3 / (mu * s)
             };
             let k1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k1 = self.k1;
-                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k1 / (mu * (l_eq * l_eq) * s)
             };
             let k2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k2 = self.k2;
-                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k2 / (mu * (l_eq * l_eq) * s)
             };
             let c1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c1 = self.c1;
-                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c1 / (mu * (l_eq * l_eq) * (s * s))
             };
             let c2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c2 = self.c2;
-                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c2 / (mu * (l_eq * l_eq) * (s * s))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
             let s = self.s;
@@ -1215,13 +1243,15 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i1 = self.i1;
-                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i1 / (mu * (l_eq * l_eq))
             };
             let i2_bar = {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i2 = self.i2;
-                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i2 / (mu * (l_eq * l_eq))
             };
             let rho1_bar = {
                 let rho1 = self.rho1;
@@ -1241,42 +1271,48 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k = self.k;
-                k / (m1 * m2 * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k / (mu * (s * s))
             };
             let k3_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k3 = self.k3;
-                k3 / (m1 * m2 * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k3 / (mu * s)
             };
             let k1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k1 = self.k1;
-                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k1 / (mu * (l_eq * l_eq) * s)
             };
             let k2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k2 = self.k2;
-                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k2 / (mu * (l_eq * l_eq) * s)
             };
             let c1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c1 = self.c1;
-                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c1 / (mu * (l_eq * l_eq) * (s * s))
             };
             let c2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c2 = self.c2;
-                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c2 / (mu * (l_eq * l_eq) * (s * s))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
             let i1_bar_plus_rho1_bar_l_bar = i1_bar + rho1_bar * l_bar;
@@ -1362,13 +1398,15 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i1 = self.i1;
-                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i1 / (mu * (l_eq * l_eq))
             };
             let i2_bar = {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i2 = self.i2;
-                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i2 / (mu * (l_eq * l_eq))
             };
             let rho1_bar = {
                 let rho1 = self.rho1;
@@ -1388,42 +1426,48 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k = self.k;
-                k / (m1 * m2 * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k / (mu * (s * s))
             };
             let k3_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k3 = self.k3;
-                k3 / (m1 * m2 * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k3 / (mu * s)
             };
             let k1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k1 = self.k1;
-                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k1 / (mu * (l_eq * l_eq) * s)
             };
             let k2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k2 = self.k2;
-                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k2 / (mu * (l_eq * l_eq) * s)
             };
             let c1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c1 = self.c1;
-                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c1 / (mu * (l_eq * l_eq) * (s * s))
             };
             let c2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c2 = self.c2;
-                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c2 / (mu * (l_eq * l_eq) * (s * s))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
             let i1_bar_l_bar = i1_bar * l_bar;
@@ -1532,13 +1576,15 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i1 = self.i1;
-                i1 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i1 / (mu * (l_eq * l_eq))
             };
             let i2_bar = {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let i2 = self.i2;
-                i2 / (m1 * m2 * (l_eq * l_eq) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                i2 / (mu * (l_eq * l_eq))
             };
             let rho1_bar = {
                 let rho1 = self.rho1;
@@ -1558,42 +1604,48 @@ mod __lagrange_station_cable_counterweight {
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k = self.k;
-                k / (m1 * m2 * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k / (mu * (s * s))
             };
             let k3_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k3 = self.k3;
-                k3 / (m1 * m2 * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k3 / (mu * s)
             };
             let k1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k1 = self.k1;
-                k1 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k1 / (mu * (l_eq * l_eq) * s)
             };
             let k2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let k2 = self.k2;
-                k2 / (m1 * m2 * (l_eq * l_eq) * s / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                k2 / (mu * (l_eq * l_eq) * s)
             };
             let c1_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c1 = self.c1;
-                c1 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c1 / (mu * (l_eq * l_eq) * (s * s))
             };
             let c2_bar = {
                 let s = self.s;
                 let m1 = self.m1;
                 let m2 = self.m2;
                 let c2 = self.c2;
-                c2 / (m1 * m2 * (l_eq * l_eq) * (s * s) / (m1 + m2))
+                let mu = m1 * m2 / (m1 + m2);
+                c2 / (mu * (l_eq * l_eq) * (s * s))
             };
             let l_bar = rho1_bar + rho2_bar + 1f64;
             let gamma_sq = gamma * gamma;

@@ -171,3 +171,41 @@ fn one_term_edit_changes_few_lines(links: usize) {
     eprintln!("{links} links: {changed} of {total} lines changed");
     assert!(changed * 10 < total, "{changed} of {total} lines changed");
 }
+
+/// The model's own definitions name the generated code's locals wherever a body computes them
+/// (issue "Structure-preserving derivation", items 2 and 3): `mu` and `total` are parameter
+/// groups that survive differentiation, found inside the longer products and sums of M, f and
+/// the linear matrices; `span` is a sum of coordinates, found in the potential energy.
+#[test]
+fn definitions_name_the_generated_locals() {
+    let source = r#"
+        model! {
+            pub struct TwoBodies;
+            coordinates { x1, x2 }
+            parameters { m1, m2, k, c, g }
+            let mu = m1 * m2 / (m1 + m2);
+            let total = m1 + m2 + c;
+            let span = x2 - x1;
+            kinetic = mu / 2 * (x2.dot() - x1.dot()).powi(2) + total / 2 * x1.dot().powi(2);
+            potential = k / 2 * span.powi(2) + g * total / 2 * x1.powi(2);
+            dissipation = c * mu / 2 * x1.dot().powi(2);
+            operating_point { x1 = 0, x2 = 0 }
+        }
+    "#;
+    let model = models_in_source(source).unwrap().remove(0).model.unwrap();
+    let text = lagrange_codegen::generate(&model, "tests/it/snapshots.rs")
+        .unwrap()
+        .text;
+    for local in [
+        "let mu = m1 * m2 / ",
+        "let total = ",
+        "let span = x2 - x1;",
+        "mass_matrix[(1, 1)] = mu;",
+    ] {
+        assert!(text.contains(local), "no `{local}` in\n{text}");
+    }
+    // Used where they stand, not re-expanded: no other line spells μ out again.
+    for line in text.lines().filter(|line| line.contains("m1 * m2 /")) {
+        assert!(line.trim_start().starts_with("let mu = "), "{line}\n{text}");
+    }
+}

@@ -11,6 +11,7 @@
 //! another local gets a `_` appended; a keyword becomes a raw identifier. Paths are fully
 //! qualified in the child module too.
 
+use crate::definitions::NamedDefinition;
 use crate::{Equations, Linear, LinearAnalysis};
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
 use lagrange_syntax::{fingerprint, Expr, Function, Model, Rational, StateEntry, Symbol};
@@ -212,6 +213,79 @@ impl Dag {
         }
         let (dag, ids, _) = rebuild(&nodes, outputs);
         (dag, ids)
+    }
+
+    /// The model's definitions found in the outputs: a sum (product) whose terms (factors)
+    /// include all of a definition's becomes the definition plus (times) the rest, so that
+    /// the definition is computed once, under its own name (`total_mass = m_b + 2 m_rod`, and
+    /// `mu = m1 m2 / (m1 + m2)` in `mu l l_dot`). Values and the outputs' ids are unchanged;
+    /// ids are no longer topological. Returns the DAG and the name of each definition node
+    /// the outputs reach.
+    fn with_definitions(mut self, outputs: &[NodeId], definitions: &[NamedDefinition]) -> (Dag, HashMap<NodeId, String>) {
+        fn operands(node: &Node) -> Option<(bool, &[NodeId])> {
+            match node {
+                Node::Add(items) => Some((false, items)),
+                Node::Mul(items) => Some((true, items)),
+                _ => None,
+            }
+        }
+        let mut named: Vec<(NodeId, &str)> = Vec::new();
+        for NamedDefinition { name, value, component, .. } in definitions {
+            let definition = self.insert(value);
+            if *component {
+                named.push((definition, name));
+                continue;
+            }
+            let Some((product, wanted)) = operands(&self.nodes[definition]) else { continue };
+            let mut wanted: Vec<NodeId> = wanted.to_vec();
+            wanted.sort_unstable();
+            let reachable = reachable_from(&self.nodes, outputs);
+            for id in (0..self.nodes.len()).filter(|&id| reachable[id] && id != definition) {
+                let Some((kind, items)) = operands(&self.nodes[id]) else { continue };
+                if kind != product || items.len() <= wanted.len() {
+                    continue;
+                }
+                // Multiset inclusion of the sorted operands.
+                let mut have: Vec<NodeId> = items.to_vec();
+                have.sort_unstable();
+                let mut rest = Vec::with_capacity(have.len() - wanted.len());
+                let mut wanted_at = wanted.iter().peekable();
+                for item in have {
+                    if wanted_at.next_if_eq(&&item).is_none() {
+                        rest.push(item);
+                    }
+                }
+                if wanted_at.peek().is_some() {
+                    continue;
+                }
+                // The definition's place is that of its first operand, so a sum still reads in
+                // its order.
+                let first = items.iter().position(|item| wanted.binary_search(item).is_ok()).unwrap_or(0);
+                let mut kept = Vec::with_capacity(rest.len() + 1);
+                let mut remaining = rest;
+                for (position, item) in items.iter().enumerate() {
+                    if position == first {
+                        kept.push(definition);
+                    }
+                    if let Some(at) = remaining.iter().position(|other| other == item) {
+                        remaining.swap_remove(at);
+                        kept.push(*item);
+                    }
+                }
+                self.nodes[id] = if product { Node::Mul(kept) } else { Node::Add(kept) };
+            }
+            named.push((definition, name));
+        }
+        // No rebuild here: the node order stays that of the outputs' expressions, so a model
+        // none of whose definitions is found gets the same pairs as before (ties go by id).
+        let reachable = reachable_from(&self.nodes, outputs);
+        let mut names = HashMap::new();
+        for (id, name) in named {
+            if reachable[id] {
+                names.entry(id).or_insert_with(|| name.to_string());
+            }
+        }
+        (self, names)
     }
 
     /// Sines and cosines of `±a ± b` (two angles) written through the sines and cosines of
@@ -431,6 +505,9 @@ struct Names {
     fields: Vec<Ident>,
     /// Every local's name, without `r#`.
     taken: BTreeSet<String>,
+    /// The model's definitions that a generated body may contain, named as the model names
+    /// them, larger values first.
+    definitions: Vec<NamedDefinition>,
 }
 
 impl Names {
@@ -443,6 +520,7 @@ impl Names {
             symbols: BTreeMap::new(),
             fields: model.parameters.iter().map(|parameter| ident(&parameter.name)).collect(),
             taken: TAKEN.split_whitespace().map(String::from).collect(),
+            definitions: crate::definitions::named_definitions(model),
         };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             names.declare(Symbol::Coordinate(index), &coordinate.name);
@@ -614,6 +692,8 @@ struct Body<'a> {
     /// Nodes that stand for another (unreachable) one, whose name they take: a sine of a
     /// difference computed through products.
     aliases: HashMap<NodeId, NodeId>,
+    /// Nodes that compute one of the model's definitions, and its name.
+    definitions: HashMap<NodeId, String>,
 }
 
 /// The longest spelled-out name of a temporary; longer ones are named by their content hash.
@@ -629,9 +709,15 @@ impl<'a> Body<'a> {
     fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
         let mut dag = Dag::default();
         let ids: Vec<NodeId> = outputs.iter().map(|expr| dag.insert(expr)).collect();
-        let (dag, ids) = dag.with_common_pairs(&ids);
-        let (dag, ids, aliases) = dag.with_angle_sums_expanded(&ids);
-        Body { dag, names, outputs: ids, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum(), aliases }
+        let (dag, definitions) = dag.with_definitions(&ids, &names.definitions);
+        // The definitions' nodes ride along as extra outputs, so that their new ids are known.
+        let (named, definitions): (Vec<NodeId>, Vec<String>) = definitions.into_iter().collect::<BTreeMap<_, _>>().into_iter().unzip();
+        let roots: Vec<NodeId> = ids.iter().chain(&named).copied().collect();
+        let (dag, roots) = dag.with_common_pairs(&roots);
+        let (dag, roots, aliases) = dag.with_angle_sums_expanded(&roots);
+        let (ids, named) = roots.split_at(ids.len());
+        let definitions = named.iter().copied().zip(definitions).collect();
+        Body { dag, names, outputs: ids.to_vec(), before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum(), aliases, definitions }
     }
 
     /// The statements (`let` bindings of inputs and temporaries) and one expression per output.
@@ -676,8 +762,10 @@ impl<'a> Body<'a> {
             };
             symbols_used.iter().filter_map(bind).collect()
         };
-        let shared: Vec<bool> =
-            (0..self.dag.nodes.len()).map(|id| reachable[id] && uses[id] > 1 && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_))).collect();
+        // A definition has a local even where it is used once: the reader looks for its name.
+        let shared: Vec<bool> = (0..self.dag.nodes.len())
+            .map(|id| reachable[id] && (uses[id] > 1 || self.definitions.contains_key(&id)) && !matches!(self.dag.nodes[id], Node::Number(_) | Node::Symbol(_)))
+            .collect();
         let shared_count = shared.iter().filter(|&&shared| shared).count();
         // A very large body is split into part functions over one array of temporaries, so that
         // rustc and LLVM never see one giant function (compile time grows much faster than size).
@@ -799,8 +887,10 @@ impl<'a> Body<'a> {
     /// hash; `_` is appended while the name is taken.
     fn temporary_name(&self, id: NodeId, hashes: &[u64], used: &mut BTreeSet<String>) -> Ident {
         let spelled_as = self.aliases.get(&id).copied().unwrap_or(id);
-        let mut name =
-            self.spelled(spelled_as, 4).filter(|name| name.len() <= MAX_SPELLED).unwrap_or_else(|| format!("t_{:06x}", hashes[spelled_as] & 0xff_ffff));
+        let mut name = match self.definitions.get(&id) {
+            Some(definition) => definition.clone(),
+            None => self.spelled(spelled_as, 4).filter(|name| name.len() <= MAX_SPELLED).unwrap_or_else(|| format!("t_{:06x}", hashes[spelled_as] & 0xff_ffff)),
+        };
         while used.contains(&name) {
             name.push('_');
         }
@@ -814,6 +904,9 @@ impl<'a> Body<'a> {
             return None;
         }
         let inner = |child: NodeId| self.spelled(child, depth - 1);
+        if let Some(definition) = self.definitions.get(&id) {
+            return Some(definition.clone());
+        }
         match &self.dag.nodes[id] {
             Node::Symbol(Symbol::Pi) => Some("pi".into()),
             Node::Symbol(symbol) => self.names.symbols.get(symbol).map(|local| local.to_string().trim_start_matches("r#").to_string()),

@@ -8,6 +8,7 @@
 mod analysis;
 mod cas;
 mod constraints;
+mod definitions;
 mod emit;
 mod lagrange;
 mod linearize;

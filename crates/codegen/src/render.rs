@@ -1,6 +1,7 @@
 //! Readable text of derived equations, for snapshots and reports.
 
-use crate::{Equations, Linear, LinearAnalysis, System};
+use crate::definitions::Folder;
+use crate::{ConstraintEquations, Equations, Linear, LinearAnalysis, System};
 use lagrange_syntax::{Expr, Model};
 use std::fmt::Write;
 
@@ -15,14 +16,64 @@ fn matrix(out: &mut String, model: &Model, title: &str, rows: &[Vec<Expr>], colu
     }
 }
 
+/// The entries a reader is shown, with the model's definitions named where they occur.
+fn folded_equations(folder: &Folder, equations: &Equations) -> Equations {
+    Equations {
+        mass_matrix: folder.rows(&equations.mass_matrix),
+        forcing: folder.list(&equations.forcing),
+        constraints: equations.constraints.as_ref().map(|constraints| ConstraintEquations {
+            holonomic: folder.list(&constraints.holonomic),
+            matrix: folder.rows(&constraints.matrix),
+            bias: folder.list(&constraints.bias),
+            acceleration: folder.list(&constraints.acceleration),
+            ..constraints.clone()
+        }),
+        ..equations.clone()
+    }
+}
+
+fn folded_linear(folder: &Folder, linear: &Linear) -> Linear {
+    Linear {
+        unknowns: folder.list(&linear.unknowns),
+        mass: folder.rows(&linear.mass),
+        damping: folder.rows(&linear.damping),
+        stiffness: folder.rows(&linear.stiffness),
+        input: folder.rows(&linear.input),
+        ..linear.clone()
+    }
+}
+
+/// `where:` and the definitions the folded entries name, each through the earlier ones.
+fn where_text(out: &mut String, model: &Model, folder: &Folder) {
+    let named = folder.named();
+    if named.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "where:");
+    for (index, value) in named {
+        let _ = writeln!(out, "  {} = {}", model.definitions[index].name, model.display(&value));
+    }
+}
+
+fn where_latex(out: &mut String, model: &Model, folder: &Folder) {
+    let rows: Vec<(String, String)> =
+        folder.named().into_iter().map(|(index, value)| (lagrange_syntax::latex_name(&model.definitions[index].name), model.latex(&value))).collect();
+    if !rows.is_empty() {
+        align(out, "where (the model's definitions)", &rows);
+    }
+}
+
 fn names(list: &[lagrange_syntax::Declaration]) -> Vec<String> {
     list.iter().map(|declaration| declaration.name.clone()).collect()
 }
 
 /// `M` entry by entry and `f` per coordinate, zeros omitted, in the model's names.
 pub fn equations_text(model: &Model, equations: &Equations) -> String {
+    let folder = Folder::new(model);
+    let equations = &folded_equations(&folder, equations);
     let mut out = String::new();
     let _ = writeln!(out, "M(q) q'' = f(q, q', t, u)");
+    where_text(&mut out, model, &folder);
     matrix(&mut out, model, "mass matrix M", &equations.mass_matrix, &names(&model.coordinates));
     let _ = writeln!(out, "forcing f:");
     for (force, coordinate) in equations.forcing.iter().zip(&model.coordinates) {
@@ -52,8 +103,11 @@ pub fn equations_text(model: &Model, equations: &Equations) -> String {
 
 /// `q₀, q̇₀, u₀` and `M₀, C₀, K₀, B₀`, zeros omitted.
 pub fn linear_text(model: &Model, linear: &Linear) -> String {
+    let folder = Folder::new(model);
+    let linear = &folded_linear(&folder, linear);
     let mut out = String::new();
     let _ = writeln!(out, "M0 dq'' + C0 dq' + K0 dq = B0 du");
+    where_text(&mut out, model, &folder);
     let _ = writeln!(out, "operating point:");
     for ((coordinate, value), rate) in model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates) {
         let _ = writeln!(out, "  {} = {}, {}' = {}", coordinate.name, model.display(value), coordinate.name, model.display(rate));
@@ -246,9 +300,12 @@ fn latex_names(list: &[lagrange_syntax::Declaration]) -> Vec<String> {
 
 /// `M` and `f` of `M(q, t) q̈ = f(q, q̇, t, u)` (and the constraints) as LaTeX.
 pub fn equations_latex(model: &Model, equations: &Equations) -> String {
+    let folder = Folder::new(model);
+    let equations = &folded_equations(&folder, equations);
     let mut out = String::new();
     let coordinates = latex_names(&model.coordinates);
     let _ = writeln!(out, "% {}: equations of motion M(q, t) \\ddot q = f(q, \\dot q, t, u), derived by cargo lagrange", model.name);
+    where_latex(&mut out, model, &folder);
     align(&mut out, "mass matrix M (symmetric; the upper triangle)", &{
         let mut rows = Vec::new();
         for (i, row) in equations.mass_matrix.iter().enumerate() {
@@ -287,6 +344,8 @@ pub fn equations_latex(model: &Model, equations: &Equations) -> String {
 
 /// The operating point and `M₀, C₀, K₀, B₀` as LaTeX.
 pub fn linear_latex(model: &Model, linear: &Linear) -> String {
+    let folder = Folder::new(model);
+    let linear = &folded_linear(&folder, linear);
     let mut out = String::new();
     let mut point = Vec::new();
     for ((coordinate, value), rate) in model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates) {
@@ -304,6 +363,7 @@ pub fn linear_latex(model: &Model, linear: &Linear) -> String {
         point.push((lagrange_syntax::latex_name(&unknown.name), model.latex(value)));
     }
     align(&mut out, &format!("{}: operating point (M0 dq'' + C0 dq' + K0 dq = B0 du about it)", model.name), &point);
+    where_latex(&mut out, model, &folder);
     let coordinates = latex_names(&model.coordinates);
     align(&mut out, "M0", &matrix_rows(model, "M^0", &linear.mass, &coordinates));
     align(&mut out, "C0", &matrix_rows(model, "C^0", &linear.damping, &coordinates));
