@@ -1,15 +1,28 @@
-//! Etkin's articulated gravity-oriented satellite (`lagrange_families::etkin_satellite`),
+//! Etkin's articulated gravity-oriented satellite (`EtkinSatellite` of `models/src/etkin.rs`),
 //! derived from its energies in the orbiting frame, against `shared/reference/etkin-model.md`
 //! (which restates the paper's garbled OCR and re-derives it): the Eq. 2.43 form and its
 //! coefficients (§5), the factored characteristic equation (§7), the test vectors (§9), the
 //! ellipticity response (§11) and the text anchors (§12).
 
 use lagrange_codegen::{analyze, derive_equations, linearize, symbolically_equal, LinearAnalysis};
-use lagrange_families as families;
 use lagrange_models::{EtkinSatellite, RigidPitchSatellite};
 use lagrange_runtime::nalgebra::{Complex, SMatrix, SVector};
 use lagrange_runtime::{eigenvalues, harmonic_response_to_force, state_space, Linearized};
-use lagrange_syntax::{Expr, Model, Symbol};
+use lagrange_syntax::{models_in_source, Expr, Model, Symbol};
+
+/// `EtkinSatellite` as `models/src/etkin.rs` declares it, read the way the generator reads it.
+fn etkin_satellite() -> Model {
+    models_in_source(include_str!("../../models/src/etkin.rs"))
+        .unwrap()
+        .into_iter()
+        .find_map(|found| {
+            found
+                .model
+                .ok()
+                .filter(|model| model.name == "EtkinSatellite")
+        })
+        .unwrap()
+}
 
 fn analysed(model: &Model) -> LinearAnalysis {
     let equations = derive_equations(model).unwrap();
@@ -62,7 +75,7 @@ fn reference_coefficients(model: &Model) -> [Expr; 6] {
 
 #[test]
 fn coefficients_and_the_eq_2_43_form() {
-    let model = families::etkin_satellite().unwrap();
+    let model = etkin_satellite();
     let analysis = analysed(&model);
     let names = ["i", "i1", "i2", "i3", "i4", "r"];
     let expected = reference_coefficients(&model);
@@ -126,7 +139,7 @@ fn coefficients_and_the_eq_2_43_form() {
 
 #[test]
 fn the_characteristic_equation_factors_into_the_references_quadratic_and_quartic() {
-    let model = families::etkin_satellite().unwrap();
+    let model = etkin_satellite();
     let analysis = analysed(&model);
     let [i, i1, i2, i3, i4, r] = reference_coefficients(&model);
     let three = || Expr::integer(3);

@@ -15,6 +15,7 @@ fn workspace_models() -> Vec<Model> {
         include_str!("../../models/src/constrained.rs"),
         include_str!("../../models/src/periodic.rs"),
         include_str!("../../models/src/attitude.rs"),
+        include_str!("../../models/src/etkin.rs"),
     ];
     let mut models: Vec<Model> = sources
         .iter()
@@ -79,18 +80,6 @@ fn builder_models_match_their_generated_code() {
         lagrange_models::PendulumChain12::FINGERPRINT,
         lagrange_syntax::fingerprint(&chain12),
         "generated/pendulum_chain12.rs is stale; run `cargo lagrange generate`"
-    );
-    let etkin = families::etkin_satellite().unwrap();
-    assert_eq!(
-        lagrange_models::EtkinSatellite::FINGERPRINT,
-        lagrange_syntax::fingerprint(&etkin),
-        "generated/etkin_satellite.rs is stale; run `cargo lagrange generate`"
-    );
-    let rigid = families::rigid_pitch_satellite().unwrap();
-    assert_eq!(
-        lagrange_models::RigidPitchSatellite::FINGERPRINT,
-        lagrange_syntax::fingerprint(&rigid),
-        "generated/rigid_pitch_satellite.rs is stale; run `cargo lagrange generate`"
     );
     use families::{robe_kane_satellite, RobeKaneGravity};
     let stale = "generated/robe_kane_*.rs is stale; run `cargo lagrange generate`";
