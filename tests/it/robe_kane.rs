@@ -1,4 +1,4 @@
-//! Robe and Kane's elastic satellite (`lagrange_families::robe_kane_satellite`), derived
+//! Robe and Kane's elastic satellite (`models/src/robe_kane.rs`), derived
 //! from T and V (and the paper's gravity force system as a power), against
 //! `shared/reference/robe-kane-model.md` and its test vectors (copied to
 //! `tests/data/robe-kane-vectors.json`): the gravity measure numbers (2.63)–(2.65), the

@@ -81,18 +81,6 @@ fn builder_models_match_their_generated_code() {
         lagrange_syntax::fingerprint(&chain12),
         "generated/pendulum_chain12.rs is stale; run `cargo lagrange generate`"
     );
-    use families::{robe_kane_satellite, RobeKaneGravity};
-    let stale = "generated/robe_kane_*.rs is stale; run `cargo lagrange generate`";
-    assert_eq!(
-        lagrange_models::RobeKanePotentialGravity::FINGERPRINT,
-        lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Potential).unwrap()),
-        "{stale}"
-    );
-    assert_eq!(
-        lagrange_models::RobeKaneExact::FINGERPRINT,
-        lagrange_syntax::fingerprint(&robe_kane_satellite(RobeKaneGravity::Exact).unwrap()),
-        "{stale}"
-    );
 }
 
 /// A one-term edit of a model changes few lines of its generated file: temporaries are named
