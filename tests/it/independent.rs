@@ -41,14 +41,14 @@ fn reference_rhs<const N: usize, const Z: usize>(
             let (q, q_dot) = split::<_, N, Z>(&z);
             model.lagrangian(q, q_dot)
         },
-        *x,
+        x,
     );
     let (_, rayleigh_gradient) = gradient(
         |z: SVector<DualSVec64<Z>, Z>| {
             let (q, q_dot) = split::<_, N, Z>(&z);
             model.rayleigh(q, q_dot)
         },
-        *x,
+        x,
     );
     let forces = model.forces(u);
     let mass = SMatrix::<f64, N, N>::from_fn(|i, j| lagrangian_hessian[(N + i, N + j)]);
