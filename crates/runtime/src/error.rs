@@ -25,7 +25,8 @@ pub enum Error {
     },
     /// An eigenvalue computation did not converge.
     NoConvergence,
-    /// The integrator's step size fell below its minimum at time `t`.
+    /// The integrator gave up at time `t`: its step size fell below the resolution of the time,
+    /// or it needed more steps than its budget.
     StepSizeTooSmall {
         /// The time reached.
         t: f64,

@@ -736,6 +736,36 @@ fn integration_over_an_empty_interval_observes_the_initial_point() {
     assert_eq!(stats.accepted_steps, 0);
 }
 
+#[test]
+fn a_long_integration_costs_six_evaluations_a_step_across_restarted_runs() {
+    // Steps of at most 0.002 over 20 periods are over 60 000 steps, so the integrator restarts
+    // `Dopri5` many times (to keep its memory bounded); each restart reuses the derivative at its
+    // start, so every step still costs six evaluations, and the solution follows cos t.
+    let limits = StepLimits { max_step: 0.002, ..StepLimits::default() };
+    let t_end = 20.0 * TAU;
+    let (mut observations, mut last_time, mut last_state) = (0, f64::NAN, Vector2::zeros());
+    let stats = integrate_with_limits(
+        |_, x: &SVector<f64, 2>| Ok(Vector2::new(x[1], -x[0])),
+        0.0,
+        Vector2::new(1.0, 0.0),
+        t_end,
+        &TIGHT,
+        &limits,
+        |t, x| {
+            observations += 1;
+            last_time = t;
+            last_state = *x;
+        },
+    )
+    .expect("integration");
+    assert!(stats.accepted_steps > 60_000, "{stats:?}");
+    assert_eq!(observations, stats.accepted_steps + 1);
+    assert_eq!(last_time, t_end);
+    assert_eq!(stats.rhs_evaluations, 2 + 6 * (stats.accepted_steps + stats.rejected_steps));
+    assert_close(last_state[0], t_end.cos(), 1e-9);
+    assert_close(last_state[1], -t_end.sin(), 1e-9);
+}
+
 // Unforced second-order systems.
 
 #[test]

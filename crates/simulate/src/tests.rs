@@ -1,9 +1,8 @@
 //! Tests of `integrate` against closed-form solutions and conserved quantities.
 
-use std::convert::Infallible;
 use std::f64::consts::TAU;
 
-use nalgebra::{SVector, Vector1, Vector2, Vector4};
+use crate::nalgebra::{SVector, Vector1, Vector2, Vector4};
 
 use crate::*;
 
@@ -13,7 +12,7 @@ const TIGHT: Tolerances = Tolerances {
 };
 
 /// `x'' = −ω² x` as a first-order system.
-fn oscillator(omega: f64) -> impl FnMut(f64, &Vector2<f64>) -> Result<Vector2<f64>, Infallible> {
+fn oscillator(omega: f64) -> impl FnMut(f64, &Vector2<f64>) -> Result<Vector2<f64>, Error> {
     move |_t, y| Ok(Vector2::new(y[1], -omega * omega * y[0]))
 }
 
@@ -53,7 +52,7 @@ fn harmonic_oscillator_follows_cos_and_sin_over_ten_periods() {
     let statistics = trajectory.statistics;
     assert!(statistics.accepted_steps >= 80, "{statistics:?}");
     let attempts = statistics.accepted_steps + statistics.rejected_steps;
-    assert!(statistics.evaluations >= 6 * attempts, "{statistics:?}");
+    assert!(statistics.rhs_evaluations >= 6 * attempts, "{statistics:?}");
 }
 
 #[test]
@@ -81,7 +80,7 @@ fn output_times_are_multiples_of_the_step_and_end_at_t1() {
 
 #[test]
 fn an_output_step_longer_than_the_span_records_both_ends() {
-    let decay = |_t: f64, y: &Vector1<f64>| Ok::<_, Infallible>(-y);
+    let decay = |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(-y);
     let trajectory = integrate(
         decay,
         0.0,
@@ -98,7 +97,7 @@ fn an_output_step_longer_than_the_span_records_both_ends() {
 
 #[test]
 fn an_empty_span_records_the_initial_state_only() {
-    let decay = |_t: f64, y: &Vector1<f64>| Ok::<_, Infallible>(-y);
+    let decay = |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(-y);
     let trajectory = integrate(
         decay,
         1.0,
@@ -111,13 +110,21 @@ fn an_empty_span_records_the_initial_state_only() {
     .unwrap();
     assert_eq!(trajectory.times, [1.0]);
     assert_eq!(trajectory.states, [Vector1::new(2.0)]);
-    assert_eq!(trajectory.statistics, Statistics::default());
+    // The derivative at the initial point is evaluated (and checked) all the same.
+    let statistics = trajectory.statistics;
+    assert_eq!(
+        statistics,
+        IntegrationStats {
+            rhs_evaluations: 1,
+            ..IntegrationStats::default()
+        }
+    );
 }
 
 #[test]
 fn exponential_decay_matches_the_exponential() {
     let rate = 0.8;
-    let decay = move |_t: f64, y: &Vector1<f64>| Ok::<_, Infallible>(-rate * y);
+    let decay = move |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(-rate * y);
     // A purely relative tolerance: the relative error stays small however small y gets.
     let tolerances = Tolerances {
         relative: 1e-12,
@@ -148,7 +155,7 @@ fn exponential_decay_matches_the_exponential() {
 fn a_time_dependent_rhs_integrates_to_its_antiderivative() {
     // y' = cos t, y(0) = 0: y = sin t. A non-autonomous check: ode_solvers 0.6's Dop853
     // evaluates its 12th stage at the wrong time and fails here (stiffness at t ≈ 0.009).
-    let rhs = |t: f64, _y: &Vector1<f64>| Ok::<_, Infallible>(Vector1::new(t.cos()));
+    let rhs = |t: f64, _y: &Vector1<f64>| Ok::<_, Error>(Vector1::new(t.cos()));
     let trajectory = integrate(
         rhs,
         0.0,
@@ -165,7 +172,7 @@ fn a_time_dependent_rhs_integrates_to_its_antiderivative() {
 }
 
 /// A planar Kepler problem with μ = 1: state (x, y, vx, vy).
-fn kepler(_t: f64, s: &Vector4<f64>) -> Result<Vector4<f64>, Infallible> {
+fn kepler(_t: f64, s: &Vector4<f64>) -> Result<Vector4<f64>, Error> {
     let r3 = (s[0] * s[0] + s[1] * s[1]).powf(1.5);
     Ok(Vector4::new(s[2], s[3], -s[0] / r3, -s[1] / r3))
 }
@@ -221,7 +228,7 @@ fn an_rhs_error_stops_the_integration_at_its_time() {
         }
         if t >= 0.5 {
             failed = true;
-            Err(format!("contact lost at t = {t}"))
+            Err(Error::InvalidArgument(format!("contact lost at t = {t}")))
         } else {
             Ok(Vector2::new(y[1], -y[0]))
         }
@@ -236,23 +243,20 @@ fn an_rhs_error_stops_the_integration_at_its_time() {
         Progress::Hidden,
     )
     .unwrap_err();
-    let SimulateError::Rhs { time, message } = &error else {
-        panic!("expected SimulateError::Rhs, got {error:?}");
+    // The error is the right-hand side's own, unchanged.
+    let Error::InvalidArgument(message) = &error else {
+        panic!("expected the right-hand side's error, got {error:?}");
     };
-    assert!(*time >= 0.5 && *time < 0.6, "time {time}");
-    assert_eq!(*message, format!("contact lost at t = {time}"));
+    let time: f64 = message["contact lost at t = ".len()..].parse().unwrap();
+    assert!((0.5..0.6).contains(&time), "time {time}");
     assert_eq!(calls_after_failure, 0);
-    assert!(
-        error
-            .to_string()
-            .starts_with("right-hand side failed at t = 0.5"),
-        "{error}"
-    );
 }
 
 #[test]
 fn an_rhs_error_on_the_first_call_is_reported() {
-    let rhs = |_t: f64, _y: &Vector1<f64>| Err::<Vector1<f64>, _>("no model");
+    let rhs = |_t: f64, _y: &Vector1<f64>| {
+        Err::<Vector1<f64>, _>(Error::InvalidArgument("no model".to_owned()))
+    };
     let error = integrate(
         rhs,
         0.0,
@@ -263,19 +267,15 @@ fn an_rhs_error_on_the_first_call_is_reported() {
         Progress::Hidden,
     )
     .unwrap_err();
-    assert_eq!(
-        error,
-        SimulateError::Rhs {
-            time: 0.0,
-            message: "no model".to_string()
-        }
-    );
+    assert_eq!(error, Error::InvalidArgument("no model".to_owned()));
 }
 
 #[test]
-fn a_non_finite_derivative_is_an_rhs_error() {
+fn a_derivative_that_stays_non_finite_is_reported_where_it_starts() {
+    // A NaN stage only makes the integrator retry a shorter step, so it steps up to t = 0.25
+    // and reports the derivative there, not a step-size failure.
     let rhs = |t: f64, y: &Vector1<f64>| {
-        Ok::<_, Infallible>(if t < 0.25 { -y } else { Vector1::new(f64::NAN) })
+        Ok::<_, Error>(if t < 0.25 { -y } else { Vector1::new(f64::NAN) })
     };
     let error = integrate(
         rhs,
@@ -288,15 +288,15 @@ fn a_non_finite_derivative_is_an_rhs_error() {
     )
     .unwrap_err();
     assert!(
-        matches!(&error, SimulateError::Rhs { time, message } if *time >= 0.25 && message.contains("NaN")),
+        matches!(error, Error::NonFiniteDerivative { t } if (t - 0.25).abs() < 1e-9),
         "{error:?}"
     );
 }
 
 #[test]
-fn finite_time_blow_up_is_a_solver_error() {
+fn finite_time_blow_up_is_a_step_size_failure() {
     // y' = y², y(0) = 1: y = 1 / (1 − t), infinite at t = 1.
-    let rhs = |_t: f64, y: &Vector1<f64>| Ok::<_, Infallible>(Vector1::new(y[0] * y[0]));
+    let rhs = |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(Vector1::new(y[0] * y[0]));
     let error = integrate(
         rhs,
         0.0,
@@ -307,7 +307,10 @@ fn finite_time_blow_up_is_a_solver_error() {
         Progress::Hidden,
     )
     .unwrap_err();
-    assert!(matches!(error, SimulateError::Solver(_)), "{error:?}");
+    assert!(
+        matches!(error, Error::StepSizeTooSmall { t } if (t - 1.0).abs() < 1e-6),
+        "{error:?}"
+    );
 }
 
 #[test]
@@ -315,7 +318,7 @@ fn invalid_inputs_are_rejected_before_any_call() {
     let mut calls = 0;
     let mut rhs = |_t: f64, y: &SVector<f64, 1>| {
         calls += 1;
-        Ok::<_, Infallible>(-y)
+        Ok::<_, Error>(-y)
     };
     let y0 = Vector1::new(1.0);
     let cases = [
@@ -330,9 +333,11 @@ fn invalid_inputs_are_rejected_before_any_call() {
             1.0,
             y0,
             0.1,
+            // A purely relative tolerance is not allowed: the error norm divides by the
+            // absolute one where a component is zero.
             Tolerances {
-                relative: 0.0,
-                absolute: 1e-9,
+                relative: 1e-9,
+                absolute: 0.0,
             },
         ),
         (
@@ -370,7 +375,10 @@ fn invalid_inputs_are_rejected_before_any_call() {
             Progress::Hidden,
         );
         assert!(
-            matches!(result, Err(SimulateError::InvalidInput(_))),
+            matches!(
+                result,
+                Err(Error::InvalidArgument(_) | Error::NonFinite { .. })
+            ),
             "t0 {t0}, t1 {t1}, y0 {y0}, step {output_step}, {tolerances:?}: {result:?}"
         );
     }

@@ -2,7 +2,8 @@
 //! two 50 t modules whose mass centres are 100 m apart on a truss, spinning at 1 rpm about the
 //! axis of greatest moment of inertia, which is along the orbit normal.
 //!
-//! [`simulate_station`] integrates any [`RobeKaneModel`] with `lagrange-simulate`;
+//! [`simulate_station`] integrates any [`RobeKaneModel`] with `lagrange-simulate` (the runtime's
+//! integrator, with a progress bar);
 //! [`station_csv`], [`plot_attitude`] and [`plot_deformation`] render the histories.
 //!
 //! The numbers (SI units):
@@ -24,14 +25,14 @@
 //!
 //! The structural modes (periods from about 0.4 s for the axial mode to about 12 s for the
 //! lowest bending mode) are stiff against the orbital period, so the integration is at moderate
-//! tolerances with the error control of an explicit 8th-order method.
+//! tolerances with the error control of the explicit 5(4) Dormand–Prince method.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{anyhow, Context, Result};
 use lagrange_simulate::nalgebra::SVector;
-use lagrange_simulate::{integrate, Progress, Statistics, Tolerances};
+use lagrange_simulate::{integrate, IntegrationStats, Progress, Tolerances};
 use plotters::prelude::*;
 
 use super::{invariants, Orbit, RobeKaneModel, RobeKaneParameters, State};
@@ -178,7 +179,7 @@ pub struct StationHistory {
     /// gravity does not conserve it exactly (§5), a model derived from `V_G1` does.
     pub jacobi: Vec<f64>,
     /// The integrator's work.
-    pub statistics: Statistics,
+    pub statistics: IntegrationStats,
 }
 
 /// Integrates `model` from the station's initial state for `run.orbits` orbits.
@@ -530,7 +531,7 @@ pub fn run_station(
         elapsed.as_secs_f64(),
         history.statistics.accepted_steps,
         history.statistics.rejected_steps,
-        history.statistics.evaluations
+        history.statistics.rhs_evaluations
     );
     let _ = writeln!(
         text,
