@@ -18,7 +18,6 @@ import sympy.physics.mechanics as me
 
 from common import arguments, peak_mib, timed
 
-_, results, _ = arguments()
 
 
 def operations(expressions):
@@ -103,12 +102,18 @@ def linearize(method, q):
     return method.linearize(q_ind=q, qd_ind=rates, op_point=point, A_and_B=True, simplify=False)
 
 
-for name, derive in [("gravity_gradient_attitude", gravity_gradient_attitude), ("etkin_satellite3d", etkin_satellite3d)]:
-    (method, q), seconds = timed(derive)
-    results.put(f"{name}.derive_s", seconds)
-    count, seconds = timed(lambda: operations([method.mass_matrix, method.forcing]))
-    results.put(f"{name}.emit_s", seconds)
-    results.put(f"{name}.ops_after_cse", count)
-    _, seconds = timed(lambda: linearize(method, q))
-    results.put(f"{name}.linearize_s", seconds)
-results.put("peak_mib", peak_mib())
+def main():
+    _, results, _ = arguments()
+    for name, derive in [("gravity_gradient_attitude", gravity_gradient_attitude), ("etkin_satellite3d", etkin_satellite3d)]:
+        (method, q), seconds = timed(derive)
+        results.put(f"{name}.derive_s", seconds)
+        count, seconds = timed(lambda: operations([method.mass_matrix, method.forcing]))
+        results.put(f"{name}.emit_s", seconds)
+        results.put(f"{name}.ops_after_cse", count)
+        _, seconds = timed(lambda: linearize(method, q))
+        results.put(f"{name}.linearize_s", seconds)
+    results.put("peak_mib", peak_mib())
+
+
+if __name__ == "__main__":
+    main()
