@@ -54,16 +54,16 @@ mod __lagrange_elliptic_pitch_satellite {
             let e_sq = e * e;
             let cos_t = t.cos();
             let e_pow4 = e.powi(4);
-            let t_3d57f6 = n * n / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64);
-            let t_8a814f = 4f64 * t_3d57f6;
+            let t_0cba95 = n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64);
+            let t_991f2b = 4f64 * t_0cba95;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 1,
                 1,
             >>::zeros();
-            mass_matrix[(0, 0)] = t_3d57f6 * cos_t.powi(4) * e_pow4 + t_3d57f6
-                + t_8a814f * cos_t * e + t_8a814f * cos_t.powi(3) * e.powi(3)
-                + 6f64 * t_3d57f6 * (cos_t * cos_t) * e_sq;
+            mass_matrix[(0, 0)] = t_0cba95 * cos_t.powi(4) * e_pow4 + t_0cba95
+                + t_991f2b * cos_t * e + t_991f2b * cos_t.powi(3) * e.powi(3)
+                + 6f64 * t_0cba95 * (cos_t * cos_t) * e_sq;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -86,40 +86,40 @@ mod __lagrange_elliptic_pitch_satellite {
             let e_sq = e * e;
             let e_sq_cos_t_sq = e_sq * cos_t_sq;
             let e_pow4 = e.powi(4);
-            let t_3d57f6 = n * n / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64);
+            let t_0cba95 = n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64);
             let e_pow3 = e.powi(3);
             let cos_t_pow3 = cos_t.powi(3);
             let cos_t_pow3_e_pow3 = cos_t_pow3 * e_pow3;
-            let t_8a814f = 4f64 * t_3d57f6;
+            let t_991f2b = 4f64 * t_0cba95;
             let e_cos_t = e * cos_t;
-            let t_23daef = t_3d57f6 * theta.cos() * (k * theta.sin());
-            let t_60a3c0 = -(9f64 * t_23daef);
-            let t_88e31e = -(3f64 * t_23daef);
+            let t_bb549e = t_0cba95 * theta.cos() * (k * theta.sin());
+            let t_874036 = -(9f64 * t_bb549e);
+            let t_535bcc = -(3f64 * t_bb549e);
             let e_pow3_cos_t_sq = e_pow3 * cos_t_sq;
-            let t_6e366f = t_3d57f6 * t.sin();
-            let t_619de3 = 6f64 * t_6e366f;
-            let t_26bd7f = theta_dot * t_619de3;
+            let t_d2d27f = t_0cba95 * t.sin();
+            let t_ab9975 = 6f64 * t_d2d27f;
+            let t_67b04d = theta_dot * t_ab9975;
             let e_sq_cos_t = e_sq * cos_t;
-            let t_9257f4 = 2f64 * t_6e366f;
-            let t_f7b98b = t_9257f4 * e;
-            let t_2ceac9 = t_9257f4 * (e_pow4 * cos_t_pow3);
+            let t_0d4326 = 2f64 * t_d2d27f;
+            let t_8363ca = t_0d4326 * e;
+            let t_639320 = t_0d4326 * (e_pow4 * cos_t_pow3);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 1,
                 1,
             >>::zeros();
-            mass_matrix[(0, 0)] = t_3d57f6 * cos_t.powi(4) * e_pow4 + t_3d57f6
-                + t_8a814f * e_cos_t + t_8a814f * cos_t_pow3_e_pow3
-                + 6f64 * t_3d57f6 * e_sq_cos_t_sq;
+            mass_matrix[(0, 0)] = t_0cba95 * cos_t.powi(4) * e_pow4 + t_0cba95
+                + t_991f2b * e_cos_t + t_991f2b * cos_t_pow3_e_pow3
+                + 6f64 * t_0cba95 * e_sq_cos_t_sq;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 1,
             >>::zeros();
-            forcing[0] = t_2ceac9 * theta_dot + t_2ceac9 + t_f7b98b * theta_dot
-                + t_f7b98b + t_26bd7f * e_sq_cos_t + t_619de3 * e_sq_cos_t
-                + t_26bd7f * e_pow3_cos_t_sq + t_619de3 * e_pow3_cos_t_sq
-                + t_88e31e * cos_t_pow3_e_pow3 + t_88e31e + t_60a3c0 * e_cos_t
-                + t_60a3c0 * e_sq_cos_t_sq;
+            forcing[0] = t_639320 * theta_dot + t_639320 + t_8363ca * theta_dot
+                + t_8363ca + t_67b04d * e_sq_cos_t + t_ab9975 * e_sq_cos_t
+                + t_67b04d * e_pow3_cos_t_sq + t_ab9975 * e_pow3_cos_t_sq
+                + t_535bcc * cos_t_pow3_e_pow3 + t_535bcc + t_874036 * e_cos_t
+                + t_874036 * e_sq_cos_t_sq;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -136,24 +136,24 @@ mod __lagrange_elliptic_pitch_satellite {
             let e_sq = e * e;
             let e_sq_cos_t_sq = e_sq * (cos_t * cos_t);
             let e_pow4 = e.powi(4);
-            let t_3d57f6 = n * n / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64);
-            let t_f71ce1 = t_3d57f6 * theta_dot;
+            let t_0cba95 = n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64);
+            let t_343a31 = t_0cba95 * theta_dot;
             let cos_t_pow3_e_pow3 = cos_t.powi(3) * e.powi(3);
-            let t_f9495f = 4f64 * t_f71ce1;
+            let t_1291f2 = 4f64 * t_343a31;
             let e_cos_t = e * cos_t;
             let t_2aee00 = 3f64 * e_sq_cos_t_sq;
-            let t_372168 = theta_dot * theta_dot * t_3d57f6;
-            let t_61aacb = 2f64 * t_3d57f6;
-            let t_b1edc4 = 2f64 * t_372168;
-            let t_019bf4 = 0.5f64 * t_3d57f6;
-            let t_3d60a7 = 0.5f64 * t_372168;
+            let t_70b158 = theta_dot * theta_dot * t_0cba95;
+            let t_baf26f = 2f64 * t_0cba95;
+            let t_ae64f3 = 2f64 * t_70b158;
+            let t_09062c = 0.5f64 * t_0cba95;
+            let t_9c6e78 = 0.5f64 * t_70b158;
             let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
-            t_f71ce1 * e_pow4_cos_t_pow4 + t_3d60a7 * e_pow4_cos_t_pow4
-                + t_019bf4 * e_pow4_cos_t_pow4 + t_f71ce1 + t_3d60a7 + t_019bf4
-                + t_b1edc4 * e_cos_t + t_61aacb * e_cos_t + t_b1edc4 * cos_t_pow3_e_pow3
-                + t_61aacb * cos_t_pow3_e_pow3 + t_2aee00 * t_372168
-                + t_2aee00 * t_3d57f6 + t_f9495f * e_cos_t + t_f9495f * cos_t_pow3_e_pow3
-                + 6f64 * t_f71ce1 * e_sq_cos_t_sq
+            t_343a31 * e_pow4_cos_t_pow4 + t_9c6e78 * e_pow4_cos_t_pow4
+                + t_09062c * e_pow4_cos_t_pow4 + t_343a31 + t_9c6e78 + t_09062c
+                + t_ae64f3 * e_cos_t + t_baf26f * e_cos_t + t_ae64f3 * cos_t_pow3_e_pow3
+                + t_baf26f * cos_t_pow3_e_pow3 + t_2aee00 * t_70b158
+                + t_2aee00 * t_0cba95 + t_1291f2 * e_cos_t + t_1291f2 * cos_t_pow3_e_pow3
+                + 6f64 * t_343a31 * e_sq_cos_t_sq
         }
         fn potential_energy(
             &self,
@@ -290,16 +290,16 @@ mod __lagrange_elliptic_pitch_satellite {
             let e_sq = e * e;
             let cos_t = t.cos();
             let e_pow4 = e.powi(4);
-            let t_3d57f6 = n * n / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64);
-            let t_8a814f = 4f64 * t_3d57f6;
+            let t_0cba95 = n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64);
+            let t_991f2b = 4f64 * t_0cba95;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 1,
                 1,
             >>::zeros();
-            mass[(0, 0)] = t_3d57f6 * cos_t.powi(4) * e_pow4 + t_3d57f6
-                + t_8a814f * cos_t * e + t_8a814f * cos_t.powi(3) * e.powi(3)
-                + 6f64 * t_3d57f6 * (cos_t * cos_t) * e_sq;
+            mass[(0, 0)] = t_0cba95 * cos_t.powi(4) * e_pow4 + t_0cba95
+                + t_991f2b * cos_t * e + t_991f2b * cos_t.powi(3) * e.powi(3)
+                + 6f64 * t_0cba95 * (cos_t * cos_t) * e_sq;
             mass
         }
         fn linear_damping_at(
@@ -311,17 +311,17 @@ mod __lagrange_elliptic_pitch_satellite {
             let cos_t = t.cos();
             let e_sq = e * e;
             let e_pow4 = e.powi(4);
-            let t_9f553f = t.sin()
-                * (n * n / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64));
-            let t_699027 = -(6f64 * t_9f553f);
-            let t_1454e2 = -(2f64 * t_9f553f);
+            let t_ffde5b = t.sin()
+                * (n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64));
+            let t_fa8aff = -(6f64 * t_ffde5b);
+            let t_158896 = -(2f64 * t_ffde5b);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 1,
                 1,
             >>::zeros();
-            damping[(0, 0)] = t_1454e2 * cos_t.powi(3) * e_pow4 + t_1454e2 * e
-                + t_699027 * cos_t * e_sq + t_699027 * (cos_t * cos_t) * e.powi(3);
+            damping[(0, 0)] = t_158896 * cos_t.powi(3) * e_pow4 + t_158896 * e
+                + t_fa8aff * cos_t * e_sq + t_fa8aff * (cos_t * cos_t) * e.powi(3);
             damping
         }
         fn linear_stiffness_at(
@@ -333,17 +333,17 @@ mod __lagrange_elliptic_pitch_satellite {
             let n = self.n;
             let e_sq = e * e;
             let cos_t = t.cos();
-            let t_8c7adf = n * n
-                * (k / (3f64 * e.powi(4) - 3f64 * e_sq - e.powi(6) + 1f64));
-            let t_b39c24 = 9f64 * t_8c7adf;
-            let t_17d432 = 3f64 * t_8c7adf;
+            let t_395b58 = n * n
+                * (k / (3f64 * e.powi(4) - e.powi(6) - 3f64 * e_sq + 1f64));
+            let t_e14bbc = 9f64 * t_395b58;
+            let t_0521ce = 3f64 * t_395b58;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 1,
                 1,
             >>::zeros();
-            stiffness[(0, 0)] = t_17d432 * cos_t.powi(3) * e.powi(3) + t_17d432
-                + t_b39c24 * cos_t * e + t_b39c24 * (cos_t * cos_t) * e_sq;
+            stiffness[(0, 0)] = t_0521ce * cos_t.powi(3) * e.powi(3) + t_0521ce
+                + t_e14bbc * cos_t * e + t_e14bbc * (cos_t * cos_t) * e_sq;
             stiffness
         }
         fn linear_input_at(
@@ -366,16 +366,16 @@ mod __lagrange_elliptic_pitch_satellite {
             let cos_t = t.cos();
             let e_sq = e * e;
             let e_pow4 = e.powi(4);
-            let t_9f553f = t.sin()
-                * (n * n / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64));
-            let t_5d1cd6 = 6f64 * t_9f553f;
-            let t_cabec5 = 2f64 * t_9f553f;
+            let t_ffde5b = t.sin()
+                * (n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64));
+            let t_54a812 = 6f64 * t_ffde5b;
+            let t_0c4331 = 2f64 * t_ffde5b;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 1,
             >>::zeros();
-            forcing[0] = t_cabec5 * cos_t.powi(3) * e_pow4 + t_cabec5 * e
-                + t_5d1cd6 * cos_t * e_sq + t_5d1cd6 * (cos_t * cos_t) * e.powi(3);
+            forcing[0] = t_0c4331 * cos_t.powi(3) * e_pow4 + t_0c4331 * e
+                + t_54a812 * cos_t * e_sq + t_54a812 * (cos_t * cos_t) * e.powi(3);
             forcing
         }
     }

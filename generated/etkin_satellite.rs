@@ -122,18 +122,18 @@ mod __lagrange_etkin_satellite {
             let t_7ed15a = 4f64 * cos_t_sq_e_sq;
             let _4_cos_t_e_ = 4f64 * cos_t_e;
             let t_42bafe = -(4f64 * t_1be893);
-            let t_1f5997 = 2f64 * t_4dac0d + _8_cos_t_e_ * t_4dac0d
-                + (t_b99111 * t_4dac0d + t_42bafe * cos_t_e)
-                + (t_42bafe * cos_t_sq_e_sq - t_1be893);
+            let t_fc4f5e = 2f64 * t_4dac0d + _8_cos_t_e_ * t_4dac0d
+                + (t_b99111 * t_4dac0d - t_1be893)
+                + (t_42bafe * cos_t_e + t_42bafe * cos_t_sq_e_sq);
             let t_6f9dbb = (m_rod * ell_sq + b_rod) * n0_sq;
             let t_c9ff81 = -(2f64 * t_aeb235) + t_7fb871 * t_aeb235
                 + (t_df387f * t_aeb235 + (t_13b9ad + t_6f9dbb))
                 + (_4_cos_t_e_ * t_13b9ad + _4_cos_t_e_ * t_6f9dbb
                     + (t_7ed15a * t_13b9ad + t_7ed15a * t_6f9dbb));
-            let t_b5b0fe = t_c9ff81 + t_1f5997;
-            let t_4d7bf5 = t_b5b0fe + t_c748fd + _4_cos_t_e_ * t_c748fd
+            let t_35a4f6 = t_c9ff81 + t_fc4f5e;
+            let t_047e2e = t_35a4f6 + t_c748fd + _4_cos_t_e_ * t_c748fd
                 + t_7ed15a * t_c748fd;
-            let t_c24ed9 = t_b5b0fe + t_ba5c97 + _4_cos_t_e_ * t_ba5c97
+            let t_838bb6 = t_35a4f6 + t_ba5c97 + _4_cos_t_e_ * t_ba5c97
                 + t_7ed15a * t_ba5c97;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
@@ -147,13 +147,13 @@ mod __lagrange_etkin_satellite {
                 + t_b99111 * t_ba5c97 + t_41a00e * cos_t_e + t_41a00e * cos_t_sq_e_sq
                 - 2f64 * t_1be893 - 4f64 * t_aeb235 + t_7fb871 * t_1be893
                 + t_df387f * t_1be893 + t_d08b70 * cos_t_e + t_d08b70 * cos_t_sq_e_sq;
-            mass_matrix[(0, 1)] = t_4d7bf5;
-            mass_matrix[(0, 2)] = t_c24ed9;
-            mass_matrix[(1, 0)] = t_4d7bf5;
+            mass_matrix[(0, 1)] = t_047e2e;
+            mass_matrix[(0, 2)] = t_838bb6;
+            mass_matrix[(1, 0)] = t_047e2e;
             mass_matrix[(1, 1)] = t_c9ff81;
-            mass_matrix[(1, 2)] = t_1f5997;
-            mass_matrix[(2, 0)] = t_c24ed9;
-            mass_matrix[(2, 1)] = t_1f5997;
+            mass_matrix[(1, 2)] = t_fc4f5e;
+            mass_matrix[(2, 0)] = t_838bb6;
+            mass_matrix[(2, 1)] = t_fc4f5e;
             mass_matrix[(2, 2)] = t_c9ff81;
             mass_matrix
         }
@@ -227,28 +227,24 @@ mod __lagrange_etkin_satellite {
             let t_67a927 = 4f64 * t_fef7ed;
             let t_0f4153 = -(4f64 * cos_t_sq_e_sq);
             let t_231d72 = -(4f64 * t_93a498);
-            let t_0387ad = 2f64 * t_fabed1 + _8_cos_t_e_ * t_fabed1
-                + (t_b99111 * t_fabed1 + t_231d72 * cos_t_e)
-                + (t_0f4153 * t_93a498 - t_93a498);
+            let t_dec75d = 2f64 * t_fabed1 + _8_cos_t_e_ * t_fabed1
+                + (t_b99111 * t_fabed1 - t_93a498)
+                + (t_231d72 * cos_t_e + t_0f4153 * t_93a498);
             let t_6f9dbb = (m_rod * ell_sq + b_rod) * n0_sq;
             let t_528da0 = t_13b9ad * cos_t_e;
             let t_07407b = -(2f64 * t_aeb235) + t_7fb871 * t_aeb235
                 + (t_df387f * t_aeb235 + (t_13b9ad + t_6f9dbb))
                 + (4f64 * t_528da0 + _4_cos_t_e_ * t_6f9dbb
                     + (t_7ed15a * t_13b9ad + t_7ed15a * t_6f9dbb));
-            let t_8f9b65 = t_07407b + t_0387ad;
-            let t_d32094 = t_8f9b65 + t_c748fd + t_67a927 * cos_alpha
+            let t_881948 = t_07407b + t_dec75d;
+            let t_52d33a = t_881948 + t_c748fd + t_67a927 * cos_alpha
                 + t_7ed15a * t_c748fd;
-            let t_3997f0 = t_8f9b65 + t_ba5c97 + t_67a927 * cos_beta
+            let t_48f3aa = t_881948 + t_ba5c97 + t_67a927 * cos_beta
                 + t_7ed15a * t_ba5c97;
-            let sin_alpha_minus_beta = sin_alpha * cos_beta - cos_alpha * sin_beta;
-            let t_fbc579 = t_13b9ad * sin_alpha_minus_beta;
-            let alpha_dot_sq = alpha_dot * alpha_dot;
-            let t_68d3d7 = alpha_dot_sq * t_fbc579;
-            let t_f436cd = -t_68d3d7;
             let _2_theta_ = 2f64 * theta;
             let alpha_plus_2_theta = alpha + _2_theta_;
             let t_dcbae1 = (alpha_plus_2_theta + beta).sin();
+            let sin_alpha_minus_beta = sin_alpha * cos_beta - cos_alpha * sin_beta;
             let t_08c3dc = sin_alpha_minus_beta * t_aeb235;
             let t_f931e8 = cos_t_sq_e_sq * t_08c3dc;
             let t_82c04a = -(16f64 * beta_dot);
@@ -286,6 +282,7 @@ mod __lagrange_etkin_satellite {
             let beta_dot_sq = beta_dot * beta_dot;
             let t_d908cf = beta_dot_sq * t_08c3dc;
             let t_de3645 = t_df387f * t_d908cf;
+            let t_fbc579 = t_13b9ad * sin_alpha_minus_beta;
             let t_c6b92b = alpha_dot * t_fbc579;
             let t_a587c2 = t_df387f * t_c6b92b;
             let t_1e9c7e = theta_dot * t_fbc579;
@@ -305,6 +302,8 @@ mod __lagrange_etkin_satellite {
             let t_f88ee7 = -(4f64 * (t_aeb235 * e_sin_t));
             let t_36c0ed = t_f88ee7 * beta_dot;
             let t_6e2645 = t_f88ee7 * alpha_dot;
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let t_68d3d7 = alpha_dot_sq * t_fbc579;
             let t_995c5b = t_0f4153 * t_68d3d7;
             let t_23221c = t_231d72 * sin_t_cos_t_e_sq;
             let t_e8ccce = t_23221c * beta_dot;
@@ -325,6 +324,7 @@ mod __lagrange_etkin_satellite {
             let t_92f77d = -(2f64 * alpha_dot);
             let t_f3ccd4 = t_92f77d * t_fbc579;
             let t_1900ad = t_92f77d * t_1e9c7e;
+            let t_f436cd = -t_68d3d7;
             let t_ac5e65 = 18f64 * t_8cdf25;
             let t_a5e127 = t_ac5e65 * t_f4b68d;
             let t_bb3d63 = t_ac5e65 * t_508cae;
@@ -334,8 +334,8 @@ mod __lagrange_etkin_satellite {
             let t_af9e40 = _16_alpha_dot_ * t_ab92aa;
             let t_8b6c0c = _16_alpha_dot_ * t_a9e1fe;
             let t_4ba410 = 16f64 * t_fabed1 * sin_t_cos_t_e_sq;
-            let t_a906bc = n0_sq * cos_theta
-                * ((c_b - 2f64 * m_rod * a_sq - a_b) * sin_theta);
+            let t_611add = n0_sq * cos_theta
+                * ((c_b - a_b - 2f64 * m_rod * a_sq) * sin_theta);
             let t_1b3fdf = 8f64 * t_fabed1;
             let t_943cc8 = alpha_dot_sq * t_08c3dc;
             let t_aae9b8 = t_b99111 * t_943cc8;
@@ -397,13 +397,11 @@ mod __lagrange_etkin_satellite {
             let t_bc1f3e = _2_e_sin_t_ * t_13b9ad;
             let t_1ecb69 = t_bc1f3e * beta_dot;
             let t_ba0d71 = t_bc1f3e * alpha_dot;
-            let n0_c = n0 * c;
-            let theta_dot_sq = theta_dot * theta_dot;
-            let t_2e4fba = cos_theta_plus_alpha * sin_theta_plus_beta;
             let t_0ed52d = sin_theta_plus_alpha * cos_theta_plus_beta;
             let t_639f5b = -(20f64 * t_8cdf25);
             let t_fc41e6 = cos_theta * sin_theta_plus_alpha;
             let t_662221 = -(10f64 * t_fef7ed);
+            let theta_dot_sq = theta_dot * theta_dot;
             let t_6b8f38 = theta_dot_sq * t_08c3dc;
             let t_97d241 = t_8b3d5b * theta_dot;
             let t_7a07a0 = t_f88ee7 * theta_dot;
@@ -411,6 +409,8 @@ mod __lagrange_etkin_satellite {
             let t_bd6a61 = t_fef7ed * (-(4f64 * theta_dot_sq));
             let t_66aee3 = t_23221c * theta_dot;
             let t_67b5cb = t_9e1622 * theta_dot;
+            let n0_c = n0 * c;
+            let t_2e4fba = cos_theta_plus_alpha * sin_theta_plus_beta;
             let t_f04cbf = 10f64 * t_528da0;
             let t_459316 = theta_dot * t_fabed1;
             let t_6182a1 = t_fc53d9 * t_459316;
@@ -422,8 +422,8 @@ mod __lagrange_etkin_satellite {
             let t_dccf33 = t_7dc36e * theta_dot;
             let t_7bcf72 = _2_e_sin_t_ * t_d12daf;
             let t_ccfce5 = sin_theta * t_fef7ed;
-            let beta_dot_n0_c = beta_dot * n0_c;
             let t_c17002 = cos_theta * sin_theta_plus_beta;
+            let beta_dot_n0_c = beta_dot * n0_c;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -436,13 +436,13 @@ mod __lagrange_etkin_satellite {
                 + t_b99111 * t_ba5c97 + _16_cos_t_e_ * t_fabed1 + t_f28e26 * t_fabed1
                 + t_521320 - 4f64 * t_aeb235 + t_7fb871 * t_93a498 + t_df387f * t_93a498
                 - 16f64 * t_8cdf25 + t_5b687e * t_aeb235;
-            mass_matrix[(0, 1)] = t_d32094;
-            mass_matrix[(0, 2)] = t_3997f0;
-            mass_matrix[(1, 0)] = t_d32094;
+            mass_matrix[(0, 1)] = t_52d33a;
+            mass_matrix[(0, 2)] = t_48f3aa;
+            mass_matrix[(1, 0)] = t_52d33a;
             mass_matrix[(1, 1)] = t_07407b;
-            mass_matrix[(1, 2)] = t_0387ad;
-            mass_matrix[(2, 0)] = t_3997f0;
-            mass_matrix[(2, 1)] = t_0387ad;
+            mass_matrix[(1, 2)] = t_dec75d;
+            mass_matrix[(2, 0)] = t_48f3aa;
+            mass_matrix[(2, 1)] = t_dec75d;
             mass_matrix[(2, 2)] = t_07407b;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
@@ -453,7 +453,7 @@ mod __lagrange_etkin_satellite {
                 + t_a9dcfe + _2_e_sin_t_ * t_012a20 + _2_e_sin_t_ * t_d21298
                 + 2f64 * t_ef26e5 + _2_beta_dot_ * t_7d7f13 + 2f64 * t_937e04
                 + _2_beta_dot_ * t_b69be7 + t_79bde3 + t_7cbd30 * t_dcbae1
-                + 3f64 * t_a906bc + _4_e_sin_t_ * t_d12daf + _4_e_sin_t_ * t_13b9ad
+                + 3f64 * t_611add + _4_e_sin_t_ * t_d12daf + _4_e_sin_t_ * t_13b9ad
                 + t_d50e45 + t_12b5a8 + t_1f9bf4 + t_8bcf1a * t_2b1117
                 + t_8bcf1a * t_ad05b6 + t_b2215f + t_5b8d1b + t_8bcf1a * t_012a20
                 + t_8bcf1a * t_d21298 + t_67a927 * alpha_dot_sq * sin_alpha
@@ -469,10 +469,10 @@ mod __lagrange_etkin_satellite {
                 + t_b99111 * t_ef26e5 + t_b98f9d * t_7d7f13 + t_b99111 * t_937e04
                 + t_b98f9d * t_b69be7 + t_aae9b8 + t_1b3fdf * theta_dot_e_sin_t
                 + t_1b3fdf * e_sin_t + 9f64 * t_528da0 * t_dcbae1
-                + 9f64 * cos_t_e * t_a906bc + t_4ba410 * theta_dot + t_4ba410 + t_8b6c0c
-                + t_af9e40 + t_4a435f + t_2d4a0c + t_bb3d63 + t_a5e127 + t_1900ad
-                + t_f3ccd4 + t_05f3c6 + t_c44106 + t_03c85c + t_1e898a + t_81bc8a
-                + t_9306d2 + t_f639d2 + t_f9bc09 * sin_alpha_plus_2_theta
+                + 9f64 * cos_t_e * t_611add + t_4ba410 * theta_dot + t_4ba410 + t_8b6c0c
+                + t_af9e40 + t_4a435f + t_2d4a0c + t_bb3d63 + t_a5e127 - t_68d3d7
+                + t_1900ad + t_f3ccd4 + t_05f3c6 + t_c44106 + t_03c85c + t_1e898a
+                + t_81bc8a + t_9306d2 + t_f639d2 + t_f9bc09 * sin_alpha_plus_2_theta
                 + t_f9bc09 * sin_beta_plus_2_theta + t_f5e050 + t_fe831e + t_e8ccce
                 + t_995c5b + t_231d72 * theta_dot_e_sin_t + t_231d72 * e_sin_t + t_6e2645
                 + t_36c0ed + t_bba9c4 + t_1ff2c0 + t_5a0622 * t_dcbae1 + t_0eb971
@@ -482,7 +482,7 @@ mod __lagrange_etkin_satellite {
                 + t_3bb6f8 + t_d495e8 + t_4849e8 * sin_alpha_plus_2_theta
                 + t_4849e8 * sin_beta_plus_2_theta + t_eb839e + t_eef95e
                 + t_9aabd2 * theta_dot + t_9aabd2 + t_ec88b5 + t_abac72
-                - 18f64 * t_8cdf25 * t_dcbae1 - t_68d3d7;
+                - 18f64 * t_8cdf25 * t_dcbae1;
             forcing[1] = t_fa9d0b + t_49685c + t_ccfce5 * cos_theta_plus_alpha + t_7bcf72
                 + t_ba0d71 + t_bc1f3e + t_acad99 + 2f64 * t_1e9c7e + t_63bf78 + t_dccf33
                 + t_4cc34e + t_7dc36e + t_152978 * t_2e4fba + _2_e_sin_t_ * t_8ba799
@@ -493,6 +493,7 @@ mod __lagrange_etkin_satellite {
                 + t_040164 + t_645276 + t_b2129f + t_9860af + _8_cos_t_e_ * t_1e9c7e
                 + t_12d222 + t_6182a1 + t_115da9 + t_1691ad + t_2932f3
                 + t_b99111 * t_1e9c7e + t_94bdbe + t_f04cbf * t_0ed52d + t_bb3d63
+                - t_528da0 * t_2e4fba - t_fb3ea0 * theta_dot_sq - n0_c * alpha_dot
                 + t_92f77d * cos_t_e * n0_c + t_67b5cb + t_c44106 + t_9e1622
                 - 2f64 * t_ef7a30 - 2f64 * t_6b8f38 + t_03c85c + t_1e898a + t_81bc8a
                 + t_f9bc09 * t_fc41e6 + t_66aee3 + t_e8ccce + t_23221c
@@ -502,8 +503,7 @@ mod __lagrange_etkin_satellite {
                 + t_2f5382 + t_97d241 + t_9fbf94 + t_8b3d5b + t_df387f * t_ef7a30
                 + t_df387f * t_6b8f38 + t_de3645 + t_df387f * t_08c3dc + t_eceacc
                 + t_49573c + t_662221 * t_fc41e6 + t_eb839e - 16f64 * t_a9e1fe + t_eef95e
-                + t_ec88b5 + t_5b687e * t_d844d1 + t_abac72 + t_639f5b * t_0ed52d
-                - t_528da0 * t_2e4fba - t_fb3ea0 * theta_dot_sq - n0_c * alpha_dot;
+                + t_ec88b5 + t_5b687e * t_d844d1 + t_abac72 + t_639f5b * t_0ed52d;
             forcing[2] = t_ccfce5 * cos_theta_plus_beta + t_7bcf72 + t_1ecb69 + t_bc1f3e
                 + t_dccf33 + t_a9dcfe + t_7dc36e + t_152978 * t_0ed52d
                 + _2_e_sin_t_ * t_52aa63 + _2_e_sin_t_ * t_ba5c97 + 2f64 * t_6b8f38
@@ -514,9 +514,10 @@ mod __lagrange_etkin_satellite {
                 + _8_cos_t_e_ * t_6b8f38 + t_158092 + t_b99111 * t_6b8f38 + t_aae9b8
                 + t_b99111 * t_08c3dc + t_f04cbf * t_2e4fba + t_8b6c0c
                 + _16_cos_t_e_ * t_d844d1 + t_af9e40 + t_4a435f + t_f28e26 * t_d844d1
-                + t_2d4a0c + t_a5e127 + t_1900ad - 2f64 * t_1e9c7e + t_f3ccd4
-                - 2f64 * cos_t_e * beta_dot_n0_c + t_67b5cb + t_05f3c6 + t_9e1622
-                - 2f64 * t_7d7f13 + t_9306d2 + t_f639d2 + t_f9bc09 * t_c17002
+                + t_2d4a0c + t_a5e127 - t_fa9d0b - t_68d3d7 - t_528da0 * t_0ed52d
+                - t_b69be7 * theta_dot_sq - beta_dot_n0_c + t_1900ad - 2f64 * t_1e9c7e
+                + t_f3ccd4 - 2f64 * cos_t_e * beta_dot_n0_c + t_67b5cb + t_05f3c6
+                + t_9e1622 - 2f64 * t_7d7f13 + t_9306d2 + t_f639d2 + t_f9bc09 * t_c17002
                 + t_88975d * t_fa9d0b + t_f5e050 + t_66aee3 + t_fe831e + t_23221c
                 + t_bd6a61 * sin_beta + t_0f4153 * t_fa9d0b + t_995c5b
                 + t_0f4153 * t_fbc579 + t_480eb5 * t_b69be7 + t_0f4153 * t_b69be7
@@ -524,8 +525,7 @@ mod __lagrange_etkin_satellite {
                 + t_7fb871 * t_1e9c7e + t_3be9e5 + t_7fb871 * t_7d7f13 + t_97d241
                 + t_ed03a0 + t_8b3d5b + t_346352 + t_df387f * t_1e9c7e + t_a587c2
                 + t_df387f * t_7d7f13 + t_3bb6f8 + t_d495e8 + t_662221 * t_c17002
-                + t_639f5b * t_2e4fba - t_fa9d0b - t_68d3d7 - t_528da0 * t_0ed52d
-                - t_b69be7 * theta_dot_sq - beta_dot_n0_c;
+                + t_639f5b * t_2e4fba;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -549,48 +549,25 @@ mod __lagrange_etkin_satellite {
             let ell = self.ell;
             let n0 = self.n0;
             let e = self.e;
-            let theta_plus_beta = theta + beta;
-            let sin_theta_plus_beta = theta_plus_beta.sin();
-            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
-            let n0_sq = n0 * n0;
-            let n0_sq_ell_sq = n0_sq * (ell * ell);
-            let m_rod_sq = m_rod * m_rod;
-            let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
-            let total_mass = m_b + 2f64 * m_rod;
-            let t_4281ca = m_rod_sq_n0_sq_ell_sq / total_mass;
-            let theta_plus_alpha = theta + alpha;
-            let sin_theta_plus_alpha = theta_plus_alpha.sin();
-            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
-            let beta_dot_sq = beta_dot * beta_dot;
-            let t_9271e4 = beta_dot_sq * sin_theta_plus_beta_sq;
-            let alpha_dot_sq = alpha_dot * alpha_dot;
-            let t_9eea75 = alpha_dot_sq * sin_theta_plus_alpha_sq;
-            let theta_dot_sq = theta_dot * theta_dot;
-            let t_87eea4 = theta_dot_sq * t_4281ca;
-            let t_777eaf = sin_theta_plus_alpha * sin_theta_plus_beta;
-            let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
-            let t_812599 = m_rod_sq_n0_sq_ell_sq
-                * (m_b / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
-            let t_df5bb3 = beta_dot * t_812599;
-            let t_914ceb = alpha_dot * t_812599;
-            let t_a7e6d2 = beta_dot * t_914ceb;
-            let t_3bb527 = theta_dot_sq * t_812599;
-            let t_4485dc = theta_dot * t_777eaf;
-            let cos_theta_plus_beta = theta_plus_beta.cos();
-            let cos_theta_plus_beta_sq = cos_theta_plus_beta * cos_theta_plus_beta;
-            let t_479878 = cos_theta_plus_beta_sq * beta_dot_sq;
-            let cos_theta_plus_alpha = theta_plus_alpha.cos();
-            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
-            let t_a813c0 = cos_theta_plus_alpha_sq * alpha_dot_sq;
-            let t_b48c7d = cos_theta_plus_alpha * cos_theta_plus_beta;
-            let t_551f26 = theta_dot * t_b48c7d;
             let cos_t = t.cos();
             let cos_t_sq_e_sq = cos_t * cos_t * (e * e);
             let t_b279fc = theta_dot * cos_t_sq_e_sq;
+            let n0_sq = n0 * n0;
+            let n0_sq_ell_sq = n0_sq * (ell * ell);
+            let m_rod_sq = m_rod * m_rod;
+            let t_cd230c = 1f64 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let t_69e1b2 = m_rod.powi(3)
                 * (n0_sq_ell_sq / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
             let t_3d938b = -(16f64 * t_69e1b2);
+            let theta_plus_beta = theta + beta;
+            let sin_theta_plus_beta = theta_plus_beta.sin();
+            let theta_plus_alpha = theta + alpha;
+            let sin_theta_plus_alpha = theta_plus_alpha.sin();
+            let t_777eaf = sin_theta_plus_alpha * sin_theta_plus_beta;
             let t_19c24d = t_777eaf * t_3d938b;
+            let cos_theta_plus_beta = theta_plus_beta.cos();
+            let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let t_b48c7d = cos_theta_plus_alpha * cos_theta_plus_beta;
             let t_f051cf = t_b48c7d * t_3d938b;
             let cos_t_e = cos_t * e;
             let theta_dot_cos_t_e = theta_dot * cos_t_e;
@@ -600,22 +577,32 @@ mod __lagrange_etkin_satellite {
             let t_21db68 = alpha_dot * t_69e1b2;
             let t_573fa3 = t_21db68 * t_958bd3;
             let t_b87a1a = beta_dot * t_21db68;
+            let theta_dot_sq = theta_dot * theta_dot;
             let t_fc945c = theta_dot_sq * t_69e1b2;
             let t_fe59d0 = t_2fea30 * t_958bd3;
+            let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_4281ca = m_rod_sq_n0_sq_ell_sq / total_mass;
             let t_8d97f0 = beta_dot * t_4281ca;
             let t_9ed74d = -(8f64 * t_8d97f0);
+            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
             let t_99182d = sin_theta_plus_beta_sq * t_9ed74d;
             let t_914878 = alpha_dot * t_4281ca;
             let t_694c7b = -(8f64 * t_914878);
+            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
             let t_6c503c = sin_theta_plus_alpha_sq * t_694c7b;
             let t_46f9b2 = -(8f64 * t_4281ca);
             let t_516164 = t_b279fc * t_46f9b2;
             let t_a35989 = sin_theta_plus_beta_sq * t_8d97f0;
             let t_ab2a8f = -(8f64 * t_b279fc);
             let t_5c9b75 = sin_theta_plus_alpha_sq * t_914878;
+            let t_812599 = m_rod_sq_n0_sq_ell_sq
+                * (m_b / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
             let t_4db0eb = t_812599 * t_b279fc;
+            let cos_theta_plus_beta_sq = cos_theta_plus_beta * cos_theta_plus_beta;
             let t_71e359 = cos_theta_plus_beta_sq * t_9ed74d;
             let t_239535 = cos_theta_plus_beta_sq * t_8d97f0;
+            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
             let t_9f26d9 = cos_theta_plus_alpha_sq * t_694c7b;
             let t_0429a0 = cos_theta_plus_alpha_sq * t_914878;
             let t_5b44b1 = -(8f64 * t_b48c7d);
@@ -632,10 +619,20 @@ mod __lagrange_etkin_satellite {
             let t_a1b085 = -(4f64 * t_b48c7d);
             let t_c31b5e = -(4f64 * t_4281ca);
             let t_b564f7 = cos_t_sq_e_sq * t_c31b5e;
+            let beta_dot_sq = beta_dot * beta_dot;
+            let t_9271e4 = beta_dot_sq * sin_theta_plus_beta_sq;
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let t_9eea75 = alpha_dot_sq * sin_theta_plus_alpha_sq;
             let t_4e3b0f = theta_dot_sq * t_b564f7;
             let t_e7e019 = cos_t_sq_e_sq * t_534817;
+            let t_df5bb3 = beta_dot * t_812599;
+            let t_914ceb = alpha_dot * t_812599;
             let t_50837a = t_914ceb * t_534817;
+            let t_a7e6d2 = beta_dot * t_914ceb;
+            let t_3bb527 = theta_dot_sq * t_812599;
             let t_f3e683 = t_df5bb3 * t_534817;
+            let t_479878 = cos_theta_plus_beta_sq * beta_dot_sq;
+            let t_a813c0 = cos_theta_plus_alpha_sq * alpha_dot_sq;
             let t_c05fc6 = cos_t_sq_e_sq * t_a1b085;
             let t_b36e11 = t_914ceb * t_a1b085;
             let t_8bf314 = t_df5bb3 * t_a1b085;
@@ -649,6 +646,9 @@ mod __lagrange_etkin_satellite {
             let t_f272d3 = t_4281ca * t_b38abc;
             let t_4cbb17 = -(2f64 * t_b48c7d);
             let t_945428 = t_b48c7d * t_b38abc;
+            let t_87eea4 = theta_dot_sq * t_4281ca;
+            let t_4485dc = theta_dot * t_777eaf;
+            let t_551f26 = theta_dot * t_b48c7d;
             let t_b2657c = t_4281ca * t_777eaf;
             let t_841502 = 16f64 * t_b279fc;
             let t_187b46 = t_4281ca * t_b48c7d;
@@ -883,6 +883,17 @@ mod __lagrange_etkin_satellite {
                 + t_918bb1 * t_00e370 + t_918bb1 * t_dc47b2 + t_b99111 * t_8e7d0e
                 + t_b99111 * t_d78a37 + t_918bb1 * b_rod_n0_sq + t_e9497c * t_187b46
                 + t_e9497c * t_b2657c + t_841502 * t_187b46 + t_841502 * t_b2657c
+                - t_914ceb * t_551f26 - t_df5bb3 * t_551f26 - t_3bb527 * t_b48c7d
+                - t_a7e6d2 * t_b48c7d - t_914ceb * t_b48c7d - t_df5bb3 * t_b48c7d
+                - t_812599 * t_b48c7d - t_87eea4 * cos_theta_plus_alpha_sq
+                - t_4281ca * t_a813c0 - t_4281ca * cos_theta_plus_alpha_sq
+                - t_87eea4 * cos_theta_plus_beta_sq - t_4281ca * t_479878
+                - t_4281ca * cos_theta_plus_beta_sq - t_914ceb * t_4485dc
+                - t_df5bb3 * t_4485dc - t_3bb527 * t_777eaf - t_a7e6d2 * t_777eaf
+                - t_914ceb * t_777eaf - t_df5bb3 * t_777eaf - t_812599 * t_777eaf
+                - t_87eea4 * sin_theta_plus_alpha_sq - t_87eea4 * sin_theta_plus_beta_sq
+                - t_4281ca * t_9eea75 - t_4281ca * t_9271e4
+                - t_4281ca * sin_theta_plus_alpha_sq - t_4281ca * sin_theta_plus_beta_sq
                 + t_945428 * t_812599 + t_945428 * t_21db68 + t_945428 * t_2fea30
                 + t_4cbb17 * t_fc945c + t_4cbb17 * t_b87a1a + t_4cbb17 * t_21db68
                 + t_4cbb17 * t_2fea30 + t_4cbb17 * t_69e1b2 + t_b38abc * t_0429a0
@@ -942,18 +953,7 @@ mod __lagrange_etkin_satellite {
                 + t_ac0af8 * t_b87a1a + t_573fa3 * cos_t_sq_e_sq + t_ac0af8 * t_2fea30
                 + t_ac0af8 * t_69e1b2 + t_f051cf * theta_dot_cos_t_e
                 + t_19c24d * theta_dot_cos_t_e + t_f051cf * t_b279fc
-                + t_19c24d * t_b279fc - t_914ceb * t_551f26 - t_df5bb3 * t_551f26
-                - t_3bb527 * t_b48c7d - t_a7e6d2 * t_b48c7d - t_914ceb * t_b48c7d
-                - t_df5bb3 * t_b48c7d - t_812599 * t_b48c7d
-                - t_87eea4 * cos_theta_plus_alpha_sq - t_4281ca * t_a813c0
-                - t_4281ca * cos_theta_plus_alpha_sq - t_87eea4 * cos_theta_plus_beta_sq
-                - t_4281ca * t_479878 - t_4281ca * cos_theta_plus_beta_sq
-                - t_914ceb * t_4485dc - t_df5bb3 * t_4485dc - t_3bb527 * t_777eaf
-                - t_a7e6d2 * t_777eaf - t_914ceb * t_777eaf - t_df5bb3 * t_777eaf
-                - t_812599 * t_777eaf - t_87eea4 * sin_theta_plus_alpha_sq
-                - t_87eea4 * sin_theta_plus_beta_sq - t_4281ca * t_9eea75
-                - t_4281ca * t_9271e4 - t_4281ca * sin_theta_plus_alpha_sq
-                - t_4281ca * sin_theta_plus_beta_sq
+                + t_19c24d * t_b279fc
         }
         fn potential_energy(
             &self,
@@ -1215,7 +1215,7 @@ mod __lagrange_etkin_satellite {
             let t_e415ed = m_b / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
                 * m_rod_sq_n0_sq_ell_sq;
             let t_151b89 = t_e415ed + t_2cff4b + 2f64 * t_69e1b2 - 2f64 * t_4281ca;
-            let t_6d02ce = 2f64 * t_4281ca - 2f64 * t_69e1b2 - t_e415ed;
+            let t_cf73ee = 2f64 * t_4281ca - t_e415ed - 2f64 * t_69e1b2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
@@ -1228,9 +1228,9 @@ mod __lagrange_etkin_satellite {
             mass[(0, 2)] = t_14fd42;
             mass[(1, 0)] = t_14fd42;
             mass[(1, 1)] = t_151b89;
-            mass[(1, 2)] = t_6d02ce;
+            mass[(1, 2)] = t_cf73ee;
             mass[(2, 0)] = t_14fd42;
-            mass[(2, 1)] = t_6d02ce;
+            mass[(2, 1)] = t_cf73ee;
             mass[(2, 2)] = t_151b89;
             mass
         }

@@ -179,18 +179,18 @@ mod __lagrange_etkin_satellite3d {
             let t_9b5009 = total_mass
                 / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq);
             let t_a63767 = t_9b5009 * m_rod_sq_ell_sq;
-            let cos_alpha_minus_beta = cos_alpha * cos_beta + sin_alpha * sin_beta;
-            let t_81bbec = t_9b5009 * (cos_alpha_minus_beta * m_rod_sq_ell_sq);
             let t_0ac10b = m_rod_sq_ell_sq / total_mass;
             let t_5c22cf = -(2f64 * t_0ac10b);
+            let cos_alpha_minus_beta = cos_alpha * cos_beta + sin_alpha * sin_beta;
+            let t_81bbec = t_9b5009 * (cos_alpha_minus_beta * m_rod_sq_ell_sq);
             let t_ba5eb5 = cos_alpha_minus_beta * t_0ac10b;
             let t_c1dabd = 2f64 * t_ba5eb5;
-            let t_9af3c0 = t_c1dabd * cos_theta_sin_phi + t_5c22cf * cos_theta_sin_phi
-                + (-t_81bbec * cos_theta_sin_phi
+            let t_5f0124 = t_c1dabd * cos_theta_sin_phi - t_81bbec * cos_theta_sin_phi
+                + (t_5c22cf * cos_theta_sin_phi
                     + (t_a63767 * cos_theta_sin_phi
                         + cos_theta_sin_phi * m_rod_ell_sq_plus_b_rod));
-            let t_981119 = t_9af3c0 + t_c460ee * cos_alpha;
-            let t_abb5e5 = t_9af3c0 + t_c460ee * cos_beta;
+            let t_65e3bb = t_5f0124 + t_c460ee * cos_alpha;
+            let t_89df9f = t_5f0124 + t_c460ee * cos_beta;
             let t_8c8956 = -sin_phi_sq * 2f64;
             let t_1a053b = _2_cos_phi_sq_ + _2_sin_phi_sq_;
             let t_587eed = inv_total_mass_sq_m_rod_sq * t_837a27 * m_b * t_edd864
@@ -200,11 +200,11 @@ mod __lagrange_etkin_satellite3d {
                     * (_2_sin_phi_ * lower_2 * lower_0
                         + _2_sin_phi_ * upper_2 * upper_0);
             let cos_phi_a_m_rod_ell = cos_phi * a_m_rod_ell;
-            let t_6e6e15 = _2_cos_phi_ * t_ba5eb5 + t_5c22cf * cos_phi
-                + (-t_81bbec * cos_phi
+            let t_1261a6 = _2_cos_phi_ * t_ba5eb5 - t_81bbec * cos_phi
+                + (t_5c22cf * cos_phi
                     + (t_a63767 * cos_phi + cos_phi * m_rod_ell_sq_plus_b_rod));
-            let t_5a8855 = t_6e6e15 + cos_phi_a_m_rod_ell * cos_alpha;
-            let t_e72cd6 = t_6e6e15 + cos_phi_a_m_rod_ell * cos_beta;
+            let t_22aaac = t_1261a6 + cos_phi_a_m_rod_ell * cos_alpha;
+            let t_48f3cb = t_1261a6 + cos_phi_a_m_rod_ell * cos_beta;
             let t_4b75f3 = t_a63767 + m_rod_ell_sq_plus_b_rod + t_5c22cf;
             let t_db7ed1 = t_c1dabd - t_81bbec;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
@@ -225,8 +225,8 @@ mod __lagrange_etkin_satellite3d {
                 + t_72c6b2 * (t_499543 - 2f64 * (t_ccde31 * t_ccde31));
             mass_matrix[(0, 1)] = t_2ad1d4;
             mass_matrix[(0, 2)] = t_4de229;
-            mass_matrix[(0, 3)] = t_981119;
-            mass_matrix[(0, 4)] = t_abb5e5;
+            mass_matrix[(0, 3)] = t_65e3bb;
+            mass_matrix[(0, 4)] = t_89df9f;
             mass_matrix[(1, 0)] = t_2ad1d4;
             mass_matrix[(1, 1)] = 0.5f64 * (_2_cos_phi_sq_ * b_b + _2_sin_phi_sq_ * c_b)
                 + t_e60ba8
@@ -239,19 +239,19 @@ mod __lagrange_etkin_satellite3d {
                 + t_72c6b2 * (t_1a053b + t_8c8956 * (cos_alpha * cos_alpha))
                 + t_72c6b2 * (t_1a053b + t_8c8956 * (cos_beta * cos_beta));
             mass_matrix[(1, 2)] = t_587eed;
-            mass_matrix[(1, 3)] = t_5a8855;
-            mass_matrix[(1, 4)] = t_e72cd6;
+            mass_matrix[(1, 3)] = t_22aaac;
+            mass_matrix[(1, 4)] = t_48f3cb;
             mass_matrix[(2, 0)] = t_4de229;
             mass_matrix[(2, 1)] = t_587eed;
             mass_matrix[(2, 2)] = t_72c6b2 * (-(2f64 * (sin_alpha * sin_alpha)) + 2f64)
                 + t_72c6b2 * (-(2f64 * (sin_beta * sin_beta)) + 2f64) + t_a22409 * m_b
                 + a_b + t_1b6a05 * (2f64 * lower_2_sq + 2f64 * upper_2_sq);
-            mass_matrix[(3, 0)] = t_981119;
-            mass_matrix[(3, 1)] = t_5a8855;
+            mass_matrix[(3, 0)] = t_65e3bb;
+            mass_matrix[(3, 1)] = t_22aaac;
             mass_matrix[(3, 3)] = t_4b75f3;
             mass_matrix[(3, 4)] = t_db7ed1;
-            mass_matrix[(4, 0)] = t_abb5e5;
-            mass_matrix[(4, 1)] = t_e72cd6;
+            mass_matrix[(4, 0)] = t_89df9f;
+            mass_matrix[(4, 1)] = t_48f3cb;
             mass_matrix[(4, 3)] = t_db7ed1;
             mass_matrix[(4, 4)] = t_4b75f3;
             mass_matrix
@@ -385,14 +385,14 @@ mod __lagrange_etkin_satellite3d {
                 tmp[79] = tmp[46] * tmp[77];
                 tmp[80] = tmp[20] / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp[46]);
                 tmp[81] = tmp[80] * tmp[79];
-                tmp[82] = tmp[18] * tmp[0] + tmp[17] * tmp[4];
-                tmp[83] = tmp[80] * (tmp[82] * tmp[79]);
-                tmp[84] = tmp[79] / tmp[20];
-                tmp[85] = -(2f64 * tmp[60]);
-                tmp[86] = tmp[82] * tmp[84];
+                tmp[82] = tmp[79] / tmp[20];
+                tmp[83] = -(2f64 * tmp[60]);
+                tmp[84] = tmp[18] * tmp[0] + tmp[17] * tmp[4];
+                tmp[85] = tmp[80] * (tmp[84] * tmp[79]);
+                tmp[86] = tmp[84] * tmp[82];
                 tmp[87] = 2f64 * tmp[60];
-                tmp[88] = tmp[87] * tmp[86] + tmp[85] * tmp[84]
-                    + (-tmp[83] * tmp[60] + (tmp[81] * tmp[60] + tmp[60] * tmp[78]));
+                tmp[88] = tmp[87] * tmp[86] - tmp[85] * tmp[60]
+                    + (tmp[83] * tmp[82] + (tmp[81] * tmp[60] + tmp[60] * tmp[78]));
                 tmp[89] = tmp[88] + tmp[76] * tmp[33];
                 tmp[90] = tmp[88] + tmp[76] * tmp[31];
                 tmp[91] = tmp[0] * tmp[0];
@@ -405,12 +405,12 @@ mod __lagrange_etkin_satellite3d {
                     + tmp[45]
                         * (tmp[62] * tmp[41] * tmp[39] + tmp[62] * tmp[37] * tmp[29]);
                 tmp[97] = tmp[1] * tmp[75];
-                tmp[98] = tmp[59] * tmp[86] + tmp[64] * tmp[84]
-                    + (-tmp[83] * tmp[1] + (tmp[81] * tmp[1] + tmp[1] * tmp[78]));
+                tmp[98] = tmp[59] * tmp[86] - tmp[85] * tmp[1]
+                    + (tmp[64] * tmp[82] + (tmp[81] * tmp[1] + tmp[1] * tmp[78]));
                 tmp[99] = tmp[98] + tmp[97] * tmp[33];
                 tmp[100] = tmp[98] + tmp[97] * tmp[31];
-                tmp[101] = tmp[81] + tmp[78] - 2f64 * tmp[84];
-                tmp[102] = 2f64 * tmp[86] - tmp[83];
+                tmp[101] = tmp[81] + tmp[78] - 2f64 * tmp[82];
+                tmp[102] = 2f64 * tmp[86] - tmp[85];
                 tmp[103] = tmp[2] * n0;
                 tmp[104] = psi.cos();
                 tmp[105] = tmp[104] * tmp[103];
@@ -424,7 +424,7 @@ mod __lagrange_etkin_satellite3d {
                 tmp[113] = tmp[8] * tmp[5];
                 tmp[114] = tmp[104] * tmp[113] - tmp[1] * tmp[106];
                 tmp[115] = n0 * tmp[114];
-                tmp[116] = tmp[85] * tmp[115];
+                tmp[116] = tmp[83] * tmp[115];
                 tmp[117] = tmp[116] + (2f64 * tmp[112] + tmp[64] * tmp[111]);
                 tmp[118] = tmp[109] * tmp[0] + tmp[105] * tmp[4];
                 tmp[119] = -(2f64 * tmp[6]);
@@ -504,8 +504,8 @@ mod __lagrange_etkin_satellite3d {
                 tmp[192] = tmp[18] * tmp[189];
                 tmp[193] = tmp[18] * tmp[153];
                 tmp[194] = tmp[2] * tmp[64];
-                tmp[195] = tmp[29] * tmp[85];
-                tmp[196] = tmp[39] * tmp[85];
+                tmp[195] = tmp[29] * tmp[83];
+                tmp[196] = tmp[39] * tmp[83];
                 tmp[197] = tmp[137] * tmp[87];
                 tmp[198] = tmp[29] * tmp[189];
                 tmp[199] = tmp[39] * tmp[189];
@@ -755,31 +755,31 @@ mod __lagrange_etkin_satellite3d {
                     + tmp[51]
                         * (tmp[226] * tmp[234] + tmp[87] * tmp[250] + tmp[183] * tmp[245]
                             + tmp[125] * tmp[246] + tmp[87] * tmp[249]
-                            + tmp[85] * tmp[248])
+                            + tmp[83] * tmp[248])
                     + tmp[45]
                         * (tmp[87] * tmp[247] + tmp[123] * tmp[246] + tmp[177] * tmp[245]
                             + tmp[121] * tmp[244]
                             + tmp[173] * (tmp[240] * tmp[5] + tmp[3] * tmp[230])
                             + tmp[87] * tmp[243] + tmp[87] * tmp[242]
                             + tmp[87] * tmp[239] + tmp[87] * tmp[235]
-                            + tmp[196] * tmp[234] + tmp[85] * tmp[233]
+                            + tmp[196] * tmp[234] + tmp[83] * tmp[233]
                             + tmp[195] * tmp[232])) * alpha_dot
                 - (tmp[16] * (tmp[119] * tmp[228] + tmp[139] * tmp[227])
                     + tmp[51]
                         * (tmp[125] * tmp[219] + tmp[183] * tmp[220]
-                            + tmp[226] * tmp[209] + tmp[85] * tmp[225]
-                            + tmp[85] * tmp[224] + tmp[85] * tmp[223])
+                            + tmp[226] * tmp[209] + tmp[83] * tmp[225]
+                            + tmp[83] * tmp[224] + tmp[83] * tmp[223])
                     + tmp[45]
                         * (tmp[87] * tmp[222] + tmp[123] * tmp[221]
                             + tmp[177] * (tmp[216] * tmp[5] + tmp[3] * tmp[205])
                             + tmp[173] * tmp[220] + tmp[121] * tmp[219]
                             + tmp[87] * tmp[218] + tmp[87] * tmp[215]
-                            + tmp[85] * tmp[212] + tmp[85] * tmp[210]
+                            + tmp[83] * tmp[212] + tmp[83] * tmp[210]
                             + tmp[195] * tmp[209] + tmp[196] * tmp[208]
-                            + tmp[85] * tmp[206])) * beta_dot
+                            + tmp[83] * tmp[206])) * beta_dot
                 - (0.5f64
                     * (tmp[146] * tmp[202] + tmp[197] * b_b + tmp[146] * tmp[186]
-                        + tmp[85] * tmp[137] * c_b)
+                        + tmp[83] * tmp[137] * c_b)
                     + tmp[51]
                         * (tmp[146] * tmp[179] + tmp[87] * tmp[201] + tmp[197] * tmp[49]
                             + tmp[197] * tmp[48] + tmp[200] * tmp[27] * tmp[50]
@@ -796,7 +796,7 @@ mod __lagrange_etkin_satellite3d {
                             + tmp[70] * tmp[192])
                     + tmp[16]
                         * (tmp[191] + tmp[190] * tmp[55] + tmp[146] * tmp[132]
-                            + tmp[85] * tmp[188])) * phi_dot
+                            + tmp[83] * tmp[188])) * phi_dot
                 - (0.5f64
                     * (tmp[146] * tmp[187] + tmp[145] * b_b + tmp[65] * tmp[149]
                         + tmp[133] * tmp[186] + tmp[148] * a_b + tmp[68] * tmp[185])
@@ -945,7 +945,7 @@ mod __lagrange_etkin_satellite3d {
                         + tmp[275] * tmp[73] * tmp[60])
                     + tmp[274]
                         * (tmp[87] * tmp[19] * tmp[289] + tmp[59] * tmp[7] * b_b * tmp[8]
-                            + tmp[85] * tmp[288] * tmp[6] + tmp[56] * tmp[53] * tmp[1]));
+                            + tmp[83] * tmp[288] * tmp[6] + tmp[56] * tmp[53] * tmp[1]));
             forcing[3] = tmp[51]
                 * (tmp[304] * tmp[234] + tmp[319] * tmp[180] + tmp[183] * tmp[246])
                 + tmp[45]
@@ -1351,7 +1351,7 @@ mod __lagrange_etkin_satellite3d {
                 * ell_sq_m_rod_sq;
             let t_606d65 = t_179b5b + b_rod_plus_m_rod_ell_sq + 2f64 * t_7bffc2
                 - 2f64 * t_85de38;
-            let t_bac7f0 = 2f64 * t_85de38 - 2f64 * t_7bffc2 - t_179b5b;
+            let t_0d5d54 = 2f64 * t_85de38 - t_179b5b - 2f64 * t_7bffc2;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 5,
@@ -1364,9 +1364,9 @@ mod __lagrange_etkin_satellite3d {
             mass[(2, 2)] = a_b + t_c2d423;
             mass[(3, 1)] = t_9735e5;
             mass[(3, 3)] = t_606d65;
-            mass[(3, 4)] = t_bac7f0;
+            mass[(3, 4)] = t_0d5d54;
             mass[(4, 1)] = t_9735e5;
-            mass[(4, 3)] = t_bac7f0;
+            mass[(4, 3)] = t_0d5d54;
             mass[(4, 4)] = t_606d65;
             mass
         }

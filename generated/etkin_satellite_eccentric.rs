@@ -96,86 +96,86 @@ mod __lagrange_etkin_satellite_eccentric {
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_ell_sq_n0_sq = m_rod_sq * (ell_sq * n0_sq);
             let e_pow4 = e.powi(4);
-            let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
+            let t_d878c1 = 3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64;
             let _2_m_rod_ = 2f64 * m_rod;
             let total_mass = m_b + _2_m_rod_;
-            let t_4f9b49 = m_rod_sq_ell_sq_n0_sq / (total_mass * t_4d3b9d);
+            let t_b22da4 = m_rod_sq_ell_sq_n0_sq / (total_mass * t_d878c1);
             let cos_t_pow3_e_pow3 = cos_t.powi(3) * e.powi(3);
-            let t_17be23 = -(16f64 * t_4f9b49);
+            let t_b1203d = -(16f64 * t_b22da4);
             let e_cos_t = e * cos_t;
             let cos_alpha_minus_beta = (alpha - beta).cos();
-            let t_8967c9 = total_mass
-                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d);
-            let t_80ea92 = t_8967c9 * (cos_alpha_minus_beta * m_rod_sq_ell_sq_n0_sq);
+            let t_78afae = total_mass
+                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1);
+            let t_e14302 = t_78afae * (cos_alpha_minus_beta * m_rod_sq_ell_sq_n0_sq);
             let t_6d6427 = -(12f64 * e_sq_cos_t_sq);
-            let t_c25b1a = -(8f64 * t_80ea92);
-            let t_8b0d0a = -(4f64 * t_4f9b49);
+            let t_c7c93d = -(8f64 * t_e14302);
+            let t_c15220 = -(4f64 * t_b22da4);
             let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
-            let t_719f54 = -(2f64 * t_80ea92);
-            let t_15f0e2 = cos_alpha_minus_beta * t_4f9b49;
-            let t_6eabab = 16f64 * t_15f0e2;
-            let t_65087d = n0_sq / t_4d3b9d;
-            let t_2eb16f = m_rod * a * (ell * t_65087d);
-            let t_9741c5 = t_2eb16f * beta.cos();
+            let t_8d0cf7 = -(2f64 * t_e14302);
+            let t_7a5458 = cos_alpha_minus_beta * t_b22da4;
+            let t_b99bf0 = 16f64 * t_7a5458;
+            let t_d83bf6 = n0_sq / t_d878c1;
+            let t_15b7d6 = m_rod * a * (ell * t_d83bf6);
+            let t_18ac39 = t_15b7d6 * beta.cos();
             let t_713bce = 12f64 * e_sq_cos_t_sq;
-            let t_29fd5f = t_2eb16f * alpha.cos();
-            let t_d34654 = t_8967c9 * m_rod_sq_ell_sq_n0_sq;
+            let t_57fd6b = t_15b7d6 * alpha.cos();
+            let t_4c6aa4 = t_78afae * m_rod_sq_ell_sq_n0_sq;
             let t_3310d7 = 8f64 * cos_t_pow3_e_pow3;
             let _8_e_cos_t_ = 8f64 * e_cos_t;
-            let t_3cee80 = t_65087d
+            let t_d5d811 = t_d83bf6
                 * (b_b + _2_m_rod_ * (a * a) + _2_m_rod_ * ell_sq + 2f64 * b_rod);
             let t_dad02e = 6f64 * e_sq_cos_t_sq;
-            let t_10f227 = 4f64 * t_15f0e2;
+            let t_52ff04 = 4f64 * t_7a5458;
             let t_ec283c = 4f64 * cos_t_pow3_e_pow3;
             let _4_e_cos_t_ = 4f64 * e_cos_t;
             let t_5035a9 = 2f64 * e_pow4_cos_t_pow4;
-            let t_fdea96 = -(4f64 * t_80ea92);
-            let t_e0cdd7 = -t_80ea92 * e_pow4_cos_t_pow4 - t_80ea92
-                + (t_5035a9 * t_15f0e2 + 2f64 * t_15f0e2
-                    + (_8_e_cos_t_ * t_15f0e2 + t_3310d7 * t_15f0e2))
-                + (t_713bce * t_15f0e2 + t_fdea96 * e_cos_t
-                    + (t_fdea96 * cos_t_pow3_e_pow3 - 6f64 * t_80ea92 * e_sq_cos_t_sq));
-            let t_d50a4e = -(8f64 * t_4f9b49);
-            let t_5b4fe4 = -(2f64 * t_4f9b49);
-            let t_509521 = t_65087d * (m_rod * ell_sq + b_rod);
-            let t_e5512f = t_6d6427 * t_4f9b49 + (t_d34654 + t_509521)
-                + (t_d34654 * e_pow4_cos_t_pow4 + t_509521 * e_pow4_cos_t_pow4
-                    + (_4_e_cos_t_ * t_d34654 + _4_e_cos_t_ * t_509521))
-                + (t_ec283c * t_d34654 + t_ec283c * t_509521
-                    + (t_dad02e * t_d34654 + t_dad02e * t_509521)
-                    + (t_5b4fe4 * e_pow4_cos_t_pow4 + t_5b4fe4
-                        + (t_d50a4e * e_cos_t + t_d50a4e * cos_t_pow3_e_pow3)));
-            let t_c17018 = t_e5512f + t_e0cdd7;
-            let t_32cd4a = t_c17018 + t_29fd5f * e_pow4_cos_t_pow4 + t_29fd5f
-                + _4_e_cos_t_ * t_29fd5f + t_ec283c * t_29fd5f + t_dad02e * t_29fd5f;
-            let t_cd406a = t_c17018 + t_9741c5 * e_pow4_cos_t_pow4 + t_9741c5
-                + _4_e_cos_t_ * t_9741c5 + t_ec283c * t_9741c5 + t_dad02e * t_9741c5;
+            let t_1e2b49 = -(4f64 * t_e14302);
+            let t_956765 = t_1e2b49 * cos_t_pow3_e_pow3 - 6f64 * t_e14302 * e_sq_cos_t_sq
+                + (t_5035a9 * t_7a5458 + 2f64 * t_7a5458
+                    + (_8_e_cos_t_ * t_7a5458 + t_3310d7 * t_7a5458))
+                + (t_713bce * t_7a5458 - t_e14302 * e_pow4_cos_t_pow4
+                    + (-t_e14302 + t_1e2b49 * e_cos_t));
+            let t_9d084c = -(8f64 * t_b22da4);
+            let t_4a912a = -(2f64 * t_b22da4);
+            let t_97b910 = t_d83bf6 * (m_rod * ell_sq + b_rod);
+            let t_cd8665 = t_6d6427 * t_b22da4 + (t_4c6aa4 + t_97b910)
+                + (t_4c6aa4 * e_pow4_cos_t_pow4 + t_97b910 * e_pow4_cos_t_pow4
+                    + (_4_e_cos_t_ * t_4c6aa4 + _4_e_cos_t_ * t_97b910))
+                + (t_ec283c * t_4c6aa4 + t_ec283c * t_97b910
+                    + (t_dad02e * t_4c6aa4 + t_dad02e * t_97b910)
+                    + (t_4a912a * e_pow4_cos_t_pow4 + t_4a912a
+                        + (t_9d084c * e_cos_t + t_9d084c * cos_t_pow3_e_pow3)));
+            let t_a2a523 = t_cd8665 + t_956765;
+            let t_01a4c8 = t_a2a523 + t_57fd6b * e_pow4_cos_t_pow4 + t_57fd6b
+                + _4_e_cos_t_ * t_57fd6b + t_ec283c * t_57fd6b + t_dad02e * t_57fd6b;
+            let t_28a1ab = t_a2a523 + t_18ac39 * e_pow4_cos_t_pow4 + t_18ac39
+                + _4_e_cos_t_ * t_18ac39 + t_ec283c * t_18ac39 + t_dad02e * t_18ac39;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = t_3cee80 + t_3cee80 * e_pow4_cos_t_pow4
-                + 2f64 * t_d34654 + t_5035a9 * t_d34654 + t_5035a9 * t_29fd5f
-                + t_5035a9 * t_9741c5 + 2f64 * t_29fd5f + 2f64 * t_9741c5
-                + _4_e_cos_t_ * t_3cee80 + t_ec283c * t_3cee80
-                + t_10f227 * e_pow4_cos_t_pow4 + t_10f227 + t_dad02e * t_3cee80
-                + _8_e_cos_t_ * t_d34654 + _8_e_cos_t_ * t_29fd5f
-                + _8_e_cos_t_ * t_9741c5 + t_3310d7 * t_d34654 + t_3310d7 * t_29fd5f
-                + t_3310d7 * t_9741c5 + t_713bce * t_d34654 + t_713bce * t_29fd5f
-                + t_713bce * t_9741c5 + t_6eabab * e_cos_t + t_6eabab * cos_t_pow3_e_pow3
-                + 24f64 * t_15f0e2 * e_sq_cos_t_sq + t_719f54 * e_pow4_cos_t_pow4
-                + t_719f54 + t_8b0d0a * e_pow4_cos_t_pow4 + t_8b0d0a + t_c25b1a * e_cos_t
-                + t_c25b1a * cos_t_pow3_e_pow3 + t_6d6427 * t_80ea92 + t_17be23 * e_cos_t
-                + t_17be23 * cos_t_pow3_e_pow3 - 24f64 * t_4f9b49 * e_sq_cos_t_sq;
-            mass_matrix[(0, 1)] = t_32cd4a;
-            mass_matrix[(0, 2)] = t_cd406a;
-            mass_matrix[(1, 0)] = t_32cd4a;
-            mass_matrix[(1, 1)] = t_e5512f;
-            mass_matrix[(1, 2)] = t_e0cdd7;
-            mass_matrix[(2, 0)] = t_cd406a;
-            mass_matrix[(2, 1)] = t_e0cdd7;
-            mass_matrix[(2, 2)] = t_e5512f;
+            mass_matrix[(0, 0)] = t_d5d811 + t_d5d811 * e_pow4_cos_t_pow4
+                + 2f64 * t_4c6aa4 + t_5035a9 * t_4c6aa4 + t_5035a9 * t_57fd6b
+                + t_5035a9 * t_18ac39 + 2f64 * t_57fd6b + 2f64 * t_18ac39
+                + _4_e_cos_t_ * t_d5d811 + t_ec283c * t_d5d811
+                + t_52ff04 * e_pow4_cos_t_pow4 + t_52ff04 + t_dad02e * t_d5d811
+                + _8_e_cos_t_ * t_4c6aa4 + _8_e_cos_t_ * t_57fd6b
+                + _8_e_cos_t_ * t_18ac39 + t_3310d7 * t_4c6aa4 + t_3310d7 * t_57fd6b
+                + t_3310d7 * t_18ac39 + t_713bce * t_4c6aa4 + t_713bce * t_57fd6b
+                + t_713bce * t_18ac39 + t_b99bf0 * e_cos_t + t_b99bf0 * cos_t_pow3_e_pow3
+                + 24f64 * t_7a5458 * e_sq_cos_t_sq + t_8d0cf7 * e_pow4_cos_t_pow4
+                + t_8d0cf7 + t_c15220 * e_pow4_cos_t_pow4 + t_c15220 + t_c7c93d * e_cos_t
+                + t_c7c93d * cos_t_pow3_e_pow3 + t_6d6427 * t_e14302 + t_b1203d * e_cos_t
+                + t_b1203d * cos_t_pow3_e_pow3 - 24f64 * t_b22da4 * e_sq_cos_t_sq;
+            mass_matrix[(0, 1)] = t_01a4c8;
+            mass_matrix[(0, 2)] = t_28a1ab;
+            mass_matrix[(1, 0)] = t_01a4c8;
+            mass_matrix[(1, 1)] = t_cd8665;
+            mass_matrix[(1, 2)] = t_956765;
+            mass_matrix[(2, 0)] = t_28a1ab;
+            mass_matrix[(2, 1)] = t_956765;
+            mass_matrix[(2, 2)] = t_cd8665;
             mass_matrix
         }
         fn mass_matrix_and_forcing(
@@ -222,7 +222,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp[6] = m_rod * m_rod;
                 tmp[7] = tmp[6] * (tmp[5] * tmp[4]);
                 tmp[8] = e.powi(4);
-                tmp[9] = 3f64 * tmp[8] - 3f64 * tmp[2] - e.powi(6) + 1f64;
+                tmp[9] = 3f64 * tmp[8] - e.powi(6) - 3f64 * tmp[2] + 1f64;
                 tmp[10] = 2f64 * m_rod;
                 tmp[11] = m_b + tmp[10];
                 tmp[12] = tmp[7] / (tmp[11] * tmp[9]);
@@ -270,13 +270,13 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp[51] = 4f64 * tmp[17];
                 tmp[52] = 4f64 * tmp[19];
                 tmp[53] = 2f64 * tmp[32];
-                tmp[54] = -(6f64 * tmp[27]);
-                tmp[55] = -(4f64 * tmp[27]);
-                tmp[56] = -tmp[27] * tmp[32] - tmp[27]
+                tmp[54] = -(4f64 * tmp[27]);
+                tmp[55] = -(6f64 * tmp[27]);
+                tmp[56] = tmp[54] * tmp[17] + tmp[55] * tmp[3]
                     + (tmp[53] * tmp[35] + 2f64 * tmp[35]
                         + (tmp[46] * tmp[35] + tmp[45] * tmp[35]))
-                    + (tmp[42] * tmp[35] + tmp[55] * tmp[19]
-                        + (tmp[55] * tmp[17] + tmp[54] * tmp[3]));
+                    + (tmp[42] * tmp[35] - tmp[27] * tmp[32]
+                        + (-tmp[27] + tmp[54] * tmp[19]));
                 tmp[57] = tmp[39] * (m_rod * tmp[5] + b_rod);
                 tmp[58] = 6f64 * tmp[21];
                 tmp[59] = -(12f64 * tmp[12]);
@@ -292,141 +292,141 @@ mod __lagrange_etkin_satellite_eccentric {
                     + tmp[51] * tmp[43] + tmp[49] * tmp[43];
                 tmp[63] = tmp[61] + tmp[41] * tmp[32] + tmp[41] + tmp[52] * tmp[41]
                     + tmp[51] * tmp[41] + tmp[49] * tmp[41];
-                tmp[64] = tmp[23] * tmp[24] - tmp[25] * tmp[22];
-                tmp[65] = tmp[21] * tmp[64];
-                tmp[66] = alpha_dot * alpha_dot;
-                tmp[67] = tmp[66] * tmp[65];
-                tmp[68] = -tmp[67] * tmp[32];
-                tmp[69] = -tmp[67];
-                tmp[70] = tmp[15] * tmp[1];
-                tmp[71] = t.sin();
-                tmp[72] = tmp[71] * tmp[70];
-                tmp[73] = tmp[71] * theta_dot;
-                tmp[74] = tmp[73] * tmp[70];
-                tmp[75] = tmp[64] * tmp[12];
-                tmp[76] = beta_dot * tmp[75];
-                tmp[77] = -(24f64 * tmp[3]);
-                tmp[78] = tmp[77] * tmp[76];
-                tmp[79] = theta_dot * tmp[75];
-                tmp[80] = beta_dot * tmp[79];
-                tmp[81] = tmp[77] * tmp[80];
-                tmp[82] = tmp[2] * tmp[0];
-                tmp[83] = tmp[71] * tmp[82];
-                tmp[84] = tmp[73] * tmp[82];
-                tmp[85] = tmp[12] * tmp[3];
-                tmp[86] = 2f64 * theta;
-                tmp[87] = alpha + tmp[86];
-                tmp[88] = (tmp[87] + beta).sin();
-                tmp[89] = -tmp[88] * 18f64;
-                tmp[90] = -(16f64 * tmp[17]);
-                tmp[91] = tmp[90] * tmp[76];
-                tmp[92] = tmp[90] * tmp[80];
-                tmp[93] = -(16f64 * tmp[19]);
-                tmp[94] = tmp[93] * tmp[76];
-                tmp[95] = tmp[93] * tmp[80];
-                tmp[96] = beta_dot * tmp[72];
-                tmp[97] = tmp[59] * tmp[96];
-                tmp[98] = alpha_dot * tmp[72];
-                tmp[99] = tmp[59] * tmp[98];
-                tmp[100] = beta_dot * beta_dot;
-                tmp[101] = tmp[100] * tmp[75];
-                tmp[102] = tmp[28] * tmp[101];
-                tmp[103] = -(12f64 * tmp[27]);
-                tmp[104] = alpha_dot * tmp[65];
-                tmp[105] = tmp[28] * tmp[104];
-                tmp[106] = theta_dot * tmp[65];
-                tmp[107] = alpha_dot * tmp[106];
-                tmp[108] = tmp[28] * tmp[107];
-                tmp[109] = beta_dot * tmp[83];
-                tmp[110] = tmp[59] * tmp[109];
-                tmp[111] = alpha_dot * tmp[83];
-                tmp[112] = tmp[59] * tmp[111];
-                tmp[113] = (beta + tmp[86]).sin() * tmp[40];
-                tmp[114] = -(9f64 * tmp[3]);
-                tmp[115] = tmp[87].sin() * tmp[40];
-                tmp[116] = theta.cos();
-                tmp[117] = theta.sin();
-                tmp[118] = tmp[117] * tmp[24] + tmp[116] * tmp[22];
-                tmp[119] = tmp[116] * tmp[24] - tmp[117] * tmp[22];
-                tmp[120] = tmp[119] * tmp[118];
-                tmp[121] = tmp[57] * tmp[120];
-                tmp[122] = tmp[114] * tmp[121];
-                tmp[123] = tmp[21] * tmp[114];
-                tmp[124] = tmp[123] * tmp[120];
-                tmp[125] = tmp[117] * tmp[25] + tmp[116] * tmp[23];
-                tmp[126] = tmp[116] * tmp[25] - tmp[117] * tmp[23];
-                tmp[127] = tmp[126] * tmp[125];
-                tmp[128] = tmp[57] * tmp[127];
-                tmp[129] = tmp[114] * tmp[128];
-                tmp[130] = tmp[123] * tmp[127];
-                tmp[131] = -(9f64 * tmp[19]);
-                tmp[132] = tmp[131] * tmp[121];
-                tmp[133] = tmp[21] * tmp[19];
-                tmp[134] = -(9f64 * tmp[133]);
-                tmp[135] = tmp[134] * tmp[120];
-                tmp[136] = tmp[131] * tmp[128];
-                tmp[137] = tmp[134] * tmp[127];
-                tmp[138] = e * tmp[71];
-                tmp[139] = -(8f64 * tmp[12]);
-                tmp[140] = e * tmp[73];
-                tmp[141] = tmp[8] * tmp[16];
-                tmp[142] = tmp[71] * tmp[141];
-                tmp[143] = tmp[73] * tmp[141];
-                tmp[144] = tmp[29] * tmp[101];
-                tmp[145] = tmp[29] * tmp[104];
-                tmp[146] = tmp[29] * tmp[107];
-                tmp[147] = tmp[30] * tmp[101];
-                tmp[148] = tmp[30] * tmp[104];
-                tmp[149] = tmp[30] * tmp[107];
-                tmp[150] = -(6f64 * tmp[12]);
-                tmp[151] = tmp[54] * tmp[96];
-                tmp[152] = tmp[54] * tmp[98];
-                tmp[153] = -(6f64 * tmp[3]);
-                tmp[154] = tmp[153] * tmp[67];
-                tmp[155] = tmp[54] * tmp[109];
-                tmp[156] = tmp[54] * tmp[111];
-                tmp[157] = -(4f64 * tmp[76]);
-                tmp[158] = -(4f64 * tmp[80]);
-                tmp[159] = tmp[31] * tmp[138];
-                tmp[160] = tmp[159] * beta_dot;
-                tmp[161] = tmp[159] * alpha_dot;
-                tmp[162] = -(4f64 * tmp[32]);
-                tmp[163] = tmp[162] * tmp[76];
-                tmp[164] = tmp[162] * tmp[80];
-                tmp[165] = tmp[31] * tmp[142];
-                tmp[166] = tmp[165] * beta_dot;
-                tmp[167] = tmp[165] * alpha_dot;
-                tmp[168] = -(4f64 * tmp[17]);
-                tmp[169] = tmp[168] * tmp[67];
-                tmp[170] = -(4f64 * tmp[19]);
-                tmp[171] = tmp[170] * tmp[67];
-                tmp[172] = -(3f64 * tmp[121]);
-                tmp[173] = -(3f64 * tmp[21]);
-                tmp[174] = tmp[173] * tmp[120];
-                tmp[175] = -(3f64 * tmp[128]);
-                tmp[176] = tmp[173] * tmp[127];
-                tmp[177] = -(3f64 * tmp[17]);
-                tmp[178] = tmp[177] * tmp[121];
-                tmp[179] = tmp[17] * tmp[173];
-                tmp[180] = tmp[179] * tmp[120];
-                tmp[181] = tmp[177] * tmp[128];
-                tmp[182] = tmp[179] * tmp[127];
-                tmp[183] = -(2f64 * tmp[101]);
-                tmp[184] = tmp[33] * tmp[138];
-                tmp[185] = tmp[184] * beta_dot;
-                tmp[186] = tmp[184] * alpha_dot;
-                tmp[187] = tmp[34] * tmp[101];
-                tmp[188] = tmp[34] * tmp[104];
-                tmp[189] = tmp[34] * tmp[107];
-                tmp[190] = tmp[33] * tmp[142];
-                tmp[191] = tmp[190] * beta_dot;
-                tmp[192] = tmp[190] * alpha_dot;
-                tmp[193] = -(2f64 * tmp[104]);
-                tmp[194] = -(2f64 * tmp[107]);
-                tmp[195] = alpha_dot * tmp[75];
+                tmp[64] = tmp[15] * tmp[1];
+                tmp[65] = t.sin();
+                tmp[66] = tmp[65] * tmp[64];
+                tmp[67] = tmp[65] * theta_dot;
+                tmp[68] = tmp[67] * tmp[64];
+                tmp[69] = tmp[23] * tmp[24] - tmp[25] * tmp[22];
+                tmp[70] = tmp[69] * tmp[12];
+                tmp[71] = beta_dot * tmp[70];
+                tmp[72] = -(24f64 * tmp[3]);
+                tmp[73] = tmp[72] * tmp[71];
+                tmp[74] = theta_dot * tmp[70];
+                tmp[75] = beta_dot * tmp[74];
+                tmp[76] = tmp[72] * tmp[75];
+                tmp[77] = tmp[2] * tmp[0];
+                tmp[78] = tmp[65] * tmp[77];
+                tmp[79] = tmp[67] * tmp[77];
+                tmp[80] = tmp[12] * tmp[3];
+                tmp[81] = 2f64 * theta;
+                tmp[82] = alpha + tmp[81];
+                tmp[83] = (tmp[82] + beta).sin();
+                tmp[84] = -tmp[83] * 18f64;
+                tmp[85] = -(16f64 * tmp[17]);
+                tmp[86] = tmp[85] * tmp[71];
+                tmp[87] = tmp[85] * tmp[75];
+                tmp[88] = -(16f64 * tmp[19]);
+                tmp[89] = tmp[88] * tmp[71];
+                tmp[90] = tmp[88] * tmp[75];
+                tmp[91] = beta_dot * tmp[66];
+                tmp[92] = tmp[59] * tmp[91];
+                tmp[93] = alpha_dot * tmp[66];
+                tmp[94] = tmp[59] * tmp[93];
+                tmp[95] = beta_dot * beta_dot;
+                tmp[96] = tmp[95] * tmp[70];
+                tmp[97] = tmp[28] * tmp[96];
+                tmp[98] = -(12f64 * tmp[27]);
+                tmp[99] = tmp[21] * tmp[69];
+                tmp[100] = alpha_dot * tmp[99];
+                tmp[101] = tmp[28] * tmp[100];
+                tmp[102] = theta_dot * tmp[99];
+                tmp[103] = alpha_dot * tmp[102];
+                tmp[104] = tmp[28] * tmp[103];
+                tmp[105] = beta_dot * tmp[78];
+                tmp[106] = tmp[59] * tmp[105];
+                tmp[107] = alpha_dot * tmp[78];
+                tmp[108] = tmp[59] * tmp[107];
+                tmp[109] = (beta + tmp[81]).sin() * tmp[40];
+                tmp[110] = -(9f64 * tmp[3]);
+                tmp[111] = tmp[82].sin() * tmp[40];
+                tmp[112] = theta.cos();
+                tmp[113] = theta.sin();
+                tmp[114] = tmp[113] * tmp[24] + tmp[112] * tmp[22];
+                tmp[115] = tmp[112] * tmp[24] - tmp[113] * tmp[22];
+                tmp[116] = tmp[115] * tmp[114];
+                tmp[117] = tmp[57] * tmp[116];
+                tmp[118] = tmp[110] * tmp[117];
+                tmp[119] = tmp[21] * tmp[110];
+                tmp[120] = tmp[119] * tmp[116];
+                tmp[121] = tmp[113] * tmp[25] + tmp[112] * tmp[23];
+                tmp[122] = tmp[112] * tmp[25] - tmp[113] * tmp[23];
+                tmp[123] = tmp[122] * tmp[121];
+                tmp[124] = tmp[57] * tmp[123];
+                tmp[125] = tmp[110] * tmp[124];
+                tmp[126] = tmp[119] * tmp[123];
+                tmp[127] = -(9f64 * tmp[19]);
+                tmp[128] = tmp[127] * tmp[117];
+                tmp[129] = tmp[21] * tmp[19];
+                tmp[130] = -(9f64 * tmp[129]);
+                tmp[131] = tmp[130] * tmp[116];
+                tmp[132] = tmp[127] * tmp[124];
+                tmp[133] = tmp[130] * tmp[123];
+                tmp[134] = e * tmp[65];
+                tmp[135] = -(8f64 * tmp[12]);
+                tmp[136] = e * tmp[67];
+                tmp[137] = tmp[8] * tmp[16];
+                tmp[138] = tmp[65] * tmp[137];
+                tmp[139] = tmp[67] * tmp[137];
+                tmp[140] = tmp[29] * tmp[96];
+                tmp[141] = tmp[29] * tmp[100];
+                tmp[142] = tmp[29] * tmp[103];
+                tmp[143] = tmp[30] * tmp[96];
+                tmp[144] = tmp[30] * tmp[100];
+                tmp[145] = tmp[30] * tmp[103];
+                tmp[146] = -(6f64 * tmp[12]);
+                tmp[147] = tmp[55] * tmp[91];
+                tmp[148] = tmp[55] * tmp[93];
+                tmp[149] = alpha_dot * alpha_dot;
+                tmp[150] = tmp[149] * tmp[99];
+                tmp[151] = -(6f64 * tmp[3]);
+                tmp[152] = tmp[151] * tmp[150];
+                tmp[153] = tmp[55] * tmp[105];
+                tmp[154] = tmp[55] * tmp[107];
+                tmp[155] = -(4f64 * tmp[71]);
+                tmp[156] = -(4f64 * tmp[75]);
+                tmp[157] = tmp[31] * tmp[134];
+                tmp[158] = tmp[157] * beta_dot;
+                tmp[159] = tmp[157] * alpha_dot;
+                tmp[160] = -(4f64 * tmp[32]);
+                tmp[161] = tmp[160] * tmp[71];
+                tmp[162] = tmp[160] * tmp[75];
+                tmp[163] = tmp[31] * tmp[138];
+                tmp[164] = tmp[163] * beta_dot;
+                tmp[165] = tmp[163] * alpha_dot;
+                tmp[166] = -(4f64 * tmp[17]);
+                tmp[167] = tmp[166] * tmp[150];
+                tmp[168] = -(4f64 * tmp[19]);
+                tmp[169] = tmp[168] * tmp[150];
+                tmp[170] = -(3f64 * tmp[117]);
+                tmp[171] = -(3f64 * tmp[21]);
+                tmp[172] = tmp[171] * tmp[116];
+                tmp[173] = -(3f64 * tmp[124]);
+                tmp[174] = tmp[171] * tmp[123];
+                tmp[175] = -(3f64 * tmp[17]);
+                tmp[176] = tmp[175] * tmp[117];
+                tmp[177] = tmp[17] * tmp[171];
+                tmp[178] = tmp[177] * tmp[116];
+                tmp[179] = tmp[175] * tmp[124];
+                tmp[180] = tmp[177] * tmp[123];
+                tmp[181] = -(2f64 * tmp[96]);
+                tmp[182] = tmp[33] * tmp[134];
+                tmp[183] = tmp[182] * beta_dot;
+                tmp[184] = tmp[182] * alpha_dot;
+                tmp[185] = tmp[34] * tmp[96];
+                tmp[186] = tmp[34] * tmp[100];
+                tmp[187] = tmp[34] * tmp[103];
+                tmp[188] = tmp[33] * tmp[138];
+                tmp[189] = tmp[188] * beta_dot;
+                tmp[190] = tmp[188] * alpha_dot;
+                tmp[191] = -(2f64 * tmp[100]);
+                tmp[192] = -(2f64 * tmp[103]);
+                tmp[193] = -tmp[150] * tmp[32];
+                tmp[194] = -tmp[150];
+                tmp[195] = alpha_dot * tmp[70];
                 tmp[196] = 24f64 * tmp[3];
                 tmp[197] = tmp[196] * tmp[195];
-                tmp[198] = alpha_dot * tmp[79];
+                tmp[198] = alpha_dot * tmp[74];
                 tmp[199] = tmp[196] * tmp[198];
             }
             #[inline(never)]
@@ -454,17 +454,17 @@ mod __lagrange_etkin_satellite_eccentric {
                 let c = this.c;
                 let n0 = this.n0;
                 let e = this.e;
-                tmp[200] = 18f64 * tmp[120];
-                tmp[201] = tmp[200] * tmp[85];
-                tmp[202] = 18f64 * tmp[127];
-                tmp[203] = tmp[202] * tmp[85];
+                tmp[200] = 18f64 * tmp[116];
+                tmp[201] = tmp[200] * tmp[80];
+                tmp[202] = 18f64 * tmp[123];
+                tmp[203] = tmp[202] * tmp[80];
                 tmp[204] = tmp[200] * tmp[20];
                 tmp[205] = tmp[202] * tmp[20];
                 tmp[206] = tmp[37] * tmp[195];
                 tmp[207] = tmp[37] * tmp[198];
                 tmp[208] = tmp[38] * tmp[195];
                 tmp[209] = tmp[38] * tmp[198];
-                tmp[210] = tmp[66] * tmp[75];
+                tmp[210] = tmp[149] * tmp[70];
                 tmp[211] = tmp[42] * tmp[210];
                 tmp[212] = tmp[22] * tmp[40];
                 tmp[213] = beta_dot * tmp[42];
@@ -475,144 +475,144 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp[218] = 12f64 * tmp[41];
                 tmp[219] = 12f64 * tmp[43];
                 tmp[220] = 12f64 * tmp[35];
-                tmp[221] = tmp[220] * tmp[96];
-                tmp[222] = tmp[220] * tmp[98];
+                tmp[221] = tmp[220] * tmp[91];
+                tmp[222] = tmp[220] * tmp[93];
                 tmp[223] = 12f64 * tmp[21];
-                tmp[224] = tmp[213] * tmp[65];
-                tmp[225] = tmp[213] * tmp[106];
-                tmp[226] = tmp[220] * tmp[109];
-                tmp[227] = tmp[220] * tmp[111];
-                tmp[228] = tmp[39] * (tmp[116] * (c_b - 2f64 * m_rod * tmp[47] - a_b));
-                tmp[229] = tmp[228] * (tmp[117] * 9f64);
-                tmp[230] = tmp[88] * 9f64;
+                tmp[224] = tmp[213] * tmp[99];
+                tmp[225] = tmp[213] * tmp[102];
+                tmp[226] = tmp[220] * tmp[105];
+                tmp[227] = tmp[220] * tmp[107];
+                tmp[228] = tmp[39] * (tmp[112] * (c_b - a_b - 2f64 * m_rod * tmp[47]));
+                tmp[229] = tmp[228] * (tmp[113] * 9f64);
+                tmp[230] = tmp[83] * 9f64;
                 tmp[231] = 8f64 * tmp[35];
                 tmp[232] = tmp[45] * tmp[210];
                 tmp[233] = beta_dot * tmp[45];
-                tmp[234] = tmp[233] * tmp[65];
-                tmp[235] = tmp[233] * tmp[106];
+                tmp[234] = tmp[233] * tmp[99];
+                tmp[235] = tmp[233] * tmp[102];
                 tmp[236] = tmp[46] * tmp[210];
                 tmp[237] = beta_dot * tmp[46];
-                tmp[238] = tmp[237] * tmp[65];
-                tmp[239] = tmp[237] * tmp[106];
+                tmp[238] = tmp[237] * tmp[99];
+                tmp[239] = tmp[237] * tmp[102];
                 tmp[240] = 6f64 * tmp[12];
-                tmp[241] = tmp[240] * tmp[120];
-                tmp[242] = tmp[240] * tmp[127];
+                tmp[241] = tmp[240] * tmp[116];
+                tmp[242] = tmp[240] * tmp[123];
                 tmp[243] = tmp[17] * tmp[240];
-                tmp[244] = tmp[243] * tmp[120];
-                tmp[245] = tmp[243] * tmp[127];
-                tmp[246] = tmp[212] * tmp[100];
-                tmp[247] = tmp[214] * tmp[66];
+                tmp[244] = tmp[243] * tmp[116];
+                tmp[245] = tmp[243] * tmp[123];
+                tmp[246] = tmp[212] * tmp[95];
+                tmp[247] = tmp[214] * tmp[149];
                 tmp[248] = tmp[41] * beta_dot;
-                tmp[249] = 6f64 * tmp[72];
+                tmp[249] = 6f64 * tmp[66];
                 tmp[250] = tmp[43] * alpha_dot;
                 tmp[251] = tmp[57] * beta_dot;
                 tmp[252] = tmp[249] * tmp[251];
                 tmp[253] = tmp[57] * alpha_dot;
                 tmp[254] = tmp[249] * tmp[253];
-                tmp[255] = 6f64 * tmp[74];
-                tmp[256] = tmp[58] * tmp[96];
-                tmp[257] = tmp[58] * tmp[98];
-                tmp[258] = tmp[65] * tmp[100];
+                tmp[255] = 6f64 * tmp[68];
+                tmp[256] = tmp[58] * tmp[91];
+                tmp[257] = tmp[58] * tmp[93];
+                tmp[258] = tmp[99] * tmp[95];
                 tmp[259] = tmp[49] * tmp[258];
-                tmp[260] = 6f64 * tmp[83];
+                tmp[260] = 6f64 * tmp[78];
                 tmp[261] = tmp[260] * tmp[251];
                 tmp[262] = tmp[260] * tmp[253];
-                tmp[263] = 6f64 * tmp[84];
-                tmp[264] = tmp[58] * tmp[109];
-                tmp[265] = tmp[58] * tmp[111];
+                tmp[263] = 6f64 * tmp[79];
+                tmp[264] = tmp[58] * tmp[105];
+                tmp[265] = tmp[58] * tmp[107];
                 tmp[266] = 4f64 * tmp[195];
                 tmp[267] = 4f64 * tmp[198];
                 tmp[268] = 4f64 * tmp[41];
                 tmp[269] = 4f64 * tmp[43];
-                tmp[270] = tmp[50] * tmp[138];
+                tmp[270] = tmp[50] * tmp[134];
                 tmp[271] = tmp[270] * beta_dot;
                 tmp[272] = tmp[270] * alpha_dot;
                 tmp[273] = 4f64 * tmp[32];
                 tmp[274] = tmp[273] * tmp[195];
                 tmp[275] = tmp[273] * tmp[198];
-                tmp[276] = tmp[50] * tmp[142];
+                tmp[276] = tmp[50] * tmp[138];
                 tmp[277] = tmp[276] * beta_dot;
                 tmp[278] = tmp[276] * alpha_dot;
                 tmp[279] = 4f64 * tmp[21];
                 tmp[280] = tmp[51] * tmp[258];
                 tmp[281] = tmp[52] * tmp[258];
-                tmp[282] = 3f64 * tmp[117];
+                tmp[282] = 3f64 * tmp[113];
                 tmp[283] = tmp[282] * tmp[228];
                 tmp[284] = 3f64 * tmp[21];
-                tmp[285] = tmp[284] * tmp[88];
+                tmp[285] = tmp[284] * tmp[83];
                 tmp[286] = 2f64 * tmp[210];
                 tmp[287] = 2f64 * beta_dot;
-                tmp[288] = tmp[138] * tmp[287];
-                tmp[289] = 2f64 * tmp[138];
+                tmp[288] = tmp[134] * tmp[287];
+                tmp[289] = 2f64 * tmp[134];
                 tmp[290] = tmp[53] * tmp[210];
                 tmp[291] = tmp[32] * tmp[287];
-                tmp[292] = tmp[65] * tmp[32];
+                tmp[292] = tmp[99] * tmp[32];
                 tmp[293] = tmp[287] * tmp[292];
-                tmp[294] = tmp[291] * tmp[106];
-                tmp[295] = tmp[142] * tmp[287];
-                tmp[296] = 2f64 * tmp[142];
+                tmp[294] = tmp[291] * tmp[102];
+                tmp[295] = tmp[138] * tmp[287];
+                tmp[296] = 2f64 * tmp[138];
                 tmp[297] = tmp[295] * tmp[57];
                 tmp[298] = tmp[296] * tmp[253];
-                tmp[299] = 2f64 * tmp[143];
+                tmp[299] = 2f64 * tmp[139];
                 tmp[300] = tmp[295] * tmp[21];
                 tmp[301] = tmp[21] * alpha_dot;
                 tmp[302] = tmp[296] * tmp[301];
                 tmp[303] = tmp[288] * tmp[57];
                 tmp[304] = tmp[289] * tmp[253];
-                tmp[305] = 2f64 * tmp[140];
-                tmp[306] = tmp[287] * tmp[65];
-                tmp[307] = tmp[287] * tmp[106];
+                tmp[305] = 2f64 * tmp[136];
+                tmp[306] = tmp[287] * tmp[99];
+                tmp[307] = tmp[287] * tmp[102];
                 tmp[308] = tmp[288] * tmp[21];
                 tmp[309] = tmp[289] * tmp[301];
                 tmp[310] = tmp[258] * tmp[32];
-                tmp[311] = c * (n0 * (-tmp[2] + 1f64).powf(-1.5f64));
-                tmp[312] = alpha_dot * tmp[311];
-                tmp[313] = theta_dot * theta_dot;
-                tmp[314] = tmp[313] * tmp[214];
-                tmp[315] = tmp[126] * tmp[118];
-                tmp[316] = tmp[125] * tmp[119];
-                tmp[317] = -(20f64 * tmp[20]);
-                tmp[318] = tmp[17] * tmp[316];
-                tmp[319] = tmp[59] * tmp[72];
-                tmp[320] = tmp[59] * tmp[74];
-                tmp[321] = tmp[313] * tmp[75];
-                tmp[322] = theta_dot * tmp[214];
-                tmp[323] = tmp[116] * tmp[40];
-                tmp[324] = tmp[125] * tmp[323];
-                tmp[325] = tmp[59] * tmp[83];
-                tmp[326] = tmp[59] * tmp[84];
-                tmp[327] = -(10f64 * tmp[19]);
-                tmp[328] = -(6f64 * tmp[17]);
-                tmp[329] = tmp[54] * tmp[72];
-                tmp[330] = tmp[54] * tmp[74];
-                tmp[331] = tmp[54] * tmp[83];
-                tmp[332] = tmp[54] * tmp[84];
-                tmp[333] = tmp[31] * tmp[140];
-                tmp[334] = tmp[31] * tmp[143];
-                tmp[335] = tmp[17] * tmp[315];
-                tmp[336] = tmp[3] * tmp[173];
-                tmp[337] = tmp[33] * tmp[140];
-                tmp[338] = tmp[33] * tmp[143];
+                tmp[311] = tmp[121] * tmp[115];
+                tmp[312] = -(20f64 * tmp[20]);
+                tmp[313] = tmp[17] * tmp[311];
+                tmp[314] = tmp[59] * tmp[66];
+                tmp[315] = tmp[59] * tmp[68];
+                tmp[316] = theta_dot * theta_dot;
+                tmp[317] = tmp[316] * tmp[70];
+                tmp[318] = theta_dot * tmp[214];
+                tmp[319] = tmp[112] * tmp[40];
+                tmp[320] = tmp[121] * tmp[319];
+                tmp[321] = tmp[59] * tmp[78];
+                tmp[322] = tmp[59] * tmp[79];
+                tmp[323] = -(10f64 * tmp[19]);
+                tmp[324] = -(6f64 * tmp[17]);
+                tmp[325] = tmp[316] * tmp[214];
+                tmp[326] = tmp[55] * tmp[66];
+                tmp[327] = tmp[55] * tmp[68];
+                tmp[328] = tmp[55] * tmp[78];
+                tmp[329] = tmp[55] * tmp[79];
+                tmp[330] = tmp[31] * tmp[136];
+                tmp[331] = tmp[31] * tmp[139];
+                tmp[332] = tmp[122] * tmp[114];
+                tmp[333] = tmp[17] * tmp[332];
+                tmp[334] = tmp[3] * tmp[171];
+                tmp[335] = tmp[33] * tmp[136];
+                tmp[336] = tmp[33] * tmp[139];
+                tmp[337] = c * (n0 * (-tmp[2] + 1f64).powf(-1.5f64));
+                tmp[338] = alpha_dot * tmp[337];
                 tmp[339] = -(2f64 * tmp[19]);
-                tmp[340] = tmp[220] * tmp[72];
-                tmp[341] = tmp[220] * tmp[74];
-                tmp[342] = tmp[220] * tmp[83];
-                tmp[343] = tmp[220] * tmp[84];
-                tmp[344] = 10f64 * tmp[133];
+                tmp[340] = tmp[220] * tmp[66];
+                tmp[341] = tmp[220] * tmp[68];
+                tmp[342] = tmp[220] * tmp[78];
+                tmp[343] = tmp[220] * tmp[79];
+                tmp[344] = 10f64 * tmp[129];
                 tmp[345] = tmp[12] * tmp[49];
                 tmp[346] = tmp[249] * tmp[57];
                 tmp[347] = tmp[255] * tmp[57];
-                tmp[348] = tmp[58] * tmp[72];
-                tmp[349] = tmp[58] * tmp[74];
-                tmp[350] = tmp[65] * tmp[313];
+                tmp[348] = tmp[58] * tmp[66];
+                tmp[349] = tmp[58] * tmp[68];
+                tmp[350] = tmp[99] * tmp[316];
                 tmp[351] = tmp[260] * tmp[57];
                 tmp[352] = tmp[263] * tmp[57];
-                tmp[353] = tmp[58] * tmp[83];
-                tmp[354] = tmp[58] * tmp[84];
-                tmp[355] = tmp[50] * tmp[140];
-                tmp[356] = tmp[50] * tmp[143];
+                tmp[353] = tmp[58] * tmp[78];
+                tmp[354] = tmp[58] * tmp[79];
+                tmp[355] = tmp[50] * tmp[136];
+                tmp[356] = tmp[50] * tmp[139];
                 tmp[357] = tmp[40] * tmp[282];
-                tmp[358] = tmp[126] * tmp[357];
+                tmp[358] = tmp[122] * tmp[357];
                 tmp[359] = tmp[296] * tmp[57];
                 tmp[360] = tmp[299] * tmp[57];
                 tmp[361] = tmp[296] * tmp[21];
@@ -623,11 +623,11 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp[366] = tmp[289] * tmp[21];
                 tmp[367] = tmp[305] * tmp[21];
                 tmp[368] = tmp[350] * tmp[32];
-                tmp[369] = tmp[19] * (tmp[117] * tmp[40]);
-                tmp[370] = beta_dot * tmp[311];
-                tmp[371] = tmp[313] * tmp[212];
-                tmp[372] = tmp[118] * tmp[323];
-                tmp[373] = tmp[119] * tmp[357];
+                tmp[369] = tmp[19] * (tmp[113] * tmp[40]);
+                tmp[370] = tmp[114] * tmp[319];
+                tmp[371] = tmp[316] * tmp[212];
+                tmp[372] = beta_dot * tmp[337];
+                tmp[373] = tmp[115] * tmp[357];
             }
             let mut tmp = [0f64; 374];
             part0(self, t, q, q_dot, &mut tmp);
@@ -686,13 +686,13 @@ mod __lagrange_etkin_satellite_eccentric {
                 + tmp[289] * tmp[250] + tmp[288] * tmp[41] + 2f64 * tmp[217]
                 + tmp[287] * tmp[216] + 2f64 * tmp[215] + tmp[287] * tmp[212] + tmp[286]
                 + tmp[285] + tmp[285] * tmp[17] + tmp[283] * tmp[17] + tmp[283]
-                + tmp[279] * tmp[140] + tmp[279] * tmp[138] + tmp[281]
+                + tmp[279] * tmp[136] + tmp[279] * tmp[134] + tmp[281]
                 + tmp[52] * tmp[247] + tmp[52] * tmp[246] + tmp[280]
-                + tmp[279] * tmp[143] + tmp[279] * tmp[142] + tmp[278] + tmp[277]
-                + tmp[269] * tmp[143] + tmp[269] * tmp[142] + tmp[268] * tmp[143]
-                + tmp[268] * tmp[142] + tmp[51] * tmp[247] + tmp[51] * tmp[246]
-                + tmp[275] + tmp[274] + tmp[272] + tmp[271] + tmp[269] * tmp[140]
-                + tmp[269] * tmp[138] + tmp[268] * tmp[140] + tmp[268] * tmp[138]
+                + tmp[279] * tmp[139] + tmp[279] * tmp[138] + tmp[278] + tmp[277]
+                + tmp[269] * tmp[139] + tmp[269] * tmp[138] + tmp[268] * tmp[139]
+                + tmp[268] * tmp[138] + tmp[51] * tmp[247] + tmp[51] * tmp[246]
+                + tmp[275] + tmp[274] + tmp[272] + tmp[271] + tmp[269] * tmp[136]
+                + tmp[269] * tmp[134] + tmp[268] * tmp[136] + tmp[268] * tmp[134]
                 + tmp[267] + tmp[266] + tmp[265] + tmp[264] + tmp[263] * tmp[48]
                 + tmp[260] * tmp[48] + tmp[262] + tmp[261] + tmp[260] * tmp[250]
                 + tmp[260] * tmp[248] + tmp[259] + tmp[257] + tmp[256]
@@ -701,113 +701,114 @@ mod __lagrange_etkin_satellite_eccentric {
                 + tmp[49] * tmp[246] + tmp[245] + tmp[244] + tmp[242] + tmp[241]
                 + tmp[239] + tmp[238] + tmp[46] * tmp[217] + tmp[237] * tmp[216]
                 + tmp[46] * tmp[215] + tmp[237] * tmp[212] + tmp[236] + tmp[235]
-                + tmp[234] + tmp[231] * tmp[143] + tmp[231] * tmp[142]
+                + tmp[234] + tmp[231] * tmp[139] + tmp[231] * tmp[138]
                 + tmp[45] * tmp[217] + tmp[233] * tmp[216] + tmp[45] * tmp[215]
-                + tmp[233] * tmp[212] + tmp[232] + tmp[231] * tmp[140]
-                + tmp[231] * tmp[138] + tmp[230] * tmp[133] + tmp[229] * tmp[19]
-                + tmp[230] * tmp[21] * tmp[3] + tmp[229] * tmp[3] + tmp[223] * tmp[84]
-                + tmp[223] * tmp[83] + tmp[227] + tmp[226] + tmp[219] * tmp[84]
-                + tmp[219] * tmp[83] + tmp[218] * tmp[84] + tmp[218] * tmp[83] + tmp[225]
-                + tmp[224] + tmp[223] * tmp[74] + tmp[223] * tmp[72] + tmp[222]
-                + tmp[221] + tmp[219] * tmp[74] + tmp[219] * tmp[72] + tmp[218] * tmp[74]
-                + tmp[218] * tmp[72] + tmp[42] * tmp[217] + tmp[213] * tmp[216]
+                + tmp[233] * tmp[212] + tmp[232] + tmp[231] * tmp[136]
+                + tmp[231] * tmp[134] + tmp[230] * tmp[129] + tmp[229] * tmp[19]
+                + tmp[230] * tmp[21] * tmp[3] + tmp[229] * tmp[3] + tmp[223] * tmp[79]
+                + tmp[223] * tmp[78] + tmp[227] + tmp[226] + tmp[219] * tmp[79]
+                + tmp[219] * tmp[78] + tmp[218] * tmp[79] + tmp[218] * tmp[78] + tmp[225]
+                + tmp[224] + tmp[223] * tmp[68] + tmp[223] * tmp[66] + tmp[222]
+                + tmp[221] + tmp[219] * tmp[68] + tmp[219] * tmp[66] + tmp[218] * tmp[68]
+                + tmp[218] * tmp[66] + tmp[42] * tmp[217] + tmp[213] * tmp[216]
                 + tmp[42] * tmp[215] + tmp[213] * tmp[212] + tmp[211] + tmp[209]
                 + tmp[208] + tmp[207] + tmp[206] + tmp[205] + tmp[204] + tmp[203]
-                + tmp[201] + tmp[36] * tmp[84] + tmp[36] * tmp[83] + tmp[36] * tmp[74]
-                + tmp[36] * tmp[72] + tmp[199] + tmp[197] + tmp[194] + tmp[193]
-                + tmp[192] + tmp[191] + tmp[189] + tmp[188] + tmp[187] + tmp[186]
-                + tmp[185] + tmp[183] + tmp[182] + tmp[181] + tmp[180] + tmp[178]
-                + tmp[177] * tmp[115] + tmp[177] * tmp[113] + tmp[176] + tmp[175]
-                + tmp[174] + tmp[172] - 3f64 * tmp[115] - 3f64 * tmp[113] + tmp[171]
-                + tmp[169] + tmp[55] * tmp[143] + tmp[55] * tmp[142] + tmp[167]
-                + tmp[166] + tmp[164] + tmp[163] + tmp[55] * tmp[140]
-                + tmp[55] * tmp[138] + tmp[161] + tmp[160] + tmp[158] + tmp[157]
-                + tmp[156] + tmp[155] + tmp[154] + tmp[152] + tmp[151]
-                - 6f64 * tmp[18] * tmp[88] + tmp[150] * tmp[88] + tmp[149] + tmp[148]
-                + tmp[147] + tmp[146] + tmp[145] + tmp[144] + tmp[139] * tmp[143]
-                + tmp[139] * tmp[142] + tmp[139] * tmp[140] + tmp[139] * tmp[138]
-                + tmp[137] + tmp[136] + tmp[135] + tmp[132] + tmp[131] * tmp[115]
-                + tmp[131] * tmp[113] + tmp[130] + tmp[129] + tmp[124] + tmp[122]
-                + tmp[114] * tmp[115] + tmp[114] * tmp[113] + tmp[103] * tmp[84]
-                + tmp[103] * tmp[83] + tmp[112] + tmp[110] + tmp[108] + tmp[105]
-                + tmp[103] * tmp[74] + tmp[103] * tmp[72] + tmp[102] + tmp[99] + tmp[97]
-                + tmp[95] + tmp[94] + tmp[92] + tmp[91] + tmp[89] * tmp[20]
-                + tmp[89] * tmp[85] + tmp[13] * tmp[84] + tmp[13] * tmp[83] + tmp[81]
-                + tmp[78] + tmp[13] * tmp[74] + tmp[13] * tmp[72] - tmp[67] + tmp[68];
-            forcing[1] = tmp[350] + tmp[258] + tmp[369] * tmp[126] + tmp[368] + tmp[310]
-                + tmp[292] + tmp[367] + tmp[309] + tmp[366] + tmp[307] + 2f64 * tmp[106]
-                + tmp[306] + tmp[365] + tmp[304] + tmp[364] + tmp[363] * tmp[315]
+                + tmp[201] + tmp[36] * tmp[79] + tmp[36] * tmp[78] + tmp[36] * tmp[68]
+                + tmp[36] * tmp[66] + tmp[199] + tmp[197] - tmp[150] + tmp[193]
+                + tmp[192] + tmp[191] + tmp[190] + tmp[189] + tmp[187] + tmp[186]
+                + tmp[185] + tmp[184] + tmp[183] + tmp[181] + tmp[180] + tmp[179]
+                + tmp[178] + tmp[176] + tmp[175] * tmp[111] + tmp[175] * tmp[109]
+                + tmp[174] + tmp[173] + tmp[172] + tmp[170] - 3f64 * tmp[111]
+                - 3f64 * tmp[109] + tmp[169] + tmp[167] + tmp[54] * tmp[139]
+                + tmp[54] * tmp[138] + tmp[165] + tmp[164] + tmp[162] + tmp[161]
+                + tmp[54] * tmp[136] + tmp[54] * tmp[134] + tmp[159] + tmp[158]
+                + tmp[156] + tmp[155] + tmp[154] + tmp[153] + tmp[152] + tmp[148]
+                + tmp[147] - 6f64 * tmp[18] * tmp[83] + tmp[146] * tmp[83] + tmp[145]
+                + tmp[144] + tmp[143] + tmp[142] + tmp[141] + tmp[140]
+                + tmp[135] * tmp[139] + tmp[135] * tmp[138] + tmp[135] * tmp[136]
+                + tmp[135] * tmp[134] + tmp[133] + tmp[132] + tmp[131] + tmp[128]
+                + tmp[127] * tmp[111] + tmp[127] * tmp[109] + tmp[126] + tmp[125]
+                + tmp[120] + tmp[118] + tmp[110] * tmp[111] + tmp[110] * tmp[109]
+                + tmp[98] * tmp[79] + tmp[98] * tmp[78] + tmp[108] + tmp[106] + tmp[104]
+                + tmp[101] + tmp[98] * tmp[68] + tmp[98] * tmp[66] + tmp[97] + tmp[94]
+                + tmp[92] + tmp[90] + tmp[89] + tmp[87] + tmp[86] + tmp[84] * tmp[20]
+                + tmp[84] * tmp[80] + tmp[13] * tmp[79] + tmp[13] * tmp[78] + tmp[76]
+                + tmp[73] + tmp[13] * tmp[68] + tmp[13] * tmp[66];
+            forcing[1] = tmp[350] + tmp[258] + tmp[369] * tmp[122] + tmp[368] + tmp[310]
+                + tmp[292] + tmp[367] + tmp[309] + tmp[366] + tmp[307] + 2f64 * tmp[102]
+                + tmp[306] + tmp[365] + tmp[304] + tmp[364] + tmp[363] * tmp[332]
                 + tmp[362] + tmp[302] + tmp[361] + tmp[360] + tmp[298] + tmp[359]
-                + tmp[299] * tmp[43] + tmp[296] * tmp[43] + tmp[294] + tmp[53] * tmp[106]
+                + tmp[299] * tmp[43] + tmp[296] * tmp[43] + tmp[294] + tmp[53] * tmp[102]
                 + tmp[293] + tmp[305] * tmp[43] + tmp[289] * tmp[43] + tmp[358] * tmp[3]
-                + tmp[358] * tmp[17] + tmp[284] * tmp[316] + tmp[52] * tmp[350]
+                + tmp[358] * tmp[17] + tmp[284] * tmp[311] + tmp[52] * tmp[350]
                 + tmp[281] + tmp[51] * tmp[350] + tmp[280] + tmp[356] + tmp[277]
                 + tmp[276] + tmp[355] + tmp[271] + tmp[270] + tmp[354] + tmp[265]
                 + tmp[353] + tmp[352] + tmp[262] + tmp[351] + tmp[263] * tmp[43]
                 + tmp[260] * tmp[43] + tmp[49] * tmp[350] + tmp[259] + tmp[349]
                 + tmp[257] + tmp[348] + tmp[347] + tmp[254] + tmp[346]
-                + tmp[345] * tmp[315] + tmp[255] * tmp[43] + tmp[249] * tmp[43]
-                + tmp[245] + tmp[240] * tmp[335] + tmp[58] * tmp[318] + tmp[242]
-                + tmp[239] + tmp[46] * tmp[106] + tmp[238] + tmp[235]
-                + tmp[45] * tmp[106] + tmp[234] + tmp[344] * tmp[316] + tmp[343]
-                + tmp[226] + tmp[342] + tmp[225] + tmp[42] * tmp[106] + tmp[224]
-                + tmp[44] * tmp[316] + tmp[341] + tmp[221] + tmp[340] + tmp[205]
-                + tmp[203] + tmp[339] * tmp[312] + tmp[338] + tmp[191] + tmp[190]
-                + tmp[34] * tmp[322] + tmp[34] * tmp[321] + tmp[187] + tmp[34] * tmp[75]
-                + tmp[337] + tmp[185] + tmp[184] - 2f64 * tmp[322] - 2f64 * tmp[321]
-                + tmp[183] + tmp[336] * tmp[315] + tmp[182] + tmp[173] * tmp[335]
-                + tmp[181] + tmp[176] + tmp[175] - 3f64 * tmp[324] + tmp[170] * tmp[314]
-                + tmp[168] * tmp[314] + tmp[334] + tmp[167] + tmp[165] + tmp[164]
-                + tmp[162] * tmp[79] + tmp[163] + tmp[333] + tmp[161] + tmp[159]
-                + tmp[158] - 4f64 * tmp[79] + tmp[157] + tmp[332] + tmp[155] + tmp[331]
-                + tmp[330] + tmp[151] + tmp[329] + tmp[153] * tmp[314]
-                + tmp[328] * tmp[324] + tmp[150] * tmp[316] + tmp[30] * tmp[322]
-                + tmp[30] * tmp[321] + tmp[147] + tmp[29] * tmp[322] + tmp[29] * tmp[321]
-                + tmp[144] + tmp[137] + tmp[136] + tmp[130] + tmp[129]
-                + tmp[327] * tmp[324] + tmp[326] + tmp[112] + tmp[325]
-                + tmp[28] * tmp[324] + tmp[28] * tmp[322] + tmp[28] * tmp[321] + tmp[102]
-                + tmp[320] + tmp[99] + tmp[319] + tmp[59] * tmp[318] + tmp[95]
-                + tmp[93] * tmp[79] + tmp[94] + tmp[92] + tmp[90] * tmp[79] + tmp[91]
-                + tmp[317] * tmp[316] + tmp[14] * tmp[316] + tmp[81] + tmp[77] * tmp[79]
-                + tmp[78] - tmp[133] * tmp[315] - tmp[312] * tmp[3] - tmp[314] * tmp[32]
-                - tmp[214] * tmp[32] - tmp[314] - tmp[312];
-            forcing[2] = tmp[369] * tmp[119] + tmp[367] + tmp[308] + tmp[366] + tmp[365]
-                + tmp[303] + tmp[364] + tmp[363] * tmp[316] + tmp[362] + tmp[300]
+                + tmp[345] * tmp[332] + tmp[255] * tmp[43] + tmp[249] * tmp[43]
+                + tmp[245] + tmp[240] * tmp[333] + tmp[58] * tmp[313] + tmp[242]
+                + tmp[239] + tmp[46] * tmp[102] + tmp[238] + tmp[235]
+                + tmp[45] * tmp[102] + tmp[234] + tmp[344] * tmp[311] + tmp[343]
+                + tmp[226] + tmp[342] + tmp[225] + tmp[42] * tmp[102] + tmp[224]
+                + tmp[44] * tmp[311] + tmp[341] + tmp[221] + tmp[340] + tmp[205]
+                + tmp[203] - tmp[129] * tmp[332] - tmp[338] * tmp[3] - tmp[325] * tmp[32]
+                - tmp[214] * tmp[32] - tmp[325] - tmp[338] + tmp[339] * tmp[338]
+                + tmp[336] + tmp[189] + tmp[188] + tmp[34] * tmp[318]
+                + tmp[34] * tmp[317] + tmp[185] + tmp[34] * tmp[70] + tmp[335] + tmp[183]
+                + tmp[182] - 2f64 * tmp[318] - 2f64 * tmp[317] + tmp[181]
+                + tmp[334] * tmp[332] + tmp[180] + tmp[171] * tmp[333] + tmp[179]
+                + tmp[174] + tmp[173] - 3f64 * tmp[320] + tmp[168] * tmp[325]
+                + tmp[166] * tmp[325] + tmp[331] + tmp[165] + tmp[163] + tmp[162]
+                + tmp[160] * tmp[74] + tmp[161] + tmp[330] + tmp[159] + tmp[157]
+                + tmp[156] - 4f64 * tmp[74] + tmp[155] + tmp[329] + tmp[153] + tmp[328]
+                + tmp[327] + tmp[147] + tmp[326] + tmp[151] * tmp[325]
+                + tmp[324] * tmp[320] + tmp[146] * tmp[311] + tmp[30] * tmp[318]
+                + tmp[30] * tmp[317] + tmp[143] + tmp[29] * tmp[318] + tmp[29] * tmp[317]
+                + tmp[140] + tmp[133] + tmp[132] + tmp[126] + tmp[125]
+                + tmp[323] * tmp[320] + tmp[322] + tmp[108] + tmp[321]
+                + tmp[28] * tmp[320] + tmp[28] * tmp[318] + tmp[28] * tmp[317] + tmp[97]
+                + tmp[315] + tmp[94] + tmp[314] + tmp[59] * tmp[313] + tmp[90]
+                + tmp[88] * tmp[74] + tmp[89] + tmp[87] + tmp[85] * tmp[74] + tmp[86]
+                + tmp[312] * tmp[311] + tmp[14] * tmp[311] + tmp[76] + tmp[72] * tmp[74]
+                + tmp[73];
+            forcing[2] = tmp[369] * tmp[115] + tmp[367] + tmp[308] + tmp[366] + tmp[365]
+                + tmp[303] + tmp[364] + tmp[363] * tmp[311] + tmp[362] + tmp[300]
                 + tmp[361] + tmp[360] + tmp[297] + tmp[359] + tmp[299] * tmp[41]
-                + tmp[296] * tmp[41] + tmp[53] * tmp[321] + tmp[290] + tmp[53] * tmp[75]
-                + tmp[305] * tmp[41] + tmp[289] * tmp[41] + 2f64 * tmp[321] + tmp[286]
-                + tmp[373] * tmp[3] + tmp[373] * tmp[17] + tmp[284] * tmp[315] + tmp[356]
-                + tmp[278] + tmp[276] + tmp[275] + tmp[273] * tmp[79] + tmp[274]
-                + tmp[355] + tmp[272] + tmp[270] + tmp[267] + 4f64 * tmp[79] + tmp[266]
+                + tmp[296] * tmp[41] + tmp[53] * tmp[317] + tmp[290] + tmp[53] * tmp[70]
+                + tmp[305] * tmp[41] + tmp[289] * tmp[41] + 2f64 * tmp[317] + tmp[286]
+                + tmp[373] * tmp[3] + tmp[373] * tmp[17] + tmp[284] * tmp[332] + tmp[356]
+                + tmp[278] + tmp[276] + tmp[275] + tmp[273] * tmp[74] + tmp[274]
+                + tmp[355] + tmp[272] + tmp[270] + tmp[267] + 4f64 * tmp[74] + tmp[266]
                 + tmp[354] + tmp[264] + tmp[353] + tmp[352] + tmp[261] + tmp[351]
                 + tmp[263] * tmp[41] + tmp[260] * tmp[41] + tmp[349] + tmp[256]
-                + tmp[348] + tmp[347] + tmp[252] + tmp[346] + tmp[345] * tmp[316]
-                + tmp[255] * tmp[41] + tmp[249] * tmp[41] + tmp[58] * tmp[335]
-                + tmp[240] * tmp[318] + tmp[244] + tmp[241] + tmp[46] * tmp[321]
-                + tmp[236] + tmp[45] * tmp[321] + tmp[232] + tmp[344] * tmp[315]
-                + tmp[343] + tmp[227] + tmp[342] + tmp[44] * tmp[315] + tmp[341]
-                + tmp[222] + tmp[340] + tmp[42] * tmp[321] + tmp[211] + tmp[209]
-                + tmp[38] * tmp[79] + tmp[208] + tmp[207] + tmp[37] * tmp[79] + tmp[206]
-                + tmp[204] + tmp[201] + tmp[199] + tmp[196] * tmp[79] + tmp[197]
-                + tmp[194] - 2f64 * tmp[106] + tmp[193] + tmp[339] * tmp[370] + tmp[338]
-                + tmp[192] + tmp[190] + tmp[189] + tmp[34] * tmp[106] + tmp[188]
-                + tmp[34] * tmp[216] + tmp[337] + tmp[186] + tmp[184] - 2f64 * tmp[216]
-                + tmp[336] * tmp[316] + tmp[173] * tmp[318] + tmp[180] + tmp[178]
-                + tmp[174] + tmp[172] - 3f64 * tmp[372] + tmp[170] * tmp[350] + tmp[171]
-                + tmp[170] * tmp[371] + tmp[168] * tmp[350] + tmp[169]
-                + tmp[168] * tmp[371] + tmp[334] + tmp[166] + tmp[165] + tmp[333]
-                + tmp[160] + tmp[159] + tmp[332] + tmp[156] + tmp[331]
-                + tmp[153] * tmp[350] + tmp[154] + tmp[330] + tmp[152] + tmp[329]
-                + tmp[153] * tmp[371] + tmp[328] * tmp[372] + tmp[150] * tmp[315]
-                + tmp[149] + tmp[30] * tmp[106] + tmp[148] + tmp[30] * tmp[216]
-                + tmp[146] + tmp[29] * tmp[106] + tmp[145] + tmp[29] * tmp[216]
-                + tmp[135] + tmp[132] + tmp[124] + tmp[122] + tmp[327] * tmp[372]
-                + tmp[326] + tmp[110] + tmp[325] + tmp[108] + tmp[28] * tmp[106]
-                + tmp[105] + tmp[28] * tmp[372] + tmp[28] * tmp[216] + tmp[320] + tmp[97]
-                + tmp[319] + tmp[59] * tmp[335] + tmp[317] * tmp[315]
-                + tmp[14] * tmp[315] - tmp[350] - tmp[67] - tmp[133] * tmp[316]
-                - tmp[370] * tmp[3] - tmp[368] + tmp[68] - tmp[292] - tmp[371] * tmp[32]
-                - tmp[212] * tmp[32] - tmp[371] - tmp[370];
+                + tmp[348] + tmp[347] + tmp[252] + tmp[346] + tmp[345] * tmp[311]
+                + tmp[255] * tmp[41] + tmp[249] * tmp[41] + tmp[58] * tmp[333]
+                + tmp[240] * tmp[313] + tmp[244] + tmp[241] + tmp[46] * tmp[317]
+                + tmp[236] + tmp[45] * tmp[317] + tmp[232] + tmp[344] * tmp[332]
+                + tmp[343] + tmp[227] + tmp[342] + tmp[44] * tmp[332] + tmp[341]
+                + tmp[222] + tmp[340] + tmp[42] * tmp[317] + tmp[211] + tmp[209]
+                + tmp[38] * tmp[74] + tmp[208] + tmp[207] + tmp[37] * tmp[74] + tmp[206]
+                + tmp[204] + tmp[201] + tmp[199] + tmp[196] * tmp[74] + tmp[197]
+                - tmp[350] - tmp[150] - tmp[129] * tmp[311] - tmp[372] * tmp[3]
+                - tmp[368] + tmp[193] - tmp[292] - tmp[371] * tmp[32]
+                - tmp[212] * tmp[32] - tmp[371] - tmp[372] + tmp[192] - 2f64 * tmp[102]
+                + tmp[191] + tmp[339] * tmp[372] + tmp[336] + tmp[190] + tmp[188]
+                + tmp[187] + tmp[34] * tmp[102] + tmp[186] + tmp[34] * tmp[216]
+                + tmp[335] + tmp[184] + tmp[182] - 2f64 * tmp[216] + tmp[334] * tmp[311]
+                + tmp[171] * tmp[313] + tmp[178] + tmp[176] + tmp[172] + tmp[170]
+                - 3f64 * tmp[370] + tmp[168] * tmp[350] + tmp[169] + tmp[168] * tmp[371]
+                + tmp[166] * tmp[350] + tmp[167] + tmp[166] * tmp[371] + tmp[331]
+                + tmp[164] + tmp[163] + tmp[330] + tmp[158] + tmp[157] + tmp[329]
+                + tmp[154] + tmp[328] + tmp[151] * tmp[350] + tmp[152] + tmp[327]
+                + tmp[148] + tmp[326] + tmp[151] * tmp[371] + tmp[324] * tmp[370]
+                + tmp[146] * tmp[332] + tmp[145] + tmp[30] * tmp[102] + tmp[144]
+                + tmp[30] * tmp[216] + tmp[142] + tmp[29] * tmp[102] + tmp[141]
+                + tmp[29] * tmp[216] + tmp[131] + tmp[128] + tmp[120] + tmp[118]
+                + tmp[323] * tmp[370] + tmp[322] + tmp[106] + tmp[321] + tmp[104]
+                + tmp[28] * tmp[102] + tmp[101] + tmp[28] * tmp[370] + tmp[28] * tmp[216]
+                + tmp[315] + tmp[92] + tmp[314] + tmp[59] * tmp[333]
+                + tmp[312] * tmp[332] + tmp[14] * tmp[332];
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -833,194 +834,194 @@ mod __lagrange_etkin_satellite_eccentric {
             let e = self.e;
             let theta_plus_beta = theta + beta;
             let sin_theta_plus_beta = theta_plus_beta.sin();
-            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
-            let n0_sq = n0 * n0;
-            let n0_sq_ell_sq = n0_sq * (ell * ell);
-            let m_rod_sq = m_rod * m_rod;
-            let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
-            let e_sq = e * e;
-            let e_pow4 = e.powi(4);
-            let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
-            let total_mass = m_b + 2f64 * m_rod;
-            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / (total_mass * t_4d3b9d);
             let theta_plus_alpha = theta + alpha;
             let sin_theta_plus_alpha = theta_plus_alpha.sin();
-            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
-            let beta_dot_sq = beta_dot * beta_dot;
-            let t_9271e4 = beta_dot_sq * sin_theta_plus_beta_sq;
-            let alpha_dot_sq = alpha_dot * alpha_dot;
-            let t_9eea75 = alpha_dot_sq * sin_theta_plus_alpha_sq;
-            let theta_dot_sq = theta_dot * theta_dot;
-            let t_5450f7 = theta_dot_sq * sin_theta_plus_beta_sq;
-            let t_275c85 = theta_dot_sq * sin_theta_plus_alpha_sq;
             let t_777eaf = sin_theta_plus_alpha * sin_theta_plus_beta;
-            let t_af47c3 = 1f64
-                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d);
-            let t_1d398f = m_rod_sq_n0_sq_ell_sq
-                * (m_b
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
-            let t_6e0bee = t_1d398f * t_777eaf;
-            let alpha_dot_beta_dot = alpha_dot * beta_dot;
-            let theta_dot_beta_dot = theta_dot * beta_dot;
-            let theta_dot_alpha_dot = theta_dot * alpha_dot;
-            let cos_theta_plus_beta = theta_plus_beta.cos();
-            let cos_theta_plus_beta_sq = cos_theta_plus_beta * cos_theta_plus_beta;
-            let t_479878 = cos_theta_plus_beta_sq * beta_dot_sq;
-            let t_442823 = theta_dot_sq * cos_theta_plus_beta_sq;
-            let cos_theta_plus_alpha = theta_plus_alpha.cos();
-            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
-            let t_a813c0 = cos_theta_plus_alpha_sq * alpha_dot_sq;
-            let t_64d210 = theta_dot_sq * cos_theta_plus_alpha_sq;
-            let t_b48c7d = cos_theta_plus_alpha * cos_theta_plus_beta;
-            let t_f0101c = t_1d398f * t_b48c7d;
-            let cos_t = t.cos();
-            let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
-            let t_a7eb90 = t_a0a09e * e_pow4_cos_t_pow4;
-            let t_80f069 = t_1d398f * e_pow4_cos_t_pow4;
-            let t_b00b38 = t_777eaf * t_80f069;
-            let t_17ed56 = t_b48c7d * t_80f069;
-            let t_4a88e7 = m_rod.powi(3)
+            let n0_sq = n0 * n0;
+            let n0_sq_ell_sq = n0_sq * (ell * ell);
+            let e_sq = e * e;
+            let e_pow4 = e.powi(4);
+            let t_d878c1 = 3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64;
+            let m_rod_sq = m_rod * m_rod;
+            let t_3a88e7 = 1f64
+                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1);
+            let t_4a670a = m_rod.powi(3)
                 * (n0_sq_ell_sq
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
-            let t_f9037e = t_4a88e7 * t_777eaf;
-            let t_af8695 = theta_dot * t_f9037e;
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
+            let t_94784f = t_4a670a * t_777eaf;
+            let t_3e7a26 = theta_dot * t_94784f;
+            let cos_t = t.cos();
             let e_sq_cos_t_sq = e_sq * (cos_t * cos_t);
             let t_3afab5 = -(24f64 * e_sq_cos_t_sq);
-            let t_8a8a6c = t_4a88e7 * t_b48c7d;
-            let t_73b6b8 = theta_dot * t_8a8a6c;
+            let cos_theta_plus_beta = theta_plus_beta.cos();
+            let cos_theta_plus_alpha = theta_plus_alpha.cos();
+            let t_b48c7d = cos_theta_plus_alpha * cos_theta_plus_beta;
+            let t_6ef20d = t_4a670a * t_b48c7d;
+            let t_ae4324 = theta_dot * t_6ef20d;
             let t_34b5a3 = -theta_dot * 16f64;
             let cos_t_pow3_e_pow3 = cos_t.powi(3) * e.powi(3);
             let t_87cfac = cos_t_pow3_e_pow3 * t_34b5a3;
             let e_cos_t = e * cos_t;
             let t_132992 = e_cos_t * t_34b5a3;
             let t_6d6427 = -(12f64 * e_sq_cos_t_sq);
-            let t_03dba5 = t_6d6427 * t_f9037e;
+            let t_0fa2d6 = t_6d6427 * t_94784f;
+            let alpha_dot_beta_dot = alpha_dot * beta_dot;
+            let theta_dot_sq = theta_dot * theta_dot;
+            let theta_dot_beta_dot = theta_dot * beta_dot;
+            let theta_dot_alpha_dot = theta_dot * alpha_dot;
+            let sin_theta_plus_beta_sq = sin_theta_plus_beta * sin_theta_plus_beta;
             let t_774ff3 = beta_dot * sin_theta_plus_beta_sq;
-            let t_0a2990 = t_a0a09e * e_sq_cos_t_sq;
-            let t_ad576e = -(12f64 * t_0a2990);
+            let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
+            let total_mass = m_b + 2f64 * m_rod;
+            let t_c19c27 = m_rod_sq_n0_sq_ell_sq / (total_mass * t_d878c1);
+            let t_814184 = t_c19c27 * e_sq_cos_t_sq;
+            let t_07ec64 = -(12f64 * t_814184);
+            let sin_theta_plus_alpha_sq = sin_theta_plus_alpha * sin_theta_plus_alpha;
             let t_ad37c9 = alpha_dot * sin_theta_plus_alpha_sq;
             let t_90bd2a = theta_dot * sin_theta_plus_beta_sq;
             let t_2f4bd8 = theta_dot * sin_theta_plus_alpha_sq;
             let t_b0aabd = sin_theta_plus_beta_sq * theta_dot_beta_dot;
             let t_961761 = sin_theta_plus_alpha_sq * theta_dot_alpha_dot;
-            let t_84160b = theta_dot * t_6e0bee;
+            let t_1e4d7f = m_rod_sq_n0_sq_ell_sq
+                * (m_b
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
+            let t_770bc8 = t_1e4d7f * t_777eaf;
+            let t_9e60fb = theta_dot * t_770bc8;
+            let cos_theta_plus_beta_sq = cos_theta_plus_beta * cos_theta_plus_beta;
             let t_78d4c7 = beta_dot * cos_theta_plus_beta_sq;
             let t_561022 = theta_dot * cos_theta_plus_beta_sq;
             let t_d3cb39 = cos_theta_plus_beta_sq * theta_dot_beta_dot;
+            let cos_theta_plus_alpha_sq = cos_theta_plus_alpha * cos_theta_plus_alpha;
             let t_5df474 = alpha_dot * cos_theta_plus_alpha_sq;
             let t_188445 = theta_dot * cos_theta_plus_alpha_sq;
             let t_b9c114 = cos_theta_plus_alpha_sq * theta_dot_alpha_dot;
-            let t_3edba8 = t_6d6427 * t_8a8a6c;
-            let t_7c8ef5 = theta_dot * t_f0101c;
+            let t_6b2354 = t_6d6427 * t_6ef20d;
+            let t_2da902 = t_1e4d7f * t_b48c7d;
+            let t_945210 = theta_dot * t_2da902;
             let t_80e385 = -(8f64 * cos_t_pow3_e_pow3);
-            let t_2a244f = t_80e385 * t_f9037e;
-            let t_a7f661 = t_a0a09e * cos_t_pow3_e_pow3;
-            let t_7ffe19 = -(8f64 * t_a7f661);
-            let t_934b4a = t_80e385 * t_8a8a6c;
+            let t_bc5ea8 = t_80e385 * t_94784f;
+            let t_257cdd = t_c19c27 * cos_t_pow3_e_pow3;
+            let t_582d98 = -(8f64 * t_257cdd);
+            let t_50f782 = t_80e385 * t_6ef20d;
             let t_4a8d43 = -(8f64 * e_cos_t);
-            let t_066bfc = t_4a8d43 * t_f9037e;
-            let t_065dff = t_a0a09e * e_cos_t;
-            let t_f3dfb5 = -(8f64 * t_065dff);
-            let t_027369 = t_4a8d43 * t_8a8a6c;
-            let t_a3b386 = -(6f64 * t_0a2990);
+            let t_6e94d3 = t_4a8d43 * t_94784f;
+            let t_6ed0bb = t_c19c27 * e_cos_t;
+            let t_de0a25 = -(8f64 * t_6ed0bb);
+            let t_58a651 = t_4a8d43 * t_6ef20d;
+            let t_6aa3ac = -(6f64 * t_814184);
+            let beta_dot_sq = beta_dot * beta_dot;
+            let t_9271e4 = beta_dot_sq * sin_theta_plus_beta_sq;
+            let alpha_dot_sq = alpha_dot * alpha_dot;
+            let t_9eea75 = alpha_dot_sq * sin_theta_plus_alpha_sq;
+            let t_5450f7 = theta_dot_sq * sin_theta_plus_beta_sq;
+            let t_275c85 = theta_dot_sq * sin_theta_plus_alpha_sq;
             let t_370baf = -(6f64 * e_sq_cos_t_sq);
-            let t_ba409d = t_370baf * t_6e0bee;
-            let t_ba4f53 = t_370baf * t_f0101c;
+            let t_caa619 = t_370baf * t_770bc8;
+            let t_479878 = cos_theta_plus_beta_sq * beta_dot_sq;
+            let t_442823 = theta_dot_sq * cos_theta_plus_beta_sq;
+            let t_a813c0 = cos_theta_plus_alpha_sq * alpha_dot_sq;
+            let t_64d210 = theta_dot_sq * cos_theta_plus_alpha_sq;
+            let t_9d9b8e = t_370baf * t_2da902;
             let t_4485dc = theta_dot * t_777eaf;
-            let t_3475d9 = t_4a88e7 * e_pow4_cos_t_pow4;
-            let t_0ea967 = -(4f64 * t_3475d9);
+            let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
+            let t_5932b8 = t_4a670a * e_pow4_cos_t_pow4;
+            let t_ef507d = -(4f64 * t_5932b8);
             let t_551f26 = theta_dot * t_b48c7d;
-            let t_7e1ce5 = -(4f64 * t_a7f661);
+            let t_ffb58c = -(4f64 * t_257cdd);
             let t_3abfc1 = -(4f64 * cos_t_pow3_e_pow3);
-            let t_614724 = t_3abfc1 * t_6e0bee;
-            let t_fb143e = t_3abfc1 * t_f0101c;
-            let t_f4eea1 = -(4f64 * t_065dff);
+            let t_2ecf40 = t_3abfc1 * t_770bc8;
+            let t_2c4a37 = t_3abfc1 * t_2da902;
+            let t_f66e19 = -(4f64 * t_6ed0bb);
             let t_68b21f = -(4f64 * e_cos_t);
-            let t_36e3af = t_68b21f * t_6e0bee;
-            let t_425ca9 = t_68b21f * t_f0101c;
-            let t_d41e00 = -(2f64 * t_f9037e);
-            let t_3ec6c3 = -(2f64 * t_a0a09e);
+            let t_c6986f = t_68b21f * t_770bc8;
+            let t_c6a454 = t_68b21f * t_2da902;
+            let t_f93427 = -(2f64 * t_94784f);
+            let t_c589df = -(2f64 * t_c19c27);
             let t_b38abc = -theta_dot * 2f64;
-            let t_1ca29c = t_a0a09e * t_b38abc;
-            let t_6ba2ad = -(2f64 * t_8a8a6c);
-            let t_cd915d = -(2f64 * t_3475d9);
-            let t_749b94 = t_cd915d * t_777eaf;
-            let t_ffb297 = -(2f64 * t_a7eb90);
-            let t_6b1230 = t_a7eb90 * t_b38abc;
-            let t_88dd8e = t_cd915d * t_b48c7d;
-            let t_434a91 = 24f64 * t_0a2990;
-            let t_cf3f48 = 16f64 * t_a7f661;
-            let t_66391c = 16f64 * t_065dff;
-            let t_661d4c = 1f64 / t_4d3b9d;
-            let t_65087d = n0_sq / t_4d3b9d;
-            let t_26ce17 = t_65087d * b_rod;
+            let t_5b06e8 = t_c19c27 * t_b38abc;
+            let t_e46c55 = -(2f64 * t_6ef20d);
+            let t_f5b0b3 = -(2f64 * t_5932b8);
+            let t_75307e = t_f5b0b3 * t_777eaf;
+            let t_cd422c = t_c19c27 * e_pow4_cos_t_pow4;
+            let t_31dfa7 = -(2f64 * t_cd422c);
+            let t_5c0218 = t_cd422c * t_b38abc;
+            let t_7401fb = t_1e4d7f * e_pow4_cos_t_pow4;
+            let t_3e3ffe = t_777eaf * t_7401fb;
+            let t_06b76c = t_f5b0b3 * t_b48c7d;
+            let t_a78934 = t_b48c7d * t_7401fb;
+            let t_98102b = 24f64 * t_814184;
+            let t_297189 = 16f64 * t_257cdd;
+            let t_010358 = 16f64 * t_6ed0bb;
+            let t_4ad3e5 = 1f64 / t_d878c1;
+            let t_d83bf6 = n0_sq / t_d878c1;
+            let t_ab66e6 = t_d83bf6 * b_rod;
             let t_713bce = 12f64 * e_sq_cos_t_sq;
             let t_9fbdad = theta_dot * t_713bce;
-            let t_f44b88 = t_4a88e7 * sin_theta_plus_beta_sq;
-            let t_1aa4a8 = beta_dot * t_f44b88;
-            let t_ce4c1e = t_4a88e7 * sin_theta_plus_alpha_sq;
-            let t_3ea2b8 = alpha_dot * t_ce4c1e;
-            let t_76388a = t_f44b88 * theta_dot_beta_dot;
-            let t_c8bd90 = t_ce4c1e * theta_dot_alpha_dot;
-            let t_123c53 = 12f64 * t_0a2990;
-            let t_6a83fe = t_123c53 * t_777eaf;
+            let t_5fbed1 = t_4a670a * sin_theta_plus_beta_sq;
+            let t_c46d8a = beta_dot * t_5fbed1;
+            let t_cdf18f = t_4a670a * sin_theta_plus_alpha_sq;
+            let t_274c45 = alpha_dot * t_cdf18f;
+            let t_cbbc60 = t_5fbed1 * theta_dot_beta_dot;
+            let t_a3b1f5 = t_cdf18f * theta_dot_alpha_dot;
+            let t_e7f005 = 12f64 * t_814184;
+            let t_fe24d0 = t_e7f005 * t_777eaf;
             let sin_theta = theta.sin();
-            let t_64a6a2 = m_rod / t_4d3b9d;
-            let t_68167e = n0_sq * t_64a6a2;
-            let t_c89c8a = a * a * t_68167e;
-            let t_b6f2dc = t_c89c8a * (sin_theta * sin_theta);
-            let t_838555 = t_68167e * (a * ell);
-            let t_fbdd2c = sin_theta * t_838555;
-            let t_32362d = t_fbdd2c * sin_theta_plus_beta;
-            let t_2c1e1b = t_fbdd2c * sin_theta_plus_alpha;
+            let t_78c845 = m_rod / t_d878c1;
+            let t_3633be = n0_sq * t_78c845;
+            let t_bd96b6 = a * a * t_3633be;
+            let t_88b171 = t_bd96b6 * (sin_theta * sin_theta);
+            let t_e3f299 = t_3633be * (a * ell);
+            let t_ed0b41 = sin_theta * t_e3f299;
+            let t_83d146 = t_ed0b41 * sin_theta_plus_beta;
+            let t_53c3cc = t_ed0b41 * sin_theta_plus_alpha;
             let cos_theta = theta.cos();
-            let t_516eff = t_c89c8a * (cos_theta * cos_theta);
-            let t_7709bc = t_4a88e7 * cos_theta_plus_beta_sq;
-            let t_d35955 = beta_dot * t_7709bc;
-            let t_4c8e03 = t_7709bc * theta_dot_beta_dot;
-            let t_510ae7 = cos_theta * t_838555;
-            let t_9c359c = t_510ae7 * cos_theta_plus_beta;
-            let t_934643 = t_4a88e7 * cos_theta_plus_alpha_sq;
-            let t_04112b = alpha_dot * t_934643;
-            let t_f4f9c7 = t_934643 * theta_dot_alpha_dot;
-            let t_4f3b88 = t_510ae7 * cos_theta_plus_alpha;
-            let t_b36cec = t_123c53 * t_b48c7d;
+            let t_4af7de = t_bd96b6 * (cos_theta * cos_theta);
+            let t_67b071 = t_4a670a * cos_theta_plus_beta_sq;
+            let t_9b4937 = beta_dot * t_67b071;
+            let t_978881 = t_67b071 * theta_dot_beta_dot;
+            let t_69193a = cos_theta * t_e3f299;
+            let t_de9512 = t_69193a * cos_theta_plus_beta;
+            let t_acb3b2 = t_4a670a * cos_theta_plus_alpha_sq;
+            let t_c2a5fd = alpha_dot * t_acb3b2;
+            let t_fd3eed = t_acb3b2 * theta_dot_alpha_dot;
+            let t_f48de2 = t_69193a * cos_theta_plus_alpha;
+            let t_7c64fa = t_e7f005 * t_b48c7d;
             let theta_dot_8 = theta_dot * 8f64;
             let t_0e04d5 = cos_t_pow3_e_pow3 * theta_dot_8;
             let t_3310d7 = 8f64 * cos_t_pow3_e_pow3;
             let t_c8d005 = 8f64 * t_777eaf;
-            let t_7bf9bd = t_c8d005 * t_a7f661;
+            let t_93acf4 = t_c8d005 * t_257cdd;
             let t_b24607 = 8f64 * t_b48c7d;
-            let t_96804d = t_b24607 * t_a7f661;
+            let t_12f9e4 = t_b24607 * t_257cdd;
             let e_cos_t_theta_dot_8 = e_cos_t * theta_dot_8;
             let _8_e_cos_t_ = 8f64 * e_cos_t;
-            let t_c7bec9 = t_c8d005 * t_065dff;
-            let t_1683f9 = t_b24607 * t_065dff;
+            let t_21d851 = t_c8d005 * t_6ed0bb;
+            let t_0063c1 = t_b24607 * t_6ed0bb;
             let t_dad02e = 6f64 * e_sq_cos_t_sq;
             let t_89c348 = beta_dot * t_dad02e;
             let t_f67010 = alpha_dot * t_dad02e;
             let t_cc3ad4 = theta_dot_sq * t_dad02e;
             let t_e22186 = theta_dot_beta_dot * t_dad02e;
             let t_0cc4c0 = theta_dot_alpha_dot * t_dad02e;
-            let t_d70ebf = t_f44b88 * beta_dot_sq;
-            let t_c4325c = t_ce4c1e * alpha_dot_sq;
-            let t_df5bf7 = n0_sq_ell_sq * t_64a6a2;
-            let t_a5c61b = sin_theta_plus_beta_sq * t_df5bf7;
-            let t_827381 = sin_theta_plus_alpha_sq * t_df5bf7;
+            let t_829f45 = t_5fbed1 * beta_dot_sq;
+            let t_9fc199 = t_cdf18f * alpha_dot_sq;
+            let t_164aef = n0_sq_ell_sq * t_78c845;
+            let t_407b53 = sin_theta_plus_beta_sq * t_164aef;
+            let t_dc4c85 = sin_theta_plus_alpha_sq * t_164aef;
             let t_a2c041 = theta_dot * t_dad02e;
-            let t_20b9aa = b_b * t_65087d;
-            let t_787424 = sin_theta_plus_beta_sq * t_1d398f;
-            let t_3ebd12 = sin_theta_plus_alpha_sq * t_1d398f;
-            let t_e05d22 = t_7709bc * beta_dot_sq;
-            let t_d35097 = cos_theta_plus_beta_sq * t_df5bf7;
-            let t_69aed0 = cos_theta_plus_beta_sq * t_1d398f;
-            let t_98f093 = t_934643 * alpha_dot_sq;
-            let t_20bf84 = cos_theta_plus_alpha_sq * t_df5bf7;
-            let t_45546f = cos_theta_plus_alpha_sq * t_1d398f;
-            let t_27eeb7 = t_a0a09e * t_777eaf;
+            let t_1e6eb7 = b_b * t_d83bf6;
+            let t_5212f6 = sin_theta_plus_beta_sq * t_1e4d7f;
+            let t_e99fa8 = sin_theta_plus_alpha_sq * t_1e4d7f;
+            let t_2e7ac0 = t_67b071 * beta_dot_sq;
+            let t_eec4bf = cos_theta_plus_beta_sq * t_164aef;
+            let t_3d8c82 = cos_theta_plus_beta_sq * t_1e4d7f;
+            let t_451791 = t_acb3b2 * alpha_dot_sq;
+            let t_df2d28 = cos_theta_plus_alpha_sq * t_164aef;
+            let t_68ff75 = cos_theta_plus_alpha_sq * t_1e4d7f;
+            let t_8aef5b = t_c19c27 * t_777eaf;
             let _4_theta_dot_ = 4f64 * theta_dot;
-            let t_1d0da5 = t_a0a09e * t_b48c7d;
-            let t_289e34 = 4f64 * t_a7eb90;
+            let t_729449 = t_c19c27 * t_b48c7d;
+            let t_0492b4 = 4f64 * t_cd422c;
             let t_ec283c = 4f64 * cos_t_pow3_e_pow3;
             let t_2660c9 = beta_dot * t_ec283c;
             let t_319381 = alpha_dot * t_ec283c;
@@ -1035,26 +1036,26 @@ mod __lagrange_etkin_satellite_eccentric {
             let t_032c17 = theta_dot_beta_dot * _4_e_cos_t_;
             let t_720461 = theta_dot_alpha_dot * _4_e_cos_t_;
             let t_df8dd8 = theta_dot * _4_e_cos_t_;
-            let t_2b920d = beta_dot_sq * t_26ce17;
+            let t_e86dc7 = beta_dot_sq * t_ab66e6;
             let t_2aee00 = 3f64 * e_sq_cos_t_sq;
-            let t_0e283a = alpha_dot_sq * t_26ce17;
-            let t_3fcbf2 = beta_dot_sq * t_a5c61b;
-            let t_9d5fd5 = alpha_dot_sq * t_827381;
+            let t_8fbff4 = alpha_dot_sq * t_ab66e6;
+            let t_8d93f0 = beta_dot_sq * t_407b53;
+            let t_153dbe = alpha_dot_sq * t_dc4c85;
             let t_dc1c34 = theta_dot_sq * t_2aee00;
             let t_c0bf9b = beta_dot_sq * t_2aee00;
             let t_72dcc4 = alpha_dot_sq * t_2aee00;
-            let t_49664b = beta_dot_sq * t_d35097;
-            let t_0127e3 = alpha_dot_sq * t_20bf84;
+            let t_a2d034 = beta_dot_sq * t_eec4bf;
+            let t_0906ff = alpha_dot_sq * t_df2d28;
             let _2_theta_dot_ = 2f64 * theta_dot;
-            let t_110022 = 2f64 * t_27eeb7;
-            let t_e4fd0b = 2f64 * t_1d0da5;
-            let t_024db9 = t_26ce17 * e_pow4_cos_t_pow4;
-            let t_95d152 = 2f64 * t_3475d9;
-            let t_0f6471 = t_3475d9 * _2_theta_dot_;
-            let t_4afdb8 = 2f64 * t_a7eb90;
-            let t_aff7d5 = t_4afdb8 * t_777eaf;
+            let t_05e2ad = 2f64 * t_8aef5b;
+            let t_70585e = 2f64 * t_729449;
+            let t_8f8b07 = t_ab66e6 * e_pow4_cos_t_pow4;
+            let t_9c7078 = 2f64 * t_5932b8;
+            let t_015bbf = t_5932b8 * _2_theta_dot_;
+            let t_37efc0 = 2f64 * t_cd422c;
+            let t_6f7dbe = t_37efc0 * t_777eaf;
             let t_e106de = e_pow4_cos_t_pow4 * _2_theta_dot_;
-            let t_a9bdd7 = t_4afdb8 * t_b48c7d;
+            let t_a2732c = t_37efc0 * t_b48c7d;
             let t_c0bce0 = 2f64 * cos_t_pow3_e_pow3;
             let t_afe03d = theta_dot_sq * t_c0bce0;
             let t_5d9daa = beta_dot_sq * t_c0bce0;
@@ -1074,361 +1075,361 @@ mod __lagrange_etkin_satellite_eccentric {
             let t_664527 = theta_dot * e_pow4_cos_t_pow4;
             let t_a07bcc = e_pow4_cos_t_pow4 * theta_dot_beta_dot;
             let t_cad5b2 = e_pow4_cos_t_pow4 * theta_dot_alpha_dot;
-            let t_7fdd10 = 0.5f64 * t_80f069;
-            let t_4803b2 = t_80f069 * t_f50099;
-            t_4f3b88 * t_cad5b2 + t_4f3b88 * t_abd2c2 + t_4f3b88 * t_5c9876
-                + t_4f3b88 * e_pow4_cos_t_pow4 + t_80f069 * t_b9c114
-                + t_80f069 * t_188445 + t_4803b2 * cos_theta_plus_alpha_sq
-                + t_80f069 * t_5df474 + t_7fdd10 * t_a813c0
-                + t_7fdd10 * cos_theta_plus_alpha_sq + t_20bf84 * t_cad5b2
-                + t_20bf84 * t_664527 + t_d6ba3c * t_20bf84 + t_20bf84 * t_5c9876
-                + t_4fe156 * t_0127e3 + t_4fe156 * t_20bf84 + t_3475d9 * t_64d210
-                + t_3475d9 * t_a813c0 + t_3475d9 * cos_theta_plus_alpha_sq
-                + t_9c359c * t_a07bcc + t_9c359c * t_abd2c2 + t_9c359c * t_5006be
-                + t_9c359c * e_pow4_cos_t_pow4 + t_80f069 * t_d3cb39
-                + t_80f069 * t_561022 + t_4803b2 * cos_theta_plus_beta_sq
-                + t_80f069 * t_78d4c7 + t_7fdd10 * t_479878
-                + t_7fdd10 * cos_theta_plus_beta_sq + t_d35097 * t_a07bcc
-                + t_d35097 * t_664527 + t_d6ba3c * t_d35097 + t_d35097 * t_5006be
-                + t_4fe156 * t_49664b + t_4fe156 * t_d35097 + t_3475d9 * t_442823
-                + t_3475d9 * t_479878 + t_3475d9 * cos_theta_plus_beta_sq
-                + t_516eff * t_abd2c2 + t_516eff * e_pow4_cos_t_pow4
-                + t_80f069 * t_961761 + t_80f069 * t_b0aabd + t_80f069 * t_2f4bd8
-                + t_80f069 * t_90bd2a + t_4803b2 * sin_theta_plus_alpha_sq
-                + t_4803b2 * sin_theta_plus_beta_sq + t_80f069 * t_ad37c9
-                + t_7fdd10 * t_9eea75 + t_80f069 * t_774ff3 + t_7fdd10 * t_9271e4
-                + t_7fdd10 * sin_theta_plus_alpha_sq + t_7fdd10 * sin_theta_plus_beta_sq
-                + t_20b9aa * t_664527 + t_d6ba3c * t_20b9aa + t_4fe156 * t_20b9aa
-                + t_2c1e1b * t_cad5b2 + t_32362d * t_a07bcc + t_2c1e1b * t_abd2c2
-                + t_32362d * t_abd2c2 + t_2c1e1b * t_5c9876 + t_32362d * t_5006be
-                + t_2c1e1b * e_pow4_cos_t_pow4 + t_32362d * e_pow4_cos_t_pow4
-                + t_b6f2dc * t_abd2c2 + t_b6f2dc * e_pow4_cos_t_pow4
-                + t_827381 * t_cad5b2 + t_a5c61b * t_a07bcc + t_827381 * t_664527
-                + t_a5c61b * t_664527 + t_d6ba3c * t_827381 + t_d6ba3c * t_a5c61b
-                + t_827381 * t_5c9876 + t_4fe156 * t_9d5fd5 + t_a5c61b * t_5006be
-                + t_4fe156 * t_3fcbf2 + t_4fe156 * t_827381 + t_4fe156 * t_a5c61b
-                + t_3475d9 * t_275c85 + t_3475d9 * t_5450f7 + t_3475d9 * t_9eea75
-                + t_3475d9 * t_9271e4 + t_3475d9 * sin_theta_plus_alpha_sq
-                + t_3475d9 * sin_theta_plus_beta_sq + t_024db9 * theta_dot_alpha_dot
-                + t_024db9 * theta_dot_beta_dot + t_26ce17 * t_abd2c2
-                + t_024db9 * alpha_dot + t_4fe156 * t_0e283a + t_024db9 * beta_dot
-                + t_4fe156 * t_2b920d + t_024db9 + t_4f3b88 * theta_dot_alpha_dot
-                + t_4f3b88 * theta_dot_sq + t_4f3b88 * alpha_dot + t_4f3b88
-                + t_45546f * theta_dot_alpha_dot + t_45546f * theta_dot
-                + t_f50099 * t_45546f + t_45546f * alpha_dot + t_f3bcf9 * t_45546f
-                + 0.5f64 * t_45546f + t_20bf84 * theta_dot_alpha_dot
-                + t_20bf84 * theta_dot + t_f50099 * t_20bf84 + t_20bf84 * alpha_dot
-                + t_f3bcf9 * t_20bf84 + 0.5f64 * t_20bf84 + t_934643 * theta_dot_sq
-                + t_98f093 + t_934643 + t_9c359c * theta_dot_beta_dot
-                + t_9c359c * theta_dot_sq + t_9c359c * beta_dot + t_9c359c
-                + t_69aed0 * theta_dot_beta_dot + t_69aed0 * theta_dot
-                + t_f50099 * t_69aed0 + t_69aed0 * beta_dot + t_e978aa * t_69aed0
-                + 0.5f64 * t_69aed0 + t_d35097 * theta_dot_beta_dot
-                + t_d35097 * theta_dot + t_f50099 * t_d35097 + t_d35097 * beta_dot
-                + t_e978aa * t_d35097 + 0.5f64 * t_d35097 + t_7709bc * theta_dot_sq
-                + t_e05d22 + t_7709bc + t_516eff * theta_dot_sq + t_516eff
-                + t_3ebd12 * theta_dot_alpha_dot + t_787424 * theta_dot_beta_dot
-                + t_3ebd12 * theta_dot + t_787424 * theta_dot + t_f50099 * t_3ebd12
-                + t_f50099 * t_787424 + t_3ebd12 * alpha_dot + t_f3bcf9 * t_3ebd12
-                + t_787424 * beta_dot + t_e978aa * t_787424 + 0.5f64 * t_3ebd12
-                + 0.5f64 * t_787424 + t_20b9aa * theta_dot + t_f50099 * t_20b9aa
-                + 0.5f64 * t_20b9aa + t_2c1e1b * theta_dot_alpha_dot
-                + t_32362d * theta_dot_beta_dot + t_2c1e1b * theta_dot_sq
-                + t_32362d * theta_dot_sq + t_2c1e1b * alpha_dot + t_32362d * beta_dot
-                + t_2c1e1b + t_32362d + t_b6f2dc * theta_dot_sq + t_b6f2dc
-                + t_827381 * theta_dot_alpha_dot + t_a5c61b * theta_dot_beta_dot
-                + t_827381 * theta_dot + t_a5c61b * theta_dot + t_f50099 * t_827381
-                + t_f50099 * t_a5c61b + t_827381 * alpha_dot + t_f3bcf9 * t_827381
-                + t_a5c61b * beta_dot + t_e978aa * t_a5c61b + 0.5f64 * t_827381
-                + 0.5f64 * t_a5c61b + t_ce4c1e * theta_dot_sq + t_f44b88 * theta_dot_sq
-                + t_c4325c + t_d70ebf + t_ce4c1e + t_f44b88
-                + t_26ce17 * theta_dot_alpha_dot + t_26ce17 * theta_dot_beta_dot
-                + t_26ce17 * theta_dot_sq + t_26ce17 * alpha_dot + t_f3bcf9 * t_26ce17
-                + t_26ce17 * beta_dot + t_e978aa * t_26ce17 + t_26ce17
-                + t_0abae4 * t_45546f + t_ca0d54 * t_45546f + _2_e_cos_t_ * t_45546f
-                + t_0abae4 * t_20bf84 + _2_e_cos_t_ * t_0127e3 + _2_e_cos_t_ * t_20bf84
-                + t_0abae4 * t_69aed0 + t_71fb63 * t_69aed0 + _2_e_cos_t_ * t_69aed0
-                + t_0abae4 * t_d35097 + _2_e_cos_t_ * t_49664b + _2_e_cos_t_ * t_d35097
-                + t_0abae4 * t_3ebd12 + t_0abae4 * t_787424 + t_ca0d54 * t_3ebd12
-                + t_71fb63 * t_787424 + _2_e_cos_t_ * t_3ebd12 + _2_e_cos_t_ * t_787424
-                + t_0abae4 * t_20b9aa + _2_e_cos_t_ * t_20b9aa + t_0abae4 * t_827381
-                + t_0abae4 * t_a5c61b + _2_e_cos_t_ * t_9d5fd5 + _2_e_cos_t_ * t_3fcbf2
-                + _2_e_cos_t_ * t_827381 + _2_e_cos_t_ * t_a5c61b
-                + _2_e_cos_t_ * t_0e283a + _2_e_cos_t_ * t_2b920d + t_afe03d * t_45546f
-                + t_2898ad * t_45546f + t_c0bce0 * t_45546f + t_afe03d * t_20bf84
-                + t_c0bce0 * t_0127e3 + t_c0bce0 * t_20bf84 + t_afe03d * t_69aed0
-                + t_5d9daa * t_69aed0 + t_c0bce0 * t_69aed0 + t_afe03d * t_d35097
-                + t_c0bce0 * t_49664b + t_c0bce0 * t_d35097 + t_afe03d * t_3ebd12
-                + t_afe03d * t_787424 + t_2898ad * t_3ebd12 + t_5d9daa * t_787424
-                + t_c0bce0 * t_3ebd12 + t_c0bce0 * t_787424 + t_afe03d * t_20b9aa
-                + t_c0bce0 * t_20b9aa + t_afe03d * t_827381 + t_afe03d * t_a5c61b
-                + t_c0bce0 * t_9d5fd5 + t_c0bce0 * t_3fcbf2 + t_c0bce0 * t_827381
-                + t_c0bce0 * t_a5c61b + t_c0bce0 * t_0e283a + t_c0bce0 * t_2b920d
-                + t_a9bdd7 * theta_dot_alpha_dot + t_a9bdd7 * theta_dot_beta_dot
-                + t_a9bdd7 * theta_dot_sq + t_a9bdd7 * alpha_dot_beta_dot
-                + t_a9bdd7 * alpha_dot + t_a9bdd7 * beta_dot + t_a9bdd7
-                + t_e106de * t_4f3b88 + t_95d152 * t_b9c114
-                + t_0f6471 * cos_theta_plus_alpha_sq + t_95d152 * t_5df474
-                + t_e106de * t_9c359c + t_95d152 * t_d3cb39
-                + t_0f6471 * cos_theta_plus_beta_sq + t_95d152 * t_78d4c7
-                + t_e106de * t_516eff + t_e106de * t_2c1e1b + t_e106de * t_32362d
-                + t_e106de * t_b6f2dc + t_aff7d5 * theta_dot_alpha_dot
-                + t_aff7d5 * theta_dot_beta_dot + t_aff7d5 * theta_dot_sq
-                + t_aff7d5 * alpha_dot_beta_dot + t_aff7d5 * alpha_dot
-                + t_aff7d5 * beta_dot + t_aff7d5 + t_95d152 * t_961761
-                + t_95d152 * t_b0aabd + t_0f6471 * sin_theta_plus_alpha_sq
-                + t_0f6471 * sin_theta_plus_beta_sq + t_95d152 * t_ad37c9
-                + t_95d152 * t_774ff3 + _2_theta_dot_ * t_024db9
-                + t_e4fd0b * theta_dot_alpha_dot + t_e4fd0b * theta_dot_beta_dot
-                + t_e4fd0b * theta_dot_sq + t_e4fd0b * alpha_dot_beta_dot
-                + t_e4fd0b * alpha_dot + t_e4fd0b * beta_dot + t_e4fd0b
-                + _2_theta_dot_ * t_4f3b88 + 2f64 * t_f4f9c7 + _2_theta_dot_ * t_934643
-                + 2f64 * t_04112b + _2_theta_dot_ * t_9c359c + 2f64 * t_4c8e03
-                + _2_theta_dot_ * t_7709bc + 2f64 * t_d35955 + _2_theta_dot_ * t_516eff
-                + _2_theta_dot_ * t_2c1e1b + _2_theta_dot_ * t_32362d
-                + _2_theta_dot_ * t_b6f2dc + t_110022 * theta_dot_alpha_dot
-                + t_110022 * theta_dot_beta_dot + t_110022 * theta_dot_sq
-                + t_110022 * alpha_dot_beta_dot + t_110022 * alpha_dot
-                + t_110022 * beta_dot + t_110022 + 2f64 * t_c8bd90 + 2f64 * t_76388a
-                + _2_theta_dot_ * t_ce4c1e + _2_theta_dot_ * t_f44b88 + 2f64 * t_3ea2b8
-                + 2f64 * t_1aa4a8 + _2_theta_dot_ * t_26ce17 + t_dc1c34 * t_45546f
-                + t_72dcc4 * t_45546f + t_2aee00 * t_45546f + t_dc1c34 * t_20bf84
-                + t_2aee00 * t_0127e3 + t_2aee00 * t_20bf84 + t_dc1c34 * t_69aed0
-                + t_c0bf9b * t_69aed0 + t_2aee00 * t_69aed0 + t_dc1c34 * t_d35097
-                + t_2aee00 * t_49664b + t_2aee00 * t_d35097 + t_dc1c34 * t_3ebd12
-                + t_dc1c34 * t_787424 + t_72dcc4 * t_3ebd12 + t_c0bf9b * t_787424
-                + t_2aee00 * t_3ebd12 + t_2aee00 * t_787424 + t_dc1c34 * t_20b9aa
-                + t_2aee00 * t_20b9aa + t_dc1c34 * t_827381 + t_dc1c34 * t_a5c61b
-                + t_2aee00 * t_9d5fd5 + t_2aee00 * t_3fcbf2 + t_2aee00 * t_827381
-                + t_2aee00 * t_a5c61b + t_2aee00 * t_0e283a + t_2aee00 * t_2b920d
-                + t_720461 * t_4f3b88 + t_e6a94d * t_4f3b88 + t_50c3f1 * t_4f3b88
-                + _4_e_cos_t_ * t_4f3b88 + t_720461 * t_45546f + t_df8dd8 * t_45546f
-                + t_50c3f1 * t_45546f + t_720461 * t_20bf84 + t_df8dd8 * t_20bf84
-                + t_50c3f1 * t_20bf84 + t_e6a94d * t_934643 + _4_e_cos_t_ * t_98f093
-                + _4_e_cos_t_ * t_934643 + t_032c17 * t_9c359c + t_e6a94d * t_9c359c
-                + t_1496a9 * t_9c359c + _4_e_cos_t_ * t_9c359c + t_032c17 * t_69aed0
-                + t_df8dd8 * t_69aed0 + t_1496a9 * t_69aed0 + t_032c17 * t_d35097
-                + t_df8dd8 * t_d35097 + t_1496a9 * t_d35097 + t_e6a94d * t_7709bc
-                + _4_e_cos_t_ * t_e05d22 + _4_e_cos_t_ * t_7709bc + t_e6a94d * t_516eff
-                + _4_e_cos_t_ * t_516eff + t_720461 * t_3ebd12 + t_032c17 * t_787424
-                + t_df8dd8 * t_3ebd12 + t_df8dd8 * t_787424 + t_50c3f1 * t_3ebd12
-                + t_1496a9 * t_787424 + t_df8dd8 * t_20b9aa + t_720461 * t_2c1e1b
-                + t_032c17 * t_32362d + t_e6a94d * t_2c1e1b + t_e6a94d * t_32362d
-                + t_50c3f1 * t_2c1e1b + t_1496a9 * t_32362d + _4_e_cos_t_ * t_2c1e1b
-                + _4_e_cos_t_ * t_32362d + t_e6a94d * t_b6f2dc + _4_e_cos_t_ * t_b6f2dc
-                + t_720461 * t_827381 + t_032c17 * t_a5c61b + t_df8dd8 * t_827381
-                + t_df8dd8 * t_a5c61b + t_50c3f1 * t_827381 + t_1496a9 * t_a5c61b
-                + t_e6a94d * t_ce4c1e + t_e6a94d * t_f44b88 + _4_e_cos_t_ * t_c4325c
-                + _4_e_cos_t_ * t_d70ebf + _4_e_cos_t_ * t_ce4c1e
-                + _4_e_cos_t_ * t_f44b88 + t_720461 * t_26ce17 + t_032c17 * t_26ce17
-                + t_e6a94d * t_26ce17 + t_50c3f1 * t_26ce17 + t_1496a9 * t_26ce17
-                + _4_e_cos_t_ * t_26ce17 + t_d61191 * t_4f3b88 + t_a3ced5 * t_4f3b88
-                + t_319381 * t_4f3b88 + t_ec283c * t_4f3b88 + t_d61191 * t_45546f
-                + t_f07a5c * t_45546f + t_319381 * t_45546f + t_d61191 * t_20bf84
-                + t_f07a5c * t_20bf84 + t_319381 * t_20bf84 + t_a3ced5 * t_934643
-                + t_ec283c * t_98f093 + t_ec283c * t_934643 + t_529eeb * t_9c359c
-                + t_a3ced5 * t_9c359c + t_2660c9 * t_9c359c + t_ec283c * t_9c359c
-                + t_529eeb * t_69aed0 + t_f07a5c * t_69aed0 + t_2660c9 * t_69aed0
-                + t_529eeb * t_d35097 + t_f07a5c * t_d35097 + t_2660c9 * t_d35097
-                + t_a3ced5 * t_7709bc + t_ec283c * t_e05d22 + t_ec283c * t_7709bc
-                + t_a3ced5 * t_516eff + t_ec283c * t_516eff + t_d61191 * t_3ebd12
-                + t_529eeb * t_787424 + t_f07a5c * t_3ebd12 + t_f07a5c * t_787424
-                + t_319381 * t_3ebd12 + t_2660c9 * t_787424 + t_f07a5c * t_20b9aa
-                + t_d61191 * t_2c1e1b + t_529eeb * t_32362d + t_a3ced5 * t_2c1e1b
-                + t_a3ced5 * t_32362d + t_319381 * t_2c1e1b + t_2660c9 * t_32362d
-                + t_ec283c * t_2c1e1b + t_ec283c * t_32362d + t_a3ced5 * t_b6f2dc
-                + t_ec283c * t_b6f2dc + t_d61191 * t_827381 + t_529eeb * t_a5c61b
-                + t_f07a5c * t_827381 + t_f07a5c * t_a5c61b + t_319381 * t_827381
-                + t_2660c9 * t_a5c61b + t_a3ced5 * t_ce4c1e + t_a3ced5 * t_f44b88
-                + t_ec283c * t_c4325c + t_ec283c * t_d70ebf + t_ec283c * t_ce4c1e
-                + t_ec283c * t_f44b88 + t_d61191 * t_26ce17 + t_529eeb * t_26ce17
-                + t_a3ced5 * t_26ce17 + t_319381 * t_26ce17 + t_2660c9 * t_26ce17
-                + t_ec283c * t_26ce17 + t_289e34 * t_551f26 + t_289e34 * t_4485dc
-                + _4_theta_dot_ * t_1d0da5 + _4_theta_dot_ * t_27eeb7
-                + t_0cc4c0 * t_4f3b88 + t_cc3ad4 * t_4f3b88 + t_f67010 * t_4f3b88
-                + t_dad02e * t_4f3b88 + t_0cc4c0 * t_45546f + t_a2c041 * t_45546f
-                + t_f67010 * t_45546f + t_0cc4c0 * t_20bf84 + t_a2c041 * t_20bf84
-                + t_f67010 * t_20bf84 + t_cc3ad4 * t_934643 + t_dad02e * t_98f093
-                + t_dad02e * t_934643 + t_e22186 * t_9c359c + t_cc3ad4 * t_9c359c
-                + t_89c348 * t_9c359c + t_dad02e * t_9c359c + t_e22186 * t_69aed0
-                + t_a2c041 * t_69aed0 + t_89c348 * t_69aed0 + t_e22186 * t_d35097
-                + t_a2c041 * t_d35097 + t_89c348 * t_d35097 + t_cc3ad4 * t_7709bc
-                + t_dad02e * t_e05d22 + t_dad02e * t_7709bc + t_cc3ad4 * t_516eff
-                + t_dad02e * t_516eff + t_0cc4c0 * t_3ebd12 + t_e22186 * t_787424
-                + t_a2c041 * t_3ebd12 + t_a2c041 * t_787424 + t_f67010 * t_3ebd12
-                + t_89c348 * t_787424 + t_a2c041 * t_20b9aa + t_0cc4c0 * t_2c1e1b
-                + t_e22186 * t_32362d + t_cc3ad4 * t_2c1e1b + t_cc3ad4 * t_32362d
-                + t_f67010 * t_2c1e1b + t_89c348 * t_32362d + t_dad02e * t_2c1e1b
-                + t_dad02e * t_32362d + t_cc3ad4 * t_b6f2dc + t_dad02e * t_b6f2dc
-                + t_0cc4c0 * t_827381 + t_e22186 * t_a5c61b + t_a2c041 * t_827381
-                + t_a2c041 * t_a5c61b + t_f67010 * t_827381 + t_89c348 * t_a5c61b
-                + t_cc3ad4 * t_ce4c1e + t_cc3ad4 * t_f44b88 + t_dad02e * t_c4325c
-                + t_dad02e * t_d70ebf + t_dad02e * t_ce4c1e + t_dad02e * t_f44b88
-                + t_0cc4c0 * t_26ce17 + t_e22186 * t_26ce17 + t_cc3ad4 * t_26ce17
-                + t_f67010 * t_26ce17 + t_89c348 * t_26ce17 + t_dad02e * t_26ce17
-                + t_1683f9 * theta_dot_alpha_dot + t_1683f9 * theta_dot_beta_dot
-                + t_1683f9 * theta_dot_sq + t_1683f9 * alpha_dot_beta_dot
-                + t_1683f9 * alpha_dot + t_1683f9 * beta_dot + t_1683f9
-                + e_cos_t_theta_dot_8 * t_4f3b88 + _8_e_cos_t_ * t_f4f9c7
-                + e_cos_t_theta_dot_8 * t_934643 + _8_e_cos_t_ * t_04112b
-                + e_cos_t_theta_dot_8 * t_9c359c + _8_e_cos_t_ * t_4c8e03
-                + e_cos_t_theta_dot_8 * t_7709bc + _8_e_cos_t_ * t_d35955
-                + e_cos_t_theta_dot_8 * t_516eff + e_cos_t_theta_dot_8 * t_2c1e1b
-                + e_cos_t_theta_dot_8 * t_32362d + e_cos_t_theta_dot_8 * t_b6f2dc
-                + t_c7bec9 * theta_dot_alpha_dot + t_c7bec9 * theta_dot_beta_dot
-                + t_c7bec9 * theta_dot_sq + t_c7bec9 * alpha_dot_beta_dot
-                + t_c7bec9 * alpha_dot + t_c7bec9 * beta_dot + t_c7bec9
-                + _8_e_cos_t_ * t_c8bd90 + _8_e_cos_t_ * t_76388a
-                + e_cos_t_theta_dot_8 * t_ce4c1e + e_cos_t_theta_dot_8 * t_f44b88
-                + _8_e_cos_t_ * t_3ea2b8 + _8_e_cos_t_ * t_1aa4a8
-                + e_cos_t_theta_dot_8 * t_26ce17 + t_96804d * theta_dot_alpha_dot
-                + t_96804d * theta_dot_beta_dot + t_96804d * theta_dot_sq
-                + t_96804d * alpha_dot_beta_dot + t_96804d * alpha_dot
-                + t_96804d * beta_dot + t_96804d + t_0e04d5 * t_4f3b88
-                + t_3310d7 * t_f4f9c7 + t_0e04d5 * t_934643 + t_3310d7 * t_04112b
-                + t_0e04d5 * t_9c359c + t_3310d7 * t_4c8e03 + t_0e04d5 * t_7709bc
-                + t_3310d7 * t_d35955 + t_0e04d5 * t_516eff + t_0e04d5 * t_2c1e1b
-                + t_0e04d5 * t_32362d + t_0e04d5 * t_b6f2dc
-                + t_7bf9bd * theta_dot_alpha_dot + t_7bf9bd * theta_dot_beta_dot
-                + t_7bf9bd * theta_dot_sq + t_7bf9bd * alpha_dot_beta_dot
-                + t_7bf9bd * alpha_dot + t_7bf9bd * beta_dot + t_7bf9bd
-                + t_3310d7 * t_c8bd90 + t_3310d7 * t_76388a + t_0e04d5 * t_ce4c1e
-                + t_0e04d5 * t_f44b88 + t_3310d7 * t_3ea2b8 + t_3310d7 * t_1aa4a8
-                + t_0e04d5 * t_26ce17 + t_b36cec * theta_dot_alpha_dot
-                + t_b36cec * theta_dot_beta_dot + t_b36cec * theta_dot_sq
-                + t_b36cec * alpha_dot_beta_dot + t_b36cec * alpha_dot
-                + t_b36cec * beta_dot + t_b36cec + t_9fbdad * t_4f3b88
-                + t_713bce * t_f4f9c7 + t_9fbdad * t_934643 + t_713bce * t_04112b
-                + t_9fbdad * t_9c359c + t_713bce * t_4c8e03 + t_9fbdad * t_7709bc
-                + t_713bce * t_d35955 + t_9fbdad * t_516eff + t_9fbdad * t_2c1e1b
-                + t_9fbdad * t_32362d + t_9fbdad * t_b6f2dc
-                + t_6a83fe * theta_dot_alpha_dot + t_6a83fe * theta_dot_beta_dot
-                + t_6a83fe * theta_dot_sq + t_6a83fe * alpha_dot_beta_dot
-                + t_6a83fe * alpha_dot + t_6a83fe * beta_dot + t_6a83fe
-                + t_713bce * t_c8bd90 + t_713bce * t_76388a + t_9fbdad * t_ce4c1e
-                + t_9fbdad * t_f44b88 + t_713bce * t_3ea2b8 + t_713bce * t_1aa4a8
-                + t_9fbdad * t_26ce17 + t_66391c * t_551f26 + t_66391c * t_4485dc
-                + t_cf3f48 * t_551f26 + t_cf3f48 * t_4485dc + t_434a91 * t_551f26
-                + t_434a91 * t_4485dc + t_b38abc * t_17ed56
-                + t_88dd8e * theta_dot_alpha_dot + t_88dd8e * theta_dot_beta_dot
-                + t_88dd8e * theta_dot_sq + t_88dd8e * alpha_dot_beta_dot
-                + t_88dd8e * alpha_dot + t_88dd8e * beta_dot + t_88dd8e
-                + t_ffb297 * t_b9c114 + t_6b1230 * cos_theta_plus_alpha_sq
-                + t_ffb297 * t_5df474 + t_ffb297 * t_d3cb39
-                + t_6b1230 * cos_theta_plus_beta_sq + t_ffb297 * t_78d4c7
-                + t_b38abc * t_b00b38 + t_ffb297 * t_961761 + t_ffb297 * t_b0aabd
-                + t_6b1230 * sin_theta_plus_alpha_sq + t_6b1230 * sin_theta_plus_beta_sq
-                + t_ffb297 * t_ad37c9 + t_ffb297 * t_774ff3
-                + t_749b94 * theta_dot_alpha_dot + t_749b94 * theta_dot_beta_dot
-                + t_749b94 * theta_dot_sq + t_749b94 * alpha_dot_beta_dot
-                + t_749b94 * alpha_dot + t_749b94 * beta_dot + t_749b94
-                + t_b38abc * t_f0101c + t_6ba2ad * theta_dot_alpha_dot
-                + t_6ba2ad * theta_dot_beta_dot + t_6ba2ad * theta_dot_sq
-                + t_6ba2ad * alpha_dot_beta_dot + t_6ba2ad * alpha_dot
-                + t_6ba2ad * beta_dot + t_6ba2ad + t_3ec6c3 * t_b9c114
-                + t_1ca29c * cos_theta_plus_alpha_sq + t_3ec6c3 * t_5df474
-                + t_3ec6c3 * t_d3cb39 + t_1ca29c * cos_theta_plus_beta_sq
-                + t_3ec6c3 * t_78d4c7 + t_b38abc * t_6e0bee + t_3ec6c3 * t_961761
-                + t_3ec6c3 * t_b0aabd + t_1ca29c * sin_theta_plus_alpha_sq
-                + t_1ca29c * sin_theta_plus_beta_sq + t_3ec6c3 * t_ad37c9
-                + t_3ec6c3 * t_774ff3 + t_d41e00 * theta_dot_alpha_dot
-                + t_d41e00 * theta_dot_beta_dot + t_d41e00 * theta_dot_sq
-                + t_d41e00 * alpha_dot_beta_dot + t_d41e00 * alpha_dot
-                + t_d41e00 * beta_dot + t_d41e00 + t_425ca9 * theta_dot_alpha_dot
-                + t_425ca9 * theta_dot_beta_dot + t_425ca9 * theta_dot_sq
-                + t_425ca9 * alpha_dot_beta_dot + t_425ca9 * alpha_dot
-                + t_425ca9 * beta_dot + t_425ca9 + t_f4eea1 * t_64d210
-                + t_f4eea1 * t_a813c0 + t_f4eea1 * cos_theta_plus_alpha_sq
-                + t_f4eea1 * t_442823 + t_f4eea1 * t_479878
-                + t_f4eea1 * cos_theta_plus_beta_sq + t_36e3af * theta_dot_alpha_dot
-                + t_36e3af * theta_dot_beta_dot + t_36e3af * theta_dot_sq
-                + t_36e3af * alpha_dot_beta_dot + t_36e3af * alpha_dot
-                + t_36e3af * beta_dot + t_36e3af + t_f4eea1 * t_275c85
-                + t_f4eea1 * t_5450f7 + t_f4eea1 * t_9eea75 + t_f4eea1 * t_9271e4
-                + t_f4eea1 * sin_theta_plus_alpha_sq + t_f4eea1 * sin_theta_plus_beta_sq
-                + t_fb143e * theta_dot_alpha_dot + t_fb143e * theta_dot_beta_dot
-                + t_fb143e * theta_dot_sq + t_fb143e * alpha_dot_beta_dot
-                + t_fb143e * alpha_dot + t_fb143e * beta_dot + t_fb143e
-                + t_7e1ce5 * t_64d210 + t_7e1ce5 * t_a813c0
-                + t_7e1ce5 * cos_theta_plus_alpha_sq + t_7e1ce5 * t_442823
-                + t_7e1ce5 * t_479878 + t_7e1ce5 * cos_theta_plus_beta_sq
-                + t_614724 * theta_dot_alpha_dot + t_614724 * theta_dot_beta_dot
-                + t_614724 * theta_dot_sq + t_614724 * alpha_dot_beta_dot
-                + t_614724 * alpha_dot + t_614724 * beta_dot + t_614724
-                + t_7e1ce5 * t_275c85 + t_7e1ce5 * t_5450f7 + t_7e1ce5 * t_9eea75
-                + t_7e1ce5 * t_9271e4 + t_7e1ce5 * sin_theta_plus_alpha_sq
-                + t_7e1ce5 * sin_theta_plus_beta_sq + t_0ea967 * t_551f26
-                + t_0ea967 * t_4485dc - 4f64 * t_73b6b8 - 4f64 * t_af8695
-                + t_ba4f53 * theta_dot_alpha_dot + t_ba4f53 * theta_dot_beta_dot
-                + t_ba4f53 * theta_dot_sq + t_ba4f53 * alpha_dot_beta_dot
-                + t_ba4f53 * alpha_dot + t_ba4f53 * beta_dot + t_ba4f53
-                + t_a3b386 * t_64d210 + t_a3b386 * t_a813c0
-                + t_a3b386 * cos_theta_plus_alpha_sq + t_a3b386 * t_442823
-                + t_a3b386 * t_479878 + t_a3b386 * cos_theta_plus_beta_sq
-                + t_ba409d * theta_dot_alpha_dot + t_ba409d * theta_dot_beta_dot
-                + t_ba409d * theta_dot_sq + t_ba409d * alpha_dot_beta_dot
-                + t_ba409d * alpha_dot + t_ba409d * beta_dot + t_ba409d
-                + t_a3b386 * t_275c85 + t_a3b386 * t_5450f7 + t_a3b386 * t_9eea75
-                + t_a3b386 * t_9271e4 + t_a3b386 * sin_theta_plus_alpha_sq
-                + t_a3b386 * sin_theta_plus_beta_sq + t_4a8d43 * t_7c8ef5
-                + t_027369 * theta_dot_alpha_dot + t_027369 * theta_dot_beta_dot
-                + t_027369 * theta_dot_sq + t_027369 * alpha_dot_beta_dot
-                + t_027369 * alpha_dot + t_027369 * beta_dot + t_027369
-                + t_f3dfb5 * t_b9c114 + t_f3dfb5 * t_188445 + t_f3dfb5 * t_5df474
-                + t_f3dfb5 * t_d3cb39 + t_f3dfb5 * t_561022 + t_f3dfb5 * t_78d4c7
-                + t_4a8d43 * t_84160b + t_f3dfb5 * t_961761 + t_f3dfb5 * t_b0aabd
-                + t_f3dfb5 * t_2f4bd8 + t_f3dfb5 * t_90bd2a + t_f3dfb5 * t_ad37c9
-                + t_f3dfb5 * t_774ff3 + t_066bfc * theta_dot_alpha_dot
-                + t_066bfc * theta_dot_beta_dot + t_066bfc * theta_dot_sq
-                + t_066bfc * alpha_dot_beta_dot + t_066bfc * alpha_dot
-                + t_066bfc * beta_dot + t_066bfc + t_80e385 * t_7c8ef5
-                + t_934b4a * theta_dot_alpha_dot + t_934b4a * theta_dot_beta_dot
-                + t_934b4a * theta_dot_sq + t_934b4a * alpha_dot_beta_dot
-                + t_934b4a * alpha_dot + t_934b4a * beta_dot + t_934b4a
-                + t_7ffe19 * t_b9c114 + t_7ffe19 * t_188445 + t_7ffe19 * t_5df474
-                + t_7ffe19 * t_d3cb39 + t_7ffe19 * t_561022 + t_7ffe19 * t_78d4c7
-                + t_80e385 * t_84160b + t_7ffe19 * t_961761 + t_7ffe19 * t_b0aabd
-                + t_7ffe19 * t_2f4bd8 + t_7ffe19 * t_90bd2a + t_7ffe19 * t_ad37c9
-                + t_7ffe19 * t_774ff3 + t_2a244f * theta_dot_alpha_dot
-                + t_2a244f * theta_dot_beta_dot + t_2a244f * theta_dot_sq
-                + t_2a244f * alpha_dot_beta_dot + t_2a244f * alpha_dot
-                + t_2a244f * beta_dot + t_2a244f + t_6d6427 * t_7c8ef5
-                + t_3edba8 * theta_dot_alpha_dot + t_3edba8 * theta_dot_beta_dot
-                + t_3edba8 * theta_dot_sq + t_3edba8 * alpha_dot_beta_dot
-                + t_3edba8 * alpha_dot + t_3edba8 * beta_dot + t_3edba8
-                + t_ad576e * t_b9c114 + t_ad576e * t_188445 + t_ad576e * t_5df474
-                + t_ad576e * t_d3cb39 + t_ad576e * t_561022 + t_ad576e * t_78d4c7
-                + t_6d6427 * t_84160b + t_ad576e * t_961761 + t_ad576e * t_b0aabd
-                + t_ad576e * t_2f4bd8 + t_ad576e * t_90bd2a + t_ad576e * t_ad37c9
-                + t_ad576e * t_774ff3 + t_03dba5 * theta_dot_alpha_dot
-                + t_03dba5 * theta_dot_beta_dot + t_03dba5 * theta_dot_sq
-                + t_03dba5 * alpha_dot_beta_dot + t_03dba5 * alpha_dot
-                + t_03dba5 * beta_dot + t_03dba5 + t_132992 * t_8a8a6c
-                + t_132992 * t_f9037e + t_87cfac * t_8a8a6c + t_87cfac * t_f9037e
-                + t_3afab5 * t_73b6b8 + t_3afab5 * t_af8695
-                - t_17ed56 * theta_dot_alpha_dot - t_17ed56 * theta_dot_beta_dot
-                - t_17ed56 * theta_dot_sq - t_17ed56 * alpha_dot_beta_dot
-                - t_17ed56 * alpha_dot - t_17ed56 * beta_dot - t_17ed56
-                - t_a7eb90 * t_64d210 - t_a7eb90 * t_a813c0
-                - t_a7eb90 * cos_theta_plus_alpha_sq - t_a7eb90 * t_442823
-                - t_a7eb90 * t_479878 - t_a7eb90 * cos_theta_plus_beta_sq
-                - t_b00b38 * theta_dot_alpha_dot - t_b00b38 * theta_dot_beta_dot
-                - t_b00b38 * theta_dot_sq - t_b00b38 * alpha_dot_beta_dot
-                - t_b00b38 * alpha_dot - t_b00b38 * beta_dot - t_b00b38
-                - t_a7eb90 * t_275c85 - t_a7eb90 * t_5450f7 - t_a7eb90 * t_9eea75
-                - t_a7eb90 * t_9271e4 - t_a7eb90 * sin_theta_plus_alpha_sq
-                - t_a7eb90 * sin_theta_plus_beta_sq - t_f0101c * theta_dot_alpha_dot
-                - t_f0101c * theta_dot_beta_dot - t_f0101c * theta_dot_sq
-                - t_f0101c * alpha_dot_beta_dot - t_f0101c * alpha_dot
-                - t_f0101c * beta_dot - t_f0101c - t_a0a09e * t_64d210
-                - t_a0a09e * t_a813c0 - t_a0a09e * cos_theta_plus_alpha_sq
-                - t_a0a09e * t_442823 - t_a0a09e * t_479878
-                - t_a0a09e * cos_theta_plus_beta_sq - t_6e0bee * theta_dot_alpha_dot
-                - t_6e0bee * theta_dot_beta_dot - t_6e0bee * theta_dot_sq
-                - t_6e0bee * alpha_dot_beta_dot - t_6e0bee * alpha_dot
-                - t_6e0bee * beta_dot - t_6e0bee - t_a0a09e * t_275c85
-                - t_a0a09e * t_5450f7 - t_a0a09e * t_9eea75 - t_a0a09e * t_9271e4
-                - t_a0a09e * sin_theta_plus_alpha_sq - t_a0a09e * sin_theta_plus_beta_sq
+            let t_f1f106 = 0.5f64 * t_7401fb;
+            let t_07f4d4 = t_7401fb * t_f50099;
+            t_f48de2 * t_cad5b2 + t_f48de2 * t_abd2c2 + t_f48de2 * t_5c9876
+                + t_f48de2 * e_pow4_cos_t_pow4 + t_7401fb * t_b9c114
+                + t_7401fb * t_188445 + t_07f4d4 * cos_theta_plus_alpha_sq
+                + t_7401fb * t_5df474 + t_f1f106 * t_a813c0
+                + t_f1f106 * cos_theta_plus_alpha_sq + t_df2d28 * t_cad5b2
+                + t_df2d28 * t_664527 + t_d6ba3c * t_df2d28 + t_df2d28 * t_5c9876
+                + t_4fe156 * t_0906ff + t_4fe156 * t_df2d28 + t_5932b8 * t_64d210
+                + t_5932b8 * t_a813c0 + t_5932b8 * cos_theta_plus_alpha_sq
+                + t_de9512 * t_a07bcc + t_de9512 * t_abd2c2 + t_de9512 * t_5006be
+                + t_de9512 * e_pow4_cos_t_pow4 + t_7401fb * t_d3cb39
+                + t_7401fb * t_561022 + t_07f4d4 * cos_theta_plus_beta_sq
+                + t_7401fb * t_78d4c7 + t_f1f106 * t_479878
+                + t_f1f106 * cos_theta_plus_beta_sq + t_eec4bf * t_a07bcc
+                + t_eec4bf * t_664527 + t_d6ba3c * t_eec4bf + t_eec4bf * t_5006be
+                + t_4fe156 * t_a2d034 + t_4fe156 * t_eec4bf + t_5932b8 * t_442823
+                + t_5932b8 * t_479878 + t_5932b8 * cos_theta_plus_beta_sq
+                + t_4af7de * t_abd2c2 + t_4af7de * e_pow4_cos_t_pow4
+                + t_7401fb * t_961761 + t_7401fb * t_b0aabd + t_7401fb * t_2f4bd8
+                + t_7401fb * t_90bd2a + t_07f4d4 * sin_theta_plus_alpha_sq
+                + t_07f4d4 * sin_theta_plus_beta_sq + t_7401fb * t_ad37c9
+                + t_f1f106 * t_9eea75 + t_7401fb * t_774ff3 + t_f1f106 * t_9271e4
+                + t_f1f106 * sin_theta_plus_alpha_sq + t_f1f106 * sin_theta_plus_beta_sq
+                + t_1e6eb7 * t_664527 + t_d6ba3c * t_1e6eb7 + t_4fe156 * t_1e6eb7
+                + t_53c3cc * t_cad5b2 + t_83d146 * t_a07bcc + t_53c3cc * t_abd2c2
+                + t_83d146 * t_abd2c2 + t_53c3cc * t_5c9876 + t_83d146 * t_5006be
+                + t_53c3cc * e_pow4_cos_t_pow4 + t_83d146 * e_pow4_cos_t_pow4
+                + t_88b171 * t_abd2c2 + t_88b171 * e_pow4_cos_t_pow4
+                + t_dc4c85 * t_cad5b2 + t_407b53 * t_a07bcc + t_dc4c85 * t_664527
+                + t_407b53 * t_664527 + t_d6ba3c * t_dc4c85 + t_d6ba3c * t_407b53
+                + t_dc4c85 * t_5c9876 + t_4fe156 * t_153dbe + t_407b53 * t_5006be
+                + t_4fe156 * t_8d93f0 + t_4fe156 * t_dc4c85 + t_4fe156 * t_407b53
+                + t_5932b8 * t_275c85 + t_5932b8 * t_5450f7 + t_5932b8 * t_9eea75
+                + t_5932b8 * t_9271e4 + t_5932b8 * sin_theta_plus_alpha_sq
+                + t_5932b8 * sin_theta_plus_beta_sq + t_8f8b07 * theta_dot_alpha_dot
+                + t_8f8b07 * theta_dot_beta_dot + t_ab66e6 * t_abd2c2
+                + t_8f8b07 * alpha_dot + t_4fe156 * t_8fbff4 + t_8f8b07 * beta_dot
+                + t_4fe156 * t_e86dc7 + t_8f8b07 + t_f48de2 * theta_dot_alpha_dot
+                + t_f48de2 * theta_dot_sq + t_f48de2 * alpha_dot + t_f48de2
+                + t_68ff75 * theta_dot_alpha_dot + t_68ff75 * theta_dot
+                + t_f50099 * t_68ff75 + t_68ff75 * alpha_dot + t_f3bcf9 * t_68ff75
+                + 0.5f64 * t_68ff75 + t_df2d28 * theta_dot_alpha_dot
+                + t_df2d28 * theta_dot + t_f50099 * t_df2d28 + t_df2d28 * alpha_dot
+                + t_f3bcf9 * t_df2d28 + 0.5f64 * t_df2d28 + t_acb3b2 * theta_dot_sq
+                + t_451791 + t_acb3b2 + t_de9512 * theta_dot_beta_dot
+                + t_de9512 * theta_dot_sq + t_de9512 * beta_dot + t_de9512
+                + t_3d8c82 * theta_dot_beta_dot + t_3d8c82 * theta_dot
+                + t_f50099 * t_3d8c82 + t_3d8c82 * beta_dot + t_e978aa * t_3d8c82
+                + 0.5f64 * t_3d8c82 + t_eec4bf * theta_dot_beta_dot
+                + t_eec4bf * theta_dot + t_f50099 * t_eec4bf + t_eec4bf * beta_dot
+                + t_e978aa * t_eec4bf + 0.5f64 * t_eec4bf + t_67b071 * theta_dot_sq
+                + t_2e7ac0 + t_67b071 + t_4af7de * theta_dot_sq + t_4af7de
+                + t_e99fa8 * theta_dot_alpha_dot + t_5212f6 * theta_dot_beta_dot
+                + t_e99fa8 * theta_dot + t_5212f6 * theta_dot + t_f50099 * t_e99fa8
+                + t_f50099 * t_5212f6 + t_e99fa8 * alpha_dot + t_f3bcf9 * t_e99fa8
+                + t_5212f6 * beta_dot + t_e978aa * t_5212f6 + 0.5f64 * t_e99fa8
+                + 0.5f64 * t_5212f6 + t_1e6eb7 * theta_dot + t_f50099 * t_1e6eb7
+                + 0.5f64 * t_1e6eb7 + t_53c3cc * theta_dot_alpha_dot
+                + t_83d146 * theta_dot_beta_dot + t_53c3cc * theta_dot_sq
+                + t_83d146 * theta_dot_sq + t_53c3cc * alpha_dot + t_83d146 * beta_dot
+                + t_53c3cc + t_83d146 + t_88b171 * theta_dot_sq + t_88b171
+                + t_dc4c85 * theta_dot_alpha_dot + t_407b53 * theta_dot_beta_dot
+                + t_dc4c85 * theta_dot + t_407b53 * theta_dot + t_f50099 * t_dc4c85
+                + t_f50099 * t_407b53 + t_dc4c85 * alpha_dot + t_f3bcf9 * t_dc4c85
+                + t_407b53 * beta_dot + t_e978aa * t_407b53 + 0.5f64 * t_dc4c85
+                + 0.5f64 * t_407b53 + t_cdf18f * theta_dot_sq + t_5fbed1 * theta_dot_sq
+                + t_9fc199 + t_829f45 + t_cdf18f + t_5fbed1
+                + t_ab66e6 * theta_dot_alpha_dot + t_ab66e6 * theta_dot_beta_dot
+                + t_ab66e6 * theta_dot_sq + t_ab66e6 * alpha_dot + t_f3bcf9 * t_ab66e6
+                + t_ab66e6 * beta_dot + t_e978aa * t_ab66e6 + t_ab66e6
+                + t_0abae4 * t_68ff75 + t_ca0d54 * t_68ff75 + _2_e_cos_t_ * t_68ff75
+                + t_0abae4 * t_df2d28 + _2_e_cos_t_ * t_0906ff + _2_e_cos_t_ * t_df2d28
+                + t_0abae4 * t_3d8c82 + t_71fb63 * t_3d8c82 + _2_e_cos_t_ * t_3d8c82
+                + t_0abae4 * t_eec4bf + _2_e_cos_t_ * t_a2d034 + _2_e_cos_t_ * t_eec4bf
+                + t_0abae4 * t_e99fa8 + t_0abae4 * t_5212f6 + t_ca0d54 * t_e99fa8
+                + t_71fb63 * t_5212f6 + _2_e_cos_t_ * t_e99fa8 + _2_e_cos_t_ * t_5212f6
+                + t_0abae4 * t_1e6eb7 + _2_e_cos_t_ * t_1e6eb7 + t_0abae4 * t_dc4c85
+                + t_0abae4 * t_407b53 + _2_e_cos_t_ * t_153dbe + _2_e_cos_t_ * t_8d93f0
+                + _2_e_cos_t_ * t_dc4c85 + _2_e_cos_t_ * t_407b53
+                + _2_e_cos_t_ * t_8fbff4 + _2_e_cos_t_ * t_e86dc7 + t_afe03d * t_68ff75
+                + t_2898ad * t_68ff75 + t_c0bce0 * t_68ff75 + t_afe03d * t_df2d28
+                + t_c0bce0 * t_0906ff + t_c0bce0 * t_df2d28 + t_afe03d * t_3d8c82
+                + t_5d9daa * t_3d8c82 + t_c0bce0 * t_3d8c82 + t_afe03d * t_eec4bf
+                + t_c0bce0 * t_a2d034 + t_c0bce0 * t_eec4bf + t_afe03d * t_e99fa8
+                + t_afe03d * t_5212f6 + t_2898ad * t_e99fa8 + t_5d9daa * t_5212f6
+                + t_c0bce0 * t_e99fa8 + t_c0bce0 * t_5212f6 + t_afe03d * t_1e6eb7
+                + t_c0bce0 * t_1e6eb7 + t_afe03d * t_dc4c85 + t_afe03d * t_407b53
+                + t_c0bce0 * t_153dbe + t_c0bce0 * t_8d93f0 + t_c0bce0 * t_dc4c85
+                + t_c0bce0 * t_407b53 + t_c0bce0 * t_8fbff4 + t_c0bce0 * t_e86dc7
+                + t_a2732c * theta_dot_alpha_dot + t_a2732c * theta_dot_beta_dot
+                + t_a2732c * theta_dot_sq + t_a2732c * alpha_dot_beta_dot
+                + t_a2732c * alpha_dot + t_a2732c * beta_dot + t_a2732c
+                + t_e106de * t_f48de2 + t_9c7078 * t_b9c114
+                + t_015bbf * cos_theta_plus_alpha_sq + t_9c7078 * t_5df474
+                + t_e106de * t_de9512 + t_9c7078 * t_d3cb39
+                + t_015bbf * cos_theta_plus_beta_sq + t_9c7078 * t_78d4c7
+                + t_e106de * t_4af7de + t_e106de * t_53c3cc + t_e106de * t_83d146
+                + t_e106de * t_88b171 + t_6f7dbe * theta_dot_alpha_dot
+                + t_6f7dbe * theta_dot_beta_dot + t_6f7dbe * theta_dot_sq
+                + t_6f7dbe * alpha_dot_beta_dot + t_6f7dbe * alpha_dot
+                + t_6f7dbe * beta_dot + t_6f7dbe + t_9c7078 * t_961761
+                + t_9c7078 * t_b0aabd + t_015bbf * sin_theta_plus_alpha_sq
+                + t_015bbf * sin_theta_plus_beta_sq + t_9c7078 * t_ad37c9
+                + t_9c7078 * t_774ff3 + _2_theta_dot_ * t_8f8b07
+                + t_70585e * theta_dot_alpha_dot + t_70585e * theta_dot_beta_dot
+                + t_70585e * theta_dot_sq + t_70585e * alpha_dot_beta_dot
+                + t_70585e * alpha_dot + t_70585e * beta_dot + t_70585e
+                + _2_theta_dot_ * t_f48de2 + 2f64 * t_fd3eed + _2_theta_dot_ * t_acb3b2
+                + 2f64 * t_c2a5fd + _2_theta_dot_ * t_de9512 + 2f64 * t_978881
+                + _2_theta_dot_ * t_67b071 + 2f64 * t_9b4937 + _2_theta_dot_ * t_4af7de
+                + _2_theta_dot_ * t_53c3cc + _2_theta_dot_ * t_83d146
+                + _2_theta_dot_ * t_88b171 + t_05e2ad * theta_dot_alpha_dot
+                + t_05e2ad * theta_dot_beta_dot + t_05e2ad * theta_dot_sq
+                + t_05e2ad * alpha_dot_beta_dot + t_05e2ad * alpha_dot
+                + t_05e2ad * beta_dot + t_05e2ad + 2f64 * t_a3b1f5 + 2f64 * t_cbbc60
+                + _2_theta_dot_ * t_cdf18f + _2_theta_dot_ * t_5fbed1 + 2f64 * t_274c45
+                + 2f64 * t_c46d8a + _2_theta_dot_ * t_ab66e6 + t_dc1c34 * t_68ff75
+                + t_72dcc4 * t_68ff75 + t_2aee00 * t_68ff75 + t_dc1c34 * t_df2d28
+                + t_2aee00 * t_0906ff + t_2aee00 * t_df2d28 + t_dc1c34 * t_3d8c82
+                + t_c0bf9b * t_3d8c82 + t_2aee00 * t_3d8c82 + t_dc1c34 * t_eec4bf
+                + t_2aee00 * t_a2d034 + t_2aee00 * t_eec4bf + t_dc1c34 * t_e99fa8
+                + t_dc1c34 * t_5212f6 + t_72dcc4 * t_e99fa8 + t_c0bf9b * t_5212f6
+                + t_2aee00 * t_e99fa8 + t_2aee00 * t_5212f6 + t_dc1c34 * t_1e6eb7
+                + t_2aee00 * t_1e6eb7 + t_dc1c34 * t_dc4c85 + t_dc1c34 * t_407b53
+                + t_2aee00 * t_153dbe + t_2aee00 * t_8d93f0 + t_2aee00 * t_dc4c85
+                + t_2aee00 * t_407b53 + t_2aee00 * t_8fbff4 + t_2aee00 * t_e86dc7
+                + t_720461 * t_f48de2 + t_e6a94d * t_f48de2 + t_50c3f1 * t_f48de2
+                + _4_e_cos_t_ * t_f48de2 + t_720461 * t_68ff75 + t_df8dd8 * t_68ff75
+                + t_50c3f1 * t_68ff75 + t_720461 * t_df2d28 + t_df8dd8 * t_df2d28
+                + t_50c3f1 * t_df2d28 + t_e6a94d * t_acb3b2 + _4_e_cos_t_ * t_451791
+                + _4_e_cos_t_ * t_acb3b2 + t_032c17 * t_de9512 + t_e6a94d * t_de9512
+                + t_1496a9 * t_de9512 + _4_e_cos_t_ * t_de9512 + t_032c17 * t_3d8c82
+                + t_df8dd8 * t_3d8c82 + t_1496a9 * t_3d8c82 + t_032c17 * t_eec4bf
+                + t_df8dd8 * t_eec4bf + t_1496a9 * t_eec4bf + t_e6a94d * t_67b071
+                + _4_e_cos_t_ * t_2e7ac0 + _4_e_cos_t_ * t_67b071 + t_e6a94d * t_4af7de
+                + _4_e_cos_t_ * t_4af7de + t_720461 * t_e99fa8 + t_032c17 * t_5212f6
+                + t_df8dd8 * t_e99fa8 + t_df8dd8 * t_5212f6 + t_50c3f1 * t_e99fa8
+                + t_1496a9 * t_5212f6 + t_df8dd8 * t_1e6eb7 + t_720461 * t_53c3cc
+                + t_032c17 * t_83d146 + t_e6a94d * t_53c3cc + t_e6a94d * t_83d146
+                + t_50c3f1 * t_53c3cc + t_1496a9 * t_83d146 + _4_e_cos_t_ * t_53c3cc
+                + _4_e_cos_t_ * t_83d146 + t_e6a94d * t_88b171 + _4_e_cos_t_ * t_88b171
+                + t_720461 * t_dc4c85 + t_032c17 * t_407b53 + t_df8dd8 * t_dc4c85
+                + t_df8dd8 * t_407b53 + t_50c3f1 * t_dc4c85 + t_1496a9 * t_407b53
+                + t_e6a94d * t_cdf18f + t_e6a94d * t_5fbed1 + _4_e_cos_t_ * t_9fc199
+                + _4_e_cos_t_ * t_829f45 + _4_e_cos_t_ * t_cdf18f
+                + _4_e_cos_t_ * t_5fbed1 + t_720461 * t_ab66e6 + t_032c17 * t_ab66e6
+                + t_e6a94d * t_ab66e6 + t_50c3f1 * t_ab66e6 + t_1496a9 * t_ab66e6
+                + _4_e_cos_t_ * t_ab66e6 + t_d61191 * t_f48de2 + t_a3ced5 * t_f48de2
+                + t_319381 * t_f48de2 + t_ec283c * t_f48de2 + t_d61191 * t_68ff75
+                + t_f07a5c * t_68ff75 + t_319381 * t_68ff75 + t_d61191 * t_df2d28
+                + t_f07a5c * t_df2d28 + t_319381 * t_df2d28 + t_a3ced5 * t_acb3b2
+                + t_ec283c * t_451791 + t_ec283c * t_acb3b2 + t_529eeb * t_de9512
+                + t_a3ced5 * t_de9512 + t_2660c9 * t_de9512 + t_ec283c * t_de9512
+                + t_529eeb * t_3d8c82 + t_f07a5c * t_3d8c82 + t_2660c9 * t_3d8c82
+                + t_529eeb * t_eec4bf + t_f07a5c * t_eec4bf + t_2660c9 * t_eec4bf
+                + t_a3ced5 * t_67b071 + t_ec283c * t_2e7ac0 + t_ec283c * t_67b071
+                + t_a3ced5 * t_4af7de + t_ec283c * t_4af7de + t_d61191 * t_e99fa8
+                + t_529eeb * t_5212f6 + t_f07a5c * t_e99fa8 + t_f07a5c * t_5212f6
+                + t_319381 * t_e99fa8 + t_2660c9 * t_5212f6 + t_f07a5c * t_1e6eb7
+                + t_d61191 * t_53c3cc + t_529eeb * t_83d146 + t_a3ced5 * t_53c3cc
+                + t_a3ced5 * t_83d146 + t_319381 * t_53c3cc + t_2660c9 * t_83d146
+                + t_ec283c * t_53c3cc + t_ec283c * t_83d146 + t_a3ced5 * t_88b171
+                + t_ec283c * t_88b171 + t_d61191 * t_dc4c85 + t_529eeb * t_407b53
+                + t_f07a5c * t_dc4c85 + t_f07a5c * t_407b53 + t_319381 * t_dc4c85
+                + t_2660c9 * t_407b53 + t_a3ced5 * t_cdf18f + t_a3ced5 * t_5fbed1
+                + t_ec283c * t_9fc199 + t_ec283c * t_829f45 + t_ec283c * t_cdf18f
+                + t_ec283c * t_5fbed1 + t_d61191 * t_ab66e6 + t_529eeb * t_ab66e6
+                + t_a3ced5 * t_ab66e6 + t_319381 * t_ab66e6 + t_2660c9 * t_ab66e6
+                + t_ec283c * t_ab66e6 + t_0492b4 * t_551f26 + t_0492b4 * t_4485dc
+                + _4_theta_dot_ * t_729449 + _4_theta_dot_ * t_8aef5b
+                + t_0cc4c0 * t_f48de2 + t_cc3ad4 * t_f48de2 + t_f67010 * t_f48de2
+                + t_dad02e * t_f48de2 + t_0cc4c0 * t_68ff75 + t_a2c041 * t_68ff75
+                + t_f67010 * t_68ff75 + t_0cc4c0 * t_df2d28 + t_a2c041 * t_df2d28
+                + t_f67010 * t_df2d28 + t_cc3ad4 * t_acb3b2 + t_dad02e * t_451791
+                + t_dad02e * t_acb3b2 + t_e22186 * t_de9512 + t_cc3ad4 * t_de9512
+                + t_89c348 * t_de9512 + t_dad02e * t_de9512 + t_e22186 * t_3d8c82
+                + t_a2c041 * t_3d8c82 + t_89c348 * t_3d8c82 + t_e22186 * t_eec4bf
+                + t_a2c041 * t_eec4bf + t_89c348 * t_eec4bf + t_cc3ad4 * t_67b071
+                + t_dad02e * t_2e7ac0 + t_dad02e * t_67b071 + t_cc3ad4 * t_4af7de
+                + t_dad02e * t_4af7de + t_0cc4c0 * t_e99fa8 + t_e22186 * t_5212f6
+                + t_a2c041 * t_e99fa8 + t_a2c041 * t_5212f6 + t_f67010 * t_e99fa8
+                + t_89c348 * t_5212f6 + t_a2c041 * t_1e6eb7 + t_0cc4c0 * t_53c3cc
+                + t_e22186 * t_83d146 + t_cc3ad4 * t_53c3cc + t_cc3ad4 * t_83d146
+                + t_f67010 * t_53c3cc + t_89c348 * t_83d146 + t_dad02e * t_53c3cc
+                + t_dad02e * t_83d146 + t_cc3ad4 * t_88b171 + t_dad02e * t_88b171
+                + t_0cc4c0 * t_dc4c85 + t_e22186 * t_407b53 + t_a2c041 * t_dc4c85
+                + t_a2c041 * t_407b53 + t_f67010 * t_dc4c85 + t_89c348 * t_407b53
+                + t_cc3ad4 * t_cdf18f + t_cc3ad4 * t_5fbed1 + t_dad02e * t_9fc199
+                + t_dad02e * t_829f45 + t_dad02e * t_cdf18f + t_dad02e * t_5fbed1
+                + t_0cc4c0 * t_ab66e6 + t_e22186 * t_ab66e6 + t_cc3ad4 * t_ab66e6
+                + t_f67010 * t_ab66e6 + t_89c348 * t_ab66e6 + t_dad02e * t_ab66e6
+                + t_0063c1 * theta_dot_alpha_dot + t_0063c1 * theta_dot_beta_dot
+                + t_0063c1 * theta_dot_sq + t_0063c1 * alpha_dot_beta_dot
+                + t_0063c1 * alpha_dot + t_0063c1 * beta_dot + t_0063c1
+                + e_cos_t_theta_dot_8 * t_f48de2 + _8_e_cos_t_ * t_fd3eed
+                + e_cos_t_theta_dot_8 * t_acb3b2 + _8_e_cos_t_ * t_c2a5fd
+                + e_cos_t_theta_dot_8 * t_de9512 + _8_e_cos_t_ * t_978881
+                + e_cos_t_theta_dot_8 * t_67b071 + _8_e_cos_t_ * t_9b4937
+                + e_cos_t_theta_dot_8 * t_4af7de + e_cos_t_theta_dot_8 * t_53c3cc
+                + e_cos_t_theta_dot_8 * t_83d146 + e_cos_t_theta_dot_8 * t_88b171
+                + t_21d851 * theta_dot_alpha_dot + t_21d851 * theta_dot_beta_dot
+                + t_21d851 * theta_dot_sq + t_21d851 * alpha_dot_beta_dot
+                + t_21d851 * alpha_dot + t_21d851 * beta_dot + t_21d851
+                + _8_e_cos_t_ * t_a3b1f5 + _8_e_cos_t_ * t_cbbc60
+                + e_cos_t_theta_dot_8 * t_cdf18f + e_cos_t_theta_dot_8 * t_5fbed1
+                + _8_e_cos_t_ * t_274c45 + _8_e_cos_t_ * t_c46d8a
+                + e_cos_t_theta_dot_8 * t_ab66e6 + t_12f9e4 * theta_dot_alpha_dot
+                + t_12f9e4 * theta_dot_beta_dot + t_12f9e4 * theta_dot_sq
+                + t_12f9e4 * alpha_dot_beta_dot + t_12f9e4 * alpha_dot
+                + t_12f9e4 * beta_dot + t_12f9e4 + t_0e04d5 * t_f48de2
+                + t_3310d7 * t_fd3eed + t_0e04d5 * t_acb3b2 + t_3310d7 * t_c2a5fd
+                + t_0e04d5 * t_de9512 + t_3310d7 * t_978881 + t_0e04d5 * t_67b071
+                + t_3310d7 * t_9b4937 + t_0e04d5 * t_4af7de + t_0e04d5 * t_53c3cc
+                + t_0e04d5 * t_83d146 + t_0e04d5 * t_88b171
+                + t_93acf4 * theta_dot_alpha_dot + t_93acf4 * theta_dot_beta_dot
+                + t_93acf4 * theta_dot_sq + t_93acf4 * alpha_dot_beta_dot
+                + t_93acf4 * alpha_dot + t_93acf4 * beta_dot + t_93acf4
+                + t_3310d7 * t_a3b1f5 + t_3310d7 * t_cbbc60 + t_0e04d5 * t_cdf18f
+                + t_0e04d5 * t_5fbed1 + t_3310d7 * t_274c45 + t_3310d7 * t_c46d8a
+                + t_0e04d5 * t_ab66e6 + t_7c64fa * theta_dot_alpha_dot
+                + t_7c64fa * theta_dot_beta_dot + t_7c64fa * theta_dot_sq
+                + t_7c64fa * alpha_dot_beta_dot + t_7c64fa * alpha_dot
+                + t_7c64fa * beta_dot + t_7c64fa + t_9fbdad * t_f48de2
+                + t_713bce * t_fd3eed + t_9fbdad * t_acb3b2 + t_713bce * t_c2a5fd
+                + t_9fbdad * t_de9512 + t_713bce * t_978881 + t_9fbdad * t_67b071
+                + t_713bce * t_9b4937 + t_9fbdad * t_4af7de + t_9fbdad * t_53c3cc
+                + t_9fbdad * t_83d146 + t_9fbdad * t_88b171
+                + t_fe24d0 * theta_dot_alpha_dot + t_fe24d0 * theta_dot_beta_dot
+                + t_fe24d0 * theta_dot_sq + t_fe24d0 * alpha_dot_beta_dot
+                + t_fe24d0 * alpha_dot + t_fe24d0 * beta_dot + t_fe24d0
+                + t_713bce * t_a3b1f5 + t_713bce * t_cbbc60 + t_9fbdad * t_cdf18f
+                + t_9fbdad * t_5fbed1 + t_713bce * t_274c45 + t_713bce * t_c46d8a
+                + t_9fbdad * t_ab66e6 + t_010358 * t_551f26 + t_010358 * t_4485dc
+                + t_297189 * t_551f26 + t_297189 * t_4485dc + t_98102b * t_551f26
+                + t_98102b * t_4485dc - t_a78934 * theta_dot_alpha_dot
+                - t_a78934 * theta_dot_beta_dot - t_a78934 * theta_dot_sq
+                - t_a78934 * alpha_dot_beta_dot - t_a78934 * alpha_dot
+                - t_a78934 * beta_dot - t_a78934 - t_cd422c * t_64d210
+                - t_cd422c * t_a813c0 - t_cd422c * cos_theta_plus_alpha_sq
+                - t_cd422c * t_442823 - t_cd422c * t_479878
+                - t_cd422c * cos_theta_plus_beta_sq - t_3e3ffe * theta_dot_alpha_dot
+                - t_3e3ffe * theta_dot_beta_dot - t_3e3ffe * theta_dot_sq
+                - t_3e3ffe * alpha_dot_beta_dot - t_3e3ffe * alpha_dot
+                - t_3e3ffe * beta_dot - t_3e3ffe - t_cd422c * t_275c85
+                - t_cd422c * t_5450f7 - t_cd422c * t_9eea75 - t_cd422c * t_9271e4
+                - t_cd422c * sin_theta_plus_alpha_sq - t_cd422c * sin_theta_plus_beta_sq
+                - t_2da902 * theta_dot_alpha_dot - t_2da902 * theta_dot_beta_dot
+                - t_2da902 * theta_dot_sq - t_2da902 * alpha_dot_beta_dot
+                - t_2da902 * alpha_dot - t_2da902 * beta_dot - t_2da902
+                - t_c19c27 * t_64d210 - t_c19c27 * t_a813c0
+                - t_c19c27 * cos_theta_plus_alpha_sq - t_c19c27 * t_442823
+                - t_c19c27 * t_479878 - t_c19c27 * cos_theta_plus_beta_sq
+                - t_770bc8 * theta_dot_alpha_dot - t_770bc8 * theta_dot_beta_dot
+                - t_770bc8 * theta_dot_sq - t_770bc8 * alpha_dot_beta_dot
+                - t_770bc8 * alpha_dot - t_770bc8 * beta_dot - t_770bc8
+                - t_c19c27 * t_275c85 - t_c19c27 * t_5450f7 - t_c19c27 * t_9eea75
+                - t_c19c27 * t_9271e4 - t_c19c27 * sin_theta_plus_alpha_sq
+                - t_c19c27 * sin_theta_plus_beta_sq + t_b38abc * t_a78934
+                + t_06b76c * theta_dot_alpha_dot + t_06b76c * theta_dot_beta_dot
+                + t_06b76c * theta_dot_sq + t_06b76c * alpha_dot_beta_dot
+                + t_06b76c * alpha_dot + t_06b76c * beta_dot + t_06b76c
+                + t_31dfa7 * t_b9c114 + t_5c0218 * cos_theta_plus_alpha_sq
+                + t_31dfa7 * t_5df474 + t_31dfa7 * t_d3cb39
+                + t_5c0218 * cos_theta_plus_beta_sq + t_31dfa7 * t_78d4c7
+                + t_b38abc * t_3e3ffe + t_31dfa7 * t_961761 + t_31dfa7 * t_b0aabd
+                + t_5c0218 * sin_theta_plus_alpha_sq + t_5c0218 * sin_theta_plus_beta_sq
+                + t_31dfa7 * t_ad37c9 + t_31dfa7 * t_774ff3
+                + t_75307e * theta_dot_alpha_dot + t_75307e * theta_dot_beta_dot
+                + t_75307e * theta_dot_sq + t_75307e * alpha_dot_beta_dot
+                + t_75307e * alpha_dot + t_75307e * beta_dot + t_75307e
+                + t_b38abc * t_2da902 + t_e46c55 * theta_dot_alpha_dot
+                + t_e46c55 * theta_dot_beta_dot + t_e46c55 * theta_dot_sq
+                + t_e46c55 * alpha_dot_beta_dot + t_e46c55 * alpha_dot
+                + t_e46c55 * beta_dot + t_e46c55 + t_c589df * t_b9c114
+                + t_5b06e8 * cos_theta_plus_alpha_sq + t_c589df * t_5df474
+                + t_c589df * t_d3cb39 + t_5b06e8 * cos_theta_plus_beta_sq
+                + t_c589df * t_78d4c7 + t_b38abc * t_770bc8 + t_c589df * t_961761
+                + t_c589df * t_b0aabd + t_5b06e8 * sin_theta_plus_alpha_sq
+                + t_5b06e8 * sin_theta_plus_beta_sq + t_c589df * t_ad37c9
+                + t_c589df * t_774ff3 + t_f93427 * theta_dot_alpha_dot
+                + t_f93427 * theta_dot_beta_dot + t_f93427 * theta_dot_sq
+                + t_f93427 * alpha_dot_beta_dot + t_f93427 * alpha_dot
+                + t_f93427 * beta_dot + t_f93427 + t_c6a454 * theta_dot_alpha_dot
+                + t_c6a454 * theta_dot_beta_dot + t_c6a454 * theta_dot_sq
+                + t_c6a454 * alpha_dot_beta_dot + t_c6a454 * alpha_dot
+                + t_c6a454 * beta_dot + t_c6a454 + t_f66e19 * t_64d210
+                + t_f66e19 * t_a813c0 + t_f66e19 * cos_theta_plus_alpha_sq
+                + t_f66e19 * t_442823 + t_f66e19 * t_479878
+                + t_f66e19 * cos_theta_plus_beta_sq + t_c6986f * theta_dot_alpha_dot
+                + t_c6986f * theta_dot_beta_dot + t_c6986f * theta_dot_sq
+                + t_c6986f * alpha_dot_beta_dot + t_c6986f * alpha_dot
+                + t_c6986f * beta_dot + t_c6986f + t_f66e19 * t_275c85
+                + t_f66e19 * t_5450f7 + t_f66e19 * t_9eea75 + t_f66e19 * t_9271e4
+                + t_f66e19 * sin_theta_plus_alpha_sq + t_f66e19 * sin_theta_plus_beta_sq
+                + t_2c4a37 * theta_dot_alpha_dot + t_2c4a37 * theta_dot_beta_dot
+                + t_2c4a37 * theta_dot_sq + t_2c4a37 * alpha_dot_beta_dot
+                + t_2c4a37 * alpha_dot + t_2c4a37 * beta_dot + t_2c4a37
+                + t_ffb58c * t_64d210 + t_ffb58c * t_a813c0
+                + t_ffb58c * cos_theta_plus_alpha_sq + t_ffb58c * t_442823
+                + t_ffb58c * t_479878 + t_ffb58c * cos_theta_plus_beta_sq
+                + t_2ecf40 * theta_dot_alpha_dot + t_2ecf40 * theta_dot_beta_dot
+                + t_2ecf40 * theta_dot_sq + t_2ecf40 * alpha_dot_beta_dot
+                + t_2ecf40 * alpha_dot + t_2ecf40 * beta_dot + t_2ecf40
+                + t_ffb58c * t_275c85 + t_ffb58c * t_5450f7 + t_ffb58c * t_9eea75
+                + t_ffb58c * t_9271e4 + t_ffb58c * sin_theta_plus_alpha_sq
+                + t_ffb58c * sin_theta_plus_beta_sq + t_ef507d * t_551f26
+                + t_ef507d * t_4485dc - 4f64 * t_ae4324 - 4f64 * t_3e7a26
+                + t_9d9b8e * theta_dot_alpha_dot + t_9d9b8e * theta_dot_beta_dot
+                + t_9d9b8e * theta_dot_sq + t_9d9b8e * alpha_dot_beta_dot
+                + t_9d9b8e * alpha_dot + t_9d9b8e * beta_dot + t_9d9b8e
+                + t_6aa3ac * t_64d210 + t_6aa3ac * t_a813c0
+                + t_6aa3ac * cos_theta_plus_alpha_sq + t_6aa3ac * t_442823
+                + t_6aa3ac * t_479878 + t_6aa3ac * cos_theta_plus_beta_sq
+                + t_caa619 * theta_dot_alpha_dot + t_caa619 * theta_dot_beta_dot
+                + t_caa619 * theta_dot_sq + t_caa619 * alpha_dot_beta_dot
+                + t_caa619 * alpha_dot + t_caa619 * beta_dot + t_caa619
+                + t_6aa3ac * t_275c85 + t_6aa3ac * t_5450f7 + t_6aa3ac * t_9eea75
+                + t_6aa3ac * t_9271e4 + t_6aa3ac * sin_theta_plus_alpha_sq
+                + t_6aa3ac * sin_theta_plus_beta_sq + t_4a8d43 * t_945210
+                + t_58a651 * theta_dot_alpha_dot + t_58a651 * theta_dot_beta_dot
+                + t_58a651 * theta_dot_sq + t_58a651 * alpha_dot_beta_dot
+                + t_58a651 * alpha_dot + t_58a651 * beta_dot + t_58a651
+                + t_de0a25 * t_b9c114 + t_de0a25 * t_188445 + t_de0a25 * t_5df474
+                + t_de0a25 * t_d3cb39 + t_de0a25 * t_561022 + t_de0a25 * t_78d4c7
+                + t_4a8d43 * t_9e60fb + t_de0a25 * t_961761 + t_de0a25 * t_b0aabd
+                + t_de0a25 * t_2f4bd8 + t_de0a25 * t_90bd2a + t_de0a25 * t_ad37c9
+                + t_de0a25 * t_774ff3 + t_6e94d3 * theta_dot_alpha_dot
+                + t_6e94d3 * theta_dot_beta_dot + t_6e94d3 * theta_dot_sq
+                + t_6e94d3 * alpha_dot_beta_dot + t_6e94d3 * alpha_dot
+                + t_6e94d3 * beta_dot + t_6e94d3 + t_80e385 * t_945210
+                + t_50f782 * theta_dot_alpha_dot + t_50f782 * theta_dot_beta_dot
+                + t_50f782 * theta_dot_sq + t_50f782 * alpha_dot_beta_dot
+                + t_50f782 * alpha_dot + t_50f782 * beta_dot + t_50f782
+                + t_582d98 * t_b9c114 + t_582d98 * t_188445 + t_582d98 * t_5df474
+                + t_582d98 * t_d3cb39 + t_582d98 * t_561022 + t_582d98 * t_78d4c7
+                + t_80e385 * t_9e60fb + t_582d98 * t_961761 + t_582d98 * t_b0aabd
+                + t_582d98 * t_2f4bd8 + t_582d98 * t_90bd2a + t_582d98 * t_ad37c9
+                + t_582d98 * t_774ff3 + t_bc5ea8 * theta_dot_alpha_dot
+                + t_bc5ea8 * theta_dot_beta_dot + t_bc5ea8 * theta_dot_sq
+                + t_bc5ea8 * alpha_dot_beta_dot + t_bc5ea8 * alpha_dot
+                + t_bc5ea8 * beta_dot + t_bc5ea8 + t_6d6427 * t_945210
+                + t_6b2354 * theta_dot_alpha_dot + t_6b2354 * theta_dot_beta_dot
+                + t_6b2354 * theta_dot_sq + t_6b2354 * alpha_dot_beta_dot
+                + t_6b2354 * alpha_dot + t_6b2354 * beta_dot + t_6b2354
+                + t_07ec64 * t_b9c114 + t_07ec64 * t_188445 + t_07ec64 * t_5df474
+                + t_07ec64 * t_d3cb39 + t_07ec64 * t_561022 + t_07ec64 * t_78d4c7
+                + t_6d6427 * t_9e60fb + t_07ec64 * t_961761 + t_07ec64 * t_b0aabd
+                + t_07ec64 * t_2f4bd8 + t_07ec64 * t_90bd2a + t_07ec64 * t_ad37c9
+                + t_07ec64 * t_774ff3 + t_0fa2d6 * theta_dot_alpha_dot
+                + t_0fa2d6 * theta_dot_beta_dot + t_0fa2d6 * theta_dot_sq
+                + t_0fa2d6 * alpha_dot_beta_dot + t_0fa2d6 * alpha_dot
+                + t_0fa2d6 * beta_dot + t_0fa2d6 + t_132992 * t_6ef20d
+                + t_132992 * t_94784f + t_87cfac * t_6ef20d + t_87cfac * t_94784f
+                + t_3afab5 * t_ae4324 + t_3afab5 * t_3e7a26
         }
         fn potential_energy(
             &self,
@@ -1502,19 +1503,19 @@ mod __lagrange_etkin_satellite_eccentric {
             let e = self.e;
             let e_sq = e * e;
             let e_pow4 = e.powi(4);
-            let t_1dec9b = n0 * n0
-                * (c / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64));
-            let t_428b7b = beta_dot * beta_dot * t_1dec9b;
+            let t_cbbeef = n0 * n0
+                * (c / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64));
+            let t_b7fb36 = beta_dot * beta_dot * t_cbbeef;
             let cos_t = t.cos();
             let cos_t_sq_3_e_sq = cos_t * cos_t * (3f64 * e_sq);
-            let t_3e4ca4 = alpha_dot * alpha_dot * t_1dec9b;
+            let t_e0a71d = alpha_dot * alpha_dot * t_cbbeef;
             let t_2b8e58 = e.powi(3) * (2f64 * cos_t.powi(3));
             let cos_t_e_2 = cos_t * (e * 2f64);
             let t_611438 = cos_t.powi(4) * (0.5f64 * e_pow4);
-            t_611438 * t_3e4ca4 + t_611438 * t_428b7b + 0.5f64 * t_3e4ca4
-                + 0.5f64 * t_428b7b + cos_t_e_2 * t_3e4ca4 + cos_t_e_2 * t_428b7b
-                + t_2b8e58 * t_3e4ca4 + t_2b8e58 * t_428b7b + cos_t_sq_3_e_sq * t_3e4ca4
-                + cos_t_sq_3_e_sq * t_428b7b
+            t_611438 * t_e0a71d + t_611438 * t_b7fb36 + 0.5f64 * t_e0a71d
+                + 0.5f64 * t_b7fb36 + cos_t_e_2 * t_e0a71d + cos_t_e_2 * t_b7fb36
+                + t_2b8e58 * t_e0a71d + t_2b8e58 * t_b7fb36 + cos_t_sq_3_e_sq * t_e0a71d
+                + cos_t_sq_3_e_sq * t_b7fb36
         }
     }
     impl ::lagrange_runtime::StateSpace<6, 0> for super::EtkinSatelliteEccentric {
@@ -1656,85 +1657,85 @@ mod __lagrange_etkin_satellite_eccentric {
             let e_sq_cos_t_sq = e_sq * (cos_t * cos_t);
             let n0_sq = n0 * n0;
             let e_pow4 = e.powi(4);
-            let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
-            let t_65087d = n0_sq / t_4d3b9d;
-            let t_c571fc = m_rod * t_65087d;
-            let t_62df55 = t_c571fc * (a * ell);
+            let t_d878c1 = 3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64;
+            let t_d83bf6 = n0_sq / t_d878c1;
+            let t_ffb899 = m_rod * t_d83bf6;
+            let t_fbdb7e = t_ffb899 * (a * ell);
             let cos_t_pow3_e_pow3 = cos_t.powi(3) * e.powi(3);
-            let t_7f9f4d = 16f64 * t_62df55;
+            let t_ed1de9 = 16f64 * t_fbdb7e;
             let e_cos_t = e * cos_t;
-            let t_26ce17 = t_65087d * b_rod;
+            let t_ab66e6 = t_d83bf6 * b_rod;
             let t_713bce = 12f64 * e_sq_cos_t_sq;
             let ell_sq = ell * ell;
-            let t_329161 = t_c571fc * ell_sq;
-            let t_607a5e = a * a * t_c571fc;
+            let t_5cc6f6 = t_ffb899 * ell_sq;
+            let t_0ea585 = a * a * t_ffb899;
             let t_3310d7 = 8f64 * cos_t_pow3_e_pow3;
             let _8_e_cos_t_ = 8f64 * e_cos_t;
-            let t_c607a6 = t_65087d * b_b;
+            let t_ad0b73 = t_d83bf6 * b_b;
             let t_dad02e = 6f64 * e_sq_cos_t_sq;
-            let t_ba3b41 = 4f64 * t_62df55;
+            let t_ed7255 = 4f64 * t_fbdb7e;
             let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
             let t_ec283c = 4f64 * cos_t_pow3_e_pow3;
             let _4_e_cos_t_ = 4f64 * e_cos_t;
             let t_5035a9 = 2f64 * e_pow4_cos_t_pow4;
-            let t_84d7ce = _4_e_cos_t_ * t_329161 + _4_e_cos_t_ * t_26ce17
-                + (t_ec283c * t_329161 + t_ec283c * t_26ce17)
-                + (t_dad02e * t_329161 + t_dad02e * t_26ce17
-                    + (t_329161 * e_pow4_cos_t_pow4 + t_26ce17 * e_pow4_cos_t_pow4
-                        + (t_329161 + t_26ce17)));
-            let t_bf3d70 = t_62df55 * e_pow4_cos_t_pow4 + t_84d7ce + t_62df55
-                + _4_e_cos_t_ * t_62df55 + t_ec283c * t_62df55 + t_dad02e * t_62df55;
+            let t_8d7704 = _4_e_cos_t_ * t_5cc6f6 + _4_e_cos_t_ * t_ab66e6
+                + (t_ec283c * t_5cc6f6 + t_ec283c * t_ab66e6)
+                + (t_dad02e * t_5cc6f6 + t_dad02e * t_ab66e6
+                    + (t_5cc6f6 * e_pow4_cos_t_pow4 + t_ab66e6 * e_pow4_cos_t_pow4
+                        + (t_5cc6f6 + t_ab66e6)));
+            let t_6cf915 = t_fbdb7e * e_pow4_cos_t_pow4 + t_8d7704 + t_fbdb7e
+                + _4_e_cos_t_ * t_fbdb7e + t_ec283c * t_fbdb7e + t_dad02e * t_fbdb7e;
             let n0_sq_ell_sq = n0_sq * ell_sq;
             let m_rod_sq = m_rod * m_rod;
             let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
             let total_mass = m_b + 2f64 * m_rod;
-            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / (total_mass * t_4d3b9d);
+            let t_c19c27 = m_rod_sq_n0_sq_ell_sq / (total_mass * t_d878c1);
             let t_6d6427 = -(12f64 * e_sq_cos_t_sq);
             let t_80e385 = -(8f64 * cos_t_pow3_e_pow3);
             let t_4a8d43 = -(8f64 * e_cos_t);
             let t_da524e = -(2f64 * e_pow4_cos_t_pow4);
-            let t_af47c3 = 1f64
-                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d);
-            let t_4a88e7 = m_rod.powi(3)
+            let t_3a88e7 = 1f64
+                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1);
+            let t_4a670a = m_rod.powi(3)
                 * (n0_sq_ell_sq
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
-            let t_f8d40b = m_b
-                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d)
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
+            let t_42cfff = m_b
+                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1)
                 * m_rod_sq_n0_sq_ell_sq;
-            let t_d11e9b = t_f8d40b * e_pow4_cos_t_pow4;
-            let t_fc942f = t_d11e9b + t_84d7ce + t_f8d40b + t_5035a9 * t_4a88e7
-                + 2f64 * t_4a88e7 + _4_e_cos_t_ * t_f8d40b + t_ec283c * t_f8d40b
-                + t_dad02e * t_f8d40b + _8_e_cos_t_ * t_4a88e7 + t_3310d7 * t_4a88e7
-                + t_713bce * t_4a88e7 + t_da524e * t_a0a09e - 2f64 * t_a0a09e
-                + t_4a8d43 * t_a0a09e + t_80e385 * t_a0a09e + t_6d6427 * t_a0a09e;
-            let t_b3b3e6 = -t_f8d40b * 4f64;
-            let t_cca004 = t_5035a9 * t_a0a09e + 2f64 * t_a0a09e + _8_e_cos_t_ * t_a0a09e
-                + t_3310d7 * t_a0a09e + t_713bce * t_a0a09e + t_da524e * t_4a88e7
-                - 2f64 * t_4a88e7 + t_b3b3e6 * e_cos_t + t_b3b3e6 * cos_t_pow3_e_pow3
-                - 6f64 * t_f8d40b * e_sq_cos_t_sq + t_4a8d43 * t_4a88e7
-                + t_80e385 * t_4a88e7 + t_6d6427 * t_4a88e7 - t_d11e9b - t_f8d40b;
+            let t_e54626 = t_42cfff * e_pow4_cos_t_pow4;
+            let t_75b74f = t_e54626 + t_8d7704 + t_42cfff + t_5035a9 * t_4a670a
+                + 2f64 * t_4a670a + _4_e_cos_t_ * t_42cfff + t_ec283c * t_42cfff
+                + t_dad02e * t_42cfff + _8_e_cos_t_ * t_4a670a + t_3310d7 * t_4a670a
+                + t_713bce * t_4a670a + t_da524e * t_c19c27 - 2f64 * t_c19c27
+                + t_4a8d43 * t_c19c27 + t_80e385 * t_c19c27 + t_6d6427 * t_c19c27;
+            let t_77eb73 = -t_42cfff * 4f64;
+            let t_261d96 = t_5035a9 * t_c19c27 + 2f64 * t_c19c27 + _8_e_cos_t_ * t_c19c27
+                + t_3310d7 * t_c19c27 + t_713bce * t_c19c27 - t_e54626 - t_42cfff
+                + t_da524e * t_4a670a - 2f64 * t_4a670a + t_77eb73 * e_cos_t
+                + t_77eb73 * cos_t_pow3_e_pow3 - 6f64 * t_42cfff * e_sq_cos_t_sq
+                + t_4a8d43 * t_4a670a + t_80e385 * t_4a670a + t_6d6427 * t_4a670a;
             let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            mass[(0, 0)] = t_c607a6 * e_pow4_cos_t_pow4 + t_c607a6 + t_5035a9 * t_607a5e
-                + t_5035a9 * t_329161 + t_5035a9 * t_26ce17 + 2f64 * t_607a5e
-                + 2f64 * t_329161 + 2f64 * t_26ce17 + _4_e_cos_t_ * t_c607a6
-                + t_ec283c * t_c607a6 + t_ba3b41 * e_pow4_cos_t_pow4 + t_ba3b41
-                + t_dad02e * t_c607a6 + _8_e_cos_t_ * t_607a5e + _8_e_cos_t_ * t_329161
-                + _8_e_cos_t_ * t_26ce17 + t_3310d7 * t_607a5e + t_3310d7 * t_329161
-                + t_3310d7 * t_26ce17 + t_713bce * t_607a5e + t_713bce * t_329161
-                + t_713bce * t_26ce17 + t_7f9f4d * e_cos_t + t_7f9f4d * cos_t_pow3_e_pow3
-                + 24f64 * t_62df55 * e_sq_cos_t_sq;
-            mass[(0, 1)] = t_bf3d70;
-            mass[(0, 2)] = t_bf3d70;
-            mass[(1, 0)] = t_bf3d70;
-            mass[(1, 1)] = t_fc942f;
-            mass[(1, 2)] = t_cca004;
-            mass[(2, 0)] = t_bf3d70;
-            mass[(2, 1)] = t_cca004;
-            mass[(2, 2)] = t_fc942f;
+            mass[(0, 0)] = t_ad0b73 * e_pow4_cos_t_pow4 + t_ad0b73 + t_5035a9 * t_0ea585
+                + t_5035a9 * t_5cc6f6 + t_5035a9 * t_ab66e6 + 2f64 * t_0ea585
+                + 2f64 * t_5cc6f6 + 2f64 * t_ab66e6 + _4_e_cos_t_ * t_ad0b73
+                + t_ec283c * t_ad0b73 + t_ed7255 * e_pow4_cos_t_pow4 + t_ed7255
+                + t_dad02e * t_ad0b73 + _8_e_cos_t_ * t_0ea585 + _8_e_cos_t_ * t_5cc6f6
+                + _8_e_cos_t_ * t_ab66e6 + t_3310d7 * t_0ea585 + t_3310d7 * t_5cc6f6
+                + t_3310d7 * t_ab66e6 + t_713bce * t_0ea585 + t_713bce * t_5cc6f6
+                + t_713bce * t_ab66e6 + t_ed1de9 * e_cos_t + t_ed1de9 * cos_t_pow3_e_pow3
+                + 24f64 * t_fbdb7e * e_sq_cos_t_sq;
+            mass[(0, 1)] = t_6cf915;
+            mass[(0, 2)] = t_6cf915;
+            mass[(1, 0)] = t_6cf915;
+            mass[(1, 1)] = t_75b74f;
+            mass[(1, 2)] = t_261d96;
+            mass[(2, 0)] = t_6cf915;
+            mass[(2, 1)] = t_261d96;
+            mass[(2, 2)] = t_75b74f;
             mass
         }
         fn linear_damping_at(
@@ -1756,85 +1757,85 @@ mod __lagrange_etkin_satellite_eccentric {
             let n0_sq_sin_t = n0 * n0 * t.sin();
             let e_sq = e * e;
             let e_pow4 = e.powi(4);
-            let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
-            let t_b350a0 = n0_sq_sin_t / t_4d3b9d;
-            let t_87f04a = m_rod * t_b350a0;
-            let t_587b35 = t_87f04a * (a * ell);
-            let t_b510b8 = -(24f64 * t_587b35);
+            let t_d878c1 = 3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64;
+            let t_960dbb = n0_sq_sin_t / t_d878c1;
+            let t_9f0ee1 = m_rod * t_960dbb;
+            let t_cf4d95 = t_9f0ee1 * (a * ell);
+            let t_3e1982 = -(24f64 * t_cf4d95);
             let e_sq_cos_t = e_sq * cos_t;
-            let t_b3f18d = b_rod * t_b350a0;
+            let t_9bbb8e = b_rod * t_960dbb;
             let t_7b2339 = -(12f64 * cos_t_sq_e_pow3);
             let ell_sq = ell * ell;
-            let t_ceb6e9 = ell_sq * t_87f04a;
-            let t_4dabfe = a * a * t_87f04a;
+            let t_0759c9 = ell_sq * t_9f0ee1;
+            let t_9fc852 = a * a * t_9f0ee1;
             let t_a5d6df = -(12f64 * e_sq_cos_t);
-            let t_f5f84d = -(8f64 * t_587b35);
+            let t_28327b = -(8f64 * t_cf4d95);
             let e_pow4_cos_t_pow3 = e_pow4 * cos_t.powi(3);
-            let t_578eec = b_b * t_b350a0;
+            let t_f748bf = b_b * t_960dbb;
             let t_7042f1 = -(6f64 * cos_t_sq_e_pow3);
             let t_fb7ea7 = -(6f64 * e_sq_cos_t);
             let t_2d81f0 = -e * 4f64;
             let t_81726a = -(4f64 * e_pow4_cos_t_pow3);
             let t_4de20e = -(2f64 * e);
             let t_0b7a54 = -(2f64 * e_pow4_cos_t_pow3);
-            let t_903b00 = t_0b7a54 * t_ceb6e9 + t_0b7a54 * t_b3f18d
-                + (t_4de20e * t_ceb6e9 + t_4de20e * t_b3f18d)
-                + (t_fb7ea7 * t_ceb6e9 + t_fb7ea7 * t_b3f18d
-                    + (t_7042f1 * t_ceb6e9 + t_7042f1 * t_b3f18d));
-            let t_912299 = t_0b7a54 * t_587b35 + t_903b00 + t_4de20e * t_587b35
-                + t_fb7ea7 * t_587b35 + t_7042f1 * t_587b35;
+            let t_a168b8 = t_0b7a54 * t_0759c9 + t_0b7a54 * t_9bbb8e
+                + (t_4de20e * t_0759c9 + t_4de20e * t_9bbb8e)
+                + (t_fb7ea7 * t_0759c9 + t_fb7ea7 * t_9bbb8e
+                    + (t_7042f1 * t_0759c9 + t_7042f1 * t_9bbb8e));
+            let t_126144 = t_0b7a54 * t_cf4d95 + t_a168b8 + t_4de20e * t_cf4d95
+                + t_fb7ea7 * t_cf4d95 + t_7042f1 * t_cf4d95;
             let ell_sq_n0_sq_sin_t = ell_sq * n0_sq_sin_t;
             let m_rod_sq = m_rod * m_rod;
-            let t_af47c3 = 1f64
-                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d);
-            let t_e21ead = m_rod.powi(3)
+            let t_3a88e7 = 1f64
+                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1);
+            let t_276cf0 = m_rod.powi(3)
                 * (ell_sq_n0_sq_sin_t
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
             let t_fb722c = m_rod_sq * ell_sq_n0_sq_sin_t;
-            let t_316504 = t_fb722c
+            let t_992cd4 = t_fb722c
                 * (m_b
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
             let total_mass = m_b + 2f64 * m_rod;
-            let t_100a19 = t_fb722c / (total_mass * t_4d3b9d);
+            let t_5eac94 = t_fb722c / (total_mass * t_d878c1);
             let t_247c20 = 12f64 * cos_t_sq_e_pow3;
             let _12_e_sq_cos_t_ = 12f64 * e_sq_cos_t;
             let e_4 = e * 4f64;
             let t_a2fc9b = 4f64 * e_pow4_cos_t_pow3;
             let t_3032bc = n0 * (-e_sq + 1f64).powf(-1.5f64) * c;
             let e_2 = e * 2f64;
-            let t_d4d24a = t_3032bc * cos_t_sq * e_sq + t_3032bc + e_2 * t_3032bc * cos_t
-                + t_a2fc9b * t_100a19 + e_4 * t_100a19 + _12_e_sq_cos_t_ * t_100a19
-                + t_247c20 * t_100a19 + t_0b7a54 * t_316504 + t_903b00
-                + t_4de20e * t_316504 + t_81726a * t_e21ead + t_2d81f0 * t_e21ead
-                + t_fb7ea7 * t_316504 + t_7042f1 * t_316504 + t_a5d6df * t_e21ead
-                + t_7b2339 * t_e21ead;
-            let t_5abbd2 = 6f64 * t_316504;
-            let t_a7d993 = 2f64 * t_316504 * e_pow4_cos_t_pow3 + e_2 * t_316504
-                + t_a2fc9b * t_e21ead + e_4 * t_e21ead + t_5abbd2 * e_sq_cos_t
-                + t_5abbd2 * cos_t_sq_e_pow3 + _12_e_sq_cos_t_ * t_e21ead
-                + t_247c20 * t_e21ead + t_81726a * t_100a19 + t_2d81f0 * t_100a19
-                + t_a5d6df * t_100a19 + t_7b2339 * t_100a19;
+            let t_114025 = t_3032bc * cos_t_sq * e_sq + t_3032bc + e_2 * t_3032bc * cos_t
+                + t_a2fc9b * t_5eac94 + e_4 * t_5eac94 + _12_e_sq_cos_t_ * t_5eac94
+                + t_247c20 * t_5eac94 + t_0b7a54 * t_992cd4 + t_a168b8
+                + t_4de20e * t_992cd4 + t_81726a * t_276cf0 + t_2d81f0 * t_276cf0
+                + t_fb7ea7 * t_992cd4 + t_7042f1 * t_992cd4 + t_a5d6df * t_276cf0
+                + t_7b2339 * t_276cf0;
+            let t_8732fd = 6f64 * t_992cd4;
+            let t_524e62 = 2f64 * t_992cd4 * e_pow4_cos_t_pow3 + e_2 * t_992cd4
+                + t_a2fc9b * t_276cf0 + e_4 * t_276cf0 + t_8732fd * e_sq_cos_t
+                + t_8732fd * cos_t_sq_e_pow3 + _12_e_sq_cos_t_ * t_276cf0
+                + t_247c20 * t_276cf0 + t_81726a * t_5eac94 + t_2d81f0 * t_5eac94
+                + t_a5d6df * t_5eac94 + t_7b2339 * t_5eac94;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            damping[(0, 0)] = t_0b7a54 * t_578eec + t_4de20e * t_578eec
-                + t_81726a * t_4dabfe + t_81726a * t_ceb6e9 + t_81726a * t_b3f18d
-                + t_2d81f0 * t_4dabfe + t_2d81f0 * t_ceb6e9 + t_2d81f0 * t_b3f18d
-                + t_fb7ea7 * t_578eec + t_7042f1 * t_578eec
-                + t_f5f84d * e_pow4_cos_t_pow3 + t_f5f84d * e + t_a5d6df * t_4dabfe
-                + t_a5d6df * t_ceb6e9 + t_a5d6df * t_b3f18d + t_7b2339 * t_4dabfe
-                + t_7b2339 * t_ceb6e9 + t_7b2339 * t_b3f18d + t_b510b8 * e_sq_cos_t
-                + t_b510b8 * cos_t_sq_e_pow3;
-            damping[(0, 1)] = t_912299;
-            damping[(0, 2)] = t_912299;
-            damping[(1, 0)] = t_912299;
-            damping[(1, 1)] = t_d4d24a;
-            damping[(1, 2)] = t_a7d993;
-            damping[(2, 0)] = t_912299;
-            damping[(2, 1)] = t_a7d993;
-            damping[(2, 2)] = t_d4d24a;
+            damping[(0, 0)] = t_0b7a54 * t_f748bf + t_4de20e * t_f748bf
+                + t_81726a * t_9fc852 + t_81726a * t_0759c9 + t_81726a * t_9bbb8e
+                + t_2d81f0 * t_9fc852 + t_2d81f0 * t_0759c9 + t_2d81f0 * t_9bbb8e
+                + t_fb7ea7 * t_f748bf + t_7042f1 * t_f748bf
+                + t_28327b * e_pow4_cos_t_pow3 + t_28327b * e + t_a5d6df * t_9fc852
+                + t_a5d6df * t_0759c9 + t_a5d6df * t_9bbb8e + t_7b2339 * t_9fc852
+                + t_7b2339 * t_0759c9 + t_7b2339 * t_9bbb8e + t_3e1982 * e_sq_cos_t
+                + t_3e1982 * cos_t_sq_e_pow3;
+            damping[(0, 1)] = t_126144;
+            damping[(0, 2)] = t_126144;
+            damping[(1, 0)] = t_126144;
+            damping[(1, 1)] = t_114025;
+            damping[(1, 2)] = t_524e62;
+            damping[(2, 0)] = t_126144;
+            damping[(2, 1)] = t_524e62;
+            damping[(2, 2)] = t_114025;
             damping
         }
         fn linear_stiffness_at(
@@ -1855,91 +1856,91 @@ mod __lagrange_etkin_satellite_eccentric {
             let e_sq_cos_t_sq = e_sq * (cos_t * cos_t);
             let n0_sq = n0 * n0;
             let e_pow4 = e.powi(4);
-            let t_4d3b9d = 3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64;
-            let t_65087d = n0_sq / t_4d3b9d;
-            let t_820a33 = c_b * t_65087d;
-            let t_dcc2dc = -(9f64 * t_820a33);
+            let t_d878c1 = 3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64;
+            let t_d83bf6 = n0_sq / t_d878c1;
+            let t_768dce = c_b * t_d83bf6;
+            let t_d94f5b = -(9f64 * t_768dce);
             let e_cos_t = e * cos_t;
             let cos_t_pow3_e_pow3 = cos_t.powi(3) * e.powi(3);
             let t_09e005 = -(3f64 * cos_t_pow3_e_pow3);
-            let t_c571fc = m_rod * t_65087d;
-            let t_62df55 = t_c571fc * (a * ell);
-            let t_fe894c = 36f64 * t_62df55;
-            let t_c5bb23 = b_rod * t_65087d;
+            let t_ffb899 = m_rod * t_d83bf6;
+            let t_fbdb7e = t_ffb899 * (a * ell);
+            let t_1bef78 = 36f64 * t_fbdb7e;
+            let t_b7837e = b_rod * t_d83bf6;
             let t_281988 = 18f64 * e_sq_cos_t_sq;
             let ell_sq = ell * ell;
-            let t_9f52a9 = ell_sq * t_c571fc;
-            let t_607a5e = a * a * t_c571fc;
+            let t_b2fda2 = ell_sq * t_ffb899;
+            let t_0ea585 = a * a * t_ffb899;
             let _18_e_cos_t_ = 18f64 * e_cos_t;
-            let t_32d052 = 12f64 * t_62df55;
-            let t_6ae030 = a_b * t_65087d;
+            let t_bc11f2 = 12f64 * t_fbdb7e;
+            let t_458bfd = a_b * t_d83bf6;
             let t_2c765a = 9f64 * e_sq_cos_t_sq;
             let _9_e_cos_t_ = 9f64 * e_cos_t;
             let t_b91d0b = 6f64 * cos_t_pow3_e_pow3;
             let t_71f9b1 = 3f64 * cos_t_pow3_e_pow3;
-            let t_d6782f = 3f64 * t_62df55 + 3f64 * t_9f52a9
-                + (3f64 * t_c5bb23 + _9_e_cos_t_ * t_9f52a9)
-                + (_9_e_cos_t_ * t_c5bb23 + t_2c765a * t_9f52a9
-                    + (t_2c765a * t_c5bb23
-                        + (t_71f9b1 * t_9f52a9 + t_71f9b1 * t_c5bb23)));
-            let t_eeadba = t_71f9b1 * t_62df55 + t_d6782f + _9_e_cos_t_ * t_62df55
-                + t_2c765a * t_62df55;
-            let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
-            let m_rod_sq = m_rod * m_rod;
-            let t_af47c3 = 1f64
-                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d);
+            let t_0c1758 = 3f64 * t_fbdb7e + 3f64 * t_b2fda2
+                + (3f64 * t_b7837e + _9_e_cos_t_ * t_b2fda2)
+                + (_9_e_cos_t_ * t_b7837e + t_2c765a * t_b2fda2
+                    + (t_2c765a * t_b7837e
+                        + (t_71f9b1 * t_b2fda2 + t_71f9b1 * t_b7837e)));
+            let t_2edb67 = t_71f9b1 * t_fbdb7e + t_0c1758 + _9_e_cos_t_ * t_fbdb7e
+                + t_2c765a * t_fbdb7e;
             let n0_sq_ell_sq = n0_sq * ell_sq;
-            let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
-            let t_1d398f = m_rod_sq_n0_sq_ell_sq
-                * (m_b
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
-            let t_80f069 = t_1d398f * e_pow4_cos_t_pow4;
-            let t_e1200e = t_1d398f * e_cos_t;
-            let t_4a88e7 = m_rod.powi(3)
+            let m_rod_sq = m_rod * m_rod;
+            let t_3a88e7 = 1f64
+                / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1);
+            let t_4a670a = m_rod.powi(3)
                 * (n0_sq_ell_sq
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_4d3b9d));
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
             let t_5a4502 = -(6f64 * cos_t_pow3_e_pow3);
             let t_370baf = -(6f64 * e_sq_cos_t_sq);
-            let t_5d3a9d = e_sq_cos_t_sq * t_1d398f;
+            let m_rod_sq_n0_sq_ell_sq = m_rod_sq * n0_sq_ell_sq;
+            let t_1e4d7f = m_rod_sq_n0_sq_ell_sq
+                * (m_b
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1));
+            let t_fbeecf = e_sq_cos_t_sq * t_1e4d7f;
+            let e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
             let t_da524e = -(2f64 * e_pow4_cos_t_pow4);
             let t_de37ed = -(2f64 * e_cos_t);
+            let t_7401fb = t_1e4d7f * e_pow4_cos_t_pow4;
+            let t_84a118 = t_1e4d7f * e_cos_t;
             let total_mass = m_b + 2f64 * m_rod;
-            let t_a0a09e = m_rod_sq_n0_sq_ell_sq / (total_mass * t_4d3b9d);
+            let t_c19c27 = m_rod_sq_n0_sq_ell_sq / (total_mass * t_d878c1);
             let t_dad02e = 6f64 * e_sq_cos_t_sq;
             let t_5035a9 = 2f64 * e_pow4_cos_t_pow4;
             let _2_e_cos_t_ = 2f64 * e_cos_t;
-            let t_b778a1 = t_62df55 * e_pow4_cos_t_pow4 + _2_e_cos_t_ * t_a0a09e
-                + t_5035a9 * t_a0a09e + t_d6782f + t_dad02e * t_a0a09e
-                + t_b91d0b * t_62df55 + t_b91d0b * t_a0a09e + 10f64 * t_62df55 * e_cos_t
-                + t_32d052 * e_sq_cos_t_sq + t_de37ed * t_4a88e7 + t_da524e * t_4a88e7
-                - 3f64 * t_5d3a9d + t_09e005 * t_1d398f + t_370baf * t_4a88e7
-                + t_5a4502 * t_4a88e7 - t_e1200e - t_80f069;
-            let t_e29df0 = t_e1200e + t_80f069 + _2_e_cos_t_ * t_4a88e7
-                + t_5035a9 * t_4a88e7 + 3f64 * t_5d3a9d + t_71f9b1 * t_1d398f
-                + t_dad02e * t_4a88e7 + t_b91d0b * t_4a88e7 + t_de37ed * t_a0a09e
-                + t_da524e * t_a0a09e + t_370baf * t_a0a09e + t_5a4502 * t_a0a09e;
+            let t_5f23ab = t_fbdb7e * e_pow4_cos_t_pow4 + _2_e_cos_t_ * t_c19c27
+                + t_5035a9 * t_c19c27 + t_0c1758 + t_dad02e * t_c19c27
+                + t_b91d0b * t_fbdb7e + t_b91d0b * t_c19c27 + 10f64 * t_fbdb7e * e_cos_t
+                + t_bc11f2 * e_sq_cos_t_sq - t_84a118 - t_7401fb + t_de37ed * t_4a670a
+                + t_da524e * t_4a670a - 3f64 * t_fbeecf + t_09e005 * t_1e4d7f
+                + t_370baf * t_4a670a + t_5a4502 * t_4a670a;
+            let t_ba5ca0 = t_84a118 + t_7401fb + _2_e_cos_t_ * t_4a670a
+                + t_5035a9 * t_4a670a + 3f64 * t_fbeecf + t_71f9b1 * t_1e4d7f
+                + t_dad02e * t_4a670a + t_b91d0b * t_4a670a + t_de37ed * t_c19c27
+                + t_da524e * t_c19c27 + t_370baf * t_c19c27 + t_5a4502 * t_c19c27;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 3,
                 3,
             >>::zeros();
-            stiffness[(0, 0)] = t_71f9b1 * t_6ae030 + 3f64 * t_6ae030
-                + t_b91d0b * t_607a5e + t_b91d0b * t_9f52a9 + t_b91d0b * t_c5bb23
-                + 6f64 * t_607a5e + 6f64 * t_9f52a9 + 6f64 * t_c5bb23
-                + _9_e_cos_t_ * t_6ae030 + t_2c765a * t_6ae030
-                + t_32d052 * cos_t_pow3_e_pow3 + t_32d052 + _18_e_cos_t_ * t_607a5e
-                + _18_e_cos_t_ * t_9f52a9 + _18_e_cos_t_ * t_c5bb23 + t_281988 * t_607a5e
-                + t_281988 * t_9f52a9 + t_281988 * t_c5bb23 + t_fe894c * e_cos_t
-                + t_fe894c * e_sq_cos_t_sq + t_09e005 * t_820a33 - 3f64 * t_820a33
-                + t_dcc2dc * e_cos_t + t_dcc2dc * e_sq_cos_t_sq;
-            stiffness[(0, 1)] = t_eeadba;
-            stiffness[(0, 2)] = t_eeadba;
-            stiffness[(1, 0)] = t_eeadba;
-            stiffness[(1, 1)] = t_b778a1;
-            stiffness[(1, 2)] = t_e29df0;
-            stiffness[(2, 0)] = t_eeadba;
-            stiffness[(2, 1)] = t_e29df0;
-            stiffness[(2, 2)] = t_b778a1;
+            stiffness[(0, 0)] = t_71f9b1 * t_458bfd + 3f64 * t_458bfd
+                + t_b91d0b * t_0ea585 + t_b91d0b * t_b2fda2 + t_b91d0b * t_b7837e
+                + 6f64 * t_0ea585 + 6f64 * t_b2fda2 + 6f64 * t_b7837e
+                + _9_e_cos_t_ * t_458bfd + t_2c765a * t_458bfd
+                + t_bc11f2 * cos_t_pow3_e_pow3 + t_bc11f2 + _18_e_cos_t_ * t_0ea585
+                + _18_e_cos_t_ * t_b2fda2 + _18_e_cos_t_ * t_b7837e + t_281988 * t_0ea585
+                + t_281988 * t_b2fda2 + t_281988 * t_b7837e + t_1bef78 * e_cos_t
+                + t_1bef78 * e_sq_cos_t_sq + t_09e005 * t_768dce - 3f64 * t_768dce
+                + t_d94f5b * e_cos_t + t_d94f5b * e_sq_cos_t_sq;
+            stiffness[(0, 1)] = t_2edb67;
+            stiffness[(0, 2)] = t_2edb67;
+            stiffness[(1, 0)] = t_2edb67;
+            stiffness[(1, 1)] = t_5f23ab;
+            stiffness[(1, 2)] = t_ba5ca0;
+            stiffness[(2, 0)] = t_2edb67;
+            stiffness[(2, 1)] = t_ba5ca0;
+            stiffness[(2, 2)] = t_5f23ab;
             stiffness
         }
         fn linear_input_at(
@@ -1968,45 +1969,45 @@ mod __lagrange_etkin_satellite_eccentric {
             let cos_t_sq_e_pow3 = cos_t * cos_t * e.powi(3);
             let e_sq = e * e;
             let e_pow4 = e.powi(4);
-            let t_5166a3 = t.sin()
-                * (n0 * n0 / (3f64 * e_pow4 - 3f64 * e_sq - e.powi(6) + 1f64));
-            let t_aa8cc3 = m_rod * t_5166a3;
-            let t_256589 = t_aa8cc3 * (a * ell);
-            let t_046fb1 = 24f64 * t_256589;
+            let t_201afe = t.sin()
+                * (n0 * n0 / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64));
+            let t_fc497c = m_rod * t_201afe;
+            let t_c5b880 = t_fc497c * (a * ell);
+            let t_fadbc6 = 24f64 * t_c5b880;
             let e_sq_cos_t = e_sq * cos_t;
-            let t_9e69e0 = b_rod * t_5166a3;
+            let t_dd6783 = b_rod * t_201afe;
             let t_247c20 = 12f64 * cos_t_sq_e_pow3;
-            let t_e69eed = ell * ell * t_aa8cc3;
-            let t_52b3f2 = a * a * t_aa8cc3;
+            let t_7417e0 = ell * ell * t_fc497c;
+            let t_e39d87 = a * a * t_fc497c;
             let _12_e_sq_cos_t_ = 12f64 * e_sq_cos_t;
-            let t_97f907 = 8f64 * t_256589;
+            let t_913e98 = 8f64 * t_c5b880;
             let e_pow4_cos_t_pow3 = e_pow4 * cos_t.powi(3);
-            let t_5e89d9 = b_b * t_5166a3;
+            let t_ff900e = b_b * t_201afe;
             let t_bd2c40 = 6f64 * cos_t_sq_e_pow3;
             let _6_e_sq_cos_t_ = 6f64 * e_sq_cos_t;
             let e_4 = e * 4f64;
             let t_a2fc9b = 4f64 * e_pow4_cos_t_pow3;
             let _2_e_ = 2f64 * e;
             let t_b6d03f = 2f64 * e_pow4_cos_t_pow3;
-            let t_724d15 = t_b6d03f * t_256589 + t_b6d03f * t_e69eed
-                + t_b6d03f * t_9e69e0 + _2_e_ * t_256589 + _2_e_ * t_e69eed
-                + _2_e_ * t_9e69e0 + _6_e_sq_cos_t_ * t_256589
-                + _6_e_sq_cos_t_ * t_e69eed + _6_e_sq_cos_t_ * t_9e69e0
-                + t_bd2c40 * t_256589 + t_bd2c40 * t_e69eed + t_bd2c40 * t_9e69e0;
+            let t_22702b = t_b6d03f * t_c5b880 + t_b6d03f * t_7417e0
+                + t_b6d03f * t_dd6783 + _2_e_ * t_c5b880 + _2_e_ * t_7417e0
+                + _2_e_ * t_dd6783 + _6_e_sq_cos_t_ * t_c5b880
+                + _6_e_sq_cos_t_ * t_7417e0 + _6_e_sq_cos_t_ * t_dd6783
+                + t_bd2c40 * t_c5b880 + t_bd2c40 * t_7417e0 + t_bd2c40 * t_dd6783;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<
                 ::core::primitive::f64,
                 3,
             >>::zeros();
-            forcing[0] = t_b6d03f * t_5e89d9 + _2_e_ * t_5e89d9 + t_a2fc9b * t_52b3f2
-                + t_a2fc9b * t_e69eed + t_a2fc9b * t_9e69e0 + e_4 * t_52b3f2
-                + e_4 * t_e69eed + e_4 * t_9e69e0 + _6_e_sq_cos_t_ * t_5e89d9
-                + t_bd2c40 * t_5e89d9 + t_97f907 * e_pow4_cos_t_pow3 + t_97f907 * e
-                + _12_e_sq_cos_t_ * t_52b3f2 + _12_e_sq_cos_t_ * t_e69eed
-                + _12_e_sq_cos_t_ * t_9e69e0 + t_247c20 * t_52b3f2 + t_247c20 * t_e69eed
-                + t_247c20 * t_9e69e0 + t_046fb1 * e_sq_cos_t
-                + t_046fb1 * cos_t_sq_e_pow3;
-            forcing[1] = t_724d15;
-            forcing[2] = t_724d15;
+            forcing[0] = t_b6d03f * t_ff900e + _2_e_ * t_ff900e + t_a2fc9b * t_e39d87
+                + t_a2fc9b * t_7417e0 + t_a2fc9b * t_dd6783 + e_4 * t_e39d87
+                + e_4 * t_7417e0 + e_4 * t_dd6783 + _6_e_sq_cos_t_ * t_ff900e
+                + t_bd2c40 * t_ff900e + t_913e98 * e_pow4_cos_t_pow3 + t_913e98 * e
+                + _12_e_sq_cos_t_ * t_e39d87 + _12_e_sq_cos_t_ * t_7417e0
+                + _12_e_sq_cos_t_ * t_dd6783 + t_247c20 * t_e39d87 + t_247c20 * t_7417e0
+                + t_247c20 * t_dd6783 + t_fadbc6 * e_sq_cos_t
+                + t_fadbc6 * cos_t_sq_e_pow3;
+            forcing[1] = t_22702b;
+            forcing[2] = t_22702b;
             forcing
         }
     }

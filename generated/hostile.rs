@@ -100,8 +100,8 @@ mod __lagrange_hostile {
                 ::core::primitive::f64,
                 2,
             >>::zeros();
-            forcing[0] = Some_ - 3000000000f64 * eps * x.powf(2999999999f64)
-                - r#type * x * 2f64.sqrt();
+            forcing[0] = Some_ - r#type * x * 2f64.sqrt()
+                - 3000000000f64 * eps * x.powf(2999999999f64);
             forcing[1] = -(2f64 * G
                 * (0.16666666666666666f64 * ::core::f64::consts::PI).sin() * ψ.sin());
             (mass_matrix, forcing)

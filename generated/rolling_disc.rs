@@ -166,10 +166,10 @@ mod __lagrange_rolling_disc {
             >>::zeros();
             forcing[0] = sin_theta_m_r_sin_psi * psi_dot_sq
                 + sin_theta_m_r_sin_psi * theta_dot_sq + t_92987a * cos_psi_m_r;
-            forcing[1] = t_92987a * sin_psi_m_r - cos_psi_sin_theta_m_r * psi_dot_sq
-                - cos_psi_sin_theta_m_r * theta_dot_sq;
-            forcing[2] = -(2.5f64 * theta_dot_omega_plane * sin_theta_m_r_sq)
-                + t_2657c7 * cos_theta * theta_dot * phi_dot;
+            forcing[1] = -cos_psi_sin_theta_m_r * psi_dot_sq
+                - cos_psi_sin_theta_m_r * theta_dot_sq + t_92987a * sin_psi_m_r;
+            forcing[2] = t_2657c7 * cos_theta * theta_dot * phi_dot
+                - 2.5f64 * theta_dot_omega_plane * sin_theta_m_r_sq;
             forcing[3] = t_37f075 * omega_plane * phi_dot + sin_theta_m_r * g
                 + 1.25f64 * cos_theta * sin_theta_m_r_sq * psi_dot_sq;
             forcing[4] = t_2657c7 * theta_dot_omega_plane;
@@ -442,8 +442,8 @@ mod __lagrange_rolling_disc {
                 + 2.5f64 * t_3a443f * sin_theta_sq - 2.5f64 * cos_theta_sq * t_3a443f;
             forcing_by_coordinates[(3, 3)] = cos_theta * m_r * g
                 + 1.25f64 * cos_theta_sq * psi_dot_sq_m_r_sq
-                - 1.25f64 * psi_dot_sq_m_r_sq * sin_theta_sq
-                - 0.5f64 * sin_theta_m_r_sq * psi_dot * phi_dot;
+                - 0.5f64 * sin_theta_m_r_sq * psi_dot * phi_dot
+                - 1.25f64 * psi_dot_sq_m_r_sq * sin_theta_sq;
             forcing_by_coordinates[(4, 3)] = t_17a0ed * psi_dot;
             let mut forcing_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
@@ -457,8 +457,8 @@ mod __lagrange_rolling_disc {
             forcing_by_rates[(1, 3)] = -(2f64 * sin_theta_cos_psi_m_r * theta_dot)
                 + t_903cce * omega_plane;
             forcing_by_rates[(2, 2)] = t_a020c4 * theta_dot_cos_theta;
-            forcing_by_rates[(2, 3)] = t_a020c4 * omega_plane
-                + t_2657c7 * cos_theta_phi_dot;
+            forcing_by_rates[(2, 3)] = t_2657c7 * cos_theta_phi_dot
+                + t_a020c4 * omega_plane;
             forcing_by_rates[(2, 4)] = t_50bc62;
             forcing_by_rates[(3, 2)] = t_37f075 * cos_theta_phi_dot
                 + 2.5f64 * omega_plane * sin_theta_m_r_sq;

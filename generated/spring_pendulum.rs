@@ -100,7 +100,7 @@ mod __lagrange_spring_pendulum {
             >>::zeros();
             forcing[0] = phi.cos() * m * g + m_r * (phi_dot * phi_dot) + k * l0 - k * r
                 - c * r_dot;
-            forcing[1] = -(2f64 * m_r * r_dot * phi_dot) - m_r * g * phi.sin();
+            forcing[1] = -m_r * g * phi.sin() - 2f64 * m_r * r_dot * phi_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

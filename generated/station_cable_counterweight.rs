@@ -216,18 +216,18 @@ mod __lagrange_station_cable_counterweight {
             let t_b17ba0 = l_dot * t_a4f251;
             let t_1ce077 = (sin_phi1 * cos_phi2 - cos_phi1 * sin_phi2) * rho2_mu_rho1;
             let t_23ac2c = phi2_dot * t_1ce077;
-            let t_8ea38c = t_a4f251 * t_23ac2c + t_b38abc * t_23ac2c
-                + (-t_1ce077 * phi2_dot_sq
-                    + (t_b17ba0 * cos_phi1_mu_rho1 + t_41e213 * cos_phi1_mu_rho1));
+            let t_32dc32 = t_41e213 * cos_phi1_mu_rho1 + t_a4f251 * t_23ac2c
+                + (t_b38abc * t_23ac2c
+                    + (-t_1ce077 * phi2_dot_sq + t_b17ba0 * cos_phi1_mu_rho1));
             let l_sin_phi2_mu_rho2 = l * sin_phi2_mu_rho2;
             let t_71596f = phi2_dot * l_sin_phi2_mu_rho2;
             let l_sin_phi1_mu_rho1 = l * sin_phi1_mu_rho1;
             let t_ffc20f = phi1_dot_2_theta_dot * t_1ce077 + t_b17ba0 * cos_phi2_mu_rho2
                 + (t_41e213 * cos_phi2_mu_rho2
                     + (t_1ce077 * phi1_dot_sq + phi1_dot_2_omega * t_1ce077));
+            let t_25b000 = theta_dot * t_a4f251;
             let t_8824d9 = t_1ce077 * theta_dot_sq;
             let t_270c8c = t_1ce077 * omega_sq;
-            let t_25b000 = theta_dot * t_a4f251;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
@@ -269,13 +269,13 @@ mod __lagrange_station_cable_counterweight {
                 + l_sin_phi2_mu_rho2 * phi2_dot_sq
                 + phi1_dot_2_omega * l_sin_phi1_mu_rho1 + _2_omega_ * t_71596f
                 + phi1_dot_2_theta_dot * l_sin_phi1_mu_rho1 + _2_theta_dot_ * t_71596f
-                + t_8ea38c + t_b17ba0 * mu_l + t_41e213 * mu_l;
-            forcing[2] = t_8ea38c + t_25b000 * t_1ce077 + t_25b000 * l_sin_phi1_mu_rho1
-                - t_270c8c - l_sin_phi1_mu_rho1 * omega_sq - t_8824d9
-                - l_sin_phi1_mu_rho1 * theta_dot_sq - c1 * phi1 - k1 * phi1_dot;
+                + t_32dc32 + t_b17ba0 * mu_l + t_41e213 * mu_l;
+            forcing[2] = -t_270c8c - l_sin_phi1_mu_rho1 * omega_sq - t_8824d9 + t_32dc32
+                - l_sin_phi1_mu_rho1 * theta_dot_sq - c1 * phi1 - k1 * phi1_dot
+                + t_25b000 * t_1ce077 + t_25b000 * l_sin_phi1_mu_rho1;
             forcing[3] = t_270c8c + t_8824d9 + t_ffc20f + theta_dot_2_omega * t_1ce077
-                + t_25b000 * l_sin_phi2_mu_rho2 - l_sin_phi2_mu_rho2 * omega_sq
-                - l_sin_phi2_mu_rho2 * theta_dot_sq - c2 * phi2 - k2 * phi2_dot;
+                - l_sin_phi2_mu_rho2 * omega_sq - l_sin_phi2_mu_rho2 * theta_dot_sq
+                - c2 * phi2 - k2 * phi2_dot + t_25b000 * l_sin_phi2_mu_rho2;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
@@ -700,12 +700,12 @@ mod __lagrange_station_cable_counterweight {
             let l0 = self.l0;
             let c1 = self.c1;
             let c2 = self.c2;
-            let s_sq = s * s;
             let m1_m2 = m1 * m2;
             let mu = m1_m2 / (m1 + m2);
-            let omega_sq = omega * omega;
             let omega_s = omega * s;
             let t_96f46c = -(2f64 * omega_s);
+            let s_sq = s * s;
+            let omega_sq = omega * omega;
             let _2_omega_s_ = 2f64 * omega_s;
             let _2_omega_s_m1_m2_ = _2_omega_s_ * m1_m2;
             let k_m2 = k * m2;
@@ -723,19 +723,19 @@ mod __lagrange_station_cable_counterweight {
             let rho2_rho1_mu_omega_sq = rho2_rho1_mu * omega_sq;
             let t_9e071e = _2_omega_s_ * rho2_rho1_mu
                 + (rho2_rho1_mu_omega_sq + rho2_rho1_mu_s_sq);
-            let t_6fe102 = t_96f46c * rho2_rho1_mu - rho2_rho1_mu_omega_sq
-                - rho2_rho1_mu_s_sq;
+            let t_6b5a1a = -rho2_rho1_mu_omega_sq - rho2_rho1_mu_s_sq
+                + t_96f46c * rho2_rho1_mu;
             let t_76348e = rho2 * mu * t_21fecc;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
                 ::core::primitive::f64,
                 4,
                 4,
             >>::zeros();
-            stiffness[(0, 0)] = k + t_96f46c * mu - mu * omega_sq - mu * s_sq;
+            stiffness[(0, 0)] = k - mu * omega_sq - mu * s_sq + t_96f46c * mu;
             stiffness[(2, 2)] = -t_97bf19 * omega_sq - t_97bf19 * s_sq + t_9e071e + c1
                 + t_96f46c * t_97bf19;
-            stiffness[(2, 3)] = t_6fe102;
-            stiffness[(3, 2)] = t_6fe102;
+            stiffness[(2, 3)] = t_6b5a1a;
+            stiffness[(3, 2)] = t_6b5a1a;
             stiffness[(3, 3)] = -t_76348e * omega_sq - t_76348e * s_sq + t_9e071e + c2
                 + t_96f46c * t_76348e;
             stiffness
@@ -1544,9 +1544,9 @@ mod __lagrange_station_cable_counterweight {
         pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
             "i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar*gamma^2*k_bar*c2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*k_bar*c1_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar*gamma^2*k_bar*c2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*k_bar*c1_bar*c2_bar + rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^4*k_bar*l_bar^2 + rho1_bar*rho2_bar^2*gamma^4*k_bar*l_bar^2 + rho1_bar*gamma^2*k_bar*c2_bar*l_bar^2 + rho1_bar^2*rho2_bar*gamma^4*k_bar*l_bar^2 + rho2_bar*gamma^2*k_bar*c1_bar*l_bar^2 + k_bar*c1_bar*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*c1_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^6*l_bar^2 + 3*rho1_bar*rho2_bar^2*gamma^6*l_bar^2 + 3*rho1_bar*gamma^4*c2_bar*l_bar^2 + 3*rho1_bar^2*rho2_bar*gamma^6*l_bar^2 + 3*rho2_bar*gamma^4*c1_bar*l_bar^2 + 3*gamma^2*c1_bar*c2_bar*l_bar^2 - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c2_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar*gamma^4*c2_bar - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*gamma^2*c1_bar*c2_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c2_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar*gamma^4*c2_bar - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar - i2_bar*gamma^2*c1_bar*c2_bar",
             "i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*gamma^2*k3_bar*c2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k1_bar*c2_bar + i1_bar*k_bar*k2_bar*c1_bar + i1_bar*k3_bar*c1_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*gamma^2*k3_bar*c2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k1_bar*c2_bar + i2_bar*k_bar*k2_bar*c1_bar + i2_bar*k3_bar*c1_bar*c2_bar + rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^4*k3_bar*l_bar^2 + rho1_bar*rho2_bar^2*gamma^4*k3_bar*l_bar^2 + rho1_bar*gamma^2*k_bar*k2_bar*l_bar^2 + rho1_bar*gamma^2*k3_bar*c2_bar*l_bar^2 + rho1_bar^2*rho2_bar*gamma^4*k3_bar*l_bar^2 + rho2_bar*gamma^2*k_bar*k1_bar*l_bar^2 + rho2_bar*gamma^2*k3_bar*c1_bar*l_bar^2 + k_bar*k1_bar*c2_bar*l_bar^2 + k_bar*k2_bar*c1_bar*l_bar^2 + k3_bar*c1_bar*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*k1_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*k2_bar*l_bar^2 + 3*rho1_bar*gamma^4*k2_bar*l_bar^2 + 3*rho2_bar*gamma^4*k1_bar*l_bar^2 + 3*gamma^2*k1_bar*c2_bar*l_bar^2 + 3*gamma^2*k2_bar*c1_bar*l_bar^2 - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k1_bar*c2_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k1_bar*c2_bar - i2_bar*gamma^2*k2_bar*c1_bar",
-            "i1_bar*i2_bar*gamma^2*k_bar*l_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*i2_bar*k_bar*c2_bar + i1_bar*rho2_bar*gamma^2*k_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*rho2_bar*gamma^2*c1_bar*l_bar + i1_bar*rho2_bar*gamma^2*c2_bar*l_bar + i1_bar*rho2_bar*gamma^4*l_bar^2 + i1_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*rho2_bar^2*k_bar*c2_bar + i1_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*gamma^2*c2_bar*l_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k_bar*c2_bar + i1_bar*k3_bar*k1_bar*c2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i1_bar*c1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*k_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*rho2_bar^2*k_bar*c2_bar + i2_bar*gamma^2*k_bar*l_bar^3 + i2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k_bar*c1_bar*l_bar^2 + i2_bar*k_bar*c2_bar + i2_bar*k_bar*c2_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*c2_bar + i2_bar*k3_bar*k2_bar*c1_bar + i2_bar*c1_bar*c2_bar + rho2_bar*gamma^2*k3_bar*k1_bar*l_bar^3 + rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^3 + rho2_bar*gamma^2*c1_bar*l_bar^3 + rho2_bar*gamma^2*c2_bar*l_bar^3 + rho2_bar*gamma^4*l_bar^4 + gamma^2*k3_bar*k2_bar*l_bar^3 + gamma^2*c2_bar*l_bar^3 + k_bar*k1_bar*k2_bar*l_bar^2 + k3_bar*k1_bar*c2_bar*l_bar^2 + k3_bar*k2_bar*c1_bar*l_bar^2 + c1_bar*c2_bar*l_bar^2 + 2*i1_bar*rho2_bar*gamma^4*l_bar + 2*i1_bar*rho2_bar*k_bar*c2_bar + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i1_bar*rho2_bar^2*gamma^2*c2_bar + 2*i1_bar*rho2_bar^2*gamma^4*l_bar + 2*i1_bar*gamma^2*c2_bar + 2*i2_bar*rho2_bar*gamma^4*l_bar + 2*i2_bar*rho2_bar*k_bar*c2_bar + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*rho2_bar^2*gamma^2*c2_bar + 2*i2_bar*rho2_bar^2*gamma^4*l_bar + 2*i2_bar*gamma^2*c2_bar + 3*i2_bar*gamma^2*c1_bar*l_bar^2 + 3*i2_bar*gamma^2*c2_bar*l_bar^2 + 3*i2_bar*gamma^4*l_bar^3 + 3*gamma^2*k1_bar*k2_bar*l_bar^2 + 4*i1_bar*rho2_bar*gamma^2*c2_bar + 4*i2_bar*rho2_bar*gamma^2*c2_bar - 2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*gamma^2*k_bar*l_bar^2 - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*k_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*c2_bar*l_bar - 2*i2_bar*k_bar*c2_bar*l_bar - 2*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^2 - 2*rho2_bar*gamma^2*c2_bar*l_bar^2 - 3*i2_bar*gamma^4*l_bar^2 - 5*i2_bar*rho2_bar*gamma^2*c1_bar*l_bar - 5*i2_bar*rho2_bar*gamma^2*c2_bar*l_bar - 5*i2_bar*rho2_bar*gamma^4*l_bar^2 - 5*i2_bar*gamma^2*c2_bar*l_bar - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*i2_bar*gamma^2*c2_bar - i1_bar*i2_bar*gamma^4*l_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k_bar*l_bar^2 - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - rho2_bar*gamma^4*l_bar^3 - rho2_bar^2*gamma^2*k3_bar*k1_bar*l_bar^2 - rho2_bar^2*gamma^2*k3_bar*k2_bar*l_bar^2 - rho2_bar^2*gamma^2*c1_bar*l_bar^2 - rho2_bar^2*gamma^2*c2_bar*l_bar^2 - rho2_bar^2*gamma^4*l_bar^3 - gamma^2*k3_bar*k2_bar*l_bar^2 - gamma^2*c2_bar*l_bar^2",
-            "i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*i2_bar*k3_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^2*k3_bar*c2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*l_bar^2 + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k3_bar*c2_bar*l_bar^2 + i1_bar*k1_bar*c2_bar + i1_bar*k2_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k3_bar*l_bar^2 + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^2*k3_bar*c2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k_bar*k1_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k3_bar*c1_bar*l_bar^2 + i2_bar*k1_bar*c2_bar + i2_bar*k2_bar*c1_bar + rho1_bar*rho2_bar*gamma^2*k1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k2_bar*l_bar^2 + rho1_bar*gamma^2*k2_bar*l_bar^2 + rho2_bar*gamma^2*k1_bar*l_bar^2 + k3_bar*k1_bar*k2_bar*l_bar^2 + k1_bar*c2_bar*l_bar^2 + k2_bar*c1_bar*l_bar^2 + 2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i1_bar*gamma^2*k2_bar*l_bar^2 + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*gamma^2*k1_bar*l_bar^2 - 2*i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar - 2*i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar*l_bar - 2*i1_bar*rho1_bar*k_bar*k2_bar*l_bar - 2*i1_bar*rho1_bar*k3_bar*c2_bar*l_bar - 2*i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*k1_bar*l_bar - 2*i2_bar*rho2_bar*k3_bar*c1_bar*l_bar - 6*i1_bar*rho1_bar*gamma^2*k2_bar*l_bar - 6*i2_bar*rho2_bar*gamma^2*k1_bar*l_bar - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar",
-            "i1_bar*i2_bar*gamma^2*l_bar + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*i2_bar*c2_bar + i1_bar*rho2_bar*gamma^2*l_bar + i1_bar*rho2_bar^2*gamma^2*l_bar + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*rho2_bar^2*c2_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*l_bar + i2_bar*rho2_bar^2*gamma^2*l_bar + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*rho2_bar^2*c2_bar + i2_bar*gamma^2*l_bar^3 + i2_bar*k3_bar*k1_bar*l_bar^2 + i2_bar*k3_bar*k2_bar + i2_bar*k3_bar*k2_bar*l_bar^2 + i2_bar*k1_bar*k2_bar + i2_bar*c1_bar*l_bar^2 + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + k1_bar*k2_bar*l_bar^2 + 2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i1_bar*rho2_bar*c2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*rho2_bar*c2_bar - 2*i2_bar*rho2_bar*gamma^2*l_bar^2 - 2*i2_bar*rho2_bar*k3_bar*k1_bar*l_bar - 2*i2_bar*rho2_bar*k3_bar*k2_bar*l_bar - 2*i2_bar*rho2_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*c2_bar*l_bar - 2*i2_bar*k3_bar*k2_bar*l_bar - 2*i2_bar*c2_bar*l_bar - i2_bar*gamma^2*l_bar^2",
+            "i1_bar*i2_bar*gamma^2*k_bar*l_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*i2_bar*k_bar*c2_bar + i1_bar*rho2_bar*gamma^2*k_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*rho2_bar*gamma^2*c1_bar*l_bar + i1_bar*rho2_bar*gamma^2*c2_bar*l_bar + i1_bar*rho2_bar*gamma^4*l_bar^2 + i1_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*rho2_bar^2*k_bar*c2_bar + i1_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*gamma^2*c2_bar*l_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k_bar*c2_bar + i1_bar*k3_bar*k1_bar*c2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i1_bar*c1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*k_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*rho2_bar^2*k_bar*c2_bar + i2_bar*gamma^2*k_bar*l_bar^3 + i2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k_bar*c1_bar*l_bar^2 + i2_bar*k_bar*c2_bar + i2_bar*k_bar*c2_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*c2_bar + i2_bar*k3_bar*k2_bar*c1_bar + i2_bar*c1_bar*c2_bar + rho2_bar*gamma^2*k3_bar*k1_bar*l_bar^3 + rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^3 + rho2_bar*gamma^2*c1_bar*l_bar^3 + rho2_bar*gamma^2*c2_bar*l_bar^3 + rho2_bar*gamma^4*l_bar^4 + gamma^2*k3_bar*k2_bar*l_bar^3 + gamma^2*c2_bar*l_bar^3 + k_bar*k1_bar*k2_bar*l_bar^2 + k3_bar*k1_bar*c2_bar*l_bar^2 + k3_bar*k2_bar*c1_bar*l_bar^2 + c1_bar*c2_bar*l_bar^2 + 2*i1_bar*rho2_bar*gamma^4*l_bar + 2*i1_bar*rho2_bar*k_bar*c2_bar + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i1_bar*rho2_bar^2*gamma^2*c2_bar + 2*i1_bar*rho2_bar^2*gamma^4*l_bar + 2*i1_bar*gamma^2*c2_bar + 2*i2_bar*rho2_bar*gamma^4*l_bar + 2*i2_bar*rho2_bar*k_bar*c2_bar + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*rho2_bar^2*gamma^2*c2_bar + 2*i2_bar*rho2_bar^2*gamma^4*l_bar + 2*i2_bar*gamma^2*c2_bar + 3*i2_bar*gamma^2*c1_bar*l_bar^2 + 3*i2_bar*gamma^2*c2_bar*l_bar^2 + 3*i2_bar*gamma^4*l_bar^3 + 3*gamma^2*k1_bar*k2_bar*l_bar^2 + 4*i1_bar*rho2_bar*gamma^2*c2_bar + 4*i2_bar*rho2_bar*gamma^2*c2_bar - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*i2_bar*gamma^2*c2_bar - i1_bar*i2_bar*gamma^4*l_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k_bar*l_bar^2 - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - rho2_bar*gamma^4*l_bar^3 - rho2_bar^2*gamma^2*k3_bar*k1_bar*l_bar^2 - rho2_bar^2*gamma^2*k3_bar*k2_bar*l_bar^2 - rho2_bar^2*gamma^2*c1_bar*l_bar^2 - rho2_bar^2*gamma^2*c2_bar*l_bar^2 - rho2_bar^2*gamma^4*l_bar^3 - gamma^2*k3_bar*k2_bar*l_bar^2 - gamma^2*c2_bar*l_bar^2 - 2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*gamma^2*k_bar*l_bar^2 - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*k_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*c2_bar*l_bar - 2*i2_bar*k_bar*c2_bar*l_bar - 2*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^2 - 2*rho2_bar*gamma^2*c2_bar*l_bar^2 - 3*i2_bar*gamma^4*l_bar^2 - 5*i2_bar*rho2_bar*gamma^2*c1_bar*l_bar - 5*i2_bar*rho2_bar*gamma^2*c2_bar*l_bar - 5*i2_bar*rho2_bar*gamma^4*l_bar^2 - 5*i2_bar*gamma^2*c2_bar*l_bar",
+            "i1_bar*i2_bar*rho1_bar*gamma^2*k3_bar + i1_bar*i2_bar*rho2_bar*gamma^2*k3_bar + i1_bar*i2_bar*k_bar*k1_bar + i1_bar*i2_bar*k_bar*k2_bar + i1_bar*i2_bar*k3_bar*c1_bar + i1_bar*i2_bar*k3_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i1_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i1_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i1_bar*rho1_bar*gamma^2*k2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i1_bar*rho1_bar^2*k_bar*k2_bar + i1_bar*rho1_bar^2*k3_bar*c2_bar + i1_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i1_bar*rho2_bar*gamma^2*k1_bar + i1_bar*rho2_bar^2*k_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*c1_bar + i1_bar*k_bar*k2_bar*l_bar^2 + i1_bar*k3_bar*k1_bar*k2_bar + i1_bar*k3_bar*c2_bar*l_bar^2 + i1_bar*k1_bar*c2_bar + i1_bar*k2_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar^2 + i2_bar*rho1_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k2_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar + i2_bar*rho1_bar*rho2_bar^3*gamma^2*k3_bar + i2_bar*rho1_bar*gamma^2*k3_bar*l_bar^2 + i2_bar*rho1_bar*gamma^2*k2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar + i2_bar*rho1_bar^2*k_bar*k2_bar + i2_bar*rho1_bar^2*k3_bar*c2_bar + i2_bar*rho1_bar^3*rho2_bar*gamma^2*k3_bar + i2_bar*rho2_bar*gamma^2*k1_bar + i2_bar*rho2_bar^2*k_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*c1_bar + i2_bar*k_bar*k1_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*k2_bar + i2_bar*k3_bar*c1_bar*l_bar^2 + i2_bar*k1_bar*c2_bar + i2_bar*k2_bar*c1_bar + rho1_bar*rho2_bar*gamma^2*k1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k2_bar*l_bar^2 + rho1_bar*gamma^2*k2_bar*l_bar^2 + rho2_bar*gamma^2*k1_bar*l_bar^2 + k3_bar*k1_bar*k2_bar*l_bar^2 + k1_bar*c2_bar*l_bar^2 + k2_bar*c1_bar*l_bar^2 + 2*i1_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 2*i2_bar*rho1_bar^2*rho2_bar^2*gamma^2*k3_bar + 3*i1_bar*rho1_bar^2*gamma^2*k2_bar + 3*i1_bar*rho2_bar^2*gamma^2*k1_bar + 3*i1_bar*gamma^2*k2_bar*l_bar^2 + 3*i2_bar*rho1_bar^2*gamma^2*k2_bar + 3*i2_bar*rho2_bar^2*gamma^2*k1_bar + 3*i2_bar*gamma^2*k1_bar*l_bar^2 - i1_bar*i2_bar*gamma^2*k1_bar - i1_bar*i2_bar*gamma^2*k2_bar - 2*i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar - 2*i1_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar*l_bar - 2*i1_bar*rho1_bar*k_bar*k2_bar*l_bar - 2*i1_bar*rho1_bar*k3_bar*c2_bar*l_bar - 2*i1_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar*rho2_bar^2*gamma^2*k3_bar*l_bar - 2*i2_bar*rho1_bar^2*rho2_bar*gamma^2*k3_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*k1_bar*l_bar - 2*i2_bar*rho2_bar*k3_bar*c1_bar*l_bar - 6*i1_bar*rho1_bar*gamma^2*k2_bar*l_bar - 6*i2_bar*rho2_bar*gamma^2*k1_bar*l_bar",
+            "i1_bar*i2_bar*gamma^2*l_bar + i1_bar*i2_bar*k_bar + i1_bar*i2_bar*k3_bar*k1_bar + i1_bar*i2_bar*k3_bar*k2_bar + i1_bar*i2_bar*c1_bar + i1_bar*i2_bar*c2_bar + i1_bar*rho2_bar*gamma^2*l_bar + i1_bar*rho2_bar^2*gamma^2*l_bar + i1_bar*rho2_bar^2*k3_bar*k1_bar + i1_bar*rho2_bar^2*k3_bar*k2_bar + i1_bar*rho2_bar^2*c1_bar + i1_bar*rho2_bar^2*c2_bar + i1_bar*k3_bar*k2_bar + i1_bar*k1_bar*k2_bar + i1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*l_bar + i2_bar*rho2_bar^2*gamma^2*l_bar + i2_bar*rho2_bar^2*k3_bar*k1_bar + i2_bar*rho2_bar^2*k3_bar*k2_bar + i2_bar*rho2_bar^2*c1_bar + i2_bar*rho2_bar^2*c2_bar + i2_bar*gamma^2*l_bar^3 + i2_bar*k3_bar*k1_bar*l_bar^2 + i2_bar*k3_bar*k2_bar + i2_bar*k3_bar*k2_bar*l_bar^2 + i2_bar*k1_bar*k2_bar + i2_bar*c1_bar*l_bar^2 + i2_bar*c2_bar + i2_bar*c2_bar*l_bar^2 + k1_bar*k2_bar*l_bar^2 + 2*i1_bar*i2_bar*gamma^2 + 2*i1_bar*rho2_bar*k3_bar*k2_bar + 2*i1_bar*rho2_bar*c2_bar + 2*i2_bar*rho2_bar*k3_bar*k2_bar + 2*i2_bar*rho2_bar*c2_bar - i2_bar*gamma^2*l_bar^2 - 2*i2_bar*rho2_bar*gamma^2*l_bar^2 - 2*i2_bar*rho2_bar*k3_bar*k1_bar*l_bar - 2*i2_bar*rho2_bar*k3_bar*k2_bar*l_bar - 2*i2_bar*rho2_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*c2_bar*l_bar - 2*i2_bar*k3_bar*k2_bar*l_bar - 2*i2_bar*c2_bar*l_bar",
             "i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k3_bar*l_bar^2 + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i1_bar*k2_bar*l_bar^2 + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar + i2_bar*k1_bar*l_bar^2 + 2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar - 2*i1_bar*i2_bar*rho1_bar*k3_bar*l_bar - 2*i1_bar*i2_bar*rho2_bar*k3_bar*l_bar - 2*i1_bar*rho1_bar*k2_bar*l_bar - 2*i2_bar*rho2_bar*k1_bar*l_bar",
             "i1_bar*i2_bar",
         ];
@@ -1708,6 +1708,15 @@ mod __lagrange_station_cable_counterweight {
             let c2_bar_i1_bar_k3_bar = c2_bar * i1_bar_k3_bar;
             let k2_bar_i1_bar_k_bar = k2_bar * i1_bar_k_bar;
             let k3_bar_i1_bar_rho1_bar = k3_bar * i1_bar_rho1_bar;
+            let i2_bar_l_bar = i2_bar * l_bar;
+            let t_9f6aef = -(5f64 * i2_bar_l_bar);
+            let i2_bar_l_bar_sq = i2_bar * l_bar_sq;
+            let l_bar_rho2_bar_gamma_sq = l_bar * rho2_bar_gamma_sq;
+            let t_515443 = -l_bar_sq * 2f64;
+            let t_fc6e93 = -(2f64 * k2_bar_rho2_bar_gamma_sq);
+            let t_179a2c = -l_bar * 2f64;
+            let t_f819ed = rho2_bar * t_179a2c;
+            let t_27b22e = k_bar_i2_bar * t_f819ed;
             let l_bar_sq_gamma_sq_c2_bar = l_bar_sq * gamma_sq_c2_bar;
             let l_bar_pow3 = l_bar.powi(3);
             let gamma_sq_rho2_bar_sq = gamma_sq * rho2_bar_sq;
@@ -1718,15 +1727,6 @@ mod __lagrange_station_cable_counterweight {
             let i1_bar_l_bar = i1_bar * l_bar;
             let i1_bar_i2_bar = i1_bar * i2_bar;
             let gamma_sq_i2_bar = gamma_sq * i2_bar;
-            let i2_bar_l_bar = i2_bar * l_bar;
-            let t_9f6aef = -(5f64 * i2_bar_l_bar);
-            let i2_bar_l_bar_sq = i2_bar * l_bar_sq;
-            let l_bar_rho2_bar_gamma_sq = l_bar * rho2_bar_gamma_sq;
-            let t_515443 = -l_bar_sq * 2f64;
-            let t_fc6e93 = -(2f64 * k2_bar_rho2_bar_gamma_sq);
-            let t_179a2c = -l_bar * 2f64;
-            let t_f819ed = rho2_bar * t_179a2c;
-            let t_27b22e = k_bar_i2_bar * t_f819ed;
             let _2_gamma_sq_c2_bar_ = 2f64 * gamma_sq_c2_bar;
             let t_42b0be = _2_gamma_sq_c2_bar_ * i2_bar;
             let _2_gamma_pow4_rho2_bar_sq_ = 2f64 * gamma_pow4_rho2_bar_sq;
@@ -1900,18 +1900,9 @@ mod __lagrange_station_cable_counterweight {
                     + 3f64 * gamma_pow4_i2_bar * l_bar_pow3
                     + _3_gamma_sq_k2_bar_ * l_bar_sq_k1_bar
                     + 4f64 * i1_bar * c2_bar_rho2_bar_gamma_sq
-                    + 4f64 * i2_bar_c2_bar * rho2_bar_gamma_sq + t_fc6e93 * i1_bar_k3_bar
-                    + t_515443 * k_bar_i2_bar * rho2_bar_gamma_sq
-                    + t_fc6e93 * i2_bar_k3_bar + t_27b22e * c1_bar
-                    + t_f819ed * k_bar_i2_bar_c2_bar + t_179a2c * k_bar_i2_bar_c2_bar
-                    + t_fc6e93 * l_bar_sq_k3_bar + t_515443 * c2_bar_rho2_bar_gamma_sq
-                    - 3f64 * i2_bar_l_bar_sq * gamma_pow4
-                    + t_9f6aef * c1_bar_rho2_bar_gamma_sq
-                    - 5f64 * i2_bar_c2_bar * l_bar_rho2_bar_gamma_sq
-                    - 5f64 * i2_bar_l_bar_sq * rho2_bar_gamma_pow4
-                    + t_9f6aef * gamma_sq_c2_bar - i1_bar * gamma_sq_k_bar_i2_bar
-                    - i1_bar_c1_bar * gamma_sq_i2_bar - i1_bar_i2_bar * gamma_sq_c2_bar
-                    - i1_bar_l_bar * gamma_pow4_i2_bar
+                    + 4f64 * i2_bar_c2_bar * rho2_bar_gamma_sq
+                    - i1_bar * gamma_sq_k_bar_i2_bar - i1_bar_c1_bar * gamma_sq_i2_bar
+                    - i1_bar_i2_bar * gamma_sq_c2_bar - i1_bar_l_bar * gamma_pow4_i2_bar
                     - i1_bar_k3_bar * gamma_sq_rho2_bar_sq * k1_bar
                     - i1_bar_k3_bar * rho2_bar_sq_gamma_sq_k2_bar
                     - i1_bar_k3_bar * gamma_sq_k2_bar - i1_bar_k1_bar * gamma_sq_k2_bar
@@ -1924,7 +1915,17 @@ mod __lagrange_station_cable_counterweight {
                     - gamma_sq_rho2_bar_sq * c1_bar_l_bar_sq
                     - rho2_bar_sq * l_bar_sq_gamma_sq_c2_bar
                     - gamma_pow4_rho2_bar_sq * l_bar_pow3
-                    - gamma_sq_k2_bar * l_bar_sq_k3_bar - l_bar_sq_gamma_sq_c2_bar,
+                    - gamma_sq_k2_bar * l_bar_sq_k3_bar - l_bar_sq_gamma_sq_c2_bar
+                    + t_fc6e93 * i1_bar_k3_bar
+                    + t_515443 * k_bar_i2_bar * rho2_bar_gamma_sq
+                    + t_fc6e93 * i2_bar_k3_bar + t_27b22e * c1_bar
+                    + t_f819ed * k_bar_i2_bar_c2_bar + t_179a2c * k_bar_i2_bar_c2_bar
+                    + t_fc6e93 * l_bar_sq_k3_bar + t_515443 * c2_bar_rho2_bar_gamma_sq
+                    - 3f64 * i2_bar_l_bar_sq * gamma_pow4
+                    + t_9f6aef * c1_bar_rho2_bar_gamma_sq
+                    - 5f64 * i2_bar_c2_bar * l_bar_rho2_bar_gamma_sq
+                    - 5f64 * i2_bar_l_bar_sq * rho2_bar_gamma_pow4
+                    + t_9f6aef * gamma_sq_c2_bar,
                 t_d19f07 * gamma_sq + i1_bar_i2_bar_k3_bar * rho2_bar_gamma_sq
                     + i1_bar_k1_bar * k_bar_i2_bar + i1_bar * k2_bar_k_bar_i2_bar
                     + i1_bar_c1_bar * i2_bar_k3_bar + i1_bar_i2_bar_k3_bar * c2_bar
@@ -1966,6 +1967,7 @@ mod __lagrange_station_cable_counterweight {
                     + _3_gamma_sq_k2_bar_ * i1_bar_l_bar_sq + t_df36d9 * i2_bar
                     + _3_gamma_sq_rho2_bar_sq_ * i2_bar_k1_bar
                     + l_bar_sq_3 * i2_bar_k1_bar * gamma_sq
+                    - i1_bar_k1_bar * gamma_sq_i2_bar - i1_bar_i2_bar * gamma_sq_k2_bar
                     + t_968b72 * k3_bar_i1_bar_rho1_bar
                     + t_6bd42c * k3_bar_i1_bar_rho1_bar
                     + t_8caedd * k_bar_i1_bar_rho1_bar
@@ -1975,8 +1977,7 @@ mod __lagrange_station_cable_counterweight {
                     + t_6bd42c * rho1_bar_i2_bar_k3_bar
                     + t_968b72 * rho1_bar_sq_i2_bar_k3_bar + t_27b22e * k1_bar
                     + t_f819ed * c1_bar_i2_bar_k3_bar - 6f64 * t_0f7752 * l_bar
-                    - 6f64 * i2_bar_k1_bar * l_bar_rho2_bar_gamma_sq
-                    - i1_bar_k1_bar * gamma_sq_i2_bar - i1_bar_i2_bar * gamma_sq_k2_bar,
+                    - 6f64 * i2_bar_k1_bar * l_bar_rho2_bar_gamma_sq,
                 i1_bar_l_bar * gamma_sq_i2_bar + i1_bar * k_bar_i2_bar
                     + i1_bar_k1_bar * i2_bar_k3_bar + i1_bar * i2_bar_k3_bar_k2_bar
                     + i1_bar_c1_bar * i2_bar + i1_bar * i2_bar_c2_bar
@@ -1997,11 +1998,11 @@ mod __lagrange_station_cable_counterweight {
                     + l_bar_sq_k1_bar_k2_bar + 2f64 * i1_bar * gamma_sq_i2_bar
                     + rho2_bar_2 * i1_bar_k3_bar_k2_bar + rho2_bar_2 * i1_bar_c2_bar
                     + rho2_bar_2 * i2_bar_k3_bar_k2_bar + rho2_bar_2 * i2_bar_c2_bar
+                    - gamma_sq_i2_bar * l_bar_sq
                     - 2f64 * i2_bar_l_bar_sq * rho2_bar_gamma_sq
                     + t_f819ed * k1_bar_i2_bar_k3_bar + t_f819ed * i2_bar_k3_bar_k2_bar
                     + t_f819ed * c1_bar_i2_bar + t_f819ed * i2_bar_c2_bar
-                    + t_179a2c * i2_bar_k3_bar_k2_bar + t_179a2c * i2_bar_c2_bar
-                    - gamma_sq_i2_bar * l_bar_sq,
+                    + t_179a2c * i2_bar_k3_bar_k2_bar + t_179a2c * i2_bar_c2_bar,
                 i1_bar_i2_bar_k3_bar * rho1_bar_sq + i1_bar_i2_bar_k3_bar * rho2_bar_sq
                     + i1_bar_i2_bar_k3_bar * l_bar_sq + i1_bar_k1_bar * i2_bar
                     + i1_bar_i2_bar * k2_bar + i1_bar * rho1_bar_sq_k2_bar

@@ -144,3 +144,32 @@ model! {
     dissipation = c / 2 * r.dot().powi(2);
     operating_point { r = r_equilibrium, phi = 0 }
 }
+
+model! {
+    /// A spherical pendulum in steady conical motion: a point mass m on a massless rod of
+    /// length l, the rod at θ0 from the downward vertical and turning about it at
+    /// Ω = √(g/(l cos θ0)). The azimuth φ is cyclic; at constant angular momentum about the
+    /// vertical, θ oscillates with ω² = Ω²(1 + 3 cos² θ0).
+    pub struct ConicalPendulum;
+    coordinates {
+        /// The rod's angle from the downward vertical, rad.
+        theta,
+        /// The azimuth of the rod's vertical plane, rad.
+        phi,
+    }
+    parameters {
+        /// Bob mass, kg.
+        m,
+        /// Rod length, m.
+        l,
+        /// Gravitational acceleration, m/s².
+        g,
+        /// The cone's half-angle, rad (below π/2).
+        theta0,
+    }
+    /// The steady precession rate Ω.
+    let precession = sqrt(g / (l * cos(theta0)));
+    kinetic = m * l.powi(2) / 2 * (theta.dot().powi(2) + sin(theta).powi(2) * phi.dot().powi(2));
+    potential = -m * g * l * cos(theta);
+    operating_point { theta = theta0, phi.dot() = precession }
+}

@@ -1,6 +1,6 @@
 //! Linear modes of the textbook models against their closed forms.
 
-use lagrange_models::{DoublePendulum, SimplePendulum, SpringMassDamper};
+use lagrange_models::{ConicalPendulum, DoublePendulum, SimplePendulum, SpringMassDamper};
 use lagrange_runtime::{modal_analysis, Linearized, ModeKind};
 
 fn assert_close(actual: f64, expected: f64, what: &str) {
@@ -139,4 +139,51 @@ fn a_twelve_mass_chain_has_the_continuant_characteristic_polynomial() {
             "λ^{power}: {coefficient} against {expected}"
         );
     }
+}
+
+/// A spherical pendulum in steady conical motion at θ0, Ω² = g/(l cos θ0): at constant angular
+/// momentum about the vertical, θ oscillates with ω² = Ω²(1 + 3 cos² θ0) (the classical result,
+/// e.g. Goldstein's spherical pendulum near its circular orbit). The full linearisation keeps the
+/// cyclic azimuth's double zero; the reduced one is the oscillation alone, and the symbolic
+/// analysis writes it the way a textbook does, with sin² θ0 and no terms that cancel.
+#[test]
+fn conical_pendulum_oscillates_at_the_textbook_frequency() {
+    for theta0 in [0.2, 0.7, 1.2] {
+        let pendulum = ConicalPendulum {
+            m: 0.9,
+            l: 1.4,
+            g: 9.81,
+            theta0,
+        };
+        let precession_squared = 9.81 / (1.4 * f64::cos(theta0));
+        let expected = (precession_squared * (1.0 + 3.0 * f64::cos(theta0).powi(2))).sqrt();
+        let (mass, damping, stiffness) = pendulum.reduced_linear();
+        assert_eq!(damping[(0, 0)], 0.0);
+        assert_close(
+            (stiffness[(0, 0)] / mass[(0, 0)]).sqrt(),
+            expected,
+            "reduced frequency",
+        );
+        let modes = modal_analysis(&pendulum.state_matrix().unwrap()).unwrap();
+        // The cyclic azimuth's defective double zero splits by about √ε (1e-8 here).
+        let oscillatory: Vec<_> = modes
+            .iter()
+            .filter(|mode| mode.kind == ModeKind::Oscillatory && mode.natural_frequency > 1e-6)
+            .collect();
+        assert_eq!(oscillatory.len(), 1, "{modes:?}");
+        assert_close(
+            oscillatory[0].natural_frequency,
+            expected,
+            "full linearisation",
+        );
+    }
+    // The analysis in the generated file, as a reader sees it.
+    assert_eq!(
+        ConicalPendulum::CHARACTERISTIC_POLYNOMIAL[2],
+        "m^2*l^4*sin(theta0)^2"
+    );
+    assert_eq!(
+        ConicalPendulum::CHARACTERISTIC_POLYNOMIAL[0],
+        "m^2*l^3*g*sin(theta0)^2*(3*cos(theta0)^2 + 1)/cos(theta0)"
+    );
 }

@@ -6,7 +6,7 @@
 //! (`τ = r t`, `q_i = q_i₀ + σ_i q̄_i`, equation `i` multiplied by `σ_i / E`, so `M̄` stays
 //! symmetric), and the dimensional `M₀, C₀, K₀` otherwise.
 
-use crate::cas::algebra::{determinant, factors_in, normal, polynomial_coefficients, rational};
+use crate::cas::algebra::{determinant, factors_in, has_sine_or_cosine, normal, polynomial_coefficients, rational, readable, without_sine_powers};
 use crate::cas::{cas_symbol, from_atom, to_atom, Atom, AtomCore};
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Matrix, Model, Symbol};
@@ -93,8 +93,19 @@ fn atoms(matrix: &[Vec<Expr>]) -> Result<Vec<Vec<Atom>>, DerivationError> {
     matrix.iter().map(|row| row.iter().map(to_atom).collect()).collect()
 }
 
+/// A matrix for the reader: each entry in its shortest form under `sin² + cos² = 1`.
 fn exprs(matrix: &[Vec<Atom>]) -> Result<Vec<Vec<Expr>>, DerivationError> {
-    matrix.iter().map(|row| row.iter().map(from_atom).collect()).collect()
+    matrix.iter().map(|row| row.iter().map(|entry| from_atom(&readable(entry))).collect()).collect()
+}
+
+/// The rational normal form after `sin² → 1 − cos²`, so that Pythagorean factors cancel
+/// between numerator and denominator (a reduced stiffness over `M_φφ = m l² sin²θ₀`).
+fn pythagorean_normal(atom: &Atom) -> Atom {
+    if has_sine_or_cosine(atom) {
+        normal(&without_sine_powers(atom))
+    } else {
+        normal(atom)
+    }
 }
 
 /// Coordinates the Lagrangian, D and the forces do not contain, whose rates D and the forces
@@ -242,8 +253,8 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
         let pivot = mass[c][c].clone();
         integrals.push(FirstIntegral {
             coordinate,
-            rates: remaining.iter().enumerate().map(|(j, _)| from_atom(&normal(&mass[c][j]))).collect::<Result<_, _>>()?,
-            coordinates: remaining.iter().enumerate().map(|(j, _)| from_atom(&normal(&damping[c][j]))).collect::<Result<_, _>>()?,
+            rates: remaining.iter().enumerate().map(|(j, _)| from_atom(&readable(&normal(&mass[c][j])))).collect::<Result<_, _>>()?,
+            coordinates: remaining.iter().enumerate().map(|(j, _)| from_atom(&readable(&normal(&damping[c][j])))).collect::<Result<_, _>>()?,
             steady: Expr::zero(),
         });
         let keep: Vec<usize> = (0..count).filter(|&j| j != c).collect();
@@ -251,7 +262,7 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
             let m = &mass[i][j] - &mass[i][c] * &mass[c][j] / &pivot;
             let d = &damping[i][j] - &mass[i][c] * &damping[c][j] / &pivot - &damping[i][c] * &mass[c][j] / &pivot;
             let k = &stiffness[i][j] - &damping[i][c] * &damping[c][j] / &pivot;
-            [normal(&m), normal(&d), normal(&k)]
+            [pythagorean_normal(&m), pythagorean_normal(&d), pythagorean_normal(&k)]
         };
         let mut next = [Vec::new(), Vec::new(), Vec::new()];
         for &i in &keep {
@@ -317,7 +328,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
             other => Expr::Symbol(other),
         });
         let value = normal(&to_atom(&model.expand(&substituted))?);
-        coefficients.push(from_atom(&collapse(model, &value, &derived_groups)?)?);
+        coefficients.push(from_atom(&readable(&collapse(model, &value, &derived_groups)?))?);
     }
 
     let mut characteristic_polynomial = Vec::new();
@@ -338,12 +349,17 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         }
         let mut polynomial = Atom::num(0);
         for (power, coefficient) in full[zero_roots..].iter().enumerate() {
-            characteristic_polynomial.push(from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)?);
+            characteristic_polynomial.push(from_atom(&readable(&collapse(model, &pythagorean_normal(coefficient), &derived_groups)?))?);
             polynomial += coefficient * lam.pow(Atom::num(power as i64));
         }
         characteristic_factors = factors_in(&rational(&polynomial), lam_symbol, 2 * (count - cyclic.len()))?
             .iter()
-            .map(|factor| factor.iter().map(|coefficient| from_atom(&collapse(model, &normal(coefficient), &derived_groups)?)).collect::<Result<Vec<_>, _>>())
+            .map(|factor| {
+                factor
+                    .iter()
+                    .map(|coefficient| from_atom(&readable(&collapse(model, &pythagorean_normal(coefficient), &derived_groups)?)))
+                    .collect::<Result<Vec<_>, _>>()
+            })
             .collect::<Result<_, _>>()?;
     }
     let forcing = match model.analysis.small_parameter {
@@ -376,7 +392,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
             let name = format!("the steady momentum of {}", model.coordinates[integral.coordinate].name);
             steady = in_groups(model, &steady, &eliminations, &name)?;
         }
-        integral.steady = from_atom(&collapse(model, &steady, &derived_groups)?)?;
+        integral.steady = from_atom(&readable(&collapse(model, &steady, &derived_groups)?))?;
     }
     Ok(LinearAnalysis {
         cyclic,

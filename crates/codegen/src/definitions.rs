@@ -13,6 +13,10 @@ use lagrange_syntax::{Expr, Model, Symbol};
 /// anyway).
 const MAX_NAMED_DEFINITION_NODES: usize = 2_000;
 
+/// At most this many definitions are looked for, the largest first: each is a pass over every
+/// generated body, and a model has far fewer that survive the derivation.
+const MAX_NAMED_DEFINITIONS: usize = 256;
+
 /// A definition to name wherever a derived expression computes it.
 pub(crate) struct NamedDefinition {
     /// Its index in the model's definitions.
@@ -49,7 +53,7 @@ pub(crate) fn named_definitions(model: &Model) -> Vec<NamedDefinition> {
         }
     }
     values.sort_by_key(|(size, _)| std::cmp::Reverse(*size));
-    values.into_iter().map(|(_, definition)| definition).collect()
+    values.into_iter().take(MAX_NAMED_DEFINITIONS).map(|(_, definition)| definition).collect()
 }
 
 /// Nodes of an expression with its definitions expanded (`sizes` of the earlier ones), saturating.
@@ -151,9 +155,11 @@ impl Folder {
         Folder { definitions: named_definitions(model), used: Default::default() }
     }
 
+    /// `expr` in its shortest Pythagorean form, with the definitions named.
     pub(crate) fn fold(&self, expr: &Expr) -> Expr {
+        let readable = crate::cas::to_atom(expr).and_then(|atom| crate::cas::from_atom(&crate::cas::algebra::readable(&atom))).unwrap_or_else(|_| expr.clone());
         let all: Vec<&NamedDefinition> = self.definitions.iter().collect();
-        let expr = folded(expr, &all);
+        let expr = folded(&readable, &all);
         used(&expr, &mut self.used.borrow_mut());
         expr
     }

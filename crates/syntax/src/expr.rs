@@ -609,6 +609,13 @@ impl DisplayExpr<'_> {
                     if index > 0 && !out.ends_with('-') {
                         out.push('*');
                     }
+                    // A leading negative integer reads `-2*x`, not `(-2)*x`.
+                    if let (0, Expr::Number(value)) = (index, factor) {
+                        if value.is_integer() && value.numerator() < 0 {
+                            out.push_str(&value.to_string());
+                            continue;
+                        }
+                    }
                     self.write(factor, Precedence::Power, out);
                 }
                 if !denominator.is_empty() {

@@ -222,3 +222,81 @@ pub(crate) fn without_sine_powers(atom: &Atom) -> Atom {
     }
     reduced
 }
+
+/// `atom` (expanded) with every power `cos(x)^k`, k ≥ 2, rewritten through `cos² = 1 − sin²`:
+/// the twin of [`without_sine_powers`].
+pub(crate) fn without_cosine_powers(atom: &Atom) -> Atom {
+    let mut reduced = atom.expand();
+    for _ in 0..8 {
+        let mut next = reduced.clone();
+        for power in 2..=8 {
+            let pattern = symbolica::parse!(&format!("cos(x_)^{power}"));
+            let replacement = symbolica::parse!(&format!("cos(x_)^{}*(1 - sin(x_)^2)", power - 2));
+            next = next.replace(pattern).with(replacement);
+        }
+        let next = next.expand();
+        if next == reduced {
+            break;
+        }
+        reduced = next;
+    }
+    reduced
+}
+
+/// Whether `atom` has a sine or a cosine (of anything) in it.
+pub(crate) fn has_sine_or_cosine(atom: &Atom) -> bool {
+    fn walk(expr: &Expr) -> bool {
+        match expr {
+            Expr::Call(lagrange_syntax::Function::Sin | lagrange_syntax::Function::Cos, _) => true,
+            Expr::Call(_, argument) => walk(argument),
+            Expr::Add(items) | Expr::Mul(items) => items.iter().any(walk),
+            Expr::Pow(base, exponent) => walk(base) || walk(exponent),
+            Expr::Number(_) | Expr::Symbol(_) => false,
+        }
+    }
+    from_atom(atom).is_ok_and(|expr| walk(&expr))
+}
+
+/// Entries with more terms than this are left as they are by [`readable`]: its rational normal
+/// forms grow fast with size, and a reader does not read such an entry term by term.
+const MAX_READABLE_TERMS: usize = 200;
+
+/// Entries with more terms than this are not factored by [`readable`] (factoring grows fast
+/// with size, and a long entry rarely factors).
+const MAX_FACTORED_TERMS: usize = 64;
+
+/// The shortest of an entry's equal forms under `sin² + cos² = 1`, for a reader: as it is, with
+/// every power of a sine written through cosines, or every power of a cosine through sines,
+/// each in its rational normal form and factored. Fewest operations wins; the form as it is on
+/// a tie. A pendulum's `m l² − m l² cos²θ` reads `m l² sin²θ`, and a conical pendulum's
+/// characteristic polynomial loses the `sin²θ₀` and `cos²θ₀` terms that cancel.
+pub(crate) fn readable(atom: &Atom) -> Atom {
+    let operations = |candidate: &Atom| from_atom(candidate).map_or(usize::MAX, |expr| crate::emit::tree_operations(&expr));
+    if atom.nterms() > MAX_READABLE_TERMS || !polynomial_safe(atom) || !has_sine_or_cosine(atom) {
+        return atom.clone();
+    }
+    let mut best = (operations(atom), atom.clone());
+    for form in [without_sine_powers(atom), without_cosine_powers(atom)] {
+        let normal = normal(&form);
+        let mut candidates = vec![normal.clone()];
+        if normal.nterms() <= MAX_FACTORED_TERMS && polynomial_safe(&normal) {
+            if let Some(factored) = guarded(|| normal.factor()) {
+                // The factors `cos x − 1` and `cos x + 1` that factoring finds are `−sin² x`.
+                let squares = factored
+                    .replace(symbolica::parse!("(cos(x_) - 1)*(cos(x_) + 1)"))
+                    .with(symbolica::parse!("-sin(x_)^2"))
+                    .replace(symbolica::parse!("(1 - cos(x_))*(1 + cos(x_))"))
+                    .with(symbolica::parse!("sin(x_)^2"));
+                candidates.push(factored);
+                candidates.push(squares);
+            }
+        }
+        for candidate in candidates {
+            let count = operations(&candidate);
+            if count < best.0 {
+                best = (count, candidate);
+            }
+        }
+    }
+    best.1
+}
