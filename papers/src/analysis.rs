@@ -1,14 +1,15 @@
-//! The analysis of one case through a [`StationModel`]: equilibrium, roots, time constants,
-//! Routh–Hurwitz, and cross-checks between the model's independent outputs.
+//! The analysis of one case through any station [`Model`] (the generated one or the
+//! [`crate::Reference`] oracle): equilibrium, roots, time constants, Routh–Hurwitz, and
+//! cross-checks between the model's independent outputs.
 
 use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, DMatrix};
 use lagrange_runtime::{
-    eigenvalues, eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues,
-    routh_hurwitz, second_order_characteristic_polynomial, second_order_state_matrix, RouthHurwitz,
+    characteristic_polynomial_of_dynamic, eigenvalues_dynamic, least_damped_time_constant,
+    modes_from_eigenvalues, routh_hurwitz, Model, Named, RouthHurwitz, SecondOrderSystem,
 };
 
-use crate::{Group, StationModel, StationParameters, PRINTED_COEFFICIENTS};
+use crate::{reduced_mass, Station, PRINTED_COEFFICIENTS};
 
 /// Standard gravity, ft/s².
 pub const STANDARD_GRAVITY: f64 = 32.174;
@@ -39,8 +40,8 @@ pub struct Equilibrium {
 /// # Errors
 ///
 /// When `l_eq` is not finite and positive: then `k ≤ μ(ω+s)²` and the cable cannot hold the spin.
-pub fn equilibrium(parameters: &StationParameters, l_eq: f64) -> Result<Equilibrium> {
-    let reduced_mass = parameters.reduced_mass();
+pub fn equilibrium(parameters: &Station, l_eq: f64) -> Result<Equilibrium> {
+    let reduced_mass = reduced_mass(parameters);
     let spin_squared = (parameters.omega + parameters.s).powi(2);
     let mu_omega_s_squared = reduced_mass * spin_squared;
     ensure!(
@@ -99,19 +100,17 @@ pub struct Consistency {
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseAnalysis {
     /// The parameters.
-    pub parameters: StationParameters,
+    pub parameters: Station,
     /// The steady spin.
     pub equilibrium: Equilibrium,
     /// Seconds per unit of τ.
     pub seconds_per_tau: f64,
     /// The nondimensional groups.
-    pub groups: Vec<Group>,
-    /// The coefficients `a1 … a18`.
-    pub coefficients: [f64; 18],
-    /// The coefficients' derived expressions.
-    pub coefficient_expressions: [&'static str; 18],
+    pub groups: Vec<Named>,
+    /// The coefficients `a1 … a18` with their derived expressions.
+    pub coefficients: Vec<Named>,
     /// The names of the reduced coordinates.
-    pub reduced_coordinates: [&'static str; 3],
+    pub reduced_coordinates: Vec<&'static str>,
     /// The six roots of the reduced system, τ units, sorted by real part.
     pub reduced_roots_tau: Vec<Complex<f64>>,
     /// Its modes, sorted by natural frequency.
@@ -120,56 +119,125 @@ pub struct CaseAnalysis {
     pub least_damped_time_constant_s: Option<f64>,
     /// The eight eigenvalues of the full 4-DOF system, τ units.
     pub full_eigenvalues_tau: Vec<Complex<f64>>,
-    /// The characteristic polynomial `a1·det(Mλ² + Cλ + K)`, ascending powers of λ.
-    pub characteristic_polynomial: [f64; 7],
-    /// The texts of its coefficients.
-    pub characteristic_polynomial_expressions: [&'static str; 7],
+    /// The characteristic polynomial `a1·det(Mλ² + Cλ + K)`, ascending powers of λ, with the
+    /// texts of its coefficients.
+    pub characteristic_polynomial: Vec<Named>,
     /// The Routh–Hurwitz test of that polynomial.
     pub routh_hurwitz: RouthHurwitz,
     /// Cross-checks between the model's outputs.
     pub consistency: Consistency,
 }
 
-/// The reduced roots of a model, τ units.
-pub fn reduced_roots_tau<M: StationModel>(model: &M) -> Result<Vec<Complex<f64>>> {
-    let (mass, damping, stiffness) = model.reduced_matrices();
-    let state_matrix = second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness)
-        .context("reduced state matrix")?;
-    eigenvalues(&state_matrix).context("reduced roots")
+/// The station's parameters of a model, read by name.
+///
+/// # Errors
+///
+/// When the model lacks one of the station's parameters.
+pub fn parameters_of<M: Model>(model: &M) -> Result<Station> {
+    let values = Station::parameter_names()
+        .iter()
+        .map(|name| model.parameter(name))
+        .collect::<Result<Vec<f64>, _>>()?;
+    Ok(Station::from_parameter_values(&values)?)
 }
 
-/// The time to `1/e` of the least-damped mode for these parameters, s; `Ok(None)` when some mode
-/// does not decay. This is the quantity the paper's damping design minimises.
+/// The model with these parameters (by name).
+///
+/// # Errors
+///
+/// When the model's parameters are not the station's.
+pub fn station_model<M: Model>(parameters: &Station) -> Result<M> {
+    let mut model = M::from_parameter_values(&vec![0.0; M::parameter_names().len()])?;
+    for (name, value) in Station::parameter_names()
+        .iter()
+        .zip(parameters.parameter_values())
+    {
+        model.set_parameter(name, value)?;
+    }
+    Ok(model)
+}
+
+/// The model's steady spin, from its solved `l_eq`.
+///
+/// # Errors
+///
+/// As [`equilibrium`], and when the model solves no `l_eq`.
+pub fn model_equilibrium<M: Model>(model: &M) -> Result<Equilibrium> {
+    let unknowns = model.unknowns();
+    let l_eq = unknowns.iter().find(|unknown| unknown.name == "l_eq");
+    let l_eq = l_eq.context("the model solves no `l_eq`")?.value;
+    equilibrium(&parameters_of(model)?, l_eq)
+}
+
+/// The eigenvalues of a second-order system (`what` names it in errors).
+fn roots(system: Option<SecondOrderSystem>, what: &str) -> Result<Vec<Complex<f64>>> {
+    let system = system.with_context(|| format!("the model has no {what}"))?;
+    let state_matrix = system
+        .state_matrix()
+        .with_context(|| format!("{what} state matrix"))?;
+    eigenvalues_dynamic(&state_matrix).with_context(|| format!("{what} roots"))
+}
+
+/// The reduced roots of a model, τ units.
+///
+/// # Errors
+///
+/// When the model has no reduced system or an eigenvalue computation fails.
+pub fn reduced_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
+    roots(model.reduced_linear(), "reduced system")
+}
+
+/// The eight eigenvalues of the model's analysed (nondimensional) 4-DOF system, τ units.
+///
+/// # Errors
+///
+/// When the model has no analysed system or an eigenvalue computation fails.
+pub fn analysed_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
+    roots(model.analysed_linear(), "analysed 4-DOF system")
+}
+
+/// The eight eigenvalues of the model's own (dimensional) linearisation, scaled to τ (two are
+/// zero: the cyclic β and the first integral).
+///
+/// # Errors
+///
+/// When the linearisation or its eigenvalues fail.
+pub fn full_eigenvalues_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
+    let system = model.linear_system().context("the full linearisation")?;
+    let values = eigenvalues_dynamic(&system.state_matrix).context("full 4-DOF eigenvalues")?;
+    Ok(values
+        .into_iter()
+        .map(|value| value * model.time_scale())
+        .collect())
+}
+
+/// The time to `1/e` of the least-damped mode of the model, s; `Ok(None)` when some mode does not
+/// decay. This is the quantity the paper's damping design minimises.
 ///
 /// # Errors
 ///
 /// When there is no equilibrium, or an eigenvalue computation fails.
-pub fn least_damped_time_constant_s<M: StationModel>(
-    parameters: &StationParameters,
-) -> Result<Option<f64>> {
-    let model = M::from_parameters(parameters);
-    equilibrium(parameters, model.equilibrium_length())?;
-    let roots = reduced_roots_tau(&model)?;
-    Ok(least_damped_time_constant(&roots)?.map(|tau| tau * model.seconds_per_tau()))
+pub fn least_damped_time_constant_s<M: Model>(model: &M) -> Result<Option<f64>> {
+    model_equilibrium(model)?;
+    let roots = reduced_roots_tau(model)?;
+    Ok(least_damped_time_constant(&roots)?.map(|tau| tau * model.time_scale()))
 }
 
-/// The full analysis of one set of parameters.
+/// The full analysis of one model.
 ///
 /// # Errors
 ///
 /// When there is no equilibrium, the coefficients are not named `a1 … a18` in order, or a
 /// numeric step fails.
-pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAnalysis> {
-    let model = M::from_parameters(parameters);
-    let equilibrium = equilibrium(parameters, model.equilibrium_length())?;
-    let names = model.coefficient_names();
-    for (name, printed) in names.iter().zip(&PRINTED_COEFFICIENTS) {
-        if *name != printed.name {
-            bail!("the model's coefficients are not in the paper's order: `{name}` where `{}` belongs", printed.name);
-        }
+pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
+    let equilibrium = model_equilibrium(model)?;
+    let coefficients = model.coefficients();
+    let names = coefficients.iter().map(|coefficient| coefficient.name);
+    if !names.eq(PRINTED_COEFFICIENTS.iter().map(|printed| printed.name)) {
+        bail!("the model's coefficients are not the paper's a1 … a18 in order: {coefficients:?}");
     }
-    let seconds_per_tau = model.seconds_per_tau();
-    let reduced_roots = reduced_roots_tau(&model)?;
+    let seconds_per_tau = model.time_scale();
+    let reduced_roots = reduced_roots_tau(model)?;
     let modes = modes_from_eigenvalues(&reduced_roots)
         .context("modes of the reduced system")?
         .iter()
@@ -183,39 +251,30 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
         .collect();
     let least_damped = least_damped_time_constant(&reduced_roots)?.map(|tau| tau * seconds_per_tau);
 
-    let full_eigenvalues = model
-        .full_eigenvalues_tau()
-        .context("full 4-DOF eigenvalues")?;
+    let full_eigenvalues = full_eigenvalues_tau(model)?;
     let (without_zero_roots, zero_roots_magnitude) = drop_zero_roots(&full_eigenvalues)?;
-    let (mass, damping, stiffness) = model.nondimensional_matrices();
-    let nondimensional_eigenvalues = eigenvalues(
-        &second_order_state_matrix::<4, 8>(&mass, &damping, &stiffness)
-            .context("4-DOF state matrix")?,
-    )?;
-    let (nondimensional_without_zero_roots, _) = drop_zero_roots(&nondimensional_eigenvalues)?;
+    let (nondimensional_without_zero_roots, _) = drop_zero_roots(&analysed_roots_tau(model)?)?;
 
-    let polynomial = model.characteristic_polynomial();
+    let characteristic_polynomial = model.characteristic_polynomial();
+    let polynomial: Vec<f64> = characteristic_polynomial.iter().map(|c| c.value).collect();
     let descending: Vec<f64> = polynomial.iter().rev().copied().collect();
     let routh_hurwitz = routh_hurwitz(&descending).context("Routh–Hurwitz test")?;
     let polynomial_roots = polynomial_roots(&polynomial)?;
-    let (reduced_mass_matrix, reduced_damping, reduced_stiffness) = model.reduced_matrices();
-    let a1 = model.coefficient_values()[0];
-    let from_matrices: Vec<f64> = second_order_characteristic_polynomial::<3, 6>(
-        &reduced_mass_matrix,
-        &reduced_damping,
-        &reduced_stiffness,
-    )?
-    .iter()
-    .rev()
-    .map(|coefficient| a1 * coefficient)
-    .collect();
+    // a1·det(M)·det(λI − A) of the reduced system, independently of the model's polynomial.
+    let reduced = model
+        .reduced_linear()
+        .context("the model has no reduced system")?;
+    let scale = coefficients[0].value * reduced.mass.determinant();
+    let from_matrices = characteristic_polynomial_of_dynamic(&reduced.state_matrix()?)?;
     let largest_coefficient = polynomial
         .iter()
         .fold(0.0_f64, |largest, value| largest.max(value.abs()));
     let polynomial_difference = polynomial
         .iter()
-        .zip(&from_matrices)
-        .fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs()))
+        .zip(from_matrices.iter().rev())
+        .fold(0.0_f64, |largest, (a, b)| {
+            largest.max((a - scale * b).abs())
+        })
         / largest_coefficient;
 
     let distances = [
@@ -234,19 +293,17 @@ pub fn analyse<M: StationModel>(parameters: &StationParameters) -> Result<CaseAn
     };
 
     Ok(CaseAnalysis {
-        parameters: *parameters,
+        parameters: parameters_of(model)?,
         equilibrium,
         seconds_per_tau,
         groups: model.groups(),
-        coefficients: model.coefficient_values(),
-        coefficient_expressions: model.coefficient_expressions(),
-        reduced_coordinates: model.reduced_coordinate_names(),
+        coefficients,
+        reduced_coordinates: reduced.coordinates,
         reduced_roots_tau: reduced_roots,
         modes,
         least_damped_time_constant_s: least_damped,
         full_eigenvalues_tau: full_eigenvalues,
-        characteristic_polynomial: polynomial,
-        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        characteristic_polynomial,
         routh_hurwitz,
         consistency,
     })

@@ -11,13 +11,13 @@ use lagrange_models::StationCableCounterweight;
 use lagrange_runtime::{bisect, Model};
 use lagrange_study::{line_chart, run, StudyArgs};
 
-use crate::{Case, StationModel, StationParameters};
+use crate::{Case, Station};
 
 /// Eq. (47) of the paper, `l_eq = [k l₀ + μ(ρ₁ + ρ₂)(ω + s)²] / [k − μ(ω + s)²]` with
 /// `μ = m₁m₂/(m₁ + m₂)` (the scan prints the denominator's bracket as `/k − μ(ω + s)²`; with the
 /// bracket the nominal case gives the paper's 254 ft and its tension of about 24,000 lb).
-pub fn paper_length(parameters: &StationParameters) -> f64 {
-    let StationParameters {
+pub fn paper_length(parameters: &Station) -> f64 {
+    let Station {
         omega,
         s,
         m1,
@@ -83,7 +83,7 @@ fn lengths(study: &lagrange_study::Study) -> Result<Vec<(f64, f64)>> {
 /// A failing study, bisection or write.
 pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
     let nominal = Case::Nonsymmetric.nominal();
-    let model = StationCableCounterweight::from_parameters(&nominal);
+    let model = nominal;
     let study = |name: &str, sweep: String, folder: &str| -> Result<lagrange_study::Study> {
         let arguments = StudyArgs {
             model: "StationCableCounterweight".into(),

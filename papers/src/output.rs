@@ -6,8 +6,11 @@ use lagrange_runtime::nalgebra::Complex;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
+use lagrange_runtime::Model;
+
 use crate::{
-    paper_numbers, printed_group_definition, Case, CaseAnalysis, Study, PRINTED_COEFFICIENTS,
+    paper_numbers, printed_group_definition, Case, CaseAnalysis, Station, Study,
+    PRINTED_COEFFICIENTS,
 };
 
 /// The file names the report writes into its output directory.
@@ -71,7 +74,15 @@ pub fn report_json(
 ) -> serde_json::Result<String> {
     let parameters = analyses
         .iter()
-        .map(|(case, analysis)| (case.name().to_owned(), json!(analysis.parameters)))
+        .map(|(case, analysis)| {
+            let values = Station::parameter_names()
+                .iter()
+                .zip(analysis.parameters.parameter_values());
+            let object = values
+                .map(|(name, value)| (name.to_string(), json!(value)))
+                .collect();
+            (case.name().to_owned(), Value::Object(object))
+        })
         .collect();
     let equilibrium = analyses
         .iter()
@@ -118,7 +129,7 @@ pub fn report_json(
         .map(|(index, printed)| {
             let derived = analyses
                 .first()
-                .map(|(_, first)| first.coefficient_expressions[index]);
+                .map(|(_, first)| first.coefficients[index].expression);
             let mut value = json!({
                 "derived": derived,
                 "printed": printed.printed,
@@ -126,7 +137,7 @@ pub fn report_json(
                 "note": printed.note,
             });
             for (case, analysis) in analyses {
-                value[format!("value_{}", case.name())] = json!(analysis.coefficients[index]);
+                value[format!("value_{}", case.name())] = json!(analysis.coefficients[index].value);
             }
             (printed.name.to_owned(), value)
         })
@@ -142,8 +153,8 @@ pub fn report_json(
             let optimum = study.optimum();
             json!({
                 "case": study.case.name(),
-                "parameter": study.parameter.name(),
-                "label": study.parameter.label(),
+                "parameter": study.parameter.name,
+                "label": study.parameter.label,
                 "nominal": study.nominal,
                 "least_damped_time_constant_s_at_nominal": study.at_nominal(),
                 "range": [study.points.first().map(|p| p.value), study.points.last().map(|p| p.value)],
@@ -193,8 +204,8 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
         "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(pair).collect::<Vec<_>>(),
         "characteristic_polynomial": {
             "normalisation": "a1*det(M*lambda^2 + C*lambda + K) of the reduced system, tau units",
-            "ascending": analysis.characteristic_polynomial,
-            "expressions": analysis.characteristic_polynomial_expressions,
+            "ascending": analysis.characteristic_polynomial.iter().map(|c| c.value).collect::<Vec<_>>(),
+            "expressions": analysis.characteristic_polynomial.iter().map(|c| c.expression).collect::<Vec<_>>(),
         },
         "routh_hurwitz": {
             "coefficients_descending": rh.coefficients,
@@ -325,10 +336,10 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
         out,
         "Coefficients a1 … a18 (derived vs the paper's printed Appendix)"
     );
-    let expressions = analyses
+    let expressions: Vec<&str> = analyses
         .first()
-        .map(|(_, first)| first.coefficient_expressions)
-        .unwrap_or([""; 18]);
+        .map(|(_, first)| first.coefficients.iter().map(|c| c.expression).collect())
+        .unwrap_or_default();
     let width = expressions
         .iter()
         .map(|text| text.chars().count())
@@ -343,13 +354,18 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
     for (index, printed) in PRINTED_COEFFICIENTS.iter().enumerate() {
         let mut line = format!("  {:<4}", printed.name);
         for (_, analysis) in analyses {
-            let _ = write!(line, "{:>14}", significant(analysis.coefficients[index], 6));
+            let _ = write!(
+                line,
+                "{:>14}",
+                significant(analysis.coefficients[index].value, 6)
+            );
         }
         let mark = if printed.correct { "same " } else { "WRONG" };
         let _ = writeln!(
             out,
             "{line}  {:<width$}  {mark} {}",
-            expressions[index], printed.printed
+            expressions.get(index).unwrap_or(&""),
+            printed.printed
         );
     }
     for printed in PRINTED_COEFFICIENTS
@@ -413,7 +429,7 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
     let polynomial: Vec<String> = analysis
         .characteristic_polynomial
         .iter()
-        .map(|c| significant(*c, 6))
+        .map(|c| significant(c.value, 6))
         .collect();
     let _ = writeln!(
         out,
@@ -471,7 +487,7 @@ fn study_table(out: &mut String, studies: &[Study]) {
             out,
             "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
             study.case.name(),
-            study.parameter.label(),
+            study.parameter.label,
             significant(study.nominal, 5),
             seconds(study.at_nominal()),
             optimum_text,

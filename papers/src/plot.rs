@@ -76,8 +76,7 @@ where
         .caption(
             format!(
                 "{} (nominal {}{clipped})",
-                study.parameter.label(),
-                study.nominal
+                study.parameter.label, study.nominal
             ),
             (FONT, 18),
         )
@@ -88,7 +87,7 @@ where
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc(study.parameter.label())
+        .x_desc(study.parameter.label)
         .y_desc("least-damped time to 1/e, s")
         .label_style((FONT, 13))
         .draw()

@@ -5,16 +5,19 @@
 //! compare the generated code with. Section numbers (§) are those of the reference document.
 
 use crate::polynomial::{add, multiply, subtract};
-use lagrange_runtime::nalgebra::{Complex, Matrix3, Matrix4};
-use lagrange_runtime::{eigenvalues, second_order_state_matrix};
+use lagrange_runtime::nalgebra::{DMatrix, Matrix3, Matrix4};
+use lagrange_runtime::{
+    named, Error, LinearSystem, Model, Named, SecondOrderForm, SecondOrderSystem,
+};
 
-use crate::{Group, StationModel, StationParameters};
+use crate::{reduced_mass, Station};
 
-/// The corrected linear equations of the reference document, from the parameters.
+/// The corrected linear equations of the reference document, from the parameters (the
+/// generated struct's fields, by name: no code of the generated model is used).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference {
     /// The physical parameters.
-    pub parameters: StationParameters,
+    pub parameters: Station,
 }
 
 /// The nondimensional groups of §2 (the "comment" column gives the corrections to the paper).
@@ -107,14 +110,14 @@ impl Reference {
     /// `l_eq = [k l0 + μ(ρ1+ρ2)(ω+s)²] / [k − μ(ω+s)²]`, ft.
     pub fn equilibrium_length(&self) -> f64 {
         let p = &self.parameters;
-        let centrifugal_stiffness = p.reduced_mass() * (p.omega + p.s).powi(2);
+        let centrifugal_stiffness = reduced_mass(p) * (p.omega + p.s).powi(2);
         (p.k * p.l0 + centrifugal_stiffness * (p.rho1 + p.rho2)) / (p.k - centrifugal_stiffness)
     }
 
     /// The nondimensional groups of §2.
     pub fn reference_groups(&self) -> ReferenceGroups {
         let p = &self.parameters;
-        let mu = p.reduced_mass();
+        let mu = reduced_mass(p);
         let l_eq = self.equilibrium_length();
         let rho1_bar = p.rho1 / l_eq;
         let rho2_bar = p.rho2 / l_eq;
@@ -254,25 +257,66 @@ impl Reference {
     }
 }
 
-impl StationModel for Reference {
-    const SOURCE: &'static str =
-        "Reference: hand implementation of shared/reference/bainum-coefficients.md §2–§4";
-
-    fn from_parameters(parameters: &StationParameters) -> Self {
-        Reference {
-            parameters: *parameters,
-        }
+impl Model for Reference {
+    fn model_name() -> &'static str {
+        "Reference"
+    }
+    fn coordinate_names() -> &'static [&'static str] {
+        &["l", "theta", "phi1", "phi2"]
+    }
+    fn parameter_names() -> &'static [&'static str] {
+        Station::parameter_names()
+    }
+    fn input_names() -> &'static [&'static str] {
+        &[]
+    }
+    fn parameter_values(&self) -> Vec<f64> {
+        self.parameters.parameter_values()
+    }
+    fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
+        Station::from_parameter_values(values).map(|parameters| Reference { parameters })
     }
 
-    fn equilibrium_length(&self) -> f64 {
-        Reference::equilibrium_length(self)
+    /// The §3 equations back in dimensional `(l, θ, φ1, φ2)` and t: `q̄ = D⁻¹ q` with
+    /// `D = diag(l_eq, 1, 1, 1)` and `d/dτ = (1/s) d/dt`, so `M D⁻¹`, `s C D⁻¹`, `s² K D⁻¹`.
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        let full = SecondOrderSystem::new(Self::coordinate_names(), self.full_matrices());
+        let s = self.parameters.s;
+        let scale = DMatrix::from_diagonal(&lagrange_runtime::nalgebra::DVector::from_vec(vec![
+            1.0 / self.equilibrium_length(),
+            1.0,
+            1.0,
+            1.0,
+        ]));
+        let dimensional = SecondOrderSystem {
+            coordinates: full.coordinates,
+            mass: &full.mass * &scale,
+            damping: &full.damping * &scale * s,
+            stiffness: &full.stiffness * &scale * (s * s),
+        };
+        Ok(LinearSystem {
+            state_matrix: dimensional.state_matrix()?,
+            input_matrix: DMatrix::zeros(8, 0),
+            second_order: Some(SecondOrderForm {
+                mass: dimensional.mass,
+                damping: dimensional.damping,
+                stiffness: dimensional.stiffness,
+                input: DMatrix::zeros(4, 0),
+            }),
+            coordinates: dimensional.coordinates,
+            inputs: Vec::new(),
+        })
     }
 
-    fn seconds_per_tau(&self) -> f64 {
-        1.0 / self.parameters.s
+    fn unknowns(&self) -> Vec<Named> {
+        named(
+            &["l_eq"],
+            &["(k*l0 + mu*(rho1 + rho2)*(omega + s)^2)/(k - mu*(omega + s)^2)"],
+            &[self.equilibrium_length()],
+        )
     }
 
-    fn groups(&self) -> Vec<Group> {
+    fn groups(&self) -> Vec<Named> {
         let g = self.reference_groups();
         let values = [
             g.i1_bar, g.i2_bar, g.rho1_bar, g.rho2_bar, g.l_bar, g.gamma, g.k_bar, g.k3_bar,
@@ -281,7 +325,7 @@ impl StationModel for Reference {
         GROUP_DEFINITIONS
             .iter()
             .zip(values)
-            .map(|(&(name, expression), value)| Group {
+            .map(|(&(name, expression), value)| Named {
                 name,
                 expression,
                 value,
@@ -289,42 +333,40 @@ impl StationModel for Reference {
             .collect()
     }
 
-    fn coefficient_names(&self) -> [&'static str; 18] {
-        COEFFICIENT_NAMES
+    fn coefficients(&self) -> Vec<Named> {
+        named(
+            &COEFFICIENT_NAMES,
+            &COEFFICIENT_EXPRESSIONS,
+            &self.coefficients(),
+        )
     }
 
-    fn coefficient_expressions(&self) -> [&'static str; 18] {
-        COEFFICIENT_EXPRESSIONS
+    fn characteristic_polynomial(&self) -> Vec<Named> {
+        let names = [
+            "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
+        ];
+        named(
+            &names,
+            &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
+            &self.characteristic_polynomial(),
+        )
     }
 
-    fn coefficient_values(&self) -> [f64; 18] {
-        self.coefficients()
+    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
+        Some(SecondOrderSystem::new(
+            Self::coordinate_names(),
+            self.full_matrices(),
+        ))
     }
 
-    fn nondimensional_matrices(&self) -> (Matrix4<f64>, Matrix4<f64>, Matrix4<f64>) {
-        self.full_matrices()
+    fn reduced_linear(&self) -> Option<SecondOrderSystem> {
+        Some(SecondOrderSystem::new(
+            &["l", "phi1", "phi2"],
+            self.reduced(),
+        ))
     }
 
-    fn reduced_matrices(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
-        self.reduced()
-    }
-
-    fn reduced_coordinate_names(&self) -> [&'static str; 3] {
-        ["l", "phi1", "phi2"]
-    }
-
-    fn full_eigenvalues_tau(&self) -> Result<Vec<Complex<f64>>, lagrange_runtime::Error> {
-        let (mass, damping, stiffness) = self.full_matrices();
-        eigenvalues(&second_order_state_matrix::<4, 8>(
-            &mass, &damping, &stiffness,
-        )?)
-    }
-
-    fn characteristic_polynomial(&self) -> [f64; 7] {
-        Reference::characteristic_polynomial(self)
-    }
-
-    fn characteristic_polynomial_expressions(&self) -> [&'static str; 7] {
-        CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS
+    fn time_scale(&self) -> f64 {
+        1.0 / self.parameters.s
     }
 }

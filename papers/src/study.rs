@@ -7,85 +7,80 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
-use crate::{least_damped_time_constant_s, Case, StationModel, StationParameters};
+use lagrange_runtime::Model;
 
-/// A constant the study varies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum SweptParameter {
-    /// The rotary restoring constants, `c1 = c2`.
-    RotaryRestoring,
-    /// The rotary damping constants, `k1 = k2`.
-    RotaryDamping,
-    /// The cable damping constant `k3`.
-    CableDamping,
-    /// The cable stiffness `k`.
-    CableStiffness,
+use crate::{least_damped_time_constant_s, station_model, Case};
+
+/// A constant the study varies: its key in the CSV file, the parameters it sets (both members of
+/// a pair), an axis label with the unit, and the range swept.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweptParameter {
+    /// The key in the CSV file: `c`, `k1`, `k3` or `k`.
+    pub name: &'static str,
+    /// The model's parameters set to the swept value.
+    pub parameters: &'static [&'static str],
+    /// An axis label with the unit.
+    pub label: &'static str,
+    /// The range swept.
+    pub range: (f64, f64),
 }
 
+// Zero damping is included to show where the time constant is lost; the cable stiffness starts
+// above the least one with an equilibrium (`μ(ω+s)²` ≈ 86–94 lb/ft).
+
+/// The rotary restoring constants, `c1 = c2`.
+pub const ROTARY_RESTORING: SweptParameter = SweptParameter {
+    name: "c",
+    parameters: &["c1", "c2"],
+    label: "c1 = c2, ft·lb/rad",
+    range: (0.0, 20_000.0),
+};
+/// The rotary damping constants, `k1 = k2`.
+pub const ROTARY_DAMPING: SweptParameter = SweptParameter {
+    name: "k1",
+    parameters: &["k1", "k2"],
+    label: "k1 = k2, ft·lb·s/rad",
+    range: (0.0, 40_000.0),
+};
+/// The cable damping constant `k3`.
+pub const CABLE_DAMPING: SweptParameter = SweptParameter {
+    name: "k3",
+    parameters: &["k3"],
+    label: "k3, lb·s/ft",
+    range: (0.0, 300.0),
+};
+/// The cable stiffness `k`.
+pub const CABLE_STIFFNESS: SweptParameter = SweptParameter {
+    name: "k",
+    parameters: &["k"],
+    label: "k, lb/ft",
+    range: (100.0, 5000.0),
+};
+
 impl SweptParameter {
-    /// The parameter's key in the CSV file: `c`, `k1`, `k3` or `k`.
-    pub fn name(self) -> &'static str {
-        match self {
-            SweptParameter::RotaryRestoring => "c",
-            SweptParameter::RotaryDamping => "k1",
-            SweptParameter::CableDamping => "k3",
-            SweptParameter::CableStiffness => "k",
+    /// `model` with this parameter set to `value` (both members of a pair).
+    ///
+    /// # Errors
+    ///
+    /// When the model has no such parameter.
+    pub fn with_value<M: Model>(self, model: &M, value: f64) -> Result<M> {
+        let mut changed = model.clone();
+        for name in self.parameters {
+            changed.set_parameter(name, value)?;
         }
-    }
-
-    /// An axis label with the unit.
-    pub fn label(self) -> &'static str {
-        match self {
-            SweptParameter::RotaryRestoring => "c1 = c2, ft·lb/rad",
-            SweptParameter::RotaryDamping => "k1 = k2, ft·lb·s/rad",
-            SweptParameter::CableDamping => "k3, lb·s/ft",
-            SweptParameter::CableStiffness => "k, lb/ft",
-        }
-    }
-
-    /// The parameter's value in `parameters` (`c1` and `k1` for the paired constants).
-    pub fn value(self, parameters: &StationParameters) -> f64 {
-        match self {
-            SweptParameter::RotaryRestoring => parameters.c1,
-            SweptParameter::RotaryDamping => parameters.k1,
-            SweptParameter::CableDamping => parameters.k3,
-            SweptParameter::CableStiffness => parameters.k,
-        }
-    }
-
-    /// `parameters` with this parameter set to `value` (both members of a pair).
-    pub fn with_value(self, parameters: &StationParameters, value: f64) -> StationParameters {
-        let mut changed = *parameters;
-        match self {
-            SweptParameter::RotaryRestoring => (changed.c1, changed.c2) = (value, value),
-            SweptParameter::RotaryDamping => (changed.k1, changed.k2) = (value, value),
-            SweptParameter::CableDamping => changed.k3 = value,
-            SweptParameter::CableStiffness => changed.k = value,
-        }
-        changed
-    }
-
-    /// The range swept. Zero damping is included to show where the time constant is lost; the
-    /// cable stiffness starts above the least one with an equilibrium (`μ(ω+s)²` ≈ 86–94 lb/ft).
-    pub fn range(self) -> (f64, f64) {
-        match self {
-            SweptParameter::RotaryRestoring => (0.0, 20_000.0),
-            SweptParameter::RotaryDamping => (0.0, 40_000.0),
-            SweptParameter::CableDamping => (0.0, 300.0),
-            SweptParameter::CableStiffness => (100.0, 5000.0),
-        }
+        Ok(changed)
     }
 }
 
 /// The studies of the paper: Fig. 4 sweeps c and k1 for the symmetric case, Fig. 5 sweeps c, k,
 /// k1 and k3 for the nonsymmetric one.
 pub const STUDIES: [(Case, SweptParameter); 6] = [
-    (Case::Symmetric, SweptParameter::RotaryRestoring),
-    (Case::Symmetric, SweptParameter::RotaryDamping),
-    (Case::Nonsymmetric, SweptParameter::RotaryRestoring),
-    (Case::Nonsymmetric, SweptParameter::CableStiffness),
-    (Case::Nonsymmetric, SweptParameter::RotaryDamping),
-    (Case::Nonsymmetric, SweptParameter::CableDamping),
+    (Case::Symmetric, ROTARY_RESTORING),
+    (Case::Symmetric, ROTARY_DAMPING),
+    (Case::Nonsymmetric, ROTARY_RESTORING),
+    (Case::Nonsymmetric, CABLE_STIFFNESS),
+    (Case::Nonsymmetric, ROTARY_DAMPING),
+    (Case::Nonsymmetric, CABLE_DAMPING),
 ];
 
 /// One point of a study.
@@ -163,7 +158,7 @@ impl Study {
 /// `count` evenly spaced values over the parameter's range, with the nominal value added (so
 /// that the nominal design is on every curve), increasing.
 pub fn study_values(parameter: SweptParameter, nominal: f64, count: usize) -> Vec<f64> {
-    let (low, high) = parameter.range();
+    let (low, high) = parameter.range;
     let steps = count.max(2) - 1;
     let mut values: Vec<f64> = (0..=steps)
         .map(|step| low + (high - low) * step as f64 / steps as f64)
@@ -181,19 +176,21 @@ pub fn study_values(parameter: SweptParameter, nominal: f64, count: usize) -> Ve
 /// # Errors
 ///
 /// When a point has no equilibrium or an eigenvalue computation fails.
-pub fn run_studies<M: StationModel>(count: usize, progress: &ProgressBar) -> Result<Vec<Study>> {
-    let plans: Vec<(Case, SweptParameter, f64, Vec<f64>)> = STUDIES
+pub fn run_studies<M: Model>(count: usize, progress: &ProgressBar) -> Result<Vec<Study>> {
+    let plans = STUDIES
         .iter()
         .map(|&(case, parameter)| {
-            let nominal = parameter.value(&case.nominal());
-            (
+            let model = station_model::<M>(&case.nominal())?;
+            let nominal = model.parameter(parameter.parameters[0])?;
+            Ok((
                 case,
                 parameter,
                 nominal,
                 study_values(parameter, nominal, count),
-            )
+                model,
+            ))
         })
-        .collect();
+        .collect::<Result<Vec<_>>>()?;
     let work: Vec<(usize, f64)> = plans
         .iter()
         .enumerate()
@@ -203,10 +200,9 @@ pub fn run_studies<M: StationModel>(count: usize, progress: &ProgressBar) -> Res
     let results: Vec<Option<f64>> = work
         .par_iter()
         .map(|&(index, value)| {
-            let (case, parameter, _, _) = &plans[index];
-            let parameters = parameter.with_value(&case.nominal(), value);
-            let time_constant = least_damped_time_constant_s::<M>(&parameters)
-                .with_context(|| format!("{} case, {} = {value}", case.name(), parameter.name()));
+            let (case, parameter, _, _, model) = &plans[index];
+            let time_constant = least_damped_time_constant_s(&parameter.with_value(model, value)?)
+                .with_context(|| format!("{} case, {} = {value}", case.name(), parameter.name));
             progress.inc(1);
             time_constant
         })
@@ -215,7 +211,7 @@ pub fn run_studies<M: StationModel>(count: usize, progress: &ProgressBar) -> Res
     let mut results = results.into_iter();
     Ok(plans
         .into_iter()
-        .map(|(case, parameter, nominal, values)| Study {
+        .map(|(case, parameter, nominal, values, _)| Study {
             case,
             parameter,
             nominal,
@@ -246,7 +242,7 @@ pub fn studies_csv(studies: &[Study]) -> String {
                 csv,
                 "{},{},{},{},{}",
                 study.case.name(),
-                study.parameter.name(),
+                study.parameter.name,
                 point.value,
                 time_constant,
                 point.stable()

@@ -4,7 +4,7 @@
 //! checked against closed forms.
 
 use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
-use lagrange_runtime::second_order_characteristic_polynomial;
+use lagrange_runtime::{second_order_characteristic_polynomial, Model};
 
 use crate::output::report_json;
 use crate::*;
@@ -28,7 +28,9 @@ fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
 }
 
 fn reference(case: Case) -> Reference {
-    Reference::from_parameters(&case.nominal())
+    Reference {
+        parameters: case.nominal(),
+    }
 }
 
 fn nominal_equilibrium(case: Case) -> Equilibrium {
@@ -152,13 +154,14 @@ fn paper_equilibrium_numbers_differ_from_its_data_as_the_reference_says() {
 #[test]
 fn no_equilibrium_below_the_least_cable_stiffness() {
     // §6 C: "k > μ(ω+s)²" is the condition for an equilibrium to exist; 86.36 lb/ft here.
-    let parameters = StationParameters {
+    let parameters = Station {
         k: 80.0,
         ..Case::Nonsymmetric.nominal()
     };
-    let error = analyse::<Reference>(&parameters).expect_err("no equilibrium for k below μ(ω+s)²");
+    let model = Reference { parameters };
+    let error = analyse(&model).expect_err("no equilibrium for k below μ(ω+s)²");
     assert!(error.to_string().contains("μ(ω+s)²"), "{error}");
-    assert!(least_damped_time_constant_s::<Reference>(&parameters).is_err());
+    assert!(least_damped_time_constant_s(&model).is_err());
 }
 
 // The coefficients and the linear equations, §2–§4.
@@ -217,7 +220,7 @@ fn reference_full_system_has_the_structure_of_section_3() {
 }
 
 /// The Lagrangian `T − V` of §1 in `x = (l, θ, φ1, φ2, l̇, θ̇, φ̇1, φ̇2)`.
-fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
+fn lagrangian(parameters: &Station, x: &SVector<f64, 8>) -> f64 {
     let p = parameters;
     let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) =
         (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
@@ -227,7 +230,7 @@ fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
     let u_b = gamma * l + omega1 * p.rho1 * phi1.cos() + omega2 * p.rho2 * phi2.cos();
     let kinetic = 0.5 * p.i1 * omega1 * omega1
         + 0.5 * p.i2 * omega2 * omega2
-        + 0.5 * p.reduced_mass() * (u_a * u_a + u_b * u_b);
+        + 0.5 * reduced_mass(p) * (u_a * u_a + u_b * u_b);
     let potential =
         0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
     kinetic - potential
@@ -272,7 +275,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         );
 
         let dissipation = [parameters.k3, 0.0, parameters.k1, parameters.k2];
-        let mu = parameters.reduced_mass();
+        let mu = reduced_mass(&parameters);
         let s = parameters.s;
         let coordinate_scale = [l_eq, 1.0, 1.0, 1.0];
         let row_scale = |row: usize| {
@@ -319,7 +322,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
     // §3–§4: eliminating β by δp_θ = 0 removes exactly the double zero root of the cyclic β and
     // its first integral. Checked at both nominal cases and at a point far from them.
-    let far = StationParameters {
+    let far = Station {
         k: 300.0,
         k3: 5.0,
         c1: 0.0,
@@ -328,9 +331,9 @@ fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
         ..Case::Nonsymmetric.nominal()
     };
     for parameters in [Case::Nonsymmetric.nominal(), Case::Symmetric.nominal(), far] {
-        let model = Reference::from_parameters(&parameters);
+        let model = Reference { parameters };
         let reduced = reduced_roots_tau(&model).expect("reduced roots");
-        let full = model.full_eigenvalues_tau().expect("full eigenvalues");
+        let full = analysed_roots_tau(&model).expect("full eigenvalues");
         assert_eq!((reduced.len(), full.len()), (6, 8));
         let (without_zero_roots, zero_magnitude) =
             drop_zero_roots(&full).expect("eight eigenvalues");
@@ -382,12 +385,12 @@ fn characteristic_polynomial_matches_section_4() {
 #[test]
 fn constant_term_without_restoring_springs_is_gamma_to_the_fourth_rho_rho_l() {
     // §4: with c1 = c2 = 0, a9a15 − a6²a12² = Γ⁴ρ̄1ρ̄2L̄ (so it vanishes only for Γ = 0).
-    let parameters = StationParameters {
+    let parameters = Station {
         c1: 0.0,
         c2: 0.0,
         ..Case::Nonsymmetric.nominal()
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let g = model.reference_groups();
     let [_, _, _, _, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, _] = model.coefficients();
     let expected = g.gamma.powi(4) * g.rho1_bar * g.rho2_bar * g.l_bar;
@@ -436,12 +439,12 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
     // 2I/k1 = 2 · 86,400 / 13,000 s.
     let expected = 2.0 * 86_400.0 / 13_000.0;
     for c in [0.0, 2500.0, 5000.0, 10_000.0] {
-        let parameters = StationParameters {
+        let parameters = Station {
             c1: c,
             c2: c,
             ..Case::Symmetric.nominal()
         };
-        let time_constant = least_damped_time_constant_s::<Reference>(&parameters)
+        let time_constant = least_damped_time_constant_s(&Reference { parameters })
             .expect("analysis")
             .expect("stable");
         assert_relative(
@@ -456,14 +459,14 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
 #[test]
 fn point_mass_limit_gives_the_cable_equation() {
     // §5: with I = ρ = 0 the l-row is l̄'' + k̄3 l̄' + (k̄ + 3Γ²) l̄ = 0, uncoupled from φ.
-    let parameters = StationParameters {
+    let parameters = Station {
         i1: 0.0,
         i2: 0.0,
         rho1: 0.0,
         rho2: 0.0,
         ..Case::Nonsymmetric.nominal()
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let g = model.reference_groups();
     let (_, damping, stiffness) = model.reduced();
     assert_relative(damping[(0, 0)], g.k3_bar, 1e-15, "k̄3");
@@ -480,7 +483,7 @@ fn point_mass_limit_gives_the_cable_equation() {
 fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
     // Both nominal designs are stable, with every Hurwitz determinant positive.
     for case in Case::ALL {
-        let analysis = analyse::<Reference>(&case.nominal()).expect("analysis");
+        let analysis = analyse(&reference(case)).expect("analysis");
         assert!(analysis.routh_hurwitz.stable, "{} case", case.name());
         assert_eq!(analysis.routh_hurwitz.unstable_root_count, Some(0));
         assert!(analysis.least_damped_time_constant_s.is_some());
@@ -492,27 +495,32 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
     }
     // Without rotary damping (k1 = k2 = 0) the symmetric antiphase mode is undamped (§5): not
     // stable, and no time constant.
-    let undamped = StationParameters {
+    let undamped = Station {
         k1: 0.0,
         k2: 0.0,
         ..Case::Symmetric.nominal()
     };
-    let analysis = analyse::<Reference>(&undamped).expect("analysis");
+    let analysis = analyse(&Reference {
+        parameters: undamped,
+    })
+    .expect("analysis");
     assert!(!analysis.routh_hurwitz.stable);
     assert_eq!(analysis.least_damped_time_constant_s, None);
     // With c1 = c2 = 0 and the spin equal and opposite to the orbital rate (Γ = 0) the constant
     // term vanishes (§4 and the paper's remark): a zero root, not stable.
     let parameters = Case::Nonsymmetric.nominal();
-    let counter_spinning = StationParameters {
+    let counter_spinning = Station {
         c1: 0.0,
         c2: 0.0,
         s: -parameters.omega,
         ..parameters
     };
-    let model = Reference::from_parameters(&counter_spinning);
+    let model = Reference {
+        parameters: counter_spinning,
+    };
     assert_eq!(model.reference_groups().gamma, 0.0);
     assert_eq!(model.characteristic_polynomial()[0], 0.0);
-    let analysis = analyse::<Reference>(&counter_spinning).expect("analysis");
+    let analysis = analyse(&model).expect("analysis");
     assert!(!analysis.routh_hurwitz.stable);
 }
 
@@ -532,11 +540,102 @@ fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
     let printed_names: Vec<&str> = PRINTED_COEFFICIENTS.iter().map(|c| c.name).collect();
     assert_eq!(printed_names, names);
-    assert_eq!(
-        reference(Case::Symmetric).coefficient_names().to_vec(),
-        printed_names
-    );
+    let coefficients = Model::coefficients(&reference(Case::Symmetric));
+    let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
+    assert_eq!(names, printed_names);
     assert_eq!(printed_group_definition("k3_bar"), None);
+}
+
+// The generated code against the oracle, through the same trait (`Model`).
+
+/// The parameter sets compared: the two nominal cases, and two far from them.
+fn parameter_sets() -> Vec<Station> {
+    let nonsymmetric = Case::Nonsymmetric.nominal();
+    vec![
+        nonsymmetric,
+        Case::Symmetric.nominal(),
+        Station {
+            k: 300.0,
+            k3: 5.0,
+            c1: 0.0,
+            c2: 20_000.0,
+            k1: 1000.0,
+            ..nonsymmetric
+        },
+        Station {
+            omega: -0.3 * nonsymmetric.s,
+            rho2: 30.0,
+            i2: 5000.0,
+            k2: 30_000.0,
+            ..nonsymmetric
+        },
+    ]
+}
+
+/// The value of `name` in a list of named values.
+fn value_of(values: &[lagrange_runtime::Named], name: &str) -> f64 {
+    values
+        .iter()
+        .find(|value| value.name == name)
+        .expect(name)
+        .value
+}
+
+#[test]
+fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference() {
+    for generated in parameter_sets() {
+        let reference = Reference {
+            parameters: generated,
+        };
+        let (unknowns, expected) = (Model::unknowns(&generated), reference.unknowns());
+        assert_relative(
+            value_of(&unknowns, "l_eq"),
+            value_of(&expected, "l_eq"),
+            1e-12,
+            "l_eq",
+        );
+        assert_relative(
+            generated.time_scale(),
+            Model::time_scale(&reference),
+            1e-15,
+            "time scale",
+        );
+        let expected = Model::coefficients(&reference);
+        for coefficient in Model::coefficients(&generated) {
+            let wanted = value_of(&expected, coefficient.name);
+            assert_relative(coefficient.value, wanted, 1e-12, coefficient.name);
+        }
+        let roots = reduced_roots_tau(&generated).expect("generated reduced roots");
+        let expected = reduced_roots_tau(&reference).expect("reference reduced roots");
+        assert!(
+            root_distance(&roots, &expected) < 1e-10,
+            "reduced roots {roots:?} vs {expected:?}"
+        );
+        // The dimensional 4-DOF linearisation, scaled to τ, without its two zero roots.
+        let full = full_eigenvalues_tau(&generated).expect("full eigenvalues");
+        let (full, _) = drop_zero_roots(&full).expect("eight");
+        assert!(
+            root_distance(&full, &expected) < 1e-8,
+            "full eigenvalues {full:?} vs {expected:?}"
+        );
+        // Same normalisation, a1·det(Mλ² + Cλ + K): the coefficients agree one by one.
+        let expected = reference.characteristic_polynomial();
+        for (power, value) in Model::characteristic_polynomial(&generated)
+            .iter()
+            .enumerate()
+        {
+            assert_relative(value.value, expected[power], 1e-9, &format!("λ^{power}"));
+        }
+    }
+    for case in Case::ALL {
+        let analysis = analyse(&case.nominal()).expect("analysis");
+        assert!(
+            analysis.consistency.consistent,
+            "{} case: {:?}",
+            case.name(),
+            analysis.consistency
+        );
+    }
 }
 
 // The report machinery.
@@ -582,13 +681,14 @@ fn polynomial_roots_and_root_distance_match_closed_forms() {
 
 #[test]
 fn study_values_span_the_range_and_include_the_nominal_value() {
-    let values = study_values(SweptParameter::CableStiffness, 1000.0, 5);
+    let values = study_values(CABLE_STIFFNESS, 1000.0, 5);
     assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
-    let values = study_values(SweptParameter::RotaryRestoring, 5000.0, 5);
+    let values = study_values(ROTARY_RESTORING, 5000.0, 5);
     assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
-    let parameters = SweptParameter::RotaryDamping.with_value(&Case::Nonsymmetric.nominal(), 7.0);
+    let nominal = Case::Nonsymmetric.nominal();
+    let parameters = ROTARY_DAMPING.with_value(&nominal, 7.0).expect("k1, k2");
     assert_eq!((parameters.k1, parameters.k2), (7.0, 7.0));
-    let parameters = SweptParameter::RotaryRestoring.with_value(&Case::Nonsymmetric.nominal(), 3.0);
+    let parameters = ROTARY_RESTORING.with_value(&nominal, 3.0).expect("c1, c2");
     assert_eq!((parameters.c1, parameters.c2), (3.0, 3.0));
 }
 
@@ -597,7 +697,7 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
     let keys: Vec<(&str, &str)> = studies
         .iter()
-        .map(|study| (study.case.name(), study.parameter.name()))
+        .map(|study| (study.case.name(), study.parameter.name))
         .collect();
     assert_eq!(
         keys,
@@ -614,7 +714,7 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
     assert!(!studies[1].points[0].stable());
     // At every study's nominal point the time constant is the nominal design's.
     for study in &studies {
-        let nominal = least_damped_time_constant_s::<Reference>(&study.case.nominal())
+        let nominal = least_damped_time_constant_s(&reference(study.case))
             .expect("nominal")
             .expect("stable");
         assert_eq!(study.at_nominal(), Some(nominal));
@@ -649,15 +749,10 @@ fn plots_are_svg_with_text_and_no_fonts_needed() {
 fn report_json_has_the_required_fields() {
     let analyses: Vec<(Case, CaseAnalysis)> = Case::ALL
         .iter()
-        .map(|&case| {
-            (
-                case,
-                analyse::<Reference>(&case.nominal()).expect("analysis"),
-            )
-        })
+        .map(|&case| (case, analyse(&reference(case)).expect("analysis")))
         .collect();
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
-    let text = report_json(Reference::SOURCE, &analyses, &studies).expect("json");
+    let text = report_json("Reference", &analyses, &studies).expect("json");
     let json: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
     for case in ["nonsymmetric", "symmetric"] {
         let equilibrium = &json["equilibrium"][case];

@@ -489,14 +489,14 @@ fn bainum_figures_2_and_3_follow_the_papers_equilibrium() {
     let figures = figures(&out, 21).unwrap();
     let nominal = Case::Nonsymmetric.nominal();
     for &(k, length) in &figures.length_against_stiffness {
-        let expected = paper_length(&lagrange_reports::StationParameters { k, ..nominal });
+        let expected = paper_length(&lagrange_reports::Station { k, ..nominal });
         assert!(
             (length - expected).abs() < 1e-9 * expected,
             "k = {k}: {length} against {expected}"
         );
     }
     for &(s, length) in &figures.length_against_spin {
-        let expected = paper_length(&lagrange_reports::StationParameters { s, ..nominal });
+        let expected = paper_length(&lagrange_reports::Station { s, ..nominal });
         assert!(
             (length - expected).abs() < 1e-9 * expected,
             "s = {s}: {length} against {expected}"
@@ -509,7 +509,7 @@ fn bainum_figures_2_and_3_follow_the_papers_equilibrium() {
         (figures.nominal_length - paper_length(&nominal)).abs() < 1e-9 * figures.nominal_length
     );
     for &(s, k) in &figures.stiffness_against_spin {
-        let held = paper_length(&lagrange_reports::StationParameters { s, k, ..nominal });
+        let held = paper_length(&lagrange_reports::Station { s, k, ..nominal });
         assert!(
             (held - figures.nominal_length).abs() < 1e-6 * figures.nominal_length,
             "s = {s}, k = {k}: {held}"

@@ -13,12 +13,12 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::output::{files, report_json, text_report};
-use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, StationModel};
+use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, Station};
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
 /// `models/src/station.rs`. (`lagrange_reports::Reference`, the hand-written equations of the
 /// reference document, is the independent oracle its tests compare with.)
-type Model = lagrange_models::StationCableCounterweight;
+const SOURCE: &str = "generated: lagrange_models::StationCableCounterweight (cargo xtask generate)";
 
 const USAGE: &str = "usage: bainum --out DIR [--points N]";
 
@@ -52,8 +52,7 @@ fn main() -> Result<()> {
         .map(|&case| {
             Ok((
                 case,
-                analyse::<Model>(&case.nominal())
-                    .with_context(|| format!("{} case", case.name()))?,
+                analyse(&case.nominal()).with_context(|| format!("{} case", case.name()))?,
             ))
         })
         .collect::<Result<Vec<_>>>()?;
@@ -66,12 +65,12 @@ fn main() -> Result<()> {
     } else {
         ProgressBar::hidden()
     };
-    let studies = run_studies::<Model>(points, &progress).context("damping study")?;
+    let studies = run_studies::<Station>(points, &progress).context("damping study")?;
 
-    print!("{}", text_report(Model::SOURCE, &analyses, &studies));
+    print!("{}", text_report(SOURCE, &analyses, &studies));
 
     let json_path = out.join(files::JSON);
-    let json = report_json(Model::SOURCE, &analyses, &studies).context("serialising the report")?;
+    let json = report_json(SOURCE, &analyses, &studies).context("serialising the report")?;
     std::fs::write(&json_path, json + "\n")
         .with_context(|| format!("cannot write `{}`", json_path.display()))?;
     let csv_path = out.join(files::STUDY_CSV);
