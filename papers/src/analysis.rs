@@ -9,7 +9,7 @@ use lagrange_runtime::{
     modes_from_eigenvalues, routh_hurwitz, Model, Named, RouthHurwitz, SecondOrderSystem,
 };
 
-use crate::{reduced_mass, Station, PRINTED_COEFFICIENTS};
+use crate::{by_name, reduced_mass, Station, PRINTED_COEFFICIENTS};
 
 /// Standard gravity, ft/s².
 pub const STANDARD_GRAVITY: f64 = 32.174;
@@ -128,35 +128,6 @@ pub struct CaseAnalysis {
     pub consistency: Consistency,
 }
 
-/// The station's parameters of a model, read by name.
-///
-/// # Errors
-///
-/// When the model lacks one of the station's parameters.
-pub fn parameters_of<M: Model>(model: &M) -> Result<Station> {
-    let values = Station::parameter_names()
-        .iter()
-        .map(|name| model.parameter(name))
-        .collect::<Result<Vec<f64>, _>>()?;
-    Ok(Station::from_parameter_values(&values)?)
-}
-
-/// The model with these parameters (by name).
-///
-/// # Errors
-///
-/// When the model's parameters are not the station's.
-pub fn station_model<M: Model>(parameters: &Station) -> Result<M> {
-    let mut model = M::from_parameter_values(&vec![0.0; M::parameter_names().len()])?;
-    for (name, value) in Station::parameter_names()
-        .iter()
-        .zip(parameters.parameter_values())
-    {
-        model.set_parameter(name, value)?;
-    }
-    Ok(model)
-}
-
 /// The model's steady spin, from its solved `l_eq`.
 ///
 /// # Errors
@@ -166,7 +137,7 @@ pub fn model_equilibrium<M: Model>(model: &M) -> Result<Equilibrium> {
     let unknowns = model.unknowns();
     let l_eq = unknowns.iter().find(|unknown| unknown.name == "l_eq");
     let l_eq = l_eq.context("the model solves no `l_eq`")?.value;
-    equilibrium(&parameters_of(model)?, l_eq)
+    equilibrium(&by_name::<Station, _>(model)?, l_eq)
 }
 
 /// The eigenvalues of a second-order system (`what` names it in errors).
@@ -293,7 +264,7 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     };
 
     Ok(CaseAnalysis {
-        parameters: parameters_of(model)?,
+        parameters: by_name::<Station, _>(model)?,
         equilibrium,
         seconds_per_tau,
         groups: model.groups(),

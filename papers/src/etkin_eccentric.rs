@@ -12,7 +12,7 @@ use lagrange_runtime::{floquet_of, floquet_tolerances, periodic_response_of};
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use crate::etkin::EtkinParameters;
+use crate::etkin::table_i;
 use crate::plot::{plot_error, write_svg_and_png, Figure};
 
 /// One eccentricity's results.
@@ -28,7 +28,7 @@ pub struct EccentricPoint {
 
 /// The satellite of Etkin's Table I at `(b/a, r)` in an orbit of eccentricity `e`.
 pub fn satellite(b_over_a: f64, r: f64, e: f64) -> EtkinSatelliteEccentric {
-    let p = EtkinParameters::table_i(b_over_a, r);
+    let p = table_i(b_over_a, r);
     EtkinSatelliteEccentric {
         m_b: p.m_b,
         a_b: p.a_b,

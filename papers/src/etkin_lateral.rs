@@ -11,7 +11,7 @@ use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::{modal_analysis, state_space, Linearized, Mode};
 use plotters::prelude::*;
 
-use crate::etkin::EtkinParameters;
+use crate::etkin::table_i;
 use crate::plot::{plot_error, write_svg_and_png, Figure};
 
 /// The coordinates of `EtkinSatellite3d`: yaw, pitch, roll, then the two hinge angles.
@@ -21,7 +21,7 @@ pub const PITCH_PLANE: [usize; 3] = [1, 3, 4];
 
 /// The satellite of Etkin's Table I at `(b/a, r)`, in three dimensions.
 pub fn satellite(b_over_a: f64, r: f64) -> EtkinSatellite3d {
-    let p = EtkinParameters::table_i(b_over_a, r);
+    let p = table_i(b_over_a, r);
     EtkinSatellite3d {
         m_b: p.m_b,
         a_b: p.a_b,

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use lagrange_runtime::Model;
 
-use crate::{least_damped_time_constant_s, station_model, Case};
+use crate::{by_name, least_damped_time_constant_s, Case};
 
 /// A constant the study varies: its key in the CSV file, the parameters it sets (both members of
 /// a pair), an axis label with the unit, and the range swept.
@@ -180,7 +180,7 @@ pub fn run_studies<M: Model>(count: usize, progress: &ProgressBar) -> Result<Vec
     let plans = STUDIES
         .iter()
         .map(|&(case, parameter)| {
-            let model = station_model::<M>(&case.nominal())?;
+            let model = by_name::<M, _>(&case.nominal())?;
             let nominal = model.parameter(parameter.parameters[0])?;
             Ok((
                 case,

@@ -887,9 +887,7 @@ fn pitch_stability_chart_marks_the_first_tongue() {
 #[test]
 fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
     use lagrange_runtime::{eigenvalues, floquet_of, floquet_tolerances, Linearized};
-    let circular = <lagrange_models::EtkinSatellite as crate::etkin::EtkinModel>::from_parameters(
-        &crate::etkin::EtkinParameters::table_i(5.0, 0.4),
-    );
+    let circular = crate::etkin::table_i(5.0, 0.4);
     let mut expected: Vec<Complex<f64>> = eigenvalues(&circular.state_matrix().unwrap())
         .unwrap()
         .iter()
@@ -935,9 +933,7 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
     use lagrange_runtime::Linearized;
     for (b_over_a, r) in [(5.0, 0.4), (2.0, 0.1), (9.0, 1.0)] {
         let spatial = satellite(b_over_a, r);
-        let planar = <lagrange_models::EtkinSatellite as crate::etkin::EtkinModel>::from_parameters(
-            &crate::etkin::EtkinParameters::table_i(b_over_a, r),
-        );
+        let planar = crate::etkin::table_i(b_over_a, r);
         for (name, spatial_matrix, planar_matrix) in [
             (
                 "M",
@@ -961,7 +957,7 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
                 "b/a = {b_over_a}, r = {r}, {name}: {spatial_matrix} vs {planar_matrix}"
             );
         }
-        let p = crate::etkin::EtkinParameters::table_i(b_over_a, r);
+        let p = crate::etkin::table_i(b_over_a, r);
         let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
         let expected = rigid_roll_yaw_frequencies(p.a_b + 2.0 * arm, p.b_b + 2.0 * arm, p.c_b);
         // Eigenvalues ±i s for each root (a double zero root, a neutral yaw, is resolved to
@@ -991,7 +987,7 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
         .filter(|mode| mode.natural_frequency > 1e-6)
         .map(|mode| mode.natural_frequency)
         .collect();
-    let p = crate::etkin::EtkinParameters::table_i(5.0, 0.4);
+    let p = crate::etkin::table_i(5.0, 0.4);
     let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
     let k1 = (p.b_b + 2.0 * arm - p.c_b) / (p.a_b + 2.0 * arm);
     assert_eq!(oscillating.len(), 1, "{modes:?}");

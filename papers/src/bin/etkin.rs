@@ -15,13 +15,15 @@ use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
 use lagrange_reports::etkin::{
     anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
-    run_response_sweep, run_table, Convention, EtkinModel, EtkinParameters, ModePlot, ResponsePlot,
+    run_response_sweep, run_table, table_i, Convention, ModePlot, ResponsePlot, Satellite,
 };
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
 /// `lagrange_families::etkin_satellite`. (`lagrange_reports::etkin::Reference`, the
 /// reference document's equations by hand, is the oracle its tests compare with.)
-type Model = lagrange_models::EtkinSatellite;
+type Model = Satellite;
+
+const SOURCE: &str = "generated: lagrange_models::EtkinSatellite (cargo xtask generate)";
 
 const USAGE: &str = "usage: etkin [--conventions consistent|paper] --out DIR";
 
@@ -62,13 +64,15 @@ fn main() -> Result<()> {
     let resonances = find_resonances::<Model>(convention, &response).context("resonances")?;
     let anchors = anchors::<Model>(convention).context("anchors")?;
 
-    let model = Model::from_parameters(&EtkinParameters::table_i(1.0, 0.0));
+    let model = table_i(1.0, 0.0);
+    let coefficients = lagrange_runtime::Model::coefficients(&model);
+    let polynomial = lagrange_runtime::Model::characteristic_polynomial(&model);
     let report = Report {
-        source: Model::SOURCE,
+        source: SOURCE,
         convention,
-        coefficient_names: model.coefficient_names(),
-        coefficient_expressions: model.coefficient_expressions(),
-        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        coefficient_names: coefficients.iter().map(|c| c.name).collect(),
+        coefficient_expressions: coefficients.iter().map(|c| c.expression).collect(),
+        characteristic_polynomial_expressions: polynomial.iter().map(|c| c.expression).collect(),
         table: &table,
         sweeps: &sweeps,
         response: &response,

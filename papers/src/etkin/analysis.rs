@@ -5,12 +5,52 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues, harmonic_response_to_cos_sin, modes_from_eigenvalues,
-    second_order_characteristic_polynomial, second_order_state_matrix, Error, ModeKind,
+    eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, modes_from_eigenvalues,
+    second_order_characteristic_polynomial, second_order_state_matrix, Error, ModeKind, Model,
 };
 
-use super::{Convention, EtkinModel, EtkinParameters, Family};
-use crate::{polynomial_roots, root_distance};
+use super::{table_i, Convention, EtkinModel, Family, Satellite};
+use crate::{by_name, polynomial_roots, root_distance};
+
+/// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
+///
+/// # Errors
+///
+/// When they are not named `i, i1, i2, i3, i4, r` in order.
+pub fn coefficient_values<M: Model>(model: &M) -> Result<[f64; 6]> {
+    let coefficients = model.coefficients();
+    let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
+    ensure!(
+        names == ["i", "i1", "i2", "i3", "i4", "r"],
+        "the model's coefficients are {names:?}, not `i, i1, i2, i3, i4, r` in order"
+    );
+    Ok(std::array::from_fn(|index| coefficients[index].value))
+}
+
+/// The analysed linear system `(M, C, K)` of a model, in ν, divided by `n0² B_b`.
+///
+/// # Errors
+///
+/// When the model has no analysed system over three coordinates.
+pub fn analysed_matrices<M: Model>(
+    model: &M,
+) -> Result<(Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)> {
+    let system = model
+        .analysed_linear()
+        .context("the model has no analysed system")?;
+    ensure!(
+        system.coordinates.len() == 3,
+        "the analysed system is not over (θ, α, β)"
+    );
+    let fixed = |matrix: &lagrange_runtime::nalgebra::DMatrix<f64>| {
+        Matrix3::from_iterator(matrix.iter().copied())
+    };
+    Ok((
+        fixed(&system.mass),
+        fixed(&system.damping),
+        fixed(&system.stiffness),
+    ))
+}
 
 /// The model's outputs agree when they differ by less than this fraction of the largest root or
 /// coefficient.
@@ -153,15 +193,12 @@ impl ConventionSystem {
     /// # Errors
     ///
     /// When the paper's matrices are not symmetric under `α ↔ β` or not finite.
-    pub fn new<M: EtkinModel>(
-        model: &M,
-        parameters: &EtkinParameters,
-        convention: Convention,
-    ) -> Result<ConventionSystem> {
-        let coefficients = convention.coefficients(model.coefficients(), parameters);
+    pub fn new<M: EtkinModel>(model: &M, convention: Convention) -> Result<ConventionSystem> {
+        let parameters = by_name::<Satellite, _>(model)?;
+        let coefficients = convention.coefficients(coefficient_values(model)?, &parameters);
         let (forcing_cos, forcing_sin) = model.forcing();
         let ((mass, damping, stiffness), factors) = match convention {
-            Convention::Consistent => (model.analysed_linear(), model.characteristic_factors()),
+            Convention::Consistent => (analysed_matrices(model)?, model.characteristic_factors()),
             Convention::Paper => {
                 let (mass, damping, stiffness) = section5_matrices(&coefficients);
                 (
@@ -432,7 +469,7 @@ pub struct PointAnalysis {
     /// The damping parameter `r` of the grid (the coefficient `r` is the model's value).
     pub r: f64,
     /// The parameters.
-    pub parameters: EtkinParameters,
+    pub parameters: Satellite,
     /// The convention's linear system.
     pub system: ConventionSystem,
     /// The roots of the symmetric factor.
@@ -457,8 +494,7 @@ pub fn table_i_system<M: EtkinModel>(
     r: f64,
     convention: Convention,
 ) -> Result<ConventionSystem> {
-    let parameters = EtkinParameters::table_i(b_over_a, r);
-    ConventionSystem::new(&M::from_parameters(&parameters), &parameters, convention)
+    ConventionSystem::new(&by_name::<M, _>(&table_i(b_over_a, r))?, convention)
 }
 
 /// The full analysis of the Table I point `(b/a, r)`.
@@ -471,14 +507,9 @@ pub fn analyse_point<M: EtkinModel>(
     r: f64,
     convention: Convention,
 ) -> Result<PointAnalysis> {
-    let parameters = EtkinParameters::table_i(b_over_a, r);
-    let model = M::from_parameters(&parameters);
-    let names = model.coefficient_names();
-    ensure!(
-        names == ["i", "i1", "i2", "i3", "i4", "r"],
-        "the model's coefficients are {names:?}, not `i, i1, i2, i3, i4, r` in order"
-    );
-    let system = ConventionSystem::new(&model, &parameters, convention)?;
+    let parameters = table_i(b_over_a, r);
+    let model = by_name::<M, _>(&parameters)?;
+    let system = ConventionSystem::new(&model, convention)?;
     let symmetric_roots = system.symmetric_roots()?;
     let antisymmetric_roots = system.antisymmetric_roots()?;
     let modes = system.modes()?;
@@ -505,10 +536,11 @@ pub fn analyse_point<M: EtkinModel>(
         &system.stiffness,
     )?)?;
 
-    let (model_mass, model_damping, model_stiffness) = model.analysed_linear();
-    let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
+    let (model_mass, model_damping, model_stiffness) = analysed_matrices(&model)?;
+    let model_coefficients = coefficient_values(&model)?;
+    let (form_mass, form_damping, form_stiffness) = section5_matrices(&model_coefficients);
     let (model_cos, model_sin) = model.forcing();
-    let [i, i1, ..] = model.coefficients();
+    let [i, i1, ..] = model_coefficients;
     let form_sin = 2.0 * Vector3::new(i, i1, i1);
     let scale = model_mass
         .amax()
@@ -536,12 +568,17 @@ pub fn analyse_point<M: EtkinModel>(
                         &monic(&model_antisymmetric),
                         &monic(&split_antisymmetric),
                     ));
-                let polynomial =
-                    relative_difference(&model.characteristic_polynomial(), &determinant);
-                let linearized: Vec<Complex<f64>> = eigenvalues(&model.linearized_state_matrix()?)?
-                    .into_iter()
-                    .map(|value| value * model.time_scale())
+                let polynomial: Vec<f64> = model
+                    .characteristic_polynomial()
+                    .iter()
+                    .map(|c| c.value)
                     .collect();
+                let polynomial = relative_difference(&polynomial, &determinant);
+                let linearized: Vec<Complex<f64>> =
+                    eigenvalues_dynamic(&model.linear_system()?.state_matrix)?
+                        .into_iter()
+                        .map(|value| value * model.time_scale())
+                        .collect();
                 (
                     Some(split),
                     Some(polynomial),

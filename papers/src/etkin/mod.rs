@@ -2,10 +2,11 @@
 //! the modes of the body with two hinged, damped stabilizer rods (the paper's Table I and
 //! Figs. 3.2–3.3) and the steady response to orbit ellipticity (Figs. 3.4–3.5).
 //!
-//! Everything is written against [`EtkinModel`], so the same report runs on [`Reference`], an
-//! independent hand implementation of `shared/reference/etkin-model.md` §5–§11 (the oracle of
-//! the tests), and on the type `cargo xtask generate` derives from the energies
-//! (`lagrange_models::EtkinSatellite`, see `generated_model.rs`).
+//! Everything is written against [`EtkinModel`] (`lagrange_runtime::Model` and the forcing and
+//! factors it lacks), so the same report runs on [`Reference`], an independent hand
+//! implementation of `shared/reference/etkin-model.md` §5–§11 (the oracle of the tests), and on
+//! the type `cargo xtask generate` derives from the energies ([`Satellite`],
+//! `lagrange_models::EtkinSatellite`), whose struct is also the parameters by name.
 //!
 //! Section numbers (§) are those of the reference document. Coordinates are `(θ, α, β)`, all
 //! angles positive about the orbit normal (§2); the independent variable is the true anomaly ν,
@@ -13,8 +14,6 @@
 //! conventions (§10) are applied by the report, on top of the model: see [`Convention`].
 
 mod analysis;
-// The impl of `EtkinModel` for the generated type.
-mod generated_model;
 pub mod output;
 mod plot;
 mod reference;
@@ -29,66 +28,35 @@ pub use study::*;
 
 use std::f64::consts::{LN_2, TAU};
 
-use lagrange_runtime::nalgebra::{Matrix3, Matrix6, Vector3};
+use lagrange_runtime::nalgebra::Vector3;
+use lagrange_runtime::Model;
 use serde::Serialize;
 
-/// The physical parameters of the satellite (reference §1, §5), in any consistent units.
-///
-/// The field names are those of the generated struct, so converting is a field-by-field copy.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct EtkinParameters {
-    /// Body mass `m_b`.
-    pub m_b: f64,
-    /// Body roll moment of inertia `A_b` (about the along-track axis).
-    pub a_b: f64,
-    /// Body pitch moment of inertia `B_b` (about the orbit normal).
-    pub b_b: f64,
-    /// Body yaw moment of inertia `C_b` (about the body's vertical axis).
-    pub c_b: f64,
-    /// Mass of one stabilizer rod, `m_α`.
-    pub m_rod: f64,
-    /// Pitch moment of inertia of one rod about its own mass centre, `B_α`.
-    pub b_rod: f64,
-    /// Distance of each hinge from the body mass centre, `a`.
-    pub a: f64,
-    /// Distance from a hinge to its rod's mass centre, `ℓ`.
-    pub ell: f64,
-    /// Hinge friction coefficient `c` (couple per unit relative angular rate).
-    pub c: f64,
-    /// Mean orbital angular rate `n0`.
-    pub n0: f64,
-    /// Orbit eccentricity `e`; the linear equations are for the circular orbit and the forcing
-    /// is per unit `e`, so the report sets it to 0.
-    pub e: f64,
-}
+/// The satellite's parameters by name (reference §1, §5): the generated struct's fields, which
+/// the oracle shares.
+pub use lagrange_models::EtkinSatellite as Satellite;
 
-impl EtkinParameters {
-    /// The parameters that reproduce Table I (reference §9): lengths in units of `a`, masses in
-    /// units of `m_b`, `ℓ = b`, `m_α = 0.005 (b/a) m_b`, a centroidal slender-rod
-    /// `B_α = m_α ℓ²/3`, `B_b = 0.6 m_b a²`, `A_b = C_b` (both 0.6), `n0 = 1`, and the hinge
-    /// friction `c = r n0 B_b` for the damping parameter `r`.
-    pub fn table_i(b_over_a: f64, r: f64) -> EtkinParameters {
-        let (a, m_b, n0, b_b) = (1.0, 1.0, 1.0, 0.6);
-        let ell = b_over_a * a;
-        let m_rod = 0.005 * b_over_a * m_b;
-        EtkinParameters {
-            m_b,
-            a_b: b_b,
-            b_b,
-            c_b: b_b,
-            m_rod,
-            b_rod: m_rod * ell * ell / 3.0,
-            a,
-            ell,
-            c: r * n0 * b_b,
-            n0,
-            e: 0.0,
-        }
-    }
-
-    /// The total mass `m = m_b + 2 m_α`.
-    pub fn total_mass(&self) -> f64 {
-        self.m_b + 2.0 * self.m_rod
+/// The parameters that reproduce Table I (reference §9): lengths in units of `a`, masses in
+/// units of `m_b`, `ℓ = b`, `m_α = 0.005 (b/a) m_b`, a centroidal slender-rod `B_α = m_α ℓ²/3`,
+/// `B_b = 0.6 m_b a²`, `A_b = C_b` (both 0.6), `n0 = 1`, the hinge friction `c = r n0 B_b` for
+/// the damping parameter `r`, and `e = 0` (the linear equations are for the circular orbit and
+/// the forcing is per unit `e`).
+pub fn table_i(b_over_a: f64, r: f64) -> Satellite {
+    let (a, m_b, n0, b_b) = (1.0, 1.0, 1.0, 0.6);
+    let ell = b_over_a * a;
+    let m_rod = 0.005 * b_over_a * m_b;
+    Satellite {
+        m_b,
+        a_b: b_b,
+        b_b,
+        c_b: b_b,
+        m_rod,
+        b_rod: m_rod * ell * ell / 3.0,
+        a,
+        ell,
+        c: r * n0 * b_b,
+        n0,
+        e: 0.0,
     }
 }
 
@@ -160,11 +128,7 @@ impl Convention {
 
     /// The coefficients `[I, I1, I2, I3, I4, r]` of this convention, from the model's: the
     /// paper's convention replaces `I2` by `(B_α + m_α ℓ² (1 − m_α/m_b))/B_b` (§10.1).
-    pub fn coefficients(
-        self,
-        model_coefficients: [f64; 6],
-        parameters: &EtkinParameters,
-    ) -> [f64; 6] {
+    pub fn coefficients(self, model_coefficients: [f64; 6], parameters: &Satellite) -> [f64; 6] {
         match self {
             Convention::Consistent => model_coefficients,
             Convention::Paper => {
@@ -201,50 +165,26 @@ impl Family {
     }
 }
 
-/// The satellite's pitch-plane model as the report needs it.
-///
-/// Coordinates are `(θ, α, β)`. The analysed equations are `M q'' + C q' + K q
-/// = e (f_cos cos ν + f_sin sin ν)` in the true anomaly ν, divided by `n0² B_b` (§5–§6).
-pub trait EtkinModel: Sized {
-    /// Where the equations come from, for the report's header.
-    const SOURCE: &'static str;
-
-    /// The model with these parameters.
-    fn from_parameters(parameters: &EtkinParameters) -> Self;
-
-    /// The coefficients' names, `i, i1, i2, i3, i4, r` (Etkin's `I, I1 … I4` divided by `B_b`,
-    /// and `r = c/(n0 B_b)`), in the order of [`EtkinModel::coefficients`].
-    fn coefficient_names(&self) -> [&'static str; 6];
-
-    /// The coefficients' expressions in the parameters.
-    fn coefficient_expressions(&self) -> [&'static str; 6];
-
-    /// The coefficients' values `[I, I1, I2, I3, I4, r]`.
-    fn coefficients(&self) -> [f64; 6];
-
-    /// The model's time units per radian of true anomaly: 1 for the generated model, whose
-    /// independent variable is ν itself, and `1/n0` for [`Reference`], whose dimensional
-    /// equations are in time.
-    fn time_scale(&self) -> f64;
-
-    /// The analysed linear system `(M, C, K)`, divided by `n0² B_b`, in ν.
-    fn analysed_linear(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>);
-
+/// The satellite's pitch-plane model as the report needs it: a [`Model`] whose coordinates are
+/// `(θ, α, β)`, whose coefficients are `i, i1, i2, i3, i4, r` (Etkin's `I, I1 … I4` divided by
+/// `B_b`, and `r = c/(n0 B_b)`) and whose analysed equations are `M q'' + C q' + K q
+/// = e (f_cos cos ν + f_sin sin ν)` in the true anomaly ν, divided by `n0² B_b` (§5–§6), with
+/// what `Model` does not offer: the forcing and the factors of the characteristic polynomial.
+pub trait EtkinModel: Model {
     /// The forcing per unit `e`, `(f_cos, f_sin)`, of the analysed equations.
     fn forcing(&self) -> (Vector3<f64>, Vector3<f64>);
-
-    /// `det(M λ² + C λ + K)` of the analysed system, ascending powers of λ.
-    fn characteristic_polynomial(&self) -> [f64; 7];
-
-    /// The texts of those coefficients.
-    fn characteristic_polynomial_expressions(&self) -> [&'static str; 7];
 
     /// The factors of the characteristic polynomial, ascending powers: the quadratic of the
     /// symmetric mode and the quartic of the antisymmetric modes.
     fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]);
+}
 
-    /// The state matrix of the model's own dimensional linearisation (circular orbit), whose
-    /// eigenvalues times [`EtkinModel::time_scale`] are the roots in ν: for the generated model,
-    /// its `Linearized` impl.
-    fn linearized_state_matrix(&self) -> Result<Matrix6<f64>, lagrange_runtime::Error>;
+impl EtkinModel for Satellite {
+    fn forcing(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.small_parameter_forcing()
+    }
+
+    fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
+        Satellite::characteristic_factors(self)
+    }
 }

@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::nalgebra::Complex;
+use lagrange_runtime::Model;
 use serde_json::{json, Map, Value};
 
 use super::{
@@ -112,7 +113,11 @@ fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
     json!({
         "b_over_a": point.b_over_a,
         "r": point.r,
-        "parameters": point.parameters,
+        "parameters": crate::etkin::Satellite::parameter_names()
+            .iter()
+            .zip(point.parameters.parameter_values())
+            .map(|(name, value)| (name.to_string(), json!(value)))
+            .collect::<Map<String, Value>>(),
         "coefficients": named(names, &point.system.coefficients),
         "factors": { "symmetric": point.system.factors.0, "antisymmetric": point.system.factors.1 },
         "roots": {
@@ -140,11 +145,11 @@ pub struct Report<'a> {
     /// The convention.
     pub convention: Convention,
     /// The model's coefficient names.
-    pub coefficient_names: [&'static str; 6],
+    pub coefficient_names: Vec<&'static str>,
     /// The model's coefficient expressions.
-    pub coefficient_expressions: [&'static str; 6],
+    pub coefficient_expressions: Vec<&'static str>,
     /// The model's characteristic-polynomial texts.
-    pub characteristic_polynomial_expressions: [&'static str; 7],
+    pub characteristic_polynomial_expressions: Vec<&'static str>,
     /// The Table I grid.
     pub table: &'a [PointAnalysis],
     /// The damping sweeps.
@@ -169,7 +174,7 @@ fn largest(table: &[PointAnalysis], distance: fn(&PointAnalysis) -> Option<f64>)
 ///
 /// When serialisation fails (it does not for these types).
 pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
-    let names = report.coefficient_names;
+    let names = &report.coefficient_names;
     let convention = report.convention;
     let sweeps: Vec<Value> = report
         .sweeps
@@ -234,7 +239,7 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         },
         "coefficients": {
             "names": names,
-            "expressions": named_text(&names, &report.coefficient_expressions),
+            "expressions": named_text(names, &report.coefficient_expressions),
             "note": match convention {
                 Convention::Consistent => "the model's coefficients",
                 Convention::Paper => "the model's coefficients with i2 replaced as reference §10.1 says; M, C, K rebuilt in §5's form",
@@ -242,7 +247,7 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         },
         "characteristic_polynomial_expressions": report.characteristic_polynomial_expressions,
         "forcing": "M q'' + C q' + K q = e (f_cos cos nu + f_sin sin nu); response q = Im(q0 e^{i nu}) with our +z signs (Etkin's amplitudes are the negatives)",
-        "points": table.iter().map(|point| point_json(point, &names)).collect::<Vec<_>>(),
+        "points": table.iter().map(|point| point_json(point, names)).collect::<Vec<_>>(),
         "damping_sweeps": sweeps,
         "response_sweep": { "b_over_a": report.response.b_over_a, "curves": curves },
         "resonances": {

@@ -5,16 +5,19 @@
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
 use crate::polynomial::{add, multiply, subtract};
-use lagrange_runtime::nalgebra::{Complex, Matrix3, Matrix6, Vector3};
-use lagrange_runtime::second_order_state_matrix;
+use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix3, Vector3};
+use lagrange_runtime::{
+    named, Error, LinearSystem, Model, Named, SecondOrderForm, SecondOrderSystem,
+};
 
-use super::{EtkinModel, EtkinParameters};
+use super::{EtkinModel, Satellite};
 
-/// The consistent linear pitch-plane equations of the reference document.
+/// The consistent linear pitch-plane equations of the reference document, from the parameters
+/// (the generated struct's fields, by name: no code of the generated model is used).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference {
     /// The physical parameters.
-    pub parameters: EtkinParameters,
+    pub parameters: Satellite,
 }
 
 /// The coefficients' names.
@@ -167,55 +170,81 @@ impl Reference {
     }
 }
 
-impl EtkinModel for Reference {
-    const SOURCE: &'static str =
-        "Reference: hand implementation of shared/reference/etkin-model.md §5–§11";
-
-    fn from_parameters(parameters: &EtkinParameters) -> Self {
-        Reference {
-            parameters: *parameters,
-        }
+impl Model for Reference {
+    fn model_name() -> &'static str {
+        "Reference"
+    }
+    fn coordinate_names() -> &'static [&'static str] {
+        &["theta", "alpha", "beta"]
+    }
+    fn parameter_names() -> &'static [&'static str] {
+        Satellite::parameter_names()
+    }
+    fn input_names() -> &'static [&'static str] {
+        &[]
+    }
+    fn parameter_values(&self) -> Vec<f64> {
+        self.parameters.parameter_values()
+    }
+    fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
+        Satellite::from_parameter_values(values).map(|parameters| Reference { parameters })
     }
 
-    fn coefficient_names(&self) -> [&'static str; 6] {
-        COEFFICIENT_NAMES
+    /// The linearisation of [`Reference::dimensional_matrices`], in time.
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        let system = SecondOrderSystem::new(Self::coordinate_names(), self.dimensional_matrices());
+        Ok(LinearSystem {
+            state_matrix: system.state_matrix()?,
+            input_matrix: DMatrix::zeros(6, 0),
+            second_order: Some(SecondOrderForm {
+                mass: system.mass,
+                damping: system.damping,
+                stiffness: system.stiffness,
+                input: DMatrix::zeros(3, 0),
+            }),
+            coordinates: system.coordinates,
+            inputs: Vec::new(),
+        })
     }
 
-    fn coefficient_expressions(&self) -> [&'static str; 6] {
-        COEFFICIENT_EXPRESSIONS
+    fn coefficients(&self) -> Vec<Named> {
+        named(
+            &COEFFICIENT_NAMES,
+            &COEFFICIENT_EXPRESSIONS,
+            &self.coefficients(),
+        )
     }
 
-    fn coefficients(&self) -> [f64; 6] {
-        Reference::coefficients(self)
+    fn characteristic_polynomial(&self) -> Vec<Named> {
+        let names = [
+            "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
+        ];
+        named(
+            &names,
+            &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
+            &self.characteristic_polynomial(),
+        )
     }
 
+    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
+        Some(SecondOrderSystem::new(
+            Self::coordinate_names(),
+            self.analysed_matrices(),
+        ))
+    }
+
+    /// The reference's equations are in time: `1/n0` per radian of ν.
     fn time_scale(&self) -> f64 {
         1.0 / self.parameters.n0
     }
+}
 
-    fn analysed_linear(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
-        self.analysed_matrices()
-    }
-
+impl EtkinModel for Reference {
     fn forcing(&self) -> (Vector3<f64>, Vector3<f64>) {
         Reference::forcing(self)
     }
 
-    fn characteristic_polynomial(&self) -> [f64; 7] {
-        Reference::characteristic_polynomial(self)
-    }
-
-    fn characteristic_polynomial_expressions(&self) -> [&'static str; 7] {
-        CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS
-    }
-
     fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
         self.section7_factors()
-    }
-
-    /// The state matrix of [`Reference::dimensional_matrices`], in time.
-    fn linearized_state_matrix(&self) -> Result<Matrix6<f64>, lagrange_runtime::Error> {
-        let (mass, damping, stiffness) = self.dimensional_matrices();
-        second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness)
     }
 }

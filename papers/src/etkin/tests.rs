@@ -9,7 +9,9 @@ use std::sync::OnceLock;
 
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
-use lagrange_runtime::{eigenvalues, second_order_characteristic_polynomial, ModeKind};
+use lagrange_runtime::{
+    eigenvalues_dynamic, second_order_characteristic_polynomial, ModeKind, Model,
+};
 
 use super::output::{report_json, Report};
 use super::*;
@@ -40,7 +42,9 @@ fn assert_complex(actual: Complex<f64>, expected: Complex<f64>, tolerance: f64, 
 }
 
 fn reference(b_over_a: f64, r: f64) -> Reference {
-    Reference::from_parameters(&EtkinParameters::table_i(b_over_a, r))
+    Reference {
+        parameters: table_i(b_over_a, r),
+    }
 }
 
 /// The product of two polynomials with ascending coefficients.
@@ -78,8 +82,8 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
         (5.0, [4.694444, 1.597222, 1.362847, 0.024802, 3.694444]),
     ];
     for (b_over_a, expected) in vectors {
-        let parameters = EtkinParameters::table_i(b_over_a, 0.4);
-        let model = Reference::from_parameters(&parameters);
+        let parameters = table_i(b_over_a, 0.4);
+        let model = Reference { parameters };
         let paper = Convention::Paper.coefficients(model.coefficients(), &parameters);
         for (index, name) in ["I", "I1", "I2", "I3", "I4"].iter().enumerate() {
             assert_within(
@@ -117,8 +121,8 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
 fn general_coefficients_reduce_to_the_section9_closed_forms_on_the_table_i_grid() {
     // §5's general definitions, divided by B_b, against §9's closed forms in X and L.
     for b_over_a in TABLE_I_B_OVER_A {
-        let parameters = EtkinParameters::table_i(b_over_a, 0.0);
-        let model = Reference::from_parameters(&parameters);
+        let parameters = table_i(b_over_a, 0.0);
+        let model = Reference { parameters };
         let consistent = model.coefficients();
         let paper = Convention::Paper.coefficients(consistent, &parameters);
         let (closed_consistent, closed_paper) = (
@@ -162,7 +166,7 @@ fn unit(phi: f64) -> ([f64; 2], [f64; 2]) {
 
 /// `L = T − V` of §3–§4 in the orbiting frame, for frame rate `nu_dot` and tidal factor
 /// `tidal = μ/R³`.
-fn lagrangian(p: &EtkinParameters, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, tidal: f64) -> f64 {
+fn lagrangian(p: &Satellite, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, tidal: f64) -> f64 {
     let [theta, alpha, beta] = q;
     let [theta_dot, alpha_dot, beta_dot] = q_dot;
     let (upper, lower) = (theta + alpha, theta + beta);
@@ -170,7 +174,7 @@ fn lagrangian(p: &EtkinParameters, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, ti
     let (u_body, d_body) = unit(theta);
     let (u_upper, d_upper) = unit(upper);
     let (u_lower, d_lower) = unit(lower);
-    let k = p.m_rod * p.ell / p.total_mass();
+    let k = p.m_rod * p.ell / (p.m_b + 2.0 * p.m_rod);
     let combine = |terms: &[(f64, [f64; 2])]| {
         terms.iter().fold([0.0, 0.0], |sum, (factor, vector)| {
             [sum[0] + factor * vector[0], sum[1] + factor * vector[1]]
@@ -217,9 +221,9 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
     // (ν̇ = n0, μ/R³ = n0²) by central differences: M = L_q̇q̇, C = L_q̇q − L_qq̇ + D_q̇q̇,
     // K = −L_qq. They must be §5's dimensional matrices. The ellipticity forcing is −ν̈ g with
     // g = ∂²T/∂q̇∂ν̇ (§5: g = (I, I1, I1)), and q = 0 is an equilibrium for any ν̇ and μ/R³.
-    let table_point = EtkinParameters::table_i(5.0, 0.4);
+    let table_point = table_i(5.0, 0.4);
     // A point away from Table I: A_b ≠ C_b, other mass ratios and a slow orbit.
-    let general = EtkinParameters {
+    let general = Satellite {
         m_b: 3.0,
         a_b: 2.1,
         b_b: 1.7,
@@ -266,7 +270,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 / (4.0 * steps[a] * steps[b])
         };
         let (expected_mass, expected_damping, expected_stiffness) =
-            Reference::from_parameters(&parameters).dimensional_matrices();
+            Reference { parameters }.dimensional_matrices();
         let mut mass = Matrix3::zeros();
         let mut damping = Matrix3::zeros();
         let mut stiffness = Matrix3::zeros();
@@ -301,12 +305,12 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                     / (4.0 * steps[3 + i] * rate_step)
             })
             .collect();
-        let [i, i1, ..] = Reference::from_parameters(&parameters).dimensional_inertias();
+        let [i, i1, ..] = Reference { parameters }.dimensional_inertias();
         for (index, expected) in [i, i1, i1].into_iter().enumerate() {
             assert_within(g[index], expected, 1e-6 * i, &format!("g[{index}]"));
         }
         // The analysed forcing is −ν̈ g/(n0² B_b) per unit e with ν̈ = −2 n0² e sin ν.
-        let (forcing_cos, forcing_sin) = Reference::from_parameters(&parameters).forcing();
+        let (forcing_cos, forcing_sin) = Reference { parameters }.forcing();
         assert_eq!(forcing_cos, Vector3::zeros());
         for index in 0..3 {
             assert_within(
@@ -339,12 +343,12 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
     // §5–§6: with d/dt = n0 d/dν, the roots in ν are the roots in t times 1/n0, and the
     // analysed matrices are §5's with r = c/(n0 B_b).
-    let parameters = EtkinParameters {
+    let parameters = Satellite {
         n0: 2.3e-3,
         c: 4.0e-4,
-        ..EtkinParameters::table_i(4.5, 0.0)
+        ..table_i(4.5, 0.0)
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let (mass, damping, stiffness) = model.analysed_matrices();
     let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
     assert!((mass - form_mass).amax() < 1e-15 && (damping - form_damping).amax() < 1e-15);
@@ -356,13 +360,12 @@ fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
         "r",
     );
     let time_roots: Vec<Complex<f64>> =
-        eigenvalues(&model.linearized_state_matrix().expect("state matrix"))
+        eigenvalues_dynamic(&model.linear_system().expect("linearisation").state_matrix)
             .expect("eigenvalues")
             .into_iter()
             .map(|value| value * model.time_scale())
             .collect();
-    let system =
-        ConventionSystem::new(&model, &parameters, Convention::Consistent).expect("system");
+    let system = ConventionSystem::new(&model, Convention::Consistent).expect("system");
     let roots: Vec<Complex<f64>> = system
         .symmetric_roots()
         .unwrap()
@@ -430,8 +433,8 @@ fn section7_factors_multiply_to_the_determinant() {
 #[test]
 fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
     for (b_over_a, r) in [(1.0, 0.05), (5.0, 0.4), (8.0, 0.8)] {
-        let parameters = EtkinParameters::table_i(b_over_a, r);
-        let model = Reference::from_parameters(&parameters);
+        let parameters = table_i(b_over_a, r);
+        let model = Reference { parameters };
         let (mass, damping, stiffness) = model.analysed_matrices();
         let (quadratic, quartic) = symmetry_factors(&mass, &damping, &stiffness).expect("split");
         let (expected_quadratic, expected_quartic) = model.section7_factors();
@@ -447,7 +450,7 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
             assert_within(quartic[power], expected_quartic[power], 1e-12, "quartic");
         }
         // The paper's convention: the split of §5's matrices with the Table I I2 is §7 with it.
-        let system = ConventionSystem::new(&model, &parameters, Convention::Paper).expect("system");
+        let system = ConventionSystem::new(&model, Convention::Paper).expect("system");
         let [i, i1, i2, i3, i4, r] = system.coefficients;
         assert_within(
             i2,
@@ -486,8 +489,7 @@ fn modes_split_by_symmetry_have_the_mode_shapes_of_section7() {
     let model = reference(5.0, 0.4);
     let (mass, damping, stiffness) = model.analysed_matrices();
     let [i, i1, _, _, i4, _] = model.coefficients();
-    let system =
-        ConventionSystem::new(&model, &model.parameters, Convention::Consistent).expect("system");
+    let system = ConventionSystem::new(&model, Convention::Consistent).expect("system");
     let complex = |matrix: &Matrix3<f64>| matrix.map(|value| Complex::new(value, 0.0));
     let pencil = |lambda: Complex<f64>| {
         complex(&mass) * lambda * lambda + complex(&damping) * lambda + complex(&stiffness)
@@ -536,14 +538,14 @@ fn undamped_system_is_neutrally_stable_exactly_when_i4_exceeds_twice_i1() {
     }
     // A body with a strong negative gravity-gradient stiffness of its own (C_b ≫ A_b) breaks the
     // condition: a real root is positive, and that mode has no time to half amplitude.
-    let parameters = EtkinParameters {
+    let parameters = Satellite {
         c_b: 5.0,
-        ..EtkinParameters::table_i(2.0, 0.0)
+        ..table_i(2.0, 0.0)
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let [_, i1, _, _, i4, _] = model.coefficients();
     assert!(i4 < 2.0 * i1);
-    let modes = ConventionSystem::new(&model, &parameters, Convention::Consistent)
+    let modes = ConventionSystem::new(&model, Convention::Consistent)
         .unwrap()
         .modes()
         .unwrap();
@@ -754,12 +756,16 @@ fn run(convention: Convention) -> &'static Run {
 fn report(convention: Convention) -> Report<'static> {
     let run = run(convention);
     let model = reference(1.0, 0.0);
+    let (coefficients, polynomial) = (
+        Model::coefficients(&model),
+        Model::characteristic_polynomial(&model),
+    );
     Report {
-        source: Reference::SOURCE,
+        source: "Reference: hand implementation of shared/reference/etkin-model.md §5–§11",
         convention,
-        coefficient_names: model.coefficient_names(),
-        coefficient_expressions: model.coefficient_expressions(),
-        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        coefficient_names: coefficients.iter().map(|c| c.name).collect(),
+        coefficient_expressions: coefficients.iter().map(|c| c.expression).collect(),
+        characteristic_polynomial_expressions: polynomial.iter().map(|c| c.expression).collect(),
         table: &run.table,
         sweeps: &run.sweeps,
         response: &run.response,
@@ -1221,7 +1227,7 @@ fn conventions_have_names_and_constants() {
     assert_eq!(Convention::Paper.half_amplitude_constant(), 0.110);
     assert_eq!(Convention::Consistent.half_amplitude_constant(), LN_2 / TAU);
     // The Table I recipe of §9.
-    let parameters = EtkinParameters::table_i(5.0, 0.4);
+    let parameters = table_i(5.0, 0.4);
     assert_eq!(
         (parameters.a, parameters.m_b, parameters.ell, parameters.b_b),
         (1.0, 1.0, 5.0, 0.6)
@@ -1230,4 +1236,214 @@ fn conventions_have_names_and_constants() {
     assert_within(parameters.b_rod, 0.025 * 25.0 / 3.0, 1e-15, "b_rod");
     assert_within(parameters.c, 0.4 * 0.6, 1e-15, "c");
     assert_eq!(parameters.a_b, parameters.c_b);
+}
+
+// The generated code against the oracle, through the same traits (`Model`, `EtkinModel`), at
+// Table I points and at points away from them.
+
+/// The parameter sets compared: Table I points, and two far from them (A_b ≠ C_b, other mass
+/// ratios, slow orbits).
+fn parameter_sets() -> Vec<Satellite> {
+    let general = Satellite {
+        m_b: 3.0,
+        a_b: 2.1,
+        b_b: 1.7,
+        c_b: 1.2,
+        m_rod: 0.4,
+        b_rod: 0.9,
+        a: 0.8,
+        ell: 2.5,
+        c: 0.03,
+        n0: 1.1e-3,
+        e: 0.0,
+    };
+    vec![
+        table_i(1.0, 0.0),
+        table_i(5.0, 0.4),
+        table_i(11.0, 1.0),
+        general,
+        Satellite {
+            c_b: 0.3,
+            n0: 7.0,
+            c: 2.0,
+            ..general
+        },
+    ]
+}
+
+fn assert_scaled(actual: f64, expected: f64, tolerance: f64, scale: f64, what: &str) {
+    assert!(
+        (actual - expected).abs() <= tolerance * scale.max(f64::MIN_POSITIVE),
+        "{what}: generated {actual}, reference {expected}"
+    );
+}
+
+/// The polynomial divided by its leading coefficient.
+fn monic(coefficients: &[f64]) -> Vec<f64> {
+    let leading = coefficients[coefficients.len() - 1];
+    coefficients.iter().map(|value| value / leading).collect()
+}
+
+#[test]
+fn generated_coefficients_matrices_and_forcing_match_the_reference() {
+    for generated in parameter_sets() {
+        let reference = Reference {
+            parameters: generated,
+        };
+        let expected = reference.coefficients();
+        let coefficients = Model::coefficients(&generated);
+        let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
+        assert_eq!(names, ["i", "i1", "i2", "i3", "i4", "r"]);
+        for (index, coefficient) in coefficients.iter().enumerate() {
+            let wanted = expected[index];
+            assert_scaled(
+                coefficient.value,
+                wanted,
+                1e-12,
+                wanted.abs(),
+                coefficient.name,
+            );
+        }
+        let (mass, damping, stiffness) = analysed_matrices(&generated).expect("analysed");
+        let (expected_mass, expected_damping, expected_stiffness) = reference.analysed_matrices();
+        for (name, value, wanted) in [
+            ("M", mass, expected_mass),
+            ("C", damping, expected_damping),
+            ("K", stiffness, expected_stiffness),
+        ] {
+            assert!(
+                (value - wanted).amax()
+                    <= 1e-12 * expected_mass.amax().max(expected_stiffness.amax()),
+                "{name}: {value} vs {wanted}"
+            );
+        }
+        let (cosine, sine) = generated.forcing();
+        let (expected_cosine, expected_sine) = reference.forcing();
+        assert!(
+            (cosine - expected_cosine).amax() <= 1e-12 * expected_sine.amax(),
+            "f_cos {cosine}"
+        );
+        assert!(
+            (sine - expected_sine).amax() <= 1e-12 * expected_sine.amax(),
+            "f_sin {sine} vs {expected_sine}"
+        );
+    }
+}
+
+#[test]
+fn generated_polynomial_and_factors_match_the_reference() {
+    for generated in parameter_sets() {
+        let reference = Reference {
+            parameters: generated,
+        };
+        let polynomial: Vec<f64> = Model::characteristic_polynomial(&generated)
+            .iter()
+            .map(|c| c.value)
+            .collect();
+        let expected = reference.characteristic_polynomial();
+        let scale = expected
+            .iter()
+            .fold(0.0_f64, |largest, value| largest.max(value.abs()));
+        for power in 0..7 {
+            assert_scaled(
+                polynomial[power],
+                expected[power],
+                1e-10,
+                scale,
+                &format!("λ^{power}"),
+            );
+        }
+        // The factors may be normalised differently from §7's; made monic they agree, and
+        // their product is the characteristic polynomial.
+        let (quadratic, quartic) = EtkinModel::characteristic_factors(&generated);
+        let (expected_quadratic, expected_quartic) = reference.section7_factors();
+        for (value, wanted) in monic(&quadratic).iter().zip(monic(&expected_quadratic)) {
+            assert_scaled(
+                *value,
+                wanted,
+                1e-12,
+                wanted.abs().max(1.0),
+                "monic quadratic",
+            );
+        }
+        for (value, wanted) in monic(&quartic).iter().zip(monic(&expected_quartic)) {
+            assert_scaled(
+                *value,
+                wanted,
+                1e-10,
+                wanted.abs().max(1.0),
+                "monic quartic",
+            );
+        }
+        let product = multiply(&quadratic, &quartic);
+        let scale = polynomial
+            .iter()
+            .fold(0.0_f64, |largest, value| largest.max(value.abs()));
+        for power in 0..7 {
+            assert_scaled(
+                product[power],
+                polynomial[power],
+                1e-12,
+                scale,
+                &format!("factor product λ^{power}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn generated_linearisation_has_the_reference_roots_in_true_anomaly() {
+    use lagrange_runtime::Linearized;
+    /// The eigenvalues of a model's own linearisation, per radian of ν.
+    fn roots<M: Model>(model: &M) -> Vec<Complex<f64>> {
+        let system = model.linear_system().expect("linearisation");
+        eigenvalues_dynamic(&system.state_matrix)
+            .expect("eigenvalues")
+            .into_iter()
+            .map(|value| value * model.time_scale())
+            .collect()
+    }
+    for generated in parameter_sets() {
+        let reference = Reference {
+            parameters: generated,
+        };
+        let (roots, expected) = (roots(&generated), roots(&reference));
+        assert!(
+            crate::root_distance(&roots, &expected) < 1e-10,
+            "{roots:?} vs {expected:?}"
+        );
+        // The operating point is q = 0 at rest.
+        let (q, q_dot, _) = generated.operating_point();
+        assert_eq!((q.amax(), q_dot.amax()), (0.0, 0.0));
+    }
+}
+
+#[test]
+fn generated_model_analyses_consistently_in_both_conventions() {
+    for convention in Convention::ALL {
+        for (b_over_a, r) in [(1.0, 0.05), (5.0, 0.4), (8.0, 1.0)] {
+            let generated = analyse_point::<Satellite>(b_over_a, r, convention).expect("analysis");
+            let reference = analyse_point::<Reference>(b_over_a, r, convention).expect("analysis");
+            assert!(
+                generated.consistency.consistent,
+                "{convention:?} {b_over_a} {r}: {:?}",
+                generated.consistency
+            );
+            let roots = |point: &PointAnalysis| {
+                point
+                    .symmetric_roots
+                    .iter()
+                    .chain(&point.antisymmetric_roots)
+                    .copied()
+                    .collect::<Vec<_>>()
+            };
+            assert!(crate::root_distance(&roots(&generated), &roots(&reference)) < 1e-10);
+            let (response, expected) = (
+                generated.response.expect("response"),
+                reference.response.expect("response"),
+            );
+            assert!((response.theta - expected.theta).norm() < 1e-10 * expected.theta.norm());
+            assert!((response.alpha - expected.alpha).norm() < 1e-10 * expected.theta.norm());
+        }
+    }
 }
