@@ -14,6 +14,33 @@
 //! a root `λ_τ` is `λ / s` and one unit of τ lasts `Model::time_scale` seconds.
 #![warn(missing_docs)]
 
+/// The parameters-by-name part of an oracle's `Model` impl: its parameters are those of the
+/// generated struct `$parameters`, held in its field `parameters`, and it has no inputs.
+macro_rules! oracle_parameters {
+    ($parameters:ty, $coordinates:expr) => {
+        fn model_name() -> &'static str {
+            "Reference"
+        }
+        fn coordinate_names() -> &'static [&'static str] {
+            $coordinates
+        }
+        fn parameter_names() -> &'static [&'static str] {
+            <$parameters as lagrange_runtime::Model>::parameter_names()
+        }
+        fn input_names() -> &'static [&'static str] {
+            &[]
+        }
+        fn parameter_values(&self) -> Vec<f64> {
+            lagrange_runtime::Model::parameter_values(&self.parameters)
+        }
+        fn from_parameter_values(values: &[f64]) -> Result<Self, lagrange_runtime::Error> {
+            let parameters =
+                <$parameters as lagrange_runtime::Model>::from_parameter_values(values)?;
+            Ok(Self { parameters })
+        }
+    };
+}
+
 mod analysis;
 pub mod constrained;
 pub mod equilibrium;
@@ -72,6 +99,30 @@ pub fn by_name<T: lagrange_runtime::Model, F: lagrange_runtime::Model>(
         .map(|name| from.parameter(name))
         .collect::<Result<Vec<f64>, _>>()?;
     Ok(T::from_parameter_values(&values)?)
+}
+
+/// The linearisation of an oracle's `M q̈ + C q̇ + K q = 0` in its own time, without inputs.
+///
+/// # Errors
+///
+/// When `M` is singular or an entry is not finite.
+pub(crate) fn linear_system_of(
+    system: lagrange_runtime::SecondOrderSystem,
+) -> Result<lagrange_runtime::LinearSystem, lagrange_runtime::Error> {
+    use lagrange_runtime::nalgebra::DMatrix;
+    let n = system.coordinates.len();
+    Ok(lagrange_runtime::LinearSystem {
+        state_matrix: system.state_matrix()?,
+        input_matrix: DMatrix::zeros(2 * n, 0),
+        second_order: Some(lagrange_runtime::SecondOrderForm {
+            mass: system.mass,
+            damping: system.damping,
+            stiffness: system.stiffness,
+            input: DMatrix::zeros(n, 0),
+        }),
+        coordinates: system.coordinates,
+        inputs: Vec::new(),
+    })
 }
 
 /// One degree in radians.

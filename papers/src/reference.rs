@@ -4,13 +4,11 @@
 //! It shares no code with the generated model, so it is the oracle the report and the tests
 //! compare the generated code with. Section numbers (§) are those of the reference document.
 
-use crate::polynomial::{add, multiply, subtract};
-use lagrange_runtime::nalgebra::{DMatrix, Matrix3, Matrix4};
-use lagrange_runtime::{
-    named, Error, LinearSystem, Model, Named, SecondOrderForm, SecondOrderSystem,
-};
+use crate::polynomial::determinant_polynomial;
+use lagrange_runtime::nalgebra::{DMatrix, DVector, Matrix3, Matrix4};
+use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
-use crate::{reduced_mass, Station};
+use crate::{linear_system_of, reduced_mass, Station};
 
 /// The corrected linear equations of the reference document, from the parameters (the
 /// generated struct's fields, by name: no code of the generated model is used).
@@ -228,83 +226,25 @@ impl Reference {
     /// and no state matrix are involved).
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
         let a1 = self.coefficients()[0];
-        let (mass, damping, stiffness) = self.reduced();
-        let entry = |row: usize, column: usize| {
-            vec![
-                stiffness[(row, column)],
-                damping[(row, column)],
-                mass[(row, column)],
-            ]
-        };
-        let minor = |r1: usize, r2: usize, c1: usize, c2: usize| {
-            subtract(
-                &multiply(&entry(r1, c1), &entry(r2, c2)),
-                &multiply(&entry(r1, c2), &entry(r2, c1)),
-            )
-        };
-        let determinant = add(
-            &subtract(
-                &multiply(&entry(0, 0), &minor(1, 2, 1, 2)),
-                &multiply(&entry(0, 1), &minor(1, 2, 0, 2)),
-            ),
-            &multiply(&entry(0, 2), &minor(1, 2, 0, 1)),
-        );
-        let mut coefficients = [0.0; 7];
-        for (power, value) in determinant.iter().enumerate() {
-            coefficients[power] = a1 * value;
-        }
-        coefficients
+        determinant_polynomial(self.reduced()).map(|value| a1 * value)
     }
 }
 
 impl Model for Reference {
-    fn model_name() -> &'static str {
-        "Reference"
-    }
-    fn coordinate_names() -> &'static [&'static str] {
-        &["l", "theta", "phi1", "phi2"]
-    }
-    fn parameter_names() -> &'static [&'static str] {
-        Station::parameter_names()
-    }
-    fn input_names() -> &'static [&'static str] {
-        &[]
-    }
-    fn parameter_values(&self) -> Vec<f64> {
-        self.parameters.parameter_values()
-    }
-    fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
-        Station::from_parameter_values(values).map(|parameters| Reference { parameters })
-    }
+    oracle_parameters!(Station, &["l", "theta", "phi1", "phi2"]);
 
     /// The §3 equations back in dimensional `(l, θ, φ1, φ2)` and t: `q̄ = D⁻¹ q` with
     /// `D = diag(l_eq, 1, 1, 1)` and `d/dτ = (1/s) d/dt`, so `M D⁻¹`, `s C D⁻¹`, `s² K D⁻¹`.
     fn linear_system(&self) -> Result<LinearSystem, Error> {
         let full = SecondOrderSystem::new(Self::coordinate_names(), self.full_matrices());
         let s = self.parameters.s;
-        let scale = DMatrix::from_diagonal(&lagrange_runtime::nalgebra::DVector::from_vec(vec![
-            1.0 / self.equilibrium_length(),
-            1.0,
-            1.0,
-            1.0,
-        ]));
-        let dimensional = SecondOrderSystem {
+        let inverse = [1.0 / self.equilibrium_length(), 1.0, 1.0, 1.0];
+        let scale = DMatrix::from_diagonal(&DVector::from_column_slice(&inverse));
+        linear_system_of(SecondOrderSystem {
             coordinates: full.coordinates,
             mass: &full.mass * &scale,
             damping: &full.damping * &scale * s,
             stiffness: &full.stiffness * &scale * (s * s),
-        };
-        Ok(LinearSystem {
-            state_matrix: dimensional.state_matrix()?,
-            input_matrix: DMatrix::zeros(8, 0),
-            second_order: Some(SecondOrderForm {
-                mass: dimensional.mass,
-                damping: dimensional.damping,
-                stiffness: dimensional.stiffness,
-                input: DMatrix::zeros(4, 0),
-            }),
-            coordinates: dimensional.coordinates,
-            inputs: Vec::new(),
         })
     }
 

@@ -7,15 +7,23 @@ use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
 use lagrange_runtime::{second_order_characteristic_polynomial, Model};
 
 use crate::output::report_json;
+use crate::polynomial::multiply;
 use crate::*;
 
 /// Asserts `|actual − expected| ≤ tolerance`.
-fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
+pub(crate) fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
     assert!(
         (actual - expected).abs() <= tolerance,
         "{what}: expected {expected} ± {tolerance}, got {actual} (difference {:e})",
         actual - expected
     );
+}
+
+/// Asserts each `(what, actual, expected, tolerance)` with [`assert_within`].
+pub(crate) fn assert_all_within(rows: &[(&str, f64, f64, f64)]) {
+    for &(what, actual, expected, tolerance) in rows {
+        assert_within(actual, expected, tolerance, what);
+    }
 }
 
 /// Asserts that two floats agree to a relative tolerance.
@@ -38,55 +46,32 @@ fn nominal_equilibrium(case: Case) -> Equilibrium {
         .expect("the nominal cases have an equilibrium")
 }
 
-/// The product of two polynomials with ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
-}
-
 // The equilibrium, §7.
 
 #[test]
 fn nominal_equilibria_match_the_reference_numbers() {
     // §7, nonsymmetric nominal case: μ = 275.917 slug, ω + s = 0.559465 rad/s,
     // μ(ω+s)² = 86.36 lb/ft, l_eq = 254.01 ft, L = 278.0 ft, tension 24,010 lb, station
-    // acceleration 0.969 g; each to the precision printed there.
-    let parameters = Case::Nonsymmetric.nominal();
-    assert_within(
-        parameters.omega + parameters.s,
-        0.559465,
-        5e-7,
-        "ω + s, rad/s",
-    );
-    let nonsymmetric = nominal_equilibrium(Case::Nonsymmetric);
-    assert_within(nonsymmetric.reduced_mass, 275.917, 5e-4, "μ, slug");
-    assert_within(
-        nonsymmetric.mu_omega_s_squared,
-        86.36,
-        5e-3,
-        "μ(ω+s)², lb/ft",
-    );
-    assert_within(nonsymmetric.l_eq, 254.01, 5e-3, "l_eq, ft");
-    assert_within(nonsymmetric.separation, 278.0, 5e-2, "L, ft");
-    assert_within(nonsymmetric.tension, 24_010.0, 5.0, "tension, lb");
-    assert_within(
-        nonsymmetric.station_acceleration_g,
-        0.969,
-        5e-4,
-        "station acceleration, g",
-    );
-    // §7, symmetric case: μ = 300 slug, μ(ω+s)² = 93.90 lb/ft, l_eq = 256.32 ft, tension
-    // 26,322 lb.
-    let symmetric = nominal_equilibrium(Case::Symmetric);
-    assert_within(symmetric.reduced_mass, 300.0, 1e-12, "μ, slug");
-    assert_within(symmetric.mu_omega_s_squared, 93.90, 5e-3, "μ(ω+s)², lb/ft");
-    assert_within(symmetric.l_eq, 256.32, 5e-3, "l_eq, ft");
-    assert_within(symmetric.tension, 26_322.0, 0.5, "tension, lb");
+    // acceleration 0.969 g; symmetric case: μ = 300 slug, μ(ω+s)² = 93.90 lb/ft,
+    // l_eq = 256.32 ft, tension 26,322 lb; each to the precision printed there.
+    let p = Case::Nonsymmetric.nominal();
+    let n = nominal_equilibrium(Case::Nonsymmetric);
+    let s = nominal_equilibrium(Case::Symmetric);
+    #[rustfmt::skip]
+    let rows = [
+        ("ω + s, rad/s", p.omega + p.s, 0.559465, 5e-7),
+        ("μ, slug", n.reduced_mass, 275.917, 5e-4),
+        ("μ(ω+s)², lb/ft", n.mu_omega_s_squared, 86.36, 5e-3),
+        ("l_eq, ft", n.l_eq, 254.01, 5e-3),
+        ("L, ft", n.separation, 278.0, 5e-2),
+        ("tension, lb", n.tension, 24_010.0, 5.0),
+        ("station acceleration, g", n.station_acceleration_g, 0.969, 5e-4),
+        ("symmetric μ, slug", s.reduced_mass, 300.0, 1e-12),
+        ("symmetric μ(ω+s)², lb/ft", s.mu_omega_s_squared, 93.90, 5e-3),
+        ("symmetric l_eq, ft", s.l_eq, 256.32, 5e-3),
+        ("symmetric tension, lb", s.tension, 26_322.0, 0.5),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
@@ -98,57 +83,27 @@ fn paper_equilibrium_numbers_differ_from_its_data_as_the_reference_says() {
     // * "k = 275 ft" (meant: L = 275 ft): the data give L = 278.0 ft; the printed value is
     //   1.1 % below it.
     // The relative differences are computed from the data and compared with those implied by
-    // the reference's rounded numbers (86.36 vs 86.94, 24,010 vs 25,000, 278.0 vs 275).
-    let computed = nominal_equilibrium(Case::Nonsymmetric);
-    let stiffness_shortfall = 1.0 - computed.mu_omega_s_squared / paper_numbers::MU_OMEGA_S_SQUARED;
-    assert_within(
-        stiffness_shortfall,
-        0.007,
-        5e-4,
-        "μ(ω+s)² below the paper's 86.94",
-    );
-    assert_within(
-        stiffness_shortfall,
-        1.0 - 86.36 / 86.94,
-        1e-4,
-        "μ(ω+s)² below the paper's 86.94",
-    );
-    let tension_excess = paper_numbers::TENSION / computed.tension - 1.0;
-    assert_within(
-        tension_excess,
-        25_000.0 / 24_010.0 - 1.0,
-        3e-4,
-        "paper's 25,000 lb over the tension",
-    );
-    assert_within(
-        tension_excess,
-        0.041,
-        5e-4,
-        "paper's 25,000 lb over the tension",
-    );
-    let separation_shortfall = 1.0 - paper_numbers::SEPARATION / computed.separation;
-    assert_within(
-        separation_shortfall,
-        1.0 - 275.0 / 278.0,
-        2e-4,
-        "paper's L = 275 ft below L",
-    );
-    assert_within(
-        separation_shortfall,
-        0.011,
-        5e-4,
-        "paper's L = 275 ft below L",
-    );
-    // The reference's two comparisons for the tension: m1·g = 24,774 lb and
+    // the reference's rounded numbers (86.36 vs 86.94, 24,010 vs 25,000, 278.0 vs 275). Then
+    // the reference's two comparisons for the tension: m1·g = 24,774 lb and
     // μ · 275 ft · (ω+s)² = 23,750 lb.
-    let parameters = Case::Nonsymmetric.nominal();
-    assert_within(parameters.m1 * STANDARD_GRAVITY, 24_774.0, 0.5, "m1 g, lb");
-    assert_within(
-        computed.mu_omega_s_squared * paper_numbers::SEPARATION,
-        23_750.0,
-        5.0,
-        "μ 275 ft (ω+s)², lb",
-    );
+    let computed = nominal_equilibrium(Case::Nonsymmetric);
+    let stiffness = 1.0 - computed.mu_omega_s_squared / paper_numbers::MU_OMEGA_S_SQUARED;
+    let tension = paper_numbers::TENSION / computed.tension - 1.0;
+    let separation = 1.0 - paper_numbers::SEPARATION / computed.separation;
+    let m1 = Case::Nonsymmetric.nominal().m1;
+    let mu_l_spin = computed.mu_omega_s_squared * paper_numbers::SEPARATION;
+    #[rustfmt::skip]
+    let rows = [
+        ("μ(ω+s)² below the paper's 86.94", stiffness, 0.007, 5e-4),
+        ("μ(ω+s)² below the paper's 86.94", stiffness, 1.0 - 86.36 / 86.94, 1e-4),
+        ("paper's 25,000 lb over the tension", tension, 25_000.0 / 24_010.0 - 1.0, 3e-4),
+        ("paper's 25,000 lb over the tension", tension, 0.041, 5e-4),
+        ("paper's L = 275 ft below L", separation, 1.0 - 275.0 / 278.0, 2e-4),
+        ("paper's L = 275 ft below L", separation, 0.011, 5e-4),
+        ("m1 g, lb", m1 * STANDARD_GRAVITY, 24_774.0, 0.5),
+        ("μ 275 ft (ω+s)², lb", mu_l_spin, 23_750.0, 5.0),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
@@ -321,16 +276,9 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 #[test]
 fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
     // §3–§4: eliminating β by δp_θ = 0 removes exactly the double zero root of the cyclic β and
-    // its first integral. Checked at both nominal cases and at a point far from them.
-    let far = Station {
-        k: 300.0,
-        k3: 5.0,
-        c1: 0.0,
-        c2: 20_000.0,
-        k1: 1000.0,
-        ..Case::Nonsymmetric.nominal()
-    };
-    for parameters in [Case::Nonsymmetric.nominal(), Case::Symmetric.nominal(), far] {
+    // its first integral. Checked at both nominal cases and at a point far from them (the first
+    // three of `parameter_sets`).
+    for parameters in parameter_sets().into_iter().take(3) {
         let model = Reference { parameters };
         let reduced = reduced_roots_tau(&model).expect("reduced roots");
         let full = analysed_roots_tau(&model).expect("full eigenvalues");

@@ -10,6 +10,7 @@ use lagrange_runtime::{
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
+use crate::polynomial::multiply;
 use crate::{by_name, polynomial_roots, root_distance};
 
 /// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
@@ -97,17 +98,6 @@ pub fn section5_matrices(coefficients: &[f64; 6]) -> (Matrix3<f64>, Matrix3<f64>
         i1, 0.0, i1,
     );
     (mass, damping, stiffness)
-}
-
-/// The product of two polynomials given by ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
 }
 
 /// The largest entry-wise difference of two coefficient lists, relative to the largest entry of

@@ -4,11 +4,10 @@
 //! It shares no code with the generated model or with the report's analysis, so it is the
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
-use crate::polynomial::{add, multiply, subtract};
-use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix3, Vector3};
-use lagrange_runtime::{
-    named, Error, LinearSystem, Model, Named, SecondOrderForm, SecondOrderSystem,
-};
+use crate::linear_system_of;
+use crate::polynomial::determinant_polynomial;
+use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
+use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
 use super::{EtkinModel, Satellite};
 
@@ -123,32 +122,7 @@ impl Reference {
     /// `det(M λ² + C λ + K)` of [`Reference::analysed_matrices`], ascending, by cofactor
     /// expansion in polynomial arithmetic (no factorisation and no eigenvalues involved).
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
-        let (mass, damping, stiffness) = self.analysed_matrices();
-        let entry = |row: usize, column: usize| {
-            vec![
-                stiffness[(row, column)],
-                damping[(row, column)],
-                mass[(row, column)],
-            ]
-        };
-        let minor = |r1: usize, r2: usize, c1: usize, c2: usize| {
-            subtract(
-                &multiply(&entry(r1, c1), &entry(r2, c2)),
-                &multiply(&entry(r1, c2), &entry(r2, c1)),
-            )
-        };
-        let determinant = add(
-            &subtract(
-                &multiply(&entry(0, 0), &minor(1, 2, 1, 2)),
-                &multiply(&entry(0, 1), &minor(1, 2, 0, 2)),
-            ),
-            &multiply(&entry(0, 2), &minor(1, 2, 0, 1)),
-        );
-        let mut coefficients = [0.0; 7];
-        for (power, value) in determinant.iter().enumerate() {
-            coefficients[power] = *value;
-        }
-        coefficients
+        determinant_polynomial(self.analysed_matrices())
     }
 
     /// Etkin's closed forms for the steady response (§11, his Eqs. 3.6–3.9), in his sign
@@ -171,40 +145,14 @@ impl Reference {
 }
 
 impl Model for Reference {
-    fn model_name() -> &'static str {
-        "Reference"
-    }
-    fn coordinate_names() -> &'static [&'static str] {
-        &["theta", "alpha", "beta"]
-    }
-    fn parameter_names() -> &'static [&'static str] {
-        Satellite::parameter_names()
-    }
-    fn input_names() -> &'static [&'static str] {
-        &[]
-    }
-    fn parameter_values(&self) -> Vec<f64> {
-        self.parameters.parameter_values()
-    }
-    fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
-        Satellite::from_parameter_values(values).map(|parameters| Reference { parameters })
-    }
+    oracle_parameters!(Satellite, &["theta", "alpha", "beta"]);
 
     /// The linearisation of [`Reference::dimensional_matrices`], in time.
     fn linear_system(&self) -> Result<LinearSystem, Error> {
-        let system = SecondOrderSystem::new(Self::coordinate_names(), self.dimensional_matrices());
-        Ok(LinearSystem {
-            state_matrix: system.state_matrix()?,
-            input_matrix: DMatrix::zeros(6, 0),
-            second_order: Some(SecondOrderForm {
-                mass: system.mass,
-                damping: system.damping,
-                stiffness: system.stiffness,
-                input: DMatrix::zeros(3, 0),
-            }),
-            coordinates: system.coordinates,
-            inputs: Vec::new(),
-        })
+        linear_system_of(SecondOrderSystem::new(
+            Self::coordinate_names(),
+            self.dimensional_matrices(),
+        ))
     }
 
     fn coefficients(&self) -> Vec<Named> {

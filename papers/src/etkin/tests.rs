@@ -16,28 +16,16 @@ use lagrange_runtime::{
 use super::output::{report_json, Report};
 use super::*;
 
-/// Asserts `|actual − expected| ≤ tolerance`.
-fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tolerance,
-        "{what}: expected {expected} ± {tolerance}, got {actual} (difference {:e})",
-        actual - expected
-    );
-}
+use crate::tests::{assert_all_within, assert_within};
 
 /// Asserts that two complex numbers agree to `tolerance` in both parts.
 fn assert_complex(actual: Complex<f64>, expected: Complex<f64>, tolerance: f64, what: &str) {
-    assert_within(
-        actual.re,
-        expected.re,
-        tolerance,
-        &format!("{what} (real part)"),
-    );
+    assert_within(actual.re, expected.re, tolerance, &format!("{what} (real)"));
     assert_within(
         actual.im,
         expected.im,
         tolerance,
-        &format!("{what} (imaginary part)"),
+        &format!("{what} (imaginary)"),
     );
 }
 
@@ -47,16 +35,7 @@ fn reference(b_over_a: f64, r: f64) -> Reference {
     }
 }
 
-/// The product of two polynomials with ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
-}
+use crate::polynomial::multiply;
 
 /// The coefficients of §9's closed forms for the Table I family: `X = 0.005 b/a`, `L = b/a`,
 /// `I = 1 + (X/0.3)[(1+L)² + L²/3]`, `I1 = (X/0.6)(L + 4L²/3)`,
@@ -223,19 +202,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
     // g = ∂²T/∂q̇∂ν̇ (§5: g = (I, I1, I1)), and q = 0 is an equilibrium for any ν̇ and μ/R³.
     let table_point = table_i(5.0, 0.4);
     // A point away from Table I: A_b ≠ C_b, other mass ratios and a slow orbit.
-    let general = Satellite {
-        m_b: 3.0,
-        a_b: 2.1,
-        b_b: 1.7,
-        c_b: 1.2,
-        m_rod: 0.4,
-        b_rod: 0.9,
-        a: 0.8,
-        ell: 2.5,
-        c: 0.03,
-        n0: 1.1e-3,
-        e: 0.0,
-    };
+    let general = parameter_sets()[3];
     for parameters in [table_point, general] {
         let (n0, steps) = (
             parameters.n0,
@@ -579,118 +546,81 @@ fn roots_at_b_over_a_5_and_r_0_4_match_section9() {
     // −0.326936 ± 1.703108i and −0.337999 ± 1.256307i.
     let system = table_i_system::<Reference>(5.0, 0.4, Convention::Paper).expect("system");
     let symmetric = system.symmetric_roots().expect("roots");
-    assert_complex(
-        symmetric[0],
-        Complex::new(-0.149472, -1.886465),
-        1e-6,
-        "symmetric root",
-    );
-    assert_complex(
-        symmetric[1],
-        Complex::new(-0.149472, 1.886465),
-        1e-6,
-        "symmetric root",
-    );
     let antisymmetric = system.antisymmetric_roots().expect("roots");
+    assert_eq!(antisymmetric.len(), 4);
     let mut upper: Vec<Complex<f64>> = antisymmetric
-        .iter()
-        .copied()
+        .into_iter()
         .filter(|root| root.im > 0.0)
         .collect();
     upper.sort_by(|a, b| b.im.total_cmp(&a.im));
     assert_eq!(upper.len(), 2);
-    assert_complex(
-        upper[0],
-        Complex::new(-0.326936, 1.703108),
-        1e-6,
-        "antisymmetric root",
-    );
-    assert_complex(
-        upper[1],
-        Complex::new(-0.337999, 1.256307),
-        1e-6,
-        "antisymmetric root",
-    );
-    assert_eq!(antisymmetric.len(), 4);
+    #[rustfmt::skip]
+    let rows = [
+        ("symmetric root", symmetric[0], Complex::new(-0.149472, -1.886465)),
+        ("symmetric root", symmetric[1], Complex::new(-0.149472, 1.886465)),
+        ("antisymmetric root", upper[0], Complex::new(-0.326936, 1.703108)),
+        ("antisymmetric root", upper[1], Complex::new(-0.337999, 1.256307)),
+    ];
+    for (what, root, expected) in rows {
+        assert_complex(root, expected, 1e-6, what);
+    }
 }
 
 #[test]
 fn modal_quantities_follow_section8() {
-    // §8: T = 1/ω, ζ = σ/|λ|, t½ = ln2/(2πσ) (exact) or 0.110/σ (Table I).
+    // §8: T = 1/ω, ζ = σ/|λ|, t½ = ln2/(2πσ) (exact) or 0.110/σ (Table I); 0.110318/σ is the
+    // exact constant, and the paper's is 0.288 % below it (§10.2).
     let root = Complex::new(-0.326936, 1.703108);
-    let consistent = ModalQuantities::new(
+    let mode =
+        |family, root, kind, convention| ModalQuantities::new(family, root, kind, convention);
+    let (oscillatory, real) = (ModeKind::Oscillatory, ModeKind::Real);
+    let consistent = mode(
         Family::Antisymmetric,
         root,
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Consistent,
     );
-    let paper = ModalQuantities::new(
+    let paper = mode(
         Family::Antisymmetric,
         root.conj(),
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Paper,
     );
     assert_eq!(paper.root, root);
-    assert_within(
-        consistent.period_orbits.unwrap(),
-        1.0 / 1.703108,
-        1e-15,
-        "period",
-    );
-    assert_within(
-        consistent.damping_ratio.unwrap(),
-        0.326936 / root.norm(),
-        1e-15,
-        "ζ",
-    );
-    assert_within(
-        consistent.orbits_to_half.unwrap(),
-        LN_2 / (TAU * 0.326936),
-        1e-15,
-        "exact t½",
-    );
-    assert_within(
-        paper.orbits_to_half.unwrap(),
-        0.110 / 0.326936,
-        1e-15,
-        "Table I t½",
-    );
-    // §8: 0.110318/σ is the exact constant, and the paper's is 0.288 % below it (§10.2).
-    assert_within(
-        Convention::Consistent.half_amplitude_constant(),
-        0.110318,
-        5e-7,
-        "ln2/2π",
-    );
-    assert_within(
-        1.0 - 0.110 / Convention::Consistent.half_amplitude_constant(),
-        0.00288,
-        5e-6,
-        "0.288 %",
-    );
+    let exact = Convention::Consistent.half_amplitude_constant();
+    #[rustfmt::skip]
+    let rows = [
+        ("period", consistent.period_orbits.unwrap(), 1.0 / 1.703108, 1e-15),
+        ("ζ", consistent.damping_ratio.unwrap(), 0.326936 / root.norm(), 1e-15),
+        ("exact t½", consistent.orbits_to_half.unwrap(), LN_2 / (TAU * 0.326936), 1e-15),
+        ("Table I t½", paper.orbits_to_half.unwrap(), 0.110 / 0.326936, 1e-15),
+        ("ln2/2π", exact, 0.110318, 5e-7),
+        ("0.288 %", 1.0 - 0.110 / exact, 0.00288, 5e-6),
+    ];
+    assert_all_within(&rows);
     // Real roots have neither period nor damping ratio; σ = 0 is undamped; σ < 0 grows.
-    let real = ModalQuantities::new(
+    let real = mode(
         Family::Symmetric,
         Complex::new(-0.5, 0.0),
-        ModeKind::Real,
+        real,
         Convention::Paper,
     );
     assert_eq!((real.period_orbits, real.damping_ratio), (None, None));
     assert_within(real.orbits_to_half.unwrap(), 0.22, 1e-15, "real-root t½");
-    let undamped = ModalQuantities::new(
+    let undamped = mode(
         Family::Symmetric,
         Complex::new(0.0, 2.0),
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Paper,
     );
     assert_eq!(
         (undamped.orbits_to_half, undamped.damping_ratio),
         (Some(f64::INFINITY), Some(0.0))
     );
-    let growing = ModalQuantities::new(
+    let growing = mode(
         Family::Symmetric,
         Complex::new(0.1, 2.0),
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Paper,
     );
     assert_eq!(growing.orbits_to_half, None);
@@ -778,44 +708,30 @@ fn report(convention: Convention) -> Report<'static> {
 
 #[test]
 fn anchors_match_section12() {
-    let paper = &run(Convention::Paper).anchors;
     // "the least-damped antisymmetric mode halves in 0.3365 orbits" (paper 0.34), and "the model
-    // gives 0.127" after one orbit (paper ≈ 1/8).
-    assert_within(
-        paper.least_damped_orbits_to_half,
-        0.3365,
-        5e-5,
-        "orbits to half amplitude",
-    );
-    assert_within(
-        paper.amplitude_after_one_orbit,
-        0.127,
-        5e-4,
-        "amplitude after one orbit",
-    );
+    // gives 0.127" after one orbit (paper ≈ 1/8); "the period is 0.528–0.539 orbits for all r"
+    // (paper ≈ 0.53); "the symmetric mode decays faster … for r > 0.565" (paper 0.57).
+    let paper = &run(Convention::Paper).anchors;
+    #[rustfmt::skip]
+    let rows = [
+        ("orbits to half amplitude", paper.least_damped_orbits_to_half, 0.3365, 5e-5),
+        ("amplitude after one orbit", paper.amplitude_after_one_orbit, 0.127, 5e-4),
+        ("shortest symmetric period", paper.symmetric_period_range.0, 0.528, 5e-4),
+    ];
+    assert_all_within(&rows);
     for convention in Convention::ALL {
         let anchors = &run(convention).anchors;
-        // "the period is 0.528–0.539 orbits for all r" (paper ≈ 0.53).
         let (low, high) = anchors.symmetric_period_range;
         assert!(
             low >= 0.528 - 5e-4 && high <= 0.539 + 5e-4 && high > low,
             "{convention:?}: {low}–{high}"
         );
-        assert_within(high, 0.539, 5e-4, "longest symmetric period");
-        // "the symmetric mode decays faster … for r > 0.565" (paper 0.57).
-        assert_within(
-            anchors.symmetric_faster_above_r.expect("a crossing"),
-            0.565,
-            5e-4,
-            "crossing r",
-        );
+        let crossing = anchors.symmetric_faster_above_r.expect("a crossing");
+        assert_all_within(&[
+            ("longest symmetric period", high, 0.539, 5e-4),
+            ("crossing r", crossing, 0.565, 5e-4),
+        ]);
     }
-    assert_within(
-        run(Convention::Paper).anchors.symmetric_period_range.0,
-        0.528,
-        5e-4,
-        "shortest symmetric period",
-    );
 }
 
 // The steady response, §11.
@@ -833,45 +749,25 @@ fn response_matches_the_closed_forms_of_section11() {
             let (theta, alpha) = Reference::etkin_amplitudes_for(&system.coefficients);
             assert_complex(response.theta, -theta, 1e-12 * theta.norm(), "θ0/e");
             assert_complex(response.alpha, -alpha, 1e-12 * theta.norm(), "α0/e");
-            assert_complex(
-                response.beta,
-                response.alpha,
-                1e-12 * theta.norm(),
-                "β0/e = α0/e",
-            );
+            assert_complex(response.beta, response.alpha, 1e-12 * theta.norm(), "β0/e");
         }
     }
     // b/a = 5, r = 0.4: |θ0/e| = 4.210 (Table I) or 4.212 (consistent), |α0/e| = 3.32; and the
     // nonlinear integration's 4.2115 and 3.3259 agree with the consistent model to 4 digits.
-    let paper = run(Convention::Paper).anchors;
-    let consistent = run(Convention::Consistent).anchors;
-    assert_within(
-        paper.abs_theta0_over_e,
-        4.210,
-        5e-4,
-        "|θ0/e|, Table I convention",
+    let (paper, consistent) = (
+        run(Convention::Paper).anchors,
+        run(Convention::Consistent).anchors,
     );
-    assert_within(
-        consistent.abs_theta0_over_e,
-        4.212,
-        5e-4,
-        "|θ0/e|, consistent",
-    );
-    assert_within(
-        consistent.abs_theta0_over_e,
-        4.2115,
-        5e-4,
-        "|θ0/e| against the nonlinear integration",
-    );
-    assert_within(
-        consistent.abs_alpha0_over_e,
-        3.3259,
-        5e-4,
-        "|α0/e| against the nonlinear integration",
-    );
-    for anchors in [paper, consistent] {
-        assert_within(anchors.abs_alpha0_over_e, 3.32, 1e-2, "|α0/e|");
-    }
+    #[rustfmt::skip]
+    let rows = [
+        ("|θ0/e|, Table I convention", paper.abs_theta0_over_e, 4.210, 5e-4),
+        ("|θ0/e|, consistent", consistent.abs_theta0_over_e, 4.212, 5e-4),
+        ("|θ0/e| against the nonlinear integration", consistent.abs_theta0_over_e, 4.2115, 5e-4),
+        ("|α0/e| against the nonlinear integration", consistent.abs_alpha0_over_e, 3.3259, 5e-4),
+        ("|α0/e|, Table I convention", paper.abs_alpha0_over_e, 3.32, 1e-2),
+        ("|α0/e|, consistent", consistent.abs_alpha0_over_e, 3.32, 1e-2),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
