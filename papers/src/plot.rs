@@ -100,7 +100,12 @@ where
             RGBColor(220, 110, 0).stroke_width(2),
         ))
         .map_err(plot_error)?;
-    for segment in stable_segments(study, top) {
+    let points: Vec<(f64, Option<f64>, usize)> = study
+        .points
+        .iter()
+        .map(|point| (point.value, point.least_damped_time_constant_s, 0))
+        .collect();
+    for segment in clipped_segments(&points, top) {
         chart
             .draw_series(LineSeries::new(segment, BLUE.stroke_width(2)))
             .map_err(plot_error)?;
@@ -112,28 +117,47 @@ where
     Ok(())
 }
 
-/// The runs of consecutive points at which every mode decays and the time constant is at most
-/// `top`; a run that crosses `top` ends (or starts) on it, at the linearly interpolated value.
-fn stable_segments(study: &Study, top: f64) -> Vec<Vec<(f64, f64)>> {
+/// The runs of a curve broken where a value is missing or its key changes, and clipped at `top`:
+/// a run that crosses `top` ends (or starts) on it, at the linearly interpolated place, and an
+/// infinite value counts as above `top`.
+pub(crate) fn clipped_segments(
+    points: &[(f64, Option<f64>, usize)],
+    top: f64,
+) -> Vec<Vec<(f64, f64)>> {
     let mut segments = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut previous: Option<(f64, f64)> = None;
-    for point in &study.points {
-        let here = point
-            .least_damped_time_constant_s
-            .map(|time| (point.value, time));
+    let mut previous: Option<(f64, f64, usize)> = None;
+    for &(x, value, key) in points {
+        let here = value.map(|y| (x, y, key));
         match (previous, here) {
-            (Some((x0, y0)), Some((x1, y1))) if (y0 > top) != (y1 > top) => {
-                let crossing = (x0 + (x1 - x0) * (top - y0) / (y1 - y0), top);
+            (Some((x0, y0, key0)), Some((x1, y1, key1)))
+                if key0 == key1 && (y0 > top) != (y1 > top) =>
+            {
+                // Where the straight line between the two points crosses `top`; at an infinite
+                // value the crossing is taken at the finite point.
+                let crossing = if y0.is_finite() && y1.is_finite() {
+                    x0 + (x1 - x0) * (top - y0) / (y1 - y0)
+                } else if y0.is_finite() {
+                    x0
+                } else {
+                    x1
+                };
+                current.push((crossing, top));
                 if y1 > top {
-                    current.push(crossing);
                     segments.push(std::mem::take(&mut current));
                 } else {
-                    current.push(crossing);
                     current.push((x1, y1));
                 }
             }
-            (_, Some((x1, y1))) if y1 <= top => current.push((x1, y1)),
+            (Some((_, _, key0)), Some((x1, y1, key1))) if key0 != key1 => {
+                if !current.is_empty() {
+                    segments.push(std::mem::take(&mut current));
+                }
+                if y1 <= top {
+                    current.push((x1, y1));
+                }
+            }
+            (_, Some((x1, y1, _))) if y1 <= top => current.push((x1, y1)),
             _ => {
                 if !current.is_empty() {
                     segments.push(std::mem::take(&mut current));
@@ -145,6 +169,7 @@ fn stable_segments(study: &Study, top: f64) -> Vec<Vec<(f64, f64)>> {
     if !current.is_empty() {
         segments.push(current);
     }
+    segments.retain(|segment| !segment.is_empty());
     segments
 }
 

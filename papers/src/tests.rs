@@ -707,32 +707,17 @@ fn report_json_has_the_required_fields() {
         for key in ["mu_omega_s_squared", "l_eq", "tension"] {
             assert!(equilibrium[key].is_f64(), "equilibrium.{case}.{key}");
         }
-        let roots = json["cases"][case]["roots_tau"]
-            .as_array()
-            .expect("roots_tau");
+        let json_case = &json["cases"][case];
+        let length = |value: &serde_json::Value| value.as_array().map(Vec::len);
+        let roots = json_case["roots_tau"].as_array().expect("roots_tau");
         assert_eq!(roots.len(), 6);
-        assert!(roots
-            .iter()
-            .all(|root| root.as_array().is_some_and(|pair| pair.len() == 2)));
-        assert!(json["cases"][case]["least_damped_time_constant_s"].is_f64());
-        assert_eq!(
-            json["cases"][case]["full_eigenvalues_tau"]
-                .as_array()
-                .map(Vec::len),
-            Some(8)
-        );
-        assert_eq!(
-            json["cases"][case]["characteristic_polynomial"]["ascending"]
-                .as_array()
-                .map(Vec::len),
-            Some(7)
-        );
-        assert_eq!(
-            json["cases"][case]["routh_hurwitz"]["hurwitz_determinants"]
-                .as_array()
-                .map(Vec::len),
-            Some(6)
-        );
+        assert!(roots.iter().all(|root| length(root) == Some(2)));
+        assert!(json_case["least_damped_time_constant_s"].is_f64());
+        assert_eq!(length(&json_case["full_eigenvalues_tau"]), Some(8));
+        let polynomial = &json_case["characteristic_polynomial"]["ascending"];
+        assert_eq!(length(polynomial), Some(7));
+        let determinants = &json_case["routh_hurwitz"]["hurwitz_determinants"];
+        assert_eq!(length(determinants), Some(6));
         assert_eq!(json["cases"][case]["routh_hurwitz"]["stable"], true);
         for index in 1..=18 {
             assert!(json["coefficients"][format!("a{index}")][format!("value_{case}")].is_f64());
@@ -754,16 +739,11 @@ fn report_json_has_the_required_fields() {
         .map(|root| -root[0].as_f64().expect("re"))
         .fold(f64::INFINITY, f64::min);
     let time_scale = nonsymmetric["time_scale_s"].as_f64().expect("time scale");
+    let time_constant = nonsymmetric["least_damped_time_constant_s"].as_f64();
+    let one_over_s = 1.0 / (32.0 * std::f64::consts::PI / 180.0);
+    assert_relative(time_scale, one_over_s, 1e-15, "1/s");
     assert_relative(
-        time_scale,
-        1.0 / (32.0 * std::f64::consts::PI / 180.0),
-        1e-15,
-        "1/s",
-    );
-    assert_relative(
-        nonsymmetric["least_damped_time_constant_s"]
-            .as_f64()
-            .expect("time constant"),
+        time_constant.expect("τ"),
         time_scale / slowest,
         1e-15,
         "time constant",

@@ -5,8 +5,10 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use plotters::prelude::*;
+
+use crate::plot::{clipped_segments, plot_error};
 
 use super::{
     Convention, DampingSweep, ModalQuantities, Resonances, ResponseSweep, ANCHOR_B_OVER_A,
@@ -335,57 +337,6 @@ where
     Ok(())
 }
 
-/// The runs of [`draw_broken`].
-fn clipped_segments(points: &[(f64, Option<f64>, usize)], top: f64) -> Vec<Vec<(f64, f64)>> {
-    let mut segments = Vec::new();
-    let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut previous: Option<(f64, f64, usize)> = None;
-    for &(x, value, key) in points {
-        let here = value.map(|y| (x, y, key));
-        match (previous, here) {
-            (Some((x0, y0, key0)), Some((x1, y1, key1)))
-                if key0 == key1 && (y0 > top) != (y1 > top) =>
-            {
-                // Where the straight line between the two points crosses `top`; at an infinite
-                // value the crossing is taken at the finite point.
-                let crossing = if y0.is_finite() && y1.is_finite() {
-                    x0 + (x1 - x0) * (top - y0) / (y1 - y0)
-                } else if y0.is_finite() {
-                    x0
-                } else {
-                    x1
-                };
-                current.push((crossing, top));
-                if y1 > top {
-                    segments.push(std::mem::take(&mut current));
-                } else {
-                    current.push((x1, y1));
-                }
-            }
-            (Some((_, _, key0)), Some((x1, y1, key1))) if key0 != key1 => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-                if y1 <= top {
-                    current.push((x1, y1));
-                }
-            }
-            (_, Some((x1, y1, _))) if y1 <= top => current.push((x1, y1)),
-            _ => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-            }
-        }
-        previous = here;
-    }
-    if !current.is_empty() {
-        segments.push(current);
-    }
-    segments.retain(|segment| !segment.is_empty());
-    segments
-}
-
 /// The legend, top right.
 fn draw_legend<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
@@ -403,9 +354,4 @@ where
         .label_font((FONT, 14))
         .draw()
         .map_err(plot_error)
-}
-
-/// plotters' errors borrow nothing but are generic over the backend; they become text here.
-fn plot_error<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> anyhow::Error {
-    anyhow!("cannot draw the plot: {error}")
 }

@@ -936,12 +936,8 @@ fn modes_csv_has_the_required_format() {
         .filter(|row| row[0] == "5" && row[1] == "0.4" && row[2] == "antisymmetric")
         .map(|row| row[4].parse::<f64>().expect("a number"))
         .fold(0.0_f64, f64::max);
-    assert_within(
-        least_damped,
-        0.110 / 0.326936,
-        1e-6,
-        "least-damped orbits to half at b/a = 5, r = 0.4",
-    );
+    let what = "least-damped orbits to half at b/a = 5, r = 0.4";
+    assert_within(least_damped, 0.110 / 0.326936, 1e-6, what);
     // The grid covers Table I.
     for b_over_a in TABLE_I_B_OVER_A {
         assert!(rows.iter().any(|row| row[0].parse::<f64>() == Ok(b_over_a)));
@@ -958,29 +954,16 @@ fn report_json_has_the_required_fields() {
         assert!(json["convention"]["half_amplitude_constant"].is_f64());
         let points = json["points"].as_array().expect("points");
         assert_eq!(points.len(), 108);
+        let length = |value: &serde_json::Value| value.as_array().map(Vec::len);
         for point in points {
             for name in ["i", "i1", "i2", "i3", "i4", "r"] {
                 assert!(point["coefficients"][name].is_f64(), "coefficient {name}");
             }
-            assert_eq!(
-                point["factors"]["symmetric"].as_array().map(Vec::len),
-                Some(3)
-            );
-            assert_eq!(
-                point["factors"]["antisymmetric"].as_array().map(Vec::len),
-                Some(5)
-            );
-            assert_eq!(
-                point["roots"]["symmetric"].as_array().map(Vec::len),
-                Some(2)
-            );
-            assert_eq!(
-                point["roots"]["antisymmetric"].as_array().map(Vec::len),
-                Some(4)
-            );
-            assert!(point["modes"]
-                .as_array()
-                .is_some_and(|modes| !modes.is_empty()));
+            for (family, factor, roots) in [("symmetric", 3, 2), ("antisymmetric", 5, 4)] {
+                assert_eq!(length(&point["factors"][family]), Some(factor));
+                assert_eq!(length(&point["roots"][family]), Some(roots));
+            }
+            assert!(length(&point["modes"]).is_some_and(|modes| modes > 0));
             assert!(point["response"]["abs_theta0_over_e"].is_f64());
             assert_eq!(point["consistency"]["consistent"], true);
             assert!(point["parameters"]["m_rod"].is_f64());
@@ -991,48 +974,26 @@ fn report_json_has_the_required_fields() {
             (anchor["b_over_a"].as_f64(), anchor["r"].as_f64()),
             (Some(5.0), Some(0.4))
         );
-        assert_within(
-            anchor["coefficients"]["i"].as_f64().unwrap(),
-            4.694444,
-            1e-6,
-            "I",
-        );
-        let theta = anchor["response"]["abs_theta0_over_e"].as_f64().unwrap();
-        assert_within(
-            theta,
-            if convention == Convention::Paper {
-                4.210
-            } else {
-                4.212
-            },
-            5e-4,
-            "|θ0/e|",
-        );
+        let theta = if convention == Convention::Paper {
+            4.210
+        } else {
+            4.212
+        };
+        let number = |value: &serde_json::Value| value.as_f64().unwrap();
+        #[rustfmt::skip]
+        let rows = [
+            ("I", number(&anchor["coefficients"]["i"]), 4.694444, 1e-6),
+            ("|θ0/e|", number(&anchor["response"]["abs_theta0_over_e"]), theta, 5e-4),
+            ("locked", number(&json["resonances"]["locked"][0]), 2.328, 5e-4),
+        ];
+        assert_all_within(&rows);
         // Undamped modes are written as "inf".
         assert_eq!(points[0]["modes"][0]["orbits_to_half"], "inf");
-        assert_eq!(
-            json["response_sweep"]["b_over_a"].as_array().map(Vec::len),
-            Some(1001)
-        );
-        assert_eq!(
-            json["response_sweep"]["curves"].as_array().map(Vec::len),
-            Some(9)
-        );
-        assert_eq!(
-            json["damping_sweeps"].as_array().map(Vec::len),
-            Some(SWEEP_B_OVER_A.len())
-        );
+        assert_eq!(length(&json["response_sweep"]["b_over_a"]), Some(1001));
+        assert_eq!(length(&json["response_sweep"]["curves"]), Some(9));
+        assert_eq!(length(&json["damping_sweeps"]), Some(SWEEP_B_OVER_A.len()));
         assert!(json["resonances"]["free_hinge_r0"][0].is_f64());
-        assert_within(
-            json["resonances"]["locked"][0].as_f64().unwrap(),
-            2.328,
-            5e-4,
-            "locked",
-        );
-        assert_eq!(
-            json["resonances"]["peaks"].as_array().map(Vec::len),
-            Some(9)
-        );
+        assert_eq!(length(&json["resonances"]["peaks"]), Some(9));
         assert!(json["anchors"]["least_damped_antisymmetric_orbits_to_half"].is_f64());
         assert_eq!(json["coefficients"]["names"][2], "i2");
         assert!(json["coefficients"]["expressions"]["i2"].is_string());
@@ -1068,26 +1029,27 @@ fn plots_are_svg_with_text() {
     ));
     std::fs::create_dir_all(&directory).expect("temporary directory");
     let mut texts = Vec::new();
-    for (quantity, name) in [
-        (ModePlot::OrbitsToHalf, "half.svg"),
-        (ModePlot::Period, "period.svg"),
-    ] {
-        let path = directory.join(name);
-        plot_damping(&run.sweeps, quantity, Convention::Consistent, &path).expect("plot");
-        texts.push(std::fs::read_to_string(&path).expect("read the plot"));
-    }
-    for (amplitude, name) in [
-        (ResponsePlot::Theta, "theta.svg"),
-        (ResponsePlot::Alpha, "alpha.svg"),
-    ] {
-        let path = directory.join(name);
-        plot_response(
-            &run.response,
-            &run.resonances,
-            amplitude,
-            Convention::Consistent,
-            &path,
-        )
+    let consistent = Convention::Consistent;
+    for (index, path) in ["half", "period", "theta", "alpha"].iter().enumerate() {
+        let path = directory.join(format!("{path}.svg"));
+        match index {
+            0 => plot_damping(&run.sweeps, ModePlot::OrbitsToHalf, consistent, &path),
+            1 => plot_damping(&run.sweeps, ModePlot::Period, consistent, &path),
+            2 => plot_response(
+                &run.response,
+                &run.resonances,
+                ResponsePlot::Theta,
+                consistent,
+                &path,
+            ),
+            _ => plot_response(
+                &run.response,
+                &run.resonances,
+                ResponsePlot::Alpha,
+                consistent,
+                &path,
+            ),
+        }
         .expect("plot");
         texts.push(std::fs::read_to_string(&path).expect("read the plot"));
     }
