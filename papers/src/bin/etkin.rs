@@ -65,14 +65,11 @@ fn main() -> Result<()> {
     let anchors = anchors::<Model>(convention).context("anchors")?;
 
     let model = table_i(1.0, 0.0);
-    let coefficients = lagrange_runtime::Model::coefficients(&model);
-    let polynomial = lagrange_runtime::Model::characteristic_polynomial(&model);
     let report = Report {
         source: SOURCE,
         convention,
-        coefficient_names: coefficients.iter().map(|c| c.name).collect(),
-        coefficient_expressions: coefficients.iter().map(|c| c.expression).collect(),
-        characteristic_polynomial_expressions: polynomial.iter().map(|c| c.expression).collect(),
+        coefficients: lagrange_runtime::Model::coefficients(&model),
+        characteristic_polynomial: lagrange_runtime::Model::characteristic_polynomial(&model),
         table: &table,
         sweeps: &sweeps,
         response: &response,

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::Model;
+use lagrange_runtime::{Model, Named};
 use serde_json::{json, Map, Value};
 
 use super::{
@@ -144,12 +144,10 @@ pub struct Report<'a> {
     pub source: &'static str,
     /// The convention.
     pub convention: Convention,
-    /// The model's coefficient names.
-    pub coefficient_names: Vec<&'static str>,
-    /// The model's coefficient expressions.
-    pub coefficient_expressions: Vec<&'static str>,
-    /// The model's characteristic-polynomial texts.
-    pub characteristic_polynomial_expressions: Vec<&'static str>,
+    /// The model's coefficients (their names and expressions are reported).
+    pub coefficients: Vec<Named>,
+    /// The model's characteristic polynomial (its expressions are reported).
+    pub characteristic_polynomial: Vec<Named>,
     /// The Table I grid.
     pub table: &'a [PointAnalysis],
     /// The damping sweeps.
@@ -174,7 +172,8 @@ fn largest(table: &[PointAnalysis], distance: fn(&PointAnalysis) -> Option<f64>)
 ///
 /// When serialisation fails (it does not for these types).
 pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
-    let names = &report.coefficient_names;
+    let names: Vec<&str> = report.coefficients.iter().map(|c| c.name).collect();
+    let names = &names[..];
     let convention = report.convention;
     let sweeps: Vec<Value> = report
         .sweeps
@@ -239,13 +238,13 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         },
         "coefficients": {
             "names": names,
-            "expressions": named_text(names, &report.coefficient_expressions),
+            "expressions": report.coefficients.iter().map(|c| (c.name.to_owned(), json!(c.expression))).collect::<Map<_, _>>(),
             "note": match convention {
                 Convention::Consistent => "the model's coefficients",
                 Convention::Paper => "the model's coefficients with i2 replaced as reference §10.1 says; M, C, K rebuilt in §5's form",
             },
         },
-        "characteristic_polynomial_expressions": report.characteristic_polynomial_expressions,
+        "characteristic_polynomial_expressions": report.characteristic_polynomial.iter().map(|c| c.expression).collect::<Vec<_>>(),
         "forcing": "M q'' + C q' + K q = e (f_cos cos nu + f_sin sin nu); response q = Im(q0 e^{i nu}) with our +z signs (Etkin's amplitudes are the negatives)",
         "points": table.iter().map(|point| point_json(point, names)).collect::<Vec<_>>(),
         "damping_sweeps": sweeps,
@@ -279,15 +278,6 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         },
     });
     serde_json::to_string_pretty(&value)
-}
-
-/// Texts keyed by names, in order.
-fn named_text(names: &[&str], texts: &[&str]) -> Value {
-    let mut map = Map::new();
-    for (name, text) in names.iter().zip(texts) {
-        map.insert((*name).to_owned(), json!(text));
-    }
-    Value::Object(map)
 }
 
 /// `value` with `decimals` decimals, `inf` when infinite, `—` when absent.

@@ -686,16 +686,11 @@ fn run(convention: Convention) -> &'static Run {
 fn report(convention: Convention) -> Report<'static> {
     let run = run(convention);
     let model = reference(1.0, 0.0);
-    let (coefficients, polynomial) = (
-        Model::coefficients(&model),
-        Model::characteristic_polynomial(&model),
-    );
     Report {
         source: "Reference: hand implementation of shared/reference/etkin-model.md §5–§11",
         convention,
-        coefficient_names: coefficients.iter().map(|c| c.name).collect(),
-        coefficient_expressions: coefficients.iter().map(|c| c.expression).collect(),
-        characteristic_polynomial_expressions: polynomial.iter().map(|c| c.expression).collect(),
+        coefficients: lagrange_runtime::Model::coefficients(&model),
+        characteristic_polynomial: lagrange_runtime::Model::characteristic_polynomial(&model),
         table: &run.table,
         sweeps: &run.sweeps,
         response: &run.response,
