@@ -27,21 +27,15 @@ pub struct EccentricPoint {
 }
 
 /// The satellite of Etkin's Table I at `(b/a, r)` in an orbit of eccentricity `e`.
-pub fn satellite(b_over_a: f64, r: f64, e: f64) -> EtkinSatelliteEccentric {
-    let p = table_i(b_over_a, r);
-    EtkinSatelliteEccentric {
-        m_b: p.m_b,
-        a_b: p.a_b,
-        b_b: p.b_b,
-        c_b: p.c_b,
-        m_rod: p.m_rod,
-        b_rod: p.b_rod,
-        a: p.a,
-        ell: p.ell,
-        c: p.c,
-        n0: p.n0,
+///
+/// # Errors
+///
+/// When the models' parameters differ by name (they do not).
+pub fn satellite(b_over_a: f64, r: f64, e: f64) -> Result<EtkinSatelliteEccentric> {
+    crate::by_name(&crate::etkin::Satellite {
         e,
-    }
+        ..table_i(b_over_a, r)
+    })
 }
 
 /// The multipliers' and the forced pitch's summary at one eccentricity.
@@ -50,7 +44,7 @@ pub fn satellite(b_over_a: f64, r: f64, e: f64) -> EtkinSatelliteEccentric {
 ///
 /// When the Floquet analysis or the shooting fails.
 pub fn point(b_over_a: f64, r: f64, e: f64) -> Result<EccentricPoint> {
-    let model = satellite(b_over_a, r, e);
+    let model = satellite(b_over_a, r, e)?;
     let analysis = floquet_of(&model, &floquet_tolerances())
         .with_context(|| format!("Floquet analysis at e = {e}"))?;
     let samples: Vec<f64> = (0..128)

@@ -20,20 +20,12 @@ pub const LATERAL: [usize; 2] = [0, 2];
 pub const PITCH_PLANE: [usize; 3] = [1, 3, 4];
 
 /// The satellite of Etkin's Table I at `(b/a, r)`, in three dimensions.
-pub fn satellite(b_over_a: f64, r: f64) -> EtkinSatellite3d {
-    let p = table_i(b_over_a, r);
-    EtkinSatellite3d {
-        m_b: p.m_b,
-        a_b: p.a_b,
-        b_b: p.b_b,
-        c_b: p.c_b,
-        m_rod: p.m_rod,
-        b_rod: p.b_rod,
-        a: p.a,
-        ell: p.ell,
-        c: p.c,
-        n0: p.n0,
-    }
+///
+/// # Errors
+///
+/// When the models' parameters differ by name (they do not).
+pub fn satellite(b_over_a: f64, r: f64) -> Result<EtkinSatellite3d> {
+    crate::by_name(&table_i(b_over_a, r))
 }
 
 /// The block of a 5 × 5 matrix over `indices`.
@@ -52,7 +44,7 @@ pub fn block<const N: usize>(
 /// When the lateral block is coupled to the pitch plane (it must not be, by symmetry) or its
 /// mass block is singular.
 pub fn lateral_state_matrix(b_over_a: f64, r: f64) -> Result<SMatrix<f64, 4, 4>> {
-    let model = satellite(b_over_a, r);
+    let model = satellite(b_over_a, r)?;
     let (mass, damping, stiffness) = (
         model.linear_mass(),
         model.linear_damping(),

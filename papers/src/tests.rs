@@ -824,7 +824,7 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
     expected.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
     for e in [0.0, 1e-7] {
         let analysis = floquet_of(
-            &crate::etkin_eccentric::satellite(5.0, 0.4, e),
+            &crate::etkin_eccentric::satellite(5.0, 0.4, e).unwrap(),
             &floquet_tolerances(),
         )
         .unwrap();
@@ -837,7 +837,7 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
         }
     }
     let far = floquet_of(
-        &crate::etkin_eccentric::satellite(5.0, 0.4, 0.3),
+        &crate::etkin_eccentric::satellite(5.0, 0.4, 0.3).unwrap(),
         &floquet_tolerances(),
     )
     .unwrap();
@@ -860,7 +860,7 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
     };
     use lagrange_runtime::Linearized;
     for (b_over_a, r) in [(5.0, 0.4), (2.0, 0.1), (9.0, 1.0)] {
-        let spatial = satellite(b_over_a, r);
+        let spatial = satellite(b_over_a, r).unwrap();
         let planar = crate::etkin::table_i(b_over_a, r);
         for (name, spatial_matrix, planar_matrix) in [
             (
