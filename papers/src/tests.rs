@@ -141,12 +141,8 @@ fn reference_coefficients_satisfy_the_identities_of_sections_3_and_4() {
     // The paper's symmetric-case statements: a11 = a17, a10 = a16, a7 = a13, a8 = a14, a9 = a15.
     let a = reference(Case::Symmetric).coefficients();
     for (left, right) in [(11, 17), (10, 16), (7, 13), (8, 14), (9, 15)] {
-        assert_relative(
-            a[left - 1],
-            a[right - 1],
-            1e-14,
-            &format!("a{left} = a{right}"),
-        );
+        let what = format!("a{left} = a{right}");
+        assert_relative(a[left - 1], a[right - 1], 1e-14, &what);
     }
 }
 
@@ -158,12 +154,8 @@ fn reference_full_system_has_the_structure_of_section_3() {
         let (mass, damping, _) = model.full_matrices();
         let g = model.reference_groups();
         assert_eq!(mass, mass.transpose());
-        assert_relative(
-            mass.determinant(),
-            g.i1_bar * g.i2_bar,
-            1e-10,
-            "det M = Ī1Ī2",
-        );
+        let product = g.i1_bar * g.i2_bar;
+        assert_relative(mass.determinant(), product, 1e-10, "det M = Ī1Ī2");
         for column in 1..4 {
             assert_eq!(
                 damping[(0, column)],
@@ -320,12 +312,8 @@ fn characteristic_polynomial_matches_section_4() {
             second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
                 .expect("runtime polynomial");
         for (power, value) in descending.iter().rev().enumerate() {
-            assert_relative(
-                a1 * value,
-                polynomial[power],
-                1e-9,
-                &format!("λ^{power} coefficient"),
-            );
+            let what = format!("λ^{power} coefficient");
+            assert_relative(a1 * value, polynomial[power], 1e-9, &what);
         }
     }
 }
@@ -342,12 +330,8 @@ fn constant_term_without_restoring_springs_is_gamma_to_the_fourth_rho_rho_l() {
     let g = model.reference_groups();
     let [_, _, _, _, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, _] = model.coefficients();
     let expected = g.gamma.powi(4) * g.rho1_bar * g.rho2_bar * g.l_bar;
-    assert_relative(
-        a9 * a15 - a6 * a6 * a12 * a12,
-        expected,
-        1e-12,
-        "a9a15 − a6²a12²",
-    );
+    let constant = a9 * a15 - a6 * a6 * a12 * a12;
+    assert_relative(constant, expected, 1e-12, "a9a15 − a6²a12²");
 }
 
 #[test]
@@ -371,9 +355,13 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     let product = multiply(&antiphase, &in_phase);
     let polynomial = model.characteristic_polynomial();
     for power in 0..7 {
-        assert_relative(
+        let (monic, expected) = (
             polynomial[power] / polynomial[6],
             product[power] / product[6],
+        );
+        assert_relative(
+            monic,
+            expected,
             1e-10,
             &format!("monic λ^{power} coefficient"),
         );
@@ -395,12 +383,8 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
         let time_constant = least_damped_time_constant_s(&Reference { parameters })
             .expect("analysis")
             .expect("stable");
-        assert_relative(
-            time_constant,
-            expected,
-            1e-10,
-            &format!("least-damped time constant at c = {c}"),
-        );
+        let what = format!("least-damped time constant at c = {c}");
+        assert_relative(time_constant, expected, 1e-10, &what);
     }
 }
 
@@ -418,12 +402,8 @@ fn point_mass_limit_gives_the_cable_equation() {
     let g = model.reference_groups();
     let (_, damping, stiffness) = model.reduced();
     assert_relative(damping[(0, 0)], g.k3_bar, 1e-15, "k̄3");
-    assert_relative(
-        stiffness[(0, 0)],
-        g.k_bar + 3.0 * g.gamma * g.gamma,
-        1e-14,
-        "k̄ + 3Γ²",
-    );
+    let expected = g.k_bar + 3.0 * g.gamma * g.gamma;
+    assert_relative(stiffness[(0, 0)], expected, 1e-14, "k̄ + 3Γ²");
     assert_eq!((damping[(0, 1)], damping[(0, 2)]), (0.0, 0.0));
 }
 
