@@ -26,6 +26,18 @@ pub(crate) fn assert_all_within(rows: &[(&str, f64, f64, f64)]) {
     }
 }
 
+/// Asserts that two lists have the same length and agree entry by entry within `tolerance`.
+pub(crate) fn assert_each_within(actual: &[f64], expected: &[f64], tolerance: f64, what: &str) {
+    assert_eq!(
+        actual.len(),
+        expected.len(),
+        "{what}: {actual:?} vs {expected:?}"
+    );
+    for (index, (value, wanted)) in actual.iter().zip(expected).enumerate() {
+        assert_within(*value, *wanted, tolerance, &format!("{what} [{index}]"));
+    }
+}
+
 /// Asserts that two floats agree to a relative tolerance.
 fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
     assert!(

@@ -16,16 +16,16 @@ use lagrange_runtime::{
 use super::output::{report_json, Report};
 use super::*;
 
-use crate::tests::{assert_all_within, assert_within};
+use crate::tests::{assert_all_within, assert_each_within, assert_within};
 
 /// Asserts that two complex numbers agree to `tolerance` in both parts.
 fn assert_complex(actual: Complex<f64>, expected: Complex<f64>, tolerance: f64, what: &str) {
-    assert_within(actual.re, expected.re, tolerance, &format!("{what} (real)"));
-    assert_within(
-        actual.im,
-        expected.im,
+    let what = format!("{what} (real, imaginary)");
+    assert_each_within(
+        &[actual.re, actual.im],
+        &[expected.re, expected.im],
         tolerance,
-        &format!("{what} (imaginary)"),
+        &what,
     );
 }
 
@@ -64,14 +64,13 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
         let parameters = table_i(b_over_a, 0.4);
         let model = Reference { parameters };
         let paper = Convention::Paper.coefficients(model.coefficients(), &parameters);
-        for (index, name) in ["I", "I1", "I2", "I3", "I4"].iter().enumerate() {
-            assert_within(
-                paper[index],
-                expected[index],
-                1e-6,
-                &format!("b/a = {b_over_a}, Table I {name}"),
-            );
-        }
+        // I, I1, I2, I3, I4.
+        assert_each_within(
+            &paper[..5],
+            &expected,
+            1e-6,
+            &format!("b/a = {b_over_a}, Table I"),
+        );
         // r = c/(n0 B_b) is the grid's r.
         assert_within(paper[5], 0.4, 1e-15, "r");
         // The consistent convention differs in I2 only.
@@ -108,20 +107,10 @@ fn general_coefficients_reduce_to_the_section9_closed_forms_on_the_table_i_grid(
             section9_coefficients(b_over_a, false),
             section9_coefficients(b_over_a, true),
         );
-        for index in 0..5 {
-            assert_within(
-                consistent[index],
-                closed_consistent[index],
-                1e-12,
-                &format!("b/a = {b_over_a}, consistent [{index}]"),
-            );
-            assert_within(
-                paper[index],
-                closed_paper[index],
-                1e-12,
-                &format!("b/a = {b_over_a}, Table I [{index}]"),
-            );
-        }
+        let what = format!("b/a = {b_over_a}, consistent");
+        assert_each_within(&consistent[..5], &closed_consistent, 1e-12, &what);
+        let what = format!("b/a = {b_over_a}, Table I");
+        assert_each_within(&paper[..5], &closed_paper, 1e-12, &what);
         // §9: B_alpha/B_b = X L²/1.8.
         let (x, l) = (0.005 * b_over_a, b_over_a);
         assert_within(
@@ -357,26 +346,14 @@ fn section7_factors_multiply_to_the_determinant() {
         let scale = determinant
             .iter()
             .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-        for power in 0..7 {
-            assert_within(
-                product[power],
-                determinant[power],
-                1e-12 * scale,
-                &format!("λ^{power} at b/a = {b_over_a}, r = {r}"),
-            );
-        }
+        let what = format!("λ^k at b/a = {b_over_a}, r = {r}");
+        assert_each_within(&product, &determinant, 1e-12 * scale, &what);
         // And against the runtime's det M · det(λI − A).
         let (mass, damping, stiffness) = model.analysed_matrices();
         let runtime = second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
             .expect("polynomial");
-        for (power, value) in runtime.iter().rev().enumerate() {
-            assert_within(
-                *value,
-                determinant[power],
-                1e-9 * scale,
-                &format!("runtime λ^{power}"),
-            );
-        }
+        let ascending: Vec<f64> = runtime.into_iter().rev().collect();
+        assert_each_within(&ascending, &determinant, 1e-9 * scale, "runtime λ^k");
         // §7: the quartic is (Iλ² + 3I4)((I2+I3)λ² + rλ + 3I1) − 2I1²(λ² + 3)².
         let [i, i1, i2, i3, i4, r] = model.coefficients();
         let mut expected = multiply(&[3.0 * i4, 0.0, i], &[3.0 * i1, r, i2 + i3]);
@@ -386,14 +363,7 @@ fn section7_factors_multiply_to_the_determinant() {
         {
             expected[power] -= 2.0 * i1 * i1 * value;
         }
-        for power in 0..5 {
-            assert_within(
-                quartic[power],
-                expected[power],
-                1e-12 * scale,
-                &format!("quartic λ^{power}"),
-            );
-        }
+        assert_each_within(&quartic, &expected, 1e-12 * scale, "quartic λ^k");
     }
 }
 
@@ -405,17 +375,8 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
         let (mass, damping, stiffness) = model.analysed_matrices();
         let (quadratic, quartic) = symmetry_factors(&mass, &damping, &stiffness).expect("split");
         let (expected_quadratic, expected_quartic) = model.section7_factors();
-        for power in 0..3 {
-            assert_within(
-                quadratic[power],
-                expected_quadratic[power],
-                1e-14,
-                "quadratic",
-            );
-        }
-        for power in 0..5 {
-            assert_within(quartic[power], expected_quartic[power], 1e-12, "quartic");
-        }
+        assert_each_within(&quadratic, &expected_quadratic, 1e-14, "quadratic");
+        assert_each_within(&quartic, &expected_quartic, 1e-12, "quartic");
         // The paper's convention: the split of §5's matrices with the Table I I2 is §7 with it.
         let system = ConventionSystem::new(&model, Convention::Paper).expect("system");
         let [i, i1, i2, i3, i4, r] = system.coefficients;
@@ -434,14 +395,7 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
         ];
         let (quadratic, quartic) = system.factors;
         assert_eq!(quadratic, [3.0 * i1, r, i2 - i3]);
-        for power in 0..5 {
-            assert_within(
-                quartic[power],
-                expected_quartic[power],
-                1e-12,
-                "paper quartic",
-            );
-        }
+        assert_each_within(&quartic, &expected_quartic, 1e-12, "paper quartic");
     }
     // A system that is not symmetric under α ↔ β has no such split.
     let mut mass = Matrix3::identity();
@@ -1197,15 +1151,7 @@ fn generated_polynomial_and_factors_match_the_reference() {
         let scale = expected
             .iter()
             .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-        for power in 0..7 {
-            assert_scaled(
-                polynomial[power],
-                expected[power],
-                1e-10,
-                scale,
-                &format!("λ^{power}"),
-            );
-        }
+        assert_each_within(&polynomial, &expected, 1e-10 * scale, "λ^k");
         // The factors may be normalised differently from §7's; made monic they agree, and
         // their product is the characteristic polynomial.
         let (quadratic, quartic) = EtkinModel::characteristic_factors(&generated);
@@ -1232,15 +1178,7 @@ fn generated_polynomial_and_factors_match_the_reference() {
         let scale = polynomial
             .iter()
             .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-        for power in 0..7 {
-            assert_scaled(
-                product[power],
-                polynomial[power],
-                1e-12,
-                scale,
-                &format!("factor product λ^{power}"),
-            );
-        }
+        assert_each_within(&product, &polynomial, 1e-12 * scale, "factor product λ^k");
     }
 }
 
