@@ -3,10 +3,11 @@
 //! cross-checks between the model's independent outputs.
 
 use anyhow::{bail, ensure, Context, Result};
-use lagrange_runtime::nalgebra::{Complex, DMatrix};
+use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{
     characteristic_polynomial_of_dynamic, eigenvalues_dynamic, least_damped_time_constant,
-    modes_from_eigenvalues, routh_hurwitz, Model, Named, RouthHurwitz, SecondOrderSystem,
+    modes_from_eigenvalues, polynomial_roots, root_distance, routh_hurwitz, Model, Named,
+    RouthHurwitz, SecondOrderSystem,
 };
 
 use crate::{by_name, reduced_mass, Station, PRINTED_COEFFICIENTS};
@@ -230,7 +231,8 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     let polynomial: Vec<f64> = characteristic_polynomial.iter().map(|c| c.value).collect();
     let descending: Vec<f64> = polynomial.iter().rev().copied().collect();
     let routh_hurwitz = routh_hurwitz(&descending).context("Routh–Hurwitz test")?;
-    let polynomial_roots = polynomial_roots(&polynomial)?;
+    let polynomial_roots =
+        polynomial_roots(&polynomial).context("roots of the characteristic polynomial")?;
     // a1·det(M)·det(λI − A) of the reduced system, independently of the model's polynomial.
     let reduced = model
         .reduced_linear()
@@ -296,61 +298,4 @@ pub fn drop_zero_roots(full_eigenvalues: &[Complex<f64>]) -> Result<(Vec<Complex
     by_magnitude.sort_by(|left, right| left.norm().total_cmp(&right.norm()));
     let zero_roots_magnitude = by_magnitude[1].norm();
     Ok((by_magnitude.split_off(2), zero_roots_magnitude))
-}
-
-/// The roots of a polynomial given by ascending coefficients, as the eigenvalues of its
-/// companion matrix.
-///
-/// # Errors
-///
-/// When the leading coefficient is zero or the eigenvalue computation fails.
-pub fn polynomial_roots(ascending: &[f64]) -> Result<Vec<Complex<f64>>> {
-    let Some((&leading, lower)) = ascending.split_last() else {
-        bail!("the polynomial has no coefficients")
-    };
-    ensure!(
-        leading != 0.0,
-        "the leading coefficient of the characteristic polynomial is zero"
-    );
-    let degree = lower.len();
-    let companion = DMatrix::from_fn(degree, degree, |row, column| {
-        if row + 1 == degree {
-            -lower[column] / leading
-        } else if column == row + 1 {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    eigenvalues_dynamic(&companion).context("roots of the characteristic polynomial")
-}
-
-/// The largest distance between matched roots of two sets, relative to the largest root; each
-/// root of `left` is matched with the nearest unmatched root of `right`. Infinite when the sets
-/// differ in size.
-pub fn root_distance(left: &[Complex<f64>], right: &[Complex<f64>]) -> f64 {
-    if left.len() != right.len() {
-        return f64::INFINITY;
-    }
-    let scale = left
-        .iter()
-        .chain(right)
-        .fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
-    let mut matched = vec![false; right.len()];
-    let mut largest_distance = 0.0_f64;
-    for root in left {
-        let nearest = (0..right.len())
-            .filter(|&index| !matched[index])
-            .min_by(|&a, &b| {
-                (right[a] - root)
-                    .norm()
-                    .total_cmp(&(right[b] - root).norm())
-            });
-        let Some(index) = nearest else {
-            return f64::INFINITY;
-        };
-        matched[index] = true;
-        largest_distance = largest_distance.max((right[index] - root).norm());
-    }
-    largest_distance / scale
 }

@@ -4,7 +4,7 @@
 //! checked against closed forms.
 
 use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
-use lagrange_runtime::{second_order_characteristic_polynomial, Model};
+use lagrange_runtime::{root_distance, second_order_characteristic_polynomial, Model};
 
 use crate::output::report_json;
 use crate::polynomial::multiply;
@@ -581,34 +581,7 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
 // The report machinery.
 
 #[test]
-fn polynomial_roots_and_root_distance_match_closed_forms() {
-    // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
-    let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).expect("roots");
-    let expected = [
-        Complex::new(-1.0, 0.0),
-        Complex::new(-2.0, 0.0),
-        Complex::new(-1.0, 2.0),
-        Complex::new(-1.0, -2.0),
-    ];
-    assert!(root_distance(&roots, &expected) < 1e-12);
-    // Scaling the polynomial does not move the roots.
-    let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).expect("roots");
-    assert!(root_distance(&scaled, &expected) < 1e-12);
-    assert!(polynomial_roots(&[1.0, 0.0]).is_err());
-    // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
-    let moved = [
-        expected[0],
-        expected[1],
-        expected[2],
-        Complex::new(-1.01, -2.0),
-    ];
-    assert_relative(
-        root_distance(&moved, &expected),
-        0.01 / (1.01_f64.powi(2) + 4.0).sqrt(),
-        1e-9,
-        "distance",
-    );
-    assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
+fn drop_zero_roots_drops_the_two_smallest() {
     let (rest, zero_magnitude) = drop_zero_roots(&[
         Complex::new(-1.0, 0.0),
         Complex::new(1e-9, 0.0),

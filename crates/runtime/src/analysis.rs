@@ -362,6 +362,56 @@ pub fn characteristic_polynomial(eigenvalues: &[Complex<f64>]) -> Result<Vec<f64
     Ok(coefficients.iter().map(|coefficient| coefficient.re).collect())
 }
 
+/// The roots of a polynomial given by ascending coefficients, as the eigenvalues of its
+/// companion matrix (sorted as [`eigenvalues_dynamic`] sorts them).
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] for no coefficients or a zero leading coefficient, and the errors
+/// of [`eigenvalues_dynamic`].
+pub fn polynomial_roots(ascending: &[f64]) -> Result<Vec<Complex<f64>>, Error> {
+    let Some((&leading, lower)) = ascending.split_last() else {
+        return Err(Error::InvalidArgument("a polynomial without coefficients has no roots".into()));
+    };
+    if leading == 0.0 {
+        return Err(Error::InvalidArgument(format!("the leading coefficient of {ascending:?} is zero")));
+    }
+    let degree = lower.len();
+    let companion = DMatrix::from_fn(degree, degree, |row, column| {
+        if row + 1 == degree {
+            -lower[column] / leading
+        } else if column == row + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    eigenvalues_dynamic(&companion)
+}
+
+/// The largest distance between matched roots of two sets, relative to the largest root: each
+/// root of `left` is matched with the nearest unmatched root of `right`, in order. Infinite when
+/// the sets differ in size; a cross-check of two computations of the same spectrum.
+pub fn root_distance(left: &[Complex<f64>], right: &[Complex<f64>]) -> f64 {
+    if left.len() != right.len() {
+        return f64::INFINITY;
+    }
+    let scale = left.iter().chain(right).fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
+    let mut matched = vec![false; right.len()];
+    let mut largest_distance = 0.0_f64;
+    for root in left {
+        let nearest = (0..right.len())
+            .filter(|&index| !matched[index])
+            .min_by(|&a, &b| (right[a] - root).norm().total_cmp(&(right[b] - root).norm()));
+        let Some(index) = nearest else {
+            return f64::INFINITY;
+        };
+        matched[index] = true;
+        largest_distance = largest_distance.max((right[index] - root).norm());
+    }
+    largest_distance / scale
+}
+
 /// The coefficients of `det(λI − A)`, highest degree first, with leading coefficient 1, by the
 /// Faddeev–LeVerrier recursion (independently of any eigenvalue computation).
 ///

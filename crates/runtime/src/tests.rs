@@ -1573,3 +1573,23 @@ fn error_messages_are_lowercase_without_a_period() {
         "the right-hand side is NaN or infinite near t = 0.5"
     );
 }
+
+#[test]
+fn polynomial_roots_and_root_distance_match_closed_forms() {
+    // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
+    let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).unwrap();
+    let expected =
+        [Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0), Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)];
+    assert!(root_distance(&roots, &expected) < 1e-12);
+    // Scaling the polynomial does not move the roots.
+    let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).unwrap();
+    assert!(root_distance(&scaled, &expected) < 1e-12);
+    assert!(polynomial_roots(&[1.0, 0.0]).is_err());
+    assert!(polynomial_roots(&[]).is_err());
+    // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
+    let moved = [expected[0], expected[1], expected[2], Complex::new(-1.01, -2.0)];
+    let distance = root_distance(&moved, &expected);
+    let wanted = 0.01 / (1.01_f64.powi(2) + 4.0).sqrt();
+    assert!((distance - wanted).abs() <= 1e-9 * wanted, "{distance} vs {wanted}");
+    assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
+}

@@ -6,12 +6,13 @@ use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
     eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, modes_from_eigenvalues,
-    second_order_characteristic_polynomial, second_order_state_matrix, Error, ModeKind, Model,
+    polynomial_roots, root_distance, second_order_characteristic_polynomial,
+    second_order_state_matrix, Error, ModeKind, Model,
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
+use crate::by_name;
 use crate::polynomial::multiply;
-use crate::{by_name, polynomial_roots, root_distance};
 
 /// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
 ///

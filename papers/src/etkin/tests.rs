@@ -329,7 +329,7 @@ fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
         .chain(system.antisymmetric_roots().unwrap())
         .collect();
     assert!(
-        crate::root_distance(&time_roots, &roots) < 1e-10,
+        lagrange_runtime::root_distance(&time_roots, &roots) < 1e-10,
         "{time_roots:?} vs {roots:?}"
     );
 }
@@ -1200,7 +1200,7 @@ fn generated_linearisation_has_the_reference_roots_in_true_anomaly() {
         };
         let (roots, expected) = (roots(&generated), roots(&reference));
         assert!(
-            crate::root_distance(&roots, &expected) < 1e-10,
+            lagrange_runtime::root_distance(&roots, &expected) < 1e-10,
             "{roots:?} vs {expected:?}"
         );
         // The operating point is q = 0 at rest.
@@ -1228,7 +1228,9 @@ fn generated_model_analyses_consistently_in_both_conventions() {
                     .copied()
                     .collect::<Vec<_>>()
             };
-            assert!(crate::root_distance(&roots(&generated), &roots(&reference)) < 1e-10);
+            assert!(
+                lagrange_runtime::root_distance(&roots(&generated), &roots(&reference)) < 1e-10
+            );
             let (response, expected) = (
                 generated.response.expect("response"),
                 reference.response.expect("response"),
