@@ -101,30 +101,6 @@ pub fn by_name<T: lagrange_runtime::Model, F: lagrange_runtime::Model>(
     Ok(T::from_parameter_values(&values)?)
 }
 
-/// The linearisation of an oracle's `M q̈ + C q̇ + K q = 0` in its own time, without inputs.
-///
-/// # Errors
-///
-/// When `M` is singular or an entry is not finite.
-pub(crate) fn linear_system_of(
-    system: lagrange_runtime::SecondOrderSystem,
-) -> Result<lagrange_runtime::LinearSystem, lagrange_runtime::Error> {
-    use lagrange_runtime::nalgebra::DMatrix;
-    let n = system.coordinates.len();
-    Ok(lagrange_runtime::LinearSystem {
-        state_matrix: system.state_matrix()?,
-        input_matrix: DMatrix::zeros(2 * n, 0),
-        second_order: Some(lagrange_runtime::SecondOrderForm {
-            mass: system.mass,
-            damping: system.damping,
-            stiffness: system.stiffness,
-            input: DMatrix::zeros(n, 0),
-        }),
-        coordinates: system.coordinates,
-        inputs: Vec::new(),
-    })
-}
-
 /// One degree in radians.
 const DEGREE: f64 = std::f64::consts::PI / 180.0;
 

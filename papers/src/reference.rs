@@ -8,7 +8,7 @@ use crate::polynomial::determinant_polynomial;
 use lagrange_runtime::nalgebra::{DMatrix, DVector, Matrix3, Matrix4};
 use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
-use crate::{linear_system_of, reduced_mass, Station};
+use crate::{reduced_mass, Station};
 
 /// The corrected linear equations of the reference document, from the parameters (the
 /// generated struct's fields, by name: no code of the generated model is used).
@@ -240,7 +240,7 @@ impl Model for Reference {
         let s = self.parameters.s;
         let inverse = [1.0 / self.equilibrium_length(), 1.0, 1.0, 1.0];
         let scale = DMatrix::from_diagonal(&DVector::from_column_slice(&inverse));
-        linear_system_of(SecondOrderSystem {
+        LinearSystem::of_second_order(SecondOrderSystem {
             coordinates: full.coordinates,
             mass: &full.mass * &scale,
             damping: &full.damping * &scale * s,

@@ -389,6 +389,38 @@ pub fn polynomial_roots(ascending: &[f64]) -> Result<Vec<Complex<f64>>, Error> {
     eigenvalues_dynamic(&companion)
 }
 
+/// The roots of `c0 + c1 λ + c2 λ²`, in closed form (so that an undamped pair has a real part of
+/// exactly zero), sorted by real then imaginary part.
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] for a coefficient that is not finite, [`Error::InvalidArgument`] for
+/// `c2 = 0`.
+pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>, Error> {
+    let [c0, c1, c2] = *coefficients;
+    if !coefficients.iter().all(|value| value.is_finite()) {
+        return Err(Error::NonFinite { what: "a coefficient of the quadratic" });
+    }
+    if c2 == 0.0 {
+        return Err(Error::InvalidArgument(format!("the quadratic {coefficients:?} has a zero leading coefficient")));
+    }
+    let discriminant = c1 * c1 - 4.0 * c2 * c0;
+    let mut roots = if discriminant < 0.0 {
+        let (re, im) = (-c1 / (2.0 * c2), (-discriminant).sqrt() / (2.0 * c2).abs());
+        vec![Complex::new(re, -im), Complex::new(re, im)]
+    } else {
+        // The larger root without cancellation, the other from the product of the roots.
+        let q = -0.5 * (c1 + c1.signum() * discriminant.sqrt());
+        if q == 0.0 {
+            vec![Complex::new(0.0, 0.0); 2]
+        } else {
+            vec![Complex::new(q / c2, 0.0), Complex::new(c0 / q, 0.0)]
+        }
+    };
+    roots.sort_by(|left, right| left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im)));
+    Ok(roots)
+}
+
 /// The largest distance between matched roots of two sets, relative to the largest root: each
 /// root of `left` is matched with the nearest unmatched root of `right`, in order. Infinite when
 /// the sets differ in size; a cross-check of two computations of the same spectrum.

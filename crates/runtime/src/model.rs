@@ -278,6 +278,28 @@ impl LinearSystem {
         })
     }
 
+    /// The linearisation of `M q̈ + C q̇ + K q = 0` without inputs (a hand-written oracle's, say),
+    /// in the system's own time.
+    ///
+    /// # Errors
+    ///
+    /// As [`SecondOrderSystem::state_matrix`].
+    pub fn of_second_order(system: SecondOrderSystem) -> Result<LinearSystem, Error> {
+        let n = system.coordinates.len();
+        Ok(LinearSystem {
+            state_matrix: system.state_matrix()?,
+            input_matrix: DMatrix::zeros(2 * n, 0),
+            second_order: Some(SecondOrderForm {
+                mass: system.mass,
+                damping: system.damping,
+                stiffness: system.stiffness,
+                input: DMatrix::zeros(n, 0),
+            }),
+            coordinates: system.coordinates,
+            inputs: Vec::new(),
+        })
+    }
+
     /// The linearisation of a constrained model about its declared operating point, in the
     /// independent coordinates and speeds [`crate::linearize_constrained`] chooses there,
     /// without the states no derivative depends on

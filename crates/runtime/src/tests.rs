@@ -1593,3 +1593,16 @@ fn polynomial_roots_and_root_distance_match_closed_forms() {
     assert!((distance - wanted).abs() <= 1e-9 * wanted, "{distance} vs {wanted}");
     assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
 }
+
+#[test]
+fn quadratic_roots_match_closed_forms() {
+    // λ² + 2λ + 5: −1 ± 2i; 2λ² − 6λ + 4: 1 and 2; 3λ² + 12: ±2i exactly.
+    assert_eq!(quadratic_roots(&[5.0, 2.0, 1.0]).unwrap(), [Complex::new(-1.0, -2.0), Complex::new(-1.0, 2.0)]);
+    let real = quadratic_roots(&[4.0, -6.0, 2.0]).unwrap();
+    assert!((real[0] - Complex::new(1.0, 0.0)).re.abs() <= 1e-15 && real[0].im.abs() <= 1e-15);
+    assert!((real[1] - Complex::new(2.0, 0.0)).re.abs() <= 1e-15 && real[1].im.abs() <= 1e-15);
+    assert_eq!(quadratic_roots(&[12.0, 0.0, 3.0]).unwrap(), [Complex::new(0.0, -2.0), Complex::new(0.0, 2.0)]);
+    assert_eq!(quadratic_roots(&[0.0, 0.0, 1.0]).unwrap(), [Complex::new(0.0, 0.0); 2]);
+    assert!(quadratic_roots(&[1.0, 1.0, 0.0]).is_err());
+    assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
+}

@@ -6,7 +6,7 @@ use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
     eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, modes_from_eigenvalues,
-    polynomial_roots, root_distance, second_order_characteristic_polynomial,
+    polynomial_roots, quadratic_roots, root_distance, second_order_characteristic_polynomial,
     second_order_state_matrix, Error, ModeKind, Model,
 };
 
@@ -216,7 +216,7 @@ impl ConventionSystem {
     ///
     /// When the leading coefficient is zero or a coefficient is not finite.
     pub fn symmetric_roots(&self) -> Result<Vec<Complex<f64>>> {
-        quadratic_roots(&self.factors.0)
+        Ok(quadratic_roots(&self.factors.0)?)
     }
 
     /// The roots of the antisymmetric (quartic) factor, sorted by real then imaginary part.
@@ -280,43 +280,6 @@ impl ConventionSystem {
             Err(error) => Err(error).context("steady response to orbit ellipticity"),
         }
     }
-}
-
-/// The roots of `c0 + c1 λ + c2 λ²`, in closed form (so that an undamped pair has a real part of
-/// exactly zero), sorted by real then imaginary part.
-///
-/// # Errors
-///
-/// When `c2 = 0` or a coefficient is not finite.
-pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>> {
-    let [c0, c1, c2] = *coefficients;
-    ensure!(
-        coefficients.iter().all(|value| value.is_finite()),
-        "the quadratic {coefficients:?} is not finite"
-    );
-    ensure!(
-        c2 != 0.0,
-        "the quadratic {coefficients:?} has a zero leading coefficient"
-    );
-    let discriminant = c1 * c1 - 4.0 * c2 * c0;
-    let mut roots = if discriminant < 0.0 {
-        let (re, im) = (-c1 / (2.0 * c2), (-discriminant).sqrt() / (2.0 * c2).abs());
-        vec![Complex::new(re, -im), Complex::new(re, im)]
-    } else {
-        // The larger root without cancellation, the other from the product of the roots.
-        let q = -0.5 * (c1 + c1.signum() * discriminant.sqrt());
-        if q == 0.0 {
-            vec![Complex::new(0.0, 0.0); 2]
-        } else {
-            vec![Complex::new(q / c2, 0.0), Complex::new(c0 / q, 0.0)]
-        }
-    };
-    roots.sort_by(|left, right| {
-        left.re
-            .total_cmp(&right.re)
-            .then(left.im.total_cmp(&right.im))
-    });
-    Ok(roots)
 }
 
 /// The modal quantities of one mode as Table I tabulates them (§8), per radian of ν.

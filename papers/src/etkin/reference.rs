@@ -4,7 +4,6 @@
 //! It shares no code with the generated model or with the report's analysis, so it is the
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
-use crate::linear_system_of;
 use crate::polynomial::determinant_polynomial;
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
@@ -149,7 +148,7 @@ impl Model for Reference {
 
     /// The linearisation of [`Reference::dimensional_matrices`], in time.
     fn linear_system(&self) -> Result<LinearSystem, Error> {
-        linear_system_of(SecondOrderSystem::new(
+        LinearSystem::of_second_order(SecondOrderSystem::new(
             Self::coordinate_names(),
             self.dimensional_matrices(),
         ))

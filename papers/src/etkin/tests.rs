@@ -580,28 +580,6 @@ fn modal_quantities_follow_section8() {
     assert_eq!(growing.orbits_to_half, None);
 }
 
-#[test]
-fn quadratic_roots_match_closed_forms() {
-    // λ² + 2λ + 5: −1 ± 2i; 2λ² − 6λ + 4: 1 and 2; 3λ² + 12: ±2i exactly.
-    assert_eq!(
-        quadratic_roots(&[5.0, 2.0, 1.0]).unwrap(),
-        [Complex::new(-1.0, -2.0), Complex::new(-1.0, 2.0)]
-    );
-    let real = quadratic_roots(&[4.0, -6.0, 2.0]).unwrap();
-    assert_complex(real[0], Complex::new(1.0, 0.0), 1e-15, "root");
-    assert_complex(real[1], Complex::new(2.0, 0.0), 1e-15, "root");
-    assert_eq!(
-        quadratic_roots(&[12.0, 0.0, 3.0]).unwrap(),
-        [Complex::new(0.0, -2.0), Complex::new(0.0, 2.0)]
-    );
-    assert_eq!(
-        quadratic_roots(&[0.0, 0.0, 1.0]).unwrap(),
-        [Complex::new(0.0, 0.0); 2]
-    );
-    assert!(quadratic_roots(&[1.0, 1.0, 0.0]).is_err());
-    assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
-}
-
 // The shared runs of the report, one per convention.
 
 struct Run {
