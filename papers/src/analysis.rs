@@ -6,11 +6,11 @@ use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{
     characteristic_polynomial_of_dynamic, eigenvalues_dynamic, least_damped_time_constant,
-    modes_from_eigenvalues, polynomial_roots, root_distance, routh_hurwitz, Model, Named,
-    RouthHurwitz, SecondOrderSystem,
+    modes_from_eigenvalues, polynomial_roots, root_distance, routh_hurwitz, with_parameters_of,
+    Model, Named, RouthHurwitz, SecondOrderSystem,
 };
 
-use crate::{by_name, reduced_mass, Station, PRINTED_COEFFICIENTS};
+use crate::{reduced_mass, Station, PRINTED_COEFFICIENTS};
 
 /// Standard gravity, ft/s².
 pub const STANDARD_GRAVITY: f64 = 32.174;
@@ -138,7 +138,7 @@ pub fn model_equilibrium<M: Model>(model: &M) -> Result<Equilibrium> {
     let unknowns = model.unknowns();
     let l_eq = unknowns.iter().find(|unknown| unknown.name == "l_eq");
     let l_eq = l_eq.context("the model solves no `l_eq`")?.value;
-    equilibrium(&by_name::<Station, _>(model)?, l_eq)
+    equilibrium(&with_parameters_of::<Station, _>(model)?, l_eq)
 }
 
 /// The eigenvalues of a second-order system (`what` names it in errors).
@@ -266,7 +266,7 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     };
 
     Ok(CaseAnalysis {
-        parameters: by_name::<Station, _>(model)?,
+        parameters: with_parameters_of::<Station, _>(model)?,
         equilibrium,
         seconds_per_tau,
         groups: model.groups(),

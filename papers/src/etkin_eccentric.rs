@@ -32,10 +32,11 @@ pub struct EccentricPoint {
 ///
 /// When the models' parameters differ by name (they do not).
 pub fn satellite(b_over_a: f64, r: f64, e: f64) -> Result<EtkinSatelliteEccentric> {
-    crate::by_name(&crate::etkin::Satellite {
+    let parameters = crate::etkin::Satellite {
         e,
         ..table_i(b_over_a, r)
-    })
+    };
+    Ok(lagrange_runtime::with_parameters_of(&parameters)?)
 }
 
 /// The multipliers' and the forced pitch's summary at one eccentricity.

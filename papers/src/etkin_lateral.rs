@@ -25,7 +25,7 @@ pub const PITCH_PLANE: [usize; 3] = [1, 3, 4];
 ///
 /// When the models' parameters differ by name (they do not).
 pub fn satellite(b_over_a: f64, r: f64) -> Result<EtkinSatellite3d> {
-    crate::by_name(&table_i(b_over_a, r))
+    Ok(lagrange_runtime::with_parameters_of(&table_i(b_over_a, r))?)
 }
 
 /// The block of a 5 × 5 matrix over `indices`.

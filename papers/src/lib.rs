@@ -85,22 +85,6 @@ pub fn out_directory_argument(usage: &str) -> anyhow::Result<std::path::PathBuf>
     Ok(out)
 }
 
-/// The model `T` with the parameters of `from`, by name: a report's parameter set (a generated
-/// struct) becomes the oracle it is compared with, and back.
-///
-/// # Errors
-///
-/// When `from` lacks one of `T`'s parameters.
-pub fn by_name<T: lagrange_runtime::Model, F: lagrange_runtime::Model>(
-    from: &F,
-) -> anyhow::Result<T> {
-    let values = T::parameter_names()
-        .iter()
-        .map(|name| from.parameter(name))
-        .collect::<Result<Vec<f64>, _>>()?;
-    Ok(T::from_parameter_values(&values)?)
-}
-
 /// One degree in radians.
 const DEGREE: f64 = std::f64::consts::PI / 180.0;
 

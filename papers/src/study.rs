@@ -7,9 +7,9 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
-use lagrange_runtime::Model;
+use lagrange_runtime::{with_parameters_of, Model};
 
-use crate::{by_name, least_damped_time_constant_s, Case};
+use crate::{least_damped_time_constant_s, Case};
 
 /// A constant the study varies: its key in the CSV file, the parameters it sets (both members of
 /// a pair), an axis label with the unit, and the range swept.
@@ -180,7 +180,7 @@ pub fn run_studies<M: Model>(count: usize, progress: &ProgressBar) -> Result<Vec
     let plans = STUDIES
         .iter()
         .map(|&(case, parameter)| {
-            let model = by_name::<M, _>(&case.nominal())?;
+            let model = with_parameters_of::<M, _>(&case.nominal())?;
             let nominal = model.parameter(parameter.parameters[0])?;
             Ok((
                 case,

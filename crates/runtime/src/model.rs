@@ -127,6 +127,18 @@ pub fn parameter_index<M: Model>(name: &str) -> Result<usize, Error> {
     })
 }
 
+/// The model `T` with the parameters of `from`, by name: a hand-written oracle from the generated
+/// struct that holds its parameters (and back), or one model from another that shares its names
+/// (a three-dimensional model from the planar one's parameters).
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] if `from` lacks one of `T`'s parameters.
+pub fn with_parameters_of<T: Model, F: Model>(from: &F) -> Result<T, Error> {
+    let values: Vec<f64> = T::parameter_names().iter().map(|name| from.parameter(name)).collect::<Result<_, _>>()?;
+    T::from_parameter_values(&values)
+}
+
 /// A named value with the expression it was derived from (empty when there is none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Named {

@@ -7,11 +7,10 @@ use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
     eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, modes_from_eigenvalues,
     polynomial_roots, quadratic_roots, root_distance, second_order_characteristic_polynomial,
-    second_order_state_matrix, Error, ModeKind, Model,
+    second_order_state_matrix, with_parameters_of, Error, ModeKind, Model,
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
-use crate::by_name;
 use crate::polynomial::multiply;
 
 /// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
@@ -185,7 +184,7 @@ impl ConventionSystem {
     ///
     /// When the paper's matrices are not symmetric under `α ↔ β` or not finite.
     pub fn new<M: EtkinModel>(model: &M, convention: Convention) -> Result<ConventionSystem> {
-        let parameters = by_name::<Satellite, _>(model)?;
+        let parameters = with_parameters_of::<Satellite, _>(model)?;
         let coefficients = convention.coefficients(coefficient_values(model)?, &parameters);
         let (forcing_cos, forcing_sin) = model.forcing();
         let ((mass, damping, stiffness), factors) = match convention {
@@ -448,7 +447,10 @@ pub fn table_i_system<M: EtkinModel>(
     r: f64,
     convention: Convention,
 ) -> Result<ConventionSystem> {
-    ConventionSystem::new(&by_name::<M, _>(&table_i(b_over_a, r))?, convention)
+    ConventionSystem::new(
+        &with_parameters_of::<M, _>(&table_i(b_over_a, r))?,
+        convention,
+    )
 }
 
 /// The full analysis of the Table I point `(b/a, r)`.
@@ -462,7 +464,7 @@ pub fn analyse_point<M: EtkinModel>(
     convention: Convention,
 ) -> Result<PointAnalysis> {
     let parameters = table_i(b_over_a, r);
-    let model = by_name::<M, _>(&parameters)?;
+    let model = with_parameters_of::<M, _>(&parameters)?;
     let system = ConventionSystem::new(&model, convention)?;
     let symmetric_roots = system.symmetric_roots()?;
     let antisymmetric_roots = system.antisymmetric_roots()?;
