@@ -79,20 +79,18 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
             assert_eq!(consistent[index], paper[index]);
         }
     }
-    // §9: "In the consistent model I2 = 1.364087" at b/a = 5.
-    assert_within(
+    // §9: "In the consistent model I2 = 1.364087" at b/a = 5; at b/a = 1 the consistent I2 is
+    // §9's formula with m_alpha/m = X/(1+2X).
+    let (at_5, at_1) = (
         reference(5.0, 0.0).coefficients()[2],
-        1.364087,
-        1e-6,
-        "consistent I2 at b/a = 5",
-    );
-    // At b/a = 1 the consistent I2 is §9's formula with m_alpha/m = X/(1+2X).
-    assert_within(
         reference(1.0, 0.0).coefficients()[2],
-        section9_coefficients(1.0, false)[2],
-        1e-12,
-        "consistent I2 at b/a = 1",
     );
+    #[rustfmt::skip]
+    let rows = [
+        ("consistent I2 at b/a = 5", at_5, 1.364087, 1e-6),
+        ("consistent I2 at b/a = 1", at_1, section9_coefficients(1.0, false)[2], 1e-12),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
@@ -113,12 +111,8 @@ fn general_coefficients_reduce_to_the_section9_closed_forms_on_the_table_i_grid(
         assert_each_within(&paper[..5], &closed_paper, 1e-12, &what);
         // §9: B_alpha/B_b = X L²/1.8.
         let (x, l) = (0.005 * b_over_a, b_over_a);
-        assert_within(
-            parameters.b_rod / parameters.b_b,
-            x * l * l / 1.8,
-            1e-15,
-            "B_alpha/B_b",
-        );
+        let ratio = parameters.b_rod / parameters.b_b;
+        assert_within(ratio, x * l * l / 1.8, 1e-15, "B_alpha/B_b");
         // §10.1: the two I2 differ by (X/0.6) L² (X − X/(1+2X)), which grows like X².
         let difference = (x / 0.6) * l * l * (x - x / (1.0 + 2.0 * x));
         assert_within(consistent[2] - paper[2], difference, 1e-13, "I2 difference");
@@ -268,14 +262,13 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         // The analysed forcing is −ν̈ g/(n0² B_b) per unit e with ν̈ = −2 n0² e sin ν.
         let (forcing_cos, forcing_sin) = Reference { parameters }.forcing();
         assert_eq!(forcing_cos, Vector3::zeros());
-        for index in 0..3 {
-            assert_within(
-                forcing_sin[index],
-                2.0 * g[index] / parameters.b_b,
-                1e-6 * forcing_sin.amax(),
-                "f_sin",
-            );
-        }
+        let expected: Vec<f64> = g.iter().map(|g| 2.0 * g / parameters.b_b).collect();
+        assert_each_within(
+            forcing_sin.as_slice(),
+            &expected,
+            1e-6 * forcing_sin.amax(),
+            "f_sin",
+        );
         // q = 0 is an equilibrium whatever the frame rate and the tidal factor.
         for (nu_dot, tidal) in [(n0, n0 * n0), (1.3 * n0, 1.6 * n0 * n0)] {
             for index in 0..3 {
@@ -309,12 +302,8 @@ fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
     let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
     assert!((mass - form_mass).amax() < 1e-15 && (damping - form_damping).amax() < 1e-15);
     assert!((stiffness - form_stiffness).amax() < 1e-14);
-    assert_within(
-        model.coefficients()[5],
-        4.0e-4 / (2.3e-3 * parameters.b_b),
-        1e-12,
-        "r",
-    );
+    let r = 4.0e-4 / (2.3e-3 * parameters.b_b);
+    assert_within(model.coefficients()[5], r, 1e-12, "r");
     let time_roots: Vec<Complex<f64>> =
         eigenvalues_dynamic(&model.linear_system().expect("linearisation").state_matrix)
             .expect("eigenvalues")
@@ -483,12 +472,8 @@ fn symmetric_mode_damping_ratio_is_the_closed_form_of_section13() {
         let [_, i1, i2, i3, _, r] = system.coefficients;
         let mode =
             least_damped(&system.modes().unwrap(), Family::Symmetric).expect("symmetric mode");
-        assert_within(
-            mode.damping_ratio.unwrap(),
-            r / (2.0 * (3.0 * i1 * (i2 - i3)).sqrt()),
-            1e-12,
-            "ζ_S",
-        );
+        let expected = r / (2.0 * (3.0 * i1 * (i2 - i3)).sqrt());
+        assert_within(mode.damping_ratio.unwrap(), expected, 1e-12, "ζ_S");
     }
 }
 
@@ -785,16 +770,11 @@ fn every_grid_point_is_consistent() {
             assert_eq!(point.symmetric_roots.len(), 2);
             assert_eq!(point.antisymmetric_roots.len(), 4);
             // One mode per pair or real root: 2 roots per oscillatory mode, 1 per real one.
+            let oscillatory = |mode: &ModalQuantities| mode.kind == ModeKind::Oscillatory;
             let roots: usize = point
                 .modes
                 .iter()
-                .map(|mode| {
-                    if mode.kind == ModeKind::Oscillatory {
-                        2
-                    } else {
-                        1
-                    }
-                })
+                .map(|mode| 1 + usize::from(oscillatory(mode)))
                 .sum();
             assert_eq!(roots, 6);
         }
