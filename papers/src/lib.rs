@@ -85,6 +85,19 @@ pub fn out_directory_argument(usage: &str) -> anyhow::Result<std::path::PathBuf>
     Ok(out)
 }
 
+/// A progress bar counting points, labelled `label`, on stderr and only when stdout and stderr
+/// are terminals, so that logs stay clean.
+pub fn progress_bar(label: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    let template = format!("{label} {{bar:40}} {{pos}}/{{len}} points");
+    match indicatif::ProgressStyle::with_template(&template) {
+        Ok(style) if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() => {
+            indicatif::ProgressBar::new(0).with_style(style)
+        }
+        _ => indicatif::ProgressBar::hidden(),
+    }
+}
+
 /// One degree in radians.
 const DEGREE: f64 = std::f64::consts::PI / 180.0;
 

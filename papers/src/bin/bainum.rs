@@ -7,11 +7,9 @@
 //! Figs. 2 and 3 (`fig2_*`, `fig3_*`). Run it as
 //! `cargo xtask report bainum --out DIR`.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::output::{files, report_json, text_report};
 use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, Station};
 
@@ -57,14 +55,7 @@ fn main() -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
 
-    // Progress goes to stderr, and only to a terminal, so that logs stay clean.
-    let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
-        let style = ProgressStyle::with_template("damping study {bar:40} {pos}/{len} points")
-            .context("progress bar template")?;
-        ProgressBar::new(0).with_style(style)
-    } else {
-        ProgressBar::hidden()
-    };
+    let progress = lagrange_reports::progress_bar("damping study");
     let studies = run_studies::<Station>(points, &progress).context("damping study")?;
 
     print!("{}", text_report(SOURCE, &analyses, &studies));

@@ -7,11 +7,9 @@
 //! the paper's text; writes `etkin_modes.csv`, `etkin.json` and four SVG plots (the analogues of
 //! Figs. 3.2–3.5) into DIR. Run it as `cargo xtask report etkin --conventions consistent --out DIR`.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
 use lagrange_reports::etkin::{
     anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
@@ -49,14 +47,7 @@ fn main() -> Result<()> {
     };
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
 
-    // Progress goes to stderr, and only to a terminal, so that logs stay clean.
-    let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
-        let style = ProgressStyle::with_template("etkin {bar:40} {pos}/{len} points")
-            .context("progress bar template")?;
-        ProgressBar::new(0).with_style(style)
-    } else {
-        ProgressBar::hidden()
-    };
+    let progress = lagrange_reports::progress_bar("etkin");
     let table = run_table::<Model>(convention, &progress).context("Table I grid")?;
     let sweeps = run_damping_sweeps::<Model>(convention, &progress).context("damping sweeps")?;
     let response = run_response_sweep::<Model>(convention, &progress).context("response sweep")?;
