@@ -11,25 +11,18 @@ use lagrange_models::StationCableCounterweight;
 use lagrange_runtime::{bisect, Model};
 use lagrange_study::{line_chart, run, StudyArgs};
 
-use crate::{Case, Station};
+use crate::{reduced_mass, Case, Station};
 
 /// Eq. (47) of the paper, `l_eq = [k l₀ + μ(ρ₁ + ρ₂)(ω + s)²] / [k − μ(ω + s)²]` with
 /// `μ = m₁m₂/(m₁ + m₂)` (the scan prints the denominator's bracket as `/k − μ(ω + s)²`; with the
 /// bracket the nominal case gives the paper's 254 ft and its tension of about 24,000 lb).
+///
+/// It is the oracle's equilibrium length ([`crate::Reference::equilibrium_length`]).
 pub fn paper_length(parameters: &Station) -> f64 {
-    let Station {
-        omega,
-        s,
-        m1,
-        m2,
-        rho1,
-        rho2,
-        k,
-        l0,
-        ..
-    } = *parameters;
-    let mu_spin = m1 * m2 / (m1 + m2) * (omega + s).powi(2);
-    (k * l0 + mu_spin * (rho1 + rho2)) / (k - mu_spin)
+    crate::Reference {
+        parameters: *parameters,
+    }
+    .equilibrium_length()
 }
 
 /// The study's `--set NAME=VALUE` of every parameter of `model` but `except`.
@@ -126,8 +119,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
         .map(|&s| {
             let mut model = model;
             model.set_parameter("s", s)?;
-            let limit =
-                nominal.m1 * nominal.m2 / (nominal.m1 + nominal.m2) * (nominal.omega + s).powi(2);
+            let limit = reduced_mass(&nominal) * (nominal.omega + s).powi(2);
             let k = bisect(
                 |k| {
                     let mut model = model;
