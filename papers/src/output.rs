@@ -6,10 +6,8 @@ use lagrange_runtime::nalgebra::Complex;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
-use lagrange_runtime::Model;
-
 use crate::{
-    paper_numbers, printed_group_definition, Case, CaseAnalysis, Station, Study,
+    paper_numbers, parameters_json, printed_group_definition, Case, CaseAnalysis, Study,
     PRINTED_COEFFICIENTS,
 };
 
@@ -75,13 +73,10 @@ pub fn report_json(
     let parameters = analyses
         .iter()
         .map(|(case, analysis)| {
-            let values = Station::parameter_names()
-                .iter()
-                .zip(analysis.parameters.parameter_values());
-            let object = values
-                .map(|(name, value)| (name.to_string(), json!(value)))
-                .collect();
-            (case.name().to_owned(), Value::Object(object))
+            (
+                case.name().to_owned(),
+                parameters_json(&analysis.parameters),
+            )
         })
         .collect();
     let equilibrium = analyses

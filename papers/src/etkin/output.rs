@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{Model, Named};
+use lagrange_runtime::Named;
 use serde_json::{json, Map, Value};
 
 use super::{
@@ -113,11 +113,7 @@ fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
     json!({
         "b_over_a": point.b_over_a,
         "r": point.r,
-        "parameters": crate::etkin::Satellite::parameter_names()
-            .iter()
-            .zip(point.parameters.parameter_values())
-            .map(|(name, value)| (name.to_string(), json!(value)))
-            .collect::<Map<String, Value>>(),
+        "parameters": crate::parameters_json(&point.parameters),
         "coefficients": named(names, &point.system.coefficients),
         "factors": { "symmetric": point.system.factors.0, "antisymmetric": point.system.factors.1 },
         "roots": {
