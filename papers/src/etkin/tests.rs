@@ -1050,17 +1050,31 @@ fn monic(coefficients: &[f64]) -> Vec<f64> {
 }
 
 #[test]
-fn generated_coefficients_matrices_and_forcing_match_the_reference() {
+fn generated_model_matches_the_reference() {
+    /// The eigenvalues of a model's own linearisation, per radian of ν.
+    fn roots<M: Model>(model: &M) -> Vec<Complex<f64>> {
+        let system = model.linear_system().expect("linearisation");
+        let values = eigenvalues_dynamic(&system.state_matrix).expect("eigenvalues");
+        values
+            .into_iter()
+            .map(|value| value * model.time_scale())
+            .collect()
+    }
+    let largest = |values: &[f64]| {
+        values
+            .iter()
+            .fold(0.0_f64, |largest, v| largest.max(v.abs()))
+    };
     for generated in parameter_sets() {
         let reference = Reference {
             parameters: generated,
         };
+        // The coefficients, by name.
         let expected = reference.coefficients();
         let coefficients = Model::coefficients(&generated);
         let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
         assert_eq!(names, ["i", "i1", "i2", "i3", "i4", "r"]);
-        for (index, coefficient) in coefficients.iter().enumerate() {
-            let wanted = expected[index];
+        for (coefficient, wanted) in coefficients.iter().zip(expected) {
             assert_scaled(
                 coefficient.value,
                 wanted,
@@ -1069,49 +1083,39 @@ fn generated_coefficients_matrices_and_forcing_match_the_reference() {
                 coefficient.name,
             );
         }
+        // The analysed matrices and the forcing.
         let (mass, damping, stiffness) = analysed_matrices(&generated).expect("analysed");
         let (expected_mass, expected_damping, expected_stiffness) = reference.analysed_matrices();
+        let matrix_scale = expected_mass.amax().max(expected_stiffness.amax());
         for (name, value, wanted) in [
             ("M", mass, expected_mass),
             ("C", damping, expected_damping),
             ("K", stiffness, expected_stiffness),
         ] {
             assert!(
-                (value - wanted).amax()
-                    <= 1e-12 * expected_mass.amax().max(expected_stiffness.amax()),
+                (value - wanted).amax() <= 1e-12 * matrix_scale,
                 "{name}: {value} vs {wanted}"
             );
         }
         let (cosine, sine) = generated.forcing();
         let (expected_cosine, expected_sine) = reference.forcing();
+        let forcing_scale = 1e-12 * expected_sine.amax();
         assert!(
-            (cosine - expected_cosine).amax() <= 1e-12 * expected_sine.amax(),
+            (cosine - expected_cosine).amax() <= forcing_scale,
             "f_cos {cosine}"
         );
         assert!(
-            (sine - expected_sine).amax() <= 1e-12 * expected_sine.amax(),
+            (sine - expected_sine).amax() <= forcing_scale,
             "f_sin {sine} vs {expected_sine}"
         );
-    }
-}
-
-#[test]
-fn generated_polynomial_and_factors_match_the_reference() {
-    for generated in parameter_sets() {
-        let reference = Reference {
-            parameters: generated,
-        };
+        // The characteristic polynomial; the factors may be normalised differently from §7's:
+        // made monic they agree, and their product is the characteristic polynomial.
         let polynomial: Vec<f64> = Model::characteristic_polynomial(&generated)
             .iter()
             .map(|c| c.value)
             .collect();
         let expected = reference.characteristic_polynomial();
-        let scale = expected
-            .iter()
-            .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-        assert_each_within(&polynomial, &expected, 1e-10 * scale, "λ^k");
-        // The factors may be normalised differently from §7's; made monic they agree, and
-        // their product is the characteristic polynomial.
+        assert_each_within(&polynomial, &expected, 1e-10 * largest(&expected), "λ^k");
         let (quadratic, quartic) = EtkinModel::characteristic_factors(&generated);
         let (expected_quadratic, expected_quartic) = reference.section7_factors();
         for (value, wanted) in monic(&quadratic).iter().zip(monic(&expected_quadratic)) {
@@ -1133,36 +1137,14 @@ fn generated_polynomial_and_factors_match_the_reference() {
             );
         }
         let product = multiply(&quadratic, &quartic);
-        let scale = polynomial
-            .iter()
-            .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-        assert_each_within(&product, &polynomial, 1e-12 * scale, "factor product λ^k");
-    }
-}
-
-#[test]
-fn generated_linearisation_has_the_reference_roots_in_true_anomaly() {
-    use lagrange_runtime::Linearized;
-    /// The eigenvalues of a model's own linearisation, per radian of ν.
-    fn roots<M: Model>(model: &M) -> Vec<Complex<f64>> {
-        let system = model.linear_system().expect("linearisation");
-        eigenvalues_dynamic(&system.state_matrix)
-            .expect("eigenvalues")
-            .into_iter()
-            .map(|value| value * model.time_scale())
-            .collect()
-    }
-    for generated in parameter_sets() {
-        let reference = Reference {
-            parameters: generated,
-        };
+        let what = "factor product λ^k";
+        assert_each_within(&product, &polynomial, 1e-12 * largest(&polynomial), what);
+        // The roots of the two linearisations in true anomaly, and the operating point q = 0 at
+        // rest.
         let (roots, expected) = (roots(&generated), roots(&reference));
-        assert!(
-            lagrange_runtime::root_distance(&roots, &expected) < 1e-10,
-            "{roots:?} vs {expected:?}"
-        );
-        // The operating point is q = 0 at rest.
-        let (q, q_dot, _) = generated.operating_point();
+        let distance = lagrange_runtime::root_distance(&roots, &expected);
+        assert!(distance < 1e-10, "{roots:?} vs {expected:?}");
+        let (q, q_dot, _) = lagrange_runtime::Linearized::operating_point(&generated);
         assert_eq!((q.amax(), q_dot.amax()), (0.0, 0.0));
     }
 }
