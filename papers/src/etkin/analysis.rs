@@ -390,26 +390,34 @@ pub struct Response {
     pub beta: Complex<f64>,
 }
 
+/// The cross-checks of [`PointConsistency::distances`], in order: the key in `etkin.json` and
+/// the label in the text report. In words: the product of the factors against
+/// `det(Mλ² + Cλ + K)` of the convention's matrices computed by the runtime (det M · det(λI − A),
+/// Faddeev–LeVerrier); the roots of the factors against the eigenvalues of the convention's state
+/// matrix; the model's matrices and forcing against §5's form built from the model's
+/// coefficients (largest difference relative to the largest entry); the model's factors against
+/// [`symmetry_factors`] of its matrices, both made monic; the model's characteristic polynomial
+/// against the runtime's determinant; the eigenvalues of the model's own linearisation (its
+/// dimensional state matrix), times the time scale, against the roots of the factors.
+pub const CHECKS: [(&str, &str); 6] = [
+    ("factors_vs_determinant", "factors vs det"),
+    ("roots_vs_state_eigenvalues", "roots vs state eigenvalues"),
+    ("structure", "model vs §5 form"),
+    (
+        "model_factors_vs_symmetry_split",
+        "model factors vs symmetry split",
+    ),
+    ("model_polynomial_vs_determinant", "model polynomial vs det"),
+    ("linearized_vs_analysed", "model linearisation vs analysed"),
+];
+
 /// How well the model's independent outputs agree at one point, as relative distances (roots
-/// relative to the largest root, polynomials to their largest coefficient). Entries that only
-/// the consistent convention has (it uses the model's own outputs) are `None` for the paper's.
+/// relative to the largest root, polynomials to their largest coefficient).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointConsistency {
-    /// The product of the factors against `det(Mλ² + Cλ + K)` of the convention's matrices,
-    /// computed by the runtime (det M · det(λI − A), Faddeev–LeVerrier).
-    pub factors_vs_determinant: f64,
-    /// The roots of the factors against the eigenvalues of the convention's state matrix.
-    pub roots_vs_state_eigenvalues: f64,
-    /// The model's matrices and forcing against §5's form built from the model's coefficients
-    /// (largest difference relative to the largest entry).
-    pub structure: f64,
-    /// The model's factors against [`symmetry_factors`] of its matrices, both made monic.
-    pub model_factors_vs_symmetry_split: Option<f64>,
-    /// The model's characteristic polynomial against the runtime's determinant.
-    pub model_polynomial_vs_determinant: Option<f64>,
-    /// The eigenvalues of the model's own linearisation (its dimensional state matrix), times
-    /// the time scale, against the roots of the factors.
-    pub linearized_vs_analysed: Option<f64>,
+    /// The distances of [`CHECKS`]; the last three, which only the consistent convention has (it
+    /// uses the model's own outputs), are `None` for the paper's.
+    pub distances: [Option<f64>; 6],
     /// Whether every distance is below [`CONSISTENCY_TOLERANCE`].
     pub consistent: bool,
 }
@@ -513,48 +521,47 @@ pub fn analyse_point<M: EtkinModel>(
     .fold(0.0_f64, f64::max)
         / scale;
 
-    let (model_factors_vs_symmetry_split, model_polynomial_vs_determinant, linearized_vs_analysed) =
-        match convention {
-            Convention::Consistent => {
-                let (split_symmetric, split_antisymmetric) =
-                    symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
-                let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
-                let split = relative_difference(&monic(&model_symmetric), &monic(&split_symmetric))
-                    .max(relative_difference(
-                        &monic(&model_antisymmetric),
-                        &monic(&split_antisymmetric),
-                    ));
-                let polynomial: Vec<f64> = model
-                    .characteristic_polynomial()
-                    .iter()
-                    .map(|c| c.value)
+    let model_checks = match convention {
+        Convention::Consistent => {
+            let (split_symmetric, split_antisymmetric) =
+                symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
+            let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
+            let split =
+                relative_difference(&monic(&model_symmetric), &monic(&split_symmetric)).max(
+                    relative_difference(&monic(&model_antisymmetric), &monic(&split_antisymmetric)),
+                );
+            let polynomial: Vec<f64> = model
+                .characteristic_polynomial()
+                .iter()
+                .map(|c| c.value)
+                .collect();
+            let linearized: Vec<Complex<f64>> =
+                eigenvalues_dynamic(&model.linear_system()?.state_matrix)?
+                    .into_iter()
+                    .map(|value| value * model.time_scale())
                     .collect();
-                let polynomial = relative_difference(&polynomial, &determinant);
-                let linearized: Vec<Complex<f64>> =
-                    eigenvalues_dynamic(&model.linear_system()?.state_matrix)?
-                        .into_iter()
-                        .map(|value| value * model.time_scale())
-                        .collect();
-                (
-                    Some(split),
-                    Some(polynomial),
-                    Some(root_distance(&linearized, &roots)),
-                )
-            }
-            Convention::Paper => (None, None, None),
-        };
-    let factors_vs_determinant = relative_difference(&product, &determinant);
-    let roots_vs_state_eigenvalues = root_distance(&roots, &state_eigenvalues);
-    let consistent = [
-        factors_vs_determinant,
-        roots_vs_state_eigenvalues,
-        structure,
-    ]
-    .into_iter()
-    .chain(model_factors_vs_symmetry_split)
-    .chain(model_polynomial_vs_determinant)
-    .chain(linearized_vs_analysed)
-    .all(|distance| distance < CONSISTENCY_TOLERANCE);
+            [
+                split,
+                relative_difference(&polynomial, &determinant),
+                root_distance(&linearized, &roots),
+            ]
+            .map(Some)
+        }
+        Convention::Paper => [None; 3],
+    };
+    let [split, polynomial, linearized] = model_checks;
+    let distances = [
+        Some(relative_difference(&product, &determinant)),
+        Some(root_distance(&roots, &state_eigenvalues)),
+        Some(structure),
+        split,
+        polynomial,
+        linearized,
+    ];
+    let consistent = distances
+        .iter()
+        .flatten()
+        .all(|&distance| distance < CONSISTENCY_TOLERANCE);
 
     Ok(PointAnalysis {
         b_over_a,
@@ -566,12 +573,7 @@ pub fn analyse_point<M: EtkinModel>(
         modes,
         response,
         consistency: PointConsistency {
-            factors_vs_determinant,
-            roots_vs_state_eigenvalues,
-            structure,
-            model_factors_vs_symmetry_split,
-            model_polynomial_vs_determinant,
-            linearized_vs_analysed,
+            distances,
             consistent,
         },
     })

@@ -8,7 +8,8 @@ use serde_json::{json, Map, Value};
 
 use super::{
     Anchors, Convention, DampingSweep, Family, ModalQuantities, PointAnalysis, Resonances,
-    ResponseSweep, ANCHOR_B_OVER_A, ANCHOR_R, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A, TABLE_I_R,
+    ResponseSweep, ANCHOR_B_OVER_A, ANCHOR_R, CHECKS, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A,
+    TABLE_I_R,
 };
 
 /// The file names the report writes into its output directory.
@@ -100,7 +101,6 @@ fn mode_json(mode: &ModalQuantities) -> Value {
 
 /// One grid point as JSON.
 fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
-    let consistency = &point.consistency;
     let response = point.response.map(|response| {
         json!({
             "theta0_over_e": pair(&response.theta),
@@ -122,15 +122,7 @@ fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
         },
         "modes": point.modes.iter().map(mode_json).collect::<Vec<_>>(),
         "response": response,
-        "consistency": {
-            "factors_vs_determinant": consistency.factors_vs_determinant,
-            "roots_vs_state_eigenvalues": consistency.roots_vs_state_eigenvalues,
-            "structure": consistency.structure,
-            "model_factors_vs_symmetry_split": consistency.model_factors_vs_symmetry_split,
-            "model_polynomial_vs_determinant": consistency.model_polynomial_vs_determinant,
-            "linearized_vs_analysed": consistency.linearized_vs_analysed,
-            "consistent": consistency.consistent,
-        },
+        "consistency": consistency_json(|check| point.consistency.distances[check], point.consistency.consistent),
     })
 }
 
@@ -156,9 +148,24 @@ pub struct Report<'a> {
     pub anchors: &'a Anchors,
 }
 
-/// The largest of a consistency distance over the grid (`None` entries left out).
-fn largest(table: &[PointAnalysis], distance: fn(&PointAnalysis) -> Option<f64>) -> Option<f64> {
-    table.iter().filter_map(distance).reduce(f64::max)
+/// The largest distance of the cross-check `check` over the grid (`None` entries left out).
+fn largest(table: &[PointAnalysis], check: usize) -> Option<f64> {
+    table
+        .iter()
+        .filter_map(|point| point.consistency.distances[check])
+        .reduce(f64::max)
+}
+
+/// The cross-checks as a JSON object: each distance of [`CHECKS`] by its key, and whether all
+/// are within the tolerance.
+fn consistency_json(distance: impl Fn(usize) -> Option<f64>, consistent: bool) -> Value {
+    let mut object: Map<String, Value> = CHECKS
+        .iter()
+        .enumerate()
+        .map(|(check, (key, _))| (key.to_string(), json!(distance(check))))
+        .collect();
+    object.insert("consistent".into(), json!(consistent));
+    Value::Object(object)
 }
 
 /// `etkin.json`: parameters, convention, and per Table I point the coefficients, factors, roots,
@@ -217,6 +224,9 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         .collect();
     let anchors = report.anchors;
     let table = report.table;
+    let all = table.iter().all(|point| point.consistency.consistent);
+    let mut consistency = consistency_json(|check| largest(table, check), all);
+    consistency["tolerance"] = json!(CONSISTENCY_TOLERANCE);
     let value = json!({
         "report": "etkin",
         "source": report.source,
@@ -262,16 +272,7 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
             "abs_theta0_over_e": anchors.abs_theta0_over_e,
             "abs_alpha0_over_e": anchors.abs_alpha0_over_e,
         },
-        "consistency": {
-            "tolerance": CONSISTENCY_TOLERANCE,
-            "factors_vs_determinant": largest(table, |p| Some(p.consistency.factors_vs_determinant)),
-            "roots_vs_state_eigenvalues": largest(table, |p| Some(p.consistency.roots_vs_state_eigenvalues)),
-            "structure": largest(table, |p| Some(p.consistency.structure)),
-            "model_factors_vs_symmetry_split": largest(table, |p| p.consistency.model_factors_vs_symmetry_split),
-            "model_polynomial_vs_determinant": largest(table, |p| p.consistency.model_polynomial_vs_determinant),
-            "linearized_vs_analysed": largest(table, |p| p.consistency.linearized_vs_analysed),
-            "consistent": table.iter().all(|point| point.consistency.consistent),
-        },
+        "consistency": consistency,
     });
     serde_json::to_string_pretty(&value)
 }
@@ -433,18 +434,17 @@ fn mode_table(out: &mut String, table: &[PointAnalysis]) {
 fn consistency_line(out: &mut String, table: &[PointAnalysis]) {
     let text =
         |value: Option<f64>| value.map_or_else(|| "—".to_owned(), |value| format!("{value:.1e}"));
+    let checks: Vec<String> = CHECKS
+        .iter()
+        .enumerate()
+        .map(|(check, (_, label))| format!("{label} {}", text(largest(table, check))))
+        .collect();
     let all = table.iter().all(|point| point.consistency.consistent);
+    let warning = if all { "" } else { "  WARNING: inconsistent" };
     let _ = writeln!(
         out,
-        "Cross-checks over the grid (largest relative distance): factors vs det {}, roots vs state eigenvalues {}, \
-         model vs §5 form {}, model factors vs symmetry split {}, model polynomial vs det {}, model linearisation vs analysed {}{}\n",
-        text(largest(table, |p| Some(p.consistency.factors_vs_determinant))),
-        text(largest(table, |p| Some(p.consistency.roots_vs_state_eigenvalues))),
-        text(largest(table, |p| Some(p.consistency.structure))),
-        text(largest(table, |p| p.consistency.model_factors_vs_symmetry_split)),
-        text(largest(table, |p| p.consistency.model_polynomial_vs_determinant)),
-        text(largest(table, |p| p.consistency.linearized_vs_analysed)),
-        if all { "" } else { "  WARNING: inconsistent" }
+        "Cross-checks over the grid (largest relative distance): {}{warning}\n",
+        checks.join(", ")
     );
 }
 

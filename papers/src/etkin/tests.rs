@@ -780,8 +780,8 @@ fn every_grid_point_is_consistent() {
         }
         let consistency = run.table[0].consistency;
         let only_consistent = [
-            consistency.model_factors_vs_symmetry_split,
-            consistency.linearized_vs_analysed,
+            consistency.distances[3], // model_factors_vs_symmetry_split
+            consistency.distances[5], // linearized_vs_analysed
         ];
         assert_eq!(
             only_consistent.iter().all(Option::is_some),
