@@ -24,6 +24,78 @@ pub fn is_stable(eigenvalues: &[Complex<f64>]) -> bool {
     spectral_abscissa(eigenvalues) <= MARGINAL_TOLERANCE * scale
 }
 
+/// The zeros of `f` along the increasing `grid`: the grid points where it vanishes and, between
+/// neighbours where it changes sign, the crossing refined by 60 halvings (below the rounding of
+/// any grid step that is not much coarser than its values). For parameter scans: where a
+/// condition (a resonance, a crossover) holds.
+///
+/// # Errors
+///
+/// The first error of `f`.
+pub fn zeros_on_grid<E>(grid: &[f64], f: impl Fn(f64) -> Result<f64, E>) -> Result<Vec<f64>, E> {
+    let values: Vec<f64> = grid.iter().map(|&x| f(x)).collect::<Result<_, _>>()?;
+    let mut found = Vec::new();
+    for index in 1..grid.len() {
+        let (mut low, mut high) = (grid[index - 1], grid[index]);
+        let (mut f_low, f_high) = (values[index - 1], values[index]);
+        if f_low == 0.0 {
+            found.push(low);
+            continue;
+        }
+        if f_low.signum() == f_high.signum() || f_high == 0.0 {
+            continue;
+        }
+        for _ in 0..60 {
+            let middle = 0.5 * (low + high);
+            let f_middle = f(middle)?;
+            if f_middle.signum() == f_low.signum() {
+                (low, f_low) = (middle, f_middle);
+            } else {
+                high = middle;
+            }
+        }
+        found.push(0.5 * (low + high));
+    }
+    if values.last() == Some(&0.0) {
+        found.extend(grid.last());
+    }
+    Ok(found)
+}
+
+/// The maximum of `f` in `[low, high]` by golden-section search down to an interval of
+/// `tolerance`, as `(x, f(x))`; `f` must be unimodal there (a local maximum of a grid lies
+/// between its neighbours).
+///
+/// # Errors
+///
+/// The first error of `f`.
+pub fn golden_section_maximum<E>(
+    mut low: f64,
+    mut high: f64,
+    tolerance: f64,
+    f: impl Fn(f64) -> Result<f64, E>,
+) -> Result<(f64, f64), E> {
+    let ratio = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let mut left = high - ratio * (high - low);
+    let mut right = low + ratio * (high - low);
+    let (mut f_left, mut f_right) = (f(left)?, f(right)?);
+    while high - low > tolerance {
+        if f_left < f_right {
+            low = left;
+            (left, f_left) = (right, f_right);
+            right = low + ratio * (high - low);
+            f_right = f(right)?;
+        } else {
+            high = right;
+            (right, f_right) = (left, f_left);
+            left = high - ratio * (high - low);
+            f_left = f(left)?;
+        }
+    }
+    let x = 0.5 * (low + high);
+    Ok((x, f(x)?))
+}
+
 /// Eigenvalue branches of a root locus: `points[k]` are the eigenvalues at the k-th parameter
 /// value, and branch `b` of the result holds, for each k, the eigenvalue that continues branch
 /// `b` from point k − 1 (the nearest ones are matched first).

@@ -1606,3 +1606,19 @@ fn quadratic_roots_match_closed_forms() {
     assert!(quadratic_roots(&[1.0, 1.0, 0.0]).is_err());
     assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
 }
+
+#[test]
+fn zeros_on_grid_and_golden_section_maximum_match_closed_forms() {
+    // sin x on 0, 0.5, …, 7: a zero at the grid point 0, and π and 2π by bisection.
+    let grid: Vec<f64> = (0..=14).map(|step| 0.5 * step as f64).collect();
+    let zeros = zeros_on_grid(&grid, |x| Ok::<_, Error>(x.sin())).unwrap();
+    assert_eq!(zeros.len(), 3, "{zeros:?}");
+    assert_eq!(zeros[0], 0.0);
+    assert!((zeros[1] - PI).abs() < 1e-14 && (zeros[2] - TAU).abs() < 1e-14, "{zeros:?}");
+    // An error of the function is returned.
+    assert!(zeros_on_grid(&grid, |_| Err::<f64, _>(Error::NoConvergence)).is_err());
+    // 2 − (x − 1.3)² has its maximum 2 at 1.3; a maximum is located only to about √ε, where
+    // the function's change drops below its rounding.
+    let (x, value) = golden_section_maximum(0.0, 3.0, 1e-10, |x| Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))).unwrap();
+    assert!((x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15, "{x} {value}");
+}

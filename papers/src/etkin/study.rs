@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
+use lagrange_runtime::{golden_section_maximum, zeros_on_grid};
 use rayon::prelude::*;
 
 use super::{
@@ -264,70 +265,6 @@ pub struct Resonances {
     pub peaks: Vec<ResponsePeaks>,
 }
 
-/// The zeros of `function` along the increasing `grid`, located by a sign change between
-/// neighbouring points and refined by bisection.
-fn zeros(grid: &[f64], function: impl Fn(f64) -> Result<f64>) -> Result<Vec<f64>> {
-    let values: Vec<f64> = grid.iter().map(|&x| function(x)).collect::<Result<_>>()?;
-    let mut found = Vec::new();
-    for index in 1..grid.len() {
-        let (mut low, mut high) = (grid[index - 1], grid[index]);
-        let (mut f_low, f_high) = (values[index - 1], values[index]);
-        if f_low == 0.0 {
-            found.push(low);
-            continue;
-        }
-        if f_low.signum() == f_high.signum() || f_high == 0.0 {
-            continue;
-        }
-        // 60 halvings take a step of 0.01 below the rounding of b/a.
-        for _ in 0..60 {
-            let middle = 0.5 * (low + high);
-            let f_middle = function(middle)?;
-            if f_middle.signum() == f_low.signum() {
-                (low, f_low) = (middle, f_middle);
-            } else {
-                high = middle;
-            }
-        }
-        found.push(0.5 * (low + high));
-    }
-    if values.last() == Some(&0.0) {
-        found.extend(grid.last());
-    }
-    Ok(found)
-}
-
-/// The maximum of `function` in `[low, high]` by golden-section search (the function is
-/// unimodal there: a local maximum of the grid lies between its neighbours).
-fn golden_maximum(
-    mut low: f64,
-    mut high: f64,
-    function: impl Fn(f64) -> Result<f64>,
-) -> Result<Peak> {
-    let ratio = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let mut left = high - ratio * (high - low);
-    let mut right = low + ratio * (high - low);
-    let (mut f_left, mut f_right) = (function(left)?, function(right)?);
-    while high - low > 1e-10 {
-        if f_left < f_right {
-            low = left;
-            (left, f_left) = (right, f_right);
-            right = low + ratio * (high - low);
-            f_right = function(right)?;
-        } else {
-            high = right;
-            (right, f_right) = (left, f_left);
-            left = high - ratio * (high - low);
-            f_left = function(left)?;
-        }
-    }
-    let b_over_a = 0.5 * (low + high);
-    Ok(Peak {
-        b_over_a,
-        amplitude: function(b_over_a)?,
-    })
-}
-
 /// The local maxima of one amplitude curve, refined on the model. A grid point where the
 /// response does not exist (an exact resonance) is a peak of infinite amplitude.
 fn peaks_of<M: EtkinModel>(
@@ -338,7 +275,9 @@ fn peaks_of<M: EtkinModel>(
     pick: fn((f64, f64)) -> f64,
 ) -> Result<Vec<Peak>> {
     let value = |index: usize| curve[index].unwrap_or(f64::INFINITY);
-    let amplitude = |x: f64| Ok(amplitudes::<M>(x, r, convention)?.map_or(f64::INFINITY, pick));
+    let amplitude = |x: f64| -> Result<f64> {
+        Ok(amplitudes::<M>(x, r, convention)?.map_or(f64::INFINITY, pick))
+    };
     let mut peaks = Vec::new();
     for index in 1..grid.len().saturating_sub(1) {
         if curve[index].is_none() {
@@ -347,7 +286,12 @@ fn peaks_of<M: EtkinModel>(
                 amplitude: f64::INFINITY,
             });
         } else if value(index) > value(index - 1) && value(index) >= value(index + 1) {
-            peaks.push(golden_maximum(grid[index - 1], grid[index + 1], amplitude)?);
+            let (b_over_a, amplitude) =
+                golden_section_maximum(grid[index - 1], grid[index + 1], 1e-10, amplitude)?;
+            peaks.push(Peak {
+                b_over_a,
+                amplitude,
+            });
         }
     }
     Ok(peaks)
@@ -363,12 +307,12 @@ pub fn find_resonances<M: EtkinModel>(
     sweep: &ResponseSweep,
 ) -> Result<Resonances> {
     let grid = &sweep.b_over_a;
-    let free_hinge = zeros(grid, |x| {
+    let free_hinge = zeros_on_grid(grid, |x| -> Result<f64> {
         let quartic = table_i_system::<M>(x, 0.0, convention)?.factors.1;
         // The quartic at λ = i: with r = 0 its odd coefficients vanish, and the value is real.
         Ok(quartic[0] - quartic[2] + quartic[4])
     })?;
-    let locked = zeros(grid, |x| {
+    let locked = zeros_on_grid(grid, |x| -> Result<f64> {
         let system = table_i_system::<M>(x, 0.0, convention)?;
         Ok(system.stiffness[(0, 0)] - system.mass[(0, 0)])
     })?;
@@ -440,11 +384,11 @@ pub fn anchors<M: EtkinModel>(convention: Convention) -> Result<Anchors> {
         |(low, high), &period| (low.min(period), high.max(period)),
     );
     // σ_symmetric − σ_antisymmetric; r = 0 is left out, where both vanish.
-    let decay_difference = |r: f64| {
+    let decay_difference = |r: f64| -> Result<f64> {
         let point = least_damped_pair::<M>(ANCHOR_B_OVER_A, r, convention)?;
         Ok(point.least_damped_symmetric.sigma - point.least_damped_antisymmetric.sigma)
     };
-    let crossings = zeros(&sweep_r_values()[1..], decay_difference)?;
+    let crossings = zeros_on_grid(&sweep_r_values()[1..], decay_difference)?;
     let response = table_i_system::<M>(ANCHOR_B_OVER_A, ANCHOR_R, convention)?
         .response()?
         .context("no steady response at b/a = 5, r = 0.4")?;
