@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 
 use crate::etkin::table_i;
-use crate::plot::{plot_error, write_svg_and_png, Figure};
+use lagrange_study::{plot_error, write_svg_and_png, Figure};
 
 /// One eccentricity's results.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -12,7 +12,7 @@ use lagrange_runtime::{modal_analysis, state_space, Linearized, Mode};
 use plotters::prelude::*;
 
 use crate::etkin::table_i;
-use crate::plot::{plot_error, write_svg_and_png, Figure};
+use lagrange_study::{plot_error, write_svg_and_png, Figure};
 
 /// The coordinates of `EtkinSatellite3d`: yaw, pitch, roll, then the two hinge angles.
 pub const LATERAL: [usize; 2] = [0, 2];

@@ -12,7 +12,7 @@ use lagrange_runtime::{floquet_of, floquet_tolerances, FloquetStability};
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use crate::plot::{plot_error, write_svg_and_png, Figure};
+use lagrange_study::{plot_error, write_svg_and_png, Figure};
 
 /// One point of the chart.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,6 +8,7 @@
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
+use lagrange_study::{clipped_segments, plot_error};
 use plotters::prelude::*;
 
 use crate::{Case, Study};
@@ -115,102 +116,4 @@ where
         .draw_series(unstable.map(|point| Cross::new((point.value, 0.0), 4, RED.stroke_width(2))))
         .map_err(plot_error)?;
     Ok(())
-}
-
-/// The runs of a curve broken where a value is missing or its key changes, and clipped at `top`:
-/// a run that crosses `top` ends (or starts) on it, at the linearly interpolated place, and an
-/// infinite value counts as above `top`.
-pub(crate) fn clipped_segments(
-    points: &[(f64, Option<f64>, usize)],
-    top: f64,
-) -> Vec<Vec<(f64, f64)>> {
-    let mut segments = Vec::new();
-    let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut previous: Option<(f64, f64, usize)> = None;
-    for &(x, value, key) in points {
-        let here = value.map(|y| (x, y, key));
-        match (previous, here) {
-            (Some((x0, y0, key0)), Some((x1, y1, key1)))
-                if key0 == key1 && (y0 > top) != (y1 > top) =>
-            {
-                // Where the straight line between the two points crosses `top`; at an infinite
-                // value the crossing is taken at the finite point.
-                let crossing = if y0.is_finite() && y1.is_finite() {
-                    x0 + (x1 - x0) * (top - y0) / (y1 - y0)
-                } else if y0.is_finite() {
-                    x0
-                } else {
-                    x1
-                };
-                current.push((crossing, top));
-                if y1 > top {
-                    segments.push(std::mem::take(&mut current));
-                } else {
-                    current.push((x1, y1));
-                }
-            }
-            (Some((_, _, key0)), Some((x1, y1, key1))) if key0 != key1 => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-                if y1 <= top {
-                    current.push((x1, y1));
-                }
-            }
-            (_, Some((x1, y1, _))) if y1 <= top => current.push((x1, y1)),
-            _ => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-            }
-        }
-        previous = here;
-    }
-    if !current.is_empty() {
-        segments.push(current);
-    }
-    segments.retain(|segment| !segment.is_empty());
-    segments
-}
-
-/// plotters' errors borrow nothing but are generic over the backend; they become text here.
-pub(crate) fn plot_error<E: std::error::Error + Send + Sync>(
-    error: DrawingAreaErrorKind<E>,
-) -> anyhow::Error {
-    anyhow!("cannot draw the plot: {error}")
-}
-
-/// A figure drawn on any plotters backend, with its text or without (the bitmap backend
-/// rasterises text with a font it must be given, and the workspace ships none).
-pub(crate) trait Figure {
-    /// Draws the figure on `root`.
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        text: bool,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static;
-}
-
-/// Writes `figure` as `<stem>.svg` and `<stem>.png`, both labelled, into `out`.
-///
-/// # Errors
-///
-/// When a file cannot be written or drawing fails.
-pub(crate) fn write_svg_and_png(
-    figure: &impl Figure,
-    out: &Path,
-    stem: &str,
-    size: (u32, u32),
-) -> Result<()> {
-    lagrange_study::register_font();
-    figure.draw(
-        SVGBackend::new(&out.join(format!("{stem}.svg")), size).into_drawing_area(),
-        true,
-    )?;
-    figure.draw(
-        BitMapBackend::new(&out.join(format!("{stem}.png")), size).into_drawing_area(),
-        true,
-    )
 }

@@ -19,7 +19,9 @@ use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape
 use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
-pub use plot::{line_chart, register_font};
+pub use plot::{
+    clipped_segments, line_chart, plot_error, register_font, write_svg_and_png, Figure,
+};
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
 pub const MAX_POINTS: usize = 4_000_000;

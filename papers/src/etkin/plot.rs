@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::Result;
 use plotters::prelude::*;
 
-use crate::plot::{clipped_segments, plot_error};
+use lagrange_study::{clipped_segments, plot_error};
 
 use super::{
     Convention, DampingSweep, ModalQuantities, Resonances, ResponseSweep, ANCHOR_B_OVER_A,
