@@ -8,6 +8,7 @@
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
+use lagrange_study::{clipped_segments, plot_error};
 use plotters::prelude::*;
 
 use crate::{Case, Study};
@@ -76,8 +77,7 @@ where
         .caption(
             format!(
                 "{} (nominal {}{clipped})",
-                study.parameter.label(),
-                study.nominal
+                study.parameter.label, study.nominal
             ),
             (FONT, 18),
         )
@@ -88,7 +88,7 @@ where
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc(study.parameter.label())
+        .x_desc(study.parameter.label)
         .y_desc("least-damped time to 1/e, s")
         .label_style((FONT, 13))
         .draw()
@@ -101,7 +101,12 @@ where
             RGBColor(220, 110, 0).stroke_width(2),
         ))
         .map_err(plot_error)?;
-    for segment in stable_segments(study, top) {
+    let points: Vec<(f64, Option<f64>, usize)> = study
+        .points
+        .iter()
+        .map(|point| (point.value, point.least_damped_time_constant_s, 0))
+        .collect();
+    for segment in clipped_segments(&points, top) {
         chart
             .draw_series(LineSeries::new(segment, BLUE.stroke_width(2)))
             .map_err(plot_error)?;
@@ -111,82 +116,4 @@ where
         .draw_series(unstable.map(|point| Cross::new((point.value, 0.0), 4, RED.stroke_width(2))))
         .map_err(plot_error)?;
     Ok(())
-}
-
-/// The runs of consecutive points at which every mode decays and the time constant is at most
-/// `top`; a run that crosses `top` ends (or starts) on it, at the linearly interpolated value.
-fn stable_segments(study: &Study, top: f64) -> Vec<Vec<(f64, f64)>> {
-    let mut segments = Vec::new();
-    let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut previous: Option<(f64, f64)> = None;
-    for point in &study.points {
-        let here = point
-            .least_damped_time_constant_s
-            .map(|time| (point.value, time));
-        match (previous, here) {
-            (Some((x0, y0)), Some((x1, y1))) if (y0 > top) != (y1 > top) => {
-                let crossing = (x0 + (x1 - x0) * (top - y0) / (y1 - y0), top);
-                if y1 > top {
-                    current.push(crossing);
-                    segments.push(std::mem::take(&mut current));
-                } else {
-                    current.push(crossing);
-                    current.push((x1, y1));
-                }
-            }
-            (_, Some((x1, y1))) if y1 <= top => current.push((x1, y1)),
-            _ => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-            }
-        }
-        previous = here;
-    }
-    if !current.is_empty() {
-        segments.push(current);
-    }
-    segments
-}
-
-/// plotters' errors borrow nothing but are generic over the backend; they become text here.
-pub(crate) fn plot_error<E: std::error::Error + Send + Sync>(
-    error: DrawingAreaErrorKind<E>,
-) -> anyhow::Error {
-    anyhow!("cannot draw the plot: {error}")
-}
-
-/// A figure drawn on any plotters backend, with its text or without (the bitmap backend
-/// rasterises text with a font it must be given, and the workspace ships none).
-pub(crate) trait Figure {
-    /// Draws the figure on `root`.
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        text: bool,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static;
-}
-
-/// Writes `figure` as `<stem>.svg` and `<stem>.png`, both labelled, into `out`.
-///
-/// # Errors
-///
-/// When a file cannot be written or drawing fails.
-pub(crate) fn write_svg_and_png(
-    figure: &impl Figure,
-    out: &Path,
-    stem: &str,
-    size: (u32, u32),
-) -> Result<()> {
-    lagrange_study::register_font();
-    figure.draw(
-        SVGBackend::new(&out.join(format!("{stem}.svg")), size).into_drawing_area(),
-        true,
-    )?;
-    figure.draw(
-        BitMapBackend::new(&out.join(format!("{stem}.png")), size).into_drawing_area(),
-        true,
-    )
 }

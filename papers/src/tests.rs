@@ -4,18 +4,38 @@
 //! checked against closed forms.
 
 use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
-use lagrange_runtime::second_order_characteristic_polynomial;
+use lagrange_runtime::{root_distance, second_order_characteristic_polynomial, Model};
 
 use crate::output::report_json;
+use crate::polynomial::multiply;
 use crate::*;
 
 /// Asserts `|actual − expected| ≤ tolerance`.
-fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
+pub(crate) fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
     assert!(
         (actual - expected).abs() <= tolerance,
         "{what}: expected {expected} ± {tolerance}, got {actual} (difference {:e})",
         actual - expected
     );
+}
+
+/// Asserts each `(what, actual, expected, tolerance)` with [`assert_within`].
+pub(crate) fn assert_all_within(rows: &[(&str, f64, f64, f64)]) {
+    for &(what, actual, expected, tolerance) in rows {
+        assert_within(actual, expected, tolerance, what);
+    }
+}
+
+/// Asserts that two lists have the same length and agree entry by entry within `tolerance`.
+pub(crate) fn assert_each_within(actual: &[f64], expected: &[f64], tolerance: f64, what: &str) {
+    assert_eq!(
+        actual.len(),
+        expected.len(),
+        "{what}: {actual:?} vs {expected:?}"
+    );
+    for (index, (value, wanted)) in actual.iter().zip(expected).enumerate() {
+        assert_within(*value, *wanted, tolerance, &format!("{what} [{index}]"));
+    }
 }
 
 /// Asserts that two floats agree to a relative tolerance.
@@ -28,23 +48,14 @@ fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
 }
 
 fn reference(case: Case) -> Reference {
-    Reference::from_parameters(&case.nominal())
+    Reference {
+        parameters: case.nominal(),
+    }
 }
 
 fn nominal_equilibrium(case: Case) -> Equilibrium {
     equilibrium(&case.nominal(), reference(case).equilibrium_length())
         .expect("the nominal cases have an equilibrium")
-}
-
-/// The product of two polynomials with ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
 }
 
 // The equilibrium, §7.
@@ -53,38 +64,26 @@ fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
 fn nominal_equilibria_match_the_reference_numbers() {
     // §7, nonsymmetric nominal case: μ = 275.917 slug, ω + s = 0.559465 rad/s,
     // μ(ω+s)² = 86.36 lb/ft, l_eq = 254.01 ft, L = 278.0 ft, tension 24,010 lb, station
-    // acceleration 0.969 g; each to the precision printed there.
-    let parameters = Case::Nonsymmetric.nominal();
-    assert_within(
-        parameters.omega + parameters.s,
-        0.559465,
-        5e-7,
-        "ω + s, rad/s",
-    );
-    let nonsymmetric = nominal_equilibrium(Case::Nonsymmetric);
-    assert_within(nonsymmetric.reduced_mass, 275.917, 5e-4, "μ, slug");
-    assert_within(
-        nonsymmetric.mu_omega_s_squared,
-        86.36,
-        5e-3,
-        "μ(ω+s)², lb/ft",
-    );
-    assert_within(nonsymmetric.l_eq, 254.01, 5e-3, "l_eq, ft");
-    assert_within(nonsymmetric.separation, 278.0, 5e-2, "L, ft");
-    assert_within(nonsymmetric.tension, 24_010.0, 5.0, "tension, lb");
-    assert_within(
-        nonsymmetric.station_acceleration_g,
-        0.969,
-        5e-4,
-        "station acceleration, g",
-    );
-    // §7, symmetric case: μ = 300 slug, μ(ω+s)² = 93.90 lb/ft, l_eq = 256.32 ft, tension
-    // 26,322 lb.
-    let symmetric = nominal_equilibrium(Case::Symmetric);
-    assert_within(symmetric.reduced_mass, 300.0, 1e-12, "μ, slug");
-    assert_within(symmetric.mu_omega_s_squared, 93.90, 5e-3, "μ(ω+s)², lb/ft");
-    assert_within(symmetric.l_eq, 256.32, 5e-3, "l_eq, ft");
-    assert_within(symmetric.tension, 26_322.0, 0.5, "tension, lb");
+    // acceleration 0.969 g; symmetric case: μ = 300 slug, μ(ω+s)² = 93.90 lb/ft,
+    // l_eq = 256.32 ft, tension 26,322 lb; each to the precision printed there.
+    let p = Case::Nonsymmetric.nominal();
+    let n = nominal_equilibrium(Case::Nonsymmetric);
+    let s = nominal_equilibrium(Case::Symmetric);
+    #[rustfmt::skip]
+    let rows = [
+        ("ω + s, rad/s", p.omega + p.s, 0.559465, 5e-7),
+        ("μ, slug", n.reduced_mass, 275.917, 5e-4),
+        ("μ(ω+s)², lb/ft", n.mu_omega_s_squared, 86.36, 5e-3),
+        ("l_eq, ft", n.l_eq, 254.01, 5e-3),
+        ("L, ft", n.separation, 278.0, 5e-2),
+        ("tension, lb", n.tension, 24_010.0, 5.0),
+        ("station acceleration, g", n.station_acceleration_g, 0.969, 5e-4),
+        ("symmetric μ, slug", s.reduced_mass, 300.0, 1e-12),
+        ("symmetric μ(ω+s)², lb/ft", s.mu_omega_s_squared, 93.90, 5e-3),
+        ("symmetric l_eq, ft", s.l_eq, 256.32, 5e-3),
+        ("symmetric tension, lb", s.tension, 26_322.0, 0.5),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
@@ -96,69 +95,40 @@ fn paper_equilibrium_numbers_differ_from_its_data_as_the_reference_says() {
     // * "k = 275 ft" (meant: L = 275 ft): the data give L = 278.0 ft; the printed value is
     //   1.1 % below it.
     // The relative differences are computed from the data and compared with those implied by
-    // the reference's rounded numbers (86.36 vs 86.94, 24,010 vs 25,000, 278.0 vs 275).
-    let computed = nominal_equilibrium(Case::Nonsymmetric);
-    let stiffness_shortfall = 1.0 - computed.mu_omega_s_squared / paper_numbers::MU_OMEGA_S_SQUARED;
-    assert_within(
-        stiffness_shortfall,
-        0.007,
-        5e-4,
-        "μ(ω+s)² below the paper's 86.94",
-    );
-    assert_within(
-        stiffness_shortfall,
-        1.0 - 86.36 / 86.94,
-        1e-4,
-        "μ(ω+s)² below the paper's 86.94",
-    );
-    let tension_excess = paper_numbers::TENSION / computed.tension - 1.0;
-    assert_within(
-        tension_excess,
-        25_000.0 / 24_010.0 - 1.0,
-        3e-4,
-        "paper's 25,000 lb over the tension",
-    );
-    assert_within(
-        tension_excess,
-        0.041,
-        5e-4,
-        "paper's 25,000 lb over the tension",
-    );
-    let separation_shortfall = 1.0 - paper_numbers::SEPARATION / computed.separation;
-    assert_within(
-        separation_shortfall,
-        1.0 - 275.0 / 278.0,
-        2e-4,
-        "paper's L = 275 ft below L",
-    );
-    assert_within(
-        separation_shortfall,
-        0.011,
-        5e-4,
-        "paper's L = 275 ft below L",
-    );
-    // The reference's two comparisons for the tension: m1·g = 24,774 lb and
+    // the reference's rounded numbers (86.36 vs 86.94, 24,010 vs 25,000, 278.0 vs 275). Then
+    // the reference's two comparisons for the tension: m1·g = 24,774 lb and
     // μ · 275 ft · (ω+s)² = 23,750 lb.
-    let parameters = Case::Nonsymmetric.nominal();
-    assert_within(parameters.m1 * STANDARD_GRAVITY, 24_774.0, 0.5, "m1 g, lb");
-    assert_within(
-        computed.mu_omega_s_squared * paper_numbers::SEPARATION,
-        23_750.0,
-        5.0,
-        "μ 275 ft (ω+s)², lb",
-    );
+    let computed = nominal_equilibrium(Case::Nonsymmetric);
+    let stiffness = 1.0 - computed.mu_omega_s_squared / paper_numbers::MU_OMEGA_S_SQUARED;
+    let tension = paper_numbers::TENSION / computed.tension - 1.0;
+    let separation = 1.0 - paper_numbers::SEPARATION / computed.separation;
+    let m1 = Case::Nonsymmetric.nominal().m1;
+    let mu_l_spin = computed.mu_omega_s_squared * paper_numbers::SEPARATION;
+    #[rustfmt::skip]
+    let rows = [
+        ("μ(ω+s)² below the paper's 86.94", stiffness, 0.007, 5e-4),
+        ("μ(ω+s)² below the paper's 86.94", stiffness, 1.0 - 86.36 / 86.94, 1e-4),
+        ("paper's 25,000 lb over the tension", tension, 25_000.0 / 24_010.0 - 1.0, 3e-4),
+        ("paper's 25,000 lb over the tension", tension, 0.041, 5e-4),
+        ("paper's L = 275 ft below L", separation, 1.0 - 275.0 / 278.0, 2e-4),
+        ("paper's L = 275 ft below L", separation, 0.011, 5e-4),
+        ("m1 g, lb", m1 * STANDARD_GRAVITY, 24_774.0, 0.5),
+        ("μ 275 ft (ω+s)², lb", mu_l_spin, 23_750.0, 5.0),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
 fn no_equilibrium_below_the_least_cable_stiffness() {
     // §6 C: "k > μ(ω+s)²" is the condition for an equilibrium to exist; 86.36 lb/ft here.
-    let parameters = StationParameters {
+    let parameters = Station {
         k: 80.0,
         ..Case::Nonsymmetric.nominal()
     };
-    let error = analyse::<Reference>(&parameters).expect_err("no equilibrium for k below μ(ω+s)²");
+    let model = Reference { parameters };
+    let error = analyse(&model).expect_err("no equilibrium for k below μ(ω+s)²");
     assert!(error.to_string().contains("μ(ω+s)²"), "{error}");
-    assert!(least_damped_time_constant_s::<Reference>(&parameters).is_err());
+    assert!(least_damped_time_constant_s(&model).is_err());
 }
 
 // The coefficients and the linear equations, §2–§4.
@@ -183,12 +153,8 @@ fn reference_coefficients_satisfy_the_identities_of_sections_3_and_4() {
     // The paper's symmetric-case statements: a11 = a17, a10 = a16, a7 = a13, a8 = a14, a9 = a15.
     let a = reference(Case::Symmetric).coefficients();
     for (left, right) in [(11, 17), (10, 16), (7, 13), (8, 14), (9, 15)] {
-        assert_relative(
-            a[left - 1],
-            a[right - 1],
-            1e-14,
-            &format!("a{left} = a{right}"),
-        );
+        let what = format!("a{left} = a{right}");
+        assert_relative(a[left - 1], a[right - 1], 1e-14, &what);
     }
 }
 
@@ -200,12 +166,8 @@ fn reference_full_system_has_the_structure_of_section_3() {
         let (mass, damping, _) = model.full_matrices();
         let g = model.reference_groups();
         assert_eq!(mass, mass.transpose());
-        assert_relative(
-            mass.determinant(),
-            g.i1_bar * g.i2_bar,
-            1e-10,
-            "det M = Ī1Ī2",
-        );
+        let product = g.i1_bar * g.i2_bar;
+        assert_relative(mass.determinant(), product, 1e-10, "det M = Ī1Ī2");
         for column in 1..4 {
             assert_eq!(
                 damping[(0, column)],
@@ -217,7 +179,7 @@ fn reference_full_system_has_the_structure_of_section_3() {
 }
 
 /// The Lagrangian `T − V` of §1 in `x = (l, θ, φ1, φ2, l̇, θ̇, φ̇1, φ̇2)`.
-fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
+fn lagrangian(parameters: &Station, x: &SVector<f64, 8>) -> f64 {
     let p = parameters;
     let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) =
         (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
@@ -227,7 +189,7 @@ fn lagrangian(parameters: &StationParameters, x: &SVector<f64, 8>) -> f64 {
     let u_b = gamma * l + omega1 * p.rho1 * phi1.cos() + omega2 * p.rho2 * phi2.cos();
     let kinetic = 0.5 * p.i1 * omega1 * omega1
         + 0.5 * p.i2 * omega2 * omega2
-        + 0.5 * p.reduced_mass() * (u_a * u_a + u_b * u_b);
+        + 0.5 * reduced_mass(p) * (u_a * u_a + u_b * u_b);
     let potential =
         0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
     kinetic - potential
@@ -272,7 +234,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         );
 
         let dissipation = [parameters.k3, 0.0, parameters.k1, parameters.k2];
-        let mu = parameters.reduced_mass();
+        let mu = reduced_mass(&parameters);
         let s = parameters.s;
         let coordinate_scale = [l_eq, 1.0, 1.0, 1.0];
         let row_scale = |row: usize| {
@@ -318,19 +280,12 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 #[test]
 fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
     // §3–§4: eliminating β by δp_θ = 0 removes exactly the double zero root of the cyclic β and
-    // its first integral. Checked at both nominal cases and at a point far from them.
-    let far = StationParameters {
-        k: 300.0,
-        k3: 5.0,
-        c1: 0.0,
-        c2: 20_000.0,
-        k1: 1000.0,
-        ..Case::Nonsymmetric.nominal()
-    };
-    for parameters in [Case::Nonsymmetric.nominal(), Case::Symmetric.nominal(), far] {
-        let model = Reference::from_parameters(&parameters);
+    // its first integral. Checked at both nominal cases and at a point far from them (the first
+    // three of `parameter_sets`).
+    for parameters in parameter_sets().into_iter().take(3) {
+        let model = Reference { parameters };
         let reduced = reduced_roots_tau(&model).expect("reduced roots");
-        let full = model.full_eigenvalues_tau().expect("full eigenvalues");
+        let full = analysed_roots_tau(&model).expect("full eigenvalues");
         assert_eq!((reduced.len(), full.len()), (6, 8));
         let (without_zero_roots, zero_magnitude) =
             drop_zero_roots(&full).expect("eight eigenvalues");
@@ -369,12 +324,8 @@ fn characteristic_polynomial_matches_section_4() {
             second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
                 .expect("runtime polynomial");
         for (power, value) in descending.iter().rev().enumerate() {
-            assert_relative(
-                a1 * value,
-                polynomial[power],
-                1e-9,
-                &format!("λ^{power} coefficient"),
-            );
+            let what = format!("λ^{power} coefficient");
+            assert_relative(a1 * value, polynomial[power], 1e-9, &what);
         }
     }
 }
@@ -382,21 +333,17 @@ fn characteristic_polynomial_matches_section_4() {
 #[test]
 fn constant_term_without_restoring_springs_is_gamma_to_the_fourth_rho_rho_l() {
     // §4: with c1 = c2 = 0, a9a15 − a6²a12² = Γ⁴ρ̄1ρ̄2L̄ (so it vanishes only for Γ = 0).
-    let parameters = StationParameters {
+    let parameters = Station {
         c1: 0.0,
         c2: 0.0,
         ..Case::Nonsymmetric.nominal()
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let g = model.reference_groups();
     let [_, _, _, _, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, _] = model.coefficients();
     let expected = g.gamma.powi(4) * g.rho1_bar * g.rho2_bar * g.l_bar;
-    assert_relative(
-        a9 * a15 - a6 * a6 * a12 * a12,
-        expected,
-        1e-12,
-        "a9a15 − a6²a12²",
-    );
+    let constant = a9 * a15 - a6 * a6 * a12 * a12;
+    assert_relative(constant, expected, 1e-12, "a9a15 − a6²a12²");
 }
 
 #[test]
@@ -420,9 +367,13 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     let product = multiply(&antiphase, &in_phase);
     let polynomial = model.characteristic_polynomial();
     for power in 0..7 {
-        assert_relative(
+        let (monic, expected) = (
             polynomial[power] / polynomial[6],
             product[power] / product[6],
+        );
+        assert_relative(
+            monic,
+            expected,
             1e-10,
             &format!("monic λ^{power} coefficient"),
         );
@@ -436,43 +387,35 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
     // 2I/k1 = 2 · 86,400 / 13,000 s.
     let expected = 2.0 * 86_400.0 / 13_000.0;
     for c in [0.0, 2500.0, 5000.0, 10_000.0] {
-        let parameters = StationParameters {
+        let parameters = Station {
             c1: c,
             c2: c,
             ..Case::Symmetric.nominal()
         };
-        let time_constant = least_damped_time_constant_s::<Reference>(&parameters)
+        let time_constant = least_damped_time_constant_s(&Reference { parameters })
             .expect("analysis")
             .expect("stable");
-        assert_relative(
-            time_constant,
-            expected,
-            1e-10,
-            &format!("least-damped time constant at c = {c}"),
-        );
+        let what = format!("least-damped time constant at c = {c}");
+        assert_relative(time_constant, expected, 1e-10, &what);
     }
 }
 
 #[test]
 fn point_mass_limit_gives_the_cable_equation() {
     // §5: with I = ρ = 0 the l-row is l̄'' + k̄3 l̄' + (k̄ + 3Γ²) l̄ = 0, uncoupled from φ.
-    let parameters = StationParameters {
+    let parameters = Station {
         i1: 0.0,
         i2: 0.0,
         rho1: 0.0,
         rho2: 0.0,
         ..Case::Nonsymmetric.nominal()
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let g = model.reference_groups();
     let (_, damping, stiffness) = model.reduced();
     assert_relative(damping[(0, 0)], g.k3_bar, 1e-15, "k̄3");
-    assert_relative(
-        stiffness[(0, 0)],
-        g.k_bar + 3.0 * g.gamma * g.gamma,
-        1e-14,
-        "k̄ + 3Γ²",
-    );
+    let expected = g.k_bar + 3.0 * g.gamma * g.gamma;
+    assert_relative(stiffness[(0, 0)], expected, 1e-14, "k̄ + 3Γ²");
     assert_eq!((damping[(0, 1)], damping[(0, 2)]), (0.0, 0.0));
 }
 
@@ -480,7 +423,7 @@ fn point_mass_limit_gives_the_cable_equation() {
 fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
     // Both nominal designs are stable, with every Hurwitz determinant positive.
     for case in Case::ALL {
-        let analysis = analyse::<Reference>(&case.nominal()).expect("analysis");
+        let analysis = analyse(&reference(case)).expect("analysis");
         assert!(analysis.routh_hurwitz.stable, "{} case", case.name());
         assert_eq!(analysis.routh_hurwitz.unstable_root_count, Some(0));
         assert!(analysis.least_damped_time_constant_s.is_some());
@@ -492,27 +435,32 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
     }
     // Without rotary damping (k1 = k2 = 0) the symmetric antiphase mode is undamped (§5): not
     // stable, and no time constant.
-    let undamped = StationParameters {
+    let undamped = Station {
         k1: 0.0,
         k2: 0.0,
         ..Case::Symmetric.nominal()
     };
-    let analysis = analyse::<Reference>(&undamped).expect("analysis");
+    let analysis = analyse(&Reference {
+        parameters: undamped,
+    })
+    .expect("analysis");
     assert!(!analysis.routh_hurwitz.stable);
     assert_eq!(analysis.least_damped_time_constant_s, None);
     // With c1 = c2 = 0 and the spin equal and opposite to the orbital rate (Γ = 0) the constant
     // term vanishes (§4 and the paper's remark): a zero root, not stable.
     let parameters = Case::Nonsymmetric.nominal();
-    let counter_spinning = StationParameters {
+    let counter_spinning = Station {
         c1: 0.0,
         c2: 0.0,
         s: -parameters.omega,
         ..parameters
     };
-    let model = Reference::from_parameters(&counter_spinning);
+    let model = Reference {
+        parameters: counter_spinning,
+    };
     assert_eq!(model.reference_groups().gamma, 0.0);
     assert_eq!(model.characteristic_polynomial()[0], 0.0);
-    let analysis = analyse::<Reference>(&counter_spinning).expect("analysis");
+    let analysis = analyse(&model).expect("analysis");
     assert!(!analysis.routh_hurwitz.stable);
 }
 
@@ -532,44 +480,108 @@ fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
     let printed_names: Vec<&str> = PRINTED_COEFFICIENTS.iter().map(|c| c.name).collect();
     assert_eq!(printed_names, names);
-    assert_eq!(
-        reference(Case::Symmetric).coefficient_names().to_vec(),
-        printed_names
-    );
+    let coefficients = Model::coefficients(&reference(Case::Symmetric));
+    let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
+    assert_eq!(names, printed_names);
     assert_eq!(printed_group_definition("k3_bar"), None);
+}
+
+// The generated code against the oracle, through the same trait (`Model`).
+
+/// The parameter sets compared: the two nominal cases, and two far from them.
+fn parameter_sets() -> Vec<Station> {
+    let nonsymmetric = Case::Nonsymmetric.nominal();
+    vec![
+        nonsymmetric,
+        Case::Symmetric.nominal(),
+        Station {
+            k: 300.0,
+            k3: 5.0,
+            c1: 0.0,
+            c2: 20_000.0,
+            k1: 1000.0,
+            ..nonsymmetric
+        },
+        Station {
+            omega: -0.3 * nonsymmetric.s,
+            rho2: 30.0,
+            i2: 5000.0,
+            k2: 30_000.0,
+            ..nonsymmetric
+        },
+    ]
+}
+
+/// The value of `name` in a list of named values.
+fn value_of(values: &[lagrange_runtime::Named], name: &str) -> f64 {
+    values
+        .iter()
+        .find(|value| value.name == name)
+        .expect(name)
+        .value
+}
+
+#[test]
+fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference() {
+    for generated in parameter_sets() {
+        let reference = Reference {
+            parameters: generated,
+        };
+        let (unknowns, expected) = (Model::unknowns(&generated), reference.unknowns());
+        assert_relative(
+            value_of(&unknowns, "l_eq"),
+            value_of(&expected, "l_eq"),
+            1e-12,
+            "l_eq",
+        );
+        assert_relative(
+            generated.time_scale(),
+            Model::time_scale(&reference),
+            1e-15,
+            "time scale",
+        );
+        let expected = Model::coefficients(&reference);
+        for coefficient in Model::coefficients(&generated) {
+            let wanted = value_of(&expected, coefficient.name);
+            assert_relative(coefficient.value, wanted, 1e-12, coefficient.name);
+        }
+        let roots = reduced_roots_tau(&generated).expect("generated reduced roots");
+        let expected = reduced_roots_tau(&reference).expect("reference reduced roots");
+        assert!(
+            root_distance(&roots, &expected) < 1e-10,
+            "reduced roots {roots:?} vs {expected:?}"
+        );
+        // The dimensional 4-DOF linearisation, scaled to τ, without its two zero roots.
+        let full = full_eigenvalues_tau(&generated).expect("full eigenvalues");
+        let (full, _) = drop_zero_roots(&full).expect("eight");
+        assert!(
+            root_distance(&full, &expected) < 1e-8,
+            "full eigenvalues {full:?} vs {expected:?}"
+        );
+        // Same normalisation, a1·det(Mλ² + Cλ + K): the coefficients agree one by one.
+        let expected = reference.characteristic_polynomial();
+        for (power, value) in Model::characteristic_polynomial(&generated)
+            .iter()
+            .enumerate()
+        {
+            assert_relative(value.value, expected[power], 1e-9, &format!("λ^{power}"));
+        }
+    }
+    for case in Case::ALL {
+        let analysis = analyse(&case.nominal()).expect("analysis");
+        assert!(
+            analysis.consistency.consistent,
+            "{} case: {:?}",
+            case.name(),
+            analysis.consistency
+        );
+    }
 }
 
 // The report machinery.
 
 #[test]
-fn polynomial_roots_and_root_distance_match_closed_forms() {
-    // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
-    let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).expect("roots");
-    let expected = [
-        Complex::new(-1.0, 0.0),
-        Complex::new(-2.0, 0.0),
-        Complex::new(-1.0, 2.0),
-        Complex::new(-1.0, -2.0),
-    ];
-    assert!(root_distance(&roots, &expected) < 1e-12);
-    // Scaling the polynomial does not move the roots.
-    let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).expect("roots");
-    assert!(root_distance(&scaled, &expected) < 1e-12);
-    assert!(polynomial_roots(&[1.0, 0.0]).is_err());
-    // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
-    let moved = [
-        expected[0],
-        expected[1],
-        expected[2],
-        Complex::new(-1.01, -2.0),
-    ];
-    assert_relative(
-        root_distance(&moved, &expected),
-        0.01 / (1.01_f64.powi(2) + 4.0).sqrt(),
-        1e-9,
-        "distance",
-    );
-    assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
+fn drop_zero_roots_drops_the_two_smallest() {
     let (rest, zero_magnitude) = drop_zero_roots(&[
         Complex::new(-1.0, 0.0),
         Complex::new(1e-9, 0.0),
@@ -582,13 +594,14 @@ fn polynomial_roots_and_root_distance_match_closed_forms() {
 
 #[test]
 fn study_values_span_the_range_and_include_the_nominal_value() {
-    let values = study_values(SweptParameter::CableStiffness, 1000.0, 5);
+    let values = study_values(CABLE_STIFFNESS, 1000.0, 5);
     assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
-    let values = study_values(SweptParameter::RotaryRestoring, 5000.0, 5);
+    let values = study_values(ROTARY_RESTORING, 5000.0, 5);
     assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
-    let parameters = SweptParameter::RotaryDamping.with_value(&Case::Nonsymmetric.nominal(), 7.0);
+    let nominal = Case::Nonsymmetric.nominal();
+    let parameters = ROTARY_DAMPING.with_value(&nominal, 7.0).expect("k1, k2");
     assert_eq!((parameters.k1, parameters.k2), (7.0, 7.0));
-    let parameters = SweptParameter::RotaryRestoring.with_value(&Case::Nonsymmetric.nominal(), 3.0);
+    let parameters = ROTARY_RESTORING.with_value(&nominal, 3.0).expect("c1, c2");
     assert_eq!((parameters.c1, parameters.c2), (3.0, 3.0));
 }
 
@@ -597,7 +610,7 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
     let keys: Vec<(&str, &str)> = studies
         .iter()
-        .map(|study| (study.case.name(), study.parameter.name()))
+        .map(|study| (study.case.name(), study.parameter.name))
         .collect();
     assert_eq!(
         keys,
@@ -614,7 +627,7 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
     assert!(!studies[1].points[0].stable());
     // At every study's nominal point the time constant is the nominal design's.
     for study in &studies {
-        let nominal = least_damped_time_constant_s::<Reference>(&study.case.nominal())
+        let nominal = least_damped_time_constant_s(&reference(study.case))
             .expect("nominal")
             .expect("stable");
         assert_eq!(study.at_nominal(), Some(nominal));
@@ -649,47 +662,27 @@ fn plots_are_svg_with_text_and_no_fonts_needed() {
 fn report_json_has_the_required_fields() {
     let analyses: Vec<(Case, CaseAnalysis)> = Case::ALL
         .iter()
-        .map(|&case| {
-            (
-                case,
-                analyse::<Reference>(&case.nominal()).expect("analysis"),
-            )
-        })
+        .map(|&case| (case, analyse(&reference(case)).expect("analysis")))
         .collect();
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
-    let text = report_json(Reference::SOURCE, &analyses, &studies).expect("json");
+    let text = report_json("Reference", &analyses, &studies).expect("json");
     let json: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
     for case in ["nonsymmetric", "symmetric"] {
         let equilibrium = &json["equilibrium"][case];
         for key in ["mu_omega_s_squared", "l_eq", "tension"] {
             assert!(equilibrium[key].is_f64(), "equilibrium.{case}.{key}");
         }
-        let roots = json["cases"][case]["roots_tau"]
-            .as_array()
-            .expect("roots_tau");
+        let json_case = &json["cases"][case];
+        let length = |value: &serde_json::Value| value.as_array().map(Vec::len);
+        let roots = json_case["roots_tau"].as_array().expect("roots_tau");
         assert_eq!(roots.len(), 6);
-        assert!(roots
-            .iter()
-            .all(|root| root.as_array().is_some_and(|pair| pair.len() == 2)));
-        assert!(json["cases"][case]["least_damped_time_constant_s"].is_f64());
-        assert_eq!(
-            json["cases"][case]["full_eigenvalues_tau"]
-                .as_array()
-                .map(Vec::len),
-            Some(8)
-        );
-        assert_eq!(
-            json["cases"][case]["characteristic_polynomial"]["ascending"]
-                .as_array()
-                .map(Vec::len),
-            Some(7)
-        );
-        assert_eq!(
-            json["cases"][case]["routh_hurwitz"]["hurwitz_determinants"]
-                .as_array()
-                .map(Vec::len),
-            Some(6)
-        );
+        assert!(roots.iter().all(|root| length(root) == Some(2)));
+        assert!(json_case["least_damped_time_constant_s"].is_f64());
+        assert_eq!(length(&json_case["full_eigenvalues_tau"]), Some(8));
+        let polynomial = &json_case["characteristic_polynomial"]["ascending"];
+        assert_eq!(length(polynomial), Some(7));
+        let determinants = &json_case["routh_hurwitz"]["hurwitz_determinants"];
+        assert_eq!(length(determinants), Some(6));
         assert_eq!(json["cases"][case]["routh_hurwitz"]["stable"], true);
         for index in 1..=18 {
             assert!(json["coefficients"][format!("a{index}")][format!("value_{case}")].is_f64());
@@ -711,16 +704,11 @@ fn report_json_has_the_required_fields() {
         .map(|root| -root[0].as_f64().expect("re"))
         .fold(f64::INFINITY, f64::min);
     let time_scale = nonsymmetric["time_scale_s"].as_f64().expect("time scale");
+    let time_constant = nonsymmetric["least_damped_time_constant_s"].as_f64();
+    let one_over_s = 1.0 / (32.0 * std::f64::consts::PI / 180.0);
+    assert_relative(time_scale, one_over_s, 1e-15, "1/s");
     assert_relative(
-        time_scale,
-        1.0 / (32.0 * std::f64::consts::PI / 180.0),
-        1e-15,
-        "1/s",
-    );
-    assert_relative(
-        nonsymmetric["least_damped_time_constant_s"]
-            .as_f64()
-            .expect("time constant"),
+        time_constant.expect("τ"),
         time_scale / slowest,
         1e-15,
         "time constant",
@@ -792,9 +780,7 @@ fn pitch_stability_chart_marks_the_first_tongue() {
 #[test]
 fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
     use lagrange_runtime::{eigenvalues, floquet_of, floquet_tolerances, Linearized};
-    let circular = <lagrange_models::EtkinSatellite as crate::etkin::EtkinModel>::from_parameters(
-        &crate::etkin::EtkinParameters::table_i(5.0, 0.4),
-    );
+    let circular = crate::etkin::table_i(5.0, 0.4);
     let mut expected: Vec<Complex<f64>> = eigenvalues(&circular.state_matrix().unwrap())
         .unwrap()
         .iter()
@@ -803,7 +789,7 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
     expected.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
     for e in [0.0, 1e-7] {
         let analysis = floquet_of(
-            &crate::etkin_eccentric::satellite(5.0, 0.4, e),
+            &crate::etkin_eccentric::satellite(5.0, 0.4, e).unwrap(),
             &floquet_tolerances(),
         )
         .unwrap();
@@ -816,7 +802,7 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
         }
     }
     let far = floquet_of(
-        &crate::etkin_eccentric::satellite(5.0, 0.4, 0.3),
+        &crate::etkin_eccentric::satellite(5.0, 0.4, 0.3).unwrap(),
         &floquet_tolerances(),
     )
     .unwrap();
@@ -839,10 +825,8 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
     };
     use lagrange_runtime::Linearized;
     for (b_over_a, r) in [(5.0, 0.4), (2.0, 0.1), (9.0, 1.0)] {
-        let spatial = satellite(b_over_a, r);
-        let planar = <lagrange_models::EtkinSatellite as crate::etkin::EtkinModel>::from_parameters(
-            &crate::etkin::EtkinParameters::table_i(b_over_a, r),
-        );
+        let spatial = satellite(b_over_a, r).unwrap();
+        let planar = crate::etkin::table_i(b_over_a, r);
         for (name, spatial_matrix, planar_matrix) in [
             (
                 "M",
@@ -866,7 +850,7 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
                 "b/a = {b_over_a}, r = {r}, {name}: {spatial_matrix} vs {planar_matrix}"
             );
         }
-        let p = crate::etkin::EtkinParameters::table_i(b_over_a, r);
+        let p = crate::etkin::table_i(b_over_a, r);
         let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
         let expected = rigid_roll_yaw_frequencies(p.a_b + 2.0 * arm, p.b_b + 2.0 * arm, p.c_b);
         // Eigenvalues ±i s for each root (a double zero root, a neutral yaw, is resolved to
@@ -896,7 +880,7 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
         .filter(|mode| mode.natural_frequency > 1e-6)
         .map(|mode| mode.natural_frequency)
         .collect();
-    let p = crate::etkin::EtkinParameters::table_i(5.0, 0.4);
+    let p = crate::etkin::table_i(5.0, 0.4);
     let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
     let k1 = (p.b_b + 2.0 * arm - p.c_b) / (p.a_b + 2.0 * arm);
     assert_eq!(oscillating.len(), 1, "{modes:?}");

@@ -127,6 +127,18 @@ pub fn parameter_index<M: Model>(name: &str) -> Result<usize, Error> {
     })
 }
 
+/// The model `T` with the parameters of `from`, by name: a hand-written oracle from the generated
+/// struct that holds its parameters (and back), or one model from another that shares its names
+/// (a three-dimensional model from the planar one's parameters).
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] if `from` lacks one of `T`'s parameters.
+pub fn with_parameters_of<T: Model, F: Model>(from: &F) -> Result<T, Error> {
+    let values: Vec<f64> = T::parameter_names().iter().map(|name| from.parameter(name)).collect::<Result<_, _>>()?;
+    T::from_parameter_values(&values)
+}
+
 /// A named value with the expression it was derived from (empty when there is none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Named {
@@ -275,6 +287,28 @@ impl LinearSystem {
                 stiffness: dynamic(&model.linear_stiffness()),
                 input: dynamic(&model.linear_input()),
             }),
+        })
+    }
+
+    /// The linearisation of `M q̈ + C q̇ + K q = 0` without inputs (a hand-written oracle's, say),
+    /// in the system's own time.
+    ///
+    /// # Errors
+    ///
+    /// As [`SecondOrderSystem::state_matrix`].
+    pub fn of_second_order(system: SecondOrderSystem) -> Result<LinearSystem, Error> {
+        let n = system.coordinates.len();
+        Ok(LinearSystem {
+            state_matrix: system.state_matrix()?,
+            input_matrix: DMatrix::zeros(2 * n, 0),
+            second_order: Some(SecondOrderForm {
+                mass: system.mass,
+                damping: system.damping,
+                stiffness: system.stiffness,
+                input: DMatrix::zeros(n, 0),
+            }),
+            coordinates: system.coordinates,
+            inputs: Vec::new(),
         })
     }
 

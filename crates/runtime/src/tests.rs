@@ -1603,3 +1603,52 @@ fn error_messages_are_lowercase_without_a_period() {
         "the right-hand side is NaN or infinite near t = 0.5"
     );
 }
+
+#[test]
+fn polynomial_roots_and_root_distance_match_closed_forms() {
+    // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
+    let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).unwrap();
+    let expected =
+        [Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0), Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)];
+    assert!(root_distance(&roots, &expected) < 1e-12);
+    // Scaling the polynomial does not move the roots.
+    let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).unwrap();
+    assert!(root_distance(&scaled, &expected) < 1e-12);
+    assert!(polynomial_roots(&[1.0, 0.0]).is_err());
+    assert!(polynomial_roots(&[]).is_err());
+    // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
+    let moved = [expected[0], expected[1], expected[2], Complex::new(-1.01, -2.0)];
+    let distance = root_distance(&moved, &expected);
+    let wanted = 0.01 / (1.01_f64.powi(2) + 4.0).sqrt();
+    assert!((distance - wanted).abs() <= 1e-9 * wanted, "{distance} vs {wanted}");
+    assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
+}
+
+#[test]
+fn quadratic_roots_match_closed_forms() {
+    // λ² + 2λ + 5: −1 ± 2i; 2λ² − 6λ + 4: 1 and 2; 3λ² + 12: ±2i exactly.
+    assert_eq!(quadratic_roots(&[5.0, 2.0, 1.0]).unwrap(), [Complex::new(-1.0, -2.0), Complex::new(-1.0, 2.0)]);
+    let real = quadratic_roots(&[4.0, -6.0, 2.0]).unwrap();
+    assert!((real[0] - Complex::new(1.0, 0.0)).re.abs() <= 1e-15 && real[0].im.abs() <= 1e-15);
+    assert!((real[1] - Complex::new(2.0, 0.0)).re.abs() <= 1e-15 && real[1].im.abs() <= 1e-15);
+    assert_eq!(quadratic_roots(&[12.0, 0.0, 3.0]).unwrap(), [Complex::new(0.0, -2.0), Complex::new(0.0, 2.0)]);
+    assert_eq!(quadratic_roots(&[0.0, 0.0, 1.0]).unwrap(), [Complex::new(0.0, 0.0); 2]);
+    assert!(quadratic_roots(&[1.0, 1.0, 0.0]).is_err());
+    assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
+}
+
+#[test]
+fn zeros_on_grid_and_golden_section_maximum_match_closed_forms() {
+    // sin x on 0, 0.5, …, 7: a zero at the grid point 0, and π and 2π by bisection.
+    let grid: Vec<f64> = (0..=14).map(|step| 0.5 * step as f64).collect();
+    let zeros = zeros_on_grid(&grid, |x| Ok::<_, Error>(x.sin())).unwrap();
+    assert_eq!(zeros.len(), 3, "{zeros:?}");
+    assert_eq!(zeros[0], 0.0);
+    assert!((zeros[1] - PI).abs() < 1e-14 && (zeros[2] - TAU).abs() < 1e-14, "{zeros:?}");
+    // An error of the function is returned.
+    assert!(zeros_on_grid(&grid, |_| Err::<f64, _>(Error::NoConvergence)).is_err());
+    // 2 − (x − 1.3)² has its maximum 2 at 1.3; a maximum is located only to about √ε, where
+    // the function's change drops below its rounding.
+    let (x, value) = golden_section_maximum(0.0, 3.0, 1e-10, |x| Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))).unwrap();
+    assert!((x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15, "{x} {value}");
+}

@@ -7,18 +7,16 @@
 //! Figs. 2 and 3 (`fig2_*`, `fig3_*`). Run it as
 //! `cargo xtask report bainum --out DIR`.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::output::{files, report_json, text_report};
-use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, StationModel};
+use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, Station};
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
 /// `models/src/station.rs`. (`lagrange_reports::Reference`, the hand-written equations of the
 /// reference document, is the independent oracle its tests compare with.)
-type Model = lagrange_models::StationCableCounterweight;
+const SOURCE: &str = "generated: lagrange_models::StationCableCounterweight (cargo xtask generate)";
 
 const USAGE: &str = "usage: bainum --out DIR [--points N]";
 
@@ -52,26 +50,18 @@ fn main() -> Result<()> {
         .map(|&case| {
             Ok((
                 case,
-                analyse::<Model>(&case.nominal())
-                    .with_context(|| format!("{} case", case.name()))?,
+                analyse(&case.nominal()).with_context(|| format!("{} case", case.name()))?,
             ))
         })
         .collect::<Result<Vec<_>>>()?;
 
-    // Progress goes to stderr, and only to a terminal, so that logs stay clean.
-    let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
-        let style = ProgressStyle::with_template("damping study {bar:40} {pos}/{len} points")
-            .context("progress bar template")?;
-        ProgressBar::new(0).with_style(style)
-    } else {
-        ProgressBar::hidden()
-    };
-    let studies = run_studies::<Model>(points, &progress).context("damping study")?;
+    let progress = lagrange_reports::progress_bar("damping study");
+    let studies = run_studies::<Station>(points, &progress).context("damping study")?;
 
-    print!("{}", text_report(Model::SOURCE, &analyses, &studies));
+    print!("{}", text_report(SOURCE, &analyses, &studies));
 
     let json_path = out.join(files::JSON);
-    let json = report_json(Model::SOURCE, &analyses, &studies).context("serialising the report")?;
+    let json = report_json(SOURCE, &analyses, &studies).context("serialising the report")?;
     std::fs::write(&json_path, json + "\n")
         .with_context(|| format!("cannot write `{}`", json_path.display()))?;
     let csv_path = out.join(files::STUDY_CSV);

@@ -7,21 +7,21 @@
 //! the paper's text; writes `etkin_modes.csv`, `etkin.json` and four SVG plots (the analogues of
 //! Figs. 3.2–3.5) into DIR. Run it as `cargo xtask report etkin --conventions consistent --out DIR`.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
 use lagrange_reports::etkin::{
     anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
-    run_response_sweep, run_table, Convention, EtkinModel, EtkinParameters, ModePlot, ResponsePlot,
+    run_response_sweep, run_table, table_i, Convention, ModePlot, ResponsePlot, Satellite,
 };
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
-/// `lagrange_families::etkin_satellite`. (`lagrange_reports::etkin::Reference`, the
+/// `EtkinSatellite` in `models/src/etkin.rs`. (`lagrange_reports::etkin::Reference`, the
 /// reference document's equations by hand, is the oracle its tests compare with.)
-type Model = lagrange_models::EtkinSatellite;
+type Model = Satellite;
+
+const SOURCE: &str = "generated: lagrange_models::EtkinSatellite (cargo xtask generate)";
 
 const USAGE: &str = "usage: etkin [--conventions consistent|paper] --out DIR";
 
@@ -47,14 +47,7 @@ fn main() -> Result<()> {
     };
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
 
-    // Progress goes to stderr, and only to a terminal, so that logs stay clean.
-    let progress = if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() {
-        let style = ProgressStyle::with_template("etkin {bar:40} {pos}/{len} points")
-            .context("progress bar template")?;
-        ProgressBar::new(0).with_style(style)
-    } else {
-        ProgressBar::hidden()
-    };
+    let progress = lagrange_reports::progress_bar("etkin");
     let table = run_table::<Model>(convention, &progress).context("Table I grid")?;
     let sweeps = run_damping_sweeps::<Model>(convention, &progress).context("damping sweeps")?;
     let response = run_response_sweep::<Model>(convention, &progress).context("response sweep")?;
@@ -62,13 +55,12 @@ fn main() -> Result<()> {
     let resonances = find_resonances::<Model>(convention, &response).context("resonances")?;
     let anchors = anchors::<Model>(convention).context("anchors")?;
 
-    let model = Model::from_parameters(&EtkinParameters::table_i(1.0, 0.0));
+    let model = table_i(1.0, 0.0);
     let report = Report {
-        source: Model::SOURCE,
+        source: SOURCE,
         convention,
-        coefficient_names: model.coefficient_names(),
-        coefficient_expressions: model.coefficient_expressions(),
-        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        coefficients: lagrange_runtime::Model::coefficients(&model),
+        characteristic_polynomial: lagrange_runtime::Model::characteristic_polynomial(&model),
         table: &table,
         sweeps: &sweeps,
         response: &response,

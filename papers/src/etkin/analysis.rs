@@ -5,12 +5,53 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues, harmonic_response_to_cos_sin, modes_from_eigenvalues,
-    second_order_characteristic_polynomial, second_order_state_matrix, Error, ModeKind,
+    eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, modes_from_eigenvalues,
+    polynomial_roots, quadratic_roots, root_distance, second_order_characteristic_polynomial,
+    second_order_state_matrix, with_parameters_of, Error, ModeKind, Model,
 };
 
-use super::{Convention, EtkinModel, EtkinParameters, Family};
-use crate::{polynomial_roots, root_distance};
+use super::{table_i, Convention, EtkinModel, Family, Satellite};
+use crate::polynomial::multiply;
+
+/// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
+///
+/// # Errors
+///
+/// When they are not named `i, i1, i2, i3, i4, r` in order.
+pub fn coefficient_values<M: Model>(model: &M) -> Result<[f64; 6]> {
+    let coefficients = model.coefficients();
+    let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
+    ensure!(
+        names == ["i", "i1", "i2", "i3", "i4", "r"],
+        "the model's coefficients are {names:?}, not `i, i1, i2, i3, i4, r` in order"
+    );
+    Ok(std::array::from_fn(|index| coefficients[index].value))
+}
+
+/// The analysed linear system `(M, C, K)` of a model, in ν, divided by `n0² B_b`.
+///
+/// # Errors
+///
+/// When the model has no analysed system over three coordinates.
+pub fn analysed_matrices<M: Model>(
+    model: &M,
+) -> Result<(Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)> {
+    let system = model
+        .analysed_linear()
+        .context("the model has no analysed system")?;
+    ensure!(
+        system.coordinates.len() == 3,
+        "the analysed system is not over (θ, α, β)"
+    );
+    let fixed = |matrix: &lagrange_runtime::nalgebra::DMatrix<f64>| {
+        Matrix3::from_iterator(matrix.iter().copied())
+    };
+    Ok((
+        fixed(&system.mass),
+        fixed(&system.damping),
+        fixed(&system.stiffness),
+    ))
+}
 
 /// The model's outputs agree when they differ by less than this fraction of the largest root or
 /// coefficient.
@@ -57,17 +98,6 @@ pub fn section5_matrices(coefficients: &[f64; 6]) -> (Matrix3<f64>, Matrix3<f64>
         i1, 0.0, i1,
     );
     (mass, damping, stiffness)
-}
-
-/// The product of two polynomials given by ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
 }
 
 /// The largest entry-wise difference of two coefficient lists, relative to the largest entry of
@@ -153,15 +183,12 @@ impl ConventionSystem {
     /// # Errors
     ///
     /// When the paper's matrices are not symmetric under `α ↔ β` or not finite.
-    pub fn new<M: EtkinModel>(
-        model: &M,
-        parameters: &EtkinParameters,
-        convention: Convention,
-    ) -> Result<ConventionSystem> {
-        let coefficients = convention.coefficients(model.coefficients(), parameters);
+    pub fn new<M: EtkinModel>(model: &M, convention: Convention) -> Result<ConventionSystem> {
+        let parameters = with_parameters_of::<Satellite, _>(model)?;
+        let coefficients = convention.coefficients(coefficient_values(model)?, &parameters);
         let (forcing_cos, forcing_sin) = model.forcing();
         let ((mass, damping, stiffness), factors) = match convention {
-            Convention::Consistent => (model.analysed_linear(), model.characteristic_factors()),
+            Convention::Consistent => (analysed_matrices(model)?, model.characteristic_factors()),
             Convention::Paper => {
                 let (mass, damping, stiffness) = section5_matrices(&coefficients);
                 (
@@ -188,7 +215,7 @@ impl ConventionSystem {
     ///
     /// When the leading coefficient is zero or a coefficient is not finite.
     pub fn symmetric_roots(&self) -> Result<Vec<Complex<f64>>> {
-        quadratic_roots(&self.factors.0)
+        Ok(quadratic_roots(&self.factors.0)?)
     }
 
     /// The roots of the antisymmetric (quartic) factor, sorted by real then imaginary part.
@@ -252,43 +279,6 @@ impl ConventionSystem {
             Err(error) => Err(error).context("steady response to orbit ellipticity"),
         }
     }
-}
-
-/// The roots of `c0 + c1 λ + c2 λ²`, in closed form (so that an undamped pair has a real part of
-/// exactly zero), sorted by real then imaginary part.
-///
-/// # Errors
-///
-/// When `c2 = 0` or a coefficient is not finite.
-pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>> {
-    let [c0, c1, c2] = *coefficients;
-    ensure!(
-        coefficients.iter().all(|value| value.is_finite()),
-        "the quadratic {coefficients:?} is not finite"
-    );
-    ensure!(
-        c2 != 0.0,
-        "the quadratic {coefficients:?} has a zero leading coefficient"
-    );
-    let discriminant = c1 * c1 - 4.0 * c2 * c0;
-    let mut roots = if discriminant < 0.0 {
-        let (re, im) = (-c1 / (2.0 * c2), (-discriminant).sqrt() / (2.0 * c2).abs());
-        vec![Complex::new(re, -im), Complex::new(re, im)]
-    } else {
-        // The larger root without cancellation, the other from the product of the roots.
-        let q = -0.5 * (c1 + c1.signum() * discriminant.sqrt());
-        if q == 0.0 {
-            vec![Complex::new(0.0, 0.0); 2]
-        } else {
-            vec![Complex::new(q / c2, 0.0), Complex::new(c0 / q, 0.0)]
-        }
-    };
-    roots.sort_by(|left, right| {
-        left.re
-            .total_cmp(&right.re)
-            .then(left.im.total_cmp(&right.im))
-    });
-    Ok(roots)
 }
 
 /// The modal quantities of one mode as Table I tabulates them (§8), per radian of ν.
@@ -400,26 +390,34 @@ pub struct Response {
     pub beta: Complex<f64>,
 }
 
+/// The cross-checks of [`PointConsistency::distances`], in order: the key in `etkin.json` and
+/// the label in the text report. In words: the product of the factors against
+/// `det(Mλ² + Cλ + K)` of the convention's matrices computed by the runtime (det M · det(λI − A),
+/// Faddeev–LeVerrier); the roots of the factors against the eigenvalues of the convention's state
+/// matrix; the model's matrices and forcing against §5's form built from the model's
+/// coefficients (largest difference relative to the largest entry); the model's factors against
+/// [`symmetry_factors`] of its matrices, both made monic; the model's characteristic polynomial
+/// against the runtime's determinant; the eigenvalues of the model's own linearisation (its
+/// dimensional state matrix), times the time scale, against the roots of the factors.
+pub const CHECKS: [(&str, &str); 6] = [
+    ("factors_vs_determinant", "factors vs det"),
+    ("roots_vs_state_eigenvalues", "roots vs state eigenvalues"),
+    ("structure", "model vs §5 form"),
+    (
+        "model_factors_vs_symmetry_split",
+        "model factors vs symmetry split",
+    ),
+    ("model_polynomial_vs_determinant", "model polynomial vs det"),
+    ("linearized_vs_analysed", "model linearisation vs analysed"),
+];
+
 /// How well the model's independent outputs agree at one point, as relative distances (roots
-/// relative to the largest root, polynomials to their largest coefficient). Entries that only
-/// the consistent convention has (it uses the model's own outputs) are `None` for the paper's.
+/// relative to the largest root, polynomials to their largest coefficient).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointConsistency {
-    /// The product of the factors against `det(Mλ² + Cλ + K)` of the convention's matrices,
-    /// computed by the runtime (det M · det(λI − A), Faddeev–LeVerrier).
-    pub factors_vs_determinant: f64,
-    /// The roots of the factors against the eigenvalues of the convention's state matrix.
-    pub roots_vs_state_eigenvalues: f64,
-    /// The model's matrices and forcing against §5's form built from the model's coefficients
-    /// (largest difference relative to the largest entry).
-    pub structure: f64,
-    /// The model's factors against [`symmetry_factors`] of its matrices, both made monic.
-    pub model_factors_vs_symmetry_split: Option<f64>,
-    /// The model's characteristic polynomial against the runtime's determinant.
-    pub model_polynomial_vs_determinant: Option<f64>,
-    /// The eigenvalues of the model's own linearisation (its dimensional state matrix), times
-    /// the time scale, against the roots of the factors.
-    pub linearized_vs_analysed: Option<f64>,
+    /// The distances of [`CHECKS`]; the last three, which only the consistent convention has (it
+    /// uses the model's own outputs), are `None` for the paper's.
+    pub distances: [Option<f64>; 6],
     /// Whether every distance is below [`CONSISTENCY_TOLERANCE`].
     pub consistent: bool,
 }
@@ -432,7 +430,7 @@ pub struct PointAnalysis {
     /// The damping parameter `r` of the grid (the coefficient `r` is the model's value).
     pub r: f64,
     /// The parameters.
-    pub parameters: EtkinParameters,
+    pub parameters: Satellite,
     /// The convention's linear system.
     pub system: ConventionSystem,
     /// The roots of the symmetric factor.
@@ -457,8 +455,10 @@ pub fn table_i_system<M: EtkinModel>(
     r: f64,
     convention: Convention,
 ) -> Result<ConventionSystem> {
-    let parameters = EtkinParameters::table_i(b_over_a, r);
-    ConventionSystem::new(&M::from_parameters(&parameters), &parameters, convention)
+    ConventionSystem::new(
+        &with_parameters_of::<M, _>(&table_i(b_over_a, r))?,
+        convention,
+    )
 }
 
 /// The full analysis of the Table I point `(b/a, r)`.
@@ -471,14 +471,9 @@ pub fn analyse_point<M: EtkinModel>(
     r: f64,
     convention: Convention,
 ) -> Result<PointAnalysis> {
-    let parameters = EtkinParameters::table_i(b_over_a, r);
-    let model = M::from_parameters(&parameters);
-    let names = model.coefficient_names();
-    ensure!(
-        names == ["i", "i1", "i2", "i3", "i4", "r"],
-        "the model's coefficients are {names:?}, not `i, i1, i2, i3, i4, r` in order"
-    );
-    let system = ConventionSystem::new(&model, &parameters, convention)?;
+    let parameters = table_i(b_over_a, r);
+    let model = with_parameters_of::<M, _>(&parameters)?;
+    let system = ConventionSystem::new(&model, convention)?;
     let symmetric_roots = system.symmetric_roots()?;
     let antisymmetric_roots = system.antisymmetric_roots()?;
     let modes = system.modes()?;
@@ -505,10 +500,11 @@ pub fn analyse_point<M: EtkinModel>(
         &system.stiffness,
     )?)?;
 
-    let (model_mass, model_damping, model_stiffness) = model.analysed_linear();
-    let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
+    let (model_mass, model_damping, model_stiffness) = analysed_matrices(&model)?;
+    let model_coefficients = coefficient_values(&model)?;
+    let (form_mass, form_damping, form_stiffness) = section5_matrices(&model_coefficients);
     let (model_cos, model_sin) = model.forcing();
-    let [i, i1, ..] = model.coefficients();
+    let [i, i1, ..] = model_coefficients;
     let form_sin = 2.0 * Vector3::new(i, i1, i1);
     let scale = model_mass
         .amax()
@@ -525,43 +521,47 @@ pub fn analyse_point<M: EtkinModel>(
     .fold(0.0_f64, f64::max)
         / scale;
 
-    let (model_factors_vs_symmetry_split, model_polynomial_vs_determinant, linearized_vs_analysed) =
-        match convention {
-            Convention::Consistent => {
-                let (split_symmetric, split_antisymmetric) =
-                    symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
-                let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
-                let split = relative_difference(&monic(&model_symmetric), &monic(&split_symmetric))
-                    .max(relative_difference(
-                        &monic(&model_antisymmetric),
-                        &monic(&split_antisymmetric),
-                    ));
-                let polynomial =
-                    relative_difference(&model.characteristic_polynomial(), &determinant);
-                let linearized: Vec<Complex<f64>> = eigenvalues(&model.linearized_state_matrix()?)?
+    let model_checks = match convention {
+        Convention::Consistent => {
+            let (split_symmetric, split_antisymmetric) =
+                symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
+            let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
+            let split =
+                relative_difference(&monic(&model_symmetric), &monic(&split_symmetric)).max(
+                    relative_difference(&monic(&model_antisymmetric), &monic(&split_antisymmetric)),
+                );
+            let polynomial: Vec<f64> = model
+                .characteristic_polynomial()
+                .iter()
+                .map(|c| c.value)
+                .collect();
+            let linearized: Vec<Complex<f64>> =
+                eigenvalues_dynamic(&model.linear_system()?.state_matrix)?
                     .into_iter()
                     .map(|value| value * model.time_scale())
                     .collect();
-                (
-                    Some(split),
-                    Some(polynomial),
-                    Some(root_distance(&linearized, &roots)),
-                )
-            }
-            Convention::Paper => (None, None, None),
-        };
-    let factors_vs_determinant = relative_difference(&product, &determinant);
-    let roots_vs_state_eigenvalues = root_distance(&roots, &state_eigenvalues);
-    let consistent = [
-        factors_vs_determinant,
-        roots_vs_state_eigenvalues,
-        structure,
-    ]
-    .into_iter()
-    .chain(model_factors_vs_symmetry_split)
-    .chain(model_polynomial_vs_determinant)
-    .chain(linearized_vs_analysed)
-    .all(|distance| distance < CONSISTENCY_TOLERANCE);
+            [
+                split,
+                relative_difference(&polynomial, &determinant),
+                root_distance(&linearized, &roots),
+            ]
+            .map(Some)
+        }
+        Convention::Paper => [None; 3],
+    };
+    let [split, polynomial, linearized] = model_checks;
+    let distances = [
+        Some(relative_difference(&product, &determinant)),
+        Some(root_distance(&roots, &state_eigenvalues)),
+        Some(structure),
+        split,
+        polynomial,
+        linearized,
+    ];
+    let consistent = distances
+        .iter()
+        .flatten()
+        .all(|&distance| distance < CONSISTENCY_TOLERANCE);
 
     Ok(PointAnalysis {
         b_over_a,
@@ -573,12 +573,7 @@ pub fn analyse_point<M: EtkinModel>(
         modes,
         response,
         consistency: PointConsistency {
-            factors_vs_determinant,
-            roots_vs_state_eigenvalues,
-            structure,
-            model_factors_vs_symmetry_split,
-            model_polynomial_vs_determinant,
-            linearized_vs_analysed,
+            distances,
             consistent,
         },
     })

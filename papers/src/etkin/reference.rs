@@ -4,17 +4,18 @@
 //! It shares no code with the generated model or with the report's analysis, so it is the
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
-use crate::polynomial::{add, multiply, subtract};
-use lagrange_runtime::nalgebra::{Complex, Matrix3, Matrix6, Vector3};
-use lagrange_runtime::second_order_state_matrix;
+use crate::polynomial::determinant_polynomial;
+use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
+use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
-use super::{EtkinModel, EtkinParameters};
+use super::{EtkinModel, Satellite};
 
-/// The consistent linear pitch-plane equations of the reference document.
+/// The consistent linear pitch-plane equations of the reference document, from the parameters
+/// (the generated struct's fields, by name: no code of the generated model is used).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference {
     /// The physical parameters.
-    pub parameters: EtkinParameters,
+    pub parameters: Satellite,
 }
 
 /// The coefficients' names.
@@ -120,32 +121,7 @@ impl Reference {
     /// `det(M λ² + C λ + K)` of [`Reference::analysed_matrices`], ascending, by cofactor
     /// expansion in polynomial arithmetic (no factorisation and no eigenvalues involved).
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
-        let (mass, damping, stiffness) = self.analysed_matrices();
-        let entry = |row: usize, column: usize| {
-            vec![
-                stiffness[(row, column)],
-                damping[(row, column)],
-                mass[(row, column)],
-            ]
-        };
-        let minor = |r1: usize, r2: usize, c1: usize, c2: usize| {
-            subtract(
-                &multiply(&entry(r1, c1), &entry(r2, c2)),
-                &multiply(&entry(r1, c2), &entry(r2, c1)),
-            )
-        };
-        let determinant = add(
-            &subtract(
-                &multiply(&entry(0, 0), &minor(1, 2, 1, 2)),
-                &multiply(&entry(0, 1), &minor(1, 2, 0, 2)),
-            ),
-            &multiply(&entry(0, 2), &minor(1, 2, 0, 1)),
-        );
-        let mut coefficients = [0.0; 7];
-        for (power, value) in determinant.iter().enumerate() {
-            coefficients[power] = *value;
-        }
-        coefficients
+        determinant_polynomial(self.analysed_matrices())
     }
 
     /// Etkin's closed forms for the steady response (§11, his Eqs. 3.6–3.9), in his sign
@@ -167,55 +143,55 @@ impl Reference {
     }
 }
 
-impl EtkinModel for Reference {
-    const SOURCE: &'static str =
-        "Reference: hand implementation of shared/reference/etkin-model.md §5–§11";
+impl Model for Reference {
+    oracle_parameters!(Satellite, &["theta", "alpha", "beta"]);
 
-    fn from_parameters(parameters: &EtkinParameters) -> Self {
-        Reference {
-            parameters: *parameters,
-        }
+    /// The linearisation of [`Reference::dimensional_matrices`], in time.
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        LinearSystem::of_second_order(SecondOrderSystem::new(
+            Self::coordinate_names(),
+            self.dimensional_matrices(),
+        ))
     }
 
-    fn coefficient_names(&self) -> [&'static str; 6] {
-        COEFFICIENT_NAMES
+    fn coefficients(&self) -> Vec<Named> {
+        named(
+            &COEFFICIENT_NAMES,
+            &COEFFICIENT_EXPRESSIONS,
+            &self.coefficients(),
+        )
     }
 
-    fn coefficient_expressions(&self) -> [&'static str; 6] {
-        COEFFICIENT_EXPRESSIONS
+    fn characteristic_polynomial(&self) -> Vec<Named> {
+        let names = [
+            "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
+        ];
+        named(
+            &names,
+            &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
+            &self.characteristic_polynomial(),
+        )
     }
 
-    fn coefficients(&self) -> [f64; 6] {
-        Reference::coefficients(self)
+    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
+        Some(SecondOrderSystem::new(
+            Self::coordinate_names(),
+            self.analysed_matrices(),
+        ))
     }
 
+    /// The reference's equations are in time: `1/n0` per radian of ν.
     fn time_scale(&self) -> f64 {
         1.0 / self.parameters.n0
     }
+}
 
-    fn analysed_linear(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
-        self.analysed_matrices()
-    }
-
+impl EtkinModel for Reference {
     fn forcing(&self) -> (Vector3<f64>, Vector3<f64>) {
         Reference::forcing(self)
     }
 
-    fn characteristic_polynomial(&self) -> [f64; 7] {
-        Reference::characteristic_polynomial(self)
-    }
-
-    fn characteristic_polynomial_expressions(&self) -> [&'static str; 7] {
-        CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS
-    }
-
     fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
         self.section7_factors()
-    }
-
-    /// The state matrix of [`Reference::dimensional_matrices`], in time.
-    fn linearized_state_matrix(&self) -> Result<Matrix6<f64>, lagrange_runtime::Error> {
-        let (mass, damping, stiffness) = self.dimensional_matrices();
-        second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness)
     }
 }

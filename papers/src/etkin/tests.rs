@@ -9,50 +9,33 @@ use std::sync::OnceLock;
 
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
-use lagrange_runtime::{eigenvalues, second_order_characteristic_polynomial, ModeKind};
+use lagrange_runtime::{
+    eigenvalues_dynamic, second_order_characteristic_polynomial, ModeKind, Model,
+};
 
 use super::output::{report_json, Report};
 use super::*;
 
-/// Asserts `|actual − expected| ≤ tolerance`.
-fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tolerance,
-        "{what}: expected {expected} ± {tolerance}, got {actual} (difference {:e})",
-        actual - expected
-    );
-}
+use crate::tests::{assert_all_within, assert_each_within, assert_within};
 
 /// Asserts that two complex numbers agree to `tolerance` in both parts.
 fn assert_complex(actual: Complex<f64>, expected: Complex<f64>, tolerance: f64, what: &str) {
-    assert_within(
-        actual.re,
-        expected.re,
+    let what = format!("{what} (real, imaginary)");
+    assert_each_within(
+        &[actual.re, actual.im],
+        &[expected.re, expected.im],
         tolerance,
-        &format!("{what} (real part)"),
-    );
-    assert_within(
-        actual.im,
-        expected.im,
-        tolerance,
-        &format!("{what} (imaginary part)"),
+        &what,
     );
 }
 
 fn reference(b_over_a: f64, r: f64) -> Reference {
-    Reference::from_parameters(&EtkinParameters::table_i(b_over_a, r))
+    Reference {
+        parameters: table_i(b_over_a, r),
+    }
 }
 
-/// The product of two polynomials with ascending coefficients.
-fn multiply(left: &[f64], right: &[f64]) -> Vec<f64> {
-    let mut product = vec![0.0; left.len() + right.len() - 1];
-    for (i, a) in left.iter().enumerate() {
-        for (j, b) in right.iter().enumerate() {
-            product[i + j] += a * b;
-        }
-    }
-    product
-}
+use crate::polynomial::multiply;
 
 /// The coefficients of §9's closed forms for the Table I family: `X = 0.005 b/a`, `L = b/a`,
 /// `I = 1 + (X/0.3)[(1+L)² + L²/3]`, `I1 = (X/0.6)(L + 4L²/3)`,
@@ -78,17 +61,16 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
         (5.0, [4.694444, 1.597222, 1.362847, 0.024802, 3.694444]),
     ];
     for (b_over_a, expected) in vectors {
-        let parameters = EtkinParameters::table_i(b_over_a, 0.4);
-        let model = Reference::from_parameters(&parameters);
+        let parameters = table_i(b_over_a, 0.4);
+        let model = Reference { parameters };
         let paper = Convention::Paper.coefficients(model.coefficients(), &parameters);
-        for (index, name) in ["I", "I1", "I2", "I3", "I4"].iter().enumerate() {
-            assert_within(
-                paper[index],
-                expected[index],
-                1e-6,
-                &format!("b/a = {b_over_a}, Table I {name}"),
-            );
-        }
+        // I, I1, I2, I3, I4.
+        assert_each_within(
+            &paper[..5],
+            &expected,
+            1e-6,
+            &format!("b/a = {b_over_a}, Table I"),
+        );
         // r = c/(n0 B_b) is the grid's r.
         assert_within(paper[5], 0.4, 1e-15, "r");
         // The consistent convention differs in I2 only.
@@ -97,56 +79,40 @@ fn coefficients_match_the_section9_test_vectors_in_both_conventions() {
             assert_eq!(consistent[index], paper[index]);
         }
     }
-    // §9: "In the consistent model I2 = 1.364087" at b/a = 5.
-    assert_within(
+    // §9: "In the consistent model I2 = 1.364087" at b/a = 5; at b/a = 1 the consistent I2 is
+    // §9's formula with m_alpha/m = X/(1+2X).
+    let (at_5, at_1) = (
         reference(5.0, 0.0).coefficients()[2],
-        1.364087,
-        1e-6,
-        "consistent I2 at b/a = 5",
-    );
-    // At b/a = 1 the consistent I2 is §9's formula with m_alpha/m = X/(1+2X).
-    assert_within(
         reference(1.0, 0.0).coefficients()[2],
-        section9_coefficients(1.0, false)[2],
-        1e-12,
-        "consistent I2 at b/a = 1",
     );
+    #[rustfmt::skip]
+    let rows = [
+        ("consistent I2 at b/a = 5", at_5, 1.364087, 1e-6),
+        ("consistent I2 at b/a = 1", at_1, section9_coefficients(1.0, false)[2], 1e-12),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
 fn general_coefficients_reduce_to_the_section9_closed_forms_on_the_table_i_grid() {
     // §5's general definitions, divided by B_b, against §9's closed forms in X and L.
     for b_over_a in TABLE_I_B_OVER_A {
-        let parameters = EtkinParameters::table_i(b_over_a, 0.0);
-        let model = Reference::from_parameters(&parameters);
+        let parameters = table_i(b_over_a, 0.0);
+        let model = Reference { parameters };
         let consistent = model.coefficients();
         let paper = Convention::Paper.coefficients(consistent, &parameters);
         let (closed_consistent, closed_paper) = (
             section9_coefficients(b_over_a, false),
             section9_coefficients(b_over_a, true),
         );
-        for index in 0..5 {
-            assert_within(
-                consistent[index],
-                closed_consistent[index],
-                1e-12,
-                &format!("b/a = {b_over_a}, consistent [{index}]"),
-            );
-            assert_within(
-                paper[index],
-                closed_paper[index],
-                1e-12,
-                &format!("b/a = {b_over_a}, Table I [{index}]"),
-            );
-        }
+        let what = format!("b/a = {b_over_a}, consistent");
+        assert_each_within(&consistent[..5], &closed_consistent, 1e-12, &what);
+        let what = format!("b/a = {b_over_a}, Table I");
+        assert_each_within(&paper[..5], &closed_paper, 1e-12, &what);
         // §9: B_alpha/B_b = X L²/1.8.
         let (x, l) = (0.005 * b_over_a, b_over_a);
-        assert_within(
-            parameters.b_rod / parameters.b_b,
-            x * l * l / 1.8,
-            1e-15,
-            "B_alpha/B_b",
-        );
+        let ratio = parameters.b_rod / parameters.b_b;
+        assert_within(ratio, x * l * l / 1.8, 1e-15, "B_alpha/B_b");
         // §10.1: the two I2 differ by (X/0.6) L² (X − X/(1+2X)), which grows like X².
         let difference = (x / 0.6) * l * l * (x - x / (1.0 + 2.0 * x));
         assert_within(consistent[2] - paper[2], difference, 1e-13, "I2 difference");
@@ -162,7 +128,7 @@ fn unit(phi: f64) -> ([f64; 2], [f64; 2]) {
 
 /// `L = T − V` of §3–§4 in the orbiting frame, for frame rate `nu_dot` and tidal factor
 /// `tidal = μ/R³`.
-fn lagrangian(p: &EtkinParameters, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, tidal: f64) -> f64 {
+fn lagrangian(p: &Satellite, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, tidal: f64) -> f64 {
     let [theta, alpha, beta] = q;
     let [theta_dot, alpha_dot, beta_dot] = q_dot;
     let (upper, lower) = (theta + alpha, theta + beta);
@@ -170,7 +136,7 @@ fn lagrangian(p: &EtkinParameters, q: [f64; 3], q_dot: [f64; 3], nu_dot: f64, ti
     let (u_body, d_body) = unit(theta);
     let (u_upper, d_upper) = unit(upper);
     let (u_lower, d_lower) = unit(lower);
-    let k = p.m_rod * p.ell / p.total_mass();
+    let k = p.m_rod * p.ell / (p.m_b + 2.0 * p.m_rod);
     let combine = |terms: &[(f64, [f64; 2])]| {
         terms.iter().fold([0.0, 0.0], |sum, (factor, vector)| {
             [sum[0] + factor * vector[0], sum[1] + factor * vector[1]]
@@ -217,21 +183,9 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
     // (ν̇ = n0, μ/R³ = n0²) by central differences: M = L_q̇q̇, C = L_q̇q − L_qq̇ + D_q̇q̇,
     // K = −L_qq. They must be §5's dimensional matrices. The ellipticity forcing is −ν̈ g with
     // g = ∂²T/∂q̇∂ν̇ (§5: g = (I, I1, I1)), and q = 0 is an equilibrium for any ν̇ and μ/R³.
-    let table_point = EtkinParameters::table_i(5.0, 0.4);
+    let table_point = table_i(5.0, 0.4);
     // A point away from Table I: A_b ≠ C_b, other mass ratios and a slow orbit.
-    let general = EtkinParameters {
-        m_b: 3.0,
-        a_b: 2.1,
-        b_b: 1.7,
-        c_b: 1.2,
-        m_rod: 0.4,
-        b_rod: 0.9,
-        a: 0.8,
-        ell: 2.5,
-        c: 0.03,
-        n0: 1.1e-3,
-        e: 0.0,
-    };
+    let general = parameter_sets()[3];
     for parameters in [table_point, general] {
         let (n0, steps) = (
             parameters.n0,
@@ -266,7 +220,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 / (4.0 * steps[a] * steps[b])
         };
         let (expected_mass, expected_damping, expected_stiffness) =
-            Reference::from_parameters(&parameters).dimensional_matrices();
+            Reference { parameters }.dimensional_matrices();
         let mut mass = Matrix3::zeros();
         let mut damping = Matrix3::zeros();
         let mut stiffness = Matrix3::zeros();
@@ -301,21 +255,20 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                     / (4.0 * steps[3 + i] * rate_step)
             })
             .collect();
-        let [i, i1, ..] = Reference::from_parameters(&parameters).dimensional_inertias();
+        let [i, i1, ..] = Reference { parameters }.dimensional_inertias();
         for (index, expected) in [i, i1, i1].into_iter().enumerate() {
             assert_within(g[index], expected, 1e-6 * i, &format!("g[{index}]"));
         }
         // The analysed forcing is −ν̈ g/(n0² B_b) per unit e with ν̈ = −2 n0² e sin ν.
-        let (forcing_cos, forcing_sin) = Reference::from_parameters(&parameters).forcing();
+        let (forcing_cos, forcing_sin) = Reference { parameters }.forcing();
         assert_eq!(forcing_cos, Vector3::zeros());
-        for index in 0..3 {
-            assert_within(
-                forcing_sin[index],
-                2.0 * g[index] / parameters.b_b,
-                1e-6 * forcing_sin.amax(),
-                "f_sin",
-            );
-        }
+        let expected: Vec<f64> = g.iter().map(|g| 2.0 * g / parameters.b_b).collect();
+        assert_each_within(
+            forcing_sin.as_slice(),
+            &expected,
+            1e-6 * forcing_sin.amax(),
+            "f_sin",
+        );
         // q = 0 is an equilibrium whatever the frame rate and the tidal factor.
         for (nu_dot, tidal) in [(n0, n0 * n0), (1.3 * n0, 1.6 * n0 * n0)] {
             for index in 0..3 {
@@ -339,30 +292,25 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
 fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
     // §5–§6: with d/dt = n0 d/dν, the roots in ν are the roots in t times 1/n0, and the
     // analysed matrices are §5's with r = c/(n0 B_b).
-    let parameters = EtkinParameters {
+    let parameters = Satellite {
         n0: 2.3e-3,
         c: 4.0e-4,
-        ..EtkinParameters::table_i(4.5, 0.0)
+        ..table_i(4.5, 0.0)
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let (mass, damping, stiffness) = model.analysed_matrices();
     let (form_mass, form_damping, form_stiffness) = section5_matrices(&model.coefficients());
     assert!((mass - form_mass).amax() < 1e-15 && (damping - form_damping).amax() < 1e-15);
     assert!((stiffness - form_stiffness).amax() < 1e-14);
-    assert_within(
-        model.coefficients()[5],
-        4.0e-4 / (2.3e-3 * parameters.b_b),
-        1e-12,
-        "r",
-    );
+    let r = 4.0e-4 / (2.3e-3 * parameters.b_b);
+    assert_within(model.coefficients()[5], r, 1e-12, "r");
     let time_roots: Vec<Complex<f64>> =
-        eigenvalues(&model.linearized_state_matrix().expect("state matrix"))
+        eigenvalues_dynamic(&model.linear_system().expect("linearisation").state_matrix)
             .expect("eigenvalues")
             .into_iter()
             .map(|value| value * model.time_scale())
             .collect();
-    let system =
-        ConventionSystem::new(&model, &parameters, Convention::Consistent).expect("system");
+    let system = ConventionSystem::new(&model, Convention::Consistent).expect("system");
     let roots: Vec<Complex<f64>> = system
         .symmetric_roots()
         .unwrap()
@@ -370,7 +318,7 @@ fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
         .chain(system.antisymmetric_roots().unwrap())
         .collect();
     assert!(
-        crate::root_distance(&time_roots, &roots) < 1e-10,
+        lagrange_runtime::root_distance(&time_roots, &roots) < 1e-10,
         "{time_roots:?} vs {roots:?}"
     );
 }
@@ -387,26 +335,14 @@ fn section7_factors_multiply_to_the_determinant() {
         let scale = determinant
             .iter()
             .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-        for power in 0..7 {
-            assert_within(
-                product[power],
-                determinant[power],
-                1e-12 * scale,
-                &format!("λ^{power} at b/a = {b_over_a}, r = {r}"),
-            );
-        }
+        let what = format!("λ^k at b/a = {b_over_a}, r = {r}");
+        assert_each_within(&product, &determinant, 1e-12 * scale, &what);
         // And against the runtime's det M · det(λI − A).
         let (mass, damping, stiffness) = model.analysed_matrices();
         let runtime = second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
             .expect("polynomial");
-        for (power, value) in runtime.iter().rev().enumerate() {
-            assert_within(
-                *value,
-                determinant[power],
-                1e-9 * scale,
-                &format!("runtime λ^{power}"),
-            );
-        }
+        let ascending: Vec<f64> = runtime.into_iter().rev().collect();
+        assert_each_within(&ascending, &determinant, 1e-9 * scale, "runtime λ^k");
         // §7: the quartic is (Iλ² + 3I4)((I2+I3)λ² + rλ + 3I1) − 2I1²(λ² + 3)².
         let [i, i1, i2, i3, i4, r] = model.coefficients();
         let mut expected = multiply(&[3.0 * i4, 0.0, i], &[3.0 * i1, r, i2 + i3]);
@@ -416,38 +352,22 @@ fn section7_factors_multiply_to_the_determinant() {
         {
             expected[power] -= 2.0 * i1 * i1 * value;
         }
-        for power in 0..5 {
-            assert_within(
-                quartic[power],
-                expected[power],
-                1e-12 * scale,
-                &format!("quartic λ^{power}"),
-            );
-        }
+        assert_each_within(&quartic, &expected, 1e-12 * scale, "quartic λ^k");
     }
 }
 
 #[test]
 fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
     for (b_over_a, r) in [(1.0, 0.05), (5.0, 0.4), (8.0, 0.8)] {
-        let parameters = EtkinParameters::table_i(b_over_a, r);
-        let model = Reference::from_parameters(&parameters);
+        let parameters = table_i(b_over_a, r);
+        let model = Reference { parameters };
         let (mass, damping, stiffness) = model.analysed_matrices();
         let (quadratic, quartic) = symmetry_factors(&mass, &damping, &stiffness).expect("split");
         let (expected_quadratic, expected_quartic) = model.section7_factors();
-        for power in 0..3 {
-            assert_within(
-                quadratic[power],
-                expected_quadratic[power],
-                1e-14,
-                "quadratic",
-            );
-        }
-        for power in 0..5 {
-            assert_within(quartic[power], expected_quartic[power], 1e-12, "quartic");
-        }
+        assert_each_within(&quadratic, &expected_quadratic, 1e-14, "quadratic");
+        assert_each_within(&quartic, &expected_quartic, 1e-12, "quartic");
         // The paper's convention: the split of §5's matrices with the Table I I2 is §7 with it.
-        let system = ConventionSystem::new(&model, &parameters, Convention::Paper).expect("system");
+        let system = ConventionSystem::new(&model, Convention::Paper).expect("system");
         let [i, i1, i2, i3, i4, r] = system.coefficients;
         assert_within(
             i2,
@@ -464,14 +384,7 @@ fn symmetry_split_gives_the_section7_factors_in_both_conventions() {
         ];
         let (quadratic, quartic) = system.factors;
         assert_eq!(quadratic, [3.0 * i1, r, i2 - i3]);
-        for power in 0..5 {
-            assert_within(
-                quartic[power],
-                expected_quartic[power],
-                1e-12,
-                "paper quartic",
-            );
-        }
+        assert_each_within(&quartic, &expected_quartic, 1e-12, "paper quartic");
     }
     // A system that is not symmetric under α ↔ β has no such split.
     let mut mass = Matrix3::identity();
@@ -486,8 +399,7 @@ fn modes_split_by_symmetry_have_the_mode_shapes_of_section7() {
     let model = reference(5.0, 0.4);
     let (mass, damping, stiffness) = model.analysed_matrices();
     let [i, i1, _, _, i4, _] = model.coefficients();
-    let system =
-        ConventionSystem::new(&model, &model.parameters, Convention::Consistent).expect("system");
+    let system = ConventionSystem::new(&model, Convention::Consistent).expect("system");
     let complex = |matrix: &Matrix3<f64>| matrix.map(|value| Complex::new(value, 0.0));
     let pencil = |lambda: Complex<f64>| {
         complex(&mass) * lambda * lambda + complex(&damping) * lambda + complex(&stiffness)
@@ -536,14 +448,14 @@ fn undamped_system_is_neutrally_stable_exactly_when_i4_exceeds_twice_i1() {
     }
     // A body with a strong negative gravity-gradient stiffness of its own (C_b ≫ A_b) breaks the
     // condition: a real root is positive, and that mode has no time to half amplitude.
-    let parameters = EtkinParameters {
+    let parameters = Satellite {
         c_b: 5.0,
-        ..EtkinParameters::table_i(2.0, 0.0)
+        ..table_i(2.0, 0.0)
     };
-    let model = Reference::from_parameters(&parameters);
+    let model = Reference { parameters };
     let [_, i1, _, _, i4, _] = model.coefficients();
     assert!(i4 < 2.0 * i1);
-    let modes = ConventionSystem::new(&model, &parameters, Convention::Consistent)
+    let modes = ConventionSystem::new(&model, Convention::Consistent)
         .unwrap()
         .modes()
         .unwrap();
@@ -560,12 +472,8 @@ fn symmetric_mode_damping_ratio_is_the_closed_form_of_section13() {
         let [_, i1, i2, i3, _, r] = system.coefficients;
         let mode =
             least_damped(&system.modes().unwrap(), Family::Symmetric).expect("symmetric mode");
-        assert_within(
-            mode.damping_ratio.unwrap(),
-            r / (2.0 * (3.0 * i1 * (i2 - i3)).sqrt()),
-            1e-12,
-            "ζ_S",
-        );
+        let expected = r / (2.0 * (3.0 * i1 * (i2 - i3)).sqrt());
+        assert_within(mode.damping_ratio.unwrap(), expected, 1e-12, "ζ_S");
     }
 }
 
@@ -577,143 +485,84 @@ fn roots_at_b_over_a_5_and_r_0_4_match_section9() {
     // −0.326936 ± 1.703108i and −0.337999 ± 1.256307i.
     let system = table_i_system::<Reference>(5.0, 0.4, Convention::Paper).expect("system");
     let symmetric = system.symmetric_roots().expect("roots");
-    assert_complex(
-        symmetric[0],
-        Complex::new(-0.149472, -1.886465),
-        1e-6,
-        "symmetric root",
-    );
-    assert_complex(
-        symmetric[1],
-        Complex::new(-0.149472, 1.886465),
-        1e-6,
-        "symmetric root",
-    );
     let antisymmetric = system.antisymmetric_roots().expect("roots");
+    assert_eq!(antisymmetric.len(), 4);
     let mut upper: Vec<Complex<f64>> = antisymmetric
-        .iter()
-        .copied()
+        .into_iter()
         .filter(|root| root.im > 0.0)
         .collect();
     upper.sort_by(|a, b| b.im.total_cmp(&a.im));
     assert_eq!(upper.len(), 2);
-    assert_complex(
-        upper[0],
-        Complex::new(-0.326936, 1.703108),
-        1e-6,
-        "antisymmetric root",
-    );
-    assert_complex(
-        upper[1],
-        Complex::new(-0.337999, 1.256307),
-        1e-6,
-        "antisymmetric root",
-    );
-    assert_eq!(antisymmetric.len(), 4);
+    #[rustfmt::skip]
+    let rows = [
+        ("symmetric root", symmetric[0], Complex::new(-0.149472, -1.886465)),
+        ("symmetric root", symmetric[1], Complex::new(-0.149472, 1.886465)),
+        ("antisymmetric root", upper[0], Complex::new(-0.326936, 1.703108)),
+        ("antisymmetric root", upper[1], Complex::new(-0.337999, 1.256307)),
+    ];
+    for (what, root, expected) in rows {
+        assert_complex(root, expected, 1e-6, what);
+    }
 }
 
 #[test]
 fn modal_quantities_follow_section8() {
-    // §8: T = 1/ω, ζ = σ/|λ|, t½ = ln2/(2πσ) (exact) or 0.110/σ (Table I).
+    // §8: T = 1/ω, ζ = σ/|λ|, t½ = ln2/(2πσ) (exact) or 0.110/σ (Table I); 0.110318/σ is the
+    // exact constant, and the paper's is 0.288 % below it (§10.2).
     let root = Complex::new(-0.326936, 1.703108);
-    let consistent = ModalQuantities::new(
+    let mode =
+        |family, root, kind, convention| ModalQuantities::new(family, root, kind, convention);
+    let (oscillatory, real) = (ModeKind::Oscillatory, ModeKind::Real);
+    let consistent = mode(
         Family::Antisymmetric,
         root,
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Consistent,
     );
-    let paper = ModalQuantities::new(
+    let paper = mode(
         Family::Antisymmetric,
         root.conj(),
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Paper,
     );
     assert_eq!(paper.root, root);
-    assert_within(
-        consistent.period_orbits.unwrap(),
-        1.0 / 1.703108,
-        1e-15,
-        "period",
-    );
-    assert_within(
-        consistent.damping_ratio.unwrap(),
-        0.326936 / root.norm(),
-        1e-15,
-        "ζ",
-    );
-    assert_within(
-        consistent.orbits_to_half.unwrap(),
-        LN_2 / (TAU * 0.326936),
-        1e-15,
-        "exact t½",
-    );
-    assert_within(
-        paper.orbits_to_half.unwrap(),
-        0.110 / 0.326936,
-        1e-15,
-        "Table I t½",
-    );
-    // §8: 0.110318/σ is the exact constant, and the paper's is 0.288 % below it (§10.2).
-    assert_within(
-        Convention::Consistent.half_amplitude_constant(),
-        0.110318,
-        5e-7,
-        "ln2/2π",
-    );
-    assert_within(
-        1.0 - 0.110 / Convention::Consistent.half_amplitude_constant(),
-        0.00288,
-        5e-6,
-        "0.288 %",
-    );
+    let exact = Convention::Consistent.half_amplitude_constant();
+    #[rustfmt::skip]
+    let rows = [
+        ("period", consistent.period_orbits.unwrap(), 1.0 / 1.703108, 1e-15),
+        ("ζ", consistent.damping_ratio.unwrap(), 0.326936 / root.norm(), 1e-15),
+        ("exact t½", consistent.orbits_to_half.unwrap(), LN_2 / (TAU * 0.326936), 1e-15),
+        ("Table I t½", paper.orbits_to_half.unwrap(), 0.110 / 0.326936, 1e-15),
+        ("ln2/2π", exact, 0.110318, 5e-7),
+        ("0.288 %", 1.0 - 0.110 / exact, 0.00288, 5e-6),
+    ];
+    assert_all_within(&rows);
     // Real roots have neither period nor damping ratio; σ = 0 is undamped; σ < 0 grows.
-    let real = ModalQuantities::new(
+    let real = mode(
         Family::Symmetric,
         Complex::new(-0.5, 0.0),
-        ModeKind::Real,
+        real,
         Convention::Paper,
     );
     assert_eq!((real.period_orbits, real.damping_ratio), (None, None));
     assert_within(real.orbits_to_half.unwrap(), 0.22, 1e-15, "real-root t½");
-    let undamped = ModalQuantities::new(
+    let undamped = mode(
         Family::Symmetric,
         Complex::new(0.0, 2.0),
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Paper,
     );
     assert_eq!(
         (undamped.orbits_to_half, undamped.damping_ratio),
         (Some(f64::INFINITY), Some(0.0))
     );
-    let growing = ModalQuantities::new(
+    let growing = mode(
         Family::Symmetric,
         Complex::new(0.1, 2.0),
-        ModeKind::Oscillatory,
+        oscillatory,
         Convention::Paper,
     );
     assert_eq!(growing.orbits_to_half, None);
-}
-
-#[test]
-fn quadratic_roots_match_closed_forms() {
-    // λ² + 2λ + 5: −1 ± 2i; 2λ² − 6λ + 4: 1 and 2; 3λ² + 12: ±2i exactly.
-    assert_eq!(
-        quadratic_roots(&[5.0, 2.0, 1.0]).unwrap(),
-        [Complex::new(-1.0, -2.0), Complex::new(-1.0, 2.0)]
-    );
-    let real = quadratic_roots(&[4.0, -6.0, 2.0]).unwrap();
-    assert_complex(real[0], Complex::new(1.0, 0.0), 1e-15, "root");
-    assert_complex(real[1], Complex::new(2.0, 0.0), 1e-15, "root");
-    assert_eq!(
-        quadratic_roots(&[12.0, 0.0, 3.0]).unwrap(),
-        [Complex::new(0.0, -2.0), Complex::new(0.0, 2.0)]
-    );
-    assert_eq!(
-        quadratic_roots(&[0.0, 0.0, 1.0]).unwrap(),
-        [Complex::new(0.0, 0.0); 2]
-    );
-    assert!(quadratic_roots(&[1.0, 1.0, 0.0]).is_err());
-    assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
 }
 
 // The shared runs of the report, one per convention.
@@ -755,11 +604,10 @@ fn report(convention: Convention) -> Report<'static> {
     let run = run(convention);
     let model = reference(1.0, 0.0);
     Report {
-        source: Reference::SOURCE,
+        source: "Reference: hand implementation of shared/reference/etkin-model.md §5–§11",
         convention,
-        coefficient_names: model.coefficient_names(),
-        coefficient_expressions: model.coefficient_expressions(),
-        characteristic_polynomial_expressions: model.characteristic_polynomial_expressions(),
+        coefficients: lagrange_runtime::Model::coefficients(&model),
+        characteristic_polynomial: lagrange_runtime::Model::characteristic_polynomial(&model),
         table: &run.table,
         sweeps: &run.sweeps,
         response: &run.response,
@@ -772,44 +620,30 @@ fn report(convention: Convention) -> Report<'static> {
 
 #[test]
 fn anchors_match_section12() {
-    let paper = &run(Convention::Paper).anchors;
     // "the least-damped antisymmetric mode halves in 0.3365 orbits" (paper 0.34), and "the model
-    // gives 0.127" after one orbit (paper ≈ 1/8).
-    assert_within(
-        paper.least_damped_orbits_to_half,
-        0.3365,
-        5e-5,
-        "orbits to half amplitude",
-    );
-    assert_within(
-        paper.amplitude_after_one_orbit,
-        0.127,
-        5e-4,
-        "amplitude after one orbit",
-    );
+    // gives 0.127" after one orbit (paper ≈ 1/8); "the period is 0.528–0.539 orbits for all r"
+    // (paper ≈ 0.53); "the symmetric mode decays faster … for r > 0.565" (paper 0.57).
+    let paper = &run(Convention::Paper).anchors;
+    #[rustfmt::skip]
+    let rows = [
+        ("orbits to half amplitude", paper.least_damped_orbits_to_half, 0.3365, 5e-5),
+        ("amplitude after one orbit", paper.amplitude_after_one_orbit, 0.127, 5e-4),
+        ("shortest symmetric period", paper.symmetric_period_range.0, 0.528, 5e-4),
+    ];
+    assert_all_within(&rows);
     for convention in Convention::ALL {
         let anchors = &run(convention).anchors;
-        // "the period is 0.528–0.539 orbits for all r" (paper ≈ 0.53).
         let (low, high) = anchors.symmetric_period_range;
         assert!(
             low >= 0.528 - 5e-4 && high <= 0.539 + 5e-4 && high > low,
             "{convention:?}: {low}–{high}"
         );
-        assert_within(high, 0.539, 5e-4, "longest symmetric period");
-        // "the symmetric mode decays faster … for r > 0.565" (paper 0.57).
-        assert_within(
-            anchors.symmetric_faster_above_r.expect("a crossing"),
-            0.565,
-            5e-4,
-            "crossing r",
-        );
+        let crossing = anchors.symmetric_faster_above_r.expect("a crossing");
+        assert_all_within(&[
+            ("longest symmetric period", high, 0.539, 5e-4),
+            ("crossing r", crossing, 0.565, 5e-4),
+        ]);
     }
-    assert_within(
-        run(Convention::Paper).anchors.symmetric_period_range.0,
-        0.528,
-        5e-4,
-        "shortest symmetric period",
-    );
 }
 
 // The steady response, §11.
@@ -827,45 +661,25 @@ fn response_matches_the_closed_forms_of_section11() {
             let (theta, alpha) = Reference::etkin_amplitudes_for(&system.coefficients);
             assert_complex(response.theta, -theta, 1e-12 * theta.norm(), "θ0/e");
             assert_complex(response.alpha, -alpha, 1e-12 * theta.norm(), "α0/e");
-            assert_complex(
-                response.beta,
-                response.alpha,
-                1e-12 * theta.norm(),
-                "β0/e = α0/e",
-            );
+            assert_complex(response.beta, response.alpha, 1e-12 * theta.norm(), "β0/e");
         }
     }
     // b/a = 5, r = 0.4: |θ0/e| = 4.210 (Table I) or 4.212 (consistent), |α0/e| = 3.32; and the
     // nonlinear integration's 4.2115 and 3.3259 agree with the consistent model to 4 digits.
-    let paper = run(Convention::Paper).anchors;
-    let consistent = run(Convention::Consistent).anchors;
-    assert_within(
-        paper.abs_theta0_over_e,
-        4.210,
-        5e-4,
-        "|θ0/e|, Table I convention",
+    let (paper, consistent) = (
+        run(Convention::Paper).anchors,
+        run(Convention::Consistent).anchors,
     );
-    assert_within(
-        consistent.abs_theta0_over_e,
-        4.212,
-        5e-4,
-        "|θ0/e|, consistent",
-    );
-    assert_within(
-        consistent.abs_theta0_over_e,
-        4.2115,
-        5e-4,
-        "|θ0/e| against the nonlinear integration",
-    );
-    assert_within(
-        consistent.abs_alpha0_over_e,
-        3.3259,
-        5e-4,
-        "|α0/e| against the nonlinear integration",
-    );
-    for anchors in [paper, consistent] {
-        assert_within(anchors.abs_alpha0_over_e, 3.32, 1e-2, "|α0/e|");
-    }
+    #[rustfmt::skip]
+    let rows = [
+        ("|θ0/e|, Table I convention", paper.abs_theta0_over_e, 4.210, 5e-4),
+        ("|θ0/e|, consistent", consistent.abs_theta0_over_e, 4.212, 5e-4),
+        ("|θ0/e| against the nonlinear integration", consistent.abs_theta0_over_e, 4.2115, 5e-4),
+        ("|α0/e| against the nonlinear integration", consistent.abs_alpha0_over_e, 3.3259, 5e-4),
+        ("|α0/e|, Table I convention", paper.abs_alpha0_over_e, 3.32, 1e-2),
+        ("|α0/e|, consistent", consistent.abs_alpha0_over_e, 3.32, 1e-2),
+    ];
+    assert_all_within(&rows);
 }
 
 #[test]
@@ -956,23 +770,18 @@ fn every_grid_point_is_consistent() {
             assert_eq!(point.symmetric_roots.len(), 2);
             assert_eq!(point.antisymmetric_roots.len(), 4);
             // One mode per pair or real root: 2 roots per oscillatory mode, 1 per real one.
+            let oscillatory = |mode: &ModalQuantities| mode.kind == ModeKind::Oscillatory;
             let roots: usize = point
                 .modes
                 .iter()
-                .map(|mode| {
-                    if mode.kind == ModeKind::Oscillatory {
-                        2
-                    } else {
-                        1
-                    }
-                })
+                .map(|mode| 1 + usize::from(oscillatory(mode)))
                 .sum();
             assert_eq!(roots, 6);
         }
         let consistency = run.table[0].consistency;
         let only_consistent = [
-            consistency.model_factors_vs_symmetry_split,
-            consistency.linearized_vs_analysed,
+            consistency.distances[3], // model_factors_vs_symmetry_split
+            consistency.distances[5], // linearized_vs_analysed
         ];
         assert_eq!(
             only_consistent.iter().all(Option::is_some),
@@ -1034,12 +843,8 @@ fn modes_csv_has_the_required_format() {
         .filter(|row| row[0] == "5" && row[1] == "0.4" && row[2] == "antisymmetric")
         .map(|row| row[4].parse::<f64>().expect("a number"))
         .fold(0.0_f64, f64::max);
-    assert_within(
-        least_damped,
-        0.110 / 0.326936,
-        1e-6,
-        "least-damped orbits to half at b/a = 5, r = 0.4",
-    );
+    let what = "least-damped orbits to half at b/a = 5, r = 0.4";
+    assert_within(least_damped, 0.110 / 0.326936, 1e-6, what);
     // The grid covers Table I.
     for b_over_a in TABLE_I_B_OVER_A {
         assert!(rows.iter().any(|row| row[0].parse::<f64>() == Ok(b_over_a)));
@@ -1056,29 +861,16 @@ fn report_json_has_the_required_fields() {
         assert!(json["convention"]["half_amplitude_constant"].is_f64());
         let points = json["points"].as_array().expect("points");
         assert_eq!(points.len(), 108);
+        let length = |value: &serde_json::Value| value.as_array().map(Vec::len);
         for point in points {
             for name in ["i", "i1", "i2", "i3", "i4", "r"] {
                 assert!(point["coefficients"][name].is_f64(), "coefficient {name}");
             }
-            assert_eq!(
-                point["factors"]["symmetric"].as_array().map(Vec::len),
-                Some(3)
-            );
-            assert_eq!(
-                point["factors"]["antisymmetric"].as_array().map(Vec::len),
-                Some(5)
-            );
-            assert_eq!(
-                point["roots"]["symmetric"].as_array().map(Vec::len),
-                Some(2)
-            );
-            assert_eq!(
-                point["roots"]["antisymmetric"].as_array().map(Vec::len),
-                Some(4)
-            );
-            assert!(point["modes"]
-                .as_array()
-                .is_some_and(|modes| !modes.is_empty()));
+            for (family, factor, roots) in [("symmetric", 3, 2), ("antisymmetric", 5, 4)] {
+                assert_eq!(length(&point["factors"][family]), Some(factor));
+                assert_eq!(length(&point["roots"][family]), Some(roots));
+            }
+            assert!(length(&point["modes"]).is_some_and(|modes| modes > 0));
             assert!(point["response"]["abs_theta0_over_e"].is_f64());
             assert_eq!(point["consistency"]["consistent"], true);
             assert!(point["parameters"]["m_rod"].is_f64());
@@ -1089,48 +881,26 @@ fn report_json_has_the_required_fields() {
             (anchor["b_over_a"].as_f64(), anchor["r"].as_f64()),
             (Some(5.0), Some(0.4))
         );
-        assert_within(
-            anchor["coefficients"]["i"].as_f64().unwrap(),
-            4.694444,
-            1e-6,
-            "I",
-        );
-        let theta = anchor["response"]["abs_theta0_over_e"].as_f64().unwrap();
-        assert_within(
-            theta,
-            if convention == Convention::Paper {
-                4.210
-            } else {
-                4.212
-            },
-            5e-4,
-            "|θ0/e|",
-        );
+        let theta = if convention == Convention::Paper {
+            4.210
+        } else {
+            4.212
+        };
+        let number = |value: &serde_json::Value| value.as_f64().unwrap();
+        #[rustfmt::skip]
+        let rows = [
+            ("I", number(&anchor["coefficients"]["i"]), 4.694444, 1e-6),
+            ("|θ0/e|", number(&anchor["response"]["abs_theta0_over_e"]), theta, 5e-4),
+            ("locked", number(&json["resonances"]["locked"][0]), 2.328, 5e-4),
+        ];
+        assert_all_within(&rows);
         // Undamped modes are written as "inf".
         assert_eq!(points[0]["modes"][0]["orbits_to_half"], "inf");
-        assert_eq!(
-            json["response_sweep"]["b_over_a"].as_array().map(Vec::len),
-            Some(1001)
-        );
-        assert_eq!(
-            json["response_sweep"]["curves"].as_array().map(Vec::len),
-            Some(9)
-        );
-        assert_eq!(
-            json["damping_sweeps"].as_array().map(Vec::len),
-            Some(SWEEP_B_OVER_A.len())
-        );
+        assert_eq!(length(&json["response_sweep"]["b_over_a"]), Some(1001));
+        assert_eq!(length(&json["response_sweep"]["curves"]), Some(9));
+        assert_eq!(length(&json["damping_sweeps"]), Some(SWEEP_B_OVER_A.len()));
         assert!(json["resonances"]["free_hinge_r0"][0].is_f64());
-        assert_within(
-            json["resonances"]["locked"][0].as_f64().unwrap(),
-            2.328,
-            5e-4,
-            "locked",
-        );
-        assert_eq!(
-            json["resonances"]["peaks"].as_array().map(Vec::len),
-            Some(9)
-        );
+        assert_eq!(length(&json["resonances"]["peaks"]), Some(9));
         assert!(json["anchors"]["least_damped_antisymmetric_orbits_to_half"].is_f64());
         assert_eq!(json["coefficients"]["names"][2], "i2");
         assert!(json["coefficients"]["expressions"]["i2"].is_string());
@@ -1166,26 +936,27 @@ fn plots_are_svg_with_text() {
     ));
     std::fs::create_dir_all(&directory).expect("temporary directory");
     let mut texts = Vec::new();
-    for (quantity, name) in [
-        (ModePlot::OrbitsToHalf, "half.svg"),
-        (ModePlot::Period, "period.svg"),
-    ] {
-        let path = directory.join(name);
-        plot_damping(&run.sweeps, quantity, Convention::Consistent, &path).expect("plot");
-        texts.push(std::fs::read_to_string(&path).expect("read the plot"));
-    }
-    for (amplitude, name) in [
-        (ResponsePlot::Theta, "theta.svg"),
-        (ResponsePlot::Alpha, "alpha.svg"),
-    ] {
-        let path = directory.join(name);
-        plot_response(
-            &run.response,
-            &run.resonances,
-            amplitude,
-            Convention::Consistent,
-            &path,
-        )
+    let consistent = Convention::Consistent;
+    for (index, path) in ["half", "period", "theta", "alpha"].iter().enumerate() {
+        let path = directory.join(format!("{path}.svg"));
+        match index {
+            0 => plot_damping(&run.sweeps, ModePlot::OrbitsToHalf, consistent, &path),
+            1 => plot_damping(&run.sweeps, ModePlot::Period, consistent, &path),
+            2 => plot_response(
+                &run.response,
+                &run.resonances,
+                ResponsePlot::Theta,
+                consistent,
+                &path,
+            ),
+            _ => plot_response(
+                &run.response,
+                &run.resonances,
+                ResponsePlot::Alpha,
+                consistent,
+                &path,
+            ),
+        }
         .expect("plot");
         texts.push(std::fs::read_to_string(&path).expect("read the plot"));
     }
@@ -1221,7 +992,7 @@ fn conventions_have_names_and_constants() {
     assert_eq!(Convention::Paper.half_amplitude_constant(), 0.110);
     assert_eq!(Convention::Consistent.half_amplitude_constant(), LN_2 / TAU);
     // The Table I recipe of §9.
-    let parameters = EtkinParameters::table_i(5.0, 0.4);
+    let parameters = table_i(5.0, 0.4);
     assert_eq!(
         (parameters.a, parameters.m_b, parameters.ell, parameters.b_b),
         (1.0, 1.0, 5.0, 0.6)
@@ -1230,4 +1001,182 @@ fn conventions_have_names_and_constants() {
     assert_within(parameters.b_rod, 0.025 * 25.0 / 3.0, 1e-15, "b_rod");
     assert_within(parameters.c, 0.4 * 0.6, 1e-15, "c");
     assert_eq!(parameters.a_b, parameters.c_b);
+}
+
+// The generated code against the oracle, through the same traits (`Model`, `EtkinModel`), at
+// Table I points and at points away from them.
+
+/// The parameter sets compared: Table I points, and two far from them (A_b ≠ C_b, other mass
+/// ratios, slow orbits).
+fn parameter_sets() -> Vec<Satellite> {
+    let general = Satellite {
+        m_b: 3.0,
+        a_b: 2.1,
+        b_b: 1.7,
+        c_b: 1.2,
+        m_rod: 0.4,
+        b_rod: 0.9,
+        a: 0.8,
+        ell: 2.5,
+        c: 0.03,
+        n0: 1.1e-3,
+        e: 0.0,
+    };
+    vec![
+        table_i(1.0, 0.0),
+        table_i(5.0, 0.4),
+        table_i(11.0, 1.0),
+        general,
+        Satellite {
+            c_b: 0.3,
+            n0: 7.0,
+            c: 2.0,
+            ..general
+        },
+    ]
+}
+
+fn assert_scaled(actual: f64, expected: f64, tolerance: f64, scale: f64, what: &str) {
+    assert!(
+        (actual - expected).abs() <= tolerance * scale.max(f64::MIN_POSITIVE),
+        "{what}: generated {actual}, reference {expected}"
+    );
+}
+
+/// The polynomial divided by its leading coefficient.
+fn monic(coefficients: &[f64]) -> Vec<f64> {
+    let leading = coefficients[coefficients.len() - 1];
+    coefficients.iter().map(|value| value / leading).collect()
+}
+
+#[test]
+fn generated_model_matches_the_reference() {
+    /// The eigenvalues of a model's own linearisation, per radian of ν.
+    fn roots<M: Model>(model: &M) -> Vec<Complex<f64>> {
+        let system = model.linear_system().expect("linearisation");
+        let values = eigenvalues_dynamic(&system.state_matrix).expect("eigenvalues");
+        values
+            .into_iter()
+            .map(|value| value * model.time_scale())
+            .collect()
+    }
+    let largest = |values: &[f64]| {
+        values
+            .iter()
+            .fold(0.0_f64, |largest, v| largest.max(v.abs()))
+    };
+    for generated in parameter_sets() {
+        let reference = Reference {
+            parameters: generated,
+        };
+        // The coefficients, by name.
+        let expected = reference.coefficients();
+        let coefficients = Model::coefficients(&generated);
+        let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
+        assert_eq!(names, ["i", "i1", "i2", "i3", "i4", "r"]);
+        for (coefficient, wanted) in coefficients.iter().zip(expected) {
+            assert_scaled(
+                coefficient.value,
+                wanted,
+                1e-12,
+                wanted.abs(),
+                coefficient.name,
+            );
+        }
+        // The analysed matrices and the forcing.
+        let (mass, damping, stiffness) = analysed_matrices(&generated).expect("analysed");
+        let (expected_mass, expected_damping, expected_stiffness) = reference.analysed_matrices();
+        let matrix_scale = expected_mass.amax().max(expected_stiffness.amax());
+        for (name, value, wanted) in [
+            ("M", mass, expected_mass),
+            ("C", damping, expected_damping),
+            ("K", stiffness, expected_stiffness),
+        ] {
+            assert!(
+                (value - wanted).amax() <= 1e-12 * matrix_scale,
+                "{name}: {value} vs {wanted}"
+            );
+        }
+        let (cosine, sine) = generated.forcing();
+        let (expected_cosine, expected_sine) = reference.forcing();
+        let forcing_scale = 1e-12 * expected_sine.amax();
+        assert!(
+            (cosine - expected_cosine).amax() <= forcing_scale,
+            "f_cos {cosine}"
+        );
+        assert!(
+            (sine - expected_sine).amax() <= forcing_scale,
+            "f_sin {sine} vs {expected_sine}"
+        );
+        // The characteristic polynomial; the factors may be normalised differently from §7's:
+        // made monic they agree, and their product is the characteristic polynomial.
+        let polynomial: Vec<f64> = Model::characteristic_polynomial(&generated)
+            .iter()
+            .map(|c| c.value)
+            .collect();
+        let expected = reference.characteristic_polynomial();
+        assert_each_within(&polynomial, &expected, 1e-10 * largest(&expected), "λ^k");
+        let (quadratic, quartic) = EtkinModel::characteristic_factors(&generated);
+        let (expected_quadratic, expected_quartic) = reference.section7_factors();
+        for (value, wanted) in monic(&quadratic).iter().zip(monic(&expected_quadratic)) {
+            assert_scaled(
+                *value,
+                wanted,
+                1e-12,
+                wanted.abs().max(1.0),
+                "monic quadratic",
+            );
+        }
+        for (value, wanted) in monic(&quartic).iter().zip(monic(&expected_quartic)) {
+            assert_scaled(
+                *value,
+                wanted,
+                1e-10,
+                wanted.abs().max(1.0),
+                "monic quartic",
+            );
+        }
+        let product = multiply(&quadratic, &quartic);
+        let what = "factor product λ^k";
+        assert_each_within(&product, &polynomial, 1e-12 * largest(&polynomial), what);
+        // The roots of the two linearisations in true anomaly, and the operating point q = 0 at
+        // rest.
+        let (roots, expected) = (roots(&generated), roots(&reference));
+        let distance = lagrange_runtime::root_distance(&roots, &expected);
+        assert!(distance < 1e-10, "{roots:?} vs {expected:?}");
+        let (q, q_dot, _) = lagrange_runtime::Linearized::operating_point(&generated);
+        assert_eq!((q.amax(), q_dot.amax()), (0.0, 0.0));
+    }
+}
+
+#[test]
+fn generated_model_analyses_consistently_in_both_conventions() {
+    for convention in Convention::ALL {
+        for (b_over_a, r) in [(1.0, 0.05), (5.0, 0.4), (8.0, 1.0)] {
+            let generated = analyse_point::<Satellite>(b_over_a, r, convention).expect("analysis");
+            let reference = analyse_point::<Reference>(b_over_a, r, convention).expect("analysis");
+            assert!(
+                generated.consistency.consistent,
+                "{convention:?} {b_over_a} {r}: {:?}",
+                generated.consistency
+            );
+            let roots = |point: &PointAnalysis| {
+                point
+                    .symmetric_roots
+                    .iter()
+                    .chain(&point.antisymmetric_roots)
+                    .copied()
+                    .collect::<Vec<_>>()
+            };
+            assert!(
+                lagrange_runtime::root_distance(&roots(&generated), &roots(&reference)) < 1e-10
+            );
+            let (response, expected) = (
+                generated.response.expect("response"),
+                reference.response.expect("response"),
+            );
+            assert!((response.theta - expected.theta).norm() < 1e-10 * expected.theta.norm());
+            assert!((response.alpha - expected.alpha).norm() < 1e-10 * expected.theta.norm());
+        }
+    }
 }

@@ -1,4 +1,4 @@
-//! The generated models (`cargo xtask generate` from `families::robe_kane_satellite`) behind
+//! The generated models (`cargo xtask generate` from `models/src/robe_kane.rs`) behind
 //! [`RobeKaneModel`]: the parameters become the generated struct, the orbit its inputs
 //! `(Ω, R, Ṙ)`, and the derivative is its `speed_state_rhs` in the paper's layout.
 
