@@ -1880,4 +1880,20 @@ mod __lagrange_robe_kane_exact {
             ::core::result::Result::Ok(y_dot)
         }
     }
+    impl ::lagrange_runtime::SpeedState<18, 3> for super::RobeKaneExact {
+        fn speed_state_names() -> &'static [&'static ::core::primitive::str] {
+            &Self::SPEED_STATE
+        }
+        fn speed_state_rhs(
+            &self,
+            t: ::core::primitive::f64,
+            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::Error,
+        > {
+            super::RobeKaneExact::speed_state_rhs(self, t, y, u)
+        }
+    }
 }

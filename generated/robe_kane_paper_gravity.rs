@@ -2360,6 +2360,22 @@ mod __lagrange_robe_kane_paper_gravity {
             ::core::result::Result::Ok(y_dot)
         }
     }
+    impl ::lagrange_runtime::SpeedState<18, 3> for super::RobeKanePaperGravity {
+        fn speed_state_names() -> &'static [&'static ::core::primitive::str] {
+            &Self::SPEED_STATE
+        }
+        fn speed_state_rhs(
+            &self,
+            t: ::core::primitive::f64,
+            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+        ) -> ::core::result::Result<
+            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::Error,
+        > {
+            super::RobeKanePaperGravity::speed_state_rhs(self, t, y, u)
+        }
+    }
     impl super::RobeKanePaperGravity {
         /// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.
         pub fn generalized_forces(

@@ -1,6 +1,7 @@
 //! The README's two commands, `cargo xtask generate` and `cargo test --workspace`, must share
-//! one build of Symbolica (it takes most of a fresh clone's time): cargo unifies features per
-//! invocation, so every crate Symbolica's build depends on must get the same features in both.
+//! one build of Symbolica (it takes most of a fresh clone's time) and of everything else the
+//! first builds: cargo unifies features per invocation, so every crate the xtask's build holds
+//! must get the same features in both.
 //! xtask's manifest declares the features other workspace members turn on (cargo-hakari's
 //! workspace-hack idea); this test catches a new dependency that breaks the match.
 
@@ -43,10 +44,13 @@ mod tests {
         map
     }
 
+    /// Symbolica first, but every crate `cargo xtask generate` builds: a feature that differs
+    /// rebuilds the crate and everything above it in the test build (serde's `alloc` once
+    /// cost a fresh clone forty crates, the runtime and codegen among them).
     #[test]
     fn generate_and_the_workspace_tests_build_symbolica_with_the_same_features() {
-        let closure = features(&["-p", "lagrange-codegen", "-e", "normal,build"]);
         let xtask = features(&["-p", "xtask", "-e", "normal,build"]);
+        let closure = xtask.clone();
         let workspace = features(&["--workspace", "-e", "normal,build,dev"]);
         let largest = |sets: Option<&BTreeSet<String>>| -> BTreeSet<String> {
             // The union over the package's nodes: what its build is compiled with.

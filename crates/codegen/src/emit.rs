@@ -1453,6 +1453,16 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, op
                 ::core::result::Result::Ok(y_dot)
             }
         }
+
+        impl ::lagrange_runtime::SpeedState<#ny, #nu> for #ty {
+            fn speed_state_names() -> &'static [&'static ::core::primitive::str] {
+                &Self::SPEED_STATE
+            }
+            fn speed_state_rhs(&self, t: #real, y: &#state_y, u: &#input) -> ::core::result::Result<#state_y, ::lagrange_runtime::Error> {
+                // The inherent method of the same name (inherent methods come first).
+                #ty::speed_state_rhs(self, t, y, u)
+            }
+        }
     }
 }
 

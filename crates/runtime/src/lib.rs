@@ -116,6 +116,22 @@ pub trait StateSpace<const NX: usize, const NU: usize> {
     fn rhs(&self, t: f64, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> Result<SVector<f64, NX>, Error>;
 }
 
+/// The first-order system of a model with generalized speeds (`speeds { w = … }`) in the
+/// state the model declares (`state { … }`, `NY` entries), where the speeds replace some
+/// coordinate rates: Robe and Kane's `(p, ṗ, ω, θ, θ̇, ψ)`.
+pub trait SpeedState<const NY: usize, const NU: usize> {
+    /// The state's entries in order: coordinates, rates (`theta.dot()`) and speeds by name.
+    fn speed_state_names() -> &'static [&'static str];
+    /// `dy/dt`: the replaced rates from the speeds, the accelerations from the equations of
+    /// motion, and the speeds' rates.
+    ///
+    /// # Errors
+    ///
+    /// Where the speeds do not determine the rates they replace (a kinematic singularity of
+    /// the angles) or the mass matrix is singular.
+    fn speed_state_rhs(&self, t: f64, y: &SVector<f64, NY>, u: &SVector<f64, NU>) -> Result<SVector<f64, NY>, Error>;
+}
+
 /// The linearisation about the model's operating point (an equilibrium or a steady motion):
 /// `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`.
 ///

@@ -23,7 +23,7 @@ pub mod station;
 #[cfg(test)]
 mod tests;
 
-pub use generated_model::{GeneratedExact, GeneratedPaperGravity, GeneratedPotentialGravity};
+pub use generated_model::Generated;
 pub use reference::Reference;
 
 use serde::Deserialize;

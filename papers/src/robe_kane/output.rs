@@ -5,10 +5,9 @@
 use anyhow::{bail, ensure, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::{
-    GeneratedPaperGravity, GeneratedPotentialGravity, Gravity, Orbit, RobeKaneModel,
-    RobeKaneParameters,
-};
+use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
+
+use super::{Generated, Gravity, Orbit, RobeKaneModel, RobeKaneParameters};
 
 /// The command line of `robe_kane`.
 pub const USAGE: &str = "usage: robe_kane --gravity paper|potential --cases FILE";
@@ -17,8 +16,8 @@ pub const USAGE: &str = "usage: robe_kane --gravity paper|potential --cases FILE
 pub fn model_for(gravity: Gravity) -> Box<dyn RobeKaneModel> {
     // Both are linearised in the deformation only; see `models/src/robe_kane.rs`.
     match gravity {
-        Gravity::Paper => Box::new(GeneratedPaperGravity),
-        Gravity::Potential => Box::new(GeneratedPotentialGravity),
+        Gravity::Paper => Box::new(Generated::<RobeKanePaperGravity>::default()),
+        Gravity::Potential => Box::new(Generated::<RobeKanePotentialGravity>::default()),
     }
 }
 
