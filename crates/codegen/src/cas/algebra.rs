@@ -206,12 +206,18 @@ pub(crate) fn factors_in(polynomial: &Atom, variable: Variable, degree: usize) -
 /// and expanded: a polynomial in the sines and cosines of independent angles is then in a
 /// normal form (sines of degree at most one), zero exactly when the polynomial is.
 pub(crate) fn without_sine_powers(atom: &Atom) -> Atom {
+    without_powers_of(atom, "sin", "cos")
+}
+
+/// `atom` (expanded) with every power `f(x)^k`, k ≥ 2, written through `f² = 1 − g²` (`f`, `g`
+/// a sine and a cosine) until nothing changes (at most eight rounds, powers up to eight).
+fn without_powers_of(atom: &Atom, function: &str, other: &str) -> Atom {
     let mut reduced = atom.expand();
     for _ in 0..8 {
         let mut next = reduced.clone();
         for power in 2..=8 {
-            let pattern = symbolica::parse!(&format!("sin(x_)^{power}"));
-            let replacement = symbolica::parse!(&format!("sin(x_)^{}*(1 - cos(x_)^2)", power - 2));
+            let pattern = symbolica::parse!(&format!("{function}(x_)^{power}"));
+            let replacement = symbolica::parse!(&format!("{function}(x_)^{}*(1 - {other}(x_)^2)", power - 2));
             next = next.replace(pattern).with(replacement);
         }
         let next = next.expand();
@@ -226,21 +232,7 @@ pub(crate) fn without_sine_powers(atom: &Atom) -> Atom {
 /// `atom` (expanded) with every power `cos(x)^k`, k ≥ 2, rewritten through `cos² = 1 − sin²`:
 /// the twin of [`without_sine_powers`].
 pub(crate) fn without_cosine_powers(atom: &Atom) -> Atom {
-    let mut reduced = atom.expand();
-    for _ in 0..8 {
-        let mut next = reduced.clone();
-        for power in 2..=8 {
-            let pattern = symbolica::parse!(&format!("cos(x_)^{power}"));
-            let replacement = symbolica::parse!(&format!("cos(x_)^{}*(1 - sin(x_)^2)", power - 2));
-            next = next.replace(pattern).with(replacement);
-        }
-        let next = next.expand();
-        if next == reduced {
-            break;
-        }
-        reduced = next;
-    }
-    reduced
+    without_powers_of(atom, "cos", "sin")
 }
 
 /// Whether `atom` has a sine or a cosine (of anything) in it.
