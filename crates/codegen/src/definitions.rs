@@ -101,30 +101,32 @@ pub(crate) fn folded(expr: &Expr, definitions: &[&NamedDefinition]) -> Expr {
         if product != wanted_product || items.len() <= wanted.len() {
             continue;
         }
-        let mut taken = vec![false; items.len()];
-        let all = wanted.iter().all(|operand| match (0..items.len()).find(|&at| !taken[at] && items[at] == *operand) {
-            Some(at) => {
-                taken[at] = true;
-                true
-            }
-            None => false,
-        });
-        if !all {
-            continue;
-        }
-        let first = taken.iter().position(|&taken| taken).unwrap_or(0);
-        let mut kept = Vec::with_capacity(items.len() - wanted.len() + 1);
-        for (at, item) in items.iter().enumerate() {
-            if at == first {
-                kept.push(Expr::Symbol(Symbol::Definition(definition.index)));
-            }
-            if !taken[at] {
-                kept.push(item.clone());
-            }
-        }
+        let Some(kept) = with_operands_replaced(items, wanted, Expr::Symbol(Symbol::Definition(definition.index))) else { continue };
         expr = if product { Expr::Mul(kept) } else { Expr::Add(kept) };
     }
     expr
+}
+
+/// `items` (a sum's terms or a product's factors) with `wanted` taken out, as a multiset, and
+/// `replacement` in the place of the first of them; `None` unless `items` hold all of `wanted`.
+/// Shared by the emitted DAG (over node ids) and the printed expressions.
+pub(crate) fn with_operands_replaced<T: PartialEq + Clone>(items: &[T], wanted: &[T], replacement: T) -> Option<Vec<T>> {
+    let mut taken = vec![false; items.len()];
+    for operand in wanted {
+        let at = (0..items.len()).find(|&at| !taken[at] && items[at] == *operand)?;
+        taken[at] = true;
+    }
+    let first = taken.iter().position(|&taken| taken)?;
+    let mut kept = Vec::with_capacity(items.len() - wanted.len() + 1);
+    for (at, item) in items.iter().enumerate() {
+        if at == first {
+            kept.push(replacement.clone());
+        }
+        if !taken[at] {
+            kept.push(item.clone());
+        }
+    }
+    Some(kept)
 }
 
 /// The definitions an expression names, in model order.

@@ -237,41 +237,14 @@ impl Dag {
                 continue;
             }
             let Some((product, wanted)) = operands(&self.nodes[definition]) else { continue };
-            let mut wanted: Vec<NodeId> = wanted.to_vec();
-            wanted.sort_unstable();
+            let wanted: Vec<NodeId> = wanted.to_vec();
             let reachable = reachable_from(&self.nodes, outputs);
             for id in (0..self.nodes.len()).filter(|&id| reachable[id] && id != definition) {
                 let Some((kind, items)) = operands(&self.nodes[id]) else { continue };
                 if kind != product || items.len() <= wanted.len() {
                     continue;
                 }
-                // Multiset inclusion of the sorted operands.
-                let mut have: Vec<NodeId> = items.to_vec();
-                have.sort_unstable();
-                let mut rest = Vec::with_capacity(have.len() - wanted.len());
-                let mut wanted_at = wanted.iter().peekable();
-                for item in have {
-                    if wanted_at.next_if_eq(&&item).is_none() {
-                        rest.push(item);
-                    }
-                }
-                if wanted_at.peek().is_some() {
-                    continue;
-                }
-                // The definition's place is that of its first operand, so a sum still reads in
-                // its order.
-                let first = items.iter().position(|item| wanted.binary_search(item).is_ok()).unwrap_or(0);
-                let mut kept = Vec::with_capacity(rest.len() + 1);
-                let mut remaining = rest;
-                for (position, item) in items.iter().enumerate() {
-                    if position == first {
-                        kept.push(definition);
-                    }
-                    if let Some(at) = remaining.iter().position(|other| other == item) {
-                        remaining.swap_remove(at);
-                        kept.push(*item);
-                    }
-                }
+                let Some(kept) = crate::definitions::with_operands_replaced(items, &wanted, definition) else { continue };
                 self.nodes[id] = if product { Node::Mul(kept) } else { Node::Add(kept) };
             }
             named.push((definition, name));
