@@ -18,6 +18,7 @@ const MAX_NAMED_DEFINITION_NODES: usize = 2_000;
 const MAX_NAMED_DEFINITIONS: usize = 256;
 
 /// A definition to name wherever a derived expression computes it.
+#[derive(Clone)]
 pub(crate) struct NamedDefinition {
     /// Its index in the model's definitions.
     pub(crate) index: usize,

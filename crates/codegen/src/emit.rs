@@ -468,6 +468,7 @@ fn is_temporary_name(name: &str) -> bool {
 
 /// The identifiers of the generated functions: the type, the struct's fields, and a local for
 /// each of the model's symbols, unique among themselves and against the functions' own names.
+#[derive(Clone)]
 struct Names {
     /// The type as the child module names it, `super::Name`.
     ty: TokenStream,
@@ -1052,7 +1053,8 @@ fn row_major(rows: &[Vec<Expr>]) -> Vec<Expr> {
 fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: &LinearAnalysis, operations: &mut OperationCount) -> TokenStream {
     // Inside these functions the unknowns and groups are locals, computed first (the prelude),
     // so the results read as they do in the snapshots and share the groups.
-    let mut names = Names::new(model);
+    // The plain names plus the analysis's own symbols (its model's definitions found once).
+    let mut names = plain_names.clone();
     for (index, unknown) in model.operating_point.unknowns.iter().enumerate() {
         names.declare(Symbol::Unknown(index), &unknown.name);
     }
