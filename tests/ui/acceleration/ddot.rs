@@ -1,5 +1,5 @@
 // `x.ddot()` in the kinetic energy is an acceleration, reported on `ddot`.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

@@ -1,5 +1,5 @@
 // `x.dot().dot()` in the kinetic energy is an acceleration, reported on the second `dot`.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

@@ -1,5 +1,5 @@
 // A name declared twice, here as a coordinate and as a parameter, is reported at the second.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

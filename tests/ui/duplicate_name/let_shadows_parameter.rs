@@ -1,5 +1,5 @@
 // A `let` definition cannot reuse a declared name.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

@@ -1,6 +1,6 @@
 // A periodic linearisation is analysed at run time: `period` with a symbolic analysis section
 // (or a small parameter) is an error on that section, and a period must be a constant.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Parametric;

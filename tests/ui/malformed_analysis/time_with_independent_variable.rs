@@ -1,5 +1,5 @@
 // With an independent variable, time enters only through it.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Pitch;

@@ -1,6 +1,6 @@
 // `dependent` must list one coordinate per holonomic constraint; a constrained model cannot
 // take generalized speeds; two constraints cannot share a name.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Loop;

@@ -1,6 +1,6 @@
 // A holonomic constraint with a rate, and one with an acceleration, each reported on the
 // offending expression.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Slider;

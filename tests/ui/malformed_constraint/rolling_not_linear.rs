@@ -1,6 +1,6 @@
 // Rolling constraints must be linear in the rates: a rate inside a function, a rate in a
 // denominator, and one without any rate are each reported on the constraint.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Skate;

@@ -1,4 +1,4 @@
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Top;

@@ -1,5 +1,5 @@
 // An operating-point entry must be an assignment `q = value`.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

@@ -1,5 +1,5 @@
 // A parameter cannot be given a value in the operating point.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

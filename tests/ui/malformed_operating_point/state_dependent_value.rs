@@ -1,5 +1,5 @@
 // An operating-point value must be a constant: it cannot use a coordinate.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct TwoMasses;

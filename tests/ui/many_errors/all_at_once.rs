@@ -1,5 +1,5 @@
 // Several errors in one model are all reported, each on its own token.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Broken;

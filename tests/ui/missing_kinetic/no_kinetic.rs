@@ -1,5 +1,5 @@
 // A model without `kinetic = …;` is reported on the model's name.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Spring;

@@ -1,5 +1,5 @@
 // A valid model whose code was never generated: the error tells the user to run the xtask.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct NeverGenerated;

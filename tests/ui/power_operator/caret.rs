@@ -1,5 +1,5 @@
 // `x^2` is exclusive or in Rust: the error, on `^`, names `x.powi(2)`.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

@@ -1,5 +1,5 @@
 // The potential energy cannot use a rate `x.dot()`.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

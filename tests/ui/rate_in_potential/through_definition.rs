@@ -1,5 +1,5 @@
 // A `let` that uses a rate carries it: the potential cannot use it either.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

@@ -1,5 +1,5 @@
 // A division by a constant zero is an error at the divisor.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct DividedByZero;

@@ -1,5 +1,5 @@
 // A group is a constant: it cannot use an input.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Grouped;

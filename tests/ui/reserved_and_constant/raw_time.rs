@@ -1,5 +1,5 @@
 // `r#t` is the identifier `t`, reserved for time: it cannot name a coordinate.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct RawTime;

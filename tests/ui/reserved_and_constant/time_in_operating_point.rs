@@ -1,5 +1,5 @@
 // An operating-point value cannot depend on time.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Moving;

@@ -1,5 +1,5 @@
 // The operating point's unknown is solved from the equations, so the energies cannot use it.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Hanging;

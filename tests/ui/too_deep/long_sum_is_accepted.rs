@@ -1,6 +1,6 @@
 // A 20,000-term potential: syn builds the sum 20,000 deep, and neither the macro nor rustc may
 // overflow on it (the model is valid; it has only not been generated).
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct LongSum;

@@ -1,5 +1,5 @@
 // A chain of a hundred method calls nests a hundred deep: rejected.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Chained;

@@ -1,5 +1,5 @@
 // A thousand nested parentheses are rejected before any parser recurses that deep.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Nested;

@@ -1,5 +1,5 @@
 // Two hundred prefix minus signs in a row parse recursively: rejected.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Negated;

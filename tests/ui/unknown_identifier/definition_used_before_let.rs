@@ -1,5 +1,5 @@
 // A `let` definition is only in scope after it: using it earlier is an unknown identifier.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Pendulum;

@@ -1,5 +1,5 @@
 // An undeclared name in an expression is reported on that name.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

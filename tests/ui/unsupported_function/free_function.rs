@@ -1,5 +1,5 @@
 // A call of an unknown function `foo(x)` is reported on `foo`.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;

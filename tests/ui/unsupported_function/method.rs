@@ -1,5 +1,5 @@
 // A Rust float method outside the model language, `x.ln_1p()`, is reported on the method.
-use lagrange_runtime::model;
+use lagrange_derive::model;
 
 model! {
     pub struct Oscillator;
