@@ -746,30 +746,28 @@ fn constrained_report_has_every_field_the_issue_names() {
     assert!((frequency - 9.81f64.sqrt()).abs() < 1e-12);
 }
 
-/// The pitch chart on a few points: inside the first tongue (K = 1/12 at e = 0.1) unstable,
-/// between the tongues bounded, and the CSV has the issue's columns.
+/// The pitch chart on a few points: inside the first tongue (K = 1/12 at e = 0.1, where the
+/// tongue of 3K = m²/4 with m = 1 starts at e = 0) unstable, between the tongues (K = 0.2)
+/// bounded, and the CSV has the issue's columns.
 #[test]
 fn pitch_stability_chart_marks_the_first_tongue() {
-    use crate::pitch_stability::{chart, csv, grid};
-    let points = chart(
-        &[1.0 / 12.0, 0.2],
-        &[0.1],
-        &indicatif::ProgressBar::hidden(),
-    )
+    use lagrange_study::{run, StudyArgs};
+    let out = std::env::temp_dir().join(format!("lagrange-pitch-{}", std::process::id()));
+    let study = run::<lagrange_models::EllipticPitchSatellite>(&StudyArgs {
+        model: "EllipticPitchSatellite".into(),
+        set: vec!["n=1".into()],
+        parameters: None,
+        vary: vec![format!("k={}:0.2:2", 1.0 / 12.0), "e=0.1:0.1:1".into()],
+        frequencies: None,
+        out: out.clone(),
+    })
     .unwrap();
-    assert!(
-        !points[0].stable && points[0].max_multiplier > 1.01,
-        "{:?}",
-        points[0]
-    );
-    assert!(
-        points[1].stable && (points[1].max_multiplier - 1.0).abs() < 1e-8,
-        "{:?}",
-        points[1]
-    );
-    assert!(csv(&points).starts_with("K,e,max_multiplier,stable\n"));
-    assert_eq!(grid(0.01, 0.5).len(), 51);
-    assert_eq!(grid(0.01, 1.0).last(), Some(&1.0));
+    std::fs::remove_dir_all(&out).unwrap();
+    let outcome = |index: usize| study.points[index].outcome.as_ref().unwrap();
+    let (inside, between) = (outcome(0), outcome(1));
+    assert!(!inside.stable && inside.largest_multiplier.unwrap() > 1.01);
+    assert!(between.stable && (between.largest_multiplier.unwrap() - 1.0).abs() < 1e-8);
+    assert!(crate::pitch_stability::csv(&study).starts_with("K,e,max_multiplier,stable\n"));
 }
 
 /// Etkin's satellite in an exact Kepler orbit (the generated `EtkinSatelliteEccentric`): as

@@ -150,7 +150,7 @@ pub fn figures() -> Result<()> {
             "robe-kane-station/robe_kane_station_attitude.png",
             "robe_kane_station_attitude.png",
         ),
-        ("pitch-stability/pitch_stability.png", "pitch_stability.png"),
+        ("pitch-stability/stability.png", "pitch_stability.png"),
         ("debra-delp/stability.png", "debra_delp.png"),
     ];
     for (from, to) in copies {

@@ -9,6 +9,8 @@
 mod args;
 mod output;
 mod plot;
+#[cfg(test)]
+mod tests;
 
 use std::process::ExitCode;
 
@@ -122,6 +124,9 @@ pub struct Analysed {
     pub stable: bool,
     /// The coordinates the shapes are over (a constrained model's independent ones).
     pub coordinates: Vec<&'static str>,
+    /// The largest Floquet multiplier modulus `ρ` of a model with periodic coefficients (its
+    /// monodromy's spectral radius, 1 on a stability boundary); `None` for any other model.
+    pub largest_multiplier: Option<f64>,
 }
 
 /// A point of a two-parameter stability boundary, bisected along one axis between neighbouring
@@ -172,6 +177,7 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         eigenvalues,
         unknowns: model.unknowns(),
         coordinates: system.coordinates,
+        largest_multiplier: None,
     })
 }
 
@@ -195,6 +201,7 @@ fn periodic<M: Model>(model: &M, floquet: &lagrange_runtime::Floquet) -> Analyse
         stable: floquet.stability != lagrange_runtime::FloquetStability::Unstable,
         unknowns: model.unknowns(),
         coordinates: Vec::new(),
+        largest_multiplier: Some(floquet.largest_modulus),
     }
 }
 
