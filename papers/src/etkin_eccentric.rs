@@ -9,11 +9,10 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use lagrange_models::EtkinSatelliteEccentric;
 use lagrange_runtime::{floquet_of, floquet_tolerances, periodic_response_of};
-use plotters::prelude::*;
 use rayon::prelude::*;
 
 use crate::etkin::table_i;
-use lagrange_study::{plot_error, write_svg_and_png, Figure};
+use lagrange_study::{colour, write_panels, Curve, Panel};
 
 /// One eccentricity's results.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,80 +87,29 @@ pub fn csv(points: &[EccentricPoint]) -> String {
     out
 }
 
-/// A plotted quantity: its label and how to read it off a point.
-type Series = (&'static str, fn(&EccentricPoint) -> f64);
-
-/// The two panels against e.
-struct EccentricFigure<'a>(&'a [EccentricPoint]);
-
-impl Figure for EccentricFigure<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        text: bool,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        let points = self.0;
-        root.fill(&WHITE).map_err(plot_error)?;
-        let panels = root.split_evenly((1, 2));
-        let e_last = points
-            .iter()
-            .map(|point| point.e)
-            .fold(0.0, f64::max)
-            .max(1e-9);
-        let series: [Series; 2] = [
-            ("largest Floquet multiplier", |point| point.max_multiplier),
-            ("forced pitch amplitude |θ|, rad", |point| {
-                point.theta_amplitude
-            }),
-        ];
-        for (panel, (label, value)) in panels.iter().zip(series) {
-            let low = points.iter().map(value).fold(f64::INFINITY, f64::min);
-            let high = points.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
-            let pad = 0.05 * (high - low).max(1e-12);
-            let mut builder = ChartBuilder::on(panel);
-            builder.margin(20);
-            if text {
-                builder
-                    .caption(label, ("sans-serif", 18))
-                    .x_label_area_size(40)
-                    .y_label_area_size(60);
-            }
-            let mut chart = builder
-                .build_cartesian_2d(0.0..e_last, (low - pad)..(high + pad))
-                .map_err(plot_error)?;
-            let mut mesh = chart.configure_mesh();
-            if text {
-                mesh.x_desc("eccentricity e");
-            } else {
-                mesh.x_labels(0).y_labels(0);
-            }
-            mesh.draw().map_err(plot_error)?;
-            chart
-                .draw_series(LineSeries::new(
-                    points.iter().map(|point| (point.e, value(point))),
-                    BLUE.stroke_width(2),
-                ))
-                .map_err(plot_error)?;
-        }
-        root.present().map_err(plot_error)?;
-        Ok(())
-    }
-}
-
-/// Writes `etkin_eccentric.svg` and `etkin_eccentric.png` (no text: the bitmap backend needs a
-/// font the workspace does not ship) into `out`.
+/// Writes `etkin_eccentric.svg` and `etkin_eccentric.png` into `out`: the largest multiplier
+/// and the forced pitch amplitude against e.
 ///
 /// # Errors
 ///
 /// When a file cannot be written.
 pub fn plot(points: &[EccentricPoint], out: &Path) -> Result<()> {
-    write_svg_and_png(
-        &EccentricFigure(points),
-        out,
-        "etkin_eccentric",
-        (1000, 420),
+    let panel = |title: &str, value: fn(&EccentricPoint) -> f64| {
+        let curve = Curve::new("", points.iter().map(|p| (p.e, Some(value(p)))), colour(0));
+        Panel::new(title, "eccentricity e", "", vec![curve])
+    };
+    let panels = [
+        panel("largest Floquet multiplier", |point| point.max_multiplier),
+        panel("forced pitch amplitude |θ|, rad", |point| {
+            point.theta_amplitude
+        }),
+    ];
+    let title = "Etkin's satellite (b/a = 5, r = 0.4) in a Kepler orbit";
+    write_panels(
+        &out.join("etkin_eccentric.svg"),
+        title,
+        2,
+        (500, 400),
+        &panels,
     )
 }

@@ -9,10 +9,9 @@ use anyhow::{bail, Result};
 use lagrange_models::EtkinSatellite3d;
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::{modal_analysis, state_space, Linearized, Mode};
-use plotters::prelude::*;
 
 use crate::etkin::table_i;
-use lagrange_study::{plot_error, write_svg_and_png, Figure};
+use lagrange_study::{colour, write_panels, Curve, Panel};
 
 /// The coordinates of `EtkinSatellite3d`: yaw, pitch, roll, then the two hinge angles.
 pub const LATERAL: [usize; 2] = [0, 2];
@@ -124,70 +123,30 @@ pub fn csv(rows: &[LateralRow]) -> String {
     out
 }
 
-/// The roll–yaw frequencies against b/a.
-struct LateralFigure<'a>(&'a [LateralRow]);
-
-impl Figure for LateralFigure<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        text: bool,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        let rows = self.0;
-        root.fill(&WHITE).map_err(plot_error)?;
-        let last = rows.iter().map(|row| row.b_over_a).fold(0.0, f64::max);
-        let first = rows
-            .iter()
-            .map(|row| row.b_over_a)
-            .fold(f64::INFINITY, f64::min);
-        let top = rows.iter().map(|row| row.frequency).fold(0.0, f64::max) * 1.1;
-        let mut builder = ChartBuilder::on(&root);
-        builder.margin(20);
-        if text {
-            builder
-                .caption(
-                    "Etkin's satellite: roll–yaw natural frequencies (units of the orbit rate)",
-                    ("sans-serif", 18),
-                )
-                .x_label_area_size(40)
-                .y_label_area_size(50);
-        }
-        let mut chart = builder
-            .build_cartesian_2d(first..last, 0.0..top.max(1e-9))
-            .map_err(plot_error)?;
-        let mut mesh = chart.configure_mesh();
-        if text {
-            mesh.x_desc("b/a").y_desc("ω / n");
-        } else {
-            mesh.x_labels(0).y_labels(0);
-        }
-        mesh.draw().map_err(plot_error)?;
-        let modes = rows.iter().map(|row| row.mode).max().unwrap_or(0);
-        for (mode, colour) in (1..=modes).zip([BLUE, RED, GREEN, BLACK].iter().cycle()) {
-            let points = rows
-                .iter()
-                .filter(|row| row.mode == mode)
-                .map(|row| (row.b_over_a, row.frequency));
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                .map_err(plot_error)?;
-        }
-        root.present().map_err(plot_error)?;
-        Ok(())
-    }
-}
-
-/// Writes `etkin_lateral.svg` and `etkin_lateral.png` (no text: the bitmap backend needs a font
-/// the workspace does not ship) into `out`.
+/// Writes `etkin_lateral.svg` and `etkin_lateral.png` into `out`: the roll–yaw frequencies
+/// against b/a.
 ///
 /// # Errors
 ///
 /// When a file cannot be written.
 pub fn plot(rows: &[LateralRow], out: &Path) -> Result<()> {
-    write_svg_and_png(&LateralFigure(rows), out, "etkin_lateral", (800, 480))
+    let modes = rows.iter().map(|row| row.mode).max().unwrap_or(0);
+    let curves = (1..=modes)
+        .map(|mode| {
+            let rows = rows.iter().filter(|row| row.mode == mode);
+            let points = rows.map(|row| (row.b_over_a, Some(row.frequency)));
+            Curve::new(format!("mode {mode}"), points, colour(mode - 1))
+        })
+        .collect();
+    let panel = Panel::new("", "b/a", "ω / n", curves);
+    let title = "Etkin's satellite: roll–yaw natural frequencies (units of the orbit rate)";
+    write_panels(
+        &out.join("etkin_lateral.svg"),
+        title,
+        1,
+        (800, 440),
+        &[panel],
+    )
 }
 
 /// The roll–yaw quartic's natural frequencies of a rigid body with principal inertias

@@ -1,65 +1,42 @@
-//! SVG plots of the damping-design study, one file per case with one panel per swept parameter.
-//!
-//! plotters is used without default features and with the font the study crate ships
-//! (`lagrange_study::register_font`): the SVG backend writes text as SVG `<text>` elements that
-//! the viewer renders with its own fonts, and the bitmap backend draws it with that font, so no
-//! system font is needed.
+//! The plots of the damping-design study, one file per case with one panel per swept parameter,
+//! as panels of the general figure (`lagrange_study::write_panels`).
 
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
-use lagrange_study::{clipped_segments, plot_error};
-use plotters::prelude::*;
+use lagrange_study::{colour, write_panels, Curve, Panel, Stroke};
 
 use crate::{Case, Study};
-
-/// The font family asked of the SVG viewer.
-const FONT: &str = "sans-serif";
-
-/// Plots the studies of one case into an SVG file at `path`.
-///
-/// # Errors
-///
-/// When the case has no study or the file cannot be written.
-pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) -> Result<()> {
-    let studies: Vec<&Study> = studies.iter().filter(|study| study.case == case).collect();
-    if studies.is_empty() {
-        return Err(anyhow!("no study of the {} case to plot", case.name()));
-    }
-    let columns = 2;
-    let rows = studies.len().div_ceil(columns);
-    let size = (1200, 40 + 430 * rows as u32);
-    lagrange_study::register_font();
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
-    let title = format!(
-        "Least-damped time constant, {} case (cf. the paper's {figure})",
-        case.name()
-    );
-    let root = root.titled(&title, (FONT, 24)).map_err(plot_error)?;
-    for (panel, study) in root.split_evenly((rows, columns)).iter().zip(&studies) {
-        plot_study(panel, study)?;
-    }
-    root.present().map_err(plot_error)?;
-    Ok(())
-}
 
 /// The y axis reaches at most this many times the nominal design's time constant, so that the
 /// blow-up near zero damping does not flatten the rest of the curve.
 const Y_CAP_OVER_NOMINAL: f64 = 4.0;
 
+/// Plots the studies of one case as SVG at `path` and PNG beside it.
+///
+/// # Errors
+///
+/// When the case has no study or the file cannot be written.
+pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) -> Result<()> {
+    let panels: Vec<Panel> = studies
+        .iter()
+        .filter(|study| study.case == case)
+        .map(panel)
+        .collect();
+    if panels.is_empty() {
+        return Err(anyhow!("no study of the {} case to plot", case.name()));
+    }
+    let title = format!(
+        "Least-damped time constant, {} case (cf. the paper's {figure})",
+        case.name()
+    );
+    write_panels(path, &title, 2, (600, 430), &panels)
+}
+
 /// One panel: the time constant against the swept value, broken where some mode does not decay
-/// (those values are marked on the axis in red) and clipped at the top of the axis, with the
-/// nominal value as a dashed line.
-fn plot_study<DB: DrawingBackend>(
-    panel: &DrawingArea<DB, plotters::coord::Shift>,
-    study: &Study,
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let low = study.points.first().map_or(0.0, |point| point.value);
-    let high = study.points.last().map_or(1.0, |point| point.value);
+/// (those values are marked on the axis with red crosses) and clipped at the top of the axis,
+/// with the nominal value as a dashed line.
+fn panel(study: &Study) -> Panel {
     let largest = study
         .points
         .iter()
@@ -73,47 +50,33 @@ where
     } else {
         String::new()
     };
-    let mut chart = ChartBuilder::on(panel)
-        .caption(
-            format!(
-                "{} (nominal {}{clipped})",
-                study.parameter.label, study.nominal
-            ),
-            (FONT, 18),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(low..high, 0.0..top)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(study.parameter.label)
-        .y_desc("least-damped time to 1/e, s")
-        .label_style((FONT, 13))
-        .draw()
-        .map_err(plot_error)?;
-    chart
-        .draw_series(DashedLineSeries::new(
-            [(study.nominal, 0.0), (study.nominal, top)],
-            6,
-            4,
-            RGBColor(220, 110, 0).stroke_width(2),
-        ))
-        .map_err(plot_error)?;
-    let points: Vec<(f64, Option<f64>, usize)> = study
-        .points
-        .iter()
-        .map(|point| (point.value, point.least_damped_time_constant_s, 0))
-        .collect();
-    for segment in clipped_segments(&points, top) {
-        chart
-            .draw_series(LineSeries::new(segment, BLUE.stroke_width(2)))
-            .map_err(plot_error)?;
-    }
+    let points = study.points.iter();
+    let time_constant = points.map(|point| (point.value, point.least_damped_time_constant_s));
     let unstable = study.points.iter().filter(|point| !point.stable());
-    chart
-        .draw_series(unstable.map(|point| Cross::new((point.value, 0.0), 4, RED.stroke_width(2))))
-        .map_err(plot_error)?;
-    Ok(())
+    let unstable = unstable.map(|point| (point.value, Some(0.0)));
+    let curves = vec![
+        Curve::new("", time_constant, colour(0)),
+        Curve::new("", unstable, colour(1)).stroked(Stroke::Crosses),
+        Curve {
+            colour: colour(4),
+            ..Curve::verticals("", &[study.nominal], (0.0, top))
+        },
+    ];
+    let title = format!(
+        "{} (nominal {}{clipped})",
+        study.parameter.label, study.nominal
+    );
+    let mut panel = Panel::new(
+        title,
+        study.parameter.label,
+        "least-damped time to 1/e, s",
+        curves,
+    );
+    let range = |point: Option<&crate::StudyPoint>, default| point.map_or(default, |p| p.value);
+    panel.x_range = Some((
+        range(study.points.first(), 0.0),
+        range(study.points.last(), 1.0),
+    ));
+    panel.y_range = Some((0.0, top));
+    panel
 }

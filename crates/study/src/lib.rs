@@ -7,6 +7,7 @@
 //! whose `main` is [`main`] over that crate's models; [`run`] is the same study called from Rust.
 
 mod args;
+mod figure;
 mod output;
 mod plot;
 #[cfg(test)]
@@ -21,6 +22,7 @@ use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape
 use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
+pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use plot::{
     clipped_segments, line_chart, plot_error, register_font, write_svg_and_png, Figure,
 };

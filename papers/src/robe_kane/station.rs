@@ -30,10 +30,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 use lagrange_simulate::nalgebra::SVector;
 use lagrange_simulate::{integrate, IntegrationStats, Progress, Tolerances};
-use plotters::prelude::*;
+use lagrange_study::{colour, write_panels, Curve, Panel};
 
 use super::{invariants, Orbit, RobeKaneModel, RobeKaneParameters, State};
 
@@ -295,106 +295,26 @@ pub fn station_extremes(history: &StationHistory) -> (f64, f64, f64, f64) {
     extremes
 }
 
-/// The font family asked of the SVG viewer (no font is needed here, as for the other reports).
-const FONT: &str = "sans-serif";
-
-/// Colours of the three components.
-const PALETTE: [RGBColor; 3] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-];
-
-/// One panel: a title, a y label, and named curves against orbits.
-struct Panel<'a> {
-    title: &'a str,
-    y_label: &'a str,
-    curves: Vec<(String, Vec<(f64, f64)>)>,
-}
-
-/// Draws `panels` stacked vertically, as SVG at `path` and PNG beside it.
-fn plot_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<()> {
-    lagrange_study::register_font();
-    // The same drawing as SVG at `path` and as PNG beside it.
-    let (png, size) = (
-        path.with_extension("png"),
-        (1100, 420 * panels.len() as u32),
-    );
-    macro_rules! draw {
-        ($root:expr) => {{
-            let root = $root;
-            root.fill(&WHITE).map_err(plot_error)?;
-            let root = root.titled(title, (FONT, 20)).map_err(plot_error)?;
-            for (area, panel) in root.split_evenly((panels.len(), 1)).iter().zip(panels) {
-                let points = panel.curves.iter().flat_map(|(_, points)| points);
-                let (x_max, y_min, y_max) = points.fold(
-                    (0.0_f64, f64::INFINITY, f64::NEG_INFINITY),
-                    |(x, low, high), p| (x.max(p.0), low.min(p.1), high.max(p.1)),
-                );
-                let (y_min, y_max) = if y_min.is_finite() && y_max > y_min {
-                    let margin = 0.05 * (y_max - y_min);
-                    (y_min - margin, y_max + margin)
-                } else {
-                    (y_min.min(0.0) - 1.0, y_max.max(0.0) + 1.0)
-                };
-                let mut chart = ChartBuilder::on(area)
-                    .caption(panel.title, (FONT, 16))
-                    .margin(12)
-                    .x_label_area_size(40)
-                    .y_label_area_size(80)
-                    .build_cartesian_2d(0.0..x_max.max(1e-9), y_min..y_max)
-                    .map_err(plot_error)?;
-                chart
-                    .configure_mesh()
-                    .x_desc("time, orbits")
-                    .y_desc(panel.y_label)
-                    .label_style((FONT, 13))
-                    .draw()
-                    .map_err(plot_error)?;
-                for (index, (name, points)) in panel.curves.iter().enumerate() {
-                    let style = PALETTE[index % PALETTE.len()].stroke_width(1);
-                    chart
-                        .draw_series(LineSeries::new(points.iter().copied(), style))
-                        .map_err(plot_error)?
-                        .label(name.clone())
-                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
-                }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font((FONT, 13))
-                    .draw()
-                    .map_err(plot_error)?;
-            }
-            root.present().map_err(plot_error)?;
-        }};
-    }
-    draw!(SVGBackend::new(path, size).into_drawing_area());
-    draw!(BitMapBackend::new(&png, size).into_drawing_area());
-    Ok(())
-}
-
-/// The curves `scale · y[first + j]` for j = 0, 1, 2, named `names[j]`, against orbits.
+/// The curves `value(t, y, j)` for j = 0, 1, 2, named `names[j]`, against orbits.
 fn curves(
     station: &Station,
     history: &StationHistory,
     names: [&str; 3],
     value: impl Fn(f64, &[f64; 18], usize) -> f64,
-) -> Vec<(String, Vec<(f64, f64)>)> {
+) -> Vec<Curve> {
     let period = station.orbital_period();
     (0..3)
         .map(|j| {
-            let points = history
-                .times
-                .iter()
-                .zip(&history.states)
-                .map(|(&t, y)| (t / period, value(t, y, j)))
-                .collect();
-            (names[j].to_owned(), points)
+            let points = history.times.iter().zip(&history.states);
+            let points = points.map(|(&t, y)| (t / period, Some(value(t, y, j))));
+            Curve::new(names[j], points, colour(j))
         })
         .collect()
+}
+
+/// A panel of `curves` against orbits.
+fn panel(title: &str, y_label: &str, curves: Vec<Curve>) -> Panel {
+    Panel::new(title, "time, orbits", y_label, curves)
 }
 
 /// The attitude: ψ1 and ψ2 (the tilt of the spin axis from the orbit normal), and ψ3 less the
@@ -419,18 +339,24 @@ pub fn plot_attitude(station: &Station, history: &StationHistory, path: &Path) -
     );
     phase.truncate(1);
     let panels = [
-        Panel {
-            title: "attitude of R0 relative to the orbital frame (1-2-3)",
-            y_label: "degrees",
-            curves: tilt,
-        },
-        Panel {
-            title: "spin phase less the nominal relative spin",
-            y_label: "degrees",
-            curves: phase,
-        },
+        panel(
+            "attitude of R0 relative to the orbital frame (1-2-3)",
+            "degrees",
+            tilt,
+        ),
+        panel(
+            "spin phase less the nominal relative spin",
+            "degrees",
+            phase,
+        ),
     ];
-    plot_panels(path, "Spinning station: attitude ψ(t)", &panels)
+    write_panels(
+        path,
+        "Spinning station: attitude ψ(t)",
+        1,
+        (1100, 420),
+        &panels,
+    )
 }
 
 /// The deformation: `p` in millimetres and `θ` in milliradians.
@@ -444,23 +370,11 @@ pub fn plot_deformation(station: &Station, history: &StationHistory, path: &Path
         1e3 * y[9 + j]
     });
     let panels = [
-        Panel {
-            title: "displacement p of P1 (on a0, b0, c0)",
-            y_label: "mm",
-            curves: p,
-        },
-        Panel {
-            title: "relative rotation θ of R1 (1-2-3)",
-            y_label: "mrad",
-            curves: theta,
-        },
+        panel("displacement p of P1 (on a0, b0, c0)", "mm", p),
+        panel("relative rotation θ of R1 (1-2-3)", "mrad", theta),
     ];
-    plot_panels(path, "Spinning station: deformation p(t), θ(t)", &panels)
-}
-
-/// plotters' errors become text here.
-fn plot_error<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> anyhow::Error {
-    anyhow!("cannot draw the plot: {error}")
+    let title = "Spinning station: deformation p(t), θ(t)";
+    write_panels(path, title, 1, (1100, 420), &panels)
 }
 
 /// The file names the station example writes.
