@@ -50,7 +50,6 @@ pub mod etkin_lateral;
 pub mod output;
 pub mod pitch_stability;
 mod plot;
-mod polynomial;
 mod printed;
 mod reference;
 pub mod robe_kane;

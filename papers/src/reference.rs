@@ -4,7 +4,7 @@
 //! It shares no code with the generated model, so it is the oracle the report and the tests
 //! compare the generated code with. Section numbers (§) are those of the reference document.
 
-use crate::polynomial::determinant_polynomial;
+use lagrange_runtime::cofactor_characteristic_polynomial;
 use lagrange_runtime::nalgebra::{DMatrix, DVector, Matrix3, Matrix4};
 use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
@@ -226,7 +226,8 @@ impl Reference {
     /// and no state matrix are involved).
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
         let a1 = self.coefficients()[0];
-        determinant_polynomial(self.reduced()).map(|value| a1 * value)
+        let (mass, damping, stiffness) = self.reduced();
+        cofactor_characteristic_polynomial(&mass, &damping, &stiffness).map(|value| a1 * value)
     }
 }
 

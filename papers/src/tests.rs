@@ -3,12 +3,14 @@
 //! an independent numerical linearisation of the energies of its §1; the report machinery is
 //! checked against closed forms.
 
-use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
-use lagrange_runtime::{root_distance, second_order_characteristic_polynomial, Model};
+use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix4, SVector};
+use lagrange_runtime::{
+    linearize_lagrangian, root_distance, second_order_characteristic_polynomial, Model,
+};
 
 use crate::output::report_json;
-use crate::polynomial::multiply;
 use crate::*;
+use lagrange_runtime::polynomial_product;
 
 /// Asserts `|actual − expected| ≤ tolerance`.
 pub(crate) fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
@@ -206,28 +208,22 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         let parameters = case.nominal();
         let model = reference(case);
         let l_eq = model.equilibrium_length();
-        let mut point = SVector::<f64, 8>::zeros();
-        point[0] = l_eq;
-        point[5] = parameters.s;
         // Steps: 0.1 ft and 1e-3 rad for coordinates; rates enter L quadratically, so their
         // differences are exact and any step will do.
         let steps = [0.1, 1e-3, 1e-3, 1e-3, 1.0, 0.1, 0.1, 0.1];
-        let shifted = |shifts: &[(usize, f64)]| {
-            let mut x = point;
-            for &(index, sign) in shifts {
-                x[index] += sign * steps[index];
-            }
-            lagrangian(&parameters, &x)
-        };
-        let second = |a: usize, b: usize| {
-            (shifted(&[(a, 1.0), (b, 1.0)])
-                - shifted(&[(a, 1.0), (b, -1.0)])
-                - shifted(&[(a, -1.0), (b, 1.0)])
-                + shifted(&[(a, -1.0), (b, -1.0)]))
-                / (4.0 * steps[a] * steps[b])
-        };
-        let residual = (shifted(&[(0, 1.0)]) - shifted(&[(0, -1.0)])) / (2.0 * steps[0]);
+        let numeric = linearize_lagrangian(
+            |q, v| {
+                lagrangian(
+                    &parameters,
+                    &SVector::from_iterator(q.iter().chain(v).copied()),
+                )
+            },
+            &[l_eq, 0.0, 0.0, 0.0],
+            &[0.0, parameters.s, 0.0, 0.0],
+            &steps,
+        );
         // Eq. (21)/(47): ∂L/∂l vanishes at l_eq (relative to the tension it balances).
+        let residual = numeric.residual[0];
         assert!(
             residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0),
             "equilibrium residual {residual}"
@@ -244,19 +240,15 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 mu * l_eq * l_eq * s * s
             }
         };
-        let mut mass = Matrix4::zeros();
-        let mut damping = Matrix4::zeros();
-        let mut stiffness = Matrix4::zeros();
-        for i in 0..4 {
-            for j in 0..4 {
-                let scale = coordinate_scale[j] / row_scale(i);
-                mass[(i, j)] = second(4 + i, 4 + j) * s * s * scale;
-                let rate_coupling = second(4 + i, j) - second(i, 4 + j);
-                let dissipative = if i == j { dissipation[i] } else { 0.0 };
-                damping[(i, j)] = (rate_coupling + dissipative) * s * scale;
-                stiffness[(i, j)] = -second(i, j) * scale;
-            }
+        let mut damping = numeric.damping;
+        for (index, dissipative) in dissipation.into_iter().enumerate() {
+            damping[(index, index)] += dissipative;
         }
+        let scaled = |matrix: &DMatrix<f64>, factor: f64| {
+            Matrix4::from_fn(|i, j| matrix[(i, j)] * factor * coordinate_scale[j] / row_scale(i))
+        };
+        let (mass, damping) = (scaled(&numeric.mass, s * s), scaled(&damping, s));
+        let stiffness = scaled(&numeric.stiffness, 1.0);
         let (expected_mass, expected_damping, expected_stiffness) = model.full_matrices();
         for (name, numeric, expected) in [
             ("M", mass, expected_mass),
@@ -362,9 +354,9 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     ];
     let b = a6 + a4 * a4 / a1 + a18;
     let g1 = 2.0 * g.gamma * i_bar / a1;
-    let mut in_phase = multiply(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
+    let mut in_phase = polynomial_product(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
     in_phase[2] += 2.0 * g1 * g1;
-    let product = multiply(&antiphase, &in_phase);
+    let product = polynomial_product(&antiphase, &in_phase);
     let polynomial = model.characteristic_polynomial();
     for power in 0..7 {
         let (monic, expected) = (

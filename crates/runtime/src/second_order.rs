@@ -111,3 +111,103 @@ pub fn least_damped_time_constant(eigenvalues: &[Complex<f64>]) -> Result<Option
     }
     Ok(Some(time_constant))
 }
+
+/// The product of two polynomials given by ascending coefficients.
+///
+/// ```
+/// // (1 + x)(1 − x) = 1 − x²
+/// assert_eq!(lagrange_runtime::polynomial_product(&[1.0, 1.0], &[1.0, -1.0]), [1.0, 0.0, -1.0]);
+/// ```
+pub fn polynomial_product(left: &[f64], right: &[f64]) -> Vec<f64> {
+    let mut product = vec![0.0; (left.len() + right.len()).max(1) - 1];
+    for (i, a) in left.iter().enumerate() {
+        for (j, b) in right.iter().enumerate() {
+            product[i + j] += a * b;
+        }
+    }
+    product
+}
+
+/// `left + sign · right` of two polynomials given by ascending coefficients.
+fn polynomial_combination(left: &[f64], right: &[f64], sign: f64) -> Vec<f64> {
+    (0..left.len().max(right.len()))
+        .map(|power| left.get(power).unwrap_or(&0.0) + sign * right.get(power).unwrap_or(&0.0))
+        .collect()
+}
+
+/// `det(M λ² + C λ + K)` of 3×3 matrices, ascending powers of λ, by cofactor expansion in
+/// polynomial arithmetic: exact, with no eigenvalues and no state matrix (an independent check
+/// of [`second_order_characteristic_polynomial`]).
+pub fn cofactor_characteristic_polynomial(
+    mass: &SMatrix<f64, 3, 3>,
+    damping: &SMatrix<f64, 3, 3>,
+    stiffness: &SMatrix<f64, 3, 3>,
+) -> [f64; 7] {
+    let entry = |row: usize, column: usize| [stiffness[(row, column)], damping[(row, column)], mass[(row, column)]];
+    let minor = |c1: usize, c2: usize| {
+        polynomial_combination(
+            &polynomial_product(&entry(1, c1), &entry(2, c2)),
+            &polynomial_product(&entry(1, c2), &entry(2, c1)),
+            -1.0,
+        )
+    };
+    let first = polynomial_combination(
+        &polynomial_product(&entry(0, 0), &minor(1, 2)),
+        &polynomial_product(&entry(0, 1), &minor(0, 2)),
+        -1.0,
+    );
+    let determinant = polynomial_combination(&first, &polynomial_product(&entry(0, 2), &minor(0, 1)), 1.0);
+    std::array::from_fn(|power| determinant.get(power).copied().unwrap_or(0.0))
+}
+
+/// Lagrange's equations of a Lagrangian, linearised numerically about a steady motion: see
+/// [`linearize_lagrangian`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct NumericLinearization {
+    /// `M = ∂²L/∂q̇∂q̇`.
+    pub mass: DMatrix<f64>,
+    /// `C = ∂²L/∂q̇∂q − ∂²L/∂q∂q̇` (the gyroscopic rate coupling; add `∂²D/∂q̇∂q̇` for
+    /// dissipation).
+    pub damping: DMatrix<f64>,
+    /// `K = −∂²L/∂q∂q`.
+    pub stiffness: DMatrix<f64>,
+    /// `∂L/∂q` at the point, which vanishes at an equilibrium of a steady motion.
+    pub residual: Vec<f64>,
+}
+
+/// The linearisation `M δq̈ + C δq̇ + K δq = 0` of Lagrange's equations
+/// `d/dt ∂L/∂q̇ − ∂L/∂q = 0` about the steady motion `(q0, q̇0)` (constant, with `q̈0 = 0`), by
+/// central differences of `lagrangian(q, q̇)` with the step `steps[i]` in the `i`th component of
+/// `x = (q, q̇)`: an independent check of derived linear equations from the energies alone. A
+/// Lagrangian quadratic in the rates has exact rate differences, whatever their steps.
+///
+/// # Panics
+///
+/// When `rates` and `q0` differ in length or `steps` is not twice as long.
+pub fn linearize_lagrangian(
+    lagrangian: impl Fn(&[f64], &[f64]) -> f64,
+    q0: &[f64],
+    rates: &[f64],
+    steps: &[f64],
+) -> NumericLinearization {
+    let n = q0.len();
+    assert!(rates.len() == n && steps.len() == 2 * n, "x = (q, q̇) and its steps");
+    let at = |shifts: &[(usize, f64)]| {
+        let mut x: Vec<f64> = q0.iter().chain(rates).copied().collect();
+        for &(index, sign) in shifts {
+            x[index] += sign * steps[index];
+        }
+        lagrangian(&x[..n], &x[n..])
+    };
+    let second = |a: usize, b: usize| {
+        (at(&[(a, 1.0), (b, 1.0)]) - at(&[(a, 1.0), (b, -1.0)]) - at(&[(a, -1.0), (b, 1.0)])
+            + at(&[(a, -1.0), (b, -1.0)]))
+            / (4.0 * steps[a] * steps[b])
+    };
+    NumericLinearization {
+        mass: DMatrix::from_fn(n, n, |i, j| second(n + i, n + j)),
+        damping: DMatrix::from_fn(n, n, |i, j| second(n + i, j) - second(i, n + j)),
+        stiffness: DMatrix::from_fn(n, n, |i, j| -second(i, j)),
+        residual: (0..n).map(|i| (at(&[(i, 1.0)]) - at(&[(i, -1.0)])) / (2.0 * steps[i])).collect(),
+    }
+}

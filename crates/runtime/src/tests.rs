@@ -1652,3 +1652,47 @@ fn zeros_on_grid_and_golden_section_maximum_match_closed_forms() {
     let (x, value) = golden_section_maximum(0.0, 3.0, 1e-10, |x| Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))).unwrap();
     assert!((x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15, "{x} {value}");
 }
+
+/// A particle on a spring `k` in a frame turning at `Ω`:
+/// `L = ½m(ẋ² + ẏ²) + mΩ(xẏ − yẋ) + ½mΩ²(x² + y²) − ½k(x² + y²)` linearises to `M = m I`,
+/// the Coriolis coupling `C = [[0, −2mΩ], [2mΩ, 0]]`, `K = (k − mΩ²) I`, and `∂L/∂x` at
+/// `(x, y) = (1, 0)` at rest is `mΩ² − k`.
+#[test]
+fn a_lagrangian_linearises_numerically_to_its_closed_form() {
+    let (m, omega, k) = (2.0, 0.7, 5.0);
+    let lagrangian = |q: &[f64], v: &[f64]| {
+        let r2 = q[0] * q[0] + q[1] * q[1];
+        0.5 * m * (v[0] * v[0] + v[1] * v[1])
+            + m * omega * (q[0] * v[1] - q[1] * v[0])
+            + 0.5 * (m * omega * omega - k) * r2
+    };
+    let linear = linearize_lagrangian(lagrangian, &[1.0, 0.0], &[0.0, 0.0], &[1e-3, 1e-3, 0.1, 0.1]);
+    let expected = [
+        (&linear.mass, [m, 0.0, 0.0, m]),
+        (&linear.damping, [0.0, -2.0 * m * omega, 2.0 * m * omega, 0.0]),
+        (&linear.stiffness, [k - m * omega * omega, 0.0, 0.0, k - m * omega * omega]),
+    ];
+    for (matrix, rows) in expected {
+        let wanted = DMatrix::from_row_slice(2, 2, &rows);
+        assert!((matrix - &wanted).amax() < 1e-9, "{matrix} vs {wanted}");
+    }
+    assert_all_close(&linear.residual, &[m * omega * omega - k, 0.0], 1e-9);
+}
+
+/// `(1 + 2x)(3 − x + x²) = 3 + 5x − x² + 2x³`, and the cofactor expansion of
+/// `det(Mλ² + Cλ + K)` is the state matrix's characteristic polynomial times `det M`.
+#[test]
+fn polynomial_products_and_cofactor_determinants() {
+    assert_eq!(polynomial_product(&[1.0, 2.0], &[3.0, -1.0, 1.0]), [3.0, 5.0, -1.0, 2.0]);
+    let mass = SMatrix::<f64, 3, 3>::new(2.0, 0.3, 0.0, 0.3, 1.5, 0.2, 0.0, 0.2, 1.0);
+    let damping = SMatrix::<f64, 3, 3>::new(0.1, 0.0, 0.4, 0.0, 0.2, 0.0, -0.4, 0.0, 0.3);
+    let stiffness = SMatrix::<f64, 3, 3>::new(4.0, -1.0, 0.0, -1.0, 3.0, -1.0, 0.0, -1.0, 2.0);
+    let cofactor = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
+    let monic =
+        characteristic_polynomial_of(&second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).unwrap()).unwrap();
+    let determinant = mass.determinant();
+    let scaled: Vec<f64> = monic.iter().rev().map(|c| c * determinant).collect();
+    assert_all_close(&cofactor, &scaled, 1e-12);
+    // λ⁰: det K = 4(6 − 1) + 1(−2) = 18.
+    assert_close(cofactor[0], 18.0, 1e-14);
+}

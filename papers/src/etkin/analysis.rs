@@ -11,7 +11,7 @@ use lagrange_runtime::{
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
-use crate::polynomial::multiply;
+use lagrange_runtime::polynomial_product;
 
 /// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
 ///
@@ -165,8 +165,8 @@ pub fn symmetry_factors(
     let symmetric = [difference(stiffness), difference(damping), difference(mass)];
     let (m, c, k) = (block(mass), block(damping), block(stiffness));
     let entry = |index: usize| [k[index], c[index], m[index]];
-    let diagonal = multiply(&entry(0), &entry(3));
-    let off_diagonal = multiply(&entry(1), &entry(2));
+    let diagonal = polynomial_product(&entry(0), &entry(3));
+    let off_diagonal = polynomial_product(&entry(1), &entry(2));
     let mut antisymmetric = [0.0; 5];
     for power in 0..5 {
         antisymmetric[power] = diagonal[power] - off_diagonal[power];
@@ -484,7 +484,7 @@ pub fn analyse_point<M: EtkinModel>(
         .copied()
         .collect();
 
-    let product = multiply(&system.factors.0, &system.factors.1);
+    let product = polynomial_product(&system.factors.0, &system.factors.1);
     let determinant: Vec<f64> = second_order_characteristic_polynomial::<3, 6>(
         &system.mass,
         &system.damping,

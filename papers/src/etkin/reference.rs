@@ -4,7 +4,7 @@
 //! It shares no code with the generated model or with the report's analysis, so it is the
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
-use crate::polynomial::determinant_polynomial;
+use lagrange_runtime::cofactor_characteristic_polynomial;
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
@@ -121,7 +121,8 @@ impl Reference {
     /// `det(M λ² + C λ + K)` of [`Reference::analysed_matrices`], ascending, by cofactor
     /// expansion in polynomial arithmetic (no factorisation and no eigenvalues involved).
     pub fn characteristic_polynomial(&self) -> [f64; 7] {
-        determinant_polynomial(self.analysed_matrices())
+        let (mass, damping, stiffness) = self.analysed_matrices();
+        cofactor_characteristic_polynomial(&mass, &damping, &stiffness)
     }
 
     /// Etkin's closed forms for the steady response (§11, his Eqs. 3.6–3.9), in his sign

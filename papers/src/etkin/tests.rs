@@ -8,9 +8,10 @@ use std::f64::consts::{LN_2, TAU};
 use std::sync::OnceLock;
 
 use indicatif::ProgressBar;
-use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
+use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues_dynamic, second_order_characteristic_polynomial, ModeKind, Model,
+    eigenvalues_dynamic, linearize_lagrangian, polynomial_product,
+    second_order_characteristic_polynomial, ModeKind, Model,
 };
 
 use super::output::{report_json, Report};
@@ -34,8 +35,6 @@ fn reference(b_over_a: f64, r: f64) -> Reference {
         parameters: table_i(b_over_a, r),
     }
 }
-
-use crate::polynomial::multiply;
 
 /// The coefficients of §9's closed forms for the Table I family: `X = 0.005 b/a`, `L = b/a`,
 /// `I = 1 + (X/0.3)[(1+L)² + L²/3]`, `I1 = (X/0.6)(L + 4L²/3)`,
@@ -187,55 +186,35 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
     // A point away from Table I: A_b ≠ C_b, other mass ratios and a slow orbit.
     let general = parameter_sets()[3];
     for parameters in [table_point, general] {
-        let (n0, steps) = (
-            parameters.n0,
-            [
-                2e-4,
-                2e-4,
-                2e-4,
-                0.1 * parameters.n0,
-                0.1 * parameters.n0,
-                0.1 * parameters.n0,
-            ],
-        );
-        // x = (q, q̇); the value of L with the listed shifts of x by ± one step.
-        let shifted = |shifts: &[(usize, f64)], nu_dot: f64| {
-            let mut x = [0.0; 6];
-            for &(index, sign) in shifts {
-                x[index] += sign * steps[index];
-            }
-            lagrangian(
-                &parameters,
-                [x[0], x[1], x[2]],
-                [x[3], x[4], x[5]],
-                nu_dot,
-                n0 * n0,
+        let n0 = parameters.n0;
+        // x = (θ, α, β, ν) and their rates: ν is cyclic, so M's last column is g = ∂²L/∂q̇∂ν̇
+        // (L is quadratic in the rates, so their differences are exact up to rounding).
+        let linearized = |nu_dot: f64, tidal: f64| {
+            let rate = 0.1 * n0;
+            linearize_lagrangian(
+                |q, v| {
+                    lagrangian(
+                        &parameters,
+                        [q[0], q[1], q[2]],
+                        [v[0], v[1], v[2]],
+                        v[3],
+                        tidal,
+                    )
+                },
+                &[0.0; 4],
+                &[0.0, 0.0, 0.0, nu_dot],
+                &[2e-4, 2e-4, 2e-4, 1.0, rate, rate, rate, rate],
             )
         };
-        let second = |a: usize, b: usize| {
-            (shifted(&[(a, 1.0), (b, 1.0)], n0)
-                - shifted(&[(a, 1.0), (b, -1.0)], n0)
-                - shifted(&[(a, -1.0), (b, 1.0)], n0)
-                + shifted(&[(a, -1.0), (b, -1.0)], n0))
-                / (4.0 * steps[a] * steps[b])
-        };
+        let numeric = linearized(n0, n0 * n0);
         let (expected_mass, expected_damping, expected_stiffness) =
             Reference { parameters }.dimensional_matrices();
-        let mut mass = Matrix3::zeros();
-        let mut damping = Matrix3::zeros();
-        let mut stiffness = Matrix3::zeros();
-        for i in 0..3 {
-            for j in 0..3 {
-                mass[(i, j)] = second(3 + i, 3 + j);
-                let hinge = if i == j && i > 0 { parameters.c } else { 0.0 };
-                damping[(i, j)] = second(3 + i, j) - second(i, 3 + j) + hinge;
-                stiffness[(i, j)] = -second(i, j);
-            }
-        }
+        let block = |matrix: &DMatrix<f64>| Matrix3::from_fn(|i, j| matrix[(i, j)]);
+        let hinges = Matrix3::from_diagonal(&Vector3::new(0.0, parameters.c, parameters.c));
         for (name, numeric, expected) in [
-            ("M", mass, expected_mass),
-            ("C", damping, expected_damping),
-            ("K", stiffness, expected_stiffness),
+            ("M", block(&numeric.mass), expected_mass),
+            ("C", block(&numeric.damping) + hinges, expected_damping),
+            ("K", block(&numeric.stiffness), expected_stiffness),
         ] {
             let scale = expected.amax();
             assert!(
@@ -243,18 +222,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 "{name}: numerical linearisation {numeric}, reference {expected}"
             );
         }
-        // g = ∂²L/∂q̇∂ν̇, by differences in ν̇ (L is quadratic in the rates, so they are exact
-        // up to rounding).
-        let rate_step = 0.1 * n0;
-        let g: Vec<f64> = (0..3)
-            .map(|i| {
-                (shifted(&[(3 + i, 1.0)], n0 + rate_step)
-                    - shifted(&[(3 + i, -1.0)], n0 + rate_step)
-                    - shifted(&[(3 + i, 1.0)], n0 - rate_step)
-                    + shifted(&[(3 + i, -1.0)], n0 - rate_step))
-                    / (4.0 * steps[3 + i] * rate_step)
-            })
-            .collect();
+        let g: Vec<f64> = (0..3).map(|i| numeric.mass[(i, 3)]).collect();
         let [i, i1, ..] = Reference { parameters }.dimensional_inertias();
         for (index, expected) in [i, i1, i1].into_iter().enumerate() {
             assert_within(g[index], expected, 1e-6 * i, &format!("g[{index}]"));
@@ -271,14 +239,8 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         );
         // q = 0 is an equilibrium whatever the frame rate and the tidal factor.
         for (nu_dot, tidal) in [(n0, n0 * n0), (1.3 * n0, 1.6 * n0 * n0)] {
-            for index in 0..3 {
-                let mut plus = [0.0; 3];
-                let mut minus = [0.0; 3];
-                plus[index] = 1e-4;
-                minus[index] = -1e-4;
-                let slope = (lagrangian(&parameters, plus, [0.0; 3], nu_dot, tidal)
-                    - lagrangian(&parameters, minus, [0.0; 3], nu_dot, tidal))
-                    / 2e-4;
+            let residual = linearized(nu_dot, tidal).residual;
+            for (index, slope) in residual[..3].iter().enumerate() {
                 assert!(
                     slope.abs() < 1e-9 * i * n0 * n0,
                     "∂L/∂q[{index}] = {slope} at q = 0"
@@ -330,7 +292,7 @@ fn section7_factors_multiply_to_the_determinant() {
     for (b_over_a, r) in [(1.0, 0.0), (2.5, 0.15), (5.0, 0.4), (11.0, 1.0)] {
         let model = reference(b_over_a, r);
         let (quadratic, quartic) = model.section7_factors();
-        let product = multiply(&quadratic, &quartic);
+        let product = polynomial_product(&quadratic, &quartic);
         let determinant = model.characteristic_polynomial();
         let scale = determinant
             .iter()
@@ -345,8 +307,8 @@ fn section7_factors_multiply_to_the_determinant() {
         assert_each_within(&ascending, &determinant, 1e-9 * scale, "runtime λ^k");
         // §7: the quartic is (Iλ² + 3I4)((I2+I3)λ² + rλ + 3I1) − 2I1²(λ² + 3)².
         let [i, i1, i2, i3, i4, r] = model.coefficients();
-        let mut expected = multiply(&[3.0 * i4, 0.0, i], &[3.0 * i1, r, i2 + i3]);
-        for (power, value) in multiply(&[3.0, 0.0, 1.0], &[3.0, 0.0, 1.0])
+        let mut expected = polynomial_product(&[3.0 * i4, 0.0, i], &[3.0 * i1, r, i2 + i3]);
+        for (power, value) in polynomial_product(&[3.0, 0.0, 1.0], &[3.0, 0.0, 1.0])
             .iter()
             .enumerate()
         {
@@ -1136,7 +1098,7 @@ fn generated_model_matches_the_reference() {
                 "monic quartic",
             );
         }
-        let product = multiply(&quadratic, &quartic);
+        let product = polynomial_product(&quadratic, &quartic);
         let what = "factor product λ^k";
         assert_each_within(&product, &polynomial, 1e-12 * largest(&polynomial), what);
         // The roots of the two linearisations in true anomaly, and the operating point q = 0 at
