@@ -145,19 +145,19 @@ pub fn report_json(
         "csv": files::STUDY_CSV,
         "plots": { "symmetric": files::SYMMETRIC_PLOT, "nonsymmetric": files::NONSYMMETRIC_PLOT },
         "studies": studies.iter().map(|study| {
-            let optimum = study.optimum();
+            let optimum = study.minimum();
             json!({
-                "case": study.case.name(),
+                "case": study.key.name(),
                 "parameter": study.parameter.name,
                 "label": study.parameter.label,
                 "nominal": study.nominal,
                 "least_damped_time_constant_s_at_nominal": study.at_nominal(),
                 "range": [study.points.first().map(|p| p.value), study.points.last().map(|p| p.value)],
                 "points": study.points.len(),
-                "unstable_points": study.points.iter().filter(|point| !point.stable()).count(),
+                "unstable_points": study.points.iter().filter(|point| !point.defined()).count(),
                 "optimum_value": optimum.map(|(value, _)| value),
                 "optimum_least_damped_time_constant_s": optimum.map(|(_, time)| time),
-                "optimal_range": study.optimal_range().map(|(low, high)| [low, high]),
+                "optimal_range": study.near_minimum(crate::OPTIMUM_TOLERANCE).map(|(low, high)| [low, high]),
                 "optimal_range_tolerance": crate::OPTIMUM_TOLERANCE,
             })
         }).collect::<Vec<_>>(),
@@ -471,8 +471,8 @@ fn study_table(out: &mut String, studies: &[Study]) {
         "case", "parameter", "nominal", "at nominal, s", "optimum", "at optimum, s", "unstable"
     );
     for study in studies {
-        let optimum = study.optimum();
-        let optimum_text = match study.optimal_range() {
+        let optimum = study.minimum();
+        let optimum_text = match study.near_minimum(crate::OPTIMUM_TOLERANCE) {
             Some((low, high)) if low != high => {
                 format!("{}–{}", significant(low, 4), significant(high, 4))
             }
@@ -481,13 +481,13 @@ fn study_table(out: &mut String, studies: &[Study]) {
         let _ = writeln!(
             out,
             "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
-            study.case.name(),
+            study.key.name(),
             study.parameter.label,
             significant(study.nominal, 5),
             seconds(study.at_nominal()),
             optimum_text,
             seconds(optimum.map(|(_, time)| time)),
-            study.points.iter().filter(|point| !point.stable()).count()
+            study.points.iter().filter(|point| !point.defined()).count()
         );
     }
 }

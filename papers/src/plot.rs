@@ -20,7 +20,7 @@ const Y_CAP_OVER_NOMINAL: f64 = 4.0;
 pub fn plot_studies(studies: &[Study], case: Case, figure: &str, path: &Path) -> Result<()> {
     let panels: Vec<Panel> = studies
         .iter()
-        .filter(|study| study.case == case)
+        .filter(|study| study.key == case)
         .map(panel)
         .collect();
     if panels.is_empty() {
@@ -40,7 +40,7 @@ fn panel(study: &Study) -> Panel {
     let largest = study
         .points
         .iter()
-        .filter_map(|point| point.least_damped_time_constant_s)
+        .filter_map(|point| point.quantity)
         .fold(0.0_f64, f64::max);
     let at_nominal = study.at_nominal().unwrap_or(largest);
     let top = (1.1 * largest).min(Y_CAP_OVER_NOMINAL * at_nominal);
@@ -51,8 +51,8 @@ fn panel(study: &Study) -> Panel {
         String::new()
     };
     let points = study.points.iter();
-    let time_constant = points.map(|point| (point.value, point.least_damped_time_constant_s));
-    let unstable = study.points.iter().filter(|point| !point.stable());
+    let time_constant = points.map(|point| (point.value, point.quantity));
+    let unstable = study.points.iter().filter(|point| !point.defined());
     let unstable = unstable.map(|point| (point.value, Some(0.0)));
     let curves = vec![
         Curve::new("", time_constant, colour(0)),

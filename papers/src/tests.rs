@@ -585,24 +585,11 @@ fn drop_zero_roots_drops_the_two_smallest() {
 }
 
 #[test]
-fn study_values_span_the_range_and_include_the_nominal_value() {
-    let values = study_values(CABLE_STIFFNESS, 1000.0, 5);
-    assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
-    let values = study_values(ROTARY_RESTORING, 5000.0, 5);
-    assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
-    let nominal = Case::Nonsymmetric.nominal();
-    let parameters = ROTARY_DAMPING.with_value(&nominal, 7.0).expect("k1, k2");
-    assert_eq!((parameters.k1, parameters.k2), (7.0, 7.0));
-    let parameters = ROTARY_RESTORING.with_value(&nominal, 3.0).expect("c1, c2");
-    assert_eq!((parameters.c1, parameters.c2), (3.0, 3.0));
-}
-
-#[test]
 fn studies_run_on_every_case_and_parameter_and_write_csv() {
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
     let keys: Vec<(&str, &str)> = studies
         .iter()
-        .map(|study| (study.case.name(), study.parameter.name))
+        .map(|study| (study.key.name(), study.parameter.name))
         .collect();
     assert_eq!(
         keys,
@@ -616,10 +603,10 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
         ]
     );
     // The symmetric k1 study starts at k1 = 0, where the antiphase mode is undamped.
-    assert!(!studies[1].points[0].stable());
+    assert!(!studies[1].points[0].defined());
     // At every study's nominal point the time constant is the nominal design's.
     for study in &studies {
-        let nominal = least_damped_time_constant_s(&reference(study.case))
+        let nominal = least_damped_time_constant_s(&reference(study.key))
             .expect("nominal")
             .expect("stable");
         assert_eq!(study.at_nominal(), Some(nominal));

@@ -74,3 +74,69 @@ fn panels_are_written_labelled_and_clipped_at_the_top() {
     let clipped = crate::clipped_segments(&[(0.0, Some(0.0), 0), (2.0, Some(2.0), 0)], 1.0);
     assert_eq!(clipped, [vec![(0.0, 0.0), (1.0, 1.0)]]);
 }
+
+/// A swept parameter's values span its range with the nominal value added, and setting it sets
+/// every model parameter it ties.
+#[test]
+fn swept_values_span_the_range_and_include_the_nominal_value() {
+    use crate::SweptParameter;
+    let swept = |range| SweptParameter {
+        name: "x",
+        parameters: &["l", "g"],
+        label: "x",
+        range,
+    };
+    let values = swept((100.0, 5000.0)).values(1000.0, 5);
+    assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
+    let values = swept((0.0, 20_000.0)).values(5000.0, 5);
+    assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
+    let pendulum = lagrange_models::SimplePendulum {
+        m: 1.0,
+        l: 1.0,
+        g: 9.81,
+        c: 0.0,
+    };
+    let changed = swept((0.0, 1.0)).with_value(&pendulum, 7.0).unwrap();
+    assert_eq!((changed.l, changed.g, changed.m), (7.0, 7.0, 1.0));
+}
+
+/// The natural frequency `√(g/l)` of an undamped pendulum swept over `g = 1 … 4` (and its
+/// nominal 2.25) from two base models, `l = 1` and `l = 4`: least at `g = 1`, `1` and `1/2`.
+#[test]
+fn scalar_sweeps_follow_the_closed_form_and_find_the_minimum() {
+    use crate::{scalar_sweeps, SweptParameter};
+    let gravity = SweptParameter {
+        name: "g",
+        parameters: &["g"],
+        label: "g, m/s²",
+        range: (1.0, 4.0),
+    };
+    let pendulum = |l| lagrange_models::SimplePendulum {
+        m: 1.0,
+        l,
+        g: 2.25,
+        c: 0.0,
+    };
+    let plans = [(1.0, pendulum(1.0), gravity), (4.0, pendulum(4.0), gravity)];
+    let frequency = |model: &lagrange_models::SimplePendulum| {
+        let modes = lagrange_runtime::Model::linear_system(model)?.modes()?;
+        Ok(modes.first().map(|shape| shape.mode.natural_frequency))
+    };
+    let hidden = indicatif::ProgressBar::hidden();
+    let sweeps = scalar_sweeps(&plans, 4, frequency, &hidden).unwrap();
+    for sweep in &sweeps {
+        let l = sweep.key;
+        let values: Vec<f64> = sweep.points.iter().map(|point| point.value).collect();
+        assert_eq!(values, [1.0, 2.0, 2.25, 3.0, 4.0]);
+        for point in &sweep.points {
+            let expected = (point.value / l).sqrt();
+            assert!((point.quantity.unwrap() - expected).abs() < 1e-12 * expected);
+        }
+        let at_nominal = sweep.at_nominal().unwrap();
+        assert!((at_nominal - (2.25 / l).sqrt()).abs() < 1e-12);
+        let (at, least) = sweep.minimum().unwrap();
+        assert!(at == 1.0 && (least - 1.0 / l.sqrt()).abs() < 1e-12);
+        // Within 45 % of the least: √2 = 1.414 is, √2.25 = 1.5 is not.
+        assert_eq!(sweep.near_minimum(0.45), Some((1.0, 2.0)));
+    }
+}
