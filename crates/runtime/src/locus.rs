@@ -96,6 +96,33 @@ pub fn golden_section_maximum<E>(
     Ok((x, f(x)?))
 }
 
+/// The local maxima of a curve sampled on `grid` (the interior samples greater than the one
+/// before and not less than the one after), each refined by [`golden_section_maximum`] of `f`
+/// between its grid neighbours to `tolerance`, as `(x, f(x))`, by increasing `x`. A sample that
+/// is `None` marks a pole (an exact resonance, where `f` is not defined): a maximum of infinite
+/// value at its grid point.
+///
+/// # Errors
+///
+/// The first error of `f`.
+pub fn refined_maxima<E>(
+    grid: &[f64],
+    samples: &[Option<f64>],
+    tolerance: f64,
+    f: impl Fn(f64) -> Result<f64, E>,
+) -> Result<Vec<(f64, f64)>, E> {
+    let value = |index: usize| samples[index].unwrap_or(f64::INFINITY);
+    let mut maxima = Vec::new();
+    for index in 1..grid.len().min(samples.len()).saturating_sub(1) {
+        if samples[index].is_none() {
+            maxima.push((grid[index], f64::INFINITY));
+        } else if value(index) > value(index - 1) && value(index) >= value(index + 1) {
+            maxima.push(golden_section_maximum(grid[index - 1], grid[index + 1], tolerance, &f)?);
+        }
+    }
+    Ok(maxima)
+}
+
 /// Eigenvalue branches of a root locus: `points[k]` are the eigenvalues at the k-th parameter
 /// value, and branch `b` of the result holds, for each k, the eigenvalue that continues branch
 /// `b` from point k − 1 (the nearest ones are matched first).

@@ -211,3 +211,55 @@ pub fn linearize_lagrangian(
         residual: (0..n).map(|i| (at(&[(i, 1.0)]) - at(&[(i, -1.0)])) / (2.0 * steps[i])).collect(),
     }
 }
+
+/// The two factors of `det(M λ² + C λ + K)`, ascending, of a 3-coordinate system symmetric under
+/// exchanging its second and third coordinates (a mirror: `q2 ↔ q3`, `q1` fixed), found from the
+/// matrices alone: in the coordinates `q1`, `s = (q2 + q3)/2`, `d = (q2 − q3)/2`, with the rows
+/// `q1`, `(q2 + q3)/2` and `(q2 − q3)/2`, the system is block diagonal. The `d` block (`q1 = 0`,
+/// `q3 = −q2`) gives the quadratic, the `(q1, s)` block (`q2 = q3`) the quartic, and their
+/// product is `det(M λ² + C λ + K)` (the row and column changes have determinants −1/2 and −2).
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] for a NaN or infinite entry, and [`Error::InvalidArgument`] when a
+/// matrix is not symmetric under the exchange (beyond rounding).
+pub fn mirror_factors(
+    mass: &SMatrix<f64, 3, 3>,
+    damping: &SMatrix<f64, 3, 3>,
+    stiffness: &SMatrix<f64, 3, 3>,
+) -> Result<([f64; 3], [f64; 5]), Error> {
+    for (name, matrix) in [("M", mass), ("C", damping), ("K", stiffness)] {
+        if !matrix.iter().all(|value| value.is_finite()) {
+            return Err(Error::NonFinite { what: "a matrix" });
+        }
+        let mut mirrored = *matrix;
+        mirrored.swap_rows(1, 2);
+        mirrored.swap_columns(1, 2);
+        let scale = matrix.amax().max(f64::MIN_POSITIVE);
+        if (mirrored - matrix).amax() > 16.0 * f64::EPSILON * scale {
+            return Err(Error::InvalidArgument(format!(
+                "{name} is not symmetric under exchanging its last two coordinates: {matrix}"
+            )));
+        }
+    }
+    // An entry of the polynomial matrix after the change of rows and columns, as a function of
+    // the entries of one of the matrices.
+    let difference = |x: &SMatrix<f64, 3, 3>| 0.5 * (x[(1, 1)] - x[(1, 2)] - x[(2, 1)] + x[(2, 2)]);
+    let block = |x: &SMatrix<f64, 3, 3>| {
+        [
+            x[(0, 0)],
+            x[(0, 1)] + x[(0, 2)],
+            0.5 * (x[(1, 0)] + x[(2, 0)]),
+            0.5 * (x[(1, 1)] + x[(1, 2)] + x[(2, 1)] + x[(2, 2)]),
+        ]
+    };
+    let quadratic = [difference(stiffness), difference(damping), difference(mass)];
+    let (m, c, k) = (block(mass), block(damping), block(stiffness));
+    let entry = |index: usize| [k[index], c[index], m[index]];
+    let quartic = polynomial_combination(
+        &polynomial_product(&entry(0), &entry(3)),
+        &polynomial_product(&entry(1), &entry(2)),
+        -1.0,
+    );
+    Ok((quadratic, std::array::from_fn(|power| quartic[power])))
+}

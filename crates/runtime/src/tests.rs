@@ -1696,3 +1696,59 @@ fn polynomial_products_and_cofactor_determinants() {
     // λ⁰: det K = 4(6 − 1) + 1(−2) = 18.
     assert_close(cofactor[0], 18.0, 1e-14);
 }
+
+/// The 1-2-3 direction cosines written out (`C_ij` of Rx Ry Rz), and the angular velocity on the
+/// rotated frame from `[ω×] = Cᵀ Ċ`, `Ċ` by central differences along the rates.
+#[test]
+fn rotation_123_and_its_angular_velocity_are_the_closed_forms() {
+    let (angles, rates) = ([0.4, -0.7, 2.1], [0.3, -1.1, 0.8]);
+    let [(c1, s1), (c2, s2), (c3, s3)] = angles.map(|angle: f64| (angle.cos(), angle.sin()));
+    #[rustfmt::skip]
+    let written_out = nalgebra::Matrix3::new(
+        c2 * c3,                 -c2 * s3,                 s2,
+        s1 * s2 * c3 + c1 * s3,  -s1 * s2 * s3 + c1 * c3,  -s1 * c2,
+        -c1 * s2 * c3 + s1 * s3, c1 * s2 * s3 + s1 * c3,   c1 * c2,
+    );
+    assert!((rotation_123(angles) - written_out).norm() < 1e-15);
+    let h = 1e-6;
+    let along = |sign: f64| rotation_123(std::array::from_fn(|i| angles[i] + sign * h * rates[i]));
+    let skew = written_out.transpose() * (along(1.0) - along(-1.0)) / (2.0 * h);
+    let omega = angle_rates_123(angles, rates);
+    for (value, expected) in [(skew[(2, 1)], omega[0]), (skew[(0, 2)], omega[1]), (skew[(1, 0)], omega[2])] {
+        assert_close(value, expected, 1e-8);
+    }
+}
+
+/// A system symmetric under `q2 ↔ q3`, `X = [[a, b, b], [b, c, d], [b, d, c]]` for each of M, C
+/// and K: the antisymmetric motion's quadratic has the coefficients `c − d` of K, C and M, and
+/// the product of the factors is the cofactor expansion of `det(Mλ² + Cλ + K)`.
+#[test]
+fn mirror_factors_split_the_determinant_of_a_mirror_symmetric_system() {
+    let mirror = |a: f64, b: f64, c: f64, d: f64| SMatrix::<f64, 3, 3>::new(a, b, b, b, c, d, b, d, c);
+    let (mass, damping, stiffness) =
+        (mirror(4.0, 0.5, 1.2, 0.1), mirror(0.0, 0.0, 0.3, 0.0), mirror(3.0, 0.4, 1.5, -0.2));
+    let (quadratic, quartic) = mirror_factors(&mass, &damping, &stiffness).unwrap();
+    assert_all_close(&quadratic, &[1.7, 0.3, 1.1], 1e-15);
+    let product = polynomial_product(&quadratic, &quartic);
+    let determinant = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
+    assert_all_close(&product, &determinant, 1e-13);
+    let mut lopsided = mass;
+    lopsided[(1, 1)] = 2.0;
+    assert!(mirror_factors(&lopsided, &damping, &stiffness).is_err());
+}
+
+/// `sin x` sampled on `0, 0.1, …, 6.2` has one local maximum, refined to `(π/2, 1)`; a missing
+/// sample is a pole, an infinite maximum where it is.
+#[test]
+fn refined_maxima_of_a_sampled_sine_and_a_pole() {
+    let grid: Vec<f64> = (0..63).map(|k| k as f64 / 10.0).collect();
+    let mut samples: Vec<Option<f64>> = grid.iter().map(|x| Some(x.sin())).collect();
+    let sine = |x: f64| Ok::<f64, Error>(x.sin());
+    let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
+    assert_eq!(maxima.len(), 1);
+    assert_close(maxima[0].0, PI / 2.0, 1e-5);
+    assert_close(maxima[0].1, 1.0, 1e-12);
+    samples[40] = None;
+    let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
+    assert_eq!(maxima[1], (4.0, f64::INFINITY));
+}

@@ -5,9 +5,10 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, modes_from_eigenvalues,
-    polynomial_roots, quadratic_roots, root_distance, second_order_characteristic_polynomial,
-    second_order_state_matrix, with_parameters_of, Error, ModeKind, Model,
+    eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, mirror_factors,
+    modes_from_eigenvalues, polynomial_roots, quadratic_roots, root_distance,
+    second_order_characteristic_polynomial, second_order_state_matrix, with_parameters_of, Error,
+    ModeKind, Model,
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
@@ -123,11 +124,9 @@ fn monic(coefficients: &[f64]) -> Vec<f64> {
 }
 
 /// The two factors of `det(Mλ² + Cλ + K)` for a system symmetric under exchanging the rods
-/// (`α ↔ β`), ascending, found without any formula of the model: in the coordinates
-/// `θ`, `s = (α+β)/2`, `d = (α−β)/2` with the rows `θ`, `(α+β)/2` and `(α−β)/2`, the system is
-/// block diagonal. The `d` block is the symmetric mode (`θ = 0`, `β = −α`), the `(θ, s)` block
-/// the antisymmetric modes (`α = β`), and the product of their determinants is
-/// `det(Mλ² + Cλ + K)` (the row and column changes have determinants −1/2 and −2).
+/// (`α ↔ β`), ascending, found without any formula of the model (the runtime's
+/// `mirror_factors`): the quadratic of the symmetric mode (`θ = 0`, `β = −α`) and the quartic
+/// of the antisymmetric modes (`α = β`).
 ///
 /// # Errors
 ///
@@ -137,41 +136,7 @@ pub fn symmetry_factors(
     damping: &Matrix3<f64>,
     stiffness: &Matrix3<f64>,
 ) -> Result<([f64; 3], [f64; 5])> {
-    for (name, matrix) in [("M", mass), ("C", damping), ("K", stiffness)] {
-        ensure!(
-            matrix.iter().all(|value| value.is_finite()),
-            "{name} has a non-finite entry"
-        );
-        let mut mirrored = *matrix;
-        mirrored.swap_rows(1, 2);
-        mirrored.swap_columns(1, 2);
-        let scale = matrix.amax().max(f64::MIN_POSITIVE);
-        ensure!(
-            (mirrored - matrix).amax() <= 16.0 * f64::EPSILON * scale,
-            "{name} is not symmetric under exchanging the rods (α ↔ β): {matrix}"
-        );
-    }
-    // The entry of the polynomial matrix M λ² + C λ + K after the change of rows and columns,
-    // as a function of the entries of one matrix.
-    let difference = |x: &Matrix3<f64>| 0.5 * (x[(1, 1)] - x[(1, 2)] - x[(2, 1)] + x[(2, 2)]);
-    let block = |x: &Matrix3<f64>| {
-        [
-            x[(0, 0)],
-            x[(0, 1)] + x[(0, 2)],
-            0.5 * (x[(1, 0)] + x[(2, 0)]),
-            0.5 * (x[(1, 1)] + x[(1, 2)] + x[(2, 1)] + x[(2, 2)]),
-        ]
-    };
-    let symmetric = [difference(stiffness), difference(damping), difference(mass)];
-    let (m, c, k) = (block(mass), block(damping), block(stiffness));
-    let entry = |index: usize| [k[index], c[index], m[index]];
-    let diagonal = polynomial_product(&entry(0), &entry(3));
-    let off_diagonal = polynomial_product(&entry(1), &entry(2));
-    let mut antisymmetric = [0.0; 5];
-    for power in 0..5 {
-        antisymmetric[power] = diagonal[power] - off_diagonal[power];
-    }
-    Ok((symmetric, antisymmetric))
+    mirror_factors(mass, damping, stiffness).context("the symmetry split under α ↔ β")
 }
 
 impl ConventionSystem {

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{golden_section_maximum, zeros_on_grid};
+use lagrange_runtime::{refined_maxima, zeros_on_grid};
 use rayon::prelude::*;
 
 use super::{
@@ -274,27 +274,15 @@ fn peaks_of<M: EtkinModel>(
     convention: Convention,
     pick: fn((f64, f64)) -> f64,
 ) -> Result<Vec<Peak>> {
-    let value = |index: usize| curve[index].unwrap_or(f64::INFINITY);
     let amplitude = |x: f64| -> Result<f64> {
         Ok(amplitudes::<M>(x, r, convention)?.map_or(f64::INFINITY, pick))
     };
-    let mut peaks = Vec::new();
-    for index in 1..grid.len().saturating_sub(1) {
-        if curve[index].is_none() {
-            peaks.push(Peak {
-                b_over_a: grid[index],
-                amplitude: f64::INFINITY,
-            });
-        } else if value(index) > value(index - 1) && value(index) >= value(index + 1) {
-            let (b_over_a, amplitude) =
-                golden_section_maximum(grid[index - 1], grid[index + 1], 1e-10, amplitude)?;
-            peaks.push(Peak {
-                b_over_a,
-                amplitude,
-            });
-        }
-    }
-    Ok(peaks)
+    let maxima = refined_maxima(grid, curve, 1e-10, amplitude)?;
+    let peak = |(b_over_a, amplitude)| Peak {
+        b_over_a,
+        amplitude,
+    };
+    Ok(maxima.into_iter().map(peak).collect())
 }
 
 /// The resonances and the response peaks of the sweep.

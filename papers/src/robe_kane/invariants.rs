@@ -11,46 +11,9 @@
 //! Nothing here is shared with [`super::Reference`].
 
 use lagrange_runtime::nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+pub use lagrange_runtime::{angle_rates_123, rotation_123};
 
 use super::{Orbit, RobeKaneParameters, State};
-
-/// The direction cosines of body-fixed 1-2-3 angles, `C = Rx(a1) Ry(a2) Rz(a3)`: column `j` is
-/// the rotated frame's axis `j` on the original frame, so `C_ij = n_i·a0_j` for ψ and
-/// `C_ij = a0_i·a1_j` for θ (§1).
-pub fn rotation_123(angles: [f64; 3]) -> Matrix3<f64> {
-    let [x, y, z] = angles;
-    let (cx, sx, cy, sy, cz, sz) = (x.cos(), x.sin(), y.cos(), y.sin(), z.cos(), z.sin());
-    #[rustfmt::skip]
-    let rx = Matrix3::new(
-        1.0, 0.0, 0.0,
-        0.0, cx,  -sx,
-        0.0, sx,  cx,
-    );
-    #[rustfmt::skip]
-    let ry = Matrix3::new(
-        cy,  0.0, sy,
-        0.0, 1.0, 0.0,
-        -sy, 0.0, cy,
-    );
-    #[rustfmt::skip]
-    let rz = Matrix3::new(
-        cz,  -sz, 0.0,
-        sz,  cz,  0.0,
-        0.0, 0.0, 1.0,
-    );
-    rx * ry * rz
-}
-
-/// `E(θ)θ̇`, the angular velocity of body-fixed 1-2-3 angles on the rotated frame (§2).
-pub fn angle_rates_123(angles: [f64; 3], rates: [f64; 3]) -> Vector3<f64> {
-    let [_, y, z] = angles;
-    let (cy, sy, cz, sz) = (y.cos(), y.sin(), z.cos(), z.sin());
-    Vector3::new(
-        cy * cz * rates[0] + sz * rates[1],
-        -cy * sz * rates[0] + cz * rates[1],
-        sy * rates[0] + rates[2],
-    )
-}
 
 /// `I = diag(A, B, C)`.
 fn inertia(parameters: &RobeKaneParameters) -> Matrix3<f64> {

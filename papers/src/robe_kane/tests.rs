@@ -375,23 +375,9 @@ fn a_rigid_spin_about_a_principal_axis_has_the_associated_rigid_body_energy_and_
         let momentum = angular_momentum(&parameters, &y);
         let mut on_a0 = Vector3::zeros();
         on_a0[axis] = associated[axis] * spin;
-        // n_i·a0_j = C(ψ)_ij, with the matrix written out independently of `rotation_123`.
-        let (c1, s1, c2, s2, c3, s3) = (
-            psi[0].cos(),
-            psi[0].sin(),
-            psi[1].cos(),
-            psi[1].sin(),
-            psi[2].cos(),
-            psi[2].sin(),
-        );
-        #[rustfmt::skip]
-        let direction_cosines = lagrange_runtime::nalgebra::Matrix3::new(
-            c2 * c3,                 -c2 * s3,                 s2,
-            s1 * s2 * c3 + c1 * s3,  -s1 * s2 * s3 + c1 * c3,  -s1 * c2,
-            -c1 * s2 * c3 + s1 * s3, c1 * s2 * s3 + s1 * c3,   c1 * c2,
-        );
-        assert!((rotation_123(psi) - direction_cosines).norm() < 1e-15);
-        let expected = direction_cosines * on_a0;
+        // n_i·a0_j = C(ψ)_ij (the runtime's `rotation_123`, checked there against the matrix
+        // written out).
+        let expected = rotation_123(psi) * on_a0;
         assert!(
             (momentum - expected).norm() <= 1e-13 * expected.norm(),
             "H about axis {axis}: {momentum} vs {expected}"
