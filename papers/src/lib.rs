@@ -63,25 +63,34 @@ pub use printed::*;
 pub use reference::Reference;
 pub use study::*;
 
-/// The output directory of a report whose only argument is `--out DIR`, created if missing.
+/// The output directory of a report whose only argument is `--out DIR`, created if missing
+/// (a bad command line prints the usage and exits).
 ///
 /// # Errors
 ///
-/// With `usage` when the arguments are not exactly `--out DIR`, or when the directory cannot
-/// be created.
-pub fn out_directory_argument(usage: &str) -> anyhow::Result<std::path::PathBuf> {
-    use anyhow::Context;
-    let mut arguments = std::env::args().skip(1);
-    let out = match (
-        arguments.next().as_deref(),
-        arguments.next(),
-        arguments.next(),
-    ) {
-        (Some("--out"), Some(path), None) => std::path::PathBuf::from(path),
-        _ => anyhow::bail!("{usage}"),
-    };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+/// When the directory cannot be created.
+pub fn out_directory_argument() -> anyhow::Result<std::path::PathBuf> {
+    /// The command line of a report that writes files.
+    #[derive(clap::Parser)]
+    struct Arguments {
+        /// The directory the report's files are written into (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: std::path::PathBuf,
+    }
+    let out = <Arguments as clap::Parser>::parse().out;
+    create_directory(&out)?;
     Ok(out)
+}
+
+/// Creates `directory` and its parents if missing.
+///
+/// # Errors
+///
+/// When it cannot be created.
+pub fn create_directory(directory: &std::path::Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::create_dir_all(directory)
+        .with_context(|| format!("cannot create `{}`", directory.display()))
 }
 
 /// A progress bar counting points, labelled `label`, on stderr and only when stdout and stderr

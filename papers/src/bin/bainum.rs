@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use lagrange_reports::output::{files, report_json, text_report};
 use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, Station};
 
@@ -18,32 +18,25 @@ use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, St
 /// reference document, is the independent oracle its tests compare with.)
 const SOURCE: &str = "generated: lagrange_models::StationCableCounterweight (cargo xtask generate)";
 
-const USAGE: &str = "usage: bainum --out DIR [--points N]";
-
-/// Points per sweep unless `--points` says otherwise.
-const DEFAULT_POINTS: usize = 201;
+/// The command line.
+#[derive(clap::Parser)]
+#[command(
+    name = "bainum",
+    about = "The Bainum station's stability and damping-design report"
+)]
+struct Arguments {
+    /// The directory the report's files are written into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Points per sweep.
+    #[arg(long, default_value_t = 201, value_parser = clap::value_parser!(u64).range(2..))]
+    points: u64,
+}
 
 fn main() -> Result<()> {
-    let mut out = None;
-    let mut points = DEFAULT_POINTS;
-    let mut arguments = std::env::args().skip(1);
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--out" => match arguments.next() {
-                Some(path) => out = Some(PathBuf::from(path)),
-                None => bail!("`--out` needs a directory\n{USAGE}"),
-            },
-            "--points" => match arguments.next().map(|text| text.parse::<usize>()) {
-                Some(Ok(count)) if count >= 2 => points = count,
-                _ => bail!("`--points` needs a whole number of at least 2\n{USAGE}"),
-            },
-            other => bail!("unknown argument `{other}`\n{USAGE}"),
-        }
-    }
-    let Some(out) = out else {
-        bail!("`--out DIR` is required\n{USAGE}")
-    };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let Arguments { out, points } = clap::Parser::parse();
+    let points = points as usize;
+    lagrange_reports::create_directory(&out)?;
 
     let analyses = Case::ALL
         .iter()

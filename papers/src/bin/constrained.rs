@@ -3,10 +3,8 @@
 
 use anyhow::{Context, Result};
 
-const USAGE: &str = "usage: constrained --out DIR";
-
 fn main() -> Result<()> {
-    let out = lagrange_reports::out_directory_argument(USAGE)?;
+    let out = lagrange_reports::out_directory_argument()?;
     let report = lagrange_reports::constrained::report()?;
     let path = out.join("constrained.json");
     std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n")

@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
 use lagrange_reports::etkin::{
     anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
@@ -23,29 +23,27 @@ type Model = Satellite;
 
 const SOURCE: &str = "generated: lagrange_models::EtkinSatellite (cargo xtask generate)";
 
-const USAGE: &str = "usage: etkin [--conventions consistent|paper] --out DIR";
+/// The command line.
+#[derive(clap::Parser)]
+#[command(
+    name = "etkin",
+    about = "The pitch-plane report of Etkin's articulated satellite"
+)]
+struct Arguments {
+    /// The numbers computed: the consistent model's, or the paper's conventions (§10).
+    #[arg(long, value_enum, default_value = "consistent")]
+    conventions: Convention,
+    /// The directory the report's files are written into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
 
 fn main() -> Result<()> {
-    let mut out = None;
-    let mut convention = Convention::Consistent;
-    let mut arguments = std::env::args().skip(1);
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--out" => match arguments.next() {
-                Some(path) => out = Some(PathBuf::from(path)),
-                None => bail!("`--out` needs a directory\n{USAGE}"),
-            },
-            "--conventions" => match arguments.next().as_deref().map(Convention::from_name) {
-                Some(Some(chosen)) => convention = chosen,
-                _ => bail!("`--conventions` needs `consistent` or `paper`\n{USAGE}"),
-            },
-            other => bail!("unknown argument `{other}`\n{USAGE}"),
-        }
-    }
-    let Some(out) = out else {
-        bail!("`--out DIR` is required\n{USAGE}")
-    };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let Arguments {
+        conventions: convention,
+        out,
+    } = clap::Parser::parse();
+    lagrange_reports::create_directory(&out)?;
 
     let progress = lagrange_reports::progress_bar("etkin");
     let table = run_table::<Model>(convention, &progress).context("Table I grid")?;

@@ -6,10 +6,8 @@
 use anyhow::{Context, Result};
 use lagrange_reports::etkin_eccentric::{csv, plot, sweep};
 
-const USAGE: &str = "usage: etkin_eccentric --out DIR";
-
 fn main() -> Result<()> {
-    let out = lagrange_reports::out_directory_argument(USAGE)?;
+    let out = lagrange_reports::out_directory_argument()?;
     let eccentricities: Vec<f64> = (0..=30).map(|k| k as f64 / 100.0).collect();
     let points = sweep(5.0, 0.4, &eccentricities)?;
     let path = out.join("etkin_eccentric.csv");

@@ -6,10 +6,8 @@
 use anyhow::{Context, Result};
 use lagrange_reports::etkin_lateral::{csv, plot, sweep};
 
-const USAGE: &str = "usage: etkin_lateral --out DIR";
-
 fn main() -> Result<()> {
-    let out = lagrange_reports::out_directory_argument(USAGE)?;
+    let out = lagrange_reports::out_directory_argument()?;
     let ratios: Vec<f64> = (2..=20).map(|k| k as f64 / 2.0).collect();
     let rows = sweep(&ratios, 0.4)?;
     let path = out.join("etkin_lateral.csv");

@@ -6,10 +6,8 @@
 use anyhow::{Context, Result};
 use lagrange_reports::pitch_stability::{chart, csv};
 
-const USAGE: &str = "usage: pitch_stability --out DIR";
-
 fn main() -> Result<()> {
-    let out = lagrange_reports::out_directory_argument(USAGE)?;
+    let out = lagrange_reports::out_directory_argument()?;
     let study = chart(1.0, 0.5, &out)?;
     let path = out.join("pitch_stability.csv");
     std::fs::write(&path, csv(&study))

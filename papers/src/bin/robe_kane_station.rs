@@ -8,38 +8,47 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use lagrange_reports::robe_kane::output::model_for;
 use lagrange_reports::robe_kane::station::{run_station, StationRun};
 use lagrange_reports::robe_kane::Gravity;
 use lagrange_simulate::Progress;
 
-const USAGE: &str = "usage: robe_kane_station --out DIR [--gravity paper|potential] [--orbits N]";
+/// The command line.
+#[derive(clap::Parser)]
+#[command(
+    name = "robe_kane_station",
+    about = "A spinning station as a Robe–Kane satellite"
+)]
+struct Arguments {
+    /// The directory the files are written into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// The gravity of the model.
+    #[arg(long, value_enum, default_value = "paper")]
+    gravity: Gravity,
+    /// The orbits integrated.
+    #[arg(long, default_value_t = StationRun::DEFAULT.orbits, value_parser = positive)]
+    orbits: f64,
+}
+
+/// A positive, finite number.
+fn positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(value) if value > 0.0 && value.is_finite() => Ok(value),
+        _ => Err("needs a positive number".to_owned()),
+    }
+}
 
 fn main() -> Result<()> {
-    let mut out = None;
-    let mut gravity = Gravity::Paper;
-    let mut run = StationRun::DEFAULT;
-    let mut arguments = std::env::args().skip(1);
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--out" => match arguments.next() {
-                Some(path) => out = Some(PathBuf::from(path)),
-                None => bail!("`--out` needs a directory\n{USAGE}"),
-            },
-            "--gravity" => match arguments.next().as_deref().map(Gravity::from_name) {
-                Some(Some(chosen)) => gravity = chosen,
-                _ => bail!("`--gravity` needs `paper` or `potential`\n{USAGE}"),
-            },
-            "--orbits" => match arguments.next().map(|text| text.parse::<f64>()) {
-                Some(Ok(orbits)) if orbits > 0.0 && orbits.is_finite() => run.orbits = orbits,
-                _ => bail!("`--orbits` needs a positive number\n{USAGE}"),
-            },
-            other => bail!("unknown argument `{other}`\n{USAGE}"),
-        }
-    }
-    let Some(out) = out else {
-        bail!("`--out DIR` is required\n{USAGE}")
+    let Arguments {
+        out,
+        gravity,
+        orbits,
+    } = clap::Parser::parse();
+    let run = StationRun {
+        orbits,
+        ..StationRun::DEFAULT
     };
     let model = model_for(gravity);
     let summary = run_station(

@@ -68,7 +68,7 @@ pub const TABLE_I_B_OVER_A: [f64; 12] =
 pub const TABLE_I_R: [f64; 9] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.4, 0.6, 0.8, 1.0];
 
 /// Which numbers the report computes: the consistent model, or the paper's (§10).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Convention {
     /// The consistent derivation: the model's own coefficients and matrices, and the exact
     /// half-amplitude time `ln 2/(2πσ)` orbits.
@@ -89,13 +89,6 @@ impl Convention {
             Convention::Consistent => "consistent",
             Convention::Paper => "paper",
         }
-    }
-
-    /// The convention named `name`, if any.
-    pub fn from_name(name: &str) -> Option<Convention> {
-        Convention::ALL
-            .into_iter()
-            .find(|convention| convention.name() == name)
     }
 
     /// `κ` in `t_½ = κ/σ` orbits: `ln 2/(2π)` = 0.110318 (exact), or the paper's rounded 0.110.

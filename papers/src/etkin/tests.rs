@@ -945,12 +945,14 @@ fn plots_are_svg_with_text() {
 
 #[test]
 fn conventions_have_names_and_constants() {
-    assert_eq!(
-        Convention::from_name("consistent"),
-        Some(Convention::Consistent)
-    );
-    assert_eq!(Convention::from_name("paper"), Some(Convention::Paper));
-    assert_eq!(Convention::from_name("both"), None);
+    // The names on the command line (clap's) are the names in the files.
+    let named = |name| <Convention as clap::ValueEnum>::from_str(name, false).ok();
+    assert_eq!(named("consistent"), Some(Convention::Consistent));
+    assert_eq!(named("paper"), Some(Convention::Paper));
+    assert_eq!(named("both"), None);
+    for convention in Convention::ALL {
+        assert_eq!(named(convention.name()), Some(convention));
+    }
     assert_eq!(Convention::Paper.half_amplitude_constant(), 0.110);
     assert_eq!(Convention::Consistent.half_amplitude_constant(), LN_2 / TAU);
     // The Table I recipe of §9.

@@ -93,7 +93,7 @@ impl Orbit {
 }
 
 /// The gravity of a model (§5, §6.4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Gravity {
     /// The paper's force system (2.42)–(2.43), with its measure numbers (2.63)–(2.65).
     Paper,
@@ -111,13 +111,6 @@ impl Gravity {
             Gravity::Paper => "paper",
             Gravity::Potential => "potential",
         }
-    }
-
-    /// The gravity named `name`, if any.
-    pub fn from_name(name: &str) -> Option<Gravity> {
-        Gravity::ALL
-            .into_iter()
-            .find(|gravity| gravity.name() == name)
     }
 }
 

@@ -2,15 +2,12 @@
 //! in the format of `robe-kane-vectors.json` and prints `{"cases": [{"name": …, "derivative":
 //! [18 numbers]}]}`, each derivative computed by the model [`model_for`] selects.
 
-use anyhow::{bail, ensure, Context, Result};
+use anyhow::{ensure, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
 
 use super::{Generated, Gravity, Orbit, RobeKaneModel, RobeKaneParameters};
-
-/// The command line of `robe_kane`.
-pub const USAGE: &str = "usage: robe_kane --gravity paper|potential --cases FILE";
 
 /// The model that computes the derivatives for `gravity`; the one place that chooses it.
 pub fn model_for(gravity: Gravity) -> Box<dyn RobeKaneModel> {
@@ -95,6 +92,21 @@ pub fn derivatives(model: &dyn RobeKaneModel, cases: &[Case]) -> Result<Derivati
     Ok(Derivatives { cases })
 }
 
+/// The command line of `robe_kane`.
+#[derive(clap::Parser)]
+#[command(
+    name = "robe_kane",
+    about = "The derivatives dy/dt of Robe & Kane's elastic satellite"
+)]
+struct Arguments {
+    /// The gravity of the model.
+    #[arg(long, value_enum)]
+    gravity: Gravity,
+    /// The cases, in the format of `robe-kane-vectors.json`.
+    #[arg(long, value_name = "FILE")]
+    cases: String,
+}
+
 /// Runs `robe_kane` with these arguments (without the program name): the text to print on
 /// stdout, one line of JSON.
 ///
@@ -102,31 +114,11 @@ pub fn derivatives(model: &dyn RobeKaneModel, cases: &[Case]) -> Result<Derivati
 ///
 /// On a bad command line, an unreadable or malformed file, or a failing case.
 pub fn run(arguments: impl IntoIterator<Item = String>) -> Result<String> {
-    let mut gravity = None;
-    let mut cases_path = None;
-    let mut arguments = arguments.into_iter();
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--gravity" => match arguments.next().as_deref().map(Gravity::from_name) {
-                Some(Some(chosen)) => gravity = Some(chosen),
-                _ => bail!("`--gravity` needs `paper` or `potential`\n{USAGE}"),
-            },
-            "--cases" => match arguments.next() {
-                Some(path) => cases_path = Some(path),
-                None => bail!("`--cases` needs a file\n{USAGE}"),
-            },
-            other => bail!("unknown argument `{other}`\n{USAGE}"),
-        }
-    }
-    let Some(gravity) = gravity else {
-        bail!("`--gravity paper|potential` is required\n{USAGE}")
-    };
-    let Some(cases_path) = cases_path else {
-        bail!("`--cases FILE` is required\n{USAGE}")
-    };
-    let text = std::fs::read_to_string(&cases_path)
-        .with_context(|| format!("cannot read `{cases_path}`"))?;
-    let cases = parse_cases(&text).with_context(|| format!("`{cases_path}`"))?;
-    let result = derivatives(model_for(gravity).as_ref(), &cases)?;
+    let program = std::iter::once("robe_kane".to_owned());
+    let Arguments { gravity, cases } =
+        <Arguments as clap::Parser>::try_parse_from(program.chain(arguments))?;
+    let text = std::fs::read_to_string(&cases).with_context(|| format!("cannot read `{cases}`"))?;
+    let parsed = parse_cases(&text).with_context(|| format!("`{cases}`"))?;
+    let result = derivatives(model_for(gravity).as_ref(), &parsed)?;
     serde_json::to_string(&result).context("serialising the derivatives")
 }
