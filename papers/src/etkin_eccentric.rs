@@ -7,12 +7,12 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use indicatif::ProgressBar;
 use lagrange_models::EtkinSatelliteEccentric;
 use lagrange_runtime::{floquet_of, floquet_tolerances, periodic_response_of};
-use rayon::prelude::*;
 
 use crate::etkin::table_i;
-use lagrange_study::{colour, write_panels, Curve, Panel};
+use lagrange_study::{colour, in_parallel, write_panels, Curve, Panel};
 
 /// One eccentricity's results.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,10 +69,9 @@ pub fn point(b_over_a: f64, r: f64, e: f64) -> Result<EccentricPoint> {
 ///
 /// The first point that fails.
 pub fn sweep(b_over_a: f64, r: f64, eccentricities: &[f64]) -> Result<Vec<EccentricPoint>> {
-    eccentricities
-        .par_iter()
-        .map(|&e| point(b_over_a, r, e))
-        .collect()
+    in_parallel(eccentricities, &ProgressBar::hidden(), |&e| {
+        point(b_over_a, r, e)
+    })
 }
 
 /// `e,max_multiplier,theta_amplitude` rows.

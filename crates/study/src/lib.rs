@@ -27,7 +27,9 @@ pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use plot::{
     clipped_segments, line_chart, plot_error, register_font, write_svg_and_png, Figure,
 };
-pub use scalar::{scalar_sweeps, ScalarPoint, ScalarSweep, SweptParameter};
+pub use scalar::{
+    grid_pairs, in_parallel, scalar_sweeps, ScalarPoint, ScalarSweep, SweptParameter,
+};
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
 pub const MAX_POINTS: usize = 4_000_000;

@@ -149,17 +149,12 @@ pub fn scalar_sweeps<M: Model, K: Copy + Debug + Send + Sync>(
         .enumerate()
         .flat_map(|(index, plan)| plan.4.iter().map(move |&value| (index, value)))
         .collect();
-    progress.set_length(work.len() as u64);
-    let results: Vec<Option<f64>> = work
-        .par_iter()
-        .map(|&(index, value)| {
-            let (key, model, parameter, _, _) = &plans[index];
-            let quantity = scalar(&parameter.with_value(*model, value)?)
-                .with_context(|| format!("{key:?}, {} = {value}", parameter.name));
-            progress.inc(1);
-            quantity
-        })
-        .collect::<Result<_>>()?;
+    progress.set_length(0);
+    let results = in_parallel(&work, progress, |&(index, value)| {
+        let (key, model, parameter, _, _) = &plans[index];
+        scalar(&parameter.with_value(*model, value)?)
+            .with_context(|| format!("{key:?}, {} = {value}", parameter.name))
+    })?;
     progress.finish_and_clear();
     let mut results = results.into_iter();
     Ok(plans
@@ -177,4 +172,34 @@ pub fn scalar_sweeps<M: Model, K: Copy + Debug + Send + Sync>(
                 .collect(),
         })
         .collect())
+}
+
+/// `evaluate` at each of `items`, in parallel (rayon), in their order; `progress` grows by the
+/// number of items and advances by one per evaluation.
+///
+/// # Errors
+///
+/// An error of `evaluate` (the first in the items' order).
+pub fn in_parallel<T: Sync, R: Send>(
+    items: &[T],
+    progress: &ProgressBar,
+    evaluate: impl Fn(&T) -> Result<R> + Sync,
+) -> Result<Vec<R>> {
+    progress.inc_length(items.len() as u64);
+    items
+        .par_iter()
+        .map(|item| {
+            let result = evaluate(item);
+            progress.inc(1);
+            result
+        })
+        .collect()
+}
+
+/// Every pair `(a, b)` of `first × second`, `first` outermost.
+pub fn grid_pairs(first: &[f64], second: &[f64]) -> Vec<(f64, f64)> {
+    first
+        .iter()
+        .flat_map(|&a| second.iter().map(move |&b| (a, b)))
+        .collect()
 }

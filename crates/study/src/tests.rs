@@ -140,3 +140,21 @@ fn scalar_sweeps_follow_the_closed_form_and_find_the_minimum() {
         assert_eq!(sweep.near_minimum(0.45), Some((1.0, 2.0)));
     }
 }
+
+/// The pairs of a grid, first parameter outermost, evaluated in parallel in their order.
+#[test]
+fn grid_pairs_are_evaluated_in_parallel_in_order() {
+    use crate::{grid_pairs, in_parallel};
+    let pairs = grid_pairs(&[1.0, 2.0], &[10.0, 20.0, 30.0]);
+    assert_eq!(pairs[1], (1.0, 20.0));
+    assert_eq!(pairs[3], (2.0, 10.0));
+    let progress = indicatif::ProgressBar::hidden();
+    let products = in_parallel(&pairs, &progress, |&(a, b)| Ok(a * b)).unwrap();
+    assert_eq!(products, [10.0, 20.0, 30.0, 20.0, 40.0, 60.0]);
+    assert_eq!(progress.position(), 6);
+    let failing = in_parallel(&pairs, &progress, |&(a, _)| {
+        anyhow::ensure!(a < 2.0, "a = {a}");
+        Ok(a)
+    });
+    assert!(failing.is_err());
+}

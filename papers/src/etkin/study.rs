@@ -7,7 +7,7 @@ use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{refined_maxima, zeros_on_grid};
-use rayon::prelude::*;
+use lagrange_study::{grid_pairs, in_parallel};
 
 use super::{
     analyse_point, least_damped, table_i_system, Convention, EtkinModel, Family, ModalQuantities,
@@ -44,19 +44,11 @@ pub fn run_table<M: EtkinModel>(
     convention: Convention,
     progress: &ProgressBar,
 ) -> Result<Vec<PointAnalysis>> {
-    let grid: Vec<(f64, f64)> = TABLE_I_B_OVER_A
-        .iter()
-        .flat_map(|&b_over_a| TABLE_I_R.iter().map(move |&r| (b_over_a, r)))
-        .collect();
-    progress.inc_length(grid.len() as u64);
-    grid.par_iter()
-        .map(|&(b_over_a, r)| {
-            let analysis = analyse_point::<M>(b_over_a, r, convention)
-                .with_context(|| format!("b/a = {b_over_a}, r = {r}"));
-            progress.inc(1);
-            analysis
-        })
-        .collect()
+    let grid = grid_pairs(&TABLE_I_B_OVER_A, &TABLE_I_R);
+    in_parallel(&grid, progress, |&(b_over_a, r)| {
+        analyse_point::<M>(b_over_a, r, convention)
+            .with_context(|| format!("b/a = {b_over_a}, r = {r}"))
+    })
 }
 
 /// One point of a damping sweep.
@@ -135,19 +127,10 @@ pub fn run_damping_sweeps<M: EtkinModel>(
     progress: &ProgressBar,
 ) -> Result<Vec<DampingSweep>> {
     let r_values = sweep_r_values();
-    let work: Vec<(f64, f64)> = SWEEP_B_OVER_A
-        .iter()
-        .flat_map(|&b_over_a| r_values.iter().map(move |&r| (b_over_a, r)))
-        .collect();
-    progress.inc_length(work.len() as u64);
-    let points: Vec<SweepPoint> = work
-        .par_iter()
-        .map(|&(b_over_a, r)| {
-            let point = least_damped_pair::<M>(b_over_a, r, convention);
-            progress.inc(1);
-            point
-        })
-        .collect::<Result<_>>()?;
+    let work = grid_pairs(&SWEEP_B_OVER_A, &r_values);
+    let points = in_parallel(&work, progress, |&(b_over_a, r)| {
+        least_damped_pair::<M>(b_over_a, r, convention)
+    })?;
     let mut points = points.into_iter();
     Ok(SWEEP_B_OVER_A
         .iter()
@@ -200,20 +183,10 @@ pub fn run_response_sweep<M: EtkinModel>(
     progress: &ProgressBar,
 ) -> Result<ResponseSweep> {
     let b_over_a = response_b_over_a_values();
-    let work: Vec<(f64, f64)> = TABLE_I_R
-        .iter()
-        .flat_map(|&r| b_over_a.iter().map(move |&x| (x, r)))
-        .collect();
-    progress.inc_length(work.len() as u64);
-    let values: Vec<Option<(f64, f64)>> = work
-        .par_iter()
-        .map(|&(x, r)| {
-            let value = amplitudes::<M>(x, r, convention)
-                .with_context(|| format!("response at b/a = {x}, r = {r}"));
-            progress.inc(1);
-            value
-        })
-        .collect::<Result<_>>()?;
+    let work = grid_pairs(&TABLE_I_R, &b_over_a);
+    let values = in_parallel(&work, progress, |&(r, x)| {
+        amplitudes::<M>(x, r, convention).with_context(|| format!("response at b/a = {x}, r = {r}"))
+    })?;
     let curves = TABLE_I_R
         .iter()
         .zip(values.chunks(b_over_a.len()))
@@ -309,17 +282,13 @@ pub fn find_resonances<M: EtkinModel>(
         "the response sweep has {} curves, not one per r of Table I",
         sweep.curves.len()
     );
-    let peaks = sweep
-        .curves
-        .par_iter()
-        .map(|curve| {
-            Ok(ResponsePeaks {
-                r: curve.r,
-                theta: peaks_of::<M>(grid, &curve.theta, curve.r, convention, |(theta, _)| theta)?,
-                alpha: peaks_of::<M>(grid, &curve.alpha, curve.r, convention, |(_, alpha)| alpha)?,
-            })
+    let peaks = in_parallel(&sweep.curves, &ProgressBar::hidden(), |curve| {
+        Ok(ResponsePeaks {
+            r: curve.r,
+            theta: peaks_of::<M>(grid, &curve.theta, curve.r, convention, |(theta, _)| theta)?,
+            alpha: peaks_of::<M>(grid, &curve.alpha, curve.r, convention, |(_, alpha)| alpha)?,
         })
-        .collect::<Result<_>>()?;
+    })?;
     Ok(Resonances {
         free_hinge,
         locked,

@@ -153,8 +153,8 @@ impl<M: RobeKaneModel + ?Sized> RobeKaneModel for Box<M> {
     }
 }
 
-/// The parts of a state, named (§1).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The parts of a state, named (§1); the default is all zeros.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State {
     /// `p`: the displacement of `P1` from its undeformed place, on `a0, b0, c0`.
     pub p: [f64; 3],

@@ -21,6 +21,7 @@ use super::station::{
     connector_stiffness, run_station, simulate_station, station_csv, Beam, Station, StationRun,
 };
 use super::*;
+use crate::tests::assert_within;
 
 /// The vectors file, relative to this crate.
 const VECTORS: &str = concat!(
@@ -93,14 +94,6 @@ fn scaled_difference(actual: &[f64; 18], expected: &[f64; 18], scales: &[f64; 18
     (0..18)
         .map(|i| (actual[i] - expected[i]).abs() / scales[i])
         .fold(0.0, f64::max)
-}
-
-fn assert_close(actual: f64, expected: f64, tolerance: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tolerance,
-        "{what}: expected {expected} ± {tolerance:e}, got {actual} (difference {:e})",
-        actual - expected
-    );
 }
 
 fn assert_vector_close(actual: &[f64], expected: &[f64], tolerance: f64, what: &str) {
@@ -347,12 +340,9 @@ fn a_rigid_spin_about_a_principal_axis_has_the_associated_rigid_body_energy_and_
         let mut omega = [0.0; 3];
         omega[axis] = spin;
         let state = State {
-            p: [0.0; 3],
-            p_dot: [0.0; 3],
             omega,
-            theta: [0.0; 3],
-            theta_dot: [0.0; 3],
             psi,
+            ..State::default()
         };
         let y = state.to_vector();
         let orbit = Orbit {
@@ -360,13 +350,13 @@ fn a_rigid_spin_about_a_principal_axis_has_the_associated_rigid_body_energy_and_
             omega: 0.3,
             radius_rate: 0.0,
         };
-        assert_close(
+        assert_within(
             kinetic_energy(&parameters, &y),
             0.5 * associated[axis] * spin * spin,
             1e-13,
             "T",
         );
-        assert_close(
+        assert_within(
             energy(&parameters, &orbit, &y),
             0.5 * associated[axis] * spin * spin,
             1e-13,
@@ -391,15 +381,11 @@ fn the_second_body_spinning_alone_adds_its_own_momentum() {
     let parameters = simple_parameters(0.0);
     let rate = 0.9;
     let state = State {
-        p: [0.0; 3],
-        p_dot: [0.0; 3],
-        omega: [0.0; 3],
-        theta: [0.0; 3],
         theta_dot: [0.0, rate, 0.0],
-        psi: [0.0; 3],
+        ..State::default()
     };
     let y = state.to_vector();
-    assert_close(
+    assert_within(
         kinetic_energy(&parameters, &y),
         0.5 * parameters.b * rate * rate,
         1e-15,
@@ -411,15 +397,11 @@ fn the_second_body_spinning_alone_adds_its_own_momentum() {
     // orbital moment (m/2)ρ×ρ̇ = (m/2)(L b0)×(v a0) = −(m/2)Lv c0.
     let v = 0.2;
     let state = State {
-        p: [0.0; 3],
         p_dot: [v, 0.0, 0.0],
-        omega: [0.0; 3],
-        theta: [0.0; 3],
-        theta_dot: [0.0; 3],
-        psi: [0.0; 3],
+        ..State::default()
     };
     let y = state.to_vector();
-    assert_close(
+    assert_within(
         kinetic_energy(&parameters, &y),
         parameters.m * v * v / 4.0,
         1e-15,
@@ -439,13 +421,10 @@ fn the_elastic_energy_is_half_x_s_x() {
         x[i] = 1.0;
         let state = State {
             p: [x[0], x[1], x[2]],
-            p_dot: [0.0; 3],
-            omega: [0.0; 3],
             theta: [x[3], x[4], x[5]],
-            theta_dot: [0.0; 3],
-            psi: [0.0; 3],
+            ..State::default()
         };
-        assert_close(
+        assert_within(
             elastic_energy(&parameters, &state.to_vector()),
             0.5 * parameters.s[i][i],
             1e-15,
@@ -479,19 +458,15 @@ fn the_gravity_potential_of_the_undeformed_station_is_maccullaghs() {
     };
     let potential = |psi: [f64; 3]| {
         let state = State {
-            p: [0.0; 3],
-            p_dot: [0.0; 3],
-            omega: [0.0; 3],
-            theta: [0.0; 3],
-            theta_dot: [0.0; 3],
             psi,
+            ..State::default()
         };
         gravity_potential(&parameters, &orbit, &state.to_vector())
     };
     let reference_attitude = [0.1, 0.2, 0.3];
     let offset = potential(reference_attitude) - maccullagh(reference_attitude);
     for psi in [[0.0, 0.0, 0.0], [0.5, -0.3, 1.2], [-1.0, 0.9, -2.0]] {
-        assert_close(
+        assert_within(
             potential(psi) - maccullagh(psi),
             offset,
             1e-13 * maccullagh(psi).abs().max(1.0),
@@ -508,19 +483,15 @@ fn the_jacobi_integral_at_the_orbit_aligned_relative_equilibrium() {
     let orbit = Orbit::circular(parameters.gm, 8.0);
     let g = parameters.gm / 8.0_f64.powi(3);
     let state = State {
-        p: [0.0; 3],
-        p_dot: [0.0; 3],
         omega: [0.0, 0.0, orbit.omega],
-        theta: [0.0; 3],
-        theta_dot: [0.0; 3],
-        psi: [0.0; 3],
+        ..State::default()
     };
     let y = state.to_vector();
     let parts = kinetic_parts(&parameters, &orbit, &y);
-    assert_close(parts.t2, 0.0, 1e-15, "T2");
-    assert_close(parts.t1, 0.0, 1e-15, "T1");
+    assert_within(parts.t2, 0.0, 1e-15, "T2");
+    assert_within(parts.t1, 0.0, 1e-15, "T1");
     let expected = g * (3.0 * parameters.a - parameters.c);
-    assert_close(
+    assert_within(
         jacobi_integral(&parameters, &orbit, &y),
         expected,
         1e-14,
@@ -546,7 +517,7 @@ fn the_jacobi_integral_is_the_energy_less_omega_times_the_normal_momentum() {
             let energy = energy(&case.params, &orbit, &y);
             let momentum = angular_momentum(&case.params, &y);
             let jacobi = jacobi_integral(&case.params, &orbit, &y);
-            assert_close(
+            assert_within(
                 jacobi,
                 energy - orbit.omega * momentum[2],
                 1e-13 * energy.abs(),
@@ -576,25 +547,25 @@ fn the_jacobi_integral_is_the_energy_less_omega_times_the_normal_momentum() {
                 },
                 &shifted,
             );
-            assert_close(
+            assert_within(
                 doubled_with_same_relative.t2,
                 parts.t2,
                 1e-13 * parts.t2.abs().max(1.0),
                 "T2 at 2Ω",
             );
-            assert_close(
+            assert_within(
                 doubled_with_same_relative.t1,
                 2.0 * parts.t1,
                 1e-12 * parts.t1.abs().max(1.0),
                 "T1 at 2Ω",
             );
-            assert_close(
+            assert_within(
                 doubled_with_same_relative.t0,
                 4.0 * parts.t0,
                 1e-13 * parts.t0.abs().max(1.0),
                 "T0 at 2Ω",
             );
-            assert_close(
+            assert_within(
                 doubled.t0,
                 4.0 * parts.t0,
                 1e-13 * parts.t0.abs().max(1.0),
@@ -770,45 +741,30 @@ fn the_connector_stiffness_is_a_cantilevers() {
     // Closed forms of a cantilever under an end force F (free end rotation):
     // deflection FL³/(3EI), end slope FL²/(2EI); under an end couple M: deflection ML²/(2EI),
     // slope ML/EI; axial FL/EA; torsion ML/GJ. The load is the force on R1, −(−S x) = S x.
-    let (force, couple) = (1.0e3, 2.0e4);
-    let x = cholesky.solve(&Vector6::new(force, 0.0, 0.0, 0.0, 0.0, 0.0));
-    assert_close(
-        x[0],
-        force * length.powi(3) / (3.0 * beam.ei),
-        1e-12,
-        "p1 under F1",
-    );
-    // The slope dp1/dy is −θ3.
-    assert_close(
-        -x[5],
-        force * length.powi(2) / (2.0 * beam.ei),
-        1e-12,
-        "slope under F1",
-    );
-    let x = cholesky.solve(&Vector6::new(0.0, 0.0, force, 0.0, 0.0, 0.0));
-    assert_close(
-        x[2],
-        force * length.powi(3) / (3.0 * beam.ei),
-        1e-12,
-        "p3 under F3",
-    );
-    assert_close(
-        x[3],
-        force * length.powi(2) / (2.0 * beam.ei),
-        1e-12,
-        "slope under F3",
-    );
-    let x = cholesky.solve(&Vector6::new(0.0, 0.0, 0.0, couple, 0.0, 0.0));
-    assert_close(x[3], couple * length / beam.ei, 1e-12, "θ1 under T1");
-    assert_close(
-        x[2],
-        couple * length.powi(2) / (2.0 * beam.ei),
-        1e-12,
-        "p3 under T1",
-    );
-    let x = cholesky.solve(&Vector6::new(0.0, force, 0.0, 0.0, couple, 0.0));
-    assert_close(x[1], force * length / beam.ea, 1e-15, "p2 under F2");
-    assert_close(x[4], couple * length / beam.gj, 1e-15, "θ2 under T2");
+    let (force, couple, ei) = (1.0e3, 2.0e4, beam.ei);
+    let load =
+        |index: usize, value: f64| Vector6::from_fn(|i, _| if i == index { value } else { 0.0 });
+    // (what, the load, the component of x and its sign, the closed form, the tolerance); the
+    // slope dp1/dy is −θ3 and dp3/dy is θ1.
+    #[rustfmt::skip]
+    let rows = [
+        ("p1 under F1", load(0, force), 0, 1.0, force * length.powi(3) / (3.0 * ei), 1e-12),
+        ("slope under F1", load(0, force), 5, -1.0, force * length.powi(2) / (2.0 * ei), 1e-12),
+        ("p3 under F3", load(2, force), 2, 1.0, force * length.powi(3) / (3.0 * ei), 1e-12),
+        ("slope under F3", load(2, force), 3, 1.0, force * length.powi(2) / (2.0 * ei), 1e-12),
+        ("θ1 under T1", load(3, couple), 3, 1.0, couple * length / ei, 1e-12),
+        ("p3 under T1", load(3, couple), 2, 1.0, couple * length.powi(2) / (2.0 * ei), 1e-12),
+        ("p2 under F2", load(1, force), 1, 1.0, force * length / beam.ea, 1e-15),
+        ("θ2 under T2", load(4, couple), 4, 1.0, couple * length / beam.gj, 1e-15),
+    ];
+    for (what, load, component, sign, expected, tolerance) in rows {
+        assert_within(
+            sign * cholesky.solve(&load)[component],
+            expected,
+            tolerance,
+            what,
+        );
+    }
 }
 
 #[test]
@@ -825,7 +781,7 @@ fn the_station_spins_about_its_major_axis_in_a_400_km_orbit() {
     assert_eq!(&station.initial_state[15..18], &[0.0; 3]);
     assert!(station.initial_state[8].abs() > 50.0 * station.initial_state[6].abs());
     // 400 km: a period of 92.6 minutes.
-    assert_close(
+    assert_within(
         station.orbital_period() / 60.0,
         92.56,
         0.01,
@@ -846,7 +802,7 @@ fn the_station_integrates_a_short_span() {
     };
     let history = simulate_station(&Reference::PAPER, &station, &run, Progress::Hidden).unwrap();
     let span = 0.01 * station.orbital_period();
-    assert_close(
+    assert_within(
         *history.times.last().unwrap(),
         span,
         1e-9 * span,
