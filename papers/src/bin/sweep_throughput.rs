@@ -5,36 +5,37 @@
 //! NumPy loop over the same matrices from lambdified SymPy output.
 
 use anyhow::{bail, Context, Result};
-use lagrange_models::{EtkinSatellite, StationCableCounterweight};
-use lagrange_runtime::nalgebra::SMatrix;
-use lagrange_runtime::{eigenvalues, state_space};
+use lagrange_models::StationCableCounterweight;
+use lagrange_reports::etkin::table_i;
+use lagrange_reports::Case;
+use lagrange_runtime::nalgebra::{Matrix3, SMatrix};
+use lagrange_runtime::{eigenvalues, spectral_abscissa, state_space};
 use rayon::prelude::*;
 use std::time::Instant;
-
-const DEGREE: f64 = std::f64::consts::PI / 180.0;
 
 /// The paper's nonsymmetric nominal station with the given damping constants.
 fn station(c: f64, k1: f64, k3: f64) -> StationCableCounterweight {
     StationCableCounterweight {
-        omega: 0.055 * DEGREE,
-        s: 32.0 * DEGREE,
-        m1: 770.0,
-        m2: 430.0,
-        rho1: 15.0,
-        rho2: 9.0,
-        i1: 173_250.0,
-        i2: 34_830.0,
-        k: 1000.0,
-        l0: 230.0,
         c1: c,
         c2: c,
         k1,
         k2: k1,
         k3,
+        ..Case::Nonsymmetric.nominal()
     }
 }
 
-/// The slowest decay rate −max Re λ of the reduced system (τ units); NaN when it fails.
+/// The slowest decay rate −max Re λ of a second-order system's roots; NaN when they fail.
+fn slowest_decay((mass, damping, stiffness): (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)) -> f64 {
+    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
+        .and_then(|(a, _)| eigenvalues(&a))
+    {
+        Ok(roots) => -spectral_abscissa(&roots),
+        Err(_) => f64::NAN,
+    }
+}
+
+/// The slowest decay rate of the reduced system (τ units) at one point of the station's grid.
 fn station_point(index: usize, side: usize) -> f64 {
     let (i, j, k) = (index % side, (index / side) % side, index / (side * side));
     let fraction = |step: usize| step as f64 / (side.max(2) - 1) as f64;
@@ -43,44 +44,12 @@ fn station_point(index: usize, side: usize) -> f64 {
         1000.0 + 39_000.0 * fraction(j),
         5.0 + 295.0 * fraction(k),
     );
-    let (mass, damping, stiffness) = model.reduced_linear();
-    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
-        .and_then(|(a, _)| eigenvalues(&a))
-    {
-        Ok(roots) => -roots
-            .iter()
-            .map(|root| root.re)
-            .fold(f64::NEG_INFINITY, f64::max),
-        Err(_) => f64::NAN,
-    }
+    slowest_decay(model.reduced_linear())
 }
 
 /// Table I's satellite (reference §9) at one grid point; the slowest decay rate per radian of ν.
 fn etkin_point(b_over_a: f64, r: f64) -> f64 {
-    let m_rod = 0.005 * b_over_a;
-    let model = EtkinSatellite {
-        m_b: 1.0,
-        a_b: 0.6,
-        b_b: 0.6,
-        c_b: 0.6,
-        m_rod,
-        b_rod: m_rod * b_over_a * b_over_a / 3.0,
-        a: 1.0,
-        ell: b_over_a,
-        c: r * 0.6,
-        n0: 1.0,
-        e: 0.0,
-    };
-    let (mass, damping, stiffness) = model.analysed_linear();
-    match state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
-        .and_then(|(a, _)| eigenvalues(&a))
-    {
-        Ok(roots) => -roots
-            .iter()
-            .map(|root| root.re)
-            .fold(f64::NEG_INFINITY, f64::max),
-        Err(_) => f64::NAN,
-    }
+    slowest_decay(table_i(b_over_a, r).analysed_linear())
 }
 
 fn main() -> Result<()> {
