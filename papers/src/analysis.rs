@@ -10,7 +10,7 @@ use lagrange_runtime::{
     Model, Named, RouthHurwitz, SecondOrderSystem,
 };
 
-use crate::{reduced_mass, Station, PRINTED_COEFFICIENTS};
+use crate::{printed_coefficients, reduced_mass, Station};
 
 /// Standard gravity, ft/s².
 pub const STANDARD_GRAVITY: f64 = 32.174;
@@ -205,7 +205,7 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     let equilibrium = model_equilibrium(model)?;
     let coefficients = model.coefficients();
     let names = coefficients.iter().map(|coefficient| coefficient.name);
-    if !names.eq(PRINTED_COEFFICIENTS.iter().map(|printed| printed.name)) {
+    if !names.eq(printed_coefficients().iter().map(|printed| printed.name)) {
         bail!("the model's coefficients are not the paper's a1 … a18 in order: {coefficients:?}");
     }
     let seconds_per_tau = model.time_scale();

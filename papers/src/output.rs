@@ -7,8 +7,8 @@ use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
 use crate::{
-    paper_numbers, parameters_json, printed_group_definition, Case, CaseAnalysis, Study,
-    PRINTED_COEFFICIENTS,
+    paper_numbers, parameters_json, printed_coefficients, printed_group_definition, Case,
+    CaseAnalysis, Study,
 };
 
 /// The file names the report writes into its output directory.
@@ -118,7 +118,7 @@ pub fn report_json(
                 .collect()
         })
         .unwrap_or_default();
-    let coefficients = PRINTED_COEFFICIENTS
+    let coefficients = printed_coefficients()
         .iter()
         .enumerate()
         .map(|(index, printed)| {
@@ -346,7 +346,7 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
         let _ = write!(header, "{:>14}", case.name());
     }
     let _ = writeln!(out, "{header}  {:<width$}  paper", "derived");
-    for (index, printed) in PRINTED_COEFFICIENTS.iter().enumerate() {
+    for (index, printed) in printed_coefficients().iter().enumerate() {
         let mut line = format!("  {:<4}", printed.name);
         for (_, analysis) in analyses {
             let _ = write!(
@@ -363,7 +363,7 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
             printed.printed
         );
     }
-    for printed in PRINTED_COEFFICIENTS
+    for printed in printed_coefficients()
         .iter()
         .filter(|printed| !printed.note.is_empty())
     {

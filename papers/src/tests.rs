@@ -461,16 +461,16 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
 #[test]
 fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     // §3: "16 of the 18 Appendix coefficients are reproduced exactly; a2 and a3 are not."
-    let wrong: Vec<&str> = PRINTED_COEFFICIENTS
+    let wrong: Vec<&str> = printed_coefficients()
         .iter()
         .filter(|c| !c.correct)
         .map(|c| c.name)
         .collect();
     assert_eq!(wrong, ["a2", "a3"]);
-    assert_eq!(PRINTED_COEFFICIENTS[1].printed, "Ī1");
-    assert_eq!(PRINTED_COEFFICIENTS[2].printed, "Ī2");
+    assert_eq!(printed_coefficients()[1].printed, "Ī1");
+    assert_eq!(printed_coefficients()[2].printed, "Ī2");
     let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
-    let printed_names: Vec<&str> = PRINTED_COEFFICIENTS.iter().map(|c| c.name).collect();
+    let printed_names: Vec<&str> = printed_coefficients().iter().map(|c| c.name).collect();
     assert_eq!(printed_names, names);
     let coefficients = Model::coefficients(&reference(Case::Symmetric));
     let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
