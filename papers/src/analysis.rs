@@ -7,7 +7,7 @@ use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{
     characteristic_polynomial_of_dynamic, eigenvalues_dynamic, least_damped_time_constant,
     modes_from_eigenvalues, polynomial_roots, root_distance, routh_hurwitz, with_parameters_of,
-    Model, Named, RouthHurwitz, SecondOrderSystem,
+    without_smallest, Model, Named, RouthHurwitz, SecondOrderSystem,
 };
 
 use crate::{printed_coefficients, reduced_mass, Station};
@@ -224,8 +224,8 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     let least_damped = least_damped_time_constant(&reduced_roots)?.map(|tau| tau * seconds_per_tau);
 
     let full_eigenvalues = full_eigenvalues_tau(model)?;
-    let (without_zero_roots, zero_roots_magnitude) = drop_zero_roots(&full_eigenvalues)?;
-    let (nondimensional_without_zero_roots, _) = drop_zero_roots(&analysed_roots_tau(model)?)?;
+    let (without_zero_roots, zero_roots_magnitude) = without_smallest(&full_eigenvalues, 2)?;
+    let (nondimensional_without_zero_roots, _) = without_smallest(&analysed_roots_tau(model)?, 2)?;
 
     let characteristic_polynomial = model.characteristic_polynomial();
     let polynomial: Vec<f64> = characteristic_polynomial.iter().map(|c| c.value).collect();
@@ -280,22 +280,4 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
         routh_hurwitz,
         consistency,
     })
-}
-
-/// The full system's eigenvalues without the two of least magnitude (the double zero root of
-/// the cyclic β and its first integral), and the larger magnitude of those two.
-///
-/// # Errors
-///
-/// When there are fewer than two eigenvalues.
-pub fn drop_zero_roots(full_eigenvalues: &[Complex<f64>]) -> Result<(Vec<Complex<f64>>, f64)> {
-    ensure!(
-        full_eigenvalues.len() >= 2,
-        "the full system has {} eigenvalues, not at least two",
-        full_eigenvalues.len()
-    );
-    let mut by_magnitude = full_eigenvalues.to_vec();
-    by_magnitude.sort_by(|left, right| left.norm().total_cmp(&right.norm()));
-    let zero_roots_magnitude = by_magnitude[1].norm();
-    Ok((by_magnitude.split_off(2), zero_roots_magnitude))
 }

@@ -5,7 +5,8 @@
 
 use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix4, SVector};
 use lagrange_runtime::{
-    linearize_lagrangian, root_distance, second_order_characteristic_polynomial, Model,
+    linearize_lagrangian, root_distance, second_order_characteristic_polynomial, without_smallest,
+    Model,
 };
 
 use crate::output::report_json;
@@ -280,7 +281,7 @@ fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
         let full = analysed_roots_tau(&model).expect("full eigenvalues");
         assert_eq!((reduced.len(), full.len()), (6, 8));
         let (without_zero_roots, zero_magnitude) =
-            drop_zero_roots(&full).expect("eight eigenvalues");
+            without_smallest(&full, 2).expect("eight eigenvalues");
         let smallest_reduced = reduced
             .iter()
             .map(|root| root.norm())
@@ -545,7 +546,7 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
         );
         // The dimensional 4-DOF linearisation, scaled to τ, without its two zero roots.
         let full = full_eigenvalues_tau(&generated).expect("full eigenvalues");
-        let (full, _) = drop_zero_roots(&full).expect("eight");
+        let (full, _) = without_smallest(&full, 2).expect("eight");
         assert!(
             root_distance(&full, &expected) < 1e-8,
             "full eigenvalues {full:?} vs {expected:?}"
@@ -571,18 +572,6 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
 }
 
 // The report machinery.
-
-#[test]
-fn drop_zero_roots_drops_the_two_smallest() {
-    let (rest, zero_magnitude) = drop_zero_roots(&[
-        Complex::new(-1.0, 0.0),
-        Complex::new(1e-9, 0.0),
-        Complex::new(0.0, -1e-9),
-    ])
-    .expect("three");
-    assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
-    assert_eq!(zero_magnitude, 1e-9);
-}
 
 #[test]
 fn studies_run_on_every_case_and_parameter_and_write_csv() {

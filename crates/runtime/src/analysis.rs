@@ -421,6 +421,26 @@ pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>, Err
     Ok(roots)
 }
 
+/// The eigenvalues without the `count` of least magnitude (the structural zero roots of cyclic
+/// coordinates and their first integrals, resolved only to about √ε when defective), in order
+/// of increasing magnitude, and the largest magnitude of those dropped (0 when none are).
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] when there are fewer than `count` eigenvalues.
+pub fn without_smallest(eigenvalues: &[Complex<f64>], count: usize) -> Result<(Vec<Complex<f64>>, f64), Error> {
+    if eigenvalues.len() < count {
+        return Err(Error::InvalidArgument(format!(
+            "{} eigenvalues, not at least the {count} to drop",
+            eigenvalues.len()
+        )));
+    }
+    let mut by_magnitude = eigenvalues.to_vec();
+    by_magnitude.sort_by(|left, right| left.norm().total_cmp(&right.norm()));
+    let dropped = by_magnitude[..count].iter().fold(0.0_f64, |largest, value| largest.max(value.norm()));
+    Ok((by_magnitude.split_off(count), dropped))
+}
+
 /// The largest distance between matched roots of two sets, relative to the largest root: each
 /// root of `left` is matched with the nearest unmatched root of `right`, in order. Infinite when
 /// the sets differ in size; a cross-check of two computations of the same spectrum.

@@ -1752,3 +1752,14 @@ fn refined_maxima_of_a_sampled_sine_and_a_pole() {
     let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
     assert_eq!(maxima[1], (4.0, f64::INFINITY));
 }
+
+/// The two eigenvalues of least magnitude are dropped, and the larger of their magnitudes is
+/// reported; asking for more than there are is an error.
+#[test]
+fn without_smallest_drops_the_least_eigenvalues() {
+    let eigenvalues = [Complex::new(-1.0, 0.0), Complex::new(1e-9, 0.0), Complex::new(0.0, -1e-9)];
+    let (rest, dropped) = without_smallest(&eigenvalues, 2).unwrap();
+    assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
+    assert_eq!(dropped, 1e-9);
+    assert!(without_smallest(&eigenvalues, 4).is_err());
+}
