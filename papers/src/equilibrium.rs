@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use lagrange_models::StationCableCounterweight;
 use lagrange_runtime::{bisect, Model};
-use lagrange_study::{line_chart, run, StudyArgs};
+use lagrange_study::{assignments, curve_csv, line_chart, run, StudyArgs};
 
 use crate::{reduced_mass, Case, Station};
 
@@ -25,16 +25,6 @@ pub fn paper_length(parameters: &Station) -> f64 {
     .equilibrium_length()
 }
 
-/// The study's `--set NAME=VALUE` of every parameter of `model` but `except`.
-fn assignments(model: &StationCableCounterweight, except: &str) -> Vec<String> {
-    StationCableCounterweight::parameter_names()
-        .iter()
-        .zip(model.parameter_values())
-        .filter(|(name, _)| **name != except)
-        .map(|(name, value)| format!("{name}={value}"))
-        .collect()
-}
-
 /// The figures' curves.
 pub struct EquilibriumFigures {
     /// Fig. 2: `(k, l_eq)` at the nominal spin.
@@ -45,26 +35,6 @@ pub struct EquilibriumFigures {
     pub stiffness_against_spin: Vec<(f64, f64)>,
     /// The nominal length Fig. 3 holds.
     pub nominal_length: f64,
-}
-
-/// The solved `l_eq` of each point of a study.
-fn lengths(study: &lagrange_study::Study) -> Result<Vec<(f64, f64)>> {
-    study
-        .points
-        .iter()
-        .map(|point| {
-            let analysed = point
-                .outcome
-                .as_ref()
-                .map_err(|error| anyhow::anyhow!("{error}"))?;
-            let length = analysed
-                .unknowns
-                .iter()
-                .find(|unknown| unknown.name == "l_eq")
-                .context("the model solves no l_eq")?;
-            Ok((point.values[0], length.value))
-        })
-        .collect()
 }
 
 /// Computes Figs. 2 and 3 for the nonsymmetric nominal case, with `points` per curve, writing
@@ -80,7 +50,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
     let study = |name: &str, sweep: String, folder: &str| -> Result<lagrange_study::Study> {
         let arguments = StudyArgs {
             model: "StationCableCounterweight".into(),
-            set: assignments(&model, name),
+            set: assignments(&model, &[name]),
             parameters: None,
             vary: vec![sweep],
             frequencies: None,
@@ -91,17 +61,11 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
     };
     // The paper's k axis runs from just above the limit μ(ω + s)² ≈ 86 lb/ft, where l_eq grows
     // fast: geometric spacing.
-    let length_against_stiffness = lengths(&study(
-        "k",
-        format!("k=100:5000:{points}:log"),
-        "fig2_stiffness",
-    )?)?;
+    let length_against_stiffness =
+        study("k", format!("k=100:5000:{points}:log"), "fig2_stiffness")?.unknown_along("l_eq")?;
     // Spin from against the orbit (s = −ω: l_eq = l₀) to twice the nominal.
-    let length_against_spin = lengths(&study(
-        "s",
-        format!("s={}:{}:{points}", -nominal.omega, 2.0 * nominal.s),
-        "fig2_spin",
-    )?)?;
+    let spins = format!("s={}:{}:{points}", -nominal.omega, 2.0 * nominal.s);
+    let length_against_spin = study("s", spins, "fig2_spin")?.unknown_along("l_eq")?;
 
     let length = |model: &StationCableCounterweight| -> f64 {
         Model::unknowns(model)
@@ -171,13 +135,6 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
         &[("k".into(), degrees(&stiffness_against_spin))],
         &mut files,
     )?;
-    let csv = |header: &str, curve: &[(f64, f64)]| -> String {
-        std::iter::once(header.to_string())
-            .chain(curve.iter().map(|(x, y)| format!("{x},{y}")))
-            .collect::<Vec<_>>()
-            .join("\n")
-            + "\n"
-    };
     for (name, header, curve) in [
         (
             "fig2_length_against_stiffness.csv",
@@ -195,7 +152,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
             &stiffness_against_spin,
         ),
     ] {
-        std::fs::write(out.join(name), csv(header, curve))
+        std::fs::write(out.join(name), curve_csv(header, curve))
             .with_context(|| format!("writing {name}"))?;
     }
     Ok(EquilibriumFigures {

@@ -24,6 +24,7 @@ use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
+pub use output::curve_csv;
 pub use plot::{
     clipped_segments, line_chart, plot_error, register_font, write_svg_and_png, Figure,
 };
@@ -106,6 +107,41 @@ pub struct Study {
     pub files: Vec<String>,
     /// A text table of the modes at the first point, and what was written.
     pub summary: String,
+}
+
+impl Study {
+    /// The solved unknown `name` along a one-parameter sweep, as `(swept value, unknown)`.
+    ///
+    /// # Errors
+    ///
+    /// A point whose analysis failed, or a model that solves no such unknown.
+    pub fn unknown_along(&self, name: &str) -> Result<Vec<(f64, f64)>> {
+        self.points
+            .iter()
+            .map(|point| {
+                let analysed = point
+                    .outcome
+                    .as_ref()
+                    .map_err(|error| anyhow::anyhow!("{error}"))?;
+                let unknown = analysed
+                    .unknowns
+                    .iter()
+                    .find(|unknown| unknown.name == name);
+                let unknown = unknown.with_context(|| format!("the model solves no `{name}`"))?;
+                Ok((point.values[0], unknown.value))
+            })
+            .collect()
+    }
+}
+
+/// The `--set NAME=VALUE` assignments of every parameter of `model` but those in `except`, for
+/// a study of `model` over them.
+pub fn assignments<M: Model>(model: &M, except: &[&str]) -> Vec<String> {
+    let values = M::parameter_names().iter().zip(model.parameter_values());
+    values
+        .filter(|(name, _)| !except.contains(name))
+        .map(|(name, value)| format!("{name}={value}"))
+        .collect()
 }
 
 /// One point of a study: the swept parameters' values and the analysis there.

@@ -396,3 +396,12 @@ pub fn summary(
     );
     text
 }
+
+/// A curve as CSV: the `header` line, then `x,y` per point.
+pub fn curve_csv(header: &str, curve: &[(f64, f64)]) -> String {
+    let mut out = format!("{header}\n");
+    for (x, y) in curve {
+        let _ = writeln!(out, "{x},{y}");
+    }
+    out
+}

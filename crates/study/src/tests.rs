@@ -158,3 +158,60 @@ fn grid_pairs_are_evaluated_in_parallel_in_order() {
     });
     assert!(failing.is_err());
 }
+
+/// A sweep's solved unknown along it, against the closed form: a two-body station spinning
+/// at `w` on a cable of stiffness `k` and natural length `l0` stretches to
+/// `l = [k l0 + μ(ρ1 + ρ2)w²]/(k − μw²)`, `μ = m1 m2/(m1 + m2)`; and the assignments of the
+/// other parameters, and a curve as CSV.
+#[test]
+fn a_sweeps_unknown_along_it_and_the_other_assignments() {
+    use crate::{assignments, curve_csv};
+    let station = lagrange_models::StationCableCounterweight {
+        omega: 0.001,
+        s: 0.5,
+        m1: 700.0,
+        m2: 300.0,
+        rho1: 10.0,
+        rho2: 5.0,
+        i1: 1e5,
+        i2: 3e4,
+        k: 1000.0,
+        l0: 200.0,
+        c1: 5000.0,
+        c2: 5000.0,
+        k1: 1e4,
+        k2: 1e4,
+        k3: 50.0,
+    };
+    let out = scratch("unknown-along");
+    let arguments = StudyArgs {
+        model: "StationCableCounterweight".into(),
+        set: assignments(&station, &["k"]),
+        parameters: None,
+        vary: vec!["k=500:2000:3".into()],
+        frequencies: None,
+        out: out.clone(),
+    };
+    let study = run::<lagrange_models::StationCableCounterweight>(&arguments).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    let (mu, w2) = (700.0 * 300.0 / 1000.0, 0.501_f64 * 0.501);
+    for (k, length) in study.unknown_along("l_eq").unwrap() {
+        let expected = (k * 200.0 + mu * 15.0 * w2) / (k - mu * w2);
+        assert!(
+            (length - expected).abs() < 1e-9 * expected,
+            "k = {k}: {length} vs {expected}"
+        );
+    }
+    assert!(study.unknown_along("nothing").is_err());
+    let pendulum = lagrange_models::SimplePendulum {
+        m: 2.0,
+        l: 1.5,
+        g: 9.81,
+        c: 0.0,
+    };
+    assert_eq!(assignments(&pendulum, &["l", "c"]), ["m=2", "g=9.81"]);
+    assert_eq!(
+        curve_csv("x,y", &[(1.0, 2.0), (3.0, 4.5)]),
+        "x,y\n1,2\n3,4.5\n"
+    );
+}
