@@ -106,13 +106,6 @@ pub fn progress_bar(label: &str) -> indicatif::ProgressBar {
     }
 }
 
-/// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).
-pub(crate) fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> serde_json::Value {
-    let values = M::parameter_names().iter().zip(model.parameter_values());
-    let object = values.map(|(name, value)| (name.to_string(), serde_json::json!(value)));
-    serde_json::Value::Object(object.collect())
-}
-
 /// One degree in radians.
 const DEGREE: f64 = std::f64::consts::PI / 180.0;
 

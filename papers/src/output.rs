@@ -3,12 +3,12 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::nalgebra::Complex;
+use lagrange_study::{complex_pair, parameters_json};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
 use crate::{
-    paper_numbers, parameters_json, printed_coefficients, printed_group_definition, Case,
-    CaseAnalysis, Study,
+    paper_numbers, printed_coefficients, printed_group_definition, Case, CaseAnalysis, Study,
 };
 
 /// The file names the report writes into its output directory.
@@ -48,11 +48,6 @@ struct ReportJson {
     coefficients: Ordered,
     cases: Ordered,
     damping_study: Value,
-}
-
-/// A complex number as `[re, im]`.
-fn pair(value: &Complex<f64>) -> Value {
-    json!([value.re, value.im])
 }
 
 /// The analyses of the cases, in the order of [`Case::ALL`].
@@ -186,17 +181,17 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
     json!({
         "time_scale_s": analysis.seconds_per_tau,
         "reduced_coordinates": analysis.reduced_coordinates,
-        "roots_tau": analysis.reduced_roots_tau.iter().map(pair).collect::<Vec<_>>(),
-        "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
+        "roots_tau": analysis.reduced_roots_tau.iter().map(complex_pair).collect::<Vec<_>>(),
+        "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| complex_pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
         "modes": analysis.modes.iter().map(|mode| json!({
-            "lambda_tau": pair(&mode.eigenvalue_tau),
+            "lambda_tau": complex_pair(&mode.eigenvalue_tau),
             "natural_frequency_rad_s": mode.natural_frequency_rad_s,
             "damping_ratio": mode.damping_ratio,
             "time_constant_s": mode.time_constant_s,
             "period_s": mode.period_s,
         })).collect::<Vec<_>>(),
         "least_damped_time_constant_s": analysis.least_damped_time_constant_s,
-        "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(pair).collect::<Vec<_>>(),
+        "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(complex_pair).collect::<Vec<_>>(),
         "characteristic_polynomial": {
             "normalisation": "a1*det(M*lambda^2 + C*lambda + K) of the reduced system, tau units",
             "ascending": analysis.characteristic_polynomial.iter().map(|c| c.value).collect::<Vec<_>>(),

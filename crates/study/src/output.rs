@@ -405,3 +405,15 @@ pub fn curve_csv(header: &str, curve: &[(f64, f64)]) -> String {
     }
     out
 }
+
+/// A complex number as the JSON pair `[re, im]` (for reports' own JSON).
+pub fn complex_pair(value: &Complex<f64>) -> Value {
+    json!([value.re, value.im])
+}
+
+/// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).
+pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
+    let values = M::parameter_names().iter().zip(model.parameter_values());
+    let object = values.map(|(name, value)| (name.to_string(), json!(value)));
+    Value::Object(object.collect())
+}

@@ -215,3 +215,18 @@ fn a_sweeps_unknown_along_it_and_the_other_assignments() {
         "x,y\n1,2\n3,4.5\n"
     );
 }
+
+/// A complex number is the pair `[re, im]`, and a model's parameters an object by name.
+#[test]
+fn complex_pairs_and_parameters_as_json() {
+    let pair = crate::complex_pair(&lagrange_runtime::nalgebra::Complex::new(1.5, -2.0));
+    assert_eq!(pair, serde_json::json!([1.5, -2.0]));
+    let pendulum = lagrange_models::SimplePendulum {
+        m: 2.0,
+        l: 1.5,
+        g: 9.81,
+        c: 0.25,
+    };
+    let expected = serde_json::json!({ "m": 2.0, "l": 1.5, "g": 9.81, "c": 0.25 });
+    assert_eq!(crate::parameters_json(&pendulum), expected);
+}

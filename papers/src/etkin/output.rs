@@ -2,8 +2,8 @@
 
 use std::fmt::Write as _;
 
-use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::Named;
+use lagrange_study::{complex_pair, parameters_json};
 use serde_json::{json, Map, Value};
 
 use super::{
@@ -71,11 +71,6 @@ fn number(value: Option<f64>) -> Value {
     }
 }
 
-/// A complex number as `[re, im]`.
-fn pair(value: &Complex<f64>) -> Value {
-    json!([value.re, value.im])
-}
-
 /// The coefficients as an object keyed by their names, in order.
 fn named(names: &[&str], values: &[f64]) -> Value {
     let mut map = Map::new();
@@ -90,7 +85,7 @@ fn mode_json(mode: &ModalQuantities) -> Value {
     json!({
         "family": mode.family.name(),
         "kind": mode.kind_name(),
-        "root": pair(&mode.root),
+        "root": complex_pair(&mode.root),
         "sigma": mode.sigma,
         "omega": mode.omega,
         "period_orbits": number(mode.period_orbits),
@@ -103,9 +98,9 @@ fn mode_json(mode: &ModalQuantities) -> Value {
 fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
     let response = point.response.map(|response| {
         json!({
-            "theta0_over_e": pair(&response.theta),
-            "alpha0_over_e": pair(&response.alpha),
-            "beta0_over_e": pair(&response.beta),
+            "theta0_over_e": complex_pair(&response.theta),
+            "alpha0_over_e": complex_pair(&response.alpha),
+            "beta0_over_e": complex_pair(&response.beta),
             "abs_theta0_over_e": response.theta.norm(),
             "abs_alpha0_over_e": response.alpha.norm(),
         })
@@ -113,12 +108,12 @@ fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
     json!({
         "b_over_a": point.b_over_a,
         "r": point.r,
-        "parameters": crate::parameters_json(&point.parameters),
+        "parameters": parameters_json(&point.parameters),
         "coefficients": named(names, &point.system.coefficients),
         "factors": { "symmetric": point.system.factors.0, "antisymmetric": point.system.factors.1 },
         "roots": {
-            "symmetric": point.symmetric_roots.iter().map(pair).collect::<Vec<_>>(),
-            "antisymmetric": point.antisymmetric_roots.iter().map(pair).collect::<Vec<_>>(),
+            "symmetric": point.symmetric_roots.iter().map(complex_pair).collect::<Vec<_>>(),
+            "antisymmetric": point.antisymmetric_roots.iter().map(complex_pair).collect::<Vec<_>>(),
         },
         "modes": point.modes.iter().map(mode_json).collect::<Vec<_>>(),
         "response": response,
