@@ -93,19 +93,6 @@ pub fn create_directory(directory: &std::path::Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create `{}`", directory.display()))
 }
 
-/// A progress bar counting points, labelled `label`, on stderr and only when stdout and stderr
-/// are terminals, so that logs stay clean.
-pub fn progress_bar(label: &str) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    let template = format!("{label} {{bar:40}} {{pos}}/{{len}} points");
-    match indicatif::ProgressStyle::with_template(&template) {
-        Ok(style) if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() => {
-            indicatif::ProgressBar::new(0).with_style(style)
-        }
-        _ => indicatif::ProgressBar::hidden(),
-    }
-}
-
 /// One degree in radians.
 const DEGREE: f64 = std::f64::consts::PI / 180.0;
 

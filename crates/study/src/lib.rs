@@ -29,7 +29,8 @@ pub use plot::{
     clipped_segments, line_chart, plot_error, register_font, write_svg_and_png, Figure,
 };
 pub use scalar::{
-    grid_pairs, in_parallel, scalar_sweeps, ScalarPoint, ScalarSweep, SweptParameter,
+    grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
+    SweptParameter,
 };
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).

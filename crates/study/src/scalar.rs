@@ -1,7 +1,8 @@
 //! Sweeps of one scalar of a model (a design objective such as the least-damped time constant)
 //! over one parameter, or over several parameters tied to one value (both members of a
 //! symmetric pair), from several base models at once, evaluated in parallel, with the minimum
-//! and the range of near-minimal values of each sweep.
+//! and the range of near-minimal values of each sweep; and the parallel evaluation of any grid
+//! with a progress bar, which reports built on the studies use for their own grids.
 
 use std::fmt::Debug;
 
@@ -202,4 +203,17 @@ pub fn grid_pairs(first: &[f64], second: &[f64]) -> Vec<(f64, f64)> {
         .iter()
         .flat_map(|&a| second.iter().map(move |&b| (a, b)))
         .collect()
+}
+
+/// A progress bar counting points, labelled `label`, on stderr and only when stdout and stderr
+/// are terminals, so that logs (and a report's text on stdout) stay clean.
+pub fn points_progress(label: &str) -> ProgressBar {
+    use std::io::IsTerminal;
+    let template = format!("{label} {{bar:40}} {{pos}}/{{len}} points");
+    match indicatif::ProgressStyle::with_template(&template) {
+        Ok(style) if std::io::stdout().is_terminal() && std::io::stderr().is_terminal() => {
+            ProgressBar::new(0).with_style(style)
+        }
+        _ => ProgressBar::hidden(),
+    }
 }

@@ -48,7 +48,7 @@ fn main() -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
 
-    let progress = lagrange_reports::progress_bar("damping study");
+    let progress = lagrange_study::points_progress("damping study");
     let studies = run_studies::<Station>(points, &progress).context("damping study")?;
 
     print!("{}", text_report(SOURCE, &analyses, &studies));

@@ -45,7 +45,7 @@ fn main() -> Result<()> {
     } = clap::Parser::parse();
     lagrange_reports::create_directory(&out)?;
 
-    let progress = lagrange_reports::progress_bar("etkin");
+    let progress = lagrange_study::points_progress("etkin");
     let table = run_table::<Model>(convention, &progress).context("Table I grid")?;
     let sweeps = run_damping_sweeps::<Model>(convention, &progress).context("damping sweeps")?;
     let response = run_response_sweep::<Model>(convention, &progress).context("response sweep")?;

@@ -131,17 +131,6 @@ pub trait RobeKaneModel {
     ) -> anyhow::Result<[f64; 18]>;
 }
 
-impl<M: RobeKaneModel + ?Sized> RobeKaneModel for &M {
-    fn derivative(
-        &self,
-        parameters: &RobeKaneParameters,
-        orbit: &Orbit,
-        state: &[f64; 18],
-    ) -> anyhow::Result<[f64; 18]> {
-        (**self).derivative(parameters, orbit, state)
-    }
-}
-
 impl<M: RobeKaneModel + ?Sized> RobeKaneModel for Box<M> {
     fn derivative(
         &self,
