@@ -606,38 +606,3 @@ pub fn plot_error<E: std::error::Error + Send + Sync>(
 ) -> anyhow::Error {
     anyhow!("cannot draw the plot: {error}")
 }
-
-/// A figure drawn on any plotters backend (a report's own figure, beside the study's charts), with
-/// its text or without.
-pub trait Figure {
-    /// Draws the figure on `root`.
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        text: bool,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static;
-}
-
-/// Writes `figure` as `<stem>.svg` and `<stem>.png`, both labelled, into `out`.
-///
-/// # Errors
-///
-/// When a file cannot be written or drawing fails.
-pub fn write_svg_and_png(
-    figure: &impl Figure,
-    out: &Path,
-    stem: &str,
-    size: (u32, u32),
-) -> Result<()> {
-    register_font();
-    figure.draw(
-        SVGBackend::new(&out.join(format!("{stem}.svg")), size).into_drawing_area(),
-        true,
-    )?;
-    figure.draw(
-        BitMapBackend::new(&out.join(format!("{stem}.png")), size).into_drawing_area(),
-        true,
-    )
-}
