@@ -187,6 +187,21 @@ impl SecondOrderSystem {
         }
     }
 
+    /// Its matrices `(M, C, K)` as fixed-size ones, the inverse of [`SecondOrderSystem::new`].
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] when the system is not over `N` coordinates.
+    #[allow(clippy::type_complexity)]
+    pub fn fixed<const N: usize>(&self) -> Result<(SMatrix<f64, N, N>, SMatrix<f64, N, N>, SMatrix<f64, N, N>), Error> {
+        let n = self.coordinates.len();
+        if n != N || [&self.mass, &self.damping, &self.stiffness].iter().any(|m| m.shape() != (N, N)) {
+            return Err(Error::InvalidArgument(format!("the system is over {n} coordinates, not {N}")));
+        }
+        let fixed = |matrix: &DMatrix<f64>| SMatrix::<f64, N, N>::from_fn(|i, j| matrix[(i, j)]);
+        Ok((fixed(&self.mass), fixed(&self.damping), fixed(&self.stiffness)))
+    }
+
     /// Its state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]`.
     ///
     /// # Errors

@@ -1763,3 +1763,14 @@ fn without_smallest_drops_the_least_eigenvalues() {
     assert_eq!(dropped, 1e-9);
     assert!(without_smallest(&eigenvalues, 4).is_err());
 }
+
+/// A second-order system's fixed-size matrices are the ones it was built from, and a system of
+/// another size is an error.
+#[test]
+fn second_order_systems_convert_back_to_fixed_size_matrices() {
+    let mass = Matrix2::new(2.0, 0.5, 0.5, 1.0);
+    let (damping, stiffness) = (Matrix2::new(0.1, 0.0, 0.0, 0.2), Matrix2::new(4.0, -1.0, -1.0, 3.0));
+    let system = SecondOrderSystem::new(&["x", "y"], (mass, damping, stiffness));
+    assert_eq!(system.fixed::<2>().unwrap(), (mass, damping, stiffness));
+    assert!(system.fixed::<3>().is_err());
+}

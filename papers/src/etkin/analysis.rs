@@ -37,21 +37,11 @@ pub fn coefficient_values<M: Model>(model: &M) -> Result<[f64; 6]> {
 pub fn analysed_matrices<M: Model>(
     model: &M,
 ) -> Result<(Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)> {
-    let system = model
-        .analysed_linear()
-        .context("the model has no analysed system")?;
-    ensure!(
-        system.coordinates.len() == 3,
-        "the analysed system is not over (θ, α, β)"
-    );
-    let fixed = |matrix: &lagrange_runtime::nalgebra::DMatrix<f64>| {
-        Matrix3::from_iterator(matrix.iter().copied())
-    };
-    Ok((
-        fixed(&system.mass),
-        fixed(&system.damping),
-        fixed(&system.stiffness),
-    ))
+    let system = model.analysed_linear();
+    let system = system.context("the model has no analysed system")?;
+    system
+        .fixed::<3>()
+        .context("the analysed system is not over (θ, α, β)")
 }
 
 /// The model's outputs agree when they differ by less than this fraction of the largest root or
