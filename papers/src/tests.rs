@@ -222,7 +222,8 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
             &[l_eq, 0.0, 0.0, 0.0],
             &[0.0, parameters.s, 0.0, 0.0],
             &steps,
-        );
+        )
+        .expect("x = (q, q̇) and its steps");
         // Eq. (21)/(47): ∂L/∂l vanishes at l_eq (relative to the tension it balances).
         let residual = numeric.residual[0];
         assert!(

@@ -181,17 +181,20 @@ pub struct NumericLinearization {
 /// `x = (q, q̇)`: an independent check of derived linear equations from the energies alone. A
 /// Lagrangian quadratic in the rates has exact rate differences, whatever their steps.
 ///
-/// # Panics
+/// # Errors
 ///
-/// When `rates` and `q0` differ in length or `steps` is not twice as long.
+/// [`Error::InvalidArgument`] when `rates` and `q0` differ in length or `steps` is not twice as
+/// long, or a step is not positive.
 pub fn linearize_lagrangian(
     lagrangian: impl Fn(&[f64], &[f64]) -> f64,
     q0: &[f64],
     rates: &[f64],
     steps: &[f64],
-) -> NumericLinearization {
+) -> Result<NumericLinearization, Error> {
     let n = q0.len();
-    assert!(rates.len() == n && steps.len() == 2 * n, "x = (q, q̇) and its steps");
+    if rates.len() != n || steps.len() != 2 * n || !steps.iter().all(|&step| step > 0.0) {
+        return Err(Error::InvalidArgument(format!("{n} coordinates need {n} rates and {} positive steps", 2 * n)));
+    }
     let at = |shifts: &[(usize, f64)]| {
         let mut x: Vec<f64> = q0.iter().chain(rates).copied().collect();
         for &(index, sign) in shifts {
@@ -204,12 +207,12 @@ pub fn linearize_lagrangian(
             + at(&[(a, -1.0), (b, -1.0)]))
             / (4.0 * steps[a] * steps[b])
     };
-    NumericLinearization {
+    Ok(NumericLinearization {
         mass: DMatrix::from_fn(n, n, |i, j| second(n + i, n + j)),
         damping: DMatrix::from_fn(n, n, |i, j| second(n + i, j) - second(i, n + j)),
         stiffness: DMatrix::from_fn(n, n, |i, j| -second(i, j)),
         residual: (0..n).map(|i| (at(&[(i, 1.0)]) - at(&[(i, -1.0)])) / (2.0 * steps[i])).collect(),
-    }
+    })
 }
 
 /// The two factors of `det(M λ² + C λ + K)`, ascending, of a 3-coordinate system symmetric under

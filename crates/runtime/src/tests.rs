@@ -1666,7 +1666,8 @@ fn a_lagrangian_linearises_numerically_to_its_closed_form() {
             + m * omega * (q[0] * v[1] - q[1] * v[0])
             + 0.5 * (m * omega * omega - k) * r2
     };
-    let linear = linearize_lagrangian(lagrangian, &[1.0, 0.0], &[0.0, 0.0], &[1e-3, 1e-3, 0.1, 0.1]);
+    let linear = linearize_lagrangian(lagrangian, &[1.0, 0.0], &[0.0, 0.0], &[1e-3, 1e-3, 0.1, 0.1]).unwrap();
+    assert!(linearize_lagrangian(lagrangian, &[1.0], &[0.0, 0.0], &[1e-3, 0.1]).is_err());
     let expected = [
         (&linear.mass, [m, 0.0, 0.0, m]),
         (&linear.damping, [0.0, -2.0 * m * omega, 2.0 * m * omega, 0.0]),

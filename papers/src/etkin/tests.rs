@@ -205,6 +205,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 &[0.0, 0.0, 0.0, nu_dot],
                 &[2e-4, 2e-4, 2e-4, 1.0, rate, rate, rate, rate],
             )
+            .expect("x = (q, q̇) and its steps")
         };
         let numeric = linearized(n0, n0 * n0);
         let (expected_mass, expected_damping, expected_stiffness) =
