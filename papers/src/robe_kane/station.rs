@@ -122,11 +122,9 @@ impl Station {
         };
         let state = State {
             p: [0.02, 0.005, 0.01],
-            p_dot: [0.0; 3],
             omega: [1e-3, 0.0, SPIN_RATE],
             theta: [1e-4, 2e-4, -1e-4],
-            theta_dot: [0.0; 3],
-            psi: [0.0; 3],
+            ..State::default()
         };
         Station {
             parameters,
