@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use lagrange_models::StationCableCounterweight;
 use lagrange_runtime::{bisect, Model};
-use lagrange_study::{assignments, curve_csv, line_chart, run, StudyArgs};
+use lagrange_study::{assignments, curve_csv, line_chart, run, write_file, StudyArgs};
 
 use crate::{reduced_mass, Case, Station};
 
@@ -152,8 +152,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
             &stiffness_against_spin,
         ),
     ] {
-        std::fs::write(out.join(name), curve_csv(header, curve))
-            .with_context(|| format!("writing {name}"))?;
+        write_file(&out.join(name), curve_csv(header, curve))?;
     }
     Ok(EquilibriumFigures {
         length_against_stiffness,

@@ -417,3 +417,13 @@ pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
     let object = values.map(|(name, value)| (name.to_string(), json!(value)));
     Value::Object(object.collect())
 }
+
+/// Writes `contents` to `path`, the error naming the file.
+///
+/// # Errors
+///
+/// When the file cannot be written.
+pub fn write_file(path: &std::path::Path, contents: impl AsRef<[u8]>) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::write(path, contents).with_context(|| format!("cannot write `{}`", path.display()))
+}

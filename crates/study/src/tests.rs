@@ -230,3 +230,16 @@ fn complex_pairs_and_parameters_as_json() {
     let expected = serde_json::json!({ "m": 2.0, "l": 1.5, "g": 9.81, "c": 0.25 });
     assert_eq!(crate::parameters_json(&pendulum), expected);
 }
+
+/// A file is written, and a file that cannot be is an error naming it.
+#[test]
+fn files_are_written_or_named_in_the_error() {
+    let out = scratch("write-file");
+    std::fs::create_dir_all(&out).unwrap();
+    crate::write_file(&out.join("a.txt"), "text\n").unwrap();
+    assert_eq!(std::fs::read_to_string(out.join("a.txt")).unwrap(), "text\n");
+    let missing = out.join("no-such-directory").join("b.txt");
+    let error = crate::write_file(&missing, "x").unwrap_err();
+    assert!(error.to_string().contains("b.txt"), "{error}");
+    std::fs::remove_dir_all(&out).unwrap();
+}

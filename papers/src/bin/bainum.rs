@@ -12,6 +12,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use lagrange_reports::output::{files, report_json, text_report};
 use lagrange_reports::{analyse, plot_studies, run_studies, studies_csv, Case, Station};
+use lagrange_study::write_file;
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
 /// `models/src/station.rs`. (`lagrange_reports::Reference`, the hand-written equations of the
@@ -53,13 +54,9 @@ fn main() -> Result<()> {
 
     print!("{}", text_report(SOURCE, &analyses, &studies));
 
-    let json_path = out.join(files::JSON);
     let json = report_json(SOURCE, &analyses, &studies).context("serialising the report")?;
-    std::fs::write(&json_path, json + "\n")
-        .with_context(|| format!("cannot write `{}`", json_path.display()))?;
-    let csv_path = out.join(files::STUDY_CSV);
-    std::fs::write(&csv_path, studies_csv(&studies))
-        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    write_file(&out.join(files::JSON), json + "\n")?;
+    write_file(&out.join(files::STUDY_CSV), studies_csv(&studies))?;
     let plots = [
         (Case::Symmetric, "Fig. 4", files::SYMMETRIC_PLOT),
         (Case::Nonsymmetric, "Fig. 5", files::NONSYMMETRIC_PLOT),

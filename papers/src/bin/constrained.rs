@@ -1,14 +1,14 @@
 //! `constrained --out DIR`: the constrained systems' report. Writes `constrained.json` into
 //! DIR and prints a summary. Run it as `cargo xtask report constrained --out DIR`.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
+use lagrange_study::write_file;
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
     let report = lagrange_reports::constrained::report()?;
     let path = out.join("constrained.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n")
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    write_file(&path, serde_json::to_string_pretty(&report)? + "\n")?;
     let disc = &report.rolling_disc;
     println!(
         "rolling disc (r = {} m, m = {} kg): upright rolling stable above {:.9} rad/s",

@@ -15,6 +15,7 @@ use lagrange_reports::etkin::{
     anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
     run_response_sweep, run_table, table_i, Convention, ModePlot, ResponsePlot, Satellite,
 };
+use lagrange_study::write_file;
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of
 /// `EtkinSatellite` in `models/src/etkin.rs`. (`lagrange_reports::etkin::Reference`, the
@@ -67,13 +68,9 @@ fn main() -> Result<()> {
     };
     print!("{}", text_report(&report));
 
-    let json_path = out.join(files::JSON);
     let json = report_json(&report).context("serialising the report")?;
-    std::fs::write(&json_path, json + "\n")
-        .with_context(|| format!("cannot write `{}`", json_path.display()))?;
-    let csv_path = out.join(files::MODES_CSV);
-    std::fs::write(&csv_path, modes_csv(&table))
-        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    write_file(&out.join(files::JSON), json + "\n")?;
+    write_file(&out.join(files::MODES_CSV), modes_csv(&table))?;
     for (quantity, name) in [
         (ModePlot::OrbitsToHalf, files::HALF_AMPLITUDE_PLOT),
         (ModePlot::Period, files::PERIOD_PLOT),

@@ -3,16 +3,16 @@
 //! `etkin_eccentric.csv` (`e,max_multiplier,theta_amplitude`) and plots. Run it as
 //! `cargo xtask report etkin-eccentric --out DIR`.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use lagrange_reports::etkin_eccentric::{csv, plot, sweep};
+use lagrange_study::write_file;
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
     let eccentricities: Vec<f64> = (0..=30).map(|k| k as f64 / 100.0).collect();
     let points = sweep(5.0, 0.4, &eccentricities)?;
     let path = out.join("etkin_eccentric.csv");
-    std::fs::write(&path, csv(&points))
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    write_file(&path, csv(&points))?;
     plot(&points, &out)?;
     println!("   e   max multiplier   |θ| amplitude (rad)   |θ|/e");
     for point in &points {

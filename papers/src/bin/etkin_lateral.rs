@@ -3,16 +3,16 @@
 //! (`b_over_a,mode,frequency,damping_ratio`, frequency in units of the orbit rate) and a plot.
 //! Run it as `cargo xtask report etkin-lateral --out DIR`.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use lagrange_reports::etkin_lateral::{csv, plot, sweep};
+use lagrange_study::write_file;
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
     let ratios: Vec<f64> = (2..=20).map(|k| k as f64 / 2.0).collect();
     let rows = sweep(&ratios, 0.4)?;
     let path = out.join("etkin_lateral.csv");
-    std::fs::write(&path, csv(&rows))
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    write_file(&path, csv(&rows))?;
     plot(&rows, &out)?;
     println!(" b/a  mode  ω/n          ζ");
     for row in rows

@@ -3,15 +3,14 @@
 //! 1 and e = 0, 0.01, …, 0.5) and the general study's chart (`stability.png`, `stability.svg`,
 //! the bisected `boundary.csv`). Run it as `cargo xtask report pitch-stability --out DIR`.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use lagrange_reports::pitch_stability::{chart, csv};
+use lagrange_study::write_file;
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
     let study = chart(1.0, 0.5, &out)?;
-    let path = out.join("pitch_stability.csv");
-    std::fs::write(&path, csv(&study))
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    write_file(&out.join("pitch_stability.csv"), csv(&study))?;
     let unstable = study
         .points
         .iter()

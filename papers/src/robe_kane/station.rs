@@ -33,7 +33,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use lagrange_simulate::nalgebra::SVector;
 use lagrange_simulate::{integrate, IntegrationStats, Progress, Tolerances};
-use lagrange_study::{colour, write_panels, Curve, Panel};
+use lagrange_study::{colour, write_file, write_panels, Curve, Panel};
 
 use super::{invariants, Orbit, RobeKaneModel, RobeKaneParameters, State};
 
@@ -401,9 +401,7 @@ pub fn run_station(
     let started = std::time::Instant::now();
     let history = simulate_station(model, &station, run, progress)?;
     let elapsed = started.elapsed();
-    let csv_path = out.join(files::CSV);
-    std::fs::write(&csv_path, station_csv(&station, &history))
-        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    write_file(&out.join(files::CSV), station_csv(&station, &history))?;
     let attitude_path = out.join(files::ATTITUDE_PLOT);
     plot_attitude(&station, &history, &attitude_path)
         .with_context(|| format!("cannot plot `{}`", attitude_path.display()))?;
