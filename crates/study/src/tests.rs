@@ -237,7 +237,10 @@ fn files_are_written_or_named_in_the_error() {
     let out = scratch("write-file");
     std::fs::create_dir_all(&out).unwrap();
     crate::write_file(&out.join("a.txt"), "text\n").unwrap();
-    assert_eq!(std::fs::read_to_string(out.join("a.txt")).unwrap(), "text\n");
+    assert_eq!(
+        std::fs::read_to_string(out.join("a.txt")).unwrap(),
+        "text\n"
+    );
     let missing = out.join("no-such-directory").join("b.txt");
     let error = crate::write_file(&missing, "x").unwrap_err();
     assert!(error.to_string().contains("b.txt"), "{error}");
