@@ -3,12 +3,12 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::nalgebra::Complex;
+use lagrange_study::{complex_pair, parameters_json};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
 use crate::{
-    paper_numbers, parameters_json, printed_group_definition, Case, CaseAnalysis, Study,
-    PRINTED_COEFFICIENTS,
+    paper_numbers, printed_coefficients, printed_group_definition, Case, CaseAnalysis, Study,
 };
 
 /// The file names the report writes into its output directory.
@@ -48,11 +48,6 @@ struct ReportJson {
     coefficients: Ordered,
     cases: Ordered,
     damping_study: Value,
-}
-
-/// A complex number as `[re, im]`.
-fn pair(value: &Complex<f64>) -> Value {
-    json!([value.re, value.im])
 }
 
 /// The analyses of the cases, in the order of [`Case::ALL`].
@@ -118,7 +113,7 @@ pub fn report_json(
                 .collect()
         })
         .unwrap_or_default();
-    let coefficients = PRINTED_COEFFICIENTS
+    let coefficients = printed_coefficients()
         .iter()
         .enumerate()
         .map(|(index, printed)| {
@@ -145,19 +140,19 @@ pub fn report_json(
         "csv": files::STUDY_CSV,
         "plots": { "symmetric": files::SYMMETRIC_PLOT, "nonsymmetric": files::NONSYMMETRIC_PLOT },
         "studies": studies.iter().map(|study| {
-            let optimum = study.optimum();
+            let optimum = study.minimum();
             json!({
-                "case": study.case.name(),
+                "case": study.key.name(),
                 "parameter": study.parameter.name,
                 "label": study.parameter.label,
                 "nominal": study.nominal,
                 "least_damped_time_constant_s_at_nominal": study.at_nominal(),
                 "range": [study.points.first().map(|p| p.value), study.points.last().map(|p| p.value)],
                 "points": study.points.len(),
-                "unstable_points": study.points.iter().filter(|point| !point.stable()).count(),
+                "unstable_points": study.points.iter().filter(|point| !point.defined()).count(),
                 "optimum_value": optimum.map(|(value, _)| value),
                 "optimum_least_damped_time_constant_s": optimum.map(|(_, time)| time),
-                "optimal_range": study.optimal_range().map(|(low, high)| [low, high]),
+                "optimal_range": study.near_minimum(crate::OPTIMUM_TOLERANCE).map(|(low, high)| [low, high]),
                 "optimal_range_tolerance": crate::OPTIMUM_TOLERANCE,
             })
         }).collect::<Vec<_>>(),
@@ -186,17 +181,17 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
     json!({
         "time_scale_s": analysis.seconds_per_tau,
         "reduced_coordinates": analysis.reduced_coordinates,
-        "roots_tau": analysis.reduced_roots_tau.iter().map(pair).collect::<Vec<_>>(),
-        "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
+        "roots_tau": analysis.reduced_roots_tau.iter().map(complex_pair).collect::<Vec<_>>(),
+        "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| complex_pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
         "modes": analysis.modes.iter().map(|mode| json!({
-            "lambda_tau": pair(&mode.eigenvalue_tau),
+            "lambda_tau": complex_pair(&mode.eigenvalue_tau),
             "natural_frequency_rad_s": mode.natural_frequency_rad_s,
             "damping_ratio": mode.damping_ratio,
             "time_constant_s": mode.time_constant_s,
             "period_s": mode.period_s,
         })).collect::<Vec<_>>(),
         "least_damped_time_constant_s": analysis.least_damped_time_constant_s,
-        "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(pair).collect::<Vec<_>>(),
+        "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(complex_pair).collect::<Vec<_>>(),
         "characteristic_polynomial": {
             "normalisation": "a1*det(M*lambda^2 + C*lambda + K) of the reduced system, tau units",
             "ascending": analysis.characteristic_polynomial.iter().map(|c| c.value).collect::<Vec<_>>(),
@@ -346,7 +341,7 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
         let _ = write!(header, "{:>14}", case.name());
     }
     let _ = writeln!(out, "{header}  {:<width$}  paper", "derived");
-    for (index, printed) in PRINTED_COEFFICIENTS.iter().enumerate() {
+    for (index, printed) in printed_coefficients().iter().enumerate() {
         let mut line = format!("  {:<4}", printed.name);
         for (_, analysis) in analyses {
             let _ = write!(
@@ -363,7 +358,7 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
             printed.printed
         );
     }
-    for printed in PRINTED_COEFFICIENTS
+    for printed in printed_coefficients()
         .iter()
         .filter(|printed| !printed.note.is_empty())
     {
@@ -471,8 +466,8 @@ fn study_table(out: &mut String, studies: &[Study]) {
         "case", "parameter", "nominal", "at nominal, s", "optimum", "at optimum, s", "unstable"
     );
     for study in studies {
-        let optimum = study.optimum();
-        let optimum_text = match study.optimal_range() {
+        let optimum = study.minimum();
+        let optimum_text = match study.near_minimum(crate::OPTIMUM_TOLERANCE) {
             Some((low, high)) if low != high => {
                 format!("{}–{}", significant(low, 4), significant(high, 4))
             }
@@ -481,13 +476,13 @@ fn study_table(out: &mut String, studies: &[Study]) {
         let _ = writeln!(
             out,
             "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
-            study.case.name(),
+            study.key.name(),
             study.parameter.label,
             significant(study.nominal, 5),
             seconds(study.at_nominal()),
             optimum_text,
             seconds(optimum.map(|(_, time)| time)),
-            study.points.iter().filter(|point| !point.stable()).count()
+            study.points.iter().filter(|point| !point.defined()).count()
         );
     }
 }

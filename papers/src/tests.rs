@@ -3,12 +3,15 @@
 //! an independent numerical linearisation of the energies of its §1; the report machinery is
 //! checked against closed forms.
 
-use lagrange_runtime::nalgebra::{Complex, Matrix4, SVector};
-use lagrange_runtime::{root_distance, second_order_characteristic_polynomial, Model};
+use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix4, SVector};
+use lagrange_runtime::{
+    linearize_lagrangian, root_distance, second_order_characteristic_polynomial, without_smallest,
+    Model,
+};
 
 use crate::output::report_json;
-use crate::polynomial::multiply;
 use crate::*;
+use lagrange_runtime::polynomial_product;
 
 /// Asserts `|actual − expected| ≤ tolerance`.
 pub(crate) fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
@@ -206,28 +209,23 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         let parameters = case.nominal();
         let model = reference(case);
         let l_eq = model.equilibrium_length();
-        let mut point = SVector::<f64, 8>::zeros();
-        point[0] = l_eq;
-        point[5] = parameters.s;
         // Steps: 0.1 ft and 1e-3 rad for coordinates; rates enter L quadratically, so their
         // differences are exact and any step will do.
         let steps = [0.1, 1e-3, 1e-3, 1e-3, 1.0, 0.1, 0.1, 0.1];
-        let shifted = |shifts: &[(usize, f64)]| {
-            let mut x = point;
-            for &(index, sign) in shifts {
-                x[index] += sign * steps[index];
-            }
-            lagrangian(&parameters, &x)
-        };
-        let second = |a: usize, b: usize| {
-            (shifted(&[(a, 1.0), (b, 1.0)])
-                - shifted(&[(a, 1.0), (b, -1.0)])
-                - shifted(&[(a, -1.0), (b, 1.0)])
-                + shifted(&[(a, -1.0), (b, -1.0)]))
-                / (4.0 * steps[a] * steps[b])
-        };
-        let residual = (shifted(&[(0, 1.0)]) - shifted(&[(0, -1.0)])) / (2.0 * steps[0]);
+        let numeric = linearize_lagrangian(
+            |q, v| {
+                lagrangian(
+                    &parameters,
+                    &SVector::from_iterator(q.iter().chain(v).copied()),
+                )
+            },
+            &[l_eq, 0.0, 0.0, 0.0],
+            &[0.0, parameters.s, 0.0, 0.0],
+            &steps,
+        )
+        .expect("x = (q, q̇) and its steps");
         // Eq. (21)/(47): ∂L/∂l vanishes at l_eq (relative to the tension it balances).
+        let residual = numeric.residual[0];
         assert!(
             residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0),
             "equilibrium residual {residual}"
@@ -244,19 +242,15 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
                 mu * l_eq * l_eq * s * s
             }
         };
-        let mut mass = Matrix4::zeros();
-        let mut damping = Matrix4::zeros();
-        let mut stiffness = Matrix4::zeros();
-        for i in 0..4 {
-            for j in 0..4 {
-                let scale = coordinate_scale[j] / row_scale(i);
-                mass[(i, j)] = second(4 + i, 4 + j) * s * s * scale;
-                let rate_coupling = second(4 + i, j) - second(i, 4 + j);
-                let dissipative = if i == j { dissipation[i] } else { 0.0 };
-                damping[(i, j)] = (rate_coupling + dissipative) * s * scale;
-                stiffness[(i, j)] = -second(i, j) * scale;
-            }
+        let mut damping = numeric.damping;
+        for (index, dissipative) in dissipation.into_iter().enumerate() {
+            damping[(index, index)] += dissipative;
         }
+        let scaled = |matrix: &DMatrix<f64>, factor: f64| {
+            Matrix4::from_fn(|i, j| matrix[(i, j)] * factor * coordinate_scale[j] / row_scale(i))
+        };
+        let (mass, damping) = (scaled(&numeric.mass, s * s), scaled(&damping, s));
+        let stiffness = scaled(&numeric.stiffness, 1.0);
         let (expected_mass, expected_damping, expected_stiffness) = model.full_matrices();
         for (name, numeric, expected) in [
             ("M", mass, expected_mass),
@@ -288,7 +282,7 @@ fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
         let full = analysed_roots_tau(&model).expect("full eigenvalues");
         assert_eq!((reduced.len(), full.len()), (6, 8));
         let (without_zero_roots, zero_magnitude) =
-            drop_zero_roots(&full).expect("eight eigenvalues");
+            without_smallest(&full, 2).expect("eight eigenvalues");
         let smallest_reduced = reduced
             .iter()
             .map(|root| root.norm())
@@ -362,9 +356,9 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     ];
     let b = a6 + a4 * a4 / a1 + a18;
     let g1 = 2.0 * g.gamma * i_bar / a1;
-    let mut in_phase = multiply(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
+    let mut in_phase = polynomial_product(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
     in_phase[2] += 2.0 * g1 * g1;
-    let product = multiply(&antiphase, &in_phase);
+    let product = polynomial_product(&antiphase, &in_phase);
     let polynomial = model.characteristic_polynomial();
     for power in 0..7 {
         let (monic, expected) = (
@@ -469,16 +463,16 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
 #[test]
 fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     // §3: "16 of the 18 Appendix coefficients are reproduced exactly; a2 and a3 are not."
-    let wrong: Vec<&str> = PRINTED_COEFFICIENTS
+    let wrong: Vec<&str> = printed_coefficients()
         .iter()
         .filter(|c| !c.correct)
         .map(|c| c.name)
         .collect();
     assert_eq!(wrong, ["a2", "a3"]);
-    assert_eq!(PRINTED_COEFFICIENTS[1].printed, "Ī1");
-    assert_eq!(PRINTED_COEFFICIENTS[2].printed, "Ī2");
+    assert_eq!(printed_coefficients()[1].printed, "Ī1");
+    assert_eq!(printed_coefficients()[2].printed, "Ī2");
     let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
-    let printed_names: Vec<&str> = PRINTED_COEFFICIENTS.iter().map(|c| c.name).collect();
+    let printed_names: Vec<&str> = printed_coefficients().iter().map(|c| c.name).collect();
     assert_eq!(printed_names, names);
     let coefficients = Model::coefficients(&reference(Case::Symmetric));
     let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
@@ -553,7 +547,7 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
         );
         // The dimensional 4-DOF linearisation, scaled to τ, without its two zero roots.
         let full = full_eigenvalues_tau(&generated).expect("full eigenvalues");
-        let (full, _) = drop_zero_roots(&full).expect("eight");
+        let (full, _) = without_smallest(&full, 2).expect("eight");
         assert!(
             root_distance(&full, &expected) < 1e-8,
             "full eigenvalues {full:?} vs {expected:?}"
@@ -581,36 +575,11 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
 // The report machinery.
 
 #[test]
-fn drop_zero_roots_drops_the_two_smallest() {
-    let (rest, zero_magnitude) = drop_zero_roots(&[
-        Complex::new(-1.0, 0.0),
-        Complex::new(1e-9, 0.0),
-        Complex::new(0.0, -1e-9),
-    ])
-    .expect("three");
-    assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
-    assert_eq!(zero_magnitude, 1e-9);
-}
-
-#[test]
-fn study_values_span_the_range_and_include_the_nominal_value() {
-    let values = study_values(CABLE_STIFFNESS, 1000.0, 5);
-    assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
-    let values = study_values(ROTARY_RESTORING, 5000.0, 5);
-    assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
-    let nominal = Case::Nonsymmetric.nominal();
-    let parameters = ROTARY_DAMPING.with_value(&nominal, 7.0).expect("k1, k2");
-    assert_eq!((parameters.k1, parameters.k2), (7.0, 7.0));
-    let parameters = ROTARY_RESTORING.with_value(&nominal, 3.0).expect("c1, c2");
-    assert_eq!((parameters.c1, parameters.c2), (3.0, 3.0));
-}
-
-#[test]
 fn studies_run_on_every_case_and_parameter_and_write_csv() {
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
     let keys: Vec<(&str, &str)> = studies
         .iter()
-        .map(|study| (study.case.name(), study.parameter.name))
+        .map(|study| (study.key.name(), study.parameter.name))
         .collect();
     assert_eq!(
         keys,
@@ -624,10 +593,10 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
         ]
     );
     // The symmetric k1 study starts at k1 = 0, where the antiphase mode is undamped.
-    assert!(!studies[1].points[0].stable());
+    assert!(!studies[1].points[0].defined());
     // At every study's nominal point the time constant is the nominal design's.
     for study in &studies {
-        let nominal = least_damped_time_constant_s(&reference(study.case))
+        let nominal = least_damped_time_constant_s(&reference(study.key))
             .expect("nominal")
             .expect("stable");
         assert_eq!(study.at_nominal(), Some(nominal));
@@ -746,30 +715,28 @@ fn constrained_report_has_every_field_the_issue_names() {
     assert!((frequency - 9.81f64.sqrt()).abs() < 1e-12);
 }
 
-/// The pitch chart on a few points: inside the first tongue (K = 1/12 at e = 0.1) unstable,
-/// between the tongues bounded, and the CSV has the issue's columns.
+/// The pitch chart on a few points: inside the first tongue (K = 1/12 at e = 0.1, where the
+/// tongue of 3K = m²/4 with m = 1 starts at e = 0) unstable, between the tongues (K = 0.2)
+/// bounded, and the CSV has the issue's columns.
 #[test]
 fn pitch_stability_chart_marks_the_first_tongue() {
-    use crate::pitch_stability::{chart, csv, grid};
-    let points = chart(
-        &[1.0 / 12.0, 0.2],
-        &[0.1],
-        &indicatif::ProgressBar::hidden(),
-    )
+    use lagrange_study::{run, StudyArgs};
+    let out = std::env::temp_dir().join(format!("lagrange-pitch-{}", std::process::id()));
+    let study = run::<lagrange_models::EllipticPitchSatellite>(&StudyArgs {
+        model: "EllipticPitchSatellite".into(),
+        set: vec!["n=1".into()],
+        parameters: None,
+        vary: vec![format!("k={}:0.2:2", 1.0 / 12.0), "e=0.1:0.1:1".into()],
+        frequencies: None,
+        out: out.clone(),
+    })
     .unwrap();
-    assert!(
-        !points[0].stable && points[0].max_multiplier > 1.01,
-        "{:?}",
-        points[0]
-    );
-    assert!(
-        points[1].stable && (points[1].max_multiplier - 1.0).abs() < 1e-8,
-        "{:?}",
-        points[1]
-    );
-    assert!(csv(&points).starts_with("K,e,max_multiplier,stable\n"));
-    assert_eq!(grid(0.01, 0.5).len(), 51);
-    assert_eq!(grid(0.01, 1.0).last(), Some(&1.0));
+    std::fs::remove_dir_all(&out).unwrap();
+    let outcome = |index: usize| study.points[index].outcome.as_ref().unwrap();
+    let (inside, between) = (outcome(0), outcome(1));
+    assert!(!inside.stable && inside.largest_multiplier.unwrap() > 1.01);
+    assert!(between.stable && (between.largest_multiplier.unwrap() - 1.0).abs() < 1e-8);
+    assert!(crate::pitch_stability::csv(&study).starts_with("K,e,max_multiplier,stable\n"));
 }
 
 /// Etkin's satellite in an exact Kepler orbit (the generated `EtkinSatelliteEccentric`): as

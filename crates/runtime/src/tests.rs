@@ -1652,3 +1652,126 @@ fn zeros_on_grid_and_golden_section_maximum_match_closed_forms() {
     let (x, value) = golden_section_maximum(0.0, 3.0, 1e-10, |x| Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))).unwrap();
     assert!((x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15, "{x} {value}");
 }
+
+/// A particle on a spring `k` in a frame turning at `Ω`:
+/// `L = ½m(ẋ² + ẏ²) + mΩ(xẏ − yẋ) + ½mΩ²(x² + y²) − ½k(x² + y²)` linearises to `M = m I`,
+/// the Coriolis coupling `C = [[0, −2mΩ], [2mΩ, 0]]`, `K = (k − mΩ²) I`, and `∂L/∂x` at
+/// `(x, y) = (1, 0)` at rest is `mΩ² − k`.
+#[test]
+fn a_lagrangian_linearises_numerically_to_its_closed_form() {
+    let (m, omega, k) = (2.0, 0.7, 5.0);
+    let lagrangian = |q: &[f64], v: &[f64]| {
+        let r2 = q[0] * q[0] + q[1] * q[1];
+        0.5 * m * (v[0] * v[0] + v[1] * v[1])
+            + m * omega * (q[0] * v[1] - q[1] * v[0])
+            + 0.5 * (m * omega * omega - k) * r2
+    };
+    let linear = linearize_lagrangian(lagrangian, &[1.0, 0.0], &[0.0, 0.0], &[1e-3, 1e-3, 0.1, 0.1]).unwrap();
+    assert!(linearize_lagrangian(lagrangian, &[1.0], &[0.0, 0.0], &[1e-3, 0.1]).is_err());
+    let expected = [
+        (&linear.mass, [m, 0.0, 0.0, m]),
+        (&linear.damping, [0.0, -2.0 * m * omega, 2.0 * m * omega, 0.0]),
+        (&linear.stiffness, [k - m * omega * omega, 0.0, 0.0, k - m * omega * omega]),
+    ];
+    for (matrix, rows) in expected {
+        let wanted = DMatrix::from_row_slice(2, 2, &rows);
+        assert!((matrix - &wanted).amax() < 1e-9, "{matrix} vs {wanted}");
+    }
+    assert_all_close(&linear.residual, &[m * omega * omega - k, 0.0], 1e-9);
+}
+
+/// `(1 + 2x)(3 − x + x²) = 3 + 5x − x² + 2x³`, and the cofactor expansion of
+/// `det(Mλ² + Cλ + K)` is the state matrix's characteristic polynomial times `det M`.
+#[test]
+fn polynomial_products_and_cofactor_determinants() {
+    assert_eq!(polynomial_product(&[1.0, 2.0], &[3.0, -1.0, 1.0]), [3.0, 5.0, -1.0, 2.0]);
+    let mass = SMatrix::<f64, 3, 3>::new(2.0, 0.3, 0.0, 0.3, 1.5, 0.2, 0.0, 0.2, 1.0);
+    let damping = SMatrix::<f64, 3, 3>::new(0.1, 0.0, 0.4, 0.0, 0.2, 0.0, -0.4, 0.0, 0.3);
+    let stiffness = SMatrix::<f64, 3, 3>::new(4.0, -1.0, 0.0, -1.0, 3.0, -1.0, 0.0, -1.0, 2.0);
+    let cofactor = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
+    let monic =
+        characteristic_polynomial_of(&second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).unwrap()).unwrap();
+    let determinant = mass.determinant();
+    let scaled: Vec<f64> = monic.iter().rev().map(|c| c * determinant).collect();
+    assert_all_close(&cofactor, &scaled, 1e-12);
+    // λ⁰: det K = 4(6 − 1) + 1(−2) = 18.
+    assert_close(cofactor[0], 18.0, 1e-14);
+}
+
+/// The 1-2-3 direction cosines written out (`C_ij` of Rx Ry Rz), and the angular velocity on the
+/// rotated frame from `[ω×] = Cᵀ Ċ`, `Ċ` by central differences along the rates.
+#[test]
+fn rotation_123_and_its_angular_velocity_are_the_closed_forms() {
+    let (angles, rates) = ([0.4, -0.7, 2.1], [0.3, -1.1, 0.8]);
+    let [(c1, s1), (c2, s2), (c3, s3)] = angles.map(|angle: f64| (angle.cos(), angle.sin()));
+    #[rustfmt::skip]
+    let written_out = nalgebra::Matrix3::new(
+        c2 * c3,                 -c2 * s3,                 s2,
+        s1 * s2 * c3 + c1 * s3,  -s1 * s2 * s3 + c1 * c3,  -s1 * c2,
+        -c1 * s2 * c3 + s1 * s3, c1 * s2 * s3 + s1 * c3,   c1 * c2,
+    );
+    assert!((rotation_123(angles) - written_out).norm() < 1e-15);
+    let h = 1e-6;
+    let along = |sign: f64| rotation_123(std::array::from_fn(|i| angles[i] + sign * h * rates[i]));
+    let skew = written_out.transpose() * (along(1.0) - along(-1.0)) / (2.0 * h);
+    let omega = angle_rates_123(angles, rates);
+    for (value, expected) in [(skew[(2, 1)], omega[0]), (skew[(0, 2)], omega[1]), (skew[(1, 0)], omega[2])] {
+        assert_close(value, expected, 1e-8);
+    }
+}
+
+/// A system symmetric under `q2 ↔ q3`, `X = [[a, b, b], [b, c, d], [b, d, c]]` for each of M, C
+/// and K: the antisymmetric motion's quadratic has the coefficients `c − d` of K, C and M, and
+/// the product of the factors is the cofactor expansion of `det(Mλ² + Cλ + K)`.
+#[test]
+fn mirror_factors_split_the_determinant_of_a_mirror_symmetric_system() {
+    let mirror = |a: f64, b: f64, c: f64, d: f64| SMatrix::<f64, 3, 3>::new(a, b, b, b, c, d, b, d, c);
+    let (mass, damping, stiffness) =
+        (mirror(4.0, 0.5, 1.2, 0.1), mirror(0.0, 0.0, 0.3, 0.0), mirror(3.0, 0.4, 1.5, -0.2));
+    let (quadratic, quartic) = mirror_factors(&mass, &damping, &stiffness).unwrap();
+    assert_all_close(&quadratic, &[1.7, 0.3, 1.1], 1e-15);
+    let product = polynomial_product(&quadratic, &quartic);
+    let determinant = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
+    assert_all_close(&product, &determinant, 1e-13);
+    let mut lopsided = mass;
+    lopsided[(1, 1)] = 2.0;
+    assert!(mirror_factors(&lopsided, &damping, &stiffness).is_err());
+}
+
+/// `sin x` sampled on `0, 0.1, …, 6.2` has one local maximum, refined to `(π/2, 1)`; a missing
+/// sample is a pole, an infinite maximum where it is.
+#[test]
+fn refined_maxima_of_a_sampled_sine_and_a_pole() {
+    let grid: Vec<f64> = (0..63).map(|k| k as f64 / 10.0).collect();
+    let mut samples: Vec<Option<f64>> = grid.iter().map(|x| Some(x.sin())).collect();
+    let sine = |x: f64| Ok::<f64, Error>(x.sin());
+    let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
+    assert_eq!(maxima.len(), 1);
+    assert_close(maxima[0].0, PI / 2.0, 1e-5);
+    assert_close(maxima[0].1, 1.0, 1e-12);
+    samples[40] = None;
+    let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
+    assert_eq!(maxima[1], (4.0, f64::INFINITY));
+}
+
+/// The two eigenvalues of least magnitude are dropped, and the larger of their magnitudes is
+/// reported; asking for more than there are is an error.
+#[test]
+fn without_smallest_drops_the_least_eigenvalues() {
+    let eigenvalues = [Complex::new(-1.0, 0.0), Complex::new(1e-9, 0.0), Complex::new(0.0, -1e-9)];
+    let (rest, dropped) = without_smallest(&eigenvalues, 2).unwrap();
+    assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
+    assert_eq!(dropped, 1e-9);
+    assert!(without_smallest(&eigenvalues, 4).is_err());
+}
+
+/// A second-order system's fixed-size matrices are the ones it was built from, and a system of
+/// another size is an error.
+#[test]
+fn second_order_systems_convert_back_to_fixed_size_matrices() {
+    let mass = Matrix2::new(2.0, 0.5, 0.5, 1.0);
+    let (damping, stiffness) = (Matrix2::new(0.1, 0.0, 0.0, 0.2), Matrix2::new(4.0, -1.0, -1.0, 3.0));
+    let system = SecondOrderSystem::new(&["x", "y"], (mass, damping, stiffness));
+    assert_eq!(system.fixed::<2>().unwrap(), (mass, damping, stiffness));
+    assert!(system.fixed::<3>().is_err());
+}

@@ -7,8 +7,12 @@
 //! whose `main` is [`main`] over that crate's models; [`run`] is the same study called from Rust.
 
 mod args;
+mod figure;
 mod output;
 mod plot;
+mod scalar;
+#[cfg(test)]
+mod tests;
 
 use std::process::ExitCode;
 
@@ -19,8 +23,12 @@ use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape
 use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
-pub use plot::{
-    clipped_segments, line_chart, plot_error, register_font, write_svg_and_png, Figure,
+pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
+pub use output::{complex_pair, curve_csv, parameters_json, write_file};
+pub use plot::{clipped_segments, line_chart, plot_error, register_font};
+pub use scalar::{
+    grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
+    SweptParameter,
 };
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
@@ -100,6 +108,41 @@ pub struct Study {
     pub summary: String,
 }
 
+impl Study {
+    /// The solved unknown `name` along a one-parameter sweep, as `(swept value, unknown)`.
+    ///
+    /// # Errors
+    ///
+    /// A point whose analysis failed, or a model that solves no such unknown.
+    pub fn unknown_along(&self, name: &str) -> Result<Vec<(f64, f64)>> {
+        self.points
+            .iter()
+            .map(|point| {
+                let analysed = point
+                    .outcome
+                    .as_ref()
+                    .map_err(|error| anyhow::anyhow!("{error}"))?;
+                let unknown = analysed
+                    .unknowns
+                    .iter()
+                    .find(|unknown| unknown.name == name);
+                let unknown = unknown.with_context(|| format!("the model solves no `{name}`"))?;
+                Ok((point.values[0], unknown.value))
+            })
+            .collect()
+    }
+}
+
+/// The `--set NAME=VALUE` assignments of every parameter of `model` but those in `except`, for
+/// a study of `model` over them.
+pub fn assignments<M: Model>(model: &M, except: &[&str]) -> Vec<String> {
+    let values = M::parameter_names().iter().zip(model.parameter_values());
+    values
+        .filter(|(name, _)| !except.contains(name))
+        .map(|(name, value)| format!("{name}={value}"))
+        .collect()
+}
+
 /// One point of a study: the swept parameters' values and the analysis there.
 #[derive(Clone, Debug)]
 pub struct Point {
@@ -122,6 +165,9 @@ pub struct Analysed {
     pub stable: bool,
     /// The coordinates the shapes are over (a constrained model's independent ones).
     pub coordinates: Vec<&'static str>,
+    /// The largest Floquet multiplier modulus `ρ` of a model with periodic coefficients (its
+    /// monodromy's spectral radius, 1 on a stability boundary); `None` for any other model.
+    pub largest_multiplier: Option<f64>,
 }
 
 /// A point of a two-parameter stability boundary, bisected along one axis between neighbouring
@@ -172,6 +218,7 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         eigenvalues,
         unknowns: model.unknowns(),
         coordinates: system.coordinates,
+        largest_multiplier: None,
     })
 }
 
@@ -195,6 +242,7 @@ fn periodic<M: Model>(model: &M, floquet: &lagrange_runtime::Floquet) -> Analyse
         stable: floquet.stability != lagrange_runtime::FloquetStability::Unstable,
         unknowns: model.unknowns(),
         coordinates: Vec::new(),
+        largest_multiplier: Some(floquet.largest_modulus),
     }
 }
 

@@ -396,3 +396,34 @@ pub fn summary(
     );
     text
 }
+
+/// A curve as CSV: the `header` line, then `x,y` per point.
+pub fn curve_csv(header: &str, curve: &[(f64, f64)]) -> String {
+    let mut out = format!("{header}\n");
+    for (x, y) in curve {
+        let _ = writeln!(out, "{x},{y}");
+    }
+    out
+}
+
+/// A complex number as the JSON pair `[re, im]` (for reports' own JSON).
+pub fn complex_pair(value: &Complex<f64>) -> Value {
+    json!([value.re, value.im])
+}
+
+/// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).
+pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
+    let values = M::parameter_names().iter().zip(model.parameter_values());
+    let object = values.map(|(name, value)| (name.to_string(), json!(value)));
+    Value::Object(object.collect())
+}
+
+/// Writes `contents` to `path`, the error naming the file.
+///
+/// # Errors
+///
+/// When the file cannot be written.
+pub fn write_file(path: &std::path::Path, contents: impl AsRef<[u8]>) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::write(path, contents).with_context(|| format!("cannot write `{}`", path.display()))
+}

@@ -93,7 +93,7 @@ impl Orbit {
 }
 
 /// The gravity of a model (§5, §6.4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Gravity {
     /// The paper's force system (2.42)–(2.43), with its measure numbers (2.63)–(2.65).
     Paper,
@@ -111,13 +111,6 @@ impl Gravity {
             Gravity::Paper => "paper",
             Gravity::Potential => "potential",
         }
-    }
-
-    /// The gravity named `name`, if any.
-    pub fn from_name(name: &str) -> Option<Gravity> {
-        Gravity::ALL
-            .into_iter()
-            .find(|gravity| gravity.name() == name)
     }
 }
 
@@ -138,17 +131,6 @@ pub trait RobeKaneModel {
     ) -> anyhow::Result<[f64; 18]>;
 }
 
-impl<M: RobeKaneModel + ?Sized> RobeKaneModel for &M {
-    fn derivative(
-        &self,
-        parameters: &RobeKaneParameters,
-        orbit: &Orbit,
-        state: &[f64; 18],
-    ) -> anyhow::Result<[f64; 18]> {
-        (**self).derivative(parameters, orbit, state)
-    }
-}
-
 impl<M: RobeKaneModel + ?Sized> RobeKaneModel for Box<M> {
     fn derivative(
         &self,
@@ -160,8 +142,8 @@ impl<M: RobeKaneModel + ?Sized> RobeKaneModel for Box<M> {
     }
 }
 
-/// The parts of a state, named (§1).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The parts of a state, named (§1); the default is all zeros.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State {
     /// `p`: the displacement of `P1` from its undeformed place, on `a0, b0, c0`.
     pub p: [f64; 3],

@@ -1,0 +1,248 @@
+//! Unit tests of the studies against closed forms (the end-to-end studies of the workspace's
+//! models are in `tests/it/study.rs`).
+
+use crate::{run, StudyArgs};
+
+/// A scratch directory for one test's files, removed by the test.
+fn scratch(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("lagrange-study-{name}-{}", std::process::id()))
+}
+
+/// A two-parameter chart of a model with periodic coefficients is a Floquet chart: the Mathieu
+/// equation `y'' + (a − 2q cos 2t) y = 0` at `q = 0` is `y'' + a y = 0`, whose multipliers over
+/// the period π are `exp(±π√−a)` for `a < 0` (largest `e^π` at `a = −1`) and of modulus 1 for
+/// `a > 0`, so the boundary bisected between `a = −1` and `a = 0.5` is `a = 0`.
+#[test]
+fn a_periodic_chart_has_the_floquet_multipliers_and_boundary_of_the_closed_form() {
+    let out = scratch("mathieu-chart");
+    let arguments = StudyArgs {
+        model: "Mathieu".into(),
+        set: Vec::new(),
+        parameters: None,
+        vary: vec!["a=-1:0.5:2".into(), "q=0:0:1".into()],
+        frequencies: None,
+        out: out.clone(),
+    };
+    let study = run::<lagrange_models::Mathieu>(&arguments).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    let outcome = |index: usize| study.points[index].outcome.as_ref().unwrap();
+    let (unstable, stable) = (outcome(0), outcome(1));
+    let expected = std::f64::consts::PI.exp();
+    let largest = unstable.largest_multiplier.unwrap();
+    assert!(!unstable.stable && (largest - expected).abs() < 1e-6 * expected);
+    assert!(stable.stable && (stable.largest_multiplier.unwrap() - 1.0).abs() < 1e-8);
+    assert_eq!(study.boundary.len(), 1, "{:?}", study.boundary);
+    assert!(study.boundary[0].first.abs() < 2e-6, "{:?}", study.boundary);
+    assert!(!study.boundary[0].stable_below);
+}
+
+/// A figure of panels is written as SVG and PNG, labelled, and a curve crossing the top of its
+/// panel's range is clipped there: `y = x` on `0 … 2` under a range topped at 1 ends at (1, 1).
+#[test]
+fn panels_are_written_labelled_and_clipped_at_the_top() {
+    use crate::{colour, write_panels, Curve, Panel, Stroke};
+    let out = scratch("panels");
+    std::fs::create_dir_all(&out).unwrap();
+    let line = Curve::new("y = x", [(0.0, Some(0.0)), (2.0, Some(2.0))], colour(0));
+    let marks = Curve::new("marks", [(0.5, Some(0.0))], colour(1)).stroked(Stroke::Crosses);
+    let limits = Curve::verticals("", &[0.25], (0.0, 1.0));
+    let mut panel = Panel::new("a panel", "x axis", "y axis", vec![line, marks, limits]);
+    panel.y_range = Some((0.0, 1.0));
+    let second = Panel::new("another", "x", "y", Vec::new());
+    write_panels(
+        &out.join("figure.svg"),
+        "the figure",
+        2,
+        (300, 200),
+        &[panel, second],
+    )
+    .unwrap();
+    let svg = std::fs::read_to_string(out.join("figure.svg")).unwrap();
+    assert!(out.join("figure.png").is_file());
+    std::fs::remove_dir_all(&out).unwrap();
+    for text in [
+        "the figure",
+        "a panel",
+        "x axis",
+        "y axis",
+        "y = x",
+        "marks",
+        "another",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
+    let clipped = crate::clipped_segments(&[(0.0, Some(0.0), 0), (2.0, Some(2.0), 0)], 1.0);
+    assert_eq!(clipped, [vec![(0.0, 0.0), (1.0, 1.0)]]);
+}
+
+/// A swept parameter's values span its range with the nominal value added, and setting it sets
+/// every model parameter it ties.
+#[test]
+fn swept_values_span_the_range_and_include_the_nominal_value() {
+    use crate::SweptParameter;
+    let swept = |range| SweptParameter {
+        name: "x",
+        parameters: &["l", "g"],
+        label: "x",
+        range,
+    };
+    let values = swept((100.0, 5000.0)).values(1000.0, 5);
+    assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
+    let values = swept((0.0, 20_000.0)).values(5000.0, 5);
+    assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
+    let pendulum = lagrange_models::SimplePendulum {
+        m: 1.0,
+        l: 1.0,
+        g: 9.81,
+        c: 0.0,
+    };
+    let changed = swept((0.0, 1.0)).with_value(&pendulum, 7.0).unwrap();
+    assert_eq!((changed.l, changed.g, changed.m), (7.0, 7.0, 1.0));
+}
+
+/// The natural frequency `√(g/l)` of an undamped pendulum swept over `g = 1 … 4` (and its
+/// nominal 2.25) from two base models, `l = 1` and `l = 4`: least at `g = 1`, `1` and `1/2`.
+#[test]
+fn scalar_sweeps_follow_the_closed_form_and_find_the_minimum() {
+    use crate::{scalar_sweeps, SweptParameter};
+    let gravity = SweptParameter {
+        name: "g",
+        parameters: &["g"],
+        label: "g, m/s²",
+        range: (1.0, 4.0),
+    };
+    let pendulum = |l| lagrange_models::SimplePendulum {
+        m: 1.0,
+        l,
+        g: 2.25,
+        c: 0.0,
+    };
+    let plans = [(1.0, pendulum(1.0), gravity), (4.0, pendulum(4.0), gravity)];
+    let frequency = |model: &lagrange_models::SimplePendulum| {
+        let modes = lagrange_runtime::Model::linear_system(model)?.modes()?;
+        Ok(modes.first().map(|shape| shape.mode.natural_frequency))
+    };
+    let hidden = indicatif::ProgressBar::hidden();
+    let sweeps = scalar_sweeps(&plans, 4, frequency, &hidden).unwrap();
+    for sweep in &sweeps {
+        let l = sweep.key;
+        let values: Vec<f64> = sweep.points.iter().map(|point| point.value).collect();
+        assert_eq!(values, [1.0, 2.0, 2.25, 3.0, 4.0]);
+        for point in &sweep.points {
+            let expected = (point.value / l).sqrt();
+            assert!((point.quantity.unwrap() - expected).abs() < 1e-12 * expected);
+        }
+        let at_nominal = sweep.at_nominal().unwrap();
+        assert!((at_nominal - (2.25 / l).sqrt()).abs() < 1e-12);
+        let (at, least) = sweep.minimum().unwrap();
+        assert!(at == 1.0 && (least - 1.0 / l.sqrt()).abs() < 1e-12);
+        // Within 45 % of the least: √2 = 1.414 is, √2.25 = 1.5 is not.
+        assert_eq!(sweep.near_minimum(0.45), Some((1.0, 2.0)));
+    }
+}
+
+/// The pairs of a grid, first parameter outermost, evaluated in parallel in their order.
+#[test]
+fn grid_pairs_are_evaluated_in_parallel_in_order() {
+    use crate::{grid_pairs, in_parallel};
+    let pairs = grid_pairs(&[1.0, 2.0], &[10.0, 20.0, 30.0]);
+    assert_eq!(pairs[1], (1.0, 20.0));
+    assert_eq!(pairs[3], (2.0, 10.0));
+    let progress = indicatif::ProgressBar::hidden();
+    let products = in_parallel(&pairs, &progress, |&(a, b)| Ok(a * b)).unwrap();
+    assert_eq!(products, [10.0, 20.0, 30.0, 20.0, 40.0, 60.0]);
+    assert_eq!(progress.position(), 6);
+    let failing = in_parallel(&pairs, &progress, |&(a, _)| {
+        anyhow::ensure!(a < 2.0, "a = {a}");
+        Ok(a)
+    });
+    assert!(failing.is_err());
+}
+
+/// A sweep's solved unknown along it, against the closed form: a two-body station spinning
+/// at `w` on a cable of stiffness `k` and natural length `l0` stretches to
+/// `l = [k l0 + μ(ρ1 + ρ2)w²]/(k − μw²)`, `μ = m1 m2/(m1 + m2)`; and the assignments of the
+/// other parameters, and a curve as CSV.
+#[test]
+fn a_sweeps_unknown_along_it_and_the_other_assignments() {
+    use crate::{assignments, curve_csv};
+    let station = lagrange_models::StationCableCounterweight {
+        omega: 0.001,
+        s: 0.5,
+        m1: 700.0,
+        m2: 300.0,
+        rho1: 10.0,
+        rho2: 5.0,
+        i1: 1e5,
+        i2: 3e4,
+        k: 1000.0,
+        l0: 200.0,
+        c1: 5000.0,
+        c2: 5000.0,
+        k1: 1e4,
+        k2: 1e4,
+        k3: 50.0,
+    };
+    let out = scratch("unknown-along");
+    let arguments = StudyArgs {
+        model: "StationCableCounterweight".into(),
+        set: assignments(&station, &["k"]),
+        parameters: None,
+        vary: vec!["k=500:2000:3".into()],
+        frequencies: None,
+        out: out.clone(),
+    };
+    let study = run::<lagrange_models::StationCableCounterweight>(&arguments).unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    let (mu, w2) = (700.0 * 300.0 / 1000.0, 0.501_f64 * 0.501);
+    for (k, length) in study.unknown_along("l_eq").unwrap() {
+        let expected = (k * 200.0 + mu * 15.0 * w2) / (k - mu * w2);
+        assert!(
+            (length - expected).abs() < 1e-9 * expected,
+            "k = {k}: {length} vs {expected}"
+        );
+    }
+    assert!(study.unknown_along("nothing").is_err());
+    let pendulum = lagrange_models::SimplePendulum {
+        m: 2.0,
+        l: 1.5,
+        g: 9.81,
+        c: 0.0,
+    };
+    assert_eq!(assignments(&pendulum, &["l", "c"]), ["m=2", "g=9.81"]);
+    assert_eq!(
+        curve_csv("x,y", &[(1.0, 2.0), (3.0, 4.5)]),
+        "x,y\n1,2\n3,4.5\n"
+    );
+}
+
+/// A complex number is the pair `[re, im]`, and a model's parameters an object by name.
+#[test]
+fn complex_pairs_and_parameters_as_json() {
+    let pair = crate::complex_pair(&lagrange_runtime::nalgebra::Complex::new(1.5, -2.0));
+    assert_eq!(pair, serde_json::json!([1.5, -2.0]));
+    let pendulum = lagrange_models::SimplePendulum {
+        m: 2.0,
+        l: 1.5,
+        g: 9.81,
+        c: 0.25,
+    };
+    let expected = serde_json::json!({ "m": 2.0, "l": 1.5, "g": 9.81, "c": 0.25 });
+    assert_eq!(crate::parameters_json(&pendulum), expected);
+}
+
+/// A file is written, and a file that cannot be is an error naming it.
+#[test]
+fn files_are_written_or_named_in_the_error() {
+    let out = scratch("write-file");
+    std::fs::create_dir_all(&out).unwrap();
+    crate::write_file(&out.join("a.txt"), "text\n").unwrap();
+    assert_eq!(
+        std::fs::read_to_string(out.join("a.txt")).unwrap(),
+        "text\n"
+    );
+    let missing = out.join("no-such-directory").join("b.txt");
+    let error = crate::write_file(&missing, "x").unwrap_err();
+    assert!(error.to_string().contains("b.txt"), "{error}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
