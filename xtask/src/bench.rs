@@ -151,14 +151,32 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     };
     let mut rows = Vec::new();
     for &n in &options.sizes {
-        progress.step(&format!("lagrange n = {n}"));
-        rows.extend(ours(n, &options, &directory)?);
+        // The peers first: CasADi writes the C code of its right-hand side, which ours then
+        // times in the same binary as the generated and the hand-written ones.
+        let mut peers = Vec::new();
         if let Some(python) = &python {
             for tool in &TOOLS[1..] {
                 progress.step(&format!("{tool} n = {n}"));
-                rows.push(peer(python, tool, n, &options, &directory)?);
+                peers.push(peer(python, tool, n, &options, &directory)?);
             }
         }
+        let casadi = peers
+            .iter_mut()
+            .find(|row| row.tool == "casadi" && !row.stopped && row.figures.contains_key("rhs_ns"));
+        let casadi_source = casadi
+            .as_ref()
+            .map(|_| directory.join(format!("casadi_rhs{n}.c")))
+            .filter(|source| source.is_file());
+        progress.step(&format!("lagrange n = {n}"));
+        let (ours, casadi_rhs_ns) = ours(n, &options, &directory, casadi_source.as_deref())?;
+        if let (Some(casadi), Some(ns)) = (casadi, casadi_rhs_ns) {
+            // Its own harness's figure is from another process at another time; the
+            // interleaved one is comparable with ours.
+            casadi.figures.insert("rhs_ns".into(), ns);
+            casadi.note = "rhs timed interleaved with ours, in one binary".into();
+        }
+        rows.extend(ours);
+        rows.extend(peers);
     }
     progress.finish();
     let machine = machine_description();
@@ -174,8 +192,14 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
 }
 
 /// Our derivation in a child process, then the emitted file compiled and timed beside the
-/// hand-written closed form (`bench/peers/hand_chain.rs`), which gets a row of its own.
-fn ours(n: usize, options: &Options, directory: &Path) -> Result<Vec<Row>> {
+/// hand-written closed form (`bench/peers/hand_chain.rs`), which gets a row of its own, and
+/// beside CasADi's C code when `casadi_source` is given (its ns per call returned).
+fn ours(
+    n: usize,
+    options: &Options,
+    directory: &Path,
+    casadi_source: Option<&Path>,
+) -> Result<(Vec<Row>, Option<f64>)> {
     let results = directory.join(format!("lagrange-{n}.txt"));
     let generated = directory.join(format!("pendulum_chain{n}.rs"));
     let executable = std::env::current_exe()?;
@@ -194,14 +218,14 @@ fn ours(n: usize, options: &Options, directory: &Path) -> Result<Vec<Row>> {
     };
     if !wait_bounded(&mut child, options.timeout, started)? {
         row.stopped = true;
-        return Ok(vec![row]);
+        return Ok((vec![row], None));
     }
     for line in std::fs::read_to_string(&results)?.lines() {
         if let Some((key, value)) = line.split_once(' ') {
             row.figures.insert(key.to_string(), value.parse()?);
         }
     }
-    let timed = compile_and_time(n, &generated, directory)?;
+    let timed = compile_and_time(n, &generated, directory, casadi_source)?;
     row.figures.insert("compile_s".into(), timed.compile_s);
     row.figures.insert("rhs_ns".into(), timed.rhs_ns);
     let mut hand = Row {
@@ -213,7 +237,7 @@ fn ours(n: usize, options: &Options, directory: &Path) -> Result<Vec<Row>> {
     hand.figures.insert("rhs_ns".into(), timed.hand_rhs_ns);
     hand.figures
         .insert("ops_after_cse".into(), timed.hand_operations);
-    Ok(vec![row, hand])
+    Ok((vec![row, hand], timed.casadi_rhs_ns))
 }
 
 /// What [`compile_and_time`] measures.
@@ -222,6 +246,7 @@ struct Timed {
     rhs_ns: f64,
     hand_rhs_ns: f64,
     hand_operations: f64,
+    casadi_rhs_ns: Option<f64>,
 }
 
 /// Waits for `child` until `timeout` from `started`; kills it and returns false past that.
@@ -302,12 +327,49 @@ fn peak_memory_mib() -> Option<f64> {
 }
 
 /// Compiles the emitted file in a small release crate and times its right-hand side beside the
-/// hand-written closed form's (median ns per call of each, same states), after checking that
-/// the two agree. The crate's dependencies are built once, first; the compile time is the
-/// crate's own.
-fn compile_and_time(n: usize, generated: &Path, directory: &Path) -> Result<Timed> {
+/// hand-written closed form's and, given its C source, CasADi's (compiled by gcc -O3 as its own
+/// harness compiles it, and linked in): median ns per call of each, same states, batches
+/// interleaved, after checking that they agree. The crate's dependencies are built once, first;
+/// the compile time is the crate's own.
+fn compile_and_time(
+    n: usize,
+    generated: &Path,
+    directory: &Path,
+    casadi_source: Option<&Path>,
+) -> Result<Timed> {
     let crate_dir = directory.join("rhs");
     std::fs::create_dir_all(crate_dir.join("src"))?;
+    let build_script = crate_dir.join("build.rs");
+    let _ = std::fs::remove_file(&build_script);
+    if let Some(source) = casadi_source {
+        let library = crate_dir.join("casadi");
+        std::fs::create_dir_all(&library)?;
+        let object = library.join("casadi_rhs.o");
+        let archive = library.join("libcasadi_rhs.a");
+        let _ = std::fs::remove_file(&archive);
+        let compiled = Command::new("gcc")
+            .args(["-O3", "-fPIC", "-c"])
+            .arg(source)
+            .arg("-o")
+            .arg(&object)
+            .status()?;
+        let archived = Command::new("ar")
+            .arg("rcs")
+            .arg(&archive)
+            .arg(&object)
+            .status()?;
+        if !compiled.success() || !archived.success() {
+            bail!("CasADi's C code of n = {n} did not compile");
+        }
+        std::fs::write(
+            &build_script,
+            format!(
+                "//! Links CasADi's right-hand side (compiled by `cargo xtask bench`).\nfn main() {{\n    println!(\"cargo:rustc-link-search=native={}\");\n    println!(\"cargo:rustc-link-lib=static=casadi_rhs\");\n    println!(\"cargo:rerun-if-changed={}\");\n}}\n",
+                library.display(),
+                archive.display()
+            ),
+        )?;
+    }
     let runtime = workspace().join("crates").join("runtime").canonicalize()?;
     let manifest = format!(
         "[package]\nname = \"lagrange-bench-rhs\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.release]\nopt-level = 3\ncodegen-units = 1\n",
@@ -347,6 +409,59 @@ fn compile_and_time(n: usize, generated: &Path, directory: &Path) -> Result<Time
         list(&|i| 0.5 + 0.05 * i),
         list(&|i| 0.01 * i),
     );
+    let nx = 2 * n;
+    // CasADi's function, called through its C interface (`casadi_int` is `long long`); its
+    // parameters are (g, masses, lengths, dampers), as `bench/peers/casadi_chain.py` declares.
+    let casadi_parameters = format!("vec![9.81, {masses}, {lengths}, {dampers}]");
+    let (casadi_module, casadi_check, casadi_timed) = if casadi_source.is_some() {
+        (
+            r#"
+/// CasADi's right-hand side: its generated C code, linked by the build script.
+mod casadi {
+    extern "C" {
+        fn rhs(arg: *const *const f64, res: *const *mut f64, iw: *mut i64, w: *mut f64, mem: i32) -> i32;
+        fn rhs_work(sz_arg: *mut i64, sz_res: *mut i64, sz_iw: *mut i64, sz_w: *mut i64) -> i32;
+    }
+
+    pub struct Rhs {
+        iw: Vec<i64>,
+        w: Vec<f64>,
+        parameters: Vec<f64>,
+        out: Vec<f64>,
+    }
+
+    impl Rhs {
+        pub fn new(parameters: Vec<f64>, outputs: usize) -> Self {
+            let (mut arg, mut res, mut iw, mut w) = (0, 0, 0, 0);
+            assert_eq!(unsafe { rhs_work(&mut arg, &mut res, &mut iw, &mut w) }, 0);
+            Self { iw: vec![0; iw as usize + 1], w: vec![0.0; w as usize + 1], parameters, out: vec![0.0; outputs] }
+        }
+
+        pub fn call(&mut self, state: &[f64]) -> &[f64] {
+            let arg = [state.as_ptr(), self.parameters.as_ptr()];
+            let res = [self.out.as_mut_ptr()];
+            let status = unsafe { rhs(arg.as_ptr(), res.as_ptr(), self.iw.as_mut_ptr(), self.w.as_mut_ptr(), 0) };
+            assert_eq!(status, 0, "CasADi's rhs failed");
+            &self.out
+        }
+    }
+}
+"#
+            .to_string(),
+            format!(
+                "let by_casadi = casadi::Rhs::new({casadi_parameters}, {nx}).call(state.as_slice()).to_vec();\n        for i in 0..{nx} {{\n            let scale = generated.amax().max(1.0);\n            assert!((generated[i] - by_casadi[i]).abs() <= 1e-9 * scale, \"CasADi's right-hand side disagrees at {{i}}\");\n        }}"
+            ),
+            format!(
+                "{{\n            let mut casadi = casadi::Rhs::new({casadi_parameters}, {nx});\n            Some(move |state: &SVector<f64, {nx}>| casadi.call(state.as_slice())[{nx} - 1])\n        }}"
+            ),
+        )
+    } else {
+        (
+            String::new(),
+            String::new(),
+            format!("None::<fn(&SVector<f64, {nx}>) -> f64>"),
+        )
+    };
     let main = format!(
         r#"//! Times the generated right-hand side of the {n}-link chain and the hand-written closed
 //! form's. Generated by `cargo xtask bench`.
@@ -358,36 +473,46 @@ mod hand {{
 use lagrange_runtime::nalgebra::SVector;
 use lagrange_runtime::StateSpace;
 
-/// Median ns per call of each of two functions over 31 batches, their batches interleaved so
-/// that both see the same machine (a shared host's speed drifts), each call at a new
-/// pseudo-random state (so nothing is constant-folded or cached), and a checksum that keeps
+{casadi_module}
+/// Median ns per call of each of two or three functions over 31 batches, their batches
+/// interleaved so that all see the same machine (a shared host's speed drifts), each call at a
+/// new pseudo-random state (so nothing is constant-folded or cached), and a checksum that keeps
 /// the results alive.
-fn time_both(
+fn time_all(
     mut first: impl FnMut(&SVector<f64, {nx}>) -> f64,
     mut second: impl FnMut(&SVector<f64, {nx}>) -> f64,
-) -> (f64, f64, f64) {{
+    mut third: Option<impl FnMut(&SVector<f64, {nx}>) -> f64>,
+) -> ([f64; 3], f64) {{
     let mut state = SVector::<f64, {nx}>::from_fn(|i, _| 0.1 + 0.01 * i as f64);
     let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
     let calls = (2_000_000 / ({n} * {n})).max(2_000);
-    let mut batches = [Vec::new(), Vec::new()];
+    let mut batches = [Vec::new(), Vec::new(), Vec::new()];
     let mut checksum = 0.0;
+    let count = if third.is_some() {{ 3 }} else {{ 2 }};
     for _ in 0..31 {{
-        for (which, batch) in batches.iter_mut().enumerate() {{
+        for (which, batch) in batches.iter_mut().enumerate().take(count) {{
             let started = std::time::Instant::now();
             for _ in 0..calls {{
                 seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 let index = (seed >> 33) as usize % {nx};
                 state[index] = ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
                 let state = std::hint::black_box(&state);
-                checksum += if which == 0 {{ first(state) }} else {{ second(state) }};
+                checksum += match (which, third.as_mut()) {{
+                    (0, _) => first(state),
+                    (1, _) => second(state),
+                    (_, Some(third)) => third(state),
+                    (_, None) => 0.0,
+                }};
             }}
             batch.push(started.elapsed().as_secs_f64() * 1e9 / calls as f64);
         }}
     }}
-    let [mut first_batches, mut second_batches] = batches;
-    first_batches.sort_by(f64::total_cmp);
-    second_batches.sort_by(f64::total_cmp);
-    (first_batches[first_batches.len() / 2], second_batches[second_batches.len() / 2], checksum)
+    let median = |batch: &mut Vec<f64>| {{
+        batch.sort_by(f64::total_cmp);
+        batch.get(batch.len() / 2).copied().unwrap_or(f64::NAN)
+    }};
+    let [mut a, mut b, mut c] = batches;
+    ([median(&mut a), median(&mut b), median(&mut c)], checksum)
 }}
 
 fn main() {{
@@ -398,7 +523,7 @@ fn main() {{
     let split = |state: &SVector<f64, {nx}>| -> ([f64; {n}], [f64; {n}]) {{
         (std::array::from_fn(|i| state[i]), std::array::from_fn(|i| state[{n} + i]))
     }};
-    // The two must agree before either is timed.
+    // They must agree before any is timed.
     for k in 0..5 {{
         let state = SVector::<f64, {nx}>::from_fn(|i, _| ((i * 7 + k * 3) % 11) as f64 * 0.2 - 1.0);
         let generated = model.rhs(0.0, &state, &input).unwrap();
@@ -408,18 +533,19 @@ fn main() {{
             let scale = generated.amax().max(1.0);
             assert!((generated[{n} + i] - by_hand[i]).abs() <= 1e-9 * scale, "the hand-written chain disagrees at {{i}}");
         }}
+        {casadi_check}
     }}
-    let (generated_ns, hand_ns, checksum) = time_both(
+    let ([generated_ns, hand_ns, casadi_ns], checksum) = time_all(
         |state| model.rhs(0.0, state, &input).unwrap()[{nx} - 1],
         |state| {{
             let (q, q_dot) = split(state);
             hand.accelerations(&q, &q_dot, &torque).unwrap()[{n} - 1]
         }},
+        {casadi_timed},
     );
-    println!("{{}} {{}} {{}} {{}}", generated_ns, hand_ns, hand.operations(), checksum);
+    println!("{{}} {{}} {{}} {{}} {{}}", generated_ns, hand_ns, hand.operations(), checksum, casadi_ns);
 }}
-"#,
-        nx = 2 * n
+"#
     );
     std::fs::write(crate_dir.join("src").join("main.rs"), main)?;
     let target = directory.join("rhs-target");
@@ -469,6 +595,11 @@ fn main() {{
         rhs_ns: next()?,
         hand_rhs_ns: next()?,
         hand_operations: next()?,
+        casadi_rhs_ns: {
+            let _checksum = next()?;
+            let casadi = next()?;
+            casadi_source.map(|_| casadi)
+        },
     })
 }
 
