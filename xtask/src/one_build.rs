@@ -3,7 +3,8 @@
 //! first builds: cargo unifies features per invocation, so every crate the xtask's build holds
 //! must get the same features in both.
 //! xtask's manifest declares the features other workspace members turn on (cargo-hakari's
-//! workspace-hack idea); this test catches a new dependency that breaks the match.
+//! workspace-hack idea); the first test catches a new dependency that breaks the match, the
+//! second a proc-macro dev-dependency, which the test build would compile again for the host.
 
 #[cfg(test)]
 mod tests {
@@ -76,5 +77,57 @@ mod tests {
             "declare these features in xtask/Cargo.toml so that Symbolica is built once:\n{}",
             differing.join("\n")
         );
+    }
+
+    /// A proc-macro's tests are host code: a dev-dependency of one (the runtime, say) is built
+    /// a second time for the host, with host-side features, in every `cargo test --workspace`,
+    /// which no feature declared here can share.
+    #[test]
+    fn proc_macro_crates_have_no_dev_dependencies_but_trybuild() {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let output = Command::new(cargo)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .args([
+                "metadata",
+                "--offline",
+                "--no-deps",
+                "--format-version",
+                "1",
+            ])
+            .output()
+            .expect("cargo metadata runs");
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let metadata: serde_json::Value =
+            serde_json::from_slice(&output.stdout).expect("cargo metadata prints JSON");
+        let mut offending = Vec::new();
+        let mut proc_macros = 0;
+        for package in metadata["packages"].as_array().into_iter().flatten() {
+            let is_proc_macro = package["targets"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .any(|target| {
+                    target["kind"]
+                        .as_array()
+                        .into_iter()
+                        .flatten()
+                        .any(|kind| kind == "proc-macro")
+                });
+            if !is_proc_macro {
+                continue;
+            }
+            proc_macros += 1;
+            for dependency in package["dependencies"].as_array().into_iter().flatten() {
+                if dependency["kind"] == "dev" && dependency["name"] != "trybuild" {
+                    offending.push(format!("{} → {}", package["name"], dependency["name"]));
+                }
+            }
+        }
+        assert!(proc_macros > 0, "the workspace's macro crate was not found");
+        assert!(offending.is_empty(), "{}", offending.join("\n"));
     }
 }
