@@ -13,21 +13,28 @@ mod tests {
 
     /// `cargo tree` lines `name version [features]` for the given arguments, as a map from
     /// package to its feature lists (one per build kind: a proc-macro's host build may differ).
-    fn features(arguments: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
+    /// The standard output of `cargo ARGUMENTS` in the workspace, which must succeed.
+    fn cargo(arguments: &[&str]) -> Vec<u8> {
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
         let output = Command::new(cargo)
             .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-            .args(["tree", "--offline", "--prefix", "none", "-f", "{p} [{f}]"])
             .args(arguments)
             .output()
-            .expect("cargo tree runs");
+            .expect("cargo runs");
         assert!(
             output.status.success(),
-            "{}",
+            "cargo {arguments:?}: {}",
             String::from_utf8_lossy(&output.stderr)
         );
+        output.stdout
+    }
+
+    fn features(arguments: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
+        let mut tree = vec!["tree", "--offline", "--prefix", "none", "-f", "{p} [{f}]"];
+        tree.extend_from_slice(arguments);
+        let output = cargo(&tree);
         let mut map: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-        for line in String::from_utf8_lossy(&output.stdout).lines() {
+        for line in String::from_utf8_lossy(&output).lines() {
             let line = line.trim_end_matches(" (*)");
             let Some((package, rest)) = line.split_once(" [") else {
                 continue;
@@ -84,25 +91,15 @@ mod tests {
     /// which no feature declared here can share.
     #[test]
     fn proc_macro_crates_have_no_dev_dependencies_but_trybuild() {
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let output = Command::new(cargo)
-            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-            .args([
-                "metadata",
-                "--offline",
-                "--no-deps",
-                "--format-version",
-                "1",
-            ])
-            .output()
-            .expect("cargo metadata runs");
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        let output = cargo(&[
+            "metadata",
+            "--offline",
+            "--no-deps",
+            "--format-version",
+            "1",
+        ]);
         let metadata: serde_json::Value =
-            serde_json::from_slice(&output.stdout).expect("cargo metadata prints JSON");
+            serde_json::from_slice(&output).expect("cargo metadata prints JSON");
         let mut offending = Vec::new();
         let mut proc_macros = 0;
         for package in metadata["packages"].as_array().into_iter().flatten() {
