@@ -17,12 +17,6 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const USAGE: &str =
-    "usage: cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
-       cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]
-       cargo xtask bench --constrained [--no-peers] [--timeout SECONDS]
-       cargo xtask bench --spatial [--no-peers] [--timeout SECONDS]";
-
 /// The tools compared, in table order.
 const TOOLS: [&str; 4] = ["lagrange", "sympy", "symengine", "casadi"];
 
@@ -50,73 +44,41 @@ const COLUMNS: [(&str, &str); 9] = [
     ("peak_mib", "peak MiB"),
 ];
 
-struct Options {
+/// `cargo xtask bench`'s options.
+#[derive(Debug, clap::Args)]
+pub struct Options {
+    /// The chain sizes, as a list such as 1,2,4.
+    #[arg(long = "n", value_name = "SIZES", value_delimiter = ',', default_value = "1,2,4,8,16,30", value_parser = chain_size)]
     sizes: Vec<usize>,
+    /// JSON on stdout instead of a table.
+    #[arg(long)]
     json: bool,
-    peers: bool,
+    /// Ours only, without the Python peers.
+    #[arg(long)]
+    no_peers: bool,
+    /// Seconds each measurement may take before it is stopped and reported as such.
+    #[arg(long, value_name = "SECONDS", default_value = "300", value_parser = crate::seconds)]
     timeout: Duration,
+    /// Time `generate` per workspace model, and a numeric sweep against lambdified SymPy.
+    #[arg(long, conflicts_with_all = ["constrained", "spatial"])]
     paper_models: bool,
+    /// The constrained models beside SymPy.
+    #[arg(long, conflicts_with = "spatial")]
     constrained: bool,
+    /// The 3-D models beside SymPy and CasADi.
+    #[arg(long)]
     spatial: bool,
+    /// Points of the `--paper-models` sweep.
+    #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     points: usize,
 }
 
-fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options> {
-    let mut options = Options {
-        sizes: vec![1, 2, 4, 8, 16, 30],
-        json: false,
-        peers: true,
-        timeout: Duration::from_secs(300),
-        paper_models: false,
-        constrained: false,
-        spatial: false,
-        points: 1_000_000,
-    };
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--n" => {
-                let Some(list) = arguments.next() else {
-                    bail!("`--n` needs a list such as 1,2,4\n{USAGE}")
-                };
-                options.sizes = list
-                    .split(',')
-                    .map(|item| {
-                        item.trim()
-                            .parse::<usize>()
-                            .with_context(|| format!("`{item}` is not a size"))
-                    })
-                    .collect::<Result<_>>()?;
-                if options.sizes.contains(&0) {
-                    bail!("chain sizes start at 1");
-                }
-            }
-            "--json" => options.json = true,
-            "--paper-models" => options.paper_models = true,
-            "--constrained" => options.constrained = true,
-            "--spatial" => options.spatial = true,
-            "--points" => {
-                let Some(points) = arguments.next() else {
-                    bail!("`--points` needs a number\n{USAGE}")
-                };
-                options.points = points
-                    .parse()
-                    .with_context(|| format!("`{points}` is not a number of points"))?;
-            }
-            "--no-peers" => options.peers = false,
-            "--timeout" => {
-                let Some(seconds) = arguments.next() else {
-                    bail!("`--timeout` needs seconds\n{USAGE}")
-                };
-                options.timeout = Duration::from_secs_f64(
-                    seconds
-                        .parse()
-                        .with_context(|| format!("`{seconds}` is not a number of seconds"))?,
-                );
-            }
-            other => bail!("unknown argument `{other}`\n{USAGE}"),
-        }
+fn chain_size(text: &str) -> std::result::Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("chain sizes start at 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{text}` is not a size")),
     }
-    Ok(options)
 }
 
 fn workspace() -> PathBuf {
@@ -127,24 +89,44 @@ fn bench_dir() -> PathBuf {
     workspace().join("target").join("bench")
 }
 
+/// Runs this command line again as a release build of the xtask.
+fn in_release_build() -> Result<()> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    eprintln!("building the xtask as a release build, to time derivations at full optimisation");
+    let status = Command::new(cargo)
+        .args(["run", "--release", "--quiet", "--package", "xtask", "--"])
+        .args(std::env::args_os().skip(1))
+        .current_dir(workspace())
+        .status()
+        .context("running cargo")?;
+    if !status.success() {
+        bail!("the release build of `xtask bench` failed ({status})");
+    }
+    Ok(())
+}
+
 /// `cargo xtask bench …`.
-pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let options = parse_options(arguments)?;
+pub fn run(options: &Options) -> Result<()> {
+    // Derivation speed is measured on a release build: the dev profile builds Symbolica at a
+    // lower optimisation level, for a clone's first build (the workspace `Cargo.toml`).
+    if cfg!(debug_assertions) {
+        return in_release_build();
+    }
     let directory = bench_dir();
     std::fs::create_dir_all(&directory)?;
     if options.paper_models {
-        return paper_models(&options, &directory);
+        return paper_models(options, &directory);
     }
     if options.constrained {
-        return models_against_peers(&options, &directory, &CONSTRAINED);
+        return models_against_peers(options, &directory, &CONSTRAINED);
     }
     if options.spatial {
-        return models_against_peers(&options, &directory, &SPATIAL);
+        return models_against_peers(options, &directory, &SPATIAL);
     }
     let progress = crate::progress::Progress::new(
-        options.sizes.len() * if options.peers { TOOLS.len() } else { 1 },
+        options.sizes.len() * if options.no_peers { 1 } else { TOOLS.len() },
     );
-    let python = if options.peers {
+    let python = if !options.no_peers {
         Some(python_environment(&directory, &progress)?)
     } else {
         None
@@ -157,7 +139,7 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
         if let Some(python) = &python {
             for tool in &TOOLS[1..] {
                 progress.step(&format!("{tool} n = {n}"));
-                peers.push(peer(python, tool, n, &options, &directory)?);
+                peers.push(peer(python, tool, n, options, &directory)?);
             }
         }
         let casadi = peers
@@ -168,7 +150,7 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
             .map(|_| directory.join(format!("casadi_rhs{n}.c")))
             .filter(|source| source.is_file());
         progress.step(&format!("lagrange n = {n}"));
-        let (ours, casadi_rhs_ns) = ours(n, &options, &directory, casadi_source.as_deref())?;
+        let (ours, casadi_rhs_ns) = ours(n, options, &directory, casadi_source.as_deref())?;
         if let (Some(casadi), Some(ns)) = (casadi, casadi_rhs_ns) {
             // Its own harness's figure is from another process at another time; the
             // interleaved one is comparable with ours.
@@ -274,13 +256,7 @@ fn wait_bounded(
 /// `xtask bench-derive N RESULTS GENERATED`: derive, linearise and emit `pendulum_chain(N)`,
 /// writing `key value` lines to RESULTS and the emitted file to GENERATED. Runs Symbolica, so it
 /// is a process of its own.
-pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let (Some(n), Some(results), Some(generated)) =
-        (arguments.next(), arguments.next(), arguments.next())
-    else {
-        bail!("usage: xtask bench-derive N RESULTS GENERATED")
-    };
-    let n: usize = n.parse()?;
+pub fn derive_child(n: usize, results: &Path, generated: &Path) -> Result<()> {
     let model = lagrange_families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
     let started = Instant::now();
     let equations =
@@ -300,7 +276,7 @@ pub fn derive_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
         Some((&linear, &analysis)),
     );
     let emit = started.elapsed().as_secs_f64();
-    std::fs::write(&generated, &emitted.text)?;
+    std::fs::write(generated, &emitted.text)?;
     let mut out = String::new();
     let _ = writeln!(out, "derive_s {derived}");
     let _ = writeln!(out, "linearize_s {linearized}");
@@ -992,7 +968,7 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
     }
     let sweep = String::from_utf8_lossy(&output.stdout).trim().to_string();
     let mut numpy = String::from("not run (--no-peers)");
-    if options.peers {
+    if !options.no_peers {
         progress.step("NumPy loop over lambdified SymPy matrices");
         let python = python_environment(directory, &progress)?;
         let results = directory.join("numpy.txt");
@@ -1128,7 +1104,7 @@ const SPATIAL: ModelSet = ModelSet {
 /// process) beside the peers' derivation and linearisation of the same systems.
 fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> Result<()> {
     let progress =
-        crate::progress::Progress::new(1 + if options.peers { set.peers.len() } else { 0 });
+        crate::progress::Progress::new(1 + if options.no_peers { 0 } else { set.peers.len() });
     progress.step(&format!(
         "lagrange: generate the {}",
         set.title.to_lowercase()
@@ -1157,7 +1133,7 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
     // (tool, key) → figure, and a note per tool stopped at its bound.
     let mut peers: BTreeMap<(String, String), f64> = BTreeMap::new();
     let mut peer_note = String::from("Peers not run (--no-peers).");
-    if options.peers {
+    if !options.no_peers {
         peer_note.clear();
         let python = python_environment(directory, &progress)?;
         for (tool, script) in set.peers {
@@ -1249,11 +1225,7 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
 /// for every model of the workspace (or the named ones), timed; `name milliseconds operations
 /// mass_and_forcing_operations` lines (after CSE: the whole file, and `M` and `f` together).
 /// Runs Symbolica, so it is a process of its own.
-pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let Some(results) = arguments.next() else {
-        bail!("usage: xtask bench-models RESULTS [NAME…]")
-    };
-    let wanted: Vec<String> = arguments.collect();
+pub fn models_child(results: &Path, wanted: &[String]) -> Result<()> {
     let mut out = String::new();
     let mut profile = String::new();
     for found in cargo_lagrange::generate::find_models(&workspace(), crate::FAMILIES)?.models {
@@ -1274,8 +1246,10 @@ pub fn models_child(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
             emitted.mass_and_forcing.after_cse
         );
     }
-    std::fs::write(&results, out)?;
-    std::fs::write(format!("{results}.phases"), profile)?;
+    std::fs::write(results, out)?;
+    let mut phases_path = results.as_os_str().to_owned();
+    phases_path.push(".phases");
+    std::fs::write(phases_path, profile)?;
     Ok(())
 }
 

@@ -15,9 +15,11 @@
 //! and mutated models, derives each in a child process, compiles what it emits and compares its
 //! right-hand sides with an independent hyper-dual evaluation (see `fuzz/mod.rs`).
 //!
-//! `cargo xtask report bainum --out DIR [ARGS…]` runs a numeric report of `reports/` (a binary
-//! there, through cargo), passing it the remaining arguments; `cargo xtask report robe-kane
-//! --gravity paper|potential --cases FILE` prints its JSON on stdout and takes no `--out`.
+//! `cargo xtask report NAME [ARGS…]` runs a numeric report of `papers/` (a binary there,
+//! through cargo), passing it the arguments, such as `--out DIR`.
+//!
+//! The command line is clap's (`cargo xtask --help`); `generate`, `show` and `study` are
+//! `cargo lagrange`'s own commands, on this workspace by default.
 
 mod bench;
 mod fuzz;
@@ -25,18 +27,12 @@ mod one_build;
 mod progress;
 mod report;
 
-use anyhow::{bail, Result};
+use std::ffi::OsString;
 use std::path::PathBuf;
+use std::time::Duration;
 
-const USAGE: &str = "usage: cargo xtask generate [--check] [--manifest-path PATH] [--timeout SECONDS]
-       cargo xtask report bainum --out DIR [--points N]
-       cargo xtask report etkin --conventions consistent|paper --out DIR
-       cargo xtask report robe-kane --gravity paper|potential --cases FILE
-       cargo xtask report robe-kane-station --out DIR [--gravity paper|potential] [--orbits N]
-       cargo xtask figures   (the README's figures, into docs/)
-       cargo xtask bench [--n 1,2,4,8,16,30] [--json] [--no-peers] [--timeout SECONDS]
-       cargo xtask bench --paper-models [--points N] [--no-peers] [--timeout SECONDS]
-       cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--first INDEX] [--only INDEX] [--file PATH]…";
+use anyhow::Result;
+use clap::Parser as _;
 
 /// This workspace's models built in code, which `cargo xtask generate` derives beside those
 /// declared in sources.
@@ -45,72 +41,92 @@ const FAMILIES: cargo_lagrange::generate::Built = cargo_lagrange::generate::Buil
     models: lagrange_families::workspace_models,
 };
 
+/// The command line, parsed by clap.
+#[derive(Debug, clap::Parser)]
+#[command(
+    name = "xtask",
+    bin_name = "cargo xtask",
+    about = "The lagrange workspace's automation: generate, reports, figures, benchmark, fuzzer"
+)]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Task {
+    /// `cargo lagrange`'s commands, on this workspace unless `--manifest-path` names another.
+    #[command(flatten)]
+    Lagrange(cargo_lagrange::Command),
+    /// Run a numeric report of `papers/` (a binary there, through cargo).
+    Report {
+        /// The report.
+        #[arg(value_parser = clap::builder::PossibleValuesParser::new(report::REPORTS))]
+        name: String,
+        /// The report's own arguments, such as `--out DIR` (`cargo xtask report NAME -- --help` lists them).
+        #[arg(
+            trailing_var_arg = true,
+            allow_hyphen_values = true,
+            value_name = "ARGS"
+        )]
+        arguments: Vec<OsString>,
+    },
+    /// The README's figures, regenerated into `docs/`.
+    Figures,
+    /// Time derivation and generated code against SymPy, symengine and CasADi.
+    Bench(bench::Options),
+    /// The child process of `bench` that runs Symbolica (not for direct use).
+    #[command(hide = true)]
+    BenchDerive {
+        n: usize,
+        results: PathBuf,
+        generated: PathBuf,
+    },
+    /// The child process of `bench --paper-models` that runs Symbolica (not for direct use).
+    #[command(hide = true)]
+    BenchModels {
+        results: PathBuf,
+        names: Vec<String>,
+    },
+    /// Random and mutated models through generation, compilation and an independent oracle.
+    Fuzz(fuzz::Options),
+    /// The child process of `fuzz` that runs Symbolica (not for direct use).
+    #[command(hide = true)]
+    FuzzChild { batch: PathBuf, results: PathBuf },
+}
+
+/// A positive, finite number of seconds.
+fn seconds(text: &str) -> Result<Duration, String> {
+    match text.parse::<f64>() {
+        Ok(value) if value.is_finite() && value > 0.0 => Ok(Duration::from_secs_f64(value)),
+        _ => Err(format!("`{text}` is not a positive number of seconds")),
+    }
+}
+
 fn main() -> Result<()> {
-    let mut arguments = std::env::args().skip(1);
-    let Some(command) = arguments.next() else {
-        bail!("{USAGE}")
-    };
-    match command.as_str() {
-        "generate" => {
-            // `cargo lagrange generate`, with this workspace as the default.
-            let mut forwarded = vec!["cargo-lagrange".to_string(), "generate".to_string()];
-            let mut with_manifest = false;
-            for argument in arguments {
-                with_manifest |= argument == "--manifest-path";
-                forwarded.push(argument);
+    match Cli::parse().task {
+        Task::Lagrange(mut command) => {
+            // This workspace is the default, wherever the xtask runs from.
+            if let cargo_lagrange::Command::Generate { manifest_path, .. }
+            | cargo_lagrange::Command::Show { manifest_path, .. }
+            | cargo_lagrange::Command::Study { manifest_path, .. } = &mut command
+            {
+                manifest_path.get_or_insert_with(|| {
+                    concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into()
+                });
             }
-            if !with_manifest {
-                forwarded.push("--manifest-path".into());
-                forwarded.push(concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into());
-            }
-            let cli = match <cargo_lagrange::Cli as clap::Parser>::try_parse_from(forwarded) {
-                Ok(cli) => cli,
-                Err(error) => bail!("{error}\n{USAGE}"),
-            };
-            cargo_lagrange::run_with(cli, FAMILIES)
+            cargo_lagrange::run_with(cargo_lagrange::Cli { command }, FAMILIES)
         }
-        "report" => {
-            let Some(name) = arguments.next() else {
-                bail!("`report` needs a report name\n{USAGE}")
-            };
-            let mut out = None;
-            let mut extra = Vec::new();
-            while let Some(argument) = arguments.next() {
-                match argument.as_str() {
-                    "--out" => match arguments.next() {
-                        Some(path) => out = Some(PathBuf::from(path)),
-                        None => bail!("`--out` needs a directory\n{USAGE}"),
-                    },
-                    _ => extra.push(std::ffi::OsString::from(argument)),
-                }
-            }
-            report::run(&name, out.as_deref(), &extra)
-        }
-        "figures" => report::figures(),
-        "bench" => bench::run(&mut arguments),
-        // The child process of `bench` that runs Symbolica; not for direct use.
-        "bench-derive" => bench::derive_child(&mut arguments),
-        "bench-models" => bench::models_child(&mut arguments),
-        // The child process of `generate` that runs Symbolica; not for direct use.
-        "generate-child" => {
-            let (Some(root), Some(from), Some(results)) =
-                (arguments.next(), arguments.next(), arguments.next())
-            else {
-                bail!("usage: xtask generate-child ROOT FROM RESULTS")
-            };
-            let from: usize = from
-                .parse()
-                .map_err(|_| anyhow::anyhow!("FROM is a model index"))?;
-            cargo_lagrange::generate::child(
-                &PathBuf::from(root),
-                from,
-                &PathBuf::from(results),
-                FAMILIES,
-            )
-        }
-        "fuzz" => fuzz::run(&mut arguments),
-        // The child process of `fuzz` that runs Symbolica; not for direct use.
-        "fuzz-child" => fuzz::child(&mut arguments),
-        other => bail!("unknown command `{other}`\n{USAGE}"),
+        Task::Report { name, arguments } => report::run(&name, &arguments),
+        Task::Figures => report::figures(),
+        Task::Bench(options) => bench::run(&options),
+        Task::BenchDerive {
+            n,
+            results,
+            generated,
+        } => bench::derive_child(n, &results, &generated),
+        Task::BenchModels { results, names } => bench::models_child(&results, &names),
+        Task::Fuzz(options) => fuzz::run(options),
+        Task::FuzzChild { batch, results } => fuzz::child(&batch, &results),
     }
 }

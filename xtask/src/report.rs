@@ -10,104 +10,48 @@ use std::process::Command;
 
 use anyhow::{bail, Context, Result};
 
-/// A report: its name on the command line, its binary in `reports/`, and whether it writes
-/// files into `--out DIR` (the others print on stdout, which is passed through untouched).
-struct Report {
-    name: &'static str,
-    binary: &'static str,
-    writes_files: bool,
-}
-
-/// The reports there are.
-const REPORTS: [Report; 8] = [
-    Report {
-        name: "bainum",
-        binary: "bainum",
-        writes_files: true,
-    },
-    Report {
-        name: "etkin",
-        binary: "etkin",
-        writes_files: true,
-    },
-    Report {
-        name: "robe-kane",
-        binary: "robe_kane",
-        writes_files: false,
-    },
-    Report {
-        name: "constrained",
-        binary: "constrained",
-        writes_files: true,
-    },
-    Report {
-        name: "etkin-eccentric",
-        binary: "etkin_eccentric",
-        writes_files: true,
-    },
-    Report {
-        name: "etkin-lateral",
-        binary: "etkin_lateral",
-        writes_files: true,
-    },
-    Report {
-        name: "pitch-stability",
-        binary: "pitch_stability",
-        writes_files: true,
-    },
-    Report {
-        name: "robe-kane-station",
-        binary: "robe_kane_station",
-        writes_files: true,
-    },
+/// The reports there are, by their names on the command line; each is the binary of
+/// `papers/` whose name has `_` for `-`.
+pub const REPORTS: [&str; 8] = [
+    "bainum",
+    "etkin",
+    "robe-kane",
+    "constrained",
+    "etkin-eccentric",
+    "etkin-lateral",
+    "pitch-stability",
+    "robe-kane-station",
 ];
 
-/// Runs the report `name`, writing its files into `out` if it writes any; `extra` is passed on
-/// to the report.
-pub fn run(name: &str, out: Option<&Path>, extra: &[OsString]) -> Result<()> {
-    let Some(report) = REPORTS.iter().find(|report| report.name == name) else {
-        let names: Vec<&str> = REPORTS.iter().map(|report| report.name).collect();
+/// Runs report `name` with `arguments`, which its binary parses (`--out DIR` among them).
+///
+/// # Errors
+///
+/// An unknown report, or one that fails.
+pub fn run(name: &str, arguments: &[OsString]) -> Result<()> {
+    if !REPORTS.contains(&name) {
         bail!(
             "unknown report `{name}`; the reports are: {}",
-            names.join(", ")
+            REPORTS.join(", ")
         );
-    };
-    // The report runs in the workspace root, so relative paths (`out`, and the file after
-    // `--cases`) are resolved here, where the user typed them.
-    let here = std::env::current_dir().context("cannot read the current directory")?;
-    let mut arguments: Vec<OsString> = Vec::new();
-    match (report.writes_files, out) {
-        (true, Some(out)) => {
-            arguments.push(OsString::from("--out"));
-            arguments.push(here.join(out).into_os_string());
-        }
-        (true, None) => bail!("`report {name}` needs `--out DIR`"),
-        (false, Some(_)) => bail!("`report {name}` prints on stdout and takes no `--out`"),
-        (false, None) => {}
     }
-    let mut extra = extra.iter();
-    while let Some(argument) = extra.next() {
-        arguments.push(argument.clone());
-        if argument == "--cases" {
-            if let Some(path) = extra.next() {
-                arguments.push(here.join(path).into_os_string());
-            }
-        }
-    }
-    let workspace = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    // Cargo runs the report in the current directory, so its relative paths (`--out DIR`,
+    // `--cases FILE`) are where the user typed them.
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| OsString::from("cargo"));
     let status = Command::new(&cargo)
-        .current_dir(&workspace)
+        .arg("run")
+        .arg("--quiet")
+        .arg("--manifest-path")
+        .arg(&manifest)
         .args([
-            "run",
-            "--quiet",
             "--package",
             "lagrange-reports",
             "--bin",
-            report.binary,
+            &name.replace('-', "_"),
             "--",
         ])
-        .args(&arguments)
+        .args(arguments)
         .status()
         .with_context(|| format!("cannot run `{}`", cargo.to_string_lossy()))?;
     if !status.success() {
@@ -134,8 +78,9 @@ pub fn figures() -> Result<()> {
         ("pitch-stability", &[]),
     ];
     for (name, extra) in runs {
-        let extra: Vec<OsString> = extra.iter().map(OsString::from).collect();
-        run(name, Some(&scratch.join(name)), &extra)?;
+        let mut arguments = vec![OsString::from("--out"), scratch.join(name).into_os_string()];
+        arguments.extend(extra.iter().map(OsString::from));
+        run(name, &arguments)?;
     }
     // The DeBra–Delp chart, from the general study (`cargo lagrange study`).
     let study = lagrange_study_arguments(&scratch.join("debra-delp"));

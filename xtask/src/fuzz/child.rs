@@ -12,7 +12,7 @@ use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::panic::AssertUnwindSafe;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -22,12 +22,10 @@ static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
 
 pub const STACK_BYTES: usize = 256 << 20;
 
-pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let (Some(batch), Some(results)) = (arguments.next(), arguments.next()) else {
-        bail!("usage: xtask fuzz-child BATCH RESULTS")
-    };
+pub fn run(batch_path: &Path, results: &Path) -> Result<()> {
     let batch: Value = serde_json::from_str(
-        &std::fs::read_to_string(&batch).with_context(|| format!("reading {batch}"))?,
+        &std::fs::read_to_string(batch_path)
+            .with_context(|| format!("reading {}", batch_path.display()))?,
     )?;
     let out_dir = PathBuf::from(batch["out_dir"].as_str().context("batch without out_dir")?);
     let cases: Vec<(usize, String)> = batch["cases"]
@@ -44,8 +42,8 @@ pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
     let mut file = std::fs::File::options()
         .create(true)
         .append(true)
-        .open(&results)
-        .with_context(|| format!("opening {results}"))?;
+        .open(results)
+        .with_context(|| format!("opening {}", results.display()))?;
     std::panic::set_hook(Box::new(|info| {
         let location = info
             .location()

@@ -39,98 +39,53 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const USAGE: &str = "usage: cargo xtask fuzz [--cases N] [--seed S] [--time-budget SECONDS] [--keep DIR] [--batch N] [--case-timeout SECONDS] [--first INDEX] [--only INDEX] [--file PATH]…";
-
 /// Samples of `rhs` per compared model.
 const SAMPLES: usize = 3;
 
-struct Options {
+/// `cargo xtask fuzz`'s options.
+#[derive(Debug, clap::Args)]
+pub struct Options {
+    /// How many cases to generate.
+    #[arg(long, default_value_t = 200)]
     cases: usize,
+    /// The generator's seed (by default the clock's seconds, printed at the start).
+    #[arg(long, default_value_t = clock_seed())]
     seed: u64,
+    /// Stop starting new batches after this many seconds (the cases left are reported).
+    #[arg(long, value_name = "SECONDS", value_parser = crate::seconds)]
     time_budget: Option<Duration>,
+    /// Keep every case's files in this directory.
+    #[arg(long, value_name = "DIR")]
     keep: Option<PathBuf>,
+    /// Cases per child process.
+    #[arg(long, default_value_t = 150, value_parser = at_least_one)]
     batch: usize,
+    /// Seconds one case may take before it is reported as a hang.
+    #[arg(long, value_name = "SECONDS", default_value = "60", value_parser = crate::seconds)]
     case_timeout: Duration,
+    /// Run only the case of this index.
+    #[arg(long, value_name = "INDEX")]
     only: Option<usize>,
     /// The first case index (cases `first..first + cases`).
+    #[arg(long, value_name = "INDEX", default_value_t = 0)]
     first: usize,
     /// Model files to run instead of generated cases (to check a finding or its minimal form).
+    #[arg(long = "file", value_name = "PATH")]
     files: Vec<PathBuf>,
 }
 
-fn parse_options(arguments: &mut dyn Iterator<Item = String>) -> Result<Options> {
-    let seed = std::time::SystemTime::now()
+fn at_least_one(text: &str) -> std::result::Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) | Err(_) => Err(format!("`{text}` is not a positive number")),
+        Ok(count) => Ok(count),
+    }
+}
+
+fn clock_seed() -> u64 {
+    std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|elapsed| elapsed.as_secs())
-        .unwrap_or(1);
-    let mut options = Options {
-        cases: 200,
-        seed,
-        time_budget: None,
-        keep: None,
-        batch: 150,
-        case_timeout: Duration::from_secs(60),
-        only: None,
-        first: 0,
-        files: Vec::new(),
-    };
-    let number = |arguments: &mut dyn Iterator<Item = String>, flag: &str| -> Result<String> {
-        arguments
-            .next()
-            .with_context(|| format!("`{flag}` needs a value\n{USAGE}"))
-    };
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--cases" => {
-                options.cases = number(arguments, "--cases")?
-                    .parse()
-                    .context("`--cases` takes a number")?
-            }
-            "--seed" => {
-                options.seed = number(arguments, "--seed")?
-                    .parse()
-                    .context("`--seed` takes a number")?
-            }
-            "--time-budget" => {
-                options.time_budget = Some(Duration::from_secs_f64(
-                    number(arguments, "--time-budget")?
-                        .parse()
-                        .context("`--time-budget` takes seconds")?,
-                ))
-            }
-            "--keep" => options.keep = Some(PathBuf::from(number(arguments, "--keep")?)),
-            "--batch" => {
-                options.batch = number(arguments, "--batch")?
-                    .parse::<usize>()
-                    .context("`--batch` takes a number")?
-                    .max(1)
-            }
-            "--case-timeout" => {
-                options.case_timeout = Duration::from_secs_f64(
-                    number(arguments, "--case-timeout")?
-                        .parse()
-                        .context("`--case-timeout` takes seconds")?,
-                )
-            }
-            "--only" => {
-                options.only = Some(
-                    number(arguments, "--only")?
-                        .parse()
-                        .context("`--only` takes a case index")?,
-                )
-            }
-            "--first" => {
-                options.first = number(arguments, "--first")?
-                    .parse()
-                    .context("`--first` takes a case index")?
-            }
-            "--file" => options
-                .files
-                .push(PathBuf::from(number(arguments, "--file")?)),
-            other => bail!("unknown argument `{other}`\n{USAGE}"),
-        }
-    }
-    Ok(options)
+        .unwrap_or(1)
 }
 
 fn workspace() -> PathBuf {
@@ -183,8 +138,7 @@ struct Fuzz {
 }
 
 /// `cargo xtask fuzz …`.
-pub fn run(arguments: &mut dyn Iterator<Item = String>) -> Result<()> {
-    let options = parse_options(arguments)?;
+pub fn run(options: Options) -> Result<()> {
     let root = workspace();
     // No lock here: the children that run Symbolica take the per-user lock themselves.
     let started = Instant::now();
