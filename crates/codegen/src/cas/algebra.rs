@@ -249,8 +249,9 @@ pub(crate) fn has_sine_or_cosine(atom: &Atom) -> bool {
     from_atom(atom).is_ok_and(|expr| walk(&expr))
 }
 
-/// Entries with more terms than this are left as they are by [`readable`]: its rational normal
-/// forms grow fast with size, and a reader does not read such an entry term by term.
+/// Entries with more terms than this, expanded, are left as they are by [`readable`]: its
+/// rational normal forms grow fast with size (a Robe–Kane forcing entry of 14 terms expands to
+/// 4,696 and took seconds), and a reader does not read such an entry term by term.
 const MAX_READABLE_TERMS: usize = 200;
 
 /// Entries with more terms than this are not factored by [`readable`] (factoring grows fast
@@ -264,7 +265,7 @@ const MAX_FACTORED_TERMS: usize = 64;
 /// characteristic polynomial loses the `sin²θ₀` and `cos²θ₀` terms that cancel.
 pub(crate) fn readable(atom: &Atom) -> Atom {
     let operations = |candidate: &Atom| from_atom(candidate).map_or(usize::MAX, |expr| crate::emit::tree_operations(&expr));
-    if atom.nterms() > MAX_READABLE_TERMS || !polynomial_safe(atom) || !has_sine_or_cosine(atom) {
+    if atom.nterms() > MAX_READABLE_TERMS || !polynomial_safe(atom) || !has_sine_or_cosine(atom) || atom.expand().nterms() > MAX_READABLE_TERMS {
         return atom.clone();
     }
     let mut best = (operations(atom), atom.clone());

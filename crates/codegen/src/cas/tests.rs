@@ -197,3 +197,26 @@ fn a_twelve_by_twelve_characteristic_polynomial_is_the_continuant() {
     // det T = n + 1 for this T, the constant term.
     assert_eq!(current[0], size as i64 + 1);
 }
+
+/// `readable` finds the textbook `m sin²x` in `m − m cos²x`, and leaves alone an entry whose
+/// expansion is long even when it has few terms as written: its normal forms of such entries
+/// (Robe & Kane's forcing, 14 terms expanding to 4,696) took seconds each. The bound is on
+/// display only; the derivation's own Pythagorean normal forms come before it.
+#[test]
+fn readable_rewrites_short_entries_and_leaves_long_expansions_alone() {
+    use lagrange_syntax::{Expr, Function, Symbol};
+    crate::hold_symbolica_lock();
+    let parameter = |index: usize| Expr::Symbol(Symbol::Parameter(index));
+    let angle = Expr::Symbol(Symbol::Coordinate(0));
+    let squared = |function: Function| angle.clone().call(function).powi(2);
+    let minus = |expr: Expr| Expr::product([Expr::integer(-1), expr]);
+    let atom = |expr: &Expr| super::to_atom(expr).unwrap();
+    let short = Expr::sum([parameter(0), minus(Expr::product([parameter(0), squared(Function::Cos)]))]);
+    let readable = super::algebra::readable(&atom(&short));
+    assert!((&readable - atom(&Expr::product([parameter(0), squared(Function::Sin)]))).expand().is_zero() && readable.nterms() == 1, "{readable}");
+    // (p1 + … + p6)⁴ (1 − cos²x − sin²x) + m is m, but its expansion has 3 · 126 terms.
+    let pythagorean = Expr::sum([Expr::integer(1), minus(squared(Function::Cos)), minus(squared(Function::Sin))]);
+    let long = Expr::sum([Expr::product([Expr::sum((1..=6).map(parameter)).powi(4), pythagorean]), parameter(0)]);
+    assert!(atom(&long).expand().nterms() > 200);
+    assert_eq!(super::algebra::readable(&atom(&long)), atom(&long));
+}
