@@ -5,9 +5,10 @@
 use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{
-    characteristic_polynomial_of_dynamic, eigenvalues_dynamic, least_damped_time_constant,
-    modes_from_eigenvalues, polynomial_roots, root_distance, routh_hurwitz, with_parameters_of,
-    without_smallest, Model, Named, RouthHurwitz, SecondOrderSystem,
+    characteristic_polynomial_of_dynamic, coefficient_distance, eigenvalues_dynamic,
+    least_damped_time_constant, modes_from_eigenvalues, polynomial_roots, root_distance,
+    routh_hurwitz, with_parameters_of, without_smallest, Model, Named, RouthHurwitz,
+    SecondOrderSystem,
 };
 
 use crate::{printed_coefficients, reduced_mass, Station};
@@ -239,16 +240,8 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
         .context("the model has no reduced system")?;
     let scale = coefficients[0].value * reduced.mass.determinant();
     let from_matrices = characteristic_polynomial_of_dynamic(&reduced.state_matrix()?)?;
-    let largest_coefficient = polynomial
-        .iter()
-        .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-    let polynomial_difference = polynomial
-        .iter()
-        .zip(from_matrices.iter().rev())
-        .fold(0.0_f64, |largest, (a, b)| {
-            largest.max((a - scale * b).abs())
-        })
-        / largest_coefficient;
+    let from_matrices: Vec<f64> = from_matrices.iter().rev().map(|b| scale * b).collect();
+    let polynomial_difference = coefficient_distance(&from_matrices, &polynomial);
 
     let distances = [
         root_distance(&reduced_roots, &without_zero_roots),

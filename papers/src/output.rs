@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_study::{complex_pair, parameters_json};
+use lagrange_study::{complex_pair, parameters_json, significant};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
@@ -227,18 +227,6 @@ fn verdict(analysis: &CaseAnalysis) -> String {
             None => "not stable: marginal (a zero in the Routh array)".to_owned(),
         }
     }
-}
-
-/// `value` with about `digits` significant digits, fixed-point unless very large or small.
-fn significant(value: f64, digits: i32) -> String {
-    if value == 0.0 || !value.is_finite() {
-        return format!("{value}");
-    }
-    let magnitude = value.abs().log10().floor() as i32;
-    if !(-4..=7).contains(&magnitude) {
-        return format!("{value:.*e}", (digits - 1).max(0) as usize);
-    }
-    format!("{value:.*}", (digits - 1 - magnitude).max(0) as usize)
 }
 
 /// A complex root as `re ± im i`.

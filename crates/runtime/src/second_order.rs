@@ -128,6 +128,27 @@ pub fn polynomial_product(left: &[f64], right: &[f64]) -> Vec<f64> {
     product
 }
 
+/// The polynomial divided by its leading (last, for ascending) coefficient.
+///
+/// ```
+/// // 2x² + 4x + 6 = 2(x² + 2x + 3)
+/// assert_eq!(lagrange_runtime::monic(&[6.0, 4.0, 2.0]), [3.0, 2.0, 1.0]);
+/// ```
+pub fn monic(coefficients: &[f64]) -> Vec<f64> {
+    let leading = coefficients.last().copied().unwrap_or(1.0);
+    coefficients.iter().map(|value| value / leading).collect()
+}
+
+/// The largest entry-wise difference of two coefficient lists relative to the largest magnitude
+/// in `expected` (at least the smallest positive normal number); infinite when the lengths differ.
+pub fn coefficient_distance(actual: &[f64], expected: &[f64]) -> f64 {
+    if actual.len() != expected.len() {
+        return f64::INFINITY;
+    }
+    let scale = expected.iter().fold(f64::MIN_POSITIVE, |largest, value| largest.max(value.abs()));
+    actual.iter().zip(expected).fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs())) / scale
+}
+
 /// `left + sign · right` of two polynomials given by ascending coefficients.
 fn polynomial_combination(left: &[f64], right: &[f64], sign: f64) -> Vec<f64> {
     (0..left.len().max(right.len()))

@@ -1775,3 +1775,17 @@ fn second_order_systems_convert_back_to_fixed_size_matrices() {
     assert_eq!(system.fixed::<2>().unwrap(), (mass, damping, stiffness));
     assert!(system.fixed::<3>().is_err());
 }
+
+/// `5(x − 1)(x − 2) = 10 − 15x + 5x²` is 5 times the monic `2 − 3x + x²`; the distance of two
+/// coefficient lists is the largest difference over the largest magnitude of the second.
+#[test]
+fn monic_polynomials_and_coefficient_distances() {
+    assert_eq!(monic(&[10.0, -15.0, 5.0]), [2.0, -3.0, 1.0]);
+    assert_eq!(monic(&polynomial_product(&[-1.0, 1.0], &[-2.0, 1.0])), [2.0, -3.0, 1.0]);
+    // |3 − (−4)| = 7 over max |expected| = 4.
+    assert_eq!(coefficient_distance(&[1.0, 2.0, 3.0], &[1.0, 2.5, -4.0]), 1.75);
+    assert_eq!(coefficient_distance(&[1.0, 2.0], &[1.0, 2.0]), 0.0);
+    assert_eq!(coefficient_distance(&[1.0], &[1.0, 0.0]), f64::INFINITY);
+    // An all-zero `expected` is scaled by the smallest positive normal number.
+    assert_eq!(coefficient_distance(&[f64::MIN_POSITIVE], &[0.0]), 1.0);
+}

@@ -24,7 +24,9 @@ use rayon::prelude::*;
 
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
-pub use output::{complex_pair, curve_csv, parameters_json, write_file};
+pub use output::{
+    complex_pair, curve_csv, fixed, json_number, parameters_json, significant, write_file,
+};
 pub use plot::{clipped_segments, line_chart, plot_error, register_font};
 pub use scalar::{
     grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,

@@ -406,6 +406,39 @@ pub fn curve_csv(header: &str, curve: &[(f64, f64)]) -> String {
     out
 }
 
+/// `value` with about `digits` significant digits, fixed-point unless its magnitude is below
+/// 1e-4 or at least 1e8 (then in exponent form); zero and non-finite values as `{}` writes them.
+pub fn significant(value: f64, digits: i32) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let magnitude = value.abs().log10().floor() as i32;
+    if !(-4..=7).contains(&magnitude) {
+        return format!("{value:.*e}", (digits - 1).max(0) as usize);
+    }
+    format!("{value:.*}", (digits - 1 - magnitude).max(0) as usize)
+}
+
+/// `value` with `decimals` decimals, `inf` when infinite (of either sign), `—` when absent.
+pub fn fixed(value: Option<f64>, decimals: usize) -> String {
+    match value {
+        Some(value) if value.is_infinite() => "inf".to_owned(),
+        Some(value) => format!("{value:.decimals$}"),
+        None => "—".to_owned(),
+    }
+}
+
+/// A JSON number, the string `"inf"` or `"-inf"` for an infinite one, `null` for none or NaN
+/// (JSON has neither infinities nor NaN).
+pub fn json_number(value: Option<f64>) -> Value {
+    match value {
+        Some(value) if value.is_finite() => json!(value),
+        Some(value) if value > 0.0 => json!("inf"),
+        Some(value) if value < 0.0 => json!("-inf"),
+        _ => Value::Null,
+    }
+}
+
 /// A complex number as the JSON pair `[re, im]` (for reports' own JSON).
 pub fn complex_pair(value: &Complex<f64>) -> Value {
     json!([value.re, value.im])

@@ -246,3 +246,32 @@ fn files_are_written_or_named_in_the_error() {
     assert!(error.to_string().contains("b.txt"), "{error}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// The number formats of the reports' text and JSON: π = 3.14159 26535 89793… rounded to so
+/// many significant digits or decimals, the exponent form outside 1e-4 ≤ |x| < 1e8, and the
+/// texts of the values JSON cannot hold.
+#[test]
+fn numbers_are_rounded_to_significant_digits_or_decimals() {
+    use crate::{fixed, json_number, significant};
+    use std::f64::consts::PI;
+    assert_eq!(significant(PI, 6), "3.14159");
+    assert_eq!(significant(1e4 * PI, 6), "31415.9");
+    assert_eq!(significant(-2.0 / 3.0, 3), "-0.667");
+    assert_eq!(significant(1e-3 * PI, 3), "0.00314");
+    assert_eq!(significant(1e-5 * PI, 4), "3.142e-5");
+    assert_eq!(significant(1e9 * PI, 4), "3.142e9");
+    assert_eq!(significant(1e7 * PI, 2), "31415927");
+    assert_eq!(significant(0.0, 6), "0");
+    assert_eq!(significant(f64::NEG_INFINITY, 6), "-inf");
+    assert_eq!(fixed(Some(PI), 4), "3.1416");
+    assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
+    assert_eq!(fixed(None, 4), "—");
+    assert_eq!(json_number(Some(0.5)), serde_json::json!(0.5));
+    assert_eq!(json_number(Some(f64::INFINITY)), serde_json::json!("inf"));
+    assert_eq!(
+        json_number(Some(f64::NEG_INFINITY)),
+        serde_json::json!("-inf")
+    );
+    assert_eq!(json_number(Some(f64::NAN)), serde_json::Value::Null);
+    assert_eq!(json_number(None), serde_json::Value::Null);
+}

@@ -5,14 +5,13 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin, mirror_factors,
-    modes_from_eigenvalues, polynomial_roots, quadratic_roots, root_distance,
-    second_order_characteristic_polynomial, second_order_state_matrix, with_parameters_of, Error,
-    ModeKind, Model,
+    coefficient_distance, eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin,
+    mirror_factors, modes_from_eigenvalues, monic, polynomial_product, polynomial_roots,
+    quadratic_roots, root_distance, second_order_characteristic_polynomial,
+    second_order_state_matrix, with_parameters_of, Error, ModeKind, Model,
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
-use lagrange_runtime::polynomial_product;
 
 /// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
 ///
@@ -89,28 +88,6 @@ pub fn section5_matrices(coefficients: &[f64; 6]) -> (Matrix3<f64>, Matrix3<f64>
         i1, 0.0, i1,
     );
     (mass, damping, stiffness)
-}
-
-/// The largest entry-wise difference of two coefficient lists, relative to the largest entry of
-/// `expected`.
-fn relative_difference(actual: &[f64], expected: &[f64]) -> f64 {
-    if actual.len() != expected.len() {
-        return f64::INFINITY;
-    }
-    let scale = expected
-        .iter()
-        .fold(f64::MIN_POSITIVE, |largest, value| largest.max(value.abs()));
-    actual
-        .iter()
-        .zip(expected)
-        .fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs()))
-        / scale
-}
-
-/// The polynomial divided by its leading coefficient.
-fn monic(coefficients: &[f64]) -> Vec<f64> {
-    let leading = coefficients.last().copied().unwrap_or(1.0);
-    coefficients.iter().map(|value| value / leading).collect()
 }
 
 /// The two factors of `det(Mλ² + Cλ + K)` for a system symmetric under exchanging the rods
@@ -481,10 +458,11 @@ pub fn analyse_point<M: EtkinModel>(
             let (split_symmetric, split_antisymmetric) =
                 symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
             let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
-            let split =
-                relative_difference(&monic(&model_symmetric), &monic(&split_symmetric)).max(
-                    relative_difference(&monic(&model_antisymmetric), &monic(&split_antisymmetric)),
-                );
+            let split = coefficient_distance(&monic(&model_symmetric), &monic(&split_symmetric))
+                .max(coefficient_distance(
+                    &monic(&model_antisymmetric),
+                    &monic(&split_antisymmetric),
+                ));
             let polynomial: Vec<f64> = model
                 .characteristic_polynomial()
                 .iter()
@@ -497,7 +475,7 @@ pub fn analyse_point<M: EtkinModel>(
                     .collect();
             [
                 split,
-                relative_difference(&polynomial, &determinant),
+                coefficient_distance(&polynomial, &determinant),
                 root_distance(&linearized, &roots),
             ]
             .map(Some)
@@ -506,7 +484,7 @@ pub fn analyse_point<M: EtkinModel>(
     };
     let [split, polynomial, linearized] = model_checks;
     let distances = [
-        Some(relative_difference(&product, &determinant)),
+        Some(coefficient_distance(&product, &determinant)),
         Some(root_distance(&roots, &state_eigenvalues)),
         Some(structure),
         split,

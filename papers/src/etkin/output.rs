@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use lagrange_runtime::Named;
-use lagrange_study::{complex_pair, parameters_json};
+use lagrange_study::{complex_pair, fixed, json_number, parameters_json};
 use serde_json::{json, Map, Value};
 
 use super::{
@@ -61,16 +61,6 @@ pub mod printed {
     pub const REFERENCE_LOCKED: f64 = 2.328;
 }
 
-/// A JSON number, `"inf"` for an infinite one, `null` for none (JSON has no infinity).
-fn number(value: Option<f64>) -> Value {
-    match value {
-        Some(value) if value.is_finite() => json!(value),
-        Some(value) if value > 0.0 => json!("inf"),
-        Some(value) if value < 0.0 => json!("-inf"),
-        _ => Value::Null,
-    }
-}
-
 /// The coefficients as an object keyed by their names, in order.
 fn named(names: &[&str], values: &[f64]) -> Value {
     let mut map = Map::new();
@@ -88,9 +78,9 @@ fn mode_json(mode: &ModalQuantities) -> Value {
         "root": complex_pair(&mode.root),
         "sigma": mode.sigma,
         "omega": mode.omega,
-        "period_orbits": number(mode.period_orbits),
-        "damping_ratio": number(mode.damping_ratio),
-        "orbits_to_half": number(mode.orbits_to_half),
+        "period_orbits": json_number(mode.period_orbits),
+        "damping_ratio": json_number(mode.damping_ratio),
+        "orbits_to_half": json_number(mode.orbits_to_half),
     })
 }
 
@@ -199,12 +189,12 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         .map(|curve| {
             json!({
                 "r": curve.r,
-                "abs_theta0_over_e": curve.theta.iter().map(|value| number(*value)).collect::<Vec<_>>(),
-                "abs_alpha0_over_e": curve.alpha.iter().map(|value| number(*value)).collect::<Vec<_>>(),
+                "abs_theta0_over_e": curve.theta.iter().map(|value| json_number(*value)).collect::<Vec<_>>(),
+                "abs_alpha0_over_e": curve.alpha.iter().map(|value| json_number(*value)).collect::<Vec<_>>(),
             })
         })
         .collect();
-    let peak = |peak: &super::Peak| json!({ "b_over_a": peak.b_over_a, "amplitude": number(Some(peak.amplitude)) });
+    let peak = |peak: &super::Peak| json!({ "b_over_a": peak.b_over_a, "amplitude": json_number(Some(peak.amplitude)) });
     let peaks: Vec<Value> = report
         .resonances
         .peaks
@@ -270,15 +260,6 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         "consistency": consistency,
     });
     serde_json::to_string_pretty(&value)
-}
-
-/// `value` with `decimals` decimals, `inf` when infinite, `—` when absent.
-fn fixed(value: Option<f64>, decimals: usize) -> String {
-    match value {
-        Some(value) if value.is_infinite() => "inf".to_owned(),
-        Some(value) => format!("{value:.decimals$}"),
-        None => "—".to_owned(),
-    }
 }
 
 /// One mode as a table cell: period, damping ratio, orbits to half amplitude.

@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues_dynamic, linearize_lagrangian, polynomial_product,
+    eigenvalues_dynamic, linearize_lagrangian, monic, polynomial_product,
     second_order_characteristic_polynomial, ModeKind, Model,
 };
 
@@ -1006,12 +1006,6 @@ fn assert_scaled(actual: f64, expected: f64, tolerance: f64, scale: f64, what: &
         (actual - expected).abs() <= tolerance * scale.max(f64::MIN_POSITIVE),
         "{what}: generated {actual}, reference {expected}"
     );
-}
-
-/// The polynomial divided by its leading coefficient.
-fn monic(coefficients: &[f64]) -> Vec<f64> {
-    let leading = coefficients[coefficients.len() - 1];
-    coefficients.iter().map(|value| value / leading).collect()
 }
 
 #[test]
