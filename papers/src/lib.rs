@@ -14,6 +14,11 @@
 //! a root `λ_τ` is `λ / s` and one unit of τ lasts `Model::time_scale` seconds.
 #![warn(missing_docs)]
 
+use std::collections::BTreeMap;
+use std::sync::OnceLock;
+
+use lagrange_runtime::from_named_values;
+
 /// The parameters-by-name part of an oracle's `Model` impl: its parameters are those of the
 /// generated struct `$parameters`, held in its field `parameters`, and it has no inputs.
 macro_rules! oracle_parameters {
@@ -127,45 +132,27 @@ impl Case {
 
     /// The nominal parameters of the paper's "Numerical Results" and "Optimization of the
     /// Damping System" sections, with the damping constants it settles on (ω = 0.055°/s,
-    /// s = 32°/s, k = 1000 lb/ft, l0 = 230 ft).
+    /// s = 32°/s, k = 1000 lb/ft, l0 = 230 ft), read from `papers/data/bainum_nominal.json`.
     pub fn nominal(self) -> Station {
-        let omega = 0.055 * DEGREE;
-        let s = 32.0 * DEGREE;
-        match self {
-            Case::Nonsymmetric => Station {
-                omega,
-                s,
-                m1: 770.0,
-                m2: 430.0,
-                rho1: 15.0,
-                rho2: 9.0,
-                i1: 173_250.0,
-                i2: 34_830.0,
-                k: 1000.0,
-                l0: 230.0,
-                c1: 5000.0,
-                c2: 5000.0,
-                k1: 12_000.0,
-                k2: 12_000.0,
-                k3: 57.0,
-            },
-            Case::Symmetric => Station {
-                omega,
-                s,
-                m1: 600.0,
-                m2: 600.0,
-                rho1: 12.0,
-                rho2: 12.0,
-                i1: 86_400.0,
-                i2: 86_400.0,
-                k: 1000.0,
-                l0: 230.0,
-                c1: 5000.0,
-                c2: 5000.0,
-                k1: 13_000.0,
-                k2: 13_000.0,
-                k3: 56.7,
-            },
+        /// The data file.
+        #[derive(serde::Deserialize)]
+        struct Nominal {
+            degrees: Vec<String>,
+            cases: BTreeMap<String, BTreeMap<String, f64>>,
         }
+        static NOMINAL: OnceLock<[Station; 2]> = OnceLock::new();
+        let cases = NOMINAL.get_or_init(|| {
+            let text = include_str!("../data/bainum_nominal.json");
+            let nominal: Nominal = serde_json::from_str(text).expect("bainum_nominal.json parses");
+            Case::ALL.map(|case| {
+                let values = nominal.cases[case.name()].iter().map(|(name, &value)| {
+                    let degrees = nominal.degrees.contains(name);
+                    (name.as_str(), if degrees { value * DEGREE } else { value })
+                });
+                from_named_values(values).expect("bainum_nominal.json names each parameter once")
+            })
+        });
+        // `Case::ALL` lists the cases in declaration order.
+        cases[self as usize]
     }
 }

@@ -139,6 +139,29 @@ pub fn with_parameters_of<T: Model, F: Model>(from: &F) -> Result<T, Error> {
     T::from_parameter_values(&values)
 }
 
+/// The model with the parameters given by name, each of them exactly once (parameters read from
+/// a data file).
+///
+/// # Errors
+///
+/// [`Error::UnknownName`] for a name the model does not have, [`Error::InvalidArgument`] for a
+/// parameter given twice or not given.
+pub fn from_named_values<'a, M: Model>(values: impl IntoIterator<Item = (&'a str, f64)>) -> Result<M, Error> {
+    let names = M::parameter_names();
+    let mut ordered: Vec<Option<f64>> = vec![None; names.len()];
+    for (name, value) in values {
+        if ordered[parameter_index::<M>(name)?].replace(value).is_some() {
+            return Err(Error::InvalidArgument(format!("the parameter `{name}` is given twice")));
+        }
+    }
+    let missing: Vec<&str> =
+        names.iter().zip(&ordered).filter(|(_, value)| value.is_none()).map(|(name, _)| *name).collect();
+    if !missing.is_empty() {
+        return Err(Error::InvalidArgument(format!("no value for the parameter(s) {}", missing.join(", "))));
+    }
+    M::from_parameter_values(&ordered.into_iter().flatten().collect::<Vec<f64>>())
+}
+
 /// A named value with the expression it was derived from (empty when there is none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Named {

@@ -1789,3 +1789,48 @@ fn monic_polynomials_and_coefficient_distances() {
     // An all-zero `expected` is scaled by the smallest positive normal number.
     assert_eq!(coefficient_distance(&[f64::MIN_POSITIVE], &[0.0]), 1.0);
 }
+
+/// An oscillator `m ẍ + k x = 0` through the run-time-sized face only: its parameters by name.
+#[derive(Clone, Debug, PartialEq)]
+struct NamedOscillator {
+    m: f64,
+    k: f64,
+}
+
+impl Model for NamedOscillator {
+    fn model_name() -> &'static str {
+        "NamedOscillator"
+    }
+    fn coordinate_names() -> &'static [&'static str] {
+        &["x"]
+    }
+    fn parameter_names() -> &'static [&'static str] {
+        &["m", "k"]
+    }
+    fn input_names() -> &'static [&'static str] {
+        &[]
+    }
+    fn parameter_values(&self) -> Vec<f64> {
+        vec![self.m, self.k]
+    }
+    fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
+        match values {
+            &[m, k] => Ok(NamedOscillator { m, k }),
+            _ => Err(Error::InvalidArgument("two values".into())),
+        }
+    }
+}
+
+/// Parameters by name in any order make the model; a name it lacks, one given twice or one
+/// missing is an error.
+#[test]
+fn models_are_made_from_parameters_by_name() {
+    let model: NamedOscillator = from_named_values([("k", 4.0), ("m", 2.0)]).unwrap();
+    assert_eq!(model, NamedOscillator { m: 2.0, k: 4.0 });
+    let unknown = from_named_values::<NamedOscillator>([("m", 2.0), ("c", 1.0)]);
+    assert!(matches!(unknown, Err(Error::UnknownName { .. })), "{unknown:?}");
+    let twice = from_named_values::<NamedOscillator>([("m", 2.0), ("m", 3.0), ("k", 1.0)]);
+    assert!(matches!(&twice, Err(Error::InvalidArgument(text)) if text.contains("`m`")), "{twice:?}");
+    let missing = from_named_values::<NamedOscillator>([("m", 2.0)]);
+    assert!(matches!(&missing, Err(Error::InvalidArgument(text)) if text.contains('k')), "{missing:?}");
+}

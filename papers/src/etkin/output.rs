@@ -1,6 +1,8 @@
 //! The report's renderings: the Table I-like text for stdout, and `etkin.json`.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::sync::OnceLock;
 
 use lagrange_runtime::Named;
 use lagrange_study::{complex_pair, fixed, json_number, parameters_json};
@@ -28,37 +30,27 @@ pub mod files {
     pub const ALPHA_PLOT: &str = "etkin_alpha_response.svg";
 }
 
-/// What the paper (and the reference's reading of it, §11–§12) says, for comparison with the
+/// What the paper prints (`paper_…`) and the reference's reading of the same statements
+/// (`reference_…`, §11–§12), read from `papers/data/etkin_printed.json`, for comparison with the
 /// report's numbers; never used to compute anything.
-pub mod printed {
-    /// "The value at b/a = 5, r = 0.4 is seen to be only 0.34 orbits" (to half amplitude).
-    pub const PAPER_ORBITS_TO_HALF: f64 = 0.34;
-    /// §12: 0.3365 orbits with the paper's conventions.
-    pub const REFERENCE_ORBITS_TO_HALF: f64 = 0.3365;
-    /// "would damp during one orbit to approximately 1/8 of its initial amplitude".
-    pub const PAPER_AMPLITUDE_AFTER_ONE_ORBIT: f64 = 0.125;
-    /// §12: 0.127.
-    pub const REFERENCE_AMPLITUDE_AFTER_ONE_ORBIT: f64 = 0.127;
-    /// "nearly constant over the full range of r at approximately 0.53 orbits".
-    pub const PAPER_SYMMETRIC_PERIOD: f64 = 0.53;
-    /// §12: 0.528–0.539 orbits for all r.
-    pub const REFERENCE_SYMMETRIC_PERIOD: (f64, f64) = (0.528, 0.539);
-    /// The symmetric mode decays faster "for r larger than" 0.57.
-    pub const PAPER_CROSSOVER_R: f64 = 0.57;
-    /// §12: 0.565.
-    pub const REFERENCE_CROSSOVER_R: f64 = 0.565;
-    /// "|θ0/e| = 4.2" at b/a = 5, r = 0.4.
-    pub const PAPER_ABS_THETA: f64 = 4.2;
-    /// §11: 4.210 (Table I convention) and 4.212 (consistent).
-    pub const REFERENCE_ABS_THETA: (f64, f64) = (4.210, 4.212);
-    /// §11: |α0/e| = 3.32.
-    pub const REFERENCE_ABS_ALPHA: f64 = 3.32;
-    /// "the resonances evident at b/a = 2.3 and 4.2".
-    pub const PAPER_RESONANCES: [f64; 2] = [2.3, 4.2];
-    /// §11: the free-hinge resonance (quartic root λ = i at r = 0) at b/a = 4.195.
-    pub const REFERENCE_FREE_HINGE: f64 = 4.195;
-    /// §11: the locked resonance (3 I4 = I) at b/a = 2.328.
-    pub const REFERENCE_LOCKED: f64 = 2.328;
+fn printed(name: &str) -> &'static [f64] {
+    #[derive(serde::Deserialize)]
+    struct Entry {
+        values: Vec<f64>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Printed {
+        numbers: BTreeMap<String, Entry>,
+    }
+    static PRINTED: OnceLock<Printed> = OnceLock::new();
+    let printed = PRINTED.get_or_init(|| {
+        let text = include_str!("../../data/etkin_printed.json");
+        serde_json::from_str(text).expect("papers/data/etkin_printed.json is well-formed")
+    });
+    let entry = printed.numbers.get(name);
+    &entry
+        .unwrap_or_else(|| panic!("`{name}` is not in papers/data/etkin_printed.json"))
+        .values
 }
 
 /// The coefficients as an object keyed by their names, in order.
@@ -497,53 +489,53 @@ fn anchor_lines(
     let reference_half = match convention {
         Convention::Paper => format!(
             "{} with these conventions",
-            printed::REFERENCE_ORBITS_TO_HALF
+            printed("reference_orbits_to_half")[0]
         ),
         Convention::Consistent => format!(
             "{} with the paper's conventions",
-            printed::REFERENCE_ORBITS_TO_HALF
+            printed("reference_orbits_to_half")[0]
         ),
     };
     let _ = writeln!(
         out,
         "  least-damped antisymmetric mode halves in {:.4} orbits [paper {}; reference {reference_half}]",
         anchors.least_damped_orbits_to_half,
-        printed::PAPER_ORBITS_TO_HALF
+        printed("paper_orbits_to_half")[0]
     );
     let _ = writeln!(
         out,
         "  its amplitude after one orbit: {:.3} [paper ≈ 1/8; reference {}]",
         anchors.amplitude_after_one_orbit,
-        printed::REFERENCE_AMPLITUDE_AFTER_ONE_ORBIT
+        printed("reference_amplitude_after_one_orbit")[0]
     );
     let (low, high) = anchors.symmetric_period_range;
     let _ = writeln!(
         out,
         "  symmetric mode period over r = 0 … 1: {low:.3}–{high:.3} orbits [paper ≈ {}; reference {}–{}]",
-        printed::PAPER_SYMMETRIC_PERIOD,
-        printed::REFERENCE_SYMMETRIC_PERIOD.0,
-        printed::REFERENCE_SYMMETRIC_PERIOD.1
+        printed("paper_symmetric_period")[0],
+        printed("reference_symmetric_period")[0],
+        printed("reference_symmetric_period")[1]
     );
     let _ = writeln!(
         out,
         "  the symmetric mode decays faster than the least-damped antisymmetric one for r > {} [paper {}; reference {}]",
         fixed(anchors.symmetric_faster_above_r, 3),
-        printed::PAPER_CROSSOVER_R,
-        printed::REFERENCE_CROSSOVER_R
+        printed("paper_crossover_r")[0],
+        printed("reference_crossover_r")[0]
     );
     let _ = writeln!(
         out,
         "  |θ0/e| = {:.3} [paper {}; reference {:.3} Table I convention, {:.3} consistent]",
         anchors.abs_theta0_over_e,
-        printed::PAPER_ABS_THETA,
-        printed::REFERENCE_ABS_THETA.0,
-        printed::REFERENCE_ABS_THETA.1
+        printed("paper_abs_theta")[0],
+        printed("reference_abs_theta")[0],
+        printed("reference_abs_theta")[1]
     );
     let _ = writeln!(
         out,
         "  |α0/e| = {:.3} [reference {}]",
         anchors.abs_alpha0_over_e,
-        printed::REFERENCE_ABS_ALPHA
+        printed("reference_abs_alpha")[0]
     );
     let near = |values: &[f64], target: f64| {
         values
@@ -571,14 +563,14 @@ fn anchor_lines(
         out,
         "  resonances: free hinge b/a = {}, locked b/a = {}; |θ0/e| peaks at b/a = {} (r = 0.4), {} (r = 0.2), {} (r = 0.05) \
          [paper ≈ {} and {}; reference {} and {}]",
-        fixed(near(&resonances.free_hinge, printed::REFERENCE_FREE_HINGE), 3),
-        fixed(near(&resonances.locked, printed::REFERENCE_LOCKED), 3),
-        fixed(peak_near(0.4, printed::REFERENCE_LOCKED), 3),
-        fixed(peak_near(0.2, printed::REFERENCE_FREE_HINGE), 3),
-        fixed(peak_near(0.05, printed::REFERENCE_FREE_HINGE), 3),
-        printed::PAPER_RESONANCES[0],
-        printed::PAPER_RESONANCES[1],
-        printed::REFERENCE_LOCKED,
-        printed::REFERENCE_FREE_HINGE
+        fixed(near(&resonances.free_hinge, printed("reference_free_hinge")[0]), 3),
+        fixed(near(&resonances.locked, printed("reference_locked")[0]), 3),
+        fixed(peak_near(0.4, printed("reference_locked")[0]), 3),
+        fixed(peak_near(0.2, printed("reference_free_hinge")[0]), 3),
+        fixed(peak_near(0.05, printed("reference_free_hinge")[0]), 3),
+        printed("paper_resonances")[0],
+        printed("paper_resonances")[1],
+        printed("reference_locked")[0],
+        printed("reference_free_hinge")[0]
     );
 }
