@@ -20,10 +20,11 @@ pub const STANDARD_GRAVITY: f64 = 32.174;
 /// largest root.
 pub const ROOT_TOLERANCE: f64 = 1e-7;
 
-/// The steady spin of one case.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The steady spin of one case (serialised as in `bainum.json`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Equilibrium {
     /// The reduced mass μ, slug.
+    #[serde(rename = "mu")]
     pub reduced_mass: f64,
     /// `μ(ω+s)²`, lb/ft: the least cable stiffness for which an equilibrium exists.
     pub mu_omega_s_squared: f64,
@@ -79,8 +80,8 @@ pub struct ModeSummary {
 }
 
 /// How well the model's independent outputs agree, as distances relative to the largest root
-/// (or, for the polynomial, to its largest coefficient).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// (or, for the polynomial, to its largest coefficient); serialised as in `bainum.json`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Consistency {
     /// The reduced roots against the full 4-DOF eigenvalues without their two zero roots.
     pub reduced_roots_vs_full_eigenvalues: f64,

@@ -8,8 +8,11 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use lagrange_models::StationCableCounterweight;
-use lagrange_runtime::{bisect, Model};
-use lagrange_study::{assignments, curve_csv, line_chart, run, write_file, StudyArgs};
+use lagrange_runtime::Model;
+use lagrange_study::{
+    assignments, curve_csv, line_chart, parameter_for_unknown, run, unknown_value, write_file,
+    StudyArgs,
+};
 
 use crate::{reduced_mass, Case, Station};
 
@@ -67,12 +70,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
     let spins = format!("s={}:{}:{points}", -nominal.omega, 2.0 * nominal.s);
     let length_against_spin = study("s", spins, "fig2_spin")?.unknown_along("l_eq")?;
 
-    let length = |model: &StationCableCounterweight| -> f64 {
-        Model::unknowns(model)
-            .first()
-            .map_or(f64::NAN, |unknown| unknown.value)
-    };
-    let nominal_length = length(&model);
+    let nominal_length = unknown_value(&model, "l_eq")?;
     // Fig. 3: for each spin the stiffness whose equilibrium is the nominal length, by bisection
     // between the limit μ(ω + s)², where l_eq → ∞, and a stiffness where l_eq is near l₀.
     let spins: Vec<f64> = (0..points)
@@ -84,16 +82,9 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
             let mut model = model;
             model.set_parameter("s", s)?;
             let limit = reduced_mass(&nominal) * (nominal.omega + s).powi(2);
-            let k = bisect(
-                |k| {
-                    let mut model = model;
-                    model.set_parameter("k", k)?;
-                    Ok(length(&model) - nominal_length)
-                },
-                limit * (1.0 + 1e-9),
-                1e4 * limit.max(1.0),
-                1e-9 * limit.max(1.0),
-            )?;
+            let bracket = ("k", limit * (1.0 + 1e-9), 1e4 * limit.max(1.0));
+            let target = ("l_eq", nominal_length);
+            let k = parameter_for_unknown(&model, bracket, target, 1e-9 * limit.max(1.0))?;
             Ok((s, k))
         })
         .collect::<Result<Vec<_>>>()?;

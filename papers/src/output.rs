@@ -77,15 +77,7 @@ pub fn report_json(
     let equilibrium = analyses
         .iter()
         .map(|(case, analysis)| {
-            let e = &analysis.equilibrium;
-            let mut value = json!({
-                "mu": e.reduced_mass,
-                "mu_omega_s_squared": e.mu_omega_s_squared,
-                "l_eq": e.l_eq,
-                "separation": e.separation,
-                "tension": e.tension,
-                "station_acceleration_g": e.station_acceleration_g,
-            });
+            let mut value = json!(analysis.equilibrium);
             if *case == Case::Nonsymmetric {
                 value["paper"] = json!({
                     "mu_omega_s_squared": paper_numbers::MU_OMEGA_S_SQUARED,
@@ -177,7 +169,6 @@ pub fn report_json(
 /// One case of `bainum.json`'s `cases`.
 fn case_json(analysis: &CaseAnalysis) -> Value {
     let rh = &analysis.routh_hurwitz;
-    let consistency = &analysis.consistency;
     json!({
         "time_scale_s": analysis.seconds_per_tau,
         "reduced_coordinates": analysis.reduced_coordinates,
@@ -205,14 +196,7 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
             "unstable_root_count": rh.unstable_root_count,
             "verdict": verdict(analysis),
         },
-        "consistency": {
-            "reduced_roots_vs_full_eigenvalues": consistency.reduced_roots_vs_full_eigenvalues,
-            "reduced_roots_vs_polynomial_roots": consistency.reduced_roots_vs_polynomial_roots,
-            "nondimensional_vs_full_eigenvalues": consistency.nondimensional_vs_full_eigenvalues,
-            "polynomial_vs_reduced_matrices": consistency.polynomial_vs_reduced_matrices,
-            "zero_roots_magnitude": consistency.zero_roots_magnitude,
-            "consistent": consistency.consistent,
-        },
+        "consistency": analysis.consistency,
     })
 }
 

@@ -135,6 +135,43 @@ impl Study {
     }
 }
 
+/// The value of the model's solved unknown `name` (an equilibrium length, say).
+///
+/// # Errors
+///
+/// When the model solves no such unknown.
+pub fn unknown_value<M: Model>(model: &M, name: &str) -> Result<f64> {
+    let unknowns = model.unknowns();
+    let unknown = unknowns.iter().find(|unknown| unknown.name == name);
+    Ok(unknown
+        .with_context(|| format!("the model solves no `{name}`"))?
+        .value)
+}
+
+/// The value of the parameter `solve`, between `low` and `high`, at which the model's solved
+/// unknown `unknown` is `target` (the other parameters those of `model`), by bisection to
+/// `tolerance`: a contour of the unknown over two parameters, one value at a time.
+///
+/// # Errors
+///
+/// When the model has no such parameter or unknown, or the unknown does not cross `target`
+/// between `low` and `high`.
+pub fn parameter_for_unknown<M: Model>(
+    model: &M,
+    (solve, low, high): (&str, f64, f64),
+    (unknown, target): (&str, f64),
+    tolerance: f64,
+) -> Result<f64> {
+    parameter_index::<M>(solve)?;
+    unknown_value(model, unknown)?;
+    let residual = |value: f64| {
+        let mut model = model.clone();
+        model.set_parameter(solve, value)?;
+        Ok(unknown_value(&model, unknown).unwrap_or(f64::NAN) - target)
+    };
+    Ok(lagrange_runtime::bisect(residual, low, high, tolerance)?)
+}
+
 /// The `--set NAME=VALUE` assignments of every parameter of `model` but those in `except`, for
 /// a study of `model` over them.
 pub fn assignments<M: Model>(model: &M, except: &[&str]) -> Vec<String> {

@@ -275,3 +275,70 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     assert_eq!(json_number(Some(f64::NAN)), serde_json::Value::Null);
     assert_eq!(json_number(None), serde_json::Value::Null);
 }
+
+/// A mass on a spring under gravity, `m ẍ + k x = m g`, whose solved unknown is the equilibrium
+/// stretch `x_eq = m g / k`: the stiffness that holds `x_eq = d` is `k = m g / d`.
+#[derive(Clone, Debug, PartialEq)]
+struct HangingSpring {
+    m: f64,
+    g: f64,
+    k: f64,
+}
+
+impl lagrange_runtime::Model for HangingSpring {
+    fn model_name() -> &'static str {
+        "HangingSpring"
+    }
+    fn coordinate_names() -> &'static [&'static str] {
+        &["x"]
+    }
+    fn parameter_names() -> &'static [&'static str] {
+        &["m", "g", "k"]
+    }
+    fn input_names() -> &'static [&'static str] {
+        &[]
+    }
+    fn parameter_values(&self) -> Vec<f64> {
+        vec![self.m, self.g, self.k]
+    }
+    fn from_parameter_values(values: &[f64]) -> Result<Self, lagrange_runtime::Error> {
+        match values {
+            &[m, g, k] => Ok(HangingSpring { m, g, k }),
+            _ => Err(lagrange_runtime::Error::InvalidArgument(
+                "three values".into(),
+            )),
+        }
+    }
+    fn unknowns(&self) -> Vec<lagrange_runtime::Named> {
+        let value = self.m * self.g / self.k;
+        vec![lagrange_runtime::Named {
+            name: "x_eq",
+            expression: "m*g/k",
+            value,
+        }]
+    }
+}
+
+#[test]
+fn the_parameter_that_holds_an_unknown_is_the_closed_form() {
+    use crate::{parameter_for_unknown, unknown_value};
+    let model = HangingSpring {
+        m: 3.0,
+        g: 9.81,
+        k: 100.0,
+    };
+    assert_eq!(unknown_value(&model, "x_eq").unwrap(), 3.0 * 9.81 / 100.0);
+    for stretch in [0.05, 0.2, 1.5] {
+        let k = parameter_for_unknown(&model, ("k", 1.0, 1e4), ("x_eq", stretch), 1e-10).unwrap();
+        let expected = 3.0 * 9.81 / stretch;
+        assert!(
+            (k - expected).abs() <= 1e-9,
+            "k = {k}, m g / d = {expected}"
+        );
+    }
+    // No crossing in the bracket, an unknown parameter, an unknown the model does not solve.
+    assert!(parameter_for_unknown(&model, ("k", 1.0, 2.0), ("x_eq", 0.05), 1e-10).is_err());
+    assert!(parameter_for_unknown(&model, ("c", 1.0, 1e4), ("x_eq", 0.05), 1e-10).is_err());
+    assert!(parameter_for_unknown(&model, ("k", 1.0, 1e4), ("y_eq", 0.05), 1e-10).is_err());
+    assert!(unknown_value(&model, "y_eq").is_err());
+}

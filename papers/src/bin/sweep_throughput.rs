@@ -4,7 +4,7 @@
 //! grid (b/a × r). Prints one JSON object; `cargo xtask bench --paper-models` runs it beside a
 //! NumPy loop over the same matrices from lambdified SymPy output.
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use lagrange_models::StationCableCounterweight;
 use lagrange_reports::etkin::table_i;
 use lagrange_reports::Case;
@@ -52,21 +52,20 @@ fn etkin_point(b_over_a: f64, r: f64) -> f64 {
     slowest_decay(table_i(b_over_a, r).analysed_linear())
 }
 
+/// The command line.
+#[derive(clap::Parser)]
+#[command(
+    name = "sweep_throughput",
+    about = "Eigen-analysis throughput of the paper models"
+)]
+struct Arguments {
+    /// Points of the station's sweep (rounded to a cube of at least 2³).
+    #[arg(long, default_value_t = 1_000_000)]
+    points: usize,
+}
+
 fn main() -> Result<()> {
-    let mut points = 1_000_000usize;
-    let mut arguments = std::env::args().skip(1);
-    while let Some(argument) = arguments.next() {
-        match argument.as_str() {
-            "--points" => {
-                points = arguments
-                    .next()
-                    .context("`--points` needs a number")?
-                    .parse()
-                    .context("`--points` needs a number")?
-            }
-            other => bail!("unknown argument `{other}`; usage: sweep_throughput [--points N]"),
-        }
-    }
+    let Arguments { points } = clap::Parser::parse();
     let side = (points as f64).cbrt().round().max(2.0) as usize;
     let station_points = side * side * side;
     let started = Instant::now();
