@@ -5,10 +5,10 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Result};
+use anyhow::{Context, Result};
 use lagrange_models::EtkinSatellite3d;
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
-use lagrange_runtime::{modal_analysis, state_space, Linearized, Mode};
+use lagrange_runtime::{decoupled_blocks, modal_analysis, state_space, Linearized, Mode};
 
 use crate::etkin::table_i;
 use lagrange_study::{colour, write_panels, Curve, Panel};
@@ -27,14 +27,6 @@ pub fn satellite(b_over_a: f64, r: f64) -> Result<EtkinSatellite3d> {
     Ok(lagrange_runtime::with_parameters_of(&table_i(b_over_a, r))?)
 }
 
-/// The block of a 5 × 5 matrix over `indices`.
-pub fn block<const N: usize>(
-    matrix: &SMatrix<f64, 5, 5>,
-    indices: [usize; N],
-) -> SMatrix<f64, N, N> {
-    SMatrix::from_fn(|row, column| matrix[(indices[row], indices[column])])
-}
-
 /// The state matrix of the roll–yaw block at `(b/a, r)`, state (yaw, roll, their rates), time
 /// in units of the orbit rate's inverse (n0 = 1 in Table I).
 ///
@@ -49,23 +41,12 @@ pub fn lateral_state_matrix(b_over_a: f64, r: f64) -> Result<SMatrix<f64, 4, 4>>
         model.linear_damping(),
         model.linear_stiffness(),
     );
-    for matrix in [&mass, &damping, &stiffness] {
-        let coupling = LATERAL
-            .iter()
-            .flat_map(|&i| PITCH_PLANE.iter().map(move |&j| (i, j)))
-            .map(|(i, j)| matrix[(i, j)].abs().max(matrix[(j, i)].abs()))
-            .fold(0.0, f64::max);
-        if coupling > 1e-12 * matrix.amax() {
-            bail!("roll–yaw is coupled to the pitch plane at b/a = {b_over_a}, r = {r} (entry {coupling:e})");
-        }
-    }
-    Ok(state_space::<2, 4, 0>(
-        &block(&mass, LATERAL),
-        &block(&damping, LATERAL),
-        &block(&stiffness, LATERAL),
-        &SMatrix::zeros(),
-    )?
-    .0)
+    let [mass, damping, stiffness] =
+        decoupled_blocks([&mass, &damping, &stiffness], LATERAL, 1e-12).with_context(|| {
+            format!("roll–yaw is coupled to the pitch plane at b/a = {b_over_a}, r = {r}")
+        })?;
+    let (state_matrix, _) = state_space::<2, 4, 0>(&mass, &damping, &stiffness, &SMatrix::zeros())?;
+    Ok(state_matrix)
 }
 
 /// The roll–yaw modes at `(b/a, r)` (a neutral yaw, where the composite roll and pitch

@@ -787,27 +787,26 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
 #[test]
 fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
     use crate::etkin_lateral::{
-        block, lateral_modes, lateral_state_matrix, rigid_roll_yaw_frequencies, satellite,
-        PITCH_PLANE,
+        lateral_modes, lateral_state_matrix, rigid_roll_yaw_frequencies, satellite, PITCH_PLANE,
     };
-    use lagrange_runtime::Linearized;
+    use lagrange_runtime::{submatrix, Linearized};
     for (b_over_a, r) in [(5.0, 0.4), (2.0, 0.1), (9.0, 1.0)] {
         let spatial = satellite(b_over_a, r).unwrap();
         let planar = crate::etkin::table_i(b_over_a, r);
         for (name, spatial_matrix, planar_matrix) in [
             (
                 "M",
-                block(&spatial.linear_mass(), PITCH_PLANE),
+                submatrix(&spatial.linear_mass(), PITCH_PLANE),
                 planar.linear_mass(),
             ),
             (
                 "C",
-                block(&spatial.linear_damping(), PITCH_PLANE),
+                submatrix(&spatial.linear_damping(), PITCH_PLANE),
                 planar.linear_damping(),
             ),
             (
                 "K",
-                block(&spatial.linear_stiffness(), PITCH_PLANE),
+                submatrix(&spatial.linear_stiffness(), PITCH_PLANE),
                 planar.linear_stiffness(),
             ),
         ] {

@@ -128,6 +128,39 @@ pub fn polynomial_product(left: &[f64], right: &[f64]) -> Vec<f64> {
     product
 }
 
+/// The square block of `matrix` over the coordinates `indices` (in that order).
+pub fn submatrix<const N: usize, const K: usize>(
+    matrix: &SMatrix<f64, N, N>,
+    indices: [usize; K],
+) -> SMatrix<f64, K, K> {
+    SMatrix::from_fn(|row, column| matrix[(indices[row], indices[column])])
+}
+
+/// The blocks over the coordinates `kept` of the matrices of a second-order system
+/// `M q̈ + C q̇ + K q` whose other coordinates are decoupled from them: every entry between a kept
+/// coordinate and another is at most `tolerance` times the largest entry of its matrix.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] naming the largest coupling entry when the coordinates are coupled.
+pub fn decoupled_blocks<const N: usize, const K: usize>(
+    matrices: [&SMatrix<f64, N, N>; 3],
+    kept: [usize; K],
+    tolerance: f64,
+) -> Result<[SMatrix<f64, K, K>; 3], Error> {
+    for matrix in matrices {
+        let others = (0..N).filter(|index| !kept.contains(index));
+        let pairs = others.flat_map(|j| kept.iter().map(move |&i| (i, j)));
+        let coupling = pairs.map(|(i, j)| matrix[(i, j)].abs().max(matrix[(j, i)].abs())).fold(0.0, f64::max);
+        if coupling > tolerance * matrix.amax() {
+            return Err(Error::InvalidArgument(format!(
+                "the coordinates {kept:?} are coupled to the others (entry {coupling:e})"
+            )));
+        }
+    }
+    Ok(matrices.map(|matrix| submatrix(matrix, kept)))
+}
+
 /// The polynomial divided by its leading (last, for ascending) coefficient.
 ///
 /// ```

@@ -2,7 +2,7 @@
 
 use std::f64::consts::{LN_2, PI, TAU};
 
-use nalgebra::{Complex, DMatrix, Matrix1, Matrix2, Matrix4, SMatrix, SVector, Vector1, Vector2};
+use nalgebra::{Complex, DMatrix, Matrix1, Matrix2, Matrix3, Matrix4, SMatrix, SVector, Vector1, Vector2};
 
 use crate::*;
 
@@ -1833,4 +1833,26 @@ fn models_are_made_from_parameters_by_name() {
     assert!(matches!(&twice, Err(Error::InvalidArgument(text)) if text.contains("`m`")), "{twice:?}");
     let missing = from_named_values::<NamedOscillator>([("m", 2.0)]);
     assert!(matches!(&missing, Err(Error::InvalidArgument(text)) if text.contains('k')), "{missing:?}");
+}
+
+/// The blocks of a system over coordinates decoupled from the others are its entries there, in
+/// the order asked; a coupling entry above the tolerance is an error.
+#[test]
+fn decoupled_blocks_are_the_entries_over_the_kept_coordinates() {
+    // Coordinates 0 and 2 couple to each other only; 1 stands alone.
+    let mass = Matrix3::new(2.0, 0.0, 0.5, 0.0, 3.0, 0.0, 0.5, 0.0, 4.0);
+    let damping = Matrix3::new(0.1, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 0.3);
+    let stiffness = Matrix3::new(5.0, 0.0, -1.0, 0.0, 6.0, 0.0, -1.0, 0.0, 7.0);
+    assert_eq!(submatrix(&mass, [2, 0]), Matrix2::new(4.0, 0.5, 0.5, 2.0));
+    let [m, c, k] = decoupled_blocks([&mass, &damping, &stiffness], [0, 2], 1e-12).unwrap();
+    assert_eq!(m, Matrix2::new(2.0, 0.5, 0.5, 4.0));
+    assert_eq!(c, Matrix2::new(0.1, 0.0, 0.0, 0.3));
+    assert_eq!(k, Matrix2::new(5.0, -1.0, -1.0, 7.0));
+    let [m, _, _] = decoupled_blocks([&mass, &damping, &stiffness], [1], 1e-12).unwrap();
+    assert_eq!(m, Matrix1::new(3.0));
+    // K couples 1 to 2 by half of 1e-6 of its largest entry 7: within 1e-6, not within 1e-8.
+    let mut coupled = stiffness;
+    (coupled[(1, 2)], coupled[(2, 1)]) = (3.5e-6, 3.5e-6);
+    assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-6).is_ok());
+    assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-8).is_err());
 }
