@@ -2,8 +2,7 @@
 
 use std::fmt::Write as _;
 
-use lagrange_runtime::nalgebra::Complex;
-use lagrange_study::{complex_pair, parameters_json, significant};
+use lagrange_study::{complex_pair, complex_text, parameters_json, significant};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde_json::{json, Value};
 
@@ -194,33 +193,10 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
             "all_coefficients_positive": rh.all_coefficients_positive,
             "stable": rh.stable,
             "unstable_root_count": rh.unstable_root_count,
-            "verdict": verdict(analysis),
+            "verdict": rh.verdict(),
         },
         "consistency": analysis.consistency,
     })
-}
-
-/// The Routh–Hurwitz verdict in words.
-fn verdict(analysis: &CaseAnalysis) -> String {
-    let rh = &analysis.routh_hurwitz;
-    if rh.stable {
-        "stable: every Hurwitz determinant is positive".to_owned()
-    } else {
-        match rh.unstable_root_count {
-            Some(count) => format!("not stable: {count} root(s) in the right half-plane"),
-            None => "not stable: marginal (a zero in the Routh array)".to_owned(),
-        }
-    }
-}
-
-/// A complex root as `re ± im i`.
-fn complex_text(value: &Complex<f64>) -> String {
-    let sign = if value.im < 0.0 { '−' } else { '+' };
-    format!(
-        "{} {sign} {}i",
-        significant(value.re, 6),
-        significant(value.im.abs(), 6)
-    )
 }
 
 /// An optional time in seconds.
@@ -381,7 +357,7 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
     let full: Vec<String> = analysis
         .full_eigenvalues_tau
         .iter()
-        .map(complex_text)
+        .map(|value| complex_text(value, 6))
         .collect();
     let _ = writeln!(
         out,
@@ -409,7 +385,7 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
         "  Hurwitz determinants Δ1 … Δ6: {}",
         determinants.join(", ")
     );
-    let _ = writeln!(out, "  Routh–Hurwitz: {}", verdict(analysis));
+    let _ = writeln!(out, "  Routh–Hurwitz: {}", analysis.routh_hurwitz.verdict());
     let c = &analysis.consistency;
     let _ = writeln!(
         out,

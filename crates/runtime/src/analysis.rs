@@ -536,6 +536,17 @@ pub struct RouthHurwitz {
     pub unstable_root_count: Option<usize>,
 }
 
+impl RouthHurwitz {
+    /// The verdict in words: stable, the number of roots in the right half-plane, or marginal.
+    pub fn verdict(&self) -> String {
+        match (self.stable, self.unstable_root_count) {
+            (true, _) => "stable: every Hurwitz determinant is positive".to_owned(),
+            (false, Some(count)) => format!("not stable: {count} root(s) in the right half-plane"),
+            (false, None) => "not stable: marginal (a zero in the Routh array)".to_owned(),
+        }
+    }
+}
+
 /// Checks a coefficient list for the Routh–Hurwitz tests and flips its signs if needed so that
 /// the leading coefficient is positive.
 fn normalized_coefficients(coefficients: &[f64]) -> Result<Vec<f64>, Error> {

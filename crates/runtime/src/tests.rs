@@ -1856,3 +1856,13 @@ fn decoupled_blocks_are_the_entries_over_the_kept_coordinates() {
     assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-6).is_ok());
     assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-8).is_err());
 }
+
+/// The verdicts in words of (s + 1)⁴ (stable), s⁴ + 2s³ + 3s² + 4s + 5 (two roots in the right
+/// half-plane) and (s + 1)(s² + 1) (roots ±i: marginal).
+#[test]
+fn routh_hurwitz_verdicts_in_words() {
+    let verdict = |coefficients: &[f64]| routh_hurwitz(coefficients).expect("Routh–Hurwitz").verdict();
+    assert_eq!(verdict(&[1.0, 4.0, 6.0, 4.0, 1.0]), "stable: every Hurwitz determinant is positive");
+    assert_eq!(verdict(&[1.0, 2.0, 3.0, 4.0, 5.0]), "not stable: 2 root(s) in the right half-plane");
+    assert_eq!(verdict(&[1.0, 1.0, 1.0, 1.0]), "not stable: marginal (a zero in the Routh array)");
+}

@@ -419,6 +419,16 @@ pub fn significant(value: f64, digits: i32) -> String {
     format!("{value:.*}", (digits - 1 - magnitude).max(0) as usize)
 }
 
+/// A complex number as `re ± im i`, each part to `digits` significant digits ([`significant`]).
+pub fn complex_text(value: &Complex<f64>, digits: i32) -> String {
+    let sign = if value.im < 0.0 { '−' } else { '+' };
+    let (re, im) = (
+        significant(value.re, digits),
+        significant(value.im.abs(), digits),
+    );
+    format!("{re} {sign} {im}i")
+}
+
 /// `value` with `decimals` decimals, `inf` when infinite (of either sign), `—` when absent.
 pub fn fixed(value: Option<f64>, decimals: usize) -> String {
     match value {

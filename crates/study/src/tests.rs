@@ -263,6 +263,10 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     assert_eq!(significant(1e7 * PI, 2), "31415927");
     assert_eq!(significant(0.0, 6), "0");
     assert_eq!(significant(f64::NEG_INFINITY, 6), "-inf");
+    // e = 2.71828 18284…
+    let z = lagrange_runtime::nalgebra::Complex::new(PI, -std::f64::consts::E);
+    assert_eq!(crate::complex_text(&z, 6), "3.14159 − 2.71828i");
+    assert_eq!(crate::complex_text(&z.conj(), 3), "3.14 + 2.72i");
     assert_eq!(fixed(Some(PI), 4), "3.1416");
     assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
     assert_eq!(fixed(None, 4), "—");
