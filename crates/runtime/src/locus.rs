@@ -24,6 +24,23 @@ pub fn is_stable(eigenvalues: &[Complex<f64>]) -> bool {
     spectral_abscissa(eigenvalues) <= MARGINAL_TOLERANCE * scale
 }
 
+/// The branch a tracked root (a sweep's least-damped root, say) is on at each point of a sweep,
+/// counted from 0: `roots[i]` are the roots at point `i`, `tracked[i]` the tracked one among them.
+/// At each point after the first, the root of the previous point nearest to the tracked root
+/// continues it; where that is not the previous tracked root, another root has taken over, and
+/// the branch number grows by one.
+pub fn tracked_branches(roots: &[Vec<Complex<f64>>], tracked: &[Complex<f64>]) -> Vec<usize> {
+    let mut branches = vec![0; tracked.len().min(roots.len())];
+    for index in 1..branches.len() {
+        let root = tracked[index];
+        let nearest =
+            roots[index - 1].iter().min_by(|left, right| (**left - root).norm().total_cmp(&(**right - root).norm()));
+        let same = nearest == Some(&tracked[index - 1]);
+        branches[index] = branches[index - 1] + usize::from(!same);
+    }
+    branches
+}
+
 /// The zeros of `f` along the increasing `grid`: the grid points where it vanishes and, between
 /// neighbours where it changes sign, the crossing refined by 60 halvings (below the rounding of
 /// any grid step that is not much coarser than its values). For parameter scans: where a

@@ -1866,3 +1866,19 @@ fn routh_hurwitz_verdicts_in_words() {
     assert_eq!(verdict(&[1.0, 2.0, 3.0, 4.0, 5.0]), "not stable: 2 root(s) in the right half-plane");
     assert_eq!(verdict(&[1.0, 1.0, 1.0, 1.0]), "not stable: marginal (a zero in the Routh array)");
 }
+
+/// Two roots −t + i and (t − 1) + 3i swept over t = 0, 0.2, …, 1: the least-damped (largest
+/// real part) is the first up to t = 0.5 and the second after, so it changes branch once,
+/// between t = 0.4 and 0.6, where its frequency jumps from 1 to 3.
+#[test]
+fn tracked_branches_count_where_another_root_takes_over() {
+    let steps: Vec<f64> = (0..=5).map(|step| step as f64 / 5.0).collect();
+    let roots: Vec<Vec<Complex<f64>>> =
+        steps.iter().map(|&t| vec![Complex::new(-t, 1.0), Complex::new(t - 1.0, 3.0)]).collect();
+    let least_damped: Vec<Complex<f64>> =
+        roots.iter().map(|pair| if pair[0].re > pair[1].re { pair[0] } else { pair[1] }).collect();
+    assert_eq!(tracked_branches(&roots, &least_damped), [0, 0, 0, 1, 1, 1]);
+    // Tracking one root throughout never changes branch.
+    let first: Vec<Complex<f64>> = roots.iter().map(|pair| pair[0]).collect();
+    assert_eq!(tracked_branches(&roots, &first), [0; 6]);
+}

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{refined_maxima, zeros_on_grid};
+use lagrange_runtime::{refined_maxima, tracked_branches, zeros_on_grid};
 use lagrange_study::{grid_pairs, in_parallel};
 
 use super::{
@@ -104,16 +104,16 @@ fn least_damped_pair<M: EtkinModel>(
 
 /// Numbers the branches of the least-damped antisymmetric mode along a sweep.
 fn number_branches(points: &mut [SweepPoint]) {
-    for index in 1..points.len() {
-        let (before, after) = points.split_at_mut(index);
-        let (previous, point) = (&before[index - 1], &mut after[0]);
-        let root = point.least_damped_antisymmetric.root;
-        let continued = previous
-            .antisymmetric_roots
-            .iter()
-            .min_by(|left, right| (**left - root).norm().total_cmp(&(**right - root).norm()));
-        let same = continued == Some(&previous.least_damped_antisymmetric.root);
-        point.least_damped_branch = previous.least_damped_branch + usize::from(!same);
+    let roots: Vec<_> = points
+        .iter()
+        .map(|p| p.antisymmetric_roots.clone())
+        .collect();
+    let tracked: Vec<_> = points
+        .iter()
+        .map(|p| p.least_damped_antisymmetric.root)
+        .collect();
+    for (point, branch) in points.iter_mut().zip(tracked_branches(&roots, &tracked)) {
+        point.least_damped_branch = branch;
     }
 }
 
