@@ -25,18 +25,21 @@ pub fn is_stable(eigenvalues: &[Complex<f64>]) -> bool {
 }
 
 /// The branch a tracked root (a sweep's least-damped root, say) is on at each point of a sweep,
-/// counted from 0: `roots[i]` are the roots at point `i`, `tracked[i]` the tracked one among them.
-/// At each point after the first, the root of the previous point nearest to the tracked root
-/// continues it; where that is not the previous tracked root, another root has taken over, and
-/// the branch number grows by one.
-pub fn tracked_branches(roots: &[Vec<Complex<f64>>], tracked: &[Complex<f64>]) -> Vec<usize> {
-    let mut branches = vec![0; tracked.len().min(roots.len())];
-    for index in 1..branches.len() {
-        let root = tracked[index];
-        let nearest =
-            roots[index - 1].iter().min_by(|left, right| (**left - root).norm().total_cmp(&(**right - root).norm()));
-        let same = nearest == Some(&tracked[index - 1]);
-        branches[index] = branches[index - 1] + usize::from(!same);
+/// counted from 0, from each point's roots and the tracked one among them. At each point after
+/// the first, the root of the previous point nearest to the tracked root continues it; where that
+/// is not the previous tracked root, another root has taken over, and the branch number grows by
+/// one.
+pub fn tracked_branches<'a>(points: impl IntoIterator<Item = (&'a [Complex<f64>], Complex<f64>)>) -> Vec<usize> {
+    let mut branches = Vec::new();
+    let mut previous = None;
+    for (roots, tracked) in points {
+        let branch = previous.map_or(0, |(roots, previous_tracked, branch): (&[Complex<f64>], Complex<f64>, usize)| {
+            let nearest =
+                roots.iter().min_by(|left, right| (**left - tracked).norm().total_cmp(&(**right - tracked).norm()));
+            branch + usize::from(nearest != Some(&previous_tracked))
+        });
+        branches.push(branch);
+        previous = Some((roots, tracked, branch));
     }
     branches
 }

@@ -1877,8 +1877,10 @@ fn tracked_branches_count_where_another_root_takes_over() {
         steps.iter().map(|&t| vec![Complex::new(-t, 1.0), Complex::new(t - 1.0, 3.0)]).collect();
     let least_damped: Vec<Complex<f64>> =
         roots.iter().map(|pair| if pair[0].re > pair[1].re { pair[0] } else { pair[1] }).collect();
-    assert_eq!(tracked_branches(&roots, &least_damped), [0, 0, 0, 1, 1, 1]);
+    let along = roots.iter().zip(&least_damped).map(|(roots, &tracked)| (&roots[..], tracked));
+    assert_eq!(tracked_branches(along), [0, 0, 0, 1, 1, 1]);
     // Tracking one root throughout never changes branch.
     let first: Vec<Complex<f64>> = roots.iter().map(|pair| pair[0]).collect();
-    assert_eq!(tracked_branches(&roots, &first), [0; 6]);
+    let along = roots.iter().zip(&first).map(|(roots, &tracked)| (&roots[..], tracked));
+    assert_eq!(tracked_branches(along), [0; 6]);
 }

@@ -104,15 +104,11 @@ fn least_damped_pair<M: EtkinModel>(
 
 /// Numbers the branches of the least-damped antisymmetric mode along a sweep.
 fn number_branches(points: &mut [SweepPoint]) {
-    let roots: Vec<_> = points
-        .iter()
-        .map(|p| p.antisymmetric_roots.clone())
-        .collect();
-    let tracked: Vec<_> = points
-        .iter()
-        .map(|p| p.least_damped_antisymmetric.root)
-        .collect();
-    for (point, branch) in points.iter_mut().zip(tracked_branches(&roots, &tracked)) {
+    let along = points.iter().map(|point| {
+        let roots = &point.antisymmetric_roots[..];
+        (roots, point.least_damped_antisymmetric.root)
+    });
+    for (branch, point) in tracked_branches(along).into_iter().zip(points) {
         point.least_damped_branch = branch;
     }
 }
