@@ -5,9 +5,9 @@
 use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{
-    characteristic_polynomial_of_dynamic, coefficient_distance, eigenvalues_dynamic,
-    least_damped_time_constant, modes_from_eigenvalues, polynomial_roots, root_distance,
-    routh_hurwitz, with_parameters_of, without_smallest, Model, Named, RouthHurwitz,
+    analysed_time_eigenvalues, characteristic_polynomial_of_dynamic, coefficient_distance,
+    eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues, polynomial_roots,
+    root_distance, routh_hurwitz, with_parameters_of, without_smallest, Model, Named, RouthHurwitz,
     SecondOrderSystem,
 };
 
@@ -177,12 +177,7 @@ pub fn analysed_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
 ///
 /// When the linearisation or its eigenvalues fail.
 pub fn full_eigenvalues_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
-    let system = model.linear_system().context("the full linearisation")?;
-    let values = eigenvalues_dynamic(&system.state_matrix).context("full 4-DOF eigenvalues")?;
-    Ok(values
-        .into_iter()
-        .map(|value| value * model.time_scale())
-        .collect())
+    analysed_time_eigenvalues(model).context("full 4-DOF eigenvalues")
 }
 
 /// The time to `1/e` of the least-damped mode of the model, s; `Ok(None)` when some mode does not

@@ -162,6 +162,17 @@ pub fn from_named_values<'a, M: Model>(values: impl IntoIterator<Item = (&'a str
     M::from_parameter_values(&ordered.into_iter().flatten().collect::<Vec<f64>>())
 }
 
+/// The eigenvalues of the model's own linearisation in its analysed time: those of its state
+/// matrix (per unit of model time) times [`Model::time_scale`] (model time per analysed unit).
+///
+/// # Errors
+///
+/// As [`Model::linear_system`] and [`crate::eigenvalues_dynamic`].
+pub fn analysed_time_eigenvalues<M: Model>(model: &M) -> Result<Vec<Complex<f64>>, Error> {
+    let values = crate::eigenvalues_dynamic(&model.linear_system()?.state_matrix)?;
+    Ok(values.into_iter().map(|value| value * model.time_scale()).collect())
+}
+
 /// A named value with the expression it was derived from (empty when there is none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Named {

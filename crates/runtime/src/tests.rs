@@ -1819,6 +1819,24 @@ impl Model for NamedOscillator {
             _ => Err(Error::InvalidArgument("two values".into())),
         }
     }
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        let [m, c, k] = [self.m, 0.0, self.k].map(Matrix1::new);
+        LinearSystem::of_second_order(SecondOrderSystem::new(&["x"], (m, c, k)))
+    }
+    /// Time in units of `1/ω = √(m/k)`.
+    fn time_scale(&self) -> f64 {
+        (self.m / self.k).sqrt()
+    }
+}
+
+/// `m ẍ + k x = 0` has the eigenvalues `±i√(k/m)` per second, so `±i` in units of `1/ω`.
+#[test]
+fn eigenvalues_in_analysed_time_are_scaled_by_the_time_scale() {
+    let model = NamedOscillator { m: 2.0, k: 8.0 };
+    let mut values = analysed_time_eigenvalues(&model).unwrap();
+    values.sort_by(|a, b| a.im.total_cmp(&b.im));
+    assert_complex_close(values[0], Complex::new(0.0, -1.0), 1e-14);
+    assert_complex_close(values[1], Complex::new(0.0, 1.0), 1e-14);
 }
 
 /// Parameters by name in any order make the model; a name it lacks, one given twice or one

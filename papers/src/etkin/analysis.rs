@@ -5,7 +5,7 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    coefficient_distance, eigenvalues, eigenvalues_dynamic, harmonic_response_to_cos_sin,
+    analysed_time_eigenvalues, coefficient_distance, eigenvalues, harmonic_response_to_cos_sin,
     mirror_factors, modes_from_eigenvalues, monic, polynomial_product, polynomial_roots,
     quadratic_roots, root_distance, second_order_characteristic_polynomial,
     second_order_state_matrix, with_parameters_of, Error, ModeKind, Model,
@@ -468,11 +468,7 @@ pub fn analyse_point<M: EtkinModel>(
                 .iter()
                 .map(|c| c.value)
                 .collect();
-            let linearized: Vec<Complex<f64>> =
-                eigenvalues_dynamic(&model.linear_system()?.state_matrix)?
-                    .into_iter()
-                    .map(|value| value * model.time_scale())
-                    .collect();
+            let linearized = analysed_time_eigenvalues(&model)?;
             [
                 split,
                 coefficient_distance(&polynomial, &determinant),

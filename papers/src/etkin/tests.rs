@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix3, Vector3};
 use lagrange_runtime::{
-    eigenvalues_dynamic, linearize_lagrangian, monic, polynomial_product,
+    analysed_time_eigenvalues, linearize_lagrangian, monic, polynomial_product,
     second_order_characteristic_polynomial, ModeKind, Model,
 };
 
@@ -267,12 +267,7 @@ fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
     assert!((stiffness - form_stiffness).amax() < 1e-14);
     let r = 4.0e-4 / (2.3e-3 * parameters.b_b);
     assert_within(model.coefficients()[5], r, 1e-12, "r");
-    let time_roots: Vec<Complex<f64>> =
-        eigenvalues_dynamic(&model.linear_system().expect("linearisation").state_matrix)
-            .expect("eigenvalues")
-            .into_iter()
-            .map(|value| value * model.time_scale())
-            .collect();
+    let time_roots = analysed_time_eigenvalues(&model).expect("eigenvalues");
     let system = ConventionSystem::new(&model, Convention::Consistent).expect("system");
     let roots: Vec<Complex<f64>> = system
         .symmetric_roots()
@@ -1012,12 +1007,7 @@ fn assert_scaled(actual: f64, expected: f64, tolerance: f64, scale: f64, what: &
 fn generated_model_matches_the_reference() {
     /// The eigenvalues of a model's own linearisation, per radian of ν.
     fn roots<M: Model>(model: &M) -> Vec<Complex<f64>> {
-        let system = model.linear_system().expect("linearisation");
-        let values = eigenvalues_dynamic(&system.state_matrix).expect("eigenvalues");
-        values
-            .into_iter()
-            .map(|value| value * model.time_scale())
-            .collect()
+        analysed_time_eigenvalues(model).expect("eigenvalues")
     }
     let largest = |values: &[f64]| {
         values
