@@ -221,8 +221,8 @@ fn flush_below(value: f64, level: f64) -> f64 {
     }
 }
 
-/// Orders eigenvalues by real part, then by imaginary part.
-fn compare_eigenvalues(left: &Complex<f64>, right: &Complex<f64>) -> Ordering {
+/// Orders eigenvalues (or any complex numbers) by real part, then by imaginary part.
+pub fn compare_eigenvalues(left: &Complex<f64>, right: &Complex<f64>) -> Ordering {
     left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im))
 }
 
@@ -417,7 +417,7 @@ pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>, Err
             vec![Complex::new(q / c2, 0.0), Complex::new(c0 / q, 0.0)]
         }
     };
-    roots.sort_by(|left, right| left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im)));
+    roots.sort_by(compare_eigenvalues);
     Ok(roots)
 }
 

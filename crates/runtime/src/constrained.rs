@@ -693,7 +693,7 @@ impl ConstrainedLinearization {
         let scale = largest(a.iter()).max(f64::MIN_POSITIVE);
         let mut values: Vec<Complex<f64>> =
             eigenvalues_dynamic(&a)?.into_iter().filter(|value| value.norm() > 1e-6 * scale).collect();
-        values.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        values.sort_by(crate::compare_eigenvalues);
         Ok(values)
     }
 }

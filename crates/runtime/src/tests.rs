@@ -1902,3 +1902,11 @@ fn tracked_branches_count_where_another_root_takes_over() {
     let along = roots.iter().zip(&first).map(|(roots, &tracked)| (&roots[..], tracked));
     assert_eq!(tracked_branches(along), [0; 6]);
 }
+
+/// Complex numbers ordered by real part, then imaginary part: −1 < 1 − i < 1 + 2i.
+#[test]
+fn eigenvalues_are_ordered_by_real_then_imaginary_part() {
+    let mut values = [Complex::new(1.0, 2.0), Complex::new(-1.0, 0.0), Complex::new(1.0, -1.0)];
+    values.sort_by(compare_eigenvalues);
+    assert_eq!(values, [Complex::new(-1.0, 0.0), Complex::new(1.0, -1.0), Complex::new(1.0, 2.0)]);
+}

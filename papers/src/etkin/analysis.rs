@@ -5,10 +5,11 @@
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::{
-    analysed_time_eigenvalues, coefficient_distance, eigenvalues, harmonic_response_to_cos_sin,
-    mirror_factors, modes_from_eigenvalues, monic, polynomial_product, polynomial_roots,
-    quadratic_roots, root_distance, second_order_characteristic_polynomial,
-    second_order_state_matrix, with_parameters_of, Error, ModeKind, Model,
+    analysed_time_eigenvalues, coefficient_distance, compare_eigenvalues, eigenvalues,
+    harmonic_response_to_cos_sin, mirror_factors, modes_from_eigenvalues, monic,
+    polynomial_product, polynomial_roots, quadratic_roots, root_distance,
+    second_order_characteristic_polynomial, second_order_state_matrix, with_parameters_of, Error,
+    ModeKind, Model,
 };
 
 use super::{table_i, Convention, EtkinModel, Family, Satellite};
@@ -158,11 +159,7 @@ impl ConventionSystem {
     pub fn antisymmetric_roots(&self) -> Result<Vec<Complex<f64>>> {
         let mut roots =
             polynomial_roots(&self.factors.1).context("roots of the antisymmetric quartic")?;
-        roots.sort_by(|left, right| {
-            left.re
-                .total_cmp(&right.re)
-                .then(left.im.total_cmp(&right.im))
-        });
+        roots.sort_by(compare_eigenvalues);
         Ok(roots)
     }
 
