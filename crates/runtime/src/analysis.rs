@@ -45,6 +45,16 @@ pub enum ModeKind {
     Real,
 }
 
+impl ModeKind {
+    /// The kind's name in report files: `oscillatory` or `real`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModeKind::Oscillatory => "oscillatory",
+            ModeKind::Real => "real",
+        }
+    }
+}
+
 /// One mode of a linear system `ẋ = A x`: a complex-conjugate pair of eigenvalues, or one real
 /// eigenvalue.
 #[derive(Clone, Copy, Debug, PartialEq)]

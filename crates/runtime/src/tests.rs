@@ -1910,3 +1910,13 @@ fn eigenvalues_are_ordered_by_real_then_imaginary_part() {
     values.sort_by(compare_eigenvalues);
     assert_eq!(values, [Complex::new(-1.0, 0.0), Complex::new(1.0, -1.0), Complex::new(1.0, 2.0)]);
 }
+
+/// A complex pair oscillates and a real root does not, and the kinds are named so.
+#[test]
+fn mode_kinds_are_named() {
+    let modes = modes_from_eigenvalues(&[Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0), Complex::new(-3.0, 0.0)])
+        .expect("modes");
+    let names: Vec<&str> = modes.iter().map(|mode| mode.kind.name()).collect();
+    assert_eq!(names.iter().filter(|&&name| name == "oscillatory").count(), 1, "{names:?}");
+    assert_eq!(names.iter().filter(|&&name| name == "real").count(), 1, "{names:?}");
+}

@@ -262,14 +262,6 @@ impl ModalQuantities {
             orbits_to_half,
         }
     }
-
-    /// The kind's name in the report files: `oscillatory` or `real`.
-    pub fn kind_name(&self) -> &'static str {
-        match self.kind {
-            ModeKind::Oscillatory => "oscillatory",
-            ModeKind::Real => "real",
-        }
-    }
 }
 
 /// The modes of one family from its roots: one per conjugate pair and one per real root;

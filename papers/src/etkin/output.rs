@@ -66,7 +66,7 @@ fn named(names: &[&str], values: &[f64]) -> Value {
 fn mode_json(mode: &ModalQuantities) -> Value {
     json!({
         "family": mode.family.name(),
-        "kind": mode.kind_name(),
+        "kind": mode.kind.name(),
         "root": complex_pair(&mode.root),
         "sigma": mode.sigma,
         "omega": mode.omega,

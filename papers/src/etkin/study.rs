@@ -375,7 +375,7 @@ pub fn modes_csv(table: &[PointAnalysis]) -> String {
                 point.b_over_a,
                 point.r,
                 mode.family.name(),
-                mode.kind_name(),
+                mode.kind.name(),
                 csv_number(mode.orbits_to_half),
                 csv_number(mode.period_orbits),
                 csv_number(mode.damping_ratio)
