@@ -64,10 +64,14 @@ pub fn equilibrium(parameters: &Station, l_eq: f64) -> Result<Equilibrium> {
     })
 }
 
-/// One mode of the reduced system.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One mode of the reduced system (serialised as in `bainum.json`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ModeSummary {
     /// The root `λ_τ` (of a conjugate pair, the one with positive imaginary part).
+    #[serde(
+        rename = "lambda_tau",
+        serialize_with = "lagrange_study::serialize_complex_pair"
+    )]
     pub eigenvalue_tau: Complex<f64>,
     /// `|λ|`, rad/s.
     pub natural_frequency_rad_s: f64,

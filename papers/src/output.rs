@@ -173,13 +173,7 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
         "reduced_coordinates": analysis.reduced_coordinates,
         "roots_tau": analysis.reduced_roots_tau.iter().map(complex_pair).collect::<Vec<_>>(),
         "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| complex_pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
-        "modes": analysis.modes.iter().map(|mode| json!({
-            "lambda_tau": complex_pair(&mode.eigenvalue_tau),
-            "natural_frequency_rad_s": mode.natural_frequency_rad_s,
-            "damping_ratio": mode.damping_ratio,
-            "time_constant_s": mode.time_constant_s,
-            "period_s": mode.period_s,
-        })).collect::<Vec<_>>(),
+        "modes": analysis.modes,
         "least_damped_time_constant_s": analysis.least_damped_time_constant_s,
         "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(complex_pair).collect::<Vec<_>>(),
         "characteristic_polynomial": {

@@ -454,6 +454,19 @@ pub fn complex_pair(value: &Complex<f64>) -> Value {
     json!([value.re, value.im])
 }
 
+/// Serialises a complex number as the pair `[re, im]`, as [`complex_pair`] writes it (for
+/// `#[serde(serialize_with = "lagrange_study::serialize_complex_pair")]`).
+///
+/// # Errors
+///
+/// The serializer's.
+pub fn serialize_complex_pair<S: serde::Serializer>(
+    value: &Complex<f64>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&[value.re, value.im], serializer)
+}
+
 /// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).
 pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
     let values = M::parameter_names().iter().zip(model.parameter_values());

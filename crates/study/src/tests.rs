@@ -267,6 +267,20 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     let z = lagrange_runtime::nalgebra::Complex::new(PI, -std::f64::consts::E);
     assert_eq!(crate::complex_text(&z, 6), "3.14159 − 2.71828i");
     assert_eq!(crate::complex_text(&z.conj(), 3), "3.14 + 2.72i");
+    // A serde field of `serialize_complex_pair` is the pair `[re, im]`, as `complex_pair`.
+    #[derive(serde::Serialize)]
+    struct Root(
+        #[serde(serialize_with = "crate::serialize_complex_pair")]
+        lagrange_runtime::nalgebra::Complex<f64>,
+    );
+    assert_eq!(
+        serde_json::to_value(Root(z)).unwrap(),
+        serde_json::json!([PI, -std::f64::consts::E])
+    );
+    assert_eq!(
+        serde_json::to_value(Root(z)).unwrap(),
+        crate::complex_pair(&z)
+    );
     assert_eq!(fixed(Some(PI), 4), "3.1416");
     assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
     assert_eq!(fixed(None, 4), "—");
