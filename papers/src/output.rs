@@ -2,8 +2,7 @@
 
 use std::fmt::Write as _;
 
-use lagrange_study::{complex_pair, complex_text, parameters_json, significant};
-use serde::ser::{Serialize, SerializeMap, Serializer};
+use lagrange_study::{complex_pair, complex_text, parameters_json, significant, OrderedObject};
 use serde_json::{json, Value};
 
 use crate::{
@@ -22,30 +21,17 @@ pub mod files {
     pub const NONSYMMETRIC_PLOT: &str = "damping_nonsymmetric.svg";
 }
 
-/// A JSON object whose keys keep the order they were given in (`a1, a2, …, a10`, not `a1, a10`).
-struct Ordered(Vec<(String, Value)>);
-
-impl Serialize for Ordered {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(self.0.len()))?;
-        for (key, value) in &self.0 {
-            map.serialize_entry(key, value)?;
-        }
-        map.end()
-    }
-}
-
 /// The top level of `bainum.json`.
 #[derive(serde::Serialize)]
 struct ReportJson {
     report: &'static str,
     source: &'static str,
     units: Value,
-    parameters: Ordered,
-    equilibrium: Ordered,
-    groups: Ordered,
-    coefficients: Ordered,
-    cases: Ordered,
+    parameters: OrderedObject,
+    equilibrium: OrderedObject,
+    groups: OrderedObject,
+    coefficients: OrderedObject,
+    cases: OrderedObject,
     damping_study: Value,
 }
 
@@ -155,11 +141,11 @@ pub fn report_json(
             "mass": "slug", "length": "ft", "force": "lb", "time": "s", "angle": "rad",
             "tau": "nondimensional time tau = s*t; a root lambda_tau is lambda/s",
         }),
-        parameters: Ordered(parameters),
-        equilibrium: Ordered(equilibrium),
-        groups: Ordered(groups),
-        coefficients: Ordered(coefficients),
-        cases: Ordered(cases),
+        parameters: OrderedObject(parameters),
+        equilibrium: OrderedObject(equilibrium),
+        groups: OrderedObject(groups),
+        coefficients: OrderedObject(coefficients),
+        cases: OrderedObject(cases),
         damping_study,
     };
     serde_json::to_string_pretty(&report)

@@ -26,7 +26,7 @@ pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use output::{
     complex_pair, complex_text, curve_csv, fixed, json_number, parameters_json,
-    serialize_complex_pair, significant, write_file,
+    serialize_complex_pair, significant, write_file, OrderedObject,
 };
 pub use plot::{clipped_segments, line_chart, plot_error, register_font};
 pub use scalar::{

@@ -467,6 +467,22 @@ pub fn serialize_complex_pair<S: serde::Serializer>(
     serde::Serialize::serialize(&[value.re, value.im], serializer)
 }
 
+/// A JSON object whose keys keep the order they are given in (`a1, a2, …, a10`, not the sorted
+/// `a1, a10, a2` of a `serde_json` map).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrderedObject(pub Vec<(String, Value)>);
+
+impl serde::Serialize for OrderedObject {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (key, value) in &self.0 {
+            map.serialize_entry(key, value)?;
+        }
+        map.end()
+    }
+}
+
 /// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).
 pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
     let values = M::parameter_names().iter().zip(model.parameter_values());

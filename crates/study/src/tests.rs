@@ -360,3 +360,16 @@ fn the_parameter_that_holds_an_unknown_is_the_closed_form() {
     assert!(parameter_for_unknown(&model, ("k", 1.0, 1e4), ("y_eq", 0.05), 1e-10).is_err());
     assert!(unknown_value(&model, "y_eq").is_err());
 }
+
+/// An ordered object keeps its keys in the order given, where a `serde_json` map sorts them.
+#[test]
+fn ordered_objects_keep_their_keys_in_order() {
+    let entries = vec![
+        ("a2".to_owned(), serde_json::json!(1)),
+        ("a10".to_owned(), serde_json::json!([2.5])),
+    ];
+    let text = serde_json::to_string(&crate::OrderedObject(entries)).unwrap();
+    assert_eq!(text, r#"{"a2":1,"a10":[2.5]}"#);
+    let sorted = serde_json::to_string(&serde_json::json!({"a2": 1, "a10": [2.5]})).unwrap();
+    assert_eq!(sorted, r#"{"a10":[2.5],"a2":1}"#);
+}
