@@ -53,15 +53,6 @@ fn printed(name: &str) -> &'static [f64] {
         .values
 }
 
-/// The coefficients as an object keyed by their names, in order.
-fn named(names: &[&str], values: &[f64]) -> Value {
-    let mut map = Map::new();
-    for (name, value) in names.iter().zip(values) {
-        map.insert((*name).to_owned(), json!(value));
-    }
-    Value::Object(map)
-}
-
 /// One mode as JSON.
 fn mode_json(mode: &ModalQuantities) -> Value {
     json!({
@@ -78,6 +69,8 @@ fn mode_json(mode: &ModalQuantities) -> Value {
 
 /// One grid point as JSON.
 fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
+    let coefficients = names.iter().zip(point.system.coefficients);
+    let coefficients = coefficients.map(|(name, value)| (name.to_string(), json!(value)));
     let response = point.response.map(|response| {
         json!({
             "theta0_over_e": complex_pair(&response.theta),
@@ -91,7 +84,7 @@ fn point_json(point: &PointAnalysis, names: &[&str]) -> Value {
         "b_over_a": point.b_over_a,
         "r": point.r,
         "parameters": parameters_json(&point.parameters),
-        "coefficients": named(names, &point.system.coefficients),
+        "coefficients": coefficients.collect::<Map<_, _>>(),
         "factors": { "symmetric": point.system.factors.0, "antisymmetric": point.system.factors.1 },
         "roots": {
             "symmetric": point.symmetric_roots.iter().map(complex_pair).collect::<Vec<_>>(),
