@@ -5,9 +5,10 @@
 use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{
-    characteristic_polynomial_of_dynamic, eigenvalues_dynamic, least_damped_time_constant,
-    modes_from_eigenvalues, polynomial_roots, root_distance, routh_hurwitz, with_parameters_of,
-    without_smallest, Model, Named, RouthHurwitz, SecondOrderSystem,
+    analysed_time_eigenvalues, characteristic_polynomial_of_dynamic, coefficient_distance,
+    eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues, polynomial_roots,
+    root_distance, routh_hurwitz, with_parameters_of, without_smallest, Model, Named, RouthHurwitz,
+    SecondOrderSystem,
 };
 
 use crate::{printed_coefficients, reduced_mass, Station};
@@ -19,10 +20,11 @@ pub const STANDARD_GRAVITY: f64 = 32.174;
 /// largest root.
 pub const ROOT_TOLERANCE: f64 = 1e-7;
 
-/// The steady spin of one case.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The steady spin of one case (serialised as in `bainum.json`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Equilibrium {
     /// The reduced mass μ, slug.
+    #[serde(rename = "mu")]
     pub reduced_mass: f64,
     /// `μ(ω+s)²`, lb/ft: the least cable stiffness for which an equilibrium exists.
     pub mu_omega_s_squared: f64,
@@ -62,10 +64,14 @@ pub fn equilibrium(parameters: &Station, l_eq: f64) -> Result<Equilibrium> {
     })
 }
 
-/// One mode of the reduced system.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One mode of the reduced system (serialised as in `bainum.json`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ModeSummary {
     /// The root `λ_τ` (of a conjugate pair, the one with positive imaginary part).
+    #[serde(
+        rename = "lambda_tau",
+        serialize_with = "lagrange_study::serialize_complex_pair"
+    )]
     pub eigenvalue_tau: Complex<f64>,
     /// `|λ|`, rad/s.
     pub natural_frequency_rad_s: f64,
@@ -78,8 +84,8 @@ pub struct ModeSummary {
 }
 
 /// How well the model's independent outputs agree, as distances relative to the largest root
-/// (or, for the polynomial, to its largest coefficient).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// (or, for the polynomial, to its largest coefficient); serialised as in `bainum.json`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Consistency {
     /// The reduced roots against the full 4-DOF eigenvalues without their two zero roots.
     pub reduced_roots_vs_full_eigenvalues: f64,
@@ -175,12 +181,7 @@ pub fn analysed_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
 ///
 /// When the linearisation or its eigenvalues fail.
 pub fn full_eigenvalues_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
-    let system = model.linear_system().context("the full linearisation")?;
-    let values = eigenvalues_dynamic(&system.state_matrix).context("full 4-DOF eigenvalues")?;
-    Ok(values
-        .into_iter()
-        .map(|value| value * model.time_scale())
-        .collect())
+    analysed_time_eigenvalues(model).context("full 4-DOF eigenvalues")
 }
 
 /// The time to `1/e` of the least-damped mode of the model, s; `Ok(None)` when some mode does not
@@ -239,16 +240,8 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
         .context("the model has no reduced system")?;
     let scale = coefficients[0].value * reduced.mass.determinant();
     let from_matrices = characteristic_polynomial_of_dynamic(&reduced.state_matrix()?)?;
-    let largest_coefficient = polynomial
-        .iter()
-        .fold(0.0_f64, |largest, value| largest.max(value.abs()));
-    let polynomial_difference = polynomial
-        .iter()
-        .zip(from_matrices.iter().rev())
-        .fold(0.0_f64, |largest, (a, b)| {
-            largest.max((a - scale * b).abs())
-        })
-        / largest_coefficient;
+    let from_matrices: Vec<f64> = from_matrices.iter().rev().map(|b| scale * b).collect();
+    let polynomial_difference = coefficient_distance(&from_matrices, &polynomial);
 
     let distances = [
         root_distance(&reduced_roots, &without_zero_roots),

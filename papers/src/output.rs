@@ -2,9 +2,7 @@
 
 use std::fmt::Write as _;
 
-use lagrange_runtime::nalgebra::Complex;
-use lagrange_study::{complex_pair, parameters_json};
-use serde::ser::{Serialize, SerializeMap, Serializer};
+use lagrange_study::{complex_pair, complex_text, parameters_json, significant, OrderedObject};
 use serde_json::{json, Value};
 
 use crate::{
@@ -23,30 +21,17 @@ pub mod files {
     pub const NONSYMMETRIC_PLOT: &str = "damping_nonsymmetric.svg";
 }
 
-/// A JSON object whose keys keep the order they were given in (`a1, a2, …, a10`, not `a1, a10`).
-struct Ordered(Vec<(String, Value)>);
-
-impl Serialize for Ordered {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(self.0.len()))?;
-        for (key, value) in &self.0 {
-            map.serialize_entry(key, value)?;
-        }
-        map.end()
-    }
-}
-
 /// The top level of `bainum.json`.
 #[derive(serde::Serialize)]
 struct ReportJson {
     report: &'static str,
     source: &'static str,
     units: Value,
-    parameters: Ordered,
-    equilibrium: Ordered,
-    groups: Ordered,
-    coefficients: Ordered,
-    cases: Ordered,
+    parameters: OrderedObject,
+    equilibrium: OrderedObject,
+    groups: OrderedObject,
+    coefficients: OrderedObject,
+    cases: OrderedObject,
     damping_study: Value,
 }
 
@@ -77,15 +62,7 @@ pub fn report_json(
     let equilibrium = analyses
         .iter()
         .map(|(case, analysis)| {
-            let e = &analysis.equilibrium;
-            let mut value = json!({
-                "mu": e.reduced_mass,
-                "mu_omega_s_squared": e.mu_omega_s_squared,
-                "l_eq": e.l_eq,
-                "separation": e.separation,
-                "tension": e.tension,
-                "station_acceleration_g": e.station_acceleration_g,
-            });
+            let mut value = json!(analysis.equilibrium);
             if *case == Case::Nonsymmetric {
                 value["paper"] = json!({
                     "mu_omega_s_squared": paper_numbers::MU_OMEGA_S_SQUARED,
@@ -164,11 +141,11 @@ pub fn report_json(
             "mass": "slug", "length": "ft", "force": "lb", "time": "s", "angle": "rad",
             "tau": "nondimensional time tau = s*t; a root lambda_tau is lambda/s",
         }),
-        parameters: Ordered(parameters),
-        equilibrium: Ordered(equilibrium),
-        groups: Ordered(groups),
-        coefficients: Ordered(coefficients),
-        cases: Ordered(cases),
+        parameters: OrderedObject(parameters),
+        equilibrium: OrderedObject(equilibrium),
+        groups: OrderedObject(groups),
+        coefficients: OrderedObject(coefficients),
+        cases: OrderedObject(cases),
         damping_study,
     };
     serde_json::to_string_pretty(&report)
@@ -177,19 +154,12 @@ pub fn report_json(
 /// One case of `bainum.json`'s `cases`.
 fn case_json(analysis: &CaseAnalysis) -> Value {
     let rh = &analysis.routh_hurwitz;
-    let consistency = &analysis.consistency;
     json!({
         "time_scale_s": analysis.seconds_per_tau,
         "reduced_coordinates": analysis.reduced_coordinates,
         "roots_tau": analysis.reduced_roots_tau.iter().map(complex_pair).collect::<Vec<_>>(),
         "roots_per_second": analysis.reduced_roots_tau.iter().map(|root| complex_pair(&(root / analysis.seconds_per_tau))).collect::<Vec<_>>(),
-        "modes": analysis.modes.iter().map(|mode| json!({
-            "lambda_tau": complex_pair(&mode.eigenvalue_tau),
-            "natural_frequency_rad_s": mode.natural_frequency_rad_s,
-            "damping_ratio": mode.damping_ratio,
-            "time_constant_s": mode.time_constant_s,
-            "period_s": mode.period_s,
-        })).collect::<Vec<_>>(),
+        "modes": analysis.modes,
         "least_damped_time_constant_s": analysis.least_damped_time_constant_s,
         "full_eigenvalues_tau": analysis.full_eigenvalues_tau.iter().map(complex_pair).collect::<Vec<_>>(),
         "characteristic_polynomial": {
@@ -203,52 +173,10 @@ fn case_json(analysis: &CaseAnalysis) -> Value {
             "all_coefficients_positive": rh.all_coefficients_positive,
             "stable": rh.stable,
             "unstable_root_count": rh.unstable_root_count,
-            "verdict": verdict(analysis),
+            "verdict": rh.verdict(),
         },
-        "consistency": {
-            "reduced_roots_vs_full_eigenvalues": consistency.reduced_roots_vs_full_eigenvalues,
-            "reduced_roots_vs_polynomial_roots": consistency.reduced_roots_vs_polynomial_roots,
-            "nondimensional_vs_full_eigenvalues": consistency.nondimensional_vs_full_eigenvalues,
-            "polynomial_vs_reduced_matrices": consistency.polynomial_vs_reduced_matrices,
-            "zero_roots_magnitude": consistency.zero_roots_magnitude,
-            "consistent": consistency.consistent,
-        },
+        "consistency": analysis.consistency,
     })
-}
-
-/// The Routh–Hurwitz verdict in words.
-fn verdict(analysis: &CaseAnalysis) -> String {
-    let rh = &analysis.routh_hurwitz;
-    if rh.stable {
-        "stable: every Hurwitz determinant is positive".to_owned()
-    } else {
-        match rh.unstable_root_count {
-            Some(count) => format!("not stable: {count} root(s) in the right half-plane"),
-            None => "not stable: marginal (a zero in the Routh array)".to_owned(),
-        }
-    }
-}
-
-/// `value` with about `digits` significant digits, fixed-point unless very large or small.
-fn significant(value: f64, digits: i32) -> String {
-    if value == 0.0 || !value.is_finite() {
-        return format!("{value}");
-    }
-    let magnitude = value.abs().log10().floor() as i32;
-    if !(-4..=7).contains(&magnitude) {
-        return format!("{value:.*e}", (digits - 1).max(0) as usize);
-    }
-    format!("{value:.*}", (digits - 1 - magnitude).max(0) as usize)
-}
-
-/// A complex root as `re ± im i`.
-fn complex_text(value: &Complex<f64>) -> String {
-    let sign = if value.im < 0.0 { '−' } else { '+' };
-    format!(
-        "{} {sign} {}i",
-        significant(value.re, 6),
-        significant(value.im.abs(), 6)
-    )
 }
 
 /// An optional time in seconds.
@@ -409,7 +337,7 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
     let full: Vec<String> = analysis
         .full_eigenvalues_tau
         .iter()
-        .map(complex_text)
+        .map(|value| complex_text(value, 6))
         .collect();
     let _ = writeln!(
         out,
@@ -437,7 +365,7 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
         "  Hurwitz determinants Δ1 … Δ6: {}",
         determinants.join(", ")
     );
-    let _ = writeln!(out, "  Routh–Hurwitz: {}", verdict(analysis));
+    let _ = writeln!(out, "  Routh–Hurwitz: {}", analysis.routh_hurwitz.verdict());
     let c = &analysis.consistency;
     let _ = writeln!(
         out,

@@ -45,6 +45,16 @@ pub enum ModeKind {
     Real,
 }
 
+impl ModeKind {
+    /// The kind's name in report files: `oscillatory` or `real`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModeKind::Oscillatory => "oscillatory",
+            ModeKind::Real => "real",
+        }
+    }
+}
+
 /// One mode of a linear system `ẋ = A x`: a complex-conjugate pair of eigenvalues, or one real
 /// eigenvalue.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -221,8 +231,8 @@ fn flush_below(value: f64, level: f64) -> f64 {
     }
 }
 
-/// Orders eigenvalues by real part, then by imaginary part.
-fn compare_eigenvalues(left: &Complex<f64>, right: &Complex<f64>) -> Ordering {
+/// Orders eigenvalues (or any complex numbers) by real part, then by imaginary part.
+pub fn compare_eigenvalues(left: &Complex<f64>, right: &Complex<f64>) -> Ordering {
     left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im))
 }
 
@@ -417,7 +427,7 @@ pub fn quadratic_roots(coefficients: &[f64; 3]) -> Result<Vec<Complex<f64>>, Err
             vec![Complex::new(q / c2, 0.0), Complex::new(c0 / q, 0.0)]
         }
     };
-    roots.sort_by(|left, right| left.re.total_cmp(&right.re).then(left.im.total_cmp(&right.im)));
+    roots.sort_by(compare_eigenvalues);
     Ok(roots)
 }
 
@@ -534,6 +544,17 @@ pub struct RouthHurwitz {
     /// such as a root at zero or a pair on the imaginary axis, where the count is undetermined
     /// without special rules).
     pub unstable_root_count: Option<usize>,
+}
+
+impl RouthHurwitz {
+    /// The verdict in words: stable, the number of roots in the right half-plane, or marginal.
+    pub fn verdict(&self) -> String {
+        match (self.stable, self.unstable_root_count) {
+            (true, _) => "stable: every Hurwitz determinant is positive".to_owned(),
+            (false, Some(count)) => format!("not stable: {count} root(s) in the right half-plane"),
+            (false, None) => "not stable: marginal (a zero in the Routh array)".to_owned(),
+        }
+    }
 }
 
 /// Checks a coefficient list for the Routh–Hurwitz tests and flips its signs if needed so that

@@ -2,7 +2,7 @@
 
 use std::f64::consts::{LN_2, PI, TAU};
 
-use nalgebra::{Complex, DMatrix, Matrix1, Matrix2, Matrix4, SMatrix, SVector, Vector1, Vector2};
+use nalgebra::{Complex, DMatrix, Matrix1, Matrix2, Matrix3, Matrix4, SMatrix, SVector, Vector1, Vector2};
 
 use crate::*;
 
@@ -1774,4 +1774,149 @@ fn second_order_systems_convert_back_to_fixed_size_matrices() {
     let system = SecondOrderSystem::new(&["x", "y"], (mass, damping, stiffness));
     assert_eq!(system.fixed::<2>().unwrap(), (mass, damping, stiffness));
     assert!(system.fixed::<3>().is_err());
+}
+
+/// `5(x − 1)(x − 2) = 10 − 15x + 5x²` is 5 times the monic `2 − 3x + x²`; the distance of two
+/// coefficient lists is the largest difference over the largest magnitude of the second.
+#[test]
+fn monic_polynomials_and_coefficient_distances() {
+    assert_eq!(monic(&[10.0, -15.0, 5.0]), [2.0, -3.0, 1.0]);
+    assert_eq!(monic(&polynomial_product(&[-1.0, 1.0], &[-2.0, 1.0])), [2.0, -3.0, 1.0]);
+    // |3 − (−4)| = 7 over max |expected| = 4.
+    assert_eq!(coefficient_distance(&[1.0, 2.0, 3.0], &[1.0, 2.5, -4.0]), 1.75);
+    assert_eq!(coefficient_distance(&[1.0, 2.0], &[1.0, 2.0]), 0.0);
+    assert_eq!(coefficient_distance(&[1.0], &[1.0, 0.0]), f64::INFINITY);
+    // An all-zero `expected` is scaled by the smallest positive normal number.
+    assert_eq!(coefficient_distance(&[f64::MIN_POSITIVE], &[0.0]), 1.0);
+}
+
+/// An oscillator `m ẍ + k x = 0` through the run-time-sized face only: its parameters by name.
+#[derive(Clone, Debug, PartialEq)]
+struct NamedOscillator {
+    m: f64,
+    k: f64,
+}
+
+impl Model for NamedOscillator {
+    fn model_name() -> &'static str {
+        "NamedOscillator"
+    }
+    fn coordinate_names() -> &'static [&'static str] {
+        &["x"]
+    }
+    fn parameter_names() -> &'static [&'static str] {
+        &["m", "k"]
+    }
+    fn input_names() -> &'static [&'static str] {
+        &[]
+    }
+    fn parameter_values(&self) -> Vec<f64> {
+        vec![self.m, self.k]
+    }
+    fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
+        match values {
+            &[m, k] => Ok(NamedOscillator { m, k }),
+            _ => Err(Error::InvalidArgument("two values".into())),
+        }
+    }
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        let [m, c, k] = [self.m, 0.0, self.k].map(Matrix1::new);
+        LinearSystem::of_second_order(SecondOrderSystem::new(&["x"], (m, c, k)))
+    }
+    /// Time in units of `1/ω = √(m/k)`.
+    fn time_scale(&self) -> f64 {
+        (self.m / self.k).sqrt()
+    }
+}
+
+/// `m ẍ + k x = 0` has the eigenvalues `±i√(k/m)` per second, so `±i` in units of `1/ω`.
+#[test]
+fn eigenvalues_in_analysed_time_are_scaled_by_the_time_scale() {
+    let model = NamedOscillator { m: 2.0, k: 8.0 };
+    let mut values = analysed_time_eigenvalues(&model).unwrap();
+    values.sort_by(|a, b| a.im.total_cmp(&b.im));
+    assert_complex_close(values[0], Complex::new(0.0, -1.0), 1e-14);
+    assert_complex_close(values[1], Complex::new(0.0, 1.0), 1e-14);
+}
+
+/// Parameters by name in any order make the model; a name it lacks, one given twice or one
+/// missing is an error.
+#[test]
+fn models_are_made_from_parameters_by_name() {
+    let model: NamedOscillator = from_named_values([("k", 4.0), ("m", 2.0)]).unwrap();
+    assert_eq!(model, NamedOscillator { m: 2.0, k: 4.0 });
+    let unknown = from_named_values::<NamedOscillator>([("m", 2.0), ("c", 1.0)]);
+    assert!(matches!(unknown, Err(Error::UnknownName { .. })), "{unknown:?}");
+    let twice = from_named_values::<NamedOscillator>([("m", 2.0), ("m", 3.0), ("k", 1.0)]);
+    assert!(matches!(&twice, Err(Error::InvalidArgument(text)) if text.contains("`m`")), "{twice:?}");
+    let missing = from_named_values::<NamedOscillator>([("m", 2.0)]);
+    assert!(matches!(&missing, Err(Error::InvalidArgument(text)) if text.contains('k')), "{missing:?}");
+}
+
+/// The blocks of a system over coordinates decoupled from the others are its entries there, in
+/// the order asked; a coupling entry above the tolerance is an error.
+#[test]
+fn decoupled_blocks_are_the_entries_over_the_kept_coordinates() {
+    // Coordinates 0 and 2 couple to each other only; 1 stands alone.
+    let mass = Matrix3::new(2.0, 0.0, 0.5, 0.0, 3.0, 0.0, 0.5, 0.0, 4.0);
+    let damping = Matrix3::new(0.1, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 0.3);
+    let stiffness = Matrix3::new(5.0, 0.0, -1.0, 0.0, 6.0, 0.0, -1.0, 0.0, 7.0);
+    assert_eq!(submatrix(&mass, [2, 0]), Matrix2::new(4.0, 0.5, 0.5, 2.0));
+    let [m, c, k] = decoupled_blocks([&mass, &damping, &stiffness], [0, 2], 1e-12).unwrap();
+    assert_eq!(m, Matrix2::new(2.0, 0.5, 0.5, 4.0));
+    assert_eq!(c, Matrix2::new(0.1, 0.0, 0.0, 0.3));
+    assert_eq!(k, Matrix2::new(5.0, -1.0, -1.0, 7.0));
+    let [m, _, _] = decoupled_blocks([&mass, &damping, &stiffness], [1], 1e-12).unwrap();
+    assert_eq!(m, Matrix1::new(3.0));
+    // K couples 1 to 2 by half of 1e-6 of its largest entry 7: within 1e-6, not within 1e-8.
+    let mut coupled = stiffness;
+    (coupled[(1, 2)], coupled[(2, 1)]) = (3.5e-6, 3.5e-6);
+    assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-6).is_ok());
+    assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-8).is_err());
+}
+
+/// The verdicts in words of (s + 1)⁴ (stable), s⁴ + 2s³ + 3s² + 4s + 5 (two roots in the right
+/// half-plane) and (s + 1)(s² + 1) (roots ±i: marginal).
+#[test]
+fn routh_hurwitz_verdicts_in_words() {
+    let verdict = |coefficients: &[f64]| routh_hurwitz(coefficients).expect("Routh–Hurwitz").verdict();
+    assert_eq!(verdict(&[1.0, 4.0, 6.0, 4.0, 1.0]), "stable: every Hurwitz determinant is positive");
+    assert_eq!(verdict(&[1.0, 2.0, 3.0, 4.0, 5.0]), "not stable: 2 root(s) in the right half-plane");
+    assert_eq!(verdict(&[1.0, 1.0, 1.0, 1.0]), "not stable: marginal (a zero in the Routh array)");
+}
+
+/// Two roots −t + i and (t − 1) + 3i swept over t = 0, 0.2, …, 1: the least-damped (largest
+/// real part) is the first up to t = 0.5 and the second after, so it changes branch once,
+/// between t = 0.4 and 0.6, where its frequency jumps from 1 to 3.
+#[test]
+fn tracked_branches_count_where_another_root_takes_over() {
+    let steps: Vec<f64> = (0..=5).map(|step| step as f64 / 5.0).collect();
+    let roots: Vec<Vec<Complex<f64>>> =
+        steps.iter().map(|&t| vec![Complex::new(-t, 1.0), Complex::new(t - 1.0, 3.0)]).collect();
+    let least_damped: Vec<Complex<f64>> =
+        roots.iter().map(|pair| if pair[0].re > pair[1].re { pair[0] } else { pair[1] }).collect();
+    let along = roots.iter().zip(&least_damped).map(|(roots, &tracked)| (&roots[..], tracked));
+    assert_eq!(tracked_branches(along), [0, 0, 0, 1, 1, 1]);
+    // Tracking one root throughout never changes branch.
+    let first: Vec<Complex<f64>> = roots.iter().map(|pair| pair[0]).collect();
+    let along = roots.iter().zip(&first).map(|(roots, &tracked)| (&roots[..], tracked));
+    assert_eq!(tracked_branches(along), [0; 6]);
+}
+
+/// Complex numbers ordered by real part, then imaginary part: −1 < 1 − i < 1 + 2i.
+#[test]
+fn eigenvalues_are_ordered_by_real_then_imaginary_part() {
+    let mut values = [Complex::new(1.0, 2.0), Complex::new(-1.0, 0.0), Complex::new(1.0, -1.0)];
+    values.sort_by(compare_eigenvalues);
+    assert_eq!(values, [Complex::new(-1.0, 0.0), Complex::new(1.0, -1.0), Complex::new(1.0, 2.0)]);
+}
+
+/// A complex pair oscillates and a real root does not, and the kinds are named so.
+#[test]
+fn mode_kinds_are_named() {
+    let modes = modes_from_eigenvalues(&[Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0), Complex::new(-3.0, 0.0)])
+        .expect("modes");
+    let names: Vec<&str> = modes.iter().map(|mode| mode.kind.name()).collect();
+    assert_eq!(names.iter().filter(|&&name| name == "oscillatory").count(), 1, "{names:?}");
+    assert_eq!(names.iter().filter(|&&name| name == "real").count(), 1, "{names:?}");
 }

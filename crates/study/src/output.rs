@@ -406,9 +406,81 @@ pub fn curve_csv(header: &str, curve: &[(f64, f64)]) -> String {
     out
 }
 
+/// `value` with about `digits` significant digits, fixed-point unless its magnitude is below
+/// 1e-4 or at least 1e8 (then in exponent form); zero and non-finite values as `{}` writes them.
+pub fn significant(value: f64, digits: i32) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let magnitude = value.abs().log10().floor() as i32;
+    if !(-4..=7).contains(&magnitude) {
+        return format!("{value:.*e}", (digits - 1).max(0) as usize);
+    }
+    format!("{value:.*}", (digits - 1 - magnitude).max(0) as usize)
+}
+
+/// A complex number as `re ± im i`, each part to `digits` significant digits ([`significant`]).
+pub fn complex_text(value: &Complex<f64>, digits: i32) -> String {
+    let sign = if value.im < 0.0 { '−' } else { '+' };
+    let (re, im) = (
+        significant(value.re, digits),
+        significant(value.im.abs(), digits),
+    );
+    format!("{re} {sign} {im}i")
+}
+
+/// `value` with `decimals` decimals, `inf` when infinite (of either sign), `—` when absent.
+pub fn fixed(value: Option<f64>, decimals: usize) -> String {
+    match value {
+        Some(value) if value.is_infinite() => "inf".to_owned(),
+        Some(value) => format!("{value:.decimals$}"),
+        None => "—".to_owned(),
+    }
+}
+
+/// A JSON number, the string `"inf"` or `"-inf"` for an infinite one, `null` for none or NaN
+/// (JSON has neither infinities nor NaN).
+pub fn json_number(value: Option<f64>) -> Value {
+    match value {
+        Some(value) if value.is_finite() => json!(value),
+        Some(value) if value > 0.0 => json!("inf"),
+        Some(value) if value < 0.0 => json!("-inf"),
+        _ => Value::Null,
+    }
+}
+
 /// A complex number as the JSON pair `[re, im]` (for reports' own JSON).
 pub fn complex_pair(value: &Complex<f64>) -> Value {
     json!([value.re, value.im])
+}
+
+/// Serialises a complex number as the pair `[re, im]`, as [`complex_pair`] writes it (for
+/// `#[serde(serialize_with = "lagrange_study::serialize_complex_pair")]`).
+///
+/// # Errors
+///
+/// The serializer's.
+pub fn serialize_complex_pair<S: serde::Serializer>(
+    value: &Complex<f64>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&[value.re, value.im], serializer)
+}
+
+/// A JSON object whose keys keep the order they are given in (`a1, a2, …, a10`, not the sorted
+/// `a1, a10, a2` of a `serde_json` map).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrderedObject(pub Vec<(String, Value)>);
+
+impl serde::Serialize for OrderedObject {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (key, value) in &self.0 {
+            map.serialize_entry(key, value)?;
+        }
+        map.end()
+    }
 }
 
 /// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).

@@ -246,3 +246,130 @@ fn files_are_written_or_named_in_the_error() {
     assert!(error.to_string().contains("b.txt"), "{error}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// The number formats of the reports' text and JSON: π = 3.14159 26535 89793… rounded to so
+/// many significant digits or decimals, the exponent form outside 1e-4 ≤ |x| < 1e8, and the
+/// texts of the values JSON cannot hold.
+#[test]
+fn numbers_are_rounded_to_significant_digits_or_decimals() {
+    use crate::{fixed, json_number, significant};
+    use std::f64::consts::PI;
+    assert_eq!(significant(PI, 6), "3.14159");
+    assert_eq!(significant(1e4 * PI, 6), "31415.9");
+    assert_eq!(significant(-2.0 / 3.0, 3), "-0.667");
+    assert_eq!(significant(1e-3 * PI, 3), "0.00314");
+    assert_eq!(significant(1e-5 * PI, 4), "3.142e-5");
+    assert_eq!(significant(1e9 * PI, 4), "3.142e9");
+    assert_eq!(significant(1e7 * PI, 2), "31415927");
+    assert_eq!(significant(0.0, 6), "0");
+    assert_eq!(significant(f64::NEG_INFINITY, 6), "-inf");
+    // e = 2.71828 18284…
+    let z = lagrange_runtime::nalgebra::Complex::new(PI, -std::f64::consts::E);
+    assert_eq!(crate::complex_text(&z, 6), "3.14159 − 2.71828i");
+    assert_eq!(crate::complex_text(&z.conj(), 3), "3.14 + 2.72i");
+    // A serde field of `serialize_complex_pair` is the pair `[re, im]`, as `complex_pair`.
+    #[derive(serde::Serialize)]
+    struct Root(
+        #[serde(serialize_with = "crate::serialize_complex_pair")]
+        lagrange_runtime::nalgebra::Complex<f64>,
+    );
+    assert_eq!(
+        serde_json::to_value(Root(z)).unwrap(),
+        serde_json::json!([PI, -std::f64::consts::E])
+    );
+    assert_eq!(
+        serde_json::to_value(Root(z)).unwrap(),
+        crate::complex_pair(&z)
+    );
+    assert_eq!(fixed(Some(PI), 4), "3.1416");
+    assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
+    assert_eq!(fixed(None, 4), "—");
+    assert_eq!(json_number(Some(0.5)), serde_json::json!(0.5));
+    assert_eq!(json_number(Some(f64::INFINITY)), serde_json::json!("inf"));
+    assert_eq!(
+        json_number(Some(f64::NEG_INFINITY)),
+        serde_json::json!("-inf")
+    );
+    assert_eq!(json_number(Some(f64::NAN)), serde_json::Value::Null);
+    assert_eq!(json_number(None), serde_json::Value::Null);
+}
+
+/// A mass on a spring under gravity, `m ẍ + k x = m g`, whose solved unknown is the equilibrium
+/// stretch `x_eq = m g / k`: the stiffness that holds `x_eq = d` is `k = m g / d`.
+#[derive(Clone, Debug, PartialEq)]
+struct HangingSpring {
+    m: f64,
+    g: f64,
+    k: f64,
+}
+
+impl lagrange_runtime::Model for HangingSpring {
+    fn model_name() -> &'static str {
+        "HangingSpring"
+    }
+    fn coordinate_names() -> &'static [&'static str] {
+        &["x"]
+    }
+    fn parameter_names() -> &'static [&'static str] {
+        &["m", "g", "k"]
+    }
+    fn input_names() -> &'static [&'static str] {
+        &[]
+    }
+    fn parameter_values(&self) -> Vec<f64> {
+        vec![self.m, self.g, self.k]
+    }
+    fn from_parameter_values(values: &[f64]) -> Result<Self, lagrange_runtime::Error> {
+        match values {
+            &[m, g, k] => Ok(HangingSpring { m, g, k }),
+            _ => Err(lagrange_runtime::Error::InvalidArgument(
+                "three values".into(),
+            )),
+        }
+    }
+    fn unknowns(&self) -> Vec<lagrange_runtime::Named> {
+        let value = self.m * self.g / self.k;
+        vec![lagrange_runtime::Named {
+            name: "x_eq",
+            expression: "m*g/k",
+            value,
+        }]
+    }
+}
+
+#[test]
+fn the_parameter_that_holds_an_unknown_is_the_closed_form() {
+    use crate::{parameter_for_unknown, unknown_value};
+    let model = HangingSpring {
+        m: 3.0,
+        g: 9.81,
+        k: 100.0,
+    };
+    assert_eq!(unknown_value(&model, "x_eq").unwrap(), 3.0 * 9.81 / 100.0);
+    for stretch in [0.05, 0.2, 1.5] {
+        let k = parameter_for_unknown(&model, ("k", 1.0, 1e4), ("x_eq", stretch), 1e-10).unwrap();
+        let expected = 3.0 * 9.81 / stretch;
+        assert!(
+            (k - expected).abs() <= 1e-9,
+            "k = {k}, m g / d = {expected}"
+        );
+    }
+    // No crossing in the bracket, an unknown parameter, an unknown the model does not solve.
+    assert!(parameter_for_unknown(&model, ("k", 1.0, 2.0), ("x_eq", 0.05), 1e-10).is_err());
+    assert!(parameter_for_unknown(&model, ("c", 1.0, 1e4), ("x_eq", 0.05), 1e-10).is_err());
+    assert!(parameter_for_unknown(&model, ("k", 1.0, 1e4), ("y_eq", 0.05), 1e-10).is_err());
+    assert!(unknown_value(&model, "y_eq").is_err());
+}
+
+/// An ordered object keeps its keys in the order given, where a `serde_json` map sorts them.
+#[test]
+fn ordered_objects_keep_their_keys_in_order() {
+    let entries = vec![
+        ("a2".to_owned(), serde_json::json!(1)),
+        ("a10".to_owned(), serde_json::json!([2.5])),
+    ];
+    let text = serde_json::to_string(&crate::OrderedObject(entries)).unwrap();
+    assert_eq!(text, r#"{"a2":1,"a10":[2.5]}"#);
+    let sorted = serde_json::to_string(&serde_json::json!({"a2": 1, "a10": [2.5]})).unwrap();
+    assert_eq!(sorted, r#"{"a10":[2.5],"a2":1}"#);
+}

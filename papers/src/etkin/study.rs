@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{refined_maxima, zeros_on_grid};
+use lagrange_runtime::{refined_maxima, tracked_branches, zeros_on_grid};
 use lagrange_study::{grid_pairs, in_parallel};
 
 use super::{
@@ -104,16 +104,12 @@ fn least_damped_pair<M: EtkinModel>(
 
 /// Numbers the branches of the least-damped antisymmetric mode along a sweep.
 fn number_branches(points: &mut [SweepPoint]) {
-    for index in 1..points.len() {
-        let (before, after) = points.split_at_mut(index);
-        let (previous, point) = (&before[index - 1], &mut after[0]);
-        let root = point.least_damped_antisymmetric.root;
-        let continued = previous
-            .antisymmetric_roots
-            .iter()
-            .min_by(|left, right| (**left - root).norm().total_cmp(&(**right - root).norm()));
-        let same = continued == Some(&previous.least_damped_antisymmetric.root);
-        point.least_damped_branch = previous.least_damped_branch + usize::from(!same);
+    let along = points.iter().map(|point| {
+        let roots = &point.antisymmetric_roots[..];
+        (roots, point.least_damped_antisymmetric.root)
+    });
+    for (branch, point) in tracked_branches(along).into_iter().zip(points) {
+        point.least_damped_branch = branch;
     }
 }
 
@@ -379,7 +375,7 @@ pub fn modes_csv(table: &[PointAnalysis]) -> String {
                 point.b_over_a,
                 point.r,
                 mode.family.name(),
-                mode.kind_name(),
+                mode.kind.name(),
                 csv_number(mode.orbits_to_half),
                 csv_number(mode.period_orbits),
                 csv_number(mode.damping_ratio)
