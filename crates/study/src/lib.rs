@@ -399,8 +399,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut files = Vec::new();
     let mut write = |name: &str, contents: String| -> Result<()> {
-        let path = out.join(name);
-        std::fs::write(&path, contents).with_context(|| format!("writing {}", path.display()))?;
+        write_file(&out.join(name), contents)?;
         files.push(name.to_string());
         Ok(())
     };

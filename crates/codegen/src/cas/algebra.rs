@@ -265,11 +265,16 @@ const MAX_FACTORED_TERMS: usize = 64;
 /// characteristic polynomial loses the `sin²θ₀` and `cos²θ₀` terms that cancel.
 pub(crate) fn readable(atom: &Atom) -> Atom {
     let operations = |candidate: &Atom| from_atom(candidate).map_or(usize::MAX, |expr| crate::emit::tree_operations(&expr));
-    if atom.nterms() > MAX_READABLE_TERMS || !polynomial_safe(atom) || !has_sine_or_cosine(atom) || atom.expand().nterms() > MAX_READABLE_TERMS {
+    if atom.nterms() > MAX_READABLE_TERMS || !polynomial_safe(atom) || !has_sine_or_cosine(atom) {
+        return atom.clone();
+    }
+    // Expanded once, for the bound and for both rewritings (which start from the expansion).
+    let expanded = atom.expand();
+    if expanded.nterms() > MAX_READABLE_TERMS {
         return atom.clone();
     }
     let mut best = (operations(atom), atom.clone());
-    for form in [without_sine_powers(atom), without_cosine_powers(atom)] {
+    for form in [without_sine_powers(&expanded), without_cosine_powers(&expanded)] {
         let normal = normal(&form);
         let mut candidates = vec![normal.clone()];
         if normal.nterms() <= MAX_FACTORED_TERMS && polynomial_safe(&normal) {
