@@ -1,22 +1,36 @@
 //! The expansion of `model!`, on `proc_macro2` tokens so that it is testable without rustc.
 
 use lagrange_syntax::layout::{fingerprint_line, generated_dir, GENERATED_HEADER as HEADER};
-use lagrange_syntax::{fingerprint, parse_model, Model};
+use lagrange_syntax::{declared_names, fingerprint, parse_models, Model};
 
 use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
 use std::path::Path;
 
 pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
-    let name_span = name_span(&input);
-    let model = match parse_model(input) {
-        Ok(model) => model,
-        Err(error) => return error.into_compile_error(),
-    };
+    let names = declared_names(&input);
+    match parse_models(input) {
+        Ok(models) => models
+            .iter()
+            .map(|model| {
+                let span = names
+                    .iter()
+                    .find(|(name, _)| *name == model.name)
+                    .map_or_else(Span::call_site, |(_, span)| *span);
+                expand_model(model, span, manifest_dir)
+            })
+            .collect(),
+        Err(error) => error.into_compile_error(),
+    }
+}
+
+/// The expansion of one model: the generated file when it is current, else a spanned error
+/// (at the model's name) and a stand-in type.
+fn expand_model(model: &Model, name_span: Span, manifest_dir: &Path) -> TokenStream {
     let path = generated_dir(manifest_dir).join(format!("{}.rs", model.file_stem()));
     let shown = format!("generated/{}.rs", model.file_stem());
     let path_text = path.display().to_string();
-    let expected = fingerprint_line(&fingerprint(&model));
+    let expected = fingerprint_line(&fingerprint(model));
     let message = match std::fs::read_to_string(&path) {
         Err(error) if error.kind() == std::io::ErrorKind::NotFound => format!(
             "{shown} does not exist: model `{}` has not been generated; run `cargo lagrange generate`",
@@ -34,7 +48,7 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
         }
     };
     let error = syn::Error::new(name_span, message).into_compile_error();
-    let fallback = fallback(&model);
+    let fallback = fallback(model);
     // Track the file even when it is stale, so that regenerating it rebuilds this crate.
     let track = if path.exists() {
         quote! { const _: &[u8] = include_bytes!(#path_text); }
@@ -42,21 +56,6 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
         quote! {}
     };
     quote! { #error #fallback #track }
-}
-
-/// The span of the model's name (the identifier after `struct`), for errors about the model as
-/// a whole; the IR keeps no spans.
-fn name_span(input: &TokenStream) -> Span {
-    let mut after_struct = false;
-    for token in input.clone() {
-        if let proc_macro2::TokenTree::Ident(ident) = token {
-            if after_struct {
-                return ident.span();
-            }
-            after_struct = ident == "struct";
-        }
-    }
-    Span::call_site()
 }
 
 /// A stand-in for the generated type, so that a missing or stale file gives one error rather
@@ -140,7 +139,7 @@ mod tests {
             "a stale file is still tracked: {stale}"
         );
 
-        let model = parse_model(oscillator()).unwrap();
+        let model = lagrange_syntax::parse_model(oscillator()).unwrap();
         std::fs::write(
             &file,
             format!("{HEADER}\n// fingerprint: {}\n", fingerprint(&model)),

@@ -17,7 +17,7 @@ use lagrange_syntax::{models_in_source, Expr, Model, Symbol};
 
 fn station_model() -> Model {
     let found = models_in_source(include_str!("../../models/src/station.rs")).unwrap();
-    found.into_iter().next().unwrap().model.unwrap()
+    found.into_iter().next().unwrap().models.unwrap().remove(0)
 }
 
 fn analysed(model: &Model) -> LinearAnalysis {

@@ -15,12 +15,8 @@ fn etkin_satellite() -> Model {
     models_in_source(include_str!("../../models/src/etkin.rs"))
         .unwrap()
         .into_iter()
-        .find_map(|found| {
-            found
-                .model
-                .ok()
-                .filter(|model| model.name == "EtkinSatellite")
-        })
+        .flat_map(|found| found.models.unwrap_or_default())
+        .find(|model| model.name == "EtkinSatellite")
         .unwrap()
 }
 

@@ -20,7 +20,7 @@ fn workspace_models() -> Vec<Model> {
     let mut models: Vec<Model> = sources
         .iter()
         .flat_map(|source| models_in_source(source).unwrap())
-        .map(|found| found.model.unwrap())
+        .flat_map(|found| found.models.unwrap())
         .collect();
     models.extend(families::workspace_models());
     models
@@ -169,7 +169,12 @@ fn definitions_name_the_generated_locals() {
             operating_point { x1 = 0, x2 = 0 }
         }
     "#;
-    let model = models_in_source(source).unwrap().remove(0).model.unwrap();
+    let model = models_in_source(source)
+        .unwrap()
+        .remove(0)
+        .models
+        .unwrap()
+        .remove(0);
     let text = lagrange_codegen::generate(&model, "tests/it/snapshots.rs")
         .unwrap()
         .text;

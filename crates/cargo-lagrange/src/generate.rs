@@ -488,17 +488,19 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
                 continue;
             }
         };
-        for invocation in invocations {
-            if let Some(stem) = &invocation.file_stem {
-                declared_stems.insert(stem.clone());
-            }
-            match invocation.model {
-                Ok(model) => models.push(FoundModel {
+        for mut invocation in invocations {
+            declared_stems.extend(invocation.file_stems());
+            match std::mem::replace(&mut invocation.models, Ok(Vec::new())) {
+                Ok(found) => models.extend(found.into_iter().map(|model| FoundModel {
+                    source: format!("{relative}:{}", invocation.line_of(&model.name)),
                     model,
-                    source: format!("{relative}:{}", invocation.line),
-                }),
+                })),
                 Err(error) => {
-                    let name = invocation.name.as_deref().unwrap_or("?");
+                    let name = if invocation.names.is_empty() {
+                        "?".to_owned()
+                    } else {
+                        invocation.names.join("`, `")
+                    };
                     let parts: Vec<String> = error
                         .into_iter()
                         .map(|part| {

@@ -1,8 +1,9 @@
 //! The model language of `lagrange`: one definition of "what a model is", shared by the
 //! `model!` macro and by `cargo lagrange generate`.
 //!
-//! [`parse_model`] turns the tokens inside `model! { … }` into a [`Model`], reporting every
-//! error it can see at once, each with the span of the offending token. [`ModelBuilder`]
+//! [`parse_models`] turns the tokens inside `model! { … }` into the [`Model`]s it declares (one,
+//! or a family of variants that share sections), reporting every error it can see at once, each
+//! with the span of the offending token. [`ModelBuilder`]
 //! constructs the same IR from Rust code, for families of models. [`fingerprint`] hashes the
 //! canonical form of a model; the generated file records it, and the macro compares it.
 //!
@@ -43,7 +44,7 @@ pub use model::{
     Analysis, Constraint, ConstraintKind, Declaration, Definition, Formulation, Independent, Model,
     Nondimensional, OperatingPoint, StateEntry, Unknown,
 };
-pub use parse::{parse_model, MAX_NESTING};
+pub use parse::{declared_names, parse_model, parse_models, MAX_NESTING};
 pub use source::{models_in_source, FoundInvocation};
 
 #[cfg(test)]

@@ -32,25 +32,94 @@ pub const MAX_NESTING: usize = 64;
 ///
 /// Every error the model language can see is reported, all at once, as one combined
 /// [`syn::Error`] whose parts carry the spans of the offending tokens.
+///
+/// This is [`parse_models`] for an invocation that declares one model; a family of variants is
+/// an error here.
 pub fn parse_model(tokens: TokenStream) -> syn::Result<Model> {
-    check_nesting(&tokens)?;
-    let raw: RawModel = syn::parse2(normalize_identifiers(tokens))?;
-    lower(raw)
+    let mut models = parse_models(tokens)?;
+    match models.len() {
+        1 => Ok(models.remove(0)),
+        count => Err(syn::Error::new(
+            Span::call_site(),
+            format!("expected one model, found a family of {count} variants"),
+        )),
+    }
 }
 
-/// The model's type name (the identifier after `struct`), read from the tokens alone, for
-/// naming a model that does not parse.
-pub(crate) fn declared_name(tokens: &TokenStream) -> Option<String> {
-    let mut after_struct = false;
-    for token in tokens.clone() {
-        if let proc_macro2::TokenTree::Ident(ident) = token {
-            if after_struct {
-                return Some(identifier_name(&ident));
+/// Parses and checks the body of a `model!` invocation into every model it declares: one for
+/// `pub struct Name;` and its sections, or one per variant `pub struct Name { … }`, each with
+/// the sections outside the variants (in their order) followed by its own.
+///
+/// Errors are reported as by [`parse_model`]; an error in a shared section is reported once,
+/// not once per variant.
+pub fn parse_models(tokens: TokenStream) -> syn::Result<Vec<Model>> {
+    check_nesting(&tokens)?;
+    let raw: RawInvocation = syn::parse2(normalize_identifiers(tokens))?;
+    if let Some((attrs, name)) = raw.head {
+        return lower(RawModel {
+            attrs,
+            name,
+            sections: raw.sections,
+        })
+        .map(|model| vec![model]);
+    }
+    let mut models = Vec::new();
+    let mut errors: Vec<syn::Error> = Vec::new();
+    let mut push = |error: syn::Error| {
+        // The spans' debug text tells two places apart; equal text means the same token.
+        let key = |error: &syn::Error| (error.to_string(), format!("{:?}", error.span()));
+        for part in error {
+            if !errors.iter().any(|seen| key(seen) == key(&part)) {
+                errors.push(part);
             }
-            after_struct = ident == "struct";
+        }
+    };
+    let mut names = std::collections::BTreeSet::new();
+    for variant in raw.variants {
+        if !names.insert(variant.name.to_string()) {
+            push(syn::Error::new(
+                variant.name.span(),
+                format!("duplicate variant `{}`", variant.name),
+            ));
+            continue;
+        }
+        let mut sections = raw.sections.clone();
+        sections.extend(variant.sections);
+        match lower(RawModel {
+            attrs: variant.attrs,
+            name: variant.name,
+            sections,
+        }) {
+            Ok(model) => models.push(model),
+            Err(error) => push(error),
         }
     }
-    None
+    let mut errors = errors.into_iter();
+    match errors.next() {
+        None => Ok(models),
+        Some(mut first) => {
+            first.extend(errors);
+            Err(first)
+        }
+    }
+}
+
+/// The type names an invocation declares (each identifier after a top-level `struct`), read
+/// from the tokens alone: for naming models that do not parse, and for their spans.
+pub fn declared_names(tokens: &TokenStream) -> Vec<(String, Span)> {
+    let mut names = Vec::new();
+    let mut after_struct = false;
+    for token in tokens.clone() {
+        match token {
+            proc_macro2::TokenTree::Ident(ident) if after_struct => {
+                names.push((identifier_name(&ident), ident.span()));
+                after_struct = false;
+            }
+            proc_macro2::TokenTree::Ident(ident) => after_struct = ident == "struct",
+            _ => after_struct = false,
+        }
+    }
+    names
 }
 
 /// An identifier's name as rustc sees it: NFC-normalised (rustc normalises identifiers while
@@ -168,6 +237,7 @@ fn check_nesting(tokens: &TokenStream) -> syn::Result<()> {
     Ok(())
 }
 
+#[derive(Clone)]
 struct RawDeclaration {
     attrs: Vec<Attribute>,
     name: Ident,
@@ -183,6 +253,7 @@ impl Parse for RawDeclaration {
 }
 
 /// `name: value` of `constraints` and `rolling`, with doc comments.
+#[derive(Clone)]
 struct RawConstraint {
     attrs: Vec<Attribute>,
     name: Ident,
@@ -207,6 +278,7 @@ impl Parse for RawConstraint {
     }
 }
 
+#[derive(Clone)]
 struct RawForce {
     coordinate: Ident,
     value: syn::Expr,
@@ -223,6 +295,7 @@ impl Parse for RawForce {
     }
 }
 
+#[derive(Clone)]
 enum RawSection {
     Declarations {
         keyword: Ident,
@@ -279,6 +352,7 @@ enum RawSection {
 }
 
 /// `name = value`, with doc comments.
+#[derive(Clone)]
 struct RawAssignment {
     attrs: Vec<Attribute>,
     name: Ident,
@@ -304,6 +378,24 @@ struct RawModel {
     sections: Vec<RawSection>,
 }
 
+/// A variant of a family, `pub struct Name { sections }`: a model of its own with the family's
+/// shared sections and these.
+struct RawVariant {
+    attrs: Vec<Attribute>,
+    name: Ident,
+    sections: Vec<RawSection>,
+}
+
+/// The body of one `model!`: a single model (`pub struct Name;` first, then its sections), or
+/// a family of variants that share every section outside them.
+struct RawInvocation {
+    /// The single model's doc and name.
+    head: Option<(Vec<Attribute>, Ident)>,
+    /// The single model's sections, or the family's shared ones.
+    sections: Vec<RawSection>,
+    variants: Vec<RawVariant>,
+}
+
 fn braced<T: Parse>(input: ParseStream) -> syn::Result<Vec<T>> {
     let content;
     syn::braced!(content in input);
@@ -312,112 +404,182 @@ fn braced<T: Parse>(input: ParseStream) -> syn::Result<Vec<T>> {
         .collect())
 }
 
-impl Parse for RawModel {
+/// Whether the input continues with `struct`, after a visibility if any.
+fn peek_struct(input: ParseStream) -> bool {
+    let fork = input.fork();
+    fork.parse::<syn::Visibility>().is_ok() && fork.peek(Token![struct])
+}
+
+const STARTS_WITH_STRUCT: &str = "a model starts with `pub struct Name;`, the name of the generated type (or declares variants `pub struct Name { … }` that share its other sections)";
+
+impl Parse for RawInvocation {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        let attrs = input.call(Attribute::parse_outer)?;
-        input.parse::<syn::Visibility>()?;
-        input.parse::<Token![struct]>().map_err(|error| {
-            syn::Error::new(
-                error.span(),
-                "a model starts with `pub struct Name;`, the name of the generated type",
-            )
-        })?;
-        let name: Ident = input.parse()?;
-        input.parse::<Token![;]>()?;
+        let start = input.span();
+        let mut head = None;
         let mut sections = Vec::new();
+        let mut variants: Vec<RawVariant> = Vec::new();
         while !input.is_empty() {
             let attrs = input.call(Attribute::parse_outer)?;
-            if input.peek(Token![let]) {
-                input.parse::<Token![let]>()?;
-                let name = input.parse()?;
-                input.parse::<Token![=]>()?;
-                let value = input.parse()?;
-                input.parse::<Token![;]>()?;
-                sections.push(RawSection::Definition { attrs, name, value });
+            if !peek_struct(input) {
+                if sections.is_empty()
+                    && head.is_none()
+                    && variants.is_empty()
+                    && !starts_section(input)
+                {
+                    return Err(syn::Error::new(input.span(), STARTS_WITH_STRUCT));
+                }
+                sections.push(parse_section(input, attrs)?);
                 continue;
             }
-            let keyword: Ident = input.parse().map_err(|error| {
-                syn::Error::new(
-                    error.span(),
-                    format!("expected a section: one of {SECTIONS}"),
-                )
-            })?;
-            if let Some(attr) = attrs.first() {
-                return Err(syn::Error::new(
-                    attr.span(),
-                    "doc comments go on `let` definitions and on declared names, not on sections",
-                ));
-            }
-            let section = match keyword.to_string().as_str() {
-                "coordinates" | "parameters" | "inputs" => RawSection::Declarations {
-                    items: braced(input)?,
-                    keyword,
-                },
-                "kinetic" | "potential" | "dissipation" => {
-                    input.parse::<Token![=]>()?;
-                    let value = input.parse()?;
-                    input.parse::<Token![;]>()?;
-                    RawSection::Energy { keyword, value }
-                }
-                "forces" => RawSection::Forces {
-                    items: braced(input)?,
-                    keyword,
-                },
-                "operating_point" => RawSection::OperatingPoint {
-                    items: braced(input)?,
-                    keyword,
-                },
-                "nondimensional" | "groups" | "coefficients" => RawSection::Analysis {
-                    items: braced(input)?,
-                    keyword,
-                },
-                "independent" => RawSection::Independent {
-                    items: braced(input)?,
-                    keyword,
-                },
-                "constraints" | "rolling" => RawSection::Constraints {
-                    items: braced(input)?,
-                    keyword,
-                },
-                "prescribed" | "speeds" | "first_order_in" | "state" | "dependent" => {
-                    RawSection::Formulation {
-                        items: braced(input)?,
-                        keyword,
-                    }
-                }
-                "power" => {
-                    input.parse::<Token![=]>()?;
-                    let value = input.parse()?;
-                    input.parse::<Token![;]>()?;
-                    RawSection::Energy { keyword, value }
-                }
-                "small_parameter" => {
-                    input.parse::<Token![=]>()?;
-                    let value = input.parse()?;
-                    input.parse::<Token![;]>()?;
-                    RawSection::SmallParameter { keyword, value }
-                }
-                "period" => {
-                    input.parse::<Token![=]>()?;
-                    let value = input.parse()?;
-                    input.parse::<Token![;]>()?;
-                    RawSection::Period { keyword, value }
-                }
-                other => {
+            input.parse::<syn::Visibility>()?;
+            input.parse::<Token![struct]>()?;
+            let name: Ident = input.parse()?;
+            if input.peek(Token![;]) {
+                input.parse::<Token![;]>()?;
+                if head.is_some() || !sections.is_empty() || !variants.is_empty() {
                     return Err(syn::Error::new(
-                        keyword.span(),
-                        format!("unknown section `{other}`; expected one of {SECTIONS}"),
+                        name.span(),
+                        "`pub struct Name;` declares the one model of this `model!` and comes first; variants that share sections are `pub struct Name { … }`",
                     ));
                 }
-            };
-            sections.push(section);
+                head = Some((attrs, name));
+            } else if input.peek(syn::token::Brace) {
+                if head.is_some() {
+                    return Err(syn::Error::new(
+                        name.span(),
+                        "a `model!` declares either one model, `pub struct Name;` and its sections, or variants `pub struct Name { … }` that share the sections outside them; not both",
+                    ));
+                }
+                let content;
+                syn::braced!(content in input);
+                let mut own = Vec::new();
+                while !content.is_empty() {
+                    let attrs = content.call(Attribute::parse_outer)?;
+                    if peek_struct(&content) {
+                        return Err(syn::Error::new(
+                            content.span(),
+                            "variants do not nest: declare each `pub struct Name { … }` at the top of the `model!`",
+                        ));
+                    }
+                    own.push(parse_section(&content, attrs)?);
+                }
+                variants.push(RawVariant {
+                    attrs,
+                    name,
+                    sections: own,
+                });
+            } else {
+                return Err(syn::Error::new(
+                    input.span(),
+                    "expected `;` after the model's name, or `{ … }` with the sections of a variant",
+                ));
+            }
         }
-        Ok(RawModel {
-            attrs,
-            name,
+        if head.is_none() && variants.is_empty() {
+            return Err(syn::Error::new(start, STARTS_WITH_STRUCT));
+        }
+        Ok(RawInvocation {
+            head,
             sections,
+            variants,
         })
     }
+}
+
+/// Whether the input starts a section: `let` or a section keyword.
+fn starts_section(input: ParseStream) -> bool {
+    input.peek(Token![let])
+        || input
+            .fork()
+            .parse::<Ident>()
+            .is_ok_and(|keyword| SECTIONS.contains(&format!("`{keyword}`")))
+}
+
+/// One section, after its doc comments `attrs`.
+fn parse_section(input: ParseStream, attrs: Vec<Attribute>) -> syn::Result<RawSection> {
+    if input.peek(Token![let]) {
+        input.parse::<Token![let]>()?;
+        let name = input.parse()?;
+        input.parse::<Token![=]>()?;
+        let value = input.parse()?;
+        input.parse::<Token![;]>()?;
+        return Ok(RawSection::Definition { attrs, name, value });
+    }
+    let keyword: Ident = input.parse().map_err(|error| {
+        syn::Error::new(
+            error.span(),
+            format!("expected a section: one of {SECTIONS}"),
+        )
+    })?;
+    if let Some(attr) = attrs.first() {
+        return Err(syn::Error::new(
+            attr.span(),
+            "doc comments go on `let` definitions and on declared names, not on sections",
+        ));
+    }
+    let section = match keyword.to_string().as_str() {
+        "coordinates" | "parameters" | "inputs" => RawSection::Declarations {
+            items: braced(input)?,
+            keyword,
+        },
+        "kinetic" | "potential" | "dissipation" => {
+            input.parse::<Token![=]>()?;
+            let value = input.parse()?;
+            input.parse::<Token![;]>()?;
+            RawSection::Energy { keyword, value }
+        }
+        "forces" => RawSection::Forces {
+            items: braced(input)?,
+            keyword,
+        },
+        "operating_point" => RawSection::OperatingPoint {
+            items: braced(input)?,
+            keyword,
+        },
+        "nondimensional" | "groups" | "coefficients" => RawSection::Analysis {
+            items: braced(input)?,
+            keyword,
+        },
+        "independent" => RawSection::Independent {
+            items: braced(input)?,
+            keyword,
+        },
+        "constraints" | "rolling" => RawSection::Constraints {
+            items: braced(input)?,
+            keyword,
+        },
+        "prescribed" | "speeds" | "first_order_in" | "state" | "dependent" => {
+            RawSection::Formulation {
+                items: braced(input)?,
+                keyword,
+            }
+        }
+        "power" => {
+            input.parse::<Token![=]>()?;
+            let value = input.parse()?;
+            input.parse::<Token![;]>()?;
+            RawSection::Energy { keyword, value }
+        }
+        "small_parameter" => {
+            input.parse::<Token![=]>()?;
+            let value = input.parse()?;
+            input.parse::<Token![;]>()?;
+            RawSection::SmallParameter { keyword, value }
+        }
+        "period" => {
+            input.parse::<Token![=]>()?;
+            let value = input.parse()?;
+            input.parse::<Token![;]>()?;
+            RawSection::Period { keyword, value }
+        }
+        other => {
+            return Err(syn::Error::new(
+                keyword.span(),
+                format!("unknown section `{other}`; expected one of {SECTIONS}"),
+            ));
+        }
+    };
+    Ok(section)
 }
 
 /// The joined text of `///` comments.

@@ -1,19 +1,41 @@
 //! Finding `model!` invocations in Rust source text, for tools that read model sources
 //! without compiling them (`cargo lagrange generate`, the snapshot tests).
 
-use crate::{parse_model, Model};
+use crate::{parse_models, Model};
 use syn::visit::Visit;
 
 /// One `model!` invocation found in a source file.
 pub struct FoundInvocation {
     /// The 1-based line of the macro's path.
     pub line: usize,
-    /// The model, or every error in it.
-    pub model: syn::Result<Model>,
-    /// The model's type name, when it can be read even if the model is invalid.
-    pub name: Option<String>,
-    /// The stem of its generated file, likewise.
-    pub file_stem: Option<String>,
+    /// The models it declares (one, or a family's variants), or every error in them.
+    pub models: syn::Result<Vec<Model>>,
+    /// The type names it declares, read from its tokens even when it is invalid.
+    pub names: Vec<String>,
+    /// The 1-based line of each name in [`names`](Self::names).
+    pub name_lines: Vec<usize>,
+}
+
+impl FoundInvocation {
+    /// Where the model `name` begins: the `model!` of a single model, a variant's own name.
+    pub fn line_of(&self, name: &str) -> usize {
+        match self.names.as_slice() {
+            [_] | [] => self.line,
+            names => names
+                .iter()
+                .position(|declared| declared == name)
+                .and_then(|index| self.name_lines.get(index).copied())
+                .unwrap_or(self.line),
+        }
+    }
+
+    /// The stems of the generated files of the models it declares, likewise.
+    pub fn file_stems(&self) -> Vec<String> {
+        self.names
+            .iter()
+            .map(|name| crate::model::file_stem_of(name))
+            .collect()
+    }
 }
 
 /// Every `model! { … }` (any path ending in `model`) in `text`, in source order; an error when
@@ -44,17 +66,16 @@ impl<'ast> Visit<'ast> for MacroFinder {
                 .first()
                 .map(|segment| segment.ident.span().start().line)
                 .unwrap_or(0);
-            let model = parse_model(mac.tokens.clone());
-            let name = match &model {
-                Ok(model) => Some(model.name.clone()),
-                Err(_) => crate::parse::declared_name(&mac.tokens),
-            };
-            let file_stem = name.as_deref().map(crate::model::file_stem_of);
+            let models = parse_models(mac.tokens.clone());
+            let (names, name_lines) = crate::parse::declared_names(&mac.tokens)
+                .into_iter()
+                .map(|(name, span)| (name, span.start().line))
+                .unzip();
             self.found.push(FoundInvocation {
                 line,
-                model,
-                name,
-                file_stem,
+                models,
+                names,
+                name_lines,
             });
         }
         syn::visit::visit_macro(self, mac);

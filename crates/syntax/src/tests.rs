@@ -295,3 +295,162 @@ fn small_rotation_is_the_first_order_part_of_every_sequence() {
         }
     }
 }
+
+/// A family of two variants that share a mass, a spring and the operating point, and the same
+/// two models written out in full.
+const SPRING_FAMILY: &str = r#"
+    coordinates {
+        /// Extension.
+        x,
+    }
+    parameters { m, k, c, e }
+    let stretch = x;
+    kinetic = m / 2 * x.dot().powi(2);
+    /// A linear spring.
+    pub struct LinearSpring {
+        potential = k / 2 * stretch.powi(2);
+    }
+    operating_point { x = 0, x.dot() = 0 }
+    /// A hardening spring with damping.
+    pub struct HardeningSpring {
+        let quartic = e * stretch.powi(4);
+        potential = k / 2 * stretch.powi(2) + quartic / 4;
+        dissipation = c / 2 * x.dot().powi(2);
+    }
+"#;
+
+const LINEAR_SPRING: &str = r#"
+    /// A linear spring.
+    pub struct LinearSpring;
+    coordinates {
+        /// Extension.
+        x,
+    }
+    parameters { m, k, c, e }
+    let stretch = x;
+    kinetic = m / 2 * x.dot().powi(2);
+    operating_point { x = 0, x.dot() = 0 }
+    potential = k / 2 * stretch.powi(2);
+"#;
+
+const HARDENING_SPRING: &str = r#"
+    /// A hardening spring with damping.
+    pub struct HardeningSpring;
+    coordinates {
+        /// Extension.
+        x,
+    }
+    parameters { m, k, c, e }
+    let stretch = x;
+    kinetic = m / 2 * x.dot().powi(2);
+    operating_point { x = 0, x.dot() = 0 }
+    let quartic = e * stretch.powi(4);
+    potential = k / 2 * stretch.powi(2) + quartic / 4;
+    dissipation = c / 2 * x.dot().powi(2);
+"#;
+
+fn tokens(text: &str) -> proc_macro2::TokenStream {
+    text.parse().unwrap()
+}
+
+fn messages(text: &str) -> Vec<String> {
+    crate::parse_models(tokens(text))
+        .err()
+        .map(|error| error.into_iter().map(|part| part.to_string()).collect())
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_family_is_its_variants_written_out() {
+    let family = crate::parse_models(tokens(SPRING_FAMILY)).unwrap();
+    let written = [LINEAR_SPRING, HARDENING_SPRING].map(|text| parse_model(tokens(text)).unwrap());
+    assert_eq!(family.len(), 2);
+    for (variant, model) in family.iter().zip(&written) {
+        assert_eq!(variant.canonical_text(), model.canonical_text());
+        assert_eq!(fingerprint(variant), fingerprint(model));
+    }
+    assert_eq!(family[0].docs, "A linear spring.");
+    assert!(family[0].dissipation.is_zero());
+    assert_eq!(
+        family[1]
+            .display(&family[1].expand(&family[1].potential))
+            .to_string(),
+        "k*x^2/2 + e*x^4/4"
+    );
+    let names: Vec<String> = crate::declared_names(&tokens(SPRING_FAMILY))
+        .into_iter()
+        .map(|(name, _)| name)
+        .collect();
+    assert_eq!(names, ["LinearSpring", "HardeningSpring"]);
+    // One model is not a family, and `parse_model` wants one.
+    assert_eq!(crate::parse_models(tokens(LINEAR_SPRING)).unwrap().len(), 1);
+    let error = parse_model(tokens(SPRING_FAMILY)).unwrap_err();
+    assert!(
+        error.to_string().contains("a family of 2 variants"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_shared_error_is_reported_once_and_a_variant_error_in_its_variant() {
+    // `unknown` in the shared kinetic energy is one error, not one per variant; the second
+    // variant's second `potential` is its own.
+    let broken = SPRING_FAMILY
+        .replace("m / 2 * x.dot()", "m / 2 * unknown * x.dot()")
+        .replace("dissipation = c / 2 * x.dot().powi(2)", "potential = c * x");
+    let found = messages(&broken);
+    assert_eq!(found.len(), 2, "{found:#?}");
+    assert!(
+        found[0].starts_with("unknown identifier `unknown`"),
+        "{found:#?}"
+    );
+    assert!(
+        found[1].starts_with("duplicate section `potential`"),
+        "{found:#?}"
+    );
+}
+
+#[test]
+fn a_family_is_checked_for_its_shape() {
+    let cases = [
+        // A single model and variants together.
+        (
+            "pub struct One; coordinates { x } parameters { m } kinetic = m * x.dot().powi(2); pub struct Two { potential = x.powi(2); }",
+            "not both",
+        ),
+        // The single model's name after its sections.
+        (
+            "coordinates { x } parameters { m } pub struct Late; kinetic = m * x.dot().powi(2);",
+            "comes first",
+        ),
+        // A variant inside a variant.
+        (
+            "coordinates { x } parameters { m } pub struct Outer { pub struct Inner { kinetic = m * x.dot().powi(2); } }",
+            "variants do not nest",
+        ),
+        // Two variants of one name.
+        (
+            "coordinates { x } parameters { m } kinetic = m * x.dot().powi(2); pub struct Twice { } pub struct Twice { }",
+            "duplicate variant `Twice`",
+        ),
+        // Sections and no name at all.
+        (
+            "coordinates { x } parameters { m } kinetic = m * x.dot().powi(2);",
+            "a model starts with `pub struct Name;`",
+        ),
+        // Neither `;` nor a body after the name.
+        (
+            "pub struct Odd = 1;",
+            "expected `;` after the model's name",
+        ),
+        // Something that is neither a model nor a section.
+        ("fn main() {}", "a model starts with `pub struct Name;`"),
+    ];
+    for (text, expected) in cases {
+        let found = messages(text);
+        assert!(
+            found.iter().any(|message| message.contains(expected)),
+            "{text}: {found:#?}"
+        );
+    }
+}

@@ -142,7 +142,8 @@ fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
     let Some(invocation) = invocations.into_iter().next() else {
         return json!({"kind": "no_model"});
     };
-    let model = match invocation.model {
+    // A family's variants share their sections; its first variant stands for it here.
+    let model = match invocation.models.map(|models| models.into_iter().next()) {
         Err(error) => {
             let errors: Vec<Value> = error
                 .into_iter()
@@ -153,7 +154,8 @@ fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
                 .collect();
             return json!({"kind": "language", "model_line": invocation.line, "errors": errors});
         }
-        Ok(model) => model,
+        Ok(Some(model)) => model,
+        Ok(None) => return json!({"kind": "no_model"}),
     };
     let started = Instant::now();
     let generated = std::panic::catch_unwind(AssertUnwindSafe(|| {

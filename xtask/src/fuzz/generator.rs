@@ -64,7 +64,9 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
     let roll = rng.random_range(0..100);
     let (kind, text, expect) = if roll < 45 || (roll >= 75 && workspace.is_empty()) {
         let mut generator = Generator::new(&mut rng, index);
-        let spec = generator.valid();
+        let mut spec = generator.valid();
+        // From a stream of its own, so that the other cases stay what they were.
+        spec.family = mix(seed, index as u64, 0x6661_6d69_6c79).is_multiple_of(5);
         let expect = if spec.analysis {
             Expect::Any
         } else {
@@ -81,6 +83,7 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
     } else if roll < 75 {
         let mut generator = Generator::new(&mut rng, index);
         let mut spec = generator.valid();
+        spec.family = mix(seed, index as u64, 0x6661_6d69_6c79).is_multiple_of(5);
         let mut labels = Vec::new();
         let mut expect = Expect::Success;
         let count = if generator.rng.random_bool(0.2) { 2 } else { 1 };
@@ -156,6 +159,8 @@ struct Spec {
     extra: Vec<String>,
     /// Sections rendered out of the usual order.
     shuffled: bool,
+    /// Rendered as a family of one variant (`pub struct Name { … }` holding the last sections).
+    family: bool,
     hostile: bool,
     analysis: bool,
     /// Whether time may appear (no operating point).
@@ -250,17 +255,27 @@ impl Spec {
         for energy in &energies {
             body.push_str(energy);
         }
-        body.push_str(&forces);
+        // A family of one variant holds the last sections in the variant: the same model.
+        let mut own = String::new();
+        own.push_str(&forces);
         if !self.shuffled {
-            body.push_str(&operating_point);
+            own.push_str(&operating_point);
         }
         for section in &self.extra {
-            body.push_str(&format!("    {section}\n"));
+            own.push_str(&format!("    {section}\n"));
         }
-        format!(
-            "lagrange_runtime::model! {{\n    /// {}\n    pub struct {};\n{body}}}",
-            self.docs, self.name
-        )
+        if self.family {
+            let own: String = own.lines().map(|line| format!("    {line}\n")).collect();
+            format!(
+                "lagrange_runtime::model! {{\n{body}    /// {}\n    pub struct {} {{\n{own}    }}\n}}",
+                self.docs, self.name
+            )
+        } else {
+            format!(
+                "lagrange_runtime::model! {{\n    /// {}\n    pub struct {};\n{body}{own}}}",
+                self.docs, self.name
+            )
+        }
     }
 }
 
@@ -1777,7 +1792,7 @@ mod tests {
                 let invocations = lagrange_syntax::models_in_source(&a.source)
                     .unwrap_or_else(|error| panic!("case {index}: {error}\n{}", a.source));
                 assert_eq!(invocations.len(), 1);
-                if let Err(error) = &invocations[0].model {
+                if let Err(error) = &invocations[0].models {
                     panic!(
                         "valid case {index} ({}) rejected: {error}\n{}",
                         a.kind, a.source

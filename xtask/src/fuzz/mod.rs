@@ -786,7 +786,8 @@ impl Fuzz {
                         let model = lagrange_syntax::models_in_source(&case.source)
                             .ok()
                             .and_then(|found| found.into_iter().next())
-                            .and_then(|found| found.model.ok());
+                            .and_then(|found| found.models.ok())
+                            .and_then(|models| models.into_iter().next());
                         let Some(model) = model else {
                             results.push((
                                 entry.index,
