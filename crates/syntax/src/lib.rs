@@ -44,7 +44,7 @@ pub use model::{
     Analysis, Constraint, ConstraintKind, Declaration, Definition, Formulation, Independent, Model,
     Nondimensional, OperatingPoint, StateEntry, Unknown,
 };
-pub use parse::{declared_names, parse_model, parse_models, MAX_NESTING};
+pub use parse::{declared_names, parse_model, parse_models, MAX_NESTING, MAX_VARIANTS};
 pub use source::{models_in_source, FoundInvocation};
 
 #[cfg(test)]

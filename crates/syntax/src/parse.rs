@@ -28,6 +28,10 @@ pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "
 /// no parser or compiler stack can overflow on it.
 pub const MAX_NESTING: usize = 64;
 
+/// The most variants one `model!` may declare. Each variant is lowered with all the shared
+/// sections, so the bound keeps the work linear in the size of the input.
+pub const MAX_VARIANTS: usize = 64;
+
 /// Parses and checks the body of a `model!` invocation.
 ///
 /// Every error the model language can see is reported, all at once, as one combined
@@ -63,13 +67,19 @@ pub fn parse_models(tokens: TokenStream) -> syn::Result<Vec<Model>> {
         })
         .map(|model| vec![model]);
     }
+    if let Some(extra) = raw.variants.get(MAX_VARIANTS) {
+        return Err(syn::Error::new(
+            extra.name.span(),
+            format!("a family has at most {MAX_VARIANTS} variants; declare the others in another `model!`"),
+        ));
+    }
     let mut models = Vec::new();
     let mut errors: Vec<syn::Error> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     let mut push = |error: syn::Error| {
-        // The spans' debug text tells two places apart; equal text means the same token.
-        let key = |error: &syn::Error| (error.to_string(), format!("{:?}", error.span()));
         for part in error {
-            if !errors.iter().any(|seen| key(seen) == key(&part)) {
+            // The spans' debug text tells two places apart; equal text means the same token.
+            if seen.insert((part.to_string(), format!("{:?}", part.span()))) {
                 errors.push(part);
             }
         }

@@ -446,6 +446,29 @@ fn a_family_is_checked_for_its_shape() {
         // Something that is neither a model nor a section.
         ("fn main() {}", "a model starts with `pub struct Name;`"),
     ];
+    // More variants than the bound: each would be lowered with every shared section.
+    let many: String = (0..=crate::MAX_VARIANTS)
+        .map(|index| format!("pub struct V{index} {{}}"))
+        .collect();
+    let too_many =
+        format!("coordinates {{ x }} parameters {{ m }} kinetic = m * x.dot().powi(2); {many}");
+    let found = messages(&too_many);
+    assert!(
+        found
+            == [format!(
+                "a family has at most {} variants; declare the others in another `model!`",
+                crate::MAX_VARIANTS
+            )],
+        "{found:#?}"
+    );
+    assert_eq!(
+        crate::parse_models(tokens(
+            &too_many.replace(&format!("pub struct V{} {{}}", crate::MAX_VARIANTS), "")
+        ))
+        .unwrap()
+        .len(),
+        crate::MAX_VARIANTS
+    );
     for (text, expected) in cases {
         let found = messages(text);
         assert!(
