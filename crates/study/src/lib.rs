@@ -11,6 +11,7 @@ mod figure;
 mod output;
 mod plot;
 mod scalar;
+mod table;
 #[cfg(test)]
 mod tests;
 
@@ -33,6 +34,7 @@ pub use scalar::{
     grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
     SweptParameter,
 };
+pub use table::{Align, TextTable};
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
 pub const MAX_POINTS: usize = 4_000_000;

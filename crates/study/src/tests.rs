@@ -373,3 +373,63 @@ fn ordered_objects_keep_their_keys_in_order() {
     let sorted = serde_json::to_string(&serde_json::json!({"a2": 1, "a10": [2.5]})).unwrap();
     assert_eq!(sorted, r#"{"a10":[2.5],"a2":1}"#);
 }
+
+/// A table's columns are as wide as their widest entry (`symmetric`, `-12.125`, `0.25`),
+/// labels on the left and numbers on the right, every line but the title indented, a short
+/// row's missing cells empty and no line with trailing spaces.
+#[test]
+fn a_table_is_as_wide_as_its_entries_and_aligned_per_column() {
+    use crate::TextTable;
+    let mut table = TextTable::new()
+        .title("Roots")
+        .indent(2)
+        .left("case")
+        .right("λ")
+        .right("ζ");
+    table.row(["symmetric", "-0.5", "0.25"]);
+    table.row(["ns", "-12.125"]);
+    assert_eq!(
+        table.to_string(),
+        "Roots\n\
+         \x20 case             λ     ζ\n\
+         \x20 symmetric     -0.5  0.25\n\
+         \x20 ns         -12.125\n"
+    );
+    // No title, no rows: the headers alone.
+    let table = TextTable::new().right("a").left("bc");
+    assert_eq!(table.to_string(), "a  bc\n");
+}
+
+/// Groups of columns under one label are separated by a rule; a label wider than its group's
+/// columns (`wide label`, 10 characters over 1 + 1 + 1) widens the group's last column (to 8);
+/// a blank row is an empty line, and the gap between columns is as set (1).
+#[test]
+fn grouped_columns_are_ruled_and_widened_to_their_label() {
+    use crate::{Align, TextTable};
+    let mut table = TextTable::new()
+        .gap(1)
+        .column("x", Align::Left)
+        .right("a")
+        .right("b")
+        .right("c")
+        .group("", 1)
+        .group("wide label", 2);
+    table.row(["1", "2", "3", "4"]);
+    table.blank();
+    table.row(["5", "6", "7", "8"]);
+    assert_eq!(
+        table.to_string(),
+        "  │ wide label │\n\
+         x │ a        b │ c\n\
+         1 │ 2        3 │ 4\n\
+         \n\
+         5 │ 6        7 │ 8\n"
+    );
+}
+
+#[test]
+#[should_panic(expected = "a row of 3 cells in a table of 2 columns")]
+fn a_row_wider_than_the_table_is_a_mistake() {
+    let mut table = crate::TextTable::new().left("a").left("b");
+    table.row(["1", "2", "3"]);
+}
