@@ -1,8 +1,11 @@
 //! The report's two renderings: human-readable tables for stdout, and `bainum.json`.
 
 use std::fmt::Write as _;
+use std::iter::once;
 
-use lagrange_study::{complex_pair, complex_text, parameters_json, significant, OrderedObject};
+use lagrange_study::{
+    complex_pair, complex_text, parameters_json, significant, OrderedObject, TextTable,
+};
 use serde_json::{json, Value};
 
 use crate::{
@@ -203,14 +206,19 @@ pub fn text_report(source: &str, analyses: &Analyses, studies: &[Study]) -> Stri
     out
 }
 
+/// A table indented under its title, with a left-aligned label column headed `label` and one
+/// right-aligned column per case.
+fn case_columns(title: &str, label: &str, analyses: &Analyses) -> TextTable {
+    let table = TextTable::new().title(title).indent(2).left(label);
+    analyses
+        .iter()
+        .fold(table, |table, (case, _)| table.right(case.name()))
+}
+
 /// The equilibrium of each case, with the paper's printed numbers.
 fn equilibrium_table(out: &mut String, analyses: &Analyses) {
-    let _ = writeln!(out, "Equilibrium (Eq. 47, denominator bracketed)");
-    let mut header = format!("  {:<34}", "");
-    for (case, _) in analyses {
-        let _ = write!(header, "{:>14}", case.name());
-    }
-    let _ = writeln!(out, "{header}{:>18}", "paper (nonsym.)");
+    let title = "Equilibrium (Eq. 47, denominator bracketed)";
+    let mut table = case_columns(title, "", analyses).right("paper (nonsym.)");
     // Label, the value of a case, and the paper's printed value.
     type Row = (&'static str, fn(&CaseAnalysis) -> f64, Option<f64>);
     let rows: [Row; 6] = [
@@ -238,54 +246,34 @@ fn equilibrium_table(out: &mut String, analyses: &Analyses) {
         ),
     ];
     for (label, value_of, paper) in rows {
-        let mut line = format!("  {label:<34}");
-        for (_, analysis) in analyses {
-            let _ = write!(line, "{:>14}", significant(value_of(analysis), 6));
-        }
+        let values = analyses
+            .iter()
+            .map(|(_, analysis)| significant(value_of(analysis), 6));
         let paper = paper.map_or_else(|| "—".to_owned(), |value| format!("{value}"));
-        let _ = writeln!(out, "{line}{paper:>18}");
+        table.row(once(label.to_owned()).chain(values).chain([paper]));
     }
-    let _ = writeln!(out);
+    let _ = writeln!(out, "{table}");
 }
 
 /// The coefficients: values per case, the derived expression, and the paper's printed one.
 fn coefficient_table(out: &mut String, analyses: &Analyses) {
-    let _ = writeln!(
-        out,
-        "Coefficients a1 … a18 (derived vs the paper's printed Appendix)"
-    );
-    let expressions: Vec<&str> = analyses
-        .first()
-        .map(|(_, first)| first.coefficients.iter().map(|c| c.expression).collect())
-        .unwrap_or_default();
-    let width = expressions
-        .iter()
-        .map(|text| text.chars().count())
-        .max()
-        .unwrap_or(0)
-        .max(7);
-    let mut header = format!("  {:<4}", "a");
-    for (case, _) in analyses {
-        let _ = write!(header, "{:>14}", case.name());
-    }
-    let _ = writeln!(out, "{header}  {:<width$}  paper", "derived");
+    let title = "Coefficients a1 … a18 (derived vs the paper's printed Appendix)";
+    let mut table = case_columns(title, "a", analyses)
+        .left("derived")
+        .left("paper")
+        .left("as printed");
     for (index, printed) in printed_coefficients().iter().enumerate() {
-        let mut line = format!("  {:<4}", printed.name);
-        for (_, analysis) in analyses {
-            let _ = write!(
-                line,
-                "{:>14}",
-                significant(analysis.coefficients[index].value, 6)
-            );
-        }
-        let mark = if printed.correct { "same " } else { "WRONG" };
-        let _ = writeln!(
-            out,
-            "{line}  {:<width$}  {mark} {}",
-            expressions.get(index).unwrap_or(&""),
-            printed.printed
-        );
+        let values = analyses
+            .iter()
+            .map(|(_, analysis)| significant(analysis.coefficients[index].value, 6));
+        let derived = analyses
+            .first()
+            .map_or("", |(_, first)| first.coefficients[index].expression);
+        let mark = if printed.correct { "same" } else { "WRONG" };
+        let rest = [derived, mark, printed.printed].map(str::to_owned);
+        table.row(once(printed.name.to_owned()).chain(values).chain(rest));
     }
+    let _ = write!(out, "{table}");
     for printed in printed_coefficients()
         .iter()
         .filter(|printed| !printed.note.is_empty())
@@ -298,18 +286,20 @@ fn coefficient_table(out: &mut String, analyses: &Analyses) {
 /// The roots, modes, full eigenvalues, characteristic polynomial and Routh–Hurwitz test of one
 /// case.
 fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
-    let _ = writeln!(
-        out,
+    let title = format!(
         "{} case: reduced system in ({}), τ = s·t, 1 τ = {} s",
         case.name(),
         analysis.reduced_coordinates.join(", "),
         significant(analysis.seconds_per_tau, 6)
     );
-    let _ = writeln!(
-        out,
-        "  {:<30}{:>14}{:>10}{:>16}{:>12}",
-        "root λ_τ", "|λ|, rad/s", "ζ", "time to 1/e, s", "period, s"
-    );
+    let mut modes = TextTable::new()
+        .title(title)
+        .indent(2)
+        .left("root λ_τ")
+        .right("|λ|, rad/s")
+        .right("ζ")
+        .right("time to 1/e, s")
+        .right("period, s");
     for mode in &analysis.modes {
         let root = if mode.eigenvalue_tau.im == 0.0 {
             significant(mode.eigenvalue_tau.re, 6)
@@ -320,15 +310,15 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
                 significant(mode.eigenvalue_tau.im, 6)
             )
         };
-        let _ = writeln!(
-            out,
-            "  {root:<30}{:>14}{:>10}{:>16}{:>12}",
+        modes.row([
+            root,
             significant(mode.natural_frequency_rad_s, 5),
             significant(mode.damping_ratio, 4),
             seconds(mode.time_constant_s),
-            seconds(mode.period_s)
-        );
+            seconds(mode.period_s),
+        ]);
     }
+    let _ = write!(out, "{modes}");
     let _ = writeln!(
         out,
         "  least-damped time constant: {} s",
@@ -384,15 +374,16 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
 /// The damping study's summary: the time constant at the nominal value and the optimum of each
 /// sweep (a range where the curve is flat to within [`crate::OPTIMUM_TOLERANCE`]).
 fn study_table(out: &mut String, studies: &[Study]) {
-    let _ = writeln!(
-        out,
-        "Damping design (least-damped time constant; the other constants nominal)"
-    );
-    let _ = writeln!(
-        out,
-        "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
-        "case", "parameter", "nominal", "at nominal, s", "optimum", "at optimum, s", "unstable"
-    );
+    let mut table = TextTable::new()
+        .title("Damping design (least-damped time constant; the other constants nominal)")
+        .indent(2)
+        .left("case")
+        .left("parameter")
+        .right("nominal")
+        .right("at nominal, s")
+        .right("optimum")
+        .right("at optimum, s")
+        .right("unstable");
     for study in studies {
         let optimum = study.minimum();
         let optimum_text = match study.near_minimum(crate::OPTIMUM_TOLERANCE) {
@@ -401,16 +392,16 @@ fn study_table(out: &mut String, studies: &[Study]) {
             }
             _ => optimum.map_or_else(|| "—".to_owned(), |(value, _)| significant(value, 5)),
         };
-        let _ = writeln!(
-            out,
-            "  {:<14}{:<22}{:>10}{:>14}{:>20}{:>14}{:>10}",
-            study.key.name(),
-            study.parameter.label,
+        let unstable = study.points.iter().filter(|point| !point.defined()).count();
+        table.row([
+            study.key.name().to_owned(),
+            study.parameter.label.to_owned(),
             significant(study.nominal, 5),
             seconds(study.at_nominal()),
             optimum_text,
             seconds(optimum.map(|(_, time)| time)),
-            study.points.iter().filter(|point| !point.defined()).count()
-        );
+            unstable.to_string(),
+        ]);
     }
+    let _ = write!(out, "{table}");
 }
