@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::sync::OnceLock;
 
 use lagrange_runtime::Named;
-use lagrange_study::{complex_pair, fixed, json_number, parameters_json};
+use lagrange_study::{complex_pair, fixed, json_number, parameters_json, TextTable};
 use serde_json::{json, Map, Value};
 
 use super::{
@@ -247,27 +247,18 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
     serde_json::to_string_pretty(&value)
 }
 
-/// One mode as a table cell: period, damping ratio, orbits to half amplitude.
-fn cell(mode: &ModalQuantities) -> String {
+/// One mode's cells of the mode table: period, damping ratio, orbits to half amplitude.
+fn mode_cells(mode: &ModalQuantities) -> [String; 3] {
+    let half = fixed(mode.orbits_to_half, 4);
     match mode.period_orbits {
-        Some(period) => {
-            format!(
-                "{period:>7.4} {:>6.4} {:>7}",
-                mode.damping_ratio.unwrap_or(0.0),
-                fixed(mode.orbits_to_half, 4)
-            )
-        }
-        None => format!(
-            "{:>7} {:>6} {:>7}",
-            "real",
-            "",
-            fixed(mode.orbits_to_half, 4)
-        ),
+        Some(period) => [
+            format!("{period:.4}"),
+            format!("{:.4}", mode.damping_ratio.unwrap_or(0.0)),
+            half,
+        ],
+        None => ["real".to_owned(), String::new(), half],
     }
 }
-
-/// The width of one cell.
-const CELL: usize = 22;
 
 /// The human-readable report for stdout.
 pub fn text_report(report: &Report<'_>) -> String {
@@ -304,25 +295,25 @@ pub fn text_report(report: &Report<'_>) -> String {
 
 /// The coefficients per b/a (they do not depend on r, apart from r itself).
 fn coefficient_table(out: &mut String, table: &[PointAnalysis]) {
-    let _ = writeln!(out, "Coefficients divided by B_b");
-    let _ = writeln!(
-        out,
-        "  {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "b/a", "I", "I1", "I2", "I3", "I4"
-    );
+    let mut coefficients = TextTable::new()
+        .title("Coefficients divided by B_b")
+        .indent(2)
+        .right("b/a");
+    for name in ["I", "I1", "I2", "I3", "I4"] {
+        coefficients = coefficients.right(name);
+    }
     for &b_over_a in &TABLE_I_B_OVER_A {
         if let Some(point) = table.iter().find(|point| point.b_over_a == b_over_a) {
-            let [i, i1, i2, i3, i4, _] = point.system.coefficients;
-            let _ = writeln!(
-                out,
-                "  {b_over_a:>5.1} {i:>10.6} {i1:>10.6} {i2:>10.6} {i3:>10.6} {i4:>10.6}"
-            );
+            let values = point.system.coefficients[..5].iter();
+            let values = values.map(|value| format!("{value:.6}"));
+            coefficients.row(std::iter::once(format!("{b_over_a:.1}")).chain(values));
         }
     }
-    let _ = writeln!(out);
+    let _ = writeln!(out, "{coefficients}");
 }
 
-/// The modes of the grid, one line per point, in the manner of Table I.
+/// The modes of the grid, one line per point, in the manner of Table I: the cells of the
+/// symmetric modes, then of the antisymmetric ones, blank where a point has fewer modes.
 fn mode_table(out: &mut String, table: &[PointAnalysis]) {
     let count = |point: &PointAnalysis, family: Family| {
         point
@@ -331,64 +322,47 @@ fn mode_table(out: &mut String, table: &[PointAnalysis]) {
             .filter(|mode| mode.family == family)
             .count()
     };
-    let symmetric_cells = table
-        .iter()
-        .map(|point| count(point, Family::Symmetric))
-        .max()
-        .unwrap_or(1);
-    let antisymmetric_cells = table
-        .iter()
-        .map(|point| count(point, Family::Antisymmetric))
-        .max()
-        .unwrap_or(2);
-    let _ = writeln!(
-        out,
-        "Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude"
-    );
-    let heading = format!("{:>7} {:>6} {:>7}", "T", "ζ", "t½");
-    let _ = writeln!(
-        out,
-        "  {:>11} │ {:<width$}│ antisymmetric",
-        "",
-        "symmetric",
-        width = (CELL + 1) * symmetric_cells
-    );
-    let _ = writeln!(
-        out,
-        "  {:>5} {:>5} │ {}│ {}",
-        "b/a",
-        "r",
-        format!("{heading} ").repeat(symmetric_cells),
-        format!("{heading} ").repeat(antisymmetric_cells).trim_end()
-    );
+    let most = |family: Family, default: usize| {
+        table
+            .iter()
+            .map(|point| count(point, family))
+            .max()
+            .unwrap_or(default)
+    };
+    let families = [
+        (Family::Symmetric, most(Family::Symmetric, 1)),
+        (Family::Antisymmetric, most(Family::Antisymmetric, 2)),
+    ];
+    let mut modes = TextTable::new()
+        .title(
+            "Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude",
+        )
+        .indent(2)
+        .right("b/a")
+        .right("r")
+        .group("", 2);
+    for (family, cells) in families {
+        modes = modes.group(family.name(), 3 * cells);
+        for _ in 0..cells {
+            modes = modes.right("T").right("ζ").right("t½");
+        }
+    }
     let mut previous = None;
     for point in table {
         if previous.is_some_and(|b_over_a| b_over_a != point.b_over_a) {
-            let _ = writeln!(out);
+            modes.blank();
         }
         previous = Some(point.b_over_a);
-        let cells = |family: Family, width: usize| {
-            let mut text: String = point
-                .modes
-                .iter()
-                .filter(|mode| mode.family == family)
-                .map(|mode| format!("{} ", cell(mode)))
-                .collect();
-            while text.chars().count() < (CELL + 1) * width {
-                text.push(' ');
-            }
-            text
-        };
-        let _ = writeln!(
-            out,
-            "  {:>5.1} {:>5.2} │ {}│ {}",
-            point.b_over_a,
-            point.r,
-            cells(Family::Symmetric, symmetric_cells),
-            cells(Family::Antisymmetric, antisymmetric_cells).trim_end()
-        );
+        let mut cells = vec![format!("{:.1}", point.b_over_a), format!("{:.2}", point.r)];
+        for (family, most) in families {
+            let of_family = point.modes.iter().filter(|mode| mode.family == family);
+            let mut family_cells: Vec<String> = of_family.flat_map(mode_cells).collect();
+            family_cells.resize(3 * most, String::new());
+            cells.extend(family_cells);
+        }
+        modes.row(cells);
     }
-    let _ = writeln!(out);
+    let _ = writeln!(out, "{modes}");
 }
 
 /// The cross-checks, summed up over the grid.
@@ -437,35 +411,31 @@ fn resonance_lines(out: &mut String, resonances: &Resonances) {
         "  hinges locked (3 I4 = I):               b/a = {}",
         locations(&resonances.locked)
     );
-    let _ = writeln!(
-        out,
-        "  peaks of |θ0/e| and |α0/e| along b/a (b/a: amplitude per unit e):"
-    );
+    let mut peak_table = TextTable::new()
+        .title("  peaks of |θ0/e| and |α0/e| along b/a (b/a: amplitude per unit e):")
+        .indent(4)
+        .right("r")
+        .left("|θ0/e|")
+        .left("|α0/e|");
+    let list = |peaks: &[super::Peak]| {
+        peaks
+            .iter()
+            .map(|peak| {
+                // Undamped, the search closes in on a pole of the response.
+                let amplitude = if peak.amplitude < 1e6 {
+                    fixed(Some(peak.amplitude), 2)
+                } else {
+                    format!("{:.1e}", peak.amplitude)
+                };
+                format!("{:.3}: {amplitude}", peak.b_over_a)
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     for peaks in &resonances.peaks {
-        let list = |peaks: &[super::Peak]| {
-            peaks
-                .iter()
-                .map(|peak| {
-                    // Undamped, the search closes in on a pole of the response.
-                    let amplitude = if peak.amplitude < 1e6 {
-                        fixed(Some(peak.amplitude), 2)
-                    } else {
-                        format!("{:.1e}", peak.amplitude)
-                    };
-                    format!("{:.3}: {amplitude}", peak.b_over_a)
-                })
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let _ = writeln!(
-            out,
-            "    r = {:<5} |θ0/e| {:<40} |α0/e| {}",
-            peaks.r,
-            list(&peaks.theta),
-            list(&peaks.alpha)
-        );
+        peak_table.row([peaks.r.to_string(), list(&peaks.theta), list(&peaks.alpha)]);
     }
-    let _ = writeln!(out);
+    let _ = writeln!(out, "{peak_table}");
 }
 
 /// The statements of §11–§12, computed against printed.
