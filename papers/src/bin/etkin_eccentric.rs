@@ -5,7 +5,7 @@
 
 use anyhow::Result;
 use lagrange_reports::etkin_eccentric::{csv, plot, sweep};
-use lagrange_study::write_file;
+use lagrange_study::{write_file, TextTable};
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
@@ -14,18 +14,25 @@ fn main() -> Result<()> {
     let path = out.join("etkin_eccentric.csv");
     write_file(&path, csv(&points))?;
     plot(&points, &out)?;
-    println!("   e   max multiplier   |θ| amplitude (rad)   |θ|/e");
+    let mut table = TextTable::new()
+        .right("e")
+        .right("max multiplier")
+        .right("|θ| amplitude (rad)")
+        .right("|θ|/e");
     for point in &points {
         let ratio = if point.e > 0.0 {
             format!("{:.4}", point.theta_amplitude / point.e)
         } else {
             "–".into()
         };
-        println!(
-            "{:5.2}   {:.9}      {:.6}             {ratio}",
-            point.e, point.max_multiplier, point.theta_amplitude
-        );
+        table.row([
+            format!("{:.2}", point.e),
+            format!("{:.9}", point.max_multiplier),
+            format!("{:.6}", point.theta_amplitude),
+            ratio,
+        ]);
     }
+    print!("{table}");
     println!("wrote {}", path.display());
     Ok(())
 }

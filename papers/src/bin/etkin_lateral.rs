@@ -5,7 +5,7 @@
 
 use anyhow::Result;
 use lagrange_reports::etkin_lateral::{csv, plot, sweep};
-use lagrange_study::write_file;
+use lagrange_study::{write_file, TextTable};
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
@@ -14,16 +14,23 @@ fn main() -> Result<()> {
     let path = out.join("etkin_lateral.csv");
     write_file(&path, csv(&rows))?;
     plot(&rows, &out)?;
-    println!(" b/a  mode  ω/n          ζ");
+    let mut table = TextTable::new()
+        .right("b/a")
+        .right("mode")
+        .right("ω/n")
+        .right("ζ");
     for row in rows
         .iter()
         .filter(|row| row.b_over_a == 5.0 || row.b_over_a == 1.0 || row.b_over_a == 10.0)
     {
-        println!(
-            "{:4.1}  {}     {:.9}  {:.3e}",
-            row.b_over_a, row.mode, row.frequency, row.damping_ratio
-        );
+        table.row([
+            format!("{:.1}", row.b_over_a),
+            row.mode.to_string(),
+            format!("{:.9}", row.frequency),
+            format!("{:.3e}", row.damping_ratio),
+        ]);
     }
+    print!("{table}");
     println!("wrote {}", path.display());
     Ok(())
 }
