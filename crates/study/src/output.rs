@@ -9,7 +9,7 @@ use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::LinearSystem;
 use serde_json::{json, Map, Value};
 
-use crate::{Analysed, BoundaryPoint, Point, Sweep};
+use crate::{Analysed, BoundaryPoint, Point, Sweep, TextTable};
 
 /// A number as CSV and JSON write it: shortest round-trip form.
 fn number(value: f64) -> String {
@@ -344,12 +344,13 @@ pub fn summary(
         .iter()
         .map(|(name, value)| format!("{name} = {value}"))
         .collect();
-    let _ = writeln!(text, "{model} at {}", shown.join(", "));
-    let _ = writeln!(
-        text,
-        "{:>4}  {:>26}  {:>14}  {:>12}  largest in",
-        "mode", "eigenvalue", "ω_n", "ζ"
-    );
+    let mut modes = TextTable::new()
+        .title(format!("{model} at {}", shown.join(", ")))
+        .right("mode")
+        .right("eigenvalue")
+        .right("ω_n")
+        .right("ζ")
+        .left("largest in");
     for (index, shape) in nominal.modes.iter().enumerate() {
         let mode = &shape.mode;
         let largest = shape
@@ -359,16 +360,15 @@ pub fn summary(
             .and_then(|index| coordinates.get(index))
             .copied()
             .unwrap_or("");
-        let eigenvalue = format!("{:.6e} {:+.6e}i", mode.eigenvalue.re, mode.eigenvalue.im);
-        let _ = writeln!(
-            text,
-            "{:>4}  {:>26}  {:>14.6e}  {:>12.6}  {largest}",
-            index + 1,
-            eigenvalue,
-            mode.natural_frequency,
-            mode.damping_ratio
-        );
+        modes.row([
+            (index + 1).to_string(),
+            format!("{:.6e} {:+.6e}i", mode.eigenvalue.re, mode.eigenvalue.im),
+            format!("{:.6e}", mode.natural_frequency),
+            format!("{:.6}", mode.damping_ratio),
+            largest.to_owned(),
+        ]);
     }
+    let _ = write!(text, "{modes}");
     for unknown in &nominal.unknowns {
         let _ = writeln!(text, "{} = {}", unknown.name, unknown.value);
     }
