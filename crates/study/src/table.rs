@@ -26,8 +26,9 @@ pub enum Align {
 /// );
 /// ```
 ///
-/// Each column is as wide as its widest header or cell, counted in characters (right for the
-/// Latin, Greek and mathematical symbols of the reports; there are no double-width ones).
+/// Each column is as wide as its widest header or cell, counted in characters but for
+/// combining marks (right for the Latin, Greek and mathematical symbols of the reports; there
+/// are no double-width ones).
 /// The table's text is its [`Display`](fmt::Display): the title, the group labels (when a group
 /// has one), the headers and the rows, one line each. Columns are separated by
 /// [`gap`](Self::gap) spaces, or by ` │ ` between
@@ -209,9 +210,11 @@ impl TextTable {
     }
 }
 
-/// The width of `text` in characters.
+/// The width of `text` in characters, not counting combining marks, which sit on the character
+/// before them (the bar of `ρ̄1`, the arrow of a vector).
 fn width(text: &str) -> usize {
-    text.chars().count()
+    let combining = |c: &char| matches!(c, '\u{0300}'..='\u{036F}' | '\u{20D0}'..='\u{20FF}');
+    text.chars().filter(|c| !combining(c)).count()
 }
 
 /// Appends `text` to `line`, padded to `width` on the side `align` says.

@@ -398,6 +398,14 @@ fn a_table_is_as_wide_as_its_entries_and_aligned_per_column() {
     // No title, no rows: the headers alone.
     let table = TextTable::new().right("a").left("bc");
     assert_eq!(table.to_string(), "a  bc\n");
+    // `ρ̄1` is ρ, a combining macron and 1: two wide, as `k1`, and the widest in its column.
+    let mut table = TextTable::new().left("g").right("value");
+    table.row(["ρ\u{304}1", "0.5"]);
+    table.row(["k1", "20"]);
+    assert_eq!(
+        table.to_string(),
+        "g   value\nρ\u{304}1    0.5\nk1     20\n"
+    );
 }
 
 /// Groups of columns under one label are separated by a rule; a label wider than its group's
