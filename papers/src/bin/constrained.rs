@@ -2,7 +2,7 @@
 //! DIR and prints a summary. Run it as `cargo xtask report constrained --out DIR`.
 
 use anyhow::Result;
-use lagrange_study::write_file;
+use lagrange_study::{write_file, TextTable};
 
 fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
@@ -14,13 +14,18 @@ fn main() -> Result<()> {
         "rolling disc (r = {} m, m = {} kg): upright rolling stable above {:.9} rad/s",
         disc.radius, disc.mass, disc.critical_spin_rate
     );
+    let mut table = TextTable::new()
+        .indent(2)
+        .right("spin, rad/s")
+        .left("non-zero eigenvalues");
     for (spin, values) in &disc.eigenvalues {
         let shown: Vec<String> = values
             .iter()
             .map(|[re, im]| format!("{re:.9} {im:+.9}i"))
             .collect();
-        println!("  spin {spin:>2} rad/s: {}", shown.join(", "));
+        table.row([spin.clone(), shown.join(", ")]);
     }
+    print!("{table}");
     let bar = &report.four_bar;
     println!(
         "four-bar: equilibrium crank angle {:.9} rad, frequency {:.9} rad/s",
