@@ -83,19 +83,8 @@ pub fn out_directory_argument() -> anyhow::Result<std::path::PathBuf> {
         out: std::path::PathBuf,
     }
     let out = <Arguments as clap::Parser>::parse().out;
-    create_directory(&out)?;
+    lagrange_study::create_directory(&out)?;
     Ok(out)
-}
-
-/// Creates `directory` and its parents if missing.
-///
-/// # Errors
-///
-/// When it cannot be created.
-pub fn create_directory(directory: &std::path::Path) -> anyhow::Result<()> {
-    use anyhow::Context;
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("cannot create `{}`", directory.display()))
 }
 
 /// One degree in radians.

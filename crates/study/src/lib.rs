@@ -26,7 +26,7 @@ use rayon::prelude::*;
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use output::{
-    complex_pair, complex_text, curve_csv, fixed, json_number, parameters_json,
+    complex_pair, complex_text, create_directory, curve_csv, fixed, json_number, parameters_json,
     serialize_complex_pair, significant, write_file, OrderedObject,
 };
 pub use plot::{clipped_segments, line_chart, plot_error, register_font};
@@ -398,7 +398,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         _ => Vec::new(),
     };
     let out = &arguments.out;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    create_directory(out)?;
     let mut files = Vec::new();
     let mut write = |name: &str, contents: String| -> Result<()> {
         write_file(&out.join(name), contents)?;

@@ -490,6 +490,17 @@ pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
     Value::Object(object.collect())
 }
 
+/// Creates `directory` and its parents if missing, the error naming the directory.
+///
+/// # Errors
+///
+/// When it cannot be created.
+pub fn create_directory(directory: &Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::create_dir_all(directory)
+        .with_context(|| format!("cannot create `{}`", directory.display()))
+}
+
 /// Writes `contents` to `path`, the error naming the file.
 ///
 /// # Errors

@@ -235,7 +235,10 @@ fn complex_pairs_and_parameters_as_json() {
 #[test]
 fn files_are_written_or_named_in_the_error() {
     let out = scratch("write-file");
-    std::fs::create_dir_all(&out).unwrap();
+    crate::create_directory(&out.join("c").join("d")).unwrap();
+    assert!(out.join("c").join("d").is_dir());
+    // Creating a directory that exists is no error.
+    crate::create_directory(&out).unwrap();
     crate::write_file(&out.join("a.txt"), "text\n").unwrap();
     assert_eq!(
         std::fs::read_to_string(out.join("a.txt")).unwrap(),
@@ -244,6 +247,9 @@ fn files_are_written_or_named_in_the_error() {
     let missing = out.join("no-such-directory").join("b.txt");
     let error = crate::write_file(&missing, "x").unwrap_err();
     assert!(error.to_string().contains("b.txt"), "{error}");
+    // A directory under a file cannot be created.
+    let error = crate::create_directory(&out.join("a.txt").join("e")).unwrap_err();
+    assert!(error.to_string().contains("a.txt"), "{error}");
     std::fs::remove_dir_all(&out).unwrap();
 }
 

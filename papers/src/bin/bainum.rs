@@ -37,7 +37,7 @@ struct Arguments {
 fn main() -> Result<()> {
     let Arguments { out, points } = clap::Parser::parse();
     let points = points as usize;
-    lagrange_reports::create_directory(&out)?;
+    lagrange_study::create_directory(&out)?;
 
     let analyses = Case::ALL
         .iter()

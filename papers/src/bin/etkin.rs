@@ -44,7 +44,7 @@ fn main() -> Result<()> {
         conventions: convention,
         out,
     } = clap::Parser::parse();
-    lagrange_reports::create_directory(&out)?;
+    lagrange_study::create_directory(&out)?;
 
     let progress = lagrange_study::points_progress("etkin");
     let table = run_table::<Model>(convention, &progress).context("Table I grid")?;

@@ -33,7 +33,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use lagrange_simulate::nalgebra::SVector;
 use lagrange_simulate::{integrate, IntegrationStats, Progress, Tolerances};
-use lagrange_study::{colour, write_file, write_panels, Curve, Panel};
+use lagrange_study::{colour, create_directory, write_file, write_panels, Curve, Panel};
 
 use super::{invariants, Orbit, RobeKaneModel, RobeKaneParameters, State};
 
@@ -397,7 +397,7 @@ pub fn run_station(
     progress: Progress,
 ) -> Result<String> {
     let station = Station::example();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    create_directory(out)?;
     let started = std::time::Instant::now();
     let history = simulate_station(model, &station, run, progress)?;
     let elapsed = started.elapsed();
