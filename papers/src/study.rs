@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use indicatif::ProgressBar;
 use lagrange_runtime::{with_parameters_of, Model};
-use lagrange_study::{scalar_sweeps, ScalarPoint, ScalarSweep};
+use lagrange_study::{csv_field, scalar_sweeps, ScalarPoint, ScalarSweep};
 
 pub use lagrange_study::SweptParameter;
 
@@ -94,10 +94,6 @@ pub fn studies_csv(studies: &[Study]) -> String {
     let mut csv = String::from("case,parameter,value,least_damped_time_constant_s,stable\n");
     for study in studies {
         for point in &study.points {
-            let time_constant = point
-                .quantity
-                .map(|time| time.to_string())
-                .unwrap_or_default();
             // Writing to a String cannot fail.
             let _ = writeln!(
                 csv,
@@ -105,7 +101,7 @@ pub fn studies_csv(studies: &[Study]) -> String {
                 study.key.name(),
                 study.parameter.name,
                 point.value,
-                time_constant,
+                csv_field(point.quantity),
                 point.defined()
             );
         }

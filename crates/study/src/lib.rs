@@ -26,8 +26,8 @@ use rayon::prelude::*;
 pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use output::{
-    complex_pair, complex_text, create_directory, curve_csv, fixed, json_number, parameters_json,
-    serialize_complex_pair, significant, write_file, OrderedObject,
+    complex_pair, complex_text, create_directory, csv_field, curve_csv, fixed, json_number,
+    parameters_json, serialize_complex_pair, significant, write_file, OrderedObject,
 };
 pub use plot::{clipped_segments, line_chart, plot_error, register_font};
 pub use scalar::{

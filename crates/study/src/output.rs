@@ -397,6 +397,12 @@ pub fn summary(
     text
 }
 
+/// A CSV field of an optional number: its shortest round-trip form (`inf` when infinite), empty
+/// when absent.
+pub fn csv_field(value: Option<f64>) -> String {
+    value.map(number).unwrap_or_default()
+}
+
 /// A curve as CSV: the `header` line, then `x,y` per point.
 pub fn curve_csv(header: &str, curve: &[(f64, f64)]) -> String {
     let mut out = format!("{header}\n");

@@ -290,6 +290,10 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     assert_eq!(fixed(Some(PI), 4), "3.1416");
     assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
     assert_eq!(fixed(None, 4), "—");
+    assert_eq!(crate::csv_field(Some(0.1)), "0.1");
+    assert_eq!(crate::csv_field(Some(-2.5e-7)), "-0.00000025");
+    assert_eq!(crate::csv_field(Some(f64::INFINITY)), "inf");
+    assert_eq!(crate::csv_field(None), "");
     assert_eq!(json_number(Some(0.5)), serde_json::json!(0.5));
     assert_eq!(json_number(Some(f64::INFINITY)), serde_json::json!("inf"));
     assert_eq!(

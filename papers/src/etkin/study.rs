@@ -7,7 +7,7 @@ use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{refined_maxima, tracked_branches, zeros_on_grid};
-use lagrange_study::{grid_pairs, in_parallel};
+use lagrange_study::{csv_field, grid_pairs, in_parallel};
 
 use super::{
     analyse_point, least_damped, table_i_system, Convention, EtkinModel, Family, ModalQuantities,
@@ -355,11 +355,6 @@ pub fn anchors<M: EtkinModel>(convention: Convention) -> Result<Anchors> {
     })
 }
 
-/// A number for the CSV file: `inf` when infinite, blank when not defined.
-fn csv_number(value: Option<f64>) -> String {
-    value.map(|value| value.to_string()).unwrap_or_default()
-}
-
 /// The modes of the Table I grid as CSV:
 /// `b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio`, one row per oscillatory
 /// pair or real root; blank where a quantity is not defined, `inf` when a mode is undamped.
@@ -376,9 +371,9 @@ pub fn modes_csv(table: &[PointAnalysis]) -> String {
                 point.r,
                 mode.family.name(),
                 mode.kind.name(),
-                csv_number(mode.orbits_to_half),
-                csv_number(mode.period_orbits),
-                csv_number(mode.damping_ratio)
+                csv_field(mode.orbits_to_half),
+                csv_field(mode.period_orbits),
+                csv_field(mode.damping_ratio)
             );
         }
     }
