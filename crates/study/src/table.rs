@@ -2,6 +2,7 @@
 //! cells already formatted as text, each column as wide as its widest entry.
 
 use std::fmt;
+use std::ops::Range;
 
 /// Where a column's entries sit in its width: labels on the left, numbers on the right.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,7 +140,7 @@ impl TextTable {
     }
 
     /// The groups as ranges of column indices, covering every column.
-    fn group_ranges(&self) -> Vec<(&str, std::ops::Range<usize>)> {
+    fn group_ranges(&self) -> Vec<(&str, Range<usize>)> {
         let mut ranges = Vec::new();
         let mut start = 0;
         for (label, span) in &self.groups {
@@ -155,7 +156,7 @@ impl TextTable {
 
     /// Each column's width: its widest entry, widened where a group's label is wider than the
     /// group's columns.
-    fn widths(&self, groups: &[(&str, std::ops::Range<usize>)]) -> Vec<usize> {
+    fn widths(&self, groups: &[(&str, Range<usize>)]) -> Vec<usize> {
         let mut widths: Vec<usize> = self
             .columns
             .iter()
@@ -176,16 +177,17 @@ impl TextTable {
     }
 
     /// The width of a run of columns of one group, with the gaps between them.
-    fn span_width(&self, widths: &[usize], range: std::ops::Range<usize>) -> usize {
+    fn span_width(&self, widths: &[usize], range: Range<usize>) -> usize {
         let columns = range.len();
         widths[range].iter().sum::<usize>() + self.gap * columns.saturating_sub(1)
     }
 
-    /// One line of the table: `cell(column)` for each column, aligned by `align(column)`.
+    /// One line of the table: `cell(column)` for each column, padded to the column's width on
+    /// the side of its alignment.
     fn line<'a>(
         &self,
         out: &mut fmt::Formatter<'_>,
-        groups: &[(&str, std::ops::Range<usize>)],
+        groups: &[(&str, Range<usize>)],
         widths: &[usize],
         cell: impl Fn(usize) -> &'a str,
     ) -> fmt::Result {
