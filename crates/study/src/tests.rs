@@ -235,7 +235,10 @@ fn complex_pairs_and_parameters_as_json() {
 #[test]
 fn files_are_written_or_named_in_the_error() {
     let out = scratch("write-file");
-    std::fs::create_dir_all(&out).unwrap();
+    crate::create_directory(&out.join("c").join("d")).unwrap();
+    assert!(out.join("c").join("d").is_dir());
+    // Creating a directory that exists is no error.
+    crate::create_directory(&out).unwrap();
     crate::write_file(&out.join("a.txt"), "text\n").unwrap();
     assert_eq!(
         std::fs::read_to_string(out.join("a.txt")).unwrap(),
@@ -244,6 +247,9 @@ fn files_are_written_or_named_in_the_error() {
     let missing = out.join("no-such-directory").join("b.txt");
     let error = crate::write_file(&missing, "x").unwrap_err();
     assert!(error.to_string().contains("b.txt"), "{error}");
+    // A directory under a file cannot be created.
+    let error = crate::create_directory(&out.join("a.txt").join("e")).unwrap_err();
+    assert!(error.to_string().contains("a.txt"), "{error}");
     std::fs::remove_dir_all(&out).unwrap();
 }
 
@@ -284,6 +290,10 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     assert_eq!(fixed(Some(PI), 4), "3.1416");
     assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
     assert_eq!(fixed(None, 4), "—");
+    assert_eq!(crate::csv_field(Some(0.1)), "0.1");
+    assert_eq!(crate::csv_field(Some(-2.5e-7)), "-0.00000025");
+    assert_eq!(crate::csv_field(Some(f64::INFINITY)), "inf");
+    assert_eq!(crate::csv_field(None), "");
     assert_eq!(json_number(Some(0.5)), serde_json::json!(0.5));
     assert_eq!(json_number(Some(f64::INFINITY)), serde_json::json!("inf"));
     assert_eq!(
@@ -372,4 +382,72 @@ fn ordered_objects_keep_their_keys_in_order() {
     assert_eq!(text, r#"{"a2":1,"a10":[2.5]}"#);
     let sorted = serde_json::to_string(&serde_json::json!({"a2": 1, "a10": [2.5]})).unwrap();
     assert_eq!(sorted, r#"{"a10":[2.5],"a2":1}"#);
+}
+
+/// A table's columns are as wide as their widest entry (`symmetric`, `-12.125`, `0.25`),
+/// labels on the left and numbers on the right, every line but the title indented, a short
+/// row's missing cells empty and no line with trailing spaces.
+#[test]
+fn a_table_is_as_wide_as_its_entries_and_aligned_per_column() {
+    use crate::TextTable;
+    let mut table = TextTable::new()
+        .title("Roots")
+        .indent(2)
+        .left("case")
+        .right("λ")
+        .right("ζ");
+    table.row(["symmetric", "-0.5", "0.25"]);
+    table.row(["ns", "-12.125"]);
+    assert_eq!(
+        table.to_string(),
+        "Roots\n\
+         \x20 case             λ     ζ\n\
+         \x20 symmetric     -0.5  0.25\n\
+         \x20 ns         -12.125\n"
+    );
+    // No title, no rows: the headers alone.
+    let table = TextTable::new().right("a").left("bc");
+    assert_eq!(table.to_string(), "a  bc\n");
+    // `ρ̄1` is ρ, a combining macron and 1: two wide, as `k1`, and the widest in its column.
+    let mut table = TextTable::new().left("g").right("value");
+    table.row(["ρ\u{304}1", "0.5"]);
+    table.row(["k1", "20"]);
+    assert_eq!(
+        table.to_string(),
+        "g   value\nρ\u{304}1    0.5\nk1     20\n"
+    );
+}
+
+/// Groups of columns under one label are separated by a rule; a label wider than its group's
+/// columns (`wide label`, 10 characters over 1 + 1 + 1) widens the group's last column (to 8);
+/// a blank row is an empty line, and the gap between columns is as set (1).
+#[test]
+fn grouped_columns_are_ruled_and_widened_to_their_label() {
+    use crate::{Align, TextTable};
+    let mut table = TextTable::new()
+        .gap(1)
+        .column("x", Align::Left)
+        .right("a")
+        .right("b")
+        .right("c")
+        .group("", 1)
+        .group("wide label", 2);
+    table.row(["1", "2", "3", "4"]);
+    table.blank();
+    table.row(["5", "6", "7", "8"]);
+    assert_eq!(
+        table.to_string(),
+        "  │ wide label │\n\
+         x │ a        b │ c\n\
+         1 │ 2        3 │ 4\n\
+         \n\
+         5 │ 6        7 │ 8\n"
+    );
+}
+
+#[test]
+#[should_panic(expected = "a row of 3 cells in a table of 2 columns")]
+fn a_row_wider_than_the_table_is_a_mistake() {
+    let mut table = crate::TextTable::new().left("a").left("b");
+    table.row(["1", "2", "3"]);
 }
