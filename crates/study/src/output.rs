@@ -435,10 +435,12 @@ pub fn complex_text(value: &Complex<f64>, digits: i32) -> String {
     format!("{re} {sign} {im}i")
 }
 
-/// `value` with `decimals` decimals, `inf` when infinite (of either sign), `—` when absent.
+/// `value` with `decimals` decimals, `inf` or `-inf` when infinite, `—` when absent.
 pub fn fixed(value: Option<f64>, decimals: usize) -> String {
     match value {
-        Some(value) if value.is_infinite() => "inf".to_owned(),
+        // Rust prints infinities as `inf` and `-inf` whatever the precision; said here because
+        // the reports rely on it (an undamped mode's time to half amplitude).
+        Some(value) if value.is_infinite() => format!("{value}"),
         Some(value) => format!("{value:.decimals$}"),
         None => "—".to_owned(),
     }

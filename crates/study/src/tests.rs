@@ -288,7 +288,8 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
         crate::complex_pair(&z)
     );
     assert_eq!(fixed(Some(PI), 4), "3.1416");
-    assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "inf");
+    assert_eq!(fixed(Some(f64::INFINITY), 4), "inf");
+    assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "-inf");
     assert_eq!(fixed(None, 4), "—");
     assert_eq!(crate::csv_field(Some(0.1)), "0.1");
     assert_eq!(crate::csv_field(Some(-2.5e-7)), "-0.00000025");
