@@ -9,9 +9,9 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use lagrange_reports::robe_kane::output::model_for;
+use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
 use lagrange_reports::robe_kane::station::{run_station, StationRun};
-use lagrange_reports::robe_kane::Gravity;
+use lagrange_reports::robe_kane::{Gravity, RobeKaneParameters};
 use lagrange_simulate::Progress;
 
 /// The command line.
@@ -50,13 +50,21 @@ fn main() -> Result<()> {
         orbits,
         ..StationRun::DEFAULT
     };
-    let model = model_for(gravity);
-    let summary = run_station(
-        model.as_ref(),
-        &run,
-        &out,
-        Progress::Bar("station".to_owned()),
-    )?;
+    let progress = Progress::Bar("station".to_owned());
+    let summary = match gravity {
+        Gravity::Paper => run_station(
+            RobeKaneParameters::model::<RobeKanePaperGravity>,
+            &run,
+            &out,
+            progress,
+        ),
+        Gravity::Potential => run_station(
+            RobeKaneParameters::model::<RobeKanePotentialGravity>,
+            &run,
+            &out,
+            progress,
+        ),
+    }?;
     print!("gravity: {}\n{summary}", gravity.name());
     Ok(())
 }

@@ -2,11 +2,13 @@
 //! bodies joined by a massless linear-elastic connector, with large attitude motion and small
 //! deformation, about a mass centre on a prescribed Kepler orbit.
 //!
-//! Everything numeric is written against [`RobeKaneModel`], the right-hand side `dy/dt` of the
-//! 18-state `y = (p, ṗ, ω, θ, θ̇, ψ)` in dimensional time, so the same code runs on [`Reference`],
-//! an independent hand implementation of the corrected normalized equations (2.87)–(2.98) of
-//! `shared/reference/robe-kane-model.md` (the oracle of the tests), and on the types
-//! `cargo xtask generate` derives from the energies.
+//! Everything numeric is written against the runtime's [`SpeedState`]`<18, 3>`, the right-hand
+//! side `dy/dt` of the 18-state `y = (p, ṗ, ω, θ, θ̇, ψ)` in dimensional time with the orbit
+//! `(Ω, R, Ṙ)` as its inputs, so the same code runs on the types `cargo xtask generate` derives
+//! from the energies ([`RobeKaneParameters::model`] sets their parameters by name) and on
+//! [`ReferenceModel`]: [`Reference`], an independent hand implementation of the corrected
+//! normalized equations (2.87)–(2.98) of `shared/reference/robe-kane-model.md` (the oracle of the
+//! tests), with its parameters.
 //!
 //! - [`invariants`]: the energy, the angular momentum about the mass centre and the Jacobi
 //!   integral, evaluated from the 18-state.
@@ -15,7 +17,6 @@
 //!
 //! Section numbers (§) are those of the reference document, equation numbers (2.xx) the paper's.
 
-mod generated_model;
 pub mod invariants;
 pub mod output;
 mod reference;
@@ -23,9 +24,11 @@ pub mod station;
 #[cfg(test)]
 mod tests;
 
-pub use generated_model::Generated;
-pub use reference::Reference;
+pub use reference::{Reference, ReferenceModel};
 
+use anyhow::{ensure, Result};
+use lagrange_runtime::nalgebra::SVector;
+use lagrange_runtime::{from_named_values, Model, SpeedState};
 use serde::Deserialize;
 
 /// The number of entries of the state `y = (p, ṗ, ω, θ, θ̇, ψ)` (§1).
@@ -90,6 +93,11 @@ impl Orbit {
     pub fn omega_rate(&self) -> f64 {
         -2.0 * self.radius_rate * self.omega / self.radius
     }
+
+    /// The models' inputs `(Ω, R, Ṙ)` (`omega_orbit`, `radius`, `radius_rate`).
+    pub fn inputs(&self) -> SVector<f64, 3> {
+        SVector::from([self.omega, self.radius, self.radius_rate])
+    }
 }
 
 /// The gravity of a model (§5, §6.4).
@@ -114,32 +122,65 @@ impl Gravity {
     }
 }
 
-/// A model of the elastic satellite: the right-hand side of its equations of motion.
-pub trait RobeKaneModel {
-    /// `dy/dt` at `state`, in dimensional time, in the layout of the state
-    /// `(p, ṗ, ω, θ, θ̇, ψ)` (§1): so the result is `(ṗ, p̈, ω̇, θ̇, θ̈, ψ̇)`.
+impl RobeKaneParameters {
+    /// A generated model of the family (`RobeKanePaperGravity`, `RobeKanePotentialGravity`,
+    /// `RobeKaneExact`) with these parameters, set by name (`s12` is `S[1][2]`).
     ///
     /// # Errors
     ///
-    /// When the equations cannot be evaluated there, e.g. at the kinematic singularity
-    /// `cos ψ2 = 0` of the 1-2-3 angles, or when an input is not finite.
-    fn derivative(
-        &self,
-        parameters: &RobeKaneParameters,
-        orbit: &Orbit,
-        state: &[f64; 18],
-    ) -> anyhow::Result<[f64; 18]>;
+    /// When S is not symmetric (the energy `V_e = ½xᵀSx` holds for a symmetric S only, §4), or
+    /// when the model has a parameter the paper does not.
+    pub fn model<M: Model>(&self) -> Result<M> {
+        let s = &self.s;
+        let largest = s
+            .iter()
+            .flatten()
+            .fold(0.0f64, |largest, entry| largest.max(entry.abs()));
+        for i in 0..6 {
+            for j in 0..i {
+                ensure!(
+                    (s[i][j] - s[j][i]).abs() <= 1e-12 * largest,
+                    "the stiffness matrix S must be symmetric: S[{i}][{j}] = {} but S[{j}][{i}] = {}",
+                    s[i][j],
+                    s[j][i]
+                );
+            }
+        }
+        let stiffness: Vec<(String, f64)> = (0..6)
+            .flat_map(|i| (i..6).map(move |j| (format!("s{}{}", i + 1, j + 1), s[i][j])))
+            .collect();
+        let named = [
+            ("m", self.m),
+            ("a", self.a),
+            ("b", self.b),
+            ("c", self.c),
+            ("l", self.l),
+            ("gm", self.gm),
+        ];
+        let values = named.into_iter().chain(
+            stiffness
+                .iter()
+                .map(|(name, value)| (name.as_str(), *value)),
+        );
+        Ok(from_named_values(values)?)
+    }
 }
 
-impl<M: RobeKaneModel + ?Sized> RobeKaneModel for Box<M> {
-    fn derivative(
-        &self,
-        parameters: &RobeKaneParameters,
-        orbit: &Orbit,
-        state: &[f64; 18],
-    ) -> anyhow::Result<[f64; 18]> {
-        (**self).derivative(parameters, orbit, state)
-    }
+/// The derivative `dy/dt` of `model` at `state` in the orbit `orbit`, in the layout of the state
+/// `(p, ṗ, ω, θ, θ̇, ψ)` (§1): so the result is `(ṗ, p̈, ω̇, θ̇, θ̈, ψ̇)`.
+///
+/// # Errors
+///
+/// When the equations cannot be evaluated there, e.g. at the kinematic singularity
+/// `cos ψ2 = 0` of the 1-2-3 angles, or when an input is not finite.
+pub fn derivative(
+    model: &impl SpeedState<18, 3>,
+    orbit: &Orbit,
+    state: &[f64; 18],
+) -> Result<[f64; 18]> {
+    Ok(model
+        .speed_state_rhs(0.0, &SVector::from(*state), &orbit.inputs())?
+        .into())
 }
 
 /// The parts of a state, named (§1); the default is all zeros.

@@ -1,22 +1,14 @@
 //! The `robe_kane` binary's logic: `robe_kane --gravity paper|potential --cases FILE` reads cases
 //! in the format of `robe-kane-vectors.json` and prints `{"cases": [{"name": …, "derivative":
-//! [18 numbers]}]}`, each derivative computed by the model [`model_for`] selects.
+//! [18 numbers]}]}`, each derivative computed by the generated model of that gravity.
 
 use anyhow::{ensure, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
+use lagrange_runtime::SpeedState;
 
-use super::{Generated, Gravity, Orbit, RobeKaneModel, RobeKaneParameters};
-
-/// The model that computes the derivatives for `gravity`; the one place that chooses it.
-pub fn model_for(gravity: Gravity) -> Box<dyn RobeKaneModel> {
-    // Both are linearised in the deformation only; see `models/src/robe_kane.rs`.
-    match gravity {
-        Gravity::Paper => Box::new(Generated::<RobeKanePaperGravity>::default()),
-        Gravity::Potential => Box::new(Generated::<RobeKanePotentialGravity>::default()),
-    }
-}
+use super::{derivative, Gravity, Orbit, RobeKaneParameters};
 
 /// One case of a cases file: what a model needs (other keys are ignored).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -65,18 +57,21 @@ pub fn parse_cases(text: &str) -> Result<Vec<Case>> {
     Ok(file.cases)
 }
 
-/// The derivative of every case by `model`.
+/// The derivative of every case by the model `model_of` gives for its parameters.
 ///
 /// # Errors
 ///
 /// When the model fails on a case, or gives a derivative that is not finite (JSON has no
 /// infinity).
-pub fn derivatives(model: &dyn RobeKaneModel, cases: &[Case]) -> Result<Derivatives> {
+pub fn derivatives<M: SpeedState<18, 3>>(
+    model_of: impl Fn(&RobeKaneParameters) -> Result<M>,
+    cases: &[Case],
+) -> Result<Derivatives> {
     let cases = cases
         .iter()
         .map(|case| {
-            let derivative = model
-                .derivative(&case.params, &case.orbit, &case.state_vector)
+            let derivative = model_of(&case.params)
+                .and_then(|model| derivative(&model, &case.orbit, &case.state_vector))
                 .with_context(|| format!("case `{}`", case.name))?;
             ensure!(
                 derivative.iter().all(|value| value.is_finite()),
@@ -119,6 +114,13 @@ pub fn run(arguments: impl IntoIterator<Item = String>) -> Result<String> {
         <Arguments as clap::Parser>::try_parse_from(program.chain(arguments))?;
     let text = std::fs::read_to_string(&cases).with_context(|| format!("cannot read `{cases}`"))?;
     let parsed = parse_cases(&text).with_context(|| format!("`{cases}`"))?;
-    let result = derivatives(model_for(gravity).as_ref(), &parsed)?;
+    // Both are linearised in the deformation only; see `models/src/robe_kane.rs`.
+    let result = match gravity {
+        Gravity::Paper => derivatives(RobeKaneParameters::model::<RobeKanePaperGravity>, &parsed),
+        Gravity::Potential => derivatives(
+            RobeKaneParameters::model::<RobeKanePotentialGravity>,
+            &parsed,
+        ),
+    }?;
     serde_json::to_string(&result).context("serialising the derivatives")
 }

@@ -9,7 +9,10 @@
 use anyhow::{bail, Result};
 use lagrange_runtime::nalgebra::{Matrix3, Vector3, Vector6};
 
-use super::{Orbit, RobeKaneModel, RobeKaneParameters, State};
+use lagrange_runtime::nalgebra::SVector;
+use lagrange_runtime::SpeedState;
+
+use super::{Orbit, RobeKaneParameters, State};
 
 /// The paper's linear equations (2.87)–(2.98), corrected (§6.2, §7).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -272,8 +275,15 @@ impl Reference {
     }
 }
 
-impl RobeKaneModel for Reference {
-    fn derivative(
+impl Reference {
+    /// `dy/dt` at `state`, in dimensional time, in the layout of the state `(p, ṗ, ω, θ, θ̇, ψ)`
+    /// (§1).
+    ///
+    /// # Errors
+    ///
+    /// At the kinematic singularity `cos ψ2 = 0` of the 1-2-3 angles, or where the equations
+    /// are not finite.
+    pub fn derivative(
         &self,
         parameters: &RobeKaneParameters,
         orbit: &Orbit,
@@ -291,5 +301,66 @@ impl RobeKaneModel for Reference {
             psi: normalized.psi_p,
         }
         .to_vector())
+    }
+
+    /// These equations with `parameters`: a model like the generated ones.
+    pub fn model(self, parameters: RobeKaneParameters) -> ReferenceModel {
+        ReferenceModel {
+            equations: self,
+            parameters,
+        }
+    }
+}
+
+/// [`Reference`] with its parameters, as a [`SpeedState`] of the generated models' state and
+/// inputs `(Ω, R, Ṙ)`, so that the report code runs on the oracle as it runs on them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceModel {
+    /// The equations.
+    pub equations: Reference,
+    /// The parameters.
+    pub parameters: RobeKaneParameters,
+}
+
+impl SpeedState<18, 3> for ReferenceModel {
+    fn speed_state_names() -> &'static [&'static str] {
+        &[
+            "p1",
+            "p2",
+            "p3",
+            "p1.dot()",
+            "p2.dot()",
+            "p3.dot()",
+            "w1",
+            "w2",
+            "w3",
+            "th1",
+            "th2",
+            "th3",
+            "th1.dot()",
+            "th2.dot()",
+            "th3.dot()",
+            "psi1",
+            "psi2",
+            "psi3",
+        ]
+    }
+
+    fn speed_state_rhs(
+        &self,
+        _t: f64,
+        y: &SVector<f64, 18>,
+        u: &SVector<f64, 3>,
+    ) -> Result<SVector<f64, 18>, lagrange_runtime::Error> {
+        let orbit = Orbit {
+            omega: u[0],
+            radius: u[1],
+            radius_rate: u[2],
+        };
+        self.equations
+            .derivative(&self.parameters, &orbit, &(*y).into())
+            .map(SVector::from)
+            // The oracle's failures (a singular attitude, a non-finite result) carry their text.
+            .map_err(|error| lagrange_runtime::Error::InvalidArgument(error.to_string()))
     }
 }

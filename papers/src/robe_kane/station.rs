@@ -2,7 +2,7 @@
 //! two 50 t modules whose mass centres are 100 m apart on a truss, spinning at 1 rpm about the
 //! axis of greatest moment of inertia, which is along the orbit normal.
 //!
-//! [`simulate_station`] integrates any [`RobeKaneModel`] with `lagrange-simulate` (the runtime's
+//! [`simulate_station`] integrates any model of the satellite (a [`SpeedState`]) with `lagrange-simulate` (the runtime's
 //! integrator, with a progress bar);
 //! [`station_csv`], [`plot_attitude`] and [`plot_deformation`] render the histories.
 //!
@@ -35,7 +35,9 @@ use lagrange_simulate::nalgebra::SVector;
 use lagrange_simulate::{integrate, IntegrationStats, Progress, Tolerances};
 use lagrange_study::{colour, create_directory, write_file, write_panels, Curve, Panel};
 
-use super::{invariants, Orbit, RobeKaneModel, RobeKaneParameters, State};
+use lagrange_runtime::SpeedState;
+
+use super::{invariants, Orbit, RobeKaneParameters, State};
 
 /// The Earth's gravitational parameter, m³/s².
 pub const GM_EARTH: f64 = 3.986004418e14;
@@ -185,20 +187,16 @@ pub struct StationHistory {
 /// # Errors
 ///
 /// When the model or the integrator fails.
-pub fn simulate_station(
-    model: &dyn RobeKaneModel,
+pub fn simulate_station<M: SpeedState<18, 3>>(
+    model: &M,
     station: &Station,
     run: &StationRun,
     progress: Progress,
 ) -> Result<StationHistory> {
     let (parameters, orbit) = (station.parameters, station.orbit);
-    let rhs = |_time: f64, y: &SVector<f64, 18>| -> Result<SVector<f64, 18>> {
-        let state: [f64; 18] = std::array::from_fn(|index| y[index]);
-        Ok(SVector::from(model.derivative(
-            &parameters,
-            &orbit,
-            &state,
-        )?))
+    let inputs = orbit.inputs();
+    let rhs = |time: f64, y: &SVector<f64, 18>| -> Result<SVector<f64, 18>> {
+        Ok(model.speed_state_rhs(time, y, &inputs)?)
     };
     let t1 = run.orbits * station.orbital_period();
     let trajectory = integrate(
@@ -385,21 +383,23 @@ pub mod files {
     pub const DEFORMATION_PLOT: &str = "robe_kane_station_deformation.svg";
 }
 
-/// Runs the example with `model` and writes its files into `out`; returns a text summary.
+/// Runs the example with the model `model_of` gives for its parameters and writes its files
+/// into `out`; returns a text summary.
 ///
 /// # Errors
 ///
-/// When the integration fails or a file cannot be written.
-pub fn run_station(
-    model: &dyn RobeKaneModel,
+/// When the model cannot be made, the integration fails or a file cannot be written.
+pub fn run_station<M: SpeedState<18, 3>>(
+    model_of: impl Fn(&RobeKaneParameters) -> Result<M>,
     run: &StationRun,
     out: &Path,
     progress: Progress,
 ) -> Result<String> {
     let station = Station::example();
+    let model = model_of(&station.parameters)?;
     create_directory(out)?;
     let started = std::time::Instant::now();
-    let history = simulate_station(model, &station, run, progress)?;
+    let history = simulate_station(&model, &station, run, progress)?;
     let elapsed = started.elapsed();
     write_file(&out.join(files::CSV), station_csv(&station, &history))?;
     let attitude_path = out.join(files::ATTITUDE_PLOT);

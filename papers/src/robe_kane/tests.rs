@@ -16,12 +16,13 @@ use super::invariants::{
     angular_momentum, elastic_energy, energy, gravity_potential, jacobi_integral, kinetic_energy,
     kinetic_parts, rotation_123,
 };
-use super::output::{derivatives, model_for, parse_cases, run, Case};
+use super::output::{derivatives, parse_cases, run, Case};
 use super::station::{
     connector_stiffness, run_station, simulate_station, station_csv, Beam, Station, StationRun,
 };
 use super::*;
 use crate::tests::assert_within;
+use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
 
 /// The vectors file, relative to this crate.
 const VECTORS: &str = concat!(
@@ -645,7 +646,6 @@ fn the_report_prints_one_derivative_per_case() {
         assert_eq!(object.keys().collect::<Vec<_>>(), ["cases"]);
         let cases = object["cases"].as_array().unwrap();
         assert_eq!(cases.len(), vectors().len());
-        let model = model_for(gravity);
         for (printed, case) in cases.iter().zip(vectors()) {
             let printed = printed.as_object().unwrap();
             let mut keys: Vec<&String> = printed.keys().collect();
@@ -658,9 +658,18 @@ fn the_report_prints_one_derivative_per_case() {
                 .iter()
                 .map(|x| x.as_f64().unwrap())
                 .collect();
-            let expected = model
-                .derivative(&case.params, &case.orbit, &case.state_vector)
-                .unwrap();
+            let (orbit, state) = (&case.orbit, &case.state_vector);
+            let expected = match gravity {
+                Gravity::Paper => case
+                    .params
+                    .model::<RobeKanePaperGravity>()
+                    .and_then(|model| derivative(&model, orbit, state)),
+                Gravity::Potential => case
+                    .params
+                    .model::<RobeKanePotentialGravity>()
+                    .and_then(|model| derivative(&model, orbit, state)),
+            }
+            .unwrap();
             // serde_json's default float parser may be one ulp off the shortest printed form.
             for (printed, expected) in numbers.iter().zip(&expected) {
                 assert!(
@@ -694,7 +703,7 @@ fn the_report_reads_a_minimal_cases_file() {
     .to_string();
     let cases: Vec<Case> = parse_cases(&text).unwrap();
     assert_eq!(cases[0].orbit.radius_rate, 0.0);
-    let result = derivatives(&Reference::PAPER, &cases).unwrap();
+    let result = derivatives(|parameters| Ok(Reference::PAPER.model(*parameters)), &cases).unwrap();
     let difference = scaled_difference(
         &result.cases[0].derivative,
         &case.expected["linear_2_87_2_98"],
@@ -800,7 +809,8 @@ fn the_station_integrates_a_short_span() {
             absolute: 1e-10,
         },
     };
-    let history = simulate_station(&Reference::PAPER, &station, &run, Progress::Hidden).unwrap();
+    let model = Reference::PAPER.model(station.parameters);
+    let history = simulate_station(&model, &station, &run, Progress::Hidden).unwrap();
     let span = 0.01 * station.orbital_period();
     assert_within(
         *history.times.last().unwrap(),
@@ -847,7 +857,13 @@ fn the_station_report_writes_its_files() {
             absolute: 1e-10,
         },
     };
-    let summary = run_station(&Reference::PAPER, &run, &out, Progress::Hidden).unwrap();
+    let summary = run_station(
+        |parameters| Ok(Reference::PAPER.model(*parameters)),
+        &run,
+        &out,
+        Progress::Hidden,
+    )
+    .unwrap();
     assert!(summary.contains("max |p|"), "{summary}");
     for name in [
         super::station::files::CSV,
