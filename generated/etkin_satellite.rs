@@ -1165,6 +1165,28 @@ mod __lagrange_etkin_satellite {
                 &Self::characteristic_polynomial(self),
             )
         }
+        fn characteristic_factors(
+            &self,
+        ) -> ::std::vec::Vec<::std::vec::Vec<::core::primitive::f64>> {
+            let factors = Self::characteristic_factors(self);
+            ::std::vec![factors.0.to_vec(), factors.1.to_vec()]
+        }
+        fn small_parameter_forcing(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::lagrange_runtime::nalgebra::DVector<::core::primitive::f64>,
+                ::lagrange_runtime::nalgebra::DVector<::core::primitive::f64>,
+            ),
+        > {
+            let (cosine, sine) = Self::small_parameter_forcing(self);
+            ::core::option::Option::Some((
+                ::lagrange_runtime::nalgebra::DVector::from_column_slice(
+                    cosine.as_slice(),
+                ),
+                ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
+            ))
+        }
     }
     impl ::lagrange_runtime::Linearized<3, 6, 0> for super::EtkinSatellite {
         fn operating_point(

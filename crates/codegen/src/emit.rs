@@ -1560,6 +1560,27 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
                         }
                     });
                 }
+                // Under the same conditions as the inherent methods (`analysis_impl`).
+                if analysis.characteristic_factors.len() > 1 {
+                    let fields = (0..analysis.characteristic_factors.len()).map(syn::Index::from);
+                    items.push(quote! {
+                        fn characteristic_factors(&self) -> ::std::vec::Vec<::std::vec::Vec<#real>> {
+                            let factors = Self::characteristic_factors(self);
+                            ::std::vec![#(factors.#fields.to_vec()),*]
+                        }
+                    });
+                }
+                if analysis.forcing.is_some() {
+                    items.push(quote! {
+                        fn small_parameter_forcing(&self) -> ::core::option::Option<(::lagrange_runtime::nalgebra::DVector<#real>, ::lagrange_runtime::nalgebra::DVector<#real>)> {
+                            let (cosine, sine) = Self::small_parameter_forcing(self);
+                            ::core::option::Option::Some((
+                                ::lagrange_runtime::nalgebra::DVector::from_column_slice(cosine.as_slice()),
+                                ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
+                            ))
+                        }
+                    });
+                }
             }
             items
         }

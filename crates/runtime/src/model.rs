@@ -2,7 +2,7 @@
 //! offers of the linear analysis, so that general studies (sweeps, mode tables, charts) apply to
 //! any model without an adapter written per model.
 
-use nalgebra::{Complex, DMatrix, SMatrix};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix};
 
 use crate::analysis::{modes_from_eigenvalues, Mode};
 use crate::{Error, Linearized};
@@ -94,6 +94,20 @@ pub trait Model: Sized + Clone + Send + Sync {
     /// with their expressions; empty when it found none.
     fn characteristic_polynomial(&self) -> Vec<Named> {
         Vec::new()
+    }
+
+    /// The factors of [`Model::characteristic_polynomial`] over the rationals, when it has more
+    /// than one: each factor's coefficients, ascending in λ, lowest degree first (their product
+    /// is the polynomial). Empty when the derivation found no factorisation.
+    fn characteristic_factors(&self) -> Vec<Vec<f64>> {
+        Vec::new()
+    }
+
+    /// For a model with a `small_parameter` e: the forcing of [`Model::analysed_linear`] per unit
+    /// e, `(cosine, sine)` in `M q'' + C q' + K q = e (cosine cos ν + sine sin ν)` (ν the
+    /// independent variable or time). `None` for other models.
+    fn small_parameter_forcing(&self) -> Option<(DVector<f64>, DVector<f64>)> {
+        None
     }
 
     /// The analysed (nondimensional where the model declares scales) second-order system over

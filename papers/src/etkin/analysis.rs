@@ -1,4 +1,4 @@
-//! One parameter point through an [`EtkinModel`] and a [`Convention`]: the convention's linear
+//! One parameter point through a [`Model`] and a [`Convention`]: the convention's linear
 //! system, the roots of the two factors, the modal quantities of §8, the steady response to
 //! orbit ellipticity (§11), and cross-checks between the model's independent outputs.
 
@@ -12,7 +12,7 @@ use lagrange_runtime::{
     ModeKind, Model,
 };
 
-use super::{table_i, Convention, EtkinModel, Family, Satellite};
+use super::{characteristic_factors, forcing, table_i, Convention, Family, Satellite};
 
 /// The coefficients `[I, I1, I2, I3, I4, r]` of a model.
 ///
@@ -116,12 +116,12 @@ impl ConventionSystem {
     /// # Errors
     ///
     /// When the paper's matrices are not symmetric under `α ↔ β` or not finite.
-    pub fn new<M: EtkinModel>(model: &M, convention: Convention) -> Result<ConventionSystem> {
+    pub fn new<M: Model>(model: &M, convention: Convention) -> Result<ConventionSystem> {
         let parameters = with_parameters_of::<Satellite, _>(model)?;
         let coefficients = convention.coefficients(coefficient_values(model)?, &parameters);
-        let (forcing_cos, forcing_sin) = model.forcing();
+        let (forcing_cos, forcing_sin) = forcing(model)?;
         let ((mass, damping, stiffness), factors) = match convention {
-            Convention::Consistent => (analysed_matrices(model)?, model.characteristic_factors()),
+            Convention::Consistent => (analysed_matrices(model)?, characteristic_factors(model)?),
             Convention::Paper => {
                 let (mass, damping, stiffness) = section5_matrices(&coefficients);
                 (
@@ -371,7 +371,7 @@ pub struct PointAnalysis {
 /// # Errors
 ///
 /// As [`ConventionSystem::new`].
-pub fn table_i_system<M: EtkinModel>(
+pub fn table_i_system<M: Model>(
     b_over_a: f64,
     r: f64,
     convention: Convention,
@@ -387,7 +387,7 @@ pub fn table_i_system<M: EtkinModel>(
 /// # Errors
 ///
 /// When the coefficients are not named `i, i1, i2, i3, i4, r` in order, or a numeric step fails.
-pub fn analyse_point<M: EtkinModel>(
+pub fn analyse_point<M: Model>(
     b_over_a: f64,
     r: f64,
     convention: Convention,
@@ -424,7 +424,7 @@ pub fn analyse_point<M: EtkinModel>(
     let (model_mass, model_damping, model_stiffness) = analysed_matrices(&model)?;
     let model_coefficients = coefficient_values(&model)?;
     let (form_mass, form_damping, form_stiffness) = section5_matrices(&model_coefficients);
-    let (model_cos, model_sin) = model.forcing();
+    let (model_cos, model_sin) = forcing(&model)?;
     let [i, i1, ..] = model_coefficients;
     let form_sin = 2.0 * Vector3::new(i, i1, i1);
     let scale = model_mass
@@ -446,7 +446,7 @@ pub fn analyse_point<M: EtkinModel>(
         Convention::Consistent => {
             let (split_symmetric, split_antisymmetric) =
                 symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
-            let (model_symmetric, model_antisymmetric) = model.characteristic_factors();
+            let (model_symmetric, model_antisymmetric) = characteristic_factors(&model)?;
             let split = coefficient_distance(&monic(&model_symmetric), &monic(&split_symmetric))
                 .max(coefficient_distance(
                     &monic(&model_antisymmetric),

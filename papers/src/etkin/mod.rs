@@ -2,8 +2,8 @@
 //! the modes of the body with two hinged, damped stabilizer rods (the paper's Table I and
 //! Figs. 3.2–3.3) and the steady response to orbit ellipticity (Figs. 3.4–3.5).
 //!
-//! Everything is written against [`EtkinModel`] (`lagrange_runtime::Model` and the forcing and
-//! factors it lacks), so the same report runs on [`Reference`], an independent hand
+//! Everything is written against `lagrange_runtime::Model` (its forcing and factors through
+//! [`forcing`] and [`characteristic_factors`]), so the same report runs on [`Reference`], an independent hand
 //! implementation of `shared/reference/etkin-model.md` §5–§11 (the oracle of the tests), and on
 //! the type `cargo xtask generate` derives from the energies ([`Satellite`],
 //! `lagrange_models::EtkinSatellite`), whose struct is also the parameters by name.
@@ -28,6 +28,7 @@ pub use study::*;
 
 use std::f64::consts::{LN_2, TAU};
 
+use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::nalgebra::Vector3;
 use lagrange_runtime::Model;
 use serde::Serialize;
@@ -158,26 +159,52 @@ impl Family {
     }
 }
 
-/// The satellite's pitch-plane model as the report needs it: a [`Model`] whose coordinates are
-/// `(θ, α, β)`, whose coefficients are `i, i1, i2, i3, i4, r` (Etkin's `I, I1 … I4` divided by
-/// `B_b`, and `r = c/(n0 B_b)`) and whose analysed equations are `M q'' + C q' + K q
-/// = e (f_cos cos ν + f_sin sin ν)` in the true anomaly ν, divided by `n0² B_b` (§5–§6), with
-/// what `Model` does not offer: the forcing and the factors of the characteristic polynomial.
-pub trait EtkinModel: Model {
-    /// The forcing per unit `e`, `(f_cos, f_sin)`, of the analysed equations.
-    fn forcing(&self) -> (Vector3<f64>, Vector3<f64>);
-
-    /// The factors of the characteristic polynomial, ascending powers: the quadratic of the
-    /// symmetric mode and the quartic of the antisymmetric modes.
-    fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]);
+/// The satellite's pitch-plane model is a [`Model`] whose coordinates are `(θ, α, β)`, whose
+/// coefficients are `i, i1, i2, i3, i4, r` (Etkin's `I, I1 … I4` divided by `B_b`, and
+/// `r = c/(n0 B_b)`) and whose analysed equations are `M q'' + C q' + K q
+/// = e (f_cos cos ν + f_sin sin ν)` in the true anomaly ν, divided by `n0² B_b` (§5–§6). This is
+/// its forcing per unit `e`, `(f_cos, f_sin)` ([`Model::small_parameter_forcing`]).
+///
+/// # Errors
+///
+/// When the model has no small parameter or not three coordinates.
+pub fn forcing<M: Model>(model: &M) -> Result<(Vector3<f64>, Vector3<f64>)> {
+    let (cosine, sine) = model
+        .small_parameter_forcing()
+        .with_context(|| format!("`{}` has no small parameter", M::model_name()))?;
+    ensure!(
+        cosine.len() == 3 && sine.len() == 3,
+        "`{}` is not a pitch-plane model of three coordinates",
+        M::model_name()
+    );
+    Ok((
+        Vector3::from_column_slice(cosine.as_slice()),
+        Vector3::from_column_slice(sine.as_slice()),
+    ))
 }
 
-impl EtkinModel for Satellite {
-    fn forcing(&self) -> (Vector3<f64>, Vector3<f64>) {
-        self.small_parameter_forcing()
-    }
-
-    fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
-        Satellite::characteristic_factors(self)
+/// The factors of its characteristic polynomial ([`Model::characteristic_factors`]), ascending
+/// powers: the quadratic of the symmetric mode and the quartic of the antisymmetric modes.
+///
+/// # Errors
+///
+/// When the model's polynomial does not factor so.
+pub fn characteristic_factors<M: Model>(model: &M) -> Result<([f64; 3], [f64; 5])> {
+    match model.characteristic_factors().as_slice() {
+        [quadratic, quartic] => Ok((
+            quadratic
+                .as_slice()
+                .try_into()
+                .context("the first factor is not a quadratic")?,
+            quartic
+                .as_slice()
+                .try_into()
+                .context("the second factor is not a quartic")?,
+        )),
+        factors => bail!(
+            "the characteristic polynomial of `{}` has {} factors, not a quadratic and a quartic",
+            M::model_name(),
+            factors.len()
+        ),
     }
 }

@@ -5,10 +5,10 @@
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
 use lagrange_runtime::cofactor_characteristic_polynomial;
-use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
+use lagrange_runtime::nalgebra::{Complex, DVector, Matrix3, Vector3};
 use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
 
-use super::{EtkinModel, Satellite};
+use super::Satellite;
 
 /// The consistent linear pitch-plane equations of the reference document, from the parameters
 /// (the generated struct's fields, by name: no code of the generated model is used).
@@ -185,14 +185,18 @@ impl Model for Reference {
     fn time_scale(&self) -> f64 {
         1.0 / self.parameters.n0
     }
-}
 
-impl EtkinModel for Reference {
-    fn forcing(&self) -> (Vector3<f64>, Vector3<f64>) {
-        Reference::forcing(self)
+    /// §7's factors: the symmetric quadratic and the antisymmetric quartic.
+    fn characteristic_factors(&self) -> Vec<Vec<f64>> {
+        let (quadratic, quartic) = self.section7_factors();
+        vec![quadratic.to_vec(), quartic.to_vec()]
     }
 
-    fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
-        self.section7_factors()
+    fn small_parameter_forcing(&self) -> Option<(DVector<f64>, DVector<f64>)> {
+        let (cosine, sine) = Reference::forcing(self);
+        Some((
+            DVector::from_column_slice(cosine.as_slice()),
+            DVector::from_column_slice(sine.as_slice()),
+        ))
     }
 }

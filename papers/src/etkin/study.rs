@@ -6,11 +6,11 @@ use std::fmt::Write as _;
 use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{refined_maxima, tracked_branches, zeros_on_grid};
+use lagrange_runtime::{refined_maxima, tracked_branches, zeros_on_grid, Model};
 use lagrange_study::{csv_field, grid_pairs, in_parallel};
 
 use super::{
-    analyse_point, least_damped, table_i_system, Convention, EtkinModel, Family, ModalQuantities,
+    analyse_point, least_damped, table_i_system, Convention, Family, ModalQuantities,
     PointAnalysis, TABLE_I_B_OVER_A, TABLE_I_R,
 };
 
@@ -40,7 +40,7 @@ pub fn response_b_over_a_values() -> Vec<f64> {
 /// # Errors
 ///
 /// When a point's analysis fails.
-pub fn run_table<M: EtkinModel>(
+pub fn run_table<M: Model>(
     convention: Convention,
     progress: &ProgressBar,
 ) -> Result<Vec<PointAnalysis>> {
@@ -79,7 +79,7 @@ pub struct DampingSweep {
 }
 
 /// The least-damped mode of each family at one `(b/a, r)`.
-fn least_damped_pair<M: EtkinModel>(
+fn least_damped_pair<M: Model>(
     b_over_a: f64,
     r: f64,
     convention: Convention,
@@ -118,7 +118,7 @@ fn number_branches(points: &mut [SweepPoint]) {
 /// # Errors
 ///
 /// When a point's roots cannot be computed.
-pub fn run_damping_sweeps<M: EtkinModel>(
+pub fn run_damping_sweeps<M: Model>(
     convention: Convention,
     progress: &ProgressBar,
 ) -> Result<Vec<DampingSweep>> {
@@ -160,7 +160,7 @@ pub struct ResponseSweep {
 }
 
 /// `(|θ0/e|, |α0/e|)` at one Table I point, `None` where the response does not exist.
-fn amplitudes<M: EtkinModel>(
+fn amplitudes<M: Model>(
     b_over_a: f64,
     r: f64,
     convention: Convention,
@@ -174,7 +174,7 @@ fn amplitudes<M: EtkinModel>(
 /// # Errors
 ///
 /// When a point's response cannot be computed.
-pub fn run_response_sweep<M: EtkinModel>(
+pub fn run_response_sweep<M: Model>(
     convention: Convention,
     progress: &ProgressBar,
 ) -> Result<ResponseSweep> {
@@ -236,7 +236,7 @@ pub struct Resonances {
 
 /// The local maxima of one amplitude curve, refined on the model. A grid point where the
 /// response does not exist (an exact resonance) is a peak of infinite amplitude.
-fn peaks_of<M: EtkinModel>(
+fn peaks_of<M: Model>(
     grid: &[f64],
     curve: &[Option<f64>],
     r: f64,
@@ -259,7 +259,7 @@ fn peaks_of<M: EtkinModel>(
 /// # Errors
 ///
 /// When the sweep is not over [`TABLE_I_R`] or a model evaluation fails.
-pub fn find_resonances<M: EtkinModel>(
+pub fn find_resonances<M: Model>(
     convention: Convention,
     sweep: &ResponseSweep,
 ) -> Result<Resonances> {
@@ -315,7 +315,7 @@ pub struct Anchors {
 /// # Errors
 ///
 /// When a model evaluation fails or the response at the anchor does not exist.
-pub fn anchors<M: EtkinModel>(convention: Convention) -> Result<Anchors> {
+pub fn anchors<M: Model>(convention: Convention) -> Result<Anchors> {
     let at_anchor = least_damped_pair::<M>(ANCHOR_B_OVER_A, ANCHOR_R, convention)?;
     let least_damped_orbits_to_half = at_anchor
         .least_damped_antisymmetric

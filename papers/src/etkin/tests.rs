@@ -963,7 +963,7 @@ fn conventions_have_names_and_constants() {
     assert_eq!(parameters.a_b, parameters.c_b);
 }
 
-// The generated code against the oracle, through the same traits (`Model`, `EtkinModel`), at
+// The generated code against the oracle, through the same trait (`Model`), at
 // Table I points and at points away from them.
 
 /// The parameter sets compared: Table I points, and two far from them (A_b ≠ C_b, other mass
@@ -1046,8 +1046,9 @@ fn generated_model_matches_the_reference() {
                 "{name}: {value} vs {wanted}"
             );
         }
-        let (cosine, sine) = generated.forcing();
-        let (expected_cosine, expected_sine) = reference.forcing();
+        // Both through `Model`: the generated code's trait methods and the oracle's.
+        let (cosine, sine) = forcing(&generated).unwrap();
+        let (expected_cosine, expected_sine) = forcing(&reference).unwrap();
         let forcing_scale = 1e-12 * expected_sine.amax();
         assert!(
             (cosine - expected_cosine).amax() <= forcing_scale,
@@ -1065,7 +1066,7 @@ fn generated_model_matches_the_reference() {
             .collect();
         let expected = reference.characteristic_polynomial();
         assert_each_within(&polynomial, &expected, 1e-10 * largest(&expected), "λ^k");
-        let (quadratic, quartic) = EtkinModel::characteristic_factors(&generated);
+        let (quadratic, quartic) = characteristic_factors(&generated).unwrap();
         let (expected_quadratic, expected_quartic) = reference.section7_factors();
         for (value, wanted) in monic(&quadratic).iter().zip(monic(&expected_quadratic)) {
             assert_scaled(
