@@ -1970,7 +1970,26 @@ fn lower(raw: RawModel) -> syn::Result<Model> {
                     place: Place::Period,
                     dependencies: Dependencies::default(),
                 };
-                period = Some(lowering.lower(value));
+                let lowered = lowering.lower(value);
+                // A constant period is checked here, where its token is; one that depends on
+                // parameters is checked at run time (`floquet_of`). The lowered value is as
+                // written, so its depth is bounded by `MAX_NESTING`.
+                if lowered
+                    .symbols()
+                    .iter()
+                    .all(|symbol| matches!(symbol, Symbol::Pi))
+                {
+                    let constant = lowered.eval(&|_| f64::NAN);
+                    if !(constant.is_finite() && constant > 0.0) {
+                        ctxt.error_spanned(
+                            value,
+                            format!(
+                                "the period is the constant {constant}; a period must be positive"
+                            ),
+                        );
+                    }
+                }
+                period = Some(lowered);
             }
             RawSection::SmallParameter { value, .. } => {
                 let parameter = match value {

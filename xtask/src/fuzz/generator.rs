@@ -87,10 +87,26 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
         let mut labels = Vec::new();
         let mut expect = Expect::Success;
         let count = if generator.rng.random_bool(0.2) { 2 } else { 1 };
+        let mut off_equilibrium = false;
         for _ in 0..count {
             let (label, this) = generator.mutate(&mut spec);
+            off_equilibrium |= label == "not an equilibrium";
             labels.push(label);
             expect = expect.and(this);
+        }
+        // A point off equilibrium is an error only where it is linearised about: not with
+        // `operating_point { none }`, and not with periodic coefficients, where it is a
+        // reference motion whose residual forces the linear system.
+        let unlinearised = spec
+            .operating_point
+            .as_ref()
+            .is_some_and(|entries| entries.first().map(String::as_str) == Some("none"));
+        let periodic = spec
+            .extra
+            .iter()
+            .any(|section| section.starts_with("period"));
+        if off_equilibrium && expect == Expect::Error && (unlinearised || periodic) {
+            expect = Expect::Any;
         }
         if spec.analysis && expect == Expect::Success {
             expect = Expect::Any;
@@ -1433,7 +1449,12 @@ impl<'a> Generator<'a> {
                     "{parameter} * (1 + cos(2 * t)) * {first}.powi(2) / 2"
                 ));
                 spec.extra.push(period.clone());
-                (format!("periodic: {period}"), Expect::Any)
+                let expect = if period == "period = 0;" {
+                    Expect::LanguageError
+                } else {
+                    Expect::Any
+                };
+                (format!("periodic: {period}"), expect)
             }
             28 => {
                 spec.operating_point = Some(vec!["none".into()]);
