@@ -65,22 +65,25 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
     .unwrap();
     std::fs::write(
         directory.join("src/machines/mod.rs"),
-        "mod cart;\npub use cart::Cart;\n",
+        "mod cart;\npub use cart::{Cart, UndampedCart};\n",
     )
     .unwrap();
     std::fs::write(
         directory.join("src/machines/cart.rs"),
         r#"lagrange_runtime::model! {
-    /// A cart on a spring with a damper, pushed by a force.
-    pub struct Cart;
     coordinates { x }
     parameters { m, k, c }
     inputs { push }
     kinetic = m / 2 * x.dot().powi(2);
     potential = k / 2 * x.powi(2);
-    dissipation = c / 2 * x.dot().powi(2);
     forces { x: push }
     operating_point { x = 0 }
+    /// A cart on a spring with a damper, pushed by a force.
+    pub struct Cart {
+        dissipation = c / 2 * x.dot().powi(2);
+    }
+    /// The same cart without its damper.
+    pub struct UndampedCart {}
 }
 "#,
     )
@@ -88,12 +91,13 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
 
     let generated = cargo_lagrange(&directory, &["generate"]);
     assert!(
-        String::from_utf8_lossy(&generated.stdout).contains("2 models, generated/ written"),
+        String::from_utf8_lossy(&generated.stdout).contains("3 models, generated/ written"),
         "{}",
         String::from_utf8_lossy(&generated.stdout)
     );
     assert!(
         directory.join("generated/cart.rs").is_file()
+            && directory.join("generated/undamped_cart.rs").is_file()
             && directory.join("generated/draft.rs").is_file()
     );
     cargo_lagrange(&directory, &["generate", "--check"]);
@@ -103,6 +107,12 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
         String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart"]).stdout).into_owned();
     assert!(shown.contains("[x] = push - k*x - c*x.dot()"), "{shown}");
     assert!(shown.contains("[x, x] = k"), "K0: {shown}");
+    // A variant of the same `model!`: the shared sections without the damper.
+    let undamped =
+        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "UndampedCart"]).stdout)
+            .into_owned();
+    assert!(undamped.contains("[x] = push - k*x"), "{undamped}");
+    assert!(!undamped.contains("x.dot()"), "{undamped}");
     let latex =
         String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart", "--latex"]).stdout)
             .into_owned();
