@@ -84,7 +84,7 @@ pub fn figures() -> Result<()> {
     }
     // The DeBra–Delp chart, from the general study (`cargo lagrange study`).
     let study = lagrange_study_arguments(&scratch.join("debra-delp"));
-    cargo_lagrange::study::run(&workspace, &study)?;
+    cargo_lagrange::study::run(&workspace, &study, crate::FAMILIES)?;
     let copies = [
         (
             "bainum/fig2_length_against_stiffness.png",

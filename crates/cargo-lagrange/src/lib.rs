@@ -158,7 +158,7 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
             manifest_path,
         } => {
             let root = workspace_of(manifest_path.as_deref())?;
-            study::run(&root, &study)
+            study::run(&root, &study, built)
         }
         Command::GenerateChild {
             root,
@@ -170,7 +170,7 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
             model,
             format,
             out,
-        } => show::child(&root, &model, &format, &out),
+        } => show::child(&root, &model, &format, &out, built),
     }
 }
 

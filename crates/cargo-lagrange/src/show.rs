@@ -60,7 +60,13 @@ pub fn show(root: &Path, name: &str, format: Format) -> Result<String> {
 /// # Errors
 ///
 /// Failing to write OUT.
-pub fn child(root: &Path, name: &str, format: &str, out: &Path) -> Result<()> {
+pub fn child(
+    root: &Path,
+    name: &str,
+    format: &str,
+    out: &Path,
+    built: crate::generate::Built,
+) -> Result<()> {
     let format = match format {
         "latex" => Format::Latex,
         _ => Format::Text,
@@ -71,7 +77,7 @@ pub fn child(root: &Path, name: &str, format: &str, out: &Path) -> Result<()> {
         .stack_size(crate::generate::DERIVATION_STACK)
         .spawn(move || {
             lagrange_codegen::hold_symbolica_lock();
-            render(&root, &name, format)
+            render(&root, &name, format, built)
         })
         .context("starting the derivation thread")?
         .join()
@@ -82,14 +88,19 @@ pub fn child(root: &Path, name: &str, format: &str, out: &Path) -> Result<()> {
     std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))
 }
 
-/// The text of model `name` of the workspace at `root`, derived in this process (which must be
-/// the only one running Symbolica).
+/// The text of model `name` of the workspace at `root` (declared in its sources or among
+/// `built`), derived in this process (which must be the only one running Symbolica).
 ///
 /// # Errors
 ///
 /// An unknown model (the known ones listed), or a derivation error naming the model's source.
-pub fn render(root: &Path, name: &str, format: Format) -> Result<String> {
-    let models = find_models(root, crate::generate::NONE)?;
+pub fn render(
+    root: &Path,
+    name: &str,
+    format: Format,
+    built: crate::generate::Built,
+) -> Result<String> {
+    let models = find_models(root, built)?;
     let found = models.named(name, root)?;
     let model = &found.model;
     let failed = |error: lagrange_codegen::DerivationError| {
@@ -132,11 +143,44 @@ mod tests {
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
     }
 
+    /// A model built in code is shown when the generator that builds it is passed (the
+    /// workspace's xtask passes its families), with the chain's textbook
+    /// `M₁₂ = (m₂ + m₃) l₁ l₂ cos(θ₁ − θ₂)`; without it, the name is unknown.
+    #[test]
+    fn models_built_in_code_are_shown_with_their_generator() {
+        let families = crate::generate::Built {
+            label: "lagrange_families",
+            models: lagrange_families::workspace_models,
+        };
+        let text = render(&workspace(), "PendulumChain3", Format::Text, families).unwrap();
+        assert!(
+            text.contains("[theta1, theta2] = cos(theta1 - theta2)*(m2 + m3)*l1*l2"),
+            "{text}"
+        );
+        let error = render(
+            &workspace(),
+            "PendulumChain3",
+            Format::Text,
+            crate::generate::NONE,
+        )
+        .unwrap_err();
+        assert!(
+            error.to_string().contains("no model `PendulumChain3`"),
+            "{error}"
+        );
+    }
+
     /// The double pendulum as a textbook writes it: `M₁₂ = m₂ l₁ l₂ cos(θ₁ − θ₂)`, in text and
     /// LaTeX, with the linearisation and its analysis after it.
     #[test]
     fn the_double_pendulum_shows_its_textbook_equations() {
-        let text = render(&workspace(), "DoublePendulum", Format::Text).unwrap();
+        let text = render(
+            &workspace(),
+            "DoublePendulum",
+            Format::Text,
+            crate::generate::NONE,
+        )
+        .unwrap();
         assert!(
             text.contains("[theta1, theta2] = cos(theta1 - theta2)*m2*l1*l2"),
             "{text}"
@@ -146,7 +190,13 @@ mod tests {
             text.contains("dimensional linear equations M q'' + C q' + K q = 0"),
             "{text}"
         );
-        let latex = render(&workspace(), "DoublePendulum", Format::Latex).unwrap();
+        let latex = render(
+            &workspace(),
+            "DoublePendulum",
+            Format::Latex,
+            crate::generate::NONE,
+        )
+        .unwrap();
         assert!(latex.contains("M_{\\theta_{1},\\theta_{2}} &= \\cos\\left(\\theta_{1} - \\theta_{2}\\right) \\, m_{2} \\, l_{1} \\, l_{2}"), "{latex}");
         assert!(
             latex.contains(
@@ -164,9 +214,14 @@ mod tests {
     /// An unknown model lists the models there are.
     #[test]
     fn an_unknown_model_lists_the_known_ones() {
-        let error = render(&workspace(), "DoublePendulm", Format::Text)
-            .unwrap_err()
-            .to_string();
+        let error = render(
+            &workspace(),
+            "DoublePendulm",
+            Format::Text,
+            crate::generate::NONE,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             error.contains("no model `DoublePendulm`") && error.contains("DoublePendulum, "),
             "{error}"

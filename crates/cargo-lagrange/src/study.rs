@@ -306,14 +306,19 @@ fn forwarded(arguments: &lagrange_study::StudyArgs) -> Vec<std::ffi::OsString> {
     out
 }
 
-/// Runs the study of `arguments.model` in the workspace at `root`.
+/// Runs the study of `arguments.model` in the workspace at `root` (declared in its sources or
+/// among `built`).
 ///
 /// # Errors
 ///
 /// An unknown model, a model the runner cannot name, a crate on another `lagrange-runtime`, a
 /// build failure, or the study's own errors.
-pub fn run(root: &Path, arguments: &lagrange_study::StudyArgs) -> Result<()> {
-    let found = find_models(root, crate::generate::NONE)?;
+pub fn run(
+    root: &Path,
+    arguments: &lagrange_study::StudyArgs,
+    built: crate::generate::Built,
+) -> Result<()> {
+    let found = find_models(root, built)?;
     let model = found.named(&arguments.model, root)?;
     let file_of = |source: &str| -> Option<PathBuf> {
         let (path, line) = source.rsplit_once(':')?;
