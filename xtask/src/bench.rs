@@ -10,6 +10,8 @@
 //! reported as stopped past it. Results go to stdout as a table (or JSON with `--json`) and to
 //! `target/bench/results.md`.
 
+mod harness;
+
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -339,19 +341,14 @@ fn compile_and_time(
         }
         std::fs::write(
             &build_script,
-            format!(
-                "//! Links CasADi's right-hand side (compiled by `cargo xtask bench`).\nfn main() {{\n    println!(\"cargo:rustc-link-search=native={}\");\n    println!(\"cargo:rustc-link-lib=static=casadi_rhs\");\n    println!(\"cargo:rerun-if-changed={}\");\n}}\n",
-                library.display(),
-                archive.display()
-            ),
+            harness::harness_build_script(&library, &archive),
         )?;
     }
     let runtime = workspace().join("crates").join("runtime").canonicalize()?;
-    let manifest = format!(
-        "[package]\nname = \"lagrange-bench-rhs\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.release]\nopt-level = 3\ncodegen-units = 1\n",
-        runtime.display().to_string()
-    );
-    std::fs::write(crate_dir.join("Cargo.toml"), manifest)?;
+    std::fs::write(
+        crate_dir.join("Cargo.toml"),
+        harness::harness_manifest(&runtime),
+    )?;
     if !crate_dir.join("Cargo.lock").exists() {
         // The workspace's own lock, so the same crate versions are built.
         std::fs::copy(workspace().join("Cargo.lock"), crate_dir.join("Cargo.lock"))?;
@@ -364,166 +361,10 @@ fn compile_and_time(
             .join("hand_chain.rs"),
         crate_dir.join("src").join("hand_chain.rs"),
     )?;
-    let fields: String = (1..=n)
-        .map(|i| {
-            format!(
-                "m{i}: {:.3}, l{i}: {:.3}, c{i}: {:.3}, ",
-                1.0 + 0.1 * i as f64,
-                0.5 + 0.05 * i as f64,
-                0.01 * i as f64
-            )
-        })
-        .collect();
-    let list = |value: &dyn Fn(f64) -> f64| {
-        (1..=n)
-            .map(|i| format!("{:.3}", value(i as f64)))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let (masses, lengths, dampers) = (
-        list(&|i| 1.0 + 0.1 * i),
-        list(&|i| 0.5 + 0.05 * i),
-        list(&|i| 0.01 * i),
-    );
-    let nx = 2 * n;
-    // CasADi's function, called through its C interface (`casadi_int` is `long long`); its
-    // parameters are (g, masses, lengths, dampers), as `bench/peers/casadi_chain.py` declares.
-    let casadi_parameters = format!("vec![9.81, {masses}, {lengths}, {dampers}]");
-    let (casadi_module, casadi_check, casadi_timed) = if casadi_source.is_some() {
-        (
-            r#"
-/// CasADi's right-hand side: its generated C code, linked by the build script.
-mod casadi {
-    extern "C" {
-        fn rhs(arg: *const *const f64, res: *const *mut f64, iw: *mut i64, w: *mut f64, mem: i32) -> i32;
-        fn rhs_work(sz_arg: *mut i64, sz_res: *mut i64, sz_iw: *mut i64, sz_w: *mut i64) -> i32;
-    }
-
-    pub struct Rhs {
-        iw: Vec<i64>,
-        w: Vec<f64>,
-        parameters: Vec<f64>,
-        out: Vec<f64>,
-    }
-
-    impl Rhs {
-        pub fn new(parameters: Vec<f64>, outputs: usize) -> Self {
-            let (mut arg, mut res, mut iw, mut w) = (0, 0, 0, 0);
-            assert_eq!(unsafe { rhs_work(&mut arg, &mut res, &mut iw, &mut w) }, 0);
-            Self { iw: vec![0; iw as usize + 1], w: vec![0.0; w as usize + 1], parameters, out: vec![0.0; outputs] }
-        }
-
-        pub fn call(&mut self, state: &[f64]) -> &[f64] {
-            let arg = [state.as_ptr(), self.parameters.as_ptr()];
-            let res = [self.out.as_mut_ptr()];
-            let status = unsafe { rhs(arg.as_ptr(), res.as_ptr(), self.iw.as_mut_ptr(), self.w.as_mut_ptr(), 0) };
-            assert_eq!(status, 0, "CasADi's rhs failed");
-            &self.out
-        }
-    }
-}
-"#
-            .to_string(),
-            format!(
-                "let by_casadi = casadi::Rhs::new({casadi_parameters}, {nx}).call(state.as_slice()).to_vec();\n        for i in 0..{nx} {{\n            let scale = generated.amax().max(1.0);\n            assert!((generated[i] - by_casadi[i]).abs() <= 1e-9 * scale, \"CasADi's right-hand side disagrees at {{i}}\");\n        }}"
-            ),
-            format!(
-                "{{\n            let mut casadi = casadi::Rhs::new({casadi_parameters}, {nx});\n            Some(move |state: &SVector<f64, {nx}>| casadi.call(state.as_slice())[{nx} - 1])\n        }}"
-            ),
-        )
-    } else {
-        (
-            String::new(),
-            String::new(),
-            format!("None::<fn(&SVector<f64, {nx}>) -> f64>"),
-        )
-    };
-    let main = format!(
-        r#"//! Times the generated right-hand side of the {n}-link chain and the hand-written closed
-//! form's. Generated by `cargo xtask bench`.
-include!("model.rs");
-mod hand {{
-    include!("hand_chain.rs");
-}}
-
-use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::StateSpace;
-
-{casadi_module}
-/// Median ns per call of each of two or three functions over 31 batches, their batches
-/// interleaved so that all see the same machine (a shared host's speed drifts), each call at a
-/// new pseudo-random state (so nothing is constant-folded or cached), and a checksum that keeps
-/// the results alive.
-fn time_all(
-    mut first: impl FnMut(&SVector<f64, {nx}>) -> f64,
-    mut second: impl FnMut(&SVector<f64, {nx}>) -> f64,
-    mut third: Option<impl FnMut(&SVector<f64, {nx}>) -> f64>,
-) -> ([f64; 3], f64) {{
-    let mut state = SVector::<f64, {nx}>::from_fn(|i, _| 0.1 + 0.01 * i as f64);
-    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
-    let calls = (2_000_000 / ({n} * {n})).max(2_000);
-    let mut batches = [Vec::new(), Vec::new(), Vec::new()];
-    let mut checksum = 0.0;
-    let count = if third.is_some() {{ 3 }} else {{ 2 }};
-    for _ in 0..31 {{
-        for (which, batch) in batches.iter_mut().enumerate().take(count) {{
-            let started = std::time::Instant::now();
-            for _ in 0..calls {{
-                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                let index = (seed >> 33) as usize % {nx};
-                state[index] = ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
-                let state = std::hint::black_box(&state);
-                checksum += match (which, third.as_mut()) {{
-                    (0, _) => first(state),
-                    (1, _) => second(state),
-                    (_, Some(third)) => third(state),
-                    (_, None) => 0.0,
-                }};
-            }}
-            batch.push(started.elapsed().as_secs_f64() * 1e9 / calls as f64);
-        }}
-    }}
-    let median = |batch: &mut Vec<f64>| {{
-        batch.sort_by(f64::total_cmp);
-        batch.get(batch.len() / 2).copied().unwrap_or(f64::NAN)
-    }};
-    let [mut a, mut b, mut c] = batches;
-    ([median(&mut a), median(&mut b), median(&mut c)], checksum)
-}}
-
-fn main() {{
-    let model = PendulumChain{n} {{ g: 9.81, {fields} }};
-    let hand = hand::HandChain::<{n}> {{ g: 9.81, masses: [{masses}], lengths: [{lengths}], dampers: [{dampers}] }};
-    let input = SVector::<f64, {n}>::zeros();
-    let torque = [0.0; {n}];
-    let split = |state: &SVector<f64, {nx}>| -> ([f64; {n}], [f64; {n}]) {{
-        (std::array::from_fn(|i| state[i]), std::array::from_fn(|i| state[{n} + i]))
-    }};
-    // They must agree before any is timed.
-    for k in 0..5 {{
-        let state = SVector::<f64, {nx}>::from_fn(|i, _| ((i * 7 + k * 3) % 11) as f64 * 0.2 - 1.0);
-        let generated = model.rhs(0.0, &state, &input).unwrap();
-        let (q, q_dot) = split(&state);
-        let by_hand = hand.accelerations(&q, &q_dot, &torque).unwrap();
-        for i in 0..{n} {{
-            let scale = generated.amax().max(1.0);
-            assert!((generated[{n} + i] - by_hand[i]).abs() <= 1e-9 * scale, "the hand-written chain disagrees at {{i}}");
-        }}
-        {casadi_check}
-    }}
-    let ([generated_ns, hand_ns, casadi_ns], checksum) = time_all(
-        |state| model.rhs(0.0, state, &input).unwrap()[{nx} - 1],
-        |state| {{
-            let (q, q_dot) = split(state);
-            hand.accelerations(&q, &q_dot, &torque).unwrap()[{n} - 1]
-        }},
-        {casadi_timed},
-    );
-    println!("{{}} {{}} {{}} {{}} {{}}", generated_ns, hand_ns, hand.operations(), checksum, casadi_ns);
-}}
-"#
-    );
-    std::fs::write(crate_dir.join("src").join("main.rs"), main)?;
+    std::fs::write(
+        crate_dir.join("src").join("main.rs"),
+        harness::harness_main(n, casadi_source.is_some()),
+    )?;
     let target = directory.join("rhs-target");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let build = |quiet: bool| -> Result<f64> {
