@@ -270,3 +270,173 @@ pub(super) fn harness_manifest(runtime: &Path) -> String {
         runtime.display().to_string()
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    /// The names of a file's items, nested modules' included, as `kind name`.
+    fn item_names(file: &syn::File) -> BTreeSet<String> {
+        fn walk(items: &[syn::Item], names: &mut BTreeSet<String>) {
+            for item in items {
+                match item {
+                    syn::Item::Fn(function) => {
+                        names.insert(format!("fn {}", function.sig.ident));
+                    }
+                    syn::Item::Mod(module) => {
+                        names.insert(format!("mod {}", module.ident));
+                        if let Some((_, items)) = &module.content {
+                            walk(items, names);
+                        }
+                    }
+                    syn::Item::Struct(structure) => {
+                        names.insert(format!("struct {}", structure.ident));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let mut names = BTreeSet::new();
+        walk(&file.items, &mut names);
+        names
+    }
+
+    /// The field names of the `PendulumChain3 { … }` struct expression in `main`.
+    fn model_fields(file: &syn::File) -> Vec<String> {
+        struct Finder(Vec<Vec<String>>);
+        impl<'a> syn::visit::Visit<'a> for Finder {
+            fn visit_expr_struct(&mut self, expression: &'a syn::ExprStruct) {
+                if expression.path.is_ident("PendulumChain3") {
+                    self.0.push(
+                        expression
+                            .fields
+                            .iter()
+                            .map(|field| match &field.member {
+                                syn::Member::Named(name) => name.to_string(),
+                                syn::Member::Unnamed(index) => index.index.to_string(),
+                            })
+                            .collect(),
+                    );
+                }
+                syn::visit::visit_expr_struct(self, expression);
+            }
+        }
+        let mut finder = Finder(Vec::new());
+        syn::visit::Visit::visit_file(&mut finder, file);
+        assert_eq!(finder.0.len(), 1, "one PendulumChain3 {{ … }} expected");
+        finder.0.remove(0)
+    }
+
+    /// Every `println!` of a file: its format string and its arguments, as source text.
+    fn printed_lines(file: &syn::File) -> Vec<(String, Vec<String>)> {
+        struct Finder(Vec<(String, Vec<String>)>);
+        impl<'a> syn::visit::Visit<'a> for Finder {
+            fn visit_macro(&mut self, invocation: &'a syn::Macro) {
+                if invocation.path.is_ident("println") {
+                    let arguments = invocation
+                        .parse_body_with(
+                            syn::punctuated::Punctuated::<syn::Expr, syn::Token![,]>::parse_terminated,
+                        )
+                        .expect("println!'s arguments are expressions");
+                    let mut arguments = arguments.into_iter();
+                    let Some(syn::Expr::Lit(syn::ExprLit {
+                        lit: syn::Lit::Str(format),
+                        ..
+                    })) = arguments.next()
+                    else {
+                        panic!("println! without a format string");
+                    };
+                    let rest = arguments
+                        .map(|argument| quote!(#argument).to_string().replace(' ', ""))
+                        .collect();
+                    self.0.push((format.value(), rest));
+                }
+            }
+        }
+        let mut finder = Finder(Vec::new());
+        syn::visit::Visit::visit_file(&mut finder, file);
+        finder.0
+    }
+
+    fn check_harness(casadi: bool) {
+        let text = harness_main(3, casadi);
+        assert_eq!(
+            text,
+            harness_main(3, casadi),
+            "the harness is not deterministic"
+        );
+        let file = syn::parse_file(&text).unwrap_or_else(|error| panic!("{error}\n{text}"));
+        let names = item_names(&file);
+        for wanted in ["fn main", "fn time_all", "mod hand"] {
+            assert!(names.contains(wanted), "no `{wanted}` in\n{text}");
+        }
+        assert_eq!(names.contains("mod casadi"), casadi, "{text}");
+        assert_eq!(names.contains("struct Rhs"), casadi, "{text}");
+        assert_eq!(text.contains("extern \"C\""), casadi, "{text}");
+        assert!(text.contains("PendulumChain3 {"), "{text}");
+        let mut fields = model_fields(&file);
+        fields.sort();
+        let mut expected: Vec<String> = (1..=3)
+            .flat_map(|k| [format!("m{k}"), format!("l{k}"), format!("c{k}")])
+            .chain(["g".to_string()])
+            .collect();
+        expected.sort();
+        assert_eq!(fields, expected);
+        // The parent reads five numbers from one line, printed once.
+        let printed = printed_lines(&file);
+        assert_eq!(printed.len(), 1, "{text}");
+        assert_eq!(printed[0].0, "{} {} {} {} {}");
+        assert_eq!(
+            printed[0].1,
+            [
+                "generated_ns",
+                "hand_ns",
+                "hand.operations()",
+                "checksum",
+                "casadi_ns"
+            ]
+        );
+    }
+
+    #[test]
+    fn harness_without_casadi_parses_and_has_its_items() {
+        check_harness(false);
+    }
+
+    #[test]
+    fn harness_with_casadi_parses_and_has_its_items() {
+        check_harness(true);
+    }
+
+    #[test]
+    fn harness_parameters_are_the_decimals_the_text_harness_printed() {
+        let parameters = ChainParameters::new(30);
+        for k in 1..=30 {
+            let printed = |value: f64| format!("{value:.3}").parse::<f64>().unwrap();
+            let k_float = k as f64;
+            assert_eq!(parameters.masses[k - 1], printed(1.0 + 0.1 * k_float));
+            assert_eq!(parameters.lengths[k - 1], printed(0.5 + 0.05 * k_float));
+            assert_eq!(parameters.dampers[k - 1], printed(0.01 * k_float));
+        }
+    }
+
+    #[test]
+    fn build_script_links_the_archive_and_parses() {
+        let library = Path::new("/tmp/bench {x}/casadi");
+        let archive = library.join("libcasadi_rhs.a");
+        let text = harness_build_script(library, &archive);
+        assert_eq!(text, harness_build_script(library, &archive));
+        let file = syn::parse_file(&text).unwrap_or_else(|error| panic!("{error}\n{text}"));
+        assert!(item_names(&file).contains("fn main"));
+        assert!(text.contains("\"/tmp/bench {x}/casadi\""), "{text}");
+        assert!(
+            text.contains("\"/tmp/bench {x}/casadi/libcasadi_rhs.a\""),
+            "{text}"
+        );
+        assert!(
+            text.contains("cargo:rustc-link-lib=static=casadi_rhs"),
+            "{text}"
+        );
+    }
+}
