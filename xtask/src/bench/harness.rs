@@ -439,4 +439,66 @@ mod tests {
             "{text}"
         );
     }
+
+    /// Writes the timing crate for n = 3 without CasADi as `compile_and_time` lays it out, in
+    /// `$TMPDIR/lagrange-bench-harness`, builds it in release (target
+    /// `$TMPDIR/target-bench-harness`) and runs it: the agreement checks must pass and it must
+    /// print five numbers. A release build of nalgebra, hence ignored:
+    /// `cargo test -p xtask --bin xtask harness_compiles_and_runs -- --ignored`.
+    #[test]
+    #[ignore = "builds a release crate"]
+    fn harness_compiles_and_runs() {
+        let workspace = crate::bench::workspace();
+        let scratch = std::env::temp_dir().join("lagrange-bench-harness");
+        let source = scratch.join("src");
+        std::fs::create_dir_all(&source).unwrap();
+        let runtime = workspace
+            .join("crates")
+            .join("runtime")
+            .canonicalize()
+            .unwrap();
+        std::fs::write(scratch.join("Cargo.toml"), harness_manifest(&runtime)).unwrap();
+        std::fs::copy(workspace.join("Cargo.lock"), scratch.join("Cargo.lock")).unwrap();
+        std::fs::copy(
+            workspace.join("generated").join("pendulum_chain3.rs"),
+            source.join("model.rs"),
+        )
+        .unwrap();
+        std::fs::copy(
+            workspace.join("bench").join("peers").join("hand_chain.rs"),
+            source.join("hand_chain.rs"),
+        )
+        .unwrap();
+        std::fs::write(source.join("main.rs"), harness_main(3, false)).unwrap();
+        let target = std::env::temp_dir().join("target-bench-harness");
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let status = std::process::Command::new(cargo)
+            .current_dir(&scratch)
+            .env("CARGO_TARGET_DIR", &target)
+            .args(["build", "--release", "--quiet"])
+            .status()
+            .unwrap();
+        assert!(status.success(), "the harness did not compile");
+        let output = std::process::Command::new(target.join("release").join("lagrange-bench-rhs"))
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        println!("{stdout}");
+        let figures: Vec<f64> = stdout
+            .split_whitespace()
+            .map(|figure| figure.parse().unwrap())
+            .collect();
+        assert_eq!(figures.len(), 5, "{stdout}");
+        let [generated_ns, hand_ns, hand_operations, checksum, casadi_ns] = figures[..] else {
+            unreachable!()
+        };
+        assert!(generated_ns > 0.0 && hand_ns > 0.0 && hand_operations > 0.0);
+        assert!(checksum.is_finite());
+        assert!(casadi_ns.is_nan(), "no CasADi, no CasADi time");
+    }
 }
