@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use lagrange_runtime::nalgebra::{Matrix6, Vector3, Vector6};
+use lagrange_runtime::SpeedState;
 use lagrange_simulate::{Progress, Tolerances};
 use serde::Deserialize;
 
@@ -129,6 +130,17 @@ fn the_copied_vectors_match_the_shared_original_when_present() {
             "tests/data/robe-kane-vectors.json is stale"
         );
     }
+}
+
+/// The oracle and the generated models run through the same `SpeedState`, so they must agree on
+/// its layout: the state `(p, ṗ, ω, θ, θ̇, ψ)` of §1, named as `models/src/robe_kane.rs` does.
+#[test]
+fn the_oracle_has_the_generated_models_state_layout() {
+    let layout = ReferenceModel::speed_state_names();
+    assert_eq!(layout.len(), STATE_LENGTH);
+    assert_eq!(layout, RobeKanePaperGravity::speed_state_names());
+    assert_eq!(layout, RobeKanePotentialGravity::speed_state_names());
+    assert_eq!(layout, lagrange_models::RobeKaneExact::speed_state_names());
 }
 
 #[test]
