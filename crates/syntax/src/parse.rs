@@ -51,8 +51,9 @@ pub fn parse_model(tokens: TokenStream) -> syn::Result<Model> {
 }
 
 /// Parses and checks the body of a `model!` invocation into every model it declares: one for
-/// `pub struct Name;` and its sections, or one per variant `pub struct Name { … }`, each with
-/// the sections outside the variants (in their order) followed by its own.
+/// `pub struct Name;` and its sections, or one per variant `pub struct Name { … }`: the
+/// sections outside every variant and the variant's own (in its declaring block and in later
+/// `Name { … }` blocks), all in source order.
 ///
 /// Errors are reported as by [`parse_model`]; an error in a shared section is reported once,
 /// not once per variant.
@@ -60,18 +61,19 @@ pub fn parse_models(tokens: TokenStream) -> syn::Result<Vec<Model>> {
     check_nesting(&tokens)?;
     let raw: RawInvocation = syn::parse2(normalize_identifiers(tokens))?;
     if let Some((attrs, name)) = raw.head {
+        let sections = raw
+            .items
+            .into_iter()
+            .map(|item| match item {
+                RawItem::Shared(section) | RawItem::Own(_, section) => section,
+            })
+            .collect();
         return lower(RawModel {
             attrs,
             name,
-            sections: raw.sections,
+            sections,
         })
         .map(|model| vec![model]);
-    }
-    if let Some(extra) = raw.variants.get(MAX_VARIANTS) {
-        return Err(syn::Error::new(
-            extra.name.span(),
-            format!("a family has at most {MAX_VARIANTS} variants; declare the others in another `model!`"),
-        ));
     }
     let mut models = Vec::new();
     let mut errors: Vec<syn::Error> = Vec::new();
@@ -84,17 +86,16 @@ pub fn parse_models(tokens: TokenStream) -> syn::Result<Vec<Model>> {
             }
         }
     };
-    let mut names = std::collections::BTreeSet::new();
-    for variant in raw.variants {
-        if !names.insert(variant.name.to_string()) {
-            push(syn::Error::new(
-                variant.name.span(),
-                format!("duplicate variant `{}`", variant.name),
-            ));
-            continue;
-        }
-        let mut sections = raw.sections.clone();
-        sections.extend(variant.sections);
+    for (index, variant) in raw.variants.into_iter().enumerate() {
+        let sections = raw
+            .items
+            .iter()
+            .filter_map(|item| match item {
+                RawItem::Shared(section) => Some(section.clone()),
+                RawItem::Own(owner, section) if *owner == index => Some(section.clone()),
+                RawItem::Own(..) => None,
+            })
+            .collect();
         match lower(RawModel {
             attrs: variant.attrs,
             name: variant.name,
@@ -388,21 +389,25 @@ struct RawModel {
     sections: Vec<RawSection>,
 }
 
-/// A variant of a family, `pub struct Name { sections }`: a model of its own with the family's
-/// shared sections and these.
+/// A variant of a family, declared by `pub struct Name { sections }`: a model of its own.
 struct RawVariant {
     attrs: Vec<Attribute>,
     name: Ident,
-    sections: Vec<RawSection>,
+}
+
+/// A section of a family, in source order: shared by every variant, or one variant's (from its
+/// declaring block or a later `Name { … }`).
+enum RawItem {
+    Shared(RawSection),
+    Own(usize, RawSection),
 }
 
 /// The body of one `model!`: a single model (`pub struct Name;` first, then its sections), or
-/// a family of variants that share every section outside them.
+/// a family of variants, each of which is every shared section and its own, in source order.
 struct RawInvocation {
     /// The single model's doc and name.
     head: Option<(Vec<Attribute>, Ident)>,
-    /// The single model's sections, or the family's shared ones.
-    sections: Vec<RawSection>,
+    items: Vec<RawItem>,
     variants: Vec<RawVariant>,
 }
 
@@ -426,19 +431,30 @@ impl Parse for RawInvocation {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let start = input.span();
         let mut head = None;
-        let mut sections = Vec::new();
+        let mut items = Vec::new();
         let mut variants: Vec<RawVariant> = Vec::new();
         while !input.is_empty() {
             let attrs = input.call(Attribute::parse_outer)?;
+            if let Some(index) = continued_variant(input, &variants)? {
+                if let Some(attr) = attrs.first() {
+                    return Err(syn::Error::new(
+                        attr.span(),
+                        "a variant's doc comment goes on its `pub struct`, not on a later block",
+                    ));
+                }
+                input.parse::<Ident>()?;
+                items.extend(
+                    variant_block(input)?
+                        .into_iter()
+                        .map(|section| RawItem::Own(index, section)),
+                );
+                continue;
+            }
             if !peek_struct(input) {
-                if sections.is_empty()
-                    && head.is_none()
-                    && variants.is_empty()
-                    && !starts_section(input)
-                {
+                if items.is_empty() && head.is_none() && !starts_section(input) {
                     return Err(syn::Error::new(input.span(), STARTS_WITH_STRUCT));
                 }
-                sections.push(parse_section(input, attrs)?);
+                items.push(RawItem::Shared(parse_section(input, attrs)?));
                 continue;
             }
             input.parse::<syn::Visibility>()?;
@@ -446,7 +462,7 @@ impl Parse for RawInvocation {
             let name: Ident = input.parse()?;
             if input.peek(Token![;]) {
                 input.parse::<Token![;]>()?;
-                if head.is_some() || !sections.is_empty() || !variants.is_empty() {
+                if head.is_some() || !items.is_empty() || !variants.is_empty() {
                     return Err(syn::Error::new(
                         name.span(),
                         "`pub struct Name;` declares the one model of this `model!` and comes first; variants that share sections are `pub struct Name { … }`",
@@ -460,24 +476,25 @@ impl Parse for RawInvocation {
                         "a `model!` declares either one model, `pub struct Name;` and its sections, or variants `pub struct Name { … }` that share the sections outside them; not both",
                     ));
                 }
-                let content;
-                syn::braced!(content in input);
-                let mut own = Vec::new();
-                while !content.is_empty() {
-                    let attrs = content.call(Attribute::parse_outer)?;
-                    if peek_struct(&content) {
-                        return Err(syn::Error::new(
-                            content.span(),
-                            "variants do not nest: declare each `pub struct Name { … }` at the top of the `model!`",
-                        ));
-                    }
-                    own.push(parse_section(&content, attrs)?);
+                if variants.iter().any(|variant| variant.name == name) {
+                    return Err(syn::Error::new(
+                        name.span(),
+                        format!("duplicate variant `{name}`; add sections to it later with `{name} {{ … }}`"),
+                    ));
                 }
-                variants.push(RawVariant {
-                    attrs,
-                    name,
-                    sections: own,
-                });
+                if variants.len() == MAX_VARIANTS {
+                    return Err(syn::Error::new(
+                        name.span(),
+                        format!("a family has at most {MAX_VARIANTS} variants; declare the others in another `model!`"),
+                    ));
+                }
+                let index = variants.len();
+                items.extend(
+                    variant_block(input)?
+                        .into_iter()
+                        .map(|section| RawItem::Own(index, section)),
+                );
+                variants.push(RawVariant { attrs, name });
             } else {
                 return Err(syn::Error::new(
                     input.span(),
@@ -490,10 +507,47 @@ impl Parse for RawInvocation {
         }
         Ok(RawInvocation {
             head,
-            sections,
+            items,
             variants,
         })
     }
+}
+
+/// The index of the variant a `Name { … }` block continues, when the input is one: a name that
+/// is no section keyword, before braces. A name declared by no variant above is an error there.
+fn continued_variant(input: ParseStream, variants: &[RawVariant]) -> syn::Result<Option<usize>> {
+    let fork = input.fork();
+    let Ok(name) = fork.parse::<Ident>() else {
+        return Ok(None);
+    };
+    if !fork.peek(syn::token::Brace) || SECTIONS.contains(&format!("`{name}`")) {
+        return Ok(None);
+    }
+    match variants.iter().position(|variant| variant.name == name) {
+        Some(index) => Ok(Some(index)),
+        None => Err(syn::Error::new(
+            name.span(),
+            format!("unknown section `{name}`; expected one of {SECTIONS}, or a variant declared above as `pub struct {name} {{ … }}`"),
+        )),
+    }
+}
+
+/// The sections inside a variant's braces.
+fn variant_block(input: ParseStream) -> syn::Result<Vec<RawSection>> {
+    let content;
+    syn::braced!(content in input);
+    let mut sections = Vec::new();
+    while !content.is_empty() {
+        let attrs = content.call(Attribute::parse_outer)?;
+        if peek_struct(&content) {
+            return Err(syn::Error::new(
+                content.span(),
+                "variants do not nest: declare each `pub struct Name { … }` at the top of the `model!`",
+            ));
+        }
+        sections.push(parse_section(&content, attrs)?);
+    }
+    Ok(sections)
 }
 
 /// Whether the input starts a section: `let` or a section keyword.

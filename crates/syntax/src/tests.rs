@@ -477,3 +477,44 @@ fn a_family_is_checked_for_its_shape() {
         );
     }
 }
+
+#[test]
+fn a_variants_sections_stand_where_its_blocks_stand() {
+    // Each variant defines the spring the shared potential uses, and one adds a section later.
+    let family = crate::parse_models(tokens(
+        r#"
+        coordinates { x }
+        parameters { m, k, e }
+        /// A linear spring.
+        pub struct Soft { let spring = k * x.powi(2) / 2; }
+        /// A hardening spring.
+        pub struct Hard { let spring = k * x.powi(2) / 2 + e * x.powi(4) / 4; }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = spring;
+        Hard { operating_point { x = 0 } }
+    "#,
+    ))
+    .unwrap();
+    let written = [
+        "/// A linear spring.\npub struct Soft; coordinates { x } parameters { m, k, e } let spring = k * x.powi(2) / 2; kinetic = m / 2 * x.dot().powi(2); potential = spring;",
+        "/// A hardening spring.\npub struct Hard; coordinates { x } parameters { m, k, e } let spring = k * x.powi(2) / 2 + e * x.powi(4) / 4; kinetic = m / 2 * x.dot().powi(2); potential = spring; operating_point { x = 0 }",
+    ]
+    .map(|text| parse_model(tokens(text)).unwrap());
+    assert_eq!(family.len(), 2);
+    for (variant, model) in family.iter().zip(&written) {
+        assert_eq!(variant.canonical_text(), model.canonical_text());
+    }
+    // A block for a variant not declared above, and a doc comment on a later block.
+    let found = messages("coordinates { x } parameters { m } Later { kinetic = m * x.dot().powi(2); } pub struct Later {}");
+    assert!(
+        found.iter().any(|message| message.contains("a variant declared above as `pub struct Later { … }`")),
+        "{found:#?}"
+    );
+    let found = messages("coordinates { x } parameters { m } pub struct Once {} /// Again.\nOnce { kinetic = m * x.dot().powi(2); }");
+    assert!(
+        found
+            .iter()
+            .any(|message| message.contains("a variant's doc comment goes on its `pub struct`")),
+        "{found:#?}"
+    );
+}

@@ -175,7 +175,8 @@ struct Spec {
     extra: Vec<String>,
     /// Sections rendered out of the usual order.
     shuffled: bool,
-    /// Rendered as a family of one variant (`pub struct Name { … }` holding the last sections).
+    /// Rendered as a family of one variant (`pub struct Name { … }` holding the last sections,
+    /// or declared first and given them in a later `Name { … }`).
     family: bool,
     hostile: bool,
     analysis: bool,
@@ -282,10 +283,19 @@ impl Spec {
         }
         if self.family {
             let own: String = own.lines().map(|line| format!("    {line}\n")).collect();
-            format!(
-                "lagrange_runtime::model! {{\n{body}    /// {}\n    pub struct {} {{\n{own}    }}\n}}",
-                self.docs, self.name
-            )
+            // Declared after the shared sections with its own, or declared first (empty) and
+            // given its own in a later `Name { … }` block: the same model either way.
+            if self.docs.len().is_multiple_of(2) {
+                format!(
+                    "lagrange_runtime::model! {{\n{body}    /// {}\n    pub struct {} {{\n{own}    }}\n}}",
+                    self.docs, self.name
+                )
+            } else {
+                format!(
+                    "lagrange_runtime::model! {{\n    /// {}\n    pub struct {} {{}}\n{body}    {} {{\n{own}    }}\n}}",
+                    self.docs, self.name, self.name
+                )
+            }
         } else {
             format!(
                 "lagrange_runtime::model! {{\n    /// {}\n    pub struct {};\n{body}{own}}}",
