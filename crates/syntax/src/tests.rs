@@ -518,3 +518,27 @@ fn a_variants_sections_stand_where_its_blocks_stand() {
         "{found:#?}"
     );
 }
+
+/// The README's example of a family parses into its two variants, the second damped.
+#[test]
+fn the_readmes_family_example_parses() {
+    let readme = include_str!("../../../README.md");
+    let section = &readme[readme
+        .find("### Variants")
+        .expect("the README has a Variants section")..];
+    let code = section
+        .split("```rust\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("the section has a Rust example");
+    let body = code
+        .trim()
+        .strip_prefix("model! {")
+        .and_then(|rest| rest.strip_suffix('}'))
+        .expect("the example is one model! invocation");
+    let family = crate::parse_models(tokens(body)).unwrap();
+    let names: Vec<&str> = family.iter().map(|model| model.name.as_str()).collect();
+    assert_eq!(names, ["LinearSpring", "HardeningSpring"]);
+    assert!(family[0].dissipation.is_zero());
+    assert!(!family[1].dissipation.is_zero());
+}
