@@ -32,7 +32,6 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Result;
-use clap::Parser as _;
 
 /// This workspace's models built in code, which `cargo xtask generate` derives beside those
 /// declared in sources.
@@ -103,8 +102,24 @@ fn seconds(text: &str) -> Result<Duration, String> {
     }
 }
 
+/// The command line, with `cargo lagrange`'s `--manifest-path` help saying what the xtask's
+/// default is (this workspace, not the one around the current directory).
+fn command_line() -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    let mut command = Cli::command();
+    for name in ["generate", "show", "study"] {
+        command = command.mut_subcommand(name, |subcommand| {
+            subcommand.mut_arg("manifest_path", |argument| {
+                argument.help("The workspace (or crate) manifest; by default this workspace's")
+            })
+        });
+    }
+    let matches = command.get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|error| error.exit())
+}
+
 fn main() -> Result<()> {
-    match Cli::parse().task {
+    match command_line().task {
         Task::Lagrange(mut command) => {
             // This workspace is the default, wherever the xtask runs from.
             if let cargo_lagrange::Command::Generate { manifest_path, .. }

@@ -9,6 +9,10 @@ fn main() {
     match lagrange_reports::robe_kane::output::run(std::env::args().skip(1)) {
         Ok(json) => println!("{json}"),
         Err(error) => {
+            // `--help` on stdout with success, a usage error as clap reports it.
+            if let Some(usage) = error.downcast_ref::<clap::Error>() {
+                usage.exit();
+            }
             eprintln!("robe_kane: {error:#}");
             std::process::exit(1);
         }
