@@ -175,8 +175,8 @@ struct Spec {
     extra: Vec<String>,
     /// Sections rendered out of the usual order.
     shuffled: bool,
-    /// Rendered as a family of one variant (`pub struct Name { … }` holding the last sections,
-    /// or declared first and given them in a later `Name { … }`).
+    /// Rendered as a family (`pub struct Name { … }` holding the last sections, or declared
+    /// first and given them in a later `Name { … }`), with a twin variant of the same sections.
     family: bool,
     hostile: bool,
     analysis: bool,
@@ -283,16 +283,22 @@ impl Spec {
         }
         if self.family {
             let own: String = own.lines().map(|line| format!("    {line}\n")).collect();
+            // A twin declared last with a copy of the same sections: the case's model must not
+            // take them too (the fuzz child generates the first variant, the case's own).
+            let twin = format!(
+                "    /// A twin of the case.\n    pub struct {}Twin {{\n{own}    }}\n",
+                self.name
+            );
             // Declared after the shared sections with its own, or declared first (empty) and
             // given its own in a later `Name { … }` block: the same model either way.
             if self.docs.len().is_multiple_of(2) {
                 format!(
-                    "lagrange_runtime::model! {{\n{body}    /// {}\n    pub struct {} {{\n{own}    }}\n}}",
+                    "lagrange_runtime::model! {{\n{body}    /// {}\n    pub struct {} {{\n{own}    }}\n{twin}}}",
                     self.docs, self.name
                 )
             } else {
                 format!(
-                    "lagrange_runtime::model! {{\n    /// {}\n    pub struct {} {{}}\n{body}    {} {{\n{own}    }}\n}}",
+                    "lagrange_runtime::model! {{\n    /// {}\n    pub struct {} {{}}\n{body}    {} {{\n{own}    }}\n{twin}}}",
                     self.docs, self.name, self.name
                 )
             }
