@@ -105,7 +105,14 @@ fn seconds(text: &str) -> Result<Duration, String> {
 /// The command line, with `cargo lagrange`'s `--manifest-path` help saying what the xtask's
 /// default is (this workspace, not the one around the current directory).
 fn command_line() -> Cli {
-    use clap::{CommandFactory, FromArgMatches};
+    use clap::FromArgMatches;
+    let matches = command().get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|error| error.exit())
+}
+
+/// [`Cli`]'s clap command with that help.
+fn command() -> clap::Command {
+    use clap::CommandFactory;
     let mut command = Cli::command();
     for name in ["generate", "show", "study"] {
         command = command.mut_subcommand(name, |subcommand| {
@@ -114,8 +121,7 @@ fn command_line() -> Cli {
             })
         });
     }
-    let matches = command.get_matches();
-    Cli::from_arg_matches(&matches).unwrap_or_else(|error| error.exit())
+    command
 }
 
 fn main() -> Result<()> {
@@ -143,5 +149,24 @@ fn main() -> Result<()> {
         Task::BenchModels { results, names } => bench::models_child(&results, &names),
         Task::Fuzz(options) => fuzz::run(options),
         Task::FuzzChild { batch, results } => fuzz::child(&batch, &results),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The overridden help reaches the three commands, and the command line is well formed.
+    #[test]
+    fn manifest_path_help_names_this_workspace() {
+        let mut command = super::command();
+        command.build();
+        command.clone().debug_assert();
+        for name in ["generate", "show", "study"] {
+            let subcommand = command.find_subcommand_mut(name).unwrap();
+            let help = subcommand.render_help().to_string();
+            assert!(
+                help.contains("by default this workspace's"),
+                "{name}: {help}"
+            );
+        }
     }
 }
