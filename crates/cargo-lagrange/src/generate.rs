@@ -496,10 +496,15 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
                     model,
                 })),
                 Err(error) => {
-                    let name = if invocation.names.is_empty() {
+                    let names: Vec<&str> = invocation
+                        .names
+                        .iter()
+                        .map(|(name, _)| name.as_str())
+                        .collect();
+                    let name = if names.is_empty() {
                         "?".to_owned()
                     } else {
-                        invocation.names.join("`, `")
+                        names.join("`, `")
                     };
                     let parts: Vec<String> = error
                         .into_iter()

@@ -10,10 +10,9 @@ pub struct FoundInvocation {
     pub line: usize,
     /// The models it declares (one, or a family's variants), or every error in them.
     pub models: syn::Result<Vec<Model>>,
-    /// The type names it declares, read from its tokens even when it is invalid.
-    pub names: Vec<String>,
-    /// The 1-based line of each name in [`names`](Self::names).
-    pub name_lines: Vec<usize>,
+    /// The type names it declares, each with its 1-based line, read from its tokens even when
+    /// it is invalid.
+    pub names: Vec<(String, usize)>,
 }
 
 impl FoundInvocation {
@@ -23,9 +22,8 @@ impl FoundInvocation {
             [_] | [] => self.line,
             names => names
                 .iter()
-                .position(|declared| declared == name)
-                .and_then(|index| self.name_lines.get(index).copied())
-                .unwrap_or(self.line),
+                .find(|(declared, _)| declared == name)
+                .map_or(self.line, |(_, line)| *line),
         }
     }
 
@@ -33,7 +31,7 @@ impl FoundInvocation {
     pub fn file_stems(&self) -> Vec<String> {
         self.names
             .iter()
-            .map(|name| crate::model::file_stem_of(name))
+            .map(|(name, _)| crate::model::file_stem_of(name))
             .collect()
     }
 }
@@ -67,15 +65,14 @@ impl<'ast> Visit<'ast> for MacroFinder {
                 .map(|segment| segment.ident.span().start().line)
                 .unwrap_or(0);
             let models = parse_models(mac.tokens.clone());
-            let (names, name_lines) = crate::parse::declared_names(&mac.tokens)
+            let names = crate::parse::declared_names(&mac.tokens)
                 .into_iter()
                 .map(|(name, span)| (name, span.start().line))
-                .unzip();
+                .collect();
             self.found.push(FoundInvocation {
                 line,
                 models,
                 names,
-                name_lines,
             });
         }
         syn::visit::visit_macro(self, mac);
