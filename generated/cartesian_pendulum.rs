@@ -185,6 +185,26 @@ mod __lagrange_cartesian_pendulum {
         > {
             ::lagrange_runtime::LinearSystem::of_constrained::<2, 1, 0, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_constrained_model::<
+                    2,
+                    1,
+                    0,
+                    4,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Constrained<2, 1, 0> for super::CartesianPendulum {
         const CONSTRAINTS: [&'static ::core::primitive::str; 1] = ["rod"];

@@ -233,6 +233,25 @@ mod __lagrange_double_pendulum {
         > {
             ::lagrange_runtime::LinearSystem::of::<2, 4, 0, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    2,
+                    4,
+                    0,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<2, 4, 0> for super::DoublePendulum {
         fn operating_point(

@@ -254,6 +254,25 @@ mod __lagrange_elliptic_pitch_satellite {
                 >(self, &::lagrange_runtime::floquet_tolerances()),
             )
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    1,
+                    2,
+                    0,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::PeriodicLinearized<1, 2, 0>
     for super::EllipticPitchSatellite {

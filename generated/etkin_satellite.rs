@@ -1188,6 +1188,25 @@ mod __lagrange_etkin_satellite {
                 ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
             ))
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    3,
+                    6,
+                    0,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<3, 6, 0> for super::EtkinSatellite {
         fn operating_point(

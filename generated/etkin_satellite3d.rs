@@ -1299,6 +1299,25 @@ mod __lagrange_etkin_satellite3d {
         > {
             ::lagrange_runtime::LinearSystem::of::<5, 10, 0, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    5,
+                    10,
+                    0,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<5, 10, 0> for super::EtkinSatellite3d {
         fn operating_point(

@@ -283,6 +283,26 @@ mod __lagrange_four_bar {
         > {
             ::lagrange_runtime::LinearSystem::of_constrained::<3, 2, 0, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_constrained_model::<
+                    3,
+                    2,
+                    0,
+                    6,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Constrained<3, 2, 0> for super::FourBar {
         const CONSTRAINTS: [&'static ::core::primitive::str; 2] = ["loop_x", "loop_y"];

@@ -204,6 +204,25 @@ mod __lagrange_hostile {
         > {
             ::lagrange_runtime::LinearSystem::of::<2, 4, 1, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    2,
+                    4,
+                    1,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<2, 4, 1> for super::Hostile {
         fn operating_point(

@@ -179,6 +179,25 @@ mod __lagrange_mathieu {
                 >(self, &::lagrange_runtime::floquet_tolerances()),
             )
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    1,
+                    2,
+                    0,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::PeriodicLinearized<1, 2, 0> for super::Mathieu {
         fn period(&self) -> ::core::primitive::f64 {

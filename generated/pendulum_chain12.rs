@@ -1670,6 +1670,25 @@ mod __lagrange_pendulum_chain12 {
         > {
             ::lagrange_runtime::LinearSystem::of::<12, 24, 12, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    12,
+                    24,
+                    12,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<12, 24, 12> for super::PendulumChain12 {
         fn operating_point(

@@ -344,6 +344,25 @@ mod __lagrange_pendulum_chain3 {
         > {
             ::lagrange_runtime::LinearSystem::of::<3, 6, 3, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    3,
+                    6,
+                    3,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<3, 6, 3> for super::PendulumChain3 {
         fn operating_point(

@@ -683,6 +683,25 @@ mod __lagrange_robe_kane_potential_gravity {
                 why: "it is declared without an operating point",
             })
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    9,
+                    18,
+                    3,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl super::RobeKanePotentialGravity {
         /// The coordinates the equations are first order in (jointly with their rates).

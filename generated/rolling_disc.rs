@@ -305,6 +305,26 @@ mod __lagrange_rolling_disc {
         > {
             ::lagrange_runtime::LinearSystem::of_constrained::<5, 2, 0, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_constrained_model::<
+                    5,
+                    2,
+                    0,
+                    10,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Constrained<5, 2, 0> for super::RollingDisc {
         const CONSTRAINTS: [&'static ::core::primitive::str; 2] = [

@@ -186,6 +186,25 @@ mod __lagrange_simple_pendulum {
         > {
             ::lagrange_runtime::LinearSystem::of::<1, 2, 1, Self>(self)
         }
+        fn simulate(
+            &self,
+            request: &::lagrange_runtime::SimulationRequest,
+            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::lagrange_runtime::Simulation,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::simulate_mechanical::<
+                    1,
+                    2,
+                    1,
+                    Self,
+                >(self, request, progress),
+            )
+        }
     }
     impl ::lagrange_runtime::Linearized<1, 2, 1> for super::SimplePendulum {
         fn operating_point(

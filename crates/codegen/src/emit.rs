@@ -1614,6 +1614,14 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
             items
         }
     };
+    // Every model simulates its nonlinear equations; a constrained one projects onto its
+    // constraints as it goes.
+    let simulation = if equations.constraints.is_some() {
+        let nc = index(model.formulation.constraints.len());
+        quote!(::lagrange_runtime::simulate_constrained_model::<#nq, #nc, #nu, #nx, Self>(self, request, progress))
+    } else {
+        quote!(::lagrange_runtime::simulate_mechanical::<#nq, #nx, #nu, Self>(self, request, progress))
+    };
     quote! {
         impl ::lagrange_runtime::Model for #ty {
             fn model_name() -> &'static ::core::primitive::str { #model_name }
@@ -1630,6 +1638,13 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
                 ::core::result::Result::Ok(Self { #(#fields: values[#positions]),* })
             }
             #(#analysis_items)*
+            fn simulate(
+                &self,
+                request: &::lagrange_runtime::SimulationRequest,
+                progress: &mut dyn ::core::ops::FnMut(#real),
+            ) -> ::core::option::Option<::core::result::Result<::lagrange_runtime::Simulation, ::lagrange_runtime::Error>> {
+                ::core::option::Option::Some(#simulation)
+            }
         }
     }
 }

@@ -82,7 +82,7 @@ fn configuration<const NQ: usize>(names: &[&str; NQ], q: &SVector<f64, NQ>) -> S
 }
 
 /// The largest magnitude of the entries, 0 for none.
-fn largest<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
+pub(crate) fn largest<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
     values.into_iter().fold(0.0, |largest: f64, value| largest.max(value.abs()))
 }
 
@@ -854,7 +854,7 @@ pub struct ConstrainedTrajectory<const NQ: usize> {
 
 /// Projects `(q, q̇)` onto the constraints: least-norm Gauss–Newton on `Φ(q) = 0`, then the
 /// least-norm correction of `q̇` onto `C q̇ + c = 0`.
-fn project<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+pub(crate) fn project<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
     system: &S,
     t: f64,
     q: &SVector<f64, NQ>,

@@ -47,6 +47,7 @@ mod locus;
 mod model;
 mod response;
 mod second_order;
+mod simulation;
 #[cfg(test)]
 mod tests;
 
@@ -60,6 +61,7 @@ pub use locus::*;
 pub use model::*;
 pub use response::*;
 pub use second_order::*;
+pub use simulation::*;
 
 use nalgebra::{SMatrix, SVector};
 

@@ -125,6 +125,27 @@ pub trait Model: Sized + Clone + Send + Sync {
     fn time_scale(&self) -> f64 {
         1.0
     }
+
+    /// The state [`Model::simulate`] integrates: the coordinates, then their rates
+    /// (`theta.dot()`).
+    fn state_names() -> Vec<String> {
+        let coordinates = Self::coordinate_names();
+        let rates = coordinates.iter().map(|name| format!("{name}.dot()"));
+        coordinates.iter().map(|name| name.to_string()).chain(rates).collect()
+    }
+
+    /// A simulation of the nonlinear equations of motion ([`crate::simulate_mechanical`], or
+    /// [`crate::simulate_constrained_model`] for a constrained model), calling `progress(t)`
+    /// after every accepted step; `None` for a model that offers none (generated models all
+    /// do).
+    fn simulate(
+        &self,
+        request: &crate::SimulationRequest,
+        progress: &mut dyn FnMut(f64),
+    ) -> Option<Result<crate::Simulation, Error>> {
+        let _ = (request, progress);
+        None
+    }
 }
 
 /// The position of the parameter `name` in [`Model::parameter_names`].

@@ -1920,3 +1920,123 @@ fn mode_kinds_are_named() {
     assert_eq!(names.iter().filter(|&&name| name == "oscillatory").count(), 1, "{names:?}");
     assert_eq!(names.iter().filter(|&&name| name == "real").count(), 1, "{names:?}");
 }
+
+/// An undamped oscillator `m ẍ + k x = u` as a [`Mechanical`] system, for the simulation tests.
+struct MechanicalOscillator {
+    m: f64,
+    k: f64,
+}
+
+impl Mechanical<1, 1> for MechanicalOscillator {
+    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>) -> Matrix1<f64> {
+        Matrix1::new(self.m)
+    }
+    fn mass_matrix_and_forcing(
+        &self,
+        _t: f64,
+        q: &SVector<f64, 1>,
+        _q_dot: &SVector<f64, 1>,
+        u: &SVector<f64, 1>,
+    ) -> (Matrix1<f64>, SVector<f64, 1>) {
+        (Matrix1::new(self.m), Vector1::new(u[0] - self.k * q[0]))
+    }
+    fn kinetic_energy(&self, _t: f64, _q: &SVector<f64, 1>, q_dot: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> f64 {
+        0.5 * self.m * q_dot[0] * q_dot[0]
+    }
+    fn potential_energy(&self, _t: f64, q: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> f64 {
+        0.5 * self.k * q[0] * q[0]
+    }
+    fn dissipation(&self, _t: f64, _q: &SVector<f64, 1>, _q_dot: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> f64 {
+        0.0
+    }
+}
+
+impl StateSpace<2, 1> for MechanicalOscillator {
+    fn rhs(&self, t: f64, x: &SVector<f64, 2>, u: &SVector<f64, 1>) -> Result<SVector<f64, 2>, Error> {
+        second_order_rhs(self, t, x, u)
+    }
+}
+
+fn oscillator_request(initial: Vec<f64>, inputs: Vec<f64>) -> SimulationRequest {
+    SimulationRequest {
+        initial,
+        inputs,
+        start: 0.5,
+        end: 3.0,
+        output_step: 0.25,
+        tolerances: Tolerances { relative: 1e-11, absolute: 1e-13 },
+    }
+}
+
+/// `m ẍ + k x = u` from `(x₀, v₀)` at `t₀`: `x = u/k + (x₀ − u/k) cos ωτ + (v₀/ω) sin ωτ` with
+/// `τ = t − t₀`, `ω = √(k/m)`; without input, `T + V = (m v₀² + k x₀²)/2` throughout.
+#[test]
+fn a_simulation_records_the_closed_form_motion_and_its_energies() {
+    let (m, k) = (2.0f64, 8.0f64);
+    let omega = (k / m).sqrt();
+    let oscillator = MechanicalOscillator { m, k };
+    let (x0, v0, force) = (0.3, -0.4, 1.2);
+    let mut progress_calls = 0;
+    let simulation = simulate_mechanical(&oscillator, &oscillator_request(vec![x0, v0], vec![force]), &mut |t| {
+        assert!((0.5..=3.0).contains(&t), "progress at {t}");
+        progress_calls += 1;
+    })
+    .unwrap();
+    let expected_times: Vec<f64> = (0..=10).map(|k| 0.5 + 0.25 * f64::from(k)).collect();
+    assert_eq!(simulation.times, expected_times);
+    assert!(progress_calls >= 10, "{progress_calls}");
+    let statistics = simulation.statistics;
+    assert_eq!(statistics.accepted_steps, progress_calls);
+    assert!(statistics.rhs_evaluations >= 6 * statistics.accepted_steps, "{statistics:?}");
+    let offset = force / k;
+    for (index, &t) in simulation.times.iter().enumerate() {
+        let tau = t - 0.5;
+        let x = offset + (x0 - offset) * (omega * tau).cos() + v0 / omega * (omega * tau).sin();
+        let v = -(x0 - offset) * omega * (omega * tau).sin() + v0 * (omega * tau).cos();
+        assert_close(simulation.states[index][0], x, 1e-9);
+        assert_close(simulation.states[index][1], v, 1e-9);
+        assert_close(simulation.kinetic_energy[index], 0.5 * m * v * v, 1e-9);
+        assert_close(simulation.potential_energy[index], 0.5 * k * x * x, 1e-9);
+    }
+    assert_eq!(simulation.constraint_drift, None);
+    let free = simulate_mechanical(&oscillator, &oscillator_request(vec![x0, v0], vec![0.0]), &mut |_| {}).unwrap();
+    let energy = 0.5 * (m * v0 * v0 + k * x0 * x0);
+    for (kinetic, potential) in free.kinetic_energy.iter().zip(&free.potential_energy) {
+        assert_close(kinetic + potential, energy, 1e-10);
+    }
+}
+
+/// A request of the wrong shape, or with values that are not finite, is an error before any
+/// integration.
+#[test]
+fn a_malformed_simulation_request_is_an_error() {
+    let oscillator = MechanicalOscillator { m: 1.0, k: 1.0 };
+    let run = |request: SimulationRequest| simulate_mechanical(&oscillator, &request, &mut |_| {});
+    let short = run(oscillator_request(vec![1.0], vec![0.0]));
+    assert!(matches!(&short, Err(Error::InvalidArgument(why)) if why.contains("1 entries, not 2")), "{short:?}");
+    let inputs = run(oscillator_request(vec![1.0, 0.0], vec![]));
+    assert!(matches!(&inputs, Err(Error::InvalidArgument(why)) if why.contains("0 inputs")), "{inputs:?}");
+    let nan = run(oscillator_request(vec![f64::NAN, 0.0], vec![0.0]));
+    assert!(matches!(nan, Err(Error::NonFinite { .. })), "{nan:?}");
+    let infinite_input = run(oscillator_request(vec![1.0, 0.0], vec![f64::INFINITY]));
+    assert!(matches!(infinite_input, Err(Error::NonFinite { .. })), "{infinite_input:?}");
+    let backwards = run(SimulationRequest { end: 0.0, ..oscillator_request(vec![1.0, 0.0], vec![0.0]) });
+    assert!(matches!(&backwards, Err(Error::InvalidArgument(why)) if why.contains("before")), "{backwards:?}");
+    let step = run(SimulationRequest { output_step: 0.0, ..oscillator_request(vec![1.0, 0.0], vec![0.0]) });
+    assert!(matches!(&step, Err(Error::InvalidArgument(why)) if why.contains("output step")), "{step:?}");
+    let huge = run(SimulationRequest { output_step: 1e-12, ..oscillator_request(vec![1.0, 0.0], vec![0.0]) });
+    assert!(matches!(&huge, Err(Error::InvalidArgument(why)) if why.contains("more than")), "{huge:?}");
+}
+
+/// The grid is `start + k·step`, with `end` last; a remainder within rounding of a step
+/// replaces the last point instead of adding a sliver.
+#[test]
+fn the_output_grid_is_multiples_of_the_step_ending_at_the_end() {
+    assert_eq!(output_grid(-1.0, 1.25, 0.5).unwrap(), [-1.0, -0.5, 0.0, 0.5, 1.0, 1.25]);
+    assert_eq!(output_grid(0.0, 0.3, 1.0).unwrap(), [0.0, 0.3]);
+    assert_eq!(output_grid(2.0, 2.0, 0.1).unwrap(), [2.0]);
+    let grid = output_grid(0.0, 1.0, 0.1).unwrap();
+    assert_eq!(grid.len(), 11);
+    assert_eq!(grid[10], 1.0);
+    assert!(matches!(output_grid(f64::NAN, 1.0, 0.1), Err(Error::NonFinite { .. })));
+}

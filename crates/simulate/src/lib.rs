@@ -41,12 +41,14 @@
 #![warn(missing_docs)]
 
 pub use lagrange_runtime::nalgebra;
-pub use lagrange_runtime::{Error, IntegrationStats, Tolerances};
+pub use lagrange_runtime::{
+    Error, IntegrationStats, Tolerances, MAX_OUTPUT_POINTS, MAX_STEPS_PER_INTERVAL,
+};
 
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use lagrange_runtime::{Integrator, StepLimits};
+use lagrange_runtime::{output_grid, Integrator, StepLimits};
 use nalgebra::SVector;
 
 #[cfg(test)]
@@ -72,17 +74,6 @@ pub struct Trajectory<const N: usize> {
     /// The work the integration took.
     pub statistics: IntegrationStats,
 }
-
-/// The most output points [`integrate`] accepts, so that a mistyped `output_step` is an error
-/// rather than an exhausted memory.
-pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
-
-/// The step budget per output interval, accepted and rejected steps together.
-pub const MAX_STEPS_PER_INTERVAL: usize = 1_000_000;
-
-/// A remainder `t1 − (t0 + k·output_step)` below this fraction of `output_step` is rounding:
-/// the grid point is replaced by `t1` instead of adding a sliver of an interval.
-const GRID_SNAP: f64 = 1e-6;
 
 /// The resolution of the progress bar.
 const PROGRESS_TICKS: u64 = 10_000;
@@ -119,7 +110,7 @@ where
     F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
     E: From<Error>,
 {
-    let times = output_times(t0, t1, output_step)?;
+    let times = output_grid(t0, t1, output_step)?;
     let bar = progress_bar(progress, t1 - t0);
     let result = run(rhs, &times, y0, tolerances, &bar);
     bar.finish_and_clear();
@@ -164,46 +155,6 @@ where
         states.push(*integrator.state());
     }
     Ok((states, integrator.stats()))
-}
-
-/// `t0`, `t0 + output_step`, … below `t1`, then `t1`.
-fn output_times(t0: f64, t1: f64, output_step: f64) -> Result<Vec<f64>, Error> {
-    if !t0.is_finite() {
-        return Err(Error::NonFinite {
-            what: "the initial time",
-        });
-    }
-    if !t1.is_finite() {
-        return Err(Error::NonFinite {
-            what: "the end time",
-        });
-    }
-    if t1 < t0 {
-        return Err(Error::InvalidArgument(format!(
-            "the end time {t1} is before the start time {t0}"
-        )));
-    }
-    if !(output_step.is_finite() && output_step > 0.0) {
-        return Err(Error::InvalidArgument(format!(
-            "the output step {output_step} is not positive and finite"
-        )));
-    }
-    let intervals = ((t1 - t0) / output_step).floor();
-    if intervals >= MAX_OUTPUT_POINTS as f64 {
-        return Err(Error::InvalidArgument(format!(
-            "recording [{t0}, {t1}] every {output_step} takes more than {MAX_OUTPUT_POINTS} points"
-        )));
-    }
-    let mut times: Vec<f64> = (0..=intervals as usize)
-        .map(|k| t0 + k as f64 * output_step)
-        .collect();
-    let last = times.len() - 1;
-    if last > 0 && t1 - times[last] <= GRID_SNAP * output_step {
-        times[last] = t1;
-    } else if t1 > times[last] {
-        times.push(t1);
-    }
-    Ok(times)
 }
 
 /// The bar `progress` asks for, hidden when stderr is not a terminal.
