@@ -15,6 +15,7 @@ mod hostile;
 mod independent;
 mod properties;
 mod robe_kane;
+mod simulation;
 mod snapshots;
 mod study;
 mod totality;

@@ -18,7 +18,7 @@
 //! `cargo xtask report NAME [ARGS…]` runs a numeric report of `papers/` (a binary there,
 //! through cargo), passing it the arguments, such as `--out DIR`.
 //!
-//! The command line is clap's (`cargo xtask --help`); `generate`, `show` and `study` are
+//! The command line is clap's (`cargo xtask --help`); `generate`, `show`, `study` and `simulate` are
 //! `cargo lagrange`'s own commands, on this workspace by default.
 
 mod bench;
@@ -114,7 +114,7 @@ fn command_line() -> Cli {
 fn command() -> clap::Command {
     use clap::CommandFactory;
     let mut command = Cli::command();
-    for name in ["generate", "show", "study"] {
+    for name in ["generate", "show", "study", "simulate"] {
         command = command.mut_subcommand(name, |subcommand| {
             subcommand.mut_arg("manifest_path", |argument| {
                 argument.help("The workspace (or crate) manifest; by default this workspace's")
@@ -130,7 +130,8 @@ fn main() -> Result<()> {
             // This workspace is the default, wherever the xtask runs from.
             if let cargo_lagrange::Command::Generate { manifest_path, .. }
             | cargo_lagrange::Command::Show { manifest_path, .. }
-            | cargo_lagrange::Command::Study { manifest_path, .. } = &mut command
+            | cargo_lagrange::Command::Study { manifest_path, .. }
+            | cargo_lagrange::Command::Simulate { manifest_path, .. } = &mut command
             {
                 manifest_path.get_or_insert_with(|| {
                     concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into()
@@ -154,13 +155,13 @@ fn main() -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    /// The overridden help reaches the three commands, and the command line is well formed.
+    /// The overridden help reaches the four commands, and the command line is well formed.
     #[test]
     fn manifest_path_help_names_this_workspace() {
         let mut command = super::command();
         command.build();
         command.clone().debug_assert();
-        for name in ["generate", "show", "study"] {
+        for name in ["generate", "show", "study", "simulate"] {
             let subcommand = command.find_subcommand_mut(name).unwrap();
             let help = subcommand.render_help().to_string();
             assert!(

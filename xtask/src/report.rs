@@ -84,7 +84,11 @@ pub fn figures() -> Result<()> {
     }
     // The DeBra–Delp chart, from the general study (`cargo lagrange study`).
     let study = lagrange_study_arguments(&scratch.join("debra-delp"));
-    cargo_lagrange::study::run(&workspace, &study, crate::FAMILIES)?;
+    cargo_lagrange::study::run(
+        &workspace,
+        &cargo_lagrange::RunnerCommand::Study(study),
+        crate::FAMILIES,
+    )?;
     let copies = [
         (
             "bainum/fig2_length_against_stiffness.png",

@@ -5,7 +5,8 @@
 //!   that runs the computer-algebra system, in a child process of its own);
 //! - `show MODEL [--text | --latex]` prints a model's equations, linearisation and analysis;
 //! - `study MODEL …` sweeps, tabulates and plots a model's modes, stability and frequency
-//!   response, through a small runner crate built against the model's crate (see `study.rs`).
+//!   response, and `simulate MODEL …` integrates its nonlinear equations from an initial state,
+//!   both through a small runner crate built against the model's crate (see `study.rs`).
 
 pub mod generate;
 pub mod show;
@@ -15,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-pub use lagrange_study::StudyArgs;
+pub use lagrange_study::{RunnerCommand, SimulateArgs, StudyArgs};
 
 /// The command line, parsed by clap.
 #[derive(Debug, clap::Parser)]
@@ -23,7 +24,7 @@ pub use lagrange_study::StudyArgs;
     name = "cargo-lagrange",
     bin_name = "cargo lagrange",
     version,
-    about = "Equations of motion from energies: generate, show and study models"
+    about = "Equations of motion from energies: generate, show, study and simulate models"
 )]
 pub struct Cli {
     /// What to do.
@@ -64,6 +65,14 @@ pub enum Command {
     Study {
         #[command(flatten)]
         study: lagrange_study::StudyArgs,
+        /// The workspace (or crate) manifest; by default the one around the current directory.
+        #[arg(long, value_name = "PATH")]
+        manifest_path: Option<PathBuf>,
+    },
+    /// The nonlinear motion of a generated model from an initial state: CSV, JSON and plots.
+    Simulate {
+        #[command(flatten)]
+        simulate: lagrange_study::SimulateArgs,
         /// The workspace (or crate) manifest; by default the one around the current directory.
         #[arg(long, value_name = "PATH")]
         manifest_path: Option<PathBuf>,
@@ -158,7 +167,18 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
             manifest_path,
         } => {
             let root = workspace_of(manifest_path.as_deref())?;
-            study::run(&root, &study, built)
+            study::run(&root, &lagrange_study::RunnerCommand::Study(study), built)
+        }
+        Command::Simulate {
+            simulate,
+            manifest_path,
+        } => {
+            let root = workspace_of(manifest_path.as_deref())?;
+            study::run(
+                &root,
+                &lagrange_study::RunnerCommand::Simulate(simulate),
+                built,
+            )
         }
         Command::GenerateChild {
             root,

@@ -244,6 +244,38 @@ fn quoted(path: &Path) -> String {
     serde_json::to_string(&path.display().to_string()).unwrap_or_default()
 }
 
+/// The runner's `main.rs`: `lagrange_study::main` over the models at `paths` (in the crate
+/// `library`, which the runner names `models`), built as tokens and formatted.
+///
+/// # Errors
+///
+/// A path that is not a Rust path (it came from a module or file name that is not an
+/// identifier).
+fn runner_main(package: &str, library: Option<&str>, paths: &[String]) -> Result<String> {
+    let prefix = library.map(|library| format!("{library}::"));
+    let entries = paths
+        .iter()
+        .map(|path| {
+            let local = match &prefix {
+                Some(prefix) => path.replacen(prefix, "models::", 1),
+                None => path.clone(),
+            };
+            syn::parse_str::<syn::Path>(&local)
+                .with_context(|| format!("`{local}` is not a Rust path the runner can name"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let doc =
+        format!(" Written by `cargo lagrange study`: the studies of the models of `{package}`.");
+    let file: syn::File = syn::parse_quote! {
+        #![doc = #doc]
+
+        fn main() -> ::std::process::ExitCode {
+            ::lagrange_study::main(&[#(::lagrange_study::entry::<#entries>()),*])
+        }
+    };
+    Ok(prettyplease::unparse(&file))
+}
+
 /// Writes the runner for `package` with `paths` (the models' Rust paths) and returns its
 /// manifest.
 fn write_runner(root: &Path, package: &Package, paths: &[String]) -> Result<PathBuf> {
@@ -258,56 +290,18 @@ fn write_runner(root: &Path, package: &Package, paths: &[String]) -> Result<Path
         quoted(&package.manifest_dir),
         quoted(&study)
     );
-    let entries: Vec<String> = paths
-        .iter()
-        .map(|path| {
-            format!(
-                "        lagrange_study::entry::<{}>(),\n",
-                path.replacen(
-                    &format!(
-                        "{}::",
-                        package
-                            .library
-                            .as_ref()
-                            .map_or("", |library| library.0.as_str())
-                    ),
-                    "models::",
-                    1
-                )
-            )
-        })
-        .collect();
-    let main = format!(
-        "//! Written by `cargo lagrange study`: the studies of the models of `{}`.\n\nfn main() -> std::process::ExitCode {{\n    lagrange_study::main(&[\n{}    ])\n}}\n",
-        package.name,
-        entries.concat()
-    );
+    let main = runner_main(
+        &package.name,
+        package.library.as_ref().map(|library| library.0.as_str()),
+        paths,
+    )?;
     ensure_file_contents(&directory.join("Cargo.toml"), &manifest, false)?;
     ensure_file_contents(&directory.join("src").join("main.rs"), &main, false)?;
     Ok(directory.join("Cargo.toml"))
 }
 
-/// The study's arguments again, for the runner.
-fn forwarded(arguments: &lagrange_study::StudyArgs) -> Vec<std::ffi::OsString> {
-    let mut out: Vec<std::ffi::OsString> = vec![arguments.model.clone().into()];
-    for assignment in &arguments.set {
-        out.extend(["--set".into(), assignment.into()]);
-    }
-    if let Some(path) = &arguments.parameters {
-        out.extend(["--parameters".into(), path.into()]);
-    }
-    for sweep in &arguments.vary {
-        out.extend(["--vary".into(), sweep.into()]);
-    }
-    if let Some(frequencies) = &arguments.frequencies {
-        out.extend(["--frequencies".into(), frequencies.into()]);
-    }
-    out.extend(["--out".into(), arguments.out.clone().into()]);
-    out
-}
-
-/// Runs the study of `arguments.model` in the workspace at `root` (declared in its sources or
-/// among `built`).
+/// Runs `command` (a study or a simulation) for its model in the workspace at `root` (declared
+/// in its sources or among `built`).
 ///
 /// # Errors
 ///
@@ -315,11 +309,12 @@ fn forwarded(arguments: &lagrange_study::StudyArgs) -> Vec<std::ffi::OsString> {
 /// build failure, or the study's own errors.
 pub fn run(
     root: &Path,
-    arguments: &lagrange_study::StudyArgs,
+    command: &lagrange_study::RunnerCommand,
     built: crate::generate::Built,
 ) -> Result<()> {
+    let model_name = command.model();
     let found = find_models(root, built)?;
-    let model = found.named(&arguments.model, root)?;
+    let model = found.named(model_name, root)?;
     let file_of = |source: &str| -> Option<PathBuf> {
         let (path, line) = source.rsplit_once(':')?;
         line.parse::<usize>().ok()?;
@@ -346,7 +341,7 @@ pub fn run(
     let Some(package) = package_of(file.as_deref()) else {
         bail!(
             "model `{}` ({}) is in no package of the workspace",
-            arguments.model,
+            model_name,
             model.source
         )
     };
@@ -366,12 +361,12 @@ pub fn run(
             }
         }
     }
-    let requested = model_path(package, file.as_deref(), &arguments.model)
-        .map_err(|why| anyhow::anyhow!("cannot study `{}`: {why}", arguments.model))?;
+    let requested = model_path(package, file.as_deref(), model_name)
+        .map_err(|why| anyhow::anyhow!("cannot run `{model_name}`: {why}"))?;
     // Every other model of the package the runner can name, so one build serves them all.
     let mut paths = vec![requested.clone()];
     for other in &found.models {
-        if other.model.name == arguments.model {
+        if other.model.name == model_name {
             continue;
         }
         let file = file_of(&other.source).map(|file| std::fs::canonicalize(&file).unwrap_or(file));
@@ -409,12 +404,12 @@ pub fn run(
         if paths.len() == 1 {
             bail!(
                 "the study's runner for `{}` does not build (above)",
-                arguments.model
+                model_name
             )
         }
-        eprintln!("note: the runner naming every model of `{}` does not build; building it for `{}` alone", package.name, arguments.model);
+        eprintln!("note: the runner naming every model of `{}` does not build; building it for `{}` alone", package.name, model_name);
         if !build(std::slice::from_ref(&requested))? {
-            bail!("the study's runner for `{}` ({requested}) does not build (above); is the model public at that path?", arguments.model)
+            bail!("the study's runner for `{}` ({requested}) does not build (above); is the model public at that path?", model_name)
         }
     }
     let runner = target_dir
@@ -424,11 +419,15 @@ pub fn run(
             std::env::consts::EXE_SUFFIX
         ));
     let status = std::process::Command::new(&runner)
-        .args(forwarded(arguments))
+        .args(command.to_arguments())
         .status()
         .with_context(|| format!("running {}", runner.display()))?;
     if !status.success() {
-        bail!("the study of `{}` failed", arguments.model)
+        let what = match command {
+            lagrange_study::RunnerCommand::Study(_) => "study",
+            lagrange_study::RunnerCommand::Simulate(_) => "simulation",
+        };
+        bail!("the {what} of `{model_name}` failed")
     }
     Ok(())
 }

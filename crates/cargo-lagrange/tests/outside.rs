@@ -1,5 +1,6 @@
 //! A crate outside this workspace, as a new user makes it: one dependency on lagrange-runtime, a
-//! model, then `cargo lagrange generate` and `cargo lagrange study` with the installed binary.
+//! model, then `cargo lagrange generate`, `show`, `study` and `simulate` with the installed
+//! binary.
 //! Its `cargo tree` has no Symbolica.
 
 use std::path::{Path, PathBuf};
@@ -29,7 +30,7 @@ fn cargo_lagrange(directory: &Path, arguments: &[&str]) -> std::process::Output 
 }
 
 #[test]
-fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
+fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     let workspace =
         std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).unwrap();
     let directory: PathBuf =
@@ -165,6 +166,47 @@ fn a_crate_outside_the_workspace_generates_and_studies_its_model() {
         (columns[4].parse::<f64>().unwrap() - 5.0).abs() < 1e-12,
         "{row}"
     );
+
+    // The nonlinear motion: the undamped cart from x = 1 at rest is x = cos 2t (ω = √(k/m) = 2).
+    let out = directory.join("simulation");
+    let simulated = cargo_lagrange(
+        &directory,
+        &[
+            "simulate",
+            "UndampedCart",
+            "--set",
+            "m=2,k=8,c=0",
+            "--initial",
+            "x=1",
+            "--until",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let summary = String::from_utf8_lossy(&simulated.stdout);
+    assert!(
+        summary.contains("UndampedCart from t = 0 to 3"),
+        "{summary}"
+    );
+    for file in [
+        "trajectory.csv",
+        "trajectory.json",
+        "coordinates.png",
+        "energy.svg",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    let trajectory = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let last: Vec<f64> = trajectory
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|field| field.parse().unwrap())
+        .collect();
+    assert_eq!(last[0], 3.0);
+    assert!((last[1] - 6f64.cos()).abs() < 1e-8, "{last:?}");
 
     // An unknown model is a readable error.
     let unknown = Command::new(env!("CARGO_BIN_EXE_cargo-lagrange"))

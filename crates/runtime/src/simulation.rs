@@ -8,8 +8,8 @@ use nalgebra::SVector;
 
 use crate::constrained::{largest, project};
 use crate::{
-    assemble, consistent_rates, partition, Constrained, Error, IntegrationStats, Integrator,
-    Mechanical, StateSpace, StepLimits, Tolerances,
+    assemble, consistent_rates, partition, Constrained, Error, IntegrationStats, Integrator, Mechanical, StateSpace,
+    StepLimits, Tolerances,
 };
 
 /// The most recorded times [`output_grid`] accepts, so that a mistyped output step is an error
@@ -186,10 +186,7 @@ fn checked<const NQ: usize, const NX: usize, const NU: usize>(
 }
 
 fn split<const NQ: usize, const NX: usize>(x: &SVector<f64, NX>) -> (SVector<f64, NQ>, SVector<f64, NQ>) {
-    (
-        SVector::from_iterator(x.iter().take(NQ).copied()),
-        SVector::from_iterator(x.iter().skip(NQ).copied()),
-    )
+    (SVector::from_iterator(x.iter().take(NQ).copied()), SVector::from_iterator(x.iter().skip(NQ).copied()))
 }
 
 fn join<const NQ: usize, const NX: usize>(q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>) -> SVector<f64, NX> {

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 /// `cargo lagrange study MODEL …`: the modes of a generated model at one point or over a sweep
 /// of one or two parameters, its root locus, its stability chart and its frequency response,
 /// written as CSV, JSON and plots (PNG and SVG).
-#[derive(Clone, Debug, clap::Args)]
+#[derive(Clone, Debug, PartialEq, clap::Args)]
 pub struct StudyArgs {
     /// The model, by its declared name (`SimplePendulum`).
     pub model: String,
@@ -29,6 +29,32 @@ pub struct StudyArgs {
     /// The directory the results are written to (created if missing).
     #[arg(long, default_value = "study")]
     pub out: PathBuf,
+}
+
+impl StudyArgs {
+    /// The command line these arguments are parsed from, after the subcommand (for a process
+    /// that parses them again, such as the study's runner).
+    pub fn to_arguments(&self) -> Vec<std::ffi::OsString> {
+        let mut out: Vec<std::ffi::OsString> = vec![self.model.clone().into()];
+        let mut pair = |flag: &str, value: std::ffi::OsString| {
+            out.push(flag.into());
+            out.push(value);
+        };
+        for assignment in &self.set {
+            pair("--set", assignment.into());
+        }
+        if let Some(path) = &self.parameters {
+            pair("--parameters", path.into());
+        }
+        for sweep in &self.vary {
+            pair("--vary", sweep.into());
+        }
+        if let Some(frequencies) = &self.frequencies {
+            pair("--frequencies", frequencies.into());
+        }
+        pair("--out", self.out.clone().into());
+        out
+    }
 }
 
 /// A swept parameter and its values.

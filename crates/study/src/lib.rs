@@ -11,6 +11,7 @@ mod figure;
 mod output;
 mod plot;
 mod scalar;
+mod simulate;
 mod table;
 #[cfg(test)]
 mod tests;
@@ -34,43 +35,104 @@ pub use scalar::{
     grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
     SweptParameter,
 };
+pub use simulate::{simulate, trajectory_csv, SimulateArgs, SimulationReport};
 pub use table::{Align, TextTable};
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
 pub const MAX_POINTS: usize = 4_000_000;
 
-/// One model a runner can study: its name and the study monomorphised for it.
+/// One model a runner can study: its name and the study and simulation monomorphised for it.
 pub struct Entry {
     name: &'static str,
-    run: fn(&StudyArgs) -> Result<Study>,
+    study: fn(&StudyArgs) -> Result<Study>,
+    simulate: fn(&SimulateArgs) -> Result<SimulationReport>,
 }
 
 /// The entry of model `M`.
 pub fn entry<M: Model + 'static>() -> Entry {
     Entry {
         name: M::model_name(),
-        run: run::<M>,
+        study: run::<M>,
+        simulate: simulate::<M>,
     }
 }
 
-/// The runner's `main`: parses the study's command line (the model's name first) and studies
-/// that one of `entries`, reporting an error on stderr and in the exit code.
+/// What a runner is asked to do.
+#[derive(Clone, Debug, PartialEq, clap::Subcommand)]
+pub enum RunnerCommand {
+    /// The study of a model (`cargo lagrange study`).
+    Study(StudyArgs),
+    /// The simulation of a model (`cargo lagrange simulate`).
+    Simulate(SimulateArgs),
+}
+
+impl RunnerCommand {
+    /// The command line these arguments are parsed from, subcommand first.
+    pub fn to_arguments(&self) -> Vec<std::ffi::OsString> {
+        let (name, rest) = match self {
+            RunnerCommand::Study(arguments) => ("study", arguments.to_arguments()),
+            RunnerCommand::Simulate(arguments) => ("simulate", arguments.to_arguments()),
+        };
+        std::iter::once(name.into()).chain(rest).collect()
+    }
+
+    /// The model it names.
+    pub fn model(&self) -> &str {
+        match self {
+            RunnerCommand::Study(arguments) => &arguments.model,
+            RunnerCommand::Simulate(arguments) => &arguments.model,
+        }
+    }
+}
+
+/// The runner's `main`: parses its command line ([`RunnerCommand`], the model's name after the
+/// subcommand) and runs it for that one of `entries`, printing the summary on stdout and an
+/// error on stderr and in the exit code.
 pub fn main(entries: &[Entry]) -> ExitCode {
     #[derive(clap::Parser)]
-    #[command(name = "cargo lagrange study", about = "Study a generated model")]
+    #[command(name = "cargo lagrange", about = "Study or simulate a generated model")]
     struct Command {
-        #[command(flatten)]
-        study: StudyArgs,
+        #[command(subcommand)]
+        command: RunnerCommand,
     }
-    let arguments = <Command as clap::Parser>::parse().study;
-    match study_named(entries, &arguments) {
-        Ok(study) => {
-            println!("{}", study.summary);
+    let command = <Command as clap::Parser>::parse().command;
+    let summary = entry_named(entries, command.model()).and_then(|entry| match &command {
+        RunnerCommand::Study(arguments) => (entry.study)(arguments).map(|study| study.summary),
+        RunnerCommand::Simulate(arguments) => {
+            (entry.simulate)(arguments).map(|report| report.summary)
+        }
+    });
+    match summary {
+        Ok(summary) => {
+            println!("{summary}");
             ExitCode::SUCCESS
         }
         Err(error) => {
             eprintln!("error: {error:#}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+/// The entry of the model `name`.
+///
+/// # Errors
+///
+/// An unknown model (the known ones listed).
+fn entry_named<'a>(entries: &'a [Entry], name: &str) -> Result<&'a Entry> {
+    match entries.iter().find(|entry| entry.name == name) {
+        Some(entry) => Ok(entry),
+        None => {
+            let mut known: Vec<&str> = entries.iter().map(|entry| entry.name).collect();
+            known.sort_unstable();
+            bail!(
+                "no model `{name}` here; the models are: {}",
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            )
         }
     }
 }
@@ -81,22 +143,7 @@ pub fn main(entries: &[Entry]) -> ExitCode {
 ///
 /// An unknown model (the known ones listed), and the study's errors.
 pub fn study_named(entries: &[Entry], arguments: &StudyArgs) -> Result<Study> {
-    match entries.iter().find(|entry| entry.name == arguments.model) {
-        Some(entry) => (entry.run)(arguments),
-        None => {
-            let mut known: Vec<&str> = entries.iter().map(|entry| entry.name).collect();
-            known.sort_unstable();
-            bail!(
-                "no model `{}` here; the models are: {}",
-                arguments.model,
-                if known.is_empty() {
-                    "none".to_string()
-                } else {
-                    known.join(", ")
-                }
-            )
-        }
-    }
+    (entry_named(entries, &arguments.model)?.study)(arguments)
 }
 
 /// What a study computed and wrote.
@@ -288,16 +335,18 @@ fn periodic<M: Model>(model: &M, floquet: &lagrange_runtime::Floquet) -> Analyse
     }
 }
 
-/// The study of model `M` that `arguments` describe, written to `arguments.out`.
+/// The parameter values given by a `--parameters FILE.json` and then by `--set NAME=VALUE`
+/// (which wins), in the order of [`Model::parameter_names`]; `None` for those not given.
 ///
 /// # Errors
 ///
-/// Unknown or missing parameters, malformed sweeps, a model without a linearisation, an
-/// analysis failing at the first point, and failures to write.
-pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
-    let names = M::parameter_names();
-    let mut values: Vec<Option<f64>> = vec![None; names.len()];
-    if let Some(path) = &arguments.parameters {
+/// An unreadable or malformed file, a value that is not a finite number, and an unknown name.
+pub(crate) fn given_parameters<M: Model>(
+    set: &[String],
+    file: Option<&std::path::Path>,
+) -> Result<Vec<Option<f64>>> {
+    let mut values: Vec<Option<f64>> = vec![None; M::parameter_names().len()];
+    if let Some(path) = file {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let object: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
@@ -315,10 +364,44 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
             values[parameter_index::<M>(&name)?] = Some(number);
         }
     }
-    for assignment in &arguments.set {
+    for assignment in set {
         let (name, value) = parse_assignment(assignment)?;
         values[parameter_index::<M>(&name)?] = Some(value);
     }
+    Ok(values)
+}
+
+/// Every parameter's value, or an error naming those missing.
+///
+/// # Errors
+///
+/// When a parameter has no value.
+pub(crate) fn every_parameter<M: Model>(values: Vec<Option<f64>>) -> Result<Vec<f64>> {
+    let missing: Vec<&str> = M::parameter_names()
+        .iter()
+        .zip(&values)
+        .filter(|(_, value)| value.is_none())
+        .map(|(&name, _)| name)
+        .collect();
+    if !missing.is_empty() {
+        bail!(
+            "`{}` needs a value for every parameter; missing: {} (give them with `--set NAME=VALUE` or `--parameters FILE.json`)",
+            M::model_name(),
+            missing.join(", ")
+        )
+    }
+    Ok(values.into_iter().flatten().collect())
+}
+
+/// The study of model `M` that `arguments` describe, written to `arguments.out`.
+///
+/// # Errors
+///
+/// Unknown or missing parameters, malformed sweeps, a model without a linearisation, an
+/// analysis failing at the first point, and failures to write.
+pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
+    let names = M::parameter_names();
+    let mut values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
     let sweeps: Vec<Sweep> = arguments
         .vary
         .iter()
@@ -340,23 +423,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         swept.push(index);
         values[index].get_or_insert(sweep.values[0]);
     }
-    let missing: Vec<&str> = names
-        .iter()
-        .zip(&values)
-        .filter(|(_, value)| value.is_none())
-        .map(|(&name, _)| name)
-        .collect();
-    if !missing.is_empty() {
-        bail!(
-            "`{}` needs a value for every parameter; missing: {} (give them with `--set NAME=VALUE` or `--parameters FILE.json`)",
-            M::model_name(),
-            missing.join(", ")
-        )
-    }
-    let base: Vec<f64> = values
-        .into_iter()
-        .map(|value| value.unwrap_or_default())
-        .collect();
+    let base = every_parameter::<M>(values)?;
     // The first point fails fast: a model without a linearisation, or one that fails at its
     // nominal values, is one error rather than a table of them.
     let nominal = analyse::<M>(&base)

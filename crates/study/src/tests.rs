@@ -452,3 +452,208 @@ fn a_row_wider_than_the_table_is_a_mistake() {
     let mut table = crate::TextTable::new().left("a").left("b");
     table.row(["1", "2", "3"]);
 }
+
+/// The simulation's arguments for `SpringMassDamper` with `extra` on top.
+fn spring_simulation(out: &std::path::Path, extra: &[&str]) -> crate::SimulateArgs {
+    use clap::Parser as _;
+    #[derive(clap::Parser)]
+    struct Command {
+        #[command(flatten)]
+        simulate: crate::SimulateArgs,
+    }
+    let mut arguments = vec![
+        "simulate",
+        "SpringMassDamper",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    arguments.extend_from_slice(extra);
+    Command::try_parse_from(arguments).unwrap().simulate
+}
+
+/// `m ẍ + c ẋ + k x = F` with `m = 2`, `k = 8`, `c = 0` under `F = 4` from `x₀ = 1` at rest:
+/// `x = F/k + (x₀ − F/k) cos 2t` (ω = √(k/m) = 2), `ẋ = −2 (x₀ − F/k) sin 2t`; the recorded times
+/// are `t = 1, 1.5, …, 4`. The files are written, the CSV has a row per time, the JSON the
+/// columns by name, and the table the state's range.
+#[test]
+fn a_simulation_writes_the_closed_form_motion_as_csv_json_and_plots() {
+    let out = scratch("simulate-spring");
+    let arguments = spring_simulation(
+        &out,
+        &[
+            "--set",
+            "m=2,k=8,c=0",
+            "--initial",
+            "x=1",
+            "--input",
+            "force=4",
+            "--from",
+            "1",
+            "--until",
+            "4",
+            "--step",
+            "0.5",
+            "--tolerance",
+            "1e-11",
+        ],
+    );
+    let report = crate::simulate::<lagrange_models::SpringMassDamper>(&arguments).unwrap();
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trajectory.json")).unwrap())
+            .unwrap();
+    let files: Vec<bool> = report
+        .files
+        .iter()
+        .map(|file| out.join(file).is_file())
+        .collect();
+    std::fs::remove_dir_all(&out).unwrap();
+    assert_eq!(report.state_names, ["x", "x.dot()"]);
+    assert_eq!(
+        report.files,
+        [
+            "trajectory.csv",
+            "trajectory.json",
+            "coordinates.svg",
+            "coordinates.png",
+            "rates.svg",
+            "rates.png",
+            "energy.svg",
+            "energy.png"
+        ]
+    );
+    assert!(files.iter().all(|&written| written), "{:?}", report.files);
+    let (offset, amplitude) = (0.5, 0.5);
+    let simulation = &report.simulation;
+    assert_eq!(simulation.times, [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]);
+    for (state, &t) in simulation.states.iter().zip(&simulation.times) {
+        let phase = 2.0 * (t - 1.0);
+        assert!(
+            (state[0] - (offset + amplitude * phase.cos())).abs() < 1e-9,
+            "x({t})"
+        );
+        assert!(
+            (state[1] + 2.0 * amplitude * phase.sin()).abs() < 1e-9,
+            "ẋ({t})"
+        );
+    }
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,x,x.dot(),kinetic_energy,potential_energy,total_energy")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|line| {
+            line.split(',')
+                .map(|field| field.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 7);
+    for (row, (state, &t)) in rows
+        .iter()
+        .zip(simulation.states.iter().zip(&simulation.times))
+    {
+        // T = m ẋ²/2, V = k x²/2, written in full precision.
+        let (kinetic, potential) = (state[1] * state[1], 4.0 * state[0] * state[0]);
+        assert_eq!(row[..3], [t, state[0], state[1]]);
+        assert!((row[3] - kinetic).abs() < 1e-12 && (row[4] - potential).abs() < 1e-12);
+        assert!((row[5] - (kinetic + potential)).abs() < 1e-12);
+    }
+    assert_eq!(json["model"], "SpringMassDamper");
+    assert_eq!(json["inputs"]["force"], 4.0);
+    assert_eq!(json["initial"]["x"], 1.0);
+    assert_eq!(json["columns"]["x"].as_array().unwrap().len(), 7);
+    assert_eq!(json["columns"]["t"][6], 4.0);
+    assert!(json["constraint_drift"].is_null());
+    for text in ["x.dot()", "T + V", "written to"] {
+        assert!(report.summary.contains(text), "{text}: {}", report.summary);
+    }
+}
+
+/// Names the model lacks, a name given twice, a span that ends before it starts, a tolerance
+/// out of range and a parameter left out are errors that say so.
+#[test]
+fn a_malformed_simulation_is_an_error_naming_the_mistake() {
+    let out = scratch("simulate-errors");
+    let run = |extra: &[&str]| {
+        let mut all = vec!["--set", "m=1,k=1,c=0.1", "--until", "1"];
+        all.extend_from_slice(extra);
+        let arguments = spring_simulation(&out, &all);
+        crate::simulate::<lagrange_models::SpringMassDamper>(&arguments)
+            .map(|_| ())
+            .map_err(|error| format!("{error:#}"))
+    };
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["--initial", "y=1"],
+            "no state entry `y`; the model's are: x, x.dot()",
+        ),
+        (
+            &["--initial", "x.dot=1,x.dot()=2"],
+            "`x.dot()` is given twice",
+        ),
+        (
+            &["--input", "torque=1"],
+            "no input `torque`; the model's are: force",
+        ),
+        (&["--from", "2"], "must be after `--from 2`"),
+        (&["--tolerance", "0"], "must be between 0 and 1"),
+        (&["--set", "q=1"], "q"),
+    ];
+    for (extra, expected) in cases {
+        let error = run(extra).unwrap_err();
+        assert!(error.contains(expected), "{extra:?}: {error}");
+    }
+    let missing = spring_simulation(&out, &["--set", "m=1,k=1", "--until", "1"]);
+    let error = crate::simulate::<lagrange_models::SpringMassDamper>(&missing).unwrap_err();
+    assert!(format!("{error:#}").contains("missing: c"), "{error:#}");
+    assert!(
+        !out.exists(),
+        "nothing is written for a malformed simulation"
+    );
+}
+
+/// The runner's command line is the one the user's was parsed from.
+#[test]
+fn runner_commands_parse_back_to_themselves() {
+    use clap::Parser as _;
+    #[derive(clap::Parser)]
+    struct Command {
+        #[command(subcommand)]
+        command: crate::RunnerCommand,
+    }
+    let simulate = crate::RunnerCommand::Simulate(spring_simulation(
+        std::path::Path::new("out dir"),
+        &[
+            "--set",
+            "m=1",
+            "--set",
+            "k=2,c=0.1",
+            "--initial",
+            "x=-1",
+            "--input",
+            "force=0.5",
+            "--from",
+            "-0.25",
+            "--until",
+            "1e3",
+            "--step",
+            "0.1",
+            "--tolerance",
+            "1e-9",
+        ],
+    ));
+    let study = crate::RunnerCommand::Study(StudyArgs {
+        model: "Mathieu".into(),
+        set: vec!["a=1".into()],
+        parameters: Some("values.json".into()),
+        vary: vec!["q=0:1:3".into()],
+        frequencies: Some("0.1:10:5".into()),
+        out: "a study".into(),
+    });
+    for command in [simulate, study] {
+        let arguments = std::iter::once("runner".into()).chain(command.to_arguments());
+        assert_eq!(Command::try_parse_from(arguments).unwrap().command, command);
+    }
+}

@@ -1,0 +1,556 @@
+//! `cargo lagrange simulate MODEL …`: the nonlinear motion of a generated model from an initial
+//! state under constant inputs ([`lagrange_runtime::Model::simulate`]), written as CSV, JSON
+//! and plots, with a table of the motion's range on stdout.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lagrange_runtime::{Model, Simulation, SimulationRequest, Tolerances};
+use serde_json::{json, Value};
+
+use crate::figure::{colour, write_panels, Curve, Panel};
+use crate::output::{create_directory, significant, write_file, OrderedObject};
+use crate::{every_parameter, given_parameters, parse_assignment, TextTable};
+
+/// `cargo lagrange simulate MODEL …`: integrates a generated model's nonlinear equations of
+/// motion from an initial state, with its inputs held constant, and writes the motion and its
+/// energies as CSV, JSON and plots (PNG and SVG).
+#[derive(Clone, Debug, PartialEq, clap::Args)]
+pub struct SimulateArgs {
+    /// The model, by its declared name (`SimplePendulum`).
+    pub model: String,
+    /// A parameter value, `NAME=VALUE` (repeatable; `--set m=1,l=2` sets several).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_delimiter = ',')]
+    pub set: Vec<String>,
+    /// A JSON file of parameter values, `{"m": 1.0, "l": 2.0}`, read before `--set`.
+    #[arg(long, value_name = "FILE")]
+    pub parameters: Option<PathBuf>,
+    /// An initial value, `NAME=VALUE`: a coordinate (`theta=0.5`) or its rate (`theta.dot=0.1`,
+    /// or `theta.dot()=0.1`); repeatable or comma-separated. Those not given start at 0. A
+    /// constrained model's dependent coordinates and rates are solved from its constraints.
+    #[arg(long = "initial", value_name = "NAME=VALUE", value_delimiter = ',')]
+    pub initial: Vec<String>,
+    /// An input's value, `NAME=VALUE`, held for the whole run; inputs not given are 0.
+    #[arg(long = "input", value_name = "NAME=VALUE", value_delimiter = ',')]
+    pub inputs: Vec<String>,
+    /// The initial time, in the model's time unit.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "TIME",
+        allow_negative_numbers = true
+    )]
+    pub from: f64,
+    /// The end time, in the model's time unit.
+    #[arg(long, value_name = "TIME", allow_negative_numbers = true)]
+    pub until: f64,
+    /// The spacing of the recorded times; by default a thousandth of the run.
+    #[arg(long, value_name = "TIME")]
+    pub step: Option<f64>,
+    /// The integrator's relative tolerance (the absolute one is a hundredth of it).
+    #[arg(long, default_value_t = 1e-10, value_name = "TOLERANCE")]
+    pub tolerance: f64,
+    /// The directory the results are written to (created if missing).
+    #[arg(long, default_value = "simulation")]
+    pub out: PathBuf,
+}
+
+impl SimulateArgs {
+    /// The command line these arguments are parsed from, after the subcommand (for a process
+    /// that parses them again, such as the study's runner).
+    pub fn to_arguments(&self) -> Vec<std::ffi::OsString> {
+        let mut out: Vec<std::ffi::OsString> = vec![self.model.clone().into()];
+        let mut pair = |flag: &str, value: std::ffi::OsString| {
+            out.push(flag.into());
+            out.push(value);
+        };
+        for assignment in &self.set {
+            pair("--set", assignment.into());
+        }
+        if let Some(path) = &self.parameters {
+            pair("--parameters", path.into());
+        }
+        for assignment in &self.initial {
+            pair("--initial", assignment.into());
+        }
+        for assignment in &self.inputs {
+            pair("--input", assignment.into());
+        }
+        // `{}` prints the shortest text that parses back to the same number.
+        pair("--from", self.from.to_string().into());
+        pair("--until", self.until.to_string().into());
+        if let Some(step) = self.step {
+            pair("--step", step.to_string().into());
+        }
+        pair("--tolerance", self.tolerance.to_string().into());
+        pair("--out", self.out.clone().into());
+        out
+    }
+}
+
+/// What a simulation computed and wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulationReport {
+    /// The names of the state's entries, [`Model::state_names`].
+    pub state_names: Vec<String>,
+    /// The motion.
+    pub simulation: Simulation,
+    /// The files written, relative to the output directory.
+    pub files: Vec<String>,
+    /// The table printed at the end: each state entry's initial and final values and range,
+    /// the energies, and the files written.
+    pub summary: String,
+}
+
+/// The most points a plot draws; longer records are thinned evenly (the CSV has them all).
+const PLOTTED_POINTS: usize = 2_000;
+
+/// The most coordinates drawn in panels of their own; more share panels, six to a panel.
+const OWN_PANELS: usize = 12;
+
+/// The simulation of model `M` that `arguments` describe, written to `arguments.out`.
+///
+/// # Errors
+///
+/// Unknown or missing parameters, unknown state or input names, a malformed time span or
+/// tolerance, a model without a simulation, the integration's failure (a singular mass matrix,
+/// a blow-up) and failures to write.
+pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> {
+    let values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
+    let parameters = every_parameter::<M>(values)?;
+    let model = M::from_parameter_values(&parameters)?;
+    let state_names = M::state_names();
+    let initial = named_values(&arguments.initial, "state entry", &state_names, rate_alias)?;
+    let input_names: Vec<String> = M::input_names()
+        .iter()
+        .map(|name| name.to_string())
+        .collect();
+    let inputs = named_values(&arguments.inputs, "input", &input_names, |name| {
+        name.to_owned()
+    })?;
+    if !(arguments.from.is_finite() && arguments.until.is_finite()) {
+        bail!("`--from` and `--until` must be finite times")
+    }
+    if arguments.until <= arguments.from {
+        bail!(
+            "`--until {}` must be after `--from {}`",
+            arguments.until,
+            arguments.from
+        )
+    }
+    let span = arguments.until - arguments.from;
+    let output_step = arguments.step.unwrap_or(span / 1000.0);
+    if !(arguments.tolerance.is_finite() && arguments.tolerance > 0.0 && arguments.tolerance < 1.0)
+    {
+        bail!(
+            "`--tolerance {}` must be between 0 and 1",
+            arguments.tolerance
+        )
+    }
+    let request = SimulationRequest {
+        initial,
+        inputs,
+        start: arguments.from,
+        end: arguments.until,
+        output_step,
+        tolerances: Tolerances {
+            relative: arguments.tolerance,
+            absolute: arguments.tolerance / 100.0,
+        },
+    };
+    let bar = time_bar();
+    let ticks = bar.length().unwrap_or(1) as f64;
+    let mut progress = |t: f64| bar.set_position(((t - request.start) / span * ticks) as u64);
+    let simulation = model.simulate(&request, &mut progress);
+    bar.finish_and_clear();
+    let Some(simulation) = simulation else {
+        bail!("`{}` offers no simulation", M::model_name())
+    };
+    let simulation = simulation.with_context(|| {
+        format!(
+            "simulating `{}` from t = {} to {}",
+            M::model_name(),
+            request.start,
+            request.end
+        )
+    })?;
+
+    let out = &arguments.out;
+    create_directory(out)?;
+    let mut files = Vec::new();
+    let mut write = |name: &str, contents: String| -> Result<()> {
+        write_file(&out.join(name), contents)?;
+        files.push(name.to_owned());
+        Ok(())
+    };
+    write("trajectory.csv", trajectory_csv(&state_names, &simulation))?;
+    let parameter_pairs: Vec<(&str, f64)> = M::parameter_names()
+        .iter()
+        .copied()
+        .zip(parameters.iter().copied())
+        .collect();
+    let input_pairs: Vec<(&str, f64)> = M::input_names()
+        .iter()
+        .copied()
+        .zip(request.inputs.iter().copied())
+        .collect();
+    let json = trajectory_json(
+        M::model_name(),
+        &parameter_pairs,
+        &input_pairs,
+        &request,
+        &state_names,
+        &simulation,
+    );
+    write(
+        "trajectory.json",
+        serde_json::to_string_pretty(&json).context("writing trajectory.json")?,
+    )?;
+    let count = M::coordinate_names().len();
+    let plots = [
+        ("coordinates.svg", "coordinates", &state_names[..count]),
+        ("rates.svg", "rates", &state_names[count..]),
+    ];
+    for (file, what, names) in plots {
+        let offset = if what == "rates" { count } else { 0 };
+        let panels = state_panels(&simulation, names, offset);
+        let title = format!("{}: {what} against time", M::model_name());
+        let columns = panels.len().min(2);
+        write_panels(&out.join(file), &title, columns, (520, 260), &panels)?;
+        files.extend([file.to_owned(), file.replace(".svg", ".png")]);
+    }
+    let title = format!("{}: energies against time", M::model_name());
+    write_panels(
+        &out.join("energy.svg"),
+        &title,
+        1,
+        (900, 320),
+        &[energy_panel(&simulation)],
+    )?;
+    files.extend(["energy.svg".to_owned(), "energy.png".to_owned()]);
+    let summary = summary(M::model_name(), &state_names, &simulation, out, &files);
+    Ok(SimulationReport {
+        state_names,
+        simulation,
+        files,
+        summary,
+    })
+}
+
+/// `theta.dot` for `theta.dot()`: the command line's shorter spelling of a rate, which needs no
+/// quoting in a shell.
+fn rate_alias(name: &str) -> String {
+    match name.strip_suffix(".dot") {
+        Some(coordinate) => format!("{coordinate}.dot()"),
+        None => name.to_owned(),
+    }
+}
+
+/// The values `NAME=VALUE` of `assignments` in the order of `names`, 0 for those not given.
+///
+/// # Errors
+///
+/// A malformed assignment, a name that is not one of `names` (they are listed), and a name
+/// given twice.
+fn named_values(
+    assignments: &[String],
+    what: &str,
+    names: &[String],
+    canonical: impl Fn(&str) -> String,
+) -> Result<Vec<f64>> {
+    let mut values: Vec<Option<f64>> = vec![None; names.len()];
+    for assignment in assignments {
+        let (name, value) = parse_assignment(assignment)?;
+        let name = canonical(&name);
+        let Some(index) = names.iter().position(|known| *known == name) else {
+            bail!(
+                "no {what} `{name}`; the model's are: {}",
+                if names.is_empty() {
+                    "none".to_owned()
+                } else {
+                    names.join(", ")
+                }
+            )
+        };
+        if values[index].replace(value).is_some() {
+            bail!("the {what} `{name}` is given twice")
+        }
+    }
+    Ok(values
+        .into_iter()
+        .map(|value| value.unwrap_or(0.0))
+        .collect())
+}
+
+/// A bar over simulated time on a terminal's stderr, hidden otherwise.
+fn time_bar() -> ProgressBar {
+    use std::io::IsTerminal;
+    let target = if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(10_000), target);
+    if let Ok(style) =
+        ProgressStyle::with_template("simulating {bar:30} {percent:>3}% {elapsed_precise}")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// `trajectory.csv`: a row per recorded time, `t`, the state by name, then `T`, `V` and
+/// `T + V`, each number in its shortest round-trip form.
+pub fn trajectory_csv(state_names: &[String], simulation: &Simulation) -> String {
+    let mut out = String::from("t");
+    // The names are identifiers and `name.dot()`: nothing a CSV field would need to quote.
+    for name in state_names {
+        out.push(',');
+        out.push_str(name);
+    }
+    out.push_str(",kinetic_energy,potential_energy,total_energy\n");
+    for (index, &t) in simulation.times.iter().enumerate() {
+        let _ = write!(out, "{t}");
+        for value in &simulation.states[index] {
+            let _ = write!(out, ",{value}");
+        }
+        let (kinetic, potential) = (
+            simulation.kinetic_energy[index],
+            simulation.potential_energy[index],
+        );
+        let _ = writeln!(out, ",{kinetic},{potential},{}", kinetic + potential);
+    }
+    out
+}
+
+/// `trajectory.json`: the run's parameters, inputs, request and work, the constraint drift of
+/// a constrained model, the energy's change, and the columns of `trajectory.csv` by name.
+fn trajectory_json(
+    model: &str,
+    parameters: &[(&str, f64)],
+    inputs: &[(&str, f64)],
+    request: &SimulationRequest,
+    state_names: &[String],
+    simulation: &Simulation,
+) -> Value {
+    let object = |pairs: &[(&str, f64)]| {
+        OrderedObject(
+            pairs
+                .iter()
+                .map(|(name, value)| (name.to_string(), json!(value)))
+                .collect(),
+        )
+    };
+    let at = |index: usize| {
+        OrderedObject(
+            state_names
+                .iter()
+                .zip(&simulation.states[index])
+                .map(|(name, value)| (name.clone(), json!(value)))
+                .collect(),
+        )
+    };
+    let total: Vec<f64> = simulation
+        .kinetic_energy
+        .iter()
+        .zip(&simulation.potential_energy)
+        .map(|(kinetic, potential)| kinetic + potential)
+        .collect();
+    let mut columns = vec![("t".to_owned(), json!(simulation.times))];
+    for (index, name) in state_names.iter().enumerate() {
+        let column: Vec<f64> = simulation.states.iter().map(|state| state[index]).collect();
+        columns.push((name.clone(), json!(column)));
+    }
+    columns.extend([
+        (
+            "kinetic_energy".to_owned(),
+            json!(simulation.kinetic_energy),
+        ),
+        (
+            "potential_energy".to_owned(),
+            json!(simulation.potential_energy),
+        ),
+        ("total_energy".to_owned(), json!(total)),
+    ]);
+    let last = simulation.times.len() - 1;
+    let statistics = simulation.statistics;
+    json!({
+        "model": model,
+        "parameters": object(parameters),
+        "inputs": object(inputs),
+        "start": request.start,
+        "end": request.end,
+        "output_step": request.output_step,
+        "tolerances": { "relative": request.tolerances.relative, "absolute": request.tolerances.absolute },
+        "initial": at(0),
+        "final": at(last),
+        "total_energy": {
+            "initial": total[0],
+            "final": total[last],
+            "largest_change": largest_change(&total),
+        },
+        "constraint_drift": simulation.constraint_drift.map(|(position, velocity)| json!({ "position": position, "velocity": velocity })),
+        "statistics": {
+            "accepted_steps": statistics.accepted_steps,
+            "rejected_steps": statistics.rejected_steps,
+            "rhs_evaluations": statistics.rhs_evaluations,
+        },
+        "columns": OrderedObject(columns),
+    })
+}
+
+/// The largest `|E(t) − E(t₀)|` of a record.
+fn largest_change(values: &[f64]) -> f64 {
+    let first = values.first().copied().unwrap_or_default();
+    values
+        .iter()
+        .map(|value| (value - first).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The recorded indices a plot draws: all, or [`PLOTTED_POINTS`] spread evenly with the last.
+fn plotted(count: usize) -> Vec<usize> {
+    if count <= PLOTTED_POINTS {
+        return (0..count).collect();
+    }
+    let mut indices: Vec<usize> = (0..PLOTTED_POINTS)
+        .map(|k| k * (count - 1) / (PLOTTED_POINTS - 1))
+        .collect();
+    indices.dedup();
+    indices
+}
+
+/// The panels of the state entries `names` (the state's `offset`th onwards) against time: one
+/// each, or six to a panel when there are more than [`OWN_PANELS`].
+fn state_panels(simulation: &Simulation, names: &[String], offset: usize) -> Vec<Panel> {
+    let indices = plotted(simulation.times.len());
+    let curve = |entry: usize, name: &str, index_in_panel: usize| {
+        let points = indices.iter().map(|&k| {
+            let value = simulation.states[k][offset + entry];
+            (simulation.times[k], value.is_finite().then_some(value))
+        });
+        Curve::new(name, points, colour(index_in_panel))
+    };
+    if names.len() <= OWN_PANELS {
+        return names
+            .iter()
+            .enumerate()
+            .map(|(entry, name)| {
+                Panel::new(name.clone(), "t", name.clone(), vec![curve(entry, "", 0)])
+            })
+            .collect();
+    }
+    names
+        .chunks(6)
+        .enumerate()
+        .map(|(chunk, group)| {
+            let first = chunk * 6;
+            let curves = group
+                .iter()
+                .enumerate()
+                .map(|(k, name)| curve(first + k, name, k))
+                .collect();
+            let title = format!("{} … {}", group[0], group[group.len() - 1]);
+            Panel::new(title, "t", "", curves)
+        })
+        .collect()
+}
+
+/// T, V and T + V against time.
+fn energy_panel(simulation: &Simulation) -> Panel {
+    let indices = plotted(simulation.times.len());
+    let series = |name: &str, value: &dyn Fn(usize) -> f64, index: usize| {
+        let points = indices.iter().map(|&k| {
+            let y = value(k);
+            (simulation.times[k], y.is_finite().then_some(y))
+        });
+        Curve::new(name, points, colour(index))
+    };
+    let kinetic = |k: usize| simulation.kinetic_energy[k];
+    let potential = |k: usize| simulation.potential_energy[k];
+    let total = |k: usize| simulation.kinetic_energy[k] + simulation.potential_energy[k];
+    Panel::new(
+        "kinetic T, potential V and T + V",
+        "t",
+        "energy",
+        vec![
+            series("T", &kinetic, 0),
+            series("V", &potential, 1),
+            series("T + V", &total, 2),
+        ],
+    )
+}
+
+/// The text printed at the end.
+fn summary(
+    model: &str,
+    state_names: &[String],
+    simulation: &Simulation,
+    out: &std::path::Path,
+    files: &[String],
+) -> String {
+    let last = simulation.times.len() - 1;
+    let mut table = TextTable::new()
+        .title(format!(
+            "{model} from t = {} to {} ({} recorded times)",
+            simulation.times[0],
+            simulation.times[last],
+            simulation.times.len()
+        ))
+        .left("")
+        .right("initial")
+        .right("final")
+        .right("min")
+        .right("max");
+    let shown = |value: f64| significant(value, 7);
+    let row = |table: &mut TextTable, name: &str, values: &mut dyn Iterator<Item = f64>| {
+        let values: Vec<f64> = values.collect();
+        let (low, high) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &value| {
+                (low.min(value), high.max(value))
+            });
+        table.row([
+            name.to_owned(),
+            shown(values[0]),
+            shown(values[values.len() - 1]),
+            shown(low),
+            shown(high),
+        ]);
+    };
+    for (index, name) in state_names.iter().enumerate() {
+        row(
+            &mut table,
+            name,
+            &mut simulation.states.iter().map(|state| state[index]),
+        );
+    }
+    row(
+        &mut table,
+        "T + V",
+        &mut simulation
+            .kinetic_energy
+            .iter()
+            .zip(&simulation.potential_energy)
+            .map(|(kinetic, potential)| kinetic + potential),
+    );
+    let mut text = table.to_string();
+    if let Some((position, velocity)) = simulation.constraint_drift {
+        let _ = writeln!(
+            text,
+            "constraint drift: |Φ| ≤ {}, |C q̇ + c| ≤ {}",
+            significant(position, 3),
+            significant(velocity, 3)
+        );
+    }
+    let statistics = simulation.statistics;
+    let _ = writeln!(
+        text,
+        "{} steps ({} rejected), {} evaluations of the right-hand side",
+        statistics.accepted_steps, statistics.rejected_steps, statistics.rhs_evaluations
+    );
+    let _ = write!(text, "written to {}: {}", out.display(), files.join(", "));
+    text
+}
