@@ -434,6 +434,30 @@ pub fn run(
 
 #[cfg(test)]
 mod tests {
+    /// The runner's `main.rs` names each model through the crate as `models`, and a path that
+    /// is not Rust is an error rather than a file that does not compile.
+    #[test]
+    fn the_runner_main_lists_the_models_through_the_crate() {
+        let paths = [
+            "my_machines::Cart".to_owned(),
+            "my_machines::fleet::Kart".to_owned(),
+        ];
+        let main = super::runner_main("my-machines", Some("my_machines"), &paths).unwrap();
+        let file = syn::parse_file(&main).unwrap();
+        assert_eq!(file.items.len(), 1, "{main}");
+        assert!(
+            main.contains("::lagrange_study::entry::<models::Cart>()"),
+            "{main}"
+        );
+        assert!(
+            main.contains("::lagrange_study::entry::<models::fleet::Kart>()"),
+            "{main}"
+        );
+        assert!(main.contains("the models of `my-machines`"), "{main}");
+        let error = super::runner_main("p", Some("p"), &["p::not a path".to_owned()]).unwrap_err();
+        assert!(error.to_string().contains("not a Rust path"), "{error}");
+    }
+
     #[test]
     fn the_study_and_runtime_crates_are_where_the_runner_expects_them() {
         assert!(std::path::Path::new(super::STUDY_DIR)
