@@ -424,3 +424,76 @@ fn a_mathieu_sweep_finds_the_characteristic_values() {
     assert!(!first.stable && first.modes.len() == 2);
     assert!((first.modes[0].mode.eigenvalue.re + first.modes[1].mode.eigenvalue.re).abs() < 1e-8);
 }
+
+/// A model with a small parameter gets its steady forced response over the sweep: Etkin's
+/// satellite with Table I's parameters at b/a = 5 has |θ0/e| = 4.212 and |α0/e| = 3.3259 at
+/// r = 0.4 (the reference's §11 and its nonlinear integration, `shared/reference/etkin-model.md`),
+/// and at every swept hinge friction the study's response is the Etkin report's (§11, its
+/// own solve of the same matrices).
+#[test]
+fn a_small_parameter_sweep_has_the_steady_response_of_etkins_section11() {
+    use lagrange_reports::etkin::{table_i, Convention, ConventionSystem};
+    let nominal = table_i(5.0, 0.4);
+    let set: Vec<String> = lagrange_models::EtkinSatellite::parameter_names()
+        .iter()
+        .zip(nominal.parameter_values())
+        .map(|(name, value)| format!("{name}={value}"))
+        .collect();
+    let set: Vec<&str> = set.iter().map(String::as_str).collect();
+    // c = r n0 B_b: r = 0, 0.1, …, 1 with B_b = 0.6; r = 0.4 is the fifth point.
+    let args = arguments("EtkinSatellite", &set, &["c=0:0.6:11"], "etkin-response");
+    let study = run::<lagrange_models::EtkinSatellite>(&args).unwrap();
+    let (header, rows) = csv(&args.out.join("small_parameter_response.csv"));
+    let plotted = args.out.join("small_parameter_response.png").is_file();
+    std::fs::remove_dir_all(&args.out).unwrap();
+    assert!(plotted);
+    assert_eq!(
+        header,
+        [
+            "c",
+            "coordinate",
+            "amplitude_re",
+            "amplitude_im",
+            "magnitude",
+            "phase_deg"
+        ]
+    );
+    assert_eq!(rows.len(), 11 * 3);
+    let magnitude = |row: &[String]| row[4].parse::<f64>().unwrap();
+    let at_anchor: Vec<&Vec<String>> = rows.iter().filter(|row| row[0] == "0.24").collect();
+    assert_eq!(at_anchor.len(), 3, "{rows:?}");
+    assert_eq!(at_anchor[0][1], "theta");
+    assert!(
+        (magnitude(at_anchor[0]) - 4.212).abs() < 5e-4,
+        "{at_anchor:?}"
+    );
+    assert!(
+        (magnitude(at_anchor[1]) - 3.3259).abs() < 5e-4,
+        "{at_anchor:?}"
+    );
+    for (point, rows) in study.points.iter().zip(rows.chunks(3)) {
+        let mut model = nominal;
+        model.c = point.values[0];
+        let report = ConventionSystem::new(&model, Convention::Consistent)
+            .unwrap()
+            .response()
+            .unwrap()
+            .unwrap();
+        // Etkin's amplitudes are q0 = i q̂ of q = Re(q̂ e^{iν}): the same magnitudes.
+        for (row, etkin) in rows.iter().zip([report.theta, report.alpha, report.beta]) {
+            assert!(
+                (magnitude(row) - etkin.norm()).abs() < 1e-10 * etkin.norm(),
+                "{row:?}"
+            );
+        }
+        let response = point
+            .outcome
+            .as_ref()
+            .unwrap()
+            .small_parameter_response
+            .clone();
+        let amplitudes = response.unwrap().unwrap();
+        let etkin_theta = Complex::new(0.0, 1.0) * amplitudes[0];
+        assert!((etkin_theta - report.theta).norm() < 1e-10 * report.theta.norm());
+    }
+}

@@ -110,6 +110,16 @@ pub trait Model: Sized + Clone + Send + Sync {
         None
     }
 
+    /// For a model with a `small_parameter` e: the steady response of [`Model::analysed_linear`]
+    /// to [`Model::small_parameter_forcing`] per unit e, the complex amplitude `q̂` of each
+    /// coordinate in `q = Re(q̂ e^{iν})` (ν the independent variable or time, whose frequency
+    /// in the analysed time is [`Model::time_scale`]). `None` for other models.
+    fn small_parameter_response(&self) -> Option<Result<Vec<Complex<f64>>, Error>> {
+        let (cosine, sine) = self.small_parameter_forcing()?;
+        let system = self.analysed_linear()?;
+        Some(system.harmonic_response(&cosine, &sine, self.time_scale()))
+    }
+
     /// The analysed (nondimensional where the model declares scales) second-order system over
     /// all coordinates, in the analysed time.
     fn analysed_linear(&self) -> Option<SecondOrderSystem> {
@@ -269,6 +279,46 @@ impl SecondOrderSystem {
         }
         let fixed = |matrix: &DMatrix<f64>| SMatrix::<f64, N, N>::from_fn(|i, j| matrix[(i, j)]);
         Ok((fixed(&self.mass), fixed(&self.damping), fixed(&self.stiffness)))
+    }
+
+    /// The steady response to `cosine cos ωt + sine sin ωt`: the complex amplitudes `q̂` of
+    /// `q = Re(q̂ e^{iωt})`, from `(K − ω² M + iω C) q̂ = cosine − i sine`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for forcing vectors of the wrong length, [`Error::NonFinite`]
+    /// for a non-finite frequency, forcing or result, and [`Error::SingularMatrix`] at a
+    /// resonance of an undamped system.
+    pub fn harmonic_response(
+        &self,
+        cosine: &DVector<f64>,
+        sine: &DVector<f64>,
+        angular_frequency: f64,
+    ) -> Result<Vec<Complex<f64>>, Error> {
+        let n = self.coordinates.len();
+        if cosine.len() != n || sine.len() != n {
+            return Err(Error::InvalidArgument(format!(
+                "the forcing has {} and {} entries for {n} coordinates",
+                cosine.len(),
+                sine.len()
+            )));
+        }
+        if !angular_frequency.is_finite() {
+            return Err(Error::NonFinite { what: "the angular frequency" });
+        }
+        let omega = angular_frequency;
+        let dynamic_stiffness = DMatrix::from_fn(n, n, |row, column| {
+            Complex::new(
+                self.stiffness[(row, column)] - omega * omega * self.mass[(row, column)],
+                omega * self.damping[(row, column)],
+            )
+        });
+        let forcing = DMatrix::from_fn(n, 1, |row, _| Complex::new(cosine[row], -sine[row]));
+        let amplitudes = solve_complex(&dynamic_stiffness, &forcing)?;
+        if !amplitudes.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
+            return Err(Error::NonFinite { what: "the response" });
+        }
+        Ok(amplitudes.iter().copied().collect())
     }
 
     /// Its state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]`.

@@ -257,6 +257,10 @@ pub struct Analysed {
     /// The largest Floquet multiplier modulus `ρ` of a model with periodic coefficients (its
     /// monodromy's spectral radius, 1 on a stability boundary); `None` for any other model.
     pub largest_multiplier: Option<f64>,
+    /// For a model with a small parameter: the steady response to its forcing per unit of it,
+    /// one complex amplitude per coordinate ([`Model::small_parameter_response`]), or why there
+    /// is none at this point (a resonance); `None` for other models.
+    pub small_parameter_response: Option<Result<Vec<Complex<f64>>, String>>,
 }
 
 /// A point of a two-parameter stability boundary, bisected along one axis between neighbouring
@@ -308,6 +312,9 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         unknowns: model.unknowns(),
         coordinates: system.coordinates,
         largest_multiplier: None,
+        small_parameter_response: model
+            .small_parameter_response()
+            .map(|response| response.map_err(|error| error.to_string())),
     })
 }
 
@@ -332,6 +339,7 @@ fn periodic<M: Model>(model: &M, floquet: &lagrange_runtime::Floquet) -> Analyse
         unknowns: model.unknowns(),
         coordinates: Vec::new(),
         largest_multiplier: Some(floquet.largest_modulus),
+        small_parameter_response: None,
     }
 }
 
@@ -484,6 +492,13 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     if has_unknowns {
         write("unknowns.csv", output::unknowns_csv(&sweeps, &points))?;
     }
+    let has_response = nominal.small_parameter_response.is_some();
+    if has_response {
+        write(
+            "small_parameter_response.csv",
+            output::small_parameter_response_csv(&sweeps, &points, M::coordinate_names()),
+        )?;
+    }
     let mut plots = Vec::new();
     if let [sweep] = sweeps.as_slice() {
         write("boundary.csv", output::boundary_along_csv(sweep, &boundary))?;
@@ -495,6 +510,16 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
             has_unknowns,
             &mut plots,
         )?;
+        if has_response {
+            plot::small_parameter_response(
+                out,
+                M::model_name(),
+                sweep,
+                &points,
+                M::coordinate_names(),
+                &mut plots,
+            )?;
+        }
     }
     if let [first, second] = sweeps.as_slice() {
         write(

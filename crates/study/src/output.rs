@@ -107,6 +107,50 @@ pub fn unknowns_csv(sweeps: &[Sweep], points: &[Point]) -> String {
     out
 }
 
+/// `small_parameter_response.csv`: one row per point and coordinate of a model with a small
+/// parameter: the steady response to its forcing per unit of it, `q = Re(q̂ e^{iν})`, as
+/// `amplitude_re`, `amplitude_im`, `magnitude` and `phase_deg`; empty fields where there is
+/// no steady response (a resonance).
+pub fn small_parameter_response_csv(
+    sweeps: &[Sweep],
+    points: &[Point],
+    coordinates: &[&str],
+) -> String {
+    let mut out = header(
+        sweeps,
+        &[
+            "coordinate",
+            "amplitude_re",
+            "amplitude_im",
+            "magnitude",
+            "phase_deg",
+        ],
+    );
+    for point in points {
+        let Ok(analysed) = &point.outcome else {
+            continue;
+        };
+        let Some(response) = &analysed.small_parameter_response else {
+            continue;
+        };
+        for (index, coordinate) in coordinates.iter().enumerate() {
+            let value = response
+                .as_ref()
+                .ok()
+                .and_then(|amplitudes| amplitudes.get(index));
+            let fields = [
+                value.map(|value| value.re),
+                value.map(|value| value.im),
+                value.map(|value| value.norm()),
+                value.map(|value| value.arg().to_degrees()),
+            ]
+            .map(csv_field);
+            let _ = writeln!(out, "{}{coordinate},{}", leading(point), fields.join(","));
+        }
+    }
+    out
+}
+
 fn complex(value: Complex<f64>) -> Value {
     json!({ "re": value.re, "im": value.im })
 }
@@ -141,12 +185,27 @@ fn analysed_json(analysed: &Analysed, coordinates: &[&str]) -> Value {
         .iter()
         .map(|unknown| (unknown.name.to_string(), json!(unknown.value)))
         .collect();
-    json!({
+    let mut object = json!({
         "stable": analysed.stable,
         "modes": modes,
         "eigenvalues": analysed.eigenvalues.iter().copied().map(complex).collect::<Vec<_>>(),
         "unknowns": unknowns,
-    })
+    });
+    if let Some(response) = &analysed.small_parameter_response {
+        object["small_parameter_response"] = match response {
+            Ok(amplitudes) => Value::Object(
+                coordinates
+                    .iter()
+                    .zip(amplitudes)
+                    .map(|(coordinate, value)| {
+                        (coordinate.to_string(), json!({ "re": value.re, "im": value.im, "magnitude": value.norm(), "phase_deg": value.arg().to_degrees() }))
+                    })
+                    .collect(),
+            ),
+            Err(error) => json!({ "error": error }),
+        };
+    }
+    object
 }
 
 /// `modes.json`: the model, its parameters, the sweeps and, per point, the modes with their
@@ -371,6 +430,30 @@ pub fn summary(
     let _ = write!(text, "{modes}");
     for unknown in &nominal.unknowns {
         let _ = writeln!(text, "{} = {}", unknown.name, unknown.value);
+    }
+    match &nominal.small_parameter_response {
+        Some(Ok(amplitudes)) => {
+            let shown: Vec<String> = coordinates
+                .iter()
+                .zip(amplitudes)
+                .map(|(coordinate, value)| {
+                    format!(
+                        "{coordinate} {} at {}°",
+                        significant(value.norm(), 6),
+                        significant(value.arg().to_degrees(), 4)
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                text,
+                "steady response per unit small parameter: {}",
+                shown.join(", ")
+            );
+        }
+        Some(Err(error)) => {
+            let _ = writeln!(text, "no steady response to the small parameter: {error}");
+        }
+        None => {}
     }
     let _ = writeln!(
         text,

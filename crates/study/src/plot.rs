@@ -388,6 +388,48 @@ pub fn sweep_plots(
     Ok(())
 }
 
+/// The magnitude of each coordinate's steady response to a small parameter's forcing, per
+/// unit of it, against the swept parameter (a gap at a resonance).
+pub fn small_parameter_response(
+    out: &Path,
+    model: &str,
+    sweep: &Sweep,
+    points: &[Point],
+    coordinates: &[&str],
+    files: &mut Vec<String>,
+) -> Result<()> {
+    let series = coordinates
+        .iter()
+        .enumerate()
+        .map(|(index, coordinate)| {
+            let values = points
+                .iter()
+                .map(|point| {
+                    let response = point.outcome.as_ref().ok().and_then(|analysed| {
+                        analysed.small_parameter_response.as_ref()?.as_ref().ok()
+                    });
+                    (
+                        point.values[0],
+                        response
+                            .and_then(|amplitudes| amplitudes.get(index))
+                            .map(|value| value.norm()),
+                    )
+                })
+                .collect();
+            (format!("|{coordinate}|"), values)
+        })
+        .collect();
+    let chart = LineChart {
+        title: format!("{model}: steady response per unit small parameter"),
+        x_label: sweep.name.clone(),
+        y_label: "amplitude per unit small parameter".to_string(),
+        log_x: false,
+        series,
+        markers: false,
+    };
+    save_charts(out, "small_parameter_response", &[chart], files)
+}
+
 /// The Bode plot: magnitude in dB and phase in degrees of every input–output pair.
 pub fn bode(
     out: &Path,
