@@ -185,6 +185,21 @@ mod __lagrange_cartesian_pendulum {
         > {
             ::lagrange_runtime::LinearSystem::of_constrained::<2, 1, 0, Self>(self)
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            <Self as ::lagrange_runtime::Constrained<
+                2,
+                1,
+                0,
+            >>::constrained_operating_point(self)
+                .map(::lagrange_runtime::state_and_inputs)
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -1188,6 +1188,24 @@ mod __lagrange_etkin_satellite {
                 ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
             ))
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::state_and_inputs(
+                    <Self as ::lagrange_runtime::Linearized<
+                        3,
+                        6,
+                        0,
+                    >>::operating_point(self),
+                ),
+            )
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -1299,6 +1299,24 @@ mod __lagrange_etkin_satellite3d {
         > {
             ::lagrange_runtime::LinearSystem::of::<5, 10, 0, Self>(self)
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::state_and_inputs(
+                    <Self as ::lagrange_runtime::Linearized<
+                        5,
+                        10,
+                        0,
+                    >>::operating_point(self),
+                ),
+            )
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -283,6 +283,21 @@ mod __lagrange_four_bar {
         > {
             ::lagrange_runtime::LinearSystem::of_constrained::<3, 2, 0, Self>(self)
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            <Self as ::lagrange_runtime::Constrained<
+                3,
+                2,
+                0,
+            >>::constrained_operating_point(self)
+                .map(::lagrange_runtime::state_and_inputs)
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -179,6 +179,24 @@ mod __lagrange_mathieu {
                 >(self, &::lagrange_runtime::floquet_tolerances()),
             )
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::state_and_inputs(
+                    <Self as ::lagrange_runtime::PeriodicLinearized<
+                        1,
+                        2,
+                        0,
+                    >>::operating_point(self),
+                ),
+            )
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -1670,6 +1670,24 @@ mod __lagrange_pendulum_chain12 {
         > {
             ::lagrange_runtime::LinearSystem::of::<12, 24, 12, Self>(self)
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::state_and_inputs(
+                    <Self as ::lagrange_runtime::Linearized<
+                        12,
+                        24,
+                        12,
+                    >>::operating_point(self),
+                ),
+            )
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

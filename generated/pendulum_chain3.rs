@@ -344,6 +344,24 @@ mod __lagrange_pendulum_chain3 {
         > {
             ::lagrange_runtime::LinearSystem::of::<3, 6, 3, Self>(self)
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::state_and_inputs(
+                    <Self as ::lagrange_runtime::Linearized<
+                        3,
+                        6,
+                        3,
+                    >>::operating_point(self),
+                ),
+            )
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -305,6 +305,21 @@ mod __lagrange_rolling_disc {
         > {
             ::lagrange_runtime::LinearSystem::of_constrained::<5, 2, 0, Self>(self)
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            <Self as ::lagrange_runtime::Constrained<
+                5,
+                2,
+                0,
+            >>::constrained_operating_point(self)
+                .map(::lagrange_runtime::state_and_inputs)
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

@@ -542,6 +542,24 @@ mod __lagrange_station_cable_counterweight {
                 &Self::characteristic_polynomial(self),
             )
         }
+        fn operating_state(
+            &self,
+        ) -> ::core::option::Option<
+            (
+                ::std::vec::Vec<::core::primitive::f64>,
+                ::std::vec::Vec<::core::primitive::f64>,
+            ),
+        > {
+            ::core::option::Option::Some(
+                ::lagrange_runtime::state_and_inputs(
+                    <Self as ::lagrange_runtime::Linearized<
+                        4,
+                        8,
+                        0,
+                    >>::operating_point(self),
+                ),
+            )
+        }
         fn simulate(
             &self,
             request: &::lagrange_runtime::SimulationRequest,

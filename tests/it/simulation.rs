@@ -154,3 +154,50 @@ fn the_four_bar_starts_assembled_and_stays_on_its_loop() {
     let crank: Vec<f64> = motion.states.iter().map(|state| state[0]).collect();
     assert!(crank.iter().any(|&angle| angle < initial[0] - 0.3));
 }
+
+/// From its declared operating point a steady motion stays steady: the conical pendulum keeps
+/// its cone angle and precession, and Bainum's station its equilibrium cable length (a solved
+/// unknown) and spin, every coordinate `q₀ + q̇₀ t` and every rate `q̇₀`.
+#[test]
+fn a_steady_motion_simulated_from_its_operating_point_stays_steady() {
+    fn stays_steady<M: Model>(model: &M, end: f64) {
+        let (state, inputs) = model.operating_state().unwrap();
+        let motion = simulated(model, &request(state.clone(), inputs, end));
+        let n = state.len() / 2;
+        for (recorded, &t) in motion.states.iter().zip(&motion.times) {
+            for i in 0..n {
+                let (q, rate) = (state[i] + state[n + i] * t, state[n + i]);
+                let scale = 1.0 + q.abs() + rate.abs();
+                assert!(
+                    (recorded[i] - q).abs() < 1e-8 * scale,
+                    "{}: {recorded:?} at {t}",
+                    M::model_name()
+                );
+                assert!(
+                    (recorded[n + i] - rate).abs() < 1e-8 * scale,
+                    "{}: {recorded:?}",
+                    M::model_name()
+                );
+            }
+        }
+    }
+    let cone = lagrange_models::ConicalPendulum {
+        m: 1.0,
+        l: 1.0,
+        g: 9.81,
+        theta0: 0.4,
+    };
+    assert!(cone.operating_state().unwrap().0[3] > 0.0, "it precesses");
+    stays_steady(&cone, 5.0);
+    let station = lagrange_reports::Case::Nonsymmetric.nominal();
+    assert!(
+        station
+            .operating_state()
+            .unwrap()
+            .0
+            .iter()
+            .any(|&value| value > 200.0),
+        "l = l_eq"
+    );
+    stays_steady(&station, 30.0);
+}

@@ -1614,6 +1614,27 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
             items
         }
     };
+    let pack = quote!(::lagrange_runtime::state_and_inputs);
+    let operating_state = match linear {
+        LinearPart::Constant(..) => {
+            Some(quote!(::core::option::Option::Some(#pack(<Self as ::lagrange_runtime::Linearized<#nq, #nx, #nu>>::operating_point(self)))))
+        }
+        LinearPart::Periodic(_) => {
+            Some(quote!(::core::option::Option::Some(#pack(<Self as ::lagrange_runtime::PeriodicLinearized<#nq, #nx, #nu>>::operating_point(self)))))
+        }
+        LinearPart::None if equations.constraints.is_some() => {
+            let nc = index(model.formulation.constraints.len());
+            Some(quote!(<Self as ::lagrange_runtime::Constrained<#nq, #nc, #nu>>::constrained_operating_point(self).map(#pack)))
+        }
+        LinearPart::None => None,
+    }
+    .map(|body| {
+        quote! {
+            fn operating_state(&self) -> ::core::option::Option<(::std::vec::Vec<#real>, ::std::vec::Vec<#real>)> {
+                #body
+            }
+        }
+    });
     // Every model simulates its nonlinear equations; a constrained one projects onto its
     // constraints as it goes.
     let simulation = if equations.constraints.is_some() {
@@ -1638,6 +1659,7 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
                 ::core::result::Result::Ok(Self { #(#fields: values[#positions]),* })
             }
             #(#analysis_items)*
+            #operating_state
             fn simulate(
                 &self,
                 request: &::lagrange_runtime::SimulationRequest,

@@ -2,7 +2,7 @@
 //! offers of the linear analysis, so that general studies (sweeps, mode tables, charts) apply to
 //! any model without an adapter written per model.
 
-use nalgebra::{Complex, DMatrix, DVector, SMatrix};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
 
 use crate::analysis::{modes_from_eigenvalues, Mode};
 use crate::{Error, Linearized};
@@ -134,6 +134,13 @@ pub trait Model: Sized + Clone + Send + Sync {
     /// Seconds (model time units) per unit of the analysed time τ; 1 without scales.
     fn time_scale(&self) -> f64 {
         1.0
+    }
+
+    /// The model's declared operating point as a state in the order of [`Model::state_names`]
+    /// (`q₀`, then `q̇₀`), with the inputs there (`u₀`); `None` for a model declared without
+    /// one (`operating_point { none }`).
+    fn operating_state(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        None
     }
 
     /// The state [`Model::simulate`] integrates: the coordinates, then their rates
@@ -658,6 +665,14 @@ fn solve_complex(a: &DMatrix<Complex<f64>>, b: &DMatrix<Complex<f64>>) -> Result
         return Err(Error::NonFinite { what: "the solution" });
     }
     Ok(solution)
+}
+
+/// `(q, q̇)` as one state and `u`, run-time sized: what generated [`Model::operating_state`]s
+/// return.
+pub fn state_and_inputs<const NQ: usize, const NU: usize>(
+    (q, q_dot, u): (SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>),
+) -> (Vec<f64>, Vec<f64>) {
+    (q.iter().chain(q_dot.iter()).copied().collect(), u.iter().copied().collect())
 }
 
 #[cfg(test)]

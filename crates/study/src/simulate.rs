@@ -28,11 +28,13 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub parameters: Option<PathBuf>,
     /// An initial value, `NAME=VALUE`: a coordinate (`theta=0.5`) or its rate (`theta.dot=0.1`,
-    /// or `theta.dot()=0.1`); repeatable or comma-separated. Those not given start at 0. A
-    /// constrained model's dependent coordinates and rates are solved from its constraints.
+    /// or `theta.dot()=0.1`); repeatable or comma-separated. Those not given start at the
+    /// model's operating point (0 without one). A constrained model's dependent coordinates and
+    /// rates are solved from its constraints.
     #[arg(long = "initial", value_name = "NAME=VALUE", value_delimiter = ',')]
     pub initial: Vec<String>,
-    /// An input's value, `NAME=VALUE`, held for the whole run; inputs not given are 0.
+    /// An input's value, `NAME=VALUE`, held for the whole run; inputs not given are at their
+    /// operating-point values (0 without one).
     #[arg(long = "input", value_name = "NAME=VALUE", value_delimiter = ',')]
     pub inputs: Vec<String>,
     /// The initial time, in the model's time unit.
@@ -122,12 +124,22 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
     let parameters = every_parameter::<M>(values)?;
     let model = M::from_parameter_values(&parameters)?;
     let state_names = M::state_names();
-    let initial = named_values(&arguments.initial, "state entry", &state_names, rate_alias)?;
     let input_names: Vec<String> = M::input_names()
         .iter()
         .map(|name| name.to_string())
         .collect();
-    let inputs = named_values(&arguments.inputs, "input", &input_names, |name| {
+    // What is not given starts at the declared operating point, or at 0 without one.
+    let (state, input) = model
+        .operating_state()
+        .unwrap_or_else(|| (vec![0.0; state_names.len()], vec![0.0; input_names.len()]));
+    let initial = named_values(
+        &arguments.initial,
+        "state entry",
+        &state_names,
+        state,
+        rate_alias,
+    )?;
+    let inputs = named_values(&arguments.inputs, "input", &input_names, input, |name| {
         name.to_owned()
     })?;
     if !(arguments.from.is_finite() && arguments.until.is_finite()) {
@@ -248,7 +260,8 @@ fn rate_alias(name: &str) -> String {
     }
 }
 
-/// The values `NAME=VALUE` of `assignments` in the order of `names`, 0 for those not given.
+/// The values `NAME=VALUE` of `assignments` in the order of `names`, `defaults` for those not
+/// given.
 ///
 /// # Errors
 ///
@@ -258,6 +271,7 @@ fn named_values(
     assignments: &[String],
     what: &str,
     names: &[String],
+    defaults: Vec<f64>,
     canonical: impl Fn(&str) -> String,
 ) -> Result<Vec<f64>> {
     let mut values: Vec<Option<f64>> = vec![None; names.len()];
@@ -280,7 +294,8 @@ fn named_values(
     }
     Ok(values
         .into_iter()
-        .map(|value| value.unwrap_or(0.0))
+        .zip(defaults)
+        .map(|(value, default)| value.unwrap_or(default))
         .collect())
 }
 
