@@ -8,10 +8,12 @@ use super::oracle::Sample;
 use anyhow::{Context, Result};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+use proc_macro2::TokenStream;
+use quote::quote;
 
 /// A generated model of the batch.
 pub struct Entry {
@@ -68,138 +70,159 @@ fn target_dir(workspace: &Path) -> PathBuf {
     }
 }
 
-fn float(value: f64) -> String {
-    let text = format!("{value:?}");
-    if text.contains(['.', 'e', 'N', 'i']) {
-        text
+/// A number as an `f64` expression (the constants for the non-finite ones, which have no
+/// literal).
+fn float(value: f64) -> TokenStream {
+    if value.is_nan() {
+        quote!(::core::primitive::f64::NAN)
+    } else if value == f64::INFINITY {
+        quote!(::core::primitive::f64::INFINITY)
+    } else if value == f64::NEG_INFINITY {
+        quote!(::core::primitive::f64::NEG_INFINITY)
     } else {
-        format!("{text}.0")
-    }
-}
-
-fn floats(values: &[f64]) -> String {
-    format!(
-        "[{}]",
-        values
-            .iter()
-            .map(|value| float(*value))
-            .collect::<Vec<_>>()
-            .join(", ")
-    )
-}
-
-/// The module of one case: the emitted file included, and `eval`.
-fn case_module(entry: &Entry) -> String {
-    let nx = 2 * entry.coordinates;
-    let nu = entry.inputs;
-    let mut out = String::new();
-    let _ = writeln!(out, "#[allow(warnings, clippy::all)]\nmod generated {{\n    include!(\"../generated/c{:06}.rs\");\n}}\n", entry.index);
-    let _ = writeln!(
-        out,
-        "#[allow(unused_imports)]\nuse lagrange_runtime::StateSpace;\n"
-    );
-    let _ = writeln!(out, "pub fn eval() -> Vec<Result<Vec<f64>, String>> {{");
-    let _ = writeln!(out, "    let mut out = Vec::new();");
-    if entry.samples.is_empty() {
-        let _ = writeln!(
-            out,
-            "    let _ = std::mem::size_of::<generated::{}>();",
-            entry.name
-        );
-    }
-    for sample in &entry.samples {
-        let fields: String = entry
-            .parameters
-            .iter()
-            .zip(&sample.parameters)
-            .map(|(name, value)| format!("{name}: {}, ", float(*value)))
-            .collect();
-        let _ = writeln!(out, "    {{");
-        let _ = writeln!(
-            out,
-            "        let model = generated::{} {{ {fields}}};",
-            entry.name
-        );
-        let _ = writeln!(
-            out,
-            "        let x: [f64; {nx}] = {};",
-            floats(&sample.state)
-        );
-        let _ = writeln!(
-            out,
-            "        let u: [f64; {nu}] = {};",
-            floats(&sample.inputs)
-        );
-        let _ = writeln!(out, "        let x = lagrange_runtime::nalgebra::SVector::<f64, {nx}>::from_column_slice(&x);");
-        let _ = writeln!(out, "        let u = lagrange_runtime::nalgebra::SVector::<f64, {nu}>::from_column_slice(&u);");
-        let _ = writeln!(out, "        out.push(match StateSpace::<{nx}, {nu}>::rhs(&model, {}, &x, &u) {{ Ok(value) => Ok(value.iter().copied().collect()), Err(error) => Err(error.to_string()) }});", float(sample.time));
-        let _ = writeln!(out, "    }}");
-    }
-    let _ = writeln!(out, "    out\n}}");
-    out
-}
-
-fn main_rs(entries: &[&Entry]) -> String {
-    let mut out = String::from("//! Evaluates the generated models of a fuzz batch. Written by `cargo xtask fuzz`.\n#![allow(warnings)]\n\n");
-    for entry in entries {
-        let _ = writeln!(
-            out,
-            "#[path = \"cases/c{0:06}.rs\"]\nmod c{0:06};",
-            entry.index
-        );
-    }
-    out.push_str(
-        r#"
-fn escape(text: &str) -> String {
-    let mut out = String::new();
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
+        let literal = proc_macro2::Literal::f64_suffixed(value.abs());
+        if value.is_sign_negative() {
+            quote!(-#literal)
+        } else {
+            quote!(#literal)
         }
     }
-    out
 }
 
-fn main() {
-    std::panic::set_hook(Box::new(|_| {}));
-    let only: Vec<usize> = std::env::args().skip(1).filter_map(|argument| argument.parse().ok()).collect();
-    let cases: Vec<(usize, fn() -> Vec<Result<Vec<f64>, String>>)> = vec![
-"#,
-    );
-    for entry in entries {
-        let _ = writeln!(out, "        ({0}, c{0:06}::eval),", entry.index);
-    }
-    out.push_str(
-        r#"    ];
-    for (index, eval) in cases {
-        if !only.is_empty() && !only.contains(&index) {
-            continue;
-        }
-        let line = match std::panic::catch_unwind(eval) {
-            Ok(samples) => {
-                let samples: Vec<String> = samples
-                    .iter()
-                    .map(|sample| match sample {
-                        Ok(values) => format!("{{\"ok\": [{}]}}", values.iter().map(|value| format!("\"{value:?}\"")).collect::<Vec<_>>().join(", ")),
-                        Err(error) => format!("{{\"err\": \"{}\"}}", escape(error)),
-                    })
-                    .collect();
-                format!("{{\"index\": {index}, \"samples\": [{}]}}", samples.join(", "))
-            }
-            Err(payload) => {
-                let message = payload.downcast_ref::<&str>().map(|text| text.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default();
-                format!("{{\"index\": {index}, \"panic\": \"{}\"}}", escape(&message))
-            }
-        };
-        println!("{line}");
-    }
+/// A name of the generated code as an identifier, raw if it is a keyword.
+fn ident(name: &str) -> Result<syn::Ident> {
+    syn::parse_str::<syn::Ident>(name)
+        .or_else(|_| syn::parse_str::<syn::Ident>(&format!("r#{name}")))
+        .map_err(|_| anyhow::anyhow!("`{name}` is not a Rust identifier"))
 }
-"#,
+
+/// Formats a file of tokens.
+fn unparse(tokens: TokenStream) -> Result<String> {
+    Ok(prettyplease::unparse(&syn::parse2::<syn::File>(tokens)?))
+}
+
+/// The module of one case: the emitted file included, and `eval`: `StateSpace::rhs` at each
+/// sample, then (unchecked but for panics) the model's operating state and a short simulation
+/// from the first sample.
+fn case_module(entry: &Entry) -> Result<String> {
+    let (nx, nu) = (
+        proc_macro2::Literal::usize_unsuffixed(2 * entry.coordinates),
+        proc_macro2::Literal::usize_unsuffixed(entry.inputs),
     );
-    out
+    let included = format!("../generated/c{:06}.rs", entry.index);
+    let name = ident(&entry.name)?;
+    let fields = entry
+        .parameters
+        .iter()
+        .map(|parameter| ident(parameter))
+        .collect::<Result<Vec<_>>>()?;
+    let samples = entry.samples.iter().map(|sample| {
+        let values = sample.parameters.iter().map(|value| float(*value));
+        let (state, inputs) = (sample.state.iter().map(|value| float(*value)), sample.inputs.iter().map(|value| float(*value)));
+        let time = float(sample.time);
+        quote! {{
+            let model = generated::#name { #(#fields: #values),* };
+            let x = ::lagrange_runtime::nalgebra::SVector::<f64, #nx>::from_column_slice(&[#(#state),*]);
+            let u = ::lagrange_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(&[#(#inputs),*]);
+            out.push(match ::lagrange_runtime::StateSpace::<#nx, #nu>::rhs(&model, #time, &x, &u) {
+                Ok(value) => Ok(value.iter().copied().collect()),
+                Err(error) => Err(error.to_string()),
+            });
+            if out.len() == 1 {
+                let _ = ::lagrange_runtime::Model::operating_state(&model);
+                let request = ::lagrange_runtime::SimulationRequest {
+                    initial: x.iter().copied().collect(),
+                    inputs: u.iter().copied().collect(),
+                    start: #time,
+                    end: #time + 1e-3,
+                    output_step: 1e-3,
+                    tolerances: ::lagrange_runtime::Tolerances { relative: 1e-8, absolute: 1e-10 },
+                };
+                let _ = ::lagrange_runtime::Model::simulate(&model, &request, &mut |_| {});
+            }
+        }}
+    });
+    let compile_only = entry
+        .samples
+        .is_empty()
+        .then(|| quote!(let _ = ::std::mem::size_of::<generated::#name>();));
+    unparse(quote! {
+        #[allow(warnings, clippy::all)]
+        mod generated {
+            include!(#included);
+        }
+
+        pub fn eval() -> Vec<Result<Vec<f64>, String>> {
+            let mut out = Vec::new();
+            #compile_only
+            #(#samples)*
+            out
+        }
+    })
+}
+
+fn main_rs(entries: &[&Entry]) -> Result<String> {
+    let modules = entries.iter().map(|entry| {
+        let (path, module) = (
+            format!("cases/c{:06}.rs", entry.index),
+            quote::format_ident!("c{:06}", entry.index),
+        );
+        quote! {
+            #[path = #path]
+            mod #module;
+        }
+    });
+    let cases = entries.iter().map(|entry| {
+        let (index, module) = (entry.index, quote::format_ident!("c{:06}", entry.index));
+        quote!((#index, #module::eval as fn() -> Vec<Result<Vec<f64>, String>>))
+    });
+    unparse(quote! {
+        //! Evaluates the generated models of a fuzz batch. Written by `cargo xtask fuzz`.
+        #![allow(warnings)]
+
+        #(#modules)*
+
+        fn escape(text: &str) -> String {
+            let mut out = String::new();
+            for c in text.chars() {
+                match c {
+                    '"' => out.push_str("\\\""),
+                    '\\' => out.push_str("\\\\"),
+                    c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+                    c => out.push(c),
+                }
+            }
+            out
+        }
+
+        fn main() {
+            std::panic::set_hook(Box::new(|_| {}));
+            let only: Vec<usize> = std::env::args().skip(1).filter_map(|argument| argument.parse().ok()).collect();
+            let cases: Vec<(usize, fn() -> Vec<Result<Vec<f64>, String>>)> = vec![#(#cases),*];
+            for (index, eval) in cases {
+                if !only.is_empty() && !only.contains(&index) {
+                    continue;
+                }
+                let line = match std::panic::catch_unwind(eval) {
+                    Ok(samples) => {
+                        let samples: Vec<String> = samples
+                            .iter()
+                            .map(|sample| match sample {
+                                Ok(values) => format!("{{\"ok\": [{}]}}", values.iter().map(|value| format!("\"{value:?}\"")).collect::<Vec<_>>().join(", ")),
+                                Err(error) => format!("{{\"err\": \"{}\"}}", escape(error)),
+                            })
+                            .collect();
+                        format!("{{\"index\": {index}, \"samples\": [{}]}}", samples.join(", "))
+                    }
+                    Err(payload) => {
+                        let message = payload.downcast_ref::<&str>().map(|text| text.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default();
+                        format!("{{\"index\": {index}, \"panic\": \"{}\"}}", escape(&message))
+                    }
+                };
+                println!("{line}");
+            }
+        }
+    })
 }
 
 /// Case indices named by a compiler message's spans (`cNNNNNN.rs`), and whether a primary span
@@ -265,6 +288,8 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
     if !dir.join("Cargo.lock").exists() {
         std::fs::copy(workspace.join("Cargo.lock"), dir.join("Cargo.lock"))?;
     }
+    let mut remaining: Vec<&Entry> = Vec::new();
+    let mut failures: Vec<(usize, String, bool)> = Vec::new();
     for entry in entries {
         std::fs::copy(
             &entry.file,
@@ -272,18 +297,23 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
                 .join(format!("c{:06}.rs", entry.index)),
         )
         .with_context(|| format!("copying {}", entry.file.display()))?;
-        std::fs::write(
-            src.join("cases").join(format!("c{:06}.rs", entry.index)),
-            case_module(entry),
-        )?;
+        // A name the harness cannot write is the harness's failure, reported with the case.
+        match case_module(entry) {
+            Ok(module) => {
+                std::fs::write(
+                    src.join("cases").join(format!("c{:06}.rs", entry.index)),
+                    module,
+                )?;
+                remaining.push(entry);
+            }
+            Err(error) => failures.push((entry.index, format!("the harness: {error:#}"), false)),
+        }
     }
-    let mut remaining: Vec<&Entry> = entries.iter().collect();
-    let mut failures: Vec<(usize, String, bool)> = Vec::new();
     let target = target_dir(workspace);
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let started = Instant::now();
     let build = |subset: &[&Entry]| -> Result<Attempt> {
-        std::fs::write(src.join("main.rs"), main_rs(subset))?;
+        std::fs::write(src.join("main.rs"), main_rs(subset)?)?;
         let output = Command::new(&cargo)
             .current_dir(&dir)
             .env("CARGO_TARGET_DIR", &target)
