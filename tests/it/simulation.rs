@@ -25,12 +25,7 @@ fn simulated<M: Model>(model: &M, request: &SimulationRequest) -> Simulation {
 
 /// The largest `|T + V − (T + V)(t₀)|` of a run.
 fn energy_change(simulation: &Simulation) -> f64 {
-    let total: Vec<f64> = simulation
-        .kinetic_energy
-        .iter()
-        .zip(&simulation.potential_energy)
-        .map(|(kinetic, potential)| kinetic + potential)
-        .collect();
+    let total = simulation.total_energy();
     total
         .iter()
         .map(|value| (value - total[0]).abs())
@@ -109,9 +104,7 @@ fn energy_is_kept_without_damping_and_lost_with_it() {
         c: 0.3,
     };
     let decay = simulated(&damped, &request(vec![2.0, 0.0], vec![0.0], 10.0));
-    let total: Vec<f64> = (0..decay.times.len())
-        .map(|k| decay.kinetic_energy[k] + decay.potential_energy[k])
-        .collect();
+    let total = decay.total_energy();
     assert!(total.windows(2).all(|pair| pair[1] <= pair[0] + 1e-12));
     assert!(total[total.len() - 1] < total[0] - 1.0, "{total:?}");
 }
@@ -148,7 +141,7 @@ fn the_four_bar_starts_assembled_and_stays_on_its_loop() {
         position < 1e-12 && velocity < 1e-10,
         "{position} {velocity}"
     );
-    let initial_energy = motion.kinetic_energy[0] + motion.potential_energy[0];
+    let initial_energy = motion.total_energy()[0];
     assert!(energy_change(&motion) < 1e-8 * initial_energy.abs().max(1.0));
     // It swings: the crank leaves its start and comes back past it.
     let crank: Vec<f64> = motion.states.iter().map(|state| state[0]).collect();

@@ -97,6 +97,13 @@ pub struct Simulation {
     pub statistics: IntegrationStats,
 }
 
+impl Simulation {
+    /// `T + V` at each recorded time.
+    pub fn total_energy(&self) -> Vec<f64> {
+        self.kinetic_energy.iter().zip(&self.potential_energy).map(|(kinetic, potential)| kinetic + potential).collect()
+    }
+}
+
 /// Simulates a generated model's nonlinear equations of motion (state `x = (q, q̇)`).
 ///
 /// `progress(t)` is called after every accepted step.

@@ -367,12 +367,7 @@ fn trajectory_json(
                 .collect(),
         )
     };
-    let total: Vec<f64> = simulation
-        .kinetic_energy
-        .iter()
-        .zip(&simulation.potential_energy)
-        .map(|(kinetic, potential)| kinetic + potential)
-        .collect();
+    let total = simulation.total_energy();
     let mut columns = vec![("t".to_owned(), json!(simulation.times))];
     for (index, name) in state_names.iter().enumerate() {
         let column: Vec<f64> = simulation.states.iter().map(|state| state[index]).collect();
@@ -485,7 +480,8 @@ fn energy_panel(simulation: &Simulation) -> Panel {
     };
     let kinetic = |k: usize| simulation.kinetic_energy[k];
     let potential = |k: usize| simulation.potential_energy[k];
-    let total = |k: usize| simulation.kinetic_energy[k] + simulation.potential_energy[k];
+    let energy = simulation.total_energy();
+    let total = |k: usize| energy[k];
     Panel::new(
         "kinetic T, potential V and T + V",
         "t",
@@ -545,11 +541,7 @@ fn summary(
     row(
         &mut table,
         "T + V",
-        &mut simulation
-            .kinetic_energy
-            .iter()
-            .zip(&simulation.potential_energy)
-            .map(|(kinetic, potential)| kinetic + potential),
+        &mut simulation.total_energy().into_iter(),
     );
     let mut text = table.to_string();
     if let Some((position, velocity)) = simulation.constraint_drift {
