@@ -109,6 +109,10 @@ pub struct SimulationReport {
 /// The most points a plot draws; longer records are thinned evenly (the CSV has them all).
 const PLOTTED_POINTS: usize = 2_000;
 
+/// The most recorded times whose columns `trajectory.json` repeats; a longer record's are in
+/// `trajectory.csv` only (`"columns": null`), so that the JSON stays readable.
+const JSON_COLUMNS: usize = 100_000;
+
 /// The most coordinates drawn in panels of their own; more share panels, six to a panel.
 const OWN_PANELS: usize = 12;
 
@@ -341,7 +345,8 @@ pub fn trajectory_csv(state_names: &[String], simulation: &Simulation) -> String
 }
 
 /// `trajectory.json`: the run's parameters, inputs, request and work, the constraint drift of
-/// a constrained model, the energy's change, and the columns of `trajectory.csv` by name.
+/// a constrained model, the energy's change, and the columns of `trajectory.csv` by name (up
+/// to [`JSON_COLUMNS`] recorded times).
 fn trajectory_json(
     model: &str,
     parameters: &[(&str, f64)],
@@ -368,6 +373,38 @@ fn trajectory_json(
         )
     };
     let total = simulation.total_energy();
+    let columns =
+        (simulation.times.len() <= JSON_COLUMNS).then(|| columns(state_names, simulation, &total));
+    let last = simulation.times.len() - 1;
+    let statistics = simulation.statistics;
+    json!({
+        "model": model,
+        "parameters": object(parameters),
+        "inputs": object(inputs),
+        "start": request.start,
+        "end": request.end,
+        "output_step": request.output_step,
+        "tolerances": { "relative": request.tolerances.relative, "absolute": request.tolerances.absolute },
+        "recorded_times": simulation.times.len(),
+        "initial": at(0),
+        "final": at(last),
+        "total_energy": {
+            "initial": total[0],
+            "final": total[last],
+            "largest_change": largest_change(&total),
+        },
+        "constraint_drift": simulation.constraint_drift.map(|(position, velocity)| json!({ "position": position, "velocity": velocity })),
+        "statistics": {
+            "accepted_steps": statistics.accepted_steps,
+            "rejected_steps": statistics.rejected_steps,
+            "rhs_evaluations": statistics.rhs_evaluations,
+        },
+        "columns": columns,
+    })
+}
+
+/// The columns of `trajectory.csv` by name.
+fn columns(state_names: &[String], simulation: &Simulation, total: &[f64]) -> OrderedObject {
     let mut columns = vec![("t".to_owned(), json!(simulation.times))];
     for (index, name) in state_names.iter().enumerate() {
         let column: Vec<f64> = simulation.states.iter().map(|state| state[index]).collect();
@@ -384,31 +421,7 @@ fn trajectory_json(
         ),
         ("total_energy".to_owned(), json!(total)),
     ]);
-    let last = simulation.times.len() - 1;
-    let statistics = simulation.statistics;
-    json!({
-        "model": model,
-        "parameters": object(parameters),
-        "inputs": object(inputs),
-        "start": request.start,
-        "end": request.end,
-        "output_step": request.output_step,
-        "tolerances": { "relative": request.tolerances.relative, "absolute": request.tolerances.absolute },
-        "initial": at(0),
-        "final": at(last),
-        "total_energy": {
-            "initial": total[0],
-            "final": total[last],
-            "largest_change": largest_change(&total),
-        },
-        "constraint_drift": simulation.constraint_drift.map(|(position, velocity)| json!({ "position": position, "velocity": velocity })),
-        "statistics": {
-            "accepted_steps": statistics.accepted_steps,
-            "rejected_steps": statistics.rejected_steps,
-            "rhs_evaluations": statistics.rhs_evaluations,
-        },
-        "columns": OrderedObject(columns),
-    })
+    OrderedObject(columns)
 }
 
 /// The largest `|E(t) − E(t₀)|` of a record.

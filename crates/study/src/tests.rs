@@ -563,6 +563,7 @@ fn a_simulation_writes_the_closed_form_motion_as_csv_json_and_plots() {
     assert_eq!(json["model"], "SpringMassDamper");
     assert_eq!(json["inputs"]["force"], 4.0);
     assert_eq!(json["initial"]["x"], 1.0);
+    assert_eq!(json["recorded_times"], 7);
     assert_eq!(json["columns"]["x"].as_array().unwrap().len(), 7);
     assert_eq!(json["columns"]["t"][6], 4.0);
     assert!(json["constraint_drift"].is_null());
