@@ -1188,6 +1188,18 @@ mod __lagrange_etkin_satellite {
                 ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
             ))
         }
+        fn small_parameter_response(
+            &self,
+        ) -> ::core::option::Option<
+            ::core::result::Result<
+                ::std::vec::Vec<
+                    ::lagrange_runtime::nalgebra::Complex<::core::primitive::f64>,
+                >,
+                ::lagrange_runtime::Error,
+            >,
+        > {
+            ::lagrange_runtime::small_parameter_response::<3, Self>(self)
+        }
         fn operating_state(
             &self,
         ) -> ::core::option::Option<

@@ -65,11 +65,10 @@ fn the_cartesian_pendulum_moves_as_the_angle_pendulum_says() {
             );
         }
     }
+    // The drift one output interval's integration leaves before the projection: within a
+    // hundred times the relative tolerance (1e-11) of a unit-sized state.
     let (position, velocity) = bob.constraint_drift.unwrap();
-    assert!(
-        position < 1e-12 && velocity < 1e-12,
-        "{position} {velocity}"
-    );
+    assert!(position < 1e-9 && velocity < 1e-9, "{position} {velocity}");
     assert!(energy_change(&bob) < 1e-9 && energy_change(&swing) < 1e-9);
 }
 
@@ -137,15 +136,12 @@ fn the_four_bar_starts_assembled_and_stays_on_its_loop() {
         "{loop_x} {loop_y}"
     );
     let (position, velocity) = motion.constraint_drift.unwrap();
-    assert!(
-        position < 1e-12 && velocity < 1e-10,
-        "{position} {velocity}"
-    );
+    assert!(position < 1e-9 && velocity < 1e-9, "{position} {velocity}");
     let initial_energy = motion.total_energy()[0];
     assert!(energy_change(&motion) < 1e-8 * initial_energy.abs().max(1.0));
-    // It swings: the crank leaves its start and comes back past it.
+    // It swings: released 0.3 rad from equilibrium, the crank passes to the other side of it.
     let crank: Vec<f64> = motion.states.iter().map(|state| state[0]).collect();
-    assert!(crank.iter().any(|&angle| angle < initial[0] - 0.3));
+    assert!(crank.iter().any(|&angle| angle < equilibrium[0]));
 }
 
 /// From its declared operating point a steady motion stays steady: the conical pendulum keeps

@@ -492,7 +492,9 @@ fn a_small_parameter_sweep_has_the_steady_response_of_etkins_section11() {
             .unwrap()
             .small_parameter_response
             .clone();
-        let amplitudes = response.unwrap().unwrap();
+        let response = response.unwrap();
+        assert_eq!(response.coordinates, ["theta", "alpha", "beta"]);
+        let amplitudes = response.amplitudes.unwrap();
         let etkin_theta = Complex::new(0.0, 1.0) * amplitudes[0];
         assert!((etkin_theta - report.theta).norm() < 1e-10 * report.theta.norm());
     }

@@ -256,16 +256,21 @@ fn runner_main(package: &str, library: Option<&str>, paths: &[String]) -> Result
     let entries = paths
         .iter()
         .map(|path| {
-            let local = match &prefix {
-                Some(prefix) => path.replacen(prefix, "models::", 1),
+            // The runner depends on the library under the name `models`.
+            let local = match prefix
+                .as_deref()
+                .and_then(|prefix| path.strip_prefix(prefix))
+            {
+                Some(rest) => format!("::models::{rest}"),
                 None => path.clone(),
             };
             syn::parse_str::<syn::Path>(&local)
                 .with_context(|| format!("`{local}` is not a Rust path the runner can name"))
         })
         .collect::<Result<Vec<_>>>()?;
-    let doc =
-        format!(" Written by `cargo lagrange study`: the studies of the models of `{package}`.");
+    let doc = format!(
+        " Written by `cargo lagrange study` and `simulate`: the runner of the models of `{package}`."
+    );
     let file: syn::File = syn::parse_quote! {
         #![doc = #doc]
 
@@ -446,14 +451,17 @@ mod tests {
         let file = syn::parse_file(&main).unwrap();
         assert_eq!(file.items.len(), 1, "{main}");
         assert!(
-            main.contains("::lagrange_study::entry::<models::Cart>()"),
+            main.contains("::lagrange_study::entry::<::models::Cart>()"),
             "{main}"
         );
         assert!(
-            main.contains("::lagrange_study::entry::<models::fleet::Kart>()"),
+            main.contains("::lagrange_study::entry::<::models::fleet::Kart>()"),
             "{main}"
         );
-        assert!(main.contains("the models of `my-machines`"), "{main}");
+        assert!(
+            main.contains("the runner of the models of `my-machines`"),
+            "{main}"
+        );
         let error = super::runner_main("p", Some("p"), &["p::not a path".to_owned()]).unwrap_err();
         assert!(error.to_string().contains("not a Rust path"), "{error}");
     }

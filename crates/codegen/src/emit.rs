@@ -1579,6 +1579,9 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
                                 ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
                             ))
                         }
+                        fn small_parameter_response(&self) -> ::core::option::Option<::core::result::Result<::std::vec::Vec<::lagrange_runtime::nalgebra::Complex<#real>>, ::lagrange_runtime::Error>> {
+                            ::lagrange_runtime::small_parameter_response::<#nq, Self>(self)
+                        }
                     });
                 }
             }
@@ -1635,8 +1638,8 @@ fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &Line
             }
         }
     });
-    // Every model simulates its nonlinear equations; a constrained one projects onto its
-    // constraints as it goes.
+    // A constrained model's state must stay on its constraints, which the runtime's
+    // constrained simulation projects onto; any other integrates its rhs as it is.
     let simulation = if equations.constraints.is_some() {
         let nc = index(model.formulation.constraints.len());
         quote!(::lagrange_runtime::simulate_constrained_model::<#nq, #nc, #nu, #nx, Self>(self, request, progress))

@@ -370,6 +370,28 @@ where
         self.stats
     }
 
+    /// Replaces the current state (with a projection onto constraints, say), keeping the time,
+    /// the step size the next run starts with, and the work done, which counts against the
+    /// same step budget; the derivative is evaluated at the new state.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] if `x` is NaN or infinite, [`Error::NonFiniteDerivative`] if the
+    /// derivative there is, and any error of `rhs`. After an error the state is unchanged.
+    pub fn set_state(&mut self, x: SVector<f64, N>) -> Result<(), E> {
+        if !all_finite(&x) {
+            return Err(Error::NonFinite { what: "the state" }.into());
+        }
+        let derivative = (self.rhs)(self.t, &x)?;
+        self.stats.rhs_evaluations += 1;
+        if !all_finite(&derivative) {
+            return Err(Error::NonFiniteDerivative { t: self.t }.into());
+        }
+        self.x = x;
+        self.derivative = derivative;
+        Ok(())
+    }
+
     /// Integrates to exactly `target` (forwards or backwards), calling `observe(t, x)` after
     /// every accepted step, the last call at exactly `target`.
     ///

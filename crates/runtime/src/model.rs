@@ -111,13 +111,11 @@ pub trait Model: Sized + Clone + Send + Sync {
     }
 
     /// For a model with a `small_parameter` e: the steady response of [`Model::analysed_linear`]
-    /// to [`Model::small_parameter_forcing`] per unit e, the complex amplitude `q̂` of each
-    /// coordinate in `q = Re(q̂ e^{iν})` (ν the independent variable or time, whose frequency
-    /// in the analysed time is [`Model::time_scale`]). `None` for other models.
+    /// to [`Model::small_parameter_forcing`] per unit e, the complex amplitude `q̂` of each of
+    /// its coordinates in `q = Re(q̂ e^{iν})` ([`small_parameter_response`]). `None` for other
+    /// models.
     fn small_parameter_response(&self) -> Option<Result<Vec<Complex<f64>>, Error>> {
-        let (cosine, sine) = self.small_parameter_forcing()?;
-        let system = self.analysed_linear()?;
-        Some(system.harmonic_response(&cosine, &sine, self.time_scale()))
+        None
     }
 
     /// The analysed (nondimensional where the model declares scales) second-order system over
@@ -286,46 +284,6 @@ impl SecondOrderSystem {
         }
         let fixed = |matrix: &DMatrix<f64>| SMatrix::<f64, N, N>::from_fn(|i, j| matrix[(i, j)]);
         Ok((fixed(&self.mass), fixed(&self.damping), fixed(&self.stiffness)))
-    }
-
-    /// The steady response to `cosine cos ωt + sine sin ωt`: the complex amplitudes `q̂` of
-    /// `q = Re(q̂ e^{iωt})`, from `(K − ω² M + iω C) q̂ = cosine − i sine`.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::InvalidArgument`] for forcing vectors of the wrong length, [`Error::NonFinite`]
-    /// for a non-finite frequency, forcing or result, and [`Error::SingularMatrix`] at a
-    /// resonance of an undamped system.
-    pub fn harmonic_response(
-        &self,
-        cosine: &DVector<f64>,
-        sine: &DVector<f64>,
-        angular_frequency: f64,
-    ) -> Result<Vec<Complex<f64>>, Error> {
-        let n = self.coordinates.len();
-        if cosine.len() != n || sine.len() != n {
-            return Err(Error::InvalidArgument(format!(
-                "the forcing has {} and {} entries for {n} coordinates",
-                cosine.len(),
-                sine.len()
-            )));
-        }
-        if !angular_frequency.is_finite() {
-            return Err(Error::NonFinite { what: "the angular frequency" });
-        }
-        let omega = angular_frequency;
-        let dynamic_stiffness = DMatrix::from_fn(n, n, |row, column| {
-            Complex::new(
-                self.stiffness[(row, column)] - omega * omega * self.mass[(row, column)],
-                omega * self.damping[(row, column)],
-            )
-        });
-        let forcing = DMatrix::from_fn(n, 1, |row, _| Complex::new(cosine[row], -sine[row]));
-        let amplitudes = solve_complex(&dynamic_stiffness, &forcing)?;
-        if !amplitudes.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
-            return Err(Error::NonFinite { what: "the response" });
-        }
-        Ok(amplitudes.iter().copied().collect())
     }
 
     /// Its state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]`.
@@ -673,6 +631,34 @@ pub fn state_and_inputs<const NQ: usize, const NU: usize>(
     (q, q_dot, u): (SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>),
 ) -> (Vec<f64>, Vec<f64>) {
     (q.iter().chain(q_dot.iter()).copied().collect(), u.iter().copied().collect())
+}
+
+/// The steady response of a model's analysed system over `NQ` coordinates to its forcing per
+/// unit small parameter, `cos ν` and `sin ν` of the model's own variable ν (time, or the
+/// independent variable), whose frequency in the analysed time is [`Model::time_scale`]: what
+/// generated [`Model::small_parameter_response`]s return, through
+/// [`crate::harmonic_response_to_cos_sin`]. `None` for a model without a small parameter.
+pub fn small_parameter_response<const NQ: usize, M: Model>(model: &M) -> Option<Result<Vec<Complex<f64>>, Error>> {
+    let (cosine, sine) = model.small_parameter_forcing()?;
+    let system = model.analysed_linear()?;
+    let response = || {
+        let (mass, damping, stiffness) = system.fixed::<NQ>()?;
+        if cosine.len() != NQ || sine.len() != NQ {
+            return Err(Error::InvalidArgument(format!(
+                "the forcing has {} and {} entries for {NQ} coordinates",
+                cosine.len(),
+                sine.len()
+            )));
+        }
+        let (cosine, sine) = (
+            SVector::<f64, NQ>::from_column_slice(cosine.as_slice()),
+            SVector::<f64, NQ>::from_column_slice(sine.as_slice()),
+        );
+        let amplitudes =
+            crate::harmonic_response_to_cos_sin(&mass, &damping, &stiffness, &cosine, &sine, model.time_scale())?;
+        Ok(amplitudes.iter().copied().collect())
+    };
+    Some(response())
 }
 
 #[cfg(test)]

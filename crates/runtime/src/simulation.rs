@@ -16,7 +16,9 @@ use crate::{
 /// rather than an exhausted memory.
 pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
 
-/// The step budget per output interval of a simulation, accepted and rejected steps together.
+/// The step budget of a simulation per output interval, accepted and rejected steps together:
+/// a run over `n` recorded times may take `n` times as many steps in all, wherever it needs
+/// them.
 pub const MAX_STEPS_PER_INTERVAL: usize = 1_000_000;
 
 /// A remainder `end − (start + k·step)` below this fraction of `step` is rounding: the last
@@ -90,8 +92,9 @@ pub struct Simulation {
     pub kinetic_energy: Vec<f64>,
     /// The potential energy V at each time.
     pub potential_energy: Vec<f64>,
-    /// For a constrained model, the largest `|Φ|` and `|C q̇ + c|` of the recorded states;
-    /// `None` for any other.
+    /// For a constrained model, the largest `|Φ|` and `|C q̇ + c|` the integration reached over
+    /// one output interval (before the state was projected back onto the constraints), which
+    /// measures the integration's error; `None` for any other model.
     pub constraint_drift: Option<(f64, f64)>,
     /// The integration's work.
     pub statistics: IntegrationStats,
@@ -121,14 +124,15 @@ pub fn simulate_mechanical<const NQ: usize, const NX: usize, const NU: usize, S>
 where
     S: Mechanical<NQ, NU> + StateSpace<NX, NU>,
 {
-    let (x0, u) = checked::<NQ, NX, NU>(request)?;
+    let (x0, u) = fixed_size_request::<NQ, NX, NU>(request)?;
     record(system, request, x0, &u, progress, |_, x| Ok(x))
 }
 
 /// Simulates a constrained model: the requested state is made consistent first (the dependent
 /// coordinates solved from the holonomic constraints and the dependent rates from the velocity
 /// constraints, the independent ones kept), and the state is projected back onto the
-/// constraints at every recorded time, so the drift stays at the integrator's tolerance.
+/// constraints at every recorded time, so that the drift does not accumulate beyond what one
+/// output interval's integration leaves ([`Simulation::constraint_drift`]).
 ///
 /// # Errors
 ///
@@ -142,34 +146,30 @@ pub fn simulate_constrained_model<const NQ: usize, const NC: usize, const NU: us
 where
     S: Constrained<NQ, NC, NU> + StateSpace<NX, NU>,
 {
-    let (x0, u) = checked::<NQ, NX, NU>(request)?;
+    let (x0, u) = fixed_size_request::<NQ, NX, NU>(request)?;
     let (q, q_dot) = split::<NQ, NX>(&x0);
     let t0 = request.start;
     let chosen = partition(system, t0, &q)?;
     let q = assemble(system, t0, &q, &chosen)?;
     let q_dot = consistent_rates(system, t0, &q, &q_dot, &chosen)?;
     let x0 = join::<NQ, NX>(&q, &q_dot);
-    let onto_constraints = |t: f64, x: SVector<f64, NX>| {
-        let (q, q_dot) = split::<NQ, NX>(&x);
-        let (q, q_dot) = project(system, t, &q, &q_dot)?;
-        Ok(join::<NQ, NX>(&q, &q_dot))
-    };
-    let mut simulation = record(system, request, x0, &u, progress, onto_constraints)?;
     let holonomic = S::HOLONOMIC.min(NC);
     let (mut position, mut velocity) = (0.0f64, 0.0f64);
-    for (state, &t) in simulation.states.iter().zip(&simulation.times) {
-        let x = SVector::<f64, NX>::from_column_slice(state);
+    let onto_constraints = |t: f64, x: SVector<f64, NX>| {
         let (q, q_dot) = split::<NQ, NX>(&x);
         let (rows, bias) = system.constraint_rows(t, &q);
         position = position.max(largest(system.holonomic_residuals(t, &q).iter().take(holonomic)));
         velocity = velocity.max(largest((rows * q_dot + bias).iter()));
-    }
+        let (q, q_dot) = project(system, t, &q, &q_dot)?;
+        Ok(join::<NQ, NX>(&q, &q_dot))
+    };
+    let mut simulation = record(system, request, x0, &u, progress, onto_constraints)?;
     simulation.constraint_drift = Some((position, velocity));
     Ok(simulation)
 }
 
 /// The request's state and inputs as fixed-size vectors, checked.
-fn checked<const NQ: usize, const NX: usize, const NU: usize>(
+fn fixed_size_request<const NQ: usize, const NX: usize, const NU: usize>(
     request: &SimulationRequest,
 ) -> Result<(SVector<f64, NX>, SVector<f64, NU>), Error> {
     if NX != 2 * NQ {
@@ -192,40 +192,46 @@ fn checked<const NQ: usize, const NX: usize, const NU: usize>(
     Ok((SVector::from_column_slice(&request.initial), SVector::from_column_slice(&request.inputs)))
 }
 
+/// `(q, q̇)` of a state `x = (q, q̇)`.
 fn split<const NQ: usize, const NX: usize>(x: &SVector<f64, NX>) -> (SVector<f64, NQ>, SVector<f64, NQ>) {
     (SVector::from_iterator(x.iter().take(NQ).copied()), SVector::from_iterator(x.iter().skip(NQ).copied()))
 }
 
+/// The state `x = (q, q̇)`.
 fn join<const NQ: usize, const NX: usize>(q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>) -> SVector<f64, NX> {
     SVector::from_iterator(q.iter().chain(q_dot.iter()).copied())
 }
 
-/// Integrates from `x0` through the request's grid, passing each recorded state through
-/// `settle` (the identity, or a projection onto the constraints, after which the integration
-/// restarts from the projected state), and records the states and energies.
+/// Integrates from `x0` through the request's grid, passing the state reached at each recorded
+/// time through `settle` (the identity, or a projection onto the constraints, from which the
+/// integration goes on), and records the states and energies.
 fn record<const NQ: usize, const NX: usize, const NU: usize, S>(
     system: &S,
     request: &SimulationRequest,
     x0: SVector<f64, NX>,
     u: &SVector<f64, NU>,
     progress: &mut dyn FnMut(f64),
-    settle: impl Fn(f64, SVector<f64, NX>) -> Result<SVector<f64, NX>, Error>,
+    mut settle: impl FnMut(f64, SVector<f64, NX>) -> Result<SVector<f64, NX>, Error>,
 ) -> Result<Simulation, Error>
 where
     S: Mechanical<NQ, NU> + StateSpace<NX, NU>,
 {
     let times = output_grid(request.start, request.end, request.output_step)?;
     let limits = StepLimits { max_steps: MAX_STEPS_PER_INTERVAL.saturating_mul(times.len()), ..StepLimits::default() };
-    let rhs = |t: f64, x: &SVector<f64, NX>| system.rhs(t, x, u);
-    let mut integrator = Integrator::new(rhs, times[0], x0, &request.tolerances, &limits)?;
-    let mut statistics = IntegrationStats::default();
+    let mut integrator = Integrator::new(
+        |t: f64, x: &SVector<f64, NX>| system.rhs(t, x, u),
+        times[0],
+        x0,
+        &request.tolerances,
+        &limits,
+    )?;
     let mut simulation = Simulation {
         times: Vec::with_capacity(times.len()),
         states: Vec::with_capacity(times.len()),
         kinetic_energy: Vec::with_capacity(times.len()),
         potential_energy: Vec::with_capacity(times.len()),
         constraint_drift: None,
-        statistics,
+        statistics: IntegrationStats::default(),
     };
     let mut push = |t: f64, x: &SVector<f64, NX>| {
         let (q, q_dot) = split::<NQ, NX>(x);
@@ -240,18 +246,10 @@ where
         let reached = *integrator.state();
         let settled = settle(time, reached)?;
         if settled != reached {
-            let done = integrator.stats();
-            statistics.accepted_steps += done.accepted_steps;
-            statistics.rejected_steps += done.rejected_steps;
-            statistics.rhs_evaluations += done.rhs_evaluations;
-            integrator = Integrator::new(rhs, time, settled, &request.tolerances, &limits)?;
+            integrator.set_state(settled)?;
         }
         push(time, &settled);
     }
-    let done = integrator.stats();
-    statistics.accepted_steps += done.accepted_steps;
-    statistics.rejected_steps += done.rejected_steps;
-    statistics.rhs_evaluations += done.rhs_evaluations;
-    simulation.statistics = statistics;
+    simulation.statistics = integrator.stats();
     Ok(simulation)
 }

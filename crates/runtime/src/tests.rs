@@ -2041,25 +2041,6 @@ fn the_output_grid_is_multiples_of_the_step_ending_at_the_end() {
     assert!(matches!(output_grid(f64::NAN, 1.0, 0.1), Err(Error::NonFinite { .. })));
 }
 
-/// `ẍ + c ẋ + k x = a cos ωt + b sin ωt` has `q̂ = (a − i b)/(k − ω² + iωc)`, and an undamped
-/// system forced at its natural frequency has no steady response.
-#[test]
-fn the_harmonic_response_of_a_second_order_system_is_the_closed_form() {
-    let (c, k, omega) = (0.4, 5.0, 1.5);
-    let system = SecondOrderSystem::new(&["x"], (Matrix1::new(1.0), Matrix1::new(c), Matrix1::new(k)));
-    let (a, b) = (0.7, -0.2);
-    let response = system
-        .harmonic_response(&nalgebra::DVector::from_element(1, a), &nalgebra::DVector::from_element(1, b), omega)
-        .unwrap();
-    let expected = Complex::new(a, -b) / Complex::new(k - omega * omega, omega * c);
-    assert_complex_close(response[0], expected, 1e-14);
-    let undamped = SecondOrderSystem::new(&["x"], (Matrix1::new(1.0), Matrix1::new(0.0), Matrix1::new(4.0)));
-    let one = nalgebra::DVector::from_element(1, 1.0);
-    assert_eq!(undamped.harmonic_response(&one, &one, 2.0), Err(Error::SingularMatrix));
-    let short = undamped.harmonic_response(&nalgebra::DVector::zeros(2), &one, 1.0);
-    assert!(matches!(short, Err(Error::InvalidArgument(_))), "{short:?}");
-}
-
 /// A model with a small parameter `ε`: `x'' + k x = ε cos ν` in the analysed time τ, where ν, the
 /// model's own variable, runs `s` times as fast (`time_scale = s`), so the forcing's frequency
 /// is `s` and `q̂ = 1/(k − s²)`.
@@ -2100,6 +2081,9 @@ impl Model for ForcedOscillator {
     fn time_scale(&self) -> f64 {
         self.s
     }
+    fn small_parameter_response(&self) -> Option<Result<Vec<Complex<f64>>, Error>> {
+        small_parameter_response::<1, Self>(self)
+    }
 }
 
 #[test]
@@ -2111,4 +2095,6 @@ fn the_small_parameter_response_is_at_the_frequency_of_the_models_variable() {
     let response = ForcedOscillator { k: 3.0, s: 1.0 }.small_parameter_response().unwrap().unwrap();
     assert_complex_close(response[0], Complex::new(0.5, 0.0), 1e-15);
     assert_eq!(NamedOscillator { m: 1.0, k: 1.0 }.small_parameter_response(), None);
+    let wrong_size = small_parameter_response::<2, _>(&ForcedOscillator { k: 3.0, s: 1.0 });
+    assert!(matches!(wrong_size, Some(Err(Error::InvalidArgument(_)))), "{wrong_size:?}");
 }

@@ -36,9 +36,11 @@ impl StudyArgs {
     /// that parses them again, such as the study's runner).
     pub fn to_arguments(&self) -> Vec<std::ffi::OsString> {
         let mut out: Vec<std::ffi::OsString> = vec![self.model.clone().into()];
+        // `--flag=value` in one argument, so that a value starting with `-` stays a value.
         let mut pair = |flag: &str, value: std::ffi::OsString| {
-            out.push(flag.into());
-            out.push(value);
+            let mut argument = std::ffi::OsString::from(format!("{flag}="));
+            argument.push(value);
+            out.push(argument);
         };
         for assignment in &self.set {
             pair("--set", assignment.into());
@@ -135,15 +137,25 @@ pub fn parse_sweep(text: &str) -> Result<Sweep> {
 
 /// `NAME=VALUE` as a pair.
 pub fn parse_assignment(text: &str) -> Result<(String, f64)> {
+    parse_flag_assignment("--set", text)
+}
+
+/// `NAME=VALUE` given to the option `flag` (which the errors name) as the name and a finite
+/// number.
+///
+/// # Errors
+///
+/// When there is no `=`, or the value is not a finite number.
+pub fn parse_flag_assignment(flag: &str, text: &str) -> Result<(String, f64)> {
     let Some((name, value)) = text.split_once('=') else {
-        bail!("`--set {text}` is not NAME=VALUE")
+        bail!("`{flag} {text}` is not NAME=VALUE")
     };
     let number: f64 = value
         .trim()
         .parse()
-        .with_context(|| format!("`--set {text}`: `{value}` is not a number"))?;
+        .with_context(|| format!("`{flag} {text}`: `{value}` is not a number"))?;
     if !number.is_finite() {
-        bail!("`--set {text}`: `{value}` is not finite")
+        bail!("`{flag} {text}`: `{value}` is not finite")
     }
     Ok((name.trim().to_string(), number))
 }

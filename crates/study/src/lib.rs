@@ -24,7 +24,9 @@ use lagrange_runtime::nalgebra::Complex;
 use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape, Model, Named};
 use rayon::prelude::*;
 
-pub use args::{parse_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
+pub use args::{
+    parse_assignment, parse_flag_assignment, parse_range, parse_sweep, StudyArgs, Sweep,
+};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use output::{
     complex_pair, complex_text, create_directory, csv_field, curve_csv, fixed, json_number,
@@ -35,7 +37,7 @@ pub use scalar::{
     grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
     SweptParameter,
 };
-pub use simulate::{simulate, trajectory_csv, SimulateArgs, SimulationReport};
+pub use simulate::{simulate, write_trajectory_csv, SimulateArgs, SimulationReport};
 pub use table::{Align, TextTable};
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
@@ -257,10 +259,19 @@ pub struct Analysed {
     /// The largest Floquet multiplier modulus `ρ` of a model with periodic coefficients (its
     /// monodromy's spectral radius, 1 on a stability boundary); `None` for any other model.
     pub largest_multiplier: Option<f64>,
-    /// For a model with a small parameter: the steady response to its forcing per unit of it,
-    /// one complex amplitude per coordinate ([`Model::small_parameter_response`]), or why there
-    /// is none at this point (a resonance); `None` for other models.
-    pub small_parameter_response: Option<Result<Vec<Complex<f64>>, String>>,
+    /// For a model with a small parameter: the steady response to its forcing per unit of it
+    /// ([`Model::small_parameter_response`]); `None` for other models.
+    pub small_parameter_response: Option<SmallParameterResponse>,
+}
+
+/// The steady response of a model's analysed system to its forcing per unit small parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmallParameterResponse {
+    /// The analysed system's coordinates, which the amplitudes are over.
+    pub coordinates: Vec<&'static str>,
+    /// One complex amplitude `q̂` per coordinate, `q = Re(q̂ e^{iν})`, or why there is none at
+    /// this point (a resonance).
+    pub amplitudes: Result<Vec<Complex<f64>>, String>,
 }
 
 /// A point of a two-parameter stability boundary, bisected along one axis between neighbouring
@@ -312,9 +323,15 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         unknowns: model.unknowns(),
         coordinates: system.coordinates,
         largest_multiplier: None,
-        small_parameter_response: model
-            .small_parameter_response()
-            .map(|response| response.map_err(|error| error.to_string())),
+        small_parameter_response: model.small_parameter_response().map(|amplitudes| {
+            SmallParameterResponse {
+                coordinates: model
+                    .analysed_linear()
+                    .map(|system| system.coordinates)
+                    .unwrap_or_default(),
+                amplitudes: amplitudes.map_err(|error| error.to_string()),
+            }
+        }),
     })
 }
 
@@ -496,7 +513,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     if has_response {
         write(
             "small_parameter_response.csv",
-            output::small_parameter_response_csv(&sweeps, &points, M::coordinate_names()),
+            output::small_parameter_response_csv(&sweeps, &points),
         )?;
     }
     let mut plots = Vec::new();
@@ -511,14 +528,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
             &mut plots,
         )?;
         if has_response {
-            plot::small_parameter_response(
-                out,
-                M::model_name(),
-                sweep,
-                &points,
-                M::coordinate_names(),
-                &mut plots,
-            )?;
+            plot::small_parameter_response(out, M::model_name(), sweep, &points, &mut plots)?;
         }
     }
     if let [first, second] = sweeps.as_slice() {

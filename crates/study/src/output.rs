@@ -111,11 +111,7 @@ pub fn unknowns_csv(sweeps: &[Sweep], points: &[Point]) -> String {
 /// parameter: the steady response to its forcing per unit of it, `q = Re(q̂ e^{iν})`, as
 /// `amplitude_re`, `amplitude_im`, `magnitude` and `phase_deg`; empty fields where there is
 /// no steady response (a resonance).
-pub fn small_parameter_response_csv(
-    sweeps: &[Sweep],
-    points: &[Point],
-    coordinates: &[&str],
-) -> String {
+pub fn small_parameter_response_csv(sweeps: &[Sweep], points: &[Point]) -> String {
     let mut out = header(
         sweeps,
         &[
@@ -133,8 +129,9 @@ pub fn small_parameter_response_csv(
         let Some(response) = &analysed.small_parameter_response else {
             continue;
         };
-        for (index, coordinate) in coordinates.iter().enumerate() {
+        for (index, coordinate) in response.coordinates.iter().enumerate() {
             let value = response
+                .amplitudes
                 .as_ref()
                 .ok()
                 .and_then(|amplitudes| amplitudes.get(index));
@@ -192,9 +189,10 @@ fn analysed_json(analysed: &Analysed, coordinates: &[&str]) -> Value {
         "unknowns": unknowns,
     });
     if let Some(response) = &analysed.small_parameter_response {
-        object["small_parameter_response"] = match response {
+        object["small_parameter_response"] = match &response.amplitudes {
             Ok(amplitudes) => Value::Object(
-                coordinates
+                response
+                    .coordinates
                     .iter()
                     .zip(amplitudes)
                     .map(|(coordinate, value)| {
@@ -431,8 +429,12 @@ pub fn summary(
     for unknown in &nominal.unknowns {
         let _ = writeln!(text, "{} = {}", unknown.name, unknown.value);
     }
-    match &nominal.small_parameter_response {
-        Some(Ok(amplitudes)) => {
+    match nominal
+        .small_parameter_response
+        .as_ref()
+        .map(|response| (&response.coordinates, &response.amplitudes))
+    {
+        Some((coordinates, Ok(amplitudes))) => {
             let shown: Vec<String> = coordinates
                 .iter()
                 .zip(amplitudes)
@@ -450,7 +452,7 @@ pub fn summary(
                 shown.join(", ")
             );
         }
-        Some(Err(error)) => {
+        Some((_, Err(error))) => {
             let _ = writeln!(text, "no steady response to the small parameter: {error}");
         }
         None => {}

@@ -395,25 +395,37 @@ pub fn small_parameter_response(
     model: &str,
     sweep: &Sweep,
     points: &[Point],
-    coordinates: &[&str],
     files: &mut Vec<String>,
 ) -> Result<()> {
+    let responses: Vec<Option<&crate::SmallParameterResponse>> = points
+        .iter()
+        .map(|point| {
+            point
+                .outcome
+                .as_ref()
+                .ok()?
+                .small_parameter_response
+                .as_ref()
+        })
+        .collect();
+    let coordinates = responses
+        .iter()
+        .flatten()
+        .map(|response| response.coordinates.clone())
+        .next()
+        .unwrap_or_default();
     let series = coordinates
         .iter()
         .enumerate()
         .map(|(index, coordinate)| {
             let values = points
                 .iter()
-                .map(|point| {
-                    let response = point.outcome.as_ref().ok().and_then(|analysed| {
-                        analysed.small_parameter_response.as_ref()?.as_ref().ok()
+                .zip(&responses)
+                .map(|(point, response)| {
+                    let amplitude = response.and_then(|response| {
+                        response.amplitudes.as_ref().ok()?.get(index).copied()
                     });
-                    (
-                        point.values[0],
-                        response
-                            .and_then(|amplitudes| amplitudes.get(index))
-                            .map(|value| value.norm()),
-                    )
+                    (point.values[0], amplitude.map(|value| value.norm()))
                 })
                 .collect();
             (format!("|{coordinate}|"), values)

@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 
 use crate::figure::{colour, write_panels, Curve, Panel};
 use crate::output::{create_directory, significant, write_file, OrderedObject};
-use crate::{every_parameter, given_parameters, parse_assignment, TextTable};
+use crate::{every_parameter, given_parameters, parse_flag_assignment, TextTable};
 
 /// `cargo lagrange simulate MODEL …`: integrates a generated model's nonlinear equations of
 /// motion from an initial state, with its inputs held constant, and writes the motion and its
@@ -64,9 +64,11 @@ impl SimulateArgs {
     /// that parses them again, such as the study's runner).
     pub fn to_arguments(&self) -> Vec<std::ffi::OsString> {
         let mut out: Vec<std::ffi::OsString> = vec![self.model.clone().into()];
+        // `--flag=value` in one argument, so that a value starting with `-` stays a value.
         let mut pair = |flag: &str, value: std::ffi::OsString| {
-            out.push(flag.into());
-            out.push(value);
+            let mut argument = std::ffi::OsString::from(format!("{flag}="));
+            argument.push(value);
+            out.push(argument);
         };
         for assignment in &self.set {
             pair("--set", assignment.into());
@@ -109,6 +111,10 @@ pub struct SimulationReport {
 /// The most points a plot draws; longer records are thinned evenly (the CSV has them all).
 const PLOTTED_POINTS: usize = 2_000;
 
+/// The most recorded times a simulation from the command line keeps (its states are held in
+/// memory for the plots and the table): 10⁶ times of a 12-coordinate chain are 200 MB.
+const MAX_RECORDED_TIMES: usize = 1_000_000;
+
 /// The most recorded times whose columns `trajectory.json` repeats; a longer record's are in
 /// `trajectory.csv` only (`"columns": null`), so that the JSON stays readable.
 const JSON_COLUMNS: usize = 100_000;
@@ -133,19 +139,37 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
         .map(|name| name.to_string())
         .collect();
     // What is not given starts at the declared operating point, or at 0 without one.
+    // A model's own starting point is its operating point, if it declares one.
     let (state, input) = model
         .operating_state()
         .unwrap_or_else(|| (vec![0.0; state_names.len()], vec![0.0; input_names.len()]));
     let initial = named_values(
+        "--initial",
         &arguments.initial,
         "state entry",
         &state_names,
         state,
         rate_alias,
     )?;
-    let inputs = named_values(&arguments.inputs, "input", &input_names, input, |name| {
-        name.to_owned()
-    })?;
+    let inputs = named_values(
+        "--input",
+        &arguments.inputs,
+        "input",
+        &input_names,
+        input,
+        |name| name.to_owned(),
+    )?;
+    let not_finite = state_names
+        .iter()
+        .zip(&initial)
+        .chain(input_names.iter().zip(&inputs))
+        .find(|(_, value)| !value.is_finite());
+    if let Some((name, value)) = not_finite {
+        bail!(
+            "the operating point of `{}` has `{name} = {value}` at these parameters; give `{name}` with `--initial` or `--input`",
+            M::model_name()
+        )
+    }
     if !(arguments.from.is_finite() && arguments.until.is_finite()) {
         bail!("`--from` and `--until` must be finite times")
     }
@@ -158,6 +182,14 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
     }
     let span = arguments.until - arguments.from;
     let output_step = arguments.step.unwrap_or(span / 1000.0);
+    if !(output_step.is_finite() && output_step > 0.0) {
+        bail!("`--step {output_step}` must be a positive time")
+    }
+    if span / output_step >= MAX_RECORDED_TIMES as f64 {
+        bail!(
+            "recording {span} time units every {output_step} is more than {MAX_RECORDED_TIMES} times; give a longer `--step`"
+        )
+    }
     if !(arguments.tolerance.is_finite() && arguments.tolerance > 0.0 && arguments.tolerance < 1.0)
     {
         bail!(
@@ -196,12 +228,20 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
     let out = &arguments.out;
     create_directory(out)?;
     let mut files = Vec::new();
+    let csv = out.join("trajectory.csv");
+    std::fs::File::create(&csv)
+        .and_then(|file| {
+            let mut writer = std::io::BufWriter::new(file);
+            write_trajectory_csv(&mut writer, &state_names, &simulation)?;
+            std::io::Write::flush(&mut writer)
+        })
+        .with_context(|| format!("cannot write `{}`", csv.display()))?;
+    files.push("trajectory.csv".to_owned());
     let mut write = |name: &str, contents: String| -> Result<()> {
         write_file(&out.join(name), contents)?;
         files.push(name.to_owned());
         Ok(())
     };
-    write("trajectory.csv", trajectory_csv(&state_names, &simulation))?;
     let parameter_pairs: Vec<(&str, f64)> = M::parameter_names()
         .iter()
         .copied()
@@ -272,6 +312,7 @@ fn rate_alias(name: &str) -> String {
 /// A malformed assignment, a name that is not one of `names` (they are listed), and a name
 /// given twice.
 fn named_values(
+    flag: &str,
     assignments: &[String],
     what: &str,
     names: &[String],
@@ -280,7 +321,7 @@ fn named_values(
 ) -> Result<Vec<f64>> {
     let mut values: Vec<Option<f64>> = vec![None; names.len()];
     for assignment in assignments {
-        let (name, value) = parse_assignment(assignment)?;
+        let (name, value) = parse_flag_assignment(flag, assignment)?;
         let name = canonical(&name);
         let Some(index) = names.iter().position(|known| *known == name) else {
             bail!(
@@ -320,28 +361,35 @@ fn time_bar() -> ProgressBar {
     bar
 }
 
-/// `trajectory.csv`: a row per recorded time, `t`, the state by name, then `T`, `V` and
-/// `T + V`, each number in its shortest round-trip form.
-pub fn trajectory_csv(state_names: &[String], simulation: &Simulation) -> String {
-    let mut out = String::from("t");
+/// Writes `trajectory.csv`: a row per recorded time, `t`, the state by name, then `T`, `V`
+/// and `T + V`, each number in its shortest round-trip form.
+///
+/// # Errors
+///
+/// The writer's.
+pub fn write_trajectory_csv(
+    out: &mut impl std::io::Write,
+    state_names: &[String],
+    simulation: &Simulation,
+) -> std::io::Result<()> {
     // The names are identifiers and `name.dot()`: nothing a CSV field would need to quote.
-    for name in state_names {
-        out.push(',');
-        out.push_str(name);
-    }
-    out.push_str(",kinetic_energy,potential_energy,total_energy\n");
+    writeln!(
+        out,
+        "t,{},kinetic_energy,potential_energy,total_energy",
+        state_names.join(",")
+    )?;
     for (index, &t) in simulation.times.iter().enumerate() {
-        let _ = write!(out, "{t}");
+        write!(out, "{t}")?;
         for value in &simulation.states[index] {
-            let _ = write!(out, ",{value}");
+            write!(out, ",{value}")?;
         }
         let (kinetic, potential) = (
             simulation.kinetic_energy[index],
             simulation.potential_energy[index],
         );
-        let _ = writeln!(out, ",{kinetic},{potential},{}", kinetic + potential);
+        writeln!(out, ",{kinetic},{potential},{}", kinetic + potential)?;
     }
-    out
+    Ok(())
 }
 
 /// `trajectory.json`: the run's parameters, inputs, request and work, the constraint drift of

@@ -585,7 +585,7 @@ fn a_malformed_simulation_is_an_error_naming_the_mistake() {
             .map(|_| ())
             .map_err(|error| format!("{error:#}"))
     };
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 10] = [
         (
             &["--initial", "y=1"],
             "no state entry `y`; the model's are: x, x.dot()",
@@ -594,13 +594,23 @@ fn a_malformed_simulation_is_an_error_naming_the_mistake() {
             &["--initial", "x.dot=1,x.dot()=2"],
             "`x.dot()` is given twice",
         ),
+        (&["--initial", "x"], "`--initial x` is not NAME=VALUE"),
+        (
+            &["--input", "force=push"],
+            "`--input force=push`: `push` is not a number",
+        ),
         (
             &["--input", "torque=1"],
             "no input `torque`; the model's are: force",
         ),
         (&["--from", "2"], "must be after `--from 2`"),
+        (&["--step=-0.1"], "`--step -0.1` must be a positive time"),
+        (
+            &["--step", "1e-7"],
+            "is more than 1000000 times; give a longer `--step`",
+        ),
         (&["--tolerance", "0"], "must be between 0 and 1"),
-        (&["--set", "q=1"], "q"),
+        (&["--set", "q=1"], "`SpringMassDamper` has no parameter `q`"),
     ];
     for (extra, expected) in cases {
         let error = run(extra).unwrap_err();
@@ -639,10 +649,8 @@ fn runner_commands_parse_back_to_themselves() {
             "-0.25",
             "--until",
             "1e3",
-            "--step",
-            "0.1",
-            "--tolerance",
-            "1e-9",
+            "--step=-0.1",
+            "--tolerance=-1e-9",
         ],
     ));
     let study = crate::RunnerCommand::Study(StudyArgs {
@@ -651,7 +659,7 @@ fn runner_commands_parse_back_to_themselves() {
         parameters: Some("values.json".into()),
         vary: vec!["q=0:1:3".into()],
         frequencies: Some("0.1:10:5".into()),
-        out: "a study".into(),
+        out: "-a study".into(),
     });
     for command in [simulate, study] {
         let arguments = std::iter::once("runner".into()).chain(command.to_arguments());
