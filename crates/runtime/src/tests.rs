@@ -2098,3 +2098,22 @@ fn the_small_parameter_response_is_at_the_frequency_of_the_models_variable() {
     let wrong_size = small_parameter_response::<2, _>(&ForcedOscillator { k: 3.0, s: 1.0 });
     assert!(matches!(wrong_size, Some(Err(Error::InvalidArgument(_)))), "{wrong_size:?}");
 }
+
+/// `ẏ = −y`: after the state is replaced at t = 1 the integration goes on from the new state
+/// (`y(2) = y₁ e⁻¹`), counting its work against the same budget; a state that is not finite
+/// is refused and leaves the integrator as it was.
+#[test]
+fn an_integrators_state_can_be_replaced_between_runs() {
+    let decay = |_t: f64, y: &SVector<f64, 1>| Ok::<_, Error>(-y);
+    let tolerances = Tolerances { relative: 1e-12, absolute: 1e-14 };
+    let mut integrator = Integrator::new(decay, 0.0, Vector1::new(1.0), &tolerances, &StepLimits::default()).unwrap();
+    integrator.advance_to(1.0, |_, _| {}).unwrap();
+    let before = integrator.stats();
+    integrator.set_state(Vector1::new(3.0)).unwrap();
+    assert_eq!(integrator.stats().rhs_evaluations, before.rhs_evaluations + 1);
+    assert_eq!(integrator.set_state(Vector1::new(f64::NAN)), Err(Error::NonFinite { what: "the state" }));
+    assert_eq!(integrator.state()[0], 3.0);
+    integrator.advance_to(2.0, |_, _| {}).unwrap();
+    assert_close(integrator.state()[0], 3.0 * (-1.0f64).exp(), 1e-11);
+    assert!(integrator.stats().accepted_steps > before.accepted_steps);
+}
