@@ -37,7 +37,8 @@ pub struct SimulateArgs {
     /// operating-point values (0 without one).
     #[arg(long = "input", value_name = "NAME=VALUE", value_delimiter = ',')]
     pub inputs: Vec<String>,
-    /// The initial time, in the model's time unit.
+    /// The initial time, in the model's time unit (its independent variable ν if it declares
+    /// one).
     #[arg(
         long,
         default_value_t = 0.0,
@@ -45,14 +46,14 @@ pub struct SimulateArgs {
         allow_negative_numbers = true
     )]
     pub from: f64,
-    /// The end time, in the model's time unit.
+    /// The end time, in the model's time unit (or ν).
     #[arg(long, value_name = "TIME", allow_negative_numbers = true)]
     pub until: f64,
     /// The spacing of the recorded times; by default a thousandth of the run.
     #[arg(long, value_name = "TIME")]
     pub step: Option<f64>,
     /// The integrator's relative tolerance (the absolute one is a hundredth of it).
-    #[arg(long, default_value_t = 1e-10, value_name = "TOLERANCE")]
+    #[arg(long, default_value = "1e-10", value_name = "TOLERANCE")]
     pub tolerance: f64,
     /// The directory the results are written to (created if missing).
     #[arg(long, default_value = "simulation")]
