@@ -148,9 +148,19 @@ impl Panel {
                 (0.0, 1.0)
             }
         };
-        let (y_low, y_high) = widen(y);
-        let margin = 0.05 * (y_high - y_low);
-        (widen(x), (y_low - margin, y_high + margin))
+        // Each side scaled before subtracting, and the range kept within a quarter of the
+        // largest float, so that a record near ±f64::MAX never gives the chart an infinite
+        // span to lay its mesh over (its points beyond are clipped).
+        let bounded = |(low, high): (f64, f64)| {
+            let limit = f64::MAX / 4.0;
+            (low.clamp(-limit, limit), high.clamp(-limit, limit))
+        };
+        let (y_low, y_high) = bounded(widen(y));
+        let margin = 0.05 * y_high - 0.05 * y_low;
+        (
+            bounded(widen(x)),
+            bounded((y_low - margin, y_high + margin)),
+        )
     }
 }
 

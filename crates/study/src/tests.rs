@@ -666,3 +666,32 @@ fn runner_commands_parse_back_to_themselves() {
         assert_eq!(Command::try_parse_from(arguments).unwrap().command, command);
     }
 }
+
+/// A curve spanning nearly the whole range of `f64` is drawn (its chart's range is bounded),
+/// not a panic or an endless mesh.
+#[test]
+fn a_panel_of_enormous_values_is_drawn() {
+    use crate::{colour, write_panels, Curve, Panel};
+    let out = scratch("enormous");
+    std::fs::create_dir_all(&out).unwrap();
+    let curve = Curve::new(
+        "huge",
+        [
+            (0.0, Some(-1.7e308)),
+            (1.0, Some(1.7e308)),
+            (f64::MAX, Some(0.0)),
+        ],
+        colour(0),
+    );
+    let written = write_panels(
+        &out.join("huge.svg"),
+        "huge",
+        1,
+        (300, 200),
+        &[Panel::new("huge", "x", "y", vec![curve])],
+    );
+    let drawn = out.join("huge.png").is_file();
+    std::fs::remove_dir_all(&out).unwrap();
+    written.unwrap();
+    assert!(drawn);
+}
