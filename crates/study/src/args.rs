@@ -113,12 +113,21 @@ pub fn parse_range(text: &str, geometric: bool) -> Result<Vec<f64>> {
             } else {
                 index as f64 / (count - 1) as f64
             };
-            if index + 1 == count && count > 1 {
+            // Where `to / from` or `to − from` overflows (ends near the limits of `f64`), the
+            // logarithms or the ends are weighted instead.
+            let (ratio, width) = (to / from, to - from);
+            if index == 0 {
+                from
+            } else if index + 1 == count {
                 to
+            } else if geometric && ratio.is_finite() {
+                from * ratio.powf(fraction)
             } else if geometric {
-                from * (to / from).powf(fraction)
+                (from.ln() * (1.0 - fraction) + to.ln() * fraction).exp()
+            } else if width.is_finite() {
+                from + width * fraction
             } else {
-                from + (to - from) * fraction
+                from * (1.0 - fraction) + to * fraction
             }
         })
         .collect())
@@ -163,6 +172,19 @@ pub fn parse_flag_assignment(flag: &str, text: &str) -> Result<(String, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Ends near the limits of `f64` give finite values in order, linear or geometric.
+    #[test]
+    fn ranges_between_extreme_ends_are_finite() {
+        assert_eq!(
+            parse_range("-1e308:1e308:3", false).unwrap(),
+            [-1e308, 0.0, 1e308]
+        );
+        let decades = parse_range("1e-300:1e300:3", true).unwrap();
+        assert_eq!(decades[0], 1e-300);
+        assert!((decades[1] - 1.0).abs() < 1e-12, "{decades:?}");
+        assert_eq!(decades[2], 1e300);
+    }
 
     #[test]
     fn ranges_include_both_ends() {

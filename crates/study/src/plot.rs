@@ -83,12 +83,16 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if !low.is_finite() {
         return (0.0, 1.0);
     }
-    if high - low <= 1e-12 * low.abs().max(high.abs()).max(1e-300) {
+    // Within a quarter of the largest float, each side scaled before subtracting: an infinite
+    // span would have plotters lay its mesh forever.
+    let limit = f64::MAX / 4.0;
+    let bounded = |(low, high): (f64, f64)| (low.clamp(-limit, limit), high.clamp(-limit, limit));
+    if 0.5 * high - 0.5 * low <= 0.5e-12 * low.abs().max(high.abs()).max(1e-300) {
         let pad = if low == 0.0 { 1.0 } else { 0.05 * low.abs() };
-        return (low - pad, high + pad);
+        return bounded((low - pad, high + pad));
     }
-    let pad = 0.04 * (high - low);
-    (low - pad, high + pad)
+    let pad = 0.04 * high - 0.04 * low;
+    bounded((low - pad, high + pad))
 }
 
 fn draw_charts<DB: DrawingBackend>(

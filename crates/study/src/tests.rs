@@ -667,8 +667,8 @@ fn runner_commands_parse_back_to_themselves() {
     }
 }
 
-/// A curve spanning nearly the whole range of `f64` is drawn (its chart's range is bounded),
-/// not a panic or an endless mesh.
+/// A curve spanning nearly the whole range of `f64` is drawn, in a panel and in a line chart
+/// (their ranges are bounded), not a panic or an endless mesh.
 #[test]
 fn a_panel_of_enormous_values_is_drawn() {
     use crate::{colour, write_panels, Curve, Panel};
@@ -690,8 +690,19 @@ fn a_panel_of_enormous_values_is_drawn() {
         (300, 200),
         &[Panel::new("huge", "x", "y", vec![curve])],
     );
-    let drawn = out.join("huge.png").is_file();
+    let mut files = Vec::new();
+    let chart = crate::line_chart(
+        &out,
+        "huge_chart",
+        "huge",
+        "x",
+        "y",
+        &[("huge".to_owned(), vec![(0.0, -1.7e308), (1.0, 1.7e308)])],
+        &mut files,
+    );
+    let drawn = out.join("huge.png").is_file() && out.join("huge_chart.png").is_file();
     std::fs::remove_dir_all(&out).unwrap();
     written.unwrap();
+    chart.unwrap();
     assert!(drawn);
 }
