@@ -87,15 +87,22 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
         let mut labels = Vec::new();
         let mut expect = Expect::Success;
         let count = if generator.rng.random_bool(0.2) { 2 } else { 1 };
-        let mut off_equilibrium = false;
+        // Mutations that are errors only for a constant-coefficient linearisation.
+        let mut linearisation_error = false;
         for _ in 0..count {
             let (label, this) = generator.mutate(&mut spec);
-            off_equilibrium |= label == "not an equilibrium";
+            linearisation_error |= matches!(
+                label.as_str(),
+                "not an equilibrium"
+                    | "time in T with an operating point"
+                    | "time-dependent stiffness (periodic linearisation)"
+            );
             labels.push(label);
             expect = expect.and(this);
         }
-        // A point off equilibrium is an error only where it is linearised about: not with
-        // `operating_point { none }`, and not with periodic coefficients, where it is a
+        // A point off equilibrium, or time in the linear matrices, is an error only where the
+        // model is linearised with constant coefficients: not once a later mutation declares
+        // `operating_point { none }`, and not with periodic coefficients, where the point is a
         // reference motion whose residual forces the linear system.
         let unlinearised = spec
             .operating_point
@@ -105,7 +112,7 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
             .extra
             .iter()
             .any(|section| section.starts_with("period"));
-        if off_equilibrium && expect == Expect::Error && (unlinearised || periodic) {
+        if linearisation_error && expect == Expect::Error && (unlinearised || periodic) {
             expect = Expect::Any;
         }
         if spec.analysis && expect == Expect::Success {
