@@ -1202,10 +1202,13 @@ impl<'a> Generator<'a> {
                     .collect();
                 spec.potential
                     .push(format!("{parameter} * ({})", terms.join(" + ")));
-                (
-                    format!("a polynomial of degree {}", 2 * count),
-                    Expect::Success,
-                )
+                // A solved unknown must enter its equation linearly, and this one no longer does.
+                let expect = if spec.solved == Some(0) {
+                    Expect::Error
+                } else {
+                    Expect::Success
+                };
+                (format!("a polynomial of degree {}", 2 * count), expect)
             }
             12 => {
                 let exponent = ["3000000000", "2147483648", "-3", "100000", "0.5", "-0.5"]

@@ -134,8 +134,10 @@ fn case_module(entry: &Entry) -> Result<String> {
                     initial: x.iter().copied().collect(),
                     inputs: u.iter().copied().collect(),
                     start: #time,
-                    end: #time + 1e-3,
-                    output_step: 1e-3,
+                    // Short, so that a stiff case's steps stay within the case's timeout: the
+                    // point is the code path, whose failures are `Result`s, never panics.
+                    end: #time + 1e-5,
+                    output_step: 1e-5,
                     tolerances: ::lagrange_runtime::Tolerances { relative: 1e-8, absolute: 1e-10 },
                 };
                 let _ = ::lagrange_runtime::Model::simulate(&model, &request, &mut |_| {});
