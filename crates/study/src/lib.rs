@@ -148,6 +148,15 @@ pub fn study_named(entries: &[Entry], arguments: &StudyArgs) -> Result<Study> {
     (entry_named(entries, &arguments.model)?.study)(arguments)
 }
 
+/// The simulation of the entry named in `arguments`.
+///
+/// # Errors
+///
+/// An unknown model (the known ones listed), and the simulation's errors.
+pub fn simulate_named(entries: &[Entry], arguments: &SimulateArgs) -> Result<SimulationReport> {
+    (entry_named(entries, &arguments.model)?.simulate)(arguments)
+}
+
 /// What a study computed and wrote.
 pub struct Study {
     /// The swept parameters.
@@ -451,8 +460,19 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     let base = every_parameter::<M>(values)?;
     // The first point fails fast: a model without a linearisation, or one that fails at its
     // nominal values, is one error rather than a table of them.
-    let nominal = analyse::<M>(&base)
-        .with_context(|| format!("analysing `{}` at the given parameters", M::model_name()))?;
+    let nominal = match analyse::<M>(&base) {
+        Ok(nominal) => nominal,
+        // A model without a linearisation can still be simulated: say so where it is refused.
+        Err(error @ lagrange_runtime::Error::NotLinearized { .. }) => bail!(
+            "{error}; `cargo lagrange simulate {}` integrates its nonlinear equations",
+            M::model_name()
+        ),
+        Err(error) => {
+            return Err(error).with_context(|| {
+                format!("analysing `{}` at the given parameters", M::model_name())
+            })
+        }
+    };
 
     let grid: Vec<Vec<f64>> = match sweeps.as_slice() {
         [] => vec![Vec::new()],

@@ -706,3 +706,51 @@ fn a_panel_of_enormous_values_is_drawn() {
     chart.unwrap();
     assert!(drawn);
 }
+
+/// A study of a model without a linearisation is refused with the way to its motion, and the
+/// runner's entries find a simulation by the model's name.
+#[test]
+fn a_model_without_a_linearisation_is_pointed_to_its_simulation() {
+    let arguments = StudyArgs {
+        model: "FourBar".into(),
+        set: [
+            "l1=1", "l2=2", "l3=2", "d=2", "m1=1", "m2=1", "m3=1", "g=9.81",
+        ]
+        .map(String::from)
+        .to_vec(),
+        parameters: None,
+        vary: Vec::new(),
+        frequencies: None,
+        out: scratch("no-linearisation"),
+    };
+    let error = run::<lagrange_models::FourBar>(&arguments)
+        .err()
+        .map(|error| format!("{error:#}"))
+        .unwrap_or_default();
+    assert!(
+        error.contains("`cargo lagrange simulate FourBar` integrates its nonlinear equations"),
+        "{error}"
+    );
+    assert!(!arguments.out.exists());
+    let out = scratch("simulate-named");
+    let entries = [
+        crate::entry::<lagrange_models::SpringMassDamper>(),
+        crate::entry::<lagrange_models::SimplePendulum>(),
+    ];
+    let simulate = |model: &str| {
+        let mut arguments = spring_simulation(&out, &["--set", "m=1,k=4,c=0", "--until", "1"]);
+        arguments.model = model.into();
+        crate::simulate_named(&entries, &arguments)
+    };
+    let report = simulate("SpringMassDamper").unwrap();
+    let unknown = simulate("Kart")
+        .err()
+        .map(|error| error.to_string())
+        .unwrap_or_default();
+    std::fs::remove_dir_all(&out).unwrap();
+    assert_eq!(report.simulation.times.len(), 1001);
+    assert!(
+        unknown.contains("no model `Kart` here; the models are: SimplePendulum, SpringMassDamper"),
+        "{unknown}"
+    );
+}
