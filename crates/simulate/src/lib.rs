@@ -111,9 +111,9 @@ where
     E: From<Error>,
 {
     let times = output_grid(t0, t1, output_step)?;
-    let bar = progress_bar(progress, t1 - t0);
-    let result = run(rhs, &times, y0, tolerances, &bar);
-    bar.finish_and_clear();
+    let mut bar = TimeProgress::new(progress, t0, t1);
+    let result = run(rhs, &times, y0, tolerances, &mut bar);
+    bar.finish();
     result.map(|(states, statistics)| Trajectory {
         times,
         states,
@@ -127,7 +127,7 @@ fn run<const N: usize, F, E>(
     times: &[f64],
     y0: SVector<f64, N>,
     tolerances: Tolerances,
-    bar: &ProgressBar,
+    bar: &mut TimeProgress,
 ) -> Result<(Vec<SVector<f64, N>>, IntegrationStats), E>
 where
     F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
@@ -138,37 +138,69 @@ where
         ..StepLimits::default()
     };
     let mut integrator = Integrator::new(rhs, times[0], y0, &tolerances, &limits)?;
-    let (t0, span) = (times[0], times[times.len() - 1] - times[0]);
-    // The bar's position, so that it is redrawn only when that changes.
-    let mut tick = 0;
     let mut states = Vec::with_capacity(times.len());
     states.push(y0);
     for &time in &times[1..] {
-        integrator.advance_to(time, |t, _| {
-            let next = ((t - t0) / span * PROGRESS_TICKS as f64) as u64;
-            if next != tick && !bar.is_hidden() {
-                tick = next;
-                bar.set_position(tick);
-                bar.set_message(format!("{t:.6e}"));
-            }
-        })?;
+        integrator.advance_to(time, |t, _| bar.observe(t))?;
         states.push(*integrator.state());
     }
     Ok((states, integrator.stats()))
 }
 
-/// The bar `progress` asks for, hidden when stderr is not a terminal.
-fn progress_bar(progress: Progress, span: f64) -> ProgressBar {
-    let label = match progress {
-        Progress::Bar(label) if span > 0.0 && std::io::stderr().is_terminal() => label,
-        _ => return ProgressBar::hidden(),
-    };
-    let bar = ProgressBar::with_draw_target(Some(PROGRESS_TICKS), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template(
-        "{prefix} {bar:40} {percent:>3}% t = {msg} [{elapsed_precise}, eta {eta}]",
-    ) {
-        bar.set_style(style);
+/// A progress bar over simulated time, from `t0` to `t1`: what [`integrate`] shows, and what
+/// any other long simulation can show (`cargo lagrange simulate` moves it from
+/// `Model::simulate`'s progress).
+pub struct TimeProgress {
+    bar: ProgressBar,
+    t0: f64,
+    span: f64,
+    /// The bar's position, so that it is redrawn only when that changes.
+    tick: u64,
+}
+
+impl TimeProgress {
+    /// The bar `progress` asks for, hidden when stderr is not a terminal or the span is empty.
+    pub fn new(progress: Progress, t0: f64, t1: f64) -> TimeProgress {
+        let span = t1 - t0;
+        let bar = match progress {
+            Progress::Bar(label) if span > 0.0 && std::io::stderr().is_terminal() => {
+                let bar = ProgressBar::with_draw_target(
+                    Some(PROGRESS_TICKS),
+                    ProgressDrawTarget::stderr(),
+                );
+                if let Ok(style) = ProgressStyle::with_template(
+                    "{prefix} {bar:40} {percent:>3}% t = {msg} [{elapsed_precise}, eta {eta}]",
+                ) {
+                    bar.set_style(style);
+                }
+                bar.set_prefix(label);
+                bar
+            }
+            _ => ProgressBar::hidden(),
+        };
+        TimeProgress {
+            bar,
+            t0,
+            span,
+            tick: 0,
+        }
     }
-    bar.set_prefix(label);
-    bar
+
+    /// Moves the bar to simulated time `t`.
+    pub fn observe(&mut self, t: f64) {
+        if self.bar.is_hidden() {
+            return;
+        }
+        let next = ((t - self.t0) / self.span * PROGRESS_TICKS as f64) as u64;
+        if next != self.tick {
+            self.tick = next;
+            self.bar.set_position(next);
+            self.bar.set_message(format!("{t:.6e}"));
+        }
+    }
+
+    /// Clears the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }

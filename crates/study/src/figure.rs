@@ -148,20 +148,22 @@ impl Panel {
                 (0.0, 1.0)
             }
         };
-        // Each side scaled before subtracting, and the range kept within a quarter of the
-        // largest float, so that a record near ±f64::MAX never gives the chart an infinite
-        // span to lay its mesh over (its points beyond are clipped).
-        let bounded = |(low, high): (f64, f64)| {
-            let limit = f64::MAX / 4.0;
-            (low.clamp(-limit, limit), high.clamp(-limit, limit))
-        };
-        let (y_low, y_high) = bounded(widen(y));
+        // Each side scaled before subtracting, so that a record near ±f64::MAX has a finite
+        // margin.
+        let (y_low, y_high) = drawable(widen(y));
         let margin = 0.05 * y_high - 0.05 * y_low;
         (
-            bounded(widen(x)),
-            bounded((y_low - margin, y_high + margin)),
+            drawable(widen(x)),
+            drawable((y_low - margin, y_high + margin)),
         )
     }
+}
+
+/// An axis range within a quarter of the largest float: a chart with an infinite span would lay
+/// its mesh forever (points beyond the range are clipped).
+pub(crate) fn drawable((low, high): (f64, f64)) -> (f64, f64) {
+    let limit = f64::MAX / 4.0;
+    (low.clamp(-limit, limit), high.clamp(-limit, limit))
 }
 
 /// Writes `panels`, `columns` to a row and each `panel_size` pixels, under `title`, as SVG at

@@ -332,12 +332,10 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         unknowns: model.unknowns(),
         coordinates: system.coordinates,
         largest_multiplier: None,
+        // The analysed system is over all coordinates (`Model::analysed_linear`).
         small_parameter_response: model.small_parameter_response().map(|amplitudes| {
             SmallParameterResponse {
-                coordinates: model
-                    .analysed_linear()
-                    .map(|system| system.coordinates)
-                    .unwrap_or_default(),
+                coordinates: M::coordinate_names().to_vec(),
                 amplitudes: amplitudes.map_err(|error| error.to_string()),
             }
         }),

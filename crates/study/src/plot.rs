@@ -83,16 +83,13 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if !low.is_finite() {
         return (0.0, 1.0);
     }
-    // Within a quarter of the largest float, each side scaled before subtracting: an infinite
-    // span would have plotters lay its mesh forever.
-    let limit = f64::MAX / 4.0;
-    let bounded = |(low, high): (f64, f64)| (low.clamp(-limit, limit), high.clamp(-limit, limit));
+    // Each side scaled before subtracting, so that ends near ±f64::MAX give a finite width.
     if 0.5 * high - 0.5 * low <= 0.5e-12 * low.abs().max(high.abs()).max(1e-300) {
         let pad = if low == 0.0 { 1.0 } else { 0.05 * low.abs() };
-        return bounded((low - pad, high + pad));
+        return crate::figure::drawable((low - pad, high + pad));
     }
     let pad = 0.04 * high - 0.04 * low;
-    bounded((low - pad, high + pad))
+    crate::figure::drawable((low - pad, high + pad))
 }
 
 fn draw_charts<DB: DrawingBackend>(

@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lagrange_runtime::{Model, Simulation, SimulationRequest, Tolerances};
+use lagrange_simulate::{Progress, TimeProgress};
 use serde_json::{json, Value};
 
 use crate::figure::{colour, write_panels, Curve, Panel};
@@ -209,11 +209,13 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
             absolute: arguments.tolerance / 100.0,
         },
     };
-    let bar = time_bar();
-    let ticks = bar.length().unwrap_or(1) as f64;
-    let mut progress = |t: f64| bar.set_position(((t - request.start) / span * ticks) as u64);
-    let simulation = model.simulate(&request, &mut progress);
-    bar.finish_and_clear();
+    let mut bar = TimeProgress::new(
+        Progress::Bar("simulating".to_owned()),
+        request.start,
+        request.end,
+    );
+    let simulation = model.simulate(&request, &mut |t| bar.observe(t));
+    bar.finish();
     let Some(simulation) = simulation else {
         bail!("`{}` offers no simulation", M::model_name())
     };
@@ -266,13 +268,13 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
         serde_json::to_string_pretty(&json).context("writing trajectory.json")?,
     )?;
     let count = M::coordinate_names().len();
+    // The coordinates are the state's first `count` entries, their rates the rest.
     let plots = [
-        ("coordinates.svg", "coordinates", &state_names[..count]),
-        ("rates.svg", "rates", &state_names[count..]),
+        ("coordinates.svg", "coordinates", 0..count),
+        ("rates.svg", "rates", count..state_names.len()),
     ];
-    for (file, what, names) in plots {
-        let offset = if what == "rates" { count } else { 0 };
-        let panels = state_panels(&simulation, names, offset);
+    for (file, what, entries) in plots {
+        let panels = state_panels(&simulation, &state_names[entries.clone()], entries.start);
         let title = format!("{}: {what} against time", M::model_name());
         let columns = panels.len().min(2);
         write_panels(&out.join(file), &title, columns, (520, 260), &panels)?;
@@ -343,23 +345,6 @@ fn named_values(
         .zip(defaults)
         .map(|(value, default)| value.unwrap_or(default))
         .collect())
-}
-
-/// A bar over simulated time on a terminal's stderr, hidden otherwise.
-fn time_bar() -> ProgressBar {
-    use std::io::IsTerminal;
-    let target = if std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
-    let bar = ProgressBar::with_draw_target(Some(10_000), target);
-    if let Ok(style) =
-        ProgressStyle::with_template("simulating {bar:30} {percent:>3}% {elapsed_precise}")
-    {
-        bar.set_style(style);
-    }
-    bar
 }
 
 /// Writes `trajectory.csv`: a row per recorded time, `t`, the state by name, then `T`, `V`
