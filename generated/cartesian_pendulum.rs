@@ -25,29 +25,29 @@ pub struct CartesianPendulum {
 mod __lagrange_cartesian_pendulum {
     impl super::CartesianPendulum {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "94651e23e756eddd41e8209ceba36313";
+        pub const FINGERPRINT: &'static str = "94651e23e756eddd41e8209ceba36313";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 2] = ["x", "y"];
+        pub const COORDINATES: [&'static str; 2] = ["x", "y"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 3] = ["m", "l", "g"];
+        pub const PARAMETERS: [&'static str; 3] = ["m", "l", "g"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 2;
+        pub const NQ: usize = 2;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 4;
+        pub const NX: usize = 4;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<2, 0> for super::CartesianPendulum {
+    impl ::lagrange_runtime::traits::Mechanical<2, 0> for super::CartesianPendulum {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -57,37 +57,34 @@ mod __lagrange_cartesian_pendulum {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let m = self.m;
             let g = self.g;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             mass_matrix[(0, 0)] = m;
             mass_matrix[(1, 1)] = m;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             forcing[1] = -m * g;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let x_dot = q_dot[0];
             let y_dot_ = q_dot[1];
             let m = self.m;
@@ -95,10 +92,10 @@ mod __lagrange_cartesian_pendulum {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let y_ = q[1];
             let m = self.m;
             let g = self.g;
@@ -106,137 +103,55 @@ mod __lagrange_cartesian_pendulum {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
         /// The constrained accelerations: `M q̈ = f + Cᵀ λ` and `C q̈ = γ` solved together
-        /// (no stabilisation; see `lagrange_runtime::simulate_constrained`).
+        /// (no stabilisation; see `lagrange_runtime::constrained::simulate_constrained`).
         fn accelerations(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
             ::lagrange_runtime::Error,
         > {
-            ::lagrange_runtime::constrained_accelerations(self, t, q, q_dot, u)
+            ::lagrange_runtime::constrained::constrained_accelerations(
+                    self,
+                    t,
+                    q,
+                    q_dot,
+                    u,
+                )
                 .map(|(q_ddot, _)| q_ddot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<4, 0> for super::CartesianPendulum {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::CartesianPendulum { m, l, g }, name = "CartesianPendulum", nq = 2, nx = 4,
+        nu = 0, kind = constrained(1),
     }
-    impl ::lagrange_runtime::Model for super::CartesianPendulum {
-        fn model_name() -> &'static ::core::primitive::str {
-            "CartesianPendulum"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["x", "y"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m", "l", "g"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m, self.l, self.g])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 3 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "CartesianPendulum", 3,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                l: values[1],
-                g: values[2],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of_constrained::<2, 1, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            <Self as ::lagrange_runtime::Constrained<
-                2,
-                1,
-                0,
-            >>::constrained_operating_point(self)
-                .map(::lagrange_runtime::state_and_inputs)
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_constrained_model::<
-                    2,
-                    1,
-                    0,
-                    4,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Constrained<2, 1, 0> for super::CartesianPendulum {
-        const CONSTRAINTS: [&'static ::core::primitive::str; 1] = ["rod"];
-        const HOLONOMIC: ::core::primitive::usize = 1;
-        const COORDINATE_NAMES: [&'static ::core::primitive::str; 2] = Self::COORDINATES;
-        const DEPENDENT_COORDINATES: &'static [::core::primitive::usize] = &[];
-        const DEPENDENT_RATES: &'static [::core::primitive::usize] = &[];
+    impl ::lagrange_runtime::traits::Constrained<2, 1, 0> for super::CartesianPendulum {
+        const CONSTRAINTS: [&'static str; 1] = ["rod"];
+        const HOLONOMIC: usize = 1;
+        const COORDINATE_NAMES: [&'static str; 2] = Self::COORDINATES;
+        const DEPENDENT_COORDINATES: &'static [usize] = &[];
+        const DEPENDENT_RATES: &'static [usize] = &[];
         fn holonomic_residuals(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 1> {
             let x = q[0];
             let y_ = q[1];
             let l = self.l;
             let mut constraint_residuals = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 1,
             >>::zeros();
             constraint_residuals[0] = x * x + y_ * y_ - l * l;
@@ -244,37 +159,37 @@ mod __lagrange_cartesian_pendulum {
         }
         fn constraint_rows(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
             let x = q[0];
             let y_ = q[1];
             let mut constraint_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 2,
             >>::zeros();
             constraint_matrix[(0, 0)] = 2f64 * x;
             constraint_matrix[(0, 1)] = 2f64 * y_;
             let mut constraint_bias = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 1,
             >>::zeros();
             (constraint_matrix, constraint_bias)
         }
         fn constraint_acceleration(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 1> {
             let x_dot = q_dot[0];
             let y_dot_ = q_dot[1];
             let mut constraint_acceleration = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 1,
             >>::zeros();
             constraint_acceleration[0] = -(2f64 * (x_dot * x_dot))
@@ -283,48 +198,48 @@ mod __lagrange_cartesian_pendulum {
         }
         fn constrained_jacobians(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::lagrange_runtime::ConstrainedJacobians<2, 1, 0> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> ::lagrange_runtime::traits::ConstrainedJacobians<2, 1, 0> {
             let x_dot = q_dot[0];
             let y_dot_ = q_dot[1];
             let mut forcing_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             let mut forcing_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             let mut forcing_by_inputs = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 0,
             >>::zeros();
             let mut velocity_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 2,
             >>::zeros();
             velocity_by_coordinates[(0, 0)] = 2f64 * x_dot;
             velocity_by_coordinates[(0, 1)] = 2f64 * y_dot_;
             let mut acceleration_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 2,
             >>::zeros();
             let mut acceleration_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 2,
             >>::zeros();
             acceleration_by_rates[(0, 0)] = -(4f64 * x_dot);
             acceleration_by_rates[(0, 1)] = -(4f64 * y_dot_);
-            ::lagrange_runtime::ConstrainedJacobians {
+            ::lagrange_runtime::traits::ConstrainedJacobians {
                 forcing_by_coordinates,
                 forcing_by_rates,
                 forcing_by_inputs,
@@ -335,11 +250,11 @@ mod __lagrange_cartesian_pendulum {
         }
         fn constraint_hessians(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> [::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>; 1] {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> [::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>; 1] {
             let mut constraint_hessian0 = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -351,26 +266,17 @@ mod __lagrange_cartesian_pendulum {
             &self,
         ) -> ::core::option::Option<
             (
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 0>,
             ),
         > {
             {
                 let l = self.l;
-                let mut q = <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
-                    2,
-                >>::zeros();
+                let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
                 q[1] = -l;
-                let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
-                    2,
-                >>::zeros();
-                let mut u = <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
-                    0,
-                >>::zeros();
+                let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
+                let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
                 ::core::option::Option::Some((q, q_dot, u))
             }
         }

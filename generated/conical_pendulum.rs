@@ -29,37 +29,32 @@ pub struct ConicalPendulum {
 mod __lagrange_conical_pendulum {
     impl super::ConicalPendulum {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "92735aacf99ca8da0ab4cf79ab8f14ea";
+        pub const FINGERPRINT: &'static str = "92735aacf99ca8da0ab4cf79ab8f14ea";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 2] = ["theta", "phi"];
+        pub const COORDINATES: [&'static str; 2] = ["theta", "phi"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 4] = [
-            "m",
-            "l",
-            "g",
-            "theta0",
-        ];
+        pub const PARAMETERS: [&'static str; 4] = ["m", "l", "g", "theta0"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 2;
+        pub const NQ: usize = 2;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 4;
+        pub const NX: usize = 4;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<2, 0> for super::ConicalPendulum {
+    impl ::lagrange_runtime::traits::Mechanical<2, 0> for super::ConicalPendulum {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let theta = q[0];
             let m = self.m;
             let l = self.l;
             let m_l_sq = m * (l * l);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -69,13 +64,13 @@ mod __lagrange_conical_pendulum {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let theta = q[0];
             let theta_dot = q_dot[0];
@@ -88,27 +83,24 @@ mod __lagrange_conical_pendulum {
             let sin_theta = theta.sin();
             let t_f81489 = sin_theta * (m_l_sq * cos_theta);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             mass_matrix[(0, 0)] = m_l_sq;
             mass_matrix[(1, 1)] = m_l_sq - cos_theta * cos_theta * m_l_sq;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             forcing[0] = t_f81489 * (phi_dot * phi_dot) - m * l * g * sin_theta;
             forcing[1] = -(2f64 * t_f81489 * theta_dot * phi_dot);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let theta_dot = q_dot[0];
             let phi_dot = q_dot[1];
@@ -120,10 +112,10 @@ mod __lagrange_conical_pendulum {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let m = self.m;
             let l = self.l;
@@ -132,200 +124,48 @@ mod __lagrange_conical_pendulum {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<4, 0> for super::ConicalPendulum {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::ConicalPendulum { m, l, g, theta0 }, name = "ConicalPendulum", nq = 2, nx
+        = 4, nu = 0, kind = linearized[unknowns, groups, coefficients, time_scale,
+        analysed, reduced, characteristic_polynomial],
     }
-    impl ::lagrange_runtime::Model for super::ConicalPendulum {
-        fn model_name() -> &'static ::core::primitive::str {
-            "ConicalPendulum"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta", "phi"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m", "l", "g", "theta0"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m, self.l, self.g, self.theta0])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 4 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "ConicalPendulum", 4,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                l: values[1],
-                g: values[2],
-                theta0: values[3],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<2, 4, 0, Self>(self)
-        }
-        fn unknowns(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(&Self::UNKNOWNS, &[], &Self::unknowns(self))
-        }
-        fn groups(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(&Self::GROUPS, &[], &Self::groups(self))
-        }
-        fn coefficients(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &Self::COEFFICIENTS,
-                &[],
-                &Self::coefficients(self),
-            )
-        }
-        fn time_scale(&self) -> ::core::primitive::f64 {
-            Self::time_scale(self)
-        }
-        fn analysed_linear(
-            &self,
-        ) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::SecondOrderSystem::new(
-                    &Self::COORDINATES,
-                    Self::analysed_linear(self),
-                ),
-            )
-        }
-        fn reduced_linear(
-            &self,
-        ) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::SecondOrderSystem::new(
-                    &Self::REDUCED_COORDINATES,
-                    Self::reduced_linear(self),
-                ),
-            )
-        }
-        fn characteristic_polynomial(
-            &self,
-        ) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &["lambda^0", "lambda^1", "lambda^2"],
-                &Self::CHARACTERISTIC_POLYNOMIAL,
-                &Self::characteristic_polynomial(self),
-            )
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        2,
-                        4,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    2,
-                    4,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<2, 4, 0> for super::ConicalPendulum {
+    impl ::lagrange_runtime::traits::Linearized<2, 4, 0> for super::ConicalPendulum {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
             let l = self.l;
             let g = self.g;
             let theta0 = self.theta0;
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             q[0] = theta0;
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             q_dot[1] = (g / (l * theta0.cos())).sqrt();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let l = self.l;
             let theta0 = self.theta0;
             let m_l_sq = m * (l * l);
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                2,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>>::zeros();
             mass[(0, 0)] = m_l_sq;
             mass[(1, 1)] = m_l_sq - theta0.cos() * theta0.cos() * m_l_sq;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let l = self.l;
             let g = self.g;
@@ -334,7 +174,7 @@ mod __lagrange_conical_pendulum {
             let t_d025ff = l * l * theta0.sin()
                 * ((g / (cos_theta0 * l)).sqrt() * (cos_theta0 * m));
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -342,9 +182,7 @@ mod __lagrange_conical_pendulum {
             damping[(1, 0)] = 2f64 * t_d025ff;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let l = self.l;
             let g = self.g;
@@ -352,62 +190,58 @@ mod __lagrange_conical_pendulum {
             let g_m_l = g * (m * l);
             let cos_theta0 = theta0.cos();
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             stiffness[(0, 0)] = g_m_l / cos_theta0 - cos_theta0 * g_m_l;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0>>::zeros();
             input
         }
     }
     impl super::ConicalPendulum {
         /// The operating point's unknowns, solved from the equations of motion: .
-        pub const UNKNOWNS: [&'static ::core::primitive::str; 0] = [];
+        pub const UNKNOWNS: [&'static str; 0] = [];
+        /// Their values as the derivation solved them.
+        pub const UNKNOWN_EXPRESSIONS: [&'static str; 0] = [];
         /// The values of [`Self::UNKNOWNS`].
-        pub fn unknowns(&self) -> [::core::primitive::f64; 0] {
+        pub fn unknowns(&self) -> [f64; 0] {
             []
         }
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
-        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; 1] = ["phi"];
+        pub const CYCLIC_COORDINATES: [&'static str; 1] = ["phi"];
         /// The named groups.
-        pub const GROUPS: [&'static ::core::primitive::str; 0] = [];
+        pub const GROUPS: [&'static str; 0] = [];
         /// Their definitions.
-        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; 0] = [];
+        pub const GROUP_EXPRESSIONS: [&'static str; 0] = [];
         /// Their values.
-        pub fn groups(&self) -> [::core::primitive::f64; 0] {
+        pub fn groups(&self) -> [f64; 0] {
             []
         }
         /// The named coefficients.
-        pub const COEFFICIENTS: [&'static ::core::primitive::str; 0] = [];
+        pub const COEFFICIENTS: [&'static str; 0] = [];
         /// Their places in the linear equations, as the model names them.
-        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; 0] = [];
+        pub const COEFFICIENT_PLACES: [&'static str; 0] = [];
         /// Their derived values, in the groups.
-        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 0] = [];
+        pub const COEFFICIENT_EXPRESSIONS: [&'static str; 0] = [];
         /// Their values.
-        pub fn coefficients(&self) -> [::core::primitive::f64; 0] {
+        pub fn coefficients(&self) -> [f64; 0] {
             []
         }
         /// Seconds (model time units) per unit of the analysed time τ.
-        pub fn time_scale(&self) -> ::core::primitive::f64 {
+        pub fn time_scale(&self) -> f64 {
             1f64
         }
         /// `(M, C, K)` of the dimensional linear equations over all coordinates, in the analysed time.
         pub fn analysed_linear(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
         ) {
             let m = self.m;
             let l = self.l;
@@ -419,22 +253,18 @@ mod __lagrange_conical_pendulum {
             let cos_theta0 = theta0.cos();
             let t_eae017 = m_l_sq * sin_theta0
                 * (cos_theta0 * (g / (cos_theta0 * l)).sqrt());
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                2,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>>::zeros();
             mass[(0, 0)] = m_l_sq;
             mass[(1, 1)] = m_l_sq * sin_theta0_sq;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             damping[(0, 1)] = -(2f64 * t_eae017);
             damping[(1, 0)] = 2f64 * t_eae017;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -445,28 +275,24 @@ mod __lagrange_conical_pendulum {
         pub fn reduced_linear(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
         ) {
             let m = self.m;
             let l = self.l;
             let g = self.g;
             let theta0 = self.theta0;
             let cos_theta0 = theta0.cos();
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                1,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>>::zeros();
             mass[(0, 0)] = m * (l * l);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -475,15 +301,21 @@ mod __lagrange_conical_pendulum {
             (mass, damping, stiffness)
         }
         /// The coordinates of [`Self::reduced_linear`].
-        pub const REDUCED_COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        pub const REDUCED_COORDINATES: [&'static str; 1] = ["theta"];
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^2` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
-        pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 3] = [
+        pub const CHARACTERISTIC_POLYNOMIAL: [&'static str; 3] = [
             "m^2*l^3*g*sin(theta0)^2*(3*cos(theta0)^2 + 1)/cos(theta0)",
             "0",
             "m^2*l^4*sin(theta0)^2",
         ];
+        /// The powers of λ they multiply.
+        pub const CHARACTERISTIC_POWERS: [&'static str; 3] = [
+            "lambda^0",
+            "lambda^1",
+            "lambda^2",
+        ];
         /// Their values, ascending in λ.
-        pub fn characteristic_polynomial(&self) -> [::core::primitive::f64; 3] {
+        pub fn characteristic_polynomial(&self) -> [f64; 3] {
             let m = self.m;
             let l = self.l;
             let g = self.g;

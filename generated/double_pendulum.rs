@@ -29,35 +29,26 @@ pub struct DoublePendulum {
 mod __lagrange_double_pendulum {
     impl super::DoublePendulum {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "1c5bab286811282ad1aa110a4f8b53a5";
+        pub const FINGERPRINT: &'static str = "1c5bab286811282ad1aa110a4f8b53a5";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 2] = [
-            "theta1",
-            "theta2",
-        ];
+        pub const COORDINATES: [&'static str; 2] = ["theta1", "theta2"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 5] = [
-            "m1",
-            "m2",
-            "l1",
-            "l2",
-            "g",
-        ];
+        pub const PARAMETERS: [&'static str; 5] = ["m1", "m2", "l1", "l2", "g"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 2;
+        pub const NQ: usize = 2;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 4;
+        pub const NX: usize = 4;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<2, 0> for super::DoublePendulum {
+    impl ::lagrange_runtime::traits::Mechanical<2, 0> for super::DoublePendulum {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let theta1 = q[0];
             let theta2 = q[1];
             let m1 = self.m1;
@@ -66,7 +57,7 @@ mod __lagrange_double_pendulum {
             let l2 = self.l2;
             let t_8f4694 = (theta1 - theta2).cos() * m2 * l1 * l2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -78,13 +69,13 @@ mod __lagrange_double_pendulum {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let theta1 = q[0];
             let theta2 = q[1];
@@ -102,7 +93,7 @@ mod __lagrange_double_pendulum {
             let t_9a4535 = theta1_minus_theta2.cos() * l1_m2_l2;
             let t_fc356c = theta1_minus_theta2.sin() * l1_m2_l2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -110,10 +101,7 @@ mod __lagrange_double_pendulum {
             mass_matrix[(0, 1)] = t_9a4535;
             mass_matrix[(1, 0)] = t_9a4535;
             mass_matrix[(1, 1)] = m2 * (l2 * l2);
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             forcing[0] = -m1_plus_m2 * l1 * g * theta1.sin()
                 - t_fc356c * (theta2_dot * theta2_dot);
             forcing[1] = t_fc356c * (theta1_dot * theta1_dot) - m2_l2 * g * theta2.sin();
@@ -121,11 +109,11 @@ mod __lagrange_double_pendulum {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta1_dot = q_dot[0];
@@ -150,10 +138,10 @@ mod __lagrange_double_pendulum {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let m1 = self.m1;
@@ -167,165 +155,54 @@ mod __lagrange_double_pendulum {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<4, 0> for super::DoublePendulum {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::DoublePendulum { m1, m2, l1, l2, g }, name = "DoublePendulum", nq = 2, nx
+        = 4, nu = 0, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::DoublePendulum {
-        fn model_name() -> &'static ::core::primitive::str {
-            "DoublePendulum"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta1", "theta2"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m1", "m2", "l1", "l2", "g"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m1, self.m2, self.l1, self.l2, self.g])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 5 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "DoublePendulum", 5, values
-                            .len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m1: values[0],
-                m2: values[1],
-                l1: values[2],
-                l2: values[3],
-                g: values[4],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<2, 4, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        2,
-                        4,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    2,
-                    4,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<2, 4, 0> for super::DoublePendulum {
+    impl ::lagrange_runtime::traits::Linearized<2, 4, 0> for super::DoublePendulum {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m1 = self.m1;
             let m2 = self.m2;
             let l1 = self.l1;
             let l2 = self.l2;
             let l1_sq = l1 * l1;
             let m2_l1_l2 = m2 * l1 * l2;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                2,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>>::zeros();
             mass[(0, 0)] = m1 * l1_sq + m2 * l1_sq;
             mass[(0, 1)] = m2_l1_l2;
             mass[(1, 0)] = m2_l1_l2;
             mass[(1, 1)] = m2 * (l2 * l2);
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m1 = self.m1;
             let m2 = self.m2;
             let l1 = self.l1;
@@ -333,7 +210,7 @@ mod __lagrange_double_pendulum {
             let g = self.g;
             let l1_g = l1 * g;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -341,14 +218,8 @@ mod __lagrange_double_pendulum {
             stiffness[(1, 1)] = m2 * l2 * g;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0>>::zeros();
             input
         }
     }

@@ -29,26 +29,26 @@ pub struct EllipticPitchSatellite {
 mod __lagrange_elliptic_pitch_satellite {
     impl super::EllipticPitchSatellite {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "9af6812aa53d395ad80caa87c4a84724";
+        pub const FINGERPRINT: &'static str = "9af6812aa53d395ad80caa87c4a84724";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        pub const COORDINATES: [&'static str; 1] = ["theta"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 3] = ["k", "e", "n"];
+        pub const PARAMETERS: [&'static str; 3] = ["k", "e", "n"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 1;
+        pub const NQ: usize = 1;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 2;
+        pub const NX: usize = 2;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<1, 0> for super::EllipticPitchSatellite {
+    impl ::lagrange_runtime::traits::Mechanical<1, 0> for super::EllipticPitchSatellite {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let e = self.e;
             let n = self.n;
             let e_sq = e * e;
@@ -57,7 +57,7 @@ mod __lagrange_elliptic_pitch_satellite {
             let t_0cba95 = n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64);
             let t_991f2b = 4f64 * t_0cba95;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -68,13 +68,13 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
             let theta = q[0];
             let theta_dot = q_dot[0];
@@ -104,17 +104,14 @@ mod __lagrange_elliptic_pitch_satellite {
             let t_8363ca = t_0d4326 * e;
             let t_639320 = t_0d4326 * (e_pow4 * cos_t_pow3);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             mass_matrix[(0, 0)] = t_0cba95 * cos_t.powi(4) * e_pow4 + t_0cba95
                 + t_991f2b * e_cos_t + t_991f2b * cos_t_pow3_e_pow3
                 + 6f64 * t_0cba95 * e_sq_cos_t_sq;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             forcing[0] = t_639320 * theta_dot + t_639320 + t_8363ca * theta_dot
                 + t_8363ca + t_67b04d * e_sq_cos_t + t_ab9975 * e_sq_cos_t
                 + t_67b04d * e_pow3_cos_t_sq + t_ab9975 * e_pow3_cos_t_sq
@@ -124,11 +121,11 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta_dot = q_dot[0];
             let e = self.e;
             let n = self.n;
@@ -157,10 +154,10 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let k = self.k;
             let e = self.e;
@@ -171,157 +168,39 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<2, 0> for super::EllipticPitchSatellite {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::EllipticPitchSatellite { k, e, n }, name = "EllipticPitchSatellite", nq =
+        1, nx = 2, nu = 0, kind = periodic,
     }
-    impl ::lagrange_runtime::Model for super::EllipticPitchSatellite {
-        fn model_name() -> &'static ::core::primitive::str {
-            "EllipticPitchSatellite"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["k", "e", "n"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.k, self.e, self.n])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 3 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "EllipticPitchSatellite",
-                            3, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                k: values[0],
-                e: values[1],
-                n: values[2],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "EllipticPitchSatellite",
-                why: "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
-            })
-        }
-        fn floquet(
-            &self,
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Floquet,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::floquet_of::<
-                    1,
-                    2,
-                    0,
-                >(self, &::lagrange_runtime::floquet_tolerances()),
-            )
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::PeriodicLinearized<
-                        1,
-                        2,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    1,
-                    2,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::PeriodicLinearized<1, 2, 0>
+    impl ::lagrange_runtime::traits::PeriodicLinearized<1, 2, 0>
     for super::EllipticPitchSatellite {
-        fn period(&self) -> ::core::primitive::f64 {
+        fn period(&self) -> f64 {
             2f64 * ::core::f64::consts::PI
         }
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
         fn linear_mass_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let e = self.e;
             let n = self.n;
             let e_sq = e * e;
@@ -329,11 +208,7 @@ mod __lagrange_elliptic_pitch_satellite {
             let e_pow4 = e.powi(4);
             let t_0cba95 = n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64);
             let t_991f2b = 4f64 * t_0cba95;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                1,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>>::zeros();
             mass[(0, 0)] = t_0cba95 * cos_t.powi(4) * e_pow4 + t_0cba95
                 + t_991f2b * cos_t * e + t_991f2b * cos_t.powi(3) * e.powi(3)
                 + 6f64 * t_0cba95 * (cos_t * cos_t) * e_sq;
@@ -341,8 +216,8 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn linear_damping_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let e = self.e;
             let n = self.n;
             let cos_t = t.cos();
@@ -353,7 +228,7 @@ mod __lagrange_elliptic_pitch_satellite {
             let t_fa8aff = -(6f64 * t_ffde5b);
             let t_158896 = -(2f64 * t_ffde5b);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -363,8 +238,8 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn linear_stiffness_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let k = self.k;
             let e = self.e;
             let n = self.n;
@@ -375,7 +250,7 @@ mod __lagrange_elliptic_pitch_satellite {
             let t_e14bbc = 9f64 * t_395b58;
             let t_0521ce = 3f64 * t_395b58;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -385,19 +260,15 @@ mod __lagrange_elliptic_pitch_satellite {
         }
         fn linear_input_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                0,
-            >>::zeros();
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0>>::zeros();
             input
         }
         fn linear_forcing_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 1> {
             let e = self.e;
             let n = self.n;
             let cos_t = t.cos();
@@ -407,10 +278,7 @@ mod __lagrange_elliptic_pitch_satellite {
                 * (n * n / (3f64 * e_pow4 - e.powi(6) - 3f64 * e_sq + 1f64));
             let t_54a812 = 6f64 * t_ffde5b;
             let t_0c4331 = 2f64 * t_ffde5b;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             forcing[0] = t_0c4331 * cos_t.powi(3) * e_pow4 + t_0c4331 * e
                 + t_54a812 * cos_t * e_sq + t_54a812 * (cos_t * cos_t) * e.powi(3);
             forcing

@@ -47,15 +47,11 @@ pub struct EtkinSatellite {
 mod __lagrange_etkin_satellite {
     impl super::EtkinSatellite {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "b6d4c843ff2cd7417e8c20c6af8bee32";
+        pub const FINGERPRINT: &'static str = "b6d4c843ff2cd7417e8c20c6af8bee32";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
-            "theta",
-            "alpha",
-            "beta",
-        ];
+        pub const COORDINATES: [&'static str; 3] = ["theta", "alpha", "beta"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 11] = [
+        pub const PARAMETERS: [&'static str; 11] = [
             "m_b",
             "a_b",
             "b_b",
@@ -69,20 +65,20 @@ mod __lagrange_etkin_satellite {
             "e",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 3;
+        pub const NQ: usize = 3;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 6;
+        pub const NX: usize = 6;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<3, 0> for super::EtkinSatellite {
+    impl ::lagrange_runtime::traits::Mechanical<3, 0> for super::EtkinSatellite {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let alpha = q[1];
             let beta = q[2];
             let m_b = self.m_b;
@@ -137,7 +133,7 @@ mod __lagrange_etkin_satellite {
             let t_838bb6 = t_35a4f6 + t_ba5c97 + _4_cos_t_e_ * t_ba5c97
                 + t_7ed15a * t_ba5c97;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -160,13 +156,13 @@ mod __lagrange_etkin_satellite {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let theta = q[0];
             let alpha = q[1];
@@ -426,7 +422,7 @@ mod __lagrange_etkin_satellite {
             let t_c17002 = cos_theta * sin_theta_plus_beta;
             let beta_dot_n0_c = beta_dot * n0_c;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -445,10 +441,7 @@ mod __lagrange_etkin_satellite {
             mass_matrix[(2, 0)] = t_48f3aa;
             mass_matrix[(2, 1)] = t_dec75d;
             mass_matrix[(2, 2)] = t_07407b;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             forcing[0] = t_49685c + t_8dba80 + t_6276c7 + t_ba0d71 + t_1ecb69 + t_acad99
                 + t_63bf78 + _2_e_sin_t_ * t_2b1117 + _2_e_sin_t_ * t_ad05b6 + t_4cc34e
                 + t_a9dcfe + _2_e_sin_t_ * t_012a20 + _2_e_sin_t_ * t_d21298
@@ -531,11 +524,11 @@ mod __lagrange_etkin_satellite {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let alpha = q[1];
             let beta = q[2];
@@ -958,10 +951,10 @@ mod __lagrange_etkin_satellite {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let alpha = q[1];
             let beta = q[2];
@@ -1015,11 +1008,11 @@ mod __lagrange_etkin_satellite {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let alpha_dot = q_dot[1];
             let beta_dot = q_dot[2];
             let c = self.c;
@@ -1040,229 +1033,26 @@ mod __lagrange_etkin_satellite {
                 + t_dd1198 * cos_t_sq_e_sq
         }
     }
-    impl ::lagrange_runtime::StateSpace<6, 0> for super::EtkinSatellite {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::EtkinSatellite { m_b, a_b, b_b, c_b, m_rod, b_rod, a, ell, c, n0, e },
+        name = "EtkinSatellite", nq = 3, nx = 6, nu = 0, kind = linearized[unknowns,
+        groups, coefficients, time_scale, analysed, characteristic_polynomial,
+        characteristic_factors(0, 1), small_parameter],
     }
-    impl ::lagrange_runtime::Model for super::EtkinSatellite {
-        fn model_name() -> &'static ::core::primitive::str {
-            "EtkinSatellite"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta", "alpha", "beta"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m_b", "a_b", "b_b", "c_b", "m_rod", "b_rod", "a", "ell", "c", "n0", "e"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.m_b,
-                self.a_b,
-                self.b_b,
-                self.c_b,
-                self.m_rod,
-                self.b_rod,
-                self.a,
-                self.ell,
-                self.c,
-                self.n0,
-                self.e,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 11 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "EtkinSatellite", 11,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m_b: values[0],
-                a_b: values[1],
-                b_b: values[2],
-                c_b: values[3],
-                m_rod: values[4],
-                b_rod: values[5],
-                a: values[6],
-                ell: values[7],
-                c: values[8],
-                n0: values[9],
-                e: values[10],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<3, 6, 0, Self>(self)
-        }
-        fn unknowns(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(&Self::UNKNOWNS, &[], &Self::unknowns(self))
-        }
-        fn groups(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(&Self::GROUPS, &[], &Self::groups(self))
-        }
-        fn coefficients(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &Self::COEFFICIENTS,
-                &[
-                    "2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + 1",
-                    "m_rod*a*ell/b_b + m_rod*ell^2/b_b + b_rod/b_b",
-                    "m_b*m_rod*ell^2/((m_b + 2*m_rod)*b_b) + m_b*b_rod/((m_b + 2*m_rod)*b_b) + m_rod^2*ell^2/((m_b + 2*m_rod)*b_b) + 2*m_rod*b_rod/((m_b + 2*m_rod)*b_b)",
-                    "m_rod^2*ell^2/((m_b + 2*m_rod)*b_b)",
-                    "a_b/b_b + 2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b - c_b/b_b",
-                    "c/(b_b*n0)",
-                ],
-                &Self::coefficients(self),
-            )
-        }
-        fn time_scale(&self) -> ::core::primitive::f64 {
-            Self::time_scale(self)
-        }
-        fn analysed_linear(
-            &self,
-        ) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::SecondOrderSystem::new(
-                    &Self::COORDINATES,
-                    Self::analysed_linear(self),
-                ),
-            )
-        }
-        fn characteristic_polynomial(
-            &self,
-        ) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &[
-                    "lambda^0",
-                    "lambda^1",
-                    "lambda^2",
-                    "lambda^3",
-                    "lambda^4",
-                    "lambda^5",
-                    "lambda^6",
-                ],
-                &Self::CHARACTERISTIC_POLYNOMIAL,
-                &Self::characteristic_polynomial(self),
-            )
-        }
-        fn characteristic_factors(
-            &self,
-        ) -> ::std::vec::Vec<::std::vec::Vec<::core::primitive::f64>> {
-            let factors = Self::characteristic_factors(self);
-            ::std::vec![factors.0.to_vec(), factors.1.to_vec()]
-        }
-        fn small_parameter_forcing(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::lagrange_runtime::nalgebra::DVector<::core::primitive::f64>,
-                ::lagrange_runtime::nalgebra::DVector<::core::primitive::f64>,
-            ),
-        > {
-            let (cosine, sine) = Self::small_parameter_forcing(self);
-            ::core::option::Option::Some((
-                ::lagrange_runtime::nalgebra::DVector::from_column_slice(
-                    cosine.as_slice(),
-                ),
-                ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
-            ))
-        }
-        fn small_parameter_response(
-            &self,
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::std::vec::Vec<
-                    ::lagrange_runtime::nalgebra::Complex<::core::primitive::f64>,
-                >,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::lagrange_runtime::small_parameter_response::<3, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        3,
-                        6,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    3,
-                    6,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<3, 6, 0> for super::EtkinSatellite {
+    impl ::lagrange_runtime::traits::Linearized<3, 6, 0> for super::EtkinSatellite {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let m_b = self.m_b;
             let b_b = self.b_b;
             let m_rod = self.m_rod;
@@ -1288,11 +1078,7 @@ mod __lagrange_etkin_satellite {
                 * m_rod_sq_n0_sq_ell_sq;
             let t_151b89 = t_e415ed + t_2cff4b + 2f64 * t_69e1b2 - 2f64 * t_4281ca;
             let t_cf73ee = 2f64 * t_4281ca - t_e415ed - 2f64 * t_69e1b2;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             mass[(0, 0)] = b_b * n0_sq + _2_m_rod_ * (a * a) * n0_sq
                 + _2_m_rod_ * n0_sq_ell_sq + 2f64 * b_rod_n0_sq
                 + 4f64 * n0_sq_m_rod_a_ell;
@@ -1306,14 +1092,12 @@ mod __lagrange_etkin_satellite {
             mass[(2, 2)] = t_151b89;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let c = self.c;
             let n0 = self.n0;
             let c_n0 = c * n0;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1321,9 +1105,7 @@ mod __lagrange_etkin_satellite {
             damping[(2, 2)] = c_n0;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let a_b = self.a_b;
             let c_b = self.c_b;
             let m_rod = self.m_rod;
@@ -1341,7 +1123,7 @@ mod __lagrange_etkin_satellite {
             let t_0a80ff = _3_n0_sq_m_rod_ * a_ell + _3_n0_sq_m_rod_ * ell_sq
                 + _3_n0_sq_ * b_rod;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1356,45 +1138,34 @@ mod __lagrange_etkin_satellite {
             stiffness[(2, 2)] = t_0a80ff;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0>>::zeros();
             input
         }
     }
     impl super::EtkinSatellite {
         /// The operating point's unknowns, solved from the equations of motion: .
-        pub const UNKNOWNS: [&'static ::core::primitive::str; 0] = [];
+        pub const UNKNOWNS: [&'static str; 0] = [];
+        /// Their values as the derivation solved them.
+        pub const UNKNOWN_EXPRESSIONS: [&'static str; 0] = [];
         /// The values of [`Self::UNKNOWNS`].
-        pub fn unknowns(&self) -> [::core::primitive::f64; 0] {
+        pub fn unknowns(&self) -> [f64; 0] {
             []
         }
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
-        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; 0] = [];
+        pub const CYCLIC_COORDINATES: [&'static str; 0] = [];
         /// The named groups.
-        pub const GROUPS: [&'static ::core::primitive::str; 0] = [];
+        pub const GROUPS: [&'static str; 0] = [];
         /// Their definitions.
-        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; 0] = [];
+        pub const GROUP_EXPRESSIONS: [&'static str; 0] = [];
         /// Their values.
-        pub fn groups(&self) -> [::core::primitive::f64; 0] {
+        pub fn groups(&self) -> [f64; 0] {
             []
         }
         /// The named coefficients.
-        pub const COEFFICIENTS: [&'static ::core::primitive::str; 6] = [
-            "i",
-            "i1",
-            "i2",
-            "i3",
-            "i4",
-            "r",
-        ];
+        pub const COEFFICIENTS: [&'static str; 6] = ["i", "i1", "i2", "i3", "i4", "r"];
         /// Their places in the linear equations, as the model names them.
-        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; 6] = [
+        pub const COEFFICIENT_PLACES: [&'static str; 6] = [
             "mass(theta, theta)",
             "mass(theta, alpha)",
             "mass(alpha, alpha)",
@@ -1403,7 +1174,7 @@ mod __lagrange_etkin_satellite {
             "damping(alpha, alpha)",
         ];
         /// Their derived values, in the groups.
-        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 6] = [
+        pub const COEFFICIENT_EXPRESSIONS: [&'static str; 6] = [
             "2*m_rod*a^2/b_b + 2*m_rod*ell^2/b_b + 2*b_rod/b_b + 4*m_rod*a*ell/b_b + 1",
             "m_rod*a*ell/b_b + m_rod*ell^2/b_b + b_rod/b_b",
             "m_b*m_rod*ell^2/((m_b + 2*m_rod)*b_b) + m_b*b_rod/((m_b + 2*m_rod)*b_b) + m_rod^2*ell^2/((m_b + 2*m_rod)*b_b) + 2*m_rod*b_rod/((m_b + 2*m_rod)*b_b)",
@@ -1412,7 +1183,7 @@ mod __lagrange_etkin_satellite {
             "c/(b_b*n0)",
         ];
         /// Their values.
-        pub fn coefficients(&self) -> [::core::primitive::f64; 6] {
+        pub fn coefficients(&self) -> [f64; 6] {
             let m_b = self.m_b;
             let a_b = self.a_b;
             let b_b = self.b_b;
@@ -1448,16 +1219,16 @@ mod __lagrange_etkin_satellite {
             ]
         }
         /// Seconds (model time units) per unit of the analysed time τ.
-        pub fn time_scale(&self) -> ::core::primitive::f64 {
+        pub fn time_scale(&self) -> f64 {
             1f64
         }
         /// `(M, C, K)` of the nondimensional linear equations over all coordinates, in the analysed time.
         pub fn analysed_linear(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
         ) {
             let m_b = self.m_b;
             let a_b = self.a_b;
@@ -1485,11 +1256,7 @@ mod __lagrange_etkin_satellite {
             let t_177c90 = m_rod_sq_ell_sq / (total_mass * b_b);
             let inv_b_b_n0_c = c / (b_b * n0);
             let t_c830a9 = 3f64 * t_652aa8;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             mass[(0, 0)] = (b_b + t_c2d423) / b_b;
             mass[(0, 1)] = t_652aa8;
             mass[(0, 2)] = t_652aa8;
@@ -1500,14 +1267,14 @@ mod __lagrange_etkin_satellite {
             mass[(2, 1)] = t_177c90;
             mass[(2, 2)] = t_609e67;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
             damping[(1, 1)] = inv_b_b_n0_c;
             damping[(2, 2)] = inv_b_b_n0_c;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1521,7 +1288,7 @@ mod __lagrange_etkin_satellite {
             (mass, damping, stiffness)
         }
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^0` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
-        pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
+        pub const CHARACTERISTIC_POLYNOMIAL: [&'static str; 7] = [
             "27*a_b*m_rod^2*a^2*ell^2/(b_b^3) + 27*a_b*m_rod^2*ell^4/(b_b^3) + 27*a_b*b_rod^2/(b_b^3) + 54*a_b*m_rod*b_rod*a*ell/(b_b^3) + 54*a_b*m_rod*b_rod*ell^2/(b_b^3) + 54*a_b*m_rod^2*a*ell^3/(b_b^3) + 54*m_rod*b_rod^2*a*ell/(b_b^3) + 54*m_rod*b_rod^2*a^2/(b_b^3) + 54*m_rod^3*a*ell^5/(b_b^3) + 54*m_rod^3*a^4*ell^2/(b_b^3) + 108*m_rod^2*b_rod*a*ell^3/(b_b^3) + 108*m_rod^2*b_rod*a^3*ell/(b_b^3) + 162*m_rod^3*a^2*ell^4/(b_b^3) + 162*m_rod^3*a^3*ell^3/(b_b^3) + 216*m_rod^2*b_rod*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*a^2*ell^2/(b_b^3) - 27*c_b*m_rod^2*ell^4/(b_b^3) - 27*c_b*b_rod^2/(b_b^3) - 54*c_b*m_rod*b_rod*a*ell/(b_b^3) - 54*c_b*m_rod*b_rod*ell^2/(b_b^3) - 54*c_b*m_rod^2*a*ell^3/(b_b^3)",
             "18*a_b*m_rod*a*ell*c/(b_b^3*n0) + 18*a_b*m_rod*ell^2*c/(b_b^3*n0) + 18*a_b*b_rod*c/(b_b^3*n0) + 18*m_rod^2*ell^4*c/(b_b^3*n0) + 18*b_rod^2*c/(b_b^3*n0) + 36*m_rod*b_rod*a^2*c/(b_b^3*n0) + 36*m_rod*b_rod*ell^2*c/(b_b^3*n0) + 36*m_rod^2*a^3*ell*c/(b_b^3*n0) + 72*m_rod*b_rod*a*ell*c/(b_b^3*n0) + 72*m_rod^2*a*ell^3*c/(b_b^3*n0) + 90*m_rod^2*a^2*ell^2*c/(b_b^3*n0) - 18*c_b*m_rod*a*ell*c/(b_b^3*n0) - 18*c_b*m_rod*ell^2*c/(b_b^3*n0) - 18*c_b*b_rod*c/(b_b^3*n0)",
             "3*m_b*a_b*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*m_rod*a^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*m_rod*ell^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*m_b*b_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 6*a_b*m_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 9*m_b*m_rod^2*a^2*ell^2/((m_b + 2*m_rod)*b_b^2) + 9*m_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^2) + 9*m_b*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 12*m_b*m_rod*a*ell*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_rod*b_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_rod^2*a^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 12*m_rod^2*ell^2*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 18*m_b*a_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) + 18*m_b*a_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 18*m_b*a_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 18*m_b*a_b*b_rod^2/((m_b + 2*m_rod)*b_b^3) + 18*m_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^2) + 18*m_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 18*m_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^2) + 18*m_b*m_rod^3*a^4*ell^2/((m_b + 2*m_rod)*b_b^3) + 18*a_b*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 18*a_b*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^3) + 18*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 18*m_rod^3*a^2*ell^2/((m_b + 2*m_rod)*b_b^2) + 18*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^2) + 24*m_rod^2*a*ell*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) + 36*m_b*a_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) + 36*m_b*m_rod*b_rod^2*a*ell/((m_b + 2*m_rod)*b_b^3) + 36*m_b*m_rod^3*a*ell^5/((m_b + 2*m_rod)*b_b^3) + 36*a_b*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^3) + 36*a_b*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) + 36*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^2) + 36*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 36*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^2) + 36*m_rod^4*a*ell^5/((m_b + 2*m_rod)*b_b^3) + 36*m_rod^4*a^4*ell^2/((m_b + 2*m_rod)*b_b^3) + 54*m_b*m_rod*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 54*a_b*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) + 72*m_b*m_rod^2*b_rod*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 72*m_b*m_rod^2*b_rod*a^3*ell/((m_b + 2*m_rod)*b_b^3) + 72*m_b*m_rod^3*a^3*ell^3/((m_b + 2*m_rod)*b_b^3) + 72*m_rod^2*b_rod^2*a*ell/((m_b + 2*m_rod)*b_b^3) + 90*m_b*m_rod^3*a^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^2*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^3*b_rod*a*ell^3/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^4*a^2*ell^4/((m_b + 2*m_rod)*b_b^3) + 108*m_rod^4*a^3*ell^3/((m_b + 2*m_rod)*b_b^3) + 144*m_b*m_rod^2*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) + 144*m_rod^3*b_rod*a^3*ell/((m_b + 2*m_rod)*b_b^3) + 252*m_rod^3*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) - 3*m_b*c_b*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) - 6*c_b*m_rod*c^2/((m_b + 2*m_rod)*b_b^3*n0^2) - 18*m_b*c_b*m_rod*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) - 18*m_b*c_b*m_rod^2*a*ell^3/((m_b + 2*m_rod)*b_b^3) - 18*m_b*c_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^3) - 18*m_b*c_b*b_rod^2/((m_b + 2*m_rod)*b_b^3) - 18*c_b*m_rod^3*a*ell^3/((m_b + 2*m_rod)*b_b^3) - 18*c_b*m_rod^3*ell^4/((m_b + 2*m_rod)*b_b^3) - 36*m_b*c_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3) - 36*c_b*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^3) - 36*c_b*m_rod^2*b_rod*a*ell/((m_b + 2*m_rod)*b_b^3) - 54*c_b*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^3)",
@@ -1530,8 +1297,18 @@ mod __lagrange_etkin_satellite {
             "2*m_b*m_rod*ell^2*c/((m_b + 2*m_rod)*b_b^2*n0) + 2*m_b*m_rod^2*a^2*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_b*m_rod^2*ell^4*c/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_b*b_rod*c/((m_b + 2*m_rod)*b_b^2*n0) + 2*m_b*b_rod^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_rod^2*ell^2*c/((m_b + 2*m_rod)*b_b^2*n0) + 4*m_b*m_rod*b_rod*a*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_b*m_rod*b_rod*a^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_b*m_rod*b_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_b*m_rod^2*a*ell^3*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_rod*b_rod*c/((m_b + 2*m_rod)*b_b^2*n0) + 4*m_rod*b_rod^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 4*m_rod^2*b_rod*ell^2*c/((m_b + 2*m_rod)*b_b^3*n0) + 8*m_rod^2*b_rod*a*ell*c/((m_b + 2*m_rod)*b_b^3*n0) + 8*m_rod^2*b_rod*a^2*c/((m_b + 2*m_rod)*b_b^3*n0)",
             "m_b*m_rod^2*ell^4/((m_b + 2*m_rod)*b_b^2) + m_b*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 2*m_b*m_rod*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 2*m_b*m_rod*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3) + 2*m_b*m_rod^2*b_rod*a^2*ell^2/((m_b + 2*m_rod)*b_b^3) + 2*m_rod*b_rod^2/((m_b + 2*m_rod)*b_b^2) + 2*m_rod^2*b_rod*ell^2/((m_b + 2*m_rod)*b_b^2) + 4*m_rod^2*b_rod^2*a^2/((m_b + 2*m_rod)*b_b^3)",
         ];
+        /// The powers of λ they multiply.
+        pub const CHARACTERISTIC_POWERS: [&'static str; 7] = [
+            "lambda^0",
+            "lambda^1",
+            "lambda^2",
+            "lambda^3",
+            "lambda^4",
+            "lambda^5",
+            "lambda^6",
+        ];
         /// Their values, ascending in λ.
-        pub fn characteristic_polynomial(&self) -> [::core::primitive::f64; 7] {
+        pub fn characteristic_polynomial(&self) -> [f64; 7] {
             let m_b = self.m_b;
             let a_b = self.a_b;
             let b_b = self.b_b;
@@ -1774,14 +1551,12 @@ mod __lagrange_etkin_satellite {
             ]
         }
         /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
-        pub const CHARACTERISTIC_FACTORS: [&'static ::core::primitive::str; 2] = [
+        pub const CHARACTERISTIC_FACTORS: [&'static str; 2] = [
             "(3*m_rod*a*ell/(b_b^3*n0) + 3*m_rod*ell^2/(b_b^3*n0) + 3*b_rod/(b_b^3*n0))*λ^0 + (c/(b_b^3*n0^2))*λ^1 + (m_b*m_rod*ell^2/((m_b + 2*m_rod)*b_b^3*n0) + m_b*b_rod/((m_b + 2*m_rod)*b_b^3*n0) + 2*m_rod*b_rod/((m_b + 2*m_rod)*b_b^3*n0))*λ^2",
             "(9*a_b*m_rod*a*ell*n0 + 9*a_b*m_rod*ell^2*n0 + 9*a_b*b_rod*n0 + 18*m_rod*b_rod*a*ell*n0 + 18*m_rod*b_rod*a^2*n0 + 18*m_rod^2*a*ell^3*n0 + 18*m_rod^2*a^3*ell*n0 + 36*m_rod^2*a^2*ell^2*n0 - 9*c_b*m_rod*a*ell*n0 - 9*c_b*m_rod*ell^2*n0 - 9*c_b*b_rod*n0)*λ^0 + (3*a_b*c + 6*m_rod*a^2*c + 6*m_rod*ell^2*c + 6*b_rod*c + 12*m_rod*a*ell*c - 3*c_b*c)*λ^1 + (3*a_b*m_rod*ell^2*n0 + 3*a_b*b_rod*n0 + 3*b_b*m_rod*a*ell*n0 + 3*b_b*m_rod*ell^2*n0 + 3*b_b*b_rod*n0 + 6*m_rod*b_rod*a*ell*n0 + 6*m_rod^2*a*ell^3*n0 + 6*m_rod^2*a^3*ell*n0 + 12*m_rod*b_rod*a^2*n0 + 12*m_rod^2*a^2*ell^2*n0 - 3*c_b*m_rod*ell^2*n0 - 3*c_b*b_rod*n0)*λ^2 + (b_b*c + 2*m_rod*a^2*c + 2*m_rod*ell^2*c + 2*b_rod*c + 4*m_rod*a*ell*c)*λ^3 + (b_b*m_rod*ell^2*n0 + b_b*b_rod*n0 + 2*m_rod*b_rod*a^2*n0)*λ^4",
         ];
         /// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].
-        pub fn characteristic_factors(
-            &self,
-        ) -> ([::core::primitive::f64; 3], [::core::primitive::f64; 5]) {
+        pub fn characteristic_factors(&self) -> ([f64; 3], [f64; 5]) {
             let m_b = self.m_b;
             let a_b = self.a_b;
             let b_b = self.b_b;
@@ -1859,8 +1634,8 @@ mod __lagrange_etkin_satellite {
         pub fn small_parameter_forcing(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let b_b = self.b_b;
             let m_rod = self.m_rod;
@@ -1876,14 +1651,8 @@ mod __lagrange_etkin_satellite {
             let _2_inv_b_b_m_rod_ = 2f64 * inv_b_b_m_rod;
             let t_fbdae3 = _2_inv_b_b_m_rod_ * a_ell + _2_inv_b_b_m_rod_ * ell_sq
                 + 2f64 * inv_b_b_b_rod;
-            let mut cosine = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut sine = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut cosine = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut sine = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             sine[0] = _4_inv_b_b_m_rod_ * (a * a) + _4_inv_b_b_m_rod_ * ell_sq
                 + 4f64 * inv_b_b_b_rod + 8f64 * inv_b_b_m_rod * a_ell + 2f64;
             sine[1] = t_fbdae3;

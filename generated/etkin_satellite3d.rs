@@ -44,9 +44,9 @@ pub struct EtkinSatellite3d {
 mod __lagrange_etkin_satellite3d {
     impl super::EtkinSatellite3d {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "308f0f7e343e9a05999ccbd7f1d9ea9c";
+        pub const FINGERPRINT: &'static str = "308f0f7e343e9a05999ccbd7f1d9ea9c";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 5] = [
+        pub const COORDINATES: [&'static str; 5] = [
             "psi",
             "theta",
             "phi",
@@ -54,7 +54,7 @@ mod __lagrange_etkin_satellite3d {
             "beta",
         ];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 10] = [
+        pub const PARAMETERS: [&'static str; 10] = [
             "m_b",
             "a_b",
             "b_b",
@@ -67,20 +67,20 @@ mod __lagrange_etkin_satellite3d {
             "n0",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 5;
+        pub const NQ: usize = 5;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 10;
+        pub const NX: usize = 10;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<5, 0> for super::EtkinSatellite3d {
+    impl ::lagrange_runtime::traits::Mechanical<5, 0> for super::EtkinSatellite3d {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let theta = q[1];
             let phi = q[2];
             let alpha = q[3];
@@ -208,7 +208,7 @@ mod __lagrange_etkin_satellite3d {
             let t_4b75f3 = t_a63767 + m_rod_ell_sq_plus_b_rod + t_5c22cf;
             let t_db7ed1 = t_c1dabd - t_81bbec;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -258,20 +258,20 @@ mod __lagrange_etkin_satellite3d {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 5>,
         ) {
             #[inline(never)]
             fn part0(
                 this: &super::EtkinSatellite3d,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                tmp: &mut [::core::primitive::f64; 332],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+                tmp: &mut [f64; 332],
             ) {
                 let psi = q[0];
                 let theta = q[1];
@@ -513,9 +513,9 @@ mod __lagrange_etkin_satellite3d {
             #[inline(never)]
             fn part1(
                 this: &super::EtkinSatellite3d,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                tmp: &mut [::core::primitive::f64; 332],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+                tmp: &mut [f64; 332],
             ) {
                 let psi = q[0];
                 let theta = q[1];
@@ -694,7 +694,7 @@ mod __lagrange_etkin_satellite3d {
             let c = self.c;
             let n0 = self.n0;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -737,10 +737,7 @@ mod __lagrange_etkin_satellite3d {
             mass_matrix[(4, 1)] = tmp[100];
             mass_matrix[(4, 3)] = tmp[102];
             mass_matrix[(4, 4)] = tmp[101];
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                5,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
             forcing[0] = tmp[16] * (tmp[139] * tmp[118] + tmp[258] + tmp[253] * tmp[132])
                 + tmp[16] * (tmp[154] * tmp[110] + tmp[258] + tmp[253] * tmp[151])
                 + 0.5f64
@@ -1030,11 +1027,11 @@ mod __lagrange_etkin_satellite3d {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let psi = q[0];
             let theta = q[1];
             let phi = q[2];
@@ -1140,10 +1137,10 @@ mod __lagrange_etkin_satellite3d {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[1];
             let phi = q[2];
             let alpha = q[3];
@@ -1214,154 +1211,35 @@ mod __lagrange_etkin_satellite3d {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let alpha_dot = q_dot[3];
             let beta_dot = q_dot[4];
             let c = self.c;
             0.5f64 * c * (alpha_dot * alpha_dot + beta_dot * beta_dot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<10, 0> for super::EtkinSatellite3d {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 10>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 10>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::EtkinSatellite3d { m_b, a_b, b_b, c_b, m_rod, b_rod, a, ell, c, n0 }, name
+        = "EtkinSatellite3d", nq = 5, nx = 10, nu = 0, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::EtkinSatellite3d {
-        fn model_name() -> &'static ::core::primitive::str {
-            "EtkinSatellite3d"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["psi", "theta", "phi", "alpha", "beta"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m_b", "a_b", "b_b", "c_b", "m_rod", "b_rod", "a", "ell", "c", "n0"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.m_b,
-                self.a_b,
-                self.b_b,
-                self.c_b,
-                self.m_rod,
-                self.b_rod,
-                self.a,
-                self.ell,
-                self.c,
-                self.n0,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 10 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "EtkinSatellite3d", 10,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m_b: values[0],
-                a_b: values[1],
-                b_b: values[2],
-                c_b: values[3],
-                m_rod: values[4],
-                b_rod: values[5],
-                a: values[6],
-                ell: values[7],
-                c: values[8],
-                n0: values[9],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<5, 10, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        5,
-                        10,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    5,
-                    10,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<5, 10, 0> for super::EtkinSatellite3d {
+    impl ::lagrange_runtime::traits::Linearized<5, 10, 0> for super::EtkinSatellite3d {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                5,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                5,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let m_b = self.m_b;
             let a_b = self.a_b;
             let b_b = self.b_b;
@@ -1389,11 +1267,7 @@ mod __lagrange_etkin_satellite3d {
             let t_606d65 = t_179b5b + b_rod_plus_m_rod_ell_sq + 2f64 * t_7bffc2
                 - 2f64 * t_85de38;
             let t_0d5d54 = 2f64 * t_85de38 - t_179b5b - 2f64 * t_7bffc2;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                5,
-                5,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>>::zeros();
             mass[(0, 0)] = c_b;
             mass[(1, 1)] = b_b + t_c2d423;
             mass[(1, 3)] = t_9735e5;
@@ -1407,9 +1281,7 @@ mod __lagrange_etkin_satellite3d {
             mass[(4, 4)] = t_606d65;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let a_b = self.a_b;
             let b_b = self.b_b;
             let c_b = self.c_b;
@@ -1419,7 +1291,7 @@ mod __lagrange_etkin_satellite3d {
             let c_b_n0 = c_b * n0;
             let a_b_n0 = a_b * n0;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -1429,9 +1301,7 @@ mod __lagrange_etkin_satellite3d {
             damping[(4, 4)] = c;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let a_b = self.a_b;
             let b_b = self.b_b;
             let c_b = self.c_b;
@@ -1452,7 +1322,7 @@ mod __lagrange_etkin_satellite3d {
             let t_159500 = 3f64 * n0_sq_m_rod_a_ell + 3f64 * ell_sq_n0_sq_m_rod
                 + 3f64 * n0_sq_b_rod;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -1471,14 +1341,8 @@ mod __lagrange_etkin_satellite3d {
             stiffness[(4, 4)] = t_159500;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                5,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 5, 0>>::zeros();
             input
         }
     }

@@ -43,15 +43,11 @@ pub struct EtkinSatelliteEccentric {
 mod __lagrange_etkin_satellite_eccentric {
     impl super::EtkinSatelliteEccentric {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "a86a1af36199ba93ea8d07a22b1f1857";
+        pub const FINGERPRINT: &'static str = "a86a1af36199ba93ea8d07a22b1f1857";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
-            "theta",
-            "alpha",
-            "beta",
-        ];
+        pub const COORDINATES: [&'static str; 3] = ["theta", "alpha", "beta"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 11] = [
+        pub const PARAMETERS: [&'static str; 11] = [
             "m_b",
             "a_b",
             "b_b",
@@ -65,20 +61,21 @@ mod __lagrange_etkin_satellite_eccentric {
             "e",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 3;
+        pub const NQ: usize = 3;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 6;
+        pub const NX: usize = 6;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<3, 0> for super::EtkinSatelliteEccentric {
+    impl ::lagrange_runtime::traits::Mechanical<3, 0>
+    for super::EtkinSatelliteEccentric {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let alpha = q[1];
             let beta = q[2];
             let m_b = self.m_b;
@@ -152,7 +149,7 @@ mod __lagrange_etkin_satellite_eccentric {
             let t_28a1ab = t_a2a523 + t_18ac39 * e_pow4_cos_t_pow4 + t_18ac39
                 + _4_e_cos_t_ * t_18ac39 + t_ec283c * t_18ac39 + t_dad02e * t_18ac39;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -181,21 +178,21 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             #[inline(never)]
             fn part0(
                 this: &super::EtkinSatelliteEccentric,
-                t: ::core::primitive::f64,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 374],
+                t: f64,
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 374],
             ) {
                 let theta = q[0];
                 let alpha = q[1];
@@ -433,10 +430,10 @@ mod __lagrange_etkin_satellite_eccentric {
             #[inline(never)]
             fn part1(
                 this: &super::EtkinSatelliteEccentric,
-                t: ::core::primitive::f64,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 374],
+                t: f64,
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 374],
             ) {
                 let theta = q[0];
                 let alpha = q[1];
@@ -651,7 +648,7 @@ mod __lagrange_etkin_satellite_eccentric {
             let n0 = self.n0;
             let e = self.e;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -673,10 +670,7 @@ mod __lagrange_etkin_satellite_eccentric {
             mass_matrix[(2, 0)] = tmp[63];
             mass_matrix[(2, 1)] = tmp[56];
             mass_matrix[(2, 2)] = tmp[60];
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             forcing[0] = tmp[258] + tmp[310] + tmp[247] * tmp[32] + tmp[246] * tmp[32]
                 + tmp[247] + tmp[246] + tmp[309] + tmp[308] + tmp[307] + tmp[306]
                 + tmp[305] * tmp[48] + tmp[289] * tmp[48] + tmp[304] + tmp[303]
@@ -814,11 +808,11 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let alpha = q[1];
             let beta = q[2];
@@ -1434,10 +1428,10 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let alpha = q[1];
             let beta = q[2];
@@ -1492,11 +1486,11 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let alpha_dot = q_dot[1];
             let beta_dot = q_dot[2];
             let c = self.c;
@@ -1519,169 +1513,31 @@ mod __lagrange_etkin_satellite_eccentric {
                 + cos_t_sq_3_e_sq * t_b7fb36
         }
     }
-    impl ::lagrange_runtime::StateSpace<6, 0> for super::EtkinSatelliteEccentric {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::EtkinSatelliteEccentric { m_b, a_b, b_b, c_b, m_rod, b_rod, a, ell, c, n0,
+        e }, name = "EtkinSatelliteEccentric", nq = 3, nx = 6, nu = 0, kind = periodic,
     }
-    impl ::lagrange_runtime::Model for super::EtkinSatelliteEccentric {
-        fn model_name() -> &'static ::core::primitive::str {
-            "EtkinSatelliteEccentric"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta", "alpha", "beta"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m_b", "a_b", "b_b", "c_b", "m_rod", "b_rod", "a", "ell", "c", "n0", "e"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.m_b,
-                self.a_b,
-                self.b_b,
-                self.c_b,
-                self.m_rod,
-                self.b_rod,
-                self.a,
-                self.ell,
-                self.c,
-                self.n0,
-                self.e,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 11 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "EtkinSatelliteEccentric",
-                            11, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m_b: values[0],
-                a_b: values[1],
-                b_b: values[2],
-                c_b: values[3],
-                m_rod: values[4],
-                b_rod: values[5],
-                a: values[6],
-                ell: values[7],
-                c: values[8],
-                n0: values[9],
-                e: values[10],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "EtkinSatelliteEccentric",
-                why: "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
-            })
-        }
-        fn floquet(
-            &self,
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Floquet,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::floquet_of::<
-                    3,
-                    6,
-                    0,
-                >(self, &::lagrange_runtime::floquet_tolerances()),
-            )
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::PeriodicLinearized<
-                        3,
-                        6,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    3,
-                    6,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::PeriodicLinearized<3, 6, 0>
+    impl ::lagrange_runtime::traits::PeriodicLinearized<3, 6, 0>
     for super::EtkinSatelliteEccentric {
-        fn period(&self) -> ::core::primitive::f64 {
+        fn period(&self) -> f64 {
             2f64 * ::core::f64::consts::PI
         }
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
         fn linear_mass_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let m_b = self.m_b;
             let b_b = self.b_b;
             let m_rod = self.m_rod;
@@ -1752,11 +1608,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 + t_da524e * t_4a670a - 2f64 * t_4a670a + t_77eb73 * e_cos_t
                 + t_77eb73 * cos_t_pow3_e_pow3 - 6f64 * t_42cfff * e_sq_cos_t_sq
                 + t_4a8d43 * t_4a670a + t_80e385 * t_4a670a + t_6d6427 * t_4a670a;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             mass[(0, 0)] = t_ad0b73 * e_pow4_cos_t_pow4 + t_ad0b73 + t_5035a9 * t_0ea585
                 + t_5035a9 * t_5cc6f6 + t_5035a9 * t_ab66e6 + 2f64 * t_0ea585
                 + 2f64 * t_5cc6f6 + 2f64 * t_ab66e6 + _4_e_cos_t_ * t_ad0b73
@@ -1778,8 +1630,8 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn linear_damping_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let m_b = self.m_b;
             let b_b = self.b_b;
             let m_rod = self.m_rod;
@@ -1854,7 +1706,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 + t_247c20 * t_276cf0 + t_81726a * t_5eac94 + t_2d81f0 * t_5eac94
                 + t_a5d6df * t_5eac94 + t_7b2339 * t_5eac94;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1878,8 +1730,8 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn linear_stiffness_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let m_b = self.m_b;
             let a_b = self.a_b;
             let c_b = self.c_b;
@@ -1958,7 +1810,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 + t_dad02e * t_4a670a + t_b91d0b * t_4a670a + t_de37ed * t_c19c27
                 + t_da524e * t_c19c27 + t_370baf * t_c19c27 + t_5a4502 * t_c19c27;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1983,19 +1835,15 @@ mod __lagrange_etkin_satellite_eccentric {
         }
         fn linear_input_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                0,
-            >>::zeros();
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0>>::zeros();
             input
         }
         fn linear_forcing_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 3> {
             let b_b = self.b_b;
             let m_rod = self.m_rod;
             let b_rod = self.b_rod;
@@ -2032,10 +1880,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 + _2_e_ * t_dd6783 + _6_e_sq_cos_t_ * t_c5b880
                 + _6_e_sq_cos_t_ * t_7417e0 + _6_e_sq_cos_t_ * t_dd6783
                 + t_bd2c40 * t_c5b880 + t_bd2c40 * t_7417e0 + t_bd2c40 * t_dd6783;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             forcing[0] = t_b6d03f * t_ff900e + _2_e_ * t_ff900e + t_a2fc9b * t_e39d87
                 + t_a2fc9b * t_7417e0 + t_a2fc9b * t_dd6783 + e_4 * t_e39d87
                 + e_4 * t_7417e0 + e_4 * t_dd6783 + _6_e_sq_cos_t_ * t_ff900e

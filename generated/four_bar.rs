@@ -37,15 +37,11 @@ pub struct FourBar {
 mod __lagrange_four_bar {
     impl super::FourBar {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "25e15f2ecded3a589af5c38a6a7c7870";
+        pub const FINGERPRINT: &'static str = "25e15f2ecded3a589af5c38a6a7c7870";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
-            "th1",
-            "th2",
-            "th3",
-        ];
+        pub const COORDINATES: [&'static str; 3] = ["th1", "th2", "th3"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 8] = [
+        pub const PARAMETERS: [&'static str; 8] = [
             "l1",
             "l2",
             "l3",
@@ -56,20 +52,20 @@ mod __lagrange_four_bar {
             "g",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 3;
+        pub const NQ: usize = 3;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 6;
+        pub const NX: usize = 6;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<3, 0> for super::FourBar {
+    impl ::lagrange_runtime::traits::Mechanical<3, 0> for super::FourBar {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let th1 = q[0];
             let th2 = q[1];
             let l1 = self.l1;
@@ -80,7 +76,7 @@ mod __lagrange_four_bar {
             let m3 = self.m3;
             let t_eedd40 = 0.5f64 * (th1 - th2).cos() * l1 * l2 * m2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -93,13 +89,13 @@ mod __lagrange_four_bar {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let th1 = q[0];
             let th2 = q[1];
@@ -121,7 +117,7 @@ mod __lagrange_four_bar {
             let sin_th1_minus_th2 = th1_minus_th2.sin();
             let t_e34bc1 = -(0.5f64 * g);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -130,10 +126,7 @@ mod __lagrange_four_bar {
             mass_matrix[(1, 0)] = t_ec9b5b;
             mass_matrix[(1, 1)] = 0.3333333333333333f64 * (l2 * l2) * m2;
             mass_matrix[(2, 2)] = 0.3333333333333333f64 * (l3 * l3) * m3;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             forcing[0] = t_e34bc1 * th1.cos() * l1 * (m1 + 2f64 * m2)
                 - 0.5f64 * l1_m2_l2 * (th2_dot * th2_dot) * sin_th1_minus_th2;
             forcing[1] = t_c1328a * (th1_dot * th1_dot) * sin_th1_minus_th2
@@ -143,11 +136,11 @@ mod __lagrange_four_bar {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let th1 = q[0];
             let th2 = q[1];
             let th1_dot = q_dot[0];
@@ -170,10 +163,10 @@ mod __lagrange_four_bar {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let th1 = q[0];
             let th2 = q[1];
             let th3 = q[2];
@@ -191,145 +184,50 @@ mod __lagrange_four_bar {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
         /// The constrained accelerations: `M q̈ = f + Cᵀ λ` and `C q̈ = γ` solved together
-        /// (no stabilisation; see `lagrange_runtime::simulate_constrained`).
+        /// (no stabilisation; see `lagrange_runtime::constrained::simulate_constrained`).
         fn accelerations(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
             ::lagrange_runtime::Error,
         > {
-            ::lagrange_runtime::constrained_accelerations(self, t, q, q_dot, u)
+            ::lagrange_runtime::constrained::constrained_accelerations(
+                    self,
+                    t,
+                    q,
+                    q_dot,
+                    u,
+                )
                 .map(|(q_ddot, _)| q_ddot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<6, 0> for super::FourBar {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::FourBar { l1, l2, l3, d, m1, m2, m3, g }, name = "FourBar", nq = 3, nx =
+        6, nu = 0, kind = constrained(2),
     }
-    impl ::lagrange_runtime::Model for super::FourBar {
-        fn model_name() -> &'static ::core::primitive::str {
-            "FourBar"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["th1", "th2", "th3"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["l1", "l2", "l3", "d", "m1", "m2", "m3", "g"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.l1,
-                self.l2,
-                self.l3,
-                self.d,
-                self.m1,
-                self.m2,
-                self.m3,
-                self.g,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 8 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "FourBar", 8, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                l1: values[0],
-                l2: values[1],
-                l3: values[2],
-                d: values[3],
-                m1: values[4],
-                m2: values[5],
-                m3: values[6],
-                g: values[7],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of_constrained::<3, 2, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            <Self as ::lagrange_runtime::Constrained<
-                3,
-                2,
-                0,
-            >>::constrained_operating_point(self)
-                .map(::lagrange_runtime::state_and_inputs)
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_constrained_model::<
-                    3,
-                    2,
-                    0,
-                    6,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Constrained<3, 2, 0> for super::FourBar {
-        const CONSTRAINTS: [&'static ::core::primitive::str; 2] = ["loop_x", "loop_y"];
-        const HOLONOMIC: ::core::primitive::usize = 2;
-        const COORDINATE_NAMES: [&'static ::core::primitive::str; 3] = Self::COORDINATES;
-        const DEPENDENT_COORDINATES: &'static [::core::primitive::usize] = &[1, 2];
-        const DEPENDENT_RATES: &'static [::core::primitive::usize] = &[];
+    impl ::lagrange_runtime::traits::Constrained<3, 2, 0> for super::FourBar {
+        const CONSTRAINTS: [&'static str; 2] = ["loop_x", "loop_y"];
+        const HOLONOMIC: usize = 2;
+        const COORDINATE_NAMES: [&'static str; 3] = Self::COORDINATES;
+        const DEPENDENT_COORDINATES: &'static [usize] = &[1, 2];
+        const DEPENDENT_RATES: &'static [usize] = &[];
         fn holonomic_residuals(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 2> {
             let th1 = q[0];
             let th2 = q[1];
             let th3 = q[2];
@@ -338,7 +236,7 @@ mod __lagrange_four_bar {
             let l3 = self.l3;
             let d = self.d;
             let mut constraint_residuals = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 2,
             >>::zeros();
             constraint_residuals[0] = th1.cos() * l1 + th2.cos() * l2 - th3.cos() * l3
@@ -348,11 +246,11 @@ mod __lagrange_four_bar {
         }
         fn constraint_rows(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let th1 = q[0];
             let th2 = q[1];
@@ -361,7 +259,7 @@ mod __lagrange_four_bar {
             let l2 = self.l2;
             let l3 = self.l3;
             let mut constraint_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 3,
             >>::zeros();
@@ -372,17 +270,17 @@ mod __lagrange_four_bar {
             constraint_matrix[(1, 1)] = th2.cos() * l2;
             constraint_matrix[(1, 2)] = -th3.cos() * l3;
             let mut constraint_bias = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 2,
             >>::zeros();
             (constraint_matrix, constraint_bias)
         }
         fn constraint_acceleration(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 2> {
             let th1 = q[0];
             let th2 = q[1];
             let th3 = q[2];
@@ -396,7 +294,7 @@ mod __lagrange_four_bar {
             let l2_th2_dot_sq = l2 * (th2_dot * th2_dot);
             let l1_th1_dot_sq = l1 * (th1_dot * th1_dot);
             let mut constraint_acceleration = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 2,
             >>::zeros();
             constraint_acceleration[0] = th1.cos() * l1_th1_dot_sq
@@ -407,11 +305,11 @@ mod __lagrange_four_bar {
         }
         fn constrained_jacobians(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::lagrange_runtime::ConstrainedJacobians<3, 2, 0> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> ::lagrange_runtime::traits::ConstrainedJacobians<3, 2, 0> {
             let th1 = q[0];
             let th2 = q[1];
             let th3 = q[2];
@@ -450,7 +348,7 @@ mod __lagrange_four_bar {
             let th3_dot_sq = th3_dot * th3_dot;
             let _2_l2_th2_dot_ = 2f64 * l2_th2_dot;
             let mut forcing_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -462,19 +360,19 @@ mod __lagrange_four_bar {
                 + t_e30c12 * th1_dot_sq;
             forcing_by_coordinates[(2, 2)] = t_62c137 * l3_sin_th3 * m3;
             let mut forcing_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
             forcing_by_rates[(0, 1)] = -t_67fe01 * th2_dot;
             forcing_by_rates[(1, 0)] = t_67fe01 * th1_dot;
             let mut forcing_by_inputs = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 0,
             >>::zeros();
             let mut velocity_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 3,
             >>::zeros();
@@ -485,7 +383,7 @@ mod __lagrange_four_bar {
             velocity_by_coordinates[(1, 1)] = -l2_th2_dot * sin_th2;
             velocity_by_coordinates[(1, 2)] = l3_sin_th3_th3_dot;
             let mut acceleration_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 3,
             >>::zeros();
@@ -496,7 +394,7 @@ mod __lagrange_four_bar {
             acceleration_by_coordinates[(1, 1)] = cos_th2 * l2_th2_dot_sq;
             acceleration_by_coordinates[(1, 2)] = -cos_th3 * l3 * th3_dot_sq;
             let mut acceleration_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 3,
             >>::zeros();
@@ -506,7 +404,7 @@ mod __lagrange_four_bar {
             acceleration_by_rates[(1, 0)] = 2f64 * th1_dot_l1_sin_th1;
             acceleration_by_rates[(1, 1)] = _2_l2_th2_dot_ * sin_th2;
             acceleration_by_rates[(1, 2)] = -(2f64 * l3_sin_th3_th3_dot);
-            ::lagrange_runtime::ConstrainedJacobians {
+            ::lagrange_runtime::traits::ConstrainedJacobians {
                 forcing_by_coordinates,
                 forcing_by_rates,
                 forcing_by_inputs,
@@ -517,9 +415,9 @@ mod __lagrange_four_bar {
         }
         fn constraint_hessians(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> [::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>; 2] {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> [::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>; 2] {
             let th1 = q[0];
             let th2 = q[1];
             let th3 = q[2];
@@ -527,7 +425,7 @@ mod __lagrange_four_bar {
             let l2 = self.l2;
             let l3 = self.l3;
             let mut constraint_hessian0 = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -535,7 +433,7 @@ mod __lagrange_four_bar {
             constraint_hessian0[(1, 1)] = -th2.cos() * l2;
             constraint_hessian0[(2, 2)] = th3.cos() * l3;
             let mut constraint_hessian1 = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -548,9 +446,9 @@ mod __lagrange_four_bar {
             &self,
         ) -> ::core::option::Option<
             (
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 0>,
             ),
         > {
             ::core::option::Option::None

@@ -32,35 +32,32 @@ pub struct GravityGradientAttitude {
 mod __lagrange_gravity_gradient_attitude {
     impl super::GravityGradientAttitude {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "e0d1104b18a121cedad690ef50141dc3";
+        pub const FINGERPRINT: &'static str = "e0d1104b18a121cedad690ef50141dc3";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
-            "psi",
-            "theta",
-            "phi",
-        ];
+        pub const COORDINATES: [&'static str; 3] = ["psi", "theta", "phi"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 4] = [
+        pub const PARAMETERS: [&'static str; 4] = [
             "roll_inertia",
             "pitch_inertia",
             "yaw_inertia",
             "n",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 3;
+        pub const NQ: usize = 3;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 6;
+        pub const NX: usize = 6;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<3, 0> for super::GravityGradientAttitude {
+    impl ::lagrange_runtime::traits::Mechanical<3, 0>
+    for super::GravityGradientAttitude {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let theta = q[1];
             let phi = q[2];
             let roll_inertia = self.roll_inertia;
@@ -74,7 +71,7 @@ mod __lagrange_gravity_gradient_attitude {
             let t_84bf06 = cos_theta * cos_phi * t_e0f884 * phi.sin();
             let minus_roll_inertia_sin_theta = -roll_inertia * theta.sin();
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -91,13 +88,13 @@ mod __lagrange_gravity_gradient_attitude {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let psi = q[0];
             let theta = q[1];
@@ -172,7 +169,7 @@ mod __lagrange_gravity_gradient_attitude {
             let cos_theta_psi_dot = cos_theta * psi_dot;
             let t_c9a3e4 = cos_theta_sq * t_03d97e;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -184,10 +181,7 @@ mod __lagrange_gravity_gradient_attitude {
             mass_matrix[(1, 1)] = t_8200b2 + yaw_inertia;
             mass_matrix[(2, 0)] = minus_roll_inertia_sin_theta;
             mass_matrix[(2, 2)] = roll_inertia;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             forcing[0] = t_a1c56f * n_sin_psi + n_sq_sin_psi_cos_psi * t_e0f884
                 + n_cos_psi * cos_theta_phi_dot * (t_b6f4fc - roll_inertia)
                 + t_4cfc08 * t_f39f60 + t_4cfc08 * t_8200b2
@@ -223,11 +217,11 @@ mod __lagrange_gravity_gradient_attitude {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let psi = q[0];
             let theta = q[1];
             let phi = q[2];
@@ -259,10 +253,10 @@ mod __lagrange_gravity_gradient_attitude {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[1];
             let phi = q[2];
             let roll_inertia = self.roll_inertia;
@@ -277,155 +271,43 @@ mod __lagrange_gravity_gradient_attitude {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<6, 0> for super::GravityGradientAttitude {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::GravityGradientAttitude { roll_inertia, pitch_inertia, yaw_inertia, n },
+        name = "GravityGradientAttitude", nq = 3, nx = 6, nu = 0, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::GravityGradientAttitude {
-        fn model_name() -> &'static ::core::primitive::str {
-            "GravityGradientAttitude"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["psi", "theta", "phi"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["roll_inertia", "pitch_inertia", "yaw_inertia", "n"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.roll_inertia,
-                self.pitch_inertia,
-                self.yaw_inertia,
-                self.n,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 4 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "GravityGradientAttitude",
-                            4, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                roll_inertia: values[0],
-                pitch_inertia: values[1],
-                yaw_inertia: values[2],
-                n: values[3],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<3, 6, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        3,
-                        6,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    3,
-                    6,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<3, 6, 0> for super::GravityGradientAttitude {
+    impl ::lagrange_runtime::traits::Linearized<3, 6, 0>
+    for super::GravityGradientAttitude {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let roll_inertia = self.roll_inertia;
             let pitch_inertia = self.pitch_inertia;
             let yaw_inertia = self.yaw_inertia;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             mass[(0, 0)] = yaw_inertia;
             mass[(1, 1)] = pitch_inertia;
             mass[(2, 2)] = roll_inertia;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let roll_inertia = self.roll_inertia;
             let pitch_inertia = self.pitch_inertia;
             let yaw_inertia = self.yaw_inertia;
@@ -434,7 +316,7 @@ mod __lagrange_gravity_gradient_attitude {
             let yaw_inertia_n = yaw_inertia * n;
             let roll_inertia_n = roll_inertia * n;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -442,9 +324,7 @@ mod __lagrange_gravity_gradient_attitude {
             damping[(2, 0)] = pitch_inertia_n - roll_inertia_n - yaw_inertia_n;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let roll_inertia = self.roll_inertia;
             let pitch_inertia = self.pitch_inertia;
             let yaw_inertia = self.yaw_inertia;
@@ -454,7 +334,7 @@ mod __lagrange_gravity_gradient_attitude {
             let pitch_inertia_n_sq = pitch_inertia * n_sq;
             let n_sq_yaw_inertia = n_sq * yaw_inertia;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -463,14 +343,8 @@ mod __lagrange_gravity_gradient_attitude {
             stiffness[(2, 2)] = 4f64 * pitch_inertia_n_sq - 4f64 * n_sq_yaw_inertia;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0>>::zeros();
             input
         }
     }

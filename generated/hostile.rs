@@ -33,36 +33,30 @@ pub struct Hostile {
 mod __lagrange_hostile {
     impl super::Hostile {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "be06fede21957d00465ca5cf524ef978";
+        pub const FINGERPRINT: &'static str = "be06fede21957d00465ca5cf524ef978";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 2] = ["x", "ψ"];
+        pub const COORDINATES: [&'static str; 2] = ["x", "ψ"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 5] = [
-            "m",
-            "r#type",
-            "g",
-            "l",
-            "eps",
-        ];
+        pub const PARAMETERS: [&'static str; 5] = ["m", "r#type", "g", "l", "eps"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 1] = ["Some"];
+        pub const INPUTS: [&'static str; 1] = ["Some"];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 2;
+        pub const NQ: usize = 2;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 4;
+        pub const NX: usize = 4;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 1;
+        pub const NU: usize = 1;
     }
-    impl ::lagrange_runtime::Mechanical<2, 1> for super::Hostile {
+    impl ::lagrange_runtime::traits::Mechanical<2, 1> for super::Hostile {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let l = self.l;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -72,13 +66,13 @@ mod __lagrange_hostile {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let x = q[0];
             let ψ = q[1];
@@ -90,16 +84,13 @@ mod __lagrange_hostile {
             let Some_ = u[0];
             let G = m * g * l;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             mass_matrix[(0, 0)] = m;
             mass_matrix[(1, 1)] = m * (l * l);
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             forcing[0] = Some_ - r#type * x * 2f64.sqrt()
                 - 3000000000f64 * eps * x.powf(2999999999f64);
             forcing[1] = -(2f64 * G
@@ -108,11 +99,11 @@ mod __lagrange_hostile {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> f64 {
             let x_dot = q_dot[0];
             let ψ_dot = q_dot[1];
             let m = self.m;
@@ -121,10 +112,10 @@ mod __lagrange_hostile {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> f64 {
             let x = q[0];
             let ψ = q[1];
             let m = self.m;
@@ -139,167 +130,57 @@ mod __lagrange_hostile {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<4, 1> for super::Hostile {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::Hostile { m, r#type, g, l, eps }, name = "Hostile", nq = 2, nx = 4, nu =
+        1, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::Hostile {
-        fn model_name() -> &'static ::core::primitive::str {
-            "Hostile"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["x", "ψ"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m", "r#type", "g", "l", "eps"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &["Some"]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m, self.r#type, self.g, self.l, self.eps])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 5 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "Hostile", 5, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                r#type: values[1],
-                g: values[2],
-                l: values[3],
-                eps: values[4],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<2, 4, 1, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        2,
-                        4,
-                        1,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    2,
-                    4,
-                    1,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<2, 4, 1> for super::Hostile {
+    impl ::lagrange_runtime::traits::Linearized<2, 4, 1> for super::Hostile {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             q[1] = (-1f64).powi(4) - 1f64;
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             u[0] = (-2f64).powi(4) - 16f64;
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let l = self.l;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                2,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>>::zeros();
             mass[(0, 0)] = m;
             mass[(1, 1)] = m * (l * l);
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let r#type = self.r#type;
             let g = self.g;
             let l = self.l;
             let G = m * g * l;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -308,14 +189,8 @@ mod __lagrange_hostile {
                 * (0.16666666666666666f64 * ::core::f64::consts::PI).sin();
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 1> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                1,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 1> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 1>>::zeros();
             input[(0, 0)] = 1f64;
             input
         }

@@ -24,28 +24,28 @@ pub struct Mathieu {
 mod __lagrange_mathieu {
     impl super::Mathieu {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "9f87b7e6cc69885c9883a9c2cbc10c61";
+        pub const FINGERPRINT: &'static str = "9f87b7e6cc69885c9883a9c2cbc10c61";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 1] = ["y"];
+        pub const COORDINATES: [&'static str; 1] = ["y"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 2] = ["a", "q"];
+        pub const PARAMETERS: [&'static str; 2] = ["a", "q"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 1;
+        pub const NQ: usize = 1;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 2;
+        pub const NX: usize = 2;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<1, 0> for super::Mathieu {
+    impl ::lagrange_runtime::traits::Mechanical<1, 0> for super::Mathieu {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -54,46 +54,43 @@ mod __lagrange_mathieu {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
             let y_ = q[0];
             let a = self.a;
             let q_ = self.q;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             mass_matrix[(0, 0)] = 1f64;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             forcing[0] = 2f64 * (2f64 * t).cos() * q_ * y_ - a * y_;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let y_dot_ = q_dot[0];
             0.5f64 * (y_dot_ * y_dot_)
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let y_ = q[0];
             let a = self.a;
             let q_ = self.q;
@@ -101,165 +98,48 @@ mod __lagrange_mathieu {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<2, 0> for super::Mathieu {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::Mathieu { a, q }, name = "Mathieu", nq = 1, nx = 2, nu = 0, kind =
+        periodic,
     }
-    impl ::lagrange_runtime::Model for super::Mathieu {
-        fn model_name() -> &'static ::core::primitive::str {
-            "Mathieu"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["y"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["a", "q"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.a, self.q])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 2 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "Mathieu", 2, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self { a: values[0], q: values[1] })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "Mathieu",
-                why: "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
-            })
-        }
-        fn floquet(
-            &self,
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Floquet,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::floquet_of::<
-                    1,
-                    2,
-                    0,
-                >(self, &::lagrange_runtime::floquet_tolerances()),
-            )
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::PeriodicLinearized<
-                        1,
-                        2,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    1,
-                    2,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::PeriodicLinearized<1, 2, 0> for super::Mathieu {
-        fn period(&self) -> ::core::primitive::f64 {
+    impl ::lagrange_runtime::traits::PeriodicLinearized<1, 2, 0> for super::Mathieu {
+        fn period(&self) -> f64 {
             ::core::f64::consts::PI
         }
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
         fn linear_mass_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                1,
-            >>::zeros();
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>>::zeros();
             mass[(0, 0)] = 1f64;
             mass
         }
         fn linear_damping_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -267,12 +147,12 @@ mod __lagrange_mathieu {
         }
         fn linear_stiffness_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let a = self.a;
             let q_ = self.q;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -281,23 +161,16 @@ mod __lagrange_mathieu {
         }
         fn linear_input_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                0,
-            >>::zeros();
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0>>::zeros();
             input
         }
         fn linear_forcing_at(
             &self,
-            t: ::core::primitive::f64,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1> {
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            t: f64,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 1> {
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             forcing
         }
     }

@@ -92,9 +92,9 @@ pub struct PendulumChain12 {
 mod __lagrange_pendulum_chain12 {
     impl super::PendulumChain12 {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "99b91c89ac20a010ba6aa7e3bca247cf";
+        pub const FINGERPRINT: &'static str = "99b91c89ac20a010ba6aa7e3bca247cf";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 12] = [
+        pub const COORDINATES: [&'static str; 12] = [
             "theta1",
             "theta2",
             "theta3",
@@ -109,7 +109,7 @@ mod __lagrange_pendulum_chain12 {
             "theta12",
         ];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 37] = [
+        pub const PARAMETERS: [&'static str; 37] = [
             "g",
             "m1",
             "m2",
@@ -149,7 +149,7 @@ mod __lagrange_pendulum_chain12 {
             "c12",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 12] = [
+        pub const INPUTS: [&'static str; 12] = [
             "torque1",
             "torque2",
             "torque3",
@@ -164,18 +164,18 @@ mod __lagrange_pendulum_chain12 {
             "torque12",
         ];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 12;
+        pub const NQ: usize = 12;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 24;
+        pub const NX: usize = 24;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 12;
+        pub const NU: usize = 12;
     }
-    impl ::lagrange_runtime::Mechanical<12, 12> for super::PendulumChain12 {
+    impl ::lagrange_runtime::traits::Mechanical<12, 12> for super::PendulumChain12 {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -389,7 +389,7 @@ mod __lagrange_pendulum_chain12 {
             let t_db6495 = (cos_theta11 * cos_theta12 + sin_theta11 * sin_theta12)
                 * m12_l12 * l11;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 12,
                 12,
             >>::zeros();
@@ -541,13 +541,13 @@ mod __lagrange_pendulum_chain12 {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 12>,
         ) {
             let theta1 = q[0];
             let theta2 = q[1];
@@ -959,7 +959,7 @@ mod __lagrange_pendulum_chain12 {
             let t_95b296 = l11 * (sin_theta11 * cos_theta12 - cos_theta11 * sin_theta12);
             let l10_theta10_dot_sq = l10 * theta10_dot_sq;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 12,
                 12,
             >>::zeros();
@@ -1107,10 +1107,7 @@ mod __lagrange_pendulum_chain12 {
             mass_matrix[(11, 9)] = t_cdd57e;
             mass_matrix[(11, 10)] = t_db6495;
             mass_matrix[(11, 11)] = m12 * (l12 * l12);
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                12,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 12>>::zeros();
             forcing[0] = c2 * theta2_dot + torque1
                 - t_6d1d62 * l1 * l2_theta2_dot_sq * sin_theta1_minus_theta2
                 - t_7f1b26 * l1 * sin_theta1_minus_theta3
@@ -1264,11 +1261,11 @@ mod __lagrange_pendulum_chain12 {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+        ) -> f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -1373,10 +1370,10 @@ mod __lagrange_pendulum_chain12 {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+        ) -> f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -1433,11 +1430,11 @@ mod __lagrange_pendulum_chain12 {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+        ) -> f64 {
             let theta1_dot = q_dot[0];
             let theta2_dot = q_dot[1];
             let theta3_dot = q_dot[2];
@@ -1478,261 +1475,26 @@ mod __lagrange_pendulum_chain12 {
                     * c12 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<24, 12> for super::PendulumChain12 {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 24>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 24>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::PendulumChain12 { g, m1, m2, m3, m4, m5, m6, m7, m8, m9, m10, m11, m12,
+        l1, l2, l3, l4, l5, l6, l7, l8, l9, l10, l11, l12, c1, c2, c3, c4, c5, c6, c7,
+        c8, c9, c10, c11, c12 }, name = "PendulumChain12", nq = 12, nx = 24, nu = 12,
+        kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::PendulumChain12 {
-        fn model_name() -> &'static ::core::primitive::str {
-            "PendulumChain12"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &[
-                "theta1",
-                "theta2",
-                "theta3",
-                "theta4",
-                "theta5",
-                "theta6",
-                "theta7",
-                "theta8",
-                "theta9",
-                "theta10",
-                "theta11",
-                "theta12",
-            ]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &[
-                "g",
-                "m1",
-                "m2",
-                "m3",
-                "m4",
-                "m5",
-                "m6",
-                "m7",
-                "m8",
-                "m9",
-                "m10",
-                "m11",
-                "m12",
-                "l1",
-                "l2",
-                "l3",
-                "l4",
-                "l5",
-                "l6",
-                "l7",
-                "l8",
-                "l9",
-                "l10",
-                "l11",
-                "l12",
-                "c1",
-                "c2",
-                "c3",
-                "c4",
-                "c5",
-                "c6",
-                "c7",
-                "c8",
-                "c9",
-                "c10",
-                "c11",
-                "c12",
-            ]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[
-                "torque1",
-                "torque2",
-                "torque3",
-                "torque4",
-                "torque5",
-                "torque6",
-                "torque7",
-                "torque8",
-                "torque9",
-                "torque10",
-                "torque11",
-                "torque12",
-            ]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.g,
-                self.m1,
-                self.m2,
-                self.m3,
-                self.m4,
-                self.m5,
-                self.m6,
-                self.m7,
-                self.m8,
-                self.m9,
-                self.m10,
-                self.m11,
-                self.m12,
-                self.l1,
-                self.l2,
-                self.l3,
-                self.l4,
-                self.l5,
-                self.l6,
-                self.l7,
-                self.l8,
-                self.l9,
-                self.l10,
-                self.l11,
-                self.l12,
-                self.c1,
-                self.c2,
-                self.c3,
-                self.c4,
-                self.c5,
-                self.c6,
-                self.c7,
-                self.c8,
-                self.c9,
-                self.c10,
-                self.c11,
-                self.c12,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 37 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "PendulumChain12", 37,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                g: values[0],
-                m1: values[1],
-                m2: values[2],
-                m3: values[3],
-                m4: values[4],
-                m5: values[5],
-                m6: values[6],
-                m7: values[7],
-                m8: values[8],
-                m9: values[9],
-                m10: values[10],
-                m11: values[11],
-                m12: values[12],
-                l1: values[13],
-                l2: values[14],
-                l3: values[15],
-                l4: values[16],
-                l5: values[17],
-                l6: values[18],
-                l7: values[19],
-                l8: values[20],
-                l9: values[21],
-                l10: values[22],
-                l11: values[23],
-                l12: values[24],
-                c1: values[25],
-                c2: values[26],
-                c3: values[27],
-                c4: values[28],
-                c5: values[29],
-                c6: values[30],
-                c7: values[31],
-                c8: values[32],
-                c9: values[33],
-                c10: values[34],
-                c11: values[35],
-                c12: values[36],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<12, 24, 12, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        12,
-                        24,
-                        12,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    12,
-                    24,
-                    12,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<12, 24, 12> for super::PendulumChain12 {
+    impl ::lagrange_runtime::traits::Linearized<12, 24, 12> for super::PendulumChain12 {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 12>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 12>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                12,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                12,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                12,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 12>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 12>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 12>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
             let m1 = self.m1;
             let m2 = self.m2;
             let m3 = self.m3;
@@ -1919,11 +1681,7 @@ mod __lagrange_pendulum_chain12 {
             let m12_l10_l12 = m12_l10 * l12;
             let l11_sq = l11 * l11;
             let m12_l11_l12 = m12 * l11 * l12;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                12,
-                12,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12>>::zeros();
             mass[(0, 0)] = m1 * l1_sq + m2 * l1_sq + m3 * l1_sq + m4 * l1_sq + m5 * l1_sq
                 + m6 * l1_sq + m7 * l1_sq + m8 * l1_sq + m9 * l1_sq + m10 * l1_sq
                 + m11 * l1_sq + m12 * l1_sq;
@@ -2080,9 +1838,7 @@ mod __lagrange_pendulum_chain12 {
             mass[(11, 11)] = m12 * (l12 * l12);
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
             let c1 = self.c1;
             let c2 = self.c2;
             let c3 = self.c3;
@@ -2107,7 +1863,7 @@ mod __lagrange_pendulum_chain12 {
             let minus_c11 = -c11;
             let minus_c12 = -c12;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 12,
                 12,
             >>::zeros();
@@ -2149,7 +1905,7 @@ mod __lagrange_pendulum_chain12 {
         }
         fn linear_stiffness(
             &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
             let g = self.g;
             let m1 = self.m1;
             let m2 = self.m2;
@@ -2187,7 +1943,7 @@ mod __lagrange_pendulum_chain12 {
             let g_l5 = g * l5;
             let g_m7 = g * m7;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 12,
                 12,
             >>::zeros();
@@ -2215,11 +1971,9 @@ mod __lagrange_pendulum_chain12 {
             stiffness[(11, 11)] = g_m12 * l12;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 12, 12> {
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
             let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 12,
                 12,
             >>::zeros();

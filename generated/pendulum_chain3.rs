@@ -38,15 +38,11 @@ pub struct PendulumChain3 {
 mod __lagrange_pendulum_chain3 {
     impl super::PendulumChain3 {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "f38fcb14ea7ac910735c004eb4e94e8b";
+        pub const FINGERPRINT: &'static str = "f38fcb14ea7ac910735c004eb4e94e8b";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 3] = [
-            "theta1",
-            "theta2",
-            "theta3",
-        ];
+        pub const COORDINATES: [&'static str; 3] = ["theta1", "theta2", "theta3"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 10] = [
+        pub const PARAMETERS: [&'static str; 10] = [
             "g",
             "m1",
             "m2",
@@ -59,24 +55,20 @@ mod __lagrange_pendulum_chain3 {
             "c3",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 3] = [
-            "torque1",
-            "torque2",
-            "torque3",
-        ];
+        pub const INPUTS: [&'static str; 3] = ["torque1", "torque2", "torque3"];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 3;
+        pub const NQ: usize = 3;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 6;
+        pub const NX: usize = 6;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 3;
+        pub const NU: usize = 3;
     }
-    impl ::lagrange_runtime::Mechanical<3, 3> for super::PendulumChain3 {
+    impl ::lagrange_runtime::traits::Mechanical<3, 3> for super::PendulumChain3 {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -93,7 +85,7 @@ mod __lagrange_pendulum_chain3 {
             let t_d7a03e = (theta1 - theta3).cos() * m3_l3 * l1;
             let t_1c9b87 = (theta2 - theta3).cos() * m3_l3 * l2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -110,13 +102,13 @@ mod __lagrange_pendulum_chain3 {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let theta1 = q[0];
             let theta2 = q[1];
@@ -167,7 +159,7 @@ mod __lagrange_pendulum_chain3 {
             let c3_theta3_dot = c3 * theta3_dot;
             let theta1_dot_sq = theta1_dot * theta1_dot;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -180,10 +172,7 @@ mod __lagrange_pendulum_chain3 {
             mass_matrix[(2, 0)] = t_af0173;
             mass_matrix[(2, 1)] = t_23db96;
             mass_matrix[(2, 2)] = m3 * (l3 * l3);
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             forcing[0] = c2 * theta2_dot + torque1 - t_b9b310 * theta2_dot_sq
                 - (c1 + c2) * theta1_dot - g * m1_plus_m2_plus_m3 * l1 * sin_theta1
                 - t_5de084 * theta3_dot_sq - torque2;
@@ -196,11 +185,11 @@ mod __lagrange_pendulum_chain3 {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -233,10 +222,10 @@ mod __lagrange_pendulum_chain3 {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let theta1 = q[0];
             let theta2 = q[1];
             let theta3 = q[2];
@@ -254,11 +243,11 @@ mod __lagrange_pendulum_chain3 {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let theta1_dot = q_dot[0];
             let theta2_dot = q_dot[1];
             let theta3_dot = q_dot[2];
@@ -270,143 +259,24 @@ mod __lagrange_pendulum_chain3 {
                 + 0.5f64 * c1 * (theta1_dot * theta1_dot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<6, 3> for super::PendulumChain3 {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 6>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::PendulumChain3 { g, m1, m2, m3, l1, l2, l3, c1, c2, c3 }, name =
+        "PendulumChain3", nq = 3, nx = 6, nu = 3, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::PendulumChain3 {
-        fn model_name() -> &'static ::core::primitive::str {
-            "PendulumChain3"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta1", "theta2", "theta3"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["g", "m1", "m2", "m3", "l1", "l2", "l3", "c1", "c2", "c3"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &["torque1", "torque2", "torque3"]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.g,
-                self.m1,
-                self.m2,
-                self.m3,
-                self.l1,
-                self.l2,
-                self.l3,
-                self.c1,
-                self.c2,
-                self.c3,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 10 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "PendulumChain3", 10,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                g: values[0],
-                m1: values[1],
-                m2: values[2],
-                m3: values[3],
-                l1: values[4],
-                l2: values[5],
-                l3: values[6],
-                c1: values[7],
-                c2: values[8],
-                c3: values[9],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<3, 6, 3, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        3,
-                        6,
-                        3,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    3,
-                    6,
-                    3,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<3, 6, 3> for super::PendulumChain3 {
+    impl ::lagrange_runtime::traits::Linearized<3, 6, 3> for super::PendulumChain3 {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let m1 = self.m1;
             let m2 = self.m2;
             let m3 = self.m3;
@@ -419,11 +289,7 @@ mod __lagrange_pendulum_chain3 {
             let l1_m3_l3 = l1_m3 * l3;
             let l2_sq = l2 * l2;
             let m3_l2_l3 = m3 * l2 * l3;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             mass[(0, 0)] = m1 * l1_sq + m2 * l1_sq + m3 * l1_sq;
             mass[(0, 1)] = m2_l1_l2_plus_l1_m3_l2;
             mass[(0, 2)] = l1_m3_l3;
@@ -435,16 +301,14 @@ mod __lagrange_pendulum_chain3 {
             mass[(2, 2)] = m3 * (l3 * l3);
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let c1 = self.c1;
             let c2 = self.c2;
             let c3 = self.c3;
             let minus_c2 = -c2;
             let minus_c3 = -c3;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -457,9 +321,7 @@ mod __lagrange_pendulum_chain3 {
             damping[(2, 2)] = c3;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let g = self.g;
             let m1 = self.m1;
             let m2 = self.m2;
@@ -470,7 +332,7 @@ mod __lagrange_pendulum_chain3 {
             let g_l1 = g * l1;
             let g_m3 = g * m3;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -479,14 +341,8 @@ mod __lagrange_pendulum_chain3 {
             stiffness[(2, 2)] = g_m3 * l3;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             input[(0, 0)] = 1f64;
             input[(0, 1)] = -1f64;
             input[(1, 1)] = 1f64;

@@ -30,11 +30,11 @@ pub struct RigidPitchSatellite {
 mod __lagrange_rigid_pitch_satellite {
     impl super::RigidPitchSatellite {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "7495a017def09285dda8137870f4e4af";
+        pub const FINGERPRINT: &'static str = "7495a017def09285dda8137870f4e4af";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        pub const COORDINATES: [&'static str; 1] = ["theta"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 5] = [
+        pub const PARAMETERS: [&'static str; 5] = [
             "roll_inertia",
             "pitch_inertia",
             "yaw_inertia",
@@ -42,23 +42,23 @@ mod __lagrange_rigid_pitch_satellite {
             "n0",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 1;
+        pub const NQ: usize = 1;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 2;
+        pub const NX: usize = 2;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<1, 0> for super::RigidPitchSatellite {
+    impl ::lagrange_runtime::traits::Mechanical<1, 0> for super::RigidPitchSatellite {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let pitch_inertia = self.pitch_inertia;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -67,13 +67,13 @@ mod __lagrange_rigid_pitch_satellite {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
             let theta = q[0];
             let roll_inertia = self.roll_inertia;
@@ -81,26 +81,23 @@ mod __lagrange_rigid_pitch_satellite {
             let yaw_inertia = self.yaw_inertia;
             let n0 = self.n0;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             mass_matrix[(0, 0)] = pitch_inertia;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             forcing[0] = 3f64 * theta.cos() * (yaw_inertia - roll_inertia) * (n0 * n0)
                 * theta.sin();
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta_dot = q_dot[0];
             let pitch_inertia = self.pitch_inertia;
             let n0 = self.n0;
@@ -108,10 +105,10 @@ mod __lagrange_rigid_pitch_satellite {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[0];
             let roll_inertia = self.roll_inertia;
             let pitch_inertia = self.pitch_inertia;
@@ -128,183 +125,60 @@ mod __lagrange_rigid_pitch_satellite {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
     }
-    impl ::lagrange_runtime::StateSpace<2, 0> for super::RigidPitchSatellite {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::RigidPitchSatellite { roll_inertia, pitch_inertia, yaw_inertia, mass, n0
+        }, name = "RigidPitchSatellite", nq = 1, nx = 2, nu = 0, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::RigidPitchSatellite {
-        fn model_name() -> &'static ::core::primitive::str {
-            "RigidPitchSatellite"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["roll_inertia", "pitch_inertia", "yaw_inertia", "mass", "n0"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.roll_inertia,
-                self.pitch_inertia,
-                self.yaw_inertia,
-                self.mass,
-                self.n0,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 5 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "RigidPitchSatellite", 5,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                roll_inertia: values[0],
-                pitch_inertia: values[1],
-                yaw_inertia: values[2],
-                mass: values[3],
-                n0: values[4],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<1, 2, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        1,
-                        2,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    1,
-                    2,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<1, 2, 0> for super::RigidPitchSatellite {
+    impl ::lagrange_runtime::traits::Linearized<1, 2, 0> for super::RigidPitchSatellite {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let pitch_inertia = self.pitch_inertia;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                1,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>>::zeros();
             mass[(0, 0)] = pitch_inertia;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let roll_inertia = self.roll_inertia;
             let yaw_inertia = self.yaw_inertia;
             let n0 = self.n0;
             let n0_sq = n0 * n0;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             stiffness[(0, 0)] = 3f64 * roll_inertia * n0_sq - 3f64 * yaw_inertia * n0_sq;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0>>::zeros();
             input
         }
     }

@@ -54,9 +54,9 @@ pub struct RobeKanePaperGravity {
 mod __lagrange_robe_kane_paper_gravity {
     impl super::RobeKanePaperGravity {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "81d1dcaaeb39683cbc2c85c032fbf872";
+        pub const FINGERPRINT: &'static str = "81d1dcaaeb39683cbc2c85c032fbf872";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 9] = [
+        pub const COORDINATES: [&'static str; 9] = [
             "p1",
             "p2",
             "p3",
@@ -68,7 +68,7 @@ mod __lagrange_robe_kane_paper_gravity {
             "psi3",
         ];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 27] = [
+        pub const PARAMETERS: [&'static str; 27] = [
             "m",
             "a",
             "b",
@@ -98,24 +98,20 @@ mod __lagrange_robe_kane_paper_gravity {
             "s66",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 3] = [
-            "omega_orbit",
-            "radius",
-            "radius_rate",
-        ];
+        pub const INPUTS: [&'static str; 3] = ["omega_orbit", "radius", "radius_rate"];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 9;
+        pub const NQ: usize = 9;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 18;
+        pub const NX: usize = 18;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 3;
+        pub const NU: usize = 3;
     }
-    impl ::lagrange_runtime::Mechanical<9, 3> for super::RobeKanePaperGravity {
+    impl ::lagrange_runtime::traits::Mechanical<9, 3> for super::RobeKanePaperGravity {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9> {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -214,7 +210,7 @@ mod __lagrange_robe_kane_paper_gravity {
             let t_8d7556 = cos_psi3 * b_th1 + t_ec831e + t_e1e6a9 * p3_cos_psi3
                 - a_th2 * sin_psi3;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 9,
                 9,
             >>::zeros();
@@ -286,13 +282,13 @@ mod __lagrange_robe_kane_paper_gravity {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
             let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
                 .first_order_parts(t, q, q_dot, u);
@@ -300,11 +296,11 @@ mod __lagrange_robe_kane_paper_gravity {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -384,10 +380,10 @@ mod __lagrange_robe_kane_paper_gravity {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -426,28 +422,28 @@ mod __lagrange_robe_kane_paper_gravity {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             0f64
         }
         /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
         /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
         fn accelerations(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
             ::lagrange_runtime::Error,
         > {
             let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
                 .first_order_parts(t, q, q_dot, u);
-            ::lagrange_runtime::first_order_accelerations(
+            ::lagrange_runtime::linear::first_order_accelerations(
                 mass_zeroth,
                 &mass_first,
                 &forcing_zeroth,
@@ -455,168 +451,14 @@ mod __lagrange_robe_kane_paper_gravity {
             )
         }
     }
-    impl ::lagrange_runtime::StateSpace<18, 3> for super::RobeKanePaperGravity {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
-    }
-    impl ::lagrange_runtime::Model for super::RobeKanePaperGravity {
-        fn model_name() -> &'static ::core::primitive::str {
-            "RobeKanePaperGravity"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["p1", "p2", "p3", "th1", "th2", "th3", "psi1", "psi2", "psi3"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &[
-                "m",
-                "a",
-                "b",
-                "c",
-                "l",
-                "gm",
-                "s11",
-                "s12",
-                "s13",
-                "s14",
-                "s15",
-                "s16",
-                "s22",
-                "s23",
-                "s24",
-                "s25",
-                "s26",
-                "s33",
-                "s34",
-                "s35",
-                "s36",
-                "s44",
-                "s45",
-                "s46",
-                "s55",
-                "s56",
-                "s66",
-            ]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &["omega_orbit", "radius", "radius_rate"]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.m,
-                self.a,
-                self.b,
-                self.c,
-                self.l,
-                self.gm,
-                self.s11,
-                self.s12,
-                self.s13,
-                self.s14,
-                self.s15,
-                self.s16,
-                self.s22,
-                self.s23,
-                self.s24,
-                self.s25,
-                self.s26,
-                self.s33,
-                self.s34,
-                self.s35,
-                self.s36,
-                self.s44,
-                self.s45,
-                self.s46,
-                self.s55,
-                self.s56,
-                self.s66,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 27 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "RobeKanePaperGravity", 27,
-                            values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                a: values[1],
-                b: values[2],
-                c: values[3],
-                l: values[4],
-                gm: values[5],
-                s11: values[6],
-                s12: values[7],
-                s13: values[8],
-                s14: values[9],
-                s15: values[10],
-                s16: values[11],
-                s22: values[12],
-                s23: values[13],
-                s24: values[14],
-                s25: values[15],
-                s26: values[16],
-                s33: values[17],
-                s34: values[18],
-                s35: values[19],
-                s36: values[20],
-                s44: values[21],
-                s45: values[22],
-                s46: values[23],
-                s55: values[24],
-                s56: values[25],
-                s66: values[26],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "RobeKanePaperGravity",
-                why: "it is declared without an operating point",
-            })
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    9,
-                    18,
-                    3,
-                    Self,
-                >(self, request, progress),
-            )
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::RobeKanePaperGravity { m, a, b, c, l, gm, s11, s12, s13, s14, s15, s16,
+        s22, s23, s24, s25, s26, s33, s34, s35, s36, s44, s45, s46, s55, s56, s66 }, name
+        = "RobeKanePaperGravity", nq = 9, nx = 18, nu = 3, kind = nonlinear, speeds = 18,
     }
     impl super::RobeKanePaperGravity {
         /// The coordinates the equations are first order in (jointly with their rates).
-        pub const FIRST_ORDER_IN: [&'static ::core::primitive::str; 6] = [
+        pub const FIRST_ORDER_IN: [&'static str; 6] = [
             "p1",
             "p2",
             "p3",
@@ -628,23 +470,23 @@ mod __lagrange_robe_kane_paper_gravity {
         /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
         pub fn first_order_parts(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
             #[inline(never)]
             fn part0(
                 this: &super::RobeKanePaperGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 636],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 636],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -902,10 +744,10 @@ mod __lagrange_robe_kane_paper_gravity {
             #[inline(never)]
             fn part1(
                 this: &super::RobeKanePaperGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 636],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 636],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1159,10 +1001,10 @@ mod __lagrange_robe_kane_paper_gravity {
             #[inline(never)]
             fn part2(
                 this: &super::RobeKanePaperGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 636],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 636],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1416,10 +1258,10 @@ mod __lagrange_robe_kane_paper_gravity {
             #[inline(never)]
             fn part3(
                 this: &super::RobeKanePaperGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 636],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 636],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1560,7 +1402,7 @@ mod __lagrange_robe_kane_paper_gravity {
             let radius = u[1];
             let radius_rate = u[2];
             let mut mass_zeroth = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 9,
                 9,
             >>::zeros();
@@ -1599,7 +1441,7 @@ mod __lagrange_robe_kane_paper_gravity {
             mass_zeroth[(8, 6)] = tmp[39];
             mass_zeroth[(8, 8)] = tmp[30];
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 9,
                 9,
             >>::zeros();
@@ -1652,7 +1494,7 @@ mod __lagrange_robe_kane_paper_gravity {
             mass_first[(8, 7)] = tmp[121];
             mass_first[(8, 8)] = tmp[89];
             let mut forcing_zeroth = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 9,
             >>::zeros();
             forcing_zeroth[0] = tmp[157] * tmp[2] + tmp[156] * tmp[2] + tmp[155] * tmp[2]
@@ -1772,7 +1614,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 + tmp[276] * tmp[155] + tmp[328] * tmp[136] + tmp[328] * tmp[133]
                 + tmp[269] * tmp[132] + tmp[327] * tmp[247];
             let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 9,
             >>::zeros();
             forcing_first[0] = tmp[165] * tmp[53] + tmp[178] * tmp[53]
@@ -2170,9 +2012,9 @@ mod __lagrange_robe_kane_paper_gravity {
     }
     impl super::RobeKanePaperGravity {
         /// The generalized speeds.
-        pub const SPEEDS: [&'static ::core::primitive::str; 3] = ["w1", "w2", "w3"];
+        pub const SPEEDS: [&'static str; 3] = ["w1", "w2", "w3"];
         /// The first-order state of [`Self::speed_state_rhs`], in order.
-        pub const SPEED_STATE: [&'static ::core::primitive::str; 18] = [
+        pub const SPEED_STATE: [&'static str; 18] = [
             "p1",
             "p2",
             "p3",
@@ -2195,12 +2037,12 @@ mod __lagrange_robe_kane_paper_gravity {
         /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
         pub fn speed_kinematics(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let psi1 = q[6];
             let psi2 = q[7];
@@ -2216,7 +2058,7 @@ mod __lagrange_robe_kane_paper_gravity {
             let t_591067 = sin_psi2 * omega_orbit_cos_psi1;
             let sin_psi1_omega_orbit = psi1.sin() * omega_orbit;
             let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -2227,7 +2069,7 @@ mod __lagrange_robe_kane_paper_gravity {
             speed_matrix[(2, 0)] = sin_psi2;
             speed_matrix[(2, 2)] = 1f64;
             let mut speed_offset = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 3,
             >>::zeros();
             speed_offset[0] = sin_psi1_omega_orbit * sin_psi3 - t_591067 * cos_psi3;
@@ -2238,11 +2080,11 @@ mod __lagrange_robe_kane_paper_gravity {
         /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
         pub fn speed_rates_at_rest(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 3> {
             let psi1 = q[6];
             let psi2 = q[7];
             let psi3 = q[8];
@@ -2274,7 +2116,7 @@ mod __lagrange_robe_kane_paper_gravity {
             let psi1_dot_cos_psi3 = psi1_dot * cos_psi3;
             let psi1_dot_cos_psi2 = psi1_dot * cos_psi2;
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 3,
             >>::zeros();
             speed_rates[0] = cos_psi1_omega_orbit * psi1_dot_sin_psi3
@@ -2300,25 +2142,16 @@ mod __lagrange_robe_kane_paper_gravity {
         /// motion, and the speeds' rates `W q̈_r + b`.
         pub fn speed_state_rhs(
             &self,
-            t: ::core::primitive::f64,
-            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            y: &::lagrange_runtime::nalgebra::SVector<f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 18>,
             ::lagrange_runtime::Error,
         > {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                9,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                9,
-            >>::zeros();
-            let mut speeds = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
+            let mut speeds = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             q[0] = y[0];
             q[1] = y[1];
             q[2] = y[2];
@@ -2338,27 +2171,24 @@ mod __lagrange_robe_kane_paper_gravity {
             q[7] = y[16];
             q[8] = y[17];
             let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
-            let replaced = ::lagrange_runtime::solve_general(
+            let replaced = ::lagrange_runtime::linear::solve_general(
                 speed_matrix,
                 &(speeds - speed_offset),
             )?;
             q_dot[6] = replaced[0];
             q_dot[7] = replaced[1];
             q_dot[8] = replaced[2];
-            let q_ddot = ::lagrange_runtime::Mechanical::<
+            let q_ddot = ::lagrange_runtime::traits::Mechanical::<
                 9,
                 3,
             >::accelerations(self, t, &q, &q_dot, u)?;
             let speed_rates = speed_matrix
                 * <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
+                    f64,
                     3,
                 >>::from([q_ddot[6], q_ddot[7], q_ddot[8]])
                 + self.speed_rates_at_rest(t, &q, &q_dot, u);
-            let mut y_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                18,
-            >>::zeros();
+            let mut y_dot = <::lagrange_runtime::nalgebra::SVector<f64, 18>>::zeros();
             y_dot[0] = q_dot[0];
             y_dot[1] = q_dot[1];
             y_dot[2] = q_dot[2];
@@ -2380,31 +2210,15 @@ mod __lagrange_robe_kane_paper_gravity {
             ::core::result::Result::Ok(y_dot)
         }
     }
-    impl ::lagrange_runtime::SpeedState<18, 3> for super::RobeKanePaperGravity {
-        fn speed_state_names() -> &'static [&'static ::core::primitive::str] {
-            &Self::SPEED_STATE
-        }
-        fn speed_state_rhs(
-            &self,
-            t: ::core::primitive::f64,
-            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            ::lagrange_runtime::Error,
-        > {
-            super::RobeKanePaperGravity::speed_state_rhs(self, t, y, u)
-        }
-    }
     impl super::RobeKanePaperGravity {
         /// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.
         pub fn generalized_forces(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 9> {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -2502,10 +2316,7 @@ mod __lagrange_robe_kane_paper_gravity {
             let t_2b80ae = (t_8a408b
                 * (sin_psi2_cos_psi2_sin_psi3 * b - sin_psi2_cos_psi2_sin_psi3 * c)
                 + t_ea9f49 * sin_psi2 + t_ccd387 * sin_psi2_c) * t_efb5be;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                9,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
             forcing[0] = t_2c6ff2;
             forcing[1] = -t_6056ec;
             forcing[2] = t_58b559;

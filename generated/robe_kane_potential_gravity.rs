@@ -52,9 +52,9 @@ pub struct RobeKanePotentialGravity {
 mod __lagrange_robe_kane_potential_gravity {
     impl super::RobeKanePotentialGravity {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "68b376eada72a432db394980d97756fb";
+        pub const FINGERPRINT: &'static str = "68b376eada72a432db394980d97756fb";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 9] = [
+        pub const COORDINATES: [&'static str; 9] = [
             "p1",
             "p2",
             "p3",
@@ -66,7 +66,7 @@ mod __lagrange_robe_kane_potential_gravity {
             "psi3",
         ];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 27] = [
+        pub const PARAMETERS: [&'static str; 27] = [
             "m",
             "a",
             "b",
@@ -96,24 +96,21 @@ mod __lagrange_robe_kane_potential_gravity {
             "s66",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 3] = [
-            "omega_orbit",
-            "radius",
-            "radius_rate",
-        ];
+        pub const INPUTS: [&'static str; 3] = ["omega_orbit", "radius", "radius_rate"];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 9;
+        pub const NQ: usize = 9;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 18;
+        pub const NX: usize = 18;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 3;
+        pub const NU: usize = 3;
     }
-    impl ::lagrange_runtime::Mechanical<9, 3> for super::RobeKanePotentialGravity {
+    impl ::lagrange_runtime::traits::Mechanical<9, 3>
+    for super::RobeKanePotentialGravity {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9> {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -212,7 +209,7 @@ mod __lagrange_robe_kane_potential_gravity {
             let t_8d7556 = cos_psi3 * b_th1 + t_ec831e + t_e1e6a9 * p3_cos_psi3
                 - a_th2 * sin_psi3;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 9,
                 9,
             >>::zeros();
@@ -284,13 +281,13 @@ mod __lagrange_robe_kane_potential_gravity {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
             let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
                 .first_order_parts(t, q, q_dot, u);
@@ -298,11 +295,11 @@ mod __lagrange_robe_kane_potential_gravity {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -382,10 +379,10 @@ mod __lagrange_robe_kane_potential_gravity {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             let p1 = q[0];
             let p2 = q[1];
             let p3 = q[2];
@@ -515,28 +512,28 @@ mod __lagrange_robe_kane_potential_gravity {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> f64 {
             0f64
         }
         /// The first-order Taylor expansion of `M⁻¹f` in the deformation:
         /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
         fn accelerations(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
             ::lagrange_runtime::Error,
         > {
             let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self
                 .first_order_parts(t, q, q_dot, u);
-            ::lagrange_runtime::first_order_accelerations(
+            ::lagrange_runtime::linear::first_order_accelerations(
                 mass_zeroth,
                 &mass_first,
                 &forcing_zeroth,
@@ -544,168 +541,15 @@ mod __lagrange_robe_kane_potential_gravity {
             )
         }
     }
-    impl ::lagrange_runtime::StateSpace<18, 3> for super::RobeKanePotentialGravity {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
-    }
-    impl ::lagrange_runtime::Model for super::RobeKanePotentialGravity {
-        fn model_name() -> &'static ::core::primitive::str {
-            "RobeKanePotentialGravity"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["p1", "p2", "p3", "th1", "th2", "th3", "psi1", "psi2", "psi3"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &[
-                "m",
-                "a",
-                "b",
-                "c",
-                "l",
-                "gm",
-                "s11",
-                "s12",
-                "s13",
-                "s14",
-                "s15",
-                "s16",
-                "s22",
-                "s23",
-                "s24",
-                "s25",
-                "s26",
-                "s33",
-                "s34",
-                "s35",
-                "s36",
-                "s44",
-                "s45",
-                "s46",
-                "s55",
-                "s56",
-                "s66",
-            ]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &["omega_orbit", "radius", "radius_rate"]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.m,
-                self.a,
-                self.b,
-                self.c,
-                self.l,
-                self.gm,
-                self.s11,
-                self.s12,
-                self.s13,
-                self.s14,
-                self.s15,
-                self.s16,
-                self.s22,
-                self.s23,
-                self.s24,
-                self.s25,
-                self.s26,
-                self.s33,
-                self.s34,
-                self.s35,
-                self.s36,
-                self.s44,
-                self.s45,
-                self.s46,
-                self.s55,
-                self.s56,
-                self.s66,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 27 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "RobeKanePotentialGravity",
-                            27, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                a: values[1],
-                b: values[2],
-                c: values[3],
-                l: values[4],
-                gm: values[5],
-                s11: values[6],
-                s12: values[7],
-                s13: values[8],
-                s14: values[9],
-                s15: values[10],
-                s16: values[11],
-                s22: values[12],
-                s23: values[13],
-                s24: values[14],
-                s25: values[15],
-                s26: values[16],
-                s33: values[17],
-                s34: values[18],
-                s35: values[19],
-                s36: values[20],
-                s44: values[21],
-                s45: values[22],
-                s46: values[23],
-                s55: values[24],
-                s56: values[25],
-                s66: values[26],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized {
-                model: "RobeKanePotentialGravity",
-                why: "it is declared without an operating point",
-            })
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    9,
-                    18,
-                    3,
-                    Self,
-                >(self, request, progress),
-            )
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::RobeKanePotentialGravity { m, a, b, c, l, gm, s11, s12, s13, s14, s15,
+        s16, s22, s23, s24, s25, s26, s33, s34, s35, s36, s44, s45, s46, s55, s56, s66 },
+        name = "RobeKanePotentialGravity", nq = 9, nx = 18, nu = 3, kind = nonlinear,
+        speeds = 18,
     }
     impl super::RobeKanePotentialGravity {
         /// The coordinates the equations are first order in (jointly with their rates).
-        pub const FIRST_ORDER_IN: [&'static ::core::primitive::str; 6] = [
+        pub const FIRST_ORDER_IN: [&'static str; 6] = [
             "p1",
             "p2",
             "p3",
@@ -717,23 +561,23 @@ mod __lagrange_robe_kane_potential_gravity {
         /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
         pub fn first_order_parts(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 9, 9>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
             #[inline(never)]
             fn part0(
                 this: &super::RobeKanePotentialGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 655],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 655],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -992,10 +836,10 @@ mod __lagrange_robe_kane_potential_gravity {
             #[inline(never)]
             fn part1(
                 this: &super::RobeKanePotentialGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 655],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 655],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1249,10 +1093,10 @@ mod __lagrange_robe_kane_potential_gravity {
             #[inline(never)]
             fn part2(
                 this: &super::RobeKanePotentialGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 655],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 655],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1506,10 +1350,10 @@ mod __lagrange_robe_kane_potential_gravity {
             #[inline(never)]
             fn part3(
                 this: &super::RobeKanePotentialGravity,
-                q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-                u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-                tmp: &mut [::core::primitive::f64; 655],
+                q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+                u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+                tmp: &mut [f64; 655],
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1669,7 +1513,7 @@ mod __lagrange_robe_kane_potential_gravity {
             let radius = u[1];
             let radius_rate = u[2];
             let mut mass_zeroth = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 9,
                 9,
             >>::zeros();
@@ -1709,7 +1553,7 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_zeroth[(8, 6)] = tmp[38];
             mass_zeroth[(8, 8)] = tmp[30];
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 9,
                 9,
             >>::zeros();
@@ -1762,7 +1606,7 @@ mod __lagrange_robe_kane_potential_gravity {
             mass_first[(8, 7)] = tmp[117];
             mass_first[(8, 8)] = tmp[85];
             let mut forcing_zeroth = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 9,
             >>::zeros();
             forcing_zeroth[0] = tmp[154] * tmp[2] + tmp[153] * tmp[2] + tmp[152] * tmp[2]
@@ -1882,7 +1726,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 + tmp[264] * tmp[133] + tmp[264] * tmp[131] + tmp[264] * tmp[128]
                 + tmp[300] * tmp[78];
             let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 9,
             >>::zeros();
             forcing_first[0] = tmp[162] * tmp[50] + tmp[175] * tmp[50]
@@ -2309,9 +2153,9 @@ mod __lagrange_robe_kane_potential_gravity {
     }
     impl super::RobeKanePotentialGravity {
         /// The generalized speeds.
-        pub const SPEEDS: [&'static ::core::primitive::str; 3] = ["w1", "w2", "w3"];
+        pub const SPEEDS: [&'static str; 3] = ["w1", "w2", "w3"];
         /// The first-order state of [`Self::speed_state_rhs`], in order.
-        pub const SPEED_STATE: [&'static ::core::primitive::str; 18] = [
+        pub const SPEED_STATE: [&'static str; 18] = [
             "p1",
             "p2",
             "p3",
@@ -2334,12 +2178,12 @@ mod __lagrange_robe_kane_potential_gravity {
         /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
         pub fn speed_kinematics(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
             let psi1 = q[6];
             let psi2 = q[7];
@@ -2355,7 +2199,7 @@ mod __lagrange_robe_kane_potential_gravity {
             let t_591067 = sin_psi2 * omega_orbit_cos_psi1;
             let sin_psi1_omega_orbit = psi1.sin() * omega_orbit;
             let mut speed_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -2366,7 +2210,7 @@ mod __lagrange_robe_kane_potential_gravity {
             speed_matrix[(2, 0)] = sin_psi2;
             speed_matrix[(2, 2)] = 1f64;
             let mut speed_offset = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 3,
             >>::zeros();
             speed_offset[0] = sin_psi1_omega_orbit * sin_psi3 - t_591067 * cos_psi3;
@@ -2377,11 +2221,11 @@ mod __lagrange_robe_kane_potential_gravity {
         /// `b` of the speeds' rates `u̇ = W q̈_r + b`: `du/dt` at zero accelerations.
         pub fn speed_rates_at_rest(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 9>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 3> {
             let psi1 = q[6];
             let psi2 = q[7];
             let psi3 = q[8];
@@ -2413,7 +2257,7 @@ mod __lagrange_robe_kane_potential_gravity {
             let psi1_dot_cos_psi3 = psi1_dot * cos_psi3;
             let psi1_dot_cos_psi2 = psi1_dot * cos_psi2;
             let mut speed_rates = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 3,
             >>::zeros();
             speed_rates[0] = cos_psi1_omega_orbit * psi1_dot_sin_psi3
@@ -2439,25 +2283,16 @@ mod __lagrange_robe_kane_potential_gravity {
         /// motion, and the speeds' rates `W q̈_r + b`.
         pub fn speed_state_rhs(
             &self,
-            t: ::core::primitive::f64,
-            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
+            t: f64,
+            y: &::lagrange_runtime::nalgebra::SVector<f64, 18>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 18>,
             ::lagrange_runtime::Error,
         > {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                9,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                9,
-            >>::zeros();
-            let mut speeds = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                3,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
+            let mut speeds = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
             q[0] = y[0];
             q[1] = y[1];
             q[2] = y[2];
@@ -2477,27 +2312,24 @@ mod __lagrange_robe_kane_potential_gravity {
             q[7] = y[16];
             q[8] = y[17];
             let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
-            let replaced = ::lagrange_runtime::solve_general(
+            let replaced = ::lagrange_runtime::linear::solve_general(
                 speed_matrix,
                 &(speeds - speed_offset),
             )?;
             q_dot[6] = replaced[0];
             q_dot[7] = replaced[1];
             q_dot[8] = replaced[2];
-            let q_ddot = ::lagrange_runtime::Mechanical::<
+            let q_ddot = ::lagrange_runtime::traits::Mechanical::<
                 9,
                 3,
             >::accelerations(self, t, &q, &q_dot, u)?;
             let speed_rates = speed_matrix
                 * <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
+                    f64,
                     3,
                 >>::from([q_ddot[6], q_ddot[7], q_ddot[8]])
                 + self.speed_rates_at_rest(t, &q, &q_dot, u);
-            let mut y_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                18,
-            >>::zeros();
+            let mut y_dot = <::lagrange_runtime::nalgebra::SVector<f64, 18>>::zeros();
             y_dot[0] = q_dot[0];
             y_dot[1] = q_dot[1];
             y_dot[2] = q_dot[2];
@@ -2517,22 +2349,6 @@ mod __lagrange_robe_kane_potential_gravity {
             y_dot[16] = q_dot[7];
             y_dot[17] = q_dot[8];
             ::core::result::Result::Ok(y_dot)
-        }
-    }
-    impl ::lagrange_runtime::SpeedState<18, 3> for super::RobeKanePotentialGravity {
-        fn speed_state_names() -> &'static [&'static ::core::primitive::str] {
-            &Self::SPEED_STATE
-        }
-        fn speed_state_rhs(
-            &self,
-            t: ::core::primitive::f64,
-            y: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 3>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 18>,
-            ::lagrange_runtime::Error,
-        > {
-            super::RobeKanePotentialGravity::speed_state_rhs(self, t, y, u)
         }
     }
 }

@@ -29,37 +29,26 @@ pub struct RollingDisc {
 mod __lagrange_rolling_disc {
     impl super::RollingDisc {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "462b688920503c25c32ece6a9826bffa";
+        pub const FINGERPRINT: &'static str = "462b688920503c25c32ece6a9826bffa";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 5] = [
-            "x",
-            "y",
-            "psi",
-            "theta",
-            "phi",
-        ];
+        pub const COORDINATES: [&'static str; 5] = ["x", "y", "psi", "theta", "phi"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 4] = [
-            "m",
-            "r",
-            "g",
-            "spin",
-        ];
+        pub const PARAMETERS: [&'static str; 4] = ["m", "r", "g", "spin"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 5;
+        pub const NQ: usize = 5;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 10;
+        pub const NX: usize = 10;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<5, 0> for super::RollingDisc {
+    impl ::lagrange_runtime::traits::Mechanical<5, 0> for super::RollingDisc {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let psi = q[2];
             let theta = q[3];
             let m = self.m;
@@ -77,7 +66,7 @@ mod __lagrange_rolling_disc {
             let t_37f075 = 0.5f64 * m_r_sq;
             let t_219ea5 = t_37f075 * sin_theta;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -101,13 +90,13 @@ mod __lagrange_rolling_disc {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 5>,
         ) {
             let psi = q[2];
             let theta = q[3];
@@ -140,7 +129,7 @@ mod __lagrange_rolling_disc {
             let psi_dot_sq = psi_dot * psi_dot;
             let t_2657c7 = -(0.5f64 * m_r_sq);
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -160,10 +149,7 @@ mod __lagrange_rolling_disc {
             mass_matrix[(3, 3)] = 1.25f64 * m_r_sq;
             mass_matrix[(4, 2)] = t_320111;
             mass_matrix[(4, 4)] = t_37f075;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                5,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
             forcing[0] = sin_theta_m_r_sin_psi * psi_dot_sq
                 + sin_theta_m_r_sin_psi * theta_dot_sq + t_92987a * cos_psi_m_r;
             forcing[1] = -cos_psi_sin_theta_m_r * psi_dot_sq
@@ -177,11 +163,11 @@ mod __lagrange_rolling_disc {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let psi = q[2];
             let theta = q[3];
             let x_dot = q_dot[0];
@@ -213,10 +199,10 @@ mod __lagrange_rolling_disc {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let theta = q[3];
             let m = self.m;
             let r = self.r;
@@ -225,154 +211,68 @@ mod __lagrange_rolling_disc {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             0f64
         }
         /// The constrained accelerations: `M q̈ = f + Cᵀ λ` and `C q̈ = γ` solved together
-        /// (no stabilisation; see `lagrange_runtime::simulate_constrained`).
+        /// (no stabilisation; see `lagrange_runtime::constrained::simulate_constrained`).
         fn accelerations(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 5>,
             ::lagrange_runtime::Error,
         > {
-            ::lagrange_runtime::constrained_accelerations(self, t, q, q_dot, u)
+            ::lagrange_runtime::constrained::constrained_accelerations(
+                    self,
+                    t,
+                    q,
+                    q_dot,
+                    u,
+                )
                 .map(|(q_ddot, _)| q_ddot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<10, 0> for super::RollingDisc {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 10>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 10>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::RollingDisc { m, r, g, spin }, name = "RollingDisc", nq = 5, nx = 10, nu =
+        0, kind = constrained(2),
     }
-    impl ::lagrange_runtime::Model for super::RollingDisc {
-        fn model_name() -> &'static ::core::primitive::str {
-            "RollingDisc"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["x", "y", "psi", "theta", "phi"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m", "r", "g", "spin"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m, self.r, self.g, self.spin])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 4 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "RollingDisc", 4, values
-                            .len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                r: values[1],
-                g: values[2],
-                spin: values[3],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of_constrained::<5, 2, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            <Self as ::lagrange_runtime::Constrained<
-                5,
-                2,
-                0,
-            >>::constrained_operating_point(self)
-                .map(::lagrange_runtime::state_and_inputs)
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_constrained_model::<
-                    5,
-                    2,
-                    0,
-                    10,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Constrained<5, 2, 0> for super::RollingDisc {
-        const CONSTRAINTS: [&'static ::core::primitive::str; 2] = [
-            "no_slip_x",
-            "no_slip_y",
-        ];
-        const HOLONOMIC: ::core::primitive::usize = 0;
-        const COORDINATE_NAMES: [&'static ::core::primitive::str; 5] = Self::COORDINATES;
-        const DEPENDENT_COORDINATES: &'static [::core::primitive::usize] = &[];
-        const DEPENDENT_RATES: &'static [::core::primitive::usize] = &[];
+    impl ::lagrange_runtime::traits::Constrained<5, 2, 0> for super::RollingDisc {
+        const CONSTRAINTS: [&'static str; 2] = ["no_slip_x", "no_slip_y"];
+        const HOLONOMIC: usize = 0;
+        const COORDINATE_NAMES: [&'static str; 5] = Self::COORDINATES;
+        const DEPENDENT_COORDINATES: &'static [usize] = &[];
+        const DEPENDENT_RATES: &'static [usize] = &[];
         fn holonomic_residuals(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 2> {
             let mut constraint_residuals = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 2,
             >>::zeros();
             constraint_residuals
         }
         fn constraint_rows(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 5>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 5>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let psi = q[2];
             let r = self.r;
             let mut constraint_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 5,
             >>::zeros();
@@ -381,24 +281,24 @@ mod __lagrange_rolling_disc {
             constraint_matrix[(1, 1)] = 1f64;
             constraint_matrix[(1, 4)] = -r * psi.sin();
             let mut constraint_bias = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 2,
             >>::zeros();
             (constraint_matrix, constraint_bias)
         }
         fn constraint_acceleration(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-        ) -> ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+        ) -> ::lagrange_runtime::nalgebra::SVector<f64, 2> {
             let psi = q[2];
             let psi_dot = q_dot[2];
             let phi_dot = q_dot[4];
             let r = self.r;
             let phi_dot_r_psi_dot = phi_dot * (r * psi_dot);
             let mut constraint_acceleration = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
+                f64,
                 2,
             >>::zeros();
             constraint_acceleration[0] = -phi_dot_r_psi_dot * psi.sin();
@@ -407,11 +307,11 @@ mod __lagrange_rolling_disc {
         }
         fn constrained_jacobians(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::lagrange_runtime::ConstrainedJacobians<5, 2, 0> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> ::lagrange_runtime::traits::ConstrainedJacobians<5, 2, 0> {
             let psi = q[2];
             let theta = q[3];
             let psi_dot = q_dot[2];
@@ -459,7 +359,7 @@ mod __lagrange_rolling_disc {
             let cos_psi_r_phi_dot = cos_psi * r_phi_dot;
             let r_psi_dot = r * psi_dot;
             let mut forcing_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -481,7 +381,7 @@ mod __lagrange_rolling_disc {
                 - 1.25f64 * psi_dot_sq_m_r_sq * sin_theta_sq;
             forcing_by_coordinates[(4, 3)] = t_17a0ed * psi_dot;
             let mut forcing_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -501,26 +401,26 @@ mod __lagrange_rolling_disc {
             forcing_by_rates[(4, 2)] = t_50bc62;
             forcing_by_rates[(4, 3)] = t_2657c7 * omega_plane;
             let mut forcing_by_inputs = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 0,
             >>::zeros();
             let mut velocity_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 5,
             >>::zeros();
             velocity_by_coordinates[(0, 2)] = r_phi_dot_sin_psi;
             velocity_by_coordinates[(1, 2)] = -cos_psi_r_phi_dot;
             let mut acceleration_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 5,
             >>::zeros();
             acceleration_by_coordinates[(0, 2)] = -cos_psi_r_phi_dot * psi_dot;
             acceleration_by_coordinates[(1, 2)] = -r_phi_dot_sin_psi * psi_dot;
             let mut acceleration_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 5,
             >>::zeros();
@@ -528,7 +428,7 @@ mod __lagrange_rolling_disc {
             acceleration_by_rates[(0, 4)] = -r_psi_dot * sin_psi;
             acceleration_by_rates[(1, 2)] = cos_psi_r_phi_dot;
             acceleration_by_rates[(1, 4)] = cos_psi * r_psi_dot;
-            ::lagrange_runtime::ConstrainedJacobians {
+            ::lagrange_runtime::traits::ConstrainedJacobians {
                 forcing_by_coordinates,
                 forcing_by_rates,
                 forcing_by_inputs,
@@ -539,19 +439,19 @@ mod __lagrange_rolling_disc {
         }
         fn constraint_hessians(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-        ) -> [::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 5, 5>; 2] {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+        ) -> [::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>; 2] {
             let psi = q[2];
             let r = self.r;
             let mut constraint_hessian0 = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
             constraint_hessian0[(4, 2)] = r * psi.sin();
             let mut constraint_hessian1 = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 5,
                 5,
             >>::zeros();
@@ -562,28 +462,19 @@ mod __lagrange_rolling_disc {
             &self,
         ) -> ::core::option::Option<
             (
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 5>,
-                ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 5>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 5>,
+                ::lagrange_runtime::nalgebra::SVector<f64, 0>,
             ),
         > {
             {
                 let r = self.r;
                 let spin = self.spin;
-                let mut q = <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
-                    5,
-                >>::zeros();
-                let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
-                    5,
-                >>::zeros();
+                let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
+                let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
                 q_dot[0] = r * spin;
                 q_dot[4] = spin;
-                let mut u = <::lagrange_runtime::nalgebra::SVector<
-                    ::core::primitive::f64,
-                    0,
-                >>::zeros();
+                let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
                 ::core::option::Option::Some((q, q_dot, u))
             }
         }

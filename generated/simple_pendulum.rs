@@ -27,35 +27,30 @@ pub struct SimplePendulum {
 mod __lagrange_simple_pendulum {
     impl super::SimplePendulum {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "3fe8f6896e290d8d5a6afadd55721aa8";
+        pub const FINGERPRINT: &'static str = "3fe8f6896e290d8d5a6afadd55721aa8";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        pub const COORDINATES: [&'static str; 1] = ["theta"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 4] = [
-            "m",
-            "l",
-            "g",
-            "c",
-        ];
+        pub const PARAMETERS: [&'static str; 4] = ["m", "l", "g", "c"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 1] = ["torque"];
+        pub const INPUTS: [&'static str; 1] = ["torque"];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 1;
+        pub const NQ: usize = 1;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 2;
+        pub const NX: usize = 2;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 1;
+        pub const NU: usize = 1;
     }
-    impl ::lagrange_runtime::Mechanical<1, 1> for super::SimplePendulum {
+    impl ::lagrange_runtime::traits::Mechanical<1, 1> for super::SimplePendulum {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let m = self.m;
             let l = self.l;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
@@ -64,13 +59,13 @@ mod __lagrange_simple_pendulum {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
             let theta = q[0];
             let theta_dot = q_dot[0];
@@ -80,25 +75,22 @@ mod __lagrange_simple_pendulum {
             let c = self.c;
             let torque = u[0];
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             mass_matrix[(0, 0)] = m * (l * l);
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             forcing[0] = torque - m * l * g * theta.sin() - c * theta_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> f64 {
             let theta_dot = q_dot[0];
             let m = self.m;
             let l = self.l;
@@ -106,10 +98,10 @@ mod __lagrange_simple_pendulum {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> f64 {
             let theta = q[0];
             let m = self.m;
             let l = self.l;
@@ -119,180 +111,64 @@ mod __lagrange_simple_pendulum {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> f64 {
             let theta_dot = q_dot[0];
             let c = self.c;
             0.5f64 * c * (theta_dot * theta_dot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<2, 1> for super::SimplePendulum {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::SimplePendulum { m, l, g, c }, name = "SimplePendulum", nq = 1, nx = 2, nu
+        = 1, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::SimplePendulum {
-        fn model_name() -> &'static ::core::primitive::str {
-            "SimplePendulum"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["theta"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m", "l", "g", "c"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &["torque"]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m, self.l, self.g, self.c])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 4 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "SimplePendulum", 4, values
-                            .len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                l: values[1],
-                g: values[2],
-                c: values[3],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<1, 2, 1, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        1,
-                        2,
-                        1,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    1,
-                    2,
-                    1,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<1, 2, 1> for super::SimplePendulum {
+    impl ::lagrange_runtime::traits::Linearized<1, 2, 1> for super::SimplePendulum {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) {
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                1,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 1>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let m = self.m;
             let l = self.l;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                1,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>>::zeros();
             mass[(0, 0)] = m * (l * l);
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let c = self.c;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             damping[(0, 0)] = c;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let m = self.m;
             let l = self.l;
             let g = self.g;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 1,
                 1,
             >>::zeros();
             stiffness[(0, 0)] = m * l * g;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 1, 1> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                1,
-                1,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>>::zeros();
             input[(0, 0)] = 1f64;
             input
         }

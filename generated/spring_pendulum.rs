@@ -30,36 +30,30 @@ pub struct SpringPendulum {
 mod __lagrange_spring_pendulum {
     impl super::SpringPendulum {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "21c219db61067eb5051fd7a8c6fb641c";
+        pub const FINGERPRINT: &'static str = "21c219db61067eb5051fd7a8c6fb641c";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 2] = ["r", "phi"];
+        pub const COORDINATES: [&'static str; 2] = ["r", "phi"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 5] = [
-            "m",
-            "k",
-            "l0",
-            "g",
-            "c",
-        ];
+        pub const PARAMETERS: [&'static str; 5] = ["m", "k", "l0", "g", "c"];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 2;
+        pub const NQ: usize = 2;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 4;
+        pub const NX: usize = 4;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<2, 0> for super::SpringPendulum {
+    impl ::lagrange_runtime::traits::Mechanical<2, 0> for super::SpringPendulum {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let r = q[0];
             let m = self.m;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -69,13 +63,13 @@ mod __lagrange_spring_pendulum {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
         ) {
             let r = q[0];
             let phi = q[1];
@@ -88,16 +82,13 @@ mod __lagrange_spring_pendulum {
             let c = self.c;
             let m_r = m * r;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             mass_matrix[(0, 0)] = m;
             mass_matrix[(1, 1)] = m * (r * r);
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             forcing[0] = phi.cos() * m * g + m_r * (phi_dot * phi_dot) + k * l0 - k * r
                 - c * r_dot;
             forcing[1] = -m_r * g * phi.sin() - 2f64 * m_r * r_dot * phi_dot;
@@ -105,11 +96,11 @@ mod __lagrange_spring_pendulum {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let r = q[0];
             let r_dot = q_dot[0];
             let phi_dot = q_dot[1];
@@ -118,10 +109,10 @@ mod __lagrange_spring_pendulum {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let r = q[0];
             let phi = q[1];
             let m = self.m;
@@ -132,177 +123,66 @@ mod __lagrange_spring_pendulum {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let r_dot = q_dot[0];
             let c = self.c;
             0.5f64 * c * (r_dot * r_dot)
         }
     }
-    impl ::lagrange_runtime::StateSpace<4, 0> for super::SpringPendulum {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::SpringPendulum { m, k, l0, g, c }, name = "SpringPendulum", nq = 2, nx =
+        4, nu = 0, kind = linearized,
     }
-    impl ::lagrange_runtime::Model for super::SpringPendulum {
-        fn model_name() -> &'static ::core::primitive::str {
-            "SpringPendulum"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["r", "phi"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &["m", "k", "l0", "g", "c"]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([self.m, self.k, self.l0, self.g, self.c])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 5 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}", "SpringPendulum", 5, values
-                            .len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                m: values[0],
-                k: values[1],
-                l0: values[2],
-                g: values[3],
-                c: values[4],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<2, 4, 0, Self>(self)
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        2,
-                        4,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    2,
-                    4,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<2, 4, 0> for super::SpringPendulum {
+    impl ::lagrange_runtime::traits::Linearized<2, 4, 0> for super::SpringPendulum {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 2>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
             let m = self.m;
             let k = self.k;
             let l0 = self.l0;
             let g = self.g;
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
             q[0] = l0 + m * g / k;
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                2,
-            >>::zeros();
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 2>>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let k = self.k;
             let l0 = self.l0;
             let g = self.g;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                2,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>>::zeros();
             mass[(0, 0)] = m;
             mass[(1, 1)] = m * (l0 * l0) + m.powi(3) * (g * g) / (k * k)
                 + 2f64 * (m * m) * l0 * g / k;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let c = self.c;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
             damping[(0, 0)] = c;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 2> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let k = self.k;
             let l0 = self.l0;
             let g = self.g;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 2,
                 2,
             >>::zeros();
@@ -310,14 +190,8 @@ mod __lagrange_spring_pendulum {
             stiffness[(1, 1)] = m * l0 * g + m * m * (g * g) / k;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 2, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                2,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0>>::zeros();
             input
         }
     }

@@ -50,16 +50,11 @@ pub struct StationCableCounterweight {
 mod __lagrange_station_cable_counterweight {
     impl super::StationCableCounterweight {
         /// The fingerprint of the model this code was generated from.
-        pub const FINGERPRINT: &'static ::core::primitive::str = "b6b59f915cc51efa3bcc751785d61d89";
+        pub const FINGERPRINT: &'static str = "b6b59f915cc51efa3bcc751785d61d89";
         /// The generalized coordinates, in state order.
-        pub const COORDINATES: [&'static ::core::primitive::str; 4] = [
-            "l",
-            "theta",
-            "phi1",
-            "phi2",
-        ];
+        pub const COORDINATES: [&'static str; 4] = ["l", "theta", "phi1", "phi2"];
         /// The parameters, in declaration order.
-        pub const PARAMETERS: [&'static ::core::primitive::str; 15] = [
+        pub const PARAMETERS: [&'static str; 15] = [
             "omega",
             "s",
             "m1",
@@ -77,20 +72,21 @@ mod __lagrange_station_cable_counterweight {
             "k3",
         ];
         /// The inputs, in order.
-        pub const INPUTS: [&'static ::core::primitive::str; 0] = [];
+        pub const INPUTS: [&'static str; 0] = [];
         /// The number of generalized coordinates.
-        pub const NQ: ::core::primitive::usize = 4;
+        pub const NQ: usize = 4;
         /// The number of states, `2 NQ`.
-        pub const NX: ::core::primitive::usize = 8;
+        pub const NX: usize = 8;
         /// The number of inputs.
-        pub const NU: ::core::primitive::usize = 0;
+        pub const NU: usize = 0;
     }
-    impl ::lagrange_runtime::Mechanical<4, 0> for super::StationCableCounterweight {
+    impl ::lagrange_runtime::traits::Mechanical<4, 0>
+    for super::StationCableCounterweight {
         fn mass_matrix(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+        ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
             let l = q[0];
             let phi1 = q[2];
             let phi2 = q[3];
@@ -122,7 +118,7 @@ mod __lagrange_station_cable_counterweight {
             let mu_rho2_sq_plus_i2 = mu * rho2_sq + i2;
             let t_2a861e = t_d7145a + cos_phi2_mu_rho2 * l + mu_rho2_sq_plus_i2;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 4,
                 4,
             >>::zeros();
@@ -147,13 +143,13 @@ mod __lagrange_station_cable_counterweight {
         }
         fn mass_matrix_and_forcing(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 4>,
         ) {
             let l = q[0];
             let phi1 = q[2];
@@ -229,7 +225,7 @@ mod __lagrange_station_cable_counterweight {
             let t_8824d9 = t_1ce077 * theta_dot_sq;
             let t_270c8c = t_1ce077 * omega_sq;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 4,
                 4,
             >>::zeros();
@@ -250,10 +246,7 @@ mod __lagrange_station_cable_counterweight {
             mass_matrix[(3, 1)] = t_f8be99;
             mass_matrix[(3, 2)] = t_49e072;
             mass_matrix[(3, 3)] = mu_rho2_sq_plus_i2;
-            let mut forcing = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                4,
-            >>::zeros();
+            let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 4>>::zeros();
             forcing[0] = cos_phi1_mu_rho1 * omega_sq + cos_phi1_mu_rho1 * theta_dot_sq
                 + cos_phi1_mu_rho1 * phi1_dot_sq + cos_phi2_mu_rho2 * omega_sq
                 + cos_phi2_mu_rho2 * theta_dot_sq + cos_phi2_mu_rho2 * phi2_dot_sq
@@ -280,11 +273,11 @@ mod __lagrange_station_cable_counterweight {
         }
         fn kinetic_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let l = q[0];
             let phi1 = q[2];
             let phi2 = q[3];
@@ -315,10 +308,10 @@ mod __lagrange_station_cable_counterweight {
         }
         fn potential_energy(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let l = q[0];
             let phi1 = q[2];
             let phi2 = q[3];
@@ -331,11 +324,11 @@ mod __lagrange_station_cable_counterweight {
         }
         fn dissipation(
             &self,
-            t: ::core::primitive::f64,
-            q: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            q_dot: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::primitive::f64 {
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+        ) -> f64 {
             let l_dot = q_dot[0];
             let phi1_dot = q_dot[2];
             let phi2_dot = q_dot[3];
@@ -347,246 +340,20 @@ mod __lagrange_station_cable_counterweight {
                     + k3 * (l_dot * l_dot))
         }
     }
-    impl ::lagrange_runtime::StateSpace<8, 0> for super::StationCableCounterweight {
-        fn rhs(
-            &self,
-            t: ::core::primitive::f64,
-            x: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 8>,
-            u: &::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 8>,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::second_order_rhs(self, t, x, u)
-        }
+    ::lagrange_runtime::__private::impl_model! {
+        super::StationCableCounterweight { omega, s, m1, m2, rho1, rho2, i1, i2, k, l0,
+        c1, c2, k1, k2, k3 }, name = "StationCableCounterweight", nq = 4, nx = 8, nu = 0,
+        kind = linearized[unknowns, groups, coefficients, time_scale, analysed, reduced,
+        characteristic_polynomial],
     }
-    impl ::lagrange_runtime::Model for super::StationCableCounterweight {
-        fn model_name() -> &'static ::core::primitive::str {
-            "StationCableCounterweight"
-        }
-        fn coordinate_names() -> &'static [&'static ::core::primitive::str] {
-            &["l", "theta", "phi1", "phi2"]
-        }
-        fn parameter_names() -> &'static [&'static ::core::primitive::str] {
-            &[
-                "omega",
-                "s",
-                "m1",
-                "m2",
-                "rho1",
-                "rho2",
-                "i1",
-                "i2",
-                "k",
-                "l0",
-                "c1",
-                "c2",
-                "k1",
-                "k2",
-                "k3",
-            ]
-        }
-        fn input_names() -> &'static [&'static ::core::primitive::str] {
-            &[]
-        }
-        fn parameter_values(&self) -> ::std::vec::Vec<::core::primitive::f64> {
-            ::std::vec::Vec::from([
-                self.omega,
-                self.s,
-                self.m1,
-                self.m2,
-                self.rho1,
-                self.rho2,
-                self.i1,
-                self.i2,
-                self.k,
-                self.l0,
-                self.c1,
-                self.c2,
-                self.k1,
-                self.k2,
-                self.k3,
-            ])
-        }
-        fn from_parameter_values(
-            values: &[::core::primitive::f64],
-        ) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-            if values.len() != 15 {
-                return ::core::result::Result::Err(
-                    ::lagrange_runtime::Error::InvalidArgument(
-                        ::std::format!(
-                            "`{}` has {} parameters, not {}",
-                            "StationCableCounterweight", 15, values.len()
-                        ),
-                    ),
-                );
-            }
-            ::core::result::Result::Ok(Self {
-                omega: values[0],
-                s: values[1],
-                m1: values[2],
-                m2: values[3],
-                rho1: values[4],
-                rho2: values[5],
-                i1: values[6],
-                i2: values[7],
-                k: values[8],
-                l0: values[9],
-                c1: values[10],
-                c2: values[11],
-                k1: values[12],
-                k2: values[13],
-                k3: values[14],
-            })
-        }
-        fn linear_system(
-            &self,
-        ) -> ::core::result::Result<
-            ::lagrange_runtime::LinearSystem,
-            ::lagrange_runtime::Error,
-        > {
-            ::lagrange_runtime::LinearSystem::of::<4, 8, 0, Self>(self)
-        }
-        fn unknowns(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &Self::UNKNOWNS,
-                &[
-                    "-(omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0 + 2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2)/(omega^2*m1*m2 + s^2*m1*m2 + 2*omega*s*m1*m2 - m1*k - m2*k)",
-                ],
-                &Self::unknowns(self),
-            )
-        }
-        fn groups(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &Self::GROUPS,
-                &[
-                    "i1/(mu*l_eq^2)",
-                    "i2/(mu*l_eq^2)",
-                    "rho1/l_eq",
-                    "rho2/l_eq",
-                    "omega/s + 1",
-                    "k/(mu*s^2)",
-                    "k3/(mu*s)",
-                    "k1/(mu*l_eq^2*s)",
-                    "k2/(mu*l_eq^2*s)",
-                    "c1/(mu*l_eq^2*s^2)",
-                    "c2/(mu*l_eq^2*s^2)",
-                    "rho1_bar + rho2_bar + 1",
-                ],
-                &Self::groups(self),
-            )
-        }
-        fn coefficients(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &Self::COEFFICIENTS,
-                &[
-                    "i1_bar + i2_bar + l_bar^2",
-                    "i1_bar + rho1_bar*l_bar",
-                    "i2_bar + rho2_bar*l_bar",
-                    "2*gamma*l_bar",
-                    "k3_bar",
-                    "-gamma^2",
-                    "i1_bar + rho1_bar^2",
-                    "k1_bar",
-                    "rho1_bar*rho2_bar*gamma^2 + rho1_bar*gamma^2 + c1_bar",
-                    "i1_bar + rho1_bar*l_bar",
-                    "2*rho1_bar*gamma",
-                    "rho1_bar*rho2_bar",
-                    "i2_bar + rho2_bar^2",
-                    "k2_bar",
-                    "rho1_bar*rho2_bar*gamma^2 + rho2_bar*gamma^2 + c2_bar",
-                    "i2_bar + rho2_bar*l_bar",
-                    "2*rho2_bar*gamma",
-                    "k_bar",
-                ],
-                &Self::coefficients(self),
-            )
-        }
-        fn time_scale(&self) -> ::core::primitive::f64 {
-            Self::time_scale(self)
-        }
-        fn analysed_linear(
-            &self,
-        ) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::SecondOrderSystem::new(
-                    &Self::COORDINATES,
-                    Self::analysed_linear(self),
-                ),
-            )
-        }
-        fn reduced_linear(
-            &self,
-        ) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::SecondOrderSystem::new(
-                    &Self::REDUCED_COORDINATES,
-                    Self::reduced_linear(self),
-                ),
-            )
-        }
-        fn characteristic_polynomial(
-            &self,
-        ) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-            ::lagrange_runtime::named(
-                &[
-                    "lambda^0",
-                    "lambda^1",
-                    "lambda^2",
-                    "lambda^3",
-                    "lambda^4",
-                    "lambda^5",
-                    "lambda^6",
-                ],
-                &Self::CHARACTERISTIC_POLYNOMIAL,
-                &Self::characteristic_polynomial(self),
-            )
-        }
-        fn operating_state(
-            &self,
-        ) -> ::core::option::Option<
-            (
-                ::std::vec::Vec<::core::primitive::f64>,
-                ::std::vec::Vec<::core::primitive::f64>,
-            ),
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::state_and_inputs(
-                    <Self as ::lagrange_runtime::Linearized<
-                        4,
-                        8,
-                        0,
-                    >>::operating_point(self),
-                ),
-            )
-        }
-        fn simulate(
-            &self,
-            request: &::lagrange_runtime::SimulationRequest,
-            progress: &mut dyn ::core::ops::FnMut(::core::primitive::f64),
-        ) -> ::core::option::Option<
-            ::core::result::Result<
-                ::lagrange_runtime::Simulation,
-                ::lagrange_runtime::Error,
-            >,
-        > {
-            ::core::option::Option::Some(
-                ::lagrange_runtime::simulate_mechanical::<
-                    4,
-                    8,
-                    0,
-                    Self,
-                >(self, request, progress),
-            )
-        }
-    }
-    impl ::lagrange_runtime::Linearized<4, 8, 0> for super::StationCableCounterweight {
+    impl ::lagrange_runtime::traits::Linearized<4, 8, 0>
+    for super::StationCableCounterweight {
         fn operating_point(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 4>,
-            ::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, 0>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            ::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) {
             let omega = self.omega;
             let s = self.s;
@@ -602,28 +369,17 @@ mod __lagrange_station_cable_counterweight {
             let m1_k = m1 * k;
             let s_sq_m1_m2 = s * s * m1_m2;
             let omega_sq_m1_m2 = omega * omega * m1_m2;
-            let mut q = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                4,
-            >>::zeros();
+            let mut q = <::lagrange_runtime::nalgebra::SVector<f64, 4>>::zeros();
             q[0] = -(omega_sq_m1_m2 * rho1 + omega_sq_m1_m2 * rho2 + s_sq_m1_m2 * rho1
                 + s_sq_m1_m2 * rho2 + m1_k * l0 + m2_k * l0 + omega_2_s_m1_m2 * rho1
                 + omega_2_s_m1_m2 * rho2)
                 / (omega_sq_m1_m2 + s_sq_m1_m2 + omega_2_s_m1_m2 - m1_k - m2_k);
-            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                4,
-            >>::zeros();
+            let mut q_dot = <::lagrange_runtime::nalgebra::SVector<f64, 4>>::zeros();
             q_dot[1] = s;
-            let mut u = <::lagrange_runtime::nalgebra::SVector<
-                ::core::primitive::f64,
-                0,
-            >>::zeros();
+            let mut u = <::lagrange_runtime::nalgebra::SVector<f64, 0>>::zeros();
             (q, q_dot, u)
         }
-        fn linear_mass(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+        fn linear_mass(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
             let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
@@ -653,11 +409,7 @@ mod __lagrange_station_cable_counterweight {
             let mu_rho1_sq_plus_i1 = mu * (rho1 * rho1) + i1;
             let t_da7485 = -mu_rho1 * t_d19dc3 + mu_rho1_rho2 + mu_rho1_sq_plus_i1;
             let t_a3fcd9 = -mu_rho2 * t_d19dc3 + mu_rho1_rho2 + mu_rho2_sq_plus_i2;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                4,
-                4,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>>::zeros();
             mass[(0, 0)] = mu;
             mass[(1, 1)] = mu * (-t_d19dc3 * (-t_d19dc3)) + mu_rho1_sq_plus_i1
                 + mu_rho2_sq_plus_i2 + t_c7d28a * mu_rho1 + t_c7d28a * mu_rho2
@@ -672,9 +424,7 @@ mod __lagrange_station_cable_counterweight {
             mass[(3, 3)] = mu_rho2_sq_plus_i2;
             mass
         }
-        fn linear_damping(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+        fn linear_damping(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
             let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
@@ -707,7 +457,7 @@ mod __lagrange_station_cable_counterweight {
             let t_17186a = mu_2_omega * rho2 + mu_2_s * rho2;
             let t_0e7a90 = mu_2_omega * rho1 + mu_2_s * rho1;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 4,
                 4,
             >>::zeros();
@@ -724,9 +474,7 @@ mod __lagrange_station_cable_counterweight {
             damping[(3, 3)] = k2;
             damping
         }
-        fn linear_stiffness(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4> {
+        fn linear_stiffness(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
             let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
@@ -764,7 +512,7 @@ mod __lagrange_station_cable_counterweight {
                 + t_96f46c * rho2_rho1_mu;
             let t_76348e = rho2 * mu * t_21fecc;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 4,
                 4,
             >>::zeros();
@@ -777,22 +525,20 @@ mod __lagrange_station_cable_counterweight {
                 + t_96f46c * t_76348e;
             stiffness
         }
-        fn linear_input(
-            &self,
-        ) -> ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 0> {
-            let mut input = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                4,
-                0,
-            >>::zeros();
+        fn linear_input(&self) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 0> {
+            let mut input = <::lagrange_runtime::nalgebra::SMatrix<f64, 4, 0>>::zeros();
             input
         }
     }
     impl super::StationCableCounterweight {
         /// The operating point's unknowns, solved from the equations of motion: `l_eq = -(omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0 + 2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2)/(omega^2*m1*m2 + s^2*m1*m2 + 2*omega*s*m1*m2 - m1*k - m2*k)`.
-        pub const UNKNOWNS: [&'static ::core::primitive::str; 1] = ["l_eq"];
+        pub const UNKNOWNS: [&'static str; 1] = ["l_eq"];
+        /// Their values as the derivation solved them.
+        pub const UNKNOWN_EXPRESSIONS: [&'static str; 1] = [
+            "-(omega^2*m1*m2*rho1 + omega^2*m1*m2*rho2 + s^2*m1*m2*rho1 + s^2*m1*m2*rho2 + m1*k*l0 + m2*k*l0 + 2*omega*s*m1*m2*rho1 + 2*omega*s*m1*m2*rho2)/(omega^2*m1*m2 + s^2*m1*m2 + 2*omega*s*m1*m2 - m1*k - m2*k)",
+        ];
         /// The values of [`Self::UNKNOWNS`].
-        pub fn unknowns(&self) -> [::core::primitive::f64; 1] {
+        pub fn unknowns(&self) -> [f64; 1] {
             let omega = self.omega;
             let s = self.s;
             let m1 = self.m1;
@@ -815,9 +561,9 @@ mod __lagrange_station_cable_counterweight {
             ]
         }
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
-        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; 1] = ["theta"];
+        pub const CYCLIC_COORDINATES: [&'static str; 1] = ["theta"];
         /// The named groups.
-        pub const GROUPS: [&'static ::core::primitive::str; 12] = [
+        pub const GROUPS: [&'static str; 12] = [
             "i1_bar",
             "i2_bar",
             "rho1_bar",
@@ -832,7 +578,7 @@ mod __lagrange_station_cable_counterweight {
             "l_bar",
         ];
         /// Their definitions.
-        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; 12] = [
+        pub const GROUP_EXPRESSIONS: [&'static str; 12] = [
             "i1/(mu*l_eq^2)",
             "i2/(mu*l_eq^2)",
             "rho1/l_eq",
@@ -847,7 +593,7 @@ mod __lagrange_station_cable_counterweight {
             "rho1_bar + rho2_bar + 1",
         ];
         /// Their values.
-        pub fn groups(&self) -> [::core::primitive::f64; 12] {
+        pub fn groups(&self) -> [f64; 12] {
             let l_eq = {
                 let omega = self.omega;
                 let s = self.s;
@@ -960,7 +706,7 @@ mod __lagrange_station_cable_counterweight {
             ]
         }
         /// The named coefficients.
-        pub const COEFFICIENTS: [&'static ::core::primitive::str; 18] = [
+        pub const COEFFICIENTS: [&'static str; 18] = [
             "a1",
             "a2",
             "a3",
@@ -981,7 +727,7 @@ mod __lagrange_station_cable_counterweight {
             "a18",
         ];
         /// Their places in the linear equations, as the model names them.
-        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; 18] = [
+        pub const COEFFICIENT_PLACES: [&'static str; 18] = [
             "mass(theta, theta)",
             "mass(theta, phi1)",
             "mass(theta, phi2)",
@@ -1002,7 +748,7 @@ mod __lagrange_station_cable_counterweight {
             "stiffness(l, l) - a6",
         ];
         /// Their derived values, in the groups.
-        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; 18] = [
+        pub const COEFFICIENT_EXPRESSIONS: [&'static str; 18] = [
             "i1_bar + i2_bar + l_bar^2",
             "i1_bar + rho1_bar*l_bar",
             "i2_bar + rho2_bar*l_bar",
@@ -1023,7 +769,7 @@ mod __lagrange_station_cable_counterweight {
             "k_bar",
         ];
         /// Their values.
-        pub fn coefficients(&self) -> [::core::primitive::f64; 18] {
+        pub fn coefficients(&self) -> [f64; 18] {
             let l_eq = {
                 let omega = self.omega;
                 let s = self.s;
@@ -1148,7 +894,7 @@ mod __lagrange_station_cable_counterweight {
             ]
         }
         /// Seconds (model time units) per unit of the analysed time τ.
-        pub fn time_scale(&self) -> ::core::primitive::f64 {
+        pub fn time_scale(&self) -> f64 {
             let l_eq = {
                 let omega = self.omega;
                 let s = self.s;
@@ -1252,9 +998,9 @@ mod __lagrange_station_cable_counterweight {
         pub fn analysed_linear(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
         ) {
             let l_eq = {
                 let omega = self.omega;
@@ -1360,11 +1106,7 @@ mod __lagrange_station_cable_counterweight {
             let gamma_sq = gamma * gamma;
             let rho1_bar_rho2_bar_gamma_sq = rho1_bar_rho2_bar * gamma_sq;
             let t_9b478b = -rho1_bar_rho2_bar_gamma_sq;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                4,
-                4,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>>::zeros();
             mass[(0, 0)] = 1f64;
             mass[(1, 1)] = i1_bar + i2_bar + l_bar * l_bar;
             mass[(1, 2)] = i1_bar_plus_rho1_bar_l_bar;
@@ -1376,7 +1118,7 @@ mod __lagrange_station_cable_counterweight {
             mass[(3, 2)] = rho1_bar_rho2_bar;
             mass[(3, 3)] = i2_bar + rho2_bar * rho2_bar;
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 4,
                 4,
             >>::zeros();
@@ -1390,7 +1132,7 @@ mod __lagrange_station_cable_counterweight {
             damping[(3, 0)] = _2_gamma_ * rho2_bar;
             damping[(3, 3)] = k2_bar;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 4,
                 4,
             >>::zeros();
@@ -1407,9 +1149,9 @@ mod __lagrange_station_cable_counterweight {
         pub fn reduced_linear(
             &self,
         ) -> (
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
-            ::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
         ) {
             let l_eq = {
                 let omega = self.omega;
@@ -1529,11 +1271,7 @@ mod __lagrange_station_cable_counterweight {
             let gamma_sq = gamma * gamma;
             let rho1_bar_rho2_bar_gamma_sq = rho1_bar_rho2_bar * gamma_sq;
             let t_9b478b = -rho1_bar_rho2_bar_gamma_sq;
-            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
-                3,
-                3,
-            >>::zeros();
+            let mut mass = <::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>>::zeros();
             mass[(0, 0)] = 1f64;
             mass[(1, 1)] = (i1_bar_i2_bar + i1_bar * rho1_bar_sq + i1_bar * l_bar_sq
                 + i2_bar * rho1_bar_sq - 2f64 * i1_bar_l_bar * rho1_bar)
@@ -1544,7 +1282,7 @@ mod __lagrange_station_cable_counterweight {
                 + i2_bar * l_bar_sq - 2f64 * i2_bar_l_bar * rho2_bar)
                 / (i1_bar + i2_bar + l_bar_sq);
             let mut damping = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1556,7 +1294,7 @@ mod __lagrange_station_cable_counterweight {
             damping[(2, 0)] = t_d96429 * t_c69163;
             damping[(2, 2)] = k2_bar;
             let mut stiffness = <::lagrange_runtime::nalgebra::SMatrix<
-                ::core::primitive::f64,
+                f64,
                 3,
                 3,
             >>::zeros();
@@ -1572,13 +1310,9 @@ mod __lagrange_station_cable_counterweight {
             (mass, damping, stiffness)
         }
         /// The coordinates of [`Self::reduced_linear`].
-        pub const REDUCED_COORDINATES: [&'static ::core::primitive::str; 3] = [
-            "l",
-            "phi1",
-            "phi2",
-        ];
+        pub const REDUCED_COORDINATES: [&'static str; 3] = ["l", "phi1", "phi2"];
         /// The coefficients of `det(Mλ² + Cλ + K) / λ^2` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.
-        pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; 7] = [
+        pub const CHARACTERISTIC_POLYNOMIAL: [&'static str; 7] = [
             "i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i1_bar*rho1_bar*gamma^2*k_bar*c2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i1_bar*k_bar*c1_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k_bar + i2_bar*rho1_bar*gamma^2*k_bar*c2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k_bar + i2_bar*rho2_bar*gamma^2*k_bar*c1_bar + i2_bar*k_bar*c1_bar*c2_bar + rho1_bar*rho2_bar*gamma^2*k_bar*c1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k_bar*c2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^4*k_bar*l_bar^2 + rho1_bar*rho2_bar^2*gamma^4*k_bar*l_bar^2 + rho1_bar*gamma^2*k_bar*c2_bar*l_bar^2 + rho1_bar^2*rho2_bar*gamma^4*k_bar*l_bar^2 + rho2_bar*gamma^2*k_bar*c1_bar*l_bar^2 + k_bar*c1_bar*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*c1_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^6*l_bar^2 + 3*rho1_bar*rho2_bar^2*gamma^6*l_bar^2 + 3*rho1_bar*gamma^4*c2_bar*l_bar^2 + 3*rho1_bar^2*rho2_bar*gamma^6*l_bar^2 + 3*rho2_bar*gamma^4*c1_bar*l_bar^2 + 3*gamma^2*c1_bar*c2_bar*l_bar^2 - i1_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*c2_bar - i1_bar*rho1_bar*rho2_bar*gamma^6 - i1_bar*rho1_bar*rho2_bar^2*gamma^6 - i1_bar*rho1_bar*gamma^4*c2_bar - i1_bar*rho1_bar^2*rho2_bar*gamma^6 - i1_bar*rho2_bar*gamma^4*c1_bar - i1_bar*gamma^2*c1_bar*c2_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*c2_bar - i2_bar*rho1_bar*rho2_bar*gamma^6 - i2_bar*rho1_bar*rho2_bar^2*gamma^6 - i2_bar*rho1_bar*gamma^4*c2_bar - i2_bar*rho1_bar^2*rho2_bar*gamma^6 - i2_bar*rho2_bar*gamma^4*c1_bar - i2_bar*gamma^2*c1_bar*c2_bar",
             "i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar + i1_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i1_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i1_bar*rho1_bar*gamma^2*k_bar*k2_bar + i1_bar*rho1_bar*gamma^2*k3_bar*c2_bar + i1_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i1_bar*k_bar*k1_bar*c2_bar + i1_bar*k_bar*k2_bar*c1_bar + i1_bar*k3_bar*c1_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar + i2_bar*rho1_bar*rho2_bar*gamma^4*k3_bar + i2_bar*rho1_bar*rho2_bar^2*gamma^4*k3_bar + i2_bar*rho1_bar*gamma^2*k_bar*k2_bar + i2_bar*rho1_bar*gamma^2*k3_bar*c2_bar + i2_bar*rho1_bar^2*rho2_bar*gamma^4*k3_bar + i2_bar*rho2_bar*gamma^2*k_bar*k1_bar + i2_bar*rho2_bar*gamma^2*k3_bar*c1_bar + i2_bar*k_bar*k1_bar*c2_bar + i2_bar*k_bar*k2_bar*c1_bar + i2_bar*k3_bar*c1_bar*c2_bar + rho1_bar*rho2_bar*gamma^2*k_bar*k1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k_bar*k2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k3_bar*c1_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^2*k3_bar*c2_bar*l_bar^2 + rho1_bar*rho2_bar*gamma^4*k3_bar*l_bar^2 + rho1_bar*rho2_bar^2*gamma^4*k3_bar*l_bar^2 + rho1_bar*gamma^2*k_bar*k2_bar*l_bar^2 + rho1_bar*gamma^2*k3_bar*c2_bar*l_bar^2 + rho1_bar^2*rho2_bar*gamma^4*k3_bar*l_bar^2 + rho2_bar*gamma^2*k_bar*k1_bar*l_bar^2 + rho2_bar*gamma^2*k3_bar*c1_bar*l_bar^2 + k_bar*k1_bar*c2_bar*l_bar^2 + k_bar*k2_bar*c1_bar*l_bar^2 + k3_bar*c1_bar*c2_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*k1_bar*l_bar^2 + 3*rho1_bar*rho2_bar*gamma^4*k2_bar*l_bar^2 + 3*rho1_bar*gamma^4*k2_bar*l_bar^2 + 3*rho2_bar*gamma^4*k1_bar*l_bar^2 + 3*gamma^2*k1_bar*c2_bar*l_bar^2 + 3*gamma^2*k2_bar*c1_bar*l_bar^2 - i1_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i1_bar*rho1_bar*gamma^4*k2_bar - i1_bar*rho2_bar*gamma^4*k1_bar - i1_bar*gamma^2*k1_bar*c2_bar - i1_bar*gamma^2*k2_bar*c1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k1_bar - i2_bar*rho1_bar*rho2_bar*gamma^4*k2_bar - i2_bar*rho1_bar*gamma^4*k2_bar - i2_bar*rho2_bar*gamma^4*k1_bar - i2_bar*gamma^2*k1_bar*c2_bar - i2_bar*gamma^2*k2_bar*c1_bar",
             "i1_bar*i2_bar*gamma^2*k_bar*l_bar + i1_bar*i2_bar*gamma^4 + i1_bar*i2_bar*k_bar*c1_bar + i1_bar*i2_bar*k_bar*c2_bar + i1_bar*rho2_bar*gamma^2*k_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*rho2_bar*gamma^2*c1_bar*l_bar + i1_bar*rho2_bar*gamma^2*c2_bar*l_bar + i1_bar*rho2_bar*gamma^4*l_bar^2 + i1_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i1_bar*rho2_bar^2*k_bar*c1_bar + i1_bar*rho2_bar^2*k_bar*c2_bar + i1_bar*gamma^2*k3_bar*k2_bar*l_bar + i1_bar*gamma^2*c2_bar*l_bar + i1_bar*k_bar*k1_bar*k2_bar + i1_bar*k_bar*c2_bar + i1_bar*k3_bar*k1_bar*c2_bar + i1_bar*k3_bar*k2_bar*c1_bar + i1_bar*c1_bar*c2_bar + i2_bar*rho2_bar*gamma^2*k_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k1_bar*l_bar + i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*rho2_bar^2*gamma^2*k_bar*l_bar + i2_bar*rho2_bar^2*k_bar*c1_bar + i2_bar*rho2_bar^2*k_bar*c2_bar + i2_bar*gamma^2*k_bar*l_bar^3 + i2_bar*gamma^2*k3_bar*k2_bar*l_bar + i2_bar*k_bar*k1_bar*k2_bar + i2_bar*k_bar*c1_bar*l_bar^2 + i2_bar*k_bar*c2_bar + i2_bar*k_bar*c2_bar*l_bar^2 + i2_bar*k3_bar*k1_bar*c2_bar + i2_bar*k3_bar*k2_bar*c1_bar + i2_bar*c1_bar*c2_bar + rho2_bar*gamma^2*k3_bar*k1_bar*l_bar^3 + rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^3 + rho2_bar*gamma^2*c1_bar*l_bar^3 + rho2_bar*gamma^2*c2_bar*l_bar^3 + rho2_bar*gamma^4*l_bar^4 + gamma^2*k3_bar*k2_bar*l_bar^3 + gamma^2*c2_bar*l_bar^3 + k_bar*k1_bar*k2_bar*l_bar^2 + k3_bar*k1_bar*c2_bar*l_bar^2 + k3_bar*k2_bar*c1_bar*l_bar^2 + c1_bar*c2_bar*l_bar^2 + 2*i1_bar*rho2_bar*gamma^4*l_bar + 2*i1_bar*rho2_bar*k_bar*c2_bar + 2*i1_bar*rho2_bar^2*gamma^2*c1_bar + 2*i1_bar*rho2_bar^2*gamma^2*c2_bar + 2*i1_bar*rho2_bar^2*gamma^4*l_bar + 2*i1_bar*gamma^2*c2_bar + 2*i2_bar*rho2_bar*gamma^4*l_bar + 2*i2_bar*rho2_bar*k_bar*c2_bar + 2*i2_bar*rho2_bar^2*gamma^2*c1_bar + 2*i2_bar*rho2_bar^2*gamma^2*c2_bar + 2*i2_bar*rho2_bar^2*gamma^4*l_bar + 2*i2_bar*gamma^2*c2_bar + 3*i2_bar*gamma^2*c1_bar*l_bar^2 + 3*i2_bar*gamma^2*c2_bar*l_bar^2 + 3*i2_bar*gamma^4*l_bar^3 + 3*gamma^2*k1_bar*k2_bar*l_bar^2 + 4*i1_bar*rho2_bar*gamma^2*c2_bar + 4*i2_bar*rho2_bar*gamma^2*c2_bar - i1_bar*i2_bar*gamma^2*k_bar - i1_bar*i2_bar*gamma^2*c1_bar - i1_bar*i2_bar*gamma^2*c2_bar - i1_bar*i2_bar*gamma^4*l_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i1_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k3_bar*k2_bar - i1_bar*gamma^2*k1_bar*k2_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k1_bar - i2_bar*rho2_bar^2*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k_bar*l_bar^2 - i2_bar*gamma^2*k3_bar*k2_bar - i2_bar*gamma^2*k1_bar*k2_bar - rho2_bar*gamma^4*l_bar^3 - rho2_bar^2*gamma^2*k3_bar*k1_bar*l_bar^2 - rho2_bar^2*gamma^2*k3_bar*k2_bar*l_bar^2 - rho2_bar^2*gamma^2*c1_bar*l_bar^2 - rho2_bar^2*gamma^2*c2_bar*l_bar^2 - rho2_bar^2*gamma^4*l_bar^3 - gamma^2*k3_bar*k2_bar*l_bar^2 - gamma^2*c2_bar*l_bar^2 - 2*i1_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*gamma^2*k_bar*l_bar^2 - 2*i2_bar*rho2_bar*gamma^2*k3_bar*k2_bar - 2*i2_bar*rho2_bar*k_bar*c1_bar*l_bar - 2*i2_bar*rho2_bar*k_bar*c2_bar*l_bar - 2*i2_bar*k_bar*c2_bar*l_bar - 2*rho2_bar*gamma^2*k3_bar*k2_bar*l_bar^2 - 2*rho2_bar*gamma^2*c2_bar*l_bar^2 - 3*i2_bar*gamma^4*l_bar^2 - 5*i2_bar*rho2_bar*gamma^2*c1_bar*l_bar - 5*i2_bar*rho2_bar*gamma^2*c2_bar*l_bar - 5*i2_bar*rho2_bar*gamma^4*l_bar^2 - 5*i2_bar*gamma^2*c2_bar*l_bar",
@@ -1587,8 +1321,18 @@ mod __lagrange_station_cable_counterweight {
             "i1_bar*i2_bar*rho1_bar^2*k3_bar + i1_bar*i2_bar*rho2_bar^2*k3_bar + i1_bar*i2_bar*k3_bar*l_bar^2 + i1_bar*i2_bar*k1_bar + i1_bar*i2_bar*k2_bar + i1_bar*rho1_bar^2*k2_bar + i1_bar*rho2_bar^2*k1_bar + i1_bar*k2_bar*l_bar^2 + i2_bar*rho1_bar^2*k2_bar + i2_bar*rho2_bar^2*k1_bar + i2_bar*k1_bar*l_bar^2 + 2*i1_bar*i2_bar*rho1_bar*rho2_bar*k3_bar - 2*i1_bar*i2_bar*rho1_bar*k3_bar*l_bar - 2*i1_bar*i2_bar*rho2_bar*k3_bar*l_bar - 2*i1_bar*rho1_bar*k2_bar*l_bar - 2*i2_bar*rho2_bar*k1_bar*l_bar",
             "i1_bar*i2_bar",
         ];
+        /// The powers of λ they multiply.
+        pub const CHARACTERISTIC_POWERS: [&'static str; 7] = [
+            "lambda^0",
+            "lambda^1",
+            "lambda^2",
+            "lambda^3",
+            "lambda^4",
+            "lambda^5",
+            "lambda^6",
+        ];
         /// Their values, ascending in λ.
-        pub fn characteristic_polynomial(&self) -> [::core::primitive::f64; 7] {
+        pub fn characteristic_polynomial(&self) -> [f64; 7] {
             let l_eq = {
                 let omega = self.omega;
                 let s = self.s;

@@ -172,7 +172,7 @@ impl<const N: usize> HandChain<N> {
         let (mass, forcing) = self.mass_and_forcing(q, q_dot, torque);
         let mass = lagrange_runtime::nalgebra::SMatrix::<f64, N, N>::from_fn(|i, j| mass[i][j]);
         let forcing = lagrange_runtime::nalgebra::SVector::<f64, N>::from_column_slice(&forcing);
-        let solved = lagrange_runtime::solve_symmetric(mass, &forcing)?;
+        let solved = lagrange_runtime::linear::solve_symmetric(mass, &forcing)?;
         Ok(std::array::from_fn(|i| solved[i]))
     }
 }

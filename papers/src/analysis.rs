@@ -2,13 +2,16 @@
 //! [`crate::Reference`] oracle): equilibrium, roots, time constants, Routh–Hurwitz, and
 //! cross-checks between the model's independent outputs.
 
+use crate::numerics::{
+    analysed_time_eigenvalues, analysis, coefficient_distance, least_damped_time_constant,
+    root_distance, without_smallest,
+};
 use anyhow::{bail, ensure, Context, Result};
+use lagrange_runtime::modal::{eigenvalues_dynamic, modes_from_eigenvalues};
+use lagrange_runtime::model::{with_parameters_of, Model, Named, SecondOrderSystem};
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{
-    analysed_time_eigenvalues, characteristic_polynomial_of_dynamic, coefficient_distance,
-    eigenvalues_dynamic, least_damped_time_constant, modes_from_eigenvalues, polynomial_roots,
-    root_distance, routh_hurwitz, with_parameters_of, without_smallest, Model, Named, RouthHurwitz,
-    SecondOrderSystem,
+use lagrange_runtime::polynomial::{
+    characteristic_polynomial_of_dynamic, polynomial_roots, routh_hurwitz, RouthHurwitz,
 };
 
 use crate::{printed_coefficients, reduced_mass, Station};
@@ -141,7 +144,7 @@ pub struct CaseAnalysis {
 ///
 /// As [`equilibrium`], and when the model solves no `l_eq`.
 pub fn model_equilibrium<M: Model>(model: &M) -> Result<Equilibrium> {
-    let unknowns = model.unknowns();
+    let unknowns = analysis(model).unknowns;
     let l_eq = unknowns.iter().find(|unknown| unknown.name == "l_eq");
     let l_eq = l_eq.context("the model solves no `l_eq`")?.value;
     equilibrium(&with_parameters_of::<Station, _>(model)?, l_eq)
@@ -162,7 +165,7 @@ fn roots(system: Option<SecondOrderSystem>, what: &str) -> Result<Vec<Complex<f6
 ///
 /// When the model has no reduced system or an eigenvalue computation fails.
 pub fn reduced_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
-    roots(model.reduced_linear(), "reduced system")
+    roots(analysis(model).reduced, "reduced system")
 }
 
 /// The eight eigenvalues of the model's analysed (nondimensional) 4-DOF system, τ units.
@@ -171,7 +174,7 @@ pub fn reduced_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
 ///
 /// When the model has no analysed system or an eigenvalue computation fails.
 pub fn analysed_roots_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
-    roots(model.analysed_linear(), "analysed 4-DOF system")
+    roots(analysis(model).analysed, "analysed 4-DOF system")
 }
 
 /// The eight eigenvalues of the model's own (dimensional) linearisation, scaled to τ (two are
@@ -193,7 +196,7 @@ pub fn full_eigenvalues_tau<M: Model>(model: &M) -> Result<Vec<Complex<f64>>> {
 pub fn least_damped_time_constant_s<M: Model>(model: &M) -> Result<Option<f64>> {
     model_equilibrium(model)?;
     let roots = reduced_roots_tau(model)?;
-    Ok(least_damped_time_constant(&roots)?.map(|tau| tau * model.time_scale()))
+    Ok(least_damped_time_constant(&roots)?.map(|tau| tau * analysis(model).time_scale))
 }
 
 /// The full analysis of one model.
@@ -204,12 +207,12 @@ pub fn least_damped_time_constant_s<M: Model>(model: &M) -> Result<Option<f64>> 
 /// numeric step fails.
 pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     let equilibrium = model_equilibrium(model)?;
-    let coefficients = model.coefficients();
+    let coefficients = analysis(model).coefficients;
     let names = coefficients.iter().map(|coefficient| coefficient.name);
     if !names.eq(printed_coefficients().iter().map(|printed| printed.name)) {
         bail!("the model's coefficients are not the paper's a1 … a18 in order: {coefficients:?}");
     }
-    let seconds_per_tau = model.time_scale();
+    let seconds_per_tau = analysis(model).time_scale;
     let reduced_roots = reduced_roots_tau(model)?;
     let modes = modes_from_eigenvalues(&reduced_roots)
         .context("modes of the reduced system")?
@@ -228,15 +231,15 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     let (without_zero_roots, zero_roots_magnitude) = without_smallest(&full_eigenvalues, 2)?;
     let (nondimensional_without_zero_roots, _) = without_smallest(&analysed_roots_tau(model)?, 2)?;
 
-    let characteristic_polynomial = model.characteristic_polynomial();
+    let characteristic_polynomial = analysis(model).characteristic_polynomial;
     let polynomial: Vec<f64> = characteristic_polynomial.iter().map(|c| c.value).collect();
     let descending: Vec<f64> = polynomial.iter().rev().copied().collect();
     let routh_hurwitz = routh_hurwitz(&descending).context("Routh–Hurwitz test")?;
     let polynomial_roots =
         polynomial_roots(&polynomial).context("roots of the characteristic polynomial")?;
     // a1·det(M)·det(λI − A) of the reduced system, independently of the model's polynomial.
-    let reduced = model
-        .reduced_linear()
+    let reduced = analysis(model)
+        .reduced
         .context("the model has no reduced system")?;
     let scale = coefficients[0].value * reduced.mass.determinant();
     let from_matrices = characteristic_polynomial_of_dynamic(&reduced.state_matrix()?)?;
@@ -262,7 +265,7 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
         parameters: with_parameters_of::<Station, _>(model)?,
         equilibrium,
         seconds_per_tau,
-        groups: model.groups(),
+        groups: analysis(model).groups,
         coefficients,
         reduced_coordinates: reduced.coordinates,
         reduced_roots_tau: reduced_roots,

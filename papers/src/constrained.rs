@@ -5,11 +5,11 @@
 
 use anyhow::{bail, Context, Result};
 use lagrange_models::{CartesianPendulum, FourBar, RollingDisc};
-use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::{
-    assemble, constrained_equilibrium, linearize_constrained, partition, Constrained,
-    ConstrainedLinearization, Mechanical,
+use lagrange_runtime::constrained::{
+    assemble, constrained_equilibrium, linearize_constrained, partition, ConstrainedLinearization,
 };
+use lagrange_runtime::nalgebra::SVector;
+use lagrange_runtime::traits::{Constrained, Mechanical};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -122,10 +122,11 @@ pub fn critical_spin_rate() -> Result<f64> {
     let zeros = essential.nrows() - generic.nonzero_eigenvalues()?.len();
     let lowest = |spin: f64| -> Result<f64> {
         let (essential, _) = at(spin)?.essential_state_matrix();
-        let coefficients = lagrange_runtime::characteristic_polynomial_of_dynamic(&essential)?;
+        let coefficients =
+            lagrange_runtime::polynomial::characteristic_polynomial_of_dynamic(&essential)?;
         Ok(coefficients[coefficients.len() - 1 - zeros])
     };
-    let root = lagrange_runtime::bisect(|spin| lowest(spin).map_err(|error| lagrange_runtime::Error::InvalidArgument(format!("{error:#}"))), unstable, stable, 1e-13 * stable)
+    let root = lagrange_runtime::floquet::bisect(|spin| lowest(spin).map_err(|error| lagrange_runtime::Error::InvalidArgument(format!("{error:#}"))), unstable, stable, 1e-13 * stable)
         .context("the characteristic polynomial's lowest coefficient must change sign between the unstable and the stable spin")?;
     Ok(root)
 }

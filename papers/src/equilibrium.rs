@@ -8,7 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use lagrange_models::StationCableCounterweight;
-use lagrange_runtime::Model;
+use lagrange_runtime::model::Model;
 use lagrange_study::{
     assignments, curve_csv, line_chart, parameter_for_unknown, run, unknown_value, write_file,
     StudyArgs,

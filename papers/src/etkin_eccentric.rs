@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use lagrange_models::EtkinSatelliteEccentric;
-use lagrange_runtime::{floquet_of, floquet_tolerances, periodic_response_of};
+use lagrange_runtime::floquet::{floquet_of, floquet_tolerances, periodic_response_of};
 
 use crate::etkin::table_i;
 use lagrange_study::{colour, in_parallel, write_panels, Curve, Panel};
@@ -35,7 +35,7 @@ pub fn satellite(b_over_a: f64, r: f64, e: f64) -> Result<EtkinSatelliteEccentri
         e,
         ..table_i(b_over_a, r)
     };
-    Ok(lagrange_runtime::with_parameters_of(&parameters)?)
+    Ok(lagrange_runtime::model::with_parameters_of(&parameters)?)
 }
 
 /// The multipliers' and the forced pitch's summary at one eccentricity.

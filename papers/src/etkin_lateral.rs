@@ -5,10 +5,13 @@
 
 use std::path::Path;
 
+use crate::numerics::decoupled_blocks;
 use anyhow::{Context, Result};
 use lagrange_models::EtkinSatellite3d;
+use lagrange_runtime::linear::state_space;
+use lagrange_runtime::modal::{modal_analysis, Mode};
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
-use lagrange_runtime::{decoupled_blocks, modal_analysis, state_space, Linearized, Mode};
+use lagrange_runtime::traits::Linearized;
 
 use crate::etkin::table_i;
 use lagrange_study::{colour, write_panels, Curve, Panel};
@@ -24,7 +27,9 @@ pub const PITCH_PLANE: [usize; 3] = [1, 3, 4];
 ///
 /// When the models' parameters differ by name (they do not).
 pub fn satellite(b_over_a: f64, r: f64) -> Result<EtkinSatellite3d> {
-    Ok(lagrange_runtime::with_parameters_of(&table_i(b_over_a, r))?)
+    Ok(lagrange_runtime::model::with_parameters_of(&table_i(
+        b_over_a, r,
+    ))?)
 }
 
 /// The state matrix of the roll–yaw block at `(b/a, r)`, state (yaw, roll, their rates), time

@@ -4,9 +4,12 @@
 //! It shares no code with the generated model, so it is the oracle the report and the tests
 //! compare the generated code with. Section numbers (§) are those of the reference document.
 
-use lagrange_runtime::cofactor_characteristic_polynomial;
+use crate::numerics::cofactor_characteristic_polynomial;
+use lagrange_runtime::model::{
+    named, Analysis, LinearSystem, LinearizedModel, Model, Named, SecondOrderSystem,
+};
 use lagrange_runtime::nalgebra::{DMatrix, DVector, Matrix3, Matrix4};
-use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
+use lagrange_runtime::Error;
 
 use crate::{reduced_mass, Station};
 
@@ -233,7 +236,9 @@ impl Reference {
 
 impl Model for Reference {
     oracle_parameters!(Station, &["l", "theta", "phi1", "phi2"]);
+}
 
+impl LinearizedModel for Reference {
     /// The §3 equations back in dimensional `(l, θ, φ1, φ2)` and t: `q̄ = D⁻¹ q` with
     /// `D = diag(l_eq, 1, 1, 1)` and `d/dτ = (1/s) d/dt`, so `M D⁻¹`, `s C D⁻¹`, `s² K D⁻¹`.
     fn linear_system(&self) -> Result<LinearSystem, Error> {
@@ -249,15 +254,48 @@ impl Model for Reference {
         })
     }
 
-    fn unknowns(&self) -> Vec<Named> {
-        named(
-            &["l_eq"],
-            &["(k*l0 + mu*(rho1 + rho2)*(omega + s)^2)/(k - mu*(omega + s)^2)"],
-            &[self.equilibrium_length()],
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            vec![self.equilibrium_length(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            Vec::new(),
         )
     }
 
-    fn groups(&self) -> Vec<Named> {
+    fn analysis(&self) -> Analysis {
+        Analysis {
+            unknowns: named(
+                &["l_eq"],
+                &["(k*l0 + mu*(rho1 + rho2)*(omega + s)^2)/(k - mu*(omega + s)^2)"],
+                &[self.equilibrium_length()],
+            ),
+            groups: self.named_groups(),
+            coefficients: named(
+                &COEFFICIENT_NAMES,
+                &COEFFICIENT_EXPRESSIONS,
+                &self.coefficients(),
+            ),
+            characteristic_polynomial: named(
+                &CHARACTERISTIC_POWERS,
+                &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
+                &self.characteristic_polynomial(),
+            ),
+            analysed: Some(SecondOrderSystem::new(
+                Self::coordinate_names(),
+                self.full_matrices(),
+            )),
+            reduced: Some(SecondOrderSystem::new(
+                &["l", "phi1", "phi2"],
+                self.reduced(),
+            )),
+            time_scale: 1.0 / self.parameters.s,
+            ..Analysis::default()
+        }
+    }
+}
+
+impl Reference {
+    /// The §3 groups with their definitions.
+    fn named_groups(&self) -> Vec<Named> {
         let g = self.reference_groups();
         let values = [
             g.i1_bar, g.i2_bar, g.rho1_bar, g.rho2_bar, g.l_bar, g.gamma, g.k_bar, g.k3_bar,
@@ -273,41 +311,9 @@ impl Model for Reference {
             })
             .collect()
     }
-
-    fn coefficients(&self) -> Vec<Named> {
-        named(
-            &COEFFICIENT_NAMES,
-            &COEFFICIENT_EXPRESSIONS,
-            &self.coefficients(),
-        )
-    }
-
-    fn characteristic_polynomial(&self) -> Vec<Named> {
-        let names = [
-            "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
-        ];
-        named(
-            &names,
-            &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
-            &self.characteristic_polynomial(),
-        )
-    }
-
-    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
-        Some(SecondOrderSystem::new(
-            Self::coordinate_names(),
-            self.full_matrices(),
-        ))
-    }
-
-    fn reduced_linear(&self) -> Option<SecondOrderSystem> {
-        Some(SecondOrderSystem::new(
-            &["l", "phi1", "phi2"],
-            self.reduced(),
-        ))
-    }
-
-    fn time_scale(&self) -> f64 {
-        1.0 / self.parameters.s
-    }
 }
+
+/// The powers of λ of a sextic's coefficients, ascending.
+pub(crate) const CHARACTERISTIC_POWERS: [&str; 7] = [
+    "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
+];

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use anyhow::Result;
 use indicatif::ProgressBar;
-use lagrange_runtime::{with_parameters_of, Model};
+use lagrange_runtime::model::{with_parameters_of, Model};
 use lagrange_study::{csv_field, scalar_sweeps, ScalarPoint, ScalarSweep};
 
 pub use lagrange_study::SweptParameter;

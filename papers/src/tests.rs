@@ -3,15 +3,14 @@
 //! an independent numerical linearisation of the energies of its §1; the report machinery is
 //! checked against closed forms.
 
+use crate::numerics::{analysis, linearize_lagrangian, root_distance, without_smallest};
 use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix4, SVector};
-use lagrange_runtime::{
-    linearize_lagrangian, root_distance, second_order_characteristic_polynomial, without_smallest,
-    Model,
-};
+
+use lagrange_runtime::polynomial::second_order_characteristic_polynomial;
 
 use crate::output::report_json;
 use crate::*;
-use lagrange_runtime::polynomial_product;
+use lagrange_runtime::polynomial::polynomial_product;
 
 /// Asserts `|actual − expected| ≤ tolerance`.
 pub(crate) fn assert_within(actual: f64, expected: f64, tolerance: f64, what: &str) {
@@ -474,7 +473,7 @@ fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     let names: Vec<String> = (1..=18).map(|index| format!("a{index}")).collect();
     let printed_names: Vec<&str> = printed_coefficients().iter().map(|c| c.name).collect();
     assert_eq!(printed_names, names);
-    let coefficients = Model::coefficients(&reference(Case::Symmetric));
+    let coefficients = analysis(&reference(Case::Symmetric)).coefficients;
     let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
     assert_eq!(names, printed_names);
     assert_eq!(printed_group_definition("k3_bar"), None);
@@ -507,7 +506,7 @@ fn parameter_sets() -> Vec<Station> {
 }
 
 /// The value of `name` in a list of named values.
-fn value_of(values: &[lagrange_runtime::Named], name: &str) -> f64 {
+fn value_of(values: &[lagrange_runtime::model::Named], name: &str) -> f64 {
     values
         .iter()
         .find(|value| value.name == name)
@@ -521,7 +520,7 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
         let reference = Reference {
             parameters: generated,
         };
-        let (unknowns, expected) = (Model::unknowns(&generated), reference.unknowns());
+        let (unknowns, expected) = (analysis(&generated).unknowns, analysis(&reference).unknowns);
         assert_relative(
             value_of(&unknowns, "l_eq"),
             value_of(&expected, "l_eq"),
@@ -530,12 +529,12 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
         );
         assert_relative(
             generated.time_scale(),
-            Model::time_scale(&reference),
+            analysis(&reference).time_scale,
             1e-15,
             "time scale",
         );
-        let expected = Model::coefficients(&reference);
-        for coefficient in Model::coefficients(&generated) {
+        let expected = analysis(&reference).coefficients;
+        for coefficient in analysis(&generated).coefficients {
             let wanted = value_of(&expected, coefficient.name);
             assert_relative(coefficient.value, wanted, 1e-12, coefficient.name);
         }
@@ -554,7 +553,8 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
         );
         // Same normalisation, a1·det(Mλ² + Cλ + K): the coefficients agree one by one.
         let expected = reference.characteristic_polynomial();
-        for (power, value) in Model::characteristic_polynomial(&generated)
+        for (power, value) in analysis(&generated)
+            .characteristic_polynomial
             .iter()
             .enumerate()
         {
@@ -746,7 +746,9 @@ fn pitch_stability_chart_marks_the_first_tongue() {
 /// nonlinear integration of `etkin::tests`).
 #[test]
 fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
-    use lagrange_runtime::{eigenvalues, floquet_of, floquet_tolerances, Linearized};
+    use lagrange_runtime::floquet::{floquet_of, floquet_tolerances};
+    use lagrange_runtime::modal::eigenvalues;
+    use lagrange_runtime::traits::Linearized;
     let circular = crate::etkin::table_i(5.0, 0.4);
     let mut expected: Vec<Complex<f64>> = eigenvalues(&circular.state_matrix().unwrap())
         .unwrap()
@@ -789,7 +791,8 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
     use crate::etkin_lateral::{
         lateral_modes, lateral_state_matrix, rigid_roll_yaw_frequencies, satellite, PITCH_PLANE,
     };
-    use lagrange_runtime::{submatrix, Linearized};
+    use crate::numerics::submatrix;
+    use lagrange_runtime::traits::Linearized;
     for (b_over_a, r) in [(5.0, 0.4), (2.0, 0.1), (9.0, 1.0)] {
         let spatial = satellite(b_over_a, r).unwrap();
         let planar = crate::etkin::table_i(b_over_a, r);
@@ -822,7 +825,8 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
         // Eigenvalues ±i s for each root (a double zero root, a neutral yaw, is resolved to
         // about √ε).
         let mut actual =
-            lagrange_runtime::eigenvalues(&lateral_state_matrix(b_over_a, r).unwrap()).unwrap();
+            lagrange_runtime::modal::eigenvalues(&lateral_state_matrix(b_over_a, r).unwrap())
+                .unwrap();
         let mut wanted: Vec<Complex<f64>> = expected
             .iter()
             .flat_map(|s| [Complex::new(0.0, *s), Complex::new(0.0, -*s)])

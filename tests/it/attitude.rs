@@ -4,8 +4,9 @@
 //! the DeBra–Delp stability conditions over a grid of inertias.
 
 use lagrange_models::GravityGradientAttitude;
+use lagrange_runtime::modal::eigenvalues;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{eigenvalues, Linearized};
+use lagrange_runtime::traits::Linearized;
 
 /// The closed-form eigenvalues: the pitch pair and the roll–yaw quartic's four roots.
 fn closed_form(a: f64, b: f64, c: f64, n: f64) -> Vec<Complex<f64>> {

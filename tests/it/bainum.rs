@@ -9,10 +9,11 @@
 
 use lagrange_codegen::{analyze, derive_equations, linearize, symbolically_equal, LinearAnalysis};
 use lagrange_models::StationCableCounterweight;
+use lagrange_runtime::linear::state_space;
+use lagrange_runtime::modal::eigenvalues;
 use lagrange_runtime::nalgebra::{Complex, SMatrix};
-use lagrange_runtime::{
-    characteristic_polynomial_of, eigenvalues, routh_hurwitz, state_space, Linearized,
-};
+use lagrange_runtime::polynomial::{characteristic_polynomial_of, routh_hurwitz};
+use lagrange_runtime::traits::Linearized;
 use lagrange_syntax::{models_in_source, Expr, Model, Symbol};
 
 fn station_model() -> Model {

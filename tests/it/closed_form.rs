@@ -1,7 +1,8 @@
 //! Linear modes of the textbook models against their closed forms.
 
 use lagrange_models::{ConicalPendulum, DoublePendulum, SimplePendulum, SpringMassDamper};
-use lagrange_runtime::{modal_analysis, Linearized, ModeKind};
+use lagrange_runtime::modal::{modal_analysis, ModeKind};
+use lagrange_runtime::traits::Linearized;
 
 fn assert_close(actual: f64, expected: f64, what: &str) {
     assert!(

@@ -7,12 +7,14 @@ use lagrange_models::{CartesianPendulum, FourBar, RollingDisc, SimplePendulum};
 // its lowest equilibrium: the crank swept through a turn, each configuration assembled from
 // the last, the lowest refined by `constrained_equilibrium`.
 use lagrange_reports::constrained::{four_bar, lowest_four_bar_equilibrium};
-use lagrange_runtime::nalgebra::{SMatrix, SVector};
-use lagrange_runtime::{
-    assemble, consistent_rates, constrained_accelerations, integrate_at, linearize_constrained,
-    partition, reduced_equations, simulate_constrained, Constrained, ConstrainedJacobians, Error,
-    Linearized, Mechanical, Stabilization, StepLimits, Tolerances,
+use lagrange_runtime::constrained::{
+    assemble, consistent_rates, constrained_accelerations, linearize_constrained, partition,
+    reduced_equations, simulate_constrained, Stabilization,
 };
+use lagrange_runtime::integrate::{trajectory, StepLimits, Tolerances};
+use lagrange_runtime::nalgebra::{SMatrix, SVector};
+use lagrange_runtime::traits::{Constrained, ConstrainedJacobians, Linearized, Mechanical};
+use lagrange_runtime::Error;
 
 fn close(actual: f64, expected: f64, tolerance: f64, what: &str) {
     assert!(
@@ -48,7 +50,8 @@ fn cartesian_pendulum_has_the_angle_models_frequency() {
         g: 9.81,
         c: 0.0,
     };
-    let angle_modes = lagrange_runtime::modal_analysis(&angle.state_matrix().unwrap()).unwrap();
+    let angle_modes =
+        lagrange_runtime::modal::modal_analysis(&angle.state_matrix().unwrap()).unwrap();
     assert_eq!(modes.len(), 1);
     close(
         modes[0].natural_frequency,
@@ -73,13 +76,17 @@ fn cartesian_pendulum_follows_the_angle_models_trajectory_and_conserves_energy()
     let theta0 = 1.2f64;
     let times: Vec<f64> = (0..=200).map(|k| 0.05 * k as f64).collect();
     let tolerances = Tolerances::new(1e-12, 1e-14);
-    let reference = integrate_at(
-        |t, x: &SVector<f64, 2>| lagrange_runtime::StateSpace::rhs(&angle, t, x, &SVector::zeros()),
+    let reference = trajectory(
+        |t, x: &SVector<f64, 2>| {
+            lagrange_runtime::traits::StateSpace::rhs(&angle, t, x, &SVector::zeros())
+        },
         SVector::from([theta0, 0.0]),
         &times,
         &tolerances,
         &StepLimits::default(),
+        |_| {},
     )
+    .map(|run| run.states)
     .unwrap();
     let q0 = SVector::from([l * theta0.sin(), -l * theta0.cos()]);
     let energy = |q: &SVector<f64, 2>, q_dot: &SVector<f64, 2>| {
@@ -294,7 +301,9 @@ fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
     );
 }
 
-fn nonzero_eigenvalues(linear: &lagrange_runtime::ConstrainedLinearization) -> Vec<(f64, f64)> {
+fn nonzero_eigenvalues(
+    linear: &lagrange_runtime::constrained::ConstrainedLinearization,
+) -> Vec<(f64, f64)> {
     linear
         .nonzero_eigenvalues()
         .unwrap()
@@ -355,7 +364,7 @@ fn rolling_disc_critical_speed_is_the_classical_one() {
     };
     let (unstable, stable) = (1.0, 4.0);
     assert!(largest_real(unstable) > 1e-6 && largest_real(stable) < 1e-9);
-    let stable = lagrange_runtime::bisect(
+    let stable = lagrange_runtime::floquet::bisect(
         |spin| Ok(if largest_real(spin) > 1e-6 { 1.0 } else { -1.0 }),
         unstable,
         stable,

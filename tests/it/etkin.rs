@@ -6,8 +6,11 @@
 
 use lagrange_codegen::{analyze, derive_equations, linearize, symbolically_equal, LinearAnalysis};
 use lagrange_models::{EtkinSatellite, RigidPitchSatellite};
+use lagrange_runtime::linear::state_space;
+use lagrange_runtime::modal::eigenvalues;
 use lagrange_runtime::nalgebra::{Complex, SMatrix, SVector};
-use lagrange_runtime::{eigenvalues, harmonic_response_to_force, state_space, Linearized};
+use lagrange_runtime::response::harmonic_response_to_force;
+use lagrange_runtime::traits::Linearized;
 use lagrange_syntax::{models_in_source, Expr, Model, Symbol};
 
 /// `EtkinSatellite` as `models/src/etkin.rs` declares it, read the way the generator reads it.

@@ -3,11 +3,12 @@
 //! evaluation of the characteristic values; the periodic forced response against a closed form.
 
 use lagrange_models::Mathieu;
-use lagrange_runtime::nalgebra::{DMatrix, SMatrix, SVector};
-use lagrange_runtime::{
-    bisect, floquet, floquet_of, floquet_tolerances, periodic_response, Error, FloquetStability,
-    PeriodicLinearized,
+use lagrange_runtime::floquet::{
+    bisect, floquet, floquet_of, floquet_tolerances, periodic_response, FloquetStability,
 };
+use lagrange_runtime::nalgebra::{DMatrix, SMatrix, SVector};
+use lagrange_runtime::traits::PeriodicLinearized;
+use lagrange_runtime::Error;
 
 /// `tr Φ(π)` of the Mathieu equation at `(a, q)`: the boundaries of period π have trace 2,
 /// those of period 2π trace −2.
@@ -300,9 +301,12 @@ fn elliptic_pitch_forced_response_at_small_e_is_the_first_order_one() {
     // To first order in e: θ'' + 3kθ = 2e sin ν, so θ = 2e sin ν / (3k − 1).
     let (k, e) = (0.5, 1e-4);
     let times = [std::f64::consts::FRAC_PI_2, 2.0, 4.0];
-    let states =
-        lagrange_runtime::periodic_response_of(&pitch(k, e), &times, &floquet_tolerances())
-            .unwrap();
+    let states = lagrange_runtime::floquet::periodic_response_of(
+        &pitch(k, e),
+        &times,
+        &floquet_tolerances(),
+    )
+    .unwrap();
     for (state, nu) in states.iter().zip(times) {
         let first_order = 2.0 * e * nu.sin() / (3.0 * k - 1.0);
         assert!(

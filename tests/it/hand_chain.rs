@@ -9,7 +9,7 @@ mod hand {
 use hand::HandChain;
 use lagrange_models::PendulumChain12;
 use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::Mechanical;
+use lagrange_runtime::traits::Mechanical;
 
 fn chain() -> (PendulumChain12, HandChain<12>) {
     let masses = [

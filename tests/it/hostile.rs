@@ -3,7 +3,7 @@
 
 use lagrange_models::Hostile;
 use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::{Linearized, Mechanical, StateSpace};
+use lagrange_runtime::traits::{Linearized, Mechanical, StateSpace};
 
 const MODEL: Hostile = Hostile {
     m: 1.5,

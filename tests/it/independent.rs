@@ -9,7 +9,7 @@ use lagrange_models::{
     SpringPendulum,
 };
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
-use lagrange_runtime::StateSpace;
+use lagrange_runtime::traits::StateSpace;
 use num_dual::{gradient, hessian, Dual2SVec64, DualNum, DualSVec64};
 
 /// A model's energies, generic over the number type.
@@ -58,7 +58,7 @@ fn reference_rhs<const N: usize, const Z: usize>(
             .sum();
         forces[i] + lagrangian_gradient[i] - rayleigh_gradient[N + i] - coupling
     });
-    let accelerations = lagrange_runtime::solve_symmetric(mass, &forcing)
+    let accelerations = lagrange_runtime::linear::solve_symmetric(mass, &forcing)
         .expect("reference mass matrix is regular");
     SVector::<f64, Z>::from_fn(|i, _| {
         if i < N {

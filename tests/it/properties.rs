@@ -5,8 +5,9 @@
 use lagrange_models::{
     DoublePendulum, PendulumChain3, SimplePendulum, SpringMassDamper, SpringPendulum,
 };
+use lagrange_runtime::integrate::{integrate, StepLimits, Tolerances};
 use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::{integrate, Linearized, Mechanical, StateSpace, Tolerances};
+use lagrange_runtime::traits::{Linearized, Mechanical, StateSpace};
 
 /// Deterministic pseudo-random numbers in [-1, 1), so failures reproduce.
 pub struct Samples(u64);
@@ -208,6 +209,7 @@ fn spring_pendulum_conserves_energy() {
             relative: 1e-13,
             absolute: 1e-13,
         },
+        &StepLimits::default(),
         |_, x| {
             worst = worst.max(((energy(x) - initial) / initial).abs());
         },

@@ -7,7 +7,7 @@
 use lagrange_codegen::symbolically_equal;
 use lagrange_models::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
 use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::Mechanical;
+use lagrange_runtime::traits::Mechanical;
 use lagrange_syntax::space::{self, Axis, Vector, XYZ};
 use lagrange_syntax::{Expr, ModelBuilder};
 
@@ -449,18 +449,18 @@ fn trajectory(
     y0: SVector<f64, 18>,
     duration: f64,
 ) -> Vec<SVector<f64, 18>> {
-    let tolerances = lagrange_simulate::Tolerances {
+    let tolerances = lagrange_runtime::integrate::Tolerances {
         relative: 1e-12,
         absolute: 1e-14,
     };
-    let run = lagrange_simulate::integrate(
+    let times = lagrange_runtime::integrate::output_grid(0.0, duration, duration / 20.0).unwrap();
+    let run = lagrange_runtime::integrate::trajectory(
         |t, y| model.speed_state_rhs(t, y, &u),
-        0.0,
-        duration,
         y0,
-        duration / 20.0,
-        tolerances,
-        lagrange_simulate::Progress::Hidden,
+        &times,
+        &tolerances,
+        &lagrange_runtime::integrate::StepLimits::for_grid(times.len()),
+        |_| {},
     )
     .unwrap();
     run.states

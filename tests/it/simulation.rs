@@ -3,7 +3,8 @@
 
 use lagrange_models::{CartesianPendulum, DoublePendulum, FourBar, SimplePendulum};
 use lagrange_reports::constrained::{four_bar, lowest_four_bar_equilibrium};
-use lagrange_runtime::{Model, Simulation, SimulationRequest, Tolerances};
+use lagrange_runtime::integrate::{Simulation, SimulationRequest, Tolerances};
+use lagrange_runtime::model::Model;
 
 fn request(initial: Vec<f64>, inputs: Vec<f64>, end: f64) -> SimulationRequest {
     SimulationRequest {
@@ -20,7 +21,7 @@ fn request(initial: Vec<f64>, inputs: Vec<f64>, end: f64) -> SimulationRequest {
 }
 
 fn simulated<M: Model>(model: &M, request: &SimulationRequest) -> Simulation {
-    model.simulate(request, &mut |_| {}).unwrap().unwrap()
+    model.simulate(request, &mut |_| {}).unwrap()
 }
 
 /// The largest `|T + V − (T + V)(t₀)|` of a run.

@@ -5,8 +5,8 @@
 use lagrange_models::{
     DoublePendulum, GravityGradientAttitude, SpringMassDamper, StationCableCounterweight,
 };
+use lagrange_runtime::model::Model;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::Model;
 use lagrange_study::{run, StudyArgs};
 
 fn arguments(model: &str, set: &[&str], vary: &[&str], out: &str) -> StudyArgs {
@@ -301,7 +301,7 @@ fn a_sweep_writes_the_solved_unknowns() {
         model.set_parameter("k", row[0].parse().unwrap()).unwrap();
         assert_eq!(
             row[1].parse::<f64>().unwrap(),
-            Model::unknowns(&model)[0].value
+            model.kind().analysis().unwrap().unknowns[0].value
         );
     }
     assert!(args.out.join("unknowns.png").is_file());

@@ -895,7 +895,7 @@ const CONSTRAINED: ModelSet = ModelSet {
     ],
     note: "Ours: `cargo xtask generate`'s whole work for the model (equations, constraint rows and \
          accelerations, and the Jacobians of the equations and constraints as functions of the state, \
-         which `lagrange_runtime::linearize_constrained` evaluates about any point in microseconds). \
+         which `lagrange_runtime::constrained::linearize_constrained` evaluates about any point in microseconds). \
          SymPy: the equations (with multipliers for the four-bar), their CSE, and `linearize` as functions \
          of the state. The operations are those of M and f after CSE in each tool's formulation: the \
          rolling disc's differ in kind (five coordinates and two constraints here, SymPy's minimal \

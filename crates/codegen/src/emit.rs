@@ -438,13 +438,13 @@ fn element(vector: &str, at: usize) -> TokenStream {
 /// `SVector<f64, size>`.
 fn vector(size: usize) -> TokenStream {
     let size = index(size);
-    quote!(::lagrange_runtime::nalgebra::SVector<::core::primitive::f64, #size>)
+    quote!(::lagrange_runtime::nalgebra::SVector<f64, #size>)
 }
 
 /// `SMatrix<f64, rows, columns>`.
 fn matrix(rows: usize, columns: usize) -> TokenStream {
     let (rows, columns) = (index(rows), index(columns));
-    quote!(::lagrange_runtime::nalgebra::SMatrix<::core::primitive::f64, #rows, #columns>)
+    quote!(::lagrange_runtime::nalgebra::SMatrix<f64, #rows, #columns>)
 }
 
 /// A doc comment, one `///` line per line of `text`.
@@ -791,7 +791,7 @@ impl<'a> Body<'a> {
             let (ty, state, input) = (&self.names.ty, vector(self.names.coordinates), vector(self.names.inputs));
             // Only what the body uses: some callers (the linear matrices) have no state at all.
             let optional = [
-                (uses(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)), quote!(t: ::core::primitive::f64), quote!(t)),
+                (uses(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)), quote!(t: f64), quote!(t)),
                 (uses(|symbol| matches!(symbol, Symbol::Coordinate(_))), quote!(q: &#state), quote!(q)),
                 (uses(|symbol| matches!(symbol, Symbol::Rate(_))), quote!(q_dot: &#state), quote!(q_dot)),
                 (uses(|symbol| matches!(symbol, Symbol::Input(_))), quote!(u: &#input), quote!(u)),
@@ -802,7 +802,7 @@ impl<'a> Body<'a> {
                 arguments.push(argument);
             }
             let count = index(temporaries);
-            parameters.push(quote!(tmp: &mut [::core::primitive::f64; #count]));
+            parameters.push(quote!(tmp: &mut [f64; #count]));
             arguments.push(quote!(&mut tmp));
             let part_bindings = bindings(&quote!(this));
             let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
@@ -1062,7 +1062,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         names.declare(Symbol::Group(index), &group.name);
     }
     let names = &names;
-    let real = quote!(::core::primitive::f64);
+    let real = quote!(f64);
     let mut prelude_operations = OperationCount::default();
     let values = linear.unknowns.iter().enumerate().map(|(index, value)| (Symbol::Unknown(index), value.clone()));
     let groups = model.analysis.groups.iter().enumerate().map(|(index, group)| (Symbol::Group(index), model.expand(&group.value)));
@@ -1086,11 +1086,14 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let solved: Vec<String> =
         model.operating_point.unknowns.iter().zip(&linear.unknowns).map(|(unknown, value)| format!("`{} = {}`", unknown.name, shown(value))).collect();
     let unknowns_doc = docs(&format!("The operating point's unknowns, solved from the equations of motion: {}.", solved.join(", ")));
+    let unknown_texts = linear.unknowns.iter().map(shown);
     let (count, values) = (index(model.operating_point.unknowns.len()), index(linear.unknowns.len()));
     let body = array_body(plain_names, &linear.unknowns, operations);
     items.push(quote! {
         #unknowns_doc
-        pub const UNKNOWNS: [&'static ::core::primitive::str; #count] = [#(#unknown_names),*];
+        pub const UNKNOWNS: [&'static str; #count] = [#(#unknown_names),*];
+        /// Their values as the derivation solved them.
+        pub const UNKNOWN_EXPRESSIONS: [&'static str; #values] = [#(#unknown_texts),*];
         /// The values of [`Self::UNKNOWNS`].
         pub fn unknowns(&self) -> [#real; #values] { #body }
     });
@@ -1099,7 +1102,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let count = index(cyclic.len());
     items.push(quote! {
         /// The cyclic coordinates, eliminated in [`Self::reduced_linear`] by their first integrals.
-        pub const CYCLIC_COORDINATES: [&'static ::core::primitive::str; #count] = [#(#cyclic),*];
+        pub const CYCLIC_COORDINATES: [&'static str; #count] = [#(#cyclic),*];
     });
 
     let groups = &model.analysis.groups;
@@ -1108,9 +1111,9 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
     let (count, body) = (index(groups.len()), with_prelude(array_body(names, &group_symbols, operations)));
     items.push(quote! {
         /// The named groups.
-        pub const GROUPS: [&'static ::core::primitive::str; #count] = [#(#group_names),*];
+        pub const GROUPS: [&'static str; #count] = [#(#group_names),*];
         /// Their definitions.
-        pub const GROUP_EXPRESSIONS: [&'static ::core::primitive::str; #count] = [#(#group_texts),*];
+        pub const GROUP_EXPRESSIONS: [&'static str; #count] = [#(#group_texts),*];
         /// Their values.
         pub fn groups(&self) -> [#real; #count] { #body }
     });
@@ -1123,11 +1126,11 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         (index(coefficients.len()), index(analysis.coefficients.len()), with_prelude(array_body(names, &analysis.coefficients, operations)));
     items.push(quote! {
         /// The named coefficients.
-        pub const COEFFICIENTS: [&'static ::core::primitive::str; #count] = [#(#coefficient_names),*];
+        pub const COEFFICIENTS: [&'static str; #count] = [#(#coefficient_names),*];
         /// Their places in the linear equations, as the model names them.
-        pub const COEFFICIENT_PLACES: [&'static ::core::primitive::str; #count] = [#(#coefficient_places),*];
+        pub const COEFFICIENT_PLACES: [&'static str; #count] = [#(#coefficient_places),*];
         /// Their derived values, in the groups.
-        pub const COEFFICIENT_EXPRESSIONS: [&'static ::core::primitive::str; #values] = [#(#coefficient_texts),*];
+        pub const COEFFICIENT_EXPRESSIONS: [&'static str; #values] = [#(#coefficient_texts),*];
         /// Their values.
         pub fn coefficients(&self) -> [#real; #values] { #body }
     });
@@ -1170,12 +1173,13 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         let count = index(reduced_names.len());
         items.push(quote! {
             /// The coordinates of [`Self::reduced_linear`].
-            pub const REDUCED_COORDINATES: [&'static ::core::primitive::str; #count] = [#(#reduced_names),*];
+            pub const REDUCED_COORDINATES: [&'static str; #count] = [#(#reduced_names),*];
         });
     }
 
     if !analysis.characteristic_polynomial.is_empty() {
         let texts = analysis.characteristic_polynomial.iter().map(shown);
+        let powers = (0..analysis.characteristic_polynomial.len()).map(|power| format!("lambda^{power}"));
         let doc = docs(&format!(
             "The coefficients of `det(Mλ² + Cλ + K) / λ^{}` of [`Self::analysed_linear`] (the zero roots of the cyclic coordinates removed), ascending in λ, in the groups.",
             2 * analysis.cyclic.len()
@@ -1183,7 +1187,9 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         let (count, body) = (index(analysis.characteristic_polynomial.len()), with_prelude(array_body(names, &analysis.characteristic_polynomial, operations)));
         items.push(quote! {
             #doc
-            pub const CHARACTERISTIC_POLYNOMIAL: [&'static ::core::primitive::str; #count] = [#(#texts),*];
+            pub const CHARACTERISTIC_POLYNOMIAL: [&'static str; #count] = [#(#texts),*];
+            /// The powers of λ they multiply.
+            pub const CHARACTERISTIC_POWERS: [&'static str; #count] = [#(#powers),*];
             /// Their values, ascending in λ.
             pub fn characteristic_polynomial(&self) -> [#real; #count] { #body }
         });
@@ -1204,7 +1210,7 @@ fn analysis_impl(model: &Model, plain_names: &Names, linear: &Linear, analysis: 
         let (count, body) = (index(factors.len()), with_prelude(quote!(#(#statements)* (#(#arrays),*))));
         items.push(quote! {
             /// The factors of [`Self::CHARACTERISTIC_POLYNOMIAL`] over the rationals, as polynomials in λ.
-            pub const CHARACTERISTIC_FACTORS: [&'static ::core::primitive::str; #count] = [#(#texts),*];
+            pub const CHARACTERISTIC_FACTORS: [&'static str; #count] = [#(#texts),*];
             /// Their coefficients, ascending in λ, lowest degree first; their product is [`Self::characteristic_polynomial`].
             pub fn characteristic_factors(&self) -> (#([#real; #types]),*) { #body }
         });
@@ -1266,7 +1272,7 @@ fn linear_impl(names: &Names, model: &Model, linear: &Linear, analysis: &LinearA
     let (ty, state, input, square, input_matrix) = (&names.ty, vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
     let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
     quote! {
-        impl ::lagrange_runtime::Linearized<#nq, #nx, #nu> for #ty {
+        impl ::lagrange_runtime::traits::Linearized<#nq, #nx, #nu> for #ty {
             fn operating_point(&self) -> (#state, #state, #input) { #operating_point }
             fn linear_mass(&self) -> #square { #linear_mass }
             fn linear_damping(&self) -> #square { #linear_damping }
@@ -1310,11 +1316,10 @@ fn periodic_impl(names: &Names, model: &Model, linear: &Linear, period: &Expr, o
     let [mass, damping, stiffness, input] = linear_matrix_bodies(names, linear, operations);
     let residual: Vec<Expr> = (0..nq).map(|i| linear.residual.get(i).cloned().unwrap_or_else(Expr::zero)).collect();
     let forcing = function_body(names, &[("forcing", nq, None, residual.iter().collect())], quote!(forcing), operations);
-    let (ty, real, state, input_vector, square, input_matrix) =
-        (&names.ty, quote!(::core::primitive::f64), vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
+    let (ty, real, state, input_vector, square, input_matrix) = (&names.ty, quote!(f64), vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
     let (nq, nx, nu) = (index(nq), index(2 * nq), index(nu));
     quote! {
-        impl ::lagrange_runtime::PeriodicLinearized<#nq, #nx, #nu> for #ty {
+        impl ::lagrange_runtime::traits::PeriodicLinearized<#nq, #nx, #nu> for #ty {
             fn period(&self) -> #real { #period }
             fn operating_point(&self) -> (#state, #state, #input_vector) { #operating_point }
             fn linear_mass_at(&self, t: #real) -> #square { #mass }
@@ -1345,12 +1350,12 @@ fn first_order_impl(
     let body = function_body(names, &blocks, quote!((mass_zeroth, mass_first, forcing_zeroth, forcing_first)), operations);
     let linear_in: Vec<&str> =
         model.formulation.linear_in.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
-    let (ty, real, count) = (&names.ty, quote!(::core::primitive::f64), index(linear_in.len()));
+    let (ty, real, count) = (&names.ty, quote!(f64), index(linear_in.len()));
     let (state, input, square) = (vector(nq), vector(model.inputs.len()), matrix(nq, nq));
     let code = quote! {
         impl #ty {
             /// The coordinates the equations are first order in (jointly with their rates).
-            pub const FIRST_ORDER_IN: [&'static ::core::primitive::str; #count] = [#(#linear_in),*];
+            pub const FIRST_ORDER_IN: [&'static str; #count] = [#(#linear_in),*];
 
             /// `(M₀, M₁, f₀, f₁)`: the mass matrix and forcing at zero deformation and their parts
             /// linear in the deformation; `M = M₀ + M₁`, `f = f₀ + f₁`.
@@ -1362,7 +1367,7 @@ fn first_order_impl(
         /// `M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁M₀⁻¹f₀)`.
         fn accelerations(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::core::result::Result<#state, ::lagrange_runtime::Error> {
             let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = self.first_order_parts(t, q, q_dot, u);
-            ::lagrange_runtime::first_order_accelerations(mass_zeroth, &mass_first, &forcing_zeroth, &forcing_first)
+            ::lagrange_runtime::linear::first_order_accelerations(mass_zeroth, &mass_first, &forcing_zeroth, &forcing_first)
         }
     };
     (code, accelerations)
@@ -1394,15 +1399,15 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, op
         quote!(#rate = #replaced;)
     });
     let replaced_accelerations = speeds.replaced.iter().map(|&rate| element("q_ddot", rate));
-    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
+    let (ty, real) = (&names.ty, quote!(f64));
     let (state, input, speed_vector, state_y, speed_matrix) = (vector(nq), vector(nu), vector(count), vector(layout.len()), matrix(count, count));
     let (count, ny, nq, nu) = (index(count), index(layout.len()), index(nq), index(nu));
     quote! {
         impl #ty {
             /// The generalized speeds.
-            pub const SPEEDS: [&'static ::core::primitive::str; #count] = [#(#speed_names),*];
+            pub const SPEEDS: [&'static str; #count] = [#(#speed_names),*];
             /// The first-order state of [`Self::speed_state_rhs`], in order.
-            pub const SPEED_STATE: [&'static ::core::primitive::str; #ny] = [#(#layout_names),*];
+            pub const SPEED_STATE: [&'static str; #ny] = [#(#layout_names),*];
 
             /// `(W, Z)` of the speeds `u = W q̇_r + Z`, over the rates they replace.
             pub fn speed_kinematics(&self, t: #real, q: &#state, u: &#input) -> (#speed_matrix, #speed_vector) { #kinematics }
@@ -1419,9 +1424,9 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, op
                 let mut speeds = <#speed_vector>::zeros();
                 #(#unpack)*
                 let (speed_matrix, speed_offset) = self.speed_kinematics(t, &q, u);
-                let replaced = ::lagrange_runtime::solve_general(speed_matrix, &(speeds - speed_offset))?;
+                let replaced = ::lagrange_runtime::linear::solve_general(speed_matrix, &(speeds - speed_offset))?;
                 #(#replaced_rates)*
-                let q_ddot = ::lagrange_runtime::Mechanical::<#nq, #nu>::accelerations(self, t, &q, &q_dot, u)?;
+                let q_ddot = ::lagrange_runtime::traits::Mechanical::<#nq, #nu>::accelerations(self, t, &q, &q_dot, u)?;
                 let speed_rates = speed_matrix * <#speed_vector>::from([#(#replaced_accelerations),*]) + self.speed_rates_at_rest(t, &q, &q_dot, u);
                 let mut y_dot = <#state_y>::zeros();
                 #(#pack)*
@@ -1429,15 +1434,6 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &crate::SpeedKinematics, op
             }
         }
 
-        impl ::lagrange_runtime::SpeedState<#ny, #nu> for #ty {
-            fn speed_state_names() -> &'static [&'static ::core::primitive::str] {
-                &Self::SPEED_STATE
-            }
-            fn speed_state_rhs(&self, t: #real, y: &#state_y, u: &#input) -> ::core::result::Result<#state_y, ::lagrange_runtime::Error> {
-                // The inherent method of the same name (inherent methods come first).
-                #ty::speed_state_rhs(self, t, y, u)
-            }
-        }
     }
 }
 
@@ -1465,7 +1461,7 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
     let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
         jacobian_parts.iter().map(|(name, rows, columns, entries)| (*name, *rows, Some(*columns), entries.iter().collect())).collect();
     let fields: Vec<Ident> = jacobian_parts.iter().map(|(name, ..)| format_ident!("{}", name)).collect();
-    let jacobians = function_body(names, &blocks, quote!(::lagrange_runtime::ConstrainedJacobians { #(#fields),* }), operations);
+    let jacobians = function_body(names, &blocks, quote!(::lagrange_runtime::traits::ConstrainedJacobians { #(#fields),* }), operations);
     let hessian_entries: Vec<Vec<Expr>> = constraints.hessians.iter().map(|hessian| row_major(hessian)).collect();
     let hessian_names: Vec<String> = (0..nc).map(|j| format!("constraint_hessian{j}")).collect();
     let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
@@ -1484,17 +1480,17 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
     let constraint_names = formulation.constraints.iter().map(|constraint| constraint.name.as_str());
     let dependent_coordinates = formulation.dependent_coordinates.iter().map(|&at| index(at));
     let dependent_rates = formulation.dependent_rates.iter().map(|&at| index(at));
-    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
+    let (ty, real) = (&names.ty, quote!(f64));
     let (state, input, constraint_vector) = (vector(nq), vector(nu), vector(nc));
     let (rows_matrix, square) = (matrix(nc, nq), matrix(nq, nq));
     let (nq, nc, nu, holonomic) = (index(nq), index(nc), index(nu), index(holonomic));
     quote! {
-        impl ::lagrange_runtime::Constrained<#nq, #nc, #nu> for #ty {
-            const CONSTRAINTS: [&'static ::core::primitive::str; #nc] = [#(#constraint_names),*];
-            const HOLONOMIC: ::core::primitive::usize = #holonomic;
-            const COORDINATE_NAMES: [&'static ::core::primitive::str; #nq] = Self::COORDINATES;
-            const DEPENDENT_COORDINATES: &'static [::core::primitive::usize] = &[#(#dependent_coordinates),*];
-            const DEPENDENT_RATES: &'static [::core::primitive::usize] = &[#(#dependent_rates),*];
+        impl ::lagrange_runtime::traits::Constrained<#nq, #nc, #nu> for #ty {
+            const CONSTRAINTS: [&'static str; #nc] = [#(#constraint_names),*];
+            const HOLONOMIC: usize = #holonomic;
+            const COORDINATE_NAMES: [&'static str; #nq] = Self::COORDINATES;
+            const DEPENDENT_COORDINATES: &'static [usize] = &[#(#dependent_coordinates),*];
+            const DEPENDENT_RATES: &'static [usize] = &[#(#dependent_rates),*];
 
             fn holonomic_residuals(&self, t: #real, q: &#state) -> #constraint_vector { #residuals }
 
@@ -1502,7 +1498,7 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
 
             fn constraint_acceleration(&self, t: #real, q: &#state, q_dot: &#state) -> #constraint_vector { #acceleration }
 
-            fn constrained_jacobians(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::lagrange_runtime::ConstrainedJacobians<#nq, #nc, #nu> { #jacobians }
+            fn constrained_jacobians(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::lagrange_runtime::traits::ConstrainedJacobians<#nq, #nc, #nu> { #jacobians }
 
             fn constraint_hessians(&self, t: #real, q: &#state) -> [#square; #nc] { #hessians }
 
@@ -1511,165 +1507,53 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &crate::Constrain
     }
 }
 
-/// The `Model` impl: the model through run-time-sized values (names, parameters by name, the
-/// linear system and the analysis), for studies that treat every model alike.
-fn model_impl(names: &Names, model: &Model, equations: &Equations, linear: &LinearPart) -> TokenStream {
-    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
-    let model_name = &model.name;
+/// The one invocation of the runtime's `impl_model!` that writes the glue between this file's
+/// mathematics and the runtime (`StateSpace`, `Model` and its kind, `SpeedState`): the file
+/// says what the model has, the runtime how that is used.
+fn model_invocation(names: &Names, model: &Model, equations: &Equations, linear: &LinearPart) -> TokenStream {
+    let ty = &names.ty;
     let fields = &names.fields;
-    let count = model.parameters.len();
-    let positions = (0..count).map(index);
-    let listed = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| declaration.name.clone()).collect::<Vec<_>>();
-    let (coordinates, parameters, inputs) = (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
-    let count_literal = index(count);
-    let named = |names: TokenStream, expressions: Vec<String>, values: TokenStream| quote!(::lagrange_runtime::named(&#names, &[#(#expressions),*], &#values));
-    let (nq, nx, nu) = (index(model.coordinates.len()), index(2 * model.coordinates.len()), index(model.inputs.len()));
-    let analysis_items = match linear {
-        LinearPart::Constant(linear, analysis) => {
-            let mut items = vec![quote! {
-                fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
-                    ::lagrange_runtime::LinearSystem::of::<#nq, #nx, #nu, Self>(self)
-                }
-            }];
-            if !analysis.is_trivial(model) {
-                let shown = |expr: &Expr| model.display(expr).to_string();
-                let unknowns = named(quote!(Self::UNKNOWNS), linear.unknowns.iter().map(shown).collect(), quote!(Self::unknowns(self)));
-                let groups = named(quote!(Self::GROUPS), model.analysis.groups.iter().map(|group| shown(&group.value)).collect(), quote!(Self::groups(self)));
-                let coefficients = named(quote!(Self::COEFFICIENTS), analysis.coefficients.iter().map(shown).collect(), quote!(Self::coefficients(self)));
-                items.push(quote! {
-                    fn unknowns(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> { #unknowns }
-                    fn groups(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> { #groups }
-                    fn coefficients(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> { #coefficients }
-                    fn time_scale(&self) -> #real { Self::time_scale(self) }
-                    fn analysed_linear(&self) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-                        ::core::option::Option::Some(::lagrange_runtime::SecondOrderSystem::new(&Self::COORDINATES, Self::analysed_linear(self)))
-                    }
-                });
-                if analysis.reduced.is_some() {
-                    items.push(quote! {
-                        fn reduced_linear(&self) -> ::core::option::Option<::lagrange_runtime::SecondOrderSystem> {
-                            ::core::option::Option::Some(::lagrange_runtime::SecondOrderSystem::new(&Self::REDUCED_COORDINATES, Self::reduced_linear(self)))
-                        }
-                    });
-                }
-                if !analysis.characteristic_polynomial.is_empty() {
-                    let powers: Vec<String> = (0..analysis.characteristic_polynomial.len()).map(|power| format!("lambda^{power}")).collect();
-                    items.push(quote! {
-                        fn characteristic_polynomial(&self) -> ::std::vec::Vec<::lagrange_runtime::Named> {
-                            ::lagrange_runtime::named(&[#(#powers),*], &Self::CHARACTERISTIC_POLYNOMIAL, &Self::characteristic_polynomial(self))
-                        }
-                    });
-                }
-                // Under the same conditions as the inherent methods (`analysis_impl`).
-                if analysis.characteristic_factors.len() > 1 {
-                    let fields = (0..analysis.characteristic_factors.len()).map(syn::Index::from);
-                    items.push(quote! {
-                        fn characteristic_factors(&self) -> ::std::vec::Vec<::std::vec::Vec<#real>> {
-                            let factors = Self::characteristic_factors(self);
-                            ::std::vec![#(factors.#fields.to_vec()),*]
-                        }
-                    });
-                }
-                if analysis.forcing.is_some() {
-                    items.push(quote! {
-                        fn small_parameter_forcing(&self) -> ::core::option::Option<(::lagrange_runtime::nalgebra::DVector<#real>, ::lagrange_runtime::nalgebra::DVector<#real>)> {
-                            let (cosine, sine) = Self::small_parameter_forcing(self);
-                            ::core::option::Option::Some((
-                                ::lagrange_runtime::nalgebra::DVector::from_column_slice(cosine.as_slice()),
-                                ::lagrange_runtime::nalgebra::DVector::from_column_slice(sine.as_slice()),
-                            ))
-                        }
-                        fn small_parameter_response(&self) -> ::core::option::Option<::core::result::Result<::std::vec::Vec<::lagrange_runtime::nalgebra::Complex<#real>>, ::lagrange_runtime::Error>> {
-                            ::lagrange_runtime::small_parameter_response::<#nq, Self>(self)
-                        }
-                    });
-                }
+    let model_name = &model.name;
+    let nq = model.coordinates.len();
+    let (nx, nu) = (index(2 * nq), index(model.inputs.len()));
+    let kind = match linear {
+        LinearPart::Constant(_, analysis) if !analysis.is_trivial(model) => {
+            let mut items = vec![quote!(unknowns), quote!(groups), quote!(coefficients), quote!(time_scale), quote!(analysed)];
+            if analysis.reduced.is_some() {
+                items.push(quote!(reduced));
             }
-            items
+            if !analysis.characteristic_polynomial.is_empty() {
+                items.push(quote!(characteristic_polynomial));
+            }
+            // Under the same conditions as the inherent items (`analysis_impl`).
+            if analysis.characteristic_factors.len() > 1 {
+                let positions = (0..analysis.characteristic_factors.len()).map(index);
+                items.push(quote!(characteristic_factors(#(#positions),*)));
+            }
+            if analysis.forcing.is_some() {
+                items.push(quote!(small_parameter));
+            }
+            quote!(linearized [#(#items),*])
         }
+        LinearPart::Constant(..) => quote!(linearized),
+        LinearPart::Periodic(_) => quote!(periodic),
         LinearPart::None if equations.constraints.is_some() => {
-            // Linearised at run time, in the independent coordinates and speeds chosen at the
-            // declared operating point.
             let nc = index(model.formulation.constraints.len());
-            vec![quote! {
-                fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
-                    ::lagrange_runtime::LinearSystem::of_constrained::<#nq, #nc, #nu, Self>(self)
-                }
-            }]
+            quote!(constrained(#nc))
         }
-        other => {
-            let why = match other {
-                LinearPart::Periodic(_) => "it has periodic coefficients: its stability is a Floquet analysis (`Model::floquet`)",
-                _ => "it is declared without an operating point",
-            };
-            let mut items = vec![quote! {
-                fn linear_system(&self) -> ::core::result::Result<::lagrange_runtime::LinearSystem, ::lagrange_runtime::Error> {
-                    ::core::result::Result::Err(::lagrange_runtime::Error::NotLinearized { model: #model_name, why: #why })
-                }
-            }];
-            if let LinearPart::Periodic(_) = other {
-                items.push(quote! {
-                    fn floquet(&self) -> ::core::option::Option<::core::result::Result<::lagrange_runtime::Floquet, ::lagrange_runtime::Error>> {
-                        ::core::option::Option::Some(::lagrange_runtime::floquet_of::<#nq, #nx, #nu>(self, &::lagrange_runtime::floquet_tolerances()))
-                    }
-                });
-            }
-            items
-        }
+        LinearPart::None => quote!(nonlinear),
     };
-    let pack = quote!(::lagrange_runtime::state_and_inputs);
-    let operating_state = match linear {
-        LinearPart::Constant(..) => {
-            Some(quote!(::core::option::Option::Some(#pack(<Self as ::lagrange_runtime::Linearized<#nq, #nx, #nu>>::operating_point(self)))))
-        }
-        LinearPart::Periodic(_) => {
-            Some(quote!(::core::option::Option::Some(#pack(<Self as ::lagrange_runtime::PeriodicLinearized<#nq, #nx, #nu>>::operating_point(self)))))
-        }
-        LinearPart::None if equations.constraints.is_some() => {
-            let nc = index(model.formulation.constraints.len());
-            Some(quote!(<Self as ::lagrange_runtime::Constrained<#nq, #nc, #nu>>::constrained_operating_point(self).map(#pack)))
-        }
-        LinearPart::None => None,
-    }
-    .map(|body| {
-        quote! {
-            fn operating_state(&self) -> ::core::option::Option<(::std::vec::Vec<#real>, ::std::vec::Vec<#real>)> {
-                #body
-            }
-        }
+    let speeds = equations.speeds.as_ref().map(|_| {
+        let ny = index(model.formulation.state_layout.len());
+        quote!(speeds = #ny,)
     });
-    // A constrained model's state must stay on its constraints, which the runtime's
-    // constrained simulation projects onto; any other integrates its rhs as it is.
-    let simulation = if equations.constraints.is_some() {
-        let nc = index(model.formulation.constraints.len());
-        quote!(::lagrange_runtime::simulate_constrained_model::<#nq, #nc, #nu, #nx, Self>(self, request, progress))
-    } else {
-        quote!(::lagrange_runtime::simulate_mechanical::<#nq, #nx, #nu, Self>(self, request, progress))
-    };
+    let nq = index(nq);
     quote! {
-        impl ::lagrange_runtime::Model for #ty {
-            fn model_name() -> &'static ::core::primitive::str { #model_name }
-            fn coordinate_names() -> &'static [&'static ::core::primitive::str] { &[#(#coordinates),*] }
-            fn parameter_names() -> &'static [&'static ::core::primitive::str] { &[#(#parameters),*] }
-            fn input_names() -> &'static [&'static ::core::primitive::str] { &[#(#inputs),*] }
-            fn parameter_values(&self) -> ::std::vec::Vec<#real> { ::std::vec::Vec::from([#(self.#fields),*]) }
-            fn from_parameter_values(values: &[#real]) -> ::core::result::Result<Self, ::lagrange_runtime::Error> {
-                if values.len() != #count_literal {
-                    return ::core::result::Result::Err(::lagrange_runtime::Error::InvalidArgument(::std::format!(
-                        "`{}` has {} parameters, not {}", #model_name, #count_literal, values.len()
-                    )));
-                }
-                ::core::result::Result::Ok(Self { #(#fields: values[#positions]),* })
-            }
-            #(#analysis_items)*
-            #operating_state
-            fn simulate(
-                &self,
-                request: &::lagrange_runtime::SimulationRequest,
-                progress: &mut dyn ::core::ops::FnMut(#real),
-            ) -> ::core::option::Option<::core::result::Result<::lagrange_runtime::Simulation, ::lagrange_runtime::Error>> {
-                ::core::option::Option::Some(#simulation)
-            }
+        ::lagrange_runtime::__private::impl_model! {
+            #ty { #(#fields),* },
+            name = #model_name, nq = #nq, nx = #nx, nu = #nu,
+            kind = #kind,
+            #speeds
         }
     }
 }
@@ -1730,12 +1614,12 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
     };
     let (constrained_code, accelerations) = match &equations.constraints {
         Some(constraints) => {
-            let (state, input, real) = (vector(nq), vector(nu), quote!(::core::primitive::f64));
+            let (state, input, real) = (vector(nq), vector(nu), quote!(f64));
             let accelerations = quote! {
                 /// The constrained accelerations: `M q̈ = f + Cᵀ λ` and `C q̈ = γ` solved together
-                /// (no stabilisation; see `lagrange_runtime::simulate_constrained`).
+                /// (no stabilisation; see `lagrange_runtime::constrained::simulate_constrained`).
                 fn accelerations(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> ::core::result::Result<#state, ::lagrange_runtime::Error> {
-                    ::lagrange_runtime::constrained_accelerations(self, t, q, q_dot, u).map(|(q_ddot, _)| q_ddot)
+                    ::lagrange_runtime::constrained::constrained_accelerations(self, t, q, q_dot, u).map(|(q_ddot, _)| q_ddot)
                 }
             };
             (constrained_impl(&names, model, constraints, &mut operations), accelerations)
@@ -1746,8 +1630,8 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
         Some(speeds) => speeds_impl(&names, model, speeds, &mut operations),
         None => quote!(),
     };
-    let (ty, real) = (&names.ty, quote!(::core::primitive::f64));
-    let (state, input, state_x, square) = (vector(nq), vector(nu), vector(2 * nq), matrix(nq, nq));
+    let (ty, real) = (&names.ty, quote!(f64));
+    let (state, input, square) = (vector(nq), vector(nu), matrix(nq, nq));
     let applied_code = if equations.applied_forces.is_empty() {
         quote!()
     } else {
@@ -1759,7 +1643,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
             }
         }
     };
-    let model_code = model_impl(&names, model, equations, &linear);
+    let model_code = model_invocation(&names, model, equations, &linear);
     let linear_code = match (linear, &model.analysis.period) {
         (LinearPart::Constant(linear, analysis), _) => linear_impl(&names, model, linear, analysis, &mut operations),
         (LinearPart::Periodic(linear), Some(period)) => periodic_impl(&names, model, linear, period, &mut operations),
@@ -1769,7 +1653,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
     let model_docs = docs(&if model.docs.is_empty() { format!("The model `{}`.", model.name) } else { model.docs.clone() });
     let fields = model.parameters.iter().zip(&names.fields).map(|(parameter, field)| {
         let docs = docs(&parameter.docs);
-        quote!(#docs pub #field: #real,)
+        quote!(#docs pub #field: ::core::primitive::f64,)
     });
     let listed = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| declaration.name.clone()).collect::<Vec<_>>();
     let (coordinates, parameters, inputs) = (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
@@ -1788,22 +1672,22 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
         mod #module {
             impl #ty {
                 /// The fingerprint of the model this code was generated from.
-                pub const FINGERPRINT: &'static ::core::primitive::str = #fingerprint_text;
+                pub const FINGERPRINT: &'static str = #fingerprint_text;
                 /// The generalized coordinates, in state order.
-                pub const COORDINATES: [&'static ::core::primitive::str; #nq] = [#(#coordinates),*];
+                pub const COORDINATES: [&'static str; #nq] = [#(#coordinates),*];
                 /// The parameters, in declaration order.
-                pub const PARAMETERS: [&'static ::core::primitive::str; #np] = [#(#parameters),*];
+                pub const PARAMETERS: [&'static str; #np] = [#(#parameters),*];
                 /// The inputs, in order.
-                pub const INPUTS: [&'static ::core::primitive::str; #nu] = [#(#inputs),*];
+                pub const INPUTS: [&'static str; #nu] = [#(#inputs),*];
                 /// The number of generalized coordinates.
-                pub const NQ: ::core::primitive::usize = #nq;
+                pub const NQ: usize = #nq;
                 /// The number of states, `2 NQ`.
-                pub const NX: ::core::primitive::usize = #nx;
+                pub const NX: usize = #nx;
                 /// The number of inputs.
-                pub const NU: ::core::primitive::usize = #nu;
+                pub const NU: usize = #nu;
             }
 
-            impl ::lagrange_runtime::Mechanical<#nq, #nu> for #ty {
+            impl ::lagrange_runtime::traits::Mechanical<#nq, #nu> for #ty {
                 fn mass_matrix(&self, t: #real, q: &#state) -> #square { #mass_matrix }
 
                 fn mass_matrix_and_forcing(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> (#square, #state) { #mass_and_forcing }
@@ -1815,12 +1699,6 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
                 fn dissipation(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> #real { #dissipation }
 
                 #accelerations
-            }
-
-            impl ::lagrange_runtime::StateSpace<#nx, #nu> for #ty {
-                fn rhs(&self, t: #real, x: &#state_x, u: &#input) -> ::core::result::Result<#state_x, ::lagrange_runtime::Error> {
-                    ::lagrange_runtime::second_order_rhs(self, t, x, u)
-                }
             }
 
             #model_code

@@ -15,66 +15,12 @@
 //! - [`simulate_constrained`]: the multiplier form integrated with Baumgarte stabilisation or
 //!   projection, reporting the drift.
 
-use crate::{
-    eigenvalues_dynamic, integrate_at, linear, modal_analysis_dynamic, Error, Mechanical, Mode, StepLimits, Tolerances,
-};
+use crate::integrate::{trajectory, StepLimits, Tolerances};
+use crate::linear;
+use crate::modal::{eigenvalues_dynamic, modal_analysis_dynamic, Mode};
+use crate::traits::Constrained;
+use crate::Error;
 use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
-
-/// The Jacobians of a constrained model's equations at a state, as generated: with them and
-/// the multipliers' weights `∂Cⱼᵀ/∂q` ([`Constrained::constraint_hessians`]),
-/// [`linearize_constrained`] linearises about any point where `q̈ = 0`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ConstrainedJacobians<const NQ: usize, const NC: usize, const NU: usize> {
-    /// `∂f/∂q`.
-    pub forcing_by_coordinates: SMatrix<f64, NQ, NQ>,
-    /// `∂f/∂q̇`.
-    pub forcing_by_rates: SMatrix<f64, NQ, NQ>,
-    /// `∂f/∂u`.
-    pub forcing_by_inputs: SMatrix<f64, NQ, NU>,
-    /// `∂h/∂q` of the velocity constraints `h = C q̇ + c`.
-    pub velocity_by_coordinates: SMatrix<f64, NC, NQ>,
-    /// `∂γ/∂q`.
-    pub acceleration_by_coordinates: SMatrix<f64, NC, NQ>,
-    /// `∂γ/∂q̇`.
-    pub acceleration_by_rates: SMatrix<f64, NC, NQ>,
-}
-
-/// A mechanical system with `NC` constraints: `M q̈ = f + Cᵀ λ`, `C q̇ + c = 0`. The first
-/// [`Constrained::HOLONOMIC`] rows are holonomic (`Φ(q, t) = 0`, `C = ∂Φ/∂q`), the others
-/// rolling (linear in the rates). Generated code implements it for models with `constraints`
-/// or `rolling` sections; its [`Mechanical::accelerations`] are then the constrained ones.
-pub trait Constrained<const NQ: usize, const NC: usize, const NU: usize>: Mechanical<NQ, NU> {
-    /// The constraints' names, which also name their multipliers.
-    const CONSTRAINTS: [&'static str; NC];
-    /// How many of the constraints (the first ones) are holonomic.
-    const HOLONOMIC: usize;
-    /// The coordinates' names.
-    const COORDINATE_NAMES: [&'static str; NQ];
-    /// The coordinates the model declares dependent (one per holonomic constraint), or none.
-    const DEPENDENT_COORDINATES: &'static [usize];
-    /// The rates the model declares dependent (one per rolling constraint), or none.
-    const DEPENDENT_RATES: &'static [usize];
-
-    /// `Φ(q, t)` of the holonomic constraints; the rolling constraints' rows are zero.
-    fn holonomic_residuals(&self, t: f64, q: &SVector<f64, NQ>) -> SVector<f64, NC>;
-    /// `(C, c)` of the velocity constraints `C q̇ + c = 0`.
-    fn constraint_rows(&self, t: f64, q: &SVector<f64, NQ>) -> (SMatrix<f64, NC, NQ>, SVector<f64, NC>);
-    /// `γ` of the acceleration constraints `C q̈ = γ`.
-    fn constraint_acceleration(&self, t: f64, q: &SVector<f64, NQ>, q_dot: &SVector<f64, NQ>) -> SVector<f64, NC>;
-    /// The Jacobians of `f`, `h` and `γ` at a state.
-    fn constrained_jacobians(
-        &self,
-        t: f64,
-        q: &SVector<f64, NQ>,
-        q_dot: &SVector<f64, NQ>,
-        u: &SVector<f64, NU>,
-    ) -> ConstrainedJacobians<NQ, NC, NU>;
-    /// Per constraint `j`, `∂Cⱼᵀ/∂q` (entry `(i, k)` is `∂C_ji/∂q_k`): what the multipliers
-    /// weight in the linearised forces `Σ λⱼ ∂Cⱼᵀ/∂q`.
-    fn constraint_hessians(&self, t: f64, q: &SVector<f64, NQ>) -> [SMatrix<f64, NQ, NQ>; NC];
-    /// The model's operating point `(q₀, q̇₀, u₀)`, if it declares one.
-    fn constrained_operating_point(&self) -> Option<(SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>)>;
-}
 
 /// A configuration as text for error messages: `theta = 0.1, x = 2`.
 fn configuration<const NQ: usize>(names: &[&str; NQ], q: &SVector<f64, NQ>) -> String {
@@ -693,7 +639,7 @@ impl ConstrainedLinearization {
         let scale = largest(a.iter()).max(f64::MIN_POSITIVE);
         let mut values: Vec<Complex<f64>> =
             eigenvalues_dynamic(&a)?.into_iter().filter(|value| value.norm() > 1e-6 * scale).collect();
-        values.sort_by(crate::compare_eigenvalues);
+        values.sort_by(crate::modal::compare_eigenvalues);
         Ok(values)
     }
 }
@@ -894,7 +840,7 @@ pub(crate) fn project<const NQ: usize, const NC: usize, const NU: usize, S: Cons
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, `times` is empty or decreases, or a Baumgarte
-/// constant is negative or not finite; and as [`integrate_at`] and [`constrained_accelerations`].
+/// constant is negative or not finite; and as [`trajectory`] and [`constrained_accelerations`].
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_constrained<
     const NQ: usize,
@@ -961,7 +907,8 @@ pub fn simulate_constrained<
         let mut previous = t0;
         for &time in &times[1..] {
             let start = *states.last().unwrap_or(&pack(q0, q_dot0));
-            let segment = integrate_at(&rhs, start, &[previous, time], tolerances, &StepLimits::default())?;
+            let segment =
+                trajectory(&rhs, start, &[previous, time], tolerances, &StepLimits::default(), |_| {})?.states;
             let end = segment.last().copied().unwrap_or(start);
             let (q, q_dot) = unpack(&end);
             let (q, q_dot) = project(system, time, &q, &q_dot)?;
@@ -970,7 +917,7 @@ pub fn simulate_constrained<
         }
         states
     } else {
-        integrate_at(&rhs, pack(q0, q_dot0), times, tolerances, &StepLimits::default())?
+        trajectory(&rhs, pack(q0, q_dot0), times, tolerances, &StepLimits::default(), |_| {})?.states
     };
     let mut trajectory = ConstrainedTrajectory {
         times: times.to_vec(),

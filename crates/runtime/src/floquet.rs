@@ -3,76 +3,12 @@
 //! stability verdict, the periodic forced response by shooting, and stability boundaries by
 //! bisection.
 
-use crate::{eigenvalues_dynamic, integrate_at, linear, state_space, Error, StepLimits, Tolerances};
+use crate::integrate::{trajectory, StepLimits, Tolerances};
+use crate::linear;
+use crate::modal::eigenvalues_dynamic;
+use crate::traits::PeriodicLinearized;
+use crate::Error;
 use nalgebra::{Complex, DMatrix, SMatrix, SVector};
-
-/// The linearisation of a model with periodic coefficients about its operating point:
-/// `M(t) δq̈ + C(t) δq̇ + K(t) δq = B(t) δu` with period [`PeriodicLinearized::period`].
-/// Generated code implements it for models that declare `period = …;`; with an independent
-/// variable ν the argument `t` is ν.
-pub trait PeriodicLinearized<const NQ: usize, const NX: usize, const NU: usize> {
-    /// The period `T` of the coefficients.
-    fn period(&self) -> f64;
-    /// The operating point `(q₀, q̇₀, u₀)`.
-    fn operating_point(&self) -> (SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>);
-    /// `M(t)`.
-    fn linear_mass_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
-    /// `C(t) = −∂f/∂q̇` at the operating point.
-    fn linear_damping_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
-    /// `K(t) = −∂f/∂q` at the operating point.
-    fn linear_stiffness_at(&self, t: f64) -> SMatrix<f64, NQ, NQ>;
-    /// `B(t) = ∂f/∂u` at the operating point.
-    fn linear_input_at(&self, t: f64) -> SMatrix<f64, NQ, NU>;
-    /// `r(t)`, what the operating point leaves of the equations: the forcing of
-    /// `M δq̈ + C δq̇ + K δq = B δu + r(t)` (zero at an equilibrium).
-    fn linear_forcing_at(&self, t: f64) -> SVector<f64, NQ>;
-
-    /// `A(t) = [[0, I], [−M⁻¹K, −M⁻¹C]]`.
-    ///
-    /// # Errors
-    ///
-    /// As [`state_space`].
-    fn state_matrix_at(&self, t: f64) -> Result<SMatrix<f64, NX, NX>, Error> {
-        Ok(state_space(
-            &self.linear_mass_at(t),
-            &self.linear_damping_at(t),
-            &self.linear_stiffness_at(t),
-            &self.linear_input_at(t),
-        )?
-        .0)
-    }
-
-    /// `b(t) = [0; M⁻¹ r(t)]` of `δẋ = A(t) δx + b(t)`.
-    ///
-    /// # Errors
-    ///
-    /// As [`crate::solve_general`]: a singular `M(t)`, or NaN or infinite values.
-    fn forcing_vector_at(&self, t: f64) -> Result<SVector<f64, NX>, Error> {
-        let accelerations = crate::solve_general(self.linear_mass_at(t), &self.linear_forcing_at(t))?;
-        let mut forcing = SVector::<f64, NX>::zeros();
-        for (i, value) in accelerations.iter().enumerate() {
-            if let Some(entry) = forcing.get_mut(NQ + i) {
-                *entry = *value;
-            }
-        }
-        Ok(forcing)
-    }
-
-    /// `B(t) = [[0], [M⁻¹B]]`.
-    ///
-    /// # Errors
-    ///
-    /// As [`state_space`].
-    fn input_matrix_at(&self, t: f64) -> Result<SMatrix<f64, NX, NU>, Error> {
-        Ok(state_space(
-            &self.linear_mass_at(t),
-            &self.linear_damping_at(t),
-            &self.linear_stiffness_at(t),
-            &self.linear_input_at(t),
-        )?
-        .1)
-    }
-}
 
 /// Whether the periodic system is stable, by its largest multiplier modulus `ρ`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -186,7 +122,7 @@ pub fn floquet_tolerances() -> Tolerances {
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] for a period that is not positive and finite, and any error of
-/// `a` or of [`integrate_at`].
+/// `a` or of [`trajectory`].
 pub fn monodromy<const NX: usize>(
     a: &impl Fn(f64) -> Result<SMatrix<f64, NX, NX>, Error>,
     t0: f64,
@@ -202,13 +138,15 @@ pub fn monodromy<const NX: usize>(
     for column in 0..NX {
         let mut start = SVector::<f64, NX>::zeros();
         start[column] = 1.0;
-        let states = integrate_at(
+        let states = trajectory(
             |t, x: &SVector<f64, NX>| Ok(a(t)? * x),
             start,
             &[t0, t0 + period],
             tolerances,
             &StepLimits::default(),
-        )?;
+            |_| {},
+        )?
+        .states;
         let end = states.last().copied().unwrap_or(start);
         result.set_column(column, &end);
     }
@@ -229,13 +167,15 @@ pub fn floquet<const NX: usize>(
 ) -> Result<Floquet, Error> {
     let phi = monodromy(a, t0, period, tolerances)?;
     // Liouville: det Φ(T) = exp(∫ tr A dt), the integral by the same integrator.
-    let traces = integrate_at(
+    let traces = trajectory(
         |t, _: &SVector<f64, 1>| Ok(SVector::from([a(t)?.trace()])),
         SVector::zeros(),
         &[t0, t0 + period],
         tolerances,
         &StepLimits::default(),
-    )?;
+        |_| {},
+    )?
+    .states;
     let expected = traces.last().map_or(1.0, |trace| trace[0].exp());
     let monodromy = DMatrix::from_column_slice(NX, NX, phi.as_slice());
     let determinant = monodromy.determinant();
@@ -274,7 +214,7 @@ pub fn floquet_of<const NQ: usize, const NX: usize, const NU: usize>(
 /// # Errors
 ///
 /// [`Error::SingularMatrix`] if 1 is a multiplier to within 10⁻⁹ (a resonance: no periodic
-/// solution, or many), and as [`monodromy`] and [`integrate_at`].
+/// solution, or many), and as [`monodromy`] and [`trajectory`].
 pub fn periodic_response<const NX: usize>(
     a: &impl Fn(f64) -> Result<SMatrix<f64, NX, NX>, Error>,
     b: &impl Fn(f64) -> Result<SVector<f64, NX>, Error>,
@@ -285,7 +225,8 @@ pub fn periodic_response<const NX: usize>(
 ) -> Result<Vec<SVector<f64, NX>>, Error> {
     let phi = monodromy(a, t0, period, tolerances)?;
     let forced = |t: f64, x: &SVector<f64, NX>| -> Result<SVector<f64, NX>, Error> { Ok(a(t)? * x + b(t)?) };
-    let particular = integrate_at(forced, SVector::zeros(), &[t0, t0 + period], tolerances, &StepLimits::default())?;
+    let particular =
+        trajectory(forced, SVector::zeros(), &[t0, t0 + period], tolerances, &StepLimits::default(), |_| {})?.states;
     let end = particular.last().copied().unwrap_or_else(SVector::zeros);
     // A multiplier at 1 (a resonance) makes I − Φ(T) singular relative to Φ(T), whatever
     // its own scale: judged by its smallest singular value.
@@ -295,10 +236,10 @@ pub fn periodic_response<const NX: usize>(
     if smallest <= 1e-9 * phi.norm().max(1.0) {
         return Err(Error::SingularMatrix);
     }
-    let start = crate::solve_general(shooting, &end)?;
+    let start = crate::linear::solve_general(shooting, &end)?;
     let mut output_times = vec![t0];
     output_times.extend_from_slice(times);
-    let states = integrate_at(forced, start, &output_times, tolerances, &StepLimits::default())?;
+    let states = trajectory(forced, start, &output_times, tolerances, &StepLimits::default(), |_| {})?.states;
     Ok(states.into_iter().skip(1).collect())
 }
 

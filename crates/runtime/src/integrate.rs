@@ -1,5 +1,14 @@
-//! Adaptive, error-controlled integration of `ẋ = F(t, x)`, for plain closures and for
-//! [`StateSpace`] systems: the workspace's one integrator.
+//! Adaptive, error-controlled integration of `ẋ = F(t, x)`: the workspace's one integrator.
+//!
+//! One entry point per purpose:
+//! - [`integrate`]: from a state to an end time, observing every accepted step;
+//! - [`trajectory`]: the states at given times (a regular grid from [`output_grid`], say), with
+//!   progress reported through a callback;
+//! - [`Integrator`]: a run advanced by the caller, whose state may be reset between targets (a
+//!   projection onto constraints);
+//! - [`crate::model::Model::simulate`]: any generated model in run-time sizes, by name
+//!   ([`SimulationRequest`], [`Simulation`]); a constrained model's stabilised multiplier form
+//!   is [`crate::constrained::simulate_constrained`].
 //!
 //! The stepping is the `ode_solvers` crate's `Dopri5`: the explicit Runge–Kutta method of
 //! Dormand and Prince of order 5(4) (MATLAB's `ode45`), with Hairer's PI step-size control, the
@@ -22,7 +31,7 @@ use nalgebra::SVector;
 use ode_solvers::dop_shared::OutputType;
 use ode_solvers::{Dopri5, System};
 
-use crate::{Error, StateSpace};
+use crate::Error;
 
 /// Hairer's defaults for the controller: the safety factor, β of the PI controller, and the
 /// smallest and largest factors between two successive steps.
@@ -93,6 +102,12 @@ impl Default for StepLimits {
 }
 
 impl StepLimits {
+    /// The default limits with a budget of [`MAX_STEPS_PER_INTERVAL`] steps per interval of a
+    /// grid of `recorded_times` times: a long run may take its steps wherever it needs them.
+    pub fn for_grid(recorded_times: usize) -> StepLimits {
+        StepLimits { max_steps: MAX_STEPS_PER_INTERVAL.saturating_mul(recorded_times.max(1)), ..StepLimits::default() }
+    }
+
     /// Checks that every limit is in its domain.
     fn validate(&self) -> Result<(), Error> {
         if self.max_steps == 0 {
@@ -125,42 +140,34 @@ pub struct IntegrationStats {
 }
 
 /// Integrates `ẋ = rhs(t, x)` from `(t0, x0)` to `t_end` (forwards or backwards), landing
-/// exactly on `t_end`, with the default [`StepLimits`].
+/// exactly on `t_end`, within `limits` ([`StepLimits::default`] for most uses).
 ///
 /// `observe(t, x)` is called at `t0` and after every accepted step, the last call at exactly
 /// `t_end`.
+///
+/// ```
+/// use lagrange_runtime::integrate::{integrate, StepLimits, Tolerances};
+/// use lagrange_runtime::nalgebra::SVector;
+/// // ẋ = −x from x(0) = 1: x(1) = 1/e.
+/// let mut last = SVector::<f64, 1>::zeros();
+/// let tolerances = Tolerances::new(1e-10, 1e-12);
+/// integrate(|_, x| Ok(-x), 0.0, SVector::from([1.0]), 1.0, &tolerances, &StepLimits::default(), |_, x| last = *x)
+///     .unwrap();
+/// assert!((last[0] - (-1.0f64).exp()).abs() < 1e-9);
+/// ```
 ///
 /// # Errors
 ///
 /// [`Error::NonFinite`] if a time or `x0` is NaN or infinite; [`Error::NonFiniteDerivative`] if
 /// the derivative at `x0` is, or if stages keep evaluating to NaN or infinity (or the new state
-/// overflows) as the step shrinks to nothing; [`Error::InvalidArgument`] for invalid tolerances;
-/// [`Error::StepSizeTooSmall`] if the error control needs a step below the time's resolution or
-/// more steps than the limit allows (a singularity, a finite-time blow-up, or a very stiff
-/// system); and any error `rhs` returns. A stage that evaluates to NaN or infinity does not by
-/// itself end the integration: the step is rejected and retried with a fifth of the size, which
-/// steps around a right-hand side undefined only beyond the solution (the square root of an
-/// overshoot, say). No accepted state is ever NaN or infinite.
+/// overflows) as the step shrinks to nothing; [`Error::InvalidArgument`] for invalid tolerances
+/// or limits; [`Error::StepSizeTooSmall`] if the error control needs a step below the time's
+/// resolution or more steps than the limit allows (a singularity, a finite-time blow-up, or a
+/// very stiff system); and any error `rhs` returns. A stage that evaluates to NaN or infinity
+/// does not by itself end the integration: the step is rejected and retried with a fifth of the
+/// size, which steps around a right-hand side undefined only beyond the solution (the square
+/// root of an overshoot, say). No accepted state is ever NaN or infinite.
 pub fn integrate<const N: usize, F>(
-    rhs: F,
-    t0: f64,
-    x0: SVector<f64, N>,
-    t_end: f64,
-    tolerances: &Tolerances,
-    observe: impl FnMut(f64, &SVector<f64, N>),
-) -> Result<IntegrationStats, Error>
-where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, Error>,
-{
-    integrate_with_limits(rhs, t0, x0, t_end, tolerances, &StepLimits::default(), observe)
-}
-
-/// [`integrate`] with explicit step limits.
-///
-/// # Errors
-///
-/// As [`integrate`], and [`Error::InvalidArgument`] for limits out of their domain.
-pub fn integrate_with_limits<const N: usize, F>(
     rhs: F,
     t0: f64,
     x0: SVector<f64, N>,
@@ -181,33 +188,72 @@ where
     Ok(integrator.stats())
 }
 
-/// Integrates `ẋ = rhs(t, x)` from `x0` at `times[0]` and returns the state at each of `times`,
-/// which must be non-decreasing. The integration runs segment by segment, landing exactly on
-/// each requested time, and carries its step size from one segment to the next.
+/// The states of an integration at its recorded times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory<const N: usize> {
+    /// The recorded times, as requested.
+    pub times: Vec<f64>,
+    /// The state at each recorded time; the first is the initial state.
+    pub states: Vec<SVector<f64, N>>,
+    /// The integration's work.
+    pub statistics: IntegrationStats,
+}
+
+/// Integrates `ẋ = rhs(t, x)` from `x0` at `times[0]` and records the state at each of `times`,
+/// which must be non-decreasing (a grid from [`output_grid`], say). The integration runs segment
+/// by segment, landing exactly on each recorded time, and carries its step size from one segment
+/// to the next; `limits` bound the whole run, and `progress(t)` is called after every accepted
+/// step (a progress bar's, or `|_| {}`).
+///
+/// `rhs` may fail with any error `E` that a runtime [`Error`] converts into; its first error
+/// ends the integration and is returned unchanged.
+///
+/// ```
+/// use lagrange_runtime::integrate::{output_grid, trajectory, StepLimits, Tolerances};
+/// use lagrange_runtime::nalgebra::SVector;
+/// use lagrange_runtime::Error;
+/// // ẍ = −x from (1, 0): x = cos t, recorded every 0.5 up to 2.
+/// let times = output_grid(0.0, 2.0, 0.5)?;
+/// let tolerances = Tolerances::new(1e-10, 1e-12);
+/// let run = trajectory(
+///     |_, x: &SVector<f64, 2>| Ok::<_, Error>(SVector::from([x[1], -x[0]])),
+///     SVector::from([1.0, 0.0]),
+///     &times,
+///     &tolerances,
+///     &StepLimits::default(),
+///     |_| {},
+/// )?;
+/// for (t, x) in run.times.iter().zip(&run.states) {
+///     assert!((x[0] - t.cos()).abs() < 1e-8);
+/// }
+/// # Ok::<(), Error>(())
+/// ```
 ///
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] if `times` is empty or decreases somewhere, and otherwise as
-/// [`integrate_with_limits`].
-pub fn integrate_at<const N: usize, F>(
+/// [`integrate`].
+pub fn trajectory<const N: usize, F, E>(
     rhs: F,
     x0: SVector<f64, N>,
     times: &[f64],
     tolerances: &Tolerances,
     limits: &StepLimits,
-) -> Result<Vec<SVector<f64, N>>, Error>
+    mut progress: impl FnMut(f64),
+) -> Result<Trajectory<N>, E>
 where
-    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, Error>,
+    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    E: From<Error>,
 {
     let t0 = check_output_times(times)?;
     let mut integrator = Integrator::new(rhs, t0, x0, tolerances, limits)?;
     let mut states = Vec::with_capacity(times.len());
     states.push(x0);
     for &time in &times[1..] {
-        integrator.advance_to(time, |_, _| {})?;
+        integrator.advance_to(time, |t, _| progress(t))?;
         states.push(*integrator.state());
     }
-    Ok(states)
+    Ok(Trajectory { times: times.to_vec(), states, statistics: integrator.stats() })
 }
 
 /// Checks that output times are non-empty, finite and non-decreasing, and returns the first.
@@ -227,57 +273,99 @@ fn check_output_times(times: &[f64]) -> Result<f64, Error> {
     Ok(t0)
 }
 
-/// Simulates a [`StateSpace`] system under a constant input `u` from `(t0, x0)` to `t_end`, and
-/// returns the times and states of the initial point and of every accepted step, the last at
-/// exactly `t_end`.
+/// The most recorded times [`output_grid`] accepts, so that a mistyped output step is an error
+/// rather than an exhausted memory.
+pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
+
+/// The step budget of a simulation per output interval, accepted and rejected steps together:
+/// a run over `n` recorded times may take `n` times as many steps in all, wherever it needs
+/// them.
+pub const MAX_STEPS_PER_INTERVAL: usize = 1_000_000;
+
+/// A remainder `end − (start + k·step)` below this fraction of `step` is rounding: the last
+/// grid point is replaced by `end` instead of adding a sliver of an interval.
+const GRID_SNAP: f64 = 1e-6;
+
+/// `start`, `start + step`, `start + 2·step`, … below `end` (each computed by multiplication),
+/// then `end`.
 ///
 /// # Errors
 ///
-/// As [`integrate`], and [`Error::NonFinite`] if an entry of `u` is NaN or infinite.
-pub fn simulate<const NX: usize, const NU: usize>(
-    system: &impl StateSpace<NX, NU>,
-    u: &SVector<f64, NU>,
-    t0: f64,
-    x0: SVector<f64, NX>,
-    t_end: f64,
-    tolerances: &Tolerances,
-) -> Result<(Vec<f64>, Vec<SVector<f64, NX>>), Error> {
-    if !u.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite { what: "the input" });
+/// [`Error::NonFinite`] when `start` or `end` is not finite, and [`Error::InvalidArgument`]
+/// when `end < start`, `step` is not positive and finite, or there would be more than
+/// [`MAX_OUTPUT_POINTS`] times.
+pub fn output_grid(start: f64, end: f64, step: f64) -> Result<Vec<f64>, Error> {
+    if !start.is_finite() {
+        return Err(Error::NonFinite { what: "the initial time" });
     }
-    let mut times = Vec::new();
-    let mut states = Vec::new();
-    integrate(
-        |t, x| system.rhs(t, x, u),
-        t0,
-        x0,
-        t_end,
-        tolerances,
-        |t, x| {
-            times.push(t);
-            states.push(*x);
-        },
-    )?;
-    Ok((times, states))
+    if !end.is_finite() {
+        return Err(Error::NonFinite { what: "the end time" });
+    }
+    if end < start {
+        return Err(Error::InvalidArgument(format!("the end time {end} is before the start time {start}")));
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return Err(Error::InvalidArgument(format!("the output step {step} is not positive and finite")));
+    }
+    let intervals = ((end - start) / step).floor();
+    if intervals >= MAX_OUTPUT_POINTS as f64 {
+        return Err(Error::InvalidArgument(format!(
+            "recording [{start}, {end}] every {step} takes more than {MAX_OUTPUT_POINTS} points"
+        )));
+    }
+    let mut times: Vec<f64> = (0..=intervals as usize).map(|k| start + k as f64 * step).collect();
+    let last = times.len() - 1;
+    if last > 0 && end - times[last] <= GRID_SNAP * step {
+        times[last] = end;
+    } else if end > times[last] {
+        times.push(end);
+    }
+    Ok(times)
 }
 
-/// Simulates a [`StateSpace`] system under a constant input `u` from `x0` at `times[0]`, and
-/// returns the state at each of `times` (non-decreasing), integrating segment by segment.
-///
-/// # Errors
-///
-/// As [`integrate_at`], and [`Error::NonFinite`] if an entry of `u` is NaN or infinite.
-pub fn simulate_at<const NX: usize, const NU: usize>(
-    system: &impl StateSpace<NX, NU>,
-    u: &SVector<f64, NU>,
-    x0: SVector<f64, NX>,
-    times: &[f64],
-    tolerances: &Tolerances,
-) -> Result<Vec<SVector<f64, NX>>, Error> {
-    if !u.iter().all(|value| value.is_finite()) {
-        return Err(Error::NonFinite { what: "the input" });
+/// A simulation to run: from a state, under constant inputs, recorded on a regular grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulationRequest {
+    /// The state at `start`, in the order of [`crate::model::Model::state_names`]: the coordinates,
+    /// then their rates.
+    pub initial: Vec<f64>,
+    /// The inputs, held constant, in the order of [`crate::model::Model::input_names`].
+    pub inputs: Vec<f64>,
+    /// The initial time.
+    pub start: f64,
+    /// The end time.
+    pub end: f64,
+    /// The spacing of the recorded times ([`output_grid`]).
+    pub output_step: f64,
+    /// The integrator's tolerances.
+    pub tolerances: Tolerances,
+}
+
+/// A simulated motion at its recorded times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulation {
+    /// The recorded times, [`output_grid`] of the request.
+    pub times: Vec<f64>,
+    /// The state at each time, in the order of [`crate::model::Model::state_names`]. For a constrained
+    /// model the first one is the requested state made consistent with the constraints.
+    pub states: Vec<Vec<f64>>,
+    /// The kinetic energy T at each time.
+    pub kinetic_energy: Vec<f64>,
+    /// The potential energy V at each time.
+    pub potential_energy: Vec<f64>,
+    /// For a constrained model, the largest `|Φ|` and `|C q̇ + c|` the integration reached over
+    /// one output interval (before the state was projected back onto the constraints), which
+    /// measures the integration's error; `None` for any other model.
+    pub constraint_drift: Option<(f64, f64)>,
+    /// The integration's work.
+    pub statistics: IntegrationStats,
+}
+
+impl Simulation {
+    /// `T + V` at each recorded time.
+    pub fn total_energy(&self) -> Vec<f64> {
+        self.kinetic_energy.iter().zip(&self.potential_energy).map(|(kinetic, potential)| kinetic + potential).collect()
     }
-    integrate_at(|t, x| system.rhs(t, x, u), x0, times, tolerances, &StepLimits::default())
 }
 
 /// Whether every component is finite.

@@ -1,5 +1,6 @@
 //! Linear solves of compile-time size, without heap allocation, whose singularity test does not
-//! depend on the units of the unknowns or of the equations.
+//! depend on the units of the unknowns or of the equations, and the first-order form of a
+//! linear second-order system ([`state_space`]).
 //!
 //! A pivot can only be called small relative to something. Judged against the largest entry of
 //! the matrix as it comes, `diag(1e16, 1)` would be singular (its second pivot is 1e-16 of the
@@ -21,6 +22,166 @@
 use nalgebra::{ComplexField, SMatrix, SVector};
 
 use crate::Error;
+
+/// Solves `M a = f` for a symmetric `M`: Cholesky when `M` is positive definite, LU otherwise.
+///
+/// The Cholesky factorisation is of `S M S`, `S` the powers of two nearest `|diag M|^{-1/2}`;
+/// when `M` is not positive definite to working precision it falls back to the LU
+/// factorisation of [`solve_general`]. Either way the pivots are judged against the
+/// equilibrated matrix, so the verdict does not depend on the units of the coordinates:
+/// `diag(1e16, 1)` solves as well as the identity, while a rank-deficient matrix is singular.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+/// // A diagonal system solves to bᵢ / dᵢ, however different the dᵢ.
+/// let a = lagrange_runtime::linear::solve_symmetric(SMatrix::<f64, 2, 2>::new(1e16, 0.0, 0.0, 1.0), &SVector::from([3e16, 2.0])).unwrap();
+/// assert_eq!(a, SVector::from([3.0, 2.0]));
+/// ```
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of `M` or `f`, or of the solution (when it overflows), is NaN
+/// or infinite, and [`Error::SingularMatrix`] if `M` is singular to working precision.
+pub fn solve_symmetric<const N: usize>(
+    matrix: SMatrix<f64, N, N>,
+    rhs: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, Error> {
+    check_finite(matrix.iter(), "the matrix")?;
+    check_finite(rhs.iter(), "the right-hand side")?;
+    match solve_positive_definite(&matrix, rhs) {
+        Some(solution) => {
+            check_finite(solution.iter(), "the solution")?;
+            Ok(solution)
+        }
+        None => solve_general_system(&matrix, rhs),
+    }
+}
+
+/// Solves `A x = b` for a general (non-symmetric) square `A` by LU with partial pivoting,
+/// without heap allocation: the kinematic equations of generalized speeds, say.
+///
+/// `A` is first equilibrated to `R A C` by Ruiz's iteration (rows and columns scaled by powers of
+/// two until each one's largest entry lies in [1, 4)), and the pivots are judged against that, so
+/// the verdict does not depend on the units of the unknowns or of the equations.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+/// let x = lagrange_runtime::linear::solve_general(SMatrix::<f64, 2, 2>::new(0.0, 2.0, 1.0, 1.0), &SVector::from([4.0, 3.0])).unwrap();
+/// assert!((x - SVector::from([1.0, 2.0])).norm() < 1e-15);
+/// ```
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of `A` or `b`, or of the solution (when it overflows), is NaN
+/// or infinite, and [`Error::SingularMatrix`] if `A` has a zero row or column or is otherwise
+/// singular to working precision.
+pub fn solve_general<const N: usize>(
+    matrix: SMatrix<f64, N, N>,
+    rhs: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, Error> {
+    solve_general_system(&matrix, rhs)
+}
+
+/// The accelerations of a system taken to first order in some coordinates:
+/// `M = M₀ + M₁`, `f = f₀ + f₁` with `M₁`, `f₁` first order, so
+/// `q̈ = M₀⁻¹f₀ + M₀⁻¹(f₁ − M₁ M₀⁻¹f₀)`, the first-order Taylor expansion of `M⁻¹f`.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+/// // (2 + ε) a = 4 + ε: a = 2 − ε/2 + O(ε²).
+/// let a = lagrange_runtime::linear::first_order_accelerations(SMatrix::<f64, 1, 1>::from([[2.0]]), &SMatrix::from([[1e-3]]), &SVector::from([4.0]), &SVector::from([1e-3])).unwrap();
+/// assert!((a[0] - (2.0 - 0.5e-3)).abs() < 1e-15);
+/// ```
+///
+/// # Errors
+///
+/// [`Error::NonFinite`] if an entry of an argument, of `f₁ − M₁ M₀⁻¹f₀` or of the accelerations
+/// is NaN or infinite, and [`Error::SingularMatrix`] if `M₀` is singular (as [`solve_symmetric`]
+/// judges it).
+pub fn first_order_accelerations<const N: usize>(
+    mass_zeroth: SMatrix<f64, N, N>,
+    mass_first: &SMatrix<f64, N, N>,
+    forcing_zeroth: &SVector<f64, N>,
+    forcing_first: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, Error> {
+    check_finite(mass_zeroth.iter(), "the zeroth-order mass matrix")?;
+    check_finite(mass_first.iter(), "the first-order mass matrix")?;
+    check_finite(forcing_zeroth.iter(), "the zeroth-order forcing")?;
+    check_finite(forcing_first.iter(), "the first-order forcing")?;
+    let zeroth = solve_symmetric(mass_zeroth, forcing_zeroth)?;
+    let correction = forcing_first - mass_first * zeroth;
+    check_finite(correction.iter(), "the first-order correction to the forcing")?;
+    let first = solve_symmetric(mass_zeroth, &correction)?;
+    let accelerations = zeroth + first;
+    check_finite(accelerations.iter(), "the accelerations")?;
+    Ok(accelerations)
+}
+
+/// The first-order matrices `(A, B)` from `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`, by numeric solves
+/// with `M₀` (no inverse is formed).
+///
+/// The solves equilibrate `M₀` as [`solve_general`] does, so a mass matrix with coordinates in
+/// very different units (metres and micrometres, say) is as regular as it is in one unit.
+///
+/// # Errors
+///
+/// [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, [`Error::NonFinite`] if an entry of a matrix or of
+/// the result is NaN or infinite, and [`Error::SingularMatrix`] if `M₀` is singular.
+pub fn state_space<const NQ: usize, const NX: usize, const NU: usize>(
+    mass: &SMatrix<f64, NQ, NQ>,
+    damping: &SMatrix<f64, NQ, NQ>,
+    stiffness: &SMatrix<f64, NQ, NQ>,
+    input: &SMatrix<f64, NQ, NU>,
+) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
+    if NX != 2 * NQ {
+        return Err(Error::InvalidArgument(format!(
+            "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
+            2 * NQ
+        )));
+    }
+    check_finite(mass.iter(), "the mass matrix")?;
+    check_finite(damping.iter(), "the damping matrix")?;
+    check_finite(stiffness.iter(), "the stiffness matrix")?;
+    check_finite(input.iter(), "the input matrix")?;
+    let minus_k = solve_general_system(mass, &(-stiffness))?;
+    let minus_c = solve_general_system(mass, &(-damping))?;
+    let b = solve_general_system(mass, input)?;
+    let mut a_matrix = SMatrix::<f64, NX, NX>::zeros();
+    a_matrix.fixed_view_mut::<NQ, NQ>(0, NQ).fill_with_identity();
+    a_matrix.fixed_view_mut::<NQ, NQ>(NQ, 0).copy_from(&minus_k);
+    a_matrix.fixed_view_mut::<NQ, NQ>(NQ, NQ).copy_from(&minus_c);
+    let mut b_matrix = SMatrix::<f64, NX, NU>::zeros();
+    b_matrix.fixed_view_mut::<NQ, NU>(NQ, 0).copy_from(&b);
+    Ok((a_matrix, b_matrix))
+}
+
+/// The state matrix `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` of the unforced system
+/// `M q̈ + C q̇ + K q = 0` with state `x = (q, q̇)`; `NX` must be `2 NQ`.
+///
+/// This is [`state_space`] without an input matrix.
+///
+/// ```
+/// use lagrange_runtime::nalgebra::SMatrix;
+/// use lagrange_runtime::linear::second_order_state_matrix;
+/// // 2 ẍ + 4 ẋ + 50 x = 0: A = [[0, 1], [−k/m, −c/m]] = [[0, 1], [−25, −2]].
+/// let a = second_order_state_matrix::<1, 2>(
+///     &SMatrix::from([[2.0]]), &SMatrix::from([[4.0]]), &SMatrix::from([[50.0]]),
+/// )
+/// .unwrap();
+/// assert_eq!(a, SMatrix::<f64, 2, 2>::new(0.0, 1.0, -25.0, -2.0));
+/// ```
+///
+/// # Errors
+///
+/// As [`state_space`]: [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, [`Error::NonFinite`] for a
+/// NaN or infinite entry, and [`Error::SingularMatrix`] if `M` is singular.
+pub fn second_order_state_matrix<const NQ: usize, const NX: usize>(
+    mass: &SMatrix<f64, NQ, NQ>,
+    damping: &SMatrix<f64, NQ, NQ>,
+    stiffness: &SMatrix<f64, NQ, NQ>,
+) -> Result<SMatrix<f64, NX, NX>, Error> {
+    Ok(state_space::<NQ, NX, 0>(mass, damping, stiffness, &SMatrix::zeros())?.0)
+}
 
 /// A pivot at most this many units of rounding, times the dimension and the largest entry of the
 /// equilibrated matrix (its largest diagonal entry, for the Cholesky factorisation), marks the

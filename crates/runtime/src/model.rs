@@ -2,16 +2,35 @@
 //! offers of the linear analysis, so that general studies (sweeps, mode tables, charts) apply to
 //! any model without an adapter written per model.
 
-use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix};
 
-use crate::analysis::{modes_from_eigenvalues, Mode};
-use crate::{Error, Linearized};
+use crate::modal::{modes_from_eigenvalues, Mode};
+use crate::traits::Linearized;
+use crate::Error;
 
 /// A generated model, seen through run-time-sized values. `cargo lagrange generate` implements
 /// it for every model; the provided methods look parameters up by name.
 ///
-/// The fixed-size traits ([`crate::Mechanical`], [`Linearized`], …) stay the fast path; this one
-/// is for studies and tools that handle many models alike.
+/// The fixed-size traits ([`crate::traits::Mechanical`], [`Linearized`], …) stay the fast path;
+/// this one is for studies and tools that handle many models alike. What a model offers beyond
+/// its names, parameters and simulation depends on its kind: [`Model::kind`].
+///
+/// ```
+/// use lagrange_runtime::model::{Model, ModelKind};
+///
+/// /// What a study can say about any model.
+/// fn describe<M: Model>(model: &M) -> String {
+///     match model.kind() {
+///         ModelKind::Linearized(linear) => match linear.linear_system() {
+///             Ok(system) => format!("{} states about its operating point", system.state_matrix.nrows()),
+///             Err(error) => format!("no linearisation: {error}"),
+///         },
+///         ModelKind::Constrained(_) => "constrained: linearised in its independent coordinates".into(),
+///         ModelKind::Periodic(_) => "periodic coefficients: a Floquet analysis".into(),
+///         ModelKind::WithoutOperatingPoint => "simulation only".into(),
+///     }
+/// }
+/// ```
 pub trait Model: Sized + Clone + Send + Sync {
     /// The model's name, as declared (`SimplePendulum`).
     fn model_name() -> &'static str;
@@ -29,6 +48,29 @@ pub trait Model: Sized + Clone + Send + Sync {
     ///
     /// [`Error::InvalidArgument`] if there are not as many values as parameters.
     fn from_parameter_values(values: &[f64]) -> Result<Self, Error>;
+
+    /// What kind of model this is, with what that kind offers: the linearisation and the
+    /// derivation's analysis of a model with a constant operating point, the run-time
+    /// linearisation of a constrained one, the Floquet analysis of one with periodic
+    /// coefficients, or nothing beyond simulation for one declared without an operating point.
+    fn kind(&self) -> ModelKind<'_>;
+
+    /// A simulation of the nonlinear equations of motion, calling `progress(t)` after every
+    /// accepted step: from the request's state under its constant inputs, recorded on its grid.
+    /// A constrained model starts from the requested state made consistent with its constraints
+    /// (the independent coordinates and rates kept) and is projected back onto them at every
+    /// recorded time.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidArgument`] for a state or inputs of the wrong length or a bad grid,
+    /// [`Error::NonFinite`] for a state or input that is NaN or infinite, a configuration the
+    /// constraints cannot close, and the integration's errors ([`crate::integrate::integrate`]).
+    fn simulate(
+        &self,
+        request: &crate::integrate::SimulationRequest,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<crate::integrate::Simulation, Error>;
 
     /// The value of the parameter `name`.
     ///
@@ -53,94 +95,6 @@ pub trait Model: Sized + Clone + Send + Sync {
         Ok(())
     }
 
-    /// The linearisation about the operating point, as run-time-sized matrices.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::NotLinearized`] for a model without a constant-coefficient linearisation
-    /// (declared without an operating point, or with periodic coefficients), and the errors of
-    /// evaluating it. A constrained model is linearised at run time about its declared point
-    /// ([`LinearSystem::of_constrained`]).
-    fn linear_system(&self) -> Result<LinearSystem, Error> {
-        Err(Error::NotLinearized {
-            model: Self::model_name(),
-            why: "it has no constant-coefficient linearisation (no operating point, or periodic coefficients)",
-        })
-    }
-
-    /// The Floquet analysis of a model with periodic coefficients over one period (at the
-    /// tolerances of [`crate::floquet_tolerances`]); `None` for any other model.
-    fn floquet(&self) -> Option<Result<crate::Floquet, Error>> {
-        None
-    }
-
-    /// The operating point's unknowns solved from the equations of motion (an equilibrium cable
-    /// length, say), by name.
-    fn unknowns(&self) -> Vec<Named> {
-        Vec::new()
-    }
-
-    /// The model's named groups (dimensionless parameters) with their definitions and values.
-    fn groups(&self) -> Vec<Named> {
-        Vec::new()
-    }
-
-    /// The model's named coefficients with their derived expressions and values.
-    fn coefficients(&self) -> Vec<Named> {
-        Vec::new()
-    }
-
-    /// The coefficients of the characteristic polynomial the derivation found, ascending in λ,
-    /// with their expressions; empty when it found none.
-    fn characteristic_polynomial(&self) -> Vec<Named> {
-        Vec::new()
-    }
-
-    /// The factors of [`Model::characteristic_polynomial`] over the rationals, when it has more
-    /// than one: each factor's coefficients, ascending in λ, lowest degree first (their product
-    /// is the polynomial). Empty when the derivation found no factorisation.
-    fn characteristic_factors(&self) -> Vec<Vec<f64>> {
-        Vec::new()
-    }
-
-    /// For a model with a `small_parameter` e: the forcing of [`Model::analysed_linear`] per unit
-    /// e, `(cosine, sine)` in `M q'' + C q' + K q = e (cosine cos ν + sine sin ν)` (ν the
-    /// independent variable or time). `None` for other models.
-    fn small_parameter_forcing(&self) -> Option<(DVector<f64>, DVector<f64>)> {
-        None
-    }
-
-    /// For a model with a `small_parameter` e: the steady response of [`Model::analysed_linear`]
-    /// to [`Model::small_parameter_forcing`] per unit e, the complex amplitude `q̂` of each of
-    /// its coordinates in `q = Re(q̂ e^{iν})` ([`small_parameter_response`]). `None` for other
-    /// models.
-    fn small_parameter_response(&self) -> Option<Result<Vec<Complex<f64>>, Error>> {
-        None
-    }
-
-    /// The analysed (nondimensional where the model declares scales) second-order system over
-    /// all coordinates, in the analysed time.
-    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
-        None
-    }
-
-    /// The analysed system with the cyclic coordinates eliminated by their first integrals.
-    fn reduced_linear(&self) -> Option<SecondOrderSystem> {
-        None
-    }
-
-    /// Seconds (model time units) per unit of the analysed time τ; 1 without scales.
-    fn time_scale(&self) -> f64 {
-        1.0
-    }
-
-    /// The model's declared operating point as a state in the order of [`Model::state_names`]
-    /// (`q₀`, then `q̇₀`), with the inputs there (`u₀`); `None` for a model declared without
-    /// one (`operating_point { none }`).
-    fn operating_state(&self) -> Option<(Vec<f64>, Vec<f64>)> {
-        None
-    }
-
     /// The state [`Model::simulate`] integrates: the coordinates, then their rates
     /// (`theta.dot()`).
     fn state_names() -> Vec<String> {
@@ -149,17 +103,174 @@ pub trait Model: Sized + Clone + Send + Sync {
         coordinates.iter().map(|name| name.to_string()).chain(rates).collect()
     }
 
-    /// A simulation of the nonlinear equations of motion ([`crate::simulate_mechanical`], or
-    /// [`crate::simulate_constrained_model`] for a constrained model), calling `progress(t)`
-    /// after every accepted step; `None` for a model that offers none (generated models all
-    /// do).
-    fn simulate(
-        &self,
-        request: &crate::SimulationRequest,
-        progress: &mut dyn FnMut(f64),
-    ) -> Option<Result<crate::Simulation, Error>> {
-        let _ = (request, progress);
-        None
+    /// The linearisation about the operating point, as run-time-sized matrices: a
+    /// [`ModelKind::Linearized`] model's, or a [`ModelKind::Constrained`] one's about its
+    /// declared point.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotLinearized`] for a model of another kind (periodic coefficients, or no
+    /// operating point), and the errors of evaluating the linearisation.
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        match self.kind() {
+            ModelKind::Linearized(linear) => linear.linear_system(),
+            ModelKind::Constrained(constrained) => constrained.linear_system(),
+            ModelKind::Periodic(_) => Err(Error::NotLinearized {
+                model: Self::model_name(),
+                why: "it has periodic coefficients: its stability is a Floquet analysis (`ModelKind::Periodic`)",
+            }),
+            ModelKind::WithoutOperatingPoint => Err(Error::NotLinearized {
+                model: Self::model_name(),
+                why: "it is declared without an operating point",
+            }),
+        }
+    }
+
+    /// The model's declared operating point as a state in the order of [`Model::state_names`]
+    /// (`q₀`, then `q̇₀`), with the inputs there (`u₀`); `None` for a model declared without
+    /// one.
+    fn operating_state(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        match self.kind() {
+            ModelKind::Linearized(linear) => Some(linear.operating_state()),
+            ModelKind::Constrained(constrained) => constrained.operating_state(),
+            ModelKind::Periodic(periodic) => Some(periodic.operating_state()),
+            ModelKind::WithoutOperatingPoint => None,
+        }
+    }
+}
+
+/// What a [`Model`] is, with what its kind offers ([`Model::kind`]).
+#[derive(Clone, Copy)]
+pub enum ModelKind<'a> {
+    /// Unconstrained, linearised about a constant operating point (an equilibrium or a steady
+    /// motion): `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`, with the derivation's analysis of it.
+    Linearized(&'a dyn LinearizedModel),
+    /// With holonomic or rolling constraints: linearised at run time, in the independent
+    /// coordinates and speeds, about its declared operating point if it has one.
+    Constrained(&'a dyn ConstrainedModel),
+    /// Linearised with periodic coefficients (a declared `period`): a Floquet analysis.
+    Periodic(&'a dyn PeriodicModel),
+    /// Declared without an operating point (`operating_point { none }`): simulation only.
+    WithoutOperatingPoint,
+}
+
+impl ModelKind<'_> {
+    /// The derivation's analysis of a [`ModelKind::Linearized`] model; `None` for the other
+    /// kinds (`.unwrap_or_default()` gives an empty one).
+    pub fn analysis(&self) -> Option<Analysis> {
+        match self {
+            ModelKind::Linearized(linear) => Some(linear.analysis()),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Debug for ModelKind<'_> {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        formatter.write_str(match self {
+            ModelKind::Linearized(_) => "Linearized",
+            ModelKind::Constrained(_) => "Constrained",
+            ModelKind::Periodic(_) => "Periodic",
+            ModelKind::WithoutOperatingPoint => "WithoutOperatingPoint",
+        })
+    }
+}
+
+/// What a [`ModelKind::Linearized`] model offers: its linearisation and the derivation's
+/// analysis of it.
+pub trait LinearizedModel {
+    /// `A`, `B` and `(M₀, C₀, K₀, B₀)` about the operating point.
+    ///
+    /// # Errors
+    ///
+    /// The errors of [`Linearized::state_matrix`] (a singular `M₀`, non-finite entries).
+    fn linear_system(&self) -> Result<LinearSystem, Error>;
+    /// The operating point as a state `(q₀, q̇₀)` with its inputs `u₀`.
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>);
+    /// The derivation's analysis of the linear equations at these parameters.
+    fn analysis(&self) -> Analysis;
+}
+
+/// What a [`ModelKind::Constrained`] model offers beyond simulation.
+pub trait ConstrainedModel {
+    /// The linearisation about the declared operating point ([`LinearSystem::of_constrained`]).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotLinearized`] without an operating point, and the errors of
+    /// [`crate::constrained::linearize_constrained`].
+    fn linear_system(&self) -> Result<LinearSystem, Error>;
+    /// The declared operating point as a state with its inputs, if it declares one.
+    fn operating_state(&self) -> Option<(Vec<f64>, Vec<f64>)>;
+}
+
+/// What a [`ModelKind::Periodic`] model offers beyond simulation.
+pub trait PeriodicModel {
+    /// The Floquet analysis over one period, at the tolerances of
+    /// [`crate::floquet::floquet_tolerances`].
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::floquet::floquet_of`].
+    fn floquet(&self) -> Result<crate::floquet::Floquet, Error>;
+    /// The operating point as a state `(q₀, q̇₀)` with its inputs `u₀`.
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>);
+}
+
+/// The derivation's analysis of a [`ModelKind::Linearized`] model's linear equations, evaluated
+/// at its parameters ([`LinearizedModel::analysis`]): what the model's `nondimensional`,
+/// `groups`, `coefficients` and `small_parameter` sections ask for, and what the derivation
+/// found (solved unknowns, the characteristic polynomial and its factors, cyclic coordinates).
+/// Empty lists and `None` where the model asks for none of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Analysis {
+    /// The operating point's unknowns solved from the equations of motion (an equilibrium
+    /// cable length, say), by name.
+    pub unknowns: Vec<Named>,
+    /// The model's named groups (dimensionless parameters) with their definitions.
+    pub groups: Vec<Named>,
+    /// The model's named coefficients with their derived expressions.
+    pub coefficients: Vec<Named>,
+    /// The coefficients of the characteristic polynomial the derivation found, ascending in λ,
+    /// with their expressions; empty when it found none.
+    pub characteristic_polynomial: Vec<Named>,
+    /// The factors of the characteristic polynomial over the rationals, when it has more than
+    /// one: each factor's coefficients, ascending in λ, lowest degree first (their product is
+    /// the polynomial).
+    pub characteristic_factors: Vec<Vec<f64>>,
+    /// Seconds (model time units) per unit of the analysed time τ; 1 without scales.
+    pub time_scale: f64,
+    /// The analysed (nondimensional where the model declares scales) second-order system over
+    /// all coordinates, in the analysed time.
+    pub analysed: Option<SecondOrderSystem>,
+    /// The analysed system with the cyclic coordinates eliminated by their first integrals.
+    pub reduced: Option<SecondOrderSystem>,
+    /// For a model with a `small_parameter` e: the forcing of [`Analysis::analysed`] per unit e,
+    /// `(cosine, sine)` in `M q'' + C q' + K q = e (cosine cos ν + sine sin ν)` (ν the
+    /// independent variable or time).
+    pub small_parameter_forcing: Option<(DVector<f64>, DVector<f64>)>,
+    /// For a model with a `small_parameter` e: the steady response of [`Analysis::analysed`] to
+    /// that forcing per unit e, the complex amplitude `q̂` of each coordinate in
+    /// `q = Re(q̂ e^{iν})`, whose frequency in the analysed time is [`Analysis::time_scale`]
+    /// (an error at a resonance).
+    pub small_parameter_response: Option<Result<Vec<Complex<f64>>, Error>>,
+}
+
+impl Default for Analysis {
+    /// Nothing analysed, in the model's own time.
+    fn default() -> Analysis {
+        Analysis {
+            unknowns: Vec::new(),
+            groups: Vec::new(),
+            coefficients: Vec::new(),
+            characteristic_polynomial: Vec::new(),
+            characteristic_factors: Vec::new(),
+            time_scale: 1.0,
+            analysed: None,
+            reduced: None,
+            small_parameter_forcing: None,
+            small_parameter_response: None,
+        }
     }
 }
 
@@ -212,17 +323,6 @@ pub fn from_named_values<'a, M: Model>(values: impl IntoIterator<Item = (&'a str
     M::from_parameter_values(&ordered.into_iter().flatten().collect::<Vec<f64>>())
 }
 
-/// The eigenvalues of the model's own linearisation in its analysed time: those of its state
-/// matrix (per unit of model time) times [`Model::time_scale`] (model time per analysed unit).
-///
-/// # Errors
-///
-/// As [`Model::linear_system`] and [`crate::eigenvalues_dynamic`].
-pub fn analysed_time_eigenvalues<M: Model>(model: &M) -> Result<Vec<Complex<f64>>, Error> {
-    let values = crate::eigenvalues_dynamic(&model.linear_system()?.state_matrix)?;
-    Ok(values.into_iter().map(|value| value * model.time_scale()).collect())
-}
-
 /// A named value with the expression it was derived from (empty when there is none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Named {
@@ -234,7 +334,7 @@ pub struct Named {
     pub value: f64,
 }
 
-/// Zips names, expressions and values into [`Named`]s (what generated code returns).
+/// Zips names, expressions and values into [`Named`]s (what generated code returns, and oracles written by hand).
 pub fn named(names: &[&'static str], expressions: &[&'static str], values: &[f64]) -> Vec<Named> {
     names
         .iter()
@@ -369,7 +469,7 @@ impl LinearSystem {
     where
         S: Linearized<NQ, NX, NU> + Model,
     {
-        let (state_matrix, input_matrix) = crate::state_space::<NQ, NX, NU>(
+        let (state_matrix, input_matrix) = crate::linear::state_space::<NQ, NX, NU>(
             &model.linear_mass(),
             &model.linear_damping(),
             &model.linear_stiffness(),
@@ -412,19 +512,19 @@ impl LinearSystem {
     }
 
     /// The linearisation of a constrained model about its declared operating point, in the
-    /// independent coordinates and speeds [`crate::linearize_constrained`] chooses there,
+    /// independent coordinates and speeds [`crate::constrained::linearize_constrained`] chooses there,
     /// without the states no derivative depends on
-    /// ([`crate::ConstrainedLinearization::essential_state_matrix`]).
+    /// ([`crate::constrained::ConstrainedLinearization::essential_state_matrix`]).
     ///
     /// # Errors
     ///
     /// [`Error::NotLinearized`] for a model without an operating point, and the errors of
-    /// [`crate::linearize_constrained`] (a point off the constraints or not steady).
+    /// [`crate::constrained::linearize_constrained`] (a point off the constraints or not steady).
     pub fn of_constrained<const NQ: usize, const NC: usize, const NU: usize, S>(
         model: &S,
     ) -> Result<LinearSystem, Error>
     where
-        S: crate::Constrained<NQ, NC, NU> + Model,
+        S: crate::traits::Constrained<NQ, NC, NU> + Model,
     {
         let Some((q, q_dot, u)) = model.constrained_operating_point() else {
             return Err(Error::NotLinearized {
@@ -432,7 +532,7 @@ impl LinearSystem {
                 why: "it has constraints and declares no operating point to linearise about",
             });
         };
-        let linear = crate::linearize_constrained(model, 0.0, &q, &q_dot, &u, None)?;
+        let linear = crate::constrained::linearize_constrained(model, 0.0, &q, &q_dot, &u, None)?;
         // Without the states nothing depends on (a rolling disc's contact point and spin
         // angle): each is an exact zero eigenvalue, and a cluster of them would blur the others'
         // real parts (a k-fold zero comes out at about ε^{1/k}).
@@ -476,14 +576,14 @@ impl LinearSystem {
     ///
     /// # Errors
     ///
-    /// As [`crate::eigenvalues_dynamic`].
+    /// As [`crate::modal::eigenvalues_dynamic`].
     ///
     /// An eigenvalue within [`RIGID_BODY_TOLERANCE`] of the largest modulus is exactly zero: a
     /// rigid-body (cyclic) coordinate's double zero root is defective and comes out of the Schur
     /// iteration split by about √ε of the scale, as a spurious slow oscillation.
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, Error> {
         self.shape()?;
-        let mut values = crate::eigenvalues_dynamic(&self.state_matrix)?;
+        let mut values = crate::modal::eigenvalues_dynamic(&self.state_matrix)?;
         let scale = values.iter().map(|value| value.norm()).fold(0.0, f64::max);
         for value in values.iter_mut() {
             if value.norm() <= RIGID_BODY_TOLERANCE * scale {
@@ -501,7 +601,7 @@ impl LinearSystem {
     ///
     /// # Errors
     ///
-    /// As [`crate::modal_analysis_dynamic`], and [`Error::NoConvergence`] if the singular value
+    /// As [`crate::modal::modal_analysis_dynamic`], and [`Error::NoConvergence`] if the singular value
     /// decomposition fails.
     pub fn modes(&self) -> Result<Vec<ModeShape>, Error> {
         self.modes_of(&self.eigenvalues()?)
@@ -623,42 +723,6 @@ fn solve_complex(a: &DMatrix<Complex<f64>>, b: &DMatrix<Complex<f64>>) -> Result
         return Err(Error::NonFinite { what: "the solution" });
     }
     Ok(solution)
-}
-
-/// `(q, q̇)` as one state and `u`, run-time sized: what generated [`Model::operating_state`]s
-/// return.
-pub fn state_and_inputs<const NQ: usize, const NU: usize>(
-    (q, q_dot, u): (SVector<f64, NQ>, SVector<f64, NQ>, SVector<f64, NU>),
-) -> (Vec<f64>, Vec<f64>) {
-    (q.iter().chain(q_dot.iter()).copied().collect(), u.iter().copied().collect())
-}
-
-/// The steady response of a model's analysed system over `NQ` coordinates to its forcing per
-/// unit small parameter, `cos ν` and `sin ν` of the model's own variable ν (time, or the
-/// independent variable), whose frequency in the analysed time is [`Model::time_scale`]: what
-/// generated [`Model::small_parameter_response`]s return, through
-/// [`crate::harmonic_response_to_cos_sin`]. `None` for a model without a small parameter.
-pub fn small_parameter_response<const NQ: usize, M: Model>(model: &M) -> Option<Result<Vec<Complex<f64>>, Error>> {
-    let (cosine, sine) = model.small_parameter_forcing()?;
-    let system = model.analysed_linear()?;
-    let response = || {
-        let (mass, damping, stiffness) = system.fixed::<NQ>()?;
-        if cosine.len() != NQ || sine.len() != NQ {
-            return Err(Error::InvalidArgument(format!(
-                "the forcing has {} and {} entries for {NQ} coordinates",
-                cosine.len(),
-                sine.len()
-            )));
-        }
-        let (cosine, sine) = (
-            SVector::<f64, NQ>::from_column_slice(cosine.as_slice()),
-            SVector::<f64, NQ>::from_column_slice(sine.as_slice()),
-        );
-        let amplitudes =
-            crate::harmonic_response_to_cos_sin(&mass, &damping, &stiffness, &cosine, &sine, model.time_scale())?;
-        Ok(amplitudes.iter().copied().collect())
-    };
-    Some(response())
 }
 
 #[cfg(test)]

@@ -47,7 +47,7 @@ pub fn dynamic_stiffness<const NQ: usize>(
 /// [`Error::NonFinite`] if an input is NaN or infinite or the result overflows, and
 /// [`Error::SingularMatrix`] if the dynamic stiffness is singular to working precision (at a
 /// resonance of an undamped system, or at ω = 0 with a singular stiffness). The test is made on
-/// the equilibrated dynamic stiffness, as in [`crate::solve_general`], so it does not depend on
+/// the equilibrated dynamic stiffness, as in [`crate::linear::solve_general`], so it does not depend on
 /// the units of the coordinates.
 pub fn harmonic_response_to_force<const NQ: usize>(
     mass: &SMatrix<f64, NQ, NQ>,
@@ -70,7 +70,7 @@ pub fn harmonic_response_to_force<const NQ: usize>(
 /// has `F = f_s + i f_c`, and its response `q = Im(q₀ e^{iωt})` has `q₀ = i q̂`.
 ///
 /// ```
-/// use lagrange_runtime::harmonic_response_to_cos_sin;
+/// use lagrange_runtime::response::harmonic_response_to_cos_sin;
 /// use lagrange_runtime::nalgebra::{Complex, Matrix1, Vector1};
 /// // ẍ + 4x = sin t: x = sin(t)/3, that is q̂ = −i/3.
 /// let q = harmonic_response_to_cos_sin(
@@ -137,7 +137,7 @@ pub fn transfer_matrix<const NQ: usize, const NU: usize>(
     solve_complex(matrix, &input.map(|value| Complex::new(value, 0.0)))
 }
 
-/// Solves `Z X = F` by the equilibrated LU factorisation of [`crate::solve_general`], so that
+/// Solves `Z X = F` by the equilibrated LU factorisation of [`crate::linear::solve_general`], so that
 /// the singularity test does not depend on the units of the coordinates, reporting an
 /// overflowing solution as a non-finite response.
 fn solve_complex<const NQ: usize, const NC: usize>(

@@ -1,4 +1,4 @@
-//! Simulations in run-time sizes: what [`crate::Model::simulate`] offers tools that handle many
+//! Simulations in run-time sizes: what [`crate::model::Model::simulate`] offers tools that handle many
 //! models alike (`cargo lagrange simulate`). The fixed-size [`Integrator`] does the work; this
 //! module checks the request, records the state and the energies on a regular grid of times,
 //! and, for a constrained model, starts from a consistent state and projects back onto the
@@ -6,106 +6,11 @@
 
 use nalgebra::SVector;
 
+use crate::constrained::{assemble, consistent_rates, partition};
 use crate::constrained::{largest, project};
-use crate::{
-    assemble, consistent_rates, partition, Constrained, Error, IntegrationStats, Integrator, Mechanical, StateSpace,
-    StepLimits, Tolerances,
-};
-
-/// The most recorded times [`output_grid`] accepts, so that a mistyped output step is an error
-/// rather than an exhausted memory.
-pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
-
-/// The step budget of a simulation per output interval, accepted and rejected steps together:
-/// a run over `n` recorded times may take `n` times as many steps in all, wherever it needs
-/// them.
-pub const MAX_STEPS_PER_INTERVAL: usize = 1_000_000;
-
-/// A remainder `end − (start + k·step)` below this fraction of `step` is rounding: the last
-/// grid point is replaced by `end` instead of adding a sliver of an interval.
-const GRID_SNAP: f64 = 1e-6;
-
-/// `start`, `start + step`, `start + 2·step`, … below `end` (each computed by multiplication),
-/// then `end`.
-///
-/// # Errors
-///
-/// [`Error::NonFinite`] when `start` or `end` is not finite, and [`Error::InvalidArgument`]
-/// when `end < start`, `step` is not positive and finite, or there would be more than
-/// [`MAX_OUTPUT_POINTS`] times.
-pub fn output_grid(start: f64, end: f64, step: f64) -> Result<Vec<f64>, Error> {
-    if !start.is_finite() {
-        return Err(Error::NonFinite { what: "the initial time" });
-    }
-    if !end.is_finite() {
-        return Err(Error::NonFinite { what: "the end time" });
-    }
-    if end < start {
-        return Err(Error::InvalidArgument(format!("the end time {end} is before the start time {start}")));
-    }
-    if !(step.is_finite() && step > 0.0) {
-        return Err(Error::InvalidArgument(format!("the output step {step} is not positive and finite")));
-    }
-    let intervals = ((end - start) / step).floor();
-    if intervals >= MAX_OUTPUT_POINTS as f64 {
-        return Err(Error::InvalidArgument(format!(
-            "recording [{start}, {end}] every {step} takes more than {MAX_OUTPUT_POINTS} points"
-        )));
-    }
-    let mut times: Vec<f64> = (0..=intervals as usize).map(|k| start + k as f64 * step).collect();
-    let last = times.len() - 1;
-    if last > 0 && end - times[last] <= GRID_SNAP * step {
-        times[last] = end;
-    } else if end > times[last] {
-        times.push(end);
-    }
-    Ok(times)
-}
-
-/// A simulation to run: from a state, under constant inputs, recorded on a regular grid.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SimulationRequest {
-    /// The state at `start`, in the order of [`crate::Model::state_names`]: the coordinates,
-    /// then their rates.
-    pub initial: Vec<f64>,
-    /// The inputs, held constant, in the order of [`crate::Model::input_names`].
-    pub inputs: Vec<f64>,
-    /// The initial time.
-    pub start: f64,
-    /// The end time.
-    pub end: f64,
-    /// The spacing of the recorded times ([`output_grid`]).
-    pub output_step: f64,
-    /// The integrator's tolerances.
-    pub tolerances: Tolerances,
-}
-
-/// A simulated motion at its recorded times.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Simulation {
-    /// The recorded times, [`output_grid`] of the request.
-    pub times: Vec<f64>,
-    /// The state at each time, in the order of [`crate::Model::state_names`]. For a constrained
-    /// model the first one is the requested state made consistent with the constraints.
-    pub states: Vec<Vec<f64>>,
-    /// The kinetic energy T at each time.
-    pub kinetic_energy: Vec<f64>,
-    /// The potential energy V at each time.
-    pub potential_energy: Vec<f64>,
-    /// For a constrained model, the largest `|Φ|` and `|C q̇ + c|` the integration reached over
-    /// one output interval (before the state was projected back onto the constraints), which
-    /// measures the integration's error; `None` for any other model.
-    pub constraint_drift: Option<(f64, f64)>,
-    /// The integration's work.
-    pub statistics: IntegrationStats,
-}
-
-impl Simulation {
-    /// `T + V` at each recorded time.
-    pub fn total_energy(&self) -> Vec<f64> {
-        self.kinetic_energy.iter().zip(&self.potential_energy).map(|(kinetic, potential)| kinetic + potential).collect()
-    }
-}
+use crate::integrate::{output_grid, IntegrationStats, Integrator, Simulation, SimulationRequest, StepLimits};
+use crate::traits::{Constrained, Mechanical, StateSpace};
+use crate::Error;
 
 /// Simulates a generated model's nonlinear equations of motion (state `x = (q, q̇)`).
 ///
@@ -115,7 +20,7 @@ impl Simulation {
 ///
 /// [`Error::InvalidArgument`] for a state or input of the wrong length (or `NX ≠ 2 NQ`),
 /// [`Error::NonFinite`] for a state or input that is NaN or infinite, the errors of
-/// [`output_grid`], and the integration's ([`crate::integrate`]).
+/// [`output_grid`], and the integration's ([`crate::integrate::integrate`]).
 pub fn simulate_mechanical<const NQ: usize, const NX: usize, const NU: usize, S>(
     system: &S,
     request: &SimulationRequest,
@@ -217,7 +122,7 @@ where
     S: Mechanical<NQ, NU> + StateSpace<NX, NU>,
 {
     let times = output_grid(request.start, request.end, request.output_step)?;
-    let limits = StepLimits { max_steps: MAX_STEPS_PER_INTERVAL.saturating_mul(times.len()), ..StepLimits::default() };
+    let limits = StepLimits::for_grid(times.len());
     let mut integrator = Integrator::new(
         |t: f64, x: &SVector<f64, NX>| system.rhs(t, x, u),
         times[0],

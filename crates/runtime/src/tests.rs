@@ -2,9 +2,17 @@
 
 use std::f64::consts::{LN_2, PI, TAU};
 
-use nalgebra::{Complex, DMatrix, Matrix1, Matrix2, Matrix3, Matrix4, SMatrix, SVector, Vector1, Vector2};
+use nalgebra::{Complex, DMatrix, Matrix1, Matrix2, Matrix4, SMatrix, SVector, Vector1, Vector2};
 
-use crate::*;
+use crate::__private::*;
+use crate::integrate::*;
+use crate::linear::*;
+use crate::modal::*;
+use crate::model::*;
+use crate::polynomial::*;
+use crate::response::*;
+use crate::traits::*;
+use crate::Error;
 
 /// Asserts that `actual` is within `tolerance` of `expected`, relative to `max(1, |expected|)`.
 fn assert_close(actual: f64, expected: f64, tolerance: f64) {
@@ -14,6 +22,34 @@ fn assert_close(actual: f64, expected: f64, tolerance: f64) {
         "expected {expected}, got {actual} (difference {:e})",
         actual - expected
     );
+}
+
+/// The states of `ẋ = rhs(t, x)` at `times` ([`trajectory`] without progress).
+fn states_at<const N: usize>(
+    rhs: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, Error>,
+    x0: SVector<f64, N>,
+    times: &[f64],
+    tolerances: &Tolerances,
+    limits: &StepLimits,
+) -> Result<Vec<SVector<f64, N>>, Error> {
+    trajectory(rhs, x0, times, tolerances, limits, |_| {}).map(|run| run.states)
+}
+
+/// The times and states of `ẋ = rhs(t, x)` at `t0` and after every accepted step to `t_end`.
+#[allow(clippy::type_complexity)]
+fn every_step<const N: usize>(
+    rhs: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, Error>,
+    t0: f64,
+    x0: SVector<f64, N>,
+    t_end: f64,
+    tolerances: &Tolerances,
+) -> Result<(Vec<f64>, Vec<SVector<f64, N>>), Error> {
+    let (mut times, mut states) = (Vec::new(), Vec::new());
+    integrate(rhs, t0, x0, t_end, tolerances, &StepLimits::default(), |t, x| {
+        times.push(t);
+        states.push(*x);
+    })?;
+    Ok((times, states))
 }
 
 /// Asserts that two coefficient lists agree entry by entry.
@@ -522,6 +558,7 @@ fn harmonic_oscillator_follows_cosine_for_ten_periods() {
         Vector2::new(1.0, 0.0),
         t_end,
         &TIGHT,
+        &StepLimits::default(),
         |t, x| {
             assert!(last_time.is_nan() || t > last_time, "times increase");
             last_time = t;
@@ -549,6 +586,7 @@ fn exponential_decay_matches_closed_form() {
         Vector1::new(1.0),
         5.0,
         &Tolerances::new(1e-10, 1e-14),
+        &StepLimits::default(),
         |t, x| largest_relative_error = largest_relative_error.max((x[0] / (-t).exp() - 1.0).abs()),
     )
     .expect("integration");
@@ -566,6 +604,7 @@ fn integration_runs_backwards() {
         Vector1::new((-2.0_f64).exp()),
         0.0,
         &TIGHT,
+        &StepLimits::default(),
         |t, x| {
             final_time = t;
             final_state = *x;
@@ -610,7 +649,8 @@ fn simulated_step_response_matches_closed_form() {
     let oscillator = Oscillator { mass: 2.0, damping: 1.0, stiffness: 8.0 };
     let force = 4.0;
     let (times, states) =
-        simulate(&oscillator, &Vector1::new(force), 0.0, Vector2::zeros(), 15.0, &TIGHT).expect("simulation");
+        every_step(|t, x| oscillator.rhs(t, x, &Vector1::new(force)), 0.0, Vector2::zeros(), 15.0, &TIGHT)
+            .expect("simulation");
     assert_eq!(times.len(), states.len());
     assert_eq!(times[0], 0.0);
     assert_eq!(states[0], Vector2::zeros());
@@ -626,20 +666,22 @@ fn simulation_at_requested_times_matches_closed_form() {
     let oscillator = Oscillator { mass: 2.0, damping: 1.0, stiffness: 8.0 };
     let force = 4.0;
     let times = [0.0, 0.1, 0.5, 0.5, 1.0, PI, 10.0];
-    let states = simulate_at(&oscillator, &Vector1::new(force), Vector2::zeros(), &times, &TIGHT).expect("simulation");
+    let states = states_at(
+        |t, x| oscillator.rhs(t, x, &Vector1::new(force)),
+        Vector2::zeros(),
+        &times,
+        &TIGHT,
+        &StepLimits::default(),
+    )
+    .expect("simulation");
     assert_eq!(states.len(), times.len());
     for (&t, state) in times.iter().zip(&states) {
         assert_close(state[0], step_response(&oscillator, force, t), 1e-10);
     }
     // A plain closure sampled the same way: ẋ = −x at t = 0, 1, 2 is 1, e^{−1}, e^{−2}.
-    let decay = integrate_at(
-        |_, x: &SVector<f64, 1>| Ok(-x),
-        Vector1::new(1.0),
-        &[0.0, 1.0, 2.0],
-        &TIGHT,
-        &StepLimits::default(),
-    )
-    .expect("integration");
+    let decay =
+        states_at(|_, x: &SVector<f64, 1>| Ok(-x), Vector1::new(1.0), &[0.0, 1.0, 2.0], &TIGHT, &StepLimits::default())
+            .expect("integration");
     for (index, state) in decay.iter().enumerate() {
         assert_close(state[0], (-(index as f64)).exp(), 1e-11);
     }
@@ -651,38 +693,38 @@ fn integration_reports_bad_input_and_failure() {
     let ignore = |_: f64, _: &SVector<f64, 1>| {};
     // A NaN initial state, initial time or end time is not finite.
     assert_eq!(
-        integrate(decay, 0.0, Vector1::new(f64::NAN), 1.0, &TIGHT, ignore),
+        integrate(decay, 0.0, Vector1::new(f64::NAN), 1.0, &TIGHT, &StepLimits::default(), ignore),
         Err(Error::NonFinite { what: "the initial state" })
     );
     assert_eq!(
-        integrate(decay, f64::NAN, Vector1::new(1.0), 1.0, &TIGHT, ignore),
+        integrate(decay, f64::NAN, Vector1::new(1.0), 1.0, &TIGHT, &StepLimits::default(), ignore),
         Err(Error::NonFinite { what: "the initial time" })
     );
     assert_eq!(
-        integrate(decay, 0.0, Vector1::new(1.0), f64::INFINITY, &TIGHT, ignore),
+        integrate(decay, 0.0, Vector1::new(1.0), f64::INFINITY, &TIGHT, &StepLimits::default(), ignore),
         Err(Error::NonFinite { what: "the end time" })
     );
     // A derivative that is NaN at the initial point is not finite either.
     let nan_rhs = |_: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(Vector1::new(f64::NAN)) };
     assert_eq!(
-        integrate(nan_rhs, 0.0, Vector1::new(1.0), 1.0, &TIGHT, ignore),
+        integrate(nan_rhs, 0.0, Vector1::new(1.0), 1.0, &TIGHT, &StepLimits::default(), ignore),
         Err(Error::NonFiniteDerivative { t: 0.0 })
     );
     // Tolerances must be non-negative, finite and not both zero.
     for tolerances in [Tolerances::new(0.0, 0.0), Tolerances::new(-1e-6, 1e-9), Tolerances::new(f64::NAN, 1e-9)] {
         assert!(matches!(
-            integrate(decay, 0.0, Vector1::new(1.0), 1.0, &tolerances, ignore),
+            integrate(decay, 0.0, Vector1::new(1.0), 1.0, &tolerances, &StepLimits::default(), ignore),
             Err(Error::InvalidArgument(_))
         ));
     }
     let bad_limits = StepLimits { max_step: 0.0, ..StepLimits::default() };
     assert!(matches!(
-        integrate_with_limits(decay, 0.0, Vector1::new(1.0), 1.0, &TIGHT, &bad_limits, ignore),
+        integrate(decay, 0.0, Vector1::new(1.0), 1.0, &TIGHT, &bad_limits, ignore),
         Err(Error::InvalidArgument(_))
     ));
     // ẋ = x² from x(0) = 1 is 1/(1 − t), which blows up at t = 1: the step size collapses there.
     let blow_up = |_: f64, x: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(Vector1::new(x[0] * x[0])) };
-    match integrate(blow_up, 0.0, Vector1::new(1.0), 2.0, &Tolerances::default(), ignore) {
+    match integrate(blow_up, 0.0, Vector1::new(1.0), 2.0, &Tolerances::default(), &StepLimits::default(), ignore) {
         // The numerical solution blows up near t = 1, within the tolerance of the exact time.
         Err(Error::StepSizeTooSmall { t }) => assert!((t - 1.0).abs() < 1e-3, "stopped at t = {t}"),
         other => panic!("expected StepSizeTooSmall, got {other:?}"),
@@ -690,7 +732,7 @@ fn integration_reports_bad_input_and_failure() {
     // Too few steps to cover the interval is reported the same way.
     let few_steps = StepLimits { max_steps: 3, ..StepLimits::default() };
     assert!(matches!(
-        integrate_with_limits(decay, 0.0, Vector1::new(1.0), 100.0, &TIGHT, &few_steps, ignore),
+        integrate(decay, 0.0, Vector1::new(1.0), 100.0, &TIGHT, &few_steps, ignore),
         Err(Error::StepSizeTooSmall { .. })
     ));
     // An error from the right-hand side is passed on unchanged.
@@ -701,22 +743,36 @@ fn integration_reports_bad_input_and_failure() {
             Ok(Vector1::new(1.0))
         }
     };
-    assert_eq!(integrate(failing, 0.0, Vector1::new(0.0), 1.0, &TIGHT, ignore), Err(Error::SingularMatrix));
+    assert_eq!(
+        integrate(failing, 0.0, Vector1::new(0.0), 1.0, &TIGHT, &StepLimits::default(), ignore),
+        Err(Error::SingularMatrix)
+    );
     // Output times must be non-empty, finite and non-decreasing.
     let oscillator = Oscillator { mass: 1.0, damping: 0.0, stiffness: 1.0 };
     let input = Vector1::new(0.0);
-    assert!(matches!(simulate_at(&oscillator, &input, Vector2::zeros(), &[], &TIGHT), Err(Error::InvalidArgument(_))));
     assert!(matches!(
-        simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, 2.0, 1.0], &TIGHT),
+        states_at(|t, x| oscillator.rhs(t, x, &input), Vector2::zeros(), &[], &TIGHT, &StepLimits::default()),
+        Err(Error::InvalidArgument(_))
+    ));
+    assert!(matches!(
+        states_at(
+            |t, x| oscillator.rhs(t, x, &input),
+            Vector2::zeros(),
+            &[0.0, 2.0, 1.0],
+            &TIGHT,
+            &StepLimits::default()
+        ),
         Err(Error::InvalidArgument(_))
     ));
     assert_eq!(
-        simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, f64::NAN], &TIGHT),
+        states_at(
+            |t, x| oscillator.rhs(t, x, &input),
+            Vector2::zeros(),
+            &[0.0, f64::NAN],
+            &TIGHT,
+            &StepLimits::default()
+        ),
         Err(Error::NonFinite { what: "an output time" })
-    );
-    assert_eq!(
-        simulate(&oscillator, &Vector1::new(f64::NAN), 0.0, Vector2::zeros(), 1.0, &TIGHT),
-        Err(Error::NonFinite { what: "the input" })
     );
 }
 
@@ -729,6 +785,7 @@ fn integration_over_an_empty_interval_observes_the_initial_point() {
         Vector1::new(2.0),
         1.0,
         &TIGHT,
+        &StepLimits::default(),
         |t, x| observed.push((t, x[0])),
     )
     .expect("integration");
@@ -744,7 +801,7 @@ fn a_long_integration_costs_six_evaluations_a_step_across_restarted_runs() {
     let limits = StepLimits { max_step: 0.002, ..StepLimits::default() };
     let t_end = 20.0 * TAU;
     let (mut observations, mut last_time, mut last_state) = (0, f64::NAN, Vector2::zeros());
-    let stats = integrate_with_limits(
+    let stats = integrate(
         |_, x: &SVector<f64, 2>| Ok(Vector2::new(x[1], -x[0])),
         0.0,
         Vector2::new(1.0, 0.0),
@@ -835,29 +892,6 @@ fn second_order_functions_report_bad_input() {
     assert_eq!(
         second_order_characteristic_polynomial::<2, 4>(&identity, &with_nan, &identity),
         Err(Error::NonFinite { what: "the damping matrix" })
-    );
-}
-
-#[test]
-fn least_damped_time_constant_matches_closed_forms() {
-    // Underdamped m ẍ + c ẋ + k x = 0 decays as e^{−ct/(2m)}: time constant 2m/c = 1 for m = 2,
-    // c = 4, k = 50.
-    let underdamped = eigenvalues(&oscillator_matrix(2.0, 4.0, 50.0)).expect("eigenvalues");
-    assert_close(least_damped_time_constant(&underdamped).expect("finite").expect("decays"), 1.0, 1e-12);
-    // Overdamped ẍ + 5ẋ + 4x = 0 has roots −1 and −4; the slower one sets the time constant, 1.
-    let overdamped = eigenvalues(&oscillator_matrix(1.0, 5.0, 4.0)).expect("eigenvalues");
-    assert_close(least_damped_time_constant(&overdamped).expect("finite").expect("decays"), 1.0, 1e-12);
-    // The slowest of several modes wins: decay rates 3, 0.25 and 2 give 1/0.25 = 4.
-    let mixed = [Complex::new(-3.0, 1.0), Complex::new(-3.0, -1.0), Complex::new(-0.25, 0.0), Complex::new(-2.0, 0.0)];
-    assert_close(least_damped_time_constant(&mixed).expect("finite").expect("decays"), 4.0, 1e-15);
-    // A neutral or a growing eigenvalue leaves no time constant.
-    let undamped = eigenvalues(&oscillator_matrix(1.0, 0.0, 4.0)).expect("eigenvalues");
-    assert_eq!(least_damped_time_constant(&undamped), Ok(None));
-    assert_eq!(least_damped_time_constant(&[Complex::new(-1.0, 0.0), Complex::new(0.1, 0.0)]), Ok(None));
-    assert!(matches!(least_damped_time_constant(&[]), Err(Error::InvalidArgument(_))));
-    assert_eq!(
-        least_damped_time_constant(&[Complex::new(f64::NAN, 0.0)]),
-        Err(Error::NonFinite { what: "an eigenvalue" })
     );
 }
 
@@ -1392,7 +1426,6 @@ fn analysis_rejects_every_non_finite_argument_and_result() {
         assert_eq!(modes_from_eigenvalues(&roots), non_finite("an eigenvalue"));
         assert_eq!(characteristic_polynomial(&roots), non_finite("an eigenvalue"));
         assert_eq!(characteristic_polynomial(&[Complex::new(value, 0.0)]), non_finite("an eigenvalue"));
-        assert_eq!(least_damped_time_constant(&roots), non_finite("an eigenvalue"));
         let coefficients = [1.0, 2.0, value];
         assert_eq!(hurwitz_determinants(&coefficients), non_finite("a coefficient of the polynomial"));
         assert_eq!(routh_hurwitz(&coefficients), non_finite("a coefficient of the polynomial"));
@@ -1435,11 +1468,6 @@ fn mode_times_that_overflow_are_absent() {
     let unit_frequency = Mode::new(Complex::new(-0.5, 1.0));
     assert_close(unit_frequency.period(1.0).expect("period"), TAU, 1e-15);
     assert_eq!(unit_frequency.period(1e-308), None);
-    // The least-damped time constant of the same slow eigenvalue is an error, not infinity.
-    assert_eq!(
-        least_damped_time_constant(&[Complex::new(-1e-320, 0.0)]),
-        Err(Error::NonFinite { what: "the time constant" })
-    );
 }
 
 #[test]
@@ -1491,7 +1519,7 @@ fn integration_reports_a_right_hand_side_that_stays_non_finite() {
     let nan_after_half = |t: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> {
         Ok(Vector1::new(if t > 0.5 { f64::NAN } else { 1.0 }))
     };
-    match integrate(nan_after_half, 0.0, Vector1::new(0.0), 1.0, &TIGHT, ignore) {
+    match integrate(nan_after_half, 0.0, Vector1::new(0.0), 1.0, &TIGHT, &StepLimits::default(), ignore) {
         Err(Error::NonFiniteDerivative { t }) => assert!((t - 0.5).abs() < 1e-6, "stopped at t = {t}"),
         other => panic!("expected NonFiniteDerivative, got {other:?}"),
     }
@@ -1499,19 +1527,19 @@ fn integration_reports_a_right_hand_side_that_stays_non_finite() {
         Ok(Vector1::new(if t > 0.5 { f64::INFINITY } else { 1.0 }))
     };
     assert!(matches!(
-        integrate_at(infinite_after_half, Vector1::new(0.0), &[0.0, 0.25, 1.0], &TIGHT, &StepLimits::default()),
+        states_at(infinite_after_half, Vector1::new(0.0), &[0.0, 0.25, 1.0], &TIGHT, &StepLimits::default()),
         Err(Error::NonFiniteDerivative { .. })
     ));
     // The same when the step budget runs out while the stages are non-finite.
     let few_steps = StepLimits { max_steps: 5, ..StepLimits::default() };
     assert!(matches!(
-        integrate_with_limits(nan_after_half, 0.0, Vector1::new(0.0), 1.0, &TIGHT, &few_steps, ignore),
+        integrate(nan_after_half, 0.0, Vector1::new(0.0), 1.0, &TIGHT, &few_steps, ignore),
         Err(Error::NonFiniteDerivative { .. })
     ));
     // A derivative that is infinite at the initial point.
     let infinite = |_: f64, _: &SVector<f64, 1>| -> Result<SVector<f64, 1>, Error> { Ok(Vector1::new(f64::INFINITY)) };
     assert_eq!(
-        integrate(infinite, 2.0, Vector1::new(1.0), 3.0, &TIGHT, ignore),
+        integrate(infinite, 2.0, Vector1::new(1.0), 3.0, &TIGHT, &StepLimits::default(), ignore),
         Err(Error::NonFiniteDerivative { t: 2.0 })
     );
 }
@@ -1544,7 +1572,7 @@ fn integration_steps_around_non_finite_stages() {
 fn follows_cosine_from_a_long_first_step(rhs: impl FnMut(f64, &SVector<f64, 2>) -> Result<SVector<f64, 2>, Error>) {
     let limits = StepLimits { initial_step: Some(10.0), ..StepLimits::default() };
     let mut final_state = Vector2::new(f64::NAN, f64::NAN);
-    let stats = integrate_with_limits(rhs, 0.0, Vector2::new(1.0, 0.0), 20.0, &TIGHT, &limits, |_, x| {
+    let stats = integrate(rhs, 0.0, Vector2::new(1.0, 0.0), 20.0, &TIGHT, &limits, |_, x| {
         assert!(x.iter().all(|value| value.is_finite()));
         final_state = *x;
     })
@@ -1562,21 +1590,27 @@ fn integration_rejects_every_non_finite_argument() {
     let oscillator = Oscillator { mass: 1.0, damping: 0.0, stiffness: 1.0 };
     for value in NON_FINITE {
         let one = Vector1::new(1.0);
-        assert_eq!(integrate(decay, value, one, 1.0, &TIGHT, ignore), non_finite("the initial time"));
-        assert_eq!(integrate(decay, 0.0, Vector1::new(value), 1.0, &TIGHT, ignore), non_finite("the initial state"));
-        assert_eq!(integrate(decay, 0.0, one, value, &TIGHT, ignore), non_finite("the end time"));
-        assert_eq!(integrate_with_limits(decay, 0.0, one, value, &TIGHT, &limits, ignore), non_finite("the end time"));
-        assert_eq!(integrate_at(decay, one, &[value, 1.0], &TIGHT, &limits), non_finite("an output time"));
-        assert_eq!(integrate_at(decay, one, &[0.0, value], &TIGHT, &limits), non_finite("an output time"));
         assert_eq!(
-            integrate_at(decay, Vector1::new(value), &[0.0, 1.0], &TIGHT, &limits),
+            integrate(decay, value, one, 1.0, &TIGHT, &StepLimits::default(), ignore),
+            non_finite("the initial time")
+        );
+        assert_eq!(
+            integrate(decay, 0.0, Vector1::new(value), 1.0, &TIGHT, &StepLimits::default(), ignore),
             non_finite("the initial state")
         );
-        let input = Vector1::new(value);
-        assert_eq!(simulate(&oscillator, &input, 0.0, Vector2::zeros(), 1.0, &TIGHT), non_finite("the input"));
-        assert_eq!(simulate_at(&oscillator, &input, Vector2::zeros(), &[0.0, 1.0], &TIGHT), non_finite("the input"));
         assert_eq!(
-            simulate(&oscillator, &Vector1::new(0.0), 0.0, Vector2::new(value, 0.0), 1.0, &TIGHT),
+            integrate(decay, 0.0, one, value, &TIGHT, &StepLimits::default(), ignore),
+            non_finite("the end time")
+        );
+        assert_eq!(integrate(decay, 0.0, one, value, &TIGHT, &limits, ignore), non_finite("the end time"));
+        assert_eq!(states_at(decay, one, &[value, 1.0], &TIGHT, &limits), non_finite("an output time"));
+        assert_eq!(states_at(decay, one, &[0.0, value], &TIGHT, &limits), non_finite("an output time"));
+        assert_eq!(
+            states_at(decay, Vector1::new(value), &[0.0, 1.0], &TIGHT, &limits),
+            non_finite("the initial state")
+        );
+        assert_eq!(
+            every_step(|t, x| oscillator.rhs(t, x, &Vector1::new(0.0)), 0.0, Vector2::new(value, 0.0), 1.0, &TIGHT),
             non_finite("the initial state")
         );
     }
@@ -1605,23 +1639,21 @@ fn error_messages_are_lowercase_without_a_period() {
 }
 
 #[test]
-fn polynomial_roots_and_root_distance_match_closed_forms() {
+fn polynomial_roots_match_closed_forms() {
     // (λ + 1)(λ + 2)(λ² + 2λ + 5) = λ⁴ + 5λ³ + 13λ² + 19λ + 10: roots −1, −2, −1 ± 2i.
-    let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).unwrap();
     let expected =
-        [Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0), Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)];
-    assert!(root_distance(&roots, &expected) < 1e-12);
+        [Complex::new(-2.0, 0.0), Complex::new(-1.0, -2.0), Complex::new(-1.0, 0.0), Complex::new(-1.0, 2.0)];
     // Scaling the polynomial does not move the roots.
-    let scaled = polynomial_roots(&[30.0, 57.0, 39.0, 15.0, 3.0]).unwrap();
-    assert!(root_distance(&scaled, &expected) < 1e-12);
+    for ascending in [[10.0, 19.0, 13.0, 5.0, 1.0], [30.0, 57.0, 39.0, 15.0, 3.0]] {
+        let roots = polynomial_roots(&ascending).unwrap();
+        assert_eq!(roots.len(), expected.len());
+        for wanted in &expected {
+            let nearest = roots.iter().map(|root| (root - wanted).norm()).fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-12, "{wanted} is not among {roots:?}");
+        }
+    }
     assert!(polynomial_roots(&[1.0, 0.0]).is_err());
     assert!(polynomial_roots(&[]).is_err());
-    // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
-    let moved = [expected[0], expected[1], expected[2], Complex::new(-1.01, -2.0)];
-    let distance = root_distance(&moved, &expected);
-    let wanted = 0.01 / (1.01_f64.powi(2) + 4.0).sqrt();
-    assert!((distance - wanted).abs() <= 1e-9 * wanted, "{distance} vs {wanted}");
-    assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
 }
 
 #[test]
@@ -1637,132 +1669,10 @@ fn quadratic_roots_match_closed_forms() {
     assert!(quadratic_roots(&[f64::NAN, 1.0, 1.0]).is_err());
 }
 
+/// `(1 + 2x)(3 − x + x²) = 3 + 5x − x² + 2x³`.
 #[test]
-fn zeros_on_grid_and_golden_section_maximum_match_closed_forms() {
-    // sin x on 0, 0.5, …, 7: a zero at the grid point 0, and π and 2π by bisection.
-    let grid: Vec<f64> = (0..=14).map(|step| 0.5 * step as f64).collect();
-    let zeros = zeros_on_grid(&grid, |x| Ok::<_, Error>(x.sin())).unwrap();
-    assert_eq!(zeros.len(), 3, "{zeros:?}");
-    assert_eq!(zeros[0], 0.0);
-    assert!((zeros[1] - PI).abs() < 1e-14 && (zeros[2] - TAU).abs() < 1e-14, "{zeros:?}");
-    // An error of the function is returned.
-    assert!(zeros_on_grid(&grid, |_| Err::<f64, _>(Error::NoConvergence)).is_err());
-    // 2 − (x − 1.3)² has its maximum 2 at 1.3; a maximum is located only to about √ε, where
-    // the function's change drops below its rounding.
-    let (x, value) = golden_section_maximum(0.0, 3.0, 1e-10, |x| Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))).unwrap();
-    assert!((x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15, "{x} {value}");
-}
-
-/// A particle on a spring `k` in a frame turning at `Ω`:
-/// `L = ½m(ẋ² + ẏ²) + mΩ(xẏ − yẋ) + ½mΩ²(x² + y²) − ½k(x² + y²)` linearises to `M = m I`,
-/// the Coriolis coupling `C = [[0, −2mΩ], [2mΩ, 0]]`, `K = (k − mΩ²) I`, and `∂L/∂x` at
-/// `(x, y) = (1, 0)` at rest is `mΩ² − k`.
-#[test]
-fn a_lagrangian_linearises_numerically_to_its_closed_form() {
-    let (m, omega, k) = (2.0, 0.7, 5.0);
-    let lagrangian = |q: &[f64], v: &[f64]| {
-        let r2 = q[0] * q[0] + q[1] * q[1];
-        0.5 * m * (v[0] * v[0] + v[1] * v[1])
-            + m * omega * (q[0] * v[1] - q[1] * v[0])
-            + 0.5 * (m * omega * omega - k) * r2
-    };
-    let linear = linearize_lagrangian(lagrangian, &[1.0, 0.0], &[0.0, 0.0], &[1e-3, 1e-3, 0.1, 0.1]).unwrap();
-    assert!(linearize_lagrangian(lagrangian, &[1.0], &[0.0, 0.0], &[1e-3, 0.1]).is_err());
-    let expected = [
-        (&linear.mass, [m, 0.0, 0.0, m]),
-        (&linear.damping, [0.0, -2.0 * m * omega, 2.0 * m * omega, 0.0]),
-        (&linear.stiffness, [k - m * omega * omega, 0.0, 0.0, k - m * omega * omega]),
-    ];
-    for (matrix, rows) in expected {
-        let wanted = DMatrix::from_row_slice(2, 2, &rows);
-        assert!((matrix - &wanted).amax() < 1e-9, "{matrix} vs {wanted}");
-    }
-    assert_all_close(&linear.residual, &[m * omega * omega - k, 0.0], 1e-9);
-}
-
-/// `(1 + 2x)(3 − x + x²) = 3 + 5x − x² + 2x³`, and the cofactor expansion of
-/// `det(Mλ² + Cλ + K)` is the state matrix's characteristic polynomial times `det M`.
-#[test]
-fn polynomial_products_and_cofactor_determinants() {
+fn polynomial_products() {
     assert_eq!(polynomial_product(&[1.0, 2.0], &[3.0, -1.0, 1.0]), [3.0, 5.0, -1.0, 2.0]);
-    let mass = SMatrix::<f64, 3, 3>::new(2.0, 0.3, 0.0, 0.3, 1.5, 0.2, 0.0, 0.2, 1.0);
-    let damping = SMatrix::<f64, 3, 3>::new(0.1, 0.0, 0.4, 0.0, 0.2, 0.0, -0.4, 0.0, 0.3);
-    let stiffness = SMatrix::<f64, 3, 3>::new(4.0, -1.0, 0.0, -1.0, 3.0, -1.0, 0.0, -1.0, 2.0);
-    let cofactor = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
-    let monic =
-        characteristic_polynomial_of(&second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).unwrap()).unwrap();
-    let determinant = mass.determinant();
-    let scaled: Vec<f64> = monic.iter().rev().map(|c| c * determinant).collect();
-    assert_all_close(&cofactor, &scaled, 1e-12);
-    // λ⁰: det K = 4(6 − 1) + 1(−2) = 18.
-    assert_close(cofactor[0], 18.0, 1e-14);
-}
-
-/// The 1-2-3 direction cosines written out (`C_ij` of Rx Ry Rz), and the angular velocity on the
-/// rotated frame from `[ω×] = Cᵀ Ċ`, `Ċ` by central differences along the rates.
-#[test]
-fn rotation_123_and_its_angular_velocity_are_the_closed_forms() {
-    let (angles, rates) = ([0.4, -0.7, 2.1], [0.3, -1.1, 0.8]);
-    let [(c1, s1), (c2, s2), (c3, s3)] = angles.map(|angle: f64| (angle.cos(), angle.sin()));
-    #[rustfmt::skip]
-    let written_out = nalgebra::Matrix3::new(
-        c2 * c3,                 -c2 * s3,                 s2,
-        s1 * s2 * c3 + c1 * s3,  -s1 * s2 * s3 + c1 * c3,  -s1 * c2,
-        -c1 * s2 * c3 + s1 * s3, c1 * s2 * s3 + s1 * c3,   c1 * c2,
-    );
-    assert!((rotation_123(angles) - written_out).norm() < 1e-15);
-    let h = 1e-6;
-    let along = |sign: f64| rotation_123(std::array::from_fn(|i| angles[i] + sign * h * rates[i]));
-    let skew = written_out.transpose() * (along(1.0) - along(-1.0)) / (2.0 * h);
-    let omega = angle_rates_123(angles, rates);
-    for (value, expected) in [(skew[(2, 1)], omega[0]), (skew[(0, 2)], omega[1]), (skew[(1, 0)], omega[2])] {
-        assert_close(value, expected, 1e-8);
-    }
-}
-
-/// A system symmetric under `q2 ↔ q3`, `X = [[a, b, b], [b, c, d], [b, d, c]]` for each of M, C
-/// and K: the antisymmetric motion's quadratic has the coefficients `c − d` of K, C and M, and
-/// the product of the factors is the cofactor expansion of `det(Mλ² + Cλ + K)`.
-#[test]
-fn mirror_factors_split_the_determinant_of_a_mirror_symmetric_system() {
-    let mirror = |a: f64, b: f64, c: f64, d: f64| SMatrix::<f64, 3, 3>::new(a, b, b, b, c, d, b, d, c);
-    let (mass, damping, stiffness) =
-        (mirror(4.0, 0.5, 1.2, 0.1), mirror(0.0, 0.0, 0.3, 0.0), mirror(3.0, 0.4, 1.5, -0.2));
-    let (quadratic, quartic) = mirror_factors(&mass, &damping, &stiffness).unwrap();
-    assert_all_close(&quadratic, &[1.7, 0.3, 1.1], 1e-15);
-    let product = polynomial_product(&quadratic, &quartic);
-    let determinant = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
-    assert_all_close(&product, &determinant, 1e-13);
-    let mut lopsided = mass;
-    lopsided[(1, 1)] = 2.0;
-    assert!(mirror_factors(&lopsided, &damping, &stiffness).is_err());
-}
-
-/// `sin x` sampled on `0, 0.1, …, 6.2` has one local maximum, refined to `(π/2, 1)`; a missing
-/// sample is a pole, an infinite maximum where it is.
-#[test]
-fn refined_maxima_of_a_sampled_sine_and_a_pole() {
-    let grid: Vec<f64> = (0..63).map(|k| k as f64 / 10.0).collect();
-    let mut samples: Vec<Option<f64>> = grid.iter().map(|x| Some(x.sin())).collect();
-    let sine = |x: f64| Ok::<f64, Error>(x.sin());
-    let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
-    assert_eq!(maxima.len(), 1);
-    assert_close(maxima[0].0, PI / 2.0, 1e-5);
-    assert_close(maxima[0].1, 1.0, 1e-12);
-    samples[40] = None;
-    let maxima = refined_maxima(&grid, &samples, 1e-10, sine).unwrap();
-    assert_eq!(maxima[1], (4.0, f64::INFINITY));
-}
-
-/// The two eigenvalues of least magnitude are dropped, and the larger of their magnitudes is
-/// reported; asking for more than there are is an error.
-#[test]
-fn without_smallest_drops_the_least_eigenvalues() {
-    let eigenvalues = [Complex::new(-1.0, 0.0), Complex::new(1e-9, 0.0), Complex::new(0.0, -1e-9)];
-    let (rest, dropped) = without_smallest(&eigenvalues, 2).unwrap();
-    assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
-    assert_eq!(dropped, 1e-9);
-    assert!(without_smallest(&eigenvalues, 4).is_err());
 }
 
 /// A second-order system's fixed-size matrices are the ones it was built from, and a system of
@@ -1776,18 +1686,11 @@ fn second_order_systems_convert_back_to_fixed_size_matrices() {
     assert!(system.fixed::<3>().is_err());
 }
 
-/// `5(x − 1)(x − 2) = 10 − 15x + 5x²` is 5 times the monic `2 − 3x + x²`; the distance of two
-/// coefficient lists is the largest difference over the largest magnitude of the second.
+/// `5(x − 1)(x − 2) = 10 − 15x + 5x²` is 5 times the monic `2 − 3x + x²`.
 #[test]
-fn monic_polynomials_and_coefficient_distances() {
+fn monic_polynomials() {
     assert_eq!(monic(&[10.0, -15.0, 5.0]), [2.0, -3.0, 1.0]);
     assert_eq!(monic(&polynomial_product(&[-1.0, 1.0], &[-2.0, 1.0])), [2.0, -3.0, 1.0]);
-    // |3 − (−4)| = 7 over max |expected| = 4.
-    assert_eq!(coefficient_distance(&[1.0, 2.0, 3.0], &[1.0, 2.5, -4.0]), 1.75);
-    assert_eq!(coefficient_distance(&[1.0, 2.0], &[1.0, 2.0]), 0.0);
-    assert_eq!(coefficient_distance(&[1.0], &[1.0, 0.0]), f64::INFINITY);
-    // An all-zero `expected` is scaled by the smallest positive normal number.
-    assert_eq!(coefficient_distance(&[f64::MIN_POSITIVE], &[0.0]), 1.0);
 }
 
 /// An oscillator `m ẍ + k x = 0` through the run-time-sized face only: its parameters by name.
@@ -1819,24 +1722,26 @@ impl Model for NamedOscillator {
             _ => Err(Error::InvalidArgument("two values".into())),
         }
     }
+    fn kind(&self) -> ModelKind<'_> {
+        ModelKind::Linearized(self)
+    }
+    fn simulate(&self, _: &SimulationRequest, _: &mut dyn FnMut(f64)) -> Result<Simulation, Error> {
+        Err(Error::InvalidArgument("only its linearisation is written here".into()))
+    }
+}
+
+impl LinearizedModel for NamedOscillator {
     fn linear_system(&self) -> Result<LinearSystem, Error> {
         let [m, c, k] = [self.m, 0.0, self.k].map(Matrix1::new);
         LinearSystem::of_second_order(SecondOrderSystem::new(&["x"], (m, c, k)))
     }
-    /// Time in units of `1/ω = √(m/k)`.
-    fn time_scale(&self) -> f64 {
-        (self.m / self.k).sqrt()
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![0.0, 0.0], Vec::new())
     }
-}
-
-/// `m ẍ + k x = 0` has the eigenvalues `±i√(k/m)` per second, so `±i` in units of `1/ω`.
-#[test]
-fn eigenvalues_in_analysed_time_are_scaled_by_the_time_scale() {
-    let model = NamedOscillator { m: 2.0, k: 8.0 };
-    let mut values = analysed_time_eigenvalues(&model).unwrap();
-    values.sort_by(|a, b| a.im.total_cmp(&b.im));
-    assert_complex_close(values[0], Complex::new(0.0, -1.0), 1e-14);
-    assert_complex_close(values[1], Complex::new(0.0, 1.0), 1e-14);
+    /// Time in units of `1/ω = √(m/k)`.
+    fn analysis(&self) -> Analysis {
+        Analysis { time_scale: (self.m / self.k).sqrt(), ..Analysis::default() }
+    }
 }
 
 /// Parameters by name in any order make the model; a name it lacks, one given twice or one
@@ -1853,28 +1758,6 @@ fn models_are_made_from_parameters_by_name() {
     assert!(matches!(&missing, Err(Error::InvalidArgument(text)) if text.contains('k')), "{missing:?}");
 }
 
-/// The blocks of a system over coordinates decoupled from the others are its entries there, in
-/// the order asked; a coupling entry above the tolerance is an error.
-#[test]
-fn decoupled_blocks_are_the_entries_over_the_kept_coordinates() {
-    // Coordinates 0 and 2 couple to each other only; 1 stands alone.
-    let mass = Matrix3::new(2.0, 0.0, 0.5, 0.0, 3.0, 0.0, 0.5, 0.0, 4.0);
-    let damping = Matrix3::new(0.1, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 0.3);
-    let stiffness = Matrix3::new(5.0, 0.0, -1.0, 0.0, 6.0, 0.0, -1.0, 0.0, 7.0);
-    assert_eq!(submatrix(&mass, [2, 0]), Matrix2::new(4.0, 0.5, 0.5, 2.0));
-    let [m, c, k] = decoupled_blocks([&mass, &damping, &stiffness], [0, 2], 1e-12).unwrap();
-    assert_eq!(m, Matrix2::new(2.0, 0.5, 0.5, 4.0));
-    assert_eq!(c, Matrix2::new(0.1, 0.0, 0.0, 0.3));
-    assert_eq!(k, Matrix2::new(5.0, -1.0, -1.0, 7.0));
-    let [m, _, _] = decoupled_blocks([&mass, &damping, &stiffness], [1], 1e-12).unwrap();
-    assert_eq!(m, Matrix1::new(3.0));
-    // K couples 1 to 2 by half of 1e-6 of its largest entry 7: within 1e-6, not within 1e-8.
-    let mut coupled = stiffness;
-    (coupled[(1, 2)], coupled[(2, 1)]) = (3.5e-6, 3.5e-6);
-    assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-6).is_ok());
-    assert!(decoupled_blocks([&mass, &damping, &coupled], [0, 2], 1e-8).is_err());
-}
-
 /// The verdicts in words of (s + 1)⁴ (stable), s⁴ + 2s³ + 3s² + 4s + 5 (two roots in the right
 /// half-plane) and (s + 1)(s² + 1) (roots ±i: marginal).
 #[test]
@@ -1883,24 +1766,6 @@ fn routh_hurwitz_verdicts_in_words() {
     assert_eq!(verdict(&[1.0, 4.0, 6.0, 4.0, 1.0]), "stable: every Hurwitz determinant is positive");
     assert_eq!(verdict(&[1.0, 2.0, 3.0, 4.0, 5.0]), "not stable: 2 root(s) in the right half-plane");
     assert_eq!(verdict(&[1.0, 1.0, 1.0, 1.0]), "not stable: marginal (a zero in the Routh array)");
-}
-
-/// Two roots −t + i and (t − 1) + 3i swept over t = 0, 0.2, …, 1: the least-damped (largest
-/// real part) is the first up to t = 0.5 and the second after, so it changes branch once,
-/// between t = 0.4 and 0.6, where its frequency jumps from 1 to 3.
-#[test]
-fn tracked_branches_count_where_another_root_takes_over() {
-    let steps: Vec<f64> = (0..=5).map(|step| step as f64 / 5.0).collect();
-    let roots: Vec<Vec<Complex<f64>>> =
-        steps.iter().map(|&t| vec![Complex::new(-t, 1.0), Complex::new(t - 1.0, 3.0)]).collect();
-    let least_damped: Vec<Complex<f64>> =
-        roots.iter().map(|pair| if pair[0].re > pair[1].re { pair[0] } else { pair[1] }).collect();
-    let along = roots.iter().zip(&least_damped).map(|(roots, &tracked)| (&roots[..], tracked));
-    assert_eq!(tracked_branches(along), [0, 0, 0, 1, 1, 1]);
-    // Tracking one root throughout never changes branch.
-    let first: Vec<Complex<f64>> = roots.iter().map(|pair| pair[0]).collect();
-    let along = roots.iter().zip(&first).map(|(roots, &tracked)| (&roots[..], tracked));
-    assert_eq!(tracked_branches(along), [0; 6]);
 }
 
 /// Complex numbers ordered by real part, then imaginary part: −1 < 1 − i < 1 + 2i.
@@ -2072,30 +1937,52 @@ impl Model for ForcedOscillator {
             _ => Err(Error::InvalidArgument("two values".into())),
         }
     }
-    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
-        Some(SecondOrderSystem::new(&["x"], (Matrix1::new(1.0), Matrix1::new(0.0), Matrix1::new(self.k))))
+    fn kind(&self) -> ModelKind<'_> {
+        ModelKind::Linearized(self)
     }
-    fn small_parameter_forcing(&self) -> Option<(nalgebra::DVector<f64>, nalgebra::DVector<f64>)> {
-        Some((nalgebra::DVector::from_element(1, 1.0), nalgebra::DVector::zeros(1)))
+    fn simulate(&self, _: &SimulationRequest, _: &mut dyn FnMut(f64)) -> Result<Simulation, Error> {
+        Err(Error::InvalidArgument("only its linearisation is written here".into()))
     }
-    fn time_scale(&self) -> f64 {
-        self.s
+}
+
+impl LinearizedModel for ForcedOscillator {
+    fn linear_system(&self) -> Result<LinearSystem, Error> {
+        LinearSystem::of_second_order(self.analysed())
     }
-    fn small_parameter_response(&self) -> Option<Result<Vec<Complex<f64>>, Error>> {
-        small_parameter_response::<1, Self>(self)
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![0.0, 0.0], Vec::new())
     }
+    fn analysis(&self) -> Analysis {
+        let mut analysis = Analysis {
+            analysed: Some(self.analysed()),
+            small_parameter_forcing: Some((nalgebra::DVector::from_element(1, 1.0), nalgebra::DVector::zeros(1))),
+            time_scale: self.s,
+            ..Analysis::default()
+        };
+        analysis.small_parameter_response = small_parameter_response::<1>(&analysis);
+        analysis
+    }
+}
+
+impl ForcedOscillator {
+    fn analysed(&self) -> SecondOrderSystem {
+        SecondOrderSystem::new(&["x"], (Matrix1::new(1.0), Matrix1::new(0.0), Matrix1::new(self.k)))
+    }
+}
+
+/// The analysis of a [`ModelKind::Linearized`] model.
+fn analysis_of(model: &impl Model) -> Analysis {
+    model.kind().analysis().expect("a linearised model")
 }
 
 #[test]
 fn the_small_parameter_response_is_at_the_frequency_of_the_models_variable() {
-    let response = ForcedOscillator { k: 5.0, s: 2.0 }.small_parameter_response().unwrap().unwrap();
-    assert_complex_close(response[0], Complex::new(1.0, 0.0), 1e-15);
-    let response = ForcedOscillator { k: 10.0, s: 3.0 }.small_parameter_response().unwrap().unwrap();
-    assert_complex_close(response[0], Complex::new(1.0, 0.0), 1e-15);
-    let response = ForcedOscillator { k: 3.0, s: 1.0 }.small_parameter_response().unwrap().unwrap();
-    assert_complex_close(response[0], Complex::new(0.5, 0.0), 1e-15);
-    assert_eq!(NamedOscillator { m: 1.0, k: 1.0 }.small_parameter_response(), None);
-    let wrong_size = small_parameter_response::<2, _>(&ForcedOscillator { k: 3.0, s: 1.0 });
+    let response = |model: ForcedOscillator| analysis_of(&model).small_parameter_response.unwrap().unwrap();
+    assert_complex_close(response(ForcedOscillator { k: 5.0, s: 2.0 })[0], Complex::new(1.0, 0.0), 1e-15);
+    assert_complex_close(response(ForcedOscillator { k: 10.0, s: 3.0 })[0], Complex::new(1.0, 0.0), 1e-15);
+    assert_complex_close(response(ForcedOscillator { k: 3.0, s: 1.0 })[0], Complex::new(0.5, 0.0), 1e-15);
+    assert_eq!(analysis_of(&NamedOscillator { m: 1.0, k: 1.0 }).small_parameter_response, None);
+    let wrong_size = small_parameter_response::<2>(&analysis_of(&ForcedOscillator { k: 3.0, s: 1.0 }));
     assert!(matches!(wrong_size, Some(Err(Error::InvalidArgument(_)))), "{wrong_size:?}");
 }
 

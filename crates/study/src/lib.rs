@@ -2,7 +2,7 @@
 //! sweep of one or two parameters, root loci, two-parameter stability charts with their
 //! boundaries located by bisection, and frequency responses, written as CSV, JSON and plots.
 //!
-//! It works through [`lagrange_runtime::Model`], which every generated model implements, so no
+//! It works through [`lagrange_runtime::model::Model`], which every generated model implements, so no
 //! model needs an adapter. `cargo lagrange study` builds a small runner against the user's crate
 //! whose `main` is [`main`] over that crate's models; [`run`] is the same study called from Rust.
 
@@ -10,6 +10,7 @@ mod args;
 mod figure;
 mod output;
 mod plot;
+pub mod progress;
 mod scalar;
 mod simulate;
 mod table;
@@ -20,8 +21,9 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lagrange_runtime::locus::{is_stable, stability_boundary};
+use lagrange_runtime::model::{parameter_index, ModeShape, Model, ModelKind, Named};
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{is_stable, parameter_index, stability_boundary, ModeShape, Model, Named};
 use rayon::prelude::*;
 
 pub use args::{
@@ -202,7 +204,7 @@ impl Study {
 ///
 /// When the model solves no such unknown.
 pub fn unknown_value<M: Model>(model: &M, name: &str) -> Result<f64> {
-    let unknowns = model.unknowns();
+    let unknowns = model.kind().analysis().unwrap_or_default().unknowns;
     let unknown = unknowns.iter().find(|unknown| unknown.name == name);
     Ok(unknown
         .with_context(|| format!("the model solves no `{name}`"))?
@@ -230,7 +232,9 @@ pub fn parameter_for_unknown<M: Model>(
         model.set_parameter(solve, value)?;
         Ok(unknown_value(&model, unknown).unwrap_or(f64::NAN) - target)
     };
-    Ok(lagrange_runtime::bisect(residual, low, high, tolerance)?)
+    Ok(lagrange_runtime::floquet::bisect(
+        residual, low, high, tolerance,
+    )?)
 }
 
 /// The `--set NAME=VALUE` assignments of every parameter of `model` but those in `except`, for
@@ -315,25 +319,22 @@ pub(crate) fn unknown_names(points: &[Point]) -> Vec<&'static str> {
 /// The model with `values` (declaration order) and the analysis there.
 fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error> {
     let model = M::from_parameter_values(values)?;
-    let system = match model.linear_system() {
-        Ok(system) => system,
-        // Periodic coefficients: the modes are the characteristic exponents ln μ / T.
-        Err(error @ lagrange_runtime::Error::NotLinearized { .. }) => match model.floquet() {
-            Some(floquet) => return floquet.map(|floquet| periodic(&model, &floquet)),
-            None => return Err(error),
-        },
-        Err(error) => return Err(error),
-    };
+    // Periodic coefficients: the modes are the characteristic exponents ln μ / T.
+    if let ModelKind::Periodic(periodic_model) = model.kind() {
+        return periodic_model.floquet().map(|floquet| periodic(&floquet));
+    }
+    let system = model.linear_system()?;
     let eigenvalues = system.eigenvalues()?;
+    let analysis = model.kind().analysis().unwrap_or_default();
     Ok(Analysed {
         modes: system.modes_of(&eigenvalues)?,
         stable: is_stable(&eigenvalues),
         eigenvalues,
-        unknowns: model.unknowns(),
+        unknowns: analysis.unknowns,
         coordinates: system.coordinates,
         largest_multiplier: None,
-        // The analysed system is over all coordinates (`Model::analysed_linear`).
-        small_parameter_response: model.small_parameter_response().map(|amplitudes| {
+        // The analysed system is over all coordinates (`Analysis::analysed`).
+        small_parameter_response: analysis.small_parameter_response.map(|amplitudes| {
             SmallParameterResponse {
                 coordinates: M::coordinate_names().to_vec(),
                 amplitudes: amplitudes.map_err(|error| error.to_string()),
@@ -345,22 +346,23 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
 /// The analysis of a periodic model from its Floquet multipliers: a mode per conjugate pair or
 /// real multiplier, of its characteristic exponent (no shapes), stable unless a multiplier lies
 /// outside the unit circle beyond the analysis's accuracy.
-fn periodic<M: Model>(model: &M, floquet: &lagrange_runtime::Floquet) -> Analysed {
+fn periodic(floquet: &lagrange_runtime::floquet::Floquet) -> Analysed {
     let modes = floquet
         .multipliers
         .iter()
         .zip(&floquet.exponents)
         .filter(|(multiplier, _)| multiplier.im >= 0.0)
         .map(|(_, &exponent)| ModeShape {
-            mode: lagrange_runtime::Mode::new(exponent),
+            mode: lagrange_runtime::modal::Mode::new(exponent),
             shape: Vec::new(),
         })
         .collect();
     Analysed {
         modes,
         eigenvalues: floquet.exponents.clone(),
-        stable: floquet.stability != lagrange_runtime::FloquetStability::Unstable,
-        unknowns: model.unknowns(),
+        stable: floquet.stability != lagrange_runtime::floquet::FloquetStability::Unstable,
+        // A periodic linearisation solves no unknowns.
+        unknowns: Vec::new(),
         coordinates: Vec::new(),
         largest_multiplier: Some(floquet.largest_modulus),
         small_parameter_response: None,

@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Result;
+use lagrange_runtime::model::LinearSystem;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::LinearSystem;
 use serde_json::{json, Map, Value};
 
 use crate::{Analysed, BoundaryPoint, Point, Sweep, TextTable};
@@ -172,7 +172,7 @@ fn analysed_json(analysed: &Analysed, coordinates: &[&str]) -> Value {
                 "eigenvalue_im": mode.eigenvalue.im,
                 "natural_frequency": mode.natural_frequency,
                 "damping_ratio": mode.damping_ratio,
-                "oscillatory": mode.kind == lagrange_runtime::ModeKind::Oscillatory,
+                "oscillatory": mode.kind == lagrange_runtime::modal::ModeKind::Oscillatory,
                 "shape": amplitudes,
             })
         })
@@ -262,7 +262,7 @@ pub fn stability_csv(first: &Sweep, second: &Sweep, points: &[Point]) -> String 
         let Ok(analysed) = &point.outcome else {
             continue;
         };
-        let largest = lagrange_runtime::spectral_abscissa(&analysed.eigenvalues);
+        let largest = lagrange_runtime::locus::spectral_abscissa(&analysed.eigenvalues);
         let _ = writeln!(
             out,
             "{}{},{}",
@@ -577,7 +577,7 @@ impl serde::Serialize for OrderedObject {
 }
 
 /// A model's parameters as a JSON object by name (sorted by name, as `serde_json` sorts keys).
-pub fn parameters_json<M: lagrange_runtime::Model>(model: &M) -> Value {
+pub fn parameters_json<M: lagrange_runtime::model::Model>(model: &M) -> Value {
     let values = M::parameter_names().iter().zip(model.parameter_values());
     let object = values.map(|(name, value)| (name.to_string(), json!(value)));
     Value::Object(object.collect())

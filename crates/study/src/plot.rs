@@ -268,7 +268,7 @@ pub fn sweep_plots(
         .map(|analysed| analysed.modes.len())
         .max()
         .unwrap_or(0);
-    let per_mode = |value: &dyn Fn(&lagrange_runtime::Mode) -> f64| -> Vec<Series> {
+    let per_mode = |value: &dyn Fn(&lagrange_runtime::modal::Mode) -> f64| -> Vec<Series> {
         (0..modes)
             .map(|index| {
                 let points = points
@@ -324,7 +324,7 @@ pub fn sweep_plots(
         .filter_map(|point| point.outcome.as_ref().ok())
         .map(|analysed| analysed.eigenvalues.clone())
         .collect();
-    let branches = lagrange_runtime::track_branches(&eigenvalues).unwrap_or_default();
+    let branches = lagrange_runtime::locus::track_branches(&eigenvalues).unwrap_or_default();
     let series = branches
         .iter()
         .enumerate()

@@ -8,7 +8,7 @@ use std::fmt::Debug;
 
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
-use lagrange_runtime::Model;
+use lagrange_runtime::model::Model;
 use rayon::prelude::*;
 
 /// A parameter a sweep varies: its key, the model's parameters set to the swept value, an axis

@@ -1,13 +1,14 @@
 //! `cargo lagrange simulate MODEL …`: the nonlinear motion of a generated model from an initial
-//! state under constant inputs ([`lagrange_runtime::Model::simulate`]), written as CSV, JSON
+//! state under constant inputs ([`lagrange_runtime::model::Model::simulate`]), written as CSV, JSON
 //! and plots, with a table of the motion's range on stdout.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use crate::progress::{Progress, TimeProgress};
 use anyhow::{bail, Context, Result};
-use lagrange_runtime::{Model, Simulation, SimulationRequest, Tolerances};
-use lagrange_simulate::{Progress, TimeProgress};
+use lagrange_runtime::integrate::{Simulation, SimulationRequest, Tolerances};
+use lagrange_runtime::model::Model;
 use serde_json::{json, Value};
 
 use crate::figure::{colour, write_panels, Curve, Panel};
@@ -216,9 +217,6 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
     );
     let simulation = model.simulate(&request, &mut |t| bar.observe(t));
     bar.finish();
-    let Some(simulation) = simulation else {
-        bail!("`{}` offers no simulation", M::model_name())
-    };
     let simulation = simulation.with_context(|| {
         format!(
             "simulating `{}` from t = {} to {}",

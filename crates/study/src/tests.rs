@@ -119,7 +119,7 @@ fn scalar_sweeps_follow_the_closed_form_and_find_the_minimum() {
     };
     let plans = [(1.0, pendulum(1.0), gravity), (4.0, pendulum(4.0), gravity)];
     let frequency = |model: &lagrange_models::SimplePendulum| {
-        let modes = lagrange_runtime::Model::linear_system(model)?.modes()?;
+        let modes = lagrange_runtime::model::Model::linear_system(model)?.modes()?;
         Ok(modes.first().map(|shape| shape.mode.natural_frequency))
     };
     let hidden = indicatif::ProgressBar::hidden();
@@ -314,7 +314,7 @@ struct HangingSpring {
     k: f64,
 }
 
-impl lagrange_runtime::Model for HangingSpring {
+impl lagrange_runtime::model::Model for HangingSpring {
     fn model_name() -> &'static str {
         "HangingSpring"
     }
@@ -338,13 +338,42 @@ impl lagrange_runtime::Model for HangingSpring {
             )),
         }
     }
-    fn unknowns(&self) -> Vec<lagrange_runtime::Named> {
+    fn kind(&self) -> lagrange_runtime::model::ModelKind<'_> {
+        lagrange_runtime::model::ModelKind::Linearized(self)
+    }
+    fn simulate(
+        &self,
+        _: &lagrange_runtime::integrate::SimulationRequest,
+        _: &mut dyn FnMut(f64),
+    ) -> Result<lagrange_runtime::integrate::Simulation, lagrange_runtime::Error> {
+        Err(lagrange_runtime::Error::InvalidArgument(
+            "only its equilibrium is written here".into(),
+        ))
+    }
+}
+
+impl lagrange_runtime::model::LinearizedModel for HangingSpring {
+    fn linear_system(
+        &self,
+    ) -> Result<lagrange_runtime::model::LinearSystem, lagrange_runtime::Error> {
+        let [m, c, k] = [self.m, 0.0, self.k].map(lagrange_runtime::nalgebra::Matrix1::new);
+        lagrange_runtime::model::LinearSystem::of_second_order(
+            lagrange_runtime::model::SecondOrderSystem::new(&["x"], (m, c, k)),
+        )
+    }
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![self.m * self.g / self.k, 0.0], Vec::new())
+    }
+    fn analysis(&self) -> lagrange_runtime::model::Analysis {
         let value = self.m * self.g / self.k;
-        vec![lagrange_runtime::Named {
-            name: "x_eq",
-            expression: "m*g/k",
-            value,
-        }]
+        lagrange_runtime::model::Analysis {
+            unknowns: vec![lagrange_runtime::model::Named {
+                name: "x_eq",
+                expression: "m*g/k",
+                value,
+            }],
+            ..Default::default()
+        }
     }
 }
 

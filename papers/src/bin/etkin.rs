@@ -58,8 +58,8 @@ fn main() -> Result<()> {
     let report = Report {
         source: SOURCE,
         convention,
-        coefficients: lagrange_runtime::Model::coefficients(&model),
-        characteristic_polynomial: lagrange_runtime::Model::characteristic_polynomial(&model),
+        coefficients: analysis(&model).coefficients,
+        characteristic_polynomial: analysis(&model).characteristic_polynomial,
         table: &table,
         sweeps: &sweeps,
         response: &response,

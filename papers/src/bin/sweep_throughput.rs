@@ -8,8 +8,10 @@ use anyhow::Result;
 use lagrange_models::StationCableCounterweight;
 use lagrange_reports::etkin::table_i;
 use lagrange_reports::Case;
+use lagrange_runtime::linear::state_space;
+use lagrange_runtime::locus::spectral_abscissa;
+use lagrange_runtime::modal::eigenvalues;
 use lagrange_runtime::nalgebra::{Matrix3, SMatrix};
-use lagrange_runtime::{eigenvalues, spectral_abscissa, state_space};
 use rayon::prelude::*;
 use std::time::Instant;
 

@@ -2,15 +2,20 @@
 //! system, the roots of the two factors, the modal quantities of §8, the steady response to
 //! orbit ellipticity (§11), and cross-checks between the model's independent outputs.
 
-use anyhow::{ensure, Context, Result};
-use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
-use lagrange_runtime::{
-    analysed_time_eigenvalues, coefficient_distance, compare_eigenvalues, eigenvalues,
-    harmonic_response_to_cos_sin, mirror_factors, modes_from_eigenvalues, monic,
-    polynomial_product, polynomial_roots, quadratic_roots, root_distance,
-    second_order_characteristic_polynomial, second_order_state_matrix, with_parameters_of, Error,
-    ModeKind, Model,
+use crate::numerics::{
+    analysed_time_eigenvalues, analysis, coefficient_distance, mirror_factors, root_distance,
 };
+use anyhow::{ensure, Context, Result};
+use lagrange_runtime::linear::second_order_state_matrix;
+use lagrange_runtime::modal::{compare_eigenvalues, eigenvalues, modes_from_eigenvalues, ModeKind};
+use lagrange_runtime::model::{with_parameters_of, Model};
+use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
+use lagrange_runtime::polynomial::{
+    monic, polynomial_product, polynomial_roots, quadratic_roots,
+    second_order_characteristic_polynomial,
+};
+use lagrange_runtime::response::harmonic_response_to_cos_sin;
+use lagrange_runtime::Error;
 
 use super::{characteristic_factors, forcing, table_i, Convention, Family, Satellite};
 
@@ -20,7 +25,7 @@ use super::{characteristic_factors, forcing, table_i, Convention, Family, Satell
 ///
 /// When they are not named `i, i1, i2, i3, i4, r` in order.
 pub fn coefficient_values<M: Model>(model: &M) -> Result<[f64; 6]> {
-    let coefficients = model.coefficients();
+    let coefficients = analysis(model).coefficients;
     let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
     ensure!(
         names == ["i", "i1", "i2", "i3", "i4", "r"],
@@ -37,7 +42,7 @@ pub fn coefficient_values<M: Model>(model: &M) -> Result<[f64; 6]> {
 pub fn analysed_matrices<M: Model>(
     model: &M,
 ) -> Result<(Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)> {
-    let system = model.analysed_linear();
+    let system = analysis(model).analysed;
     let system = system.context("the model has no analysed system")?;
     system
         .fixed::<3>()
@@ -453,7 +458,10 @@ pub fn analyse_point<M: Model>(
                     &monic(&split_antisymmetric),
                 ));
             let polynomial: Vec<f64> = model
-                .characteristic_polynomial()
+                .kind()
+                .analysis()
+                .unwrap_or_default()
+                .characteristic_polynomial
                 .iter()
                 .map(|c| c.value)
                 .collect();

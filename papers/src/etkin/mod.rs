@@ -2,7 +2,7 @@
 //! the modes of the body with two hinged, damped stabilizer rods (the paper's Table I and
 //! Figs. 3.2–3.3) and the steady response to orbit ellipticity (Figs. 3.4–3.5).
 //!
-//! Everything is written against `lagrange_runtime::Model` (its forcing and factors through
+//! Everything is written against `lagrange_runtime::model::Model` (its forcing and factors through
 //! [`forcing`] and [`characteristic_factors`]), so the same report runs on [`Reference`], an independent hand
 //! implementation of `shared/reference/etkin-model.md` §5–§11 (the oracle of the tests), and on
 //! the type `cargo xtask generate` derives from the energies ([`Satellite`],
@@ -28,9 +28,10 @@ pub use study::*;
 
 use std::f64::consts::{LN_2, TAU};
 
+use crate::numerics::analysis;
 use anyhow::{bail, ensure, Context, Result};
+use lagrange_runtime::model::Model;
 use lagrange_runtime::nalgebra::Vector3;
-use lagrange_runtime::Model;
 use serde::Serialize;
 
 /// The satellite's parameters by name (reference §1, §5): the generated struct's fields, which
@@ -170,7 +171,10 @@ impl Family {
 /// When the model has no small parameter or not three coordinates.
 pub fn forcing<M: Model>(model: &M) -> Result<(Vector3<f64>, Vector3<f64>)> {
     let (cosine, sine) = model
-        .small_parameter_forcing()
+        .kind()
+        .analysis()
+        .unwrap_or_default()
+        .small_parameter_forcing
         .with_context(|| format!("`{}` has no small parameter", M::model_name()))?;
     ensure!(
         cosine.len() == 3 && sine.len() == 3,
@@ -190,7 +194,7 @@ pub fn forcing<M: Model>(model: &M) -> Result<(Vector3<f64>, Vector3<f64>)> {
 ///
 /// When the model's polynomial does not factor so.
 pub fn characteristic_factors<M: Model>(model: &M) -> Result<([f64; 3], [f64; 5])> {
-    match model.characteristic_factors().as_slice() {
+    match analysis(model).characteristic_factors.as_slice() {
         [quadratic, quartic] => Ok((
             quadratic
                 .as_slice()

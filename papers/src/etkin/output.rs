@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::sync::OnceLock;
 
-use lagrange_runtime::Named;
+use lagrange_runtime::model::Named;
 use lagrange_study::{complex_pair, fixed, json_number, parameters_json, TextTable};
 use serde_json::{json, Map, Value};
 

@@ -4,9 +4,12 @@
 //! It shares no code with the generated model or with the report's analysis, so it is the
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
-use lagrange_runtime::cofactor_characteristic_polynomial;
+use crate::numerics::cofactor_characteristic_polynomial;
+use lagrange_runtime::model::{
+    named, Analysis, LinearSystem, LinearizedModel, Model, SecondOrderSystem,
+};
 use lagrange_runtime::nalgebra::{Complex, DVector, Matrix3, Vector3};
-use lagrange_runtime::{named, Error, LinearSystem, Model, Named, SecondOrderSystem};
+use lagrange_runtime::Error;
 
 use super::Satellite;
 
@@ -146,7 +149,9 @@ impl Reference {
 
 impl Model for Reference {
     oracle_parameters!(Satellite, &["theta", "alpha", "beta"]);
+}
 
+impl LinearizedModel for Reference {
     /// The linearisation of [`Reference::dimensional_matrices`], in time.
     fn linear_system(&self) -> Result<LinearSystem, Error> {
         LinearSystem::of_second_order(SecondOrderSystem::new(
@@ -155,48 +160,37 @@ impl Model for Reference {
         ))
     }
 
-    fn coefficients(&self) -> Vec<Named> {
-        named(
-            &COEFFICIENT_NAMES,
-            &COEFFICIENT_EXPRESSIONS,
-            &self.coefficients(),
-        )
+    fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![0.0; 6], Vec::new())
     }
 
-    fn characteristic_polynomial(&self) -> Vec<Named> {
-        let names = [
-            "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
-        ];
-        named(
-            &names,
-            &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
-            &self.characteristic_polynomial(),
-        )
-    }
-
-    fn analysed_linear(&self) -> Option<SecondOrderSystem> {
-        Some(SecondOrderSystem::new(
-            Self::coordinate_names(),
-            self.analysed_matrices(),
-        ))
-    }
-
-    /// The reference's equations are in time: `1/n0` per radian of ν.
-    fn time_scale(&self) -> f64 {
-        1.0 / self.parameters.n0
-    }
-
-    /// §7's factors: the symmetric quadratic and the antisymmetric quartic.
-    fn characteristic_factors(&self) -> Vec<Vec<f64>> {
+    /// The reference's equations are in time (`1/n0` per radian of ν); §7's factors are the
+    /// symmetric quadratic and the antisymmetric quartic.
+    fn analysis(&self) -> Analysis {
         let (quadratic, quartic) = self.section7_factors();
-        vec![quadratic.to_vec(), quartic.to_vec()]
-    }
-
-    fn small_parameter_forcing(&self) -> Option<(DVector<f64>, DVector<f64>)> {
         let (cosine, sine) = Reference::forcing(self);
-        Some((
-            DVector::from_column_slice(cosine.as_slice()),
-            DVector::from_column_slice(sine.as_slice()),
-        ))
+        Analysis {
+            coefficients: named(
+                &COEFFICIENT_NAMES,
+                &COEFFICIENT_EXPRESSIONS,
+                &self.coefficients(),
+            ),
+            characteristic_polynomial: named(
+                &crate::reference::CHARACTERISTIC_POWERS,
+                &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
+                &self.characteristic_polynomial(),
+            ),
+            analysed: Some(SecondOrderSystem::new(
+                Self::coordinate_names(),
+                self.analysed_matrices(),
+            )),
+            time_scale: 1.0 / self.parameters.n0,
+            characteristic_factors: vec![quadratic.to_vec(), quartic.to_vec()],
+            small_parameter_forcing: Some((
+                DVector::from_column_slice(cosine.as_slice()),
+                DVector::from_column_slice(sine.as_slice()),
+            )),
+            ..Analysis::default()
+        }
     }
 }

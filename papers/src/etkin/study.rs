@@ -3,10 +3,11 @@
 
 use std::fmt::Write as _;
 
+use crate::numerics::{refined_maxima, tracked_branches, zeros_on_grid};
 use anyhow::{ensure, Context, Result};
 use indicatif::ProgressBar;
+use lagrange_runtime::model::Model;
 use lagrange_runtime::nalgebra::Complex;
-use lagrange_runtime::{refined_maxima, tracked_branches, zeros_on_grid, Model};
 use lagrange_study::{csv_field, grid_pairs, in_parallel};
 
 use super::{

@@ -7,11 +7,13 @@
 use std::f64::consts::{LN_2, TAU};
 use std::sync::OnceLock;
 
+use crate::numerics::{analysed_time_eigenvalues, linearize_lagrangian};
 use indicatif::ProgressBar;
+use lagrange_runtime::modal::ModeKind;
+use lagrange_runtime::model::Model;
 use lagrange_runtime::nalgebra::{Complex, DMatrix, Matrix3, Vector3};
-use lagrange_runtime::{
-    analysed_time_eigenvalues, linearize_lagrangian, monic, polynomial_product,
-    second_order_characteristic_polynomial, ModeKind, Model,
+use lagrange_runtime::polynomial::{
+    monic, polynomial_product, second_order_characteristic_polynomial,
 };
 
 use super::output::{report_json, Report};
@@ -276,7 +278,7 @@ fn analysed_equations_are_the_dimensional_ones_in_true_anomaly() {
         .chain(system.antisymmetric_roots().unwrap())
         .collect();
     assert!(
-        lagrange_runtime::root_distance(&time_roots, &roots) < 1e-10,
+        crate::numerics::root_distance(&time_roots, &roots) < 1e-10,
         "{time_roots:?} vs {roots:?}"
     );
 }
@@ -564,8 +566,8 @@ fn report(convention: Convention) -> Report<'static> {
     Report {
         source: "Reference: hand implementation of shared/reference/etkin-model.md §5–§11",
         convention,
-        coefficients: lagrange_runtime::Model::coefficients(&model),
-        characteristic_polynomial: lagrange_runtime::Model::characteristic_polynomial(&model),
+        coefficients: analysis(&model).coefficients,
+        characteristic_polynomial: analysis(&model).characteristic_polynomial,
         table: &run.table,
         sweeps: &run.sweeps,
         response: &run.response,
@@ -1020,7 +1022,7 @@ fn generated_model_matches_the_reference() {
         };
         // The coefficients, by name.
         let expected = reference.coefficients();
-        let coefficients = Model::coefficients(&generated);
+        let coefficients = analysis(&generated).coefficients;
         let names: Vec<&str> = coefficients.iter().map(|c| c.name).collect();
         assert_eq!(names, ["i", "i1", "i2", "i3", "i4", "r"]);
         for (coefficient, wanted) in coefficients.iter().zip(expected) {
@@ -1060,7 +1062,8 @@ fn generated_model_matches_the_reference() {
         );
         // The characteristic polynomial; the factors may be normalised differently from §7's:
         // made monic they agree, and their product is the characteristic polynomial.
-        let polynomial: Vec<f64> = Model::characteristic_polynomial(&generated)
+        let polynomial: Vec<f64> = analysis(&generated)
+            .characteristic_polynomial
             .iter()
             .map(|c| c.value)
             .collect();
@@ -1092,9 +1095,9 @@ fn generated_model_matches_the_reference() {
         // The roots of the two linearisations in true anomaly, and the operating point q = 0 at
         // rest.
         let (roots, expected) = (roots(&generated), roots(&reference));
-        let distance = lagrange_runtime::root_distance(&roots, &expected);
+        let distance = crate::numerics::root_distance(&roots, &expected);
         assert!(distance < 1e-10, "{roots:?} vs {expected:?}");
-        let (q, q_dot, _) = lagrange_runtime::Linearized::operating_point(&generated);
+        let (q, q_dot, _) = lagrange_runtime::traits::Linearized::operating_point(&generated);
         assert_eq!((q.amax(), q_dot.amax()), (0.0, 0.0));
     }
 }
@@ -1118,9 +1121,7 @@ fn generated_model_analyses_consistently_in_both_conventions() {
                     .copied()
                     .collect::<Vec<_>>()
             };
-            assert!(
-                lagrange_runtime::root_distance(&roots(&generated), &roots(&reference)) < 1e-10
-            );
+            assert!(crate::numerics::root_distance(&roots(&generated), &roots(&reference)) < 1e-10);
             let (response, expected) = (
                 generated.response.expect("response"),
                 reference.response.expect("response"),

@@ -10,8 +10,8 @@
 //!
 //! Nothing here is shared with [`super::Reference`].
 
+pub use crate::numerics::{angle_rates_123, rotation_123};
 use lagrange_runtime::nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
-pub use lagrange_runtime::{angle_rates_123, rotation_123};
 
 use super::{Orbit, RobeKaneParameters, State};
 

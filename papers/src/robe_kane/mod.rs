@@ -27,8 +27,9 @@ mod tests;
 pub use reference::{Reference, ReferenceModel};
 
 use anyhow::{ensure, Result};
+use lagrange_runtime::model::{from_named_values, Model};
 use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::{from_named_values, Model, SpeedState};
+use lagrange_runtime::traits::SpeedState;
 use serde::Deserialize;
 
 /// The number of entries of the state `y = (p, ṗ, ω, θ, θ̇, ψ)` (§1).

@@ -6,7 +6,7 @@ use anyhow::{ensure, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
-use lagrange_runtime::SpeedState;
+use lagrange_runtime::traits::SpeedState;
 
 use super::{derivative, Gravity, Orbit, RobeKaneParameters};
 

@@ -10,7 +10,7 @@ use anyhow::{bail, Result};
 use lagrange_runtime::nalgebra::{Matrix3, Vector3, Vector6};
 
 use lagrange_runtime::nalgebra::SVector;
-use lagrange_runtime::SpeedState;
+use lagrange_runtime::traits::SpeedState;
 
 use super::{Orbit, RobeKaneParameters, State};
 

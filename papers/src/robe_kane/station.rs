@@ -31,11 +31,14 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use lagrange_simulate::nalgebra::SVector;
-use lagrange_simulate::{integrate, IntegrationStats, Progress, Tolerances};
+use lagrange_runtime::integrate::{
+    output_grid, trajectory, IntegrationStats, StepLimits, Tolerances,
+};
+use lagrange_runtime::nalgebra::SVector;
+use lagrange_study::progress::{Progress, TimeProgress};
 use lagrange_study::{colour, create_directory, write_file, write_panels, Curve, Panel};
 
-use lagrange_runtime::SpeedState;
+use lagrange_runtime::traits::SpeedState;
 
 use super::{invariants, Orbit, RobeKaneParameters, State};
 
@@ -199,16 +202,18 @@ pub fn simulate_station<M: SpeedState<18, 3>>(
         Ok(model.speed_state_rhs(time, y, &inputs)?)
     };
     let t1 = run.orbits * station.orbital_period();
-    let trajectory = integrate(
+    let times = output_grid(0.0, t1, run.output_step)?;
+    let mut bar = TimeProgress::new(progress, 0.0, t1);
+    let trajectory = trajectory(
         rhs,
-        0.0,
-        t1,
         SVector::from(station.initial_state),
-        run.output_step,
-        run.tolerances,
-        progress,
-    )
-    .context("integrating the station")?;
+        &times,
+        &run.tolerances,
+        &StepLimits::for_grid(times.len()),
+        |t| bar.observe(t),
+    );
+    bar.finish();
+    let trajectory = trajectory.context("integrating the station")?;
     let states: Vec<[f64; 18]> = trajectory
         .states
         .iter()

@@ -8,9 +8,10 @@
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
+use lagrange_runtime::integrate::Tolerances;
 use lagrange_runtime::nalgebra::{Matrix6, Vector3, Vector6};
-use lagrange_runtime::SpeedState;
-use lagrange_simulate::{Progress, Tolerances};
+use lagrange_runtime::traits::SpeedState;
+use lagrange_study::progress::Progress;
 use serde::Deserialize;
 
 use super::invariants::{

@@ -95,7 +95,7 @@ pub(super) fn harness_main(n: usize, casadi: bool) -> String {
         }
 
         use lagrange_runtime::nalgebra::SVector;
-        use lagrange_runtime::StateSpace;
+        use lagrange_runtime::traits::StateSpace;
 
         #casadi_module
 

@@ -124,13 +124,13 @@ fn case_module(entry: &Entry) -> Result<String> {
             let model = generated::#name { #(#fields: #values),* };
             let x = ::lagrange_runtime::nalgebra::SVector::<f64, #nx>::from_column_slice(&[#(#state),*]);
             let u = ::lagrange_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(&[#(#inputs),*]);
-            out.push(match ::lagrange_runtime::StateSpace::<#nx, #nu>::rhs(&model, #time, &x, &u) {
+            out.push(match ::lagrange_runtime::traits::StateSpace::<#nx, #nu>::rhs(&model, #time, &x, &u) {
                 Ok(value) => Ok(value.iter().copied().collect()),
                 Err(error) => Err(error.to_string()),
             });
             if out.len() == 1 {
-                let _ = ::lagrange_runtime::Model::operating_state(&model);
-                let request = ::lagrange_runtime::SimulationRequest {
+                let _ = ::lagrange_runtime::model::Model::operating_state(&model);
+                let request = ::lagrange_runtime::integrate::SimulationRequest {
                     initial: x.iter().copied().collect(),
                     inputs: u.iter().copied().collect(),
                     start: #time,
@@ -138,9 +138,9 @@ fn case_module(entry: &Entry) -> Result<String> {
                     // point is the code path, whose failures are `Result`s, never panics.
                     end: #time + 1e-5,
                     output_step: 1e-5,
-                    tolerances: ::lagrange_runtime::Tolerances { relative: 1e-8, absolute: 1e-10 },
+                    tolerances: ::lagrange_runtime::integrate::Tolerances { relative: 1e-8, absolute: 1e-10 },
                 };
-                let _ = ::lagrange_runtime::Model::simulate(&model, &request, &mut |_| {});
+                let _ = ::lagrange_runtime::model::Model::simulate(&model, &request, &mut |_| {});
             }
         }}
     });

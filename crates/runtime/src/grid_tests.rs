@@ -1,15 +1,31 @@
-//! Tests of `integrate` against closed-form solutions and conserved quantities.
+//! Tests of [`trajectory`] on output grids against closed-form solutions and conserved
+//! quantities.
 
 use std::f64::consts::TAU;
 
-use crate::nalgebra::{SVector, Vector1, Vector2, Vector4};
+use nalgebra::{SVector, Vector1, Vector2, Vector4};
 
-use crate::*;
+use crate::integrate::{output_grid, trajectory, IntegrationStats, StepLimits, Tolerances, Trajectory};
+use crate::Error;
 
-const TIGHT: Tolerances = Tolerances {
-    relative: 1e-12,
-    absolute: 1e-14,
-};
+/// [`trajectory`] on [`output_grid`]`(t0, t1, step)`, within [`StepLimits::for_grid`].
+fn on_grid<const N: usize, F, E>(
+    rhs: F,
+    t0: f64,
+    t1: f64,
+    y0: SVector<f64, N>,
+    step: f64,
+    tolerances: Tolerances,
+) -> Result<Trajectory<N>, E>
+where
+    F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    E: From<Error>,
+{
+    let times = output_grid(t0, t1, step)?;
+    trajectory(rhs, y0, &times, &tolerances, &StepLimits::for_grid(times.len()), |_| {})
+}
+
+const TIGHT: Tolerances = Tolerances { relative: 1e-12, absolute: 1e-14 };
 
 /// `x'' = −ω² x` as a first-order system.
 fn oscillator(omega: f64) -> impl FnMut(f64, &Vector2<f64>) -> Result<Vector2<f64>, Error> {
@@ -21,32 +37,15 @@ fn harmonic_oscillator_follows_cos_and_sin_over_ten_periods() {
     let omega = 3.0;
     let period = TAU / omega;
     let (x0, v0) = (0.7, -1.1);
-    let trajectory = integrate(
-        oscillator(omega),
-        0.0,
-        10.0 * period,
-        Vector2::new(x0, v0),
-        period / 8.0,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let trajectory = on_grid(oscillator(omega), 0.0, 10.0 * period, Vector2::new(x0, v0), period / 8.0, TIGHT).unwrap();
     assert_eq!(trajectory.times.len(), 81);
     assert_eq!(trajectory.times.len(), trajectory.states.len());
     assert_eq!(*trajectory.times.last().unwrap(), 10.0 * period);
     for (&t, state) in trajectory.times.iter().zip(&trajectory.states) {
         let x = x0 * (omega * t).cos() + v0 / omega * (omega * t).sin();
         let v = -x0 * omega * (omega * t).sin() + v0 * (omega * t).cos();
-        assert!(
-            (state[0] - x).abs() < 1e-10,
-            "x({t}) = {}, expected {x}",
-            state[0]
-        );
-        assert!(
-            (state[1] - v).abs() < 1e-10,
-            "v({t}) = {}, expected {v}",
-            state[1]
-        );
+        assert!((state[0] - x).abs() < 1e-10, "x({t}) = {}, expected {x}", state[0]);
+        assert!((state[1] - v).abs() < 1e-10, "v({t}) = {}, expected {v}", state[1]);
     }
     // Each output interval is at least one step, and each step attempt evaluates 6 new stages.
     let statistics = trajectory.statistics;
@@ -57,40 +56,19 @@ fn harmonic_oscillator_follows_cos_and_sin_over_ten_periods() {
 
 #[test]
 fn output_times_are_multiples_of_the_step_and_end_at_t1() {
-    let trajectory = integrate(
-        oscillator(1.0),
-        -1.0,
-        1.25,
-        Vector2::new(1.0, 0.0),
-        0.5,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let trajectory = on_grid(oscillator(1.0), -1.0, 1.25, Vector2::new(1.0, 0.0), 0.5, TIGHT).unwrap();
     assert_eq!(trajectory.times, [-1.0, -0.5, 0.0, 0.5, 1.0, 1.25]);
     assert_eq!(trajectory.states[0], Vector2::new(1.0, 0.0));
     for (&t, state) in trajectory.times.iter().zip(&trajectory.states) {
         let expected = Vector2::new((t + 1.0).cos(), -(t + 1.0).sin());
-        assert!(
-            (state - expected).norm() < 1e-11,
-            "y({t}) = {state}, expected {expected}"
-        );
+        assert!((state - expected).norm() < 1e-11, "y({t}) = {state}, expected {expected}");
     }
 }
 
 #[test]
 fn an_output_step_longer_than_the_span_records_both_ends() {
     let decay = |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(-y);
-    let trajectory = integrate(
-        decay,
-        0.0,
-        0.3,
-        Vector1::new(2.0),
-        1.0,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let trajectory = on_grid(decay, 0.0, 0.3, Vector1::new(2.0), 1.0, TIGHT).unwrap();
     assert_eq!(trajectory.times, [0.0, 0.3]);
     assert!((trajectory.states[1][0] - 2.0 * (-0.3f64).exp()).abs() < 1e-12);
 }
@@ -98,27 +76,12 @@ fn an_output_step_longer_than_the_span_records_both_ends() {
 #[test]
 fn an_empty_span_records_the_initial_state_only() {
     let decay = |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(-y);
-    let trajectory = integrate(
-        decay,
-        1.0,
-        1.0,
-        Vector1::new(2.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let trajectory = on_grid(decay, 1.0, 1.0, Vector1::new(2.0), 0.1, TIGHT).unwrap();
     assert_eq!(trajectory.times, [1.0]);
     assert_eq!(trajectory.states, [Vector1::new(2.0)]);
     // The derivative at the initial point is evaluated (and checked) all the same.
     let statistics = trajectory.statistics;
-    assert_eq!(
-        statistics,
-        IntegrationStats {
-            rhs_evaluations: 1,
-            ..IntegrationStats::default()
-        }
-    );
+    assert_eq!(statistics, IntegrationStats { rhs_evaluations: 1, ..IntegrationStats::default() });
 }
 
 #[test]
@@ -126,28 +89,12 @@ fn exponential_decay_matches_the_exponential() {
     let rate = 0.8;
     let decay = move |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(-rate * y);
     // A purely relative tolerance: the relative error stays small however small y gets.
-    let tolerances = Tolerances {
-        relative: 1e-12,
-        absolute: 1e-300,
-    };
-    let trajectory = integrate(
-        decay,
-        0.0,
-        20.0,
-        Vector1::new(3.0),
-        0.25,
-        tolerances,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let tolerances = Tolerances { relative: 1e-12, absolute: 1e-300 };
+    let trajectory = on_grid(decay, 0.0, 20.0, Vector1::new(3.0), 0.25, tolerances).unwrap();
     assert_eq!(trajectory.times.len(), 81);
     for (&t, state) in trajectory.times.iter().zip(&trajectory.states) {
         let expected = 3.0 * (-rate * t).exp();
-        assert!(
-            (state[0] - expected).abs() <= 1e-10 * expected,
-            "y({t}) = {}, expected {expected}",
-            state[0]
-        );
+        assert!((state[0] - expected).abs() <= 1e-10 * expected, "y({t}) = {}, expected {expected}", state[0]);
     }
 }
 
@@ -156,16 +103,7 @@ fn a_time_dependent_rhs_integrates_to_its_antiderivative() {
     // y' = cos t, y(0) = 0: y = sin t. A non-autonomous check: ode_solvers 0.6's Dop853
     // evaluates its 12th stage at the wrong time and fails here (stiffness at t ≈ 0.009).
     let rhs = |t: f64, _y: &Vector1<f64>| Ok::<_, Error>(Vector1::new(t.cos()));
-    let trajectory = integrate(
-        rhs,
-        0.0,
-        5.0,
-        Vector1::new(0.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let trajectory = on_grid(rhs, 0.0, 5.0, Vector1::new(0.0), 0.1, TIGHT).unwrap();
     for (&t, state) in trajectory.times.iter().zip(&trajectory.states) {
         assert!((state[0] - t.sin()).abs() < 1e-11, "y({t}) = {}", state[0]);
     }
@@ -193,25 +131,10 @@ fn kepler_orbit_conserves_energy_and_angular_momentum_and_closes() {
     let energy = kepler_energy(&y0);
     assert!((energy + 0.5).abs() < 1e-15); // −μ / 2a
     let momentum = kepler_angular_momentum(&y0);
-    let trajectory = integrate(
-        kepler,
-        0.0,
-        5.0 * TAU,
-        y0,
-        TAU / 50.0,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
+    let trajectory = on_grid(kepler, 0.0, 5.0 * TAU, y0, TAU / 50.0, TIGHT).unwrap();
     for (&t, state) in trajectory.times.iter().zip(&trajectory.states) {
-        assert!(
-            (kepler_energy(state) - energy).abs() < 1e-9,
-            "energy drift at t = {t}"
-        );
-        assert!(
-            (kepler_angular_momentum(state) - momentum).abs() < 1e-9,
-            "angular momentum drift at t = {t}"
-        );
+        assert!((kepler_energy(state) - energy).abs() < 1e-9, "energy drift at t = {t}");
+        assert!((kepler_angular_momentum(state) - momentum).abs() < 1e-9, "angular momentum drift at t = {t}");
     }
     // After whole periods the orbit is back at periapsis.
     let end = trajectory.states.last().unwrap();
@@ -233,16 +156,7 @@ fn an_rhs_error_stops_the_integration_at_its_time() {
             Ok(Vector2::new(y[1], -y[0]))
         }
     };
-    let error = integrate(
-        rhs,
-        0.0,
-        2.0,
-        Vector2::new(1.0, 0.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap_err();
+    let error = on_grid(rhs, 0.0, 2.0, Vector2::new(1.0, 0.0), 0.1, TIGHT).unwrap_err();
     // The error is the right-hand side's own, unchanged.
     let Error::InvalidArgument(message) = &error else {
         panic!("expected the right-hand side's error, got {error:?}");
@@ -254,19 +168,8 @@ fn an_rhs_error_stops_the_integration_at_its_time() {
 
 #[test]
 fn an_rhs_error_on_the_first_call_is_reported() {
-    let rhs = |_t: f64, _y: &Vector1<f64>| {
-        Err::<Vector1<f64>, _>(Error::InvalidArgument("no model".to_owned()))
-    };
-    let error = integrate(
-        rhs,
-        0.0,
-        1.0,
-        Vector1::new(1.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap_err();
+    let rhs = |_t: f64, _y: &Vector1<f64>| Err::<Vector1<f64>, _>(Error::InvalidArgument("no model".to_owned()));
+    let error = on_grid(rhs, 0.0, 1.0, Vector1::new(1.0), 0.1, TIGHT).unwrap_err();
     assert_eq!(error, Error::InvalidArgument("no model".to_owned()));
 }
 
@@ -274,43 +177,17 @@ fn an_rhs_error_on_the_first_call_is_reported() {
 fn a_derivative_that_stays_non_finite_is_reported_where_it_starts() {
     // A NaN stage only makes the integrator retry a shorter step, so it steps up to t = 0.25
     // and reports the derivative there, not a step-size failure.
-    let rhs = |t: f64, y: &Vector1<f64>| {
-        Ok::<_, Error>(if t < 0.25 { -y } else { Vector1::new(f64::NAN) })
-    };
-    let error = integrate(
-        rhs,
-        0.0,
-        1.0,
-        Vector1::new(1.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap_err();
-    assert!(
-        matches!(error, Error::NonFiniteDerivative { t } if (t - 0.25).abs() < 1e-9),
-        "{error:?}"
-    );
+    let rhs = |t: f64, y: &Vector1<f64>| Ok::<_, Error>(if t < 0.25 { -y } else { Vector1::new(f64::NAN) });
+    let error = on_grid(rhs, 0.0, 1.0, Vector1::new(1.0), 0.1, TIGHT).unwrap_err();
+    assert!(matches!(error, Error::NonFiniteDerivative { t } if (t - 0.25).abs() < 1e-9), "{error:?}");
 }
 
 #[test]
 fn finite_time_blow_up_is_a_step_size_failure() {
     // y' = y², y(0) = 1: y = 1 / (1 − t), infinite at t = 1.
     let rhs = |_t: f64, y: &Vector1<f64>| Ok::<_, Error>(Vector1::new(y[0] * y[0]));
-    let error = integrate(
-        rhs,
-        0.0,
-        2.0,
-        Vector1::new(1.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap_err();
-    assert!(
-        matches!(error, Error::StepSizeTooSmall { t } if (t - 1.0).abs() < 1e-6),
-        "{error:?}"
-    );
+    let error = on_grid(rhs, 0.0, 2.0, Vector1::new(1.0), 0.1, TIGHT).unwrap_err();
+    assert!(matches!(error, Error::StepSizeTooSmall { t } if (t - 1.0).abs() < 1e-6), "{error:?}");
 }
 
 #[test]
@@ -335,77 +212,20 @@ fn invalid_inputs_are_rejected_before_any_call() {
             0.1,
             // A purely relative tolerance is not allowed: the error norm divides by the
             // absolute one where a component is zero.
-            Tolerances {
-                relative: 1e-9,
-                absolute: 0.0,
-            },
+            Tolerances { relative: 1e-9, absolute: 0.0 },
         ),
-        (
-            0.0,
-            1.0,
-            y0,
-            0.1,
-            Tolerances {
-                relative: 1e-9,
-                absolute: -1e-9,
-            },
-        ),
-        (
-            0.0,
-            1.0,
-            y0,
-            0.1,
-            Tolerances {
-                relative: f64::NAN,
-                absolute: 1e-9,
-            },
-        ),
+        (0.0, 1.0, y0, 0.1, Tolerances { relative: 1e-9, absolute: -1e-9 }),
+        (0.0, 1.0, y0, 0.1, Tolerances { relative: f64::NAN, absolute: 1e-9 }),
         (0.0, 1.0, Vector1::new(f64::NAN), 0.1, TIGHT),
         (0.0, 1.0, Vector1::new(f64::INFINITY), 0.1, TIGHT),
         (0.0, 1e300, y0, 1.0, TIGHT),
     ];
     for (t0, t1, y0, output_step, tolerances) in cases {
-        let result = integrate(
-            &mut rhs,
-            t0,
-            t1,
-            y0,
-            output_step,
-            tolerances,
-            Progress::Hidden,
-        );
+        let result = on_grid(&mut rhs, t0, t1, y0, output_step, tolerances);
         assert!(
-            matches!(
-                result,
-                Err(Error::InvalidArgument(_) | Error::NonFinite { .. })
-            ),
+            matches!(result, Err(Error::InvalidArgument(_) | Error::NonFinite { .. })),
             "t0 {t0}, t1 {t1}, y0 {y0}, step {output_step}, {tolerances:?}: {result:?}"
         );
     }
     assert_eq!(calls, 0);
-}
-
-#[test]
-fn a_bar_off_a_terminal_is_hidden_and_changes_nothing() {
-    let hidden = integrate(
-        oscillator(2.0),
-        0.0,
-        3.0,
-        Vector2::new(1.0, 0.0),
-        0.1,
-        TIGHT,
-        Progress::Hidden,
-    )
-    .unwrap();
-    let bar = integrate(
-        oscillator(2.0),
-        0.0,
-        3.0,
-        Vector2::new(1.0, 0.0),
-        0.1,
-        TIGHT,
-        Progress::Bar("oscillator".to_string()),
-    )
-    .unwrap();
-    assert_eq!(hidden, bar);
 }
