@@ -12,6 +12,7 @@ mod etkin;
 mod floquet;
 mod hand_chain;
 mod hostile;
+mod house;
 mod independent;
 mod properties;
 mod robe_kane;

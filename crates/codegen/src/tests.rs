@@ -128,7 +128,8 @@ fn generated_items_are_isolated_from_the_including_module() {
         "pub None: ::core::primitive::f64,",
         "mod __lagrange_hostile {",
         "impl super::Hostile {",
-        "impl ::lagrange_runtime::Mechanical<1, 1> for super::Hostile {",
+        "impl ::lagrange_runtime::traits::Mechanical<1, 1> for super::Hostile {",
+        "::lagrange_runtime::__private::impl_model! {",
         "let r#type = self.r#type;",
         "let None_ = self.None;",
         "let Some_ = u[0];",
@@ -139,7 +140,11 @@ fn generated_items_are_isolated_from_the_including_module() {
     // Only the struct stands in the including module; everything else is in the child module.
     let file = syn::parse_file(&text).unwrap();
     assert_eq!(file.items.len(), 2, "{text}");
-    assert!(!text.contains(" f64") && !text.contains("<f64") && !text.contains(" Result<"), "{text}");
+    // The struct, in the including module, names its primitives by path; the child module
+    // imports nothing, so a primitive's plain name there cannot be shadowed by the user's items.
+    let (outside, inside) = text.split_once("mod __lagrange_hostile {").unwrap();
+    assert!(!outside.contains(" f64") && !outside.contains("<f64"), "{outside}");
+    assert!(!inside.contains("use ") && !text.contains(" Result<"), "{text}");
 }
 
 /// A model built by hand past the builder's checks: names that are no identifiers, and a

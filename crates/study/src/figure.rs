@@ -8,7 +8,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plot::{clipped_segments, plot_error, register_font};
+use crate::draw::{clipped_segments, drawable, plot_error, register_font};
 
 /// Colours of successive curves (matplotlib's `tab10` without its grey).
 pub const PALETTE: [RGBColor; 9] = [
@@ -157,13 +157,6 @@ impl Panel {
             drawable((y_low - margin, y_high + margin)),
         )
     }
-}
-
-/// An axis range within a quarter of the largest float: a chart with an infinite span would lay
-/// its mesh forever (points beyond the range are clipped).
-pub(crate) fn drawable((low, high): (f64, f64)) -> (f64, f64) {
-    let limit = f64::MAX / 4.0;
-    (low.clamp(-limit, limit), high.clamp(-limit, limit))
 }
 
 /// Writes `panels`, `columns` to a row and each `panel_size` pixels, under `title`, as SVG at

@@ -7,6 +7,7 @@
 //! whose `main` is [`main`] over that crate's models; [`run`] is the same study called from Rust.
 
 mod args;
+mod draw;
 mod figure;
 mod output;
 mod plot;
@@ -34,7 +35,8 @@ pub use output::{
     complex_pair, complex_text, create_directory, csv_field, curve_csv, fixed, json_number,
     parameters_json, serialize_complex_pair, significant, write_file, OrderedObject,
 };
-pub use plot::{clipped_segments, line_chart, plot_error, register_font};
+pub use draw::{clipped_segments, plot_error, register_font};
+pub use plot::line_chart;
 pub use scalar::{
     grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
     SweptParameter,

@@ -6,12 +6,9 @@ use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::draw::{drawable, register_font};
 use crate::output::{unwrapped_phases, FrequencyResponse};
 use crate::{BoundaryPoint, Point, Sweep};
-
-/// The font PNG text is drawn with (SVG text is left to the viewer): DejaVu Sans, whose licence
-/// is beside it in `fonts/`.
-const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
 const SIZE: (u32, u32) = (900, 600);
 
@@ -27,16 +24,6 @@ struct LineChart {
     series: Vec<Series>,
     /// Draw points instead of lines (for values that may jump between neighbours).
     markers: bool,
-}
-
-/// Registers the font plots draw their text in (plotters looks fonts up by family name, and this
-/// workspace ships no system font configuration); idempotent.
-pub fn register_font() {
-    static REGISTERED: std::sync::Once = std::sync::Once::new();
-    REGISTERED.call_once(|| {
-        // A font that does not load only loses the PNG's text.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
 }
 
 fn plotting<E: std::fmt::Debug>(error: E) -> anyhow::Error {
@@ -86,10 +73,10 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     // Each side scaled before subtracting, so that ends near ±f64::MAX give a finite width.
     if 0.5 * high - 0.5 * low <= 0.5e-12 * low.abs().max(high.abs()).max(1e-300) {
         let pad = if low == 0.0 { 1.0 } else { 0.05 * low.abs() };
-        return crate::figure::drawable((low - pad, high + pad));
+        return drawable((low - pad, high + pad));
     }
     let pad = 0.04 * high - 0.04 * low;
-    crate::figure::drawable((low - pad, high + pad))
+    drawable((low - pad, high + pad))
 }
 
 fn draw_charts<DB: DrawingBackend>(
@@ -600,64 +587,3 @@ where
     Ok(())
 }
 
-// The building blocks of the papers' own figures.
-
-/// The runs of a curve broken where a value is missing or its key changes, and clipped at `top`:
-/// a run that crosses `top` ends (or starts) on it, at the linearly interpolated place, and an
-/// infinite value counts as above `top`.
-pub fn clipped_segments(points: &[(f64, Option<f64>, usize)], top: f64) -> Vec<Vec<(f64, f64)>> {
-    let mut segments = Vec::new();
-    let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut previous: Option<(f64, f64, usize)> = None;
-    for &(x, value, key) in points {
-        let here = value.map(|y| (x, y, key));
-        match (previous, here) {
-            (Some((x0, y0, key0)), Some((x1, y1, key1)))
-                if key0 == key1 && (y0 > top) != (y1 > top) =>
-            {
-                // Where the straight line between the two points crosses `top`; at an infinite
-                // value the crossing is taken at the finite point.
-                let crossing = if y0.is_finite() && y1.is_finite() {
-                    x0 + (x1 - x0) * (top - y0) / (y1 - y0)
-                } else if y0.is_finite() {
-                    x0
-                } else {
-                    x1
-                };
-                current.push((crossing, top));
-                if y1 > top {
-                    segments.push(std::mem::take(&mut current));
-                } else {
-                    current.push((x1, y1));
-                }
-            }
-            (Some((_, _, key0)), Some((x1, y1, key1))) if key0 != key1 => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-                if y1 <= top {
-                    current.push((x1, y1));
-                }
-            }
-            (_, Some((x1, y1, _))) if y1 <= top => current.push((x1, y1)),
-            _ => {
-                if !current.is_empty() {
-                    segments.push(std::mem::take(&mut current));
-                }
-            }
-        }
-        previous = here;
-    }
-    if !current.is_empty() {
-        segments.push(current);
-    }
-    segments.retain(|segment| !segment.is_empty());
-    segments
-}
-
-/// plotters' errors borrow nothing but are generic over the backend; they become text here.
-pub fn plot_error<E: std::error::Error + Send + Sync>(
-    error: DrawingAreaErrorKind<E>,
-) -> anyhow::Error {
-    anyhow!("cannot draw the plot: {error}")
-}
