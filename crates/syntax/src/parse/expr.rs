@@ -1,0 +1,1002 @@
+//! Lowering expressions: resolving the names of one `syn` expression in the model's scope,
+//! checking the symbols its place allows, into a scalar [`Expr`] or a [`Value`] of the 3-D
+//! kinematics. Errors are collected in a [`Ctxt`], not returned.
+
+use super::tokens::RESERVED;
+use crate::expr::{Expr, Function, Matrix, Rational, Symbol};
+use proc_macro2::Span;
+use quote::ToTokens;
+use std::collections::BTreeMap;
+use syn::spanned::Spanned;
+use syn::Ident;
+
+/// Collects errors, then reports them together (serde's `Ctxt`).
+#[derive(Default)]
+pub(super) struct Ctxt {
+    errors: Vec<syn::Error>,
+}
+
+impl Ctxt {
+    pub(super) fn error(&mut self, span: Span, message: impl Into<String>) {
+        self.errors.push(syn::Error::new(span, message.into()));
+    }
+
+    /// An error over all of `tokens`: on stable Rust a macro cannot join spans, but
+    /// `new_spanned` underlines from the first token to the last.
+    pub(super) fn error_spanned(&mut self, tokens: impl ToTokens, message: impl Into<String>) {
+        self.errors
+            .push(syn::Error::new_spanned(tokens, message.into()));
+    }
+
+    pub(super) fn finish<T>(self, value: T) -> syn::Result<T> {
+        let mut errors = self.errors.into_iter();
+        match errors.next() {
+            None => Ok(value),
+            Some(mut first) => {
+                for error in errors {
+                    first.combine(error);
+                }
+                Err(first)
+            }
+        }
+    }
+}
+
+/// Where an expression stands, which decides the symbols it may use.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Place {
+    Definition,
+    Kinetic,
+    Potential,
+    Dissipation,
+    Force,
+    OperatingPoint,
+    /// A scale of the nondimensional form, or the time rate (which alone may use `t`).
+    Scale,
+    Group,
+    Coefficient,
+    Holonomic,
+    Rolling,
+    Period,
+}
+
+impl Place {
+    fn describe(self) -> &'static str {
+        match self {
+            Place::Definition => "a definition",
+            Place::Kinetic => "the kinetic energy",
+            Place::Potential => "the potential energy",
+            Place::Dissipation => "the dissipation function",
+            Place::Force => "a generalized force",
+            Place::OperatingPoint => "an operating-point value",
+            Place::Scale => "a nondimensional scale",
+            Place::Group => "a group",
+            Place::Coefficient => "a coefficient",
+            Place::Holonomic => "a holonomic constraint",
+            Place::Rolling => "a rolling constraint",
+            Place::Period => "the period",
+        }
+    }
+}
+
+/// What a definition depends on, so that using it is checked like using its contents.
+#[derive(Clone, Copy, Default)]
+pub(super) struct Dependencies {
+    pub(super) state: bool,
+    pub(super) rates: bool,
+    pub(super) inputs: bool,
+    /// Inputs without a declared rate.
+    pub(super) unprescribed_inputs: bool,
+    /// Unknowns of the operating point (`l = solve(l_eq)`).
+    pub(super) unknowns: bool,
+}
+
+pub(super) struct Scope {
+    pub(super) names: BTreeMap<String, Symbol>,
+    /// Vector and matrix definitions (`let rho = [p1, l + p2, p3];`): their components are
+    /// scalar definitions.
+    pub(super) values: BTreeMap<String, Value>,
+    /// Inputs with a declared rate (`prescribed { u.dot() = … }`), which the energies may use.
+    pub(super) prescribed: std::collections::BTreeSet<usize>,
+    pub(super) definition_dependencies: Vec<Dependencies>,
+    /// `ν̇` of the independent variable, which `nu.dot()` stands for.
+    pub(super) independent_rate: Option<Expr>,
+}
+
+pub(super) struct Lowering<'a> {
+    pub(super) scope: &'a Scope,
+    pub(super) ctxt: &'a mut Ctxt,
+    pub(super) place: Place,
+    pub(super) dependencies: Dependencies,
+}
+
+impl Lowering<'_> {
+    /// A scalar expression.
+    pub(super) fn lower(&mut self, expr: &syn::Expr) -> Expr {
+        let value = self.value(expr);
+        self.scalar(value, expr)
+    }
+
+    fn scalar(&mut self, value: Value, expr: &syn::Expr) -> Expr {
+        match value {
+            Value::Scalar(scalar) => scalar,
+            other => {
+                self.ctxt.error_spanned(expr, format!("expected a scalar here, found a {}; take a component `v[0]` or `dot(a, b)`", other.kind()));
+                Expr::zero()
+            }
+        }
+    }
+
+    /// A scalar, 3-vector or 3×3-matrix expression.
+    pub(super) fn value(&mut self, expr: &syn::Expr) -> Value {
+        match expr {
+            syn::Expr::Paren(inner) => self.value(&inner.expr),
+            syn::Expr::Group(inner) => self.value(&inner.expr),
+            syn::Expr::Path(path) => match path.path.get_ident().and_then(|ident| {
+                self.scope
+                    .values
+                    .get(&ident.to_string())
+                    .map(|value| (ident, value.clone()))
+            }) {
+                Some((ident, value)) => {
+                    // Each component is a definition: check it like one.
+                    for symbol in value.components().iter().flat_map(Expr::symbols) {
+                        self.check_symbol(symbol, ident, &ident.to_string());
+                    }
+                    value
+                }
+                None => Value::Scalar(self.scalar_expression(expr)),
+            },
+            syn::Expr::Array(array) => self.array(array),
+            syn::Expr::Index(index) => self.index(index),
+            syn::Expr::Unary(syn::ExprUnary {
+                op: syn::UnOp::Neg(_),
+                expr: operand,
+                ..
+            }) => {
+                let value = self.value(operand);
+                value.map(&|component| -component)
+            }
+            syn::Expr::Binary(binary)
+                if matches!(
+                    binary.op,
+                    syn::BinOp::Add(_)
+                        | syn::BinOp::Sub(_)
+                        | syn::BinOp::Mul(_)
+                        | syn::BinOp::Div(_)
+                ) =>
+            {
+                self.chain(expr, binary)
+            }
+            syn::Expr::Call(call) => match self.vector_function(call) {
+                Some(value) => value,
+                None => Value::Scalar(self.function_call(call)),
+            },
+            _ => Value::Scalar(self.scalar_expression(expr)),
+        }
+    }
+
+    /// A chain `a + b - c …` or `a * b / c …` of one precedence level. syn builds it left-deep,
+    /// one level per operator, so it is walked in a loop (a sum of many thousand terms must
+    /// not recurse that deep), and all-scalar chains become one flat sum or product.
+    fn chain(&mut self, expr: &syn::Expr, binary: &syn::ExprBinary) -> Value {
+        let additive = |op: &syn::BinOp| matches!(op, syn::BinOp::Add(_) | syn::BinOp::Sub(_));
+        let multiplicative =
+            |op: &syn::BinOp| matches!(op, syn::BinOp::Mul(_) | syn::BinOp::Div(_));
+        let is_additive = additive(&binary.op);
+        let mut operands: Vec<(syn::BinOp, &syn::Expr)> = Vec::new();
+        let mut leftmost = expr;
+        while let syn::Expr::Binary(inner) = leftmost {
+            if (is_additive && additive(&inner.op)) || (!is_additive && multiplicative(&inner.op)) {
+                operands.push((inner.op, &inner.right));
+                leftmost = &inner.left;
+            } else {
+                break;
+            }
+        }
+        operands.reverse();
+        let first = self.value(leftmost);
+        let rest: Vec<(syn::BinOp, &syn::Expr, Value)> = operands
+            .into_iter()
+            .map(|(op, operand)| (op, operand, self.value(operand)))
+            .collect();
+        for (op, operand, value) in &rest {
+            if matches!(op, syn::BinOp::Div(_))
+                && matches!(value, Value::Scalar(divisor) if divisor.is_zero())
+            {
+                self.ctxt.error_spanned(operand, "division by zero");
+                return Value::Scalar(Expr::zero());
+            }
+        }
+        if matches!(first, Value::Scalar(_))
+            && rest
+                .iter()
+                .all(|(_, _, value)| matches!(value, Value::Scalar(_)))
+        {
+            let scalar = |value: Value| match value {
+                Value::Scalar(scalar) => scalar,
+                _ => Expr::zero(),
+            };
+            let mut items = vec![scalar(first)];
+            for (op, _, value) in rest {
+                let value = scalar(value);
+                items.push(match op {
+                    syn::BinOp::Sub(_) => -value,
+                    syn::BinOp::Div(_) => Expr::one() / value,
+                    _ => value,
+                });
+            }
+            return Value::Scalar(if is_additive {
+                Expr::sum(items)
+            } else {
+                Expr::product(items)
+            });
+        }
+        let mut value = first;
+        for (op, _, right) in rest {
+            value = match Value::binary(value, op, right) {
+                Ok(value) => value,
+                Err(message) => {
+                    self.ctxt.error_spanned(expr, message);
+                    return Value::Scalar(Expr::zero());
+                }
+            };
+        }
+        value
+    }
+
+    fn scalar_expression(&mut self, expr: &syn::Expr) -> Expr {
+        match expr {
+            syn::Expr::Lit(literal) => self.literal(literal),
+            syn::Expr::Path(path) => match path.path.get_ident() {
+                Some(ident) if path.qself.is_none() => self.identifier(ident),
+                _ => self.unsupported(expr, "a path; use plain names declared in the model"),
+            },
+            syn::Expr::Unary(syn::ExprUnary {
+                op: syn::UnOp::Neg(_),
+                expr: operand,
+                ..
+            }) => -self.lower(operand),
+            syn::Expr::Binary(binary) => {
+                let left = self.lower(&binary.left);
+                let right = self.lower(&binary.right);
+                match binary.op {
+                    syn::BinOp::Add(_) => left + right,
+                    syn::BinOp::Sub(_) => left - right,
+                    syn::BinOp::Mul(_) => left * right,
+                    syn::BinOp::Div(_) => left / right,
+                    syn::BinOp::BitXor(_) => {
+                        self.ctxt.error(binary.op.span(), "`^` is exclusive or in Rust, not a power; write `x.powi(2)` or `x.powf(y)`");
+                        Expr::zero()
+                    }
+                    other => {
+                        self.ctxt.error(other.span(), format!("unsupported operator `{}`; expressions use `+ - * /` and powers `x.powi(n)`", other.to_token_stream()));
+                        Expr::zero()
+                    }
+                }
+            }
+            syn::Expr::MethodCall(call) => self.method_call(call),
+            syn::Expr::Call(call) => self.function_call(call),
+            _ => self.unsupported(expr, "this expression"),
+        }
+    }
+
+    fn unsupported(&mut self, expr: &syn::Expr, what: &str) -> Expr {
+        self.ctxt
+            .error_spanned(expr, format!("unsupported in a model expression: {what}"));
+        Expr::zero()
+    }
+
+    fn literal(&mut self, literal: &syn::ExprLit) -> Expr {
+        let parsed = match &literal.lit {
+            syn::Lit::Int(int) if int.suffix().is_empty() => {
+                Rational::parse_decimal(int.base10_digits())
+            }
+            syn::Lit::Float(float) if float.suffix().is_empty() => {
+                Rational::parse_decimal(float.base10_digits())
+            }
+            syn::Lit::Int(_) | syn::Lit::Float(_) => {
+                self.ctxt.error(
+                    literal.span(),
+                    "numbers in a model are exact and take no type suffix",
+                );
+                return Expr::zero();
+            }
+            _ => {
+                self.ctxt.error(
+                    literal.span(),
+                    "only numeric literals can appear in a model expression",
+                );
+                return Expr::zero();
+            }
+        };
+        match parsed {
+            Some(value) => Expr::Number(value),
+            None => {
+                self.ctxt
+                    .error(literal.span(), "number is too large to represent exactly");
+                Expr::zero()
+            }
+        }
+    }
+
+    fn identifier(&mut self, ident: &Ident) -> Expr {
+        let name = ident.to_string();
+        let symbol = match name.as_str() {
+            "t" => Symbol::Time,
+            "pi" => Symbol::Pi,
+            _ => match self.scope.names.get(&name) {
+                Some(symbol) => *symbol,
+                None => {
+                    let hint = if RESERVED.contains(&name.as_str()) {
+                        "; functions are called, e.g. `sin(x)` or `x.sin()`"
+                    } else {
+                        ""
+                    };
+                    self.ctxt.error(ident.span(), format!("unknown identifier `{name}`: declare it under `coordinates`, `parameters` or `inputs`, or define it with `let` before this use{hint}"));
+                    return Expr::zero();
+                }
+            },
+        };
+        self.check_symbol(symbol, ident, &name);
+        Expr::Symbol(symbol)
+    }
+
+    fn check_symbol(&mut self, symbol: Symbol, tokens: &dyn ToTokens, name: &str) {
+        let dependencies = match symbol {
+            Symbol::Coordinate(_) | Symbol::Time => Dependencies {
+                state: true,
+                ..Default::default()
+            },
+            Symbol::Rate(_) => Dependencies {
+                state: true,
+                rates: true,
+                ..Default::default()
+            },
+            Symbol::Input(index) => Dependencies {
+                inputs: true,
+                unprescribed_inputs: !self.scope.prescribed.contains(&index),
+                ..Default::default()
+            },
+            Symbol::Definition(index) => self.scope.definition_dependencies[index],
+            Symbol::Unknown(_) => Dependencies {
+                unknowns: true,
+                ..Default::default()
+            },
+            Symbol::Parameter(_)
+            | Symbol::Pi
+            | Symbol::Group(_)
+            | Symbol::Coefficient(_)
+            | Symbol::Entry(..) => Dependencies::default(),
+            Symbol::Independent => Dependencies {
+                state: true,
+                ..Default::default()
+            },
+        };
+        let place = self.place.describe();
+        let unprescribed = match symbol {
+            Symbol::Input(index) => !self.scope.prescribed.contains(&index),
+            Symbol::Definition(_) => dependencies.unprescribed_inputs,
+            _ => false,
+        };
+        if unprescribed
+            && matches!(
+                self.place,
+                Place::Kinetic | Place::Potential | Place::Dissipation
+            )
+        {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`, or declare the input's rate under `prescribed`"));
+        }
+        if dependencies.inputs && matches!(self.place, Place::Holonomic | Place::Rolling) {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); it may depend on the coordinates, parameters and `t`"));
+        }
+        if dependencies.rates && self.place == Place::Holonomic {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("a holonomic constraint depends on the coordinates and `t` only (`{name}`); a constraint linear in the rates belongs in `rolling`"));
+        }
+        if dependencies.rates && self.place == Place::Potential {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("the potential energy cannot depend on rates (`{name}`); put velocity-dependent terms in `kinetic` or `forces`"));
+        }
+        if dependencies.state
+            && matches!(
+                self.place,
+                Place::OperatingPoint
+                    | Place::Scale
+                    | Place::Group
+                    | Place::Coefficient
+                    | Place::Period
+            )
+            && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent))
+        {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
+        }
+        let constant = matches!(
+            self.place,
+            Place::OperatingPoint
+                | Place::Scale
+                | Place::Group
+                | Place::Coefficient
+                | Place::Period
+        );
+        if dependencies.inputs && constant {
+            self.ctxt.error_spanned(
+                tokens.to_token_stream(),
+                format!("{place} must be a constant: it cannot depend on inputs (`{name}`)"),
+            );
+        }
+        if dependencies.unknowns
+            && !matches!(
+                self.place,
+                Place::Definition | Place::Scale | Place::Group | Place::Coefficient
+            )
+        {
+            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot use the operating point's unknown (`{name}`): it is solved from the equations of motion, so only the analysis sections (`nondimensional`, `groups`, `coefficients`) may use it"));
+        }
+        self.dependencies.state |= dependencies.state;
+        self.dependencies.unknowns |= dependencies.unknowns;
+        self.dependencies.rates |= dependencies.rates;
+        self.dependencies.inputs |= dependencies.inputs;
+        self.dependencies.unprescribed_inputs |= dependencies.unprescribed_inputs;
+    }
+
+    fn method_call(&mut self, call: &syn::ExprMethodCall) -> Expr {
+        let method = call.method.to_string();
+        let arguments: Vec<&syn::Expr> = call.args.iter().collect();
+        let arity = |this: &mut Self, expected: usize| {
+            if arguments.len() != expected {
+                this.ctxt.error(
+                    call.method.span(),
+                    format!(
+                        "`.{method}()` takes {expected} argument{}",
+                        if expected == 1 { "" } else { "s" }
+                    ),
+                );
+                false
+            } else {
+                true
+            }
+        };
+        match method.as_str() {
+            "dot" => {
+                if !arity(self, 0) {
+                    return Expr::zero();
+                }
+                self.rate(call)
+            }
+            "ddot" => {
+                self.acceleration(call.method.span());
+                Expr::zero()
+            }
+            "sqrt" => {
+                let receiver = self.lower(&call.receiver);
+                if arity(self, 0) {
+                    receiver.sqrt()
+                } else {
+                    Expr::zero()
+                }
+            }
+            "powi" | "powf" | "pow" => {
+                let receiver = self.lower(&call.receiver);
+                if !arity(self, 1) {
+                    return Expr::zero();
+                }
+                let exponent = self.lower(arguments[0]);
+                self.power(receiver, exponent, call.method.span())
+            }
+            name => match Function::ALL
+                .iter()
+                .find(|function| function.name() == name)
+            {
+                Some(function) => {
+                    let receiver = self.lower(&call.receiver);
+                    if arity(self, 0) {
+                        receiver.call(*function)
+                    } else {
+                        Expr::zero()
+                    }
+                }
+                None => {
+                    self.ctxt
+                        .error(call.method.span(), unsupported_function(name));
+                    Expr::zero()
+                }
+            },
+        }
+    }
+
+    /// `base ^ exponent`, with zero to a negative power an error (it is a division by zero).
+    fn power(&mut self, base: Expr, exponent: Expr, span: Span) -> Expr {
+        if base.is_zero() && matches!(&exponent, Expr::Number(value) if value.numerator() < 0) {
+            self.ctxt
+                .error(span, "division by zero: zero to a negative power");
+            return Expr::zero();
+        }
+        base.pow(exponent)
+    }
+
+    fn rate(&mut self, call: &syn::ExprMethodCall) -> Expr {
+        let receiver = match &*call.receiver {
+            syn::Expr::Path(path) => path.path.get_ident().cloned(),
+            syn::Expr::MethodCall(inner) if inner.method == "dot" => {
+                self.acceleration(call.method.span());
+                return Expr::zero();
+            }
+            _ => None,
+        };
+        let Some(ident) = receiver else {
+            self.ctxt.error(
+                call.receiver.span(),
+                "`.dot()` applies to a generalized coordinate, e.g. `theta.dot()`",
+            );
+            return Expr::zero();
+        };
+        match self.scope.names.get(&ident.to_string()) {
+            Some(Symbol::Coordinate(index)) => {
+                let symbol = Symbol::Rate(*index);
+                self.check_symbol(symbol, call, &format!("{ident}.dot()"));
+                Expr::Symbol(symbol)
+            }
+            Some(Symbol::Independent) => match &self.scope.independent_rate {
+                Some(rate) => {
+                    self.check_symbol(Symbol::Independent, call, &format!("{ident}.dot()"));
+                    rate.clone()
+                }
+                None => Expr::zero(),
+            },
+            Some(_) => {
+                self.ctxt.error(
+                    ident.span(),
+                    format!(
+                        "`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"
+                    ),
+                );
+                Expr::zero()
+            }
+            None if RESERVED.contains(&ident.to_string().as_str()) => {
+                self.ctxt.error(
+                    ident.span(),
+                    format!(
+                        "`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"
+                    ),
+                );
+                Expr::zero()
+            }
+            None => self.identifier(&ident),
+        }
+    }
+
+    fn acceleration(&mut self, span: Span) {
+        let place = self.place.describe();
+        self.ctxt.error(span, format!("accelerations cannot appear in {place}: the equations of motion supply them; use coordinates and rates `q.dot()` only"));
+    }
+
+    fn function_call(&mut self, call: &syn::ExprCall) -> Expr {
+        let name = match &*call.func {
+            syn::Expr::Path(path) => path.path.get_ident().map(|ident| ident.to_string()),
+            _ => None,
+        };
+        let Some(name) = name else {
+            return self.unsupported(
+                &call.func,
+                "a call of something other than a named function",
+            );
+        };
+        if let Some(matrix) = [Matrix::Mass, Matrix::Damping, Matrix::Stiffness]
+            .into_iter()
+            .find(|matrix| matrix.name() == name)
+        {
+            return self.entry(call, matrix);
+        }
+        let arguments: Vec<Expr> = call
+            .args
+            .iter()
+            .map(|argument| self.lower(argument))
+            .collect();
+        let expected = if name == "pow" { 2 } else { 1 };
+        let known = name == "pow"
+            || name == "sqrt"
+            || Function::ALL.iter().any(|function| function.name() == name);
+        if !known {
+            self.ctxt
+                .error(call.func.span(), unsupported_function(&name));
+            return Expr::zero();
+        }
+        if arguments.len() != expected {
+            self.ctxt.error(
+                call.func.span(),
+                format!(
+                    "`{name}` takes {expected} argument{}",
+                    if expected == 1 { "" } else { "s" }
+                ),
+            );
+            return Expr::zero();
+        }
+        let mut arguments = arguments.into_iter();
+        let first = arguments.next().unwrap_or_else(Expr::zero);
+        match name.as_str() {
+            "pow" => {
+                let exponent = arguments.next().unwrap_or_else(Expr::zero);
+                self.power(first, exponent, call.func.span())
+            }
+            "sqrt" => first.sqrt(),
+            _ => match Function::ALL
+                .iter()
+                .find(|function| function.name() == name)
+            {
+                Some(function) => first.call(*function),
+                None => Expr::zero(),
+            },
+        }
+    }
+}
+
+impl Lowering<'_> {
+    /// `mass(row, column)`, `damping(…)`, `stiffness(…)`: an entry of the linear equations.
+    fn entry(&mut self, call: &syn::ExprCall, matrix: Matrix) -> Expr {
+        let name = matrix.name();
+        if self.place != Place::Coefficient {
+            self.ctxt.error(call.func.span(), format!("`{name}(row, column)` names an entry of the linear equations; it can appear only under `coefficients`"));
+            return Expr::zero();
+        }
+        let mut indices = Vec::new();
+        for argument in &call.args {
+            let coordinate = match argument {
+                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                    match self.scope.names.get(&ident.to_string()) {
+                        Some(Symbol::Coordinate(index)) => Some(*index),
+                        _ => None,
+                    }
+                }),
+                _ => None,
+            };
+            match coordinate {
+                Some(index) => indices.push(index),
+                None => self.ctxt.error_spanned(argument, format!("`{name}(row, column)` takes two generalized coordinates: the equation (row) and the coordinate (column)")),
+            }
+        }
+        if call.args.len() != 2 {
+            self.ctxt.error(
+                call.func.span(),
+                format!("`{name}` takes 2 arguments, the row and the column coordinates"),
+            );
+            return Expr::zero();
+        }
+        match indices[..] {
+            [row, column] => Expr::Symbol(Symbol::Entry(matrix, row, column)),
+            _ => Expr::zero(),
+        }
+    }
+}
+
+/// A value of the model language's 3-D kinematics: a scalar, a 3-vector or a 3×3 matrix (rows).
+#[derive(Clone, Debug)]
+// Values live only while one expression is lowered; boxing the matrix would buy nothing.
+#[allow(clippy::large_enum_variant)]
+pub(super) enum Value {
+    Scalar(Expr),
+    Vector([Expr; 3]),
+    Matrix([[Expr; 3]; 3]),
+}
+
+impl Value {
+    fn kind(&self) -> &'static str {
+        match self {
+            Value::Scalar(_) => "scalar",
+            Value::Vector(_) => "3-vector",
+            Value::Matrix(_) => "3×3 matrix",
+        }
+    }
+
+    pub(super) fn components(&self) -> Vec<Expr> {
+        match self {
+            Value::Scalar(scalar) => vec![scalar.clone()],
+            Value::Vector(vector) => vector.to_vec(),
+            Value::Matrix(matrix) => matrix.iter().flatten().cloned().collect(),
+        }
+    }
+
+    fn map(self, function: &dyn Fn(Expr) -> Expr) -> Value {
+        match self {
+            Value::Scalar(scalar) => Value::Scalar(function(scalar)),
+            Value::Vector(vector) => Value::Vector(vector.map(function)),
+            Value::Matrix(matrix) => Value::Matrix(matrix.map(|row| row.map(function))),
+        }
+    }
+
+    fn binary(left: Value, op: syn::BinOp, right: Value) -> Result<Value, String> {
+        use crate::space;
+        let (left_kind, right_kind) = (left.kind(), right.kind());
+        let mismatch =
+            |symbol: &str| format!("cannot apply `{symbol}` to a {left_kind} and a {right_kind}");
+        Ok(match (op, left, right) {
+            (syn::BinOp::Add(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a + b),
+            (syn::BinOp::Sub(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a - b),
+            (syn::BinOp::Mul(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a * b),
+            (syn::BinOp::Div(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a / b),
+            (syn::BinOp::Add(_), Value::Vector(a), Value::Vector(b)) => {
+                Value::Vector(space::add(&a, &b))
+            }
+            (syn::BinOp::Sub(_), Value::Vector(a), Value::Vector(b)) => {
+                Value::Vector(space::sub(&a, &b))
+            }
+            (syn::BinOp::Add(_), Value::Matrix(a), Value::Matrix(b)) => {
+                Value::Matrix([0, 1, 2].map(|i| space::add(&a[i], &b[i])))
+            }
+            (syn::BinOp::Sub(_), Value::Matrix(a), Value::Matrix(b)) => {
+                Value::Matrix([0, 1, 2].map(|i| space::sub(&a[i], &b[i])))
+            }
+            (syn::BinOp::Mul(_), Value::Scalar(a), value)
+            | (syn::BinOp::Mul(_), value, Value::Scalar(a)) => {
+                value.map(&|component| a.clone() * component)
+            }
+            (syn::BinOp::Div(_), value, Value::Scalar(a)) => {
+                value.map(&|component| component / a.clone())
+            }
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Vector(b)) => {
+                Value::Vector(space::apply(&a, &b))
+            }
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Matrix(b)) => {
+                Value::Matrix(space::multiply(&a, &b))
+            }
+            (syn::BinOp::Mul(_), Value::Vector(_), Value::Vector(_)) => {
+                return Err(
+                    "`*` of two vectors is ambiguous; write `dot(a, b)` or `cross(a, b)`".into(),
+                )
+            }
+            (syn::BinOp::Add(_), ..) => return Err(mismatch("+")),
+            (syn::BinOp::Sub(_), ..) => return Err(mismatch("-")),
+            (syn::BinOp::Mul(_), ..) => return Err(mismatch("*")),
+            _ => return Err(mismatch("/")),
+        })
+    }
+}
+
+/// The functions of the 3-D kinematics, with their arities.
+const VECTOR_FUNCTIONS: [(&str, usize, &str); 12] = [
+    ("small_rotation", 3, "small_rotation(a, b, c): the direction cosines 1 + [θ×] of a small rotation, first order in the angles"),
+    ("dot", 2, "dot(a, b): the scalar product of two vectors"),
+    ("cross", 2, "cross(a, b): the vector product"),
+    ("transpose", 1, "transpose(m)"),
+    ("diag", 3, "diag(a, b, c): a diagonal matrix, e.g. an inertia tensor on principal axes"),
+    ("rotation_123", 3, "rotation_123(q1, q2, q3): the direction cosines C_ij = reference_i · body_j of body-fixed 1-2-3 angles"),
+    ("rotation_321", 3, "rotation_321(q1, q2, q3): the same for body-fixed 3-2-1 angles"),
+    ("angular_velocity_123", 3, "angular_velocity_123(q1, q2, q3): the angular velocity on the body's axes from three coordinates' rates, body-fixed 1-2-3"),
+    ("angular_velocity_321", 3, "angular_velocity_321(q1, q2, q3): the same for body-fixed 3-2-1 angles"),
+    ("tidal_force", 5, "tidal_force(gm, radius, vertical, offset, mass): the central-gravity force less its value at the system's mass centre, first order in offset/radius"),
+    ("gravity_torque", 5, "gravity_torque(gm, radius, vertical, offset, inertia): the central-gravity torque about the body's mass centre, first order in offset/radius"),
+    ("gravity_potential", 6, "gravity_potential(gm, radius, vertical, offset, mass, inertia): the central-gravity potential to the same order"),
+];
+
+impl Lowering<'_> {
+    fn array(&mut self, array: &syn::ExprArray) -> Value {
+        let elements: Vec<Value> = array
+            .elems
+            .iter()
+            .map(|element| self.value(element))
+            .collect();
+        if elements.len() != 3 {
+            self.ctxt.error_spanned(
+                array,
+                "a vector has three components `[x, y, z]`, a matrix three rows",
+            );
+            return Value::Scalar(Expr::zero());
+        }
+        let scalars: Vec<Expr> = elements
+            .iter()
+            .filter_map(|value| {
+                if let Value::Scalar(scalar) = value {
+                    Some(scalar.clone())
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let rows: Vec<[Expr; 3]> = elements
+            .iter()
+            .filter_map(|value| {
+                if let Value::Vector(row) = value {
+                    Some(row.clone())
+                } else {
+                    None
+                }
+            })
+            .collect();
+        match (scalars.len(), rows.len()) {
+            (3, _) => Value::Vector([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()]),
+            (_, 3) => Value::Matrix([rows[0].clone(), rows[1].clone(), rows[2].clone()]),
+            _ => {
+                self.ctxt.error_spanned(array, "the components of `[…]` must be all scalars (a vector) or all vectors (the rows of a matrix)");
+                Value::Scalar(Expr::zero())
+            }
+        }
+    }
+
+    fn index(&mut self, index: &syn::ExprIndex) -> Value {
+        let value = self.value(&index.expr);
+        let position = match &*index.index {
+            syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Int(int),
+                ..
+            }) => int
+                .base10_parse::<usize>()
+                .ok()
+                .filter(|position| *position < 3),
+            _ => None,
+        };
+        let Some(position) = position else {
+            self.ctxt
+                .error_spanned(&index.index, "an index is a literal 0, 1 or 2");
+            return Value::Scalar(Expr::zero());
+        };
+        match value {
+            Value::Vector(vector) => Value::Scalar(vector[position].clone()),
+            Value::Matrix(matrix) => Value::Vector(matrix[position].clone()),
+            Value::Scalar(_) => {
+                self.ctxt
+                    .error_spanned(&index.expr, "only a vector or a matrix can be indexed");
+                Value::Scalar(Expr::zero())
+            }
+        }
+    }
+
+    /// The coordinate a kinematics function's angle argument names, or an error.
+    fn angle_coordinate(&mut self, argument: &syn::Expr, function: &str) -> Option<usize> {
+        let coordinate = match argument {
+            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                match self.scope.names.get(&ident.to_string()) {
+                    Some(Symbol::Coordinate(index)) => Some(*index),
+                    _ => None,
+                }
+            }),
+            _ => None,
+        };
+        if coordinate.is_none() {
+            self.ctxt.error_spanned(
+                argument,
+                format!("`{function}` takes generalized coordinates, whose rates it uses"),
+            );
+        }
+        coordinate
+    }
+
+    /// A call of one of [`VECTOR_FUNCTIONS`], or `None` for a scalar function.
+    fn vector_function(&mut self, call: &syn::ExprCall) -> Option<Value> {
+        use crate::space;
+        let name = match &*call.func {
+            syn::Expr::Path(path) => path.path.get_ident()?.to_string(),
+            _ => return None,
+        };
+        let (_, arity, usage) = VECTOR_FUNCTIONS
+            .iter()
+            .find(|(candidate, ..)| *candidate == name)?;
+        let arguments: Vec<&syn::Expr> = call.args.iter().collect();
+        if arguments.len() != *arity {
+            self.ctxt.error(
+                call.func.span(),
+                format!("`{name}` takes {arity} arguments: {usage}"),
+            );
+            return Some(Value::Scalar(Expr::zero()));
+        }
+        if name.starts_with("angular_velocity") || name.starts_with("rotation") {
+            let sequence = if name.ends_with("123") {
+                space::XYZ
+            } else {
+                space::ZYX
+            };
+            let coordinates: Vec<usize> = arguments
+                .iter()
+                .filter_map(|argument| self.angle_coordinate(argument, &name))
+                .collect();
+            if coordinates.len() != 3 {
+                return Some(Value::Scalar(Expr::zero()));
+            }
+            let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(coordinates[i])));
+            for (argument, &index) in arguments.iter().zip(&coordinates) {
+                self.check_symbol(
+                    Symbol::Coordinate(index),
+                    argument,
+                    &argument.to_token_stream().to_string(),
+                );
+            }
+            if name.starts_with("rotation") {
+                return Some(Value::Matrix(space::body_fixed(sequence, &angles)));
+            }
+            for (argument, &index) in arguments.iter().zip(&coordinates) {
+                self.check_symbol(
+                    Symbol::Rate(index),
+                    argument,
+                    &format!("{}.dot()", argument.to_token_stream()),
+                );
+            }
+            let rates = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Rate(coordinates[i])));
+            return Some(Value::Vector(space::angular_velocity(
+                sequence, &angles, &rates,
+            )));
+        }
+        let values: Vec<Value> = arguments
+            .iter()
+            .map(|argument| self.value(argument))
+            .collect();
+        let mut scalars = Vec::new();
+        let mut vectors = Vec::new();
+        let mut matrices = Vec::new();
+        for value in &values {
+            match value {
+                Value::Scalar(scalar) => scalars.push(scalar.clone()),
+                Value::Vector(vector) => vectors.push(vector.clone()),
+                Value::Matrix(matrix) => matrices.push(matrix.clone()),
+            }
+        }
+        let kinds: Vec<&str> = values.iter().map(Value::kind).collect();
+        let expected: &[&str] = match name.as_str() {
+            "dot" | "cross" => &["3-vector", "3-vector"],
+            "transpose" => &["3×3 matrix"],
+            "small_rotation" => &["scalar", "scalar", "scalar"],
+            "diag" => &["scalar", "scalar", "scalar"],
+            "tidal_force" => &["scalar", "scalar", "3-vector", "3-vector", "scalar"],
+            "gravity_torque" => &["scalar", "scalar", "3-vector", "3-vector", "3×3 matrix"],
+            _ => &[
+                "scalar",
+                "scalar",
+                "3-vector",
+                "3-vector",
+                "scalar",
+                "3×3 matrix",
+            ],
+        };
+        if kinds != expected {
+            self.ctxt.error_spanned(
+                call,
+                format!(
+                    "`{name}` takes ({}), given ({}): {usage}",
+                    expected.join(", "),
+                    kinds.join(", ")
+                ),
+            );
+            return Some(Value::Scalar(Expr::zero()));
+        }
+        Some(match name.as_str() {
+            "dot" => Value::Scalar(space::dot(&vectors[0], &vectors[1])),
+            "cross" => Value::Vector(space::cross(&vectors[0], &vectors[1])),
+            "transpose" => Value::Matrix(space::transpose(&matrices[0])),
+            "diag" => Value::Matrix(space::diagonal([
+                scalars[0].clone(),
+                scalars[1].clone(),
+                scalars[2].clone(),
+            ])),
+            "small_rotation" => Value::Matrix(space::small_rotation(&[
+                scalars[0].clone(),
+                scalars[1].clone(),
+                scalars[2].clone(),
+            ])),
+            "tidal_force" => Value::Vector(
+                space::central_gravity_force(
+                    &scalars[0],
+                    &scalars[1],
+                    &vectors[0],
+                    &vectors[1],
+                    &scalars[2],
+                )
+                .1,
+            ),
+            "gravity_torque" => Value::Vector(space::central_gravity_torque(
+                &scalars[0],
+                &scalars[1],
+                &vectors[0],
+                &vectors[1],
+                &matrices[0],
+            )),
+            _ => Value::Scalar(space::central_gravity_potential(
+                &scalars[0],
+                &scalars[1],
+                &vectors[0],
+                &vectors[1],
+                &scalars[2],
+                &matrices[0],
+            )),
+        })
+    }
+}
+
+fn unsupported_function(name: &str) -> String {
+    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, small_rotation, rotation_123, rotation_321, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
+}

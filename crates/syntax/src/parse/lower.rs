@@ -1,0 +1,1012 @@
+//! Lowering one raw model into the IR [`Model`]: declaring its names, lowering every section
+//! with the expression stage, and the checks that span several sections.
+
+use super::expr::{Ctxt, Dependencies, Lowering, Place, Scope, Value};
+use super::raw::{doc_text, RawAssignment, RawConstraint, RawModel, RawSection};
+use super::tokens::RESERVED;
+use crate::expr::{Expr, Symbol};
+use crate::model::{
+    Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown,
+};
+use proc_macro2::Span;
+use quote::ToTokens;
+use std::collections::BTreeMap;
+use syn::Ident;
+
+pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
+    let mut ctxt = Ctxt::default();
+    let mut scope = Scope {
+        names: BTreeMap::new(),
+        values: BTreeMap::new(),
+        prescribed: Default::default(),
+        definition_dependencies: Vec::new(),
+        independent_rate: None,
+    };
+    let mut first_use: BTreeMap<String, &'static str> = BTreeMap::new();
+    let mut declare = |ctxt: &mut Ctxt,
+                       scope: &mut Scope,
+                       ident: &Ident,
+                       kind: &'static str,
+                       symbol: Symbol| {
+        let name = ident.to_string();
+        if RESERVED.contains(&name.as_str()) {
+            ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name"));
+        } else if let Some(previous) = first_use.get(&name) {
+            ctxt.error(
+                ident.span(),
+                format!("duplicate name `{name}`: already declared as {previous}"),
+            );
+        } else {
+            first_use.insert(name.clone(), kind);
+            scope.names.insert(name, symbol);
+        }
+    };
+
+    // Declarations first, wherever they stand, so that sections can come in any order.
+    let mut coordinates = Vec::new();
+    let mut parameters = Vec::new();
+    let mut inputs = Vec::new();
+    let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Declarations { keyword, .. }
+            | RawSection::Energy { keyword, .. }
+            | RawSection::Forces { keyword, .. }
+            | RawSection::OperatingPoint { keyword, .. }
+            | RawSection::Analysis { keyword, .. }
+            | RawSection::Independent { keyword, .. }
+            | RawSection::SmallParameter { keyword, .. }
+            | RawSection::Formulation { keyword, .. }
+            | RawSection::Period { keyword, .. }
+            | RawSection::Constraints { keyword, .. } => keyword,
+            RawSection::Definition { .. } => continue,
+        };
+        if seen_sections
+            .insert(keyword.to_string(), keyword.span())
+            .is_some()
+        {
+            ctxt.error(
+                keyword.span(),
+                format!("duplicate section `{keyword}`; a model has one of each"),
+            );
+        }
+    }
+    for section in &raw.sections {
+        if let RawSection::Declarations { keyword, items } = section {
+            for item in items {
+                let declaration = Declaration {
+                    name: item.name.to_string(),
+                    docs: doc_text(&item.attrs),
+                };
+                match keyword.to_string().as_str() {
+                    "coordinates" => {
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            &item.name,
+                            "a coordinate",
+                            Symbol::Coordinate(coordinates.len()),
+                        );
+                        coordinates.push(declaration);
+                    }
+                    "parameters" => {
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            &item.name,
+                            "a parameter",
+                            Symbol::Parameter(parameters.len()),
+                        );
+                        parameters.push(declaration);
+                    }
+                    _ => {
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            &item.name,
+                            "an input",
+                            Symbol::Input(inputs.len()),
+                        );
+                        inputs.push(declaration);
+                    }
+                }
+            }
+        }
+    }
+    if coordinates.is_empty() {
+        ctxt.error(
+            raw.name.span(),
+            format!(
+                "model `{}` declares no generalized coordinates; add `coordinates {{ q }}`",
+                raw.name
+            ),
+        );
+    }
+    // The independent variable's name is declared with the others; its rate is read below.
+    let mut independent_rate: Option<(&Ident, Ident, &syn::Expr)> = None;
+    for section in &raw.sections {
+        if let RawSection::Independent { keyword, items } = section {
+            let malformed = "`independent` holds one entry, `nu.dot() = rate`: the independent variable and its rate as a function of it";
+            let entry = match &items[..] {
+                [syn::Expr::Assign(assign)] => match &*assign.left {
+                    syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                        match &*call.receiver {
+                            syn::Expr::Path(path) => path
+                                .path
+                                .get_ident()
+                                .cloned()
+                                .map(|name| (name, &*assign.right)),
+                            _ => None,
+                        }
+                    }
+                    _ => None,
+                },
+                _ => None,
+            };
+            match entry {
+                Some((name, rate)) => {
+                    declare(
+                        &mut ctxt,
+                        &mut scope,
+                        &name,
+                        "the independent variable",
+                        Symbol::Independent,
+                    );
+                    let mut lowering = Lowering {
+                        scope: &scope,
+                        ctxt: &mut ctxt,
+                        place: Place::Definition,
+                        dependencies: Dependencies::default(),
+                    };
+                    let value = lowering.lower(rate);
+                    scope.independent_rate = Some(value);
+                    independent_rate = Some((keyword, name, rate));
+                }
+                None => ctxt.error(keyword.span(), malformed),
+            }
+        }
+    }
+
+    // Prescribed inputs first too: whether the energies may use an input depends on it.
+    let mut input_rates: Vec<Option<Expr>> = vec![None; inputs.len()];
+    for section in &raw.sections {
+        if let RawSection::Formulation { keyword, items } = section {
+            if keyword != "prescribed" {
+                continue;
+            }
+            for item in items {
+                let target = match item {
+                    syn::Expr::Assign(assign) => match &*assign.left {
+                        syn::Expr::MethodCall(call)
+                            if call.method == "dot" && call.args.is_empty() =>
+                        {
+                            match &*call.receiver {
+                                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                                    match scope.names.get(&ident.to_string()) {
+                                        Some(Symbol::Input(index)) => {
+                                            Some((*index, &*assign.right))
+                                        }
+                                        _ => None,
+                                    }
+                                }),
+                                _ => None,
+                            }
+                        }
+                        _ => None,
+                    },
+                    _ => None,
+                };
+                let Some((index, rate)) = target else {
+                    ctxt.error_spanned(item, "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs");
+                    continue;
+                };
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place: Place::Definition,
+                    dependencies: Dependencies::default(),
+                };
+                let value = lowering.lower(rate);
+                if lowering.dependencies.state {
+                    ctxt.error_spanned(
+                        rate,
+                        "an input's rate may depend only on parameters and inputs",
+                    );
+                }
+                if input_rates[index].replace(value).is_some() {
+                    ctxt.error_spanned(item, "this input's rate is given twice");
+                }
+                scope.prescribed.insert(index);
+            }
+        }
+    }
+    let mut without_operating_point = false;
+
+    let mut definitions = Vec::new();
+    let mut energies: BTreeMap<String, Expr> = BTreeMap::new();
+    let mut forces = vec![Expr::zero(); coordinates.len()];
+    let mut small_parameter = None;
+    let mut period = None;
+    let mut operating_point = OperatingPoint {
+        coordinates: vec![Expr::zero(); coordinates.len()],
+        rates: vec![Expr::zero(); coordinates.len()],
+        inputs: vec![Expr::zero(); inputs.len()],
+        unknowns: Vec::new(),
+    };
+    for section in &raw.sections {
+        match section {
+            RawSection::Declarations { .. } => {}
+            RawSection::Definition { attrs, name, value } => {
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place: Place::Definition,
+                    dependencies: Dependencies::default(),
+                };
+                let value = lowering.value(value);
+                let dependencies = lowering.dependencies;
+                match value {
+                    Value::Scalar(value) => {
+                        declare(
+                            &mut ctxt,
+                            &mut scope,
+                            name,
+                            "a definition",
+                            Symbol::Definition(definitions.len()),
+                        );
+                        scope.definition_dependencies.push(dependencies);
+                        definitions.push(Definition {
+                            name: name.to_string(),
+                            docs: doc_text(attrs),
+                            value,
+                        });
+                    }
+                    vector_or_matrix => {
+                        // One scalar definition per component, named `rho[0]` or `c[0][1]`.
+                        let suffixes: Vec<String> = match &vector_or_matrix {
+                            Value::Vector(_) => (0..3).map(|i| format!("[{i}]")).collect(),
+                            _ => (0..3)
+                                .flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]")))
+                                .collect(),
+                        };
+                        let mut symbols = Vec::new();
+                        for (suffix, component) in
+                            suffixes.iter().zip(vector_or_matrix.components())
+                        {
+                            symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
+                            scope.definition_dependencies.push(dependencies);
+                            definitions.push(Definition {
+                                name: format!("{name}{suffix}"),
+                                docs: doc_text(attrs),
+                                value: component,
+                            });
+                        }
+                        let value = match vector_or_matrix {
+                            Value::Vector(_) => Value::Vector([
+                                symbols[0].clone(),
+                                symbols[1].clone(),
+                                symbols[2].clone(),
+                            ]),
+                            _ => Value::Matrix([0, 1, 2].map(|i| {
+                                [
+                                    symbols[3 * i].clone(),
+                                    symbols[3 * i + 1].clone(),
+                                    symbols[3 * i + 2].clone(),
+                                ]
+                            })),
+                        };
+                        if RESERVED.contains(&name.to_string().as_str())
+                            || scope.names.contains_key(&name.to_string())
+                            || scope.values.contains_key(&name.to_string())
+                        {
+                            ctxt.error(name.span(), format!("duplicate or reserved name `{name}`"));
+                        }
+                        scope.values.insert(name.to_string(), value);
+                    }
+                }
+            }
+            RawSection::Energy { keyword, value } => {
+                let place = match keyword.to_string().as_str() {
+                    "kinetic" => Place::Kinetic,
+                    "potential" => Place::Potential,
+                    "power" => Place::Force,
+                    _ => Place::Dissipation,
+                };
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place,
+                    dependencies: Dependencies::default(),
+                };
+                let value = lowering.lower(value);
+                energies.insert(keyword.to_string(), value);
+            }
+            RawSection::Forces { items, .. } => {
+                let mut assigned = vec![false; coordinates.len()];
+                for item in items {
+                    let mut lowering = Lowering {
+                        scope: &scope,
+                        ctxt: &mut ctxt,
+                        place: Place::Force,
+                        dependencies: Dependencies::default(),
+                    };
+                    let value = lowering.lower(&item.value);
+                    match scope.names.get(&item.coordinate.to_string()) {
+                        Some(Symbol::Coordinate(index)) if assigned[*index] => {
+                            ctxt.error(item.coordinate.span(), format!("duplicate force on `{}`", item.coordinate));
+                        }
+                        Some(Symbol::Coordinate(index)) => {
+                            assigned[*index] = true;
+                            forces[*index] = value;
+                        }
+                        _ => ctxt.error(item.coordinate.span(), format!("`{}` is not a generalized coordinate; `forces` maps coordinates to their generalized forces", item.coordinate)),
+                    }
+                }
+            }
+            RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")) =>
+            {
+                without_operating_point = true;
+            }
+            RawSection::OperatingPoint { items, .. } => {
+                for (ident, coordinate) in
+                    lower_operating_point(items, &scope, &mut ctxt, &mut operating_point)
+                {
+                    declare(
+                        &mut ctxt,
+                        &mut scope,
+                        &ident,
+                        "an unknown of the operating point",
+                        Symbol::Unknown(operating_point.unknowns.len()),
+                    );
+                    operating_point.unknowns.push(Unknown {
+                        name: ident.to_string(),
+                        coordinate,
+                    });
+                }
+            }
+            RawSection::Analysis { .. }
+            | RawSection::Independent { .. }
+            | RawSection::Formulation { .. }
+            | RawSection::Constraints { .. } => {}
+            RawSection::Period { value, .. } => {
+                let mut lowering = Lowering {
+                    scope: &scope,
+                    ctxt: &mut ctxt,
+                    place: Place::Period,
+                    dependencies: Dependencies::default(),
+                };
+                let lowered = lowering.lower(value);
+                // A constant period is checked here, where its token is; one that depends on
+                // parameters is checked at run time (`floquet_of`). The lowered value is as
+                // written, so its depth is bounded by `MAX_NESTING`.
+                if lowered
+                    .symbols()
+                    .iter()
+                    .all(|symbol| matches!(symbol, Symbol::Pi))
+                {
+                    let constant = lowered.eval(&|_| f64::NAN);
+                    if !(constant.is_finite() && constant > 0.0) {
+                        ctxt.error_spanned(
+                            value,
+                            format!(
+                                "the period is the constant {constant}; a period must be positive"
+                            ),
+                        );
+                    }
+                }
+                period = Some(lowered);
+            }
+            RawSection::SmallParameter { value, .. } => {
+                let parameter = match value {
+                    syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                        match scope.names.get(&ident.to_string()) {
+                            Some(Symbol::Parameter(index)) => Some(*index),
+                            _ => None,
+                        }
+                    }),
+                    _ => None,
+                };
+                match parameter {
+                    Some(index) => small_parameter = Some(index),
+                    None => ctxt.error_spanned(
+                        value,
+                        "`small_parameter = name;` takes one of the model's parameters",
+                    ),
+                }
+            }
+        }
+    }
+    let independent = independent_rate.map(|(keyword, name, rate)| {
+        let rate_value = scope.independent_rate.clone().unwrap_or_else(Expr::zero);
+        let expanded = rate_value.symbols();
+        if expanded.iter().any(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time)) {
+            ctxt.error_spanned(rate, "the independent variable's rate may depend only on it and on parameters");
+        }
+        let uses_time = energies.values().chain(&forces).any(|expr| expr.contains(Symbol::Time));
+        if uses_time {
+            ctxt.error(keyword.span(), format!("with an independent variable, time enters only through `{name}`: `t` cannot appear in the energies or forces"));
+        }
+        Independent { name: name.to_string(), docs: String::new(), rate: rate_value }
+    });
+    // The analysis sections refer to everything above, so they are read last, in the order
+    // nondimensional, groups, coefficients.
+    let mut analysis = Analysis {
+        small_parameter,
+        period,
+        ..Analysis::default()
+    };
+    let analysis_section = |wanted: &str| {
+        raw.sections.iter().find_map(|section| match section {
+            RawSection::Analysis { keyword, items } if keyword == wanted => Some((keyword, items)),
+            _ => None,
+        })
+    };
+    if let Some((keyword, items)) = analysis_section("nondimensional") {
+        analysis.nondimensional =
+            lower_nondimensional(keyword, items, &scope, &mut ctxt, coordinates.len());
+    }
+    if let Some((_, items)) = analysis_section("groups") {
+        for item in items {
+            let mut lowering = Lowering {
+                scope: &scope,
+                ctxt: &mut ctxt,
+                place: Place::Group,
+                dependencies: Dependencies::default(),
+            };
+            let value = lowering.lower(&item.value);
+            declare(
+                &mut ctxt,
+                &mut scope,
+                &item.name,
+                "a group",
+                Symbol::Group(analysis.groups.len()),
+            );
+            analysis.groups.push(Definition {
+                name: item.name.to_string(),
+                docs: doc_text(&item.attrs),
+                value,
+            });
+        }
+    }
+    if let Some((_, items)) = analysis_section("coefficients") {
+        for item in items {
+            let mut lowering = Lowering {
+                scope: &scope,
+                ctxt: &mut ctxt,
+                place: Place::Coefficient,
+                dependencies: Dependencies::default(),
+            };
+            let value = lowering.lower(&item.value);
+            declare(
+                &mut ctxt,
+                &mut scope,
+                &item.name,
+                "a coefficient",
+                Symbol::Coefficient(analysis.coefficients.len()),
+            );
+            analysis.coefficients.push(Definition {
+                name: item.name.to_string(),
+                docs: doc_text(&item.attrs),
+                value,
+            });
+        }
+    }
+    let kinetic = energies.remove("kinetic");
+    if kinetic.is_none() {
+        ctxt.error(
+            raw.name.span(),
+            format!(
+                "model `{}` has no kinetic energy; add `kinetic = …;`",
+                raw.name
+            ),
+        );
+    }
+    let formulation = lower_formulation(
+        &raw,
+        &scope,
+        &mut ctxt,
+        input_rates,
+        energies.remove("power").unwrap_or_else(Expr::zero),
+        without_operating_point,
+    );
+    let model = Model {
+        name: raw.name.to_string(),
+        docs: doc_text(&raw.attrs),
+        coordinates,
+        parameters,
+        inputs,
+        definitions,
+        kinetic: kinetic.unwrap_or_else(Expr::zero),
+        potential: energies.remove("potential").unwrap_or_else(Expr::zero),
+        dissipation: energies.remove("dissipation").unwrap_or_else(Expr::zero),
+        forces,
+        operating_point,
+        analysis,
+        independent,
+        formulation,
+    };
+    check_constraints(&raw, &model, &mut ctxt);
+    check_period(&raw, &mut ctxt);
+    let mut messages = Vec::new();
+    crate::builder::check_layout(&model, &mut messages);
+    for message in messages {
+        ctxt.error(raw.name.span(), message);
+    }
+    ctxt.finish(model)
+}
+
+/// A periodic linearisation is analysed at run time (Floquet), so the sections that analyse
+/// constant linear equations symbolically do not apply to it.
+fn check_period(raw: &RawModel, ctxt: &mut Ctxt) {
+    if !raw
+        .sections
+        .iter()
+        .any(|section| matches!(section, RawSection::Period { .. }))
+    {
+        return;
+    }
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Analysis { keyword, .. } | RawSection::SmallParameter { keyword, .. } => {
+                keyword
+            }
+            _ => continue,
+        };
+        ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with `period`: a linearisation with periodic coefficients is analysed at run time (Floquet), not symbolically"));
+    }
+}
+
+/// The polynomial degree of `expr` in the rates as written (definitions expanded), or `None`
+/// when a rate stands inside a function, a denominator or a non-integer power.
+fn rate_degree(expr: &Expr) -> Option<u32> {
+    match expr {
+        Expr::Number(_) => Some(0),
+        Expr::Symbol(symbol) => Some(u32::from(matches!(symbol, Symbol::Rate(_)))),
+        Expr::Add(terms) => terms
+            .iter()
+            .try_fold(0, |degree, term| Some(degree.max(rate_degree(term)?))),
+        Expr::Mul(factors) => factors.iter().try_fold(0u32, |degree, factor| {
+            degree.checked_add(rate_degree(factor)?)
+        }),
+        Expr::Pow(base, exponent) => match (rate_degree(base)?, rate_degree(exponent)?) {
+            (0, 0) => Some(0),
+            (_, 0) => match **exponent {
+                Expr::Number(power) if power.is_integer() && power.numerator() >= 0 => {
+                    u32::try_from(power.numerator())
+                        .ok()
+                        .and_then(|power| rate_degree(base)?.checked_mul(power))
+                }
+                _ => None,
+            },
+            _ => None,
+        },
+        Expr::Call(_, argument) => (rate_degree(argument)? == 0).then_some(0),
+    }
+}
+
+/// What the constraints need beyond their own expressions: rolling constraints linear in the
+/// rates, a `dependent` list that matches them, and no section the constrained derivation does
+/// not support.
+fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
+    let formulation = &model.formulation;
+    let raw_constraints: Vec<&RawConstraint> = ["constraints", "rolling"]
+        .iter()
+        .flat_map(|wanted| {
+            raw.sections
+                .iter()
+                .filter_map(move |section| match section {
+                    RawSection::Constraints { keyword, items } if keyword == wanted => {
+                        Some(items.iter())
+                    }
+                    _ => None,
+                })
+        })
+        .flatten()
+        .collect();
+    for (constraint, item) in formulation.constraints.iter().zip(&raw_constraints) {
+        let expanded = model.expand(&constraint.value);
+        let symbols = expanded.symbols();
+        if constraint.kind == crate::ConstraintKind::Rolling {
+            match rate_degree(&expanded) {
+                Some(0) => ctxt.error_spanned(&item.value, format!("the rolling constraint `{}` has no rates; a constraint on the coordinates alone belongs in `constraints`", constraint.name)),
+                None => ctxt.error_spanned(&item.value, format!("the rolling constraint `{}` is not linear in the rates: a rate stands inside a function, a denominator or a fractional power", constraint.name)),
+                // A higher degree as written may still cancel; the derivation decides exactly.
+                Some(_) => {}
+            }
+        } else if !symbols
+            .iter()
+            .any(|symbol| matches!(symbol, Symbol::Coordinate(_)))
+        {
+            ctxt.error_spanned(
+                &item.value,
+                format!(
+                    "the constraint `{}` does not involve any coordinate",
+                    constraint.name
+                ),
+            );
+        }
+    }
+    let constrained = !formulation.constraints.is_empty();
+    let dependent = raw.sections.iter().find_map(|section| match section {
+        RawSection::Formulation { keyword, .. } if keyword == "dependent" => Some(keyword),
+        _ => None,
+    });
+    if let Some(keyword) = dependent {
+        let (holonomic, rolling) = (
+            formulation.holonomic_count(),
+            formulation.constraints.len() - formulation.holonomic_count(),
+        );
+        if formulation.dependent_coordinates.len() != holonomic
+            || formulation.dependent_rates.len() != rolling
+        {
+            ctxt.error(
+                keyword.span(),
+                format!(
+                    "`dependent` lists one coordinate per holonomic constraint ({holonomic}) and one rate per rolling constraint ({rolling}); it lists {} and {}",
+                    formulation.dependent_coordinates.len(),
+                    formulation.dependent_rates.len()
+                ),
+            );
+        }
+        if let Some(&index) = formulation
+            .dependent_rates
+            .iter()
+            .find(|index| formulation.dependent_coordinates.contains(index))
+        {
+            ctxt.error(keyword.span(), format!("`{}` is a dependent coordinate, so its rate is dependent already; list another rate", model.coordinates[index].name));
+        }
+    }
+    if !constrained {
+        return;
+    }
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Independent { keyword, .. }
+            | RawSection::SmallParameter { keyword, .. }
+            | RawSection::Analysis { keyword, .. } => keyword,
+            RawSection::Formulation { keyword, .. }
+                if keyword == "speeds"
+                    || keyword == "first_order_in"
+                    || keyword == "state"
+                    || keyword == "prescribed" =>
+            {
+                keyword
+            }
+            _ => continue,
+        };
+        ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with constraints: a constrained model is linearised at run time, in its independent coordinates and speeds"));
+    }
+    if let Some(unknown) = model.operating_point.unknowns.first() {
+        ctxt.error(raw.name.span(), format!("a constrained model's operating point cannot have unknowns (`{}`); find the point at run time (`lagrange_runtime::constrained_equilibrium`)", unknown.name));
+    }
+}
+
+/// `speeds { w = … }`, `first_order_in { q, … }` and `state { q, q.dot(), w, … }`.
+fn lower_formulation(
+    raw: &RawModel,
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    input_rates: Vec<Option<Expr>>,
+    power: Expr,
+    without_operating_point: bool,
+) -> crate::Formulation {
+    let mut formulation = crate::Formulation {
+        input_rates,
+        power,
+        without_operating_point,
+        ..Default::default()
+    };
+    let section = |wanted: &str| {
+        raw.sections.iter().find_map(|section| match section {
+            RawSection::Formulation { keyword, items } if keyword == wanted => Some(items),
+            _ => None,
+        })
+    };
+    let coordinate = |expr: &syn::Expr| match expr {
+        syn::Expr::Path(path) => {
+            path.path
+                .get_ident()
+                .and_then(|ident| match scope.names.get(&ident.to_string()) {
+                    Some(Symbol::Coordinate(index)) => Some(*index),
+                    _ => None,
+                })
+        }
+        _ => None,
+    };
+    let mut speed_names: BTreeMap<String, usize> = BTreeMap::new();
+    for item in section("speeds").into_iter().flatten() {
+        let entry = match item {
+            syn::Expr::Assign(assign) => match &*assign.left {
+                syn::Expr::Path(path) => path
+                    .path
+                    .get_ident()
+                    .map(|ident| (ident.clone(), &*assign.right)),
+                _ => None,
+            },
+            _ => None,
+        };
+        let Some((name, value)) = entry else {
+            ctxt.error_spanned(
+                item,
+                "a `speeds` entry is `name = value`, linear in the rates it replaces",
+            );
+            continue;
+        };
+        if scope.names.contains_key(&name.to_string())
+            || speed_names.contains_key(&name.to_string())
+        {
+            ctxt.error(name.span(), format!("duplicate name `{name}`"));
+        }
+        let mut lowering = Lowering {
+            scope,
+            ctxt: &mut *ctxt,
+            place: Place::Force,
+            dependencies: Dependencies::default(),
+        };
+        let value = lowering.lower(value);
+        speed_names.insert(name.to_string(), formulation.speeds.len());
+        formulation.speeds.push(Definition {
+            name: name.to_string(),
+            docs: String::new(),
+            value,
+        });
+    }
+    // Holonomic constraints first, whatever the order of the sections: the runtime's rows of
+    // `C` are `∂Φ/∂q` then the rolling constraints' rate coefficients.
+    let mut constraint_names: BTreeMap<String, Span> = BTreeMap::new();
+    for (wanted, kind, place) in [
+        (
+            "constraints",
+            crate::ConstraintKind::Holonomic,
+            Place::Holonomic,
+        ),
+        ("rolling", crate::ConstraintKind::Rolling, Place::Rolling),
+    ] {
+        let items = raw.sections.iter().find_map(|section| match section {
+            RawSection::Constraints { keyword, items } if keyword == wanted => Some(items),
+            _ => None,
+        });
+        for item in items.into_iter().flatten() {
+            let name = item.name.to_string();
+            if scope.names.contains_key(&name)
+                || speed_names.contains_key(&name)
+                || constraint_names
+                    .insert(name.clone(), item.name.span())
+                    .is_some()
+            {
+                ctxt.error(
+                    item.name.span(),
+                    format!(
+                        "duplicate name `{name}`; a constraint's name also names its multiplier"
+                    ),
+                );
+            }
+            let mut lowering = Lowering {
+                scope,
+                ctxt: &mut *ctxt,
+                place,
+                dependencies: Dependencies::default(),
+            };
+            let value = lowering.lower(&item.value);
+            formulation.constraints.push(crate::Constraint {
+                name,
+                docs: doc_text(&item.attrs),
+                kind,
+                value,
+            });
+        }
+    }
+    for item in section("dependent").into_iter().flatten() {
+        match item {
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                match coordinate(&call.receiver) {
+                    Some(index) if formulation.dependent_rates.contains(&index) => ctxt.error_spanned(item, "this rate is listed twice"),
+                    Some(index) => formulation.dependent_rates.push(index),
+                    None => ctxt.error_spanned(item, "`dependent` lists coordinates `q` (determined by the holonomic constraints) and rates `q.dot()` (determined by the rolling ones)"),
+                }
+            }
+            _ => match coordinate(item) {
+                Some(index) if formulation.dependent_coordinates.contains(&index) => ctxt.error_spanned(item, "this coordinate is listed twice"),
+                Some(index) => formulation.dependent_coordinates.push(index),
+                None => ctxt.error_spanned(item, "`dependent` lists coordinates `q` (determined by the holonomic constraints) and rates `q.dot()` (determined by the rolling ones)"),
+            },
+        }
+    }
+    for item in section("first_order_in").into_iter().flatten() {
+        match coordinate(item) {
+            Some(index) => formulation.linear_in.push(index),
+            None => ctxt.error_spanned(item, "`first_order_in` lists generalized coordinates"),
+        }
+    }
+    for item in section("state").into_iter().flatten() {
+        let entry =
+            match item {
+                syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                    coordinate(&call.receiver).map(crate::StateEntry::Rate)
+                }
+                syn::Expr::Path(path) => coordinate(item)
+                    .map(crate::StateEntry::Coordinate)
+                    .or_else(|| {
+                        path.path
+                            .get_ident()
+                            .and_then(|ident| speed_names.get(&ident.to_string()))
+                            .map(|&index| crate::StateEntry::Speed(index))
+                    }),
+                _ => None,
+            };
+        match entry {
+            Some(entry) => formulation.state_layout.push(entry),
+            None => ctxt.error_spanned(
+                item,
+                "a `state` entry is a coordinate `q`, its rate `q.dot()` or a speed",
+            ),
+        }
+    }
+    formulation
+}
+
+/// `nondimensional { time = s * t, energy = …, q = scale, … }`.
+fn lower_nondimensional(
+    keyword: &Ident,
+    items: &[RawAssignment],
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    coordinates: usize,
+) -> Option<Nondimensional> {
+    let mut time_rate = None;
+    let mut energy = None;
+    let mut coordinate_scales = vec![Expr::one(); coordinates];
+    let mut assigned = BTreeMap::new();
+    for item in items {
+        let name = item.name.to_string();
+        if assigned.insert(name.clone(), ()).is_some() {
+            ctxt.error(
+                item.name.span(),
+                format!("`{name}` is given twice in `nondimensional`"),
+            );
+            continue;
+        }
+        let mut lowering = Lowering {
+            scope,
+            ctxt: &mut *ctxt,
+            place: Place::Scale,
+            dependencies: Dependencies::default(),
+        };
+        let value = lowering.lower(&item.value);
+        let uses_time = lowering.dependencies.state;
+        match (name.as_str(), scope.names.get(&name)) {
+            ("time", _) => match rate_of_time(&value) {
+                Some(rate) => time_rate = Some(rate),
+                None => ctxt.error_spanned(&item.value, "write the nondimensional time as a constant rate times `t`, e.g. `time = s * t`"),
+            },
+            (_, _) if uses_time => ctxt.error_spanned(&item.value, "a nondimensional scale must be a constant: it cannot depend on time"),
+            ("energy", _) => energy = Some(value),
+            (_, Some(Symbol::Coordinate(index))) => coordinate_scales[*index] = value,
+            _ => ctxt.error(item.name.span(), format!("`{name}` is not `time`, `energy` or a generalized coordinate; `nondimensional` takes `time = rate * t`, `energy = …` and `q = scale` for coordinates")),
+        }
+    }
+    match (time_rate, energy) {
+        (Some(time_rate), Some(energy)) => Some(Nondimensional {
+            time_rate,
+            energy,
+            coordinate_scales,
+        }),
+        (time_rate, energy) => {
+            let missing: Vec<&str> = [
+                (time_rate.is_none(), "`time = rate * t`"),
+                (energy.is_none(), "`energy = …`"),
+            ]
+            .into_iter()
+            .filter(|(absent, _)| *absent)
+            .map(|(_, what)| what)
+            .collect();
+            ctxt.error(
+                keyword.span(),
+                format!("`nondimensional` needs {}", missing.join(" and ")),
+            );
+            None
+        }
+    }
+}
+
+/// `rate` when `value` is `rate · t` with `rate` free of `t`.
+fn rate_of_time(value: &Expr) -> Option<Expr> {
+    // With an independent variable ν the analysed time may be written in it: `time = nu`.
+    let is_time = |expr: &Expr| matches!(expr, Expr::Symbol(Symbol::Time | Symbol::Independent));
+    let constant =
+        |expr: &Expr| !expr.contains(Symbol::Time) && !expr.contains(Symbol::Independent);
+    match value {
+        expr if is_time(expr) => Some(Expr::one()),
+        Expr::Mul(factors) if factors.iter().filter(|factor| is_time(factor)).count() == 1 => {
+            let rest: Vec<Expr> = factors
+                .iter()
+                .filter(|factor| !is_time(factor))
+                .cloned()
+                .collect();
+            rest.iter().all(constant).then(|| Expr::product(rest))
+        }
+        _ => None,
+    }
+}
+
+/// Lowers the operating point; returns the unknowns it declares (`l = solve(l_eq)`), with their
+/// coordinates, for the caller to add to the scope.
+fn lower_operating_point(
+    items: &[syn::Expr],
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    operating_point: &mut OperatingPoint,
+) -> Vec<(Ident, usize)> {
+    let malformed = "an operating-point entry is `q = value`, `q = solve(name)`, `q.dot() = value` or `input = value`";
+    let mut unknowns: Vec<(Ident, usize)> = Vec::new();
+    let mut assigned = BTreeMap::new();
+    for item in items {
+        let syn::Expr::Assign(assign) = item else {
+            ctxt.error_spanned(item, malformed);
+            continue;
+        };
+        let (name, is_rate) = match &*assign.left {
+            syn::Expr::Path(path) => (path.path.get_ident().cloned(), false),
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                match &*call.receiver {
+                    syn::Expr::Path(path) => (path.path.get_ident().cloned(), true),
+                    _ => (None, true),
+                }
+            }
+            _ => (None, false),
+        };
+        let Some(name) = name else {
+            ctxt.error_spanned(&assign.left, malformed);
+            continue;
+        };
+        if let syn::Expr::Call(call) = &*assign.right {
+            if matches!(&*call.func, syn::Expr::Path(path) if path.path.is_ident("solve")) {
+                let unknown = match (call.args.len(), call.args.first()) {
+                    (1, Some(syn::Expr::Path(path))) => path.path.get_ident().cloned(),
+                    _ => None,
+                };
+                match (unknown, scope.names.get(&name.to_string()), is_rate) {
+                    (Some(unknown), Some(Symbol::Coordinate(index)), false) => {
+                        operating_point.coordinates[*index] = Expr::Symbol(Symbol::Unknown(unknowns.len()));
+                        unknowns.push((unknown, *index));
+                    }
+                    (None, _, _) => ctxt.error_spanned(&assign.right, "`solve(name)` takes the new name of the unknown value, e.g. `l = solve(l_eq)`"),
+                    _ => ctxt.error_spanned(&assign.left, "only a coordinate's value can be solved for: `q = solve(q_eq)`"),
+                }
+                continue;
+            }
+        }
+        let mut lowering = Lowering {
+            scope,
+            ctxt: &mut *ctxt,
+            place: Place::OperatingPoint,
+            dependencies: Dependencies::default(),
+        };
+        let value = lowering.lower(&assign.right);
+        let target = match (scope.names.get(&name.to_string()), is_rate) {
+            (Some(Symbol::Coordinate(index)), false) => &mut operating_point.coordinates[*index],
+            (Some(Symbol::Coordinate(index)), true) => &mut operating_point.rates[*index],
+            (Some(Symbol::Input(index)), false) => &mut operating_point.inputs[*index],
+            _ => {
+                ctxt.error_spanned(
+                    &assign.left,
+                    format!(
+                        "`{}` is not a coordinate, a coordinate rate or an input; {malformed}",
+                        assign.left.to_token_stream()
+                    ),
+                );
+                continue;
+            }
+        };
+        let key = assign.left.to_token_stream().to_string();
+        if assigned.insert(key.clone(), ()).is_some() {
+            ctxt.error_spanned(
+                &assign.left,
+                format!("`{key}` is given twice in the operating point"),
+            );
+            continue;
+        }
+        *target = value;
+    }
+    unknowns
+}
