@@ -1,5 +1,6 @@
 //! Building a [`Model`] from Rust code, for families of models (an n-link chain for any n).
 
+use crate::check::{self, NameError, Names};
 use crate::expr::{Expr, Symbol};
 use crate::model::{Declaration, Definition, Model, OperatingPoint};
 use std::fmt;
@@ -307,7 +308,7 @@ impl ModelBuilder {
     /// Checks the model and returns it, or every problem found.
     pub fn build(self) -> Result<Model, BuildError> {
         let mut messages = Vec::new();
-        let mut seen = std::collections::BTreeSet::new();
+        let mut names = Names::default();
         let all_names = self
             .coordinates
             .iter()
@@ -324,15 +325,21 @@ impl ModelBuilder {
             .chain(self.formulation.speeds.iter().map(|speed| &speed.name))
             .chain(self.independent.iter().map(|independent| &independent.name));
         for name in all_names {
-            if syn::parse_str::<syn::Ident>(name).is_err() {
+            if !check::is_identifier(name) {
                 messages.push(format!("`{name}` is not a valid identifier"));
-            } else if crate::parse::RESERVED.contains(&name.as_str()) {
-                messages.push(format!("`{name}` is reserved in model expressions"));
-            } else if !seen.insert(name.clone()) {
-                messages.push(format!("duplicate name `{name}`"));
+                continue;
+            }
+            match names.declare(name, ()) {
+                Ok(()) => {}
+                Err(NameError::Reserved) => {
+                    messages.push(format!("`{name}` is reserved in model expressions"));
+                }
+                Err(NameError::Duplicate(())) => {
+                    messages.push(format!("duplicate name `{name}`"));
+                }
             }
         }
-        if syn::parse_str::<syn::Ident>(&self.name).is_err() {
+        if !check::is_identifier(&self.name) {
             messages.push(format!(
                 "model name `{}` is not a valid identifier",
                 self.name

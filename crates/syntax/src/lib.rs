@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 
 mod builder;
+mod check;
 mod expr;
 mod fingerprint;
 mod latex;

@@ -2,7 +2,7 @@
 //! checking the symbols its place allows, into a scalar [`Expr`] or a [`Value`] of the 3-D
 //! kinematics. Errors are collected in a [`Ctxt`], not returned.
 
-use super::tokens::RESERVED;
+use crate::check;
 use crate::expr::{Expr, Function, Matrix, Rational, Symbol};
 use proc_macro2::Span;
 use quote::ToTokens;
@@ -328,7 +328,7 @@ impl Lowering<'_> {
             _ => match self.scope.names.get(&name) {
                 Some(symbol) => *symbol,
                 None => {
-                    let hint = if RESERVED.contains(&name.as_str()) {
+                    let hint = if check::is_reserved(&name) {
                         "; functions are called, e.g. `sin(x)` or `x.sin()`"
                     } else {
                         ""
@@ -551,7 +551,7 @@ impl Lowering<'_> {
                 );
                 Expr::zero()
             }
-            None if RESERVED.contains(&ident.to_string().as_str()) => {
+            None if check::is_reserved(&ident.to_string()) => {
                 self.ctxt.error(
                     ident.span(),
                     format!(

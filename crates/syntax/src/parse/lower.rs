@@ -3,7 +3,7 @@
 
 use super::expr::{Ctxt, Dependencies, Lowering, Place, Scope, Value};
 use super::raw::{doc_text, RawAssignment, RawConstraint, RawModel, RawSection};
-use super::tokens::RESERVED;
+use crate::check::{self, NameError, Names};
 use crate::expr::{Expr, Symbol};
 use crate::model::{
     Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown,
@@ -22,23 +22,22 @@ pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
         definition_dependencies: Vec::new(),
         independent_rate: None,
     };
-    let mut first_use: BTreeMap<String, &'static str> = BTreeMap::new();
+    let mut names: Names<&'static str> = Names::default();
     let mut declare = |ctxt: &mut Ctxt,
                        scope: &mut Scope,
                        ident: &Ident,
                        kind: &'static str,
                        symbol: Symbol| {
         let name = ident.to_string();
-        if RESERVED.contains(&name.as_str()) {
-            ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name"));
-        } else if let Some(previous) = first_use.get(&name) {
-            ctxt.error(
+        match names.declare(&name, kind) {
+            Ok(()) => {
+                scope.names.insert(name, symbol);
+            }
+            Err(NameError::Reserved) => ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name")),
+            Err(NameError::Duplicate(previous)) => ctxt.error(
                 ident.span(),
                 format!("duplicate name `{name}`: already declared as {previous}"),
-            );
-        } else {
-            first_use.insert(name.clone(), kind);
-            scope.names.insert(name, symbol);
+            ),
         }
     };
 
@@ -295,7 +294,7 @@ pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
                                 ]
                             })),
                         };
-                        if RESERVED.contains(&name.to_string().as_str())
+                        if check::is_reserved(&name.to_string())
                             || scope.names.contains_key(&name.to_string())
                             || scope.values.contains_key(&name.to_string())
                         {

@@ -25,7 +25,6 @@ use tokens::{check_nesting, identifier_name, normalize_identifiers};
 
 pub use raw::MAX_VARIANTS;
 pub use tokens::MAX_NESTING;
-pub(crate) use tokens::RESERVED;
 
 /// Parses and checks the body of a `model!` invocation.
 ///

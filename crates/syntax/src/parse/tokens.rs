@@ -1,10 +1,8 @@
 //! The token stage, before any syntax is read: the nesting bound and identifier normalisation.
 
+use crate::check;
 use proc_macro2::{Span, TokenStream};
 use syn::Ident;
-
-/// Names with a fixed meaning in expressions.
-pub(crate) const RESERVED: [&str; 8] = ["t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt"];
 
 /// The deepest nesting a model expression may have: parentheses, brackets and braces inside
 /// one another, prefix operators in a row (`- - x`), method calls in a chain (`x.sin().cos()`),
@@ -22,7 +20,7 @@ pub(super) fn identifier_name(ident: &Ident) -> String {
         // `r#type` must stay raw: only the raw form can spell a keyword.
         Some(bare) => {
             let bare: String = bare.nfc().collect();
-            if syn::parse_str::<Ident>(&bare).is_ok() {
+            if check::is_identifier(&bare) {
                 bare
             } else {
                 format!("r#{bare}")
