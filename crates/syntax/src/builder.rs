@@ -505,7 +505,7 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
 /// The checks on [`crate::Formulation`]: input rates, linear coordinates, speeds and the layout.
 pub(crate) fn check_formulation(model: &Model, messages: &mut Vec<String>) {
     check_input_rates(model, messages);
-    check_layout(model, messages);
+    check::check_layout(model, messages);
 }
 
 /// The rates of prescribed inputs depend on parameters, inputs and time only.
@@ -536,87 +536,5 @@ fn check_input_rates(model: &Model, messages: &mut Vec<String>) {
                 model.symbol_name(symbol)
             ));
         }
-    }
-}
-
-/// First-order coordinates in range; each speed replaces one rate; the layout holds each state
-/// once. The parser checks the rest with spans and calls only this.
-pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
-    let formulation = &model.formulation;
-    let count = model.coordinates.len();
-    if let Some(index) = formulation.linear_in.iter().find(|&&index| index >= count) {
-        messages.push(format!(
-            "a first-order coordinate refers to coordinate {index}, but the model has {count}"
-        ));
-        return;
-    }
-    // The rates the speeds replace: every rate a speed depends on.
-    let mut replaced = std::collections::BTreeSet::new();
-    for speed in &formulation.speeds {
-        for symbol in model.expand(&speed.value).symbols() {
-            match symbol {
-                Symbol::Rate(index) => {
-                    replaced.insert(index);
-                }
-                Symbol::Coordinate(_)
-                | Symbol::Parameter(_)
-                | Symbol::Input(_)
-                | Symbol::Time
-                | Symbol::Pi => {}
-                other => messages.push(format!(
-                    "the speed `{}` cannot depend on `{}`",
-                    speed.name,
-                    model.symbol_name(other)
-                )),
-            }
-        }
-    }
-    if !formulation.speeds.is_empty() && replaced.len() != formulation.speeds.len() {
-        messages.push(format!(
-            "{} speeds depend on {} coordinate rates; each speed must replace one rate",
-            formulation.speeds.len(),
-            replaced.len()
-        ));
-    }
-    if formulation.state_layout.is_empty() {
-        if !formulation.speeds.is_empty() {
-            messages.push("a model with speeds must give its state layout".to_string());
-        }
-        return;
-    }
-    let mut expected: Vec<crate::StateEntry> =
-        (0..count).map(crate::StateEntry::Coordinate).collect();
-    expected.extend(
-        (0..count)
-            .filter(|index| !replaced.contains(index))
-            .map(crate::StateEntry::Rate),
-    );
-    expected.extend((0..formulation.speeds.len()).map(crate::StateEntry::Speed));
-    let mut given = formulation.state_layout.clone();
-    let in_range = given.iter().all(|entry| match *entry {
-        crate::StateEntry::Coordinate(index) | crate::StateEntry::Rate(index) => index < count,
-        crate::StateEntry::Speed(index) => index < formulation.speeds.len(),
-    });
-    if !in_range {
-        messages.push(
-            "the state layout refers to a coordinate or speed the model does not have".to_string(),
-        );
-        return;
-    }
-    let names = |entries: &[crate::StateEntry]| {
-        entries
-            .iter()
-            .map(|&entry| model.state_entry_name(entry))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    given.sort_by_key(|entry| format!("{entry:?}"));
-    expected.sort_by_key(|entry| format!("{entry:?}"));
-    if given != expected {
-        messages.push(format!(
-            "the state layout must hold each of ({}) once; it holds ({})",
-            names(&expected),
-            names(&formulation.state_layout)
-        ));
     }
 }

@@ -527,7 +527,7 @@ pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
     check_constraints(&raw, &model, &mut ctxt);
     check_period(&raw, &mut ctxt);
     let mut messages = Vec::new();
-    crate::builder::check_layout(&model, &mut messages);
+    check::check_layout(&model, &mut messages);
     for message in messages {
         ctxt.error(raw.name.span(), message);
     }
