@@ -91,6 +91,7 @@ pub(super) struct Dependencies {
     pub(super) unknowns: bool,
 }
 
+#[derive(Default)]
 pub(super) struct Scope {
     pub(super) names: BTreeMap<String, Symbol>,
     /// Vector and matrix definitions (`let rho = [p1, l + p2, p3];`): their components are
@@ -104,10 +105,22 @@ pub(super) struct Scope {
 }
 
 pub(super) struct Lowering<'a> {
-    pub(super) scope: &'a Scope,
-    pub(super) ctxt: &'a mut Ctxt,
-    pub(super) place: Place,
+    scope: &'a Scope,
+    ctxt: &'a mut Ctxt,
+    place: Place,
     pub(super) dependencies: Dependencies,
+}
+
+impl<'a> Lowering<'a> {
+    /// A lowering of expressions at `place` in `scope`, its errors collected in `ctxt`.
+    pub(super) fn new(scope: &'a Scope, ctxt: &'a mut Ctxt, place: Place) -> Self {
+        Lowering {
+            scope,
+            ctxt,
+            place,
+            dependencies: Dependencies::default(),
+        }
+    }
 }
 
 impl Lowering<'_> {
@@ -691,6 +704,36 @@ impl Value {
             Value::Scalar(scalar) => vec![scalar.clone()],
             Value::Vector(vector) => vector.to_vec(),
             Value::Matrix(matrix) => matrix.iter().flatten().cloned().collect(),
+        }
+    }
+
+    /// The suffixes that name the components of a vector or matrix definition, in the order of
+    /// [`Value::components`]: `[0]`, or `[0][1]` for row 0, column 1.
+    pub(super) fn component_suffixes(&self) -> Vec<String> {
+        match self {
+            Value::Vector(_) => (0..3).map(|i| format!("[{i}]")).collect(),
+            _ => (0..3)
+                .flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]")))
+                .collect(),
+        }
+    }
+
+    /// A vector or matrix like this one, of `components` in the order of
+    /// [`Value::components`].
+    pub(super) fn with_components(&self, components: &[Expr]) -> Value {
+        match self {
+            Value::Vector(_) => Value::Vector([
+                components[0].clone(),
+                components[1].clone(),
+                components[2].clone(),
+            ]),
+            _ => Value::Matrix([0, 1, 2].map(|i| {
+                [
+                    components[3 * i].clone(),
+                    components[3 * i + 1].clone(),
+                    components[3 * i + 2].clone(),
+                ]
+            })),
         }
     }
 

@@ -1,8 +1,8 @@
 //! Lowering one raw model into the IR [`Model`]: declaring its names, lowering every section
 //! with the expression stage, and the checks that span several sections.
 
-use super::expr::{Ctxt, Dependencies, Lowering, Place, Scope, Value};
-use super::raw::{doc_text, RawAssignment, RawConstraint, RawModel, RawSection};
+use super::expr::{Ctxt, Lowering, Place, Scope, Value};
+use super::raw::{doc_text, RawAssignment, RawConstraint, RawForce, RawModel, RawSection};
 use crate::check::{self, NameError, Names};
 use crate::expr::{Expr, Symbol};
 use crate::model::{
@@ -11,183 +11,180 @@ use crate::model::{
 use proc_macro2::Span;
 use quote::ToTokens;
 use std::collections::BTreeMap;
-use syn::Ident;
+use syn::{Attribute, Ident};
 
+/// Lowers one raw model into the IR: its declarations first, wherever they stand, so that
+/// sections can come in any order; then its sections in source order, the analysis sections
+/// last; then the checks across sections. Every error is collected, in that order.
 pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
-    let mut ctxt = Ctxt::default();
-    let mut scope = Scope {
-        names: BTreeMap::new(),
-        values: BTreeMap::new(),
-        prescribed: Default::default(),
-        definition_dependencies: Vec::new(),
-        independent_rate: None,
+    let mut state = ModelLowering {
+        raw: &raw,
+        ctxt: Ctxt::default(),
+        scope: Scope::default(),
+        names: Names::default(),
     };
-    let mut names: Names<&'static str> = Names::default();
-    let mut declare = |ctxt: &mut Ctxt,
-                       scope: &mut Scope,
-                       ident: &Ident,
-                       kind: &'static str,
-                       symbol: Symbol| {
+    state.check_duplicate_sections();
+    let declarations = state.declarations();
+    let independent = state.independent_variable();
+    let input_rates = state.input_rates(declarations.inputs.len());
+    let mut sections = state.sections(&declarations);
+    let independent = independent.map(|independent| state.independent(independent, &sections));
+    let analysis = state.analysis(&mut sections, declarations.coordinates.len());
+    let model = state.model(declarations, sections, independent, analysis, input_rates);
+    state.check_model(&model);
+    state.ctxt.finish(model)
+}
+
+/// The state of lowering one model: its errors, the names in scope so far, and what each was
+/// declared as.
+struct ModelLowering<'r> {
+    raw: &'r RawModel,
+    ctxt: Ctxt,
+    scope: Scope,
+    names: Names<&'static str>,
+}
+
+/// The declared coordinates, parameters and inputs.
+struct Declarations {
+    coordinates: Vec<Declaration>,
+    parameters: Vec<Declaration>,
+    inputs: Vec<Declaration>,
+}
+
+/// The declaration of the independent variable: its section's keyword, its name and its rate as
+/// written.
+type IndependentEntry<'r> = (&'r Ident, Ident, &'r syn::Expr);
+
+/// What the sections read in source order lower to.
+struct Sections {
+    definitions: Vec<Definition>,
+    /// `kinetic`, `potential`, `dissipation` and `power`, by keyword.
+    energies: BTreeMap<String, Expr>,
+    forces: Vec<Expr>,
+    operating_point: OperatingPoint,
+    without_operating_point: bool,
+    small_parameter: Option<usize>,
+    period: Option<Expr>,
+}
+
+impl<'r> ModelLowering<'r> {
+    /// Declares `ident` as a `kind` with `symbol`, unless it is reserved or declared already.
+    fn declare(&mut self, ident: &Ident, kind: &'static str, symbol: Symbol) {
         let name = ident.to_string();
-        match names.declare(&name, kind) {
+        match self.names.declare(&name, kind) {
             Ok(()) => {
-                scope.names.insert(name, symbol);
+                self.scope.names.insert(name, symbol);
             }
-            Err(NameError::Reserved) => ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name")),
-            Err(NameError::Duplicate(previous)) => ctxt.error(
+            Err(NameError::Reserved) => self.ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name")),
+            Err(NameError::Duplicate(previous)) => self.ctxt.error(
                 ident.span(),
                 format!("duplicate name `{name}`: already declared as {previous}"),
             ),
         }
-    };
+    }
 
-    // Declarations first, wherever they stand, so that sections can come in any order.
-    let mut coordinates = Vec::new();
-    let mut parameters = Vec::new();
-    let mut inputs = Vec::new();
-    let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
-    for section in &raw.sections {
-        let keyword = match section {
-            RawSection::Declarations { keyword, .. }
-            | RawSection::Energy { keyword, .. }
-            | RawSection::Forces { keyword, .. }
-            | RawSection::OperatingPoint { keyword, .. }
-            | RawSection::Analysis { keyword, .. }
-            | RawSection::Independent { keyword, .. }
-            | RawSection::SmallParameter { keyword, .. }
-            | RawSection::Formulation { keyword, .. }
-            | RawSection::Period { keyword, .. }
-            | RawSection::Constraints { keyword, .. } => keyword,
-            RawSection::Definition { .. } => continue,
+    /// A lowering of expressions at `place`, in the scope so far.
+    fn lowering(&mut self, place: Place) -> Lowering<'_> {
+        Lowering::new(&self.scope, &mut self.ctxt, place)
+    }
+
+    /// A model has one section of each keyword.
+    fn check_duplicate_sections(&mut self) {
+        let mut seen_sections: BTreeMap<String, Span> = BTreeMap::new();
+        for section in &self.raw.sections {
+            let keyword = match section {
+                RawSection::Declarations { keyword, .. }
+                | RawSection::Energy { keyword, .. }
+                | RawSection::Forces { keyword, .. }
+                | RawSection::OperatingPoint { keyword, .. }
+                | RawSection::Analysis { keyword, .. }
+                | RawSection::Independent { keyword, .. }
+                | RawSection::SmallParameter { keyword, .. }
+                | RawSection::Formulation { keyword, .. }
+                | RawSection::Period { keyword, .. }
+                | RawSection::Constraints { keyword, .. } => keyword,
+                RawSection::Definition { .. } => continue,
+            };
+            if seen_sections
+                .insert(keyword.to_string(), keyword.span())
+                .is_some()
+            {
+                self.ctxt.error(
+                    keyword.span(),
+                    format!("duplicate section `{keyword}`; a model has one of each"),
+                );
+            }
+        }
+    }
+
+    /// `coordinates`, `parameters` and `inputs`, declared in scope.
+    fn declarations(&mut self) -> Declarations {
+        let raw = self.raw;
+        let mut declarations = Declarations {
+            coordinates: Vec::new(),
+            parameters: Vec::new(),
+            inputs: Vec::new(),
         };
-        if seen_sections
-            .insert(keyword.to_string(), keyword.span())
-            .is_some()
-        {
-            ctxt.error(
-                keyword.span(),
-                format!("duplicate section `{keyword}`; a model has one of each"),
+        for section in &raw.sections {
+            if let RawSection::Declarations { keyword, items } = section {
+                for item in items {
+                    let declaration = Declaration {
+                        name: item.name.to_string(),
+                        docs: doc_text(&item.attrs),
+                    };
+                    let (kind, symbol, list) = match keyword.to_string().as_str() {
+                        "coordinates" => (
+                            "a coordinate",
+                            Symbol::Coordinate(declarations.coordinates.len()),
+                            &mut declarations.coordinates,
+                        ),
+                        "parameters" => (
+                            "a parameter",
+                            Symbol::Parameter(declarations.parameters.len()),
+                            &mut declarations.parameters,
+                        ),
+                        _ => (
+                            "an input",
+                            Symbol::Input(declarations.inputs.len()),
+                            &mut declarations.inputs,
+                        ),
+                    };
+                    self.declare(&item.name, kind, symbol);
+                    list.push(declaration);
+                }
+            }
+        }
+        if declarations.coordinates.is_empty() {
+            self.ctxt.error(
+                raw.name.span(),
+                format!(
+                    "model `{}` declares no generalized coordinates; add `coordinates {{ q }}`",
+                    raw.name
+                ),
             );
         }
-    }
-    for section in &raw.sections {
-        if let RawSection::Declarations { keyword, items } = section {
-            for item in items {
-                let declaration = Declaration {
-                    name: item.name.to_string(),
-                    docs: doc_text(&item.attrs),
-                };
-                match keyword.to_string().as_str() {
-                    "coordinates" => {
-                        declare(
-                            &mut ctxt,
-                            &mut scope,
-                            &item.name,
-                            "a coordinate",
-                            Symbol::Coordinate(coordinates.len()),
-                        );
-                        coordinates.push(declaration);
-                    }
-                    "parameters" => {
-                        declare(
-                            &mut ctxt,
-                            &mut scope,
-                            &item.name,
-                            "a parameter",
-                            Symbol::Parameter(parameters.len()),
-                        );
-                        parameters.push(declaration);
-                    }
-                    _ => {
-                        declare(
-                            &mut ctxt,
-                            &mut scope,
-                            &item.name,
-                            "an input",
-                            Symbol::Input(inputs.len()),
-                        );
-                        inputs.push(declaration);
-                    }
-                }
-            }
-        }
-    }
-    if coordinates.is_empty() {
-        ctxt.error(
-            raw.name.span(),
-            format!(
-                "model `{}` declares no generalized coordinates; add `coordinates {{ q }}`",
-                raw.name
-            ),
-        );
-    }
-    // The independent variable's name is declared with the others; its rate is read below.
-    let mut independent_rate: Option<(&Ident, Ident, &syn::Expr)> = None;
-    for section in &raw.sections {
-        if let RawSection::Independent { keyword, items } = section {
-            let malformed = "`independent` holds one entry, `nu.dot() = rate`: the independent variable and its rate as a function of it";
-            let entry = match &items[..] {
-                [syn::Expr::Assign(assign)] => match &*assign.left {
-                    syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
-                        match &*call.receiver {
-                            syn::Expr::Path(path) => path
-                                .path
-                                .get_ident()
-                                .cloned()
-                                .map(|name| (name, &*assign.right)),
-                            _ => None,
-                        }
-                    }
-                    _ => None,
-                },
-                _ => None,
-            };
-            match entry {
-                Some((name, rate)) => {
-                    declare(
-                        &mut ctxt,
-                        &mut scope,
-                        &name,
-                        "the independent variable",
-                        Symbol::Independent,
-                    );
-                    let mut lowering = Lowering {
-                        scope: &scope,
-                        ctxt: &mut ctxt,
-                        place: Place::Definition,
-                        dependencies: Dependencies::default(),
-                    };
-                    let value = lowering.lower(rate);
-                    scope.independent_rate = Some(value);
-                    independent_rate = Some((keyword, name, rate));
-                }
-                None => ctxt.error(keyword.span(), malformed),
-            }
-        }
+        declarations
     }
 
-    // Prescribed inputs first too: whether the energies may use an input depends on it.
-    let mut input_rates: Vec<Option<Expr>> = vec![None; inputs.len()];
-    for section in &raw.sections {
-        if let RawSection::Formulation { keyword, items } = section {
-            if keyword != "prescribed" {
-                continue;
-            }
-            for item in items {
-                let target = match item {
-                    syn::Expr::Assign(assign) => match &*assign.left {
+    /// `independent { nu.dot() = rate }`: the independent variable's name is declared with the
+    /// others, and its rate lowered into the scope; it is checked once the sections are read.
+    fn independent_variable(&mut self) -> Option<IndependentEntry<'r>> {
+        let raw = self.raw;
+        let mut independent = None;
+        for section in &raw.sections {
+            if let RawSection::Independent { keyword, items } = section {
+                let malformed = "`independent` holds one entry, `nu.dot() = rate`: the independent variable and its rate as a function of it";
+                let entry = match &items[..] {
+                    [syn::Expr::Assign(assign)] => match &*assign.left {
                         syn::Expr::MethodCall(call)
                             if call.method == "dot" && call.args.is_empty() =>
                         {
                             match &*call.receiver {
-                                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
-                                    match scope.names.get(&ident.to_string()) {
-                                        Some(Symbol::Input(index)) => {
-                                            Some((*index, &*assign.right))
-                                        }
-                                        _ => None,
-                                    }
-                                }),
+                                syn::Expr::Path(path) => path
+                                    .path
+                                    .get_ident()
+                                    .cloned()
+                                    .map(|name| (name, &*assign.right)),
                                 _ => None,
                             }
                         }
@@ -195,343 +192,427 @@ pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
                     },
                     _ => None,
                 };
-                let Some((index, rate)) = target else {
-                    ctxt.error_spanned(item, "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs");
+                match entry {
+                    Some((name, rate)) => {
+                        self.declare(&name, "the independent variable", Symbol::Independent);
+                        let value = self.lowering(Place::Definition).lower(rate);
+                        self.scope.independent_rate = Some(value);
+                        independent = Some((keyword, name, rate));
+                    }
+                    None => self.ctxt.error(keyword.span(), malformed),
+                }
+            }
+        }
+        independent
+    }
+
+    /// `prescribed { u.dot() = rate }`, read before the energies: whether they may use an input
+    /// depends on it.
+    fn input_rates(&mut self, inputs: usize) -> Vec<Option<Expr>> {
+        let raw = self.raw;
+        let mut input_rates: Vec<Option<Expr>> = vec![None; inputs];
+        for section in &raw.sections {
+            let RawSection::Formulation { keyword, items } = section else {
+                continue;
+            };
+            if keyword != "prescribed" {
+                continue;
+            }
+            for item in items {
+                let Some((index, rate)) = self.prescribed_input(item) else {
+                    self.ctxt.error_spanned(item, "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs");
                     continue;
                 };
-                let mut lowering = Lowering {
-                    scope: &scope,
-                    ctxt: &mut ctxt,
-                    place: Place::Definition,
-                    dependencies: Dependencies::default(),
-                };
+                let mut lowering = self.lowering(Place::Definition);
                 let value = lowering.lower(rate);
                 if lowering.dependencies.state {
-                    ctxt.error_spanned(
+                    self.ctxt.error_spanned(
                         rate,
                         "an input's rate may depend only on parameters and inputs",
                     );
                 }
                 if input_rates[index].replace(value).is_some() {
-                    ctxt.error_spanned(item, "this input's rate is given twice");
+                    self.ctxt
+                        .error_spanned(item, "this input's rate is given twice");
                 }
-                scope.prescribed.insert(index);
+                self.scope.prescribed.insert(index);
             }
         }
+        input_rates
     }
-    let mut without_operating_point = false;
 
-    let mut definitions = Vec::new();
-    let mut energies: BTreeMap<String, Expr> = BTreeMap::new();
-    let mut forces = vec![Expr::zero(); coordinates.len()];
-    let mut small_parameter = None;
-    let mut period = None;
-    let mut operating_point = OperatingPoint {
-        coordinates: vec![Expr::zero(); coordinates.len()],
-        rates: vec![Expr::zero(); coordinates.len()],
-        inputs: vec![Expr::zero(); inputs.len()],
-        unknowns: Vec::new(),
-    };
-    for section in &raw.sections {
-        match section {
-            RawSection::Declarations { .. } => {}
-            RawSection::Definition { attrs, name, value } => {
-                let mut lowering = Lowering {
-                    scope: &scope,
-                    ctxt: &mut ctxt,
-                    place: Place::Definition,
-                    dependencies: Dependencies::default(),
-                };
-                let value = lowering.value(value);
-                let dependencies = lowering.dependencies;
-                match value {
-                    Value::Scalar(value) => {
-                        declare(
-                            &mut ctxt,
-                            &mut scope,
-                            name,
-                            "a definition",
-                            Symbol::Definition(definitions.len()),
-                        );
-                        scope.definition_dependencies.push(dependencies);
-                        definitions.push(Definition {
-                            name: name.to_string(),
-                            docs: doc_text(attrs),
-                            value,
-                        });
-                    }
-                    vector_or_matrix => {
-                        // One scalar definition per component, named `rho[0]` or `c[0][1]`.
-                        let suffixes: Vec<String> = match &vector_or_matrix {
-                            Value::Vector(_) => (0..3).map(|i| format!("[{i}]")).collect(),
-                            _ => (0..3)
-                                .flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]")))
-                                .collect(),
-                        };
-                        let mut symbols = Vec::new();
-                        for (suffix, component) in
-                            suffixes.iter().zip(vector_or_matrix.components())
-                        {
-                            symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
-                            scope.definition_dependencies.push(dependencies);
-                            definitions.push(Definition {
-                                name: format!("{name}{suffix}"),
-                                docs: doc_text(attrs),
-                                value: component,
-                            });
-                        }
-                        let value = match vector_or_matrix {
-                            Value::Vector(_) => Value::Vector([
-                                symbols[0].clone(),
-                                symbols[1].clone(),
-                                symbols[2].clone(),
-                            ]),
-                            _ => Value::Matrix([0, 1, 2].map(|i| {
-                                [
-                                    symbols[3 * i].clone(),
-                                    symbols[3 * i + 1].clone(),
-                                    symbols[3 * i + 2].clone(),
-                                ]
-                            })),
-                        };
-                        if check::is_reserved(&name.to_string())
-                            || scope.names.contains_key(&name.to_string())
-                            || scope.values.contains_key(&name.to_string())
-                        {
-                            ctxt.error(name.span(), format!("duplicate or reserved name `{name}`"));
-                        }
-                        scope.values.insert(name.to_string(), value);
-                    }
-                }
-            }
-            RawSection::Energy { keyword, value } => {
-                let place = match keyword.to_string().as_str() {
-                    "kinetic" => Place::Kinetic,
-                    "potential" => Place::Potential,
-                    "power" => Place::Force,
-                    _ => Place::Dissipation,
-                };
-                let mut lowering = Lowering {
-                    scope: &scope,
-                    ctxt: &mut ctxt,
-                    place,
-                    dependencies: Dependencies::default(),
-                };
-                let value = lowering.lower(value);
-                energies.insert(keyword.to_string(), value);
-            }
-            RawSection::Forces { items, .. } => {
-                let mut assigned = vec![false; coordinates.len()];
-                for item in items {
-                    let mut lowering = Lowering {
-                        scope: &scope,
-                        ctxt: &mut ctxt,
-                        place: Place::Force,
-                        dependencies: Dependencies::default(),
-                    };
-                    let value = lowering.lower(&item.value);
-                    match scope.names.get(&item.coordinate.to_string()) {
-                        Some(Symbol::Coordinate(index)) if assigned[*index] => {
-                            ctxt.error(item.coordinate.span(), format!("duplicate force on `{}`", item.coordinate));
-                        }
-                        Some(Symbol::Coordinate(index)) => {
-                            assigned[*index] = true;
-                            forces[*index] = value;
-                        }
-                        _ => ctxt.error(item.coordinate.span(), format!("`{}` is not a generalized coordinate; `forces` maps coordinates to their generalized forces", item.coordinate)),
-                    }
-                }
-            }
-            RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")) =>
-            {
-                without_operating_point = true;
-            }
-            RawSection::OperatingPoint { items, .. } => {
-                for (ident, coordinate) in
-                    lower_operating_point(items, &scope, &mut ctxt, &mut operating_point)
-                {
-                    declare(
-                        &mut ctxt,
-                        &mut scope,
-                        &ident,
-                        "an unknown of the operating point",
-                        Symbol::Unknown(operating_point.unknowns.len()),
-                    );
-                    operating_point.unknowns.push(Unknown {
-                        name: ident.to_string(),
-                        coordinate,
-                    });
-                }
-            }
-            RawSection::Analysis { .. }
-            | RawSection::Independent { .. }
-            | RawSection::Formulation { .. }
-            | RawSection::Constraints { .. } => {}
-            RawSection::Period { value, .. } => {
-                let mut lowering = Lowering {
-                    scope: &scope,
-                    ctxt: &mut ctxt,
-                    place: Place::Period,
-                    dependencies: Dependencies::default(),
-                };
-                let lowered = lowering.lower(value);
-                // A constant period is checked here, where its token is; one that depends on
-                // parameters is checked at run time (`floquet_of`). The lowered value is as
-                // written, so its depth is bounded by `MAX_NESTING`.
-                if lowered
-                    .symbols()
-                    .iter()
-                    .all(|symbol| matches!(symbol, Symbol::Pi))
-                {
-                    let constant = lowered.eval(&|_| f64::NAN);
-                    if !(constant.is_finite() && constant > 0.0) {
-                        ctxt.error_spanned(
-                            value,
-                            format!(
-                                "the period is the constant {constant}; a period must be positive"
-                            ),
-                        );
-                    }
-                }
-                period = Some(lowered);
-            }
-            RawSection::SmallParameter { value, .. } => {
-                let parameter = match value {
-                    syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
-                        match scope.names.get(&ident.to_string()) {
-                            Some(Symbol::Parameter(index)) => Some(*index),
-                            _ => None,
-                        }
-                    }),
-                    _ => None,
-                };
-                match parameter {
-                    Some(index) => small_parameter = Some(index),
-                    None => ctxt.error_spanned(
-                        value,
-                        "`small_parameter = name;` takes one of the model's parameters",
-                    ),
-                }
-            }
+    /// The input and the rate of a `prescribed` entry `u.dot() = rate`.
+    fn prescribed_input<'e>(&self, item: &'e syn::Expr) -> Option<(usize, &'e syn::Expr)> {
+        let syn::Expr::Assign(assign) = item else {
+            return None;
+        };
+        let syn::Expr::MethodCall(call) = &*assign.left else {
+            return None;
+        };
+        if call.method != "dot" || !call.args.is_empty() {
+            return None;
         }
-    }
-    let independent = independent_rate.map(|(keyword, name, rate)| {
-        let rate_value = scope.independent_rate.clone().unwrap_or_else(Expr::zero);
-        let expanded = rate_value.symbols();
-        if expanded.iter().any(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time)) {
-            ctxt.error_spanned(rate, "the independent variable's rate may depend only on it and on parameters");
-        }
-        let uses_time = energies.values().chain(&forces).any(|expr| expr.contains(Symbol::Time));
-        if uses_time {
-            ctxt.error(keyword.span(), format!("with an independent variable, time enters only through `{name}`: `t` cannot appear in the energies or forces"));
-        }
-        Independent { name: name.to_string(), docs: String::new(), rate: rate_value }
-    });
-    // The analysis sections refer to everything above, so they are read last, in the order
-    // nondimensional, groups, coefficients.
-    let mut analysis = Analysis {
-        small_parameter,
-        period,
-        ..Analysis::default()
-    };
-    let analysis_section = |wanted: &str| {
-        raw.sections.iter().find_map(|section| match section {
-            RawSection::Analysis { keyword, items } if keyword == wanted => Some((keyword, items)),
+        let syn::Expr::Path(path) = &*call.receiver else {
+            return None;
+        };
+        let ident = path.path.get_ident()?;
+        match self.scope.names.get(&ident.to_string()) {
+            Some(Symbol::Input(index)) => Some((*index, &*assign.right)),
             _ => None,
-        })
-    };
-    if let Some((keyword, items)) = analysis_section("nondimensional") {
-        analysis.nondimensional =
-            lower_nondimensional(keyword, items, &scope, &mut ctxt, coordinates.len());
+        }
     }
-    if let Some((_, items)) = analysis_section("groups") {
+
+    /// Every section but the declarations and the analysis, in source order.
+    fn sections(&mut self, declarations: &Declarations) -> Sections {
+        let raw = self.raw;
+        let coordinates = declarations.coordinates.len();
+        let mut sections = Sections {
+            definitions: Vec::new(),
+            energies: BTreeMap::new(),
+            forces: vec![Expr::zero(); coordinates],
+            operating_point: OperatingPoint {
+                coordinates: vec![Expr::zero(); coordinates],
+                rates: vec![Expr::zero(); coordinates],
+                inputs: vec![Expr::zero(); declarations.inputs.len()],
+                unknowns: Vec::new(),
+            },
+            without_operating_point: false,
+            small_parameter: None,
+            period: None,
+        };
+        for section in &raw.sections {
+            match section {
+                RawSection::Declarations { .. } => {}
+                RawSection::Definition { attrs, name, value } => {
+                    self.definition(attrs, name, value, &mut sections.definitions);
+                }
+                RawSection::Energy { keyword, value } => {
+                    let place = match keyword.to_string().as_str() {
+                        "kinetic" => Place::Kinetic,
+                        "potential" => Place::Potential,
+                        "power" => Place::Force,
+                        _ => Place::Dissipation,
+                    };
+                    let value = self.lowering(place).lower(value);
+                    sections.energies.insert(keyword.to_string(), value);
+                }
+                RawSection::Forces { items, .. } => self.forces(items, &mut sections.forces),
+                RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")) =>
+                {
+                    sections.without_operating_point = true;
+                }
+                RawSection::OperatingPoint { items, .. } => {
+                    self.operating_point(items, &mut sections.operating_point);
+                }
+                RawSection::Analysis { .. }
+                | RawSection::Independent { .. }
+                | RawSection::Formulation { .. }
+                | RawSection::Constraints { .. } => {}
+                RawSection::Period { value, .. } => sections.period = Some(self.period(value)),
+                RawSection::SmallParameter { value, .. } => {
+                    if let Some(index) = self.small_parameter(value) {
+                        sections.small_parameter = Some(index);
+                    }
+                }
+            }
+        }
+        sections
+    }
+
+    /// `let name = value;`: a scalar definition, or a vector or matrix one whose components are
+    /// scalar definitions.
+    fn definition(
+        &mut self,
+        attrs: &[Attribute],
+        name: &Ident,
+        value: &syn::Expr,
+        definitions: &mut Vec<Definition>,
+    ) {
+        let mut lowering = self.lowering(Place::Definition);
+        let value = lowering.value(value);
+        let dependencies = lowering.dependencies;
+        let vector_or_matrix = match value {
+            Value::Scalar(value) => {
+                self.declare(name, "a definition", Symbol::Definition(definitions.len()));
+                self.scope.definition_dependencies.push(dependencies);
+                definitions.push(Definition {
+                    name: name.to_string(),
+                    docs: doc_text(attrs),
+                    value,
+                });
+                return;
+            }
+            vector_or_matrix => vector_or_matrix,
+        };
+        // One scalar definition per component, named `rho[0]` or `c[0][1]`.
+        let mut symbols = Vec::new();
+        for (suffix, component) in vector_or_matrix
+            .component_suffixes()
+            .iter()
+            .zip(vector_or_matrix.components())
+        {
+            symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
+            self.scope.definition_dependencies.push(dependencies);
+            definitions.push(Definition {
+                name: format!("{name}{suffix}"),
+                docs: doc_text(attrs),
+                value: component,
+            });
+        }
+        let value = vector_or_matrix.with_components(&symbols);
+        if check::is_reserved(&name.to_string())
+            || self.scope.names.contains_key(&name.to_string())
+            || self.scope.values.contains_key(&name.to_string())
+        {
+            self.ctxt
+                .error(name.span(), format!("duplicate or reserved name `{name}`"));
+        }
+        self.scope.values.insert(name.to_string(), value);
+    }
+
+    /// `forces { q: value, … }`, at most one per coordinate.
+    fn forces(&mut self, items: &[RawForce], forces: &mut [Expr]) {
+        let mut assigned = vec![false; forces.len()];
         for item in items {
-            let mut lowering = Lowering {
-                scope: &scope,
-                ctxt: &mut ctxt,
-                place: Place::Group,
-                dependencies: Dependencies::default(),
-            };
-            let value = lowering.lower(&item.value);
-            declare(
-                &mut ctxt,
-                &mut scope,
-                &item.name,
+            let value = self.lowering(Place::Force).lower(&item.value);
+            match self.scope.names.get(&item.coordinate.to_string()) {
+                Some(Symbol::Coordinate(index)) if assigned[*index] => {
+                    self.ctxt.error(item.coordinate.span(), format!("duplicate force on `{}`", item.coordinate));
+                }
+                Some(Symbol::Coordinate(index)) => {
+                    assigned[*index] = true;
+                    forces[*index] = value;
+                }
+                _ => self.ctxt.error(item.coordinate.span(), format!("`{}` is not a generalized coordinate; `forces` maps coordinates to their generalized forces", item.coordinate)),
+            }
+        }
+    }
+
+    /// `operating_point { … }`, whose unknowns (`l = solve(l_eq)`) are declared in scope.
+    fn operating_point(&mut self, items: &[syn::Expr], operating_point: &mut OperatingPoint) {
+        for (ident, coordinate) in
+            lower_operating_point(items, &self.scope, &mut self.ctxt, operating_point)
+        {
+            self.declare(
+                &ident,
+                "an unknown of the operating point",
+                Symbol::Unknown(operating_point.unknowns.len()),
+            );
+            operating_point.unknowns.push(Unknown {
+                name: ident.to_string(),
+                coordinate,
+            });
+        }
+    }
+
+    /// `period = value;`.
+    fn period(&mut self, value: &syn::Expr) -> Expr {
+        let lowered = self.lowering(Place::Period).lower(value);
+        // A constant period is checked here, where its token is; one that depends on
+        // parameters is checked at run time (`floquet_of`). The lowered value is as
+        // written, so its depth is bounded by `MAX_NESTING`.
+        if lowered
+            .symbols()
+            .iter()
+            .all(|symbol| matches!(symbol, Symbol::Pi))
+        {
+            let constant = lowered.eval(&|_| f64::NAN);
+            if !(constant.is_finite() && constant > 0.0) {
+                self.ctxt.error_spanned(
+                    value,
+                    format!("the period is the constant {constant}; a period must be positive"),
+                );
+            }
+        }
+        lowered
+    }
+
+    /// `small_parameter = name;`: the parameter's index.
+    fn small_parameter(&mut self, value: &syn::Expr) -> Option<usize> {
+        let parameter = match value {
+            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
+                match self.scope.names.get(&ident.to_string()) {
+                    Some(Symbol::Parameter(index)) => Some(*index),
+                    _ => None,
+                }
+            }),
+            _ => None,
+        };
+        if parameter.is_none() {
+            self.ctxt.error_spanned(
+                value,
+                "`small_parameter = name;` takes one of the model's parameters",
+            );
+        }
+        parameter
+    }
+
+    /// The independent variable, checked against the lowered sections: its rate depends only
+    /// on it and on parameters, and time enters only through it.
+    fn independent(
+        &mut self,
+        (keyword, name, rate): IndependentEntry<'r>,
+        sections: &Sections,
+    ) -> Independent {
+        let rate_value = self
+            .scope
+            .independent_rate
+            .clone()
+            .unwrap_or_else(Expr::zero);
+        let expanded = rate_value.symbols();
+        if expanded.iter().any(|symbol| {
+            matches!(
+                symbol,
+                Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time
+            )
+        }) {
+            self.ctxt.error_spanned(
+                rate,
+                "the independent variable's rate may depend only on it and on parameters",
+            );
+        }
+        let uses_time = sections
+            .energies
+            .values()
+            .chain(&sections.forces)
+            .any(|expr| expr.contains(Symbol::Time));
+        if uses_time {
+            self.ctxt.error(keyword.span(), format!("with an independent variable, time enters only through `{name}`: `t` cannot appear in the energies or forces"));
+        }
+        Independent {
+            name: name.to_string(),
+            docs: String::new(),
+            rate: rate_value,
+        }
+    }
+
+    /// The analysis sections, which refer to everything above, so they are read last, in the
+    /// order nondimensional, groups, coefficients.
+    fn analysis(&mut self, sections: &mut Sections, coordinates: usize) -> Analysis {
+        let raw = self.raw;
+        let mut analysis = Analysis {
+            small_parameter: sections.small_parameter.take(),
+            period: sections.period.take(),
+            ..Analysis::default()
+        };
+        let analysis_section = |wanted: &str| {
+            raw.sections.iter().find_map(|section| match section {
+                RawSection::Analysis { keyword, items } if keyword == wanted => {
+                    Some((keyword, items))
+                }
+                _ => None,
+            })
+        };
+        if let Some((keyword, items)) = analysis_section("nondimensional") {
+            analysis.nondimensional =
+                lower_nondimensional(keyword, items, &self.scope, &mut self.ctxt, coordinates);
+        }
+        if let Some((_, items)) = analysis_section("groups") {
+            self.analysis_definitions(
+                items,
+                Place::Group,
                 "a group",
-                Symbol::Group(analysis.groups.len()),
+                Symbol::Group,
+                &mut analysis.groups,
             );
-            analysis.groups.push(Definition {
-                name: item.name.to_string(),
-                docs: doc_text(&item.attrs),
-                value,
-            });
         }
-    }
-    if let Some((_, items)) = analysis_section("coefficients") {
-        for item in items {
-            let mut lowering = Lowering {
-                scope: &scope,
-                ctxt: &mut ctxt,
-                place: Place::Coefficient,
-                dependencies: Dependencies::default(),
-            };
-            let value = lowering.lower(&item.value);
-            declare(
-                &mut ctxt,
-                &mut scope,
-                &item.name,
+        if let Some((_, items)) = analysis_section("coefficients") {
+            self.analysis_definitions(
+                items,
+                Place::Coefficient,
                 "a coefficient",
-                Symbol::Coefficient(analysis.coefficients.len()),
+                Symbol::Coefficient,
+                &mut analysis.coefficients,
             );
-            analysis.coefficients.push(Definition {
+        }
+        analysis
+    }
+
+    /// `groups { name = value, … }` or `coefficients { … }`: lowered at `place`, each entry
+    /// declared as a `kind` after its value is lowered, its symbol made by `symbol` from its
+    /// index.
+    fn analysis_definitions(
+        &mut self,
+        items: &[RawAssignment],
+        place: Place,
+        kind: &'static str,
+        symbol: fn(usize) -> Symbol,
+        definitions: &mut Vec<Definition>,
+    ) {
+        for item in items {
+            let value = self.lowering(place).lower(&item.value);
+            self.declare(&item.name, kind, symbol(definitions.len()));
+            definitions.push(Definition {
                 name: item.name.to_string(),
                 docs: doc_text(&item.attrs),
                 value,
             });
         }
     }
-    let kinetic = energies.remove("kinetic");
-    if kinetic.is_none() {
-        ctxt.error(
-            raw.name.span(),
-            format!(
-                "model `{}` has no kinetic energy; add `kinetic = …;`",
-                raw.name
-            ),
+
+    /// The model, with its formulation lowered last.
+    fn model(
+        &mut self,
+        declarations: Declarations,
+        mut sections: Sections,
+        independent: Option<Independent>,
+        analysis: Analysis,
+        input_rates: Vec<Option<Expr>>,
+    ) -> Model {
+        let raw = self.raw;
+        let kinetic = sections.energies.remove("kinetic");
+        if kinetic.is_none() {
+            self.ctxt.error(
+                raw.name.span(),
+                format!(
+                    "model `{}` has no kinetic energy; add `kinetic = …;`",
+                    raw.name
+                ),
+            );
+        }
+        let formulation = lower_formulation(
+            raw,
+            &self.scope,
+            &mut self.ctxt,
+            input_rates,
+            sections.energies.remove("power").unwrap_or_else(Expr::zero),
+            sections.without_operating_point,
         );
+        Model {
+            name: raw.name.to_string(),
+            docs: doc_text(&raw.attrs),
+            coordinates: declarations.coordinates,
+            parameters: declarations.parameters,
+            inputs: declarations.inputs,
+            definitions: sections.definitions,
+            kinetic: kinetic.unwrap_or_else(Expr::zero),
+            potential: sections
+                .energies
+                .remove("potential")
+                .unwrap_or_else(Expr::zero),
+            dissipation: sections
+                .energies
+                .remove("dissipation")
+                .unwrap_or_else(Expr::zero),
+            forces: sections.forces,
+            operating_point: sections.operating_point,
+            analysis,
+            independent,
+            formulation,
+        }
     }
-    let formulation = lower_formulation(
-        &raw,
-        &scope,
-        &mut ctxt,
-        input_rates,
-        energies.remove("power").unwrap_or_else(Expr::zero),
-        without_operating_point,
-    );
-    let model = Model {
-        name: raw.name.to_string(),
-        docs: doc_text(&raw.attrs),
-        coordinates,
-        parameters,
-        inputs,
-        definitions,
-        kinetic: kinetic.unwrap_or_else(Expr::zero),
-        potential: energies.remove("potential").unwrap_or_else(Expr::zero),
-        dissipation: energies.remove("dissipation").unwrap_or_else(Expr::zero),
-        forces,
-        operating_point,
-        analysis,
-        independent,
-        formulation,
-    };
-    check_constraints(&raw, &model, &mut ctxt);
-    check_period(&raw, &mut ctxt);
-    let mut messages = Vec::new();
-    check::check_layout(&model, &mut messages);
-    for message in messages {
-        ctxt.error(raw.name.span(), message);
+
+    /// The checks on the whole model: constraints, period and the state layout.
+    fn check_model(&mut self, model: &Model) {
+        let raw = self.raw;
+        check_constraints(raw, model, &mut self.ctxt);
+        check_period(raw, &mut self.ctxt);
+        let mut messages = Vec::new();
+        check::check_layout(model, &mut messages);
+        for message in messages {
+            self.ctxt.error(raw.name.span(), message);
+        }
     }
-    ctxt.finish(model)
 }
 
 /// A periodic linearisation is analysed at run time (Floquet), so the sections that analyse
@@ -680,7 +761,8 @@ fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
     }
 }
 
-/// `speeds { w = … }`, `first_order_in { q, … }` and `state { q, q.dot(), w, … }`.
+/// `speeds { w = … }`, `constraints`, `rolling`, `dependent`, `first_order_in { q, … }` and
+/// `state { q, q.dot(), w, … }`.
 fn lower_formulation(
     raw: &RawModel,
     scope: &Scope,
@@ -695,13 +777,34 @@ fn lower_formulation(
         without_operating_point,
         ..Default::default()
     };
-    let section = |wanted: &str| {
-        raw.sections.iter().find_map(|section| match section {
-            RawSection::Formulation { keyword, items } if keyword == wanted => Some(items),
-            _ => None,
-        })
-    };
-    let coordinate = |expr: &syn::Expr| match expr {
+    let speed_names = lower_speeds(raw, scope, ctxt, &mut formulation);
+    lower_constraints(raw, scope, ctxt, &speed_names, &mut formulation);
+    lower_dependent(raw, scope, ctxt, &mut formulation);
+    for item in formulation_section(raw, "first_order_in")
+        .into_iter()
+        .flatten()
+    {
+        match coordinate_index(scope, item) {
+            Some(index) => formulation.linear_in.push(index),
+            None => ctxt.error_spanned(item, "`first_order_in` lists generalized coordinates"),
+        }
+    }
+    lower_state_layout(raw, scope, ctxt, &speed_names, &mut formulation);
+    formulation
+}
+
+/// The entries of the formulation section `wanted` (`speeds`, `dependent`, …), if the model
+/// has it.
+fn formulation_section<'r>(raw: &'r RawModel, wanted: &str) -> Option<&'r Vec<syn::Expr>> {
+    raw.sections.iter().find_map(|section| match section {
+        RawSection::Formulation { keyword, items } if keyword == wanted => Some(items),
+        _ => None,
+    })
+}
+
+/// The index of the coordinate `expr` names, if it names one.
+fn coordinate_index(scope: &Scope, expr: &syn::Expr) -> Option<usize> {
+    match expr {
         syn::Expr::Path(path) => {
             path.path
                 .get_ident()
@@ -711,9 +814,18 @@ fn lower_formulation(
                 })
         }
         _ => None,
-    };
+    }
+}
+
+/// `speeds { w = … }`; returns the index of each speed by name.
+fn lower_speeds(
+    raw: &RawModel,
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    formulation: &mut crate::Formulation,
+) -> BTreeMap<String, usize> {
     let mut speed_names: BTreeMap<String, usize> = BTreeMap::new();
-    for item in section("speeds").into_iter().flatten() {
+    for item in formulation_section(raw, "speeds").into_iter().flatten() {
         let entry = match item {
             syn::Expr::Assign(assign) => match &*assign.left {
                 syn::Expr::Path(path) => path
@@ -736,13 +848,7 @@ fn lower_formulation(
         {
             ctxt.error(name.span(), format!("duplicate name `{name}`"));
         }
-        let mut lowering = Lowering {
-            scope,
-            ctxt: &mut *ctxt,
-            place: Place::Force,
-            dependencies: Dependencies::default(),
-        };
-        let value = lowering.lower(value);
+        let value = Lowering::new(scope, ctxt, Place::Force).lower(value);
         speed_names.insert(name.to_string(), formulation.speeds.len());
         formulation.speeds.push(Definition {
             name: name.to_string(),
@@ -750,8 +856,19 @@ fn lower_formulation(
             value,
         });
     }
-    // Holonomic constraints first, whatever the order of the sections: the runtime's rows of
-    // `C` are `∂Φ/∂q` then the rolling constraints' rate coefficients.
+    speed_names
+}
+
+/// `constraints { name: Φ }` and `rolling { name: A q̇ + a }`, holonomic constraints first,
+/// whatever the order of the sections: the runtime's rows of `C` are `∂Φ/∂q` then the rolling
+/// constraints' rate coefficients.
+fn lower_constraints(
+    raw: &RawModel,
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    speed_names: &BTreeMap<String, usize>,
+    formulation: &mut crate::Formulation,
+) {
     let mut constraint_names: BTreeMap<String, Span> = BTreeMap::new();
     for (wanted, kind, place) in [
         (
@@ -780,13 +897,7 @@ fn lower_formulation(
                     ),
                 );
             }
-            let mut lowering = Lowering {
-                scope,
-                ctxt: &mut *ctxt,
-                place,
-                dependencies: Dependencies::default(),
-            };
-            let value = lowering.lower(&item.value);
+            let value = Lowering::new(scope, ctxt, place).lower(&item.value);
             formulation.constraints.push(crate::Constraint {
                 name,
                 docs: doc_text(&item.attrs),
@@ -795,44 +906,57 @@ fn lower_formulation(
             });
         }
     }
-    for item in section("dependent").into_iter().flatten() {
+}
+
+/// `dependent { q, u.dot(), … }`: the coordinates the holonomic constraints determine and the
+/// rates the rolling ones do.
+fn lower_dependent(
+    raw: &RawModel,
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    formulation: &mut crate::Formulation,
+) {
+    for item in formulation_section(raw, "dependent").into_iter().flatten() {
         match item {
             syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
-                match coordinate(&call.receiver) {
+                match coordinate_index(scope, &call.receiver) {
                     Some(index) if formulation.dependent_rates.contains(&index) => ctxt.error_spanned(item, "this rate is listed twice"),
                     Some(index) => formulation.dependent_rates.push(index),
                     None => ctxt.error_spanned(item, "`dependent` lists coordinates `q` (determined by the holonomic constraints) and rates `q.dot()` (determined by the rolling ones)"),
                 }
             }
-            _ => match coordinate(item) {
+            _ => match coordinate_index(scope, item) {
                 Some(index) if formulation.dependent_coordinates.contains(&index) => ctxt.error_spanned(item, "this coordinate is listed twice"),
                 Some(index) => formulation.dependent_coordinates.push(index),
                 None => ctxt.error_spanned(item, "`dependent` lists coordinates `q` (determined by the holonomic constraints) and rates `q.dot()` (determined by the rolling ones)"),
             },
         }
     }
-    for item in section("first_order_in").into_iter().flatten() {
-        match coordinate(item) {
-            Some(index) => formulation.linear_in.push(index),
-            None => ctxt.error_spanned(item, "`first_order_in` lists generalized coordinates"),
-        }
-    }
-    for item in section("state").into_iter().flatten() {
-        let entry =
-            match item {
-                syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
-                    coordinate(&call.receiver).map(crate::StateEntry::Rate)
-                }
-                syn::Expr::Path(path) => coordinate(item)
-                    .map(crate::StateEntry::Coordinate)
-                    .or_else(|| {
-                        path.path
-                            .get_ident()
-                            .and_then(|ident| speed_names.get(&ident.to_string()))
-                            .map(|&index| crate::StateEntry::Speed(index))
-                    }),
-                _ => None,
-            };
+}
+
+/// `state { q, q.dot(), w, … }`: the order of the first-order state.
+fn lower_state_layout(
+    raw: &RawModel,
+    scope: &Scope,
+    ctxt: &mut Ctxt,
+    speed_names: &BTreeMap<String, usize>,
+    formulation: &mut crate::Formulation,
+) {
+    for item in formulation_section(raw, "state").into_iter().flatten() {
+        let entry = match item {
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
+                coordinate_index(scope, &call.receiver).map(crate::StateEntry::Rate)
+            }
+            syn::Expr::Path(path) => coordinate_index(scope, item)
+                .map(crate::StateEntry::Coordinate)
+                .or_else(|| {
+                    path.path
+                        .get_ident()
+                        .and_then(|ident| speed_names.get(&ident.to_string()))
+                        .map(|&index| crate::StateEntry::Speed(index))
+                }),
+            _ => None,
+        };
         match entry {
             Some(entry) => formulation.state_layout.push(entry),
             None => ctxt.error_spanned(
@@ -841,7 +965,6 @@ fn lower_formulation(
             ),
         }
     }
-    formulation
 }
 
 /// `nondimensional { time = s * t, energy = …, q = scale, … }`.
@@ -865,12 +988,7 @@ fn lower_nondimensional(
             );
             continue;
         }
-        let mut lowering = Lowering {
-            scope,
-            ctxt: &mut *ctxt,
-            place: Place::Scale,
-            dependencies: Dependencies::default(),
-        };
+        let mut lowering = Lowering::new(scope, ctxt, Place::Scale);
         let value = lowering.lower(&item.value);
         let uses_time = lowering.dependencies.state;
         match (name.as_str(), scope.names.get(&name)) {
@@ -975,12 +1093,7 @@ fn lower_operating_point(
                 continue;
             }
         }
-        let mut lowering = Lowering {
-            scope,
-            ctxt: &mut *ctxt,
-            place: Place::OperatingPoint,
-            dependencies: Dependencies::default(),
-        };
+        let mut lowering = Lowering::new(scope, ctxt, Place::OperatingPoint);
         let value = lowering.lower(&assign.right);
         let target = match (scope.names.get(&name.to_string()), is_rate) {
             (Some(Symbol::Coordinate(index)), false) => &mut operating_point.coordinates[*index],
