@@ -311,11 +311,16 @@ impl Model {
     /// readable `ir` snapshot.
     pub fn canonical_text(&self) -> String {
         let mut out = String::new();
-        let docs = |out: &mut String, docs: &str| {
-            for line in docs.lines() {
-                let _ = writeln!(out, "  /// {line}");
-            }
-        };
+        self.write_declarations(&mut out);
+        self.write_operating_point(&mut out);
+        self.write_analysis(&mut out);
+        self.write_formulation(&mut out);
+        self.write_analysis_definitions(&mut out);
+        out
+    }
+
+    /// The canonical text's name, docs, declarations, definitions, energies and forces.
+    fn write_declarations(&self, out: &mut String) {
         let _ = writeln!(out, "model {}", self.name);
         for line in self.docs.lines() {
             let _ = writeln!(out, "/// {line}");
@@ -327,13 +332,13 @@ impl Model {
         ] {
             let _ = writeln!(out, "{heading}:");
             for declaration in list {
-                docs(&mut out, &declaration.docs);
+                write_docs(out, &declaration.docs);
                 let _ = writeln!(out, "  {}", declaration.name);
             }
         }
         let _ = writeln!(out, "definitions:");
         for definition in &self.definitions {
-            docs(&mut out, &definition.docs);
+            write_docs(out, &definition.docs);
             let _ = writeln!(
                 out,
                 "  {} = {}",
@@ -348,6 +353,10 @@ impl Model {
         for (coordinate, force) in self.coordinates.iter().zip(&self.forces) {
             let _ = writeln!(out, "  {}: {}", coordinate.name, self.display(force));
         }
+    }
+
+    /// The canonical text's operating point.
+    fn write_operating_point(&self, out: &mut String) {
         let _ = writeln!(out, "operating point:");
         for (coordinate, (value, rate)) in self.coordinates.iter().zip(
             self.operating_point
@@ -375,6 +384,11 @@ impl Model {
                 unknown.name, self.coordinates[unknown.coordinate].name
             );
         }
+    }
+
+    /// The canonical text's nondimensional form, independent variable, small parameter and
+    /// period.
+    fn write_analysis(&self, out: &mut String) {
         if let Some(nondimensional) = &self.analysis.nondimensional {
             let _ = writeln!(out, "nondimensional:");
             let _ = writeln!(
@@ -397,7 +411,7 @@ impl Model {
             }
         }
         if let Some(independent) = &self.independent {
-            docs(&mut out, &independent.docs);
+            write_docs(out, &independent.docs);
             let _ = writeln!(
                 out,
                 "independent variable {} with rate {}",
@@ -411,6 +425,10 @@ impl Model {
         if let Some(period) = &self.analysis.period {
             let _ = writeln!(out, "period {}", self.display(period));
         }
+    }
+
+    /// The canonical text's formulation, when it is not empty.
+    fn write_formulation(&self, out: &mut String) {
         let formulation = &self.formulation;
         if !formulation.is_empty() {
             let _ = writeln!(out, "formulation:");
@@ -431,7 +449,7 @@ impl Model {
                 let _ = writeln!(out, "  first order in {}", names.join(", "));
             }
             for speed in &formulation.speeds {
-                docs(&mut out, &speed.docs);
+                write_docs(out, &speed.docs);
                 let _ = writeln!(
                     out,
                     "  speed {} = {}",
@@ -451,7 +469,7 @@ impl Model {
                 let _ = writeln!(out, "  no operating point");
             }
             for constraint in &formulation.constraints {
-                docs(&mut out, &constraint.docs);
+                write_docs(out, &constraint.docs);
                 let kind = match constraint.kind {
                     ConstraintKind::Holonomic => "holonomic",
                     ConstraintKind::Rolling => "rolling",
@@ -478,6 +496,10 @@ impl Model {
                 let _ = writeln!(out, "  dependent {}", dependent.join(", "));
             }
         }
+    }
+
+    /// The canonical text's groups and coefficients.
+    fn write_analysis_definitions(&self, out: &mut String) {
         for (heading, list) in [
             ("groups", &self.analysis.groups),
             ("coefficients", &self.analysis.coefficients),
@@ -487,7 +509,7 @@ impl Model {
             }
             let _ = writeln!(out, "{heading}:");
             for definition in list {
-                docs(&mut out, &definition.docs);
+                write_docs(out, &definition.docs);
                 let _ = writeln!(
                     out,
                     "  {} = {}",
@@ -496,7 +518,13 @@ impl Model {
                 );
             }
         }
-        out
+    }
+}
+
+/// An item's doc lines in the canonical text, indented under its heading.
+fn write_docs(out: &mut String, docs: &str) {
+    for line in docs.lines() {
+        let _ = writeln!(out, "  /// {line}");
     }
 }
 
