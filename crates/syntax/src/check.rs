@@ -61,7 +61,8 @@ impl<K: Copy> Names<K> {
 }
 
 /// First-order coordinates in range; each speed replaces one rate; the layout holds each state
-/// once. The parser checks the rest with spans and calls only this.
+/// once. The builder runs it with its other checks on the formulation; the parser checks the
+/// rest of the formulation with spans and runs only this.
 pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
     let formulation = &model.formulation;
     let count = model.coordinates.len();

@@ -10,7 +10,7 @@
 //! 5. [`family`]: one model per variant of a family.
 //!
 //! From the lowering on, every error is collected with the span of the offending token, as
-//! serde's `Ctxt` does.
+//! serde's `Ctxt` does. The checks on names that the builder shares are in [`crate::check`].
 
 mod expr;
 mod family;
