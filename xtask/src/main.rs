@@ -124,8 +124,20 @@ fn command() -> clap::Command {
     command
 }
 
-fn main() -> Result<()> {
-    match command_line().task {
+/// Runs the task; an error is printed as cargo prints its own (the message and its causes, no
+/// backtrace whatever `RUST_BACKTRACE` says: a mistyped model name is no crash).
+fn main() -> std::process::ExitCode {
+    match run(command_line().task) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(task: Task) -> Result<()> {
+    match task {
         Task::Lagrange(mut command) => {
             // This workspace is the default, wherever the xtask runs from.
             if let cargo_lagrange::Command::Generate { manifest_path, .. }

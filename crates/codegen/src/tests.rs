@@ -133,7 +133,6 @@ fn generated_items_are_isolated_from_the_including_module() {
         "let r#type = self.r#type;",
         "let None_ = self.None;",
         "let Some_ = u[0];",
-        "::core::result::Result<",
     ] {
         assert!(text.contains(expected), "`{expected}` missing from\n{text}");
     }

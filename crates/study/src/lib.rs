@@ -30,12 +30,12 @@ use rayon::prelude::*;
 pub use args::{
     parse_assignment, parse_flag_assignment, parse_range, parse_sweep, StudyArgs, Sweep,
 };
+pub use draw::{clipped_segments, plot_error, register_font};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use output::{
     complex_pair, complex_text, create_directory, csv_field, curve_csv, fixed, json_number,
     parameters_json, serialize_complex_pair, significant, write_file, OrderedObject,
 };
-pub use draw::{clipped_segments, plot_error, register_font};
 pub use plot::line_chart;
 pub use scalar::{
     grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
@@ -436,67 +436,132 @@ pub(crate) fn every_parameter<M: Model>(values: Vec<Option<f64>>) -> Result<Vec<
 /// Unknown or missing parameters, malformed sweeps, a model without a linearisation, an
 /// analysis failing at the first point, and failures to write.
 pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
-    let names = M::parameter_names();
-    let mut values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
-    let sweeps: Vec<Sweep> = arguments
-        .vary
-        .iter()
-        .map(|text| parse_sweep(text))
-        .collect::<Result<_>>()?;
-    if sweeps.len() > 2 {
-        bail!("at most two parameters can be varied (a sweep, or a two-parameter chart); {} were given", sweeps.len())
-    }
-    let total: usize = sweeps.iter().map(|sweep| sweep.values.len()).product();
-    if total > MAX_POINTS {
-        bail!("{total} points is more than a study's limit of {MAX_POINTS}; use fewer values per sweep")
-    }
-    let mut swept = Vec::new();
-    for sweep in &sweeps {
-        let index = parameter_index::<M>(&sweep.name)?;
-        if swept.contains(&index) {
-            bail!("`{}` is varied twice", sweep.name)
+    let plan = Plan::of::<M>(arguments)?;
+    let nominal = nominal_analysis::<M>(&plan.base)?;
+    let points = analyse_grid::<M>(&plan);
+    let boundary = match plan.sweeps.as_slice() {
+        [first, second] => boundary::<M>(first, second, &points, &|point| plan.values_at(point)),
+        [sweep] => boundary_along::<M>(sweep, &points, &|point| plan.values_at(point)),
+        _ => Vec::new(),
+    };
+    let files = write_study::<M>(arguments, &plan, &nominal, &points, &boundary)?;
+    let failed = points.iter().filter(|point| point.outcome.is_err()).count();
+    let summary = output::summary(
+        M::model_name(),
+        &plan.parameters::<M>(),
+        &nominal,
+        nominal.coordinates.as_slice(),
+        points.len(),
+        failed,
+        &arguments.out,
+        &files,
+    );
+    Ok(Study {
+        sweeps: plan.sweeps,
+        points,
+        boundary,
+        files,
+        summary,
+    })
+}
+
+/// What a study varies: its sweeps, the parameters they set (by index), and every parameter's
+/// value elsewhere.
+struct Plan {
+    sweeps: Vec<Sweep>,
+    swept: Vec<usize>,
+    base: Vec<f64>,
+}
+
+impl Plan {
+    /// The plan of `arguments` for model `M`, checked: at most two distinct swept parameters and
+    /// at most [`MAX_POINTS`] points, every parameter given.
+    fn of<M: Model>(arguments: &StudyArgs) -> Result<Plan> {
+        let mut values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
+        let sweeps: Vec<Sweep> = arguments
+            .vary
+            .iter()
+            .map(|text| parse_sweep(text))
+            .collect::<Result<_>>()?;
+        if sweeps.len() > 2 {
+            bail!("at most two parameters can be varied (a sweep, or a two-parameter chart); {} were given", sweeps.len())
         }
-        swept.push(index);
-        values[index].get_or_insert(sweep.values[0]);
+        let total: usize = sweeps.iter().map(|sweep| sweep.values.len()).product();
+        if total > MAX_POINTS {
+            bail!("{total} points is more than a study's limit of {MAX_POINTS}; use fewer values per sweep")
+        }
+        let mut swept = Vec::new();
+        for sweep in &sweeps {
+            let index = parameter_index::<M>(&sweep.name)?;
+            if swept.contains(&index) {
+                bail!("`{}` is varied twice", sweep.name)
+            }
+            swept.push(index);
+            values[index].get_or_insert(sweep.values[0]);
+        }
+        let base = every_parameter::<M>(values)?;
+        Ok(Plan {
+            sweeps,
+            swept,
+            base,
+        })
     }
-    let base = every_parameter::<M>(values)?;
-    // The first point fails fast: a model without a linearisation, or one that fails at its
-    // nominal values, is one error rather than a table of them.
-    let nominal = match analyse::<M>(&base) {
-        Ok(nominal) => nominal,
+
+    /// The swept values of every point: none, one sweep's values, or a two-parameter grid.
+    fn grid(&self) -> Vec<Vec<f64>> {
+        match self.sweeps.as_slice() {
+            [] => vec![Vec::new()],
+            [first] => first.values.iter().map(|&value| vec![value]).collect(),
+            [first, second, ..] => first
+                .values
+                .iter()
+                .flat_map(|&a| second.values.iter().map(move |&b| vec![a, b]))
+                .collect(),
+        }
+    }
+
+    /// Every parameter's value at the swept values `point`.
+    fn values_at(&self, point: &[f64]) -> Vec<f64> {
+        let mut values = self.base.clone();
+        for (&index, &value) in self.swept.iter().zip(point) {
+            values[index] = value;
+        }
+        values
+    }
+
+    /// The nominal parameters by name.
+    fn parameters<M: Model>(&self) -> Vec<(&'static str, f64)> {
+        M::parameter_names()
+            .iter()
+            .copied()
+            .zip(self.base.iter().copied())
+            .collect()
+    }
+}
+
+/// The analysis at the nominal parameters, which fails fast: a model without a linearisation,
+/// or one that fails at its nominal values, is one error rather than a table of them.
+fn nominal_analysis<M: Model>(base: &[f64]) -> Result<Analysed> {
+    match analyse::<M>(base) {
+        Ok(nominal) => Ok(nominal),
         // A model without a linearisation can still be simulated: say so where it is refused.
         Err(error @ lagrange_runtime::Error::NotLinearized { .. }) => bail!(
             "{error}; `cargo lagrange simulate {}` integrates its nonlinear equations",
             M::model_name()
         ),
-        Err(error) => {
-            return Err(error).with_context(|| {
-                format!("analysing `{}` at the given parameters", M::model_name())
-            })
-        }
-    };
+        Err(error) => Err(error)
+            .with_context(|| format!("analysing `{}` at the given parameters", M::model_name())),
+    }
+}
 
-    let grid: Vec<Vec<f64>> = match sweeps.as_slice() {
-        [] => vec![Vec::new()],
-        [first] => first.values.iter().map(|&value| vec![value]).collect(),
-        [first, second, ..] => first
-            .values
-            .iter()
-            .flat_map(|&a| second.values.iter().map(move |&b| vec![a, b]))
-            .collect(),
-    };
-    let with = |point: &[f64]| -> Vec<f64> {
-        let mut values = base.clone();
-        for (&index, &value) in swept.iter().zip(point) {
-            values[index] = value;
-        }
-        values
-    };
+/// The analysis at every point of the plan's grid, in parallel, with a progress bar.
+fn analyse_grid<M: Model>(plan: &Plan) -> Vec<Point> {
+    let grid = plan.grid();
     let progress = progress_bar(grid.len(), "analysing");
     let points: Vec<Point> = grid
         .par_iter()
         .map(|point| {
-            let outcome = analyse::<M>(&with(point)).map_err(|error| error.to_string());
+            let outcome = analyse::<M>(&plan.values_at(point)).map_err(|error| error.to_string());
             progress.inc(1);
             Point {
                 values: point.clone(),
@@ -505,13 +570,18 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         })
         .collect();
     progress.finish_and_clear();
+    points
+}
 
-    let boundary = match sweeps.as_slice() {
-        [first, second] => boundary::<M>(first, second, &points, &with),
-        [sweep] => boundary_along::<M>(sweep, &points, &with),
-        _ => Vec::new(),
-    };
-    let out = &arguments.out;
+/// Writes the study's tables and plots to `arguments.out` and returns their file names.
+fn write_study<M: Model>(
+    arguments: &StudyArgs,
+    plan: &Plan,
+    nominal: &Analysed,
+    points: &[Point],
+    boundary: &[BoundaryPoint],
+) -> Result<Vec<String>> {
+    let (out, sweeps) = (&arguments.out, plan.sweeps.as_slice());
     create_directory(out)?;
     let mut files = Vec::new();
     let mut write = |name: &str, contents: String| -> Result<()> {
@@ -520,59 +590,64 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         Ok(())
     };
     let coordinates = nominal.coordinates.as_slice();
-    write("modes.csv", output::modes_csv(&sweeps, &points))?;
-    write("mode_shapes.csv", output::mode_shapes_csv(&sweeps, &points))?;
-    let parameters: Vec<(&str, f64)> = names.iter().copied().zip(base.iter().copied()).collect();
+    write("modes.csv", output::modes_csv(sweeps, points))?;
+    write("mode_shapes.csv", output::mode_shapes_csv(sweeps, points))?;
     write(
         "modes.json",
-        output::modes_json(M::model_name(), &parameters, &sweeps, &points, coordinates)?,
+        output::modes_json(
+            M::model_name(),
+            &plan.parameters::<M>(),
+            sweeps,
+            points,
+            coordinates,
+        )?,
     )?;
     let has_unknowns = !nominal.unknowns.is_empty();
     if has_unknowns {
-        write("unknowns.csv", output::unknowns_csv(&sweeps, &points))?;
+        write("unknowns.csv", output::unknowns_csv(sweeps, points))?;
     }
     let has_response = nominal.small_parameter_response.is_some();
     if has_response {
         write(
             "small_parameter_response.csv",
-            output::small_parameter_response_csv(&sweeps, &points),
+            output::small_parameter_response_csv(sweeps, points),
         )?;
     }
     let mut plots = Vec::new();
-    if let [sweep] = sweeps.as_slice() {
-        write("boundary.csv", output::boundary_along_csv(sweep, &boundary))?;
+    if let [sweep] = sweeps {
+        write("boundary.csv", output::boundary_along_csv(sweep, boundary))?;
         plot::sweep_plots(
             out,
             M::model_name(),
             sweep,
-            &points,
+            points,
             has_unknowns,
             &mut plots,
         )?;
         if has_response {
-            plot::small_parameter_response(out, M::model_name(), sweep, &points, &mut plots)?;
+            plot::small_parameter_response(out, M::model_name(), sweep, points, &mut plots)?;
         }
     }
-    if let [first, second] = sweeps.as_slice() {
+    if let [first, second] = sweeps {
         write(
             "stability.csv",
-            output::stability_csv(first, second, &points),
+            output::stability_csv(first, second, points),
         )?;
         write(
             "boundary.csv",
-            output::boundary_csv(first, second, &boundary),
+            output::boundary_csv(first, second, boundary),
         )?;
         plot::stability_chart(
             out,
             M::model_name(),
             first,
             second,
-            &points,
-            &boundary,
+            points,
+            boundary,
             &mut plots,
         )?;
     }
-    let constant = M::from_parameter_values(&base)?.linear_system();
+    let constant = M::from_parameter_values(&plan.base)?.linear_system();
     if let (false, Ok(system)) = (M::input_names().is_empty(), constant) {
         let frequencies = match &arguments.frequencies {
             Some(text) => parse_range(text, true).context("`--frequencies`")?,
@@ -586,24 +661,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         plot::bode(out, M::model_name(), &response, &mut plots)?;
     }
     files.extend(plots);
-    let failed = points.iter().filter(|point| point.outcome.is_err()).count();
-    let summary = output::summary(
-        M::model_name(),
-        &parameters,
-        &nominal,
-        coordinates,
-        points.len(),
-        failed,
-        out,
-        &files,
-    );
-    Ok(Study {
-        sweeps,
-        points,
-        boundary,
-        files,
-        summary,
-    })
+    Ok(files)
 }
 
 /// The stability boundary of a two-parameter chart: along every row and every column of the

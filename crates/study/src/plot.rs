@@ -586,4 +586,3 @@ where
         .map_err(plotting)?;
     Ok(())
 }
-

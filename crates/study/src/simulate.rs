@@ -3,7 +3,7 @@
 //! and plots, with a table of the motion's range on stdout.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::progress::{Progress, TimeProgress};
 use anyhow::{bail, Context, Result};
@@ -129,19 +129,63 @@ const OWN_PANELS: usize = 12;
 /// # Errors
 ///
 /// Unknown or missing parameters, unknown state or input names, a malformed time span or
-/// tolerance, a model without a simulation, the integration's failure (a singular mass matrix,
-/// a blow-up) and failures to write.
+/// tolerance, the integration's failure (a singular mass matrix, a blow-up) and failures to
+/// write.
 pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> {
     let values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
     let parameters = every_parameter::<M>(values)?;
     let model = M::from_parameter_values(&parameters)?;
     let state_names = M::state_names();
+    let request = simulation_request(&model, arguments, &state_names)?;
+    let mut bar = TimeProgress::new(
+        Progress::Bar("simulating".to_owned()),
+        request.start,
+        request.end,
+    );
+    let simulation = model.simulate(&request, &mut |t| bar.observe(t));
+    bar.finish();
+    let simulation = simulation.with_context(|| {
+        format!(
+            "simulating `{}` from t = {} to {}",
+            M::model_name(),
+            request.start,
+            request.end
+        )
+    })?;
+    let files = write_simulation::<M>(
+        &arguments.out,
+        &parameters,
+        &request,
+        &state_names,
+        &simulation,
+    )?;
+    let summary = summary(
+        M::model_name(),
+        &state_names,
+        &simulation,
+        &arguments.out,
+        &files,
+    );
+    Ok(SimulationReport {
+        state_names,
+        simulation,
+        files,
+        summary,
+    })
+}
+
+/// The request `arguments` describe, checked: the initial state and inputs by name (what is not
+/// given at the declared operating point, or at 0 without one), a finite, increasing span, a
+/// positive step that records at most [`MAX_RECORDED_TIMES`] times, and a tolerance in (0, 1).
+fn simulation_request<M: Model>(
+    model: &M,
+    arguments: &SimulateArgs,
+    state_names: &[String],
+) -> Result<SimulationRequest> {
     let input_names: Vec<String> = M::input_names()
         .iter()
         .map(|name| name.to_string())
         .collect();
-    // What is not given starts at the declared operating point, or at 0 without one.
-    // A model's own starting point is its operating point, if it declares one.
     let (state, input) = model
         .operating_state()
         .unwrap_or_else(|| (vec![0.0; state_names.len()], vec![0.0; input_names.len()]));
@@ -149,7 +193,7 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
         "--initial",
         &arguments.initial,
         "state entry",
-        &state_names,
+        state_names,
         state,
         rate_alias,
     )?;
@@ -199,7 +243,7 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
             arguments.tolerance
         )
     }
-    let request = SimulationRequest {
+    Ok(SimulationRequest {
         initial,
         inputs,
         start: arguments.from,
@@ -209,31 +253,24 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
             relative: arguments.tolerance,
             absolute: arguments.tolerance / 100.0,
         },
-    };
-    let mut bar = TimeProgress::new(
-        Progress::Bar("simulating".to_owned()),
-        request.start,
-        request.end,
-    );
-    let simulation = model.simulate(&request, &mut |t| bar.observe(t));
-    bar.finish();
-    let simulation = simulation.with_context(|| {
-        format!(
-            "simulating `{}` from t = {} to {}",
-            M::model_name(),
-            request.start,
-            request.end
-        )
-    })?;
+    })
+}
 
-    let out = &arguments.out;
+/// Writes the trajectory's CSV and JSON and its plots to `out`, and returns their file names.
+fn write_simulation<M: Model>(
+    out: &Path,
+    parameters: &[f64],
+    request: &SimulationRequest,
+    state_names: &[String],
+    simulation: &Simulation,
+) -> Result<Vec<String>> {
     create_directory(out)?;
     let mut files = Vec::new();
     let csv = out.join("trajectory.csv");
     std::fs::File::create(&csv)
         .and_then(|file| {
             let mut writer = std::io::BufWriter::new(file);
-            write_trajectory_csv(&mut writer, &state_names, &simulation)?;
+            write_trajectory_csv(&mut writer, state_names, simulation)?;
             std::io::Write::flush(&mut writer)
         })
         .with_context(|| format!("cannot write `{}`", csv.display()))?;
@@ -257,9 +294,9 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
         M::model_name(),
         &parameter_pairs,
         &input_pairs,
-        &request,
-        &state_names,
-        &simulation,
+        request,
+        state_names,
+        simulation,
     );
     write(
         "trajectory.json",
@@ -272,7 +309,7 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
         ("rates.svg", "rates", count..state_names.len()),
     ];
     for (file, what, entries) in plots {
-        let panels = state_panels(&simulation, &state_names[entries.clone()], entries.start);
+        let panels = state_panels(simulation, &state_names[entries.clone()], entries.start);
         let title = format!("{}: {what} against time", M::model_name());
         let columns = panels.len().min(2);
         write_panels(&out.join(file), &title, columns, (520, 260), &panels)?;
@@ -284,16 +321,10 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
         &title,
         1,
         (900, 320),
-        &[energy_panel(&simulation)],
+        &[energy_panel(simulation)],
     )?;
     files.extend(["energy.svg".to_owned(), "energy.png".to_owned()]);
-    let summary = summary(M::model_name(), &state_names, &simulation, out, &files);
-    Ok(SimulationReport {
-        state_names,
-        simulation,
-        files,
-        summary,
-    })
+    Ok(files)
 }
 
 /// `theta.dot` for `theta.dot()`: the command line's shorter spelling of a rate, which needs no
