@@ -441,7 +441,7 @@ fn angular_momentum(model: &RobeKaneExact, y: &SVector<f64, 18>) -> SVector<f64,
     sequence([y[15], y[16], y[17]]) * body
 }
 
-/// Integrates the exact model with the established ODE crate behind `lagrange-simulate` and
+/// Integrates the exact model with the runtime's integrator (`integrate::trajectory`) and
 /// returns the states at the output times.
 fn trajectory(
     model: &RobeKaneExact,

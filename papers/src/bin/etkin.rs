@@ -15,6 +15,7 @@ use lagrange_reports::etkin::{
     anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
     run_response_sweep, run_table, table_i, Convention, ModePlot, ResponsePlot, Satellite,
 };
+use lagrange_reports::numerics::analysis;
 use lagrange_study::write_file;
 
 /// The model the report runs on: the code `cargo xtask generate` derived from the energies of

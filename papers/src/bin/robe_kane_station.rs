@@ -12,7 +12,7 @@ use anyhow::Result;
 use lagrange_models::{RobeKanePaperGravity, RobeKanePotentialGravity};
 use lagrange_reports::robe_kane::station::{run_station, StationRun};
 use lagrange_reports::robe_kane::{Gravity, RobeKaneParameters};
-use lagrange_simulate::Progress;
+use lagrange_study::progress::Progress;
 
 /// The command line.
 #[derive(clap::Parser)]

@@ -2,8 +2,8 @@
 //! two 50 t modules whose mass centres are 100 m apart on a truss, spinning at 1 rpm about the
 //! axis of greatest moment of inertia, which is along the orbit normal.
 //!
-//! [`simulate_station`] integrates any model of the satellite (a [`SpeedState`]) with `lagrange-simulate` (the runtime's
-//! integrator, with a progress bar);
+//! [`simulate_station`] integrates any model of the satellite (a [`SpeedState`]) with the runtime's
+//! integrator (`lagrange_runtime::integrate::trajectory`), with a progress bar;
 //! [`station_csv`], [`plot_attitude`] and [`plot_deformation`] render the histories.
 //!
 //! The numbers (SI units):
