@@ -239,19 +239,10 @@ fn wait_bounded(
     timeout: Duration,
     started: Instant,
 ) -> Result<bool> {
-    loop {
-        if let Some(status) = child.try_wait()? {
-            if !status.success() {
-                bail!("a benchmark child failed ({status})");
-            }
-            return Ok(true);
-        }
-        if started.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Ok(false);
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    match cargo_lagrange::supervise::wait_bounded(child, timeout, started)? {
+        Some(status) if !status.success() => bail!("a benchmark child failed ({status})"),
+        Some(_) => Ok(true),
+        None => Ok(false),
     }
 }
 

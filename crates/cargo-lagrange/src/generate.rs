@@ -180,104 +180,51 @@ pub fn child(root: &Path, from: usize, results: &Path, built: Built) -> Result<(
 
 /// Runs child processes (`command(from, results)`) until every one of `names` is done: a child
 /// that takes longer than `timeout` over one model is killed, one that exits before finishing
-/// a model crashed, and either way that model fails and a new child starts after it.
+/// a model crashed, and either way that model fails and a new child starts after it
+/// ([`crate::supervise`]).
 pub fn supervise(
     command: impl Fn(usize, &Path) -> std::process::Command,
     names: &[String],
     timeout: Duration,
     report: &mut dyn FnMut(Event) -> Result<()>,
 ) -> Result<()> {
-    /// Kills the child however the supervisor leaves (an error while reporting, say).
-    struct Running(std::process::Child);
-    impl Drop for Running {
-        fn drop(&mut self) {
-            let _ = self.0.kill();
-            let _ = self.0.wait();
-        }
-    }
-    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let mut next = 0;
-    while next < names.len() {
-        let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let results = std::env::temp_dir().join(format!(
-            "lagrange-generate-{}-{unique}.jsonl",
-            std::process::id()
-        ));
-        std::fs::write(&results, "").with_context(|| format!("creating {}", results.display()))?;
-        let spawned = command(next, &results)
-            .stdin(std::process::Stdio::null())
-            .stdout(std::process::Stdio::null())
-            .spawn();
-        let mut child = Running(spawned.context("starting the derivation process")?);
-        // Read as it grows: only the new bytes each time.
-        let mut reader = std::fs::File::open(&results)
-            .with_context(|| format!("opening {}", results.display()))?;
-        let mut pending: Vec<u8> = Vec::new();
-        let mut started: Option<(usize, Instant)> = None;
-        let stopped = loop {
-            // Whether it exited is asked before its results are read, so that nothing it wrote
-            // before exiting is missed.
-            let exited = child.0.try_wait()?;
-            std::io::Read::read_to_end(&mut reader, &mut pending)
-                .with_context(|| format!("reading {}", results.display()))?;
-            // Only whole lines: the child may be writing the last one.
-            let whole = pending
-                .iter()
-                .rposition(|&byte| byte == b'\n')
-                .map_or(0, |end| end + 1);
-            let lines: Vec<u8> = pending.drain(..whole).collect();
-            for line in String::from_utf8_lossy(&lines).lines() {
-                let value: serde_json::Value = serde_json::from_str(line)
-                    .with_context(|| format!("reading the derivation's results: {line}"))?;
-                let field = |key: &str| {
-                    value
-                        .get(key)
-                        .and_then(serde_json::Value::as_u64)
-                        .map(|index| index as usize)
+    let limits = crate::supervise::Limits {
+        timeout,
+        deadline: None,
+    };
+    crate::supervise::supervise(command, names.len(), limits, &mut |line| {
+        let (index, value) = match &line {
+            crate::supervise::Report::Started(index, value)
+            | crate::supervise::Report::Done(index, value) => (*index, *value),
+            crate::supervise::Report::Stopped(index, stop) => {
+                let message = match stop {
+                    crate::supervise::Stop::Crashed { status, stderr } => format!(
+                        "the derivation crashed ({status}{}); this is a bug in lagrange or its computer-algebra system, please report it",
+                        if stderr.is_empty() { String::new() } else { format!(": {stderr}") }
+                    ),
+                    crate::supervise::Stop::TimedOut(_) => format!(
+                        "the derivation did not finish within {} s and was stopped (`--timeout SECONDS` allows longer)",
+                        timeout.as_secs_f64()
+                    ),
                 };
-                let name = value["name"].as_str().unwrap_or_default();
-                let (index, is_start) = match (field("started"), field("done")) {
-                    (Some(index), _) => (index, true),
-                    (None, Some(index)) => (index, false),
-                    (None, None) => bail!("unexpected line in the derivation's results: {line}"),
-                };
-                if names.get(index).map(String::as_str) != Some(name) {
-                    bail!("the model sources changed while they were derived (model {index} is now `{name}`); run the command again");
-                }
-                if is_start {
-                    started = Some((index, Instant::now()));
-                    report(Event::Started(index))?;
-                } else {
-                    let derived = match value.get("derived") {
-                        Some(derived) => Ok(serde_json::from_value(derived.clone())?),
-                        None => Err(value["error"].as_str().unwrap_or_default().to_string()),
-                    };
-                    started = None;
-                    next = index + 1;
-                    report(Event::Done(index, derived))?;
-                }
+                return report(Event::Done(*index, Err(message)));
             }
-            if next >= names.len() {
-                break None;
-            }
-            if let Some(status) = exited {
-                let index = started.map_or(next, |(index, _)| index);
-                break Some((index, format!("the derivation crashed ({status}); this is a bug in lagrange or its computer-algebra system, please report it")));
-            }
-            if let Some((index, since)) = started {
-                if since.elapsed() > timeout {
-                    break Some((index, format!("the derivation did not finish within {} s and was stopped (`--timeout SECONDS` allows longer)", timeout.as_secs_f64())));
-                }
-            }
-            std::thread::sleep(Duration::from_millis(20));
         };
-        drop(child);
-        let _ = std::fs::remove_file(&results);
-        if let Some((index, message)) = stopped {
-            report(Event::Done(index, Err(message)))?;
-            next = index + 1;
+        let name = value["name"].as_str().unwrap_or_default();
+        if names.get(index).map(String::as_str) != Some(name) {
+            bail!("the model sources changed while they were derived (model {index} is now `{name}`); run the command again");
         }
-    }
+        match line {
+            crate::supervise::Report::Started(..) => report(Event::Started(index)),
+            _ => {
+                let derived = match value.get("derived") {
+                    Some(derived) => Ok(serde_json::from_value(derived.clone())?),
+                    None => Err(value["error"].as_str().unwrap_or_default().to_string()),
+                };
+                report(Event::Done(index, derived))
+            }
+        }
+    })?;
     Ok(())
 }
 

@@ -11,6 +11,7 @@
 pub mod generate;
 pub mod show;
 pub mod study;
+pub mod supervise;
 
 use std::path::{Path, PathBuf};
 

@@ -3,10 +3,10 @@
 //! It reads a batch of cases (JSON), and for each, in process, parses it
 //! (`models_in_source`, `parse_model`) and generates it (`lagrange_codegen::generate`) under
 //! `catch_unwind`, on one worker thread with a 256 MiB stack (Symbolica's thread permit is per
-//! thread, so one thread does every case). Before a case it appends a `start` line to RESULTS,
-//! after it a `done` line with the outcome, each flushed: when a stack overflow or an abort
-//! kills the process, the parent finds the case that did it as the last `start` without a
-//! `done`. Emitted files go to the batch's output directory.
+//! thread, so one thread does every case). Before a case it appends a `started` line to RESULTS,
+//! after it a `done` line with the outcome, each flushed (the protocol of
+//! `cargo_lagrange::supervise`): when a stack overflow or an abort kills the process, the
+//! parent finds the case that did it as the last `started` without a `done`. Emitted files go to the batch's output directory.
 
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
@@ -28,13 +28,15 @@ pub fn run(batch_path: &Path, results: &Path) -> Result<()> {
             .with_context(|| format!("reading {}", batch_path.display()))?,
     )?;
     let out_dir = PathBuf::from(batch["out_dir"].as_str().context("batch without out_dir")?);
-    let cases: Vec<(usize, String)> = batch["cases"]
+    // Each case's place in the batch (what the protocol's lines name) and its number in the run.
+    let cases: Vec<(usize, usize, String)> = batch["cases"]
         .as_array()
         .context("batch without cases")?
         .iter()
         .map(|case| {
             (
                 case["index"].as_u64().unwrap_or(0) as usize,
+                case["case"].as_u64().unwrap_or(0) as usize,
                 case["source"].as_str().unwrap_or_default().to_string(),
             )
         })
@@ -60,15 +62,11 @@ pub fn run(batch_path: &Path, results: &Path) -> Result<()> {
         .name("fuzz-worker".into())
         .stack_size(STACK_BYTES)
         .spawn(move || -> Result<()> {
-            for (index, source) in cases {
-                writeln!(file, "{}", json!({"index": index, "event": "start"}))?;
+            for (index, case, source) in cases {
+                writeln!(file, "{}", json!({"started": index}))?;
                 file.flush()?;
-                let outcome = run_case(index, &source, &out_dir);
-                writeln!(
-                    file,
-                    "{}",
-                    json!({"index": index, "event": "done", "outcome": outcome})
-                )?;
+                let outcome = run_case(case, &source, &out_dir);
+                writeln!(file, "{}", json!({"done": index, "outcome": outcome}))?;
                 file.flush()?;
             }
             Ok(())

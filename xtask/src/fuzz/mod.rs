@@ -26,7 +26,7 @@ mod scratch;
 
 pub use child::run as child;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use generator::{Case, Expect, WorkspaceModel};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rand::rngs::StdRng;
@@ -36,7 +36,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// Samples of `rhs` per compared model.
@@ -345,8 +345,8 @@ enum Outcome {
     TimedOut(f64),
 }
 
-/// Runs the child over the batch, restarting it after a crash or a hang; the outcomes in case
-/// order (fewer than the cases when the deadline passed).
+/// Runs the child over the batch through the workspace's one supervisor, which restarts it after
+/// a crash or a hang; the outcomes in case order (fewer than the cases when the deadline passed).
 fn derive_batch(
     executable: &Path,
     cases: &[Case],
@@ -355,105 +355,46 @@ fn derive_batch(
     deadline: Option<Instant>,
     progress: &ProgressBar,
 ) -> Result<Vec<(usize, Outcome)>> {
-    let mut outcomes: Vec<(usize, Outcome)> = Vec::new();
-    let mut next = 0;
-    let mut restarts = 0;
-    while next < cases.len() {
-        let remaining = &cases[next..];
-        let batch_file = dir.join(format!("cases{restarts}.json"));
-        let results_file = dir.join(format!("results{restarts}.jsonl"));
-        let stderr_file = dir.join(format!("stderr{restarts}.txt"));
+    use cargo_lagrange::supervise::{supervise, Limits, Report, Stop};
+    let restarts = std::cell::Cell::new(0usize);
+    // Each child gets the cases from `first` on, numbered by their place in the batch.
+    let command = |first: usize, results: &Path| {
+        let batch_file = dir.join(format!("cases{}.json", restarts.get()));
+        restarts.set(restarts.get() + 1);
         let batch = json!({
             "out_dir": dir.display().to_string(),
-            "cases": remaining.iter().map(|case| json!({"index": case.index, "source": case.source})).collect::<Vec<_>>(),
+            "cases": cases.iter().enumerate().skip(first).map(|(position, case)| json!({"index": position, "case": case.index, "source": case.source})).collect::<Vec<_>>(),
         });
-        std::fs::write(&batch_file, serde_json::to_string(&batch)?)?;
-        let _ = std::fs::remove_file(&results_file);
-        let mut child = Command::new(executable)
+        // A batch file that cannot be written makes the child fail, which is reported.
+        let _ = serde_json::to_string(&batch).map(|text| std::fs::write(&batch_file, text));
+        let mut command = Command::new(executable);
+        command
             .arg("fuzz-child")
             .arg(&batch_file)
-            .arg(&results_file)
-            .env("SYMBOLICA_HIDE_BANNER", "1")
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(&stderr_file)?)
-            .spawn()
-            .context("starting the fuzz child")?;
-        let mut read = 0usize;
-        let mut current: Option<(usize, Instant)> = None;
-        let mut done_here = 0usize;
-        let mut end: Option<Outcome> = None;
-        loop {
-            let exited = child.try_wait()?;
-            let text = std::fs::read_to_string(&results_file).unwrap_or_default();
-            while let Some(newline) = text[read..].find('\n') {
-                let line = &text[read..read + newline];
-                read += newline + 1;
-                let Ok(value) = serde_json::from_str::<Value>(line) else {
-                    continue;
-                };
-                let index = value["index"].as_u64().unwrap_or(0) as usize;
-                match value["event"].as_str() {
-                    Some("start") => current = Some((index, Instant::now())),
-                    Some("done") => {
-                        current = None;
-                        done_here += 1;
-                        progress.inc(1);
-                        outcomes.push((index, Outcome::Done(value["outcome"].clone())));
-                    }
-                    _ => {}
-                }
+            .arg(results)
+            .env("SYMBOLICA_HIDE_BANNER", "1");
+        command
+    };
+    let mut outcomes: Vec<(usize, Outcome)> = Vec::new();
+    let limits = Limits {
+        timeout: case_timeout,
+        deadline,
+    };
+    supervise(command, cases.len(), limits, &mut |report| {
+        let (position, outcome) = match report {
+            Report::Started(..) => return Ok(()),
+            Report::Done(position, value) => (position, Outcome::Done(value["outcome"].clone())),
+            Report::Stopped(position, Stop::Crashed { status, stderr }) => {
+                (position, Outcome::Crashed(format!("{status}: {stderr}")))
             }
-            if let Some(status) = exited {
-                if !status.success() {
-                    if let Some((index, _)) = current {
-                        let stderr = std::fs::read_to_string(&stderr_file).unwrap_or_default();
-                        let tail: Vec<&str> = stderr
-                            .lines()
-                            .rev()
-                            .take(6)
-                            .collect::<Vec<_>>()
-                            .into_iter()
-                            .rev()
-                            .collect();
-                        end = Some(Outcome::Crashed(format!("{status}: {}", tail.join(" | "))));
-                        outcomes
-                            .push((index, end.take().unwrap_or(Outcome::Crashed(String::new()))));
-                        progress.inc(1);
-                        done_here += 1;
-                    } else if done_here < remaining.len() {
-                        let stderr = std::fs::read_to_string(&stderr_file).unwrap_or_default();
-                        bail!(
-                            "the fuzz child failed outside a case ({status}): {}",
-                            scratch::shorten(&stderr, 2000)
-                        );
-                    }
-                }
-                break;
+            Report::Stopped(position, Stop::TimedOut(spent)) => {
+                (position, Outcome::TimedOut(spent.as_secs_f64()))
             }
-            if let Some((index, since)) = current {
-                if since.elapsed() > case_timeout {
-                    let _ = child.kill();
-                    let _ = child.wait();
-                    outcomes.push((index, Outcome::TimedOut(since.elapsed().as_secs_f64())));
-                    progress.inc(1);
-                    done_here += 1;
-                    break;
-                }
-            }
-            if deadline.is_some_and(|deadline| Instant::now() > deadline) {
-                let _ = child.kill();
-                let _ = child.wait();
-                return Ok(outcomes);
-            }
-            std::thread::sleep(Duration::from_millis(25));
-        }
-        let _ = end;
-        next += done_here;
-        restarts += 1;
-        if done_here == 0 {
-            bail!("the fuzz child made no progress");
-        }
-    }
+        };
+        progress.inc(1);
+        outcomes.push((cases[position].index, outcome));
+        Ok(())
+    })?;
     Ok(outcomes)
 }
 

@@ -472,18 +472,7 @@ fn run_binary(
         let _ = std::io::Read::read_to_string(&mut stdout, &mut text);
         text
     });
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait()? {
-            break Some(status);
-        }
-        if started.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = cargo_lagrange::supervise::wait_bounded(&mut child, timeout, Instant::now())?;
     let text = reader.join().unwrap_or_default();
     let died = match status {
         None => Some(format!(
