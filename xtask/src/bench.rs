@@ -718,47 +718,32 @@ fn ratios_text(ratios: &[(usize, f64)]) -> String {
         .join(", ")
 }
 
-fn json_string(text: &str) -> String {
-    let mut out = String::from("\"");
-    for character in text.chars() {
-        match character {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
+/// The rows as JSON: the machine, and per row its size, tool, figures (null where not
+/// measured or not finite), whether it was stopped, and its note.
 fn json(rows: &[Row], machine: &str) -> String {
-    let mut items = Vec::new();
-    for row in rows {
-        let mut fields = vec![
-            format!("\"n\": {}", row.n),
-            format!("\"tool\": {}", json_string(&row.tool)),
-        ];
-        for (key, _) in COLUMNS {
-            let value = row
-                .figures
-                .get(key)
-                .filter(|value| value.is_finite())
-                .map_or_else(|| "null".to_string(), |value| format!("{value}"));
-            fields.push(format!("{}: {value}", json_string(key)));
-        }
-        fields.push(format!("\"stopped\": {}", row.stopped));
-        fields.push(format!("\"note\": {}", json_string(&row.note)));
-        items.push(format!("{{{}}}", fields.join(", ")));
-    }
-    format!(
-        "{{\"machine\": {}, \"rows\": [{}]}}",
-        json_string(machine),
-        items.join(", ")
-    )
+    let rows: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|row| {
+            let mut fields = serde_json::Map::new();
+            fields.insert("n".into(), row.n.into());
+            fields.insert("tool".into(), row.tool.clone().into());
+            for (key, _) in COLUMNS {
+                let value = row
+                    .figures
+                    .get(key)
+                    .copied()
+                    .filter(|value| value.is_finite());
+                fields.insert(
+                    key.into(),
+                    value.map_or(serde_json::Value::Null, Into::into),
+                );
+            }
+            fields.insert("stopped".into(), row.stopped.into());
+            fields.insert("note".into(), row.note.clone().into());
+            serde_json::Value::Object(fields)
+        })
+        .collect();
+    serde_json::json!({ "machine": machine, "rows": rows }).to_string()
 }
 
 /// `--paper-models`: `generate` time per workspace model (in a child process), then the sweep
