@@ -37,6 +37,8 @@ pub enum Stroke {
     Dashed,
     /// A cross at each point, no line.
     Crosses,
+    /// A dot at each point, no line (values that may jump between neighbours).
+    Dots,
 }
 
 /// A curve of a [`Panel`]: `(x, y, key)` points, broken where `y` is `None` or the key changes;
@@ -101,6 +103,8 @@ pub struct Panel {
     /// The y range, the curves clipped at its top; by default that of the finite points with a
     /// margin of 5 %.
     pub y_range: Option<(f64, f64)>,
+    /// A logarithmic x axis (over the positive x values).
+    pub log_x: bool,
     /// A logarithmic y axis.
     pub log_y: bool,
     /// The curves.
@@ -121,6 +125,7 @@ impl Panel {
             y_label: y_label.into(),
             x_range: None,
             y_range: None,
+            log_x: false,
             log_y: false,
             curves,
         }
@@ -134,7 +139,9 @@ impl Panel {
             (f64::INFINITY, f64::NEG_INFINITY),
         );
         for &(px, py, _) in self.curves.iter().flat_map(|curve| &curve.points) {
-            x = (x.0.min(px), x.1.max(px));
+            if !self.log_x || px > 0.0 {
+                x = (x.0.min(px), x.1.max(px));
+            }
             if let Some(py) = py.filter(|py| py.is_finite()) {
                 y = (y.0.min(py), y.1.max(py));
             }
@@ -148,12 +155,18 @@ impl Panel {
                 (0.0, 1.0)
             }
         };
+        // A logarithmic axis over no positive span shows two decades either side of 1.
+        let x_range = if self.log_x && !(x.0.is_finite() && x.1 > x.0) {
+            (1e-2, 1e2)
+        } else {
+            widen(x)
+        };
         // Each side scaled before subtracting, so that a record near ±f64::MAX has a finite
         // margin.
         let (y_low, y_high) = drawable(widen(y));
         let margin = 0.05 * y_high - 0.05 * y_low;
         (
-            drawable(widen(x)),
+            drawable(x_range),
             drawable((y_low - margin, y_high + margin)),
         )
     }
@@ -227,10 +240,18 @@ where
                 draw_curves(&mut chart, panel, y_high)?;
             }};
         }
-        if panel.log_y {
-            draw!(builder.build_cartesian_2d(x_low..x_high, (y_low..y_high).log_scale()));
-        } else {
-            draw!(builder.build_cartesian_2d(x_low..x_high, y_low..y_high));
+        match (panel.log_x, panel.log_y) {
+            (false, false) => draw!(builder.build_cartesian_2d(x_low..x_high, y_low..y_high)),
+            (false, true) => {
+                draw!(builder.build_cartesian_2d(x_low..x_high, (y_low..y_high).log_scale()))
+            }
+            (true, false) => {
+                draw!(builder.build_cartesian_2d((x_low..x_high).log_scale(), y_low..y_high))
+            }
+            (true, true) => {
+                draw!(builder
+                    .build_cartesian_2d((x_low..x_high).log_scale(), (y_low..y_high).log_scale()))
+            }
         }
     }
     root.present().map_err(plot_error)?;
@@ -250,10 +271,10 @@ where
     for curve in &panel.curves {
         let style = curve.colour.stroke_width(2);
         let segments = match curve.stroke {
-            Stroke::Crosses => vec![curve
+            Stroke::Crosses | Stroke::Dots => vec![curve
                 .points
                 .iter()
-                .filter_map(|&(x, y, _)| Some((x, y?)))
+                .filter_map(|&(x, y, _)| Some((x, y?)).filter(|(_, y)| y.is_finite()))
                 .collect()],
             Stroke::Line | Stroke::Dashed => clipped_segments(&curve.points, top),
         };
@@ -262,6 +283,11 @@ where
                 Stroke::Crosses => {
                     chart.draw_series(segment.into_iter().map(|point| Cross::new(point, 4, style)))
                 }
+                Stroke::Dots => chart.draw_series(
+                    segment
+                        .into_iter()
+                        .map(|point| Circle::new(point, 2, style.filled())),
+                ),
                 Stroke::Dashed => chart.draw_series(DashedLineSeries::new(segment, 8, 5, style)),
                 Stroke::Line => chart.draw_series(LineSeries::new(segment, style)),
             }
@@ -273,7 +299,13 @@ where
             }
         }
     }
-    if panel.curves.iter().any(|curve| !curve.name.is_empty()) {
+    // A legend of more than a dozen entries would hide the chart.
+    let named = panel
+        .curves
+        .iter()
+        .filter(|curve| !curve.name.is_empty())
+        .count();
+    if (1..=12).contains(&named) {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)

@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::draw::{drawable, register_font};
+use crate::figure::{colour, write_panels, Curve, Panel, Stroke};
 use crate::output::{unwrapped_phases, FrequencyResponse};
 use crate::{BoundaryPoint, Point, Sweep};
 
@@ -15,193 +16,44 @@ const SIZE: (u32, u32) = (900, 600);
 /// A named curve; a `None` y breaks the line.
 type Series = (String, Vec<(f64, Option<f64>)>);
 
-/// One line chart: named series of (x, y) points; a `None` y breaks the line.
-struct LineChart {
-    title: String,
-    x_label: String,
-    y_label: String,
-    log_x: bool,
-    series: Vec<Series>,
-    /// Draw points instead of lines (for values that may jump between neighbours).
-    markers: bool,
+/// One chart of named series, as a [`Panel`] of [`Curve`]s in the palette's colours: dots
+/// where values may jump between neighbours (`markers`), lines otherwise.
+fn chart(x_label: &str, y_label: &str, series: Vec<Series>, markers: bool, log_x: bool) -> Panel {
+    let stroke = if markers { Stroke::Dots } else { Stroke::Line };
+    let curves = series
+        .into_iter()
+        .enumerate()
+        .map(|(index, (name, points))| Curve::new(name, points, colour(index)).stroked(stroke))
+        .collect();
+    Panel {
+        log_x,
+        ..Panel::new("", x_label, y_label, curves)
+    }
 }
 
-fn plotting<E: std::fmt::Debug>(error: E) -> anyhow::Error {
-    anyhow!("drawing a plot: {error:?}")
-}
-
-/// Writes `charts` (stacked vertically) as `stem.png` and `stem.svg`.
+/// Writes `panels`, stacked, as `stem.svg` and `stem.png` in `out` under `title`, and adds the
+/// file names to `files`.
 fn save_charts(
     out: &Path,
     stem: &str,
-    charts: &[LineChart],
+    title: &str,
+    panels: &[Panel],
     files: &mut Vec<String>,
 ) -> Result<()> {
-    register_font();
     // Stacked charts share the width and take three quarters of the height each.
-    let size = if charts.len() > 1 {
-        (SIZE.0, SIZE.1 * 3 / 4 * charts.len() as u32)
+    let size = if panels.len() > 1 {
+        (SIZE.0, SIZE.1 * 3 / 4)
     } else {
         SIZE
     };
-    let png = out.join(format!("{stem}.png"));
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw_charts(&root, charts)?;
-        root.present().map_err(plotting)?;
-    }
-    let svg = out.join(format!("{stem}.svg"));
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        draw_charts(&root, charts)?;
-        root.present().map_err(plotting)?;
-    }
+    write_panels(&out.join(format!("{stem}.svg")), title, 1, size, panels)?;
     files.push(format!("{stem}.png"));
     files.push(format!("{stem}.svg"));
     Ok(())
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
-    for value in values.filter(|value| value.is_finite()) {
-        low = low.min(value);
-        high = high.max(value);
-    }
-    if !low.is_finite() {
-        return (0.0, 1.0);
-    }
-    // Each side scaled before subtracting, so that ends near ±f64::MAX give a finite width.
-    if 0.5 * high - 0.5 * low <= 0.5e-12 * low.abs().max(high.abs()).max(1e-300) {
-        let pad = if low == 0.0 { 1.0 } else { 0.05 * low.abs() };
-        return drawable((low - pad, high + pad));
-    }
-    let pad = 0.04 * high - 0.04 * low;
-    drawable((low - pad, high + pad))
-}
-
-fn draw_charts<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    charts: &[LineChart],
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(plotting)?;
-    let areas = root.split_evenly((charts.len().max(1), 1));
-    for (area, chart) in areas.iter().zip(charts) {
-        draw_chart(area, chart)?;
-    }
-    Ok(())
-}
-
-fn segments(points: &[(f64, Option<f64>)]) -> Vec<Vec<(f64, f64)>> {
-    let mut segments = vec![Vec::new()];
-    for &(x, y) in points {
-        match y.filter(|y| y.is_finite()) {
-            Some(y) => segments
-                .last_mut()
-                .map(|segment| segment.push((x, y)))
-                .unwrap_or_default(),
-            None => segments.push(Vec::new()),
-        }
-    }
-    segments.retain(|segment| !segment.is_empty());
-    segments
-}
-
-fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &LineChart) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let xs = chart
-        .series
-        .iter()
-        .flat_map(|(_, points)| points.iter().map(|point| point.0));
-    let ys = chart
-        .series
-        .iter()
-        .flat_map(|(_, points)| points.iter().filter_map(|point| point.1));
-    let (x_low, x_high) = if chart.log_x {
-        let (low, high) = xs
-            .filter(|x| *x > 0.0)
-            .fold((f64::INFINITY, 0.0f64), |(low, high), x| {
-                (low.min(x), high.max(x))
-            });
-        if low.is_finite() && high > low {
-            (low, high)
-        } else {
-            (1e-2, 1e2)
-        }
-    } else {
-        range(xs)
-    };
-    let (y_low, y_high) = range(ys);
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .caption(&chart.title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(70);
-    macro_rules! finish {
-        ($context:expr) => {{
-            let mut context = $context;
-            context
-                .configure_mesh()
-                .x_desc(chart.x_label.as_str())
-                .y_desc(chart.y_label.as_str())
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(plotting)?;
-            for (index, (name, points)) in chart.series.iter().enumerate() {
-                let color = Palette99::pick(index).to_rgba();
-                let style = ShapeStyle::from(&color).stroke_width(2);
-                let mut first = true;
-                for segment in segments(points) {
-                    let drawn = if chart.markers {
-                        context
-                            .draw_series(
-                                segment
-                                    .iter()
-                                    .map(|&point| Circle::new(point, 2, style.filled())),
-                            )
-                            .map_err(plotting)?
-                    } else {
-                        context
-                            .draw_series(LineSeries::new(segment, style))
-                            .map_err(plotting)?
-                    };
-                    if first {
-                        drawn.label(name.as_str()).legend(move |(x, y)| {
-                            PathElement::new(
-                                vec![(x, y), (x + 18, y)],
-                                ShapeStyle::from(&color).stroke_width(2),
-                            )
-                        });
-                        first = false;
-                    }
-                }
-            }
-            if chart.series.len() > 1 && chart.series.len() <= 12 {
-                context
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 13))
-                    .draw()
-                    .map_err(plotting)?;
-            }
-        }};
-    }
-    if chart.log_x {
-        finish!(builder
-            .build_cartesian_2d((x_low..x_high).log_scale(), y_low..y_high)
-            .map_err(plotting)?);
-    } else {
-        finish!(builder
-            .build_cartesian_2d(x_low..x_high, y_low..y_high)
-            .map_err(plotting)?);
-    }
-    Ok(())
+fn plotting<E: std::fmt::Debug>(error: E) -> anyhow::Error {
+    anyhow!("drawing a plot: {error:?}")
 }
 
 /// A line chart of named curves as `stem.png` and `stem.svg` in `out`, for reports built on the
@@ -228,15 +80,8 @@ pub fn line_chart(
             )
         })
         .collect();
-    let chart = LineChart {
-        title: title.to_string(),
-        x_label: x_label.to_string(),
-        y_label: y_label.to_string(),
-        log_x: false,
-        series,
-        markers: false,
-    };
-    save_charts(out, stem, &[chart], files)
+    let chart = chart(x_label, y_label, series, false, false);
+    save_charts(out, stem, title, &[chart], files)
 }
 
 /// The plots of a one-parameter sweep: natural frequency and damping ratio of each mode, the
@@ -276,19 +121,12 @@ pub fn sweep_plots(
             })
             .collect()
     };
-    let chart = |title: &str, y_label: &str, series| LineChart {
-        title: format!("{model}: {title}"),
-        x_label: sweep.name.clone(),
-        y_label: y_label.to_string(),
-        log_x: false,
-        series,
-        markers: true,
-    };
+    let per_mode_chart = |y_label: &str, series| chart(&sweep.name, y_label, series, true, false);
     save_charts(
         out,
         "frequency",
-        &[chart(
-            "natural frequencies",
+        &format!("{model}: natural frequencies"),
+        &[per_mode_chart(
             "ω_n, rad per unit time",
             per_mode(&|mode| mode.natural_frequency),
         )],
@@ -297,11 +135,8 @@ pub fn sweep_plots(
     save_charts(
         out,
         "damping",
-        &[chart(
-            "damping ratios",
-            "ζ",
-            per_mode(&|mode| mode.damping_ratio),
-        )],
+        &format!("{model}: damping ratios"),
+        &[per_mode_chart("ζ", per_mode(&|mode| mode.damping_ratio))],
         files,
     )?;
 
@@ -325,20 +160,14 @@ pub fn sweep_plots(
             )
         })
         .collect();
-    let locus = LineChart {
-        title: format!(
-            "{model}: root locus over {} = {} … {}",
-            sweep.name,
-            sweep.values[0],
-            sweep.values[sweep.values.len() - 1]
-        ),
-        x_label: "Re λ".to_string(),
-        y_label: "Im λ".to_string(),
-        log_x: false,
-        series,
-        markers: true,
-    };
-    save_charts(out, "root_locus", &[locus], files)?;
+    let title = format!(
+        "{model}: root locus over {} = {} … {}",
+        sweep.name,
+        sweep.values[0],
+        sweep.values[sweep.values.len() - 1]
+    );
+    let locus = chart("Re λ", "Im λ", series, true, false);
+    save_charts(out, "root_locus", &title, &[locus], files)?;
 
     if has_unknowns {
         let names: Vec<&str> = crate::unknown_names(points);
@@ -363,15 +192,9 @@ pub fn sweep_plots(
                 (name.to_string(), values)
             })
             .collect();
-        let chart = LineChart {
-            title: format!("{model}: the operating point's unknowns"),
-            x_label: sweep.name.clone(),
-            y_label: names.join(", "),
-            log_x: false,
-            series,
-            markers: false,
-        };
-        save_charts(out, "unknowns", &[chart], files)?;
+        let unknowns = chart(&sweep.name, &names.join(", "), series, false, false);
+        let title = format!("{model}: the operating point's unknowns");
+        save_charts(out, "unknowns", &title, &[unknowns], files)?;
     }
     Ok(())
 }
@@ -419,15 +242,15 @@ pub fn small_parameter_response(
             (format!("|{coordinate}|"), values)
         })
         .collect();
-    let chart = LineChart {
-        title: format!("{model}: steady response per unit small parameter"),
-        x_label: sweep.name.clone(),
-        y_label: "amplitude per unit small parameter".to_string(),
-        log_x: false,
+    let response = chart(
+        &sweep.name,
+        "amplitude per unit small parameter",
         series,
-        markers: false,
-    };
-    save_charts(out, "small_parameter_response", &[chart], files)
+        false,
+        false,
+    );
+    let title = format!("{model}: steady response per unit small parameter");
+    save_charts(out, "small_parameter_response", &title, &[response], files)
 }
 
 /// The Bode plot: magnitude in dB and phase in degrees of every input–output pair.
@@ -475,25 +298,18 @@ pub fn bode(
             )
         })
         .collect();
+    let frequency = "ω, rad per unit time";
     let charts = [
-        LineChart {
-            title: format!("{model}: frequency response"),
-            x_label: "ω, rad per unit time".into(),
-            y_label: "magnitude, dB".into(),
-            log_x: true,
-            series: magnitude,
-            markers: false,
-        },
-        LineChart {
-            title: String::new(),
-            x_label: "ω, rad per unit time".into(),
-            y_label: "phase, degrees".into(),
-            log_x: true,
-            series: phase,
-            markers: false,
-        },
+        chart(frequency, "magnitude, dB", magnitude, false, true),
+        chart(frequency, "phase, degrees", phase, false, true),
     ];
-    save_charts(out, "frequency_response", &charts, files)
+    save_charts(
+        out,
+        "frequency_response",
+        &format!("{model}: frequency response"),
+        &charts,
+        files,
+    )
 }
 
 /// The two-parameter stability chart: the grid's verdicts and the bisected boundary.
@@ -522,6 +338,26 @@ pub fn stability_chart(
     files.push("stability.png".into());
     files.push("stability.svg".into());
     Ok(())
+}
+
+/// The range of a stability chart's axis: its values with a margin of 4 % (5 % of the value, or
+/// 1, when they do not span anything), within what plotters can draw.
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for value in values.filter(|value| value.is_finite()) {
+        low = low.min(value);
+        high = high.max(value);
+    }
+    if !low.is_finite() {
+        return (0.0, 1.0);
+    }
+    // Each side scaled before subtracting, so that ends near ±f64::MAX give a finite width.
+    if 0.5 * high - 0.5 * low <= 0.5e-12 * low.abs().max(high.abs()).max(1e-300) {
+        let pad = if low == 0.0 { 1.0 } else { 0.05 * low.abs() };
+        return drawable((low - pad, high + pad));
+    }
+    let pad = 0.04 * high - 0.04 * low;
+    drawable((low - pad, high + pad))
 }
 
 fn draw_stability<DB: DrawingBackend>(
