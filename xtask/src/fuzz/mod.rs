@@ -521,151 +521,12 @@ impl Fuzz {
                 self.slowest.push((ms, case.index, case.kind.clone()));
             }
             match kind {
-                "panic" => {
-                    self.counts.panics += 1;
-                    let message = outcome["message"].as_str().unwrap_or_default().to_string();
-                    let phase = outcome["phase"].as_str().unwrap_or_default();
-                    // The class is where it panicked: the workspace frame, else the message.
-                    let place = message
-                        .rsplit_once("; from ")
-                        .map(|(_, from)| from.trim_end_matches(')').to_string())
-                        .or_else(|| {
-                            message
-                                .rsplit_once("(at ")
-                                .map(|(_, at)| at.trim_end_matches(')').to_string())
-                        })
-                        .unwrap_or_default();
-                    let text = message.split(" (at ").next().unwrap_or_default();
-                    self.finding(
-                        case,
-                        format!(
-                            "panic in {phase} at {place}: {}",
-                            normalise(text).chars().take(70).collect::<String>()
-                        ),
-                        message,
-                        true,
-                    );
-                }
+                "panic" => self.classify_panic(case, outcome),
                 "not_a_file" | "no_model" | "language" => {
-                    self.counts.language += 1;
-                    if case.expect == Expect::Success {
-                        self.counts.unexpected += 1;
-                        let detail = outcome.to_string();
-                        self.finding(
-                            case,
-                            format!(
-                                "a valid model is rejected by the language ({})",
-                                kind_class(&case.kind)
-                            ),
-                            detail,
-                            false,
-                        );
-                    }
-                    let model_line = outcome["model_line"].as_u64().unwrap_or(0);
-                    for error in outcome["errors"].as_array().into_iter().flatten() {
-                        let message = error["message"].as_str().unwrap_or_default();
-                        if let Some(problem) = message_problem(message) {
-                            self.counts.bad_messages += 1;
-                            self.finding(
-                                case,
-                                format!("language error: {problem}"),
-                                message.to_string(),
-                                false,
-                            );
-                        }
-                        let line = error["line"].as_u64().unwrap_or(0);
-                        if kind == "language" && line < model_line {
-                            self.counts.bad_messages += 1;
-                            self.finding(case, format!("language error without a span in the model: {}", normalise(message)), format!("at line {line}, the model starts at line {model_line}: {message}"), false);
-                        }
-                    }
+                    self.classify_language(case, kind, outcome)
                 }
-                "derivation" => {
-                    self.counts.derivation += 1;
-                    let message = outcome["message"].as_str().unwrap_or_default().to_string();
-                    let variant = outcome["variant"].as_str().unwrap_or_default().to_string();
-                    if let Some(problem) = message_problem(&message) {
-                        self.counts.bad_messages += 1;
-                        self.finding(
-                            case,
-                            format!("derivation error {variant}: {problem}"),
-                            scratch::shorten(&message, 3000),
-                            false,
-                        );
-                    }
-                    if variant == "Unsupported" {
-                        self.finding(case, format!("derivation error Unsupported (the CAS bridge cannot represent a result): {}", normalise(&message).chars().take(60).collect::<String>()), scratch::shorten(&message, 3000), false);
-                    }
-                    match case.expect {
-                        Expect::Success => {
-                            self.counts.unexpected += 1;
-                            self.finding(
-                                case,
-                                format!("a valid model fails to derive: {variant}"),
-                                scratch::shorten(&message, 3000),
-                                false,
-                            );
-                        }
-                        Expect::LanguageError => {
-                            self.counts.unexpected += 1;
-                            self.finding(case, format!("the language accepts {} (the derivation catches it: {variant})", kind_class(&case.kind)), scratch::shorten(&message, 1000), false);
-                        }
-                        _ => {}
-                    }
-                }
-                "generated" => {
-                    self.counts.generated += 1;
-                    if outcome["bytes"].as_u64().unwrap_or(0) == 0 {
-                        self.finding(
-                            case,
-                            "generation succeeded with an empty file".into(),
-                            String::new(),
-                            true,
-                        );
-                        continue;
-                    }
-                    match case.expect {
-                        Expect::LanguageError | Expect::Error => {
-                            self.counts.unexpected += 1;
-                            self.finding(
-                                case,
-                                format!("accepted without an error: {}", kind_class(&case.kind)),
-                                format!("expected {}, but it generated code", case.expect.name()),
-                                false,
-                            );
-                        }
-                        _ => {}
-                    }
-                    let compare = outcome["compare"].as_bool().unwrap_or(false);
-                    let parameters: Vec<String> = outcome["parameters"]
-                        .as_array()
-                        .into_iter()
-                        .flatten()
-                        .map(|name| name.as_str().unwrap_or_default().to_string())
-                        .collect();
-                    let coordinates = outcome["coordinates"].as_u64().unwrap_or(0) as usize;
-                    let inputs = outcome["inputs"].as_u64().unwrap_or(0) as usize;
-                    let samples = if compare {
-                        samples(
-                            self.options.seed,
-                            case.index,
-                            parameters.len(),
-                            coordinates,
-                            inputs,
-                        )
-                    } else {
-                        Vec::new()
-                    };
-                    entries.push(scratch::Entry {
-                        index: case.index,
-                        file: PathBuf::from(outcome["file"].as_str().unwrap_or_default()),
-                        name: outcome["name"].as_str().unwrap_or_default().to_string(),
-                        parameters,
-                        coordinates,
-                        inputs,
-                        samples,
-                    });
-                }
+                "derivation" => self.classify_derivation(case, outcome),
+                "generated" => entries.extend(self.classify_generated(case, outcome)),
                 other => {
                     self.finding(
                         case,
@@ -677,6 +538,187 @@ impl Fuzz {
             }
         }
         entries
+    }
+
+    /// A case that panicked: a finding classed by where it panicked (the workspace frame, else
+    /// the message).
+    fn classify_panic(&mut self, case: &Case, outcome: &Value) {
+        self.counts.panics += 1;
+        let message = outcome["message"].as_str().unwrap_or_default().to_string();
+        let phase = outcome["phase"].as_str().unwrap_or_default();
+        // The class is where it panicked: the workspace frame, else the message.
+        let place = message
+            .rsplit_once("; from ")
+            .map(|(_, from)| from.trim_end_matches(')').to_string())
+            .or_else(|| {
+                message
+                    .rsplit_once("(at ")
+                    .map(|(_, at)| at.trim_end_matches(')').to_string())
+            })
+            .unwrap_or_default();
+        let text = message.split(" (at ").next().unwrap_or_default();
+        self.finding(
+            case,
+            format!(
+                "panic in {phase} at {place}: {}",
+                normalise(text).chars().take(70).collect::<String>()
+            ),
+            message,
+            true,
+        );
+    }
+
+    /// A case the language rejected: unexpected when it should be valid, and its messages
+    /// checked (wording, a span inside the model).
+    fn classify_language(&mut self, case: &Case, kind: &str, outcome: &Value) {
+        self.counts.language += 1;
+        if case.expect == Expect::Success {
+            self.counts.unexpected += 1;
+            let detail = outcome.to_string();
+            self.finding(
+                case,
+                format!(
+                    "a valid model is rejected by the language ({})",
+                    kind_class(&case.kind)
+                ),
+                detail,
+                false,
+            );
+        }
+        let model_line = outcome["model_line"].as_u64().unwrap_or(0);
+        for error in outcome["errors"].as_array().into_iter().flatten() {
+            let message = error["message"].as_str().unwrap_or_default();
+            if let Some(problem) = message_problem(message) {
+                self.counts.bad_messages += 1;
+                self.finding(
+                    case,
+                    format!("language error: {problem}"),
+                    message.to_string(),
+                    false,
+                );
+            }
+            let line = error["line"].as_u64().unwrap_or(0);
+            if kind == "language" && line < model_line {
+                self.counts.bad_messages += 1;
+                self.finding(
+                    case,
+                    format!(
+                        "language error without a span in the model: {}",
+                        normalise(message)
+                    ),
+                    format!("at line {line}, the model starts at line {model_line}: {message}"),
+                    false,
+                );
+            }
+        }
+    }
+
+    /// A case whose derivation failed: unexpected for a valid model or one the language should
+    /// have caught, and its message checked.
+    fn classify_derivation(&mut self, case: &Case, outcome: &Value) {
+        self.counts.derivation += 1;
+        let message = outcome["message"].as_str().unwrap_or_default().to_string();
+        let variant = outcome["variant"].as_str().unwrap_or_default().to_string();
+        if let Some(problem) = message_problem(&message) {
+            self.counts.bad_messages += 1;
+            self.finding(
+                case,
+                format!("derivation error {variant}: {problem}"),
+                scratch::shorten(&message, 3000),
+                false,
+            );
+        }
+        if variant == "Unsupported" {
+            self.finding(
+                case,
+                format!(
+                    "derivation error Unsupported (the CAS bridge cannot represent a result): {}",
+                    normalise(&message).chars().take(60).collect::<String>()
+                ),
+                scratch::shorten(&message, 3000),
+                false,
+            );
+        }
+        match case.expect {
+            Expect::Success => {
+                self.counts.unexpected += 1;
+                self.finding(
+                    case,
+                    format!("a valid model fails to derive: {variant}"),
+                    scratch::shorten(&message, 3000),
+                    false,
+                );
+            }
+            Expect::LanguageError => {
+                self.counts.unexpected += 1;
+                self.finding(
+                    case,
+                    format!(
+                        "the language accepts {} (the derivation catches it: {variant})",
+                        kind_class(&case.kind)
+                    ),
+                    scratch::shorten(&message, 1000),
+                    false,
+                );
+            }
+            _ => {}
+        }
+    }
+
+    /// A case that generated code: unexpected where an error was expected; the entry to compile
+    /// and compare, with its samples where the oracle covers it.
+    fn classify_generated(&mut self, case: &Case, outcome: &Value) -> Option<scratch::Entry> {
+        self.counts.generated += 1;
+        if outcome["bytes"].as_u64().unwrap_or(0) == 0 {
+            self.finding(
+                case,
+                "generation succeeded with an empty file".into(),
+                String::new(),
+                true,
+            );
+            return None;
+        }
+        match case.expect {
+            Expect::LanguageError | Expect::Error => {
+                self.counts.unexpected += 1;
+                self.finding(
+                    case,
+                    format!("accepted without an error: {}", kind_class(&case.kind)),
+                    format!("expected {}, but it generated code", case.expect.name()),
+                    false,
+                );
+            }
+            _ => {}
+        }
+        let compare = outcome["compare"].as_bool().unwrap_or(false);
+        let parameters: Vec<String> = outcome["parameters"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|name| name.as_str().unwrap_or_default().to_string())
+            .collect();
+        let coordinates = outcome["coordinates"].as_u64().unwrap_or(0) as usize;
+        let inputs = outcome["inputs"].as_u64().unwrap_or(0) as usize;
+        let samples = if compare {
+            samples(
+                self.options.seed,
+                case.index,
+                parameters.len(),
+                coordinates,
+                inputs,
+            )
+        } else {
+            Vec::new()
+        };
+        Some(scratch::Entry {
+            index: case.index,
+            file: PathBuf::from(outcome["file"].as_str().unwrap_or_default()),
+            name: outcome["name"].as_str().unwrap_or_default().to_string(),
+            parameters,
+            coordinates,
+            inputs,
+            samples,
+        })
     }
 
     /// Compile failures, evaluation failures and the oracle's comparison.

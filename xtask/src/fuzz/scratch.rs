@@ -276,49 +276,96 @@ fn cases_named(message: &Value) -> (BTreeSet<usize>, bool) {
 
 /// Writes the crate, compiles it (setting aside the models that fail), runs it.
 pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> Result<Built> {
-    let dir = crate_dir(workspace);
-    let src = dir.join("src");
-    let _ = std::fs::remove_dir_all(&src);
-    std::fs::create_dir_all(src.join("cases"))?;
-    std::fs::create_dir_all(src.join("generated"))?;
-    let runtime = workspace.join("crates").join("runtime").canonicalize()?;
-    let manifest = format!(
-        "[package]\nname = \"lagrange-fuzz-scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.dev]\ndebug = false\n",
-        runtime.display().to_string()
-    );
-    std::fs::write(dir.join("Cargo.toml"), manifest)?;
-    if !dir.join("Cargo.lock").exists() {
-        std::fs::copy(workspace.join("Cargo.lock"), dir.join("Cargo.lock"))?;
-    }
-    let mut remaining: Vec<&Entry> = Vec::new();
-    let mut failures: Vec<(usize, String, bool)> = Vec::new();
-    for entry in entries {
-        std::fs::copy(
-            &entry.file,
-            src.join("generated")
-                .join(format!("c{:06}.rs", entry.index)),
-        )
-        .with_context(|| format!("copying {}", entry.file.display()))?;
-        // A name the harness cannot write is the harness's failure, reported with the case.
-        match case_module(entry) {
-            Ok(module) => {
-                std::fs::write(
-                    src.join("cases").join(format!("c{:06}.rs", entry.index)),
-                    module,
-                )?;
-                remaining.push(entry);
-            }
-            Err(error) => failures.push((entry.index, format!("the harness: {error:#}"), false)),
-        }
-    }
-    let target = target_dir(workspace);
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let scratch = Scratch::write(workspace)?;
+    let (mut remaining, mut failures) = scratch.write_cases(entries)?;
     let started = Instant::now();
-    let build = |subset: &[&Entry]| -> Result<Attempt> {
-        std::fs::write(src.join("main.rs"), main_rs(subset)?)?;
-        let output = Command::new(&cargo)
-            .current_dir(&dir)
-            .env("CARGO_TARGET_DIR", &target)
+    failures.extend(scratch.compile(&mut remaining)?);
+    let compile_seconds = started.elapsed().as_secs_f64();
+    let compiled: Vec<usize> = remaining.iter().map(|entry| entry.index).collect();
+    let outputs = scratch.evaluate(&remaining, timeout)?;
+    Ok(Built {
+        compiled,
+        failures,
+        outputs,
+        compile_seconds,
+    })
+}
+
+/// The scratch crate: its folder, sources, target folder and the cargo that builds it.
+struct Scratch {
+    dir: PathBuf,
+    src: PathBuf,
+    target: PathBuf,
+    cargo: std::ffi::OsString,
+}
+
+impl Scratch {
+    /// A fresh crate depending on the workspace's runtime, with the workspace's lock file.
+    fn write(workspace: &Path) -> Result<Scratch> {
+        let dir = crate_dir(workspace);
+        let src = dir.join("src");
+        let _ = std::fs::remove_dir_all(&src);
+        std::fs::create_dir_all(src.join("cases"))?;
+        std::fs::create_dir_all(src.join("generated"))?;
+        let runtime = workspace.join("crates").join("runtime").canonicalize()?;
+        let manifest = format!(
+            "[package]\nname = \"lagrange-fuzz-scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n# Its own workspace: it lives under target/.\n[workspace]\n\n[dependencies]\nlagrange-runtime = {{ path = {:?} }}\n\n[profile.dev]\ndebug = false\n",
+            runtime.display().to_string()
+        );
+        std::fs::write(dir.join("Cargo.toml"), manifest)?;
+        if !dir.join("Cargo.lock").exists() {
+            std::fs::copy(workspace.join("Cargo.lock"), dir.join("Cargo.lock"))?;
+        }
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        Ok(Scratch {
+            dir,
+            src,
+            target: target_dir(workspace),
+            cargo,
+        })
+    }
+
+    /// Each entry's generated file and case module; the entries the harness cannot write fail
+    /// here, reported with their case.
+    #[allow(clippy::type_complexity)]
+    fn write_cases<'a>(
+        &self,
+        entries: &'a [Entry],
+    ) -> Result<(Vec<&'a Entry>, Vec<(usize, String, bool)>)> {
+        let (mut remaining, mut failures) = (Vec::new(), Vec::new());
+        for entry in entries {
+            std::fs::copy(
+                &entry.file,
+                self.src
+                    .join("generated")
+                    .join(format!("c{:06}.rs", entry.index)),
+            )
+            .with_context(|| format!("copying {}", entry.file.display()))?;
+            match case_module(entry) {
+                Ok(module) => {
+                    std::fs::write(
+                        self.src
+                            .join("cases")
+                            .join(format!("c{:06}.rs", entry.index)),
+                        module,
+                    )?;
+                    remaining.push(entry);
+                }
+                Err(error) => {
+                    failures.push((entry.index, format!("the harness: {error:#}"), false))
+                }
+            }
+        }
+        Ok((remaining, failures))
+    }
+
+    /// Builds the crate over `subset`: built, or the failures by case, or a failure that names
+    /// no case.
+    fn build(&self, subset: &[&Entry]) -> Result<Attempt> {
+        std::fs::write(self.src.join("main.rs"), main_rs(subset)?)?;
+        let output = Command::new(&self.cargo)
+            .current_dir(&self.dir)
+            .env("CARGO_TARGET_DIR", &self.target)
             .args(["build", "--quiet", "--message-format=json"])
             .stderr(Stdio::piped())
             .output()?;
@@ -369,90 +416,98 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
             )));
         }
         Ok(Attempt::Failed(messages))
-    };
-    loop {
-        let failed: BTreeMap<usize, (String, bool)> = match build(&remaining)? {
-            Attempt::Built => break,
-            Attempt::Failed(messages) => messages,
-            Attempt::Unattributed(text) => {
-                // Bisect for a model whose build fails on its own (each half alone).
-                let mut suspects: Vec<&Entry> = remaining.clone();
-                let mut culprit = None;
-                while suspects.len() > 1 {
-                    let half: Vec<&Entry> = suspects[..suspects.len() / 2].to_vec();
-                    match build(&half)? {
-                        Attempt::Built => suspects.drain(..half.len()),
-                        Attempt::Unattributed(_) => suspects.drain(half.len()..),
-                        Attempt::Failed(messages) => {
-                            culprit = Some(messages);
-                            break;
-                        }
-                    };
-                }
-                match culprit {
-                    Some(messages) => messages,
-                    None => suspects
-                        .iter()
-                        .map(|entry| {
-                            (
-                                entry.index,
+    }
+
+    /// Builds until what remains compiles, setting aside each failing case (found by bisection
+    /// when rustc names none); the failures by case.
+    fn compile(&self, remaining: &mut Vec<&Entry>) -> Result<Vec<(usize, String, bool)>> {
+        let mut failures = Vec::new();
+        loop {
+            let failed: BTreeMap<usize, (String, bool)> = match self.build(remaining)? {
+                Attempt::Built => break,
+                Attempt::Failed(messages) => messages,
+                Attempt::Unattributed(text) => {
+                    // Bisect for a model whose build fails on its own (each half alone).
+                    let mut suspects: Vec<&Entry> = remaining.clone();
+                    let mut culprit = None;
+                    while suspects.len() > 1 {
+                        let half: Vec<&Entry> = suspects[..suspects.len() / 2].to_vec();
+                        match self.build(&half)? {
+                            Attempt::Built => suspects.drain(..half.len()),
+                            Attempt::Unattributed(_) => suspects.drain(half.len()..),
+                            Attempt::Failed(messages) => {
+                                culprit = Some(messages);
+                                break;
+                            }
+                        };
+                    }
+                    match culprit {
+                        Some(messages) => messages,
+                        None => suspects
+                            .iter()
+                            .map(|entry| {
                                 (
-                                    format!("error: rustc failed without naming a file: {text}"),
-                                    true,
-                                ),
-                            )
-                        })
-                        .collect(),
+                                    entry.index,
+                                    (
+                                        format!(
+                                            "error: rustc failed without naming a file: {text}"
+                                        ),
+                                        true,
+                                    ),
+                                )
+                            })
+                            .collect(),
+                    }
+                }
+            };
+            for (index, (text, in_generated)) in &failed {
+                failures.push((*index, text.clone(), *in_generated));
+            }
+            remaining.retain(|entry| !failed.contains_key(&entry.index));
+            if remaining.is_empty() {
+                break;
+            }
+        }
+        Ok(failures)
+    }
+
+    /// Runs the built binary over the compiled entries with samples, each missing one again on
+    /// its own when the run died.
+    fn evaluate(&self, remaining: &[&Entry], timeout: Duration) -> Result<BTreeMap<usize, Output>> {
+        let target = &self.target;
+        let mut outputs = BTreeMap::new();
+        let evaluated: Vec<usize> = remaining
+            .iter()
+            .filter(|entry| !entry.samples.is_empty())
+            .map(|entry| entry.index)
+            .collect();
+        if !evaluated.is_empty() {
+            let binary = target.join("debug").join("lagrange-fuzz-scratch");
+            let (lines, died) = run_binary(&binary, &[], timeout)?;
+            parse_lines(&lines, &mut outputs);
+            if let Some(why) = died {
+                // Isolate the case that killed it: each missing one on its own.
+                for index in evaluated
+                    .iter()
+                    .copied()
+                    .filter(|index| !outputs.contains_key(index))
+                    .collect::<Vec<_>>()
+                {
+                    let (lines, died) = run_binary(&binary, &[index.to_string()], timeout)?;
+                    parse_lines(&lines, &mut outputs);
+                    outputs.entry(index).or_insert_with(|| {
+                        Output::Missing(died.clone().unwrap_or_else(|| why.clone()))
+                    });
                 }
             }
-        };
-        for (index, (text, in_generated)) in &failed {
-            failures.push((*index, text.clone(), *in_generated));
-        }
-        remaining.retain(|entry| !failed.contains_key(&entry.index));
-        if remaining.is_empty() {
-            break;
-        }
-    }
-    let compile_seconds = started.elapsed().as_secs_f64();
-    let compiled: Vec<usize> = remaining.iter().map(|entry| entry.index).collect();
-    let mut outputs = BTreeMap::new();
-    let evaluated: Vec<usize> = remaining
-        .iter()
-        .filter(|entry| !entry.samples.is_empty())
-        .map(|entry| entry.index)
-        .collect();
-    if !evaluated.is_empty() {
-        let binary = target.join("debug").join("lagrange-fuzz-scratch");
-        let (lines, died) = run_binary(&binary, &[], timeout)?;
-        parse_lines(&lines, &mut outputs);
-        if let Some(why) = died {
-            // Isolate the case that killed it: each missing one on its own.
-            for index in evaluated
-                .iter()
-                .copied()
-                .filter(|index| !outputs.contains_key(index))
-                .collect::<Vec<_>>()
-            {
-                let (lines, died) = run_binary(&binary, &[index.to_string()], timeout)?;
-                parse_lines(&lines, &mut outputs);
-                outputs.entry(index).or_insert_with(|| {
-                    Output::Missing(died.clone().unwrap_or_else(|| why.clone()))
-                });
+            for index in evaluated {
+                outputs
+                    .entry(index)
+                    .or_insert_with(|| Output::Missing("no output".into()));
             }
         }
-        for index in evaluated {
-            outputs
-                .entry(index)
-                .or_insert_with(|| Output::Missing("no output".into()));
-        }
+        Ok(outputs)
     }
-    Ok(Built {
-        compiled,
-        failures,
-        outputs,
-        compile_seconds,
-    })
 }
 
 fn run_binary(
