@@ -76,11 +76,20 @@ mod study;
 #[cfg(test)]
 mod tests;
 
-pub use analysis::*;
+pub use analysis::{
+    analyse, analysed_roots_tau, equilibrium, full_eigenvalues_tau, least_damped_time_constant_s,
+    model_equilibrium, reduced_roots_tau, CaseAnalysis, Consistency, Equilibrium, ModeSummary,
+    ROOT_TOLERANCE, STANDARD_GRAVITY,
+};
 pub use plot::plot_studies;
-pub use printed::*;
+pub use printed::{
+    paper_numbers, printed_coefficients, printed_group_definition, PrintedCoefficient,
+};
 pub use reference::Reference;
-pub use study::*;
+pub use study::{
+    run_studies, studies_csv, Study, StudyPoint, SweptParameter, CABLE_DAMPING, CABLE_STIFFNESS,
+    OPTIMUM_TOLERANCE, ROTARY_DAMPING, ROTARY_RESTORING, STUDIES,
+};
 
 /// The output directory of a report whose only argument is `--out DIR`, created if missing
 /// (a bad command line prints the usage and exits).
