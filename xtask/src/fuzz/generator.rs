@@ -1484,11 +1484,14 @@ impl<'a> Generator<'a> {
             }
             28 => {
                 spec.operating_point = Some(vec!["none".into()]);
+                // The sections that analyse a linearisation have no effect without one, and
+                // are errors there.
                 spec.extra.retain(|section| {
                     !section.starts_with("nondimensional")
                         && !section.starts_with("groups")
                         && !section.starts_with("coefficients")
                         && !section.starts_with("small_parameter")
+                        && !section.starts_with("period")
                 });
                 spec.analysis = false;
                 spec.potential

@@ -607,6 +607,7 @@ impl<'r> ModelLowering<'r> {
         let raw = self.raw;
         check_constraints(raw, model, &mut self.ctxt);
         check_period(raw, &mut self.ctxt);
+        check_without_operating_point(raw, &mut self.ctxt);
         let mut messages = Vec::new();
         check::check_layout(model, &mut messages);
         for message in messages {
@@ -633,6 +634,27 @@ fn check_period(raw: &RawModel, ctxt: &mut Ctxt) {
             _ => continue,
         };
         ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with `period`: a linearisation with periodic coefficients is analysed at run time (Floquet), not symbolically"));
+    }
+}
+
+/// Without an operating point there is no linearisation, so the sections that analyse one
+/// (`nondimensional`, `groups`, `coefficients`, `small_parameter`, `period`) could have no
+/// effect: each is an error at its keyword rather than silently ignored.
+fn check_without_operating_point(raw: &RawModel, ctxt: &mut Ctxt) {
+    let declared_none = raw.sections.iter().any(|section| {
+        matches!(section, RawSection::OperatingPoint { items, .. } if matches!(&items[..], [syn::Expr::Path(path)] if path.path.is_ident("none")))
+    });
+    if !declared_none {
+        return;
+    }
+    for section in &raw.sections {
+        let keyword = match section {
+            RawSection::Analysis { keyword, .. }
+            | RawSection::SmallParameter { keyword, .. }
+            | RawSection::Period { keyword, .. } => keyword,
+            _ => continue,
+        };
+        ctxt.error(keyword.span(), format!("`{keyword}` has no effect beside `operating_point {{ none }}`: without an operating point there is no linearisation to analyse"));
     }
 }
 
