@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 
 /// A model found in a source file, or built in code.
 pub struct FoundModel {
+    /// The parsed model.
     pub model: Model,
     /// Where it is declared, `path:line`, relative to the workspace root.
     pub source: String,
@@ -52,12 +53,23 @@ pub enum Derivation {
     /// In child processes (`cargo-lagrange generate-child`, or the xtask's), one model at a time under a timeout: a
     /// derivation that hangs or crashes (the CAS cannot be interrupted) is killed and reported,
     /// and a new child goes on with the next model.
-    Supervised { timeout: Duration },
+    Supervised {
+        /// How long one model's derivation may take before its child is killed.
+        timeout: Duration,
+    },
     /// In this process, on a thread of its own (the tests).
     #[cfg_attr(not(test), allow(dead_code))]
     InProcess,
 }
 
+/// `cargo lagrange generate [--check]` for the workspace around `manifest_dir`: derives every
+/// model (those declared in its sources and those `built` in code) and writes what changed into
+/// `generated/`, removing files no model declares; with `check`, writes nothing.
+///
+/// # Errors
+///
+/// Invalid models, unreadable sources and failed derivations, all listed (the other models are
+/// still generated), and, with `check`, the stale or orphaned files.
 pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation, built: Built) -> Result<()> {
     let root = workspace_root(manifest_dir);
     match derivation {
@@ -106,9 +118,13 @@ pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation, built: Buil
 /// A generated file, with what its summary line shows.
 #[derive(serde::Serialize, serde::Deserialize)]
 pub struct Derived {
+    /// The generated file's text.
     pub text: String,
+    /// The emitted code's operation count before common subexpressions are shared.
     pub before_cse: usize,
+    /// The operation count after.
     pub after_cse: usize,
+    /// How long the derivation took, in milliseconds.
     pub milliseconds: f64,
 }
 
@@ -415,8 +431,11 @@ fn run_with(
 /// What `find_models` found: the valid models, an error line per invalid model or unreadable
 /// file, and the file stem of every model declared, valid or not (their files are no orphans).
 pub struct FoundModels {
+    /// The valid models, in path order, then those built in code.
     pub models: Vec<FoundModel>,
+    /// An error line per invalid model or unreadable source file.
     pub errors: Vec<String>,
+    /// The file stem (`simple_pendulum`) of every model declared, valid or not.
     pub declared_stems: std::collections::BTreeSet<String>,
 }
 

@@ -7,6 +7,7 @@
 //! - `study MODEL …` sweeps, tabulates and plots a model's modes, stability and frequency
 //!   response, and `simulate MODEL …` integrates its nonlinear equations from an initial state,
 //!   both through a small runner crate built against the model's crate (see `study.rs`).
+#![warn(missing_docs)]
 
 pub mod generate;
 pub mod show;
@@ -63,6 +64,7 @@ pub enum Command {
     },
     /// Modes, sweeps, root loci, stability charts and frequency responses of a generated model.
     Study {
+        /// What to study: the model, its parameters, the sweeps and the output folder.
         #[command(flatten)]
         study: lagrange_study::StudyArgs,
         /// The workspace (or crate) manifest; by default the one around the current directory.
@@ -71,6 +73,8 @@ pub enum Command {
     },
     /// The nonlinear motion of a generated model from an initial state: CSV, JSON and plots.
     Simulate {
+        /// What to simulate: the model, its parameters, the initial state, the span and the
+        /// output folder.
         #[command(flatten)]
         simulate: lagrange_study::SimulateArgs,
         /// The workspace (or crate) manifest; by default the one around the current directory.
@@ -80,16 +84,23 @@ pub enum Command {
     /// The derivation process of `generate` (not for direct use).
     #[command(hide = true)]
     GenerateChild {
+        /// The workspace root.
         root: PathBuf,
+        /// The index of the first model to derive, in the order `find_models` finds them.
         from: usize,
+        /// The file to append a `started` and a `done` JSON line to for each model.
         results: PathBuf,
     },
     /// The derivation process of `show` (not for direct use).
     #[command(hide = true)]
     ShowChild {
+        /// The workspace root.
         root: PathBuf,
+        /// The model, by its declared name.
         model: String,
+        /// `latex`, or anything else for text.
         format: String,
+        /// The file the shown text is written to.
         out: PathBuf,
     },
 }

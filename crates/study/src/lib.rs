@@ -5,6 +5,7 @@
 //! It works through [`lagrange_runtime::model::Model`], which every generated model implements, so no
 //! model needs an adapter. `cargo lagrange study` builds a small runner against the user's crate
 //! whose `main` is [`main`] over that crate's models; [`run`] is the same study called from Rust.
+#![warn(missing_docs)]
 
 mod args;
 mod draw;
@@ -275,7 +276,8 @@ pub struct Analysed {
     /// monodromy's spectral radius, 1 on a stability boundary); `None` for any other model.
     pub largest_multiplier: Option<f64>,
     /// For a model with a small parameter: the steady response to its forcing per unit of it
-    /// ([`Model::small_parameter_response`]); `None` for other models.
+    /// ([`lagrange_runtime::model::Analysis::small_parameter_response`]); `None` for other
+    /// models.
     pub small_parameter_response: Option<SmallParameterResponse>,
 }
 
