@@ -8,7 +8,8 @@ mod expand;
 
 /// Declares a mechanical model by its energies and includes its generated code.
 ///
-/// See the crate `lagrange_runtime` and the README for the language.
+/// Use it as `lagrange_runtime::model!`, which re-exports it: the language reference is its
+/// documentation there (the same text as `docs/language.md`).
 #[proc_macro]
 pub fn model(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
     let manifest_dir = std::env::var_os("CARGO_MANIFEST_DIR")

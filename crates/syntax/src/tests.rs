@@ -519,22 +519,23 @@ fn a_variants_sections_stand_where_its_blocks_stand() {
     );
 }
 
-/// The README's example of a family parses into its two variants, the second damped.
+/// The language reference's example of a family (`docs/language.md`, the rustdoc of
+/// `lagrange_runtime::model!`) parses into its two variants, the second damped.
 #[test]
-fn the_readmes_family_example_parses() {
-    let readme = include_str!("../../../README.md");
-    let section = &readme[readme
-        .find("### Variants")
-        .expect("the README has a Variants section")..];
+fn the_references_family_example_parses() {
+    let reference = include_str!("../../../docs/language.md");
+    let section = &reference[reference
+        .find("## Variants")
+        .expect("the reference has a Variants section")..];
     let code = section
         .split("```rust\n")
         .nth(1)
         .and_then(|rest| rest.split("```").next())
         .expect("the section has a Rust example");
     let body = code
-        .trim()
-        .strip_prefix("model! {")
-        .and_then(|rest| rest.strip_suffix('}'))
+        .split_once("model! {")
+        .and_then(|(_, rest)| rest.rsplit_once("\n}"))
+        .map(|(body, _)| body)
         .expect("the example is one model! invocation");
     let family = crate::parse_models(tokens(body)).unwrap();
     let names: Vec<&str> = family.iter().map(|model| model.name.as_str()).collect();
