@@ -7,8 +7,10 @@
 //! Each measurement runs in a child process of its own: ours as `xtask bench-derive`, so that
 //! its peak memory is its own and the one Symbolica thread an unlicensed user may run never
 //! meets another; the peers as `python3 bench/peers/*.py`, each bounded by `--timeout` and
-//! reported as stopped past it. Results go to stdout as a table (or JSON with `--json`) and to
-//! `target/bench/results.md`.
+//! reported as stopped past it. Results go to stdout as a table (or JSON with `--json`), to
+//! `target/bench/results.md`, and to the run's section of `bench/RESULTS.md`, the checked-in
+//! record (`--paper-models`, `--constrained` and `--spatial` likewise, each to its own files
+//! and section; see [`record`]).
 
 mod harness;
 
@@ -166,13 +168,89 @@ pub fn run(options: &Options) -> Result<()> {
     let machine = machine_description();
     let table = markdown(&rows, &machine);
     std::fs::write(directory.join("results.md"), &table)?;
+    let recorded = record("chain", "The n-link pendulum chain", &table)?;
     if options.json {
         println!("{}", json(&rows, &machine));
     } else {
         println!("{table}");
-        eprintln!("written to {}", directory.join("results.md").display());
+        eprintln!(
+            "written to {} and {}",
+            directory.join("results.md").display(),
+            recorded.display()
+        );
     }
     Ok(())
+}
+
+/// The checked-in record of the benchmark: `bench/RESULTS.md`.
+fn results_file() -> PathBuf {
+    workspace().join("bench").join("RESULTS.md")
+}
+
+/// What `bench/RESULTS.md` starts with when it does not exist yet.
+const RESULTS_HEADER: &str = "# Benchmark results\n\nWritten by `cargo xtask bench`: each of its modes replaces its own section, between the\nmarkers `<!-- bench: NAME -->` and `<!-- end bench: NAME -->`, with the tables of its latest run;\nthe text outside the sections is written by hand.\n";
+
+/// Writes `body`, this run's tables, as the section `name` of `bench/RESULTS.md` under
+/// `heading`, with the run's date (UTC) and command line, replacing the section's last run and
+/// keeping everything outside the section's markers; a new section goes at the end. Returns
+/// the file's path.
+fn record(name: &str, heading: &str, body: &str) -> Result<PathBuf> {
+    let path = results_file();
+    let existing = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => RESULTS_HEADER.to_string(),
+        Err(error) => return Err(error).with_context(|| format!("reading {}", path.display())),
+    };
+    let arguments: Vec<String> = std::env::args().skip(2).collect();
+    let command = if arguments.is_empty() {
+        "cargo xtask bench".to_string()
+    } else {
+        format!("cargo xtask bench {}", arguments.join(" "))
+    };
+    let section = format!(
+        "<!-- bench: {name} -->\n## {heading}\n\nRun of {} (`{command}`):\n\n{}\n<!-- end bench: {name} -->",
+        today(),
+        body.trim_end()
+    );
+    std::fs::write(&path, replace_section(&existing, name, &section))
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+/// `text` with the section `name` (its markers included) replaced by `section`, or with
+/// `section` appended when `text` has no such section.
+fn replace_section(text: &str, name: &str, section: &str) -> String {
+    let begin = format!("<!-- bench: {name} -->");
+    let end = format!("<!-- end bench: {name} -->");
+    match (text.find(&begin), text.find(&end)) {
+        (Some(start), Some(stop)) if stop > start => {
+            format!("{}{section}{}", &text[..start], &text[stop + end.len()..])
+        }
+        _ => format!("{}\n\n{section}\n", text.trim_end()),
+    }
+}
+
+/// Today's date in UTC, `YYYY-MM-DD` (the proleptic Gregorian calendar from the Unix day
+/// number, Howard Hinnant's `civil_from_days`).
+fn today() -> String {
+    let seconds = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |elapsed| elapsed.as_secs());
+    let days = (seconds / 86_400) as i64 + 719_468;
+    let era = days.div_euclid(146_097);
+    let day_of_era = days.rem_euclid(146_097);
+    let year_of_era =
+        (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let month_index = (5 * day_of_year + 2) / 153;
+    let day = day_of_year - (153 * month_index + 2) / 5 + 1;
+    let month = if month_index < 10 {
+        month_index + 3
+    } else {
+        month_index - 9
+    };
+    let year = year_of_era + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}")
 }
 
 /// Our derivation in a child process, then the emitted file compiled and timed beside the
@@ -852,6 +930,11 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
     let _ = writeln!(out, "\nSweep throughput (generated code, rayon): {sweep}");
     let _ = writeln!(out, "\nNumPy loop (numpy.linalg.eig over lambdified SymPy matrices, Bainum sweep and Etkin grid): {numpy}");
     std::fs::write(directory.join("paper-models.md"), &out)?;
+    record(
+        "paper-models",
+        "Generation per model, and sweep throughput",
+        &out,
+    )?;
     println!("{out}");
     Ok(())
 }
@@ -1058,6 +1141,7 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
     }
     let _ = writeln!(out, "\n{} {peer_note}", set.note);
     std::fs::write(directory.join(format!("{}.md", set.stem)), &out)?;
+    record(set.stem, set.title, &out)?;
     println!("{out}");
     Ok(())
 }
@@ -1126,4 +1210,43 @@ fn phases(model: &lagrange_syntax::Model, source: &str, out: &mut String) -> Res
         milliseconds(emitted - analysed)
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run replaces its own section, keeps the text around it and the other sections, and
+    /// appends a section the file does not have yet.
+    #[test]
+    fn a_run_replaces_its_own_section_of_the_record() {
+        let text = "# Results\n\nBy hand.\n\n<!-- bench: chain -->\nold chain\n<!-- end bench: chain -->\n\nNotes.\n\n<!-- bench: spatial -->\nold spatial\n<!-- end bench: spatial -->\n";
+        let replaced = replace_section(
+            text,
+            "chain",
+            "<!-- bench: chain -->\nnew chain\n<!-- end bench: chain -->",
+        );
+        assert_eq!(replaced, text.replace("old chain", "new chain"));
+        let appended = replace_section(
+            text,
+            "constrained",
+            "<!-- bench: constrained -->\nfour-bar\n<!-- end bench: constrained -->",
+        );
+        assert!(appended.starts_with(text.trim_end()));
+        assert!(appended.ends_with(
+            "\n\n<!-- bench: constrained -->\nfour-bar\n<!-- end bench: constrained -->\n"
+        ));
+    }
+
+    /// Today's date is a plausible `YYYY-MM-DD`.
+    #[test]
+    fn today_is_a_date() {
+        let date = today();
+        let parts: Vec<u32> = date.split('-').map(|part| part.parse().unwrap()).collect();
+        assert_eq!(date.len(), 10, "{date}");
+        assert!(
+            parts[0] >= 2024 && (1..=12).contains(&parts[1]) && (1..=31).contains(&parts[2]),
+            "{date}"
+        );
+    }
 }
