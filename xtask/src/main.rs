@@ -70,7 +70,7 @@ enum Task {
         )]
         arguments: Vec<OsString>,
     },
-    /// The README's figures, regenerated into `docs/`.
+    /// The figures of the papers and the studies, regenerated into `docs/`.
     Figures,
     /// Time derivation and generated code against SymPy, symengine and CasADi.
     Bench(bench::Options),

@@ -60,8 +60,8 @@ pub fn run(name: &str, arguments: &[OsString]) -> Result<()> {
     Ok(())
 }
 
-/// `cargo xtask figures`: the README's figure of each paper (and of the studies), regenerated
-/// into `docs/` from the reports and a study, through `target/figures/`.
+/// `cargo xtask figures`: each paper's figure (and the studies', the README's among them),
+/// regenerated into `docs/` from the reports and a study, through `target/figures/`.
 ///
 /// # Errors
 ///

@@ -1,5 +1,5 @@
-//! Random models as model-language source text, from the language's grammar (README, "The
-//! model language"; `syntax/src/parse.rs`), with a seeded PRNG: valid models (positive
+//! Random models as model-language source text, from the language's grammar (its reference,
+//! `docs/language.md`; `syntax/src/parse/`), with a seeded PRNG: valid models (positive
 //! definite T and an equilibrium at the operating point by construction), near-valid mutations
 //! of them, and textual mutations of the workspace's own `model!` sources.
 //!
