@@ -1,7 +1,7 @@
 //! The toolkit's own models: textbook systems whose answers are known in closed form.
 //!
 //! Each is declared once, by its energies, with [`lagrange_runtime::model!`]; its code is in
-//! `generated/`, written by `cargo lagrange generate`.
+//! `generated/`, written by `cargo lagrange generate`; the docs show some verbatim (`language.rs`).
 
 mod attitude;
 mod constrained;
