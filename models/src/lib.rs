@@ -1,12 +1,13 @@
 //! The toolkit's own models: textbook systems whose answers are known in closed form.
 //!
 //! Each is declared once, by its energies, with [`lagrange_runtime::model!`]; its code is in
-//! `generated/`, written by `cargo lagrange generate`.
+//! `generated/`, written by `cargo lagrange generate`; the docs show some verbatim (`language.rs`).
 
 mod attitude;
 mod constrained;
 mod etkin;
 mod hostile;
+mod language;
 mod pendulum_chain;
 mod periodic;
 mod robe_kane;
@@ -16,6 +17,7 @@ pub use attitude::{EtkinSatellite3d, GravityGradientAttitude};
 pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, EtkinSatelliteEccentric, RigidPitchSatellite};
 pub use hostile::Hostile;
+pub use language::{Cart, HangingBody, HangingSpring, HardeningSpring, LinearSpring, UndampedCart};
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use periodic::{EllipticPitchSatellite, Mathieu};
 pub use robe_kane::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};
