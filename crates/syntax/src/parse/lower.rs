@@ -779,7 +779,7 @@ fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
         ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with constraints: a constrained model is linearised at run time, in its independent coordinates and speeds"));
     }
     if let Some(unknown) = model.operating_point.unknowns.first() {
-        ctxt.error(raw.name.span(), format!("a constrained model's operating point cannot have unknowns (`{}`); find the point at run time (`lagrange_runtime::constrained_equilibrium`)", unknown.name));
+        ctxt.error(raw.name.span(), format!("a constrained model's operating point cannot have unknowns (`{}`); find the point at run time (`lagrange_runtime::constrained::constrained_equilibrium`)", unknown.name));
     }
 }
 
