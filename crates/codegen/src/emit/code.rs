@@ -1,0 +1,571 @@
+//! The second stage of emission: expressions as tokens. A body's shared DAG becomes `let`
+//! bindings of the symbols it uses and of its temporaries, then one expression per output,
+//! parenthesised only where precedence needs it; the identifiers of the generated functions,
+//! the literals and the types they are written with, and the function bodies built from blocks
+//! of expressions.
+
+use super::dag::{tree_operations, Node, NodeId, OperationCount, Sharing};
+use crate::definitions::NamedDefinition;
+use lagrange_syntax::{Expr, Model, Rational, Symbol};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The Rust identifier of a name. A model's name may arrive as `r#type`; a keyword of any
+/// edition (`gen` included) becomes raw. Text that cannot be an identifier at all (only in a
+/// model built by hand) keeps its ASCII letters and digits, the rest replaced by `_`.
+pub(super) fn ident(name: &str) -> Ident {
+    let name = name.strip_prefix("r#").unwrap_or(name);
+    let parses = |text: &str| syn::parse_str::<Ident>(text).is_ok_and(|parsed| parsed == text);
+    if name != "gen" && parses(name) {
+        Ident::new(name, Span::call_site())
+    } else if parses(&format!("r#{name}")) {
+        Ident::new_raw(name, Span::call_site())
+    } else {
+        let cleaned: String = name.chars().map(|character| if character.is_ascii_alphanumeric() { character } else { '_' }).collect();
+        Ident::new(&format!("_{cleaned}_"), Span::call_site())
+    }
+}
+
+/// An unsuffixed integer literal: an index or a size.
+pub(super) fn index(value: usize) -> Literal {
+    Literal::usize_unsuffixed(value)
+}
+
+/// `vector[at]`.
+pub(super) fn element(vector: &str, at: usize) -> TokenStream {
+    let (vector, at) = (format_ident!("{}", vector), index(at));
+    quote!(#vector[#at])
+}
+
+/// `SVector<f64, size>`.
+pub(super) fn vector(size: usize) -> TokenStream {
+    let size = index(size);
+    quote!(::lagrange_runtime::nalgebra::SVector<f64, #size>)
+}
+
+/// `SMatrix<f64, rows, columns>`.
+pub(super) fn matrix(rows: usize, columns: usize) -> TokenStream {
+    let (rows, columns) = (index(rows), index(columns));
+    quote!(::lagrange_runtime::nalgebra::SMatrix<f64, #rows, #columns>)
+}
+
+/// A doc comment, one `///` line per line of `text`.
+pub(super) fn docs(text: &str) -> TokenStream {
+    let lines = text.lines().map(|line| format!(" {line}"));
+    quote!(#(#[doc = #lines])*)
+}
+
+/// The emitter's own locals and arguments, and the prelude's variants (a `let` of one of those
+/// would be a pattern): no local of a model's symbol is named like them.
+const TAKEN: &str = "t q q_dot u mass_matrix forcing mass damping stiffness input cosine sine mass_zeroth mass_first forcing_zeroth \
+    forcing_first speed_matrix speed_offset speed_rates speeds replaced q_ddot y y_dot tmp this Some None Ok Err \
+    constraint_residuals constraint_matrix constraint_bias constraint_acceleration forcing_by_coordinates forcing_by_rates \
+    forcing_by_inputs velocity_by_coordinates acceleration_by_coordinates acceleration_by_rates";
+
+fn is_temporary_name(name: &str) -> bool {
+    ["tmp", "part", "constraint_hessian"]
+        .iter()
+        .any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
+}
+
+/// The identifiers of the generated functions: the type, the struct's fields, and a local for
+/// each of the model's symbols, unique among themselves and against the functions' own names.
+#[derive(Clone)]
+pub(super) struct Names {
+    /// The type as the child module names it, `super::Name`.
+    pub(super) ty: TokenStream,
+    /// The state and input sizes, for split bodies' part functions.
+    coordinates: usize,
+    inputs: usize,
+    symbols: BTreeMap<Symbol, Ident>,
+    pub(super) fields: Vec<Ident>,
+    /// Every local's name, without `r#`.
+    taken: BTreeSet<String>,
+    /// The model's definitions that a generated body may contain, named as the model names
+    /// them, larger values first.
+    definitions: Vec<NamedDefinition>,
+}
+
+impl Names {
+    pub(super) fn new(model: &Model) -> Names {
+        let name = ident(&model.name);
+        let mut names = Names {
+            ty: quote!(super::#name),
+            coordinates: model.coordinates.len(),
+            inputs: model.inputs.len(),
+            symbols: BTreeMap::new(),
+            fields: model.parameters.iter().map(|parameter| ident(&parameter.name)).collect(),
+            taken: TAKEN.split_whitespace().map(String::from).collect(),
+            definitions: crate::definitions::named_definitions(model),
+        };
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            names.declare(Symbol::Coordinate(index), &coordinate.name);
+        }
+        for (index, parameter) in model.parameters.iter().enumerate() {
+            names.declare(Symbol::Parameter(index), &parameter.name);
+        }
+        for (index, input) in model.inputs.iter().enumerate() {
+            names.declare(Symbol::Input(index), &input.name);
+        }
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            let name = coordinate.name.strip_prefix("r#").unwrap_or(&coordinate.name);
+            names.declare(Symbol::Rate(index), &format!("{name}_dot"));
+        }
+        // With an independent variable ν, the generated functions' time argument is ν.
+        for time in [Symbol::Time, Symbol::Independent] {
+            names.symbols.insert(time, format_ident!("t"));
+        }
+        names
+    }
+
+    /// Gives `symbol` a local named `wanted`, with `_` appended until it is free.
+    pub(super) fn declare(&mut self, symbol: Symbol, wanted: &str) {
+        let mut name = wanted.strip_prefix("r#").unwrap_or(wanted).to_string();
+        loop {
+            let local = ident(&name);
+            let text = local.to_string();
+            let text = text.strip_prefix("r#").unwrap_or(&text);
+            if !self.taken.contains(text) && !is_temporary_name(text) {
+                self.taken.insert(text.to_string());
+                self.symbols.insert(symbol, local);
+                return;
+            }
+            name.push('_');
+        }
+    }
+
+    /// A symbol's value: its local, or π.
+    pub(super) fn symbol(&self, symbol: Symbol) -> Code {
+        match (symbol, self.symbols.get(&symbol)) {
+            (Symbol::Pi, _) => Code::atom(quote!(::core::f64::consts::PI)),
+            (_, Some(local)) => Code::atom(quote!(#local)),
+            // Definitions, coefficients and matrix entries are expanded before emission; were one
+            // left, the file says so where it is compiled.
+            (other, None) => {
+                let message = format!("lagrange: {other:?} has no value in generated code");
+                Code::atom(quote!(::core::compile_error!(#message)))
+            }
+        }
+    }
+}
+
+/// How tightly an emitted expression binds, loosest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Negation,
+    /// A method call or an index.
+    Postfix,
+    /// A name, a literal, a path, parentheses.
+    Atom,
+}
+
+/// An emitted expression, with what a context needs to know to parenthesise it.
+#[derive(Clone)]
+pub(super) struct Code {
+    pub(super) tokens: TokenStream,
+    prec: Prec,
+    /// It begins with a number: `2f64`, `2f64.sqrt()`, `-2f64`.
+    literal: bool,
+}
+
+impl Code {
+    fn atom(tokens: TokenStream) -> Code {
+        Code { tokens, prec: Prec::Atom, literal: false }
+    }
+
+    fn parenthesized(self) -> Code {
+        let tokens = self.tokens;
+        Code::atom(quote!((#tokens)))
+    }
+
+    /// As an operand that must bind at least as tightly as `at_least`, parenthesised otherwise.
+    /// A negation stands bare only at the start of a chain (`-x * y`, `-x + y`), and a negative
+    /// number nowhere.
+    fn operand(self, at_least: Prec, leading: bool) -> Code {
+        let bare = match self.prec {
+            Prec::Negation => leading && !self.literal,
+            prec => prec >= at_least,
+        };
+        if bare {
+            self
+        } else {
+            self.parenthesized()
+        }
+    }
+}
+
+/// The magnitude of a number as a typed literal: `0.5f64`.
+fn literal(value: Rational) -> Code {
+    // Always finite (|numerator| < 2^127); `min` keeps `f64_suffixed` from ever asserting.
+    let magnitude = Literal::f64_suffixed(value.to_f64().abs().min(f64::MAX));
+    Code { tokens: quote!(#magnitude), prec: Prec::Atom, literal: true }
+}
+
+/// A number: `0.5f64`, `-0.5f64`.
+fn number(value: Rational) -> Code {
+    if value.numerator() < 0 {
+        negate(literal(value))
+    } else {
+        literal(value)
+    }
+}
+
+/// `-code`. A method call on a number is parenthesised first (`-(2f64.sqrt())`), so that it
+/// never reads as a call on a negative number.
+fn negate(code: Code) -> Code {
+    let operand = if code.prec == Prec::Postfix && code.literal { code.parenthesized() } else { code.operand(Prec::Postfix, false) };
+    let tokens = operand.tokens;
+    Code { tokens: quote!(-#tokens), prec: Prec::Negation, literal: operand.literal }
+}
+
+/// `receiver.name(argument)`.
+fn method(receiver: Code, name: &str, argument: Option<TokenStream>) -> Code {
+    let receiver = receiver.operand(Prec::Postfix, false);
+    let (tokens, name) = (receiver.tokens, Ident::new(name, Span::call_site()));
+    Code { tokens: quote!(#tokens.#name(#argument)), prec: Prec::Postfix, literal: receiver.literal }
+}
+
+/// `first op operand op operand …` at `prec` (a sum or a product), evaluated left to right.
+fn chain(prec: Prec, first: Code, rest: impl IntoIterator<Item = (TokenStream, Code)>) -> Code {
+    let mut rest = rest.into_iter().peekable();
+    if rest.peek().is_none() {
+        return first;
+    }
+    let right = if prec == Prec::Sum { Prec::Product } else { Prec::Postfix };
+    let first = first.operand(prec, true);
+    let mut tokens = first.tokens;
+    for (operator, operand) in rest {
+        tokens.extend(operator);
+        tokens.extend(operand.operand(right, false).tokens);
+    }
+    Code { tokens, prec, literal: first.literal }
+}
+
+/// `±n₁ * n₂ * … / d₁ / d₂ …`. The sign goes on the first factor (`-x * y`) unless that begins
+/// with a number (`-(2f64 * x)`).
+fn product(negative: bool, numerator: Vec<Code>, denominator: Vec<Code>) -> Code {
+    let mut factors = numerator.into_iter();
+    let first = factors.next().unwrap_or_else(|| number(Rational::ONE));
+    let sign_on_first = negative && (!first.literal || (factors.len() == 0 && denominator.is_empty()));
+    let first = if sign_on_first { negate(first) } else { first };
+    let rest = factors.map(|factor| (quote!(*), factor)).chain(denominator.into_iter().map(|divisor| (quote!(/), divisor)));
+    let code = chain(Prec::Product, first, rest);
+    if negative && !sign_on_first {
+        negate(code)
+    } else {
+        code
+    }
+}
+
+/// One generated function body: the outputs' expressions, sharing temporaries.
+struct Body<'a> {
+    sharing: Sharing,
+    names: &'a Names,
+    before_cse: usize,
+}
+
+/// Bodies with more shared temporaries than this are split into part functions.
+const SPLIT_ABOVE: usize = 300;
+
+/// Temporaries per part function of a split body.
+const PART_SIZE: usize = 200;
+
+impl<'a> Body<'a> {
+    fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
+        let sharing = Sharing::new(outputs, &names.definitions);
+        Body { sharing, names, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum() }
+    }
+
+    fn nodes(&self) -> &[Node] {
+        &self.sharing.dag.nodes
+    }
+
+    /// The statements (`let` bindings of inputs and temporaries) and one expression per output.
+    fn render(&self, operations: &mut OperationCount) -> (Vec<TokenStream>, Vec<Code>) {
+        // Reachable nodes and their parent counts.
+        let mut uses = vec![0usize; self.nodes().len()];
+        let mut reachable = vec![false; self.nodes().len()];
+        let mut stack: Vec<NodeId> = self.sharing.outputs.clone();
+        for output in &self.sharing.outputs {
+            uses[*output] += 1;
+        }
+        while let Some(id) = stack.pop() {
+            if reachable[id] {
+                continue;
+            }
+            reachable[id] = true;
+            for child in self.sharing.dag.children(id) {
+                uses[child] += 1;
+                stack.push(child);
+            }
+        }
+        let mut symbols_used = BTreeSet::new();
+        for (id, node) in self.nodes().iter().enumerate() {
+            if let (true, Node::Symbol(symbol)) = (reachable[id], node) {
+                symbols_used.insert(*symbol);
+            }
+        }
+        let bindings = |receiver: &TokenStream| -> Vec<TokenStream> {
+            let bind = |symbol: &Symbol| {
+                let local = self.names.symbols.get(symbol)?;
+                let source = match *symbol {
+                    Symbol::Coordinate(at) => element("q", at),
+                    Symbol::Rate(at) => element("q_dot", at),
+                    Symbol::Parameter(at) => {
+                        let field = self.names.fields.get(at)?;
+                        quote!(#receiver.#field)
+                    }
+                    Symbol::Input(at) => element("u", at),
+                    _ => return None,
+                };
+                Some(quote!(let #local = #source;))
+            };
+            symbols_used.iter().filter_map(bind).collect()
+        };
+        // A definition has a local even where it is used once: the reader looks for its name.
+        let shared: Vec<bool> = (0..self.nodes().len())
+            .map(|id| {
+                reachable[id] && (uses[id] > 1 || self.sharing.definitions.contains_key(&id)) && !matches!(self.nodes()[id], Node::Number(_) | Node::Symbol(_))
+            })
+            .collect();
+        let shared_count = shared.iter().filter(|&&shared| shared).count();
+        // A very large body is split into part functions over one array of temporaries, so that
+        // rustc and LLVM never see one giant function (compile time grows much faster than size).
+        let split = shared_count > SPLIT_ABOVE
+            && symbols_used.iter().all(|symbol| {
+                matches!(
+                    symbol,
+                    Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Independent | Symbol::Pi
+                )
+            });
+        let mut statements = bindings(&quote!(self));
+        let hashes = self.sharing.content_hashes(&self.names.symbols);
+        let mut used_names: BTreeSet<String> = self.names.taken.clone();
+        let mut parts: Vec<Vec<TokenStream>> = Vec::new();
+        // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
+        let mut rendered: Vec<Code> = Vec::with_capacity(self.nodes().len());
+        let mut temporaries = 0;
+        let mut after_cse = 0;
+        for id in 0..self.nodes().len() {
+            if !reachable[id] {
+                rendered.push(Code::atom(TokenStream::new()));
+                continue;
+            }
+            after_cse += self.sharing.dag.own_operations(id);
+            let code = self.node(id, &rendered, &shared);
+            if !shared[id] {
+                rendered.push(code);
+                continue;
+            }
+            let value = code.tokens;
+            if split {
+                if temporaries % PART_SIZE == 0 {
+                    parts.push(Vec::new());
+                }
+                let slot = index(temporaries);
+                if let Some(part) = parts.last_mut() {
+                    part.push(quote!(tmp[#slot] = #value;));
+                }
+                rendered.push(Code { tokens: quote!(tmp[#slot]), prec: Prec::Postfix, literal: false });
+            } else {
+                let name = ident(&self.sharing.temporary_name(id, &hashes, &mut used_names, &self.names.symbols));
+                statements.push(quote!(let #name = #value;));
+                rendered.push(Code::atom(quote!(#name)));
+            }
+            temporaries += 1;
+        }
+        if split {
+            let uses = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
+            let (ty, state, input) = (&self.names.ty, vector(self.names.coordinates), vector(self.names.inputs));
+            // Only what the body uses: some callers (the linear matrices) have no state at all.
+            let optional = [
+                (uses(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)), quote!(t: f64), quote!(t)),
+                (uses(|symbol| matches!(symbol, Symbol::Coordinate(_))), quote!(q: &#state), quote!(q)),
+                (uses(|symbol| matches!(symbol, Symbol::Rate(_))), quote!(q_dot: &#state), quote!(q_dot)),
+                (uses(|symbol| matches!(symbol, Symbol::Input(_))), quote!(u: &#input), quote!(u)),
+            ];
+            let (mut parameters, mut arguments) = (vec![quote!(this: &#ty)], vec![quote!(self)]);
+            for (_, parameter, argument) in optional.into_iter().filter(|(used, ..)| *used) {
+                parameters.push(parameter);
+                arguments.push(argument);
+            }
+            let count = index(temporaries);
+            parameters.push(quote!(tmp: &mut [f64; #count]));
+            arguments.push(quote!(&mut tmp));
+            let part_bindings = bindings(&quote!(this));
+            let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
+            let zero = number(Rational::ZERO).tokens;
+            let mut code: Vec<TokenStream> = names
+                .iter()
+                .zip(&parts)
+                .map(|(name, part)| {
+                    quote! {
+                        #[inline(never)]
+                        fn #name(#(#parameters),*) { #(#part_bindings)* #(#part)* }
+                    }
+                })
+                .collect();
+            code.push(quote!(let mut tmp = [#zero; #count];));
+            code.extend(names.iter().map(|name| quote!(#name(#(#arguments),*);)));
+            code.append(&mut statements);
+            statements = code;
+        }
+        operations.before_cse += self.before_cse;
+        operations.after_cse += after_cse;
+        let outputs = self.sharing.outputs.iter().map(|id| rendered[*id].clone()).collect();
+        (statements, outputs)
+    }
+
+    /// The expression of one node, its children already rendered.
+    fn node(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Code {
+        match &self.nodes()[id] {
+            Node::Number(value) => number(*value),
+            Node::Symbol(symbol) => self.names.symbol(*symbol),
+            Node::Add(terms) => {
+                let first = terms.first().map_or_else(|| number(Rational::ZERO), |&first| rendered[first].clone());
+                let rest = terms.iter().skip(1).map(|&term| match self.subtracted(term, rendered, shared) {
+                    Some(magnitude) => (quote!(-), magnitude),
+                    None => (quote!(+), rendered[term].clone()),
+                });
+                chain(Prec::Sum, first, rest)
+            }
+            Node::Mul(factors) => {
+                let (negative, numerator, denominator) = self.factors(factors, rendered);
+                product(negative, numerator, denominator)
+            }
+            Node::Pow(base, exponent) => {
+                let base = rendered[*base].clone();
+                let power = match &self.nodes()[*exponent] {
+                    Node::Number(value) => Some((value.numerator(), value.denominator())),
+                    _ => None,
+                };
+                match power {
+                    Some((2, 1)) => product(false, vec![base.clone(), base], Vec::new()),
+                    Some((-1, 1)) => product(false, Vec::new(), vec![base]),
+                    Some((1, 2)) => method(base, "sqrt", None),
+                    Some((-1, 2)) => product(false, Vec::new(), vec![method(base, "sqrt", None)]),
+                    Some((integer, 1)) if i32::try_from(integer).is_ok() => {
+                        let magnitude = Literal::u128_unsuffixed(integer.unsigned_abs());
+                        method(base, "powi", Some(if integer < 0 { quote!(-#magnitude) } else { quote!(#magnitude) }))
+                    }
+                    // Integers beyond `i32`, fractions and symbolic exponents.
+                    _ => method(base, "powf", Some(rendered[*exponent].tokens.clone())),
+                }
+            }
+            Node::Call(function, argument) => method(rendered[*argument].clone(), function.name(), None),
+        }
+    }
+
+    /// A product's sign, numerator and denominator (the bases of powers `-1`); a negative
+    /// number factor gives its magnitude to the numerator (`1` nothing).
+    fn factors(&self, factors: &[NodeId], rendered: &[Code]) -> (bool, Vec<Code>, Vec<Code>) {
+        let mut negative = false;
+        let (mut numerator, mut denominator) = (Vec::new(), Vec::new());
+        for &factor in factors {
+            match &self.nodes()[factor] {
+                Node::Pow(base, exponent) if self.nodes()[*exponent] == Node::Number(Rational::integer(-1)) => denominator.push(rendered[*base].clone()),
+                Node::Number(value) if value.numerator() < 0 => {
+                    negative = !negative;
+                    if *value != Rational::integer(-1) {
+                        numerator.push(literal(*value));
+                    }
+                }
+                _ => numerator.push(rendered[factor].clone()),
+            }
+        }
+        (negative, numerator, denominator)
+    }
+
+    /// The magnitude of a term that a sum subtracts: a negative number, or a product with a
+    /// negative coefficient that is not a shared temporary (`-1 * x` even then: `- x` is free).
+    fn subtracted(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Option<Code> {
+        match &self.nodes()[id] {
+            Node::Number(value) if value.numerator() < 0 => Some(literal(*value)),
+            Node::Mul(factors) if !shared[id] || (factors.len() == 2 && self.nodes()[factors[0]] == Node::Number(Rational::integer(-1))) => {
+                let (negative, numerator, denominator) = self.factors(factors, rendered);
+                negative.then(|| product(false, numerator, denominator))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A function body returning one or more matrices built from `blocks` of expressions, then
+/// `result`. Each block is `(name, rows, columns, entries)`; `columns` is `None` for a vector.
+pub(super) fn function_body(
+    names: &Names,
+    blocks: &[(&str, usize, Option<usize>, Vec<&Expr>)],
+    result: TokenStream,
+    operations: &mut OperationCount,
+) -> TokenStream {
+    let all: Vec<&Expr> = blocks.iter().flat_map(|block| block.3.iter().copied()).collect();
+    let (mut statements, outputs) = Body::new(names, &all).render(operations);
+    let mut outputs = outputs.into_iter();
+    for &(label, rows, columns, ref entries) in blocks {
+        let name = format_ident!("{}", label);
+        let ty = match columns {
+            None => vector(rows),
+            Some(columns) => matrix(rows, columns),
+        };
+        statements.push(quote!(let mut #name = <#ty>::zeros();));
+        for (place, (entry, output)) in entries.iter().zip(outputs.by_ref()).enumerate() {
+            if entry.is_zero() {
+                continue;
+            }
+            let at = match columns {
+                None => element(label, place),
+                Some(columns) => {
+                    let (row, column) = (index(place / columns.max(1)), index(place % columns.max(1)));
+                    quote!(#name[(#row, #column)])
+                }
+            };
+            let value = output.tokens;
+            statements.push(quote!(#at = #value;));
+        }
+    }
+    quote!(#(#statements)* #result)
+}
+
+/// The statements and expressions of `exprs`, sharing temporaries.
+pub(super) fn expressions(names: &Names, exprs: &[Expr], operations: &mut OperationCount) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    let refs: Vec<&Expr> = exprs.iter().collect();
+    let (statements, outputs) = Body::new(names, &refs).render(operations);
+    (statements, outputs.into_iter().map(|output| output.tokens).collect())
+}
+
+/// A body evaluating one expression.
+pub(super) fn scalar_body(names: &Names, expr: &Expr, operations: &mut OperationCount) -> TokenStream {
+    let (statements, outputs) = expressions(names, std::slice::from_ref(expr), operations);
+    quote!(#(#statements)* #(#outputs)*)
+}
+
+/// A body returning an array of expressions.
+pub(super) fn array_body(names: &Names, entries: &[Expr], operations: &mut OperationCount) -> TokenStream {
+    let (statements, outputs) = expressions(names, entries, operations);
+    quote!(#(#statements)* [#(#outputs),*])
+}
+
+/// A matrix's entries, row by row.
+pub(super) fn row_major(rows: &[Vec<Expr>]) -> Vec<Expr> {
+    rows.iter().flat_map(|row| row.iter().cloned()).collect()
+}
+
+/// The body of an operating point function: `q`, `q_dot` and `u` filled in, then `result`.
+pub(super) fn point_body(
+    names: &Names,
+    coordinates: &[Expr],
+    rates: &[Expr],
+    inputs: &[Expr],
+    result: TokenStream,
+    operations: &mut OperationCount,
+) -> TokenStream {
+    let blocks = [
+        ("q", coordinates.len(), None, coordinates.iter().collect()),
+        ("q_dot", rates.len(), None, rates.iter().collect()),
+        ("u", inputs.len(), None, inputs.iter().collect()),
+    ];
+    function_body(names, &blocks, result, operations)
+}
