@@ -607,7 +607,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
 /// terms collected over the parameters), and how its operations compare with `atom`'s.
 fn textbook_form(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<(Atom, std::cmp::Ordering), DerivationError> {
     let textbook = crate::cas::trig::combine_angles(&simplify(atom), is_parameter);
-    let length = crate::emit::tree_operations(&from_atom(&textbook)?).cmp(&crate::emit::tree_operations(&from_atom(atom)?));
+    let length = from_atom(&textbook)?.operations().cmp(&from_atom(atom)?.operations());
     Ok((textbook, length))
 }
 

@@ -444,6 +444,30 @@ impl Expr {
         }
     }
 
+    /// The arithmetic operations and function calls of the tree, each subexpression counted
+    /// wherever it occurs: `n − 1` for a sum or product of `n` operands, one for a power or a
+    /// call. A product's factor −1 is free: it makes the sum that holds the product subtract it
+    /// (`a − b` is one operation, as generated code and its peers count it).
+    pub fn operations(&self) -> usize {
+        match self {
+            Expr::Number(_) | Expr::Symbol(_) => 0,
+            Expr::Add(items) => {
+                items.len().saturating_sub(1) + items.iter().map(Expr::operations).sum::<usize>()
+            }
+            Expr::Mul(items) => {
+                let minus_one = Expr::Number(Rational::integer(-1));
+                items
+                    .iter()
+                    .filter(|item| **item != minus_one)
+                    .count()
+                    .saturating_sub(1)
+                    + items.iter().map(Expr::operations).sum::<usize>()
+            }
+            Expr::Pow(base, exponent) => 1 + base.operations() + exponent.operations(),
+            Expr::Call(_, argument) => 1 + argument.operations(),
+        }
+    }
+
     /// Evaluates the expression in `f64`, with `value(symbol)` giving each symbol's value.
     pub fn eval(&self, value: &impl Fn(Symbol) -> f64) -> f64 {
         match self {
@@ -725,3 +749,6 @@ impl ops::Neg for Expr {
         Expr::product([Expr::integer(-1), self])
     }
 }
+
+#[cfg(test)]
+mod tests;

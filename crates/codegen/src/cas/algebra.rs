@@ -264,7 +264,7 @@ const MAX_FACTORED_TERMS: usize = 64;
 /// a tie. A pendulum's `m l² − m l² cos²θ` reads `m l² sin²θ`, and a conical pendulum's
 /// characteristic polynomial loses the `sin²θ₀` and `cos²θ₀` terms that cancel.
 pub(crate) fn readable(atom: &Atom) -> Atom {
-    let operations = |candidate: &Atom| from_atom(candidate).map_or(usize::MAX, |expr| crate::emit::tree_operations(&expr));
+    let operations = |candidate: &Atom| from_atom(candidate).map_or(usize::MAX, |expr| expr.operations());
     if atom.nterms() > MAX_READABLE_TERMS || !polynomial_safe(atom) || !has_sine_or_cosine(atom) {
         return atom.clone();
     }

@@ -4,7 +4,7 @@
 //! the literals and the types they are written with, and the function bodies built from blocks
 //! of expressions.
 
-use super::dag::{tree_operations, Node, NodeId, OperationCount, Sharing};
+use super::dag::{Node, NodeId, OperationCount, Sharing};
 use crate::definitions::NamedDefinition;
 use lagrange_syntax::{Expr, Model, Rational, Symbol};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -276,7 +276,7 @@ const PART_SIZE: usize = 200;
 impl<'a> Body<'a> {
     fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
         let sharing = Sharing::new(outputs, &names.definitions);
-        Body { sharing, names, before_cse: outputs.iter().map(|expr| tree_operations(expr)).sum() }
+        Body { sharing, names, before_cse: outputs.iter().map(|expr| expr.operations()).sum() }
     }
 
     fn nodes(&self) -> &[Node] {

@@ -83,8 +83,9 @@ impl Dag {
         self.nodes[id].children()
     }
 
-    /// Operations of one node. A product's factor −1 is free: it makes the sum that holds the
-    /// product subtract it (`a − b` is one operation, as peers count it).
+    /// Operations of one node, as [`Expr::operations`] counts them in a tree. A product's factor
+    /// −1 is free: it makes the sum that holds the product subtract it (`a − b` is one
+    /// operation, as peers count it).
     pub(super) fn own_operations(&self, id: NodeId) -> usize {
         match &self.nodes[id] {
             Node::Number(_) | Node::Symbol(_) => 0,
@@ -371,20 +372,6 @@ fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>, Vec<Option<
     }
     let ids = outputs.iter().map(|output| new_id[*output].unwrap_or_default()).collect();
     (dag, ids, new_id)
-}
-
-pub(crate) fn tree_operations(expr: &Expr) -> usize {
-    match expr {
-        Expr::Number(_) | Expr::Symbol(_) => 0,
-        Expr::Add(items) => items.len().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>(),
-        // As in `own_operations`, a factor −1 is free.
-        Expr::Mul(items) => {
-            let minus_one = Expr::Number(Rational::integer(-1));
-            items.iter().filter(|item| **item != minus_one).count().saturating_sub(1) + items.iter().map(tree_operations).sum::<usize>()
-        }
-        Expr::Pow(base, exponent) => 1 + tree_operations(base) + tree_operations(exponent),
-        Expr::Call(_, argument) => 1 + tree_operations(argument),
-    }
 }
 
 /// The longest spelled-out name of a temporary; longer ones are named by their content hash.

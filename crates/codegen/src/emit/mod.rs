@@ -23,7 +23,6 @@ mod linear;
 
 use crate::{Equations, Linear, LinearAnalysis};
 use code::Names;
-pub(crate) use dag::tree_operations;
 pub use dag::OperationCount;
 use impls::EquationsCode;
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
