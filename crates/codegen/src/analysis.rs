@@ -6,7 +6,7 @@
 //! (`τ = r t`, `q_i = q_i₀ + σ_i q̄_i`, equation `i` multiplied by `σ_i / E`, so `M̄` stays
 //! symmetric), and the dimensional `M₀, C₀, K₀` otherwise.
 
-use crate::cas::algebra::{determinant, factors_in, has_sine_or_cosine, normal, polynomial_coefficients, rational, readable, without_sine_powers};
+use crate::cas::algebra::{determinant, factors_in, has_sine_or_cosine, normal, polynomial_coefficients, rational, readable, simplify, without_sine_powers};
 use crate::cas::{cas_symbol, from_atom, to_atom, Atom, AtomCore};
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Matrix, Model, Symbol};
@@ -387,7 +387,7 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
                 / to_atom(&model.expand(&form.energy))?;
             momentum *= unit;
         }
-        let mut steady = normal(&crate::lagrange::simplify(&momentum));
+        let mut steady = normal(&simplify(&momentum));
         if !model.analysis.groups.is_empty() {
             let name = format!("the steady momentum of {}", model.coordinates[integral.coordinate].name);
             steady = in_groups(model, &steady, &eliminations, &name)?;
@@ -424,7 +424,7 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
         let sin_part = normal(&at_zero(&atom.derivative(symbol)));
         let variable_atom = Atom::var(symbol);
         let remainder = &atom - &cos_part * variable_atom.cos() - &sin_part * variable_atom.sin();
-        if !normal(&crate::lagrange::simplify(&remainder)).is_zero() {
+        if !normal(&simplify(&remainder)).is_zero() {
             return Err(DerivationError::Analysis(format!(
                 "the small parameter's forcing on `{}` is not a first harmonic a cos + b sin of {}",
                 model.coordinates[row].name,

@@ -11,9 +11,10 @@
 //! are the Jacobians as functions of the state: `∂f/∂q`, `∂f/∂q̇`, `∂f/∂u`, `∂h/∂q`, `∂γ/∂q`,
 //! `∂γ/∂q̇`, and each constraint's `∂Cⱼᵀ/∂q`, which the multipliers weight.
 
+use crate::cas::algebra::simplify;
 use crate::cas::{cas_symbol, from_atom, is_zero, to_atom, Atom, AtomCore, Variable};
 use crate::{ConstraintEquations, DerivationError};
-use lagrange_syntax::{ConstraintKind, Expr, Model, Symbol};
+use lagrange_syntax::{parameter_samples, ConstraintKind, Expr, Model, Sample, Symbol, SAMPLE_TIMES};
 
 /// The constraint rows, their acceleration form and the linearisation's Jacobians.
 /// `forcing` is `f` as the derivation keeps it (before its textbook presentation); `tidy`
@@ -149,15 +150,15 @@ pub(crate) fn check_operating_point(model: &Model, constraints: &ConstraintEquat
         }
         for (what, residual) in residuals {
             let residual = at_point(&residual);
-            let atom = crate::lagrange::simplify(&crate::cas::trig::expand_angles(&to_atom(&residual)?));
+            let atom = simplify(&crate::cas::trig::expand_angles(&to_atom(&residual)?));
             if is_zero(&atom) {
                 continue;
             }
-            let samples = crate::linearize::parameter_samples(model.parameters.len());
+            let samples = parameter_samples(model.parameters.len());
             let vanishes = samples.iter().all(|parameters| {
-                crate::linearize::SAMPLE_TIMES.iter().all(|&time| {
-                    let sample = crate::linearize::Sample { parameters, solutions: &[], time, coordinates: &[], rates: &[], inputs: &[] };
-                    crate::linearize::evaluate(&residual, &sample).abs() <= 1e-9
+                SAMPLE_TIMES.iter().all(|&time| {
+                    let sample = Sample { parameters, solutions: &[], time, coordinates: &[], rates: &[], inputs: &[] };
+                    residual.evaluate_at(&sample).abs() <= 1e-9
                 })
             });
             if !vanishes {

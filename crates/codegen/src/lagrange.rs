@@ -4,9 +4,8 @@
 //! `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ = Q` becomes `M q̈ = f` with `M_ij = ∂p_i/∂q̇_j` and
 //! `f_i = Q_i + ∂T/∂q_i − ∂V/∂q_i − ∂D/∂q̇_i − Σ_j (∂p_i/∂q_j) q̇_j − ∂p_i/∂t`.
 
-pub(crate) use crate::cas::algebra::simplify;
-pub(crate) use crate::cas::cas_symbol;
-use crate::cas::{from_atom, is_zero, to_atom, Atom, AtomCore, Substitution, Variable};
+use crate::cas::algebra::simplify;
+use crate::cas::{cas_symbol, from_atom, is_zero, to_atom, Atom, AtomCore, Substitution, Variable};
 use crate::{DerivationError, Equations};
 use lagrange_syntax::{Expr, Model, Symbol};
 

@@ -1,56 +1,10 @@
 //! Linearisation about the model's operating point, with the checks that only the derivation
 //! can make: the point is an equilibrium or steady motion, and `M₀` is positive definite.
 
-use crate::cas::{from_atom, to_atom, Atom, AtomCore, Substitution};
-use crate::lagrange::{cas_symbol, simplify};
+use crate::cas::algebra::simplify;
+use crate::cas::{cas_symbol, from_atom, to_atom, Atom, AtomCore, Substitution};
 use crate::{DerivationError, Equations, Linear};
-use lagrange_syntax::{Expr, Model, OperatingPoint, Symbol};
-
-/// Parameter samples for numeric checks: deterministic pseudo-random values in [0.5, 2), so the
-/// outcome is reproducible. Physical parameters (masses, lengths, stiffnesses) are positive.
-pub(crate) fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    (0..3)
-        .map(|_| {
-            (0..count)
-                .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    0.5 + 1.5 * ((state >> 11) as f64 / (1u64 << 53) as f64)
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// Values for every symbol a numeric check may meet: one sample of the parameters, time, the
-/// independent variable and (for checks away from the operating point) the state and inputs.
-pub(crate) struct Sample<'a> {
-    pub parameters: &'a [f64],
-    /// The operating point's unknowns, as expressions in the parameters.
-    pub solutions: &'a [Expr],
-    pub time: f64,
-    /// Coordinates, rates and inputs; empty where they have been substituted already.
-    pub coordinates: &'a [f64],
-    pub rates: &'a [f64],
-    pub inputs: &'a [f64],
-}
-
-/// Evaluates `expr` with every symbol bound by `sample`; a symbol the sample does not bind
-/// (which a correct caller never leaves in) evaluates to NaN, which every check treats as a
-/// failure, never as a pass.
-pub(crate) fn evaluate(expr: &Expr, sample: &Sample) -> f64 {
-    let at = |values: &[f64], index: usize| values.get(index).copied().unwrap_or(f64::NAN);
-    expr.eval(&|symbol| match symbol {
-        Symbol::Parameter(index) => at(sample.parameters, index),
-        Symbol::Unknown(index) => sample.solutions.get(index).map_or(f64::NAN, |solution| evaluate(solution, &Sample { solutions: &[], ..*sample })),
-        Symbol::Time | Symbol::Independent => sample.time,
-        Symbol::Pi => std::f64::consts::PI,
-        Symbol::Coordinate(index) => at(sample.coordinates, index),
-        Symbol::Rate(index) => at(sample.rates, index),
-        Symbol::Input(index) => at(sample.inputs, index),
-        Symbol::Definition(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => f64::NAN,
-    })
-}
+use lagrange_syntax::{parameter_samples, state_samples, Expr, Model, OperatingPoint, Sample, Symbol, SAMPLE_TIMES};
 
 /// A residual as shown in an error: long ones are cut (a large polynomial prints kilobytes).
 fn shortened(text: &str) -> String {
@@ -59,21 +13,6 @@ fn shortened(text: &str) -> String {
         Some((end, _)) => format!("{} … ({} characters in all)", &text[..end], text.chars().count()),
         None => text.to_string(),
     }
-}
-
-/// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at
-/// isolated times only).
-pub(crate) const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
-
-/// Deterministic pseudo-random values in [−1, 1) for coordinates, rates and inputs.
-fn state_samples(count: usize, seed: u64) -> Vec<f64> {
-    let mut state = seed;
-    (0..count)
-        .map(|_| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-        })
-        .collect()
 }
 
 /// Solves the operating point's unknowns, each from the equation of its own coordinate at the
@@ -186,8 +125,8 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         };
         let not_zero = samples.iter().flat_map(|parameters| SAMPLE_TIMES.map(move |time| (parameters, time))).any(|(parameters, time)| {
             let sample = Sample { parameters, solutions: &unknowns, time, coordinates: &[], rates: &[], inputs: &[] };
-            let value = evaluate(&residual, &sample);
-            let scale: f64 = terms.iter().map(|term| evaluate(term, &sample).abs()).sum();
+            let value = residual.evaluate_at(&sample);
+            let scale: f64 = terms.iter().map(|term| term.evaluate_at(&sample).abs()).sum();
             !(value.is_finite() && scale.is_finite()) || value.abs() > 1e-9 * scale.max(1.0)
         });
         if not_zero {
@@ -224,7 +163,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     }
     check_mass_matrix_over_parameters(model.parameters.len(), "at the operating point", |parameters, _| {
         let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
-        (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect())
+        (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect()).collect())
     })?;
     // ∂f/∂ε at the operating point and ε = 0.
     let small_forcing = match small {
@@ -265,7 +204,7 @@ pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -
         let inputs = state_samples(model.inputs.len(), 91 + index as u64);
         let sample =
             Sample { parameters, solutions: &[], time: SAMPLE_TIMES[index % SAMPLE_TIMES.len()], coordinates: &coordinates, rates: &[], inputs: &inputs };
-        let values = equations.mass_matrix.iter().map(|row| row.iter().map(|entry| evaluate(entry, &sample)).collect()).collect();
+        let values = equations.mass_matrix.iter().map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect()).collect();
         let shown_state =
             model.coordinates.iter().zip(&coordinates).map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name)).collect::<Vec<_>>().join(", ");
         (format!("{}; {shown_state}", describe_parameters(model, parameters)), values)

@@ -261,7 +261,7 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
 /// `expr` simplified by the computer-algebra system (expanded, `sin² → 1 − cos²`) and written
 /// with the model's names: readable, and the same for equal inputs.
 pub fn canonical_text(model: &Model, expr: &Expr) -> Result<String, crate::DerivationError> {
-    let simplified = crate::cas::from_atom(&crate::lagrange::simplify(&crate::cas::to_atom(&model.expand(expr))?))?;
+    let simplified = crate::cas::from_atom(&crate::cas::algebra::simplify(&crate::cas::to_atom(&model.expand(expr))?))?;
     let text = model.display(&simplified).to_string();
     Ok(text)
 }

@@ -1,6 +1,9 @@
 //! Scalar expressions of the model language: exact rationals, symbols, n-ary sums and
 //! products, powers and elementary functions.
 
+mod sample;
+
+pub use sample::{parameter_samples, state_samples, Sample, SAMPLE_TIMES};
 use std::fmt;
 use std::ops;
 

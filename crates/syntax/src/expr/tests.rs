@@ -1,6 +1,8 @@
-//! Unit tests of the expressions' own measures.
+//! Unit tests of the expressions' own measures and their evaluation at sample points.
 
-use super::{Expr, Function, Rational, Symbol};
+use super::{
+    parameter_samples, state_samples, Expr, Function, Rational, Sample, Symbol, SAMPLE_TIMES,
+};
 
 fn x() -> Expr {
     Expr::symbol(Symbol::Coordinate(0))
@@ -28,4 +30,55 @@ fn operations_count_each_occurrence_and_a_minus_one_is_free() {
     assert_eq!(Expr::Add(vec![square.clone(), square]).operations(), 5);
     let half = Expr::Number(Rational::new(1, 2).unwrap());
     assert_eq!(Expr::Pow(Box::new(p(0)), Box::new(half)).operations(), 1);
+}
+
+#[test]
+fn a_sample_binds_every_symbol_it_has_and_nothing_else() {
+    let parameters = [2.0, 3.0];
+    // The unknown e0 = p0 p1 is evaluated in the same parameters.
+    let solutions = [p(0) * p(1)];
+    let sample = Sample {
+        parameters: &parameters,
+        solutions: &solutions,
+        time: 0.5,
+        coordinates: &[0.25],
+        rates: &[],
+        inputs: &[],
+    };
+    let expr = Expr::sum([
+        Expr::symbol(Symbol::Unknown(0)),
+        x(),
+        Expr::symbol(Symbol::Time),
+        Expr::symbol(Symbol::Pi),
+    ]);
+    assert_eq!(
+        expr.evaluate_at(&sample),
+        6.0 + 0.25 + 0.5 + std::f64::consts::PI
+    );
+    // What the sample does not bind is NaN, never a number a check could pass on.
+    for unbound in [
+        Expr::symbol(Symbol::Rate(0)),
+        Expr::symbol(Symbol::Parameter(2)),
+        Expr::symbol(Symbol::Unknown(1)),
+        Expr::symbol(Symbol::Definition(0)),
+    ] {
+        assert!(unbound.evaluate_at(&sample).is_nan());
+    }
+}
+
+#[test]
+fn sample_points_are_deterministic_and_in_their_ranges() {
+    let samples = parameter_samples(5);
+    assert_eq!(samples, parameter_samples(5));
+    assert_eq!(samples.len(), 3);
+    assert!(samples
+        .iter()
+        .flatten()
+        .all(|value| (0.5..2.0).contains(value)));
+    assert!(samples.iter().all(|sample| sample.len() == 5));
+    let states = state_samples(7, 17);
+    assert_eq!(states, state_samples(7, 17));
+    assert_ne!(states, state_samples(7, 91));
+    assert!(states.iter().all(|value| (-1.0..1.0).contains(value)));
+    assert!(SAMPLE_TIMES.iter().any(|&time| time != 0.0));
 }

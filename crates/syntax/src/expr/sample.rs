@@ -1,0 +1,87 @@
+//! Numeric evaluation of an expression at a sample point, and the deterministic sample points
+//! of the derivation's numeric checks (an operating point's residual, a constraint at the
+//! operating point, a mass matrix's definiteness).
+
+use super::{Expr, Symbol};
+
+/// Values for every symbol a numeric check may meet: one sample of the parameters, time, the
+/// independent variable and (for checks away from the operating point) the state and inputs.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a> {
+    /// The parameters' values, in declaration order.
+    pub parameters: &'a [f64],
+    /// The operating point's unknowns, as expressions in the parameters.
+    pub solutions: &'a [Expr],
+    /// The time, and the independent variable's value.
+    pub time: f64,
+    /// The coordinates' values; empty where they have been substituted already.
+    pub coordinates: &'a [f64],
+    /// The rates' values; empty where they have been substituted already.
+    pub rates: &'a [f64],
+    /// The inputs' values; empty where they have been substituted already.
+    pub inputs: &'a [f64],
+}
+
+impl Expr {
+    /// Evaluates the expression with every symbol bound by `sample`; a symbol the sample does
+    /// not bind (which a correct caller never leaves in) evaluates to NaN, which every check
+    /// treats as a failure, never as a pass.
+    pub fn evaluate_at(&self, sample: &Sample) -> f64 {
+        let at = |values: &[f64], index: usize| values.get(index).copied().unwrap_or(f64::NAN);
+        self.eval(&|symbol| match symbol {
+            Symbol::Parameter(index) => at(sample.parameters, index),
+            Symbol::Unknown(index) => sample.solutions.get(index).map_or(f64::NAN, |solution| {
+                solution.evaluate_at(&Sample {
+                    solutions: &[],
+                    ..*sample
+                })
+            }),
+            Symbol::Time | Symbol::Independent => sample.time,
+            Symbol::Pi => std::f64::consts::PI,
+            Symbol::Coordinate(index) => at(sample.coordinates, index),
+            Symbol::Rate(index) => at(sample.rates, index),
+            Symbol::Input(index) => at(sample.inputs, index),
+            Symbol::Definition(_)
+            | Symbol::Group(_)
+            | Symbol::Coefficient(_)
+            | Symbol::Entry(..) => f64::NAN,
+        })
+    }
+}
+
+/// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at
+/// isolated times only).
+pub const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
+
+/// Three parameter samples for numeric checks, `count` values each: deterministic
+/// pseudo-random values in [0.5, 2), so the outcome is reproducible. Physical parameters
+/// (masses, lengths, stiffnesses) are positive.
+pub fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    (0..3)
+        .map(|_| {
+            (0..count)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    0.5 + 1.5 * ((state >> 11) as f64 / (1u64 << 53) as f64)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `count` deterministic pseudo-random values in [−1, 1) for coordinates, rates and inputs,
+/// one sequence per `seed`.
+pub fn state_samples(count: usize, seed: u64) -> Vec<f64> {
+    let mut state = seed;
+    (0..count)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        })
+        .collect()
+}
