@@ -66,6 +66,36 @@ struct Measure {
 }
 
 impl Measure {
+    /// A symbol's.
+    const LEAF: Measure = Measure {
+        nodes: 1,
+        terms: 1,
+        term_nodes: 1,
+        first_derivative_terms: 0,
+        derivative_terms: 0,
+        second_derivative_terms: 0,
+        depth: 1,
+        bits: 0,
+        value: None,
+    };
+
+    /// A node's, from its children's, the terms of its expansion and derivatives, its bits and
+    /// its value.
+    fn node(children: &[Measure], expansion: Expansion, bits: u128, value: Option<f64>) -> Measure {
+        Measure {
+            nodes: children.iter().fold(1u128, |nodes, child| nodes.saturating_add(child.nodes)),
+            // Set by the caller where it differs.
+            term_nodes: 1,
+            terms: expansion.terms,
+            first_derivative_terms: expansion.first_a,
+            derivative_terms: expansion.first_b,
+            second_derivative_terms: expansion.second,
+            depth: 1 + children.iter().map(|child| child.depth).max().unwrap_or(0),
+            bits,
+            value,
+        }
+    }
+
     /// The nodes of its expansion.
     fn expanded_nodes(&self) -> u128 {
         self.terms.saturating_mul(self.term_nodes)
@@ -104,31 +134,8 @@ struct Size<'a> {
 
 impl Size<'_> {
     fn of(&mut self, expr: &Expr) -> Measure {
-        let leaf = Measure {
-            nodes: 1,
-            terms: 1,
-            term_nodes: 1,
-            first_derivative_terms: 0,
-            derivative_terms: 0,
-            second_derivative_terms: 0,
-            depth: 1,
-            bits: 0,
-            value: None,
-        };
-        let node = |children: &[Measure], expansion: Expansion, bits: u128, value: Option<f64>| Measure {
-            nodes: children.iter().fold(1u128, |nodes, child| nodes.saturating_add(child.nodes)),
-            // Set by the caller where it differs.
-            term_nodes: 1,
-            terms: expansion.terms,
-            first_derivative_terms: expansion.first_a,
-            derivative_terms: expansion.first_b,
-            second_derivative_terms: expansion.second,
-            depth: 1 + children.iter().map(|child| child.depth).max().unwrap_or(0),
-            bits,
-            value,
-        };
         match expr {
-            Expr::Number(value) => Measure { bits: bits_of(*value), value: Some(value.to_f64()), ..leaf },
+            Expr::Number(value) => Measure { bits: bits_of(*value), value: Some(value.to_f64()), ..Measure::LEAF },
             Expr::Symbol(Symbol::Definition(index)) => {
                 if let Some(Some(measure)) = self.definitions.get(*index) {
                     return *measure;
@@ -147,7 +154,7 @@ impl Size<'_> {
                 let model = self.model;
                 let measure = match model.definitions.get(*index) {
                     Some(definition) => self.of(&definition.value),
-                    None => leaf,
+                    None => Measure::LEAF,
                 };
                 if let Some(slot) = self.definitions.get_mut(*index) {
                     *slot = Some(measure);
@@ -159,9 +166,9 @@ impl Size<'_> {
                 // The variables of the derivation's derivatives.
                 None if matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Time | Symbol::Independent | Symbol::Input(_)) => {
                     let first = !self.first_by_rates || matches!(symbol, Symbol::Rate(_));
-                    Measure { first_derivative_terms: u128::from(first), derivative_terms: 1, ..leaf }
+                    Measure { first_derivative_terms: u128::from(first), derivative_terms: 1, ..Measure::LEAF }
                 }
-                None => leaf,
+                None => Measure::LEAF,
             },
             Expr::Add(items) => {
                 let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
@@ -170,7 +177,7 @@ impl Size<'_> {
                 let bits = children.iter().map(|child| child.bits).max().unwrap_or(0).saturating_add(log2_ceil(expansion.terms));
                 let value = children.iter().map(|child| child.value).sum();
                 let term_nodes = children.iter().map(|child| child.term_nodes).max().unwrap_or(1);
-                Measure { term_nodes, ..node(&children, expansion, bits, value) }
+                Measure { term_nodes, ..Measure::node(&children, expansion, bits, value) }
             }
             Expr::Mul(items) => {
                 let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
@@ -179,76 +186,82 @@ impl Size<'_> {
                 let value = children.iter().map(|child| child.value).product();
                 // A term of the product is a term of each factor.
                 let term_nodes = children.iter().fold(1u128, |nodes, child| nodes.saturating_add(child.term_nodes));
-                Measure { term_nodes, ..node(&children, expansion, bits, value) }
+                Measure { term_nodes, ..Measure::node(&children, expansion, bits, value) }
             }
-            Expr::Pow(base, exponent) => {
-                let children = [self.of(base), self.of(exponent)];
-                let (b, e) = (Expansion::of(&children[0]), Expansion::of(&children[1]));
-                let expansion = match **exponent {
-                    // (t terms)^n multiplies out into C(t + n − 1, n) terms, and its derivative
-                    // n b^(n−1) b' into C(t + n − 2, n − 1) times b''s.
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
-                        let n = value.numerator().unsigned_abs();
-                        let power = |k: u128| if b.terms <= 1 || k == 0 { 1 } else { multichoose(b.terms, k) };
-                        let squared = if n >= 2 { power(n - 2).saturating_mul(b.first_a.saturating_mul(b.first_b)) } else { 0 };
-                        Expansion {
-                            terms: power(n),
-                            first_a: power(n - 1).saturating_mul(b.first_a),
-                            first_b: power(n - 1).saturating_mul(b.first_b),
-                            second: squared.saturating_add(power(n - 1).saturating_mul(b.second)),
-                        }
-                    }
-                    // b^n stays one factor: n b^(n−1) b', then n (n−1) b^(n−2) b'^2 + n b^(n−1) b''.
-                    Expr::Number(_) => {
-                        Expansion { terms: 1, first_a: b.first_a, first_b: b.first_b, second: b.first_a.saturating_mul(b.first_b).saturating_add(b.second) }
-                    }
-                    // b^e (e' ln b + e b'/b).
-                    _ => {
-                        let first_a = e.first_a.saturating_add(e.terms.saturating_mul(b.first_a));
-                        let first_b = e.first_b.saturating_add(e.terms.saturating_mul(b.first_b));
-                        let second = first_a
-                            .saturating_mul(first_b)
-                            .saturating_add(e.second)
-                            .saturating_add(e.terms.saturating_mul(b.second))
-                            .saturating_add(e.first_a.saturating_mul(b.first_b))
-                            .saturating_add(e.first_b.saturating_mul(b.first_a));
-                        Expansion { terms: 1, first_a, first_b, second }
-                    }
-                };
-                // (p/q)^n is exact: n times the bits, plus the multinomial coefficients'.
-                let multiplier = exponent_multiplier(&children[1]);
-                let bits = children[0].bits.saturating_add(log2_ceil(children[0].terms)).saturating_mul(multiplier).max(children[1].bits);
-                let value = match (children[0].value, children[1].value) {
-                    (Some(base), Some(exponent)) => Some(base.powf(exponent)),
-                    _ => None,
-                };
-                let term_nodes = match **exponent {
-                    // A product of n terms of the base.
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => {
-                        children[0].term_nodes.saturating_mul(value.numerator().unsigned_abs())
-                    }
-                    _ => children[0].expanded_nodes().saturating_add(children[1].expanded_nodes()).saturating_add(1),
-                };
-                Measure { term_nodes, ..node(&children, expansion, bits, value) }
-            }
-            Expr::Call(function, argument) => {
-                let argument = self.of(argument);
-                let value = argument.value.map(|argument| function.apply(argument));
-                // f(a)' = f'(a) a', f(a)'' = f''(a) a'^2 + f'(a) a''.
-                let a = Expansion::of(&argument);
-                let call = Expansion { terms: 1, first_a: a.first_a, first_b: a.first_b, second: a.first_a.saturating_mul(a.first_b).saturating_add(a.second) };
-                if *function == lagrange_syntax::Function::Tan {
-                    // The CAS writes tan(a) as sin(a) cos(a)^-1, two copies of `a` (atoms are
-                    // trees): nested tangents double at each level.
-                    let mut measure = node(&[argument, argument], call.times(call), argument.bits, value);
-                    measure.depth += 1;
-                    measure.term_nodes = argument.expanded_nodes().saturating_mul(2).saturating_add(3);
-                    measure
-                } else {
-                    // The argument, multiplied out, whole in each term.
-                    Measure { term_nodes: argument.expanded_nodes().saturating_add(1), ..node(&[argument], call, argument.bits, value) }
+            Expr::Pow(base, exponent) => self.power(base, exponent),
+            Expr::Call(function, argument) => self.call(*function, argument),
+        }
+    }
+
+    /// `base^exponent`'s.
+    fn power(&mut self, base: &Expr, exponent: &Expr) -> Measure {
+        let children = [self.of(base), self.of(exponent)];
+        let (b, e) = (Expansion::of(&children[0]), Expansion::of(&children[1]));
+        let expansion = match *exponent {
+            // (t terms)^n multiplies out into C(t + n − 1, n) terms, and its derivative
+            // n b^(n−1) b' into C(t + n − 2, n − 1) times b''s.
+            Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
+                let n = value.numerator().unsigned_abs();
+                let power = |k: u128| if b.terms <= 1 || k == 0 { 1 } else { multichoose(b.terms, k) };
+                let squared = if n >= 2 { power(n - 2).saturating_mul(b.first_a.saturating_mul(b.first_b)) } else { 0 };
+                Expansion {
+                    terms: power(n),
+                    first_a: power(n - 1).saturating_mul(b.first_a),
+                    first_b: power(n - 1).saturating_mul(b.first_b),
+                    second: squared.saturating_add(power(n - 1).saturating_mul(b.second)),
                 }
             }
+            // b^n stays one factor: n b^(n−1) b', then n (n−1) b^(n−2) b'^2 + n b^(n−1) b''.
+            Expr::Number(_) => {
+                Expansion { terms: 1, first_a: b.first_a, first_b: b.first_b, second: b.first_a.saturating_mul(b.first_b).saturating_add(b.second) }
+            }
+            // b^e (e' ln b + e b'/b).
+            _ => {
+                let first_a = e.first_a.saturating_add(e.terms.saturating_mul(b.first_a));
+                let first_b = e.first_b.saturating_add(e.terms.saturating_mul(b.first_b));
+                let second = first_a
+                    .saturating_mul(first_b)
+                    .saturating_add(e.second)
+                    .saturating_add(e.terms.saturating_mul(b.second))
+                    .saturating_add(e.first_a.saturating_mul(b.first_b))
+                    .saturating_add(e.first_b.saturating_mul(b.first_a));
+                Expansion { terms: 1, first_a, first_b, second }
+            }
+        };
+        // (p/q)^n is exact: n times the bits, plus the multinomial coefficients'.
+        let multiplier = exponent_multiplier(&children[1]);
+        let bits = children[0].bits.saturating_add(log2_ceil(children[0].terms)).saturating_mul(multiplier).max(children[1].bits);
+        let value = match (children[0].value, children[1].value) {
+            (Some(base), Some(exponent)) => Some(base.powf(exponent)),
+            _ => None,
+        };
+        let term_nodes = match *exponent {
+            // A product of n terms of the base.
+            Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => {
+                children[0].term_nodes.saturating_mul(value.numerator().unsigned_abs())
+            }
+            _ => children[0].expanded_nodes().saturating_add(children[1].expanded_nodes()).saturating_add(1),
+        };
+        Measure { term_nodes, ..Measure::node(&children, expansion, bits, value) }
+    }
+
+    /// `function(argument)`'s.
+    fn call(&mut self, function: lagrange_syntax::Function, argument: &Expr) -> Measure {
+        let argument = self.of(argument);
+        let value = argument.value.map(|argument| function.apply(argument));
+        // f(a)' = f'(a) a', f(a)'' = f''(a) a'^2 + f'(a) a''.
+        let a = Expansion::of(&argument);
+        let call = Expansion { terms: 1, first_a: a.first_a, first_b: a.first_b, second: a.first_a.saturating_mul(a.first_b).saturating_add(a.second) };
+        if function == lagrange_syntax::Function::Tan {
+            // The CAS writes tan(a) as sin(a) cos(a)^-1, two copies of `a` (atoms are
+            // trees): nested tangents double at each level.
+            let mut measure = Measure::node(&[argument, argument], call.times(call), argument.bits, value);
+            measure.depth += 1;
+            measure.term_nodes = argument.expanded_nodes().saturating_mul(2).saturating_add(3);
+            measure
+        } else {
+            // The argument, multiplied out, whole in each term.
+            Measure { term_nodes: argument.expanded_nodes().saturating_add(1), ..Measure::node(&[argument], call, argument.bits, value) }
         }
     }
 }
@@ -424,48 +437,13 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     };
 
     let momenta: Vec<Atom> = rates.iter().map(|rate| kinetic.derivative(*rate)).collect();
-    let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
-    for i in 0..count {
-        for j in 0..count {
-            // Mixed partials commute, so in structural form the lower triangle is the upper's
-            // mirror (the expanded form checks it instead).
-            mass_atoms[i][j] = if structural && j < i { mass_atoms[j][i].clone() } else { tidy(&momenta[i].derivative(rates[j])) };
-        }
-    }
-    for i in 0..count {
-        for j in 0..count {
-            for (k, rate) in rates.iter().enumerate() {
-                if mass_atoms[i][j].contains_symbol(*rate) && !is_zero(&mass_atoms[i][j].derivative(*rate).expand()) {
-                    return Err(DerivationError::NotQuadraticInRates {
-                        entry: format!("M[{}][{}]", model.coordinates[i].name, model.coordinates[j].name),
-                        rate: format!("{}.dot()", model.coordinates[k].name),
-                    });
-                }
-            }
-            if !structural && j > i && !is_zero(&(&mass_atoms[i][j] - &mass_atoms[j][i]).expand()) {
-                return Err(DerivationError::AsymmetricMassMatrix { entry: format!("({}, {})", model.coordinates[i].name, model.coordinates[j].name) });
-            }
-        }
-    }
+    let mut mass_atoms = mass_matrix(model, &momenta, &rates, structural, &tidy)?;
     let parameters: std::collections::BTreeSet<Variable> = (0..model.parameters.len()).map(|i| cas_symbol(Symbol::Parameter(i))).collect();
     let is_parameter = |symbol: Variable| parameters.contains(&symbol);
     // The mass matrix is often small even multiplied out (an n-link chain's entries have O(n)
     // terms, while its forcing grows like n⁴), so larger models get its textbook form too,
     // `(m2 + … + m12) l1 l2 cos(θ1 − θ2)`, wherever that is not longer than the structural one.
-    let mut textbook_mass = structural;
-    if structural {
-        for i in 0..count {
-            for j in i..count {
-                let (textbook, length) = textbook_form(&mass_atoms[i][j], &is_parameter)?;
-                if length.is_le() {
-                    mass_atoms[i][j] = textbook;
-                } else {
-                    textbook_mass = false;
-                }
-                mass_atoms[j][i] = mass_atoms[i][j].clone();
-            }
-        }
-    }
+    let textbook_mass = structural && with_textbook_mass_matrix(&mut mass_atoms, &is_parameter)?;
     // When all of M took its textbook form, T's parts by degree in the rates,
     // T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀, give f in terms of that M: its velocity-quadratic part is
     // −Σ_jk Γ_ijk q̇_j q̇_k with the Christoffel symbols Γ_ijk = ∂M_ij/∂q_k − ½ ∂M_jk/∂q_i, so f
@@ -526,57 +504,13 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     }
     let (mut kinetic, mut dissipation) = (kinetic, dissipation);
     if let Some(rate) = &independent_rate {
-        // ν becomes the independent variable: q̇ = ν̇ q', q̈ = ν̇² q'' + ν̇ (dν̇/dν) q', so
-        // M q̈ = f becomes (ν̇² M) q'' = f(q, ν̇ q', ν) − ν̇ (dν̇/dν) M q'. The rate symbols now mean q'.
-        let slope = rate.derivative(cas_symbol(Symbol::Independent));
-        let to_new_rates = |atom: &Atom| -> Atom {
-            let mut value = atom.clone();
-            let staged: Vec<Atom> = (0..count).map(|j| Atom::var(crate::cas::variable(&format!("staged{j}")))).collect();
-            for j in 0..count {
-                value = value.replace(rate_atoms[j].clone()).with(&staged[j] * rate);
-            }
-            for j in 0..count {
-                value = value.replace(staged[j].clone()).with(rate_atoms[j].clone());
-            }
-            value
-        };
-        for i in 0..count {
-            let mut transformed = to_new_rates(&forcing[i]);
-            for j in 0..count {
-                transformed -= rate * &slope * &mass_atoms[i][j] * &rate_atoms[j];
-            }
-            forcing[i] = tidy(&transformed);
-        }
-        for row in mass_atoms.iter_mut() {
-            for entry in row.iter_mut() {
-                *entry = tidy(&(&*entry * rate * rate));
-            }
-        }
-        kinetic = to_new_rates(&kinetic).expand();
-        dissipation = to_new_rates(&dissipation).expand();
+        let energies = [&mut kinetic, &mut dissipation];
+        with_independent_variable(rate, &rate_atoms, &mut mass_atoms, &mut forcing, energies, &tidy);
     }
-    let mut first_order = None;
-    if let Some(truncation) = &truncation {
-        // M = M₀ + M₁ and f = f₀ + f₁, M₁ and f₁ linear in the deformation.
-        let mut mass_first = vec![vec![Atom::num(0); count]; count];
-        for i in 0..count {
-            for j in 0..count {
-                let (zeroth, first) = truncation.split(&mass_atoms[i][j]);
-                mass_atoms[i][j] = zeroth;
-                mass_first[i][j] = first;
-            }
-        }
-        let mut forcing_first = Vec::with_capacity(count);
-        for force in forcing.iter_mut() {
-            let (zeroth, first) = truncation.split(force);
-            *force = zeroth;
-            forcing_first.push(first);
-        }
-        first_order = Some(crate::FirstOrder {
-            mass_matrix: mass_first.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?,
-            forcing: forcing_first.iter().map(from_atom).collect::<Result<_, _>>()?,
-        });
-    }
+    let first_order = match &truncation {
+        Some(truncation) => Some(truncation.first_order_parts(&mut mass_atoms, &mut forcing)?),
+        None => None,
+    };
     let speeds = speed_kinematics(model, &input_rates)?;
     // Expanded M and f read as a textbook writes them: products of sines and cosines gathered
     // into sines and cosines of sums and differences, terms collected over the parameters.
@@ -614,6 +548,97 @@ fn textbook_form(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result
 fn textbook_if_shorter(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<Atom, DerivationError> {
     let (textbook, length) = textbook_form(atom, is_parameter)?;
     Ok(if length.is_lt() { textbook } else { atom.clone() })
+}
+
+/// `M_ij = ∂p_i/∂q̇_j` from the momenta `p = ∂T/∂q̇`, `tidy`-simplified, checked to be free of
+/// the rates (T quadratic in them) and, in expanded form, symmetric. In structural form the
+/// lower triangle is the upper's mirror: mixed partials commute.
+fn mass_matrix(model: &Model, momenta: &[Atom], rates: &[Variable], structural: bool, tidy: &dyn Fn(&Atom) -> Atom) -> Result<Vec<Vec<Atom>>, DerivationError> {
+    let count = momenta.len();
+    let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
+    for i in 0..count {
+        for j in 0..count {
+            // Mixed partials commute, so in structural form the lower triangle is the upper's
+            // mirror (the expanded form checks it instead).
+            mass_atoms[i][j] = if structural && j < i { mass_atoms[j][i].clone() } else { tidy(&momenta[i].derivative(rates[j])) };
+        }
+    }
+    for i in 0..count {
+        for j in 0..count {
+            for (k, rate) in rates.iter().enumerate() {
+                if mass_atoms[i][j].contains_symbol(*rate) && !is_zero(&mass_atoms[i][j].derivative(*rate).expand()) {
+                    return Err(DerivationError::NotQuadraticInRates {
+                        entry: format!("M[{}][{}]", model.coordinates[i].name, model.coordinates[j].name),
+                        rate: format!("{}.dot()", model.coordinates[k].name),
+                    });
+                }
+            }
+            if !structural && j > i && !is_zero(&(&mass_atoms[i][j] - &mass_atoms[j][i]).expand()) {
+                return Err(DerivationError::AsymmetricMassMatrix { entry: format!("({}, {})", model.coordinates[i].name, model.coordinates[j].name) });
+            }
+        }
+    }
+    Ok(mass_atoms)
+}
+
+/// Each entry of a structural mass matrix in its textbook form wherever that is not longer,
+/// the matrix kept symmetric. Returns whether every entry took it.
+fn with_textbook_mass_matrix(mass_atoms: &mut [Vec<Atom>], is_parameter: &dyn Fn(Variable) -> bool) -> Result<bool, DerivationError> {
+    let count = mass_atoms.len();
+    let mut textbook_mass = true;
+    for i in 0..count {
+        for j in i..count {
+            let (textbook, length) = textbook_form(&mass_atoms[i][j], is_parameter)?;
+            if length.is_le() {
+                mass_atoms[i][j] = textbook;
+            } else {
+                textbook_mass = false;
+            }
+            mass_atoms[j][i] = mass_atoms[i][j].clone();
+        }
+    }
+    Ok(textbook_mass)
+}
+
+/// The equations in the independent variable ν, whose rate is `rate`: q̇ = ν̇ q',
+/// q̈ = ν̇² q'' + ν̇ (dν̇/dν) q', so M q̈ = f becomes (ν̇² M) q'' = f(q, ν̇ q', ν) − ν̇ (dν̇/dν) M q'.
+/// The rate symbols now mean q', in M, f and the `energies` (T and D).
+fn with_independent_variable(
+    rate: &Atom,
+    rate_atoms: &[Atom],
+    mass_atoms: &mut [Vec<Atom>],
+    forcing: &mut [Atom],
+    energies: [&mut Atom; 2],
+    tidy: &dyn Fn(&Atom) -> Atom,
+) {
+    let count = rate_atoms.len();
+    let slope = rate.derivative(cas_symbol(Symbol::Independent));
+    let to_new_rates = |atom: &Atom| -> Atom {
+        let mut value = atom.clone();
+        let staged: Vec<Atom> = (0..count).map(|j| Atom::var(crate::cas::variable(&format!("staged{j}")))).collect();
+        for j in 0..count {
+            value = value.replace(rate_atoms[j].clone()).with(&staged[j] * rate);
+        }
+        for j in 0..count {
+            value = value.replace(staged[j].clone()).with(rate_atoms[j].clone());
+        }
+        value
+    };
+    for i in 0..count {
+        let mut transformed = to_new_rates(&forcing[i]);
+        for j in 0..count {
+            transformed -= rate * &slope * &mass_atoms[i][j] * &rate_atoms[j];
+        }
+        forcing[i] = tidy(&transformed);
+    }
+    for row in mass_atoms.iter_mut() {
+        for entry in row.iter_mut() {
+            *entry = tidy(&(&*entry * rate * rate));
+        }
+    }
+    for energy in energies {
+        *energy = to_new_rates(energy).expand();
+    }
 }
 
 /// The kinetic energy by degree in the rates, `T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀`, for forcing in terms of
@@ -733,6 +758,30 @@ impl Truncation {
         let zeroth = coefficients.next().unwrap_or_else(|| Atom::num(0));
         let first = coefficients.next().unwrap_or_else(|| Atom::num(0));
         (zeroth, first)
+    }
+
+    /// `M = M₀ + M₁` and `f = f₀ + f₁`, `M₁` and `f₁` linear in the deformation: `M` and `f`
+    /// become `M₀` and `f₀`, and `M₁`, `f₁` are returned.
+    fn first_order_parts(&self, mass_atoms: &mut [Vec<Atom>], forcing: &mut [Atom]) -> Result<crate::FirstOrder, DerivationError> {
+        let count = mass_atoms.len();
+        let mut mass_first = vec![vec![Atom::num(0); count]; count];
+        for i in 0..count {
+            for j in 0..count {
+                let (zeroth, first) = self.split(&mass_atoms[i][j]);
+                mass_atoms[i][j] = zeroth;
+                mass_first[i][j] = first;
+            }
+        }
+        let mut forcing_first = Vec::with_capacity(count);
+        for force in forcing.iter_mut() {
+            let (zeroth, first) = self.split(force);
+            *force = zeroth;
+            forcing_first.push(first);
+        }
+        Ok(crate::FirstOrder {
+            mass_matrix: mass_first.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?,
+            forcing: forcing_first.iter().map(from_atom).collect::<Result<_, _>>()?,
+        })
     }
 }
 
