@@ -279,6 +279,7 @@ impl<'a> Body<'a> {
         Body { sharing, names, before_cse: outputs.iter().map(|expr| expr.operations()).sum() }
     }
 
+    /// The shared DAG's nodes.
     fn nodes(&self) -> &[Node] {
         &self.sharing.dag.nodes
     }
