@@ -13,21 +13,20 @@
 //!
 //! Three stages, each using only those before it: [`dag`] shares common subexpressions (a
 //! hash-consed DAG, common pairs, the model's definitions, angle sums) and names the
-//! temporaries; [`code`] writes expressions and function bodies as tokens; [`impls`] and
-//! [`linear`] write the impls. This module puts the file together.
+//! temporaries; [`code`] writes expressions and function bodies as tokens; [`impls`] writes
+//! the impls (those of the linearisation in `impls::linear`). This module puts the file
+//! together.
 
 mod code;
 mod dag;
 mod impls;
-mod linear;
 
 use crate::{Equations, Linear, LinearAnalysis};
 use code::Names;
 pub use dag::OperationCount;
-use impls::EquationsCode;
+use impls::{EquationsCode, LinearPart};
 use lagrange_syntax::layout::{fingerprint_line, GENERATED_HEADER};
 use lagrange_syntax::{fingerprint, Model};
-use linear::LinearPart;
 
 /// The generated file's text and its operation counts.
 #[derive(Clone, Debug)]
@@ -58,7 +57,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
     let mut operations = OperationCount::default();
     let equations_code = EquationsCode::new(&names, model, equations, &mut operations);
     let model_code = impls::model_invocation(&names, model, equations, &linear);
-    let linear_code = linear::linear_impls(&names, model, linear, &mut operations);
+    let linear_code = impls::linear_impls(&names, model, linear, &mut operations);
     let fingerprint_text = fingerprint(model);
     let code = impls::file_items(&names, model, &fingerprint_text, &equations_code, &model_code, &linear_code);
     let formatted = match syn::parse2::<syn::File>(code.clone()) {

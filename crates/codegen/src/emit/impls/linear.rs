@@ -1,17 +1,17 @@
-//! The third stage's impls of a linearisation: `Linearized` about the operating point with the
+//! The impls of a linearisation: `Linearized` about the operating point with the
 //! analysis's inherent items (unknowns, groups, coefficients, the analysed and reduced systems,
 //! the characteristic polynomial and its factors, the forcing per unit small parameter), or
 //! `PeriodicLinearized`, the matrices as functions of time.
 
-use super::code::{array_body, docs, expressions, function_body, index, matrix, point_body, row_major, scalar_body, vector, Names};
-use super::dag::OperationCount;
+use crate::emit::code::{array_body, docs, expressions, function_body, index, matrix, point_body, row_major, scalar_body, vector, Names};
+use crate::emit::dag::OperationCount;
 use crate::{Linear, LinearAnalysis, System};
 use lagrange_syntax::{Expr, Model, Symbol};
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 
 /// What of the linearisation a generated file holds.
-pub(super) enum LinearPart<'a> {
+pub(in crate::emit) enum LinearPart<'a> {
     None,
     Constant(&'a Linear, &'a LinearAnalysis),
     Periodic(&'a Linear),
@@ -19,7 +19,7 @@ pub(super) enum LinearPart<'a> {
 
 /// The impls of what `linear` holds: `Linearized` and the analysis, `PeriodicLinearized` (for
 /// a model with a declared period), or none.
-pub(super) fn linear_impls(names: &Names, model: &Model, linear: LinearPart, operations: &mut OperationCount) -> TokenStream {
+pub(in crate::emit) fn linear_impls(names: &Names, model: &Model, linear: LinearPart, operations: &mut OperationCount) -> TokenStream {
     match (linear, &model.analysis.period) {
         (LinearPart::Constant(linear, analysis), _) => linear_impl(names, model, linear, analysis, operations),
         (LinearPart::Periodic(linear), Some(period)) => periodic_impl(names, model, linear, period, operations),

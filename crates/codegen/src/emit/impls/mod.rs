@@ -2,13 +2,15 @@
 //! the private module's constants, `Mechanical` (with the accelerations of a partially
 //! linearised or constrained model), the first-order parts, the generalized speeds, the
 //! generalized forces, `Constrained`, and the one `impl_model!` invocation; the linearisation's
-//! impls are [`super::linear`]'s.
+//! impls and the analysis's items are [`linear`]'s.
+
+mod linear;
 
 use super::code::{docs, element, function_body, ident, index, matrix, point_body, row_major, scalar_body, vector, Names};
 use super::dag::OperationCount;
-use super::linear::LinearPart;
 use crate::{ConstraintEquations, Equations, FirstOrder, SpeedKinematics};
 use lagrange_syntax::{Expr, Model, StateEntry};
+pub(super) use linear::{linear_impls, LinearPart};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
