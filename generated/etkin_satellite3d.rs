@@ -266,12 +266,348 @@ mod __lagrange_etkin_satellite3d {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
             ::lagrange_runtime::nalgebra::SVector<f64, 5>,
         ) {
+            /// The body's shared values, filled in by the parts in order.
+            #[derive(Default)]
+            struct Temporaries {
+                cos_beta: f64,
+                cos_phi: f64,
+                cos_theta: f64,
+                cos_theta_cos_phi: f64,
+                sin_beta: f64,
+                sin_theta: f64,
+                t_ccde31: f64,
+                cos_theta_sq: f64,
+                sin_phi: f64,
+                sin_phi_sq: f64,
+                _2_sin_phi_sq_: f64,
+                t_354442: f64,
+                cos_phi_sq: f64,
+                _2_cos_phi_sq_: f64,
+                sin_theta_sq: f64,
+                t_499543: f64,
+                t_72c6b2: f64,
+                sin_alpha: f64,
+                cos_alpha: f64,
+                t_577e76: f64,
+                total_mass: f64,
+                inv_total_mass: f64,
+                m_rod_inv_total_mass: f64,
+                ell_sin_beta: f64,
+                lower_relative_0: f64,
+                upper_relative_0: f64,
+                t_e445ab: f64,
+                t_d8d893: f64,
+                body_0: f64,
+                upper_0: f64,
+                upper_0_sq: f64,
+                cos_beta_ell: f64,
+                minus_cos_beta_ell: f64,
+                cos_alpha_ell: f64,
+                t_96ddb6: f64,
+                t_cedc08: f64,
+                body_2: f64,
+                upper_2: f64,
+                upper_2_sq: f64,
+                lower_0: f64,
+                lower_0_sq: f64,
+                lower_2: f64,
+                lower_2_sq: f64,
+                t_878ef2: f64,
+                t_61b321: f64,
+                t_1b6a05: f64,
+                m_rod_sq: f64,
+                inv_total_mass_sq_m_rod_sq: f64,
+                t_8be560: f64,
+                t_53db60: f64,
+                t_c9f7a4: f64,
+                t_e60ba8: f64,
+                _2_a_b_: f64,
+                cos_theta_sq_c_b: f64,
+                sin_phi_b_rod: f64,
+                t_bcd8be: f64,
+                t_e65d9b: f64,
+                t_21b029: f64,
+                t_aa3f5f: f64,
+                _2_cos_phi_: f64,
+                cos_theta_sin_phi: f64,
+                cos_theta_sin_phi_2_cos_phi: f64,
+                _2_sin_phi_: f64,
+                t_0da5ff: f64,
+                t_7edd14: f64,
+                t_17f294: f64,
+                cos_alpha_sin_phi_b_rod: f64,
+                t_314bd2: f64,
+                t_c4a714: f64,
+                _2_sin_beta_: f64,
+                t_d1d4fc: f64,
+                t_5f52b3: f64,
+                t_46ecd3: f64,
+                t_b858dc: f64,
+                t_c027f7: f64,
+                m_rod_a: f64,
+                cos_theta_sin_phi_m_rod_a: f64,
+                ell_sq: f64,
+                m_rod_ell_sq_plus_b_rod: f64,
+                m_rod_sq_ell_sq: f64,
+                t_9b5009: f64,
+                t_a63767: f64,
+                t_0ac10b: f64,
+                t_9782a8: f64,
+                cos_alpha_minus_beta: f64,
+                t_81bbec: f64,
+                t_ba5eb5: f64,
+                _2_cos_theta_sin_phi_: f64,
+                t_6405a0: f64,
+                t_a9ef3a: f64,
+                t_f66340: f64,
+                cos_beta_sq: f64,
+                t_8c8956: f64,
+                t_1a053b: f64,
+                cos_alpha_sq: f64,
+                t_b497be: f64,
+                t_300635: f64,
+                cos_phi_m_rod_a: f64,
+                t_950c2c: f64,
+                t_be6d3b: f64,
+                t_e626c7: f64,
+                t_4b75f3: f64,
+                t_db7ed1: f64,
+                cos_theta_n0: f64,
+                cos_psi: f64,
+                cos_psi_cos_theta_n0: f64,
+                sin_psi: f64,
+                cos_phi_sin_theta: f64,
+                attitude_0_2: f64,
+                attitude_0_2_n0: f64,
+                t_e71738: f64,
+                attitude_0_2_cos_theta_n0: f64,
+                t_994477: f64,
+                sin_phi_sin_theta: f64,
+                attitude_0_1: f64,
+                n0_attitude_0_1: f64,
+                t_af77d8: f64,
+                t_58f817: f64,
+                t_67dcd4: f64,
+                t_93624a: f64,
+                t_72eeb6: f64,
+                t_cc3523: f64,
+                t_08e1ee: f64,
+                t_9bedf9: f64,
+                t_3c4fa8: f64,
+                t_2e9bb5: f64,
+                sin_psi_sin_phi_sin_theta: f64,
+                cos_psi_cos_phi: f64,
+                attitude_1_1: f64,
+                cos_phi_theta_dot: f64,
+                cos_theta_sin_phi_psi_dot: f64,
+                omega_1: f64,
+                lower_omega_1: f64,
+                t_f4c464: f64,
+                t_d0de39: f64,
+                omega_0: f64,
+                attitude_1_2: f64,
+                omega_2: f64,
+                t_7f4b8f: f64,
+                t_9d55a9: f64,
+                sin_psi_n0: f64,
+                t_a9a2f3: f64,
+                t_54b9b1: f64,
+                t_cbb25b: f64,
+                t_808c2c: f64,
+                t_b50b60: f64,
+                cos_theta_2_cos_phi: f64,
+                t_7ae695: f64,
+                t_64d758: f64,
+                sin_theta_omega_2: f64,
+                t_425cb8: f64,
+                upper_omega_1: f64,
+                t_396f42: f64,
+                t_7aa168: f64,
+                t_71c7b2: f64,
+                t_477c03: f64,
+                cos_beta_ell_beta_dot: f64,
+                lower_relative_rate_0: f64,
+                upper_relative_rate_0: f64,
+                body_rate_0: f64,
+                upper_velocity_0: f64,
+                upper_2_upper_velocity_0: f64,
+                lower_velocity_0: f64,
+                lower_2_lower_velocity_0: f64,
+                upper_relative_rate_2: f64,
+                lower_relative_rate_2: f64,
+                body_rate_2: f64,
+                lower_velocity_2: f64,
+                lower_0_lower_velocity_2: f64,
+                sin_theta_2_sin_phi: f64,
+                upper_velocity_2: f64,
+                upper_0_upper_velocity_2: f64,
+                upper_velocity_1: f64,
+                _2_upper_velocity_1_: f64,
+                t_b2164d: f64,
+                t_e26745: f64,
+                lower_velocity_1: f64,
+                _2_lower_velocity_1_: f64,
+                body_velocity_2: f64,
+                t_ad4e33: f64,
+                body_velocity_0: f64,
+                t_a7f83c: f64,
+                body_velocity_1: f64,
+                _2_body_velocity_1_: f64,
+                t_0ae4a4: f64,
+                t_8327b1: f64,
+                b_b_omega_1: f64,
+                t_d3c862: f64,
+                t_9aa79d: f64,
+                t_caf433: f64,
+                t_0dd745: f64,
+                t_a9383f: f64,
+                t_61da78: f64,
+                t_95b4e8: f64,
+                t_eb382d: f64,
+                t_928156: f64,
+                t_81b4dc: f64,
+                t_d64997: f64,
+                t_c4a2ba: f64,
+                t_56519c: f64,
+                t_1ff14e: f64,
+                t_5bdabe: f64,
+                t_d13ba9: f64,
+                ell_m_rod_inv_total_mass: f64,
+                t_295800: f64,
+                t_c51057: f64,
+                t_daabcf: f64,
+                t_f81731: f64,
+                t_6c7358: f64,
+                t_44ee4a: f64,
+                t_01c996: f64,
+                t_efab70: f64,
+                t_1a14a4: f64,
+                t_6c6803: f64,
+                t_60c300: f64,
+                t_75dd5c: f64,
+                t_c37560: f64,
+                t_548168: f64,
+                t_3ef37e: f64,
+                t_f9ee46: f64,
+                t_20eb01: f64,
+                t_5cabfb: f64,
+                t_4251ba: f64,
+                t_8af65a: f64,
+                t_d16428: f64,
+                t_a85df2: f64,
+                t_e250b9: f64,
+                t_4b73c7: f64,
+                t_ad21dd: f64,
+                t_aff83e: f64,
+                t_f3271c: f64,
+                t_deb713: f64,
+                t_b08237: f64,
+                t_b3ec0a: f64,
+                t_628f7a: f64,
+                t_c0b716: f64,
+                t_2e653f: f64,
+                t_d8e533: f64,
+                t_a2ab60: f64,
+                t_9032f5: f64,
+                t_3be380: f64,
+                t_93b6e4: f64,
+                t_2a842a: f64,
+                t_d25679: f64,
+                t_a06eb3: f64,
+                t_c106c9: f64,
+                t_0a782e: f64,
+                t_786f5b: f64,
+                t_4487bf: f64,
+                t_8b0c66: f64,
+                t_be9e16: f64,
+                t_a6aab8: f64,
+                t_067589: f64,
+                t_ee9e77: f64,
+                _2_n0_attitude_0_1_: f64,
+                t_f884a2: f64,
+                c_b_attitude_0_2_n0: f64,
+                t_8e8e08: f64,
+                t_2c4761: f64,
+                cos_alpha_2_sin_phi: f64,
+                t_29649f: f64,
+                t_297919: f64,
+                t_47eb39: f64,
+                t_f7322a: f64,
+                t_cbe2e1: f64,
+                t_d028b1: f64,
+                t_140016: f64,
+                t_330697: f64,
+                omega_2_2_cos_phi: f64,
+                t_6311b8: f64,
+                t_d799dc: f64,
+                t_c9cd53: f64,
+                t_ae1201: f64,
+                n0_sq: f64,
+                t_0e38e7: f64,
+                t_87a5e2: f64,
+                t_b12466: f64,
+                t_317a67: f64,
+                t_d00a55: f64,
+                t_1bfee8: f64,
+                t_abec36: f64,
+                t_1cb609: f64,
+                t_e2405d: f64,
+                t_859550: f64,
+                t_ecb59a: f64,
+                _2_omega_2_: f64,
+                t_dbdb21: f64,
+                t_353caf: f64,
+                cos_beta_b_rod: f64,
+                cos_alpha_b_rod: f64,
+                t_af3150: f64,
+                m_b_body_velocity_1: f64,
+                t_2a177a: f64,
+                t_0e1701: f64,
+                t_da7296: f64,
+                t_eda816: f64,
+                t_69fccf: f64,
+                t_549788: f64,
+                t_63ba01: f64,
+                t_982137: f64,
+                _2_lower_velocity_2_: f64,
+                _2_upper_velocity_2_: f64,
+                t_191f0f: f64,
+                t_9ffd58: f64,
+                _2_body_velocity_2_: f64,
+                t_ff84b0: f64,
+                t_117b11: f64,
+                t_98642d: f64,
+                t_b3f123: f64,
+                t_6524dc: f64,
+                t_11fe7c: f64,
+                t_4c85bd: f64,
+                t_c927f9: f64,
+                t_3969e1: f64,
+                t_eb71e3: f64,
+                t_c7fc66: f64,
+                omega_2_b_rod: f64,
+                minus_n0_attitude_0_1_b_rod: f64,
+                t_305930: f64,
+                t_53a724: f64,
+                t_c57259: f64,
+                t_c69bbd: f64,
+                t_a965a0: f64,
+                t_0dbaf8: f64,
+                t_56355c: f64,
+                t_129140: f64,
+                t_05f43d: f64,
+                t_2f0149: f64,
+                t_aa9520: f64,
+                t_f171a1: f64,
+                t_941690: f64,
+                t_850259: f64,
+            }
             #[inline(never)]
             fn part0(
                 this: &super::EtkinSatellite3d,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
-                tmp: &mut [f64; 332],
+                tmp: &mut Temporaries,
             ) {
                 let psi = q[0];
                 let theta = q[1];
@@ -293,229 +629,294 @@ mod __lagrange_etkin_satellite3d {
                 let ell = this.ell;
                 let c = this.c;
                 let n0 = this.n0;
-                tmp[0] = beta.cos();
-                tmp[1] = phi.cos();
-                tmp[2] = theta.cos();
-                tmp[3] = tmp[2] * tmp[1];
-                tmp[4] = beta.sin();
-                tmp[5] = theta.sin();
-                tmp[6] = tmp[5] * tmp[4] - tmp[3] * tmp[0];
-                tmp[7] = tmp[2] * tmp[2];
-                tmp[8] = phi.sin();
-                tmp[9] = tmp[8] * tmp[8];
-                tmp[10] = 2f64 * tmp[9];
-                tmp[11] = tmp[10] * tmp[7];
-                tmp[12] = tmp[1] * tmp[1];
-                tmp[13] = 2f64 * tmp[12];
-                tmp[14] = tmp[5] * tmp[5];
-                tmp[15] = 2f64 * tmp[14] + (tmp[13] * tmp[7] + tmp[11]);
-                tmp[16] = 0.5f64 * b_rod;
-                tmp[17] = alpha.sin();
-                tmp[18] = alpha.cos();
-                tmp[19] = tmp[3] * tmp[18] - tmp[5] * tmp[17];
-                tmp[20] = m_b + 2f64 * m_rod;
-                tmp[21] = 1f64 / tmp[20];
-                tmp[22] = m_rod / tmp[20];
-                tmp[23] = ell * tmp[4];
-                tmp[24] = -tmp[23];
-                tmp[25] = ell * tmp[17];
-                tmp[26] = tmp[25] - tmp[23];
-                tmp[27] = tmp[26] * tmp[22];
-                tmp[28] = -tmp[27];
-                tmp[29] = tmp[25] - tmp[27];
-                tmp[30] = tmp[29] * tmp[29];
-                tmp[31] = tmp[0] * ell;
-                tmp[32] = -tmp[31];
-                tmp[33] = tmp[18] * ell;
-                tmp[34] = tmp[33] - tmp[31];
-                tmp[35] = tmp[34] * tmp[22];
-                tmp[36] = -tmp[35];
-                tmp[37] = tmp[33] + a - tmp[35];
-                tmp[38] = tmp[37] * tmp[37];
-                tmp[39] = tmp[28] - tmp[23];
-                tmp[40] = tmp[39] * tmp[39];
-                tmp[41] = tmp[36] - tmp[31] - a;
-                tmp[42] = tmp[41] * tmp[41];
-                tmp[43] = tmp[37] * tmp[5] + tmp[3] * tmp[29];
-                tmp[44] = tmp[41] * tmp[5] + tmp[39] * tmp[3];
-                tmp[45] = 0.5f64 * m_rod;
-                tmp[46] = m_rod * m_rod;
-                tmp[47] = tmp[46] / (tmp[20] * tmp[20]);
-                tmp[48] = tmp[26] * tmp[26] * tmp[47];
-                tmp[49] = tmp[34] * tmp[34] * tmp[47];
-                tmp[50] = -tmp[35] * tmp[5] - tmp[27] * tmp[3];
-                tmp[51] = 0.5f64 * m_b;
-                tmp[52] = 2f64 * a_b;
-                tmp[53] = tmp[7] * c_b;
-                tmp[54] = tmp[8] * b_rod;
-                tmp[55] = tmp[0] * tmp[6];
-                tmp[56] = -tmp[8] * 2f64;
-                tmp[57] = tmp[29] * tmp[56];
-                tmp[58] = tmp[39] * tmp[56];
-                tmp[59] = 2f64 * tmp[1];
-                tmp[60] = tmp[2] * tmp[8];
-                tmp[61] = tmp[60] * tmp[59];
-                tmp[62] = 2f64 * tmp[8];
-                tmp[63] = tmp[27] * tmp[62];
-                tmp[64] = -tmp[1] * 2f64;
-                tmp[65] = c_b * tmp[64];
-                tmp[66] = tmp[18] * tmp[54];
-                tmp[67] = tmp[19] * tmp[66]
-                    + 0.5f64 * (tmp[61] * b_b + tmp[65] * tmp[60])
-                    + tmp[51]
-                        * (tmp[63] * tmp[50] + tmp[61] * tmp[49] + tmp[61] * tmp[48])
-                    + tmp[45]
-                        * (tmp[61] * tmp[42] + tmp[61] * tmp[40] + tmp[61] * tmp[38]
-                            + tmp[61] * tmp[30] + tmp[58] * tmp[44] + tmp[57] * tmp[43])
-                    - tmp[55] * tmp[54];
-                tmp[68] = -(2f64 * tmp[5]);
-                tmp[69] = 2f64 * tmp[4];
-                tmp[70] = -(2f64 * tmp[19]);
-                tmp[71] = -tmp[37] * 2f64;
-                tmp[72] = -tmp[41] * 2f64;
-                tmp[73] = m_b * tmp[35];
-                tmp[74] = tmp[73] * tmp[50]
-                    + tmp[45] * (tmp[72] * tmp[44] + tmp[71] * tmp[43])
-                    + tmp[16] * (tmp[70] * tmp[17] + tmp[68])
-                    + tmp[16] * (tmp[69] * tmp[6] + tmp[68]) - a_b * tmp[5];
-                tmp[75] = m_rod * a;
-                tmp[76] = tmp[60] * tmp[75];
-                tmp[77] = ell * ell;
-                tmp[78] = m_rod * tmp[77] + b_rod;
-                tmp[79] = tmp[46] * tmp[77];
-                tmp[80] = tmp[20] / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp[46]);
-                tmp[81] = tmp[80] * tmp[79];
-                tmp[82] = tmp[79] / tmp[20];
-                tmp[83] = -(2f64 * tmp[60]);
-                tmp[84] = tmp[18] * tmp[0] + tmp[17] * tmp[4];
-                tmp[85] = tmp[80] * (tmp[84] * tmp[79]);
-                tmp[86] = tmp[84] * tmp[82];
-                tmp[87] = 2f64 * tmp[60];
-                tmp[88] = tmp[87] * tmp[86] - tmp[85] * tmp[60]
-                    + (tmp[83] * tmp[82] + (tmp[81] * tmp[60] + tmp[60] * tmp[78]));
-                tmp[89] = tmp[88] + tmp[76] * tmp[33];
-                tmp[90] = tmp[88] + tmp[76] * tmp[31];
-                tmp[91] = tmp[0] * tmp[0];
-                tmp[92] = -tmp[9] * 2f64;
-                tmp[93] = tmp[13] + tmp[10];
-                tmp[94] = tmp[18] * tmp[18];
-                tmp[95] = m_b * tmp[34] * (tmp[26] * tmp[47]);
-                tmp[96] = tmp[95] * tmp[8] + tmp[66] * tmp[17]
-                    + tmp[0] * tmp[54] * tmp[4]
-                    + tmp[45]
-                        * (tmp[62] * tmp[41] * tmp[39] + tmp[62] * tmp[37] * tmp[29]);
-                tmp[97] = tmp[1] * tmp[75];
-                tmp[98] = tmp[59] * tmp[86] - tmp[85] * tmp[1]
-                    + (tmp[64] * tmp[82] + (tmp[81] * tmp[1] + tmp[1] * tmp[78]));
-                tmp[99] = tmp[98] + tmp[97] * tmp[33];
-                tmp[100] = tmp[98] + tmp[97] * tmp[31];
-                tmp[101] = tmp[81] + tmp[78] - 2f64 * tmp[82];
-                tmp[102] = 2f64 * tmp[86] - tmp[85];
-                tmp[103] = tmp[2] * n0;
-                tmp[104] = psi.cos();
-                tmp[105] = tmp[104] * tmp[103];
-                tmp[106] = psi.sin();
-                tmp[107] = tmp[1] * tmp[5];
-                tmp[108] = tmp[104] * tmp[107] + tmp[106] * tmp[8];
-                tmp[109] = tmp[108] * n0;
-                tmp[110] = -tmp[109] * tmp[18] - tmp[105] * tmp[17];
-                tmp[111] = tmp[108] * tmp[103];
-                tmp[112] = tmp[5] * tmp[105];
-                tmp[113] = tmp[8] * tmp[5];
-                tmp[114] = tmp[104] * tmp[113] - tmp[1] * tmp[106];
-                tmp[115] = n0 * tmp[114];
-                tmp[116] = tmp[83] * tmp[115];
-                tmp[117] = tmp[116] + (2f64 * tmp[112] + tmp[64] * tmp[111]);
-                tmp[118] = tmp[109] * tmp[0] + tmp[105] * tmp[4];
-                tmp[119] = -(2f64 * tmp[6]);
-                tmp[120] = tmp[105] * tmp[37] - tmp[109] * tmp[29];
-                tmp[121] = 2f64 * tmp[43];
-                tmp[122] = tmp[41] * tmp[105] - tmp[39] * tmp[109];
-                tmp[123] = 2f64 * tmp[44];
-                tmp[124] = tmp[27] * tmp[109] - tmp[35] * tmp[105];
-                tmp[125] = 2f64 * tmp[50];
-                tmp[126] = tmp[106] * tmp[113];
-                tmp[127] = tmp[104] * tmp[1];
-                tmp[128] = tmp[127] + tmp[126];
-                tmp[129] = tmp[1] * theta_dot;
-                tmp[130] = tmp[60] * psi_dot;
-                tmp[131] = tmp[130] + tmp[129] - tmp[128] * n0;
-                tmp[132] = tmp[131] + beta_dot;
-                tmp[133] = tmp[5] * tmp[56];
-                tmp[134] = tmp[2] * tmp[4] + tmp[107] * tmp[0];
-                tmp[135] = phi_dot - tmp[103] * tmp[106] - psi_dot * tmp[5];
-                tmp[136] = tmp[107] * tmp[106] - tmp[104] * tmp[8];
-                tmp[137] = tmp[3] * psi_dot - tmp[136] * n0 - theta_dot * tmp[8];
-                tmp[138] = -tmp[137] * tmp[0] - tmp[135] * tmp[4];
-                tmp[139] = -(2f64 * tmp[138]);
-                tmp[140] = tmp[106] * n0;
-                tmp[141] = tmp[140] * tmp[5] - tmp[2] * psi_dot;
-                tmp[142] = -tmp[3] * tmp[140] - tmp[107] * psi_dot;
-                tmp[143] = -tmp[142] * tmp[0] - tmp[141] * tmp[4];
-                tmp[144] = -tmp[60] * tmp[140] - psi_dot * tmp[113];
-                tmp[145] = tmp[87] * tmp[144];
-                tmp[146] = tmp[2] * tmp[59];
-                tmp[147] = -(2f64 * tmp[135]);
-                tmp[148] = tmp[147] * tmp[2];
-                tmp[149] = tmp[5] * tmp[137];
-                tmp[150] = tmp[64] * tmp[149] + tmp[68] * tmp[141]
-                    + (tmp[148] + (tmp[146] * tmp[142] + tmp[145]));
-                tmp[151] = tmp[131] + alpha_dot;
-                tmp[152] = -tmp[2] * tmp[17] - tmp[107] * tmp[18];
-                tmp[153] = tmp[137] * tmp[18] + tmp[135] * tmp[17];
-                tmp[154] = -(2f64 * tmp[153]);
-                tmp[155] = tmp[142] * tmp[18] + tmp[141] * tmp[17];
-                tmp[156] = tmp[31] * beta_dot;
-                tmp[157] = -tmp[156];
-                tmp[158] = tmp[33] * alpha_dot;
-                tmp[159] = -tmp[22] * (tmp[158] - tmp[156]);
-                tmp[160] = tmp[131] * tmp[37] + tmp[158] + tmp[159];
-                tmp[161] = tmp[37] * tmp[160];
-                tmp[162] = tmp[41] * tmp[131] + tmp[159] - tmp[156];
-                tmp[163] = tmp[41] * tmp[162];
-                tmp[164] = -tmp[25] * alpha_dot;
-                tmp[165] = tmp[23] * beta_dot;
-                tmp[166] = -tmp[22] * (tmp[165] + tmp[164]);
-                tmp[167] = tmp[165] - tmp[39] * tmp[131] + tmp[166];
-                tmp[168] = tmp[39] * tmp[167];
-                tmp[169] = tmp[5] * tmp[62];
-                tmp[170] = -tmp[131] * tmp[29] + tmp[166] + tmp[164];
-                tmp[171] = tmp[29] * tmp[170];
-                tmp[172] = tmp[137] * tmp[29] - tmp[37] * tmp[135];
-                tmp[173] = 2f64 * tmp[172];
-                tmp[174] = tmp[142] * tmp[29] - tmp[37] * tmp[141];
-                tmp[175] = tmp[142] * tmp[39] - tmp[41] * tmp[141];
-                tmp[176] = tmp[39] * tmp[137] - tmp[41] * tmp[135];
-                tmp[177] = 2f64 * tmp[176];
-                tmp[178] = tmp[27] * tmp[131] + tmp[166];
-                tmp[179] = tmp[178] * tmp[27];
-                tmp[180] = -tmp[35] * tmp[131] + tmp[159];
-                tmp[181] = tmp[180] * tmp[35];
-                tmp[182] = tmp[35] * tmp[135] - tmp[27] * tmp[137];
-                tmp[183] = 2f64 * tmp[182];
-                tmp[184] = tmp[35] * tmp[141] - tmp[27] * tmp[142];
-                tmp[185] = a_b * tmp[141];
-                tmp[186] = b_b * tmp[131];
-                tmp[187] = c_b * tmp[142];
-                tmp[188] = tmp[0] * tmp[138];
-                tmp[189] = -(-tmp[127] - tmp[126]) * n0 - tmp[130] - tmp[129];
-                tmp[190] = 2f64 * tmp[189];
-                tmp[191] = tmp[146] * tmp[189];
-                tmp[192] = tmp[18] * tmp[189];
-                tmp[193] = tmp[18] * tmp[153];
-                tmp[194] = tmp[2] * tmp[64];
-                tmp[195] = tmp[29] * tmp[83];
-                tmp[196] = tmp[39] * tmp[83];
-                tmp[197] = tmp[137] * tmp[87];
-                tmp[198] = tmp[29] * tmp[189];
-                tmp[199] = tmp[39] * tmp[189];
+                tmp.cos_beta = beta.cos();
+                tmp.cos_phi = phi.cos();
+                tmp.cos_theta = theta.cos();
+                tmp.cos_theta_cos_phi = tmp.cos_theta * tmp.cos_phi;
+                tmp.sin_beta = beta.sin();
+                tmp.sin_theta = theta.sin();
+                tmp.t_ccde31 = tmp.sin_theta * tmp.sin_beta
+                    - tmp.cos_theta_cos_phi * tmp.cos_beta;
+                tmp.cos_theta_sq = tmp.cos_theta * tmp.cos_theta;
+                tmp.sin_phi = phi.sin();
+                tmp.sin_phi_sq = tmp.sin_phi * tmp.sin_phi;
+                tmp._2_sin_phi_sq_ = 2f64 * tmp.sin_phi_sq;
+                tmp.t_354442 = tmp._2_sin_phi_sq_ * tmp.cos_theta_sq;
+                tmp.cos_phi_sq = tmp.cos_phi * tmp.cos_phi;
+                tmp._2_cos_phi_sq_ = 2f64 * tmp.cos_phi_sq;
+                tmp.sin_theta_sq = tmp.sin_theta * tmp.sin_theta;
+                tmp.t_499543 = 2f64 * tmp.sin_theta_sq
+                    + (tmp._2_cos_phi_sq_ * tmp.cos_theta_sq + tmp.t_354442);
+                tmp.t_72c6b2 = 0.5f64 * b_rod;
+                tmp.sin_alpha = alpha.sin();
+                tmp.cos_alpha = alpha.cos();
+                tmp.t_577e76 = tmp.cos_theta_cos_phi * tmp.cos_alpha
+                    - tmp.sin_theta * tmp.sin_alpha;
+                tmp.total_mass = m_b + 2f64 * m_rod;
+                tmp.inv_total_mass = 1f64 / tmp.total_mass;
+                tmp.m_rod_inv_total_mass = m_rod / tmp.total_mass;
+                tmp.ell_sin_beta = ell * tmp.sin_beta;
+                tmp.lower_relative_0 = -tmp.ell_sin_beta;
+                tmp.upper_relative_0 = ell * tmp.sin_alpha;
+                tmp.t_e445ab = tmp.upper_relative_0 - tmp.ell_sin_beta;
+                tmp.t_d8d893 = tmp.t_e445ab * tmp.m_rod_inv_total_mass;
+                tmp.body_0 = -tmp.t_d8d893;
+                tmp.upper_0 = tmp.upper_relative_0 - tmp.t_d8d893;
+                tmp.upper_0_sq = tmp.upper_0 * tmp.upper_0;
+                tmp.cos_beta_ell = tmp.cos_beta * ell;
+                tmp.minus_cos_beta_ell = -tmp.cos_beta_ell;
+                tmp.cos_alpha_ell = tmp.cos_alpha * ell;
+                tmp.t_96ddb6 = tmp.cos_alpha_ell - tmp.cos_beta_ell;
+                tmp.t_cedc08 = tmp.t_96ddb6 * tmp.m_rod_inv_total_mass;
+                tmp.body_2 = -tmp.t_cedc08;
+                tmp.upper_2 = tmp.cos_alpha_ell + a - tmp.t_cedc08;
+                tmp.upper_2_sq = tmp.upper_2 * tmp.upper_2;
+                tmp.lower_0 = tmp.body_0 - tmp.ell_sin_beta;
+                tmp.lower_0_sq = tmp.lower_0 * tmp.lower_0;
+                tmp.lower_2 = tmp.body_2 - tmp.cos_beta_ell - a;
+                tmp.lower_2_sq = tmp.lower_2 * tmp.lower_2;
+                tmp.t_878ef2 = tmp.upper_2 * tmp.sin_theta
+                    + tmp.cos_theta_cos_phi * tmp.upper_0;
+                tmp.t_61b321 = tmp.lower_2 * tmp.sin_theta
+                    + tmp.lower_0 * tmp.cos_theta_cos_phi;
+                tmp.t_1b6a05 = 0.5f64 * m_rod;
+                tmp.m_rod_sq = m_rod * m_rod;
+                tmp.inv_total_mass_sq_m_rod_sq = tmp.m_rod_sq
+                    / (tmp.total_mass * tmp.total_mass);
+                tmp.t_8be560 = tmp.t_e445ab * tmp.t_e445ab
+                    * tmp.inv_total_mass_sq_m_rod_sq;
+                tmp.t_53db60 = tmp.t_96ddb6 * tmp.t_96ddb6
+                    * tmp.inv_total_mass_sq_m_rod_sq;
+                tmp.t_c9f7a4 = -tmp.t_cedc08 * tmp.sin_theta
+                    - tmp.t_d8d893 * tmp.cos_theta_cos_phi;
+                tmp.t_e60ba8 = 0.5f64 * m_b;
+                tmp._2_a_b_ = 2f64 * a_b;
+                tmp.cos_theta_sq_c_b = tmp.cos_theta_sq * c_b;
+                tmp.sin_phi_b_rod = tmp.sin_phi * b_rod;
+                tmp.t_bcd8be = tmp.cos_beta * tmp.t_ccde31;
+                tmp.t_e65d9b = -tmp.sin_phi * 2f64;
+                tmp.t_21b029 = tmp.upper_0 * tmp.t_e65d9b;
+                tmp.t_aa3f5f = tmp.lower_0 * tmp.t_e65d9b;
+                tmp._2_cos_phi_ = 2f64 * tmp.cos_phi;
+                tmp.cos_theta_sin_phi = tmp.cos_theta * tmp.sin_phi;
+                tmp.cos_theta_sin_phi_2_cos_phi = tmp.cos_theta_sin_phi
+                    * tmp._2_cos_phi_;
+                tmp._2_sin_phi_ = 2f64 * tmp.sin_phi;
+                tmp.t_0da5ff = tmp.t_d8d893 * tmp._2_sin_phi_;
+                tmp.t_7edd14 = -tmp.cos_phi * 2f64;
+                tmp.t_17f294 = c_b * tmp.t_7edd14;
+                tmp.cos_alpha_sin_phi_b_rod = tmp.cos_alpha * tmp.sin_phi_b_rod;
+                tmp.t_314bd2 = tmp.t_577e76 * tmp.cos_alpha_sin_phi_b_rod
+                    + 0.5f64
+                        * (tmp.cos_theta_sin_phi_2_cos_phi * b_b
+                            + tmp.t_17f294 * tmp.cos_theta_sin_phi)
+                    + tmp.t_e60ba8
+                        * (tmp.t_0da5ff * tmp.t_c9f7a4
+                            + tmp.cos_theta_sin_phi_2_cos_phi * tmp.t_53db60
+                            + tmp.cos_theta_sin_phi_2_cos_phi * tmp.t_8be560)
+                    + tmp.t_1b6a05
+                        * (tmp.cos_theta_sin_phi_2_cos_phi * tmp.lower_2_sq
+                            + tmp.cos_theta_sin_phi_2_cos_phi * tmp.lower_0_sq
+                            + tmp.cos_theta_sin_phi_2_cos_phi * tmp.upper_2_sq
+                            + tmp.cos_theta_sin_phi_2_cos_phi * tmp.upper_0_sq
+                            + tmp.t_aa3f5f * tmp.t_61b321 + tmp.t_21b029 * tmp.t_878ef2)
+                    - tmp.t_bcd8be * tmp.sin_phi_b_rod;
+                tmp.t_c4a714 = -(2f64 * tmp.sin_theta);
+                tmp._2_sin_beta_ = 2f64 * tmp.sin_beta;
+                tmp.t_d1d4fc = -(2f64 * tmp.t_577e76);
+                tmp.t_5f52b3 = -tmp.upper_2 * 2f64;
+                tmp.t_46ecd3 = -tmp.lower_2 * 2f64;
+                tmp.t_b858dc = m_b * tmp.t_cedc08;
+                tmp.t_c027f7 = tmp.t_b858dc * tmp.t_c9f7a4
+                    + tmp.t_1b6a05
+                        * (tmp.t_46ecd3 * tmp.t_61b321 + tmp.t_5f52b3 * tmp.t_878ef2)
+                    + tmp.t_72c6b2 * (tmp.t_d1d4fc * tmp.sin_alpha + tmp.t_c4a714)
+                    + tmp.t_72c6b2 * (tmp._2_sin_beta_ * tmp.t_ccde31 + tmp.t_c4a714)
+                    - a_b * tmp.sin_theta;
+                tmp.m_rod_a = m_rod * a;
+                tmp.cos_theta_sin_phi_m_rod_a = tmp.cos_theta_sin_phi * tmp.m_rod_a;
+                tmp.ell_sq = ell * ell;
+                tmp.m_rod_ell_sq_plus_b_rod = m_rod * tmp.ell_sq + b_rod;
+                tmp.m_rod_sq_ell_sq = tmp.m_rod_sq * tmp.ell_sq;
+                tmp.t_9b5009 = tmp.total_mass
+                    / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp.m_rod_sq);
+                tmp.t_a63767 = tmp.t_9b5009 * tmp.m_rod_sq_ell_sq;
+                tmp.t_0ac10b = tmp.m_rod_sq_ell_sq / tmp.total_mass;
+                tmp.t_9782a8 = -(2f64 * tmp.cos_theta_sin_phi);
+                tmp.cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
+                    + tmp.sin_alpha * tmp.sin_beta;
+                tmp.t_81bbec = tmp.t_9b5009
+                    * (tmp.cos_alpha_minus_beta * tmp.m_rod_sq_ell_sq);
+                tmp.t_ba5eb5 = tmp.cos_alpha_minus_beta * tmp.t_0ac10b;
+                tmp._2_cos_theta_sin_phi_ = 2f64 * tmp.cos_theta_sin_phi;
+                tmp.t_6405a0 = tmp._2_cos_theta_sin_phi_ * tmp.t_ba5eb5
+                    - tmp.t_81bbec * tmp.cos_theta_sin_phi
+                    + (tmp.t_9782a8 * tmp.t_0ac10b
+                        + (tmp.t_a63767 * tmp.cos_theta_sin_phi
+                            + tmp.cos_theta_sin_phi * tmp.m_rod_ell_sq_plus_b_rod));
+                tmp.t_a9ef3a = tmp.t_6405a0
+                    + tmp.cos_theta_sin_phi_m_rod_a * tmp.cos_alpha_ell;
+                tmp.t_f66340 = tmp.t_6405a0
+                    + tmp.cos_theta_sin_phi_m_rod_a * tmp.cos_beta_ell;
+                tmp.cos_beta_sq = tmp.cos_beta * tmp.cos_beta;
+                tmp.t_8c8956 = -tmp.sin_phi_sq * 2f64;
+                tmp.t_1a053b = tmp._2_cos_phi_sq_ + tmp._2_sin_phi_sq_;
+                tmp.cos_alpha_sq = tmp.cos_alpha * tmp.cos_alpha;
+                tmp.t_b497be = m_b * tmp.t_96ddb6
+                    * (tmp.t_e445ab * tmp.inv_total_mass_sq_m_rod_sq);
+                tmp.t_300635 = tmp.t_b497be * tmp.sin_phi
+                    + tmp.cos_alpha_sin_phi_b_rod * tmp.sin_alpha
+                    + tmp.cos_beta * tmp.sin_phi_b_rod * tmp.sin_beta
+                    + tmp.t_1b6a05
+                        * (tmp._2_sin_phi_ * tmp.lower_2 * tmp.lower_0
+                            + tmp._2_sin_phi_ * tmp.upper_2 * tmp.upper_0);
+                tmp.cos_phi_m_rod_a = tmp.cos_phi * tmp.m_rod_a;
+                tmp.t_950c2c = tmp._2_cos_phi_ * tmp.t_ba5eb5
+                    - tmp.t_81bbec * tmp.cos_phi
+                    + (tmp.t_7edd14 * tmp.t_0ac10b
+                        + (tmp.t_a63767 * tmp.cos_phi
+                            + tmp.cos_phi * tmp.m_rod_ell_sq_plus_b_rod));
+                tmp.t_be6d3b = tmp.t_950c2c + tmp.cos_phi_m_rod_a * tmp.cos_alpha_ell;
+                tmp.t_e626c7 = tmp.t_950c2c + tmp.cos_phi_m_rod_a * tmp.cos_beta_ell;
+                tmp.t_4b75f3 = tmp.t_a63767 + tmp.m_rod_ell_sq_plus_b_rod
+                    - 2f64 * tmp.t_0ac10b;
+                tmp.t_db7ed1 = 2f64 * tmp.t_ba5eb5 - tmp.t_81bbec;
+                tmp.cos_theta_n0 = tmp.cos_theta * n0;
+                tmp.cos_psi = psi.cos();
+                tmp.cos_psi_cos_theta_n0 = tmp.cos_psi * tmp.cos_theta_n0;
+                tmp.sin_psi = psi.sin();
+                tmp.cos_phi_sin_theta = tmp.cos_phi * tmp.sin_theta;
+                tmp.attitude_0_2 = tmp.cos_psi * tmp.cos_phi_sin_theta
+                    + tmp.sin_psi * tmp.sin_phi;
+                tmp.attitude_0_2_n0 = tmp.attitude_0_2 * n0;
+                tmp.t_e71738 = -tmp.attitude_0_2_n0 * tmp.cos_alpha
+                    - tmp.cos_psi_cos_theta_n0 * tmp.sin_alpha;
+                tmp.attitude_0_2_cos_theta_n0 = tmp.attitude_0_2 * tmp.cos_theta_n0;
+                tmp.t_994477 = tmp.sin_theta * tmp.cos_psi_cos_theta_n0;
+                tmp.sin_phi_sin_theta = tmp.sin_phi * tmp.sin_theta;
+                tmp.attitude_0_1 = tmp.cos_psi * tmp.sin_phi_sin_theta
+                    - tmp.cos_phi * tmp.sin_psi;
+                tmp.n0_attitude_0_1 = n0 * tmp.attitude_0_1;
+                tmp.t_af77d8 = tmp.t_9782a8 * tmp.n0_attitude_0_1;
+                tmp.t_58f817 = tmp.t_af77d8
+                    + (2f64 * tmp.t_994477
+                        + tmp.t_7edd14 * tmp.attitude_0_2_cos_theta_n0);
+                tmp.t_67dcd4 = tmp.attitude_0_2_n0 * tmp.cos_beta
+                    + tmp.cos_psi_cos_theta_n0 * tmp.sin_beta;
+                tmp.t_93624a = -(2f64 * tmp.t_ccde31);
+                tmp.t_72eeb6 = tmp.cos_psi_cos_theta_n0 * tmp.upper_2
+                    - tmp.attitude_0_2_n0 * tmp.upper_0;
+                tmp.t_cc3523 = 2f64 * tmp.t_878ef2;
+                tmp.t_08e1ee = tmp.lower_2 * tmp.cos_psi_cos_theta_n0
+                    - tmp.lower_0 * tmp.attitude_0_2_n0;
+                tmp.t_9bedf9 = 2f64 * tmp.t_61b321;
+                tmp.t_3c4fa8 = tmp.t_d8d893 * tmp.attitude_0_2_n0
+                    - tmp.t_cedc08 * tmp.cos_psi_cos_theta_n0;
+                tmp.t_2e9bb5 = 2f64 * tmp.t_c9f7a4;
+                tmp.sin_psi_sin_phi_sin_theta = tmp.sin_psi * tmp.sin_phi_sin_theta;
+                tmp.cos_psi_cos_phi = tmp.cos_psi * tmp.cos_phi;
+                tmp.attitude_1_1 = tmp.cos_psi_cos_phi + tmp.sin_psi_sin_phi_sin_theta;
+                tmp.cos_phi_theta_dot = tmp.cos_phi * theta_dot;
+                tmp.cos_theta_sin_phi_psi_dot = tmp.cos_theta_sin_phi * psi_dot;
+                tmp.omega_1 = tmp.cos_theta_sin_phi_psi_dot + tmp.cos_phi_theta_dot
+                    - tmp.attitude_1_1 * n0;
+                tmp.lower_omega_1 = tmp.omega_1 + beta_dot;
+                tmp.t_f4c464 = tmp.sin_theta * tmp.t_e65d9b;
+                tmp.t_d0de39 = tmp.cos_theta * tmp.sin_beta
+                    + tmp.cos_phi_sin_theta * tmp.cos_beta;
+                tmp.omega_0 = phi_dot - tmp.cos_theta_n0 * tmp.sin_psi
+                    - psi_dot * tmp.sin_theta;
+                tmp.attitude_1_2 = tmp.cos_phi_sin_theta * tmp.sin_psi
+                    - tmp.cos_psi * tmp.sin_phi;
+                tmp.omega_2 = tmp.cos_theta_cos_phi * psi_dot - tmp.attitude_1_2 * n0
+                    - theta_dot * tmp.sin_phi;
+                tmp.t_7f4b8f = -tmp.omega_2 * tmp.cos_beta - tmp.omega_0 * tmp.sin_beta;
+                tmp.t_9d55a9 = -(2f64 * tmp.t_7f4b8f);
+                tmp.sin_psi_n0 = tmp.sin_psi * n0;
+                tmp.t_a9a2f3 = tmp.sin_psi_n0 * tmp.sin_theta - tmp.cos_theta * psi_dot;
+                tmp.t_54b9b1 = -tmp.cos_theta_cos_phi * tmp.sin_psi_n0
+                    - tmp.cos_phi_sin_theta * psi_dot;
+                tmp.t_cbb25b = -tmp.t_54b9b1 * tmp.cos_beta
+                    - tmp.t_a9a2f3 * tmp.sin_beta;
+                tmp.t_808c2c = -tmp.cos_theta_sin_phi * tmp.sin_psi_n0
+                    - psi_dot * tmp.sin_phi_sin_theta;
+                tmp.t_b50b60 = tmp._2_cos_theta_sin_phi_ * tmp.t_808c2c;
+                tmp.cos_theta_2_cos_phi = tmp.cos_theta * tmp._2_cos_phi_;
+                tmp.t_7ae695 = -(2f64 * tmp.omega_0);
+                tmp.t_64d758 = tmp.t_7ae695 * tmp.cos_theta;
+                tmp.sin_theta_omega_2 = tmp.sin_theta * tmp.omega_2;
+                tmp.t_425cb8 = tmp.t_7edd14 * tmp.sin_theta_omega_2
+                    + tmp.t_c4a714 * tmp.t_a9a2f3
+                    + (tmp.t_64d758
+                        + (tmp.cos_theta_2_cos_phi * tmp.t_54b9b1 + tmp.t_b50b60));
+                tmp.upper_omega_1 = tmp.omega_1 + alpha_dot;
+                tmp.t_396f42 = -tmp.cos_theta * tmp.sin_alpha
+                    - tmp.cos_phi_sin_theta * tmp.cos_alpha;
+                tmp.t_7aa168 = tmp.omega_2 * tmp.cos_alpha + tmp.omega_0 * tmp.sin_alpha;
+                tmp.t_71c7b2 = -(2f64 * tmp.t_7aa168);
+                tmp.t_477c03 = tmp.t_54b9b1 * tmp.cos_alpha
+                    + tmp.t_a9a2f3 * tmp.sin_alpha;
+                tmp.cos_beta_ell_beta_dot = tmp.cos_beta_ell * beta_dot;
+                tmp.lower_relative_rate_0 = -tmp.cos_beta_ell_beta_dot;
+                tmp.upper_relative_rate_0 = tmp.cos_alpha_ell * alpha_dot;
+                tmp.body_rate_0 = -tmp.m_rod_inv_total_mass
+                    * (tmp.upper_relative_rate_0 - tmp.cos_beta_ell_beta_dot);
+                tmp.upper_velocity_0 = tmp.omega_1 * tmp.upper_2
+                    + tmp.upper_relative_rate_0 + tmp.body_rate_0;
+                tmp.upper_2_upper_velocity_0 = tmp.upper_2 * tmp.upper_velocity_0;
+                tmp.lower_velocity_0 = tmp.lower_2 * tmp.omega_1 + tmp.body_rate_0
+                    - tmp.cos_beta_ell_beta_dot;
+                tmp.lower_2_lower_velocity_0 = tmp.lower_2 * tmp.lower_velocity_0;
+                tmp.upper_relative_rate_2 = -tmp.upper_relative_0 * alpha_dot;
+                tmp.lower_relative_rate_2 = tmp.ell_sin_beta * beta_dot;
+                tmp.body_rate_2 = -tmp.m_rod_inv_total_mass
+                    * (tmp.lower_relative_rate_2 + tmp.upper_relative_rate_2);
+                tmp.lower_velocity_2 = tmp.lower_relative_rate_2
+                    - tmp.lower_0 * tmp.omega_1 + tmp.body_rate_2;
+                tmp.lower_0_lower_velocity_2 = tmp.lower_0 * tmp.lower_velocity_2;
+                tmp.sin_theta_2_sin_phi = tmp.sin_theta * tmp._2_sin_phi_;
+                tmp.upper_velocity_2 = -tmp.omega_1 * tmp.upper_0 + tmp.body_rate_2
+                    + tmp.upper_relative_rate_2;
+                tmp.upper_0_upper_velocity_2 = tmp.upper_0 * tmp.upper_velocity_2;
+                tmp.upper_velocity_1 = tmp.omega_2 * tmp.upper_0
+                    - tmp.upper_2 * tmp.omega_0;
+                tmp._2_upper_velocity_1_ = 2f64 * tmp.upper_velocity_1;
+                tmp.t_b2164d = tmp.t_54b9b1 * tmp.upper_0 - tmp.upper_2 * tmp.t_a9a2f3;
+                tmp.t_e26745 = tmp.t_54b9b1 * tmp.lower_0 - tmp.lower_2 * tmp.t_a9a2f3;
+                tmp.lower_velocity_1 = tmp.lower_0 * tmp.omega_2
+                    - tmp.lower_2 * tmp.omega_0;
+                tmp._2_lower_velocity_1_ = 2f64 * tmp.lower_velocity_1;
+                tmp.body_velocity_2 = tmp.t_d8d893 * tmp.omega_1 + tmp.body_rate_2;
+                tmp.t_ad4e33 = tmp.body_velocity_2 * tmp.t_d8d893;
+                tmp.body_velocity_0 = -tmp.t_cedc08 * tmp.omega_1 + tmp.body_rate_0;
+                tmp.t_a7f83c = tmp.body_velocity_0 * tmp.t_cedc08;
+                tmp.body_velocity_1 = tmp.t_cedc08 * tmp.omega_0
+                    - tmp.t_d8d893 * tmp.omega_2;
+                tmp._2_body_velocity_1_ = 2f64 * tmp.body_velocity_1;
+                tmp.t_0ae4a4 = tmp.t_cedc08 * tmp.t_a9a2f3 - tmp.t_d8d893 * tmp.t_54b9b1;
+                tmp.t_8327b1 = a_b * tmp.t_a9a2f3;
+                tmp.b_b_omega_1 = b_b * tmp.omega_1;
+                tmp.t_d3c862 = c_b * tmp.t_54b9b1;
+                tmp.t_9aa79d = tmp.cos_beta * tmp.t_7f4b8f;
+                tmp.t_caf433 = -(-tmp.cos_psi_cos_phi - tmp.sin_psi_sin_phi_sin_theta)
+                    * n0 - tmp.cos_theta_sin_phi_psi_dot - tmp.cos_phi_theta_dot;
+                tmp.t_0dd745 = 2f64 * tmp.t_caf433;
+                tmp.t_a9383f = tmp.cos_theta_2_cos_phi * tmp.t_caf433;
+                tmp.t_61da78 = tmp.cos_alpha * tmp.t_caf433;
+                tmp.t_95b4e8 = tmp.cos_alpha * tmp.t_7aa168;
+                tmp.t_eb382d = tmp.cos_theta * tmp.t_7edd14;
+                tmp.t_928156 = tmp.upper_0 * tmp.t_9782a8;
+                tmp.t_81b4dc = tmp.lower_0 * tmp.t_9782a8;
+                tmp.t_d64997 = tmp.omega_2 * tmp._2_cos_theta_sin_phi_;
+                tmp.t_c4a2ba = tmp.upper_0 * tmp.t_caf433;
+                tmp.t_56519c = tmp.lower_0 * tmp.t_caf433;
             }
             #[inline(never)]
             fn part1(
                 this: &super::EtkinSatellite3d,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
-                tmp: &mut [f64; 332],
+                tmp: &mut Temporaries,
             ) {
                 let psi = q[0];
                 let theta = q[1];
@@ -537,140 +938,156 @@ mod __lagrange_etkin_satellite3d {
                 let ell = this.ell;
                 let c = this.c;
                 let n0 = this.n0;
-                tmp[200] = -(2f64 * tmp[189]);
-                tmp[201] = tmp[182] * tmp[27];
-                tmp[202] = c_b * tmp[189];
-                tmp[203] = ell * tmp[22];
-                tmp[204] = tmp[203] * tmp[0];
-                tmp[205] = tmp[204] - tmp[31];
-                tmp[206] = tmp[167] * tmp[205];
-                tmp[207] = -tmp[204] * beta_dot;
-                tmp[208] = tmp[156] - tmp[131] * tmp[205] + tmp[207];
-                tmp[209] = -tmp[204] * tmp[131] + tmp[207];
-                tmp[210] = tmp[170] * tmp[204];
-                tmp[211] = tmp[4] * tmp[203];
-                tmp[212] = tmp[160] * tmp[211];
-                tmp[213] = -tmp[211] * beta_dot;
-                tmp[214] = -tmp[211] * tmp[131] + tmp[213];
-                tmp[215] = tmp[37] * tmp[214];
-                tmp[216] = tmp[23] - tmp[211];
-                tmp[217] = tmp[131] * tmp[216] + tmp[165] + tmp[213];
-                tmp[218] = tmp[41] * tmp[217];
-                tmp[219] = tmp[204] * tmp[137] + tmp[211] * tmp[135];
-                tmp[220] = tmp[204] * tmp[3] - tmp[211] * tmp[5];
-                tmp[221] = tmp[137] * tmp[205] - tmp[216] * tmp[135];
-                tmp[222] = tmp[162] * tmp[216];
-                tmp[223] = tmp[214] * tmp[35];
-                tmp[224] = tmp[180] * tmp[211];
-                tmp[225] = tmp[178] * tmp[204];
-                tmp[226] = tmp[87] * tmp[27];
-                tmp[227] = tmp[3] * tmp[4] + tmp[0] * tmp[5];
-                tmp[228] = tmp[137] * tmp[4] - tmp[0] * tmp[135];
-                tmp[229] = tmp[203] * tmp[18];
-                tmp[230] = tmp[33] - tmp[229];
-                tmp[231] = tmp[229] * alpha_dot;
-                tmp[232] = tmp[231] - tmp[131] * tmp[230] - tmp[158];
-                tmp[233] = tmp[170] * tmp[230];
-                tmp[234] = tmp[229] * tmp[131] + tmp[231];
-                tmp[235] = tmp[167] * tmp[229];
-                tmp[236] = tmp[203] * tmp[17];
-                tmp[237] = tmp[236] * alpha_dot;
-                tmp[238] = tmp[236] * tmp[131] + tmp[237];
-                tmp[239] = tmp[41] * tmp[238];
-                tmp[240] = tmp[236] - tmp[25];
-                tmp[241] = tmp[131] * tmp[240] + tmp[237] + tmp[164];
-                tmp[242] = tmp[37] * tmp[241];
-                tmp[243] = tmp[160] * tmp[240];
-                tmp[244] = tmp[137] * tmp[230] - tmp[240] * tmp[135];
-                tmp[245] = tmp[236] * tmp[5] - tmp[229] * tmp[3];
-                tmp[246] = -tmp[229] * tmp[137] - tmp[236] * tmp[135];
-                tmp[247] = tmp[162] * tmp[236];
-                tmp[248] = tmp[238] * tmp[35];
-                tmp[249] = tmp[180] * tmp[236];
-                tmp[250] = tmp[178] * tmp[229];
-                tmp[251] = tmp[18] * tmp[135] - tmp[137] * tmp[17];
-                tmp[252] = -tmp[3] * tmp[17] - tmp[18] * tmp[5];
-                tmp[253] = -(2f64 * tmp[115]);
-                tmp[254] = 2f64 * tmp[115];
-                tmp[255] = a_b * tmp[105];
-                tmp[256] = c_b * tmp[109];
-                tmp[257] = -(2f64 * tmp[137]);
-                tmp[258] = tmp[257] * tmp[109] + tmp[147] * tmp[105];
-                tmp[259] = tmp[18] * tmp[62];
-                tmp[260] = tmp[29] * tmp[64];
-                tmp[261] = tmp[39] * tmp[64];
-                tmp[262] = tmp[172] * tmp[56];
-                tmp[263] = tmp[229] * tmp[62];
-                tmp[264] = tmp[59] * tmp[27];
-                tmp[265] = tmp[0] * tmp[56];
-                tmp[266] = tmp[56] * tmp[189];
-                tmp[267] = tmp[189] * tmp[62];
-                tmp[268] = tmp[137] * tmp[59];
-                tmp[269] = tmp[59] * tmp[144];
-                tmp[270] = tmp[269] + tmp[56] * tmp[142];
-                tmp[271] = tmp[2] * tmp[68];
-                tmp[272] = b_rod * tmp[6];
-                tmp[273] = n0 * n0;
-                tmp[274] = tmp[273] * 1.5f64;
-                tmp[275] = -(6f64 * (tmp[27] * tmp[5] - tmp[35] * tmp[3]));
-                tmp[276] = tmp[3] * tmp[37] - tmp[29] * tmp[5];
-                tmp[277] = -(6f64 * tmp[276]);
-                tmp[278] = tmp[41] * tmp[3] - tmp[39] * tmp[5];
-                tmp[279] = -(6f64 * tmp[278]);
-                tmp[280] = 0.5f64 * tmp[273];
-                tmp[281] = tmp[64] * tmp[115];
-                tmp[282] = tmp[62] * tmp[109] + tmp[281];
-                tmp[283] = 2f64 * tmp[144];
-                tmp[284] = 2f64 * tmp[141];
-                tmp[285] = 2f64 * tmp[137];
-                tmp[286] = tmp[285] * tmp[142] + tmp[284] * tmp[135];
-                tmp[287] = -(2f64 * tmp[144]);
-                tmp[288] = tmp[0] * b_rod;
-                tmp[289] = tmp[18] * b_rod;
-                tmp[290] = 6f64 * (m_rod * tmp[60]);
-                tmp[291] = m_b * tmp[182];
-                tmp[292] = -tmp[17] * 2f64;
-                tmp[293] = -(2f64 * tmp[176]);
-                tmp[294] = -(2f64 * tmp[105]);
-                tmp[295] = tmp[285] * tmp[189];
-                tmp[296] = -(2f64 * tmp[229]);
-                tmp[297] = 2f64 * tmp[236];
-                tmp[298] = 2f64 * tmp[214];
-                tmp[299] = 2f64 * tmp[240];
-                tmp[300] = 2f64 * tmp[167];
-                tmp[301] = 2f64 * tmp[170];
-                tmp[302] = tmp[297] * tmp[234] + tmp[296] * tmp[238];
-                tmp[303] = 2f64 * tmp[230];
-                tmp[304] = 2f64 * tmp[178];
-                tmp[305] = -tmp[273] * 3f64;
-                tmp[306] = tmp[236] * tmp[3] + tmp[229] * tmp[5];
-                tmp[307] = ell * tmp[47];
-                tmp[308] = tmp[34] * tmp[307];
-                tmp[309] = tmp[26] * tmp[307];
-                tmp[310] = tmp[29] * tmp[240];
-                tmp[311] = tmp[39] * tmp[236];
-                tmp[312] = tmp[41] * tmp[229];
-                tmp[313] = tmp[37] * tmp[230];
-                tmp[314] = tmp[17] * tmp[309];
-                tmp[315] = tmp[18] * tmp[308];
-                tmp[316] = tmp[137] * b_rod;
-                tmp[317] = -tmp[115] * b_rod;
-                tmp[318] = tmp[144] * b_rod;
-                tmp[319] = 2f64 * tmp[238];
-                tmp[320] = tmp[29] * tmp[211];
-                tmp[321] = tmp[37] * tmp[204];
-                tmp[322] = tmp[41] * tmp[205];
-                tmp[323] = tmp[39] * tmp[216];
-                tmp[324] = tmp[4] * tmp[309];
-                tmp[325] = tmp[0] * tmp[308];
-                tmp[326] = -(2f64 * tmp[211]);
-                tmp[327] = 2f64 * tmp[216];
-                tmp[328] = tmp[298] * tmp[204] + tmp[326] * tmp[209];
-                tmp[329] = 2f64 * tmp[205];
-                tmp[330] = 2f64 * tmp[204];
-                tmp[331] = -tmp[211] * tmp[3] - tmp[204] * tmp[5];
+                tmp.t_1ff14e = -(2f64 * tmp.t_caf433);
+                tmp.t_5bdabe = tmp.body_velocity_1 * tmp.t_d8d893;
+                tmp.t_d13ba9 = c_b * tmp.t_caf433;
+                tmp.ell_m_rod_inv_total_mass = ell * tmp.m_rod_inv_total_mass;
+                tmp.t_295800 = tmp.ell_m_rod_inv_total_mass * tmp.cos_beta;
+                tmp.t_c51057 = tmp.t_295800 - tmp.cos_beta_ell;
+                tmp.t_daabcf = tmp.lower_velocity_2 * tmp.t_c51057;
+                tmp.t_f81731 = -tmp.t_295800 * beta_dot;
+                tmp.t_6c7358 = tmp.cos_beta_ell_beta_dot - tmp.omega_1 * tmp.t_c51057
+                    + tmp.t_f81731;
+                tmp.t_44ee4a = -tmp.t_295800 * tmp.omega_1 + tmp.t_f81731;
+                tmp.t_01c996 = tmp.upper_velocity_2 * tmp.t_295800;
+                tmp.t_efab70 = tmp.sin_beta * tmp.ell_m_rod_inv_total_mass;
+                tmp.t_1a14a4 = tmp.upper_velocity_0 * tmp.t_efab70;
+                tmp.t_6c6803 = -tmp.t_efab70 * beta_dot;
+                tmp.t_60c300 = -tmp.t_efab70 * tmp.omega_1 + tmp.t_6c6803;
+                tmp.t_75dd5c = tmp.upper_2 * tmp.t_60c300;
+                tmp.t_c37560 = tmp.ell_sin_beta - tmp.t_efab70;
+                tmp.t_548168 = tmp.omega_1 * tmp.t_c37560 + tmp.lower_relative_rate_2
+                    + tmp.t_6c6803;
+                tmp.t_3ef37e = tmp.lower_2 * tmp.t_548168;
+                tmp.t_f9ee46 = tmp.t_295800 * tmp.omega_2 + tmp.t_efab70 * tmp.omega_0;
+                tmp.t_20eb01 = tmp.t_295800 * tmp.cos_theta_cos_phi
+                    - tmp.t_efab70 * tmp.sin_theta;
+                tmp.t_5cabfb = tmp.omega_2 * tmp.t_c51057 - tmp.t_c37560 * tmp.omega_0;
+                tmp.t_4251ba = tmp.lower_velocity_0 * tmp.t_c37560;
+                tmp.t_8af65a = tmp.t_60c300 * tmp.t_cedc08;
+                tmp.t_d16428 = tmp.body_velocity_0 * tmp.t_efab70;
+                tmp.t_a85df2 = tmp.body_velocity_2 * tmp.t_295800;
+                tmp.t_e250b9 = tmp._2_cos_theta_sin_phi_ * tmp.t_d8d893;
+                tmp.t_4b73c7 = tmp.cos_theta_cos_phi * tmp.sin_beta
+                    + tmp.cos_beta * tmp.sin_theta;
+                tmp.t_ad21dd = tmp.omega_2 * tmp.sin_beta - tmp.cos_beta * tmp.omega_0;
+                tmp.t_aff83e = tmp.ell_m_rod_inv_total_mass * tmp.cos_alpha;
+                tmp.t_f3271c = tmp.cos_alpha_ell - tmp.t_aff83e;
+                tmp.t_deb713 = tmp.t_aff83e * alpha_dot;
+                tmp.t_b08237 = tmp.t_deb713 - tmp.omega_1 * tmp.t_f3271c
+                    - tmp.upper_relative_rate_0;
+                tmp.t_b3ec0a = tmp.upper_velocity_2 * tmp.t_f3271c;
+                tmp.t_628f7a = tmp.t_aff83e * tmp.omega_1 + tmp.t_deb713;
+                tmp.t_c0b716 = tmp.lower_velocity_2 * tmp.t_aff83e;
+                tmp.t_2e653f = tmp.ell_m_rod_inv_total_mass * tmp.sin_alpha;
+                tmp.t_d8e533 = tmp.t_2e653f * alpha_dot;
+                tmp.t_a2ab60 = tmp.t_2e653f * tmp.omega_1 + tmp.t_d8e533;
+                tmp.t_9032f5 = tmp.lower_2 * tmp.t_a2ab60;
+                tmp.t_3be380 = tmp.t_2e653f - tmp.upper_relative_0;
+                tmp.t_93b6e4 = tmp.omega_1 * tmp.t_3be380 + tmp.t_d8e533
+                    + tmp.upper_relative_rate_2;
+                tmp.t_2a842a = tmp.upper_2 * tmp.t_93b6e4;
+                tmp.t_d25679 = tmp.upper_velocity_0 * tmp.t_3be380;
+                tmp.t_a06eb3 = tmp.omega_2 * tmp.t_f3271c - tmp.t_3be380 * tmp.omega_0;
+                tmp.t_c106c9 = tmp.t_2e653f * tmp.sin_theta
+                    - tmp.t_aff83e * tmp.cos_theta_cos_phi;
+                tmp.t_0a782e = -tmp.t_aff83e * tmp.omega_2 - tmp.t_2e653f * tmp.omega_0;
+                tmp.t_786f5b = tmp.lower_velocity_0 * tmp.t_2e653f;
+                tmp.t_4487bf = tmp.t_a2ab60 * tmp.t_cedc08;
+                tmp.t_8b0c66 = tmp.body_velocity_0 * tmp.t_2e653f;
+                tmp.t_be9e16 = tmp.body_velocity_2 * tmp.t_aff83e;
+                tmp.t_a6aab8 = tmp.cos_alpha * tmp.omega_0 - tmp.omega_2 * tmp.sin_alpha;
+                tmp.t_067589 = -tmp.cos_theta_cos_phi * tmp.sin_alpha
+                    - tmp.cos_alpha * tmp.sin_theta;
+                tmp.t_ee9e77 = -(2f64 * tmp.n0_attitude_0_1);
+                tmp._2_n0_attitude_0_1_ = 2f64 * tmp.n0_attitude_0_1;
+                tmp.t_f884a2 = a_b * tmp.cos_psi_cos_theta_n0;
+                tmp.c_b_attitude_0_2_n0 = c_b * tmp.attitude_0_2_n0;
+                tmp.t_8e8e08 = -(2f64 * tmp.omega_2);
+                tmp.t_2c4761 = tmp.t_8e8e08 * tmp.attitude_0_2_n0
+                    + tmp.t_7ae695 * tmp.cos_psi_cos_theta_n0;
+                tmp.cos_alpha_2_sin_phi = tmp.cos_alpha * tmp._2_sin_phi_;
+                tmp.t_29649f = tmp.upper_0 * tmp.t_7edd14;
+                tmp.t_297919 = tmp.lower_0 * tmp.t_7edd14;
+                tmp.t_47eb39 = tmp.upper_velocity_1 * tmp.t_e65d9b;
+                tmp.t_f7322a = tmp.t_aff83e * tmp._2_sin_phi_;
+                tmp.t_cbe2e1 = tmp._2_cos_phi_ * tmp.t_d8d893;
+                tmp.t_d028b1 = tmp.cos_beta * tmp.t_e65d9b;
+                tmp.t_140016 = tmp.t_e65d9b * tmp.t_caf433;
+                tmp.t_330697 = tmp.t_caf433 * tmp._2_sin_phi_;
+                tmp.omega_2_2_cos_phi = tmp.omega_2 * tmp._2_cos_phi_;
+                tmp.t_6311b8 = tmp._2_cos_phi_ * tmp.t_808c2c;
+                tmp.t_d799dc = tmp.t_6311b8 + tmp.t_e65d9b * tmp.t_54b9b1;
+                tmp.t_c9cd53 = tmp.cos_theta * tmp.t_c4a714;
+                tmp.t_ae1201 = b_rod * tmp.t_ccde31;
+                tmp.n0_sq = n0 * n0;
+                tmp.t_0e38e7 = tmp.n0_sq * 1.5f64;
+                tmp.t_87a5e2 = -(6f64
+                    * (tmp.t_d8d893 * tmp.sin_theta
+                        - tmp.t_cedc08 * tmp.cos_theta_cos_phi));
+                tmp.t_b12466 = tmp.cos_theta_cos_phi * tmp.upper_2
+                    - tmp.upper_0 * tmp.sin_theta;
+                tmp.t_317a67 = -(6f64 * tmp.t_b12466);
+                tmp.t_d00a55 = tmp.lower_2 * tmp.cos_theta_cos_phi
+                    - tmp.lower_0 * tmp.sin_theta;
+                tmp.t_1bfee8 = -(6f64 * tmp.t_d00a55);
+                tmp.t_abec36 = 0.5f64 * tmp.n0_sq;
+                tmp.t_1cb609 = tmp.t_7edd14 * tmp.n0_attitude_0_1;
+                tmp.t_e2405d = tmp._2_sin_phi_ * tmp.attitude_0_2_n0 + tmp.t_1cb609;
+                tmp.t_859550 = 2f64 * tmp.t_808c2c;
+                tmp.t_ecb59a = 2f64 * tmp.t_a9a2f3;
+                tmp._2_omega_2_ = 2f64 * tmp.omega_2;
+                tmp.t_dbdb21 = tmp._2_omega_2_ * tmp.t_54b9b1
+                    + tmp.t_ecb59a * tmp.omega_0;
+                tmp.t_353caf = -(2f64 * tmp.t_808c2c);
+                tmp.cos_beta_b_rod = tmp.cos_beta * b_rod;
+                tmp.cos_alpha_b_rod = tmp.cos_alpha * b_rod;
+                tmp.t_af3150 = 6f64 * (m_rod * tmp.cos_theta_sin_phi);
+                tmp.m_b_body_velocity_1 = m_b * tmp.body_velocity_1;
+                tmp.t_2a177a = -tmp.sin_alpha * 2f64;
+                tmp.t_0e1701 = -(2f64 * tmp.lower_velocity_1);
+                tmp.t_da7296 = -(2f64 * tmp.cos_psi_cos_theta_n0);
+                tmp.t_eda816 = tmp._2_omega_2_ * tmp.t_caf433;
+                tmp.t_69fccf = -(2f64 * tmp.t_aff83e);
+                tmp.t_549788 = 2f64 * tmp.t_2e653f;
+                tmp.t_63ba01 = 2f64 * tmp.t_60c300;
+                tmp.t_982137 = 2f64 * tmp.t_3be380;
+                tmp._2_lower_velocity_2_ = 2f64 * tmp.lower_velocity_2;
+                tmp._2_upper_velocity_2_ = 2f64 * tmp.upper_velocity_2;
+                tmp.t_191f0f = tmp.t_549788 * tmp.t_628f7a + tmp.t_69fccf * tmp.t_a2ab60;
+                tmp.t_9ffd58 = 2f64 * tmp.t_f3271c;
+                tmp._2_body_velocity_2_ = 2f64 * tmp.body_velocity_2;
+                tmp.t_ff84b0 = -tmp.n0_sq * 3f64;
+                tmp.t_117b11 = tmp.t_2e653f * tmp.cos_theta_cos_phi
+                    + tmp.t_aff83e * tmp.sin_theta;
+                tmp.t_98642d = ell * tmp.inv_total_mass_sq_m_rod_sq;
+                tmp.t_b3f123 = tmp.t_96ddb6 * tmp.t_98642d;
+                tmp.t_6524dc = tmp.t_e445ab * tmp.t_98642d;
+                tmp.t_11fe7c = tmp.upper_0 * tmp.t_3be380;
+                tmp.t_4c85bd = tmp.lower_0 * tmp.t_2e653f;
+                tmp.t_c927f9 = tmp.lower_2 * tmp.t_aff83e;
+                tmp.t_3969e1 = tmp.upper_2 * tmp.t_f3271c;
+                tmp.t_eb71e3 = tmp.sin_alpha * tmp.t_6524dc;
+                tmp.t_c7fc66 = tmp.cos_alpha * tmp.t_b3f123;
+                tmp.omega_2_b_rod = tmp.omega_2 * b_rod;
+                tmp.minus_n0_attitude_0_1_b_rod = -tmp.n0_attitude_0_1 * b_rod;
+                tmp.t_305930 = tmp.t_808c2c * b_rod;
+                tmp.t_53a724 = 2f64 * tmp.t_a2ab60;
+                tmp.t_c57259 = tmp.upper_0 * tmp.t_efab70;
+                tmp.t_c69bbd = tmp.upper_2 * tmp.t_295800;
+                tmp.t_a965a0 = tmp.lower_2 * tmp.t_c51057;
+                tmp.t_0dbaf8 = tmp.lower_0 * tmp.t_c37560;
+                tmp.t_56355c = tmp.sin_beta * tmp.t_6524dc;
+                tmp.t_129140 = tmp.cos_beta * tmp.t_b3f123;
+                tmp.t_05f43d = -(2f64 * tmp.t_efab70);
+                tmp.t_2f0149 = 2f64 * tmp.t_c37560;
+                tmp.t_aa9520 = tmp.t_63ba01 * tmp.t_295800 + tmp.t_05f43d * tmp.t_44ee4a;
+                tmp.t_f171a1 = 2f64 * tmp.t_c51057;
+                tmp.t_941690 = 2f64 * tmp.t_295800;
+                tmp.t_850259 = -tmp.t_efab70 * tmp.cos_theta_cos_phi
+                    - tmp.t_295800 * tmp.sin_theta;
             }
-            let mut tmp = [0f64; 332];
+            let mut tmp = Temporaries::default();
             part0(self, q, q_dot, &mut tmp);
             part1(self, q, q_dot, &mut tmp);
             let psi = q[0];
@@ -699,330 +1116,523 @@ mod __lagrange_etkin_satellite3d {
                 5,
             >>::zeros();
             mass_matrix[(0, 0)] = 0.5f64
-                * (tmp[13] * tmp[53] + tmp[11] * b_b + tmp[52] * tmp[14])
-                + tmp[51]
-                    * (2f64 * (tmp[50] * tmp[50]) + tmp[11] * tmp[49]
-                        + tmp[11] * tmp[48])
-                + tmp[45]
-                    * (2f64 * (tmp[44] * tmp[44]) + 2f64 * (tmp[43] * tmp[43])
-                        + tmp[11] * tmp[42] + tmp[11] * tmp[40] + tmp[11] * tmp[38]
-                        + tmp[11] * tmp[30])
-                + tmp[16] * (tmp[15] - 2f64 * (tmp[19] * tmp[19]))
-                + tmp[16] * (tmp[15] - 2f64 * (tmp[6] * tmp[6]));
-            mass_matrix[(0, 1)] = tmp[67];
-            mass_matrix[(0, 2)] = tmp[74];
-            mass_matrix[(0, 3)] = tmp[89];
-            mass_matrix[(0, 4)] = tmp[90];
-            mass_matrix[(1, 0)] = tmp[67];
-            mass_matrix[(1, 1)] = 0.5f64 * (tmp[13] * b_b + tmp[10] * c_b)
-                + tmp[51] * (tmp[13] * tmp[49] + tmp[13] * tmp[48] + tmp[10] * tmp[48])
-                + tmp[45]
-                    * (tmp[13] * tmp[42] + tmp[13] * tmp[40] + tmp[10] * tmp[40]
-                        + tmp[13] * tmp[38] + tmp[13] * tmp[30] + tmp[10] * tmp[30])
-                + tmp[16] * (tmp[93] + tmp[92] * tmp[94])
-                + tmp[16] * (tmp[93] + tmp[92] * tmp[91]);
-            mass_matrix[(1, 2)] = tmp[96];
-            mass_matrix[(1, 3)] = tmp[99];
-            mass_matrix[(1, 4)] = tmp[100];
-            mass_matrix[(2, 0)] = tmp[74];
-            mass_matrix[(2, 1)] = tmp[96];
-            mass_matrix[(2, 2)] = tmp[16] * (-(2f64 * (tmp[17] * tmp[17])) + 2f64)
-                + tmp[16] * (-(2f64 * (tmp[4] * tmp[4])) + 2f64) + tmp[49] * m_b + a_b
-                + tmp[45] * (2f64 * tmp[42] + 2f64 * tmp[38]);
-            mass_matrix[(3, 0)] = tmp[89];
-            mass_matrix[(3, 1)] = tmp[99];
-            mass_matrix[(3, 3)] = tmp[101];
-            mass_matrix[(3, 4)] = tmp[102];
-            mass_matrix[(4, 0)] = tmp[90];
-            mass_matrix[(4, 1)] = tmp[100];
-            mass_matrix[(4, 3)] = tmp[102];
-            mass_matrix[(4, 4)] = tmp[101];
+                * (tmp._2_cos_phi_sq_ * tmp.cos_theta_sq_c_b + tmp.t_354442 * b_b
+                    + tmp._2_a_b_ * tmp.sin_theta_sq)
+                + tmp.t_e60ba8
+                    * (2f64 * (tmp.t_c9f7a4 * tmp.t_c9f7a4) + tmp.t_354442 * tmp.t_53db60
+                        + tmp.t_354442 * tmp.t_8be560)
+                + tmp.t_1b6a05
+                    * (2f64 * (tmp.t_61b321 * tmp.t_61b321)
+                        + 2f64 * (tmp.t_878ef2 * tmp.t_878ef2)
+                        + tmp.t_354442 * tmp.lower_2_sq + tmp.t_354442 * tmp.lower_0_sq
+                        + tmp.t_354442 * tmp.upper_2_sq + tmp.t_354442 * tmp.upper_0_sq)
+                + tmp.t_72c6b2 * (tmp.t_499543 - 2f64 * (tmp.t_577e76 * tmp.t_577e76))
+                + tmp.t_72c6b2 * (tmp.t_499543 - 2f64 * (tmp.t_ccde31 * tmp.t_ccde31));
+            mass_matrix[(0, 1)] = tmp.t_314bd2;
+            mass_matrix[(0, 2)] = tmp.t_c027f7;
+            mass_matrix[(0, 3)] = tmp.t_a9ef3a;
+            mass_matrix[(0, 4)] = tmp.t_f66340;
+            mass_matrix[(1, 0)] = tmp.t_314bd2;
+            mass_matrix[(1, 1)] = 0.5f64
+                * (tmp._2_cos_phi_sq_ * b_b + tmp._2_sin_phi_sq_ * c_b)
+                + tmp.t_e60ba8
+                    * (tmp._2_cos_phi_sq_ * tmp.t_53db60
+                        + tmp._2_cos_phi_sq_ * tmp.t_8be560
+                        + tmp._2_sin_phi_sq_ * tmp.t_8be560)
+                + tmp.t_1b6a05
+                    * (tmp._2_cos_phi_sq_ * tmp.lower_2_sq
+                        + tmp._2_cos_phi_sq_ * tmp.lower_0_sq
+                        + tmp._2_sin_phi_sq_ * tmp.lower_0_sq
+                        + tmp._2_cos_phi_sq_ * tmp.upper_2_sq
+                        + tmp._2_cos_phi_sq_ * tmp.upper_0_sq
+                        + tmp._2_sin_phi_sq_ * tmp.upper_0_sq)
+                + tmp.t_72c6b2 * (tmp.t_1a053b + tmp.t_8c8956 * tmp.cos_alpha_sq)
+                + tmp.t_72c6b2 * (tmp.t_1a053b + tmp.t_8c8956 * tmp.cos_beta_sq);
+            mass_matrix[(1, 2)] = tmp.t_300635;
+            mass_matrix[(1, 3)] = tmp.t_be6d3b;
+            mass_matrix[(1, 4)] = tmp.t_e626c7;
+            mass_matrix[(2, 0)] = tmp.t_c027f7;
+            mass_matrix[(2, 1)] = tmp.t_300635;
+            mass_matrix[(2, 2)] = tmp.t_72c6b2
+                * (-(2f64 * (tmp.sin_alpha * tmp.sin_alpha)) + 2f64)
+                + tmp.t_72c6b2 * (-(2f64 * (tmp.sin_beta * tmp.sin_beta)) + 2f64)
+                + tmp.t_53db60 * m_b + a_b
+                + tmp.t_1b6a05 * (2f64 * tmp.lower_2_sq + 2f64 * tmp.upper_2_sq);
+            mass_matrix[(3, 0)] = tmp.t_a9ef3a;
+            mass_matrix[(3, 1)] = tmp.t_be6d3b;
+            mass_matrix[(3, 3)] = tmp.t_4b75f3;
+            mass_matrix[(3, 4)] = tmp.t_db7ed1;
+            mass_matrix[(4, 0)] = tmp.t_f66340;
+            mass_matrix[(4, 1)] = tmp.t_e626c7;
+            mass_matrix[(4, 3)] = tmp.t_db7ed1;
+            mass_matrix[(4, 4)] = tmp.t_4b75f3;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 5>>::zeros();
-            forcing[0] = tmp[16] * (tmp[139] * tmp[118] + tmp[258] + tmp[253] * tmp[132])
-                + tmp[16] * (tmp[154] * tmp[110] + tmp[258] + tmp[253] * tmp[151])
+            forcing[0] = tmp.t_72c6b2
+                * (tmp.t_9d55a9 * tmp.t_67dcd4 + tmp.t_2c4761
+                    + tmp.t_ee9e77 * tmp.lower_omega_1)
+                + tmp.t_72c6b2
+                    * (tmp.t_71c7b2 * tmp.t_e71738 + tmp.t_2c4761
+                        + tmp.t_ee9e77 * tmp.upper_omega_1)
                 + 0.5f64
-                    * (tmp[257] * tmp[256] + tmp[253] * tmp[186] + tmp[147] * tmp[255])
-                + tmp[51]
-                    * (tmp[183] * tmp[124] + tmp[254] * tmp[181] + tmp[253] * tmp[179])
-                + tmp[45]
-                    * (tmp[177] * tmp[122] + tmp[173] * tmp[120] + tmp[254] * tmp[171]
-                        + tmp[254] * tmp[168] + tmp[253] * tmp[163]
-                        + tmp[253] * tmp[161])
-                - (tmp[16] * (tmp[154] * tmp[252] + tmp[70] * tmp[251])
-                    + tmp[51]
-                        * (tmp[226] * tmp[234] + tmp[87] * tmp[250] + tmp[183] * tmp[245]
-                            + tmp[125] * tmp[246] + tmp[87] * tmp[249]
-                            + tmp[83] * tmp[248])
-                    + tmp[45]
-                        * (tmp[87] * tmp[247] + tmp[123] * tmp[246] + tmp[177] * tmp[245]
-                            + tmp[121] * tmp[244]
-                            + tmp[173] * (tmp[240] * tmp[5] + tmp[3] * tmp[230])
-                            + tmp[87] * tmp[243] + tmp[87] * tmp[242]
-                            + tmp[87] * tmp[239] + tmp[87] * tmp[235]
-                            + tmp[196] * tmp[234] + tmp[83] * tmp[233]
-                            + tmp[195] * tmp[232])) * alpha_dot
-                - (tmp[16] * (tmp[119] * tmp[228] + tmp[139] * tmp[227])
-                    + tmp[51]
-                        * (tmp[125] * tmp[219] + tmp[183] * tmp[220]
-                            + tmp[226] * tmp[209] + tmp[83] * tmp[225]
-                            + tmp[83] * tmp[224] + tmp[83] * tmp[223])
-                    + tmp[45]
-                        * (tmp[87] * tmp[222] + tmp[123] * tmp[221]
-                            + tmp[177] * (tmp[216] * tmp[5] + tmp[3] * tmp[205])
-                            + tmp[173] * tmp[220] + tmp[121] * tmp[219]
-                            + tmp[87] * tmp[218] + tmp[87] * tmp[215]
-                            + tmp[83] * tmp[212] + tmp[83] * tmp[210]
-                            + tmp[195] * tmp[209] + tmp[196] * tmp[208]
-                            + tmp[83] * tmp[206])) * beta_dot
+                    * (tmp.t_8e8e08 * tmp.c_b_attitude_0_2_n0
+                        + tmp.t_ee9e77 * tmp.b_b_omega_1 + tmp.t_7ae695 * tmp.t_f884a2)
+                + tmp.t_e60ba8
+                    * (tmp._2_body_velocity_1_ * tmp.t_3c4fa8
+                        + tmp._2_n0_attitude_0_1_ * tmp.t_a7f83c
+                        + tmp.t_ee9e77 * tmp.t_ad4e33)
+                + tmp.t_1b6a05
+                    * (tmp._2_lower_velocity_1_ * tmp.t_08e1ee
+                        + tmp._2_upper_velocity_1_ * tmp.t_72eeb6
+                        + tmp._2_n0_attitude_0_1_ * tmp.upper_0_upper_velocity_2
+                        + tmp._2_n0_attitude_0_1_ * tmp.lower_0_lower_velocity_2
+                        + tmp.t_ee9e77 * tmp.lower_2_lower_velocity_0
+                        + tmp.t_ee9e77 * tmp.upper_2_upper_velocity_0)
+                - (tmp.t_72c6b2
+                    * (tmp.t_71c7b2 * tmp.t_067589 + tmp.t_d1d4fc * tmp.t_a6aab8)
+                    + tmp.t_e60ba8
+                        * (tmp.t_e250b9 * tmp.t_628f7a
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_be9e16
+                            + tmp._2_body_velocity_1_ * tmp.t_c106c9
+                            + tmp.t_2e9bb5 * tmp.t_0a782e
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_8b0c66
+                            + tmp.t_9782a8 * tmp.t_4487bf)
+                    + tmp.t_1b6a05
+                        * (tmp._2_cos_theta_sin_phi_ * tmp.t_786f5b
+                            + tmp.t_9bedf9 * tmp.t_0a782e
+                            + tmp._2_lower_velocity_1_ * tmp.t_c106c9
+                            + tmp.t_cc3523 * tmp.t_a06eb3
+                            + tmp._2_upper_velocity_1_
+                                * (tmp.t_3be380 * tmp.sin_theta
+                                    + tmp.cos_theta_cos_phi * tmp.t_f3271c)
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_d25679
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_2a842a
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_9032f5
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_c0b716
+                            + tmp.t_81b4dc * tmp.t_628f7a + tmp.t_9782a8 * tmp.t_b3ec0a
+                            + tmp.t_928156 * tmp.t_b08237)) * alpha_dot
+                - (tmp.t_72c6b2
+                    * (tmp.t_93624a * tmp.t_ad21dd + tmp.t_9d55a9 * tmp.t_4b73c7)
+                    + tmp.t_e60ba8
+                        * (tmp.t_2e9bb5 * tmp.t_f9ee46
+                            + tmp._2_body_velocity_1_ * tmp.t_20eb01
+                            + tmp.t_e250b9 * tmp.t_44ee4a + tmp.t_9782a8 * tmp.t_a85df2
+                            + tmp.t_9782a8 * tmp.t_d16428 + tmp.t_9782a8 * tmp.t_8af65a)
+                    + tmp.t_1b6a05
+                        * (tmp._2_cos_theta_sin_phi_ * tmp.t_4251ba
+                            + tmp.t_9bedf9 * tmp.t_5cabfb
+                            + tmp._2_lower_velocity_1_
+                                * (tmp.t_c37560 * tmp.sin_theta
+                                    + tmp.cos_theta_cos_phi * tmp.t_c51057)
+                            + tmp._2_upper_velocity_1_ * tmp.t_20eb01
+                            + tmp.t_cc3523 * tmp.t_f9ee46
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_3ef37e
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_75dd5c
+                            + tmp.t_9782a8 * tmp.t_1a14a4 + tmp.t_9782a8 * tmp.t_01c996
+                            + tmp.t_928156 * tmp.t_44ee4a + tmp.t_81b4dc * tmp.t_6c7358
+                            + tmp.t_9782a8 * tmp.t_daabcf)) * beta_dot
                 - (0.5f64
-                    * (tmp[146] * tmp[202] + tmp[197] * b_b + tmp[146] * tmp[186]
-                        + tmp[83] * tmp[137] * c_b)
-                    + tmp[51]
-                        * (tmp[146] * tmp[179] + tmp[87] * tmp[201] + tmp[197] * tmp[49]
-                            + tmp[197] * tmp[48] + tmp[200] * tmp[27] * tmp[50]
-                            + tmp[194] * tmp[181])
-                    + tmp[45]
-                        * (tmp[146] * tmp[163] + tmp[123] * tmp[199]
-                            + tmp[146] * tmp[161] + tmp[121] * tmp[198]
-                            + tmp[197] * tmp[42] + tmp[197] * tmp[40]
-                            + tmp[197] * tmp[38] + tmp[197] * tmp[30]
-                            + tmp[196] * tmp[176] + tmp[195] * tmp[172]
-                            + tmp[194] * tmp[171] + tmp[194] * tmp[168])
-                    + tmp[16]
-                        * (tmp[87] * tmp[193] + tmp[191] + tmp[146] * tmp[151]
-                            + tmp[70] * tmp[192])
-                    + tmp[16]
-                        * (tmp[191] + tmp[190] * tmp[55] + tmp[146] * tmp[132]
-                            + tmp[83] * tmp[188])) * phi_dot
+                    * (tmp.cos_theta_2_cos_phi * tmp.t_d13ba9 + tmp.t_d64997 * b_b
+                        + tmp.cos_theta_2_cos_phi * tmp.b_b_omega_1
+                        + tmp.t_9782a8 * tmp.omega_2 * c_b)
+                    + tmp.t_e60ba8
+                        * (tmp.cos_theta_2_cos_phi * tmp.t_ad4e33
+                            + tmp._2_cos_theta_sin_phi_ * tmp.t_5bdabe
+                            + tmp.t_d64997 * tmp.t_53db60 + tmp.t_d64997 * tmp.t_8be560
+                            + tmp.t_1ff14e * tmp.t_d8d893 * tmp.t_c9f7a4
+                            + tmp.t_eb382d * tmp.t_a7f83c)
+                    + tmp.t_1b6a05
+                        * (tmp.cos_theta_2_cos_phi * tmp.lower_2_lower_velocity_0
+                            + tmp.t_9bedf9 * tmp.t_56519c
+                            + tmp.cos_theta_2_cos_phi * tmp.upper_2_upper_velocity_0
+                            + tmp.t_cc3523 * tmp.t_c4a2ba + tmp.t_d64997 * tmp.lower_2_sq
+                            + tmp.t_d64997 * tmp.lower_0_sq
+                            + tmp.t_d64997 * tmp.upper_2_sq
+                            + tmp.t_d64997 * tmp.upper_0_sq
+                            + tmp.t_81b4dc * tmp.lower_velocity_1
+                            + tmp.t_928156 * tmp.upper_velocity_1
+                            + tmp.t_eb382d * tmp.upper_0_upper_velocity_2
+                            + tmp.t_eb382d * tmp.lower_0_lower_velocity_2)
+                    + tmp.t_72c6b2
+                        * (tmp._2_cos_theta_sin_phi_ * tmp.t_95b4e8 + tmp.t_a9383f
+                            + tmp.cos_theta_2_cos_phi * tmp.upper_omega_1
+                            + tmp.t_d1d4fc * tmp.t_61da78)
+                    + tmp.t_72c6b2
+                        * (tmp.t_a9383f + tmp.t_0dd745 * tmp.t_bcd8be
+                            + tmp.cos_theta_2_cos_phi * tmp.lower_omega_1
+                            + tmp.t_9782a8 * tmp.t_9aa79d)) * phi_dot
                 - (0.5f64
-                    * (tmp[146] * tmp[187] + tmp[145] * b_b + tmp[65] * tmp[149]
-                        + tmp[133] * tmp[186] + tmp[148] * a_b + tmp[68] * tmp[185])
-                    + tmp[51]
-                        * (tmp[125] * tmp[184]
-                            + tmp[183] * (tmp[27] * tmp[107] - tmp[35] * tmp[2])
-                            + tmp[169] * tmp[181] + tmp[145] * tmp[49]
-                            + tmp[145] * tmp[48] + tmp[133] * tmp[179])
-                    + tmp[45]
-                        * (tmp[177] * (tmp[41] * tmp[2] - tmp[39] * tmp[107])
-                            + tmp[123] * tmp[175] + tmp[121] * tmp[174]
-                            + tmp[173] * (tmp[2] * tmp[37] - tmp[107] * tmp[29])
-                            + tmp[169] * tmp[171] + tmp[145] * tmp[42]
-                            + tmp[169] * tmp[168] + tmp[145] * tmp[40]
-                            + tmp[145] * tmp[38] + tmp[145] * tmp[30]
-                            + tmp[133] * tmp[163] + tmp[133] * tmp[161])
-                    + tmp[16]
-                        * (tmp[150] + tmp[70] * tmp[155] + tmp[154] * tmp[152]
-                            + tmp[133] * tmp[151])
-                    + tmp[16]
-                        * (tmp[150] + tmp[119] * tmp[143] + tmp[139] * tmp[134]
-                            + tmp[133] * tmp[132])) * theta_dot
-                - (0.5f64 * (tmp[52] * tmp[112] + tmp[65] * tmp[111] + tmp[116] * b_b)
-                    + tmp[51]
-                        * (tmp[125] * tmp[124] + tmp[116] * tmp[49] + tmp[116] * tmp[48])
-                    + tmp[45]
-                        * (tmp[123] * tmp[122] + tmp[121] * tmp[120] + tmp[116] * tmp[42]
-                            + tmp[116] * tmp[40] + tmp[116] * tmp[38]
-                            + tmp[116] * tmp[30])
-                    + tmp[16] * (tmp[117] + tmp[119] * tmp[118])
-                    + tmp[16] * (tmp[117] + tmp[70] * tmp[110])) * psi_dot;
+                    * (tmp.cos_theta_2_cos_phi * tmp.t_d3c862 + tmp.t_b50b60 * b_b
+                        + tmp.t_17f294 * tmp.sin_theta_omega_2
+                        + tmp.t_f4c464 * tmp.b_b_omega_1 + tmp.t_64d758 * a_b
+                        + tmp.t_c4a714 * tmp.t_8327b1)
+                    + tmp.t_e60ba8
+                        * (tmp.t_2e9bb5 * tmp.t_0ae4a4
+                            + tmp._2_body_velocity_1_
+                                * (tmp.t_d8d893 * tmp.cos_phi_sin_theta
+                                    - tmp.t_cedc08 * tmp.cos_theta)
+                            + tmp.sin_theta_2_sin_phi * tmp.t_a7f83c
+                            + tmp.t_b50b60 * tmp.t_53db60 + tmp.t_b50b60 * tmp.t_8be560
+                            + tmp.t_f4c464 * tmp.t_ad4e33)
+                    + tmp.t_1b6a05
+                        * (tmp._2_lower_velocity_1_
+                            * (tmp.lower_2 * tmp.cos_theta
+                                - tmp.lower_0 * tmp.cos_phi_sin_theta)
+                            + tmp.t_9bedf9 * tmp.t_e26745 + tmp.t_cc3523 * tmp.t_b2164d
+                            + tmp._2_upper_velocity_1_
+                                * (tmp.cos_theta * tmp.upper_2
+                                    - tmp.cos_phi_sin_theta * tmp.upper_0)
+                            + tmp.sin_theta_2_sin_phi * tmp.upper_0_upper_velocity_2
+                            + tmp.t_b50b60 * tmp.lower_2_sq
+                            + tmp.sin_theta_2_sin_phi * tmp.lower_0_lower_velocity_2
+                            + tmp.t_b50b60 * tmp.lower_0_sq
+                            + tmp.t_b50b60 * tmp.upper_2_sq
+                            + tmp.t_b50b60 * tmp.upper_0_sq
+                            + tmp.t_f4c464 * tmp.lower_2_lower_velocity_0
+                            + tmp.t_f4c464 * tmp.upper_2_upper_velocity_0)
+                    + tmp.t_72c6b2
+                        * (tmp.t_425cb8 + tmp.t_d1d4fc * tmp.t_477c03
+                            + tmp.t_71c7b2 * tmp.t_396f42
+                            + tmp.t_f4c464 * tmp.upper_omega_1)
+                    + tmp.t_72c6b2
+                        * (tmp.t_425cb8 + tmp.t_93624a * tmp.t_cbb25b
+                            + tmp.t_9d55a9 * tmp.t_d0de39
+                            + tmp.t_f4c464 * tmp.lower_omega_1)) * theta_dot
+                - (0.5f64
+                    * (tmp._2_a_b_ * tmp.t_994477
+                        + tmp.t_17f294 * tmp.attitude_0_2_cos_theta_n0
+                        + tmp.t_af77d8 * b_b)
+                    + tmp.t_e60ba8
+                        * (tmp.t_2e9bb5 * tmp.t_3c4fa8 + tmp.t_af77d8 * tmp.t_53db60
+                            + tmp.t_af77d8 * tmp.t_8be560)
+                    + tmp.t_1b6a05
+                        * (tmp.t_9bedf9 * tmp.t_08e1ee + tmp.t_cc3523 * tmp.t_72eeb6
+                            + tmp.t_af77d8 * tmp.lower_2_sq
+                            + tmp.t_af77d8 * tmp.lower_0_sq
+                            + tmp.t_af77d8 * tmp.upper_2_sq
+                            + tmp.t_af77d8 * tmp.upper_0_sq)
+                    + tmp.t_72c6b2 * (tmp.t_58f817 + tmp.t_93624a * tmp.t_67dcd4)
+                    + tmp.t_72c6b2 * (tmp.t_58f817 + tmp.t_d1d4fc * tmp.t_e71738))
+                    * psi_dot;
             forcing[1] = 0.5f64
-                * (tmp[285] * tmp[187] + tmp[283] * tmp[186]
-                    + tmp[52] * tmp[141] * tmp[135])
-                + tmp[51]
-                    * (tmp[283] * tmp[179] + tmp[183] * tmp[184] + tmp[287] * tmp[181])
-                + tmp[45]
-                    * (tmp[283] * tmp[163] + tmp[177] * tmp[175] + tmp[173] * tmp[174]
-                        + tmp[283] * tmp[161] + tmp[287] * tmp[171]
-                        + tmp[287] * tmp[168])
-                + tmp[16] * (tmp[286] + tmp[283] * tmp[151] + tmp[154] * tmp[155])
-                + tmp[16] * (tmp[286] + tmp[283] * tmp[132] + tmp[139] * tmp[143])
-                - (tmp[45]
-                    * (tmp[58] * tmp[122] + tmp[281] * tmp[42] + tmp[281] * tmp[40]
-                        + tmp[57] * tmp[120] + tmp[281] * tmp[38] + tmp[281] * tmp[30])
-                    + 0.5f64 * (tmp[62] * tmp[256] + tmp[281] * b_b)
-                    + tmp[51]
-                        * (tmp[63] * tmp[124] + tmp[281] * tmp[49] + tmp[281] * tmp[48])
-                    + tmp[16] * (tmp[259] * tmp[110] + tmp[282])
-                    + tmp[16] * (tmp[282] + tmp[265] * tmp[118])) * psi_dot
-                - (tmp[280]
-                    * (tmp[279] * (-tmp[41] * tmp[107] - tmp[39] * tmp[2]) * m_rod
-                        + tmp[277] * (-tmp[2] * tmp[29] - tmp[107] * tmp[37]) * m_rod
-                        + tmp[275] * (tmp[27] * tmp[2] + tmp[35] * tmp[107]) * m_b)
-                    + tmp[274]
-                        * (tmp[52] * tmp[2] * tmp[5] + tmp[70] * tmp[152] * b_rod
-                            - 2f64 * tmp[134] * tmp[272] + tmp[271] * tmp[12] * c_b
-                            + tmp[271] * b_b * tmp[9]))
-                - (0.5f64 * (tmp[269] * b_b + tmp[56] * tmp[187])
-                    + tmp[51]
-                        * (tmp[63] * tmp[184] + tmp[269] * tmp[49] + tmp[269] * tmp[48])
-                    + tmp[45]
-                        * (tmp[269] * tmp[42] + tmp[269] * tmp[40] + tmp[269] * tmp[38]
-                            + tmp[269] * tmp[30] + tmp[58] * tmp[175]
-                            + tmp[57] * tmp[174])
-                    + tmp[16] * (tmp[259] * tmp[155] + tmp[270])
-                    + tmp[16] * (tmp[270] + tmp[265] * tmp[143])) * theta_dot
+                * (tmp._2_omega_2_ * tmp.t_d3c862 + tmp.t_859550 * tmp.b_b_omega_1
+                    + tmp._2_a_b_ * tmp.t_a9a2f3 * tmp.omega_0)
+                + tmp.t_e60ba8
+                    * (tmp.t_859550 * tmp.t_ad4e33
+                        + tmp._2_body_velocity_1_ * tmp.t_0ae4a4
+                        + tmp.t_353caf * tmp.t_a7f83c)
+                + tmp.t_1b6a05
+                    * (tmp.t_859550 * tmp.lower_2_lower_velocity_0
+                        + tmp._2_lower_velocity_1_ * tmp.t_e26745
+                        + tmp._2_upper_velocity_1_ * tmp.t_b2164d
+                        + tmp.t_859550 * tmp.upper_2_upper_velocity_0
+                        + tmp.t_353caf * tmp.upper_0_upper_velocity_2
+                        + tmp.t_353caf * tmp.lower_0_lower_velocity_2)
+                + tmp.t_72c6b2
+                    * (tmp.t_dbdb21 + tmp.t_859550 * tmp.upper_omega_1
+                        + tmp.t_71c7b2 * tmp.t_477c03)
+                + tmp.t_72c6b2
+                    * (tmp.t_dbdb21 + tmp.t_859550 * tmp.lower_omega_1
+                        + tmp.t_9d55a9 * tmp.t_cbb25b)
+                - (tmp.t_1b6a05
+                    * (tmp.t_aa3f5f * tmp.t_08e1ee + tmp.t_1cb609 * tmp.lower_2_sq
+                        + tmp.t_1cb609 * tmp.lower_0_sq + tmp.t_21b029 * tmp.t_72eeb6
+                        + tmp.t_1cb609 * tmp.upper_2_sq + tmp.t_1cb609 * tmp.upper_0_sq)
+                    + 0.5f64
+                        * (tmp._2_sin_phi_ * tmp.c_b_attitude_0_2_n0
+                            + tmp.t_1cb609 * b_b)
+                    + tmp.t_e60ba8
+                        * (tmp.t_0da5ff * tmp.t_3c4fa8 + tmp.t_1cb609 * tmp.t_53db60
+                            + tmp.t_1cb609 * tmp.t_8be560)
+                    + tmp.t_72c6b2
+                        * (tmp.cos_alpha_2_sin_phi * tmp.t_e71738 + tmp.t_e2405d)
+                    + tmp.t_72c6b2 * (tmp.t_e2405d + tmp.t_d028b1 * tmp.t_67dcd4))
+                    * psi_dot
+                - (tmp.t_abec36
+                    * (tmp.t_1bfee8
+                        * (-tmp.lower_2 * tmp.cos_phi_sin_theta
+                            - tmp.lower_0 * tmp.cos_theta) * m_rod
+                        + tmp.t_317a67
+                            * (-tmp.cos_theta * tmp.upper_0
+                                - tmp.cos_phi_sin_theta * tmp.upper_2) * m_rod
+                        + tmp.t_87a5e2
+                            * (tmp.t_d8d893 * tmp.cos_theta
+                                + tmp.t_cedc08 * tmp.cos_phi_sin_theta) * m_b)
+                    + tmp.t_0e38e7
+                        * (tmp._2_a_b_ * tmp.cos_theta * tmp.sin_theta
+                            + tmp.t_d1d4fc * tmp.t_396f42 * b_rod
+                            - 2f64 * tmp.t_d0de39 * tmp.t_ae1201
+                            + tmp.t_c9cd53 * tmp.cos_phi_sq * c_b
+                            + tmp.t_c9cd53 * b_b * tmp.sin_phi_sq))
+                - (0.5f64 * (tmp.t_6311b8 * b_b + tmp.t_e65d9b * tmp.t_d3c862)
+                    + tmp.t_e60ba8
+                        * (tmp.t_0da5ff * tmp.t_0ae4a4 + tmp.t_6311b8 * tmp.t_53db60
+                            + tmp.t_6311b8 * tmp.t_8be560)
+                    + tmp.t_1b6a05
+                        * (tmp.t_6311b8 * tmp.lower_2_sq + tmp.t_6311b8 * tmp.lower_0_sq
+                            + tmp.t_6311b8 * tmp.upper_2_sq
+                            + tmp.t_6311b8 * tmp.upper_0_sq + tmp.t_aa3f5f * tmp.t_e26745
+                            + tmp.t_21b029 * tmp.t_b2164d)
+                    + tmp.t_72c6b2
+                        * (tmp.cos_alpha_2_sin_phi * tmp.t_477c03 + tmp.t_d799dc)
+                    + tmp.t_72c6b2 * (tmp.t_d799dc + tmp.t_d028b1 * tmp.t_cbb25b))
+                    * theta_dot
                 - (0.5f64
-                    * (tmp[268] * b_b + tmp[266] * c_b + tmp[65] * tmp[137]
-                        + tmp[56] * tmp[186])
-                    + tmp[51]
-                        * (tmp[59] * tmp[201] + tmp[62] * tmp[181] + tmp[268] * tmp[49]
-                            + tmp[268] * tmp[48] + tmp[56] * tmp[179]
-                            + tmp[266] * tmp[48])
-                    + tmp[45]
-                        * (tmp[62] * tmp[171] + tmp[268] * tmp[42] + tmp[62] * tmp[168]
-                            + tmp[268] * tmp[40] + tmp[268] * tmp[38]
-                            + tmp[268] * tmp[30] + tmp[56] * tmp[163]
-                            + tmp[261] * tmp[176] + tmp[260] * tmp[172]
-                            + tmp[56] * tmp[161] + tmp[266] * tmp[40]
-                            + tmp[266] * tmp[30])
-                    + tmp[16]
-                        * (tmp[59] * tmp[193] + tmp[267] * tmp[94] + tmp[266]
-                            + tmp[56] * tmp[151])
-                    + tmp[16]
-                        * (tmp[267] * tmp[91] + tmp[266] + tmp[64] * tmp[188]
-                            + tmp[56] * tmp[132])) * phi_dot
-                - (tmp[51]
-                    * (tmp[63] * tmp[219] + tmp[264] * tmp[209] + tmp[64] * tmp[225]
-                        + tmp[56] * tmp[182] * tmp[204] + tmp[64] * tmp[224]
-                        + tmp[64] * tmp[223])
-                    + tmp[45]
-                        * (tmp[59] * tmp[222] + tmp[59] * tmp[218] + tmp[59] * tmp[215]
-                            + tmp[56] * tmp[176] * tmp[205] + tmp[58] * tmp[221]
-                            + tmp[262] * tmp[204] + tmp[57] * tmp[219]
-                            + tmp[64] * tmp[212] + tmp[64] * tmp[210]
-                            + tmp[260] * tmp[209] + tmp[261] * tmp[208]
-                            + tmp[64] * tmp[206])
-                    + tmp[16] * (tmp[62] * tmp[138] * tmp[4] + tmp[265] * tmp[228]))
+                    * (tmp.omega_2_2_cos_phi * b_b + tmp.t_140016 * c_b
+                        + tmp.t_17f294 * tmp.omega_2 + tmp.t_e65d9b * tmp.b_b_omega_1)
+                    + tmp.t_e60ba8
+                        * (tmp._2_cos_phi_ * tmp.t_5bdabe
+                            + tmp._2_sin_phi_ * tmp.t_a7f83c
+                            + tmp.omega_2_2_cos_phi * tmp.t_53db60
+                            + tmp.omega_2_2_cos_phi * tmp.t_8be560
+                            + tmp.t_e65d9b * tmp.t_ad4e33 + tmp.t_140016 * tmp.t_8be560)
+                    + tmp.t_1b6a05
+                        * (tmp._2_sin_phi_ * tmp.upper_0_upper_velocity_2
+                            + tmp.omega_2_2_cos_phi * tmp.lower_2_sq
+                            + tmp._2_sin_phi_ * tmp.lower_0_lower_velocity_2
+                            + tmp.omega_2_2_cos_phi * tmp.lower_0_sq
+                            + tmp.omega_2_2_cos_phi * tmp.upper_2_sq
+                            + tmp.omega_2_2_cos_phi * tmp.upper_0_sq
+                            + tmp.t_e65d9b * tmp.lower_2_lower_velocity_0
+                            + tmp.t_297919 * tmp.lower_velocity_1
+                            + tmp.t_29649f * tmp.upper_velocity_1
+                            + tmp.t_e65d9b * tmp.upper_2_upper_velocity_0
+                            + tmp.t_140016 * tmp.lower_0_sq
+                            + tmp.t_140016 * tmp.upper_0_sq)
+                    + tmp.t_72c6b2
+                        * (tmp._2_cos_phi_ * tmp.t_95b4e8
+                            + tmp.t_330697 * tmp.cos_alpha_sq + tmp.t_140016
+                            + tmp.t_e65d9b * tmp.upper_omega_1)
+                    + tmp.t_72c6b2
+                        * (tmp.t_330697 * tmp.cos_beta_sq + tmp.t_140016
+                            + tmp.t_7edd14 * tmp.t_9aa79d
+                            + tmp.t_e65d9b * tmp.lower_omega_1)) * phi_dot
+                - (tmp.t_e60ba8
+                    * (tmp.t_0da5ff * tmp.t_f9ee46 + tmp.t_cbe2e1 * tmp.t_44ee4a
+                        + tmp.t_7edd14 * tmp.t_a85df2
+                        + tmp.t_e65d9b * tmp.body_velocity_1 * tmp.t_295800
+                        + tmp.t_7edd14 * tmp.t_d16428 + tmp.t_7edd14 * tmp.t_8af65a)
+                    + tmp.t_1b6a05
+                        * (tmp._2_cos_phi_ * tmp.t_4251ba
+                            + tmp._2_cos_phi_ * tmp.t_3ef37e
+                            + tmp._2_cos_phi_ * tmp.t_75dd5c
+                            + tmp.t_e65d9b * tmp.lower_velocity_1 * tmp.t_c51057
+                            + tmp.t_aa3f5f * tmp.t_5cabfb + tmp.t_47eb39 * tmp.t_295800
+                            + tmp.t_21b029 * tmp.t_f9ee46 + tmp.t_7edd14 * tmp.t_1a14a4
+                            + tmp.t_7edd14 * tmp.t_01c996 + tmp.t_29649f * tmp.t_44ee4a
+                            + tmp.t_297919 * tmp.t_6c7358 + tmp.t_7edd14 * tmp.t_daabcf)
+                    + tmp.t_72c6b2
+                        * (tmp._2_sin_phi_ * tmp.t_7f4b8f * tmp.sin_beta
+                            + tmp.t_d028b1 * tmp.t_ad21dd)) * beta_dot
+                - (tmp.t_e60ba8
+                    * (tmp.t_cbe2e1 * tmp.t_628f7a + tmp._2_cos_phi_ * tmp.t_be9e16
+                        + tmp.t_f7322a * tmp.body_velocity_1
+                        + tmp.t_0da5ff * tmp.t_0a782e + tmp._2_cos_phi_ * tmp.t_8b0c66
+                        + tmp.t_7edd14 * tmp.t_4487bf)
+                    + tmp.t_1b6a05
+                        * (tmp._2_cos_phi_ * tmp.t_786f5b
+                            + tmp.t_f7322a * tmp.lower_velocity_1
+                            + tmp._2_cos_phi_ * tmp.t_d25679
+                            + tmp._2_cos_phi_ * tmp.t_2a842a
+                            + tmp._2_cos_phi_ * tmp.t_9032f5
+                            + tmp._2_cos_phi_ * tmp.t_c0b716
+                            + tmp.t_21b029 * tmp.t_a06eb3 + tmp.t_47eb39 * tmp.t_f3271c
+                            + tmp.t_297919 * tmp.t_628f7a + tmp.t_aa3f5f * tmp.t_0a782e
+                            + tmp.t_7edd14 * tmp.t_b3ec0a + tmp.t_29649f * tmp.t_b08237)
+                    + tmp.t_72c6b2
+                        * (tmp.cos_alpha_2_sin_phi * tmp.t_a6aab8
+                            + tmp.t_e65d9b * tmp.t_7aa168 * tmp.sin_alpha)) * alpha_dot;
+            forcing[2] = 0.5f64
+                * (tmp._2_omega_2_ * tmp.t_d13ba9 + tmp._2_omega_2_ * tmp.b_b_omega_1)
+                + tmp.t_e60ba8
+                    * (tmp._2_omega_2_ * tmp.t_ad4e33 + tmp.t_1ff14e * tmp.t_5bdabe
+                        + tmp.t_8e8e08 * tmp.t_a7f83c)
+                + tmp.t_1b6a05
+                    * (tmp._2_omega_2_ * tmp.lower_2_lower_velocity_0
+                        + tmp._2_lower_velocity_1_ * tmp.t_56519c
+                        + tmp._2_upper_velocity_1_ * tmp.t_c4a2ba
+                        + tmp._2_omega_2_ * tmp.upper_2_upper_velocity_0
+                        + tmp.t_8e8e08 * tmp.upper_0_upper_velocity_2
+                        + tmp.t_8e8e08 * tmp.lower_0_lower_velocity_2)
+                + tmp.t_72c6b2
+                    * (tmp.t_0dd745 * tmp.t_9aa79d + tmp.t_eda816
+                        + tmp._2_omega_2_ * tmp.lower_omega_1)
+                + tmp.t_72c6b2
+                    * (tmp.t_eda816 + tmp._2_omega_2_ * tmp.upper_omega_1
+                        + tmp.t_71c7b2 * tmp.t_61da78)
+                - (tmp.t_3c4fa8 * tmp.t_b858dc
+                    + tmp.t_1b6a05
+                        * (tmp.t_46ecd3 * tmp.t_08e1ee + tmp.t_5f52b3 * tmp.t_72eeb6)
+                    + tmp.t_72c6b2 * (tmp.t_2a177a * tmp.t_e71738 + tmp.t_da7296)
+                    + tmp.t_72c6b2 * (tmp._2_sin_beta_ * tmp.t_67dcd4 + tmp.t_da7296)
+                    - tmp.t_f884a2) * psi_dot
+                - (tmp.t_f9ee46 * tmp.t_b858dc + tmp.m_b_body_velocity_1 * tmp.t_efab70
+                    + tmp.t_1b6a05
+                        * (tmp._2_upper_velocity_1_ * tmp.t_efab70
+                            + tmp.t_0e1701 * tmp.t_c37560 + tmp.t_46ecd3 * tmp.t_5cabfb
+                            + tmp.t_5f52b3 * tmp.t_f9ee46)
+                    + tmp.t_72c6b2
+                        * (tmp._2_sin_beta_ * tmp.t_ad21dd + 2f64 * tmp.t_9aa79d))
                     * beta_dot
-                - (tmp[51]
-                    * (tmp[264] * tmp[234] + tmp[59] * tmp[250] + tmp[263] * tmp[182]
-                        + tmp[63] * tmp[246] + tmp[59] * tmp[249] + tmp[64] * tmp[248])
-                    + tmp[45]
-                        * (tmp[59] * tmp[247] + tmp[263] * tmp[176] + tmp[59] * tmp[243]
-                            + tmp[59] * tmp[242] + tmp[59] * tmp[239]
-                            + tmp[59] * tmp[235] + tmp[57] * tmp[244]
-                            + tmp[262] * tmp[230] + tmp[261] * tmp[234]
-                            + tmp[58] * tmp[246] + tmp[64] * tmp[233]
-                            + tmp[260] * tmp[232])
-                    + tmp[16] * (tmp[259] * tmp[251] + tmp[56] * tmp[153] * tmp[17]))
-                    * alpha_dot;
-            forcing[2] = 0.5f64 * (tmp[285] * tmp[202] + tmp[285] * tmp[186])
-                + tmp[51]
-                    * (tmp[285] * tmp[179] + tmp[200] * tmp[201] + tmp[257] * tmp[181])
-                + tmp[45]
-                    * (tmp[285] * tmp[163] + tmp[177] * tmp[199] + tmp[173] * tmp[198]
-                        + tmp[285] * tmp[161] + tmp[257] * tmp[171]
-                        + tmp[257] * tmp[168])
-                + tmp[16] * (tmp[190] * tmp[188] + tmp[295] + tmp[285] * tmp[132])
-                + tmp[16] * (tmp[295] + tmp[285] * tmp[151] + tmp[154] * tmp[192])
-                - (tmp[124] * tmp[73]
-                    + tmp[45] * (tmp[72] * tmp[122] + tmp[71] * tmp[120])
-                    + tmp[16] * (tmp[292] * tmp[110] + tmp[294])
-                    + tmp[16] * (tmp[69] * tmp[118] + tmp[294]) - tmp[255]) * psi_dot
-                - (tmp[219] * tmp[73] + tmp[291] * tmp[211]
-                    + tmp[45]
-                        * (tmp[173] * tmp[211] + tmp[293] * tmp[216] + tmp[72] * tmp[221]
-                            + tmp[71] * tmp[219])
-                    + tmp[16] * (tmp[69] * tmp[228] + 2f64 * tmp[188])) * beta_dot
-                - (tmp[184] * tmp[73]
-                    + tmp[45] * (tmp[72] * tmp[175] + tmp[71] * tmp[174]) + tmp[185]
-                    + tmp[16] * (tmp[69] * tmp[143] + tmp[284])
-                    + tmp[16] * (tmp[284] + tmp[292] * tmp[155])) * theta_dot
-                - (tmp[73] * tmp[246]
-                    + tmp[45]
-                        * (tmp[293] * tmp[236] + tmp[71] * tmp[244]
-                            - 2f64 * tmp[172] * tmp[240] + tmp[72] * tmp[246])
-                    + tmp[16] * (tmp[154] * tmp[18] + tmp[292] * tmp[251])
-                    - tmp[291] * tmp[236]) * alpha_dot
-                - (tmp[45] * (tmp[72] * tmp[199] + tmp[71] * tmp[198])
-                    - tmp[95] * tmp[189] - tmp[189] * tmp[289] * tmp[17]
-                    - tmp[189] * tmp[288] * tmp[4]) * phi_dot
-                - (tmp[280]
-                    * (tmp[290] * tmp[278] * tmp[41] + tmp[290] * tmp[276] * tmp[37]
-                        + tmp[275] * tmp[73] * tmp[60])
-                    + tmp[274]
-                        * (tmp[87] * tmp[19] * tmp[289] + tmp[59] * tmp[7] * b_b * tmp[8]
-                            + tmp[83] * tmp[288] * tmp[6] + tmp[56] * tmp[53] * tmp[1]));
-            forcing[3] = tmp[51]
-                * (tmp[304] * tmp[234] + tmp[319] * tmp[180] + tmp[183] * tmp[246])
-                + tmp[45]
-                    * (tmp[319] * tmp[162] + tmp[177] * tmp[246] + tmp[173] * tmp[244]
-                        + 2f64 * tmp[160] * tmp[241] + tmp[300] * tmp[234]
-                        + tmp[301] * tmp[232])
-                - (tmp[318] + tmp[51] * (tmp[283] * tmp[315] + tmp[283] * tmp[314])
-                    + tmp[45]
-                        * (tmp[283] * tmp[313] + tmp[287] * tmp[312]
-                            + tmp[287] * tmp[311] + tmp[287] * tmp[310])) * theta_dot
-                - (tmp[51] * (tmp[253] * tmp[315] + tmp[253] * tmp[314])
-                    + tmp[45]
-                        * (tmp[254] * tmp[312] + tmp[254] * tmp[311]
-                            + tmp[254] * tmp[310] + tmp[253] * tmp[313]) + tmp[317])
-                    * psi_dot - tmp[153] * tmp[251] * b_rod
-                - (tmp[316] + tmp[51] * (tmp[285] * tmp[315] + tmp[285] * tmp[314])
-                    + tmp[45]
-                        * (tmp[285] * tmp[313] + tmp[257] * tmp[312]
-                            + tmp[257] * tmp[311] + tmp[257] * tmp[310])) * phi_dot
-                - (tmp[280]
+                - (tmp.t_0ae4a4 * tmp.t_b858dc
+                    + tmp.t_1b6a05
+                        * (tmp.t_46ecd3 * tmp.t_e26745 + tmp.t_5f52b3 * tmp.t_b2164d)
+                    + tmp.t_8327b1
+                    + tmp.t_72c6b2 * (tmp._2_sin_beta_ * tmp.t_cbb25b + tmp.t_ecb59a)
+                    + tmp.t_72c6b2 * (tmp.t_ecb59a + tmp.t_2a177a * tmp.t_477c03))
+                    * theta_dot
+                - (tmp.t_b858dc * tmp.t_0a782e
+                    + tmp.t_1b6a05
+                        * (tmp.t_0e1701 * tmp.t_2e653f + tmp.t_5f52b3 * tmp.t_a06eb3
+                            - 2f64 * tmp.upper_velocity_1 * tmp.t_3be380
+                            + tmp.t_46ecd3 * tmp.t_0a782e)
+                    + tmp.t_72c6b2
+                        * (tmp.t_71c7b2 * tmp.cos_alpha + tmp.t_2a177a * tmp.t_a6aab8)
+                    - tmp.m_b_body_velocity_1 * tmp.t_2e653f) * alpha_dot
+                - (tmp.t_1b6a05
+                    * (tmp.t_46ecd3 * tmp.t_56519c + tmp.t_5f52b3 * tmp.t_c4a2ba)
+                    - tmp.t_b497be * tmp.t_caf433
+                    - tmp.t_caf433 * tmp.cos_alpha_b_rod * tmp.sin_alpha
+                    - tmp.t_caf433 * tmp.cos_beta_b_rod * tmp.sin_beta) * phi_dot
+                - (tmp.t_abec36
+                    * (tmp.t_af3150 * tmp.t_d00a55 * tmp.lower_2
+                        + tmp.t_af3150 * tmp.t_b12466 * tmp.upper_2
+                        + tmp.t_87a5e2 * tmp.t_b858dc * tmp.cos_theta_sin_phi)
+                    + tmp.t_0e38e7
+                        * (tmp._2_cos_theta_sin_phi_ * tmp.t_577e76 * tmp.cos_alpha_b_rod
+                            + tmp._2_cos_phi_ * tmp.cos_theta_sq * b_b * tmp.sin_phi
+                            + tmp.t_9782a8 * tmp.cos_beta_b_rod * tmp.t_ccde31
+                            + tmp.t_e65d9b * tmp.cos_theta_sq_c_b * tmp.cos_phi));
+            forcing[3] = tmp.t_e60ba8
+                * (tmp._2_body_velocity_2_ * tmp.t_628f7a
+                    + tmp.t_53a724 * tmp.body_velocity_0
+                    + tmp._2_body_velocity_1_ * tmp.t_0a782e)
+                + tmp.t_1b6a05
+                    * (tmp.t_53a724 * tmp.lower_velocity_0
+                        + tmp._2_lower_velocity_1_ * tmp.t_0a782e
+                        + tmp._2_upper_velocity_1_ * tmp.t_a06eb3
+                        + 2f64 * tmp.upper_velocity_0 * tmp.t_93b6e4
+                        + tmp._2_lower_velocity_2_ * tmp.t_628f7a
+                        + tmp._2_upper_velocity_2_ * tmp.t_b08237)
+                - (tmp.t_305930
+                    + tmp.t_e60ba8
+                        * (tmp.t_859550 * tmp.t_c7fc66 + tmp.t_859550 * tmp.t_eb71e3)
+                    + tmp.t_1b6a05
+                        * (tmp.t_859550 * tmp.t_3969e1 + tmp.t_353caf * tmp.t_c927f9
+                            + tmp.t_353caf * tmp.t_4c85bd + tmp.t_353caf * tmp.t_11fe7c))
+                    * theta_dot
+                - (tmp.t_e60ba8
+                    * (tmp.t_ee9e77 * tmp.t_c7fc66 + tmp.t_ee9e77 * tmp.t_eb71e3)
+                    + tmp.t_1b6a05
+                        * (tmp._2_n0_attitude_0_1_ * tmp.t_c927f9
+                            + tmp._2_n0_attitude_0_1_ * tmp.t_4c85bd
+                            + tmp._2_n0_attitude_0_1_ * tmp.t_11fe7c
+                            + tmp.t_ee9e77 * tmp.t_3969e1)
+                    + tmp.minus_n0_attitude_0_1_b_rod) * psi_dot
+                - tmp.t_7aa168 * tmp.t_a6aab8 * b_rod
+                - (tmp.omega_2_b_rod
+                    + tmp.t_e60ba8
+                        * (tmp._2_omega_2_ * tmp.t_c7fc66
+                            + tmp._2_omega_2_ * tmp.t_eb71e3)
+                    + tmp.t_1b6a05
+                        * (tmp._2_omega_2_ * tmp.t_3969e1 + tmp.t_8e8e08 * tmp.t_c927f9
+                            + tmp.t_8e8e08 * tmp.t_4c85bd + tmp.t_8e8e08 * tmp.t_11fe7c))
+                    * phi_dot
+                - (tmp.t_abec36
                     * (m_b
-                        * (2f64 * tmp[309] * tmp[18] + tmp[292] * tmp[308]
-                            + tmp[275] * tmp[306])
+                        * (2f64 * tmp.t_6524dc * tmp.cos_alpha
+                            + tmp.t_2a177a * tmp.t_b3f123 + tmp.t_87a5e2 * tmp.t_117b11)
                         + m_rod
-                            * (tmp[297] * tmp[41] + tmp[296] * tmp[39]
-                                + tmp[279] * tmp[306])
+                            * (tmp.t_549788 * tmp.lower_2 + tmp.t_69fccf * tmp.lower_0
+                                + tmp.t_1bfee8 * tmp.t_117b11)
                         + m_rod
-                            * (tmp[299] * tmp[37] + tmp[303] * tmp[29]
-                                + tmp[277] * (tmp[3] * tmp[240] - tmp[230] * tmp[5])))
-                    + tmp[305] * tmp[252] * tmp[19] * b_rod)
-                - (tmp[51] * (tmp[302] + tmp[304] * tmp[229] + tmp[297] * tmp[180])
-                    + tmp[45]
-                        * (tmp[297] * tmp[162] + tmp[299] * tmp[160]
-                            + tmp[303] * tmp[241] + tmp[302]
-                            + tmp[301] * (tmp[229] - tmp[33]) + tmp[299] * tmp[232]
-                            + tmp[300] * tmp[229])) * alpha_dot
-                - (tmp[51] * (tmp[297] * tmp[209] + tmp[296] * tmp[214])
-                    + tmp[45]
-                        * (tmp[299] * tmp[209] + tmp[298] * tmp[230]
-                            + tmp[297] * tmp[208] + tmp[296] * tmp[217])) * beta_dot
-                - c * alpha_dot;
-            forcing[4] = tmp[51]
-                * (tmp[183] * tmp[219] + tmp[304] * tmp[209] + tmp[298] * tmp[180])
-                + tmp[45]
-                    * (2f64 * tmp[162] * tmp[217] + tmp[177] * tmp[221]
-                        + tmp[173] * tmp[219] + tmp[298] * tmp[160] + tmp[301] * tmp[209]
-                        + tmp[300] * tmp[208])
-                - (tmp[318] + tmp[51] * (tmp[287] * tmp[325] + tmp[287] * tmp[324])
-                    + tmp[45]
-                        * (tmp[283] * tmp[322] + tmp[283] * tmp[321]
-                            + tmp[283] * tmp[320] + tmp[287] * tmp[323])) * theta_dot
-                - (tmp[51] * (tmp[257] * tmp[325] + tmp[257] * tmp[324]) + tmp[316]
-                    + tmp[45]
-                        * (tmp[285] * tmp[322] + tmp[285] * tmp[321]
-                            + tmp[285] * tmp[320] + tmp[257] * tmp[323])) * phi_dot
-                - tmp[228] * tmp[138] * b_rod
-                - (tmp[280]
+                            * (tmp.t_982137 * tmp.upper_2 + tmp.t_9ffd58 * tmp.upper_0
+                                + tmp.t_317a67
+                                    * (tmp.cos_theta_cos_phi * tmp.t_3be380
+                                        - tmp.t_f3271c * tmp.sin_theta)))
+                    + tmp.t_ff84b0 * tmp.t_067589 * tmp.t_577e76 * b_rod)
+                - (tmp.t_e60ba8
+                    * (tmp.t_191f0f + tmp._2_body_velocity_2_ * tmp.t_aff83e
+                        + tmp.t_549788 * tmp.body_velocity_0)
+                    + tmp.t_1b6a05
+                        * (tmp.t_549788 * tmp.lower_velocity_0
+                            + tmp.t_982137 * tmp.upper_velocity_0
+                            + tmp.t_9ffd58 * tmp.t_93b6e4 + tmp.t_191f0f
+                            + tmp._2_upper_velocity_2_
+                                * (tmp.t_aff83e - tmp.cos_alpha_ell)
+                            + tmp.t_982137 * tmp.t_b08237
+                            + tmp._2_lower_velocity_2_ * tmp.t_aff83e)) * alpha_dot
+                - (tmp.t_e60ba8
+                    * (tmp.t_549788 * tmp.t_44ee4a + tmp.t_69fccf * tmp.t_60c300)
+                    + tmp.t_1b6a05
+                        * (tmp.t_982137 * tmp.t_44ee4a + tmp.t_63ba01 * tmp.t_f3271c
+                            + tmp.t_549788 * tmp.t_6c7358 + tmp.t_69fccf * tmp.t_548168))
+                    * beta_dot - c * alpha_dot;
+            forcing[4] = tmp.t_e60ba8
+                * (tmp._2_body_velocity_1_ * tmp.t_f9ee46
+                    + tmp._2_body_velocity_2_ * tmp.t_44ee4a
+                    + tmp.t_63ba01 * tmp.body_velocity_0)
+                + tmp.t_1b6a05
+                    * (2f64 * tmp.lower_velocity_0 * tmp.t_548168
+                        + tmp._2_lower_velocity_1_ * tmp.t_5cabfb
+                        + tmp._2_upper_velocity_1_ * tmp.t_f9ee46
+                        + tmp.t_63ba01 * tmp.upper_velocity_0
+                        + tmp._2_upper_velocity_2_ * tmp.t_44ee4a
+                        + tmp._2_lower_velocity_2_ * tmp.t_6c7358)
+                - (tmp.t_305930
+                    + tmp.t_e60ba8
+                        * (tmp.t_353caf * tmp.t_129140 + tmp.t_353caf * tmp.t_56355c)
+                    + tmp.t_1b6a05
+                        * (tmp.t_859550 * tmp.t_a965a0 + tmp.t_859550 * tmp.t_c69bbd
+                            + tmp.t_859550 * tmp.t_c57259 + tmp.t_353caf * tmp.t_0dbaf8))
+                    * theta_dot
+                - (tmp.t_e60ba8
+                    * (tmp.t_8e8e08 * tmp.t_129140 + tmp.t_8e8e08 * tmp.t_56355c)
+                    + tmp.omega_2_b_rod
+                    + tmp.t_1b6a05
+                        * (tmp._2_omega_2_ * tmp.t_a965a0
+                            + tmp._2_omega_2_ * tmp.t_c69bbd
+                            + tmp._2_omega_2_ * tmp.t_c57259
+                            + tmp.t_8e8e08 * tmp.t_0dbaf8)) * phi_dot
+                - tmp.t_ad21dd * tmp.t_7f4b8f * b_rod
+                - (tmp.t_abec36
                     * (m_b
-                        * (tmp[69] * tmp[308] - 2f64 * tmp[309] * tmp[0]
-                            + tmp[275] * tmp[331])
+                        * (tmp._2_sin_beta_ * tmp.t_b3f123
+                            - 2f64 * tmp.t_6524dc * tmp.cos_beta
+                            + tmp.t_87a5e2 * tmp.t_850259)
                         + m_rod
-                            * (tmp[327] * tmp[41] + tmp[329] * tmp[39]
-                                + tmp[279] * (tmp[3] * tmp[216] - tmp[205] * tmp[5]))
+                            * (tmp.t_2f0149 * tmp.lower_2 + tmp.t_f171a1 * tmp.lower_0
+                                + tmp.t_1bfee8
+                                    * (tmp.cos_theta_cos_phi * tmp.t_c37560
+                                        - tmp.t_c51057 * tmp.sin_theta))
                         + m_rod
-                            * (tmp[330] * tmp[29] + tmp[71] * tmp[211]
-                                + tmp[277] * tmp[331])) + tmp[305] * tmp[227] * tmp[272])
-                - (tmp[51] * (tmp[319] * tmp[204] + tmp[326] * tmp[234])
-                    + tmp[45]
-                        * (tmp[330] * tmp[241] + tmp[327] * tmp[234]
-                            + tmp[319] * tmp[205] + tmp[326] * tmp[232])) * alpha_dot
-                - (tmp[51] * (tmp[328] - 2f64 * tmp[225] + tmp[326] * tmp[180])
-                    + tmp[45]
-                        * (tmp[327] * tmp[162] + tmp[329] * tmp[217] + tmp[328]
-                            + tmp[300] * (tmp[31] - tmp[204]) + tmp[327] * tmp[208]
-                            + tmp[326] * tmp[160] - 2f64 * tmp[210])) * beta_dot
-                - (tmp[51] * (tmp[254] * tmp[325] + tmp[254] * tmp[324])
-                    + tmp[45]
-                        * (tmp[254] * tmp[323] + tmp[253] * tmp[322]
-                            + tmp[253] * tmp[321] + tmp[253] * tmp[320]) + tmp[317])
-                    * psi_dot - c * beta_dot;
+                            * (tmp.t_941690 * tmp.upper_0 + tmp.t_5f52b3 * tmp.t_efab70
+                                + tmp.t_317a67 * tmp.t_850259))
+                    + tmp.t_ff84b0 * tmp.t_4b73c7 * tmp.t_ae1201)
+                - (tmp.t_e60ba8
+                    * (tmp.t_53a724 * tmp.t_295800 + tmp.t_05f43d * tmp.t_628f7a)
+                    + tmp.t_1b6a05
+                        * (tmp.t_941690 * tmp.t_93b6e4 + tmp.t_2f0149 * tmp.t_628f7a
+                            + tmp.t_53a724 * tmp.t_c51057 + tmp.t_05f43d * tmp.t_b08237))
+                    * alpha_dot
+                - (tmp.t_e60ba8
+                    * (tmp.t_aa9520 - 2f64 * tmp.t_a85df2
+                        + tmp.t_05f43d * tmp.body_velocity_0)
+                    + tmp.t_1b6a05
+                        * (tmp.t_2f0149 * tmp.lower_velocity_0
+                            + tmp.t_f171a1 * tmp.t_548168 + tmp.t_aa9520
+                            + tmp._2_lower_velocity_2_
+                                * (tmp.cos_beta_ell - tmp.t_295800)
+                            + tmp.t_2f0149 * tmp.t_6c7358
+                            + tmp.t_05f43d * tmp.upper_velocity_0 - 2f64 * tmp.t_01c996))
+                    * beta_dot
+                - (tmp.t_e60ba8
+                    * (tmp._2_n0_attitude_0_1_ * tmp.t_129140
+                        + tmp._2_n0_attitude_0_1_ * tmp.t_56355c)
+                    + tmp.t_1b6a05
+                        * (tmp._2_n0_attitude_0_1_ * tmp.t_0dbaf8
+                            + tmp.t_ee9e77 * tmp.t_a965a0 + tmp.t_ee9e77 * tmp.t_c69bbd
+                            + tmp.t_ee9e77 * tmp.t_c57259)
+                    + tmp.minus_n0_attitude_0_1_b_rod) * psi_dot - c * beta_dot;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

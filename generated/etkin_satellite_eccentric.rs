@@ -186,13 +186,391 @@ mod __lagrange_etkin_satellite_eccentric {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
             ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
+            /// The body's shared values, filled in by the parts in order.
+            #[derive(Default)]
+            struct Temporaries {
+                cos_t: f64,
+                cos_t_sq: f64,
+                e_sq: f64,
+                e_sq_cos_t_sq: f64,
+                n0_sq: f64,
+                ell_sq: f64,
+                m_rod_sq: f64,
+                m_rod_sq_ell_sq_n0_sq: f64,
+                e_pow4: f64,
+                t_d878c1: f64,
+                _2_m_rod_: f64,
+                total_mass: f64,
+                t_b22da4: f64,
+                t_f836d9: f64,
+                t_75fad5: f64,
+                e_pow3: f64,
+                cos_t_pow3: f64,
+                cos_t_pow3_e_pow3: f64,
+                t_9139d4: f64,
+                e_cos_t: f64,
+                t_25c302: f64,
+                t_4c6aa4: f64,
+                sin_beta: f64,
+                sin_alpha: f64,
+                cos_beta: f64,
+                cos_alpha: f64,
+                cos_alpha_minus_beta: f64,
+                t_dc1da6: f64,
+                t_6d6427: f64,
+                t_80e385: f64,
+                t_4a8d43: f64,
+                t_c15220: f64,
+                e_pow4_cos_t_pow4: f64,
+                t_23f924: f64,
+                t_da524e: f64,
+                t_ea9c34: f64,
+                t_1c5553: f64,
+                t_cf7a40: f64,
+                _16_e_cos_t_: f64,
+                t_d83bf6: f64,
+                t_15b7d6: f64,
+                t_18ac39: f64,
+                t_713bce: f64,
+                t_57fd6b: f64,
+                t_38735d: f64,
+                t_3310d7: f64,
+                _8_e_cos_t_: f64,
+                a_sq: f64,
+                t_d5d811: f64,
+                t_dad02e: f64,
+                t_854ad6: f64,
+                t_ec283c: f64,
+                _4_e_cos_t_: f64,
+                t_5035a9: f64,
+                t_26e106: f64,
+                t_eb630d: f64,
+                t_7e6cc2: f64,
+                t_97b910: f64,
+                t_f73bc4: f64,
+                t_5fe6ab: f64,
+                t_b87306: f64,
+                t_c7417b: f64,
+                t_f8dfbd: f64,
+                t_e46136: f64,
+                e_pow3_cos_t_sq: f64,
+                sin_t: f64,
+                t_d49d3d: f64,
+                sin_t_theta_dot: f64,
+                t_083d76: f64,
+                sin_alpha_minus_beta: f64,
+                t_15a741: f64,
+                t_f13b61: f64,
+                t_3afab5: f64,
+                t_52b25d: f64,
+                t_ab1a28: f64,
+                t_762e7a: f64,
+                t_b6438d: f64,
+                e_sq_cos_t: f64,
+                sin_t_e_sq_cos_t: f64,
+                sin_t_theta_dot_e_sq_cos_t: f64,
+                t_70e67d: f64,
+                _2_theta_: f64,
+                alpha_plus_2_theta: f64,
+                t_dcbae1: f64,
+                t_0dfdd0: f64,
+                t_8e3a18: f64,
+                t_800a15: f64,
+                t_56e2a5: f64,
+                t_6b72e6: f64,
+                t_f74712: f64,
+                t_93b842: f64,
+                t_08a95c: f64,
+                t_6b6e10: f64,
+                t_3bb8a4: f64,
+                t_e7011e: f64,
+                beta_dot_sq: f64,
+                t_d65c62: f64,
+                t_72db52: f64,
+                t_c919d5: f64,
+                t_2b9f57: f64,
+                t_9795f2: f64,
+                t_aa3ead: f64,
+                t_397fb3: f64,
+                t_b717aa: f64,
+                t_b3edc4: f64,
+                t_46a48d: f64,
+                t_b3050f: f64,
+                t_04ea85: f64,
+                t_f35e3f: f64,
+                t_cb51c8: f64,
+                t_8a3cc6: f64,
+                t_4f58ce: f64,
+                cos_theta: f64,
+                sin_theta: f64,
+                sin_theta_plus_beta: f64,
+                cos_theta_plus_beta: f64,
+                t_f4b68d: f64,
+                t_beea5e: f64,
+                t_1c97a8: f64,
+                t_670a4d: f64,
+                t_e949f1: f64,
+                sin_theta_plus_alpha: f64,
+                cos_theta_plus_alpha: f64,
+                t_508cae: f64,
+                t_cff48e: f64,
+                t_37eab6: f64,
+                t_0da451: f64,
+                t_9befc9: f64,
+                t_ce1f0f: f64,
+                t_e31694: f64,
+                t_d28427: f64,
+                t_694f17: f64,
+                t_211c81: f64,
+                t_538353: f64,
+                e_sin_t: f64,
+                t_9d084c: f64,
+                e_sin_t_theta_dot: f64,
+                e_pow4_cos_t_pow3: f64,
+                t_6cc40b: f64,
+                t_f88fb0: f64,
+                t_1a0e7c: f64,
+                t_8743b7: f64,
+                t_7eb7a2: f64,
+                t_4056cf: f64,
+                t_a823a4: f64,
+                t_b2fbf9: f64,
+                t_3fc883: f64,
+                t_c19a37: f64,
+                t_9b5e35: f64,
+                alpha_dot_sq: f64,
+                t_84cc46: f64,
+                t_370baf: f64,
+                t_efdbe4: f64,
+                t_8a0ec0: f64,
+                t_6279e8: f64,
+                t_431fa0: f64,
+                t_96c374: f64,
+                t_65adf2: f64,
+                t_b4a5a5: f64,
+                t_ee8b6d: f64,
+                t_1756b0: f64,
+                t_62bff0: f64,
+                t_a23584: f64,
+                t_89dffe: f64,
+                t_e13858: f64,
+                t_d1bd5c: f64,
+                t_3abfc1: f64,
+                t_927495: f64,
+                t_68b21f: f64,
+                t_b57912: f64,
+                t_44e063: f64,
+                t_f8908e: f64,
+                t_3be39b: f64,
+                t_dc1495: f64,
+                t_46f59f: f64,
+                t_09e005: f64,
+                t_08bcfd: f64,
+                t_966041: f64,
+                t_ae6cfc: f64,
+                t_08cb0b: f64,
+                t_4140a8: f64,
+                t_04399b: f64,
+                t_f3349d: f64,
+                t_3275cb: f64,
+                t_a8ca4f: f64,
+                t_2e9a09: f64,
+                t_5cabee: f64,
+                t_3be7af: f64,
+                t_2d7ac9: f64,
+                t_cda8be: f64,
+                t_6bfc0e: f64,
+                t_105f90: f64,
+                t_5351c5: f64,
+                t_5ee22e: f64,
+                t_8b6c11: f64,
+                t_4f8e19: f64,
+                t_c91c54: f64,
+                t_dc8205: f64,
+                t_fac722: f64,
+                t_de4633: f64,
+                t_71f323: f64,
+                t_961662: f64,
+                t_f38327: f64,
+                t_5034d1: f64,
+                t_efcc97: f64,
+                t_9a3a58: f64,
+                t_82e0bd: f64,
+                t_0214db: f64,
+                t_f70b4a: f64,
+                t_790e44: f64,
+                t_5fe535: f64,
+                t_8ef50e: f64,
+                t_f21221: f64,
+                t_e7a760: f64,
+                t_57044a: f64,
+                t_af91ee: f64,
+                t_f16c29: f64,
+                t_70124e: f64,
+                t_2f8ed0: f64,
+                t_a4f5b5: f64,
+                t_4d4929: f64,
+                t_7b3b3e: f64,
+                t_708fb8: f64,
+                t_9fd364: f64,
+                t_408647: f64,
+                t_3a5a4b: f64,
+                t_9f71ad: f64,
+                t_88d2b1: f64,
+                t_3a37e1: f64,
+                t_acc0a2: f64,
+                t_057a8f: f64,
+                t_ea6c35: f64,
+                t_814b98: f64,
+                t_11c19a: f64,
+                t_16c217: f64,
+                t_6b44bb: f64,
+                t_3cd79f: f64,
+                t_b26a4d: f64,
+                t_c5961e: f64,
+                t_b3327e: f64,
+                t_9b1aa6: f64,
+                t_767816: f64,
+                t_bb9286: f64,
+                t_504ac8: f64,
+                t_b533a4: f64,
+                t_e3e570: f64,
+                t_d5881f: f64,
+                t_2aa566: f64,
+                t_feead8: f64,
+                t_9db9c8: f64,
+                t_b4df71: f64,
+                t_da60b6: f64,
+                t_0b14ca: f64,
+                t_cf7ff6: f64,
+                t_9530bd: f64,
+                t_ed2cfc: f64,
+                t_4d7f9b: f64,
+                t_369c99: f64,
+                t_c81d35: f64,
+                t_2ebcba: f64,
+                t_e364c1: f64,
+                t_a05f17: f64,
+                t_94b388: f64,
+                t_5fb0d1: f64,
+                t_47af44: f64,
+                t_4d2b84: f64,
+                t_d3816a: f64,
+                t_23e524: f64,
+                t_f81557: f64,
+                t_f45e7e: f64,
+                t_7cc5e5: f64,
+                t_b675ae: f64,
+                t_d844be: f64,
+                t_7077e5: f64,
+                t_9c0520: f64,
+                t_c8af96: f64,
+                t_6bd421: f64,
+                t_d1422e: f64,
+                t_a93f3e: f64,
+                t_028c2b: f64,
+                t_c22a1b: f64,
+                t_c13313: f64,
+                _3_sin_theta_: f64,
+                t_c94aab: f64,
+                t_3c879a: f64,
+                t_c7d34f: f64,
+                t_68ad8c: f64,
+                _2_beta_dot_: f64,
+                e_sin_t_2_beta_dot: f64,
+                _2_e_sin_t_: f64,
+                t_cc983f: f64,
+                t_ee99f1: f64,
+                t_217e8d: f64,
+                t_8a30f5: f64,
+                t_c703f9: f64,
+                t_ba1c9f: f64,
+                t_19c05b: f64,
+                t_8932e7: f64,
+                t_2357b7: f64,
+                t_9bb74e: f64,
+                t_46d9bd: f64,
+                t_ae52f0: f64,
+                t_32e486: f64,
+                t_cd0578: f64,
+                t_69a1d7: f64,
+                t_50e9ce: f64,
+                t_543361: f64,
+                t_27df69: f64,
+                t_864de6: f64,
+                t_f40e26: f64,
+                t_62d17c: f64,
+                t_0ed52d: f64,
+                t_25c9e6: f64,
+                t_22e4c8: f64,
+                t_4c0253: f64,
+                t_be0cd3: f64,
+                theta_dot_sq: f64,
+                t_3b7385: f64,
+                t_ac5373: f64,
+                t_211f5f: f64,
+                t_d75087: f64,
+                t_54c54a: f64,
+                t_5080a2: f64,
+                t_241644: f64,
+                t_5a4502: f64,
+                t_eb3d8a: f64,
+                t_2adde4: f64,
+                t_60a950: f64,
+                t_4185c5: f64,
+                t_2c16ad: f64,
+                t_c298df: f64,
+                t_f49e5f: f64,
+                t_2e4fba: f64,
+                t_b28fdc: f64,
+                t_c7a6b0: f64,
+                t_588d24: f64,
+                t_06eb78: f64,
+                t_0c016c: f64,
+                t_db3bb2: f64,
+                t_de37ed: f64,
+                t_e20911: f64,
+                t_afa429: f64,
+                t_a53c4c: f64,
+                t_e37608: f64,
+                t_a6f986: f64,
+                t_3efbfb: f64,
+                t_f69f88: f64,
+                t_8e6d26: f64,
+                t_b5cdb0: f64,
+                t_ed7574: f64,
+                t_30edd6: f64,
+                t_5b5e89: f64,
+                t_2b70ab: f64,
+                t_732a19: f64,
+                t_21b1a9: f64,
+                t_5c3c1c: f64,
+                t_fb9830: f64,
+                t_872183: f64,
+                t_d15be2: f64,
+                t_7471aa: f64,
+                t_446cfe: f64,
+                t_964cb8: f64,
+                t_ee7294: f64,
+                t_ad9751: f64,
+                t_35f24a: f64,
+                t_3d0ddc: f64,
+                t_030c58: f64,
+                t_8dcd02: f64,
+                t_d270d2: f64,
+                t_86cb08: f64,
+                t_76e553: f64,
+                t_64711c: f64,
+                t_a8818a: f64,
+                t_eab9a1: f64,
+            }
             #[inline(never)]
             fn part0(
                 this: &super::EtkinSatelliteEccentric,
                 t: f64,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 374],
+                tmp: &mut Temporaries,
             ) {
                 let theta = q[0];
                 let alpha = q[1];
@@ -211,221 +589,237 @@ mod __lagrange_etkin_satellite_eccentric {
                 let c = this.c;
                 let n0 = this.n0;
                 let e = this.e;
-                tmp[0] = t.cos();
-                tmp[1] = tmp[0] * tmp[0];
-                tmp[2] = e * e;
-                tmp[3] = tmp[2] * tmp[1];
-                tmp[4] = n0 * n0;
-                tmp[5] = ell * ell;
-                tmp[6] = m_rod * m_rod;
-                tmp[7] = tmp[6] * (tmp[5] * tmp[4]);
-                tmp[8] = e.powi(4);
-                tmp[9] = 3f64 * tmp[8] - e.powi(6) - 3f64 * tmp[2] + 1f64;
-                tmp[10] = 2f64 * m_rod;
-                tmp[11] = m_b + tmp[10];
-                tmp[12] = tmp[7] / (tmp[11] * tmp[9]);
-                tmp[13] = -(24f64 * tmp[12]);
-                tmp[14] = tmp[13] * tmp[3];
-                tmp[15] = e.powi(3);
-                tmp[16] = tmp[0].powi(3);
-                tmp[17] = tmp[16] * tmp[15];
-                tmp[18] = tmp[12] * tmp[17];
-                tmp[19] = e * tmp[0];
-                tmp[20] = tmp[12] * tmp[19];
-                tmp[21] = tmp[11]
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp[6]) * tmp[9])
-                    * tmp[7];
-                tmp[22] = beta.sin();
-                tmp[23] = alpha.sin();
-                tmp[24] = beta.cos();
-                tmp[25] = alpha.cos();
-                tmp[26] = tmp[25] * tmp[24] + tmp[23] * tmp[22];
-                tmp[27] = tmp[26] * tmp[21];
-                tmp[28] = -(12f64 * tmp[3]);
-                tmp[29] = -(8f64 * tmp[17]);
-                tmp[30] = -(8f64 * tmp[19]);
-                tmp[31] = -(4f64 * tmp[12]);
-                tmp[32] = tmp[8] * tmp[0].powi(4);
-                tmp[33] = -(2f64 * tmp[27]);
-                tmp[34] = -(2f64 * tmp[32]);
-                tmp[35] = tmp[26] * tmp[12];
-                tmp[36] = 24f64 * tmp[35];
-                tmp[37] = 16f64 * tmp[17];
-                tmp[38] = 16f64 * tmp[19];
-                tmp[39] = tmp[4] / tmp[9];
-                tmp[40] = m_rod * a * (ell * tmp[39]);
-                tmp[41] = tmp[40] * tmp[24];
-                tmp[42] = 12f64 * tmp[3];
-                tmp[43] = tmp[40] * tmp[25];
-                tmp[44] = tmp[42] * tmp[21];
-                tmp[45] = 8f64 * tmp[17];
-                tmp[46] = 8f64 * tmp[19];
-                tmp[47] = a * a;
-                tmp[48] = tmp[39]
-                    * (b_b + tmp[10] * tmp[47] + tmp[10] * tmp[5] + 2f64 * b_rod);
-                tmp[49] = 6f64 * tmp[3];
-                tmp[50] = 4f64 * tmp[35];
-                tmp[51] = 4f64 * tmp[17];
-                tmp[52] = 4f64 * tmp[19];
-                tmp[53] = 2f64 * tmp[32];
-                tmp[54] = -(4f64 * tmp[27]);
-                tmp[55] = -(6f64 * tmp[27]);
-                tmp[56] = tmp[54] * tmp[17] + tmp[55] * tmp[3]
-                    + (tmp[53] * tmp[35] + 2f64 * tmp[35]
-                        + (tmp[46] * tmp[35] + tmp[45] * tmp[35]))
-                    + (tmp[42] * tmp[35] - tmp[27] * tmp[32]
-                        + (-tmp[27] + tmp[54] * tmp[19]));
-                tmp[57] = tmp[39] * (m_rod * tmp[5] + b_rod);
-                tmp[58] = 6f64 * tmp[21];
-                tmp[59] = -(12f64 * tmp[12]);
-                tmp[60] = tmp[59] * tmp[3] + (tmp[21] + tmp[57])
-                    + (tmp[21] * tmp[32] + tmp[57] * tmp[32]
-                        + (tmp[52] * tmp[21] + tmp[52] * tmp[57]))
-                    + (tmp[51] * tmp[21] + tmp[51] * tmp[57]
-                        + (tmp[58] * tmp[3] + tmp[49] * tmp[57])
-                        + (tmp[34] * tmp[12] - 2f64 * tmp[12]
-                            + (tmp[30] * tmp[12] + tmp[29] * tmp[12])));
-                tmp[61] = tmp[60] + tmp[56];
-                tmp[62] = tmp[61] + tmp[43] * tmp[32] + tmp[43] + tmp[52] * tmp[43]
-                    + tmp[51] * tmp[43] + tmp[49] * tmp[43];
-                tmp[63] = tmp[61] + tmp[41] * tmp[32] + tmp[41] + tmp[52] * tmp[41]
-                    + tmp[51] * tmp[41] + tmp[49] * tmp[41];
-                tmp[64] = tmp[15] * tmp[1];
-                tmp[65] = t.sin();
-                tmp[66] = tmp[65] * tmp[64];
-                tmp[67] = tmp[65] * theta_dot;
-                tmp[68] = tmp[67] * tmp[64];
-                tmp[69] = tmp[23] * tmp[24] - tmp[25] * tmp[22];
-                tmp[70] = tmp[69] * tmp[12];
-                tmp[71] = beta_dot * tmp[70];
-                tmp[72] = -(24f64 * tmp[3]);
-                tmp[73] = tmp[72] * tmp[71];
-                tmp[74] = theta_dot * tmp[70];
-                tmp[75] = beta_dot * tmp[74];
-                tmp[76] = tmp[72] * tmp[75];
-                tmp[77] = tmp[2] * tmp[0];
-                tmp[78] = tmp[65] * tmp[77];
-                tmp[79] = tmp[67] * tmp[77];
-                tmp[80] = tmp[12] * tmp[3];
-                tmp[81] = 2f64 * theta;
-                tmp[82] = alpha + tmp[81];
-                tmp[83] = (tmp[82] + beta).sin();
-                tmp[84] = -tmp[83] * 18f64;
-                tmp[85] = -(16f64 * tmp[17]);
-                tmp[86] = tmp[85] * tmp[71];
-                tmp[87] = tmp[85] * tmp[75];
-                tmp[88] = -(16f64 * tmp[19]);
-                tmp[89] = tmp[88] * tmp[71];
-                tmp[90] = tmp[88] * tmp[75];
-                tmp[91] = beta_dot * tmp[66];
-                tmp[92] = tmp[59] * tmp[91];
-                tmp[93] = alpha_dot * tmp[66];
-                tmp[94] = tmp[59] * tmp[93];
-                tmp[95] = beta_dot * beta_dot;
-                tmp[96] = tmp[95] * tmp[70];
-                tmp[97] = tmp[28] * tmp[96];
-                tmp[98] = -(12f64 * tmp[27]);
-                tmp[99] = tmp[21] * tmp[69];
-                tmp[100] = alpha_dot * tmp[99];
-                tmp[101] = tmp[28] * tmp[100];
-                tmp[102] = theta_dot * tmp[99];
-                tmp[103] = alpha_dot * tmp[102];
-                tmp[104] = tmp[28] * tmp[103];
-                tmp[105] = beta_dot * tmp[78];
-                tmp[106] = tmp[59] * tmp[105];
-                tmp[107] = alpha_dot * tmp[78];
-                tmp[108] = tmp[59] * tmp[107];
-                tmp[109] = (beta + tmp[81]).sin() * tmp[40];
-                tmp[110] = -(9f64 * tmp[3]);
-                tmp[111] = tmp[82].sin() * tmp[40];
-                tmp[112] = theta.cos();
-                tmp[113] = theta.sin();
-                tmp[114] = tmp[113] * tmp[24] + tmp[112] * tmp[22];
-                tmp[115] = tmp[112] * tmp[24] - tmp[113] * tmp[22];
-                tmp[116] = tmp[115] * tmp[114];
-                tmp[117] = tmp[57] * tmp[116];
-                tmp[118] = tmp[110] * tmp[117];
-                tmp[119] = tmp[21] * tmp[110];
-                tmp[120] = tmp[119] * tmp[116];
-                tmp[121] = tmp[113] * tmp[25] + tmp[112] * tmp[23];
-                tmp[122] = tmp[112] * tmp[25] - tmp[113] * tmp[23];
-                tmp[123] = tmp[122] * tmp[121];
-                tmp[124] = tmp[57] * tmp[123];
-                tmp[125] = tmp[110] * tmp[124];
-                tmp[126] = tmp[119] * tmp[123];
-                tmp[127] = -(9f64 * tmp[19]);
-                tmp[128] = tmp[127] * tmp[117];
-                tmp[129] = tmp[21] * tmp[19];
-                tmp[130] = -(9f64 * tmp[129]);
-                tmp[131] = tmp[130] * tmp[116];
-                tmp[132] = tmp[127] * tmp[124];
-                tmp[133] = tmp[130] * tmp[123];
-                tmp[134] = e * tmp[65];
-                tmp[135] = -(8f64 * tmp[12]);
-                tmp[136] = e * tmp[67];
-                tmp[137] = tmp[8] * tmp[16];
-                tmp[138] = tmp[65] * tmp[137];
-                tmp[139] = tmp[67] * tmp[137];
-                tmp[140] = tmp[29] * tmp[96];
-                tmp[141] = tmp[29] * tmp[100];
-                tmp[142] = tmp[29] * tmp[103];
-                tmp[143] = tmp[30] * tmp[96];
-                tmp[144] = tmp[30] * tmp[100];
-                tmp[145] = tmp[30] * tmp[103];
-                tmp[146] = -(6f64 * tmp[12]);
-                tmp[147] = tmp[55] * tmp[91];
-                tmp[148] = tmp[55] * tmp[93];
-                tmp[149] = alpha_dot * alpha_dot;
-                tmp[150] = tmp[149] * tmp[99];
-                tmp[151] = -(6f64 * tmp[3]);
-                tmp[152] = tmp[151] * tmp[150];
-                tmp[153] = tmp[55] * tmp[105];
-                tmp[154] = tmp[55] * tmp[107];
-                tmp[155] = -(4f64 * tmp[71]);
-                tmp[156] = -(4f64 * tmp[75]);
-                tmp[157] = tmp[31] * tmp[134];
-                tmp[158] = tmp[157] * beta_dot;
-                tmp[159] = tmp[157] * alpha_dot;
-                tmp[160] = -(4f64 * tmp[32]);
-                tmp[161] = tmp[160] * tmp[71];
-                tmp[162] = tmp[160] * tmp[75];
-                tmp[163] = tmp[31] * tmp[138];
-                tmp[164] = tmp[163] * beta_dot;
-                tmp[165] = tmp[163] * alpha_dot;
-                tmp[166] = -(4f64 * tmp[17]);
-                tmp[167] = tmp[166] * tmp[150];
-                tmp[168] = -(4f64 * tmp[19]);
-                tmp[169] = tmp[168] * tmp[150];
-                tmp[170] = -(3f64 * tmp[117]);
-                tmp[171] = -(3f64 * tmp[21]);
-                tmp[172] = tmp[171] * tmp[116];
-                tmp[173] = -(3f64 * tmp[124]);
-                tmp[174] = tmp[171] * tmp[123];
-                tmp[175] = -(3f64 * tmp[17]);
-                tmp[176] = tmp[175] * tmp[117];
-                tmp[177] = tmp[17] * tmp[171];
-                tmp[178] = tmp[177] * tmp[116];
-                tmp[179] = tmp[175] * tmp[124];
-                tmp[180] = tmp[177] * tmp[123];
-                tmp[181] = -(2f64 * tmp[96]);
-                tmp[182] = tmp[33] * tmp[134];
-                tmp[183] = tmp[182] * beta_dot;
-                tmp[184] = tmp[182] * alpha_dot;
-                tmp[185] = tmp[34] * tmp[96];
-                tmp[186] = tmp[34] * tmp[100];
-                tmp[187] = tmp[34] * tmp[103];
-                tmp[188] = tmp[33] * tmp[138];
-                tmp[189] = tmp[188] * beta_dot;
-                tmp[190] = tmp[188] * alpha_dot;
-                tmp[191] = -(2f64 * tmp[100]);
-                tmp[192] = -(2f64 * tmp[103]);
-                tmp[193] = -tmp[150] * tmp[32];
-                tmp[194] = -tmp[150];
-                tmp[195] = alpha_dot * tmp[70];
-                tmp[196] = 24f64 * tmp[3];
-                tmp[197] = tmp[196] * tmp[195];
-                tmp[198] = alpha_dot * tmp[74];
-                tmp[199] = tmp[196] * tmp[198];
+                tmp.cos_t = t.cos();
+                tmp.cos_t_sq = tmp.cos_t * tmp.cos_t;
+                tmp.e_sq = e * e;
+                tmp.e_sq_cos_t_sq = tmp.e_sq * tmp.cos_t_sq;
+                tmp.n0_sq = n0 * n0;
+                tmp.ell_sq = ell * ell;
+                tmp.m_rod_sq = m_rod * m_rod;
+                tmp.m_rod_sq_ell_sq_n0_sq = tmp.m_rod_sq * (tmp.ell_sq * tmp.n0_sq);
+                tmp.e_pow4 = e.powi(4);
+                tmp.t_d878c1 = 3f64 * tmp.e_pow4 - e.powi(6) - 3f64 * tmp.e_sq + 1f64;
+                tmp._2_m_rod_ = 2f64 * m_rod;
+                tmp.total_mass = m_b + tmp._2_m_rod_;
+                tmp.t_b22da4 = tmp.m_rod_sq_ell_sq_n0_sq
+                    / (tmp.total_mass * tmp.t_d878c1);
+                tmp.t_f836d9 = -(24f64 * tmp.t_b22da4);
+                tmp.t_75fad5 = tmp.t_f836d9 * tmp.e_sq_cos_t_sq;
+                tmp.e_pow3 = e.powi(3);
+                tmp.cos_t_pow3 = tmp.cos_t.powi(3);
+                tmp.cos_t_pow3_e_pow3 = tmp.cos_t_pow3 * tmp.e_pow3;
+                tmp.t_9139d4 = tmp.t_b22da4 * tmp.cos_t_pow3_e_pow3;
+                tmp.e_cos_t = e * tmp.cos_t;
+                tmp.t_25c302 = tmp.t_b22da4 * tmp.e_cos_t;
+                tmp.t_4c6aa4 = tmp.total_mass
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp.m_rod_sq)
+                        * tmp.t_d878c1) * tmp.m_rod_sq_ell_sq_n0_sq;
+                tmp.sin_beta = beta.sin();
+                tmp.sin_alpha = alpha.sin();
+                tmp.cos_beta = beta.cos();
+                tmp.cos_alpha = alpha.cos();
+                tmp.cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
+                    + tmp.sin_alpha * tmp.sin_beta;
+                tmp.t_dc1da6 = tmp.cos_alpha_minus_beta * tmp.t_4c6aa4;
+                tmp.t_6d6427 = -(12f64 * tmp.e_sq_cos_t_sq);
+                tmp.t_80e385 = -(8f64 * tmp.cos_t_pow3_e_pow3);
+                tmp.t_4a8d43 = -(8f64 * tmp.e_cos_t);
+                tmp.t_c15220 = -(4f64 * tmp.t_b22da4);
+                tmp.e_pow4_cos_t_pow4 = tmp.e_pow4 * tmp.cos_t.powi(4);
+                tmp.t_23f924 = -(2f64 * tmp.t_dc1da6);
+                tmp.t_da524e = -(2f64 * tmp.e_pow4_cos_t_pow4);
+                tmp.t_ea9c34 = tmp.cos_alpha_minus_beta * tmp.t_b22da4;
+                tmp.t_1c5553 = 24f64 * tmp.t_ea9c34;
+                tmp.t_cf7a40 = 16f64 * tmp.cos_t_pow3_e_pow3;
+                tmp._16_e_cos_t_ = 16f64 * tmp.e_cos_t;
+                tmp.t_d83bf6 = tmp.n0_sq / tmp.t_d878c1;
+                tmp.t_15b7d6 = m_rod * a * (ell * tmp.t_d83bf6);
+                tmp.t_18ac39 = tmp.t_15b7d6 * tmp.cos_beta;
+                tmp.t_713bce = 12f64 * tmp.e_sq_cos_t_sq;
+                tmp.t_57fd6b = tmp.t_15b7d6 * tmp.cos_alpha;
+                tmp.t_38735d = tmp.t_713bce * tmp.t_4c6aa4;
+                tmp.t_3310d7 = 8f64 * tmp.cos_t_pow3_e_pow3;
+                tmp._8_e_cos_t_ = 8f64 * tmp.e_cos_t;
+                tmp.a_sq = a * a;
+                tmp.t_d5d811 = tmp.t_d83bf6
+                    * (b_b + tmp._2_m_rod_ * tmp.a_sq + tmp._2_m_rod_ * tmp.ell_sq
+                        + 2f64 * b_rod);
+                tmp.t_dad02e = 6f64 * tmp.e_sq_cos_t_sq;
+                tmp.t_854ad6 = 4f64 * tmp.t_ea9c34;
+                tmp.t_ec283c = 4f64 * tmp.cos_t_pow3_e_pow3;
+                tmp._4_e_cos_t_ = 4f64 * tmp.e_cos_t;
+                tmp.t_5035a9 = 2f64 * tmp.e_pow4_cos_t_pow4;
+                tmp.t_26e106 = -(4f64 * tmp.t_dc1da6);
+                tmp.t_eb630d = -(6f64 * tmp.t_dc1da6);
+                tmp.t_7e6cc2 = tmp.t_26e106 * tmp.cos_t_pow3_e_pow3
+                    + tmp.t_eb630d * tmp.e_sq_cos_t_sq
+                    + (tmp.t_5035a9 * tmp.t_ea9c34 + 2f64 * tmp.t_ea9c34
+                        + (tmp._8_e_cos_t_ * tmp.t_ea9c34 + tmp.t_3310d7 * tmp.t_ea9c34))
+                    + (tmp.t_713bce * tmp.t_ea9c34 - tmp.t_dc1da6 * tmp.e_pow4_cos_t_pow4
+                        + (-tmp.t_dc1da6 + tmp.t_26e106 * tmp.e_cos_t));
+                tmp.t_97b910 = tmp.t_d83bf6 * (m_rod * tmp.ell_sq + b_rod);
+                tmp.t_f73bc4 = 6f64 * tmp.t_4c6aa4;
+                tmp.t_5fe6ab = -(12f64 * tmp.t_b22da4);
+                tmp.t_b87306 = tmp.t_5fe6ab * tmp.e_sq_cos_t_sq
+                    + (tmp.t_4c6aa4 + tmp.t_97b910)
+                    + (tmp.t_4c6aa4 * tmp.e_pow4_cos_t_pow4
+                        + tmp.t_97b910 * tmp.e_pow4_cos_t_pow4
+                        + (tmp._4_e_cos_t_ * tmp.t_4c6aa4
+                            + tmp._4_e_cos_t_ * tmp.t_97b910))
+                    + (tmp.t_ec283c * tmp.t_4c6aa4 + tmp.t_ec283c * tmp.t_97b910
+                        + (tmp.t_f73bc4 * tmp.e_sq_cos_t_sq
+                            + tmp.t_dad02e * tmp.t_97b910)
+                        + (tmp.t_da524e * tmp.t_b22da4 - 2f64 * tmp.t_b22da4
+                            + (tmp.t_4a8d43 * tmp.t_b22da4
+                                + tmp.t_80e385 * tmp.t_b22da4)));
+                tmp.t_c7417b = tmp.t_b87306 + tmp.t_7e6cc2;
+                tmp.t_f8dfbd = tmp.t_c7417b + tmp.t_57fd6b * tmp.e_pow4_cos_t_pow4
+                    + tmp.t_57fd6b + tmp._4_e_cos_t_ * tmp.t_57fd6b
+                    + tmp.t_ec283c * tmp.t_57fd6b + tmp.t_dad02e * tmp.t_57fd6b;
+                tmp.t_e46136 = tmp.t_c7417b + tmp.t_18ac39 * tmp.e_pow4_cos_t_pow4
+                    + tmp.t_18ac39 + tmp._4_e_cos_t_ * tmp.t_18ac39
+                    + tmp.t_ec283c * tmp.t_18ac39 + tmp.t_dad02e * tmp.t_18ac39;
+                tmp.e_pow3_cos_t_sq = tmp.e_pow3 * tmp.cos_t_sq;
+                tmp.sin_t = t.sin();
+                tmp.t_d49d3d = tmp.sin_t * tmp.e_pow3_cos_t_sq;
+                tmp.sin_t_theta_dot = tmp.sin_t * theta_dot;
+                tmp.t_083d76 = tmp.sin_t_theta_dot * tmp.e_pow3_cos_t_sq;
+                tmp.sin_alpha_minus_beta = tmp.sin_alpha * tmp.cos_beta
+                    - tmp.cos_alpha * tmp.sin_beta;
+                tmp.t_15a741 = tmp.sin_alpha_minus_beta * tmp.t_b22da4;
+                tmp.t_f13b61 = beta_dot * tmp.t_15a741;
+                tmp.t_3afab5 = -(24f64 * tmp.e_sq_cos_t_sq);
+                tmp.t_52b25d = tmp.t_3afab5 * tmp.t_f13b61;
+                tmp.t_ab1a28 = theta_dot * tmp.t_15a741;
+                tmp.t_762e7a = beta_dot * tmp.t_ab1a28;
+                tmp.t_b6438d = tmp.t_3afab5 * tmp.t_762e7a;
+                tmp.e_sq_cos_t = tmp.e_sq * tmp.cos_t;
+                tmp.sin_t_e_sq_cos_t = tmp.sin_t * tmp.e_sq_cos_t;
+                tmp.sin_t_theta_dot_e_sq_cos_t = tmp.sin_t_theta_dot * tmp.e_sq_cos_t;
+                tmp.t_70e67d = tmp.t_b22da4 * tmp.e_sq_cos_t_sq;
+                tmp._2_theta_ = 2f64 * theta;
+                tmp.alpha_plus_2_theta = alpha + tmp._2_theta_;
+                tmp.t_dcbae1 = (tmp.alpha_plus_2_theta + beta).sin();
+                tmp.t_0dfdd0 = -tmp.t_dcbae1 * 18f64;
+                tmp.t_8e3a18 = -(16f64 * tmp.cos_t_pow3_e_pow3);
+                tmp.t_800a15 = tmp.t_8e3a18 * tmp.t_f13b61;
+                tmp.t_56e2a5 = tmp.t_8e3a18 * tmp.t_762e7a;
+                tmp.t_6b72e6 = -(16f64 * tmp.e_cos_t);
+                tmp.t_f74712 = tmp.t_6b72e6 * tmp.t_f13b61;
+                tmp.t_93b842 = tmp.t_6b72e6 * tmp.t_762e7a;
+                tmp.t_08a95c = beta_dot * tmp.t_d49d3d;
+                tmp.t_6b6e10 = tmp.t_5fe6ab * tmp.t_08a95c;
+                tmp.t_3bb8a4 = alpha_dot * tmp.t_d49d3d;
+                tmp.t_e7011e = tmp.t_5fe6ab * tmp.t_3bb8a4;
+                tmp.beta_dot_sq = beta_dot * beta_dot;
+                tmp.t_d65c62 = tmp.beta_dot_sq * tmp.t_15a741;
+                tmp.t_72db52 = tmp.t_6d6427 * tmp.t_d65c62;
+                tmp.t_c919d5 = -(12f64 * tmp.t_dc1da6);
+                tmp.t_2b9f57 = tmp.t_4c6aa4 * tmp.sin_alpha_minus_beta;
+                tmp.t_9795f2 = alpha_dot * tmp.t_2b9f57;
+                tmp.t_aa3ead = tmp.t_6d6427 * tmp.t_9795f2;
+                tmp.t_397fb3 = theta_dot * tmp.t_2b9f57;
+                tmp.t_b717aa = alpha_dot * tmp.t_397fb3;
+                tmp.t_b3edc4 = tmp.t_6d6427 * tmp.t_b717aa;
+                tmp.t_46a48d = beta_dot * tmp.sin_t_e_sq_cos_t;
+                tmp.t_b3050f = tmp.t_5fe6ab * tmp.t_46a48d;
+                tmp.t_04ea85 = alpha_dot * tmp.sin_t_e_sq_cos_t;
+                tmp.t_f35e3f = tmp.t_5fe6ab * tmp.t_04ea85;
+                tmp.t_cb51c8 = (beta + tmp._2_theta_).sin() * tmp.t_15b7d6;
+                tmp.t_8a3cc6 = -(9f64 * tmp.e_sq_cos_t_sq);
+                tmp.t_4f58ce = tmp.alpha_plus_2_theta.sin() * tmp.t_15b7d6;
+                tmp.cos_theta = theta.cos();
+                tmp.sin_theta = theta.sin();
+                tmp.sin_theta_plus_beta = tmp.sin_theta * tmp.cos_beta
+                    + tmp.cos_theta * tmp.sin_beta;
+                tmp.cos_theta_plus_beta = tmp.cos_theta * tmp.cos_beta
+                    - tmp.sin_theta * tmp.sin_beta;
+                tmp.t_f4b68d = tmp.cos_theta_plus_beta * tmp.sin_theta_plus_beta;
+                tmp.t_beea5e = tmp.t_97b910 * tmp.t_f4b68d;
+                tmp.t_1c97a8 = tmp.t_8a3cc6 * tmp.t_beea5e;
+                tmp.t_670a4d = tmp.t_4c6aa4 * tmp.t_8a3cc6;
+                tmp.t_e949f1 = tmp.t_670a4d * tmp.t_f4b68d;
+                tmp.sin_theta_plus_alpha = tmp.sin_theta * tmp.cos_alpha
+                    + tmp.cos_theta * tmp.sin_alpha;
+                tmp.cos_theta_plus_alpha = tmp.cos_theta * tmp.cos_alpha
+                    - tmp.sin_theta * tmp.sin_alpha;
+                tmp.t_508cae = tmp.cos_theta_plus_alpha * tmp.sin_theta_plus_alpha;
+                tmp.t_cff48e = tmp.t_97b910 * tmp.t_508cae;
+                tmp.t_37eab6 = tmp.t_8a3cc6 * tmp.t_cff48e;
+                tmp.t_0da451 = tmp.t_670a4d * tmp.t_508cae;
+                tmp.t_9befc9 = -(9f64 * tmp.e_cos_t);
+                tmp.t_ce1f0f = tmp.t_9befc9 * tmp.t_beea5e;
+                tmp.t_e31694 = tmp.t_4c6aa4 * tmp.e_cos_t;
+                tmp.t_d28427 = -(9f64 * tmp.t_e31694);
+                tmp.t_694f17 = tmp.t_d28427 * tmp.t_f4b68d;
+                tmp.t_211c81 = tmp.t_9befc9 * tmp.t_cff48e;
+                tmp.t_538353 = tmp.t_d28427 * tmp.t_508cae;
+                tmp.e_sin_t = e * tmp.sin_t;
+                tmp.t_9d084c = -(8f64 * tmp.t_b22da4);
+                tmp.e_sin_t_theta_dot = e * tmp.sin_t_theta_dot;
+                tmp.e_pow4_cos_t_pow3 = tmp.e_pow4 * tmp.cos_t_pow3;
+                tmp.t_6cc40b = tmp.sin_t * tmp.e_pow4_cos_t_pow3;
+                tmp.t_f88fb0 = tmp.sin_t_theta_dot * tmp.e_pow4_cos_t_pow3;
+                tmp.t_1a0e7c = tmp.t_80e385 * tmp.t_d65c62;
+                tmp.t_8743b7 = tmp.t_80e385 * tmp.t_9795f2;
+                tmp.t_7eb7a2 = tmp.t_80e385 * tmp.t_b717aa;
+                tmp.t_4056cf = tmp.t_4a8d43 * tmp.t_d65c62;
+                tmp.t_a823a4 = tmp.t_4a8d43 * tmp.t_9795f2;
+                tmp.t_b2fbf9 = tmp.t_4a8d43 * tmp.t_b717aa;
+                tmp.t_3fc883 = -(6f64 * tmp.t_b22da4);
+                tmp.t_c19a37 = tmp.t_eb630d * tmp.t_08a95c;
+                tmp.t_9b5e35 = tmp.t_eb630d * tmp.t_3bb8a4;
+                tmp.alpha_dot_sq = alpha_dot * alpha_dot;
+                tmp.t_84cc46 = tmp.alpha_dot_sq * tmp.t_2b9f57;
+                tmp.t_370baf = -(6f64 * tmp.e_sq_cos_t_sq);
+                tmp.t_efdbe4 = tmp.t_370baf * tmp.t_84cc46;
+                tmp.t_8a0ec0 = tmp.t_eb630d * tmp.t_46a48d;
+                tmp.t_6279e8 = tmp.t_eb630d * tmp.t_04ea85;
+                tmp.t_431fa0 = -(4f64 * tmp.t_f13b61);
+                tmp.t_96c374 = -(4f64 * tmp.t_762e7a);
+                tmp.t_65adf2 = tmp.t_c15220 * tmp.e_sin_t;
+                tmp.t_b4a5a5 = tmp.t_65adf2 * beta_dot;
+                tmp.t_ee8b6d = tmp.t_65adf2 * alpha_dot;
+                tmp.t_1756b0 = -(4f64 * tmp.e_pow4_cos_t_pow4);
+                tmp.t_62bff0 = tmp.t_1756b0 * tmp.t_f13b61;
+                tmp.t_a23584 = tmp.t_1756b0 * tmp.t_762e7a;
+                tmp.t_89dffe = tmp.t_c15220 * tmp.t_6cc40b;
+                tmp.t_e13858 = tmp.t_89dffe * beta_dot;
+                tmp.t_d1bd5c = tmp.t_89dffe * alpha_dot;
+                tmp.t_3abfc1 = -(4f64 * tmp.cos_t_pow3_e_pow3);
+                tmp.t_927495 = tmp.t_3abfc1 * tmp.t_84cc46;
+                tmp.t_68b21f = -(4f64 * tmp.e_cos_t);
+                tmp.t_b57912 = tmp.t_68b21f * tmp.t_84cc46;
+                tmp.t_44e063 = -(3f64 * tmp.t_beea5e);
+                tmp.t_f8908e = -(3f64 * tmp.t_4c6aa4);
+                tmp.t_3be39b = tmp.t_f8908e * tmp.t_f4b68d;
+                tmp.t_dc1495 = -(3f64 * tmp.t_cff48e);
+                tmp.t_46f59f = tmp.t_f8908e * tmp.t_508cae;
+                tmp.t_09e005 = -(3f64 * tmp.cos_t_pow3_e_pow3);
+                tmp.t_08bcfd = tmp.t_09e005 * tmp.t_beea5e;
+                tmp.t_966041 = tmp.cos_t_pow3_e_pow3 * tmp.t_f8908e;
+                tmp.t_ae6cfc = tmp.t_966041 * tmp.t_f4b68d;
+                tmp.t_08cb0b = tmp.t_09e005 * tmp.t_cff48e;
+                tmp.t_4140a8 = tmp.t_966041 * tmp.t_508cae;
+                tmp.t_04399b = -(2f64 * tmp.t_d65c62);
+                tmp.t_f3349d = tmp.t_23f924 * tmp.e_sin_t;
+                tmp.t_3275cb = tmp.t_f3349d * beta_dot;
+                tmp.t_a8ca4f = tmp.t_f3349d * alpha_dot;
+                tmp.t_2e9a09 = tmp.t_da524e * tmp.t_d65c62;
+                tmp.t_5cabee = tmp.t_da524e * tmp.t_9795f2;
+                tmp.t_3be7af = tmp.t_da524e * tmp.t_b717aa;
+                tmp.t_2d7ac9 = tmp.t_23f924 * tmp.t_6cc40b;
+                tmp.t_cda8be = tmp.t_2d7ac9 * beta_dot;
+                tmp.t_6bfc0e = tmp.t_2d7ac9 * alpha_dot;
+                tmp.t_105f90 = -(2f64 * tmp.t_9795f2);
+                tmp.t_5351c5 = -(2f64 * tmp.t_b717aa);
+                tmp.t_5ee22e = -tmp.t_84cc46 * tmp.e_pow4_cos_t_pow4;
+                tmp.t_8b6c11 = -tmp.t_84cc46;
+                tmp.t_4f8e19 = alpha_dot * tmp.t_15a741;
+                tmp.t_c91c54 = 24f64 * tmp.e_sq_cos_t_sq;
+                tmp.t_dc8205 = tmp.t_c91c54 * tmp.t_4f8e19;
+                tmp.t_fac722 = alpha_dot * tmp.t_ab1a28;
+                tmp.t_de4633 = tmp.t_c91c54 * tmp.t_fac722;
             }
             #[inline(never)]
             fn part1(
@@ -433,7 +827,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 t: f64,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 374],
+                tmp: &mut Temporaries,
             ) {
                 let theta = q[0];
                 let alpha = q[1];
@@ -452,182 +846,183 @@ mod __lagrange_etkin_satellite_eccentric {
                 let c = this.c;
                 let n0 = this.n0;
                 let e = this.e;
-                tmp[200] = 18f64 * tmp[116];
-                tmp[201] = tmp[200] * tmp[80];
-                tmp[202] = 18f64 * tmp[123];
-                tmp[203] = tmp[202] * tmp[80];
-                tmp[204] = tmp[200] * tmp[20];
-                tmp[205] = tmp[202] * tmp[20];
-                tmp[206] = tmp[37] * tmp[195];
-                tmp[207] = tmp[37] * tmp[198];
-                tmp[208] = tmp[38] * tmp[195];
-                tmp[209] = tmp[38] * tmp[198];
-                tmp[210] = tmp[149] * tmp[70];
-                tmp[211] = tmp[42] * tmp[210];
-                tmp[212] = tmp[22] * tmp[40];
-                tmp[213] = beta_dot * tmp[42];
-                tmp[214] = tmp[23] * tmp[40];
-                tmp[215] = alpha_dot * tmp[214];
-                tmp[216] = theta_dot * tmp[212];
-                tmp[217] = theta_dot * tmp[215];
-                tmp[218] = 12f64 * tmp[41];
-                tmp[219] = 12f64 * tmp[43];
-                tmp[220] = 12f64 * tmp[35];
-                tmp[221] = tmp[220] * tmp[91];
-                tmp[222] = tmp[220] * tmp[93];
-                tmp[223] = 12f64 * tmp[21];
-                tmp[224] = tmp[213] * tmp[99];
-                tmp[225] = tmp[213] * tmp[102];
-                tmp[226] = tmp[220] * tmp[105];
-                tmp[227] = tmp[220] * tmp[107];
-                tmp[228] = tmp[39] * (tmp[112] * (c_b - a_b - 2f64 * m_rod * tmp[47]));
-                tmp[229] = tmp[228] * (tmp[113] * 9f64);
-                tmp[230] = tmp[83] * 9f64;
-                tmp[231] = 8f64 * tmp[35];
-                tmp[232] = tmp[45] * tmp[210];
-                tmp[233] = beta_dot * tmp[45];
-                tmp[234] = tmp[233] * tmp[99];
-                tmp[235] = tmp[233] * tmp[102];
-                tmp[236] = tmp[46] * tmp[210];
-                tmp[237] = beta_dot * tmp[46];
-                tmp[238] = tmp[237] * tmp[99];
-                tmp[239] = tmp[237] * tmp[102];
-                tmp[240] = 6f64 * tmp[12];
-                tmp[241] = tmp[240] * tmp[116];
-                tmp[242] = tmp[240] * tmp[123];
-                tmp[243] = tmp[17] * tmp[240];
-                tmp[244] = tmp[243] * tmp[116];
-                tmp[245] = tmp[243] * tmp[123];
-                tmp[246] = tmp[212] * tmp[95];
-                tmp[247] = tmp[214] * tmp[149];
-                tmp[248] = tmp[41] * beta_dot;
-                tmp[249] = 6f64 * tmp[66];
-                tmp[250] = tmp[43] * alpha_dot;
-                tmp[251] = tmp[57] * beta_dot;
-                tmp[252] = tmp[249] * tmp[251];
-                tmp[253] = tmp[57] * alpha_dot;
-                tmp[254] = tmp[249] * tmp[253];
-                tmp[255] = 6f64 * tmp[68];
-                tmp[256] = tmp[58] * tmp[91];
-                tmp[257] = tmp[58] * tmp[93];
-                tmp[258] = tmp[99] * tmp[95];
-                tmp[259] = tmp[49] * tmp[258];
-                tmp[260] = 6f64 * tmp[78];
-                tmp[261] = tmp[260] * tmp[251];
-                tmp[262] = tmp[260] * tmp[253];
-                tmp[263] = 6f64 * tmp[79];
-                tmp[264] = tmp[58] * tmp[105];
-                tmp[265] = tmp[58] * tmp[107];
-                tmp[266] = 4f64 * tmp[195];
-                tmp[267] = 4f64 * tmp[198];
-                tmp[268] = 4f64 * tmp[41];
-                tmp[269] = 4f64 * tmp[43];
-                tmp[270] = tmp[50] * tmp[134];
-                tmp[271] = tmp[270] * beta_dot;
-                tmp[272] = tmp[270] * alpha_dot;
-                tmp[273] = 4f64 * tmp[32];
-                tmp[274] = tmp[273] * tmp[195];
-                tmp[275] = tmp[273] * tmp[198];
-                tmp[276] = tmp[50] * tmp[138];
-                tmp[277] = tmp[276] * beta_dot;
-                tmp[278] = tmp[276] * alpha_dot;
-                tmp[279] = 4f64 * tmp[21];
-                tmp[280] = tmp[51] * tmp[258];
-                tmp[281] = tmp[52] * tmp[258];
-                tmp[282] = 3f64 * tmp[113];
-                tmp[283] = tmp[282] * tmp[228];
-                tmp[284] = 3f64 * tmp[21];
-                tmp[285] = tmp[284] * tmp[83];
-                tmp[286] = 2f64 * tmp[210];
-                tmp[287] = 2f64 * beta_dot;
-                tmp[288] = tmp[134] * tmp[287];
-                tmp[289] = 2f64 * tmp[134];
-                tmp[290] = tmp[53] * tmp[210];
-                tmp[291] = tmp[32] * tmp[287];
-                tmp[292] = tmp[99] * tmp[32];
-                tmp[293] = tmp[287] * tmp[292];
-                tmp[294] = tmp[291] * tmp[102];
-                tmp[295] = tmp[138] * tmp[287];
-                tmp[296] = 2f64 * tmp[138];
-                tmp[297] = tmp[295] * tmp[57];
-                tmp[298] = tmp[296] * tmp[253];
-                tmp[299] = 2f64 * tmp[139];
-                tmp[300] = tmp[295] * tmp[21];
-                tmp[301] = tmp[21] * alpha_dot;
-                tmp[302] = tmp[296] * tmp[301];
-                tmp[303] = tmp[288] * tmp[57];
-                tmp[304] = tmp[289] * tmp[253];
-                tmp[305] = 2f64 * tmp[136];
-                tmp[306] = tmp[287] * tmp[99];
-                tmp[307] = tmp[287] * tmp[102];
-                tmp[308] = tmp[288] * tmp[21];
-                tmp[309] = tmp[289] * tmp[301];
-                tmp[310] = tmp[258] * tmp[32];
-                tmp[311] = tmp[121] * tmp[115];
-                tmp[312] = -(20f64 * tmp[20]);
-                tmp[313] = tmp[17] * tmp[311];
-                tmp[314] = tmp[59] * tmp[66];
-                tmp[315] = tmp[59] * tmp[68];
-                tmp[316] = theta_dot * theta_dot;
-                tmp[317] = tmp[316] * tmp[70];
-                tmp[318] = theta_dot * tmp[214];
-                tmp[319] = tmp[112] * tmp[40];
-                tmp[320] = tmp[121] * tmp[319];
-                tmp[321] = tmp[59] * tmp[78];
-                tmp[322] = tmp[59] * tmp[79];
-                tmp[323] = -(10f64 * tmp[19]);
-                tmp[324] = -(6f64 * tmp[17]);
-                tmp[325] = tmp[316] * tmp[214];
-                tmp[326] = tmp[55] * tmp[66];
-                tmp[327] = tmp[55] * tmp[68];
-                tmp[328] = tmp[55] * tmp[78];
-                tmp[329] = tmp[55] * tmp[79];
-                tmp[330] = tmp[31] * tmp[136];
-                tmp[331] = tmp[31] * tmp[139];
-                tmp[332] = tmp[122] * tmp[114];
-                tmp[333] = tmp[17] * tmp[332];
-                tmp[334] = tmp[3] * tmp[171];
-                tmp[335] = tmp[33] * tmp[136];
-                tmp[336] = tmp[33] * tmp[139];
-                tmp[337] = c * (n0 * (-tmp[2] + 1f64).powf(-1.5f64));
-                tmp[338] = alpha_dot * tmp[337];
-                tmp[339] = -(2f64 * tmp[19]);
-                tmp[340] = tmp[220] * tmp[66];
-                tmp[341] = tmp[220] * tmp[68];
-                tmp[342] = tmp[220] * tmp[78];
-                tmp[343] = tmp[220] * tmp[79];
-                tmp[344] = 10f64 * tmp[129];
-                tmp[345] = tmp[12] * tmp[49];
-                tmp[346] = tmp[249] * tmp[57];
-                tmp[347] = tmp[255] * tmp[57];
-                tmp[348] = tmp[58] * tmp[66];
-                tmp[349] = tmp[58] * tmp[68];
-                tmp[350] = tmp[99] * tmp[316];
-                tmp[351] = tmp[260] * tmp[57];
-                tmp[352] = tmp[263] * tmp[57];
-                tmp[353] = tmp[58] * tmp[78];
-                tmp[354] = tmp[58] * tmp[79];
-                tmp[355] = tmp[50] * tmp[136];
-                tmp[356] = tmp[50] * tmp[139];
-                tmp[357] = tmp[40] * tmp[282];
-                tmp[358] = tmp[122] * tmp[357];
-                tmp[359] = tmp[296] * tmp[57];
-                tmp[360] = tmp[299] * tmp[57];
-                tmp[361] = tmp[296] * tmp[21];
-                tmp[362] = tmp[299] * tmp[21];
-                tmp[363] = 2f64 * tmp[20];
-                tmp[364] = tmp[289] * tmp[57];
-                tmp[365] = tmp[305] * tmp[57];
-                tmp[366] = tmp[289] * tmp[21];
-                tmp[367] = tmp[305] * tmp[21];
-                tmp[368] = tmp[350] * tmp[32];
-                tmp[369] = tmp[19] * (tmp[113] * tmp[40]);
-                tmp[370] = tmp[114] * tmp[319];
-                tmp[371] = tmp[316] * tmp[212];
-                tmp[372] = beta_dot * tmp[337];
-                tmp[373] = tmp[115] * tmp[357];
+                tmp.t_71f323 = 18f64 * tmp.t_f4b68d;
+                tmp.t_961662 = tmp.t_71f323 * tmp.t_70e67d;
+                tmp.t_f38327 = 18f64 * tmp.t_508cae;
+                tmp.t_5034d1 = tmp.t_f38327 * tmp.t_70e67d;
+                tmp.t_efcc97 = tmp.t_71f323 * tmp.t_25c302;
+                tmp.t_9a3a58 = tmp.t_f38327 * tmp.t_25c302;
+                tmp.t_82e0bd = tmp.t_cf7a40 * tmp.t_4f8e19;
+                tmp.t_0214db = tmp.t_cf7a40 * tmp.t_fac722;
+                tmp.t_f70b4a = tmp._16_e_cos_t_ * tmp.t_4f8e19;
+                tmp.t_790e44 = tmp._16_e_cos_t_ * tmp.t_fac722;
+                tmp.t_5fe535 = tmp.alpha_dot_sq * tmp.t_15a741;
+                tmp.t_8ef50e = tmp.t_713bce * tmp.t_5fe535;
+                tmp.t_f21221 = tmp.sin_beta * tmp.t_15b7d6;
+                tmp.t_e7a760 = beta_dot * tmp.t_713bce;
+                tmp.t_57044a = tmp.sin_alpha * tmp.t_15b7d6;
+                tmp.t_af91ee = alpha_dot * tmp.t_57044a;
+                tmp.t_f16c29 = theta_dot * tmp.t_f21221;
+                tmp.t_70124e = theta_dot * tmp.t_af91ee;
+                tmp.t_2f8ed0 = 12f64 * tmp.t_18ac39;
+                tmp.t_a4f5b5 = 12f64 * tmp.t_57fd6b;
+                tmp.t_4d4929 = 12f64 * tmp.t_ea9c34;
+                tmp.t_7b3b3e = tmp.t_4d4929 * tmp.t_08a95c;
+                tmp.t_708fb8 = tmp.t_4d4929 * tmp.t_3bb8a4;
+                tmp.t_9fd364 = 12f64 * tmp.t_4c6aa4;
+                tmp.t_408647 = tmp.t_e7a760 * tmp.t_2b9f57;
+                tmp.t_3a5a4b = tmp.t_e7a760 * tmp.t_397fb3;
+                tmp.t_9f71ad = tmp.t_4d4929 * tmp.t_46a48d;
+                tmp.t_88d2b1 = tmp.t_4d4929 * tmp.t_04ea85;
+                tmp.t_3a37e1 = tmp.t_d83bf6
+                    * (tmp.cos_theta * (c_b - a_b - 2f64 * m_rod * tmp.a_sq));
+                tmp.t_acc0a2 = tmp.t_3a37e1 * (tmp.sin_theta * 9f64);
+                tmp.t_057a8f = tmp.t_dcbae1 * 9f64;
+                tmp.t_ea6c35 = 8f64 * tmp.t_ea9c34;
+                tmp.t_814b98 = tmp.t_3310d7 * tmp.t_5fe535;
+                tmp.t_11c19a = beta_dot * tmp.t_3310d7;
+                tmp.t_16c217 = tmp.t_11c19a * tmp.t_2b9f57;
+                tmp.t_6b44bb = tmp.t_11c19a * tmp.t_397fb3;
+                tmp.t_3cd79f = tmp._8_e_cos_t_ * tmp.t_5fe535;
+                tmp.t_b26a4d = beta_dot * tmp._8_e_cos_t_;
+                tmp.t_c5961e = tmp.t_b26a4d * tmp.t_2b9f57;
+                tmp.t_b3327e = tmp.t_b26a4d * tmp.t_397fb3;
+                tmp.t_9b1aa6 = 6f64 * tmp.t_b22da4;
+                tmp.t_767816 = tmp.t_9b1aa6 * tmp.t_f4b68d;
+                tmp.t_bb9286 = tmp.t_9b1aa6 * tmp.t_508cae;
+                tmp.t_504ac8 = tmp.cos_t_pow3_e_pow3 * tmp.t_9b1aa6;
+                tmp.t_b533a4 = tmp.t_504ac8 * tmp.t_f4b68d;
+                tmp.t_e3e570 = tmp.t_504ac8 * tmp.t_508cae;
+                tmp.t_d5881f = tmp.t_f21221 * tmp.beta_dot_sq;
+                tmp.t_2aa566 = tmp.t_57044a * tmp.alpha_dot_sq;
+                tmp.t_feead8 = tmp.t_18ac39 * beta_dot;
+                tmp.t_9db9c8 = 6f64 * tmp.t_d49d3d;
+                tmp.t_b4df71 = tmp.t_57fd6b * alpha_dot;
+                tmp.t_da60b6 = tmp.t_97b910 * beta_dot;
+                tmp.t_0b14ca = tmp.t_9db9c8 * tmp.t_da60b6;
+                tmp.t_cf7ff6 = tmp.t_97b910 * alpha_dot;
+                tmp.t_9530bd = tmp.t_9db9c8 * tmp.t_cf7ff6;
+                tmp.t_ed2cfc = 6f64 * tmp.t_083d76;
+                tmp.t_4d7f9b = tmp.t_f73bc4 * tmp.t_08a95c;
+                tmp.t_369c99 = tmp.t_f73bc4 * tmp.t_3bb8a4;
+                tmp.t_c81d35 = tmp.t_2b9f57 * tmp.beta_dot_sq;
+                tmp.t_2ebcba = tmp.t_dad02e * tmp.t_c81d35;
+                tmp.t_e364c1 = 6f64 * tmp.sin_t_e_sq_cos_t;
+                tmp.t_a05f17 = tmp.t_e364c1 * tmp.t_da60b6;
+                tmp.t_94b388 = tmp.t_e364c1 * tmp.t_cf7ff6;
+                tmp.t_5fb0d1 = 6f64 * tmp.sin_t_theta_dot_e_sq_cos_t;
+                tmp.t_47af44 = tmp.t_f73bc4 * tmp.t_46a48d;
+                tmp.t_4d2b84 = tmp.t_f73bc4 * tmp.t_04ea85;
+                tmp.t_d3816a = 4f64 * tmp.t_4f8e19;
+                tmp.t_23e524 = 4f64 * tmp.t_fac722;
+                tmp.t_f81557 = 4f64 * tmp.t_18ac39;
+                tmp.t_f45e7e = 4f64 * tmp.t_57fd6b;
+                tmp.t_7cc5e5 = tmp.t_854ad6 * tmp.e_sin_t;
+                tmp.t_b675ae = tmp.t_7cc5e5 * beta_dot;
+                tmp.t_d844be = tmp.t_7cc5e5 * alpha_dot;
+                tmp.t_7077e5 = 4f64 * tmp.e_pow4_cos_t_pow4;
+                tmp.t_9c0520 = tmp.t_7077e5 * tmp.t_4f8e19;
+                tmp.t_c8af96 = tmp.t_7077e5 * tmp.t_fac722;
+                tmp.t_6bd421 = tmp.t_854ad6 * tmp.t_6cc40b;
+                tmp.t_d1422e = tmp.t_6bd421 * beta_dot;
+                tmp.t_a93f3e = tmp.t_6bd421 * alpha_dot;
+                tmp.t_028c2b = 4f64 * tmp.t_4c6aa4;
+                tmp.t_c22a1b = tmp.t_ec283c * tmp.t_c81d35;
+                tmp.t_c13313 = tmp._4_e_cos_t_ * tmp.t_c81d35;
+                tmp._3_sin_theta_ = 3f64 * tmp.sin_theta;
+                tmp.t_c94aab = tmp._3_sin_theta_ * tmp.t_3a37e1;
+                tmp.t_3c879a = 3f64 * tmp.t_4c6aa4;
+                tmp.t_c7d34f = tmp.t_3c879a * tmp.t_dcbae1;
+                tmp.t_68ad8c = 2f64 * tmp.t_5fe535;
+                tmp._2_beta_dot_ = 2f64 * beta_dot;
+                tmp.e_sin_t_2_beta_dot = tmp.e_sin_t * tmp._2_beta_dot_;
+                tmp._2_e_sin_t_ = 2f64 * tmp.e_sin_t;
+                tmp.t_cc983f = tmp.t_5035a9 * tmp.t_5fe535;
+                tmp.t_ee99f1 = tmp.e_pow4_cos_t_pow4 * tmp._2_beta_dot_;
+                tmp.t_217e8d = tmp.t_2b9f57 * tmp.e_pow4_cos_t_pow4;
+                tmp.t_8a30f5 = tmp._2_beta_dot_ * tmp.t_217e8d;
+                tmp.t_c703f9 = tmp.t_ee99f1 * tmp.t_397fb3;
+                tmp.t_ba1c9f = tmp.t_6cc40b * tmp._2_beta_dot_;
+                tmp.t_19c05b = 2f64 * tmp.t_6cc40b;
+                tmp.t_8932e7 = tmp.t_ba1c9f * tmp.t_97b910;
+                tmp.t_2357b7 = tmp.t_19c05b * tmp.t_cf7ff6;
+                tmp.t_9bb74e = 2f64 * tmp.t_f88fb0;
+                tmp.t_46d9bd = tmp.t_ba1c9f * tmp.t_4c6aa4;
+                tmp.t_ae52f0 = tmp.t_4c6aa4 * alpha_dot;
+                tmp.t_32e486 = tmp.t_19c05b * tmp.t_ae52f0;
+                tmp.t_cd0578 = tmp.e_sin_t_2_beta_dot * tmp.t_97b910;
+                tmp.t_69a1d7 = tmp._2_e_sin_t_ * tmp.t_cf7ff6;
+                tmp.t_50e9ce = 2f64 * tmp.e_sin_t_theta_dot;
+                tmp.t_543361 = tmp._2_beta_dot_ * tmp.t_2b9f57;
+                tmp.t_27df69 = tmp._2_beta_dot_ * tmp.t_397fb3;
+                tmp.t_864de6 = tmp.e_sin_t_2_beta_dot * tmp.t_4c6aa4;
+                tmp.t_f40e26 = tmp._2_e_sin_t_ * tmp.t_ae52f0;
+                tmp.t_62d17c = tmp.t_c81d35 * tmp.e_pow4_cos_t_pow4;
+                tmp.t_0ed52d = tmp.sin_theta_plus_alpha * tmp.cos_theta_plus_beta;
+                tmp.t_25c9e6 = -(20f64 * tmp.t_25c302);
+                tmp.t_22e4c8 = tmp.cos_t_pow3_e_pow3 * tmp.t_0ed52d;
+                tmp.t_4c0253 = tmp.t_5fe6ab * tmp.t_d49d3d;
+                tmp.t_be0cd3 = tmp.t_5fe6ab * tmp.t_083d76;
+                tmp.theta_dot_sq = theta_dot * theta_dot;
+                tmp.t_3b7385 = tmp.theta_dot_sq * tmp.t_15a741;
+                tmp.t_ac5373 = theta_dot * tmp.t_57044a;
+                tmp.t_211f5f = tmp.cos_theta * tmp.t_15b7d6;
+                tmp.t_d75087 = tmp.sin_theta_plus_alpha * tmp.t_211f5f;
+                tmp.t_54c54a = tmp.t_5fe6ab * tmp.sin_t_e_sq_cos_t;
+                tmp.t_5080a2 = tmp.t_5fe6ab * tmp.sin_t_theta_dot_e_sq_cos_t;
+                tmp.t_241644 = -(10f64 * tmp.e_cos_t);
+                tmp.t_5a4502 = -(6f64 * tmp.cos_t_pow3_e_pow3);
+                tmp.t_eb3d8a = tmp.theta_dot_sq * tmp.t_57044a;
+                tmp.t_2adde4 = tmp.t_eb630d * tmp.t_d49d3d;
+                tmp.t_60a950 = tmp.t_eb630d * tmp.t_083d76;
+                tmp.t_4185c5 = tmp.t_eb630d * tmp.sin_t_e_sq_cos_t;
+                tmp.t_2c16ad = tmp.t_eb630d * tmp.sin_t_theta_dot_e_sq_cos_t;
+                tmp.t_c298df = tmp.t_c15220 * tmp.e_sin_t_theta_dot;
+                tmp.t_f49e5f = tmp.t_c15220 * tmp.t_f88fb0;
+                tmp.t_2e4fba = tmp.cos_theta_plus_alpha * tmp.sin_theta_plus_beta;
+                tmp.t_b28fdc = tmp.cos_t_pow3_e_pow3 * tmp.t_2e4fba;
+                tmp.t_c7a6b0 = tmp.e_sq_cos_t_sq * tmp.t_f8908e;
+                tmp.t_588d24 = tmp.t_23f924 * tmp.e_sin_t_theta_dot;
+                tmp.t_06eb78 = tmp.t_23f924 * tmp.t_f88fb0;
+                tmp.t_0c016c = c * (n0 * (-tmp.e_sq + 1f64).powf(-1.5f64));
+                tmp.t_db3bb2 = alpha_dot * tmp.t_0c016c;
+                tmp.t_de37ed = -(2f64 * tmp.e_cos_t);
+                tmp.t_e20911 = tmp.t_4d4929 * tmp.t_d49d3d;
+                tmp.t_afa429 = tmp.t_4d4929 * tmp.t_083d76;
+                tmp.t_a53c4c = tmp.t_4d4929 * tmp.sin_t_e_sq_cos_t;
+                tmp.t_e37608 = tmp.t_4d4929 * tmp.sin_t_theta_dot_e_sq_cos_t;
+                tmp.t_a6f986 = 10f64 * tmp.t_e31694;
+                tmp.t_3efbfb = tmp.t_b22da4 * tmp.t_dad02e;
+                tmp.t_f69f88 = tmp.t_9db9c8 * tmp.t_97b910;
+                tmp.t_8e6d26 = tmp.t_ed2cfc * tmp.t_97b910;
+                tmp.t_b5cdb0 = tmp.t_f73bc4 * tmp.t_d49d3d;
+                tmp.t_ed7574 = tmp.t_f73bc4 * tmp.t_083d76;
+                tmp.t_30edd6 = tmp.t_2b9f57 * tmp.theta_dot_sq;
+                tmp.t_5b5e89 = tmp.t_e364c1 * tmp.t_97b910;
+                tmp.t_2b70ab = tmp.t_5fb0d1 * tmp.t_97b910;
+                tmp.t_732a19 = tmp.t_f73bc4 * tmp.sin_t_e_sq_cos_t;
+                tmp.t_21b1a9 = tmp.t_f73bc4 * tmp.sin_t_theta_dot_e_sq_cos_t;
+                tmp.t_5c3c1c = tmp.t_854ad6 * tmp.e_sin_t_theta_dot;
+                tmp.t_fb9830 = tmp.t_854ad6 * tmp.t_f88fb0;
+                tmp.t_872183 = tmp.t_15b7d6 * tmp._3_sin_theta_;
+                tmp.t_d15be2 = tmp.cos_theta_plus_alpha * tmp.t_872183;
+                tmp.t_7471aa = tmp.t_19c05b * tmp.t_97b910;
+                tmp.t_446cfe = tmp.t_9bb74e * tmp.t_97b910;
+                tmp.t_964cb8 = tmp.t_19c05b * tmp.t_4c6aa4;
+                tmp.t_ee7294 = tmp.t_9bb74e * tmp.t_4c6aa4;
+                tmp.t_ad9751 = 2f64 * tmp.t_25c302;
+                tmp.t_35f24a = tmp._2_e_sin_t_ * tmp.t_97b910;
+                tmp.t_3d0ddc = tmp.t_50e9ce * tmp.t_97b910;
+                tmp.t_030c58 = tmp._2_e_sin_t_ * tmp.t_4c6aa4;
+                tmp.t_8dcd02 = tmp.t_50e9ce * tmp.t_4c6aa4;
+                tmp.t_d270d2 = tmp.t_30edd6 * tmp.e_pow4_cos_t_pow4;
+                tmp.t_86cb08 = tmp.e_cos_t * (tmp.sin_theta * tmp.t_15b7d6);
+                tmp.t_76e553 = tmp.sin_theta_plus_beta * tmp.t_211f5f;
+                tmp.t_64711c = tmp.theta_dot_sq * tmp.t_f21221;
+                tmp.t_a8818a = beta_dot * tmp.t_0c016c;
+                tmp.t_eab9a1 = tmp.cos_theta_plus_beta * tmp.t_872183;
             }
-            let mut tmp = [0f64; 374];
+            let mut tmp = Temporaries::default();
             part0(self, t, q, q_dot, &mut tmp);
             part1(self, t, q, q_dot, &mut tmp);
             let theta = q[0];
@@ -652,158 +1047,247 @@ mod __lagrange_etkin_satellite_eccentric {
                 3,
                 3,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp[48] + tmp[48] * tmp[32] + 2f64 * tmp[21]
-                + tmp[53] * tmp[21] + tmp[53] * tmp[43] + tmp[53] * tmp[41]
-                + 2f64 * tmp[43] + 2f64 * tmp[41] + tmp[52] * tmp[48] + tmp[51] * tmp[48]
-                + tmp[50] * tmp[32] + tmp[50] + tmp[49] * tmp[48] + tmp[46] * tmp[21]
-                + tmp[46] * tmp[43] + tmp[46] * tmp[41] + tmp[45] * tmp[21]
-                + tmp[45] * tmp[43] + tmp[45] * tmp[41] + tmp[44] + tmp[42] * tmp[43]
-                + tmp[42] * tmp[41] + tmp[38] * tmp[35] + tmp[37] * tmp[35]
-                + tmp[36] * tmp[3] + tmp[34] * tmp[27] + tmp[33] + tmp[31] * tmp[32]
-                + tmp[31] + tmp[30] * tmp[27] + tmp[29] * tmp[27] + tmp[28] * tmp[27]
-                - 16f64 * tmp[20] - 16f64 * tmp[18] + tmp[14];
-            mass_matrix[(0, 1)] = tmp[62];
-            mass_matrix[(0, 2)] = tmp[63];
-            mass_matrix[(1, 0)] = tmp[62];
-            mass_matrix[(1, 1)] = tmp[60];
-            mass_matrix[(1, 2)] = tmp[56];
-            mass_matrix[(2, 0)] = tmp[63];
-            mass_matrix[(2, 1)] = tmp[56];
-            mass_matrix[(2, 2)] = tmp[60];
+            mass_matrix[(0, 0)] = tmp.t_d5d811 + tmp.t_d5d811 * tmp.e_pow4_cos_t_pow4
+                + 2f64 * tmp.t_4c6aa4 + tmp.t_5035a9 * tmp.t_4c6aa4
+                + tmp.t_5035a9 * tmp.t_57fd6b + tmp.t_5035a9 * tmp.t_18ac39
+                + 2f64 * tmp.t_57fd6b + 2f64 * tmp.t_18ac39
+                + tmp._4_e_cos_t_ * tmp.t_d5d811 + tmp.t_ec283c * tmp.t_d5d811
+                + tmp.t_854ad6 * tmp.e_pow4_cos_t_pow4 + tmp.t_854ad6
+                + tmp.t_dad02e * tmp.t_d5d811 + tmp._8_e_cos_t_ * tmp.t_4c6aa4
+                + tmp._8_e_cos_t_ * tmp.t_57fd6b + tmp._8_e_cos_t_ * tmp.t_18ac39
+                + tmp.t_3310d7 * tmp.t_4c6aa4 + tmp.t_3310d7 * tmp.t_57fd6b
+                + tmp.t_3310d7 * tmp.t_18ac39 + tmp.t_38735d
+                + tmp.t_713bce * tmp.t_57fd6b + tmp.t_713bce * tmp.t_18ac39
+                + tmp._16_e_cos_t_ * tmp.t_ea9c34 + tmp.t_cf7a40 * tmp.t_ea9c34
+                + tmp.t_1c5553 * tmp.e_sq_cos_t_sq + tmp.t_da524e * tmp.t_dc1da6
+                + tmp.t_23f924 + tmp.t_c15220 * tmp.e_pow4_cos_t_pow4 + tmp.t_c15220
+                + tmp.t_4a8d43 * tmp.t_dc1da6 + tmp.t_80e385 * tmp.t_dc1da6
+                + tmp.t_6d6427 * tmp.t_dc1da6 - 16f64 * tmp.t_25c302
+                - 16f64 * tmp.t_9139d4 + tmp.t_75fad5;
+            mass_matrix[(0, 1)] = tmp.t_f8dfbd;
+            mass_matrix[(0, 2)] = tmp.t_e46136;
+            mass_matrix[(1, 0)] = tmp.t_f8dfbd;
+            mass_matrix[(1, 1)] = tmp.t_b87306;
+            mass_matrix[(1, 2)] = tmp.t_7e6cc2;
+            mass_matrix[(2, 0)] = tmp.t_e46136;
+            mass_matrix[(2, 1)] = tmp.t_7e6cc2;
+            mass_matrix[(2, 2)] = tmp.t_b87306;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 3>>::zeros();
-            forcing[0] = tmp[258] + tmp[310] + tmp[247] * tmp[32] + tmp[246] * tmp[32]
-                + tmp[247] + tmp[246] + tmp[309] + tmp[308] + tmp[307] + tmp[306]
-                + tmp[305] * tmp[48] + tmp[289] * tmp[48] + tmp[304] + tmp[303]
-                + tmp[302] + tmp[300] + tmp[299] * tmp[48] + tmp[296] * tmp[48]
-                + tmp[298] + tmp[297] + tmp[296] * tmp[250] + tmp[295] * tmp[41]
-                + tmp[294] + tmp[293] + tmp[53] * tmp[217] + tmp[291] * tmp[216]
-                + tmp[53] * tmp[215] + tmp[291] * tmp[212] + tmp[290]
-                + tmp[289] * tmp[250] + tmp[288] * tmp[41] + 2f64 * tmp[217]
-                + tmp[287] * tmp[216] + 2f64 * tmp[215] + tmp[287] * tmp[212] + tmp[286]
-                + tmp[285] + tmp[285] * tmp[17] + tmp[283] * tmp[17] + tmp[283]
-                + tmp[279] * tmp[136] + tmp[279] * tmp[134] + tmp[281]
-                + tmp[52] * tmp[247] + tmp[52] * tmp[246] + tmp[280]
-                + tmp[279] * tmp[139] + tmp[279] * tmp[138] + tmp[278] + tmp[277]
-                + tmp[269] * tmp[139] + tmp[269] * tmp[138] + tmp[268] * tmp[139]
-                + tmp[268] * tmp[138] + tmp[51] * tmp[247] + tmp[51] * tmp[246]
-                + tmp[275] + tmp[274] + tmp[272] + tmp[271] + tmp[269] * tmp[136]
-                + tmp[269] * tmp[134] + tmp[268] * tmp[136] + tmp[268] * tmp[134]
-                + tmp[267] + tmp[266] + tmp[265] + tmp[264] + tmp[263] * tmp[48]
-                + tmp[260] * tmp[48] + tmp[262] + tmp[261] + tmp[260] * tmp[250]
-                + tmp[260] * tmp[248] + tmp[259] + tmp[257] + tmp[256]
-                + tmp[255] * tmp[48] + tmp[249] * tmp[48] + tmp[254] + tmp[252]
-                + tmp[249] * tmp[250] + tmp[249] * tmp[248] + tmp[49] * tmp[247]
-                + tmp[49] * tmp[246] + tmp[245] + tmp[244] + tmp[242] + tmp[241]
-                + tmp[239] + tmp[238] + tmp[46] * tmp[217] + tmp[237] * tmp[216]
-                + tmp[46] * tmp[215] + tmp[237] * tmp[212] + tmp[236] + tmp[235]
-                + tmp[234] + tmp[231] * tmp[139] + tmp[231] * tmp[138]
-                + tmp[45] * tmp[217] + tmp[233] * tmp[216] + tmp[45] * tmp[215]
-                + tmp[233] * tmp[212] + tmp[232] + tmp[231] * tmp[136]
-                + tmp[231] * tmp[134] + tmp[230] * tmp[129] + tmp[229] * tmp[19]
-                + tmp[230] * tmp[21] * tmp[3] + tmp[229] * tmp[3] + tmp[223] * tmp[79]
-                + tmp[223] * tmp[78] + tmp[227] + tmp[226] + tmp[219] * tmp[79]
-                + tmp[219] * tmp[78] + tmp[218] * tmp[79] + tmp[218] * tmp[78] + tmp[225]
-                + tmp[224] + tmp[223] * tmp[68] + tmp[223] * tmp[66] + tmp[222]
-                + tmp[221] + tmp[219] * tmp[68] + tmp[219] * tmp[66] + tmp[218] * tmp[68]
-                + tmp[218] * tmp[66] + tmp[42] * tmp[217] + tmp[213] * tmp[216]
-                + tmp[42] * tmp[215] + tmp[213] * tmp[212] + tmp[211] + tmp[209]
-                + tmp[208] + tmp[207] + tmp[206] + tmp[205] + tmp[204] + tmp[203]
-                + tmp[201] + tmp[36] * tmp[79] + tmp[36] * tmp[78] + tmp[36] * tmp[68]
-                + tmp[36] * tmp[66] + tmp[199] + tmp[197] - tmp[150] + tmp[193]
-                + tmp[192] + tmp[191] + tmp[190] + tmp[189] + tmp[187] + tmp[186]
-                + tmp[185] + tmp[184] + tmp[183] + tmp[181] + tmp[180] + tmp[179]
-                + tmp[178] + tmp[176] + tmp[175] * tmp[111] + tmp[175] * tmp[109]
-                + tmp[174] + tmp[173] + tmp[172] + tmp[170] - 3f64 * tmp[111]
-                - 3f64 * tmp[109] + tmp[169] + tmp[167] + tmp[54] * tmp[139]
-                + tmp[54] * tmp[138] + tmp[165] + tmp[164] + tmp[162] + tmp[161]
-                + tmp[54] * tmp[136] + tmp[54] * tmp[134] + tmp[159] + tmp[158]
-                + tmp[156] + tmp[155] + tmp[154] + tmp[153] + tmp[152] + tmp[148]
-                + tmp[147] - 6f64 * tmp[18] * tmp[83] + tmp[146] * tmp[83] + tmp[145]
-                + tmp[144] + tmp[143] + tmp[142] + tmp[141] + tmp[140]
-                + tmp[135] * tmp[139] + tmp[135] * tmp[138] + tmp[135] * tmp[136]
-                + tmp[135] * tmp[134] + tmp[133] + tmp[132] + tmp[131] + tmp[128]
-                + tmp[127] * tmp[111] + tmp[127] * tmp[109] + tmp[126] + tmp[125]
-                + tmp[120] + tmp[118] + tmp[110] * tmp[111] + tmp[110] * tmp[109]
-                + tmp[98] * tmp[79] + tmp[98] * tmp[78] + tmp[108] + tmp[106] + tmp[104]
-                + tmp[101] + tmp[98] * tmp[68] + tmp[98] * tmp[66] + tmp[97] + tmp[94]
-                + tmp[92] + tmp[90] + tmp[89] + tmp[87] + tmp[86] + tmp[84] * tmp[20]
-                + tmp[84] * tmp[80] + tmp[13] * tmp[79] + tmp[13] * tmp[78] + tmp[76]
-                + tmp[73] + tmp[13] * tmp[68] + tmp[13] * tmp[66];
-            forcing[1] = tmp[350] + tmp[258] + tmp[369] * tmp[122] + tmp[368] + tmp[310]
-                + tmp[292] + tmp[367] + tmp[309] + tmp[366] + tmp[307] + 2f64 * tmp[102]
-                + tmp[306] + tmp[365] + tmp[304] + tmp[364] + tmp[363] * tmp[332]
-                + tmp[362] + tmp[302] + tmp[361] + tmp[360] + tmp[298] + tmp[359]
-                + tmp[299] * tmp[43] + tmp[296] * tmp[43] + tmp[294] + tmp[53] * tmp[102]
-                + tmp[293] + tmp[305] * tmp[43] + tmp[289] * tmp[43] + tmp[358] * tmp[3]
-                + tmp[358] * tmp[17] + tmp[284] * tmp[311] + tmp[52] * tmp[350]
-                + tmp[281] + tmp[51] * tmp[350] + tmp[280] + tmp[356] + tmp[277]
-                + tmp[276] + tmp[355] + tmp[271] + tmp[270] + tmp[354] + tmp[265]
-                + tmp[353] + tmp[352] + tmp[262] + tmp[351] + tmp[263] * tmp[43]
-                + tmp[260] * tmp[43] + tmp[49] * tmp[350] + tmp[259] + tmp[349]
-                + tmp[257] + tmp[348] + tmp[347] + tmp[254] + tmp[346]
-                + tmp[345] * tmp[332] + tmp[255] * tmp[43] + tmp[249] * tmp[43]
-                + tmp[245] + tmp[240] * tmp[333] + tmp[58] * tmp[313] + tmp[242]
-                + tmp[239] + tmp[46] * tmp[102] + tmp[238] + tmp[235]
-                + tmp[45] * tmp[102] + tmp[234] + tmp[344] * tmp[311] + tmp[343]
-                + tmp[226] + tmp[342] + tmp[225] + tmp[42] * tmp[102] + tmp[224]
-                + tmp[44] * tmp[311] + tmp[341] + tmp[221] + tmp[340] + tmp[205]
-                + tmp[203] - tmp[129] * tmp[332] - tmp[338] * tmp[3] - tmp[325] * tmp[32]
-                - tmp[214] * tmp[32] - tmp[325] - tmp[338] + tmp[339] * tmp[338]
-                + tmp[336] + tmp[189] + tmp[188] + tmp[34] * tmp[318]
-                + tmp[34] * tmp[317] + tmp[185] + tmp[34] * tmp[70] + tmp[335] + tmp[183]
-                + tmp[182] - 2f64 * tmp[318] - 2f64 * tmp[317] + tmp[181]
-                + tmp[334] * tmp[332] + tmp[180] + tmp[171] * tmp[333] + tmp[179]
-                + tmp[174] + tmp[173] - 3f64 * tmp[320] + tmp[168] * tmp[325]
-                + tmp[166] * tmp[325] + tmp[331] + tmp[165] + tmp[163] + tmp[162]
-                + tmp[160] * tmp[74] + tmp[161] + tmp[330] + tmp[159] + tmp[157]
-                + tmp[156] - 4f64 * tmp[74] + tmp[155] + tmp[329] + tmp[153] + tmp[328]
-                + tmp[327] + tmp[147] + tmp[326] + tmp[151] * tmp[325]
-                + tmp[324] * tmp[320] + tmp[146] * tmp[311] + tmp[30] * tmp[318]
-                + tmp[30] * tmp[317] + tmp[143] + tmp[29] * tmp[318] + tmp[29] * tmp[317]
-                + tmp[140] + tmp[133] + tmp[132] + tmp[126] + tmp[125]
-                + tmp[323] * tmp[320] + tmp[322] + tmp[108] + tmp[321]
-                + tmp[28] * tmp[320] + tmp[28] * tmp[318] + tmp[28] * tmp[317] + tmp[97]
-                + tmp[315] + tmp[94] + tmp[314] + tmp[59] * tmp[313] + tmp[90]
-                + tmp[88] * tmp[74] + tmp[89] + tmp[87] + tmp[85] * tmp[74] + tmp[86]
-                + tmp[312] * tmp[311] + tmp[14] * tmp[311] + tmp[76] + tmp[72] * tmp[74]
-                + tmp[73];
-            forcing[2] = tmp[369] * tmp[115] + tmp[367] + tmp[308] + tmp[366] + tmp[365]
-                + tmp[303] + tmp[364] + tmp[363] * tmp[311] + tmp[362] + tmp[300]
-                + tmp[361] + tmp[360] + tmp[297] + tmp[359] + tmp[299] * tmp[41]
-                + tmp[296] * tmp[41] + tmp[53] * tmp[317] + tmp[290] + tmp[53] * tmp[70]
-                + tmp[305] * tmp[41] + tmp[289] * tmp[41] + 2f64 * tmp[317] + tmp[286]
-                + tmp[373] * tmp[3] + tmp[373] * tmp[17] + tmp[284] * tmp[332] + tmp[356]
-                + tmp[278] + tmp[276] + tmp[275] + tmp[273] * tmp[74] + tmp[274]
-                + tmp[355] + tmp[272] + tmp[270] + tmp[267] + 4f64 * tmp[74] + tmp[266]
-                + tmp[354] + tmp[264] + tmp[353] + tmp[352] + tmp[261] + tmp[351]
-                + tmp[263] * tmp[41] + tmp[260] * tmp[41] + tmp[349] + tmp[256]
-                + tmp[348] + tmp[347] + tmp[252] + tmp[346] + tmp[345] * tmp[311]
-                + tmp[255] * tmp[41] + tmp[249] * tmp[41] + tmp[58] * tmp[333]
-                + tmp[240] * tmp[313] + tmp[244] + tmp[241] + tmp[46] * tmp[317]
-                + tmp[236] + tmp[45] * tmp[317] + tmp[232] + tmp[344] * tmp[332]
-                + tmp[343] + tmp[227] + tmp[342] + tmp[44] * tmp[332] + tmp[341]
-                + tmp[222] + tmp[340] + tmp[42] * tmp[317] + tmp[211] + tmp[209]
-                + tmp[38] * tmp[74] + tmp[208] + tmp[207] + tmp[37] * tmp[74] + tmp[206]
-                + tmp[204] + tmp[201] + tmp[199] + tmp[196] * tmp[74] + tmp[197]
-                - tmp[350] - tmp[150] - tmp[129] * tmp[311] - tmp[372] * tmp[3]
-                - tmp[368] + tmp[193] - tmp[292] - tmp[371] * tmp[32]
-                - tmp[212] * tmp[32] - tmp[371] - tmp[372] + tmp[192] - 2f64 * tmp[102]
-                + tmp[191] + tmp[339] * tmp[372] + tmp[336] + tmp[190] + tmp[188]
-                + tmp[187] + tmp[34] * tmp[102] + tmp[186] + tmp[34] * tmp[216]
-                + tmp[335] + tmp[184] + tmp[182] - 2f64 * tmp[216] + tmp[334] * tmp[311]
-                + tmp[171] * tmp[313] + tmp[178] + tmp[176] + tmp[172] + tmp[170]
-                - 3f64 * tmp[370] + tmp[168] * tmp[350] + tmp[169] + tmp[168] * tmp[371]
-                + tmp[166] * tmp[350] + tmp[167] + tmp[166] * tmp[371] + tmp[331]
-                + tmp[164] + tmp[163] + tmp[330] + tmp[158] + tmp[157] + tmp[329]
-                + tmp[154] + tmp[328] + tmp[151] * tmp[350] + tmp[152] + tmp[327]
-                + tmp[148] + tmp[326] + tmp[151] * tmp[371] + tmp[324] * tmp[370]
-                + tmp[146] * tmp[332] + tmp[145] + tmp[30] * tmp[102] + tmp[144]
-                + tmp[30] * tmp[216] + tmp[142] + tmp[29] * tmp[102] + tmp[141]
-                + tmp[29] * tmp[216] + tmp[131] + tmp[128] + tmp[120] + tmp[118]
-                + tmp[323] * tmp[370] + tmp[322] + tmp[106] + tmp[321] + tmp[104]
-                + tmp[28] * tmp[102] + tmp[101] + tmp[28] * tmp[370] + tmp[28] * tmp[216]
-                + tmp[315] + tmp[92] + tmp[314] + tmp[59] * tmp[333]
-                + tmp[312] * tmp[332] + tmp[14] * tmp[332];
+            forcing[0] = tmp.t_c81d35 + tmp.t_62d17c
+                + tmp.t_2aa566 * tmp.e_pow4_cos_t_pow4
+                + tmp.t_d5881f * tmp.e_pow4_cos_t_pow4 + tmp.t_2aa566 + tmp.t_d5881f
+                + tmp.t_f40e26 + tmp.t_864de6 + tmp.t_27df69 + tmp.t_543361
+                + tmp.t_50e9ce * tmp.t_d5d811 + tmp._2_e_sin_t_ * tmp.t_d5d811
+                + tmp.t_69a1d7 + tmp.t_cd0578 + tmp.t_32e486 + tmp.t_46d9bd
+                + tmp.t_9bb74e * tmp.t_d5d811 + tmp.t_19c05b * tmp.t_d5d811
+                + tmp.t_2357b7 + tmp.t_8932e7 + tmp.t_19c05b * tmp.t_b4df71
+                + tmp.t_ba1c9f * tmp.t_18ac39 + tmp.t_c703f9 + tmp.t_8a30f5
+                + tmp.t_5035a9 * tmp.t_70124e + tmp.t_ee99f1 * tmp.t_f16c29
+                + tmp.t_5035a9 * tmp.t_af91ee + tmp.t_ee99f1 * tmp.t_f21221
+                + tmp.t_cc983f + tmp._2_e_sin_t_ * tmp.t_b4df71
+                + tmp.e_sin_t_2_beta_dot * tmp.t_18ac39 + 2f64 * tmp.t_70124e
+                + tmp._2_beta_dot_ * tmp.t_f16c29 + 2f64 * tmp.t_af91ee
+                + tmp._2_beta_dot_ * tmp.t_f21221 + tmp.t_68ad8c + tmp.t_c7d34f
+                + tmp.t_c7d34f * tmp.cos_t_pow3_e_pow3
+                + tmp.t_c94aab * tmp.cos_t_pow3_e_pow3 + tmp.t_c94aab
+                + tmp.t_028c2b * tmp.e_sin_t_theta_dot + tmp.t_028c2b * tmp.e_sin_t
+                + tmp.t_c13313 + tmp._4_e_cos_t_ * tmp.t_2aa566
+                + tmp._4_e_cos_t_ * tmp.t_d5881f + tmp.t_c22a1b
+                + tmp.t_028c2b * tmp.t_f88fb0 + tmp.t_028c2b * tmp.t_6cc40b
+                + tmp.t_a93f3e + tmp.t_d1422e + tmp.t_f45e7e * tmp.t_f88fb0
+                + tmp.t_f45e7e * tmp.t_6cc40b + tmp.t_f81557 * tmp.t_f88fb0
+                + tmp.t_f81557 * tmp.t_6cc40b + tmp.t_ec283c * tmp.t_2aa566
+                + tmp.t_ec283c * tmp.t_d5881f + tmp.t_c8af96 + tmp.t_9c0520
+                + tmp.t_d844be + tmp.t_b675ae + tmp.t_f45e7e * tmp.e_sin_t_theta_dot
+                + tmp.t_f45e7e * tmp.e_sin_t + tmp.t_f81557 * tmp.e_sin_t_theta_dot
+                + tmp.t_f81557 * tmp.e_sin_t + tmp.t_23e524 + tmp.t_d3816a + tmp.t_4d2b84
+                + tmp.t_47af44 + tmp.t_5fb0d1 * tmp.t_d5d811
+                + tmp.t_e364c1 * tmp.t_d5d811 + tmp.t_94b388 + tmp.t_a05f17
+                + tmp.t_e364c1 * tmp.t_b4df71 + tmp.t_e364c1 * tmp.t_feead8
+                + tmp.t_2ebcba + tmp.t_369c99 + tmp.t_4d7f9b
+                + tmp.t_ed2cfc * tmp.t_d5d811 + tmp.t_9db9c8 * tmp.t_d5d811
+                + tmp.t_9530bd + tmp.t_0b14ca + tmp.t_9db9c8 * tmp.t_b4df71
+                + tmp.t_9db9c8 * tmp.t_feead8 + tmp.t_dad02e * tmp.t_2aa566
+                + tmp.t_dad02e * tmp.t_d5881f + tmp.t_e3e570 + tmp.t_b533a4
+                + tmp.t_bb9286 + tmp.t_767816 + tmp.t_b3327e + tmp.t_c5961e
+                + tmp._8_e_cos_t_ * tmp.t_70124e + tmp.t_b26a4d * tmp.t_f16c29
+                + tmp._8_e_cos_t_ * tmp.t_af91ee + tmp.t_b26a4d * tmp.t_f21221
+                + tmp.t_3cd79f + tmp.t_6b44bb + tmp.t_16c217
+                + tmp.t_ea6c35 * tmp.t_f88fb0 + tmp.t_ea6c35 * tmp.t_6cc40b
+                + tmp.t_3310d7 * tmp.t_70124e + tmp.t_11c19a * tmp.t_f16c29
+                + tmp.t_3310d7 * tmp.t_af91ee + tmp.t_11c19a * tmp.t_f21221
+                + tmp.t_814b98 + tmp.t_ea6c35 * tmp.e_sin_t_theta_dot
+                + tmp.t_ea6c35 * tmp.e_sin_t + tmp.t_057a8f * tmp.t_e31694
+                + tmp.t_acc0a2 * tmp.e_cos_t
+                + tmp.t_057a8f * tmp.t_4c6aa4 * tmp.e_sq_cos_t_sq
+                + tmp.t_acc0a2 * tmp.e_sq_cos_t_sq
+                + tmp.t_9fd364 * tmp.sin_t_theta_dot_e_sq_cos_t
+                + tmp.t_9fd364 * tmp.sin_t_e_sq_cos_t + tmp.t_88d2b1 + tmp.t_9f71ad
+                + tmp.t_a4f5b5 * tmp.sin_t_theta_dot_e_sq_cos_t
+                + tmp.t_a4f5b5 * tmp.sin_t_e_sq_cos_t
+                + tmp.t_2f8ed0 * tmp.sin_t_theta_dot_e_sq_cos_t
+                + tmp.t_2f8ed0 * tmp.sin_t_e_sq_cos_t + tmp.t_3a5a4b + tmp.t_408647
+                + tmp.t_9fd364 * tmp.t_083d76 + tmp.t_9fd364 * tmp.t_d49d3d
+                + tmp.t_708fb8 + tmp.t_7b3b3e + tmp.t_a4f5b5 * tmp.t_083d76
+                + tmp.t_a4f5b5 * tmp.t_d49d3d + tmp.t_2f8ed0 * tmp.t_083d76
+                + tmp.t_2f8ed0 * tmp.t_d49d3d + tmp.t_713bce * tmp.t_70124e
+                + tmp.t_e7a760 * tmp.t_f16c29 + tmp.t_713bce * tmp.t_af91ee
+                + tmp.t_e7a760 * tmp.t_f21221 + tmp.t_8ef50e + tmp.t_790e44
+                + tmp.t_f70b4a + tmp.t_0214db + tmp.t_82e0bd + tmp.t_9a3a58
+                + tmp.t_efcc97 + tmp.t_5034d1 + tmp.t_961662
+                + tmp.t_1c5553 * tmp.sin_t_theta_dot_e_sq_cos_t
+                + tmp.t_1c5553 * tmp.sin_t_e_sq_cos_t + tmp.t_1c5553 * tmp.t_083d76
+                + tmp.t_1c5553 * tmp.t_d49d3d + tmp.t_de4633 + tmp.t_dc8205
+                - tmp.t_84cc46 + tmp.t_5ee22e + tmp.t_5351c5 + tmp.t_105f90
+                + tmp.t_6bfc0e + tmp.t_cda8be + tmp.t_3be7af + tmp.t_5cabee
+                + tmp.t_2e9a09 + tmp.t_a8ca4f + tmp.t_3275cb + tmp.t_04399b
+                + tmp.t_4140a8 + tmp.t_08cb0b + tmp.t_ae6cfc + tmp.t_08bcfd
+                + tmp.t_09e005 * tmp.t_4f58ce + tmp.t_09e005 * tmp.t_cb51c8
+                + tmp.t_46f59f + tmp.t_dc1495 + tmp.t_3be39b + tmp.t_44e063
+                - 3f64 * tmp.t_4f58ce - 3f64 * tmp.t_cb51c8 + tmp.t_b57912 + tmp.t_927495
+                + tmp.t_26e106 * tmp.t_f88fb0 + tmp.t_26e106 * tmp.t_6cc40b
+                + tmp.t_d1bd5c + tmp.t_e13858 + tmp.t_a23584 + tmp.t_62bff0
+                + tmp.t_26e106 * tmp.e_sin_t_theta_dot + tmp.t_26e106 * tmp.e_sin_t
+                + tmp.t_ee8b6d + tmp.t_b4a5a5 + tmp.t_96c374 + tmp.t_431fa0
+                + tmp.t_6279e8 + tmp.t_8a0ec0 + tmp.t_efdbe4 + tmp.t_9b5e35
+                + tmp.t_c19a37 - 6f64 * tmp.t_9139d4 * tmp.t_dcbae1
+                + tmp.t_3fc883 * tmp.t_dcbae1 + tmp.t_b2fbf9 + tmp.t_a823a4
+                + tmp.t_4056cf + tmp.t_7eb7a2 + tmp.t_8743b7 + tmp.t_1a0e7c
+                + tmp.t_9d084c * tmp.t_f88fb0 + tmp.t_9d084c * tmp.t_6cc40b
+                + tmp.t_9d084c * tmp.e_sin_t_theta_dot + tmp.t_9d084c * tmp.e_sin_t
+                + tmp.t_538353 + tmp.t_211c81 + tmp.t_694f17 + tmp.t_ce1f0f
+                + tmp.t_9befc9 * tmp.t_4f58ce + tmp.t_9befc9 * tmp.t_cb51c8
+                + tmp.t_0da451 + tmp.t_37eab6 + tmp.t_e949f1 + tmp.t_1c97a8
+                + tmp.t_8a3cc6 * tmp.t_4f58ce + tmp.t_8a3cc6 * tmp.t_cb51c8
+                + tmp.t_c919d5 * tmp.sin_t_theta_dot_e_sq_cos_t
+                + tmp.t_c919d5 * tmp.sin_t_e_sq_cos_t + tmp.t_f35e3f + tmp.t_b3050f
+                + tmp.t_b3edc4 + tmp.t_aa3ead + tmp.t_c919d5 * tmp.t_083d76
+                + tmp.t_c919d5 * tmp.t_d49d3d + tmp.t_72db52 + tmp.t_e7011e
+                + tmp.t_6b6e10 + tmp.t_93b842 + tmp.t_f74712 + tmp.t_56e2a5
+                + tmp.t_800a15 + tmp.t_0dfdd0 * tmp.t_25c302
+                + tmp.t_0dfdd0 * tmp.t_70e67d
+                + tmp.t_f836d9 * tmp.sin_t_theta_dot_e_sq_cos_t
+                + tmp.t_f836d9 * tmp.sin_t_e_sq_cos_t + tmp.t_b6438d + tmp.t_52b25d
+                + tmp.t_f836d9 * tmp.t_083d76 + tmp.t_f836d9 * tmp.t_d49d3d;
+            forcing[1] = tmp.t_30edd6 + tmp.t_c81d35
+                + tmp.t_86cb08 * tmp.cos_theta_plus_alpha + tmp.t_d270d2 + tmp.t_62d17c
+                + tmp.t_217e8d + tmp.t_8dcd02 + tmp.t_f40e26 + tmp.t_030c58
+                + tmp.t_27df69 + 2f64 * tmp.t_397fb3 + tmp.t_543361 + tmp.t_3d0ddc
+                + tmp.t_69a1d7 + tmp.t_35f24a + tmp.t_ad9751 * tmp.t_2e4fba
+                + tmp.t_ee7294 + tmp.t_32e486 + tmp.t_964cb8 + tmp.t_446cfe
+                + tmp.t_2357b7 + tmp.t_7471aa + tmp.t_9bb74e * tmp.t_57fd6b
+                + tmp.t_19c05b * tmp.t_57fd6b + tmp.t_c703f9
+                + tmp.t_5035a9 * tmp.t_397fb3 + tmp.t_8a30f5
+                + tmp.t_50e9ce * tmp.t_57fd6b + tmp._2_e_sin_t_ * tmp.t_57fd6b
+                + tmp.t_d15be2 * tmp.e_sq_cos_t_sq + tmp.t_d15be2 * tmp.cos_t_pow3_e_pow3
+                + tmp.t_3c879a * tmp.t_0ed52d + tmp._4_e_cos_t_ * tmp.t_30edd6
+                + tmp.t_c13313 + tmp.t_ec283c * tmp.t_30edd6 + tmp.t_c22a1b
+                + tmp.t_fb9830 + tmp.t_d1422e + tmp.t_6bd421 + tmp.t_5c3c1c
+                + tmp.t_b675ae + tmp.t_7cc5e5 + tmp.t_21b1a9 + tmp.t_4d2b84
+                + tmp.t_732a19 + tmp.t_2b70ab + tmp.t_94b388 + tmp.t_5b5e89
+                + tmp.t_5fb0d1 * tmp.t_57fd6b + tmp.t_e364c1 * tmp.t_57fd6b
+                + tmp.t_dad02e * tmp.t_30edd6 + tmp.t_2ebcba + tmp.t_ed7574
+                + tmp.t_369c99 + tmp.t_b5cdb0 + tmp.t_8e6d26 + tmp.t_9530bd
+                + tmp.t_f69f88 + tmp.t_3efbfb * tmp.t_2e4fba
+                + tmp.t_ed2cfc * tmp.t_57fd6b + tmp.t_9db9c8 * tmp.t_57fd6b
+                + tmp.t_e3e570 + tmp.t_9b1aa6 * tmp.t_b28fdc
+                + tmp.t_f73bc4 * tmp.t_22e4c8 + tmp.t_bb9286 + tmp.t_b3327e
+                + tmp._8_e_cos_t_ * tmp.t_397fb3 + tmp.t_c5961e + tmp.t_6b44bb
+                + tmp.t_3310d7 * tmp.t_397fb3 + tmp.t_16c217
+                + tmp.t_a6f986 * tmp.t_0ed52d + tmp.t_e37608 + tmp.t_9f71ad
+                + tmp.t_a53c4c + tmp.t_3a5a4b + tmp.t_713bce * tmp.t_397fb3
+                + tmp.t_408647 + tmp.t_38735d * tmp.t_0ed52d + tmp.t_afa429
+                + tmp.t_7b3b3e + tmp.t_e20911 + tmp.t_9a3a58 + tmp.t_5034d1
+                - tmp.t_e31694 * tmp.t_2e4fba - tmp.t_db3bb2 * tmp.e_sq_cos_t_sq
+                - tmp.t_eb3d8a * tmp.e_pow4_cos_t_pow4
+                - tmp.t_57044a * tmp.e_pow4_cos_t_pow4 - tmp.t_eb3d8a - tmp.t_db3bb2
+                + tmp.t_de37ed * tmp.t_db3bb2 + tmp.t_06eb78 + tmp.t_cda8be
+                + tmp.t_2d7ac9 + tmp.t_da524e * tmp.t_ac5373
+                + tmp.t_da524e * tmp.t_3b7385 + tmp.t_2e9a09
+                + tmp.t_da524e * tmp.t_15a741 + tmp.t_588d24 + tmp.t_3275cb
+                + tmp.t_f3349d - 2f64 * tmp.t_ac5373 - 2f64 * tmp.t_3b7385 + tmp.t_04399b
+                + tmp.t_c7a6b0 * tmp.t_2e4fba + tmp.t_4140a8
+                + tmp.t_f8908e * tmp.t_b28fdc + tmp.t_08cb0b + tmp.t_46f59f
+                + tmp.t_dc1495 - 3f64 * tmp.t_d75087 + tmp.t_68b21f * tmp.t_eb3d8a
+                + tmp.t_3abfc1 * tmp.t_eb3d8a + tmp.t_f49e5f + tmp.t_d1bd5c
+                + tmp.t_89dffe + tmp.t_a23584 + tmp.t_1756b0 * tmp.t_ab1a28
+                + tmp.t_62bff0 + tmp.t_c298df + tmp.t_ee8b6d + tmp.t_65adf2
+                + tmp.t_96c374 - 4f64 * tmp.t_ab1a28 + tmp.t_431fa0 + tmp.t_2c16ad
+                + tmp.t_8a0ec0 + tmp.t_4185c5 + tmp.t_60a950 + tmp.t_c19a37
+                + tmp.t_2adde4 + tmp.t_370baf * tmp.t_eb3d8a
+                + tmp.t_5a4502 * tmp.t_d75087 + tmp.t_3fc883 * tmp.t_0ed52d
+                + tmp.t_4a8d43 * tmp.t_ac5373 + tmp.t_4a8d43 * tmp.t_3b7385
+                + tmp.t_4056cf + tmp.t_80e385 * tmp.t_ac5373
+                + tmp.t_80e385 * tmp.t_3b7385 + tmp.t_1a0e7c + tmp.t_538353
+                + tmp.t_211c81 + tmp.t_0da451 + tmp.t_37eab6
+                + tmp.t_241644 * tmp.t_d75087 + tmp.t_5080a2 + tmp.t_f35e3f
+                + tmp.t_54c54a + tmp.t_6d6427 * tmp.t_d75087
+                + tmp.t_6d6427 * tmp.t_ac5373 + tmp.t_6d6427 * tmp.t_3b7385
+                + tmp.t_72db52 + tmp.t_be0cd3 + tmp.t_e7011e + tmp.t_4c0253
+                + tmp.t_5fe6ab * tmp.t_22e4c8 + tmp.t_93b842
+                + tmp.t_6b72e6 * tmp.t_ab1a28 + tmp.t_f74712 + tmp.t_56e2a5
+                + tmp.t_8e3a18 * tmp.t_ab1a28 + tmp.t_800a15
+                + tmp.t_25c9e6 * tmp.t_0ed52d + tmp.t_75fad5 * tmp.t_0ed52d
+                + tmp.t_b6438d + tmp.t_3afab5 * tmp.t_ab1a28 + tmp.t_52b25d;
+            forcing[2] = tmp.t_86cb08 * tmp.cos_theta_plus_beta + tmp.t_8dcd02
+                + tmp.t_864de6 + tmp.t_030c58 + tmp.t_3d0ddc + tmp.t_cd0578
+                + tmp.t_35f24a + tmp.t_ad9751 * tmp.t_0ed52d + tmp.t_ee7294
+                + tmp.t_46d9bd + tmp.t_964cb8 + tmp.t_446cfe + tmp.t_8932e7
+                + tmp.t_7471aa + tmp.t_9bb74e * tmp.t_18ac39
+                + tmp.t_19c05b * tmp.t_18ac39 + tmp.t_5035a9 * tmp.t_3b7385
+                + tmp.t_cc983f + tmp.t_5035a9 * tmp.t_15a741
+                + tmp.t_50e9ce * tmp.t_18ac39 + tmp._2_e_sin_t_ * tmp.t_18ac39
+                + 2f64 * tmp.t_3b7385 + tmp.t_68ad8c + tmp.t_eab9a1 * tmp.e_sq_cos_t_sq
+                + tmp.t_eab9a1 * tmp.cos_t_pow3_e_pow3 + tmp.t_3c879a * tmp.t_2e4fba
+                + tmp.t_fb9830 + tmp.t_a93f3e + tmp.t_6bd421 + tmp.t_c8af96
+                + tmp.t_7077e5 * tmp.t_ab1a28 + tmp.t_9c0520 + tmp.t_5c3c1c
+                + tmp.t_d844be + tmp.t_7cc5e5 + tmp.t_23e524 + 4f64 * tmp.t_ab1a28
+                + tmp.t_d3816a + tmp.t_21b1a9 + tmp.t_47af44 + tmp.t_732a19
+                + tmp.t_2b70ab + tmp.t_a05f17 + tmp.t_5b5e89
+                + tmp.t_5fb0d1 * tmp.t_18ac39 + tmp.t_e364c1 * tmp.t_18ac39
+                + tmp.t_ed7574 + tmp.t_4d7f9b + tmp.t_b5cdb0 + tmp.t_8e6d26
+                + tmp.t_0b14ca + tmp.t_f69f88 + tmp.t_3efbfb * tmp.t_0ed52d
+                + tmp.t_ed2cfc * tmp.t_18ac39 + tmp.t_9db9c8 * tmp.t_18ac39
+                + tmp.t_f73bc4 * tmp.t_b28fdc + tmp.t_9b1aa6 * tmp.t_22e4c8
+                + tmp.t_b533a4 + tmp.t_767816 + tmp._8_e_cos_t_ * tmp.t_3b7385
+                + tmp.t_3cd79f + tmp.t_3310d7 * tmp.t_3b7385 + tmp.t_814b98
+                + tmp.t_a6f986 * tmp.t_2e4fba + tmp.t_e37608 + tmp.t_88d2b1
+                + tmp.t_a53c4c + tmp.t_38735d * tmp.t_2e4fba + tmp.t_afa429
+                + tmp.t_708fb8 + tmp.t_e20911 + tmp.t_713bce * tmp.t_3b7385
+                + tmp.t_8ef50e + tmp.t_790e44 + tmp._16_e_cos_t_ * tmp.t_ab1a28
+                + tmp.t_f70b4a + tmp.t_0214db + tmp.t_cf7a40 * tmp.t_ab1a28
+                + tmp.t_82e0bd + tmp.t_efcc97 + tmp.t_961662 + tmp.t_de4633
+                + tmp.t_c91c54 * tmp.t_ab1a28 + tmp.t_dc8205 - tmp.t_30edd6
+                - tmp.t_84cc46 - tmp.t_e31694 * tmp.t_0ed52d
+                - tmp.t_a8818a * tmp.e_sq_cos_t_sq - tmp.t_d270d2 + tmp.t_5ee22e
+                - tmp.t_217e8d - tmp.t_64711c * tmp.e_pow4_cos_t_pow4
+                - tmp.t_f21221 * tmp.e_pow4_cos_t_pow4 - tmp.t_64711c - tmp.t_a8818a
+                + tmp.t_5351c5 - 2f64 * tmp.t_397fb3 + tmp.t_105f90
+                + tmp.t_de37ed * tmp.t_a8818a + tmp.t_06eb78 + tmp.t_6bfc0e
+                + tmp.t_2d7ac9 + tmp.t_3be7af + tmp.t_da524e * tmp.t_397fb3
+                + tmp.t_5cabee + tmp.t_da524e * tmp.t_f16c29 + tmp.t_588d24
+                + tmp.t_a8ca4f + tmp.t_f3349d - 2f64 * tmp.t_f16c29
+                + tmp.t_c7a6b0 * tmp.t_0ed52d + tmp.t_f8908e * tmp.t_22e4c8
+                + tmp.t_ae6cfc + tmp.t_08bcfd + tmp.t_3be39b + tmp.t_44e063
+                - 3f64 * tmp.t_76e553 + tmp.t_68b21f * tmp.t_30edd6 + tmp.t_b57912
+                + tmp.t_68b21f * tmp.t_64711c + tmp.t_3abfc1 * tmp.t_30edd6
+                + tmp.t_927495 + tmp.t_3abfc1 * tmp.t_64711c + tmp.t_f49e5f
+                + tmp.t_e13858 + tmp.t_89dffe + tmp.t_c298df + tmp.t_b4a5a5
+                + tmp.t_65adf2 + tmp.t_2c16ad + tmp.t_6279e8 + tmp.t_4185c5
+                + tmp.t_370baf * tmp.t_30edd6 + tmp.t_efdbe4 + tmp.t_60a950
+                + tmp.t_9b5e35 + tmp.t_2adde4 + tmp.t_370baf * tmp.t_64711c
+                + tmp.t_5a4502 * tmp.t_76e553 + tmp.t_3fc883 * tmp.t_2e4fba
+                + tmp.t_b2fbf9 + tmp.t_4a8d43 * tmp.t_397fb3 + tmp.t_a823a4
+                + tmp.t_4a8d43 * tmp.t_f16c29 + tmp.t_7eb7a2
+                + tmp.t_80e385 * tmp.t_397fb3 + tmp.t_8743b7
+                + tmp.t_80e385 * tmp.t_f16c29 + tmp.t_694f17 + tmp.t_ce1f0f
+                + tmp.t_e949f1 + tmp.t_1c97a8 + tmp.t_241644 * tmp.t_76e553
+                + tmp.t_5080a2 + tmp.t_b3050f + tmp.t_54c54a + tmp.t_b3edc4
+                + tmp.t_6d6427 * tmp.t_397fb3 + tmp.t_aa3ead
+                + tmp.t_6d6427 * tmp.t_76e553 + tmp.t_6d6427 * tmp.t_f16c29
+                + tmp.t_be0cd3 + tmp.t_6b6e10 + tmp.t_4c0253
+                + tmp.t_5fe6ab * tmp.t_b28fdc + tmp.t_25c9e6 * tmp.t_2e4fba
+                + tmp.t_75fad5 * tmp.t_2e4fba;
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

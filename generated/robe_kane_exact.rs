@@ -343,13 +343,369 @@ mod __lagrange_robe_kane_exact {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9>,
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
+            /// The body's shared values, filled in by the parts in order.
+            #[derive(Default)]
+            struct Temporaries {
+                t_171700: f64,
+                sin_psi3: f64,
+                cos_psi2: f64,
+                cos_psi2_sin_psi3: f64,
+                sin_psi2: f64,
+                rho_1: f64,
+                t_b85b57: f64,
+                t_39bc8b: f64,
+                cos_psi3: f64,
+                t_def3c2: f64,
+                t_7ca21f: f64,
+                t_6baaaa: f64,
+                t_0dd03b: f64,
+                cos_psi2_cos_psi3: f64,
+                t_6833d8: f64,
+                t_6df678: f64,
+                t_c4d06a: f64,
+                t_07c1e9: f64,
+                t_68acba: f64,
+                cos_psi2_cos_psi3_rho_1: f64,
+                t_32c5b9: f64,
+                t_97e9d6: f64,
+                t_f4e05e: f64,
+                t_c305fa: f64,
+                minus_b: f64,
+                a_minus_b: f64,
+                cos_th3: f64,
+                cos_th3_sq: f64,
+                cos_th3_sq_a_minus_b: f64,
+                cos_th2: f64,
+                cos_th2_sq: f64,
+                t_96f82a: f64,
+                b_minus_c: f64,
+                cos_th2_sq_b_minus_c: f64,
+                sin_th3: f64,
+                a_minus_b_sin_th3: f64,
+                cos_th2_cos_th3: f64,
+                t_7a9713: f64,
+                sin_th2: f64,
+                c_sin_th2: f64,
+                c_minus_b: f64,
+                sin_th2_cos_psi2_sin_psi3: f64,
+                sin_th1: f64,
+                cos_th2_sin_th1: f64,
+                t_777352: f64,
+                b_minus_a: f64,
+                cos_th3_sq_b_minus_a: f64,
+                sin_th1_cos_th2_cos_th3: f64,
+                t_becba0: f64,
+                cos_th1: f64,
+                cos_th2_cos_th1: f64,
+                sin_th2_cos_th2_cos_th1: f64,
+                t_d97cfd: f64,
+                t_83b58f: f64,
+                cos_th1_cos_th2_cos_th3: f64,
+                t_dc0d40: f64,
+                cos_psi3_sin_th2: f64,
+                t_a58b40: f64,
+                t_bc2b6a: f64,
+                t_a12f67: f64,
+                t_48ad1e: f64,
+                a_cos_psi2_sin_psi3: f64,
+                sin_psi2_sin_th1: f64,
+                cos_th3_sin_th2: f64,
+                cos_th3_sin_th2_sin_th1: f64,
+                cos_th1_sin_th3: f64,
+                t_1a38fb: f64,
+                t_312a3e: f64,
+                cos_psi3_cos_th1: f64,
+                t_eeab0e: f64,
+                t_92530e: f64,
+                relative_vertical_2: f64,
+                relative_vertical_2_c: f64,
+                t_0aa280: f64,
+                t_f66be3: f64,
+                cos_th2_cos_th1_c: f64,
+                t_a4ba5e: f64,
+                sin_psi2_sq: f64,
+                _2_c_: f64,
+                sin_psi3_sq: f64,
+                cos_psi2_sq: f64,
+                cos_psi2_sq_sin_psi3_sq: f64,
+                _2_b_: f64,
+                cos_psi3_sq: f64,
+                cos_psi2_sq_cos_psi3_sq: f64,
+                _2_a_: f64,
+                relative_vertical_2_sq: f64,
+                relative_1_0: f64,
+                t_c7fcbf: f64,
+                cos_th1_cos_th3_sin_th2: f64,
+                sin_th1_sin_th3: f64,
+                relative_2_0: f64,
+                relative_vertical_0: f64,
+                relative_vertical_0_sq: f64,
+                cos_th2_sin_th3: f64,
+                sin_th3_sin_th2: f64,
+                relative_1_1: f64,
+                cos_th3_sin_th1: f64,
+                cos_th1_sin_th3_sin_th2: f64,
+                relative_2_1: f64,
+                relative_vertical_1: f64,
+                relative_vertical_1_sq: f64,
+                t_64f306: f64,
+                t_0e9950: f64,
+                p3_2: f64,
+                cos_psi3_p3_2: f64,
+                t_30b8a5: f64,
+                t_48bd26: f64,
+                t_e7c3c3: f64,
+                relative_vertical_2_2_c: f64,
+                cos_th2_cos_th3_sin_psi3: f64,
+                t_34bbfc: f64,
+                relative_vertical_0_2_a: f64,
+                t_a73e6c: f64,
+                relative_vertical_1_2_b: f64,
+                t_e056a9: f64,
+                t_0f1283: f64,
+                p1_2: f64,
+                t_2fb84a: f64,
+                _2_p3_sq_: f64,
+                t_bc2da7: f64,
+                relative_2_0_2_a: f64,
+                relative_2_1_2_b: f64,
+                t_1c0f77: f64,
+                t_7f33cf: f64,
+                a_plus_b_plus_c: f64,
+                t_8c6fee: f64,
+                t_138e99: f64,
+                inv_radius: f64,
+                m_inv_radius: f64,
+                gm_m_inv_radius: f64,
+                t_3852fe: f64,
+                t_45c7b4: f64,
+                t_8206e0: f64,
+                t_f00c29: f64,
+                t_53b147: f64,
+                t_7f43b9: f64,
+                t_b1a4a8: f64,
+                t_081d16: f64,
+                t_705df7: f64,
+                t_855596: f64,
+                inv_radius_sq: f64,
+                t_6cc7cd: f64,
+                t_79f7dd: f64,
+                t_936b56: f64,
+                t_7e0b37: f64,
+                t_a4692c: f64,
+                t_f1afd9: f64,
+                t_47b8c4: f64,
+                t_693d31: f64,
+                t_e7916d: f64,
+                t_3de2c8: f64,
+                t_66f481: f64,
+                t_b25a58: f64,
+                t_d9e61a: f64,
+                cos_psi2_cos_psi3_p1: f64,
+                rho_1_cos_psi2_sin_psi3: f64,
+                t_a872fb: f64,
+                t_efe2a6: f64,
+                t_ed7c25: f64,
+                t_7dd815: f64,
+                t_59437d: f64,
+                t_2b5fe1: f64,
+                b_relative_vertical_1: f64,
+                a_relative_vertical_0: f64,
+                t_c89d8d: f64,
+                t_bcfc68: f64,
+                sin_psi1: f64,
+                sin_psi2_sin_psi3: f64,
+                cos_psi1: f64,
+                orbital_2_1: f64,
+                omega_1: f64,
+                psi2_dot_sin_psi3: f64,
+                cos_psi2_cos_psi3_psi1_dot: f64,
+                sin_psi1_sin_psi3: f64,
+                sin_psi2_cos_psi3: f64,
+                cos_psi1_sin_psi2_cos_psi3: f64,
+                t_336a0f: f64,
+                cos_psi2_omega_orbit: f64,
+                t_bc4543: f64,
+                orbital_1_1: f64,
+                omega_orbit_orbital_1_1: f64,
+                t_6a413a: f64,
+                t_bf524f: f64,
+                cos_psi1_omega_orbit: f64,
+                t_baf78a: f64,
+                t_d667fb: f64,
+                t_2a6dff: f64,
+                t_01f735: f64,
+                orbital_2_0: f64,
+                omega_0: f64,
+                rho_rate_2: f64,
+                t_f57931: f64,
+                omega_2: f64,
+                rho_rate_1: f64,
+                _2_rho_rate_1_: f64,
+                omega_orbit_radius_rate: f64,
+                t_f530b0: f64,
+                cos_psi2_cos_psi1: f64,
+                t_de5715: f64,
+                t_e69748: f64,
+                t_3d50e2: f64,
+                t_7e3482: f64,
+                orbital_1_0: f64,
+                omega_orbit_orbital_1_0: f64,
+                t_ca7ee6: f64,
+                t_0edf28: f64,
+                t_45a1f7: f64,
+                rho_1_omega_2: f64,
+                rho_rate_0: f64,
+                t_a6a949: f64,
+                _2_rho_rate_2_: f64,
+                t_3acc4c: f64,
+                t_987c26: f64,
+                t_ce401d: f64,
+                t_902c34: f64,
+                sin_psi2_inv_radius: f64,
+                t_9e3448: f64,
+                t_1346f7: f64,
+                t_9f327a: f64,
+                t_de23a1: f64,
+                t_9cf4da: f64,
+                _2_rho_rate_0_: f64,
+                t_64d2b8: f64,
+                t_d036a8: f64,
+                t_dd61ce: f64,
+                t_356635: f64,
+                sin_th2_2_c: f64,
+                t_7e23bd: f64,
+                _2_a_cos_th2_cos_th3_: f64,
+                t_f75a05: f64,
+                t_4c7653: f64,
+                t_eee5ca: f64,
+                t_20c351: f64,
+                t_974087: f64,
+                t_d6aa72: f64,
+                t_37cffa: f64,
+                t_0cab10: f64,
+                t_8a81e5: f64,
+                t_b58fcb: f64,
+                th2_dot_sin_th3: f64,
+                cos_th2_cos_th3_th1_dot: f64,
+                omega_0_cos_th2_cos_th3: f64,
+                omega1_0: f64,
+                t_e6ac45: f64,
+                omega1_1: f64,
+                t_7a8783: f64,
+                t_b0c8d8: f64,
+                t_c528ad: f64,
+                t_cab8a1: f64,
+                t_9ba69c: f64,
+                sin_th1_cos_th2_sin_th3: f64,
+                cos_th1_cos_th2_sin_th3: f64,
+                t_008718: f64,
+                omega1_2: f64,
+                omega1_2_2_c: f64,
+                sin_th2_cos_th1: f64,
+                sin_th2_sin_th1: f64,
+                t_fd0c1e: f64,
+                t_05e296: f64,
+                omega1_1_2_b: f64,
+                t_57e0f4: f64,
+                t_af46f4: f64,
+                t_649092: f64,
+                t_debdff: f64,
+                t_9e890d: f64,
+                t_a906c7: f64,
+                t_85715a: f64,
+                t_84b7bb: f64,
+                t_b396e8: f64,
+                t_9e135d: f64,
+                t_9eb89e: f64,
+                t_e55abf: f64,
+                t_bf6b4c: f64,
+                t_2f730e: f64,
+                t_ebaf90: f64,
+                t_53df0f: f64,
+                _2_inv_radius_sq_: f64,
+                t_6664bc: f64,
+                t_f0e3f4: f64,
+                t_4ed765: f64,
+                t_6a16a1: f64,
+                t_879c46: f64,
+                t_aa8b3e: f64,
+                t_a3bf54: f64,
+                t_821464: f64,
+                t_7021f1: f64,
+                t_601176: f64,
+                t_3170fd: f64,
+                t_40c065: f64,
+                t_27e469: f64,
+                t_7913c9: f64,
+                omega1_0_2_a: f64,
+                sin_th3_2_a: f64,
+                cos_th3_2_b: f64,
+                t_bd12ed: f64,
+                t_9b8a7c: f64,
+                t_366d7d: f64,
+                t_ee5916: f64,
+                t_f47ca1: f64,
+                t_9ca6df: f64,
+                t_d098f7: f64,
+                t_2ba4f1: f64,
+                t_e5e954: f64,
+                t_bd6c55: f64,
+                t_4f26be: f64,
+                t_5ef22c: f64,
+                t_cd5c52: f64,
+                t_e917c8: f64,
+                t_14a5e6: f64,
+                t_ff2bd3: f64,
+                t_84a250: f64,
+                t_83c5a8: f64,
+                t_9f6008: f64,
+                _2_a_cos_psi2_cos_psi3_: f64,
+                t_748501: f64,
+                sin_psi2_2_c: f64,
+                omega_2_2_c: f64,
+                omega_1_2_b: f64,
+                t_f35a78: f64,
+                t_e7d21a: f64,
+                t_6cd806: f64,
+                t_527bec: f64,
+                t_fc235e: f64,
+                t_4a83ef: f64,
+                t_4ad39f: f64,
+                t_a4d36e: f64,
+                t_ce669b: f64,
+                omega_0_2_a: f64,
+                t_66a2b2: f64,
+                t_d02417: f64,
+                t_82a035: f64,
+                t_ec0051: f64,
+                t_d759c9: f64,
+                t_254108: f64,
+                t_ea1caa: f64,
+                t_e156bc: f64,
+                t_c33af2: f64,
+                t_bea5b5: f64,
+                t_dc309a: f64,
+                t_d3b576: f64,
+                t_83b05f: f64,
+                sin_psi2_cos_psi2: f64,
+                t_6c55cf: f64,
+                sin_psi3_2_a: f64,
+                cos_psi3_2_b: f64,
+                sin_psi3_omega_1: f64,
+                _2_c_cos_th2_cos_th1_: f64,
+                t_fffc16: f64,
+                t_fab2ed: f64,
+                t_be1f8b: f64,
+                sin_psi3_cos_psi2_sq: f64,
+            }
             #[inline(never)]
             fn part0(
                 this: &super::RobeKaneExact,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 352],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -399,222 +755,283 @@ mod __lagrange_robe_kane_exact {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[0] = 0.5f64 * m;
-                tmp[1] = psi3.sin();
-                tmp[2] = psi2.cos();
-                tmp[3] = tmp[2] * tmp[1];
-                tmp[4] = psi2.sin();
-                tmp[5] = l + p2;
-                tmp[6] = -tmp[5] * tmp[4] - tmp[3] * p3;
-                tmp[7] = tmp[0] * tmp[6];
-                tmp[8] = psi3.cos();
-                tmp[9] = tmp[0] * p3;
-                tmp[10] = tmp[9] * tmp[8];
-                tmp[11] = -m * 0.5f64;
-                tmp[12] = tmp[11] * tmp[5];
-                tmp[13] = tmp[2] * tmp[8];
-                tmp[14] = p1 * tmp[4] - tmp[13] * p3;
-                tmp[15] = tmp[0] * tmp[14];
-                tmp[16] = p3 * tmp[11];
-                tmp[17] = tmp[16] * tmp[1];
-                tmp[18] = tmp[0] * p1;
-                tmp[19] = tmp[13] * tmp[5];
-                tmp[20] = tmp[19] + tmp[3] * p1;
-                tmp[21] = tmp[0] * tmp[20];
-                tmp[22] = tmp[5] * tmp[1] - tmp[8] * p1;
-                tmp[23] = tmp[0] * tmp[22];
-                tmp[24] = -b;
-                tmp[25] = a - b;
-                tmp[26] = th3.cos();
-                tmp[27] = tmp[26] * tmp[26];
-                tmp[28] = tmp[27] * tmp[25];
-                tmp[29] = th2.cos();
-                tmp[30] = tmp[29] * tmp[29];
-                tmp[31] = tmp[30] * tmp[28];
-                tmp[32] = b - c;
-                tmp[33] = tmp[30] * tmp[32];
-                tmp[34] = th3.sin();
-                tmp[35] = tmp[25] * tmp[34];
-                tmp[36] = tmp[29] * tmp[26];
-                tmp[37] = tmp[36] * tmp[35];
-                tmp[38] = th2.sin();
-                tmp[39] = c * tmp[38];
-                tmp[40] = c - b;
-                tmp[41] = tmp[38] * tmp[3];
-                tmp[42] = th1.sin();
-                tmp[43] = tmp[29] * tmp[42];
-                tmp[44] = tmp[43] * tmp[41];
-                tmp[45] = b - a;
-                tmp[46] = tmp[27] * tmp[45];
-                tmp[47] = tmp[42] * tmp[36];
-                tmp[48] = tmp[47] * tmp[35];
-                tmp[49] = th1.cos();
-                tmp[50] = tmp[29] * tmp[49];
-                tmp[51] = tmp[38] * tmp[50];
-                tmp[52] = tmp[4] * tmp[51];
-                tmp[53] = tmp[3] * (tmp[34] * tmp[45]);
-                tmp[54] = tmp[49] * tmp[36];
-                tmp[55] = tmp[52] * tmp[40] + tmp[54] * tmp[53] + tmp[52] * tmp[46]
-                    + tmp[48] * tmp[4] + tmp[44] * tmp[46] + tmp[44] * tmp[40]
-                    + tmp[31] * tmp[13] + tmp[33] * tmp[13] + tmp[13] * c;
-                tmp[56] = tmp[8] * tmp[38];
-                tmp[57] = tmp[56] * tmp[43];
-                tmp[58] = tmp[8] * tmp[35];
-                tmp[59] = tmp[54] * tmp[58] + tmp[57] * tmp[28] + tmp[57] * tmp[32]
-                    + tmp[33] * tmp[1] + tmp[31] * tmp[1] + c * tmp[1];
-                tmp[60] = tmp[51] * tmp[40] + tmp[51] * tmp[46] + tmp[48];
-                tmp[61] = a * tmp[3];
-                tmp[62] = tmp[4] * tmp[42];
-                tmp[63] = tmp[26] * tmp[38];
-                tmp[64] = tmp[63] * tmp[42];
-                tmp[65] = tmp[49] * tmp[34];
-                tmp[66] = tmp[45] * tmp[65] * tmp[63];
-                tmp[67] = tmp[66] * tmp[4] + tmp[49] * tmp[28] * tmp[3]
-                    + tmp[37] * tmp[13] + tmp[64] * tmp[53] + tmp[46] * tmp[62]
-                    + a * tmp[62] - tmp[49] * tmp[61];
-                tmp[68] = tmp[8] * tmp[49];
-                tmp[69] = tmp[68] * tmp[46] + tmp[68] * a + tmp[37] * tmp[1]
-                    + tmp[64] * tmp[58];
-                tmp[70] = tmp[66] + tmp[46] * tmp[42] + a * tmp[42];
-                tmp[71] = tmp[50] * tmp[4] + tmp[43] * tmp[3] + tmp[13] * tmp[38];
-                tmp[72] = tmp[71] * c;
-                tmp[73] = tmp[38] * tmp[1] - tmp[43] * tmp[8];
-                tmp[74] = c * tmp[73];
-                tmp[75] = tmp[50] * c;
-                tmp[76] = m * 0.25f64;
-                tmp[77] = tmp[4] * tmp[4];
-                tmp[78] = 2f64 * c;
-                tmp[79] = tmp[1] * tmp[1];
-                tmp[80] = tmp[2] * tmp[2];
-                tmp[81] = tmp[80] * tmp[79];
-                tmp[82] = 2f64 * b;
-                tmp[83] = tmp[8] * tmp[8];
-                tmp[84] = tmp[80] * tmp[83];
-                tmp[85] = 2f64 * a;
-                tmp[86] = tmp[71] * tmp[71];
-                tmp[87] = tmp[65] + tmp[64];
-                tmp[88] = tmp[36] * tmp[13];
-                tmp[89] = tmp[49] * tmp[63];
-                tmp[90] = tmp[42] * tmp[34];
-                tmp[91] = tmp[90] - tmp[89];
-                tmp[92] = tmp[91] * tmp[4] + tmp[88] - tmp[87] * tmp[3];
-                tmp[93] = tmp[92] * tmp[92];
-                tmp[94] = tmp[29] * tmp[34];
-                tmp[95] = tmp[34] * tmp[38];
-                tmp[96] = tmp[49] * tmp[26] - tmp[42] * tmp[95];
-                tmp[97] = tmp[26] * tmp[42];
-                tmp[98] = tmp[49] * tmp[95];
-                tmp[99] = tmp[98] + tmp[97];
-                tmp[100] = tmp[99] * tmp[4] - tmp[96] * tmp[3] - tmp[94] * tmp[13];
-                tmp[101] = tmp[100] * tmp[100];
-                tmp[102] = -p3 * 2f64;
-                tmp[103] = tmp[1] * tmp[102];
-                tmp[104] = p3 * 2f64;
-                tmp[105] = tmp[8] * tmp[104];
-                tmp[106] = tmp[20] * 2f64;
-                tmp[107] = -b * 2f64;
-                tmp[108] = tmp[3] * tmp[107];
-                tmp[109] = tmp[71] * tmp[78];
-                tmp[110] = tmp[36] * tmp[1];
-                tmp[111] = tmp[87] * tmp[8] + tmp[110];
-                tmp[112] = tmp[92] * tmp[85];
-                tmp[113] = tmp[96] * tmp[8] - tmp[94] * tmp[1];
-                tmp[114] = tmp[100] * tmp[82];
-                tmp[115] = 0.5f64
-                    * (tmp[114] * tmp[113] + tmp[112] * tmp[111] + tmp[109] * tmp[73])
-                    + 0.5f64 * (tmp[85] * tmp[3] * tmp[8] + tmp[108] * tmp[8])
-                    + tmp[76]
-                        * (tmp[106] * tmp[22] + tmp[105] * tmp[6] + tmp[103] * tmp[14]);
-                tmp[116] = -tmp[5] * 2f64;
-                tmp[117] = p1 * 2f64;
-                tmp[118] = 0.5f64
-                    * (tmp[114] * tmp[99] + tmp[112] * tmp[91] + tmp[109] * tmp[50])
-                    + tmp[76] * (tmp[117] * tmp[14] + tmp[116] * tmp[6]) + c * tmp[4];
-                tmp[119] = 2f64 * (p3 * p3);
-                tmp[120] = tmp[73] * tmp[78];
-                tmp[121] = tmp[91] * tmp[85];
-                tmp[122] = tmp[99] * tmp[82];
-                tmp[123] = tmp[8] * tmp[102];
-                tmp[124] = tmp[76] * (tmp[123] * tmp[5] + tmp[103] * p1)
+                tmp.t_171700 = 0.5f64 * m;
+                tmp.sin_psi3 = psi3.sin();
+                tmp.cos_psi2 = psi2.cos();
+                tmp.cos_psi2_sin_psi3 = tmp.cos_psi2 * tmp.sin_psi3;
+                tmp.sin_psi2 = psi2.sin();
+                tmp.rho_1 = l + p2;
+                tmp.t_b85b57 = -tmp.rho_1 * tmp.sin_psi2 - tmp.cos_psi2_sin_psi3 * p3;
+                tmp.t_39bc8b = tmp.t_171700 * tmp.t_b85b57;
+                tmp.cos_psi3 = psi3.cos();
+                tmp.t_def3c2 = tmp.t_171700 * p3;
+                tmp.t_7ca21f = tmp.t_def3c2 * tmp.cos_psi3;
+                tmp.t_6baaaa = -m * 0.5f64;
+                tmp.t_0dd03b = tmp.t_6baaaa * tmp.rho_1;
+                tmp.cos_psi2_cos_psi3 = tmp.cos_psi2 * tmp.cos_psi3;
+                tmp.t_6833d8 = p1 * tmp.sin_psi2 - tmp.cos_psi2_cos_psi3 * p3;
+                tmp.t_6df678 = tmp.t_171700 * tmp.t_6833d8;
+                tmp.t_c4d06a = p3 * tmp.t_6baaaa;
+                tmp.t_07c1e9 = tmp.t_c4d06a * tmp.sin_psi3;
+                tmp.t_68acba = tmp.t_171700 * p1;
+                tmp.cos_psi2_cos_psi3_rho_1 = tmp.cos_psi2_cos_psi3 * tmp.rho_1;
+                tmp.t_32c5b9 = tmp.cos_psi2_cos_psi3_rho_1 + tmp.cos_psi2_sin_psi3 * p1;
+                tmp.t_97e9d6 = tmp.t_171700 * tmp.t_32c5b9;
+                tmp.t_f4e05e = tmp.rho_1 * tmp.sin_psi3 - tmp.cos_psi3 * p1;
+                tmp.t_c305fa = tmp.t_171700 * tmp.t_f4e05e;
+                tmp.minus_b = -b;
+                tmp.a_minus_b = a - b;
+                tmp.cos_th3 = th3.cos();
+                tmp.cos_th3_sq = tmp.cos_th3 * tmp.cos_th3;
+                tmp.cos_th3_sq_a_minus_b = tmp.cos_th3_sq * tmp.a_minus_b;
+                tmp.cos_th2 = th2.cos();
+                tmp.cos_th2_sq = tmp.cos_th2 * tmp.cos_th2;
+                tmp.t_96f82a = tmp.cos_th2_sq * tmp.cos_th3_sq_a_minus_b;
+                tmp.b_minus_c = b - c;
+                tmp.cos_th2_sq_b_minus_c = tmp.cos_th2_sq * tmp.b_minus_c;
+                tmp.sin_th3 = th3.sin();
+                tmp.a_minus_b_sin_th3 = tmp.a_minus_b * tmp.sin_th3;
+                tmp.cos_th2_cos_th3 = tmp.cos_th2 * tmp.cos_th3;
+                tmp.t_7a9713 = tmp.cos_th2_cos_th3 * tmp.a_minus_b_sin_th3;
+                tmp.sin_th2 = th2.sin();
+                tmp.c_sin_th2 = c * tmp.sin_th2;
+                tmp.c_minus_b = c - b;
+                tmp.sin_th2_cos_psi2_sin_psi3 = tmp.sin_th2 * tmp.cos_psi2_sin_psi3;
+                tmp.sin_th1 = th1.sin();
+                tmp.cos_th2_sin_th1 = tmp.cos_th2 * tmp.sin_th1;
+                tmp.t_777352 = tmp.cos_th2_sin_th1 * tmp.sin_th2_cos_psi2_sin_psi3;
+                tmp.b_minus_a = b - a;
+                tmp.cos_th3_sq_b_minus_a = tmp.cos_th3_sq * tmp.b_minus_a;
+                tmp.sin_th1_cos_th2_cos_th3 = tmp.sin_th1 * tmp.cos_th2_cos_th3;
+                tmp.t_becba0 = tmp.sin_th1_cos_th2_cos_th3 * tmp.a_minus_b_sin_th3;
+                tmp.cos_th1 = th1.cos();
+                tmp.cos_th2_cos_th1 = tmp.cos_th2 * tmp.cos_th1;
+                tmp.sin_th2_cos_th2_cos_th1 = tmp.sin_th2 * tmp.cos_th2_cos_th1;
+                tmp.t_d97cfd = tmp.sin_psi2 * tmp.sin_th2_cos_th2_cos_th1;
+                tmp.t_83b58f = tmp.cos_psi2_sin_psi3 * (tmp.sin_th3 * tmp.b_minus_a);
+                tmp.cos_th1_cos_th2_cos_th3 = tmp.cos_th1 * tmp.cos_th2_cos_th3;
+                tmp.t_dc0d40 = tmp.t_d97cfd * tmp.c_minus_b
+                    + tmp.cos_th1_cos_th2_cos_th3 * tmp.t_83b58f
+                    + tmp.t_d97cfd * tmp.cos_th3_sq_b_minus_a
+                    + tmp.t_becba0 * tmp.sin_psi2
+                    + tmp.t_777352 * tmp.cos_th3_sq_b_minus_a
+                    + tmp.t_777352 * tmp.c_minus_b + tmp.t_96f82a * tmp.cos_psi2_cos_psi3
+                    + tmp.cos_th2_sq_b_minus_c * tmp.cos_psi2_cos_psi3
+                    + tmp.cos_psi2_cos_psi3 * c;
+                tmp.cos_psi3_sin_th2 = tmp.cos_psi3 * tmp.sin_th2;
+                tmp.t_a58b40 = tmp.cos_psi3_sin_th2 * tmp.cos_th2_sin_th1;
+                tmp.t_bc2b6a = tmp.cos_psi3 * tmp.a_minus_b_sin_th3;
+                tmp.t_a12f67 = tmp.cos_th1_cos_th2_cos_th3 * tmp.t_bc2b6a
+                    + tmp.t_a58b40 * tmp.cos_th3_sq_a_minus_b
+                    + tmp.t_a58b40 * tmp.b_minus_c
+                    + tmp.cos_th2_sq_b_minus_c * tmp.sin_psi3
+                    + tmp.t_96f82a * tmp.sin_psi3 + c * tmp.sin_psi3;
+                tmp.t_48ad1e = tmp.sin_th2_cos_th2_cos_th1 * tmp.c_minus_b
+                    + tmp.sin_th2_cos_th2_cos_th1 * tmp.cos_th3_sq_b_minus_a
+                    + tmp.t_becba0;
+                tmp.a_cos_psi2_sin_psi3 = a * tmp.cos_psi2_sin_psi3;
+                tmp.sin_psi2_sin_th1 = tmp.sin_psi2 * tmp.sin_th1;
+                tmp.cos_th3_sin_th2 = tmp.cos_th3 * tmp.sin_th2;
+                tmp.cos_th3_sin_th2_sin_th1 = tmp.cos_th3_sin_th2 * tmp.sin_th1;
+                tmp.cos_th1_sin_th3 = tmp.cos_th1 * tmp.sin_th3;
+                tmp.t_1a38fb = tmp.b_minus_a * tmp.cos_th1_sin_th3 * tmp.cos_th3_sin_th2;
+                tmp.t_312a3e = tmp.t_1a38fb * tmp.sin_psi2
+                    + tmp.cos_th1 * tmp.cos_th3_sq_a_minus_b * tmp.cos_psi2_sin_psi3
+                    + tmp.t_7a9713 * tmp.cos_psi2_cos_psi3
+                    + tmp.cos_th3_sin_th2_sin_th1 * tmp.t_83b58f
+                    + tmp.cos_th3_sq_b_minus_a * tmp.sin_psi2_sin_th1
+                    + a * tmp.sin_psi2_sin_th1 - tmp.cos_th1 * tmp.a_cos_psi2_sin_psi3;
+                tmp.cos_psi3_cos_th1 = tmp.cos_psi3 * tmp.cos_th1;
+                tmp.t_eeab0e = tmp.cos_psi3_cos_th1 * tmp.cos_th3_sq_b_minus_a
+                    + tmp.cos_psi3_cos_th1 * a + tmp.t_7a9713 * tmp.sin_psi3
+                    + tmp.cos_th3_sin_th2_sin_th1 * tmp.t_bc2b6a;
+                tmp.t_92530e = tmp.t_1a38fb + tmp.cos_th3_sq_b_minus_a * tmp.sin_th1
+                    + a * tmp.sin_th1;
+                tmp.relative_vertical_2 = tmp.cos_th2_cos_th1 * tmp.sin_psi2
+                    + tmp.cos_th2_sin_th1 * tmp.cos_psi2_sin_psi3
+                    + tmp.cos_psi2_cos_psi3 * tmp.sin_th2;
+                tmp.relative_vertical_2_c = tmp.relative_vertical_2 * c;
+                tmp.t_0aa280 = tmp.sin_th2 * tmp.sin_psi3
+                    - tmp.cos_th2_sin_th1 * tmp.cos_psi3;
+                tmp.t_f66be3 = c * tmp.t_0aa280;
+                tmp.cos_th2_cos_th1_c = tmp.cos_th2_cos_th1 * c;
+                tmp.t_a4ba5e = m * 0.25f64;
+                tmp.sin_psi2_sq = tmp.sin_psi2 * tmp.sin_psi2;
+                tmp._2_c_ = 2f64 * c;
+                tmp.sin_psi3_sq = tmp.sin_psi3 * tmp.sin_psi3;
+                tmp.cos_psi2_sq = tmp.cos_psi2 * tmp.cos_psi2;
+                tmp.cos_psi2_sq_sin_psi3_sq = tmp.cos_psi2_sq * tmp.sin_psi3_sq;
+                tmp._2_b_ = 2f64 * b;
+                tmp.cos_psi3_sq = tmp.cos_psi3 * tmp.cos_psi3;
+                tmp.cos_psi2_sq_cos_psi3_sq = tmp.cos_psi2_sq * tmp.cos_psi3_sq;
+                tmp._2_a_ = 2f64 * a;
+                tmp.relative_vertical_2_sq = tmp.relative_vertical_2
+                    * tmp.relative_vertical_2;
+                tmp.relative_1_0 = tmp.cos_th1_sin_th3 + tmp.cos_th3_sin_th2_sin_th1;
+                tmp.t_c7fcbf = tmp.cos_th2_cos_th3 * tmp.cos_psi2_cos_psi3;
+                tmp.cos_th1_cos_th3_sin_th2 = tmp.cos_th1 * tmp.cos_th3_sin_th2;
+                tmp.sin_th1_sin_th3 = tmp.sin_th1 * tmp.sin_th3;
+                tmp.relative_2_0 = tmp.sin_th1_sin_th3 - tmp.cos_th1_cos_th3_sin_th2;
+                tmp.relative_vertical_0 = tmp.relative_2_0 * tmp.sin_psi2 + tmp.t_c7fcbf
+                    - tmp.relative_1_0 * tmp.cos_psi2_sin_psi3;
+                tmp.relative_vertical_0_sq = tmp.relative_vertical_0
+                    * tmp.relative_vertical_0;
+                tmp.cos_th2_sin_th3 = tmp.cos_th2 * tmp.sin_th3;
+                tmp.sin_th3_sin_th2 = tmp.sin_th3 * tmp.sin_th2;
+                tmp.relative_1_1 = tmp.cos_th1 * tmp.cos_th3
+                    - tmp.sin_th1 * tmp.sin_th3_sin_th2;
+                tmp.cos_th3_sin_th1 = tmp.cos_th3 * tmp.sin_th1;
+                tmp.cos_th1_sin_th3_sin_th2 = tmp.cos_th1 * tmp.sin_th3_sin_th2;
+                tmp.relative_2_1 = tmp.cos_th1_sin_th3_sin_th2 + tmp.cos_th3_sin_th1;
+                tmp.relative_vertical_1 = tmp.relative_2_1 * tmp.sin_psi2
+                    - tmp.relative_1_1 * tmp.cos_psi2_sin_psi3
+                    - tmp.cos_th2_sin_th3 * tmp.cos_psi2_cos_psi3;
+                tmp.relative_vertical_1_sq = tmp.relative_vertical_1
+                    * tmp.relative_vertical_1;
+                tmp.t_64f306 = -p3 * 2f64;
+                tmp.t_0e9950 = tmp.sin_psi3 * tmp.t_64f306;
+                tmp.p3_2 = p3 * 2f64;
+                tmp.cos_psi3_p3_2 = tmp.cos_psi3 * tmp.p3_2;
+                tmp.t_30b8a5 = tmp.t_32c5b9 * 2f64;
+                tmp.t_48bd26 = -b * 2f64;
+                tmp.t_e7c3c3 = tmp.cos_psi2_sin_psi3 * tmp.t_48bd26;
+                tmp.relative_vertical_2_2_c = tmp.relative_vertical_2 * tmp._2_c_;
+                tmp.cos_th2_cos_th3_sin_psi3 = tmp.cos_th2_cos_th3 * tmp.sin_psi3;
+                tmp.t_34bbfc = tmp.relative_1_0 * tmp.cos_psi3
+                    + tmp.cos_th2_cos_th3_sin_psi3;
+                tmp.relative_vertical_0_2_a = tmp.relative_vertical_0 * tmp._2_a_;
+                tmp.t_a73e6c = tmp.relative_1_1 * tmp.cos_psi3
+                    - tmp.cos_th2_sin_th3 * tmp.sin_psi3;
+                tmp.relative_vertical_1_2_b = tmp.relative_vertical_1 * tmp._2_b_;
+                tmp.t_e056a9 = 0.5f64
+                    * (tmp.relative_vertical_1_2_b * tmp.t_a73e6c
+                        + tmp.relative_vertical_0_2_a * tmp.t_34bbfc
+                        + tmp.relative_vertical_2_2_c * tmp.t_0aa280)
                     + 0.5f64
-                        * (tmp[122] * tmp[113] + tmp[121] * tmp[111]
-                            + tmp[120] * tmp[50]);
-                tmp[125] = a + b + c;
-                tmp[126] = tmp[125] * gm / radius.powi(4);
-                tmp[127] = -(0.75f64 * tmp[126]);
-                tmp[128] = 1f64 / radius;
-                tmp[129] = m / radius;
-                tmp[130] = gm * tmp[129];
-                tmp[131] = -(0.5f64 / radius);
-                tmp[132] = tmp[94] * tmp[131];
-                tmp[133] = 0.5f64 / radius;
-                tmp[134] = tmp[38] * tmp[133];
-                tmp[135] = tmp[92] * tmp[133];
-                tmp[136] = tmp[135] * tmp[36] + tmp[134] * tmp[71] + tmp[132] * tmp[100];
-                tmp[137] = -(0.5f64 * p1);
-                tmp[138] = 0.5f64 * p3;
-                tmp[139] = 0.5f64 * tmp[5];
-                tmp[140] = tmp[139] * tmp[96] + tmp[138] * tmp[99] + tmp[137] * tmp[94];
-                tmp[141] = 1f64 / (radius * radius);
-                tmp[142] = tmp[140] / (radius * radius);
-                tmp[143] = -tmp[5] * 0.5f64;
-                tmp[144] = 0.5f64 * p1;
-                tmp[145] = tmp[138] * tmp[50] + tmp[144] * tmp[38] + tmp[143] * tmp[43];
-                tmp[146] = tmp[145] / (radius * radius);
-                tmp[147] = tmp[139] * tmp[87] + tmp[144] * tmp[36] + tmp[138] * tmp[91];
-                tmp[148] = tmp[147] / (radius * radius);
-                tmp[149] = tmp[145] / radius;
-                tmp[150] = tmp[147] / radius;
-                tmp[151] = tmp[140] / radius;
-                tmp[152] = tmp[151] * tmp[100] + tmp[150] * tmp[92] + tmp[149] * tmp[71];
-                tmp[153] = 6f64 * tmp[152];
-                tmp[154] = p3 * tmp[131];
-                tmp[155] = tmp[13] * p1;
-                tmp[156] = tmp[5] * tmp[3];
-                tmp[157] = tmp[133] * tmp[156] + tmp[131] * tmp[155] + tmp[154] * tmp[4];
-                tmp[158] = tmp[157] / radius;
-                tmp[159] = tmp[84] * a + tmp[81] * b + c * tmp[77];
-                tmp[160] = tmp[159] / radius;
-                tmp[161] = gm * (1.5f64 / radius.powi(3));
-                tmp[162] = -(5f64 * (tmp[101] * b + tmp[93] * a + tmp[86] * c));
-                tmp[163] = b * tmp[100];
-                tmp[164] = a * tmp[92];
-                tmp[165] = tmp[133] * tmp[164];
-                tmp[166] = tmp[125] * tmp[161];
-                tmp[167] = psi1.sin();
-                tmp[168] = tmp[4] * tmp[1];
-                tmp[169] = psi1.cos();
-                tmp[170] = tmp[169] * tmp[168] + tmp[8] * tmp[167];
-                tmp[171] = tmp[170] * omega_orbit + tmp[8] * psi2_dot
-                    - tmp[3] * psi1_dot;
-                tmp[172] = psi2_dot * tmp[1];
-                tmp[173] = tmp[13] * psi1_dot;
-                tmp[174] = tmp[167] * tmp[1];
-                tmp[175] = tmp[4] * tmp[8];
-                tmp[176] = tmp[169] * tmp[175];
-                tmp[177] = (tmp[176] - tmp[174]) * omega_orbit - tmp[173] - tmp[172];
-                tmp[178] = tmp[2] * omega_orbit;
-                tmp[179] = tmp[167] * tmp[178];
-                tmp[180] = tmp[169] * tmp[8] - tmp[167] * tmp[168];
-                tmp[181] = omega_orbit * tmp[180];
-                tmp[182] = tmp[181] * p3 + tmp[179] * tmp[5];
-                tmp[183] = psi1_dot * tmp[11];
-                tmp[184] = tmp[169] * omega_orbit;
-                tmp[185] = tmp[2] * psi1_dot - tmp[184] * tmp[4];
-                tmp[186] = tmp[184] * tmp[3] + psi1_dot * tmp[168];
-                tmp[187] = tmp[186] * p3 - tmp[185] * tmp[5];
-                tmp[188] = psi2_dot * tmp[11];
-                tmp[189] = tmp[174] - tmp[176];
-                tmp[190] = tmp[189] * omega_orbit + tmp[173] + tmp[172];
-                tmp[191] = tmp[190] * tmp[5] + p3_dot - tmp[171] * p1;
-                tmp[192] = -(2f64 * tmp[171]);
-                tmp[193] = tmp[169] * tmp[178] + psi1_dot * tmp[4] + psi3_dot;
-                tmp[194] = tmp[193] * p1 + p2_dot - tmp[190] * p3;
-                tmp[195] = 2f64 * tmp[194];
-                tmp[196] = omega_orbit * radius_rate;
-                tmp[197] = tmp[129] * tmp[196];
-                tmp[198] = tmp[2] * tmp[169];
-                tmp[199] = tmp[170] * p3 - tmp[198] * tmp[5];
+                        * (tmp._2_a_ * tmp.cos_psi2_sin_psi3 * tmp.cos_psi3
+                            + tmp.t_e7c3c3 * tmp.cos_psi3)
+                    + tmp.t_a4ba5e
+                        * (tmp.t_30b8a5 * tmp.t_f4e05e + tmp.cos_psi3_p3_2 * tmp.t_b85b57
+                            + tmp.t_0e9950 * tmp.t_6833d8);
+                tmp.t_0f1283 = -tmp.rho_1 * 2f64;
+                tmp.p1_2 = p1 * 2f64;
+                tmp.t_2fb84a = 0.5f64
+                    * (tmp.relative_vertical_1_2_b * tmp.relative_2_1
+                        + tmp.relative_vertical_0_2_a * tmp.relative_2_0
+                        + tmp.relative_vertical_2_2_c * tmp.cos_th2_cos_th1)
+                    + tmp.t_a4ba5e
+                        * (tmp.p1_2 * tmp.t_6833d8 + tmp.t_0f1283 * tmp.t_b85b57)
+                    + c * tmp.sin_psi2;
+                tmp._2_p3_sq_ = 2f64 * (p3 * p3);
+                tmp.t_bc2da7 = tmp.t_0aa280 * tmp._2_c_;
+                tmp.relative_2_0_2_a = tmp.relative_2_0 * tmp._2_a_;
+                tmp.relative_2_1_2_b = tmp.relative_2_1 * tmp._2_b_;
+                tmp.t_1c0f77 = tmp.cos_psi3 * tmp.t_64f306;
+                tmp.t_7f33cf = tmp.t_a4ba5e
+                    * (tmp.t_1c0f77 * tmp.rho_1 + tmp.t_0e9950 * p1)
+                    + 0.5f64
+                        * (tmp.relative_2_1_2_b * tmp.t_a73e6c
+                            + tmp.relative_2_0_2_a * tmp.t_34bbfc
+                            + tmp.t_bc2da7 * tmp.cos_th2_cos_th1);
+                tmp.a_plus_b_plus_c = a + b + c;
+                tmp.t_8c6fee = tmp.a_plus_b_plus_c * gm / radius.powi(4);
+                tmp.t_138e99 = -(0.75f64 * tmp.t_8c6fee);
+                tmp.inv_radius = 1f64 / radius;
+                tmp.m_inv_radius = m / radius;
+                tmp.gm_m_inv_radius = gm * tmp.m_inv_radius;
+                tmp.t_3852fe = -(0.5f64 / radius);
+                tmp.t_45c7b4 = tmp.cos_th2_sin_th3 * tmp.t_3852fe;
+                tmp.t_8206e0 = 0.5f64 / radius;
+                tmp.t_f00c29 = tmp.sin_th2 * tmp.t_8206e0;
+                tmp.t_53b147 = tmp.relative_vertical_0 * tmp.t_8206e0;
+                tmp.t_7f43b9 = tmp.t_53b147 * tmp.cos_th2_cos_th3
+                    + tmp.t_f00c29 * tmp.relative_vertical_2
+                    + tmp.t_45c7b4 * tmp.relative_vertical_1;
+                tmp.t_b1a4a8 = -(0.5f64 * p1);
+                tmp.t_081d16 = 0.5f64 * p3;
+                tmp.t_705df7 = 0.5f64 * tmp.rho_1;
+                tmp.t_855596 = tmp.t_705df7 * tmp.relative_1_1
+                    + tmp.t_081d16 * tmp.relative_2_1
+                    + tmp.t_b1a4a8 * tmp.cos_th2_sin_th3;
+                tmp.inv_radius_sq = 1f64 / (radius * radius);
+                tmp.t_6cc7cd = tmp.t_855596 / (radius * radius);
+                tmp.t_79f7dd = -tmp.rho_1 * 0.5f64;
+                tmp.t_936b56 = 0.5f64 * p1;
+                tmp.t_7e0b37 = tmp.t_081d16 * tmp.cos_th2_cos_th1
+                    + tmp.t_936b56 * tmp.sin_th2 + tmp.t_79f7dd * tmp.cos_th2_sin_th1;
+                tmp.t_a4692c = tmp.t_7e0b37 / (radius * radius);
+                tmp.t_f1afd9 = tmp.t_705df7 * tmp.relative_1_0
+                    + tmp.t_936b56 * tmp.cos_th2_cos_th3
+                    + tmp.t_081d16 * tmp.relative_2_0;
+                tmp.t_47b8c4 = tmp.t_f1afd9 / (radius * radius);
+                tmp.t_693d31 = tmp.t_7e0b37 / radius;
+                tmp.t_e7916d = tmp.t_f1afd9 / radius;
+                tmp.t_3de2c8 = tmp.t_855596 / radius;
+                tmp.t_66f481 = tmp.t_3de2c8 * tmp.relative_vertical_1
+                    + tmp.t_e7916d * tmp.relative_vertical_0
+                    + tmp.t_693d31 * tmp.relative_vertical_2;
+                tmp.t_b25a58 = 6f64 * tmp.t_66f481;
+                tmp.t_d9e61a = p3 * tmp.t_3852fe;
+                tmp.cos_psi2_cos_psi3_p1 = tmp.cos_psi2_cos_psi3 * p1;
+                tmp.rho_1_cos_psi2_sin_psi3 = tmp.rho_1 * tmp.cos_psi2_sin_psi3;
+                tmp.t_a872fb = tmp.t_8206e0 * tmp.rho_1_cos_psi2_sin_psi3
+                    + tmp.t_3852fe * tmp.cos_psi2_cos_psi3_p1
+                    + tmp.t_d9e61a * tmp.sin_psi2;
+                tmp.t_efe2a6 = tmp.t_a872fb / radius;
+                tmp.t_ed7c25 = tmp.cos_psi2_sq_cos_psi3_sq * a
+                    + tmp.cos_psi2_sq_sin_psi3_sq * b + c * tmp.sin_psi2_sq;
+                tmp.t_7dd815 = tmp.t_ed7c25 / radius;
+                tmp.t_59437d = gm * (1.5f64 / radius.powi(3));
+                tmp.t_2b5fe1 = -(5f64
+                    * (tmp.relative_vertical_1_sq * b + tmp.relative_vertical_0_sq * a
+                        + tmp.relative_vertical_2_sq * c));
+                tmp.b_relative_vertical_1 = b * tmp.relative_vertical_1;
+                tmp.a_relative_vertical_0 = a * tmp.relative_vertical_0;
+                tmp.t_c89d8d = tmp.t_8206e0 * tmp.a_relative_vertical_0;
+                tmp.t_bcfc68 = tmp.a_plus_b_plus_c * tmp.t_59437d;
+                tmp.sin_psi1 = psi1.sin();
+                tmp.sin_psi2_sin_psi3 = tmp.sin_psi2 * tmp.sin_psi3;
+                tmp.cos_psi1 = psi1.cos();
+                tmp.orbital_2_1 = tmp.cos_psi1 * tmp.sin_psi2_sin_psi3
+                    + tmp.cos_psi3 * tmp.sin_psi1;
+                tmp.omega_1 = tmp.orbital_2_1 * omega_orbit + tmp.cos_psi3 * psi2_dot
+                    - tmp.cos_psi2_sin_psi3 * psi1_dot;
+                tmp.psi2_dot_sin_psi3 = psi2_dot * tmp.sin_psi3;
+                tmp.cos_psi2_cos_psi3_psi1_dot = tmp.cos_psi2_cos_psi3 * psi1_dot;
+                tmp.sin_psi1_sin_psi3 = tmp.sin_psi1 * tmp.sin_psi3;
+                tmp.sin_psi2_cos_psi3 = tmp.sin_psi2 * tmp.cos_psi3;
+                tmp.cos_psi1_sin_psi2_cos_psi3 = tmp.cos_psi1 * tmp.sin_psi2_cos_psi3;
+                tmp.t_336a0f = (tmp.cos_psi1_sin_psi2_cos_psi3 - tmp.sin_psi1_sin_psi3)
+                    * omega_orbit - tmp.cos_psi2_cos_psi3_psi1_dot
+                    - tmp.psi2_dot_sin_psi3;
+                tmp.cos_psi2_omega_orbit = tmp.cos_psi2 * omega_orbit;
+                tmp.t_bc4543 = tmp.sin_psi1 * tmp.cos_psi2_omega_orbit;
+                tmp.orbital_1_1 = tmp.cos_psi1 * tmp.cos_psi3
+                    - tmp.sin_psi1 * tmp.sin_psi2_sin_psi3;
+                tmp.omega_orbit_orbital_1_1 = omega_orbit * tmp.orbital_1_1;
+                tmp.t_6a413a = tmp.omega_orbit_orbital_1_1 * p3
+                    + tmp.t_bc4543 * tmp.rho_1;
+                tmp.t_bf524f = psi1_dot * tmp.t_6baaaa;
+                tmp.cos_psi1_omega_orbit = tmp.cos_psi1 * omega_orbit;
+                tmp.t_baf78a = tmp.cos_psi2 * psi1_dot
+                    - tmp.cos_psi1_omega_orbit * tmp.sin_psi2;
+                tmp.t_d667fb = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_sin_psi3
+                    + psi1_dot * tmp.sin_psi2_sin_psi3;
+                tmp.t_2a6dff = tmp.t_d667fb * p3 - tmp.t_baf78a * tmp.rho_1;
+                tmp.t_01f735 = psi2_dot * tmp.t_6baaaa;
+                tmp.orbital_2_0 = tmp.sin_psi1_sin_psi3 - tmp.cos_psi1_sin_psi2_cos_psi3;
+                tmp.omega_0 = tmp.orbital_2_0 * omega_orbit
+                    + tmp.cos_psi2_cos_psi3_psi1_dot + tmp.psi2_dot_sin_psi3;
+                tmp.rho_rate_2 = tmp.omega_0 * tmp.rho_1 + p3_dot - tmp.omega_1 * p1;
+                tmp.t_f57931 = -(2f64 * tmp.omega_1);
+                tmp.omega_2 = tmp.cos_psi1 * tmp.cos_psi2_omega_orbit
+                    + psi1_dot * tmp.sin_psi2 + psi3_dot;
+                tmp.rho_rate_1 = tmp.omega_2 * p1 + p2_dot - tmp.omega_0 * p3;
+                tmp._2_rho_rate_1_ = 2f64 * tmp.rho_rate_1;
+                tmp.omega_orbit_radius_rate = omega_orbit * radius_rate;
+                tmp.t_f530b0 = tmp.m_inv_radius * tmp.omega_orbit_radius_rate;
+                tmp.cos_psi2_cos_psi1 = tmp.cos_psi2 * tmp.cos_psi1;
+                tmp.t_de5715 = tmp.orbital_2_1 * p3 - tmp.cos_psi2_cos_psi1 * tmp.rho_1;
             }
             #[inline(never)]
             fn part1(
@@ -622,7 +1039,7 @@ mod __lagrange_robe_kane_exact {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 352],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -672,177 +1089,242 @@ mod __lagrange_robe_kane_exact {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[200] = tmp[43] * tmp[131];
-                tmp[201] = tmp[96] * tmp[133];
-                tmp[202] = tmp[201] * tmp[100] + tmp[135] * tmp[87] + tmp[200] * tmp[71];
-                tmp[203] = tmp[169] * tmp[1] + tmp[175] * tmp[167];
-                tmp[204] = omega_orbit * tmp[203];
-                tmp[205] = -tmp[204] * p3 - tmp[179] * p1;
-                tmp[206] = -tmp[184] * tmp[13] - tmp[175] * psi1_dot;
-                tmp[207] = tmp[185] * p1 - tmp[206] * p3;
-                tmp[208] = tmp[5] * tmp[193];
-                tmp[209] = tmp[171] * p3 + p1_dot - tmp[208];
-                tmp[210] = -(2f64 * tmp[209]);
-                tmp[211] = 2f64 * tmp[191];
-                tmp[212] = tmp[198] * p1 - p3 * tmp[189];
-                tmp[213] = tmp[50] * tmp[133];
-                tmp[214] = tmp[99] * tmp[133];
-                tmp[215] = tmp[214] * tmp[100] + tmp[135] * tmp[91] + tmp[213] * tmp[71];
-                tmp[216] = tmp[4] / radius;
-                tmp[217] = -p3 * 0.5f64;
-                tmp[218] = tmp[204] * tmp[5] - tmp[181] * p1;
-                tmp[219] = tmp[206] * tmp[5] - tmp[186] * p1;
-                tmp[220] = tmp[171] * tmp[5] - tmp[177] * p1;
-                tmp[221] = -(2f64 * tmp[190]);
-                tmp[222] = 2f64 * tmp[209];
-                tmp[223] = tmp[5] * tmp[189] - tmp[170] * p1;
-                tmp[224] = tmp[177] * tmp[96] - tmp[171] * tmp[94];
-                tmp[225] = tmp[94] * tmp[107];
-                tmp[226] = tmp[171] * tmp[38] - tmp[177] * tmp[43];
-                tmp[227] = tmp[38] * tmp[78];
-                tmp[228] = tmp[177] * tmp[87] + tmp[171] * tmp[36];
-                tmp[229] = tmp[85] * tmp[36];
-                tmp[230] = -(0.5f64 * psi3_dot);
-                tmp[231] = tmp[96] * tmp[186] + tmp[99] * tmp[185] - tmp[206] * tmp[94];
-                tmp[232] = tmp[206] * tmp[38] + tmp[50] * tmp[185] - tmp[43] * tmp[186];
-                tmp[233] = tmp[206] * tmp[36] + tmp[87] * tmp[186] + tmp[185] * tmp[91];
-                tmp[234] = -(0.5f64 * psi2_dot);
-                tmp[235] = tmp[96] * tmp[181] - tmp[99] * tmp[179] - tmp[94] * tmp[204];
-                tmp[236] = tmp[204] * tmp[38] - tmp[50] * tmp[179] - tmp[43] * tmp[181];
-                tmp[237] = tmp[87] * tmp[181] + tmp[36] * tmp[204] - tmp[179] * tmp[91];
-                tmp[238] = -(0.5f64 * psi1_dot);
-                tmp[239] = -a * 2f64;
-                tmp[240] = th2_dot * tmp[34];
-                tmp[241] = tmp[36] * th1_dot;
-                tmp[242] = tmp[190] * tmp[36];
-                tmp[243] = tmp[171] * tmp[87] + tmp[242] + tmp[193] * tmp[91] + tmp[241]
-                    + tmp[240];
-                tmp[244] = tmp[243] * tmp[239];
-                tmp[245] = tmp[171] * tmp[96] + tmp[99] * tmp[193] + tmp[26] * th2_dot
-                    - tmp[190] * tmp[94] - tmp[94] * th1_dot;
-                tmp[246] = tmp[245] * tmp[107];
-                tmp[247] = tmp[89] - tmp[90];
-                tmp[248] = -tmp[65] - tmp[64];
-                tmp[249] = tmp[171] * tmp[248] + tmp[247] * tmp[193] - tmp[242]
-                    - tmp[241] - tmp[240];
-                tmp[250] = -(0.5f64 * th3_dot);
-                tmp[251] = tmp[42] * tmp[94];
-                tmp[252] = tmp[49] * tmp[94];
-                tmp[253] = tmp[190] * tmp[95] + tmp[252] * tmp[193] + th1_dot * tmp[95]
-                    - tmp[171] * tmp[251];
-                tmp[254] = tmp[190] * tmp[38] + tmp[50] * tmp[193] + th1_dot * tmp[38]
-                    + th3_dot - tmp[171] * tmp[43];
-                tmp[255] = tmp[254] * tmp[78];
-                tmp[256] = tmp[38] * tmp[49];
-                tmp[257] = tmp[38] * tmp[42];
-                tmp[258] = tmp[171] * tmp[257] + tmp[190] * tmp[29] + tmp[29] * th1_dot
-                    - tmp[256] * tmp[193];
-                tmp[259] = tmp[171] * tmp[47] - tmp[190] * tmp[63] - tmp[54] * tmp[193]
-                    - tmp[63] * th1_dot;
-                tmp[260] = tmp[245] * tmp[82];
-                tmp[261] = -(0.5f64 * th2_dot);
-                tmp[262] = -tmp[98] - tmp[97];
-                tmp[263] = tmp[171] * tmp[262] + tmp[96] * tmp[193];
-                tmp[264] = -tmp[171] * tmp[50] - tmp[43] * tmp[193];
-                tmp[265] = tmp[171] * tmp[247] + tmp[87] * tmp[193];
-                tmp[266] = -(0.5f64 * th1_dot);
-                tmp[267] = tmp[50] * tmp[3] - tmp[43] * tmp[4];
-                tmp[268] = tmp[71] / radius;
-                tmp[269] = tmp[143] * tmp[50] + tmp[217] * tmp[43];
-                tmp[270] = tmp[87] * tmp[4] - tmp[247] * tmp[3];
-                tmp[271] = tmp[92] / radius;
-                tmp[272] = tmp[139] * tmp[247] + tmp[138] * tmp[87];
-                tmp[273] = tmp[96] * tmp[4] - tmp[262] * tmp[3];
-                tmp[274] = tmp[100] / radius;
-                tmp[275] = tmp[139] * tmp[262] + tmp[138] * tmp[96];
-                tmp[276] = tmp[275] * tmp[274] + tmp[151] * tmp[273]
-                    + tmp[272] * tmp[271] + tmp[150] * tmp[270] + tmp[269] * tmp[268]
-                    + tmp[267] * tmp[149];
-                tmp[277] = 2f64 / (radius * radius);
-                tmp[278] = tmp[145] * tmp[277];
-                tmp[279] = tmp[147] * tmp[277];
-                tmp[280] = tmp[140] * tmp[277];
-                tmp[281] = c * tmp[149];
-                tmp[282] = tmp[72] / radius;
-                tmp[283] = a * tmp[150];
-                tmp[284] = tmp[164] / radius;
-                tmp[285] = b * tmp[151];
-                tmp[286] = tmp[163] / radius;
-                tmp[287] = -(5f64 * tmp[152]) + 1f64;
-                tmp[288] = tmp[96] * tmp[170] + tmp[99] * tmp[198] - tmp[94] * tmp[189];
-                tmp[289] = tmp[50] * tmp[198] + tmp[38] * tmp[189] - tmp[43] * tmp[170];
-                tmp[290] = tmp[87] * tmp[170] + tmp[36] * tmp[189] + tmp[198] * tmp[91];
-                tmp[291] = tmp[196] / radius;
-                tmp[292] = tmp[243] * tmp[85];
-                tmp[293] = tmp[34] * tmp[85];
-                tmp[294] = tmp[26] * tmp[82];
-                tmp[295] = tmp[29] * tmp[13] - tmp[256] * tmp[4] - tmp[3] * tmp[257];
-                tmp[296] = tmp[139] * tmp[47] + tmp[217] * tmp[54] + tmp[137] * tmp[63];
-                tmp[297] = tmp[139] * tmp[257] + tmp[144] * tmp[29]
-                    + tmp[217] * tmp[256];
-                tmp[298] = -tmp[54] * tmp[4] - tmp[47] * tmp[3] - tmp[63] * tmp[13];
-                tmp[299] = tmp[138] * tmp[252] + tmp[144] * tmp[95]
-                    + tmp[143] * tmp[251];
-                tmp[300] = tmp[252] * tmp[4] + tmp[251] * tmp[3] + tmp[13] * tmp[95];
-                tmp[301] = tmp[151] * tmp[300] + tmp[274] * tmp[299]
-                    + tmp[150] * tmp[298] + tmp[297] * tmp[268] + tmp[271] * tmp[296]
-                    + tmp[149] * tmp[295];
-                tmp[302] = tmp[247] * tmp[4] - tmp[248] * tmp[3] - tmp[88];
-                tmp[303] = tmp[139] * tmp[248] + tmp[138] * tmp[247]
-                    + tmp[137] * tmp[36];
-                tmp[304] = tmp[303] * tmp[274] + tmp[151] * tmp[302] + tmp[151] * tmp[92]
-                    + tmp[100] * tmp[150];
-                tmp[305] = -(2f64 * tmp[194]);
-                tmp[306] = tmp[6] * 2f64;
-                tmp[307] = -m * 0.25f64;
-                tmp[308] = p3_dot * tmp[307];
-                tmp[309] = p2_dot * tmp[307];
-                tmp[310] = tmp[14] * 2f64;
-                tmp[311] = p1_dot * tmp[307];
-                tmp[312] = -c * 2f64;
-                tmp[313] = tmp[179] * tmp[312];
-                tmp[314] = tmp[85] * tmp[13];
-                tmp[315] = tmp[190] * tmp[239];
-                tmp[316] = tmp[4] * tmp[78];
-                tmp[317] = tmp[193] * tmp[78];
-                tmp[318] = tmp[171] * tmp[82];
-                tmp[319] = tmp[50] * tmp[2] - tmp[43] * tmp[168] - tmp[175] * tmp[38];
-                tmp[320] = tmp[87] * tmp[168] + tmp[2] * tmp[91] - tmp[36] * tmp[175];
-                tmp[321] = tmp[96] * tmp[168] + tmp[99] * tmp[2] + tmp[94] * tmp[175];
-                tmp[322] = tmp[171] * tmp[102];
-                tmp[323] = tmp[177] * tmp[104];
-                tmp[324] = tmp[43] * tmp[13] - tmp[41];
-                tmp[325] = -tmp[87] * tmp[13] - tmp[36] * tmp[3];
-                tmp[326] = tmp[94] * tmp[3] - tmp[96] * tmp[13];
-                tmp[327] = 2f64 * tmp[291];
-                tmp[328] = tmp[190] * tmp[85];
-                tmp[329] = tmp[111] * tmp[85];
-                tmp[330] = tmp[113] * tmp[82];
-                tmp[331] = tmp[254] * tmp[312];
-                tmp[332] = tmp[22] * 2f64;
-                tmp[333] = tmp[154] * tmp[2];
-                tmp[334] = tmp[131] * (tmp[5] * tmp[168]);
-                tmp[335] = p1 * tmp[133];
-                tmp[336] = tmp[335] * tmp[175];
-                tmp[337] = tmp[336] + tmp[334] + tmp[333];
-                tmp[338] = 3f64 * tmp[157];
-                tmp[339] = tmp[151] * tmp[321] + tmp[150] * tmp[320]
-                    + tmp[319] * tmp[149];
-                tmp[340] = 3f64 * tmp[152];
-                tmp[341] = -(5f64 * tmp[159]);
-                tmp[342] = tmp[4] * tmp[2];
-                tmp[343] = -(5f64 * tmp[157]) + 1f64;
-                tmp[344] = tmp[1] * tmp[85];
-                tmp[345] = tmp[8] * tmp[82];
-                tmp[346] = tmp[1] * tmp[171];
-                tmp[347] = tmp[78] * tmp[50];
-                tmp[348] = tmp[133] * tmp[19];
-                tmp[349] = tmp[348] + tmp[335] * tmp[3];
-                tmp[350] = tmp[151] * tmp[326] + tmp[150] * tmp[325]
-                    + tmp[149] * tmp[324];
-                tmp[351] = tmp[1] * tmp[80];
+                tmp.t_e69748 = tmp.cos_th2_sin_th1 * tmp.t_3852fe;
+                tmp.t_3d50e2 = tmp.relative_1_1 * tmp.t_8206e0;
+                tmp.t_7e3482 = tmp.t_3d50e2 * tmp.relative_vertical_1
+                    + tmp.t_53b147 * tmp.relative_1_0
+                    + tmp.t_e69748 * tmp.relative_vertical_2;
+                tmp.orbital_1_0 = tmp.cos_psi1 * tmp.sin_psi3
+                    + tmp.sin_psi2_cos_psi3 * tmp.sin_psi1;
+                tmp.omega_orbit_orbital_1_0 = omega_orbit * tmp.orbital_1_0;
+                tmp.t_ca7ee6 = -tmp.omega_orbit_orbital_1_0 * p3 - tmp.t_bc4543 * p1;
+                tmp.t_0edf28 = -tmp.cos_psi1_omega_orbit * tmp.cos_psi2_cos_psi3
+                    - tmp.sin_psi2_cos_psi3 * psi1_dot;
+                tmp.t_45a1f7 = tmp.t_baf78a * p1 - tmp.t_0edf28 * p3;
+                tmp.rho_1_omega_2 = tmp.rho_1 * tmp.omega_2;
+                tmp.rho_rate_0 = tmp.omega_1 * p3 + p1_dot - tmp.rho_1_omega_2;
+                tmp.t_a6a949 = -(2f64 * tmp.rho_rate_0);
+                tmp._2_rho_rate_2_ = 2f64 * tmp.rho_rate_2;
+                tmp.t_3acc4c = tmp.cos_psi2_cos_psi1 * p1 - p3 * tmp.orbital_2_0;
+                tmp.t_987c26 = tmp.cos_th2_cos_th1 * tmp.t_8206e0;
+                tmp.t_ce401d = tmp.relative_2_1 * tmp.t_8206e0;
+                tmp.t_902c34 = tmp.t_ce401d * tmp.relative_vertical_1
+                    + tmp.t_53b147 * tmp.relative_2_0
+                    + tmp.t_987c26 * tmp.relative_vertical_2;
+                tmp.sin_psi2_inv_radius = tmp.sin_psi2 / radius;
+                tmp.t_9e3448 = -p3 * 0.5f64;
+                tmp.t_1346f7 = tmp.omega_orbit_orbital_1_0 * tmp.rho_1
+                    - tmp.omega_orbit_orbital_1_1 * p1;
+                tmp.t_9f327a = tmp.t_0edf28 * tmp.rho_1 - tmp.t_d667fb * p1;
+                tmp.t_de23a1 = tmp.omega_1 * tmp.rho_1 - tmp.t_336a0f * p1;
+                tmp.t_9cf4da = -(2f64 * tmp.omega_0);
+                tmp._2_rho_rate_0_ = 2f64 * tmp.rho_rate_0;
+                tmp.t_64d2b8 = tmp.rho_1 * tmp.orbital_2_0 - tmp.orbital_2_1 * p1;
+                tmp.t_d036a8 = tmp.t_336a0f * tmp.relative_1_1
+                    - tmp.omega_1 * tmp.cos_th2_sin_th3;
+                tmp.t_dd61ce = tmp.cos_th2_sin_th3 * tmp.t_48bd26;
+                tmp.t_356635 = tmp.omega_1 * tmp.sin_th2
+                    - tmp.t_336a0f * tmp.cos_th2_sin_th1;
+                tmp.sin_th2_2_c = tmp.sin_th2 * tmp._2_c_;
+                tmp.t_7e23bd = tmp.t_336a0f * tmp.relative_1_0
+                    + tmp.omega_1 * tmp.cos_th2_cos_th3;
+                tmp._2_a_cos_th2_cos_th3_ = tmp._2_a_ * tmp.cos_th2_cos_th3;
+                tmp.t_f75a05 = -(0.5f64 * psi3_dot);
+                tmp.t_4c7653 = tmp.relative_1_1 * tmp.t_d667fb
+                    + tmp.relative_2_1 * tmp.t_baf78a
+                    - tmp.t_0edf28 * tmp.cos_th2_sin_th3;
+                tmp.t_eee5ca = tmp.t_0edf28 * tmp.sin_th2
+                    + tmp.cos_th2_cos_th1 * tmp.t_baf78a
+                    - tmp.cos_th2_sin_th1 * tmp.t_d667fb;
+                tmp.t_20c351 = tmp.t_0edf28 * tmp.cos_th2_cos_th3
+                    + tmp.relative_1_0 * tmp.t_d667fb + tmp.t_baf78a * tmp.relative_2_0;
+                tmp.t_974087 = -(0.5f64 * psi2_dot);
+                tmp.t_d6aa72 = tmp.relative_1_1 * tmp.omega_orbit_orbital_1_1
+                    - tmp.relative_2_1 * tmp.t_bc4543
+                    - tmp.cos_th2_sin_th3 * tmp.omega_orbit_orbital_1_0;
+                tmp.t_37cffa = tmp.omega_orbit_orbital_1_0 * tmp.sin_th2
+                    - tmp.cos_th2_cos_th1 * tmp.t_bc4543
+                    - tmp.cos_th2_sin_th1 * tmp.omega_orbit_orbital_1_1;
+                tmp.t_0cab10 = tmp.relative_1_0 * tmp.omega_orbit_orbital_1_1
+                    + tmp.cos_th2_cos_th3 * tmp.omega_orbit_orbital_1_0
+                    - tmp.t_bc4543 * tmp.relative_2_0;
+                tmp.t_8a81e5 = -(0.5f64 * psi1_dot);
+                tmp.t_b58fcb = -a * 2f64;
+                tmp.th2_dot_sin_th3 = th2_dot * tmp.sin_th3;
+                tmp.cos_th2_cos_th3_th1_dot = tmp.cos_th2_cos_th3 * th1_dot;
+                tmp.omega_0_cos_th2_cos_th3 = tmp.omega_0 * tmp.cos_th2_cos_th3;
+                tmp.omega1_0 = tmp.omega_1 * tmp.relative_1_0
+                    + tmp.omega_0_cos_th2_cos_th3 + tmp.omega_2 * tmp.relative_2_0
+                    + tmp.cos_th2_cos_th3_th1_dot + tmp.th2_dot_sin_th3;
+                tmp.t_e6ac45 = tmp.omega1_0 * tmp.t_b58fcb;
+                tmp.omega1_1 = tmp.omega_1 * tmp.relative_1_1
+                    + tmp.relative_2_1 * tmp.omega_2 + tmp.cos_th3 * th2_dot
+                    - tmp.omega_0 * tmp.cos_th2_sin_th3 - tmp.cos_th2_sin_th3 * th1_dot;
+                tmp.t_7a8783 = tmp.omega1_1 * tmp.t_48bd26;
+                tmp.t_b0c8d8 = tmp.cos_th1_cos_th3_sin_th2 - tmp.sin_th1_sin_th3;
+                tmp.t_c528ad = -tmp.cos_th1_sin_th3 - tmp.cos_th3_sin_th2_sin_th1;
+                tmp.t_cab8a1 = tmp.omega_1 * tmp.t_c528ad + tmp.t_b0c8d8 * tmp.omega_2
+                    - tmp.omega_0_cos_th2_cos_th3 - tmp.cos_th2_cos_th3_th1_dot
+                    - tmp.th2_dot_sin_th3;
+                tmp.t_9ba69c = -(0.5f64 * th3_dot);
+                tmp.sin_th1_cos_th2_sin_th3 = tmp.sin_th1 * tmp.cos_th2_sin_th3;
+                tmp.cos_th1_cos_th2_sin_th3 = tmp.cos_th1 * tmp.cos_th2_sin_th3;
+                tmp.t_008718 = tmp.omega_0 * tmp.sin_th3_sin_th2
+                    + tmp.cos_th1_cos_th2_sin_th3 * tmp.omega_2
+                    + th1_dot * tmp.sin_th3_sin_th2
+                    - tmp.omega_1 * tmp.sin_th1_cos_th2_sin_th3;
+                tmp.omega1_2 = tmp.omega_0 * tmp.sin_th2
+                    + tmp.cos_th2_cos_th1 * tmp.omega_2 + th1_dot * tmp.sin_th2 + th3_dot
+                    - tmp.omega_1 * tmp.cos_th2_sin_th1;
+                tmp.omega1_2_2_c = tmp.omega1_2 * tmp._2_c_;
+                tmp.sin_th2_cos_th1 = tmp.sin_th2 * tmp.cos_th1;
+                tmp.sin_th2_sin_th1 = tmp.sin_th2 * tmp.sin_th1;
+                tmp.t_fd0c1e = tmp.omega_1 * tmp.sin_th2_sin_th1
+                    + tmp.omega_0 * tmp.cos_th2 + tmp.cos_th2 * th1_dot
+                    - tmp.sin_th2_cos_th1 * tmp.omega_2;
+                tmp.t_05e296 = tmp.omega_1 * tmp.sin_th1_cos_th2_cos_th3
+                    - tmp.omega_0 * tmp.cos_th3_sin_th2
+                    - tmp.cos_th1_cos_th2_cos_th3 * tmp.omega_2
+                    - tmp.cos_th3_sin_th2 * th1_dot;
+                tmp.omega1_1_2_b = tmp.omega1_1 * tmp._2_b_;
+                tmp.t_57e0f4 = -(0.5f64 * th2_dot);
+                tmp.t_af46f4 = -tmp.cos_th1_sin_th3_sin_th2 - tmp.cos_th3_sin_th1;
+                tmp.t_649092 = tmp.omega_1 * tmp.t_af46f4
+                    + tmp.relative_1_1 * tmp.omega_2;
+                tmp.t_debdff = -tmp.omega_1 * tmp.cos_th2_cos_th1
+                    - tmp.cos_th2_sin_th1 * tmp.omega_2;
+                tmp.t_9e890d = tmp.omega_1 * tmp.t_b0c8d8
+                    + tmp.relative_1_0 * tmp.omega_2;
+                tmp.t_a906c7 = -(0.5f64 * th1_dot);
+                tmp.t_85715a = tmp.cos_th2_cos_th1 * tmp.cos_psi2_sin_psi3
+                    - tmp.cos_th2_sin_th1 * tmp.sin_psi2;
+                tmp.t_84b7bb = tmp.relative_vertical_2 / radius;
+                tmp.t_b396e8 = tmp.t_79f7dd * tmp.cos_th2_cos_th1
+                    + tmp.t_9e3448 * tmp.cos_th2_sin_th1;
+                tmp.t_9e135d = tmp.relative_1_0 * tmp.sin_psi2
+                    - tmp.t_b0c8d8 * tmp.cos_psi2_sin_psi3;
+                tmp.t_9eb89e = tmp.relative_vertical_0 / radius;
+                tmp.t_e55abf = tmp.t_705df7 * tmp.t_b0c8d8
+                    + tmp.t_081d16 * tmp.relative_1_0;
+                tmp.t_bf6b4c = tmp.relative_1_1 * tmp.sin_psi2
+                    - tmp.t_af46f4 * tmp.cos_psi2_sin_psi3;
+                tmp.t_2f730e = tmp.relative_vertical_1 / radius;
+                tmp.t_ebaf90 = tmp.t_705df7 * tmp.t_af46f4
+                    + tmp.t_081d16 * tmp.relative_1_1;
+                tmp.t_53df0f = tmp.t_ebaf90 * tmp.t_2f730e + tmp.t_3de2c8 * tmp.t_bf6b4c
+                    + tmp.t_e55abf * tmp.t_9eb89e + tmp.t_e7916d * tmp.t_9e135d
+                    + tmp.t_b396e8 * tmp.t_84b7bb + tmp.t_85715a * tmp.t_693d31;
+                tmp._2_inv_radius_sq_ = 2f64 / (radius * radius);
+                tmp.t_6664bc = tmp.t_7e0b37 * tmp._2_inv_radius_sq_;
+                tmp.t_f0e3f4 = tmp.t_f1afd9 * tmp._2_inv_radius_sq_;
+                tmp.t_4ed765 = tmp.t_855596 * tmp._2_inv_radius_sq_;
+                tmp.t_6a16a1 = c * tmp.t_693d31;
+                tmp.t_879c46 = tmp.relative_vertical_2_c / radius;
+                tmp.t_aa8b3e = a * tmp.t_e7916d;
+                tmp.t_a3bf54 = tmp.a_relative_vertical_0 / radius;
+                tmp.t_821464 = b * tmp.t_3de2c8;
+                tmp.t_7021f1 = tmp.b_relative_vertical_1 / radius;
+                tmp.t_601176 = -(5f64 * tmp.t_66f481) + 1f64;
+                tmp.t_3170fd = tmp.relative_1_1 * tmp.orbital_2_1
+                    + tmp.relative_2_1 * tmp.cos_psi2_cos_psi1
+                    - tmp.cos_th2_sin_th3 * tmp.orbital_2_0;
+                tmp.t_40c065 = tmp.cos_th2_cos_th1 * tmp.cos_psi2_cos_psi1
+                    + tmp.sin_th2 * tmp.orbital_2_0
+                    - tmp.cos_th2_sin_th1 * tmp.orbital_2_1;
+                tmp.t_27e469 = tmp.relative_1_0 * tmp.orbital_2_1
+                    + tmp.cos_th2_cos_th3 * tmp.orbital_2_0
+                    + tmp.cos_psi2_cos_psi1 * tmp.relative_2_0;
+                tmp.t_7913c9 = tmp.omega_orbit_radius_rate / radius;
+                tmp.omega1_0_2_a = tmp.omega1_0 * tmp._2_a_;
+                tmp.sin_th3_2_a = tmp.sin_th3 * tmp._2_a_;
+                tmp.cos_th3_2_b = tmp.cos_th3 * tmp._2_b_;
+                tmp.t_bd12ed = tmp.cos_th2 * tmp.cos_psi2_cos_psi3
+                    - tmp.sin_th2_cos_th1 * tmp.sin_psi2
+                    - tmp.cos_psi2_sin_psi3 * tmp.sin_th2_sin_th1;
+                tmp.t_9b8a7c = tmp.t_705df7 * tmp.sin_th1_cos_th2_cos_th3
+                    + tmp.t_9e3448 * tmp.cos_th1_cos_th2_cos_th3
+                    + tmp.t_b1a4a8 * tmp.cos_th3_sin_th2;
+                tmp.t_366d7d = tmp.t_705df7 * tmp.sin_th2_sin_th1
+                    + tmp.t_936b56 * tmp.cos_th2 + tmp.t_9e3448 * tmp.sin_th2_cos_th1;
+                tmp.t_ee5916 = -tmp.cos_th1_cos_th2_cos_th3 * tmp.sin_psi2
+                    - tmp.sin_th1_cos_th2_cos_th3 * tmp.cos_psi2_sin_psi3
+                    - tmp.cos_th3_sin_th2 * tmp.cos_psi2_cos_psi3;
+                tmp.t_f47ca1 = tmp.t_081d16 * tmp.cos_th1_cos_th2_sin_th3
+                    + tmp.t_936b56 * tmp.sin_th3_sin_th2
+                    + tmp.t_79f7dd * tmp.sin_th1_cos_th2_sin_th3;
+                tmp.t_9ca6df = tmp.cos_th1_cos_th2_sin_th3 * tmp.sin_psi2
+                    + tmp.sin_th1_cos_th2_sin_th3 * tmp.cos_psi2_sin_psi3
+                    + tmp.cos_psi2_cos_psi3 * tmp.sin_th3_sin_th2;
+                tmp.t_d098f7 = tmp.t_3de2c8 * tmp.t_9ca6df + tmp.t_2f730e * tmp.t_f47ca1
+                    + tmp.t_e7916d * tmp.t_ee5916 + tmp.t_366d7d * tmp.t_84b7bb
+                    + tmp.t_9eb89e * tmp.t_9b8a7c + tmp.t_693d31 * tmp.t_bd12ed;
+                tmp.t_2ba4f1 = tmp.t_b0c8d8 * tmp.sin_psi2
+                    - tmp.t_c528ad * tmp.cos_psi2_sin_psi3 - tmp.t_c7fcbf;
+                tmp.t_e5e954 = tmp.t_705df7 * tmp.t_c528ad + tmp.t_081d16 * tmp.t_b0c8d8
+                    + tmp.t_b1a4a8 * tmp.cos_th2_cos_th3;
+                tmp.t_bd6c55 = tmp.t_e5e954 * tmp.t_2f730e + tmp.t_3de2c8 * tmp.t_2ba4f1
+                    + tmp.t_3de2c8 * tmp.relative_vertical_0
+                    + tmp.relative_vertical_1 * tmp.t_e7916d;
+                tmp.t_4f26be = -(2f64 * tmp.rho_rate_1);
+                tmp.t_5ef22c = tmp.t_b85b57 * 2f64;
+                tmp.t_cd5c52 = -m * 0.25f64;
+                tmp.t_e917c8 = p3_dot * tmp.t_cd5c52;
+                tmp.t_14a5e6 = p2_dot * tmp.t_cd5c52;
+                tmp.t_ff2bd3 = tmp.t_6833d8 * 2f64;
+                tmp.t_84a250 = p1_dot * tmp.t_cd5c52;
+                tmp.t_83c5a8 = -c * 2f64;
+                tmp.t_9f6008 = tmp.t_bc4543 * tmp.t_83c5a8;
+                tmp._2_a_cos_psi2_cos_psi3_ = tmp._2_a_ * tmp.cos_psi2_cos_psi3;
+                tmp.t_748501 = tmp.omega_0 * tmp.t_b58fcb;
+                tmp.sin_psi2_2_c = tmp.sin_psi2 * tmp._2_c_;
+                tmp.omega_2_2_c = tmp.omega_2 * tmp._2_c_;
+                tmp.omega_1_2_b = tmp.omega_1 * tmp._2_b_;
+                tmp.t_f35a78 = tmp.cos_th2_cos_th1 * tmp.cos_psi2
+                    - tmp.cos_th2_sin_th1 * tmp.sin_psi2_sin_psi3
+                    - tmp.sin_psi2_cos_psi3 * tmp.sin_th2;
+                tmp.t_e7d21a = tmp.relative_1_0 * tmp.sin_psi2_sin_psi3
+                    + tmp.cos_psi2 * tmp.relative_2_0
+                    - tmp.cos_th2_cos_th3 * tmp.sin_psi2_cos_psi3;
+                tmp.t_6cd806 = tmp.relative_1_1 * tmp.sin_psi2_sin_psi3
+                    + tmp.relative_2_1 * tmp.cos_psi2
+                    + tmp.cos_th2_sin_th3 * tmp.sin_psi2_cos_psi3;
+                tmp.t_527bec = tmp.omega_1 * tmp.t_64f306;
+                tmp.t_fc235e = tmp.t_336a0f * tmp.p3_2;
+                tmp.t_4a83ef = tmp.cos_th2_sin_th1 * tmp.cos_psi2_cos_psi3
+                    - tmp.sin_th2_cos_psi2_sin_psi3;
+                tmp.t_4ad39f = -tmp.relative_1_0 * tmp.cos_psi2_cos_psi3
+                    - tmp.cos_th2_cos_th3 * tmp.cos_psi2_sin_psi3;
+                tmp.t_a4d36e = tmp.cos_th2_sin_th3 * tmp.cos_psi2_sin_psi3
+                    - tmp.relative_1_1 * tmp.cos_psi2_cos_psi3;
+                tmp.t_ce669b = 2f64 * tmp.t_7913c9;
+                tmp.omega_0_2_a = tmp.omega_0 * tmp._2_a_;
+                tmp.t_66a2b2 = tmp.t_34bbfc * tmp._2_a_;
+                tmp.t_d02417 = tmp.t_a73e6c * tmp._2_b_;
+                tmp.t_82a035 = tmp.omega1_2 * tmp.t_83c5a8;
+                tmp.t_ec0051 = tmp.t_f4e05e * 2f64;
+                tmp.t_d759c9 = tmp.t_d9e61a * tmp.cos_psi2;
+                tmp.t_254108 = tmp.t_3852fe * (tmp.rho_1 * tmp.sin_psi2_sin_psi3);
+                tmp.t_ea1caa = p1 * tmp.t_8206e0;
+                tmp.t_e156bc = tmp.t_ea1caa * tmp.sin_psi2_cos_psi3;
+                tmp.t_c33af2 = tmp.t_e156bc + tmp.t_254108 + tmp.t_d759c9;
+                tmp.t_bea5b5 = 3f64 * tmp.t_a872fb;
+                tmp.t_dc309a = tmp.t_3de2c8 * tmp.t_6cd806 + tmp.t_e7916d * tmp.t_e7d21a
+                    + tmp.t_f35a78 * tmp.t_693d31;
+                tmp.t_d3b576 = 3f64 * tmp.t_66f481;
+                tmp.t_83b05f = -(5f64 * tmp.t_ed7c25);
+                tmp.sin_psi2_cos_psi2 = tmp.sin_psi2 * tmp.cos_psi2;
+                tmp.t_6c55cf = -(5f64 * tmp.t_a872fb) + 1f64;
+                tmp.sin_psi3_2_a = tmp.sin_psi3 * tmp._2_a_;
+                tmp.cos_psi3_2_b = tmp.cos_psi3 * tmp._2_b_;
+                tmp.sin_psi3_omega_1 = tmp.sin_psi3 * tmp.omega_1;
+                tmp._2_c_cos_th2_cos_th1_ = tmp._2_c_ * tmp.cos_th2_cos_th1;
+                tmp.t_fffc16 = tmp.t_8206e0 * tmp.cos_psi2_cos_psi3_rho_1;
+                tmp.t_fab2ed = tmp.t_fffc16 + tmp.t_ea1caa * tmp.cos_psi2_sin_psi3;
+                tmp.t_be1f8b = tmp.t_3de2c8 * tmp.t_a4d36e + tmp.t_e7916d * tmp.t_4ad39f
+                    + tmp.t_693d31 * tmp.t_4a83ef;
+                tmp.sin_psi3_cos_psi2_sq = tmp.sin_psi3 * tmp.cos_psi2_sq;
             }
-            let mut tmp = [0f64; 352];
+            let mut tmp = Temporaries::default();
             part0(self, q, q_dot, u, &mut tmp);
             part1(self, q, q_dot, u, &mut tmp);
             let p1 = q[0];
@@ -898,400 +1380,574 @@ mod __lagrange_robe_kane_exact {
                 9,
                 9,
             >>::zeros();
-            mass_matrix[(0, 0)] = tmp[0];
-            mass_matrix[(0, 6)] = tmp[7];
-            mass_matrix[(0, 7)] = tmp[10];
-            mass_matrix[(0, 8)] = tmp[12];
-            mass_matrix[(1, 1)] = tmp[0];
-            mass_matrix[(1, 6)] = tmp[15];
-            mass_matrix[(1, 7)] = tmp[17];
-            mass_matrix[(1, 8)] = tmp[18];
-            mass_matrix[(2, 2)] = tmp[0];
-            mass_matrix[(2, 6)] = tmp[21];
-            mass_matrix[(2, 7)] = tmp[23];
-            mass_matrix[(3, 3)] = tmp[33] + tmp[31] + c;
-            mass_matrix[(3, 4)] = tmp[37];
-            mass_matrix[(3, 5)] = tmp[39];
-            mass_matrix[(3, 6)] = tmp[55];
-            mass_matrix[(3, 7)] = tmp[59];
-            mass_matrix[(3, 8)] = tmp[60];
-            mass_matrix[(4, 3)] = tmp[37];
-            mass_matrix[(4, 4)] = tmp[46] + a;
-            mass_matrix[(4, 6)] = tmp[67];
-            mass_matrix[(4, 7)] = tmp[69];
-            mass_matrix[(4, 8)] = tmp[70];
-            mass_matrix[(5, 3)] = tmp[39];
+            mass_matrix[(0, 0)] = tmp.t_171700;
+            mass_matrix[(0, 6)] = tmp.t_39bc8b;
+            mass_matrix[(0, 7)] = tmp.t_7ca21f;
+            mass_matrix[(0, 8)] = tmp.t_0dd03b;
+            mass_matrix[(1, 1)] = tmp.t_171700;
+            mass_matrix[(1, 6)] = tmp.t_6df678;
+            mass_matrix[(1, 7)] = tmp.t_07c1e9;
+            mass_matrix[(1, 8)] = tmp.t_68acba;
+            mass_matrix[(2, 2)] = tmp.t_171700;
+            mass_matrix[(2, 6)] = tmp.t_97e9d6;
+            mass_matrix[(2, 7)] = tmp.t_c305fa;
+            mass_matrix[(3, 3)] = tmp.cos_th2_sq_b_minus_c + tmp.t_96f82a + c;
+            mass_matrix[(3, 4)] = tmp.t_7a9713;
+            mass_matrix[(3, 5)] = tmp.c_sin_th2;
+            mass_matrix[(3, 6)] = tmp.t_dc0d40;
+            mass_matrix[(3, 7)] = tmp.t_a12f67;
+            mass_matrix[(3, 8)] = tmp.t_48ad1e;
+            mass_matrix[(4, 3)] = tmp.t_7a9713;
+            mass_matrix[(4, 4)] = tmp.cos_th3_sq_b_minus_a + a;
+            mass_matrix[(4, 6)] = tmp.t_312a3e;
+            mass_matrix[(4, 7)] = tmp.t_eeab0e;
+            mass_matrix[(4, 8)] = tmp.t_92530e;
+            mass_matrix[(5, 3)] = tmp.c_sin_th2;
             mass_matrix[(5, 5)] = c;
-            mass_matrix[(5, 6)] = tmp[72];
-            mass_matrix[(5, 7)] = tmp[74];
-            mass_matrix[(5, 8)] = tmp[75];
-            mass_matrix[(6, 0)] = tmp[7];
-            mass_matrix[(6, 1)] = tmp[15];
-            mass_matrix[(6, 2)] = tmp[21];
-            mass_matrix[(6, 3)] = tmp[55];
-            mass_matrix[(6, 4)] = tmp[67];
-            mass_matrix[(6, 5)] = tmp[72];
+            mass_matrix[(5, 6)] = tmp.relative_vertical_2_c;
+            mass_matrix[(5, 7)] = tmp.t_f66be3;
+            mass_matrix[(5, 8)] = tmp.cos_th2_cos_th1_c;
+            mass_matrix[(6, 0)] = tmp.t_39bc8b;
+            mass_matrix[(6, 1)] = tmp.t_6df678;
+            mass_matrix[(6, 2)] = tmp.t_97e9d6;
+            mass_matrix[(6, 3)] = tmp.t_dc0d40;
+            mass_matrix[(6, 4)] = tmp.t_312a3e;
+            mass_matrix[(6, 5)] = tmp.relative_vertical_2_c;
             mass_matrix[(6, 6)] = 0.5f64
-                * (tmp[82] * tmp[101] + tmp[85] * tmp[93] + tmp[78] * tmp[86])
-                + 0.5f64 * (tmp[85] * tmp[84] + tmp[82] * tmp[81] + tmp[78] * tmp[77])
-                + tmp[76]
-                    * (2f64 * (tmp[6] * tmp[6]) + 2f64 * (tmp[20] * tmp[20])
-                        + 2f64 * (tmp[14] * tmp[14]));
-            mass_matrix[(6, 7)] = tmp[115];
-            mass_matrix[(6, 8)] = tmp[118];
-            mass_matrix[(7, 0)] = tmp[10];
-            mass_matrix[(7, 1)] = tmp[17];
-            mass_matrix[(7, 2)] = tmp[23];
-            mass_matrix[(7, 3)] = tmp[59];
-            mass_matrix[(7, 4)] = tmp[69];
-            mass_matrix[(7, 5)] = tmp[74];
-            mass_matrix[(7, 6)] = tmp[115];
+                * (tmp._2_b_ * tmp.relative_vertical_1_sq
+                    + tmp._2_a_ * tmp.relative_vertical_0_sq
+                    + tmp._2_c_ * tmp.relative_vertical_2_sq)
+                + 0.5f64
+                    * (tmp._2_a_ * tmp.cos_psi2_sq_cos_psi3_sq
+                        + tmp._2_b_ * tmp.cos_psi2_sq_sin_psi3_sq
+                        + tmp._2_c_ * tmp.sin_psi2_sq)
+                + tmp.t_a4ba5e
+                    * (2f64 * (tmp.t_b85b57 * tmp.t_b85b57)
+                        + 2f64 * (tmp.t_32c5b9 * tmp.t_32c5b9)
+                        + 2f64 * (tmp.t_6833d8 * tmp.t_6833d8));
+            mass_matrix[(6, 7)] = tmp.t_e056a9;
+            mass_matrix[(6, 8)] = tmp.t_2fb84a;
+            mass_matrix[(7, 0)] = tmp.t_7ca21f;
+            mass_matrix[(7, 1)] = tmp.t_07c1e9;
+            mass_matrix[(7, 2)] = tmp.t_c305fa;
+            mass_matrix[(7, 3)] = tmp.t_a12f67;
+            mass_matrix[(7, 4)] = tmp.t_eeab0e;
+            mass_matrix[(7, 5)] = tmp.t_f66be3;
+            mass_matrix[(7, 6)] = tmp.t_e056a9;
             mass_matrix[(7, 7)] = 0.5f64
-                * (tmp[82] * (tmp[113] * tmp[113]) + tmp[85] * (tmp[111] * tmp[111])
-                    + tmp[78] * (tmp[73] * tmp[73]))
-                + 0.5f64 * (tmp[82] * tmp[83] + tmp[85] * tmp[79])
-                + tmp[76]
-                    * (2f64 * (tmp[22] * tmp[22]) + tmp[119] * tmp[83]
-                        + tmp[119] * tmp[79]);
-            mass_matrix[(7, 8)] = tmp[124];
-            mass_matrix[(8, 0)] = tmp[12];
-            mass_matrix[(8, 1)] = tmp[18];
-            mass_matrix[(8, 3)] = tmp[60];
-            mass_matrix[(8, 4)] = tmp[70];
-            mass_matrix[(8, 5)] = tmp[75];
-            mass_matrix[(8, 6)] = tmp[118];
-            mass_matrix[(8, 7)] = tmp[124];
+                * (tmp._2_b_ * (tmp.t_a73e6c * tmp.t_a73e6c)
+                    + tmp._2_a_ * (tmp.t_34bbfc * tmp.t_34bbfc)
+                    + tmp._2_c_ * (tmp.t_0aa280 * tmp.t_0aa280))
+                + 0.5f64 * (tmp._2_b_ * tmp.cos_psi3_sq + tmp._2_a_ * tmp.sin_psi3_sq)
+                + tmp.t_a4ba5e
+                    * (2f64 * (tmp.t_f4e05e * tmp.t_f4e05e)
+                        + tmp._2_p3_sq_ * tmp.cos_psi3_sq
+                        + tmp._2_p3_sq_ * tmp.sin_psi3_sq);
+            mass_matrix[(7, 8)] = tmp.t_7f33cf;
+            mass_matrix[(8, 0)] = tmp.t_0dd03b;
+            mass_matrix[(8, 1)] = tmp.t_68acba;
+            mass_matrix[(8, 3)] = tmp.t_48ad1e;
+            mass_matrix[(8, 4)] = tmp.t_92530e;
+            mass_matrix[(8, 5)] = tmp.cos_th2_cos_th1_c;
+            mass_matrix[(8, 6)] = tmp.t_2fb84a;
+            mass_matrix[(8, 7)] = tmp.t_7f33cf;
             mass_matrix[(8, 8)] = 0.5f64
-                * (tmp[82] * (tmp[99] * tmp[99]) + tmp[85] * (tmp[91] * tmp[91])
-                    + tmp[78] * (tmp[49] * tmp[49]) * tmp[30])
-                + tmp[76] * (2f64 * (tmp[5] * tmp[5]) + 2f64 * (p1 * p1)) + c;
+                * (tmp._2_b_ * (tmp.relative_2_1 * tmp.relative_2_1)
+                    + tmp._2_a_ * (tmp.relative_2_0 * tmp.relative_2_0)
+                    + tmp._2_c_ * (tmp.cos_th1 * tmp.cos_th1) * tmp.cos_th2_sq)
+                + tmp.t_a4ba5e * (2f64 * (tmp.rho_1 * tmp.rho_1) + 2f64 * (p1 * p1)) + c;
             let mut forcing = <::lagrange_runtime::nalgebra::SVector<f64, 9>>::zeros();
-            forcing[0] = tmp[199] * tmp[197] + tmp[0] * tmp[193] * p2_dot
-                + tmp[76] * (tmp[195] * tmp[193] + tmp[192] * tmp[191])
-                + tmp[188] * tmp[187] + tmp[183] * tmp[182]
-                + tmp[16] * tmp[177] * psi3_dot + tmp[11] * tmp[171] * p3_dot
+            forcing[0] = tmp.t_de5715 * tmp.t_f530b0
+                + tmp.t_171700 * tmp.omega_2 * p2_dot
+                + tmp.t_a4ba5e
+                    * (tmp._2_rho_rate_1_ * tmp.omega_2 + tmp.t_f57931 * tmp.rho_rate_2)
+                + tmp.t_01f735 * tmp.t_2a6dff + tmp.t_bf524f * tmp.t_6a413a
+                + tmp.t_c4d06a * tmp.t_336a0f * psi3_dot
+                + tmp.t_6baaaa * tmp.omega_1 * p3_dot
                 - (s11 * p1 + s12 * p2 + s13 * p3 + s14 * th1 + s15 * th2 + s16 * th3
-                    + tmp[166] * tmp[136]
-                    + tmp[161]
+                    + tmp.t_bcfc68 * tmp.t_7f43b9
+                    + tmp.t_59437d
                         * (2f64
-                            * (tmp[165] * tmp[36] + tmp[134] * tmp[72]
-                                + tmp[132] * tmp[163]) + tmp[162] * tmp[136])
-                    + tmp[161] * (2.5f64 * tmp[13] * tmp[160] - tmp[13] * a / radius)
+                            * (tmp.t_c89d8d * tmp.cos_th2_cos_th3
+                                + tmp.t_f00c29 * tmp.relative_vertical_2_c
+                                + tmp.t_45c7b4 * tmp.b_relative_vertical_1)
+                            + tmp.t_2b5fe1 * tmp.t_7f43b9)
+                    + tmp.t_59437d
+                        * (2.5f64 * tmp.cos_psi2_cos_psi3 * tmp.t_7dd815
+                            - tmp.cos_psi2_cos_psi3 * a / radius)
                     - (0.5f64
-                        * (tmp[137] / (radius * radius) - 3f64 * tmp[13] * tmp[158])
-                        + tmp[133] * tmp[13]) * tmp[130]
+                        * (tmp.t_b1a4a8 / (radius * radius)
+                            - 3f64 * tmp.cos_psi2_cos_psi3 * tmp.t_efe2a6)
+                        + tmp.t_8206e0 * tmp.cos_psi2_cos_psi3) * tmp.gm_m_inv_radius
                     - (0.5f64
-                        * (tmp[153] * tmp[136]
-                            - (tmp[148] * tmp[36] + tmp[146] * tmp[38]
-                                - tmp[142] * tmp[94])) - tmp[136]) * tmp[130]
-                    + tmp[127] * tmp[13]);
-            forcing[1] = tmp[9] * tmp[171] * psi3_dot + tmp[0] * tmp[190] * p3_dot
-                + tmp[212] * tmp[197]
-                + tmp[76] * (tmp[211] * tmp[190] + tmp[210] * tmp[193])
-                + tmp[188] * tmp[207] + tmp[183] * tmp[205] + tmp[11] * tmp[193] * p1_dot
+                        * (tmp.t_b25a58 * tmp.t_7f43b9
+                            - (tmp.t_47b8c4 * tmp.cos_th2_cos_th3
+                                + tmp.t_a4692c * tmp.sin_th2
+                                - tmp.t_6cc7cd * tmp.cos_th2_sin_th3)) - tmp.t_7f43b9)
+                        * tmp.gm_m_inv_radius + tmp.t_138e99 * tmp.cos_psi2_cos_psi3);
+            forcing[1] = tmp.t_def3c2 * tmp.omega_1 * psi3_dot
+                + tmp.t_171700 * tmp.omega_0 * p3_dot + tmp.t_3acc4c * tmp.t_f530b0
+                + tmp.t_a4ba5e
+                    * (tmp._2_rho_rate_2_ * tmp.omega_0 + tmp.t_a6a949 * tmp.omega_2)
+                + tmp.t_01f735 * tmp.t_45a1f7 + tmp.t_bf524f * tmp.t_ca7ee6
+                + tmp.t_6baaaa * tmp.omega_2 * p1_dot
                 - (s12 * p1 + s22 * p2 + s23 * p3 + s24 * th1 + s25 * th2 + s26 * th3
-                    + tmp[166] * tmp[202]
-                    + tmp[161] * (tmp[3] * b / radius - 2.5f64 * tmp[3] * tmp[160])
-                    + 0.75f64 * tmp[126] * tmp[3]
-                    + tmp[161]
+                    + tmp.t_bcfc68 * tmp.t_7e3482
+                    + tmp.t_59437d
+                        * (tmp.cos_psi2_sin_psi3 * b / radius
+                            - 2.5f64 * tmp.cos_psi2_sin_psi3 * tmp.t_7dd815)
+                    + 0.75f64 * tmp.t_8c6fee * tmp.cos_psi2_sin_psi3
+                    + tmp.t_59437d
                         * (2f64
-                            * (tmp[201] * tmp[163] + tmp[165] * tmp[87]
-                                + tmp[200] * tmp[72]) + tmp[162] * tmp[202])
-                    - (0.5f64 * (3f64 * tmp[3] * tmp[158] + tmp[143] / (radius * radius))
-                        + tmp[131] * tmp[3]) * tmp[130]
+                            * (tmp.t_3d50e2 * tmp.b_relative_vertical_1
+                                + tmp.t_c89d8d * tmp.relative_1_0
+                                + tmp.t_e69748 * tmp.relative_vertical_2_c)
+                            + tmp.t_2b5fe1 * tmp.t_7e3482)
                     - (0.5f64
-                        * (tmp[153] * tmp[202]
-                            - (tmp[142] * tmp[96] + tmp[148] * tmp[87]
-                                - tmp[146] * tmp[43])) - tmp[202]) * tmp[130]);
-            forcing[2] = tmp[0] * tmp[171] * p1_dot + tmp[223] * tmp[197]
-                + tmp[76] * (tmp[222] * tmp[171] + tmp[221] * tmp[194])
-                + tmp[11] * tmp[220] * psi3_dot + tmp[188] * tmp[219]
-                + tmp[183] * tmp[218] + tmp[11] * tmp[190] * p2_dot
+                        * (3f64 * tmp.cos_psi2_sin_psi3 * tmp.t_efe2a6
+                            + tmp.t_79f7dd / (radius * radius))
+                        + tmp.t_3852fe * tmp.cos_psi2_sin_psi3) * tmp.gm_m_inv_radius
+                    - (0.5f64
+                        * (tmp.t_b25a58 * tmp.t_7e3482
+                            - (tmp.t_6cc7cd * tmp.relative_1_1
+                                + tmp.t_47b8c4 * tmp.relative_1_0
+                                - tmp.t_a4692c * tmp.cos_th2_sin_th1)) - tmp.t_7e3482)
+                        * tmp.gm_m_inv_radius);
+            forcing[2] = tmp.t_171700 * tmp.omega_1 * p1_dot
+                + tmp.t_64d2b8 * tmp.t_f530b0
+                + tmp.t_a4ba5e
+                    * (tmp._2_rho_rate_0_ * tmp.omega_1 + tmp.t_9cf4da * tmp.rho_rate_1)
+                + tmp.t_6baaaa * tmp.t_de23a1 * psi3_dot + tmp.t_01f735 * tmp.t_9f327a
+                + tmp.t_bf524f * tmp.t_1346f7 + tmp.t_6baaaa * tmp.omega_0 * p2_dot
                 - (s13 * p1 + s23 * p2 + s33 * p3 + s34 * th1 + s35 * th2 + s36 * th3
-                    + tmp[166] * tmp[215]
-                    + tmp[161]
+                    + tmp.t_bcfc68 * tmp.t_902c34
+                    + tmp.t_59437d
                         * (2f64
-                            * (tmp[214] * tmp[163] + tmp[165] * tmp[91]
-                                + tmp[213] * tmp[72]) + tmp[162] * tmp[215])
-                    + tmp[161] * (2.5f64 * tmp[159] * tmp[216] - c * tmp[216])
+                            * (tmp.t_ce401d * tmp.b_relative_vertical_1
+                                + tmp.t_c89d8d * tmp.relative_2_0
+                                + tmp.t_987c26 * tmp.relative_vertical_2_c)
+                            + tmp.t_2b5fe1 * tmp.t_902c34)
+                    + tmp.t_59437d
+                        * (2.5f64 * tmp.t_ed7c25 * tmp.sin_psi2_inv_radius
+                            - c * tmp.sin_psi2_inv_radius)
                     - (0.5f64
-                        * (tmp[217] / (radius * radius) - 3f64 * tmp[157] * tmp[216])
-                        + tmp[133] * tmp[4]) * tmp[130]
+                        * (tmp.t_9e3448 / (radius * radius)
+                            - 3f64 * tmp.t_a872fb * tmp.sin_psi2_inv_radius)
+                        + tmp.t_8206e0 * tmp.sin_psi2) * tmp.gm_m_inv_radius
                     - (0.5f64
-                        * (tmp[153] * tmp[215]
-                            - (tmp[142] * tmp[99] + tmp[148] * tmp[91]
-                                + tmp[146] * tmp[50])) - tmp[215]) * tmp[130]
-                    + tmp[127] * tmp[4]);
+                        * (tmp.t_b25a58 * tmp.t_902c34
+                            - (tmp.t_6cc7cd * tmp.relative_2_1
+                                + tmp.t_47b8c4 * tmp.relative_2_0
+                                + tmp.t_a4692c * tmp.cos_th2_cos_th1)) - tmp.t_902c34)
+                        * tmp.gm_m_inv_radius + tmp.t_138e99 * tmp.sin_psi2);
             forcing[3] = 0.5f64
-                * (tmp[260] * tmp[263] + tmp[292] * tmp[265] + tmp[255] * tmp[264])
-                + tmp[291]
-                    * (tmp[229] * tmp[290] + tmp[227] * tmp[289] + tmp[225] * tmp[288])
+                * (tmp.omega1_1_2_b * tmp.t_649092 + tmp.omega1_0_2_a * tmp.t_9e890d
+                    + tmp.omega1_2_2_c * tmp.t_debdff)
+                + tmp.t_7913c9
+                    * (tmp._2_a_cos_th2_cos_th3_ * tmp.t_27e469
+                        + tmp.sin_th2_2_c * tmp.t_40c065 + tmp.t_dd61ce * tmp.t_3170fd)
                 - (s14 * p1 + s24 * p2 + s34 * p3 + s44 * th1 + s45 * th2 + s46 * th3
-                    + tmp[166] * tmp[276]
-                    + tmp[161]
-                        * (tmp[287]
-                            * (tmp[114] * tmp[273] + tmp[112] * tmp[270]
-                                + tmp[109] * tmp[267])
+                    + tmp.t_bcfc68 * tmp.t_53df0f
+                    + tmp.t_59437d
+                        * (tmp.t_601176
+                            * (tmp.relative_vertical_1_2_b * tmp.t_bf6b4c
+                                + tmp.relative_vertical_0_2_a * tmp.t_9e135d
+                                + tmp.relative_vertical_2_2_c * tmp.t_85715a)
                             + 2f64
-                                * (tmp[275] * tmp[286] + tmp[285] * tmp[273]
-                                    + tmp[272] * tmp[284] + tmp[283] * tmp[270]
-                                    + tmp[269] * tmp[282] + tmp[267] * tmp[281])
-                            + tmp[162] * tmp[276])
+                                * (tmp.t_ebaf90 * tmp.t_7021f1 + tmp.t_821464 * tmp.t_bf6b4c
+                                    + tmp.t_e55abf * tmp.t_a3bf54 + tmp.t_aa8b3e * tmp.t_9e135d
+                                    + tmp.t_b396e8 * tmp.t_879c46 + tmp.t_85715a * tmp.t_6a16a1)
+                            + tmp.t_2b5fe1 * tmp.t_53df0f)
                     - (0.5f64
-                        * (tmp[153] * tmp[276]
-                            - (tmp[280] * tmp[275] + tmp[279] * tmp[272]
-                                + tmp[278] * tmp[269])) - tmp[276]) * tmp[130])
-                + tmp[266]
-                    * (tmp[229] * tmp[265] + tmp[227] * tmp[264] + tmp[225] * tmp[263])
-                + tmp[261]
-                    * (tmp[260] * tmp[95] + tmp[229] * tmp[259] + tmp[227] * tmp[258]
-                        + tmp[255] * tmp[29] + tmp[244] * tmp[63] + tmp[225] * tmp[253])
-                + tmp[250]
-                    * (tmp[229] * tmp[245] + tmp[225] * tmp[249] + tmp[246] * tmp[36]
-                        + tmp[244] * tmp[94])
-                + tmp[238]
-                    * (tmp[229] * tmp[237] + tmp[227] * tmp[236] + tmp[225] * tmp[235])
-                + tmp[234]
-                    * (tmp[229] * tmp[233] + tmp[227] * tmp[232] + tmp[225] * tmp[231])
-                + tmp[230]
-                    * (tmp[229] * tmp[228] + tmp[227] * tmp[226] + tmp[225] * tmp[224]);
+                        * (tmp.t_b25a58 * tmp.t_53df0f
+                            - (tmp.t_4ed765 * tmp.t_ebaf90 + tmp.t_f0e3f4 * tmp.t_e55abf
+                                + tmp.t_6664bc * tmp.t_b396e8)) - tmp.t_53df0f)
+                        * tmp.gm_m_inv_radius)
+                + tmp.t_a906c7
+                    * (tmp._2_a_cos_th2_cos_th3_ * tmp.t_9e890d
+                        + tmp.sin_th2_2_c * tmp.t_debdff + tmp.t_dd61ce * tmp.t_649092)
+                + tmp.t_57e0f4
+                    * (tmp.omega1_1_2_b * tmp.sin_th3_sin_th2
+                        + tmp._2_a_cos_th2_cos_th3_ * tmp.t_05e296
+                        + tmp.sin_th2_2_c * tmp.t_fd0c1e + tmp.omega1_2_2_c * tmp.cos_th2
+                        + tmp.t_e6ac45 * tmp.cos_th3_sin_th2
+                        + tmp.t_dd61ce * tmp.t_008718)
+                + tmp.t_9ba69c
+                    * (tmp._2_a_cos_th2_cos_th3_ * tmp.omega1_1
+                        + tmp.t_dd61ce * tmp.t_cab8a1
+                        + tmp.t_7a8783 * tmp.cos_th2_cos_th3
+                        + tmp.t_e6ac45 * tmp.cos_th2_sin_th3)
+                + tmp.t_8a81e5
+                    * (tmp._2_a_cos_th2_cos_th3_ * tmp.t_0cab10
+                        + tmp.sin_th2_2_c * tmp.t_37cffa + tmp.t_dd61ce * tmp.t_d6aa72)
+                + tmp.t_974087
+                    * (tmp._2_a_cos_th2_cos_th3_ * tmp.t_20c351
+                        + tmp.sin_th2_2_c * tmp.t_eee5ca + tmp.t_dd61ce * tmp.t_4c7653)
+                + tmp.t_f75a05
+                    * (tmp._2_a_cos_th2_cos_th3_ * tmp.t_7e23bd
+                        + tmp.sin_th2_2_c * tmp.t_356635 + tmp.t_dd61ce * tmp.t_d036a8);
             forcing[4] = 0.5f64
-                * (tmp[260] * tmp[253] + tmp[292] * tmp[259] + tmp[255] * tmp[258])
-                + tmp[291] * (tmp[294] * tmp[288] + tmp[293] * tmp[290])
+                * (tmp.omega1_1_2_b * tmp.t_008718 + tmp.omega1_0_2_a * tmp.t_05e296
+                    + tmp.omega1_2_2_c * tmp.t_fd0c1e)
+                + tmp.t_7913c9
+                    * (tmp.cos_th3_2_b * tmp.t_3170fd + tmp.sin_th3_2_a * tmp.t_27e469)
                 - (s15 * p1 + s25 * p2 + s35 * p3 + s45 * th1 + s55 * th2 + s56 * th3
-                    + tmp[166] * tmp[301]
-                    + tmp[161]
-                        * (tmp[287]
-                            * (tmp[114] * tmp[300] + tmp[112] * tmp[298]
-                                + tmp[109] * tmp[295])
+                    + tmp.t_bcfc68 * tmp.t_d098f7
+                    + tmp.t_59437d
+                        * (tmp.t_601176
+                            * (tmp.relative_vertical_1_2_b * tmp.t_9ca6df
+                                + tmp.relative_vertical_0_2_a * tmp.t_ee5916
+                                + tmp.relative_vertical_2_2_c * tmp.t_bd12ed)
                             + 2f64
-                                * (tmp[285] * tmp[300] + tmp[286] * tmp[299]
-                                    + tmp[283] * tmp[298] + tmp[297] * tmp[282]
-                                    + tmp[284] * tmp[296] + tmp[281] * tmp[295])
-                            + tmp[162] * tmp[301])
+                                * (tmp.t_821464 * tmp.t_9ca6df + tmp.t_7021f1 * tmp.t_f47ca1
+                                    + tmp.t_aa8b3e * tmp.t_ee5916 + tmp.t_366d7d * tmp.t_879c46
+                                    + tmp.t_a3bf54 * tmp.t_9b8a7c + tmp.t_6a16a1 * tmp.t_bd12ed)
+                            + tmp.t_2b5fe1 * tmp.t_d098f7)
                     - (0.5f64
-                        * (tmp[153] * tmp[301]
-                            - (tmp[280] * tmp[299] + tmp[279] * tmp[296]
-                                + tmp[278] * tmp[297])) - tmp[301]) * tmp[130])
-                + tmp[266] * (tmp[294] * tmp[263] + tmp[293] * tmp[265])
-                + tmp[261] * (tmp[293] * tmp[259] + tmp[294] * tmp[253])
-                + tmp[250]
-                    * (tmp[294] * tmp[249] + tmp[293] * tmp[245] + tmp[292] * tmp[26]
-                        + tmp[246] * tmp[34])
-                + tmp[238] * (tmp[294] * tmp[235] + tmp[293] * tmp[237])
-                + tmp[234] * (tmp[293] * tmp[233] + tmp[294] * tmp[231])
-                + tmp[230] * (tmp[294] * tmp[224] + tmp[293] * tmp[228]);
-            forcing[5] = 0.5f64 * (tmp[260] * tmp[249] + tmp[292] * tmp[245])
-                + tmp[78] * tmp[289] * tmp[291] - tmp[258] * c * th2_dot
-                - tmp[226] * c * psi3_dot - tmp[232] * c * psi2_dot
-                - tmp[236] * c * psi1_dot - tmp[264] * c * th1_dot
+                        * (tmp.t_b25a58 * tmp.t_d098f7
+                            - (tmp.t_4ed765 * tmp.t_f47ca1 + tmp.t_f0e3f4 * tmp.t_9b8a7c
+                                + tmp.t_6664bc * tmp.t_366d7d)) - tmp.t_d098f7)
+                        * tmp.gm_m_inv_radius)
+                + tmp.t_a906c7
+                    * (tmp.cos_th3_2_b * tmp.t_649092 + tmp.sin_th3_2_a * tmp.t_9e890d)
+                + tmp.t_57e0f4
+                    * (tmp.sin_th3_2_a * tmp.t_05e296 + tmp.cos_th3_2_b * tmp.t_008718)
+                + tmp.t_9ba69c
+                    * (tmp.cos_th3_2_b * tmp.t_cab8a1 + tmp.sin_th3_2_a * tmp.omega1_1
+                        + tmp.omega1_0_2_a * tmp.cos_th3 + tmp.t_7a8783 * tmp.sin_th3)
+                + tmp.t_8a81e5
+                    * (tmp.cos_th3_2_b * tmp.t_d6aa72 + tmp.sin_th3_2_a * tmp.t_0cab10)
+                + tmp.t_974087
+                    * (tmp.sin_th3_2_a * tmp.t_20c351 + tmp.cos_th3_2_b * tmp.t_4c7653)
+                + tmp.t_f75a05
+                    * (tmp.cos_th3_2_b * tmp.t_d036a8 + tmp.sin_th3_2_a * tmp.t_7e23bd);
+            forcing[5] = 0.5f64
+                * (tmp.omega1_1_2_b * tmp.t_cab8a1 + tmp.omega1_0_2_a * tmp.omega1_1)
+                + tmp._2_c_ * tmp.t_40c065 * tmp.t_7913c9 - tmp.t_fd0c1e * c * th2_dot
+                - tmp.t_356635 * c * psi3_dot - tmp.t_eee5ca * c * psi2_dot
+                - tmp.t_37cffa * c * psi1_dot - tmp.t_debdff * c * th1_dot
                 - (s16 * p1 + s26 * p2 + s36 * p3 + s46 * th1 + s56 * th2 + s66 * th3
-                    + tmp[166] * tmp[304]
-                    + tmp[161]
-                        * (tmp[287] * (tmp[114] * tmp[302] + tmp[112] * tmp[100])
+                    + tmp.t_bcfc68 * tmp.t_bd6c55
+                    + tmp.t_59437d
+                        * (tmp.t_601176
+                            * (tmp.relative_vertical_1_2_b * tmp.t_2ba4f1
+                                + tmp.relative_vertical_0_2_a * tmp.relative_vertical_1)
                             + 2f64
-                                * (tmp[303] * tmp[286] + tmp[285] * tmp[302]
-                                    + tmp[151] * tmp[164] + tmp[100] * tmp[283])
-                            + tmp[162] * tmp[304])
+                                * (tmp.t_e5e954 * tmp.t_7021f1 + tmp.t_821464 * tmp.t_2ba4f1
+                                    + tmp.t_3de2c8 * tmp.a_relative_vertical_0
+                                    + tmp.relative_vertical_1 * tmp.t_aa8b3e)
+                            + tmp.t_2b5fe1 * tmp.t_bd6c55)
                     - (0.5f64
-                        * (tmp[153] * tmp[304]
-                            - (tmp[280] * tmp[303] + tmp[280] * tmp[147])) - tmp[304])
-                        * tmp[130]);
+                        * (tmp.t_b25a58 * tmp.t_bd6c55
+                            - (tmp.t_4ed765 * tmp.t_e5e954
+                                + tmp.t_4ed765 * tmp.t_f1afd9)) - tmp.t_bd6c55)
+                        * tmp.gm_m_inv_radius);
             forcing[6] = 0.5f64
-                * (tmp[260] * tmp[235] + tmp[292] * tmp[237] + tmp[255] * tmp[236])
+                * (tmp.omega1_1_2_b * tmp.t_d6aa72 + tmp.omega1_0_2_a * tmp.t_0cab10
+                    + tmp.omega1_2_2_c * tmp.t_37cffa)
                 + 0.5f64
-                    * (tmp[318] * tmp[181] + tmp[328] * tmp[204] + tmp[313] * tmp[193])
-                + tmp[76]
-                    * (tmp[222] * tmp[182] + tmp[211] * tmp[218] + tmp[195] * tmp[205])
-                + tmp[327]
+                    * (tmp.omega_1_2_b * tmp.omega_orbit_orbital_1_1
+                        + tmp.omega_0_2_a * tmp.omega_orbit_orbital_1_0
+                        + tmp.t_9f6008 * tmp.omega_2)
+                + tmp.t_a4ba5e
+                    * (tmp._2_rho_rate_0_ * tmp.t_6a413a
+                        + tmp._2_rho_rate_2_ * tmp.t_1346f7
+                        + tmp._2_rho_rate_1_ * tmp.t_ca7ee6)
+                + tmp.t_ce669b
                     * (0.5f64
-                        * (tmp[114] * tmp[288] + tmp[112] * tmp[290]
-                            + tmp[109] * tmp[289])
+                        * (tmp.relative_vertical_1_2_b * tmp.t_3170fd
+                            + tmp.relative_vertical_0_2_a * tmp.t_27e469
+                            + tmp.relative_vertical_2_2_c * tmp.t_40c065)
                         + 0.5f64
-                            * (tmp[316] * tmp[198] + tmp[314] * tmp[189]
-                                + tmp[108] * tmp[170])
-                        + tmp[76]
-                            * (tmp[306] * tmp[199] + tmp[106] * tmp[223]
-                                + tmp[310] * tmp[212]))
+                            * (tmp.sin_psi2_2_c * tmp.cos_psi2_cos_psi1
+                                + tmp._2_a_cos_psi2_cos_psi3_ * tmp.orbital_2_0
+                                + tmp.t_e7c3c3 * tmp.orbital_2_1)
+                        + tmp.t_a4ba5e
+                            * (tmp.t_5ef22c * tmp.t_de5715 + tmp.t_30b8a5 * tmp.t_64d2b8
+                                + tmp.t_ff2bd3 * tmp.t_3acc4c))
                 - (0.5f64
-                    * (tmp[114] * tmp[224] + tmp[112] * tmp[228] + tmp[260] * tmp[326]
-                        + tmp[292] * tmp[325] + tmp[109] * tmp[226]
-                        + tmp[255] * tmp[324])
+                    * (tmp.relative_vertical_1_2_b * tmp.t_d036a8
+                        + tmp.relative_vertical_0_2_a * tmp.t_7e23bd
+                        + tmp.omega1_1_2_b * tmp.t_a4d36e
+                        + tmp.omega1_0_2_a * tmp.t_4ad39f
+                        + tmp.relative_vertical_2_2_c * tmp.t_356635
+                        + tmp.omega1_2_2_c * tmp.t_4a83ef)
                     + 0.5f64
-                        * (tmp[314] * tmp[171] + tmp[108] * tmp[177]
-                            + tmp[107] * tmp[171] * tmp[13] + tmp[315] * tmp[3])
-                    + tmp[76]
-                        * (tmp[106] * tmp[220] + tmp[211] * (tmp[155] - tmp[156])
-                            + tmp[104] * tmp[194] * tmp[3] + tmp[323] * tmp[6]
-                            + tmp[102] * tmp[209] * tmp[13] + tmp[322] * tmp[14]))
-                    * psi3_dot
+                        * (tmp._2_a_cos_psi2_cos_psi3_ * tmp.omega_1
+                            + tmp.t_e7c3c3 * tmp.t_336a0f
+                            + tmp.t_48bd26 * tmp.omega_1 * tmp.cos_psi2_cos_psi3
+                            + tmp.t_748501 * tmp.cos_psi2_sin_psi3)
+                    + tmp.t_a4ba5e
+                        * (tmp.t_30b8a5 * tmp.t_de23a1
+                            + tmp._2_rho_rate_2_
+                                * (tmp.cos_psi2_cos_psi3_p1 - tmp.rho_1_cos_psi2_sin_psi3)
+                            + tmp.p3_2 * tmp.rho_rate_1 * tmp.cos_psi2_sin_psi3
+                            + tmp.t_fc235e * tmp.t_b85b57
+                            + tmp.t_64f306 * tmp.rho_rate_0 * tmp.cos_psi2_cos_psi3
+                            + tmp.t_527bec * tmp.t_6833d8)) * psi3_dot
                 - (0.5f64
-                    * (tmp[260] * tmp[321] + tmp[292] * tmp[320] + tmp[255] * tmp[319]
-                        + tmp[112] * tmp[233] + tmp[109] * tmp[232]
-                        + tmp[114] * tmp[231])
+                    * (tmp.omega1_1_2_b * tmp.t_6cd806 + tmp.omega1_0_2_a * tmp.t_e7d21a
+                        + tmp.omega1_2_2_c * tmp.t_f35a78
+                        + tmp.relative_vertical_0_2_a * tmp.t_20c351
+                        + tmp.relative_vertical_2_2_c * tmp.t_eee5ca
+                        + tmp.relative_vertical_1_2_b * tmp.t_4c7653)
                     + 0.5f64
-                        * (tmp[318] * tmp[168] + tmp[314] * tmp[206] + tmp[317] * tmp[2]
-                            + tmp[316] * tmp[185] + tmp[315] * tmp[175]
-                            + tmp[108] * tmp[186])
-                    + tmp[76]
-                        * (tmp[222] * (p3 * tmp[168] - tmp[2] * tmp[5])
-                            + tmp[211] * (-tmp[175] * tmp[5] - p1 * tmp[168])
-                            + tmp[106] * tmp[219] + tmp[306] * tmp[187]
-                            + tmp[195] * (tmp[2] * p1 + tmp[175] * p3)
-                            + tmp[310] * tmp[207])) * psi2_dot
+                        * (tmp.omega_1_2_b * tmp.sin_psi2_sin_psi3
+                            + tmp._2_a_cos_psi2_cos_psi3_ * tmp.t_0edf28
+                            + tmp.omega_2_2_c * tmp.cos_psi2
+                            + tmp.sin_psi2_2_c * tmp.t_baf78a
+                            + tmp.t_748501 * tmp.sin_psi2_cos_psi3
+                            + tmp.t_e7c3c3 * tmp.t_d667fb)
+                    + tmp.t_a4ba5e
+                        * (tmp._2_rho_rate_0_
+                            * (p3 * tmp.sin_psi2_sin_psi3 - tmp.cos_psi2 * tmp.rho_1)
+                            + tmp._2_rho_rate_2_
+                                * (-tmp.sin_psi2_cos_psi3 * tmp.rho_1
+                                    - p1 * tmp.sin_psi2_sin_psi3) + tmp.t_30b8a5 * tmp.t_9f327a
+                            + tmp.t_5ef22c * tmp.t_2a6dff
+                            + tmp._2_rho_rate_1_
+                                * (tmp.cos_psi2 * p1 + tmp.sin_psi2_cos_psi3 * p3)
+                            + tmp.t_ff2bd3 * tmp.t_45a1f7)) * psi2_dot
                 - (0.5f64
-                    * (tmp[114] * tmp[235] + tmp[112] * tmp[237] + tmp[109] * tmp[236])
+                    * (tmp.relative_vertical_1_2_b * tmp.t_d6aa72
+                        + tmp.relative_vertical_0_2_a * tmp.t_0cab10
+                        + tmp.relative_vertical_2_2_c * tmp.t_37cffa)
                     + 0.5f64
-                        * (tmp[314] * tmp[204] + tmp[108] * tmp[181] + tmp[313] * tmp[4])
-                    + tmp[76]
-                        * (tmp[306] * tmp[182] + tmp[106] * tmp[218]
-                            + tmp[310] * tmp[205])) * psi1_dot
-                + tmp[311]
-                    * (tmp[211] * tmp[3] + tmp[195] * tmp[4] + tmp[310] * tmp[193]
-                        + tmp[192] * tmp[20])
-                + tmp[309]
-                    * (tmp[211] * tmp[13] + tmp[106] * tmp[190] + tmp[210] * tmp[4]
-                        - 2f64 * tmp[6] * tmp[193])
-                + tmp[308]
-                    * (tmp[306] * tmp[171] + tmp[210] * tmp[3] + tmp[305] * tmp[13]
-                        + tmp[221] * tmp[14])
-                + tmp[266]
-                    * (tmp[114] * tmp[263] + tmp[260] * tmp[273] + tmp[112] * tmp[265]
-                        + tmp[292] * tmp[270] + tmp[255] * tmp[267]
-                        + tmp[109] * tmp[264])
-                + tmp[261]
-                    * (tmp[260] * tmp[300] + tmp[292] * tmp[298] + tmp[112] * tmp[259]
-                        + tmp[109] * tmp[258] + tmp[255] * tmp[295]
-                        + tmp[114] * tmp[253])
-                + tmp[250]
-                    * (tmp[114] * tmp[249] + tmp[260] * tmp[302] + tmp[112] * tmp[245]
-                        + tmp[292] * tmp[100]);
+                        * (tmp._2_a_cos_psi2_cos_psi3_ * tmp.omega_orbit_orbital_1_0
+                            + tmp.t_e7c3c3 * tmp.omega_orbit_orbital_1_1
+                            + tmp.t_9f6008 * tmp.sin_psi2)
+                    + tmp.t_a4ba5e
+                        * (tmp.t_5ef22c * tmp.t_6a413a + tmp.t_30b8a5 * tmp.t_1346f7
+                            + tmp.t_ff2bd3 * tmp.t_ca7ee6)) * psi1_dot
+                + tmp.t_84a250
+                    * (tmp._2_rho_rate_2_ * tmp.cos_psi2_sin_psi3
+                        + tmp._2_rho_rate_1_ * tmp.sin_psi2 + tmp.t_ff2bd3 * tmp.omega_2
+                        + tmp.t_f57931 * tmp.t_32c5b9)
+                + tmp.t_14a5e6
+                    * (tmp._2_rho_rate_2_ * tmp.cos_psi2_cos_psi3
+                        + tmp.t_30b8a5 * tmp.omega_0 + tmp.t_a6a949 * tmp.sin_psi2
+                        - 2f64 * tmp.t_b85b57 * tmp.omega_2)
+                + tmp.t_e917c8
+                    * (tmp.t_5ef22c * tmp.omega_1 + tmp.t_a6a949 * tmp.cos_psi2_sin_psi3
+                        + tmp.t_4f26be * tmp.cos_psi2_cos_psi3
+                        + tmp.t_9cf4da * tmp.t_6833d8)
+                + tmp.t_a906c7
+                    * (tmp.relative_vertical_1_2_b * tmp.t_649092
+                        + tmp.omega1_1_2_b * tmp.t_bf6b4c
+                        + tmp.relative_vertical_0_2_a * tmp.t_9e890d
+                        + tmp.omega1_0_2_a * tmp.t_9e135d
+                        + tmp.omega1_2_2_c * tmp.t_85715a
+                        + tmp.relative_vertical_2_2_c * tmp.t_debdff)
+                + tmp.t_57e0f4
+                    * (tmp.omega1_1_2_b * tmp.t_9ca6df + tmp.omega1_0_2_a * tmp.t_ee5916
+                        + tmp.relative_vertical_0_2_a * tmp.t_05e296
+                        + tmp.relative_vertical_2_2_c * tmp.t_fd0c1e
+                        + tmp.omega1_2_2_c * tmp.t_bd12ed
+                        + tmp.relative_vertical_1_2_b * tmp.t_008718)
+                + tmp.t_9ba69c
+                    * (tmp.relative_vertical_1_2_b * tmp.t_cab8a1
+                        + tmp.omega1_1_2_b * tmp.t_2ba4f1
+                        + tmp.relative_vertical_0_2_a * tmp.omega1_1
+                        + tmp.omega1_0_2_a * tmp.relative_vertical_1);
             forcing[7] = 0.5f64
-                * (tmp[260] * tmp[231] + tmp[292] * tmp[233] + tmp[255] * tmp[232])
+                * (tmp.omega1_1_2_b * tmp.t_4c7653 + tmp.omega1_0_2_a * tmp.t_20c351
+                    + tmp.omega1_2_2_c * tmp.t_eee5ca)
                 + 0.5f64
-                    * (tmp[318] * tmp[186] + tmp[328] * tmp[206] + tmp[317] * tmp[185])
-                + tmp[76]
-                    * (tmp[222] * tmp[187] + tmp[211] * tmp[219] + tmp[195] * tmp[207])
-                + tmp[327]
+                    * (tmp.omega_1_2_b * tmp.t_d667fb + tmp.omega_0_2_a * tmp.t_0edf28
+                        + tmp.omega_2_2_c * tmp.t_baf78a)
+                + tmp.t_a4ba5e
+                    * (tmp._2_rho_rate_0_ * tmp.t_2a6dff
+                        + tmp._2_rho_rate_2_ * tmp.t_9f327a
+                        + tmp._2_rho_rate_1_ * tmp.t_45a1f7)
+                + tmp.t_ce669b
                     * (0.5f64
-                        * (tmp[330] * tmp[288] + tmp[329] * tmp[290]
-                            + tmp[120] * tmp[289])
-                        + 0.5f64 * (tmp[345] * tmp[170] + tmp[344] * tmp[189])
-                        + tmp[76]
-                            * (tmp[105] * tmp[199] + tmp[332] * tmp[223]
-                                + tmp[103] * tmp[212]))
+                        * (tmp.t_d02417 * tmp.t_3170fd + tmp.t_66a2b2 * tmp.t_27e469
+                            + tmp.t_bc2da7 * tmp.t_40c065)
+                        + 0.5f64
+                            * (tmp.cos_psi3_2_b * tmp.orbital_2_1
+                                + tmp.sin_psi3_2_a * tmp.orbital_2_0)
+                        + tmp.t_a4ba5e
+                            * (tmp.cos_psi3_p3_2 * tmp.t_de5715
+                                + tmp.t_ec0051 * tmp.t_64d2b8
+                                + tmp.t_0e9950 * tmp.t_3acc4c))
                 - (0.5f64
-                    * (tmp[330] * tmp[224] + tmp[329] * tmp[228]
-                        + tmp[260] * (-tmp[96] * tmp[1] - tmp[94] * tmp[8])
-                        + tmp[292] * (tmp[36] * tmp[8] - tmp[87] * tmp[1])
-                        + tmp[120] * tmp[226] + tmp[255] * (tmp[43] * tmp[1] + tmp[56]))
+                    * (tmp.t_d02417 * tmp.t_d036a8 + tmp.t_66a2b2 * tmp.t_7e23bd
+                        + tmp.omega1_1_2_b
+                            * (-tmp.relative_1_1 * tmp.sin_psi3
+                                - tmp.cos_th2_sin_th3 * tmp.cos_psi3)
+                        + tmp.omega1_0_2_a
+                            * (tmp.cos_th2_cos_th3 * tmp.cos_psi3
+                                - tmp.relative_1_0 * tmp.sin_psi3)
+                        + tmp.t_bc2da7 * tmp.t_356635
+                        + tmp.omega1_2_2_c
+                            * (tmp.cos_th2_sin_th1 * tmp.sin_psi3
+                                + tmp.cos_psi3_sin_th2))
                     + 0.5f64
-                        * (tmp[345] * tmp[177] + tmp[344] * tmp[171] + tmp[328] * tmp[8]
-                            + tmp[107] * tmp[346])
-                    + tmp[76]
-                        * (tmp[332] * tmp[220]
-                            + tmp[211] * (tmp[8] * tmp[5] + p1 * tmp[1])
-                            + tmp[119] * tmp[177] * tmp[8] + tmp[119] * tmp[346]
-                            + tmp[103] * tmp[209] + tmp[123] * tmp[194])) * psi3_dot
+                        * (tmp.cos_psi3_2_b * tmp.t_336a0f
+                            + tmp.sin_psi3_2_a * tmp.omega_1
+                            + tmp.omega_0_2_a * tmp.cos_psi3
+                            + tmp.t_48bd26 * tmp.sin_psi3_omega_1)
+                    + tmp.t_a4ba5e
+                        * (tmp.t_ec0051 * tmp.t_de23a1
+                            + tmp._2_rho_rate_2_
+                                * (tmp.cos_psi3 * tmp.rho_1 + p1 * tmp.sin_psi3)
+                            + tmp._2_p3_sq_ * tmp.t_336a0f * tmp.cos_psi3
+                            + tmp._2_p3_sq_ * tmp.sin_psi3_omega_1
+                            + tmp.t_0e9950 * tmp.rho_rate_0
+                            + tmp.t_1c0f77 * tmp.rho_rate_1)) * psi3_dot
                 - (0.5f64
-                    * (tmp[329] * tmp[233] + tmp[120] * tmp[232] + tmp[330] * tmp[231])
-                    + 0.5f64 * (tmp[344] * tmp[206] + tmp[345] * tmp[186])
-                    + tmp[76]
-                        * (tmp[332] * tmp[219] + tmp[105] * tmp[187]
-                            + tmp[103] * tmp[207])) * psi2_dot
+                    * (tmp.t_66a2b2 * tmp.t_20c351 + tmp.t_bc2da7 * tmp.t_eee5ca
+                        + tmp.t_d02417 * tmp.t_4c7653)
+                    + 0.5f64
+                        * (tmp.sin_psi3_2_a * tmp.t_0edf28
+                            + tmp.cos_psi3_2_b * tmp.t_d667fb)
+                    + tmp.t_a4ba5e
+                        * (tmp.t_ec0051 * tmp.t_9f327a + tmp.cos_psi3_p3_2 * tmp.t_2a6dff
+                            + tmp.t_0e9950 * tmp.t_45a1f7)) * psi2_dot
                 - (0.5f64
-                    * (tmp[330] * tmp[235] + tmp[329] * tmp[237] + tmp[120] * tmp[236])
-                    + 0.5f64 * (tmp[345] * tmp[181] + tmp[344] * tmp[204])
-                    + tmp[76]
-                        * (tmp[105] * tmp[182] + tmp[332] * tmp[218]
-                            + tmp[103] * tmp[205])) * psi1_dot
-                + tmp[311]
-                    * (-(2f64 * tmp[191] * tmp[8]) + tmp[192] * tmp[22]
-                        + tmp[103] * tmp[193])
-                - (tmp[166] * tmp[339]
-                    + tmp[161]
-                        * (tmp[287]
-                            * (tmp[114] * tmp[321] + tmp[112] * tmp[320]
-                                + tmp[109] * tmp[319])
+                    * (tmp.t_d02417 * tmp.t_d6aa72 + tmp.t_66a2b2 * tmp.t_0cab10
+                        + tmp.t_bc2da7 * tmp.t_37cffa)
+                    + 0.5f64
+                        * (tmp.cos_psi3_2_b * tmp.omega_orbit_orbital_1_1
+                            + tmp.sin_psi3_2_a * tmp.omega_orbit_orbital_1_0)
+                    + tmp.t_a4ba5e
+                        * (tmp.cos_psi3_p3_2 * tmp.t_6a413a + tmp.t_ec0051 * tmp.t_1346f7
+                            + tmp.t_0e9950 * tmp.t_ca7ee6)) * psi1_dot
+                + tmp.t_84a250
+                    * (-(2f64 * tmp.rho_rate_2 * tmp.cos_psi3)
+                        + tmp.t_f57931 * tmp.t_f4e05e + tmp.t_0e9950 * tmp.omega_2)
+                - (tmp.t_bcfc68 * tmp.t_dc309a
+                    + tmp.t_59437d
+                        * (tmp.t_601176
+                            * (tmp.relative_vertical_1_2_b * tmp.t_6cd806
+                                + tmp.relative_vertical_0_2_a * tmp.t_e7d21a
+                                + tmp.relative_vertical_2_2_c * tmp.t_f35a78)
                             + 2f64
-                                * (tmp[285] * tmp[321] + tmp[283] * tmp[320]
-                                    + tmp[319] * tmp[281]) + tmp[162] * tmp[339])
-                    + tmp[161]
-                        * (tmp[343]
-                            * (tmp[78] * tmp[342] + tmp[239] * tmp[342] * tmp[83]
-                                + tmp[107] * tmp[342] * tmp[79])
-                            + 2f64 * (tmp[336] * a + tmp[333] * c + tmp[334] * b)
-                            + tmp[341] * tmp[337]) + tmp[166] * tmp[337]
-                    - tmp[130] * (tmp[340] * tmp[339] - tmp[339])
-                    - tmp[130] * (tmp[338] * tmp[337] - tmp[337]))
-                + tmp[309]
-                    * (tmp[211] * tmp[1] + tmp[332] * tmp[190] + tmp[123] * tmp[193])
-                + tmp[308]
-                    * (tmp[222] * tmp[8] + tmp[105] * tmp[171]
-                        + tmp[104] * tmp[190] * tmp[1] + tmp[305] * tmp[1])
-                + tmp[266]
-                    * (tmp[330] * tmp[263] + tmp[260] * tmp[262] * tmp[8]
-                        + tmp[329] * tmp[265] + tmp[292] * tmp[247] * tmp[8]
-                        + tmp[120] * tmp[264] + tmp[331] * tmp[50] * tmp[8])
-                + tmp[261]
-                    * (tmp[260] * (tmp[95] * tmp[1] - tmp[251] * tmp[8])
-                        + tmp[292] * (tmp[47] * tmp[8] - tmp[63] * tmp[1])
-                        + tmp[329] * tmp[259] + tmp[120] * tmp[258]
-                        + tmp[255] * (tmp[29] * tmp[1] + tmp[56] * tmp[42])
-                        + tmp[330] * tmp[253])
-                + tmp[250]
-                    * (tmp[330] * tmp[249] + tmp[260] * (tmp[248] * tmp[8] - tmp[110])
-                        + tmp[329] * tmp[245] + tmp[292] * tmp[113]);
+                                * (tmp.t_821464 * tmp.t_6cd806 + tmp.t_aa8b3e * tmp.t_e7d21a
+                                    + tmp.t_f35a78 * tmp.t_6a16a1)
+                            + tmp.t_2b5fe1 * tmp.t_dc309a)
+                    + tmp.t_59437d
+                        * (tmp.t_6c55cf
+                            * (tmp._2_c_ * tmp.sin_psi2_cos_psi2
+                                + tmp.t_b58fcb * tmp.sin_psi2_cos_psi2 * tmp.cos_psi3_sq
+                                + tmp.t_48bd26 * tmp.sin_psi2_cos_psi2 * tmp.sin_psi3_sq)
+                            + 2f64
+                                * (tmp.t_e156bc * a + tmp.t_d759c9 * c + tmp.t_254108 * b)
+                            + tmp.t_83b05f * tmp.t_c33af2) + tmp.t_bcfc68 * tmp.t_c33af2
+                    - tmp.gm_m_inv_radius * (tmp.t_d3b576 * tmp.t_dc309a - tmp.t_dc309a)
+                    - tmp.gm_m_inv_radius * (tmp.t_bea5b5 * tmp.t_c33af2 - tmp.t_c33af2))
+                + tmp.t_14a5e6
+                    * (tmp._2_rho_rate_2_ * tmp.sin_psi3 + tmp.t_ec0051 * tmp.omega_0
+                        + tmp.t_1c0f77 * tmp.omega_2)
+                + tmp.t_e917c8
+                    * (tmp._2_rho_rate_0_ * tmp.cos_psi3
+                        + tmp.cos_psi3_p3_2 * tmp.omega_1
+                        + tmp.p3_2 * tmp.omega_0 * tmp.sin_psi3
+                        + tmp.t_4f26be * tmp.sin_psi3)
+                + tmp.t_a906c7
+                    * (tmp.t_d02417 * tmp.t_649092
+                        + tmp.omega1_1_2_b * tmp.t_af46f4 * tmp.cos_psi3
+                        + tmp.t_66a2b2 * tmp.t_9e890d
+                        + tmp.omega1_0_2_a * tmp.t_b0c8d8 * tmp.cos_psi3
+                        + tmp.t_bc2da7 * tmp.t_debdff
+                        + tmp.t_82a035 * tmp.cos_th2_cos_th1 * tmp.cos_psi3)
+                + tmp.t_57e0f4
+                    * (tmp.omega1_1_2_b
+                        * (tmp.sin_th3_sin_th2 * tmp.sin_psi3
+                            - tmp.sin_th1_cos_th2_sin_th3 * tmp.cos_psi3)
+                        + tmp.omega1_0_2_a
+                            * (tmp.sin_th1_cos_th2_cos_th3 * tmp.cos_psi3
+                                - tmp.cos_th3_sin_th2 * tmp.sin_psi3)
+                        + tmp.t_66a2b2 * tmp.t_05e296 + tmp.t_bc2da7 * tmp.t_fd0c1e
+                        + tmp.omega1_2_2_c
+                            * (tmp.cos_th2 * tmp.sin_psi3
+                                + tmp.cos_psi3_sin_th2 * tmp.sin_th1)
+                        + tmp.t_d02417 * tmp.t_008718)
+                + tmp.t_9ba69c
+                    * (tmp.t_d02417 * tmp.t_cab8a1
+                        + tmp.omega1_1_2_b
+                            * (tmp.t_c528ad * tmp.cos_psi3
+                                - tmp.cos_th2_cos_th3_sin_psi3)
+                        + tmp.t_66a2b2 * tmp.omega1_1 + tmp.omega1_0_2_a * tmp.t_a73e6c);
             forcing[8] = 0.5f64
-                * (tmp[260] * tmp[224] + tmp[292] * tmp[228] + tmp[255] * tmp[226])
-                + 0.5f64 * (tmp[318] * tmp[177] + tmp[328] * tmp[171])
-                + tmp[76]
-                    * (tmp[211] * tmp[220] + tmp[323] * tmp[209] + tmp[322] * tmp[194])
-                + tmp[327]
+                * (tmp.omega1_1_2_b * tmp.t_d036a8 + tmp.omega1_0_2_a * tmp.t_7e23bd
+                    + tmp.omega1_2_2_c * tmp.t_356635)
+                + 0.5f64
+                    * (tmp.omega_1_2_b * tmp.t_336a0f + tmp.omega_0_2_a * tmp.omega_1)
+                + tmp.t_a4ba5e
+                    * (tmp._2_rho_rate_2_ * tmp.t_de23a1 + tmp.t_fc235e * tmp.rho_rate_0
+                        + tmp.t_527bec * tmp.rho_rate_1)
+                + tmp.t_ce669b
                     * (0.5f64
-                        * (tmp[122] * tmp[288] + tmp[121] * tmp[290]
-                            + tmp[347] * tmp[289]) + tmp[198] * c
-                        + tmp[76] * (tmp[117] * tmp[212] + tmp[116] * tmp[199]))
-                - (tmp[76] * (tmp[102] * tmp[177] * tmp[5] + tmp[322] * p1)
+                        * (tmp.relative_2_1_2_b * tmp.t_3170fd
+                            + tmp.relative_2_0_2_a * tmp.t_27e469
+                            + tmp._2_c_cos_th2_cos_th1_ * tmp.t_40c065)
+                        + tmp.cos_psi2_cos_psi1 * c
+                        + tmp.t_a4ba5e
+                            * (tmp.p1_2 * tmp.t_3acc4c + tmp.t_0f1283 * tmp.t_de5715))
+                - (tmp.t_a4ba5e
+                    * (tmp.t_64f306 * tmp.t_336a0f * tmp.rho_1 + tmp.t_527bec * p1)
                     + 0.5f64
-                        * (tmp[122] * tmp[224] + tmp[121] * tmp[228]
-                            + tmp[347] * tmp[226])) * psi3_dot
-                - (tmp[185] * c
+                        * (tmp.relative_2_1_2_b * tmp.t_d036a8
+                            + tmp.relative_2_0_2_a * tmp.t_7e23bd
+                            + tmp._2_c_cos_th2_cos_th1_ * tmp.t_356635)) * psi3_dot
+                - (tmp.t_baf78a * c
                     + 0.5f64
-                        * (tmp[121] * tmp[233] + tmp[347] * tmp[232]
-                            + tmp[122] * tmp[231])
-                    + tmp[76] * (tmp[117] * tmp[207] + tmp[116] * tmp[187])) * psi2_dot
+                        * (tmp.relative_2_0_2_a * tmp.t_20c351
+                            + tmp._2_c_cos_th2_cos_th1_ * tmp.t_eee5ca
+                            + tmp.relative_2_1_2_b * tmp.t_4c7653)
+                    + tmp.t_a4ba5e
+                        * (tmp.p1_2 * tmp.t_45a1f7 + tmp.t_0f1283 * tmp.t_2a6dff))
+                    * psi2_dot
                 - (0.5f64
-                    * (tmp[122] * tmp[235] + tmp[121] * tmp[237] + tmp[347] * tmp[236])
-                    + tmp[76] * (tmp[117] * tmp[205] + tmp[116] * tmp[182])
-                    - tmp[179] * c) * psi1_dot
-                + tmp[308] * (tmp[116] * tmp[171] + tmp[221] * p1)
-                - (tmp[166] * tmp[350]
-                    + tmp[161]
-                        * (tmp[287]
-                            * (tmp[114] * tmp[326] + tmp[112] * tmp[325]
-                                + tmp[109] * tmp[324])
+                    * (tmp.relative_2_1_2_b * tmp.t_d6aa72
+                        + tmp.relative_2_0_2_a * tmp.t_0cab10
+                        + tmp._2_c_cos_th2_cos_th1_ * tmp.t_37cffa)
+                    + tmp.t_a4ba5e
+                        * (tmp.p1_2 * tmp.t_ca7ee6 + tmp.t_0f1283 * tmp.t_6a413a)
+                    - tmp.t_bc4543 * c) * psi1_dot
+                + tmp.t_e917c8 * (tmp.t_0f1283 * tmp.omega_1 + tmp.t_9cf4da * p1)
+                - (tmp.t_bcfc68 * tmp.t_be1f8b
+                    + tmp.t_59437d
+                        * (tmp.t_601176
+                            * (tmp.relative_vertical_1_2_b * tmp.t_a4d36e
+                                + tmp.relative_vertical_0_2_a * tmp.t_4ad39f
+                                + tmp.relative_vertical_2_2_c * tmp.t_4a83ef)
                             + 2f64
-                                * (tmp[285] * tmp[326] + tmp[283] * tmp[325]
-                                    + tmp[281] * tmp[324]) + tmp[162] * tmp[350])
-                    + tmp[161]
-                        * (tmp[343]
-                            * (tmp[345] * tmp[351] + tmp[239] * tmp[351] * tmp[8])
-                            + 2f64 * (tmp[348] * b + tmp[335] * tmp[61])
-                            + tmp[341] * tmp[349]) + tmp[166] * tmp[349]
-                    - tmp[130] * (tmp[340] * tmp[350] - tmp[350])
-                    - tmp[130] * (tmp[338] * tmp[349] - tmp[349]))
-                + tmp[311] * (tmp[195] + tmp[117] * tmp[193])
-                + tmp[309] * (2f64 * tmp[208] + tmp[210])
-                + tmp[266]
-                    * (tmp[122] * tmp[263] + tmp[260] * tmp[96] + tmp[121] * tmp[265]
-                        + tmp[292] * tmp[87] + tmp[347] * tmp[264] + tmp[331] * tmp[43])
-                + tmp[261]
-                    * (tmp[260] * tmp[252] + tmp[121] * tmp[259] + tmp[347] * tmp[258]
-                        + tmp[122] * tmp[253] + tmp[244] * tmp[54] + tmp[331] * tmp[256])
-                + tmp[250]
-                    * (tmp[122] * tmp[249] + tmp[260] * tmp[247] + tmp[121] * tmp[245]
-                        + tmp[292] * tmp[99]);
+                                * (tmp.t_821464 * tmp.t_a4d36e + tmp.t_aa8b3e * tmp.t_4ad39f
+                                    + tmp.t_6a16a1 * tmp.t_4a83ef)
+                            + tmp.t_2b5fe1 * tmp.t_be1f8b)
+                    + tmp.t_59437d
+                        * (tmp.t_6c55cf
+                            * (tmp.cos_psi3_2_b * tmp.sin_psi3_cos_psi2_sq
+                                + tmp.t_b58fcb * tmp.sin_psi3_cos_psi2_sq * tmp.cos_psi3)
+                            + 2f64
+                                * (tmp.t_fffc16 * b
+                                    + tmp.t_ea1caa * tmp.a_cos_psi2_sin_psi3)
+                            + tmp.t_83b05f * tmp.t_fab2ed) + tmp.t_bcfc68 * tmp.t_fab2ed
+                    - tmp.gm_m_inv_radius * (tmp.t_d3b576 * tmp.t_be1f8b - tmp.t_be1f8b)
+                    - tmp.gm_m_inv_radius * (tmp.t_bea5b5 * tmp.t_fab2ed - tmp.t_fab2ed))
+                + tmp.t_84a250 * (tmp._2_rho_rate_1_ + tmp.p1_2 * tmp.omega_2)
+                + tmp.t_14a5e6 * (2f64 * tmp.rho_1_omega_2 + tmp.t_a6a949)
+                + tmp.t_a906c7
+                    * (tmp.relative_2_1_2_b * tmp.t_649092
+                        + tmp.omega1_1_2_b * tmp.relative_1_1
+                        + tmp.relative_2_0_2_a * tmp.t_9e890d
+                        + tmp.omega1_0_2_a * tmp.relative_1_0
+                        + tmp._2_c_cos_th2_cos_th1_ * tmp.t_debdff
+                        + tmp.t_82a035 * tmp.cos_th2_sin_th1)
+                + tmp.t_57e0f4
+                    * (tmp.omega1_1_2_b * tmp.cos_th1_cos_th2_sin_th3
+                        + tmp.relative_2_0_2_a * tmp.t_05e296
+                        + tmp._2_c_cos_th2_cos_th1_ * tmp.t_fd0c1e
+                        + tmp.relative_2_1_2_b * tmp.t_008718
+                        + tmp.t_e6ac45 * tmp.cos_th1_cos_th2_cos_th3
+                        + tmp.t_82a035 * tmp.sin_th2_cos_th1)
+                + tmp.t_9ba69c
+                    * (tmp.relative_2_1_2_b * tmp.t_cab8a1
+                        + tmp.omega1_1_2_b * tmp.t_b0c8d8
+                        + tmp.relative_2_0_2_a * tmp.omega1_1
+                        + tmp.omega1_0_2_a * tmp.relative_2_1);
             (mass_matrix, forcing)
         }
         fn kinetic_energy(

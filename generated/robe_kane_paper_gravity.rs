@@ -480,13 +480,653 @@ mod __lagrange_robe_kane_paper_gravity {
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
+            /// The body's shared values, filled in by the parts in order.
+            #[derive(Default)]
+            struct Temporaries {
+                t_171700: f64,
+                sin_psi2: f64,
+                m_l: f64,
+                t_e1e6a9: f64,
+                t_6d8786: f64,
+                cos_psi3: f64,
+                cos_psi2: f64,
+                cos_psi2_cos_psi3: f64,
+                t_8f9f7f: f64,
+                t_f1fd0e: f64,
+                sin_psi3: f64,
+                t_a3e7fe: f64,
+                cos_psi2_cos_psi3_a: f64,
+                a_sin_psi3: f64,
+                cos_psi2_sin_psi3: f64,
+                minus_cos_psi2_sin_psi3_b: f64,
+                cos_psi3_b: f64,
+                c_sin_psi2: f64,
+                cos_psi2_sq: f64,
+                c_cos_psi2_sq: f64,
+                t_3a245b: f64,
+                cos_psi3_sq: f64,
+                cos_psi2_sq_cos_psi3_sq: f64,
+                t_48bd26: f64,
+                m_l_sq: f64,
+                t_51afee: f64,
+                b_2: f64,
+                _2_a_: f64,
+                _2_c_: f64,
+                t_e3e470: f64,
+                t_3fefb1: f64,
+                cos_psi3_sin_psi3: f64,
+                t_e236f7: f64,
+                t_cf12b5: f64,
+                _2_cos_psi3_sin_psi3_: f64,
+                t_decbd2: f64,
+                cos_psi2_cos_psi3_sin_psi3: f64,
+                t_0281dc: f64,
+                t_c0c993: f64,
+                t_3a14a0: f64,
+                t_cf5782: f64,
+                t_03d1ac: f64,
+                cos_psi3_sq_m_l_sq: f64,
+                t_f5f4a4: f64,
+                _2_cos_psi3_sq_: f64,
+                t_87e19b: f64,
+                m_p2: f64,
+                t_d9985d: f64,
+                m_p3: f64,
+                t_0406b8: f64,
+                t_1c3847: f64,
+                t_786bfa: f64,
+                t_db5e18: f64,
+                m_p1: f64,
+                t_d81bf1: f64,
+                t_1f9c6c: f64,
+                t_8b017f: f64,
+                t_0c933f: f64,
+                t_642be2: f64,
+                t_423b07: f64,
+                t_b69387: f64,
+                b_th3: f64,
+                a_th3: f64,
+                a_th3_minus_b_th3: f64,
+                c_th2: f64,
+                a_th2: f64,
+                t_0d6bf9: f64,
+                cos_psi3_b_th3: f64,
+                cos_psi3_a_th3: f64,
+                t_d9957e: f64,
+                c_th2_minus_a_th2: f64,
+                b_th1: f64,
+                t_ac7813: f64,
+                sin_psi3_b_th3: f64,
+                a_th3_sin_psi3: f64,
+                t_5630a5: f64,
+                c_th1: f64,
+                cos_psi2_cos_psi3_c_th2: f64,
+                t_312a98: f64,
+                cos_psi3_c_th1: f64,
+                c_th2_sin_psi3: f64,
+                t_aaa4b3: f64,
+                t_0fc51f: f64,
+                t_8174ee: f64,
+                sin_psi2_cos_psi2: f64,
+                sin_psi3_sin_psi2_cos_psi2: f64,
+                t_1a1980: f64,
+                cos_psi3_sin_psi2_cos_psi2: f64,
+                t_c69b2f: f64,
+                m_l_p2: f64,
+                _2_b_th3_: f64,
+                _2_c_th1_: f64,
+                _2_c_th2_: f64,
+                t_5ab7d9: f64,
+                p1_m_l: f64,
+                t_86c592: f64,
+                p3_m_l: f64,
+                t_d5a0c6: f64,
+                sin_psi3_a_th2: f64,
+                sin_psi2_sin_psi3_a_th2: f64,
+                sin_psi2_cos_psi3_c_th1: f64,
+                t_b1dce6: f64,
+                t_186ce5: f64,
+                cos_psi2_a_th3: f64,
+                cos_psi2_cos_psi3_sq: f64,
+                t_6f0a94: f64,
+                t_875f07: f64,
+                c_th2_sin_psi3_sin_psi2: f64,
+                cos_psi3_b_th1: f64,
+                cos_psi3_b_th1_sin_psi2: f64,
+                cos_psi2_b_th3: f64,
+                t_2e9edf: f64,
+                t_0d01c2: f64,
+                a_th2_cos_psi2_cos_psi3: f64,
+                m_l_p2_sin_psi2: f64,
+                t_dc46d4: f64,
+                t_6f67e7: f64,
+                t_bf42fa: f64,
+                cos_psi3_sq_m_l_p2: f64,
+                cos_psi3_sin_psi3_p1_m_l: f64,
+                t_4d7ad7: f64,
+                t_471752: f64,
+                inv_radius_pow3_gm: f64,
+                t_a23529: f64,
+                t_fad798: f64,
+                omega_orbit_sq: f64,
+                t_1f2ae3: f64,
+                psi2_dot_sq: f64,
+                t_0b74a4: f64,
+                psi2_dot_cos_psi3_sin_psi3: f64,
+                sin_psi1: f64,
+                omega_orbit_sin_psi1: f64,
+                t_ea5e5b: f64,
+                t_ff3a57: f64,
+                cos_psi2_psi1_dot: f64,
+                t_fdff45: f64,
+                cos_psi3_sq_psi2_dot: f64,
+                t_8a2989: f64,
+                cos_psi1: f64,
+                omega_orbit_sq_cos_psi1_sq: f64,
+                t_aa94a3: f64,
+                t_890fa3: f64,
+                t_8ce224: f64,
+                cos_psi1_omega_orbit: f64,
+                t_301eba: f64,
+                t_a39ac3: f64,
+                inv_radius_radius_rate: f64,
+                t_91cbe2: f64,
+                t_685c59: f64,
+                t_3a59b0: f64,
+                t_5fbb19: f64,
+                psi1_dot_sq: f64,
+                t_8d8927: f64,
+                t_97de97: f64,
+                psi2_dot_cos_psi2_psi1_dot: f64,
+                t_5f0b7c: f64,
+                t_710d8d: f64,
+                t_885c28: f64,
+                cos_psi3_sq_omega_orbit_sq: f64,
+                cos_psi3_sq_psi2_dot_sq: f64,
+                t_c956b7: f64,
+                cos_psi2_sq_psi1_dot_sq: f64,
+                t_7c8b00: f64,
+                t_8cbba8: f64,
+                t_98ec70: f64,
+                t_78f654: f64,
+                t_729654: f64,
+                t_192cc0: f64,
+                psi3_dot_sq: f64,
+                t_a3be10: f64,
+                sin_psi2_psi1_dot: f64,
+                psi3_dot_sin_psi2_psi1_dot: f64,
+                t_8da4a6: f64,
+                t_6ad4a6: f64,
+                t_82b2a9: f64,
+                t_f6099d: f64,
+                t_e5e076: f64,
+                cos_psi2_psi3_dot: f64,
+                t_b2649d: f64,
+                cos_psi3_psi3_dot: f64,
+                t_903804: f64,
+                psi2_dot_cos_psi3_psi3_dot: f64,
+                t_38ada3: f64,
+                t_847460: f64,
+                t_f07acb: f64,
+                sin_psi3_psi3_dot: f64,
+                t_40df3f: f64,
+                t_b1f62c: f64,
+                t_9eaaf2: f64,
+                t_351483: f64,
+                t_a35250: f64,
+                t_eb3804: f64,
+                t_de483c: f64,
+                t_f7335f: f64,
+                t_a45702: f64,
+                sin_psi3_cos_psi2_sq: f64,
+                t_4a770e: f64,
+                inv_radius_pow4_l_gm: f64,
+                t_98d6af: f64,
+                t_5ed8dc: f64,
+                t_160e2b: f64,
+                t_d4b940: f64,
+                t_1012c2: f64,
+                t_be7772: f64,
+                t_b58fcb: f64,
+                t_bba5f2: f64,
+                t_31ceb5: f64,
+                cos_psi3_psi2_dot: f64,
+                t_184d40: f64,
+                t_a791b6: f64,
+                b_cos_psi2_psi1_dot: f64,
+                t_ed428c: f64,
+                t_111e4a: f64,
+                t_478fdd: f64,
+                t_a42eec: f64,
+                t_3f4556: f64,
+                t_567d20: f64,
+                t_33f5d0: f64,
+                t_efb5be: f64,
+                t_ba44e4: f64,
+                _2_omega_orbit_sin_psi1_: f64,
+                t_f1c96e: f64,
+                a_cos_psi2_psi1_dot: f64,
+                t_26393c: f64,
+                t_019e8a: f64,
+                cos_psi3_cos_psi2_sq: f64,
+                t_106f2d: f64,
+                sin_psi3_psi2_dot: f64,
+                t_83f168: f64,
+                t_ce2770: f64,
+                psi2_dot_sin_psi3_psi3_dot: f64,
+                t_687720: f64,
+                t_cfe7d2: f64,
+                t_a75fdf: f64,
+                t_e959e7: f64,
+                t_d51cdd: f64,
+                t_3dab11: f64,
+                t_9ff760: f64,
+                t_97049a: f64,
+                t_62c9fc: f64,
+                t_72d6bb: f64,
+                t_22272e: f64,
+                t_aec5de: f64,
+                t_8ce180: f64,
+                t_67ab94: f64,
+                cos_psi3_pow3: f64,
+                t_2afbdd: f64,
+                t_26d963: f64,
+                t_204fee: f64,
+                t_0877fe: f64,
+                t_fb433c: f64,
+                t_9ead61: f64,
+                t_f6e50e: f64,
+                t_445af5: f64,
+                t_6ddc3d: f64,
+                t_78b90f: f64,
+                t_b132b6: f64,
+                t_432052: f64,
+                t_1e20e4: f64,
+                t_3ebbfe: f64,
+                t_de57b7: f64,
+                t_6835fe: f64,
+                t_12c095: f64,
+                t_9699e5: f64,
+                t_1c4d8e: f64,
+                t_7548af: f64,
+                t_b7ae5b: f64,
+                t_d01f7c: f64,
+                t_62d440: f64,
+                t_e7af68: f64,
+                psi1_dot_psi3_dot: f64,
+                t_f50db2: f64,
+                sin_psi2_cos_psi2_psi1_dot: f64,
+                t_2c9762: f64,
+                t_3e2258: f64,
+                t_2b2ef9: f64,
+                t_c13acd: f64,
+                t_47683d: f64,
+                t_0741b4: f64,
+                t_373672: f64,
+                t_3d4dca: f64,
+                t_3990d0: f64,
+                t_f9a803: f64,
+                t_ecbee1: f64,
+                t_c7db4e: f64,
+                t_6a8d81: f64,
+                t_6f8ace: f64,
+                t_882f20: f64,
+                t_7bf85c: f64,
+                sin_psi2_omega_orbit_sq: f64,
+                sin_psi2_psi2_dot_sq: f64,
+                t_2a7b05: f64,
+                t_94c001: f64,
+                t_52bf05: f64,
+                t_52bce6: f64,
+                t_dfecd3: f64,
+                cos_psi3_sin_psi3_m_l_sq: f64,
+                t_0af1a8: f64,
+                cos_psi2_sq_m_l_sq: f64,
+                a_4: f64,
+                b_4: f64,
+                t_0f46da: f64,
+                t_c1dff8: f64,
+                cos_psi3_sin_psi3_b_4: f64,
+                t_ef6f79: f64,
+                c_4: f64,
+                t_c6be8a: f64,
+                t_3b328a: f64,
+                t_aa1416: f64,
+                t_9ea753: f64,
+                t_f0adf4: f64,
+                t_bbc8c2: f64,
+                cos_psi3_sq_psi3_dot: f64,
+                t_9ff2e1: f64,
+                t_891e81: f64,
+                t_c7ed49: f64,
+                t_2f948a: f64,
+                t_240d24: f64,
+                t_1b100e: f64,
+                t_f774d5: f64,
+                t_c42384: f64,
+                t_f43e9f: f64,
+                t_8a3659: f64,
+                psi3_dot_cos_psi2_psi1_dot: f64,
+                t_c2f287: f64,
+                t_b0ad90: f64,
+                t_de097e: f64,
+                t_d73bf5: f64,
+                t_e1e7d6: f64,
+                t_74ab00: f64,
+                t_d6b4b9: f64,
+                t_965b51: f64,
+                m_p3_dot: f64,
+                t_6170b9: f64,
+                t_5bbe0f: f64,
+                m_p2_dot: f64,
+                t_db7ec9: f64,
+                t_a4b52f: f64,
+                t_52eef7: f64,
+                sin_psi3_cos_psi2_psi1_dot: f64,
+                t_a90feb: f64,
+                m_p1_dot: f64,
+                t_021438: f64,
+                t_8f842e: f64,
+                cos_psi3_cos_psi2_psi1_dot: f64,
+                t_e7a5d3: f64,
+                t_385749: f64,
+                sin_psi3_pow3: f64,
+                t_44ea69: f64,
+                sin_psi3_c_th1: f64,
+                cos_psi3_c_th2: f64,
+                t_c0a845: f64,
+                t_344699: f64,
+                t_2e5417: f64,
+                t_229b26: f64,
+                t_cf9304: f64,
+                sin_psi3_sin_psi2_psi1_dot: f64,
+                t_9f6065: f64,
+                t_5217fa: f64,
+                t_22dccd: f64,
+                t_d08ed3: f64,
+                t_9822b3: f64,
+                t_c041ed: f64,
+                t_f5d2e0: f64,
+                t_046382: f64,
+                a_th3_cos_psi3_psi3_dot: f64,
+                t_da77a4: f64,
+                c_th2_dot: f64,
+                c_th3_dot: f64,
+                a_th3_dot: f64,
+                t_23767b: f64,
+                t_a86307: f64,
+                t_ae7b1c: f64,
+                t_cb4e45: f64,
+                t_15fdc5: f64,
+                sin_psi3_b_th1: f64,
+                cos_psi3_a_th2: f64,
+                t_2c78c7: f64,
+                t_a3742c: f64,
+                t_a0806b: f64,
+                t_0de6a4: f64,
+                _2_b_th1_: f64,
+                t_f17249: f64,
+                _2_a_th3_: f64,
+                t_7fd0a9: f64,
+                t_785139: f64,
+                _2_a_th2_: f64,
+                t_7a2610: f64,
+                t_e7f6a8: f64,
+                t_baf619: f64,
+                t_d6e91a: f64,
+                b_th2_dot: f64,
+                a_th2_dot: f64,
+                b_th3_dot: f64,
+                t_106bc0: f64,
+                a_th1: f64,
+                t_3f2d1c: f64,
+                cos_psi2_sq_a_th3: f64,
+                cos_psi2_sq_c_th2: f64,
+                t_fc869d: f64,
+                t_4805d2: f64,
+                t_044489: f64,
+                cos_psi3_sin_psi3_a_th2: f64,
+                t_3f7e90: f64,
+                b_th1_dot: f64,
+                a_th1_dot: f64,
+                t_88447b: f64,
+                cos_psi2_sq_a_th2: f64,
+                t_3040c1: f64,
+                c_th1_cos_psi2_cos_psi3: f64,
+                t_30e4e6: f64,
+                t_95094a: f64,
+                cos_psi3_sin_psi2_psi1_dot: f64,
+                _2_a_th1_: f64,
+                c_th2_cos_psi3_sin_psi3: f64,
+                c_th1_dot: f64,
+                t_4e0ea4: f64,
+                t_bf01a2: f64,
+                t_eb1a98: f64,
+                b_th2: f64,
+                t_f2e32f: f64,
+                t_01f323: f64,
+                t_50a0d0: f64,
+                t_832c58: f64,
+                t_972ab8: f64,
+                t_b47df5: f64,
+                t_965a8c: f64,
+                t_10c341: f64,
+                t_d5a0dd: f64,
+                t_65e418: f64,
+                t_ef22ce: f64,
+                t_418cb9: f64,
+                t_026199: f64,
+                t_628f09: f64,
+                t_feebeb: f64,
+                t_cd8414: f64,
+                t_2799ba: f64,
+                t_bea286: f64,
+                t_dcf636: f64,
+                t_0c5c4e: f64,
+                t_3a2bc8: f64,
+                t_fd7b78: f64,
+                t_1799b7: f64,
+                t_65904c: f64,
+                t_40c245: f64,
+                t_fe59ab: f64,
+                t_52483f: f64,
+                t_6513e9: f64,
+                t_c4a4d9: f64,
+                minus_a_th3_omega_orbit_sq: f64,
+                minus_a_th3_psi2_dot_sq: f64,
+                t_2dfc9c: f64,
+                t_f3f828: f64,
+                t_697248: f64,
+                t_033b2a: f64,
+                sin_psi3_th1_dot: f64,
+                t_def5cc: f64,
+                t_de73a5: f64,
+                cos_psi3_th2_dot: f64,
+                t_d66912: f64,
+                t_a5d7cc: f64,
+                t_5f88e2: f64,
+                t_0c710c: f64,
+                t_70e0ad: f64,
+                t_90924e: f64,
+                t_84c483: f64,
+                t_2bd259: f64,
+                t_bf463a: f64,
+                t_6a520c: f64,
+                t_95424d: f64,
+                t_be9630: f64,
+                t_53d6f9: f64,
+                t_0d7a77: f64,
+                a_th3_4: f64,
+                t_021245: f64,
+                _4_b_th3_: f64,
+                t_29787b: f64,
+                t_40030a: f64,
+                t_cc2e9b: f64,
+                t_1ed7ec: f64,
+                t_2329ac: f64,
+                t_ba0ff5: f64,
+                t_3d0f1b: f64,
+                cos_psi2_sq_b_th3: f64,
+                t_eb074b: f64,
+                t_91c8c6: f64,
+                t_cb6260: f64,
+                t_8795e2: f64,
+                t_56859a: f64,
+                t_902a69: f64,
+                t_c87023: f64,
+                t_dcd7ec: f64,
+                t_340aa9: f64,
+                t_eebb5a: f64,
+                t_bf3b1a: f64,
+                t_3832f4: f64,
+                t_6e82be: f64,
+                b_th3_omega_orbit_sq: f64,
+                b_th3_psi2_dot_sq: f64,
+                t_5beed1: f64,
+                a_th2_dot_sin_psi3_psi2_dot: f64,
+                t_a6fe29: f64,
+                cos_psi3_psi2_dot_c_th1_dot: f64,
+                t_6a36d5: f64,
+                cos_psi3_psi2_dot_a_th1_dot: f64,
+                t_18e345: f64,
+                t_a132cb: f64,
+                t_77dfd5: f64,
+                t_ad35a9: f64,
+                t_d519f7: f64,
+                t_2c0807: f64,
+                t_35db9c: f64,
+                t_badd00: f64,
+                t_281460: f64,
+                t_f6841a: f64,
+                t_efd7e2: f64,
+                psi2_dot_psi1_dot: f64,
+                t_37a939: f64,
+                psi1_dot_cos_psi3_psi2_dot: f64,
+                t_8ec329: f64,
+                t_f0f05a: f64,
+                t_a10121: f64,
+                t_2d8a41: f64,
+                t_48c5d8: f64,
+                t_5a24b5: f64,
+                t_543671: f64,
+                t_e99298: f64,
+                t_0de9e2: f64,
+                t_2957a0: f64,
+                t_283463: f64,
+                t_6b57ef: f64,
+                psi1_dot_sin_psi3_psi2_dot: f64,
+                sin_psi2_p1_m_l: f64,
+                t_e42603: f64,
+                t_6ccd34: f64,
+                t_4d6ae6: f64,
+                c_th2_cos_psi2_sin_psi3: f64,
+                t_08ad9e: f64,
+                t_6d2266: f64,
+                t_2f3f2a: f64,
+                t_b8b61f: f64,
+                cos_psi2_a_th3_dot: f64,
+                t_a5823b: f64,
+                t_844b4e: f64,
+                b_th1_cos_psi2_cos_psi3: f64,
+                t_4d3fb2: f64,
+                t_daf064: f64,
+                t_26ef86: f64,
+                t_b46f52: f64,
+                t_22c7d8: f64,
+                t_b92196: f64,
+                t_8122d8: f64,
+                t_6ce468: f64,
+                t_bb9d66: f64,
+                t_c9f6e2: f64,
+                t_470c5a: f64,
+                t_d18cb9: f64,
+                t_6c5fcd: f64,
+                t_7a0138: f64,
+                t_a7f55d: f64,
+                t_0a47c7: f64,
+                sin_psi2_sin_psi3_psi2_dot: f64,
+                p2_dot_m_l: f64,
+                psi3_dot_p2_dot_m_l: f64,
+                psi1_dot_p2_dot_m_l: f64,
+                t_f94917: f64,
+                sin_psi2_cos_psi3_psi2_dot: f64,
+                p1_dot_m_l: f64,
+                cos_psi2_c_th3_dot: f64,
+                psi3_dot_cos_psi2_sin_psi3: f64,
+                cos_psi2_b_th3_dot: f64,
+                a_th2_cos_psi2_sin_psi3: f64,
+                p3_dot_m_l: f64,
+                psi3_dot_cos_psi2_cos_psi3: f64,
+                cos_psi2_p2_dot_m_l: f64,
+                cos_psi2_cos_psi3_p3_m_l: f64,
+                t_9ea266: f64,
+                sin_psi3_p3_m_l: f64,
+                t_813ae1: f64,
+                cos_psi3_sq_4_b_th3: f64,
+                cos_psi3_sin_psi3_a_th3_4: f64,
+                _4_c_th1_: f64,
+                t_3d96df: f64,
+                _2_m_l_p2_: f64,
+                t_e72de8: f64,
+                t_98a34b: f64,
+                _2_p1_m_l_: f64,
+                t_a131ea: f64,
+                _2_cos_psi1_omega_orbit_: f64,
+                omega_orbit_sin_psi1_p1_m_l: f64,
+                cos_psi2_p1_dot_m_l: f64,
+                t_10dd41: f64,
+                t_b5664e: f64,
+                t_2f1f89: f64,
+                t_089f16: f64,
+                t_a6d5dd: f64,
+                sin_psi3_pow4: f64,
+                cos_psi3_pow4: f64,
+                t_cd56bb: f64,
+                t_bb6e21: f64,
+                t_0b3da7: f64,
+                t_9f8be0: f64,
+                t_3535d4: f64,
+                t_885c71: f64,
+                t_39c781: f64,
+                t_62e7c8: f64,
+                t_fc0e38: f64,
+                t_1bc07f: f64,
+                cos_psi2_sq_sin_psi3_pow3: f64,
+                t_30b0cc: f64,
+                t_b34fce: f64,
+                t_40e34a: f64,
+                m_l_p2_cos_psi3_sin_psi3: f64,
+                t_7f7e6b: f64,
+                t_28fd7b: f64,
+                cos_psi2_psi1_dot_a_th3_dot: f64,
+                t_9822d2: f64,
+                t_c04492: f64,
+                t_13a241: f64,
+                t_898385: f64,
+                t_fcea88: f64,
+                t_88b9a9: f64,
+                t_da3902: f64,
+                t_4e0774: f64,
+                t_865a0f: f64,
+                psi3_dot_p1_m_l: f64,
+                cos_psi2_psi1_dot_p1_dot_m_l: f64,
+                t_9a9c72: f64,
+                t_4fdc36: f64,
+                t_1a79b6: f64,
+                t_9bcff5: f64,
+                t_271242: f64,
+                t_63cf0b: f64,
+                t_20d9be: f64,
+                t_c1fb82: f64,
+                t_b12c9d: f64,
+            }
             #[inline(never)]
             fn part0(
                 this: &super::RobeKanePaperGravity,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 636],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -536,210 +1176,225 @@ mod __lagrange_robe_kane_paper_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[0] = 0.5f64 * m;
-                tmp[1] = psi2.sin();
-                tmp[2] = m * l;
-                tmp[3] = -(0.5f64 * tmp[2]);
-                tmp[4] = tmp[3] * tmp[1];
-                tmp[5] = psi3.cos();
-                tmp[6] = psi2.cos();
-                tmp[7] = tmp[6] * tmp[5];
-                tmp[8] = 0.5f64 * tmp[2];
-                tmp[9] = tmp[8] * tmp[7];
-                tmp[10] = psi3.sin();
-                tmp[11] = tmp[8] * tmp[10];
-                tmp[12] = tmp[7] * a;
-                tmp[13] = a * tmp[10];
-                tmp[14] = tmp[6] * tmp[10];
-                tmp[15] = -tmp[14] * b;
-                tmp[16] = tmp[5] * b;
-                tmp[17] = c * tmp[1];
-                tmp[18] = tmp[6] * tmp[6];
-                tmp[19] = c * tmp[18];
-                tmp[20] = -(2f64 * tmp[19]);
-                tmp[21] = tmp[5] * tmp[5];
-                tmp[22] = tmp[18] * tmp[21];
-                tmp[23] = -b * 2f64;
-                tmp[24] = m * (l * l);
-                tmp[25] = -(0.5f64 * tmp[24]);
-                tmp[26] = b * 2f64;
-                tmp[27] = 2f64 * a;
-                tmp[28] = 2f64 * c;
-                tmp[29] = 0.5f64 * tmp[24];
-                tmp[30] = tmp[29] + tmp[28];
-                tmp[31] = tmp[5] * tmp[10];
-                tmp[32] = -(2f64 * tmp[31]);
-                tmp[33] = b * tmp[32];
-                tmp[34] = 2f64 * tmp[31];
-                tmp[35] = a * tmp[34];
-                tmp[36] = tmp[6] * tmp[31];
-                tmp[37] = tmp[29] * tmp[36] + tmp[35] * tmp[6] + tmp[33] * tmp[6];
-                tmp[38] = tmp[29] * tmp[1];
-                tmp[39] = tmp[38] + tmp[28] * tmp[1];
-                tmp[40] = -tmp[21] * 2f64;
-                tmp[41] = tmp[40] * a;
-                tmp[42] = tmp[21] * tmp[24];
-                tmp[43] = -(0.5f64 * tmp[42]);
-                tmp[44] = 2f64 * tmp[21];
-                tmp[45] = tmp[44] * b;
-                tmp[46] = m * p2;
-                tmp[47] = -(0.5f64 * tmp[46]);
-                tmp[48] = m * p3;
-                tmp[49] = -(0.5f64 * tmp[48]);
-                tmp[50] = tmp[49] * tmp[14] + tmp[47] * tmp[1];
-                tmp[51] = 0.5f64 * tmp[48];
-                tmp[52] = tmp[51] * tmp[5];
-                tmp[53] = m * p1;
-                tmp[54] = 0.5f64 * tmp[53];
-                tmp[55] = tmp[54] * tmp[1] + tmp[49] * tmp[7];
-                tmp[56] = tmp[49] * tmp[10];
-                tmp[57] = 0.5f64 * tmp[46];
-                tmp[58] = tmp[57] * tmp[7] + tmp[54] * tmp[14];
-                tmp[59] = -(0.5f64 * tmp[53]);
-                tmp[60] = tmp[57] * tmp[10] + tmp[59] * tmp[5];
-                tmp[61] = b * th3;
-                tmp[62] = a * th3;
-                tmp[63] = tmp[62] - tmp[61];
-                tmp[64] = c * th2;
-                tmp[65] = a * th2;
-                tmp[66] = tmp[14] * tmp[61] + tmp[64] * tmp[1] - tmp[14] * tmp[62]
-                    - tmp[65] * tmp[1];
-                tmp[67] = tmp[5] * tmp[61];
-                tmp[68] = tmp[5] * tmp[62];
-                tmp[69] = tmp[68] - tmp[67];
-                tmp[70] = tmp[64] - tmp[65];
-                tmp[71] = b * th1;
-                tmp[72] = tmp[7] * tmp[62] + tmp[71] * tmp[1] - tmp[7] * tmp[61];
-                tmp[73] = tmp[10] * tmp[61];
-                tmp[74] = tmp[62] * tmp[10];
-                tmp[75] = tmp[74] - tmp[73];
-                tmp[76] = c * th1;
-                tmp[77] = tmp[7] * tmp[64];
-                tmp[78] = tmp[77] + tmp[14] * tmp[76];
-                tmp[79] = tmp[5] * tmp[76];
-                tmp[80] = tmp[64] * tmp[10];
-                tmp[81] = tmp[80] - tmp[79];
-                tmp[82] = tmp[18] * tmp[31];
-                tmp[83] = -(2f64 * tmp[62]);
-                tmp[84] = tmp[1] * tmp[6];
-                tmp[85] = tmp[10] * tmp[84];
-                tmp[86] = -(2f64 * tmp[71]);
-                tmp[87] = tmp[5] * tmp[84];
-                tmp[88] = -(2f64 * tmp[65]);
-                tmp[89] = tmp[2] * p2;
-                tmp[90] = 2f64 * tmp[61];
-                tmp[91] = 2f64 * tmp[76];
-                tmp[92] = 2f64 * tmp[64];
-                tmp[93] = tmp[22] * tmp[89];
-                tmp[94] = p1 * tmp[2];
-                tmp[95] = tmp[82] * tmp[94];
-                tmp[96] = p3 * tmp[2];
-                tmp[97] = tmp[61] * tmp[40];
-                tmp[98] = tmp[10] * tmp[65];
-                tmp[99] = tmp[1] * tmp[98];
-                tmp[100] = tmp[1] * tmp[79];
-                tmp[101] = -(0.5f64 * tmp[96]);
-                tmp[102] = tmp[101] * tmp[5];
-                tmp[103] = tmp[6] * tmp[62];
-                tmp[104] = tmp[6] * tmp[21];
-                tmp[105] = tmp[94] * tmp[104];
-                tmp[106] = tmp[62] * tmp[44];
-                tmp[107] = tmp[80] * tmp[1];
-                tmp[108] = tmp[5] * tmp[71];
-                tmp[109] = tmp[108] * tmp[1];
-                tmp[110] = tmp[6] * tmp[61];
-                tmp[111] = 0.5f64 * tmp[94];
-                tmp[112] = tmp[36] * tmp[89] + tmp[111] * tmp[6] + tmp[110] + tmp[109]
-                    + tmp[107] + tmp[106] * tmp[6] - tmp[105] - tmp[103]
-                    + tmp[102] * tmp[1] - tmp[100] - tmp[99] + tmp[97] * tmp[6];
-                tmp[113] = tmp[65] * tmp[7];
-                tmp[114] = tmp[89] * tmp[1];
-                tmp[115] = 0.5f64 * tmp[96];
-                tmp[116] = tmp[78] + tmp[115] * tmp[14] + tmp[114] - tmp[113]
-                    - tmp[14] * tmp[71];
-                tmp[117] = tmp[32] * tmp[61];
-                tmp[118] = tmp[21] * tmp[89];
-                tmp[119] = tmp[31] * tmp[94];
-                tmp[120] = tmp[34] * tmp[62];
-                tmp[121] = tmp[108] + tmp[81] + tmp[102] - tmp[98];
-                tmp[122] = gm / radius.powi(3);
-                tmp[123] = -(1.5f64 * tmp[122]);
-                tmp[124] = tmp[2] * tmp[123];
-                tmp[125] = omega_orbit * omega_orbit;
-                tmp[126] = tmp[125] * tmp[31];
-                tmp[127] = psi2_dot * psi2_dot;
-                tmp[128] = tmp[127] * tmp[31];
-                tmp[129] = psi2_dot * tmp[31];
-                tmp[130] = psi1.sin();
-                tmp[131] = omega_orbit * tmp[130];
-                tmp[132] = tmp[131] * tmp[129];
-                tmp[133] = tmp[21] * tmp[131];
-                tmp[134] = tmp[6] * psi1_dot;
-                tmp[135] = tmp[134] * tmp[133];
-                tmp[136] = tmp[21] * psi2_dot;
-                tmp[137] = tmp[134] * tmp[136];
-                tmp[138] = psi1.cos();
-                tmp[139] = tmp[125] * (tmp[138] * tmp[138]);
-                tmp[140] = tmp[139] * tmp[82];
-                tmp[141] = tmp[125] * (tmp[138] * tmp[130]);
-                tmp[142] = tmp[1] * tmp[141];
-                tmp[143] = tmp[138] * omega_orbit;
-                tmp[144] = tmp[1] * tmp[143];
-                tmp[145] = psi2_dot * tmp[144];
-                tmp[146] = radius_rate / radius;
-                tmp[147] = tmp[143] * tmp[146];
-                tmp[148] = tmp[6] * tmp[147];
-                tmp[149] = tmp[134] * tmp[144];
-                tmp[150] = tmp[31] * tmp[149];
-                tmp[151] = psi1_dot * psi1_dot;
-                tmp[152] = 0.5f64 * tmp[151];
-                tmp[153] = tmp[152] * tmp[2];
-                tmp[154] = psi2_dot * tmp[134];
-                tmp[155] = tmp[31] * tmp[139];
-                tmp[156] = tmp[21] * tmp[142];
-                tmp[157] = tmp[144] * tmp[136];
-                tmp[158] = tmp[21] * tmp[125];
-                tmp[159] = tmp[21] * tmp[127];
-                tmp[160] = tmp[131] * tmp[136];
-                tmp[161] = tmp[18] * tmp[151];
-                tmp[162] = tmp[139] * tmp[22];
-                tmp[163] = tmp[31] * tmp[142];
-                tmp[164] = tmp[144] * tmp[129];
-                tmp[165] = tmp[21] * tmp[149];
-                tmp[166] = tmp[18] * tmp[122];
-                tmp[167] = 1.5f64 * tmp[166];
-                tmp[168] = psi3_dot * psi3_dot;
-                tmp[169] = psi2_dot * tmp[131];
-                tmp[170] = tmp[1] * psi1_dot;
-                tmp[171] = psi3_dot * tmp[170];
-                tmp[172] = tmp[31] * tmp[131];
-                tmp[173] = tmp[134] * tmp[172];
-                tmp[174] = tmp[134] * tmp[129];
-                tmp[175] = tmp[21] * tmp[139];
-                tmp[176] = tmp[18] * tmp[139];
-                tmp[177] = tmp[6] * psi3_dot;
-                tmp[178] = tmp[143] * tmp[177];
-                tmp[179] = tmp[5] * psi3_dot;
-                tmp[180] = tmp[131] * tmp[179];
-                tmp[181] = psi2_dot * tmp[179];
-                tmp[182] = tmp[5] * tmp[131];
-                tmp[183] = tmp[170] * tmp[182];
-                tmp[184] = tmp[139] * tmp[85];
-                tmp[185] = tmp[10] * psi3_dot;
-                tmp[186] = tmp[144] * tmp[185];
-                tmp[187] = psi1_dot * tmp[143];
-                tmp[188] = tmp[10] * tmp[187];
-                tmp[189] = tmp[144] * tmp[146];
-                tmp[190] = tmp[5] * tmp[189];
-                tmp[191] = tmp[141] * tmp[7];
-                tmp[192] = tmp[10] * tmp[131];
-                tmp[193] = tmp[146] * tmp[192];
-                tmp[194] = tmp[134] * tmp[185];
-                tmp[195] = tmp[10] * tmp[18];
-                tmp[196] = tmp[187] * tmp[195];
-                tmp[197] = l * gm / radius.powi(4);
-                tmp[198] = tmp[1] * tmp[197];
-                tmp[199] = -(7.5f64 * tmp[198]);
+                tmp.t_171700 = 0.5f64 * m;
+                tmp.sin_psi2 = psi2.sin();
+                tmp.m_l = m * l;
+                tmp.t_e1e6a9 = -(0.5f64 * tmp.m_l);
+                tmp.t_6d8786 = tmp.t_e1e6a9 * tmp.sin_psi2;
+                tmp.cos_psi3 = psi3.cos();
+                tmp.cos_psi2 = psi2.cos();
+                tmp.cos_psi2_cos_psi3 = tmp.cos_psi2 * tmp.cos_psi3;
+                tmp.t_8f9f7f = 0.5f64 * tmp.m_l;
+                tmp.t_f1fd0e = tmp.t_8f9f7f * tmp.cos_psi2_cos_psi3;
+                tmp.sin_psi3 = psi3.sin();
+                tmp.t_a3e7fe = tmp.t_8f9f7f * tmp.sin_psi3;
+                tmp.cos_psi2_cos_psi3_a = tmp.cos_psi2_cos_psi3 * a;
+                tmp.a_sin_psi3 = a * tmp.sin_psi3;
+                tmp.cos_psi2_sin_psi3 = tmp.cos_psi2 * tmp.sin_psi3;
+                tmp.minus_cos_psi2_sin_psi3_b = -tmp.cos_psi2_sin_psi3 * b;
+                tmp.cos_psi3_b = tmp.cos_psi3 * b;
+                tmp.c_sin_psi2 = c * tmp.sin_psi2;
+                tmp.cos_psi2_sq = tmp.cos_psi2 * tmp.cos_psi2;
+                tmp.c_cos_psi2_sq = c * tmp.cos_psi2_sq;
+                tmp.t_3a245b = -(2f64 * tmp.c_cos_psi2_sq);
+                tmp.cos_psi3_sq = tmp.cos_psi3 * tmp.cos_psi3;
+                tmp.cos_psi2_sq_cos_psi3_sq = tmp.cos_psi2_sq * tmp.cos_psi3_sq;
+                tmp.t_48bd26 = -b * 2f64;
+                tmp.m_l_sq = m * (l * l);
+                tmp.t_51afee = -(0.5f64 * tmp.m_l_sq);
+                tmp.b_2 = b * 2f64;
+                tmp._2_a_ = 2f64 * a;
+                tmp._2_c_ = 2f64 * c;
+                tmp.t_e3e470 = 0.5f64 * tmp.m_l_sq;
+                tmp.t_3fefb1 = tmp.t_e3e470 + tmp._2_c_;
+                tmp.cos_psi3_sin_psi3 = tmp.cos_psi3 * tmp.sin_psi3;
+                tmp.t_e236f7 = -(2f64 * tmp.cos_psi3_sin_psi3);
+                tmp.t_cf12b5 = b * tmp.t_e236f7;
+                tmp._2_cos_psi3_sin_psi3_ = 2f64 * tmp.cos_psi3_sin_psi3;
+                tmp.t_decbd2 = a * tmp._2_cos_psi3_sin_psi3_;
+                tmp.cos_psi2_cos_psi3_sin_psi3 = tmp.cos_psi2 * tmp.cos_psi3_sin_psi3;
+                tmp.t_0281dc = tmp.t_e3e470 * tmp.cos_psi2_cos_psi3_sin_psi3
+                    + tmp.t_decbd2 * tmp.cos_psi2 + tmp.t_cf12b5 * tmp.cos_psi2;
+                tmp.t_c0c993 = tmp.t_e3e470 * tmp.sin_psi2;
+                tmp.t_3a14a0 = tmp.t_c0c993 + tmp._2_c_ * tmp.sin_psi2;
+                tmp.t_cf5782 = -tmp.cos_psi3_sq * 2f64;
+                tmp.t_03d1ac = tmp.t_cf5782 * a;
+                tmp.cos_psi3_sq_m_l_sq = tmp.cos_psi3_sq * tmp.m_l_sq;
+                tmp.t_f5f4a4 = -(0.5f64 * tmp.cos_psi3_sq_m_l_sq);
+                tmp._2_cos_psi3_sq_ = 2f64 * tmp.cos_psi3_sq;
+                tmp.t_87e19b = tmp._2_cos_psi3_sq_ * b;
+                tmp.m_p2 = m * p2;
+                tmp.t_d9985d = -(0.5f64 * tmp.m_p2);
+                tmp.m_p3 = m * p3;
+                tmp.t_0406b8 = -(0.5f64 * tmp.m_p3);
+                tmp.t_1c3847 = tmp.t_0406b8 * tmp.cos_psi2_sin_psi3
+                    + tmp.t_d9985d * tmp.sin_psi2;
+                tmp.t_786bfa = 0.5f64 * tmp.m_p3;
+                tmp.t_db5e18 = tmp.t_786bfa * tmp.cos_psi3;
+                tmp.m_p1 = m * p1;
+                tmp.t_d81bf1 = 0.5f64 * tmp.m_p1;
+                tmp.t_1f9c6c = tmp.t_d81bf1 * tmp.sin_psi2
+                    + tmp.t_0406b8 * tmp.cos_psi2_cos_psi3;
+                tmp.t_8b017f = tmp.t_0406b8 * tmp.sin_psi3;
+                tmp.t_0c933f = 0.5f64 * tmp.m_p2;
+                tmp.t_642be2 = tmp.t_0c933f * tmp.cos_psi2_cos_psi3
+                    + tmp.t_d81bf1 * tmp.cos_psi2_sin_psi3;
+                tmp.t_423b07 = -(0.5f64 * tmp.m_p1);
+                tmp.t_b69387 = tmp.t_0c933f * tmp.sin_psi3 + tmp.t_423b07 * tmp.cos_psi3;
+                tmp.b_th3 = b * th3;
+                tmp.a_th3 = a * th3;
+                tmp.a_th3_minus_b_th3 = tmp.a_th3 - tmp.b_th3;
+                tmp.c_th2 = c * th2;
+                tmp.a_th2 = a * th2;
+                tmp.t_0d6bf9 = tmp.cos_psi2_sin_psi3 * tmp.b_th3
+                    + tmp.c_th2 * tmp.sin_psi2 - tmp.cos_psi2_sin_psi3 * tmp.a_th3
+                    - tmp.a_th2 * tmp.sin_psi2;
+                tmp.cos_psi3_b_th3 = tmp.cos_psi3 * tmp.b_th3;
+                tmp.cos_psi3_a_th3 = tmp.cos_psi3 * tmp.a_th3;
+                tmp.t_d9957e = tmp.cos_psi3_a_th3 - tmp.cos_psi3_b_th3;
+                tmp.c_th2_minus_a_th2 = tmp.c_th2 - tmp.a_th2;
+                tmp.b_th1 = b * th1;
+                tmp.t_ac7813 = tmp.cos_psi2_cos_psi3 * tmp.a_th3
+                    + tmp.b_th1 * tmp.sin_psi2 - tmp.cos_psi2_cos_psi3 * tmp.b_th3;
+                tmp.sin_psi3_b_th3 = tmp.sin_psi3 * tmp.b_th3;
+                tmp.a_th3_sin_psi3 = tmp.a_th3 * tmp.sin_psi3;
+                tmp.t_5630a5 = tmp.a_th3_sin_psi3 - tmp.sin_psi3_b_th3;
+                tmp.c_th1 = c * th1;
+                tmp.cos_psi2_cos_psi3_c_th2 = tmp.cos_psi2_cos_psi3 * tmp.c_th2;
+                tmp.t_312a98 = tmp.cos_psi2_cos_psi3_c_th2
+                    + tmp.cos_psi2_sin_psi3 * tmp.c_th1;
+                tmp.cos_psi3_c_th1 = tmp.cos_psi3 * tmp.c_th1;
+                tmp.c_th2_sin_psi3 = tmp.c_th2 * tmp.sin_psi3;
+                tmp.t_aaa4b3 = tmp.c_th2_sin_psi3 - tmp.cos_psi3_c_th1;
+                tmp.t_0fc51f = tmp.cos_psi2_sq * tmp.cos_psi3_sin_psi3;
+                tmp.t_8174ee = -(2f64 * tmp.a_th3);
+                tmp.sin_psi2_cos_psi2 = tmp.sin_psi2 * tmp.cos_psi2;
+                tmp.sin_psi3_sin_psi2_cos_psi2 = tmp.sin_psi3 * tmp.sin_psi2_cos_psi2;
+                tmp.t_1a1980 = -(2f64 * tmp.b_th1);
+                tmp.cos_psi3_sin_psi2_cos_psi2 = tmp.cos_psi3 * tmp.sin_psi2_cos_psi2;
+                tmp.t_c69b2f = -(2f64 * tmp.a_th2);
+                tmp.m_l_p2 = tmp.m_l * p2;
+                tmp._2_b_th3_ = 2f64 * tmp.b_th3;
+                tmp._2_c_th1_ = 2f64 * tmp.c_th1;
+                tmp._2_c_th2_ = 2f64 * tmp.c_th2;
+                tmp.t_5ab7d9 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.m_l_p2;
+                tmp.p1_m_l = p1 * tmp.m_l;
+                tmp.t_86c592 = tmp.t_0fc51f * tmp.p1_m_l;
+                tmp.p3_m_l = p3 * tmp.m_l;
+                tmp.t_d5a0c6 = tmp.b_th3 * tmp.t_cf5782;
+                tmp.sin_psi3_a_th2 = tmp.sin_psi3 * tmp.a_th2;
+                tmp.sin_psi2_sin_psi3_a_th2 = tmp.sin_psi2 * tmp.sin_psi3_a_th2;
+                tmp.sin_psi2_cos_psi3_c_th1 = tmp.sin_psi2 * tmp.cos_psi3_c_th1;
+                tmp.t_b1dce6 = -(0.5f64 * tmp.p3_m_l);
+                tmp.t_186ce5 = tmp.t_b1dce6 * tmp.cos_psi3;
+                tmp.cos_psi2_a_th3 = tmp.cos_psi2 * tmp.a_th3;
+                tmp.cos_psi2_cos_psi3_sq = tmp.cos_psi2 * tmp.cos_psi3_sq;
+                tmp.t_6f0a94 = tmp.p1_m_l * tmp.cos_psi2_cos_psi3_sq;
+                tmp.t_875f07 = tmp.a_th3 * tmp._2_cos_psi3_sq_;
+                tmp.c_th2_sin_psi3_sin_psi2 = tmp.c_th2_sin_psi3 * tmp.sin_psi2;
+                tmp.cos_psi3_b_th1 = tmp.cos_psi3 * tmp.b_th1;
+                tmp.cos_psi3_b_th1_sin_psi2 = tmp.cos_psi3_b_th1 * tmp.sin_psi2;
+                tmp.cos_psi2_b_th3 = tmp.cos_psi2 * tmp.b_th3;
+                tmp.t_2e9edf = 0.5f64 * tmp.p1_m_l;
+                tmp.t_0d01c2 = tmp.cos_psi2_cos_psi3_sin_psi3 * tmp.m_l_p2
+                    + tmp.t_2e9edf * tmp.cos_psi2 + tmp.cos_psi2_b_th3
+                    + tmp.cos_psi3_b_th1_sin_psi2 + tmp.c_th2_sin_psi3_sin_psi2
+                    + tmp.t_875f07 * tmp.cos_psi2 - tmp.t_6f0a94 - tmp.cos_psi2_a_th3
+                    + tmp.t_186ce5 * tmp.sin_psi2 - tmp.sin_psi2_cos_psi3_c_th1
+                    - tmp.sin_psi2_sin_psi3_a_th2 + tmp.t_d5a0c6 * tmp.cos_psi2;
+                tmp.a_th2_cos_psi2_cos_psi3 = tmp.a_th2 * tmp.cos_psi2_cos_psi3;
+                tmp.m_l_p2_sin_psi2 = tmp.m_l_p2 * tmp.sin_psi2;
+                tmp.t_dc46d4 = 0.5f64 * tmp.p3_m_l;
+                tmp.t_6f67e7 = tmp.t_312a98 + tmp.t_dc46d4 * tmp.cos_psi2_sin_psi3
+                    + tmp.m_l_p2_sin_psi2 - tmp.a_th2_cos_psi2_cos_psi3
+                    - tmp.cos_psi2_sin_psi3 * tmp.b_th1;
+                tmp.t_bf42fa = tmp.t_e236f7 * tmp.b_th3;
+                tmp.cos_psi3_sq_m_l_p2 = tmp.cos_psi3_sq * tmp.m_l_p2;
+                tmp.cos_psi3_sin_psi3_p1_m_l = tmp.cos_psi3_sin_psi3 * tmp.p1_m_l;
+                tmp.t_4d7ad7 = tmp._2_cos_psi3_sin_psi3_ * tmp.a_th3;
+                tmp.t_471752 = tmp.cos_psi3_b_th1 + tmp.t_aaa4b3 + tmp.t_186ce5
+                    - tmp.sin_psi3_a_th2;
+                tmp.inv_radius_pow3_gm = gm / radius.powi(3);
+                tmp.t_a23529 = -(1.5f64 * tmp.inv_radius_pow3_gm);
+                tmp.t_fad798 = tmp.m_l * tmp.t_a23529;
+                tmp.omega_orbit_sq = omega_orbit * omega_orbit;
+                tmp.t_1f2ae3 = tmp.omega_orbit_sq * tmp.cos_psi3_sin_psi3;
+                tmp.psi2_dot_sq = psi2_dot * psi2_dot;
+                tmp.t_0b74a4 = tmp.psi2_dot_sq * tmp.cos_psi3_sin_psi3;
+                tmp.psi2_dot_cos_psi3_sin_psi3 = psi2_dot * tmp.cos_psi3_sin_psi3;
+                tmp.sin_psi1 = psi1.sin();
+                tmp.omega_orbit_sin_psi1 = omega_orbit * tmp.sin_psi1;
+                tmp.t_ea5e5b = tmp.omega_orbit_sin_psi1 * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_ff3a57 = tmp.cos_psi3_sq * tmp.omega_orbit_sin_psi1;
+                tmp.cos_psi2_psi1_dot = tmp.cos_psi2 * psi1_dot;
+                tmp.t_fdff45 = tmp.cos_psi2_psi1_dot * tmp.t_ff3a57;
+                tmp.cos_psi3_sq_psi2_dot = tmp.cos_psi3_sq * psi2_dot;
+                tmp.t_8a2989 = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi1 = psi1.cos();
+                tmp.omega_orbit_sq_cos_psi1_sq = tmp.omega_orbit_sq
+                    * (tmp.cos_psi1 * tmp.cos_psi1);
+                tmp.t_aa94a3 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_0fc51f;
+                tmp.t_890fa3 = tmp.omega_orbit_sq * (tmp.cos_psi1 * tmp.sin_psi1);
+                tmp.t_8ce224 = tmp.sin_psi2 * tmp.t_890fa3;
+                tmp.cos_psi1_omega_orbit = tmp.cos_psi1 * omega_orbit;
+                tmp.t_301eba = tmp.sin_psi2 * tmp.cos_psi1_omega_orbit;
+                tmp.t_a39ac3 = psi2_dot * tmp.t_301eba;
+                tmp.inv_radius_radius_rate = radius_rate / radius;
+                tmp.t_91cbe2 = tmp.cos_psi1_omega_orbit * tmp.inv_radius_radius_rate;
+                tmp.t_685c59 = tmp.cos_psi2 * tmp.t_91cbe2;
+                tmp.t_3a59b0 = tmp.cos_psi2_psi1_dot * tmp.t_301eba;
+                tmp.t_5fbb19 = tmp.cos_psi3_sin_psi3 * tmp.t_3a59b0;
+                tmp.psi1_dot_sq = psi1_dot * psi1_dot;
+                tmp.t_8d8927 = 0.5f64 * tmp.psi1_dot_sq;
+                tmp.t_97de97 = tmp.t_8d8927 * tmp.m_l;
+                tmp.psi2_dot_cos_psi2_psi1_dot = psi2_dot * tmp.cos_psi2_psi1_dot;
+                tmp.t_5f0b7c = tmp.cos_psi3_sin_psi3 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_710d8d = tmp.cos_psi3_sq * tmp.t_8ce224;
+                tmp.t_885c28 = tmp.t_301eba * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi3_sq_omega_orbit_sq = tmp.cos_psi3_sq * tmp.omega_orbit_sq;
+                tmp.cos_psi3_sq_psi2_dot_sq = tmp.cos_psi3_sq * tmp.psi2_dot_sq;
+                tmp.t_c956b7 = tmp.omega_orbit_sin_psi1 * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi2_sq_psi1_dot_sq = tmp.cos_psi2_sq * tmp.psi1_dot_sq;
+                tmp.t_7c8b00 = tmp.omega_orbit_sq_cos_psi1_sq
+                    * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_8cbba8 = tmp.cos_psi3_sin_psi3 * tmp.t_8ce224;
+                tmp.t_98ec70 = tmp.t_301eba * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_78f654 = tmp.cos_psi3_sq * tmp.t_3a59b0;
+                tmp.t_729654 = tmp.cos_psi2_sq * tmp.inv_radius_pow3_gm;
+                tmp.t_192cc0 = 1.5f64 * tmp.t_729654;
+                tmp.psi3_dot_sq = psi3_dot * psi3_dot;
+                tmp.t_a3be10 = psi2_dot * tmp.omega_orbit_sin_psi1;
+                tmp.sin_psi2_psi1_dot = tmp.sin_psi2 * psi1_dot;
+                tmp.psi3_dot_sin_psi2_psi1_dot = psi3_dot * tmp.sin_psi2_psi1_dot;
+                tmp.t_8da4a6 = tmp.cos_psi3_sin_psi3 * tmp.omega_orbit_sin_psi1;
+                tmp.t_6ad4a6 = tmp.cos_psi2_psi1_dot * tmp.t_8da4a6;
+                tmp.t_82b2a9 = tmp.cos_psi2_psi1_dot * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_f6099d = tmp.cos_psi3_sq * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_e5e076 = tmp.cos_psi2_sq * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.cos_psi2_psi3_dot = tmp.cos_psi2 * psi3_dot;
+                tmp.t_b2649d = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_psi3_dot;
+                tmp.cos_psi3_psi3_dot = tmp.cos_psi3 * psi3_dot;
+                tmp.t_903804 = tmp.omega_orbit_sin_psi1 * tmp.cos_psi3_psi3_dot;
+                tmp.psi2_dot_cos_psi3_psi3_dot = psi2_dot * tmp.cos_psi3_psi3_dot;
+                tmp.t_38ada3 = tmp.cos_psi3 * tmp.omega_orbit_sin_psi1;
+                tmp.t_847460 = tmp.sin_psi2_psi1_dot * tmp.t_38ada3;
+                tmp.t_f07acb = tmp.omega_orbit_sq_cos_psi1_sq
+                    * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.sin_psi3_psi3_dot = tmp.sin_psi3 * psi3_dot;
+                tmp.t_40df3f = tmp.t_301eba * tmp.sin_psi3_psi3_dot;
+                tmp.t_b1f62c = psi1_dot * tmp.cos_psi1_omega_orbit;
+                tmp.t_9eaaf2 = tmp.sin_psi3 * tmp.t_b1f62c;
+                tmp.t_351483 = tmp.t_301eba * tmp.inv_radius_radius_rate;
+                tmp.t_a35250 = tmp.cos_psi3 * tmp.t_351483;
+                tmp.t_eb3804 = tmp.t_890fa3 * tmp.cos_psi2_cos_psi3;
+                tmp.t_de483c = tmp.sin_psi3 * tmp.omega_orbit_sin_psi1;
+                tmp.t_f7335f = tmp.inv_radius_radius_rate * tmp.t_de483c;
+                tmp.t_a45702 = tmp.cos_psi2_psi1_dot * tmp.sin_psi3_psi3_dot;
+                tmp.sin_psi3_cos_psi2_sq = tmp.sin_psi3 * tmp.cos_psi2_sq;
+                tmp.t_4a770e = tmp.t_b1f62c * tmp.sin_psi3_cos_psi2_sq;
+                tmp.inv_radius_pow4_l_gm = l * gm / radius.powi(4);
+                tmp.t_98d6af = tmp.sin_psi2 * tmp.inv_radius_pow4_l_gm;
+                tmp.t_5ed8dc = -(7.5f64 * tmp.t_98d6af);
             }
             #[inline(never)]
             fn part1(
@@ -747,7 +1402,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 636],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -797,206 +1452,208 @@ mod __lagrange_robe_kane_paper_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[200] = tmp[22] * tmp[199];
-                tmp[201] = -(1.5f64 * tmp[198]);
-                tmp[202] = -(3f64 * tmp[122]);
-                tmp[203] = tmp[85] * tmp[202];
-                tmp[204] = -a * 2f64;
-                tmp[205] = -(2f64 * tmp[187]);
-                tmp[206] = tmp[195] * tmp[205];
-                tmp[207] = tmp[5] * psi2_dot;
-                tmp[208] = tmp[170] * tmp[207];
-                tmp[209] = tmp[151] * tmp[85];
-                tmp[210] = b * tmp[134];
-                tmp[211] = tmp[185] * tmp[210];
-                tmp[212] = psi2_dot * tmp[143];
-                tmp[213] = tmp[7] * tmp[212];
-                tmp[214] = 7.5f64 * tmp[198];
-                tmp[215] = tmp[18] * tmp[214];
-                tmp[216] = tmp[22] * tmp[214];
-                tmp[217] = 1.5f64 * tmp[198];
-                tmp[218] = 3f64 * tmp[122];
-                tmp[219] = tmp[85] * tmp[218];
-                tmp[220] = 2f64 * tmp[131];
-                tmp[221] = tmp[146] * tmp[220];
-                tmp[222] = a * tmp[134];
-                tmp[223] = tmp[82] * tmp[199];
-                tmp[224] = tmp[87] * tmp[202];
-                tmp[225] = tmp[5] * tmp[18];
-                tmp[226] = tmp[225] * tmp[205];
-                tmp[227] = tmp[10] * psi2_dot;
-                tmp[228] = tmp[170] * tmp[227];
-                tmp[229] = tmp[131] * tmp[185];
-                tmp[230] = psi2_dot * tmp[185];
-                tmp[231] = tmp[170] * tmp[192];
-                tmp[232] = tmp[151] * tmp[87];
-                tmp[233] = tmp[139] * tmp[87];
-                tmp[234] = tmp[144] * tmp[179];
-                tmp[235] = tmp[5] * tmp[187];
-                tmp[236] = tmp[14] * tmp[212];
-                tmp[237] = tmp[141] * tmp[14];
-                tmp[238] = a * tmp[82];
-                tmp[239] = tmp[87] * tmp[218];
-                tmp[240] = tmp[10] * tmp[189];
-                tmp[241] = tmp[187] * tmp[225];
-                tmp[242] = tmp[134] * tmp[179];
-                tmp[243] = tmp[6].powi(3) * tmp[197];
-                tmp[244] = -(7.5f64 * tmp[243]);
-                tmp[245] = tmp[5].powi(3);
-                tmp[246] = tmp[245] * tmp[244];
-                tmp[247] = b * tmp[82];
-                tmp[248] = -(1.5f64 * tmp[197]);
-                tmp[249] = tmp[7] * tmp[248];
-                tmp[250] = -(2f64 * tmp[131]);
-                tmp[251] = tmp[129] * tmp[250];
-                tmp[252] = -(2f64 * tmp[136]);
-                tmp[253] = tmp[139] * tmp[32];
-                tmp[254] = tmp[142] * tmp[40];
-                tmp[255] = -(2f64 * tmp[144]);
-                tmp[256] = tmp[136] * tmp[255];
-                tmp[257] = tmp[151] * tmp[82];
-                tmp[258] = 7.5f64 * tmp[243];
-                tmp[259] = tmp[245] * tmp[258];
-                tmp[260] = tmp[5] * tmp[258];
-                tmp[261] = 1.5f64 * tmp[197];
-                tmp[262] = tmp[129] * tmp[220];
-                tmp[263] = tmp[21] * tmp[220];
-                tmp[264] = 2f64 * tmp[222];
-                tmp[265] = b * tmp[34];
-                tmp[266] = tmp[131] * tmp[134];
-                tmp[267] = tmp[210] * psi2_dot;
-                tmp[268] = tmp[1] * tmp[132];
-                tmp[269] = -b * 4f64;
-                tmp[270] = psi1_dot * psi3_dot;
-                tmp[271] = tmp[82] * tmp[270];
-                tmp[272] = tmp[1] * tmp[134];
-                tmp[273] = psi2_dot * tmp[272];
-                tmp[274] = tmp[1] * tmp[210];
-                tmp[275] = tmp[177] * tmp[133];
-                tmp[276] = -a * 4f64;
-                tmp[277] = tmp[136] * tmp[177];
-                tmp[278] = tmp[6] * tmp[146];
-                tmp[279] = tmp[172] * tmp[278];
-                tmp[280] = tmp[1] * tmp[139];
-                tmp[281] = tmp[31] * tmp[276];
-                tmp[282] = tmp[21] * tmp[141];
-                tmp[283] = tmp[143] * tmp[136];
-                tmp[284] = tmp[18] * tmp[143];
-                tmp[285] = tmp[136] * tmp[284];
-                tmp[286] = tmp[6] * tmp[189];
-                tmp[287] = tmp[189] * tmp[104];
-                tmp[288] = tmp[144] * tmp[177];
-                tmp[289] = tmp[1] * tmp[125];
-                tmp[290] = tmp[1] * tmp[127];
-                tmp[291] = tmp[250] * tmp[177];
-                tmp[292] = -(2f64 * psi2_dot);
-                tmp[293] = c * tmp[292];
-                tmp[294] = tmp[141] * tmp[22];
-                tmp[295] = tmp[24] * tmp[136];
-                tmp[296] = tmp[31] * tmp[24];
-                tmp[297] = tmp[18] * tmp[141];
-                tmp[298] = tmp[18] * tmp[24];
-                tmp[299] = a * 4f64;
-                tmp[300] = b * 4f64;
-                tmp[301] = 4f64 * tmp[222];
-                tmp[302] = tmp[301] * tmp[136];
-                tmp[303] = tmp[31] * tmp[300];
-                tmp[304] = tmp[18] * tmp[212];
-                tmp[305] = c * 4f64;
-                tmp[306] = tmp[84] * tmp[122];
-                tmp[307] = -(6f64 * tmp[306]);
-                tmp[308] = tmp[146] * tmp[133];
-                tmp[309] = psi3_dot * tmp[172];
-                tmp[310] = psi3_dot * tmp[129];
-                tmp[311] = tmp[170] * tmp[172];
-                tmp[312] = tmp[21] * psi3_dot;
-                tmp[313] = psi3_dot * tmp[144];
-                tmp[314] = tmp[21] * tmp[313];
-                tmp[315] = tmp[21] * tmp[187];
-                tmp[316] = tmp[18] * tmp[187];
-                tmp[317] = tmp[187] * tmp[22];
-                tmp[318] = -(1.5f64 * tmp[306]);
-                tmp[319] = tmp[151] * tmp[84];
-                tmp[320] = tmp[139] * tmp[84];
-                tmp[321] = psi3_dot * tmp[255];
-                tmp[322] = tmp[6] * tmp[141];
-                tmp[323] = psi3_dot * tmp[134];
-                tmp[324] = 6f64 * tmp[306];
-                tmp[325] = tmp[131] * tmp[146];
-                tmp[326] = 1.5f64 * tmp[306];
-                tmp[327] = -(6f64 * tmp[122]);
-                tmp[328] = -(4f64 * tmp[210]);
-                tmp[329] = 6f64 * tmp[122];
-                tmp[330] = tmp[82] * (1.5f64 * tmp[122]);
-                tmp[331] = tmp[134] * tmp[220];
-                tmp[332] = m * p3_dot;
-                tmp[333] = tmp[151] * tmp[22];
-                tmp[334] = tmp[10] * tmp[144];
-                tmp[335] = m * p2_dot;
-                tmp[336] = tmp[152] * tmp[53];
-                tmp[337] = tmp[146] * tmp[182];
-                tmp[338] = tmp[152] * tmp[46];
-                tmp[339] = tmp[10] * tmp[134];
-                tmp[340] = tmp[6] * tmp[143];
-                tmp[341] = m * p1_dot;
-                tmp[342] = tmp[5] * tmp[144];
-                tmp[343] = tmp[48] * tmp[152];
-                tmp[344] = tmp[5] * tmp[134];
-                tmp[345] = tmp[197] * tmp[14];
-                tmp[346] = -tmp[71] * 10.5f64;
-                tmp[347] = tmp[10].powi(3);
-                tmp[348] = tmp[347] * tmp[244];
-                tmp[349] = tmp[10] * tmp[76];
-                tmp[350] = tmp[5] * tmp[64];
-                tmp[351] = -(4f64 * tmp[149]);
-                tmp[352] = tmp[22] * tmp[202];
-                tmp[353] = -(2f64 * tmp[76]);
-                tmp[354] = tmp[61] * tmp[250];
-                tmp[355] = tmp[61] * tmp[292];
-                tmp[356] = tmp[10] * tmp[170];
-                tmp[357] = tmp[136] * tmp[250];
-                tmp[358] = tmp[146] * tmp[250];
-                tmp[359] = tmp[134] * tmp[250];
-                tmp[360] = tmp[21] * tmp[359];
-                tmp[361] = -(2f64 * tmp[64]);
-                tmp[362] = -(2f64 * tmp[61]);
-                tmp[363] = tmp[139] * tmp[76];
-                tmp[364] = tmp[129] * tmp[255];
-                tmp[365] = tmp[62] * tmp[179];
-                tmp[366] = tmp[149] * tmp[40];
-                tmp[367] = c * th2_dot;
-                tmp[368] = c * th3_dot;
-                tmp[369] = a * th3_dot;
-                tmp[370] = th3_dot * tmp[210];
-                tmp[371] = tmp[71] * tmp[139];
-                tmp[372] = tmp[64] * tmp[142];
-                tmp[373] = 10.5f64 * tmp[76];
-                tmp[374] = tmp[258] * tmp[71];
-                tmp[375] = tmp[10] * tmp[71];
-                tmp[376] = tmp[5] * tmp[65];
-                tmp[377] = tmp[82] * tmp[214];
-                tmp[378] = 4f64 * tmp[149];
-                tmp[379] = tmp[22] * tmp[218];
-                tmp[380] = tmp[82] * tmp[218];
-                tmp[381] = 2f64 * tmp[71];
-                tmp[382] = tmp[62] * tmp[220];
-                tmp[383] = 2f64 * tmp[62];
-                tmp[384] = tmp[136] * tmp[220];
-                tmp[385] = tmp[21] * tmp[331];
-                tmp[386] = 2f64 * tmp[65];
-                tmp[387] = tmp[64] * tmp[139];
-                tmp[388] = tmp[76] * tmp[142];
-                tmp[389] = tmp[76] * tmp[149];
-                tmp[390] = tmp[149] * tmp[34];
-                tmp[391] = b * th2_dot;
-                tmp[392] = a * th2_dot;
-                tmp[393] = b * th3_dot;
-                tmp[394] = tmp[142] * tmp[65];
-                tmp[395] = a * th1;
-                tmp[396] = tmp[21] * tmp[244];
-                tmp[397] = tmp[18] * tmp[62];
-                tmp[398] = tmp[18] * tmp[64];
-                tmp[399] = tmp[76] * tmp[202];
+                tmp.t_160e2b = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_5ed8dc;
+                tmp.t_d4b940 = -(1.5f64 * tmp.t_98d6af);
+                tmp.t_1012c2 = -(3f64 * tmp.inv_radius_pow3_gm);
+                tmp.t_be7772 = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.t_1012c2;
+                tmp.t_b58fcb = -a * 2f64;
+                tmp.t_bba5f2 = -(2f64 * tmp.t_b1f62c);
+                tmp.t_31ceb5 = tmp.sin_psi3_cos_psi2_sq * tmp.t_bba5f2;
+                tmp.cos_psi3_psi2_dot = tmp.cos_psi3 * psi2_dot;
+                tmp.t_184d40 = tmp.sin_psi2_psi1_dot * tmp.cos_psi3_psi2_dot;
+                tmp.t_a791b6 = tmp.psi1_dot_sq * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.b_cos_psi2_psi1_dot = b * tmp.cos_psi2_psi1_dot;
+                tmp.t_ed428c = tmp.sin_psi3_psi3_dot * tmp.b_cos_psi2_psi1_dot;
+                tmp.t_111e4a = psi2_dot * tmp.cos_psi1_omega_orbit;
+                tmp.t_478fdd = tmp.cos_psi2_cos_psi3 * tmp.t_111e4a;
+                tmp.t_a42eec = 7.5f64 * tmp.t_98d6af;
+                tmp.t_3f4556 = tmp.cos_psi2_sq * tmp.t_a42eec;
+                tmp.t_567d20 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_a42eec;
+                tmp.t_33f5d0 = 1.5f64 * tmp.t_98d6af;
+                tmp.t_efb5be = 3f64 * tmp.inv_radius_pow3_gm;
+                tmp.t_ba44e4 = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.t_efb5be;
+                tmp._2_omega_orbit_sin_psi1_ = 2f64 * tmp.omega_orbit_sin_psi1;
+                tmp.t_f1c96e = tmp.inv_radius_radius_rate * tmp._2_omega_orbit_sin_psi1_;
+                tmp.a_cos_psi2_psi1_dot = a * tmp.cos_psi2_psi1_dot;
+                tmp.t_26393c = tmp.t_0fc51f * tmp.t_5ed8dc;
+                tmp.t_019e8a = tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.t_1012c2;
+                tmp.cos_psi3_cos_psi2_sq = tmp.cos_psi3 * tmp.cos_psi2_sq;
+                tmp.t_106f2d = tmp.cos_psi3_cos_psi2_sq * tmp.t_bba5f2;
+                tmp.sin_psi3_psi2_dot = tmp.sin_psi3 * psi2_dot;
+                tmp.t_83f168 = tmp.sin_psi2_psi1_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_ce2770 = tmp.omega_orbit_sin_psi1 * tmp.sin_psi3_psi3_dot;
+                tmp.psi2_dot_sin_psi3_psi3_dot = psi2_dot * tmp.sin_psi3_psi3_dot;
+                tmp.t_687720 = tmp.sin_psi2_psi1_dot * tmp.t_de483c;
+                tmp.t_cfe7d2 = tmp.psi1_dot_sq * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_a75fdf = tmp.omega_orbit_sq_cos_psi1_sq
+                    * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_e959e7 = tmp.t_301eba * tmp.cos_psi3_psi3_dot;
+                tmp.t_d51cdd = tmp.cos_psi3 * tmp.t_b1f62c;
+                tmp.t_3dab11 = tmp.cos_psi2_sin_psi3 * tmp.t_111e4a;
+                tmp.t_9ff760 = tmp.t_890fa3 * tmp.cos_psi2_sin_psi3;
+                tmp.t_97049a = a * tmp.t_0fc51f;
+                tmp.t_62c9fc = tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.t_efb5be;
+                tmp.t_72d6bb = tmp.sin_psi3 * tmp.t_351483;
+                tmp.t_22272e = tmp.t_b1f62c * tmp.cos_psi3_cos_psi2_sq;
+                tmp.t_aec5de = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_psi3_dot;
+                tmp.t_8ce180 = tmp.cos_psi2.powi(3) * tmp.inv_radius_pow4_l_gm;
+                tmp.t_67ab94 = -(7.5f64 * tmp.t_8ce180);
+                tmp.cos_psi3_pow3 = tmp.cos_psi3.powi(3);
+                tmp.t_2afbdd = tmp.cos_psi3_pow3 * tmp.t_67ab94;
+                tmp.t_26d963 = b * tmp.t_0fc51f;
+                tmp.t_204fee = -(1.5f64 * tmp.inv_radius_pow4_l_gm);
+                tmp.t_0877fe = tmp.cos_psi2_cos_psi3 * tmp.t_204fee;
+                tmp.t_fb433c = -(2f64 * tmp.omega_orbit_sin_psi1);
+                tmp.t_9ead61 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.t_fb433c;
+                tmp.t_f6e50e = -(2f64 * tmp.cos_psi3_sq_psi2_dot);
+                tmp.t_445af5 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_e236f7;
+                tmp.t_6ddc3d = tmp.t_8ce224 * tmp.t_cf5782;
+                tmp.t_78b90f = -(2f64 * tmp.t_301eba);
+                tmp.t_b132b6 = tmp.cos_psi3_sq_psi2_dot * tmp.t_78b90f;
+                tmp.t_432052 = tmp.psi1_dot_sq * tmp.t_0fc51f;
+                tmp.t_1e20e4 = 7.5f64 * tmp.t_8ce180;
+                tmp.t_3ebbfe = tmp.cos_psi3_pow3 * tmp.t_1e20e4;
+                tmp.t_de57b7 = tmp.cos_psi3 * tmp.t_1e20e4;
+                tmp.t_6835fe = 1.5f64 * tmp.inv_radius_pow4_l_gm;
+                tmp.t_12c095 = tmp.psi2_dot_cos_psi3_sin_psi3
+                    * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_9699e5 = tmp.cos_psi3_sq * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_1c4d8e = 2f64 * tmp.a_cos_psi2_psi1_dot;
+                tmp.t_7548af = b * tmp._2_cos_psi3_sin_psi3_;
+                tmp.t_b7ae5b = tmp.omega_orbit_sin_psi1 * tmp.cos_psi2_psi1_dot;
+                tmp.t_d01f7c = tmp.b_cos_psi2_psi1_dot * psi2_dot;
+                tmp.t_62d440 = tmp.sin_psi2 * tmp.t_ea5e5b;
+                tmp.t_e7af68 = -b * 4f64;
+                tmp.psi1_dot_psi3_dot = psi1_dot * psi3_dot;
+                tmp.t_f50db2 = tmp.t_0fc51f * tmp.psi1_dot_psi3_dot;
+                tmp.sin_psi2_cos_psi2_psi1_dot = tmp.sin_psi2 * tmp.cos_psi2_psi1_dot;
+                tmp.t_2c9762 = psi2_dot * tmp.sin_psi2_cos_psi2_psi1_dot;
+                tmp.t_3e2258 = tmp.sin_psi2 * tmp.b_cos_psi2_psi1_dot;
+                tmp.t_2b2ef9 = tmp.cos_psi2_psi3_dot * tmp.t_ff3a57;
+                tmp.t_c13acd = -a * 4f64;
+                tmp.t_47683d = tmp.cos_psi3_sq_psi2_dot * tmp.cos_psi2_psi3_dot;
+                tmp.t_0741b4 = tmp.cos_psi2 * tmp.inv_radius_radius_rate;
+                tmp.t_373672 = tmp.t_8da4a6 * tmp.t_0741b4;
+                tmp.t_3d4dca = tmp.sin_psi2 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_3990d0 = tmp.cos_psi3_sin_psi3 * tmp.t_c13acd;
+                tmp.t_f9a803 = tmp.cos_psi3_sq * tmp.t_890fa3;
+                tmp.t_ecbee1 = tmp.cos_psi1_omega_orbit * tmp.cos_psi3_sq_psi2_dot;
+                tmp.t_c7db4e = tmp.cos_psi2_sq * tmp.cos_psi1_omega_orbit;
+                tmp.t_6a8d81 = tmp.cos_psi3_sq_psi2_dot * tmp.t_c7db4e;
+                tmp.t_6f8ace = tmp.cos_psi2 * tmp.t_351483;
+                tmp.t_882f20 = tmp.t_351483 * tmp.cos_psi2_cos_psi3_sq;
+                tmp.t_7bf85c = tmp.t_301eba * tmp.cos_psi2_psi3_dot;
+                tmp.sin_psi2_omega_orbit_sq = tmp.sin_psi2 * tmp.omega_orbit_sq;
+                tmp.sin_psi2_psi2_dot_sq = tmp.sin_psi2 * tmp.psi2_dot_sq;
+                tmp.t_2a7b05 = tmp.t_fb433c * tmp.cos_psi2_psi3_dot;
+                tmp.t_94c001 = -(2f64 * psi2_dot);
+                tmp.t_52bf05 = c * tmp.t_94c001;
+                tmp.t_52bce6 = tmp.t_890fa3 * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_dfecd3 = tmp.m_l_sq * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi3_sin_psi3_m_l_sq = tmp.cos_psi3_sin_psi3 * tmp.m_l_sq;
+                tmp.t_0af1a8 = tmp.cos_psi2_sq * tmp.t_890fa3;
+                tmp.cos_psi2_sq_m_l_sq = tmp.cos_psi2_sq * tmp.m_l_sq;
+                tmp.a_4 = a * 4f64;
+                tmp.b_4 = b * 4f64;
+                tmp.t_0f46da = 4f64 * tmp.a_cos_psi2_psi1_dot;
+                tmp.t_c1dff8 = tmp.t_0f46da * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi3_sin_psi3_b_4 = tmp.cos_psi3_sin_psi3 * tmp.b_4;
+                tmp.t_ef6f79 = tmp.cos_psi2_sq * tmp.t_111e4a;
+                tmp.c_4 = c * 4f64;
+                tmp.t_c6be8a = tmp.sin_psi2_cos_psi2 * tmp.inv_radius_pow3_gm;
+                tmp.t_3b328a = -(6f64 * tmp.t_c6be8a);
+                tmp.t_aa1416 = tmp.inv_radius_radius_rate * tmp.t_ff3a57;
+                tmp.t_9ea753 = psi3_dot * tmp.t_8da4a6;
+                tmp.t_f0adf4 = psi3_dot * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_bbc8c2 = tmp.sin_psi2_psi1_dot * tmp.t_8da4a6;
+                tmp.cos_psi3_sq_psi3_dot = tmp.cos_psi3_sq * psi3_dot;
+                tmp.t_9ff2e1 = psi3_dot * tmp.t_301eba;
+                tmp.t_891e81 = tmp.cos_psi3_sq * tmp.t_9ff2e1;
+                tmp.t_c7ed49 = tmp.cos_psi3_sq * tmp.t_b1f62c;
+                tmp.t_2f948a = tmp.cos_psi2_sq * tmp.t_b1f62c;
+                tmp.t_240d24 = tmp.t_b1f62c * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_1b100e = -(1.5f64 * tmp.t_c6be8a);
+                tmp.t_f774d5 = tmp.psi1_dot_sq * tmp.sin_psi2_cos_psi2;
+                tmp.t_c42384 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi2_cos_psi2;
+                tmp.t_f43e9f = psi3_dot * tmp.t_78b90f;
+                tmp.t_8a3659 = tmp.cos_psi2 * tmp.t_890fa3;
+                tmp.psi3_dot_cos_psi2_psi1_dot = psi3_dot * tmp.cos_psi2_psi1_dot;
+                tmp.t_c2f287 = 6f64 * tmp.t_c6be8a;
+                tmp.t_b0ad90 = tmp.omega_orbit_sin_psi1 * tmp.inv_radius_radius_rate;
+                tmp.t_de097e = 1.5f64 * tmp.t_c6be8a;
+                tmp.t_d73bf5 = -(6f64 * tmp.inv_radius_pow3_gm);
+                tmp.t_e1e7d6 = -(4f64 * tmp.b_cos_psi2_psi1_dot);
+                tmp.t_74ab00 = 6f64 * tmp.inv_radius_pow3_gm;
+                tmp.t_d6b4b9 = tmp.t_0fc51f * (1.5f64 * tmp.inv_radius_pow3_gm);
+                tmp.t_965b51 = tmp.cos_psi2_psi1_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp.m_p3_dot = m * p3_dot;
+                tmp.t_6170b9 = tmp.psi1_dot_sq * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_5bbe0f = tmp.sin_psi3 * tmp.t_301eba;
+                tmp.m_p2_dot = m * p2_dot;
+                tmp.t_db7ec9 = tmp.t_8d8927 * tmp.m_p1;
+                tmp.t_a4b52f = tmp.inv_radius_radius_rate * tmp.t_38ada3;
+                tmp.t_52eef7 = tmp.t_8d8927 * tmp.m_p2;
+                tmp.sin_psi3_cos_psi2_psi1_dot = tmp.sin_psi3 * tmp.cos_psi2_psi1_dot;
+                tmp.t_a90feb = tmp.cos_psi2 * tmp.cos_psi1_omega_orbit;
+                tmp.m_p1_dot = m * p1_dot;
+                tmp.t_021438 = tmp.cos_psi3 * tmp.t_301eba;
+                tmp.t_8f842e = tmp.m_p3 * tmp.t_8d8927;
+                tmp.cos_psi3_cos_psi2_psi1_dot = tmp.cos_psi3 * tmp.cos_psi2_psi1_dot;
+                tmp.t_e7a5d3 = tmp.inv_radius_pow4_l_gm * tmp.cos_psi2_sin_psi3;
+                tmp.t_385749 = -tmp.b_th1 * 10.5f64;
+                tmp.sin_psi3_pow3 = tmp.sin_psi3.powi(3);
+                tmp.t_44ea69 = tmp.sin_psi3_pow3 * tmp.t_67ab94;
+                tmp.sin_psi3_c_th1 = tmp.sin_psi3 * tmp.c_th1;
+                tmp.cos_psi3_c_th2 = tmp.cos_psi3 * tmp.c_th2;
+                tmp.t_c0a845 = -(4f64 * tmp.t_3a59b0);
+                tmp.t_344699 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_1012c2;
+                tmp.t_2e5417 = -(2f64 * tmp.c_th1);
+                tmp.t_229b26 = tmp.b_th3 * tmp.t_fb433c;
+                tmp.t_cf9304 = tmp.b_th3 * tmp.t_94c001;
+                tmp.sin_psi3_sin_psi2_psi1_dot = tmp.sin_psi3 * tmp.sin_psi2_psi1_dot;
+                tmp.t_9f6065 = tmp.cos_psi3_sq_psi2_dot * tmp.t_fb433c;
+                tmp.t_5217fa = tmp.inv_radius_radius_rate * tmp.t_fb433c;
+                tmp.t_22dccd = tmp.cos_psi2_psi1_dot * tmp.t_fb433c;
+                tmp.t_d08ed3 = tmp.cos_psi3_sq * tmp.t_22dccd;
+                tmp.t_9822b3 = -(2f64 * tmp.c_th2);
+                tmp.t_c041ed = -(2f64 * tmp.b_th3);
+                tmp.t_f5d2e0 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.c_th1;
+                tmp.t_046382 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.t_78b90f;
+                tmp.a_th3_cos_psi3_psi3_dot = tmp.a_th3 * tmp.cos_psi3_psi3_dot;
+                tmp.t_da77a4 = tmp.t_3a59b0 * tmp.t_cf5782;
+                tmp.c_th2_dot = c * th2_dot;
+                tmp.c_th3_dot = c * th3_dot;
+                tmp.a_th3_dot = a * th3_dot;
+                tmp.t_23767b = th3_dot * tmp.b_cos_psi2_psi1_dot;
+                tmp.t_a86307 = tmp.b_th1 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_ae7b1c = tmp.c_th2 * tmp.t_8ce224;
+                tmp.t_cb4e45 = 10.5f64 * tmp.c_th1;
+                tmp.t_15fdc5 = tmp.t_1e20e4 * tmp.b_th1;
+                tmp.sin_psi3_b_th1 = tmp.sin_psi3 * tmp.b_th1;
+                tmp.cos_psi3_a_th2 = tmp.cos_psi3 * tmp.a_th2;
+                tmp.t_2c78c7 = tmp.t_0fc51f * tmp.t_a42eec;
+                tmp.t_a3742c = 4f64 * tmp.t_3a59b0;
+                tmp.t_a0806b = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_efb5be;
+                tmp.t_0de6a4 = tmp.t_0fc51f * tmp.t_efb5be;
+                tmp._2_b_th1_ = 2f64 * tmp.b_th1;
+                tmp.t_f17249 = tmp.a_th3 * tmp._2_omega_orbit_sin_psi1_;
+                tmp._2_a_th3_ = 2f64 * tmp.a_th3;
+                tmp.t_7fd0a9 = tmp.cos_psi3_sq_psi2_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_785139 = tmp.cos_psi3_sq * tmp.t_965b51;
+                tmp._2_a_th2_ = 2f64 * tmp.a_th2;
+                tmp.t_7a2610 = tmp.c_th2 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_e7f6a8 = tmp.c_th1 * tmp.t_8ce224;
+                tmp.t_baf619 = tmp.c_th1 * tmp.t_3a59b0;
+                tmp.t_d6e91a = tmp.t_3a59b0 * tmp._2_cos_psi3_sin_psi3_;
+                tmp.b_th2_dot = b * th2_dot;
+                tmp.a_th2_dot = a * th2_dot;
+                tmp.b_th3_dot = b * th3_dot;
+                tmp.t_106bc0 = tmp.t_8ce224 * tmp.a_th2;
+                tmp.a_th1 = a * th1;
+                tmp.t_3f2d1c = tmp.cos_psi3_sq * tmp.t_67ab94;
+                tmp.cos_psi2_sq_a_th3 = tmp.cos_psi2_sq * tmp.a_th3;
+                tmp.cos_psi2_sq_c_th2 = tmp.cos_psi2_sq * tmp.c_th2;
+                tmp.t_fc869d = tmp.c_th1 * tmp.t_1012c2;
             }
             #[inline(never)]
             fn part2(
@@ -1004,7 +1661,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 636],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1054,206 +1711,207 @@ mod __lagrange_robe_kane_paper_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[400] = psi2_dot * tmp[250];
-                tmp[401] = tmp[170] * tmp[250];
-                tmp[402] = tmp[31] * tmp[65];
-                tmp[403] = tmp[139] * tmp[65];
-                tmp[404] = b * th1_dot;
-                tmp[405] = a * th1_dot;
-                tmp[406] = tmp[21] * tmp[258];
-                tmp[407] = tmp[18] * tmp[65];
-                tmp[408] = tmp[65] * tmp[22];
-                tmp[409] = tmp[76] * tmp[7];
-                tmp[410] = psi2_dot * tmp[220];
-                tmp[411] = tmp[61] * tmp[220];
-                tmp[412] = tmp[5] * tmp[170];
-                tmp[413] = 2f64 * tmp[395];
-                tmp[414] = tmp[64] * tmp[31];
-                tmp[415] = c * th1_dot;
-                tmp[416] = tmp[348] * tmp[62];
-                tmp[417] = tmp[396] * tmp[73];
-                tmp[418] = tmp[199] * tmp[407];
-                tmp[419] = b * th2;
-                tmp[420] = tmp[327] * tmp[22] * tmp[61];
-                tmp[421] = -(4f64 * tmp[61]);
-                tmp[422] = tmp[421] * tmp[160];
-                tmp[423] = -tmp[62] * 4f64;
-                tmp[424] = tmp[423] * tmp[173];
-                tmp[425] = tmp[423] * tmp[174];
-                tmp[426] = tmp[423] * tmp[175];
-                tmp[427] = tmp[421] * tmp[163];
-                tmp[428] = tmp[421] * tmp[164];
-                tmp[429] = tmp[421] * tmp[165];
-                tmp[430] = tmp[202] * tmp[397];
-                tmp[431] = -(3f64 * tmp[345] * tmp[61]);
-                tmp[432] = tmp[203] * tmp[65];
-                tmp[433] = tmp[400] * tmp[62];
-                tmp[434] = tmp[97] * tmp[125];
-                tmp[435] = tmp[97] * tmp[127];
-                tmp[436] = tmp[358] * tmp[79];
-                tmp[437] = tmp[83] * tmp[333];
-                tmp[438] = tmp[362] * tmp[139];
-                tmp[439] = tmp[362] * tmp[162];
-                tmp[440] = tmp[353] * tmp[240];
-                tmp[441] = -(2f64 * tmp[350]);
-                tmp[442] = tmp[441] * tmp[189];
-                tmp[443] = tmp[226] * tmp[71];
-                tmp[444] = tmp[83] * tmp[149];
-                tmp[445] = -tmp[367] * tmp[192];
-                tmp[446] = -tmp[367] * tmp[227];
-                tmp[447] = -tmp[391] * tmp[192];
-                tmp[448] = -tmp[391] * tmp[227];
-                tmp[449] = -tmp[62] * tmp[125];
-                tmp[450] = -tmp[62] * tmp[127];
-                tmp[451] = -tmp[182] * tmp[404];
-                tmp[452] = -tmp[207] * tmp[404];
-                tmp[453] = -tmp[161] * tmp[61];
-                tmp[454] = -tmp[339] * tmp[415];
-                tmp[455] = tmp[10] * th1_dot;
-                tmp[456] = -tmp[222] * tmp[455];
-                tmp[457] = -tmp[344] * tmp[367];
-                tmp[458] = tmp[5] * th2_dot;
-                tmp[459] = -tmp[210] * tmp[458];
-                tmp[460] = -tmp[232] * tmp[71];
-                tmp[461] = -tmp[176] * tmp[62];
-                tmp[462] = -tmp[184] * tmp[65];
-                tmp[463] = -tmp[334] * tmp[404];
-                tmp[464] = -tmp[342] * tmp[392];
-                tmp[465] = -tmp[237] * tmp[71];
-                tmp[466] = -tmp[191] * tmp[65];
-                tmp[467] = tmp[347] * tmp[258];
-                tmp[468] = tmp[467] * tmp[61];
-                tmp[469] = tmp[406] * tmp[74];
-                tmp[470] = tmp[214] * tmp[408];
-                tmp[471] = tmp[377] * tmp[71];
-                tmp[472] = tmp[329] * tmp[22] * tmp[62];
-                tmp[473] = tmp[62] * 4f64;
-                tmp[474] = tmp[473] * tmp[160];
-                tmp[475] = 4f64 * tmp[61];
-                tmp[476] = tmp[475] * tmp[173];
-                tmp[477] = tmp[475] * tmp[174];
-                tmp[478] = tmp[475] * tmp[175];
-                tmp[479] = tmp[473] * tmp[163];
-                tmp[480] = tmp[473] * tmp[164];
-                tmp[481] = tmp[473] * tmp[165];
-                tmp[482] = tmp[217] * tmp[65];
-                tmp[483] = tmp[18] * tmp[61];
-                tmp[484] = tmp[218] * tmp[483];
-                tmp[485] = 3f64 * tmp[345] * tmp[62];
-                tmp[486] = tmp[71] * tmp[218];
-                tmp[487] = tmp[486] * tmp[87];
-                tmp[488] = tmp[221] * tmp[80];
-                tmp[489] = tmp[410] * tmp[61];
-                tmp[490] = tmp[106] * tmp[125];
-                tmp[491] = tmp[106] * tmp[127];
-                tmp[492] = tmp[90] * tmp[333];
-                tmp[493] = tmp[383] * tmp[139];
-                tmp[494] = tmp[383] * tmp[162];
-                tmp[495] = tmp[386] * tmp[196];
-                tmp[496] = tmp[90] * tmp[149];
-                tmp[497] = tmp[61] * tmp[125];
-                tmp[498] = tmp[61] * tmp[127];
-                tmp[499] = tmp[392] * tmp[192];
-                tmp[500] = tmp[392] * tmp[227];
-                tmp[501] = tmp[182] * tmp[415];
-                tmp[502] = tmp[207] * tmp[415];
-                tmp[503] = tmp[182] * tmp[405];
-                tmp[504] = tmp[207] * tmp[405];
-                tmp[505] = tmp[161] * tmp[62];
-                tmp[506] = tmp[210] * tmp[455];
-                tmp[507] = tmp[209] * tmp[65];
-                tmp[508] = tmp[222] * tmp[458];
-                tmp[509] = tmp[176] * tmp[61];
-                tmp[510] = tmp[233] * tmp[71];
-                tmp[511] = tmp[334] * tmp[415];
-                tmp[512] = tmp[334] * tmp[405];
-                tmp[513] = tmp[342] * tmp[367];
-                tmp[514] = tmp[342] * tmp[391];
-                tmp[515] = tmp[1] * tmp[160];
-                tmp[516] = psi2_dot * psi1_dot;
-                tmp[517] = tmp[22] * tmp[270];
-                tmp[518] = psi1_dot * tmp[207];
-                tmp[519] = tmp[133] * tmp[278];
-                tmp[520] = tmp[177] * tmp[172];
-                tmp[521] = tmp[129] * tmp[177];
-                tmp[522] = tmp[129] * tmp[272];
-                tmp[523] = tmp[21] * tmp[423];
-                tmp[524] = tmp[31] * tmp[421];
-                tmp[525] = tmp[143] * tmp[129];
-                tmp[526] = tmp[71] * tmp[195];
-                tmp[527] = -(4f64 * tmp[147]);
-                tmp[528] = tmp[82] * tmp[212];
-                tmp[529] = tmp[65] * tmp[225];
-                tmp[530] = tmp[14] * tmp[145];
-                tmp[531] = psi1_dot * tmp[227];
-                tmp[532] = tmp[1] * tmp[94];
-                tmp[533] = tmp[18] * tmp[270];
-                tmp[534] = tmp[96] * tmp[195];
-                tmp[535] = psi1_dot * tmp[82];
-                tmp[536] = tmp[64] * tmp[14];
-                tmp[537] = tmp[10] * tmp[272];
-                tmp[538] = tmp[185] * tmp[272];
-                tmp[539] = tmp[89] * tmp[292];
-                tmp[540] = tmp[250] * tmp[369];
-                tmp[541] = tmp[6] * tmp[369];
-                tmp[542] = -(2f64 * tmp[89]);
-                tmp[543] = tmp[179] * tmp[272];
-                tmp[544] = tmp[71] * tmp[7];
-                tmp[545] = -(2f64 * tmp[129]);
-                tmp[546] = tmp[89] * tmp[32];
-                tmp[547] = tmp[139] * tmp[14];
-                tmp[548] = tmp[139] * tmp[7];
-                tmp[549] = tmp[10] * tmp[147];
-                tmp[550] = tmp[141] * tmp[89];
-                tmp[551] = tmp[94] * tmp[32];
-                tmp[552] = tmp[94] * tmp[129];
-                tmp[553] = -(2f64 * tmp[143]);
-                tmp[554] = tmp[185] * tmp[284];
-                tmp[555] = tmp[179] * tmp[284];
-                tmp[556] = tmp[141] * tmp[82];
-                tmp[557] = tmp[141] * tmp[85];
-                tmp[558] = tmp[89] * tmp[40];
-                tmp[559] = tmp[141] * tmp[87];
-                tmp[560] = tmp[1] * tmp[192];
-                tmp[561] = tmp[1] * tmp[227];
-                tmp[562] = p2_dot * tmp[2];
-                tmp[563] = psi3_dot * tmp[562];
-                tmp[564] = psi1_dot * tmp[562];
-                tmp[565] = tmp[1] * tmp[182];
-                tmp[566] = tmp[1] * tmp[207];
-                tmp[567] = p1_dot * tmp[2];
-                tmp[568] = tmp[6] * tmp[368];
-                tmp[569] = psi3_dot * tmp[14];
-                tmp[570] = tmp[6] * tmp[393];
-                tmp[571] = tmp[65] * tmp[14];
-                tmp[572] = p3_dot * tmp[2];
-                tmp[573] = psi3_dot * tmp[7];
-                tmp[574] = tmp[6] * tmp[562];
-                tmp[575] = tmp[7] * tmp[96];
-                tmp[576] = tmp[10] * tmp[143];
-                tmp[577] = tmp[10] * tmp[96];
-                tmp[578] = tmp[5] * tmp[143];
-                tmp[579] = tmp[21] * tmp[475];
-                tmp[580] = tmp[31] * tmp[473];
-                tmp[581] = 4f64 * tmp[76];
-                tmp[582] = tmp[64] * tmp[225];
-                tmp[583] = 2f64 * tmp[89];
-                tmp[584] = tmp[220] * tmp[393];
-                tmp[585] = tmp[221] * tmp[89];
-                tmp[586] = 2f64 * tmp[94];
-                tmp[587] = tmp[94] * tmp[44];
-                tmp[588] = 2f64 * tmp[143];
-                tmp[589] = tmp[131] * tmp[94];
-                tmp[590] = tmp[6] * tmp[567];
-                tmp[591] = tmp[7] * tmp[115];
-                tmp[592] = tmp[144] * tmp[562];
-                tmp[593] = tmp[144] * tmp[567];
-                tmp[594] = tmp[6] * tmp[197];
-                tmp[595] = tmp[244] * tmp[76];
-                tmp[596] = tmp[10].powi(4);
-                tmp[597] = tmp[5].powi(4);
-                tmp[598] = tmp[245] * tmp[198];
-                tmp[599] = tmp[198] * tmp[225];
+                tmp.t_4805d2 = psi2_dot * tmp.t_fb433c;
+                tmp.t_044489 = tmp.sin_psi2_psi1_dot * tmp.t_fb433c;
+                tmp.cos_psi3_sin_psi3_a_th2 = tmp.cos_psi3_sin_psi3 * tmp.a_th2;
+                tmp.t_3f7e90 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.a_th2;
+                tmp.b_th1_dot = b * th1_dot;
+                tmp.a_th1_dot = a * th1_dot;
+                tmp.t_88447b = tmp.cos_psi3_sq * tmp.t_1e20e4;
+                tmp.cos_psi2_sq_a_th2 = tmp.cos_psi2_sq * tmp.a_th2;
+                tmp.t_3040c1 = tmp.a_th2 * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.c_th1_cos_psi2_cos_psi3 = tmp.c_th1 * tmp.cos_psi2_cos_psi3;
+                tmp.t_30e4e6 = psi2_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_95094a = tmp.b_th3 * tmp._2_omega_orbit_sin_psi1_;
+                tmp.cos_psi3_sin_psi2_psi1_dot = tmp.cos_psi3 * tmp.sin_psi2_psi1_dot;
+                tmp._2_a_th1_ = 2f64 * tmp.a_th1;
+                tmp.c_th2_cos_psi3_sin_psi3 = tmp.c_th2 * tmp.cos_psi3_sin_psi3;
+                tmp.c_th1_dot = c * th1_dot;
+                tmp.t_4e0ea4 = tmp.t_44ea69 * tmp.a_th3;
+                tmp.t_bf01a2 = tmp.t_3f2d1c * tmp.sin_psi3_b_th3;
+                tmp.t_eb1a98 = tmp.t_5ed8dc * tmp.cos_psi2_sq_a_th2;
+                tmp.b_th2 = b * th2;
+                tmp.t_f2e32f = tmp.t_d73bf5 * tmp.cos_psi2_sq_cos_psi3_sq * tmp.b_th3;
+                tmp.t_01f323 = -(4f64 * tmp.b_th3);
+                tmp.t_50a0d0 = tmp.t_01f323 * tmp.t_c956b7;
+                tmp.t_832c58 = -tmp.a_th3 * 4f64;
+                tmp.t_972ab8 = tmp.t_832c58 * tmp.t_6ad4a6;
+                tmp.t_b47df5 = tmp.t_832c58 * tmp.t_82b2a9;
+                tmp.t_965a8c = tmp.t_832c58 * tmp.t_f6099d;
+                tmp.t_10c341 = tmp.t_01f323 * tmp.t_8cbba8;
+                tmp.t_d5a0dd = tmp.t_01f323 * tmp.t_98ec70;
+                tmp.t_65e418 = tmp.t_01f323 * tmp.t_78f654;
+                tmp.t_ef22ce = tmp.t_1012c2 * tmp.cos_psi2_sq_a_th3;
+                tmp.t_418cb9 = -(3f64 * tmp.t_e7a5d3 * tmp.b_th3);
+                tmp.t_026199 = tmp.t_be7772 * tmp.a_th2;
+                tmp.t_628f09 = tmp.t_4805d2 * tmp.a_th3;
+                tmp.t_feebeb = tmp.t_d5a0c6 * tmp.omega_orbit_sq;
+                tmp.t_cd8414 = tmp.t_d5a0c6 * tmp.psi2_dot_sq;
+                tmp.t_2799ba = tmp.t_5217fa * tmp.cos_psi3_c_th1;
+                tmp.t_bea286 = tmp.t_8174ee * tmp.t_6170b9;
+                tmp.t_dcf636 = tmp.t_c041ed * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_0c5c4e = tmp.t_c041ed * tmp.t_7c8b00;
+                tmp.t_3a2bc8 = tmp.t_2e5417 * tmp.t_72d6bb;
+                tmp.t_fd7b78 = -(2f64 * tmp.cos_psi3_c_th2);
+                tmp.t_1799b7 = tmp.t_fd7b78 * tmp.t_351483;
+                tmp.t_65904c = tmp.t_106f2d * tmp.b_th1;
+                tmp.t_40c245 = tmp.t_8174ee * tmp.t_3a59b0;
+                tmp.t_fe59ab = -tmp.c_th2_dot * tmp.t_de483c;
+                tmp.t_52483f = -tmp.c_th2_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_6513e9 = -tmp.b_th2_dot * tmp.t_de483c;
+                tmp.t_c4a4d9 = -tmp.b_th2_dot * tmp.sin_psi3_psi2_dot;
+                tmp.minus_a_th3_omega_orbit_sq = -tmp.a_th3 * tmp.omega_orbit_sq;
+                tmp.minus_a_th3_psi2_dot_sq = -tmp.a_th3 * tmp.psi2_dot_sq;
+                tmp.t_2dfc9c = -tmp.t_38ada3 * tmp.b_th1_dot;
+                tmp.t_f3f828 = -tmp.cos_psi3_psi2_dot * tmp.b_th1_dot;
+                tmp.t_697248 = -tmp.cos_psi2_sq_psi1_dot_sq * tmp.b_th3;
+                tmp.t_033b2a = -tmp.sin_psi3_cos_psi2_psi1_dot * tmp.c_th1_dot;
+                tmp.sin_psi3_th1_dot = tmp.sin_psi3 * th1_dot;
+                tmp.t_def5cc = -tmp.a_cos_psi2_psi1_dot * tmp.sin_psi3_th1_dot;
+                tmp.t_de73a5 = -tmp.cos_psi3_cos_psi2_psi1_dot * tmp.c_th2_dot;
+                tmp.cos_psi3_th2_dot = tmp.cos_psi3 * th2_dot;
+                tmp.t_d66912 = -tmp.b_cos_psi2_psi1_dot * tmp.cos_psi3_th2_dot;
+                tmp.t_a5d7cc = -tmp.t_cfe7d2 * tmp.b_th1;
+                tmp.t_5f88e2 = -tmp.t_e5e076 * tmp.a_th3;
+                tmp.t_0c710c = -tmp.t_f07acb * tmp.a_th2;
+                tmp.t_70e0ad = -tmp.t_5bbe0f * tmp.b_th1_dot;
+                tmp.t_90924e = -tmp.t_021438 * tmp.a_th2_dot;
+                tmp.t_84c483 = -tmp.t_9ff760 * tmp.b_th1;
+                tmp.t_2bd259 = -tmp.t_eb3804 * tmp.a_th2;
+                tmp.t_bf463a = tmp.sin_psi3_pow3 * tmp.t_1e20e4;
+                tmp.t_6a520c = tmp.t_bf463a * tmp.b_th3;
+                tmp.t_95424d = tmp.t_88447b * tmp.a_th3_sin_psi3;
+                tmp.t_be9630 = tmp.t_a42eec * tmp.t_3040c1;
+                tmp.t_53d6f9 = tmp.t_2c78c7 * tmp.b_th1;
+                tmp.t_0d7a77 = tmp.t_74ab00 * tmp.cos_psi2_sq_cos_psi3_sq * tmp.a_th3;
+                tmp.a_th3_4 = tmp.a_th3 * 4f64;
+                tmp.t_021245 = tmp.a_th3_4 * tmp.t_c956b7;
+                tmp._4_b_th3_ = 4f64 * tmp.b_th3;
+                tmp.t_29787b = tmp._4_b_th3_ * tmp.t_6ad4a6;
+                tmp.t_40030a = tmp._4_b_th3_ * tmp.t_82b2a9;
+                tmp.t_cc2e9b = tmp._4_b_th3_ * tmp.t_f6099d;
+                tmp.t_1ed7ec = tmp.a_th3_4 * tmp.t_8cbba8;
+                tmp.t_2329ac = tmp.a_th3_4 * tmp.t_98ec70;
+                tmp.t_ba0ff5 = tmp.a_th3_4 * tmp.t_78f654;
+                tmp.t_3d0f1b = tmp.t_33f5d0 * tmp.a_th2;
+                tmp.cos_psi2_sq_b_th3 = tmp.cos_psi2_sq * tmp.b_th3;
+                tmp.t_eb074b = tmp.t_efb5be * tmp.cos_psi2_sq_b_th3;
+                tmp.t_91c8c6 = 3f64 * tmp.t_e7a5d3 * tmp.a_th3;
+                tmp.t_cb6260 = tmp.b_th1 * tmp.t_efb5be;
+                tmp.t_8795e2 = tmp.t_cb6260 * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_56859a = tmp.t_f1c96e * tmp.c_th2_sin_psi3;
+                tmp.t_902a69 = tmp.t_30e4e6 * tmp.b_th3;
+                tmp.t_c87023 = tmp.t_875f07 * tmp.omega_orbit_sq;
+                tmp.t_dcd7ec = tmp.t_875f07 * tmp.psi2_dot_sq;
+                tmp.t_340aa9 = tmp._2_b_th3_ * tmp.t_6170b9;
+                tmp.t_eebb5a = tmp._2_a_th3_ * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_bf3b1a = tmp._2_a_th3_ * tmp.t_7c8b00;
+                tmp.t_3832f4 = tmp._2_a_th2_ * tmp.t_4a770e;
+                tmp.t_6e82be = tmp._2_b_th3_ * tmp.t_3a59b0;
+                tmp.b_th3_omega_orbit_sq = tmp.b_th3 * tmp.omega_orbit_sq;
+                tmp.b_th3_psi2_dot_sq = tmp.b_th3 * tmp.psi2_dot_sq;
+                tmp.t_5beed1 = tmp.a_th2_dot * tmp.t_de483c;
+                tmp.a_th2_dot_sin_psi3_psi2_dot = tmp.a_th2_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_a6fe29 = tmp.t_38ada3 * tmp.c_th1_dot;
+                tmp.cos_psi3_psi2_dot_c_th1_dot = tmp.cos_psi3_psi2_dot * tmp.c_th1_dot;
+                tmp.t_6a36d5 = tmp.t_38ada3 * tmp.a_th1_dot;
+                tmp.cos_psi3_psi2_dot_a_th1_dot = tmp.cos_psi3_psi2_dot * tmp.a_th1_dot;
+                tmp.t_18e345 = tmp.cos_psi2_sq_psi1_dot_sq * tmp.a_th3;
+                tmp.t_a132cb = tmp.b_cos_psi2_psi1_dot * tmp.sin_psi3_th1_dot;
+                tmp.t_77dfd5 = tmp.t_a791b6 * tmp.a_th2;
+                tmp.t_ad35a9 = tmp.a_cos_psi2_psi1_dot * tmp.cos_psi3_th2_dot;
+                tmp.t_d519f7 = tmp.t_e5e076 * tmp.b_th3;
+                tmp.t_2c0807 = tmp.t_a75fdf * tmp.b_th1;
+                tmp.t_35db9c = tmp.t_5bbe0f * tmp.c_th1_dot;
+                tmp.t_badd00 = tmp.t_5bbe0f * tmp.a_th1_dot;
+                tmp.t_281460 = tmp.t_021438 * tmp.c_th2_dot;
+                tmp.t_f6841a = tmp.t_021438 * tmp.b_th2_dot;
+                tmp.t_efd7e2 = tmp.sin_psi2 * tmp.t_c956b7;
+                tmp.psi2_dot_psi1_dot = psi2_dot * psi1_dot;
+                tmp.t_37a939 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.psi1_dot_psi3_dot;
+                tmp.psi1_dot_cos_psi3_psi2_dot = psi1_dot * tmp.cos_psi3_psi2_dot;
+                tmp.t_8ec329 = tmp.t_ff3a57 * tmp.t_0741b4;
+                tmp.t_f0f05a = tmp.cos_psi2_psi3_dot * tmp.t_8da4a6;
+                tmp.t_a10121 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.cos_psi2_psi3_dot;
+                tmp.t_2d8a41 = tmp.psi2_dot_cos_psi3_sin_psi3
+                    * tmp.sin_psi2_cos_psi2_psi1_dot;
+                tmp.t_48c5d8 = tmp.cos_psi3_sq * tmp.t_832c58;
+                tmp.t_5a24b5 = tmp.cos_psi3_sin_psi3 * tmp.t_01f323;
+                tmp.t_543671 = tmp.cos_psi1_omega_orbit * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_e99298 = tmp.b_th1 * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_0de9e2 = -(4f64 * tmp.t_91cbe2);
+                tmp.t_2957a0 = tmp.t_0fc51f * tmp.t_111e4a;
+                tmp.t_283463 = tmp.a_th2 * tmp.cos_psi3_cos_psi2_sq;
+                tmp.t_6b57ef = tmp.cos_psi2_sin_psi3 * tmp.t_a39ac3;
+                tmp.psi1_dot_sin_psi3_psi2_dot = psi1_dot * tmp.sin_psi3_psi2_dot;
+                tmp.sin_psi2_p1_m_l = tmp.sin_psi2 * tmp.p1_m_l;
+                tmp.t_e42603 = tmp.cos_psi2_sq * tmp.psi1_dot_psi3_dot;
+                tmp.t_6ccd34 = tmp.p3_m_l * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_4d6ae6 = psi1_dot * tmp.t_0fc51f;
+                tmp.c_th2_cos_psi2_sin_psi3 = tmp.c_th2 * tmp.cos_psi2_sin_psi3;
+                tmp.t_08ad9e = tmp.sin_psi3 * tmp.sin_psi2_cos_psi2_psi1_dot;
+                tmp.t_6d2266 = tmp.sin_psi3_psi3_dot * tmp.sin_psi2_cos_psi2_psi1_dot;
+                tmp.t_2f3f2a = tmp.m_l_p2 * tmp.t_94c001;
+                tmp.t_b8b61f = tmp.t_fb433c * tmp.a_th3_dot;
+                tmp.cos_psi2_a_th3_dot = tmp.cos_psi2 * tmp.a_th3_dot;
+                tmp.t_a5823b = -(2f64 * tmp.m_l_p2);
+                tmp.t_844b4e = tmp.cos_psi3_psi3_dot * tmp.sin_psi2_cos_psi2_psi1_dot;
+                tmp.b_th1_cos_psi2_cos_psi3 = tmp.b_th1 * tmp.cos_psi2_cos_psi3;
+                tmp.t_4d3fb2 = -(2f64 * tmp.psi2_dot_cos_psi3_sin_psi3);
+                tmp.t_daf064 = tmp.m_l_p2 * tmp.t_e236f7;
+                tmp.t_26ef86 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_sin_psi3;
+                tmp.t_b46f52 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_cos_psi3;
+                tmp.t_22c7d8 = tmp.sin_psi3 * tmp.t_91cbe2;
+                tmp.t_b92196 = tmp.t_890fa3 * tmp.m_l_p2;
+                tmp.t_8122d8 = tmp.p1_m_l * tmp.t_e236f7;
+                tmp.t_6ce468 = tmp.p1_m_l * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_bb9d66 = -(2f64 * tmp.cos_psi1_omega_orbit);
+                tmp.t_c9f6e2 = tmp.sin_psi3_psi3_dot * tmp.t_c7db4e;
+                tmp.t_470c5a = tmp.cos_psi3_psi3_dot * tmp.t_c7db4e;
+                tmp.t_d18cb9 = tmp.t_890fa3 * tmp.t_0fc51f;
+                tmp.t_6c5fcd = tmp.t_890fa3 * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.t_7a0138 = tmp.m_l_p2 * tmp.t_cf5782;
+                tmp.t_a7f55d = tmp.t_890fa3 * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_0a47c7 = tmp.sin_psi2 * tmp.t_de483c;
+                tmp.sin_psi2_sin_psi3_psi2_dot = tmp.sin_psi2 * tmp.sin_psi3_psi2_dot;
+                tmp.p2_dot_m_l = p2_dot * tmp.m_l;
+                tmp.psi3_dot_p2_dot_m_l = psi3_dot * tmp.p2_dot_m_l;
+                tmp.psi1_dot_p2_dot_m_l = psi1_dot * tmp.p2_dot_m_l;
+                tmp.t_f94917 = tmp.sin_psi2 * tmp.t_38ada3;
+                tmp.sin_psi2_cos_psi3_psi2_dot = tmp.sin_psi2 * tmp.cos_psi3_psi2_dot;
+                tmp.p1_dot_m_l = p1_dot * tmp.m_l;
+                tmp.cos_psi2_c_th3_dot = tmp.cos_psi2 * tmp.c_th3_dot;
+                tmp.psi3_dot_cos_psi2_sin_psi3 = psi3_dot * tmp.cos_psi2_sin_psi3;
+                tmp.cos_psi2_b_th3_dot = tmp.cos_psi2 * tmp.b_th3_dot;
+                tmp.a_th2_cos_psi2_sin_psi3 = tmp.a_th2 * tmp.cos_psi2_sin_psi3;
+                tmp.p3_dot_m_l = p3_dot * tmp.m_l;
+                tmp.psi3_dot_cos_psi2_cos_psi3 = psi3_dot * tmp.cos_psi2_cos_psi3;
+                tmp.cos_psi2_p2_dot_m_l = tmp.cos_psi2 * tmp.p2_dot_m_l;
+                tmp.cos_psi2_cos_psi3_p3_m_l = tmp.cos_psi2_cos_psi3 * tmp.p3_m_l;
+                tmp.t_9ea266 = tmp.sin_psi3 * tmp.cos_psi1_omega_orbit;
+                tmp.sin_psi3_p3_m_l = tmp.sin_psi3 * tmp.p3_m_l;
+                tmp.t_813ae1 = tmp.cos_psi3 * tmp.cos_psi1_omega_orbit;
+                tmp.cos_psi3_sq_4_b_th3 = tmp.cos_psi3_sq * tmp._4_b_th3_;
+                tmp.cos_psi3_sin_psi3_a_th3_4 = tmp.cos_psi3_sin_psi3 * tmp.a_th3_4;
+                tmp._4_c_th1_ = 4f64 * tmp.c_th1;
+                tmp.t_3d96df = tmp.c_th2 * tmp.cos_psi3_cos_psi2_sq;
+                tmp._2_m_l_p2_ = 2f64 * tmp.m_l_p2;
+                tmp.t_e72de8 = tmp._2_omega_orbit_sin_psi1_ * tmp.b_th3_dot;
+                tmp.t_98a34b = tmp.t_f1c96e * tmp.m_l_p2;
+                tmp._2_p1_m_l_ = 2f64 * tmp.p1_m_l;
+                tmp.t_a131ea = tmp.p1_m_l * tmp._2_cos_psi3_sq_;
+                tmp._2_cos_psi1_omega_orbit_ = 2f64 * tmp.cos_psi1_omega_orbit;
+                tmp.omega_orbit_sin_psi1_p1_m_l = tmp.omega_orbit_sin_psi1 * tmp.p1_m_l;
+                tmp.cos_psi2_p1_dot_m_l = tmp.cos_psi2 * tmp.p1_dot_m_l;
+                tmp.t_10dd41 = tmp.cos_psi2_cos_psi3 * tmp.t_dc46d4;
+                tmp.t_b5664e = tmp.t_301eba * tmp.p2_dot_m_l;
+                tmp.t_2f1f89 = tmp.t_301eba * tmp.p1_dot_m_l;
+                tmp.t_089f16 = tmp.cos_psi2 * tmp.inv_radius_pow4_l_gm;
+                tmp.t_a6d5dd = tmp.t_67ab94 * tmp.c_th1;
+                tmp.sin_psi3_pow4 = tmp.sin_psi3.powi(4);
+                tmp.cos_psi3_pow4 = tmp.cos_psi3.powi(4);
+                tmp.t_cd56bb = tmp.cos_psi3_pow3 * tmp.t_98d6af;
+                tmp.t_bb6e21 = tmp.t_98d6af * tmp.cos_psi3_cos_psi2_sq;
             }
             #[inline(never)]
             fn part3(
@@ -1261,7 +1919,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 636],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1311,44 +1969,45 @@ mod __lagrange_robe_kane_paper_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[600] = -(9f64 * tmp[197]);
-                tmp[601] = psi3_dot * tmp[133];
-                tmp[602] = psi3_dot * tmp[136];
-                tmp[603] = tmp[170] * tmp[133];
-                tmp[604] = tmp[146] * tmp[172];
-                tmp[605] = tmp[31] * tmp[313];
-                tmp[606] = tmp[31] * tmp[187];
-                tmp[607] = tmp[82] * tmp[187];
-                tmp[608] = tmp[18] * tmp[347];
-                tmp[609] = tmp[22] * tmp[123];
-                tmp[610] = tmp[170] * tmp[185];
-                tmp[611] = tmp[170] * tmp[179];
-                tmp[612] = tmp[89] * tmp[31];
-                tmp[613] = tmp[151] * tmp[195];
-                tmp[614] = tmp[151] * tmp[225];
-                tmp[615] = tmp[134] * tmp[369];
-                tmp[616] = tmp[139] * tmp[195];
-                tmp[617] = tmp[139] * tmp[225];
-                tmp[618] = tmp[144] * tmp[393];
-                tmp[619] = tmp[143] * tmp[569];
-                tmp[620] = tmp[14] * tmp[147];
-                tmp[621] = tmp[322] * tmp[62];
-                tmp[622] = tmp[143] * tmp[573];
-                tmp[623] = tmp[7] * tmp[147];
-                tmp[624] = -(0.5f64 * tmp[577]);
-                tmp[625] = psi3_dot * tmp[94];
-                tmp[626] = tmp[134] * tmp[567];
-                tmp[627] = tmp[144] * tmp[369];
-                tmp[628] = tmp[143] * tmp[14];
-                tmp[629] = tmp[61] * tmp[322];
-                tmp[630] = -(0.5f64 * tmp[94]);
-                tmp[631] = tmp[143] * tmp[7];
-                tmp[632] = 9f64 * tmp[197];
-                tmp[633] = tmp[89] * tmp[44];
-                tmp[634] = tmp[94] * tmp[34];
-                tmp[635] = tmp[10] * tmp[115];
+                tmp.t_0b3da7 = -(9f64 * tmp.inv_radius_pow4_l_gm);
+                tmp.t_9f8be0 = psi3_dot * tmp.t_ff3a57;
+                tmp.t_3535d4 = psi3_dot * tmp.cos_psi3_sq_psi2_dot;
+                tmp.t_885c71 = tmp.sin_psi2_psi1_dot * tmp.t_ff3a57;
+                tmp.t_39c781 = tmp.inv_radius_radius_rate * tmp.t_8da4a6;
+                tmp.t_62e7c8 = tmp.cos_psi3_sin_psi3 * tmp.t_9ff2e1;
+                tmp.t_fc0e38 = tmp.cos_psi3_sin_psi3 * tmp.t_b1f62c;
+                tmp.t_1bc07f = tmp.t_0fc51f * tmp.t_b1f62c;
+                tmp.cos_psi2_sq_sin_psi3_pow3 = tmp.cos_psi2_sq * tmp.sin_psi3_pow3;
+                tmp.t_30b0cc = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_a23529;
+                tmp.t_b34fce = tmp.sin_psi2_psi1_dot * tmp.sin_psi3_psi3_dot;
+                tmp.t_40e34a = tmp.sin_psi2_psi1_dot * tmp.cos_psi3_psi3_dot;
+                tmp.m_l_p2_cos_psi3_sin_psi3 = tmp.m_l_p2 * tmp.cos_psi3_sin_psi3;
+                tmp.t_7f7e6b = tmp.psi1_dot_sq * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_28fd7b = tmp.psi1_dot_sq * tmp.cos_psi3_cos_psi2_sq;
+                tmp.cos_psi2_psi1_dot_a_th3_dot = tmp.cos_psi2_psi1_dot * tmp.a_th3_dot;
+                tmp.t_9822d2 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_c04492 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi3_cos_psi2_sq;
+                tmp.t_13a241 = tmp.t_301eba * tmp.b_th3_dot;
+                tmp.t_898385 = tmp.cos_psi1_omega_orbit * tmp.psi3_dot_cos_psi2_sin_psi3;
+                tmp.t_fcea88 = tmp.cos_psi2_sin_psi3 * tmp.t_91cbe2;
+                tmp.t_88b9a9 = tmp.t_8a3659 * tmp.a_th3;
+                tmp.t_da3902 = tmp.cos_psi1_omega_orbit * tmp.psi3_dot_cos_psi2_cos_psi3;
+                tmp.t_4e0774 = tmp.cos_psi2_cos_psi3 * tmp.t_91cbe2;
+                tmp.t_865a0f = -(0.5f64 * tmp.sin_psi3_p3_m_l);
+                tmp.psi3_dot_p1_m_l = psi3_dot * tmp.p1_m_l;
+                tmp.cos_psi2_psi1_dot_p1_dot_m_l = tmp.cos_psi2_psi1_dot
+                    * tmp.p1_dot_m_l;
+                tmp.t_9a9c72 = tmp.t_301eba * tmp.a_th3_dot;
+                tmp.t_4fdc36 = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_sin_psi3;
+                tmp.t_1a79b6 = tmp.b_th3 * tmp.t_8a3659;
+                tmp.t_9bcff5 = -(0.5f64 * tmp.p1_m_l);
+                tmp.t_271242 = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_cos_psi3;
+                tmp.t_63cf0b = 9f64 * tmp.inv_radius_pow4_l_gm;
+                tmp.t_20d9be = tmp.m_l_p2 * tmp._2_cos_psi3_sq_;
+                tmp.t_c1fb82 = tmp.p1_m_l * tmp._2_cos_psi3_sin_psi3_;
+                tmp.t_b12c9d = tmp.sin_psi3 * tmp.t_dc46d4;
             }
-            let mut tmp = [0f64; 636];
+            let mut tmp = Temporaries::default();
             part0(self, q, q_dot, u, &mut tmp);
             part1(self, q, q_dot, u, &mut tmp);
             part2(self, q, q_dot, u, &mut tmp);
@@ -1406,607 +2065,986 @@ mod __lagrange_robe_kane_paper_gravity {
                 9,
                 9,
             >>::zeros();
-            mass_zeroth[(0, 0)] = tmp[0];
-            mass_zeroth[(0, 6)] = tmp[4];
-            mass_zeroth[(0, 8)] = tmp[3];
-            mass_zeroth[(1, 1)] = tmp[0];
-            mass_zeroth[(2, 2)] = tmp[0];
-            mass_zeroth[(2, 6)] = tmp[9];
-            mass_zeroth[(2, 7)] = tmp[11];
+            mass_zeroth[(0, 0)] = tmp.t_171700;
+            mass_zeroth[(0, 6)] = tmp.t_6d8786;
+            mass_zeroth[(0, 8)] = tmp.t_e1e6a9;
+            mass_zeroth[(1, 1)] = tmp.t_171700;
+            mass_zeroth[(2, 2)] = tmp.t_171700;
+            mass_zeroth[(2, 6)] = tmp.t_f1fd0e;
+            mass_zeroth[(2, 7)] = tmp.t_a3e7fe;
             mass_zeroth[(3, 3)] = a;
-            mass_zeroth[(3, 6)] = tmp[12];
-            mass_zeroth[(3, 7)] = tmp[13];
+            mass_zeroth[(3, 6)] = tmp.cos_psi2_cos_psi3_a;
+            mass_zeroth[(3, 7)] = tmp.a_sin_psi3;
             mass_zeroth[(4, 4)] = b;
-            mass_zeroth[(4, 6)] = tmp[15];
-            mass_zeroth[(4, 7)] = tmp[16];
+            mass_zeroth[(4, 6)] = tmp.minus_cos_psi2_sin_psi3_b;
+            mass_zeroth[(4, 7)] = tmp.cos_psi3_b;
             mass_zeroth[(5, 5)] = c;
-            mass_zeroth[(5, 6)] = tmp[17];
+            mass_zeroth[(5, 6)] = tmp.c_sin_psi2;
             mass_zeroth[(5, 8)] = c;
-            mass_zeroth[(6, 0)] = tmp[4];
-            mass_zeroth[(6, 2)] = tmp[9];
-            mass_zeroth[(6, 3)] = tmp[12];
-            mass_zeroth[(6, 4)] = tmp[15];
-            mass_zeroth[(6, 5)] = tmp[17];
-            mass_zeroth[(6, 6)] = tmp[29] * tmp[22] + tmp[30] + tmp[27] * tmp[22]
-                + tmp[26] * tmp[18] + tmp[25] * tmp[18] + tmp[23] * tmp[22] + tmp[20];
-            mass_zeroth[(6, 7)] = tmp[37];
-            mass_zeroth[(6, 8)] = tmp[39];
-            mass_zeroth[(7, 2)] = tmp[11];
-            mass_zeroth[(7, 3)] = tmp[13];
-            mass_zeroth[(7, 4)] = tmp[16];
-            mass_zeroth[(7, 6)] = tmp[37];
-            mass_zeroth[(7, 7)] = tmp[29] + tmp[45] + tmp[27] + tmp[43] + tmp[41];
-            mass_zeroth[(8, 0)] = tmp[3];
+            mass_zeroth[(6, 0)] = tmp.t_6d8786;
+            mass_zeroth[(6, 2)] = tmp.t_f1fd0e;
+            mass_zeroth[(6, 3)] = tmp.cos_psi2_cos_psi3_a;
+            mass_zeroth[(6, 4)] = tmp.minus_cos_psi2_sin_psi3_b;
+            mass_zeroth[(6, 5)] = tmp.c_sin_psi2;
+            mass_zeroth[(6, 6)] = tmp.t_e3e470 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.t_3fefb1 + tmp._2_a_ * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.b_2 * tmp.cos_psi2_sq + tmp.t_51afee * tmp.cos_psi2_sq
+                + tmp.t_48bd26 * tmp.cos_psi2_sq_cos_psi3_sq + tmp.t_3a245b;
+            mass_zeroth[(6, 7)] = tmp.t_0281dc;
+            mass_zeroth[(6, 8)] = tmp.t_3a14a0;
+            mass_zeroth[(7, 2)] = tmp.t_a3e7fe;
+            mass_zeroth[(7, 3)] = tmp.a_sin_psi3;
+            mass_zeroth[(7, 4)] = tmp.cos_psi3_b;
+            mass_zeroth[(7, 6)] = tmp.t_0281dc;
+            mass_zeroth[(7, 7)] = tmp.t_e3e470 + tmp.t_87e19b + tmp._2_a_ + tmp.t_f5f4a4
+                + tmp.t_03d1ac;
+            mass_zeroth[(8, 0)] = tmp.t_e1e6a9;
             mass_zeroth[(8, 5)] = c;
-            mass_zeroth[(8, 6)] = tmp[39];
-            mass_zeroth[(8, 8)] = tmp[30];
+            mass_zeroth[(8, 6)] = tmp.t_3a14a0;
+            mass_zeroth[(8, 8)] = tmp.t_3fefb1;
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
                 f64,
                 9,
                 9,
             >>::zeros();
-            mass_first[(0, 6)] = tmp[50];
-            mass_first[(0, 7)] = tmp[52];
-            mass_first[(0, 8)] = tmp[47];
-            mass_first[(1, 6)] = tmp[55];
-            mass_first[(1, 7)] = tmp[56];
-            mass_first[(1, 8)] = tmp[54];
-            mass_first[(2, 6)] = tmp[58];
-            mass_first[(2, 7)] = tmp[60];
-            mass_first[(3, 4)] = tmp[63];
-            mass_first[(3, 5)] = tmp[64];
-            mass_first[(3, 6)] = tmp[66];
-            mass_first[(3, 7)] = tmp[69];
-            mass_first[(3, 8)] = tmp[70];
-            mass_first[(4, 3)] = tmp[63];
-            mass_first[(4, 6)] = tmp[72];
-            mass_first[(4, 7)] = tmp[75];
-            mass_first[(4, 8)] = tmp[71];
-            mass_first[(5, 3)] = tmp[64];
-            mass_first[(5, 6)] = tmp[78];
-            mass_first[(5, 7)] = tmp[81];
-            mass_first[(6, 0)] = tmp[50];
-            mass_first[(6, 1)] = tmp[55];
-            mass_first[(6, 2)] = tmp[58];
-            mass_first[(6, 3)] = tmp[66];
-            mass_first[(6, 4)] = tmp[72];
-            mass_first[(6, 5)] = tmp[78];
-            mass_first[(6, 6)] = tmp[85] * tmp[96] + tmp[95] + tmp[93] + tmp[89]
-                + tmp[92] * tmp[87] + tmp[91] * tmp[85] + tmp[90] * tmp[82]
-                - tmp[18] * tmp[89] + tmp[88] * tmp[87] + tmp[86] * tmp[85]
-                + tmp[83] * tmp[82];
-            mass_first[(6, 7)] = tmp[112];
-            mass_first[(6, 8)] = tmp[116];
-            mass_first[(7, 0)] = tmp[52];
-            mass_first[(7, 1)] = tmp[56];
-            mass_first[(7, 2)] = tmp[60];
-            mass_first[(7, 3)] = tmp[69];
-            mass_first[(7, 4)] = tmp[75];
-            mass_first[(7, 5)] = tmp[81];
-            mass_first[(7, 6)] = tmp[112];
-            mass_first[(7, 7)] = tmp[89] + tmp[120] - tmp[119] - tmp[118] + tmp[117];
-            mass_first[(7, 8)] = tmp[121];
-            mass_first[(8, 0)] = tmp[47];
-            mass_first[(8, 1)] = tmp[54];
-            mass_first[(8, 3)] = tmp[70];
-            mass_first[(8, 4)] = tmp[71];
-            mass_first[(8, 6)] = tmp[116];
-            mass_first[(8, 7)] = tmp[121];
-            mass_first[(8, 8)] = tmp[89];
+            mass_first[(0, 6)] = tmp.t_1c3847;
+            mass_first[(0, 7)] = tmp.t_db5e18;
+            mass_first[(0, 8)] = tmp.t_d9985d;
+            mass_first[(1, 6)] = tmp.t_1f9c6c;
+            mass_first[(1, 7)] = tmp.t_8b017f;
+            mass_first[(1, 8)] = tmp.t_d81bf1;
+            mass_first[(2, 6)] = tmp.t_642be2;
+            mass_first[(2, 7)] = tmp.t_b69387;
+            mass_first[(3, 4)] = tmp.a_th3_minus_b_th3;
+            mass_first[(3, 5)] = tmp.c_th2;
+            mass_first[(3, 6)] = tmp.t_0d6bf9;
+            mass_first[(3, 7)] = tmp.t_d9957e;
+            mass_first[(3, 8)] = tmp.c_th2_minus_a_th2;
+            mass_first[(4, 3)] = tmp.a_th3_minus_b_th3;
+            mass_first[(4, 6)] = tmp.t_ac7813;
+            mass_first[(4, 7)] = tmp.t_5630a5;
+            mass_first[(4, 8)] = tmp.b_th1;
+            mass_first[(5, 3)] = tmp.c_th2;
+            mass_first[(5, 6)] = tmp.t_312a98;
+            mass_first[(5, 7)] = tmp.t_aaa4b3;
+            mass_first[(6, 0)] = tmp.t_1c3847;
+            mass_first[(6, 1)] = tmp.t_1f9c6c;
+            mass_first[(6, 2)] = tmp.t_642be2;
+            mass_first[(6, 3)] = tmp.t_0d6bf9;
+            mass_first[(6, 4)] = tmp.t_ac7813;
+            mass_first[(6, 5)] = tmp.t_312a98;
+            mass_first[(6, 6)] = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.p3_m_l
+                + tmp.t_86c592 + tmp.t_5ab7d9 + tmp.m_l_p2
+                + tmp._2_c_th2_ * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp._2_c_th1_ * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp._2_b_th3_ * tmp.t_0fc51f - tmp.cos_psi2_sq * tmp.m_l_p2
+                + tmp.t_c69b2f * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp.t_1a1980 * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp.t_8174ee * tmp.t_0fc51f;
+            mass_first[(6, 7)] = tmp.t_0d01c2;
+            mass_first[(6, 8)] = tmp.t_6f67e7;
+            mass_first[(7, 0)] = tmp.t_db5e18;
+            mass_first[(7, 1)] = tmp.t_8b017f;
+            mass_first[(7, 2)] = tmp.t_b69387;
+            mass_first[(7, 3)] = tmp.t_d9957e;
+            mass_first[(7, 4)] = tmp.t_5630a5;
+            mass_first[(7, 5)] = tmp.t_aaa4b3;
+            mass_first[(7, 6)] = tmp.t_0d01c2;
+            mass_first[(7, 7)] = tmp.m_l_p2 + tmp.t_4d7ad7 - tmp.cos_psi3_sin_psi3_p1_m_l
+                - tmp.cos_psi3_sq_m_l_p2 + tmp.t_bf42fa;
+            mass_first[(7, 8)] = tmp.t_471752;
+            mass_first[(8, 0)] = tmp.t_d9985d;
+            mass_first[(8, 1)] = tmp.t_d81bf1;
+            mass_first[(8, 3)] = tmp.c_th2_minus_a_th2;
+            mass_first[(8, 4)] = tmp.b_th1;
+            mass_first[(8, 6)] = tmp.t_6f67e7;
+            mass_first[(8, 7)] = tmp.t_471752;
+            mass_first[(8, 8)] = tmp.m_l_p2;
             let mut forcing_zeroth = <::lagrange_runtime::nalgebra::SVector<
                 f64,
                 9,
             >>::zeros();
-            forcing_zeroth[0] = tmp[157] * tmp[2] + tmp[156] * tmp[2] + tmp[155] * tmp[2]
-                + tmp[154] * tmp[2] + tmp[153] * tmp[82] - tmp[150] * tmp[2]
-                - tmp[148] * tmp[2] - tmp[145] * tmp[2] + tmp[3] * tmp[142]
-                + tmp[3] * tmp[140] - tmp[137] * tmp[2] - tmp[135] * tmp[2]
-                - tmp[132] * tmp[2] + tmp[3] * tmp[128] + tmp[3] * tmp[126]
-                + tmp[124] * tmp[82];
-            forcing_zeroth[1] = tmp[149] * tmp[2] + tmp[178] * tmp[2] + tmp[8] * tmp[176]
-                + tmp[175] * tmp[2] + tmp[174] * tmp[2] + tmp[173] * tmp[2]
-                + tmp[153] * tmp[22] + tmp[2] * tmp[171] + tmp[153] + tmp[2] * tmp[169]
-                + tmp[8] * tmp[127] + tmp[8] * tmp[168] + tmp[8] * tmp[125]
-                + tmp[167] * tmp[2] - tmp[165] * tmp[2] - tmp[164] * tmp[2]
-                - tmp[163] * tmp[2] + tmp[3] * tmp[162] + tmp[3] * tmp[139]
-                + tmp[3] * tmp[161] - tmp[160] * tmp[2] + tmp[3] * tmp[159]
-                + tmp[3] * tmp[158] + tmp[3] * tmp[122] + tmp[124] * tmp[22];
-            forcing_zeroth[2] = tmp[196] * tmp[2] + tmp[194] * tmp[2]
-                + tmp[153] * tmp[85] + tmp[2] * tmp[193] + tmp[3] * tmp[191]
-                - tmp[190] * tmp[2] - tmp[188] * tmp[2] - tmp[186] * tmp[2]
-                + tmp[3] * tmp[184] - tmp[183] * tmp[2] - tmp[181] * tmp[2]
-                - tmp[180] * tmp[2] + tmp[124] * tmp[85];
-            forcing_zeroth[3] = tmp[213] * a + tmp[213] * b + tmp[191] * b + tmp[188] * b
-                + tmp[186] * b + tmp[184] * b + tmp[222] * tmp[185] + tmp[194] * c
-                + tmp[209] * c + tmp[208] * a + tmp[208] * b + tmp[183] * b
-                + tmp[181] * b + tmp[180] * b + tmp[28] * tmp[196] + tmp[221] * tmp[13]
-                + tmp[219] * b + tmp[217] * c + tmp[216] * c + tmp[215] * b
-                - tmp[213] * c - tmp[191] * c - tmp[188] * a - tmp[186] * a
-                - tmp[188] * c - tmp[186] * c - tmp[184] * c - tmp[211] - tmp[209] * b
-                - tmp[183] * a - tmp[181] * a - tmp[180] * a - tmp[208] * c
-                - tmp[183] * c - tmp[181] * c - tmp[180] * c + tmp[206] * b
-                + tmp[204] * tmp[190] + tmp[203] * c + tmp[201] * b + tmp[200] * b
-                + tmp[199] * tmp[19];
-            forcing_zeroth[4] = tmp[236] * c + tmp[237] * c + tmp[235] * a + tmp[234] * a
-                + tmp[233] * a + tmp[210] * tmp[179] + tmp[242] * c + tmp[232] * c
-                + b * tmp[231] + b * tmp[230] + b * tmp[229] + c * tmp[228]
-                + c * tmp[231] + c * tmp[230] + c * tmp[229] + tmp[28] * tmp[241]
-                + tmp[26] * tmp[240] + tmp[221] * tmp[16] + tmp[239] * a
-                + tmp[214] * tmp[238] - tmp[236] * a - tmp[237] * a - tmp[236] * b
-                - tmp[235] * b - tmp[234] * b - tmp[235] * c - tmp[234] * c
-                - tmp[233] * c - tmp[222] * tmp[179] - tmp[232] * a - a * tmp[228]
-                - a * tmp[231] - a * tmp[230] - a * tmp[229] - b * tmp[228]
-                + tmp[226] * a + tmp[224] * c + tmp[223] * c;
-            forcing_zeroth[5] = tmp[145] * a + tmp[142] * a + tmp[145] * c + tmp[140] * a
-                + tmp[267] + tmp[210] * tmp[131] + tmp[266] * c + tmp[257] * b
-                + tmp[128] * a + tmp[126] * a + tmp[35] * tmp[149] + tmp[28] * tmp[148]
-                + tmp[26] * tmp[157] + tmp[45] * tmp[142] + tmp[265] * tmp[139]
-                + tmp[264] * tmp[136] + tmp[263] * tmp[222] + tmp[262] * a
-                + tmp[261] * tmp[7] * b + tmp[218] * tmp[238] + tmp[260] * a
-                + tmp[259] * b - tmp[145] * b - tmp[142] * b - tmp[140] * b
-                - tmp[222] * psi2_dot - tmp[222] * tmp[131] - tmp[154] * c - tmp[257] * a
-                - tmp[128] * b - tmp[126] * b + tmp[33] * tmp[149] + tmp[256] * a
-                + tmp[254] * a + tmp[253] * a + tmp[252] * tmp[210]
-                + tmp[250] * tmp[210] * tmp[21] + tmp[251] * b + tmp[249] * a
-                + tmp[202] * tmp[247] + tmp[244] * tmp[16] + tmp[246] * a;
-            forcing_zeroth[6] = tmp[286] * tmp[24] + tmp[284] * tmp[295]
-                + tmp[29] * tmp[294] + tmp[212] * tmp[24] + tmp[29] * tmp[141]
-                + tmp[279] * tmp[24] + tmp[272] * tmp[295] + tmp[271] * tmp[24]
-                + tmp[268] * tmp[24] + tmp[38] * tmp[128] + tmp[38] * tmp[126]
-                + tmp[27] * tmp[294] + tmp[26] * tmp[297] + tmp[27] * tmp[212]
-                + tmp[27] * tmp[141] + tmp[28] * tmp[212] + tmp[27] * tmp[177] * psi2_dot
-                + tmp[220] * tmp[177] * a + tmp[35] * tmp[290] + tmp[35] * tmp[289]
-                + tmp[303] * tmp[288] + tmp[300] * tmp[287] + tmp[305] * tmp[286]
-                + tmp[299] * tmp[285] + tmp[300] * tmp[304] + tmp[300] * tmp[283]
-                + tmp[300] * tmp[282] + tmp[303] * tmp[280] + tmp[299] * tmp[279]
-                + tmp[302] * tmp[1] + tmp[300] * tmp[277] + tmp[300] * tmp[275]
-                + 4f64 * tmp[274] * psi2_dot + tmp[299] * tmp[271] + tmp[299] * tmp[268]
-                - tmp[288] * tmp[296] - tmp[287] * tmp[24] - tmp[212] * tmp[298]
-                + tmp[25] * tmp[297] - tmp[283] * tmp[24] - tmp[141] * tmp[42]
-                - tmp[280] * tmp[296] - tmp[177] * tmp[295] - tmp[275] * tmp[24]
-                - tmp[273] * tmp[24] + tmp[23] * tmp[294] + tmp[20] * tmp[141]
-                + tmp[23] * tmp[212] + tmp[23] * tmp[141] + tmp[292] * tmp[177] * b
-                + tmp[291] * b + tmp[293] * tmp[177] + tmp[291] * c + tmp[33] * tmp[290]
-                + tmp[33] * tmp[289] + tmp[281] * tmp[288] + tmp[276] * tmp[287]
-                + tmp[269] * tmp[286] + tmp[269] * tmp[285] - 4f64 * tmp[212] * tmp[19]
-                + tmp[276] * tmp[283] + tmp[276] * tmp[282] + tmp[281] * tmp[280]
-                + tmp[269] * tmp[279] + tmp[276] * tmp[277] + tmp[276] * tmp[275]
-                - 4f64 * tmp[274] * tmp[136] - 4f64 * tmp[273] * c + tmp[269] * tmp[271]
-                + tmp[269] * tmp[268];
-            forcing_zeroth[7] = tmp[187] * tmp[298] + tmp[187] * tmp[42]
-                + tmp[313] * tmp[42] + tmp[29] * tmp[320] * tmp[21] + tmp[323] * tmp[24]
-                + tmp[152] * tmp[84] * tmp[24] + tmp[24] * tmp[325] + tmp[265] * tmp[322]
-                + tmp[26] * tmp[187] + tmp[26] * tmp[313] + tmp[44] * tmp[320] * a
-                + tmp[26] * tmp[320] + tmp[45] * tmp[319] + tmp[264] * psi3_dot
-                + tmp[28] * tmp[323] + tmp[28] * tmp[319] + tmp[326] * tmp[42]
-                + tmp[300] * tmp[317] + 4f64 * tmp[187] * tmp[19] + tmp[303] * tmp[189]
-                + tmp[299] * tmp[315] + tmp[299] * tmp[314] + 4f64 * tmp[210] * tmp[312]
-                + tmp[300] * tmp[311] + tmp[300] * tmp[310] + tmp[300] * tmp[309]
-                + tmp[300] * tmp[308] + tmp[299] * tmp[325] + tmp[324] * tmp[21] * a
-                + tmp[324] * b - 0.5f64 * tmp[322] * tmp[296] - tmp[317] * tmp[24]
-                - tmp[189] * tmp[296] - tmp[187] * tmp[24] - tmp[313] * tmp[24]
-                + tmp[25] * tmp[320] - tmp[323] * tmp[42] + tmp[43] * tmp[319]
-                - tmp[311] * tmp[24] - tmp[310] * tmp[24] - tmp[309] * tmp[24]
-                - tmp[308] * tmp[24] + tmp[32] * tmp[322] * a + tmp[205] * a
-                + tmp[321] * a + tmp[205] * c + tmp[321] * c + tmp[40] * tmp[320] * b
-                - 2f64 * tmp[320] * c + tmp[41] * tmp[319] - 2f64 * tmp[210] * psi3_dot
-                + tmp[23] * tmp[319] + tmp[318] * tmp[24] + tmp[276] * tmp[317]
-                + tmp[269] * tmp[316] + tmp[281] * tmp[189] + tmp[269] * tmp[315]
-                + tmp[269] * tmp[314] - 4f64 * tmp[222] * tmp[312] + tmp[276] * tmp[311]
-                + tmp[276] * tmp[310] + tmp[276] * tmp[309] + tmp[276] * tmp[308]
-                + tmp[307] * tmp[21] * b + tmp[307] * c;
-            forcing_zeroth[8] = tmp[149] * tmp[296] + tmp[148] * tmp[24]
-                + tmp[145] * tmp[24] + tmp[29] * tmp[142] + tmp[29] * tmp[140]
-                + tmp[137] * tmp[24] + tmp[135] * tmp[24] + tmp[132] * tmp[24]
-                + tmp[29] * tmp[128] + tmp[29] * tmp[126] + tmp[27] * tmp[145]
-                + tmp[27] * tmp[142] + tmp[28] * tmp[145] + tmp[27] * tmp[140]
-                + 2f64 * tmp[267] + tmp[220] * tmp[210] + tmp[331] * c
-                + tmp[26] * tmp[257] + tmp[35] * tmp[127] + tmp[35] * tmp[125]
-                + tmp[330] * tmp[24] + tmp[299] * tmp[150] + tmp[305] * tmp[148]
-                + tmp[300] * tmp[157] + tmp[300] * tmp[156] + tmp[300] * tmp[155]
-                + tmp[302] + tmp[301] * tmp[133] + tmp[299] * tmp[132]
-                + tmp[329] * tmp[238] - tmp[157] * tmp[24] - tmp[142] * tmp[42]
-                - tmp[155] * tmp[24] - tmp[154] * tmp[24] + tmp[25] * tmp[257]
-                + tmp[23] * tmp[145] + tmp[23] * tmp[142] + tmp[23] * tmp[140]
-                + tmp[292] * tmp[222] + tmp[250] * tmp[222] + tmp[293] * tmp[134]
-                + tmp[204] * tmp[257] + tmp[33] * tmp[127] + tmp[33] * tmp[125]
-                + tmp[269] * tmp[150] + tmp[276] * tmp[157] + tmp[276] * tmp[156]
-                + tmp[276] * tmp[155] + tmp[328] * tmp[136] + tmp[328] * tmp[133]
-                + tmp[269] * tmp[132] + tmp[327] * tmp[247];
+            forcing_zeroth[0] = tmp.t_885c28 * tmp.m_l + tmp.t_710d8d * tmp.m_l
+                + tmp.t_5f0b7c * tmp.m_l + tmp.psi2_dot_cos_psi2_psi1_dot * tmp.m_l
+                + tmp.t_97de97 * tmp.t_0fc51f - tmp.t_5fbb19 * tmp.m_l
+                - tmp.t_685c59 * tmp.m_l - tmp.t_a39ac3 * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.t_8ce224 + tmp.t_e1e6a9 * tmp.t_aa94a3
+                - tmp.t_8a2989 * tmp.m_l - tmp.t_fdff45 * tmp.m_l
+                - tmp.t_ea5e5b * tmp.m_l + tmp.t_e1e6a9 * tmp.t_0b74a4
+                + tmp.t_e1e6a9 * tmp.t_1f2ae3 + tmp.t_fad798 * tmp.t_0fc51f;
+            forcing_zeroth[1] = tmp.t_3a59b0 * tmp.m_l + tmp.t_b2649d * tmp.m_l
+                + tmp.t_8f9f7f * tmp.t_e5e076 + tmp.t_f6099d * tmp.m_l
+                + tmp.t_82b2a9 * tmp.m_l + tmp.t_6ad4a6 * tmp.m_l
+                + tmp.t_97de97 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.m_l * tmp.psi3_dot_sin_psi2_psi1_dot + tmp.t_97de97
+                + tmp.m_l * tmp.t_a3be10 + tmp.t_8f9f7f * tmp.psi2_dot_sq
+                + tmp.t_8f9f7f * tmp.psi3_dot_sq + tmp.t_8f9f7f * tmp.omega_orbit_sq
+                + tmp.t_192cc0 * tmp.m_l - tmp.t_78f654 * tmp.m_l
+                - tmp.t_98ec70 * tmp.m_l - tmp.t_8cbba8 * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.t_7c8b00
+                + tmp.t_e1e6a9 * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp.t_e1e6a9 * tmp.cos_psi2_sq_psi1_dot_sq - tmp.t_c956b7 * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.cos_psi3_sq_psi2_dot_sq
+                + tmp.t_e1e6a9 * tmp.cos_psi3_sq_omega_orbit_sq
+                + tmp.t_e1e6a9 * tmp.inv_radius_pow3_gm
+                + tmp.t_fad798 * tmp.cos_psi2_sq_cos_psi3_sq;
+            forcing_zeroth[2] = tmp.t_4a770e * tmp.m_l + tmp.t_a45702 * tmp.m_l
+                + tmp.t_97de97 * tmp.sin_psi3_sin_psi2_cos_psi2 + tmp.m_l * tmp.t_f7335f
+                + tmp.t_e1e6a9 * tmp.t_eb3804 - tmp.t_a35250 * tmp.m_l
+                - tmp.t_9eaaf2 * tmp.m_l - tmp.t_40df3f * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.t_f07acb - tmp.t_847460 * tmp.m_l
+                - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.m_l - tmp.t_903804 * tmp.m_l
+                + tmp.t_fad798 * tmp.sin_psi3_sin_psi2_cos_psi2;
+            forcing_zeroth[3] = tmp.t_478fdd * a + tmp.t_478fdd * b + tmp.t_eb3804 * b
+                + tmp.t_9eaaf2 * b + tmp.t_40df3f * b + tmp.t_f07acb * b
+                + tmp.a_cos_psi2_psi1_dot * tmp.sin_psi3_psi3_dot + tmp.t_a45702 * c
+                + tmp.t_a791b6 * c + tmp.t_184d40 * a + tmp.t_184d40 * b
+                + tmp.t_847460 * b + tmp.psi2_dot_cos_psi3_psi3_dot * b
+                + tmp.t_903804 * b + tmp._2_c_ * tmp.t_4a770e
+                + tmp.t_f1c96e * tmp.a_sin_psi3 + tmp.t_ba44e4 * b + tmp.t_33f5d0 * c
+                + tmp.t_567d20 * c + tmp.t_3f4556 * b - tmp.t_478fdd * c
+                - tmp.t_eb3804 * c - tmp.t_9eaaf2 * a - tmp.t_40df3f * a
+                - tmp.t_9eaaf2 * c - tmp.t_40df3f * c - tmp.t_f07acb * c - tmp.t_ed428c
+                - tmp.t_a791b6 * b - tmp.t_847460 * a
+                - tmp.psi2_dot_cos_psi3_psi3_dot * a - tmp.t_903804 * a
+                - tmp.t_184d40 * c - tmp.t_847460 * c
+                - tmp.psi2_dot_cos_psi3_psi3_dot * c - tmp.t_903804 * c
+                + tmp.t_31ceb5 * b + tmp.t_b58fcb * tmp.t_a35250 + tmp.t_be7772 * c
+                + tmp.t_d4b940 * b + tmp.t_160e2b * b + tmp.t_5ed8dc * tmp.c_cos_psi2_sq;
+            forcing_zeroth[4] = tmp.t_3dab11 * c + tmp.t_9ff760 * c + tmp.t_d51cdd * a
+                + tmp.t_e959e7 * a + tmp.t_a75fdf * a
+                + tmp.b_cos_psi2_psi1_dot * tmp.cos_psi3_psi3_dot + tmp.t_aec5de * c
+                + tmp.t_cfe7d2 * c + b * tmp.t_687720
+                + b * tmp.psi2_dot_sin_psi3_psi3_dot + b * tmp.t_ce2770
+                + c * tmp.t_83f168 + c * tmp.t_687720
+                + c * tmp.psi2_dot_sin_psi3_psi3_dot + c * tmp.t_ce2770
+                + tmp._2_c_ * tmp.t_22272e + tmp.b_2 * tmp.t_72d6bb
+                + tmp.t_f1c96e * tmp.cos_psi3_b + tmp.t_62c9fc * a
+                + tmp.t_a42eec * tmp.t_97049a - tmp.t_3dab11 * a - tmp.t_9ff760 * a
+                - tmp.t_3dab11 * b - tmp.t_d51cdd * b - tmp.t_e959e7 * b
+                - tmp.t_d51cdd * c - tmp.t_e959e7 * c - tmp.t_a75fdf * c
+                - tmp.a_cos_psi2_psi1_dot * tmp.cos_psi3_psi3_dot - tmp.t_cfe7d2 * a
+                - a * tmp.t_83f168 - a * tmp.t_687720
+                - a * tmp.psi2_dot_sin_psi3_psi3_dot - a * tmp.t_ce2770
+                - b * tmp.t_83f168 + tmp.t_106f2d * a + tmp.t_019e8a * c
+                + tmp.t_26393c * c;
+            forcing_zeroth[5] = tmp.t_a39ac3 * a + tmp.t_8ce224 * a + tmp.t_a39ac3 * c
+                + tmp.t_aa94a3 * a + tmp.t_d01f7c
+                + tmp.b_cos_psi2_psi1_dot * tmp.omega_orbit_sin_psi1 + tmp.t_b7ae5b * c
+                + tmp.t_432052 * b + tmp.t_0b74a4 * a + tmp.t_1f2ae3 * a
+                + tmp.t_decbd2 * tmp.t_3a59b0 + tmp._2_c_ * tmp.t_685c59
+                + tmp.b_2 * tmp.t_885c28 + tmp.t_87e19b * tmp.t_8ce224
+                + tmp.t_7548af * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp.t_1c4d8e * tmp.cos_psi3_sq_psi2_dot
+                + tmp.t_9699e5 * tmp.a_cos_psi2_psi1_dot + tmp.t_12c095 * a
+                + tmp.t_6835fe * tmp.cos_psi2_cos_psi3 * b + tmp.t_efb5be * tmp.t_97049a
+                + tmp.t_de57b7 * a + tmp.t_3ebbfe * b - tmp.t_a39ac3 * b
+                - tmp.t_8ce224 * b - tmp.t_aa94a3 * b
+                - tmp.a_cos_psi2_psi1_dot * psi2_dot
+                - tmp.a_cos_psi2_psi1_dot * tmp.omega_orbit_sin_psi1
+                - tmp.psi2_dot_cos_psi2_psi1_dot * c - tmp.t_432052 * a
+                - tmp.t_0b74a4 * b - tmp.t_1f2ae3 * b + tmp.t_cf12b5 * tmp.t_3a59b0
+                + tmp.t_b132b6 * a + tmp.t_6ddc3d * a + tmp.t_445af5 * a
+                + tmp.t_f6e50e * tmp.b_cos_psi2_psi1_dot
+                + tmp.t_fb433c * tmp.b_cos_psi2_psi1_dot * tmp.cos_psi3_sq
+                + tmp.t_9ead61 * b + tmp.t_0877fe * a + tmp.t_1012c2 * tmp.t_26d963
+                + tmp.t_67ab94 * tmp.cos_psi3_b + tmp.t_2afbdd * a;
+            forcing_zeroth[6] = tmp.t_6f8ace * tmp.m_l_sq + tmp.t_c7db4e * tmp.t_dfecd3
+                + tmp.t_e3e470 * tmp.t_52bce6 + tmp.t_111e4a * tmp.m_l_sq
+                + tmp.t_e3e470 * tmp.t_890fa3 + tmp.t_373672 * tmp.m_l_sq
+                + tmp.sin_psi2_cos_psi2_psi1_dot * tmp.t_dfecd3
+                + tmp.t_f50db2 * tmp.m_l_sq + tmp.t_62d440 * tmp.m_l_sq
+                + tmp.t_c0c993 * tmp.t_0b74a4 + tmp.t_c0c993 * tmp.t_1f2ae3
+                + tmp._2_a_ * tmp.t_52bce6 + tmp.b_2 * tmp.t_0af1a8
+                + tmp._2_a_ * tmp.t_111e4a + tmp._2_a_ * tmp.t_890fa3
+                + tmp._2_c_ * tmp.t_111e4a + tmp._2_a_ * tmp.cos_psi2_psi3_dot * psi2_dot
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.cos_psi2_psi3_dot * a
+                + tmp.t_decbd2 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_decbd2 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.cos_psi3_sin_psi3_b_4 * tmp.t_7bf85c + tmp.b_4 * tmp.t_882f20
+                + tmp.c_4 * tmp.t_6f8ace + tmp.a_4 * tmp.t_6a8d81
+                + tmp.b_4 * tmp.t_ef6f79 + tmp.b_4 * tmp.t_ecbee1
+                + tmp.b_4 * tmp.t_f9a803 + tmp.cos_psi3_sin_psi3_b_4 * tmp.t_3d4dca
+                + tmp.a_4 * tmp.t_373672 + tmp.t_c1dff8 * tmp.sin_psi2
+                + tmp.b_4 * tmp.t_47683d + tmp.b_4 * tmp.t_2b2ef9
+                + 4f64 * tmp.t_3e2258 * psi2_dot + tmp.a_4 * tmp.t_f50db2
+                + tmp.a_4 * tmp.t_62d440 - tmp.t_7bf85c * tmp.cos_psi3_sin_psi3_m_l_sq
+                - tmp.t_882f20 * tmp.m_l_sq - tmp.t_111e4a * tmp.cos_psi2_sq_m_l_sq
+                + tmp.t_51afee * tmp.t_0af1a8 - tmp.t_ecbee1 * tmp.m_l_sq
+                - tmp.t_890fa3 * tmp.cos_psi3_sq_m_l_sq
+                - tmp.t_3d4dca * tmp.cos_psi3_sin_psi3_m_l_sq
+                - tmp.cos_psi2_psi3_dot * tmp.t_dfecd3 - tmp.t_2b2ef9 * tmp.m_l_sq
+                - tmp.t_2c9762 * tmp.m_l_sq + tmp.t_48bd26 * tmp.t_52bce6
+                + tmp.t_3a245b * tmp.t_890fa3 + tmp.t_48bd26 * tmp.t_111e4a
+                + tmp.t_48bd26 * tmp.t_890fa3 + tmp.t_94c001 * tmp.cos_psi2_psi3_dot * b
+                + tmp.t_2a7b05 * b + tmp.t_52bf05 * tmp.cos_psi2_psi3_dot
+                + tmp.t_2a7b05 * c + tmp.t_cf12b5 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_cf12b5 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.t_3990d0 * tmp.t_7bf85c + tmp.t_c13acd * tmp.t_882f20
+                + tmp.t_e7af68 * tmp.t_6f8ace + tmp.t_e7af68 * tmp.t_6a8d81
+                - 4f64 * tmp.t_111e4a * tmp.c_cos_psi2_sq + tmp.t_c13acd * tmp.t_ecbee1
+                + tmp.t_c13acd * tmp.t_f9a803 + tmp.t_3990d0 * tmp.t_3d4dca
+                + tmp.t_e7af68 * tmp.t_373672 + tmp.t_c13acd * tmp.t_47683d
+                + tmp.t_c13acd * tmp.t_2b2ef9
+                - 4f64 * tmp.t_3e2258 * tmp.cos_psi3_sq_psi2_dot
+                - 4f64 * tmp.t_2c9762 * c + tmp.t_e7af68 * tmp.t_f50db2
+                + tmp.t_e7af68 * tmp.t_62d440;
+            forcing_zeroth[7] = tmp.t_b1f62c * tmp.cos_psi2_sq_m_l_sq
+                + tmp.t_b1f62c * tmp.cos_psi3_sq_m_l_sq
+                + tmp.t_9ff2e1 * tmp.cos_psi3_sq_m_l_sq
+                + tmp.t_e3e470 * tmp.t_c42384 * tmp.cos_psi3_sq
+                + tmp.psi3_dot_cos_psi2_psi1_dot * tmp.m_l_sq
+                + tmp.t_8d8927 * tmp.sin_psi2_cos_psi2 * tmp.m_l_sq
+                + tmp.m_l_sq * tmp.t_b0ad90 + tmp.t_7548af * tmp.t_8a3659
+                + tmp.b_2 * tmp.t_b1f62c + tmp.b_2 * tmp.t_9ff2e1
+                + tmp._2_cos_psi3_sq_ * tmp.t_c42384 * a + tmp.b_2 * tmp.t_c42384
+                + tmp.t_87e19b * tmp.t_f774d5 + tmp.t_1c4d8e * psi3_dot
+                + tmp._2_c_ * tmp.psi3_dot_cos_psi2_psi1_dot + tmp._2_c_ * tmp.t_f774d5
+                + tmp.t_de097e * tmp.cos_psi3_sq_m_l_sq + tmp.b_4 * tmp.t_240d24
+                + 4f64 * tmp.t_b1f62c * tmp.c_cos_psi2_sq
+                + tmp.cos_psi3_sin_psi3_b_4 * tmp.t_351483 + tmp.a_4 * tmp.t_c7ed49
+                + tmp.a_4 * tmp.t_891e81
+                + 4f64 * tmp.b_cos_psi2_psi1_dot * tmp.cos_psi3_sq_psi3_dot
+                + tmp.b_4 * tmp.t_bbc8c2 + tmp.b_4 * tmp.t_f0adf4
+                + tmp.b_4 * tmp.t_9ea753 + tmp.b_4 * tmp.t_aa1416
+                + tmp.a_4 * tmp.t_b0ad90 + tmp.t_c2f287 * tmp.cos_psi3_sq * a
+                + tmp.t_c2f287 * b - 0.5f64 * tmp.t_8a3659 * tmp.cos_psi3_sin_psi3_m_l_sq
+                - tmp.t_240d24 * tmp.m_l_sq - tmp.t_351483 * tmp.cos_psi3_sin_psi3_m_l_sq
+                - tmp.t_b1f62c * tmp.m_l_sq - tmp.t_9ff2e1 * tmp.m_l_sq
+                + tmp.t_51afee * tmp.t_c42384
+                - tmp.psi3_dot_cos_psi2_psi1_dot * tmp.cos_psi3_sq_m_l_sq
+                + tmp.t_f5f4a4 * tmp.t_f774d5 - tmp.t_bbc8c2 * tmp.m_l_sq
+                - tmp.t_f0adf4 * tmp.m_l_sq - tmp.t_9ea753 * tmp.m_l_sq
+                - tmp.t_aa1416 * tmp.m_l_sq + tmp.t_e236f7 * tmp.t_8a3659 * a
+                + tmp.t_bba5f2 * a + tmp.t_f43e9f * a + tmp.t_bba5f2 * c
+                + tmp.t_f43e9f * c + tmp.t_cf5782 * tmp.t_c42384 * b
+                - 2f64 * tmp.t_c42384 * c + tmp.t_03d1ac * tmp.t_f774d5
+                - 2f64 * tmp.b_cos_psi2_psi1_dot * psi3_dot + tmp.t_48bd26 * tmp.t_f774d5
+                + tmp.t_1b100e * tmp.m_l_sq + tmp.t_c13acd * tmp.t_240d24
+                + tmp.t_e7af68 * tmp.t_2f948a + tmp.t_3990d0 * tmp.t_351483
+                + tmp.t_e7af68 * tmp.t_c7ed49 + tmp.t_e7af68 * tmp.t_891e81
+                - 4f64 * tmp.a_cos_psi2_psi1_dot * tmp.cos_psi3_sq_psi3_dot
+                + tmp.t_c13acd * tmp.t_bbc8c2 + tmp.t_c13acd * tmp.t_f0adf4
+                + tmp.t_c13acd * tmp.t_9ea753 + tmp.t_c13acd * tmp.t_aa1416
+                + tmp.t_3b328a * tmp.cos_psi3_sq * b + tmp.t_3b328a * c;
+            forcing_zeroth[8] = tmp.t_3a59b0 * tmp.cos_psi3_sin_psi3_m_l_sq
+                + tmp.t_685c59 * tmp.m_l_sq + tmp.t_a39ac3 * tmp.m_l_sq
+                + tmp.t_e3e470 * tmp.t_8ce224 + tmp.t_e3e470 * tmp.t_aa94a3
+                + tmp.t_8a2989 * tmp.m_l_sq + tmp.t_fdff45 * tmp.m_l_sq
+                + tmp.t_ea5e5b * tmp.m_l_sq + tmp.t_e3e470 * tmp.t_0b74a4
+                + tmp.t_e3e470 * tmp.t_1f2ae3 + tmp._2_a_ * tmp.t_a39ac3
+                + tmp._2_a_ * tmp.t_8ce224 + tmp._2_c_ * tmp.t_a39ac3
+                + tmp._2_a_ * tmp.t_aa94a3 + 2f64 * tmp.t_d01f7c
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.b_cos_psi2_psi1_dot
+                + tmp.t_965b51 * c + tmp.b_2 * tmp.t_432052
+                + tmp.t_decbd2 * tmp.psi2_dot_sq + tmp.t_decbd2 * tmp.omega_orbit_sq
+                + tmp.t_d6b4b9 * tmp.m_l_sq + tmp.a_4 * tmp.t_5fbb19
+                + tmp.c_4 * tmp.t_685c59 + tmp.b_4 * tmp.t_885c28
+                + tmp.b_4 * tmp.t_710d8d + tmp.b_4 * tmp.t_5f0b7c + tmp.t_c1dff8
+                + tmp.t_0f46da * tmp.t_ff3a57 + tmp.a_4 * tmp.t_ea5e5b
+                + tmp.t_74ab00 * tmp.t_97049a - tmp.t_885c28 * tmp.m_l_sq
+                - tmp.t_8ce224 * tmp.cos_psi3_sq_m_l_sq - tmp.t_5f0b7c * tmp.m_l_sq
+                - tmp.psi2_dot_cos_psi2_psi1_dot * tmp.m_l_sq
+                + tmp.t_51afee * tmp.t_432052 + tmp.t_48bd26 * tmp.t_a39ac3
+                + tmp.t_48bd26 * tmp.t_8ce224 + tmp.t_48bd26 * tmp.t_aa94a3
+                + tmp.t_94c001 * tmp.a_cos_psi2_psi1_dot
+                + tmp.t_fb433c * tmp.a_cos_psi2_psi1_dot
+                + tmp.t_52bf05 * tmp.cos_psi2_psi1_dot + tmp.t_b58fcb * tmp.t_432052
+                + tmp.t_cf12b5 * tmp.psi2_dot_sq + tmp.t_cf12b5 * tmp.omega_orbit_sq
+                + tmp.t_e7af68 * tmp.t_5fbb19 + tmp.t_c13acd * tmp.t_885c28
+                + tmp.t_c13acd * tmp.t_710d8d + tmp.t_c13acd * tmp.t_5f0b7c
+                + tmp.t_e1e7d6 * tmp.cos_psi3_sq_psi2_dot + tmp.t_e1e7d6 * tmp.t_ff3a57
+                + tmp.t_e7af68 * tmp.t_ea5e5b + tmp.t_d73bf5 * tmp.t_26d963;
             let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
                 f64,
                 9,
             >>::zeros();
-            forcing_first[0] = tmp[165] * tmp[53] + tmp[178] * tmp[53]
-                + tmp[340] * tmp[335] + tmp[164] * tmp[53] + tmp[163] * tmp[53]
-                + tmp[157] * tmp[46] + tmp[156] * tmp[46] + tmp[240] * tmp[48]
-                + tmp[51] * tmp[233] + tmp[54] * tmp[162] + tmp[155] * tmp[46]
-                + tmp[54] * tmp[139] + tmp[154] * tmp[46] + tmp[339] * tmp[332]
-                + tmp[338] * tmp[82] + tmp[337] * tmp[48] + tmp[160] * tmp[53]
-                + tmp[54] * tmp[159] + tmp[54] * tmp[158] + tmp[53] * tmp[171] + tmp[336]
-                + tmp[54] * tmp[168] + tmp[335] * tmp[170] + tmp[335] * psi3_dot
-                - tmp[150] * tmp[46] - tmp[148] * tmp[46] - tmp[236] * tmp[48]
-                + tmp[49] * tmp[237] - tmp[241] * tmp[48] - tmp[145] * tmp[46]
-                + tmp[47] * tmp[142] - tmp[334] * tmp[332] + tmp[47] * tmp[140]
-                - tmp[175] * tmp[53] - tmp[174] * tmp[53] - tmp[173] * tmp[53]
-                + tmp[49] * tmp[232] - tmp[137] * tmp[46] - tmp[135] * tmp[46]
-                + tmp[59] * tmp[333] - tmp[132] * tmp[46] + tmp[47] * tmp[128]
-                + tmp[47] * tmp[126] - tmp[207] * tmp[332] - tmp[182] * tmp[332]
-                - tmp[48] * tmp[228] - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1
+            forcing_first[0] = tmp.t_78f654 * tmp.m_p1 + tmp.t_b2649d * tmp.m_p1
+                + tmp.t_a90feb * tmp.m_p2_dot + tmp.t_98ec70 * tmp.m_p1
+                + tmp.t_8cbba8 * tmp.m_p1 + tmp.t_885c28 * tmp.m_p2
+                + tmp.t_710d8d * tmp.m_p2 + tmp.t_72d6bb * tmp.m_p3
+                + tmp.t_786bfa * tmp.t_a75fdf + tmp.t_d81bf1 * tmp.t_7c8b00
+                + tmp.t_5f0b7c * tmp.m_p2 + tmp.t_d81bf1 * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp.psi2_dot_cos_psi2_psi1_dot * tmp.m_p2
+                + tmp.sin_psi3_cos_psi2_psi1_dot * tmp.m_p3_dot
+                + tmp.t_52eef7 * tmp.t_0fc51f + tmp.t_a4b52f * tmp.m_p3
+                + tmp.t_c956b7 * tmp.m_p1 + tmp.t_d81bf1 * tmp.cos_psi3_sq_psi2_dot_sq
+                + tmp.t_d81bf1 * tmp.cos_psi3_sq_omega_orbit_sq
+                + tmp.m_p1 * tmp.psi3_dot_sin_psi2_psi1_dot + tmp.t_db7ec9
+                + tmp.t_d81bf1 * tmp.psi3_dot_sq + tmp.m_p2_dot * tmp.sin_psi2_psi1_dot
+                + tmp.m_p2_dot * psi3_dot - tmp.t_5fbb19 * tmp.m_p2
+                - tmp.t_685c59 * tmp.m_p2 - tmp.t_3dab11 * tmp.m_p3
+                + tmp.t_0406b8 * tmp.t_9ff760 - tmp.t_22272e * tmp.m_p3
+                - tmp.t_a39ac3 * tmp.m_p2 + tmp.t_d9985d * tmp.t_8ce224
+                - tmp.t_5bbe0f * tmp.m_p3_dot + tmp.t_d9985d * tmp.t_aa94a3
+                - tmp.t_f6099d * tmp.m_p1 - tmp.t_82b2a9 * tmp.m_p1
+                - tmp.t_6ad4a6 * tmp.m_p1 + tmp.t_0406b8 * tmp.t_cfe7d2
+                - tmp.t_8a2989 * tmp.m_p2 - tmp.t_fdff45 * tmp.m_p2
+                + tmp.t_423b07 * tmp.t_6170b9 - tmp.t_ea5e5b * tmp.m_p2
+                + tmp.t_d9985d * tmp.t_0b74a4 + tmp.t_d9985d * tmp.t_1f2ae3
+                - tmp.cos_psi3_psi2_dot * tmp.m_p3_dot - tmp.t_38ada3 * tmp.m_p3_dot
+                - tmp.m_p3 * tmp.t_83f168 - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1
                 - s15 * th2 - s16 * th3;
-            forcing_first[1] = tmp[148] * tmp[53] + tmp[149] * tmp[46]
-                + tmp[178] * tmp[46] + tmp[196] * tmp[48] + tmp[190] * tmp[48]
-                + tmp[157] * tmp[53] + tmp[156] * tmp[53] + tmp[57] * tmp[176]
-                + tmp[155] * tmp[53] + tmp[175] * tmp[46] + tmp[174] * tmp[46]
-                + tmp[173] * tmp[46] + tmp[344] * tmp[332] + tmp[266] * tmp[53]
-                + tmp[343] * tmp[85] + tmp[336] * tmp[82] + tmp[338] * tmp[22]
-                + tmp[46] * tmp[171] + tmp[338] + tmp[46] * tmp[169] + tmp[57] * tmp[127]
-                + tmp[57] * tmp[168] + tmp[57] * tmp[125] + tmp[332] * tmp[227]
-                + tmp[332] * tmp[192] - tmp[150] * tmp[53] - tmp[213] * tmp[48]
-                + tmp[49] * tmp[191] - tmp[165] * tmp[46] - tmp[340] * tmp[341]
-                - tmp[164] * tmp[46] - tmp[163] * tmp[46] - tmp[342] * tmp[332]
-                + tmp[59] * tmp[142] + tmp[49] * tmp[184] + tmp[59] * tmp[140]
-                + tmp[47] * tmp[162] + tmp[47] * tmp[139] - tmp[137] * tmp[53]
-                - tmp[135] * tmp[53] + tmp[47] * tmp[161] - tmp[132] * tmp[53]
-                + tmp[59] * tmp[128] + tmp[59] * tmp[126] - tmp[208] * tmp[48]
-                - tmp[160] * tmp[46] + tmp[47] * tmp[159] + tmp[47] * tmp[158]
-                - tmp[341] * tmp[170] - tmp[341] * psi3_dot - tmp[48] * tmp[193]
-                - s12 * p1 - s22 * p2 - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3;
-            forcing_first[2] = tmp[196] * tmp[46] + tmp[235] * tmp[53]
-                + tmp[234] * tmp[53] + tmp[342] * tmp[335] + tmp[334] * tmp[341]
-                + tmp[54] * tmp[233] + tmp[194] * tmp[46] + tmp[338] * tmp[85]
-                + tmp[343] * tmp[18] + tmp[207] * tmp[341] + tmp[182] * tmp[341]
-                + tmp[46] * tmp[193] + tmp[48] * tmp[169] + tmp[51] * tmp[127]
-                + tmp[51] * tmp[125] + tmp[47] * tmp[191] + tmp[59] * tmp[237]
-                - tmp[149] * tmp[48] - tmp[241] * tmp[53] - tmp[190] * tmp[46]
-                - tmp[240] * tmp[53] - tmp[188] * tmp[46] - tmp[186] * tmp[46]
-                + tmp[47] * tmp[184] + tmp[49] * tmp[176] - tmp[242] * tmp[53]
-                + tmp[59] * tmp[232] - tmp[344] * tmp[335] - tmp[339] * tmp[341]
-                - tmp[337] * tmp[53] - tmp[183] * tmp[46] - tmp[181] * tmp[46]
-                - tmp[180] * tmp[46] - tmp[53] * tmp[231] - tmp[53] * tmp[230]
-                - tmp[53] * tmp[229] - tmp[335] * tmp[227] - tmp[335] * tmp[192]
+            forcing_first[1] = tmp.t_685c59 * tmp.m_p1 + tmp.t_3a59b0 * tmp.m_p2
+                + tmp.t_b2649d * tmp.m_p2 + tmp.t_4a770e * tmp.m_p3
+                + tmp.t_a35250 * tmp.m_p3 + tmp.t_885c28 * tmp.m_p1
+                + tmp.t_710d8d * tmp.m_p1 + tmp.t_0c933f * tmp.t_e5e076
+                + tmp.t_5f0b7c * tmp.m_p1 + tmp.t_f6099d * tmp.m_p2
+                + tmp.t_82b2a9 * tmp.m_p2 + tmp.t_6ad4a6 * tmp.m_p2
+                + tmp.cos_psi3_cos_psi2_psi1_dot * tmp.m_p3_dot + tmp.t_b7ae5b * tmp.m_p1
+                + tmp.t_8f842e * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp.t_db7ec9 * tmp.t_0fc51f
+                + tmp.t_52eef7 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.m_p2 * tmp.psi3_dot_sin_psi2_psi1_dot + tmp.t_52eef7
+                + tmp.m_p2 * tmp.t_a3be10 + tmp.t_0c933f * tmp.psi2_dot_sq
+                + tmp.t_0c933f * tmp.psi3_dot_sq + tmp.t_0c933f * tmp.omega_orbit_sq
+                + tmp.m_p3_dot * tmp.sin_psi3_psi2_dot + tmp.m_p3_dot * tmp.t_de483c
+                - tmp.t_5fbb19 * tmp.m_p1 - tmp.t_478fdd * tmp.m_p3
+                + tmp.t_0406b8 * tmp.t_eb3804 - tmp.t_78f654 * tmp.m_p2
+                - tmp.t_a90feb * tmp.m_p1_dot - tmp.t_98ec70 * tmp.m_p2
+                - tmp.t_8cbba8 * tmp.m_p2 - tmp.t_021438 * tmp.m_p3_dot
+                + tmp.t_423b07 * tmp.t_8ce224 + tmp.t_0406b8 * tmp.t_f07acb
+                + tmp.t_423b07 * tmp.t_aa94a3 + tmp.t_d9985d * tmp.t_7c8b00
+                + tmp.t_d9985d * tmp.omega_orbit_sq_cos_psi1_sq - tmp.t_8a2989 * tmp.m_p1
+                - tmp.t_fdff45 * tmp.m_p1 + tmp.t_d9985d * tmp.cos_psi2_sq_psi1_dot_sq
+                - tmp.t_ea5e5b * tmp.m_p1 + tmp.t_423b07 * tmp.t_0b74a4
+                + tmp.t_423b07 * tmp.t_1f2ae3 - tmp.t_184d40 * tmp.m_p3
+                - tmp.t_c956b7 * tmp.m_p2 + tmp.t_d9985d * tmp.cos_psi3_sq_psi2_dot_sq
+                + tmp.t_d9985d * tmp.cos_psi3_sq_omega_orbit_sq
+                - tmp.m_p1_dot * tmp.sin_psi2_psi1_dot - tmp.m_p1_dot * psi3_dot
+                - tmp.m_p3 * tmp.t_f7335f - s12 * p1 - s22 * p2 - s23 * p3 - s24 * th1
+                - s25 * th2 - s26 * th3;
+            forcing_first[2] = tmp.t_4a770e * tmp.m_p2 + tmp.t_d51cdd * tmp.m_p1
+                + tmp.t_e959e7 * tmp.m_p1 + tmp.t_021438 * tmp.m_p2_dot
+                + tmp.t_5bbe0f * tmp.m_p1_dot + tmp.t_d81bf1 * tmp.t_a75fdf
+                + tmp.t_a45702 * tmp.m_p2 + tmp.t_52eef7 * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp.t_8f842e * tmp.cos_psi2_sq + tmp.cos_psi3_psi2_dot * tmp.m_p1_dot
+                + tmp.t_38ada3 * tmp.m_p1_dot + tmp.m_p2 * tmp.t_f7335f
+                + tmp.m_p3 * tmp.t_a3be10 + tmp.t_786bfa * tmp.psi2_dot_sq
+                + tmp.t_786bfa * tmp.omega_orbit_sq + tmp.t_d9985d * tmp.t_eb3804
+                + tmp.t_423b07 * tmp.t_9ff760 - tmp.t_3a59b0 * tmp.m_p3
+                - tmp.t_22272e * tmp.m_p1 - tmp.t_a35250 * tmp.m_p2
+                - tmp.t_72d6bb * tmp.m_p1 - tmp.t_9eaaf2 * tmp.m_p2
+                - tmp.t_40df3f * tmp.m_p2 + tmp.t_d9985d * tmp.t_f07acb
+                + tmp.t_0406b8 * tmp.t_e5e076 - tmp.t_aec5de * tmp.m_p1
+                + tmp.t_423b07 * tmp.t_cfe7d2
+                - tmp.cos_psi3_cos_psi2_psi1_dot * tmp.m_p2_dot
+                - tmp.sin_psi3_cos_psi2_psi1_dot * tmp.m_p1_dot - tmp.t_a4b52f * tmp.m_p1
+                - tmp.t_847460 * tmp.m_p2 - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.m_p2
+                - tmp.t_903804 * tmp.m_p2 - tmp.m_p1 * tmp.t_687720
+                - tmp.m_p1 * tmp.psi2_dot_sin_psi3_psi3_dot - tmp.m_p1 * tmp.t_ce2770
+                - tmp.m_p2_dot * tmp.sin_psi3_psi2_dot - tmp.m_p2_dot * tmp.t_de483c
                 - s13 * p1 - s23 * p2 - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3;
-            forcing_first[3] = tmp[340] * tmp[392] + tmp[237] * tmp[62]
-                + tmp[340] * tmp[391] + tmp[394] + tmp[334] * tmp[393]
-                + tmp[233] * tmp[61] + tmp[140] * tmp[65] + tmp[162] * tmp[76] + tmp[363]
-                + tmp[232] * tmp[62] + tmp[339] * tmp[369] + tmp[339] * tmp[368]
-                + tmp[257] * tmp[64] + tmp[333] * tmp[71] + tmp[128] * tmp[65]
-                + tmp[126] * tmp[65] + tmp[207] * tmp[393] + tmp[182] * tmp[393]
-                + tmp[159] * tmp[76] + tmp[158] * tmp[76] + tmp[392] * tmp[170]
-                + tmp[392] * psi3_dot + tmp[71] * tmp[151] + tmp[71] * tmp[168]
-                + tmp[391] * tmp[170] + tmp[391] * psi3_dot + tmp[390] * tmp[65]
-                + tmp[44] * tmp[389] + tmp[381] * tmp[178] + tmp[92] * tmp[148]
-                + tmp[383] * tmp[241] + tmp[90] * tmp[235] + tmp[90] * tmp[234]
-                + tmp[91] * tmp[164] + tmp[34] * tmp[388] + tmp[92] * tmp[157]
-                + tmp[44] * tmp[372] + tmp[383] * tmp[240] + tmp[381] * tmp[176]
-                + tmp[34] * tmp[387] + tmp[44] * tmp[371] + tmp[383] * tmp[242]
-                + tmp[381] * tmp[174] + tmp[331] * tmp[31] * tmp[71]
-                + tmp[386] * tmp[137] + tmp[385] * tmp[65] + tmp[331] * tmp[64]
-                + tmp[91] * tmp[161] + tmp[262] * tmp[65] + tmp[221] * tmp[68]
-                + tmp[384] * tmp[76] + tmp[220] * tmp[74] * tmp[170]
-                + tmp[383] * tmp[230] + tmp[382] * tmp[185] + tmp[381] * tmp[171]
-                + tmp[239] * tmp[61] + tmp[261] * tmp[77] + tmp[380] * tmp[65]
-                + tmp[379] * tmp[76] + tmp[218] * tmp[76] + tmp[378] * tmp[71]
-                + 6f64 * tmp[166] * tmp[71] + tmp[377] * tmp[61] + tmp[258] * tmp[376]
-                + tmp[259] * tmp[64] + tmp[258] * tmp[375] + tmp[374] * tmp[347]
-                + tmp[373] * tmp[345] - tmp[237] * tmp[61] - tmp[340] * tmp[367]
-                - tmp[334] * tmp[369] - tmp[372] - tmp[334] * tmp[368]
-                - tmp[233] * tmp[62] - tmp[140] * tmp[64] - tmp[162] * tmp[71] - tmp[371]
-                - tmp[232] * tmp[61] - tmp[370] * tmp[10] - tmp[257] * tmp[65]
-                - tmp[333] * tmp[76] - tmp[207] * tmp[369] - tmp[182] * tmp[369]
-                - tmp[128] * tmp[64] - tmp[126] * tmp[64] - tmp[207] * tmp[368]
-                - tmp[182] * tmp[368] - tmp[159] * tmp[71] - tmp[158] * tmp[71]
-                - tmp[76] * tmp[151] - tmp[76] * tmp[168] - tmp[367] * tmp[170]
-                - tmp[367] * psi3_dot - s14 * p1 - s24 * p2 - s34 * p3 - s44 * th1
-                - s45 * th2 - s46 * th3 + tmp[32] * tmp[149] * tmp[64]
-                + tmp[366] * tmp[71] + tmp[88] * tmp[148] + tmp[353] * tmp[178]
-                + tmp[226] * tmp[61] + tmp[205] * tmp[68] + tmp[255] * tmp[365]
-                + tmp[364] * tmp[71] + tmp[32] * tmp[142] * tmp[71] + tmp[256] * tmp[65]
-                + tmp[254] * tmp[65] + tmp[362] * tmp[240] + tmp[353] * tmp[176]
-                + tmp[253] * tmp[65] + tmp[40] * tmp[363] + tmp[362] * tmp[242]
-                + tmp[353] * tmp[174] + tmp[359] * tmp[31] * tmp[76]
-                + tmp[361] * tmp[137] + tmp[360] * tmp[64] + tmp[359] * tmp[65]
-                + tmp[86] * tmp[161] + tmp[358] * tmp[67] + tmp[251] * tmp[64]
-                + tmp[357] * tmp[71] + tmp[354] * tmp[356] + tmp[355] * tmp[185]
-                + tmp[354] * tmp[185] + tmp[353] * tmp[171] + tmp[248] * tmp[113]
-                + tmp[224] * tmp[62] + tmp[202] * tmp[82] * tmp[64] + tmp[352] * tmp[71]
-                + tmp[202] * tmp[71] + tmp[351] * tmp[76] - 6f64 * tmp[166] * tmp[76]
-                + tmp[223] * tmp[62] + tmp[244] * tmp[350] + tmp[246] * tmp[65]
-                + tmp[244] * tmp[349] + tmp[348] * tmp[76] + tmp[346] * tmp[345];
-            forcing_first[4] = tmp[191] * tmp[61] + tmp[340] * tmp[415]
-                + tmp[342] * tmp[369] + tmp[145] * tmp[395] + tmp[142] * tmp[395]
-                + tmp[145] * tmp[71] + tmp[184] * tmp[61] + tmp[140] * tmp[395]
-                + tmp[162] * tmp[65] + tmp[176] * tmp[65] + tmp[403] + tmp[370] * tmp[5]
-                + tmp[344] * tmp[368] + tmp[209] * tmp[62] + tmp[266] * tmp[71]
-                + tmp[154] * tmp[76] + tmp[266] * tmp[76] + tmp[257] * tmp[76]
-                + tmp[333] * tmp[64] + tmp[161] * tmp[64] + tmp[128] * tmp[395]
-                + tmp[126] * tmp[395] + tmp[159] * tmp[65] + tmp[158] * tmp[65]
-                + tmp[65] * tmp[151] + tmp[65] * tmp[168] + tmp[393] * tmp[227]
-                + tmp[393] * tmp[192] + tmp[415] * tmp[170] + tmp[415] * psi3_dot
-                + tmp[64] * tmp[127] + tmp[64] * tmp[125] + tmp[368] * tmp[227]
-                + tmp[368] * tmp[192] + tmp[390] * tmp[395]
-                + tmp[44] * tmp[149] * tmp[65] + tmp[386] * tmp[149]
-                + tmp[386] * tmp[178] + tmp[381] * tmp[148] + tmp[383] * tmp[196]
-                + tmp[386] * tmp[164] + tmp[34] * tmp[394] + tmp[90] * tmp[190]
-                + tmp[91] * tmp[157] + tmp[44] * tmp[388] + tmp[90] * tmp[188]
-                + tmp[90] * tmp[186] + tmp[34] * tmp[363] + tmp[44] * tmp[387]
-                + tmp[92] * tmp[174] + tmp[331] * tmp[414] + tmp[413] * tmp[137]
-                + tmp[385] * tmp[395] + tmp[383] * tmp[194] + tmp[262] * tmp[395]
-                + tmp[411] * tmp[412] + tmp[90] * tmp[181] + tmp[411] * tmp[179]
-                + tmp[384] * tmp[65] + tmp[386] * tmp[171] + tmp[221] * tmp[74]
-                + tmp[410] * tmp[64] + tmp[261] * tmp[409] + tmp[219] * tmp[61]
-                + tmp[380] * tmp[395] + tmp[218] * tmp[408] + tmp[218] * tmp[407]
-                + tmp[217] * tmp[62] + tmp[218] * tmp[64] + 7.5f64 * tmp[345] * tmp[64]
-                + tmp[216] * tmp[62] + tmp[215] * tmp[61] + tmp[260] * tmp[395]
-                + tmp[406] * tmp[98] + tmp[259] * tmp[76] + tmp[258] * tmp[98]
-                - tmp[191] * tmp[62] - tmp[340] * tmp[405] - tmp[340] * tmp[404]
-                - tmp[342] * tmp[393] - tmp[342] * tmp[368] - tmp[145] * tmp[76]
-                - tmp[388] - tmp[184] * tmp[62] - tmp[140] * tmp[76] - tmp[162] * tmp[64]
-                - tmp[176] * tmp[64] - tmp[387] - tmp[344] * tmp[369]
-                - tmp[154] * tmp[395] - tmp[266] * tmp[395] - tmp[154] * tmp[71]
-                - tmp[209] * tmp[61] - tmp[257] * tmp[395] - tmp[333] * tmp[65]
-                - tmp[161] * tmp[65] - tmp[128] * tmp[76] - tmp[126] * tmp[76]
-                - tmp[159] * tmp[64] - tmp[158] * tmp[64] - tmp[405] * tmp[170]
-                - tmp[405] * psi3_dot - tmp[65] * tmp[127] - tmp[65] * tmp[125]
-                - tmp[369] * tmp[227] - tmp[369] * tmp[192] - tmp[404] * tmp[170]
-                - tmp[404] * psi3_dot - tmp[64] * tmp[151] - tmp[64] * tmp[168]
-                - s15 * p1 - s25 * p2 - s35 * p3 - s45 * th1 - s55 * th2 - s56 * th3
-                + tmp[32] * tmp[389] + tmp[366] * tmp[64] + tmp[361] * tmp[149]
-                + tmp[361] * tmp[178] + tmp[206] * tmp[61] + tmp[83] * tmp[190]
-                + tmp[364] * tmp[64] + tmp[32] * tmp[372] + tmp[256] * tmp[395]
-                + tmp[254] * tmp[395] + tmp[205] * tmp[74]
-                + tmp[255] * tmp[62] * tmp[185] + tmp[253] * tmp[395]
-                + tmp[40] * tmp[403] + tmp[88] * tmp[174] + tmp[359] * tmp[402]
-                + tmp[353] * tmp[137] + tmp[360] * tmp[76] + tmp[362] * tmp[194]
-                + tmp[401] * tmp[68] + tmp[292] * tmp[365] + tmp[250] * tmp[365]
-                + tmp[251] * tmp[76] + tmp[357] * tmp[64] + tmp[400] * tmp[65]
-                + tmp[358] * tmp[73] + tmp[361] * tmp[171] + tmp[249] * tmp[395]
-                + tmp[203] * tmp[62] + tmp[399] * tmp[82] + tmp[352] * tmp[64]
-                + tmp[202] * tmp[398] + tmp[202] * tmp[65] + tmp[201] * tmp[61]
-                - 7.5f64 * tmp[345] * tmp[65] + tmp[200] * tmp[61] + tmp[199] * tmp[397]
-                + tmp[244] * tmp[79] + tmp[396] * tmp[80] + tmp[246] * tmp[395]
-                + tmp[244] * tmp[80];
-            forcing_first[5] = tmp[213] * tmp[419] + tmp[191] * tmp[419]
-                + tmp[213] * tmp[64] + tmp[236] * tmp[395] + tmp[237] * tmp[395]
-                + tmp[236] * tmp[76] + tmp[235] * tmp[71] + tmp[234] * tmp[71] + tmp[514]
-                + tmp[187] * tmp[79] + tmp[234] * tmp[76] + tmp[513] + tmp[512]
-                + tmp[188] * tmp[419] + tmp[186] * tmp[419] + tmp[511] + tmp[510]
-                + tmp[184] * tmp[419] + tmp[509] + tmp[242] * tmp[395]
-                + tmp[232] * tmp[395] + tmp[508] + tmp[194] * tmp[65] + tmp[507]
-                + tmp[506] + tmp[194] * tmp[64] + tmp[505] + tmp[504] + tmp[503]
-                + tmp[208] * tmp[419] + tmp[183] * tmp[419] + tmp[181] * tmp[419]
-                + tmp[180] * tmp[419] + tmp[502] + tmp[501] + tmp[208] * tmp[64]
-                + tmp[395] * tmp[228] + tmp[395] * tmp[231] + tmp[395] * tmp[230]
-                + tmp[395] * tmp[229] + tmp[500] + tmp[499] + tmp[498] + tmp[497]
-                + tmp[76] * tmp[228] + tmp[496] + tmp[413] * tmp[241] + tmp[495]
-                + tmp[494] + tmp[493] + tmp[492] + tmp[491] + tmp[490] + tmp[489]
-                + tmp[488] + tmp[487] + tmp[485] + tmp[219] * tmp[419] + tmp[484]
-                + tmp[482] + tmp[481] + tmp[480] + tmp[479] + tmp[478] + tmp[477]
-                + tmp[476] + tmp[474] + tmp[472] + tmp[471] + tmp[470]
-                + tmp[215] * tmp[419] + tmp[469] + tmp[468] - tmp[213] * tmp[65]
-                + tmp[466] - tmp[236] * tmp[71] + tmp[465] - tmp[235] * tmp[395]
-                - tmp[234] * tmp[395] + tmp[464] - tmp[187] * tmp[98]
-                - tmp[186] * tmp[65] + tmp[463] - tmp[187] * tmp[80] - tmp[186] * tmp[64]
-                - tmp[233] * tmp[395] + tmp[462] + tmp[461] - tmp[242] * tmp[71]
-                + tmp[460] + tmp[459] - tmp[242] * tmp[76] + tmp[457] + tmp[456]
-                - tmp[211] * th2 - tmp[209] * tmp[419] + tmp[454] + tmp[453]
-                - tmp[208] * tmp[65] - tmp[183] * tmp[65] - tmp[181] * tmp[65]
-                - tmp[180] * tmp[65] + tmp[452] + tmp[451] - tmp[183] * tmp[64]
-                - tmp[181] * tmp[64] - tmp[180] * tmp[64] + tmp[450] + tmp[449]
-                - tmp[71] * tmp[228] - tmp[71] * tmp[231] - tmp[71] * tmp[230]
-                - tmp[71] * tmp[229] + tmp[448] + tmp[447] - tmp[76] * tmp[231]
-                - tmp[76] * tmp[230] - tmp[76] * tmp[229] + tmp[446] + tmp[445]
-                - s16 * p1 - s26 * p2 - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
-                + tmp[444] + tmp[443] + tmp[206] * tmp[419] + tmp[442] + tmp[440]
-                + tmp[439] + tmp[438] + tmp[437] + tmp[436] + tmp[435] + tmp[434]
-                + tmp[433] + tmp[224] * tmp[395] + tmp[432] + tmp[431] + tmp[430]
-                + tmp[201] * tmp[419] + tmp[429] + tmp[428] + tmp[427] + tmp[426]
-                + tmp[425] + tmp[424] + tmp[422] + tmp[420] + tmp[223] * tmp[395]
-                + tmp[200] * tmp[419] + tmp[418] + tmp[417] + tmp[416];
-            forcing_first[6] = tmp[593] * tmp[36] + tmp[592] * tmp[104]
-                + tmp[557] * tmp[96] + tmp[141] * tmp[95] + tmp[550] * tmp[22]
-                + tmp[578] * tmp[391] + tmp[578] * tmp[367] + tmp[550]
-                + tmp[576] * tmp[572] + tmp[576] * tmp[405] + tmp[576] * tmp[415]
-                + tmp[591] * tmp[122] + tmp[575] * tmp[169] + tmp[591] * tmp[127]
-                + tmp[591] * tmp[125] + tmp[573] * tmp[392] + tmp[544] * tmp[168]
-                + tmp[573] * tmp[391] + tmp[409] * tmp[127] + tmp[409] * tmp[125]
-                + tmp[590] * tmp[136] + tmp[590] * tmp[133] + tmp[278] * tmp[589]
-                + tmp[569] * tmp[405] + tmp[571] * tmp[127] + tmp[571] * tmp[125]
-                + tmp[541] * psi2_dot + tmp[541] * tmp[131] + tmp[569] * tmp[404]
-                + tmp[536] * tmp[168] + tmp[533] * tmp[94] + tmp[18] * tmp[564]
-                + tmp[128] * tmp[114] + tmp[126] * tmp[114] + tmp[566] * tmp[572]
-                + tmp[565] * tmp[572] + tmp[566] * tmp[405] + tmp[565] * tmp[405]
-                + tmp[566] * tmp[415] + tmp[565] * tmp[415] + tmp[532] * tmp[169]
-                + tmp[111] * tmp[290] + tmp[111] * tmp[289] + tmp[96] * tmp[531]
-                + tmp[392] * tmp[561] + tmp[392] * tmp[560] + tmp[61] * tmp[290]
-                + tmp[61] * tmp[289] + tmp[34] * tmp[144] * tmp[570] + tmp[92] * tmp[559]
-                + tmp[587] * tmp[288] + tmp[583] * tmp[286] + 2f64 * tmp[530] * tmp[96]
-                + tmp[383] * tmp[288] + tmp[91] * tmp[557] + tmp[586] * tmp[528]
-                + tmp[588] * tmp[225] * tmp[392] + tmp[381] * tmp[555]
-                + tmp[90] * tmp[556] + tmp[583] * tmp[285] + 2f64 * tmp[147] * tmp[534]
-                + tmp[588] * tmp[195] * tmp[404] + tmp[92] * tmp[554]
-                + tmp[386] * tmp[147] * tmp[5] + tmp[583] * tmp[212]
-                + tmp[381] * tmp[549] + tmp[381] * tmp[548] + tmp[92] * tmp[547]
-                + tmp[587] * tmp[280] + tmp[383] * tmp[280] + tmp[586] * tmp[522]
-                + tmp[585] * tmp[36] + tmp[264] * tmp[458] * tmp[1] + tmp[381] * tmp[543]
-                + tmp[410] * tmp[409] + tmp[583] * tmp[272] * tmp[136]
-                + 2f64 * tmp[570] * tmp[136] + tmp[584] * tmp[104] + tmp[410] * tmp[571]
-                + 2f64 * tmp[274] * tmp[455] + tmp[221] * tmp[110] + tmp[92] * tmp[538]
-                + tmp[583] * tmp[271] + 2f64 * tmp[535] * tmp[369] + tmp[90] * tmp[533]
-                + tmp[262] * tmp[114] + tmp[221] * tmp[109] + tmp[92] * tmp[518]
-                + tmp[106] * tmp[290] + tmp[106] * tmp[289] + tmp[489] * tmp[1]
-                + tmp[91] * tmp[531] + tmp[221] * tmp[107] + tmp[261] * tmp[85] * tmp[62]
-                + tmp[261] * tmp[82] * tmp[76] + tmp[261] * tmp[22] * tmp[64]
-                + tmp[261] * tmp[398] + tmp[261] * tmp[65] + tmp[580] * tmp[286]
-                + 4f64 * tmp[145] * tmp[77] + tmp[579] * tmp[288] + tmp[581] * tmp[530]
-                + tmp[475] * tmp[528] + 4f64 * tmp[147] * tmp[582]
-                + tmp[581] * tmp[147] * tmp[195] + tmp[473] * tmp[525]
-                + tmp[580] * tmp[141] + tmp[579] * tmp[280] + tmp[473] * tmp[521]
-                + tmp[473] * tmp[520] + tmp[475] * tmp[522] + tmp[473] * tmp[519]
-                + 4f64 * tmp[407] * tmp[518] + tmp[473] * tmp[517]
-                + 4f64 * tmp[526] * tmp[516] + tmp[473] * tmp[515] - tmp[288] * tmp[94]
-                - tmp[144] * tmp[574] - tmp[555] * tmp[96] - tmp[550] * tmp[18]
-                - tmp[143] * tmp[195] * tmp[572] - tmp[578] * tmp[392]
-                - tmp[147] * tmp[577] - tmp[576] * tmp[404] - tmp[139] * tmp[575]
-                - tmp[280] * tmp[94] - tmp[574] * tmp[129] - tmp[574] * tmp[172]
-                - tmp[543] * tmp[96] + tmp[101] * tmp[7] * tmp[168] - tmp[544] * tmp[127]
-                - tmp[544] * tmp[125] - tmp[409] * tmp[168] - tmp[573] * tmp[367]
-                - tmp[537] * tmp[572] - tmp[571] * tmp[168] - tmp[570] * psi2_dot
-                - tmp[570] * tmp[131] - tmp[569] * tmp[415] - tmp[536] * tmp[127]
-                - tmp[536] * tmp[125] - tmp[568] * psi2_dot - tmp[568] * tmp[131]
-                - tmp[535] * tmp[567] - tmp[22] * tmp[564]
-                - tmp[565] * tmp[96] * tmp[146] - tmp[566] * tmp[404]
-                - tmp[565] * tmp[404] - tmp[159] * tmp[532] - tmp[158] * tmp[532]
-                - 0.5f64 * tmp[122] * tmp[532] - tmp[564] - tmp[563] * tmp[1]
-                - tmp[62] * tmp[290] - tmp[62] * tmp[289] - tmp[391] * tmp[561]
-                - tmp[391] * tmp[560] - tmp[367] * tmp[561] - tmp[367] * tmp[560]
-                + tmp[551] * tmp[286] + tmp[546] * tmp[288] + tmp[88] * tmp[559]
-                + tmp[32] * tmp[144] * tmp[541] + tmp[558] * tmp[286]
-                + tmp[86] * tmp[557] + tmp[255] * tmp[177] * tmp[61] + tmp[83] * tmp[556]
-                + tmp[353] * tmp[555] + tmp[553] * tmp[225] * tmp[367]
-                + tmp[542] * tmp[304] + tmp[88] * tmp[554]
-                + tmp[553] * tmp[195] * tmp[415] + tmp[553] * tmp[552]
-                + tmp[551] * tmp[141] + tmp[441] * tmp[147] + tmp[542] * tmp[283]
-                + tmp[40] * tmp[550] + tmp[353] * tmp[549] + tmp[353] * tmp[548]
-                + tmp[88] * tmp[547] + tmp[546] * tmp[280] + tmp[362] * tmp[280]
-                + tmp[545] * tmp[177] * tmp[94] + tmp[291] * tmp[119]
-                + tmp[400] * tmp[544] + tmp[353] * tmp[543]
-                - 2f64 * tmp[272] * tmp[5] * tmp[367] + tmp[358] * tmp[105]
-                + tmp[542] * tmp[277] + tmp[291] * tmp[118] + tmp[252] * tmp[541]
-                + tmp[540] * tmp[104] + tmp[539] * tmp[272] + tmp[88] * tmp[538]
-                + tmp[358] * tmp[103] - 2f64 * tmp[537] * tmp[415] + tmp[400] * tmp[536]
-                - 2f64 * tmp[535] * tmp[393] - 2f64 * tmp[517] * tmp[94]
-                + tmp[292] * tmp[534] * psi1_dot + tmp[83] * tmp[533]
-                + tmp[88] * tmp[518] + tmp[358] * tmp[100] + tmp[357] * tmp[532]
-                + tmp[97] * tmp[290] + tmp[97] * tmp[289] + tmp[358] * tmp[99]
-                + tmp[433] * tmp[1] + tmp[86] * tmp[531] + tmp[248] * tmp[85] * tmp[61]
-                + tmp[248] * tmp[82] * tmp[71] + tmp[248] * tmp[408]
-                + tmp[248] * tmp[407] + tmp[248] * tmp[64] - 4f64 * tmp[145] * tmp[113]
-                + tmp[524] * tmp[286] + tmp[523] * tmp[288] - 4f64 * tmp[530] * tmp[71]
-                + tmp[527] * tmp[529] + tmp[423] * tmp[528] + tmp[527] * tmp[526]
-                + tmp[421] * tmp[525] + tmp[524] * tmp[141] + tmp[523] * tmp[280]
-                + tmp[423] * tmp[522] + tmp[421] * tmp[521] + tmp[421] * tmp[520]
-                + tmp[421] * tmp[519] - 4f64 * tmp[398] * tmp[518] + tmp[421] * tmp[517]
-                - 4f64 * tmp[195] * tmp[76] * tmp[516] + tmp[421] * tmp[515];
-            forcing_first[7] = tmp[631] * tmp[415] + tmp[141] * tmp[105]
-                + tmp[628] * tmp[392] + tmp[621] + tmp[628] * tmp[391]
-                + tmp[592] * tmp[31] + tmp[115] * tmp[142] * tmp[5] + tmp[142] * tmp[79]
-                + tmp[593] + tmp[142] * tmp[98] + tmp[618] + tmp[320] * tmp[119]
-                + tmp[320] * tmp[118] + tmp[139] * tmp[350] + tmp[635] * tmp[139]
-                + tmp[139] * tmp[349] + tmp[626] * tmp[21] + tmp[319] * tmp[89]
-                + tmp[615] + tmp[134] * tmp[368] + tmp[534] * tmp[151]
-                + tmp[129] * tmp[567] + tmp[172] * tmp[567] + tmp[376] * tmp[151]
-                + tmp[376] * tmp[168] + tmp[412] * tmp[415] + tmp[179] * tmp[415]
-                + tmp[136] * tmp[562] + tmp[133] * tmp[562] + tmp[635] * tmp[122]
-                + tmp[392] * tmp[356] + tmp[392] * tmp[185] + tmp[375] * tmp[151]
-                + tmp[375] * tmp[168] + tmp[391] * tmp[356] + tmp[391] * tmp[185]
-                + tmp[386] * tmp[622] + tmp[381] * tmp[623] + tmp[44] * tmp[629]
-                + tmp[381] * tmp[619] + tmp[92] * tmp[620] + tmp[583] * tmp[316]
-                + tmp[634] * tmp[187] + tmp[634] * tmp[313] + tmp[587] * tmp[189]
-                + tmp[633] * tmp[187] + tmp[633] * tmp[313] + tmp[44] * tmp[627]
-                + tmp[383] * tmp[189] + tmp[34] * tmp[320] * tmp[61]
-                + tmp[386] * tmp[617] + tmp[381] * tmp[616] + tmp[120] * tmp[319]
-                + tmp[331] * tmp[108] + tmp[44] * tmp[370] + tmp[583] * tmp[323]
-                + tmp[331] * tmp[80] + tmp[92] * tmp[614] + tmp[91] * tmp[613]
-                + tmp[386] * tmp[611] + 2f64 * tmp[129] * tmp[393] + tmp[584] * tmp[31]
-                + tmp[263] * tmp[94] * tmp[170] + tmp[586] * tmp[602]
-                + tmp[263] * tmp[625] + tmp[585] + tmp[382] * tmp[170]
-                + tmp[383] * psi2_dot * psi3_dot + tmp[382] * psi3_dot
-                + tmp[381] * tmp[610] + tmp[326] * tmp[119] + tmp[326] * tmp[118]
-                + tmp[379] * tmp[375] + tmp[218] * tmp[526] + tmp[486] * tmp[608]
-                + tmp[217] * tmp[68] + tmp[218] * tmp[350] + tmp[218] * tmp[349]
-                + tmp[378] * tmp[376] + tmp[378] * tmp[375] + tmp[473] * tmp[607]
-                + tmp[475] * tmp[606] + tmp[475] * tmp[605] + tmp[579] * tmp[189]
-                + tmp[580] * tmp[323] + tmp[473] * tmp[604] + tmp[475] * tmp[603]
-                + tmp[475] * tmp[602] + tmp[475] * tmp[601]
-                + tmp[324] * tmp[31] * tmp[61] + tmp[329] * tmp[529]
-                + tmp[632] * tmp[36] * tmp[64] + tmp[632] * tmp[104] * tmp[71]
-                + 15f64 * tmp[599] * tmp[61] + 15f64 * tmp[598] * tmp[397]
-                + tmp[258] * tmp[402] + tmp[467] * tmp[376] + tmp[259] * tmp[98]
-                + tmp[258] * tmp[597] * tmp[76] + tmp[374] * tmp[596] + tmp[374]
-                + tmp[373] * tmp[594] - tmp[322] * tmp[612] - tmp[147] * tmp[575]
-                - tmp[631] * tmp[405] - tmp[631] * tmp[404] + tmp[630] * tmp[322]
-                - tmp[619] * tmp[96] - tmp[629] - tmp[628] * tmp[367]
-                - tmp[142] * tmp[108] - tmp[593] * tmp[21] - tmp[189] * tmp[94]
-                - tmp[627] - tmp[142] * tmp[80] - tmp[144] * tmp[368]
-                - tmp[320] * tmp[89] - tmp[139] * tmp[534] - tmp[139] * tmp[376]
-                - tmp[139] * tmp[375] - tmp[319] * tmp[119]
-                - tmp[134] * tmp[31] * tmp[562] - tmp[134] * tmp[182] * tmp[96]
-                - tmp[319] * tmp[118] - tmp[626] - tmp[370] - tmp[412] * tmp[405]
-                - tmp[179] * tmp[405] - tmp[412] * tmp[404] - tmp[179] * tmp[404]
-                - tmp[350] * tmp[151] - tmp[350] * tmp[168] - tmp[589] * tmp[170]
-                - tmp[625] * psi2_dot - tmp[625] * tmp[131] - tmp[562] * psi2_dot
-                - tmp[562] * tmp[131] - tmp[96] * tmp[610] + tmp[624] * tmp[151]
-                + tmp[624] * tmp[168] - tmp[349] * tmp[151] - tmp[349] * tmp[168]
-                - tmp[367] * tmp[356] - tmp[367] * tmp[185] + tmp[353] * tmp[623]
-                + tmp[361] * tmp[622] + tmp[40] * tmp[621] - 2f64 * tmp[149] * tmp[577]
-                + tmp[88] * tmp[620] + tmp[353] * tmp[619] + tmp[205] * tmp[95]
-                + tmp[205] * tmp[93] + tmp[546] * tmp[189] + tmp[40] * tmp[618]
-                + tmp[205] * tmp[89] + tmp[321] * tmp[89] + tmp[362] * tmp[189]
-                + tmp[32] * tmp[320] * tmp[62] + tmp[361] * tmp[617]
-                + tmp[353] * tmp[616] + tmp[551] * tmp[323] + tmp[117] * tmp[319]
-                + tmp[359] * tmp[79] + tmp[558] * tmp[323] + tmp[40] * tmp[615]
-                + tmp[359] * tmp[98] + tmp[88] * tmp[614] + tmp[86] * tmp[613]
-                + tmp[358] * tmp[119] + tmp[401] * tmp[612] + tmp[542] * tmp[310]
-                + tmp[250] * tmp[612] * psi3_dot + tmp[545] * tmp[369]
-                + tmp[540] * tmp[31] + tmp[361] * tmp[611] + tmp[358] * tmp[118]
-                + tmp[354] * tmp[170] + tmp[355] * psi3_dot + tmp[354] * psi3_dot
-                + tmp[353] * tmp[610] + tmp[318] * tmp[89] + tmp[609] * tmp[577]
-                + tmp[352] * tmp[349] + tmp[123] * tmp[608] * tmp[96]
-                + tmp[399] * tmp[195] + tmp[399] * tmp[608] + tmp[202] * tmp[376]
-                + tmp[201] * tmp[67] + tmp[202] * tmp[375] + tmp[351] * tmp[350]
-                + tmp[351] * tmp[349] + tmp[421] * tmp[607] + tmp[423] * tmp[606]
-                + tmp[423] * tmp[605] + tmp[523] * tmp[189] + tmp[524] * tmp[323]
-                + tmp[421] * tmp[604] + tmp[423] * tmp[603] + tmp[423] * tmp[602]
-                + tmp[423] * tmp[601] + tmp[307] * tmp[31] * tmp[62]
-                + tmp[327] * tmp[582] + tmp[600] * tmp[36] * tmp[65]
-                + tmp[600] * tmp[104] * tmp[76] - 15f64 * tmp[599] * tmp[62]
-                - 15f64 * tmp[598] * tmp[483] + tmp[244] * tmp[414] + tmp[348] * tmp[350]
-                + tmp[246] * tmp[80] + tmp[244] * tmp[597] * tmp[71]
-                + tmp[595] * tmp[596] + tmp[595] + tmp[346] * tmp[594];
-            forcing_first[8] = tmp[191] * tmp[64] + tmp[149] * tmp[94]
-                + tmp[236] * tmp[96] + tmp[115] * tmp[237] + tmp[237] * tmp[76]
-                + tmp[241] * tmp[96] + tmp[514] + tmp[513] + tmp[142] * tmp[89]
-                + tmp[334] * tmp[572] + tmp[512] + tmp[511] + tmp[510]
-                + tmp[184] * tmp[64] + tmp[140] * tmp[89] + tmp[111] * tmp[176]
-                + tmp[509] + tmp[152] * tmp[87] * tmp[96] + tmp[508] + tmp[232] * tmp[76]
-                + tmp[507] + tmp[506] + tmp[333] * tmp[94] + tmp[505]
-                + tmp[128] * tmp[89] + tmp[126] * tmp[89] + tmp[207] * tmp[572]
-                + tmp[182] * tmp[572] + tmp[504] + tmp[503] + tmp[502] + tmp[501]
-                + tmp[94] * tmp[169] + tmp[111] * tmp[127] + tmp[111] * tmp[125]
-                + tmp[96] * tmp[228] + tmp[500] + tmp[499] + tmp[498] + tmp[497]
-                + tmp[390] * tmp[89] + tmp[92] * tmp[213] + tmp[583] * tmp[148]
-                + tmp[496] + tmp[91] * tmp[236] + tmp[91] * tmp[241] + tmp[495]
-                + tmp[386] * tmp[190] + tmp[583] * tmp[145] + tmp[381] * tmp[240]
-                + tmp[494] + tmp[587] * tmp[139] + tmp[493] + tmp[586] * tmp[174]
-                + tmp[331] * tmp[119] + tmp[583] * tmp[137] + tmp[331] * tmp[118]
-                + tmp[492] + tmp[262] * tmp[89] + tmp[221] * tmp[108]
-                + tmp[92] * tmp[208] + tmp[491] + tmp[490] + tmp[489]
-                + tmp[91] * tmp[228] + tmp[488] + tmp[487] + tmp[485]
-                + tmp[219] * tmp[64] + tmp[330] * tmp[89] + tmp[167] * tmp[94] + tmp[484]
-                + tmp[482] + tmp[481] + tmp[480] + tmp[479] + tmp[478] + tmp[477]
-                + tmp[476] + tmp[474] + tmp[472] + tmp[471] + tmp[470]
-                + tmp[214] * tmp[398] + tmp[469] + tmp[468] + tmp[466]
-                - tmp[340] * tmp[562] + tmp[465] + tmp[464] - tmp[189] * tmp[577]
-                + tmp[463] + tmp[101] * tmp[233] - tmp[233] * tmp[76] + tmp[462]
-                - tmp[162] * tmp[94] + tmp[461] - tmp[139] * tmp[94] + tmp[460]
-                + tmp[459] + tmp[457] - tmp[339] * tmp[572] + tmp[456] + tmp[454]
-                - tmp[209] * tmp[64] - tmp[257] * tmp[89] + tmp[630] * tmp[161]
-                + tmp[453] - tmp[337] * tmp[96] + tmp[452] + tmp[451]
-                - tmp[159] * tmp[94] - tmp[158] * tmp[94] + tmp[630] * tmp[122]
-                - tmp[562] * tmp[170] - tmp[563] + tmp[450] + tmp[449] + tmp[448]
-                + tmp[447] + tmp[446] + tmp[445] + tmp[88] * tmp[213]
-                + tmp[366] * tmp[94] + tmp[444] + tmp[86] * tmp[236] + tmp[443]
-                + tmp[206] * tmp[64] + tmp[255] * tmp[552] + tmp[551] * tmp[142]
-                + tmp[442] + tmp[256] * tmp[89] + tmp[558] * tmp[142] + tmp[440]
-                + tmp[439] + tmp[546] * tmp[139] + tmp[438] + tmp[539] * tmp[134]
-                + tmp[437] + tmp[88] * tmp[208] + tmp[436] + tmp[357] * tmp[94]
-                + tmp[435] + tmp[434] + tmp[358] * tmp[98] + tmp[433]
-                + tmp[86] * tmp[228] + tmp[399] * tmp[87] + tmp[432] + tmp[431]
-                + tmp[609] * tmp[94] + tmp[430] + tmp[201] * tmp[64] + tmp[429]
-                + tmp[428] + tmp[427] + tmp[426] + tmp[425] + tmp[424] + tmp[422]
-                + tmp[420] + tmp[223] * tmp[76] + tmp[200] * tmp[64] + tmp[418]
-                + tmp[417] + tmp[416];
+            forcing_first[3] = tmp.t_a90feb * tmp.a_th2_dot + tmp.t_9ff760 * tmp.a_th3
+                + tmp.t_a90feb * tmp.b_th2_dot + tmp.t_106bc0
+                + tmp.t_5bbe0f * tmp.b_th3_dot + tmp.t_a75fdf * tmp.b_th3
+                + tmp.t_aa94a3 * tmp.a_th2 + tmp.t_7c8b00 * tmp.c_th1 + tmp.t_f5d2e0
+                + tmp.t_cfe7d2 * tmp.a_th3
+                + tmp.sin_psi3_cos_psi2_psi1_dot * tmp.a_th3_dot
+                + tmp.sin_psi3_cos_psi2_psi1_dot * tmp.c_th3_dot
+                + tmp.t_432052 * tmp.c_th2 + tmp.t_6170b9 * tmp.b_th1
+                + tmp.t_0b74a4 * tmp.a_th2 + tmp.t_1f2ae3 * tmp.a_th2
+                + tmp.cos_psi3_psi2_dot * tmp.b_th3_dot + tmp.t_38ada3 * tmp.b_th3_dot
+                + tmp.cos_psi3_sq_psi2_dot_sq * tmp.c_th1
+                + tmp.cos_psi3_sq_omega_orbit_sq * tmp.c_th1
+                + tmp.a_th2_dot * tmp.sin_psi2_psi1_dot + tmp.a_th2_dot * psi3_dot
+                + tmp.b_th1 * tmp.psi1_dot_sq + tmp.b_th1 * tmp.psi3_dot_sq
+                + tmp.b_th2_dot * tmp.sin_psi2_psi1_dot + tmp.b_th2_dot * psi3_dot
+                + tmp.t_d6e91a * tmp.a_th2 + tmp._2_cos_psi3_sq_ * tmp.t_baf619
+                + tmp._2_b_th1_ * tmp.t_b2649d + tmp._2_c_th2_ * tmp.t_685c59
+                + tmp._2_a_th3_ * tmp.t_22272e + tmp._2_b_th3_ * tmp.t_d51cdd
+                + tmp._2_b_th3_ * tmp.t_e959e7 + tmp._2_c_th1_ * tmp.t_98ec70
+                + tmp._2_cos_psi3_sin_psi3_ * tmp.t_e7f6a8 + tmp._2_c_th2_ * tmp.t_885c28
+                + tmp._2_cos_psi3_sq_ * tmp.t_ae7b1c + tmp._2_a_th3_ * tmp.t_72d6bb
+                + tmp._2_b_th1_ * tmp.t_e5e076 + tmp._2_cos_psi3_sin_psi3_ * tmp.t_7a2610
+                + tmp._2_cos_psi3_sq_ * tmp.t_a86307 + tmp._2_a_th3_ * tmp.t_aec5de
+                + tmp._2_b_th1_ * tmp.t_82b2a9
+                + tmp.t_965b51 * tmp.cos_psi3_sin_psi3 * tmp.b_th1
+                + tmp._2_a_th2_ * tmp.t_8a2989 + tmp.t_785139 * tmp.a_th2
+                + tmp.t_965b51 * tmp.c_th2 + tmp._2_c_th1_ * tmp.cos_psi2_sq_psi1_dot_sq
+                + tmp.t_12c095 * tmp.a_th2 + tmp.t_f1c96e * tmp.cos_psi3_a_th3
+                + tmp.t_7fd0a9 * tmp.c_th1
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.a_th3_sin_psi3
+                    * tmp.sin_psi2_psi1_dot
+                + tmp._2_a_th3_ * tmp.psi2_dot_sin_psi3_psi3_dot
+                + tmp.t_f17249 * tmp.sin_psi3_psi3_dot
+                + tmp._2_b_th1_ * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_62c9fc * tmp.b_th3 + tmp.t_6835fe * tmp.cos_psi2_cos_psi3_c_th2
+                + tmp.t_0de6a4 * tmp.a_th2 + tmp.t_a0806b * tmp.c_th1
+                + tmp.t_efb5be * tmp.c_th1 + tmp.t_a3742c * tmp.b_th1
+                + 6f64 * tmp.t_729654 * tmp.b_th1 + tmp.t_2c78c7 * tmp.b_th3
+                + tmp.t_1e20e4 * tmp.cos_psi3_a_th2 + tmp.t_3ebbfe * tmp.c_th2
+                + tmp.t_1e20e4 * tmp.sin_psi3_b_th1 + tmp.t_15fdc5 * tmp.sin_psi3_pow3
+                + tmp.t_cb4e45 * tmp.t_e7a5d3 - tmp.t_9ff760 * tmp.b_th3
+                - tmp.t_a90feb * tmp.c_th2_dot - tmp.t_5bbe0f * tmp.a_th3_dot
+                - tmp.t_ae7b1c - tmp.t_5bbe0f * tmp.c_th3_dot - tmp.t_a75fdf * tmp.a_th3
+                - tmp.t_aa94a3 * tmp.c_th2 - tmp.t_7c8b00 * tmp.b_th1 - tmp.t_a86307
+                - tmp.t_cfe7d2 * tmp.b_th3 - tmp.t_23767b * tmp.sin_psi3
+                - tmp.t_432052 * tmp.a_th2 - tmp.t_6170b9 * tmp.c_th1
+                - tmp.cos_psi3_psi2_dot * tmp.a_th3_dot - tmp.t_38ada3 * tmp.a_th3_dot
+                - tmp.t_0b74a4 * tmp.c_th2 - tmp.t_1f2ae3 * tmp.c_th2
+                - tmp.cos_psi3_psi2_dot * tmp.c_th3_dot - tmp.t_38ada3 * tmp.c_th3_dot
+                - tmp.cos_psi3_sq_psi2_dot_sq * tmp.b_th1
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.b_th1
+                - tmp.c_th1 * tmp.psi1_dot_sq - tmp.c_th1 * tmp.psi3_dot_sq
+                - tmp.c_th2_dot * tmp.sin_psi2_psi1_dot - tmp.c_th2_dot * psi3_dot
+                - s14 * p1 - s24 * p2 - s34 * p3 - s44 * th1 - s45 * th2 - s46 * th3
+                + tmp.t_e236f7 * tmp.t_3a59b0 * tmp.c_th2 + tmp.t_da77a4 * tmp.b_th1
+                + tmp.t_c69b2f * tmp.t_685c59 + tmp.t_2e5417 * tmp.t_b2649d
+                + tmp.t_106f2d * tmp.b_th3 + tmp.t_bba5f2 * tmp.cos_psi3_a_th3
+                + tmp.t_78b90f * tmp.a_th3_cos_psi3_psi3_dot + tmp.t_046382 * tmp.b_th1
+                + tmp.t_e236f7 * tmp.t_8ce224 * tmp.b_th1 + tmp.t_b132b6 * tmp.a_th2
+                + tmp.t_6ddc3d * tmp.a_th2 + tmp.t_c041ed * tmp.t_72d6bb
+                + tmp.t_2e5417 * tmp.t_e5e076 + tmp.t_445af5 * tmp.a_th2
+                + tmp.t_cf5782 * tmp.t_f5d2e0 + tmp.t_c041ed * tmp.t_aec5de
+                + tmp.t_2e5417 * tmp.t_82b2a9
+                + tmp.t_22dccd * tmp.cos_psi3_sin_psi3 * tmp.c_th1
+                + tmp.t_9822b3 * tmp.t_8a2989 + tmp.t_d08ed3 * tmp.c_th2
+                + tmp.t_22dccd * tmp.a_th2 + tmp.t_1a1980 * tmp.cos_psi2_sq_psi1_dot_sq
+                + tmp.t_5217fa * tmp.cos_psi3_b_th3 + tmp.t_9ead61 * tmp.c_th2
+                + tmp.t_9f6065 * tmp.b_th1
+                + tmp.t_229b26 * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp.t_cf9304 * tmp.sin_psi3_psi3_dot
+                + tmp.t_229b26 * tmp.sin_psi3_psi3_dot
+                + tmp.t_2e5417 * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_204fee * tmp.a_th2_cos_psi2_cos_psi3 + tmp.t_019e8a * tmp.a_th3
+                + tmp.t_1012c2 * tmp.t_0fc51f * tmp.c_th2 + tmp.t_344699 * tmp.b_th1
+                + tmp.t_1012c2 * tmp.b_th1 + tmp.t_c0a845 * tmp.c_th1
+                - 6f64 * tmp.t_729654 * tmp.c_th1 + tmp.t_26393c * tmp.a_th3
+                + tmp.t_67ab94 * tmp.cos_psi3_c_th2 + tmp.t_2afbdd * tmp.a_th2
+                + tmp.t_67ab94 * tmp.sin_psi3_c_th1 + tmp.t_44ea69 * tmp.c_th1
+                + tmp.t_385749 * tmp.t_e7a5d3;
+            forcing_first[4] = tmp.t_eb3804 * tmp.b_th3 + tmp.t_a90feb * tmp.c_th1_dot
+                + tmp.t_021438 * tmp.a_th3_dot + tmp.t_a39ac3 * tmp.a_th1
+                + tmp.t_8ce224 * tmp.a_th1 + tmp.t_a39ac3 * tmp.b_th1
+                + tmp.t_f07acb * tmp.b_th3 + tmp.t_aa94a3 * tmp.a_th1
+                + tmp.t_7c8b00 * tmp.a_th2 + tmp.t_e5e076 * tmp.a_th2 + tmp.t_3f7e90
+                + tmp.t_23767b * tmp.cos_psi3
+                + tmp.cos_psi3_cos_psi2_psi1_dot * tmp.c_th3_dot
+                + tmp.t_a791b6 * tmp.a_th3 + tmp.t_b7ae5b * tmp.b_th1
+                + tmp.psi2_dot_cos_psi2_psi1_dot * tmp.c_th1 + tmp.t_b7ae5b * tmp.c_th1
+                + tmp.t_432052 * tmp.c_th1 + tmp.t_6170b9 * tmp.c_th2
+                + tmp.cos_psi2_sq_psi1_dot_sq * tmp.c_th2 + tmp.t_0b74a4 * tmp.a_th1
+                + tmp.t_1f2ae3 * tmp.a_th1 + tmp.cos_psi3_sq_psi2_dot_sq * tmp.a_th2
+                + tmp.cos_psi3_sq_omega_orbit_sq * tmp.a_th2
+                + tmp.a_th2 * tmp.psi1_dot_sq + tmp.a_th2 * tmp.psi3_dot_sq
+                + tmp.b_th3_dot * tmp.sin_psi3_psi2_dot + tmp.b_th3_dot * tmp.t_de483c
+                + tmp.c_th1_dot * tmp.sin_psi2_psi1_dot + tmp.c_th1_dot * psi3_dot
+                + tmp.c_th2 * tmp.psi2_dot_sq + tmp.c_th2 * tmp.omega_orbit_sq
+                + tmp.c_th3_dot * tmp.sin_psi3_psi2_dot + tmp.c_th3_dot * tmp.t_de483c
+                + tmp.t_d6e91a * tmp.a_th1
+                + tmp._2_cos_psi3_sq_ * tmp.t_3a59b0 * tmp.a_th2
+                + tmp._2_a_th2_ * tmp.t_3a59b0 + tmp._2_a_th2_ * tmp.t_b2649d
+                + tmp._2_b_th1_ * tmp.t_685c59 + tmp._2_a_th3_ * tmp.t_4a770e
+                + tmp._2_a_th2_ * tmp.t_98ec70 + tmp._2_cos_psi3_sin_psi3_ * tmp.t_106bc0
+                + tmp._2_b_th3_ * tmp.t_a35250 + tmp._2_c_th1_ * tmp.t_885c28
+                + tmp._2_cos_psi3_sq_ * tmp.t_e7f6a8 + tmp._2_b_th3_ * tmp.t_9eaaf2
+                + tmp._2_b_th3_ * tmp.t_40df3f + tmp._2_cos_psi3_sin_psi3_ * tmp.t_f5d2e0
+                + tmp._2_cos_psi3_sq_ * tmp.t_7a2610 + tmp._2_c_th2_ * tmp.t_82b2a9
+                + tmp.t_965b51 * tmp.c_th2_cos_psi3_sin_psi3
+                + tmp._2_a_th1_ * tmp.t_8a2989 + tmp.t_785139 * tmp.a_th1
+                + tmp._2_a_th3_ * tmp.t_a45702 + tmp.t_12c095 * tmp.a_th1
+                + tmp.t_95094a * tmp.cos_psi3_sin_psi2_psi1_dot
+                + tmp._2_b_th3_ * tmp.psi2_dot_cos_psi3_psi3_dot
+                + tmp.t_95094a * tmp.cos_psi3_psi3_dot + tmp.t_7fd0a9 * tmp.a_th2
+                + tmp._2_a_th2_ * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_f1c96e * tmp.a_th3_sin_psi3 + tmp.t_30e4e6 * tmp.c_th2
+                + tmp.t_6835fe * tmp.c_th1_cos_psi2_cos_psi3 + tmp.t_ba44e4 * tmp.b_th3
+                + tmp.t_0de6a4 * tmp.a_th1 + tmp.t_efb5be * tmp.t_3040c1
+                + tmp.t_efb5be * tmp.cos_psi2_sq_a_th2 + tmp.t_33f5d0 * tmp.a_th3
+                + tmp.t_efb5be * tmp.c_th2 + 7.5f64 * tmp.t_e7a5d3 * tmp.c_th2
+                + tmp.t_567d20 * tmp.a_th3 + tmp.t_3f4556 * tmp.b_th3
+                + tmp.t_de57b7 * tmp.a_th1 + tmp.t_88447b * tmp.sin_psi3_a_th2
+                + tmp.t_3ebbfe * tmp.c_th1 + tmp.t_1e20e4 * tmp.sin_psi3_a_th2
+                - tmp.t_eb3804 * tmp.a_th3 - tmp.t_a90feb * tmp.a_th1_dot
+                - tmp.t_a90feb * tmp.b_th1_dot - tmp.t_021438 * tmp.b_th3_dot
+                - tmp.t_021438 * tmp.c_th3_dot - tmp.t_a39ac3 * tmp.c_th1 - tmp.t_e7f6a8
+                - tmp.t_f07acb * tmp.a_th3 - tmp.t_aa94a3 * tmp.c_th1
+                - tmp.t_7c8b00 * tmp.c_th2 - tmp.t_e5e076 * tmp.c_th2 - tmp.t_7a2610
+                - tmp.cos_psi3_cos_psi2_psi1_dot * tmp.a_th3_dot
+                - tmp.psi2_dot_cos_psi2_psi1_dot * tmp.a_th1 - tmp.t_b7ae5b * tmp.a_th1
+                - tmp.psi2_dot_cos_psi2_psi1_dot * tmp.b_th1 - tmp.t_a791b6 * tmp.b_th3
+                - tmp.t_432052 * tmp.a_th1 - tmp.t_6170b9 * tmp.a_th2
+                - tmp.cos_psi2_sq_psi1_dot_sq * tmp.a_th2 - tmp.t_0b74a4 * tmp.c_th1
+                - tmp.t_1f2ae3 * tmp.c_th1 - tmp.cos_psi3_sq_psi2_dot_sq * tmp.c_th2
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.c_th2
+                - tmp.a_th1_dot * tmp.sin_psi2_psi1_dot - tmp.a_th1_dot * psi3_dot
+                - tmp.a_th2 * tmp.psi2_dot_sq - tmp.a_th2 * tmp.omega_orbit_sq
+                - tmp.a_th3_dot * tmp.sin_psi3_psi2_dot - tmp.a_th3_dot * tmp.t_de483c
+                - tmp.b_th1_dot * tmp.sin_psi2_psi1_dot - tmp.b_th1_dot * psi3_dot
+                - tmp.c_th2 * tmp.psi1_dot_sq - tmp.c_th2 * tmp.psi3_dot_sq - s15 * p1
+                - s25 * p2 - s35 * p3 - s45 * th1 - s55 * th2 - s56 * th3
+                + tmp.t_e236f7 * tmp.t_baf619 + tmp.t_da77a4 * tmp.c_th2
+                + tmp.t_9822b3 * tmp.t_3a59b0 + tmp.t_9822b3 * tmp.t_b2649d
+                + tmp.t_31ceb5 * tmp.b_th3 + tmp.t_8174ee * tmp.t_a35250
+                + tmp.t_046382 * tmp.c_th2 + tmp.t_e236f7 * tmp.t_ae7b1c
+                + tmp.t_b132b6 * tmp.a_th1 + tmp.t_6ddc3d * tmp.a_th1
+                + tmp.t_bba5f2 * tmp.a_th3_sin_psi3
+                + tmp.t_78b90f * tmp.a_th3 * tmp.sin_psi3_psi3_dot
+                + tmp.t_445af5 * tmp.a_th1 + tmp.t_cf5782 * tmp.t_3f7e90
+                + tmp.t_c69b2f * tmp.t_82b2a9
+                + tmp.t_22dccd * tmp.cos_psi3_sin_psi3_a_th2
+                + tmp.t_2e5417 * tmp.t_8a2989 + tmp.t_d08ed3 * tmp.c_th1
+                + tmp.t_c041ed * tmp.t_a45702 + tmp.t_044489 * tmp.cos_psi3_a_th3
+                + tmp.t_94c001 * tmp.a_th3_cos_psi3_psi3_dot
+                + tmp.t_fb433c * tmp.a_th3_cos_psi3_psi3_dot + tmp.t_9ead61 * tmp.c_th1
+                + tmp.t_9f6065 * tmp.c_th2 + tmp.t_4805d2 * tmp.a_th2
+                + tmp.t_5217fa * tmp.sin_psi3_b_th3
+                + tmp.t_9822b3 * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_0877fe * tmp.a_th1 + tmp.t_be7772 * tmp.a_th3
+                + tmp.t_fc869d * tmp.t_0fc51f + tmp.t_344699 * tmp.c_th2
+                + tmp.t_1012c2 * tmp.cos_psi2_sq_c_th2 + tmp.t_1012c2 * tmp.a_th2
+                + tmp.t_d4b940 * tmp.b_th3 - 7.5f64 * tmp.t_e7a5d3 * tmp.a_th2
+                + tmp.t_160e2b * tmp.b_th3 + tmp.t_5ed8dc * tmp.cos_psi2_sq_a_th3
+                + tmp.t_67ab94 * tmp.cos_psi3_c_th1 + tmp.t_3f2d1c * tmp.c_th2_sin_psi3
+                + tmp.t_2afbdd * tmp.a_th1 + tmp.t_67ab94 * tmp.c_th2_sin_psi3;
+            forcing_first[5] = tmp.t_478fdd * tmp.b_th2 + tmp.t_eb3804 * tmp.b_th2
+                + tmp.t_478fdd * tmp.c_th2 + tmp.t_3dab11 * tmp.a_th1
+                + tmp.t_9ff760 * tmp.a_th1 + tmp.t_3dab11 * tmp.c_th1
+                + tmp.t_d51cdd * tmp.b_th1 + tmp.t_e959e7 * tmp.b_th1 + tmp.t_f6841a
+                + tmp.t_b1f62c * tmp.cos_psi3_c_th1 + tmp.t_e959e7 * tmp.c_th1
+                + tmp.t_281460 + tmp.t_badd00 + tmp.t_9eaaf2 * tmp.b_th2
+                + tmp.t_40df3f * tmp.b_th2 + tmp.t_35db9c + tmp.t_2c0807
+                + tmp.t_f07acb * tmp.b_th2 + tmp.t_d519f7 + tmp.t_aec5de * tmp.a_th1
+                + tmp.t_cfe7d2 * tmp.a_th1 + tmp.t_ad35a9 + tmp.t_a45702 * tmp.a_th2
+                + tmp.t_77dfd5 + tmp.t_a132cb + tmp.t_a45702 * tmp.c_th2 + tmp.t_18e345
+                + tmp.cos_psi3_psi2_dot_a_th1_dot + tmp.t_6a36d5
+                + tmp.t_184d40 * tmp.b_th2 + tmp.t_847460 * tmp.b_th2
+                + tmp.psi2_dot_cos_psi3_psi3_dot * tmp.b_th2 + tmp.t_903804 * tmp.b_th2
+                + tmp.cos_psi3_psi2_dot_c_th1_dot + tmp.t_a6fe29
+                + tmp.t_184d40 * tmp.c_th2 + tmp.a_th1 * tmp.t_83f168
+                + tmp.a_th1 * tmp.t_687720 + tmp.a_th1 * tmp.psi2_dot_sin_psi3_psi3_dot
+                + tmp.a_th1 * tmp.t_ce2770 + tmp.a_th2_dot_sin_psi3_psi2_dot
+                + tmp.t_5beed1 + tmp.b_th3_psi2_dot_sq + tmp.b_th3_omega_orbit_sq
+                + tmp.c_th1 * tmp.t_83f168 + tmp.t_6e82be + tmp._2_a_th1_ * tmp.t_22272e
+                + tmp.t_3832f4 + tmp.t_bf3b1a + tmp.t_eebb5a + tmp.t_340aa9
+                + tmp.t_dcd7ec + tmp.t_c87023 + tmp.t_902a69 + tmp.t_56859a
+                + tmp.t_8795e2 + tmp.t_91c8c6 + tmp.t_ba44e4 * tmp.b_th2 + tmp.t_eb074b
+                + tmp.t_3d0f1b + tmp.t_ba0ff5 + tmp.t_2329ac + tmp.t_1ed7ec
+                + tmp.t_cc2e9b + tmp.t_40030a + tmp.t_29787b + tmp.t_021245
+                + tmp.t_0d7a77 + tmp.t_53d6f9 + tmp.t_be9630 + tmp.t_3f4556 * tmp.b_th2
+                + tmp.t_95424d + tmp.t_6a520c - tmp.t_478fdd * tmp.a_th2 + tmp.t_2bd259
+                - tmp.t_3dab11 * tmp.b_th1 + tmp.t_84c483 - tmp.t_d51cdd * tmp.a_th1
+                - tmp.t_e959e7 * tmp.a_th1 + tmp.t_90924e
+                - tmp.t_b1f62c * tmp.sin_psi3_a_th2 - tmp.t_40df3f * tmp.a_th2
+                + tmp.t_70e0ad - tmp.t_b1f62c * tmp.c_th2_sin_psi3
+                - tmp.t_40df3f * tmp.c_th2 - tmp.t_a75fdf * tmp.a_th1 + tmp.t_0c710c
+                + tmp.t_5f88e2 - tmp.t_aec5de * tmp.b_th1 + tmp.t_a5d7cc + tmp.t_d66912
+                - tmp.t_aec5de * tmp.c_th1 + tmp.t_de73a5 + tmp.t_def5cc
+                - tmp.t_ed428c * th2 - tmp.t_a791b6 * tmp.b_th2 + tmp.t_033b2a
+                + tmp.t_697248 - tmp.t_184d40 * tmp.a_th2 - tmp.t_847460 * tmp.a_th2
+                - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.a_th2 - tmp.t_903804 * tmp.a_th2
+                + tmp.t_f3f828 + tmp.t_2dfc9c - tmp.t_847460 * tmp.c_th2
+                - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.c_th2 - tmp.t_903804 * tmp.c_th2
+                + tmp.minus_a_th3_psi2_dot_sq + tmp.minus_a_th3_omega_orbit_sq
+                - tmp.b_th1 * tmp.t_83f168 - tmp.b_th1 * tmp.t_687720
+                - tmp.b_th1 * tmp.psi2_dot_sin_psi3_psi3_dot - tmp.b_th1 * tmp.t_ce2770
+                + tmp.t_c4a4d9 + tmp.t_6513e9 - tmp.c_th1 * tmp.t_687720
+                - tmp.c_th1 * tmp.psi2_dot_sin_psi3_psi3_dot - tmp.c_th1 * tmp.t_ce2770
+                + tmp.t_52483f + tmp.t_fe59ab - s16 * p1 - s26 * p2 - s36 * p3
+                - s46 * th1 - s56 * th2 - s66 * th3 + tmp.t_40c245 + tmp.t_65904c
+                + tmp.t_31ceb5 * tmp.b_th2 + tmp.t_1799b7 + tmp.t_3a2bc8 + tmp.t_0c5c4e
+                + tmp.t_dcf636 + tmp.t_bea286 + tmp.t_2799ba + tmp.t_cd8414
+                + tmp.t_feebeb + tmp.t_628f09 + tmp.t_019e8a * tmp.a_th1 + tmp.t_026199
+                + tmp.t_418cb9 + tmp.t_ef22ce + tmp.t_d4b940 * tmp.b_th2 + tmp.t_65e418
+                + tmp.t_d5a0dd + tmp.t_10c341 + tmp.t_965a8c + tmp.t_b47df5
+                + tmp.t_972ab8 + tmp.t_50a0d0 + tmp.t_f2e32f + tmp.t_26393c * tmp.a_th1
+                + tmp.t_160e2b * tmp.b_th2 + tmp.t_eb1a98 + tmp.t_bf01a2 + tmp.t_4e0ea4;
+            forcing_first[6] = tmp.t_2f1f89 * tmp.cos_psi2_cos_psi3_sin_psi3
+                + tmp.t_b5664e * tmp.cos_psi2_cos_psi3_sq + tmp.t_6c5fcd * tmp.p3_m_l
+                + tmp.t_890fa3 * tmp.t_86c592
+                + tmp.t_b92196 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.t_813ae1 * tmp.b_th2_dot + tmp.t_813ae1 * tmp.c_th2_dot
+                + tmp.t_b92196 + tmp.t_9ea266 * tmp.p3_dot_m_l
+                + tmp.t_9ea266 * tmp.a_th1_dot + tmp.t_9ea266 * tmp.c_th1_dot
+                + tmp.t_10dd41 * tmp.inv_radius_pow3_gm
+                + tmp.cos_psi2_cos_psi3_p3_m_l * tmp.t_a3be10
+                + tmp.t_10dd41 * tmp.psi2_dot_sq + tmp.t_10dd41 * tmp.omega_orbit_sq
+                + tmp.psi3_dot_cos_psi2_cos_psi3 * tmp.a_th2_dot
+                + tmp.b_th1_cos_psi2_cos_psi3 * tmp.psi3_dot_sq
+                + tmp.psi3_dot_cos_psi2_cos_psi3 * tmp.b_th2_dot
+                + tmp.c_th1_cos_psi2_cos_psi3 * tmp.psi2_dot_sq
+                + tmp.c_th1_cos_psi2_cos_psi3 * tmp.omega_orbit_sq
+                + tmp.cos_psi2_p1_dot_m_l * tmp.cos_psi3_sq_psi2_dot
+                + tmp.cos_psi2_p1_dot_m_l * tmp.t_ff3a57
+                + tmp.t_0741b4 * tmp.omega_orbit_sin_psi1_p1_m_l
+                + tmp.psi3_dot_cos_psi2_sin_psi3 * tmp.a_th1_dot
+                + tmp.a_th2_cos_psi2_sin_psi3 * tmp.psi2_dot_sq
+                + tmp.a_th2_cos_psi2_sin_psi3 * tmp.omega_orbit_sq
+                + tmp.cos_psi2_a_th3_dot * psi2_dot
+                + tmp.cos_psi2_a_th3_dot * tmp.omega_orbit_sin_psi1
+                + tmp.psi3_dot_cos_psi2_sin_psi3 * tmp.b_th1_dot
+                + tmp.c_th2_cos_psi2_sin_psi3 * tmp.psi3_dot_sq
+                + tmp.t_e42603 * tmp.p1_m_l + tmp.cos_psi2_sq * tmp.psi1_dot_p2_dot_m_l
+                + tmp.t_0b74a4 * tmp.m_l_p2_sin_psi2 + tmp.t_1f2ae3 * tmp.m_l_p2_sin_psi2
+                + tmp.sin_psi2_cos_psi3_psi2_dot * tmp.p3_dot_m_l
+                + tmp.t_f94917 * tmp.p3_dot_m_l
+                + tmp.sin_psi2_cos_psi3_psi2_dot * tmp.a_th1_dot
+                + tmp.t_f94917 * tmp.a_th1_dot
+                + tmp.sin_psi2_cos_psi3_psi2_dot * tmp.c_th1_dot
+                + tmp.t_f94917 * tmp.c_th1_dot + tmp.sin_psi2_p1_m_l * tmp.t_a3be10
+                + tmp.t_2e9edf * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_2e9edf * tmp.sin_psi2_omega_orbit_sq
+                + tmp.p3_m_l * tmp.psi1_dot_sin_psi3_psi2_dot
+                + tmp.a_th2_dot * tmp.sin_psi2_sin_psi3_psi2_dot
+                + tmp.a_th2_dot * tmp.t_0a47c7 + tmp.b_th3 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.b_th3 * tmp.sin_psi2_omega_orbit_sq
+                + tmp._2_cos_psi3_sin_psi3_ * tmp.t_301eba * tmp.cos_psi2_b_th3_dot
+                + tmp._2_c_th2_ * tmp.t_a7f55d + tmp.t_a131ea * tmp.t_7bf85c
+                + tmp._2_m_l_p2_ * tmp.t_6f8ace + 2f64 * tmp.t_6b57ef * tmp.p3_m_l
+                + tmp._2_a_th3_ * tmp.t_7bf85c + tmp._2_c_th1_ * tmp.t_6c5fcd
+                + tmp._2_p1_m_l_ * tmp.t_2957a0
+                + tmp._2_cos_psi1_omega_orbit_ * tmp.cos_psi3_cos_psi2_sq * tmp.a_th2_dot
+                + tmp._2_b_th1_ * tmp.t_470c5a + tmp._2_b_th3_ * tmp.t_d18cb9
+                + tmp._2_m_l_p2_ * tmp.t_6a8d81 + 2f64 * tmp.t_91cbe2 * tmp.t_6ccd34
+                + tmp._2_cos_psi1_omega_orbit_ * tmp.sin_psi3_cos_psi2_sq * tmp.b_th1_dot
+                + tmp._2_c_th2_ * tmp.t_c9f6e2
+                + tmp._2_a_th2_ * tmp.t_91cbe2 * tmp.cos_psi3
+                + tmp._2_m_l_p2_ * tmp.t_111e4a + tmp._2_b_th1_ * tmp.t_22c7d8
+                + tmp._2_b_th1_ * tmp.t_b46f52 + tmp._2_c_th2_ * tmp.t_26ef86
+                + tmp.t_a131ea * tmp.t_3d4dca + tmp._2_a_th3_ * tmp.t_3d4dca
+                + tmp._2_p1_m_l_ * tmp.t_2d8a41
+                + tmp.t_98a34b * tmp.cos_psi2_cos_psi3_sin_psi3
+                + tmp.t_1c4d8e * tmp.cos_psi3_th2_dot * tmp.sin_psi2
+                + tmp._2_b_th1_ * tmp.t_844b4e
+                + tmp.t_30e4e6 * tmp.c_th1_cos_psi2_cos_psi3
+                + tmp._2_m_l_p2_ * tmp.sin_psi2_cos_psi2_psi1_dot
+                    * tmp.cos_psi3_sq_psi2_dot
+                + 2f64 * tmp.cos_psi2_b_th3_dot * tmp.cos_psi3_sq_psi2_dot
+                + tmp.t_e72de8 * tmp.cos_psi2_cos_psi3_sq
+                + tmp.t_30e4e6 * tmp.a_th2_cos_psi2_sin_psi3
+                + 2f64 * tmp.t_3e2258 * tmp.sin_psi3_th1_dot
+                + tmp.t_f1c96e * tmp.cos_psi2_b_th3 + tmp._2_c_th2_ * tmp.t_6d2266
+                + tmp._2_m_l_p2_ * tmp.t_f50db2 + 2f64 * tmp.t_4d6ae6 * tmp.a_th3_dot
+                + tmp._2_b_th3_ * tmp.t_e42603 + tmp.t_12c095 * tmp.m_l_p2_sin_psi2
+                + tmp.t_f1c96e * tmp.cos_psi3_b_th1_sin_psi2
+                + tmp._2_c_th2_ * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.t_875f07 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_875f07 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.t_902a69 * tmp.sin_psi2
+                + tmp._2_c_th1_ * tmp.psi1_dot_sin_psi3_psi2_dot
+                + tmp.t_f1c96e * tmp.c_th2_sin_psi3_sin_psi2
+                + tmp.t_6835fe * tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.a_th3
+                + tmp.t_6835fe * tmp.t_0fc51f * tmp.c_th1
+                + tmp.t_6835fe * tmp.cos_psi2_sq_cos_psi3_sq * tmp.c_th2
+                + tmp.t_6835fe * tmp.cos_psi2_sq_c_th2 + tmp.t_6835fe * tmp.a_th2
+                + tmp.cos_psi3_sin_psi3_a_th3_4 * tmp.t_6f8ace
+                + 4f64 * tmp.t_a39ac3 * tmp.cos_psi2_cos_psi3_c_th2
+                + tmp.cos_psi3_sq_4_b_th3 * tmp.t_7bf85c + tmp._4_c_th1_ * tmp.t_6b57ef
+                + tmp._4_b_th3_ * tmp.t_2957a0 + 4f64 * tmp.t_91cbe2 * tmp.t_3d96df
+                + tmp._4_c_th1_ * tmp.t_91cbe2 * tmp.sin_psi3_cos_psi2_sq
+                + tmp.a_th3_4 * tmp.t_543671
+                + tmp.cos_psi3_sin_psi3_a_th3_4 * tmp.t_890fa3
+                + tmp.cos_psi3_sq_4_b_th3 * tmp.t_3d4dca + tmp.a_th3_4 * tmp.t_a10121
+                + tmp.a_th3_4 * tmp.t_f0f05a + tmp._4_b_th3_ * tmp.t_2d8a41
+                + tmp.a_th3_4 * tmp.t_8ec329
+                + 4f64 * tmp.cos_psi2_sq_a_th2 * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.a_th3_4 * tmp.t_37a939
+                + 4f64 * tmp.t_e99298 * tmp.psi2_dot_psi1_dot
+                + tmp.a_th3_4 * tmp.t_efd7e2 - tmp.t_7bf85c * tmp.p1_m_l
+                - tmp.t_301eba * tmp.cos_psi2_p2_dot_m_l - tmp.t_470c5a * tmp.p3_m_l
+                - tmp.t_b92196 * tmp.cos_psi2_sq
+                - tmp.cos_psi1_omega_orbit * tmp.sin_psi3_cos_psi2_sq * tmp.p3_dot_m_l
+                - tmp.t_813ae1 * tmp.a_th2_dot - tmp.t_91cbe2 * tmp.sin_psi3_p3_m_l
+                - tmp.t_9ea266 * tmp.b_th1_dot
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_cos_psi3_p3_m_l
+                - tmp.t_3d4dca * tmp.p1_m_l
+                - tmp.cos_psi2_p2_dot_m_l * tmp.psi2_dot_cos_psi3_sin_psi3
+                - tmp.cos_psi2_p2_dot_m_l * tmp.t_8da4a6 - tmp.t_844b4e * tmp.p3_m_l
+                + tmp.t_b1dce6 * tmp.cos_psi2_cos_psi3 * tmp.psi3_dot_sq
+                - tmp.b_th1_cos_psi2_cos_psi3 * tmp.psi2_dot_sq
+                - tmp.b_th1_cos_psi2_cos_psi3 * tmp.omega_orbit_sq
+                - tmp.c_th1_cos_psi2_cos_psi3 * tmp.psi3_dot_sq
+                - tmp.psi3_dot_cos_psi2_cos_psi3 * tmp.c_th2_dot
+                - tmp.t_08ad9e * tmp.p3_dot_m_l
+                - tmp.a_th2_cos_psi2_sin_psi3 * tmp.psi3_dot_sq
+                - tmp.cos_psi2_b_th3_dot * psi2_dot
+                - tmp.cos_psi2_b_th3_dot * tmp.omega_orbit_sin_psi1
+                - tmp.psi3_dot_cos_psi2_sin_psi3 * tmp.c_th1_dot
+                - tmp.c_th2_cos_psi2_sin_psi3 * tmp.psi2_dot_sq
+                - tmp.c_th2_cos_psi2_sin_psi3 * tmp.omega_orbit_sq
+                - tmp.cos_psi2_c_th3_dot * psi2_dot
+                - tmp.cos_psi2_c_th3_dot * tmp.omega_orbit_sin_psi1
+                - tmp.t_4d6ae6 * tmp.p1_dot_m_l
+                - tmp.cos_psi2_sq_cos_psi3_sq * tmp.psi1_dot_p2_dot_m_l
+                - tmp.t_f94917 * tmp.p3_m_l * tmp.inv_radius_radius_rate
+                - tmp.sin_psi2_cos_psi3_psi2_dot * tmp.b_th1_dot
+                - tmp.t_f94917 * tmp.b_th1_dot
+                - tmp.cos_psi3_sq_psi2_dot_sq * tmp.sin_psi2_p1_m_l
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.sin_psi2_p1_m_l
+                - 0.5f64 * tmp.inv_radius_pow3_gm * tmp.sin_psi2_p1_m_l
+                - tmp.psi1_dot_p2_dot_m_l - tmp.psi3_dot_p2_dot_m_l * tmp.sin_psi2
+                - tmp.a_th3 * tmp.sin_psi2_psi2_dot_sq
+                - tmp.a_th3 * tmp.sin_psi2_omega_orbit_sq
+                - tmp.b_th2_dot * tmp.sin_psi2_sin_psi3_psi2_dot
+                - tmp.b_th2_dot * tmp.t_0a47c7
+                - tmp.c_th2_dot * tmp.sin_psi2_sin_psi3_psi2_dot
+                - tmp.c_th2_dot * tmp.t_0a47c7 + tmp.t_8122d8 * tmp.t_6f8ace
+                + tmp.t_daf064 * tmp.t_7bf85c + tmp.t_c69b2f * tmp.t_a7f55d
+                + tmp.t_e236f7 * tmp.t_301eba * tmp.cos_psi2_a_th3_dot
+                + tmp.t_7a0138 * tmp.t_6f8ace + tmp.t_1a1980 * tmp.t_6c5fcd
+                + tmp.t_78b90f * tmp.cos_psi2_psi3_dot * tmp.b_th3
+                + tmp.t_8174ee * tmp.t_d18cb9 + tmp.t_2e5417 * tmp.t_470c5a
+                + tmp.t_bb9d66 * tmp.cos_psi3_cos_psi2_sq * tmp.c_th2_dot
+                + tmp.t_a5823b * tmp.t_ef6f79 + tmp.t_c69b2f * tmp.t_c9f6e2
+                + tmp.t_bb9d66 * tmp.sin_psi3_cos_psi2_sq * tmp.c_th1_dot
+                + tmp.t_bb9d66 * tmp.t_6ce468 + tmp.t_8122d8 * tmp.t_890fa3
+                + tmp.t_fd7b78 * tmp.t_91cbe2 + tmp.t_a5823b * tmp.t_ecbee1
+                + tmp.t_cf5782 * tmp.t_b92196 + tmp.t_2e5417 * tmp.t_22c7d8
+                + tmp.t_2e5417 * tmp.t_b46f52 + tmp.t_c69b2f * tmp.t_26ef86
+                + tmp.t_daf064 * tmp.t_3d4dca + tmp.t_c041ed * tmp.t_3d4dca
+                + tmp.t_4d3fb2 * tmp.cos_psi2_psi3_dot * tmp.p1_m_l
+                + tmp.t_2a7b05 * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp.t_4805d2 * tmp.b_th1_cos_psi2_cos_psi3
+                + tmp.t_2e5417 * tmp.t_844b4e
+                - 2f64 * tmp.sin_psi2_cos_psi2_psi1_dot * tmp.cos_psi3 * tmp.c_th2_dot
+                + tmp.t_5217fa * tmp.t_6f0a94 + tmp.t_a5823b * tmp.t_47683d
+                + tmp.t_2a7b05 * tmp.cos_psi3_sq_m_l_p2
+                + tmp.t_f6e50e * tmp.cos_psi2_a_th3_dot
+                + tmp.t_b8b61f * tmp.cos_psi2_cos_psi3_sq
+                + tmp.t_2f3f2a * tmp.sin_psi2_cos_psi2_psi1_dot
+                + tmp.t_c69b2f * tmp.t_6d2266 + tmp.t_5217fa * tmp.cos_psi2_a_th3
+                - 2f64 * tmp.t_08ad9e * tmp.c_th1_dot
+                + tmp.t_4805d2 * tmp.c_th2_cos_psi2_sin_psi3
+                - 2f64 * tmp.t_4d6ae6 * tmp.b_th3_dot - 2f64 * tmp.t_37a939 * tmp.p1_m_l
+                + tmp.t_94c001 * tmp.t_6ccd34 * psi1_dot + tmp.t_8174ee * tmp.t_e42603
+                + tmp.t_c69b2f * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.t_5217fa * tmp.sin_psi2_cos_psi3_c_th1
+                + tmp.t_9f6065 * tmp.sin_psi2_p1_m_l
+                + tmp.t_d5a0c6 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_d5a0c6 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.t_5217fa * tmp.sin_psi2_sin_psi3_a_th2
+                + tmp.t_628f09 * tmp.sin_psi2
+                + tmp.t_1a1980 * tmp.psi1_dot_sin_psi3_psi2_dot
+                + tmp.t_204fee * tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.b_th3
+                + tmp.t_204fee * tmp.t_0fc51f * tmp.b_th1 + tmp.t_204fee * tmp.t_3040c1
+                + tmp.t_204fee * tmp.cos_psi2_sq_a_th2 + tmp.t_204fee * tmp.c_th2
+                - 4f64 * tmp.t_a39ac3 * tmp.a_th2_cos_psi2_cos_psi3
+                + tmp.t_5a24b5 * tmp.t_6f8ace + tmp.t_48c5d8 * tmp.t_7bf85c
+                - 4f64 * tmp.t_6b57ef * tmp.b_th1 + tmp.t_0de9e2 * tmp.t_283463
+                + tmp.t_832c58 * tmp.t_2957a0 + tmp.t_0de9e2 * tmp.t_e99298
+                + tmp.t_01f323 * tmp.t_543671 + tmp.t_5a24b5 * tmp.t_890fa3
+                + tmp.t_48c5d8 * tmp.t_3d4dca + tmp.t_832c58 * tmp.t_2d8a41
+                + tmp.t_01f323 * tmp.t_a10121 + tmp.t_01f323 * tmp.t_f0f05a
+                + tmp.t_01f323 * tmp.t_8ec329
+                - 4f64 * tmp.cos_psi2_sq_c_th2 * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.t_01f323 * tmp.t_37a939
+                - 4f64 * tmp.sin_psi3_cos_psi2_sq * tmp.c_th1 * tmp.psi2_dot_psi1_dot
+                + tmp.t_01f323 * tmp.t_efd7e2;
+            forcing_first[7] = tmp.t_271242 * tmp.c_th1_dot + tmp.t_890fa3 * tmp.t_6f0a94
+                + tmp.t_4fdc36 * tmp.a_th2_dot + tmp.t_88b9a9
+                + tmp.t_4fdc36 * tmp.b_th2_dot + tmp.t_b5664e * tmp.cos_psi3_sin_psi3
+                + tmp.t_dc46d4 * tmp.t_8ce224 * tmp.cos_psi3
+                + tmp.t_8ce224 * tmp.cos_psi3_c_th1 + tmp.t_2f1f89
+                + tmp.t_8ce224 * tmp.sin_psi3_a_th2 + tmp.t_13a241
+                + tmp.t_c42384 * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp.t_c42384 * tmp.cos_psi3_sq_m_l_p2
+                + tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi3_c_th2
+                + tmp.t_b12c9d * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3_c_th1
+                + tmp.cos_psi2_psi1_dot_p1_dot_m_l * tmp.cos_psi3_sq
+                + tmp.t_f774d5 * tmp.m_l_p2 + tmp.cos_psi2_psi1_dot_a_th3_dot
+                + tmp.cos_psi2_psi1_dot * tmp.c_th3_dot + tmp.t_6ccd34 * tmp.psi1_dot_sq
+                + tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.p1_dot_m_l
+                + tmp.t_8da4a6 * tmp.p1_dot_m_l + tmp.cos_psi3_a_th2 * tmp.psi1_dot_sq
+                + tmp.cos_psi3_a_th2 * tmp.psi3_dot_sq
+                + tmp.cos_psi3_sin_psi2_psi1_dot * tmp.c_th1_dot
+                + tmp.cos_psi3_psi3_dot * tmp.c_th1_dot
+                + tmp.cos_psi3_sq_psi2_dot * tmp.p2_dot_m_l
+                + tmp.t_ff3a57 * tmp.p2_dot_m_l + tmp.t_b12c9d * tmp.inv_radius_pow3_gm
+                + tmp.a_th2_dot * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp.a_th2_dot * tmp.sin_psi3_psi3_dot
+                + tmp.sin_psi3_b_th1 * tmp.psi1_dot_sq
+                + tmp.sin_psi3_b_th1 * tmp.psi3_dot_sq
+                + tmp.b_th2_dot * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp.b_th2_dot * tmp.sin_psi3_psi3_dot + tmp._2_a_th2_ * tmp.t_da3902
+                + tmp._2_b_th1_ * tmp.t_4e0774 + tmp._2_cos_psi3_sq_ * tmp.t_1a79b6
+                + tmp._2_b_th1_ * tmp.t_898385 + tmp._2_c_th2_ * tmp.t_fcea88
+                + tmp._2_m_l_p2_ * tmp.t_2f948a + tmp.t_c1fb82 * tmp.t_b1f62c
+                + tmp.t_c1fb82 * tmp.t_9ff2e1 + tmp.t_a131ea * tmp.t_351483
+                + tmp.t_20d9be * tmp.t_b1f62c + tmp.t_20d9be * tmp.t_9ff2e1
+                + tmp._2_cos_psi3_sq_ * tmp.t_9a9c72 + tmp._2_a_th3_ * tmp.t_351483
+                + tmp._2_cos_psi3_sin_psi3_ * tmp.t_c42384 * tmp.b_th3
+                + tmp._2_a_th2_ * tmp.t_c04492 + tmp._2_b_th1_ * tmp.t_9822d2
+                + tmp.t_4d7ad7 * tmp.t_f774d5 + tmp.t_965b51 * tmp.cos_psi3_b_th1
+                + tmp._2_cos_psi3_sq_ * tmp.t_23767b
+                + tmp._2_m_l_p2_ * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_965b51 * tmp.c_th2_sin_psi3 + tmp._2_c_th2_ * tmp.t_28fd7b
+                + tmp._2_c_th1_ * tmp.t_7f7e6b + tmp._2_a_th2_ * tmp.t_40e34a
+                + 2f64 * tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.b_th3_dot
+                + tmp.t_e72de8 * tmp.cos_psi3_sin_psi3
+                + tmp.t_9699e5 * tmp.p1_m_l * tmp.sin_psi2_psi1_dot
+                + tmp._2_p1_m_l_ * tmp.t_3535d4 + tmp.t_9699e5 * tmp.psi3_dot_p1_m_l
+                + tmp.t_98a34b + tmp.t_f17249 * tmp.sin_psi2_psi1_dot
+                + tmp._2_a_th3_ * psi2_dot * psi3_dot + tmp.t_f17249 * psi3_dot
+                + tmp._2_b_th1_ * tmp.t_b34fce
+                + tmp.t_de097e * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp.t_de097e * tmp.cos_psi3_sq_m_l_p2
+                + tmp.t_a0806b * tmp.sin_psi3_b_th1 + tmp.t_efb5be * tmp.t_e99298
+                + tmp.t_cb6260 * tmp.cos_psi2_sq_sin_psi3_pow3
+                + tmp.t_33f5d0 * tmp.cos_psi3_a_th3 + tmp.t_efb5be * tmp.cos_psi3_c_th2
+                + tmp.t_efb5be * tmp.sin_psi3_c_th1 + tmp.t_a3742c * tmp.cos_psi3_a_th2
+                + tmp.t_a3742c * tmp.sin_psi3_b_th1 + tmp.a_th3_4 * tmp.t_1bc07f
+                + tmp._4_b_th3_ * tmp.t_fc0e38 + tmp._4_b_th3_ * tmp.t_62e7c8
+                + tmp.cos_psi3_sq_4_b_th3 * tmp.t_351483
+                + tmp.cos_psi3_sin_psi3_a_th3_4 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.a_th3_4 * tmp.t_39c781 + tmp._4_b_th3_ * tmp.t_885c71
+                + tmp._4_b_th3_ * tmp.t_3535d4 + tmp._4_b_th3_ * tmp.t_9f8be0
+                + tmp.t_c2f287 * tmp.cos_psi3_sin_psi3 * tmp.b_th3
+                + tmp.t_74ab00 * tmp.t_283463
+                + tmp.t_63cf0b * tmp.cos_psi2_cos_psi3_sin_psi3 * tmp.c_th2
+                + tmp.t_63cf0b * tmp.cos_psi2_cos_psi3_sq * tmp.b_th1
+                + 15f64 * tmp.t_bb6e21 * tmp.b_th3
+                + 15f64 * tmp.t_cd56bb * tmp.cos_psi2_sq_a_th3
+                + tmp.t_1e20e4 * tmp.cos_psi3_sin_psi3_a_th2
+                + tmp.t_bf463a * tmp.cos_psi3_a_th2 + tmp.t_3ebbfe * tmp.sin_psi3_a_th2
+                + tmp.t_1e20e4 * tmp.cos_psi3_pow4 * tmp.c_th1
+                + tmp.t_15fdc5 * tmp.sin_psi3_pow4 + tmp.t_15fdc5
+                + tmp.t_cb4e45 * tmp.t_089f16
+                - tmp.t_8a3659 * tmp.m_l_p2_cos_psi3_sin_psi3
+                - tmp.t_91cbe2 * tmp.cos_psi2_cos_psi3_p3_m_l
+                - tmp.t_271242 * tmp.a_th1_dot - tmp.t_271242 * tmp.b_th1_dot
+                + tmp.t_9bcff5 * tmp.t_8a3659 - tmp.t_898385 * tmp.p3_m_l - tmp.t_1a79b6
+                - tmp.t_4fdc36 * tmp.c_th2_dot - tmp.t_8ce224 * tmp.cos_psi3_b_th1
+                - tmp.t_2f1f89 * tmp.cos_psi3_sq - tmp.t_351483 * tmp.p1_m_l
+                - tmp.t_9a9c72 - tmp.t_8ce224 * tmp.c_th2_sin_psi3
+                - tmp.t_301eba * tmp.c_th3_dot - tmp.t_c42384 * tmp.m_l_p2
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_6ccd34
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi3_a_th2
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3_b_th1
+                - tmp.t_f774d5 * tmp.cos_psi3_sin_psi3_p1_m_l
+                - tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sin_psi3 * tmp.p2_dot_m_l
+                - tmp.cos_psi2_psi1_dot * tmp.t_38ada3 * tmp.p3_m_l
+                - tmp.t_f774d5 * tmp.cos_psi3_sq_m_l_p2
+                - tmp.cos_psi2_psi1_dot_p1_dot_m_l - tmp.t_23767b
+                - tmp.cos_psi3_sin_psi2_psi1_dot * tmp.a_th1_dot
+                - tmp.cos_psi3_psi3_dot * tmp.a_th1_dot
+                - tmp.cos_psi3_sin_psi2_psi1_dot * tmp.b_th1_dot
+                - tmp.cos_psi3_psi3_dot * tmp.b_th1_dot
+                - tmp.cos_psi3_c_th2 * tmp.psi1_dot_sq
+                - tmp.cos_psi3_c_th2 * tmp.psi3_dot_sq
+                - tmp.omega_orbit_sin_psi1_p1_m_l * tmp.sin_psi2_psi1_dot
+                - tmp.psi3_dot_p1_m_l * psi2_dot
+                - tmp.psi3_dot_p1_m_l * tmp.omega_orbit_sin_psi1
+                - tmp.p2_dot_m_l * psi2_dot - tmp.p2_dot_m_l * tmp.omega_orbit_sin_psi1
+                - tmp.p3_m_l * tmp.t_b34fce + tmp.t_865a0f * tmp.psi1_dot_sq
+                + tmp.t_865a0f * tmp.psi3_dot_sq - tmp.sin_psi3_c_th1 * tmp.psi1_dot_sq
+                - tmp.sin_psi3_c_th1 * tmp.psi3_dot_sq
+                - tmp.c_th2_dot * tmp.sin_psi3_sin_psi2_psi1_dot
+                - tmp.c_th2_dot * tmp.sin_psi3_psi3_dot + tmp.t_2e5417 * tmp.t_4e0774
+                + tmp.t_9822b3 * tmp.t_da3902 + tmp.t_cf5782 * tmp.t_88b9a9
+                - 2f64 * tmp.t_3a59b0 * tmp.sin_psi3_p3_m_l + tmp.t_c69b2f * tmp.t_fcea88
+                + tmp.t_2e5417 * tmp.t_898385 + tmp.t_bba5f2 * tmp.t_86c592
+                + tmp.t_bba5f2 * tmp.t_5ab7d9 + tmp.t_daf064 * tmp.t_351483
+                + tmp.t_cf5782 * tmp.t_13a241 + tmp.t_bba5f2 * tmp.m_l_p2
+                + tmp.t_f43e9f * tmp.m_l_p2 + tmp.t_c041ed * tmp.t_351483
+                + tmp.t_e236f7 * tmp.t_c42384 * tmp.a_th3 + tmp.t_9822b3 * tmp.t_c04492
+                + tmp.t_2e5417 * tmp.t_9822d2
+                + tmp.t_8122d8 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_bf42fa * tmp.t_f774d5 + tmp.t_22dccd * tmp.cos_psi3_c_th1
+                + tmp.t_7a0138 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_cf5782 * tmp.cos_psi2_psi1_dot_a_th3_dot
+                + tmp.t_22dccd * tmp.sin_psi3_a_th2 + tmp.t_c69b2f * tmp.t_28fd7b
+                + tmp.t_1a1980 * tmp.t_7f7e6b
+                + tmp.t_5217fa * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp.t_044489 * tmp.m_l_p2_cos_psi3_sin_psi3
+                + tmp.t_a5823b * tmp.t_f0adf4
+                + tmp.t_fb433c * tmp.m_l_p2_cos_psi3_sin_psi3 * psi3_dot
+                + tmp.t_4d3fb2 * tmp.a_th3_dot + tmp.t_b8b61f * tmp.cos_psi3_sin_psi3
+                + tmp.t_9822b3 * tmp.t_40e34a + tmp.t_5217fa * tmp.cos_psi3_sq_m_l_p2
+                + tmp.t_229b26 * tmp.sin_psi2_psi1_dot + tmp.t_cf9304 * psi3_dot
+                + tmp.t_229b26 * psi3_dot + tmp.t_2e5417 * tmp.t_b34fce
+                + tmp.t_1b100e * tmp.m_l_p2 + tmp.t_30b0cc * tmp.sin_psi3_p3_m_l
+                + tmp.t_344699 * tmp.sin_psi3_c_th1
+                + tmp.t_a23529 * tmp.cos_psi2_sq_sin_psi3_pow3 * tmp.p3_m_l
+                + tmp.t_fc869d * tmp.sin_psi3_cos_psi2_sq
+                + tmp.t_fc869d * tmp.cos_psi2_sq_sin_psi3_pow3
+                + tmp.t_1012c2 * tmp.cos_psi3_a_th2 + tmp.t_d4b940 * tmp.cos_psi3_b_th3
+                + tmp.t_1012c2 * tmp.sin_psi3_b_th1 + tmp.t_c0a845 * tmp.cos_psi3_c_th2
+                + tmp.t_c0a845 * tmp.sin_psi3_c_th1 + tmp.t_01f323 * tmp.t_1bc07f
+                + tmp.t_832c58 * tmp.t_fc0e38 + tmp.t_832c58 * tmp.t_62e7c8
+                + tmp.t_48c5d8 * tmp.t_351483
+                + tmp.t_5a24b5 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_01f323 * tmp.t_39c781 + tmp.t_832c58 * tmp.t_885c71
+                + tmp.t_832c58 * tmp.t_3535d4 + tmp.t_832c58 * tmp.t_9f8be0
+                + tmp.t_3b328a * tmp.cos_psi3_sin_psi3 * tmp.a_th3
+                + tmp.t_d73bf5 * tmp.t_3d96df
+                + tmp.t_0b3da7 * tmp.cos_psi2_cos_psi3_sin_psi3 * tmp.a_th2
+                + tmp.t_0b3da7 * tmp.cos_psi2_cos_psi3_sq * tmp.c_th1
+                - 15f64 * tmp.t_bb6e21 * tmp.a_th3
+                - 15f64 * tmp.t_cd56bb * tmp.cos_psi2_sq_b_th3
+                + tmp.t_67ab94 * tmp.c_th2_cos_psi3_sin_psi3
+                + tmp.t_44ea69 * tmp.cos_psi3_c_th2 + tmp.t_2afbdd * tmp.c_th2_sin_psi3
+                + tmp.t_67ab94 * tmp.cos_psi3_pow4 * tmp.b_th1
+                + tmp.t_a6d5dd * tmp.sin_psi3_pow4 + tmp.t_a6d5dd
+                + tmp.t_385749 * tmp.t_089f16;
+            forcing_first[8] = tmp.t_eb3804 * tmp.c_th2 + tmp.t_3a59b0 * tmp.p1_m_l
+                + tmp.t_3dab11 * tmp.p3_m_l + tmp.t_dc46d4 * tmp.t_9ff760
+                + tmp.t_9ff760 * tmp.c_th1 + tmp.t_22272e * tmp.p3_m_l + tmp.t_f6841a
+                + tmp.t_281460 + tmp.t_8ce224 * tmp.m_l_p2
+                + tmp.t_5bbe0f * tmp.p3_dot_m_l + tmp.t_badd00 + tmp.t_35db9c
+                + tmp.t_2c0807 + tmp.t_f07acb * tmp.c_th2 + tmp.t_aa94a3 * tmp.m_l_p2
+                + tmp.t_2e9edf * tmp.t_e5e076 + tmp.t_d519f7
+                + tmp.t_8d8927 * tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.p3_m_l
+                + tmp.t_ad35a9 + tmp.t_cfe7d2 * tmp.c_th1 + tmp.t_77dfd5 + tmp.t_a132cb
+                + tmp.t_6170b9 * tmp.p1_m_l + tmp.t_18e345 + tmp.t_0b74a4 * tmp.m_l_p2
+                + tmp.t_1f2ae3 * tmp.m_l_p2 + tmp.cos_psi3_psi2_dot * tmp.p3_dot_m_l
+                + tmp.t_38ada3 * tmp.p3_dot_m_l + tmp.cos_psi3_psi2_dot_a_th1_dot
+                + tmp.t_6a36d5 + tmp.cos_psi3_psi2_dot_c_th1_dot + tmp.t_a6fe29
+                + tmp.p1_m_l * tmp.t_a3be10 + tmp.t_2e9edf * tmp.psi2_dot_sq
+                + tmp.t_2e9edf * tmp.omega_orbit_sq + tmp.p3_m_l * tmp.t_83f168
+                + tmp.a_th2_dot_sin_psi3_psi2_dot + tmp.t_5beed1 + tmp.b_th3_psi2_dot_sq
+                + tmp.b_th3_omega_orbit_sq + tmp.t_d6e91a * tmp.m_l_p2
+                + tmp._2_c_th2_ * tmp.t_478fdd + tmp._2_m_l_p2_ * tmp.t_685c59
+                + tmp.t_6e82be + tmp._2_c_th1_ * tmp.t_3dab11
+                + tmp._2_c_th1_ * tmp.t_22272e + tmp.t_3832f4
+                + tmp._2_a_th2_ * tmp.t_a35250 + tmp._2_m_l_p2_ * tmp.t_a39ac3
+                + tmp._2_b_th1_ * tmp.t_72d6bb + tmp.t_bf3b1a
+                + tmp.t_a131ea * tmp.omega_orbit_sq_cos_psi1_sq + tmp.t_eebb5a
+                + tmp._2_p1_m_l_ * tmp.t_82b2a9
+                + tmp.t_965b51 * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp._2_m_l_p2_ * tmp.t_8a2989 + tmp.t_965b51 * tmp.cos_psi3_sq_m_l_p2
+                + tmp.t_340aa9 + tmp.t_12c095 * tmp.m_l_p2
+                + tmp.t_f1c96e * tmp.cos_psi3_b_th1 + tmp._2_c_th2_ * tmp.t_184d40
+                + tmp.t_dcd7ec + tmp.t_c87023 + tmp.t_902a69
+                + tmp._2_c_th1_ * tmp.t_83f168 + tmp.t_56859a + tmp.t_8795e2
+                + tmp.t_91c8c6 + tmp.t_ba44e4 * tmp.c_th2 + tmp.t_d6b4b9 * tmp.m_l_p2
+                + tmp.t_192cc0 * tmp.p1_m_l + tmp.t_eb074b + tmp.t_3d0f1b + tmp.t_ba0ff5
+                + tmp.t_2329ac + tmp.t_1ed7ec + tmp.t_cc2e9b + tmp.t_40030a
+                + tmp.t_29787b + tmp.t_021245 + tmp.t_0d7a77 + tmp.t_53d6f9
+                + tmp.t_be9630 + tmp.t_a42eec * tmp.cos_psi2_sq_c_th2 + tmp.t_95424d
+                + tmp.t_6a520c + tmp.t_2bd259 - tmp.t_a90feb * tmp.p2_dot_m_l
+                + tmp.t_84c483 + tmp.t_90924e - tmp.t_351483 * tmp.sin_psi3_p3_m_l
+                + tmp.t_70e0ad + tmp.t_b1dce6 * tmp.t_a75fdf - tmp.t_a75fdf * tmp.c_th1
+                + tmp.t_0c710c - tmp.t_7c8b00 * tmp.p1_m_l + tmp.t_5f88e2
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.p1_m_l + tmp.t_a5d7cc
+                + tmp.t_d66912 + tmp.t_de73a5
+                - tmp.sin_psi3_cos_psi2_psi1_dot * tmp.p3_dot_m_l + tmp.t_def5cc
+                + tmp.t_033b2a - tmp.t_a791b6 * tmp.c_th2 - tmp.t_432052 * tmp.m_l_p2
+                + tmp.t_9bcff5 * tmp.cos_psi2_sq_psi1_dot_sq + tmp.t_697248
+                - tmp.t_a4b52f * tmp.p3_m_l + tmp.t_f3f828 + tmp.t_2dfc9c
+                - tmp.cos_psi3_sq_psi2_dot_sq * tmp.p1_m_l
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.p1_m_l
+                + tmp.t_9bcff5 * tmp.inv_radius_pow3_gm
+                - tmp.p2_dot_m_l * tmp.sin_psi2_psi1_dot - tmp.psi3_dot_p2_dot_m_l
+                + tmp.minus_a_th3_psi2_dot_sq + tmp.minus_a_th3_omega_orbit_sq
+                + tmp.t_c4a4d9 + tmp.t_6513e9 + tmp.t_52483f + tmp.t_fe59ab
+                + tmp.t_c69b2f * tmp.t_478fdd + tmp.t_da77a4 * tmp.p1_m_l + tmp.t_40c245
+                + tmp.t_1a1980 * tmp.t_3dab11 + tmp.t_65904c + tmp.t_31ceb5 * tmp.c_th2
+                + tmp.t_78b90f * tmp.t_6ce468 + tmp.t_8122d8 * tmp.t_8ce224
+                + tmp.t_1799b7 + tmp.t_b132b6 * tmp.m_l_p2 + tmp.t_7a0138 * tmp.t_8ce224
+                + tmp.t_3a2bc8 + tmp.t_0c5c4e
+                + tmp.t_daf064 * tmp.omega_orbit_sq_cos_psi1_sq + tmp.t_dcf636
+                + tmp.t_2f3f2a * tmp.cos_psi2_psi1_dot + tmp.t_bea286
+                + tmp.t_c69b2f * tmp.t_184d40 + tmp.t_2799ba + tmp.t_9f6065 * tmp.p1_m_l
+                + tmp.t_cd8414 + tmp.t_feebeb + tmp.t_5217fa * tmp.sin_psi3_a_th2
+                + tmp.t_628f09 + tmp.t_1a1980 * tmp.t_83f168
+                + tmp.t_fc869d * tmp.cos_psi3_sin_psi2_cos_psi2 + tmp.t_026199
+                + tmp.t_418cb9 + tmp.t_30b0cc * tmp.p1_m_l + tmp.t_ef22ce
+                + tmp.t_d4b940 * tmp.c_th2 + tmp.t_65e418 + tmp.t_d5a0dd + tmp.t_10c341
+                + tmp.t_965a8c + tmp.t_b47df5 + tmp.t_972ab8 + tmp.t_50a0d0
+                + tmp.t_f2e32f + tmp.t_26393c * tmp.c_th1 + tmp.t_160e2b * tmp.c_th2
+                + tmp.t_eb1a98 + tmp.t_bf01a2 + tmp.t_4e0ea4;
             (mass_zeroth, mass_first, forcing_zeroth, forcing_first)
         }
     }

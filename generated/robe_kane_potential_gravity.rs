@@ -571,13 +571,672 @@ mod __lagrange_robe_kane_potential_gravity {
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
+            /// The body's shared values, filled in by the parts in order.
+            #[derive(Default)]
+            struct Temporaries {
+                t_171700: f64,
+                sin_psi2: f64,
+                m_l: f64,
+                t_e1e6a9: f64,
+                t_6d8786: f64,
+                cos_psi3: f64,
+                cos_psi2: f64,
+                cos_psi2_cos_psi3: f64,
+                t_8f9f7f: f64,
+                t_f1fd0e: f64,
+                sin_psi3: f64,
+                t_a3e7fe: f64,
+                cos_psi2_cos_psi3_a: f64,
+                a_sin_psi3: f64,
+                cos_psi2_sin_psi3: f64,
+                minus_cos_psi2_sin_psi3_b: f64,
+                cos_psi3_b: f64,
+                c_sin_psi2: f64,
+                cos_psi2_sq: f64,
+                c_cos_psi2_sq: f64,
+                t_3a245b: f64,
+                cos_psi3_sq: f64,
+                cos_psi2_sq_cos_psi3_sq: f64,
+                t_48bd26: f64,
+                m_l_sq: f64,
+                t_51afee: f64,
+                b_2: f64,
+                _2_a_: f64,
+                _2_c_: f64,
+                t_e3e470: f64,
+                t_3fefb1: f64,
+                cos_psi3_sin_psi3: f64,
+                t_e236f7: f64,
+                t_cf12b5: f64,
+                _2_cos_psi3_sin_psi3_: f64,
+                t_decbd2: f64,
+                t_c4bb9d: f64,
+                t_c0c993: f64,
+                t_3a14a0: f64,
+                t_cf5782: f64,
+                t_03d1ac: f64,
+                _2_cos_psi3_sq_: f64,
+                t_87e19b: f64,
+                m_p2: f64,
+                t_d9985d: f64,
+                m_p3: f64,
+                t_0406b8: f64,
+                t_1c3847: f64,
+                t_786bfa: f64,
+                t_db5e18: f64,
+                m_p1: f64,
+                t_d81bf1: f64,
+                t_1f9c6c: f64,
+                t_8b017f: f64,
+                t_0c933f: f64,
+                t_642be2: f64,
+                t_423b07: f64,
+                t_b69387: f64,
+                b_th3: f64,
+                a_th3: f64,
+                a_th3_minus_b_th3: f64,
+                c_th2: f64,
+                a_th2: f64,
+                t_0d6bf9: f64,
+                cos_psi3_b_th3: f64,
+                cos_psi3_a_th3: f64,
+                t_d9957e: f64,
+                c_th2_minus_a_th2: f64,
+                b_th1: f64,
+                t_ac7813: f64,
+                sin_psi3_b_th3: f64,
+                a_th3_sin_psi3: f64,
+                t_5630a5: f64,
+                c_th1: f64,
+                t_312a98: f64,
+                cos_psi3_c_th1: f64,
+                c_th2_sin_psi3: f64,
+                t_aaa4b3: f64,
+                t_0fc51f: f64,
+                t_8174ee: f64,
+                sin_psi2_cos_psi2: f64,
+                sin_psi3_sin_psi2_cos_psi2: f64,
+                t_1a1980: f64,
+                cos_psi3_sin_psi2_cos_psi2: f64,
+                t_c69b2f: f64,
+                m_l_p2: f64,
+                _2_b_th3_: f64,
+                _2_c_th1_: f64,
+                _2_c_th2_: f64,
+                t_5ab7d9: f64,
+                p1_m_l: f64,
+                t_86c592: f64,
+                p3_m_l: f64,
+                t_8e17fd: f64,
+                t_d5a0c6: f64,
+                sin_psi3_a_th2: f64,
+                t_b1dce6: f64,
+                t_186ce5: f64,
+                cos_psi2_a_th3: f64,
+                cos_psi3_sq_p1_m_l: f64,
+                t_80e249: f64,
+                t_875f07: f64,
+                c_th2_sin_psi3_sin_psi2: f64,
+                cos_psi3_b_th1: f64,
+                cos_psi3_b_th1_sin_psi2: f64,
+                cos_psi2_b_th3: f64,
+                t_2e9edf: f64,
+                m_l_p2_cos_psi3_sin_psi3: f64,
+                t_336ca2: f64,
+                t_cf20b9: f64,
+                m_l_p2_sin_psi2: f64,
+                t_dc46d4: f64,
+                t_77666e: f64,
+                t_bf42fa: f64,
+                cos_psi3_sq_m_l_p2: f64,
+                cos_psi3_sin_psi3_p1_m_l: f64,
+                t_4d7ad7: f64,
+                t_471752: f64,
+                inv_radius_pow3_gm: f64,
+                t_a23529: f64,
+                t_fad798: f64,
+                omega_orbit_sq: f64,
+                t_1f2ae3: f64,
+                psi2_dot_sq: f64,
+                t_0b74a4: f64,
+                psi2_dot_cos_psi3_sin_psi3: f64,
+                sin_psi1: f64,
+                omega_orbit_sin_psi1: f64,
+                t_ea5e5b: f64,
+                t_ff3a57: f64,
+                cos_psi2_psi1_dot: f64,
+                t_fdff45: f64,
+                cos_psi3_sq_psi2_dot: f64,
+                t_8a2989: f64,
+                cos_psi1: f64,
+                omega_orbit_sq_cos_psi1_sq: f64,
+                t_aa94a3: f64,
+                t_890fa3: f64,
+                t_8ce224: f64,
+                cos_psi1_omega_orbit: f64,
+                t_301eba: f64,
+                t_a39ac3: f64,
+                inv_radius_radius_rate: f64,
+                t_91cbe2: f64,
+                t_685c59: f64,
+                t_b1f62c: f64,
+                t_74b8f0: f64,
+                t_703bf5: f64,
+                psi1_dot_sq: f64,
+                t_8d8927: f64,
+                t_97de97: f64,
+                psi2_dot_cos_psi2_psi1_dot: f64,
+                t_5f0b7c: f64,
+                t_710d8d: f64,
+                t_885c28: f64,
+                cos_psi3_sq_omega_orbit_sq: f64,
+                cos_psi3_sq_psi2_dot_sq: f64,
+                t_c956b7: f64,
+                cos_psi2_sq_psi1_dot_sq: f64,
+                t_7c8b00: f64,
+                t_8cbba8: f64,
+                t_98ec70: f64,
+                t_aeebe8: f64,
+                t_50a4d9: f64,
+                t_2d9950: f64,
+                psi3_dot_sq: f64,
+                t_a3be10: f64,
+                sin_psi2_psi1_dot: f64,
+                psi3_dot_sin_psi2_psi1_dot: f64,
+                t_8da4a6: f64,
+                t_6ad4a6: f64,
+                t_82b2a9: f64,
+                t_f6099d: f64,
+                t_e5e076: f64,
+                cos_psi2_psi3_dot: f64,
+                t_b2649d: f64,
+                cos_psi3_psi3_dot: f64,
+                t_903804: f64,
+                psi2_dot_cos_psi3_psi3_dot: f64,
+                t_38ada3: f64,
+                t_847460: f64,
+                t_f07acb: f64,
+                sin_psi3_psi3_dot: f64,
+                t_40df3f: f64,
+                t_9eaaf2: f64,
+                t_351483: f64,
+                t_a35250: f64,
+                t_eb3804: f64,
+                t_de483c: f64,
+                t_f7335f: f64,
+                t_a45702: f64,
+                sin_psi3_cos_psi2_sq: f64,
+                t_4a770e: f64,
+                gm_inv_radius_pow4: f64,
+                t_5e122a: f64,
+                t_65c321: f64,
+                t_95683e: f64,
+                t_7ce9a1: f64,
+                t_537f6a: f64,
+                t_1012c2: f64,
+                t_be7772: f64,
+                t_b58fcb: f64,
+                t_bba5f2: f64,
+                t_31ceb5: f64,
+                cos_psi3_psi2_dot: f64,
+                t_184d40: f64,
+                t_a791b6: f64,
+                t_111e4a: f64,
+                t_478fdd: f64,
+                t_68114e: f64,
+                t_167686: f64,
+                t_f6043a: f64,
+                t_efb5be: f64,
+                t_ba44e4: f64,
+                _2_omega_orbit_sin_psi1_: f64,
+                t_f1c96e: f64,
+                t_f1597e: f64,
+                t_019e8a: f64,
+                cos_psi3_cos_psi2_sq: f64,
+                t_106f2d: f64,
+                sin_psi3_psi2_dot: f64,
+                t_83f168: f64,
+                t_ce2770: f64,
+                psi2_dot_sin_psi3_psi3_dot: f64,
+                t_687720: f64,
+                t_cfe7d2: f64,
+                t_aec5de: f64,
+                t_a75fdf: f64,
+                t_e959e7: f64,
+                t_d51cdd: f64,
+                t_3dab11: f64,
+                t_9ff760: f64,
+                t_7d5df3: f64,
+                t_62c9fc: f64,
+                t_72d6bb: f64,
+                t_22272e: f64,
+                cos_psi2_pow3: f64,
+                t_7cf24e: f64,
+                t_4e8e0d: f64,
+                cos_psi3_pow3: f64,
+                t_a6879f: f64,
+                t_1be432: f64,
+                t_a339f1: f64,
+                t_f4a06a: f64,
+                t_fb433c: f64,
+                t_9ead61: f64,
+                t_22dccd: f64,
+                t_d08ed3: f64,
+                t_445af5: f64,
+                t_6ddc3d: f64,
+                t_78b90f: f64,
+                t_b132b6: f64,
+                t_432052: f64,
+                t_b7ae5b: f64,
+                t_9584dd: f64,
+                t_fc4f85: f64,
+                t_8b5160: f64,
+                t_0de6a4: f64,
+                t_cb81da: f64,
+                t_12c095: f64,
+                t_965b51: f64,
+                t_785139: f64,
+                t_7548af: f64,
+                t_62d440: f64,
+                t_e7af68: f64,
+                psi1_dot_psi3_dot: f64,
+                t_f50db2: f64,
+                psi1_dot_sin_psi2_cos_psi2: f64,
+                t_9881c2: f64,
+                t_f96875: f64,
+                t_2b2ef9: f64,
+                t_c13acd: f64,
+                t_47683d: f64,
+                t_0741b4: f64,
+                t_373672: f64,
+                t_3d4dca: f64,
+                t_a69ee7: f64,
+                t_f9a803: f64,
+                t_ecbee1: f64,
+                t_ee53f3: f64,
+                t_58b31b: f64,
+                t_6f0fc6: f64,
+                t_0ae9c8: f64,
+                t_a95f10: f64,
+                t_bc1f9d: f64,
+                t_e23abc: f64,
+                t_72bc60: f64,
+                sin_psi2_omega_orbit_sq: f64,
+                sin_psi2_psi2_dot_sq: f64,
+                t_2a7b05: f64,
+                psi2_dot_cos_psi2_psi3_dot: f64,
+                t_83c5a8: f64,
+                t_52bce6: f64,
+                cos_psi3_sq_m_l_sq: f64,
+                t_0af1a8: f64,
+                t_ef6f79: f64,
+                a_4: f64,
+                b_4: f64,
+                c_4: f64,
+                t_d73bf5: f64,
+                t_b62d62: f64,
+                t_aa1416: f64,
+                t_9ea753: f64,
+                t_f0adf4: f64,
+                t_bbc8c2: f64,
+                psi3_dot_cos_psi2_psi1_dot: f64,
+                t_edccfb: f64,
+                t_9ff2e1: f64,
+                t_891e81: f64,
+                t_c7ed49: f64,
+                t_37f6e1: f64,
+                t_2f948a: f64,
+                t_240d24: f64,
+                sin_psi2_cos_psi2_m_l_sq: f64,
+                t_f774d5: f64,
+                t_7c7b64: f64,
+                t_f43e9f: f64,
+                t_8a3659: f64,
+                t_bea10b: f64,
+                t_74ab00: f64,
+                t_273604: f64,
+                t_b0ad90: f64,
+                t_a86191: f64,
+                t_1fbb7d: f64,
+                sin_psi3_cos_psi3_sq: f64,
+                t_3f71b3: f64,
+                t_c8be8a: f64,
+                t_b52ece: f64,
+                t_3040c1: f64,
+                t_23e1ed: f64,
+                t_b292d1: f64,
+                t_830c80: f64,
+                t_99e11d: f64,
+                t_b0a2df: f64,
+                t_6c2d81: f64,
+                t_f7e378: f64,
+                m_p3_dot: f64,
+                t_6170b9: f64,
+                t_5bbe0f: f64,
+                t_140368: f64,
+                t_a5069e: f64,
+                t_cb6ec1: f64,
+                t_41d258: f64,
+                t_cefa6b: f64,
+                t_7167cd: f64,
+                t_6116c4: f64,
+                t_ac09d7: f64,
+                m_p2_dot: f64,
+                t_db7ec9: f64,
+                t_a4b52f: f64,
+                t_52eef7: f64,
+                sin_psi3_cos_psi2_psi1_dot: f64,
+                t_a90feb: f64,
+                t_f9374c: f64,
+                cos_psi2_sq_c_th1: f64,
+                t_75c107: f64,
+                t_acc798: f64,
+                t_5b158f: f64,
+                t_f523ad: f64,
+                t_04f087: f64,
+                m_p1_dot: f64,
+                t_021438: f64,
+                t_0443a3: f64,
+                cos_psi2_sq_b_th1: f64,
+                t_71d517: f64,
+                cos_psi3_cos_psi2_psi1_dot: f64,
+                sin_psi3_c_th1: f64,
+                cos_psi3_c_th2: f64,
+                t_9c2c06: f64,
+                t_155403: f64,
+                cos_psi2_sq_m_p3: f64,
+                sin_psi3_b_th1: f64,
+                cos_psi3_a_th2: f64,
+                t_bcf677: f64,
+                t_73b842: f64,
+                t_4dc28d: f64,
+                c_p3: f64,
+                sin_psi3_pow3: f64,
+                t_e6aadb: f64,
+                b_p2: f64,
+                b_p1: f64,
+                b_p3: f64,
+                t_25e9a5: f64,
+                t_344699: f64,
+                t_2d0991: f64,
+                t_2e5417: f64,
+                t_229b26: f64,
+                t_c041ed: f64,
+                sin_psi3_sin_psi2_psi1_dot: f64,
+                t_9f6065: f64,
+                t_5217fa: f64,
+                t_9822b3: f64,
+                t_f5d2e0: f64,
+                t_046382: f64,
+                a_th3_cos_psi3_psi3_dot: f64,
+                t_d44570: f64,
+                c_th2_dot: f64,
+                c_th3_dot: f64,
+                a_th3_dot: f64,
+                b_th3_dot: f64,
+                t_a86307: f64,
+                t_ae7b1c: f64,
+                t_7cb051: f64,
+                c_p2: f64,
+                c_p1: f64,
+                b_th1_4: f64,
+                t_9858ff: f64,
+                _2_b_th1_: f64,
+                t_f17249: f64,
+                _2_a_th3_: f64,
+                t_7fd0a9: f64,
+                _2_a_th2_: f64,
+                t_7a2610: f64,
+                t_e7f6a8: f64,
+                t_cb76f5: f64,
+                t_428fce: f64,
+                b_th2_dot: f64,
+                a_th2_dot: f64,
+                t_106bc0: f64,
+                a_th1: f64,
+                t_efb6c5: f64,
+                cos_psi2_sq_a_th3: f64,
+                a_p1: f64,
+                a_p3: f64,
+                t_4805d2: f64,
+                t_044489: f64,
+                cos_psi3_sq_c_th1: f64,
+                cos_psi3_sin_psi3_a_th2: f64,
+                t_3f7e90: f64,
+                b_th1_dot: f64,
+                a_th1_dot: f64,
+                t_9a7be2: f64,
+                t_d8b710: f64,
+                a_p2: f64,
+                cos_psi2_sq_a_th2: f64,
+                t_30e4e6: f64,
+                t_75ccdd: f64,
+                _2_a_th1_: f64,
+                c_th2_cos_psi3_sin_psi3: f64,
+                c_th1_dot: f64,
+                t_02a762: f64,
+                t_e4e4e6: f64,
+                b_th2: f64,
+                t_f2e32f: f64,
+                t_01f323: f64,
+                t_50a0d0: f64,
+                t_832c58: f64,
+                t_972ab8: f64,
+                t_b47df5: f64,
+                t_965a8c: f64,
+                t_10c341: f64,
+                t_d5a0dd: f64,
+                t_2090d3: f64,
+                t_ef22ce: f64,
+                t_026199: f64,
+                t_628f09: f64,
+                t_feebeb: f64,
+                t_cd8414: f64,
+                t_2799ba: f64,
+                t_bea286: f64,
+                t_dcf636: f64,
+                t_0c5c4e: f64,
+                t_3a2bc8: f64,
+                t_5e8b9f: f64,
+                t_65904c: f64,
+                t_5411e1: f64,
+                t_fe59ab: f64,
+                t_52483f: f64,
+                t_6513e9: f64,
+                t_c4a4d9: f64,
+                minus_a_th3_omega_orbit_sq: f64,
+                minus_a_th3_psi2_dot_sq: f64,
+                t_2dfc9c: f64,
+                t_f3f828: f64,
+                t_697248: f64,
+                t_033b2a: f64,
+                t_a0bde6: f64,
+                t_de73a5: f64,
+                t_8033db: f64,
+                t_a5d7cc: f64,
+                t_5f88e2: f64,
+                t_0c710c: f64,
+                t_70e0ad: f64,
+                t_90924e: f64,
+                t_84c483: f64,
+                t_2bd259: f64,
+                t_d39931: f64,
+                t_c7b794: f64,
+                a_th3_4: f64,
+                t_021245: f64,
+                _4_b_th3_: f64,
+                t_29787b: f64,
+                t_40030a: f64,
+                t_cc2e9b: f64,
+                t_1ed7ec: f64,
+                t_2329ac: f64,
+                t_8c04ba: f64,
+                cos_psi2_sq_b_th3: f64,
+                t_eb074b: f64,
+                t_b79607: f64,
+                t_56859a: f64,
+                t_902a69: f64,
+                t_c87023: f64,
+                t_dcd7ec: f64,
+                t_340aa9: f64,
+                t_eebb5a: f64,
+                t_bf3b1a: f64,
+                t_3832f4: f64,
+                t_8ba432: f64,
+                b_th3_omega_orbit_sq: f64,
+                b_th3_psi2_dot_sq: f64,
+                t_5beed1: f64,
+                a_th2_dot_sin_psi3_psi2_dot: f64,
+                t_a6fe29: f64,
+                cos_psi3_psi2_dot_c_th1_dot: f64,
+                t_6a36d5: f64,
+                cos_psi3_psi2_dot_a_th1_dot: f64,
+                t_18e345: f64,
+                t_5045d3: f64,
+                t_77dfd5: f64,
+                t_e2c337: f64,
+                t_d519f7: f64,
+                t_2c0807: f64,
+                t_35db9c: f64,
+                t_badd00: f64,
+                t_281460: f64,
+                t_f6841a: f64,
+                t_efd7e2: f64,
+                t_4a0fc2: f64,
+                t_37a939: f64,
+                psi1_dot_cos_psi3_psi2_dot: f64,
+                t_2df2d9: f64,
+                t_8ec329: f64,
+                t_f0f05a: f64,
+                t_a10121: f64,
+                t_016aa9: f64,
+                t_f8f636: f64,
+                t_da40ba: f64,
+                t_543671: f64,
+                t_e99298: f64,
+                t_0de9e2: f64,
+                t_2957a0: f64,
+                t_283463: f64,
+                t_64a070: f64,
+                t_a0df80: f64,
+                t_d3849a: f64,
+                psi1_dot_sin_psi3_psi2_dot: f64,
+                t_49ed3a: f64,
+                sin_psi2_p1_m_l: f64,
+                t_e42603: f64,
+                t_6ccd34: f64,
+                t_979c63: f64,
+                c_th2_cos_psi2_sin_psi3: f64,
+                t_df8186: f64,
+                t_a5823b: f64,
+                cos_psi2_a_th3_dot: f64,
+                t_abc6ae: f64,
+                b_th1_cos_psi2_cos_psi3: f64,
+                t_6ce468: f64,
+                t_daf064: f64,
+                t_26ef86: f64,
+                t_b46f52: f64,
+                t_22c7d8: f64,
+                t_b92196: f64,
+                t_3e2083: f64,
+                t_8122d8: f64,
+                t_bb9d66: f64,
+                t_c7db4e: f64,
+                t_c9f6e2: f64,
+                t_470c5a: f64,
+                t_d18cb9: f64,
+                t_26947e: f64,
+                t_6c5fcd: f64,
+                t_7a0138: f64,
+                t_46a8f4: f64,
+                t_a7f55d: f64,
+                t_0a47c7: f64,
+                sin_psi2_sin_psi3_psi2_dot: f64,
+                p2_dot_m_l: f64,
+                psi3_dot_p2_dot_m_l: f64,
+                psi1_dot_p2_dot_m_l: f64,
+                t_f94917: f64,
+                sin_psi2_cos_psi3_psi2_dot: f64,
+                p1_dot_m_l: f64,
+                cos_psi2_c_th3_dot: f64,
+                psi3_dot_cos_psi2_sin_psi3: f64,
+                cos_psi2_b_th3_dot: f64,
+                a_th2_cos_psi2_sin_psi3: f64,
+                p3_dot_m_l: f64,
+                psi3_dot_cos_psi2_cos_psi3: f64,
+                c_th1_cos_psi2_cos_psi3: f64,
+                cos_psi2_p2_dot_m_l: f64,
+                cos_psi2_cos_psi3_p3_m_l: f64,
+                t_9ea266: f64,
+                t_813ae1: f64,
+                t_031c42: f64,
+                t_2a9f12: f64,
+                t_9f93d3: f64,
+                c_th2_4: f64,
+                _2_psi1_dot_: f64,
+                _2_m_l_p2_: f64,
+                _2_p1_m_l_: f64,
+                t_a131ea: f64,
+                omega_orbit_sin_psi1_p1_m_l: f64,
+                cos_psi2_p1_dot_m_l: f64,
+                t_10dd41: f64,
+                t_008e5f: f64,
+                cos_psi3_sq_b_th1: f64,
+                t_b889f1: f64,
+                t_2d2913: f64,
+                t_2242ac: f64,
+                t_4ee8df: f64,
+                t_9f8be0: f64,
+                t_3535d4: f64,
+                t_885c71: f64,
+                t_39c781: f64,
+                t_ddd086: f64,
+                t_5d0894: f64,
+                t_62e7c8: f64,
+                t_fc0e38: f64,
+                t_338ecf: f64,
+                t_4b107f: f64,
+                t_b34fce: f64,
+                psi2_dot_psi3_dot: f64,
+                t_40e34a: f64,
+                t_7f7e6b: f64,
+                t_28fd7b: f64,
+                cos_psi2_psi1_dot_a_th3_dot: f64,
+                t_9822d2: f64,
+                t_c04492: f64,
+                t_13a241: f64,
+                t_e14238: f64,
+                t_fcea88: f64,
+                t_88b9a9: f64,
+                t_e31714: f64,
+                t_4e0774: f64,
+                t_2f7ce6: f64,
+                cos_psi3_sin_psi2_psi1_dot: f64,
+                cos_psi2_psi1_dot_b_th3_dot: f64,
+                t_013cef: f64,
+                cos_psi3_sin_psi3_p2_dot_m_l: f64,
+                t_9a698f: f64,
+                t_9a9c72: f64,
+                cos_psi3_sq_p1_dot_m_l: f64,
+                t_4fdc36: f64,
+                t_1a79b6: f64,
+                t_9bcff5: f64,
+                t_271242: f64,
+                t_4973a4: f64,
+                t_4a3cf8: f64,
+                t_20d9be: f64,
+                t_c1fb82: f64,
+                t_f6941d: f64,
+                t_7220a5: f64,
+                t_ee458a: f64,
+            }
             #[inline(never)]
             fn part0(
                 this: &super::RobeKanePotentialGravity,
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 655],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -627,211 +1286,225 @@ mod __lagrange_robe_kane_potential_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[0] = 0.5f64 * m;
-                tmp[1] = psi2.sin();
-                tmp[2] = m * l;
-                tmp[3] = -(0.5f64 * tmp[2]);
-                tmp[4] = tmp[3] * tmp[1];
-                tmp[5] = psi3.cos();
-                tmp[6] = psi2.cos();
-                tmp[7] = tmp[6] * tmp[5];
-                tmp[8] = 0.5f64 * tmp[2];
-                tmp[9] = tmp[8] * tmp[7];
-                tmp[10] = psi3.sin();
-                tmp[11] = tmp[8] * tmp[10];
-                tmp[12] = tmp[7] * a;
-                tmp[13] = a * tmp[10];
-                tmp[14] = tmp[6] * tmp[10];
-                tmp[15] = -tmp[14] * b;
-                tmp[16] = tmp[5] * b;
-                tmp[17] = c * tmp[1];
-                tmp[18] = tmp[6] * tmp[6];
-                tmp[19] = c * tmp[18];
-                tmp[20] = -(2f64 * tmp[19]);
-                tmp[21] = tmp[5] * tmp[5];
-                tmp[22] = tmp[18] * tmp[21];
-                tmp[23] = -b * 2f64;
-                tmp[24] = m * (l * l);
-                tmp[25] = -(0.5f64 * tmp[24]);
-                tmp[26] = b * 2f64;
-                tmp[27] = 2f64 * a;
-                tmp[28] = 2f64 * c;
-                tmp[29] = 0.5f64 * tmp[24];
-                tmp[30] = tmp[29] + tmp[28];
-                tmp[31] = tmp[5] * tmp[10];
-                tmp[32] = -(2f64 * tmp[31]);
-                tmp[33] = b * tmp[32];
-                tmp[34] = 2f64 * tmp[31];
-                tmp[35] = a * tmp[34];
-                tmp[36] = tmp[29] * tmp[6] * tmp[31] + tmp[35] * tmp[6]
-                    + tmp[33] * tmp[6];
-                tmp[37] = tmp[29] * tmp[1];
-                tmp[38] = tmp[37] + tmp[28] * tmp[1];
-                tmp[39] = -tmp[21] * 2f64;
-                tmp[40] = tmp[39] * a;
-                tmp[41] = 2f64 * tmp[21];
-                tmp[42] = tmp[41] * b;
-                tmp[43] = m * p2;
-                tmp[44] = -(0.5f64 * tmp[43]);
-                tmp[45] = m * p3;
-                tmp[46] = -(0.5f64 * tmp[45]);
-                tmp[47] = tmp[46] * tmp[14] + tmp[44] * tmp[1];
-                tmp[48] = 0.5f64 * tmp[45];
-                tmp[49] = tmp[48] * tmp[5];
-                tmp[50] = m * p1;
-                tmp[51] = 0.5f64 * tmp[50];
-                tmp[52] = tmp[51] * tmp[1] + tmp[46] * tmp[7];
-                tmp[53] = tmp[46] * tmp[10];
-                tmp[54] = 0.5f64 * tmp[43];
-                tmp[55] = tmp[54] * tmp[7] + tmp[51] * tmp[14];
-                tmp[56] = -(0.5f64 * tmp[50]);
-                tmp[57] = tmp[54] * tmp[10] + tmp[56] * tmp[5];
-                tmp[58] = b * th3;
-                tmp[59] = a * th3;
-                tmp[60] = tmp[59] - tmp[58];
-                tmp[61] = c * th2;
-                tmp[62] = a * th2;
-                tmp[63] = tmp[14] * tmp[58] + tmp[61] * tmp[1] - tmp[14] * tmp[59]
-                    - tmp[62] * tmp[1];
-                tmp[64] = tmp[5] * tmp[58];
-                tmp[65] = tmp[5] * tmp[59];
-                tmp[66] = tmp[65] - tmp[64];
-                tmp[67] = tmp[61] - tmp[62];
-                tmp[68] = b * th1;
-                tmp[69] = tmp[7] * tmp[59] + tmp[68] * tmp[1] - tmp[7] * tmp[58];
-                tmp[70] = tmp[10] * tmp[58];
-                tmp[71] = tmp[59] * tmp[10];
-                tmp[72] = tmp[71] - tmp[70];
-                tmp[73] = c * th1;
-                tmp[74] = tmp[7] * tmp[61] + tmp[14] * tmp[73];
-                tmp[75] = tmp[5] * tmp[73];
-                tmp[76] = tmp[61] * tmp[10];
-                tmp[77] = tmp[76] - tmp[75];
-                tmp[78] = tmp[18] * tmp[31];
-                tmp[79] = -(2f64 * tmp[59]);
-                tmp[80] = tmp[1] * tmp[6];
-                tmp[81] = tmp[10] * tmp[80];
-                tmp[82] = -(2f64 * tmp[68]);
-                tmp[83] = tmp[5] * tmp[80];
-                tmp[84] = -(2f64 * tmp[62]);
-                tmp[85] = tmp[2] * p2;
-                tmp[86] = 2f64 * tmp[58];
-                tmp[87] = 2f64 * tmp[73];
-                tmp[88] = 2f64 * tmp[61];
-                tmp[89] = tmp[22] * tmp[85];
-                tmp[90] = p1 * tmp[2];
-                tmp[91] = tmp[78] * tmp[90];
-                tmp[92] = p3 * tmp[2];
-                tmp[93] = tmp[81] * tmp[92];
-                tmp[94] = tmp[58] * tmp[39];
-                tmp[95] = tmp[10] * tmp[62];
-                tmp[96] = -(0.5f64 * tmp[92]);
-                tmp[97] = tmp[96] * tmp[5];
-                tmp[98] = tmp[6] * tmp[59];
-                tmp[99] = tmp[21] * tmp[90];
-                tmp[100] = tmp[6] * tmp[99];
-                tmp[101] = tmp[59] * tmp[41];
-                tmp[102] = tmp[76] * tmp[1];
-                tmp[103] = tmp[5] * tmp[68];
-                tmp[104] = tmp[103] * tmp[1];
-                tmp[105] = tmp[6] * tmp[58];
-                tmp[106] = 0.5f64 * tmp[90];
-                tmp[107] = tmp[85] * tmp[31];
-                tmp[108] = tmp[6] * tmp[107];
-                tmp[109] = tmp[108] + tmp[106] * tmp[6] + tmp[105] + tmp[104] + tmp[102]
-                    + tmp[101] * tmp[6] - tmp[100] - tmp[98] + tmp[97] * tmp[1]
-                    - tmp[75] * tmp[1] - tmp[95] * tmp[1] + tmp[94] * tmp[6];
-                tmp[110] = tmp[85] * tmp[1];
-                tmp[111] = 0.5f64 * tmp[92];
-                tmp[112] = tmp[74] + tmp[111] * tmp[14] + tmp[110] - tmp[7] * tmp[62]
-                    - tmp[14] * tmp[68];
-                tmp[113] = tmp[32] * tmp[58];
-                tmp[114] = tmp[21] * tmp[85];
-                tmp[115] = tmp[31] * tmp[90];
-                tmp[116] = tmp[34] * tmp[59];
-                tmp[117] = tmp[103] + tmp[77] + tmp[97] - tmp[95];
-                tmp[118] = gm / radius.powi(3);
-                tmp[119] = -(1.5f64 * tmp[118]);
-                tmp[120] = tmp[2] * tmp[119];
-                tmp[121] = omega_orbit * omega_orbit;
-                tmp[122] = tmp[121] * tmp[31];
-                tmp[123] = psi2_dot * psi2_dot;
-                tmp[124] = tmp[123] * tmp[31];
-                tmp[125] = psi2_dot * tmp[31];
-                tmp[126] = psi1.sin();
-                tmp[127] = omega_orbit * tmp[126];
-                tmp[128] = tmp[127] * tmp[125];
-                tmp[129] = tmp[21] * tmp[127];
-                tmp[130] = tmp[6] * psi1_dot;
-                tmp[131] = tmp[130] * tmp[129];
-                tmp[132] = tmp[21] * psi2_dot;
-                tmp[133] = tmp[130] * tmp[132];
-                tmp[134] = psi1.cos();
-                tmp[135] = tmp[121] * (tmp[134] * tmp[134]);
-                tmp[136] = tmp[135] * tmp[78];
-                tmp[137] = tmp[121] * (tmp[134] * tmp[126]);
-                tmp[138] = tmp[1] * tmp[137];
-                tmp[139] = tmp[134] * omega_orbit;
-                tmp[140] = tmp[1] * tmp[139];
-                tmp[141] = psi2_dot * tmp[140];
-                tmp[142] = radius_rate / radius;
-                tmp[143] = tmp[139] * tmp[142];
-                tmp[144] = tmp[6] * tmp[143];
-                tmp[145] = psi1_dot * tmp[139];
-                tmp[146] = tmp[80] * tmp[145];
-                tmp[147] = tmp[31] * tmp[146];
-                tmp[148] = psi1_dot * psi1_dot;
-                tmp[149] = 0.5f64 * tmp[148];
-                tmp[150] = tmp[149] * tmp[2];
-                tmp[151] = psi2_dot * tmp[130];
-                tmp[152] = tmp[31] * tmp[135];
-                tmp[153] = tmp[21] * tmp[138];
-                tmp[154] = tmp[140] * tmp[132];
-                tmp[155] = tmp[21] * tmp[121];
-                tmp[156] = tmp[21] * tmp[123];
-                tmp[157] = tmp[127] * tmp[132];
-                tmp[158] = tmp[18] * tmp[148];
-                tmp[159] = tmp[135] * tmp[22];
-                tmp[160] = tmp[31] * tmp[138];
-                tmp[161] = tmp[140] * tmp[125];
-                tmp[162] = tmp[21] * tmp[146];
-                tmp[163] = 1.5f64 * tmp[118];
-                tmp[164] = tmp[18] * tmp[163];
-                tmp[165] = psi3_dot * psi3_dot;
-                tmp[166] = psi2_dot * tmp[127];
-                tmp[167] = tmp[1] * psi1_dot;
-                tmp[168] = psi3_dot * tmp[167];
-                tmp[169] = tmp[31] * tmp[127];
-                tmp[170] = tmp[130] * tmp[169];
-                tmp[171] = tmp[130] * tmp[125];
-                tmp[172] = tmp[21] * tmp[135];
-                tmp[173] = tmp[18] * tmp[135];
-                tmp[174] = tmp[6] * psi3_dot;
-                tmp[175] = tmp[139] * tmp[174];
-                tmp[176] = tmp[5] * psi3_dot;
-                tmp[177] = tmp[127] * tmp[176];
-                tmp[178] = psi2_dot * tmp[176];
-                tmp[179] = tmp[5] * tmp[127];
-                tmp[180] = tmp[167] * tmp[179];
-                tmp[181] = tmp[135] * tmp[81];
-                tmp[182] = tmp[10] * psi3_dot;
-                tmp[183] = tmp[140] * tmp[182];
-                tmp[184] = tmp[10] * tmp[145];
-                tmp[185] = tmp[140] * tmp[142];
-                tmp[186] = tmp[5] * tmp[185];
-                tmp[187] = tmp[137] * tmp[7];
-                tmp[188] = tmp[10] * tmp[127];
-                tmp[189] = tmp[142] * tmp[188];
-                tmp[190] = tmp[130] * tmp[182];
-                tmp[191] = tmp[10] * tmp[18];
-                tmp[192] = tmp[145] * tmp[191];
-                tmp[193] = gm / radius.powi(4);
-                tmp[194] = l * tmp[193];
-                tmp[195] = tmp[1] * tmp[194];
-                tmp[196] = -(7.5f64 * tmp[195]);
-                tmp[197] = tmp[22] * tmp[196];
-                tmp[198] = -(1.5f64 * tmp[195]);
-                tmp[199] = -(3f64 * tmp[118]);
+                tmp.t_171700 = 0.5f64 * m;
+                tmp.sin_psi2 = psi2.sin();
+                tmp.m_l = m * l;
+                tmp.t_e1e6a9 = -(0.5f64 * tmp.m_l);
+                tmp.t_6d8786 = tmp.t_e1e6a9 * tmp.sin_psi2;
+                tmp.cos_psi3 = psi3.cos();
+                tmp.cos_psi2 = psi2.cos();
+                tmp.cos_psi2_cos_psi3 = tmp.cos_psi2 * tmp.cos_psi3;
+                tmp.t_8f9f7f = 0.5f64 * tmp.m_l;
+                tmp.t_f1fd0e = tmp.t_8f9f7f * tmp.cos_psi2_cos_psi3;
+                tmp.sin_psi3 = psi3.sin();
+                tmp.t_a3e7fe = tmp.t_8f9f7f * tmp.sin_psi3;
+                tmp.cos_psi2_cos_psi3_a = tmp.cos_psi2_cos_psi3 * a;
+                tmp.a_sin_psi3 = a * tmp.sin_psi3;
+                tmp.cos_psi2_sin_psi3 = tmp.cos_psi2 * tmp.sin_psi3;
+                tmp.minus_cos_psi2_sin_psi3_b = -tmp.cos_psi2_sin_psi3 * b;
+                tmp.cos_psi3_b = tmp.cos_psi3 * b;
+                tmp.c_sin_psi2 = c * tmp.sin_psi2;
+                tmp.cos_psi2_sq = tmp.cos_psi2 * tmp.cos_psi2;
+                tmp.c_cos_psi2_sq = c * tmp.cos_psi2_sq;
+                tmp.t_3a245b = -(2f64 * tmp.c_cos_psi2_sq);
+                tmp.cos_psi3_sq = tmp.cos_psi3 * tmp.cos_psi3;
+                tmp.cos_psi2_sq_cos_psi3_sq = tmp.cos_psi2_sq * tmp.cos_psi3_sq;
+                tmp.t_48bd26 = -b * 2f64;
+                tmp.m_l_sq = m * (l * l);
+                tmp.t_51afee = -(0.5f64 * tmp.m_l_sq);
+                tmp.b_2 = b * 2f64;
+                tmp._2_a_ = 2f64 * a;
+                tmp._2_c_ = 2f64 * c;
+                tmp.t_e3e470 = 0.5f64 * tmp.m_l_sq;
+                tmp.t_3fefb1 = tmp.t_e3e470 + tmp._2_c_;
+                tmp.cos_psi3_sin_psi3 = tmp.cos_psi3 * tmp.sin_psi3;
+                tmp.t_e236f7 = -(2f64 * tmp.cos_psi3_sin_psi3);
+                tmp.t_cf12b5 = b * tmp.t_e236f7;
+                tmp._2_cos_psi3_sin_psi3_ = 2f64 * tmp.cos_psi3_sin_psi3;
+                tmp.t_decbd2 = a * tmp._2_cos_psi3_sin_psi3_;
+                tmp.t_c4bb9d = tmp.t_e3e470 * tmp.cos_psi2 * tmp.cos_psi3_sin_psi3
+                    + tmp.t_decbd2 * tmp.cos_psi2 + tmp.t_cf12b5 * tmp.cos_psi2;
+                tmp.t_c0c993 = tmp.t_e3e470 * tmp.sin_psi2;
+                tmp.t_3a14a0 = tmp.t_c0c993 + tmp._2_c_ * tmp.sin_psi2;
+                tmp.t_cf5782 = -tmp.cos_psi3_sq * 2f64;
+                tmp.t_03d1ac = tmp.t_cf5782 * a;
+                tmp._2_cos_psi3_sq_ = 2f64 * tmp.cos_psi3_sq;
+                tmp.t_87e19b = tmp._2_cos_psi3_sq_ * b;
+                tmp.m_p2 = m * p2;
+                tmp.t_d9985d = -(0.5f64 * tmp.m_p2);
+                tmp.m_p3 = m * p3;
+                tmp.t_0406b8 = -(0.5f64 * tmp.m_p3);
+                tmp.t_1c3847 = tmp.t_0406b8 * tmp.cos_psi2_sin_psi3
+                    + tmp.t_d9985d * tmp.sin_psi2;
+                tmp.t_786bfa = 0.5f64 * tmp.m_p3;
+                tmp.t_db5e18 = tmp.t_786bfa * tmp.cos_psi3;
+                tmp.m_p1 = m * p1;
+                tmp.t_d81bf1 = 0.5f64 * tmp.m_p1;
+                tmp.t_1f9c6c = tmp.t_d81bf1 * tmp.sin_psi2
+                    + tmp.t_0406b8 * tmp.cos_psi2_cos_psi3;
+                tmp.t_8b017f = tmp.t_0406b8 * tmp.sin_psi3;
+                tmp.t_0c933f = 0.5f64 * tmp.m_p2;
+                tmp.t_642be2 = tmp.t_0c933f * tmp.cos_psi2_cos_psi3
+                    + tmp.t_d81bf1 * tmp.cos_psi2_sin_psi3;
+                tmp.t_423b07 = -(0.5f64 * tmp.m_p1);
+                tmp.t_b69387 = tmp.t_0c933f * tmp.sin_psi3 + tmp.t_423b07 * tmp.cos_psi3;
+                tmp.b_th3 = b * th3;
+                tmp.a_th3 = a * th3;
+                tmp.a_th3_minus_b_th3 = tmp.a_th3 - tmp.b_th3;
+                tmp.c_th2 = c * th2;
+                tmp.a_th2 = a * th2;
+                tmp.t_0d6bf9 = tmp.cos_psi2_sin_psi3 * tmp.b_th3
+                    + tmp.c_th2 * tmp.sin_psi2 - tmp.cos_psi2_sin_psi3 * tmp.a_th3
+                    - tmp.a_th2 * tmp.sin_psi2;
+                tmp.cos_psi3_b_th3 = tmp.cos_psi3 * tmp.b_th3;
+                tmp.cos_psi3_a_th3 = tmp.cos_psi3 * tmp.a_th3;
+                tmp.t_d9957e = tmp.cos_psi3_a_th3 - tmp.cos_psi3_b_th3;
+                tmp.c_th2_minus_a_th2 = tmp.c_th2 - tmp.a_th2;
+                tmp.b_th1 = b * th1;
+                tmp.t_ac7813 = tmp.cos_psi2_cos_psi3 * tmp.a_th3
+                    + tmp.b_th1 * tmp.sin_psi2 - tmp.cos_psi2_cos_psi3 * tmp.b_th3;
+                tmp.sin_psi3_b_th3 = tmp.sin_psi3 * tmp.b_th3;
+                tmp.a_th3_sin_psi3 = tmp.a_th3 * tmp.sin_psi3;
+                tmp.t_5630a5 = tmp.a_th3_sin_psi3 - tmp.sin_psi3_b_th3;
+                tmp.c_th1 = c * th1;
+                tmp.t_312a98 = tmp.cos_psi2_cos_psi3 * tmp.c_th2
+                    + tmp.cos_psi2_sin_psi3 * tmp.c_th1;
+                tmp.cos_psi3_c_th1 = tmp.cos_psi3 * tmp.c_th1;
+                tmp.c_th2_sin_psi3 = tmp.c_th2 * tmp.sin_psi3;
+                tmp.t_aaa4b3 = tmp.c_th2_sin_psi3 - tmp.cos_psi3_c_th1;
+                tmp.t_0fc51f = tmp.cos_psi2_sq * tmp.cos_psi3_sin_psi3;
+                tmp.t_8174ee = -(2f64 * tmp.a_th3);
+                tmp.sin_psi2_cos_psi2 = tmp.sin_psi2 * tmp.cos_psi2;
+                tmp.sin_psi3_sin_psi2_cos_psi2 = tmp.sin_psi3 * tmp.sin_psi2_cos_psi2;
+                tmp.t_1a1980 = -(2f64 * tmp.b_th1);
+                tmp.cos_psi3_sin_psi2_cos_psi2 = tmp.cos_psi3 * tmp.sin_psi2_cos_psi2;
+                tmp.t_c69b2f = -(2f64 * tmp.a_th2);
+                tmp.m_l_p2 = tmp.m_l * p2;
+                tmp._2_b_th3_ = 2f64 * tmp.b_th3;
+                tmp._2_c_th1_ = 2f64 * tmp.c_th1;
+                tmp._2_c_th2_ = 2f64 * tmp.c_th2;
+                tmp.t_5ab7d9 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.m_l_p2;
+                tmp.p1_m_l = p1 * tmp.m_l;
+                tmp.t_86c592 = tmp.t_0fc51f * tmp.p1_m_l;
+                tmp.p3_m_l = p3 * tmp.m_l;
+                tmp.t_8e17fd = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.p3_m_l;
+                tmp.t_d5a0c6 = tmp.b_th3 * tmp.t_cf5782;
+                tmp.sin_psi3_a_th2 = tmp.sin_psi3 * tmp.a_th2;
+                tmp.t_b1dce6 = -(0.5f64 * tmp.p3_m_l);
+                tmp.t_186ce5 = tmp.t_b1dce6 * tmp.cos_psi3;
+                tmp.cos_psi2_a_th3 = tmp.cos_psi2 * tmp.a_th3;
+                tmp.cos_psi3_sq_p1_m_l = tmp.cos_psi3_sq * tmp.p1_m_l;
+                tmp.t_80e249 = tmp.cos_psi2 * tmp.cos_psi3_sq_p1_m_l;
+                tmp.t_875f07 = tmp.a_th3 * tmp._2_cos_psi3_sq_;
+                tmp.c_th2_sin_psi3_sin_psi2 = tmp.c_th2_sin_psi3 * tmp.sin_psi2;
+                tmp.cos_psi3_b_th1 = tmp.cos_psi3 * tmp.b_th1;
+                tmp.cos_psi3_b_th1_sin_psi2 = tmp.cos_psi3_b_th1 * tmp.sin_psi2;
+                tmp.cos_psi2_b_th3 = tmp.cos_psi2 * tmp.b_th3;
+                tmp.t_2e9edf = 0.5f64 * tmp.p1_m_l;
+                tmp.m_l_p2_cos_psi3_sin_psi3 = tmp.m_l_p2 * tmp.cos_psi3_sin_psi3;
+                tmp.t_336ca2 = tmp.cos_psi2 * tmp.m_l_p2_cos_psi3_sin_psi3;
+                tmp.t_cf20b9 = tmp.t_336ca2 + tmp.t_2e9edf * tmp.cos_psi2
+                    + tmp.cos_psi2_b_th3 + tmp.cos_psi3_b_th1_sin_psi2
+                    + tmp.c_th2_sin_psi3_sin_psi2 + tmp.t_875f07 * tmp.cos_psi2
+                    - tmp.t_80e249 - tmp.cos_psi2_a_th3 + tmp.t_186ce5 * tmp.sin_psi2
+                    - tmp.cos_psi3_c_th1 * tmp.sin_psi2
+                    - tmp.sin_psi3_a_th2 * tmp.sin_psi2 + tmp.t_d5a0c6 * tmp.cos_psi2;
+                tmp.m_l_p2_sin_psi2 = tmp.m_l_p2 * tmp.sin_psi2;
+                tmp.t_dc46d4 = 0.5f64 * tmp.p3_m_l;
+                tmp.t_77666e = tmp.t_312a98 + tmp.t_dc46d4 * tmp.cos_psi2_sin_psi3
+                    + tmp.m_l_p2_sin_psi2 - tmp.cos_psi2_cos_psi3 * tmp.a_th2
+                    - tmp.cos_psi2_sin_psi3 * tmp.b_th1;
+                tmp.t_bf42fa = tmp.t_e236f7 * tmp.b_th3;
+                tmp.cos_psi3_sq_m_l_p2 = tmp.cos_psi3_sq * tmp.m_l_p2;
+                tmp.cos_psi3_sin_psi3_p1_m_l = tmp.cos_psi3_sin_psi3 * tmp.p1_m_l;
+                tmp.t_4d7ad7 = tmp._2_cos_psi3_sin_psi3_ * tmp.a_th3;
+                tmp.t_471752 = tmp.cos_psi3_b_th1 + tmp.t_aaa4b3 + tmp.t_186ce5
+                    - tmp.sin_psi3_a_th2;
+                tmp.inv_radius_pow3_gm = gm / radius.powi(3);
+                tmp.t_a23529 = -(1.5f64 * tmp.inv_radius_pow3_gm);
+                tmp.t_fad798 = tmp.m_l * tmp.t_a23529;
+                tmp.omega_orbit_sq = omega_orbit * omega_orbit;
+                tmp.t_1f2ae3 = tmp.omega_orbit_sq * tmp.cos_psi3_sin_psi3;
+                tmp.psi2_dot_sq = psi2_dot * psi2_dot;
+                tmp.t_0b74a4 = tmp.psi2_dot_sq * tmp.cos_psi3_sin_psi3;
+                tmp.psi2_dot_cos_psi3_sin_psi3 = psi2_dot * tmp.cos_psi3_sin_psi3;
+                tmp.sin_psi1 = psi1.sin();
+                tmp.omega_orbit_sin_psi1 = omega_orbit * tmp.sin_psi1;
+                tmp.t_ea5e5b = tmp.omega_orbit_sin_psi1 * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_ff3a57 = tmp.cos_psi3_sq * tmp.omega_orbit_sin_psi1;
+                tmp.cos_psi2_psi1_dot = tmp.cos_psi2 * psi1_dot;
+                tmp.t_fdff45 = tmp.cos_psi2_psi1_dot * tmp.t_ff3a57;
+                tmp.cos_psi3_sq_psi2_dot = tmp.cos_psi3_sq * psi2_dot;
+                tmp.t_8a2989 = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi1 = psi1.cos();
+                tmp.omega_orbit_sq_cos_psi1_sq = tmp.omega_orbit_sq
+                    * (tmp.cos_psi1 * tmp.cos_psi1);
+                tmp.t_aa94a3 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_0fc51f;
+                tmp.t_890fa3 = tmp.omega_orbit_sq * (tmp.cos_psi1 * tmp.sin_psi1);
+                tmp.t_8ce224 = tmp.sin_psi2 * tmp.t_890fa3;
+                tmp.cos_psi1_omega_orbit = tmp.cos_psi1 * omega_orbit;
+                tmp.t_301eba = tmp.sin_psi2 * tmp.cos_psi1_omega_orbit;
+                tmp.t_a39ac3 = psi2_dot * tmp.t_301eba;
+                tmp.inv_radius_radius_rate = radius_rate / radius;
+                tmp.t_91cbe2 = tmp.cos_psi1_omega_orbit * tmp.inv_radius_radius_rate;
+                tmp.t_685c59 = tmp.cos_psi2 * tmp.t_91cbe2;
+                tmp.t_b1f62c = psi1_dot * tmp.cos_psi1_omega_orbit;
+                tmp.t_74b8f0 = tmp.sin_psi2_cos_psi2 * tmp.t_b1f62c;
+                tmp.t_703bf5 = tmp.cos_psi3_sin_psi3 * tmp.t_74b8f0;
+                tmp.psi1_dot_sq = psi1_dot * psi1_dot;
+                tmp.t_8d8927 = 0.5f64 * tmp.psi1_dot_sq;
+                tmp.t_97de97 = tmp.t_8d8927 * tmp.m_l;
+                tmp.psi2_dot_cos_psi2_psi1_dot = psi2_dot * tmp.cos_psi2_psi1_dot;
+                tmp.t_5f0b7c = tmp.cos_psi3_sin_psi3 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_710d8d = tmp.cos_psi3_sq * tmp.t_8ce224;
+                tmp.t_885c28 = tmp.t_301eba * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi3_sq_omega_orbit_sq = tmp.cos_psi3_sq * tmp.omega_orbit_sq;
+                tmp.cos_psi3_sq_psi2_dot_sq = tmp.cos_psi3_sq * tmp.psi2_dot_sq;
+                tmp.t_c956b7 = tmp.omega_orbit_sin_psi1 * tmp.cos_psi3_sq_psi2_dot;
+                tmp.cos_psi2_sq_psi1_dot_sq = tmp.cos_psi2_sq * tmp.psi1_dot_sq;
+                tmp.t_7c8b00 = tmp.omega_orbit_sq_cos_psi1_sq
+                    * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_8cbba8 = tmp.cos_psi3_sin_psi3 * tmp.t_8ce224;
+                tmp.t_98ec70 = tmp.t_301eba * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_aeebe8 = tmp.cos_psi3_sq * tmp.t_74b8f0;
+                tmp.t_50a4d9 = 1.5f64 * tmp.inv_radius_pow3_gm;
+                tmp.t_2d9950 = tmp.cos_psi2_sq * tmp.t_50a4d9;
+                tmp.psi3_dot_sq = psi3_dot * psi3_dot;
+                tmp.t_a3be10 = psi2_dot * tmp.omega_orbit_sin_psi1;
+                tmp.sin_psi2_psi1_dot = tmp.sin_psi2 * psi1_dot;
+                tmp.psi3_dot_sin_psi2_psi1_dot = psi3_dot * tmp.sin_psi2_psi1_dot;
+                tmp.t_8da4a6 = tmp.cos_psi3_sin_psi3 * tmp.omega_orbit_sin_psi1;
+                tmp.t_6ad4a6 = tmp.cos_psi2_psi1_dot * tmp.t_8da4a6;
+                tmp.t_82b2a9 = tmp.cos_psi2_psi1_dot * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_f6099d = tmp.cos_psi3_sq * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_e5e076 = tmp.cos_psi2_sq * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.cos_psi2_psi3_dot = tmp.cos_psi2 * psi3_dot;
+                tmp.t_b2649d = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_psi3_dot;
+                tmp.cos_psi3_psi3_dot = tmp.cos_psi3 * psi3_dot;
+                tmp.t_903804 = tmp.omega_orbit_sin_psi1 * tmp.cos_psi3_psi3_dot;
+                tmp.psi2_dot_cos_psi3_psi3_dot = psi2_dot * tmp.cos_psi3_psi3_dot;
+                tmp.t_38ada3 = tmp.cos_psi3 * tmp.omega_orbit_sin_psi1;
+                tmp.t_847460 = tmp.sin_psi2_psi1_dot * tmp.t_38ada3;
+                tmp.t_f07acb = tmp.omega_orbit_sq_cos_psi1_sq
+                    * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.sin_psi3_psi3_dot = tmp.sin_psi3 * psi3_dot;
+                tmp.t_40df3f = tmp.t_301eba * tmp.sin_psi3_psi3_dot;
+                tmp.t_9eaaf2 = tmp.sin_psi3 * tmp.t_b1f62c;
+                tmp.t_351483 = tmp.t_301eba * tmp.inv_radius_radius_rate;
+                tmp.t_a35250 = tmp.cos_psi3 * tmp.t_351483;
+                tmp.t_eb3804 = tmp.t_890fa3 * tmp.cos_psi2_cos_psi3;
+                tmp.t_de483c = tmp.sin_psi3 * tmp.omega_orbit_sin_psi1;
+                tmp.t_f7335f = tmp.inv_radius_radius_rate * tmp.t_de483c;
+                tmp.t_a45702 = tmp.cos_psi2_psi1_dot * tmp.sin_psi3_psi3_dot;
+                tmp.sin_psi3_cos_psi2_sq = tmp.sin_psi3 * tmp.cos_psi2_sq;
+                tmp.t_4a770e = tmp.t_b1f62c * tmp.sin_psi3_cos_psi2_sq;
+                tmp.gm_inv_radius_pow4 = gm / radius.powi(4);
+                tmp.t_5e122a = l * tmp.gm_inv_radius_pow4;
+                tmp.t_65c321 = tmp.sin_psi2 * tmp.t_5e122a;
+                tmp.t_95683e = -(7.5f64 * tmp.t_65c321);
+                tmp.t_7ce9a1 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_95683e;
+                tmp.t_537f6a = -(1.5f64 * tmp.t_65c321);
+                tmp.t_1012c2 = -(3f64 * tmp.inv_radius_pow3_gm);
             }
             #[inline(never)]
             fn part1(
@@ -839,7 +1512,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 655],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -889,206 +1562,208 @@ mod __lagrange_robe_kane_potential_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[200] = tmp[81] * tmp[199];
-                tmp[201] = -a * 2f64;
-                tmp[202] = -(2f64 * tmp[145]);
-                tmp[203] = tmp[191] * tmp[202];
-                tmp[204] = tmp[5] * psi2_dot;
-                tmp[205] = tmp[167] * tmp[204];
-                tmp[206] = tmp[148] * tmp[81];
-                tmp[207] = psi2_dot * tmp[139];
-                tmp[208] = tmp[7] * tmp[207];
-                tmp[209] = 7.5f64 * tmp[195];
-                tmp[210] = tmp[18] * tmp[209];
-                tmp[211] = 1.5f64 * tmp[195];
-                tmp[212] = 3f64 * tmp[118];
-                tmp[213] = tmp[81] * tmp[212];
-                tmp[214] = 2f64 * tmp[127];
-                tmp[215] = tmp[142] * tmp[214];
-                tmp[216] = tmp[78] * tmp[196];
-                tmp[217] = tmp[83] * tmp[199];
-                tmp[218] = tmp[5] * tmp[18];
-                tmp[219] = tmp[218] * tmp[202];
-                tmp[220] = tmp[10] * psi2_dot;
-                tmp[221] = tmp[167] * tmp[220];
-                tmp[222] = tmp[127] * tmp[182];
-                tmp[223] = psi2_dot * tmp[182];
-                tmp[224] = tmp[167] * tmp[188];
-                tmp[225] = tmp[148] * tmp[83];
-                tmp[226] = tmp[130] * tmp[176];
-                tmp[227] = tmp[135] * tmp[83];
-                tmp[228] = tmp[140] * tmp[176];
-                tmp[229] = tmp[5] * tmp[145];
-                tmp[230] = tmp[14] * tmp[207];
-                tmp[231] = tmp[137] * tmp[14];
-                tmp[232] = tmp[78] * tmp[209];
-                tmp[233] = tmp[83] * tmp[212];
-                tmp[234] = tmp[10] * tmp[185];
-                tmp[235] = tmp[145] * tmp[218];
-                tmp[236] = tmp[6].powi(3);
-                tmp[237] = tmp[236] * tmp[194];
-                tmp[238] = -(7.5f64 * tmp[237]);
-                tmp[239] = tmp[5].powi(3);
-                tmp[240] = tmp[239] * tmp[238];
-                tmp[241] = tmp[78] * tmp[199];
-                tmp[242] = tmp[194] * tmp[7];
-                tmp[243] = -(1.5f64 * tmp[242]);
-                tmp[244] = -(2f64 * tmp[127]);
-                tmp[245] = tmp[125] * tmp[244];
-                tmp[246] = tmp[130] * tmp[244];
-                tmp[247] = tmp[21] * tmp[246];
-                tmp[248] = tmp[135] * tmp[32];
-                tmp[249] = tmp[138] * tmp[39];
-                tmp[250] = -(2f64 * tmp[140]);
-                tmp[251] = tmp[132] * tmp[250];
-                tmp[252] = tmp[148] * tmp[78];
-                tmp[253] = tmp[127] * tmp[130];
-                tmp[254] = 7.5f64 * tmp[237];
-                tmp[255] = tmp[239] * tmp[254];
-                tmp[256] = tmp[5] * tmp[254];
-                tmp[257] = tmp[78] * tmp[212];
-                tmp[258] = 1.5f64 * tmp[242];
-                tmp[259] = tmp[125] * tmp[214];
-                tmp[260] = tmp[130] * tmp[214];
-                tmp[261] = tmp[21] * tmp[260];
-                tmp[262] = b * tmp[34];
-                tmp[263] = tmp[1] * tmp[128];
-                tmp[264] = -b * 4f64;
-                tmp[265] = psi1_dot * psi3_dot;
-                tmp[266] = tmp[78] * tmp[265];
-                tmp[267] = psi1_dot * tmp[80];
-                tmp[268] = psi2_dot * tmp[267];
-                tmp[269] = tmp[132] * tmp[267];
-                tmp[270] = tmp[174] * tmp[129];
-                tmp[271] = -a * 4f64;
-                tmp[272] = tmp[132] * tmp[174];
-                tmp[273] = tmp[6] * tmp[142];
-                tmp[274] = tmp[169] * tmp[273];
-                tmp[275] = tmp[1] * tmp[135];
-                tmp[276] = tmp[31] * tmp[275];
-                tmp[277] = tmp[21] * tmp[137];
-                tmp[278] = tmp[139] * tmp[132];
-                tmp[279] = -(4f64 * tmp[207]);
-                tmp[280] = tmp[22] * tmp[207];
-                tmp[281] = tmp[80] * tmp[143];
-                tmp[282] = tmp[21] * tmp[80];
-                tmp[283] = tmp[143] * tmp[282];
-                tmp[284] = tmp[31] * tmp[80];
-                tmp[285] = psi3_dot * tmp[139];
-                tmp[286] = tmp[285] * tmp[284];
-                tmp[287] = tmp[1] * tmp[121];
-                tmp[288] = tmp[1] * tmp[123];
-                tmp[289] = tmp[244] * tmp[174];
-                tmp[290] = psi2_dot * tmp[174];
-                tmp[291] = -c * 2f64;
-                tmp[292] = tmp[137] * tmp[22];
-                tmp[293] = tmp[21] * tmp[24];
-                tmp[294] = tmp[18] * tmp[137];
-                tmp[295] = tmp[18] * tmp[207];
-                tmp[296] = a * 4f64;
-                tmp[297] = b * 4f64;
-                tmp[298] = c * 4f64;
-                tmp[299] = -(6f64 * tmp[118]);
-                tmp[300] = b * tmp[299];
-                tmp[301] = tmp[142] * tmp[129];
-                tmp[302] = psi3_dot * tmp[169];
-                tmp[303] = psi3_dot * tmp[125];
-                tmp[304] = tmp[167] * tmp[169];
-                tmp[305] = psi3_dot * tmp[130];
-                tmp[306] = tmp[21] * tmp[305];
-                tmp[307] = psi3_dot * tmp[140];
-                tmp[308] = tmp[21] * tmp[307];
-                tmp[309] = tmp[21] * tmp[145];
-                tmp[310] = tmp[31] * tmp[185];
-                tmp[311] = tmp[18] * tmp[145];
-                tmp[312] = tmp[145] * tmp[22];
-                tmp[313] = tmp[80] * tmp[24];
-                tmp[314] = tmp[148] * tmp[80];
-                tmp[315] = tmp[80] * tmp[135];
-                tmp[316] = psi3_dot * tmp[250];
-                tmp[317] = tmp[6] * tmp[137];
-                tmp[318] = tmp[145] * tmp[24];
-                tmp[319] = 6f64 * tmp[118];
-                tmp[320] = a * tmp[319];
-                tmp[321] = tmp[127] * tmp[142];
-                tmp[322] = 4f64 * tmp[145];
-                tmp[323] = tmp[24] * tmp[163];
-                tmp[324] = tmp[10] * tmp[21];
-                tmp[325] = tmp[59] * tmp[324];
-                tmp[326] = tmp[236] * tmp[193];
-                tmp[327] = -(7.5f64 * tmp[326]);
-                tmp[328] = tmp[62] * tmp[22];
-                tmp[329] = tmp[1] * tmp[193];
-                tmp[330] = -(7.5f64 * tmp[329]);
-                tmp[331] = tmp[78] * tmp[330];
-                tmp[332] = -(1.5f64 * tmp[329]);
-                tmp[333] = tmp[78] * tmp[119];
-                tmp[334] = tmp[193] * tmp[14];
-                tmp[335] = -(1.5f64 * tmp[58]);
-                tmp[336] = m * p3_dot;
-                tmp[337] = tmp[148] * tmp[22];
-                tmp[338] = tmp[10] * tmp[140];
-                tmp[339] = tmp[58] * tmp[324];
-                tmp[340] = 7.5f64 * tmp[326];
-                tmp[341] = 7.5f64 * tmp[329];
-                tmp[342] = tmp[22] * tmp[341];
-                tmp[343] = tmp[78] * tmp[341];
-                tmp[344] = 1.5f64 * tmp[329];
-                tmp[345] = tmp[50] * tmp[163];
-                tmp[346] = tmp[59] * 1.5f64;
-                tmp[347] = m * p2_dot;
-                tmp[348] = tmp[149] * tmp[50];
-                tmp[349] = tmp[142] * tmp[179];
-                tmp[350] = tmp[149] * tmp[43];
-                tmp[351] = tmp[10] * tmp[130];
-                tmp[352] = tmp[6] * tmp[139];
-                tmp[353] = tmp[239] * tmp[327];
-                tmp[354] = tmp[18] * tmp[73];
-                tmp[355] = tmp[22] * tmp[330];
-                tmp[356] = tmp[43] * tmp[119];
-                tmp[357] = tmp[81] * tmp[45];
-                tmp[358] = tmp[193] * tmp[7];
-                tmp[359] = -(1.5f64 * tmp[358]);
-                tmp[360] = m * p1_dot;
-                tmp[361] = tmp[5] * tmp[140];
-                tmp[362] = tmp[239] * tmp[340];
-                tmp[363] = tmp[18] * tmp[68];
-                tmp[364] = 1.5f64 * tmp[358];
-                tmp[365] = tmp[5] * tmp[130];
-                tmp[366] = tmp[10] * tmp[73];
-                tmp[367] = tmp[5] * tmp[61];
-                tmp[368] = -(6f64 * tmp[334]);
-                tmp[369] = -(6f64 * tmp[358]);
-                tmp[370] = tmp[18] * tmp[45];
-                tmp[371] = tmp[10] * tmp[68];
-                tmp[372] = tmp[5] * tmp[62];
-                tmp[373] = 6f64 * tmp[334];
-                tmp[374] = 6f64 * tmp[358];
-                tmp[375] = tmp[194] * tmp[14];
-                tmp[376] = c * p3;
-                tmp[377] = tmp[10].powi(3);
-                tmp[378] = tmp[377] * tmp[238];
-                tmp[379] = b * p2;
-                tmp[380] = b * p1;
-                tmp[381] = b * p3;
-                tmp[382] = -(4f64 * tmp[73]);
-                tmp[383] = tmp[22] * tmp[199];
-                tmp[384] = tmp[61] * tmp[199];
-                tmp[385] = -(2f64 * tmp[73]);
-                tmp[386] = tmp[58] * tmp[244];
-                tmp[387] = -(2f64 * tmp[58]);
-                tmp[388] = tmp[10] * tmp[167];
-                tmp[389] = tmp[132] * tmp[244];
-                tmp[390] = tmp[142] * tmp[244];
-                tmp[391] = -(2f64 * tmp[61]);
-                tmp[392] = tmp[135] * tmp[73];
-                tmp[393] = tmp[125] * tmp[250];
-                tmp[394] = tmp[59] * tmp[176];
-                tmp[395] = tmp[146] * tmp[39];
-                tmp[396] = c * th2_dot;
-                tmp[397] = c * th3_dot;
-                tmp[398] = a * th3_dot;
-                tmp[399] = b * th3_dot;
+                tmp.t_be7772 = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.t_1012c2;
+                tmp.t_b58fcb = -a * 2f64;
+                tmp.t_bba5f2 = -(2f64 * tmp.t_b1f62c);
+                tmp.t_31ceb5 = tmp.sin_psi3_cos_psi2_sq * tmp.t_bba5f2;
+                tmp.cos_psi3_psi2_dot = tmp.cos_psi3 * psi2_dot;
+                tmp.t_184d40 = tmp.sin_psi2_psi1_dot * tmp.cos_psi3_psi2_dot;
+                tmp.t_a791b6 = tmp.psi1_dot_sq * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.t_111e4a = psi2_dot * tmp.cos_psi1_omega_orbit;
+                tmp.t_478fdd = tmp.cos_psi2_cos_psi3 * tmp.t_111e4a;
+                tmp.t_68114e = 7.5f64 * tmp.t_65c321;
+                tmp.t_167686 = tmp.cos_psi2_sq * tmp.t_68114e;
+                tmp.t_f6043a = 1.5f64 * tmp.t_65c321;
+                tmp.t_efb5be = 3f64 * tmp.inv_radius_pow3_gm;
+                tmp.t_ba44e4 = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.t_efb5be;
+                tmp._2_omega_orbit_sin_psi1_ = 2f64 * tmp.omega_orbit_sin_psi1;
+                tmp.t_f1c96e = tmp.inv_radius_radius_rate * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_f1597e = tmp.t_0fc51f * tmp.t_95683e;
+                tmp.t_019e8a = tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.t_1012c2;
+                tmp.cos_psi3_cos_psi2_sq = tmp.cos_psi3 * tmp.cos_psi2_sq;
+                tmp.t_106f2d = tmp.cos_psi3_cos_psi2_sq * tmp.t_bba5f2;
+                tmp.sin_psi3_psi2_dot = tmp.sin_psi3 * psi2_dot;
+                tmp.t_83f168 = tmp.sin_psi2_psi1_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_ce2770 = tmp.omega_orbit_sin_psi1 * tmp.sin_psi3_psi3_dot;
+                tmp.psi2_dot_sin_psi3_psi3_dot = psi2_dot * tmp.sin_psi3_psi3_dot;
+                tmp.t_687720 = tmp.sin_psi2_psi1_dot * tmp.t_de483c;
+                tmp.t_cfe7d2 = tmp.psi1_dot_sq * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_aec5de = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_psi3_dot;
+                tmp.t_a75fdf = tmp.omega_orbit_sq_cos_psi1_sq
+                    * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_e959e7 = tmp.t_301eba * tmp.cos_psi3_psi3_dot;
+                tmp.t_d51cdd = tmp.cos_psi3 * tmp.t_b1f62c;
+                tmp.t_3dab11 = tmp.cos_psi2_sin_psi3 * tmp.t_111e4a;
+                tmp.t_9ff760 = tmp.t_890fa3 * tmp.cos_psi2_sin_psi3;
+                tmp.t_7d5df3 = tmp.t_0fc51f * tmp.t_68114e;
+                tmp.t_62c9fc = tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.t_efb5be;
+                tmp.t_72d6bb = tmp.sin_psi3 * tmp.t_351483;
+                tmp.t_22272e = tmp.t_b1f62c * tmp.cos_psi3_cos_psi2_sq;
+                tmp.cos_psi2_pow3 = tmp.cos_psi2.powi(3);
+                tmp.t_7cf24e = tmp.cos_psi2_pow3 * tmp.t_5e122a;
+                tmp.t_4e8e0d = -(7.5f64 * tmp.t_7cf24e);
+                tmp.cos_psi3_pow3 = tmp.cos_psi3.powi(3);
+                tmp.t_a6879f = tmp.cos_psi3_pow3 * tmp.t_4e8e0d;
+                tmp.t_1be432 = tmp.t_0fc51f * tmp.t_1012c2;
+                tmp.t_a339f1 = tmp.t_5e122a * tmp.cos_psi2_cos_psi3;
+                tmp.t_f4a06a = -(1.5f64 * tmp.t_a339f1);
+                tmp.t_fb433c = -(2f64 * tmp.omega_orbit_sin_psi1);
+                tmp.t_9ead61 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.t_fb433c;
+                tmp.t_22dccd = tmp.cos_psi2_psi1_dot * tmp.t_fb433c;
+                tmp.t_d08ed3 = tmp.cos_psi3_sq * tmp.t_22dccd;
+                tmp.t_445af5 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_e236f7;
+                tmp.t_6ddc3d = tmp.t_8ce224 * tmp.t_cf5782;
+                tmp.t_78b90f = -(2f64 * tmp.t_301eba);
+                tmp.t_b132b6 = tmp.cos_psi3_sq_psi2_dot * tmp.t_78b90f;
+                tmp.t_432052 = tmp.psi1_dot_sq * tmp.t_0fc51f;
+                tmp.t_b7ae5b = tmp.omega_orbit_sin_psi1 * tmp.cos_psi2_psi1_dot;
+                tmp.t_9584dd = 7.5f64 * tmp.t_7cf24e;
+                tmp.t_fc4f85 = tmp.cos_psi3_pow3 * tmp.t_9584dd;
+                tmp.t_8b5160 = tmp.cos_psi3 * tmp.t_9584dd;
+                tmp.t_0de6a4 = tmp.t_0fc51f * tmp.t_efb5be;
+                tmp.t_cb81da = 1.5f64 * tmp.t_a339f1;
+                tmp.t_12c095 = tmp.psi2_dot_cos_psi3_sin_psi3
+                    * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_965b51 = tmp.cos_psi2_psi1_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_785139 = tmp.cos_psi3_sq * tmp.t_965b51;
+                tmp.t_7548af = b * tmp._2_cos_psi3_sin_psi3_;
+                tmp.t_62d440 = tmp.sin_psi2 * tmp.t_ea5e5b;
+                tmp.t_e7af68 = -b * 4f64;
+                tmp.psi1_dot_psi3_dot = psi1_dot * psi3_dot;
+                tmp.t_f50db2 = tmp.t_0fc51f * tmp.psi1_dot_psi3_dot;
+                tmp.psi1_dot_sin_psi2_cos_psi2 = psi1_dot * tmp.sin_psi2_cos_psi2;
+                tmp.t_9881c2 = psi2_dot * tmp.psi1_dot_sin_psi2_cos_psi2;
+                tmp.t_f96875 = tmp.cos_psi3_sq_psi2_dot * tmp.psi1_dot_sin_psi2_cos_psi2;
+                tmp.t_2b2ef9 = tmp.cos_psi2_psi3_dot * tmp.t_ff3a57;
+                tmp.t_c13acd = -a * 4f64;
+                tmp.t_47683d = tmp.cos_psi3_sq_psi2_dot * tmp.cos_psi2_psi3_dot;
+                tmp.t_0741b4 = tmp.cos_psi2 * tmp.inv_radius_radius_rate;
+                tmp.t_373672 = tmp.t_8da4a6 * tmp.t_0741b4;
+                tmp.t_3d4dca = tmp.sin_psi2 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_a69ee7 = tmp.cos_psi3_sin_psi3 * tmp.t_3d4dca;
+                tmp.t_f9a803 = tmp.cos_psi3_sq * tmp.t_890fa3;
+                tmp.t_ecbee1 = tmp.cos_psi1_omega_orbit * tmp.cos_psi3_sq_psi2_dot;
+                tmp.t_ee53f3 = -(4f64 * tmp.t_111e4a);
+                tmp.t_58b31b = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_111e4a;
+                tmp.t_6f0fc6 = tmp.sin_psi2_cos_psi2 * tmp.t_91cbe2;
+                tmp.t_0ae9c8 = tmp.cos_psi3_sq * tmp.sin_psi2_cos_psi2;
+                tmp.t_a95f10 = tmp.t_91cbe2 * tmp.t_0ae9c8;
+                tmp.t_bc1f9d = tmp.cos_psi3_sin_psi3 * tmp.sin_psi2_cos_psi2;
+                tmp.t_e23abc = psi3_dot * tmp.cos_psi1_omega_orbit;
+                tmp.t_72bc60 = tmp.t_e23abc * tmp.t_bc1f9d;
+                tmp.sin_psi2_omega_orbit_sq = tmp.sin_psi2 * tmp.omega_orbit_sq;
+                tmp.sin_psi2_psi2_dot_sq = tmp.sin_psi2 * tmp.psi2_dot_sq;
+                tmp.t_2a7b05 = tmp.t_fb433c * tmp.cos_psi2_psi3_dot;
+                tmp.psi2_dot_cos_psi2_psi3_dot = psi2_dot * tmp.cos_psi2_psi3_dot;
+                tmp.t_83c5a8 = -c * 2f64;
+                tmp.t_52bce6 = tmp.t_890fa3 * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.cos_psi3_sq_m_l_sq = tmp.cos_psi3_sq * tmp.m_l_sq;
+                tmp.t_0af1a8 = tmp.cos_psi2_sq * tmp.t_890fa3;
+                tmp.t_ef6f79 = tmp.cos_psi2_sq * tmp.t_111e4a;
+                tmp.a_4 = a * 4f64;
+                tmp.b_4 = b * 4f64;
+                tmp.c_4 = c * 4f64;
+                tmp.t_d73bf5 = -(6f64 * tmp.inv_radius_pow3_gm);
+                tmp.t_b62d62 = b * tmp.t_d73bf5;
+                tmp.t_aa1416 = tmp.inv_radius_radius_rate * tmp.t_ff3a57;
+                tmp.t_9ea753 = psi3_dot * tmp.t_8da4a6;
+                tmp.t_f0adf4 = psi3_dot * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_bbc8c2 = tmp.sin_psi2_psi1_dot * tmp.t_8da4a6;
+                tmp.psi3_dot_cos_psi2_psi1_dot = psi3_dot * tmp.cos_psi2_psi1_dot;
+                tmp.t_edccfb = tmp.cos_psi3_sq * tmp.psi3_dot_cos_psi2_psi1_dot;
+                tmp.t_9ff2e1 = psi3_dot * tmp.t_301eba;
+                tmp.t_891e81 = tmp.cos_psi3_sq * tmp.t_9ff2e1;
+                tmp.t_c7ed49 = tmp.cos_psi3_sq * tmp.t_b1f62c;
+                tmp.t_37f6e1 = tmp.cos_psi3_sin_psi3 * tmp.t_351483;
+                tmp.t_2f948a = tmp.cos_psi2_sq * tmp.t_b1f62c;
+                tmp.t_240d24 = tmp.t_b1f62c * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.sin_psi2_cos_psi2_m_l_sq = tmp.sin_psi2_cos_psi2 * tmp.m_l_sq;
+                tmp.t_f774d5 = tmp.psi1_dot_sq * tmp.sin_psi2_cos_psi2;
+                tmp.t_7c7b64 = tmp.sin_psi2_cos_psi2 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_f43e9f = psi3_dot * tmp.t_78b90f;
+                tmp.t_8a3659 = tmp.cos_psi2 * tmp.t_890fa3;
+                tmp.t_bea10b = tmp.t_b1f62c * tmp.m_l_sq;
+                tmp.t_74ab00 = 6f64 * tmp.inv_radius_pow3_gm;
+                tmp.t_273604 = a * tmp.t_74ab00;
+                tmp.t_b0ad90 = tmp.omega_orbit_sin_psi1 * tmp.inv_radius_radius_rate;
+                tmp.t_a86191 = 4f64 * tmp.t_b1f62c;
+                tmp.t_1fbb7d = tmp.m_l_sq * tmp.t_50a4d9;
+                tmp.sin_psi3_cos_psi3_sq = tmp.sin_psi3 * tmp.cos_psi3_sq;
+                tmp.t_3f71b3 = tmp.a_th3 * tmp.sin_psi3_cos_psi3_sq;
+                tmp.t_c8be8a = tmp.cos_psi2_pow3 * tmp.gm_inv_radius_pow4;
+                tmp.t_b52ece = -(7.5f64 * tmp.t_c8be8a);
+                tmp.t_3040c1 = tmp.a_th2 * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_23e1ed = tmp.sin_psi2 * tmp.gm_inv_radius_pow4;
+                tmp.t_b292d1 = -(7.5f64 * tmp.t_23e1ed);
+                tmp.t_830c80 = tmp.t_0fc51f * tmp.t_b292d1;
+                tmp.t_99e11d = -(1.5f64 * tmp.t_23e1ed);
+                tmp.t_b0a2df = tmp.t_0fc51f * tmp.t_a23529;
+                tmp.t_6c2d81 = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_sin_psi3;
+                tmp.t_f7e378 = -(1.5f64 * tmp.b_th3);
+                tmp.m_p3_dot = m * p3_dot;
+                tmp.t_6170b9 = tmp.psi1_dot_sq * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.t_5bbe0f = tmp.sin_psi3 * tmp.t_301eba;
+                tmp.t_140368 = tmp.b_th3 * tmp.sin_psi3_cos_psi3_sq;
+                tmp.t_a5069e = 7.5f64 * tmp.t_c8be8a;
+                tmp.t_cb6ec1 = 7.5f64 * tmp.t_23e1ed;
+                tmp.t_41d258 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_cb6ec1;
+                tmp.t_cefa6b = tmp.t_0fc51f * tmp.t_cb6ec1;
+                tmp.t_7167cd = 1.5f64 * tmp.t_23e1ed;
+                tmp.t_6116c4 = tmp.m_p1 * tmp.t_50a4d9;
+                tmp.t_ac09d7 = tmp.a_th3 * 1.5f64;
+                tmp.m_p2_dot = m * p2_dot;
+                tmp.t_db7ec9 = tmp.t_8d8927 * tmp.m_p1;
+                tmp.t_a4b52f = tmp.inv_radius_radius_rate * tmp.t_38ada3;
+                tmp.t_52eef7 = tmp.t_8d8927 * tmp.m_p2;
+                tmp.sin_psi3_cos_psi2_psi1_dot = tmp.sin_psi3 * tmp.cos_psi2_psi1_dot;
+                tmp.t_a90feb = tmp.cos_psi2 * tmp.cos_psi1_omega_orbit;
+                tmp.t_f9374c = tmp.cos_psi3_pow3 * tmp.t_b52ece;
+                tmp.cos_psi2_sq_c_th1 = tmp.cos_psi2_sq * tmp.c_th1;
+                tmp.t_75c107 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_b292d1;
+                tmp.t_acc798 = tmp.m_p2 * tmp.t_a23529;
+                tmp.t_5b158f = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.m_p3;
+                tmp.t_f523ad = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_cos_psi3;
+                tmp.t_04f087 = -(1.5f64 * tmp.t_f523ad);
+                tmp.m_p1_dot = m * p1_dot;
+                tmp.t_021438 = tmp.cos_psi3 * tmp.t_301eba;
+                tmp.t_0443a3 = tmp.cos_psi3_pow3 * tmp.t_a5069e;
+                tmp.cos_psi2_sq_b_th1 = tmp.cos_psi2_sq * tmp.b_th1;
+                tmp.t_71d517 = 1.5f64 * tmp.t_f523ad;
+                tmp.cos_psi3_cos_psi2_psi1_dot = tmp.cos_psi3 * tmp.cos_psi2_psi1_dot;
+                tmp.sin_psi3_c_th1 = tmp.sin_psi3 * tmp.c_th1;
+                tmp.cos_psi3_c_th2 = tmp.cos_psi3 * tmp.c_th2;
+                tmp.t_9c2c06 = -(6f64 * tmp.t_6c2d81);
+                tmp.t_155403 = -(6f64 * tmp.t_f523ad);
+                tmp.cos_psi2_sq_m_p3 = tmp.cos_psi2_sq * tmp.m_p3;
+                tmp.sin_psi3_b_th1 = tmp.sin_psi3 * tmp.b_th1;
+                tmp.cos_psi3_a_th2 = tmp.cos_psi3 * tmp.a_th2;
+                tmp.t_bcf677 = 6f64 * tmp.t_6c2d81;
+                tmp.t_73b842 = 6f64 * tmp.t_f523ad;
+                tmp.t_4dc28d = tmp.t_5e122a * tmp.cos_psi2_sin_psi3;
+                tmp.c_p3 = c * p3;
+                tmp.sin_psi3_pow3 = tmp.sin_psi3.powi(3);
+                tmp.t_e6aadb = tmp.sin_psi3_pow3 * tmp.t_4e8e0d;
+                tmp.b_p2 = b * p2;
+                tmp.b_p1 = b * p1;
+                tmp.b_p3 = b * p3;
+                tmp.t_25e9a5 = -(4f64 * tmp.c_th1);
+                tmp.t_344699 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_1012c2;
+                tmp.t_2d0991 = tmp.c_th2 * tmp.t_1012c2;
+                tmp.t_2e5417 = -(2f64 * tmp.c_th1);
+                tmp.t_229b26 = tmp.b_th3 * tmp.t_fb433c;
+                tmp.t_c041ed = -(2f64 * tmp.b_th3);
+                tmp.sin_psi3_sin_psi2_psi1_dot = tmp.sin_psi3 * tmp.sin_psi2_psi1_dot;
+                tmp.t_9f6065 = tmp.cos_psi3_sq_psi2_dot * tmp.t_fb433c;
+                tmp.t_5217fa = tmp.inv_radius_radius_rate * tmp.t_fb433c;
+                tmp.t_9822b3 = -(2f64 * tmp.c_th2);
+                tmp.t_f5d2e0 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.c_th1;
+                tmp.t_046382 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.t_78b90f;
+                tmp.a_th3_cos_psi3_psi3_dot = tmp.a_th3 * tmp.cos_psi3_psi3_dot;
+                tmp.t_d44570 = tmp.t_74b8f0 * tmp.t_cf5782;
+                tmp.c_th2_dot = c * th2_dot;
+                tmp.c_th3_dot = c * th3_dot;
+                tmp.a_th3_dot = a * th3_dot;
+                tmp.b_th3_dot = b * th3_dot;
             }
             #[inline(never)]
             fn part2(
@@ -1096,7 +1771,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 655],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1146,206 +1821,207 @@ mod __lagrange_robe_kane_potential_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[400] = tmp[68] * tmp[135];
-                tmp[401] = tmp[61] * tmp[138];
-                tmp[402] = tmp[377] * tmp[254];
-                tmp[403] = c * p2;
-                tmp[404] = c * p1;
-                tmp[405] = tmp[68] * 4f64;
-                tmp[406] = tmp[212] * tmp[73];
-                tmp[407] = 2f64 * tmp[68];
-                tmp[408] = tmp[59] * tmp[214];
-                tmp[409] = 2f64 * tmp[59];
-                tmp[410] = tmp[132] * tmp[214];
-                tmp[411] = 2f64 * tmp[62];
-                tmp[412] = tmp[61] * tmp[135];
-                tmp[413] = tmp[73] * tmp[138];
-                tmp[414] = tmp[73] * tmp[146];
-                tmp[415] = tmp[146] * tmp[34];
-                tmp[416] = b * th2_dot;
-                tmp[417] = a * th2_dot;
-                tmp[418] = tmp[138] * tmp[62];
-                tmp[419] = a * th1;
-                tmp[420] = tmp[5] * tmp[327];
-                tmp[421] = tmp[18] * tmp[59];
-                tmp[422] = a * p1;
-                tmp[423] = a * p3;
-                tmp[424] = psi2_dot * tmp[244];
-                tmp[425] = tmp[167] * tmp[244];
-                tmp[426] = tmp[21] * tmp[73];
-                tmp[427] = tmp[31] * tmp[62];
-                tmp[428] = tmp[135] * tmp[62];
-                tmp[429] = b * th1_dot;
-                tmp[430] = a * th1_dot;
-                tmp[431] = tmp[5] * tmp[340];
-                tmp[432] = tmp[59] * tmp[22];
-                tmp[433] = a * p2;
-                tmp[434] = tmp[18] * tmp[62];
-                tmp[435] = psi2_dot * tmp[214];
-                tmp[436] = tmp[167] * tmp[214];
-                tmp[437] = 2f64 * tmp[419];
-                tmp[438] = tmp[61] * tmp[31];
-                tmp[439] = c * th1_dot;
-                tmp[440] = tmp[378] * tmp[59];
-                tmp[441] = tmp[196] * tmp[434];
-                tmp[442] = b * th2;
-                tmp[443] = tmp[299] * tmp[22] * tmp[58];
-                tmp[444] = -(4f64 * tmp[58]);
-                tmp[445] = tmp[444] * tmp[157];
-                tmp[446] = -tmp[59] * 4f64;
-                tmp[447] = tmp[446] * tmp[170];
-                tmp[448] = tmp[446] * tmp[171];
-                tmp[449] = tmp[446] * tmp[172];
-                tmp[450] = tmp[444] * tmp[160];
-                tmp[451] = tmp[444] * tmp[161];
-                tmp[452] = tmp[444] * tmp[162];
-                tmp[453] = tmp[199] * tmp[421];
-                tmp[454] = tmp[200] * tmp[62];
-                tmp[455] = tmp[424] * tmp[59];
-                tmp[456] = tmp[94] * tmp[121];
-                tmp[457] = tmp[94] * tmp[123];
-                tmp[458] = tmp[390] * tmp[75];
-                tmp[459] = tmp[79] * tmp[337];
-                tmp[460] = tmp[387] * tmp[135];
-                tmp[461] = tmp[387] * tmp[159];
-                tmp[462] = tmp[385] * tmp[234];
-                tmp[463] = tmp[391] * tmp[186];
-                tmp[464] = tmp[219] * tmp[68];
-                tmp[465] = tmp[79] * tmp[146];
-                tmp[466] = -tmp[396] * tmp[188];
-                tmp[467] = -tmp[396] * tmp[220];
-                tmp[468] = -tmp[416] * tmp[188];
-                tmp[469] = -tmp[416] * tmp[220];
-                tmp[470] = -tmp[59] * tmp[121];
-                tmp[471] = -tmp[59] * tmp[123];
-                tmp[472] = -tmp[179] * tmp[429];
-                tmp[473] = -tmp[204] * tmp[429];
-                tmp[474] = -tmp[158] * tmp[58];
-                tmp[475] = -tmp[351] * tmp[439];
-                tmp[476] = -tmp[351] * tmp[430];
-                tmp[477] = -tmp[365] * tmp[396];
-                tmp[478] = -tmp[365] * tmp[416];
-                tmp[479] = -tmp[225] * tmp[68];
-                tmp[480] = -tmp[173] * tmp[59];
-                tmp[481] = -tmp[181] * tmp[62];
-                tmp[482] = -tmp[338] * tmp[429];
-                tmp[483] = -tmp[361] * tmp[417];
-                tmp[484] = -tmp[231] * tmp[68];
-                tmp[485] = -tmp[187] * tmp[62];
-                tmp[486] = tmp[402] * tmp[58];
-                tmp[487] = tmp[319] * tmp[432];
-                tmp[488] = tmp[59] * 4f64;
-                tmp[489] = tmp[488] * tmp[157];
-                tmp[490] = 4f64 * tmp[58];
-                tmp[491] = tmp[490] * tmp[170];
-                tmp[492] = tmp[490] * tmp[171];
-                tmp[493] = tmp[490] * tmp[172];
-                tmp[494] = tmp[488] * tmp[160];
-                tmp[495] = tmp[488] * tmp[161];
-                tmp[496] = tmp[488] * tmp[162];
-                tmp[497] = tmp[18] * tmp[58];
-                tmp[498] = tmp[212] * tmp[497];
-                tmp[499] = tmp[233] * tmp[68];
-                tmp[500] = tmp[215] * tmp[76];
-                tmp[501] = tmp[435] * tmp[58];
-                tmp[502] = tmp[101] * tmp[121];
-                tmp[503] = tmp[101] * tmp[123];
-                tmp[504] = tmp[86] * tmp[337];
-                tmp[505] = tmp[409] * tmp[135];
-                tmp[506] = tmp[409] * tmp[159];
-                tmp[507] = tmp[411] * tmp[192];
-                tmp[508] = tmp[86] * tmp[146];
-                tmp[509] = tmp[58] * tmp[121];
-                tmp[510] = tmp[58] * tmp[123];
-                tmp[511] = tmp[417] * tmp[188];
-                tmp[512] = tmp[417] * tmp[220];
-                tmp[513] = tmp[179] * tmp[439];
-                tmp[514] = tmp[204] * tmp[439];
-                tmp[515] = tmp[179] * tmp[430];
-                tmp[516] = tmp[204] * tmp[430];
-                tmp[517] = tmp[158] * tmp[59];
-                tmp[518] = tmp[351] * tmp[429];
-                tmp[519] = tmp[206] * tmp[62];
-                tmp[520] = tmp[365] * tmp[417];
-                tmp[521] = tmp[173] * tmp[58];
-                tmp[522] = tmp[227] * tmp[68];
-                tmp[523] = tmp[338] * tmp[439];
-                tmp[524] = tmp[338] * tmp[430];
-                tmp[525] = tmp[361] * tmp[396];
-                tmp[526] = tmp[361] * tmp[416];
-                tmp[527] = tmp[1] * tmp[157];
-                tmp[528] = tmp[191] * (psi2_dot * psi1_dot);
-                tmp[529] = tmp[22] * tmp[265];
-                tmp[530] = psi1_dot * tmp[204];
-                tmp[531] = -tmp[61] * 4f64;
-                tmp[532] = tmp[129] * tmp[273];
-                tmp[533] = tmp[174] * tmp[169];
-                tmp[534] = tmp[125] * tmp[174];
-                tmp[535] = tmp[125] * tmp[267];
-                tmp[536] = tmp[21] * tmp[275];
-                tmp[537] = tmp[31] * tmp[137];
-                tmp[538] = tmp[139] * tmp[125];
-                tmp[539] = tmp[68] * tmp[191];
-                tmp[540] = -(4f64 * tmp[143]);
-                tmp[541] = tmp[78] * tmp[207];
-                tmp[542] = tmp[62] * tmp[218];
-                tmp[543] = tmp[285] * tmp[282];
-                tmp[544] = tmp[143] * tmp[284];
-                tmp[545] = tmp[62] * tmp[83];
-                tmp[546] = psi1_dot * tmp[220];
-                tmp[547] = tmp[1] * tmp[390];
-                tmp[548] = tmp[1] * tmp[90];
-                tmp[549] = tmp[18] * tmp[265];
-                tmp[550] = tmp[92] * tmp[191];
-                tmp[551] = -(2f64 * psi1_dot);
-                tmp[552] = tmp[61] * tmp[14];
-                tmp[553] = tmp[182] * tmp[267];
-                tmp[554] = -(2f64 * tmp[85]);
-                tmp[555] = tmp[6] * tmp[398];
-                tmp[556] = tmp[176] * tmp[267];
-                tmp[557] = tmp[68] * tmp[7];
-                tmp[558] = tmp[90] * tmp[125];
-                tmp[559] = tmp[85] * tmp[32];
-                tmp[560] = tmp[135] * tmp[14];
-                tmp[561] = tmp[135] * tmp[7];
-                tmp[562] = tmp[10] * tmp[143];
-                tmp[563] = tmp[137] * tmp[85];
-                tmp[564] = tmp[5] * tmp[143];
-                tmp[565] = tmp[90] * tmp[32];
-                tmp[566] = -(2f64 * tmp[139]);
-                tmp[567] = tmp[18] * tmp[139];
-                tmp[568] = tmp[182] * tmp[567];
-                tmp[569] = tmp[176] * tmp[567];
-                tmp[570] = tmp[137] * tmp[78];
-                tmp[571] = tmp[80] * tmp[285];
-                tmp[572] = tmp[137] * tmp[81];
-                tmp[573] = tmp[85] * tmp[39];
-                tmp[574] = tmp[139] * tmp[80];
-                tmp[575] = tmp[137] * tmp[83];
-                tmp[576] = tmp[1] * tmp[188];
-                tmp[577] = tmp[1] * tmp[220];
-                tmp[578] = p2_dot * tmp[2];
-                tmp[579] = psi3_dot * tmp[578];
-                tmp[580] = psi1_dot * tmp[578];
-                tmp[581] = tmp[1] * tmp[179];
-                tmp[582] = tmp[1] * tmp[204];
-                tmp[583] = p1_dot * tmp[2];
-                tmp[584] = tmp[6] * tmp[397];
-                tmp[585] = psi3_dot * tmp[14];
-                tmp[586] = tmp[6] * tmp[399];
-                tmp[587] = tmp[62] * tmp[14];
-                tmp[588] = p3_dot * tmp[2];
-                tmp[589] = psi3_dot * tmp[7];
-                tmp[590] = tmp[73] * tmp[7];
-                tmp[591] = tmp[6] * tmp[578];
-                tmp[592] = tmp[7] * tmp[92];
-                tmp[593] = tmp[10] * tmp[139];
-                tmp[594] = tmp[5] * tmp[139];
-                tmp[595] = tmp[139] * tmp[191];
-                tmp[596] = tmp[578] * tmp[574];
-                tmp[597] = tmp[73] * tmp[191];
-                tmp[598] = tmp[61] * 4f64;
-                tmp[599] = 2f64 * psi1_dot;
+                tmp.t_a86307 = tmp.b_th1 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_ae7b1c = tmp.c_th2 * tmp.t_8ce224;
+                tmp.t_7cb051 = tmp.sin_psi3_pow3 * tmp.t_9584dd;
+                tmp.c_p2 = c * p2;
+                tmp.c_p1 = c * p1;
+                tmp.b_th1_4 = tmp.b_th1 * 4f64;
+                tmp.t_9858ff = tmp.t_efb5be * tmp.c_th1;
+                tmp._2_b_th1_ = 2f64 * tmp.b_th1;
+                tmp.t_f17249 = tmp.a_th3 * tmp._2_omega_orbit_sin_psi1_;
+                tmp._2_a_th3_ = 2f64 * tmp.a_th3;
+                tmp.t_7fd0a9 = tmp.cos_psi3_sq_psi2_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp._2_a_th2_ = 2f64 * tmp.a_th2;
+                tmp.t_7a2610 = tmp.c_th2 * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_e7f6a8 = tmp.c_th1 * tmp.t_8ce224;
+                tmp.t_cb76f5 = tmp.c_th1 * tmp.t_74b8f0;
+                tmp.t_428fce = tmp.t_74b8f0 * tmp._2_cos_psi3_sin_psi3_;
+                tmp.b_th2_dot = b * th2_dot;
+                tmp.a_th2_dot = a * th2_dot;
+                tmp.t_106bc0 = tmp.t_8ce224 * tmp.a_th2;
+                tmp.a_th1 = a * th1;
+                tmp.t_efb6c5 = tmp.cos_psi3 * tmp.t_b52ece;
+                tmp.cos_psi2_sq_a_th3 = tmp.cos_psi2_sq * tmp.a_th3;
+                tmp.a_p1 = a * p1;
+                tmp.a_p3 = a * p3;
+                tmp.t_4805d2 = psi2_dot * tmp.t_fb433c;
+                tmp.t_044489 = tmp.sin_psi2_psi1_dot * tmp.t_fb433c;
+                tmp.cos_psi3_sq_c_th1 = tmp.cos_psi3_sq * tmp.c_th1;
+                tmp.cos_psi3_sin_psi3_a_th2 = tmp.cos_psi3_sin_psi3 * tmp.a_th2;
+                tmp.t_3f7e90 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.a_th2;
+                tmp.b_th1_dot = b * th1_dot;
+                tmp.a_th1_dot = a * th1_dot;
+                tmp.t_9a7be2 = tmp.cos_psi3 * tmp.t_a5069e;
+                tmp.t_d8b710 = tmp.a_th3 * tmp.cos_psi2_sq_cos_psi3_sq;
+                tmp.a_p2 = a * p2;
+                tmp.cos_psi2_sq_a_th2 = tmp.cos_psi2_sq * tmp.a_th2;
+                tmp.t_30e4e6 = psi2_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp.t_75ccdd = tmp.sin_psi2_psi1_dot * tmp._2_omega_orbit_sin_psi1_;
+                tmp._2_a_th1_ = 2f64 * tmp.a_th1;
+                tmp.c_th2_cos_psi3_sin_psi3 = tmp.c_th2 * tmp.cos_psi3_sin_psi3;
+                tmp.c_th1_dot = c * th1_dot;
+                tmp.t_02a762 = tmp.t_e6aadb * tmp.a_th3;
+                tmp.t_e4e4e6 = tmp.t_95683e * tmp.cos_psi2_sq_a_th2;
+                tmp.b_th2 = b * th2;
+                tmp.t_f2e32f = tmp.t_d73bf5 * tmp.cos_psi2_sq_cos_psi3_sq * tmp.b_th3;
+                tmp.t_01f323 = -(4f64 * tmp.b_th3);
+                tmp.t_50a0d0 = tmp.t_01f323 * tmp.t_c956b7;
+                tmp.t_832c58 = -tmp.a_th3 * 4f64;
+                tmp.t_972ab8 = tmp.t_832c58 * tmp.t_6ad4a6;
+                tmp.t_b47df5 = tmp.t_832c58 * tmp.t_82b2a9;
+                tmp.t_965a8c = tmp.t_832c58 * tmp.t_f6099d;
+                tmp.t_10c341 = tmp.t_01f323 * tmp.t_8cbba8;
+                tmp.t_d5a0dd = tmp.t_01f323 * tmp.t_98ec70;
+                tmp.t_2090d3 = tmp.t_01f323 * tmp.t_aeebe8;
+                tmp.t_ef22ce = tmp.t_1012c2 * tmp.cos_psi2_sq_a_th3;
+                tmp.t_026199 = tmp.t_be7772 * tmp.a_th2;
+                tmp.t_628f09 = tmp.t_4805d2 * tmp.a_th3;
+                tmp.t_feebeb = tmp.t_d5a0c6 * tmp.omega_orbit_sq;
+                tmp.t_cd8414 = tmp.t_d5a0c6 * tmp.psi2_dot_sq;
+                tmp.t_2799ba = tmp.t_5217fa * tmp.cos_psi3_c_th1;
+                tmp.t_bea286 = tmp.t_8174ee * tmp.t_6170b9;
+                tmp.t_dcf636 = tmp.t_c041ed * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_0c5c4e = tmp.t_c041ed * tmp.t_7c8b00;
+                tmp.t_3a2bc8 = tmp.t_2e5417 * tmp.t_72d6bb;
+                tmp.t_5e8b9f = tmp.t_9822b3 * tmp.t_a35250;
+                tmp.t_65904c = tmp.t_106f2d * tmp.b_th1;
+                tmp.t_5411e1 = tmp.t_8174ee * tmp.t_74b8f0;
+                tmp.t_fe59ab = -tmp.c_th2_dot * tmp.t_de483c;
+                tmp.t_52483f = -tmp.c_th2_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_6513e9 = -tmp.b_th2_dot * tmp.t_de483c;
+                tmp.t_c4a4d9 = -tmp.b_th2_dot * tmp.sin_psi3_psi2_dot;
+                tmp.minus_a_th3_omega_orbit_sq = -tmp.a_th3 * tmp.omega_orbit_sq;
+                tmp.minus_a_th3_psi2_dot_sq = -tmp.a_th3 * tmp.psi2_dot_sq;
+                tmp.t_2dfc9c = -tmp.t_38ada3 * tmp.b_th1_dot;
+                tmp.t_f3f828 = -tmp.cos_psi3_psi2_dot * tmp.b_th1_dot;
+                tmp.t_697248 = -tmp.cos_psi2_sq_psi1_dot_sq * tmp.b_th3;
+                tmp.t_033b2a = -tmp.sin_psi3_cos_psi2_psi1_dot * tmp.c_th1_dot;
+                tmp.t_a0bde6 = -tmp.sin_psi3_cos_psi2_psi1_dot * tmp.a_th1_dot;
+                tmp.t_de73a5 = -tmp.cos_psi3_cos_psi2_psi1_dot * tmp.c_th2_dot;
+                tmp.t_8033db = -tmp.cos_psi3_cos_psi2_psi1_dot * tmp.b_th2_dot;
+                tmp.t_a5d7cc = -tmp.t_cfe7d2 * tmp.b_th1;
+                tmp.t_5f88e2 = -tmp.t_e5e076 * tmp.a_th3;
+                tmp.t_0c710c = -tmp.t_f07acb * tmp.a_th2;
+                tmp.t_70e0ad = -tmp.t_5bbe0f * tmp.b_th1_dot;
+                tmp.t_90924e = -tmp.t_021438 * tmp.a_th2_dot;
+                tmp.t_84c483 = -tmp.t_9ff760 * tmp.b_th1;
+                tmp.t_2bd259 = -tmp.t_eb3804 * tmp.a_th2;
+                tmp.t_d39931 = tmp.t_7cb051 * tmp.b_th3;
+                tmp.t_c7b794 = tmp.t_74ab00 * tmp.t_d8b710;
+                tmp.a_th3_4 = tmp.a_th3 * 4f64;
+                tmp.t_021245 = tmp.a_th3_4 * tmp.t_c956b7;
+                tmp._4_b_th3_ = 4f64 * tmp.b_th3;
+                tmp.t_29787b = tmp._4_b_th3_ * tmp.t_6ad4a6;
+                tmp.t_40030a = tmp._4_b_th3_ * tmp.t_82b2a9;
+                tmp.t_cc2e9b = tmp._4_b_th3_ * tmp.t_f6099d;
+                tmp.t_1ed7ec = tmp.a_th3_4 * tmp.t_8cbba8;
+                tmp.t_2329ac = tmp.a_th3_4 * tmp.t_98ec70;
+                tmp.t_8c04ba = tmp.a_th3_4 * tmp.t_aeebe8;
+                tmp.cos_psi2_sq_b_th3 = tmp.cos_psi2_sq * tmp.b_th3;
+                tmp.t_eb074b = tmp.t_efb5be * tmp.cos_psi2_sq_b_th3;
+                tmp.t_b79607 = tmp.t_62c9fc * tmp.b_th1;
+                tmp.t_56859a = tmp.t_f1c96e * tmp.c_th2_sin_psi3;
+                tmp.t_902a69 = tmp.t_30e4e6 * tmp.b_th3;
+                tmp.t_c87023 = tmp.t_875f07 * tmp.omega_orbit_sq;
+                tmp.t_dcd7ec = tmp.t_875f07 * tmp.psi2_dot_sq;
+                tmp.t_340aa9 = tmp._2_b_th3_ * tmp.t_6170b9;
+                tmp.t_eebb5a = tmp._2_a_th3_ * tmp.omega_orbit_sq_cos_psi1_sq;
+                tmp.t_bf3b1a = tmp._2_a_th3_ * tmp.t_7c8b00;
+                tmp.t_3832f4 = tmp._2_a_th2_ * tmp.t_4a770e;
+                tmp.t_8ba432 = tmp._2_b_th3_ * tmp.t_74b8f0;
+                tmp.b_th3_omega_orbit_sq = tmp.b_th3 * tmp.omega_orbit_sq;
+                tmp.b_th3_psi2_dot_sq = tmp.b_th3 * tmp.psi2_dot_sq;
+                tmp.t_5beed1 = tmp.a_th2_dot * tmp.t_de483c;
+                tmp.a_th2_dot_sin_psi3_psi2_dot = tmp.a_th2_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_a6fe29 = tmp.t_38ada3 * tmp.c_th1_dot;
+                tmp.cos_psi3_psi2_dot_c_th1_dot = tmp.cos_psi3_psi2_dot * tmp.c_th1_dot;
+                tmp.t_6a36d5 = tmp.t_38ada3 * tmp.a_th1_dot;
+                tmp.cos_psi3_psi2_dot_a_th1_dot = tmp.cos_psi3_psi2_dot * tmp.a_th1_dot;
+                tmp.t_18e345 = tmp.cos_psi2_sq_psi1_dot_sq * tmp.a_th3;
+                tmp.t_5045d3 = tmp.sin_psi3_cos_psi2_psi1_dot * tmp.b_th1_dot;
+                tmp.t_77dfd5 = tmp.t_a791b6 * tmp.a_th2;
+                tmp.t_e2c337 = tmp.cos_psi3_cos_psi2_psi1_dot * tmp.a_th2_dot;
+                tmp.t_d519f7 = tmp.t_e5e076 * tmp.b_th3;
+                tmp.t_2c0807 = tmp.t_a75fdf * tmp.b_th1;
+                tmp.t_35db9c = tmp.t_5bbe0f * tmp.c_th1_dot;
+                tmp.t_badd00 = tmp.t_5bbe0f * tmp.a_th1_dot;
+                tmp.t_281460 = tmp.t_021438 * tmp.c_th2_dot;
+                tmp.t_f6841a = tmp.t_021438 * tmp.b_th2_dot;
+                tmp.t_efd7e2 = tmp.sin_psi2 * tmp.t_c956b7;
+                tmp.t_4a0fc2 = tmp.sin_psi3_cos_psi2_sq * (psi2_dot * psi1_dot);
+                tmp.t_37a939 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.psi1_dot_psi3_dot;
+                tmp.psi1_dot_cos_psi3_psi2_dot = psi1_dot * tmp.cos_psi3_psi2_dot;
+                tmp.t_2df2d9 = -tmp.c_th2 * 4f64;
+                tmp.t_8ec329 = tmp.t_ff3a57 * tmp.t_0741b4;
+                tmp.t_f0f05a = tmp.cos_psi2_psi3_dot * tmp.t_8da4a6;
+                tmp.t_a10121 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.cos_psi2_psi3_dot;
+                tmp.t_016aa9 = tmp.psi2_dot_cos_psi3_sin_psi3
+                    * tmp.psi1_dot_sin_psi2_cos_psi2;
+                tmp.t_f8f636 = tmp.cos_psi3_sq * tmp.t_3d4dca;
+                tmp.t_da40ba = tmp.cos_psi3_sin_psi3 * tmp.t_890fa3;
+                tmp.t_543671 = tmp.cos_psi1_omega_orbit * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_e99298 = tmp.b_th1 * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_0de9e2 = -(4f64 * tmp.t_91cbe2);
+                tmp.t_2957a0 = tmp.t_0fc51f * tmp.t_111e4a;
+                tmp.t_283463 = tmp.a_th2 * tmp.cos_psi3_cos_psi2_sq;
+                tmp.t_64a070 = tmp.t_e23abc * tmp.t_0ae9c8;
+                tmp.t_a0df80 = tmp.t_91cbe2 * tmp.t_bc1f9d;
+                tmp.t_d3849a = tmp.a_th2 * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.psi1_dot_sin_psi3_psi2_dot = psi1_dot * tmp.sin_psi3_psi2_dot;
+                tmp.t_49ed3a = tmp.sin_psi2 * tmp.t_5217fa;
+                tmp.sin_psi2_p1_m_l = tmp.sin_psi2 * tmp.p1_m_l;
+                tmp.t_e42603 = tmp.cos_psi2_sq * tmp.psi1_dot_psi3_dot;
+                tmp.t_6ccd34 = tmp.p3_m_l * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_979c63 = -(2f64 * psi1_dot);
+                tmp.c_th2_cos_psi2_sin_psi3 = tmp.c_th2 * tmp.cos_psi2_sin_psi3;
+                tmp.t_df8186 = tmp.sin_psi3_psi3_dot * tmp.psi1_dot_sin_psi2_cos_psi2;
+                tmp.t_a5823b = -(2f64 * tmp.m_l_p2);
+                tmp.cos_psi2_a_th3_dot = tmp.cos_psi2 * tmp.a_th3_dot;
+                tmp.t_abc6ae = tmp.cos_psi3_psi3_dot * tmp.psi1_dot_sin_psi2_cos_psi2;
+                tmp.b_th1_cos_psi2_cos_psi3 = tmp.b_th1 * tmp.cos_psi2_cos_psi3;
+                tmp.t_6ce468 = tmp.p1_m_l * tmp.psi2_dot_cos_psi3_sin_psi3;
+                tmp.t_daf064 = tmp.m_l_p2 * tmp.t_e236f7;
+                tmp.t_26ef86 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_sin_psi3;
+                tmp.t_b46f52 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_cos_psi3;
+                tmp.t_22c7d8 = tmp.sin_psi3 * tmp.t_91cbe2;
+                tmp.t_b92196 = tmp.t_890fa3 * tmp.m_l_p2;
+                tmp.t_3e2083 = tmp.cos_psi3 * tmp.t_91cbe2;
+                tmp.t_8122d8 = tmp.p1_m_l * tmp.t_e236f7;
+                tmp.t_bb9d66 = -(2f64 * tmp.cos_psi1_omega_orbit);
+                tmp.t_c7db4e = tmp.cos_psi2_sq * tmp.cos_psi1_omega_orbit;
+                tmp.t_c9f6e2 = tmp.sin_psi3_psi3_dot * tmp.t_c7db4e;
+                tmp.t_470c5a = tmp.cos_psi3_psi3_dot * tmp.t_c7db4e;
+                tmp.t_d18cb9 = tmp.t_890fa3 * tmp.t_0fc51f;
+                tmp.t_26947e = tmp.sin_psi2_cos_psi2 * tmp.t_e23abc;
+                tmp.t_6c5fcd = tmp.t_890fa3 * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.t_7a0138 = tmp.m_l_p2 * tmp.t_cf5782;
+                tmp.t_46a8f4 = tmp.cos_psi1_omega_orbit * tmp.sin_psi2_cos_psi2;
+                tmp.t_a7f55d = tmp.t_890fa3 * tmp.cos_psi3_sin_psi2_cos_psi2;
+                tmp.t_0a47c7 = tmp.sin_psi2 * tmp.t_de483c;
+                tmp.sin_psi2_sin_psi3_psi2_dot = tmp.sin_psi2 * tmp.sin_psi3_psi2_dot;
+                tmp.p2_dot_m_l = p2_dot * tmp.m_l;
+                tmp.psi3_dot_p2_dot_m_l = psi3_dot * tmp.p2_dot_m_l;
+                tmp.psi1_dot_p2_dot_m_l = psi1_dot * tmp.p2_dot_m_l;
+                tmp.t_f94917 = tmp.sin_psi2 * tmp.t_38ada3;
+                tmp.sin_psi2_cos_psi3_psi2_dot = tmp.sin_psi2 * tmp.cos_psi3_psi2_dot;
+                tmp.p1_dot_m_l = p1_dot * tmp.m_l;
+                tmp.cos_psi2_c_th3_dot = tmp.cos_psi2 * tmp.c_th3_dot;
+                tmp.psi3_dot_cos_psi2_sin_psi3 = psi3_dot * tmp.cos_psi2_sin_psi3;
+                tmp.cos_psi2_b_th3_dot = tmp.cos_psi2 * tmp.b_th3_dot;
+                tmp.a_th2_cos_psi2_sin_psi3 = tmp.a_th2 * tmp.cos_psi2_sin_psi3;
+                tmp.p3_dot_m_l = p3_dot * tmp.m_l;
+                tmp.psi3_dot_cos_psi2_cos_psi3 = psi3_dot * tmp.cos_psi2_cos_psi3;
+                tmp.c_th1_cos_psi2_cos_psi3 = tmp.c_th1 * tmp.cos_psi2_cos_psi3;
+                tmp.cos_psi2_p2_dot_m_l = tmp.cos_psi2 * tmp.p2_dot_m_l;
+                tmp.cos_psi2_cos_psi3_p3_m_l = tmp.cos_psi2_cos_psi3 * tmp.p3_m_l;
+                tmp.t_9ea266 = tmp.sin_psi3 * tmp.cos_psi1_omega_orbit;
+                tmp.t_813ae1 = tmp.cos_psi3 * tmp.cos_psi1_omega_orbit;
+                tmp.t_031c42 = tmp.cos_psi1_omega_orbit * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_2a9f12 = tmp.p2_dot_m_l * tmp.t_46a8f4;
+                tmp.t_9f93d3 = tmp.c_th1 * tmp.sin_psi3_cos_psi2_sq;
+                tmp.c_th2_4 = tmp.c_th2 * 4f64;
+                tmp._2_psi1_dot_ = 2f64 * psi1_dot;
             }
             #[inline(never)]
             fn part3(
@@ -1353,7 +2029,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
                 u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
-                tmp: &mut [f64; 655],
+                tmp: &mut Temporaries,
             ) {
                 let p1 = q[0];
                 let p2 = q[1];
@@ -1403,63 +2079,64 @@ mod __lagrange_robe_kane_potential_gravity {
                 let omega_orbit = u[0];
                 let radius = u[1];
                 let radius_rate = u[2];
-                tmp[600] = 2f64 * tmp[85];
-                tmp[601] = 2f64 * tmp[90];
-                tmp[602] = tmp[90] * tmp[41];
-                tmp[603] = tmp[127] * tmp[90];
-                tmp[604] = tmp[6] * tmp[583];
-                tmp[605] = tmp[7] * tmp[111];
-                tmp[606] = -(22.5f64 * tmp[237]);
-                tmp[607] = tmp[21] * tmp[68];
-                tmp[608] = tmp[239] * tmp[195];
-                tmp[609] = tmp[195] * tmp[218];
-                tmp[610] = tmp[6] * tmp[194];
-                tmp[611] = -(15f64 * tmp[610]);
-                tmp[612] = psi3_dot * tmp[129];
-                tmp[613] = psi3_dot * tmp[132];
-                tmp[614] = tmp[167] * tmp[129];
-                tmp[615] = tmp[142] * tmp[169];
-                tmp[616] = tmp[31] * tmp[305];
-                tmp[617] = tmp[21] * tmp[185];
-                tmp[618] = tmp[31] * tmp[307];
-                tmp[619] = tmp[31] * tmp[145];
-                tmp[620] = tmp[145] * tmp[78];
-                tmp[621] = tmp[145] * tmp[81];
-                tmp[622] = tmp[167] * tmp[182];
-                tmp[623] = psi2_dot * psi3_dot;
-                tmp[624] = tmp[167] * tmp[176];
-                tmp[625] = tmp[148] * tmp[191];
-                tmp[626] = tmp[148] * tmp[218];
-                tmp[627] = tmp[130] * tmp[398];
-                tmp[628] = tmp[135] * tmp[191];
-                tmp[629] = tmp[135] * tmp[218];
-                tmp[630] = tmp[140] * tmp[399];
-                tmp[631] = tmp[14] * tmp[285];
-                tmp[632] = tmp[14] * tmp[143];
-                tmp[633] = tmp[317] * tmp[59];
-                tmp[634] = tmp[7] * tmp[285];
-                tmp[635] = tmp[7] * tmp[143];
-                tmp[636] = tmp[10] * tmp[96];
-                tmp[637] = tmp[5] * tmp[167];
-                tmp[638] = tmp[130] * tmp[399];
-                tmp[639] = tmp[85] * tmp[282];
-                tmp[640] = tmp[31] * tmp[578];
-                tmp[641] = tmp[90] * tmp[284];
-                tmp[642] = tmp[140] * tmp[398];
-                tmp[643] = tmp[21] * tmp[583];
-                tmp[644] = tmp[139] * tmp[14];
-                tmp[645] = tmp[58] * tmp[317];
-                tmp[646] = -(0.5f64 * tmp[90]);
-                tmp[647] = tmp[139] * tmp[7];
-                tmp[648] = 22.5f64 * tmp[237];
-                tmp[649] = 15f64 * tmp[610];
-                tmp[650] = tmp[85] * tmp[41];
-                tmp[651] = tmp[90] * tmp[34];
-                tmp[652] = -(15f64 * tmp[195]);
-                tmp[653] = tmp[83] * tmp[92];
-                tmp[654] = 15f64 * tmp[195];
+                tmp._2_m_l_p2_ = 2f64 * tmp.m_l_p2;
+                tmp._2_p1_m_l_ = 2f64 * tmp.p1_m_l;
+                tmp.t_a131ea = tmp.p1_m_l * tmp._2_cos_psi3_sq_;
+                tmp.omega_orbit_sin_psi1_p1_m_l = tmp.omega_orbit_sin_psi1 * tmp.p1_m_l;
+                tmp.cos_psi2_p1_dot_m_l = tmp.cos_psi2 * tmp.p1_dot_m_l;
+                tmp.t_10dd41 = tmp.cos_psi2_cos_psi3 * tmp.t_dc46d4;
+                tmp.t_008e5f = -(22.5f64 * tmp.t_7cf24e);
+                tmp.cos_psi3_sq_b_th1 = tmp.cos_psi3_sq * tmp.b_th1;
+                tmp.t_b889f1 = tmp.cos_psi3_pow3 * tmp.t_65c321;
+                tmp.t_2d2913 = tmp.t_65c321 * tmp.cos_psi3_cos_psi2_sq;
+                tmp.t_2242ac = tmp.cos_psi2 * tmp.t_5e122a;
+                tmp.t_4ee8df = -(15f64 * tmp.t_2242ac);
+                tmp.t_9f8be0 = psi3_dot * tmp.t_ff3a57;
+                tmp.t_3535d4 = psi3_dot * tmp.cos_psi3_sq_psi2_dot;
+                tmp.t_885c71 = tmp.sin_psi2_psi1_dot * tmp.t_ff3a57;
+                tmp.t_39c781 = tmp.inv_radius_radius_rate * tmp.t_8da4a6;
+                tmp.t_ddd086 = tmp.cos_psi3_sin_psi3 * tmp.psi3_dot_cos_psi2_psi1_dot;
+                tmp.t_5d0894 = tmp.cos_psi3_sq * tmp.t_351483;
+                tmp.t_62e7c8 = tmp.cos_psi3_sin_psi3 * tmp.t_9ff2e1;
+                tmp.t_fc0e38 = tmp.cos_psi3_sin_psi3 * tmp.t_b1f62c;
+                tmp.t_338ecf = tmp.t_b1f62c * tmp.t_0fc51f;
+                tmp.t_4b107f = tmp.t_b1f62c * tmp.sin_psi3_sin_psi2_cos_psi2;
+                tmp.t_b34fce = tmp.sin_psi2_psi1_dot * tmp.sin_psi3_psi3_dot;
+                tmp.psi2_dot_psi3_dot = psi2_dot * psi3_dot;
+                tmp.t_40e34a = tmp.sin_psi2_psi1_dot * tmp.cos_psi3_psi3_dot;
+                tmp.t_7f7e6b = tmp.psi1_dot_sq * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_28fd7b = tmp.psi1_dot_sq * tmp.cos_psi3_cos_psi2_sq;
+                tmp.cos_psi2_psi1_dot_a_th3_dot = tmp.cos_psi2_psi1_dot * tmp.a_th3_dot;
+                tmp.t_9822d2 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3_cos_psi2_sq;
+                tmp.t_c04492 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi3_cos_psi2_sq;
+                tmp.t_13a241 = tmp.t_301eba * tmp.b_th3_dot;
+                tmp.t_e14238 = tmp.cos_psi2_sin_psi3 * tmp.t_e23abc;
+                tmp.t_fcea88 = tmp.cos_psi2_sin_psi3 * tmp.t_91cbe2;
+                tmp.t_88b9a9 = tmp.t_8a3659 * tmp.a_th3;
+                tmp.t_e31714 = tmp.cos_psi2_cos_psi3 * tmp.t_e23abc;
+                tmp.t_4e0774 = tmp.cos_psi2_cos_psi3 * tmp.t_91cbe2;
+                tmp.t_2f7ce6 = tmp.sin_psi3 * tmp.t_b1dce6;
+                tmp.cos_psi3_sin_psi2_psi1_dot = tmp.cos_psi3 * tmp.sin_psi2_psi1_dot;
+                tmp.cos_psi2_psi1_dot_b_th3_dot = tmp.cos_psi2_psi1_dot * tmp.b_th3_dot;
+                tmp.t_013cef = tmp.m_l_p2 * tmp.t_0ae9c8;
+                tmp.cos_psi3_sin_psi3_p2_dot_m_l = tmp.cos_psi3_sin_psi3
+                    * tmp.p2_dot_m_l;
+                tmp.t_9a698f = tmp.p1_m_l * tmp.t_bc1f9d;
+                tmp.t_9a9c72 = tmp.t_301eba * tmp.a_th3_dot;
+                tmp.cos_psi3_sq_p1_dot_m_l = tmp.cos_psi3_sq * tmp.p1_dot_m_l;
+                tmp.t_4fdc36 = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_sin_psi3;
+                tmp.t_1a79b6 = tmp.b_th3 * tmp.t_8a3659;
+                tmp.t_9bcff5 = -(0.5f64 * tmp.p1_m_l);
+                tmp.t_271242 = tmp.cos_psi1_omega_orbit * tmp.cos_psi2_cos_psi3;
+                tmp.t_4973a4 = 22.5f64 * tmp.t_7cf24e;
+                tmp.t_4a3cf8 = 15f64 * tmp.t_2242ac;
+                tmp.t_20d9be = tmp.m_l_p2 * tmp._2_cos_psi3_sq_;
+                tmp.t_c1fb82 = tmp.p1_m_l * tmp._2_cos_psi3_sin_psi3_;
+                tmp.t_f6941d = -(15f64 * tmp.t_65c321);
+                tmp.t_7220a5 = tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.p3_m_l;
+                tmp.t_ee458a = 15f64 * tmp.t_65c321;
             }
-            let mut tmp = [0f64; 655];
+            let mut tmp = Temporaries::default();
             part0(self, q, q_dot, u, &mut tmp);
             part1(self, q, q_dot, u, &mut tmp);
             part2(self, q, q_dot, u, &mut tmp);
@@ -1517,637 +2194,1002 @@ mod __lagrange_robe_kane_potential_gravity {
                 9,
                 9,
             >>::zeros();
-            mass_zeroth[(0, 0)] = tmp[0];
-            mass_zeroth[(0, 6)] = tmp[4];
-            mass_zeroth[(0, 8)] = tmp[3];
-            mass_zeroth[(1, 1)] = tmp[0];
-            mass_zeroth[(2, 2)] = tmp[0];
-            mass_zeroth[(2, 6)] = tmp[9];
-            mass_zeroth[(2, 7)] = tmp[11];
+            mass_zeroth[(0, 0)] = tmp.t_171700;
+            mass_zeroth[(0, 6)] = tmp.t_6d8786;
+            mass_zeroth[(0, 8)] = tmp.t_e1e6a9;
+            mass_zeroth[(1, 1)] = tmp.t_171700;
+            mass_zeroth[(2, 2)] = tmp.t_171700;
+            mass_zeroth[(2, 6)] = tmp.t_f1fd0e;
+            mass_zeroth[(2, 7)] = tmp.t_a3e7fe;
             mass_zeroth[(3, 3)] = a;
-            mass_zeroth[(3, 6)] = tmp[12];
-            mass_zeroth[(3, 7)] = tmp[13];
+            mass_zeroth[(3, 6)] = tmp.cos_psi2_cos_psi3_a;
+            mass_zeroth[(3, 7)] = tmp.a_sin_psi3;
             mass_zeroth[(4, 4)] = b;
-            mass_zeroth[(4, 6)] = tmp[15];
-            mass_zeroth[(4, 7)] = tmp[16];
+            mass_zeroth[(4, 6)] = tmp.minus_cos_psi2_sin_psi3_b;
+            mass_zeroth[(4, 7)] = tmp.cos_psi3_b;
             mass_zeroth[(5, 5)] = c;
-            mass_zeroth[(5, 6)] = tmp[17];
+            mass_zeroth[(5, 6)] = tmp.c_sin_psi2;
             mass_zeroth[(5, 8)] = c;
-            mass_zeroth[(6, 0)] = tmp[4];
-            mass_zeroth[(6, 2)] = tmp[9];
-            mass_zeroth[(6, 3)] = tmp[12];
-            mass_zeroth[(6, 4)] = tmp[15];
-            mass_zeroth[(6, 5)] = tmp[17];
-            mass_zeroth[(6, 6)] = tmp[29] * tmp[22] + tmp[30] + tmp[27] * tmp[22]
-                + tmp[26] * tmp[18] + tmp[25] * tmp[18] + tmp[23] * tmp[22] + tmp[20];
-            mass_zeroth[(6, 7)] = tmp[36];
-            mass_zeroth[(6, 8)] = tmp[38];
-            mass_zeroth[(7, 2)] = tmp[11];
-            mass_zeroth[(7, 3)] = tmp[13];
-            mass_zeroth[(7, 4)] = tmp[16];
-            mass_zeroth[(7, 6)] = tmp[36];
-            mass_zeroth[(7, 7)] = tmp[29] + tmp[42] + tmp[27] + tmp[25] * tmp[21]
-                + tmp[40];
-            mass_zeroth[(8, 0)] = tmp[3];
+            mass_zeroth[(6, 0)] = tmp.t_6d8786;
+            mass_zeroth[(6, 2)] = tmp.t_f1fd0e;
+            mass_zeroth[(6, 3)] = tmp.cos_psi2_cos_psi3_a;
+            mass_zeroth[(6, 4)] = tmp.minus_cos_psi2_sin_psi3_b;
+            mass_zeroth[(6, 5)] = tmp.c_sin_psi2;
+            mass_zeroth[(6, 6)] = tmp.t_e3e470 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.t_3fefb1 + tmp._2_a_ * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.b_2 * tmp.cos_psi2_sq + tmp.t_51afee * tmp.cos_psi2_sq
+                + tmp.t_48bd26 * tmp.cos_psi2_sq_cos_psi3_sq + tmp.t_3a245b;
+            mass_zeroth[(6, 7)] = tmp.t_c4bb9d;
+            mass_zeroth[(6, 8)] = tmp.t_3a14a0;
+            mass_zeroth[(7, 2)] = tmp.t_a3e7fe;
+            mass_zeroth[(7, 3)] = tmp.a_sin_psi3;
+            mass_zeroth[(7, 4)] = tmp.cos_psi3_b;
+            mass_zeroth[(7, 6)] = tmp.t_c4bb9d;
+            mass_zeroth[(7, 7)] = tmp.t_e3e470 + tmp.t_87e19b + tmp._2_a_
+                + tmp.t_51afee * tmp.cos_psi3_sq + tmp.t_03d1ac;
+            mass_zeroth[(8, 0)] = tmp.t_e1e6a9;
             mass_zeroth[(8, 5)] = c;
-            mass_zeroth[(8, 6)] = tmp[38];
-            mass_zeroth[(8, 8)] = tmp[30];
+            mass_zeroth[(8, 6)] = tmp.t_3a14a0;
+            mass_zeroth[(8, 8)] = tmp.t_3fefb1;
             let mut mass_first = <::lagrange_runtime::nalgebra::SMatrix<
                 f64,
                 9,
                 9,
             >>::zeros();
-            mass_first[(0, 6)] = tmp[47];
-            mass_first[(0, 7)] = tmp[49];
-            mass_first[(0, 8)] = tmp[44];
-            mass_first[(1, 6)] = tmp[52];
-            mass_first[(1, 7)] = tmp[53];
-            mass_first[(1, 8)] = tmp[51];
-            mass_first[(2, 6)] = tmp[55];
-            mass_first[(2, 7)] = tmp[57];
-            mass_first[(3, 4)] = tmp[60];
-            mass_first[(3, 5)] = tmp[61];
-            mass_first[(3, 6)] = tmp[63];
-            mass_first[(3, 7)] = tmp[66];
-            mass_first[(3, 8)] = tmp[67];
-            mass_first[(4, 3)] = tmp[60];
-            mass_first[(4, 6)] = tmp[69];
-            mass_first[(4, 7)] = tmp[72];
-            mass_first[(4, 8)] = tmp[68];
-            mass_first[(5, 3)] = tmp[61];
-            mass_first[(5, 6)] = tmp[74];
-            mass_first[(5, 7)] = tmp[77];
-            mass_first[(6, 0)] = tmp[47];
-            mass_first[(6, 1)] = tmp[52];
-            mass_first[(6, 2)] = tmp[55];
-            mass_first[(6, 3)] = tmp[63];
-            mass_first[(6, 4)] = tmp[69];
-            mass_first[(6, 5)] = tmp[74];
-            mass_first[(6, 6)] = tmp[93] + tmp[91] + tmp[89] + tmp[85]
-                + tmp[88] * tmp[83] + tmp[87] * tmp[81] + tmp[86] * tmp[78]
-                - tmp[18] * tmp[85] + tmp[84] * tmp[83] + tmp[82] * tmp[81]
-                + tmp[79] * tmp[78];
-            mass_first[(6, 7)] = tmp[109];
-            mass_first[(6, 8)] = tmp[112];
-            mass_first[(7, 0)] = tmp[49];
-            mass_first[(7, 1)] = tmp[53];
-            mass_first[(7, 2)] = tmp[57];
-            mass_first[(7, 3)] = tmp[66];
-            mass_first[(7, 4)] = tmp[72];
-            mass_first[(7, 5)] = tmp[77];
-            mass_first[(7, 6)] = tmp[109];
-            mass_first[(7, 7)] = tmp[85] + tmp[116] - tmp[115] - tmp[114] + tmp[113];
-            mass_first[(7, 8)] = tmp[117];
-            mass_first[(8, 0)] = tmp[44];
-            mass_first[(8, 1)] = tmp[51];
-            mass_first[(8, 3)] = tmp[67];
-            mass_first[(8, 4)] = tmp[68];
-            mass_first[(8, 6)] = tmp[112];
-            mass_first[(8, 7)] = tmp[117];
-            mass_first[(8, 8)] = tmp[85];
+            mass_first[(0, 6)] = tmp.t_1c3847;
+            mass_first[(0, 7)] = tmp.t_db5e18;
+            mass_first[(0, 8)] = tmp.t_d9985d;
+            mass_first[(1, 6)] = tmp.t_1f9c6c;
+            mass_first[(1, 7)] = tmp.t_8b017f;
+            mass_first[(1, 8)] = tmp.t_d81bf1;
+            mass_first[(2, 6)] = tmp.t_642be2;
+            mass_first[(2, 7)] = tmp.t_b69387;
+            mass_first[(3, 4)] = tmp.a_th3_minus_b_th3;
+            mass_first[(3, 5)] = tmp.c_th2;
+            mass_first[(3, 6)] = tmp.t_0d6bf9;
+            mass_first[(3, 7)] = tmp.t_d9957e;
+            mass_first[(3, 8)] = tmp.c_th2_minus_a_th2;
+            mass_first[(4, 3)] = tmp.a_th3_minus_b_th3;
+            mass_first[(4, 6)] = tmp.t_ac7813;
+            mass_first[(4, 7)] = tmp.t_5630a5;
+            mass_first[(4, 8)] = tmp.b_th1;
+            mass_first[(5, 3)] = tmp.c_th2;
+            mass_first[(5, 6)] = tmp.t_312a98;
+            mass_first[(5, 7)] = tmp.t_aaa4b3;
+            mass_first[(6, 0)] = tmp.t_1c3847;
+            mass_first[(6, 1)] = tmp.t_1f9c6c;
+            mass_first[(6, 2)] = tmp.t_642be2;
+            mass_first[(6, 3)] = tmp.t_0d6bf9;
+            mass_first[(6, 4)] = tmp.t_ac7813;
+            mass_first[(6, 5)] = tmp.t_312a98;
+            mass_first[(6, 6)] = tmp.t_8e17fd + tmp.t_86c592 + tmp.t_5ab7d9 + tmp.m_l_p2
+                + tmp._2_c_th2_ * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp._2_c_th1_ * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp._2_b_th3_ * tmp.t_0fc51f - tmp.cos_psi2_sq * tmp.m_l_p2
+                + tmp.t_c69b2f * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp.t_1a1980 * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp.t_8174ee * tmp.t_0fc51f;
+            mass_first[(6, 7)] = tmp.t_cf20b9;
+            mass_first[(6, 8)] = tmp.t_77666e;
+            mass_first[(7, 0)] = tmp.t_db5e18;
+            mass_first[(7, 1)] = tmp.t_8b017f;
+            mass_first[(7, 2)] = tmp.t_b69387;
+            mass_first[(7, 3)] = tmp.t_d9957e;
+            mass_first[(7, 4)] = tmp.t_5630a5;
+            mass_first[(7, 5)] = tmp.t_aaa4b3;
+            mass_first[(7, 6)] = tmp.t_cf20b9;
+            mass_first[(7, 7)] = tmp.m_l_p2 + tmp.t_4d7ad7 - tmp.cos_psi3_sin_psi3_p1_m_l
+                - tmp.cos_psi3_sq_m_l_p2 + tmp.t_bf42fa;
+            mass_first[(7, 8)] = tmp.t_471752;
+            mass_first[(8, 0)] = tmp.t_d9985d;
+            mass_first[(8, 1)] = tmp.t_d81bf1;
+            mass_first[(8, 3)] = tmp.c_th2_minus_a_th2;
+            mass_first[(8, 4)] = tmp.b_th1;
+            mass_first[(8, 6)] = tmp.t_77666e;
+            mass_first[(8, 7)] = tmp.t_471752;
+            mass_first[(8, 8)] = tmp.m_l_p2;
             let mut forcing_zeroth = <::lagrange_runtime::nalgebra::SVector<
                 f64,
                 9,
             >>::zeros();
-            forcing_zeroth[0] = tmp[154] * tmp[2] + tmp[153] * tmp[2] + tmp[152] * tmp[2]
-                + tmp[151] * tmp[2] + tmp[150] * tmp[78] - tmp[147] * tmp[2]
-                - tmp[144] * tmp[2] - tmp[141] * tmp[2] + tmp[3] * tmp[138]
-                + tmp[3] * tmp[136] - tmp[133] * tmp[2] - tmp[131] * tmp[2]
-                - tmp[128] * tmp[2] + tmp[3] * tmp[124] + tmp[3] * tmp[122]
-                + tmp[120] * tmp[78];
-            forcing_zeroth[1] = tmp[146] * tmp[2] + tmp[175] * tmp[2] + tmp[8] * tmp[173]
-                + tmp[172] * tmp[2] + tmp[171] * tmp[2] + tmp[170] * tmp[2]
-                + tmp[150] * tmp[22] + tmp[2] * tmp[168] + tmp[150] + tmp[2] * tmp[166]
-                + tmp[8] * tmp[123] + tmp[8] * tmp[165] + tmp[8] * tmp[121]
-                + tmp[164] * tmp[2] - tmp[162] * tmp[2] - tmp[161] * tmp[2]
-                - tmp[160] * tmp[2] + tmp[3] * tmp[159] + tmp[3] * tmp[135]
-                + tmp[3] * tmp[158] - tmp[157] * tmp[2] + tmp[3] * tmp[156]
-                + tmp[3] * tmp[155] + tmp[3] * tmp[118] + tmp[120] * tmp[22];
-            forcing_zeroth[2] = tmp[192] * tmp[2] + tmp[190] * tmp[2]
-                + tmp[150] * tmp[81] + tmp[2] * tmp[189] + tmp[3] * tmp[187]
-                - tmp[186] * tmp[2] - tmp[184] * tmp[2] - tmp[183] * tmp[2]
-                + tmp[3] * tmp[181] - tmp[180] * tmp[2] - tmp[178] * tmp[2]
-                - tmp[177] * tmp[2] + tmp[120] * tmp[81];
-            forcing_zeroth[3] = tmp[208] * a + tmp[208] * b + tmp[187] * b + tmp[184] * b
-                + tmp[183] * b + tmp[181] * b + tmp[190] * a + tmp[190] * c
-                + tmp[206] * c + tmp[205] * a + tmp[205] * b + tmp[180] * b
-                + tmp[178] * b + tmp[177] * b + tmp[28] * tmp[192] + tmp[215] * tmp[13]
-                + tmp[213] * b + tmp[211] * c + tmp[209] * tmp[22] * c + tmp[210] * b
-                - tmp[208] * c - tmp[187] * c - tmp[184] * a - tmp[183] * a
-                - tmp[184] * c - tmp[183] * c - tmp[181] * c - tmp[190] * b
-                - tmp[206] * b - tmp[180] * a - tmp[178] * a - tmp[177] * a
-                - tmp[205] * c - tmp[180] * c - tmp[178] * c - tmp[177] * c
-                + tmp[203] * b + tmp[201] * tmp[186] + tmp[200] * c + tmp[198] * b
-                + tmp[197] * b + tmp[196] * tmp[19];
-            forcing_zeroth[4] = tmp[230] * c + tmp[231] * c + tmp[229] * a + tmp[228] * a
-                + tmp[227] * a + tmp[226] * b + tmp[226] * c + tmp[225] * c
-                + b * tmp[224] + b * tmp[223] + b * tmp[222] + c * tmp[221]
-                + c * tmp[224] + c * tmp[223] + c * tmp[222] + tmp[28] * tmp[235]
-                + tmp[26] * tmp[234] + tmp[215] * tmp[16] + tmp[233] * a + tmp[232] * a
-                - tmp[230] * a - tmp[231] * a - tmp[230] * b - tmp[229] * b
-                - tmp[228] * b - tmp[229] * c - tmp[228] * c - tmp[227] * c
-                - tmp[226] * a - tmp[225] * a - a * tmp[221] - a * tmp[224]
-                - a * tmp[223] - a * tmp[222] - b * tmp[221] + tmp[219] * a
-                + tmp[217] * c + tmp[216] * c;
-            forcing_zeroth[5] = tmp[141] * a + tmp[138] * a + tmp[141] * c + tmp[136] * a
-                + tmp[151] * b + tmp[253] * b + tmp[253] * c + tmp[252] * b
-                + tmp[124] * a + tmp[122] * a + tmp[35] * tmp[146] + tmp[28] * tmp[144]
-                + tmp[26] * tmp[154] + tmp[42] * tmp[138] + tmp[262] * tmp[135]
-                + tmp[27] * tmp[133] + tmp[261] * a + tmp[259] * a + tmp[258] * b
-                + tmp[257] * a + tmp[256] * a + tmp[255] * b - tmp[141] * b
-                - tmp[138] * b - tmp[136] * b - tmp[151] * a - tmp[253] * a
-                - tmp[151] * c - tmp[252] * a - tmp[124] * b - tmp[122] * b
-                + tmp[33] * tmp[146] + tmp[251] * a + tmp[249] * a + tmp[248] * a
-                + tmp[23] * tmp[133] + tmp[247] * b + tmp[245] * b + tmp[243] * a
-                + tmp[241] * b + tmp[238] * tmp[16] + tmp[240] * a;
-            forcing_zeroth[6] = tmp[281] * tmp[24] + tmp[280] * tmp[24]
-                + tmp[29] * tmp[292] + tmp[207] * tmp[24] + tmp[29] * tmp[137]
-                + tmp[274] * tmp[24] + tmp[269] * tmp[24] + tmp[266] * tmp[24]
-                + tmp[263] * tmp[24] + tmp[37] * tmp[124] + tmp[37] * tmp[122]
-                + tmp[27] * tmp[292] + tmp[26] * tmp[294] + tmp[27] * tmp[207]
-                + tmp[27] * tmp[137] + tmp[28] * tmp[207] + tmp[27] * tmp[290]
-                + tmp[214] * tmp[174] * a + tmp[35] * tmp[288] + tmp[35] * tmp[287]
-                + tmp[297] * tmp[286] + tmp[297] * tmp[283] + tmp[298] * tmp[281]
-                + tmp[296] * tmp[280] + tmp[297] * tmp[295] + tmp[297] * tmp[278]
-                + tmp[297] * tmp[277] + tmp[297] * tmp[276] + tmp[296] * tmp[274]
-                + tmp[296] * tmp[269] + tmp[297] * tmp[272] + tmp[297] * tmp[270]
-                + tmp[297] * tmp[268] + tmp[296] * tmp[266] + tmp[296] * tmp[263]
-                - tmp[286] * tmp[24] - tmp[283] * tmp[24] - tmp[295] * tmp[24]
-                + tmp[25] * tmp[294] - tmp[278] * tmp[24] - tmp[137] * tmp[293]
-                - tmp[276] * tmp[24] - tmp[272] * tmp[24] - tmp[270] * tmp[24]
-                - tmp[268] * tmp[24] + tmp[23] * tmp[292] + tmp[20] * tmp[137]
-                + tmp[23] * tmp[207] + tmp[23] * tmp[137] + tmp[23] * tmp[290]
-                + tmp[289] * b + tmp[291] * tmp[290] + tmp[289] * c + tmp[33] * tmp[288]
-                + tmp[33] * tmp[287] + tmp[271] * tmp[286] + tmp[271] * tmp[283]
-                + tmp[264] * tmp[281] + tmp[264] * tmp[280] + tmp[279] * tmp[19]
-                + tmp[271] * tmp[278] + tmp[271] * tmp[277] + tmp[271] * tmp[276]
-                + tmp[264] * tmp[274] + tmp[271] * tmp[272] + tmp[271] * tmp[270]
-                + tmp[264] * tmp[269] - 4f64 * tmp[268] * c + tmp[264] * tmp[266]
-                + tmp[264] * tmp[263];
-            forcing_zeroth[7] = tmp[318] * tmp[18] + tmp[145] * tmp[293]
-                + tmp[307] * tmp[293] + tmp[29] * tmp[135] * tmp[282]
-                + tmp[305] * tmp[24] + tmp[149] * tmp[313] + tmp[24] * tmp[321]
-                + tmp[262] * tmp[317] + tmp[26] * tmp[145] + tmp[26] * tmp[307]
-                + tmp[41] * tmp[315] * a + tmp[26] * tmp[315] + tmp[42] * tmp[314]
-                + tmp[27] * tmp[305] + tmp[28] * tmp[305] + tmp[28] * tmp[314]
-                + tmp[323] * tmp[282] + tmp[297] * tmp[312] + tmp[322] * tmp[19]
-                + tmp[297] * tmp[310] + tmp[296] * tmp[309] + tmp[296] * tmp[308]
-                + tmp[297] * tmp[306] + tmp[297] * tmp[304] + tmp[297] * tmp[303]
-                + tmp[297] * tmp[302] + tmp[297] * tmp[301] + tmp[296] * tmp[321]
-                + tmp[320] * tmp[282] + tmp[319] * tmp[80] * b
-                + tmp[25] * tmp[317] * tmp[31] - tmp[318] * tmp[22] - tmp[310] * tmp[24]
-                - tmp[318] - tmp[307] * tmp[24] + tmp[25] * tmp[315]
-                - tmp[305] * tmp[293] + tmp[25] * tmp[282] * tmp[148]
-                - tmp[304] * tmp[24] - tmp[303] * tmp[24] - tmp[302] * tmp[24]
-                - tmp[301] * tmp[24] + tmp[32] * tmp[317] * a + tmp[202] * a
-                + tmp[316] * a + tmp[202] * c + tmp[316] * c + tmp[39] * tmp[315] * b
-                + tmp[291] * tmp[315] + tmp[40] * tmp[314] + tmp[23] * tmp[305]
-                + tmp[23] * tmp[314] + tmp[119] * tmp[313] + tmp[271] * tmp[312]
-                + tmp[264] * tmp[311] + tmp[271] * tmp[310] + tmp[264] * tmp[309]
-                + tmp[264] * tmp[308] + tmp[271] * tmp[306] + tmp[271] * tmp[304]
-                + tmp[271] * tmp[303] + tmp[271] * tmp[302] + tmp[271] * tmp[301]
-                + tmp[300] * tmp[282] + tmp[299] * tmp[80] * c;
-            forcing_zeroth[8] = tmp[147] * tmp[24] + tmp[144] * tmp[24]
-                + tmp[141] * tmp[24] + tmp[29] * tmp[138] + tmp[29] * tmp[136]
-                + tmp[133] * tmp[24] + tmp[131] * tmp[24] + tmp[128] * tmp[24]
-                + tmp[29] * tmp[124] + tmp[29] * tmp[122] + tmp[27] * tmp[141]
-                + tmp[27] * tmp[138] + tmp[28] * tmp[141] + tmp[27] * tmp[136]
-                + tmp[26] * tmp[151] + tmp[260] * b + tmp[260] * c + tmp[26] * tmp[252]
-                + tmp[35] * tmp[123] + tmp[35] * tmp[121] + tmp[323] * tmp[78]
-                + tmp[296] * tmp[147] + tmp[298] * tmp[144] + tmp[297] * tmp[154]
-                + tmp[297] * tmp[153] + tmp[297] * tmp[152] + tmp[296] * tmp[133]
-                + tmp[296] * tmp[131] + tmp[296] * tmp[128] + tmp[320] * tmp[78]
-                - tmp[154] * tmp[24] - tmp[153] * tmp[24] - tmp[152] * tmp[24]
-                - tmp[151] * tmp[24] + tmp[25] * tmp[252] + tmp[250] * b * psi2_dot
-                + tmp[23] * tmp[138] + tmp[23] * tmp[136] + tmp[201] * tmp[151]
-                + tmp[246] * a + tmp[291] * tmp[151] + tmp[201] * tmp[252]
-                + tmp[33] * tmp[123] + tmp[33] * tmp[121] + tmp[264] * tmp[147]
-                + tmp[271] * tmp[154] + tmp[271] * tmp[153] + tmp[271] * tmp[152]
-                + tmp[264] * tmp[133] + tmp[264] * tmp[131] + tmp[264] * tmp[128]
-                + tmp[300] * tmp[78];
+            forcing_zeroth[0] = tmp.t_885c28 * tmp.m_l + tmp.t_710d8d * tmp.m_l
+                + tmp.t_5f0b7c * tmp.m_l + tmp.psi2_dot_cos_psi2_psi1_dot * tmp.m_l
+                + tmp.t_97de97 * tmp.t_0fc51f - tmp.t_703bf5 * tmp.m_l
+                - tmp.t_685c59 * tmp.m_l - tmp.t_a39ac3 * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.t_8ce224 + tmp.t_e1e6a9 * tmp.t_aa94a3
+                - tmp.t_8a2989 * tmp.m_l - tmp.t_fdff45 * tmp.m_l
+                - tmp.t_ea5e5b * tmp.m_l + tmp.t_e1e6a9 * tmp.t_0b74a4
+                + tmp.t_e1e6a9 * tmp.t_1f2ae3 + tmp.t_fad798 * tmp.t_0fc51f;
+            forcing_zeroth[1] = tmp.t_74b8f0 * tmp.m_l + tmp.t_b2649d * tmp.m_l
+                + tmp.t_8f9f7f * tmp.t_e5e076 + tmp.t_f6099d * tmp.m_l
+                + tmp.t_82b2a9 * tmp.m_l + tmp.t_6ad4a6 * tmp.m_l
+                + tmp.t_97de97 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.m_l * tmp.psi3_dot_sin_psi2_psi1_dot + tmp.t_97de97
+                + tmp.m_l * tmp.t_a3be10 + tmp.t_8f9f7f * tmp.psi2_dot_sq
+                + tmp.t_8f9f7f * tmp.psi3_dot_sq + tmp.t_8f9f7f * tmp.omega_orbit_sq
+                + tmp.t_2d9950 * tmp.m_l - tmp.t_aeebe8 * tmp.m_l
+                - tmp.t_98ec70 * tmp.m_l - tmp.t_8cbba8 * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.t_7c8b00
+                + tmp.t_e1e6a9 * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp.t_e1e6a9 * tmp.cos_psi2_sq_psi1_dot_sq - tmp.t_c956b7 * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.cos_psi3_sq_psi2_dot_sq
+                + tmp.t_e1e6a9 * tmp.cos_psi3_sq_omega_orbit_sq
+                + tmp.t_e1e6a9 * tmp.inv_radius_pow3_gm
+                + tmp.t_fad798 * tmp.cos_psi2_sq_cos_psi3_sq;
+            forcing_zeroth[2] = tmp.t_4a770e * tmp.m_l + tmp.t_a45702 * tmp.m_l
+                + tmp.t_97de97 * tmp.sin_psi3_sin_psi2_cos_psi2 + tmp.m_l * tmp.t_f7335f
+                + tmp.t_e1e6a9 * tmp.t_eb3804 - tmp.t_a35250 * tmp.m_l
+                - tmp.t_9eaaf2 * tmp.m_l - tmp.t_40df3f * tmp.m_l
+                + tmp.t_e1e6a9 * tmp.t_f07acb - tmp.t_847460 * tmp.m_l
+                - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.m_l - tmp.t_903804 * tmp.m_l
+                + tmp.t_fad798 * tmp.sin_psi3_sin_psi2_cos_psi2;
+            forcing_zeroth[3] = tmp.t_478fdd * a + tmp.t_478fdd * b + tmp.t_eb3804 * b
+                + tmp.t_9eaaf2 * b + tmp.t_40df3f * b + tmp.t_f07acb * b
+                + tmp.t_a45702 * a + tmp.t_a45702 * c + tmp.t_a791b6 * c
+                + tmp.t_184d40 * a + tmp.t_184d40 * b + tmp.t_847460 * b
+                + tmp.psi2_dot_cos_psi3_psi3_dot * b + tmp.t_903804 * b
+                + tmp._2_c_ * tmp.t_4a770e + tmp.t_f1c96e * tmp.a_sin_psi3
+                + tmp.t_ba44e4 * b + tmp.t_f6043a * c
+                + tmp.t_68114e * tmp.cos_psi2_sq_cos_psi3_sq * c + tmp.t_167686 * b
+                - tmp.t_478fdd * c - tmp.t_eb3804 * c - tmp.t_9eaaf2 * a
+                - tmp.t_40df3f * a - tmp.t_9eaaf2 * c - tmp.t_40df3f * c
+                - tmp.t_f07acb * c - tmp.t_a45702 * b - tmp.t_a791b6 * b
+                - tmp.t_847460 * a - tmp.psi2_dot_cos_psi3_psi3_dot * a
+                - tmp.t_903804 * a - tmp.t_184d40 * c - tmp.t_847460 * c
+                - tmp.psi2_dot_cos_psi3_psi3_dot * c - tmp.t_903804 * c
+                + tmp.t_31ceb5 * b + tmp.t_b58fcb * tmp.t_a35250 + tmp.t_be7772 * c
+                + tmp.t_537f6a * b + tmp.t_7ce9a1 * b + tmp.t_95683e * tmp.c_cos_psi2_sq;
+            forcing_zeroth[4] = tmp.t_3dab11 * c + tmp.t_9ff760 * c + tmp.t_d51cdd * a
+                + tmp.t_e959e7 * a + tmp.t_a75fdf * a + tmp.t_aec5de * b
+                + tmp.t_aec5de * c + tmp.t_cfe7d2 * c + b * tmp.t_687720
+                + b * tmp.psi2_dot_sin_psi3_psi3_dot + b * tmp.t_ce2770
+                + c * tmp.t_83f168 + c * tmp.t_687720
+                + c * tmp.psi2_dot_sin_psi3_psi3_dot + c * tmp.t_ce2770
+                + tmp._2_c_ * tmp.t_22272e + tmp.b_2 * tmp.t_72d6bb
+                + tmp.t_f1c96e * tmp.cos_psi3_b + tmp.t_62c9fc * a + tmp.t_7d5df3 * a
+                - tmp.t_3dab11 * a - tmp.t_9ff760 * a - tmp.t_3dab11 * b
+                - tmp.t_d51cdd * b - tmp.t_e959e7 * b - tmp.t_d51cdd * c
+                - tmp.t_e959e7 * c - tmp.t_a75fdf * c - tmp.t_aec5de * a
+                - tmp.t_cfe7d2 * a - a * tmp.t_83f168 - a * tmp.t_687720
+                - a * tmp.psi2_dot_sin_psi3_psi3_dot - a * tmp.t_ce2770
+                - b * tmp.t_83f168 + tmp.t_106f2d * a + tmp.t_019e8a * c
+                + tmp.t_f1597e * c;
+            forcing_zeroth[5] = tmp.t_a39ac3 * a + tmp.t_8ce224 * a + tmp.t_a39ac3 * c
+                + tmp.t_aa94a3 * a + tmp.psi2_dot_cos_psi2_psi1_dot * b
+                + tmp.t_b7ae5b * b + tmp.t_b7ae5b * c + tmp.t_432052 * b
+                + tmp.t_0b74a4 * a + tmp.t_1f2ae3 * a + tmp.t_decbd2 * tmp.t_74b8f0
+                + tmp._2_c_ * tmp.t_685c59 + tmp.b_2 * tmp.t_885c28
+                + tmp.t_87e19b * tmp.t_8ce224
+                + tmp.t_7548af * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp._2_a_ * tmp.t_8a2989 + tmp.t_785139 * a + tmp.t_12c095 * a
+                + tmp.t_cb81da * b + tmp.t_0de6a4 * a + tmp.t_8b5160 * a
+                + tmp.t_fc4f85 * b - tmp.t_a39ac3 * b - tmp.t_8ce224 * b
+                - tmp.t_aa94a3 * b - tmp.psi2_dot_cos_psi2_psi1_dot * a
+                - tmp.t_b7ae5b * a - tmp.psi2_dot_cos_psi2_psi1_dot * c
+                - tmp.t_432052 * a - tmp.t_0b74a4 * b - tmp.t_1f2ae3 * b
+                + tmp.t_cf12b5 * tmp.t_74b8f0 + tmp.t_b132b6 * a + tmp.t_6ddc3d * a
+                + tmp.t_445af5 * a + tmp.t_48bd26 * tmp.t_8a2989 + tmp.t_d08ed3 * b
+                + tmp.t_9ead61 * b + tmp.t_f4a06a * a + tmp.t_1be432 * b
+                + tmp.t_4e8e0d * tmp.cos_psi3_b + tmp.t_a6879f * a;
+            forcing_zeroth[6] = tmp.t_6f0fc6 * tmp.m_l_sq + tmp.t_58b31b * tmp.m_l_sq
+                + tmp.t_e3e470 * tmp.t_52bce6 + tmp.t_111e4a * tmp.m_l_sq
+                + tmp.t_e3e470 * tmp.t_890fa3 + tmp.t_373672 * tmp.m_l_sq
+                + tmp.t_f96875 * tmp.m_l_sq + tmp.t_f50db2 * tmp.m_l_sq
+                + tmp.t_62d440 * tmp.m_l_sq + tmp.t_c0c993 * tmp.t_0b74a4
+                + tmp.t_c0c993 * tmp.t_1f2ae3 + tmp._2_a_ * tmp.t_52bce6
+                + tmp.b_2 * tmp.t_0af1a8 + tmp._2_a_ * tmp.t_111e4a
+                + tmp._2_a_ * tmp.t_890fa3 + tmp._2_c_ * tmp.t_111e4a
+                + tmp._2_a_ * tmp.psi2_dot_cos_psi2_psi3_dot
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.cos_psi2_psi3_dot * a
+                + tmp.t_decbd2 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_decbd2 * tmp.sin_psi2_omega_orbit_sq + tmp.b_4 * tmp.t_72bc60
+                + tmp.b_4 * tmp.t_a95f10 + tmp.c_4 * tmp.t_6f0fc6
+                + tmp.a_4 * tmp.t_58b31b + tmp.b_4 * tmp.t_ef6f79
+                + tmp.b_4 * tmp.t_ecbee1 + tmp.b_4 * tmp.t_f9a803
+                + tmp.b_4 * tmp.t_a69ee7 + tmp.a_4 * tmp.t_373672
+                + tmp.a_4 * tmp.t_f96875 + tmp.b_4 * tmp.t_47683d
+                + tmp.b_4 * tmp.t_2b2ef9 + tmp.b_4 * tmp.t_9881c2
+                + tmp.a_4 * tmp.t_f50db2 + tmp.a_4 * tmp.t_62d440
+                - tmp.t_72bc60 * tmp.m_l_sq - tmp.t_a95f10 * tmp.m_l_sq
+                - tmp.t_ef6f79 * tmp.m_l_sq + tmp.t_51afee * tmp.t_0af1a8
+                - tmp.t_ecbee1 * tmp.m_l_sq - tmp.t_890fa3 * tmp.cos_psi3_sq_m_l_sq
+                - tmp.t_a69ee7 * tmp.m_l_sq - tmp.t_47683d * tmp.m_l_sq
+                - tmp.t_2b2ef9 * tmp.m_l_sq - tmp.t_9881c2 * tmp.m_l_sq
+                + tmp.t_48bd26 * tmp.t_52bce6 + tmp.t_3a245b * tmp.t_890fa3
+                + tmp.t_48bd26 * tmp.t_111e4a + tmp.t_48bd26 * tmp.t_890fa3
+                + tmp.t_48bd26 * tmp.psi2_dot_cos_psi2_psi3_dot + tmp.t_2a7b05 * b
+                + tmp.t_83c5a8 * tmp.psi2_dot_cos_psi2_psi3_dot + tmp.t_2a7b05 * c
+                + tmp.t_cf12b5 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_cf12b5 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.t_c13acd * tmp.t_72bc60 + tmp.t_c13acd * tmp.t_a95f10
+                + tmp.t_e7af68 * tmp.t_6f0fc6 + tmp.t_e7af68 * tmp.t_58b31b
+                + tmp.t_ee53f3 * tmp.c_cos_psi2_sq + tmp.t_c13acd * tmp.t_ecbee1
+                + tmp.t_c13acd * tmp.t_f9a803 + tmp.t_c13acd * tmp.t_a69ee7
+                + tmp.t_e7af68 * tmp.t_373672 + tmp.t_c13acd * tmp.t_47683d
+                + tmp.t_c13acd * tmp.t_2b2ef9 + tmp.t_e7af68 * tmp.t_f96875
+                - 4f64 * tmp.t_9881c2 * c + tmp.t_e7af68 * tmp.t_f50db2
+                + tmp.t_e7af68 * tmp.t_62d440;
+            forcing_zeroth[7] = tmp.t_bea10b * tmp.cos_psi2_sq
+                + tmp.t_b1f62c * tmp.cos_psi3_sq_m_l_sq
+                + tmp.t_9ff2e1 * tmp.cos_psi3_sq_m_l_sq
+                + tmp.t_e3e470 * tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_0ae9c8
+                + tmp.psi3_dot_cos_psi2_psi1_dot * tmp.m_l_sq
+                + tmp.t_8d8927 * tmp.sin_psi2_cos_psi2_m_l_sq + tmp.m_l_sq * tmp.t_b0ad90
+                + tmp.t_7548af * tmp.t_8a3659 + tmp.b_2 * tmp.t_b1f62c
+                + tmp.b_2 * tmp.t_9ff2e1 + tmp._2_cos_psi3_sq_ * tmp.t_7c7b64 * a
+                + tmp.b_2 * tmp.t_7c7b64 + tmp.t_87e19b * tmp.t_f774d5
+                + tmp._2_a_ * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp._2_c_ * tmp.psi3_dot_cos_psi2_psi1_dot + tmp._2_c_ * tmp.t_f774d5
+                + tmp.t_1fbb7d * tmp.t_0ae9c8 + tmp.b_4 * tmp.t_240d24
+                + tmp.t_a86191 * tmp.c_cos_psi2_sq + tmp.b_4 * tmp.t_37f6e1
+                + tmp.a_4 * tmp.t_c7ed49 + tmp.a_4 * tmp.t_891e81
+                + tmp.b_4 * tmp.t_edccfb + tmp.b_4 * tmp.t_bbc8c2
+                + tmp.b_4 * tmp.t_f0adf4 + tmp.b_4 * tmp.t_9ea753
+                + tmp.b_4 * tmp.t_aa1416 + tmp.a_4 * tmp.t_b0ad90
+                + tmp.t_273604 * tmp.t_0ae9c8 + tmp.t_74ab00 * tmp.sin_psi2_cos_psi2 * b
+                + tmp.t_51afee * tmp.t_8a3659 * tmp.cos_psi3_sin_psi3
+                - tmp.t_bea10b * tmp.cos_psi2_sq_cos_psi3_sq - tmp.t_37f6e1 * tmp.m_l_sq
+                - tmp.t_bea10b - tmp.t_9ff2e1 * tmp.m_l_sq + tmp.t_51afee * tmp.t_7c7b64
+                - tmp.psi3_dot_cos_psi2_psi1_dot * tmp.cos_psi3_sq_m_l_sq
+                + tmp.t_51afee * tmp.t_0ae9c8 * tmp.psi1_dot_sq
+                - tmp.t_bbc8c2 * tmp.m_l_sq - tmp.t_f0adf4 * tmp.m_l_sq
+                - tmp.t_9ea753 * tmp.m_l_sq - tmp.t_aa1416 * tmp.m_l_sq
+                + tmp.t_e236f7 * tmp.t_8a3659 * a + tmp.t_bba5f2 * a + tmp.t_f43e9f * a
+                + tmp.t_bba5f2 * c + tmp.t_f43e9f * c + tmp.t_cf5782 * tmp.t_7c7b64 * b
+                + tmp.t_83c5a8 * tmp.t_7c7b64 + tmp.t_03d1ac * tmp.t_f774d5
+                + tmp.t_48bd26 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_48bd26 * tmp.t_f774d5
+                + tmp.t_a23529 * tmp.sin_psi2_cos_psi2_m_l_sq
+                + tmp.t_c13acd * tmp.t_240d24 + tmp.t_e7af68 * tmp.t_2f948a
+                + tmp.t_c13acd * tmp.t_37f6e1 + tmp.t_e7af68 * tmp.t_c7ed49
+                + tmp.t_e7af68 * tmp.t_891e81 + tmp.t_c13acd * tmp.t_edccfb
+                + tmp.t_c13acd * tmp.t_bbc8c2 + tmp.t_c13acd * tmp.t_f0adf4
+                + tmp.t_c13acd * tmp.t_9ea753 + tmp.t_c13acd * tmp.t_aa1416
+                + tmp.t_b62d62 * tmp.t_0ae9c8 + tmp.t_d73bf5 * tmp.sin_psi2_cos_psi2 * c;
+            forcing_zeroth[8] = tmp.t_703bf5 * tmp.m_l_sq + tmp.t_685c59 * tmp.m_l_sq
+                + tmp.t_a39ac3 * tmp.m_l_sq + tmp.t_e3e470 * tmp.t_8ce224
+                + tmp.t_e3e470 * tmp.t_aa94a3 + tmp.t_8a2989 * tmp.m_l_sq
+                + tmp.t_fdff45 * tmp.m_l_sq + tmp.t_ea5e5b * tmp.m_l_sq
+                + tmp.t_e3e470 * tmp.t_0b74a4 + tmp.t_e3e470 * tmp.t_1f2ae3
+                + tmp._2_a_ * tmp.t_a39ac3 + tmp._2_a_ * tmp.t_8ce224
+                + tmp._2_c_ * tmp.t_a39ac3 + tmp._2_a_ * tmp.t_aa94a3
+                + tmp.b_2 * tmp.psi2_dot_cos_psi2_psi1_dot + tmp.t_965b51 * b
+                + tmp.t_965b51 * c + tmp.b_2 * tmp.t_432052
+                + tmp.t_decbd2 * tmp.psi2_dot_sq + tmp.t_decbd2 * tmp.omega_orbit_sq
+                + tmp.t_1fbb7d * tmp.t_0fc51f + tmp.a_4 * tmp.t_703bf5
+                + tmp.c_4 * tmp.t_685c59 + tmp.b_4 * tmp.t_885c28
+                + tmp.b_4 * tmp.t_710d8d + tmp.b_4 * tmp.t_5f0b7c
+                + tmp.a_4 * tmp.t_8a2989 + tmp.a_4 * tmp.t_fdff45
+                + tmp.a_4 * tmp.t_ea5e5b + tmp.t_273604 * tmp.t_0fc51f
+                - tmp.t_885c28 * tmp.m_l_sq - tmp.t_710d8d * tmp.m_l_sq
+                - tmp.t_5f0b7c * tmp.m_l_sq - tmp.psi2_dot_cos_psi2_psi1_dot * tmp.m_l_sq
+                + tmp.t_51afee * tmp.t_432052 + tmp.t_78b90f * b * psi2_dot
+                + tmp.t_48bd26 * tmp.t_8ce224 + tmp.t_48bd26 * tmp.t_aa94a3
+                + tmp.t_b58fcb * tmp.psi2_dot_cos_psi2_psi1_dot + tmp.t_22dccd * a
+                + tmp.t_83c5a8 * tmp.psi2_dot_cos_psi2_psi1_dot
+                + tmp.t_b58fcb * tmp.t_432052 + tmp.t_cf12b5 * tmp.psi2_dot_sq
+                + tmp.t_cf12b5 * tmp.omega_orbit_sq + tmp.t_e7af68 * tmp.t_703bf5
+                + tmp.t_c13acd * tmp.t_885c28 + tmp.t_c13acd * tmp.t_710d8d
+                + tmp.t_c13acd * tmp.t_5f0b7c + tmp.t_e7af68 * tmp.t_8a2989
+                + tmp.t_e7af68 * tmp.t_fdff45 + tmp.t_e7af68 * tmp.t_ea5e5b
+                + tmp.t_b62d62 * tmp.t_0fc51f;
             let mut forcing_first = <::lagrange_runtime::nalgebra::SVector<
                 f64,
                 9,
             >>::zeros();
-            forcing_first[0] = tmp[162] * tmp[50] + tmp[175] * tmp[50]
-                + tmp[352] * tmp[347] + tmp[161] * tmp[50] + tmp[160] * tmp[50]
-                + tmp[154] * tmp[43] + tmp[153] * tmp[43] + tmp[234] * tmp[45]
-                + tmp[48] * tmp[227] + tmp[51] * tmp[159] + tmp[152] * tmp[43]
-                + tmp[51] * tmp[135] + tmp[151] * tmp[43] + tmp[351] * tmp[336]
-                + tmp[350] * tmp[78] + tmp[349] * tmp[45] + tmp[157] * tmp[50]
-                + tmp[51] * tmp[156] + tmp[51] * tmp[155] + tmp[50] * tmp[168] + tmp[348]
-                + tmp[51] * tmp[165] + tmp[347] * tmp[167] + tmp[347] * psi3_dot
-                + tmp[163] * tmp[83] * tmp[45] + tmp[346] * tmp[334] + tmp[345] * tmp[22]
-                + tmp[344] * tmp[62] + tmp[343] * tmp[73] + tmp[342] * tmp[61]
-                + tmp[340] * tmp[339] - tmp[147] * tmp[43] - tmp[144] * tmp[43]
-                - tmp[230] * tmp[45] + tmp[46] * tmp[231] - tmp[235] * tmp[45]
-                - tmp[141] * tmp[43] + tmp[44] * tmp[138] - tmp[338] * tmp[336]
-                + tmp[44] * tmp[136] - tmp[172] * tmp[50] - tmp[171] * tmp[50]
-                - tmp[170] * tmp[50] + tmp[46] * tmp[225] - tmp[133] * tmp[43]
-                - tmp[131] * tmp[43] + tmp[56] * tmp[337] - tmp[128] * tmp[43]
-                + tmp[44] * tmp[124] + tmp[44] * tmp[122] - tmp[204] * tmp[336]
-                - tmp[179] * tmp[336] + tmp[56] * tmp[118] - tmp[45] * tmp[221]
+            forcing_first[0] = tmp.t_aeebe8 * tmp.m_p1 + tmp.t_b2649d * tmp.m_p1
+                + tmp.t_a90feb * tmp.m_p2_dot + tmp.t_98ec70 * tmp.m_p1
+                + tmp.t_8cbba8 * tmp.m_p1 + tmp.t_885c28 * tmp.m_p2
+                + tmp.t_710d8d * tmp.m_p2 + tmp.t_72d6bb * tmp.m_p3
+                + tmp.t_786bfa * tmp.t_a75fdf + tmp.t_d81bf1 * tmp.t_7c8b00
+                + tmp.t_5f0b7c * tmp.m_p2 + tmp.t_d81bf1 * tmp.omega_orbit_sq_cos_psi1_sq
+                + tmp.psi2_dot_cos_psi2_psi1_dot * tmp.m_p2
+                + tmp.sin_psi3_cos_psi2_psi1_dot * tmp.m_p3_dot
+                + tmp.t_52eef7 * tmp.t_0fc51f + tmp.t_a4b52f * tmp.m_p3
+                + tmp.t_c956b7 * tmp.m_p1 + tmp.t_d81bf1 * tmp.cos_psi3_sq_psi2_dot_sq
+                + tmp.t_d81bf1 * tmp.cos_psi3_sq_omega_orbit_sq
+                + tmp.m_p1 * tmp.psi3_dot_sin_psi2_psi1_dot + tmp.t_db7ec9
+                + tmp.t_d81bf1 * tmp.psi3_dot_sq + tmp.m_p2_dot * tmp.sin_psi2_psi1_dot
+                + tmp.m_p2_dot * psi3_dot
+                + tmp.t_50a4d9 * tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.m_p3
+                + tmp.t_ac09d7 * tmp.t_6c2d81
+                + tmp.t_6116c4 * tmp.cos_psi2_sq_cos_psi3_sq + tmp.t_7167cd * tmp.a_th2
+                + tmp.t_cefa6b * tmp.c_th1 + tmp.t_41d258 * tmp.c_th2
+                + tmp.t_a5069e * tmp.t_140368 - tmp.t_703bf5 * tmp.m_p2
+                - tmp.t_685c59 * tmp.m_p2 - tmp.t_3dab11 * tmp.m_p3
+                + tmp.t_0406b8 * tmp.t_9ff760 - tmp.t_22272e * tmp.m_p3
+                - tmp.t_a39ac3 * tmp.m_p2 + tmp.t_d9985d * tmp.t_8ce224
+                - tmp.t_5bbe0f * tmp.m_p3_dot + tmp.t_d9985d * tmp.t_aa94a3
+                - tmp.t_f6099d * tmp.m_p1 - tmp.t_82b2a9 * tmp.m_p1
+                - tmp.t_6ad4a6 * tmp.m_p1 + tmp.t_0406b8 * tmp.t_cfe7d2
+                - tmp.t_8a2989 * tmp.m_p2 - tmp.t_fdff45 * tmp.m_p2
+                + tmp.t_423b07 * tmp.t_6170b9 - tmp.t_ea5e5b * tmp.m_p2
+                + tmp.t_d9985d * tmp.t_0b74a4 + tmp.t_d9985d * tmp.t_1f2ae3
+                - tmp.cos_psi3_psi2_dot * tmp.m_p3_dot - tmp.t_38ada3 * tmp.m_p3_dot
+                + tmp.t_423b07 * tmp.inv_radius_pow3_gm - tmp.m_p3 * tmp.t_83f168
                 - s11 * p1 - s12 * p2 - s13 * p3 - s14 * th1 - s15 * th2 - s16 * th3
-                + tmp[335] * tmp[334] + tmp[333] * tmp[43] + tmp[332] * tmp[61]
-                + tmp[331] * tmp[68] + tmp[330] * tmp[328] + tmp[327] * tmp[325];
-            forcing_first[1] = tmp[144] * tmp[50] + tmp[146] * tmp[43]
-                + tmp[175] * tmp[43] + tmp[192] * tmp[45] + tmp[186] * tmp[45]
-                + tmp[154] * tmp[50] + tmp[153] * tmp[50] + tmp[54] * tmp[173]
-                + tmp[152] * tmp[50] + tmp[172] * tmp[43] + tmp[171] * tmp[43]
-                + tmp[170] * tmp[43] + tmp[365] * tmp[336] + tmp[253] * tmp[50]
-                + tmp[149] * tmp[357] + tmp[348] * tmp[78] + tmp[350] * tmp[22]
-                + tmp[43] * tmp[168] + tmp[350] + tmp[43] * tmp[166] + tmp[54] * tmp[123]
-                + tmp[54] * tmp[165] + tmp[54] * tmp[121] + tmp[336] * tmp[220]
-                + tmp[336] * tmp[188] + tmp[364] * tmp[58] + tmp[164] * tmp[43]
-                + tmp[344] * tmp[73] + tmp[343] * tmp[62] + tmp[342] * tmp[73]
-                + tmp[341] * tmp[363] + tmp[340] * tmp[65] + tmp[362] * tmp[58]
-                - tmp[147] * tmp[50] - tmp[208] * tmp[45] + tmp[46] * tmp[187]
-                - tmp[162] * tmp[43] - tmp[352] * tmp[360] - tmp[161] * tmp[43]
-                - tmp[160] * tmp[43] - tmp[361] * tmp[336] + tmp[56] * tmp[138]
-                + tmp[46] * tmp[181] + tmp[56] * tmp[136] + tmp[44] * tmp[159]
-                + tmp[44] * tmp[135] - tmp[133] * tmp[50] - tmp[131] * tmp[50]
-                + tmp[44] * tmp[158] - tmp[128] * tmp[50] + tmp[56] * tmp[124]
-                + tmp[56] * tmp[122] - tmp[205] * tmp[45] - tmp[157] * tmp[43]
-                + tmp[44] * tmp[156] + tmp[44] * tmp[155] + tmp[44] * tmp[118]
-                - tmp[360] * tmp[167] - tmp[360] * psi3_dot - tmp[45] * tmp[189]
-                - s12 * p1 - s22 * p2 - s23 * p3 - s24 * th1 - s25 * th2 - s26 * th3
-                + tmp[359] * tmp[59] + tmp[119] * tmp[357] + tmp[333] * tmp[50]
-                + tmp[356] * tmp[22] + tmp[332] * tmp[68] + tmp[331] * tmp[61]
-                + tmp[355] * tmp[68] + tmp[330] * tmp[354] + tmp[327] * tmp[64]
-                + tmp[353] * tmp[59];
-            forcing_first[2] = tmp[192] * tmp[43] + tmp[229] * tmp[50]
-                + tmp[228] * tmp[50] + tmp[361] * tmp[347] + tmp[338] * tmp[360]
-                + tmp[51] * tmp[227] + tmp[190] * tmp[43] + tmp[350] * tmp[81]
-                + tmp[149] * tmp[370] + tmp[204] * tmp[360] + tmp[179] * tmp[360]
-                + tmp[118] * tmp[45] + tmp[43] * tmp[189] + tmp[45] * tmp[166]
-                + tmp[48] * tmp[123] + tmp[48] * tmp[121] + tmp[345] * tmp[83]
-                + tmp[374] * tmp[61] + tmp[373] * tmp[73] + tmp[343] * tmp[58]
-                + tmp[340] * tmp[372] + tmp[340] * tmp[371] + tmp[44] * tmp[187]
-                + tmp[56] * tmp[231] - tmp[146] * tmp[45] - tmp[235] * tmp[50]
-                - tmp[186] * tmp[43] - tmp[234] * tmp[50] - tmp[184] * tmp[43]
-                - tmp[183] * tmp[43] + tmp[44] * tmp[181] + tmp[46] * tmp[173]
-                - tmp[226] * tmp[50] + tmp[56] * tmp[225] - tmp[365] * tmp[347]
-                - tmp[351] * tmp[360] - tmp[349] * tmp[50] - tmp[180] * tmp[43]
-                - tmp[178] * tmp[43] - tmp[177] * tmp[43] - tmp[50] * tmp[224]
-                - tmp[50] * tmp[223] - tmp[50] * tmp[222] - tmp[347] * tmp[220]
-                - tmp[347] * tmp[188] - s13 * p1 - s23 * p2 - s33 * p3 - s34 * th1
-                - s35 * th2 - s36 * th3 + tmp[356] * tmp[81] + tmp[119] * tmp[370]
-                + tmp[369] * tmp[62] + tmp[368] * tmp[68] + tmp[331] * tmp[59]
-                + tmp[327] * tmp[367] + tmp[327] * tmp[366];
-            forcing_first[3] = tmp[352] * tmp[417] + tmp[231] * tmp[59]
-                + tmp[352] * tmp[416] + tmp[418] + tmp[338] * tmp[399]
-                + tmp[227] * tmp[58] + tmp[136] * tmp[62] + tmp[159] * tmp[73] + tmp[392]
-                + tmp[225] * tmp[59] + tmp[351] * tmp[398] + tmp[351] * tmp[397]
-                + tmp[252] * tmp[61] + tmp[337] * tmp[68] + tmp[124] * tmp[62]
-                + tmp[122] * tmp[62] + tmp[204] * tmp[399] + tmp[179] * tmp[399]
-                + tmp[156] * tmp[73] + tmp[155] * tmp[73] + tmp[417] * tmp[167]
-                + tmp[417] * psi3_dot + tmp[68] * tmp[148] + tmp[68] * tmp[165]
-                + tmp[416] * tmp[167] + tmp[416] * psi3_dot + tmp[415] * tmp[62]
-                + tmp[41] * tmp[414] + tmp[407] * tmp[175] + tmp[88] * tmp[144]
-                + tmp[409] * tmp[235] + tmp[86] * tmp[229] + tmp[86] * tmp[228]
-                + tmp[87] * tmp[161] + tmp[34] * tmp[413] + tmp[88] * tmp[154]
-                + tmp[41] * tmp[401] + tmp[409] * tmp[234] + tmp[407] * tmp[173]
-                + tmp[34] * tmp[412] + tmp[41] * tmp[400] + tmp[409] * tmp[226]
-                + tmp[407] * tmp[171] + tmp[260] * tmp[31] * tmp[68]
-                + tmp[411] * tmp[133] + tmp[261] * tmp[62] + tmp[260] * tmp[61]
-                + tmp[87] * tmp[158] + tmp[259] * tmp[62] + tmp[215] * tmp[65]
-                + tmp[410] * tmp[73] + tmp[408] * tmp[388] + tmp[409] * tmp[223]
-                + tmp[408] * tmp[182] + tmp[407] * tmp[168] + tmp[233] * tmp[58]
-                + tmp[258] * tmp[61] + tmp[257] * tmp[62] + tmp[406] * tmp[22]
-                + tmp[344] * tmp[403] + tmp[406] + tmp[405] * tmp[146]
-                + tmp[373] * tmp[376] + tmp[319] * tmp[363] + tmp[232] * tmp[58]
-                + tmp[343] * tmp[404] + tmp[342] * tmp[403]
-                + tmp[341] * tmp[18] * tmp[379] + tmp[254] * tmp[372]
-                + tmp[255] * tmp[61] + tmp[254] * tmp[371] + tmp[402] * tmp[68]
-                + tmp[340] * tmp[381] * tmp[10] + 10.5f64 * tmp[375] * tmp[73]
-                - tmp[231] * tmp[58] - tmp[352] * tmp[396] - tmp[338] * tmp[398]
-                - tmp[401] - tmp[338] * tmp[397] - tmp[227] * tmp[59]
-                - tmp[136] * tmp[61] - tmp[159] * tmp[68] - tmp[400] - tmp[225] * tmp[58]
-                - tmp[351] * tmp[399] - tmp[252] * tmp[62] - tmp[337] * tmp[73]
-                - tmp[204] * tmp[398] - tmp[179] * tmp[398] - tmp[124] * tmp[61]
-                - tmp[122] * tmp[61] - tmp[204] * tmp[397] - tmp[179] * tmp[397]
-                - tmp[156] * tmp[68] - tmp[155] * tmp[68] - tmp[73] * tmp[148]
-                - tmp[73] * tmp[165] - tmp[396] * tmp[167] - tmp[396] * psi3_dot
+                + tmp.t_f7e378 * tmp.t_6c2d81 + tmp.t_b0a2df * tmp.m_p2
+                + tmp.t_99e11d * tmp.c_th2 + tmp.t_830c80 * tmp.b_th1
+                + tmp.t_b292d1 * tmp.t_3040c1 + tmp.t_b52ece * tmp.t_3f71b3;
+            forcing_first[1] = tmp.t_685c59 * tmp.m_p1 + tmp.t_74b8f0 * tmp.m_p2
+                + tmp.t_b2649d * tmp.m_p2 + tmp.t_4a770e * tmp.m_p3
+                + tmp.t_a35250 * tmp.m_p3 + tmp.t_885c28 * tmp.m_p1
+                + tmp.t_710d8d * tmp.m_p1 + tmp.t_0c933f * tmp.t_e5e076
+                + tmp.t_5f0b7c * tmp.m_p1 + tmp.t_f6099d * tmp.m_p2
+                + tmp.t_82b2a9 * tmp.m_p2 + tmp.t_6ad4a6 * tmp.m_p2
+                + tmp.cos_psi3_cos_psi2_psi1_dot * tmp.m_p3_dot + tmp.t_b7ae5b * tmp.m_p1
+                + tmp.t_8d8927 * tmp.t_5b158f + tmp.t_db7ec9 * tmp.t_0fc51f
+                + tmp.t_52eef7 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.m_p2 * tmp.psi3_dot_sin_psi2_psi1_dot + tmp.t_52eef7
+                + tmp.m_p2 * tmp.t_a3be10 + tmp.t_0c933f * tmp.psi2_dot_sq
+                + tmp.t_0c933f * tmp.psi3_dot_sq + tmp.t_0c933f * tmp.omega_orbit_sq
+                + tmp.m_p3_dot * tmp.sin_psi3_psi2_dot + tmp.m_p3_dot * tmp.t_de483c
+                + tmp.t_71d517 * tmp.b_th3 + tmp.t_2d9950 * tmp.m_p2
+                + tmp.t_7167cd * tmp.c_th1 + tmp.t_cefa6b * tmp.a_th2
+                + tmp.t_41d258 * tmp.c_th1 + tmp.t_cb6ec1 * tmp.cos_psi2_sq_b_th1
+                + tmp.t_a5069e * tmp.cos_psi3_a_th3 + tmp.t_0443a3 * tmp.b_th3
+                - tmp.t_703bf5 * tmp.m_p1 - tmp.t_478fdd * tmp.m_p3
+                + tmp.t_0406b8 * tmp.t_eb3804 - tmp.t_aeebe8 * tmp.m_p2
+                - tmp.t_a90feb * tmp.m_p1_dot - tmp.t_98ec70 * tmp.m_p2
+                - tmp.t_8cbba8 * tmp.m_p2 - tmp.t_021438 * tmp.m_p3_dot
+                + tmp.t_423b07 * tmp.t_8ce224 + tmp.t_0406b8 * tmp.t_f07acb
+                + tmp.t_423b07 * tmp.t_aa94a3 + tmp.t_d9985d * tmp.t_7c8b00
+                + tmp.t_d9985d * tmp.omega_orbit_sq_cos_psi1_sq - tmp.t_8a2989 * tmp.m_p1
+                - tmp.t_fdff45 * tmp.m_p1 + tmp.t_d9985d * tmp.cos_psi2_sq_psi1_dot_sq
+                - tmp.t_ea5e5b * tmp.m_p1 + tmp.t_423b07 * tmp.t_0b74a4
+                + tmp.t_423b07 * tmp.t_1f2ae3 - tmp.t_184d40 * tmp.m_p3
+                - tmp.t_c956b7 * tmp.m_p2 + tmp.t_d9985d * tmp.cos_psi3_sq_psi2_dot_sq
+                + tmp.t_d9985d * tmp.cos_psi3_sq_omega_orbit_sq
+                + tmp.t_d9985d * tmp.inv_radius_pow3_gm
+                - tmp.m_p1_dot * tmp.sin_psi2_psi1_dot - tmp.m_p1_dot * psi3_dot
+                - tmp.m_p3 * tmp.t_f7335f - s12 * p1 - s22 * p2 - s23 * p3 - s24 * th1
+                - s25 * th2 - s26 * th3 + tmp.t_04f087 * tmp.a_th3
+                + tmp.t_a23529 * tmp.t_5b158f + tmp.t_b0a2df * tmp.m_p1
+                + tmp.t_acc798 * tmp.cos_psi2_sq_cos_psi3_sq + tmp.t_99e11d * tmp.b_th1
+                + tmp.t_830c80 * tmp.c_th2 + tmp.t_75c107 * tmp.b_th1
+                + tmp.t_b292d1 * tmp.cos_psi2_sq_c_th1
+                + tmp.t_b52ece * tmp.cos_psi3_b_th3 + tmp.t_f9374c * tmp.a_th3;
+            forcing_first[2] = tmp.t_4a770e * tmp.m_p2 + tmp.t_d51cdd * tmp.m_p1
+                + tmp.t_e959e7 * tmp.m_p1 + tmp.t_021438 * tmp.m_p2_dot
+                + tmp.t_5bbe0f * tmp.m_p1_dot + tmp.t_d81bf1 * tmp.t_a75fdf
+                + tmp.t_a45702 * tmp.m_p2 + tmp.t_52eef7 * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp.t_8d8927 * tmp.cos_psi2_sq_m_p3
+                + tmp.cos_psi3_psi2_dot * tmp.m_p1_dot + tmp.t_38ada3 * tmp.m_p1_dot
+                + tmp.inv_radius_pow3_gm * tmp.m_p3 + tmp.m_p2 * tmp.t_f7335f
+                + tmp.m_p3 * tmp.t_a3be10 + tmp.t_786bfa * tmp.psi2_dot_sq
+                + tmp.t_786bfa * tmp.omega_orbit_sq
+                + tmp.t_6116c4 * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp.t_73b842 * tmp.c_th2 + tmp.t_bcf677 * tmp.c_th1
+                + tmp.t_cefa6b * tmp.b_th3 + tmp.t_a5069e * tmp.cos_psi3_a_th2
+                + tmp.t_a5069e * tmp.sin_psi3_b_th1 + tmp.t_d9985d * tmp.t_eb3804
+                + tmp.t_423b07 * tmp.t_9ff760 - tmp.t_74b8f0 * tmp.m_p3
+                - tmp.t_22272e * tmp.m_p1 - tmp.t_a35250 * tmp.m_p2
+                - tmp.t_72d6bb * tmp.m_p1 - tmp.t_9eaaf2 * tmp.m_p2
+                - tmp.t_40df3f * tmp.m_p2 + tmp.t_d9985d * tmp.t_f07acb
+                + tmp.t_0406b8 * tmp.t_e5e076 - tmp.t_aec5de * tmp.m_p1
+                + tmp.t_423b07 * tmp.t_cfe7d2
+                - tmp.cos_psi3_cos_psi2_psi1_dot * tmp.m_p2_dot
+                - tmp.sin_psi3_cos_psi2_psi1_dot * tmp.m_p1_dot - tmp.t_a4b52f * tmp.m_p1
+                - tmp.t_847460 * tmp.m_p2 - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.m_p2
+                - tmp.t_903804 * tmp.m_p2 - tmp.m_p1 * tmp.t_687720
+                - tmp.m_p1 * tmp.psi2_dot_sin_psi3_psi3_dot - tmp.m_p1 * tmp.t_ce2770
+                - tmp.m_p2_dot * tmp.sin_psi3_psi2_dot - tmp.m_p2_dot * tmp.t_de483c
+                - s13 * p1 - s23 * p2 - s33 * p3 - s34 * th1 - s35 * th2 - s36 * th3
+                + tmp.t_acc798 * tmp.sin_psi3_sin_psi2_cos_psi2
+                + tmp.t_a23529 * tmp.cos_psi2_sq_m_p3 + tmp.t_155403 * tmp.a_th2
+                + tmp.t_9c2c06 * tmp.b_th1 + tmp.t_830c80 * tmp.a_th3
+                + tmp.t_b52ece * tmp.cos_psi3_c_th2 + tmp.t_b52ece * tmp.sin_psi3_c_th1;
+            forcing_first[3] = tmp.t_a90feb * tmp.a_th2_dot + tmp.t_9ff760 * tmp.a_th3
+                + tmp.t_a90feb * tmp.b_th2_dot + tmp.t_106bc0
+                + tmp.t_5bbe0f * tmp.b_th3_dot + tmp.t_a75fdf * tmp.b_th3
+                + tmp.t_aa94a3 * tmp.a_th2 + tmp.t_7c8b00 * tmp.c_th1 + tmp.t_f5d2e0
+                + tmp.t_cfe7d2 * tmp.a_th3
+                + tmp.sin_psi3_cos_psi2_psi1_dot * tmp.a_th3_dot
+                + tmp.sin_psi3_cos_psi2_psi1_dot * tmp.c_th3_dot
+                + tmp.t_432052 * tmp.c_th2 + tmp.t_6170b9 * tmp.b_th1
+                + tmp.t_0b74a4 * tmp.a_th2 + tmp.t_1f2ae3 * tmp.a_th2
+                + tmp.cos_psi3_psi2_dot * tmp.b_th3_dot + tmp.t_38ada3 * tmp.b_th3_dot
+                + tmp.cos_psi3_sq_psi2_dot_sq * tmp.c_th1
+                + tmp.cos_psi3_sq_omega_orbit_sq * tmp.c_th1
+                + tmp.a_th2_dot * tmp.sin_psi2_psi1_dot + tmp.a_th2_dot * psi3_dot
+                + tmp.b_th1 * tmp.psi1_dot_sq + tmp.b_th1 * tmp.psi3_dot_sq
+                + tmp.b_th2_dot * tmp.sin_psi2_psi1_dot + tmp.b_th2_dot * psi3_dot
+                + tmp.t_428fce * tmp.a_th2 + tmp._2_cos_psi3_sq_ * tmp.t_cb76f5
+                + tmp._2_b_th1_ * tmp.t_b2649d + tmp._2_c_th2_ * tmp.t_685c59
+                + tmp._2_a_th3_ * tmp.t_22272e + tmp._2_b_th3_ * tmp.t_d51cdd
+                + tmp._2_b_th3_ * tmp.t_e959e7 + tmp._2_c_th1_ * tmp.t_98ec70
+                + tmp._2_cos_psi3_sin_psi3_ * tmp.t_e7f6a8 + tmp._2_c_th2_ * tmp.t_885c28
+                + tmp._2_cos_psi3_sq_ * tmp.t_ae7b1c + tmp._2_a_th3_ * tmp.t_72d6bb
+                + tmp._2_b_th1_ * tmp.t_e5e076 + tmp._2_cos_psi3_sin_psi3_ * tmp.t_7a2610
+                + tmp._2_cos_psi3_sq_ * tmp.t_a86307 + tmp._2_a_th3_ * tmp.t_aec5de
+                + tmp._2_b_th1_ * tmp.t_82b2a9
+                + tmp.t_965b51 * tmp.cos_psi3_sin_psi3 * tmp.b_th1
+                + tmp._2_a_th2_ * tmp.t_8a2989 + tmp.t_785139 * tmp.a_th2
+                + tmp.t_965b51 * tmp.c_th2 + tmp._2_c_th1_ * tmp.cos_psi2_sq_psi1_dot_sq
+                + tmp.t_12c095 * tmp.a_th2 + tmp.t_f1c96e * tmp.cos_psi3_a_th3
+                + tmp.t_7fd0a9 * tmp.c_th1
+                + tmp.t_f17249 * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp._2_a_th3_ * tmp.psi2_dot_sin_psi3_psi3_dot
+                + tmp.t_f17249 * tmp.sin_psi3_psi3_dot
+                + tmp._2_b_th1_ * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_62c9fc * tmp.b_th3 + tmp.t_cb81da * tmp.c_th2
+                + tmp.t_0de6a4 * tmp.a_th2 + tmp.t_9858ff * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.t_7167cd * tmp.c_p2 + tmp.t_9858ff + tmp.b_th1_4 * tmp.t_74b8f0
+                + tmp.t_bcf677 * tmp.c_p3 + tmp.t_74ab00 * tmp.cos_psi2_sq_b_th1
+                + tmp.t_7d5df3 * tmp.b_th3 + tmp.t_cefa6b * tmp.c_p1
+                + tmp.t_41d258 * tmp.c_p2 + tmp.t_cb6ec1 * tmp.cos_psi2_sq * tmp.b_p2
+                + tmp.t_9584dd * tmp.cos_psi3_a_th2 + tmp.t_fc4f85 * tmp.c_th2
+                + tmp.t_9584dd * tmp.sin_psi3_b_th1 + tmp.t_7cb051 * tmp.b_th1
+                + tmp.t_a5069e * tmp.b_p3 * tmp.sin_psi3
+                + 10.5f64 * tmp.t_4dc28d * tmp.c_th1 - tmp.t_9ff760 * tmp.b_th3
+                - tmp.t_a90feb * tmp.c_th2_dot - tmp.t_5bbe0f * tmp.a_th3_dot
+                - tmp.t_ae7b1c - tmp.t_5bbe0f * tmp.c_th3_dot - tmp.t_a75fdf * tmp.a_th3
+                - tmp.t_aa94a3 * tmp.c_th2 - tmp.t_7c8b00 * tmp.b_th1 - tmp.t_a86307
+                - tmp.t_cfe7d2 * tmp.b_th3
+                - tmp.sin_psi3_cos_psi2_psi1_dot * tmp.b_th3_dot
+                - tmp.t_432052 * tmp.a_th2 - tmp.t_6170b9 * tmp.c_th1
+                - tmp.cos_psi3_psi2_dot * tmp.a_th3_dot - tmp.t_38ada3 * tmp.a_th3_dot
+                - tmp.t_0b74a4 * tmp.c_th2 - tmp.t_1f2ae3 * tmp.c_th2
+                - tmp.cos_psi3_psi2_dot * tmp.c_th3_dot - tmp.t_38ada3 * tmp.c_th3_dot
+                - tmp.cos_psi3_sq_psi2_dot_sq * tmp.b_th1
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.b_th1
+                - tmp.c_th1 * tmp.psi1_dot_sq - tmp.c_th1 * tmp.psi3_dot_sq
+                - tmp.c_th2_dot * tmp.sin_psi2_psi1_dot - tmp.c_th2_dot * psi3_dot
                 - s14 * p1 - s24 * p2 - s34 * p3 - s44 * th1 - s45 * th2 - s46 * th3
-                + tmp[32] * tmp[146] * tmp[61] + tmp[395] * tmp[68] + tmp[84] * tmp[144]
-                + tmp[385] * tmp[175] + tmp[219] * tmp[58] + tmp[202] * tmp[65]
-                + tmp[250] * tmp[394] + tmp[393] * tmp[68] + tmp[32] * tmp[138] * tmp[68]
-                + tmp[251] * tmp[62] + tmp[249] * tmp[62] + tmp[387] * tmp[234]
-                + tmp[385] * tmp[173] + tmp[248] * tmp[62] + tmp[39] * tmp[392]
-                + tmp[387] * tmp[226] + tmp[385] * tmp[171]
-                + tmp[246] * tmp[31] * tmp[73] + tmp[391] * tmp[133] + tmp[247] * tmp[61]
-                + tmp[246] * tmp[62] + tmp[82] * tmp[158] + tmp[390] * tmp[64]
-                + tmp[245] * tmp[61] + tmp[389] * tmp[68] + tmp[386] * tmp[388]
-                + tmp[387] * tmp[223] + tmp[386] * tmp[182] + tmp[385] * tmp[168]
-                + tmp[243] * tmp[62] + tmp[217] * tmp[59] + tmp[384] * tmp[78]
-                + tmp[383] * tmp[68] + tmp[332] * tmp[379] + tmp[199] * tmp[68]
-                + tmp[382] * tmp[146] + tmp[368] * tmp[381] + tmp[299] * tmp[354]
-                + tmp[216] * tmp[59] + tmp[331] * tmp[380] + tmp[355] * tmp[379]
-                + tmp[330] * tmp[19] * p2 + tmp[238] * tmp[367] + tmp[240] * tmp[62]
-                + tmp[238] * tmp[366] + tmp[378] * tmp[73]
-                + tmp[327] * tmp[376] * tmp[10] - 10.5f64 * tmp[375] * tmp[68];
-            forcing_first[4] = tmp[187] * tmp[58] + tmp[352] * tmp[439]
-                + tmp[361] * tmp[398] + tmp[141] * tmp[419] + tmp[138] * tmp[419]
-                + tmp[141] * tmp[68] + tmp[181] * tmp[58] + tmp[136] * tmp[419]
-                + tmp[159] * tmp[62] + tmp[173] * tmp[62] + tmp[428]
-                + tmp[365] * tmp[399] + tmp[365] * tmp[397] + tmp[206] * tmp[59]
-                + tmp[253] * tmp[68] + tmp[151] * tmp[73] + tmp[253] * tmp[73]
-                + tmp[252] * tmp[73] + tmp[337] * tmp[61] + tmp[158] * tmp[61]
-                + tmp[124] * tmp[419] + tmp[122] * tmp[419] + tmp[156] * tmp[62]
-                + tmp[155] * tmp[62] + tmp[62] * tmp[148] + tmp[62] * tmp[165]
-                + tmp[399] * tmp[220] + tmp[399] * tmp[188] + tmp[439] * tmp[167]
-                + tmp[439] * psi3_dot + tmp[61] * tmp[123] + tmp[61] * tmp[121]
-                + tmp[397] * tmp[220] + tmp[397] * tmp[188] + tmp[415] * tmp[419]
-                + tmp[41] * tmp[146] * tmp[62] + tmp[411] * tmp[146]
-                + tmp[411] * tmp[175] + tmp[407] * tmp[144] + tmp[409] * tmp[192]
-                + tmp[411] * tmp[161] + tmp[34] * tmp[418] + tmp[86] * tmp[186]
-                + tmp[87] * tmp[154] + tmp[41] * tmp[413] + tmp[86] * tmp[184]
-                + tmp[86] * tmp[183] + tmp[34] * tmp[392] + tmp[41] * tmp[412]
-                + tmp[88] * tmp[171] + tmp[260] * tmp[438] + tmp[437] * tmp[133]
-                + tmp[261] * tmp[419] + tmp[409] * tmp[190] + tmp[259] * tmp[419]
-                + tmp[436] * tmp[64] + tmp[86] * tmp[178] + tmp[214] * tmp[176] * tmp[58]
-                + tmp[410] * tmp[62] + tmp[411] * tmp[168] + tmp[215] * tmp[71]
-                + tmp[435] * tmp[61] + tmp[258] * tmp[73] + tmp[213] * tmp[58]
-                + tmp[257] * tmp[419] + tmp[212] * tmp[328] + tmp[212] * tmp[434]
-                + tmp[211] * tmp[59] + tmp[344] * tmp[422] + tmp[212] * tmp[61]
-                + tmp[374] * tmp[376] + 7.5f64 * tmp[375] * tmp[61] + tmp[343] * tmp[433]
-                + tmp[209] * tmp[432] + tmp[342] * tmp[404] + tmp[210] * tmp[58]
-                + tmp[256] * tmp[419] + tmp[431] * tmp[423]
-                + tmp[254] * tmp[324] * tmp[62] + tmp[255] * tmp[73] + tmp[254] * tmp[95]
-                - tmp[187] * tmp[59] - tmp[352] * tmp[430] - tmp[352] * tmp[429]
-                - tmp[361] * tmp[399] - tmp[361] * tmp[397] - tmp[141] * tmp[73]
-                - tmp[413] - tmp[181] * tmp[59] - tmp[136] * tmp[73] - tmp[159] * tmp[61]
-                - tmp[173] * tmp[61] - tmp[412] - tmp[365] * tmp[398]
-                - tmp[151] * tmp[419] - tmp[253] * tmp[419] - tmp[151] * tmp[68]
-                - tmp[206] * tmp[58] - tmp[252] * tmp[419] - tmp[337] * tmp[62]
-                - tmp[158] * tmp[62] - tmp[124] * tmp[73] - tmp[122] * tmp[73]
-                - tmp[156] * tmp[61] - tmp[155] * tmp[61] - tmp[430] * tmp[167]
-                - tmp[430] * psi3_dot - tmp[62] * tmp[123] - tmp[62] * tmp[121]
-                - tmp[398] * tmp[220] - tmp[398] * tmp[188] - tmp[429] * tmp[167]
-                - tmp[429] * psi3_dot - tmp[61] * tmp[148] - tmp[61] * tmp[165]
-                - s15 * p1 - s25 * p2 - s35 * p3 - s45 * th1 - s55 * th2 - s56 * th3
-                + tmp[32] * tmp[414] + tmp[395] * tmp[61] + tmp[391] * tmp[146]
-                + tmp[391] * tmp[175] + tmp[203] * tmp[58] + tmp[79] * tmp[186]
-                + tmp[393] * tmp[61] + tmp[32] * tmp[401] + tmp[251] * tmp[419]
-                + tmp[249] * tmp[419] + tmp[202] * tmp[71]
-                + tmp[250] * tmp[59] * tmp[182] + tmp[248] * tmp[419]
-                + tmp[39] * tmp[428] + tmp[84] * tmp[171] + tmp[246] * tmp[427]
-                + tmp[385] * tmp[133] + tmp[246] * tmp[426] + tmp[387] * tmp[190]
-                + tmp[425] * tmp[65] + tmp[79] * tmp[178] + tmp[244] * tmp[394]
-                + tmp[245] * tmp[73] + tmp[389] * tmp[61] + tmp[424] * tmp[62]
-                + tmp[390] * tmp[70] + tmp[391] * tmp[168] + tmp[243] * tmp[419]
-                + tmp[200] * tmp[59] + tmp[241] * tmp[73] + tmp[384] * tmp[22]
-                + tmp[384] * tmp[18] + tmp[199] * tmp[62] + tmp[198] * tmp[58]
-                + tmp[332] * tmp[404] + tmp[369] * tmp[423] - 7.5f64 * tmp[375] * tmp[62]
-                + tmp[331] * tmp[403] + tmp[355] * tmp[422] + tmp[197] * tmp[58]
-                + tmp[196] * tmp[421] + tmp[238] * tmp[75] + tmp[420] * tmp[376]
-                + tmp[238] * tmp[324] * tmp[61] + tmp[240] * tmp[419]
-                + tmp[238] * tmp[76];
-            forcing_first[5] = tmp[208] * tmp[442] + tmp[187] * tmp[442]
-                + tmp[208] * tmp[61] + tmp[230] * tmp[419] + tmp[231] * tmp[419]
-                + tmp[230] * tmp[73] + tmp[229] * tmp[68] + tmp[228] * tmp[68] + tmp[526]
-                + tmp[229] * tmp[73] + tmp[228] * tmp[73] + tmp[525] + tmp[524]
-                + tmp[184] * tmp[442] + tmp[183] * tmp[442] + tmp[523] + tmp[522]
-                + tmp[181] * tmp[442] + tmp[521] + tmp[226] * tmp[419]
-                + tmp[225] * tmp[419] + tmp[520] + tmp[190] * tmp[62] + tmp[519]
-                + tmp[518] + tmp[190] * tmp[61] + tmp[517] + tmp[516] + tmp[515]
-                + tmp[205] * tmp[442] + tmp[180] * tmp[442] + tmp[178] * tmp[442]
-                + tmp[177] * tmp[442] + tmp[514] + tmp[513] + tmp[205] * tmp[61]
-                + tmp[419] * tmp[221] + tmp[419] * tmp[224] + tmp[419] * tmp[223]
-                + tmp[419] * tmp[222] + tmp[512] + tmp[511] + tmp[510] + tmp[509]
-                + tmp[73] * tmp[221] + tmp[508] + tmp[437] * tmp[235] + tmp[507]
-                + tmp[506] + tmp[505] + tmp[504] + tmp[503] + tmp[502] + tmp[501]
-                + tmp[500] + tmp[364] * tmp[379] + tmp[499] + 3f64 * tmp[375] * tmp[59]
-                + 1.5f64 * tmp[334] * tmp[422] + tmp[213] * tmp[442] + tmp[498]
-                + tmp[211] * tmp[62] + tmp[496] + tmp[495] + tmp[494] + tmp[493]
-                + tmp[492] + tmp[491] + tmp[489] + tmp[487] + tmp[232] * tmp[68]
-                + tmp[343] * tmp[381] + tmp[209] * tmp[328] + tmp[210] * tmp[442]
-                + tmp[431] * tmp[433] + tmp[254] * tmp[325]
-                + tmp[340] * tmp[324] * tmp[380] + tmp[362] * tmp[379] + tmp[486]
-                - tmp[208] * tmp[62] + tmp[485] - tmp[230] * tmp[68] + tmp[484]
-                - tmp[229] * tmp[419] - tmp[228] * tmp[419] + tmp[483]
-                - tmp[184] * tmp[62] - tmp[183] * tmp[62] + tmp[482] - tmp[184] * tmp[61]
-                - tmp[183] * tmp[61] - tmp[227] * tmp[419] + tmp[481] + tmp[480]
-                - tmp[226] * tmp[68] + tmp[479] + tmp[478] - tmp[226] * tmp[73]
-                + tmp[477] + tmp[476] - tmp[190] * tmp[442] - tmp[206] * tmp[442]
-                + tmp[475] + tmp[474] - tmp[205] * tmp[62] - tmp[180] * tmp[62]
-                - tmp[178] * tmp[62] - tmp[177] * tmp[62] + tmp[473] + tmp[472]
-                - tmp[180] * tmp[61] - tmp[178] * tmp[61] - tmp[177] * tmp[61] + tmp[471]
-                + tmp[470] - tmp[68] * tmp[221] - tmp[68] * tmp[224] - tmp[68] * tmp[223]
-                - tmp[68] * tmp[222] + tmp[469] + tmp[468] - tmp[73] * tmp[224]
-                - tmp[73] * tmp[223] - tmp[73] * tmp[222] + tmp[467] + tmp[466]
-                - s16 * p1 - s26 * p2 - s36 * p3 - s46 * th1 - s56 * th2 - s66 * th3
-                + tmp[465] + tmp[464] + tmp[203] * tmp[442] + tmp[463] + tmp[462]
-                + tmp[461] + tmp[460] + tmp[459] + tmp[458] + tmp[457] + tmp[456]
-                + tmp[455] + tmp[359] * tmp[433] + tmp[217] * tmp[419] + tmp[454]
-                - 3f64 * tmp[375] * tmp[58] - 1.5f64 * tmp[334] * tmp[380] + tmp[453]
-                + tmp[198] * tmp[442] + tmp[452] + tmp[451] + tmp[450] + tmp[449]
-                + tmp[448] + tmp[447] + tmp[445] + tmp[443] + tmp[216] * tmp[419]
-                + tmp[331] * tmp[423] + tmp[197] * tmp[442] + tmp[441]
-                + tmp[420] * tmp[379] + tmp[327] * tmp[324] * tmp[422]
-                + tmp[238] * tmp[339] + tmp[353] * tmp[433] + tmp[440];
-            forcing_first[6] = tmp[574] * tmp[31] * tmp[583] + tmp[596] * tmp[21]
-                + tmp[137] * tmp[93] + tmp[137] * tmp[91] + tmp[563] * tmp[22]
-                + tmp[594] * tmp[416] + tmp[594] * tmp[396] + tmp[563]
-                + tmp[593] * tmp[588] + tmp[593] * tmp[430] + tmp[593] * tmp[439]
-                + tmp[592] * tmp[166] + tmp[605] * tmp[123] + tmp[605] * tmp[121]
-                + tmp[589] * tmp[417] + tmp[557] * tmp[165] + tmp[589] * tmp[416]
-                + tmp[590] * tmp[123] + tmp[590] * tmp[121] + tmp[604] * tmp[132]
-                + tmp[604] * tmp[129] + tmp[273] * tmp[603] + tmp[585] * tmp[430]
-                + tmp[587] * tmp[123] + tmp[587] * tmp[121] + tmp[555] * psi2_dot
-                + tmp[555] * tmp[127] + tmp[585] * tmp[429] + tmp[552] * tmp[165]
-                + tmp[549] * tmp[90] + tmp[18] * tmp[580] + tmp[124] * tmp[110]
-                + tmp[122] * tmp[110] + tmp[582] * tmp[588] + tmp[581] * tmp[588]
-                + tmp[582] * tmp[430] + tmp[581] * tmp[430] + tmp[582] * tmp[439]
-                + tmp[581] * tmp[439] + tmp[548] * tmp[166] + tmp[106] * tmp[288]
-                + tmp[106] * tmp[287] + tmp[92] * tmp[546] + tmp[417] * tmp[577]
-                + tmp[417] * tmp[576] + tmp[58] * tmp[288] + tmp[58] * tmp[287]
-                + tmp[34] * tmp[574] * tmp[399] + tmp[88] * tmp[575]
-                + tmp[602] * tmp[571] + tmp[600] * tmp[281] + 2f64 * tmp[207] * tmp[93]
-                + tmp[409] * tmp[571] + tmp[87] * tmp[572] + tmp[601] * tmp[541]
-                + 2f64 * tmp[139] * tmp[218] * tmp[417] + tmp[407] * tmp[569]
-                + tmp[86] * tmp[570] + tmp[600] * tmp[280] + 2f64 * tmp[143] * tmp[550]
-                + 2f64 * tmp[595] * tmp[429] + tmp[88] * tmp[568] + tmp[411] * tmp[564]
-                + tmp[600] * tmp[207] + tmp[407] * tmp[562] + tmp[407] * tmp[561]
-                + tmp[88] * tmp[560] + tmp[602] * tmp[275] + tmp[409] * tmp[275]
-                + tmp[601] * tmp[535] + tmp[215] * tmp[108]
-                + tmp[599] * tmp[83] * tmp[417] + tmp[407] * tmp[556]
-                + tmp[435] * tmp[590] + tmp[600] * tmp[269] + 2f64 * tmp[586] * tmp[132]
-                + tmp[214] * tmp[586] * tmp[21] + tmp[435] * tmp[587]
-                + tmp[599] * tmp[81] * tmp[429] + tmp[215] * tmp[105]
-                + tmp[88] * tmp[553] + tmp[600] * tmp[266]
-                + tmp[599] * tmp[78] * tmp[398] + tmp[86] * tmp[549]
-                + tmp[259] * tmp[110] + tmp[215] * tmp[104] + tmp[88] * tmp[530]
-                + tmp[101] * tmp[288] + tmp[101] * tmp[287] + tmp[501] * tmp[1]
-                + tmp[87] * tmp[546] + tmp[215] * tmp[102] + tmp[488] * tmp[544]
-                + tmp[598] * tmp[207] * tmp[83] + tmp[490] * tmp[543]
-                + 4f64 * tmp[207] * tmp[81] * tmp[73] + tmp[490] * tmp[541]
-                + tmp[598] * tmp[143] * tmp[218] + 4f64 * tmp[143] * tmp[597]
-                + tmp[488] * tmp[538] + tmp[488] * tmp[537] + tmp[490] * tmp[536]
-                + tmp[488] * tmp[534] + tmp[488] * tmp[533] + tmp[490] * tmp[535]
-                + tmp[488] * tmp[532] + 4f64 * tmp[434] * tmp[530] + tmp[488] * tmp[529]
-                + tmp[405] * tmp[528] + tmp[488] * tmp[527] - tmp[571] * tmp[90]
-                - tmp[596] - tmp[569] * tmp[92] - tmp[563] * tmp[18]
-                - tmp[595] * tmp[588] - tmp[594] * tmp[417] - tmp[562] * tmp[92]
-                - tmp[593] * tmp[429] - tmp[135] * tmp[592] - tmp[275] * tmp[90]
-                - tmp[591] * tmp[125] - tmp[591] * tmp[169] - tmp[556] * tmp[92]
-                + tmp[96] * tmp[7] * tmp[165] - tmp[557] * tmp[123] - tmp[557] * tmp[121]
-                - tmp[590] * tmp[165] - tmp[589] * tmp[396]
-                - tmp[81] * tmp[588] * psi1_dot - tmp[587] * tmp[165]
-                - tmp[586] * psi2_dot - tmp[586] * tmp[127] - tmp[585] * tmp[439]
-                - tmp[552] * tmp[123] - tmp[552] * tmp[121] - tmp[584] * psi2_dot
-                - tmp[584] * tmp[127] - tmp[78] * tmp[583] * psi1_dot
-                - tmp[22] * tmp[580] - tmp[581] * tmp[92] * tmp[142]
-                - tmp[582] * tmp[429] - tmp[581] * tmp[429] - tmp[156] * tmp[548]
-                - tmp[155] * tmp[548] - tmp[580] - tmp[579] * tmp[1] - tmp[59] * tmp[288]
-                - tmp[59] * tmp[287] - tmp[416] * tmp[577] - tmp[416] * tmp[576]
-                - tmp[396] * tmp[577] - tmp[396] * tmp[576] + tmp[565] * tmp[281]
-                + tmp[559] * tmp[571] + tmp[84] * tmp[575]
-                + tmp[32] * tmp[574] * tmp[398] + tmp[573] * tmp[281]
-                + tmp[82] * tmp[572] + tmp[387] * tmp[571] + tmp[79] * tmp[570]
-                + tmp[385] * tmp[569] + tmp[566] * tmp[218] * tmp[396]
-                + tmp[554] * tmp[295] + tmp[84] * tmp[568]
-                + tmp[566] * tmp[191] * tmp[439] + tmp[566] * tmp[558]
-                + tmp[565] * tmp[137] + tmp[391] * tmp[564] + tmp[554] * tmp[278]
-                + tmp[39] * tmp[563] + tmp[385] * tmp[562] + tmp[385] * tmp[561]
-                + tmp[84] * tmp[560] + tmp[559] * tmp[275] + tmp[387] * tmp[275]
-                - 2f64 * tmp[174] * tmp[558] + tmp[289] * tmp[115] + tmp[424] * tmp[557]
-                + tmp[385] * tmp[556] + tmp[551] * tmp[83] * tmp[396]
-                + tmp[390] * tmp[100] + tmp[554] * tmp[272] + tmp[289] * tmp[114]
-                - 2f64 * tmp[555] * tmp[132] + tmp[244] * tmp[555] * tmp[21]
-                + tmp[554] * tmp[268] + tmp[84] * tmp[553] + tmp[390] * tmp[98]
-                + tmp[551] * tmp[81] * tmp[439] + tmp[424] * tmp[552]
-                + tmp[551] * tmp[78] * tmp[399] - 2f64 * tmp[529] * tmp[90]
-                + tmp[551] * tmp[550] * psi2_dot + tmp[79] * tmp[549]
-                + tmp[84] * tmp[530] + tmp[547] * tmp[75] + tmp[389] * tmp[548]
-                + tmp[94] * tmp[288] + tmp[94] * tmp[287] + tmp[547] * tmp[95]
-                + tmp[455] * tmp[1] + tmp[82] * tmp[546] + tmp[279] * tmp[545]
-                + tmp[444] * tmp[544] + tmp[446] * tmp[543]
-                + tmp[279] * tmp[81] * tmp[68] + tmp[540] * tmp[542]
-                + tmp[446] * tmp[541] + tmp[540] * tmp[539] + tmp[444] * tmp[538]
-                + tmp[444] * tmp[537] + tmp[446] * tmp[536] + tmp[446] * tmp[535]
-                + tmp[444] * tmp[534] + tmp[444] * tmp[533] + tmp[444] * tmp[532]
-                + tmp[531] * tmp[18] * tmp[530] + tmp[444] * tmp[529]
-                + tmp[382] * tmp[528] + tmp[444] * tmp[527];
-            forcing_first[7] = tmp[647] * tmp[439] + tmp[317] * tmp[99]
-                + tmp[644] * tmp[417] + tmp[633] + tmp[644] * tmp[416]
-                + tmp[140] * tmp[640] + tmp[111] * tmp[138] * tmp[5] + tmp[138] * tmp[75]
-                + tmp[140] * tmp[583] + tmp[138] * tmp[95] + tmp[630]
-                + tmp[135] * tmp[641] + tmp[135] * tmp[639] + tmp[135] * tmp[367]
-                + tmp[111] * tmp[135] * tmp[10] + tmp[135] * tmp[366]
-                + tmp[130] * tmp[643] + tmp[314] * tmp[85] + tmp[627]
-                + tmp[130] * tmp[397] + tmp[550] * tmp[148] + tmp[125] * tmp[583]
-                + tmp[169] * tmp[583] + tmp[372] * tmp[148] + tmp[372] * tmp[165]
-                + tmp[637] * tmp[439] + tmp[176] * tmp[439] + tmp[132] * tmp[578]
-                + tmp[129] * tmp[578] + tmp[417] * tmp[388] + tmp[417] * tmp[182]
-                + tmp[371] * tmp[148] + tmp[371] * tmp[165] + tmp[416] * tmp[388]
-                + tmp[416] * tmp[182] + tmp[411] * tmp[634] + tmp[407] * tmp[635]
-                + tmp[41] * tmp[645] + tmp[407] * tmp[631] + tmp[88] * tmp[632]
-                + tmp[600] * tmp[311] + tmp[651] * tmp[145] + tmp[651] * tmp[307]
-                + tmp[602] * tmp[185] + tmp[650] * tmp[145] + tmp[650] * tmp[307]
-                + tmp[41] * tmp[642] + tmp[409] * tmp[185] + tmp[34] * tmp[315] * tmp[58]
-                + tmp[411] * tmp[629] + tmp[407] * tmp[628] + tmp[116] * tmp[314]
-                + tmp[260] * tmp[103] + tmp[41] * tmp[638] + tmp[600] * tmp[305]
-                + tmp[260] * tmp[76] + tmp[88] * tmp[626] + tmp[87] * tmp[625]
-                + tmp[411] * tmp[624] + 2f64 * tmp[125] * tmp[399]
-                + tmp[214] * tmp[31] * tmp[399] + tmp[436] * tmp[99]
-                + tmp[601] * tmp[613] + tmp[214] * tmp[99] * psi3_dot
-                + tmp[215] * tmp[85] + tmp[408] * tmp[167] + tmp[409] * tmp[623]
-                + tmp[408] * psi3_dot + tmp[407] * tmp[622] + tmp[212] * tmp[641]
-                + tmp[212] * tmp[639] + tmp[211] * tmp[65] + tmp[212] * tmp[367]
-                + tmp[163] * tmp[92] * tmp[10] + tmp[212] * tmp[366]
-                + tmp[322] * tmp[545] + tmp[405] * tmp[621] + tmp[488] * tmp[620]
-                + tmp[490] * tmp[619] + tmp[490] * tmp[618] + tmp[490] * tmp[617]
-                + tmp[488] * tmp[616] + tmp[488] * tmp[615] + tmp[490] * tmp[614]
-                + tmp[490] * tmp[613] + tmp[490] * tmp[612]
-                + tmp[319] * tmp[284] * tmp[58] + tmp[319] * tmp[542]
-                + tmp[319] * tmp[539] + tmp[649] * tmp[438] + tmp[649] * tmp[607]
-                + 16.5f64 * tmp[610] * tmp[73] + 22.5f64 * tmp[609] * tmp[58]
-                + 22.5f64 * tmp[608] * tmp[421] + tmp[648] * tmp[427]
-                + tmp[648] * tmp[426] + tmp[648] * tmp[68] - tmp[317] * tmp[107]
-                - tmp[143] * tmp[592] - tmp[647] * tmp[430] - tmp[647] * tmp[429]
-                + tmp[646] * tmp[317] - tmp[631] * tmp[92] - tmp[645]
-                - tmp[644] * tmp[396] - tmp[138] * tmp[103] - tmp[140] * tmp[643]
-                - tmp[185] * tmp[90] - tmp[642] - tmp[138] * tmp[76]
-                - tmp[140] * tmp[397] - tmp[315] * tmp[85] - tmp[135] * tmp[550]
-                - tmp[135] * tmp[372] - tmp[135] * tmp[371] - tmp[641] * tmp[148]
-                - tmp[130] * tmp[640] - tmp[130] * tmp[179] * tmp[92]
-                - tmp[639] * tmp[148] - tmp[130] * tmp[583] - tmp[638]
-                - tmp[637] * tmp[430] - tmp[176] * tmp[430] - tmp[637] * tmp[429]
-                - tmp[176] * tmp[429] - tmp[367] * tmp[148] - tmp[367] * tmp[165]
-                - tmp[603] * tmp[167] - tmp[90] * tmp[623] - tmp[603] * psi3_dot
-                - tmp[578] * psi2_dot - tmp[578] * tmp[127] - tmp[92] * tmp[622]
-                + tmp[636] * tmp[148] + tmp[636] * tmp[165] - tmp[366] * tmp[148]
-                - tmp[366] * tmp[165] - tmp[396] * tmp[388] - tmp[396] * tmp[182]
-                + tmp[385] * tmp[635] + tmp[391] * tmp[634] + tmp[39] * tmp[633]
-                + tmp[202] * tmp[93] + tmp[84] * tmp[632] + tmp[385] * tmp[631]
-                + tmp[202] * tmp[91] + tmp[202] * tmp[89] + tmp[559] * tmp[185]
-                + tmp[39] * tmp[630] + tmp[202] * tmp[85] + tmp[316] * tmp[85]
-                + tmp[387] * tmp[185] + tmp[32] * tmp[315] * tmp[59]
-                + tmp[391] * tmp[629] + tmp[385] * tmp[628] + tmp[565] * tmp[305]
-                + tmp[113] * tmp[314] + tmp[244] * tmp[365] * tmp[73]
-                + tmp[573] * tmp[305] + tmp[39] * tmp[627]
-                + tmp[244] * tmp[351] * tmp[62] + tmp[84] * tmp[626] + tmp[82] * tmp[625]
-                + tmp[390] * tmp[115] + tmp[425] * tmp[107] + tmp[554] * tmp[303]
-                + tmp[244] * tmp[107] * psi3_dot - 2f64 * tmp[125] * tmp[398]
-                + tmp[244] * tmp[31] * tmp[398] + tmp[391] * tmp[624]
-                + tmp[390] * tmp[114] + tmp[386] * tmp[167] + tmp[387] * tmp[623]
-                + tmp[386] * psi3_dot + tmp[385] * tmp[622]
-                + tmp[199] * tmp[80] * tmp[85] + tmp[199] * tmp[550]
-                + tmp[199] * tmp[372] + tmp[198] * tmp[64] + tmp[199] * tmp[371]
-                + tmp[531] * tmp[145] * tmp[83] + tmp[382] * tmp[621]
-                + tmp[444] * tmp[620] + tmp[446] * tmp[619] + tmp[446] * tmp[618]
-                + tmp[446] * tmp[617] + tmp[444] * tmp[616] + tmp[444] * tmp[615]
-                + tmp[446] * tmp[614] + tmp[446] * tmp[613] + tmp[446] * tmp[612]
-                + tmp[299] * tmp[284] * tmp[59] + tmp[299] * tmp[218] * tmp[61]
-                + tmp[299] * tmp[597] + tmp[611] * tmp[427] + tmp[611] * tmp[426]
-                - 16.5f64 * tmp[610] * tmp[68] - 22.5f64 * tmp[609] * tmp[59]
-                - 22.5f64 * tmp[608] * tmp[497] + tmp[606] * tmp[438]
-                + tmp[606] * tmp[607] + tmp[606] * tmp[73];
-            forcing_first[8] = tmp[187] * tmp[61] + tmp[146] * tmp[90]
-                + tmp[230] * tmp[92] + tmp[111] * tmp[231] + tmp[231] * tmp[73]
-                + tmp[235] * tmp[92] + tmp[526] + tmp[525] + tmp[138] * tmp[85]
-                + tmp[338] * tmp[588] + tmp[524] + tmp[523] + tmp[522]
-                + tmp[181] * tmp[61] + tmp[136] * tmp[85] + tmp[106] * tmp[173]
-                + tmp[521] + tmp[149] * tmp[653] + tmp[520] + tmp[225] * tmp[73]
-                + tmp[519] + tmp[518] + tmp[337] * tmp[90] + tmp[517]
-                + tmp[124] * tmp[85] + tmp[122] * tmp[85] + tmp[204] * tmp[588]
-                + tmp[179] * tmp[588] + tmp[516] + tmp[515] + tmp[514] + tmp[513]
-                + tmp[90] * tmp[166] + tmp[106] * tmp[123] + tmp[106] * tmp[121]
-                + tmp[92] * tmp[221] + tmp[512] + tmp[511] + tmp[510] + tmp[509]
-                + tmp[415] * tmp[85] + tmp[88] * tmp[208] + tmp[600] * tmp[144]
-                + tmp[508] + tmp[87] * tmp[230] + tmp[87] * tmp[235] + tmp[507]
-                + tmp[411] * tmp[186] + tmp[600] * tmp[141] + tmp[407] * tmp[234]
-                + tmp[506] + tmp[602] * tmp[135] + tmp[505] + tmp[601] * tmp[171]
-                + tmp[260] * tmp[115] + tmp[600] * tmp[133] + tmp[260] * tmp[114]
-                + tmp[504] + tmp[259] * tmp[85] + tmp[215] * tmp[103]
-                + tmp[88] * tmp[205] + tmp[503] + tmp[502] + tmp[501]
-                + tmp[87] * tmp[221] + tmp[500] + tmp[499] + tmp[346] * tmp[375]
-                + tmp[213] * tmp[61] + tmp[257] * tmp[85] + tmp[164] * tmp[90] + tmp[498]
-                + tmp[496] + tmp[495] + tmp[494] + tmp[493] + tmp[492] + tmp[491]
-                + tmp[489] + tmp[487] + tmp[654] * tmp[78] * tmp[68]
-                + tmp[654] * tmp[328] + tmp[210] * tmp[61] + 15f64 * tmp[237] * tmp[325]
-                + tmp[486] + tmp[485] - tmp[352] * tmp[578] + tmp[484] + tmp[483]
-                - tmp[234] * tmp[92] + tmp[482] + tmp[96] * tmp[227] - tmp[227] * tmp[73]
-                + tmp[481] - tmp[159] * tmp[90] + tmp[480] - tmp[135] * tmp[90]
-                + tmp[479] + tmp[478] + tmp[477] - tmp[351] * tmp[588] + tmp[476]
-                + tmp[475] - tmp[206] * tmp[61] - tmp[252] * tmp[85]
-                + tmp[646] * tmp[158] + tmp[474] - tmp[349] * tmp[92] + tmp[473]
-                + tmp[472] - tmp[156] * tmp[90] - tmp[155] * tmp[90]
-                - tmp[578] * tmp[167] - tmp[579] + tmp[471] + tmp[470] + tmp[469]
-                + tmp[468] + tmp[467] + tmp[466] + tmp[84] * tmp[208]
-                + tmp[395] * tmp[90] + tmp[465] + tmp[82] * tmp[230] + tmp[464]
-                + tmp[203] * tmp[61] + tmp[250] * tmp[558] + tmp[565] * tmp[138]
-                + tmp[463] + tmp[251] * tmp[85] + tmp[573] * tmp[138] + tmp[462]
-                + tmp[461] + tmp[559] * tmp[135] + tmp[460] + tmp[554] * tmp[151]
-                + tmp[459] + tmp[84] * tmp[205] + tmp[458] + tmp[389] * tmp[90]
-                + tmp[457] + tmp[456] + tmp[390] * tmp[95] + tmp[455]
-                + tmp[82] * tmp[221] + tmp[119] * tmp[653] + tmp[217] * tmp[73]
-                + tmp[454] + tmp[335] * tmp[375] + tmp[383] * tmp[90] + tmp[453]
-                + tmp[452] + tmp[451] + tmp[450] + tmp[449] + tmp[448] + tmp[447]
-                + tmp[445] + tmp[443] + tmp[652] * tmp[78] * tmp[73]
-                + tmp[652] * tmp[22] * tmp[61] + tmp[441] - 15f64 * tmp[237] * tmp[339]
-                + tmp[440];
+                + tmp.t_e236f7 * tmp.t_74b8f0 * tmp.c_th2 + tmp.t_d44570 * tmp.b_th1
+                + tmp.t_c69b2f * tmp.t_685c59 + tmp.t_2e5417 * tmp.t_b2649d
+                + tmp.t_106f2d * tmp.b_th3 + tmp.t_bba5f2 * tmp.cos_psi3_a_th3
+                + tmp.t_78b90f * tmp.a_th3_cos_psi3_psi3_dot + tmp.t_046382 * tmp.b_th1
+                + tmp.t_e236f7 * tmp.t_8ce224 * tmp.b_th1 + tmp.t_b132b6 * tmp.a_th2
+                + tmp.t_6ddc3d * tmp.a_th2 + tmp.t_c041ed * tmp.t_72d6bb
+                + tmp.t_2e5417 * tmp.t_e5e076 + tmp.t_445af5 * tmp.a_th2
+                + tmp.t_cf5782 * tmp.t_f5d2e0 + tmp.t_c041ed * tmp.t_aec5de
+                + tmp.t_2e5417 * tmp.t_82b2a9
+                + tmp.t_22dccd * tmp.cos_psi3_sin_psi3 * tmp.c_th1
+                + tmp.t_9822b3 * tmp.t_8a2989 + tmp.t_d08ed3 * tmp.c_th2
+                + tmp.t_22dccd * tmp.a_th2 + tmp.t_1a1980 * tmp.cos_psi2_sq_psi1_dot_sq
+                + tmp.t_5217fa * tmp.cos_psi3_b_th3 + tmp.t_9ead61 * tmp.c_th2
+                + tmp.t_9f6065 * tmp.b_th1
+                + tmp.t_229b26 * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp.t_c041ed * tmp.psi2_dot_sin_psi3_psi3_dot
+                + tmp.t_229b26 * tmp.sin_psi3_psi3_dot
+                + tmp.t_2e5417 * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_f4a06a * tmp.a_th2 + tmp.t_019e8a * tmp.a_th3
+                + tmp.t_2d0991 * tmp.t_0fc51f + tmp.t_344699 * tmp.b_th1
+                + tmp.t_99e11d * tmp.b_p2 + tmp.t_1012c2 * tmp.b_th1
+                + tmp.t_25e9a5 * tmp.t_74b8f0 + tmp.t_9c2c06 * tmp.b_p3
+                + tmp.t_d73bf5 * tmp.cos_psi2_sq_c_th1 + tmp.t_f1597e * tmp.a_th3
+                + tmp.t_830c80 * tmp.b_p1 + tmp.t_75c107 * tmp.b_p2
+                + tmp.t_b292d1 * tmp.c_cos_psi2_sq * p2
+                + tmp.t_4e8e0d * tmp.cos_psi3_c_th2 + tmp.t_a6879f * tmp.a_th2
+                + tmp.t_4e8e0d * tmp.sin_psi3_c_th1 + tmp.t_e6aadb * tmp.c_th1
+                + tmp.t_b52ece * tmp.c_p3 * tmp.sin_psi3
+                - 10.5f64 * tmp.t_4dc28d * tmp.b_th1;
+            forcing_first[4] = tmp.t_eb3804 * tmp.b_th3 + tmp.t_a90feb * tmp.c_th1_dot
+                + tmp.t_021438 * tmp.a_th3_dot + tmp.t_a39ac3 * tmp.a_th1
+                + tmp.t_8ce224 * tmp.a_th1 + tmp.t_a39ac3 * tmp.b_th1
+                + tmp.t_f07acb * tmp.b_th3 + tmp.t_aa94a3 * tmp.a_th1
+                + tmp.t_7c8b00 * tmp.a_th2 + tmp.t_e5e076 * tmp.a_th2 + tmp.t_3f7e90
+                + tmp.cos_psi3_cos_psi2_psi1_dot * tmp.b_th3_dot
+                + tmp.cos_psi3_cos_psi2_psi1_dot * tmp.c_th3_dot
+                + tmp.t_a791b6 * tmp.a_th3 + tmp.t_b7ae5b * tmp.b_th1
+                + tmp.psi2_dot_cos_psi2_psi1_dot * tmp.c_th1 + tmp.t_b7ae5b * tmp.c_th1
+                + tmp.t_432052 * tmp.c_th1 + tmp.t_6170b9 * tmp.c_th2
+                + tmp.cos_psi2_sq_psi1_dot_sq * tmp.c_th2 + tmp.t_0b74a4 * tmp.a_th1
+                + tmp.t_1f2ae3 * tmp.a_th1 + tmp.cos_psi3_sq_psi2_dot_sq * tmp.a_th2
+                + tmp.cos_psi3_sq_omega_orbit_sq * tmp.a_th2
+                + tmp.a_th2 * tmp.psi1_dot_sq + tmp.a_th2 * tmp.psi3_dot_sq
+                + tmp.b_th3_dot * tmp.sin_psi3_psi2_dot + tmp.b_th3_dot * tmp.t_de483c
+                + tmp.c_th1_dot * tmp.sin_psi2_psi1_dot + tmp.c_th1_dot * psi3_dot
+                + tmp.c_th2 * tmp.psi2_dot_sq + tmp.c_th2 * tmp.omega_orbit_sq
+                + tmp.c_th3_dot * tmp.sin_psi3_psi2_dot + tmp.c_th3_dot * tmp.t_de483c
+                + tmp.t_428fce * tmp.a_th1
+                + tmp._2_cos_psi3_sq_ * tmp.t_74b8f0 * tmp.a_th2
+                + tmp._2_a_th2_ * tmp.t_74b8f0 + tmp._2_a_th2_ * tmp.t_b2649d
+                + tmp._2_b_th1_ * tmp.t_685c59 + tmp._2_a_th3_ * tmp.t_4a770e
+                + tmp._2_a_th2_ * tmp.t_98ec70 + tmp._2_cos_psi3_sin_psi3_ * tmp.t_106bc0
+                + tmp._2_b_th3_ * tmp.t_a35250 + tmp._2_c_th1_ * tmp.t_885c28
+                + tmp._2_cos_psi3_sq_ * tmp.t_e7f6a8 + tmp._2_b_th3_ * tmp.t_9eaaf2
+                + tmp._2_b_th3_ * tmp.t_40df3f + tmp._2_cos_psi3_sin_psi3_ * tmp.t_f5d2e0
+                + tmp._2_cos_psi3_sq_ * tmp.t_7a2610 + tmp._2_c_th2_ * tmp.t_82b2a9
+                + tmp.t_965b51 * tmp.c_th2_cos_psi3_sin_psi3
+                + tmp._2_a_th1_ * tmp.t_8a2989 + tmp.t_785139 * tmp.a_th1
+                + tmp._2_a_th3_ * tmp.t_a45702 + tmp.t_12c095 * tmp.a_th1
+                + tmp.t_75ccdd * tmp.cos_psi3_b_th3
+                + tmp._2_b_th3_ * tmp.psi2_dot_cos_psi3_psi3_dot
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.cos_psi3_psi3_dot * tmp.b_th3
+                + tmp.t_7fd0a9 * tmp.a_th2
+                + tmp._2_a_th2_ * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_f1c96e * tmp.a_th3_sin_psi3 + tmp.t_30e4e6 * tmp.c_th2
+                + tmp.t_cb81da * tmp.c_th1 + tmp.t_ba44e4 * tmp.b_th3
+                + tmp.t_0de6a4 * tmp.a_th1 + tmp.t_efb5be * tmp.t_3040c1
+                + tmp.t_efb5be * tmp.cos_psi2_sq_a_th2 + tmp.t_f6043a * tmp.a_th3
+                + tmp.t_7167cd * tmp.a_p1 + tmp.t_efb5be * tmp.c_th2
+                + tmp.t_73b842 * tmp.c_p3 + 7.5f64 * tmp.t_4dc28d * tmp.c_th2
+                + tmp.t_cefa6b * tmp.a_p2 + tmp.t_68114e * tmp.t_d8b710
+                + tmp.t_41d258 * tmp.c_p1 + tmp.t_167686 * tmp.b_th3
+                + tmp.t_8b5160 * tmp.a_th1 + tmp.t_9a7be2 * tmp.a_p3
+                + tmp.t_9584dd * tmp.sin_psi3_cos_psi3_sq * tmp.a_th2
+                + tmp.t_fc4f85 * tmp.c_th1 + tmp.t_9584dd * tmp.sin_psi3_a_th2
+                - tmp.t_eb3804 * tmp.a_th3 - tmp.t_a90feb * tmp.a_th1_dot
+                - tmp.t_a90feb * tmp.b_th1_dot - tmp.t_021438 * tmp.b_th3_dot
+                - tmp.t_021438 * tmp.c_th3_dot - tmp.t_a39ac3 * tmp.c_th1 - tmp.t_e7f6a8
+                - tmp.t_f07acb * tmp.a_th3 - tmp.t_aa94a3 * tmp.c_th1
+                - tmp.t_7c8b00 * tmp.c_th2 - tmp.t_e5e076 * tmp.c_th2 - tmp.t_7a2610
+                - tmp.cos_psi3_cos_psi2_psi1_dot * tmp.a_th3_dot
+                - tmp.psi2_dot_cos_psi2_psi1_dot * tmp.a_th1 - tmp.t_b7ae5b * tmp.a_th1
+                - tmp.psi2_dot_cos_psi2_psi1_dot * tmp.b_th1 - tmp.t_a791b6 * tmp.b_th3
+                - tmp.t_432052 * tmp.a_th1 - tmp.t_6170b9 * tmp.a_th2
+                - tmp.cos_psi2_sq_psi1_dot_sq * tmp.a_th2 - tmp.t_0b74a4 * tmp.c_th1
+                - tmp.t_1f2ae3 * tmp.c_th1 - tmp.cos_psi3_sq_psi2_dot_sq * tmp.c_th2
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.c_th2
+                - tmp.a_th1_dot * tmp.sin_psi2_psi1_dot - tmp.a_th1_dot * psi3_dot
+                - tmp.a_th2 * tmp.psi2_dot_sq - tmp.a_th2 * tmp.omega_orbit_sq
+                - tmp.a_th3_dot * tmp.sin_psi3_psi2_dot - tmp.a_th3_dot * tmp.t_de483c
+                - tmp.b_th1_dot * tmp.sin_psi2_psi1_dot - tmp.b_th1_dot * psi3_dot
+                - tmp.c_th2 * tmp.psi1_dot_sq - tmp.c_th2 * tmp.psi3_dot_sq - s15 * p1
+                - s25 * p2 - s35 * p3 - s45 * th1 - s55 * th2 - s56 * th3
+                + tmp.t_e236f7 * tmp.t_cb76f5 + tmp.t_d44570 * tmp.c_th2
+                + tmp.t_9822b3 * tmp.t_74b8f0 + tmp.t_9822b3 * tmp.t_b2649d
+                + tmp.t_31ceb5 * tmp.b_th3 + tmp.t_8174ee * tmp.t_a35250
+                + tmp.t_046382 * tmp.c_th2 + tmp.t_e236f7 * tmp.t_ae7b1c
+                + tmp.t_b132b6 * tmp.a_th1 + tmp.t_6ddc3d * tmp.a_th1
+                + tmp.t_bba5f2 * tmp.a_th3_sin_psi3
+                + tmp.t_78b90f * tmp.a_th3 * tmp.sin_psi3_psi3_dot
+                + tmp.t_445af5 * tmp.a_th1 + tmp.t_cf5782 * tmp.t_3f7e90
+                + tmp.t_c69b2f * tmp.t_82b2a9
+                + tmp.t_22dccd * tmp.cos_psi3_sin_psi3_a_th2
+                + tmp.t_2e5417 * tmp.t_8a2989 + tmp.t_22dccd * tmp.cos_psi3_sq_c_th1
+                + tmp.t_c041ed * tmp.t_a45702 + tmp.t_044489 * tmp.cos_psi3_a_th3
+                + tmp.t_8174ee * tmp.psi2_dot_cos_psi3_psi3_dot
+                + tmp.t_fb433c * tmp.a_th3_cos_psi3_psi3_dot + tmp.t_9ead61 * tmp.c_th1
+                + tmp.t_9f6065 * tmp.c_th2 + tmp.t_4805d2 * tmp.a_th2
+                + tmp.t_5217fa * tmp.sin_psi3_b_th3
+                + tmp.t_9822b3 * tmp.psi3_dot_sin_psi2_psi1_dot
+                + tmp.t_f4a06a * tmp.a_th1 + tmp.t_be7772 * tmp.a_th3
+                + tmp.t_1be432 * tmp.c_th1 + tmp.t_2d0991 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.t_2d0991 * tmp.cos_psi2_sq + tmp.t_1012c2 * tmp.a_th2
+                + tmp.t_537f6a * tmp.b_th3 + tmp.t_99e11d * tmp.c_p1
+                + tmp.t_155403 * tmp.a_p3 - 7.5f64 * tmp.t_4dc28d * tmp.a_th2
+                + tmp.t_830c80 * tmp.c_p2 + tmp.t_75c107 * tmp.a_p1
+                + tmp.t_7ce9a1 * tmp.b_th3 + tmp.t_95683e * tmp.cos_psi2_sq_a_th3
+                + tmp.t_4e8e0d * tmp.cos_psi3_c_th1 + tmp.t_efb6c5 * tmp.c_p3
+                + tmp.t_4e8e0d * tmp.sin_psi3_cos_psi3_sq * tmp.c_th2
+                + tmp.t_a6879f * tmp.a_th1 + tmp.t_4e8e0d * tmp.c_th2_sin_psi3;
+            forcing_first[5] = tmp.t_478fdd * tmp.b_th2 + tmp.t_eb3804 * tmp.b_th2
+                + tmp.t_478fdd * tmp.c_th2 + tmp.t_3dab11 * tmp.a_th1
+                + tmp.t_9ff760 * tmp.a_th1 + tmp.t_3dab11 * tmp.c_th1
+                + tmp.t_d51cdd * tmp.b_th1 + tmp.t_e959e7 * tmp.b_th1 + tmp.t_f6841a
+                + tmp.t_d51cdd * tmp.c_th1 + tmp.t_e959e7 * tmp.c_th1 + tmp.t_281460
+                + tmp.t_badd00 + tmp.t_9eaaf2 * tmp.b_th2 + tmp.t_40df3f * tmp.b_th2
+                + tmp.t_35db9c + tmp.t_2c0807 + tmp.t_f07acb * tmp.b_th2 + tmp.t_d519f7
+                + tmp.t_aec5de * tmp.a_th1 + tmp.t_cfe7d2 * tmp.a_th1 + tmp.t_e2c337
+                + tmp.t_a45702 * tmp.a_th2 + tmp.t_77dfd5 + tmp.t_5045d3
+                + tmp.t_a45702 * tmp.c_th2 + tmp.t_18e345
+                + tmp.cos_psi3_psi2_dot_a_th1_dot + tmp.t_6a36d5
+                + tmp.t_184d40 * tmp.b_th2 + tmp.t_847460 * tmp.b_th2
+                + tmp.psi2_dot_cos_psi3_psi3_dot * tmp.b_th2 + tmp.t_903804 * tmp.b_th2
+                + tmp.cos_psi3_psi2_dot_c_th1_dot + tmp.t_a6fe29
+                + tmp.t_184d40 * tmp.c_th2 + tmp.a_th1 * tmp.t_83f168
+                + tmp.a_th1 * tmp.t_687720 + tmp.a_th1 * tmp.psi2_dot_sin_psi3_psi3_dot
+                + tmp.a_th1 * tmp.t_ce2770 + tmp.a_th2_dot_sin_psi3_psi2_dot
+                + tmp.t_5beed1 + tmp.b_th3_psi2_dot_sq + tmp.b_th3_omega_orbit_sq
+                + tmp.c_th1 * tmp.t_83f168 + tmp.t_8ba432 + tmp._2_a_th1_ * tmp.t_22272e
+                + tmp.t_3832f4 + tmp.t_bf3b1a + tmp.t_eebb5a + tmp.t_340aa9
+                + tmp.t_dcd7ec + tmp.t_c87023 + tmp.t_902a69 + tmp.t_56859a
+                + tmp.t_71d517 * tmp.b_p2 + tmp.t_b79607
+                + 3f64 * tmp.t_4dc28d * tmp.a_th3 + 1.5f64 * tmp.t_6c2d81 * tmp.a_p1
+                + tmp.t_ba44e4 * tmp.b_th2 + tmp.t_eb074b + tmp.t_f6043a * tmp.a_th2
+                + tmp.t_8c04ba + tmp.t_2329ac + tmp.t_1ed7ec + tmp.t_cc2e9b
+                + tmp.t_40030a + tmp.t_29787b + tmp.t_021245 + tmp.t_c7b794
+                + tmp.t_7d5df3 * tmp.b_th1 + tmp.t_cefa6b * tmp.b_p3
+                + tmp.t_68114e * tmp.t_3040c1 + tmp.t_167686 * tmp.b_th2
+                + tmp.t_9a7be2 * tmp.a_p2 + tmp.t_9584dd * tmp.t_3f71b3
+                + tmp.t_a5069e * tmp.sin_psi3_cos_psi3_sq * tmp.b_p1
+                + tmp.t_0443a3 * tmp.b_p2 + tmp.t_d39931 - tmp.t_478fdd * tmp.a_th2
+                + tmp.t_2bd259 - tmp.t_3dab11 * tmp.b_th1 + tmp.t_84c483
+                - tmp.t_d51cdd * tmp.a_th1 - tmp.t_e959e7 * tmp.a_th1 + tmp.t_90924e
+                - tmp.t_9eaaf2 * tmp.a_th2 - tmp.t_40df3f * tmp.a_th2 + tmp.t_70e0ad
+                - tmp.t_9eaaf2 * tmp.c_th2 - tmp.t_40df3f * tmp.c_th2
+                - tmp.t_a75fdf * tmp.a_th1 + tmp.t_0c710c + tmp.t_5f88e2
+                - tmp.t_aec5de * tmp.b_th1 + tmp.t_a5d7cc + tmp.t_8033db
+                - tmp.t_aec5de * tmp.c_th1 + tmp.t_de73a5 + tmp.t_a0bde6
+                - tmp.t_a45702 * tmp.b_th2 - tmp.t_a791b6 * tmp.b_th2 + tmp.t_033b2a
+                + tmp.t_697248 - tmp.t_184d40 * tmp.a_th2 - tmp.t_847460 * tmp.a_th2
+                - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.a_th2 - tmp.t_903804 * tmp.a_th2
+                + tmp.t_f3f828 + tmp.t_2dfc9c - tmp.t_847460 * tmp.c_th2
+                - tmp.psi2_dot_cos_psi3_psi3_dot * tmp.c_th2 - tmp.t_903804 * tmp.c_th2
+                + tmp.minus_a_th3_psi2_dot_sq + tmp.minus_a_th3_omega_orbit_sq
+                - tmp.b_th1 * tmp.t_83f168 - tmp.b_th1 * tmp.t_687720
+                - tmp.b_th1 * tmp.psi2_dot_sin_psi3_psi3_dot - tmp.b_th1 * tmp.t_ce2770
+                + tmp.t_c4a4d9 + tmp.t_6513e9 - tmp.c_th1 * tmp.t_687720
+                - tmp.c_th1 * tmp.psi2_dot_sin_psi3_psi3_dot - tmp.c_th1 * tmp.t_ce2770
+                + tmp.t_52483f + tmp.t_fe59ab - s16 * p1 - s26 * p2 - s36 * p3
+                - s46 * th1 - s56 * th2 - s66 * th3 + tmp.t_5411e1 + tmp.t_65904c
+                + tmp.t_31ceb5 * tmp.b_th2 + tmp.t_5e8b9f + tmp.t_3a2bc8 + tmp.t_0c5c4e
+                + tmp.t_dcf636 + tmp.t_bea286 + tmp.t_2799ba + tmp.t_cd8414
+                + tmp.t_feebeb + tmp.t_628f09 + tmp.t_04f087 * tmp.a_p2
+                + tmp.t_019e8a * tmp.a_th1 + tmp.t_026199
+                - 3f64 * tmp.t_4dc28d * tmp.b_th3 - 1.5f64 * tmp.t_6c2d81 * tmp.b_p1
+                + tmp.t_ef22ce + tmp.t_537f6a * tmp.b_th2 + tmp.t_2090d3 + tmp.t_d5a0dd
+                + tmp.t_10c341 + tmp.t_965a8c + tmp.t_b47df5 + tmp.t_972ab8
+                + tmp.t_50a0d0 + tmp.t_f2e32f + tmp.t_f1597e * tmp.a_th1
+                + tmp.t_830c80 * tmp.a_p3 + tmp.t_7ce9a1 * tmp.b_th2 + tmp.t_e4e4e6
+                + tmp.t_efb6c5 * tmp.b_p2
+                + tmp.t_b52ece * tmp.sin_psi3_cos_psi3_sq * tmp.a_p1
+                + tmp.t_4e8e0d * tmp.t_140368 + tmp.t_f9374c * tmp.a_p2 + tmp.t_02a762;
+            forcing_first[6] = tmp.t_46a8f4 * tmp.cos_psi3_sin_psi3 * tmp.p1_dot_m_l
+                + tmp.t_2a9f12 * tmp.cos_psi3_sq + tmp.t_890fa3 * tmp.t_8e17fd
+                + tmp.t_890fa3 * tmp.t_86c592
+                + tmp.t_b92196 * tmp.cos_psi2_sq_cos_psi3_sq
+                + tmp.t_813ae1 * tmp.b_th2_dot + tmp.t_813ae1 * tmp.c_th2_dot
+                + tmp.t_b92196 + tmp.t_9ea266 * tmp.p3_dot_m_l
+                + tmp.t_9ea266 * tmp.a_th1_dot + tmp.t_9ea266 * tmp.c_th1_dot
+                + tmp.cos_psi2_cos_psi3_p3_m_l * tmp.t_a3be10
+                + tmp.t_10dd41 * tmp.psi2_dot_sq + tmp.t_10dd41 * tmp.omega_orbit_sq
+                + tmp.psi3_dot_cos_psi2_cos_psi3 * tmp.a_th2_dot
+                + tmp.b_th1_cos_psi2_cos_psi3 * tmp.psi3_dot_sq
+                + tmp.psi3_dot_cos_psi2_cos_psi3 * tmp.b_th2_dot
+                + tmp.c_th1_cos_psi2_cos_psi3 * tmp.psi2_dot_sq
+                + tmp.c_th1_cos_psi2_cos_psi3 * tmp.omega_orbit_sq
+                + tmp.cos_psi2_p1_dot_m_l * tmp.cos_psi3_sq_psi2_dot
+                + tmp.cos_psi2_p1_dot_m_l * tmp.t_ff3a57
+                + tmp.t_0741b4 * tmp.omega_orbit_sin_psi1_p1_m_l
+                + tmp.psi3_dot_cos_psi2_sin_psi3 * tmp.a_th1_dot
+                + tmp.a_th2_cos_psi2_sin_psi3 * tmp.psi2_dot_sq
+                + tmp.a_th2_cos_psi2_sin_psi3 * tmp.omega_orbit_sq
+                + tmp.cos_psi2_a_th3_dot * psi2_dot
+                + tmp.cos_psi2_a_th3_dot * tmp.omega_orbit_sin_psi1
+                + tmp.psi3_dot_cos_psi2_sin_psi3 * tmp.b_th1_dot
+                + tmp.c_th2_cos_psi2_sin_psi3 * tmp.psi3_dot_sq
+                + tmp.t_e42603 * tmp.p1_m_l + tmp.cos_psi2_sq * tmp.psi1_dot_p2_dot_m_l
+                + tmp.t_0b74a4 * tmp.m_l_p2_sin_psi2 + tmp.t_1f2ae3 * tmp.m_l_p2_sin_psi2
+                + tmp.sin_psi2_cos_psi3_psi2_dot * tmp.p3_dot_m_l
+                + tmp.t_f94917 * tmp.p3_dot_m_l
+                + tmp.sin_psi2_cos_psi3_psi2_dot * tmp.a_th1_dot
+                + tmp.t_f94917 * tmp.a_th1_dot
+                + tmp.sin_psi2_cos_psi3_psi2_dot * tmp.c_th1_dot
+                + tmp.t_f94917 * tmp.c_th1_dot + tmp.sin_psi2_p1_m_l * tmp.t_a3be10
+                + tmp.t_2e9edf * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_2e9edf * tmp.sin_psi2_omega_orbit_sq
+                + tmp.p3_m_l * tmp.psi1_dot_sin_psi3_psi2_dot
+                + tmp.a_th2_dot * tmp.sin_psi2_sin_psi3_psi2_dot
+                + tmp.a_th2_dot * tmp.t_0a47c7 + tmp.b_th3 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.b_th3 * tmp.sin_psi2_omega_orbit_sq
+                + tmp._2_cos_psi3_sin_psi3_ * tmp.t_46a8f4 * tmp.b_th3_dot
+                + tmp._2_c_th2_ * tmp.t_a7f55d + tmp.t_a131ea * tmp.t_26947e
+                + tmp._2_m_l_p2_ * tmp.t_6f0fc6 + 2f64 * tmp.t_111e4a * tmp.t_8e17fd
+                + tmp._2_a_th3_ * tmp.t_26947e + tmp._2_c_th1_ * tmp.t_6c5fcd
+                + tmp._2_p1_m_l_ * tmp.t_2957a0
+                + 2f64 * tmp.cos_psi1_omega_orbit * tmp.cos_psi3_cos_psi2_sq
+                    * tmp.a_th2_dot + tmp._2_b_th1_ * tmp.t_470c5a
+                + tmp._2_b_th3_ * tmp.t_d18cb9 + tmp._2_m_l_p2_ * tmp.t_58b31b
+                + 2f64 * tmp.t_91cbe2 * tmp.t_6ccd34
+                + 2f64 * tmp.t_031c42 * tmp.b_th1_dot + tmp._2_c_th2_ * tmp.t_c9f6e2
+                + tmp._2_a_th2_ * tmp.t_3e2083 + tmp._2_m_l_p2_ * tmp.t_111e4a
+                + tmp._2_b_th1_ * tmp.t_22c7d8 + tmp._2_b_th1_ * tmp.t_b46f52
+                + tmp._2_c_th2_ * tmp.t_26ef86 + tmp.t_a131ea * tmp.t_3d4dca
+                + tmp._2_a_th3_ * tmp.t_3d4dca + tmp._2_p1_m_l_ * tmp.t_016aa9
+                + tmp.t_f1c96e * tmp.t_336ca2
+                + tmp._2_psi1_dot_ * tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.a_th2_dot
+                + tmp._2_b_th1_ * tmp.t_abc6ae
+                + tmp.t_30e4e6 * tmp.c_th1_cos_psi2_cos_psi3
+                + tmp._2_m_l_p2_ * tmp.t_f96875
+                + 2f64 * tmp.cos_psi2_b_th3_dot * tmp.cos_psi3_sq_psi2_dot
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.cos_psi2_b_th3_dot * tmp.cos_psi3_sq
+                + tmp.t_30e4e6 * tmp.a_th2_cos_psi2_sin_psi3
+                + tmp._2_psi1_dot_ * tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.b_th1_dot
+                + tmp.t_f1c96e * tmp.cos_psi2_b_th3 + tmp._2_c_th2_ * tmp.t_df8186
+                + tmp._2_m_l_p2_ * tmp.t_f50db2
+                + tmp._2_psi1_dot_ * tmp.t_0fc51f * tmp.a_th3_dot
+                + tmp._2_b_th3_ * tmp.t_e42603 + tmp.t_12c095 * tmp.m_l_p2_sin_psi2
+                + tmp.t_f1c96e * tmp.cos_psi3_b_th1_sin_psi2
+                + tmp._2_c_th2_ * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.t_875f07 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_875f07 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.t_902a69 * tmp.sin_psi2
+                + tmp._2_c_th1_ * tmp.psi1_dot_sin_psi3_psi2_dot
+                + tmp.t_f1c96e * tmp.c_th2_sin_psi3_sin_psi2 + tmp.a_th3_4 * tmp.t_a0df80
+                + tmp.c_th2_4 * tmp.t_111e4a * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp._4_b_th3_ * tmp.t_64a070
+                + 4f64 * tmp.t_111e4a * tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.c_th1
+                + tmp._4_b_th3_ * tmp.t_2957a0
+                + tmp.c_th2_4 * tmp.t_91cbe2 * tmp.cos_psi3_cos_psi2_sq
+                + 4f64 * tmp.t_91cbe2 * tmp.t_9f93d3 + tmp.a_th3_4 * tmp.t_543671
+                + tmp.a_th3_4 * tmp.t_da40ba + tmp._4_b_th3_ * tmp.t_f8f636
+                + tmp.a_th3_4 * tmp.t_a10121 + tmp.a_th3_4 * tmp.t_f0f05a
+                + tmp._4_b_th3_ * tmp.t_016aa9 + tmp.a_th3_4 * tmp.t_8ec329
+                + 4f64 * tmp.cos_psi2_sq_a_th2 * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.a_th3_4 * tmp.t_37a939 + tmp.b_th1_4 * tmp.t_4a0fc2
+                + tmp.a_th3_4 * tmp.t_efd7e2 - tmp.t_26947e * tmp.p1_m_l - tmp.t_2a9f12
+                - tmp.t_470c5a * tmp.p3_m_l - tmp.t_b92196 * tmp.cos_psi2_sq
+                - tmp.t_031c42 * tmp.p3_dot_m_l - tmp.t_813ae1 * tmp.a_th2_dot
+                - tmp.t_22c7d8 * tmp.p3_m_l - tmp.t_9ea266 * tmp.b_th1_dot
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_cos_psi3_p3_m_l
+                - tmp.t_3d4dca * tmp.p1_m_l
+                - tmp.cos_psi2_p2_dot_m_l * tmp.psi2_dot_cos_psi3_sin_psi3
+                - tmp.cos_psi2_p2_dot_m_l * tmp.t_8da4a6 - tmp.t_abc6ae * tmp.p3_m_l
+                + tmp.t_b1dce6 * tmp.cos_psi2_cos_psi3 * tmp.psi3_dot_sq
+                - tmp.b_th1_cos_psi2_cos_psi3 * tmp.psi2_dot_sq
+                - tmp.b_th1_cos_psi2_cos_psi3 * tmp.omega_orbit_sq
+                - tmp.c_th1_cos_psi2_cos_psi3 * tmp.psi3_dot_sq
+                - tmp.psi3_dot_cos_psi2_cos_psi3 * tmp.c_th2_dot
+                - tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.p3_dot_m_l * psi1_dot
+                - tmp.a_th2_cos_psi2_sin_psi3 * tmp.psi3_dot_sq
+                - tmp.cos_psi2_b_th3_dot * psi2_dot
+                - tmp.cos_psi2_b_th3_dot * tmp.omega_orbit_sin_psi1
+                - tmp.psi3_dot_cos_psi2_sin_psi3 * tmp.c_th1_dot
+                - tmp.c_th2_cos_psi2_sin_psi3 * tmp.psi2_dot_sq
+                - tmp.c_th2_cos_psi2_sin_psi3 * tmp.omega_orbit_sq
+                - tmp.cos_psi2_c_th3_dot * psi2_dot
+                - tmp.cos_psi2_c_th3_dot * tmp.omega_orbit_sin_psi1
+                - tmp.t_0fc51f * tmp.p1_dot_m_l * psi1_dot
+                - tmp.cos_psi2_sq_cos_psi3_sq * tmp.psi1_dot_p2_dot_m_l
+                - tmp.t_f94917 * tmp.p3_m_l * tmp.inv_radius_radius_rate
+                - tmp.sin_psi2_cos_psi3_psi2_dot * tmp.b_th1_dot
+                - tmp.t_f94917 * tmp.b_th1_dot
+                - tmp.cos_psi3_sq_psi2_dot_sq * tmp.sin_psi2_p1_m_l
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.sin_psi2_p1_m_l
+                - tmp.psi1_dot_p2_dot_m_l - tmp.psi3_dot_p2_dot_m_l * tmp.sin_psi2
+                - tmp.a_th3 * tmp.sin_psi2_psi2_dot_sq
+                - tmp.a_th3 * tmp.sin_psi2_omega_orbit_sq
+                - tmp.b_th2_dot * tmp.sin_psi2_sin_psi3_psi2_dot
+                - tmp.b_th2_dot * tmp.t_0a47c7
+                - tmp.c_th2_dot * tmp.sin_psi2_sin_psi3_psi2_dot
+                - tmp.c_th2_dot * tmp.t_0a47c7 + tmp.t_8122d8 * tmp.t_6f0fc6
+                + tmp.t_daf064 * tmp.t_26947e + tmp.t_c69b2f * tmp.t_a7f55d
+                + tmp.t_e236f7 * tmp.t_46a8f4 * tmp.a_th3_dot
+                + tmp.t_7a0138 * tmp.t_6f0fc6 + tmp.t_1a1980 * tmp.t_6c5fcd
+                + tmp.t_c041ed * tmp.t_26947e + tmp.t_8174ee * tmp.t_d18cb9
+                + tmp.t_2e5417 * tmp.t_470c5a
+                + tmp.t_bb9d66 * tmp.cos_psi3_cos_psi2_sq * tmp.c_th2_dot
+                + tmp.t_a5823b * tmp.t_ef6f79 + tmp.t_c69b2f * tmp.t_c9f6e2
+                + tmp.t_bb9d66 * tmp.sin_psi3_cos_psi2_sq * tmp.c_th1_dot
+                + tmp.t_bb9d66 * tmp.t_6ce468 + tmp.t_8122d8 * tmp.t_890fa3
+                + tmp.t_9822b3 * tmp.t_3e2083 + tmp.t_a5823b * tmp.t_ecbee1
+                + tmp.t_cf5782 * tmp.t_b92196 + tmp.t_2e5417 * tmp.t_22c7d8
+                + tmp.t_2e5417 * tmp.t_b46f52 + tmp.t_c69b2f * tmp.t_26ef86
+                + tmp.t_daf064 * tmp.t_3d4dca + tmp.t_c041ed * tmp.t_3d4dca
+                - 2f64 * tmp.cos_psi2_psi3_dot * tmp.t_6ce468
+                + tmp.t_2a7b05 * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp.t_4805d2 * tmp.b_th1_cos_psi2_cos_psi3
+                + tmp.t_2e5417 * tmp.t_abc6ae
+                + tmp.t_979c63 * tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.c_th2_dot
+                + tmp.t_5217fa * tmp.t_80e249 + tmp.t_a5823b * tmp.t_47683d
+                + tmp.t_2a7b05 * tmp.cos_psi3_sq_m_l_p2
+                - 2f64 * tmp.cos_psi2_a_th3_dot * tmp.cos_psi3_sq_psi2_dot
+                + tmp.t_fb433c * tmp.cos_psi2_a_th3_dot * tmp.cos_psi3_sq
+                + tmp.t_a5823b * tmp.t_9881c2 + tmp.t_c69b2f * tmp.t_df8186
+                + tmp.t_5217fa * tmp.cos_psi2_a_th3
+                + tmp.t_979c63 * tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.c_th1_dot
+                + tmp.t_4805d2 * tmp.c_th2_cos_psi2_sin_psi3
+                + tmp.t_979c63 * tmp.t_0fc51f * tmp.b_th3_dot
+                - 2f64 * tmp.t_37a939 * tmp.p1_m_l
+                + tmp.t_979c63 * tmp.t_6ccd34 * psi2_dot + tmp.t_8174ee * tmp.t_e42603
+                + tmp.t_c69b2f * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.t_49ed3a * tmp.cos_psi3_c_th1 + tmp.t_9f6065 * tmp.sin_psi2_p1_m_l
+                + tmp.t_d5a0c6 * tmp.sin_psi2_psi2_dot_sq
+                + tmp.t_d5a0c6 * tmp.sin_psi2_omega_orbit_sq
+                + tmp.t_49ed3a * tmp.sin_psi3_a_th2 + tmp.t_628f09 * tmp.sin_psi2
+                + tmp.t_1a1980 * tmp.psi1_dot_sin_psi3_psi2_dot
+                + tmp.t_ee53f3 * tmp.t_d3849a + tmp.t_01f323 * tmp.t_a0df80
+                + tmp.t_832c58 * tmp.t_64a070
+                + tmp.t_ee53f3 * tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.b_th1
+                + tmp.t_0de9e2 * tmp.t_283463 + tmp.t_832c58 * tmp.t_2957a0
+                + tmp.t_0de9e2 * tmp.t_e99298 + tmp.t_01f323 * tmp.t_543671
+                + tmp.t_01f323 * tmp.t_da40ba + tmp.t_832c58 * tmp.t_f8f636
+                + tmp.t_832c58 * tmp.t_016aa9 + tmp.t_01f323 * tmp.t_a10121
+                + tmp.t_01f323 * tmp.t_f0f05a + tmp.t_01f323 * tmp.t_8ec329
+                + tmp.t_2df2d9 * tmp.cos_psi2_sq * tmp.psi1_dot_cos_psi3_psi2_dot
+                + tmp.t_01f323 * tmp.t_37a939 + tmp.t_25e9a5 * tmp.t_4a0fc2
+                + tmp.t_01f323 * tmp.t_efd7e2;
+            forcing_first[7] = tmp.t_271242 * tmp.c_th1_dot
+                + tmp.t_8a3659 * tmp.cos_psi3_sq_p1_m_l + tmp.t_4fdc36 * tmp.a_th2_dot
+                + tmp.t_88b9a9 + tmp.t_4fdc36 * tmp.b_th2_dot
+                + tmp.t_301eba * tmp.cos_psi3_sin_psi3_p2_dot_m_l
+                + tmp.t_dc46d4 * tmp.t_8ce224 * tmp.cos_psi3
+                + tmp.t_8ce224 * tmp.cos_psi3_c_th1 + tmp.t_301eba * tmp.p1_dot_m_l
+                + tmp.t_8ce224 * tmp.sin_psi3_a_th2 + tmp.t_13a241
+                + tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_9a698f
+                + tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_013cef
+                + tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi3_c_th2
+                + tmp.t_dc46d4 * tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3
+                + tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3_c_th1
+                + tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sq_p1_dot_m_l
+                + tmp.t_f774d5 * tmp.m_l_p2 + tmp.cos_psi2_psi1_dot_a_th3_dot
+                + tmp.cos_psi2_psi1_dot * tmp.c_th3_dot + tmp.t_6ccd34 * tmp.psi1_dot_sq
+                + tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.p1_dot_m_l
+                + tmp.t_8da4a6 * tmp.p1_dot_m_l + tmp.cos_psi3_a_th2 * tmp.psi1_dot_sq
+                + tmp.cos_psi3_a_th2 * tmp.psi3_dot_sq
+                + tmp.cos_psi3_sin_psi2_psi1_dot * tmp.c_th1_dot
+                + tmp.cos_psi3_psi3_dot * tmp.c_th1_dot
+                + tmp.cos_psi3_sq_psi2_dot * tmp.p2_dot_m_l
+                + tmp.t_ff3a57 * tmp.p2_dot_m_l
+                + tmp.a_th2_dot * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp.a_th2_dot * tmp.sin_psi3_psi3_dot
+                + tmp.sin_psi3_b_th1 * tmp.psi1_dot_sq
+                + tmp.sin_psi3_b_th1 * tmp.psi3_dot_sq
+                + tmp.b_th2_dot * tmp.sin_psi3_sin_psi2_psi1_dot
+                + tmp.b_th2_dot * tmp.sin_psi3_psi3_dot + tmp._2_a_th2_ * tmp.t_e31714
+                + tmp._2_b_th1_ * tmp.t_4e0774 + tmp._2_cos_psi3_sq_ * tmp.t_1a79b6
+                + tmp._2_b_th1_ * tmp.t_e14238 + tmp._2_c_th2_ * tmp.t_fcea88
+                + tmp._2_m_l_p2_ * tmp.t_2f948a + tmp.t_c1fb82 * tmp.t_b1f62c
+                + tmp.t_c1fb82 * tmp.t_9ff2e1 + tmp.t_a131ea * tmp.t_351483
+                + tmp.t_20d9be * tmp.t_b1f62c + tmp.t_20d9be * tmp.t_9ff2e1
+                + tmp._2_cos_psi3_sq_ * tmp.t_9a9c72 + tmp._2_a_th3_ * tmp.t_351483
+                + tmp._2_cos_psi3_sin_psi3_ * tmp.t_7c7b64 * tmp.b_th3
+                + tmp._2_a_th2_ * tmp.t_c04492 + tmp._2_b_th1_ * tmp.t_9822d2
+                + tmp.t_4d7ad7 * tmp.t_f774d5 + tmp.t_965b51 * tmp.cos_psi3_b_th1
+                + tmp._2_cos_psi3_sq_ * tmp.cos_psi2_psi1_dot_b_th3_dot
+                + tmp._2_m_l_p2_ * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_965b51 * tmp.c_th2_sin_psi3 + tmp._2_c_th2_ * tmp.t_28fd7b
+                + tmp._2_c_th1_ * tmp.t_7f7e6b + tmp._2_a_th2_ * tmp.t_40e34a
+                + 2f64 * tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.b_th3_dot
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.cos_psi3_sin_psi3 * tmp.b_th3_dot
+                + tmp.t_75ccdd * tmp.cos_psi3_sq_p1_m_l + tmp._2_p1_m_l_ * tmp.t_3535d4
+                + tmp._2_omega_orbit_sin_psi1_ * tmp.cos_psi3_sq_p1_m_l * psi3_dot
+                + tmp.t_f1c96e * tmp.m_l_p2 + tmp.t_f17249 * tmp.sin_psi2_psi1_dot
+                + tmp._2_a_th3_ * tmp.psi2_dot_psi3_dot + tmp.t_f17249 * psi3_dot
+                + tmp._2_b_th1_ * tmp.t_b34fce + tmp.t_efb5be * tmp.t_9a698f
+                + tmp.t_efb5be * tmp.t_013cef + tmp.t_f6043a * tmp.cos_psi3_a_th3
+                + tmp.t_efb5be * tmp.cos_psi3_c_th2
+                + tmp.t_50a4d9 * tmp.p3_m_l * tmp.sin_psi3
+                + tmp.t_efb5be * tmp.sin_psi3_c_th1 + tmp.t_a86191 * tmp.t_d3849a
+                + tmp.b_th1_4 * tmp.t_4b107f + tmp.a_th3_4 * tmp.t_338ecf
+                + tmp._4_b_th3_ * tmp.t_fc0e38 + tmp._4_b_th3_ * tmp.t_62e7c8
+                + tmp._4_b_th3_ * tmp.t_5d0894 + tmp.a_th3_4 * tmp.t_ddd086
+                + tmp.a_th3_4 * tmp.t_39c781 + tmp._4_b_th3_ * tmp.t_885c71
+                + tmp._4_b_th3_ * tmp.t_3535d4 + tmp._4_b_th3_ * tmp.t_9f8be0
+                + tmp.t_74ab00 * tmp.t_bc1f9d * tmp.b_th3 + tmp.t_74ab00 * tmp.t_283463
+                + tmp.t_74ab00 * tmp.t_e99298
+                + tmp.t_4a3cf8 * tmp.c_th2_cos_psi3_sin_psi3
+                + tmp.t_4a3cf8 * tmp.cos_psi3_sq_b_th1
+                + 16.5f64 * tmp.t_2242ac * tmp.c_th1 + 22.5f64 * tmp.t_2d2913 * tmp.b_th3
+                + 22.5f64 * tmp.t_b889f1 * tmp.cos_psi2_sq_a_th3
+                + tmp.t_4973a4 * tmp.cos_psi3_sin_psi3_a_th2
+                + tmp.t_4973a4 * tmp.cos_psi3_sq_c_th1 + tmp.t_4973a4 * tmp.b_th1
+                - tmp.t_8a3659 * tmp.m_l_p2_cos_psi3_sin_psi3
+                - tmp.t_91cbe2 * tmp.cos_psi2_cos_psi3_p3_m_l
+                - tmp.t_271242 * tmp.a_th1_dot - tmp.t_271242 * tmp.b_th1_dot
+                + tmp.t_9bcff5 * tmp.t_8a3659 - tmp.t_e14238 * tmp.p3_m_l - tmp.t_1a79b6
+                - tmp.t_4fdc36 * tmp.c_th2_dot - tmp.t_8ce224 * tmp.cos_psi3_b_th1
+                - tmp.t_301eba * tmp.cos_psi3_sq_p1_dot_m_l - tmp.t_351483 * tmp.p1_m_l
+                - tmp.t_9a9c72 - tmp.t_8ce224 * tmp.c_th2_sin_psi3
+                - tmp.t_301eba * tmp.c_th3_dot - tmp.t_7c7b64 * tmp.m_l_p2
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_6ccd34
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi3_a_th2
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi3_b_th1
+                - tmp.t_9a698f * tmp.psi1_dot_sq
+                - tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sin_psi3_p2_dot_m_l
+                - tmp.cos_psi2_psi1_dot * tmp.t_38ada3 * tmp.p3_m_l
+                - tmp.t_013cef * tmp.psi1_dot_sq - tmp.cos_psi2_psi1_dot * tmp.p1_dot_m_l
+                - tmp.cos_psi2_psi1_dot_b_th3_dot
+                - tmp.cos_psi3_sin_psi2_psi1_dot * tmp.a_th1_dot
+                - tmp.cos_psi3_psi3_dot * tmp.a_th1_dot
+                - tmp.cos_psi3_sin_psi2_psi1_dot * tmp.b_th1_dot
+                - tmp.cos_psi3_psi3_dot * tmp.b_th1_dot
+                - tmp.cos_psi3_c_th2 * tmp.psi1_dot_sq
+                - tmp.cos_psi3_c_th2 * tmp.psi3_dot_sq
+                - tmp.omega_orbit_sin_psi1_p1_m_l * tmp.sin_psi2_psi1_dot
+                - tmp.p1_m_l * tmp.psi2_dot_psi3_dot
+                - tmp.omega_orbit_sin_psi1_p1_m_l * psi3_dot - tmp.p2_dot_m_l * psi2_dot
+                - tmp.p2_dot_m_l * tmp.omega_orbit_sin_psi1 - tmp.p3_m_l * tmp.t_b34fce
+                + tmp.t_2f7ce6 * tmp.psi1_dot_sq + tmp.t_2f7ce6 * tmp.psi3_dot_sq
+                - tmp.sin_psi3_c_th1 * tmp.psi1_dot_sq
+                - tmp.sin_psi3_c_th1 * tmp.psi3_dot_sq
+                - tmp.c_th2_dot * tmp.sin_psi3_sin_psi2_psi1_dot
+                - tmp.c_th2_dot * tmp.sin_psi3_psi3_dot + tmp.t_2e5417 * tmp.t_4e0774
+                + tmp.t_9822b3 * tmp.t_e31714 + tmp.t_cf5782 * tmp.t_88b9a9
+                + tmp.t_bba5f2 * tmp.t_8e17fd + tmp.t_c69b2f * tmp.t_fcea88
+                + tmp.t_2e5417 * tmp.t_e14238 + tmp.t_bba5f2 * tmp.t_86c592
+                + tmp.t_bba5f2 * tmp.t_5ab7d9 + tmp.t_daf064 * tmp.t_351483
+                + tmp.t_cf5782 * tmp.t_13a241 + tmp.t_bba5f2 * tmp.m_l_p2
+                + tmp.t_f43e9f * tmp.m_l_p2 + tmp.t_c041ed * tmp.t_351483
+                + tmp.t_e236f7 * tmp.t_7c7b64 * tmp.a_th3 + tmp.t_9822b3 * tmp.t_c04492
+                + tmp.t_2e5417 * tmp.t_9822d2
+                + tmp.t_8122d8 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_bf42fa * tmp.t_f774d5
+                + tmp.t_fb433c * tmp.cos_psi3_cos_psi2_psi1_dot * tmp.c_th1
+                + tmp.t_7a0138 * tmp.psi3_dot_cos_psi2_psi1_dot
+                + tmp.t_cf5782 * tmp.cos_psi2_psi1_dot_a_th3_dot
+                + tmp.t_fb433c * tmp.sin_psi3_cos_psi2_psi1_dot * tmp.a_th2
+                + tmp.t_c69b2f * tmp.t_28fd7b + tmp.t_1a1980 * tmp.t_7f7e6b
+                + tmp.t_5217fa * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp.t_044489 * tmp.m_l_p2_cos_psi3_sin_psi3
+                + tmp.t_a5823b * tmp.t_f0adf4
+                + tmp.t_fb433c * tmp.m_l_p2_cos_psi3_sin_psi3 * psi3_dot
+                - 2f64 * tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.a_th3_dot
+                + tmp.t_fb433c * tmp.cos_psi3_sin_psi3 * tmp.a_th3_dot
+                + tmp.t_9822b3 * tmp.t_40e34a + tmp.t_5217fa * tmp.cos_psi3_sq_m_l_p2
+                + tmp.t_229b26 * tmp.sin_psi2_psi1_dot
+                + tmp.t_c041ed * tmp.psi2_dot_psi3_dot + tmp.t_229b26 * psi3_dot
+                + tmp.t_2e5417 * tmp.t_b34fce
+                + tmp.t_1012c2 * tmp.sin_psi2_cos_psi2 * tmp.m_l_p2
+                + tmp.t_1012c2 * tmp.t_6ccd34 + tmp.t_1012c2 * tmp.cos_psi3_a_th2
+                + tmp.t_537f6a * tmp.cos_psi3_b_th3 + tmp.t_1012c2 * tmp.sin_psi3_b_th1
+                + tmp.t_2df2d9 * tmp.t_b1f62c * tmp.cos_psi3_sin_psi2_cos_psi2
+                + tmp.t_25e9a5 * tmp.t_4b107f + tmp.t_01f323 * tmp.t_338ecf
+                + tmp.t_832c58 * tmp.t_fc0e38 + tmp.t_832c58 * tmp.t_62e7c8
+                + tmp.t_832c58 * tmp.t_5d0894 + tmp.t_01f323 * tmp.t_ddd086
+                + tmp.t_01f323 * tmp.t_39c781 + tmp.t_832c58 * tmp.t_885c71
+                + tmp.t_832c58 * tmp.t_3535d4 + tmp.t_832c58 * tmp.t_9f8be0
+                + tmp.t_d73bf5 * tmp.t_bc1f9d * tmp.a_th3
+                + tmp.t_d73bf5 * tmp.cos_psi3_cos_psi2_sq * tmp.c_th2
+                + tmp.t_d73bf5 * tmp.t_9f93d3
+                + tmp.t_4ee8df * tmp.cos_psi3_sin_psi3_a_th2
+                + tmp.t_4ee8df * tmp.cos_psi3_sq_c_th1
+                - 16.5f64 * tmp.t_2242ac * tmp.b_th1 - 22.5f64 * tmp.t_2d2913 * tmp.a_th3
+                - 22.5f64 * tmp.t_b889f1 * tmp.cos_psi2_sq_b_th3
+                + tmp.t_008e5f * tmp.c_th2_cos_psi3_sin_psi3
+                + tmp.t_008e5f * tmp.cos_psi3_sq_b_th1 + tmp.t_008e5f * tmp.c_th1;
+            forcing_first[8] = tmp.t_eb3804 * tmp.c_th2 + tmp.t_74b8f0 * tmp.p1_m_l
+                + tmp.t_3dab11 * tmp.p3_m_l + tmp.t_dc46d4 * tmp.t_9ff760
+                + tmp.t_9ff760 * tmp.c_th1 + tmp.t_22272e * tmp.p3_m_l + tmp.t_f6841a
+                + tmp.t_281460 + tmp.t_8ce224 * tmp.m_l_p2
+                + tmp.t_5bbe0f * tmp.p3_dot_m_l + tmp.t_badd00 + tmp.t_35db9c
+                + tmp.t_2c0807 + tmp.t_f07acb * tmp.c_th2 + tmp.t_aa94a3 * tmp.m_l_p2
+                + tmp.t_2e9edf * tmp.t_e5e076 + tmp.t_d519f7
+                + tmp.t_8d8927 * tmp.t_7220a5 + tmp.t_e2c337 + tmp.t_cfe7d2 * tmp.c_th1
+                + tmp.t_77dfd5 + tmp.t_5045d3 + tmp.t_6170b9 * tmp.p1_m_l + tmp.t_18e345
+                + tmp.t_0b74a4 * tmp.m_l_p2 + tmp.t_1f2ae3 * tmp.m_l_p2
+                + tmp.cos_psi3_psi2_dot * tmp.p3_dot_m_l + tmp.t_38ada3 * tmp.p3_dot_m_l
+                + tmp.cos_psi3_psi2_dot_a_th1_dot + tmp.t_6a36d5
+                + tmp.cos_psi3_psi2_dot_c_th1_dot + tmp.t_a6fe29
+                + tmp.p1_m_l * tmp.t_a3be10 + tmp.t_2e9edf * tmp.psi2_dot_sq
+                + tmp.t_2e9edf * tmp.omega_orbit_sq + tmp.p3_m_l * tmp.t_83f168
+                + tmp.a_th2_dot_sin_psi3_psi2_dot + tmp.t_5beed1 + tmp.b_th3_psi2_dot_sq
+                + tmp.b_th3_omega_orbit_sq + tmp.t_428fce * tmp.m_l_p2
+                + tmp._2_c_th2_ * tmp.t_478fdd + tmp._2_m_l_p2_ * tmp.t_685c59
+                + tmp.t_8ba432 + tmp._2_c_th1_ * tmp.t_3dab11
+                + tmp._2_c_th1_ * tmp.t_22272e + tmp.t_3832f4
+                + tmp._2_a_th2_ * tmp.t_a35250 + tmp._2_m_l_p2_ * tmp.t_a39ac3
+                + tmp._2_b_th1_ * tmp.t_72d6bb + tmp.t_bf3b1a
+                + tmp.t_a131ea * tmp.omega_orbit_sq_cos_psi1_sq + tmp.t_eebb5a
+                + tmp._2_p1_m_l_ * tmp.t_82b2a9
+                + tmp.t_965b51 * tmp.cos_psi3_sin_psi3_p1_m_l
+                + tmp._2_m_l_p2_ * tmp.t_8a2989 + tmp.t_965b51 * tmp.cos_psi3_sq_m_l_p2
+                + tmp.t_340aa9 + tmp.t_12c095 * tmp.m_l_p2
+                + tmp.t_f1c96e * tmp.cos_psi3_b_th1 + tmp._2_c_th2_ * tmp.t_184d40
+                + tmp.t_dcd7ec + tmp.t_c87023 + tmp.t_902a69
+                + tmp._2_c_th1_ * tmp.t_83f168 + tmp.t_56859a + tmp.t_b79607
+                + tmp.t_ac09d7 * tmp.t_4dc28d + tmp.t_ba44e4 * tmp.c_th2
+                + tmp.t_0de6a4 * tmp.m_l_p2 + tmp.t_2d9950 * tmp.p1_m_l + tmp.t_eb074b
+                + tmp.t_8c04ba + tmp.t_2329ac + tmp.t_1ed7ec + tmp.t_cc2e9b
+                + tmp.t_40030a + tmp.t_29787b + tmp.t_021245 + tmp.t_c7b794
+                + tmp.t_ee458a * tmp.t_0fc51f * tmp.b_th1 + tmp.t_ee458a * tmp.t_3040c1
+                + tmp.t_167686 * tmp.c_th2 + 15f64 * tmp.t_7cf24e * tmp.t_3f71b3
+                + tmp.t_d39931 + tmp.t_2bd259 - tmp.t_a90feb * tmp.p2_dot_m_l
+                + tmp.t_84c483 + tmp.t_90924e - tmp.t_72d6bb * tmp.p3_m_l + tmp.t_70e0ad
+                + tmp.t_b1dce6 * tmp.t_a75fdf - tmp.t_a75fdf * tmp.c_th1 + tmp.t_0c710c
+                - tmp.t_7c8b00 * tmp.p1_m_l + tmp.t_5f88e2
+                - tmp.omega_orbit_sq_cos_psi1_sq * tmp.p1_m_l + tmp.t_a5d7cc
+                + tmp.t_8033db + tmp.t_de73a5
+                - tmp.sin_psi3_cos_psi2_psi1_dot * tmp.p3_dot_m_l + tmp.t_a0bde6
+                + tmp.t_033b2a - tmp.t_a791b6 * tmp.c_th2 - tmp.t_432052 * tmp.m_l_p2
+                + tmp.t_9bcff5 * tmp.cos_psi2_sq_psi1_dot_sq + tmp.t_697248
+                - tmp.t_a4b52f * tmp.p3_m_l + tmp.t_f3f828 + tmp.t_2dfc9c
+                - tmp.cos_psi3_sq_psi2_dot_sq * tmp.p1_m_l
+                - tmp.cos_psi3_sq_omega_orbit_sq * tmp.p1_m_l
+                - tmp.p2_dot_m_l * tmp.sin_psi2_psi1_dot - tmp.psi3_dot_p2_dot_m_l
+                + tmp.minus_a_th3_psi2_dot_sq + tmp.minus_a_th3_omega_orbit_sq
+                + tmp.t_c4a4d9 + tmp.t_6513e9 + tmp.t_52483f + tmp.t_fe59ab
+                + tmp.t_c69b2f * tmp.t_478fdd + tmp.t_d44570 * tmp.p1_m_l + tmp.t_5411e1
+                + tmp.t_1a1980 * tmp.t_3dab11 + tmp.t_65904c + tmp.t_31ceb5 * tmp.c_th2
+                + tmp.t_78b90f * tmp.t_6ce468 + tmp.t_8122d8 * tmp.t_8ce224
+                + tmp.t_5e8b9f + tmp.t_b132b6 * tmp.m_l_p2 + tmp.t_7a0138 * tmp.t_8ce224
+                + tmp.t_3a2bc8 + tmp.t_0c5c4e
+                + tmp.t_daf064 * tmp.omega_orbit_sq_cos_psi1_sq + tmp.t_dcf636
+                + tmp.t_a5823b * tmp.psi2_dot_cos_psi2_psi1_dot + tmp.t_bea286
+                + tmp.t_c69b2f * tmp.t_184d40 + tmp.t_2799ba + tmp.t_9f6065 * tmp.p1_m_l
+                + tmp.t_cd8414 + tmp.t_feebeb + tmp.t_5217fa * tmp.sin_psi3_a_th2
+                + tmp.t_628f09 + tmp.t_1a1980 * tmp.t_83f168
+                + tmp.t_a23529 * tmp.t_7220a5 + tmp.t_019e8a * tmp.c_th1 + tmp.t_026199
+                + tmp.t_f7e378 * tmp.t_4dc28d + tmp.t_344699 * tmp.p1_m_l + tmp.t_ef22ce
+                + tmp.t_2090d3 + tmp.t_d5a0dd + tmp.t_10c341 + tmp.t_965a8c
+                + tmp.t_b47df5 + tmp.t_972ab8 + tmp.t_50a0d0 + tmp.t_f2e32f
+                + tmp.t_f6941d * tmp.t_0fc51f * tmp.c_th1
+                + tmp.t_f6941d * tmp.cos_psi2_sq_cos_psi3_sq * tmp.c_th2 + tmp.t_e4e4e6
+                - 15f64 * tmp.t_7cf24e * tmp.t_140368 + tmp.t_02a762;
             (mass_zeroth, mass_first, forcing_zeroth, forcing_first)
         }
     }

@@ -333,8 +333,9 @@ impl<'a> Body<'a> {
             })
             .collect();
         let shared_count = shared.iter().filter(|&&shared| shared).count();
-        // A very large body is split into part functions over one array of temporaries, so that
-        // rustc and LLVM never see one giant function (compile time grows much faster than size).
+        // A very large body is split into part functions over one struct of temporaries, so that
+        // rustc and LLVM never see one giant function (compile time grows much faster than size);
+        // its fields are named as the temporaries of an unsplit body are, after what they hold.
         let split = shared_count > SPLIT_ABOVE
             && symbols_used.iter().all(|symbol| {
                 matches!(
@@ -349,6 +350,7 @@ impl<'a> Body<'a> {
         // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
         let mut rendered: Vec<Code> = Vec::with_capacity(self.nodes().len());
         let mut temporaries = 0;
+        let mut fields: Vec<Ident> = Vec::new();
         let mut after_cse = 0;
         for id in 0..self.nodes().len() {
             if !reachable[id] {
@@ -362,17 +364,17 @@ impl<'a> Body<'a> {
                 continue;
             }
             let value = code.tokens;
+            let name = ident(&self.sharing.temporary_name(id, &hashes, &mut used_names, &self.names.symbols));
             if split {
                 if temporaries % PART_SIZE == 0 {
                     parts.push(Vec::new());
                 }
-                let slot = index(temporaries);
                 if let Some(part) = parts.last_mut() {
-                    part.push(quote!(tmp[#slot] = #value;));
+                    part.push(quote!(tmp.#name = #value;));
                 }
-                rendered.push(Code { tokens: quote!(tmp[#slot]), prec: Prec::Postfix, literal: false });
+                rendered.push(Code { tokens: quote!(tmp.#name), prec: Prec::Postfix, literal: false });
+                fields.push(name);
             } else {
-                let name = ident(&self.sharing.temporary_name(id, &hashes, &mut used_names, &self.names.symbols));
                 statements.push(quote!(let #name = #value;));
                 rendered.push(Code::atom(quote!(#name)));
             }
@@ -393,23 +395,22 @@ impl<'a> Body<'a> {
                 parameters.push(parameter);
                 arguments.push(argument);
             }
-            let count = index(temporaries);
-            parameters.push(quote!(tmp: &mut [f64; #count]));
+            parameters.push(quote!(tmp: &mut Temporaries));
             arguments.push(quote!(&mut tmp));
             let part_bindings = bindings(&quote!(this));
             let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
-            let zero = number(Rational::ZERO).tokens;
-            let mut code: Vec<TokenStream> = names
-                .iter()
-                .zip(&parts)
-                .map(|(name, part)| {
-                    quote! {
-                        #[inline(never)]
-                        fn #name(#(#parameters),*) { #(#part_bindings)* #(#part)* }
-                    }
-                })
-                .collect();
-            code.push(quote!(let mut tmp = [#zero; #count];));
+            let mut code: Vec<TokenStream> = vec![quote! {
+                /// The body's shared values, filled in by the parts in order.
+                #[derive(Default)]
+                struct Temporaries { #(#fields: f64),* }
+            }];
+            code.extend(names.iter().zip(&parts).map(|(name, part)| {
+                quote! {
+                    #[inline(never)]
+                    fn #name(#(#parameters),*) { #(#part_bindings)* #(#part)* }
+                }
+            }));
+            code.push(quote!(let mut tmp = Temporaries::default();));
             code.extend(names.iter().map(|name| quote!(#name(#(#arguments),*);)));
             code.append(&mut statements);
             statements = code;
