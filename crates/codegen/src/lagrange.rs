@@ -6,7 +6,7 @@
 
 use crate::cas::algebra::simplify;
 use crate::cas::{cas_symbol, from_atom, is_zero, to_atom, Atom, AtomCore, Substitution, Variable};
-use crate::{DerivationError, Equations};
+use crate::{DerivationError, Equations, SizeUnit};
 use lagrange_syntax::{Expr, Model, Symbol};
 
 /// Models with more coordinates than this keep Symbolica's structural form: expanding products
@@ -380,29 +380,24 @@ fn check_parts(model: &Model, bound: std::collections::HashMap<Symbol, Measure>,
     for (what, expr, first_by_rates) in parts {
         let measure = if first_by_rates { by_rates.of(expr) } else { by_any.of(expr) };
         let what = format!("{what}{place}");
-        let shown = |value: u128| if value == u128::MAX { "more than 10^38".to_string() } else { value.to_string() };
         if measure.depth > MAX_SUBSTITUTED_DEPTH {
-            return Err(DerivationError::TooDeep { what, depth: shown(measure.depth) });
+            return Err(DerivationError::TooDeep { what, depth: measure.depth });
         }
-        let too_large = |what: String, size: u128, unit: &str, limit: u128| DerivationError::TooLarge {
-            what,
-            size: format!("{} {unit}", shown(size)),
-            limit: format!("{limit} {unit}"),
-        };
+        let too_large = |what: String, size: u128, unit: SizeUnit, limit: u128| DerivationError::TooLarge { what, size, limit, unit };
         if measure.nodes > MAX_SUBSTITUTED_NODES {
-            return Err(too_large(format!("{what}, with its definitions substituted,"), measure.nodes, "nodes", MAX_SUBSTITUTED_NODES));
+            return Err(too_large(format!("{what}, with its definitions substituted,"), measure.nodes, SizeUnit::Nodes, MAX_SUBSTITUTED_NODES));
         }
         if measure.terms > MAX_EXPANDED_TERMS {
-            return Err(too_large(what, measure.terms, "terms", MAX_EXPANDED_TERMS));
+            return Err(too_large(what, measure.terms, SizeUnit::Terms, MAX_EXPANDED_TERMS));
         }
         // Its second derivatives are what the mass and stiffness matrices expand: their terms
         // times the size of one (a term of nested functions is large).
         let work = measure.second_derivative_terms.saturating_mul(measure.term_nodes);
         if work > MAX_EXPANDED_NODES {
-            return Err(too_large(format!("{what}'s second derivatives"), work, "nodes", MAX_EXPANDED_NODES));
+            return Err(too_large(format!("{what}'s second derivatives"), work, SizeUnit::Nodes, MAX_EXPANDED_NODES));
         }
         if measure.bits > MAX_CONSTANT_BITS {
-            return Err(DerivationError::NumberTooLarge { what, bits: shown(measure.bits) });
+            return Err(DerivationError::NumberTooLarge { what, bits: measure.bits });
         }
     }
     Ok(())

@@ -201,24 +201,26 @@ pub enum DerivationError {
     TooLarge {
         /// What: the kinetic energy, an entry of the mass matrix, ….
         what: String,
-        /// Its estimated size, with the unit (terms or nodes).
-        size: String,
-        /// The limit, with the unit.
-        limit: String,
+        /// Its estimated size (saturating: `u128::MAX` is "more than 10^38").
+        size: u128,
+        /// The limit.
+        limit: u128,
+        /// What the size and the limit count.
+        unit: SizeUnit,
     },
     /// An expression would make the derivation compute an exact number too large to handle.
     NumberTooLarge {
         /// What: the potential energy at the operating point, ….
         what: String,
-        /// The estimated size of the number, in bits.
-        bits: String,
+        /// The estimated size of the number, in bits (saturating).
+        bits: u128,
     },
     /// An expression nests too deeply once its definitions are substituted.
     TooDeep {
         /// What: the kinetic energy, ….
         what: String,
-        /// Its depth.
-        depth: String,
+        /// Its depth (saturating).
+        depth: u128,
     },
     /// A constraint is malformed or violated where it must hold.
     Constraint {
@@ -229,6 +231,37 @@ pub enum DerivationError {
     },
     /// The computer-algebra system produced something this toolkit cannot represent.
     Unsupported(String),
+}
+
+/// What a [`DerivationError::TooLarge`] counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SizeUnit {
+    /// Terms of the expanded expression.
+    Terms,
+    /// Nodes of the expression tree.
+    Nodes,
+}
+
+impl fmt::Display for SizeUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            SizeUnit::Terms => "terms",
+            SizeUnit::Nodes => "nodes",
+        })
+    }
+}
+
+/// A saturating count as text: `u128::MAX` stands for any count past it.
+struct Count(u128);
+
+impl fmt::Display for Count {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0 == u128::MAX {
+            f.write_str("more than 10^38")
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
 }
 
 impl fmt::Display for DerivationError {
@@ -263,18 +296,21 @@ impl fmt::Display for DerivationError {
                 f,
                 "the linearisation depends on `{variable}`: {entry}; declare the period of periodic coefficients (`period = 2 * pi / w;`) for a Floquet analysis, linearise about a point where they are constant, or declare `operating_point {{ none }}` for the nonlinear equations alone"
             ),
-            DerivationError::TooLarge { what, size, limit } => write!(
+            DerivationError::TooLarge { what, size, limit, unit } => write!(
                 f,
-                "{what} would expand to {size}, more than the derivation's limit of {limit}; write powers of sums and products of many sums through `let` definitions or in factored form, and avoid deeply nested functions"
+                "{what} would expand to {} {unit}, more than the derivation's limit of {limit} {unit}; write powers of sums and products of many sums through `let` definitions or in factored form, and avoid deeply nested functions",
+                Count(*size)
             ),
             DerivationError::NumberTooLarge { what, bits } => write!(
                 f,
-                "{what} holds exact numbers of up to {bits} bits (a large power of a number other than 0 or ±1), more than the derivation's limit of {} bits",
+                "{what} holds exact numbers of up to {} bits (a large power of a number other than 0 or ±1), more than the derivation's limit of {} bits",
+                Count(*bits),
                 crate::lagrange::MAX_CONSTANT_BITS
             ),
             DerivationError::TooDeep { what, depth } => write!(
                 f,
-                "{what} nests {depth} deep with its definitions substituted, more than the derivation's limit of {} (a chain of definitions each wrapping the previous one)",
+                "{what} nests {} deep with its definitions substituted, more than the derivation's limit of {} (a chain of definitions each wrapping the previous one)",
+                Count(*depth),
                 crate::lagrange::MAX_SUBSTITUTED_DEPTH
             ),
             DerivationError::Constraint { constraint, reason } => write!(f, "the constraint `{constraint}`: {reason}"),
